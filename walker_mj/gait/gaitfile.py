@@ -1,0 +1,181 @@
+"""Gait objects and gait files (JSON with a schema check on load).
+
+File format::
+
+    {"params": {...WalkerParams...}, "degree": 4,
+     "alpha": [[5 coefficients for q2], [5 coefficients for q3]],
+     "q1_plus": .., "q1_minus": ..,
+     "fixed_point": {"q_minus": [3], "dq_minus": [3]},
+     "metrics": {"step_length": .., "step_period": .., "speed": .., "cost": ..,
+                 "delta2": .., "max_torque": .., "min_clearance": ..,
+                 "max_friction_ratio": ..}}
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+from pathlib import Path
+from typing import Any, Mapping
+
+import numpy as np
+
+from walker_mj.exceptions import GaitError, ParamsError
+from walker_mj.gait.virtual_constraints import VirtualConstraints
+from walker_mj.model.three_link import ThreeLinkModel
+from walker_mj.params import WalkerParams
+
+_TOP_KEYS = {"params", "degree", "alpha", "q1_plus", "q1_minus", "fixed_point", "metrics"}
+_OPTIONAL_KEYS = {"name", "description", "design"}
+
+
+@dataclasses.dataclass(frozen=True)
+class Gait:
+    """A periodic HZD gait: virtual constraints plus the periodic orbit's pre-impact state.
+
+    Attributes:
+        params: Physical parameters the gait was designed for.
+        vc: The virtual constraints (Bezier coefficients, q1_plus, q1_minus).
+        q_minus: Pre-impact configuration of the periodic orbit [rad].
+        dq_minus: Pre-impact joint rates of the periodic orbit [rad/s].
+        metrics: Figures of merit (step_length [m], step_period [s], speed [m/s],
+            cost [N^2 m s], delta2, max_torque [N m], min_clearance [m],
+            max_friction_ratio).
+        name: Short name.
+        extra: Any further JSON-able fields (e.g. the design settings).
+    """
+
+    params: WalkerParams
+    vc: VirtualConstraints
+    q_minus: np.ndarray
+    dq_minus: np.ndarray
+    metrics: dict = dataclasses.field(default_factory=dict)
+    name: str = ""
+    extra: dict = dataclasses.field(default_factory=dict)
+
+    def post_impact_state(self) -> tuple[np.ndarray, np.ndarray]:
+        """(q+, dq+) after the impact that starts a step of this orbit [rad, rad/s]."""
+        q_p, dq_p, _ = ThreeLinkModel(self.params).impact(self.q_minus, self.dq_minus)
+        return q_p, dq_p
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict in the gait-file schema."""
+        out = {
+            "params": self.params.to_dict(),
+            "degree": self.vc.degree,
+            "alpha": self.vc.alpha.tolist(),
+            "q1_plus": self.vc.q1_plus,
+            "q1_minus": self.vc.q1_minus,
+            "fixed_point": {"q_minus": np.asarray(self.q_minus).tolist(),
+                            "dq_minus": np.asarray(self.dq_minus).tolist()},
+            "metrics": {k: (float(v) if isinstance(v, (int, float, np.floating)) else v)
+                        for k, v in self.metrics.items()},
+        }
+        if self.name:
+            out["name"] = self.name
+        out.update(self.extra)
+        return out
+
+    def save(self, path: str | Path, force: bool = True) -> Path:
+        """Write the gait file atomically."""
+        from walker_mj.util.atomic import atomic_write_text
+
+        return atomic_write_text(path, json.dumps(self.to_dict(), indent=2) + "\n", force=force)
+
+    @classmethod
+    def from_dict(cls, data: Any, source: str = "gait") -> "Gait":
+        """Validate a gait-file dict and build the gait.
+
+        Raises:
+            GaitError: naming the first bad field.
+        """
+        if not isinstance(data, Mapping):
+            raise GaitError(f"{source}: a gait must be a JSON object")
+        missing = sorted(_TOP_KEYS - set(data))
+        if missing:
+            raise GaitError(f"{source}: missing field '{missing[0]}'")
+        unknown = sorted(set(data) - _TOP_KEYS - _OPTIONAL_KEYS)
+        if unknown:
+            raise GaitError(f"{source}: unknown field '{unknown[0]}'")
+        try:
+            params = WalkerParams.from_dict(data["params"])
+        except ParamsError as exc:
+            raise GaitError(f"{source}: field 'params': {exc}") from None
+        degree = data["degree"]
+        if isinstance(degree, bool) or not isinstance(degree, int) or degree < 3:
+            raise GaitError(f"{source}: field 'degree' must be an integer >= 3")
+        alpha = _number_array(data["alpha"], "alpha", source, (2, degree + 1))
+        q1p = _number(data["q1_plus"], "q1_plus", source)
+        q1m = _number(data["q1_minus"], "q1_minus", source)
+        fp = data["fixed_point"]
+        if not isinstance(fp, Mapping) or set(fp) != {"q_minus", "dq_minus"}:
+            raise GaitError(f"{source}: field 'fixed_point' must have exactly 'q_minus' and 'dq_minus'")
+        q_minus = _number_array(fp["q_minus"], "fixed_point.q_minus", source, (3,))
+        dq_minus = _number_array(fp["dq_minus"], "fixed_point.dq_minus", source, (3,))
+        metrics = data["metrics"]
+        if not isinstance(metrics, Mapping):
+            raise GaitError(f"{source}: field 'metrics' must be an object")
+        try:
+            vc = VirtualConstraints(alpha, q1p, q1m)
+        except GaitError as exc:
+            raise GaitError(f"{source}: {exc}") from None
+        extra = {k: data[k] for k in _OPTIONAL_KEYS - {"name"} if k in data}
+        return cls(params=params, vc=vc, q_minus=q_minus, dq_minus=dq_minus, metrics=dict(metrics),
+                   name=str(data.get("name", "")), extra=extra)
+
+    @classmethod
+    def load(cls, path: str | Path) -> "Gait":
+        """Load and validate a gait file."""
+        path = Path(path)
+        if not path.is_file():
+            raise GaitError(f"gait file '{path}' does not exist")
+        try:
+            data = json.loads(path.read_text())
+        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+            raise GaitError(f"gait file '{path}' is not valid JSON: {exc}") from None
+        return cls.from_dict(data, source=str(path))
+
+
+def _number(value: Any, name: str, source: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise GaitError(f"{source}: field '{name}' must be a finite number")
+    return float(value)
+
+
+def _number_array(value: Any, name: str, source: str, shape: tuple[int, ...]) -> np.ndarray:
+    try:
+        arr = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        raise GaitError(f"{source}: field '{name}' must be an array of numbers") from None
+    if arr.shape != shape:
+        raise GaitError(f"{source}: field '{name}' must have shape {list(shape)}, got {list(arr.shape)}")
+    if not np.all(np.isfinite(arr)):
+        raise GaitError(f"{source}: field '{name}' must be finite")
+    return arr
+
+
+def seed_gait(params: WalkerParams | None = None) -> Gait:
+    """The seed report's published gait (eq. 36) with its stated pre-impact rate.
+
+    Note: as published it is *not* periodic (see the gait-design results); this
+    constructor takes the seed's dq1- at face value.
+    """
+    from walker_mj.gait.virtual_constraints import SEED_F_PUBLISHED, from_seed_f
+
+    params = params or WalkerParams()
+    model = ThreeLinkModel(params)
+    vc, dq1 = from_seed_f(model, SEED_F_PUBLISHED)
+    q_minus = vc.q_minus
+    dq_minus = vc.lam(np.array(1.0)) * dq1
+    return Gait(params=params, vc=vc, q_minus=q_minus, dq_minus=dq_minus, metrics={}, name="seed-eq36")
+
+
+def default_gait() -> Gait:
+    """The package's default gait (the shipped optimised one when present)."""
+    from importlib import resources
+
+    ref = resources.files("walker_mj") / "data" / "gaits" / "default.json"
+    if ref.is_file():
+        return Gait.from_dict(json.loads(ref.read_text()), source="default gait")
+    return seed_gait()

@@ -1,0 +1,101 @@
+"""Physical parameters of the planar three-link biped: the one source of truth.
+
+The MJCF model, the analytic model, gait files and sweeps all take their numbers
+from a :class:`WalkerParams`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+from pathlib import Path
+from typing import Any, Mapping
+
+from walker_mj.exceptions import ParamsError
+
+_FIELDS = ("r", "l", "m", "m_hip", "m_torso", "g")
+
+
+@dataclasses.dataclass(frozen=True)
+class WalkerParams:
+    """Point-mass parameters of the three-link biped (Westervelt/Grizzle values).
+
+    Attributes:
+        r: Leg length, hip to foot [m].
+        l: Distance from the hip to the torso point mass [m].
+        m: Point mass of each leg, located at r/2 from the hip [kg].
+        m_hip: Point mass at the hip [kg].
+        m_torso: Point mass of the torso [kg].
+        g: Gravitational acceleration [m/s^2].
+    """
+
+    r: float = 1.0
+    l: float = 0.5
+    m: float = 5.0
+    m_hip: float = 15.0
+    m_torso: float = 10.0
+    g: float = 9.81
+
+    def __post_init__(self) -> None:
+        for name in _FIELDS:
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise ParamsError(f"parameter '{name}' must be a number, got {value!r}")
+            if not math.isfinite(value) or value <= 0.0:
+                raise ParamsError(f"parameter '{name}' must be positive and finite, got {value!r}")
+            object.__setattr__(self, name, float(value))
+
+    @property
+    def m_total(self) -> float:
+        """Total mass 2 m + m_hip + m_torso [kg]."""
+        return 2.0 * self.m + self.m_hip + self.m_torso
+
+    def to_dict(self) -> dict[str, float]:
+        """Return the parameters as a plain dict (the JSON schema)."""
+        return {name: getattr(self, name) for name in _FIELDS}
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> "WalkerParams":
+        """Build parameters from a mapping with exactly the six fields.
+
+        Raises:
+            ParamsError: on unknown keys, missing keys or invalid values.
+        """
+        if not isinstance(data, Mapping):
+            raise ParamsError(f"parameters must be a JSON object, got {type(data).__name__}")
+        unknown = sorted(set(data) - set(_FIELDS))
+        if unknown:
+            raise ParamsError(f"unknown parameter '{unknown[0]}' (expected {', '.join(_FIELDS)})")
+        missing = [name for name in _FIELDS if name not in data]
+        if missing:
+            raise ParamsError(f"missing parameter '{missing[0]}'")
+        return cls(**{name: data[name] for name in _FIELDS})
+
+    def to_json(self, path: str | Path | None = None) -> str:
+        """Serialise to JSON; also write it (atomically) to ``path`` if given."""
+        text = json.dumps(self.to_dict(), indent=2) + "\n"
+        if path is not None:
+            from walker_mj.util.atomic import atomic_write_text
+
+            atomic_write_text(path, text)
+        return text
+
+    @classmethod
+    def from_json(cls, path_or_text: str | Path) -> "WalkerParams":
+        """Load from a JSON file path (or a JSON string starting with '{')."""
+        text = str(path_or_text)
+        if not text.lstrip().startswith("{"):
+            path = Path(text)
+            if not path.is_file():
+                raise ParamsError(f"parameter file '{path}' does not exist")
+            text = path.read_text()
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise ParamsError(f"parameter file is not valid JSON: {exc}") from None
+        return cls.from_dict(data)
+
+    def replace(self, **changes: float) -> "WalkerParams":
+        """Return a copy with some fields changed (validated)."""
+        return dataclasses.replace(self, **changes)

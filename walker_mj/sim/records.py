@@ -1,0 +1,108 @@
+"""Per-step records and run results shared by both engines (compared line by line)."""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+import numpy as np
+
+STATUSES = ("ok", "fell", "no_impact", "diverged", "scuffed")
+
+ARM_DISTANCE = 0.1
+"""Impact guard arming [m]: the swing foot's impact counts only once it is this far
+ahead of the stance foot (past mid-stance).  Both engines use this one value: the
+ideal model ignores the floor for the swing foot before, and MuJoCo enables the
+swing foot's floor collision only after."""
+
+
+def _clean(value: Any) -> Any:
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, (np.floating, np.integer)):
+        return value.item()
+    if isinstance(value, dict):
+        return {k: _clean(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_clean(v) for v in value]
+    return value
+
+
+@dataclasses.dataclass
+class StepRecord:
+    """One step, from one touchdown to the next.
+
+    Attributes:
+        index: Step number, from 0.
+        t_touchdown: Time of the touchdown that ends the step [s].
+        period: Duration of the step [s].
+        step_length: Horizontal distance from stance foot to the new stance foot [m].
+        dq1_minus: Stance-leg rate just before touchdown [rad/s].
+        q_minus: Configuration just before touchdown (seed coordinates) [rad].
+        dq_minus: Joint rates just before touchdown [rad/s].
+        peak_torque: Largest |u_i| during the step [N m].
+        peak_normal_force: Largest stance vertical ground force during the step [N].
+        slip: Horizontal travel of the stance foot during the step [m] (0 ideal).
+        impulse: Impulse on the touching-down foot (horizontal, vertical) [N s].
+    """
+
+    index: int
+    t_touchdown: float
+    period: float
+    step_length: float
+    dq1_minus: float
+    q_minus: list
+    dq_minus: list
+    peak_torque: float
+    peak_normal_force: float
+    slip: float = 0.0
+    impulse: list | None = None
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict."""
+        return _clean(dataclasses.asdict(self))
+
+
+@dataclasses.dataclass
+class RunResult:
+    """Result of a walking simulation in either engine.
+
+    Attributes:
+        engine: "ideal" or "mujoco".
+        status: One of ``STATUSES``; ``ok`` when every requested step was walked.
+        message: Human-readable reason for a non-ok status.
+        steps: Per-step records.
+        traj: Sampled trajectory: arrays ``t`` [s], ``q`` (N, 3) [rad], ``dq`` (N, 3)
+            [rad/s], ``u`` (N, 2) [N m], ``stance`` (N,) leg index (0 or 1),
+            ``foot_x`` (N,) stance-foot world x [m], ``s`` (N,) phase.
+    """
+
+    engine: str
+    status: str
+    message: str = ""
+    steps: list[StepRecord] = dataclasses.field(default_factory=list)
+    traj: dict[str, np.ndarray] = dataclasses.field(default_factory=dict)
+    info: dict[str, Any] = dataclasses.field(default_factory=dict)
+
+    @property
+    def n_steps(self) -> int:
+        """Number of completed steps."""
+        return len(self.steps)
+
+    def column(self, name: str) -> np.ndarray:
+        """One per-step field as an array (e.g. ``period``)."""
+        return np.array([getattr(s, name) for s in self.steps], dtype=float)
+
+    def to_dict(self, with_traj: bool = False) -> dict:
+        """JSON-ready dict of the run (trajectory optional)."""
+        out = {
+            "engine": self.engine,
+            "status": self.status,
+            "message": self.message,
+            "n_steps": self.n_steps,
+            "steps": [s.to_dict() for s in self.steps],
+            "info": _clean(self.info),
+        }
+        if with_traj:
+            out["traj"] = _clean(self.traj)
+        return out
