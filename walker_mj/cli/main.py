@@ -19,9 +19,16 @@ COMMANDS = ["simulate", "demo"]
 """Sub-command modules, in the order ``--help`` lists them."""
 
 
+class _Parser(argparse.ArgumentParser):
+    """ArgumentParser whose usage errors are one line (no usage dump), exit code 2."""
+
+    def error(self, message: str):  # noqa: D102
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser with every registered sub-command."""
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="walker-mj",
         description="HZD walking of the planar three-link biped: ideal hybrid model and MuJoCo.")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")

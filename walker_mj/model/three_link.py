@@ -225,8 +225,8 @@ class ThreeLinkModel:
         about = np.zeros(2) if about is None else np.asarray(about, dtype=float)
         vb = np.zeros(2) if base_velocity is None else np.asarray(base_velocity, dtype=float)
         pts = np.einsum("nk,...kj->...nj", self._coef_mat, _e(self.phi(q)))
-        vel = np.einsum("...nij,...j->...ni", self._jacobians(q), dq) + vb
-        rel = pts - about
+        vel = np.einsum("...nij,...j->...ni", self._jacobians(q), dq) + vb[..., None, :]
+        rel = pts - about[..., None, :]
         cross = rel[..., 0] * vel[..., 1] - rel[..., 1] * vel[..., 0]
         return np.einsum("n,...n->...", self._mass_vec, cross)
 

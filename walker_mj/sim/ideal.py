@@ -49,18 +49,27 @@ def _step_once(model: ThreeLinkModel, controller: Controller, q0: np.ndarray, dq
     fall.terminal = True
     fall.direction = -1
 
+    def reverse(t, x):
+        # the stance leg stops and rotates back: the robot falls backwards
+        return x[3]
+
+    reverse.terminal = True
+    reverse.direction = 1
+
     x = np.concatenate([q0, dq0])
     t = t0
     pieces = []
     while True:
         sol = solve_ivp(rhs, (t, t0 + t_max), x, method="DOP853", rtol=rtol, atol=atol,
-                        events=(height, fall), dense_output=True)
+                        events=(height, fall, reverse), dense_output=True)
         if sol.status == -1 or not np.all(np.isfinite(sol.y)):
             pieces.append(sol)
             return pieces, "diverged", sol.message, None
         pieces.append(sol)
         if sol.t_events[1].size:
             return pieces, "fell", f"hip below {0.5 * r:.2f} m at t={sol.t_events[1][0]:.3f} s", None
+        if sol.t_events[2].size:
+            return pieces, "fell", f"stance leg reversed (falls backwards) at t={sol.t_events[2][0]:.3f} s", None
         if sol.t_events[0].size:
             te = float(sol.t_events[0][0])
             xe = sol.y_events[0][0]

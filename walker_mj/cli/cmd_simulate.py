@@ -1,0 +1,79 @@
+"""``walker-mj simulate``: walk a gait in one engine, print per-step figures."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from walker_mj.cli.common import add_gait_argument, check_output, pos_float, pos_int, resolve_gait
+
+ENGINES = ("ideal", "mujoco")
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``simulate`` sub-command."""
+    p = sub.add_parser("simulate", help="simulate a gait in the ideal hybrid model or in MuJoCo")
+    p.add_argument("--engine", default="ideal", help=f"one of {', '.join(ENGINES)} (default ideal)")
+    add_gait_argument(p)
+    p.add_argument("--steps", type=pos_int, default=10, help="number of steps (default 10)")
+    p.add_argument("--kp", type=pos_float, default=3200.0, help="proportional gain [1/s^2] (default 3200)")
+    p.add_argument("--kd", type=pos_float, default=320.0, help="derivative gain [1/s] (default 320)")
+    p.add_argument("--json", dest="json_out", default=None, help="write the run's records to this JSON file")
+    p.add_argument("--plots", default=None, help="folder for the phase portrait and joint trajectory PNGs")
+    p.add_argument("--force", action="store_true", help="overwrite existing outputs")
+    p.set_defaults(func=run)
+
+
+def simulate(engine: str, gait, steps: int, kp: float = 3200.0, kd: float = 320.0):
+    """Run one engine on a gait from its post-impact state; returns a RunResult."""
+    from walker_mj.control.hzd import HZDController
+    from walker_mj.model.three_link import ThreeLinkModel
+
+    if engine == "ideal":
+        from walker_mj.sim.ideal import simulate_ideal
+
+        model = ThreeLinkModel(gait.params)
+        ctrl = HZDController(model, gait.vc, kp=kp, kd=kd)
+        q0, dq0 = gait.post_impact_state()
+        return simulate_ideal(model, ctrl, q0, dq0, steps)
+    from walker_mj.sim.mujoco_sim import simulate_mujoco  # noqa: F401  (added with the MuJoCo engine)
+
+    return simulate_mujoco(gait, steps, kp=kp, kd=kd)
+
+
+def print_table(result, stream=sys.stdout) -> None:
+    """Per-step period, step length and dq1- as a table."""
+    print(f"{'step':>4} {'t_touchdown[s]':>14} {'period[s]':>10} {'length[m]':>10} {'dq1-[rad/s]':>12} "
+          f"{'peak|u|[Nm]':>11}", file=stream)
+    for s in result.steps:
+        print(f"{s.index:>4} {s.t_touchdown:>14.4f} {s.period:>10.4f} {s.step_length:>10.4f} {s.dq1_minus:>12.4f} "
+              f"{s.peak_torque:>11.2f}", file=stream)
+    print(f"status: {result.status}" + (f" ({result.message})" if result.message else ""), file=stream)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Execute ``simulate``."""
+    from walker_mj.exceptions import WalkerError
+
+    if args.engine not in ENGINES:
+        raise WalkerError(f"unknown engine '{args.engine}' (choose from {', '.join(ENGINES)})")
+    check_output(args.json_out, args.force)
+    gait = resolve_gait(args.gait)
+    print(f"simulating {args.steps} steps of gait '{gait.name or args.gait}' in the {args.engine} engine",
+          file=sys.stderr)
+    result = simulate(args.engine, gait, args.steps, args.kp, args.kd)
+    print_table(result)
+    if args.json_out:
+        from walker_mj.util.atomic import atomic_write_json
+
+        atomic_write_json(args.json_out, result.to_dict(), force=True)
+    if args.plots:
+        from walker_mj.plots import joint_trajectories, phase_portrait
+
+        out = Path(args.plots)
+        phase_portrait([result], out / f"phase_{args.engine}.png")
+        joint_trajectories(result, out / f"joints_{args.engine}.png")
+        print(f"plots written to {out}/", file=sys.stderr)
+    return 0 if result.status == "ok" else 1

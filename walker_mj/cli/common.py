@@ -1,0 +1,63 @@
+"""Argument helpers shared by the sub-commands: validated gait, params and counts."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from walker_mj.exceptions import GaitError, WalkerError
+from walker_mj.gait.gaitfile import Gait, default_gait, seed_gait
+
+
+def nonneg_int(text: str) -> int:
+    """argparse type: an integer >= 0."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {value}")
+    return value
+
+
+def pos_int(text: str) -> int:
+    """argparse type: an integer >= 1."""
+    value = nonneg_int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
+    return value
+
+
+def pos_float(text: str) -> float:
+    """argparse type: a finite number > 0."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not (value > 0 and value < float("inf")):
+        raise argparse.ArgumentTypeError(f"must be positive and finite, got {text}")
+    return value
+
+
+def add_gait_argument(parser: argparse.ArgumentParser) -> None:
+    """Add ``--gait`` (a gait JSON file, 'default' or 'seed')."""
+    parser.add_argument("--gait", default="default",
+                        help="gait JSON file, or 'default' (shipped optimised gait) or 'seed' (seed eq. 36)")
+
+
+def resolve_gait(spec: str) -> Gait:
+    """Load the gait named on the command line (validated)."""
+    if spec == "default":
+        return default_gait()
+    if spec == "seed":
+        return seed_gait()
+    return Gait.load(Path(spec))
+
+
+def check_output(path: str | Path | None, force: bool) -> None:
+    """Refuse an existing output file unless --force (before any work starts)."""
+    if path is not None and Path(path).exists() and not force:
+        raise WalkerError(f"output '{path}' exists (use --force to overwrite)")
+
+
+__all__ = ["GaitError", "add_gait_argument", "check_output", "nonneg_int", "pos_float", "pos_int", "resolve_gait"]
