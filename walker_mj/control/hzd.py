@@ -47,13 +47,7 @@ class HZDController:
         dh = dq[..., 1:] - db * dq[..., :1]
         return h, dh
 
-    def lie_derivatives(self, q: np.ndarray, dq: np.ndarray, D: np.ndarray | None = None,
-                        Hv: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Return h, Lf h, Lf^2 h and LgLf h (shapes (2,), (2,), (2,), (2, 2)).
-
-        ``D`` and ``Hv`` (inertia matrix and bias vector at (q, dq)) may be passed
-        in when the caller has them already.
-        """
+    def _lie(self, q: np.ndarray, dq: np.ndarray, D: np.ndarray | None, Hv: np.ndarray | None):
         q = np.asarray(q, dtype=float)
         dq = np.asarray(dq, dtype=float)
         b, db, ddb = self.vc.eval_q1(q[0])
@@ -64,20 +58,35 @@ class HZDController:
             D = self.model.D(q)
         if Hv is None:
             Hv = self.model.H(q, dq)
+        # one solve gives the drift acceleration D^-1(-H) and D^-1 B together
         sol = np.linalg.solve(D, np.column_stack([-Hv, self.model.B]))
         lf2h = dhdq @ sol[:, 0] - ddb * dq[0] ** 2
         lglfh = dhdq @ sol[:, 1:]
-        return h, lfh, lf2h, lglfh
+        return h, lfh, lf2h, lglfh, sol
+
+    def lie_derivatives(self, q: np.ndarray, dq: np.ndarray, D: np.ndarray | None = None,
+                        Hv: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Return h, Lf h, Lf^2 h and LgLf h (shapes (2,), (2,), (2,), (2, 2)).
+
+        ``D`` and ``Hv`` (inertia matrix and bias vector at (q, dq)) may be passed
+        in when the caller has them already.
+        """
+        return self._lie(q, dq, D, Hv)[:4]
+
+    def _law(self, h, lfh, lf2h, lglfh) -> np.ndarray:
+        rhs = -self.kp * h - self.kd * lfh - lf2h  # correct sign: cancels Lf^2 h
+        (a, b), (c, d) = lglfh
+        det = a * d - b * c
+        u = np.array([d * rhs[0] - b * rhs[1], a * rhs[1] - c * rhs[0]]) / det
+        if self.torque_limit is not None:
+            u = np.clip(u, -self.torque_limit, self.torque_limit)
+        return u
 
     def torque(self, q: np.ndarray, dq: np.ndarray, D: np.ndarray | None = None,
                Hv: np.ndarray | None = None) -> np.ndarray:
         """Hip torques u = (u2, u3) [N m] (saturated if a torque limit is set)."""
-        h, lfh, lf2h, lglfh = self.lie_derivatives(q, dq, D, Hv)
-        v = -self.kp * h - self.kd * lfh
-        u = np.linalg.solve(lglfh, v - lf2h)  # correct sign: cancels Lf^2 h
-        if self.torque_limit is not None:
-            u = np.clip(u, -self.torque_limit, self.torque_limit)
-        return u
+        h, lfh, lf2h, lglfh, _ = self._lie(q, dq, D, Hv)
+        return self._law(h, lfh, lf2h, lglfh)
 
     def closed_loop(self, q: np.ndarray, dq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Torques and the resulting accelerations when the plant is ``self.model``.
@@ -85,11 +94,9 @@ class HZDController:
         Returns:
             (u [N m], ddq [rad/s^2]).
         """
-        D = self.model.D(q)
-        Hv = self.model.H(q, dq)
-        u = self.torque(q, dq, D, Hv)
-        ddq = np.linalg.solve(D, self.model.B @ u - Hv)
-        return u, ddq
+        h, lfh, lf2h, lglfh, sol = self._lie(q, dq, None, None)
+        u = self._law(h, lfh, lf2h, lglfh)
+        return u, sol[:, 0] + sol[:, 1:] @ u
 
     def __call__(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         """Same as :meth:`torque`."""

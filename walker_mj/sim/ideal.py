@@ -83,7 +83,7 @@ def _step_once(model: ThreeLinkModel, controller: Controller, q0: np.ndarray, dq
 
 
 def simulate_ideal(model: ThreeLinkModel, controller: Controller, q0: np.ndarray, dq0: np.ndarray,
-                   n_steps: int, t_max_step: float = 2.0, rtol: float = 1e-10, atol: float = 1e-10,
+                   n_steps: int, t_max_step: float = 2.0, rtol: float = 1e-9, atol: float = 1e-9,
                    sample_dt: float = 1e-3) -> RunResult:
     """Walk ``n_steps`` steps of the ideal hybrid model under ``controller``.
 
