@@ -1,0 +1,1 @@
+"""Robustness sweeps (push, slope, mismatch, noise, torque limit) and their runner."""
