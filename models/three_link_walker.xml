@@ -1,0 +1,128 @@
+<!--
+  Planar three-link biped (hip, two rigid legs, torso) of the seed report:
+  the MuJoCo counterpart of walker_mj.model.three_link.ThreeLinkModel.
+
+  Conventions (see models/README.md for the full mapping):
+  * The robot moves in the world x-z plane (x forward, z up).  The root body is
+    the torso, placed at the hip, with slide x, slide z and a hinge about
+    (0, -1, 0), so every hinge angle is counter-clockwise when seen from the side
+    camera (from -y), as in the seed report.
+  * Leg hinges psi_i are measured from the torso: 0 = leg straight down under an
+    upright torso.  root hinge theta = q1 + q3 - pi, psi_stance = pi - q3,
+    psi_swing = q2 - q3 + pi.
+  * The numbers in this file are the WalkerParams defaults (r = 1, l = 0.5, m = 5,
+    m_hip = 15, m_torso = 10).  The loader walker_mj.sim.mujoco_model.load_model
+    edits masses, lengths and foot positions from any WalkerParams through
+    mujoco.MjSpec: this file gives the structure, WalkerParams gives the numbers.
+-->
+<mujoco model="three_link_walker">
+  <!-- autolimits: a joint/actuator is limited iff a range is given (none here). -->
+  <compiler angle="radian" autolimits="true" inertiafromgeom="false"/>
+
+  <!-- Physics options, chosen to approach the ideal hybrid model:
+       * timestep 0.2 ms: 5 substeps per 1 kHz control period; small enough for a
+         2 ms contact time constant (MuJoCo requires timeconst >= 2 timestep).
+       * implicitfast: the usual stable choice; there is no joint damping, so it
+         behaves like semi-implicit Euler here.
+       * elliptic cone + impratio 10: friction "harder" than the normal direction,
+         which suppresses the slow creep of soft contacts (ideal: no slip).
+       * noslip_iterations 5: post-processing that removes the remaining
+         soft-constraint slip of the stance foot at little cost (one contact).
+       The comparison issue sweeps these values; keep the reasoning next to them. -->
+  <option timestep="0.0002" integrator="implicitfast" cone="elliptic" impratio="10"
+          noslip_iterations="5" gravity="0 0 -9.81"/>
+
+  <default>
+    <default class="walker">
+      <!-- Hip motors: ideal torque sources, no limits in the model (the
+           controller decides on saturation); gear 1 so ctrl = torque [N m]. -->
+      <motor gear="1"/>
+      <!-- No passive joint effects: the analytic model has none. -->
+      <joint damping="0" armature="0" frictionloss="0"/>
+      <default class="visual">
+        <!-- Visual-only geoms: never collide, no mass (inertials are explicit). -->
+        <geom type="capsule" contype="0" conaffinity="0" group="2" density="0"/>
+      </default>
+      <default class="foot">
+        <!-- Collision spheres of the feet.  Radius 5 mm (a choice): small so the
+             rolling of a sphere (its centre travels rho * delta_angle per step)
+             approximates the analytic point foot to rho/r = 0.5 %.
+             contype=1, conaffinity=0: a foot collides with the floor
+             (conaffinity 1) but never with the other foot.
+             friction 1: generous Coulomb coefficient (ideal: no slip).
+             condim 3: sliding friction only, the foot rolls freely like the
+             analytic pin joint.
+             solref (2 ms, critically damped): a stiff, non-bouncing contact,
+             so the impact transient lasts a few ms (ideal: instantaneous,
+             perfectly inelastic).
+             solimp (0.99, 0.999, 1 mm): nearly hard constraint, the impedance
+             saturates within 1 mm of penetration. -->
+        <geom type="sphere" size="0.005" contype="1" conaffinity="0" condim="3" group="3"
+              friction="1 0.005 0.0001" solref="0.002 1" solimp="0.99 0.999 0.001 0.5 2"
+              density="0" rgba="0.9 0.3 0.2 1"/>
+      </default>
+      <site type="sphere" size="0.01" group="4" rgba="1 1 0 1"/>
+    </default>
+  </default>
+
+  <asset>
+    <material name="torso_mat" rgba="0.25 0.45 0.75 1"/>
+    <material name="leg_0_mat" rgba="0.85 0.55 0.2 1"/>
+    <material name="leg_1_mat" rgba="0.35 0.7 0.35 1"/>
+    <material name="mass_mat" rgba="0.15 0.15 0.15 1"/>
+  </asset>
+
+  <worldbody>
+    <!-- Root: the torso frame at the hip; pos z = r puts the feet on the floor
+         (z = 0) at qpos = 0 (upright torso, both legs straight down). -->
+    <body name="torso" pos="0 0 1" childclass="walker">
+      <joint name="root_x" type="slide" axis="1 0 0"/>
+      <joint name="root_z" type="slide" axis="0 0 1"/>
+      <!-- axis (0, -1, 0): positive angle = counter-clockwise seen from -y. -->
+      <joint name="root_theta" type="hinge" axis="0 -1 0"/>
+      <!-- Hip point mass m_hip.  Rotational inertia 1e-9 kg m^2 (a choice):
+           MuJoCo needs a positive inertia; this is 1e-9 of the model's inertia
+           scale, well below the 1e-6 agreement the tests ask for. -->
+      <inertial pos="0 0 0" mass="15" diaginertia="1e-9 1e-9 1e-9"/>
+      <geom name="hip_geom" class="visual" type="sphere" size="0.06" material="mass_mat"/>
+      <geom name="torso_geom" class="visual" fromto="0 0 0 0 0 0.5" size="0.02" material="torso_mat"/>
+      <site name="hip_site" pos="0 0 0"/>
+      <!-- Torso point mass m_torso at distance l above the hip (welded). -->
+      <body name="torso_mass" pos="0 0 0.5">
+        <inertial pos="0 0 0" mass="10" diaginertia="1e-9 1e-9 1e-9"/>
+        <geom name="torso_mass_geom" class="visual" type="sphere" size="0.05" material="torso_mat"/>
+        <site name="torso_site" pos="0 0 0"/>
+      </body>
+      <!-- Legs: hinge at the hip, point mass m at r/2, foot at r. -->
+      <body name="leg_0" pos="0 0 0">
+        <joint name="hip_0" type="hinge" axis="0 -1 0"/>
+        <inertial pos="0 0 -0.5" mass="5" diaginertia="1e-9 1e-9 1e-9"/>
+        <geom name="leg_0_geom" class="visual" fromto="0 0 0 0 0 -1" size="0.015" material="leg_0_mat"/>
+        <geom name="leg_0_mass_geom" class="visual" type="sphere" size="0.035" pos="0 0 -0.5" material="mass_mat"/>
+        <!-- Sphere centre at r - rho: its lowest point is exactly r below the hip
+             when the leg is vertical. -->
+        <geom name="foot_0" class="foot" pos="0 0 -0.995"/>
+        <!-- The analytic foot point (distance r along the leg). -->
+        <site name="foot_0_site" pos="0 0 -1"/>
+      </body>
+      <body name="leg_1" pos="0 0 0">
+        <joint name="hip_1" type="hinge" axis="0 -1 0"/>
+        <inertial pos="0 0 -0.5" mass="5" diaginertia="1e-9 1e-9 1e-9"/>
+        <geom name="leg_1_geom" class="visual" fromto="0 0 0 0 0 -1" size="0.015" material="leg_1_mat"/>
+        <geom name="leg_1_mass_geom" class="visual" type="sphere" size="0.035" pos="0 0 -0.5" material="mass_mat"/>
+        <geom name="foot_1" class="foot" pos="0 0 -0.995"/>
+        <site name="foot_1_site" pos="0 0 -1"/>
+      </body>
+    </body>
+  </worldbody>
+
+  <actuator>
+    <motor name="hip_0_motor" joint="hip_0" class="walker"/>
+    <motor name="hip_1_motor" joint="hip_1" class="walker"/>
+  </actuator>
+
+  <!-- home: upright torso, both legs straight down, both feet just touching. -->
+  <keyframe>
+    <key name="home" qpos="0 0 0 0 0" qvel="0 0 0 0 0" ctrl="0 0"/>
+  </keyframe>
+</mujoco>

@@ -1,0 +1,217 @@
+"""The MJCF walker against the analytic extended model, and the coordinate maps."""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from walker_mj.exceptions import SimulationError
+from walker_mj.model.three_link import ThreeLinkModel
+from walker_mj.params import WalkerParams
+from walker_mj.sim import mujoco_model as mm
+
+RNG = np.random.default_rng(20261213)
+
+
+def _random_params(rng) -> WalkerParams:
+    return WalkerParams(r=rng.uniform(0.6, 1.4), l=rng.uniform(0.2, 0.9), m=rng.uniform(2.0, 10.0),
+                        m_hip=rng.uniform(5.0, 25.0), m_torso=rng.uniform(3.0, 20.0), g=rng.uniform(9.0, 10.5))
+
+
+PARAMS = [WalkerParams()] + [_random_params(RNG) for _ in range(3)]
+
+
+def _random_state(rng):
+    q = np.array([rng.uniform(-0.5, 0.5), rng.uniform(-1.0, 1.0), math.pi + rng.uniform(-0.6, 0.6)])
+    dq = rng.uniform(-3.0, 3.0, 3)
+    foot = rng.uniform(-1.0, 1.0, 2)
+    foot_vel = rng.uniform(-1.0, 1.0, 2)
+    return q, dq, foot, foot_vel
+
+
+def _rot_inertia_matrix() -> np.ndarray:
+    """Mass-matrix part of the tiny rotational inertias (torso, torso mass, two legs) in qpos coordinates."""
+    rows = [np.array([0, 0, 1, 0, 0.0])] * 2 + [np.array([0, 0, 1, 1, 0.0]), np.array([0, 0, 1, 0, 1.0])]
+    return mm.ROT_INERTIA * sum(np.outer(a, a) for a in rows)
+
+
+def _jdot_qvel(qpos, qvel, stance, r):
+    """dJ/dt qvel of the extended Jacobian (only the stance-foot rows depend on q1)."""
+    q, dq, _, _ = mm.seed_from_state(qpos, qvel, stance, r)
+    out = np.zeros(5)
+    out[3] = -r * math.sin(q[0]) * dq[0] ** 2
+    out[4] = r * math.cos(q[0]) * dq[0] ** 2
+    return out
+
+
+@pytest.mark.parametrize("params", PARAMS, ids=["default", "random1", "random2", "random3"])
+def test_mass_matrix_equals_analytic_extended_inertia(params):
+    """MuJoCo's mass matrix equals J^T De J of the analytic five-coordinate model (rel. error <= 1e-6)."""
+    w = mm.MujocoWalker(params, scene=False)
+    model = ThreeLinkModel(params)
+    rng = np.random.default_rng(1)
+    M = np.zeros((5, 5))
+    for stance in (0, 1):
+        for _ in range(5):
+            q, dq, foot, fv = _random_state(rng)
+            w.set_state(stance, q, dq, foot, fv)
+            mujoco.mj_fullM(w.model, w.data, M)
+            J = mm.extended_jacobian(w.data.qpos, stance, params.r)
+            expected = J.T @ model.De(q) @ J
+            # without the rotational-inertia correction the error is ~1e-9, still within tolerance
+            assert np.max(np.abs(M - expected)) / np.max(np.abs(expected)) < 1e-6
+            expected += _rot_inertia_matrix()
+            assert np.max(np.abs(M - expected)) / np.max(np.abs(expected)) < 1e-12
+
+
+@pytest.mark.parametrize("params", PARAMS, ids=["default", "random1", "random2", "random3"])
+def test_free_accelerations_equal_analytic_extended_model(params):
+    """With contacts off, MuJoCo's accelerations satisfy De qe'' + He = Be u (rel. error <= 1e-6)."""
+    w = mm.MujocoWalker(params, scene=True)
+    w.model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
+    model = ThreeLinkModel(params)
+    rng = np.random.default_rng(2)
+    for stance in (0, 1):
+        for _ in range(5):
+            q, dq, foot, fv = _random_state(rng)
+            u = rng.uniform(-100.0, 100.0, 2)
+            w.data.ctrl[:] = mm.ctrl_from_u(u, stance)
+            w.set_state(stance, q, dq, foot, fv)
+            J = mm.extended_jacobian(w.data.qpos, stance, params.r)
+            qe_dd = J @ w.data.qacc + _jdot_qvel(w.data.qpos, w.data.qvel, stance, params.r)
+            Be_u = np.concatenate([model.B @ u, np.zeros(2)])
+            analytic = np.linalg.solve(model.De(q), Be_u - model.He(q, dq))
+            assert np.max(np.abs(qe_dd - analytic)) / np.max(np.abs(analytic)) < 1e-6
+
+
+def test_motor_torques_do_the_virtual_work_of_u():
+    """The hip motors' generalized force equals J^T Be u for either stance leg."""
+    w = mm.MujocoWalker(scene=False)
+    rng = np.random.default_rng(3)
+    for stance in (0, 1):
+        q, dq, foot, fv = _random_state(rng)
+        u = rng.uniform(-50.0, 50.0, 2)
+        w.data.ctrl[:] = mm.ctrl_from_u(u, stance)
+        w.set_state(stance, q, dq, foot, fv)
+        J = mm.extended_jacobian(w.data.qpos, stance, w.r)
+        Be_u = np.concatenate([ThreeLinkModel.B @ u, np.zeros(2)])
+        np.testing.assert_allclose(w.data.qfrc_actuator, J.T @ Be_u, atol=1e-12)
+
+
+def test_mapping_round_trips_both_ways():
+    """seed -> qpos/qvel -> seed and qpos/qvel -> seed -> qpos/qvel are identities, for both stance legs."""
+    rng = np.random.default_rng(4)
+    r = 0.9
+    for stance in (0, 1):
+        for _ in range(20):
+            q, dq, foot, fv = _random_state(rng)
+            qpos = mm.qpos_from_seed(q, stance, r, foot)
+            qvel = mm.qvel_from_seed(q, dq, stance, r, fv)
+            q2, dq2, foot2, fv2 = mm.seed_from_state(qpos, qvel, stance, r)
+            np.testing.assert_allclose(np.concatenate([q2, dq2, foot2, fv2]),
+                                       np.concatenate([q, dq, foot, fv]), atol=1e-12)
+            qpos0, qvel0 = rng.uniform(-1, 1, 5), rng.uniform(-2, 2, 5)
+            qs, dqs, f, fvel = mm.seed_from_state(qpos0, qvel0, stance, r)
+            np.testing.assert_allclose(mm.qpos_from_seed(qs, stance, r, f), qpos0, atol=1e-12)
+            np.testing.assert_allclose(mm.qvel_from_seed(qs, dqs, stance, r, fvel), qvel0, atol=1e-12)
+            u = rng.uniform(-10, 10, 2)
+            np.testing.assert_allclose(mm.u_from_ctrl(mm.ctrl_from_u(u, stance), stance), u, atol=1e-12)
+            ctrl = rng.uniform(-10, 10, 2)
+            np.testing.assert_allclose(mm.ctrl_from_u(mm.u_from_ctrl(ctrl, stance), stance), ctrl, atol=1e-12)
+
+
+def test_seed_points_match_mujoco_positions():
+    """Hip, torso mass, leg masses and both foot points sit where the seed's kinematics put them."""
+    p = PARAMS[1]
+    w = mm.MujocoWalker(p)
+    model = ThreeLinkModel(p)
+    rng = np.random.default_rng(5)
+    bid = lambda n: mujoco.mj_name2id(w.model, mujoco.mjtObj.mjOBJ_BODY, n)  # noqa: E731
+    for stance in (0, 1):
+        q, dq, foot, fv = _random_state(rng)
+        w.set_state(stance, q, dq, foot, fv)
+        xz = lambda v: np.array([v[0], v[2]])  # noqa: E731
+        np.testing.assert_allclose(xz(w.data.xpos[bid("torso")]), foot + model.point("hip", q), atol=1e-12)
+        np.testing.assert_allclose(xz(w.data.xpos[bid("torso_mass")]), foot + model.point("torso", q), atol=1e-12)
+        np.testing.assert_allclose(xz(w.data.xipos[w.leg_body[stance]]), foot + model.point("stance_mass", q),
+                                   atol=1e-12)
+        np.testing.assert_allclose(xz(w.data.xipos[w.leg_body[1 - stance]]), foot + model.point("swing_mass", q),
+                                   atol=1e-12)
+        np.testing.assert_allclose(w.foot_point(stance), foot, atol=1e-12)
+        np.testing.assert_allclose(w.foot_point(1 - stance), foot + model.swing_foot(q), atol=1e-12)
+
+
+def test_feet_lowest_point_is_r_below_hip_and_only_feet_collide():
+    """At home both foot spheres touch z=0 with a vertical leg, and only the feet and the floor can collide."""
+    p = PARAMS[2]
+    w = mm.MujocoWalker(p)
+    mujoco.mj_resetDataKeyframe(w.model, w.data, mujoco.mj_name2id(w.model, mujoco.mjtObj.mjOBJ_KEY, "home"))
+    mujoco.mj_forward(w.model, w.data)
+    hip = mujoco.mj_name2id(w.model, mujoco.mjtObj.mjOBJ_BODY, "torso")
+    assert abs(w.data.xpos[hip, 2] - p.r) < 1e-12
+    for leg in (0, 1):
+        assert abs(w.foot_bottom(leg)) < 1e-12
+    colliding = {mujoco.mj_id2name(w.model, mujoco.mjtObj.mjOBJ_GEOM, g) for g in range(w.model.ngeom)
+                 if w.model.geom_contype[g] or w.model.geom_conaffinity[g]}
+    assert colliding == {"foot_0", "foot_1", "floor"}
+    # the feet never collide with each other
+    c0, a0 = w.model.geom_contype[w.foot_geom[0]], w.model.geom_conaffinity[w.foot_geom[0]]
+    c1, a1 = w.model.geom_contype[w.foot_geom[1]], w.model.geom_conaffinity[w.foot_geom[1]]
+    assert not (c0 & a1) and not (c1 & a0)
+
+
+def test_total_mass_and_gravity_follow_params():
+    """The compiled model's total mass and gravity are those of the WalkerParams."""
+    for p in PARAMS:
+        m = mm.load_model(p)
+        assert abs(sum(m.body_mass) - p.m_total) < 1e-12
+        assert abs(m.opt.gravity[2] + p.g) < 1e-15
+
+
+def test_every_element_is_named():
+    """Every body, joint, geom, site, actuator, camera, light, material, texture and key of the scene has a name."""
+    m = mm.load_model(scene=True)
+    kinds = {mujoco.mjtObj.mjOBJ_BODY: m.nbody, mujoco.mjtObj.mjOBJ_JOINT: m.njnt, mujoco.mjtObj.mjOBJ_GEOM: m.ngeom,
+             mujoco.mjtObj.mjOBJ_SITE: m.nsite, mujoco.mjtObj.mjOBJ_ACTUATOR: m.nu,
+             mujoco.mjtObj.mjOBJ_CAMERA: m.ncam, mujoco.mjtObj.mjOBJ_LIGHT: m.nlight,
+             mujoco.mjtObj.mjOBJ_MATERIAL: m.nmat, mujoco.mjtObj.mjOBJ_TEXTURE: m.ntex,
+             mujoco.mjtObj.mjOBJ_KEY: m.nkey}
+    for kind, n in kinds.items():
+        start = 1 if kind == mujoco.mjtObj.mjOBJ_BODY else 0  # body 0 is the world
+        for i in range(start, n):
+            assert mujoco.mj_id2name(m, kind, i), f"unnamed {kind.name} {i}"
+    assert m.ncam >= 1 and m.nkey >= 1
+    assert mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, "home") >= 0
+    assert m.vis.global_.offwidth >= 1280 and m.vis.global_.offheight >= 960
+
+
+def test_foot_collision_switch_takes_effect_at_run_time():
+    """Disabling a foot's collision removes its floor contact, re-enabling brings it back."""
+    w = mm.MujocoWalker()
+    w.data.qpos[:] = [0.0, -0.002, 0.0, 0.0, 0.0]  # both feet 2 mm in the floor
+    feet = lambda: sorted(int(w.data.contact[i].geom[1]) for i in range(w.data.ncon))  # noqa: E731
+    mujoco.mj_forward(w.model, w.data)
+    assert feet() == sorted(w.foot_geom)
+    w.set_foot_collision(1, False)
+    mujoco.mj_forward(w.model, w.data)
+    assert feet() == [w.foot_geom[0]] and not w.foot_collision(1)
+    w.set_foot_collision(0, False)
+    mujoco.mj_forward(w.model, w.data)
+    assert w.data.ncon == 0
+    w.set_foot_collision(1, True)
+    mujoco.mj_forward(w.model, w.data)
+    assert feet() == [w.foot_geom[1]] and w.foot_collision(1)
+
+
+def test_bad_arguments_raise_simulation_error(monkeypatch, tmp_path):
+    """A missing models folder or invalid options give a SimulationError, not a traceback."""
+    with pytest.raises(SimulationError):
+        mm.qpos_from_seed([0, 0, 0], 2, 1.0)
+    with pytest.raises(SimulationError):
+        mm.load_model(foot_radius=0.5)
+    monkeypatch.setenv("WALKER_MJ_MODELS", str(tmp_path))
+    with pytest.raises(SimulationError, match="not found"):
+        mm.load_model()

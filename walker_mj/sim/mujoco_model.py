@@ -1,0 +1,306 @@
+"""The MJCF walker: loading from a :class:`WalkerParams` and the coordinate maps.
+
+The structure lives in ``models/three_link_walker.xml`` (robot) and
+``models/scene.xml`` (floor, light, camera); the numbers come from a
+:class:`~walker_mj.params.WalkerParams`, written into the model through
+:class:`mujoco.MjSpec` by :func:`load_spec` / :func:`load_model`.
+
+MuJoCo coordinates (``nq = nv = 5``)::
+
+    qpos = (x_hip, z_hip - r, theta, psi_0, psi_1)
+
+``x_hip, z_hip``: hip position in the world [m] (the root body sits at height r,
+so ``qpos = 0`` is the upright pose with both feet on the floor); ``theta``:
+torso angle, counter-clockwise seen from -y, 0 = upright [rad]; ``psi_i``: leg
+``i`` relative to the torso, 0 = straight down [rad].  For stance leg ``s``
+(swing leg ``w = 1 - s``) and seed coordinates ``q = (q1, q2, q3)`` with the
+stance foot point at ``(x_st, z_st)``::
+
+    theta = q1 + q3 - pi      psi_s = pi - q3      psi_w = q2 - q3 + pi
+    x_hip = x_st - r sin q1   z_hip = z_st + r cos q1
+
+and back ``q1 = theta + psi_s``, ``q2 = psi_w - psi_s``, ``q3 = pi - psi_s``.
+Virtual work with the motor torques ``tau_i`` on ``psi_i`` gives
+``u2 = tau_w`` and ``u3 = -tau_s - tau_w``, i.e. ``tau_w = u2`` and
+``tau_s = -u2 - u3``.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from walker_mj.exceptions import SimulationError
+from walker_mj.params import WalkerParams
+
+FOOT_RADIUS = 0.005
+"""Radius of the foot collision spheres [m] (the sphere's lowest point is r below the hip)."""
+
+ROT_INERTIA = 1e-9
+"""Rotational inertia given to every point-mass body [kg m^2] (MuJoCo needs > 0)."""
+
+ROBOT_XML = "three_link_walker.xml"
+SCENE_XML = "scene.xml"
+LEG_BODIES = ("leg_0", "leg_1")
+FOOT_GEOMS = ("foot_0", "foot_1")
+FOOT_SITES = ("foot_0_site", "foot_1_site")
+MOTORS = ("hip_0_motor", "hip_1_motor")
+JOINTS = ("root_x", "root_z", "root_theta", "hip_0", "hip_1")
+
+
+def models_dir() -> Path:
+    """The folder holding the MJCF files (``walker_mj/../models``).
+
+    ``WALKER_MJ_MODELS`` in the environment overrides the location.
+
+    Raises:
+        SimulationError: if the folder or its files cannot be found.
+    """
+    env = os.environ.get("WALKER_MJ_MODELS")
+    folder = Path(env) if env else Path(__file__).resolve().parents[2] / "models"
+    for name in (ROBOT_XML, SCENE_XML):
+        if not (folder / name).is_file():
+            raise SimulationError(f"MJCF model '{folder / name}' not found (set WALKER_MJ_MODELS to the models folder)")
+    return folder
+
+
+def model_path(scene: bool = True) -> Path:
+    """Path of ``scene.xml`` (``scene=True``) or of the bare robot ``three_link_walker.xml``."""
+    return models_dir() / (SCENE_XML if scene else ROBOT_XML)
+
+
+def load_spec(params: WalkerParams | None = None, scene: bool = True, timestep: float | None = None,
+              foot_radius: float = FOOT_RADIUS) -> mujoco.MjSpec:
+    """Load the MJCF as an :class:`mujoco.MjSpec` with the numbers of ``params`` written in.
+
+    Args:
+        params: Physical parameters (default :class:`WalkerParams`).
+        scene: Load ``scene.xml`` (floor, light, camera) rather than the bare robot.
+        timestep: Physics timestep override [s] (default: the file's, 0.2 ms).
+        foot_radius: Foot collision sphere radius [m]; must be below r/10.
+
+    Returns:
+        The edited spec (call ``.compile()`` or use :func:`load_model`).
+
+    Raises:
+        SimulationError: if the files are missing or the arguments are invalid.
+    """
+    p = params if params is not None else WalkerParams()
+    if not (isinstance(foot_radius, (int, float)) and 0.0 < foot_radius < 0.1 * p.r):
+        raise SimulationError(f"foot_radius must be in (0, r/10), got {foot_radius!r}")
+    if timestep is not None and not (isinstance(timestep, (int, float)) and 0.0 < timestep <= 0.01):
+        raise SimulationError(f"timestep must be in (0, 0.01] s, got {timestep!r}")
+    path = model_path(scene)
+    try:
+        spec = mujoco.MjSpec.from_file(str(path))
+    except Exception as exc:  # mujoco raises ValueError with the XML error
+        raise SimulationError(f"cannot load '{path}': {exc}") from None
+    r, l = p.r, p.l
+    eps = [ROT_INERTIA] * 3
+    torso = spec.body("torso")
+    torso.pos = [0.0, 0.0, r]
+    torso.mass, torso.ipos, torso.inertia = p.m_hip, [0.0, 0.0, 0.0], eps
+    tm = spec.body("torso_mass")
+    tm.pos = [0.0, 0.0, l]
+    tm.mass, tm.ipos, tm.inertia = p.m_torso, [0.0, 0.0, 0.0], eps
+    spec.geom("torso_geom").fromto = [0.0, 0.0, 0.0, 0.0, 0.0, l]
+    for i in range(2):
+        leg = spec.body(LEG_BODIES[i])
+        leg.mass, leg.ipos, leg.inertia = p.m, [0.0, 0.0, -r / 2], eps
+        spec.geom(f"leg_{i}_geom").fromto = [0.0, 0.0, 0.0, 0.0, 0.0, -r]
+        spec.geom(f"leg_{i}_mass_geom").pos = [0.0, 0.0, -r / 2]
+        foot = spec.geom(FOOT_GEOMS[i])
+        foot.size = [foot_radius, 0.0, 0.0]
+        foot.pos = [0.0, 0.0, -(r - foot_radius)]
+        spec.site(FOOT_SITES[i]).pos = [0.0, 0.0, -r]
+    spec.option.gravity = [0.0, 0.0, -p.g]
+    if timestep is not None:
+        spec.option.timestep = float(timestep)
+    return spec
+
+
+def load_model(params: WalkerParams | None = None, scene: bool = True, timestep: float | None = None,
+               foot_radius: float = FOOT_RADIUS) -> mujoco.MjModel:
+    """Compiled :class:`mujoco.MjModel` for ``params`` (see :func:`load_spec`)."""
+    spec = load_spec(params, scene=scene, timestep=timestep, foot_radius=foot_radius)
+    try:
+        return spec.compile()
+    except Exception as exc:
+        raise SimulationError(f"cannot compile the MJCF walker: {exc}") from None
+
+
+# ---------------------------------------------------------------------- coordinate maps
+def _check_stance(stance: int) -> int:
+    if stance not in (0, 1):
+        raise SimulationError(f"stance leg must be 0 or 1, got {stance!r}")
+    return int(stance)
+
+
+def qpos_from_seed(q, stance: int, r: float, foot=(0.0, 0.0)) -> np.ndarray:
+    """MuJoCo qpos (5,) from seed q = (q1, q2, q3) [rad] and the stance-foot point (x, z) [m]."""
+    s = _check_stance(stance)
+    q1, q2, q3 = (float(v) for v in q)
+    out = np.empty(5)
+    out[0] = foot[0] - r * math.sin(q1)
+    out[1] = foot[1] + r * math.cos(q1) - r
+    out[2] = q1 + q3 - math.pi
+    out[3 + s] = math.pi - q3
+    out[4 - s] = q2 - q3 + math.pi
+    return out
+
+
+def qvel_from_seed(q, dq, stance: int, r: float, foot_vel=(0.0, 0.0)) -> np.ndarray:
+    """MuJoCo qvel (5,) from seed (q, dq) [rad, rad/s] and the stance-foot velocity [m/s]."""
+    s = _check_stance(stance)
+    q1 = float(q[0])
+    d1, d2, d3 = (float(v) for v in dq)
+    out = np.empty(5)
+    out[0] = foot_vel[0] - r * math.cos(q1) * d1
+    out[1] = foot_vel[1] - r * math.sin(q1) * d1
+    out[2] = d1 + d3
+    out[3 + s] = -d3
+    out[4 - s] = d2 - d3
+    return out
+
+
+def seed_from_qpos(qpos, stance: int, r: float) -> tuple[np.ndarray, np.ndarray]:
+    """Seed q (3,) [rad] and the stance-foot point (x, z) (2,) [m] from MuJoCo qpos."""
+    s = _check_stance(stance)
+    theta, ps, pw = float(qpos[2]), float(qpos[3 + s]), float(qpos[4 - s])
+    q1 = theta + ps
+    q = np.array([q1, pw - ps, math.pi - ps])
+    foot = np.array([qpos[0] + r * math.sin(q1), qpos[1] + r - r * math.cos(q1)])
+    return q, foot
+
+
+def seed_from_state(qpos, qvel, stance: int, r: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Seed (q, dq) and the stance-foot point's position and velocity from MuJoCo (qpos, qvel).
+
+    Returns:
+        (q [rad], dq [rad/s], foot (x, z) [m], foot_vel (vx, vz) [m/s]).
+    """
+    s = _check_stance(stance)
+    q, foot = seed_from_qpos(qpos, s, r)
+    dth, dps, dpw = float(qvel[2]), float(qvel[3 + s]), float(qvel[4 - s])
+    d1 = dth + dps
+    dq = np.array([d1, dpw - dps, -dps])
+    c, sn = math.cos(q[0]), math.sin(q[0])
+    foot_vel = np.array([qvel[0] + r * c * d1, qvel[1] + r * sn * d1])
+    return q, dq, foot, foot_vel
+
+
+def extended_jacobian(qpos, stance: int, r: float) -> np.ndarray:
+    """J = d qe / d qpos (5, 5) with qe = (q1, q2, q3, x_st, z_st); qe_dot = J qvel.
+
+    The kinetic energy is 0.5 qe_dot^T De qe_dot, so MuJoCo's mass matrix is
+    J^T De J (plus the tiny rotational inertias :data:`ROT_INERTIA`).
+    """
+    s = _check_stance(stance)
+    q, _ = seed_from_qpos(qpos, s, r)
+    J = np.zeros((5, 5))
+    J[0, 2] = 1.0
+    J[0, 3 + s] = 1.0
+    J[1, 4 - s] = 1.0
+    J[1, 3 + s] = -1.0
+    J[2, 3 + s] = -1.0
+    J[3, 0] = 1.0
+    J[3] += r * math.cos(q[0]) * J[0]
+    J[4, 1] = 1.0
+    J[4] += r * math.sin(q[0]) * J[0]
+    return J
+
+
+def ctrl_from_u(u, stance: int) -> np.ndarray:
+    """Hip motor torques (tau_0, tau_1) [N m] from the controller's u = (u2, u3) [N m]."""
+    s = _check_stance(stance)
+    u2, u3 = float(u[0]), float(u[1])
+    out = np.empty(2)
+    out[s] = -u2 - u3
+    out[1 - s] = u2
+    return out
+
+
+def u_from_ctrl(ctrl, stance: int) -> np.ndarray:
+    """Controller torques u = (u2, u3) [N m] from the hip motor torques (tau_0, tau_1) [N m]."""
+    s = _check_stance(stance)
+    tau_s, tau_w = float(ctrl[s]), float(ctrl[1 - s])
+    return np.array([tau_w, -tau_s - tau_w])
+
+
+# ---------------------------------------------------------------------- the walker handle
+class MujocoWalker:
+    """A compiled walker with its element ids, coordinate maps and contact switching.
+
+    Args:
+        params: Physical parameters (default :class:`WalkerParams`).
+        scene: Load the scene (floor, camera) -- needed for walking.
+        timestep: Physics timestep override [s].
+        foot_radius: Foot collision sphere radius [m].
+
+    Attributes:
+        params, model (:class:`mujoco.MjModel`), data (:class:`mujoco.MjData`),
+        r (leg length [m]), foot_geom / leg_body / foot_site / motor: ids per leg,
+        floor_geom: id of the floor (-1 without the scene).
+    """
+
+    def __init__(self, params: WalkerParams | None = None, scene: bool = True, timestep: float | None = None,
+                 foot_radius: float = FOOT_RADIUS) -> None:
+        self.params = params if params is not None else WalkerParams()
+        self.foot_radius = float(foot_radius)
+        self.model = load_model(self.params, scene=scene, timestep=timestep, foot_radius=foot_radius)
+        self.data = mujoco.MjData(self.model)
+        self.r = self.params.r
+        m = self.model
+        ids = lambda kind, names: tuple(mujoco.mj_name2id(m, kind, n) for n in names)  # noqa: E731
+        self.foot_geom = ids(mujoco.mjtObj.mjOBJ_GEOM, FOOT_GEOMS)
+        self.leg_body = ids(mujoco.mjtObj.mjOBJ_BODY, LEG_BODIES)
+        self.foot_site = ids(mujoco.mjtObj.mjOBJ_SITE, FOOT_SITES)
+        self.motor = ids(mujoco.mjtObj.mjOBJ_ACTUATOR, MOTORS)
+        self.floor_geom = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "floor")
+        if min(self.foot_geom + self.leg_body + self.foot_site + self.motor) < 0:
+            raise SimulationError("the MJCF walker lacks a named foot, leg, site or motor")
+        self._contype = int(m.geom_contype[self.foot_geom[0]])
+
+    # seed <-> MuJoCo --------------------------------------------------------
+    def set_state(self, stance: int, q, dq, foot=(0.0, 0.0), foot_vel=(0.0, 0.0), data: mujoco.MjData | None = None) -> None:
+        """Write seed state (stance leg, q, dq) into ``data`` (default ``self.data``) and run mj_forward."""
+        d = self.data if data is None else data
+        d.qpos[:] = qpos_from_seed(q, stance, self.r, foot)
+        d.qvel[:] = qvel_from_seed(q, dq, stance, self.r, foot_vel)
+        mujoco.mj_forward(self.model, d)
+
+    def seed_state(self, stance: int, data: mujoco.MjData | None = None):
+        """Seed (q, dq, foot, foot_vel) of ``data`` for the given stance leg (see :func:`seed_from_state`)."""
+        d = self.data if data is None else data
+        return seed_from_state(d.qpos, d.qvel, stance, self.r)
+
+    # contact filtering ----------------------------------------------------------
+    def set_foot_collision(self, leg: int, enabled: bool) -> None:
+        """Enable or disable the floor collision of one foot at run time.
+
+        Sets both the geom's and its leg body's ``contype``: MuJoCo filters pairs
+        by the body masks too (computed at compile time / ``mj_setConst``), so
+        switching only the geom would fail once a body mask is 0.
+        """
+        v = self._contype if enabled else 0
+        self.model.geom_contype[self.foot_geom[leg]] = v
+        self.model.body_contype[self.leg_body[leg]] = v
+
+    def foot_collision(self, leg: int) -> bool:
+        """Whether the foot of ``leg`` can collide with the floor now."""
+        return bool(self.model.geom_contype[self.foot_geom[leg]])
+
+    def foot_point(self, leg: int, data: mujoco.MjData | None = None) -> np.ndarray:
+        """World (x, z) of the analytic foot point of ``leg`` (r along the leg) [m]."""
+        d = self.data if data is None else data
+        p = d.site_xpos[self.foot_site[leg]]
+        return np.array([p[0], p[2]])
+
+    def foot_bottom(self, leg: int, data: mujoco.MjData | None = None) -> float:
+        """Height of the lowest point of the foot sphere above the floor [m]."""
+        d = self.data if data is None else data
+        return float(d.geom_xpos[self.foot_geom[leg], 2] - self.foot_radius)
