@@ -1,0 +1,374 @@
+"""Gait optimisation on the closed-form hybrid zero dynamics (SLSQP).
+
+Decision variables (2M - 3 of them for Bezier degree M, 5 for M = 4):
+
+    x = [q1-, alpha_3 .. alpha_{M-1} (q2), gamma_2 .. gamma_M (q3)]
+
+and the rest follows exactly:
+
+* q2- = alpha_M = -2 q1-   (swing foot on the ground at s = 1);
+* alpha_0, alpha_1 and gamma_0, gamma_1 from impact invariance with relabelling
+  (:func:`walker_mj.gait.virtual_constraints.impact_invariant_alpha`);
+* alpha_2 from b_q2(1/2) = 0 (both legs vertical together, see
+  :mod:`walker_mj.gait.constraints`);
+* dq1- from the fixed point of the restricted Poincare map, so the gait is
+  periodic by construction (no periodicity constraint, no tolerance).
+
+Cost: the seed's eq. 34, int u^T u dt over a step / step length [N^2 m s].  All
+constraints are evaluated on the phase grid by the closed-form zero dynamics; the
+gradients are forward differences of the whole (cost, constraints) vector at once.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from typing import Callable, Sequence
+
+import numpy as np
+from scipy.optimize import least_squares, minimize
+
+from walker_mj.exceptions import GaitError
+from walker_mj.gait.constraints import DesignSettings, equality_parts, inequality_parts, violations
+from walker_mj.gait.gaitfile import Gait
+from walker_mj.gait.virtual_constraints import SEED_F0_DEG, VirtualConstraints, impact_invariant_alpha
+from walker_mj.gait.zero_dynamics import ZeroDynamics, evaluate_alpha, mid_stance_coefficient, phase_grid
+from walker_mj.model.three_link import ThreeLinkModel
+from walker_mj.params import WalkerParams
+
+COST_SCALE = 100.0
+"""The optimiser minimises cost / COST_SCALE."""
+
+
+def n_free(degree: int) -> int:
+    """Number of decision variables for Bezier degree ``degree``: 2M - 3."""
+    return 2 * degree - 3
+
+
+def alpha_from_x(model: ThreeLinkModel, x: np.ndarray, degree: int) -> tuple[np.ndarray, float, float]:
+    """Complete Bezier coefficients from the decision vector.
+
+    Args:
+        model: Analytic model (impact map).
+        x: Decision vector [q1-, alpha_3..alpha_{M-1}, gamma_2..gamma_M] [rad].
+        degree: Bezier degree M >= 4.
+
+    Returns:
+        (alpha (2, M+1), q1_plus, q1_minus).
+    """
+    x = np.asarray(x, dtype=float)
+    M = int(degree)
+    if M < 4 or x.shape != (n_free(M),):
+        raise GaitError(f"decision vector for degree {M} needs {n_free(M)} entries, got {x.shape}")
+    q1m = float(x[0])
+    tail = np.zeros((2, M - 1))
+    tail[0, -1] = -2.0 * q1m
+    tail[0, 1:-1] = x[1:M - 2]
+    tail[1, :] = x[M - 2:]
+    alpha, q1p = impact_invariant_alpha(model, q1m, tail)
+    alpha[0, 2] = mid_stance_coefficient(alpha, 2)
+    return alpha, q1p, q1m
+
+
+def x_from_alpha(alpha: np.ndarray, q1_minus: float) -> np.ndarray:
+    """The free part of complete coefficients (inverse of :func:`alpha_from_x` on its image)."""
+    alpha = np.asarray(alpha, dtype=float)
+    M = alpha.shape[1] - 1
+    return np.concatenate([[q1_minus], alpha[0, 3:M], alpha[1, 2:]])
+
+
+def elevate(alpha: np.ndarray, degree: int) -> np.ndarray:
+    """Degree elevation of Bezier coefficients (same curve, higher degree)."""
+    a = np.atleast_2d(np.asarray(alpha, dtype=float))
+    while a.shape[1] - 1 < degree:
+        M = a.shape[1] - 1
+        k = np.arange(M + 2)
+        w = k / (M + 1)
+        left = np.concatenate([np.zeros((a.shape[0], 1)), a], axis=1)
+        right = np.concatenate([a, np.zeros((a.shape[0], 1))], axis=1)
+        a = w * left + (1 - w) * right
+    return a
+
+
+def seed_start(model: ThreeLinkModel, degree: int = 4, f: Sequence[float] | None = None) -> np.ndarray:
+    """Decision vector from the seed's 8-vector (default its initial guess f0, section IV.A.4.d).
+
+    Its dq1- is dropped (the fixed point gives it); its q2 coefficients are
+    adjusted by the exact eliminations (q2- = -2 q1-, b_q2(1/2) = 0).
+    """
+    f = np.deg2rad(SEED_F0_DEG) if f is None else np.asarray(f, dtype=float)
+    a4 = np.zeros((2, 5))
+    a4[0, 2:] = f[2:5]
+    a4[1, 2:] = f[5:8]
+    a4[0, 4] = -2.0 * f[0]
+    # first two coefficients: any reasonable values, they are recomputed exactly
+    a4[:, 0] = a4[:, 2]
+    a4[:, 1] = a4[:, 2]
+    a = elevate(a4, degree)
+    x = x_from_alpha(a, float(f[0]))
+    alpha, _, _ = alpha_from_x(model, x, degree)
+    return x_from_alpha(alpha, float(f[0]))
+
+
+class GaitProblem:
+    """Cost and constraints of a gait design as functions of the decision vector.
+
+    Args:
+        params: Physical parameters.
+        settings: Design settings.
+    """
+
+    def __init__(self, params: WalkerParams | None = None, settings: DesignSettings | None = None) -> None:
+        self.params = params or WalkerParams()
+        self.settings = settings or DesignSettings()
+        self.model = ThreeLinkModel(self.params)
+        self.grid = phase_grid(self.settings.degree, self.settings.grid)
+        self.weight = self.params.m_total * self.params.g
+        self.n_eval = 0
+        self._cache_x: bytes | None = None
+        self._cache: tuple | None = None
+        self._jcache_x: bytes | None = None
+        self._jcache: tuple | None = None
+
+    def zero_dynamics(self, x: np.ndarray, dq1_floor: float | None = None) -> ZeroDynamics:
+        """Closed-form zero dynamics of the candidate ``x``."""
+        alpha, q1p, q1m = alpha_from_x(self.model, x, self.settings.degree)
+        floor = 0.5 * self.settings.dq1_min if dq1_floor is None else dq1_floor
+        return evaluate_alpha(self.model, alpha, q1p, q1m, self.grid, dq1_floor=floor)
+
+    def vector(self, x: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
+        """(scaled cost, inequalities g >= 0, equalities h = 0) of ``x`` (cached)."""
+        x = np.asarray(x, dtype=float)
+        key = x.tobytes()
+        if key == self._cache_x and self._cache is not None:
+            return self._cache
+        self.n_eval += 1
+        try:
+            zd = self.zero_dynamics(x)
+            ineq = np.concatenate(list(inequality_parts(zd, self.settings, self.weight).values()))
+            eq = equality_parts(zd, self.settings)
+            eqv = np.concatenate(list(eq.values())) if eq else np.zeros(0)
+            cost = zd.cost / COST_SCALE
+        except (GaitError, np.linalg.LinAlgError, FloatingPointError):
+            cost, ineq, eqv = np.nan, None, None
+        if ineq is None or not (np.isfinite(cost) and np.all(np.isfinite(ineq)) and np.all(np.isfinite(eqv))):
+            # a hopeless candidate: large cost, every constraint violated
+            m_ineq, m_eq = self._sizes()
+            cost, ineq, eqv = 1e6, -np.ones(m_ineq), np.ones(m_eq)
+        self._cache_x, self._cache = key, (float(cost), ineq, eqv)
+        return self._cache
+
+    def _sizes(self) -> tuple[int, int]:
+        if not hasattr(self, "_size_cache"):
+            x0 = seed_start(self.model, self.settings.degree)
+            zd = self.zero_dynamics(x0)
+            ineq = inequality_parts(zd, self.settings, self.weight)
+            eq = equality_parts(zd, self.settings)
+            self._size_cache = (sum(v.size for v in ineq.values()), sum(v.size for v in eq.values()))
+        return self._size_cache
+
+    def jacobians(self, x: np.ndarray, h: float = 1e-6) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Forward-difference gradients of the cost, inequalities and equalities (cached)."""
+        x = np.asarray(x, dtype=float)
+        key = x.tobytes()
+        if key == self._jcache_x and self._jcache is not None:
+            return self._jcache
+        f0, g0, e0 = self.vector(x)
+        n = x.size
+        gf = np.empty(n)
+        Jg = np.empty((g0.size, n))
+        Je = np.empty((e0.size, n))
+        for i in range(n):
+            xp = x.copy()
+            xp[i] += h
+            f1, g1, e1 = self.vector(xp)
+            gf[i] = (f1 - f0) / h
+            Jg[:, i] = (g1 - g0) / h
+            Je[:, i] = (e1 - e0) / h
+        self.vector(x)  # restore the cache at x
+        self._jcache_x, self._jcache = key, (gf, Jg, Je)
+        return self._jcache
+
+    def bounds(self) -> list[tuple[float, float]]:
+        """Box bounds on the decision vector."""
+        lo, hi = self.settings.q1_minus_bounds
+        rest = [(-np.pi, np.pi)] * (self.settings.degree - 3) + [(np.pi / 3, 5 * np.pi / 3)] * (self.settings.degree - 1)
+        return [(lo, hi)] + rest
+
+
+class _Feasible(Exception):
+    """Raised inside the phase-1 residual to stop as soon as a feasible point is found."""
+
+    def __init__(self, x: np.ndarray) -> None:
+        super().__init__("feasible")
+        self.x = x
+
+
+def _restore_feasibility(prob: GaitProblem, x0: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+                         margin: float = 0.02, eq_tol: float = 1e-3) -> np.ndarray:
+    """Phase 1: least squares on the constraint violations (aiming at a small margin) from ``x0``.
+
+    Stops at the first point where every inequality holds and the equalities hold
+    to ``eq_tol``; SLSQP then takes over.
+    """
+
+    def resid(x: np.ndarray) -> np.ndarray:
+        _, g, e = prob.vector(x)
+        if (not g.size or np.min(g) >= 0.0) and (not e.size or np.max(np.abs(e)) <= eq_tol):
+            raise _Feasible(np.array(x, dtype=float))
+        return np.concatenate([np.minimum(g - margin, 0.0), e])
+
+    def jac(x: np.ndarray) -> np.ndarray:
+        _, g, e = prob.vector(x)
+        _, Jg, Je = prob.jacobians(x)
+        active = (g - margin < 0.0)[:, None]
+        return np.concatenate([np.where(active, Jg, 0.0), Je], axis=0)
+
+    x0 = np.clip(x0, lo + 1e-9, hi - 1e-9)
+    try:
+        sol = least_squares(resid, x0, jac=jac, bounds=(lo, hi), method="trf", x_scale="jac",
+                            max_nfev=200)
+    except _Feasible as done:
+        return done.x
+    return np.asarray(sol.x, dtype=float)
+
+
+@dataclasses.dataclass
+class OptimizeResult:
+    """Outcome of :func:`optimize_gait`.
+
+    Attributes:
+        gait: The designed gait (metrics filled in).
+        x: Final decision vector.
+        success: SLSQP converged and every constraint holds.
+        message: SLSQP's message, plus the violated constraints if any.
+        n_iter: SLSQP iterations.
+        n_eval: Zero-dynamics evaluations.
+        seconds: Wall time [s].
+    """
+
+    gait: Gait
+    x: np.ndarray
+    success: bool
+    message: str
+    n_iter: int
+    n_eval: int
+    seconds: float
+
+
+def optimize_gait(params: WalkerParams | None = None, settings: DesignSettings | None = None,
+                  x0: np.ndarray | None = None, maxiter: int = 200, ftol: float = 1e-9,
+                  progress: Callable[[str], None] | None = None) -> OptimizeResult:
+    """Design a gait: minimise the seed's cost subject to every constraint.
+
+    Args:
+        params: Physical parameters (defaults).
+        settings: Design settings (defaults: degree 4, mu 0.6, 5 cm clearance).
+        x0: Start (default: the seed's f0 through :func:`seed_start`).
+        maxiter: SLSQP iteration limit.
+        ftol: SLSQP tolerance on the scaled cost.
+        progress: Optional callback receiving one line per iteration.
+
+    Returns:
+        An :class:`OptimizeResult`; ``success`` False when no feasible gait was found
+        (the result is still returned, for diagnosis).
+    """
+    t0 = time.perf_counter()
+    prob = GaitProblem(params, settings)
+    x0 = seed_start(prob.model, prob.settings.degree) if x0 is None else np.asarray(x0, dtype=float)
+    if x0.shape != (n_free(prob.settings.degree),):
+        raise GaitError(f"start vector needs {n_free(prob.settings.degree)} entries for degree "
+                        f"{prob.settings.degree}, got {x0.shape}")
+    lo = np.array([b[0] for b in prob.bounds()])
+    hi = np.array([b[1] for b in prob.bounds()])
+    x0 = np.clip(x0, lo, hi)
+    f_start, g_start, e_start = prob.vector(x0)
+    if (g_start.size and np.min(g_start) < 0) or (e_start.size and np.max(np.abs(e_start)) > 1e-6):
+        x0 = _restore_feasibility(prob, x0, lo, hi)
+        if progress is not None:
+            f, g, e = prob.vector(x0)
+            progress(f"feasibility phase: cost {f * COST_SCALE:.3f}, worst inequality {np.min(g):.2e}")
+    cons = [{"type": "ineq", "fun": lambda x: prob.vector(x)[1], "jac": lambda x: prob.jacobians(x)[1]}]
+    if prob._sizes()[1]:
+        cons.append({"type": "eq", "fun": lambda x: prob.vector(x)[2], "jac": lambda x: prob.jacobians(x)[2]})
+    it = [0]
+
+    def callback(xk: np.ndarray) -> None:
+        it[0] += 1
+        if progress is not None:
+            f, g, e = prob.vector(xk)
+            worst = min(0.0, float(np.min(g)) if g.size else 0.0) - (float(np.max(np.abs(e))) if e.size else 0.0)
+            progress(f"iter {it[0]:3d}  cost {f * COST_SCALE:10.3f}  worst violation {worst:.2e}")
+
+    res = minimize(lambda x: prob.vector(x)[0], x0, jac=lambda x: prob.jacobians(x)[0], method="SLSQP",
+                   bounds=prob.bounds(), constraints=cons, callback=callback,
+                   options={"maxiter": maxiter, "ftol": ftol})
+    x = np.asarray(res.x, dtype=float)
+    gait = make_gait(prob, x)
+    bad = gait.extra["design"]["violations"]
+    ok = bool(res.success) and not bad
+    msg = str(res.message) + ("" if not bad else f"; violated: {', '.join(bad)}")
+    return OptimizeResult(gait=gait, x=x, success=ok, message=msg, n_iter=int(res.nit),
+                          n_eval=prob.n_eval, seconds=time.perf_counter() - t0)
+
+
+def metrics(zd: ZeroDynamics, settings: DesignSettings | None = None) -> dict[str, float]:
+    """The gait-file metrics of an orbit (units in :class:`~walker_mj.gait.gaitfile.Gait`)."""
+    settings = settings or DesignSettings()
+    h = zd.foot[:, 1]
+    n = h.size
+    mid = (n - 1) // 2
+    from walker_mj.gait.constraints import clearance_profile
+
+    prof = clearance_profile(zd.s, settings.clearance)
+    fr = np.abs(zd.grf[:, 0]) / np.maximum(zd.grf[:, 1], 1e-12)
+    return {
+        "step_length": zd.step_length,
+        "step_period": zd.step_period,
+        "speed": zd.speed,
+        "cost": zd.cost,
+        "cost_of_transport": zd.cost,  # same figure, named for plots
+        "delta2": zd.delta2,
+        "max_torque": zd.max_torque,
+        "min_clearance": float(np.min(h)),
+        "min_clearance_margin_after_mid": float(np.min((h - prof)[mid + 1:n - 1])) if n > 3 else 0.0,
+        "peak_swing_height": float(np.max(h)),
+        "max_friction_ratio": float(np.max(fr)),
+        "impulse_friction_ratio": zd.impulse_ratio,
+        "min_normal_force": float(np.min(zd.grf[:, 1])),
+        "impulse_x": float(zd.impulse[0]),
+        "impulse_y": float(zd.impulse[1]),
+        "dq1_minus": zd.dq1_minus,
+        "dq1_plus": zd.dq1_plus,
+        "min_dq1": float(np.min(np.abs(zd.dq1))),
+        "touchdown_vx": float(zd.v_touchdown[0]),
+        "touchdown_vy": float(zd.v_touchdown[1]),
+        "liftoff_vy": float(zd.v_liftoff[1]),
+        "exists": 1.0 if zd.exists else 0.0,
+    }
+
+
+def make_gait(prob: GaitProblem, x: np.ndarray, name: str = "") -> Gait:
+    """Build the :class:`Gait` of a decision vector, with metrics and design record."""
+    alpha, q1p, q1m = alpha_from_x(prob.model, x, prob.settings.degree)
+    vc = VirtualConstraints(alpha, q1p, q1m)
+    zd = evaluate_alpha(prob.model, alpha, q1p, q1m, prob.grid)
+    bad = violations(zd, prob.settings, prob.weight)
+    design = {"settings": prob.settings.to_dict(), "x": np.asarray(x).tolist(), "violations": bad,
+              "cost_definition": "int u^T u dt / step_length (seed eq. 34) [N^2 m s]"}
+    return Gait(params=prob.params, vc=vc, q_minus=zd.q_minus, dq_minus=zd.dq_minus,
+                metrics=metrics(zd, prob.settings), name=name, extra={"design": design})
+
+
+def evaluate_gait(gait: Gait, settings: DesignSettings | None = None) -> tuple[ZeroDynamics, dict[str, float]]:
+    """Closed-form zero dynamics and metrics of an existing gait (its own virtual constraints).
+
+    The gait's stored fixed point is not used: dq1- comes from the closed-form
+    fixed point.  Also returns the violated constraints under ``settings``.
+    """
+    settings = settings or DesignSettings(degree=max(4, gait.vc.degree))
+    model = ThreeLinkModel(gait.params)
+    zd = evaluate_alpha(model, gait.vc.alpha, gait.vc.q1_plus, gait.vc.q1_minus,
+                        phase_grid(gait.vc.degree, settings.grid))
+    m = metrics(zd, settings)
+    return zd, m
