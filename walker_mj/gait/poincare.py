@@ -1,0 +1,165 @@
+"""Full-order Poincare map of the closed-loop hybrid system (controller included).
+
+Section: the impact surface S = {swing foot on the ground, ahead of the stance
+foot}.  With equal rigid legs the swing foot is on the ground ahead iff
+q2 = -2 q1 (q1 < 0), so a point of S is the five-vector
+
+    z = (q1, q3, dq1, dq2, dq3)     (pre-impact state, q2 = -2 q1).
+
+P(z) applies the impact map, then integrates one step of the full closed-loop
+single-support dynamics (:func:`walker_mj.sim.ideal.simulate_ideal` with an
+:class:`~walker_mj.control.hzd.HZDController`) to the next impact.  The fixed
+point is found by Newton's method on P(z) - z with a finite-difference Jacobian;
+the eigenvalues of that Jacobian decide local exponential stability (all inside
+the unit circle).  For high output gains one eigenvalue approaches the zero
+dynamics' delta^2 and the others approach zero.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from walker_mj.control.hzd import HZDController
+from walker_mj.exceptions import SimulationError
+from walker_mj.gait.gaitfile import Gait
+from walker_mj.model.three_link import ThreeLinkModel
+from walker_mj.sim.ideal import simulate_ideal
+
+
+def state_to_z(q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+    """Section coordinates z = (q1, q3, dq1, dq2, dq3) of a pre-impact state."""
+    return np.array([q[0], q[2], dq[0], dq[1], dq[2]], dtype=float)
+
+
+def z_to_state(z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Pre-impact state (q, dq) of section coordinates (q2 = -2 q1)."""
+    z = np.asarray(z, dtype=float)
+    return np.array([z[0], -2.0 * z[0], z[1]]), z[2:5].copy()
+
+
+@dataclasses.dataclass
+class PoincareResult:
+    """Fixed point and linearisation of the full-order Poincare map.
+
+    Attributes:
+        z: Fixed point (q1, q3, dq1, dq2, dq3) [rad, rad/s].
+        q_minus, dq_minus: The fixed point as a pre-impact state.
+        residual: |P(z) - z| at the fixed point.
+        jacobian: dP/dz (5, 5) by finite differences.
+        eigenvalues: Its eigenvalues, sorted by decreasing modulus.
+        iterations: Newton iterations used.
+        period: Step duration on the fixed point [s].
+        step_length: Step length on the fixed point [m].
+    """
+
+    z: np.ndarray
+    q_minus: np.ndarray
+    dq_minus: np.ndarray
+    residual: float
+    jacobian: np.ndarray
+    eigenvalues: np.ndarray
+    iterations: int
+    period: float
+    step_length: float
+
+    @property
+    def spectral_radius(self) -> float:
+        """Largest eigenvalue modulus (< 1: locally exponentially stable)."""
+        return float(np.max(np.abs(self.eigenvalues)))
+
+
+class FullOrderMap:
+    """The closed-loop Poincare map P on the impact surface.
+
+    Args:
+        model: Plant model (also used by the controller).
+        controller: The HZD controller.
+        rtol, atol: Integrator tolerances of each step.
+    """
+
+    def __init__(self, model: ThreeLinkModel, controller: HZDController, rtol: float = 1e-11,
+                 atol: float = 1e-11) -> None:
+        self.model = model
+        self.controller = controller
+        self.rtol = rtol
+        self.atol = atol
+
+    def step(self, z: np.ndarray) -> tuple[np.ndarray, float, float]:
+        """One application of P: returns (P(z), step period [s], step length [m]).
+
+        Raises:
+            SimulationError: if the step does not end in an armed impact.
+        """
+        q_m, dq_m = z_to_state(z)
+        q_p, dq_p, _ = self.model.impact(q_m, dq_m)
+        run = simulate_ideal(self.model, self.controller, q_p, dq_p, n_steps=1, rtol=self.rtol,
+                             atol=self.atol, sample_dt=0.05)
+        if run.status != "ok" or not run.steps:
+            raise SimulationError(f"Poincare map: step did not complete ({run.status}: {run.message})")
+        st = run.steps[0]
+        return state_to_z(np.array(st.q_minus), np.array(st.dq_minus)), st.period, st.step_length
+
+    def __call__(self, z: np.ndarray) -> np.ndarray:
+        return self.step(z)[0]
+
+    def jacobian(self, z: np.ndarray, h: float = 1e-6) -> np.ndarray:
+        """Central-difference Jacobian dP/dz (5, 5)."""
+        z = np.asarray(z, dtype=float)
+        J = np.empty((5, 5))
+        for i in range(5):
+            e = np.zeros(5)
+            e[i] = h
+            J[:, i] = (self(z + e) - self(z - e)) / (2 * h)
+        return J
+
+    def fixed_point(self, z0: np.ndarray, tol: float = 1e-10, max_iter: int = 20,
+                    h: float = 1e-6) -> PoincareResult:
+        """Newton's method (chord variant) on P(z) - z from ``z0``.
+
+        The Jacobian is computed at ``z0`` and reused while the iteration
+        contracts; it is recomputed at the fixed point when the iterate moved
+        noticeably, so the returned eigenvalues belong to the fixed point.
+
+        Raises:
+            SimulationError: if Newton does not converge to ``tol`` in ``max_iter`` steps.
+        """
+        z = np.asarray(z0, dtype=float).copy()
+        J = self.jacobian(z, h)
+        z_at_J = z.copy()
+        last = np.inf
+        for it in range(1, max_iter + 1):
+            F = self(z) - z
+            nF = float(np.linalg.norm(F))
+            if nF < tol:
+                break
+            if nF > 0.5 * last:  # slow contraction: refresh the Jacobian
+                J = self.jacobian(z, h)
+                z_at_J = z.copy()
+            last = nF
+            z = z - np.linalg.solve(J - np.eye(5), F)
+        else:
+            raise SimulationError("Poincare map: Newton iteration did not converge")
+        if np.linalg.norm(z - z_at_J) > 1e-5:
+            J = self.jacobian(z, h)
+        Pz, period, length = self.step(z)
+        eig = np.linalg.eigvals(J)
+        eig = eig[np.argsort(-np.abs(eig))]
+        q_m, dq_m = z_to_state(z)
+        return PoincareResult(z=z, q_minus=q_m, dq_minus=dq_m, residual=float(np.linalg.norm(Pz - z)),
+                              jacobian=J, eigenvalues=eig, iterations=it, period=period, step_length=length)
+
+
+def full_order_analysis(gait: Gait, kp: float = 3200.0, kd: float = 320.0, tol: float = 1e-10) -> PoincareResult:
+    """Fixed point and eigenvalues of the full-order closed-loop map of a gait.
+
+    Args:
+        gait: The gait (its virtual constraints; its stored fixed point is the start).
+        kp, kd: Output-controller gains [1/s^2], [1/s] (the seed's by default).
+        tol: Newton tolerance.
+    """
+    model = ThreeLinkModel(gait.params)
+    ctrl = HZDController(model, gait.vc, kp=kp, kd=kd)
+    fmap = FullOrderMap(model, ctrl)
+    return fmap.fixed_point(state_to_z(gait.q_minus, gait.dq_minus), tol=tol)
