@@ -15,7 +15,7 @@ import sys
 
 from walker_mj.exceptions import WalkerError
 
-COMMANDS = ["simulate", "demo"]
+COMMANDS = ["simulate", "demo", "optimize", "evaluate"]
 """Sub-command modules, in the order ``--help`` lists them."""
 
 

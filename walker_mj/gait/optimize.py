@@ -312,8 +312,12 @@ def optimize_gait(params: WalkerParams | None = None, settings: DesignSettings |
                           n_eval=prob.n_eval, seconds=time.perf_counter() - t0)
 
 
-def metrics(zd: ZeroDynamics, settings: DesignSettings | None = None) -> dict[str, float]:
-    """The gait-file metrics of an orbit (units in :class:`~walker_mj.gait.gaitfile.Gait`)."""
+def metrics(zd: ZeroDynamics, settings: DesignSettings | None = None,
+            weight: float | None = None) -> dict[str, float]:
+    """The gait-file metrics of an orbit (units in :class:`~walker_mj.gait.gaitfile.Gait`).
+
+    ``weight`` is m_tot g [N] (for the mechanical cost of transport; default parameters if None).
+    """
     settings = settings or DesignSettings()
     h = zd.foot[:, 1]
     n = h.size
@@ -344,8 +348,25 @@ def metrics(zd: ZeroDynamics, settings: DesignSettings | None = None) -> dict[st
         "touchdown_vx": float(zd.v_touchdown[0]),
         "touchdown_vy": float(zd.v_touchdown[1]),
         "liftoff_vy": float(zd.v_liftoff[1]),
+        "mechanical_cot": mechanical_cot(zd, weight),
         "exists": 1.0 if zd.exists else 0.0,
     }
+
+
+def mechanical_cot(zd: ZeroDynamics, weight: float | None = None) -> float:
+    """Mechanical cost of transport int |u . dq_b| dt / (m_tot g L) [-] (positive and negative work)."""
+    if weight is None:
+        weight = _WEIGHT_DEFAULT
+    power = np.abs(zd.u[:, 0] * zd.dq[:, 1]) + np.abs(zd.u[:, 1] * zd.dq[:, 2])
+    dtds = (zd.q[-1, 0] - zd.q[0, 0]) / zd.dq1
+    w = np.full(zd.s.size, 2.0)
+    w[1:-1:2] = 4.0
+    w[0] = w[-1] = 1.0
+    work = float(np.sum(w * power * dtds) / (3.0 * (zd.s.size - 1)))
+    return work / (weight * zd.step_length)
+
+
+_WEIGHT_DEFAULT = WalkerParams().m_total * WalkerParams().g
 
 
 def make_gait(prob: GaitProblem, x: np.ndarray, name: str = "") -> Gait:
@@ -357,7 +378,7 @@ def make_gait(prob: GaitProblem, x: np.ndarray, name: str = "") -> Gait:
     design = {"settings": prob.settings.to_dict(), "x": np.asarray(x).tolist(), "violations": bad,
               "cost_definition": "int u^T u dt / step_length (seed eq. 34) [N^2 m s]"}
     return Gait(params=prob.params, vc=vc, q_minus=zd.q_minus, dq_minus=zd.dq_minus,
-                metrics=metrics(zd, prob.settings), name=name, extra={"design": design})
+                metrics=metrics(zd, prob.settings, prob.weight), name=name, extra={"design": design})
 
 
 def evaluate_gait(gait: Gait, settings: DesignSettings | None = None) -> tuple[ZeroDynamics, dict[str, float]]:
@@ -370,5 +391,5 @@ def evaluate_gait(gait: Gait, settings: DesignSettings | None = None) -> tuple[Z
     model = ThreeLinkModel(gait.params)
     zd = evaluate_alpha(model, gait.vc.alpha, gait.vc.q1_plus, gait.vc.q1_minus,
                         phase_grid(gait.vc.degree, settings.grid))
-    m = metrics(zd, settings)
+    m = metrics(zd, settings, gait.params.m_total * gait.params.g)
     return zd, m

@@ -1,0 +1,87 @@
+"""``walker-mj optimize``: design a gait on the closed-form zero dynamics."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from walker_mj.cli.common import check_output, pos_float, pos_int
+
+
+def _nonneg_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not (0.0 <= value < float("inf")):
+        raise argparse.ArgumentTypeError(f"must be >= 0 and finite, got {text}")
+    return value
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``optimize`` sub-command."""
+    p = sub.add_parser("optimize", help="design a periodic gait (SLSQP on the closed-form zero dynamics)")
+    p.add_argument("--params", default=None, help="WalkerParams JSON file (default: the standard parameters)")
+    p.add_argument("--speed", type=pos_float, default=None, help="required average speed [m/s] (default: free)")
+    p.add_argument("--torque-limit", type=pos_float, default=None, help="bound on |u_i| [N m] (default: none)")
+    p.add_argument("--degree", type=pos_int, default=None,
+                   help="Bezier degree M >= 4 (default 8: see docs/gait_design.md)")
+    p.add_argument("--clearance", type=_nonneg_float, default=None,
+                   help="peak swing-foot clearance past mid-stance [m] (default 0.05)")
+    p.add_argument("--mu", type=pos_float, default=None, help="friction coefficient to respect (default 0.6)")
+    p.add_argument("--touchdown-vx-max", type=pos_float, default=None,
+                   help="bound on |horizontal swing-foot speed| at touchdown [m/s] (default: none)")
+    p.add_argument("--touchdown-vy-max", type=pos_float, default=None,
+                   help="bound on the downward swing-foot speed at touchdown [m/s] (default: none)")
+    p.add_argument("--robust", action="store_true",
+                   help="use the settings of the shipped gaits (|u|<=40, mu 0.45, gentle touchdown); "
+                        "explicit options override them")
+    p.add_argument("--maxiter", type=pos_int, default=300, help="SLSQP iteration limit (default 300)")
+    p.add_argument("--out", default=None, help="gait JSON file to write (default: print the gait to stdout)")
+    p.add_argument("--force", action="store_true", help="overwrite an existing --out file")
+    p.add_argument("--quiet", action="store_true", help="no per-iteration progress on stderr")
+    p.set_defaults(func=run)
+
+
+def settings_from_args(args: argparse.Namespace):
+    """DesignSettings from the command line."""
+    import dataclasses
+
+    from walker_mj.gait.constraints import DesignSettings
+    from walker_mj.gait.library import ROBUST_SETTINGS
+
+    base = ROBUST_SETTINGS if args.robust else DesignSettings(degree=8)
+    changes = {}
+    for name in ("speed", "torque_limit", "degree", "clearance", "mu", "touchdown_vx_max", "touchdown_vy_max"):
+        value = getattr(args, name)
+        if value is not None:
+            changes[name] = value
+    return dataclasses.replace(base, **changes)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Execute ``optimize``."""
+    from walker_mj.gait.optimize import optimize_gait
+    from walker_mj.params import WalkerParams
+
+    check_output(args.out, args.force)
+    params = WalkerParams.from_json(args.params) if args.params else WalkerParams()
+    settings = settings_from_args(args)
+    progress = None if args.quiet else (lambda line: print(f"[optimize] {line}", file=sys.stderr))
+    res = optimize_gait(params, settings, maxiter=args.maxiter, progress=progress)
+    m = res.gait.metrics
+    print(f"[optimize] {'converged' if res.success else 'FAILED'} in {res.n_iter} iterations, "
+          f"{res.n_eval} evaluations, {res.seconds:.2f} s: cost {m['cost']:.2f}, speed {m['speed']:.3f} m/s, "
+          f"|u| <= {m['max_torque']:.1f} N m, delta2 {m['delta2']:.3f}", file=sys.stderr)
+    if not res.success:
+        print(f"walker-mj: optimisation failed: {res.message}", file=sys.stderr)
+        return 1
+    gait = res.gait
+    if args.out:
+        gait.save(args.out, force=True)
+        print(f"[optimize] wrote {args.out}", file=sys.stderr)
+    else:
+        json.dump(gait.to_dict(), sys.stdout, indent=2)
+        print()
+    return 0

@@ -1,0 +1,117 @@
+"""The shipped gaits: the default gait and a library across walking speeds.
+
+Files live in ``walker_mj/data/gaits/``: ``default.json`` (the gait ``demo`` and
+MuJoCo use) and ``speed_0.40.json`` .. ``speed_1.00.json``.  All were designed by
+:func:`walker_mj.gait.optimize.optimize_gait` with :data:`ROBUST_SETTINGS` (a
+physics engine with soft contacts must be able to walk them: bounded torques,
+friction with margin, gentle touchdown, clearance) and an exact speed.
+``scripts/make_gait_library.py`` regenerates them.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from importlib import resources
+from pathlib import Path
+from typing import Callable, Iterable
+
+import numpy as np
+
+from walker_mj.exceptions import GaitError
+from walker_mj.gait.constraints import DesignSettings
+from walker_mj.gait.gaitfile import Gait
+from walker_mj.params import WalkerParams
+
+LIBRARY_SPEEDS = tuple(round(0.4 + 0.1 * k, 2) for k in range(7))
+"""Speeds of the shipped library [m/s]: 0.4 .. 1.0 in 0.1 steps."""
+
+DEFAULT_SPEED = 0.6
+"""Speed of the default gait [m/s]."""
+
+ROBUST_SETTINGS = DesignSettings(degree=8, torque_limit=40.0, mu=0.45, clearance=0.05,
+                                 touchdown_vx_max=0.5, touchdown_vy_max=0.8)
+"""Design settings of the shipped gaits: |u| <= 40 N m, friction ratio <= 0.45
+(margin under mu = 0.6), 5 cm clearance, touchdown foot speed |vx| <= 0.5 m/s and
+downward <= 0.8 m/s."""
+
+
+def gait_dir() -> Path:
+    """Folder of the shipped gait files."""
+    return Path(str(resources.files("walker_mj") / "data" / "gaits"))
+
+
+def library_filename(speed: float) -> str:
+    """File name of the library gait at ``speed`` [m/s]."""
+    return f"speed_{speed:.2f}.json"
+
+
+def load_library(folder: str | Path | None = None) -> list[Gait]:
+    """All library gaits in ``folder`` (default: the shipped ones), sorted by speed."""
+    folder = Path(folder) if folder is not None else gait_dir()
+    gaits = [Gait.load(p) for p in sorted(folder.glob("speed_*.json"))]
+    return sorted(gaits, key=lambda g: float(g.metrics.get("speed", 0.0)))
+
+
+def nearest_gait(speed: float, folder: str | Path | None = None) -> Gait:
+    """The library gait whose speed is closest to ``speed`` [m/s]."""
+    gaits = load_library(folder)
+    if not gaits:
+        raise GaitError("no gait library found")
+    return min(gaits, key=lambda g: abs(float(g.metrics.get("speed", 0.0)) - speed))
+
+
+def design_library(speeds: Iterable[float] = LIBRARY_SPEEDS, params: WalkerParams | None = None,
+                   settings: DesignSettings = ROBUST_SETTINGS,
+                   progress: Callable[[str], None] | None = None) -> dict[float, Gait]:
+    """Design one gait per speed, warm-starting each from its neighbour.
+
+    Each speed is also tried from the seed's f0; the cheaper feasible result is kept.
+
+    Raises:
+        GaitError: if some speed has no gait meeting every constraint.
+    """
+    from walker_mj.gait.optimize import optimize_gait
+
+    out: dict[float, Gait] = {}
+    x_prev = None
+    for v in speeds:
+        st = dataclasses.replace(settings, speed=float(v))
+        cands = [optimize_gait(params, st, maxiter=300)]
+        if x_prev is not None:
+            cands.append(optimize_gait(params, st, x0=x_prev, maxiter=300))
+        good = [c for c in cands if c.success]
+        if not good:
+            raise GaitError(f"no feasible gait at {v:.2f} m/s: {cands[0].message}")
+        best = min(good, key=lambda c: c.gait.metrics["cost"])
+        x_prev = best.x
+        gait = dataclasses.replace(best.gait, name=f"speed-{v:.2f}")
+        out[float(v)] = gait
+        if progress is not None:
+            m = gait.metrics
+            progress(f"{v:.2f} m/s: cost {m['cost']:.1f}, |u| <= {m['max_torque']:.1f} N m, "
+                     f"delta2 {m['delta2']:.3f}, {best.seconds:.2f} s")
+    return out
+
+
+def gait_summary(gait: Gait) -> dict[str, float]:
+    """The headline metrics of a gait (for tables)."""
+    keys = ("speed", "step_length", "step_period", "cost", "mechanical_cot", "max_torque", "delta2",
+            "max_friction_ratio", "min_clearance", "touchdown_vx", "touchdown_vy")
+    return {k: float(gait.metrics[k]) for k in keys if k in gait.metrics}
+
+
+def dump_table(gaits: Iterable[Gait]) -> str:
+    """Markdown table of gait summaries."""
+    rows = [gait_summary(g) for g in gaits]
+    if not rows:
+        return ""
+    keys = list(rows[0])
+    lines = ["| " + " | ".join(keys) + " |", "|" + "---|" * len(keys)]
+    for r in rows:
+        lines.append("| " + " | ".join(f"{r[k]:.3f}" for k in keys) + " |")
+    return "\n".join(lines)
+
+
+def _jsonable(x):  # pragma: no cover - helper for scripts
+    return json.loads(json.dumps(x, default=lambda o: np.asarray(o).tolist()))
