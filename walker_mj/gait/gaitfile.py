@@ -173,9 +173,8 @@ def seed_gait(params: WalkerParams | None = None) -> Gait:
 
 def default_gait() -> Gait:
     """The package's default gait (the shipped optimised one when present)."""
-    from importlib import resources
-
-    ref = resources.files("walker_mj") / "data" / "gaits" / "default.json"
+    # located next to the package source (works for regular, editable and namespace-style imports)
+    ref = Path(__file__).resolve().parents[1] / "data" / "gaits" / "default.json"
     if ref.is_file():
         return Gait.from_dict(json.loads(ref.read_text()), source="default gait")
     return seed_gait()

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import dataclasses
 import json
-from importlib import resources
 from pathlib import Path
 from typing import Callable, Iterable
 
@@ -38,7 +37,7 @@ downward <= 0.8 m/s."""
 
 def gait_dir() -> Path:
     """Folder of the shipped gait files."""
-    return Path(str(resources.files("walker_mj") / "data" / "gaits"))
+    return Path(__file__).resolve().parents[1] / "data" / "gaits"
 
 
 def library_filename(speed: float) -> str:
