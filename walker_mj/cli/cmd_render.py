@@ -1,0 +1,102 @@
+"""``walker-mj render``: an off-screen video of a walk (MuJoCo by default), optional ghost.
+
+The OpenGL backend is chosen (EGL, else OSMesa; ``MUJOCO_GL`` respected) before
+mujoco is imported; the run is simulated, then replayed through the scene's side
+camera at the video's frame times, so the video plays in real time.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from walker_mj.cli.common import add_gait_argument, check_output, pos_float, pos_int, resolve_gait
+from walker_mj.exceptions import RenderError
+
+ENGINES = ("mujoco", "ideal")
+MAX_SIZE = 4096
+"""Largest accepted frame width or height [px]."""
+
+
+def even_size(text: str) -> int:
+    """argparse type: an even frame size in [16, MAX_SIZE] pixels."""
+    value = pos_int(text)
+    if value < 16 or value > MAX_SIZE or value % 2:
+        raise argparse.ArgumentTypeError(f"must be an even number of pixels in [16, {MAX_SIZE}], got {value}")
+    return value
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``render`` sub-command."""
+    p = sub.add_parser("render", help="render a walk to an mp4 off-screen (EGL/OSMesa), optionally with the ideal ghost")
+    add_gait_argument(p)
+    p.add_argument("--steps", type=pos_int, default=6, help="number of steps (default 6)")
+    p.add_argument("--out", default="videos/walk.mp4", help="output mp4 (default videos/walk.mp4)")
+    p.add_argument("--width", type=even_size, default=640, help="frame width [px] (default 640)")
+    p.add_argument("--height", type=even_size, default=480, help="frame height [px] (default 480)")
+    p.add_argument("--fps", type=pos_float, default=30.0, help="video frame rate [1/s] (default 30)")
+    p.add_argument("--ghost", action="store_true",
+                   help="draw the ideal hybrid model's robot as a translucent second figure")
+    p.add_argument("--engine", default="mujoco",
+                   help=f"engine drawn as the robot: {', '.join(ENGINES)} (default mujoco)")
+    p.add_argument("--force", action="store_true", help="overwrite an existing output")
+    p.set_defaults(func=run)
+
+
+def render_walk(gait, steps: int, out: str | Path, width: int = 640, height: int = 480, fps: float = 30.0,
+                ghost: bool = False, engine: str = "mujoco", force: bool = True, runs: dict | None = None,
+                label: str = "render"):
+    """Simulate (unless ``runs`` has them) and render; returns (VideoInfo, drawn RunResult).
+
+    Args:
+        gait: The gait.
+        steps: Number of steps.
+        out: Output mp4.
+        width, height: Frame size [px].
+        fps: Frame rate [1/s].
+        ghost: Draw the ideal run as a translucent figure.
+        engine: Engine drawn as the robot ("mujoco" or "ideal").
+        force: Overwrite an existing output.
+        runs: Already computed runs by engine name ({"ideal": .., "mujoco": ..}).
+        label: Prefix of the progress lines.
+    """
+    from walker_mj.render.backend import ensure_backend
+
+    backend = ensure_backend()  # before anything imports mujoco
+    print(f"[{label}] off-screen backend MUJOCO_GL={backend.name} ({backend.renderer})", file=sys.stderr)
+    from walker_mj.cli.cmd_simulate import simulate
+    from walker_mj.render.video import render_run
+
+    runs = dict(runs or {})
+    needed = [engine] + (["ideal"] if ghost and engine != "ideal" else [])
+    for name in needed:
+        if name not in runs:
+            print(f"[{label}] simulating {steps} steps in the {name} engine", file=sys.stderr)
+            runs[name] = simulate(name, gait, steps)
+            print(f"[{label}] {name}: {runs[name].n_steps} steps, status {runs[name].status}"
+                  + (f" ({runs[name].message})" if runs[name].message else ""), file=sys.stderr)
+    drawn = runs[engine]
+    info = render_run(drawn, gait.params, out, width=width, height=height, fps=fps,
+                      ghost=runs["ideal"] if ghost else None, force=force)
+    size_kb = Path(info.path).stat().st_size / 1024
+    print(f"[{label}] wrote {info.path}: {info.n_frames} frames {info.width}x{info.height} at {info.fps:g} fps "
+          f"({info.duration:.2f} s, {size_kb:.0f} kB), {info.render_fps:.0f} frames/s rendered+encoded",
+          file=sys.stderr)
+    return info, drawn
+
+
+def run(args: argparse.Namespace) -> int:
+    """Execute ``render``."""
+    if args.engine not in ENGINES:
+        raise RenderError(f"unknown engine '{args.engine}' (choose from {', '.join(ENGINES)})")
+    if not str(args.out).lower().endswith(".mp4"):
+        raise RenderError(f"output must be an .mp4 file, got '{args.out}'")
+    check_output(args.out, args.force)
+    gait = resolve_gait(args.gait)
+    _, drawn = render_walk(gait, args.steps, args.out, args.width, args.height, args.fps, args.ghost,
+                           args.engine, force=True)
+    if drawn.status != "ok":
+        print(f"[render] note: the {drawn.engine} run ended early: {drawn.status} ({drawn.message})", file=sys.stderr)
+        return 1
+    return 0

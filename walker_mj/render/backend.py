@@ -1,0 +1,187 @@
+"""Choice of the off-screen OpenGL backend for MuJoCo (EGL, then OSMesa).
+
+MuJoCo's Python bindings pick their OpenGL platform once, when ``mujoco`` is first
+imported, from the ``MUJOCO_GL`` environment variable (and PyOpenGL fixes its own
+platform on first use).  A backend that fails cannot be swapped for another one
+inside the same process, so :func:`ensure_backend` tries each candidate in a
+short child process first (a tiny real render), then configures this process for
+the first one that works:
+
+* ``MUJOCO_GL`` set by the user: only that value is tried (it is respected).
+* otherwise ``egl`` (headless; on a machine without a GPU Mesa's llvmpipe renders
+  on the CPU), then ``osmesa``.
+
+When ``mujoco`` was imported before (for example by the simulator) with no
+``MUJOCO_GL``, its GL context class is the windowed GLFW one; the chosen
+headless context class is then installed in its place, which
+:class:`mujoco.Renderer` picks up when it is created.
+
+If nothing works a :class:`~walker_mj.exceptions.RenderError` says, in one line,
+which Debian packages provide the backends.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import subprocess
+import sys
+
+from walker_mj.exceptions import RenderError
+
+CANDIDATES = ("egl", "osmesa")
+"""Backends tried, in order, when the user did not set ``MUJOCO_GL``."""
+
+PACKAGES = {"egl": "libegl1 libegl-mesa0 libgl1-mesa-dri", "osmesa": "libosmesa6"}
+"""Debian packages that provide each backend."""
+
+INSTALL_HINT = ("off-screen rendering needs EGL (Debian packages: libegl1 libegl-mesa0 libgl1-mesa-dri) "
+                "or OSMesa (Debian package: libosmesa6)")
+
+# A real 8x8 render in a fresh interpreter: import, GL context, MjrContext, read-back.
+_PROBE = r"""
+import mujoco
+m = mujoco.MjModel.from_xml_string('<mujoco><worldbody><geom size=".1"/></worldbody></mujoco>')
+d = mujoco.MjData(m)
+mujoco.mj_forward(m, d)
+r = mujoco.Renderer(m, 8, 8)
+r.update_scene(d)
+img = r.render()
+assert img.shape == (8, 8, 3)
+try:
+    from OpenGL import GL
+    name = GL.glGetString(GL.GL_RENDERER)
+    name = name.decode() if name else "?"
+except Exception:
+    name = "?"
+r.close()
+print("WALKER_MJ_GL_OK", name)
+"""
+
+
+@dataclasses.dataclass(frozen=True)
+class Backend:
+    """The backend in use.
+
+    Attributes:
+        name: ``MUJOCO_GL`` value (``egl`` or ``osmesa``, or the user's choice).
+        renderer: OpenGL renderer string reported by the probe (e.g. ``llvmpipe ...``).
+        user_set: True when ``MUJOCO_GL`` came from the user's environment.
+    """
+
+    name: str
+    renderer: str
+    user_set: bool
+
+
+_CHOSEN: Backend | None = None
+
+
+def probe(name: str, timeout: float = 120.0) -> tuple[bool, str]:
+    """Try backend ``name`` with a tiny render in a child process.
+
+    Args:
+        name: A ``MUJOCO_GL`` value.
+        timeout: Longest wait for the child [s].
+
+    Returns:
+        ``(True, renderer string)`` when it works, else ``(False, short reason)``.
+    """
+    env = dict(os.environ)
+    env["MUJOCO_GL"] = name
+    env.pop("PYOPENGL_PLATFORM", None)  # let mujoco set the matching one
+    try:
+        proc = subprocess.run([sys.executable, "-c", _PROBE], env=env, capture_output=True, text=True,
+                              timeout=timeout)
+    except subprocess.TimeoutExpired:
+        return False, f"no answer within {timeout:.0f} s"
+    except OSError as exc:
+        return False, str(exc)
+    for line in proc.stdout.splitlines():
+        if line.startswith("WALKER_MJ_GL_OK"):
+            return True, line[len("WALKER_MJ_GL_OK"):].strip()
+    lines = [ln.strip() for ln in (proc.stderr or "").splitlines() if ln.strip()]
+    reason = lines[-1] if lines else f"exit status {proc.returncode}"
+    return False, reason[:160]
+
+
+def _gl_module():
+    """mujoco's gl_context module when mujoco is already imported, else None."""
+    if "mujoco" not in sys.modules:
+        return None
+    try:
+        from mujoco.rendering.classic import gl_context
+    except ImportError:  # pragma: no cover - older layouts
+        return None
+    return gl_context
+
+
+def _install_context(name: str) -> None:
+    """Make an already-imported mujoco create ``name`` GL contexts."""
+    gl_context = _gl_module()
+    if gl_context is None:
+        return
+    current = getattr(gl_context, "_MUJOCO_GL", None)
+    if current == name:
+        return
+    if os.environ.get("PYOPENGL_PLATFORM", name) != name:
+        raise RenderError(f"mujoco was imported with MUJOCO_GL={current!r} and PyOpenGL is fixed to "
+                          f"'{os.environ['PYOPENGL_PLATFORM']}'; set MUJOCO_GL={name} before starting")
+    try:
+        if name == "egl":
+            from mujoco.egl import GLContext
+        elif name == "osmesa":
+            from mujoco.osmesa import GLContext
+        else:
+            raise RenderError(f"cannot switch an imported mujoco to MUJOCO_GL={name!r}; set it before starting")
+    except ImportError as exc:
+        raise RenderError(f"{name} backend failed in this process ({exc}); {INSTALL_HINT}") from None
+    gl_context.GLContext = GLContext
+    import mujoco
+
+    mujoco.GLContext = GLContext
+
+
+def ensure_backend(candidates: tuple[str, ...] | None = None) -> Backend:
+    """Choose and configure the off-screen backend (once per process).
+
+    Call this before ``import mujoco`` where possible; it sets ``MUJOCO_GL`` for
+    this process when the user did not.
+
+    Args:
+        candidates: Backends to try in order; default: the user's ``MUJOCO_GL`` if
+            set, else :data:`CANDIDATES`.
+
+    Returns:
+        The :class:`Backend` in use.
+
+    Raises:
+        RenderError: No candidate can render (one line naming the packages).
+    """
+    global _CHOSEN
+    if _CHOSEN is not None and candidates is None:
+        return _CHOSEN
+    user = os.environ.get("MUJOCO_GL", "").strip()
+    user_set = bool(user) and candidates is None
+    if candidates is None:
+        candidates = (user,) if user else CANDIDATES
+    failures = []
+    for name in candidates:
+        ok, info = probe(name)
+        if ok:
+            if not user_set:
+                if _gl_module() is None:
+                    os.environ["MUJOCO_GL"] = name
+                else:
+                    _install_context(name)
+            backend = Backend(name=name, renderer=info, user_set=user_set)
+            _CHOSEN = backend
+            return backend
+        failures.append(f"MUJOCO_GL={name}: {info}")
+    raise RenderError(f"no off-screen OpenGL backend could start ({'; '.join(failures)}); {INSTALL_HINT}")
+
+
+def reset() -> None:
+    """Forget the cached choice (tests)."""
+    global _CHOSEN
+    _CHOSEN = None

@@ -1,0 +1,469 @@
+"""Off-screen rendering of walking runs through the scene's side camera, and mp4 output.
+
+A run (:class:`~walker_mj.sim.records.RunResult` of either engine) is replayed
+kinematically in the MuJoCo scene: for every video frame time ``t_k = k / fps``
+the last recorded state at or before ``t_k`` is written into ``MjData`` (from
+``traj["qpos"]`` when the run recorded MuJoCo positions, else from the seed
+coordinates ``q``, ``stance`` and ``foot_x`` through
+:func:`walker_mj.sim.mujoco_model.qpos_from_seed`), so the video plays in real
+time.  The camera is the scene's ``side`` camera (``mode="trackcom"``: it follows
+the robot's centre of mass).
+
+Software rendering (Mesa llvmpipe behind EGL on a machine without a GPU) is
+dominated by a few render features; :class:`RenderSettings` turns the costly ones
+off by default (see ``docs/rendering.md`` and ``scripts/bench_render.py``).
+
+Videos are written with mediapy, which is pointed at the ffmpeg binary shipped by
+imageio-ffmpeg, into a temporary file that is renamed onto the output only when
+complete.  :func:`probe_video` / :func:`decode_video` read a video back by running
+that ffmpeg binary directly (``mediapy.read_video`` does not work with ffmpeg 9).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import re
+import subprocess
+from pathlib import Path
+from typing import Callable, Iterable, Iterator
+
+import numpy as np
+
+from walker_mj.exceptions import RenderError, WalkerError
+from walker_mj.render.backend import ensure_backend
+
+CAMERA = "side"
+"""Name of the tracking side camera in ``models/scene.xml``."""
+
+
+@dataclasses.dataclass(frozen=True)
+class RenderSettings:
+    """Render features; the defaults are the fast choices for software rendering.
+
+    Attributes:
+        shadows: Shadow mapping (a shadow pass per light): ~2x cost on llvmpipe.
+        reflections: Floor reflection (the scene is drawn twice): ~1.5-2x cost.
+        skybox: The gradient sky (else a black background): ~1.2x cost, kept.
+        haze: Haze at the horizon (drawn only with the skybox): small cost, kept.
+        offsamples: Multisampling of the off-screen buffer (visual/quality
+            offsamples, MuJoCo's default 4): ~2x cost on llvmpipe, 0 = off.
+    """
+
+    shadows: bool = False
+    reflections: bool = False
+    skybox: bool = True
+    haze: bool = True
+    offsamples: int = 0
+
+    @classmethod
+    def mujoco_defaults(cls) -> "RenderSettings":
+        """MuJoCo's own defaults (everything on, 4x multisampling)."""
+        return cls(shadows=True, reflections=True, skybox=True, haze=True, offsamples=4)
+
+
+FAST = RenderSettings()
+"""The settings used for videos (see :class:`RenderSettings`)."""
+
+
+def setup_ffmpeg() -> str:
+    """Point mediapy at imageio-ffmpeg's binary; returns its path."""
+    import imageio_ffmpeg
+    import mediapy
+
+    exe = imageio_ffmpeg.get_ffmpeg_exe()
+    mediapy.set_ffmpeg(exe)
+    return exe
+
+
+def _ffmpeg() -> str:
+    import imageio_ffmpeg
+
+    return imageio_ffmpeg.get_ffmpeg_exe()
+
+
+# ---------------------------------------------------------------------- renderer
+class SceneRenderer:
+    """A :class:`mujoco.Renderer` on a model, with the render settings applied.
+
+    Args:
+        model: A compiled scene (:class:`mujoco.MjModel`); its off-screen buffer
+            (``visual/global offwidth offheight``) is enlarged if the frame is bigger.
+        width, height: Frame size [px].
+        settings: Render features (default :data:`FAST`).
+        camera: Camera name (default the tracking side camera).
+        scene_option: Optional :class:`mujoco.MjvOption` (e.g. hidden geom groups).
+
+    Raises:
+        RenderError: The backend or the GL context cannot start, or the camera is missing.
+    """
+
+    def __init__(self, model, width: int = 640, height: int = 480, settings: RenderSettings = FAST,
+                 camera: str = CAMERA, scene_option=None) -> None:
+        ensure_backend()
+        import mujoco
+
+        if width < 2 or height < 2:
+            raise RenderError(f"frame size must be at least 2x2 pixels, got {width}x{height}")
+        self.model = model
+        self.settings = settings
+        self.width, self.height = int(width), int(height)
+        vis = model.vis
+        vis.global_.offwidth = max(int(vis.global_.offwidth), self.width)
+        vis.global_.offheight = max(int(vis.global_.offheight), self.height)
+        vis.quality.offsamples = int(settings.offsamples)
+        if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, camera) < 0:
+            raise RenderError(f"the scene has no camera named '{camera}'")
+        self.camera = camera
+        self.scene_option = scene_option
+        try:
+            self.renderer = mujoco.Renderer(model, self.height, self.width)
+        except Exception as exc:  # GL context or framebuffer failures
+            raise RenderError(f"cannot start the off-screen renderer: {str(exc).splitlines()[0]}") from None
+        self._flags = {
+            mujoco.mjtRndFlag.mjRND_SHADOW: settings.shadows,
+            mujoco.mjtRndFlag.mjRND_REFLECTION: settings.reflections,
+            mujoco.mjtRndFlag.mjRND_SKYBOX: settings.skybox,
+            mujoco.mjtRndFlag.mjRND_HAZE: settings.haze,
+        }
+
+    @property
+    def scene(self):
+        """The renderer's :class:`mujoco.MjvScene` (extra geoms may be appended after :meth:`update`)."""
+        return self.renderer.scene
+
+    def update(self, data) -> None:
+        """Build the scene from ``data`` (positions must be current: call mj_forward first)."""
+        self.renderer.update_scene(data, self.camera, scene_option=self.scene_option)
+        flags = self.renderer.scene.flags
+        for flag, value in self._flags.items():
+            flags[flag] = int(value)
+
+    def render(self) -> np.ndarray:
+        """Render the current scene; (height, width, 3) uint8."""
+        return self.renderer.render()
+
+    def frame(self, data, decorate: Callable | None = None) -> np.ndarray:
+        """:meth:`update`, optional ``decorate(scene)``, then :meth:`render`."""
+        self.update(data)
+        if decorate is not None:
+            decorate(self.renderer.scene)
+        return self.render()
+
+    def close(self) -> None:
+        """Free the GL resources."""
+        self.renderer.close()
+
+    def __enter__(self) -> "SceneRenderer":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+def load_scene(params=None):
+    """The colleague-owned scene compiled for ``params`` (:func:`walker_mj.sim.mujoco_model.load_model`).
+
+    The backend is chosen first, so ``MUJOCO_GL`` is set before mujoco is imported.
+    """
+    ensure_backend()
+    from walker_mj.sim.mujoco_model import load_model
+
+    return load_model(params)
+
+
+def render_keyframe(model, key: str = "home", width: int = 160, height: int = 120, settings: RenderSettings = FAST,
+                    scene_option=None, qpos_offset=None) -> np.ndarray:
+    """One frame of a keyframe of the scene (the golden frame and the tests use ``home``).
+
+    Args:
+        model: Compiled scene.
+        key: Keyframe name.
+        width, height: Frame size [px].
+        settings: Render features.
+        scene_option: Optional :class:`mujoco.MjvOption`.
+        qpos_offset: Optional offset added to the keyframe's qpos.
+
+    Raises:
+        RenderError: No such keyframe.
+    """
+    import mujoco
+
+    kid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, key)
+    if kid < 0:
+        raise RenderError(f"the scene has no keyframe named '{key}'")
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, kid)
+    if qpos_offset is not None:
+        data.qpos[:] += np.asarray(qpos_offset, dtype=float)
+    mujoco.mj_forward(model, data)
+    with SceneRenderer(model, width, height, settings, scene_option=scene_option) as rnd:
+        return rnd.frame(data).copy()
+
+
+def project(model, data, points: np.ndarray, width: int, height: int, camera: str = CAMERA) -> np.ndarray:
+    """Pixel coordinates (column, row) of world points seen through ``camera``.
+
+    Args:
+        model, data: MuJoCo model and data (after mj_forward).
+        points: World points, shape (N, 3) [m].
+        width, height: Frame size [px].
+
+    Returns:
+        (N, 2) array of (column, row) [px], row 0 at the top.
+    """
+    import mujoco
+
+    cid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, camera)
+    pos = data.cam_xpos[cid]
+    mat = data.cam_xmat[cid].reshape(3, 3)  # columns: camera x (right), y (up), z (backwards)
+    rel = (np.asarray(points, dtype=float) - pos) @ mat
+    f = 0.5 * height / np.tan(np.deg2rad(model.cam_fovy[cid]) / 2)
+    col = width / 2 + f * rel[:, 0] / -rel[:, 2]
+    row = height / 2 - f * rel[:, 1] / -rel[:, 2]
+    return np.stack([col, row], axis=1)
+
+
+# ---------------------------------------------------------------------- runs -> frames
+def frame_times(t_end: float, fps: float) -> np.ndarray:
+    """Video frame times ``k / fps`` for every k with ``k / fps <= t_end`` [s]."""
+    if not (fps > 0):
+        raise RenderError(f"fps must be positive, got {fps}")
+    n = int(np.floor(t_end * fps + 1e-9)) + 1
+    return np.arange(max(n, 1)) / float(fps)
+
+
+def sample_indices(t: np.ndarray, times: np.ndarray) -> np.ndarray:
+    """Index of the last sample at or before each time (clipped to the run)."""
+    idx = np.searchsorted(np.asarray(t, dtype=float), np.asarray(times, dtype=float) + 1e-9, side="right") - 1
+    return np.clip(idx, 0, len(t) - 1)
+
+
+def run_qpos(result, r: float, times: np.ndarray) -> np.ndarray:
+    """MuJoCo qpos (len(times), 5) of a run at the given times.
+
+    Args:
+        result: A :class:`~walker_mj.sim.records.RunResult` with a trajectory.
+        r: Leg length [m] (for the seed -> MuJoCo map).
+        times: Frame times [s].
+
+    Raises:
+        RenderError: The run has no trajectory.
+    """
+    from walker_mj.sim.mujoco_model import qpos_from_seed
+
+    traj = result.traj
+    t = np.asarray(traj.get("t", ()), dtype=float)
+    if t.size == 0:
+        raise RenderError(f"the {result.engine} run has no trajectory to render")
+    idx = sample_indices(t, times)
+    if "qpos" in traj and np.asarray(traj["qpos"]).shape[0] == t.size:
+        return np.asarray(traj["qpos"], dtype=float)[idx]
+    q = np.asarray(traj["q"], dtype=float)[idx]
+    stance = np.asarray(traj["stance"]).astype(int)[idx]
+    foot_x = np.asarray(traj["foot_x"], dtype=float)[idx]
+    foot_z = np.asarray(traj["foot_z"], dtype=float)[idx] if "foot_z" in traj else np.zeros(idx.size)
+    return np.array([qpos_from_seed(q[k], int(stance[k]), r, (foot_x[k], foot_z[k])) for k in range(idx.size)])
+
+
+def render_qpos(model, qpos: np.ndarray, width: int = 640, height: int = 480, settings: RenderSettings = FAST,
+                decorate: Callable[[int, object], None] | None = None, progress: bool = True,
+                label: str = "render") -> Iterator[np.ndarray]:
+    """Yield one frame per row of ``qpos`` (kinematic replay, side camera).
+
+    Args:
+        model: Compiled scene.
+        qpos: (N, nq) positions.
+        width, height: Frame size [px].
+        settings: Render features.
+        decorate: Optional ``decorate(k, scene)`` adding geoms to frame k's scene.
+        progress: Show a progress bar on stderr.
+        label: Progress label.
+    """
+    import mujoco
+
+    from walker_mj.util.progress import Progress
+
+    data = mujoco.MjData(model)
+    bar = Progress(len(qpos), label=label, enabled=progress)
+    with SceneRenderer(model, width, height, settings) as rnd:
+        for k, qp in enumerate(qpos):
+            data.qpos[:] = qp
+            data.qvel[:] = 0.0
+            mujoco.mj_forward(model, data)
+            rnd.update(data)
+            if decorate is not None:
+                decorate(k, rnd.scene)
+            yield rnd.render()
+            bar.update()
+    bar.close()
+
+
+# ---------------------------------------------------------------------- video files
+def write_video(path: str | Path, frames: Iterable[np.ndarray], fps: float, shape: tuple[int, int],
+                force: bool = True, crf: float = 23.0) -> Path:
+    """Write frames to an H.264 mp4 atomically (temporary file, renamed when complete).
+
+    Args:
+        path: Output path (``.mp4``).
+        frames: Iterable of (height, width, 3) uint8 frames.
+        fps: Frame rate [1/s].
+        shape: (height, width) [px]; both even (yuv420p, playable everywhere).
+        force: Overwrite an existing file.
+        crf: x264 constant rate factor (lower = better quality, bigger file).
+
+    Returns:
+        The output path.
+
+    Raises:
+        RenderError: ffmpeg fails, a frame has the wrong shape, or no frame was given.
+    """
+    import mediapy
+
+    from walker_mj.util.atomic import atomic_path
+
+    height, width = shape
+    if height % 2 or width % 2:
+        raise RenderError(f"video width and height must be even, got {width}x{height}")
+    setup_ffmpeg()
+    path = Path(path)
+    n = 0
+    try:
+        with atomic_path(path, force=force, suffix=".mp4") as tmp:
+            with mediapy.VideoWriter(tmp, shape=(height, width), fps=fps, codec="h264", crf=crf,
+                                     ffmpeg_args=["-preset", "medium", "-movflags", "+faststart"]) as writer:
+                for frame in frames:
+                    if frame.shape != (height, width, 3):
+                        raise RenderError(f"frame {n} has shape {frame.shape}, expected {(height, width, 3)}")
+                    writer.add_image(frame)
+                    n += 1
+            if n == 0:
+                raise RenderError("no frames to write")
+            os.chmod(tmp, 0o644)  # mkstemp makes 0600 files; a video is for sharing
+    except WalkerError:
+        raise
+    except (RuntimeError, OSError) as exc:
+        text = str(exc).strip().splitlines()
+        raise RenderError(f"writing '{path}' failed: {text[-1] if text else type(exc).__name__}") from None
+    return path
+
+
+def probe_video(path: str | Path) -> tuple[int, int, int]:
+    """(frame count, width, height) of a video, decoded with imageio-ffmpeg's binary."""
+    frames = decode_video(path)
+    return frames.shape[0], frames.shape[2], frames.shape[1]
+
+
+def decode_video(path: str | Path, max_frames: int | None = None) -> np.ndarray:
+    """Decode a video to an (N, height, width, 3) uint8 array with the ffmpeg binary.
+
+    Raises:
+        RenderError: The file is missing or cannot be decoded.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise RenderError(f"video '{path}' does not exist")
+    exe = _ffmpeg()
+    info = subprocess.run([exe, "-hide_banner", "-i", str(path)], capture_output=True, text=True)
+    match = re.search(r"Stream #.*?Video: .*?(\d{2,5})x(\d{2,5})", info.stderr)
+    if not match:
+        raise RenderError(f"'{path}' has no video stream")
+    width, height = int(match.group(1)), int(match.group(2))
+    cmd = [exe, "-v", "error", "-i", str(path)]
+    if max_frames is not None:
+        cmd += ["-frames:v", str(int(max_frames))]
+    cmd += ["-f", "rawvideo", "-pix_fmt", "rgb24", "-"]
+    proc = subprocess.run(cmd, capture_output=True)
+    if proc.returncode != 0:
+        raise RenderError(f"cannot decode '{path}': {proc.stderr.decode(errors='replace').strip()[-200:]}")
+    size = width * height * 3
+    if len(proc.stdout) % size:
+        raise RenderError(f"'{path}': decoded {len(proc.stdout)} bytes, not a whole number of {width}x{height} frames")
+    return np.frombuffer(proc.stdout, dtype=np.uint8).reshape(-1, height, width, 3)
+
+
+def write_image(path: str | Path, image: np.ndarray, force: bool = True) -> Path:
+    """Write a PNG atomically."""
+    import mediapy
+
+    from walker_mj.util.atomic import atomic_path
+
+    with atomic_path(path, force=force, suffix=".png") as tmp:
+        mediapy.write_image(tmp, image)
+        os.chmod(tmp, 0o644)
+    return Path(path)
+
+
+# ---------------------------------------------------------------------- the whole job
+@dataclasses.dataclass
+class VideoInfo:
+    """What :func:`render_run` wrote.
+
+    Attributes:
+        path: The mp4.
+        n_frames: Number of frames.
+        fps: Frame rate [1/s].
+        duration: Video duration n_frames / fps [s].
+        width, height: Frame size [px].
+        render_fps: Frames rendered and encoded per second of wall time.
+        backend: The OpenGL backend (e.g. ``egl (llvmpipe ...)``).
+    """
+
+    path: Path
+    n_frames: int
+    fps: float
+    duration: float
+    width: int
+    height: int
+    render_fps: float
+    backend: str
+
+
+def render_run(result, params, out: str | Path, width: int = 640, height: int = 480, fps: float = 30.0,
+               ghost=None, settings: RenderSettings = FAST, force: bool = True, progress: bool = True,
+               t_end: float | None = None) -> VideoInfo:
+    """Render a run to an mp4 in real time (one frame every 1/fps s of simulated time).
+
+    Args:
+        result: The run drawn as the robot (normally the MuJoCo run).
+        params: :class:`~walker_mj.params.WalkerParams` of the run.
+        out: Output mp4 path.
+        width, height: Frame size [px] (even).
+        fps: Video frame rate [1/s].
+        ghost: Optional second run (the ideal hybrid model's) drawn as a translucent figure.
+        settings: Render features.
+        force: Overwrite an existing output.
+        progress: Progress bar on stderr.
+        t_end: Last time to render [s] (default: the end of the longer of the run and the
+            ghost; a run that ended earlier holds its last pose).
+
+    Returns:
+        A :class:`VideoInfo`.
+    """
+    import time
+
+    backend = ensure_backend()
+    model = load_scene(params)
+    t = np.asarray(result.traj.get("t", ()), dtype=float)
+    if t.size == 0:
+        raise RenderError(f"the {result.engine} run has no trajectory to render")
+    end = float(t[-1])
+    if ghost is not None and np.size(ghost.traj.get("t", ())):
+        end = max(end, float(np.asarray(ghost.traj["t"])[-1]))  # a run that ends early holds its last pose
+    if t_end is not None:
+        end = min(float(t_end), end)
+    times = frame_times(end, fps)
+    qpos = run_qpos(result, params.r, times)
+    decorate = None
+    if ghost is not None:
+        from walker_mj.render.ghost import GhostFigure
+
+        figure = GhostFigure.from_run(ghost, params, times)
+        decorate = figure.decorate
+    t0 = time.perf_counter()
+    frames = render_qpos(model, qpos, width, height, settings, decorate, progress, label=f"render {Path(out).name}")
+    path = write_video(out, frames, fps, (height, width), force=force)
+    wall = time.perf_counter() - t0
+    return VideoInfo(path=path, n_frames=len(times), fps=float(fps), duration=len(times) / float(fps),
+                     width=width, height=height, render_fps=len(times) / wall if wall > 0 else float("inf"),
+                     backend=f"{backend.name} ({backend.renderer})")
