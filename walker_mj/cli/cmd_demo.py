@@ -11,9 +11,10 @@ from walker_mj.cli.common import pos_int
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``demo`` sub-command."""
-    p = sub.add_parser("demo", help="run the default gait and write metrics, plots (and later report, video)")
+    p = sub.add_parser("demo", help="run the default gait and write metrics, plots, the video (and later the report)")
     p.add_argument("--out", default="out/demo", help="output folder (default out/demo)")
     p.add_argument("--steps", type=pos_int, default=10, help="number of steps (default 10)")
+    p.add_argument("--no-video", action="store_true", help="skip the video (videos/demo.mp4)")
     p.set_defaults(func=run)
 
 
@@ -33,4 +34,38 @@ def run(args: argparse.Namespace) -> int:
     phase_portrait([ideal], out / "phase_ideal.png")
     joint_trajectories(ideal, out / "joints_ideal.png")
     print(f"[demo] wrote {out}/ideal_metrics.json, phase_ideal.png, joints_ideal.png", file=sys.stderr)
-    return 0 if ideal.status == "ok" else 1
+    ok = ideal.status == "ok"
+    # ---- video (issue 6, walker_mj.render): keep this block last; pass runs already computed
+    if not getattr(args, "no_video", False):
+        ok = demo_video(gait, out, args.steps, runs={"ideal": ideal}) and ok
+    return 0 if ok else 1
+
+
+# ---------------------------------------------------------------------- video (issue 6)
+def demo_video(gait, out: Path, steps: int, runs: dict | None = None) -> bool:
+    """Render ``out/videos/demo.mp4``: the MuJoCo walk with the ideal model's ghost.
+
+    Args:
+        gait: The demo's gait.
+        out: The demo's output folder.
+        steps: Number of steps.
+        runs: Runs already computed, by engine ({"ideal": .., "mujoco": ..}); the
+            missing ones are simulated.
+
+    Returns:
+        True when the video was written; False when rendering failed (reported on
+        one line: the demo's other outputs stay valid).
+    """
+    from walker_mj.cli.cmd_render import render_walk
+    from walker_mj.exceptions import RenderError
+
+    path = out / "videos" / "demo.mp4"
+    try:
+        _, drawn = render_walk(gait, steps, path, 640, 480, 30.0, ghost=True, engine="mujoco", force=True,
+                               runs=runs, label="demo")
+    except RenderError as exc:
+        print(f"[demo] error: video not rendered: {exc}", file=sys.stderr)
+        return False
+    if drawn.status != "ok":
+        print(f"[demo] note: the MuJoCo run ended early: {drawn.status} ({drawn.message})", file=sys.stderr)
+    return drawn.status == "ok"

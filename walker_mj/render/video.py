@@ -331,7 +331,7 @@ def write_video(path: str | Path, frames: Iterable[np.ndarray], fps: float, shap
     try:
         with atomic_path(path, force=force, suffix=".mp4") as tmp:
             with mediapy.VideoWriter(tmp, shape=(height, width), fps=fps, codec="h264", crf=crf,
-                                     ffmpeg_args=["-preset", "medium", "-movflags", "+faststart"]) as writer:
+                                     ffmpeg_args=["-preset", "veryfast", "-movflags", "+faststart"]) as writer:
                 for frame in frames:
                     if frame.shape != (height, width, 3):
                         raise RenderError(f"frame {n} has shape {frame.shape}, expected {(height, width, 3)}")
