@@ -1,0 +1,86 @@
+"""``walker-mj sweep``: robustness sweeps in MuJoCo (push, slope, mismatch, noise, torque_limit)
+and the basin of attraction (ideal model next to MuJoCo).
+
+Each writes ``<out>/sweep_<kind>.json`` (every run: inputs, status, steps walked)
+and ``<out>/sweep_<kind>.png`` (``basin.json`` / ``basin.png`` for ``basin``),
+atomically, and prints a short summary table.  Results do not depend on
+``--jobs``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+from walker_mj.cli.common import add_gait_argument, check_output, pos_int, resolve_gait
+
+KINDS = ("push", "slope", "mismatch", "noise", "torque_limit", "basin")
+
+
+def _grid_size(text: str) -> int:
+    value = pos_int(text)
+    if value < 2 or value > 200:
+        raise argparse.ArgumentTypeError(f"must be an integer in [2, 200], got {value}")
+    return value
+
+
+def _seed(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+    if not 0 <= value < 2 ** 63:
+        raise argparse.ArgumentTypeError(f"must be in [0, 2^63), got {value}")
+    return value
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``sweep`` sub-command."""
+    p = sub.add_parser("sweep", help="robustness sweeps in MuJoCo and the basin of attraction (JSON + PNG)")
+    p.add_argument("kind", metavar="KIND", choices=KINDS, help=f"one of {', '.join(KINDS)}")
+    add_gait_argument(p)
+    p.add_argument("--n", type=_grid_size, default=None,
+                   help="levels per axis (default: 9; basin 11)")
+    p.add_argument("--steps", type=pos_int, default=None,
+                   help="steps to walk (default: push 20 after the push, slope 50, basin 15, others 20)")
+    p.add_argument("--jobs", type=pos_int, default=None, help="worker processes (default: the CPU count)")
+    p.add_argument("--out", default="out/sweeps", help="output folder (default out/sweeps)")
+    p.add_argument("--seed", type=_seed, default=0, help="base seed of the noise and random-mismatch samples")
+    p.add_argument("--force", action="store_true", help="overwrite existing outputs")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Execute ``sweep``."""
+    from pathlib import Path
+
+    from walker_mj.robust.runner import default_jobs
+
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        from walker_mj.exceptions import WalkerError
+
+        raise WalkerError(f"output folder '{out}' is a file")
+    names = ("basin.json", "basin.png") if args.kind == "basin" else (f"sweep_{args.kind}.json",
+                                                                       f"sweep_{args.kind}.png")
+    for name in names:
+        check_output(out / name, args.force)
+    gait = resolve_gait(args.gait)
+    jobs = args.jobs or default_jobs()
+    t0 = time.perf_counter()
+    if args.kind == "basin":
+        from walker_mj.robust.basin import BasinSpec, run_basin
+
+        spec = BasinSpec(n=args.n or 11)
+        if args.steps:
+            spec.n_steps = args.steps
+        run_basin(gait, spec, jobs=jobs, out=out, force=True, progress=not args.quiet)
+    else:
+        from walker_mj.robust.sweeps import SweepSpec, run_sweep
+
+        spec = SweepSpec(n=args.n or 9, seed=args.seed, steps=args.steps)
+        run_sweep(args.kind, gait, spec, jobs=jobs, out=out, force=True, progress=not args.quiet)
+    print(f"[sweep] {args.kind}: {time.perf_counter() - t0:.1f} s with {jobs} job(s)", file=sys.stderr)
+    return 0

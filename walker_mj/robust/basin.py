@@ -1,0 +1,299 @@
+"""Basin of attraction of a gait's periodic orbit, ideal hybrid model next to MuJoCo.
+
+Initial states are the gait's post-impact state (q+, dq+) perturbed on a grid of
+
+* ``d_rate``: an offset added to the stance-leg rate dq1+ [rad/s] (dq1 < 0 when
+  walking forward, so a positive offset slows the robot down), and
+* ``d_torso``: an offset added to the torso angle q3+ [rad] (the feet do not
+  move; positive leans the torso backward, counter-clockwise);
+
+the other coordinates are left as they are.  A point *converges* when the run
+walks without falling and its pre-impact state on the impact surface,
+z = (q1, q3, dq1, dq2, dq3), comes within ``tol`` (max-norm, rad and rad/s) of the
+engine's own periodic orbit within ``n_steps`` steps: the gait's fixed point for
+the ideal model, and the last step of an unperturbed MuJoCo walk for MuJoCo
+(MuJoCo's limit cycle sits slightly off the ideal one: soft contacts, 1 kHz
+control).  Both orbits are locally exponentially stable, so a run that reaches
+``tol`` stays there; a run is stopped early once it does (``steps`` counts the
+steps actually simulated).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from walker_mj.exceptions import WalkerError
+from walker_mj.gait.gaitfile import Gait
+from walker_mj.robust.runner import run_tasks
+from walker_mj.util.atomic import atomic_write_json, check_writable
+
+ENGINES = ("ideal", "mujoco")
+
+
+def section(q_minus, dq_minus) -> np.ndarray:
+    """Impact-surface coordinates z = (q1, q3, dq1, dq2, dq3) of a pre-impact state."""
+    q, dq = np.asarray(q_minus, dtype=float), np.asarray(dq_minus, dtype=float)
+    return np.array([q[0], q[2], dq[0], dq[1], dq[2]])
+
+
+def perturbed_state(gait: Gait, d_rate: float, d_torso: float) -> tuple[np.ndarray, np.ndarray]:
+    """The gait's post-impact state with dq1+ += d_rate [rad/s] and q3+ += d_torso [rad]."""
+    q, dq = gait.post_impact_state()
+    q, dq = q.copy(), dq.copy()
+    q[2] += float(d_torso)
+    dq[0] += float(d_rate)
+    return q, dq
+
+
+def _errors(steps, ref: np.ndarray) -> list[float]:
+    return [float(np.max(np.abs(section(s.q_minus, s.dq_minus) - ref))) for s in steps]
+
+
+def _ideal_scuff_time(model, run, depth: float):
+    """Time [s] of the first sample (relative to the run start) where the unarmed swing foot is below -depth."""
+    from walker_mj.sim.records import ARM_DISTANCE
+
+    q = run.traj.get("q")
+    if q is None or len(q) == 0:
+        return None
+    foot = model.swing_foot(q)
+    bad = np.flatnonzero((foot[..., 1] < -depth) & (foot[..., 0] < ARM_DISTANCE))
+    return float(run.traj["t"][bad[0]]) if bad.size else None
+
+
+def _ideal_contact_violation(model, run, mu: float) -> str:
+    """First violation of the unilateral, Coulomb stance contact in a sampled ideal run ('' if none).
+
+    The ideal model pins the stance foot; MuJoCo's foot can lift (normal force
+    would be < 0) or slip (|F_x| > mu F_y).
+    """
+    q, dq, u = (run.traj.get(k) for k in ("q", "dq", "u"))
+    if q is None or len(q) == 0:
+        return ""
+    F = model.stance_force(q, dq, model.accel(q, dq, u))
+    bad = np.flatnonzero((F[:, 1] <= 0) | (np.abs(F[:, 0]) > mu * F[:, 1]))
+    if not bad.size:
+        return ""
+    i = bad[0]
+    kind = "lift-off" if F[i, 1] <= 0 else "slip"
+    return f"{kind} at t={run.traj['t'][i]:.3f} s (F = {F[i, 0]:.0f}, {F[i, 1]:.0f} N)"
+
+
+def basin_point(gait: Gait, engine: str, d_rate: float, d_torso: float, n_steps: int, ref: list,
+                tol: float, chunk: int = 4, scuff_depth: float = 5e-3, mu: float = 1.0) -> dict:
+    """Walk one perturbed initial state; returns inputs, status, steps, converged, errors.
+
+    The ideal run is simulated ``chunk`` steps at a time (continuing from the
+    last post-impact state) and stopped once the distance to ``ref`` is below
+    ``tol``.  The ideal model lets the swing foot pass through the floor before
+    the impact guard is armed; to judge both engines alike, an ideal run whose
+    unarmed swing foot (sampled every 5 ms) goes more than ``scuff_depth`` [m]
+    below the floor ends ``scuffed`` there, as MuJoCo's does.  The ideal model
+    also pins the stance foot whatever the ground force; ``contact_violation``
+    names the first sample where the force would lift the foot or exceed the
+    friction cone of coefficient ``mu`` (MuJoCo's foot friction is 1).
+    """
+    from walker_mj.control.hzd import HZDController
+    from walker_mj.model.three_link import ThreeLinkModel
+
+    ref = np.asarray(ref, dtype=float)
+    q0, dq0 = perturbed_state(gait, d_rate, d_torso)
+    inputs = {"engine": engine, "d_rate": float(d_rate), "d_torso": float(d_torso)}
+    errors: list[float] = []
+    status, message = "ok", ""
+    contact = ""
+    if engine == "ideal":
+        from walker_mj.sim.ideal import simulate_ideal
+
+        model = ThreeLinkModel(gait.params)
+        ctrl = HZDController(model, gait.vc)
+        q, dq = q0, dq0
+        while len(errors) < n_steps:
+            k = min(chunk, n_steps - len(errors))
+            run = simulate_ideal(model, ctrl, q, dq, k, rtol=1e-7, atol=1e-8, sample_dt=0.005)
+            t_scuff = _ideal_scuff_time(model, run, scuff_depth)
+            if not contact:
+                contact = _ideal_contact_violation(model, run, mu)
+            if t_scuff is not None:
+                done = [s for s in run.steps if s.t_touchdown <= t_scuff]
+                errors += _errors(done, ref)
+                status, message = "scuffed", (f"swing foot more than {scuff_depth * 1000:.0f} mm below the floor "
+                                              f"before the guard is armed (step {len(errors)})")
+                break
+            errors += _errors(run.steps, ref)
+            if run.status != "ok":
+                status, message = run.status, run.message
+                break
+            if errors and errors[-1] <= tol:
+                break
+            last = run.steps[-1]
+            q, dq, _ = model.impact(np.asarray(last.q_minus), np.asarray(last.dq_minus))
+    elif engine == "mujoco":
+        from walker_mj.robust.sweeps import walk_mujoco
+
+        # MuJoCo cannot be resumed cheaply from a pre-impact state (contact transient),
+        # so it walks the whole run at once: it is fast enough.
+        run = walk_mujoco(gait, {"n_steps": n_steps}, q0=q0, dq0=dq0)
+        errors = _errors(run.steps, ref)
+        status, message = run.status, run.message
+    else:
+        raise WalkerError(f"unknown engine '{engine}' (choose from {', '.join(ENGINES)})")
+    converged = status == "ok" and bool(errors) and errors[-1] <= tol
+    return {"inputs": inputs, "status": status, "message": message, "steps": len(errors),
+            "converged": bool(converged), "final_error": errors[-1] if errors else None,
+            "first_error": errors[0] if errors else None, "contact_violation": contact}
+
+
+def reference_orbit(gait: Gait, engine: str, n_ref: int = 20) -> list:
+    """z of the engine's own periodic orbit (ideal: the gait's fixed point; MuJoCo: a settled walk)."""
+    if engine == "ideal":
+        return section(gait.q_minus, gait.dq_minus).tolist()
+    from walker_mj.robust.sweeps import walk_mujoco
+
+    run = walk_mujoco(gait, {"n_steps": n_ref})
+    if run.status != "ok":
+        raise WalkerError(f"the unperturbed MuJoCo walk does not walk {n_ref} steps ({run.status}: {run.message})")
+    return section(run.steps[-1].q_minus, run.steps[-1].dq_minus).tolist()
+
+
+@dataclasses.dataclass
+class BasinSpec:
+    """Grid of a basin computation.
+
+    Attributes:
+        n: Grid points per axis.
+        rate_span: d_rate in [-rate_span, +rate_span] [rad/s].
+        torso_span: d_torso in [-torso_span, +torso_span] [rad].
+        n_steps: Steps within which the run must reach the orbit.
+        tol: Convergence tolerance on z (max-norm) [rad, rad/s].
+        engines: Engines computed.
+    """
+
+    n: int = 11
+    rate_span: float = 0.6
+    torso_span: float = 0.5
+    n_steps: int = 15
+    tol: float = 0.02
+    engines: tuple = ENGINES
+
+
+def run_basin(gait: Gait, spec: BasinSpec | None = None, jobs: int = 1, executor=None,
+              out: str | Path | None = None, force: bool = True, progress: bool = True,
+              stream=sys.stdout) -> dict:
+    """Compute the basin on the grid for each engine; write ``basin.json`` / ``basin.png`` in ``out``.
+
+    Returns:
+        The basin document (what the JSON holds).
+    """
+    spec = spec or BasinSpec()
+    for e in spec.engines:
+        if e not in ENGINES:
+            raise WalkerError(f"unknown engine '{e}' (choose from {', '.join(ENGINES)})")
+    paths = None
+    if out is not None:
+        paths = (Path(out) / "basin.json", Path(out) / "basin.png")
+        for p in paths:
+            check_writable(p, force)
+    n = max(int(spec.n), 2)
+    rates = [float(round(v, 10)) for v in np.linspace(-spec.rate_span, spec.rate_span, n)]
+    torsos = [float(round(v, 10)) for v in np.linspace(-spec.torso_span, spec.torso_span, n)]
+    refs = {e: reference_orbit(gait, e) for e in spec.engines}
+    tasks = [{"gait": gait, "engine": e, "d_rate": a, "d_torso": b, "n_steps": spec.n_steps, "ref": refs[e],
+              "tol": spec.tol} for e in spec.engines for a in rates for b in torsos]
+    runs = run_tasks(basin_point, tasks, jobs=jobs, executor=executor, label="basin", progress=progress)
+    summary = {}
+    for e in spec.engines:
+        sel = [r for r in runs if r["inputs"]["engine"] == e]
+        summary[e] = {"fraction_converged": sum(r["converged"] for r in sel) / len(sel),
+                      "fraction_walked": sum(r["status"] == "ok" for r in sel) / len(sel),
+                      "fraction_converged_contact_feasible": sum(r["converged"] and not r.get("contact_violation")
+                                                                 for r in sel) / len(sel),
+                      "largest_rate_offset_converged": _axis_extent(sel, "d_rate", "d_torso"),
+                      "largest_torso_offset_converged": _axis_extent(sel, "d_torso", "d_rate")}
+    from walker_mj.robust.sweeps import gait_fingerprint
+
+    doc = {"kind": "basin", "gait": {"name": gait.name, "fingerprint": gait_fingerprint(gait)},
+           "spec": dataclasses.asdict(spec), "reference_orbit": refs, "summary": summary,
+           "n_runs": len(runs), "runs": runs}
+    if paths:
+        atomic_write_json(paths[0], doc, force=True)
+        plot_basin(doc, paths[1])
+    if stream is not None:
+        print(f"basin: {len(runs)} runs ({n} x {n} grid per engine, tol {spec.tol:g}, {spec.n_steps} steps)",
+              file=stream)
+        print(f"  {'engine':>7} {'converged':>9} {'walked':>7} {'d_rate range[rad/s]':>22} {'d_torso range[rad]':>20}",
+              file=stream)
+        for e, s in summary.items():
+            a, b = s["largest_rate_offset_converged"], s["largest_torso_offset_converged"]
+            print(f"  {e:>7} {s['fraction_converged']:>9.2f} {s['fraction_walked']:>7.2f} "
+                  f"{a[0]:>+10.3f} .. {a[1]:+.3f} {b[0]:>+9.3f} .. {b[1]:+.3f}", file=stream)
+        if paths:
+            print(f"  wrote {paths[0]} and {paths[1]}", file=stream)
+    return doc
+
+
+def _axis_extent(runs: list[dict], axis: str, other: str) -> list[float]:
+    """Contiguous range of ``axis`` around 0 that converges with ``other`` = 0 (its grid value nearest 0)."""
+    others = sorted({r["inputs"][other] for r in runs}, key=abs)
+    sel = sorted((r for r in runs if r["inputs"][other] == others[0]), key=lambda r: r["inputs"][axis])
+    vals = [r["inputs"][axis] for r in sel]
+    ok = [r["converged"] for r in sel]
+    if not sel:
+        return [0.0, 0.0]
+    i0 = int(np.argmin(np.abs(vals)))
+    if not ok[i0]:
+        return [0.0, 0.0]
+    lo = hi = i0
+    while lo > 0 and ok[lo - 1]:
+        lo -= 1
+    while hi < len(ok) - 1 and ok[hi + 1]:
+        hi += 1
+    return [vals[lo], vals[hi]]
+
+
+def plot_basin(doc: dict, path: str | Path) -> Path:
+    """Side-by-side basin maps (converged / walked but not converged / fell) per engine."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import ListedColormap
+
+    from walker_mj.plots import _save
+
+    engines = list(doc["spec"]["engines"])
+    fig, axes = plt.subplots(1, len(engines), figsize=(4.2 * len(engines) + 0.6, 3.8), sharey=True, squeeze=False)
+    cmap = ListedColormap(["#d73027", "#fee08b", "#1a9850"])
+    for ax, e in zip(axes[0], engines):
+        sel = [r for r in doc["runs"] if r["inputs"]["engine"] == e]
+        a = sorted({r["inputs"]["d_rate"] for r in sel})
+        b = sorted({r["inputs"]["d_torso"] for r in sel})
+        z = np.full((len(b), len(a)), np.nan)
+        for r in sel:
+            z[b.index(r["inputs"]["d_torso"]), a.index(r["inputs"]["d_rate"])] = (
+                2 if r["converged"] else (1 if r["status"] == "ok" else 0))
+        da = (a[1] - a[0]) / 2 if len(a) > 1 else 0.5
+        db = (b[1] - b[0]) / 2 if len(b) > 1 else 0.5
+        ax.imshow(z, origin="lower", aspect="auto", cmap=cmap, vmin=-0.5, vmax=2.5,
+                  extent=(a[0] - da, a[-1] + da, b[0] - db, b[-1] + db))
+        ax.plot([0], [0], "k+", ms=10)
+        viol = [r for r in sel if r.get("contact_violation")]
+        if viol:
+            ax.plot([r["inputs"]["d_rate"] for r in viol], [r["inputs"]["d_torso"] for r in viol], "kx", ms=4,
+                    label="ideal contact force infeasible (lift-off/slip)")
+            ax.legend(fontsize=6, loc="lower left")
+        frac = doc["summary"][e]["fraction_converged"]
+        ax.set_title(f"{e}: {100 * frac:.0f}% converge", fontsize=10)
+        ax.set_xlabel("offset on dq1+ [rad/s]  (+: slower)")
+    axes[0][0].set_ylabel("offset on torso q3+ [rad]")
+    fig.suptitle("Basin of attraction (green: converges, yellow: walks, red: falls)", fontsize=10)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+__all__ = ["BasinSpec", "basin_point", "perturbed_state", "plot_basin", "reference_orbit", "run_basin", "section"]

@@ -1,0 +1,494 @@
+"""Robustness sweeps in MuJoCo, controller in the loop: push, slope, mismatch, noise, torque limit.
+
+Every sweep is a list of independent *cases* (plain JSON-able dicts of inputs),
+each walked by :func:`run_case` in MuJoCo under the HZD controller of the gait
+(which always keeps the gait's nominal analytic model).  A case may hold:
+
+* ``n_steps``: steps to walk (the run is a success when all are walked);
+* ``push``: ``{"step": k, "phase": s, "impulse": P}``, a horizontal impulse P
+  [N s] on the torso point mass (positive: forward, +x), applied as a constant
+  force ``P / control_dt`` through ``data.xfrc_applied`` during the one control
+  period of step ``k`` in which the gait phase s(q1) first reaches ``phase``;
+* ``slope_deg``: a constant ground slope [deg], positive uphill (the walker
+  walks toward +x); realised by tilting gravity, ``g (-sin a, 0, -cos a)``,
+  so the floor stays the z = 0 plane of the contact model;
+* ``plant``: scale factors of the plant's :class:`~walker_mj.params.WalkerParams`
+  fields (e.g. ``{"m_torso": 1.2}``): MuJoCo simulates the scaled robot while
+  the controller computes with the nominal model;
+* ``noise``: ``{"sigma_q": .., "sigma_dq": .., "seed": ..}``, white Gaussian
+  noise [rad, rad/s] added to the seed coordinates (q, dq) the controller is
+  given at every control period (the fall/arming logic sees the true state);
+* ``torque_limit``: motor torque saturation L [N m]: the hip actuators'
+  ``ctrlrange`` is set to [-L, L] (MuJoCo clamps) and the controller saturates
+  its outputs |u_i| <= L too.
+
+Runs go through :func:`walker_mj.robust.runner.run_tasks` (a process pool by
+default, or any ``concurrent.futures.Executor``); the JSON of a sweep depends only
+on its inputs and seed, never on the number of jobs.  Outputs are written
+atomically.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Any, Callable, Sequence
+
+import numpy as np
+
+from walker_mj.exceptions import SimulationError, WalkerError
+from walker_mj.gait.gaitfile import Gait
+from walker_mj.params import WalkerParams
+from walker_mj.robust.runner import run_tasks, task_seeds
+from walker_mj.util.atomic import atomic_write_json, check_writable
+
+KINDS = ("push", "slope", "mismatch", "noise", "torque_limit")
+"""The MuJoCo sweeps (the ideal/MuJoCo basin lives in :mod:`walker_mj.robust.basin`)."""
+
+MISMATCH_FIELDS = ("m", "m_hip", "m_torso", "l", "r")
+"""Plant parameters varied by the mismatch sweep (masses, torso length, leg length)."""
+
+PUSH_STEP = 2
+"""Index of the step during which a push is applied (steps 0..1 settle the MuJoCo gait)."""
+
+
+# ------------------------------------------------------------------ one run
+class _Push:
+    """Per-control-period hook applying one horizontal impulse on the torso mass."""
+
+    def __init__(self, body: int, step: int, phase: float, impulse: float, control_dt: float) -> None:
+        self.body, self.step, self.phase = body, int(step), float(phase)
+        self.force = float(impulse) / float(control_dt)
+        self.state = 0  # 0 waiting, 1 force on during this period, 2 done
+        self.t_applied: float | None = None
+
+    def __call__(self, walker, n_done: int, s: float) -> None:
+        d = walker.data
+        if self.state == 1:
+            d.xfrc_applied[self.body, 0] = 0.0
+            self.state = 2
+        elif self.state == 0 and n_done == self.step and s >= self.phase:
+            d.xfrc_applied[self.body, 0] = self.force
+            self.t_applied = float(d.time)
+            self.state = 1
+
+
+class _Noise:
+    """Measurement model: true seed state plus seeded white Gaussian noise."""
+
+    def __init__(self, sigma_q: float, sigma_dq: float, seed: int) -> None:
+        self.sq, self.sdq = float(sigma_q), float(sigma_dq)
+        self.rng = np.random.default_rng(int(seed))
+
+    def __call__(self, q1, q2, q3, d1, d2, d3):
+        e = self.rng.standard_normal(6).tolist()
+        sq, sdq = self.sq, self.sdq
+        return (q1 + sq * e[0], q2 + sq * e[1], q3 + sq * e[2], d1 + sdq * e[3], d2 + sdq * e[4], d3 + sdq * e[5])
+
+
+def plant_params(nominal: WalkerParams, scales: dict | None) -> WalkerParams:
+    """The plant's parameters: ``nominal`` with some fields multiplied by ``scales``."""
+    if not scales:
+        return nominal
+    bad = sorted(set(scales) - set(nominal.to_dict()))
+    if bad:
+        raise SimulationError(f"unknown plant parameter '{bad[0]}'")
+    return nominal.replace(**{k: getattr(nominal, k) * float(v) for k, v in scales.items()})
+
+
+def walk_mujoco(gait: Gait, case: dict, q0=None, dq0=None, kp: float = 3200.0, kd: float = 320.0):
+    """Walk one case (see the module docstring) in MuJoCo; returns the :class:`RunResult`.
+
+    Args:
+        gait: The gait; its parameters and constraints define the controller.
+        case: The case's inputs.
+        q0, dq0: Initial seed state [rad, rad/s] (default: the gait's post-impact state).
+        kp, kd: Output gains [1/s^2, 1/s].
+    """
+    from walker_mj.control.hzd import HZDController
+    from walker_mj.model.three_link import ThreeLinkModel
+    from walker_mj.sim.mujoco_model import MujocoWalker
+    from walker_mj.sim.mujoco_sim import MujocoOptions, run_mujoco
+
+    limit = case.get("torque_limit")
+    opt = MujocoOptions(record_traj=False, torque_limit=limit)
+    walker = MujocoWalker(plant_params(gait.params, case.get("plant")), scene=True)
+    m = walker.model
+    slope = math.radians(float(case.get("slope_deg", 0.0)))
+    if slope:
+        g = walker.params.g
+        m.opt.gravity[:] = (-g * math.sin(slope), 0.0, -g * math.cos(slope))
+    if limit is not None:
+        m.actuator_ctrllimited[:] = 1
+        m.actuator_ctrlrange[:] = (-float(limit), float(limit))
+    ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc, kp=kp, kd=kd, torque_limit=limit)
+    if q0 is None or dq0 is None:
+        q0, dq0 = gait.post_impact_state()
+    hooks: dict[str, Any] = {}
+    push = case.get("push")
+    if push:
+        import mujoco
+
+        body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "torso_mass")
+        hooks["hook"] = _Push(body, push["step"], push["phase"], push["impulse"], opt.control_dt)
+    noise = case.get("noise")
+    if noise and (noise.get("sigma_q", 0.0) > 0 or noise.get("sigma_dq", 0.0) > 0):
+        hooks["measure"] = _Noise(noise.get("sigma_q", 0.0), noise.get("sigma_dq", 0.0), noise["seed"])
+    run = run_mujoco(walker, ctrl, q0, dq0, int(case["n_steps"]), opt, **hooks)
+    if push:
+        run.info["push_time"] = hooks["hook"].t_applied
+    return run
+
+
+def run_case(gait: Gait, case: dict) -> dict:
+    """Walk one case and summarise it: inputs, status, steps walked, message (JSON-ready).
+
+    Never raises for a fall or a numerical failure: those are statuses.
+    """
+    try:
+        run = walk_mujoco(gait, case)
+    except WalkerError as exc:
+        return {"inputs": case, "status": "error", "steps": 0, "message": str(exc)}
+    out = {"inputs": case, "status": run.status, "steps": run.n_steps, "message": run.message}
+    if run.steps:
+        last = run.steps[-1]
+        out["last_dq1_minus"] = float(last.dq1_minus)
+        out["last_period"] = float(last.period)
+        out["max_peak_torque"] = float(max(s.peak_torque for s in run.steps))
+    if "push_time" in run.info:
+        out["push_time"] = run.info["push_time"]
+    return out
+
+
+# ------------------------------------------------------------------ sweep definitions
+@dataclasses.dataclass
+class SweepSpec:
+    """Ranges of one sweep (``n`` sets the grid resolution).
+
+    Attributes:
+        n: Levels per axis.
+        seed: Base seed (noise sweep, random mismatch samples).
+        push_max: Largest push impulse tried [N s].
+        push_phases: Gait phases s at which pushes are applied.
+        slope_max: Largest slope magnitude tried [deg].
+        mismatch: Largest relative parameter error (0.2 = +-20 %).
+        sigma_q_max: Largest angle noise [rad].
+        sigma_dq_max: Largest rate noise [rad/s].
+        noise_repeats: Seeded repetitions per noise level.
+        torque_min, torque_max: Range of torque limits tried [N m].
+        steps: Steps to walk (None: the kind's default: push 20 after the push,
+            slope 50, others 20).
+    """
+
+    n: int = 9
+    seed: int = 0
+    push_max: float = 12.0
+    push_phases: tuple = (0.1, 0.3, 0.5, 0.7, 0.9)
+    slope_max: float = 8.0
+    mismatch: float = 0.2
+    sigma_q_max: float = 0.02
+    sigma_dq_max: float = 0.4
+    noise_repeats: int = 3
+    torque_min: float = 4.0
+    torque_max: float = 40.0
+    steps: int | None = None
+
+
+def _grid(lo: float, hi: float, n: int) -> list[float]:
+    return [float(round(v, 10)) for v in np.linspace(lo, hi, n)]
+
+
+def make_cases(kind: str, spec: SweepSpec) -> list[dict]:
+    """The list of cases of a sweep (deterministic in ``spec``)."""
+    n = max(int(spec.n), 2)
+    if kind == "push":
+        steps = PUSH_STEP + 1 + (spec.steps or 20)
+        mags = _grid(spec.push_max / n, spec.push_max, n)
+        return [{"n_steps": steps, "push": {"step": PUSH_STEP, "phase": float(ph), "impulse": sgn * p}}
+                for sgn in (1.0, -1.0) for ph in spec.push_phases for p in mags]
+    if kind == "slope":
+        k = n if n % 2 else n + 1  # odd: includes the flat floor
+        return [{"n_steps": spec.steps or 50, "slope_deg": a} for a in _grid(-spec.slope_max, spec.slope_max, k)]
+    if kind == "mismatch":
+        k = n if n % 2 else n + 1
+        scales = _grid(1.0 - spec.mismatch, 1.0 + spec.mismatch, k)
+        steps = spec.steps or 20
+        cases = [{"n_steps": steps, "group": "one", "plant": {f: s}} for f in MISMATCH_FIELDS for s in scales]
+        cases += [{"n_steps": steps, "group": "map", "plant": {"m_torso": a, "r": b}}
+                  for a in scales for b in scales]
+        rng = np.random.default_rng(np.random.SeedSequence(spec.seed))
+        for _ in range(2 * n):
+            f = rng.uniform(1.0 - spec.mismatch, 1.0 + spec.mismatch, len(MISMATCH_FIELDS))
+            cases.append({"n_steps": steps, "group": "random",
+                          "plant": {k2: float(round(v, 6)) for k2, v in zip(MISMATCH_FIELDS, f)}})
+        return cases
+    if kind == "noise":
+        steps = spec.steps or 20
+        cases = []
+        for channel, smax in (("q", spec.sigma_q_max), ("dq", spec.sigma_dq_max)):
+            for s in _grid(smax / n, smax, n):
+                for rep in range(spec.noise_repeats):
+                    cases.append({"n_steps": steps, "channel": channel, "repeat": rep,
+                                  "noise": {"sigma_q": s if channel == "q" else 0.0,
+                                            "sigma_dq": s if channel == "dq" else 0.0}})
+        for case, seed in zip(cases, task_seeds(spec.seed, len(cases))):
+            case["noise"]["seed"] = seed
+        return cases
+    if kind == "torque_limit":
+        return [{"n_steps": spec.steps or 20, "torque_limit": v}
+                for v in _grid(spec.torque_min, spec.torque_max, n)]
+    raise WalkerError(f"unknown sweep kind '{kind}' (choose from {', '.join(KINDS)}, basin)")
+
+
+# ------------------------------------------------------------------ summaries
+def _ok(r: dict) -> bool:
+    return r["status"] == "ok"
+
+
+def _largest_contiguous(values: Sequence[float], ok: Sequence[bool]) -> float:
+    """Largest value v such that every value <= v (sorted ascending) succeeded; 0 if the first fails."""
+    best = 0.0
+    for v, good in sorted(zip(values, ok)):
+        if not good:
+            break
+        best = v
+    return best
+
+
+def summarise(kind: str, runs: list[dict]) -> dict:
+    """Headline numbers of a sweep from its runs."""
+    if kind == "push":
+        out = {}
+        for direction, sgn in (("forward", 1.0), ("backward", -1.0)):
+            per = {}
+            for ph in sorted({r["inputs"]["push"]["phase"] for r in runs}):
+                sel = [r for r in runs if r["inputs"]["push"]["phase"] == ph
+                       and math.copysign(1.0, r["inputs"]["push"]["impulse"]) == sgn]
+                mags = [abs(r["inputs"]["push"]["impulse"]) for r in sel]
+                per[f"{ph:g}"] = _largest_contiguous(mags, [_ok(r) for r in sel])
+            out[direction] = per
+        return {"largest_push_survived": out, "unit": "N s"}
+    if kind == "slope":
+        ang = [r["inputs"]["slope_deg"] for r in runs]
+        ok = [_ok(r) for r in runs]
+        up = _largest_contiguous([a for a in ang if a >= 0], [o for a, o in zip(ang, ok) if a >= 0])
+        down = _largest_contiguous([-a for a in ang if a <= 0], [o for a, o in zip(ang, ok) if a <= 0])
+        flat_ok = any(o for a, o in zip(ang, ok) if a == 0)
+        return {"slope_range_deg": [-down, up] if flat_ok else None, "unit": "deg (positive uphill)",
+                "n_steps": runs[0]["inputs"]["n_steps"] if runs else None}
+    if kind == "mismatch":
+        one = {}
+        for f in MISMATCH_FIELDS:
+            sel = [r for r in runs if r["inputs"].get("group") == "one" and f in r["inputs"]["plant"]]
+            sc = [r["inputs"]["plant"][f] for r in sel]
+            ok = [_ok(r) for r in sel]
+            lo = _largest_contiguous([1 - s for s in sc if s <= 1], [o for s, o in zip(sc, ok) if s <= 1])
+            hi = _largest_contiguous([s - 1 for s in sc if s >= 1], [o for s, o in zip(sc, ok) if s >= 1])
+            one[f] = [round(-lo, 6), round(hi, 6)]
+        grid = [r for r in runs if r["inputs"].get("group") == "map"]
+        rand = [r for r in runs if r["inputs"].get("group") == "random"]
+        return {"tolerated_relative_error": one,
+                "map_m_torso_r_fraction_ok": (sum(map(_ok, grid)) / len(grid)) if grid else None,
+                "random_all_fields_fraction_ok": (sum(map(_ok, rand)) / len(rand)) if rand else None}
+    if kind == "noise":
+        out = {}
+        for channel in ("q", "dq"):
+            sel = [r for r in runs if r["inputs"]["channel"] == channel]
+            key = "sigma_q" if channel == "q" else "sigma_dq"
+            levels = sorted({r["inputs"]["noise"][key] for r in sel})
+            ok = [all(_ok(r) for r in sel if r["inputs"]["noise"][key] == s) for s in levels]
+            out[f"largest_{key}_all_survived"] = _largest_contiguous(levels, ok)
+            out[f"survival_{key}"] = {f"{s:g}": sum(_ok(r) for r in sel if r["inputs"]["noise"][key] == s)
+                                      / max(1, sum(1 for r in sel if r["inputs"]["noise"][key] == s))
+                                      for s in levels}
+        out["unit"] = "rad, rad/s (white, per 1 kHz control sample)"
+        return out
+    if kind == "torque_limit":
+        lim = [r["inputs"]["torque_limit"] for r in runs]
+        ok = [_ok(r) for r in runs]
+        lowest = None
+        for v, good in sorted(zip(lim, ok), reverse=True):
+            if not good:
+                break
+            lowest = v
+        return {"lowest_torque_limit_walking": lowest, "unit": "N m"}
+    raise WalkerError(f"unknown sweep kind '{kind}'")
+
+
+def summary_lines(kind: str, summary: dict) -> list[str]:
+    """A short human-readable table of the headline numbers."""
+    lines = []
+    if kind == "push":
+        lines.append(f"{'phase':>6} {'forward[N s]':>13} {'backward[N s]':>14}")
+        s = summary["largest_push_survived"]
+        for ph in s["forward"]:
+            lines.append(f"{ph:>6} {s['forward'][ph]:>13.2f} {s['backward'][ph]:>14.2f}")
+    elif kind == "slope":
+        rng = summary["slope_range_deg"]
+        lines.append("slope range walked for %s steps: %s" % (
+            summary["n_steps"], "none" if rng is None else f"{rng[0]:+.2f} .. {rng[1]:+.2f} deg (+ uphill)"))
+    elif kind == "mismatch":
+        lines.append(f"{'field':>8} {'tolerated error':>18}")
+        for f, (lo, hi) in summary["tolerated_relative_error"].items():
+            lines.append(f"{f:>8} {100 * lo:>+8.1f}% .. {100 * hi:+.1f}%")
+        for key in ("map_m_torso_r_fraction_ok", "random_all_fields_fraction_ok"):
+            if summary[key] is not None:
+                lines.append(f"{key}: {summary[key]:.2f}")
+    elif kind == "noise":
+        lines.append(f"largest angle noise with every run walking: {summary['largest_sigma_q_all_survived']:.4g} rad")
+        lines.append(f"largest rate noise with every run walking:  {summary['largest_sigma_dq_all_survived']:.4g} rad/s")
+    elif kind == "torque_limit":
+        v = summary["lowest_torque_limit_walking"]
+        lines.append("lowest torque limit that walks: " + ("none in range" if v is None else f"{v:.2f} N m"))
+    return lines
+
+
+# ------------------------------------------------------------------ plots
+def plot_sweep(kind: str, runs: list[dict], path: str | Path, title: str = "") -> Path:
+    """Survival map or curve of a sweep as a small PNG."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from walker_mj.plots import _save
+
+    if kind == "push":
+        phases = sorted({r["inputs"]["push"]["phase"] for r in runs})
+        mags = sorted({abs(r["inputs"]["push"]["impulse"]) for r in runs})
+        fig, axes = plt.subplots(1, 2, figsize=(8.0, 3.4), sharey=True)
+        need = runs[0]["inputs"]["n_steps"] if runs else 1
+        for ax, (name, sgn) in zip(axes, (("forward", 1.0), ("backward", -1.0))):
+            grid = np.full((len(mags), len(phases)), np.nan)
+            for r in runs:
+                p = r["inputs"]["push"]
+                if math.copysign(1.0, p["impulse"]) != sgn:
+                    continue
+                grid[mags.index(abs(p["impulse"])), phases.index(p["phase"])] = r["steps"] / need
+            im = ax.imshow(grid, origin="lower", aspect="auto", cmap="RdYlGn", vmin=0, vmax=1,
+                           extent=(-0.5, len(phases) - 0.5, mags[0] - 0.5 * (mags[1] - mags[0]) if len(mags) > 1 else 0,
+                                   mags[-1] + 0.5 * (mags[1] - mags[0]) if len(mags) > 1 else 1))
+            ax.set_xticks(range(len(phases)), [f"{p:g}" for p in phases])
+            ax.set_xlabel("gait phase s of the push")
+            ax.set_title(f"{name} push")
+        axes[0].set_ylabel("impulse on the torso [N s]")
+        fig.colorbar(im, ax=axes, label="fraction of steps walked")
+    elif kind == "slope":
+        fig, ax = plt.subplots(figsize=(5.6, 3.4))
+        a = [r["inputs"]["slope_deg"] for r in runs]
+        st = [r["steps"] for r in runs]
+        col = ["C2" if _ok(r) else "C3" for r in runs]
+        ax.plot(a, st, "-", color="0.6", lw=0.8)
+        ax.scatter(a, st, c=col, zorder=3, s=22)
+        ax.set_xlabel("ground slope [deg] (positive uphill)")
+        ax.set_ylabel("steps walked")
+    elif kind == "mismatch":
+        fig, axes = plt.subplots(1, 2, figsize=(8.6, 3.5))
+        need = runs[0]["inputs"]["n_steps"] if runs else 1
+        for i, f in enumerate(MISMATCH_FIELDS):
+            sel = [r for r in runs if r["inputs"].get("group") == "one" and f in r["inputs"]["plant"]]
+            sc = [100 * (r["inputs"]["plant"][f] - 1) for r in sel]
+            axes[0].plot(sc, [r["steps"] + 0.25 * (i - 2) for r in sel], "o-", ms=3, lw=1, label=f)
+        axes[0].set_xlabel("plant parameter error [%]")
+        axes[0].set_ylabel("steps walked")
+        axes[0].legend(fontsize=7)
+        grid = [r for r in runs if r["inputs"].get("group") == "map"]
+        if grid:
+            a = sorted({r["inputs"]["plant"]["m_torso"] for r in grid})
+            b = sorted({r["inputs"]["plant"]["r"] for r in grid})
+            z = np.full((len(b), len(a)), np.nan)
+            for r in grid:
+                z[b.index(r["inputs"]["plant"]["r"]), a.index(r["inputs"]["plant"]["m_torso"])] = r["steps"] / need
+            ext = (100 * (a[0] - 1), 100 * (a[-1] - 1), 100 * (b[0] - 1), 100 * (b[-1] - 1))
+            im = axes[1].imshow(z, origin="lower", aspect="auto", cmap="RdYlGn", vmin=0, vmax=1, extent=ext)
+            fig.colorbar(im, ax=axes[1], label="fraction of steps walked")
+            axes[1].set_xlabel("torso mass error [%]")
+            axes[1].set_ylabel("leg length error [%]")
+    elif kind == "noise":
+        fig, axes = plt.subplots(1, 2, figsize=(8.0, 3.2))
+        for ax, (channel, key, unit) in zip(axes, (("q", "sigma_q", "rad"), ("dq", "sigma_dq", "rad/s"))):
+            sel = [r for r in runs if r["inputs"]["channel"] == channel]
+            lv = sorted({r["inputs"]["noise"][key] for r in sel})
+            frac = [np.mean([_ok(r) for r in sel if r["inputs"]["noise"][key] == s]) for s in lv]
+            ax.plot([0] + lv, [1.0] + frac, "o-", ms=4)
+            ax.set_ylim(-0.05, 1.05)
+            ax.set_xlabel(f"noise std on {'angles' if channel == 'q' else 'rates'} [{unit}]")
+            ax.set_ylabel("fraction of runs walking")
+    elif kind == "torque_limit":
+        fig, ax = plt.subplots(figsize=(5.6, 3.4))
+        lim = [r["inputs"]["torque_limit"] for r in runs]
+        st = [r["steps"] for r in runs]
+        ax.plot(lim, st, "-", color="0.6", lw=0.8)
+        ax.scatter(lim, st, c=["C2" if _ok(r) else "C3" for r in runs], zorder=3, s=22)
+        ax.set_xlabel("motor torque limit [N m]")
+        ax.set_ylabel("steps walked")
+    else:
+        raise WalkerError(f"unknown sweep kind '{kind}'")
+    fig.suptitle(title or f"MuJoCo robustness sweep: {kind} (green: walked all steps)", fontsize=10)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+# ------------------------------------------------------------------ the sweep driver
+def gait_fingerprint(gait: Gait) -> str:
+    """Short hash of a gait's JSON (identifies the gait a sweep was run on)."""
+    text = json.dumps(gait.to_dict(), sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def output_paths(kind: str, out: str | Path) -> tuple[Path, Path]:
+    """(JSON, PNG) paths of a sweep in folder ``out``."""
+    out = Path(out)
+    return out / f"sweep_{kind}.json", out / f"sweep_{kind}.png"
+
+
+def run_sweep(kind: str, gait: Gait, spec: SweepSpec | None = None, jobs: int = 1, executor=None,
+              out: str | Path | None = None, force: bool = True, progress: bool = True,
+              stream=sys.stdout) -> dict:
+    """Run one sweep; write ``sweep_<kind>.json`` and ``.png`` in ``out`` (if given); print its table.
+
+    Args:
+        kind: One of :data:`KINDS`.
+        gait: The gait walked (and the controller's model).
+        spec: Ranges and resolution.
+        jobs: Worker processes (ignored when ``executor`` is given).
+        executor: Any ``concurrent.futures.Executor`` (e.g. Dask's ``client.get_executor()``).
+        out: Output folder (None: write nothing).
+        force: Overwrite existing outputs.
+        progress: Progress bar on stderr.
+        stream: Where the summary table goes (None: nowhere).
+
+    Returns:
+        The sweep document (what the JSON holds).
+    """
+    if kind not in KINDS:
+        raise WalkerError(f"unknown sweep kind '{kind}' (choose from {', '.join(KINDS)}, basin)")
+    spec = spec or SweepSpec()
+    paths = output_paths(kind, out) if out is not None else None
+    if paths:
+        for p in paths:
+            check_writable(p, force)
+    cases = make_cases(kind, spec)
+    runs = run_tasks(run_case, [{"gait": gait, "case": c} for c in cases], jobs=jobs, executor=executor,
+                     label=f"sweep {kind}", progress=progress)
+    summary = summarise(kind, runs)
+    doc = {"kind": kind, "engine": "mujoco", "gait": {"name": gait.name, "fingerprint": gait_fingerprint(gait)},
+           "spec": dataclasses.asdict(spec), "summary": summary, "n_runs": len(runs), "runs": runs}
+    if paths:
+        atomic_write_json(paths[0], doc, force=True)
+        plot_sweep(kind, runs, paths[1])
+    if stream is not None:
+        n_ok = sum(map(_ok, runs))
+        print(f"sweep {kind}: {len(runs)} runs, {n_ok} walked all their steps", file=stream)
+        for line in summary_lines(kind, summary):
+            print("  " + line, file=stream)
+        if paths:
+            print(f"  wrote {paths[0]} and {paths[1]}", file=stream)
+    return doc
+
+
+__all__ = ["KINDS", "SweepSpec", "make_cases", "plot_sweep", "run_case", "run_sweep", "summarise", "walk_mujoco"]
