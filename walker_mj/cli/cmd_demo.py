@@ -15,6 +15,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", default="out/demo", help="output folder (default out/demo)")
     p.add_argument("--steps", type=pos_int, default=10, help="number of steps (default 10)")
     p.add_argument("--no-video", action="store_true", help="skip the video (videos/demo.mp4)")
+    p.add_argument("--force", action="store_true", help="overwrite existing outputs")
     p.set_defaults(func=run)
 
 
@@ -25,7 +26,13 @@ def run(args: argparse.Namespace) -> int:
     from walker_mj.plots import joint_trajectories, phase_portrait
     from walker_mj.util.atomic import atomic_write_json
 
+    from walker_mj.cli.common import check_output
+
     out = Path(args.out)
+    names = ["ideal_metrics.json", "phase_ideal.png", "joints_ideal.png"]
+    names += [] if getattr(args, "no_video", False) else ["videos/demo.mp4"]
+    for name in names:
+        check_output(out / name, getattr(args, "force", True))
     gait = default_gait()
     print(f"[demo] ideal hybrid model, gait '{gait.name}', {args.steps} steps", file=sys.stderr)
     ideal = simulate("ideal", gait, args.steps)

@@ -43,6 +43,22 @@ def simulate(engine: str, gait, steps: int, kp: float = 3200.0, kd: float = 320.
     return simulate_mujoco(gait, steps, kp=kp, kd=kd)
 
 
+def check_feasible(gait) -> None:
+    """Refuse a gait the evaluator flags infeasible (no periodic orbit of its hybrid zero dynamics)."""
+    from walker_mj.exceptions import GaitError, WalkerError
+    from walker_mj.gait.optimize import evaluate_gait
+
+    try:
+        zd, _ = evaluate_gait(gait)
+    except WalkerError:
+        raise
+    except Exception:  # the closed-form check cannot judge this gait: let the simulation report a status
+        return
+    if not zd.exists:
+        raise GaitError(f"gait '{gait.name or 'unnamed'}' is infeasible: its hybrid zero dynamics have no periodic "
+                        f"orbit (see 'walker-mj evaluate')")
+
+
 def print_table(result, stream=sys.stdout) -> None:
     """Per-step period, step length and dq1- as a table."""
     print(f"{'step':>4} {'t_touchdown[s]':>14} {'period[s]':>10} {'length[m]':>10} {'dq1-[rad/s]':>12} "
@@ -61,10 +77,14 @@ def run(args: argparse.Namespace) -> int:
         raise WalkerError(f"unknown engine '{args.engine}' (choose from {', '.join(ENGINES)})")
     check_output(args.json_out, args.force)
     gait = resolve_gait(args.gait)
+    check_feasible(gait)
     print(f"simulating {args.steps} steps of gait '{gait.name or args.gait}' in the {args.engine} engine",
           file=sys.stderr)
     result = simulate(args.engine, gait, args.steps, args.kp, args.kd)
     print_table(result)
+    if result.status != "ok":
+        print(f"walker-mj: error: the {args.engine} run ended early after {result.n_steps} of {args.steps} steps: "
+              f"{result.status} ({result.message})", file=sys.stderr)
     if args.json_out:
         from walker_mj.util.atomic import atomic_write_json
 

@@ -22,7 +22,10 @@ def nonneg_int(text: str) -> int:
 
 def pos_int(text: str) -> int:
     """argparse type: an integer >= 1."""
-    value = nonneg_int(text)
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
     if value < 1:
         raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
     return value
