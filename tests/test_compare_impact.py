@@ -1,0 +1,68 @@
+"""MuJoCo's soft-contact touchdown against the rigid impact map of the analytic model."""
+
+import math
+
+import numpy as np
+import pytest
+
+from walker_mj.compare.impact import ContactSettings, gait_impact
+from walker_mj.gait.gaitfile import default_gait
+
+GAIT = default_gait()
+STIFF_OVERDAMPED = ContactSettings(timestep=1e-4, solref=(0.001, 4.0))
+
+
+def test_contact_law_alone_converges_to_rigid_impact_map():
+    """A stiff overdamped contact (1 ms, damping ratio 4, 0.1 ms step), no gravity, gives dq+ within 1.5 %, F2 within 2 %.
+
+    Measured 0.4 % and 0.8 %: with the weight and the old stance foot removed the only
+    differences left are the finite 3 ms duration (configuration moves ~3 mrad) and a
+    1.4 % rebound, so the margin is ~3x.
+    """
+    r = gait_impact(GAIT, STIFF_OVERDAMPED, gravity=False, stance_contact=False)
+    assert r.velocity_error <= 0.015
+    assert r.impulse_error <= 0.02
+
+
+def test_critically_damped_contact_rebounds_with_exp_minus_two():
+    """With damping ratio 1 the spring-damper releases the foot at e^-2 = 13.5 % of its approach speed (+-2 %)."""
+    r = gait_impact(GAIT, ContactSettings(timestep=1e-4, solref=(0.002, 1.0)), gravity=False, stance_contact=False)
+    assert abs(r.restitution - math.exp(-2.0)) <= 0.02
+    assert r.bounce_height > 0.0
+
+
+def test_integrated_contact_force_balances_momentum_change():
+    """The integrated contact forces minus the weight's impulse equal MuJoCo's momentum change to 1 % of |F2|."""
+    r = gait_impact(GAIT)
+    weight = GAIT.params.m_total * GAIT.params.g
+    balance = r.impulse_mujoco + r.impulse_stance - np.array([0.0, weight * r.duration])
+    assert np.linalg.norm(balance - r.momentum_change) <= 0.01 * np.linalg.norm(r.impulse_ideal)
+
+
+def test_old_stance_foot_lifts_off_like_the_ideal_map():
+    """The old stance foot leaves the floor within 1 ms and moves up, as the ideal map's +0.29 m/s says."""
+    r = gait_impact(GAIT)
+    assert r.old_foot_velocity_ideal[1] > 0.0
+    assert r.stance_liftoff <= 1e-3
+    assert r.old_foot_velocity_mujoco[1] > 0.0
+
+
+def test_impact_transient_is_short_and_shallow():
+    """The default contact's transient lasts under 10 ms, penetrates under 2 mm and slips under 1 mm."""
+    r = gait_impact(GAIT)
+    assert 0.0 < r.duration <= 0.01
+    assert r.peak_penetration <= 2e-3
+    assert abs(r.slip) <= 1e-3
+
+
+@pytest.mark.parametrize("tol_v, tol_j", [(0.23, 0.26)])
+def test_default_impact_agreement_does_not_get_worse(tol_v, tol_j):
+    """Guard: with the MJCF defaults, dq+ and the impulse stay within the measured level (20 %, 23 %) plus ~3 points.
+
+    The 5 % / 10 % targets are not met with solref (2 ms, damping ratio 1): the critically
+    damped contact rebounds with e^-2 of the approach speed and gravity acts during the
+    3.6 ms transient (see reports/default/report.md).
+    """
+    r = gait_impact(GAIT)
+    assert r.velocity_error <= tol_v
+    assert r.impulse_error <= tol_j

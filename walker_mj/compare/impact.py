@@ -1,0 +1,363 @@
+"""The impact: MuJoCo's soft-contact transient against the rigid impact map.
+
+The robot is placed in the gait's pre-impact state (leg 0 in stance, its foot sphere
+resting on the floor, the swing foot's sphere touching the floor) and MuJoCo is stepped
+with the hip torques at zero (the ideal model's impact is passive: finite torques give
+no impulse) through the contact transient.  Measured:
+
+* the velocities after the transient, mapped to seed coordinates of the *new* stance
+  leg (this is the relabelling), against ``ThreeLinkModel.impact``'s dq+;
+* the impulse on the impacting foot (``mj_contactForce`` rotated to the world and
+  integrated over the transient) against F2;
+* the transient's duration, peak penetration, the impacting foot's slip (rolling-
+  corrected contact point) and bounce (its outward velocity when the contact releases
+  and its largest height above the floor afterwards), and the old stance foot's lift-off.
+
+Causes of disagreement the functions separate (see :func:`impact_breakdown`): gravity
+acting during the finite transient, the loaded old stance foot's contact (friction and
+normal force until it lifts), and the soft contact law itself (a critically damped
+spring-damper releases the foot with ``e^-2 = 13.5 %`` of its approach speed: a bounce).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import mujoco
+import numpy as np
+
+from walker_mj.model.three_link import ThreeLinkModel
+from walker_mj.params import WalkerParams
+from walker_mj.sim.mujoco_model import MujocoWalker
+
+INTEGRATORS = {"euler": mujoco.mjtIntegrator.mjINT_EULER, "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
+               "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT, "rk4": mujoco.mjtIntegrator.mjINT_RK4}
+CONES = {"pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL, "elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC}
+
+
+@dataclasses.dataclass(frozen=True)
+class ContactSettings:
+    """MuJoCo options that decide how close the contacts come to the ideal model.
+
+    ``None`` keeps the value of the MJCF in ``models/`` (the defaults).
+
+    Attributes:
+        timestep: Physics timestep [s].
+        integrator: "euler", "implicitfast", "implicit" or "rk4".
+        solref: Foot contact solref: (time constant [s], damping ratio), or the direct
+            negative form (-stiffness [1/s^2], -damping [1/s]).
+        solimp: Foot contact solimp (dmin, dmax, width [m], midpoint, power).
+        cone: "pyramidal" or "elliptic" friction cone.
+        impratio: Ratio of frictional to normal constraint impedance.
+        noslip_iterations: Post-processing iterations removing soft-constraint slip.
+        friction: Foot sliding friction coefficient.
+    """
+
+    timestep: float | None = None
+    integrator: str | None = None
+    solref: tuple | None = None
+    solimp: tuple | None = None
+    cone: str | None = None
+    impratio: float | None = None
+    noslip_iterations: int | None = None
+    friction: float | None = None
+
+    def label(self) -> str:
+        """Short text naming the changed fields ("defaults" when none)."""
+        parts = []
+        for f in dataclasses.fields(self):
+            v = getattr(self, f.name)
+            if v is not None:
+                v = "/".join(f"{x:g}" for x in v) if isinstance(v, tuple) else (f"{v:g}" if isinstance(v, float) else v)
+                parts.append(f"{f.name}={v}")
+        return ", ".join(parts) or "defaults"
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict (changed fields only)."""
+        return {k: (list(v) if isinstance(v, tuple) else v) for k, v in dataclasses.asdict(self).items()
+                if v is not None}
+
+    def validate(self) -> None:
+        """Raise ValueError on an unknown integrator or cone."""
+        if self.integrator is not None and self.integrator not in INTEGRATORS:
+            raise ValueError(f"unknown integrator {self.integrator!r}")
+        if self.cone is not None and self.cone not in CONES:
+            raise ValueError(f"unknown cone {self.cone!r}")
+
+    def apply(self, walker: MujocoWalker) -> MujocoWalker:
+        """Write the settings into ``walker.model`` (options and both foot geoms)."""
+        self.validate()
+        m = walker.model
+        if self.timestep is not None:
+            m.opt.timestep = float(self.timestep)
+        if self.integrator is not None:
+            m.opt.integrator = INTEGRATORS[self.integrator]
+        if self.cone is not None:
+            m.opt.cone = CONES[self.cone]
+        if self.impratio is not None:
+            m.opt.impratio = float(self.impratio)
+        if self.noslip_iterations is not None:
+            m.opt.noslip_iterations = int(self.noslip_iterations)
+        for g in walker.foot_geom:
+            if self.solref is not None:
+                m.geom_solref[g] = self.solref
+            if self.solimp is not None:
+                m.geom_solimp[g] = self.solimp
+            if self.friction is not None:
+                m.geom_friction[g, 0] = float(self.friction)
+        return walker
+
+    def walker(self, params: WalkerParams | None = None) -> MujocoWalker:
+        """A fresh :class:`MujocoWalker` with these settings applied."""
+        return self.apply(MujocoWalker(params, scene=True, timestep=self.timestep))
+
+
+def model_defaults(params: WalkerParams | None = None) -> dict:
+    """The contact-relevant options of the MJCF in ``models/`` (what ``ContactSettings()`` means)."""
+    w = MujocoWalker(params)
+    m = w.model
+    g = w.foot_geom[0]
+    inv = {v: k for k, v in INTEGRATORS.items()}
+    return {"timestep": float(m.opt.timestep), "integrator": inv[int(m.opt.integrator)],
+            "cone": "elliptic" if int(m.opt.cone) == int(CONES["elliptic"]) else "pyramidal",
+            "impratio": float(m.opt.impratio), "noslip_iterations": int(m.opt.noslip_iterations),
+            "solref": m.geom_solref[g].tolist(), "solimp": m.geom_solimp[g].tolist(),
+            "friction": float(m.geom_friction[g, 0])}
+
+
+@dataclasses.dataclass
+class ImpactResult:
+    """One impact in MuJoCo against the analytic impact map (all in seed coordinates).
+
+    Attributes:
+        dq_plus_ideal: Analytic post-impact rates, relabelled [rad/s].
+        dq_plus_mujoco: MuJoCo's rates after the transient, new stance leg [rad/s].
+        impulse_ideal: F2 (horizontal, vertical) [N s].
+        impulse_mujoco: Integrated contact force on the impacting foot over the transient [N s].
+        impulse_stance: Integrated contact force on the old stance foot over the transient [N s].
+        momentum_change: MuJoCo's change of the robot's linear momentum over the transient [N s]
+            (= impulse_mujoco + impulse_stance - m_tot g T e_z; the ideal value is F2).
+        duration: First contact to the end of the transient [s].
+        peak_penetration: Deepest penetration of the impacting foot [m].
+        slip: Horizontal travel of the impacting foot's contact point over the transient [m].
+        release_velocity: Upward velocity of the impacting foot's point when its contact force
+            first drops to zero within the window (a bounce), 0 if it stays in contact [m/s].
+        bounce_height: Largest height of the impacting foot's sphere above the floor within
+            ``window`` after first contact [m].
+        approach_velocity: Impacting foot point's velocity (vx, vz) at first contact [m/s].
+        stance_liftoff: Time from first contact until the old stance foot leaves the floor [s]
+            (nan if it never does within the window).
+        old_foot_velocity_ideal / old_foot_velocity_mujoco: Old stance foot's velocity after the
+            impact (ideal extended map) and after the transient [m/s].
+        settings: The contact settings used.
+        trace: Time series over the window (t, impacting-foot force, dq in new labels).
+    """
+
+    dq_plus_ideal: np.ndarray
+    dq_plus_mujoco: np.ndarray
+    impulse_ideal: np.ndarray
+    impulse_mujoco: np.ndarray
+    impulse_stance: np.ndarray
+    momentum_change: np.ndarray
+    duration: float
+    peak_penetration: float
+    slip: float
+    release_velocity: float
+    bounce_height: float
+    approach_velocity: np.ndarray
+    stance_liftoff: float
+    old_foot_velocity_ideal: np.ndarray
+    old_foot_velocity_mujoco: np.ndarray
+    settings: ContactSettings
+    trace: dict
+
+    @property
+    def velocity_error(self) -> float:
+        """|dq+_mujoco - dq+_ideal| / |dq+_ideal| (Euclidean norms)."""
+        return float(np.linalg.norm(self.dq_plus_mujoco - self.dq_plus_ideal) / np.linalg.norm(self.dq_plus_ideal))
+
+    @property
+    def impulse_error(self) -> float:
+        """|J_mujoco - F2| / |F2| for the impacting foot's integrated contact force."""
+        return float(np.linalg.norm(self.impulse_mujoco - self.impulse_ideal) / np.linalg.norm(self.impulse_ideal))
+
+    @property
+    def momentum_error(self) -> float:
+        """|dp_mujoco - F2| / |F2|: the impulse with the weight carried during the transient removed."""
+        return float(np.linalg.norm(self.momentum_change - self.impulse_ideal) / np.linalg.norm(self.impulse_ideal))
+
+    @property
+    def restitution(self) -> float:
+        """Release velocity over the approach speed normal to the floor (0: perfectly inelastic)."""
+        return float(self.release_velocity / max(abs(self.approach_velocity[1]), 1e-12))
+
+    def metrics(self) -> dict:
+        """JSON-ready numbers."""
+        out = {
+            "dq_plus_ideal": self.dq_plus_ideal.tolist(), "dq_plus_mujoco": self.dq_plus_mujoco.tolist(),
+            "velocity_error": self.velocity_error,
+            "velocity_error_per_joint": (np.abs(self.dq_plus_mujoco - self.dq_plus_ideal)).tolist(),
+            "impulse_ideal": self.impulse_ideal.tolist(), "impulse_mujoco": self.impulse_mujoco.tolist(),
+            "impulse_error": self.impulse_error, "impulse_stance": self.impulse_stance.tolist(),
+            "momentum_change": self.momentum_change.tolist(), "momentum_error": self.momentum_error,
+            "duration": self.duration, "peak_penetration": self.peak_penetration, "slip": self.slip,
+            "release_velocity": self.release_velocity, "restitution": self.restitution,
+            "bounce_height": self.bounce_height, "approach_velocity": self.approach_velocity.tolist(),
+            "stance_liftoff": self.stance_liftoff,
+            "old_foot_velocity_ideal": self.old_foot_velocity_ideal.tolist(),
+            "old_foot_velocity_mujoco": self.old_foot_velocity_mujoco.tolist(),
+            "settings": self.settings.to_dict(),
+        }
+        return out
+
+
+def _foot_force(walker: MujocoWalker, d: mujoco.MjData, geom: int, buf: np.ndarray) -> np.ndarray:
+    """World (x, z) contact force on ``geom`` from the floor, summed over its contacts [N]."""
+    out = np.zeros(2)
+    m = walker.model
+    for i in range(d.ncon):
+        c = d.contact[i]
+        if c.geom[0] == geom or c.geom[1] == geom:
+            mujoco.mj_contactForce(m, d, i, buf)
+            fw = c.frame.reshape(3, 3).T @ buf[:3]  # contact frame rows: normal, tangents
+            sign = 1.0 if c.geom[1] == geom else -1.0  # force acts on geom[1], from geom[0]
+            out += sign * fw[[0, 2]]
+    return out
+
+
+def impact_transient(q_minus, dq_minus, params: WalkerParams | None = None,
+                     settings: ContactSettings | None = None, window: float = 0.02,
+                     gravity: bool = True, stance_contact: bool = True, settle_force: float = 1.0) -> ImpactResult:
+    """Step MuJoCo through the touchdown from a pre-impact state and measure the transient.
+
+    Args:
+        q_minus, dq_minus: Pre-impact seed state (swing foot on the floor, q2 = -2 q1 for
+            equal legs) [rad, rad/s].
+        params: Physical parameters (plant and analytic model).
+        settings: MuJoCo contact settings (default: the MJCF's).
+        window: How long after the start to step [s] (bounce detection).
+        gravity: Keep gravity on (False isolates the contact law: no weight during the transient).
+        stance_contact: Keep the old stance foot's floor contact (False: only the impacting foot collides).
+        settle_force: The transient ends when the impacting foot's contact force falls below
+            this fraction of m_tot g (or the contact is lost) after its peak [-].
+
+    Returns:
+        An :class:`ImpactResult`.
+    """
+    p = params or WalkerParams()
+    st = settings or ContactSettings()
+    model = ThreeLinkModel(p)
+    qm = np.asarray(q_minus, float)
+    dqm = np.asarray(dq_minus, float)
+    _, dq_plus, F2 = model.impact(qm, dqm)
+    dqe_plus, _ = model.impact_extended(qm, dqm)
+    w = st.walker(p)
+    m, d = w.model, w.data
+    if not gravity:
+        m.opt.gravity[:] = 0.0
+    weight = p.m_total * p.g
+    rho = w.foot_radius
+    w.set_foot_collision(0, stance_contact)
+    w.set_foot_collision(1, True)
+    d.ctrl[:] = 0.0
+    w.set_state(0, qm, dqm, foot=(0.0, rho * (1.0 - math.cos(qm[0]))))
+    dt = float(m.opt.timestep)
+    geom_new, geom_old = w.foot_geom[1], w.foot_geom[0]
+    buf = np.zeros(6)
+    n = int(round(window / dt))
+    t_first = t_end = None
+    t_lift = math.nan
+    J_new = np.zeros(2)
+    J_old = np.zeros(2)
+    peak_f = 0.0
+    pen = 0.0
+    release_v = 0.0
+    bounce = 0.0
+    x_contact0 = None
+    approach = np.zeros(2)
+    p0 = None
+    dq_end = fv_old_end = None
+    slip = 0.0
+    released = False
+    trace_t, trace_f, trace_dq = [], [], []
+
+    def momentum() -> np.ndarray:
+        # total linear momentum (x, z): subtree of the root body (the whole robot)
+        mujoco.mj_subtreeVel(m, d)
+        return p.m_total * d.subtree_linvel[1][[0, 2]].copy()
+
+    def contact_x() -> float:
+        # rolling-corrected contact point of the new stance foot: centre x + rho * absolute leg angle
+        return float(d.geom_xpos[geom_new, 0]) + rho * (float(d.qpos[2]) + float(d.qpos[4]))
+
+    for k in range(n):
+        before = (d.time, momentum(), w.seed_state(0)[3]) if t_first is None else None
+        # swing-foot point velocity before this step (approach velocity if contact starts now)
+        if t_first is None:
+            approach = w.seed_state(1)[3].copy()
+        mujoco.mj_step(m, d)
+        f_new = _foot_force(w, d, geom_new, buf)
+        f_old = _foot_force(w, d, geom_old, buf)
+        if t_first is None and np.any(f_new != 0.0):
+            t_first, p0 = before[0], before[1]
+            x_contact0 = contact_x()
+        if t_first is not None and t_end is None:
+            J_new += f_new * dt
+            J_old += f_old * dt
+            pen = min(pen, w.foot_bottom(1))
+            peak_f = max(peak_f, f_new[1])
+            if math.isnan(t_lift) and not np.any(f_old != 0.0) and w.foot_bottom(0) > 0.0:
+                t_lift = d.time - t_first
+            if peak_f > settle_force * weight and f_new[1] < settle_force * weight:
+                t_end = d.time
+                q_new, dq_end, _, fv_new = w.seed_state(1)
+                fv_old_end = w.seed_state(0)[3].copy()
+                slip = contact_x() - x_contact0
+                p_end = momentum()
+                dp = p_end - p0
+        elif t_end is not None:
+            if math.isnan(t_lift) and not np.any(f_old != 0.0) and w.foot_bottom(0) > 0.0:
+                t_lift = d.time - t_first
+        if t_first is not None and not released and f_new[1] == 0.0:
+            # the contact let go of the foot: a bounce if it moves up
+            released = True
+            release_v = max(0.0, float(w.seed_state(1)[3][1]))
+        if released:
+            bounce = max(bounce, w.foot_bottom(1))
+        trace_t.append(d.time)
+        trace_f.append(f_new.copy())
+        trace_dq.append(w.seed_state(1)[1].copy())
+    if t_end is None:
+        raise RuntimeError("impact transient did not end within the window (no contact or no release)")
+    # the weight carried during the transient: dp = J_new + J_old - m g T e_z
+    return ImpactResult(
+        dq_plus_ideal=dq_plus, dq_plus_mujoco=np.asarray(dq_end), impulse_ideal=np.asarray(F2),
+        impulse_mujoco=J_new, impulse_stance=J_old, momentum_change=dp, duration=t_end - t_first,
+        peak_penetration=-pen, slip=float(slip), release_velocity=release_v, bounce_height=bounce,
+        approach_velocity=approach, stance_liftoff=t_lift, old_foot_velocity_ideal=dqe_plus[3:].copy(),
+        old_foot_velocity_mujoco=np.asarray(fv_old_end), settings=st,
+        trace={"t": np.array(trace_t), "force": np.array(trace_f), "dq": np.array(trace_dq),
+               "t_first": t_first, "t_end": t_end})
+
+
+def gait_impact(gait, settings: ContactSettings | None = None, **kw) -> ImpactResult:
+    """:func:`impact_transient` at a gait's pre-impact fixed point (plant = the gait's parameters)."""
+    return impact_transient(gait.q_minus, gait.dq_minus, gait.params, settings, **kw)
+
+
+def impact_breakdown(gait, settings: ContactSettings | None = None) -> dict:
+    """Velocity and impulse errors with the non-ideal effects removed one at a time.
+
+    Returns:
+        dict: ``full`` (walking conditions), ``no_stance_contact`` (only the impacting foot
+        collides), ``no_gravity`` (both, and no weight during the transient: the contact law
+        alone) -- each with velocity_error, impulse_error, momentum_error, restitution, duration.
+    """
+    out = {}
+    for name, kw in (("full", {}), ("no_stance_contact", {"stance_contact": False}),
+                     ("contact_law_only", {"stance_contact": False, "gravity": False})):
+        r = gait_impact(gait, settings, **kw)
+        out[name] = {"velocity_error": r.velocity_error, "impulse_error": r.impulse_error,
+                     "momentum_error": r.momentum_error, "restitution": r.restitution, "duration": r.duration}
+    return out
