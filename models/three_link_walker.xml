@@ -19,17 +19,19 @@
   <!-- autolimits: a joint/actuator is limited iff a range is given (none here). -->
   <compiler angle="radian" autolimits="true" inertiafromgeom="false"/>
 
-  <!-- Physics options, chosen to approach the ideal hybrid model:
-       * timestep 0.2 ms: 5 substeps per 1 kHz control period; small enough for a
-         2 ms contact time constant (MuJoCo requires timeconst >= 2 timestep).
+  <!-- Physics options, chosen to approach the ideal hybrid model (reasoning and
+       measurements in docs/mujoco.md; the comparison issue sweeps them):
+       * timestep 0.2 ms: 5 substeps per 1 kHz control period; the foot contact's
+         2 ms time constant needs timestep <= 1 ms (MuJoCo: timeconst >= 2 dt),
+         and 10 steps per time constant resolve the impact transient.
        * implicitfast: the usual stable choice; there is no joint damping, so it
          behaves like semi-implicit Euler here.
-       * elliptic cone + impratio 10: friction "harder" than the normal direction,
-         which suppresses the slow creep of soft contacts (ideal: no slip).
-       * noslip_iterations 5: post-processing that removes the remaining
-         soft-constraint slip of the stance foot at little cost (one contact).
-       The comparison issue sweeps these values; keep the reasoning next to them. -->
-  <option timestep="0.0002" integrator="implicitfast" cone="elliptic" impratio="10"
+       * pyramidal cone, impratio 1: with the elliptic cone the stance foot lost
+         contact intermittently under the seed gait's large torques (and MuJoCo
+         advises against high impratio with pyramidal cones).
+       * noslip_iterations 5: post-processing that suppresses the soft-contact
+         creep of the stance foot (ideal: no slip) at little cost (<= 2 contacts). -->
+  <option timestep="0.0002" integrator="implicitfast" cone="pyramidal" impratio="1"
           noslip_iterations="5" gravity="0 0 -9.81"/>
 
   <default>
@@ -52,13 +54,19 @@
              friction 1: generous Coulomb coefficient (ideal: no slip).
              condim 3: sliding friction only, the foot rolls freely like the
              analytic pin joint.
-             solref (2 ms, critically damped): a stiff, non-bouncing contact,
-             so the impact transient lasts a few ms (ideal: instantaneous,
-             perfectly inelastic).
+             solref (2 ms, dampratio 3): a stiff contact whose impact lasts a
+             few ms (ideal: instantaneous), over-damped so the penetration is
+             not sprung back (a critically damped contact returns part of the
+             impact velocity: a bounce; ideal: perfectly inelastic).  dampratio
+             3 gave the closest steady-state walk to the ideal model among
+             1, 2, 3, 10 (docs/mujoco.md).
              solimp (0.99, 0.999, 1 mm): nearly hard constraint, the impedance
-             saturates within 1 mm of penetration. -->
-        <geom type="sphere" size="0.005" contype="1" conaffinity="0" condim="3" group="3"
-              friction="1 0.005 0.0001" solref="0.002 1" solimp="0.99 0.999 0.001 0.5 2"
+             saturates within 1 mm of penetration.
+             priority 1: the foot's friction/solref/solimp are used as they are
+             for the foot-floor contact (otherwise MuJoCo mixes them with the
+             floor's defaults, which gives a 10x softer, slower impact). -->
+        <geom type="sphere" size="0.005" contype="1" conaffinity="0" condim="3" group="3" priority="1"
+              friction="1 0.005 0.0001" solref="0.002 3" solimp="0.99 0.999 0.001 0.5 2"
               density="0" rgba="0.9 0.3 0.2 1"/>
       </default>
       <site type="sphere" size="0.01" group="4" rgba="1 1 0 1"/>
@@ -120,6 +128,14 @@
     <motor name="hip_0_motor" joint="hip_0" class="walker"/>
     <motor name="hip_1_motor" joint="hip_1" class="walker"/>
   </actuator>
+
+  <!-- Touch sensors on the foot sites: normal contact force of each foot [N]
+       (sum over contacts inside the site volume; the loader sizes the site to
+       contain the foot sphere's contact point). -->
+  <sensor>
+    <touch name="foot_0_touch" site="foot_0_site"/>
+    <touch name="foot_1_touch" site="foot_1_site"/>
+  </sensor>
 
   <!-- home: upright torso, both legs straight down, both feet just touching. -->
   <keyframe>

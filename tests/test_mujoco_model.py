@@ -172,7 +172,7 @@ def test_total_mass_and_gravity_follow_params():
 
 
 def test_every_element_is_named():
-    """Every body, joint, geom, site, actuator, camera, light, material, texture and key of the scene has a name."""
+    """Every body, joint, geom, site, actuator, sensor, camera, light, material, texture and key has a name."""
     m = mm.load_model(scene=True)
     kinds = {mujoco.mjtObj.mjOBJ_BODY: m.nbody, mujoco.mjtObj.mjOBJ_JOINT: m.njnt, mujoco.mjtObj.mjOBJ_GEOM: m.ngeom,
              mujoco.mjtObj.mjOBJ_SITE: m.nsite, mujoco.mjtObj.mjOBJ_ACTUATOR: m.nu,
@@ -183,6 +183,8 @@ def test_every_element_is_named():
         start = 1 if kind == mujoco.mjtObj.mjOBJ_BODY else 0  # body 0 is the world
         for i in range(start, n):
             assert mujoco.mj_id2name(m, kind, i), f"unnamed {kind.name} {i}"
+    for i in range(m.nsensor):
+        assert mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_SENSOR, i), f"unnamed sensor {i}"
     assert m.ncam >= 1 and m.nkey >= 1
     assert mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, "home") >= 0
     assert m.vis.global_.offwidth >= 1280 and m.vis.global_.offheight >= 960

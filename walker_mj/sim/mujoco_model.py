@@ -49,6 +49,7 @@ LEG_BODIES = ("leg_0", "leg_1")
 FOOT_GEOMS = ("foot_0", "foot_1")
 FOOT_SITES = ("foot_0_site", "foot_1_site")
 MOTORS = ("hip_0_motor", "hip_1_motor")
+TOUCH_SENSORS = ("foot_0_touch", "foot_1_touch")
 JOINTS = ("root_x", "root_z", "root_theta", "hip_0", "hip_1")
 
 
@@ -116,7 +117,10 @@ def load_spec(params: WalkerParams | None = None, scene: bool = True, timestep: 
         foot = spec.geom(FOOT_GEOMS[i])
         foot.size = [foot_radius, 0.0, 0.0]
         foot.pos = [0.0, 0.0, -(r - foot_radius)]
-        spec.site(FOOT_SITES[i]).pos = [0.0, 0.0, -r]
+        site = spec.site(FOOT_SITES[i])
+        site.pos = [0.0, 0.0, -r]
+        # the touch sensor counts contacts inside the site: make it contain the sphere's contact point
+        site.size = [2.0 * foot_radius, 0.0, 0.0]
     spec.option.gravity = [0.0, 0.0, -p.g]
     if timestep is not None:
         spec.option.timestep = float(timestep)
@@ -261,6 +265,10 @@ class MujocoWalker:
         self.foot_site = ids(mujoco.mjtObj.mjOBJ_SITE, FOOT_SITES)
         self.motor = ids(mujoco.mjtObj.mjOBJ_ACTUATOR, MOTORS)
         self.floor_geom = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "floor")
+        sens = ids(mujoco.mjtObj.mjOBJ_SENSOR, TOUCH_SENSORS)
+        if min(sens) < 0:
+            raise SimulationError("the MJCF walker lacks its foot touch sensors")
+        self.touch_adr = tuple(int(m.sensor_adr[i]) for i in sens)
         if min(self.foot_geom + self.leg_body + self.foot_site + self.motor) < 0:
             raise SimulationError("the MJCF walker lacks a named foot, leg, site or motor")
         self._contype = int(m.geom_contype[self.foot_geom[0]])
@@ -293,6 +301,11 @@ class MujocoWalker:
     def foot_collision(self, leg: int) -> bool:
         """Whether the foot of ``leg`` can collide with the floor now."""
         return bool(self.model.geom_contype[self.foot_geom[leg]])
+
+    def foot_force(self, leg: int, data: mujoco.MjData | None = None) -> float:
+        """Normal floor force on the foot of ``leg`` from its touch sensor [N] (after mj_forward/mj_step)."""
+        d = self.data if data is None else data
+        return float(d.sensordata[self.touch_adr[leg]])
 
     def foot_point(self, leg: int, data: mujoco.MjData | None = None) -> np.ndarray:
         """World (x, z) of the analytic foot point of ``leg`` (r along the leg) [m]."""
