@@ -89,7 +89,10 @@ class WalkerParams:
             path = Path(text)
             if not path.is_file():
                 raise ParamsError(f"parameter file '{path}' does not exist")
-            text = path.read_text()
+            try:
+                text = path.read_text()
+            except UnicodeDecodeError as exc:
+                raise ParamsError(f"parameter file '{path}' is not valid JSON: {exc}") from None
         try:
             data = json.loads(text)
         except json.JSONDecodeError as exc:

@@ -59,8 +59,9 @@ def check_feasible(gait) -> None:
                         f"orbit (see 'walker-mj evaluate')")
 
 
-def print_table(result, stream=sys.stdout) -> None:
-    """Per-step period, step length and dq1- as a table."""
+def print_table(result, stream=None) -> None:
+    """Per-step period, step length and dq1- as a table (on ``stream``, default the current stdout)."""
+    stream = stream if stream is not None else sys.stdout
     print(f"{'step':>4} {'t_touchdown[s]':>14} {'period[s]':>10} {'length[m]':>10} {'dq1-[rad/s]':>12} "
           f"{'peak|u|[Nm]':>11}", file=stream)
     for s in result.steps:
