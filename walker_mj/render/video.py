@@ -266,9 +266,27 @@ def run_qpos(result, r: float, times: np.ndarray) -> np.ndarray:
     return np.array([qpos_from_seed(q[k], int(stance[k]), r, (foot_x[k], foot_z[k])) for k in range(idx.size)])
 
 
+def add_caption(frame: np.ndarray, text: str) -> np.ndarray:
+    """Write ``text`` in the top-left corner of ``frame`` (in place, also returned)."""
+    from PIL import Image, ImageDraw, ImageFont
+
+    size = max(10, frame.shape[0] // 32)
+    try:
+        font = ImageFont.load_default(size=size)
+    except TypeError:  # Pillow < 10.1: fixed-size bitmap font
+        font = ImageFont.load_default()
+    img = Image.fromarray(frame)
+    draw = ImageDraw.Draw(img)
+    pad = max(2, size // 3)
+    draw.text((pad + 1, pad + 1), text, fill=(0, 0, 0), font=font)
+    draw.text((pad, pad), text, fill=(235, 235, 235), font=font)
+    frame[...] = np.asarray(img)
+    return frame
+
+
 def render_qpos(model, qpos: np.ndarray, width: int = 640, height: int = 480, settings: RenderSettings = FAST,
                 decorate: Callable[[int, object], None] | None = None, progress: bool = True,
-                label: str = "render") -> Iterator[np.ndarray]:
+                label: str = "render", captions: list[str] | None = None) -> Iterator[np.ndarray]:
     """Yield one frame per row of ``qpos`` (kinematic replay, side camera).
 
     Args:
@@ -279,6 +297,7 @@ def render_qpos(model, qpos: np.ndarray, width: int = 640, height: int = 480, se
         decorate: Optional ``decorate(k, scene)`` adding geoms to frame k's scene.
         progress: Show a progress bar on stderr.
         label: Progress label.
+        captions: Optional text per frame, drawn in the top-left corner.
     """
     import mujoco
 
@@ -294,7 +313,10 @@ def render_qpos(model, qpos: np.ndarray, width: int = 640, height: int = 480, se
             rnd.update(data)
             if decorate is not None:
                 decorate(k, rnd.scene)
-            yield rnd.render()
+            frame = rnd.render()
+            if captions is not None:
+                frame = add_caption(frame, captions[k])
+            yield frame
             bar.update()
     bar.close()
 
@@ -421,7 +443,7 @@ class VideoInfo:
 
 def render_run(result, params, out: str | Path, width: int = 640, height: int = 480, fps: float = 30.0,
                ghost=None, settings: RenderSettings = FAST, force: bool = True, progress: bool = True,
-               t_end: float | None = None) -> VideoInfo:
+               t_end: float | None = None, caption: bool = True) -> VideoInfo:
     """Render a run to an mp4 in real time (one frame every 1/fps s of simulated time).
 
     Args:
@@ -436,6 +458,7 @@ def render_run(result, params, out: str | Path, width: int = 640, height: int = 
         progress: Progress bar on stderr.
         t_end: Last time to render [s] (default: the end of the longer of the run and the
             ghost; a run that ended earlier holds its last pose).
+        caption: Write the engine(s) and the time in the top-left corner.
 
     Returns:
         A :class:`VideoInfo`.
@@ -460,8 +483,14 @@ def render_run(result, params, out: str | Path, width: int = 640, height: int = 
 
         figure = GhostFigure.from_run(ghost, params, times)
         decorate = figure.decorate
+    captions = None
+    if caption:
+        name = {"mujoco": "MuJoCo", "ideal": "ideal model"}.get(result.engine, result.engine)
+        what = f"{name} (solid)" + (" vs ideal hybrid model (ghost)" if ghost is not None else "")
+        captions = [f"{what}   t = {tk:5.2f} s" for tk in times]
     t0 = time.perf_counter()
-    frames = render_qpos(model, qpos, width, height, settings, decorate, progress, label=f"render {Path(out).name}")
+    frames = render_qpos(model, qpos, width, height, settings, decorate, progress, label=f"render {Path(out).name}",
+                         captions=captions)
     path = write_video(out, frames, fps, (height, width), force=force)
     wall = time.perf_counter() - t0
     return VideoInfo(path=path, n_frames=len(times), fps=float(fps), duration=len(times) / float(fps),
