@@ -68,7 +68,9 @@ class MujocoOptions:
         fine_zone: Armed swing foot height below which substeps are taken one by one [m].
         impulse_window: Time from first contact over which the touchdown foot's contact
             force is integrated into the recorded impulse [s].
-        record_traj: Keep the sampled trajectory (one sample per control period).
+        record_traj: Keep the sampled trajectory (one sample per control period, at the
+            start of the period): the ideal engine's keys ``t, q, dq, u, stance, foot_x, s``
+            plus ``foot_z`` (stance foot point height [m]) and ``qpos`` (N, 5).
     """
 
     control_dt: float = 1e-3
@@ -217,7 +219,7 @@ def _warnings(d: mujoco.MjData) -> list[str]:
 
 
 def run_mujoco(walker: MujocoWalker, controller: HZDController, q0, dq0, n_steps: int,
-               options: MujocoOptions | None = None, progress=None) -> RunResult:
+               options: MujocoOptions | None = None, progress=None, hook=None, measure=None) -> RunResult:
     """Walk ``n_steps`` steps of the MJCF walker under ``controller``, from seed state (q0, dq0).
 
     Args:
@@ -228,6 +230,11 @@ def run_mujoco(walker: MujocoWalker, controller: HZDController, q0, dq0, n_steps
         n_steps: Number of touchdowns to walk.
         options: Loop settings (:class:`MujocoOptions`).
         progress: Optional callable(str), called once per step.
+        hook: Optional callable(walker, n_steps_done, s), called once per control period
+            before the torque is computed (e.g. to apply a push through
+            ``walker.data.xfrc_applied``).
+        measure: Optional callable(q1, q2, q3, dq1, dq2, dq3) -> the 6 values the
+            controller sees (e.g. sensor noise); default: the true seed state.
 
     Returns:
         A :class:`RunResult` (engine "mujoco"); falls, scuffs, divergence and
@@ -330,11 +337,16 @@ def run_mujoco(walker: MujocoWalker, controller: HZDController, q0, dq0, n_steps
                                f"before the guard is armed at t={t:.3f} s")
                     break
             # ---- control (zero-order hold over the control period)
+            if hook is not None:
+                hook(walker, len(steps), fast.phase(q1))
             if pending and opt.impact_torque != "old":
                 if opt.impact_torque == "zero":
                     u2 = u3 = 0.0
             else:
-                u2, u3 = fast.torque(q1, q2, q3, d1, d2, d3)
+                if measure is None:
+                    u2, u3 = fast.torque(q1, q2, q3, d1, d2, d3)
+                else:
+                    u2, u3 = fast.torque(*measure(q1, q2, q3, d1, d2, d3))
             if not (math.isfinite(u2) and math.isfinite(u3)):
                 status, message = "diverged", f"non-finite torque at t={t:.4f} s"
                 break
@@ -344,8 +356,8 @@ def run_mujoco(walker: MujocoWalker, controller: HZDController, q0, dq0, n_steps
             if au > peak_u:
                 peak_u = au
             if opt.record_traj:
-                samples.append((t, q1, q2, q3, d1, d2, d3, u2, u3, stance, float(gx[fgeom[stance], 0]),
-                                fast.phase(q1)))
+                samples.append((t, q1, q2, q3, d1, d2, d3, u2, u3, stance, x[0] + r * math.sin(q1),
+                                x[1] + r - r * math.cos(q1), fast.phase(q1), *x))
             # ---- physics
             fine = armed and (foot_h < opt.fine_zone or pending or impulse_left)
             if not fine and not impulse_left:
@@ -447,9 +459,9 @@ def run_mujoco(walker: MujocoWalker, controller: HZDController, q0, dq0, n_steps
         impulse_for.impulse = [impulse[0], impulse[1]]
     traj = {}
     if opt.record_traj:
-        a = np.array(samples, dtype=float).reshape(-1, 12)
+        a = np.array(samples, dtype=float).reshape(-1, 18)
         traj = {"t": a[:, 0], "q": a[:, 1:4], "dq": a[:, 4:7], "u": a[:, 7:9], "stance": a[:, 9].astype(int),
-                "foot_x": a[:, 10], "s": a[:, 11]}
+                "foot_x": a[:, 10], "foot_z": a[:, 11], "s": a[:, 12], "qpos": a[:, 13:18]}
     info = {"timestep": dt, "control_dt": opt.control_dt, "substeps": nsub, "ticks": tick,
             "sim_time": float(d.time), "options": dataclasses.asdict(opt), "warnings": warn}
     return RunResult(engine="mujoco", status=status, message=message, steps=steps, traj=traj, info=info)

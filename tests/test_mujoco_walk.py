@@ -1,0 +1,168 @@
+"""The analytic HZD controller walking the MJCF walker in MuJoCo (controller in the loop)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from walker_mj.control.hzd import HZDController
+from walker_mj.exceptions import SimulationError
+from walker_mj.gait.gaitfile import default_gait, seed_gait
+from walker_mj.model.three_link import ThreeLinkModel
+from walker_mj.sim.ideal import simulate_ideal
+from walker_mj.sim.mujoco_model import MujocoWalker
+from walker_mj.sim.mujoco_sim import FastHZD, MujocoOptions, run_mujoco, simulate_mujoco
+from walker_mj.sim.records import ARM_DISTANCE, StepRecord
+
+N_STEPS = 12
+
+
+@pytest.fixture(scope="module")
+def gait():
+    """The package's default gait."""
+    return default_gait()
+
+
+@pytest.fixture(scope="module")
+def walk(gait):
+    """A 12-step MuJoCo walk of the default gait (shared by several tests)."""
+    return simulate_mujoco(gait, N_STEPS)
+
+
+@pytest.fixture(scope="module")
+def ideal(gait):
+    """The ideal engine on the same gait, same number of steps."""
+    model = ThreeLinkModel(gait.params)
+    q0, dq0 = gait.post_impact_state()
+    return simulate_ideal(model, HZDController(model, gait.vc), q0, dq0, N_STEPS)
+
+
+def test_fast_controller_equals_hzd_controller(gait):
+    """The scalar controller used in the loop gives HZDController.torque to 1e-9 (also when saturated)."""
+    model = ThreeLinkModel(gait.params)
+    rng = np.random.default_rng(7)
+    q0, dq0 = gait.post_impact_state()
+    for limit in (None, 40.0):
+        ctrl = HZDController(model, gait.vc, kp=2500.0, kd=150.0, torque_limit=limit)
+        fast = FastHZD(ctrl)
+        for _ in range(50):
+            q = q0 + rng.normal(0.0, 0.2, 3)
+            dq = dq0 + rng.normal(0.0, 1.0, 3)
+            ref = ctrl.torque(q, dq)
+            got = np.array(fast.torque(*q, *dq))
+            assert np.max(np.abs(got - ref)) <= 1e-9 * max(1.0, np.max(np.abs(ref)))
+
+
+def test_walks_with_the_ideal_engines_period(walk, ideal):
+    """MuJoCo walks 12 steps (status ok) and every step's period is within 2.5 % of the ideal engine's."""
+    assert walk.status == "ok", walk.message
+    assert walk.n_steps == N_STEPS and ideal.n_steps == N_STEPS
+    rel = walk.column("period") / ideal.column("period") - 1.0
+    assert np.max(np.abs(rel)) < 0.025, rel
+    # step length and pre-impact rate follow the same orbit
+    assert np.max(np.abs(walk.column("step_length") / ideal.column("step_length") - 1.0)) < 0.005
+    assert np.max(np.abs(walk.column("dq1_minus") / ideal.column("dq1_minus") - 1.0)) < 0.02
+
+
+def test_records_have_the_ideal_engines_fields(walk, ideal):
+    """Both engines' per-step records carry the same fields, finite, with a touchdown impulse."""
+    for a, b in zip(walk.steps, ideal.steps):
+        assert set(a.to_dict()) == set(b.to_dict())
+        assert isinstance(a, StepRecord)
+        assert all(math.isfinite(v) for v in (a.t_touchdown, a.period, a.peak_torque, a.peak_normal_force, a.slip))
+        # the impulse integrated over 10 ms from first contact is upward and of the ideal's size
+        assert a.impulse is not None and 0.8 * b.impulse[1] < a.impulse[1] < 1.5 * b.impulse[1]
+        assert abs(a.slip) < 5e-3  # the stance foot stays put to a few mm per step
+
+
+def test_stance_switches_at_each_touchdown(walk):
+    """The stance leg alternates at each touchdown and the new stance foot is one step ahead of the old."""
+    tr = walk.traj
+    t, stance, foot_x = tr["t"], tr["stance"], tr["foot_x"]
+    switches = np.flatnonzero(np.diff(stance) != 0) + 1
+    assert len(switches) == N_STEPS
+    assert np.all(stance[switches] == 1 - stance[switches - 1])
+    for k, j in enumerate(switches):
+        rec = walk.steps[k]
+        # the switch follows the touchdown within debounce + one control period
+        assert rec.t_touchdown <= t[j] <= rec.t_touchdown + 1e-3 + 1e-3 + 1e-9
+        # the foot point moves by one step length (to within the foot's rolling and slip)
+        assert abs((foot_x[j] - foot_x[j - 1]) - rec.step_length) < 5e-3
+        # a touchdown needs an armed swing foot
+        assert rec.step_length >= ARM_DISTANCE
+
+
+def test_swing_foot_collision_follows_arming(gait):
+    """Before the touchdown the swing foot collides with the floor only once armed; the stance foot always."""
+    w = MujocoWalker(gait.params)
+    model = ThreeLinkModel(gait.params)
+    seen = []
+
+    def hook(walker, n_done, s):
+        if n_done == 0:  # first step, stance leg 0
+            q, _, _, _ = walker.seed_state(0)
+            armed = model.swing_foot(q)[0] >= ARM_DISTANCE
+            seen.append((walker.data.time, armed, walker.foot_collision(1), walker.foot_collision(0)))
+
+    q0, dq0 = gait.post_impact_state()
+    ctrl = HZDController(model, gait.vc)
+    run = run_mujoco(w, ctrl, q0, dq0, 1, MujocoOptions(record_traj=False), hook=hook)
+    assert run.status == "ok"
+    seen = np.array([row for row in seen if row[0] < run.steps[0].t_touchdown - 1e-9])
+    armed = seen[:, 1].astype(bool)
+    assert np.any(~armed) and np.any(armed)
+    assert not np.any(seen[~armed, 2])  # unarmed: swing foot collision off
+    assert np.all(seen[:, 3])  # stance foot collision on until the touchdown
+    # armed: the loop enables the swing foot in the period it sees the arming
+    assert np.all(seen[np.flatnonzero(armed)[1:], 2])
+
+
+def test_runs_are_bit_identical(gait):
+    """Two runs with the same inputs give bit-identical records and trajectories."""
+    a = simulate_mujoco(gait, 3)
+    b = simulate_mujoco(gait, 3)
+    assert a.to_dict() == b.to_dict()
+    for key in a.traj:
+        assert np.array_equal(a.traj[key], b.traj[key]), key
+
+
+def test_seed_gait_scuffs():
+    """The seed gait's trailing swing foot dips >1 cm below the floor before arming: MuJoCo reports a scuff."""
+    g = seed_gait()
+    model = ThreeLinkModel(g.params)
+    q0, dq0 = g.post_impact_state()
+    ideal = simulate_ideal(model, HZDController(model, g.vc), q0, dq0, 1)
+    foot = model.swing_foot(ideal.traj["q"])
+    unarmed = foot[:, 0] < ARM_DISTANCE
+    assert np.min(foot[unarmed, 1]) < -0.01  # the property of the gait
+    run = simulate_mujoco(g, 2)
+    assert run.status == "scuffed" and run.n_steps == 0, run.message
+
+
+def test_saturated_torques_fall_without_exception(gait):
+    """With the hip torques saturated at 2 N m the robot collapses: 'scuffed' first, 'fell' without the scuff check."""
+    run = simulate_mujoco(gait, 3, torque_limit=2.0, record_traj=False)
+    assert run.status == "scuffed" and run.n_steps == 0, (run.status, run.message)
+    run = simulate_mujoco(gait, 3, torque_limit=2.0, record_traj=False, scuff_depth=None)
+    assert run.status == "fell" and run.n_steps == 0, (run.status, run.message)
+
+
+def test_non_finite_start_is_diverged(gait):
+    """A non-finite initial state gives status 'diverged'."""
+    w = MujocoWalker(gait.params)
+    ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc)
+    q0, dq0 = gait.post_impact_state()
+    run = run_mujoco(w, ctrl, q0, np.array([np.nan, 0.0, 0.0]), 1)
+    assert run.status == "diverged"
+
+
+def test_bad_options_raise_simulation_error(gait):
+    """Invalid loop options are refused with a SimulationError."""
+    with pytest.raises(SimulationError):
+        simulate_mujoco(gait, 1, control_dt=0.00035)
+    with pytest.raises(SimulationError):
+        simulate_mujoco(gait, 1, impact_torque="magic")
+    with pytest.raises(SimulationError):
+        simulate_mujoco(gait, 0)
