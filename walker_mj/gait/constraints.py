@@ -32,7 +32,8 @@ class DesignSettings:
     """Settings of a gait design (all optional bounds are off when None).
 
     Attributes:
-        degree: Bezier degree M (>= 4).
+        degree: Bezier degree M (>= 4; default 8: with the exact eliminations M = 4 leaves 5 free
+            parameters and no gait with 5 cm clearance).
         grid: Number of phase-grid points (odd).
         mu: Friction coefficient the stance force and the impact impulse must respect.
         clearance: Peak of the swing-foot clearance profile past mid-stance [m].
@@ -53,7 +54,7 @@ class DesignSettings:
         q1_minus_bounds: Bounds on q1- [rad].
     """
 
-    degree: int = 4
+    degree: int = 8
     grid: int = 101
     mu: float = 0.6
     clearance: float = 0.05

@@ -2,14 +2,14 @@
 
 Decision variables (2M - 3 of them for Bezier degree M, 5 for M = 4):
 
-    x = [q1-, alpha_3 .. alpha_{M-1} (q2), gamma_2 .. gamma_M (q3)]
+    x = [q1-, alpha_2 .. alpha_{M-1} except alpha_{M//2} (q2), gamma_2 .. gamma_M (q3)]
 
 and the rest follows exactly:
 
 * q2- = alpha_M = -2 q1-   (swing foot on the ground at s = 1);
 * alpha_0, alpha_1 and gamma_0, gamma_1 from impact invariance with relabelling
   (:func:`walker_mj.gait.virtual_constraints.impact_invariant_alpha`);
-* alpha_2 from b_q2(1/2) = 0 (both legs vertical together, see
+* the central alpha_{M//2} from b_q2(1/2) = 0 (linear; both legs vertical together, see
   :mod:`walker_mj.gait.constraints`);
 * dq1- from the fixed point of the restricted Poincare map, so the gait is
   periodic by construction (no periodicity constraint, no tolerance).
@@ -36,6 +36,9 @@ from walker_mj.gait.zero_dynamics import ZeroDynamics, evaluate_alpha, mid_stanc
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.params import WalkerParams
 
+METRICS_GRID = 401
+"""Phase-grid points for the reported metrics (the design grid has DesignSettings.grid points)."""
+
 COST_SCALE = 100.0
 """The optimiser minimises cost / COST_SCALE."""
 
@@ -50,7 +53,7 @@ def alpha_from_x(model: ThreeLinkModel, x: np.ndarray, degree: int) -> tuple[np.
 
     Args:
         model: Analytic model (impact map).
-        x: Decision vector [q1-, alpha_3..alpha_{M-1}, gamma_2..gamma_M] [rad].
+        x: Decision vector [q1-, alpha_2..alpha_{M-1} without alpha_{M//2}, gamma_2..gamma_M] [rad].
         degree: Bezier degree M >= 4.
 
     Returns:
@@ -63,10 +66,11 @@ def alpha_from_x(model: ThreeLinkModel, x: np.ndarray, degree: int) -> tuple[np.
     q1m = float(x[0])
     tail = np.zeros((2, M - 1))
     tail[0, -1] = -2.0 * q1m
-    tail[0, 1:-1] = x[1:M - 2]
+    free_q2 = [k - 2 for k in range(2, M) if k != M // 2]  # alpha_2..alpha_{M-1} except the central one
+    tail[0, free_q2] = x[1:M - 2]
     tail[1, :] = x[M - 2:]
     alpha, q1p = impact_invariant_alpha(model, q1m, tail)
-    alpha[0, 2] = mid_stance_coefficient(alpha, 2)
+    alpha[0, M // 2] = mid_stance_coefficient(alpha, M // 2)
     return alpha, q1p, q1m
 
 
@@ -74,7 +78,8 @@ def x_from_alpha(alpha: np.ndarray, q1_minus: float) -> np.ndarray:
     """The free part of complete coefficients (inverse of :func:`alpha_from_x` on its image)."""
     alpha = np.asarray(alpha, dtype=float)
     M = alpha.shape[1] - 1
-    return np.concatenate([[q1_minus], alpha[0, 3:M], alpha[1, 2:]])
+    free_q2 = [k for k in range(2, M) if k != M // 2]
+    return np.concatenate([[q1_minus], alpha[0, free_q2], alpha[1, 2:]])
 
 
 def elevate(alpha: np.ndarray, degree: int) -> np.ndarray:
@@ -274,6 +279,35 @@ def optimize_gait(params: WalkerParams | None = None, settings: DesignSettings |
         (the result is still returned, for diagnosis).
     """
     t0 = time.perf_counter()
+    res = _optimize_once(params, settings, x0, maxiter, ftol, progress)
+    st = res.gait.extra["design"]["settings"]
+    for low_degree in (8, 6):
+        if res.success or x0 is not None or st["degree"] <= low_degree:
+            continue
+        # homotopy in the degree: solve at a lower degree from f0, elevate (same curve, still exactly feasible)
+        if progress is not None:
+            progress(f"degree {st['degree']} from f0 failed; restarting from the degree-{low_degree} optimum")
+        low = _optimize_once(params, dataclasses.replace(res_settings(settings), degree=low_degree), None,
+                             maxiter, ftol, progress)
+        if low.success:
+            a = elevate(low.gait.vc.alpha, st["degree"])
+            x_start = x_from_alpha(a, low.gait.vc.q1_minus)
+            res2 = _optimize_once(params, settings, x_start, maxiter, ftol, progress)
+            if res2.success or not res.success:
+                res = res2
+    res.seconds = time.perf_counter() - t0
+    return res
+
+
+def res_settings(settings: DesignSettings | None) -> DesignSettings:
+    """The settings actually used (defaults when None)."""
+    return settings if settings is not None else DesignSettings()
+
+
+def _optimize_once(params: WalkerParams | None, settings: DesignSettings | None, x0: np.ndarray | None,
+                   maxiter: int, ftol: float, progress: Callable[[str], None] | None) -> OptimizeResult:
+    """One SLSQP run (with the feasibility phase when the start is infeasible)."""
+    t0 = time.perf_counter()
     prob = GaitProblem(params, settings)
     x0 = seed_start(prob.model, prob.settings.degree) if x0 is None else np.asarray(x0, dtype=float)
     if x0.shape != (n_free(prob.settings.degree),):
@@ -375,6 +409,8 @@ def make_gait(prob: GaitProblem, x: np.ndarray, name: str = "") -> Gait:
     vc = VirtualConstraints(alpha, q1p, q1m)
     zd = evaluate_alpha(prob.model, alpha, q1p, q1m, prob.grid)
     bad = violations(zd, prob.settings, prob.weight)
+    # metrics on a fine grid (quadrature error ~1e-7); constraints are checked where enforced
+    zd = evaluate_alpha(prob.model, alpha, q1p, q1m, phase_grid(prob.settings.degree, METRICS_GRID))
     design = {"settings": prob.settings.to_dict(), "x": np.asarray(x).tolist(), "violations": bad,
               "cost_definition": "int u^T u dt / step_length (seed eq. 34) [N^2 m s]"}
     return Gait(params=prob.params, vc=vc, q_minus=zd.q_minus, dq_minus=zd.dq_minus,
@@ -385,11 +421,15 @@ def evaluate_gait(gait: Gait, settings: DesignSettings | None = None) -> tuple[Z
     """Closed-form zero dynamics and metrics of an existing gait (its own virtual constraints).
 
     The gait's stored fixed point is not used: dq1- comes from the closed-form
-    fixed point.  Also returns the violated constraints under ``settings``.
+    fixed point.  Returns the zero dynamics on the design grid of ``settings``
+    (where the constraints are checked) and the metrics from the fine
+    :data:`METRICS_GRID` evaluation.
     """
     settings = settings or DesignSettings(degree=max(4, gait.vc.degree))
     model = ThreeLinkModel(gait.params)
     zd = evaluate_alpha(model, gait.vc.alpha, gait.vc.q1_plus, gait.vc.q1_minus,
                         phase_grid(gait.vc.degree, settings.grid))
-    m = metrics(zd, settings, gait.params.m_total * gait.params.g)
+    fine = evaluate_alpha(model, gait.vc.alpha, gait.vc.q1_plus, gait.vc.q1_minus,
+                          phase_grid(gait.vc.degree, METRICS_GRID))
+    m = metrics(fine, settings, gait.params.m_total * gait.params.g)
     return zd, m
