@@ -1,0 +1,99 @@
+#!/usr/bin/env python3
+"""Throughput of the controller-in-the-loop MuJoCo walk vs plain mj_step with zero control.
+
+Both run on the same compiled model and timestep, side by side in this process,
+each repeated (best of ``--repeat``).  Figures: physics steps per second and
+simulated seconds per wall second; the ratio in-the-loop / plain is the figure of
+merit (goal: >= 0.5).  Not a test: timings depend on the machine and its load.
+
+Usage: .venv/bin/python scripts/bench_mujoco.py [--steps 20] [--repeat 3]
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a checkout without installing
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--steps", type=int, default=20, help="walking steps per in-the-loop run (default 20)")
+    parser.add_argument("--repeat", type=int, default=3, help="repetitions, best taken (default 3)")
+    parser.add_argument("--gait", default="default", help="gait file, 'default' or 'seed'")
+    args = parser.parse_args(argv)
+    if args.steps < 1 or args.repeat < 1:
+        print("bench_mujoco: --steps and --repeat must be >= 1", file=sys.stderr)
+        return 2
+
+    import mujoco
+
+    from walker_mj.cli.common import resolve_gait
+    from walker_mj.control.hzd import HZDController
+    from walker_mj.exceptions import WalkerError
+    from walker_mj.model.three_link import ThreeLinkModel
+    from walker_mj.sim.mujoco_model import MujocoWalker
+    from walker_mj.sim.mujoco_sim import MujocoOptions, run_mujoco
+
+    try:
+        gait = resolve_gait(args.gait)
+    except WalkerError as exc:
+        print(f"bench_mujoco: error: {exc}", file=sys.stderr)
+        return 2
+    walker = MujocoWalker(gait.params)
+    m, d = walker.model, walker.data
+    dt = m.opt.timestep
+    ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc)
+    q0, dq0 = gait.post_impact_state()
+    opt = MujocoOptions(record_traj=False)
+
+    loop_best, plain_best, plain_chunk_best = math.inf, math.inf, math.inf
+    n_phys = 0
+    for rep in range(args.repeat):
+        t0 = time.perf_counter()
+        run = run_mujoco(walker, ctrl, q0, dq0, args.steps, opt)
+        loop_wall = time.perf_counter() - t0
+        if run.status != "ok":
+            print(f"bench_mujoco: the walk ended early: {run.status} ({run.message})", file=sys.stderr)
+        n_phys = int(round(d.time / dt))  # physics steps the walk took
+        loop_best = min(loop_best, loop_wall)
+
+        # plain stepping, same model and timestep, zero control, same start, same number of steps
+        mujoco.mj_resetData(m, d)
+        walker.set_foot_collision(0, True)
+        walker.set_foot_collision(1, True)
+        walker.set_state(0, q0, dq0)
+        d.ctrl[:] = 0.0
+        t0 = time.perf_counter()
+        mujoco.mj_step(m, d, n_phys)
+        plain_best = min(plain_best, time.perf_counter() - t0)
+
+        # plain stepping called once per control period (the loop's call pattern, no Python work)
+        mujoco.mj_resetData(m, d)
+        walker.set_state(0, q0, dq0)
+        nsub = int(round(opt.control_dt / dt))
+        t0 = time.perf_counter()
+        for _ in range(n_phys // nsub):
+            mujoco.mj_step(m, d, nsub)
+        plain_chunk_best = min(plain_chunk_best, time.perf_counter() - t0)
+        print(f"repeat {rep + 1}/{args.repeat}: loop {loop_wall:.3f} s", file=sys.stderr)
+
+    sim_t = n_phys * dt
+    rows = [("controller in the loop (1 kHz, ZOH)", loop_best),
+            ("plain mj_step, zero control, one call", plain_best),
+            (f"plain mj_step, zero control, nstep={int(round(opt.control_dt / dt))} per call", plain_chunk_best)]
+    print(f"model: timestep {dt * 1e3:.3f} ms, {n_phys} physics steps = {sim_t:.2f} s simulated "
+          f"({args.steps} walking steps), best of {args.repeat}")
+    for name, wall in rows:
+        print(f"  {name:<48s} {n_phys / wall / 1e3:8.1f} k steps/s  {sim_t / wall:7.1f} x real time")
+    print(f"ratio in-the-loop / plain (one call): {plain_best / loop_best:.2f}   (goal >= 0.50)")
+    print(f"ratio in-the-loop / plain (per control period): {plain_chunk_best / loop_best:.2f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
