@@ -47,6 +47,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--jobs", type=pos_int, default=None, help="worker processes (default: the CPU count)")
     p.add_argument("--out", default="out/sweeps", help="output folder (default out/sweeps)")
     p.add_argument("--seed", type=_seed, default=0, help="base seed of the noise and random-mismatch samples")
+    p.add_argument("--no-scuff-check", action="store_true",
+                   help="do not end a run when the unarmed swing foot dips > 5 mm into the floor (only falls count)")
     p.add_argument("--force", action="store_true", help="overwrite existing outputs")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
@@ -73,14 +75,14 @@ def run(args: argparse.Namespace) -> int:
     if args.kind == "basin":
         from walker_mj.robust.basin import BasinSpec, run_basin
 
-        spec = BasinSpec(n=args.n or 11)
+        spec = BasinSpec(n=args.n or 11, scuff_check=not args.no_scuff_check)
         if args.steps:
             spec.n_steps = args.steps
         run_basin(gait, spec, jobs=jobs, out=out, force=True, progress=not args.quiet)
     else:
         from walker_mj.robust.sweeps import SweepSpec, run_sweep
 
-        spec = SweepSpec(n=args.n or 9, seed=args.seed, steps=args.steps)
+        spec = SweepSpec(n=args.n or 9, seed=args.seed, steps=args.steps, scuff_check=not args.no_scuff_check)
         run_sweep(args.kind, gait, spec, jobs=jobs, out=out, force=True, progress=not args.quiet)
     print(f"[sweep] {args.kind}: {time.perf_counter() - t0:.1f} s with {jobs} job(s)", file=sys.stderr)
     return 0

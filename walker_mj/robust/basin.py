@@ -85,7 +85,7 @@ def _ideal_contact_violation(model, run, mu: float) -> str:
 
 
 def basin_point(gait: Gait, engine: str, d_rate: float, d_torso: float, n_steps: int, ref: list,
-                tol: float, chunk: int = 4, scuff_depth: float = 5e-3, mu: float = 1.0) -> dict:
+                tol: float, chunk: int = 4, scuff_depth: float | None = 5e-3, mu: float = 1.0) -> dict:
     """Walk one perturbed initial state; returns inputs, status, steps, converged, errors.
 
     The ideal run is simulated ``chunk`` steps at a time (continuing from the
@@ -116,7 +116,7 @@ def basin_point(gait: Gait, engine: str, d_rate: float, d_torso: float, n_steps:
         while len(errors) < n_steps:
             k = min(chunk, n_steps - len(errors))
             run = simulate_ideal(model, ctrl, q, dq, k, rtol=1e-7, atol=1e-8, sample_dt=0.005)
-            t_scuff = _ideal_scuff_time(model, run, scuff_depth)
+            t_scuff = None if scuff_depth is None else _ideal_scuff_time(model, run, scuff_depth)
             if not contact:
                 contact = _ideal_contact_violation(model, run, mu)
             if t_scuff is not None:
@@ -138,7 +138,7 @@ def basin_point(gait: Gait, engine: str, d_rate: float, d_torso: float, n_steps:
 
         # MuJoCo cannot be resumed cheaply from a pre-impact state (contact transient),
         # so it walks the whole run at once: it is fast enough.
-        run = walk_mujoco(gait, {"n_steps": n_steps}, q0=q0, dq0=dq0)
+        run = walk_mujoco(gait, {"n_steps": n_steps, "scuff_check": scuff_depth is not None}, q0=q0, dq0=dq0)
         errors = _errors(run.steps, ref)
         status, message = run.status, run.message
     else:
@@ -152,7 +152,23 @@ def basin_point(gait: Gait, engine: str, d_rate: float, d_torso: float, n_steps:
 def reference_orbit(gait: Gait, engine: str, n_ref: int = 20) -> list:
     """z of the engine's own periodic orbit (ideal: the gait's fixed point; MuJoCo: a settled walk)."""
     if engine == "ideal":
-        return section(gait.q_minus, gait.dq_minus).tolist()
+        from walker_mj.control.hzd import HZDController
+        from walker_mj.model.three_link import ThreeLinkModel
+        from walker_mj.sim.ideal import simulate_ideal
+
+        model = ThreeLinkModel(gait.params)
+        z = section(gait.q_minus, gait.dq_minus)
+        q, dq = gait.post_impact_state()
+        # the stored fixed point, unless one step moves it (a gait stored off its orbit): then settle
+        for n in (1, n_ref):
+            run = simulate_ideal(model, HZDController(model, gait.vc), q, dq, n, rtol=1e-9, atol=1e-9,
+                                 sample_dt=0.05)
+            if run.status != "ok":
+                raise WalkerError(f"the unperturbed ideal walk fails ({run.status}: {run.message})")
+            z_next = section(run.steps[-1].q_minus, run.steps[-1].dq_minus)
+            if n == 1 and np.max(np.abs(z_next - z)) < 1e-6:
+                return z.tolist()
+        return z_next.tolist()
     from walker_mj.robust.sweeps import walk_mujoco
 
     run = walk_mujoco(gait, {"n_steps": n_ref})
@@ -172,19 +188,24 @@ class BasinSpec:
         n_steps: Steps within which the run must reach the orbit.
         tol: Convergence tolerance on z (max-norm) [rad, rad/s].
         engines: Engines computed.
+        scuff_check: End a run when the unarmed swing foot dips more than 5 mm into
+            the floor (both engines).
+        n_ref: Steps of the unperturbed walks that settle onto each engine's orbit.
     """
 
     n: int = 11
     rate_span: float = 0.6
-    torso_span: float = 0.5
+    torso_span: float = 0.3
     n_steps: int = 15
     tol: float = 0.02
     engines: tuple = ENGINES
+    scuff_check: bool = True
+    n_ref: int = 20
 
 
 def run_basin(gait: Gait, spec: BasinSpec | None = None, jobs: int = 1, executor=None,
               out: str | Path | None = None, force: bool = True, progress: bool = True,
-              stream=sys.stdout) -> dict:
+              stream="stdout") -> dict:
     """Compute the basin on the grid for each engine; write ``basin.json`` / ``basin.png`` in ``out``.
 
     Returns:
@@ -202,9 +223,10 @@ def run_basin(gait: Gait, spec: BasinSpec | None = None, jobs: int = 1, executor
     n = max(int(spec.n), 2)
     rates = [float(round(v, 10)) for v in np.linspace(-spec.rate_span, spec.rate_span, n)]
     torsos = [float(round(v, 10)) for v in np.linspace(-spec.torso_span, spec.torso_span, n)]
-    refs = {e: reference_orbit(gait, e) for e in spec.engines}
+    refs = {e: reference_orbit(gait, e, spec.n_ref) for e in spec.engines}
     tasks = [{"gait": gait, "engine": e, "d_rate": a, "d_torso": b, "n_steps": spec.n_steps, "ref": refs[e],
-              "tol": spec.tol} for e in spec.engines for a in rates for b in torsos]
+              "tol": spec.tol, "scuff_depth": 5e-3 if spec.scuff_check else None}
+             for e in spec.engines for a in rates for b in torsos]
     runs = run_tasks(basin_point, tasks, jobs=jobs, executor=executor, label="basin", progress=progress)
     summary = {}
     for e in spec.engines:
@@ -223,6 +245,8 @@ def run_basin(gait: Gait, spec: BasinSpec | None = None, jobs: int = 1, executor
     if paths:
         atomic_write_json(paths[0], doc, force=True)
         plot_basin(doc, paths[1])
+    if stream == "stdout":
+        stream = sys.stdout
     if stream is not None:
         print(f"basin: {len(runs)} runs ({n} x {n} grid per engine, tol {spec.tol:g}, {spec.n_steps} steps)",
               file=stream)
@@ -267,7 +291,8 @@ def plot_basin(doc: dict, path: str | Path) -> Path:
     from walker_mj.plots import _save
 
     engines = list(doc["spec"]["engines"])
-    fig, axes = plt.subplots(1, len(engines), figsize=(4.2 * len(engines) + 0.6, 3.8), sharey=True, squeeze=False)
+    fig, axes = plt.subplots(1, len(engines), figsize=(4.2 * len(engines) + 0.6, 3.8), sharey=True, squeeze=False,
+                             layout="constrained")
     cmap = ListedColormap(["#d73027", "#fee08b", "#1a9850"])
     for ax, e in zip(axes[0], engines):
         sel = [r for r in doc["runs"] if r["inputs"]["engine"] == e]
@@ -292,7 +317,6 @@ def plot_basin(doc: dict, path: str | Path) -> Path:
         ax.set_xlabel("offset on dq1+ [rad/s]  (+: slower)")
     axes[0][0].set_ylabel("offset on torso q3+ [rad]")
     fig.suptitle("Basin of attraction (green: converges, yellow: walks, red: falls)", fontsize=10)
-    fig.tight_layout()
     return _save(fig, path)
 
 

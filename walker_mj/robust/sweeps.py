@@ -20,7 +20,12 @@ each walked by :func:`run_case` in MuJoCo under the HZD controller of the gait
   given at every control period (the fall/arming logic sees the true state);
 * ``torque_limit``: motor torque saturation L [N m]: the hip actuators'
   ``ctrlrange`` is set to [-L, L] (MuJoCo clamps) and the controller saturates
-  its outputs |u_i| <= L too.
+  its outputs |u_i| <= L too;
+* ``scuff_check``: False turns MuJoCo's scuff status off (the unarmed swing
+  foot may then pass through the floor, as in the ideal model; only falls,
+  divergence and missed impacts end a run).  On by default: the shipped gaits
+  pass mid-stance with zero nominal clearance, so a few millimetres of swing-foot
+  tracking error already count as a scuff (the run's default 5 mm tolerance).
 
 Runs go through :func:`walker_mj.robust.runner.run_tasks` (a process pool by
 default, or any ``concurrent.futures.Executor``); the JSON of a sweep depends only
@@ -100,22 +105,22 @@ def plant_params(nominal: WalkerParams, scales: dict | None) -> WalkerParams:
     return nominal.replace(**{k: getattr(nominal, k) * float(v) for k, v in scales.items()})
 
 
-def walk_mujoco(gait: Gait, case: dict, q0=None, dq0=None, kp: float = 3200.0, kd: float = 320.0):
-    """Walk one case (see the module docstring) in MuJoCo; returns the :class:`RunResult`.
+def setup_case(gait: Gait, case: dict, kp: float = 3200.0, kd: float = 320.0):
+    """The MuJoCo plant, loop options and controller of one case (see the module docstring).
 
-    Args:
-        gait: The gait; its parameters and constraints define the controller.
-        case: The case's inputs.
-        q0, dq0: Initial seed state [rad, rad/s] (default: the gait's post-impact state).
-        kp, kd: Output gains [1/s^2, 1/s].
+    Returns:
+        (walker, options, controller, hooks): ``hooks`` are the keyword arguments
+        (``hook``, ``measure``) to hand to :func:`~walker_mj.sim.mujoco_sim.run_mujoco`.
     """
     from walker_mj.control.hzd import HZDController
     from walker_mj.model.three_link import ThreeLinkModel
     from walker_mj.sim.mujoco_model import MujocoWalker
-    from walker_mj.sim.mujoco_sim import MujocoOptions, run_mujoco
+    from walker_mj.sim.mujoco_sim import MujocoOptions
 
     limit = case.get("torque_limit")
     opt = MujocoOptions(record_traj=False, torque_limit=limit)
+    if case.get("scuff_check", True) is False:
+        opt.scuff_depth = None
     walker = MujocoWalker(plant_params(gait.params, case.get("plant")), scene=True)
     m = walker.model
     slope = math.radians(float(case.get("slope_deg", 0.0)))
@@ -126,8 +131,6 @@ def walk_mujoco(gait: Gait, case: dict, q0=None, dq0=None, kp: float = 3200.0, k
         m.actuator_ctrllimited[:] = 1
         m.actuator_ctrlrange[:] = (-float(limit), float(limit))
     ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc, kp=kp, kd=kd, torque_limit=limit)
-    if q0 is None or dq0 is None:
-        q0, dq0 = gait.post_impact_state()
     hooks: dict[str, Any] = {}
     push = case.get("push")
     if push:
@@ -138,8 +141,25 @@ def walk_mujoco(gait: Gait, case: dict, q0=None, dq0=None, kp: float = 3200.0, k
     noise = case.get("noise")
     if noise and (noise.get("sigma_q", 0.0) > 0 or noise.get("sigma_dq", 0.0) > 0):
         hooks["measure"] = _Noise(noise.get("sigma_q", 0.0), noise.get("sigma_dq", 0.0), noise["seed"])
+    return walker, opt, ctrl, hooks
+
+
+def walk_mujoco(gait: Gait, case: dict, q0=None, dq0=None, kp: float = 3200.0, kd: float = 320.0):
+    """Walk one case in MuJoCo; returns the :class:`~walker_mj.sim.records.RunResult`.
+
+    Args:
+        gait: The gait; its parameters and constraints define the controller.
+        case: The case's inputs (see the module docstring).
+        q0, dq0: Initial seed state [rad, rad/s] (default: the gait's post-impact state).
+        kp, kd: Output gains [1/s^2, 1/s].
+    """
+    from walker_mj.sim.mujoco_sim import run_mujoco
+
+    walker, opt, ctrl, hooks = setup_case(gait, case, kp, kd)
+    if q0 is None or dq0 is None:
+        q0, dq0 = gait.post_impact_state()
     run = run_mujoco(walker, ctrl, q0, dq0, int(case["n_steps"]), opt, **hooks)
-    if push:
+    if "hook" in hooks:
         run.info["push_time"] = hooks["hook"].t_applied
     return run
 
@@ -182,20 +202,22 @@ class SweepSpec:
         torque_min, torque_max: Range of torque limits tried [N m].
         steps: Steps to walk (None: the kind's default: push 20 after the push,
             slope 50, others 20).
+        scuff_check: Count a scuff of the unarmed swing foot as a failure.
     """
 
     n: int = 9
     seed: int = 0
-    push_max: float = 12.0
+    push_max: float = 15.0
     push_phases: tuple = (0.1, 0.3, 0.5, 0.7, 0.9)
-    slope_max: float = 8.0
+    slope_max: float = 4.0
     mismatch: float = 0.2
-    sigma_q_max: float = 0.02
-    sigma_dq_max: float = 0.4
+    sigma_q_max: float = 0.005
+    sigma_dq_max: float = 0.1
     noise_repeats: int = 3
-    torque_min: float = 4.0
+    torque_min: float = 16.0
     torque_max: float = 40.0
     steps: int | None = None
+    scuff_check: bool = True
 
 
 def _grid(lo: float, hi: float, n: int) -> list[float]:
@@ -204,6 +226,14 @@ def _grid(lo: float, hi: float, n: int) -> list[float]:
 
 def make_cases(kind: str, spec: SweepSpec) -> list[dict]:
     """The list of cases of a sweep (deterministic in ``spec``)."""
+    cases = _make_cases(kind, spec)
+    if not spec.scuff_check:
+        for c in cases:
+            c["scuff_check"] = False
+    return cases
+
+
+def _make_cases(kind: str, spec: SweepSpec) -> list[dict]:
     n = max(int(spec.n), 2)
     if kind == "push":
         steps = PUSH_STEP + 1 + (spec.steps or 20)
@@ -360,7 +390,7 @@ def plot_sweep(kind: str, runs: list[dict], path: str | Path, title: str = "") -
     if kind == "push":
         phases = sorted({r["inputs"]["push"]["phase"] for r in runs})
         mags = sorted({abs(r["inputs"]["push"]["impulse"]) for r in runs})
-        fig, axes = plt.subplots(1, 2, figsize=(8.0, 3.4), sharey=True)
+        fig, axes = plt.subplots(1, 2, figsize=(8.0, 3.4), sharey=True, layout="constrained")
         need = runs[0]["inputs"]["n_steps"] if runs else 1
         for ax, (name, sgn) in zip(axes, (("forward", 1.0), ("backward", -1.0))):
             grid = np.full((len(mags), len(phases)), np.nan)
@@ -378,7 +408,7 @@ def plot_sweep(kind: str, runs: list[dict], path: str | Path, title: str = "") -
         axes[0].set_ylabel("impulse on the torso [N s]")
         fig.colorbar(im, ax=axes, label="fraction of steps walked")
     elif kind == "slope":
-        fig, ax = plt.subplots(figsize=(5.6, 3.4))
+        fig, ax = plt.subplots(figsize=(5.6, 3.4), layout="constrained")
         a = [r["inputs"]["slope_deg"] for r in runs]
         st = [r["steps"] for r in runs]
         col = ["C2" if _ok(r) else "C3" for r in runs]
@@ -387,7 +417,7 @@ def plot_sweep(kind: str, runs: list[dict], path: str | Path, title: str = "") -
         ax.set_xlabel("ground slope [deg] (positive uphill)")
         ax.set_ylabel("steps walked")
     elif kind == "mismatch":
-        fig, axes = plt.subplots(1, 2, figsize=(8.6, 3.5))
+        fig, axes = plt.subplots(1, 2, figsize=(8.6, 3.5), layout="constrained")
         need = runs[0]["inputs"]["n_steps"] if runs else 1
         for i, f in enumerate(MISMATCH_FIELDS):
             sel = [r for r in runs if r["inputs"].get("group") == "one" and f in r["inputs"]["plant"]]
@@ -409,7 +439,7 @@ def plot_sweep(kind: str, runs: list[dict], path: str | Path, title: str = "") -
             axes[1].set_xlabel("torso mass error [%]")
             axes[1].set_ylabel("leg length error [%]")
     elif kind == "noise":
-        fig, axes = plt.subplots(1, 2, figsize=(8.0, 3.2))
+        fig, axes = plt.subplots(1, 2, figsize=(8.0, 3.2), layout="constrained")
         for ax, (channel, key, unit) in zip(axes, (("q", "sigma_q", "rad"), ("dq", "sigma_dq", "rad/s"))):
             sel = [r for r in runs if r["inputs"]["channel"] == channel]
             lv = sorted({r["inputs"]["noise"][key] for r in sel})
@@ -419,7 +449,7 @@ def plot_sweep(kind: str, runs: list[dict], path: str | Path, title: str = "") -
             ax.set_xlabel(f"noise std on {'angles' if channel == 'q' else 'rates'} [{unit}]")
             ax.set_ylabel("fraction of runs walking")
     elif kind == "torque_limit":
-        fig, ax = plt.subplots(figsize=(5.6, 3.4))
+        fig, ax = plt.subplots(figsize=(5.6, 3.4), layout="constrained")
         lim = [r["inputs"]["torque_limit"] for r in runs]
         st = [r["steps"] for r in runs]
         ax.plot(lim, st, "-", color="0.6", lw=0.8)
@@ -429,7 +459,6 @@ def plot_sweep(kind: str, runs: list[dict], path: str | Path, title: str = "") -
     else:
         raise WalkerError(f"unknown sweep kind '{kind}'")
     fig.suptitle(title or f"MuJoCo robustness sweep: {kind} (green: walked all steps)", fontsize=10)
-    fig.tight_layout()
     return _save(fig, path)
 
 
@@ -448,7 +477,7 @@ def output_paths(kind: str, out: str | Path) -> tuple[Path, Path]:
 
 def run_sweep(kind: str, gait: Gait, spec: SweepSpec | None = None, jobs: int = 1, executor=None,
               out: str | Path | None = None, force: bool = True, progress: bool = True,
-              stream=sys.stdout) -> dict:
+              stream="stdout") -> dict:
     """Run one sweep; write ``sweep_<kind>.json`` and ``.png`` in ``out`` (if given); print its table.
 
     Args:
@@ -460,7 +489,7 @@ def run_sweep(kind: str, gait: Gait, spec: SweepSpec | None = None, jobs: int = 
         out: Output folder (None: write nothing).
         force: Overwrite existing outputs.
         progress: Progress bar on stderr.
-        stream: Where the summary table goes (None: nowhere).
+        stream: Where the summary table goes ("stdout": the current sys.stdout; None: nowhere).
 
     Returns:
         The sweep document (what the JSON holds).
@@ -481,6 +510,8 @@ def run_sweep(kind: str, gait: Gait, spec: SweepSpec | None = None, jobs: int = 
     if paths:
         atomic_write_json(paths[0], doc, force=True)
         plot_sweep(kind, runs, paths[1])
+    if stream == "stdout":
+        stream = sys.stdout
     if stream is not None:
         n_ok = sum(map(_ok, runs))
         print(f"sweep {kind}: {len(runs)} runs, {n_ok} walked all their steps", file=stream)
@@ -491,4 +522,5 @@ def run_sweep(kind: str, gait: Gait, spec: SweepSpec | None = None, jobs: int = 
     return doc
 
 
-__all__ = ["KINDS", "SweepSpec", "make_cases", "plot_sweep", "run_case", "run_sweep", "summarise", "walk_mujoco"]
+__all__ = ["KINDS", "SweepSpec", "make_cases", "plot_sweep", "run_case", "run_sweep", "setup_case", "summarise",
+           "walk_mujoco"]

@@ -1,0 +1,200 @@
+"""Robustness sweeps and the basin: each perturbation does what it says, tiny sweeps of every kind run,
+and results do not depend on the number of jobs."""
+
+import json
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from walker_mj.gait.gaitfile import default_gait
+from walker_mj.robust import sweeps
+from walker_mj.robust.basin import BasinSpec, basin_point, perturbed_state, run_basin
+from walker_mj.robust.sweeps import KINDS, SweepSpec, make_cases, run_sweep, setup_case, summarise
+from walker_mj.sim.mujoco_sim import run_mujoco
+
+
+@pytest.fixture(scope="module")
+def gait():
+    """The shipped default gait."""
+    return default_gait()
+
+
+def tiny(kind):
+    """A sweep spec with 2 levels and very short runs."""
+    return SweepSpec(n=2, steps=1, push_phases=(0.5,), noise_repeats=1, seed=3)
+
+
+# ---------------------------------------------------------------------- the perturbations
+def test_slope_tilts_gravity_keeping_its_magnitude(gait):
+    """A slope of a degrees uphill gives gravity g (-sin a, 0, -cos a): same |g|, pointing back."""
+    walker, *_ = setup_case(gait, {"n_steps": 1, "slope_deg": 3.0})
+    g = np.array(walker.model.opt.gravity)
+    a = math.radians(3.0)
+    assert np.allclose(g, gait.params.g * np.array([-math.sin(a), 0.0, -math.cos(a)]), atol=1e-12)
+    assert abs(np.linalg.norm(g) - gait.params.g) < 1e-12
+
+
+def test_mismatch_changes_the_plant_not_the_controller(gait):
+    """Plant scale factors change MuJoCo's masses and lengths; the controller keeps the nominal model."""
+    walker, _, ctrl, _ = setup_case(gait, {"n_steps": 1, "plant": {"m_torso": 1.2, "r": 0.9}})
+    m = walker.model
+    tm = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "torso_mass")
+    assert abs(m.body_mass[tm] - 1.2 * gait.params.m_torso) < 1e-9
+    assert abs(walker.r - 0.9 * gait.params.r) < 1e-12
+    assert ctrl.model.params == gait.params
+
+
+def test_noise_is_seeded_zero_mean_with_the_requested_std():
+    """The measurement noise repeats for a seed, and its sample std matches sigma within 5 %."""
+    a = sweeps._Noise(0.01, 0.2, seed=5)
+    b = sweeps._Noise(0.01, 0.2, seed=5)
+    xa = np.array([a(0, 0, 0, 0, 0, 0) for _ in range(4000)])
+    xb = np.array([b(0, 0, 0, 0, 0, 0) for _ in range(4000)])
+    assert np.array_equal(xa, xb)
+    assert np.all(np.abs(xa[:, :3].std(axis=0) / 0.01 - 1) < 0.05)
+    assert np.all(np.abs(xa[:, 3:].std(axis=0) / 0.2 - 1) < 0.05)
+    assert np.all(np.abs(xa.mean(axis=0)) < 4 * np.array([0.01] * 3 + [0.2] * 3) / math.sqrt(4000))
+
+
+def test_torque_limit_caps_the_motor_torques(gait):
+    """With a limit L below the gait's peak torque, MuJoCo's motor torques never exceed L (and reach it)."""
+    limit = 20.0
+    walker, opt, ctrl, _ = setup_case(gait, {"n_steps": 1, "torque_limit": limit})
+    seen = []
+    run_mujoco(walker, ctrl, *gait.post_impact_state(), 1, opt,
+               hook=lambda w, n, s: seen.append(np.abs(w.data.actuator_force).max()))
+    seen = np.array(seen[1:])  # actuator forces of the previous control period
+    assert seen.max() <= limit + 1e-9
+    assert seen.max() > 0.99 * limit
+
+
+def test_push_is_applied_once_at_the_requested_step_and_phase(gait):
+    """The push force acts for one control period, in step k, once the phase reaches s, with F dt = P."""
+    walker, opt, ctrl, hooks = setup_case(gait, {"n_steps": 3, "push": {"step": 1, "phase": 0.4, "impulse": 3.0}})
+    push = hooks["hook"]
+    body = push.body
+    log = []
+
+    def spy(w, n, s):
+        push(w, n, s)
+        log.append((n, s, float(w.data.xfrc_applied[body, 0])))
+
+    run_mujoco(walker, ctrl, *gait.post_impact_state(), 3, opt, hook=spy)
+    on = [(n, s, f) for n, s, f in log if f != 0.0]
+    assert len(on) == 1
+    n, s, f = on[0]
+    assert n == 1 and s >= 0.4
+    assert abs(f * opt.control_dt - 3.0) < 1e-12
+    earlier = [s2 for n2, s2, _ in log if n2 == 1 and s2 < s]
+    assert earlier and max(earlier) < 0.4  # the first period past the phase
+
+
+def test_large_backward_push_is_not_survived_but_none_is(gait):
+    """With no push the gait walks; a 30 N s backward push on the torso ends the walk early."""
+    ok = sweeps.run_case(gait, {"n_steps": 4, "push": {"step": 1, "phase": 0.5, "impulse": 0.0}})
+    bad = sweeps.run_case(gait, {"n_steps": 4, "push": {"step": 1, "phase": 0.5, "impulse": -30.0}})
+    assert ok["status"] == "ok" and ok["steps"] == 4
+    assert bad["status"] != "ok" and bad["steps"] < 4
+
+
+# ---------------------------------------------------------------------- summaries (synthetic runs)
+def _run(inputs, ok):
+    return {"inputs": inputs, "status": "ok" if ok else "fell", "steps": 0, "message": ""}
+
+
+def test_summary_takes_the_contiguous_range_only():
+    """Headline limits stop at the first failure from the nominal side, ignoring isolated later successes."""
+    runs = [_run({"n_steps": 5, "torque_limit": v}, ok) for v, ok in
+            [(10.0, True), (15.0, False), (20.0, True), (25.0, True), (30.0, True)]]
+    assert summarise("torque_limit", runs)["lowest_torque_limit_walking"] == 20.0
+    runs = [_run({"n_steps": 5, "slope_deg": a}, ok) for a, ok in
+            [(-2.0, True), (-1.0, False), (0.0, True), (1.0, True), (2.0, False), (3.0, True)]]
+    assert summarise("slope", runs)["slope_range_deg"] == [0.0, 1.0]
+    runs = [_run({"n_steps": 5, "push": {"step": 2, "phase": 0.5, "impulse": p}}, ok) for p, ok in
+            [(2.0, True), (4.0, True), (6.0, False), (8.0, True), (-2.0, False), (-4.0, True)]]
+    s = summarise("push", runs)["largest_push_survived"]
+    assert s["forward"]["0.5"] == 4.0 and s["backward"]["0.5"] == 0.0
+
+
+# ---------------------------------------------------------------------- tiny sweeps
+@pytest.mark.parametrize("kind", KINDS)
+def test_tiny_sweep_of_each_kind_writes_json_and_png(kind, gait, tmp_path, capsys):
+    """Every sweep kind runs its cases, records inputs/status/steps of each, writes JSON + PNG, prints a table."""
+    doc = run_sweep(kind, gait, tiny(kind), jobs=1, out=tmp_path, progress=False)
+    data = json.loads((tmp_path / f"sweep_{kind}.json").read_text())
+    assert data == json.loads(json.dumps(doc))
+    assert data["n_runs"] == len(make_cases(kind, tiny(kind))) == len(data["runs"]) > 0
+    for r in data["runs"]:
+        assert {"inputs", "status", "steps", "message"} <= set(r)
+        assert 0 <= r["steps"] <= r["inputs"]["n_steps"]
+        assert (r["status"] == "ok") == (r["steps"] == r["inputs"]["n_steps"])
+    png = (tmp_path / f"sweep_{kind}.png").read_bytes()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) < 300_000
+    assert f"sweep {kind}:" in capsys.readouterr().out
+
+
+def test_sweep_results_identical_for_one_and_two_jobs(gait):
+    """The seeded noise sweep gives identical runs with 1 job and with 2 worker processes."""
+    spec = SweepSpec(n=2, steps=2, noise_repeats=2, seed=11, sigma_q_max=0.002, sigma_dq_max=0.02)
+    one = run_sweep("noise", gait, spec, jobs=1, progress=False, stream=None)
+    two = run_sweep("noise", gait, spec, jobs=2, progress=False, stream=None)
+    assert one == two
+    seeds = [r["inputs"]["noise"]["seed"] for r in one["runs"]]
+    assert len(set(seeds)) == len(seeds)
+
+
+def test_interrupted_sweep_leaves_previous_output_intact(gait, tmp_path, monkeypatch):
+    """A sweep interrupted mid-way (Ctrl-C) leaves the old JSON as it was and no temporary files."""
+    old = tmp_path / "sweep_slope.json"
+    old.write_text('{"old": true}\n')
+    calls = []
+
+    def interrupted(gait, case):
+        calls.append(case)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        return {"inputs": case, "status": "ok", "steps": case["n_steps"], "message": ""}
+
+    monkeypatch.setattr(sweeps, "run_case", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        run_sweep("slope", gait, SweepSpec(n=3, steps=1), jobs=1, out=tmp_path, force=True, progress=False,
+                  stream=None)
+    assert old.read_text() == '{"old": true}\n'
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["sweep_slope.json"]
+
+
+def test_refuses_existing_output_without_force(gait, tmp_path):
+    """run_sweep refuses to overwrite an existing output unless force, before running anything."""
+    (tmp_path / "sweep_slope.png").write_text("x")
+    with pytest.raises(FileExistsError):
+        run_sweep("slope", gait, SweepSpec(n=2, steps=1), out=tmp_path, force=False, progress=False)
+
+
+# ---------------------------------------------------------------------- basin
+def test_basin_nominal_point_converges_and_a_large_slow_down_falls(gait):
+    """The unperturbed post-impact state is on the orbit (converges); slowing dq1+ by 0.6 rad/s falls back."""
+    ref = list(np.r_[gait.q_minus[[0, 2]], gait.dq_minus])
+    r = basin_point(gait, "ideal", 0.0, 0.0, 2, ref, 0.02)
+    assert r["converged"] and r["final_error"] < 1e-5
+    r = basin_point(gait, "ideal", 0.6, 0.0, 2, ref, 0.02)
+    assert not r["converged"] and r["status"] != "ok"
+
+
+def test_perturbed_state_moves_only_the_requested_coordinates(gait):
+    """d_rate changes only dq1+ and d_torso only q3+; the feet stay where they were."""
+    q0, dq0 = gait.post_impact_state()
+    q, dq = perturbed_state(gait, 0.1, -0.2)
+    assert np.allclose(q - q0, [0, 0, -0.2]) and np.allclose(dq - dq0, [0.1, 0, 0])
+
+
+def test_tiny_basin_both_engines(gait, tmp_path):
+    """A 2 x 2 basin runs in both engines, writes basin.json + basin.png, identical for 1 and 2 jobs."""
+    spec = BasinSpec(n=2, rate_span=0.1, torso_span=0.05, n_steps=2, tol=0.5, n_ref=3)
+    a = run_basin(gait, spec, jobs=1, out=tmp_path, progress=False, stream=None)
+    b = run_basin(gait, spec, jobs=2, progress=False, stream=None)
+    assert a == b
+    assert {r["inputs"]["engine"] for r in a["runs"]} == {"ideal", "mujoco"} and a["n_runs"] == 8
+    assert (tmp_path / "basin.png").read_bytes()[:4] == b"\x89PNG"
+    assert json.loads((tmp_path / "basin.json").read_text())["n_runs"] == 8
