@@ -79,13 +79,15 @@ def _gait_argv(command, path, tmp_path):
         "render": ["render", "--gait", path, "--out", out / "walk.mp4", "--steps", 1],
         "evaluate": ["evaluate", path],
         "sweep": ["sweep", "slope", "--gait", path, "--out", out, "--n", 2, "--jobs", 1],
+        "view": ["view", "--gait", path, "--steps", 1],
     }.get(command)
 
 
 @pytest.mark.parametrize("case", GAIT_CASES)
-@pytest.mark.parametrize("command", [c for c in ("simulate", "render", "evaluate", "sweep") if c in COMMANDS])
+@pytest.mark.parametrize("command", [c for c in ("simulate", "render", "evaluate", "sweep", "view") if c in COMMANDS])
 def test_bad_gait_file_is_one_error_line_before_work(command, case, bad_files, tmp_path, capsys):
     """A malformed, schema-violating or missing gait file: one error line naming the file, exit 2, no output."""
+    # 'view' needs a display for real work; with a bad gait it must fail on the gait first, display or not
     argv = _gait_argv(command, bad_files[case], tmp_path)
     rc, _, err = run_cli(argv, capsys)
     assert_one_error_line(rc, err, bad_files[case].name)

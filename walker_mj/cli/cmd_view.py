@@ -49,6 +49,7 @@ class _ViewerHook:
 
 def run(args: argparse.Namespace) -> int:
     """Execute ``view``."""
+    gait = resolve_gait(args.gait)  # validate the input before anything else
     if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
         raise WalkerError("view needs a display (DISPLAY is not set); use 'walker-mj render' for off-screen video")
     import mujoco.viewer
@@ -58,7 +59,6 @@ def run(args: argparse.Namespace) -> int:
     from walker_mj.sim.mujoco_model import MujocoWalker
     from walker_mj.sim.mujoco_sim import MujocoOptions, run_mujoco
 
-    gait = resolve_gait(args.gait)
     walker = MujocoWalker(gait.params)
     ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc, kp=args.kp, kd=args.kd)
     q0, dq0 = gait.post_impact_state()
