@@ -76,7 +76,7 @@ class MujocoOptions:
     control_dt: float = 1e-3
     timestep: float | None = None
     foot_radius: float = FOOT_RADIUS
-    debounce: float = 1e-3
+    debounce: float = 2e-3
     impact_torque: str = "zero"
     release_at_contact: bool = True
     torque_limit: float | None = None
