@@ -31,7 +31,7 @@ from typing import Callable, Iterable, Iterator
 import numpy as np
 
 from walker_mj.exceptions import RenderError, WalkerError
-from walker_mj.render.backend import ensure_backend
+from walker_mj.render.backend import INSTALL_HINT, ensure_backend
 
 CAMERA = "side"
 """Name of the tracking side camera in ``models/scene.xml``."""
@@ -119,7 +119,9 @@ class SceneRenderer:
         try:
             self.renderer = mujoco.Renderer(model, self.height, self.width)
         except Exception as exc:  # GL context or framebuffer failures
-            raise RenderError(f"cannot start the off-screen renderer: {str(exc).splitlines()[0]}") from None
+            text = str(exc).strip().splitlines()
+            raise RenderError(f"cannot start the off-screen renderer: {text[0] if text else type(exc).__name__}; "
+                              f"{INSTALL_HINT}") from None
         self._flags = {
             mujoco.mjtRndFlag.mjRND_SHADOW: settings.shadows,
             mujoco.mjtRndFlag.mjRND_REFLECTION: settings.reflections,
@@ -487,7 +489,9 @@ def render_run(result, params, out: str | Path, width: int = 640, height: int = 
     if caption:
         name = {"mujoco": "MuJoCo", "ideal": "ideal model"}.get(result.engine, result.engine)
         what = f"{name} (solid)" + (" vs ideal hybrid model (ghost)" if ghost is not None else "")
-        captions = [f"{what}   t = {tk:5.2f} s" for tk in times]
+        t_drawn = float(t[-1])
+        captions = [f"{what}   t = {tk:5.2f} s" + (f"   ({name} run ended: {result.status})" if tk > t_drawn + 1e-9 else "")
+                    for tk in times]
     t0 = time.perf_counter()
     frames = render_qpos(model, qpos, width, height, settings, decorate, progress, label=f"render {Path(out).name}",
                          captions=captions)
