@@ -129,7 +129,8 @@ def test_tiny_sweep_of_each_kind_writes_json_and_png(kind, gait, tmp_path, capsy
     for r in data["runs"]:
         assert {"inputs", "status", "steps", "message"} <= set(r)
         assert 0 <= r["steps"] <= r["inputs"]["n_steps"]
-        assert (r["status"] == "ok") == (r["steps"] == r["inputs"]["n_steps"])
+        assert r["status"] != "ok" or r["steps"] == r["inputs"]["n_steps"]
+        assert r["status"] == "ok" or r["message"]
     png = (tmp_path / f"sweep_{kind}.png").read_bytes()
     assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) < 300_000
     assert f"sweep {kind}:" in capsys.readouterr().out

@@ -194,8 +194,13 @@ class SweepSpec:
         seed: Base seed (noise sweep, random mismatch samples).
         push_max: Largest push impulse tried [N s].
         push_phases: Gait phases s at which pushes are applied.
-        slope_max: Largest slope magnitude tried [deg].
-        mismatch: Largest relative parameter error (0.2 = +-20 %).
+        slope_max: Largest (uphill) slope tried [deg]; the range is symmetric unless slope_min is set.
+        mismatch: Largest relative parameter error of the 2-D map (m_torso x r) and of
+            the random all-field samples (0.2 = +-20 %).
+        mismatch_wide: Span of the one-field-at-a-time scan (0.5 = +-50 %), to find
+            where each field alone stops walking.
+        map_n: Levels per axis of the 2-D mismatch map.
+        slope_min: Most negative (downhill) slope tried [deg] (None: -slope_max).
         sigma_q_max: Largest angle noise [rad].
         sigma_dq_max: Largest rate noise [rad/s].
         noise_repeats: Seeded repetitions per noise level.
@@ -211,6 +216,9 @@ class SweepSpec:
     push_phases: tuple = (0.1, 0.3, 0.5, 0.7, 0.9)
     slope_max: float = 4.0
     mismatch: float = 0.2
+    mismatch_wide: float = 0.5
+    map_n: int = 5
+    slope_min: float | None = None
     sigma_q_max: float = 0.005
     sigma_dq_max: float = 0.1
     noise_repeats: int = 3
@@ -242,12 +250,15 @@ def _make_cases(kind: str, spec: SweepSpec) -> list[dict]:
                 for sgn in (1.0, -1.0) for ph in spec.push_phases for p in mags]
     if kind == "slope":
         k = n if n % 2 else n + 1  # odd: includes the flat floor
-        return [{"n_steps": spec.steps or 50, "slope_deg": a} for a in _grid(-spec.slope_max, spec.slope_max, k)]
+        lo = -spec.slope_max if spec.slope_min is None else spec.slope_min
+        return [{"n_steps": spec.steps or 50, "slope_deg": a} for a in _grid(lo, spec.slope_max, k)]
     if kind == "mismatch":
         k = n if n % 2 else n + 1
-        scales = _grid(1.0 - spec.mismatch, 1.0 + spec.mismatch, k)
+        wide = _grid(1.0 - spec.mismatch_wide, 1.0 + spec.mismatch_wide, k)
+        km = max(int(spec.map_n), 2)
+        scales = _grid(1.0 - spec.mismatch, 1.0 + spec.mismatch, km if km % 2 else km + 1)
         steps = spec.steps or 20
-        cases = [{"n_steps": steps, "group": "one", "plant": {f: s}} for f in MISMATCH_FIELDS for s in scales]
+        cases = [{"n_steps": steps, "group": "one", "plant": {f: s}} for f in MISMATCH_FIELDS for s in wide]
         cases += [{"n_steps": steps, "group": "map", "plant": {"m_torso": a, "r": b}}
                   for a in scales for b in scales]
         rng = np.random.default_rng(np.random.SeedSequence(spec.seed))
