@@ -6,7 +6,11 @@ Writes walker_mj/data/gaits/speed_0.40.json .. speed_1.00.json and default.json
 docs/figures/gait_library_cost.png (cost and mechanical cost of transport
 against speed).  Progress goes to stderr, one line per speed.
 
-Usage: .venv/bin/python scripts/make_gait_library.py [--out DIR] [--figure PNG] [--force]
+Also draws docs/figures/gait_default.png (the default gait along its step) and
+docs/figures/gait_seed.png (the seed's published gait: swing foot under the
+ground, and the full-order run converging away from its stated dq1-).
+
+Usage: .venv/bin/python scripts/make_gait_library.py [--out DIR] [--figure PNG] [--force] [--figures-only]
 """
 
 from __future__ import annotations
@@ -28,7 +32,12 @@ def main() -> int:
     ap.add_argument("--out", default=str(ROOT / "walker_mj" / "data" / "gaits"), help="output folder")
     ap.add_argument("--figure", default=str(ROOT / "docs" / "figures" / "gait_library_cost.png"))
     ap.add_argument("--force", action="store_true", help="overwrite existing files")
+    ap.add_argument("--figures-only", action="store_true", help="only redraw gait_default.png and gait_seed.png")
     args = ap.parse_args()
+    fig_dir = Path(args.figure).parent
+    if args.figures_only:
+        draw_gait_figures(fig_dir)
+        return 0
     out = Path(args.out)
     names = [library_filename(v) for v in LIBRARY_SPEEDS] + ["default.json"]
     for n in names:
@@ -69,7 +78,119 @@ def main() -> int:
     with atomic_path(fig_path, force=True) as tmp:
         fig.savefig(tmp, format="png")
     print(f"wrote {len(names)} gait files to {out} and {fig_path}", file=sys.stderr)
+    draw_gait_figures(fig_dir)
     return 0
+
+
+def _save(fig, path: Path) -> None:
+    from walker_mj.util.atomic import atomic_path
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with atomic_path(path, force=True) as tmp:
+        fig.savefig(tmp, format="png")
+    print(f"wrote {path}", file=sys.stderr)
+
+
+def draw_gait_figures(fig_dir: Path) -> None:
+    """gait_default.png and gait_seed.png."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    from walker_mj.control.hzd import HZDController
+    from walker_mj.gait.constraints import DesignSettings, clearance_profile
+    from walker_mj.gait.gaitfile import default_gait, seed_gait
+    from walker_mj.gait.zero_dynamics import evaluate, phase_grid
+    from walker_mj.model.three_link import ThreeLinkModel
+    from walker_mj.sim.ideal import simulate_ideal
+
+    # ---- default gait
+    g = default_gait()
+    model = ThreeLinkModel(g.params)
+    zd = evaluate(model, g.vc, phase_grid(g.vc.degree, 401))
+    st = DesignSettings.from_dict(g.extra["design"]["settings"])
+    fig, ax = plt.subplots(2, 2, figsize=(9, 6), dpi=100)
+    a = ax[0, 0]
+    a.plot(zd.s, zd.q[:, 0], label="q1 stance")
+    a.plot(zd.s, zd.q[:, 1], label="q2 swing (rel.)")
+    a.plot(zd.s, zd.q[:, 2] - np.pi, label="q3 - pi torso (rel.)")
+    a.set_xlabel("phase s")
+    a.set_ylabel("[rad]")
+    a.legend(fontsize=7)
+    a.set_title(f"default gait: {zd.speed:.2f} m/s, L={zd.step_length:.3f} m, T={zd.step_period:.3f} s", fontsize=9)
+    a = ax[0, 1]
+    a.plot(zd.t, zd.u[:, 0], label="u2 hip (swing)")
+    a.plot(zd.t, zd.u[:, 1], label="u3 hip (torso)")
+    a.axhline(40, color="k", lw=0.6, ls=":")
+    a.axhline(-40, color="k", lw=0.6, ls=":")
+    a.set_xlabel("t [s]")
+    a.set_ylabel("torque [N m]")
+    a.legend(fontsize=7)
+    a.set_title(f"cost {zd.cost:.1f} N^2 m s, delta^2 {zd.delta2:.3f}", fontsize=9)
+    a = ax[1, 0]
+    a.plot(zd.foot[:, 0], 100 * zd.foot[:, 1], label="swing foot")
+    a.plot(zd.foot[:, 0], 100 * clearance_profile(zd.s, st.clearance), "k--", lw=0.8, label="clearance profile")
+    a.axhline(0, color="k", lw=0.6)
+    a.set_xlabel("swing foot x rel. stance foot [m]")
+    a.set_ylabel("height [cm]")
+    a.legend(fontsize=7)
+    a = ax[1, 1]
+    a.plot(zd.t, zd.grf[:, 0] / zd.grf[:, 1], label="Fx/Fy stance")
+    a.axhline(st.mu, color="k", lw=0.6, ls=":")
+    a.axhline(-st.mu, color="k", lw=0.6, ls=":")
+    a.set_xlabel("t [s]")
+    a.set_ylabel("friction ratio")
+    a2 = a.twinx()
+    a2.plot(zd.t, zd.grf[:, 1], "C1", label="Fy")
+    a2.set_ylabel("Fy [N]")
+    a.set_title(f"|Fx/Fy| <= {np.max(np.abs(zd.grf[:, 0] / zd.grf[:, 1])):.3f}; impulse ratio "
+                f"{abs(zd.impulse[0] / zd.impulse[1]):.3f}", fontsize=9)
+    fig.tight_layout()
+    _save(fig, fig_dir / "gait_default.png")
+    plt.close(fig)
+
+    # ---- seed gait
+    sg = seed_gait()
+    model = ThreeLinkModel(sg.params)
+    zs = evaluate(model, sg.vc, phase_grid(4, 401))
+    q0, dq0 = sg.post_impact_state()
+    run = simulate_ideal(model, HZDController(model, sg.vc), q0, dq0, 12, rtol=1e-9, atol=1e-9)
+    fig, ax = plt.subplots(1, 3, figsize=(11, 3.4), dpi=100)
+    a = ax[0]
+    a.plot(zs.s, 100 * zs.foot[:, 1])
+    a.axhline(0, color="k", lw=0.6)
+    i = int(np.argmin(zs.foot[:, 1]))
+    a.plot(zs.s[i], 100 * zs.foot[i, 1], "rv")
+    a.annotate(f"{100 * zs.foot[i, 1]:.2f} cm at s={zs.s[i]:.2f}", (zs.s[i], 100 * zs.foot[i, 1]), fontsize=8,
+               xytext=(0.35, -1.2))
+    a.set_xlabel("phase s")
+    a.set_ylabel("swing-foot height [cm]")
+    a.set_title("seed eq. 36: swing foot under the ground", fontsize=9)
+    a = ax[1]
+    k = np.arange(1, run.n_steps + 1)
+    a.plot(k, run.column("dq1_minus"), "o-", label="full-order sim, from stated state")
+    a.axhline(-2.2689, color="C3", ls="--", label="seed's stated dq1- = -2.2689")
+    a.axhline(zs.dq1_minus, color="k", ls=":", label=f"closed-form fixed point {zs.dq1_minus:.4f}")
+    a.set_xlabel("step")
+    a.set_ylabel("dq1- [rad/s]")
+    a.legend(fontsize=7)
+    a.set_title("not periodic as published", fontsize=9)
+    a = ax[2]
+    tr = run.traj
+    cut = np.flatnonzero(np.diff(tr["stance"]) != 0) + 1  # no lines across the impact jumps
+    q1s = np.insert(tr["q"][:, 0], cut, np.nan)
+    dq1s = np.insert(tr["dq"][:, 0], cut, np.nan)
+    a.plot(q1s, dq1s, lw=0.7, label="full-order sim")
+    a.plot(zs.q[:, 0], zs.dq1, "k--", lw=1.2, label="closed-form orbit")
+    a.set_xlabel("q1 [rad]")
+    a.set_ylabel("dq1 [rad/s]")
+    a.legend(fontsize=7)
+    a.set_title("phase portrait", fontsize=9)
+    fig.tight_layout()
+    _save(fig, fig_dir / "gait_seed.png")
+    plt.close(fig)
 
 
 if __name__ == "__main__":

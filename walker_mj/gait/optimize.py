@@ -231,7 +231,7 @@ def _restore_feasibility(prob: GaitProblem, x0: np.ndarray, lo: np.ndarray, hi: 
 
     x0 = np.clip(x0, lo + 1e-9, hi - 1e-9)
     try:
-        sol = least_squares(resid, x0, jac=jac, bounds=(lo, hi), method="trf", x_scale="jac",
+        sol = least_squares(resid, x0, jac=jac, bounds=(lo, hi), method="trf", x_scale=1.0,
                             max_nfev=200)
     except _Feasible as done:
         return done.x
