@@ -196,3 +196,19 @@ def test_full_order_poincare_map_of_default_gait(gait, zd):
     mods = np.abs(pr.eigenvalues)
     assert mods[0] == pytest.approx(zd.delta2, rel=1e-3)
     assert np.all(mods[1:] < 0.01)
+
+
+def test_full_order_map_fixes_the_closed_form_fixed_point(gait, zd):
+    """One application of the full-order Poincare map to the closed-form fixed point returns it (1e-6)."""
+    from walker_mj.gait.poincare import FullOrderMap, state_to_z, z_to_state
+
+    model = ThreeLinkModel(gait.params)
+    fmap = FullOrderMap(model, HZDController(model, gait.vc), rtol=1e-10, atol=1e-10)
+    z = state_to_z(zd.q_minus, zd.dq_minus)
+    q, dq = z_to_state(z)
+    np.testing.assert_allclose(q, zd.q_minus, atol=1e-12)
+    np.testing.assert_allclose(dq, zd.dq_minus, atol=1e-12)
+    Pz, period, length = fmap.step(z)
+    np.testing.assert_allclose(Pz, z, rtol=1e-6, atol=1e-7)
+    assert period == pytest.approx(zd.step_period, rel=1e-6)
+    assert length == pytest.approx(zd.step_length, rel=1e-6)
