@@ -16,6 +16,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--steps", type=pos_int, default=10, help="number of steps (default 10)")
     p.add_argument("--no-video", action="store_true", help="skip the video (videos/demo.mp4)")
     p.add_argument("--force", action="store_true", help="overwrite existing outputs")
+    p.add_argument("--no-compare", action="store_true", help="skip the MuJoCo-vs-ideal report (compare/)")
     p.set_defaults(func=run)
 
 
@@ -31,6 +32,7 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
     names = ["ideal_metrics.json", "phase_ideal.png", "joints_ideal.png"]
     names += [] if getattr(args, "no_video", False) else ["videos/demo.mp4"]
+    names += [] if getattr(args, "no_compare", False) else ["compare/report.md", "mujoco_metrics.json"]
     for name in names:
         check_output(out / name, getattr(args, "force", True))
     gait = default_gait()
@@ -42,10 +44,41 @@ def run(args: argparse.Namespace) -> int:
     joint_trajectories(ideal, out / "joints_ideal.png")
     print(f"[demo] wrote {out}/ideal_metrics.json, phase_ideal.png, joints_ideal.png", file=sys.stderr)
     ok = ideal.status == "ok"
+    # ---- comparison report (issue 5, walker_mj.compare): keep this block separate
+    if not getattr(args, "no_compare", False):
+        ok = demo_compare(gait, out) and ok
     # ---- video (issue 6, walker_mj.render): keep this block last; pass runs already computed
     if not getattr(args, "no_video", False):
         ok = demo_video(gait, out, args.steps, runs={"ideal": ideal}) and ok
     return 0 if ok else 1
+
+
+# ---------------------------------------------------------------------- comparison report (issue 5)
+def demo_compare(gait, out: Path, steps: int = 20) -> bool:
+    """Write ``out/compare/`` (report.md, figures, metrics.json) and ``out/mujoco_metrics.json``.
+
+    The comparison walks ``steps`` (>= 20) steps in both engines, without the contact
+    study (``walker-mj compare --contact-study`` runs it); about 40 s on 2 cores.
+
+    Returns:
+        True when both engines walked every step.
+    """
+    import json
+
+    from walker_mj.compare.report import build_report
+    from walker_mj.util.atomic import atomic_write_json
+
+    folder = out / "compare"
+    print(f"[demo] comparison MuJoCo vs ideal model, {steps} steps -> {folder}/", file=sys.stderr)
+    metrics = build_report(gait, folder, n_steps=max(20, steps), contact_study=False,
+                           progress=lambda s: print(s, file=sys.stderr))
+    atomic_write_json(out / "mujoco_metrics.json", json.loads((folder / "mujoco_run.json").read_text()))
+    for h in metrics["headline"]:
+        print(f"[demo]   {h['measure']}: {h['measured']:.3g} (target {h['target']:.3g}) "
+              f"{'met' if h['met'] else 'NOT met'}", file=sys.stderr)
+    print(f"[demo] wrote {folder}/report.md, {out}/mujoco_metrics.json", file=sys.stderr)
+    st = metrics["closed_loop"]["status"]
+    return st["ideal"] == "ok" and st["mujoco"] == "ok"
 
 
 # ---------------------------------------------------------------------- video (issue 6)

@@ -47,6 +47,8 @@ def run_mujoco_gait(gait, n_steps: int, settings: ContactSettings | None = None,
     ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc, kp=kp, kd=kd)
     if q0 is None:
         q0, dq0 = gait.post_impact_state()
+    if st.foot_radius is not None:
+        option_overrides.setdefault("foot_radius", float(st.foot_radius))
     opt = MujocoOptions(record_traj=record_traj, **option_overrides)
     return run_mujoco(walker, ctrl, q0, dq0, n_steps, opt)
 
@@ -302,7 +304,7 @@ TARGETS = {"period": 0.01, "step_length": 0.01, "dq1_minus": 0.02, "q_rms": 0.02
 """Steady-state targets of the issue: relative errors (period, step length, dq1-) and joint RMS [rad]."""
 
 
-def compare_closed_loop(gait, n_steps: int = 20, settings: ContactSettings | None = None, tail: int = 5,
+def compare_closed_loop(gait, n_steps: int = 40, settings: ContactSettings | None = None, tail: int = 10,
                         poincare: bool = True, ideal_poincare_eigs: dict | None = None, grf: bool = True,
                         ideal_rtol: float = 1e-9, progress=None) -> ClosedLoopComparison:
     """Run both engines ``n_steps`` steps from the gait's post-impact state and compare.
@@ -311,7 +313,8 @@ def compare_closed_loop(gait, n_steps: int = 20, settings: ContactSettings | Non
         gait: The gait.
         n_steps: Steps in both engines (>= 2; the issue asks for >= 20).
         settings: MuJoCo contact settings (default: the MJCF's).
-        tail: Steps averaged for the steady state.
+        tail: Steps averaged for the steady state (MuJoCo's steps scatter by +-0.2 % in
+            period around their mean: the contact starts at a random fraction of a timestep).
         poincare: Also estimate both engines' Poincare eigenvalues.
         ideal_poincare_eigs: Precomputed ideal eigenvalues (skips that computation).
         grf: Also compare the stance ground reaction force.

@@ -13,10 +13,13 @@ no impulse) through the contact transient.  Measured:
   corrected contact point) and bounce (its outward velocity when the contact releases
   and its largest height above the floor afterwards), and the old stance foot's lift-off.
 
-Causes of disagreement the functions separate (see :func:`impact_breakdown`): gravity
-acting during the finite transient, the loaded old stance foot's contact (friction and
-normal force until it lifts), and the soft contact law itself (a critically damped
-spring-damper releases the foot with ``e^-2 = 13.5 %`` of its approach speed: a bounce).
+Causes of disagreement the functions separate (see :func:`impact_breakdown` and
+``velocity_error_passive_ref``): gravity acting on the passive robot during the finite
+transient (the weight m_tot g T is carried by the impacting foot and the joints fall
+freely for T), the loaded old stance foot's contact (friction and normal force until it
+lifts, unless released at first contact as in the walking loop), and the soft contact law
+itself (a critically damped spring-damper releases the foot with ``e^-2 = 13.5 %`` of its
+approach speed: a bounce; over-damping removes it).
 """
 
 from __future__ import annotations
@@ -52,6 +55,8 @@ class ContactSettings:
         impratio: Ratio of frictional to normal constraint impedance.
         noslip_iterations: Post-processing iterations removing soft-constraint slip.
         friction: Foot sliding friction coefficient.
+        foot_radius: Radius of the foot collision spheres [m] (the analytic foot is a
+            point; a sphere rolls, moving the contact point forward by rho per radian).
     """
 
     timestep: float | None = None
@@ -62,6 +67,7 @@ class ContactSettings:
     impratio: float | None = None
     noslip_iterations: int | None = None
     friction: float | None = None
+    foot_radius: float | None = None
 
     def label(self) -> str:
         """Short text naming the changed fields ("defaults" when none)."""
@@ -110,7 +116,8 @@ class ContactSettings:
 
     def walker(self, params: WalkerParams | None = None) -> MujocoWalker:
         """A fresh :class:`MujocoWalker` with these settings applied."""
-        return self.apply(MujocoWalker(params, scene=True, timestep=self.timestep))
+        kw = {} if self.foot_radius is None else {"foot_radius": float(self.foot_radius)}
+        return self.apply(MujocoWalker(params, scene=True, timestep=self.timestep, **kw))
 
 
 def model_defaults(params: WalkerParams | None = None) -> dict:
@@ -123,7 +130,7 @@ def model_defaults(params: WalkerParams | None = None) -> dict:
             "cone": "elliptic" if int(m.opt.cone) == int(CONES["elliptic"]) else "pyramidal",
             "impratio": float(m.opt.impratio), "noslip_iterations": int(m.opt.noslip_iterations),
             "solref": m.geom_solref[g].tolist(), "solimp": m.geom_solimp[g].tolist(),
-            "friction": float(m.geom_friction[g, 0])}
+            "friction": float(m.geom_friction[g, 0]), "foot_radius": float(w.foot_radius)}
 
 
 @dataclasses.dataclass
@@ -152,6 +159,8 @@ class ImpactResult:
             impact (ideal extended map) and after the transient [m/s].
         settings: The contact settings used.
         trace: Time series over the window (t, impacting-foot force, dq in new labels).
+        dq_plus_passive: The ideal dq+ propagated over ``duration`` by the passive (zero-torque)
+            pinned dynamics of the new stance leg [rad/s] (the finite-duration reference).
     """
 
     dq_plus_ideal: np.ndarray
@@ -171,11 +180,19 @@ class ImpactResult:
     old_foot_velocity_mujoco: np.ndarray
     settings: ContactSettings
     trace: dict
+    dq_plus_passive: np.ndarray = dataclasses.field(default_factory=lambda: np.full(3, np.nan))
 
     @property
     def velocity_error(self) -> float:
         """|dq+_mujoco - dq+_ideal| / |dq+_ideal| (Euclidean norms)."""
         return float(np.linalg.norm(self.dq_plus_mujoco - self.dq_plus_ideal) / np.linalg.norm(self.dq_plus_ideal))
+
+    @property
+    def velocity_error_passive_ref(self) -> float:
+        """Velocity error against the ideal impact followed by ``duration`` of passive (zero-torque)
+        single support: what is left once gravity acting during the finite transient is accounted for."""
+        return float(np.linalg.norm(self.dq_plus_mujoco - self.dq_plus_passive)
+                     / np.linalg.norm(self.dq_plus_passive))
 
     @property
     def impulse_error(self) -> float:
@@ -197,6 +214,8 @@ class ImpactResult:
         out = {
             "dq_plus_ideal": self.dq_plus_ideal.tolist(), "dq_plus_mujoco": self.dq_plus_mujoco.tolist(),
             "velocity_error": self.velocity_error,
+            "dq_plus_passive_ref": self.dq_plus_passive.tolist(),
+            "velocity_error_passive_ref": self.velocity_error_passive_ref,
             "velocity_error_per_joint": (np.abs(self.dq_plus_mujoco - self.dq_plus_ideal)).tolist(),
             "impulse_ideal": self.impulse_ideal.tolist(), "impulse_mujoco": self.impulse_mujoco.tolist(),
             "impulse_error": self.impulse_error, "impulse_stance": self.impulse_stance.tolist(),
@@ -228,7 +247,8 @@ def _foot_force(walker: MujocoWalker, d: mujoco.MjData, geom: int, buf: np.ndarr
 
 def impact_transient(q_minus, dq_minus, params: WalkerParams | None = None,
                      settings: ContactSettings | None = None, window: float = 0.02,
-                     gravity: bool = True, stance_contact: bool = True, settle_force: float = 1.0) -> ImpactResult:
+                     gravity: bool = True, stance_contact: bool = True, release_at_contact: bool = True,
+                     settle_force: float = 1.0) -> ImpactResult:
     """Step MuJoCo through the touchdown from a pre-impact state and measure the transient.
 
     Args:
@@ -239,6 +259,10 @@ def impact_transient(q_minus, dq_minus, params: WalkerParams | None = None,
         window: How long after the start to step [s] (bounce detection).
         gravity: Keep gravity on (False isolates the contact law: no weight during the transient).
         stance_contact: Keep the old stance foot's floor contact (False: only the impacting foot collides).
+        release_at_contact: Switch the old stance foot's collision off at the impacting
+            foot's first contact (redoing that substep), as the walking loop
+            (``MujocoOptions.release_at_contact``) does: the ideal map's assumption that the
+            old stance foot leaves without an impulse.  False keeps it until it lifts.
         settle_force: The transient ends when the impacting foot's contact force falls below
             this fraction of m_tot g (or the contact is lost) after its peak [-].
 
@@ -280,6 +304,8 @@ def impact_transient(q_minus, dq_minus, params: WalkerParams | None = None,
     dq_end = fv_old_end = None
     slip = 0.0
     released = False
+    state_sig = mujoco.mjtState.mjSTATE_INTEGRATION
+    state_buf = np.empty(mujoco.mj_stateSize(m, state_sig))
     trace_t, trace_f, trace_dq = [], [], []
 
     def momentum() -> np.ndarray:
@@ -296,7 +322,13 @@ def impact_transient(q_minus, dq_minus, params: WalkerParams | None = None,
         # swing-foot point velocity before this step (approach velocity if contact starts now)
         if t_first is None:
             approach = w.seed_state(1)[3].copy()
+        if t_first is None and release_at_contact and stance_contact:
+            mujoco.mj_getState(m, d, state_buf, state_sig)
         mujoco.mj_step(m, d)
+        if t_first is None and release_at_contact and stance_contact and np.any(_foot_force(w, d, geom_new, buf)):
+            mujoco.mj_setState(m, d, state_buf, state_sig)
+            w.set_foot_collision(0, False)
+            mujoco.mj_step(m, d)
         f_new = _foot_force(w, d, geom_new, buf)
         f_old = _foot_force(w, d, geom_old, buf)
         if t_first is None and np.any(f_new != 0.0):
@@ -330,8 +362,12 @@ def impact_transient(q_minus, dq_minus, params: WalkerParams | None = None,
         trace_dq.append(w.seed_state(1)[1].copy())
     if t_end is None:
         raise RuntimeError("impact transient did not end within the window (no contact or no release)")
+    # finite-duration reference: ideal impact, then passive single support for the transient's length
+    q_plus = model.impact(qm, dqm)[0]
+    ref_model = model if gravity else ThreeLinkModel(p.replace(g=1e-12))  # same conditions as MuJoCo's
+    dq_passive = _passive(ref_model, q_plus, dq_plus, t_end - t_first)
     # the weight carried during the transient: dp = J_new + J_old - m g T e_z
-    return ImpactResult(
+    return ImpactResult(dq_plus_passive=dq_passive,
         dq_plus_ideal=dq_plus, dq_plus_mujoco=np.asarray(dq_end), impulse_ideal=np.asarray(F2),
         impulse_mujoco=J_new, impulse_stance=J_old, momentum_change=dp, duration=t_end - t_first,
         peak_penetration=-pen, slip=float(slip), release_velocity=release_v, bounce_height=bounce,
@@ -339,6 +375,21 @@ def impact_transient(q_minus, dq_minus, params: WalkerParams | None = None,
         old_foot_velocity_mujoco=np.asarray(fv_old_end), settings=st,
         trace={"t": np.array(trace_t), "force": np.array(trace_f), "dq": np.array(trace_dq),
                "t_first": t_first, "t_end": t_end})
+
+
+def _passive(model: ThreeLinkModel, q, dq, T: float, n: int = 50) -> np.ndarray:
+    """Rates after ``T`` seconds of zero-torque single support (RK4, n steps) [rad/s]."""
+    q, dq = np.asarray(q, float).copy(), np.asarray(dq, float).copy()
+    h = T / n
+    f = lambda a, b: (b, model.accel(a, b))  # noqa: E731
+    for _ in range(n):
+        k1 = f(q, dq)
+        k2 = f(q + h / 2 * k1[0], dq + h / 2 * k1[1])
+        k3 = f(q + h / 2 * k2[0], dq + h / 2 * k2[1])
+        k4 = f(q + h * k3[0], dq + h * k3[1])
+        q = q + h / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
+        dq = dq + h / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
+    return dq
 
 
 def gait_impact(gait, settings: ContactSettings | None = None, **kw) -> ImpactResult:
@@ -350,14 +401,18 @@ def impact_breakdown(gait, settings: ContactSettings | None = None) -> dict:
     """Velocity and impulse errors with the non-ideal effects removed one at a time.
 
     Returns:
-        dict: ``full`` (walking conditions), ``no_stance_contact`` (only the impacting foot
-        collides), ``no_gravity`` (both, and no weight during the transient: the contact law
-        alone) -- each with velocity_error, impulse_error, momentum_error, restitution, duration.
+        dict: ``walking`` (as in the walking loop: old stance foot loaded, released at the
+        first contact), ``old_foot_kept`` (the old stance foot keeps its contact until it
+        lifts), ``no_stance_contact`` (only the impacting foot ever collides),
+        ``contact_law_only`` (that, and no gravity: no weight during the transient) -- each
+        with velocity_error, impulse_error, momentum_error, restitution, duration.
     """
     out = {}
-    for name, kw in (("full", {}), ("no_stance_contact", {"stance_contact": False}),
+    for name, kw in (("walking", {}), ("old_foot_kept", {"release_at_contact": False}),
+                     ("no_stance_contact", {"stance_contact": False}),
                      ("contact_law_only", {"stance_contact": False, "gravity": False})):
         r = gait_impact(gait, settings, **kw)
-        out[name] = {"velocity_error": r.velocity_error, "impulse_error": r.impulse_error,
+        out[name] = {"velocity_error": r.velocity_error, "velocity_error_passive_ref": r.velocity_error_passive_ref,
+                     "impulse_error": r.impulse_error,
                      "momentum_error": r.momentum_error, "restitution": r.restitution, "duration": r.duration}
     return out

@@ -1,0 +1,201 @@
+"""Contact study: which MuJoCo options bring it closest to the ideal hybrid model, at what cost.
+
+Each point of the sweep is a :class:`~walker_mj.compare.impact.ContactSettings` (changes
+against the MJCF defaults, one factor at a time plus a few combinations).  For each point:
+
+* the impact measures of :func:`walker_mj.compare.impact.gait_impact` (dq+ and impulse
+  errors, rebound, duration, slip);
+* a 100-step MuJoCo walk of the gait from its post-impact state: whether it walks all
+  steps, the steady-state period, step length and dq1- against the ideal orbit (the gait's
+  fixed point: the ideal closed loop started on it repeats it exactly), the joints' RMS
+  deviation from the ideal orbit over the phase s (the ideal orbit satisfies
+  ``q_b = b(s)`` exactly, so this is the RMS of MuJoCo's output error), the stance slip;
+* the wall time of the walk (and the real-time factor).
+
+Points run in parallel through :func:`walker_mj.robust.runner.run_tasks` (a progress bar
+on stderr).  :func:`score` ranks the points: the worst ratio of a measure to its target.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from walker_mj.compare.impact import ContactSettings, gait_impact
+
+DEFAULT_STEPS = 100
+
+
+def default_points() -> list[dict]:
+    """The sweep: one factor at a time around the MJCF defaults, then combinations.
+
+    Returns a list of ``{"group": str, "settings": dict}`` (settings as keyword arguments
+    of :class:`ContactSettings`; an empty dict is the MJCF default).
+    """
+    pts: list[tuple[str, dict]] = [("default", {})]
+    pts += [("timestep", {"timestep": dt}) for dt in (1e-3, 5e-4, 1e-4)]
+    pts += [("integrator", {"integrator": name}) for name in ("euler", "rk4")]
+    pts += [("solref", {"solref": sr}) for sr in ((0.004, 1.0), (0.001, 1.0), (0.002, 1.0), (0.002, 6.0),
+                                                  (0.001, 4.0), (0.0005, 4.0), (0.0005, 6.0))]
+    pts += [("solref direct", {"solref": sr}) for sr in ((-1e6, -3000.0), (-1e6, -5000.0), (-4e6, -1e4))]
+    pts += [("solimp", {"solimp": si}) for si in ((0.9, 0.95, 0.001, 0.5, 2.0), (0.95, 0.99, 0.001, 0.5, 2.0),
+                                                  (0.99, 0.9999, 0.001, 0.5, 2.0))]
+    pts += [("cone", {"cone": c, "impratio": ir}) for c, ir in (("pyramidal", 10.0), ("elliptic", 1.0),
+                                                               ("elliptic", 10.0))]
+    pts += [("noslip", {"noslip_iterations": n}) for n in (0, 20)]
+    pts += [("friction", {"friction": 2.0})]
+    pts += [("foot radius", {"foot_radius": rho}) for rho in (0.002, 0.001)]
+    pts += [("combined", {"solref": (0.001, 4.0), "foot_radius": 0.001}),
+            ("combined", {"solref": (0.0005, 4.0), "foot_radius": 0.001}),
+            ("combined", {"solref": (0.0005, 6.0), "foot_radius": 0.001}),
+            ("combined", {"solref": (0.0005, 4.0), "foot_radius": 0.001, "timestep": 1e-4}),
+            ("combined", {"solref": (0.0005, 4.0), "foot_radius": 0.001, "cone": "elliptic", "impratio": 10.0}),
+            ("combined", {"solref": (0.0005, 4.0), "foot_radius": 0.001, "friction": 2.0})]
+    return [{"group": g, "settings": s} for g, s in pts]
+
+
+def quick_points() -> list[dict]:
+    """A small sweep (defaults, the timestep extremes and two contact laws) for a fast look."""
+    keep = [{"group": "default", "settings": {}}, {"group": "timestep", "settings": {"timestep": 1e-3}},
+            {"group": "solref", "settings": {"solref": (0.002, 1.0)}},
+            {"group": "foot radius", "settings": {"foot_radius": 0.002}}]
+    return keep
+
+
+def _ideal_reference(gait) -> dict:
+    return {"period": float(gait.metrics.get("step_period", math.nan)),
+            "step_length": float(gait.metrics.get("step_length", math.nan)),
+            "dq1_minus": float(gait.dq_minus[0])}
+
+
+def _output_rms(run, vc, tail: int) -> float:
+    """RMS of MuJoCo's output error q_b - b(s) over the last ``tail`` steps [rad]."""
+    from walker_mj.compare.closed_loop import step_blocks
+
+    blocks = step_blocks(run)[-tail:]
+    if not blocks:
+        return math.nan
+    vals = []
+    for b in blocks:
+        q = run.traj["q"][b]
+        s = vc.phase(q[:, 0])
+        keep = (s >= 0.0) & (s <= 1.0)
+        bq = vc.eval_s(s[keep])[0]
+        vals.append(np.mean((q[keep, 1:] - bq) ** 2))
+    return float(np.sqrt(np.mean(vals)))
+
+
+def run_point(settings: dict, gait_json: str | None = None, n_steps: int = DEFAULT_STEPS, tail: int = 10,
+              group: str = "") -> dict:
+    """Measure one sweep point (a picklable task for :func:`run_tasks`).
+
+    Args:
+        settings: Keyword arguments of :class:`ContactSettings`.
+        gait_json: A gait file (None: the default gait).
+        n_steps: Steps to walk.
+        tail: Steps averaged for the steady state.
+        group: Label of the sweep group (copied into the result).
+
+    Returns:
+        JSON-ready dict: ``label``, ``settings``, ``impact`` figures, ``walk`` figures and
+        ``wall_time`` [s]; failures are recorded (``error``), never raised.
+    """
+    from walker_mj.compare.closed_loop import run_mujoco_gait
+    from walker_mj.gait.gaitfile import Gait, default_gait
+
+    gait = Gait.load(gait_json) if gait_json else default_gait()
+    st = ContactSettings(**{k: (tuple(v) if isinstance(v, list) else v) for k, v in settings.items()})
+    out: dict = {"group": group, "label": st.label(), "settings": st.to_dict()}
+    try:
+        r = gait_impact(gait, st)
+        out["impact"] = {"velocity_error": r.velocity_error, "impulse_error": r.impulse_error,
+                         "momentum_error": r.momentum_error, "restitution": r.restitution,
+                         "duration": r.duration, "slip": r.slip, "bounce_height": r.bounce_height,
+                         "peak_penetration": r.peak_penetration}
+    except Exception as exc:  # a setting may make the transient fail: record it
+        out["impact"] = {"error": f"{type(exc).__name__}: {exc}"}
+    ref = _ideal_reference(gait)
+    t0 = time.perf_counter()
+    try:
+        run = run_mujoco_gait(gait, n_steps, st)
+    except Exception as exc:
+        out["walk"] = {"error": f"{type(exc).__name__}: {exc}", "walked": False, "steps": 0}
+        out["wall_time"] = time.perf_counter() - t0
+        return out
+    wall = time.perf_counter() - t0
+    walk = {"status": run.status, "message": run.message, "steps": run.n_steps,
+            "walked": run.status == "ok" and run.n_steps >= n_steps, "sim_time": float(run.info.get("sim_time", 0.0))}
+    if run.n_steps >= tail:
+        last = run.steps[-tail:]
+        mean = lambda k: float(np.mean([getattr(s, k) for s in last]))  # noqa: E731
+        walk["period"] = mean("period")
+        walk["step_length"] = mean("step_length")
+        walk["dq1_minus"] = mean("dq1_minus")
+        for k in ("period", "step_length", "dq1_minus"):
+            walk[k + "_rel_error"] = (walk[k] - ref[k]) / abs(ref[k])
+        walk["q_rms"] = _output_rms(run, gait.vc, tail)
+        walk["slip_per_step"] = float(np.mean(np.abs([s.slip for s in last])))
+        walk["peak_torque"] = float(np.max([s.peak_torque for s in last]))
+    out["walk"] = walk
+    out["wall_time"] = wall
+    out["realtime_factor"] = walk["sim_time"] / wall if wall > 0 else math.nan
+    return out
+
+
+TARGETS = {"velocity_error": 0.05, "impulse_error": 0.10, "period_rel_error": 0.01, "step_length_rel_error": 0.01,
+           "dq1_minus_rel_error": 0.02, "q_rms": 0.02}
+
+
+def score(point: dict) -> float:
+    """Worst |measure| / target over the impact and steady-state measures (inf if it did not walk)."""
+    walk, imp = point.get("walk", {}), point.get("impact", {})
+    if not walk.get("walked") or "error" in imp:
+        return math.inf
+    ratios = [abs(imp[k]) / TARGETS[k] for k in ("velocity_error", "impulse_error")]
+    ratios += [abs(walk[k]) / TARGETS[k] for k in ("period_rel_error", "step_length_rel_error",
+                                                   "dq1_minus_rel_error", "q_rms")]
+    return float(max(ratios))
+
+
+def run_study(points: list[dict] | None = None, gait_json: str | None = None, n_steps: int = DEFAULT_STEPS,
+              jobs: int = 2, progress: bool = True) -> dict:
+    """Run the sweep in parallel; returns ``{"points": [...], "best": index, "n_steps": n}``.
+
+    Each point gets its ``score`` (see :func:`score`); ``best`` is the lowest score among
+    the points whose walk is at most 3x slower than the default's (acceptable speed).
+    """
+    from walker_mj.robust.runner import run_tasks
+
+    pts = points if points is not None else default_points()
+    tasks = [{"settings": p["settings"], "gait_json": gait_json, "n_steps": n_steps, "group": p["group"]}
+             for p in pts]
+    results = run_tasks(run_point, tasks, jobs=jobs, label="contact study", progress=progress)
+    for r in results:
+        r["score"] = score(r)
+    base = next((r["wall_time"] for r in results if not r["settings"]), None)
+    ok = [i for i, r in enumerate(results)
+          if math.isfinite(r["score"]) and (base is None or r["wall_time"] <= 3.0 * base)]
+    best = min(ok, key=lambda i: results[i]["score"]) if ok else None
+    return {"points": results, "best": best, "n_steps": n_steps, "targets": TARGETS}
+
+
+def table_rows(study: dict) -> list[list[str]]:
+    """Markdown table rows (header first) of a study."""
+    head = ["group", "setting", "dq+ err", "impulse err", "rebound", "T_imp [ms]", "walks", "period err",
+            "length err", "dq1- err", "q RMS [rad]", "slip/step [mm]", "wall [s]", "score"]
+    rows = [head]
+    f = lambda v, fmt: "—" if v is None or (isinstance(v, float) and not math.isfinite(v)) else format(v, fmt)  # noqa: E731
+    for i, r in enumerate(study["points"]):
+        imp, walk = r.get("impact", {}), r.get("walk", {})
+        rows.append([
+            r["group"], ("**" if i == study.get("best") else "") + r["label"] + ("**" if i == study.get("best") else ""),
+            f(imp.get("velocity_error"), ".1%"), f(imp.get("impulse_error"), ".1%"), f(imp.get("restitution"), ".3f"),
+            f(1e3 * imp["duration"] if "duration" in imp else None, ".1f"),
+            ("yes" if walk.get("walked") else f"no ({walk.get('status', 'error')}, {walk.get('steps', 0)})"),
+            f(walk.get("period_rel_error"), "+.2%"), f(walk.get("step_length_rel_error"), "+.3%"),
+            f(walk.get("dq1_minus_rel_error"), "+.2%"), f(walk.get("q_rms"), ".1e"),
+            f(1e3 * walk["slip_per_step"] if "slip_per_step" in walk else None, ".2f"), f(r.get("wall_time"), ".1f"),
+            f(r.get("score"), ".2f")])
+    return rows

@@ -1,0 +1,533 @@
+"""The validation report: ``report.md``, PNG figures and ``metrics.json`` (all written atomically).
+
+:func:`build_report` runs every comparison (:mod:`~walker_mj.compare.dynamics`,
+:mod:`~walker_mj.compare.impact`, :mod:`~walker_mj.compare.closed_loop`, optionally the
+:mod:`~walker_mj.compare.contact_study`) for one gait and writes the folder.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import platform
+import sys
+import time
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from walker_mj.util.atomic import atomic_path, atomic_write_json, atomic_write_text  # noqa: E402
+
+FIGURES = ("phase_portrait.png", "joints_vs_phase.png", "step_series.png", "impact.png", "torques_grf.png",
+           "poincare.png", "contact_study.png")
+DPI = 80
+
+
+def _save(fig, path: Path) -> Path:
+    with atomic_path(path, suffix=".png") as tmp:
+        fig.savefig(tmp, dpi=DPI, format="png")
+    plt.close(fig)
+    return path
+
+
+def _clean(v):
+    if isinstance(v, dict):
+        return {str(k): _clean(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_clean(x) for x in v]
+    if isinstance(v, np.ndarray):
+        return _clean(v.tolist())
+    if isinstance(v, (np.floating, float)):
+        f = float(v)
+        return f if math.isfinite(f) else None
+    if isinstance(v, (np.integer,)):
+        return int(v)
+    if isinstance(v, (np.bool_,)):
+        return bool(v)
+    return v
+
+
+# ---------------------------------------------------------------------- figures
+def fig_phase(cmp, path: Path) -> Path:
+    """Phase portraits (q1, dq1) of both engines overlaid."""
+    fig, ax = plt.subplots(figsize=(6.0, 4.0))
+    for run, style, lab in ((cmp.ideal, "-", "ideal"), (cmp.mujoco, "--", "MuJoCo")):
+        q, dq, st = run.traj["q"], run.traj["dq"], run.traj["stance"]
+        breaks = np.flatnonzero(np.diff(st) != 0) + 1
+        for j, (a, b) in enumerate(zip(np.r_[0, breaks], np.r_[breaks, len(st)])):
+            ax.plot(q[a:b, 0], dq[a:b, 0], style, color="C0" if lab == "ideal" else "C3", lw=1.0,
+                    label=lab if j == 0 else None)
+    ax.set_xlabel("q1 [rad]")
+    ax.set_ylabel("dq1 [rad/s]")
+    ax.set_title("Phase portrait of the stance leg, all steps")
+    ax.grid(alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def _last_block(run):
+    from walker_mj.compare.closed_loop import step_blocks
+
+    return step_blocks(run)[-1]
+
+
+def fig_joints(cmp, vc, path: Path) -> Path:
+    """Joint angles and rates over the phase s, last (steady-state) step of both engines."""
+    fig, axes = plt.subplots(2, 1, figsize=(6.4, 5.4), sharex=True)
+    for run, style, lab in ((cmp.ideal, "-", "ideal"), (cmp.mujoco, "--", "MuJoCo")):
+        b = _last_block(run)
+        s = vc.phase(run.traj["q"][b, 0])
+        for k, name in enumerate(("q1", "q2", "q3")):
+            axes[0].plot(s, run.traj["q"][b, k], style, color=f"C{k}", lw=1.1, label=f"{name} {lab}")
+            axes[1].plot(s, run.traj["dq"][b, k], style, color=f"C{k}", lw=1.1, label=f"d{name} {lab}")
+    axes[0].set_ylabel("angle [rad]")
+    axes[1].set_ylabel("rate [rad/s]")
+    axes[1].set_xlabel("phase s")
+    axes[0].set_title("Joints over the phase, steady-state step")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=6, ncol=3)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def fig_steps(cmp, path: Path) -> Path:
+    """Per-step period, step length and dq1- against the step index."""
+    fig, axes = plt.subplots(3, 1, figsize=(6.0, 5.6), sharex=True)
+    for run, lab, c in ((cmp.ideal, "ideal", "C0"), (cmp.mujoco, "MuJoCo", "C3")):
+        idx = np.arange(run.n_steps)
+        for ax, key in zip(axes, ("period", "step_length", "dq1_minus")):
+            ax.plot(idx, run.column(key), "o-", ms=3, color=c, label=lab)
+    for ax, lab in zip(axes, ("period [s]", "step length [m]", "dq1- [rad/s]")):
+        ax.set_ylabel(lab)
+        ax.grid(alpha=0.3)
+    axes[0].legend()
+    axes[-1].set_xlabel("step")
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def fig_impact(imp, path: Path) -> Path:
+    """Post-impact rates (ideal, ideal + passive transient, MuJoCo) and the impacting foot's force."""
+    fig, axes = plt.subplots(1, 2, figsize=(8.4, 3.4))
+    x = np.arange(3)
+    axes[0].bar(x - 0.27, imp.dq_plus_ideal, 0.27, label="ideal dq+")
+    axes[0].bar(x, imp.dq_plus_passive, 0.27, label="ideal + passive T")
+    axes[0].bar(x + 0.27, imp.dq_plus_mujoco, 0.27, label="MuJoCo")
+    axes[0].set_xticks(x, ["dq1+", "dq2+", "dq3+"])
+    axes[0].set_ylabel("[rad/s]")
+    axes[0].set_title("Post-impact rates")
+    axes[0].legend(fontsize=7)
+    axes[0].grid(alpha=0.3, axis="y")
+    tr = imp.trace
+    t0 = tr["t_first"]
+    t = (tr["t"] - t0) * 1e3
+    keep = t <= max(3 * (tr["t_end"] - t0) * 1e3, 5.0)
+    axes[1].plot(t[keep], tr["force"][keep, 1], label="normal (z)")
+    axes[1].plot(t[keep], tr["force"][keep, 0], label="tangential (x)")
+    axes[1].axvline((tr["t_end"] - t0) * 1e3, color="k", ls=":", lw=1, label="end of transient")
+    axes[1].set_xlabel("time from first contact [ms]")
+    axes[1].set_ylabel("force on the impacting foot [N]")
+    axes[1].set_title("Contact transient")
+    axes[1].legend(fontsize=7)
+    axes[1].grid(alpha=0.3)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def fig_torques_grf(cmp, vc, path: Path) -> Path:
+    """Torque profiles of both engines and the stance ground reaction force, over the phase."""
+    fig, axes = plt.subplots(1, 2, figsize=(9.0, 3.6))
+    for run, style, lab in ((cmp.ideal, "-", "ideal"), (cmp.mujoco, "--", "MuJoCo")):
+        b = _last_block(run)
+        s = vc.phase(run.traj["q"][b, 0])
+        for k in range(2):
+            axes[0].plot(s, run.traj["u"][b, k], style, color=f"C{k}", lw=1.1, label=f"u{k + 2} {lab}")
+    axes[0].set_xlabel("phase s")
+    axes[0].set_ylabel("torque [N m]")
+    axes[0].set_title("Controller torques, steady-state step")
+    axes[0].legend(fontsize=7)
+    axes[0].grid(alpha=0.3)
+    g = cmp.grf
+    if g is not None:
+        axes[1].plot(g["s"], g["f_mujoco"][:, 1], color="C3", lw=0.8, label="MuJoCo normal")
+        axes[1].plot(g["s"], g["f_analytic"][:, 1], "k--", lw=1.0, label="analytic normal")
+        axes[1].plot(g["s"], g["f_mujoco"][:, 0], color="C1", lw=0.8, label="MuJoCo tangential")
+        axes[1].plot(g["s"], g["f_analytic"][:, 0], "k:", lw=1.0, label="analytic tangential")
+        axes[1].set_ylim(min(-50.0, float(np.min(g["f_analytic"][:, 0])) - 50), 1.6 * float(np.max(g["f_analytic"][:, 1])))
+    axes[1].set_xlabel("phase s")
+    axes[1].set_ylabel("stance-foot force [N]")
+    axes[1].set_title("Stance ground reaction force")
+    axes[1].legend(fontsize=7)
+    axes[1].grid(alpha=0.3)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def fig_poincare(pc: dict, path: Path) -> Path:
+    """Full-order Poincare eigenvalues of both engines in the complex plane."""
+    fig, ax = plt.subplots(figsize=(4.2, 4.0))
+    th = np.linspace(0, 2 * np.pi, 200)
+    ax.plot(np.cos(th), np.sin(th), "k:", lw=0.8)
+    for key, mk, c in (("ideal", "o", "C0"), ("mujoco", "x", "C3")):
+        if key in pc and "eigenvalues" in pc[key]:
+            e = np.array(pc[key]["eigenvalues"])
+            ax.plot(e[:, 0], e[:, 1], mk, color=c, ms=7, label=key)
+    ax.set_aspect("equal")
+    ax.set_xlabel("Re")
+    ax.set_ylabel("Im")
+    ax.set_title("Poincare eigenvalues")
+    ax.grid(alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def fig_study(study: dict, path: Path) -> Path:
+    """Contact study: worst target ratio and impact / period errors against the wall time."""
+    fig, axes = plt.subplots(1, 2, figsize=(9.0, 3.8))
+    groups = sorted({p["group"] for p in study["points"]})
+    for gi, grp in enumerate(groups):
+        pts = [p for p in study["points"] if p["group"] == grp and math.isfinite(p.get("score", math.inf))]
+        if not pts:
+            continue
+        w = [p["wall_time"] for p in pts]
+        axes[0].plot(w, [p["score"] for p in pts], "o", color=f"C{gi % 10}", label=grp)
+        axes[1].plot([100 * abs(p["impact"]["velocity_error"]) for p in pts],
+                     [100 * abs(p["walk"]["period_rel_error"]) for p in pts], "o", color=f"C{gi % 10}", label=grp)
+    b = study.get("best")
+    if b is not None:
+        p = study["points"][b]
+        axes[0].plot(p["wall_time"], p["score"], "k*", ms=14, label="chosen")
+        axes[1].plot(100 * abs(p["impact"]["velocity_error"]), 100 * abs(p["walk"]["period_rel_error"]), "k*", ms=14)
+    axes[0].axhline(1.0, color="k", ls=":", lw=0.8)
+    axes[0].set_xlabel(f"wall time of {study['n_steps']} steps [s]")
+    axes[0].set_ylabel("worst measure / target")
+    axes[0].set_yscale("log")
+    axes[0].set_title("Agreement against cost")
+    axes[0].legend(fontsize=6, ncol=2)
+    axes[1].axvline(5.0, color="k", ls=":", lw=0.8)
+    axes[1].axhline(1.0, color="k", ls=":", lw=0.8)
+    axes[1].set_xlabel("impact dq+ error [%]")
+    axes[1].set_ylabel("|steady-state period error| [%]")
+    axes[1].set_title("Impact against walk")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+# ---------------------------------------------------------------------- markdown
+def _pct(v, digits=2, sign=False) -> str:
+    if v is None or not math.isfinite(v):
+        return "—"
+    return f"{100 * v:+.{digits}f} %" if sign else f"{100 * v:.{digits}f} %"
+
+
+def _md_table(rows: list[list[str]]) -> str:
+    out = ["| " + " | ".join(rows[0]) + " |", "|" + "---|" * len(rows[0])]
+    out += ["| " + " | ".join(r) + " |" for r in rows[1:]]
+    return "\n".join(out)
+
+
+def headline(metrics: dict) -> list[dict]:
+    """The issue's targets with the measured values: list of {measure, target, measured, met, why}."""
+    dyn, imp, cl = metrics["dynamics"], metrics["impact"]["walking"], metrics["closed_loop"]["steady_state"]
+    rows = [
+        ("mass matrix, max rel. error", 1e-6, dyn["mass_matrix"]["max_rel_error"], "sci",
+         "point masses get 1e-9 kg m^2 of rotational inertia in MuJoCo"),
+        ("free accelerations, max rel. error", 1e-6, dyn["free_acceleration"]["max_rel_error"], "sci", ""),
+        ("impact: post-impact joint rates, |dq+ error|/|dq+|", 0.05, imp["velocity_error"], "pct",
+         "finite transient: for its {T:.1f} ms the passive robot falls under gravity (against the ideal impact "
+         "followed by {T:.1f} ms of passive motion the error is {vp}); the soft contact itself adds ~1 %"),
+        ("impact: impulse on the impacting foot, |J - F2|/|F2|", 0.10, imp["impulse_error"], "pct",
+         "the foot also carries the weight m g T = {wT:.2f} N s during the transient; the momentum change "
+         "(impulse minus weight) differs from F2 by {me}"),
+        ("steady state: period, rel. error", 0.01, abs(cl["period_rel_error"]), "pct",
+         "shorter steps: the 5 mm foot sphere rolls (contact point moves {rho:.0f} mm per radian, like a curved "
+         "foot) and the post-impact rates differ (finite impact); at mid-stance the slow passage amplifies both"),
+        ("steady state: step length, rel. error", 0.01, abs(cl["step_length_rel_error"]), "pct", ""),
+        ("steady state: dq1-, rel. error", 0.02, abs(cl["dq1_minus_rel_error"]), "pct", ""),
+        ("steady state: joint RMS over a step [rad]", 0.02, cl["q_rms"], "sci", ""),
+    ]
+    T = 1e3 * imp["duration"]
+    p = metrics.get("params", {})
+    wT = p.get("m_total", 40.0) * p.get("g", 9.81) * imp["duration"]
+    fmt = {"T": T, "vp": _pct(imp.get("velocity_error_passive_ref")), "wT": wT,
+           "me": _pct(imp.get("momentum_error")), "rho": 1e3 * metrics.get("foot_radius", 0.005)}
+    out = []
+    for name, target, val, kind, why in rows:
+        met = val is not None and math.isfinite(val) and val <= target
+        out.append({"measure": name, "target": target, "measured": val, "met": bool(met), "kind": kind,
+                    "by": (val / target if target else math.nan), "why": "" if met else why.format(**fmt)})
+    return out
+
+
+def _fmt(v, kind):
+    if v is None or not math.isfinite(v):
+        return "—"
+    return f"{v:.2e}" if kind == "sci" else _pct(v)
+
+
+def write_markdown(metrics: dict, out: Path, have_study: bool) -> Path:
+    """Write ``report.md`` from ``metrics`` (figures are referenced relative to ``out``)."""
+    m = metrics
+    L = []
+    L.append(f"# MuJoCo against the ideal hybrid model: validation report ({m['gait']['name'] or 'gait'})\n")
+    L.append(f"Gait: `{m['gait']['name']}` (speed {m['gait'].get('speed', float('nan')):.3f} m/s, ideal period "
+             f"{m['gait'].get('step_period', float('nan')):.4f} s); {m['closed_loop']['n_steps']} steps in each "
+             f"engine; MuJoCo options: {m['mujoco_options_text']}.  Generated by `walker-mj compare` "
+             f"in {m['wall_time']:.0f} s.  Every number is in `metrics.json`.\n")
+    L.append("## Headline: the targets\n")
+    rows = [["measure", "target", "measured", "met", "by how much / why"]]
+    for h in m["headline"]:
+        rows.append([h["measure"], _fmt(h["target"], h["kind"]), _fmt(h["measured"], h["kind"]),
+                     "yes" if h["met"] else "**no**",
+                     "" if h["met"] else f"{h['by']:.1f}x the target: {h['why']}"])
+    L.append(_md_table(rows) + "\n")
+    # dynamics
+    d = m["dynamics"]
+    L.append("## 1. Dynamics without contact\n")
+    L.append("MuJoCo's coordinates map exactly to the extended seed coordinates qe = (q1, q2, q3, x_st, z_st) "
+             "(`extended_jacobian`): the mass matrix must be J^T De J, the contact-free accelerations "
+             "De^-1 (Be u - He), and `data.energy` (flag `mjENBL_ENERGY`) the analytic K + V.\n")
+    rows = [["quantity", "value"],
+            ["mass matrix, max rel. error (20 random states, both stance legs)", f"{d['mass_matrix']['max_rel_error']:.1e}"],
+            ["  with the 1e-9 kg m^2 rotational inertias added", f"{d['mass_matrix']['max_rel_error_with_rot_inertia']:.1e}"],
+            ["free accelerations (random torques), max rel. error", f"{d['free_acceleration']['max_rel_error']:.1e}"],
+            ["energy: MuJoCo vs analytic at the same state, max rel. error",
+             f"{d['free_swing_rk4']['energy_map_max_rel_error']:.1e}"],
+            ["passive free swing 0.5 s, RK4 0.1 ms: energy drift (rel.)", f"{d['free_swing_rk4']['mujoco_energy_drift_rel']:.1e}"],
+            ["  trajectory vs analytic ODE (DOP853): max position error [m, rad]", f"{d['free_swing_rk4']['state_error']:.1e}"],
+            ["passive free swing, implicitfast 0.2 ms: energy drift (rel.)",
+             f"{d['free_swing_implicitfast']['mujoco_energy_drift_rel']:.1e}"],
+            ["  trajectory error [m, rad]", f"{d['free_swing_implicitfast']['state_error']:.1e}"]]
+    L.append(_md_table(rows) + "\n")
+    # impact
+    i = m["impact"]["walking"]
+    L.append("## 2. The impact\n")
+    L.append("The robot is put in the gait's pre-impact state (old stance foot resting on the floor, the swing "
+             "foot's sphere touching it) and MuJoCo is stepped with zero hip torque; at the first contact the old "
+             "stance foot's collision is switched off (as in the walking loop: the ideal map's old stance foot "
+             "leaves without an impulse).  The transient ends when the impacting foot's normal force falls back "
+             "below the robot's weight.\n")
+    rows = [["quantity", "ideal", "MuJoCo"],
+            ["dq+ [rad/s]", np.array2string(np.array(i["dq_plus_ideal"]), precision=4),
+             np.array2string(np.array(i["dq_plus_mujoco"]), precision=4)],
+            ["ideal dq+ then passive motion for the transient's duration [rad/s]",
+             np.array2string(np.array(i["dq_plus_passive_ref"]), precision=4), ""],
+            ["|dq+ error| / |dq+|", "", _pct(i["velocity_error"])],
+            ["  against ideal + passive transient", "", _pct(i["velocity_error_passive_ref"])],
+            ["impulse on the impacting foot [N s]", np.array2string(np.array(i["impulse_ideal"]), precision=3),
+             np.array2string(np.array(i["impulse_mujoco"]), precision=3)],
+            ["|J - F2| / |F2|", "", _pct(i["impulse_error"])],
+            ["momentum change (impulse minus weight) [N s], error",
+             np.array2string(np.array(i["impulse_ideal"]), precision=3),
+             np.array2string(np.array(i["momentum_change"]), precision=3) + f", {_pct(i['momentum_error'])}"],
+            ["transient duration [ms]", "0", f"{1e3 * i['duration']:.1f}"],
+            ["peak penetration [mm]", "0", f"{1e3 * i['peak_penetration']:.2f}"],
+            ["slip of the impacting foot [mm]", "0", f"{1e3 * i['slip']:.3f}"],
+            ["rebound (release speed / approach speed)", "0", f"{i['restitution']:.3f}"],
+            ["bounce height [mm]", "0", f"{1e3 * i['bounce_height']:.3f}"],
+            ["old stance foot velocity after impact [m/s]", np.array2string(np.array(i["old_foot_velocity_ideal"]), precision=3),
+             np.array2string(np.array(i["old_foot_velocity_mujoco"]), precision=3)]]
+    L.append(_md_table(rows) + "\n")
+    bd = m["impact"]["breakdown"]
+    rows = [["conditions", "dq+ error", "vs ideal + passive T", "impulse error", "momentum error", "rebound", "T [ms]"]]
+    names = {"walking": "walking (old foot released at contact)", "old_foot_kept": "old stance foot kept until it lifts",
+             "no_stance_contact": "old stance foot never collides", "contact_law_only": "... and no gravity (contact law alone)"}
+    for k, v in bd.items():
+        rows.append([names.get(k, k), _pct(v["velocity_error"]), _pct(v["velocity_error_passive_ref"]),
+                     _pct(v["impulse_error"]), _pct(v["momentum_error"]), f"{v['restitution']:.3f}",
+                     f"{1e3 * v['duration']:.1f}"])
+    L.append("Where the difference comes from (same contact settings, non-ideal effects removed one at a time):\n")
+    L.append(_md_table(rows) + "\n")
+    L.append("![impact](figures/impact.png)\n")
+    # closed loop
+    c = m["closed_loop"]
+    ss = c["steady_state"]
+    L.append("## 3. Closed loop, step by step\n")
+    L.append(f"Both engines start from the gait's post-impact state under the same HZD controller "
+             f"(Kp = 3200, Kd = 320, the analytic model); status ideal: {c['status']['ideal']}, "
+             f"MuJoCo: {c['status']['mujoco']}.  Steady state = mean of the last {ss['mujoco'].get('n', 0)} steps.\n")
+    rows = [["steady state", "ideal", "MuJoCo", "rel. difference"]]
+    for key, unit in (("period", "s"), ("step_length", "m"), ("dq1_minus", "rad/s"), ("speed", "m/s")):
+        a, b = ss["ideal"].get(key), ss["mujoco"].get(key)
+        rel = (b - a) / abs(a) if a and b is not None else math.nan
+        rows.append([f"{key} [{unit}]", f"{a:.5f}", f"{b:.5f}", _pct(rel, 3, True)])
+    rows.append(["pre-impact state q- [rad]", np.array2string(np.array(ss["ideal"]["q_minus"]), precision=4),
+                 np.array2string(np.array(ss["mujoco"]["q_minus"]), precision=4), f"|diff| {ss['q_minus_err']:.1e}"])
+    rows.append(["pre-impact rates dq- [rad/s]", np.array2string(np.array(ss["ideal"]["dq_minus"]), precision=4),
+                 np.array2string(np.array(ss["mujoco"]["dq_minus"]), precision=4), f"|diff| {ss['dq_minus_err']:.1e}"])
+    rows.append(["joint RMS over s (q2, q3) [rad]", "", f"{ss['q_rms']:.1e}", ""])
+    rows.append(["rate RMS over s [rad/s]", "", f"{ss['dq_rms']:.1e}", ""])
+    rows.append(["stance slip per step [mm]", "0", f"{1e3 * ss['mujoco'].get('slip', float('nan')):.2f}", ""])
+    L.append(_md_table(rows) + "\n")
+    ps, pr = c["per_step"], c["phase_rms"]
+    rows = [["step", "period", "step length", "dq1-", "|q- diff| [rad]", "|dq- diff| [rad/s]", "joint RMS [rad]"]]
+    for k in range(len(ps["period"])):
+        rows.append([str(k), _pct(ps["period"][k], 2, True), _pct(ps["step_length"][k], 3, True),
+                     _pct(ps["dq1_minus"][k], 2, True), f"{ps['q_minus_err'][k]:.1e}", f"{ps['dq_minus_err'][k]:.1e}",
+                     f"{pr['q_rms'][k]:.1e}" if k < len(pr["q_rms"]) else "—"])
+    L.append("Per step (MuJoCo minus ideal, relative):\n")
+    L.append(_md_table(rows) + "\n")
+    L.append("![phase portrait](figures/phase_portrait.png) ![steps](figures/step_series.png)\n")
+    L.append("![joints over s](figures/joints_vs_phase.png)\n")
+    if "poincare" in c:
+        pc = c["poincare"]
+        L.append("### Poincare eigenvalues (full order, 5 x 5)\n")
+        L.append("Ideal: `walker_mj.gait.poincare` (Newton fixed point, finite differences of the exact map).  "
+                 "MuJoCo: central differences (h = 1e-2) of MuJoCo's own step map on the pre-impact state "
+                 "(MuJoCo starts each evaluation at the pre-impact state, goes through its own impact transient "
+                 "and one step; the next pre-impact sample is moved onto the impact surface by one Taylor step).  "
+                 "MuJoCo's map is rough on the 1e-3 scale (the contact starts at a random fraction of a "
+                 "timestep), so its small eigenvalues are noise; the dominant one is meaningful to ~0.05.\n")
+        rows = [["", "|lambda_1|", "|lambda_2|", "|lambda_3|", "|lambda_4|", "|lambda_5|", "spectral radius"]]
+        for key in ("ideal", "mujoco"):
+            a = pc[key]["abs"]
+            rows.append([key] + [f"{x:.3g}" for x in a] + [f"{pc[key]['spectral_radius']:.3f}"])
+        L.append(_md_table(rows) + "\n")
+        L.append("![poincare](figures/poincare.png)\n")
+    L.append("## 4. Torques and the stance ground reaction force\n")
+    t = c["torque"]
+    g = c.get("grf", {})
+    rows = [["quantity", "value"],
+            ["peak |u| over the last steps, ideal / MuJoCo [N m]", f"{t['peak_ideal']:.1f} / {t['peak_mujoco']:.1f}"],
+            ["torque RMS difference over s, steady state [N m]", f"{t['rms_difference']:.2f}"]]
+    if g:
+        rows += [["stance force: mean normal, MuJoCo / analytic [N]",
+                  f"{g['mean_normal_mujoco']:.1f} / {g['mean_normal_analytic']:.1f}"],
+                 ["stance force: RMS difference / RMS normal force", _pct(g["rel_rms"])],
+                 ["stance force: max |difference| [N]", f"{g['max_abs']:.0f}"],
+                 ["fraction of the stance phase with the stance foot off the floor", _pct(g["lost_contact_fraction"])]]
+    L.append(_md_table(rows) + "\n")
+    L.append("The analytic force is `ThreeLinkModel.stance_force(q, dq, accel(q, dq, u))` at MuJoCo's state and "
+             "torque, each control period (1 kHz) of one single-support phase started at the gait's post-impact "
+             "state.  The MuJoCo peak torque is set by the correction right after its finite impact (the ideal "
+             "post-impact state is on the zero-dynamics manifold; MuJoCo's is not quite).  The soft stance "
+             "contact rings for a few ms after each torque step of the 1 kHz zero-order hold (spikes in the "
+             "right panel) but follows the analytic force on average.\n")
+    L.append("![torques and ground reaction force](figures/torques_grf.png)\n")
+    # study
+    L.append("## 5. Contact study\n")
+    if have_study:
+        from walker_mj.compare.contact_study import table_rows
+
+        st = m["contact_study"]
+        L.append(f"One factor at a time around the MJCF defaults ({m['mujoco_options_text']}), plus combinations; "
+                 f"each point: the impact measures, a {st['n_steps']}-step walk (walks = all steps without fall, "
+                 f"scuff or divergence), steady-state errors against the ideal orbit, and the wall time of the walk "
+                 f"(2 shared cores, so +-30 %).  Score = worst measure / target (< 1: every target met).  "
+                 f"Bold: the best score among points at most 3x slower than the default.\n")
+        L.append(_md_table(table_rows(st)) + "\n")
+        if m.get("study_note"):
+            L.append(m["study_note"] + "\n")
+        L.append("![contact study](figures/contact_study.png)\n")
+    else:
+        L.append("Not run for this report (use `walker-mj compare --contact-study` or `scripts/contact_study.py`).\n")
+    L.append(f"---\nmachine: {platform.machine()}, Python {sys.version.split()[0]}, MuJoCo {m['mujoco_version']}\n")
+    return atomic_write_text(out / "report.md", "\n".join(L))
+
+
+# ---------------------------------------------------------------------- the whole report
+def build_report(gait, out: str | Path, n_steps: int = 40, settings=None, contact_study: bool | dict = False,
+                 study_steps: int = 100, jobs: int = 2, study_note: str = "", progress=None) -> dict:
+    """Run every comparison for ``gait`` and write ``out/report.md``, ``out/figures/*.png``, ``out/metrics.json``.
+
+    Args:
+        gait: The gait.
+        out: Output folder.
+        n_steps: Steps in each engine for the closed-loop comparison.
+        settings: MuJoCo contact settings (default: the MJCF's).
+        contact_study: False (skip), True (run the default sweep) or a finished study dict.
+        study_steps: Steps per sweep point.
+        jobs: Worker processes for the sweep.
+        study_note: Extra text under the study table (e.g. the reasoning for the chosen defaults).
+        progress: Optional callable(str) for progress lines.
+
+    Returns:
+        The metrics dict (also written to ``metrics.json``).
+    """
+    import mujoco
+
+    from walker_mj.compare import closed_loop as cl
+    from walker_mj.compare import dynamics, impact
+
+    say = progress or (lambda msg: None)
+    out = Path(out)
+    t0 = time.perf_counter()
+    metrics: dict = {"gait": {"name": gait.name, **{k: gait.metrics.get(k) for k in ("speed", "step_period",
+                                                                                  "step_length", "delta2")}},
+                     "params": gait.params.to_dict() | {"m_total": gait.params.m_total},
+                     "mujoco_version": mujoco.__version__}
+    defaults = impact.model_defaults(gait.params)
+    metrics["mujoco_defaults"] = defaults
+    metrics["settings"] = (settings or impact.ContactSettings()).to_dict()
+    metrics["foot_radius"] = (settings.foot_radius if settings is not None and settings.foot_radius else
+                              defaults["foot_radius"])
+    eff = defaults | metrics["settings"]
+    metrics["mujoco_options_text"] = (f"timestep {eff['timestep']:g} s, {eff['integrator']}, {eff['cone']} cone, "
+                                      f"impratio {eff['impratio']:g}, noslip {eff['noslip_iterations']}, solref "
+                                      f"{'/'.join(f'{x:g}' for x in eff['solref'])}, solimp "
+                                      f"{'/'.join(f'{x:g}' for x in eff['solimp'][:3])}, friction "
+                                      f"{eff['friction']:g}, foot radius {1e3 * eff['foot_radius']:g} mm")
+    say("[compare] dynamics: mass matrix, free accelerations, energy")
+    metrics["dynamics"] = dynamics.compare_dynamics(gait.params)
+    say("[compare] impact transient")
+    imp = impact.gait_impact(gait, settings)
+    metrics["impact"] = {"walking": imp.metrics(), "breakdown": impact.impact_breakdown(gait, settings)}
+    say(f"[compare] closed loop: {n_steps} steps in each engine, Poincare maps, ground force")
+    cmp = cl.compare_closed_loop(gait, n_steps, settings, progress=lambda s: say(f"[compare]   {s}"))
+    metrics["closed_loop"] = cmp.metrics
+    mj_run = cmp.mujoco
+    study = None
+    if isinstance(contact_study, dict):
+        study = contact_study
+    elif contact_study:
+        from walker_mj.compare.contact_study import run_study
+
+        say("[compare] contact study")
+        study = run_study(n_steps=study_steps, jobs=jobs, progress=True)
+    if study is not None:
+        metrics["contact_study"] = study
+        metrics["study_note"] = study_note
+    metrics["headline"] = headline(metrics)
+    metrics["wall_time"] = time.perf_counter() - t0
+    say("[compare] figures")
+    figs = out / "figures"
+    fig_phase(cmp, figs / "phase_portrait.png")
+    fig_joints(cmp, gait.vc, figs / "joints_vs_phase.png")
+    fig_steps(cmp, figs / "step_series.png")
+    fig_impact(imp, figs / "impact.png")
+    fig_torques_grf(cmp, gait.vc, figs / "torques_grf.png")
+    if "poincare" in cmp.metrics:
+        fig_poincare(cmp.metrics["poincare"], figs / "poincare.png")
+    if study is not None:
+        fig_study(study, figs / "contact_study.png")
+    metrics = _clean(metrics)
+    atomic_write_json(out / "metrics.json", metrics)
+    atomic_write_json(out / "mujoco_run.json", _clean(mj_run.to_dict()))
+    write_markdown(metrics, out, study is not None)
+    say(f"[compare] wrote {out}/report.md, metrics.json, mujoco_run.json, figures/")
+    return metrics
+
+
+def load_study(path: str | Path) -> dict:
+    """Read a contact study written by ``scripts/contact_study.py``."""
+    from walker_mj.exceptions import WalkerError
+
+    p = Path(path)
+    if not p.is_file():
+        raise WalkerError(f"contact study file '{p}' does not exist")
+    try:
+        data = json.loads(p.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise WalkerError(f"contact study file '{p}' is not valid JSON: {exc}") from None
+    if not isinstance(data, dict) or "points" not in data or "n_steps" not in data:
+        raise WalkerError(f"contact study file '{p}' lacks 'points' / 'n_steps'")
+    return data
