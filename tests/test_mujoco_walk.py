@@ -166,3 +166,17 @@ def test_bad_options_raise_simulation_error(gait):
         simulate_mujoco(gait, 1, impact_torque="magic")
     with pytest.raises(SimulationError):
         simulate_mujoco(gait, 0)
+
+
+@pytest.mark.slow
+def test_hundred_steps_within_two_percent_of_ideal(gait):
+    """100 MuJoCo steps without falling or scuffing; steady-state period, length, dq1- within 2 % of ideal."""
+    run = simulate_mujoco(gait, 100, record_traj=False)
+    assert run.status == "ok" and run.n_steps == 100, run.message
+    model = ThreeLinkModel(gait.params)
+    q0, dq0 = gait.post_impact_state()
+    ideal = simulate_ideal(model, HZDController(model, gait.vc), q0, dq0, 5)
+    for key in ("period", "step_length", "dq1_minus"):
+        mj = run.column(key)[-20:].mean()
+        ref = ideal.column(key)[-1]
+        assert abs(mj / ref - 1.0) < 0.02, (key, mj, ref)
