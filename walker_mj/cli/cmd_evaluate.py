@@ -58,7 +58,8 @@ def evaluate_to_dict(gait, stated_dq1=None, n_sim: int = 0, poincare: bool = Fal
 
         model = ThreeLinkModel(gait.params)
         ctrl = HZDController(model, gait.vc)
-        q0, dq0, _ = model.impact(np.asarray(gait.q_minus), np.asarray(gait.dq_minus) * (ref / stored if stored else 1))
+        # from the gait's own (stated or stored) pre-impact state, not from the closed-form fixed point
+        q0, dq0, _ = model.impact(np.asarray(gait.q_minus), np.asarray(gait.dq_minus))
         run = simulate_ideal(model, ctrl, q0, dq0, n_sim)
         sim = {"status": run.status, "message": run.message, "n_steps": run.n_steps}
         if run.steps:
@@ -70,7 +71,7 @@ def evaluate_to_dict(gait, stated_dq1=None, n_sim: int = 0, poincare: bool = Fal
     if poincare:
         from walker_mj.gait.poincare import full_order_analysis
 
-        pr = full_order_analysis(gait)
+        pr = full_order_analysis(gait, start=(zd.q_minus, zd.dq_minus))
         out["full_order_poincare"] = {"fixed_point_z": pr.z.tolist(), "dq1_minus": float(pr.z[2]),
                                       "eigenvalue_moduli": np.abs(pr.eigenvalues).tolist(),
                                       "spectral_radius": pr.spectral_radius, "residual": pr.residual}

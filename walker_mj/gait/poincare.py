@@ -151,15 +151,18 @@ class FullOrderMap:
                               jacobian=J, eigenvalues=eig, iterations=it, period=period, step_length=length)
 
 
-def full_order_analysis(gait: Gait, kp: float = 3200.0, kd: float = 320.0, tol: float = 1e-10) -> PoincareResult:
+def full_order_analysis(gait: Gait, kp: float = 3200.0, kd: float = 320.0, tol: float = 1e-10,
+                        start: tuple[np.ndarray, np.ndarray] | None = None) -> PoincareResult:
     """Fixed point and eigenvalues of the full-order closed-loop map of a gait.
 
     Args:
-        gait: The gait (its virtual constraints; its stored fixed point is the start).
+        gait: The gait (its virtual constraints).
         kp, kd: Output-controller gains [1/s^2], [1/s] (the seed's by default).
         tol: Newton tolerance.
+        start: Pre-impact state (q-, dq-) to start Newton from; default the gait's stored one.
     """
     model = ThreeLinkModel(gait.params)
     ctrl = HZDController(model, gait.vc, kp=kp, kd=kd)
     fmap = FullOrderMap(model, ctrl)
-    return fmap.fixed_point(state_to_z(gait.q_minus, gait.dq_minus), tol=tol)
+    q0, dq0 = start if start is not None else (gait.q_minus, gait.dq_minus)
+    return fmap.fixed_point(state_to_z(np.asarray(q0), np.asarray(dq0)), tol=tol)
