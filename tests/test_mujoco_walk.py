@@ -180,3 +180,38 @@ def test_hundred_steps_within_two_percent_of_ideal(gait):
         mj = run.column(key)[-20:].mean()
         ref = ideal.column(key)[-1]
         assert abs(mj / ref - 1.0) < 0.02, (key, mj, ref)
+
+
+def test_view_without_display_is_a_one_line_error(monkeypatch, capsys):
+    """walker-mj view without a display exits 2 with one error line, no traceback."""
+    from walker_mj.cli.main import main
+
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    monkeypatch.setattr("sys.platform", "linux")
+    assert main(["view", "--steps", "1"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "display" in err[0]
+
+
+def test_viewer_hook_syncs_and_stops_when_closed(gait):
+    """The viewer hook syncs once per control period and ends the run when the window is closed."""
+    from walker_mj.cli.cmd_view import _ViewerHook
+
+    class StubViewer:
+        def __init__(self):
+            self.syncs = 0
+
+        def is_running(self):
+            return self.syncs < 5
+
+        def sync(self):
+            self.syncs += 1
+
+    stub = StubViewer()
+    w = MujocoWalker(gait.params)
+    ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc)
+    q0, dq0 = gait.post_impact_state()
+    with pytest.raises(KeyboardInterrupt):
+        run_mujoco(w, ctrl, q0, dq0, 1, MujocoOptions(record_traj=False), hook=_ViewerHook(stub, speed=1000.0))
+    assert stub.syncs == 5
