@@ -34,6 +34,12 @@ def test_mujoco_energy_equals_analytic_energy_of_same_state():
     assert r["energy_map_max_rel_error"] <= 1e-9
 
 
+def test_mujoco_energy_equals_three_link_energy_with_foot_at_rest():
+    """With the stance foot at rest, data.energy equals ThreeLinkModel.energy(q, dq) + m_tot g z_st to 1e-9 relative."""
+    r = cd.energy_error(n=10)
+    assert r["max_rel_error"] <= 1e-9
+
+
 def test_rk4_free_swing_conserves_energy_and_follows_analytic_trajectory():
     """A passive free swing with RK4 at 0.1 ms conserves energy to 1e-9 and stays within 1e-7 of the analytic path."""
     r = cd.free_swing(duration=0.2).metrics()

@@ -129,6 +129,30 @@ def free_acceleration_error(params: WalkerParams | None = None, n: int = 20, see
     return {"max_rel_error": worst, "pinned_rel_error": worst_pin, "n_states": len(states)}
 
 
+def energy_error(params: WalkerParams | None = None, n: int = 20, seed: int = 2) -> dict:
+    """MuJoCo's ``data.energy`` against ``ThreeLinkModel.energy`` at random states with the stance foot at rest.
+
+    With the foot point at rest at height z_st the coordinate change gives
+    ``E_mujoco = ThreeLinkModel.energy(q, dq) + m_tot g z_st`` (plus the kinetic energy of
+    the 1e-9 kg m^2 inertias).
+
+    Returns:
+        dict with ``max_rel_error`` (relative to |E|) and ``max_abs_error`` [J].
+    """
+    p = params or WalkerParams()
+    w = mm.MujocoWalker(p, scene=False)
+    w.model.opt.enableflags |= mujoco.mjtEnableBit.mjENBL_ENERGY
+    model = ThreeLinkModel(p)
+    worst = worst_abs = 0.0
+    for k, (q, dq, foot, _, _) in enumerate(random_states(n, seed)):
+        w.set_state(k % 2, q, dq, foot, (0.0, 0.0))
+        e_mj = float(w.data.energy[0] + w.data.energy[1])
+        e_an = float(model.energy(q, dq)) + model.m_total * p.g * foot[1]
+        worst_abs = max(worst_abs, abs(e_mj - e_an))
+        worst = max(worst, abs(e_mj - e_an) / max(abs(e_an), 1e-12))
+    return {"max_rel_error": worst, "max_abs_error": worst_abs, "n_states": n}
+
+
 def analytic_energy(model: ThreeLinkModel, q, dq, foot, foot_vel) -> float:
     """Energy of the free (flying) robot in seed coordinates [J].
 
@@ -239,5 +263,6 @@ def free_swing(params: WalkerParams | None = None, duration: float = 0.5, timest
 def compare_dynamics(params: WalkerParams | None = None) -> dict:
     """All contact-free comparisons (mass matrix, accelerations, free swing) as one JSON-ready dict."""
     return {"mass_matrix": mass_matrix_error(params), "free_acceleration": free_acceleration_error(params),
+            "energy_pinned": energy_error(params),
             "free_swing_rk4": free_swing(params).metrics(),
             "free_swing_implicitfast": free_swing(params, timestep=2e-4, integrator="implicitfast").metrics()}

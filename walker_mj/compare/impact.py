@@ -248,7 +248,7 @@ def _foot_force(walker: MujocoWalker, d: mujoco.MjData, geom: int, buf: np.ndarr
 def impact_transient(q_minus, dq_minus, params: WalkerParams | None = None,
                      settings: ContactSettings | None = None, window: float = 0.02,
                      gravity: bool = True, stance_contact: bool = True, release_at_contact: bool = True,
-                     settle_force: float = 1.0) -> ImpactResult:
+                     settle_force: float = 1.0, lead: float = 0.0) -> ImpactResult:
     """Step MuJoCo through the touchdown from a pre-impact state and measure the transient.
 
     Args:
@@ -264,7 +264,11 @@ def impact_transient(q_minus, dq_minus, params: WalkerParams | None = None,
             (``MujocoOptions.release_at_contact``) does: the ideal map's assumption that the
             old stance foot leaves without an impulse.  False keeps it until it lifts.
         settle_force: The transient ends when the impacting foot's contact force falls below
-            this fraction of m_tot g (or the contact is lost) after its peak [-].
+            this fraction of m_tot g after having exceeded it [-].
+        lead: Start this long before the impact [s]: the state is moved back along the
+            passive single-support motion (second-order Taylor step), so the swing foot
+            starts about |v_z| lead above the floor.  A fraction of a timestep sets the
+            phase of the first contact within MuJoCo's step (see :func:`phase_sensitivity`).
 
     Returns:
         An :class:`ImpactResult`.
@@ -278,6 +282,11 @@ def impact_transient(q_minus, dq_minus, params: WalkerParams | None = None,
     dqe_plus, _ = model.impact_extended(qm, dqm)
     w = st.walker(p)
     m, d = w.model, w.data
+    q_start, dq_start = qm, dqm
+    if lead > 0.0:
+        ddq = model.accel(qm, dqm)
+        q_start = qm - dqm * lead + 0.5 * ddq * lead ** 2
+        dq_start = dqm - ddq * lead
     if not gravity:
         m.opt.gravity[:] = 0.0
     weight = p.m_total * p.g
@@ -285,7 +294,7 @@ def impact_transient(q_minus, dq_minus, params: WalkerParams | None = None,
     w.set_foot_collision(0, stance_contact)
     w.set_foot_collision(1, True)
     d.ctrl[:] = 0.0
-    w.set_state(0, qm, dqm, foot=(0.0, rho * (1.0 - math.cos(qm[0]))))
+    w.set_state(0, q_start, dq_start, foot=(0.0, rho * (1.0 - math.cos(q_start[0]))))
     dt = float(m.opt.timestep)
     geom_new, geom_old = w.foot_geom[1], w.foot_geom[0]
     buf = np.zeros(6)
@@ -395,6 +404,27 @@ def _passive(model: ThreeLinkModel, q, dq, T: float, n: int = 50) -> np.ndarray:
 def gait_impact(gait, settings: ContactSettings | None = None, **kw) -> ImpactResult:
     """:func:`impact_transient` at a gait's pre-impact fixed point (plant = the gait's parameters)."""
     return impact_transient(gait.q_minus, gait.dq_minus, gait.params, settings, **kw)
+
+
+def phase_sensitivity(gait, settings: ContactSettings | None = None, n: int = 5) -> dict:
+    """Spread of the impact measures over the phase of the first contact within a timestep.
+
+    MuJoCo detects the contact at the end of a step, so the first contact happens with a
+    penetration anywhere between 0 and |v_z| dt; starting ``lead = k dt / n`` earlier
+    (k = 0 .. n-1) samples that phase.  This roughness is what makes MuJoCo's step map
+    non-smooth below ~1e-3 (Poincare finite differences) and its steps jitter.
+
+    Returns:
+        dict with ``velocity_error`` and ``impulse_error`` (min, max) and ``duration`` (min, max) [s].
+    """
+    st = settings or ContactSettings()
+    dt = float(st.walker(gait.params).model.opt.timestep)
+    res = [gait_impact(gait, st, lead=k * dt / n) for k in range(n)]
+    ve = [r.velocity_error for r in res]
+    ie = [r.impulse_error for r in res]
+    du = [r.duration for r in res]
+    return {"velocity_error": [min(ve), max(ve)], "impulse_error": [min(ie), max(ie)],
+            "duration": [min(du), max(du)], "n": n, "dq_plus_spread": float(np.max(np.ptp([r.dq_plus_mujoco for r in res], axis=0)))}
 
 
 def impact_breakdown(gait, settings: ContactSettings | None = None) -> dict:

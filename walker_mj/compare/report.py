@@ -193,7 +193,8 @@ def fig_study(study: dict, path: Path) -> Path:
     fig, axes = plt.subplots(1, 2, figsize=(9.0, 3.8))
     groups = sorted({p["group"] for p in study["points"]})
     for gi, grp in enumerate(groups):
-        pts = [p for p in study["points"] if p["group"] == grp and math.isfinite(p.get("score", math.inf))]
+        pts = [p for p in study["points"] if p["group"] == grp and p.get("score") is not None
+               and math.isfinite(p["score"])]
         if not pts:
             continue
         w = [p["wall_time"] for p in pts]
@@ -300,7 +301,9 @@ def write_markdown(metrics: dict, out: Path, have_study: bool) -> Path:
             ["mass matrix, max rel. error (20 random states, both stance legs)", f"{d['mass_matrix']['max_rel_error']:.1e}"],
             ["  with the 1e-9 kg m^2 rotational inertias added", f"{d['mass_matrix']['max_rel_error_with_rot_inertia']:.1e}"],
             ["free accelerations (random torques), max rel. error", f"{d['free_acceleration']['max_rel_error']:.1e}"],
-            ["energy: MuJoCo vs analytic at the same state, max rel. error",
+            ["energy, stance foot at rest: data.energy vs ThreeLinkModel.energy + m g z_st, max rel. error",
+             f"{d['energy_pinned']['max_rel_error']:.1e}"],
+            ["energy, flying robot: MuJoCo vs analytic at the same state along a free swing, max rel. error",
              f"{d['free_swing_rk4']['energy_map_max_rel_error']:.1e}"],
             ["passive free swing 0.5 s, RK4 0.1 ms: energy drift (rel.)", f"{d['free_swing_rk4']['mujoco_energy_drift_rel']:.1e}"],
             ["  trajectory vs analytic ODE (DOP853): max position error [m, rad]", f"{d['free_swing_rk4']['state_error']:.1e}"],
@@ -347,6 +350,12 @@ def write_markdown(metrics: dict, out: Path, have_study: bool) -> Path:
                      f"{1e3 * v['duration']:.1f}"])
     L.append("Where the difference comes from (same contact settings, non-ideal effects removed one at a time):\n")
     L.append(_md_table(rows) + "\n")
+    ph = m["impact"].get("phase_sensitivity")
+    if ph:
+        L.append(f"Phase of the first contact within a timestep (start 0 .. 4/5 of a step earlier): dq+ error "
+                 f"{_pct(ph['velocity_error'][0])} .. {_pct(ph['velocity_error'][1])}, impulse error "
+                 f"{_pct(ph['impulse_error'][0])} .. {_pct(ph['impulse_error'][1])}, largest spread of a post-impact "
+                 f"rate {ph['dq_plus_spread']:.3f} rad/s.  This is the roughness of MuJoCo's step map (section 3).\n")
     L.append("![impact](figures/impact.png)\n")
     # closed loop
     c = m["closed_loop"]
@@ -480,7 +489,8 @@ def build_report(gait, out: str | Path, n_steps: int = 40, settings=None, contac
     metrics["dynamics"] = dynamics.compare_dynamics(gait.params)
     say("[compare] impact transient")
     imp = impact.gait_impact(gait, settings)
-    metrics["impact"] = {"walking": imp.metrics(), "breakdown": impact.impact_breakdown(gait, settings)}
+    metrics["impact"] = {"walking": imp.metrics(), "breakdown": impact.impact_breakdown(gait, settings),
+                         "phase_sensitivity": impact.phase_sensitivity(gait, settings)}
     say(f"[compare] closed loop: {n_steps} steps in each engine, Poincare maps, ground force")
     cmp = cl.compare_closed_loop(gait, n_steps, settings, progress=lambda s: say(f"[compare]   {s}"))
     metrics["closed_loop"] = cmp.metrics
