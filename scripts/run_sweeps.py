@@ -26,8 +26,9 @@ ROOT = Path(__file__).resolve().parents[1]
 SPECS = {
     # 1.5 N s resolution up to 24 N s, 5 phases, both directions, 20 steps after the push
     "push": SweepSpec(n=16, push_max=24.0),
-    # -8 .. +2 deg in 0.5 deg steps (uphill fails early: see docs/robustness.md), 50 steps
-    "slope": SweepSpec(n=21, slope_min=-8.0, slope_max=2.0),
+    # downhill -8 .. -0.5 deg in 0.5 deg steps, then -0.4 .. +1.0 deg in 0.1 deg steps (uphill fails early), 50 steps
+    "slope": SweepSpec(slopes=tuple([-8.0 + 0.5 * i for i in range(16)]
+                                    + [round(-0.4 + 0.1 * i, 1) for i in range(15)])),
     # one field at a time -50 .. +50 % in 12.5 % steps; m_torso x r map and 18 random samples within +-20 %
     "mismatch": SweepSpec(n=9, mismatch_wide=0.5, mismatch=0.2, map_n=5),
     # 8 levels x 3 seeded repeats per channel
@@ -37,7 +38,7 @@ SPECS = {
 }
 # the same without the scuff status (only falls, divergence and missed impacts end a run)
 SPECS_NOSCUFF = {
-    "push": SweepSpec(n=16, push_max=24.0, scuff_check=False),
+    "push": SweepSpec(n=8, push_max=24.0, scuff_check=False),
     "noise": SweepSpec(n=8, sigma_q_max=0.02, sigma_dq_max=0.4, noise_repeats=3, scuff_check=False),
 }
 BASIN = BasinSpec(n=9, rate_span=0.6, torso_span=0.3, n_steps=15, tol=0.02)
@@ -73,7 +74,7 @@ def main() -> int:
         headline[name] = {"summary": doc["summary"], "n_runs": doc["n_runs"], "wall_s": round(dt, 1),
                           "jobs": args.jobs, "gait": doc["gait"]}
         print(f"[run_sweeps] {name}: {doc['n_runs']} runs in {dt:.1f} s", file=sys.stderr)
-        if not args.no_figures:
+        if not args.no_figures and not name.endswith("_noscuff"):
             dest = ROOT / "docs" / "figures" / f"sweep_{name}.png"
             atomic_write_bytes(dest, png.read_bytes())
         atomic_write_json(headline_path, headline)

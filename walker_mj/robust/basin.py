@@ -138,7 +138,10 @@ def basin_point(gait: Gait, engine: str, d_rate: float, d_torso: float, n_steps:
 
         # MuJoCo cannot be resumed cheaply from a pre-impact state (contact transient),
         # so it walks the whole run at once: it is fast enough.
-        run = walk_mujoco(gait, {"n_steps": n_steps, "scuff_check": scuff_depth is not None}, q0=q0, dq0=dq0)
+        from walker_mj.robust.sweeps import quiet_mujoco_warnings
+
+        with quiet_mujoco_warnings():
+            run = walk_mujoco(gait, {"n_steps": n_steps, "scuff_check": scuff_depth is not None}, q0=q0, dq0=dq0)
         errors = _errors(run.steps, ref)
         status, message = run.status, run.message
     else:

@@ -35,6 +35,7 @@ atomically.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import hashlib
 import json
@@ -164,15 +165,31 @@ def walk_mujoco(gait: Gait, case: dict, q0=None, dq0=None, kp: float = 3200.0, k
     return run
 
 
+@contextlib.contextmanager
+def quiet_mujoco_warnings():
+    """Silence MuJoCo's warning printer inside the block (restores the previous handler)."""
+    import mujoco
+
+    old = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(lambda msg: None)
+    try:
+        yield
+    finally:
+        mujoco.set_mju_user_warning(old)
+
+
 def run_case(gait: Gait, case: dict) -> dict:
     """Walk one case and summarise it: inputs, status, steps walked, message (JSON-ready).
 
-    Never raises for a fall or a numerical failure: those are statuses.
+    Never raises for a fall or a numerical failure: those are statuses.  MuJoCo's
+    own warning printout (stdout and MUJOCO_LOG.TXT) is silenced during the run:
+    the warnings still end the run as ``diverged`` and are named in its message.
     """
-    try:
-        run = walk_mujoco(gait, case)
-    except WalkerError as exc:
-        return {"inputs": case, "status": "error", "steps": 0, "message": str(exc)}
+    with quiet_mujoco_warnings():
+        try:
+            run = walk_mujoco(gait, case)
+        except WalkerError as exc:
+            return {"inputs": case, "status": "error", "steps": 0, "message": str(exc)}
     out = {"inputs": case, "status": run.status, "steps": run.n_steps, "message": run.message}
     if run.steps:
         last = run.steps[-1]
@@ -201,6 +218,7 @@ class SweepSpec:
             where each field alone stops walking.
         map_n: Levels per axis of the 2-D mismatch map.
         slope_min: Most negative (downhill) slope tried [deg] (None: -slope_max).
+        slopes: Explicit list of slopes [deg] (overrides the grid; must include 0).
         sigma_q_max: Largest angle noise [rad].
         sigma_dq_max: Largest rate noise [rad/s].
         noise_repeats: Seeded repetitions per noise level.
@@ -219,6 +237,7 @@ class SweepSpec:
     mismatch_wide: float = 0.5
     map_n: int = 5
     slope_min: float | None = None
+    slopes: tuple | None = None
     sigma_q_max: float = 0.005
     sigma_dq_max: float = 0.1
     noise_repeats: int = 3
@@ -251,7 +270,8 @@ def _make_cases(kind: str, spec: SweepSpec) -> list[dict]:
     if kind == "slope":
         k = n if n % 2 else n + 1  # odd: includes the flat floor
         lo = -spec.slope_max if spec.slope_min is None else spec.slope_min
-        return [{"n_steps": spec.steps or 50, "slope_deg": a} for a in _grid(lo, spec.slope_max, k)]
+        levels = sorted(float(a) for a in spec.slopes) if spec.slopes else _grid(lo, spec.slope_max, k)
+        return [{"n_steps": spec.steps or 50, "slope_deg": a} for a in levels]
     if kind == "mismatch":
         k = n if n % 2 else n + 1
         wide = _grid(1.0 - spec.mismatch_wide, 1.0 + spec.mismatch_wide, k)
@@ -444,7 +464,9 @@ def plot_sweep(kind: str, runs: list[dict], path: str | Path, title: str = "") -
             z = np.full((len(b), len(a)), np.nan)
             for r in grid:
                 z[b.index(r["inputs"]["plant"]["r"]), a.index(r["inputs"]["plant"]["m_torso"])] = r["steps"] / need
-            ext = (100 * (a[0] - 1), 100 * (a[-1] - 1), 100 * (b[0] - 1), 100 * (b[-1] - 1))
+            ha = 0.5 * (a[1] - a[0]) if len(a) > 1 else 0.05
+            hb = 0.5 * (b[1] - b[0]) if len(b) > 1 else 0.05
+            ext = (100 * (a[0] - ha - 1), 100 * (a[-1] + ha - 1), 100 * (b[0] - hb - 1), 100 * (b[-1] + hb - 1))
             im = axes[1].imshow(z, origin="lower", aspect="auto", cmap="RdYlGn", vmin=0, vmax=1, extent=ext)
             fig.colorbar(im, ax=axes[1], label="fraction of steps walked")
             axes[1].set_xlabel("torso mass error [%]")
@@ -458,7 +480,7 @@ def plot_sweep(kind: str, runs: list[dict], path: str | Path, title: str = "") -
             ax.plot([0] + lv, [1.0] + frac, "o-", ms=4)
             ax.set_ylim(-0.05, 1.05)
             ax.set_xlabel(f"noise std on {'angles' if channel == 'q' else 'rates'} [{unit}]")
-            ax.set_ylabel("fraction of runs walking")
+            ax.set_ylabel("fraction of seeded runs walking")
     elif kind == "torque_limit":
         fig, ax = plt.subplots(figsize=(5.6, 3.4), layout="constrained")
         lim = [r["inputs"]["torque_limit"] for r in runs]
@@ -469,7 +491,12 @@ def plot_sweep(kind: str, runs: list[dict], path: str | Path, title: str = "") -
         ax.set_ylabel("steps walked")
     else:
         raise WalkerError(f"unknown sweep kind '{kind}'")
-    fig.suptitle(title or f"MuJoCo robustness sweep: {kind} (green: walked all steps)", fontsize=10)
+    default = {"push": "MuJoCo: horizontal push on the torso during step %d" % PUSH_STEP,
+               "slope": "MuJoCo: constant ground slope (green: walked all steps)",
+               "mismatch": "MuJoCo: plant parameters differ from the controller's model",
+               "noise": "MuJoCo: white measurement noise on (q, dq) given to the controller",
+               "torque_limit": "MuJoCo: motor torque limit (green: walked all steps)"}[kind]
+    fig.suptitle(title or default, fontsize=10)
     return _save(fig, path)
 
 
