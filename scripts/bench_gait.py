@@ -35,7 +35,8 @@ def main() -> int:
     from walker_mj.gait.optimize import GaitProblem, optimize_gait, seed_start
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="only the evaluation time and the default problem")
+    ap.add_argument("--quick", action="store_true", help="only the evaluation time and the default problems")
+    ap.add_argument("--repeat", type=int, default=3, help="repetitions of the headline optimisations (default 3)")
     args = ap.parse_args()
 
     # one evaluation
@@ -63,6 +64,16 @@ def main() -> int:
                                  DesignSettings(degree=M, speed_min=0.5, torque_limit=40.0, clearance=clr)))
                 problems.append((f"anchor B: v=1.0, |u|<=37, M={M}, clearance {clr:.2f}",
                                  DesignSettings(degree=M, speed=1.0, torque_limit=37.0, clearance=clr)))
+    # headline: the full optimisation from f0, repeated (the machine may be shared: report min and median)
+    for name, st in problems[:2]:
+        ts = []
+        for _ in range(args.repeat):
+            res = optimize_gait(settings=st)
+            ts.append(res.seconds)
+        print(f"full optimisation from f0, {name}: min {min(ts):.2f} s, median {np.median(ts):.2f} s over "
+              f"{args.repeat} runs ({'all constraints met' if res.success else 'FAILED'}, cost "
+              f"{res.gait.metrics['cost']:.1f})")
+
     print(f"\n{'problem':<52} {'ok':>3} {'time[s]':>8} {'iter':>5} {'evals':>6} {'cost':>9} {'speed':>6} "
           f"{'|u|max':>7}")
     for name, st in problems:

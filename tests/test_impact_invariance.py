@@ -87,3 +87,13 @@ def test_swing_height_closed_form(model, rng):
     h = model.swing_foot(q)[:, 1]
     r = model.params.r
     np.testing.assert_allclose(h, 2 * r * np.sin(q[:, 1] / 2) * np.sin(q[:, 0] + q[:, 1] / 2), atol=1e-12)
+
+
+@pytest.mark.parametrize("degree", [4, 8])
+def test_decision_vector_completion_equals_impact_invariant_alpha(model, rng, degree):
+    """alpha_from_x's own impact solve gives the same alpha_0, alpha_1 as impact_invariant_alpha (1e-13)."""
+    for _ in range(3):
+        alpha, q1p, q1m = alpha_from_x(model, _random_x(rng, degree), degree)
+        ref, q1p_ref = impact_invariant_alpha(model, q1m, alpha[:, 2:])
+        assert q1p == pytest.approx(q1p_ref, abs=1e-14)
+        np.testing.assert_allclose(alpha[:, :2], ref[:, :2], atol=1e-13)

@@ -33,7 +33,7 @@ from walker_mj.gait.constraints import DesignSettings, equality_parts, inequalit
 from walker_mj.gait.gaitfile import Gait
 from walker_mj.gait.virtual_constraints import SEED_F0_DEG, VirtualConstraints, impact_invariant_alpha
 from walker_mj.gait.zero_dynamics import ZeroDynamics, evaluate_alpha, mid_stance_coefficient, phase_grid
-from walker_mj.model.three_link import ThreeLinkModel
+from walker_mj.model.three_link import RELABEL, ThreeLinkModel
 from walker_mj.params import WalkerParams
 
 METRICS_GRID = 401
@@ -59,6 +59,16 @@ def alpha_from_x(model: ThreeLinkModel, x: np.ndarray, degree: int) -> tuple[np.
     Returns:
         (alpha (2, M+1), q1_plus, q1_minus).
     """
+    alpha, q1p, q1m, _ = _complete(model, x, degree)
+    return alpha, q1p, q1m
+
+
+def _complete(model: ThreeLinkModel, x: np.ndarray, degree: int):
+    """alpha_from_x plus the unit-rate impact (dqe, F2) at q-, computed once.
+
+    Same arithmetic as :func:`impact_invariant_alpha` (tested to agree), but the
+    impact solve is returned for reuse by the zero-dynamics evaluation.
+    """
     x = np.asarray(x, dtype=float)
     M = int(degree)
     if M < 4 or x.shape != (n_free(M),):
@@ -69,9 +79,21 @@ def alpha_from_x(model: ThreeLinkModel, x: np.ndarray, degree: int) -> tuple[np.
     free_q2 = [k - 2 for k in range(2, M) if k != M // 2]  # alpha_2..alpha_{M-1} except the central one
     tail[0, free_q2] = x[1:M - 2]
     tail[1, :] = x[M - 2:]
-    alpha, q1p = impact_invariant_alpha(model, q1m, tail)
+    q_minus = np.array([q1m, tail[0, -1], tail[1, -1]])
+    q1p = q1m + q_minus[1]
+    dtheta = q1m - q1p
+    if abs(dtheta) < 1e-9:
+        raise GaitError("degenerate gait: q1_plus equals q1_minus")
+    lam_m = np.array([1.0, *(M * (tail[:, -1] - tail[:, -2]) / dtheta)])
+    dqe, F2 = model.impact_extended(q_minus, lam_m)
+    dq_plus = RELABEL @ dqe[:3]
+    if abs(dq_plus[0]) < 1e-12:
+        raise GaitError("impact gives zero stance rate: gait cannot be impact invariant")
+    alpha0 = (RELABEL @ q_minus)[1:]
+    alpha = np.concatenate([alpha0[:, None], (alpha0 + dtheta / M * dq_plus[1:] / dq_plus[0])[:, None], tail],
+                           axis=1)
     alpha[0, M // 2] = mid_stance_coefficient(alpha, M // 2)
-    return alpha, q1p, q1m
+    return alpha, q1p, q1m, (dqe, F2)
 
 
 def x_from_alpha(alpha: np.ndarray, q1_minus: float) -> np.ndarray:
@@ -137,9 +159,9 @@ class GaitProblem:
 
     def zero_dynamics(self, x: np.ndarray, dq1_floor: float | None = None) -> ZeroDynamics:
         """Closed-form zero dynamics of the candidate ``x``."""
-        alpha, q1p, q1m = alpha_from_x(self.model, x, self.settings.degree)
+        alpha, q1p, q1m, imp = _complete(self.model, x, self.settings.degree)
         floor = 0.5 * self.settings.dq1_min if dq1_floor is None else dq1_floor
-        return evaluate_alpha(self.model, alpha, q1p, q1m, self.grid, dq1_floor=floor)
+        return evaluate_alpha(self.model, alpha, q1p, q1m, self.grid, dq1_floor=floor, impact=imp)
 
     def vector(self, x: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
         """(scaled cost, inequalities g >= 0, equalities h = 0) of ``x`` (cached)."""

@@ -115,7 +115,7 @@ class ZeroDynamics:
     Scalars:
         delta: sigma+ / sigma- (impact momentum ratio); delta2 = delta^2.
         phi_end: Phi over the step; zeta_minus: fixed point zeta*.
-        exists: True when 0 < delta^2 < 1, phi_end > 0 and zeta > 0 on the grid.
+        exists: True when 0 < delta^2 < 1, phi_end > 0, zeta > 0 and I > 0 on the grid.
         dq1_minus, dq1_plus [rad/s]; q_minus, dq_minus, q_plus, dq_plus (3,).
         impulse (2,): impact impulse on the touching-down foot [N s].
         v_touchdown (2,): swing-foot velocity just before impact [m/s].
@@ -175,7 +175,8 @@ class ZeroDynamics:
 
 
 def evaluate_alpha(model: ThreeLinkModel, alpha: np.ndarray, q1_plus: float, q1_minus: float,
-                   grid: PhaseGrid | None = None, dq1_floor: float = 0.0) -> ZeroDynamics:
+                   grid: PhaseGrid | None = None, dq1_floor: float = 0.0,
+                   impact: tuple[np.ndarray, np.ndarray] | None = None) -> ZeroDynamics:
     """Evaluate the hybrid zero dynamics of impact-invariant virtual constraints.
 
     Args:
@@ -187,6 +188,8 @@ def evaluate_alpha(model: ThreeLinkModel, alpha: np.ndarray, q1_plus: float, q1_
             [rad/s]; only matters at iterates without an orbit (an optimizer's
             constraint keeps |dq1| above it at a solution), where it keeps the
             cost bounded.
+        impact: ``model.impact_extended(q-, lam(q1-))`` when the caller already has it
+            (unit dq1-: extended post-impact velocities and impulse).
 
     Returns:
         The orbit's :class:`ZeroDynamics`.  When no periodic orbit exists
@@ -219,7 +222,7 @@ def evaluate_alpha(model: ThreeLinkModel, alpha: np.ndarray, q1_plus: float, q1_
     # impact with unit dq1- (everything is linear in dq1-)
     q_minus = q[-1].copy()
     lam_m = lam[-1]
-    dqe_u, F2_u = model.impact_extended(q_minus, lam_m)
+    dqe_u, F2_u = impact if impact is not None else model.impact_extended(q_minus, lam_m)
     q_plus = RELABEL @ q_minus
     dq_plus_u = RELABEL @ dqe_u[:3]
     sigma_plus_u = float(model.D(q_plus)[0] @ dq_plus_u)
