@@ -6,7 +6,6 @@ import pytest
 from walker_mj.control.hzd import HZDController
 from walker_mj.gait.optimize import alpha_from_x, n_free, seed_start, x_from_alpha
 from walker_mj.gait.virtual_constraints import VirtualConstraints, impact_invariant_alpha
-from walker_mj.model.three_link import ThreeLinkModel
 
 
 def _random_x(rng, degree):

@@ -11,7 +11,7 @@ from walker_mj.exceptions import GaitError
 from walker_mj.gait.constraints import DesignSettings, clearance_profile, inequality_parts, violations
 from walker_mj.gait.gaitfile import Gait, default_gait, seed_gait
 from walker_mj.gait.library import LIBRARY_SPEEDS, ROBUST_SETTINGS, load_library
-from walker_mj.gait.optimize import GaitProblem, alpha_from_x, evaluate_gait, optimize_gait
+from walker_mj.gait.optimize import GaitProblem, evaluate_gait, optimize_gait
 from walker_mj.gait.zero_dynamics import evaluate
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.params import WalkerParams

@@ -11,11 +11,8 @@ friction with margin, gentle touchdown, clearance) and an exact speed.
 from __future__ import annotations
 
 import dataclasses
-import json
 from pathlib import Path
 from typing import Callable, Iterable
-
-import numpy as np
 
 from walker_mj.exceptions import GaitError
 from walker_mj.gait.constraints import DesignSettings
@@ -111,6 +108,3 @@ def dump_table(gaits: Iterable[Gait]) -> str:
         lines.append("| " + " | ".join(f"{r[k]:.3f}" for k in keys) + " |")
     return "\n".join(lines)
 
-
-def _jsonable(x):  # pragma: no cover - helper for scripts
-    return json.loads(json.dumps(x, default=lambda o: np.asarray(o).tolist()))

@@ -31,7 +31,7 @@ from scipy.optimize import least_squares, minimize
 from walker_mj.exceptions import GaitError
 from walker_mj.gait.constraints import DesignSettings, equality_parts, inequality_parts, violations
 from walker_mj.gait.gaitfile import Gait
-from walker_mj.gait.virtual_constraints import SEED_F0_DEG, VirtualConstraints, impact_invariant_alpha
+from walker_mj.gait.virtual_constraints import SEED_F0_DEG, VirtualConstraints
 from walker_mj.gait.zero_dynamics import ZeroDynamics, evaluate_alpha, mid_stance_coefficient, phase_grid
 from walker_mj.model.three_link import RELABEL, ThreeLinkModel
 from walker_mj.params import WalkerParams
