@@ -10,7 +10,7 @@ from walker_mj.cli.main import main
 from walker_mj.exceptions import GaitError
 from walker_mj.gait.constraints import DesignSettings, clearance_profile, inequality_parts, violations
 from walker_mj.gait.gaitfile import Gait, default_gait, seed_gait
-from walker_mj.gait.library import LIBRARY_SPEEDS, ROBUST_SETTINGS, load_library
+from walker_mj.gait.library import LIBRARY_SPEEDS, ROBUST_SETTINGS, load_library, nearest_gait
 from walker_mj.gait.optimize import GaitProblem, evaluate_gait, optimize_gait
 from walker_mj.gait.zero_dynamics import evaluate
 from walker_mj.model.three_link import ThreeLinkModel
@@ -129,6 +129,8 @@ def test_shipped_library_meets_its_constraints():
         assert m["cost"] == pytest.approx(g.metrics["cost"], rel=1e-9)
         assert m["dq1_minus"] == pytest.approx(g.dq_minus[0], rel=1e-9)
         assert zd.dq1_minus == pytest.approx(g.dq_minus[0], rel=1e-4)
+    assert nearest_gait(0.63).metrics["speed"] == pytest.approx(0.6, rel=1e-6)
+    assert nearest_gait(5.0).metrics["speed"] == pytest.approx(1.0, rel=1e-6)
 
 
 def test_default_gait_is_robust():
