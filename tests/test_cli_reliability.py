@@ -80,11 +80,13 @@ def _gait_argv(command, path, tmp_path):
         "evaluate": ["evaluate", path],
         "sweep": ["sweep", "slope", "--gait", path, "--out", out, "--n", 2, "--jobs", 1],
         "view": ["view", "--gait", path, "--steps", 1],
+        "compare": ["compare", "--gait", path, "--out", out, "--steps", 12],
     }.get(command)
 
 
 @pytest.mark.parametrize("case", GAIT_CASES)
-@pytest.mark.parametrize("command", [c for c in ("simulate", "render", "evaluate", "sweep", "view") if c in COMMANDS])
+@pytest.mark.parametrize("command", [c for c in ("simulate", "render", "evaluate", "sweep", "view", "compare")
+                                     if c in COMMANDS])
 def test_bad_gait_file_is_one_error_line_before_work(command, case, bad_files, tmp_path, capsys):
     """A malformed, schema-violating or missing gait file: one error line naming the file, exit 2, no output."""
     # 'view' needs a display for real work; with a bad gait it must fail on the gait first, display or not
@@ -102,6 +104,16 @@ def test_bad_params_file_is_one_error_line(case, bad_files, tmp_path, capsys):
     out = tmp_path / "g.json"
     rc, _, err = run_cli(["optimize", "--params", bad_files[case], "--out", out, "--quiet"], capsys)
     assert_one_error_line(rc, err)
+    assert rc == 2 and not out.exists()
+
+
+@pytest.mark.skipif("compare" not in COMMANDS, reason="no compare command")
+@pytest.mark.parametrize("case", ["malformed", "binary", "params_list", "missing"])
+def test_bad_contact_study_file_is_one_error_line(case, bad_files, tmp_path, capsys):
+    """compare --study-json with a malformed, binary, schema-violating or missing file: one line, exit 2."""
+    out = tmp_path / "report"
+    rc, _, err = run_cli(["compare", "--study-json", bad_files[case], "--out", out, "--steps", 12], capsys)
+    assert_one_error_line(rc, err, bad_files[case].name)
     assert rc == 2 and not out.exists()
 
 
@@ -242,14 +254,15 @@ def test_simulate_does_not_overwrite_without_force(tmp_path, capsys):
     assert rc == 0 and json.loads(out.read_text())["n_steps"] == 1
 
 
-@pytest.mark.parametrize("command", [c for c in ("demo", "render", "optimize", "sweep") if c in COMMANDS])
+@pytest.mark.parametrize("command", [c for c in ("demo", "render", "optimize", "sweep", "compare") if c in COMMANDS])
 def test_existing_outputs_refused_without_force(command, tmp_path, capsys):
-    """demo, render, optimize and sweep refuse an existing output before any work (file untouched)."""
+    """demo, render, optimize, sweep and compare refuse an existing output before any work (file untouched)."""
     argv, target = {
         "demo": (["demo", "--out", tmp_path, "--steps", 1], tmp_path / "ideal_metrics.json"),
         "render": (["render", "--out", tmp_path / "w.mp4", "--steps", 1], tmp_path / "w.mp4"),
         "optimize": (["optimize", "--out", tmp_path / "g.json", "--quiet"], tmp_path / "g.json"),
         "sweep": (["sweep", "slope", "--out", tmp_path, "--n", 2, "--jobs", 1], tmp_path / "sweep_slope.png"),
+        "compare": (["compare", "--out", tmp_path, "--steps", 12], tmp_path / "metrics.json"),
     }[command]
     target.write_text("precious")
     rc, stdout, err = run_cli(argv, capsys)
