@@ -4,15 +4,12 @@ never overwritten without --force, runs are deterministic, early ends keep their
 import json
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from walker_mj.cli.main import COMMANDS, build_parser, main
 from walker_mj.gait.gaitfile import default_gait
-
-ROOT = Path(__file__).resolve().parents[1]
 
 
 def run_cli(argv, capsys):

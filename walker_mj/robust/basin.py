@@ -21,7 +21,6 @@ steps actually simulated).
 from __future__ import annotations
 
 import dataclasses
-import math
 import sys
 from pathlib import Path
 
