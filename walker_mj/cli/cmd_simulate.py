@@ -26,8 +26,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def simulate(engine: str, gait, steps: int, kp: float = 3200.0, kd: float = 320.0):
-    """Run one engine on a gait from its post-impact state; returns a RunResult."""
+def simulate(engine: str, gait, steps: int, kp: float = 3200.0, kd: float = 320.0, progress=None):
+    """Run one engine on a gait from its post-impact state; returns a RunResult.
+
+    ``progress`` is an optional callable(str) called once per completed step.
+    """
     from walker_mj.control.hzd import HZDController
     from walker_mj.model.three_link import ThreeLinkModel
 
@@ -37,10 +40,10 @@ def simulate(engine: str, gait, steps: int, kp: float = 3200.0, kd: float = 320.
         model = ThreeLinkModel(gait.params)
         ctrl = HZDController(model, gait.vc, kp=kp, kd=kd)
         q0, dq0 = gait.post_impact_state()
-        return simulate_ideal(model, ctrl, q0, dq0, steps)
+        return simulate_ideal(model, ctrl, q0, dq0, steps, progress=progress)
     from walker_mj.sim.mujoco_sim import simulate_mujoco  # noqa: F401  (added with the MuJoCo engine)
 
-    return simulate_mujoco(gait, steps, kp=kp, kd=kd)
+    return simulate_mujoco(gait, steps, kp=kp, kd=kd, progress=progress)
 
 
 def check_feasible(gait) -> None:
@@ -81,7 +84,11 @@ def run(args: argparse.Namespace) -> int:
     check_feasible(gait)
     print(f"simulating {args.steps} steps of gait '{gait.name or args.gait}' in the {args.engine} engine",
           file=sys.stderr)
-    result = simulate(args.engine, gait, args.steps, args.kp, args.kd)
+    from walker_mj.util.progress import Progress
+
+    bar = Progress(args.steps, f"{args.engine} steps")
+    result = simulate(args.engine, gait, args.steps, args.kp, args.kd, progress=lambda _msg: bar.update())
+    bar.close()
     print_table(result)
     if result.status != "ok":
         print(f"walker-mj: error: the {args.engine} run ended early after {result.n_steps} of {args.steps} steps: "

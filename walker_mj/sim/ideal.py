@@ -84,7 +84,7 @@ def _step_once(model: ThreeLinkModel, controller: Controller, q0: np.ndarray, dq
 
 def simulate_ideal(model: ThreeLinkModel, controller: Controller, q0: np.ndarray, dq0: np.ndarray,
                    n_steps: int, t_max_step: float = 2.0, rtol: float = 1e-9, atol: float = 1e-9,
-                   sample_dt: float = 1e-3) -> RunResult:
+                   sample_dt: float = 1e-3, progress: Callable[[str], None] | None = None) -> RunResult:
     """Walk ``n_steps`` steps of the ideal hybrid model under ``controller``.
 
     Args:
@@ -95,6 +95,7 @@ def simulate_ideal(model: ThreeLinkModel, controller: Controller, q0: np.ndarray
         t_max_step: Longest allowed step duration before ``no_impact`` [s].
         rtol, atol: Integrator tolerances.
         sample_dt: Spacing of the sampled trajectory [s].
+        progress: Optional callable(str), called once per completed step.
 
     Returns:
         A :class:`RunResult` with per-step records and the sampled trajectory.
@@ -147,6 +148,8 @@ def simulate_ideal(model: ThreeLinkModel, controller: Controller, q0: np.ndarray
         if not (np.all(np.isfinite(q_p)) and np.all(np.isfinite(dq_p))):
             status, message = "diverged", f"step {k}: non-finite state after impact"
             break
+        if progress is not None:
+            progress(f"step {k}: t={te:.3f} s period {te - t_start:.4f} s length {length:.4f} m")
         q, dq, t = q_p, dq_p, te
         foot_x += length
         stance = 1 - stance
