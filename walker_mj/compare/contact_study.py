@@ -10,6 +10,9 @@ against the MJCF defaults, one factor at a time plus a few combinations).  For e
   fixed point: the ideal closed loop started on it repeats it exactly), the joints' RMS
   deviation from the ideal orbit over the phase s (the ideal orbit satisfies
   ``q_b = b(s)`` exactly, so this is the RMS of MuJoCo's output error), the stance slip;
+* MuJoCo's stance ground force over one single-support phase against the analytic one
+  (RMS difference relative to the RMS normal force, and the fraction of the phase in
+  which the loaded stance foot loses its contact for a moment);
 * the wall time of the walk (and the real-time factor).
 
 Points run in parallel through :func:`walker_mj.robust.runner.run_tasks` (a progress bar
@@ -52,7 +55,9 @@ def default_points() -> list[dict]:
             ("combined", {"solref": (0.0005, 6.0), "foot_radius": 0.001}),
             ("combined", {"solref": (0.0005, 4.0), "foot_radius": 0.001, "timestep": 1e-4}),
             ("combined", {"solref": (0.0005, 4.0), "foot_radius": 0.001, "cone": "elliptic", "impratio": 10.0}),
-            ("combined", {"solref": (0.0005, 4.0), "foot_radius": 0.001, "friction": 2.0})]
+            ("combined", {"solref": (0.0005, 4.0), "foot_radius": 0.001, "friction": 2.0}),
+            ("combined", {"solref": (0.0005, 6.0), "foot_radius": 0.001, "friction": 2.0}),
+            ("combined", {"solref": (0.0005, 6.0), "foot_radius": 0.001, "friction": 2.0, "timestep": 1e-4})]
     return [{"group": g, "settings": s} for g, s in pts]
 
 
@@ -116,6 +121,14 @@ def run_point(settings: dict, gait_json: str | None = None, n_steps: int = DEFAU
                          "peak_penetration": r.peak_penetration}
     except Exception as exc:  # a setting may make the transient fail: record it
         out["impact"] = {"error": f"{type(exc).__name__}: {exc}"}
+    try:
+        from walker_mj.compare.closed_loop import stance_grf
+
+        g = stance_grf(gait, st)
+        out["grf"] = {"rel_rms": g["rel_rms"], "lost_contact_fraction": g["lost_contact_fraction"],
+                      "mean_normal_rel_error": g["mean_normal_mujoco"] / g["mean_normal_analytic"] - 1.0}
+    except Exception as exc:
+        out["grf"] = {"error": f"{type(exc).__name__}: {exc}"}
     ref = _ideal_reference(gait)
     t0 = time.perf_counter()
     try:
@@ -184,7 +197,8 @@ def run_study(points: list[dict] | None = None, gait_json: str | None = None, n_
 def table_rows(study: dict) -> list[list[str]]:
     """Markdown table rows (header first) of a study."""
     head = ["group", "setting", "dq+ err", "impulse err", "rebound", "T_imp [ms]", "walks", "period err",
-            "length err", "dq1- err", "q RMS [rad]", "slip/step [mm]", "wall [s]", "score"]
+            "length err", "dq1- err", "q RMS [rad]", "slip/step [mm]", "GRF RMS", "contact lost", "wall [s]",
+            "score"]
     rows = [head]
     f = lambda v, fmt: "—" if v is None or (isinstance(v, float) and not math.isfinite(v)) else format(v, fmt)  # noqa: E731
     for i, r in enumerate(study["points"]):
@@ -196,6 +210,8 @@ def table_rows(study: dict) -> list[list[str]]:
             ("yes" if walk.get("walked") else f"no ({walk.get('status', 'error')}, {walk.get('steps', 0)})"),
             f(walk.get("period_rel_error"), "+.2%"), f(walk.get("step_length_rel_error"), "+.3%"),
             f(walk.get("dq1_minus_rel_error"), "+.2%"), f(walk.get("q_rms"), ".1e"),
-            f(1e3 * walk["slip_per_step"] if "slip_per_step" in walk else None, ".2f"), f(r.get("wall_time"), ".1f"),
+            f(1e3 * walk["slip_per_step"] if "slip_per_step" in walk else None, ".2f"),
+            f(r.get("grf", {}).get("rel_rms"), ".1%"), f(r.get("grf", {}).get("lost_contact_fraction"), ".1%"),
+            f(r.get("wall_time"), ".1f"),
             f(r.get("score"), ".2f")])
     return rows
