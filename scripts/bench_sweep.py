@@ -51,7 +51,16 @@ def main() -> None:
     best = max(r[2] for r in rows)
     goal = 1000 / best <= 300
     print(f"goal 1000 x {args.steps}-step runs <= 5 min: {'met' if goal else 'NOT met'} "
-          f"(best {1000 / best / 60:.2f} min)")
+          f"(best measured {1000 / best / 60:.2f} min)")
+    # the machine is shared: the fastest single run (best of 3) projects what 2 idle cores would give
+    single = []
+    for _ in range(3):
+        t0 = time.perf_counter()
+        run_case(gait, {"n_steps": args.steps})
+        single.append(time.perf_counter() - t0)
+    t1 = min(single)
+    print(f"fastest single run {t1:.3f} s -> idle-machine projection: {1 / t1:.2f} runs/s per core, "
+          f"1000 runs on 2 idle cores in {1000 * t1 / 2 / 60:.2f} min")
 
 
 if __name__ == "__main__":
