@@ -2,9 +2,10 @@
 """Frames per second of off-screen rendering at 640x480 (EGL; Mesa llvmpipe on a CPU-only machine).
 
 Renders the walker scene (models/scene.xml through the package loader) through the
-tracking side camera with MuJoCo's default render features and with the choices of
-walker_mj.render.video.FAST, plus each costly feature alone, and prints the frames
-per second side by side.  Configurations are measured round-robin, several rounds,
+tracking side camera with MuJoCo's default render features, with each costly feature
+turned off alone, and with the choices of walker_mj.render.video.FAST (shadows,
+reflections, multisampling and skybox off, a flat backdrop instead of the sky), and
+prints the frames per second side by side.  Configurations are measured round-robin, several rounds,
 and the best and median rounds are reported (the machine is shared).  Also times
 the whole video pipeline (render + H.264 encode) with the chosen settings.
 
@@ -50,17 +51,18 @@ def main() -> int:
                      for s in phase])
 
     default = RenderSettings.mujoco_defaults()
+    no_sr = dataclasses.replace(default, shadows=False, reflections=False)
     configs = {
         "MuJoCo defaults (all on, 4x MSAA)": default,
         "  defaults, shadows off": dataclasses.replace(default, shadows=False),
         "  defaults, reflections off": dataclasses.replace(default, reflections=False),
         "  defaults, multisampling off": dataclasses.replace(default, offsamples=0),
-        "  defaults, skybox+haze off": dataclasses.replace(default, skybox=False, haze=False),
         "  defaults, haze off": dataclasses.replace(default, haze=False),
-        "shadows+reflections off, 4x MSAA": dataclasses.replace(FAST, offsamples=4),
-        "shadows+reflections off, 2x MSAA": dataclasses.replace(FAST, offsamples=2),
-        "CHOSEN (shadows, reflections, MSAA off)": FAST,
-        "  chosen + skybox/haze off": dataclasses.replace(FAST, skybox=False, haze=False),
+        "shadows+reflections off, 4x MSAA": no_sr,
+        "shadows+reflections off, 2x MSAA": dataclasses.replace(no_sr, offsamples=2),
+        "shadows+reflections+MSAA off (skybox)": dataclasses.replace(no_sr, offsamples=0),
+        "CHOSEN: also skybox off, flat backdrop": FAST,
+        "  chosen without backdrop (black sky)": dataclasses.replace(FAST, backdrop=None),
     }
     data = mujoco.MjData(model)
 
@@ -97,9 +99,9 @@ def main() -> int:
                     30.0, (args.height, args.width))
         wall = time.perf_counter() - t0
     print(f"\nvideo pipeline (render + encode, chosen settings): {n / wall:.1f} frames/s ({n} frames in {wall:.2f} s)")
-    chosen = float(np.median(results["CHOSEN (shadows, reflections, MSAA off)"]))
+    chosen = float(np.median(results["CHOSEN: also skybox off, flat backdrop"]))
     print(f"goal >= 100 fps at 640x480: chosen settings median {chosen:.1f} fps "
-          f"({'met' if chosen >= 100 else 'NOT met'}; best {max(results['CHOSEN (shadows, reflections, MSAA off)']):.1f})")
+          f"({'met' if chosen >= 100 else 'NOT met'}; best {max(results['CHOSEN: also skybox off, flat backdrop']):.1f})")
     return 0
 
 

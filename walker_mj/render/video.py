@@ -37,29 +37,41 @@ CAMERA = "side"
 """Name of the tracking side camera in ``models/scene.xml``."""
 
 
+BACKDROP_RGBA = (0.146, 0.246, 0.342, 1.0)
+"""Colour of the flat backdrop that replaces the skybox: lit by the scene's lights it renders
+as about (44, 74, 103) / 255, the mean of the gradient skybox seen through the side camera."""
+
+
 @dataclasses.dataclass(frozen=True)
 class RenderSettings:
     """Render features; the defaults are the fast choices for software rendering.
 
+    Costs measured on Mesa llvmpipe at 640x480 (``scripts/bench_render.py``,
+    ``docs/rendering.md``).
+
     Attributes:
-        shadows: Shadow mapping (a shadow pass per light): ~2x cost on llvmpipe.
-        reflections: Floor reflection (the scene is drawn twice): ~1.5-2x cost.
-        skybox: The gradient sky (else a black background): ~1.2x cost, kept.
-        haze: Haze at the horizon (drawn only with the skybox): small cost, kept.
+        shadows: Shadow mapping (a shadow-map pass per frame): ~2x.
+        reflections: Floor reflection (the scene drawn a second time): ~1.5x.
+        skybox: The gradient skybox, a cube-map texture look-up for every pixel: ~1.3x
+            once the above are off.
+        haze: Haze at the horizon (drawn only with the skybox).
         offsamples: Multisampling of the off-screen buffer (visual/quality
-            offsamples, MuJoCo's default 4): ~2x cost on llvmpipe, 0 = off.
+            offsamples, MuJoCo's default 4): ~2x, 0 = off.
+        backdrop: Without the skybox, the RGBA of a flat, untextured rectangle drawn
+            far behind the scene, facing the camera (about free); None: black.
     """
 
     shadows: bool = False
     reflections: bool = False
-    skybox: bool = True
-    haze: bool = True
+    skybox: bool = False
+    haze: bool = False
     offsamples: int = 0
+    backdrop: tuple | None = BACKDROP_RGBA
 
     @classmethod
     def mujoco_defaults(cls) -> "RenderSettings":
         """MuJoCo's own defaults (everything on, 4x multisampling)."""
-        return cls(shadows=True, reflections=True, skybox=True, haze=True, offsamples=4)
+        return cls(shadows=True, reflections=True, skybox=True, haze=True, offsamples=4, backdrop=None)
 
 
 FAST = RenderSettings()
@@ -115,6 +127,7 @@ class SceneRenderer:
         if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, camera) < 0:
             raise RenderError(f"the scene has no camera named '{camera}'")
         self.camera = camera
+        self._camera_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, camera)
         self.scene_option = scene_option
         try:
             self.renderer = mujoco.Renderer(model, self.height, self.width)
@@ -137,9 +150,32 @@ class SceneRenderer:
     def update(self, data) -> None:
         """Build the scene from ``data`` (positions must be current: call mj_forward first)."""
         self.renderer.update_scene(data, self.camera, scene_option=self.scene_option)
-        flags = self.renderer.scene.flags
+        scene = self.renderer.scene
+        flags = scene.flags
         for flag, value in self._flags.items():
             flags[flag] = int(value)
+        if not self.settings.skybox and self.settings.backdrop is not None:
+            self._add_backdrop(data, scene)
+
+    def _add_backdrop(self, data, scene) -> None:
+        """A flat rectangle at 90 % of the far clipping distance, facing the camera, filling the view."""
+        import mujoco
+
+        if scene.ngeom >= scene.maxgeom:
+            return
+        m = self.model
+        cid = self._camera_id
+        mat = data.cam_xmat[cid].reshape(3, 3)  # columns: camera right, up, backwards
+        dist = 0.9 * m.vis.map.zfar * m.stat.extent
+        half_h = dist * np.tan(np.deg2rad(m.cam_fovy[cid]) / 2)
+        half_w = half_h * self.width / self.height
+        g = scene.geoms[scene.ngeom]
+        mujoco.mjv_initGeom(g, mujoco.mjtGeom.mjGEOM_BOX, np.array([1.5 * half_w, 1.5 * half_h, 0.01 * dist]),
+                            data.cam_xpos[cid] - dist * mat[:, 2], mat.ravel(),
+                            np.asarray(self.settings.backdrop, dtype=np.float32))
+        g.specular, g.shininess, g.reflectance, g.emission = 0.0, 0.0, 0.0, 0.0
+        g.category = mujoco.mjtCatBit.mjCAT_DECOR
+        scene.ngeom += 1
 
     def render(self) -> np.ndarray:
         """Render the current scene; (height, width, 3) uint8."""
