@@ -175,7 +175,7 @@ def test_render_cli_ideal_with_ghost(tmp_path):
     assert again.returncode == 2 and "--force" in again.stderr and "Traceback" not in again.stderr
 
 
-@pytest.mark.parametrize("argv", [["--width", "101"], ["--height", "8"], ["--fps", "0"], ["--engine", "bullet"],
+@pytest.mark.parametrize("argv", [["--width", "101"], ["--height", "8"], ["--fps", "0"], ["--fps", "1000"], ["--engine", "bullet"],
                                   ["--out", "video.avi"]])
 def test_render_cli_bad_input_one_line(argv, tmp_path):
     """Bad render arguments give one error line and exit code 2, never a traceback."""

@@ -17,6 +17,8 @@ from walker_mj.exceptions import RenderError
 ENGINES = ("mujoco", "ideal")
 MAX_SIZE = 4096
 """Largest accepted frame width or height [px]."""
+MAX_FPS = 240.0
+"""Largest accepted video frame rate [1/s]."""
 
 
 def even_size(text: str) -> int:
@@ -35,7 +37,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", default="videos/walk.mp4", help="output mp4 (default videos/walk.mp4)")
     p.add_argument("--width", type=even_size, default=640, help="frame width [px] (default 640)")
     p.add_argument("--height", type=even_size, default=480, help="frame height [px] (default 480)")
-    p.add_argument("--fps", type=pos_float, default=30.0, help="video frame rate [1/s] (default 30)")
+    p.add_argument("--fps", type=pos_float, default=30.0, help="video frame rate [1/s], at most 240 (default 30)")
     p.add_argument("--ghost", action="store_true",
                    help="draw the ideal hybrid model's robot as a translucent second figure")
     p.add_argument("--engine", default="mujoco",
@@ -90,6 +92,8 @@ def run(args: argparse.Namespace) -> int:
     """Execute ``render``."""
     if args.engine not in ENGINES:
         raise RenderError(f"unknown engine '{args.engine}' (choose from {', '.join(ENGINES)})")
+    if args.fps > MAX_FPS:
+        raise RenderError(f"--fps must be at most {MAX_FPS:g}, got {args.fps:g}")
     if not str(args.out).lower().endswith(".mp4"):
         raise RenderError(f"output must be an .mp4 file, got '{args.out}'")
     check_output(args.out, args.force)
