@@ -13,8 +13,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from walker_mj.render.backend import ensure_backend  # noqa: E402,F401  (nothing imports mujoco before it)
-from walker_mj.cli.main import main  # noqa: E402
+from walker_mj.cli.main import main  # noqa: E402  (render chooses the GL backend before mujoco is imported)
 
 if __name__ == "__main__":
     sys.exit(main(["render", *sys.argv[1:]]))
