@@ -16,7 +16,8 @@ against the MJCF defaults, one factor at a time plus a few combinations).  For e
 * the wall time of the walk (and the real-time factor).
 
 Points run in parallel through :func:`walker_mj.robust.runner.run_tasks` (a progress bar
-on stderr).  :func:`score` ranks the points: the worst ratio of a measure to its target.
+on stderr).  :func:`score` ranks the points: the worst ratio of a measure to its target
+(the issue's six, plus the ground force's RMS difference, at most 5 %).
 """
 
 from __future__ import annotations
@@ -31,8 +32,13 @@ from walker_mj.compare.impact import ContactSettings, gait_impact
 DEFAULT_STEPS = 100
 
 
+PREVIOUS_DEFAULTS = {"solref": (0.002, 3.0), "foot_radius": 0.005, "friction": 1.0}
+"""The MJCF contact defaults before this study chose the present ones (solref 0.0005/6, foot 1 mm, friction 2)."""
+
+
 def default_points() -> list[dict]:
-    """The sweep: one factor at a time around the MJCF defaults, then combinations.
+    """The sweep: one factor at a time around the MJCF defaults, then the previous defaults and
+    each of the three changes from them alone.
 
     Returns a list of ``{"group": str, "settings": dict}`` (settings as keyword arguments
     of :class:`ContactSettings`; an empty dict is the MJCF default).
@@ -40,24 +46,21 @@ def default_points() -> list[dict]:
     pts: list[tuple[str, dict]] = [("default", {})]
     pts += [("timestep", {"timestep": dt}) for dt in (1e-3, 5e-4, 1e-4)]
     pts += [("integrator", {"integrator": name}) for name in ("euler", "rk4")]
-    pts += [("solref", {"solref": sr}) for sr in ((0.004, 1.0), (0.001, 1.0), (0.002, 1.0), (0.002, 6.0),
-                                                  (0.001, 4.0), (0.0005, 4.0), (0.0005, 6.0))]
+    pts += [("solref", {"solref": sr}) for sr in ((0.004, 1.0), (0.002, 1.0), (0.001, 1.0), (0.002, 3.0), (0.002, 6.0),
+                                                  (0.001, 4.0), (0.0005, 2.0), (0.0005, 4.0), (0.0004, 6.0))]
     pts += [("solref direct", {"solref": sr}) for sr in ((-1e6, -3000.0), (-1e6, -5000.0), (-4e6, -1e4))]
     pts += [("solimp", {"solimp": si}) for si in ((0.9, 0.95, 0.001, 0.5, 2.0), (0.95, 0.99, 0.001, 0.5, 2.0),
                                                   (0.99, 0.9999, 0.001, 0.5, 2.0))]
     pts += [("cone", {"cone": c, "impratio": ir}) for c, ir in (("pyramidal", 10.0), ("elliptic", 1.0),
                                                                ("elliptic", 10.0))]
     pts += [("noslip", {"noslip_iterations": n}) for n in (0, 20)]
-    pts += [("friction", {"friction": 2.0})]
-    pts += [("foot radius", {"foot_radius": rho}) for rho in (0.002, 0.001)]
-    pts += [("combined", {"solref": (0.001, 4.0), "foot_radius": 0.001}),
-            ("combined", {"solref": (0.0005, 4.0), "foot_radius": 0.001}),
-            ("combined", {"solref": (0.0005, 6.0), "foot_radius": 0.001}),
-            ("combined", {"solref": (0.0005, 4.0), "foot_radius": 0.001, "timestep": 1e-4}),
-            ("combined", {"solref": (0.0005, 4.0), "foot_radius": 0.001, "cone": "elliptic", "impratio": 10.0}),
-            ("combined", {"solref": (0.0005, 4.0), "foot_radius": 0.001, "friction": 2.0}),
-            ("combined", {"solref": (0.0005, 6.0), "foot_radius": 0.001, "friction": 2.0}),
-            ("combined", {"solref": (0.0005, 6.0), "foot_radius": 0.001, "friction": 2.0, "timestep": 1e-4})]
+    pts += [("friction", {"friction": mu}) for mu in (1.0, 1.5, 3.0)]
+    pts += [("foot radius", {"foot_radius": rho}) for rho in (0.002, 0.005)]
+    prev = PREVIOUS_DEFAULTS
+    pts += [("previous defaults", dict(prev)),
+            ("previous + one change", {k: v for k, v in prev.items() if k != "foot_radius"}),
+            ("previous + one change", {k: v for k, v in prev.items() if k != "solref"}),
+            ("previous + one change", {k: v for k, v in prev.items() if k != "friction"})]
     return [{"group": g, "settings": s} for g, s in pts]
 
 
@@ -158,15 +161,17 @@ def run_point(settings: dict, gait_json: str | None = None, n_steps: int = DEFAU
 
 
 TARGETS = {"velocity_error": 0.05, "impulse_error": 0.10, "period_rel_error": 0.01, "step_length_rel_error": 0.01,
-           "dq1_minus_rel_error": 0.02, "q_rms": 0.02}
+           "dq1_minus_rel_error": 0.02, "q_rms": 0.02, "grf_rel_rms": 0.05}
+"""The issue's six targets, plus our own for the stance ground force (RMS difference <= 5 % of the RMS normal force)."""
 
 
 def score(point: dict) -> float:
-    """Worst |measure| / target over the impact and steady-state measures (inf if it did not walk)."""
-    walk, imp = point.get("walk", {}), point.get("impact", {})
-    if not walk.get("walked") or "error" in imp:
+    """Worst |measure| / target over the impact, steady-state and ground-force measures (inf if it did not walk)."""
+    walk, imp, grf = point.get("walk", {}), point.get("impact", {}), point.get("grf", {})
+    if not walk.get("walked") or "error" in imp or "error" in grf:
         return math.inf
     ratios = [abs(imp[k]) / TARGETS[k] for k in ("velocity_error", "impulse_error")]
+    ratios += [abs(grf["rel_rms"]) / TARGETS["grf_rel_rms"]]
     ratios += [abs(walk[k]) / TARGETS[k] for k in ("period_rel_error", "step_length_rel_error",
                                                    "dq1_minus_rel_error", "q_rms")]
     return float(max(ratios))

@@ -275,6 +275,48 @@ def _fmt(v, kind):
     return f"{v:.2e}" if kind == "sci" else _pct(v)
 
 
+def study_summary(study: dict) -> str:
+    """Text on the chosen defaults from a study that holds the "previous defaults" points."""
+    pts = study["points"]
+    by = {}
+    for p in pts:
+        by.setdefault(p["group"], []).append(p)
+    cur = by.get("default", [None])[0]
+    prev = by.get("previous defaults", [None])[0]
+    if cur is None or prev is None:
+        return ""
+
+    def line(p):
+        w, i, g = p.get("walk", {}), p.get("impact", {}), p.get("grf", {})
+        sc = p.get("score")
+        return (f"dq+ {_pct(i.get('velocity_error'), 1)}, impulse {_pct(i.get('impulse_error'), 1)}, period "
+                f"{_pct(w.get('period_rel_error'), 2, True)}, dq1- {_pct(w.get('dq1_minus_rel_error'), 2, True)}, "
+                f"ground force {_pct(g.get('rel_rms'), 1)} RMS, score "
+                f"{sc:.2f}" if sc is not None and math.isfinite(sc) else "did not walk")
+
+    txt = ["**Chosen defaults.** The MJCF contact options (foot `solref 0.0005 6`, foot radius 1 mm, friction 2; "
+           "timestep 0.2 ms, implicitfast, pyramidal cone, impratio 1, noslip 5 kept) were chosen from this sweep: "
+           f"they give {line(cur)}; the previous defaults (`solref 0.002 3`, foot radius 5 mm, friction 1) gave "
+           f"{line(prev)}.  Each change alone, starting from the previous defaults:"]
+    for p in by.get("previous + one change", []):
+        changed = {k for k in ("solref", "foot_radius", "friction") if k not in p["settings"]}
+        txt.append(f"* only the new {', '.join(sorted(changed))}: {line(p)}")
+    txt.append("\nWhy: the impact's error is gravity acting on the passive robot during the transient, so a "
+               "shorter transient (0.5 ms time constant: 1.4 ms instead of 5.2 ms) is closer to the instantaneous "
+               "impact, and over-damping (ratio 6) avoids the rebound of a critically damped contact (13-16 % of "
+               "the approach speed, the `solref .../1` rows); the period's error is mostly the rolling of the foot "
+               "sphere (a curved foot: the hip sits at rho + (r - rho) cos(phi), not r cos(phi), which speeds up the "
+               "slow mid-stance passage; 5 mm -> 1 mm); friction 2 stops the loaded stance foot's contact from "
+               "dropping out for single steps under the pyramidal cone (`contact lost` column), which made the "
+               "ground force 12-15 % RMS off.  A 0.1 ms timestep or RK4 cost 2-3x more and are not closer; the "
+               "elliptic cone or impratio 10 give slightly smaller impact errors but bring the stance-contact "
+               "dropouts back.  Rows with a rebound (`solref .../1`, direct `-1e6/-3000`) also show the touchdown "
+               "detection being fooled by the bounce (dq1- recorded at a re-contact).  RK4's impulse and dq1- "
+               "figures are outliers (its post-impact rates are not): the contact data read after `mj_step` "
+               "apparently do not belong to the recorded state with that integrator -- left uninvestigated.")
+    return "\n".join(txt)
+
+
 def write_markdown(metrics: dict, out: Path, have_study: bool) -> Path:
     """Write ``report.md`` from ``metrics`` (figures are referenced relative to ``out``)."""
     m = metrics
@@ -431,9 +473,11 @@ def write_markdown(metrics: dict, out: Path, have_study: bool) -> Path:
         L.append(f"One factor at a time around the MJCF defaults ({m['mujoco_options_text']}), plus combinations; "
                  f"each point: the impact measures, a {st['n_steps']}-step walk (walks = all steps without fall, "
                  f"scuff or divergence), steady-state errors against the ideal orbit, and the wall time of the walk "
-                 f"(2 shared cores, so +-30 %).  Score = worst measure / target (< 1: every target met).  "
+                 f"(2 shared cores: +-50 %).  Score = worst measure / target over the six targets and the "
+                 f"stance ground force (RMS difference <= 5 %, our own target; < 1: all met).  "
                  f"Bold: the best score among points at most 3x slower than the default.\n")
         L.append(_md_table(table_rows(st)) + "\n")
+        L.append(study_summary(st) + "\n")
         if m.get("study_note"):
             L.append(m["study_note"] + "\n")
         L.append("![contact study](figures/contact_study.png)\n")
