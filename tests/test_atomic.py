@@ -50,3 +50,16 @@ def test_refuses_to_overwrite_without_force(tmp_path):
     atomic_write_text(target, "second", force=True)
     assert target.read_text() == "second"
     assert not any(p.name.startswith(".") for p in tmp_path.iterdir())  # no temporary left
+
+
+def test_output_gets_umask_permissions(tmp_path):
+    """Atomically written files get the usual 0666-less-umask permissions, not mkstemp's 0600."""
+    import os
+    import stat
+
+    umask = os.umask(0o022)
+    try:
+        path = atomic_write_text(tmp_path / "x.json", "{}")
+    finally:
+        os.umask(umask)
+    assert stat.S_IMODE(path.stat().st_mode) == 0o644
