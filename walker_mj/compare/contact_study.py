@@ -177,12 +177,27 @@ def score(point: dict) -> float:
     return float(max(ratios))
 
 
+def _margin_ok(point: dict, factor: float = 2.5) -> bool:
+    """A solref time constant at least ``factor`` timesteps (MuJoCo's stability limit is 2).
+
+    A point sitting on MuJoCo's limit would be clamped (and change) at a slightly larger
+    timestep, so it is not eligible as "best" (it is still measured and listed).
+    """
+    st = point.get("settings", {})
+    sr = st.get("solref")
+    if sr is None or sr[0] <= 0:
+        return True
+    dt = st.get("timestep") or 2e-4
+    return sr[0] >= factor * dt - 1e-12
+
+
 def run_study(points: list[dict] | None = None, gait_json: str | None = None, n_steps: int = DEFAULT_STEPS,
               jobs: int = 2, progress: bool = True) -> dict:
     """Run the sweep in parallel; returns ``{"points": [...], "best": index, "n_steps": n}``.
 
     Each point gets its ``score`` (see :func:`score`); ``best`` is the lowest score among
-    the points whose walk is at most 3x slower than the default's (acceptable speed).
+    the points whose walk is at most 3x slower than the default's (acceptable speed) and
+    whose solref time constant keeps a margin of 2.5 timesteps (:func:`_margin_ok`).
     """
     from walker_mj.robust.runner import run_tasks
 
@@ -194,7 +209,7 @@ def run_study(points: list[dict] | None = None, gait_json: str | None = None, n_
         r["score"] = score(r)
     base = next((r["wall_time"] for r in results if not r["settings"]), None)
     ok = [i for i, r in enumerate(results)
-          if math.isfinite(r["score"]) and (base is None or r["wall_time"] <= 3.0 * base)]
+          if math.isfinite(r["score"]) and (base is None or r["wall_time"] <= 3.0 * base) and _margin_ok(r)]
     best = min(ok, key=lambda i: results[i]["score"]) if ok else None
     return {"points": results, "best": best, "n_steps": n_steps, "targets": TARGETS}
 

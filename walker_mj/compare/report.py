@@ -475,7 +475,9 @@ def write_markdown(metrics: dict, out: Path, have_study: bool) -> Path:
                  f"scuff or divergence), steady-state errors against the ideal orbit, and the wall time of the walk "
                  f"(2 shared cores: +-50 %).  Score = worst measure / target over the six targets and the "
                  f"stance ground force (RMS difference <= 5 %, our own target; < 1: all met).  "
-                 f"Bold: the best score among points at most 3x slower than the default.\n")
+                 f"Bold: the best score among points at most 3x slower than the default whose solref time "
+                 f"constant is at least 2.5 timesteps (MuJoCo's stability limit is 2: a point on the limit is "
+                 f"clamped, i.e. changes, at a slightly larger timestep).\n")
         L.append(_md_table(table_rows(st)) + "\n")
         L.append(study_summary(st) + "\n")
         if m.get("study_note"):
