@@ -128,7 +128,9 @@ def run_point(settings: dict, gait_json: str | None = None, n_steps: int = DEFAU
         from walker_mj.compare.closed_loop import stance_grf
 
         g = stance_grf(gait, st)
-        out["grf"] = {"rel_rms": g["rel_rms"], "lost_contact_fraction": g["lost_contact_fraction"],
+        # after the first 30 ms: the phase starts with an unloaded stance foot (one sample of 0 N)
+        out["grf"] = {"rel_rms": g["rel_rms_settled"], "rel_rms_from_start": g["rel_rms"],
+                      "lost_contact_fraction": g["lost_contact_fraction"],
                       "mean_normal_rel_error": g["mean_normal_mujoco"] / g["mean_normal_analytic"] - 1.0}
     except Exception as exc:
         out["grf"] = {"error": f"{type(exc).__name__}: {exc}"}

@@ -453,16 +453,22 @@ def write_markdown(metrics: dict, out: Path, have_study: bool) -> Path:
     if g:
         rows += [["stance force: mean normal, MuJoCo / analytic [N]",
                   f"{g['mean_normal_mujoco']:.1f} / {g['mean_normal_analytic']:.1f}"],
-                 ["stance force: RMS difference / RMS normal force", _pct(g["rel_rms"])],
-                 ["stance force: max |difference| [N]", f"{g['max_abs']:.0f}"],
+                 ["stance force: RMS difference / RMS normal force, whole phase", _pct(g["rel_rms"])],
+                 ["  after the first 30 ms (the unloaded start)", _pct(g["rel_rms_settled"], 3)],
+                 ["stance force: max |difference|, whole phase / after 30 ms [N]",
+                  f"{g['max_abs']:.0f} / {g['max_abs_settled']:.1f}"],
                  ["fraction of the stance phase with the stance foot off the floor", _pct(g["lost_contact_fraction"])]]
     L.append(_md_table(rows) + "\n")
     L.append("The analytic force is `ThreeLinkModel.stance_force(q, dq, accel(q, dq, u))` at MuJoCo's state and "
              "torque, each control period (1 kHz) of one single-support phase started at the gait's post-impact "
              "state.  The MuJoCo peak torque is set by the correction right after its finite impact (the ideal "
-             "post-impact state is on the zero-dynamics manifold; MuJoCo's is not quite).  The soft stance "
-             "contact rings for a few ms after each torque step of the 1 kHz zero-order hold (spikes in the "
-             "right panel) but follows the analytic force on average.\n")
+             "post-impact state is on the zero-dynamics manifold; MuJoCo's is not quite).  The largest force "
+             "difference is at the start, where the stance foot starts unloaded and sinks to its static "
+             "penetration within ~1 ms.\n")
+    if g and g.get("lost_contact_fraction", 0.0) > 0.01:
+        L.append("With these options the loaded stance foot loses its contact for single physics steps "
+                 f"({_pct(g['lost_contact_fraction'])} of the phase: spikes in the right panel); see the contact "
+                 "study's `contact lost` column.\n")
     L.append("![torques and ground reaction force](figures/torques_grf.png)\n")
     # study
     L.append("## 5. Contact study\n")
