@@ -231,8 +231,9 @@ def _pct(v, digits=2, sign=False) -> str:
 
 
 def _md_table(rows: list[list[str]]) -> str:
-    out = ["| " + " | ".join(rows[0]) + " |", "|" + "---|" * len(rows[0])]
-    out += ["| " + " | ".join(r) + " |" for r in rows[1:]]
+    esc = lambda c: str(c).replace("|", "\\|")  # noqa: E731  (a bar inside a cell would split it)
+    out = ["| " + " | ".join(map(esc, rows[0])) + " |", "|" + "---|" * len(rows[0])]
+    out += ["| " + " | ".join(map(esc, r)) + " |" for r in rows[1:]]
     return "\n".join(out)
 
 
