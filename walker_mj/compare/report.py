@@ -438,7 +438,8 @@ def write_markdown(metrics: dict, out: Path, have_study: bool) -> Path:
                  "(MuJoCo starts each evaluation at the pre-impact state, goes through its own impact transient "
                  "and one step; the next pre-impact sample is moved onto the impact surface by one Taylor step).  "
                  "MuJoCo's map is rough on the 1e-3 scale (the contact starts at a random fraction of a "
-                 "timestep), so its small eigenvalues are noise; the dominant one is meaningful to ~0.05.\n")
+                 "timestep), so its small eigenvalues are noise; the dominant one is repeatable to ~0.002 across base "
+                 "points with the default contact (to ~0.05 with the softer 2 ms contacts of the study).\n")
         rows = [["", "|lambda_1|", "|lambda_2|", "|lambda_3|", "|lambda_4|", "|lambda_5|", "spectral radius"]]
         for key in ("ideal", "mujoco"):
             a = pc[key]["abs"]
