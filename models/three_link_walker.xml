@@ -46,27 +46,34 @@
         <geom type="capsule" contype="0" conaffinity="0" group="2" density="0"/>
       </default>
       <default class="foot">
-        <!-- Collision spheres of the feet.  Radius 5 mm (a choice): small so the
-             rolling of a sphere (its centre travels rho * delta_angle per step)
-             approximates the analytic point foot to rho/r = 0.5 %.
+        <!-- Collision spheres of the feet.  The contact values below were chosen
+             by the contact study of the comparison (docs/validation.md,
+             reports/default/report.md): best agreement with the ideal hybrid
+             model at the shipped timestep.
+             Radius 1 mm (a choice): a sphere rolls, so the hip rides at
+             rho + (r - rho) cos(phi) instead of r cos(phi): a curved foot.  The
+             gait's slow mid-stance passage makes the period sensitive to it
+             (5 mm: -1.2 %, 2 mm: -1.0 %, 1 mm: -0.6 % period error).
              contype=1, conaffinity=0: a foot collides with the floor
              (conaffinity 1) but never with the other foot.
-             friction 1: generous Coulomb coefficient (ideal: no slip).
+             friction 2: generous Coulomb coefficient (ideal: no slip); with the
+             pyramidal cone, friction 1 let the loaded stance foot lose contact
+             for single physics steps in 2-3 % of the stance phase.
              condim 3: sliding friction only, the foot rolls freely like the
              analytic pin joint.
-             solref (2 ms, dampratio 3): a stiff contact whose impact lasts a
-             few ms (ideal: instantaneous), over-damped so the penetration is
-             not sprung back (a critically damped contact returns part of the
-             impact velocity: a bounce; ideal: perfectly inelastic).  dampratio
-             3 gave the closest steady-state walk to the ideal model among
-             1, 2, 3, 10 (docs/mujoco.md).
+             solref (0.5 ms, dampratio 6): a stiff contact whose impact lasts
+             about 1.4 ms (ideal: instantaneous), strongly over-damped so the
+             penetration is not sprung back (a critically damped contact returns
+             e^-2 = 13.5 % of the approach speed: a bounce; ideal: perfectly
+             inelastic).  0.5 ms is 2.5 timesteps, inside MuJoCo's stability
+             margin (0.4 ms scored marginally better but sits at 2 timesteps).
              solimp (0.99, 0.999, 1 mm): nearly hard constraint, the impedance
              saturates within 1 mm of penetration.
              priority 1: the foot's friction/solref/solimp are used as they are
              for the foot-floor contact (otherwise MuJoCo mixes them with the
              floor's defaults, which gives a 10x softer, slower impact). -->
-        <geom type="sphere" size="0.005" contype="1" conaffinity="0" condim="3" group="3" priority="1"
-              friction="1 0.005 0.0001" solref="0.002 3" solimp="0.99 0.999 0.001 0.5 2"
+        <geom type="sphere" size="0.001" contype="1" conaffinity="0" condim="3" group="3" priority="1"
+              friction="2 0.005 0.0001" solref="0.0005 6" solimp="0.99 0.999 0.001 0.5 2"
               density="0" rgba="0.9 0.3 0.2 1"/>
       </default>
       <site type="sphere" size="0.01" group="4" rgba="1 1 0 1"/>

@@ -37,7 +37,7 @@ import numpy as np
 from walker_mj.exceptions import SimulationError
 from walker_mj.params import WalkerParams
 
-FOOT_RADIUS = 0.005
+FOOT_RADIUS = 0.001
 """Radius of the foot collision spheres [m] (the sphere's lowest point is r below the hip)."""
 
 ROT_INERTIA = 1e-9
