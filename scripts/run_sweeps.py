@@ -32,7 +32,7 @@ SPECS = {
     # one field at a time -50 .. +50 % in 12.5 % steps; m_torso x r map and 18 random samples within +-20 %
     "mismatch": SweepSpec(n=9, mismatch_wide=0.5, mismatch=0.2, map_n=5),
     # 8 levels x 3 seeded repeats per channel
-    "noise": SweepSpec(n=8, sigma_q_max=0.004, sigma_dq_max=0.08, noise_repeats=3),
+    "noise": SweepSpec(n=8, sigma_q_max=0.016, sigma_dq_max=0.32, noise_repeats=3),
     # 16 .. 40 N m in 2 N m steps
     "torque_limit": SweepSpec(n=13, torque_min=16.0, torque_max=40.0),
 }
