@@ -11,9 +11,9 @@ GAIT = default_gait()
 
 @pytest.fixture(scope="module")
 def runs():
-    """Ideal (2 steps: it starts on its periodic orbit) and MuJoCo (20 steps) runs of the default gait."""
+    """Ideal (2 steps: it starts on its periodic orbit) and MuJoCo (30 steps) runs of the default gait."""
     ideal = cl.run_ideal_gait(GAIT, 2, rtol=1e-8)
-    mj = cl.run_mujoco_gait(GAIT, 20)
+    mj = cl.run_mujoco_gait(GAIT, 30)
     return ideal, mj
 
 
@@ -26,19 +26,18 @@ def test_ideal_run_stays_on_the_gait_orbit(runs):
 
 
 def test_mujoco_steady_state_matches_ideal(runs):
-    """MuJoCo's steady state: step length within 1 % and dq1- within 2 % (targets met), period within 3 %.
+    """MuJoCo's steady state (last 10 of 30 steps): period and step length within 1 %, dq1- within 2 % (targets).
 
-    The period target (1 %) is not met: measured -2.3 % with the MJCF defaults; the
-    impact's rebound and the weight carried during the transient make the post-impact
-    rates differ (see test_compare_impact), and the slow mid-stance passage turns that
-    into a shorter step.  3 % guards the measured level.
+    Measured -0.55 % (period), -0.02 % (step length), +0.2 % (dq1-) with the MJCF defaults;
+    the steps scatter by +-0.2 % in period (contact phase within a timestep), so the
+    period target has a margin of about 2x that scatter.
     """
     ideal, mj = runs
-    assert mj.status == "ok" and mj.n_steps == 20
-    ss_i, ss_m = cl.steady_state(ideal, 1), cl.steady_state(mj, 5)
+    assert mj.status == "ok" and mj.n_steps == 30
+    ss_i, ss_m = cl.steady_state(ideal, 1), cl.steady_state(mj, 10)
     assert abs(ss_m["step_length"] / ss_i["step_length"] - 1) <= 0.01
     assert abs(ss_m["dq1_minus"] / ss_i["dq1_minus"] - 1) <= 0.02
-    assert abs(ss_m["period"] / ss_i["period"] - 1) <= 0.03
+    assert abs(ss_m["period"] / ss_i["period"] - 1) <= 0.01
 
 
 def test_joint_trajectories_over_phase_agree(runs):
@@ -55,35 +54,43 @@ def test_joint_trajectories_over_phase_agree(runs):
 
 
 def test_stance_foot_barely_slips(runs):
-    """The stance foot slips under 5 mm per step (ideal: pinned); measured ~1.3 mm."""
+    """The stance foot slips under 3 mm per step (ideal: pinned); measured up to 1.2 mm."""
     _, mj = runs
-    assert np.max(np.abs(mj.column("slip"))) <= 5e-3
+    assert np.max(np.abs(mj.column("slip"))) <= 3e-3
 
 
 def test_stance_force_matches_analytic():
-    """MuJoCo's stance ground force follows ThreeLinkModel.stance_force: mean within 2 %, mid-stance median within 1 % of the weight.
+    """MuJoCo's stance ground force follows ThreeLinkModel.stance_force: RMS difference after 30 ms <= 0.2 %, mid-stance within 1 % of the weight.
 
-    Pointwise the soft contact rings for a few ms after each torque step of the 1 kHz
-    controller (99th percentile ~45 N), so the pointwise check uses the median (measured
-    0.05 N) and a 10 ms moving average (measured 4.5 % of the weight, guarded at 6 %).
+    Measured with the MJCF defaults: 0.03 % RMS after the first 30 ms (2.4 % over the
+    whole phase: the first sample, where the stance foot starts unloaded), 0.13 N at
+    most in mid-stance, mean normal force within 0.1 %, contact lost in 0.1 % of the phase.
     """
     r = cl.stance_grf(GAIT)
-    assert abs(r["mean_normal_mujoco"] / r["mean_normal_analytic"] - 1) <= 0.02
-    mid = (r["s"] > 0.2) & (r["s"] < 0.8)
     weight = GAIT.params.m_total * GAIT.params.g
-    diff = np.abs(r["f_mujoco"][:, 1] - r["f_analytic"][:, 1])
-    assert np.median(diff[mid]) <= 0.01 * weight
-    k = np.ones(10) / 10
-    smooth = np.abs(np.convolve(r["f_mujoco"][:, 1], k, "same") - np.convolve(r["f_analytic"][:, 1], k, "same"))
-    assert np.max(smooth[mid]) <= 0.06 * weight
+    assert abs(r["mean_normal_mujoco"] / r["mean_normal_analytic"] - 1) <= 0.02
+    assert r["rel_rms_settled"] <= 0.002
+    assert r["rel_rms"] <= 0.05
+    assert r["lost_contact_fraction"] <= 0.01
+    mid = (r["s"] > 0.2) & (r["s"] < 0.8)
+    assert np.max(np.abs(r["f_mujoco"][mid] - r["f_analytic"][mid])) <= 0.01 * weight
+
+
+def test_pyramidal_unit_friction_makes_the_stance_contact_chatter():
+    """With friction 1 (pyramidal cone) the loaded stance foot loses contact in > 1 % of the phase; the default does not."""
+    from walker_mj.compare.impact import ContactSettings
+
+    r = cl.stance_grf(GAIT, ContactSettings(friction=1.0))
+    assert r["lost_contact_fraction"] > 0.01
+    assert r["rel_rms_settled"] > 0.05
 
 
 def test_mujoco_step_map_is_stable():
-    """MuJoCo's finite-difference Poincare map is stable and its dominant eigenvalue is the ideal one's (0.708) within 0.12.
+    """MuJoCo's finite-difference Poincare map is stable and its dominant eigenvalue is the ideal one's (delta^2 = 0.708) within 0.02.
 
-    The estimate is 0.69 at MuJoCo's state after 30 steps and 0.79 after 20: the soft
-    impact makes MuJoCo's map rough on the 1e-3 scale (contact starts at a random fraction
-    of a timestep), so the finite difference carries ~0.05 of noise; 0.12 covers it.
+    Measured 0.709-0.710 at MuJoCo's state after 15-40 steps (the other four below 0.05,
+    the ideal ones below 2e-4: at high gains the full-order map's dominant eigenvalue is
+    the zero dynamics' delta^2).
     """
     mj = cl.run_mujoco_gait(GAIT, 20, record_traj=False)
     from walker_mj.control.hzd import HZDController
@@ -93,8 +100,8 @@ def test_mujoco_step_map_is_stable():
     z = cl._to_section(model, HZDController(model, GAIT.vc), mj.steps[-1].q_minus, mj.steps[-1].dq_minus)
     eig = cl.mujoco_poincare(GAIT, z)
     assert eig["spectral_radius"] < 1.0
-    # the ideal full-order map's dominant eigenvalue equals the zero dynamics' delta^2 for high gains
-    assert abs(eig["abs"][0] - GAIT.metrics["delta2"]) <= 0.12
+    assert abs(eig["abs"][0] - GAIT.metrics["delta2"]) <= 0.02
+    assert eig["abs"][1] <= 0.1
 
 
 def test_ideal_orbit_has_zero_output_error(runs):

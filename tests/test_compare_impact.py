@@ -55,14 +55,22 @@ def test_impact_transient_is_short_and_shallow():
     assert abs(r.slip) <= 1e-3
 
 
-@pytest.mark.parametrize("tol_v, tol_j", [(0.23, 0.26)])
-def test_default_impact_agreement_does_not_get_worse(tol_v, tol_j):
-    """Guard: with the MJCF defaults, dq+ and the impulse stay within the measured level (20 %, 23 %) plus ~3 points.
+def test_default_impact_meets_the_targets():
+    """With the MJCF defaults dq+ is within 5 % of the analytic map and the impulse within 10 % (targets).
 
-    The 5 % / 10 % targets are not met with solref (2 ms, damping ratio 1): the critically
-    damped contact rebounds with e^-2 of the approach speed and gravity acts during the
-    3.6 ms transient (see reports/default/report.md).
+    Measured 2.7 % and 2.8 % (2.5-3.2 % over the phase of the first contact within a
+    timestep): what is left is gravity acting on the passive robot during the 1.4 ms
+    transient; against the ideal map followed by 1.4 ms of passive motion it is ~1 %.
     """
     r = gait_impact(GAIT)
-    assert r.velocity_error <= tol_v
-    assert r.impulse_error <= tol_j
+    assert r.velocity_error <= 0.05
+    assert r.impulse_error <= 0.10
+    assert r.velocity_error_passive_ref <= 0.02
+
+
+def test_impact_error_shrinks_with_transient_duration():
+    """A 4x slower contact (2 ms, ratio 6) lasts longer and misses dq+ by more than the default 0.5 ms contact."""
+    fast = gait_impact(GAIT)
+    slow = gait_impact(GAIT, ContactSettings(solref=(0.002, 6.0)))
+    assert slow.duration > 2.0 * fast.duration
+    assert slow.velocity_error > 1.5 * fast.velocity_error
