@@ -63,3 +63,14 @@ def test_falling_robot_reports_status():
     assert run.status in ("fell", "no_impact")
     assert run.n_steps == 0
     assert run.message
+
+
+def test_stance_contact_needs_are_recorded(seed_run):
+    """The run records, per step, the least normal force and the largest friction ratio the pinned foot needed."""
+    model, run = seed_run
+    c = run.info["stance_contact"]
+    assert len(c["min_normal_force"]) == run.n_steps
+    # the weight is carried: the least normal force is positive and below the peak
+    assert all(0 < f < s.peak_normal_force for f, s in zip(c["min_normal_force"], run.steps))
+    # the seed gait needs more friction than a rubber foot offers (reported, not enforced)
+    assert max(c["max_friction_ratio"]) > 1.0

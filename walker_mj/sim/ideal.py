@@ -108,6 +108,7 @@ def simulate_ideal(model: ThreeLinkModel, controller: Controller, q0: np.ndarray
     steps: list[StepRecord] = []
     cols: dict[str, list] = {k: [] for k in ("t", "q", "dq", "u", "stance", "foot_x")}
     status, message = "ok", ""
+    contact: dict[str, list[float]] = {"min_normal_force": [], "max_friction_ratio": []}
     for k in range(n_steps):
         t_start = t
         try:
@@ -127,7 +128,11 @@ def simulate_ideal(model: ThreeLinkModel, controller: Controller, q0: np.ndarray
                 xs[mask] = sol.sol(np.clip(ts[mask], lo, hi)).T
         us = np.array([controller(x[:3], x[3:]) for x in xs])
         ddq = model.accel(xs[:, :3], xs[:, 3:], us)
-        fy = model.stance_force(xs[:, :3], xs[:, 3:], ddq)[:, 1]
+        grf = model.stance_force(xs[:, :3], xs[:, 3:], ddq)
+        fy = grf[:, 1]
+        # the pinned foot's assumption needs Fy > 0 (no lift-off) and |Fx| <= mu Fy (no slip)
+        contact["min_normal_force"].append(float(np.min(fy)))
+        contact["max_friction_ratio"].append(float(np.max(np.abs(grf[:, 0]) / np.maximum(fy, 1e-9))))
         cols["t"].append(ts)
         cols["q"].append(xs[:, :3])
         cols["dq"].append(xs[:, 3:])
@@ -154,4 +159,7 @@ def simulate_ideal(model: ThreeLinkModel, controller: Controller, q0: np.ndarray
         foot_x += length
         stance = 1 - stance
     traj = {k: (np.concatenate(v) if v else np.zeros((0,))) for k, v in cols.items()}
-    return RunResult(engine="ideal", status=status, message=message, steps=steps, traj=traj)
+    info = {"stance_contact": contact,
+            "note": "stance_contact: per step, least vertical ground force [N] and largest |Fx/Fy| the "
+                    "pinned stance foot needed (the ideal model does not enforce them)"}
+    return RunResult(engine="ideal", status=status, message=message, steps=steps, traj=traj, info=info)
