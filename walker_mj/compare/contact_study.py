@@ -233,7 +233,7 @@ def table_rows(study: dict) -> list[list[str]]:
             f(walk.get("period_rel_error"), "+.2%"), f(walk.get("step_length_rel_error"), "+.3%"),
             f(walk.get("dq1_minus_rel_error"), "+.2%"), f(walk.get("q_rms"), ".1e"),
             f(1e3 * walk["slip_per_step"] if "slip_per_step" in walk else None, ".2f"),
-            f(r.get("grf", {}).get("rel_rms"), ".1%"), f(r.get("grf", {}).get("lost_contact_fraction"), ".1%"),
+            f(r.get("grf", {}).get("rel_rms"), ".2%"), f(r.get("grf", {}).get("lost_contact_fraction"), ".1%"),
             f(r.get("wall_time"), ".1f"),
             f(r.get("score"), ".2f")])
     return rows

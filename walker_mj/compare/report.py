@@ -292,7 +292,7 @@ def study_summary(study: dict) -> str:
         sc = p.get("score")
         return (f"dq+ {_pct(i.get('velocity_error'), 1)}, impulse {_pct(i.get('impulse_error'), 1)}, period "
                 f"{_pct(w.get('period_rel_error'), 2, True)}, dq1- {_pct(w.get('dq1_minus_rel_error'), 2, True)}, "
-                f"ground force {_pct(g.get('rel_rms'), 1)} RMS, score "
+                f"ground force {_pct(g.get('rel_rms'), 2)} RMS, score "
                 f"{sc:.2f}" if sc is not None and math.isfinite(sc) else "did not walk")
 
     txt = ["**Chosen defaults.** The MJCF contact options (foot `solref 0.0005 6`, foot radius 1 mm, friction 2; "
@@ -576,6 +576,8 @@ def build_report(gait, out: str | Path, n_steps: int = 40, settings=None, contac
     metrics = _clean(metrics)
     atomic_write_json(out / "metrics.json", metrics)
     atomic_write_json(out / "mujoco_run.json", _clean(mj_run.to_dict()))
+    if study is not None:  # reusable: walker-mj compare --study-json out/contact_study.json
+        atomic_write_json(out / "contact_study.json", _clean(study))
     write_markdown(metrics, out, study is not None)
     say(f"[compare] wrote {out}/report.md, metrics.json, mujoco_run.json, figures/")
     return metrics
