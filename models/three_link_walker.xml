@@ -22,8 +22,9 @@
   <!-- Physics options, chosen to approach the ideal hybrid model (reasoning and
        measurements in docs/mujoco.md; the comparison issue sweeps them):
        * timestep 0.2 ms: 5 substeps per 1 kHz control period; the foot contact's
-         2 ms time constant needs timestep <= 1 ms (MuJoCo: timeconst >= 2 dt),
-         and 10 steps per time constant resolve the impact transient.
+         0.5 ms time constant needs timestep <= 0.25 ms (MuJoCo: timeconst >= 2 dt;
+         we keep 2.5 dt).  The contact study found 0.1 ms, or RK4, 2-3x slower and
+         not closer to the ideal model (docs/validation.md).
        * implicitfast: the usual stable choice; there is no joint damping, so it
          behaves like semi-implicit Euler here.
        * pyramidal cone, impratio 1: with the elliptic cone the stance foot lost
@@ -116,7 +117,7 @@
         <geom name="leg_0_mass_geom" class="visual" type="sphere" size="0.035" pos="0 0 -0.5" material="mass_mat"/>
         <!-- Sphere centre at r - rho: its lowest point is exactly r below the hip
              when the leg is vertical. -->
-        <geom name="foot_0" class="foot" pos="0 0 -0.995"/>
+        <geom name="foot_0" class="foot" pos="0 0 -0.999"/>
         <!-- The analytic foot point (distance r along the leg). -->
         <site name="foot_0_site" pos="0 0 -1"/>
       </body>
@@ -125,7 +126,7 @@
         <inertial pos="0 0 -0.5" mass="5" diaginertia="1e-9 1e-9 1e-9"/>
         <geom name="leg_1_geom" class="visual" fromto="0 0 0 0 0 -1" size="0.015" material="leg_1_mat"/>
         <geom name="leg_1_mass_geom" class="visual" type="sphere" size="0.035" pos="0 0 -0.5" material="mass_mat"/>
-        <geom name="foot_1" class="foot" pos="0 0 -0.995"/>
+        <geom name="foot_1" class="foot" pos="0 0 -0.999"/>
         <site name="foot_1_site" pos="0 0 -1"/>
       </body>
     </body>
