@@ -67,14 +67,16 @@ def joint_trajectories(run: RunResult, path: str | Path, title: str = "Joint tra
     return _save(fig, path)
 
 
-def step_series(runs: Sequence[RunResult], path: str | Path, labels: Sequence[str] | None = None) -> Path:
+def step_series(runs: Sequence[RunResult], path: str | Path, labels: Sequence[str] | None = None,
+                colors: Sequence[str] | None = None, figsize: tuple[float, float] = (6.4, 6.4)) -> Path:
     """Per-step period, step length and dq1- against the step index."""
     labels = labels or [r.engine for r in runs]
-    fig, axes = plt.subplots(3, 1, figsize=(6.4, 6.4), sharex=True)
-    for i, (run, lab) in enumerate(zip(runs, labels)):
+    colors = colors or [f"C{i}" for i in range(len(runs))]
+    fig, axes = plt.subplots(3, 1, figsize=figsize, sharex=True)
+    for run, lab, c in zip(runs, labels, colors):
         idx = np.arange(run.n_steps)
         for ax, key in zip(axes, ("period", "step_length", "dq1_minus")):
-            ax.plot(idx, run.column(key), "o-", ms=3, color=f"C{i}", label=lab)
+            ax.plot(idx, run.column(key), "o-", ms=3, color=c, label=lab)
     for ax, lab in zip(axes, ("period [s]", "step length [m]", "dq1- [rad/s]")):
         ax.set_ylabel(lab)
         ax.grid(alpha=0.3)

@@ -98,18 +98,10 @@ def fig_joints(cmp, vc, path: Path) -> Path:
 
 def fig_steps(cmp, path: Path) -> Path:
     """Per-step period, step length and dq1- against the step index."""
-    fig, axes = plt.subplots(3, 1, figsize=(6.0, 5.6), sharex=True)
-    for run, lab, c in ((cmp.ideal, "ideal", "C0"), (cmp.mujoco, "MuJoCo", "C3")):
-        idx = np.arange(run.n_steps)
-        for ax, key in zip(axes, ("period", "step_length", "dq1_minus")):
-            ax.plot(idx, run.column(key), "o-", ms=3, color=c, label=lab)
-    for ax, lab in zip(axes, ("period [s]", "step length [m]", "dq1- [rad/s]")):
-        ax.set_ylabel(lab)
-        ax.grid(alpha=0.3)
-    axes[0].legend()
-    axes[-1].set_xlabel("step")
-    fig.tight_layout()
-    return _save(fig, path)
+    from walker_mj.plots import step_series
+
+    return step_series([cmp.ideal, cmp.mujoco], path, labels=["ideal", "MuJoCo"], colors=["C0", "C3"],
+                       figsize=(6.0, 5.6))
 
 
 def fig_impact(imp, path: Path) -> Path:
