@@ -21,7 +21,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--kp", type=pos_float, default=3200.0, help="proportional gain [1/s^2] (default 3200)")
     p.add_argument("--kd", type=pos_float, default=320.0, help="derivative gain [1/s] (default 320)")
     p.add_argument("--json", dest="json_out", default=None, help="write the run's records to this JSON file")
-    p.add_argument("--plots", default=None, help="folder for the phase portrait and joint trajectory PNGs")
+    p.add_argument("--plots", default=None,
+                   help="folder for the phase portrait and joint trajectory PNGs (default: the --json file's "
+                        "folder, else out/simulate)")
+    p.add_argument("--no-plots", action="store_true", help="do not write the PNGs")
     p.add_argument("--force", action="store_true", help="overwrite existing outputs")
     p.set_defaults(func=run)
 
@@ -80,6 +83,9 @@ def run(args: argparse.Namespace) -> int:
     if args.engine not in ENGINES:
         raise WalkerError(f"unknown engine '{args.engine}' (choose from {', '.join(ENGINES)})")
     check_output(args.json_out, args.force)
+    plot_paths = [] if args.no_plots else plot_targets(args)
+    for path in plot_paths:
+        check_output(path, args.force)
     gait = resolve_gait(args.gait)
     check_feasible(gait)
     print(f"simulating {args.steps} steps of gait '{gait.name or args.gait}' in the {args.engine} engine",
@@ -97,11 +103,26 @@ def run(args: argparse.Namespace) -> int:
         from walker_mj.util.atomic import atomic_write_json
 
         atomic_write_json(args.json_out, result.to_dict(), force=True)
-    if args.plots:
+    if plot_paths:
         from walker_mj.plots import joint_trajectories, phase_portrait
 
-        out = Path(args.plots)
-        phase_portrait([result], out / f"phase_{args.engine}.png")
-        joint_trajectories(result, out / f"joints_{args.engine}.png")
-        print(f"plots written to {out}/", file=sys.stderr)
+        phase_portrait([result], plot_paths[0], title=f"Phase portrait of q1, {args.engine} engine")
+        joint_trajectories(result, plot_paths[1], title=f"Joint trajectories, {args.engine} engine")
+        print(f"plots written: {plot_paths[0]}, {plot_paths[1]}", file=sys.stderr)
     return 0 if result.status == "ok" else 1
+
+
+def plot_targets(args: argparse.Namespace) -> list[Path]:
+    """The two PNG paths: ``<folder>/<stem>_phase.png`` and ``<folder>/<stem>_joints.png``.
+
+    The folder is ``--plots``, else the ``--json`` file's folder, else ``out/simulate``; the
+    stem is the JSON file's stem, else the engine's name.
+    """
+    if args.plots:
+        folder = Path(args.plots)
+    elif args.json_out:
+        folder = Path(args.json_out).parent
+    else:
+        folder = Path("out") / "simulate"
+    stem = Path(args.json_out).stem if args.json_out else args.engine
+    return [folder / f"{stem}_phase.png", folder / f"{stem}_joints.png"]
