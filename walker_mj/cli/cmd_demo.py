@@ -1,4 +1,4 @@
-"""``walker-mj demo``: the main job (ideal run of the default gait, plots, metrics)."""
+"""``walker-mj demo``: the main job (both engines on the default gait: metrics, plots, report, video)."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ from walker_mj.cli.common import pos_int
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``demo`` sub-command."""
-    p = sub.add_parser("demo", help="run the default gait and write metrics, plots, the video (and later the report)")
+    p = sub.add_parser("demo", help="run the default gait in both engines; write metrics, plots, the comparison report and the video")
     p.add_argument("--out", default="out/demo", help="output folder (default out/demo)")
     p.add_argument("--steps", type=pos_int, default=10, help="number of steps (default 10)")
     p.add_argument("--no-video", action="store_true", help="skip the video (videos/demo.mp4)")
