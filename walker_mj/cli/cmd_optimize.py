@@ -6,14 +6,11 @@ import argparse
 import json
 import sys
 
-from walker_mj.cli.common import check_output, pos_float, pos_int
+from walker_mj.cli.common import check_output, parse_float, pos_float, pos_int
 
 
 def _nonneg_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    value = parse_float(text)
     if not (0.0 <= value < float("inf")):
         raise argparse.ArgumentTypeError(f"must be >= 0 and finite, got {text}")
     return value

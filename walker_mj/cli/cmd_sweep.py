@@ -13,7 +13,7 @@ import argparse
 import sys
 import time
 
-from walker_mj.cli.common import add_gait_argument, check_output, pos_int, resolve_gait
+from walker_mj.cli.common import add_gait_argument, check_output, parse_int, pos_int, resolve_gait
 
 KINDS = ("push", "slope", "mismatch", "noise", "torque_limit", "basin")
 
@@ -26,10 +26,7 @@ def _grid_size(text: str) -> int:
 
 
 def _seed(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+    value = parse_int(text)
     if not 0 <= value < 2 ** 63:
         raise argparse.ArgumentTypeError(f"must be in [0, 2^63), got {value}")
     return value

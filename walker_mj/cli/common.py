@@ -9,12 +9,25 @@ from walker_mj.exceptions import GaitError, WalkerError
 from walker_mj.gait.gaitfile import Gait, default_gait, seed_gait
 
 
-def nonneg_int(text: str) -> int:
-    """argparse type: an integer >= 0."""
+def parse_int(text: str) -> int:
+    """argparse helper: the integer in ``text``, or the standard usage error."""
     try:
-        value = int(text)
+        return int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+
+
+def parse_float(text: str) -> float:
+    """argparse helper: the number in ``text``, or the standard usage error."""
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+
+
+def nonneg_int(text: str) -> int:
+    """argparse type: an integer >= 0."""
+    value = parse_int(text)
     if value < 0:
         raise argparse.ArgumentTypeError(f"must be >= 0, got {value}")
     return value
@@ -22,10 +35,7 @@ def nonneg_int(text: str) -> int:
 
 def pos_int(text: str) -> int:
     """argparse type: an integer >= 1."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+    value = parse_int(text)
     if value < 1:
         raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
     return value
@@ -33,10 +43,7 @@ def pos_int(text: str) -> int:
 
 def pos_float(text: str) -> float:
     """argparse type: a finite number > 0."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    value = parse_float(text)
     if not (value > 0 and value < float("inf")):
         raise argparse.ArgumentTypeError(f"must be positive and finite, got {text}")
     return value
@@ -63,4 +70,4 @@ def check_output(path: str | Path | None, force: bool) -> None:
         raise WalkerError(f"output '{path}' exists (use --force to overwrite)")
 
 
-__all__ = ["GaitError", "add_gait_argument", "check_output", "nonneg_int", "pos_float", "pos_int", "resolve_gait"]
+__all__ = ["GaitError", "add_gait_argument", "check_output", "nonneg_int", "parse_float", "parse_int", "pos_float", "pos_int", "resolve_gait"]
