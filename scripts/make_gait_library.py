@@ -26,7 +26,8 @@ ROOT = Path(__file__).resolve().parents[1]
 def main() -> int:
     from walker_mj.gait.library import (DEFAULT_SPEED, LIBRARY_SPEEDS, ROBUST_SETTINGS, design_library,
                                         dump_table, library_filename)
-    from walker_mj.util.atomic import atomic_path, check_writable
+    from walker_mj.plots import save_figure
+    from walker_mj.util.atomic import check_writable
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default=str(ROOT / "walker_mj" / "data" / "gaits"), help="output folder")
@@ -74,20 +75,16 @@ def main() -> int:
     ax.grid(alpha=0.3)
     fig.tight_layout()
     fig_path = Path(args.figure)
-    fig_path.parent.mkdir(parents=True, exist_ok=True)
-    with atomic_path(fig_path, force=True) as tmp:
-        fig.savefig(tmp, format="png")
+    save_figure(fig, fig_path, dpi=None)
     print(f"wrote {len(names)} gait files to {out} and {fig_path}", file=sys.stderr)
     draw_gait_figures(fig_dir)
     return 0
 
 
 def _save(fig, path: Path) -> None:
-    from walker_mj.util.atomic import atomic_path
+    from walker_mj.plots import save_figure
 
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with atomic_path(path, force=True) as tmp:
-        fig.savefig(tmp, format="png")
+    save_figure(fig, path, dpi=None)
     print(f"wrote {path}", file=sys.stderr)
 
 
@@ -149,7 +146,6 @@ def draw_gait_figures(fig_dir: Path) -> None:
                 f"{abs(zd.impulse[0] / zd.impulse[1]):.3f}", fontsize=9)
     fig.tight_layout()
     _save(fig, fig_dir / "gait_default.png")
-    plt.close(fig)
 
     # ---- seed gait
     sg = seed_gait()
@@ -190,7 +186,6 @@ def draw_gait_figures(fig_dir: Path) -> None:
     a.set_title("phase portrait", fontsize=9)
     fig.tight_layout()
     _save(fig, fig_dir / "gait_seed.png")
-    plt.close(fig)
 
 
 if __name__ == "__main__":

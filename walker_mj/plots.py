@@ -15,9 +15,11 @@ from walker_mj.sim.records import RunResult  # noqa: E402
 from walker_mj.util.atomic import atomic_path  # noqa: E402
 
 
-def _save(fig, path: str | Path) -> Path:
+def save_figure(fig, path: str | Path, dpi: float | None = 110) -> Path:
+    """Write ``fig`` as a PNG atomically and close it (``dpi=None``: matplotlib's default)."""
+    kwargs = {} if dpi is None else {"dpi": dpi}
     with atomic_path(path, suffix=".png") as tmp:
-        fig.savefig(tmp, dpi=110, format="png")
+        fig.savefig(tmp, format="png", **kwargs)
     plt.close(fig)
     return Path(path)
 
@@ -42,7 +44,7 @@ def phase_portrait(runs: Sequence[RunResult], path: str | Path, labels: Sequence
     ax.grid(alpha=0.3)
     ax.legend()
     fig.tight_layout()
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def joint_trajectories(run: RunResult, path: str | Path, title: str = "Joint trajectories (seed Fig. 8)") -> Path:
@@ -64,7 +66,7 @@ def joint_trajectories(run: RunResult, path: str | Path, title: str = "Joint tra
         ax.legend(loc="upper right", fontsize=8)
     axes[0].set_title(title)
     fig.tight_layout()
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def step_series(runs: Sequence[RunResult], path: str | Path, labels: Sequence[str] | None = None,
@@ -83,4 +85,4 @@ def step_series(runs: Sequence[RunResult], path: str | Path, labels: Sequence[st
     axes[0].legend()
     axes[-1].set_xlabel("step")
     fig.tight_layout()
-    return _save(fig, path)
+    return save_figure(fig, path)

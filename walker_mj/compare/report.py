@@ -20,7 +20,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from walker_mj.util.atomic import atomic_path, atomic_write_json, atomic_write_text  # noqa: E402
+from walker_mj.plots import save_figure, step_series  # noqa: E402
+from walker_mj.util.atomic import atomic_write_json, atomic_write_text  # noqa: E402
 
 FIGURES = ("phase_portrait.png", "joints_vs_phase.png", "step_series.png", "impact.png", "torques_grf.png",
            "poincare.png", "contact_study.png")
@@ -28,10 +29,7 @@ DPI = 80
 
 
 def _save(fig, path: Path) -> Path:
-    with atomic_path(path, suffix=".png") as tmp:
-        fig.savefig(tmp, dpi=DPI, format="png")
-    plt.close(fig)
-    return path
+    return save_figure(fig, path, dpi=DPI)
 
 
 def _clean(v):
@@ -98,8 +96,6 @@ def fig_joints(cmp, vc, path: Path) -> Path:
 
 def fig_steps(cmp, path: Path) -> Path:
     """Per-step period, step length and dq1- against the step index."""
-    from walker_mj.plots import step_series
-
     return step_series([cmp.ideal, cmp.mujoco], path, labels=["ideal", "MuJoCo"], colors=["C0", "C3"],
                        figsize=(6.0, 5.6))
 

@@ -290,7 +290,7 @@ def plot_basin(doc: dict, path: str | Path) -> Path:
     import matplotlib.pyplot as plt
     from matplotlib.colors import ListedColormap
 
-    from walker_mj.plots import _save
+    from walker_mj.plots import save_figure
 
     engines = list(doc["spec"]["engines"])
     fig, axes = plt.subplots(1, len(engines), figsize=(4.2 * len(engines) + 0.6, 3.8), sharey=True, squeeze=False,
@@ -319,7 +319,7 @@ def plot_basin(doc: dict, path: str | Path) -> Path:
         ax.set_xlabel("offset on dq1+ [rad/s]  (+: slower)")
     axes[0][0].set_ylabel("offset on torso q3+ [rad]")
     fig.suptitle("Basin of attraction (green: converges, yellow: walks, red: falls)", fontsize=10)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 __all__ = ["BasinSpec", "basin_point", "perturbed_state", "plot_basin", "reference_orbit", "run_basin", "section"]

@@ -416,7 +416,7 @@ def plot_sweep(kind: str, runs: list[dict], path: str | Path, title: str = "") -
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from walker_mj.plots import _save
+    from walker_mj.plots import save_figure
 
     if kind == "push":
         phases = sorted({r["inputs"]["push"]["phase"] for r in runs})
@@ -497,7 +497,7 @@ def plot_sweep(kind: str, runs: list[dict], path: str | Path, title: str = "") -
                "noise": "MuJoCo: white measurement noise on (q, dq) given to the controller",
                "torque_limit": "MuJoCo: motor torque limit (green: walked all steps)"}[kind]
     fig.suptitle(title or default, fontsize=10)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 # ------------------------------------------------------------------ the sweep driver
