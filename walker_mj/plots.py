@@ -70,7 +70,8 @@ def joint_trajectories(run: RunResult, path: str | Path, title: str = "Joint tra
 
 
 def step_series(runs: Sequence[RunResult], path: str | Path, labels: Sequence[str] | None = None,
-                colors: Sequence[str] | None = None, figsize: tuple[float, float] = (6.4, 6.4)) -> Path:
+                colors: Sequence[str] | None = None, figsize: tuple[float, float] = (6.4, 6.4),
+                dpi: float | None = 110) -> Path:
     """Per-step period, step length and dq1- against the step index."""
     labels = labels or [r.engine for r in runs]
     colors = colors or [f"C{i}" for i in range(len(runs))]
@@ -85,4 +86,4 @@ def step_series(runs: Sequence[RunResult], path: str | Path, labels: Sequence[st
     axes[0].legend()
     axes[-1].set_xlabel("step")
     fig.tight_layout()
-    return save_figure(fig, path)
+    return save_figure(fig, path, dpi=dpi)

@@ -97,7 +97,7 @@ def fig_joints(cmp, vc, path: Path) -> Path:
 def fig_steps(cmp, path: Path) -> Path:
     """Per-step period, step length and dq1- against the step index."""
     return step_series([cmp.ideal, cmp.mujoco], path, labels=["ideal", "MuJoCo"], colors=["C0", "C3"],
-                       figsize=(6.0, 5.6))
+                       figsize=(6.0, 5.6), dpi=DPI)
 
 
 def fig_impact(imp, path: Path) -> Path:
