@@ -38,15 +38,6 @@ def _rot_inertia_matrix() -> np.ndarray:
     return mm.ROT_INERTIA * sum(np.outer(a, a) for a in rows)
 
 
-def _jdot_qvel(qpos, qvel, stance, r):
-    """dJ/dt qvel of the extended Jacobian (only the stance-foot rows depend on q1)."""
-    q, dq, _, _ = mm.seed_from_state(qpos, qvel, stance, r)
-    out = np.zeros(5)
-    out[3] = -r * math.sin(q[0]) * dq[0] ** 2
-    out[4] = r * math.cos(q[0]) * dq[0] ** 2
-    return out
-
-
 @pytest.mark.parametrize("params", PARAMS, ids=["default", "random1", "random2", "random3"])
 def test_mass_matrix_equals_analytic_extended_inertia(params):
     """MuJoCo's mass matrix equals J^T De J of the analytic five-coordinate model (rel. error <= 1e-6)."""
@@ -81,7 +72,7 @@ def test_free_accelerations_equal_analytic_extended_model(params):
             w.data.ctrl[:] = mm.ctrl_from_u(u, stance)
             w.set_state(stance, q, dq, foot, fv)
             J = mm.extended_jacobian(w.data.qpos, stance, params.r)
-            qe_dd = J @ w.data.qacc + _jdot_qvel(w.data.qpos, w.data.qvel, stance, params.r)
+            qe_dd = J @ w.data.qacc + mm.jdot_qvel(w.data.qpos, w.data.qvel, stance, params.r)
             Be_u = np.concatenate([model.B @ u, np.zeros(2)])
             analytic = np.linalg.solve(model.De(q), Be_u - model.He(q, dq))
             assert np.max(np.abs(qe_dd - analytic)) / np.max(np.abs(analytic)) < 1e-6
@@ -217,3 +208,17 @@ def test_bad_arguments_raise_simulation_error(monkeypatch, tmp_path):
     monkeypatch.setenv("WALKER_MJ_MODELS", str(tmp_path))
     with pytest.raises(SimulationError, match="not found"):
         mm.load_model()
+
+
+def test_jdot_qvel_matches_finite_differences():
+    """jdot_qvel equals (J(qpos + h qvel) - J(qpos - h qvel)) / 2h applied to qvel, for both stance legs."""
+    rng = np.random.default_rng(3)
+    r = WalkerParams().r
+    for stance in (0, 1):
+        for _ in range(5):
+            q, dq, foot, fv = _random_state(rng)
+            qpos = mm.qpos_from_seed(q, stance, r, foot)
+            qvel = mm.qvel_from_seed(q, dq, stance, r, fv)
+            h = 1e-6
+            dJ = (mm.extended_jacobian(qpos + h * qvel, stance, r) - mm.extended_jacobian(qpos - h * qvel, stance, r)) / (2 * h)
+            np.testing.assert_allclose(mm.jdot_qvel(qpos, qvel, stance, r), dJ @ qvel, atol=1e-6)

@@ -55,15 +55,6 @@ def rot_inertia_matrix() -> np.ndarray:
     return mm.ROT_INERTIA * sum(np.outer(a, a) for a in rows)
 
 
-def jdot_qvel(qpos, qvel, stance: int, r: float) -> np.ndarray:
-    """dJ/dt qvel (5,) of the extended Jacobian (only the stance-foot rows depend on q1)."""
-    q, dq, _, _ = mm.seed_from_state(qpos, qvel, stance, r)
-    out = np.zeros(5)
-    out[3] = -r * math.sin(q[0]) * dq[0] ** 2
-    out[4] = r * math.cos(q[0]) * dq[0] ** 2
-    return out
-
-
 def _rel(a: np.ndarray, b: np.ndarray) -> float:
     """max|a - b| / max|b| (max-norm relative error)."""
     return float(np.max(np.abs(a - b)) / max(np.max(np.abs(b)), 1e-300))
@@ -117,7 +108,7 @@ def free_acceleration_error(params: WalkerParams | None = None, n: int = 20, see
         w.data.ctrl[:] = mm.ctrl_from_u(u, stance)
         w.set_state(stance, q, dq, foot, fv)
         J = mm.extended_jacobian(w.data.qpos, stance, p.r)
-        qe_dd = J @ w.data.qacc + jdot_qvel(w.data.qpos, w.data.qvel, stance, p.r)
+        qe_dd = J @ w.data.qacc + mm.jdot_qvel(w.data.qpos, w.data.qvel, stance, p.r)
         Be_u = np.concatenate([model.B @ u, np.zeros(2)])
         analytic = np.linalg.solve(model.De(q), Be_u - model.He(q, dq))
         worst = max(worst, _rel(qe_dd, analytic))

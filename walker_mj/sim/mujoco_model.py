@@ -218,6 +218,18 @@ def extended_jacobian(qpos, stance: int, r: float) -> np.ndarray:
     return J
 
 
+def jdot_qvel(qpos, qvel, stance: int, r: float) -> np.ndarray:
+    """dJ/dt qvel (5,) of :func:`extended_jacobian`, so qe_ddot = J qacc + dJ/dt qvel.
+
+    Only the stance-foot rows depend on the configuration (through q1).
+    """
+    q, dq, _, _ = seed_from_state(qpos, qvel, stance, r)
+    out = np.zeros(5)
+    out[3] = -r * math.sin(q[0]) * dq[0] ** 2
+    out[4] = r * math.cos(q[0]) * dq[0] ** 2
+    return out
+
+
 def ctrl_from_u(u, stance: int) -> np.ndarray:
     """Hip motor torques (tau_0, tau_1) [N m] from the controller's u = (u2, u3) [N m]."""
     s = _check_stance(stance)
