@@ -5,8 +5,9 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from walker_mj.exceptions import GaitError, WalkerError
+from walker_mj.exceptions import GaitError
 from walker_mj.gait.gaitfile import Gait, default_gait, seed_gait
+from walker_mj.util.atomic import check_writable
 
 
 def parse_int(text: str) -> int:
@@ -66,8 +67,8 @@ def resolve_gait(spec: str) -> Gait:
 
 def check_output(path: str | Path | None, force: bool) -> None:
     """Refuse an existing output file unless --force (before any work starts)."""
-    if path is not None and Path(path).exists() and not force:
-        raise WalkerError(f"output '{path}' exists (use --force to overwrite)")
+    if path is not None:
+        check_writable(path, force)
 
 
 __all__ = ["GaitError", "add_gait_argument", "check_output", "nonneg_int", "parse_float", "parse_int", "pos_float", "pos_int", "resolve_gait"]
