@@ -239,11 +239,9 @@ class ThreeLinkModel:
         drops A.
         """
         q = np.asarray(q, dtype=float)
-        J = self._jacobians(q)
-        D = np.einsum("n,...nia,...nib->...ab", self._mass_vec, J, J)
-        A = np.einsum("n,...nia->...ai", self._mass_vec, J)  # (..., 3, 2)
+        A = np.einsum("n,...nia->...ai", self._mass_vec, self._jacobians(q))  # (..., 3, 2)
         out = np.zeros(q.shape[:-1] + (5, 5))
-        out[..., :3, :3] = D
+        out[..., :3, :3] = self.D(q)
         out[..., :3, 3:] = A
         out[..., 3:, :3] = np.swapaxes(A, -1, -2)
         out[..., 3:, 3:] = self.m_total * np.eye(2)
@@ -257,12 +255,9 @@ class ThreeLinkModel:
         the point velocities additively).
         """
         q = np.asarray(q, dtype=float)
-        J = self._jacobians(q)
-        Jd = self._jacobian_dots(q, dq)
-        cdq = np.einsum("n,...nia,...nib,...b->...a", self._mass_vec, J, Jd, dq)
-        fdq = np.einsum("n,...nib,...b->...i", self._mass_vec, Jd, dq)
+        fdq = np.einsum("n,...nib,...b->...i", self._mass_vec, self._jacobian_dots(q, dq), dq)
         out = np.zeros(q.shape[:-1] + (5,))
-        out[..., :3] = cdq + self.G(q)
+        out[..., :3] = self.H(q, dq)
         out[..., 3:] = fdq
         out[..., 4] += self.m_total * self.params.g
         return out

@@ -22,7 +22,7 @@ Controller = Callable[[np.ndarray, np.ndarray], np.ndarray]
 
 
 def _step_once(model: ThreeLinkModel, controller: Controller, q0: np.ndarray, dq0: np.ndarray,
-               t0: float, t_max: float, rtol: float, atol: float, sample_dt: float):
+               t0: float, t_max: float, rtol: float, atol: float):
     """Integrate one single-support phase until an armed impact, a fall or t_max."""
     r = model.params.r
 
@@ -112,7 +112,7 @@ def simulate_ideal(model: ThreeLinkModel, controller: Controller, q0: np.ndarray
     for k in range(n_steps):
         t_start = t
         try:
-            pieces, outcome, msg, event = _step_once(model, controller, q, dq, t, t_max_step, rtol, atol, sample_dt)
+            pieces, outcome, msg, event = _step_once(model, controller, q, dq, t, t_max_step, rtol, atol)
         except (np.linalg.LinAlgError, ValueError, FloatingPointError) as exc:
             status, message = "diverged", f"step {k}: {exc}"
             break
