@@ -53,13 +53,8 @@ def atomic_path(path: str | Path, force: bool = True, suffix: str | None = None)
 
 
 def atomic_write_text(path: str | Path, text: str, force: bool = True) -> Path:
-    """Write ``text`` to ``path`` atomically."""
-    with atomic_path(path, force) as tmp:
-        with open(tmp, "w") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-    return Path(path)
+    """Write ``text`` (UTF-8) to ``path`` atomically."""
+    return atomic_write_bytes(path, text.encode("utf-8"), force)
 
 
 def atomic_write_bytes(path: str | Path, data: bytes, force: bool = True) -> Path:
