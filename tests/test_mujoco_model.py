@@ -10,6 +10,7 @@ import pytest
 
 from walker_mj.exceptions import SimulationError
 from walker_mj.model.three_link import ThreeLinkModel
+from walker_mj.compare import dynamics as dyn
 from walker_mj.params import WalkerParams
 from walker_mj.sim import mujoco_model as mm
 
@@ -32,50 +33,19 @@ def _random_state(rng):
     return q, dq, foot, foot_vel
 
 
-def _rot_inertia_matrix() -> np.ndarray:
-    """Mass-matrix part of the tiny rotational inertias (torso, torso mass, two legs) in qpos coordinates."""
-    rows = [np.array([0, 0, 1, 0, 0.0])] * 2 + [np.array([0, 0, 1, 1, 0.0]), np.array([0, 0, 1, 0, 1.0])]
-    return mm.ROT_INERTIA * sum(np.outer(a, a) for a in rows)
-
-
 @pytest.mark.parametrize("params", PARAMS, ids=["default", "random1", "random2", "random3"])
 def test_mass_matrix_equals_analytic_extended_inertia(params):
     """MuJoCo's mass matrix equals J^T De J of the analytic five-coordinate model (rel. error <= 1e-6)."""
-    w = mm.MujocoWalker(params, scene=False)
-    model = ThreeLinkModel(params)
-    rng = np.random.default_rng(1)
-    M = np.zeros((5, 5))
-    for stance in (0, 1):
-        for _ in range(5):
-            q, dq, foot, fv = _random_state(rng)
-            w.set_state(stance, q, dq, foot, fv)
-            mujoco.mj_fullM(w.model, w.data, M)
-            J = mm.extended_jacobian(w.data.qpos, stance, params.r)
-            expected = J.T @ model.De(q) @ J
-            # without the rotational-inertia correction the error is ~1e-9, still within tolerance
-            assert np.max(np.abs(M - expected)) / np.max(np.abs(expected)) < 1e-6
-            expected += _rot_inertia_matrix()
-            assert np.max(np.abs(M - expected)) / np.max(np.abs(expected)) < 1e-12
+    err = dyn.mass_matrix_error(params, n=10, seed=1)
+    # without the rotational-inertia correction the error is ~1e-9, still within tolerance
+    assert err["max_rel_error"] < 1e-6
+    assert err["max_rel_error_with_rot_inertia"] < 1e-12
 
 
 @pytest.mark.parametrize("params", PARAMS, ids=["default", "random1", "random2", "random3"])
 def test_free_accelerations_equal_analytic_extended_model(params):
     """With contacts off, MuJoCo's accelerations satisfy De qe'' + He = Be u (rel. error <= 1e-6)."""
-    w = mm.MujocoWalker(params, scene=True)
-    w.model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
-    model = ThreeLinkModel(params)
-    rng = np.random.default_rng(2)
-    for stance in (0, 1):
-        for _ in range(5):
-            q, dq, foot, fv = _random_state(rng)
-            u = rng.uniform(-100.0, 100.0, 2)
-            w.data.ctrl[:] = mm.ctrl_from_u(u, stance)
-            w.set_state(stance, q, dq, foot, fv)
-            J = mm.extended_jacobian(w.data.qpos, stance, params.r)
-            qe_dd = J @ w.data.qacc + mm.jdot_qvel(w.data.qpos, w.data.qvel, stance, params.r)
-            Be_u = np.concatenate([model.B @ u, np.zeros(2)])
-            analytic = np.linalg.solve(model.De(q), Be_u - model.He(q, dq))
-            assert np.max(np.abs(qe_dd - analytic)) / np.max(np.abs(analytic)) < 1e-6
+    assert dyn.free_acceleration_error(params, n=10, seed=2)["max_rel_error"] < 1e-6
 
 
 def test_motor_torques_do_the_virtual_work_of_u():

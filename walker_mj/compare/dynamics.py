@@ -110,12 +110,12 @@ def free_acceleration_error(params: WalkerParams | None = None, n: int = 20, see
         J = mm.extended_jacobian(w.data.qpos, stance, p.r)
         qe_dd = J @ w.data.qacc + mm.jdot_qvel(w.data.qpos, w.data.qvel, stance, p.r)
         Be_u = np.concatenate([model.B @ u, np.zeros(2)])
-        analytic = np.linalg.solve(model.De(q), Be_u - model.He(q, dq))
+        De, He = model.De(q), model.He(q, dq)
+        analytic = np.linalg.solve(De, Be_u - He)
         worst = max(worst, _rel(qe_dd, analytic))
         # pinned foot: eliminate the foot rows with the foot acceleration MuJoCo produced;
         # De_qq q'' + De_qf a_f + H_q = B u  ->  q'' = D^-1 (B u - H - A a_f)
-        De = model.De(q)
-        pinned = np.linalg.solve(De[:3, :3], model.B @ u - model.He(q, dq)[:3] - De[:3, 3:] @ qe_dd[3:])
+        pinned = np.linalg.solve(De[:3, :3], model.B @ u - He[:3] - De[:3, 3:] @ qe_dd[3:])
         worst_pin = max(worst_pin, _rel(qe_dd[:3], pinned))
     return {"max_rel_error": worst, "pinned_rel_error": worst_pin, "n_states": len(states)}
 
