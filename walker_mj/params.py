@@ -86,17 +86,13 @@ class WalkerParams:
         """Load from a JSON file path (or a JSON string starting with '{')."""
         text = str(path_or_text)
         if not text.lstrip().startswith("{"):
-            path = Path(text)
-            if not path.is_file():
-                raise ParamsError(f"parameter file '{path}' does not exist")
-            try:
-                text = path.read_text()
-            except UnicodeDecodeError as exc:
-                raise ParamsError(f"parameter file '{path}' is not valid JSON: {exc}") from None
+            from walker_mj.util.jsonfile import read_json
+
+            return cls.from_dict(read_json(text, "parameter file", ParamsError))
         try:
             data = json.loads(text)
         except json.JSONDecodeError as exc:
-            raise ParamsError(f"parameter file is not valid JSON: {exc}") from None
+            raise ParamsError(f"parameters are not valid JSON: {exc}") from None
         return cls.from_dict(data)
 
     def replace(self, **changes: float) -> "WalkerParams":

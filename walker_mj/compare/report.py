@@ -574,14 +574,10 @@ def build_report(gait, out: str | Path, n_steps: int = 40, settings=None, contac
 def load_study(path: str | Path) -> dict:
     """Read a contact study written by ``scripts/contact_study.py``."""
     from walker_mj.exceptions import WalkerError
+    from walker_mj.util.jsonfile import read_json
 
     p = Path(path)
-    if not p.is_file():
-        raise WalkerError(f"contact study file '{p}' does not exist")
-    try:
-        data = json.loads(p.read_text())
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise WalkerError(f"contact study file '{p}' is not valid JSON: {exc}") from None
+    data = read_json(p, "contact study file", WalkerError)
     if not isinstance(data, dict) or "points" not in data or "n_steps" not in data:
         raise WalkerError(f"contact study file '{p}' lacks 'points' / 'n_steps'")
     return data

@@ -127,14 +127,9 @@ class Gait:
     @classmethod
     def load(cls, path: str | Path) -> "Gait":
         """Load and validate a gait file."""
-        path = Path(path)
-        if not path.is_file():
-            raise GaitError(f"gait file '{path}' does not exist")
-        try:
-            data = json.loads(path.read_text())
-        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-            raise GaitError(f"gait file '{path}' is not valid JSON: {exc}") from None
-        return cls.from_dict(data, source=str(path))
+        from walker_mj.util.jsonfile import read_json
+
+        return cls.from_dict(read_json(path, "gait file", GaitError), source=str(path))
 
 
 def _number(value: Any, name: str, source: str) -> float:
