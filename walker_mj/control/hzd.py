@@ -15,11 +15,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from walker_mj.control.base import Controller
 from walker_mj.gait.virtual_constraints import VirtualConstraints
 from walker_mj.model.three_link import ThreeLinkModel
 
 
-class HZDController:
+class HZDController(Controller):
     """Computes hip torques u = (u2, u3) [N m] from the analytic model.
 
     Args:
