@@ -35,6 +35,12 @@
   <option timestep="0.0002" integrator="implicitfast" cone="pyramidal" impratio="1"
           noslip_iterations="5" gravity="0 0 -9.81"/>
 
+  <!-- Control period of the controller-in-the-loop [s] (walker_mj reads it as the
+       MujocoSettings.control_dt default; it is rounded to a whole number of timesteps). -->
+  <custom>
+    <numeric name="control_dt" data="0.001"/>
+  </custom>
+
   <default>
     <default class="walker">
       <!-- Hip motors: ideal torque sources, no limits in the model (the

@@ -75,7 +75,7 @@ def main(argv: list[str] | None = None) -> int:
         # plain stepping called once per control period (the loop's call pattern, no Python work)
         mujoco.mj_resetData(m, d)
         walker.set_state(0, q0, dq0)
-        nsub = int(round(opt.control_dt / dt))
+        nsub = walker.substeps
         t0 = time.perf_counter()
         for _ in range(n_phys // nsub):
             mujoco.mj_step(m, d, nsub)
@@ -85,7 +85,7 @@ def main(argv: list[str] | None = None) -> int:
     sim_t = n_phys * dt
     rows = [("controller in the loop (1 kHz, ZOH)", loop_best),
             ("plain mj_step, zero control, one call", plain_best),
-            (f"plain mj_step, zero control, nstep={int(round(opt.control_dt / dt))} per call", plain_chunk_best)]
+            (f"plain mj_step, zero control, nstep={walker.substeps} per call", plain_chunk_best)]
     print(f"model: timestep {dt * 1e3:.3f} ms, {n_phys} physics steps = {sim_t:.2f} s simulated "
           f"({args.steps} walking steps), best of {args.repeat}")
     for name, wall in rows:

@@ -78,9 +78,9 @@ def test_stance_force_matches_analytic():
 
 def test_pyramidal_unit_friction_makes_the_stance_contact_chatter():
     """With friction 1 (pyramidal cone) the loaded stance foot loses contact in > 1 % of the phase; the default does not."""
-    from walker_mj.compare.impact import ContactSettings
+    from walker_mj.sim.mujoco_settings import MujocoSettings
 
-    r = cl.stance_grf(GAIT, ContactSettings(friction=1.0))
+    r = cl.stance_grf(GAIT, MujocoSettings.from_mjcf().replace(friction=1.0))
     assert r["lost_contact_fraction"] > 0.01
     assert r["rel_rms_settled"] > 0.05
 

@@ -5,11 +5,13 @@ import math
 import numpy as np
 import pytest
 
-from walker_mj.compare.impact import ContactSettings, gait_impact
+from walker_mj.compare.impact import gait_impact
+from walker_mj.sim.mujoco_settings import MujocoSettings
 from walker_mj.gait.gaitfile import default_gait
 
 GAIT = default_gait()
-STIFF_OVERDAMPED = ContactSettings(timestep=1e-4, solref=(0.001, 4.0))
+MJCF = MujocoSettings.from_mjcf()
+STIFF_OVERDAMPED = MJCF.replace(timestep=1e-4, solref=(0.001, 4.0))
 
 
 def test_contact_law_alone_converges_to_rigid_impact_map():
@@ -26,7 +28,7 @@ def test_contact_law_alone_converges_to_rigid_impact_map():
 
 def test_critically_damped_contact_rebounds_with_exp_minus_two():
     """With damping ratio 1 the spring-damper releases the foot at e^-2 = 13.5 % of its approach speed (+-2 %)."""
-    r = gait_impact(GAIT, ContactSettings(timestep=1e-4, solref=(0.002, 1.0)), gravity=False, stance_contact=False)
+    r = gait_impact(GAIT, MJCF.replace(timestep=1e-4, solref=(0.002, 1.0)), gravity=False, stance_contact=False)
     assert abs(r.restitution - math.exp(-2.0)) <= 0.02
     assert r.bounce_height > 0.0
 
@@ -71,6 +73,6 @@ def test_default_impact_meets_the_targets():
 def test_impact_error_shrinks_with_transient_duration():
     """A 4x slower contact (2 ms, ratio 6) lasts longer and misses dq+ by more than the default 0.5 ms contact."""
     fast = gait_impact(GAIT)
-    slow = gait_impact(GAIT, ContactSettings(solref=(0.002, 6.0)))
+    slow = gait_impact(GAIT, MJCF.replace(solref=(0.002, 6.0)))
     assert slow.duration > 2.0 * fast.duration
     assert slow.velocity_error > 1.5 * fast.velocity_error

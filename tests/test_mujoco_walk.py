@@ -161,7 +161,7 @@ def test_non_finite_start_is_diverged(gait):
 def test_bad_options_raise_simulation_error(gait):
     """Invalid loop options are refused with a SimulationError."""
     with pytest.raises(SimulationError):
-        simulate_mujoco(gait, 1, control_dt=0.00035)
+        simulate_mujoco(gait, 1, control_dt=-1e-3)
     with pytest.raises(SimulationError):
         simulate_mujoco(gait, 1, impact_torque="magic")
     with pytest.raises(SimulationError):

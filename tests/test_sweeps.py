@@ -86,7 +86,7 @@ def test_push_is_applied_once_at_the_requested_step_and_phase(gait):
     assert len(on) == 1
     n, s, f = on[0]
     assert n == 1 and s >= 0.4
-    assert abs(f * opt.control_dt - 3.0) < 1e-12
+    assert abs(f * walker.control_dt - 3.0) < 1e-12
     earlier = [s2 for n2, s2, _ in log if n2 == 1 and s2 < s]
     assert earlier and max(earlier) < 0.4  # the first period past the phase
 

@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 from walker_mj.cli.common import add_gait_argument, pos_int, resolve_gait
+from walker_mj.cli.mujoco_args import add_settings_args, settings_from_args
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -23,6 +24,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--study-steps", type=pos_int, default=100, help="steps per sweep point (default 100)")
     p.add_argument("--jobs", type=pos_int, default=2, help="worker processes for the sweep (default 2)")
     p.add_argument("--force", action="store_true", help="overwrite an existing report")
+    add_settings_args(p)
     p.set_defaults(func=run)
 
 
@@ -39,10 +41,12 @@ def run(args: argparse.Namespace) -> int:
         raise WalkerError(f"output '{out}' exists and is not a folder")
     for name in ("report.md", "metrics.json"):
         check_output(out / name, args.force)
+    settings = settings_from_args(args)
     gait = resolve_gait(args.gait)
     study = load_study(args.study_json) if args.study_json else bool(args.contact_study)
     print(f"[compare] gait '{gait.name or args.gait}', {args.steps} steps per engine -> {out}/", file=sys.stderr)
-    metrics = build_report(gait, out, n_steps=args.steps, contact_study=study, study_steps=args.study_steps,
+    print(f"[compare] MuJoCo settings ({settings.name}): {settings.text()}", file=sys.stderr)
+    metrics = build_report(gait, out, n_steps=args.steps, settings=settings, contact_study=study, study_steps=args.study_steps,
                            jobs=args.jobs, progress=lambda s: print(s, file=sys.stderr))
     print(f"{'measure':<56} {'target':>10} {'measured':>10}  met")
     for h in metrics["headline"]:

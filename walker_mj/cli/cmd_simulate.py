@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 from walker_mj.cli.common import add_gait_argument, check_output, pos_float, pos_int, resolve_gait
+from walker_mj.cli.mujoco_args import add_settings_args, settings_from_args
 
 ENGINES = ("ideal", "mujoco")
 
@@ -26,13 +27,15 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "folder, else out/simulate)")
     p.add_argument("--no-plots", action="store_true", help="do not write the PNGs")
     p.add_argument("--force", action="store_true", help="overwrite existing outputs")
+    add_settings_args(p)
     p.set_defaults(func=run)
 
 
-def simulate(engine: str, gait, steps: int, kp: float = 3200.0, kd: float = 320.0, progress=None):
+def simulate(engine: str, gait, steps: int, kp: float = 3200.0, kd: float = 320.0, progress=None, settings=None):
     """Run one engine on a gait from its post-impact state; returns a RunResult.
 
-    ``progress`` is an optional callable(str) called once per completed step.
+    ``progress`` is an optional callable(str) called once per completed step; ``settings``
+    the MuJoCo engine's :class:`~walker_mj.sim.mujoco_settings.MujocoSettings` (default: the MJCF's).
     """
     from walker_mj.control.hzd import HZDController
     from walker_mj.model.three_link import ThreeLinkModel
@@ -46,7 +49,7 @@ def simulate(engine: str, gait, steps: int, kp: float = 3200.0, kd: float = 320.
         return simulate_ideal(model, ctrl, q0, dq0, steps, progress=progress)
     from walker_mj.sim.mujoco_sim import simulate_mujoco  # noqa: F401  (added with the MuJoCo engine)
 
-    return simulate_mujoco(gait, steps, kp=kp, kd=kd, progress=progress)
+    return simulate_mujoco(gait, steps, kp=kp, kd=kd, progress=progress, settings=settings)
 
 
 def check_feasible(gait) -> None:
@@ -86,6 +89,7 @@ def run(args: argparse.Namespace) -> int:
     plot_paths = [] if args.no_plots else plot_targets(args)
     for path in plot_paths:
         check_output(path, args.force)
+    settings = settings_from_args(args)
     gait = resolve_gait(args.gait)
     check_feasible(gait)
     print(f"simulating {args.steps} steps of gait '{gait.name or args.gait}' in the {args.engine} engine",
@@ -93,8 +97,13 @@ def run(args: argparse.Namespace) -> int:
     from walker_mj.util.progress import Progress
 
     bar = Progress(args.steps, f"{args.engine} steps")
-    result = simulate(args.engine, gait, args.steps, args.kp, args.kd, progress=lambda _msg: bar.update())
+    if args.engine == "mujoco":
+        print(f"MuJoCo settings ({settings.name}): {settings.text()}", file=sys.stderr)
+    result = simulate(args.engine, gait, args.steps, args.kp, args.kd, progress=lambda _msg: bar.update(),
+                      settings=settings)
     bar.close()
+    for warning in result.info.get("mujoco", {}).get("warnings", []):
+        print(f"walker-mj: warning: {warning}", file=sys.stderr)
     print_table(result)
     if result.status != "ok":
         print(f"walker-mj: error: the {args.engine} run ended early after {result.n_steps} of {args.steps} steps: "

@@ -14,6 +14,7 @@ import sys
 import time
 
 from walker_mj.cli.common import add_gait_argument, check_output, parse_int, pos_int, resolve_gait
+from walker_mj.cli.mujoco_args import add_settings_args, settings_from_args, settings_given
 
 KINDS = ("push", "slope", "mismatch", "noise", "torque_limit", "basin")
 
@@ -48,6 +49,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="do not end a run when the unarmed swing foot dips > 5 mm into the floor (only falls count)")
     p.add_argument("--force", action="store_true", help="overwrite existing outputs")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_settings_args(p)
     p.set_defaults(func=run)
 
 
@@ -66,6 +68,11 @@ def run(args: argparse.Namespace) -> int:
                                                                        f"sweep_{args.kind}.png")
     for name in names:
         check_output(out / name, args.force)
+    settings = settings_from_args(args)
+    if args.kind == "basin" and settings_given(args):
+        from walker_mj.exceptions import WalkerError
+
+        raise WalkerError("the MuJoCo settings flags apply to the MuJoCo sweeps; 'sweep basin' uses the MJCF's")
     gait = resolve_gait(args.gait)
     jobs = args.jobs or default_jobs()
     t0 = time.perf_counter()
@@ -79,7 +86,9 @@ def run(args: argparse.Namespace) -> int:
     else:
         from walker_mj.robust.sweeps import SweepSpec, run_sweep
 
-        spec = SweepSpec(n=args.n or 9, seed=args.seed, steps=args.steps, scuff_check=not args.no_scuff_check)
+        spec = SweepSpec(n=args.n or 9, seed=args.seed, steps=args.steps, scuff_check=not args.no_scuff_check,
+                         mujoco=settings.to_dict())
+        print(f"[sweep] MuJoCo settings ({settings.name}): {settings.text()}", file=sys.stderr)
         run_sweep(args.kind, gait, spec, jobs=jobs, out=out, force=True, progress=not args.quiet)
     print(f"[sweep] {args.kind}: {time.perf_counter() - t0:.1f} s with {jobs} job(s)", file=sys.stderr)
     return 0

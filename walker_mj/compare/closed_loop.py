@@ -17,11 +17,12 @@ import math
 import mujoco
 import numpy as np
 
-from walker_mj.compare.impact import ContactSettings
 from walker_mj.control.hzd import HZDController
 from walker_mj.gait.poincare import state_to_z, z_to_state
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.sim.ideal import simulate_ideal
+from walker_mj.sim.mujoco_model import MujocoWalker
+from walker_mj.sim.mujoco_settings import MujocoSettings
 from walker_mj.sim.mujoco_sim import FastHZD, MujocoOptions, run_mujoco
 from walker_mj.sim.records import ARM_DISTANCE, RunResult
 
@@ -29,26 +30,23 @@ KP, KD = 3200.0, 320.0
 """The seed's output gains [1/s^2], [1/s]."""
 
 
-def run_mujoco_gait(gait, n_steps: int, settings: ContactSettings | None = None, kp: float = KP, kd: float = KD,
+def run_mujoco_gait(gait, n_steps: int, settings: MujocoSettings | None = None, kp: float = KP, kd: float = KD,
                     q0=None, dq0=None, record_traj: bool = True, **option_overrides) -> RunResult:
     """Walk a gait in MuJoCo with contact ``settings`` applied (default: the MJCF's options).
 
     Args:
         gait: The gait (controller and plant use its parameters).
         n_steps: Steps to walk.
-        settings: Contact settings (:class:`~walker_mj.compare.impact.ContactSettings`).
+        settings: MuJoCo settings (:class:`~walker_mj.sim.mujoco_settings.MujocoSettings`; default: the MJCF's).
         kp, kd: Output gains.
         q0, dq0: Initial state (default: the gait's post-impact state).
         record_traj: Keep the sampled trajectory.
         **option_overrides: Fields of :class:`~walker_mj.sim.mujoco_sim.MujocoOptions`.
     """
-    st = settings or ContactSettings()
-    walker = st.walker(gait.params)
-    ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc, kp=kp, kd=kd)
+    walker = MujocoWalker(gait.params, settings=settings)
+    ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc, kp=kp, kd=kd, torque_limit=walker.settings.torque_limit)
     if q0 is None:
         q0, dq0 = gait.post_impact_state()
-    if st.foot_radius is not None:
-        option_overrides.setdefault("foot_radius", float(st.foot_radius))
     opt = MujocoOptions(record_traj=record_traj, **option_overrides)
     return run_mujoco(walker, ctrl, q0, dq0, n_steps, opt)
 
@@ -166,7 +164,7 @@ def _to_section(model: ThreeLinkModel, ctrl: HZDController, q, dq) -> np.ndarray
     return state_to_z(q + dq * dt, dq + ddq * dt)
 
 
-def mujoco_step_map(gait, z, settings: ContactSettings | None = None, kp: float = KP, kd: float = KD) -> np.ndarray:
+def mujoco_step_map(gait, z, settings: MujocoSettings | None = None, kp: float = KP, kd: float = KD) -> np.ndarray:
     """MuJoCo's own Poincare map: pre-impact section state -> next pre-impact section state.
 
     MuJoCo starts at the pre-impact state (swing foot on the floor), goes through its
@@ -183,7 +181,7 @@ def mujoco_step_map(gait, z, settings: ContactSettings | None = None, kp: float 
     return _to_section(model, ctrl, st.q_minus, st.dq_minus)
 
 
-def mujoco_poincare(gait, z_star, settings: ContactSettings | None = None, h: float = 1e-2, kp: float = KP,
+def mujoco_poincare(gait, z_star, settings: MujocoSettings | None = None, h: float = 1e-2, kp: float = KP,
                     kd: float = KD) -> dict:
     """Eigenvalues of MuJoCo's step map by central differences at ``z_star``.
 
@@ -226,7 +224,7 @@ def ideal_poincare(gait, kp: float = KP, kd: float = KD) -> dict:
 
 
 # ---------------------------------------------------------------------- ground reaction force
-def stance_grf(gait, settings: ContactSettings | None = None, kp: float = KP, kd: float = KD, q0=None,
+def stance_grf(gait, settings: MujocoSettings | None = None, kp: float = KP, kd: float = KD, q0=None,
                dq0=None, settle: float = 0.03) -> dict:
     """MuJoCo's stance-foot contact force over one single-support phase against the analytic one.
 
@@ -249,8 +247,7 @@ def stance_grf(gait, settings: ContactSettings | None = None, kp: float = KP, kd
     """
     from walker_mj.compare.impact import _foot_force
 
-    st = settings or ContactSettings()
-    w = st.walker(gait.params)
+    w = MujocoWalker(gait.params, settings=settings)
     m, d = w.model, w.data
     model = ThreeLinkModel(gait.params)
     ctrl = HZDController(model, gait.vc, kp=kp, kd=kd)
@@ -261,7 +258,7 @@ def stance_grf(gait, settings: ContactSettings | None = None, kp: float = KP, kd
     w.set_foot_collision(0, True)
     w.set_foot_collision(1, False)
     w.set_state(0, q0, dq0, foot=(0.0, rho * (1.0 - math.cos(q0[0]))))
-    nsub = max(1, int(round(1e-3 / m.opt.timestep)))
+    nsub = w.substeps
     buf = np.zeros(6)
     S, FM, FA, T = [], [], [], []
     for _ in range(5000):
@@ -304,7 +301,7 @@ TARGETS = {"period": 0.01, "step_length": 0.01, "dq1_minus": 0.02, "q_rms": 0.02
 """Steady-state targets of the issue: relative errors (period, step length, dq1-) and joint RMS [rad]."""
 
 
-def compare_closed_loop(gait, n_steps: int = 40, settings: ContactSettings | None = None, tail: int = 10,
+def compare_closed_loop(gait, n_steps: int = 40, settings: MujocoSettings | None = None, tail: int = 10,
                         poincare: bool = True, ideal_poincare_eigs: dict | None = None, grf: bool = True,
                         ideal_rtol: float = 1e-9, progress=None) -> ClosedLoopComparison:
     """Run both engines ``n_steps`` steps from the gait's post-impact state and compare.
@@ -346,7 +343,7 @@ def compare_closed_loop(gait, n_steps: int = 40, settings: ContactSettings | Non
                "targets": TARGETS,
                "torque": {"peak_ideal": ss_i.get("peak_torque"), "peak_mujoco": ss_m.get("peak_torque"),
                           "rms_difference": steady["u_rms"]},
-               "settings": (settings or ContactSettings()).to_dict()}
+               "settings": mj.info.get("mujoco", {})}
     if poincare and mj.n_steps >= tail:
         say("Poincare eigenvalues (ideal: full-order map; MuJoCo: finite differences)")
         eig_i = ideal_poincare_eigs or ideal_poincare(gait)

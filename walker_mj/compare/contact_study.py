@@ -1,7 +1,7 @@
 """Contact study: which MuJoCo options bring it closest to the ideal hybrid model, at what cost.
 
-Each point of the sweep is a :class:`~walker_mj.compare.impact.ContactSettings` (changes
-against the MJCF defaults, one factor at a time plus a few combinations).  For each point:
+Each point of the sweep is a set of changes to the MJCF's
+:class:`~walker_mj.sim.mujoco_settings.MujocoSettings` (, one factor at a time plus a few combinations).  For each point:
 
 * the impact measures of :func:`walker_mj.compare.impact.gait_impact` (dq+ and impulse
   errors, rebound, duration, slip);
@@ -27,7 +27,8 @@ import time
 
 import numpy as np
 
-from walker_mj.compare.impact import ContactSettings, gait_impact
+from walker_mj.compare.impact import gait_impact
+from walker_mj.sim.mujoco_settings import default_settings
 
 DEFAULT_STEPS = 100
 
@@ -40,8 +41,9 @@ def default_points() -> list[dict]:
     """The sweep: one factor at a time around the MJCF defaults, then the previous defaults and
     each of the three changes from them alone.
 
-    Returns a list of ``{"group": str, "settings": dict}`` (settings as keyword arguments
-    of :class:`ContactSettings`; an empty dict is the MJCF default).
+    Returns a list of ``{"group": str, "settings": dict}`` (settings: fields of
+    :class:`~walker_mj.sim.mujoco_settings.MujocoSettings` changed from the MJCF's; an empty
+    dict is the MJCF default).
     """
     pts: list[tuple[str, dict]] = [("default", {})]
     pts += [("timestep", {"timestep": dt}) for dt in (1e-3, 5e-4, 1e-4)]
@@ -100,7 +102,7 @@ def run_point(settings: dict, gait_json: str | None = None, n_steps: int = DEFAU
     """Measure one sweep point (a picklable task for :func:`run_tasks`).
 
     Args:
-        settings: Keyword arguments of :class:`ContactSettings`.
+        settings: Fields of :class:`~walker_mj.sim.mujoco_settings.MujocoSettings` changed from the MJCF's.
         gait_json: A gait file (None: the default gait).
         n_steps: Steps to walk.
         tail: Steps averaged for the steady state.
@@ -114,8 +116,9 @@ def run_point(settings: dict, gait_json: str | None = None, n_steps: int = DEFAU
     from walker_mj.gait.gaitfile import Gait, default_gait
 
     gait = Gait.load(gait_json) if gait_json else default_gait()
-    st = ContactSettings(**{k: (tuple(v) if isinstance(v, list) else v) for k, v in settings.items()})
-    out: dict = {"group": group, "label": st.label(), "settings": st.to_dict()}
+    base = default_settings()
+    st = base.replace(**{k: (tuple(v) if isinstance(v, list) else v) for k, v in settings.items()})
+    out: dict = {"group": group, "label": st.label(base), "settings": st.changes(base)}
     try:
         r = gait_impact(gait, st)
         out["impact"] = {"velocity_error": r.velocity_error, "impulse_error": r.impulse_error,

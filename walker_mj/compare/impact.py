@@ -33,104 +33,11 @@ import numpy as np
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.params import WalkerParams
 from walker_mj.sim.mujoco_model import MujocoWalker
+from walker_mj.sim.mujoco_settings import MujocoSettings, default_settings
 
-INTEGRATORS = {"euler": mujoco.mjtIntegrator.mjINT_EULER, "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
-               "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT, "rk4": mujoco.mjtIntegrator.mjINT_RK4}
-CONES = {"pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL, "elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC}
-
-
-@dataclasses.dataclass(frozen=True)
-class ContactSettings:
-    """MuJoCo options that decide how close the contacts come to the ideal model.
-
-    ``None`` keeps the value of the MJCF in ``models/`` (the defaults).
-
-    Attributes:
-        timestep: Physics timestep [s].
-        integrator: "euler", "implicitfast", "implicit" or "rk4".
-        solref: Foot contact solref: (time constant [s], damping ratio), or the direct
-            negative form (-stiffness [1/s^2], -damping [1/s]).
-        solimp: Foot contact solimp (dmin, dmax, width [m], midpoint, power).
-        cone: "pyramidal" or "elliptic" friction cone.
-        impratio: Ratio of frictional to normal constraint impedance.
-        noslip_iterations: Post-processing iterations removing soft-constraint slip.
-        friction: Foot sliding friction coefficient.
-        foot_radius: Radius of the foot collision spheres [m] (the analytic foot is a
-            point; a sphere rolls, moving the contact point forward by rho per radian).
-    """
-
-    timestep: float | None = None
-    integrator: str | None = None
-    solref: tuple | None = None
-    solimp: tuple | None = None
-    cone: str | None = None
-    impratio: float | None = None
-    noslip_iterations: int | None = None
-    friction: float | None = None
-    foot_radius: float | None = None
-
-    def label(self) -> str:
-        """Short text naming the changed fields ("defaults" when none)."""
-        parts = []
-        for f in dataclasses.fields(self):
-            v = getattr(self, f.name)
-            if v is not None:
-                v = "/".join(f"{x:g}" for x in v) if isinstance(v, tuple) else (f"{v:g}" if isinstance(v, float) else v)
-                parts.append(f"{f.name}={v}")
-        return ", ".join(parts) or "defaults"
-
-    def to_dict(self) -> dict:
-        """JSON-ready dict (changed fields only)."""
-        return {k: (list(v) if isinstance(v, tuple) else v) for k, v in dataclasses.asdict(self).items()
-                if v is not None}
-
-    def validate(self) -> None:
-        """Raise ValueError on an unknown integrator or cone."""
-        if self.integrator is not None and self.integrator not in INTEGRATORS:
-            raise ValueError(f"unknown integrator {self.integrator!r}")
-        if self.cone is not None and self.cone not in CONES:
-            raise ValueError(f"unknown cone {self.cone!r}")
-
-    def apply(self, walker: MujocoWalker) -> MujocoWalker:
-        """Write the settings into ``walker.model`` (options and both foot geoms)."""
-        self.validate()
-        m = walker.model
-        if self.timestep is not None:
-            m.opt.timestep = float(self.timestep)
-        if self.integrator is not None:
-            m.opt.integrator = INTEGRATORS[self.integrator]
-        if self.cone is not None:
-            m.opt.cone = CONES[self.cone]
-        if self.impratio is not None:
-            m.opt.impratio = float(self.impratio)
-        if self.noslip_iterations is not None:
-            m.opt.noslip_iterations = int(self.noslip_iterations)
-        for g in walker.foot_geom:
-            if self.solref is not None:
-                m.geom_solref[g] = self.solref
-            if self.solimp is not None:
-                m.geom_solimp[g] = self.solimp
-            if self.friction is not None:
-                m.geom_friction[g, 0] = float(self.friction)
-        return walker
-
-    def walker(self, params: WalkerParams | None = None) -> MujocoWalker:
-        """A fresh :class:`MujocoWalker` with these settings applied."""
-        kw = {} if self.foot_radius is None else {"foot_radius": float(self.foot_radius)}
-        return self.apply(MujocoWalker(params, scene=True, timestep=self.timestep, **kw))
-
-
-def model_defaults(params: WalkerParams | None = None) -> dict:
-    """The contact-relevant options of the MJCF in ``models/`` (what ``ContactSettings()`` means)."""
-    w = MujocoWalker(params)
-    m = w.model
-    g = w.foot_geom[0]
-    inv = {v: k for k, v in INTEGRATORS.items()}
-    return {"timestep": float(m.opt.timestep), "integrator": inv[int(m.opt.integrator)],
-            "cone": "elliptic" if int(m.opt.cone) == int(CONES["elliptic"]) else "pyramidal",
-            "impratio": float(m.opt.impratio), "noslip_iterations": int(m.opt.noslip_iterations),
-            "solref": m.geom_solref[g].tolist(), "solimp": m.geom_solimp[g].tolist(),
-            "friction": float(m.geom_friction[g, 0]), "foot_radius": float(w.foot_radius)}
+def _walker(params: WalkerParams | None, settings: MujocoSettings | None) -> MujocoWalker:
+    """A fresh scene walker with ``settings`` built in (default: the MJCF's)."""
+    return MujocoWalker(params, scene=True, settings=settings)
 
 
 @dataclasses.dataclass
@@ -157,7 +64,7 @@ class ImpactResult:
             (nan if it never does within the window).
         old_foot_velocity_ideal / old_foot_velocity_mujoco: Old stance foot's velocity after the
             impact (ideal extended map) and after the transient [m/s].
-        settings: The contact settings used.
+        settings: The MuJoCo settings used.
         trace: Time series over the window (t, impacting-foot force, dq in new labels).
         dq_plus_passive: The ideal dq+ propagated over ``duration`` by the passive (zero-torque)
             pinned dynamics of the new stance leg [rad/s] (the finite-duration reference).
@@ -178,9 +85,10 @@ class ImpactResult:
     stance_liftoff: float
     old_foot_velocity_ideal: np.ndarray
     old_foot_velocity_mujoco: np.ndarray
-    settings: ContactSettings
+    settings: MujocoSettings
     trace: dict
     dq_plus_passive: np.ndarray = dataclasses.field(default_factory=lambda: np.full(3, np.nan))
+    effective: dict = dataclasses.field(default_factory=dict)
 
     @property
     def velocity_error(self) -> float:
@@ -226,7 +134,7 @@ class ImpactResult:
             "stance_liftoff": self.stance_liftoff,
             "old_foot_velocity_ideal": self.old_foot_velocity_ideal.tolist(),
             "old_foot_velocity_mujoco": self.old_foot_velocity_mujoco.tolist(),
-            "settings": self.settings.to_dict(),
+            "settings": self.settings.to_dict(), "effective": self.effective,
         }
         return out
 
@@ -246,7 +154,7 @@ def _foot_force(walker: MujocoWalker, d: mujoco.MjData, geom: int, buf: np.ndarr
 
 
 def impact_transient(q_minus, dq_minus, params: WalkerParams | None = None,
-                     settings: ContactSettings | None = None, window: float = 0.02,
+                     settings: MujocoSettings | None = None, window: float = 0.02,
                      gravity: bool = True, stance_contact: bool = True, release_at_contact: bool = True,
                      settle_force: float = 1.0, lead: float = 0.0) -> ImpactResult:
     """Step MuJoCo through the touchdown from a pre-impact state and measure the transient.
@@ -255,7 +163,7 @@ def impact_transient(q_minus, dq_minus, params: WalkerParams | None = None,
         q_minus, dq_minus: Pre-impact seed state (swing foot on the floor, q2 = -2 q1 for
             equal legs) [rad, rad/s].
         params: Physical parameters (plant and analytic model).
-        settings: MuJoCo contact settings (default: the MJCF's).
+        settings: MuJoCo settings (default: the MJCF's).
         window: How long after the start to step [s] (bounce detection).
         gravity: Keep gravity on (False isolates the contact law: no weight during the transient).
         stance_contact: Keep the old stance foot's floor contact (False: only the impacting foot collides).
@@ -274,13 +182,13 @@ def impact_transient(q_minus, dq_minus, params: WalkerParams | None = None,
         An :class:`ImpactResult`.
     """
     p = params or WalkerParams()
-    st = settings or ContactSettings()
     model = ThreeLinkModel(p)
     qm = np.asarray(q_minus, float)
     dqm = np.asarray(dq_minus, float)
     _, dq_plus, F2 = model.impact(qm, dqm)
     dqe_plus, _ = model.impact_extended(qm, dqm)
-    w = st.walker(p)
+    w = _walker(p, settings)
+    st = w.settings
     m, d = w.model, w.data
     q_start, dq_start = qm, dqm
     if lead > 0.0:
@@ -381,7 +289,7 @@ def impact_transient(q_minus, dq_minus, params: WalkerParams | None = None,
         impulse_mujoco=J_new, impulse_stance=J_old, momentum_change=dp, duration=t_end - t_first,
         peak_penetration=-pen, slip=float(slip), release_velocity=release_v, bounce_height=bounce,
         approach_velocity=approach, stance_liftoff=t_lift, old_foot_velocity_ideal=dqe_plus[3:].copy(),
-        old_foot_velocity_mujoco=np.asarray(fv_old_end), settings=st,
+        old_foot_velocity_mujoco=np.asarray(fv_old_end), settings=st, effective=w.effective,
         trace={"t": np.array(trace_t), "force": np.array(trace_f), "dq": np.array(trace_dq),
                "t_first": t_first, "t_end": t_end})
 
@@ -401,12 +309,12 @@ def _passive(model: ThreeLinkModel, q, dq, T: float, n: int = 50) -> np.ndarray:
     return dq
 
 
-def gait_impact(gait, settings: ContactSettings | None = None, **kw) -> ImpactResult:
+def gait_impact(gait, settings: MujocoSettings | None = None, **kw) -> ImpactResult:
     """:func:`impact_transient` at a gait's pre-impact fixed point (plant = the gait's parameters)."""
     return impact_transient(gait.q_minus, gait.dq_minus, gait.params, settings, **kw)
 
 
-def phase_sensitivity(gait, settings: ContactSettings | None = None, n: int = 5) -> dict:
+def phase_sensitivity(gait, settings: MujocoSettings | None = None, n: int = 5) -> dict:
     """Spread of the impact measures over the phase of the first contact within a timestep.
 
     MuJoCo detects the contact at the end of a step, so the first contact happens with a
@@ -417,8 +325,8 @@ def phase_sensitivity(gait, settings: ContactSettings | None = None, n: int = 5)
     Returns:
         dict with ``velocity_error`` and ``impulse_error`` (min, max) and ``duration`` (min, max) [s].
     """
-    st = settings or ContactSettings()
-    dt = float(st.walker(gait.params).model.opt.timestep)
+    st = settings or default_settings()
+    dt = st.timestep
     res = [gait_impact(gait, st, lead=k * dt / n) for k in range(n)]
     ve = [r.velocity_error for r in res]
     ie = [r.impulse_error for r in res]
@@ -427,7 +335,7 @@ def phase_sensitivity(gait, settings: ContactSettings | None = None, n: int = 5)
             "duration": [min(du), max(du)], "n": n, "dq_plus_spread": float(np.max(np.ptp([r.dq_plus_mujoco for r in res], axis=0)))}
 
 
-def impact_breakdown(gait, settings: ContactSettings | None = None) -> dict:
+def impact_breakdown(gait, settings: MujocoSettings | None = None) -> dict:
     """Velocity and impulse errors with the non-ideal effects removed one at a time.
 
     Returns:

@@ -494,7 +494,7 @@ def build_report(gait, out: str | Path, n_steps: int = 40, settings=None, contac
         gait: The gait.
         out: Output folder.
         n_steps: Steps in each engine for the closed-loop comparison.
-        settings: MuJoCo contact settings (default: the MJCF's).
+        settings: MuJoCo settings (:class:`~walker_mj.sim.mujoco_settings.MujocoSettings`; default: the MJCF's).
         contact_study: False (skip), True (run the default sweep) or a finished study dict.
         study_steps: Steps per sweep point.
         jobs: Worker processes for the sweep.
@@ -516,17 +516,17 @@ def build_report(gait, out: str | Path, n_steps: int = 40, settings=None, contac
                                                                                   "step_length", "delta2")}},
                      "params": gait.params.to_dict() | {"m_total": gait.params.m_total},
                      "mujoco_version": mujoco.__version__}
-    defaults = impact.model_defaults(gait.params)
-    metrics["mujoco_defaults"] = defaults
-    metrics["settings"] = (settings or impact.ContactSettings()).to_dict()
-    metrics["foot_radius"] = (settings.foot_radius if settings is not None and settings.foot_radius else
-                              defaults["foot_radius"])
-    eff = defaults | metrics["settings"]
-    metrics["mujoco_options_text"] = (f"timestep {eff['timestep']:g} s, {eff['integrator']}, {eff['cone']} cone, "
-                                      f"impratio {eff['impratio']:g}, noslip {eff['noslip_iterations']}, solref "
-                                      f"{'/'.join(f'{x:g}' for x in eff['solref'])}, solimp "
-                                      f"{'/'.join(f'{x:g}' for x in eff['solimp'][:3])}, friction "
-                                      f"{eff['friction']:g}, foot radius {1e3 * eff['foot_radius']:g} mm")
+    from walker_mj.sim.mujoco_model import MujocoWalker
+    from walker_mj.sim.mujoco_settings import MujocoSettings
+
+    mjcf = MujocoSettings.from_mjcf()
+    st = settings if settings is not None else mjcf
+    walker = MujocoWalker(gait.params, settings=st)
+    metrics["mujoco_defaults"] = mjcf.to_dict()
+    metrics["settings"] = st.changes(mjcf)
+    metrics["mujoco"] = walker.effective
+    metrics["foot_radius"] = st.foot_radius
+    metrics["mujoco_options_text"] = st.text() + "".join(f" ({w})" for w in walker.effective["warnings"])
     say("[compare] dynamics: mass matrix, free accelerations, energy")
     metrics["dynamics"] = dynamics.compare_dynamics(gait.params)
     say("[compare] impact transient")

@@ -119,10 +119,15 @@ def setup_case(gait: Gait, case: dict, kp: float = 3200.0, kd: float = 320.0):
     from walker_mj.sim.mujoco_sim import MujocoOptions
 
     limit = case.get("torque_limit")
-    opt = MujocoOptions(record_traj=False, torque_limit=limit)
+    from walker_mj.sim.mujoco_settings import MujocoSettings
+
+    opt = MujocoOptions(record_traj=False)
     if case.get("scuff_check", True) is False:
         opt.scuff_depth = None
-    walker = MujocoWalker(plant_params(gait.params, case.get("plant")), scene=True)
+    settings = MujocoSettings.from_dict(case.get("mujoco") or {})
+    if limit is not None:
+        settings = settings.replace(torque_limit=float(limit))
+    walker = MujocoWalker(plant_params(gait.params, case.get("plant")), scene=True, settings=settings)
     m = walker.model
     slope = math.radians(float(case.get("slope_deg", 0.0)))
     if slope:
@@ -138,7 +143,7 @@ def setup_case(gait: Gait, case: dict, kp: float = 3200.0, kd: float = 320.0):
         import mujoco
 
         body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "torso_mass")
-        hooks["hook"] = _Push(body, push["step"], push["phase"], push["impulse"], opt.control_dt)
+        hooks["hook"] = _Push(body, push["step"], push["phase"], push["impulse"], walker.control_dt)
     noise = case.get("noise")
     if noise and (noise.get("sigma_q", 0.0) > 0 or noise.get("sigma_dq", 0.0) > 0):
         hooks["measure"] = _Noise(noise.get("sigma_q", 0.0), noise.get("sigma_dq", 0.0), noise["seed"])
@@ -226,6 +231,7 @@ class SweepSpec:
         steps: Steps to walk (None: the kind's default: push 20 after the push,
             slope 50, others 20).
         scuff_check: Count a scuff of the unarmed swing foot as a failure.
+        mujoco: MuJoCo settings of every case (``MujocoSettings.to_dict()``; None: the MJCF's).
     """
 
     n: int = 9
@@ -245,6 +251,7 @@ class SweepSpec:
     torque_max: float = 40.0
     steps: int | None = None
     scuff_check: bool = True
+    mujoco: dict | None = None
 
 
 def _grid(lo: float, hi: float, n: int) -> list[float]:
@@ -254,9 +261,11 @@ def _grid(lo: float, hi: float, n: int) -> list[float]:
 def make_cases(kind: str, spec: SweepSpec) -> list[dict]:
     """The list of cases of a sweep (deterministic in ``spec``)."""
     cases = _make_cases(kind, spec)
-    if not spec.scuff_check:
-        for c in cases:
+    for c in cases:
+        if not spec.scuff_check:
             c["scuff_check"] = False
+        if spec.mujoco:
+            c["mujoco"] = dict(spec.mujoco)
     return cases
 
 

@@ -36,9 +36,7 @@ import numpy as np
 
 from walker_mj.exceptions import SimulationError
 from walker_mj.params import WalkerParams
-
-FOOT_RADIUS = 0.001
-"""Radius of the foot collision spheres [m] (the sphere's lowest point is r below the hip)."""
+from walker_mj.sim.mujoco_settings import FOOT_GEOMS, MOTORS, MujocoSettings, cone_enum, integrator_enum
 
 ROT_INERTIA = 1e-9
 """Rotational inertia given to every point-mass body [kg m^2] (MuJoCo needs > 0)."""
@@ -46,9 +44,7 @@ ROT_INERTIA = 1e-9
 ROBOT_XML = "three_link_walker.xml"
 SCENE_XML = "scene.xml"
 LEG_BODIES = ("leg_0", "leg_1")
-FOOT_GEOMS = ("foot_0", "foot_1")
 FOOT_SITES = ("foot_0_site", "foot_1_site")
-MOTORS = ("hip_0_motor", "hip_1_motor")
 TOUCH_SENSORS = ("foot_0_touch", "foot_1_touch")
 JOINTS = ("root_x", "root_z", "root_theta", "hip_0", "hip_1")
 
@@ -74,15 +70,21 @@ def model_path(scene: bool = True) -> Path:
     return models_dir() / (SCENE_XML if scene else ROBOT_XML)
 
 
-def load_spec(params: WalkerParams | None = None, scene: bool = True, timestep: float | None = None,
-              foot_radius: float = FOOT_RADIUS) -> mujoco.MjSpec:
-    """Load the MJCF as an :class:`mujoco.MjSpec` with the numbers of ``params`` written in.
+def load_spec(params: WalkerParams | None = None, scene: bool = True, settings: MujocoSettings | None = None,
+              timestep: float | None = None, foot_radius: float | None = None) -> mujoco.MjSpec:
+    """Load the MJCF as an :class:`mujoco.MjSpec` with the numbers of ``params`` and ``settings`` written in.
+
+    This is the one place where settings enter the model.  With ``settings=None`` the
+    MJCF's own values are kept (:meth:`MujocoSettings.from_mjcf`), so an edited MJCF
+    (timestep, foot radius, solref, ...) is read, never replaced.
 
     Args:
-        params: Physical parameters (default :class:`WalkerParams`).
+        params: Physical parameters (default :class:`WalkerParams`): masses, lengths, gravity.
         scene: Load ``scene.xml`` (floor, light, camera) rather than the bare robot.
-        timestep: Physics timestep override [s] (default: the file's, 0.2 ms).
-        foot_radius: Foot collision sphere radius [m]; must be below r/10.
+        settings: MuJoCo options, foot contact, foot radius and motor torque limit
+            (:class:`~walker_mj.sim.mujoco_settings.MujocoSettings`; default: the MJCF's).
+        timestep, foot_radius: Shortcuts for ``settings.replace(timestep=..)`` [s] /
+            ``foot_radius`` [m] (the radius must be below r/10).
 
     Returns:
         The edited spec (call ``.compile()`` or use :func:`load_model`).
@@ -91,15 +93,22 @@ def load_spec(params: WalkerParams | None = None, scene: bool = True, timestep: 
         SimulationError: if the files are missing or the arguments are invalid.
     """
     p = params if params is not None else WalkerParams()
-    if not (isinstance(foot_radius, (int, float)) and 0.0 < foot_radius < 0.1 * p.r):
-        raise SimulationError(f"foot_radius must be in (0, r/10), got {foot_radius!r}")
-    if timestep is not None and not (isinstance(timestep, (int, float)) and 0.0 < timestep <= 0.01):
-        raise SimulationError(f"timestep must be in (0, 0.01] s, got {timestep!r}")
     path = model_path(scene)
     try:
         spec = mujoco.MjSpec.from_file(str(path))
     except Exception as exc:  # mujoco raises ValueError with the XML error
         raise SimulationError(f"cannot load '{path}': {exc}") from None
+    st = settings if settings is not None else MujocoSettings.from_spec(spec)
+    st = st.replace(**{k: v for k, v in (("timestep", timestep), ("foot_radius", foot_radius)) if v is not None})
+    if not st.foot_radius < 0.1 * p.r:
+        raise SimulationError(f"foot_radius must be in (0, r/10), got {st.foot_radius!r}")
+    _write_params(spec, p, st.foot_radius)
+    _write_settings(spec, st)
+    return spec
+
+
+def _write_params(spec: mujoco.MjSpec, p: WalkerParams, foot_radius: float) -> None:
+    """Masses, lengths, foot and site positions and gravity from ``p`` (foot radius ``foot_radius`` [m])."""
     r, l = p.r, p.l
     eps = [ROT_INERTIA] * 3
     torso = spec.body("torso")
@@ -116,21 +125,42 @@ def load_spec(params: WalkerParams | None = None, scene: bool = True, timestep: 
         spec.geom(f"leg_{i}_mass_geom").pos = [0.0, 0.0, -r / 2]
         foot = spec.geom(FOOT_GEOMS[i])
         foot.size = [foot_radius, 0.0, 0.0]
+        # the sphere's lowest point is r below the hip when the leg is vertical
         foot.pos = [0.0, 0.0, -(r - foot_radius)]
         site = spec.site(FOOT_SITES[i])
         site.pos = [0.0, 0.0, -r]
         # the touch sensor counts contacts inside the site: make it contain the sphere's contact point
         site.size = [2.0 * foot_radius, 0.0, 0.0]
     spec.option.gravity = [0.0, 0.0, -p.g]
-    if timestep is not None:
-        spec.option.timestep = float(timestep)
-    return spec
 
 
-def load_model(params: WalkerParams | None = None, scene: bool = True, timestep: float | None = None,
-               foot_radius: float = FOOT_RADIUS) -> mujoco.MjModel:
-    """Compiled :class:`mujoco.MjModel` for ``params`` (see :func:`load_spec`)."""
-    spec = load_spec(params, scene=scene, timestep=timestep, foot_radius=foot_radius)
+def _write_settings(spec: mujoco.MjSpec, st: MujocoSettings) -> None:
+    """Options, both feet's contact parameters and the motors' force limit from ``st``."""
+    o = spec.option
+    o.timestep = st.timestep
+    o.integrator = integrator_enum(st.integrator)
+    o.cone = cone_enum(st.cone)
+    o.impratio = st.impratio
+    o.noslip_iterations = st.noslip_iterations
+    for name in FOOT_GEOMS:
+        foot = spec.geom(name)
+        foot.solref = list(st.solref)
+        foot.solimp = list(st.solimp)
+        fr = list(foot.friction)
+        foot.friction = [st.friction, fr[1], fr[2]]
+    for name in MOTORS:
+        a = spec.actuator(name)
+        if st.torque_limit is None:
+            a.forcelimited = mujoco.mjtLimited.mjLIMITED_FALSE
+        else:
+            a.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
+            a.forcerange = [-st.torque_limit, st.torque_limit]
+
+
+def load_model(params: WalkerParams | None = None, scene: bool = True, settings: MujocoSettings | None = None,
+               timestep: float | None = None, foot_radius: float | None = None) -> mujoco.MjModel:
+    """Compiled :class:`mujoco.MjModel` for ``params`` and ``settings`` (see :func:`load_spec`)."""
+    spec = load_spec(params, scene=scene, settings=settings, timestep=timestep, foot_radius=foot_radius)
     try:
         return spec.compile()
     except Exception as exc:
@@ -254,22 +284,30 @@ class MujocoWalker:
     Args:
         params: Physical parameters (default :class:`WalkerParams`).
         scene: Load the scene (floor, camera) -- needed for walking.
-        timestep: Physics timestep override [s].
-        foot_radius: Foot collision sphere radius [m].
+        settings: MuJoCo settings (default: the MJCF's own, :meth:`MujocoSettings.from_mjcf`).
+        timestep, foot_radius: Shortcuts overriding those two fields of ``settings`` [s], [m].
 
     Attributes:
-        params, model (:class:`mujoco.MjModel`), data (:class:`mujoco.MjData`),
-        r (leg length [m]), foot_geom / leg_body / foot_site / motor: ids per leg,
-        floor_geom: id of the floor (-1 without the scene).
+        params, settings (the :class:`MujocoSettings` built into the model), model
+        (:class:`mujoco.MjModel`), data (:class:`mujoco.MjData`), r (leg length [m]),
+        foot_radius [m], substeps (physics steps per control period), control_dt (the
+        control period used [s]), effective (:meth:`MujocoSettings.effective`: what
+        MuJoCo uses, with warnings), foot_geom / leg_body / foot_site / motor: ids per
+        leg, floor_geom: id of the floor (-1 without the scene).
     """
 
     def __init__(self, params: WalkerParams | None = None, scene: bool = True, timestep: float | None = None,
-                 foot_radius: float = FOOT_RADIUS) -> None:
+                 foot_radius: float | None = None, settings: MujocoSettings | None = None) -> None:
         self.params = params if params is not None else WalkerParams()
-        self.foot_radius = float(foot_radius)
-        self.model = load_model(self.params, scene=scene, timestep=timestep, foot_radius=foot_radius)
+        st = settings if settings is not None else MujocoSettings.from_mjcf(model_path(scene))
+        self.settings = st.replace(**{k: v for k, v in (("timestep", timestep), ("foot_radius", foot_radius))
+                                      if v is not None})
+        self.model = load_model(self.params, scene=scene, settings=self.settings)
         self.data = mujoco.MjData(self.model)
         self.r = self.params.r
+        self.foot_radius = self.settings.foot_radius
+        self.substeps, self.control_dt, _ = self.settings.control_substeps()
+        self.effective = self.settings.effective(self.model)
         m = self.model
         ids = lambda kind, names: tuple(mujoco.mj_name2id(m, kind, n) for n in names)  # noqa: E731
         self.foot_geom = ids(mujoco.mjtObj.mjOBJ_GEOM, FOOT_GEOMS)

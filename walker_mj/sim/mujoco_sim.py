@@ -39,7 +39,8 @@ from walker_mj.control.hzd import HZDController
 from walker_mj.exceptions import SimulationError
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.params import WalkerParams
-from walker_mj.sim.mujoco_model import FOOT_RADIUS, MujocoWalker
+from walker_mj.sim.mujoco_model import MujocoWalker
+from walker_mj.sim.mujoco_settings import MujocoSettings, default_settings
 from walker_mj.sim.records import ARM_DISTANCE, RunResult, StepRecord
 
 IMPACT_TORQUES = ("zero", "hold", "old")
@@ -49,17 +50,16 @@ IMPACT_TORQUES = ("zero", "hold", "old")
 class MujocoOptions:
     """Settings of a controller-in-the-loop run.
 
+    The MuJoCo side (timestep, contact, foot radius, control period, torque limit) is
+    :class:`~walker_mj.sim.mujoco_settings.MujocoSettings`, built into the walker.
+
     Attributes:
-        control_dt: Control period [s] (default 1 ms = 1 kHz); a multiple of the timestep.
-        timestep: Physics timestep [s] (default: the MJCF's 0.2 ms).
-        foot_radius: Foot collision sphere radius [m].
         debounce: The swing foot's contact must persist this long before the stance
             switch [s]; a shorter touch (bounce) is ignored.
         impact_torque: Torque between first contact and the switch: "zero", "hold" or "old".
         release_at_contact: Switch the old stance foot's floor collision off at the swing
             foot's first contact (the ideal impact's assumption: the old stance foot leaves
             without an impulse); False keeps it until the stance switch.
-        torque_limit: Saturation |u_i| <= torque_limit [N m] (None: none).
         t_max_step: Longest step before the run stops with ``no_impact`` [s].
         fall_height: The run ``fell`` when the hip is below this fraction of r.
         torso_limit: The run ``fell`` when |torso angle from upright| exceeds this [rad].
@@ -73,13 +73,9 @@ class MujocoOptions:
             plus ``foot_z`` (stance foot point height [m]) and ``qpos`` (N, 5).
     """
 
-    control_dt: float = 1e-3
-    timestep: float | None = None
-    foot_radius: float = FOOT_RADIUS
     debounce: float = 2e-3
     impact_torque: str = "zero"
     release_at_contact: bool = True
-    torque_limit: float | None = None
     t_max_step: float = 2.0
     fall_height: float = 0.5
     torso_limit: float = 0.5 * math.pi
@@ -90,7 +86,7 @@ class MujocoOptions:
 
     def validate(self) -> None:
         """Raise :class:`SimulationError` naming the first bad field."""
-        for name in ("control_dt", "t_max_step", "fall_height", "torso_limit", "fine_zone", "foot_radius"):
+        for name in ("t_max_step", "fall_height", "torso_limit", "fine_zone"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                 raise SimulationError(f"option '{name}' must be positive, got {v!r}")
@@ -98,7 +94,7 @@ class MujocoOptions:
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise SimulationError(f"option '{name}' must be >= 0, got {v!r}")
-        for name in ("torque_limit", "scuff_depth", "timestep"):
+        for name in ("scuff_depth",):
             v = getattr(self, name)
             if v is not None and not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                 raise SimulationError(f"option '{name}' must be positive or None, got {v!r}")
@@ -246,9 +242,7 @@ def run_mujoco(walker: MujocoWalker, controller: HZDController, q0, dq0, n_steps
         raise SimulationError(f"n_steps must be a positive integer, got {n_steps!r}")
     m, d = walker.model, walker.data
     dt = float(m.opt.timestep)
-    nsub = int(round(opt.control_dt / dt))
-    if nsub < 1 or abs(nsub * dt - opt.control_dt) > 1e-9 * opt.control_dt + 1e-15:
-        raise SimulationError(f"control_dt {opt.control_dt} s is not a multiple of the timestep {dt} s")
+    nsub = walker.substeps
     fast = FastHZD(controller)
     r = walker.r
     rho = walker.foot_radius
@@ -462,8 +456,9 @@ def run_mujoco(walker: MujocoWalker, controller: HZDController, q0, dq0, n_steps
         a = np.array(samples, dtype=float).reshape(-1, 18)
         traj = {"t": a[:, 0], "q": a[:, 1:4], "dq": a[:, 4:7], "u": a[:, 7:9], "stance": a[:, 9].astype(int),
                 "foot_x": a[:, 10], "foot_z": a[:, 11], "s": a[:, 12], "qpos": a[:, 13:18]}
-    info = {"timestep": dt, "control_dt": opt.control_dt, "substeps": nsub, "ticks": tick,
-            "sim_time": float(d.time), "options": dataclasses.asdict(opt), "warnings": warn}
+    info = {"timestep": dt, "control_dt": walker.control_dt, "substeps": nsub, "ticks": tick,
+            "sim_time": float(d.time), "options": dataclasses.asdict(opt), "warnings": warn,
+            "mujoco": walker.effective}
     return RunResult(engine="mujoco", status=status, message=message, steps=steps, traj=traj, info=info)
 
 
@@ -487,9 +482,16 @@ class _FakeData:
         self.qpos, self.qvel = qpos, qvel
 
 
+def split_overrides(overrides: dict) -> tuple[dict, dict]:
+    """Split keyword overrides into (MujocoSettings fields, MujocoOptions fields)."""
+    names = {f.name for f in dataclasses.fields(MujocoSettings)} - {"name"}
+    return ({k: v for k, v in overrides.items() if k in names},
+            {k: v for k, v in overrides.items() if k not in names})
+
+
 def simulate_mujoco(gait, n_steps: int, kp: float = 3200.0, kd: float = 320.0,
                     params: WalkerParams | None = None, options: MujocoOptions | None = None,
-                    progress=None, **option_overrides) -> RunResult:
+                    progress=None, settings: MujocoSettings | None = None, **overrides) -> RunResult:
     """Walk a gait in MuJoCo from its post-impact state (the ``simulate --engine mujoco`` entry).
 
     Args:
@@ -498,15 +500,21 @@ def simulate_mujoco(gait, n_steps: int, kp: float = 3200.0, kd: float = 320.0,
         kp, kd: HZD gains [1/s^2, 1/s].
         params: Plant parameters (default: the gait's); the controller always uses
             the gait's parameters.
-        options: Loop settings; keyword overrides (e.g. ``debounce=0``) are applied on top.
+        options: Loop settings.
         progress: Optional callable(str), called once per step.
+        settings: MuJoCo settings (default: the MJCF's own).
+        **overrides: Fields of :class:`MujocoSettings` (e.g. ``timestep=1e-3``,
+            ``torque_limit=40``) or of :class:`MujocoOptions` (e.g. ``debounce=0``),
+            applied on top.
 
     Returns:
         A :class:`RunResult` with the same per-step fields as the ideal engine.
     """
-    opt = dataclasses.replace(options or MujocoOptions(), **option_overrides)
+    set_kw, opt_kw = split_overrides(overrides)
+    st = (settings or default_settings()).replace(**set_kw)
+    opt = dataclasses.replace(options or MujocoOptions(), **opt_kw)
     opt.validate()
-    walker = MujocoWalker(params or gait.params, scene=True, timestep=opt.timestep, foot_radius=opt.foot_radius)
-    ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc, kp=kp, kd=kd, torque_limit=opt.torque_limit)
+    walker = MujocoWalker(params or gait.params, scene=True, settings=st)
+    ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc, kp=kp, kd=kd, torque_limit=st.torque_limit)
     q0, dq0 = gait.post_impact_state()
     return run_mujoco(walker, ctrl, q0, dq0, n_steps, opt, progress=progress)

@@ -1,0 +1,149 @@
+"""MuJoCo settings: read from the MJCF, presets from MuJoCo itself, the refsafe clamp, any timestep."""
+
+from __future__ import annotations
+
+import json
+import shutil
+
+import mujoco
+import pytest
+
+from walker_mj.exceptions import SimulationError
+from walker_mj.gait.gaitfile import default_gait
+from walker_mj.sim import mujoco_model as mm
+from walker_mj.sim.mujoco_settings import PRESETS, MujocoSettings, preset
+from walker_mj.sim.mujoco_sim import simulate_mujoco
+
+
+def test_mujoco_default_equals_a_fresh_mujoco_model():
+    """Preset mujoco-default compiles to exactly the options and geom contact values of a fresh MuJoCo model."""
+    fresh = mujoco.MjModel.from_xml_string(
+        '<mujoco><worldbody><geom name="g" type="sphere" size="0.1"/></worldbody></mujoco>')
+    w = mm.MujocoWalker(settings=preset("mujoco-default"))
+    m = w.model
+    for name in ("timestep", "integrator", "cone", "impratio", "noslip_iterations"):
+        assert getattr(m.opt, name) == getattr(fresh.opt, name), name
+    for g in w.foot_geom:
+        assert list(m.geom_solref[g]) == list(fresh.geom_solref[0])
+        assert list(m.geom_solimp[g]) == list(fresh.geom_solimp[0])
+        assert m.geom_friction[g, 0] == fresh.geom_friction[0, 0]
+    # and the floor (defaults in the scene) agrees, so MuJoCo's mixing cannot change them
+    assert list(m.geom_solref[w.floor_geom]) == list(fresh.geom_solref[0])
+
+
+def test_matched_is_the_mjcf_and_nothing_is_overridden():
+    """With no settings the compiled model holds the MJCF's own option and foot values (the matched preset)."""
+    spec = mujoco.MjSpec.from_file(str(mm.model_path()))
+    foot = spec.geom("foot_0")
+    w = mm.MujocoWalker()
+    assert w.settings == preset("matched") == MujocoSettings.from_mjcf()
+    assert w.model.opt.timestep == spec.option.timestep
+    assert list(w.model.geom_solref[w.foot_geom[0]]) == list(foot.solref)
+    assert w.foot_radius == foot.size[0] and w.model.geom_size[w.foot_geom[0], 0] == foot.size[0]
+    assert w.effective["warnings"] == []
+
+
+def test_edited_mjcf_values_are_read_not_replaced(tmp_path, monkeypatch):
+    """A foot radius and timestep edited in the MJCF are what the walker uses (and the control period adapts)."""
+    for name in (mm.ROBOT_XML, mm.SCENE_XML):
+        shutil.copy(mm.model_path(scene=name == mm.SCENE_XML), tmp_path / name)
+    xml = (tmp_path / mm.ROBOT_XML).read_text()
+    xml = xml.replace('size="0.001" contype="1"', 'size="0.004" contype="1"').replace(
+        'timestep="0.0002"', 'timestep="0.002"')
+    (tmp_path / mm.ROBOT_XML).write_text(xml)
+    monkeypatch.setenv("WALKER_MJ_MODELS", str(tmp_path))
+    w = mm.MujocoWalker()
+    assert w.foot_radius == 0.004 and w.model.geom_size[w.foot_geom[0], 0] == 0.004
+    assert w.model.opt.timestep == 0.002 and w.substeps == 1 and w.control_dt == 0.002
+    # the sphere still reaches exactly r below the hip: its centre moved with the radius
+    assert abs(w.model.geom_pos[w.foot_geom[0], 2] + (w.r - 0.004)) < 1e-15
+
+
+def test_clamped_time_constant_is_reported_with_a_warning():
+    """At a 1 ms timestep a 0.5 ms solref is raised by MuJoCo's refsafe to 2 ms, and effective() says so."""
+    w = mm.MujocoWalker(settings=preset("matched").replace(timestep=1e-3))
+    c = w.effective["contact"]
+    assert c["timeconst_requested"] == 0.0005 and c["timeconst"] == 0.002
+    assert any("safety clamp" in s for s in w.effective["warnings"])
+    ok = mm.MujocoWalker(settings=preset("matched").replace(timestep=1e-3, solref=(0.003, 6.0)))
+    assert ok.effective["contact"]["timeconst"] == 0.003 and ok.effective["warnings"] == []
+
+
+def test_clamp_is_real_in_mujoco():
+    """The clamp effective() reports is MuJoCo's: a 0.5 ms and a 2 ms solref give bit-identical steps at 1 ms."""
+    import numpy as np
+
+    out = []
+    for tc in (0.0005, 0.002):
+        w = mm.MujocoWalker(settings=preset("matched").replace(timestep=1e-3, solref=(tc, 6.0)))
+        w.data.qpos[:] = [0.0, -0.002, 0.0, 0.0, 0.0]
+        mujoco.mj_step(w.model, w.data, 20)
+        out.append(w.data.qpos.copy())
+    assert np.array_equal(out[0], out[1])
+
+
+@pytest.mark.parametrize("timestep", [5e-5, 3e-4, 7e-4, 2e-3])
+def test_any_timestep_walks_with_the_control_period_rounded(timestep):
+    """Timesteps that do not divide 1 ms still walk; the control period used is a whole number of steps."""
+    st = preset("matched").replace(timestep=timestep, solref=(max(0.0005, 2.5 * timestep), 6.0))
+    run = simulate_mujoco(default_gait(), 2, settings=st, record_traj=False)
+    info = run.info["mujoco"]
+    n = info["substeps"]
+    assert n == max(1, round(1e-3 / timestep))
+    assert abs(info["control_dt"] - n * timestep) < 1e-15
+    assert (abs(n * timestep - 1e-3) > 1e-12) == any("control period" in s for s in info["warnings"])
+    assert run.n_steps == 2 and run.status != "diverged", run.message
+
+
+def test_presets_are_valid_and_distinct():
+    """Every preset compiles and differs from the matched setting except matched itself."""
+    base = preset("matched")
+    for name in PRESETS:
+        st = preset(name)
+        mm.MujocoWalker(settings=st)
+        assert (st == base) == (name == "matched"), name
+    with pytest.raises(SimulationError, match="unknown contact preset"):
+        preset("nope")
+
+
+def test_settings_file_round_trip_and_errors(tmp_path):
+    """A settings file written from to_dict() reads back equal; a partial file overrides only its fields."""
+    st = preset("menagerie-quadruped").replace(friction=0.6)
+    f = tmp_path / "s.json"
+    f.write_text(json.dumps(st.to_dict()))
+    assert MujocoSettings.from_json(f) == st
+    f.write_text(json.dumps({"preset": "mujoco-default", "cone": "elliptic"}))
+    got = MujocoSettings.from_json(f)
+    assert got == preset("mujoco-default").replace(cone="elliptic")
+    f.write_text(json.dumps({"solref": [0.02]}))
+    with pytest.raises(SimulationError, match="s.json"):
+        MujocoSettings.from_json(f)
+    f.write_text(json.dumps({"frction": 1.0}))
+    with pytest.raises(SimulationError, match="unknown setting 'frction'"):
+        MujocoSettings.from_json(f)
+
+
+def test_torque_limit_becomes_the_actuator_forcerange():
+    """torque_limit L is written to both hip motors as forcerange [-L, L]; None leaves them unlimited."""
+    w = mm.MujocoWalker(settings=preset("matched").replace(torque_limit=25.0))
+    for a in w.motor:
+        assert w.model.actuator_forcelimited[a] and list(w.model.actuator_forcerange[a]) == [-25.0, 25.0]
+    w = mm.MujocoWalker()
+    assert not any(w.model.actuator_forcelimited[a] for a in w.motor)
+
+
+@pytest.mark.parametrize("argv", [["--contact", "nope"], ["--solref", "0.02"], ["--solimp", "0.9 2 0.001 0.5 2"],
+                                  ["--timestep", "-1"], ["--cone", "round"], ["--noslip", "1.5"],
+                                  ["--settings", "/nonexistent/s.json"], ["--foot-radius", "0.5"]])
+def test_bad_settings_flags_are_one_error_line(argv, capsys):
+    """Every bad MuJoCo settings flag gives exit code 2 and one error line, no traceback."""
+    from walker_mj.cli.main import main
+
+    try:
+        rc = main(["simulate", "--engine", "mujoco", "--steps", "1", "--no-plots", *argv])
+    except SystemExit as exc:  # argparse's usage errors
+        rc = exc.code
+    assert rc == 2
+    text = capsys.readouterr().err
+    errors = [line for line in text.splitlines() if "error" in line]
+    assert len(errors) == 1 and "Traceback" not in text, text

@@ -1,0 +1,88 @@
+"""The MuJoCo settings flags shared by ``simulate``, ``compare``, ``render`` and ``sweep``.
+
+Order of precedence: the MJCF's own values, then ``--contact PRESET``, then ``--settings
+FILE`` (a JSON object of :class:`~walker_mj.sim.mujoco_settings.MujocoSettings` fields,
+optionally with ``"preset"``), then the single-value flags.  A bad value is one error line
+(``walker-mj: error: ...``) and exit code 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+from walker_mj.cli.common import parse_float, pos_float
+from walker_mj.sim.mujoco_settings import CONES, INTEGRATORS, PRESETS
+
+
+def _floats(n: int):
+    def parse(text: str) -> tuple:
+        parts = text.replace(",", " ").split()
+        if len(parts) != n:
+            raise argparse.ArgumentTypeError(f"expected {n} numbers separated by spaces or commas, got {text!r}")
+        vals = tuple(parse_float(p) for p in parts)
+        if not all(v == v and abs(v) != float("inf") for v in vals):
+            raise argparse.ArgumentTypeError(f"expected finite numbers, got {text!r}")
+        return vals
+    return parse
+
+
+def _nonneg_int(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+    if v < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {v}")
+    return v
+
+
+FLAGS = (("timestep", "--timestep", pos_float, "physics timestep [s]"),
+         ("integrator", "--integrator", None, f"one of {', '.join(INTEGRATORS)}"),
+         ("cone", "--cone", None, f"friction cone: {', '.join(CONES)}"),
+         ("impratio", "--impratio", pos_float, "frictional-to-normal impedance ratio"),
+         ("solref", "--solref", _floats(2), "foot contact solref 'TIMECONST DAMPRATIO' [s, -] (or direct '-K -B')"),
+         ("solimp", "--solimp", _floats(5), "foot contact solimp 'DMIN DMAX WIDTH MID POWER'"),
+         ("friction", "--friction", pos_float, "foot sliding friction coefficient"),
+         ("noslip_iterations", "--noslip", _nonneg_int, "noslip iterations (0: off)"),
+         ("foot_radius", "--foot-radius", pos_float, "foot sphere radius [m]"),
+         ("control_dt", "--control-dt", pos_float,
+          "control period [s] (rounded to whole timesteps; the run states what was used)"),
+         ("torque_limit", "--torque-limit", pos_float, "motor torque limit [N m] (actuator forcerange)"))
+"""(settings field, flag, argparse type, help) of each single-value flag."""
+
+
+def add_settings_args(parser: argparse.ArgumentParser) -> None:
+    """Add ``--contact``, ``--settings`` and one flag per MuJoCo setting (default: the MJCF's values)."""
+    g = parser.add_argument_group("MuJoCo settings (default: the MJCF's own values)")
+    g.add_argument("--contact", choices=PRESETS, default=None, metavar="PRESET",
+                   help=f"named preset: {', '.join(PRESETS)}")
+    g.add_argument("--settings", dest="settings_file", default=None, metavar="FILE",
+                   help="JSON file of MuJoCo settings (any subset of the fields; optional \"preset\")")
+    for field, flag, typ, text in FLAGS:
+        kw = {"type": typ} if typ is not None else {}
+        if field == "integrator":
+            kw["choices"] = tuple(INTEGRATORS)
+        if field == "cone":
+            kw["choices"] = tuple(CONES)
+        g.add_argument(flag, dest=f"mj_{field}", default=None, help=text, **kw)
+
+
+def settings_from_args(args: argparse.Namespace):
+    """The :class:`~walker_mj.sim.mujoco_settings.MujocoSettings` the flags ask for.
+
+    Raises:
+        SimulationError: an unreadable settings file or an invalid combination (one line).
+    """
+    from walker_mj.sim.mujoco_settings import MujocoSettings, preset
+
+    st = preset(args.contact) if getattr(args, "contact", None) else MujocoSettings.from_mjcf()
+    if getattr(args, "settings_file", None):
+        st = MujocoSettings.from_json(args.settings_file, base=st)
+    changes = {f: getattr(args, f"mj_{f}") for f, *_ in FLAGS if getattr(args, f"mj_{f}", None) is not None}
+    return st.replace(**changes)
+
+
+def settings_given(args: argparse.Namespace) -> bool:
+    """Whether any MuJoCo settings flag was given."""
+    return bool(getattr(args, "contact", None) or getattr(args, "settings_file", None)
+                or any(getattr(args, f"mj_{f}", None) is not None for f, *_ in FLAGS))

@@ -1,0 +1,454 @@
+"""The MuJoCo side's settings: one object, read from the MJCF, overridable, with presets.
+
+:class:`MujocoSettings` holds every MuJoCo option and contact parameter that decides how
+close MuJoCo comes to the ideal hybrid model, plus the control period and the motor
+torque limit.  Where the values come from:
+
+* :meth:`MujocoSettings.from_mjcf` -- the MJCF's own values (``models/``; the foot geoms'
+  solref/solimp/friction/radius, the ``<option>`` element, the ``control_dt`` custom
+  numeric, the motors' ``forcerange``).  This is the default everywhere: nothing in the
+  MJCF is silently replaced.
+* ``dataclasses.replace(settings, friction=0.8)`` (or :meth:`MujocoSettings.replace`,
+  which also renames) -- from Python.
+* :meth:`MujocoSettings.from_json` -- a settings file: a JSON object with any subset of
+  the fields, optionally ``"preset": NAME`` as the base (default: the MJCF's values).
+* :func:`preset` -- named presets (:data:`PRESETS`).
+
+The settings are written into the model in ONE place,
+:func:`walker_mj.sim.mujoco_model.load_spec` (through :class:`mujoco.MjSpec`).
+:meth:`MujocoSettings.effective` reports what MuJoCo actually uses for a compiled model:
+the foot-floor contact after MuJoCo's priority/mixing rule, the solref time constant
+after MuJoCo's safety clamp (``refsafe``: a time constant below 2 timesteps is raised to
+2 timesteps), the control period rounded to a whole number of physics steps, and a
+warning string for every such change.
+
+Units: seconds, metres, newton metres; solref is (time constant [s], damping ratio [-])
+or MuJoCo's direct form (-stiffness [1/s^2], -damping [1/s]); solimp is
+(dmin, dmax, width [m], midpoint, power).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+from pathlib import Path
+
+from walker_mj.exceptions import SimulationError
+
+# mujoco is imported inside the functions: the command line reads these names before the
+# render command has chosen MuJoCo's OpenGL backend (which must precede ``import mujoco``).
+INTEGRATORS = ("euler", "rk4", "implicit", "implicitfast")
+"""MuJoCo's integrators by their MJCF names (``mjINT_<NAME>``)."""
+CONES = ("pyramidal", "elliptic")
+"""MuJoCo's friction cones by their MJCF names (``mjCONE_<NAME>``)."""
+
+
+def integrator_enum(name: str):
+    """MuJoCo's ``mjtIntegrator`` value of an integrator name."""
+    import mujoco
+
+    return getattr(mujoco.mjtIntegrator, f"mjINT_{name.upper()}")
+
+
+def cone_enum(name: str):
+    """MuJoCo's ``mjtCone`` value of a cone name."""
+    import mujoco
+
+    return getattr(mujoco.mjtCone, f"mjCONE_{name.upper()}")
+
+
+def _names(model_opt) -> tuple[str, str]:
+    """(integrator, cone) names of a model's or spec's option struct."""
+    inv_int = {int(integrator_enum(k)): k for k in INTEGRATORS}
+    inv_cone = {int(cone_enum(k)): k for k in CONES}
+    return (inv_int.get(int(model_opt.integrator), str(int(model_opt.integrator))),
+            inv_cone.get(int(model_opt.cone), str(int(model_opt.cone))))
+CONTROL_DT_NUMERIC = "control_dt"
+"""Name of the MJCF ``<custom><numeric>`` that holds the control period [s]."""
+DEFAULT_CONTROL_DT = 1e-3
+"""Control period [s] when the MJCF has no ``control_dt`` numeric (1 kHz)."""
+MAX_TIMESTEP = 0.01
+"""Largest accepted physics timestep [s]."""
+
+FOOT_GEOMS = ("foot_0", "foot_1")
+FLOOR_GEOM = "floor"
+MOTORS = ("hip_0_motor", "hip_1_motor")
+
+_FIELDS = ("timestep", "integrator", "cone", "impratio", "noslip_iterations", "solref", "solimp", "friction",
+           "foot_radius", "control_dt", "torque_limit")
+
+
+def _num(name: str, v, lo: float = 0.0, hi: float = math.inf, strict: bool = True) -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+        raise SimulationError(f"setting '{name}' must be a finite number, got {v!r}")
+    if (v <= lo if strict else v < lo) or v > hi:
+        rng = f"({lo:g}, {hi:g}]" if strict else f"[{lo:g}, {hi:g}]"
+        raise SimulationError(f"setting '{name}' must be in {rng}, got {v!r}")
+    return float(v)
+
+
+def _tuple(name: str, v, n: int) -> tuple:
+    try:
+        out = tuple(float(x) for x in v)
+    except (TypeError, ValueError):
+        raise SimulationError(f"setting '{name}' must be {n} numbers, got {v!r}") from None
+    if len(out) != n or not all(math.isfinite(x) for x in out):
+        raise SimulationError(f"setting '{name}' must be {n} finite numbers, got {v!r}")
+    return out
+
+
+@dataclasses.dataclass(frozen=True)
+class MujocoSettings:
+    """Every MuJoCo setting the walker's agreement with the ideal model depends on.
+
+    Attributes:
+        timestep: Physics timestep [s], in (0, 0.01].
+        integrator: "euler", "implicitfast", "implicit" or "rk4".
+        cone: Friction cone, "pyramidal" or "elliptic".
+        impratio: Ratio of frictional to normal constraint impedance [-] (> 0).
+        noslip_iterations: Post-processing iterations removing soft-contact slip (>= 0).
+        solref: Foot contact (time constant [s], damping ratio), both > 0, or the direct
+            form (-stiffness [1/s^2], -damping [1/s]), both <= 0.
+        solimp: Foot contact impedance (dmin, dmax, width [m], midpoint, power).
+        friction: Foot sliding friction coefficient [-] (> 0); torsional and rolling
+            coefficients stay the MJCF's (condim 3 ignores them).
+        foot_radius: Foot collision sphere radius [m] (the loader also checks < r/10).
+        control_dt: Requested control period [s]; the loop uses a whole number of
+            physics steps (see :meth:`control_substeps`).
+        torque_limit: Motor torque limit [N m], written to both hip actuators'
+            ``forcerange`` (None: unlimited).
+        name: Where the values came from (a preset's name, "mjcf", "custom", a file);
+            not part of equality.
+    """
+
+    timestep: float
+    integrator: str
+    cone: str
+    impratio: float
+    noslip_iterations: int
+    solref: tuple
+    solimp: tuple
+    friction: float
+    foot_radius: float
+    control_dt: float = DEFAULT_CONTROL_DT
+    torque_limit: float | None = None
+    name: str = dataclasses.field(default="custom", compare=False)
+
+    def __post_init__(self) -> None:
+        set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731  (frozen: normalise once)
+        set_("timestep", _num("timestep", self.timestep, hi=MAX_TIMESTEP))
+        if self.integrator not in INTEGRATORS:
+            raise SimulationError(f"setting 'integrator' must be one of {', '.join(INTEGRATORS)}, "
+                                  f"got {self.integrator!r}")
+        if self.cone not in CONES:
+            raise SimulationError(f"setting 'cone' must be one of {', '.join(CONES)}, got {self.cone!r}")
+        set_("impratio", _num("impratio", self.impratio))
+        n = self.noslip_iterations
+        if isinstance(n, bool) or not isinstance(n, int) and not (isinstance(n, float) and n.is_integer()) or n < 0:
+            raise SimulationError(f"setting 'noslip_iterations' must be an integer >= 0, got {n!r}")
+        set_("noslip_iterations", int(n))
+        sr = _tuple("solref", self.solref, 2)
+        if not (sr[0] > 0 and sr[1] > 0) and not (sr[0] <= 0 and sr[1] <= 0 and sr[0] < 0):
+            raise SimulationError(f"setting 'solref' must be (time constant > 0, damping ratio > 0) or "
+                                  f"(-stiffness < 0, -damping <= 0), got {self.solref!r}")
+        set_("solref", sr)
+        si = _tuple("solimp", self.solimp, 5)
+        if not (0.0 < si[0] <= si[1] < 1.0 and si[2] >= 0.0 and 0.0 < si[3] < 1.0 and si[4] >= 1.0):
+            raise SimulationError(f"setting 'solimp' must satisfy 0 < dmin <= dmax < 1, width >= 0, "
+                                  f"0 < midpoint < 1, power >= 1, got {self.solimp!r}")
+        set_("solimp", si)
+        set_("friction", _num("friction", self.friction))
+        set_("foot_radius", _num("foot_radius", self.foot_radius, hi=0.5))
+        set_("control_dt", _num("control_dt", self.control_dt, hi=0.1))
+        if self.torque_limit is not None:
+            set_("torque_limit", _num("torque_limit", self.torque_limit))
+
+    # ------------------------------------------------------------------ construction
+    @classmethod
+    def from_mjcf(cls, path: str | Path | None = None) -> MujocoSettings:
+        """The settings written in an MJCF file (default: ``models/scene.xml``).
+
+        Reads the ``<option>`` element, the foot geoms (``foot_0``/``foot_1``, after
+        their default classes), the ``control_dt`` custom numeric and the hip motors'
+        ``forcerange``.
+
+        Raises:
+            SimulationError: the file cannot be read, the feet differ, or a value is invalid.
+        """
+        import mujoco
+
+        from walker_mj.sim.mujoco_model import model_path
+
+        p = Path(path) if path is not None else model_path(scene=True)
+        try:
+            spec = mujoco.MjSpec.from_file(str(p))
+        except Exception as exc:
+            raise SimulationError(f"cannot load '{p}': {exc}") from None
+        return cls.from_spec(spec, name="mjcf")
+
+    @classmethod
+    def from_spec(cls, spec, name: str = "mjcf") -> MujocoSettings:
+        """The settings held by an (uncompiled) :class:`mujoco.MjSpec` of the walker."""
+        feet = [spec.geom(n) for n in FOOT_GEOMS]
+        if any(f is None for f in feet):
+            raise SimulationError(f"the MJCF lacks the foot geoms {', '.join(FOOT_GEOMS)}")
+        vals = [(float(f.size[0]), tuple(map(float, f.solref)), tuple(map(float, f.solimp)), float(f.friction[0]))
+                for f in feet]
+        if vals[0] != vals[1]:
+            raise SimulationError(f"the two foot geoms of the MJCF differ (radius, solref, solimp, friction): "
+                                  f"{vals[0]} vs {vals[1]}")
+        rho, solref, solimp, mu = vals[0]
+        o = spec.option
+        integrator, cone = _names(o)
+        num = spec.numeric(CONTROL_DT_NUMERIC)
+        control_dt = float(num.data[0]) if num is not None and len(num.data) else DEFAULT_CONTROL_DT
+        return cls(timestep=float(o.timestep), integrator=integrator, cone=cone,
+                   impratio=float(o.impratio), noslip_iterations=int(o.noslip_iterations), solref=solref,
+                   solimp=solimp, friction=mu, foot_radius=rho, control_dt=control_dt,
+                   torque_limit=_spec_torque_limit(spec), name=name)
+
+    @classmethod
+    def from_dict(cls, data: dict, base: MujocoSettings | None = None, name: str = "custom") -> MujocoSettings:
+        """``base`` (default: the MJCF's settings, or ``data["preset"]``) with the fields of ``data``.
+
+        Raises:
+            SimulationError: an unknown field or preset, or an invalid value.
+        """
+        if not isinstance(data, dict):
+            raise SimulationError(f"settings must be a JSON object, got {type(data).__name__}")
+        data = dict(data)
+        data.pop("name", None)
+        pre = data.pop("preset", None)
+        if pre is not None:
+            base = preset(pre)
+        bad = sorted(set(data) - set(_FIELDS))
+        if bad:
+            raise SimulationError(f"unknown setting '{bad[0]}' (known: {', '.join(_FIELDS)})")
+        base = base if base is not None else cls.from_mjcf()
+        if not data:
+            return base
+        return dataclasses.replace(base, **data, name=name if name != "custom" else f"{base.name}+custom")
+
+    @classmethod
+    def from_json(cls, path: str | Path, base: MujocoSettings | None = None) -> MujocoSettings:
+        """Settings from a JSON file (see :meth:`from_dict`); errors name the file."""
+        p = Path(path)
+        try:
+            data = json.loads(p.read_text(encoding="utf-8"))
+        except FileNotFoundError:
+            raise SimulationError(f"settings file '{p}' not found") from None
+        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+            raise SimulationError(f"settings file '{p}' is not readable JSON: {exc}") from None
+        try:
+            return cls.from_dict(data, base=base, name=f"file:{p.name}")
+        except SimulationError as exc:
+            raise SimulationError(f"settings file '{p}': {exc}") from None
+
+    def replace(self, name: str | None = None, **changes) -> MujocoSettings:
+        """A copy with ``changes`` (validated); renamed ``<name>+field,...`` unless ``name`` is given."""
+        if not changes:
+            return self
+        bad = sorted(set(changes) - set(_FIELDS))
+        if bad:
+            raise SimulationError(f"unknown setting '{bad[0]}' (known: {', '.join(_FIELDS)})")
+        return dataclasses.replace(self, **changes, name=name or f"{self.name}+{','.join(sorted(changes))}")
+
+    # ------------------------------------------------------------------ views
+    def to_dict(self) -> dict:
+        """JSON-ready dict of every field (a settings file that reproduces these settings)."""
+        out = {k: getattr(self, k) for k in _FIELDS}
+        out["solref"], out["solimp"] = list(self.solref), list(self.solimp)
+        return out | {"name": self.name}
+
+    def changes(self, base: MujocoSettings | None = None) -> dict:
+        """Fields that differ from ``base`` (default: the MJCF's settings)."""
+        base = base if base is not None else MujocoSettings.from_mjcf()
+        a, b = self.to_dict(), base.to_dict()
+        return {k: a[k] for k in _FIELDS if a[k] != b[k]}
+
+    def label(self, base: MujocoSettings | None = None) -> str:
+        """Short text naming the fields changed against ``base`` ("mjcf" when none)."""
+        parts = []
+        for k, v in self.changes(base).items():
+            txt = "/".join(f"{x:g}" for x in v) if isinstance(v, list) else (f"{v:g}" if isinstance(v, float) else v)
+            parts.append(f"{k}={txt}")
+        return ", ".join(parts) or "mjcf"
+
+    def text(self) -> str:
+        """One line naming every value (for reports)."""
+        tl = "none" if self.torque_limit is None else f"{self.torque_limit:g} N m"
+        return (f"timestep {self.timestep:g} s, {self.integrator}, {self.cone} cone, impratio {self.impratio:g}, "
+                f"noslip {self.noslip_iterations}, solref {'/'.join(f'{x:g}' for x in self.solref)}, solimp "
+                f"{'/'.join(f'{x:g}' for x in self.solimp)}, friction {self.friction:g}, foot radius "
+                f"{1e3 * self.foot_radius:g} mm, control period {1e3 * self.control_dt:g} ms, torque limit {tl}")
+
+    def control_substeps(self) -> tuple[int, float, str]:
+        """Physics steps per control period: (n, the control period used [s], note or "").
+
+        n = round(control_dt / timestep), at least 1; the note says when n * timestep
+        differs from the requested control period (relative 1e-9).
+        """
+        n = max(1, int(round(self.control_dt / self.timestep)))
+        used = n * self.timestep
+        note = ""
+        if abs(used - self.control_dt) > 1e-9 * self.control_dt:
+            note = (f"control period {1e3 * self.control_dt:g} ms is not a whole number of {1e3 * self.timestep:g} ms "
+                    f"timesteps: using {n} step(s) = {1e3 * used:g} ms")
+        return n, used, note
+
+    def effective(self, model) -> dict:
+        """What MuJoCo uses for the compiled ``model`` (built from these settings).
+
+        Returns:
+            JSON-ready dict: every option as compiled; ``contact`` -- the foot-floor
+            contact's solref, solimp and friction after MuJoCo's priority/solmix rule and
+            ``timeconst`` [s] after the ``refsafe`` clamp (``timeconst_requested`` before);
+            ``substeps``, ``control_dt`` (used) and ``control_dt_requested`` [s];
+            ``settings`` (this object's dict); ``warnings`` (list of strings, empty when
+            nothing was changed).
+        """
+        import mujoco
+
+        o = model.opt
+        integrator, cone = _names(o)
+        contact = foot_floor_contact(model)
+        dt = float(o.timestep)
+        warnings = []
+        sr = contact["solref"]
+        refsafe = not (int(o.disableflags) & int(mujoco.mjtDisableBit.mjDSBL_REFSAFE))
+        if sr[0] > 0:
+            tc = max(sr[0], 2.0 * dt) if refsafe else sr[0]
+            contact["timeconst_requested"] = sr[0]
+            contact["timeconst"] = tc
+            contact["dampratio"] = sr[1]
+            if tc != sr[0]:
+                warnings.append(f"MuJoCo's safety clamp raises the contact time constant from {1e3 * sr[0]:g} ms to "
+                                f"2 timesteps = {1e3 * tc:g} ms: a stiffer solref has no effect at this timestep")
+        else:
+            contact["timeconst_requested"] = contact["timeconst"] = None
+            contact["stiffness"], contact["damping"] = -sr[0], -sr[1]
+        n, used, note = self.control_substeps()
+        if note:
+            warnings.append(note)
+        return {"timestep": dt, "integrator": integrator, "cone": cone, "impratio": float(o.impratio),
+                "noslip_iterations": int(o.noslip_iterations), "contact": contact, "substeps": n,
+                "control_dt": used, "control_dt_requested": self.control_dt, "torque_limit": self.torque_limit,
+                "foot_radius": self.foot_radius, "settings": self.to_dict(), "warnings": warnings}
+
+
+def _spec_torque_limit(spec) -> float | None:
+    """The hip motors' symmetric force limit [N m] in a spec (None when unlimited)."""
+    import mujoco
+
+    lims = []
+    for n in MOTORS:
+        a = spec.actuator(n)
+        if a is None:
+            raise SimulationError(f"the MJCF lacks the motor '{n}'")
+        lo, hi = float(a.forcerange[0]), float(a.forcerange[1])
+        limited = a.forcelimited == mujoco.mjtLimited.mjLIMITED_TRUE or (
+            a.forcelimited == mujoco.mjtLimited.mjLIMITED_AUTO and (lo != 0.0 or hi != 0.0))
+        if not limited:
+            lims.append(None)
+        elif lo != -hi or hi <= 0:
+            raise SimulationError(f"motor '{n}': forcerange {lo:g} {hi:g} is not symmetric (torque_limit needs -L L)")
+        else:
+            lims.append(hi)
+    if lims[0] != lims[1]:
+        raise SimulationError(f"the two hip motors have different force limits: {lims}")
+    return lims[0]
+
+
+def foot_floor_contact(model) -> dict:
+    """solref, solimp and friction of a foot-floor contact as MuJoCo combines them.
+
+    MuJoCo takes the geom with the higher ``priority``; at equal priority solref and
+    solimp are mixed with weights solmix_1 / (solmix_1 + solmix_2) and friction is the
+    maximum of the two (MuJoCo's documented contact-parameter rule).
+    """
+    import mujoco
+
+    foot = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, FOOT_GEOMS[0])
+    floor = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, FLOOR_GEOM)
+    g = lambda arr, i: [float(x) for x in arr[i]]  # noqa: E731
+    if floor < 0 or model.geom_priority[foot] > model.geom_priority[floor]:
+        src = "foot" if floor >= 0 else "foot (no floor in the model)"
+        return {"solref": g(model.geom_solref, foot), "solimp": g(model.geom_solimp, foot),
+                "friction": float(model.geom_friction[foot, 0]), "source": src}
+    if model.geom_priority[floor] > model.geom_priority[foot]:
+        return {"solref": g(model.geom_solref, floor), "solimp": g(model.geom_solimp, floor),
+                "friction": float(model.geom_friction[floor, 0]), "source": "floor"}
+    m1, m2 = float(model.geom_solmix[foot]), float(model.geom_solmix[floor])
+    w = 0.5 if m1 + m2 <= 0 else m1 / (m1 + m2)
+    mix = lambda a: [w * x + (1 - w) * y for x, y in zip(a[foot], a[floor])]  # noqa: E731
+    return {"solref": mix(model.geom_solref), "solimp": mix(model.geom_solimp),
+            "friction": float(max(model.geom_friction[foot, 0], model.geom_friction[floor, 0])),
+            "source": f"mixed (solmix weight {w:g} on the foot)"}
+
+
+def mujoco_defaults() -> dict:
+    """MuJoCo's own defaults, read from a fresh :class:`mujoco.MjSpec` (never copied numbers).
+
+    Returns the option values (timestep, integrator, cone, impratio, noslip_iterations)
+    and the default geom's solref, solimp and sliding friction.
+    """
+    import mujoco
+
+    spec = mujoco.MjSpec()
+    o, g = spec.option, spec.default.geom
+    integrator, cone = _names(o)
+    return {"timestep": float(o.timestep), "integrator": integrator, "cone": cone,
+            "impratio": float(o.impratio), "noslip_iterations": int(o.noslip_iterations),
+            "solref": tuple(float(x) for x in g.solref), "solimp": tuple(float(x) for x in g.solimp),
+            "friction": float(g.friction[0])}
+
+
+MENAGERIE_QUADRUPED = {"cone": "elliptic", "impratio": 100.0, "solimp": (0.015, 1.0 - 1e-4, 0.031, 0.5, 2.0),
+                       "friction": 0.8, "foot_radius": 0.022}
+"""Foot contact of the MuJoCo Menagerie quadrupeds ``unitree_go2/go2.xml`` and
+``anybotics_anymal_c/anymal_c.xml`` (read for this preset): both set
+``<option cone="elliptic" impratio="100"/>`` and leave timestep (2 ms), integrator
+(Euler) and noslip (0) at MuJoCo's defaults; their foot spheres (priority 1, condim 6)
+have ``solimp="0.015 1 0.031"`` (midpoint and power default), ``friction="0.8 0.02 0.01"``,
+MuJoCo's default solref 0.02/1, and radius 0.022 m (Go2; ANYmal C: 0.03 m).  dmax = 1 is
+held at 0.9999 here (MuJoCo clamps solimp to [0.0001, 0.9999] anyway)."""
+
+MENAGERIE_OP3 = {"solref": (0.004, 1.0)}
+"""The MuJoCo Menagerie humanoid ``robotis_op3/op3.xml``: every geom ``solref=".004 1"``
+(a 4 ms critically damped contact), everything else at MuJoCo's defaults (its box feet
+are not spheres: the foot radius stays the MJCF's)."""
+
+PRESETS = ("matched", "mujoco-default", "menagerie-quadruped", "menagerie-op3")
+"""Named presets: ``matched`` -- the shipped MJCF setting, tuned to the ideal model (0.2 ms,
+implicitfast, pyramidal, noslip 5, solref 0.5 ms / 6, friction 2, 1 mm foot);
+``mujoco-default`` -- every option and contact parameter at MuJoCo's own default (read from
+MuJoCo), the foot radius and control period the MJCF's (geometry and controller, not
+MuJoCo parameters; the 1 ms control period becomes one 2 ms step, stated by
+:meth:`MujocoSettings.effective`); ``menagerie-quadruped`` -- MuJoCo's defaults with the
+foot contact of the Menagerie's Go2 and ANYmal C (:data:`MENAGERIE_QUADRUPED`);
+``menagerie-op3`` -- MuJoCo's defaults with the Menagerie OP3's solref (:data:`MENAGERIE_OP3`)."""
+
+
+def preset(name: str) -> MujocoSettings:
+    """The named preset (one of :data:`PRESETS`).
+
+    Raises:
+        SimulationError: for an unknown name.
+    """
+    mjcf = MujocoSettings.from_mjcf()
+    if name == "matched":
+        return dataclasses.replace(mjcf, name="matched")
+    if name not in PRESETS:
+        raise SimulationError(f"unknown contact preset '{name}' (choose from {', '.join(PRESETS)})")
+    base = dataclasses.replace(mjcf, **mujoco_defaults(), name="mujoco-default")
+    if name == "menagerie-quadruped":
+        return dataclasses.replace(base, **MENAGERIE_QUADRUPED, name=name)
+    if name == "menagerie-op3":
+        return dataclasses.replace(base, **MENAGERIE_OP3, name=name)
+    return base
+
+
+def default_settings() -> MujocoSettings:
+    """The settings used when none are given: the MJCF's own (:meth:`MujocoSettings.from_mjcf`)."""
+    return MujocoSettings.from_mjcf()
