@@ -86,8 +86,9 @@ def test_stance_switches_at_each_touchdown(walk):
     assert np.all(stance[switches] == 1 - stance[switches - 1])
     for k, j in enumerate(switches):
         rec = walk.steps[k]
-        # the switch follows the touchdown within debounce + one control period
-        assert rec.t_touchdown <= t[j] <= rec.t_touchdown + MujocoOptions().debounce + 1e-3 + 1e-9
+        # the switch follows the touchdown at the end of its impact, within one control period
+        assert 0.0 < rec.impact_duration < MujocoOptions().impact_max
+        assert rec.t_touchdown + rec.impact_duration <= t[j] <= rec.t_touchdown + rec.impact_duration + 1e-3 + 1e-9
         # the foot point moves by one step length (to within the foot's rolling and slip)
         assert abs((foot_x[j] - foot_x[j - 1]) - rec.step_length) < 5e-3
         # a touchdown needs an armed swing foot

@@ -1,30 +1,31 @@
 """Controller in the loop: the analytic HZD controller walking the MJCF walker in MuJoCo.
 
-Loop (one iteration per control period, default 1 kHz):
+Loop (one iteration per control period, a whole number of physics steps):
 
 1. read MuJoCo's (qpos, qvel), map them to seed coordinates for the current
    stance leg (:mod:`walker_mj.sim.mujoco_model`);
-2. compute u = (u2, u3) with the HZD controller on the analytic model (a scalar
-   re-implementation of :meth:`HZDController.torque`, equal to it to rounding,
-   see :class:`FastHZD`), map u to the two hip motor torques;
-3. hold the torques over the physics substeps (zero-order hold) with
-   ``mujoco.mj_step(m, d, nstep)``;
-4. bookkeeping: arming of the swing foot's floor collision (the mid-stance
-   pass assumption of ``models/README.md``), touchdown from MuJoCo's contact
-   forces (the swing foot's touch sensor) with a debounce, stance switch,
-   falls, scuffs, divergence.
+2. checks: falls, a missing impact, arming of the swing foot's floor collision (the
+   mid-stance pass assumption of ``models/README.md``), scuffs;
+3. compute u = (u2, u3) with the HZD controller on the analytic model (the scalar
+   :class:`FastHZD`, equal to :meth:`HZDController.torque` to rounding), map u to the two
+   hip motor torques and hold them over the period;
+4. physics: ``mj_step(m, d, nsub)``; near a touchdown (armed swing foot within
+   ``fine_zone`` of the floor) and through the impact the steps are taken one by one with
+   the contact code of :mod:`walker_mj.sim.contact`.
 
-Near touchdown (armed swing foot within ``fine_zone`` of the floor) and during
-the impact transient the substeps are taken one by one, so touchdown time,
-pre-impact state and the touchdown impulse are resolved at the physics timestep;
-elsewhere no Python runs per substep.
+The stance switch follows the contact itself: at the first contact of the armed swing foot
+the old stance foot is released (its collision off, the contact step redone without it) and
+a :class:`~walker_mj.sim.contact.Touchdown` follows the impact; the switch happens when the
+new foot's normal velocity has vanished while it is on the floor, and
+``controller.on_impact(q+, dq+)`` is called with the new stance leg's state.  Between the
+first contact and the switch the torque is ``impact_torque``: ``"zero"`` (passive, as the
+ideal impact where finite torques give no impulse), ``"hold"`` or ``"old"`` (the old stance
+law).
 
-The impact takes a few milliseconds in MuJoCo.  What the controller does between
-the first contact and the stance switch is an option (``impact_torque``):
-``"zero"`` (passive impact, like the ideal model where finite torques give no
-impulse), ``"hold"`` (keep the last torque) or ``"old"`` (keep running the
-old stance leg's law).  ``debounce`` sets how long the contact must persist
-before the switch; ``debounce=0`` switches at the first contact.
+Per step the records hold, besides the ideal engine's fields, the impact's duration and
+bounces, the time the stance foot spent off the floor, the true slip of its rolling contact
+point and the peak motor torque.  Given a reference (the gait's ideal fixed point) a walk
+that completes but settles elsewhere is ``other_orbit``, never ``ok``.
 """
 
 from __future__ import annotations
@@ -39,7 +40,8 @@ from walker_mj.control.hzd import HZDController
 from walker_mj.exceptions import SimulationError
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.params import WalkerParams
-from walker_mj.sim.mujoco_model import MujocoWalker
+from walker_mj.sim.contact import Feet, Rewinder, Touchdown, step_releasing
+from walker_mj.sim.mujoco_model import MujocoWalker, seed_from_state
 from walker_mj.sim.mujoco_settings import MujocoSettings, default_settings
 from walker_mj.sim.records import ARM_DISTANCE, RunResult, StepRecord
 
@@ -48,32 +50,36 @@ IMPACT_TORQUES = ("zero", "hold", "old")
 
 @dataclasses.dataclass
 class MujocoOptions:
-    """Settings of a controller-in-the-loop run.
-
-    The MuJoCo side (timestep, contact, foot radius, control period, torque limit) is
-    :class:`~walker_mj.sim.mujoco_settings.MujocoSettings`, built into the walker.
+    """Settings of the controller-in-the-loop (the MuJoCo side is :class:`MujocoSettings`).
 
     Attributes:
-        debounce: The swing foot's contact must persist this long before the stance
-            switch [s]; a shorter touch (bounce) is ignored.
+        impact_end: The impact ends once the new foot's normal velocity is below this
+            fraction of its approach speed while it is on the floor [-].
+        impact_max: Longest impact [s]; the switch happens then anyway (recorded).
         impact_torque: Torque between first contact and the switch: "zero", "hold" or "old".
         release_at_contact: Switch the old stance foot's floor collision off at the swing
-            foot's first contact (the ideal impact's assumption: the old stance foot leaves
-            without an impulse); False keeps it until the stance switch.
+            foot's first contact (the ideal impact's assumption: it leaves without an
+            impulse); False keeps it until the stance switch.
         t_max_step: Longest step before the run stops with ``no_impact`` [s].
         fall_height: The run ``fell`` when the hip is below this fraction of r.
         torso_limit: The run ``fell`` when |torso angle from upright| exceeds this [rad].
         scuff_depth: The run is ``scuffed`` when the unarmed swing foot's lowest point is
-            more than this below the floor [m] (None: no scuff check).
-        fine_zone: Armed swing foot height below which substeps are taken one by one [m].
+            more than this below the stance foot's own (the floor as the loaded stance
+            foot has pressed it, so a soft floor's sinking is not a scuff) [m] (None: off).
+        fine_zone: Armed swing foot height below which physics steps are taken one by one [m].
         impulse_window: Time from first contact over which the touchdown foot's contact
             force is integrated into the recorded impulse [s].
+        orbit_tail: Steps at the end of the walk that decide ``ok`` vs ``other_orbit``.
+        orbit_spread: Largest per-step period spread (max - min) / mean over the tail [-].
+        orbit_period: Largest |period / ideal period - 1| of the tail's mean [-].
+        orbit_dq1: Largest |dq1- / ideal dq1- - 1| of the tail's mean [-].
         record_traj: Keep the sampled trajectory (one sample per control period, at the
             start of the period): the ideal engine's keys ``t, q, dq, u, stance, foot_x, s``
             plus ``foot_z`` (stance foot point height [m]) and ``qpos`` (N, 5).
     """
 
-    debounce: float = 2e-3
+    impact_end: float = 0.05
+    impact_max: float = 0.05
     impact_torque: str = "zero"
     release_at_contact: bool = True
     t_max_step: float = 2.0
@@ -82,25 +88,74 @@ class MujocoOptions:
     scuff_depth: float | None = 5e-3
     fine_zone: float = 0.02
     impulse_window: float = 0.01
+    orbit_tail: int = 10
+    orbit_spread: float = 0.005
+    orbit_period: float = 0.01
+    orbit_dq1: float = 0.02
     record_traj: bool = True
 
     def validate(self) -> None:
         """Raise :class:`SimulationError` naming the first bad field."""
-        for name in ("t_max_step", "fall_height", "torso_limit", "fine_zone"):
+        for name in ("impact_end", "impact_max", "t_max_step", "fall_height", "torso_limit", "fine_zone",
+                     "orbit_spread", "orbit_period", "orbit_dq1"):
             v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+            if isinstance(v, bool) or not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                 raise SimulationError(f"option '{name}' must be positive, got {v!r}")
-        for name in ("debounce", "impulse_window"):
-            v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
-                raise SimulationError(f"option '{name}' must be >= 0, got {v!r}")
-        for name in ("scuff_depth",):
-            v = getattr(self, name)
-            if v is not None and not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-                raise SimulationError(f"option '{name}' must be positive or None, got {v!r}")
+        v = self.impulse_window
+        if isinstance(v, bool) or not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
+            raise SimulationError(f"option 'impulse_window' must be >= 0, got {v!r}")
+        v = self.scuff_depth
+        if v is not None and not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+            raise SimulationError(f"option 'scuff_depth' must be positive or None, got {v!r}")
+        if isinstance(self.orbit_tail, bool) or not isinstance(self.orbit_tail, int) or self.orbit_tail < 1:
+            raise SimulationError(f"option 'orbit_tail' must be a positive integer, got {self.orbit_tail!r}")
         if self.impact_torque not in IMPACT_TORQUES:
             raise SimulationError(f"option 'impact_torque' must be one of {', '.join(IMPACT_TORQUES)}, "
                                   f"got {self.impact_torque!r}")
+
+
+@dataclasses.dataclass(frozen=True)
+class OrbitReference:
+    """The designed orbit a walk is checked against: the ideal fixed point's period [s] and dq1- [rad/s]."""
+
+    period: float
+    dq1_minus: float
+
+    @classmethod
+    def from_gait(cls, gait) -> OrbitReference | None:
+        """The gait's own fixed point (None when the gait file carries no period)."""
+        T = gait.metrics.get("step_period") if isinstance(gait.metrics, dict) else None
+        if T is None or not math.isfinite(float(T)) or T <= 0:
+            return None
+        return cls(period=float(T), dq1_minus=float(gait.dq_minus[0]))
+
+
+def classify_orbit(steps: list, reference: OrbitReference | None, opt: MujocoOptions) -> dict:
+    """Whether the last steps are the designed orbit (JSON-ready; ``on_orbit`` None without a reference).
+
+    Decided over the last ``min(orbit_tail, n // 2)`` steps (at least 1): the per-step
+    period spread, and the tail's mean period and dq1- against the reference.
+    """
+    n = len(steps)
+    if not n:
+        return {"on_orbit": None, "reason": "no steps"}
+    tail = steps[-max(1, min(opt.orbit_tail, n // 2)):]
+    T = np.array([s.period for s in tail])
+    dq1 = np.array([s.dq1_minus for s in tail])
+    out = {"tail": len(tail), "period": float(T.mean()), "dq1_minus": float(dq1.mean()),
+           "period_spread": float((T.max() - T.min()) / T.mean())}
+    if reference is None:
+        return out | {"on_orbit": None, "reason": "no reference orbit given"}
+    out["period_rel_error"] = float(T.mean() / reference.period - 1.0)
+    out["dq1_minus_rel_error"] = float(dq1.mean() / reference.dq1_minus - 1.0)
+    why = []
+    if out["period_spread"] > opt.orbit_spread:
+        why.append(f"per-step period spread {100 * out['period_spread']:.2f} % > {100 * opt.orbit_spread:g} %")
+    if abs(out["period_rel_error"]) > opt.orbit_period:
+        why.append(f"period {100 * out['period_rel_error']:+.2f} % from the ideal (limit {100 * opt.orbit_period:g} %)")
+    if abs(out["dq1_minus_rel_error"]) > opt.orbit_dq1:
+        why.append(f"dq1- {100 * out['dq1_minus_rel_error']:+.2f} % from the ideal (limit {100 * opt.orbit_dq1:g} %)")
+    return out | {"on_orbit": not why, "reason": "; ".join(why)}
 
 
 class FastHZD:
@@ -215,12 +270,15 @@ def _warnings(d: mujoco.MjData) -> list[str]:
 
 
 def run_mujoco(walker: MujocoWalker, controller: HZDController, q0, dq0, n_steps: int,
-               options: MujocoOptions | None = None, progress=None, hook=None, measure=None) -> RunResult:
+               options: MujocoOptions | None = None, progress=None, hook=None, measure=None,
+               reference: OrbitReference | None = None) -> RunResult:
     """Walk ``n_steps`` steps of the MJCF walker under ``controller``, from seed state (q0, dq0).
 
     Args:
-        walker: The MuJoCo model and data (its data is reset and overwritten).
-        controller: HZD controller on an analytic model (may differ from the plant).
+        walker: The MuJoCo model and data (its data is reset and overwritten); its
+            ``settings`` give the timestep and the control period.
+        controller: HZD controller on an analytic model (may differ from the plant);
+            ``controller.on_impact(q+, dq+)`` is called at every stance switch.
         q0, dq0: Initial seed state with leg 0 in stance [rad, rad/s], normally a
             post-impact state; the stance foot starts at x = 0, resting on the floor.
         n_steps: Number of touchdowns to walk.
@@ -231,255 +289,251 @@ def run_mujoco(walker: MujocoWalker, controller: HZDController, q0, dq0, n_steps
             ``walker.data.xfrc_applied``).
         measure: Optional callable(q1, q2, q3, dq1, dq2, dq3) -> the 6 values the
             controller sees (e.g. sensor noise); default: the true seed state.
+        reference: The designed orbit (:class:`OrbitReference`); with it a walk of all
+            steps is ``ok`` only on that orbit, else ``other_orbit``.
 
     Returns:
-        A :class:`RunResult` (engine "mujoco"); falls, scuffs, divergence and
-        missing impacts are statuses, never exceptions.
+        A :class:`RunResult` (engine "mujoco"); falls, scuffs, divergence, missing impacts
+        and another orbit are statuses, never exceptions.
     """
     opt = options or MujocoOptions()
     opt.validate()
     if isinstance(n_steps, bool) or not isinstance(n_steps, (int, np.integer)) or n_steps < 1:
         raise SimulationError(f"n_steps must be a positive integer, got {n_steps!r}")
-    m, d = walker.model, walker.data
-    dt = float(m.opt.timestep)
-    nsub = walker.substeps
-    fast = FastHZD(controller)
-    r = walker.r
-    rho = walker.foot_radius
-    pi = math.pi
-    fall_z = opt.fall_height * r
-    n_debounce = int(round(opt.debounce / dt))
-    n_impulse = int(round(opt.impulse_window / dt))
-
-    mujoco.mj_resetData(m, d)
-    q0 = np.asarray(q0, dtype=float)
-    dq0 = np.asarray(dq0, dtype=float)
-    # the stance foot sphere rests on the floor (its lowest point at z = 0)
-    walker.set_foot_collision(0, True)
-    walker.set_foot_collision(1, False)
-    walker.set_state(0, q0, dq0, foot=(0.0, rho * (1.0 - math.cos(q0[0]))))
-
-    qpos, qvel, ctrl, sd, gx = d.qpos, d.qvel, d.ctrl, d.sensordata, d.geom_xpos
-    touch = walker.touch_adr
-    fgeom = walker.foot_geom
-    force6 = np.zeros(6)
-    state_sig = mujoco.mjtState.mjSTATE_INTEGRATION
-    state_buf = np.zeros(mujoco.mj_stateSize(m, state_sig))
-
-    steps: list[StepRecord] = []
-    samples: list[tuple] = []
-    stance = 0
-    status, message = "ok", ""
-    t_step_start = 0.0
-    armed = False
-    pending = 0          # substeps the swing foot has been in contact (0: none)
-    t_first = 0.0
-    q_minus = dq_minus = None
-    impulse_left = 0     # substeps of impulse integration left
-    impulse = [0.0, 0.0]
-    imp_geom = -1
-    impulse_for = None   # StepRecord that receives the impulse
-    peak_u = 0.0
-    peak_f = 0.0
-
-    def stance_contact_x() -> float:
-        # rolling-corrected contact point of the stance foot: x_centre + rho * absolute leg angle
-        return float(gx[fgeom[stance], 0]) + rho * (float(qpos[2]) + float(qpos[3 + stance]))
-
-    slip_start = stance_contact_x()
-    u2 = u3 = 0.0
-    tick = 0
-    t_last = d.time
+    walk = _Walk(walker, controller, opt, int(n_steps), progress, hook, measure)
+    walk.start(q0, dq0)
     try:
-        while True:
-            x = qpos.tolist()
-            v = qvel.tolist()
-            s_idx, w_idx = 3 + stance, 4 - stance
-            ps = x[s_idx]
-            q1 = x[2] + ps
-            q2 = x[w_idx] - ps
-            q3 = pi - ps
-            dps = v[s_idx]
-            d1 = v[2] + dps
-            d2 = v[w_idx] - dps
-            d3 = -dps
-            if not (math.isfinite(q1) and math.isfinite(q2) and math.isfinite(d1) and math.isfinite(d2)
-                    and math.isfinite(x[0]) and math.isfinite(x[1]) and math.isfinite(d3)):
-                status, message = "diverged", f"non-finite state at t={d.time:.4f} s"
-                break
-            t = d.time
-            # ---- falls and timeouts
-            if x[1] + r < fall_z:
-                status, message = "fell", f"hip below {fall_z:.2f} m at t={t:.3f} s"
-                break
-            if abs(x[2]) > opt.torso_limit:
-                status, message = "fell", f"torso past {opt.torso_limit:.2f} rad at t={t:.3f} s"
-                break
-            if t - t_step_start > opt.t_max_step:
-                status, message = "no_impact", f"step {len(steps)}: no impact within {opt.t_max_step:.2f} s"
-                break
-            # ---- arming and scuffs (swing foot geometry)
-            swing = 1 - stance
-            foot_h = float(gx[fgeom[swing], 2]) - rho
-            if not armed:
-                if r * (math.sin(q1 + q2) - math.sin(q1)) >= ARM_DISTANCE:
-                    armed = True
-                    walker.set_foot_collision(swing, True)
-                elif opt.scuff_depth is not None and foot_h < -opt.scuff_depth:
-                    status = "scuffed"
-                    message = (f"step {len(steps)}: swing foot {-foot_h * 1000:.1f} mm below the floor "
-                               f"before the guard is armed at t={t:.3f} s")
-                    break
-            # ---- control (zero-order hold over the control period)
-            if hook is not None:
-                hook(walker, len(steps), fast.phase(q1))
-            if pending and opt.impact_torque != "old":
-                if opt.impact_torque == "zero":
-                    u2 = u3 = 0.0
-            else:
-                if measure is None:
-                    u2, u3 = fast.torque(q1, q2, q3, d1, d2, d3)
-                else:
-                    u2, u3 = fast.torque(*measure(q1, q2, q3, d1, d2, d3))
-            if not (math.isfinite(u2) and math.isfinite(u3)):
-                status, message = "diverged", f"non-finite torque at t={t:.4f} s"
-                break
-            ctrl[stance] = -u2 - u3
-            ctrl[swing] = u2
-            au = abs(u2) if abs(u2) > abs(u3) else abs(u3)
-            if au > peak_u:
-                peak_u = au
-            if opt.record_traj:
-                samples.append((t, q1, q2, q3, d1, d2, d3, u2, u3, stance, x[0] + r * math.sin(q1),
-                                x[1] + r - r * math.cos(q1), fast.phase(q1), *x))
-            # ---- physics
-            fine = armed and (foot_h < opt.fine_zone or pending or impulse_left)
-            if not fine and not impulse_left:
-                mujoco.mj_step(m, d, nsub)
-                f = sd[touch[stance]]
-                if f > peak_f:
-                    peak_f = f
-            else:
-                switched = False
-                for _ in range(nsub):
-                    watch = armed and not pending and not switched
-                    if watch:
-                        xs, vs, ts = qpos.copy(), qvel.copy(), d.time
-                        if opt.release_at_contact:
-                            mujoco.mj_getState(m, d, state_buf, state_sig)
-                    mujoco.mj_step(m, d)
-                    if watch and sd[touch[swing]] > 0.0 and opt.release_at_contact:
-                        # first contact of the swing foot: redo this substep without the old
-                        # stance foot (the ideal impact's assumption: it leaves without an
-                        # impulse; even 20 us of its contact during the impact shifts the
-                        # new swing leg's rate by several %)
-                        mujoco.mj_setState(m, d, state_buf, state_sig)
-                        walker.set_foot_collision(stance, False)
-                        mujoco.mj_step(m, d)
-                    if impulse_left:
-                        impulse_left -= 1
-                        _add_impulse(m, d, imp_geom, force6, impulse, dt)
-                        if not impulse_left and impulse_for is not None:
-                            impulse_for.impulse = [impulse[0], impulse[1]]
-                    f = sd[touch[stance]]
-                    if f > peak_f:
-                        peak_f = f
-                    if switched:
-                        continue
-                    if armed and sd[touch[swing]] > 0.0:
-                        if not pending:
-                            pending = 1
-                            t_first = ts
-                            q_minus, dq_minus, _, _ = walker.seed_state(stance, _FakeData(xs, vs))
-                            impulse = [0.0, 0.0]
-                            imp_geom = fgeom[swing]
-                            impulse_for = None
-                            impulse_left = n_impulse
-                            if opt.impact_torque == "zero":
-                                ctrl[0] = ctrl[1] = 0.0  # passive impact from this substep on
-                            if impulse_left:  # this substep's contact force is already applied
-                                impulse_left -= 1
-                                _add_impulse(m, d, imp_geom, force6, impulse, dt)
-                        else:
-                            pending += 1
-                        if pending > n_debounce:
-                            # ---- stance switch
-                            slip = stance_contact_x() - slip_start
-                            length = r * (math.sin(q_minus[0] + q_minus[1]) - math.sin(q_minus[0]))
-                            rec = StepRecord(
-                                index=len(steps), t_touchdown=t_first, period=t_first - t_step_start,
-                                step_length=length, dq1_minus=float(dq_minus[0]), q_minus=q_minus.tolist(),
-                                dq_minus=dq_minus.tolist(), peak_torque=peak_u, peak_normal_force=float(peak_f),
-                                slip=float(slip), impulse=None)
-                            steps.append(rec)
-                            if impulse_left:
-                                impulse_for = rec
-                            else:
-                                rec.impulse = [impulse[0], impulse[1]]
-                            if progress is not None:
-                                progress(f"step {rec.index}: t={t_first:.3f} s period {rec.period:.4f} s "
-                                         f"length {length:.4f} m dq1- {rec.dq1_minus:.4f} rad/s")
-                            walker.set_foot_collision(stance, False)
-                            stance = swing
-                            swing = 1 - stance
-                            armed = False
-                            pending = 0
-                            t_step_start = t_first
-                            peak_u = 0.0
-                            peak_f = 0.0
-                            slip_start = stance_contact_x()
-                            switched = True
-                    elif pending:
-                        # contact lost before the debounce ended: a bounce, not a touchdown
-                        pending = 0
-                        walker.set_foot_collision(stance, True)
-                if len(steps) >= n_steps and not impulse_left:
-                    break
-            if d.time < t_last:  # MuJoCo resets the data on bad accelerations
-                status, message = "diverged", f"MuJoCo reset the simulation ({', '.join(_warnings(d))})"
-                break
-            t_last = d.time
-            tick += 1
-            if len(steps) >= n_steps and not impulse_left:
-                break
+        walk.loop()
     except (FloatingPointError, ZeroDivisionError, ValueError, np.linalg.LinAlgError) as exc:
-        status, message = "diverged", f"{type(exc).__name__}: {exc} at t={d.time:.4f} s"
-    warn = _warnings(d)
-    if status == "ok" and warn:
-        status, message = "diverged", f"MuJoCo warnings: {', '.join(warn)}"
-    if status == "ok" and len(steps) < n_steps:
-        status, message = "no_impact", f"only {len(steps)} of {n_steps} steps"
-    if impulse_for is not None and impulse_for.impulse is None:
-        impulse_for.impulse = [impulse[0], impulse[1]]
-    traj = {}
-    if opt.record_traj:
-        a = np.array(samples, dtype=float).reshape(-1, 18)
-        traj = {"t": a[:, 0], "q": a[:, 1:4], "dq": a[:, 4:7], "u": a[:, 7:9], "stance": a[:, 9].astype(int),
-                "foot_x": a[:, 10], "foot_z": a[:, 11], "s": a[:, 12], "qpos": a[:, 13:18]}
-    info = {"timestep": dt, "control_dt": walker.control_dt, "substeps": nsub, "ticks": tick,
-            "sim_time": float(d.time), "options": dataclasses.asdict(opt), "warnings": warn,
-            "mujoco": walker.effective}
-    return RunResult(engine="mujoco", status=status, message=message, steps=steps, traj=traj, info=info)
+        walk.stop("diverged", f"{type(exc).__name__}: {exc} at t={walker.data.time:.4f} s")
+    return walk.result(reference)
 
 
-def _add_impulse(m, d, geom: int, force6: np.ndarray, impulse: list, dt: float) -> None:
-    """Add dt times the world (x, z) contact force on ``geom`` to ``impulse`` [N s]."""
-    for i in range(d.ncon):
-        c = d.contact[i]
-        g1, g2 = c.geom
-        if g1 == geom or g2 == geom:
-            mujoco.mj_contactForce(m, d, i, force6)
-            fw = c.frame.reshape(3, 3).T @ force6[:3]  # force of geom1 on geom2, world frame
-            sign = 1.0 if g2 == geom else -1.0
-            impulse[0] += sign * fw[0] * dt
-            impulse[1] += sign * fw[2] * dt
+class _Walk:
+    """The state of one :func:`run_mujoco` walk, shared by the loop's pieces."""
+
+    def __init__(self, walker: MujocoWalker, controller, opt: MujocoOptions, n_steps: int, progress, hook,
+                 measure) -> None:
+        self.w, self.m, self.d = walker, walker.model, walker.data
+        self.feet, self.rew = Feet(walker), Rewinder(walker.model, walker.data)
+        self.controller, self.fast = controller, FastHZD(controller)
+        self.opt, self.n_steps, self.progress, self.hook, self.measure = opt, n_steps, progress, hook, measure
+        self.dt, self.nsub = float(walker.model.opt.timestep), walker.substeps
+        self.r, self.rho = walker.r, walker.foot_radius
+        self.status, self.message = "ok", ""
+        self.steps: list[StepRecord] = []
+        self.samples: list[tuple] = []
+        self.stance, self.armed = 0, False
+        self.touch: Touchdown | None = None      # impact in progress
+        self.open_imp: tuple | None = None        # (Touchdown, StepRecord) whose impulse window is open
+        self.pending: StepRecord | None = None    # the step that the impact in progress ends
+        self.u = (0.0, 0.0)
+        self.ticks = 0
+
+    def start(self, q0, dq0) -> None:
+        """Reset MuJoCo to the seed state with leg 0's foot sphere resting on the floor."""
+        mujoco.mj_resetData(self.m, self.d)
+        q0 = np.asarray(q0, dtype=float)
+        self.feet.enable(0, True)
+        self.feet.enable(1, False)
+        self.w.set_state(0, q0, np.asarray(dq0, dtype=float), foot=(0.0, self.rho * (1.0 - math.cos(q0[0]))))
+        self._new_step(0.0, self.feet.rolling_x(0))
+
+    def _new_step(self, t_start: float, slip_start: float) -> None:
+        self.t_step_start, self.slip_start = t_start, slip_start
+        self.peak_u = self.peak_tau = self.peak_f = self.off_time = 0.0
+
+    def stop(self, status: str, message: str) -> None:
+        self.status, self.message = status, message
+
+    def done(self) -> bool:
+        return self.status != "ok" or (len(self.steps) >= self.n_steps and self.open_imp is None)
+
+    def loop(self) -> None:
+        """One iteration per control period until the steps are walked or the run ends."""
+        t_last = self.d.time
+        while not self.done():
+            s = self.read()
+            if s is None or self.check(s):
+                break
+            self.control(s)
+            if self.status != "ok":
+                break
+            if self.touch is not None or self.open_imp is not None or (
+                    self.armed and self.feet.bottom(1 - self.stance) < self.opt.fine_zone):
+                self.fine_period()
+            else:
+                self.coarse_period()
+            if self.d.time < t_last:  # MuJoCo resets the data on bad accelerations
+                self.stop("diverged", f"MuJoCo reset the simulation ({', '.join(_warnings(self.d))})")
+            t_last = self.d.time
+            self.ticks += 1
+
+    def read(self):
+        """Seed state (q1, q2, q3, d1, d2, d3) and (x_hip, z_hip - r) of the current stance; None if non-finite."""
+        x, v, si, wi = self.d.qpos.tolist(), self.d.qvel.tolist(), 3 + self.stance, 4 - self.stance
+        ps, dps = x[si], v[si]
+        s = (x[2] + ps, x[wi] - ps, math.pi - ps, v[2] + dps, v[wi] - dps, -dps, x[0], x[1])
+        if not all(math.isfinite(val) for val in s):
+            self.stop("diverged", f"non-finite state at t={self.d.time:.4f} s")
+            return None
+        return s
+
+    def check(self, s) -> bool:
+        """Falls, timeouts, arming and scuffs; True when the run ends here."""
+        q1, q2, t, opt = s[0], s[1], self.d.time, self.opt
+        if s[7] + self.r < opt.fall_height * self.r:
+            self.stop("fell", f"hip below {opt.fall_height * self.r:.2f} m at t={t:.3f} s")
+        elif abs(self.d.qpos[2]) > opt.torso_limit:
+            self.stop("fell", f"torso past {opt.torso_limit:.2f} rad at t={t:.3f} s")
+        elif t - self.t_step_start > opt.t_max_step:
+            self.stop("no_impact", f"step {len(self.steps)}: no impact within {opt.t_max_step:.2f} s")
+        elif not self.armed:
+            swing = 1 - self.stance
+            if self.r * (math.sin(q1 + q2) - math.sin(q1)) >= ARM_DISTANCE:
+                self.armed = True
+                self.feet.enable(swing, True)
+            elif opt.scuff_depth is not None:
+                # against the stance foot's own sinking: a soft floor lowers the whole robot
+                floor = min(0.0, self.feet.bottom(self.stance))
+                depth = floor - self.feet.bottom(swing)
+                if depth > opt.scuff_depth:
+                    self.stop("scuffed", f"step {len(self.steps)}: swing foot {1e3 * depth:.1f} mm below the stance "
+                                         f"foot's floor level before the guard is armed at t={t:.3f} s")
+        return self.status != "ok"
+
+    def control(self, s) -> None:
+        """Torques for this period (zero-order hold), peaks and the trajectory sample."""
+        q1, q2, q3, d1, d2, d3 = s[:6]
+        if self.hook is not None:
+            self.hook(self.w, len(self.steps), self.fast.phase(q1))
+        if self.touch is not None and self.opt.impact_torque != "old":
+            if self.opt.impact_torque == "zero":
+                self.u = (0.0, 0.0)
+        elif self.measure is None:
+            self.u = self.fast.torque(q1, q2, q3, d1, d2, d3)
+        else:
+            self.u = self.fast.torque(*self.measure(q1, q2, q3, d1, d2, d3))
+        u2, u3 = self.u
+        if not (math.isfinite(u2) and math.isfinite(u3)):
+            self.stop("diverged", f"non-finite torque at t={self.d.time:.4f} s")
+            return
+        ctrl = self.d.ctrl
+        ctrl[self.stance] = -u2 - u3
+        ctrl[1 - self.stance] = u2
+        self.peak_u = max(self.peak_u, abs(u2), abs(u3))
+        self.peak_tau = max(self.peak_tau, abs(u2 + u3), abs(u2))
+        if self.opt.record_traj:
+            x = self.d.qpos.tolist()
+            self.samples.append((self.d.time, q1, q2, q3, d1, d2, d3, u2, u3, self.stance,
+                                 s[6] + self.r * math.sin(q1), s[7] + self.r - self.r * math.cos(q1),
+                                 self.fast.phase(q1), *x))
+
+    def coarse_period(self) -> None:
+        """The whole control period in one ``mj_step`` call (no contact event is near)."""
+        mujoco.mj_step(self.m, self.d, self.nsub)
+        f = self.feet.normal_force(self.stance)
+        self.peak_f = max(self.peak_f, f)
+        if f <= 0.0:
+            self.off_time += self.nsub * self.dt
+
+    def fine_period(self) -> None:
+        """The control period one physics step at a time, following the contact events."""
+        for _ in range(self.nsub):
+            if self.armed and self.touch is None and len(self.steps) < self.n_steps:
+                pre = step_releasing(self.feet, self.rew, 1 - self.stance, self.stance, self.opt.release_at_contact)
+                if pre is not None:
+                    self.first_contact(*pre)
+            else:
+                mujoco.mj_step(self.m, self.d)
+            if self.touch is None:
+                f = self.feet.normal_force(self.stance)
+                self.peak_f = max(self.peak_f, f)
+                if f <= 0.0:
+                    self.off_time += self.dt
+            elif self.touch.update(self.feet, self.dt):
+                self.switch()
+            if self.open_imp is not None:
+                self._impulse_window()
+            if self.done():
+                return
+
+    def _impulse_window(self) -> None:
+        td, rec = self.open_imp
+        td.update(self.feet, self.dt)
+        if not td.integrating(float(self.d.time)):
+            rec.impulse = td.impulse.tolist()
+            self.open_imp = None
+
+    def first_contact(self, t: float, qpos: np.ndarray, qvel: np.ndarray) -> None:
+        """The armed swing foot touched the floor: record the step it ends, start following the impact."""
+        swing, opt = 1 - self.stance, self.opt
+        q_minus, dq_minus, _, _ = seed_from_state(qpos, qvel, self.stance, self.r)
+        slip_end = _rolling_x(qpos, self.stance, self.r, self.rho)
+        length = self.r * (math.sin(q_minus[0] + q_minus[1]) - math.sin(q_minus[0]))
+        self.pending = StepRecord(
+            index=len(self.steps), t_touchdown=t, period=t - self.t_step_start, step_length=length,
+            dq1_minus=float(dq_minus[0]), q_minus=q_minus.tolist(), dq_minus=dq_minus.tolist(),
+            peak_torque=self.peak_u, peak_normal_force=float(self.peak_f), slip=float(slip_end - self.slip_start),
+            impulse=None, stance_off_time=self.off_time, peak_motor_torque=self.peak_tau)
+        phi, dphi = qpos[2] + qpos[3 + swing], qvel[2] + qvel[3 + swing]
+        v_z = float(qvel[1] + (self.r - self.rho) * math.sin(phi) * dphi)
+        self.touch = Touchdown(leg=swing, t_first=t, v_approach=v_z, end_fraction=opt.impact_end,
+                               t_max=opt.impact_max, impulse_window=opt.impulse_window)
+        self.impact_x0 = _rolling_x(qpos, swing, self.r, self.rho)
+        if opt.impact_torque == "zero":
+            self.d.ctrl[:] = 0.0  # passive impact from the next physics step on
+
+    def switch(self) -> None:
+        """The impact is over: the touching-down leg becomes the stance leg."""
+        td, rec = self.touch, self.pending
+        rec.impact_duration, rec.bounces = float(td.duration), int(td.bounces)
+        x_switch = self.feet.rolling_x(td.leg)
+        rec.impact_slip = x_switch - self.impact_x0
+        self.steps.append(rec)
+        if self.progress is not None:
+            self.progress(f"step {rec.index}: t={rec.t_touchdown:.3f} s period {rec.period:.4f} s length "
+                          f"{rec.step_length:.4f} m dq1- {rec.dq1_minus:.4f} rad/s impact "
+                          f"{1e3 * rec.impact_duration:.2f} ms")
+        self.feet.enable(self.stance, False)
+        self.stance, self.armed = td.leg, False
+        self.touch, self.pending = None, None
+        if td.integrating(float(self.d.time)):
+            self.open_imp = (td, rec)
+        else:
+            rec.impulse = td.impulse.tolist()
+        q, dq, _, _ = self.w.seed_state(self.stance)
+        self.controller.on_impact(q, dq)
+        self._new_step(td.t_first, x_switch)
+
+    def result(self, reference: OrbitReference | None) -> RunResult:
+        """The run's records, status and info (the orbit check included)."""
+        warn = _warnings(self.d)
+        if self.status == "ok" and warn:
+            self.stop("diverged", f"MuJoCo warnings: {', '.join(warn)}")
+        if self.status == "ok" and len(self.steps) < self.n_steps:
+            self.stop("no_impact", f"only {len(self.steps)} of {self.n_steps} steps")
+        if self.open_imp is not None:
+            self.open_imp[1].impulse = self.open_imp[0].impulse.tolist()
+        orbit = classify_orbit(self.steps, reference, self.opt)
+        if self.status == "ok" and orbit["on_orbit"] is False:
+            self.stop("other_orbit", f"walked {len(self.steps)} steps, not on the designed orbit: {orbit['reason']}")
+        traj = {}
+        if self.opt.record_traj:
+            a = np.array(self.samples, dtype=float).reshape(-1, 18)
+            traj = {"t": a[:, 0], "q": a[:, 1:4], "dq": a[:, 4:7], "u": a[:, 7:9], "stance": a[:, 9].astype(int),
+                    "foot_x": a[:, 10], "foot_z": a[:, 11], "s": a[:, 12], "qpos": a[:, 13:18]}
+        info = {"timestep": self.dt, "control_dt": self.w.control_dt, "substeps": self.nsub, "ticks": self.ticks,
+                "sim_time": float(self.d.time), "options": dataclasses.asdict(self.opt), "warnings": warn,
+                "mujoco": self.w.effective, "orbit": orbit}
+        return RunResult(engine="mujoco", status=self.status, message=self.message, steps=self.steps, traj=traj,
+                         info=info)
 
 
-class _FakeData:
-    """(qpos, qvel) holder for :meth:`MujocoWalker.seed_state` on a saved state."""
-
-    def __init__(self, qpos, qvel) -> None:
-        self.qpos, self.qvel = qpos, qvel
+def _rolling_x(qpos, leg: int, r: float, rho: float) -> float:
+    """Rolling-corrected contact point x_centre + rho phi of ``leg``'s foot at ``qpos`` [m] (see :mod:`.contact`)."""
+    phi = float(qpos[2] + qpos[3 + leg])
+    return float(qpos[0]) + (r - rho) * math.sin(phi) + rho * phi
 
 
 def split_overrides(overrides: dict) -> tuple[dict, dict]:
@@ -517,4 +571,4 @@ def simulate_mujoco(gait, n_steps: int, kp: float = 3200.0, kd: float = 320.0,
     walker = MujocoWalker(params or gait.params, scene=True, settings=st)
     ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc, kp=kp, kd=kd, torque_limit=st.torque_limit)
     q0, dq0 = gait.post_impact_state()
-    return run_mujoco(walker, ctrl, q0, dq0, n_steps, opt, progress=progress)
+    return run_mujoco(walker, ctrl, q0, dq0, n_steps, opt, progress=progress, reference=OrbitReference.from_gait(gait))

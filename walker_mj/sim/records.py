@@ -7,7 +7,10 @@ from typing import Any
 
 import numpy as np
 
-STATUSES = ("ok", "fell", "no_impact", "diverged", "scuffed")
+STATUSES = ("ok", "other_orbit", "fell", "no_impact", "diverged", "scuffed")
+"""``ok``: every step walked on the designed orbit (MuJoCo: checked against the ideal fixed
+point when a reference is given); ``other_orbit``: every step walked, but the steady state is
+not the designed orbit (per-step spread or distance to the ideal fixed point too large)."""
 
 ARM_DISTANCE = 0.1
 """Impact guard arming [m]: the swing foot's impact counts only once it is this far
@@ -42,8 +45,14 @@ class StepRecord:
         dq_minus: Joint rates just before touchdown [rad/s].
         peak_torque: Largest |u_i| during the step [N m].
         peak_normal_force: Largest stance vertical ground force during the step [N].
-        slip: Horizontal travel of the stance foot during the step [m] (0 ideal).
+        slip: True slip of the stance foot's rolling contact point over the stance phase,
+            from the end of its own impact to its release at this step's touchdown [m] (0 ideal).
         impulse: Impulse on the touching-down foot (horizontal, vertical) [N s].
+        impact_duration: First contact to the end of this step's impact [s] (0 ideal).
+        bounces: Times the touching-down foot lost contact during the impact (0 ideal).
+        impact_slip: Slip of the touching-down foot's rolling contact point during the impact [m] (0 ideal).
+        stance_off_time: Time during the step with the stance foot off the floor [s] (0 ideal).
+        peak_motor_torque: Largest hip motor torque max(|u2 + u3|, |u2|) during the step [N m].
     """
 
     index: int
@@ -57,6 +66,11 @@ class StepRecord:
     peak_normal_force: float
     slip: float = 0.0
     impulse: list | None = None
+    impact_duration: float = 0.0
+    bounces: int = 0
+    impact_slip: float = 0.0
+    stance_off_time: float = 0.0
+    peak_motor_torque: float | None = None
 
     def to_dict(self) -> dict:
         """JSON-ready dict."""

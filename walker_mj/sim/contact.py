@@ -1,0 +1,201 @@
+"""The MuJoCo contact code of the walker: one module for the walk, the impact study and the ground-force study.
+
+* :func:`geom_force` -- the floor's force on a geom, in the world (x, z) [N];
+* :class:`Feet` -- per-foot queries on one :class:`~walker_mj.sim.mujoco_model.MujocoWalker`:
+  normal force (touch sensor), the rolling contact point, the height of the sphere's
+  lowest point, its normal velocity, and the collision switch;
+* :func:`step_releasing` -- one physics step that, if the impacting foot touches the floor
+  in it, is redone with the old stance foot's collision off (the ideal impact's assumption:
+  the old stance foot leaves without an impulse);
+* :class:`Touchdown` -- one impact from its first contact: impulse, bounces, penetration, and
+  the end of the impact, decided on the contact itself (the foot's normal velocity has
+  vanished while it is in contact), not after a fixed time.
+
+The rolling contact point: a sphere of radius rho rolling without slip on the floor keeps
+``x_centre + rho * phi`` constant (phi: the leg's absolute angle, counter-clockwise seen
+from -y), so the change of that quantity while the foot is on the floor is its true slip.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import mujoco
+import numpy as np
+
+
+def geom_force(model: mujoco.MjModel, data: mujoco.MjData, geom: int, buf: np.ndarray | None = None) -> np.ndarray:
+    """World (x, z) contact force on ``geom``, summed over its contacts [N] (after mj_forward / mj_step)."""
+    out = np.zeros(2)
+    buf = np.zeros(6) if buf is None else buf
+    for i in range(data.ncon):
+        c = data.contact[i]
+        g1, g2 = c.geom
+        if g1 == geom or g2 == geom:
+            mujoco.mj_contactForce(model, data, i, buf)
+            fw = c.frame.reshape(3, 3).T @ buf[:3]  # contact frame rows: normal, tangents; force of geom1 on geom2
+            out += (1.0 if g2 == geom else -1.0) * fw[[0, 2]]
+    return out
+
+
+class Feet:
+    """Contact queries and switches of both feet of one walker (its ``model`` and ``data``).
+
+    Args:
+        walker: The :class:`~walker_mj.sim.mujoco_model.MujocoWalker`.
+    """
+
+    def __init__(self, walker) -> None:
+        self.walker = walker
+        self.model, self.data = walker.model, walker.data
+        self.rho = walker.foot_radius
+        self.r = walker.r
+        self.geom = walker.foot_geom
+        self.touch = walker.touch_adr
+        self._buf = np.zeros(6)
+
+    def normal_force(self, leg: int) -> float:
+        """Normal floor force on the foot from its touch sensor [N] (0: no contact)."""
+        return float(self.data.sensordata[self.touch[leg]])
+
+    def touching(self, leg: int) -> bool:
+        """Whether the foot is pressed on the floor (touch sensor > 0)."""
+        return self.data.sensordata[self.touch[leg]] > 0.0
+
+    def force(self, leg: int) -> np.ndarray:
+        """World (x, z) floor force on the foot [N]."""
+        return geom_force(self.model, self.data, self.geom[leg], self._buf)
+
+    def angle(self, leg: int) -> float:
+        """Absolute leg angle phi (counter-clockwise from straight down, seen from -y) [rad]."""
+        return float(self.data.qpos[2] + self.data.qpos[3 + leg])
+
+    def rolling_x(self, leg: int) -> float:
+        """Rolling-corrected contact point ``x_centre + rho * phi`` [m]: constant while the sphere rolls without slip."""
+        return float(self.data.geom_xpos[self.geom[leg], 0]) + self.rho * self.angle(leg)
+
+    def bottom(self, leg: int) -> float:
+        """Height of the sphere's lowest point above the floor [m] (negative: penetration)."""
+        return float(self.data.geom_xpos[self.geom[leg], 2]) - self.rho
+
+    def normal_velocity(self, leg: int) -> float:
+        """Vertical velocity of the sphere's centre (= of its lowest point's material point) [m/s]."""
+        qpos, qvel = self.data.qpos, self.data.qvel
+        phi = qpos[2] + qpos[3 + leg]
+        return float(qvel[1] + (self.r - self.rho) * math.sin(phi) * (qvel[2] + qvel[3 + leg]))
+
+    def contact_point_velocity(self, leg: int) -> float:
+        """Horizontal velocity of the foot's material point at the sphere's bottom [m/s] (slip velocity)."""
+        qpos, qvel = self.data.qpos, self.data.qvel
+        phi, dphi = qpos[2] + qpos[3 + leg], qvel[2] + qvel[3 + leg]
+        # centre velocity plus omega x (0, -rho): the bottom point moves by +rho dphi relative to the centre
+        return float(qvel[0] + (self.r - self.rho) * math.cos(phi) * dphi + self.rho * dphi)
+
+    def enable(self, leg: int, on: bool) -> None:
+        """Switch the foot's floor collision on or off (see ``MujocoWalker.set_foot_collision``)."""
+        self.walker.set_foot_collision(leg, on)
+
+
+class Rewinder:
+    """Saves and restores MuJoCo's integration state (for :func:`step_releasing`)."""
+
+    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+        self.model, self.data = model, data
+        self.sig = mujoco.mjtState.mjSTATE_INTEGRATION
+        self.buf = np.zeros(mujoco.mj_stateSize(model, self.sig))
+
+    def save(self) -> None:
+        mujoco.mj_getState(self.model, self.data, self.buf, self.sig)
+
+    def restore(self) -> None:
+        mujoco.mj_setState(self.model, self.data, self.buf, self.sig)
+
+
+def step_releasing(feet: Feet, rewinder: Rewinder, new_leg: int, old_leg: int, release: bool = True):
+    """One physics step watching for the first contact of ``new_leg``'s foot.
+
+    Returns:
+        None if the foot did not touch the floor in this step; else ``(t, qpos, qvel)`` of
+        the state before the contact step (the pre-impact state).  With ``release`` the
+        contact step is redone with ``old_leg``'s collision off, so the old stance foot
+        takes no part in the impact (even 20 us of its loaded contact during the impact
+        shifts the new swing leg's rate by several %).
+    """
+    m, d = feet.model, feet.data
+    before = (float(d.time), d.qpos.copy(), d.qvel.copy())
+    if release:
+        rewinder.save()
+    mujoco.mj_step(m, d)
+    if not feet.touching(new_leg):
+        return None
+    if release:
+        rewinder.restore()
+        feet.enable(old_leg, False)
+        mujoco.mj_step(m, d)
+    return before
+
+
+@dataclasses.dataclass
+class Touchdown:
+    """One impact of a foot, from its first contact (update it after every physics step).
+
+    The impact ends when the foot is on the floor and its normal velocity has fallen to
+    ``end_fraction`` of the approach speed (the ideal impact's dz+ = 0), or after ``t_max``.
+
+    Attributes:
+        leg: The impacting foot.
+        t_first: Time of the state before the first contact step [s].
+        v_approach: Normal velocity at first contact [m/s] (negative).
+        end_fraction: Fraction of |v_approach| below which the normal velocity counts as vanished.
+        t_max: Longest impact [s]; past it the impact ends with ``timed_out``.
+        impulse_window: Time from first contact over which the contact force is integrated [s].
+        impulse: Integrated world (x, z) force on the foot [N s].
+        bounces: Times the foot lost contact during the impact.
+        peak_penetration: Deepest penetration of the sphere [m].
+        t_end: Time the impact ended [s] (None while it lasts).
+        timed_out: The impact did not end on the contact within ``t_max``.
+    """
+
+    leg: int
+    t_first: float
+    v_approach: float
+    end_fraction: float = 0.05
+    t_max: float = 0.05
+    impulse_window: float = 0.01
+    impulse: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(2))
+    bounces: int = 0
+    peak_penetration: float = 0.0
+    t_end: float | None = None
+    timed_out: bool = False
+    _in_contact: bool = True
+
+    @property
+    def duration(self) -> float:
+        """First contact to the end of the impact [s] (nan while it lasts)."""
+        return math.nan if self.t_end is None else self.t_end - self.t_first
+
+    def integrating(self, t: float) -> bool:
+        """Whether the impulse window is still open at time ``t`` [s]."""
+        return t - self.t_first < self.impulse_window
+
+    def update(self, feet: Feet, dt: float) -> bool:
+        """Account for the physics step just taken (length ``dt`` [s]); True the step the impact ends."""
+        t = float(feet.data.time)
+        on = feet.touching(self.leg)
+        if self.integrating(t - dt):
+            self.impulse += feet.force(self.leg) * dt
+        if self.t_end is not None:
+            return False
+        self.peak_penetration = max(self.peak_penetration, -feet.bottom(self.leg))
+        if self._in_contact and not on:
+            self.bounces += 1
+        self._in_contact = on
+        v_end = self.end_fraction * abs(self.v_approach)
+        if on and feet.normal_velocity(self.leg) >= -v_end:
+            self.t_end = t
+            return True
+        if t - self.t_first >= self.t_max:
+            self.t_end, self.timed_out = t, True
+            return True
+        return False
