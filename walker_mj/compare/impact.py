@@ -30,8 +30,10 @@ import math
 import mujoco
 import numpy as np
 
+from walker_mj.exceptions import SimulationError
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.params import WalkerParams
+from walker_mj.sim.contact import Feet, Rewinder, Touchdown, step_releasing
 from walker_mj.sim.mujoco_model import MujocoWalker
 from walker_mj.sim.mujoco_settings import MujocoSettings, default_settings
 
@@ -52,7 +54,8 @@ class ImpactResult:
         impulse_stance: Integrated contact force on the old stance foot over the transient [N s].
         momentum_change: MuJoCo's change of the robot's linear momentum over the transient [N s]
             (= impulse_mujoco + impulse_stance - m_tot g T e_z; the ideal value is F2).
-        duration: First contact to the end of the transient [s].
+        duration: First contact to the end of the transient [s] (the impacting foot's normal
+            velocity has vanished while it is on the floor: the walk's stance switch).
         peak_penetration: Deepest penetration of the impacting foot [m].
         slip: Horizontal travel of the impacting foot's contact point over the transient [m].
         release_velocity: Upward velocity of the impacting foot's point when its contact force
@@ -64,7 +67,8 @@ class ImpactResult:
             (nan if it never does within the window).
         old_foot_velocity_ideal / old_foot_velocity_mujoco: Old stance foot's velocity after the
             impact (ideal extended map) and after the transient [m/s].
-        settings: The MuJoCo settings used.
+        settings: The MuJoCo settings used; effective: what MuJoCo used (``MujocoSettings.effective``).
+        bounces: Times the impacting foot lost contact before the end of the impact.
         trace: Time series over the window (t, impacting-foot force, dq in new labels).
         dq_plus_passive: The ideal dq+ propagated over ``duration`` by the passive (zero-torque)
             pinned dynamics of the new stance leg [rad/s] (the finite-duration reference).
@@ -89,6 +93,7 @@ class ImpactResult:
     trace: dict
     dq_plus_passive: np.ndarray = dataclasses.field(default_factory=lambda: np.full(3, np.nan))
     effective: dict = dataclasses.field(default_factory=dict)
+    bounces: int = 0
 
     @property
     def velocity_error(self) -> float:
@@ -131,7 +136,7 @@ class ImpactResult:
             "duration": self.duration, "peak_penetration": self.peak_penetration, "slip": self.slip,
             "release_velocity": self.release_velocity, "restitution": self.restitution,
             "bounce_height": self.bounce_height, "approach_velocity": self.approach_velocity.tolist(),
-            "stance_liftoff": self.stance_liftoff,
+            "stance_liftoff": self.stance_liftoff, "bounces": self.bounces,
             "old_foot_velocity_ideal": self.old_foot_velocity_ideal.tolist(),
             "old_foot_velocity_mujoco": self.old_foot_velocity_mujoco.tolist(),
             "settings": self.settings.to_dict(), "effective": self.effective,
@@ -139,25 +144,16 @@ class ImpactResult:
         return out
 
 
-def _foot_force(walker: MujocoWalker, d: mujoco.MjData, geom: int, buf: np.ndarray) -> np.ndarray:
-    """World (x, z) contact force on ``geom`` from the floor, summed over its contacts [N]."""
-    out = np.zeros(2)
-    m = walker.model
-    for i in range(d.ncon):
-        c = d.contact[i]
-        if c.geom[0] == geom or c.geom[1] == geom:
-            mujoco.mj_contactForce(m, d, i, buf)
-            fw = c.frame.reshape(3, 3).T @ buf[:3]  # contact frame rows: normal, tangents
-            sign = 1.0 if c.geom[1] == geom else -1.0  # force acts on geom[1], from geom[0]
-            out += sign * fw[[0, 2]]
-    return out
-
-
 def impact_transient(q_minus, dq_minus, params: WalkerParams | None = None,
                      settings: MujocoSettings | None = None, window: float = 0.02,
                      gravity: bool = True, stance_contact: bool = True, release_at_contact: bool = True,
-                     settle_force: float = 1.0, lead: float = 0.0) -> ImpactResult:
+                     end_fraction: float = 0.05, force_fraction: float = 0.02, lead: float = 0.0) -> ImpactResult:
     """Step MuJoCo through the touchdown from a pre-impact state and measure the transient.
+
+    The contact code is the walk's (:mod:`walker_mj.sim.contact`): the first contact of the
+    impacting foot, the release of the old stance foot and the end of the impact (the
+    foot's normal velocity has vanished while it is on the floor) are decided exactly as
+    in :func:`~walker_mj.sim.mujoco_sim.run_mujoco`.
 
     Args:
         q_minus, dq_minus: Pre-impact seed state (swing foot on the floor, q2 = -2 q1 for
@@ -168,11 +164,12 @@ def impact_transient(q_minus, dq_minus, params: WalkerParams | None = None,
         gravity: Keep gravity on (False isolates the contact law: no weight during the transient).
         stance_contact: Keep the old stance foot's floor contact (False: only the impacting foot collides).
         release_at_contact: Switch the old stance foot's collision off at the impacting
-            foot's first contact (redoing that substep), as the walking loop
-            (``MujocoOptions.release_at_contact``) does: the ideal map's assumption that the
-            old stance foot leaves without an impulse.  False keeps it until it lifts.
-        settle_force: The transient ends when the impacting foot's contact force falls below
-            this fraction of m_tot g after having exceeded it [-].
+            foot's first contact (redoing that step), as the walking loop does: the ideal
+            map's assumption that the old stance foot leaves without an impulse.  False
+            keeps it (until the end of the window).
+        end_fraction: The impact ends when the foot's normal velocity is below this
+            fraction of its approach speed ([-], the walk's ``MujocoOptions.impact_end``)
+            and its normal force below max(weight, ``force_fraction`` x its peak).
         lead: Start this long before the impact [s]: the state is moved back along the
             passive single-support motion (second-order Taylor step), so the swing foot
             starts about |v_z| lead above the floor.  A fraction of a timestep sets the
@@ -180,118 +177,122 @@ def impact_transient(q_minus, dq_minus, params: WalkerParams | None = None,
 
     Returns:
         An :class:`ImpactResult`.
+
+    Raises:
+        SimulationError: the state is not finite, the foot never reaches the floor within
+            ``window``, MuJoCo diverges, or the impact does not end within the window.
     """
     p = params or WalkerParams()
     model = ThreeLinkModel(p)
-    qm = np.asarray(q_minus, float)
-    dqm = np.asarray(dq_minus, float)
-    _, dq_plus, F2 = model.impact(qm, dqm)
-    dqe_plus, _ = model.impact_extended(qm, dqm)
+    qm, dqm = np.asarray(q_minus, float), np.asarray(dq_minus, float)
+    if not (np.all(np.isfinite(qm)) and np.all(np.isfinite(dqm))):
+        raise SimulationError("impact transient: the pre-impact state is not finite")
     w = _walker(p, settings)
-    st = w.settings
-    m, d = w.model, w.data
     q_start, dq_start = qm, dqm
     if lead > 0.0:
         ddq = model.accel(qm, dqm)
-        q_start = qm - dqm * lead + 0.5 * ddq * lead ** 2
-        dq_start = dqm - ddq * lead
+        q_start, dq_start = qm - dqm * lead + 0.5 * ddq * lead ** 2, dqm - ddq * lead
     if not gravity:
-        m.opt.gravity[:] = 0.0
-    weight = p.m_total * p.g
-    rho = w.foot_radius
+        w.model.opt.gravity[:] = 0.0
     w.set_foot_collision(0, stance_contact)
     w.set_foot_collision(1, True)
-    d.ctrl[:] = 0.0
-    w.set_state(0, q_start, dq_start, foot=(0.0, rho * (1.0 - math.cos(q_start[0]))))
-    dt = float(m.opt.timestep)
-    geom_new, geom_old = w.foot_geom[1], w.foot_geom[0]
-    buf = np.zeros(6)
-    n = int(round(window / dt))
-    t_first = t_end = None
-    t_lift = math.nan
-    J_new = np.zeros(2)
-    J_old = np.zeros(2)
-    peak_f = 0.0
-    pen = 0.0
-    release_v = 0.0
-    bounce = 0.0
-    x_contact0 = None
-    approach = np.zeros(2)
-    p0 = None
-    dq_end = fv_old_end = None
-    slip = 0.0
-    released = False
-    state_sig = mujoco.mjtState.mjSTATE_INTEGRATION
-    state_buf = np.empty(mujoco.mj_stateSize(m, state_sig))
-    trace_t, trace_f, trace_dq = [], [], []
+    w.data.ctrl[:] = 0.0
+    w.set_state(0, q_start, dq_start, foot=(0.0, w.foot_radius * (1.0 - math.cos(q_start[0]))))
+    tr = _Transient(w, p, window, release_at_contact and stance_contact, end_fraction, force_fraction)
+    tr.run()
+    return tr.result(model, qm, dqm, gravity)
 
-    def momentum() -> np.ndarray:
-        # total linear momentum (x, z): subtree of the root body (the whole robot)
-        mujoco.mj_subtreeVel(m, d)
-        return p.m_total * d.subtree_linvel[1][[0, 2]].copy()
 
-    def contact_x() -> float:
-        # rolling-corrected contact point of the new stance foot: centre x + rho * absolute leg angle
-        return float(d.geom_xpos[geom_new, 0]) + rho * (float(d.qpos[2]) + float(d.qpos[4]))
+class _Transient:
+    """The stepping and bookkeeping of :func:`impact_transient` (old stance leg 0, impacting leg 1)."""
 
-    for k in range(n):
-        before = (d.time, momentum(), w.seed_state(0)[3]) if t_first is None else None
-        # swing-foot point velocity before this step (approach velocity if contact starts now)
-        if t_first is None:
-            approach = w.seed_state(1)[3].copy()
-        if t_first is None and release_at_contact and stance_contact:
-            mujoco.mj_getState(m, d, state_buf, state_sig)
-        mujoco.mj_step(m, d)
-        if t_first is None and release_at_contact and stance_contact and np.any(_foot_force(w, d, geom_new, buf)):
-            mujoco.mj_setState(m, d, state_buf, state_sig)
-            w.set_foot_collision(0, False)
-            mujoco.mj_step(m, d)
-        f_new = _foot_force(w, d, geom_new, buf)
-        f_old = _foot_force(w, d, geom_old, buf)
-        if t_first is None and np.any(f_new != 0.0):
-            t_first, p0 = before[0], before[1]
-            x_contact0 = contact_x()
-        if t_first is not None and t_end is None:
-            J_new += f_new * dt
-            J_old += f_old * dt
-            pen = min(pen, w.foot_bottom(1))
-            peak_f = max(peak_f, f_new[1])
-            if math.isnan(t_lift) and not np.any(f_old != 0.0) and w.foot_bottom(0) > 0.0:
-                t_lift = d.time - t_first
-            if peak_f > settle_force * weight and f_new[1] < settle_force * weight:
-                t_end = d.time
-                q_new, dq_end, _, fv_new = w.seed_state(1)
-                fv_old_end = w.seed_state(0)[3].copy()
-                slip = contact_x() - x_contact0
-                p_end = momentum()
-                dp = p_end - p0
-        elif t_end is not None:
-            if math.isnan(t_lift) and not np.any(f_old != 0.0) and w.foot_bottom(0) > 0.0:
-                t_lift = d.time - t_first
-        if t_first is not None and not released and f_new[1] == 0.0:
-            # the contact let go of the foot: a bounce if it moves up
-            released = True
-            release_v = max(0.0, float(w.seed_state(1)[3][1]))
-        if released:
-            bounce = max(bounce, w.foot_bottom(1))
-        trace_t.append(d.time)
-        trace_f.append(f_new.copy())
-        trace_dq.append(w.seed_state(1)[1].copy())
-    if t_end is None:
-        raise RuntimeError("impact transient did not end within the window (no contact or no release)")
-    # finite-duration reference: ideal impact, then passive single support for the transient's length
-    q_plus = model.impact(qm, dqm)[0]
-    ref_model = model if gravity else ThreeLinkModel(p.replace(g=1e-12))  # same conditions as MuJoCo's
-    dq_passive = _passive(ref_model, q_plus, dq_plus, t_end - t_first)
-    # the weight carried during the transient: dp = J_new + J_old - m g T e_z
-    return ImpactResult(dq_plus_passive=dq_passive,
-        dq_plus_ideal=dq_plus, dq_plus_mujoco=np.asarray(dq_end), impulse_ideal=np.asarray(F2),
-        impulse_mujoco=J_new, impulse_stance=J_old, momentum_change=dp, duration=t_end - t_first,
-        peak_penetration=-pen, slip=float(slip), release_velocity=release_v, bounce_height=bounce,
-        approach_velocity=approach, stance_liftoff=t_lift, old_foot_velocity_ideal=dqe_plus[3:].copy(),
-        old_foot_velocity_mujoco=np.asarray(fv_old_end), settings=st, effective=w.effective,
-        trace={"t": np.array(trace_t), "force": np.array(trace_f), "dq": np.array(trace_dq),
-               "t_first": t_first, "t_end": t_end})
+    def __init__(self, w: MujocoWalker, p: WalkerParams, window: float, release: bool, end_fraction: float,
+                 force_fraction: float) -> None:
+        self.w, self.p, self.m, self.d = w, p, w.model, w.data
+        self.feet, self.rew = Feet(w), Rewinder(w.model, w.data)
+        self.dt = float(w.model.opt.timestep)
+        self.n = int(round(window / self.dt))
+        self.release, self.end_fraction, self.force_fraction = release, end_fraction, force_fraction
+        self.td: Touchdown | None = None
+        self.J_old = np.zeros(2)
+        self.t_lift = math.nan
+        self.release_v = self.bounce = 0.0
+        self.released = False
+        self.end = None
+        self.trace_t, self.trace_f, self.trace_dq = [], [], []
+
+    def momentum(self) -> np.ndarray:
+        """Total linear momentum (x, z) of the robot [N s] (subtree of the root body)."""
+        mujoco.mj_subtreeVel(self.m, self.d)
+        return self.p.m_total * self.d.subtree_linvel[1][[0, 2]].copy()
+
+    def run(self) -> None:
+        """Step through the window: find the first contact, follow the impact, then the bounce."""
+        for _ in range(self.n):
+            if self.td is None:
+                self._before_contact()
+            else:
+                mujoco.mj_step(self.m, self.d)
+                self._after_step()
+            if not np.all(np.isfinite(self.d.qvel)):
+                raise SimulationError(f"impact transient: MuJoCo diverged at t={self.d.time:.4f} s")
+            self.trace_t.append(float(self.d.time))
+            self.trace_f.append(self.feet.force(1))
+            self.trace_dq.append(self.w.seed_state(1)[1].copy())
+        if self.td is None:
+            vz = self.w.seed_state(1)[3][1]
+            raise SimulationError(f"impact transient: the swing foot did not reach the floor within "
+                                  f"{self.n * self.dt * 1e3:.0f} ms (its vertical velocity is {vz:+.3g} m/s)")
+        if self.end is None:
+            raise SimulationError(f"impact transient: the impact did not end within {self.n * self.dt * 1e3:.0f} ms")
+
+    def _before_contact(self) -> None:
+        t0, p0 = float(self.d.time), self.momentum()
+        self.approach = self.w.seed_state(1)[3].copy()
+        pre = step_releasing(self.feet, self.rew, 1, 0, self.release)
+        if pre is None:
+            return
+        self.p0, self.x0 = p0, self.feet.rolling_x(1)
+        self.td = Touchdown(leg=1, t_first=t0, v_approach=float(self.approach[1]), end_fraction=self.end_fraction,
+                            settle_force=self.p.m_total * self.p.g, force_fraction=self.force_fraction,
+                            t_max=self.n * self.dt, impulse_window=math.inf)
+        self._after_step()
+
+    def _after_step(self) -> None:
+        feet, td, t = self.feet, self.td, float(self.d.time)
+        ended = td.update(feet, self.dt)
+        on_old = feet.touching(0)
+        if self.end is None:
+            self.J_old += feet.force(0) * self.dt
+        if ended:
+            self.end = {"t": t, "dq": self.w.seed_state(1)[1].copy(), "fv_old": self.w.seed_state(0)[3].copy(),
+                        "slip": feet.rolling_x(1) - self.x0, "dp": self.momentum() - self.p0,
+                        "impulse": td.impulse.copy()}
+        if math.isnan(self.t_lift) and not on_old and feet.bottom(0) > 0.0:
+            self.t_lift = t - td.t_first
+        if not self.released and not feet.touching(1):
+            self.released = True  # the contact let go of the foot: a bounce if it moves up
+            self.release_v = max(0.0, float(feet.normal_velocity(1)))
+        if self.released:
+            self.bounce = max(self.bounce, feet.bottom(1))
+
+    def result(self, model: ThreeLinkModel, qm, dqm, gravity: bool) -> ImpactResult:
+        """The measured transient against the ideal impact map."""
+        _, dq_plus, F2 = model.impact(qm, dqm)
+        dqe_plus, _ = model.impact_extended(qm, dqm)
+        e, td = self.end, self.td
+        ref_model = model if gravity else ThreeLinkModel(self.p.replace(g=1e-12))  # MuJoCo's conditions
+        dq_passive = _passive(ref_model, model.impact(qm, dqm)[0], dq_plus, e["t"] - td.t_first)
+        return ImpactResult(
+            dq_plus_passive=dq_passive, dq_plus_ideal=dq_plus, dq_plus_mujoco=np.asarray(e["dq"]),
+            impulse_ideal=np.asarray(F2), impulse_mujoco=e["impulse"], impulse_stance=self.J_old,
+            momentum_change=e["dp"], duration=e["t"] - td.t_first, peak_penetration=td.peak_penetration,
+            slip=float(e["slip"]), release_velocity=self.release_v, bounce_height=self.bounce,
+            approach_velocity=self.approach, stance_liftoff=self.t_lift, old_foot_velocity_ideal=dqe_plus[3:].copy(),
+            old_foot_velocity_mujoco=np.asarray(e["fv_old"]), settings=self.w.settings, effective=self.w.effective,
+            bounces=td.bounces,
+            trace={"t": np.array(self.trace_t), "force": np.array(self.trace_f), "dq": np.array(self.trace_dq),
+                   "t_first": td.t_first, "t_end": e["t"]})
 
 
 def _passive(model: ThreeLinkModel, q, dq, T: float, n: int = 50) -> np.ndarray:

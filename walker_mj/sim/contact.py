@@ -140,14 +140,25 @@ def step_releasing(feet: Feet, rewinder: Rewinder, new_leg: int, old_leg: int, r
 class Touchdown:
     """One impact of a foot, from its first contact (update it after every physics step).
 
-    The impact ends when the foot is on the floor and its normal velocity has fallen to
-    ``end_fraction`` of the approach speed (the ideal impact's dz+ = 0), or after ``t_max``.
+    The impact (its compression phase: the ideal impact is perfectly plastic) ends on the
+    contact itself, the first physics step in which the foot is on the floor and either
+
+    * its normal velocity has reached zero (an elastic contact turns round: what follows
+      is a rebound, counted as stance time off the floor if the foot leaves), or
+    * its normal velocity is below ``end_fraction`` of the approach speed and its normal
+      force has come down from the impact peak to at most ``max(settle_force,
+      force_fraction * peak)`` (an over-damped contact: the impulse has been delivered
+      and only the quasi-static sinking under the robot's weight is left);
+
+    or after ``t_max`` (``timed_out``).
 
     Attributes:
         leg: The impacting foot.
         t_first: Time of the state before the first contact step [s].
         v_approach: Normal velocity at first contact [m/s] (negative).
         end_fraction: Fraction of |v_approach| below which the normal velocity counts as vanished.
+        settle_force: Normal force the foot may still carry at the end [N] (the robot's weight).
+        force_fraction: Fraction of the peak normal force the foot may still carry at the end.
         t_max: Longest impact [s]; past it the impact ends with ``timed_out``.
         impulse_window: Time from first contact over which the contact force is integrated [s].
         impulse: Integrated world (x, z) force on the foot [N s].
@@ -161,11 +172,14 @@ class Touchdown:
     t_first: float
     v_approach: float
     end_fraction: float = 0.05
+    settle_force: float = 0.0
+    force_fraction: float = 0.02
     t_max: float = 0.05
     impulse_window: float = 0.01
     impulse: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(2))
     bounces: int = 0
     peak_penetration: float = 0.0
+    peak_force: float = 0.0
     t_end: float | None = None
     timed_out: bool = False
     _in_contact: bool = True
@@ -191,8 +205,11 @@ class Touchdown:
         if self._in_contact and not on:
             self.bounces += 1
         self._in_contact = on
-        v_end = self.end_fraction * abs(self.v_approach)
-        if on and feet.normal_velocity(self.leg) >= -v_end:
+        f = feet.normal_force(self.leg)
+        self.peak_force = max(self.peak_force, f)
+        vz = feet.normal_velocity(self.leg)
+        if on and (vz >= 0.0 or (vz >= -self.end_fraction * abs(self.v_approach)
+                                 and f <= max(self.settle_force, self.force_fraction * self.peak_force))):
             self.t_end = t
             return True
         if t - self.t_first >= self.t_max:
