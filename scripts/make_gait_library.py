@@ -10,7 +10,15 @@ Also draws docs/figures/gait_default.png (the default gait along its step) and
 docs/figures/gait_seed.png (the seed's published gait: swing foot under the
 ground, and the full-order run converging away from its stated dq1-).
 
+``--only-over-bound`` redesigns only the shipped gaits that violate
+ROBUST_SETTINGS as they now read (after the torque bound moved to the motor basis:
+0.7 .. 1.0 m/s), warm-started along the speeds from the default speed, and
+rewrites the metrics of the others (motor basis, both bases reported) without
+touching their constraints; their design records keep the basis they were
+designed in.
+
 Usage: .venv/bin/python scripts/make_gait_library.py [--out DIR] [--figure PNG] [--force] [--figures-only]
+       [--only-over-bound]
 """
 
 from __future__ import annotations
@@ -34,10 +42,15 @@ def main() -> int:
     ap.add_argument("--figure", default=str(ROOT / "docs" / "figures" / "gait_library_cost.png"))
     ap.add_argument("--force", action="store_true", help="overwrite existing files")
     ap.add_argument("--figures-only", action="store_true", help="only redraw gait_default.png and gait_seed.png")
+    ap.add_argument("--only-over-bound", action="store_true",
+                    help="redesign only the shipped gaits violating ROBUST_SETTINGS; refresh the others' metrics")
     args = ap.parse_args()
     fig_dir = Path(args.figure).parent
     if args.figures_only:
         draw_gait_figures(fig_dir)
+        return 0
+    if args.only_over_bound:
+        redesign_over_bound(Path(args.out))
         return 0
     out = Path(args.out)
     names = [library_filename(v) for v in LIBRARY_SPEEDS] + ["default.json"]
@@ -86,6 +99,40 @@ def _save(fig, path: Path) -> None:
 
     save_figure(fig, path, dpi=None)
     print(f"wrote {path}", file=sys.stderr)
+
+
+def redesign_over_bound(out: Path) -> None:
+    """Redesign the shipped gaits that violate ROBUST_SETTINGS; refresh the metrics of the rest."""
+    from walker_mj.gait.constraints import DesignSettings, violations
+    from walker_mj.gait.gaitfile import Gait
+    from walker_mj.gait.library import DEFAULT_SPEED, LIBRARY_SPEEDS, ROBUST_SETTINGS, design_library, library_filename
+    from walker_mj.gait.optimize import evaluate_gait
+
+    files = {v: out / library_filename(v) for v in LIBRARY_SPEEDS}
+    files["default"] = out / "default.json"
+    bad = []
+    for key, path in files.items():
+        g = Gait.load(path)
+        own = DesignSettings.from_dict(g.extra["design"]["settings"])
+        st = dataclasses.replace(ROBUST_SETTINGS, speed=own.speed)
+        zd, m = evaluate_gait(g, own)
+        broken = violations(zd, st, g.params.m_total * g.params.g)
+        if broken:
+            if key == "default":
+                raise SystemExit("the default gait violates ROBUST_SETTINGS: rerun without --only-over-bound")
+            bad.append(key)
+            print(f"  {path.name}: violates {', '.join(broken)}: redesign", file=sys.stderr)
+            continue
+        design = dict(g.extra.get("design", {}))
+        design["settings"] = own.to_dict()  # now names the basis it was designed in
+        extra = {**g.extra, "design": design}
+        dataclasses.replace(g, metrics=m, extra=extra).save(path, force=True)
+        print(f"  {path.name}: within the bound; metrics rewritten", file=sys.stderr)
+    if bad:
+        lib = design_library(sorted({DEFAULT_SPEED, *bad}), settings=ROBUST_SETTINGS,
+                             progress=lambda line: print(f"  {line}", file=sys.stderr))
+        for v in bad:
+            lib[v].save(files[v], force=True)
 
 
 def draw_gait_figures(fig_dir: Path) -> None:

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from walker_mj.control.hzd import HZDController
+from walker_mj.model.actuation import to_motor
 from walker_mj.gait.bezier import bezier, bezier_derivs
 from walker_mj.gait.virtual_constraints import SEED_F_PUBLISHED, from_seed_f
 
@@ -91,10 +92,86 @@ def test_on_manifold_torques_reproduce_seed_zero_dynamics(setup, rng):
 
 
 def test_torque_limit_saturates(setup):
-    """With a torque limit the controller never commands more than the limit."""
+    """With a torque limit neither hip motor is commanded more than the limit."""
     model, vc, _ = setup
     ctrl = HZDController(model, vc, torque_limit=5.0)
     q = vc.q_of_s(np.array(0.2)) + np.array([0, 0.2, -0.2])
     u = ctrl.torque(q, np.array([-1.0, 3.0, -2.0]))
-    assert np.all(np.abs(u) <= 5.0 + 1e-12)
-    assert np.max(np.abs(u)) == pytest.approx(5.0)
+    tau = to_motor(u)
+    assert np.all(np.abs(tau) <= 5.0 + 1e-12)
+    assert np.max(np.abs(tau)) == pytest.approx(5.0)
+    assert ctrl.n_saturated == 1 and ctrl.demand_peak > 5.0
+
+
+def _off_surface(vc, rng, s):
+    q = vc.q_of_s(np.array(s)) + rng.normal(scale=0.05, size=3) * np.array([0, 1, 1])
+    return q, rng.normal(scale=1.0, size=3) + np.array([-1.5, 0.0, 0.0])
+
+
+def test_fast_path_equals_numpy_law_with_limit_and_correction(setup, rng):
+    """FastHZD (controller.scalar()) gives HZDController.torque to 1e-9 N m, motor limit and impact correction on."""
+    model, vc, _ = setup
+    ctrl = HZDController(model, vc, torque_limit=30.0, correction_phase=0.4)
+    fast = ctrl.scalar()
+    qp, dqp = _off_surface(vc, rng, 0.02)
+    ctrl.on_impact(qp, dqp)
+    assert ctrl.correction is not None
+    for s in (0.0, 0.05, 0.2, 0.39, 0.6):
+        q, dq = _off_surface(vc, rng, s)
+        np.testing.assert_allclose(fast(*q, *dq), ctrl.torque(q, dq), rtol=1e-9, atol=1e-9)
+
+
+def test_correction_starts_at_post_impact_error_and_vanishes_at_its_phase(setup, rng):
+    """The corrected outputs are zero with zero rate right after impact; the correction and its slope vanish at s_c."""
+    model, vc, _ = setup
+    sc = 0.35
+    ctrl = HZDController(model, vc, correction_phase=sc)
+    qp, dqp = _off_surface(vc, rng, 0.01)
+    ctrl.on_impact(qp, dqp)
+    h, lfh, _, _ = ctrl.lie_derivatives(qp, dqp)
+    np.testing.assert_allclose(h, 0.0, atol=1e-12)
+    np.testing.assert_allclose(lfh, 0.0, atol=1e-10)
+    h_plain, dh_plain = ctrl.outputs(qp, dqp)
+    assert np.max(np.abs(h_plain)) > 1e-3  # the designed outputs do have an error there
+    p, dp, _ = ctrl.correction.eval_s(sc)
+    np.testing.assert_allclose(p, 0.0, atol=1e-15)
+    np.testing.assert_allclose(dp, 0.0, atol=1e-15)
+    eps = 1e-6
+    p_in, _, _ = ctrl.correction.eval_s(sc - eps)
+    assert np.max(np.abs(p_in)) < 1e-9  # quadratic approach: no kink at s_c
+    q = vc.q_of_s(np.array(0.7))
+    b_corr = ctrl.constraint(float(q[0]))
+    np.testing.assert_allclose(b_corr[0], vc.eval_q1(q[0])[0], atol=0)  # untouched after s_c
+
+
+def test_correction_is_zero_on_an_invariant_orbit(setup):
+    """On the designed surface (invariant gait) the correction is zero: the law is unchanged."""
+    model, vc, _ = setup
+    ctrl = HZDController(model, vc, correction_phase=0.3)
+    q = vc.q_of_s(np.array(0.0))
+    dq = vc.lam(np.array(0.0)) * -1.2
+    ctrl.on_impact(q, dq)
+    np.testing.assert_allclose(ctrl.correction.e, 0.0, atol=1e-12)
+    np.testing.assert_allclose(ctrl.correction.v, 0.0, atol=1e-10)
+
+
+@pytest.mark.parametrize("kwargs", [{"kp": float("nan")}, {"kd": -1.0}, {"torque_limit": -5.0},
+                                    {"torque_limit": float("inf")}, {"correction_phase": 1.5}])
+def test_bad_controller_settings_are_rejected(setup, kwargs):
+    """kp = nan, a negative gain, a negative or infinite torque limit and s_c > 1 raise SimulationError."""
+    from walker_mj.exceptions import SimulationError
+
+    model, vc, _ = setup
+    with pytest.raises(SimulationError):
+        HZDController(model, vc, **kwargs)
+
+
+def test_non_finite_state_raises_instead_of_returning_nan(setup):
+    """A NaN state makes both paths raise FloatingPointError (engines report 'diverged'), never return NaN."""
+    _, vc, ctrl = setup
+    q = vc.q_of_s(np.array(0.3))
+    dq = np.array([np.nan, 0.0, 0.0])
+    with pytest.raises(FloatingPointError):
+        ctrl.torque(q, dq)
+    with pytest.raises(FloatingPointError):
+        ctrl.scalar()(*q, *dq)

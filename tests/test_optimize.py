@@ -14,6 +14,7 @@ from walker_mj.gait.library import LIBRARY_SPEEDS, ROBUST_SETTINGS, load_library
 from walker_mj.gait.optimize import GaitProblem, evaluate_gait, optimize_gait
 from walker_mj.gait.zero_dynamics import evaluate
 from walker_mj.model.three_link import ThreeLinkModel
+from walker_mj.model.actuation import peak
 from walker_mj.params import WalkerParams
 
 WEIGHT = WalkerParams().m_total * WalkerParams().g
@@ -49,8 +50,11 @@ def test_constraints_detect_friction_torque_and_speed():
     assert "friction_plus" in violations(zd, dataclasses.replace(base, mu=0.9 * fr), WEIGHT) or \
         "friction_minus" in violations(zd, dataclasses.replace(base, mu=0.9 * fr), WEIGHT)
     assert violations(zd, dataclasses.replace(base, mu=1.01 * fr), WEIGHT) == []
-    assert violations(zd, dataclasses.replace(base, torque_limit=0.99 * zd.max_torque), WEIGHT) == ["torque"]
-    assert violations(zd, dataclasses.replace(base, torque_limit=1.01 * zd.max_torque), WEIGHT) == []
+    for basis in ("motor", "seed"):
+        top = peak(zd.u, basis)
+        st = dataclasses.replace(base, torque_basis=basis)
+        assert violations(zd, dataclasses.replace(st, torque_limit=0.99 * top), WEIGHT) == ["torque"]
+        assert violations(zd, dataclasses.replace(st, torque_limit=1.01 * top), WEIGHT) == []
     assert violations(zd, dataclasses.replace(base, speed=zd.speed * 1.01), WEIGHT) == ["speed"]
     assert violations(zd, dataclasses.replace(base, clearance=0.2), WEIGHT) == ["clearance_after_mid"]
 
@@ -75,6 +79,33 @@ def test_settings_validation():
         DesignSettings(torque_limit=-5)
     with pytest.raises(GaitError, match="unknown design setting"):
         DesignSettings.from_dict({"colour": 1})
+    with pytest.raises(GaitError, match="torque_basis"):
+        DesignSettings(torque_basis="joint")
+
+
+def test_settings_without_a_basis_read_as_seed_and_new_ones_default_to_motor():
+    """A design record from before the basis existed was in the seed basis; new settings use the motors."""
+    assert DesignSettings.from_dict({"degree": 8}).torque_basis == "seed"
+    assert DesignSettings().torque_basis == "motor"
+    assert DesignSettings.from_dict(DesignSettings().to_dict()) == DesignSettings()
+
+
+def test_cost_in_each_basis_is_its_own_quadrature():
+    """torque_cost in the seed basis equals the zero dynamics' cost; the motor cost converges (401 vs 1601 points, 1e-6)."""
+    from walker_mj.gait.optimize import torque_cost
+    from walker_mj.gait.zero_dynamics import phase_grid
+    from walker_mj.model.actuation import to_motor
+
+    g = default_gait()
+    grid = phase_grid(g.vc.degree, 401)
+    zd = evaluate(ThreeLinkModel(g.params), g.vc, grid)
+    assert torque_cost(zd, "seed", grid.simpson) == pytest.approx(zd.cost, rel=1e-12)
+    fine = evaluate(ThreeLinkModel(g.params), g.vc, phase_grid(g.vc.degree, 1601))
+    assert torque_cost(zd, "motor") == pytest.approx(torque_cost(fine, "motor"), rel=1e-6)
+    # tau.tau = 2 u2^2 + 2 u2 u3 + u3^2 > u.u wherever u2 (u2 + u3) > 0: the bases really differ here
+    assert abs(torque_cost(zd, "motor") - zd.cost) > 0.05 * zd.cost
+    assert np.all(np.isclose(np.sum(to_motor(zd.u) ** 2, 1), 2 * zd.u[:, 0] ** 2 + 2 * zd.u[:, 0] * zd.u[:, 1]
+                             + zd.u[:, 1] ** 2))
 
 
 @pytest.fixture(scope="module")
@@ -181,7 +212,8 @@ def test_cli_optimize_refuses_to_overwrite(tmp_path, capsys):
     out.write_text("keep")
     assert main(["optimize", "--quiet", "--out", str(out)]) == 2
     assert out.read_text() == "keep"
-    assert main(["optimize", "--quiet", "--speed", "0.5", "--torque-limit", "40", "--out", str(out), "--force"]) == 0
+    assert main(["optimize", "--quiet", "--speed", "0.5", "--torque-limit", "40", "--torque-basis", "seed",
+                 "--out", str(out), "--force"]) == 0
     g = Gait.load(out)
     assert g.metrics["speed"] == pytest.approx(0.5, rel=1e-6)
     assert g.metrics["max_torque"] <= 40 * (1 + 1e-6)

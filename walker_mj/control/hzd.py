@@ -9,15 +9,33 @@ yields d2h/dt2 + Kd dh/dt + Kp h = 0.  The seed's eq. 37-38,
 u = -(LgLf h)^-1 (nu - Lf^2 h) with nu = Kd Lf h + Kp h, has a sign slip in
 front of Lf^2 h (it gives d2h/dt2 = 2 Lf^2 h - Kd dh - Kp h, which does not
 cancel the drift); the law above is the correct one.
+
+Two actuator-side options: a motor torque limit (both hip motors clipped to
+[-L, L], :mod:`walker_mj.model.actuation`), and the impact-aware correction of
+the outputs (:mod:`walker_mj.control.correction`), armed by :meth:`on_impact`.
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-from walker_mj.control.base import Controller
+from walker_mj.control.base import Controller, ScalarLaw
+from walker_mj.control.correction import Correction, make_correction
+from walker_mj.exceptions import SimulationError
 from walker_mj.gait.virtual_constraints import VirtualConstraints
+from walker_mj.model.actuation import to_motor, to_seed
 from walker_mj.model.three_link import ThreeLinkModel
+
+
+def _check_positive(name: str, value, allow_none: bool = False):
+    if value is None and allow_none:
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)) \
+            or not math.isfinite(value) or value <= 0:
+        raise SimulationError(f"controller '{name}' must be a positive finite number, got {value!r}")
+    return float(value)
 
 
 class HZDController(Controller):
@@ -28,19 +46,58 @@ class HZDController(Controller):
         constraints: Virtual constraints of the gait.
         kp: Proportional gain [1/s^2] (seed: 3200).
         kd: Derivative gain [1/s] (seed: 320).
-        torque_limit: Optional saturation |u_i| <= torque_limit [N m].
+        torque_limit: Motor torque limit [N m]: both motor torques (tau_stance,
+            tau_swing) are clipped to [-limit, limit] (None: no limit).
+        correction_phase: Phase s_c by which the impact-aware correction vanishes
+            (0 < s_c <= 1), or None for the plain outputs.
+
+    Attributes:
+        n_saturated: Control evaluations at which a motor was clipped (since
+            construction or :meth:`reset_stats`).
+        demand_peak: Largest motor torque demanded before clipping [N m] (tracked
+            only with a limit).
     """
 
     def __init__(self, model: ThreeLinkModel, constraints: VirtualConstraints, kp: float = 3200.0,
-                 kd: float = 320.0, torque_limit: float | None = None) -> None:
+                 kd: float = 320.0, torque_limit: float | None = None,
+                 correction_phase: float | None = None) -> None:
         self.model = model
         self.vc = constraints
-        self.kp = float(kp)
-        self.kd = float(kd)
-        self.torque_limit = None if torque_limit is None else float(torque_limit)
+        self.kp = _check_positive("kp", kp)
+        self.kd = _check_positive("kd", kd)
+        self.torque_limit = _check_positive("torque_limit", torque_limit, allow_none=True)
+        if correction_phase is not None:
+            c = _check_positive("correction_phase", correction_phase)
+            if c > 1.0:
+                raise SimulationError(f"controller 'correction_phase' must be in (0, 1], got {c}")
+            correction_phase = c
+        self.correction_phase = correction_phase
+        self.correction: Correction | None = None
+        self.reset_stats()
+
+    def reset_stats(self) -> None:
+        """Zero :attr:`n_saturated` and :attr:`demand_peak`."""
+        self.n_saturated = 0
+        self.demand_peak = 0.0
+
+    def on_impact(self, q_plus: np.ndarray, dq_plus: np.ndarray) -> None:
+        """Arm the impact-aware correction for the step starting at (q+ [rad], dq+ [rad/s])."""
+        if self.correction_phase is None:
+            self.correction = None
+            return
+        self.correction = make_correction(self.vc, self.correction_phase, q_plus, dq_plus)
+
+    def constraint(self, q1: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """b, db/dq1, d2b/dq1^2 of the (corrected) virtual constraints at q1 [rad], each (2,)."""
+        b, db, ddb = self.vc.eval_q1(q1)
+        if self.correction is not None:
+            k = 1.0 / self.vc.dtheta
+            p, dp, ddp = self.correction.eval_s(float(self.vc.phase(q1)))
+            b, db, ddb = b + p, db + dp * k, ddb + ddp * k * k
+        return b, db, ddb
 
     def outputs(self, q: np.ndarray, dq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Return h [rad] and Lf h = dh/dt [rad/s] (each (..., 2))."""
+        """Return h [rad] and Lf h = dh/dt [rad/s] (each (..., 2)) of the designed constraints."""
         q = np.asarray(q, dtype=float)
         dq = np.asarray(dq, dtype=float)
         b, db, _ = self.vc.eval_q1(q[..., 0])
@@ -51,7 +108,10 @@ class HZDController(Controller):
     def _lie(self, q: np.ndarray, dq: np.ndarray, D: np.ndarray | None, Hv: np.ndarray | None):
         q = np.asarray(q, dtype=float)
         dq = np.asarray(dq, dtype=float)
-        b, db, ddb = self.vc.eval_q1(q[0])
+        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(dq))):
+            # FloatingPointError: every engine turns it into a 'diverged' status
+            raise FloatingPointError(f"non-finite state given to the controller: q={q.tolist()}, dq={dq.tolist()}")
+        b, db, ddb = self.constraint(float(q[0]))
         dhdq = np.array([[-db[0], 1.0, 0.0], [-db[1], 0.0, 1.0]])
         h = q[1:] - b
         lfh = dhdq @ dq
@@ -67,7 +127,7 @@ class HZDController(Controller):
 
     def lie_derivatives(self, q: np.ndarray, dq: np.ndarray, D: np.ndarray | None = None,
                         Hv: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Return h, Lf h, Lf^2 h and LgLf h (shapes (2,), (2,), (2,), (2, 2)).
+        """Return h, Lf h, Lf^2 h and LgLf h (shapes (2,), (2,), (2,), (2, 2)) of the (corrected) outputs.
 
         ``D`` and ``Hv`` (inertia matrix and bias vector at (q, dq)) may be passed
         in when the caller has them already.
@@ -80,12 +140,23 @@ class HZDController(Controller):
         det = a * d - b * c
         u = np.array([d * rhs[0] - b * rhs[1], a * rhs[1] - c * rhs[0]]) / det
         if self.torque_limit is not None:
-            u = np.clip(u, -self.torque_limit, self.torque_limit)
+            u = self.saturate(u)
         return u
+
+    def saturate(self, u: np.ndarray) -> np.ndarray:
+        """Seed-basis u after clipping both motor torques to the limit (updates the statistics)."""
+        tau = to_motor(u)
+        demand = float(np.max(np.abs(tau)))
+        if demand > self.demand_peak:
+            self.demand_peak = demand
+        if demand <= self.torque_limit:
+            return u
+        self.n_saturated += 1
+        return to_seed(np.clip(tau, -self.torque_limit, self.torque_limit))
 
     def torque(self, q: np.ndarray, dq: np.ndarray, D: np.ndarray | None = None,
                Hv: np.ndarray | None = None) -> np.ndarray:
-        """Hip torques u = (u2, u3) [N m] (saturated if a torque limit is set)."""
+        """Hip torques u = (u2, u3) [N m] in the seed basis (motor-saturated if a limit is set)."""
         h, lfh, lf2h, lglfh, _ = self._lie(q, dq, D, Hv)
         return self._law(h, lfh, lf2h, lglfh)
 
@@ -98,6 +169,12 @@ class HZDController(Controller):
         h, lfh, lf2h, lglfh, sol = self._lie(q, dq, None, None)
         u = self._law(h, lfh, lf2h, lglfh)
         return u, sol[:, 0] + sol[:, 1:] @ u
+
+    def scalar(self) -> ScalarLaw:
+        """The pure-float law of :class:`~walker_mj.control.hzd_fast.FastHZD` (same torques, same state)."""
+        from walker_mj.control.hzd_fast import FastHZD
+
+        return FastHZD(self).torque
 
     def __call__(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         """Same as :meth:`torque`."""

@@ -25,6 +25,7 @@ import numpy as np
 
 from walker_mj.exceptions import GaitError
 from walker_mj.gait.zero_dynamics import ZeroDynamics
+from walker_mj.model.actuation import BASES, DEFAULT_BASIS, in_basis
 
 
 @dataclasses.dataclass(frozen=True)
@@ -39,7 +40,10 @@ class DesignSettings:
         clearance: Peak of the swing-foot clearance profile past mid-stance [m].
         speed: Required average speed [m/s] (equality), or None.
         speed_min, speed_max: Bounds on the average speed [m/s].
-        torque_limit: Bound on |u_i| along the step [N m].
+        torque_limit: Bound on every torque component along the step [N m], in ``torque_basis``.
+        torque_basis: ``motor`` (the two hip motors, tau_stance and tau_swing; default) or
+            ``seed`` (u2, u3 on q2, q3): the basis of the torque bound and of the cost
+            (:mod:`walker_mj.model.actuation`).
         step_length_min, step_length_max: Bounds on the step length [m].
         touchdown_vx_max: Bound on |horizontal swing-foot velocity| at touchdown [m/s].
         touchdown_vy_max: Bound on the downward swing-foot speed at touchdown [m/s].
@@ -62,6 +66,7 @@ class DesignSettings:
     speed_min: float | None = None
     speed_max: float | None = None
     torque_limit: float | None = None
+    torque_basis: str = DEFAULT_BASIS
     step_length_min: float | None = None
     step_length_max: float | None = None
     touchdown_vx_max: float | None = None
@@ -88,6 +93,8 @@ class DesignSettings:
             v = getattr(self, name)
             if v is not None and not (np.isfinite(v) and v > 0):
                 raise GaitError(f"setting '{name}' must be positive, got {v}")
+        if self.torque_basis not in BASES:
+            raise GaitError(f"setting 'torque_basis' must be one of {', '.join(BASES)}, got {self.torque_basis!r}")
         if not (0.0 <= self.delta2_min < self.delta2_max <= 1.0):
             raise GaitError("need 0 <= delta2_min < delta2_max <= 1")
 
@@ -99,12 +106,17 @@ class DesignSettings:
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> "DesignSettings":
-        """Inverse of :meth:`to_dict` (unknown keys are an error)."""
+        """Inverse of :meth:`to_dict` (unknown keys are an error).
+
+        Settings recorded before the torque basis existed have no ``torque_basis``:
+        they were designed in the seed basis, and are read as such.
+        """
         names = {f.name for f in dataclasses.fields(cls)}
         unknown = sorted(set(data) - names)
         if unknown:
             raise GaitError(f"unknown design setting '{unknown[0]}'")
         d = dict(data)
+        d.setdefault("torque_basis", "seed")
         if "q1_minus_bounds" in d:
             d["q1_minus_bounds"] = tuple(d["q1_minus_bounds"])
         return cls(**d)
@@ -161,7 +173,8 @@ def inequality_parts(zd: ZeroDynamics, settings: DesignSettings, weight: float) 
     }
     if settings.torque_limit is not None:
         ul = settings.torque_limit
-        out["torque"] = np.concatenate([(ul - zd.u.ravel()) / ul, (ul + zd.u.ravel()) / ul])
+        tau = in_basis(zd.u, settings.torque_basis).ravel()
+        out["torque"] = np.concatenate([(ul - tau) / ul, (ul + tau) / ul])
     if settings.speed_min is not None:
         out["speed_min"] = np.array([zd.speed - settings.speed_min])
     if settings.speed_max is not None:

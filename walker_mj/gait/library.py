@@ -25,9 +25,9 @@ LIBRARY_SPEEDS = tuple(round(0.4 + 0.1 * k, 2) for k in range(7))
 DEFAULT_SPEED = 0.6
 """Speed of the default gait [m/s]."""
 
-ROBUST_SETTINGS = DesignSettings(degree=8, torque_limit=40.0, mu=0.45, clearance=0.05,
+ROBUST_SETTINGS = DesignSettings(degree=8, torque_limit=40.0, torque_basis="motor", mu=0.45, clearance=0.05,
                                  touchdown_vx_max=0.5, touchdown_vy_max=0.8)
-"""Design settings of the shipped gaits: |u| <= 40 N m, friction ratio <= 0.45
+"""Design settings of the shipped gaits: both hip motor torques <= 40 N m, friction ratio <= 0.45
 (margin under mu = 0.6), 5 cm clearance, touchdown foot speed |vx| <= 0.5 m/s and
 downward <= 0.8 m/s."""
 

@@ -14,7 +14,9 @@ and the rest follows exactly:
 * dq1- from the fixed point of the restricted Poincare map, so the gait is
   periodic by construction (no periodicity constraint, no tolerance).
 
-Cost: the seed's eq. 34, int u^T u dt over a step / step length [N^2 m s].  All
+Cost: the seed's eq. 34, int tau^T tau dt over a step / step length [N^2 m s], with
+tau the torques in the design's basis (``DesignSettings.torque_basis``: the two hip
+motors by default, or the seed's (u2, u3); :mod:`walker_mj.model.actuation`).  All
 constraints are evaluated on the phase grid by the closed-form zero dynamics; the
 gradients are forward differences of the whole (cost, constraints) vector at once.
 """
@@ -33,6 +35,7 @@ from walker_mj.gait.constraints import DesignSettings, equality_parts, inequalit
 from walker_mj.gait.gaitfile import Gait
 from walker_mj.gait.virtual_constraints import SEED_F0_DEG, VirtualConstraints
 from walker_mj.gait.zero_dynamics import ZeroDynamics, evaluate_alpha, mid_stance_coefficient, phase_grid
+from walker_mj.model.actuation import BASES, check_basis, in_basis, motor_rates, to_motor
 from walker_mj.model.three_link import RELABEL, ThreeLinkModel
 from walker_mj.params import WalkerParams
 
@@ -175,7 +178,7 @@ class GaitProblem:
             ineq = np.concatenate(list(inequality_parts(zd, self.settings, self.weight).values()))
             eq = equality_parts(zd, self.settings)
             eqv = np.concatenate(list(eq.values())) if eq else np.zeros(0)
-            cost = zd.cost / COST_SCALE
+            cost = torque_cost(zd, self.settings.torque_basis, self.grid.simpson) / COST_SCALE
         except (GaitError, np.linalg.LinAlgError, FloatingPointError):
             cost, ineq, eqv = np.nan, None, None
         if ineq is None or not (np.isfinite(cost) and np.all(np.isfinite(ineq)) and np.all(np.isfinite(eqv))):
@@ -368,11 +371,38 @@ def _optimize_once(params: WalkerParams | None, settings: DesignSettings | None,
                           n_eval=prob.n_eval, seconds=time.perf_counter() - t0)
 
 
+def _simpson(n: int) -> np.ndarray:
+    """Simpson weights of int_0^1 f(s) ds on the uniform n-point phase grid (n odd)."""
+    w = np.full(n, 2.0)
+    w[1:-1:2] = 4.0
+    w[0] = w[-1] = 1.0
+    return w / (3.0 * (n - 1))
+
+
+def torque_cost(zd: ZeroDynamics, basis: str = "motor", weights: np.ndarray | None = None) -> float:
+    """The seed's eq. 34 in ``basis``: int tau^T tau dt / step_length [N^2 m s].
+
+    ``weights``: Simpson weights of ``zd``'s phase grid (default: computed).  In the
+    seed basis this is ``zd.cost``.
+    """
+    if basis == "seed" and weights is None:
+        return zd.cost
+    tau = in_basis(zd.u, basis)
+    w = _simpson(zd.s.size) if weights is None else weights
+    dtds = (zd.q[-1, 0] - zd.q[0, 0]) / zd.dq1
+    work = float(w @ (np.einsum("ni,ni->n", tau, tau) * dtds))
+    return work / zd.step_length if zd.step_length > 0 else np.inf
+
+
 def metrics(zd: ZeroDynamics, settings: DesignSettings | None = None,
-            weight: float | None = None) -> dict[str, float]:
+            weight: float | None = None, basis: str = "motor") -> dict[str, float | str]:
     """The gait-file metrics of an orbit (units in :class:`~walker_mj.gait.gaitfile.Gait`).
 
-    ``weight`` is m_tot g [N] (for the mechanical cost of transport; default parameters if None).
+    ``cost`` and ``max_torque`` are in torque basis ``basis`` (the motors by default,
+    whatever basis the design used), named by ``torque_basis``; both bases are reported as ``cost_<basis>`` and
+    ``max_torque_<basis>``, and the motors one by one as ``max_torque_stance`` and
+    ``max_torque_swing``.  ``weight`` is m_tot g [N] (for the mechanical cost of
+    transport; default parameters if None).
     """
     settings = settings or DesignSettings()
     h = zd.foot[:, 1]
@@ -382,14 +412,25 @@ def metrics(zd: ZeroDynamics, settings: DesignSettings | None = None,
 
     prof = clearance_profile(zd.s, settings.clearance)
     fr = np.abs(zd.grf[:, 0]) / np.maximum(zd.grf[:, 1], 1e-12)
+    check_basis(basis)
+    costs = {b: torque_cost(zd, b) for b in BASES}
+    peaks = {b: float(np.max(np.abs(in_basis(zd.u, b)))) for b in BASES}
+    tau = np.abs(to_motor(zd.u))
     return {
         "step_length": zd.step_length,
         "step_period": zd.step_period,
         "speed": zd.speed,
-        "cost": zd.cost,
-        "cost_of_transport": zd.cost,  # same figure, named for plots
+        "torque_basis": basis,
+        "cost": costs[basis],
+        "cost_of_transport": costs[basis],  # same figure, named for plots
+        "cost_motor": costs["motor"],
+        "cost_seed": costs["seed"],
         "delta2": zd.delta2,
-        "max_torque": zd.max_torque,
+        "max_torque": peaks[basis],
+        "max_torque_motor": peaks["motor"],
+        "max_torque_seed": peaks["seed"],
+        "max_torque_stance": float(np.max(tau[:, 0])),
+        "max_torque_swing": float(np.max(tau[:, 1])),
         "min_clearance": float(np.min(h)),
         "min_clearance_margin_after_mid": float(np.min((h - prof)[mid + 1:n - 1])) if n > 3 else 0.0,
         "peak_swing_height": float(np.max(h)),
@@ -410,15 +451,16 @@ def metrics(zd: ZeroDynamics, settings: DesignSettings | None = None,
 
 
 def mechanical_cot(zd: ZeroDynamics, weight: float | None = None) -> float:
-    """Mechanical cost of transport int |u . dq_b| dt / (m_tot g L) [-] (positive and negative work)."""
+    """Mechanical cost of transport: the two motors' int |tau . w| dt / (m_tot g L) [-].
+
+    Positive and negative work of each hip motor (torque times its own joint rate,
+    :func:`walker_mj.model.actuation.motor_rates`) both count.
+    """
     if weight is None:
         weight = _WEIGHT_DEFAULT
-    power = np.abs(zd.u[:, 0] * zd.dq[:, 1]) + np.abs(zd.u[:, 1] * zd.dq[:, 2])
+    power = np.sum(np.abs(to_motor(zd.u) * motor_rates(zd.dq)), axis=1)
     dtds = (zd.q[-1, 0] - zd.q[0, 0]) / zd.dq1
-    w = np.full(zd.s.size, 2.0)
-    w[1:-1:2] = 4.0
-    w[0] = w[-1] = 1.0
-    work = float(np.sum(w * power * dtds) / (3.0 * (zd.s.size - 1)))
+    work = float(_simpson(zd.s.size) @ (power * dtds))
     return work / (weight * zd.step_length)
 
 
@@ -434,18 +476,20 @@ def make_gait(prob: GaitProblem, x: np.ndarray, name: str = "") -> Gait:
     # metrics on a fine grid (quadrature error ~1e-7); constraints are checked where enforced
     zd = evaluate_alpha(prob.model, alpha, q1p, q1m, phase_grid(prob.settings.degree, METRICS_GRID))
     design = {"settings": prob.settings.to_dict(), "x": np.asarray(x).tolist(), "violations": bad,
-              "cost_definition": "int u^T u dt / step_length (seed eq. 34) [N^2 m s]"}
+              "cost_definition": f"int tau^T tau dt / step_length (seed eq. 34) with tau the "
+                                 f"{prob.settings.torque_basis}-basis torques [N^2 m s]"}
     return Gait(params=prob.params, vc=vc, q_minus=zd.q_minus, dq_minus=zd.dq_minus,
                 metrics=metrics(zd, prob.settings, prob.weight), name=name, extra={"design": design})
 
 
-def evaluate_gait(gait: Gait, settings: DesignSettings | None = None) -> tuple[ZeroDynamics, dict[str, float]]:
+def evaluate_gait(gait: Gait, settings: DesignSettings | None = None,
+                  basis: str = "motor") -> tuple[ZeroDynamics, dict[str, float]]:
     """Closed-form zero dynamics and metrics of an existing gait (its own virtual constraints).
 
     The gait's stored fixed point is not used: dq1- comes from the closed-form
     fixed point.  Returns the zero dynamics on the design grid of ``settings``
     (where the constraints are checked) and the metrics from the fine
-    :data:`METRICS_GRID` evaluation.
+    :data:`METRICS_GRID` evaluation, with ``cost`` and ``max_torque`` in ``basis``.
     """
     settings = settings or DesignSettings(degree=max(4, gait.vc.degree))
     model = ThreeLinkModel(gait.params)
@@ -453,5 +497,5 @@ def evaluate_gait(gait: Gait, settings: DesignSettings | None = None) -> tuple[Z
                         phase_grid(gait.vc.degree, settings.grid))
     fine = evaluate_alpha(model, gait.vc.alpha, gait.vc.q1_plus, gait.vc.q1_minus,
                           phase_grid(gait.vc.degree, METRICS_GRID))
-    m = metrics(fine, settings, gait.params.m_total * gait.params.g)
+    m = metrics(fine, settings, gait.params.m_total * gait.params.g, basis)
     return zd, m

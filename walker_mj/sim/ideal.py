@@ -15,6 +15,7 @@ from typing import Callable
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from walker_mj.model.actuation import peak
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.sim.records import ARM_DISTANCE, RunResult, StepRecord
 
@@ -109,8 +110,11 @@ def simulate_ideal(model: ThreeLinkModel, controller: Controller, q0: np.ndarray
     cols: dict[str, list] = {k: [] for k in ("t", "q", "dq", "u", "stance", "foot_x")}
     status, message = "ok", ""
     contact: dict[str, list[float]] = {"min_normal_force": [], "max_friction_ratio": []}
+    on_impact = getattr(controller, "on_impact", None)
     for k in range(n_steps):
         t_start = t
+        if on_impact is not None:
+            on_impact(q, dq)  # every step starts from a post-impact state
         try:
             pieces, outcome, msg, event = _step_once(model, controller, q, dq, t, t_max_step, rtol, atol)
         except (np.linalg.LinAlgError, ValueError, FloatingPointError) as exc:
@@ -148,7 +152,7 @@ def simulate_ideal(model: ThreeLinkModel, controller: Controller, q0: np.ndarray
         length = float(model.swing_foot(q_m)[0])
         steps.append(StepRecord(
             index=k, t_touchdown=te, period=te - t_start, step_length=length, dq1_minus=float(dq_m[0]),
-            q_minus=q_m.tolist(), dq_minus=dq_m.tolist(), peak_torque=float(np.max(np.abs(us))),
+            q_minus=q_m.tolist(), dq_minus=dq_m.tolist(), peak_torque=peak(us),  # motor basis
             peak_normal_force=float(np.max(fy)), slip=0.0, impulse=F2.tolist()))
         if not (np.all(np.isfinite(q_p)) and np.all(np.isfinite(dq_p))):
             status, message = "diverged", f"step {k}: non-finite state after impact"

@@ -36,6 +36,7 @@ import mujoco
 import numpy as np
 
 from walker_mj.control.hzd import HZDController
+from walker_mj.control.hzd_fast import FastHZD  # noqa: F401  (re-export: it moved to control/)
 from walker_mj.exceptions import SimulationError
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.params import WalkerParams
@@ -107,108 +108,6 @@ class MujocoOptions:
                                   f"got {self.impact_torque!r}")
 
 
-class FastHZD:
-    """Scalar (pure-Python) evaluation of :meth:`HZDController.torque`.
-
-    Same law, same analytic model, same gains and saturation; it avoids numpy's
-    per-call overhead on 3x3 problems (about 5x faster), so that the control
-    loop costs less than the physics it drives.  A test checks it against
-    :meth:`HZDController.torque`.
-    """
-
-    def __init__(self, controller: HZDController) -> None:
-        model, vc = controller.model, controller.vc
-        self.P = [[float(x) for x in row] for row in model._P]
-        self.gp = [float(model.params.g * x) for x in model._p1]
-        c0, c1, c2 = vc._poly
-        self.c0 = [[float(x) for x in row[::-1]] for row in c0]  # highest power first (Horner)
-        self.c1 = [[float(x) for x in row[::-1]] for row in c1]
-        self.c2 = [[float(x) for x in row[::-1]] for row in c2]
-        self.q1p = vc.q1_plus
-        self.inv_dth = 1.0 / vc.dtheta
-        self.kp, self.kd = controller.kp, controller.kd
-        self.limit = controller.torque_limit
-
-    def phase(self, q1: float) -> float:
-        """Gait phase s(q1)."""
-        return (q1 - self.q1p) * self.inv_dth
-
-    def torque(self, q1: float, q2: float, q3: float, d1: float, d2: float, d3: float) -> tuple[float, float]:
-        """u = (u2, u3) [N m] at seed state (q [rad], dq [rad/s])."""
-        cos, sin = math.cos, math.sin
-        s = (q1 - self.q1p) * self.inv_dth
-        b = []
-        for coeffs in (self.c0, self.c1, self.c2):
-            vals = []
-            for row in coeffs:
-                acc = 0.0
-                for c in row:
-                    acc = acc * s + c
-                vals.append(acc)
-            b.append(vals)
-        k = self.inv_dth
-        b0, b1 = b[0]
-        db0, db1 = b[1][0] * k, b[1][1] * k
-        ddb0, ddb1 = b[2][0] * k * k, b[2][1] * k * k
-        # absolute angles and rates
-        p0, p1, p2 = q1, q1 + q2, q1 + q3
-        w0, w1, w2 = d1, d1 + d2, d1 + d3
-        P = self.P
-        c01, c02, c12 = cos(p0 - p1), cos(p0 - p2), cos(p1 - p2)
-        s01, s02, s12 = sin(p0 - p1), sin(p0 - p2), sin(p1 - p2)
-        X00, X11, X22 = P[0][0], P[1][1], P[2][2]
-        X01, X02, X12 = P[0][1] * c01, P[0][2] * c02, P[1][2] * c12
-        # H in absolute angles: sum_l P_kl sin(p_k - p_l) w_l^2 - g p1_k sin p_k
-        w0s, w1s, w2s = w0 * w0, w1 * w1, w2 * w2
-        gp = self.gp
-        h0 = P[0][1] * s01 * w1s + P[0][2] * s02 * w2s - gp[0] * sin(p0)
-        h1 = -P[0][1] * s01 * w0s + P[1][2] * s12 * w2s - gp[1] * sin(p1)
-        h2 = -P[0][2] * s02 * w0s - P[1][2] * s12 * w1s - gp[2] * sin(p2)
-        # D = W^T X W, H = W^T h
-        D00 = X00 + X11 + X22 + 2.0 * (X01 + X02 + X12)
-        D01 = X01 + X11 + X12
-        D02 = X02 + X12 + X22
-        D11, D12, D22 = X11, X12, X22
-        H0, H1, H2 = h0 + h1 + h2, h1, h2
-        # inverse of the symmetric D by cofactors
-        A00 = D11 * D22 - D12 * D12
-        A01 = D02 * D12 - D01 * D22
-        A02 = D01 * D12 - D02 * D11
-        A11 = D00 * D22 - D02 * D02
-        A12 = D01 * D02 - D00 * D12
-        A22 = D00 * D11 - D01 * D01
-        det = D00 * A00 + D01 * A01 + D02 * A02
-        inv = 1.0 / det
-        # free acceleration -D^-1 H
-        f0 = -(A00 * H0 + A01 * H1 + A02 * H2) * inv
-        f1 = -(A01 * H0 + A11 * H1 + A12 * H2) * inv
-        f2 = -(A02 * H0 + A12 * H1 + A22 * H2) * inv
-        # D^-1 B: columns 1 and 2 of D^-1
-        g01, g11, g21 = A01 * inv, A11 * inv, A12 * inv
-        g02, g12, g22 = A02 * inv, A12 * inv, A22 * inv
-        d1s = d1 * d1
-        lf2h0 = -db0 * f0 + f1 - ddb0 * d1s
-        lf2h1 = -db1 * f0 + f2 - ddb1 * d1s
-        L00 = -db0 * g01 + g11
-        L01 = -db0 * g02 + g12
-        L10 = -db1 * g01 + g21
-        L11 = -db1 * g02 + g22
-        e0 = q2 - b0
-        e1 = q3 - b1
-        de0 = d2 - db0 * d1
-        de1 = d3 - db1 * d1
-        r0 = -self.kp * e0 - self.kd * de0 - lf2h0
-        r1 = -self.kp * e1 - self.kd * de1 - lf2h1
-        ldet = L00 * L11 - L01 * L10
-        u2 = (L11 * r0 - L01 * r1) / ldet
-        u3 = (L00 * r1 - L10 * r0) / ldet
-        lim = self.limit
-        if lim is not None:
-            u2 = -lim if u2 < -lim else (lim if u2 > lim else u2)
-            u3 = -lim if u3 < -lim else (lim if u3 > lim else u3)
-        return u2, u3
-
-
 def _warnings(d: mujoco.MjData) -> list[str]:
     """Names of the MuJoCo warnings raised so far."""
     out = []
@@ -264,6 +163,7 @@ def run_mujoco(walker: MujocoWalker, controller: HZDController, q0, dq0, n_steps
     walker.set_foot_collision(0, True)
     walker.set_foot_collision(1, False)
     walker.set_state(0, q0, dq0, foot=(0.0, rho * (1.0 - math.cos(q0[0]))))
+    controller.on_impact(q0, dq0)  # the run starts from a post-impact state
 
     qpos, qvel, ctrl, sd, gx = d.qpos, d.qvel, d.ctrl, d.sensordata, d.geom_xpos
     touch = walker.touch_adr
@@ -352,7 +252,7 @@ def run_mujoco(walker: MujocoWalker, controller: HZDController, q0, dq0, n_steps
                 break
             ctrl[stance] = -u2 - u3
             ctrl[swing] = u2
-            au = abs(u2) if abs(u2) > abs(u3) else abs(u3)
+            au = abs(u2 + u3) if abs(u2 + u3) > abs(u2) else abs(u2)  # peak motor torque
             if au > peak_u:
                 peak_u = au
             if opt.record_traj:
@@ -428,6 +328,7 @@ def run_mujoco(walker: MujocoWalker, controller: HZDController, q0, dq0, n_steps
                             walker.set_foot_collision(stance, False)
                             stance = swing
                             swing = 1 - stance
+                            controller.on_impact(*walker.seed_state(stance)[:2])
                             armed = False
                             pending = 0
                             t_step_start = t_first

@@ -40,7 +40,7 @@ class StepRecord:
         dq1_minus: Stance-leg rate just before touchdown [rad/s].
         q_minus: Configuration just before touchdown (seed coordinates) [rad].
         dq_minus: Joint rates just before touchdown [rad/s].
-        peak_torque: Largest |u_i| during the step [N m].
+        peak_torque: Largest motor torque max(|tau_stance|, |tau_swing|) during the step [N m].
         peak_normal_force: Largest stance vertical ground force during the step [N].
         slip: Horizontal travel of the stance foot during the step [m] (0 ideal).
         impulse: Impulse on the touching-down foot (horizontal, vertical) [N s].
