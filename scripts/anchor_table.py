@@ -39,16 +39,19 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--degrees", type=int, nargs="+", default=[4, 8, 10])
     ap.add_argument("--seed-basis", action="store_true", help="also the seed-basis problems")
+    ap.add_argument("--anchors", nargs="+", default=list(ANCHORS), choices=list(ANCHORS))
+    ap.add_argument("--clearances", type=float, nargs="+", default=list(CLEARANCES), help="peak clearances [m]")
     ap.add_argument("--json", default=None, help="write the rows as JSON here")
     args = ap.parse_args()
     bases = ("motor", "seed") if args.seed_basis else ("motor",)
     rows = []
     print(f"{'anchor':<6} {'basis':<5} {'M':>2} {'clear':>5} {'ok':>3} {'cost_motor':>10} {'cost_seed':>9} "
           f"{'peak_motor':>10} {'peak_seed':>9} {'speed':>6} {'time[s]':>7}", flush=True)
-    for key, a in ANCHORS.items():
+    for key in args.anchors:
+        a = ANCHORS[key]
         for basis in bases:
             for M in args.degrees:
-                for clr in CLEARANCES:
+                for clr in args.clearances:
                     st = DesignSettings(degree=M, clearance=clr, torque_basis=basis, torque_limit=a["torque_limit"],
                                         speed=a.get("speed"), speed_min=a.get("speed_min"))
                     t0 = time.perf_counter()

@@ -1,4 +1,12 @@
-"""``walker-mj evaluate``: closed-form metrics of a gait (JSON on stdout)."""
+"""``walker-mj evaluate``: metrics of a gait (JSON on stdout), checked against what they assume.
+
+The closed-form figures (orbit, period, torques) assume impact-invariant virtual
+constraints.  ``evaluate`` first measures the gait's impact-invariance defect
+(:mod:`walker_mj.gait.invariance`); above the tolerance it does not present the
+closed-form figures as the gait's: it computes the full-order orbit (fixed point of
+the full-order Poincare map under the controller) and reports its figures, with
+``figures_from`` naming the source of each block.
+"""
 
 from __future__ import annotations
 
@@ -21,16 +29,22 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="also walk N steps of the full-order closed-loop model from the fixed point "
                         "and report the last step")
     p.add_argument("--poincare", action="store_true",
-                   help="also compute the full-order Poincare fixed point and eigenvalues (slow: ~10 s)")
+                   help="also compute the full-order Poincare fixed point and eigenvalues (slow: ~10 s; "
+                        "always done for a gait that is not impact invariant)")
+    p.add_argument("--torque-basis", choices=("motor", "seed"), default="motor",
+                   help="basis of 'cost' and 'max_torque': the hip motors (default) or the seed's (u2, u3); "
+                        "both are reported as cost_<basis>, max_torque_<basis>")
     p.set_defaults(func=run)
 
 
-def evaluate_to_dict(gait, stated_dq1=None, n_sim: int = 0, poincare: bool = False) -> dict:
-    """Metrics (and optional full-order checks) of a gait as a JSON-ready dict."""
+def evaluate_to_dict(gait, stated_dq1=None, n_sim: int = 0, poincare: bool = False, basis: str = "motor") -> dict:
+    """Metrics (and full-order checks where needed or asked) of a gait as a JSON-ready dict."""
     import numpy as np
 
     from walker_mj.gait.constraints import DesignSettings, violations
+    from walker_mj.gait.invariance import INVARIANCE_TOL, invariance_defect
     from walker_mj.gait.optimize import evaluate_gait
+    from walker_mj.model.three_link import ThreeLinkModel
 
     design = gait.extra.get("design", {}) if isinstance(gait.extra, dict) else {}
     settings = None
@@ -41,11 +55,23 @@ def evaluate_to_dict(gait, stated_dq1=None, n_sim: int = 0, poincare: bool = Fal
             settings = None
     if settings is None:
         settings = DesignSettings(degree=max(4, gait.vc.degree))
-    zd, m = evaluate_gait(gait, settings)
-    out = {"name": gait.name, "degree": gait.vc.degree, "metrics": m,
-           "periodic_orbit_exists": bool(zd.exists),
-           "violations": violations(zd, settings, gait.params.m_total * gait.params.g),
-           "settings_checked": settings.to_dict()}
+    zd, m = evaluate_gait(gait, settings, basis)
+    defect = invariance_defect(ThreeLinkModel(gait.params), gait.vc)
+    invariant = defect.holds()
+    out = {"name": gait.name, "degree": gait.vc.degree,
+           "impact_invariant": invariant, "invariance_defect": defect.to_dict(), "invariance_tol": INVARIANCE_TOL}
+    closed = {"metrics": m, "periodic_orbit_exists": bool(zd.exists),
+              "violations": violations(zd, settings, gait.params.m_total * gait.params.g),
+              "settings_checked": settings.to_dict()}
+    if invariant:
+        out.update(closed)
+        out["figures_from"] = {"metrics": "closed-form hybrid zero dynamics (the gait is impact invariant)"}
+    else:
+        out["closed_form_if_invariant"] = {
+            **closed, "holds": False,
+            "note": "closed-form figures assume impact invariance, which this gait lacks: they are not its orbit"}
+        out["figures_from"] = {"closed_form_if_invariant": "closed-form hybrid zero dynamics: does NOT hold",
+                               "full_order_orbit": "fixed point of the full-order map under the HZD controller"}
     stored = float(gait.dq_minus[0])
     ref = stated_dq1 if stated_dq1 is not None else stored
     out["stated_dq1_minus"] = ref
@@ -68,14 +94,49 @@ def evaluate_to_dict(gait, stated_dq1=None, n_sim: int = 0, poincare: bool = Fal
                         "speed": st.step_length / st.period, "dq1_minus": st.dq1_minus,
                         "max_torque": st.peak_torque, "impulse": st.impulse})
         out["full_order_simulation"] = sim
-    if poincare:
-        from walker_mj.gait.poincare import full_order_analysis
-
-        pr = full_order_analysis(gait, start=(zd.q_minus, zd.dq_minus))
-        out["full_order_poincare"] = {"fixed_point_z": pr.z.tolist(), "dq1_minus": float(pr.z[2]),
-                                      "eigenvalue_moduli": np.abs(pr.eigenvalues).tolist(),
-                                      "spectral_radius": pr.spectral_radius, "residual": pr.residual}
+    if poincare or not invariant:
+        orbit = full_order_orbit(gait, (zd.q_minus, zd.dq_minus) if zd.exists else None)
+        out["full_order_orbit" if not invariant else "full_order_poincare"] = orbit
+        if not invariant:
+            out["periodic_orbit_exists"] = orbit["exists"]
+            # the closed-form fixed point is not the gait's: compare the stated rate with the true orbit
+            out["closed_form_if_invariant"]["fixed_point_dq1_minus"] = out.pop("fixed_point_dq1_minus")
+            out["periodic_as_stated"] = bool(orbit["exists"] and abs(ref - orbit["dq1_minus"])
+                                             <= 1e-6 * max(1.0, abs(orbit["dq1_minus"])))
     return out
+
+
+def full_order_orbit(gait, start=None) -> dict:
+    """Fixed point of the full-order map under the default HZD controller, with its step figures."""
+    import numpy as np
+
+    from walker_mj.control.hzd import DEFAULT_CORRECTION_PHASE
+    from walker_mj.exceptions import SimulationError
+    from walker_mj.gait.poincare import full_order_analysis
+
+    ctrl = {"kp": 3200.0, "kd": 320.0, "correction_phase": DEFAULT_CORRECTION_PHASE}
+    try:
+        pr = full_order_analysis(gait, start=start)
+    except SimulationError as exc:
+        return {"exists": False, "message": str(exc), "controller": ctrl}
+    steps = _one_step(gait, pr.q_minus, pr.dq_minus)
+    return {"exists": True, "controller": ctrl, "fixed_point_z": pr.z.tolist(), "dq1_minus": float(pr.z[2]),
+            "step_period": pr.period, "step_length": pr.step_length, "speed": pr.step_length / pr.period,
+            "max_torque_motor": steps.peak_torque if steps is not None else None,
+            "eigenvalue_moduli": np.abs(pr.eigenvalues).tolist(), "spectral_radius": pr.spectral_radius,
+            "residual": pr.residual}
+
+
+def _one_step(gait, q_minus, dq_minus):
+    """The ideal step record from the post-impact state of (q-, dq-) (None if it fails)."""
+    from walker_mj.control.hzd import HZDController
+    from walker_mj.model.three_link import ThreeLinkModel
+    from walker_mj.sim.ideal import simulate_ideal
+
+    model = ThreeLinkModel(gait.params)
+    q0, dq0, _ = model.impact(q_minus, dq_minus)
+    run = simulate_ideal(model, HZDController(model, gait.vc), q0, dq0, 1, rtol=1e-10, atol=1e-10)
+    return run.steps[0] if run.steps else None
 
 
 def run(args: argparse.Namespace) -> int:
@@ -103,9 +164,16 @@ def run(args: argparse.Namespace) -> int:
         gait = resolve_gait(args.gait)
         if args.gait == "seed":
             stated = float(gait.dq_minus[0])
-    if args.simulate or args.poincare:
+    from walker_mj.gait.invariance import invariance_defect
+    from walker_mj.model.three_link import ThreeLinkModel
+
+    defect = invariance_defect(ThreeLinkModel(gait.params), gait.vc)
+    if not defect.holds():
+        print(f"[evaluate] the gait is NOT impact invariant (defect {defect.worst:.3g}): its closed-form figures do "
+              "not hold; computing the full-order orbit...", file=sys.stderr)
+    elif args.simulate or args.poincare:
         print("[evaluate] full-order checks running...", file=sys.stderr)
-    out = evaluate_to_dict(gait, stated, args.simulate, args.poincare)
+    out = evaluate_to_dict(gait, stated, args.simulate, args.poincare, args.torque_basis)
     json.dump(out, sys.stdout, indent=2)
     print()
     return 0

@@ -29,6 +29,13 @@ from walker_mj.model.actuation import to_motor, to_seed
 from walker_mj.model.three_link import ThreeLinkModel
 
 
+DEFAULT_CORRECTION_PHASE = 0.2
+"""Default phase s_c by which the impact-aware correction vanishes.  Measured in MuJoCo on
+the default gait at the matched contact (scripts/impact_correction_study.py): the peak
+motor torque after touchdown falls from 60.5 N m (1.56x the design peak) without the
+correction to 39.8 N m (1.03x) with s_c = 0.2, with period and dq1- errors no larger."""
+
+
 def _check_positive(name: str, value, allow_none: bool = False):
     if value is None and allow_none:
         return None
@@ -49,7 +56,9 @@ class HZDController(Controller):
         torque_limit: Motor torque limit [N m]: both motor torques (tau_stance,
             tau_swing) are clipped to [-limit, limit] (None: no limit).
         correction_phase: Phase s_c by which the impact-aware correction vanishes
-            (0 < s_c <= 1), or None for the plain outputs.
+            (0 < s_c <= 1; default :data:`DEFAULT_CORRECTION_PHASE`), or None for the
+            plain outputs.  It is armed by :meth:`on_impact`; until the first call the
+            outputs are the plain ones.
 
     Attributes:
         n_saturated: Control evaluations at which a motor was clipped (since
@@ -60,7 +69,7 @@ class HZDController(Controller):
 
     def __init__(self, model: ThreeLinkModel, constraints: VirtualConstraints, kp: float = 3200.0,
                  kd: float = 320.0, torque_limit: float | None = None,
-                 correction_phase: float | None = None) -> None:
+                 correction_phase: float | None = DEFAULT_CORRECTION_PHASE) -> None:
         self.model = model
         self.vc = constraints
         self.kp = _check_positive("kp", kp)
