@@ -11,6 +11,7 @@ them to the two hip motors (tau_stance = -(u2 + u3), tau_swing = u2).
 from __future__ import annotations
 
 import abc
+import math
 from typing import Callable
 
 import numpy as np
@@ -39,6 +40,12 @@ class Controller(abc.ABC):
             u = self.torque(np.array([q1, q2, q3]), np.array([d1, d2, d3]))
             return float(u[0]), float(u[1])
         return law
+
+    def phase(self, q1: float) -> float:
+        """The gait phase s(q1) the controller tracks (NaN for a law without one).
+
+        Engines use it only for bookkeeping (records, perturbation hooks)."""
+        return math.nan
 
     def __call__(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         """Same as :meth:`torque`."""

@@ -43,7 +43,7 @@ class StepRecord:
         dq1_minus: Stance-leg rate just before touchdown [rad/s].
         q_minus: Configuration just before touchdown (seed coordinates) [rad].
         dq_minus: Joint rates just before touchdown [rad/s].
-        peak_torque: Largest |u_i| during the step [N m].
+        peak_torque: Largest motor torque max(|tau_stance|, |tau_swing|) during the step [N m].
         peak_normal_force: Largest stance vertical ground force during the step [N].
         slip: True slip of the stance foot's rolling contact point over the stance phase,
             from the end of its own impact to its release at this step's touchdown [m] (0 ideal).
