@@ -9,6 +9,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import numbers
 from pathlib import Path
 from typing import Any, Mapping
 
@@ -39,12 +40,7 @@ class WalkerParams:
 
     def __post_init__(self) -> None:
         for name in _FIELDS:
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise ParamsError(f"parameter '{name}' must be a number, got {value!r}")
-            if not math.isfinite(value) or value <= 0.0:
-                raise ParamsError(f"parameter '{name}' must be positive and finite, got {value!r}")
-            object.__setattr__(self, name, float(value))
+            object.__setattr__(self, name, positive_number(getattr(self, name), f"parameter '{name}'"))
 
     @property
     def m_total(self) -> float:
@@ -84,17 +80,47 @@ class WalkerParams:
     @classmethod
     def from_json(cls, path_or_text: str | Path) -> "WalkerParams":
         """Load from a JSON file path (or a JSON string starting with '{')."""
+        from walker_mj.util.jsonfile import parse_json, read_json
+
         text = str(path_or_text)
         if not text.lstrip().startswith("{"):
-            from walker_mj.util.jsonfile import read_json
-
-            return cls.from_dict(read_json(text, "parameter file", ParamsError))
-        try:
-            data = json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise ParamsError(f"parameters are not valid JSON: {exc}") from None
-        return cls.from_dict(data)
+            data = read_json(text, "parameter file", ParamsError)
+            try:
+                return cls.from_dict(data)
+            except ParamsError as exc:
+                raise ParamsError(f"parameter file '{text}': {exc}") from None
+        return cls.from_dict(parse_json(text, "parameters", ParamsError))
 
     def replace(self, **changes: float) -> "WalkerParams":
         """Return a copy with some fields changed (validated)."""
         return dataclasses.replace(self, **changes)
+
+
+def real_number(value: Any, what: str, error: type[Exception] = ParamsError) -> float:
+    """``value`` as a finite float: any real number type (numpy's included), not a bool or a string.
+
+    Raises:
+        error: "<what> must be a finite number, got ..." (also for integers too large for a float).
+    """
+    if isinstance(value, bool) or not isinstance(value, numbers.Real) or type(value).__name__ == "bool_":
+        raise error(f"{what} must be a number, got {value!r}")
+    try:
+        result = float(value)
+    except (OverflowError, ValueError):
+        result = math.inf
+    if not math.isfinite(result):
+        raise error(f"{what} must be a finite number, got {_short(value)}")
+    return result
+
+
+def positive_number(value: Any, what: str, error: type[Exception] = ParamsError) -> float:
+    """``value`` as a positive finite float (see :func:`real_number`)."""
+    result = real_number(value, what, error)
+    if result <= 0.0:
+        raise error(f"{what} must be positive and finite, got {value!r}")
+    return result
+
+
+def _short(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 40 else f"{text[:20]}...({len(text)} characters)"

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 
 from walker_mj.cli.common import nonneg_int
@@ -106,6 +105,7 @@ def run(args: argparse.Namespace) -> int:
     if args.simulate or args.poincare:
         print("[evaluate] full-order checks running...", file=sys.stderr)
     out = evaluate_to_dict(gait, stated, args.simulate, args.poincare)
-    json.dump(out, sys.stdout, indent=2)
-    print()
+    from walker_mj.cli.common import print_json
+
+    print_json(out)
     return 0

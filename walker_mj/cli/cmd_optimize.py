@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 
 from walker_mj.cli.common import check_output, parse_float, pos_float, pos_int
@@ -79,6 +78,7 @@ def run(args: argparse.Namespace) -> int:
         gait.save(args.out, force=True)
         print(f"[optimize] wrote {args.out}", file=sys.stderr)
     else:
-        json.dump(gait.to_dict(), sys.stdout, indent=2)
-        print()
+        from walker_mj.cli.common import print_json
+
+        print_json(gait.to_dict())
     return 0

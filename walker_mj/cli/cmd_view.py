@@ -9,7 +9,6 @@ time (``--speed`` scales it).  Closing the window ends the run.
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 import time
 
@@ -50,8 +49,9 @@ class _ViewerHook:
 def run(args: argparse.Namespace) -> int:
     """Execute ``view``."""
     gait = resolve_gait(args.gait)  # validate the input before anything else
-    if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
-        raise WalkerError("view needs a display (DISPLAY is not set); use 'walker-mj render' for off-screen video")
+    from walker_mj.util.display import require_display
+
+    require_display()  # one line, not GLFW's own warning, when the display cannot be opened
     import mujoco.viewer
 
     from walker_mj.control.hzd import HZDController

@@ -66,9 +66,19 @@ def resolve_gait(spec: str) -> Gait:
 
 
 def check_output(path: str | Path | None, force: bool) -> None:
-    """Refuse an existing output file unless --force (before any work starts)."""
+    """Before any work starts: refuse an output path no write could succeed on (a folder, a parent
+    that is a file, a read-only folder) and, unless --force, an existing file (the path is then
+    reserved: the final write will not replace a file that appears meanwhile)."""
     if path is not None:
         check_writable(path, force)
 
 
-__all__ = ["GaitError", "add_gait_argument", "check_output", "nonneg_int", "parse_float", "parse_int", "pos_float", "pos_int", "resolve_gait"]
+def print_json(obj) -> None:
+    """Print ``obj`` on stdout as standard JSON (non-finite numbers as null, listed under "non_finite")."""
+    from walker_mj.util.jsonfile import dumps_json
+
+    print(dumps_json(obj, indent=2))
+
+
+__all__ = ["GaitError", "add_gait_argument", "check_output", "nonneg_int", "parse_float", "parse_int", "pos_float", "pos_int",
+           "print_json", "resolve_gait"]

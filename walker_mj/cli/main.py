@@ -4,7 +4,10 @@ Each sub-command lives in its own module ``walker_mj.cli.cmd_<name>`` exposing
 ``register(subparsers)``; the parser it adds sets ``func`` to a callable taking
 the parsed arguments and returning an exit code.  Errors the package raises on
 purpose (:class:`~walker_mj.exceptions.WalkerError`) become one line on stderr and
-exit code 2, never a traceback.
+exit code 2, never a traceback.  SIGTERM and SIGHUP are handled like Ctrl-C
+(temporary files removed, exit 128 + the signal number); a closed standard output
+(``walker-mj evaluate | head -1``) ends the command quietly with exit 141, a full
+one (``> /dev/full``) with one error line.
 """
 
 from __future__ import annotations
@@ -14,6 +17,8 @@ import importlib
 import sys
 
 from walker_mj.exceptions import WalkerError
+from walker_mj.util.signals import Terminated, terminate_as_exception
+from walker_mj.util.stdio import StdoutClosed, guarded_stdout
 
 COMMANDS = ["simulate", "demo", "render", "optimize", "evaluate", "sweep", "view", "compare"]
 """Sub-command modules, in the order ``--help`` lists them."""
@@ -43,13 +48,28 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        return int(args.func(args) or 0)
+        with terminate_as_exception(), guarded_stdout():
+            return int(args.func(args) or 0)
+    except StdoutClosed:
+        return 141  # 128 + SIGPIPE, quietly, as a well-behaved filter does
     except WalkerError as exc:
-        print(f"walker-mj: error: {exc}", file=sys.stderr)
-        return 2
+        return _fail(str(exc), 2)
     except KeyboardInterrupt:
-        print("walker-mj: interrupted", file=sys.stderr)
-        return 130
+        return _fail("interrupted", 130, "")
+    except Terminated as exc:
+        return _fail(str(exc), exc.exit_code, "")
+    except OSError as exc:  # a file-system problem no check above foresaw: still one line
+        where = f": '{exc.filename}'" if getattr(exc, "filename", None) else ""
+        return _fail(f"{exc.strerror or exc}{where}", 2)
+
+
+def _fail(message: str, code: int, kind: str = "error: ") -> int:
+    """Print ``walker-mj: <kind><message>`` on stderr; return ``code``."""
+    try:
+        print(f"walker-mj: {kind}{message}", file=sys.stderr)
+    except OSError:
+        pass
+    return code
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -24,6 +24,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from walker_mj.exceptions import GaitError
+from walker_mj.gait.gaitfile import MAX_DEGREE
 from walker_mj.gait.zero_dynamics import ZeroDynamics
 
 
@@ -77,8 +78,8 @@ class DesignSettings:
     def __post_init__(self) -> None:
         if isinstance(self.degree, bool) or not isinstance(self.degree, int) or self.degree < 4:
             raise GaitError(f"Bezier degree must be an integer >= 4, got {self.degree!r}")
-        if self.degree > 12:
-            raise GaitError(f"Bezier degree {self.degree} is too high (at most 12)")
+        if self.degree > MAX_DEGREE:
+            raise GaitError(f"Bezier degree {self.degree} is too high (at most {MAX_DEGREE})")
         if not (0.0 < self.mu <= 5.0):
             raise GaitError(f"friction coefficient must be in (0, 5], got {self.mu}")
         if not (0.0 <= self.clearance < 0.5):

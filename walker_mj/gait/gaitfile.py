@@ -16,6 +16,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import numbers
 from pathlib import Path
 from typing import Any, Mapping
 
@@ -27,7 +28,10 @@ from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.params import WalkerParams
 
 _TOP_KEYS = {"params", "degree", "alpha", "q1_plus", "q1_minus", "fixed_point", "metrics"}
-_OPTIONAL_KEYS = {"name", "description", "design"}
+_OPTIONAL_KEYS = {"name", "description", "design", "non_finite"}
+
+MAX_DEGREE = 12
+"""Highest Bezier degree of a gait (the design limit; beyond it the Bernstein basis is ill-conditioned)."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -80,8 +84,9 @@ class Gait:
     def save(self, path: str | Path, force: bool = True) -> Path:
         """Write the gait file atomically."""
         from walker_mj.util.atomic import atomic_write_text
+        from walker_mj.util.jsonfile import dumps_json
 
-        return atomic_write_text(path, json.dumps(self.to_dict(), indent=2) + "\n", force=force)
+        return atomic_write_text(path, dumps_json(self.to_dict(), indent=2) + "\n", force=force)
 
     @classmethod
     def from_dict(cls, data: Any, source: str = "gait") -> "Gait":
@@ -103,8 +108,8 @@ class Gait:
         except ParamsError as exc:
             raise GaitError(f"{source}: field 'params': {exc}") from None
         degree = data["degree"]
-        if isinstance(degree, bool) or not isinstance(degree, int) or degree < 3:
-            raise GaitError(f"{source}: field 'degree' must be an integer >= 3")
+        if isinstance(degree, bool) or not isinstance(degree, int) or not 3 <= degree <= MAX_DEGREE:
+            raise GaitError(f"{source}: field 'degree' must be an integer in [3, {MAX_DEGREE}], got {_short(degree)}")
         alpha = _number_array(data["alpha"], "alpha", source, (2, degree + 1))
         q1p = _number(data["q1_plus"], "q1_plus", source)
         q1m = _number(data["q1_minus"], "q1_minus", source)
@@ -120,7 +125,7 @@ class Gait:
             vc = VirtualConstraints(alpha, q1p, q1m)
         except GaitError as exc:
             raise GaitError(f"{source}: {exc}") from None
-        extra = {k: data[k] for k in _OPTIONAL_KEYS - {"name"} if k in data}
+        extra = {k: data[k] for k in _OPTIONAL_KEYS - {"name", "non_finite"} if k in data}
         return cls(params=params, vc=vc, q_minus=q_minus, dq_minus=dq_minus, metrics=dict(metrics),
                    name=str(data.get("name", "")), extra=extra)
 
@@ -132,19 +137,55 @@ class Gait:
         return cls.from_dict(read_json(path, "gait file", GaitError), source=str(path))
 
 
+def _short(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 40 else f"{text[:20]}...({len(text)} characters)"
+
+
+def _is_number(value: Any) -> bool:
+    """A real number (numpy's included), not a bool and not a string."""
+    return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
+
+
 def _number(value: Any, name: str, source: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise GaitError(f"{source}: field '{name}' must be a finite number")
-    return float(value)
+    if not _is_number(value):
+        raise GaitError(f"{source}: field '{name}' must be a finite number, got {_short(value)}")
+    try:
+        result = float(value)
+    except OverflowError:
+        result = math.inf
+    if not math.isfinite(result):
+        raise GaitError(f"{source}: field '{name}' must be a finite number, got {_short(value)}")
+    return result
+
+
+def _shape_of(value: Any) -> list[int] | str:
+    """The nested-list shape of ``value`` (for the message), or a word when it has none."""
+    shape: list[int] = []
+    while isinstance(value, (list, tuple)):
+        shape.append(len(value))
+        if not value:
+            break
+        value = value[0]
+    return shape
 
 
 def _number_array(value: Any, name: str, source: str, shape: tuple[int, ...]) -> np.ndarray:
+    """A nested list of exactly ``shape`` holding finite real numbers (no strings, no booleans)."""
+    def flat(v: Any, dims: tuple[int, ...]) -> list:
+        if not dims:
+            if not _is_number(v):
+                raise GaitError(f"{source}: field '{name}' must be an array of numbers, found {_short(v)}")
+            return [v]
+        if not isinstance(v, (list, tuple)) or len(v) != dims[0]:
+            raise GaitError(f"{source}: field '{name}' must have shape {list(shape)}, got {_shape_of(value)}")
+        return [x for item in v for x in flat(item, dims[1:])]
+
+    items = flat(value, shape)
     try:
-        arr = np.array(value, dtype=float)
-    except (TypeError, ValueError):
-        raise GaitError(f"{source}: field '{name}' must be an array of numbers") from None
-    if arr.shape != shape:
-        raise GaitError(f"{source}: field '{name}' must have shape {list(shape)}, got {list(arr.shape)}")
+        arr = np.array([float(x) for x in items], dtype=float).reshape(shape)
+    except OverflowError:
+        arr = np.full(shape, np.inf)
     if not np.all(np.isfinite(arr)):
         raise GaitError(f"{source}: field '{name}' must be finite")
     return arr

@@ -208,6 +208,10 @@ class ThreeLinkModel:
         """Single-support forward dynamics ddq = D^-1 (B u - C dq - G) [rad/s^2]."""
         rhs = -self.H(q, dq)
         if u is not None:
+            u = np.asarray(u, dtype=float)
+            if u.shape[-1:] != (self.B.shape[1],):
+                raise ValueError(f"u must have {self.B.shape[1]} entries (u2, u3) in its last axis, "
+                                 f"got shape {u.shape}")
             rhs = rhs + np.einsum("ab,...b->...a", self.B, u)
         return np.linalg.solve(self.D(q), rhs[..., None])[..., 0]
 

@@ -36,6 +36,9 @@ import numpy as np
 
 from walker_mj.exceptions import SimulationError
 from walker_mj.params import WalkerParams
+from walker_mj.util.mjlog import route_mujoco_warnings
+
+route_mujoco_warnings()  # no MUJOCO_LOG.TXT in the working folder, nothing on stdout
 
 FOOT_RADIUS = 0.001
 """Radius of the foot collision spheres [m] (the sphere's lowest point is r below the hip)."""

@@ -1,13 +1,23 @@
-"""Atomic file output: write to a temporary file in the same folder, then rename.
+"""Atomic, exclusive file output: write a temporary file in the same folder, then publish it.
 
 An interrupted run never leaves a truncated result file: either the old file (or
-none) or the complete new one is there.
+none) or the complete new one is there.  Without ``force`` the result is
+published with ``os.link`` (which fails when the name exists), so a file that
+appeared at the output path while the run was working is never replaced, and of
+two concurrent writers only the first one wins.
+
+:func:`check_writable` is the one place that judges an output path: a folder, a
+parent that is a file, a folder without write permission and (without
+``force``) an existing file are refused with one clear line.  The command line
+calls it before any work starts; :func:`atomic_path` calls it again at write time.
+A path checked with ``force=False`` stays reserved: a later write to it in this
+process is exclusive even if the writer passes ``force=True``.
 """
 
 from __future__ import annotations
 
 import contextlib
-import json
+import errno
 import os
 import tempfile
 from pathlib import Path
@@ -16,40 +26,124 @@ from typing import Any, Iterator
 from walker_mj.exceptions import WalkerError
 
 
-class OutputExistsError(WalkerError, FileExistsError):
+class OutputError(WalkerError, OSError):
+    """An output path cannot be written (a folder, a parent that is a file, no permission, disk full)."""
+
+
+class OutputExistsError(OutputError, FileExistsError):
     """An output file exists and overwriting was not allowed."""
 
 
-def check_writable(path: str | Path, force: bool = True) -> Path:
-    """Return ``path`` as a Path; refuse an existing file unless ``force``."""
+_RESERVED: set[str] = set()
+"""Absolute output paths checked without --force in this process (published exclusively)."""
+
+
+def _key(path: Path) -> str:
+    return os.path.abspath(path)
+
+
+def _existing_ancestor(path: Path) -> Path:
+    """The nearest ancestor of ``path`` (not itself) that exists."""
+    parent = Path(os.path.abspath(path)).parent
+    while not os.path.lexists(parent) and parent != parent.parent:
+        parent = parent.parent
+    return parent
+
+
+def check_location(path: str | Path) -> Path:
+    """Refuse an output path that no write could succeed on, whatever ``--force`` says.
+
+    Raises:
+        OutputError: ``path`` is a folder or not a regular file, a parent is a file,
+            or the folder it goes into cannot be written by this user.
+    """
     path = Path(path)
-    if path.exists() and not force:
-        raise OutputExistsError(f"output '{path}' exists (use --force to overwrite)")
+    if path.is_dir():
+        raise OutputError(f"output '{path}' is a folder, not a file")
+    if os.path.lexists(path) and not (path.is_file() or path.is_symlink()):
+        raise OutputError(f"output '{path}' exists and is not a regular file")
+    anc = _existing_ancestor(path)
+    if not anc.is_dir():
+        raise OutputError(f"cannot create output '{path}': '{anc}' is a file, not a folder")
+    if not os.access(anc, os.W_OK | os.X_OK):
+        raise OutputError(f"cannot write output '{path}': folder '{anc}' is not writable (permission denied)")
     return path
+
+
+def check_writable(path: str | Path, force: bool = True) -> Path:
+    """Return ``path`` as a Path after :func:`check_location`; without ``force`` refuse an existing
+    file and reserve the path for an exclusive write."""
+    path = check_location(path)
+    if not force:
+        if os.path.lexists(path):
+            raise OutputExistsError(f"output '{path}' exists (use --force to overwrite)")
+        _RESERVED.add(_key(path))
+    return path
+
+
+def _publish(tmp: Path, path: Path, exclusive: bool) -> None:
+    """Move the finished temporary file onto ``path`` (never replacing a file when ``exclusive``)."""
+    if not exclusive:
+        os.replace(tmp, path)
+        return
+    try:
+        os.link(tmp, path)
+    except FileExistsError:
+        raise OutputExistsError(f"output '{path}' appeared while this run was working; it was not "
+                                f"overwritten (use --force to overwrite)") from None
+    except OSError as exc:  # a file system without hard links: claim the name first, then rename onto it
+        if exc.errno not in (errno.EPERM, errno.EOPNOTSUPP, errno.ENOTSUP, errno.EMLINK, errno.EXDEV):
+            raise
+        try:
+            os.close(os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600))
+        except FileExistsError:
+            raise OutputExistsError(f"output '{path}' appeared while this run was working; it was not "
+                                    f"overwritten (use --force to overwrite)") from None
+        os.replace(tmp, path)
+        return
+    os.unlink(tmp)
+
+
+def _make_temporary(path: Path, suffix: str) -> Path:
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=suffix)
+    except OSError as exc:
+        raise OutputError(f"cannot write output '{path}': {exc.strerror or exc}") from None
+    os.close(fd)
+    # mkstemp creates 0600 files; give the result the usual permissions (0666 less the umask)
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(tmp, 0o666 & ~umask)
+    return Path(tmp)
 
 
 @contextlib.contextmanager
 def atomic_path(path: str | Path, force: bool = True, suffix: str | None = None) -> Iterator[Path]:
-    """Yield a temporary path next to ``path``; rename it onto ``path`` on success.
+    """Yield a temporary path next to ``path``; publish it onto ``path`` on success.
 
-    On an exception the temporary file is removed and ``path`` is left untouched.
+    On any exception (SIGTERM included, see :mod:`walker_mj.util.signals`) the
+    temporary file is removed and ``path`` is left untouched.  Without ``force``
+    (or when ``path`` was reserved by :func:`check_writable`) an existing file is
+    never replaced, even one that appeared during the run.
+
+    Raises:
+        OutputExistsError: the file exists (or appeared) and overwriting is not allowed.
+        OutputError: the path cannot be written (see :func:`check_location`), or writing failed.
     """
     path = check_writable(path, force)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=suffix or path.suffix or ".tmp")
-    os.close(fd)
-    tmp_path = Path(tmp)
-    # mkstemp creates 0600 files; give the result the usual permissions (0666 less the umask)
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(tmp_path, 0o666 & ~umask)
+    exclusive = not force or _key(path) in _RESERVED
+    tmp = _make_temporary(path, suffix or path.suffix or ".tmp")
     try:
-        yield tmp_path
-        os.replace(tmp_path, path)
-    except BaseException:
+        yield tmp
+        _publish(tmp, path, exclusive)
+    except BaseException as exc:
         with contextlib.suppress(FileNotFoundError):
-            tmp_path.unlink()
+            tmp.unlink()
+        if isinstance(exc, OSError) and not isinstance(exc, WalkerError):
+            raise OutputError(f"writing '{path}' failed: {exc.strerror or exc}") from None
         raise
+    _RESERVED.discard(_key(path))
 
 
 def atomic_write_text(path: str | Path, text: str, force: bool = True) -> Path:
@@ -68,6 +162,8 @@ def atomic_write_bytes(path: str | Path, data: bytes, force: bool = True) -> Pat
 
 
 def atomic_write_json(path: str | Path, obj: Any, force: bool = True) -> Path:
-    """Serialise ``obj`` to JSON first, then write it atomically (sorted keys, stable)."""
-    text = json.dumps(obj, indent=2, sort_keys=True, allow_nan=True) + "\n"
-    return atomic_write_text(path, text, force)
+    """Serialise ``obj`` to standard JSON first (see :func:`walker_mj.util.jsonfile.dumps_json`),
+    then write it atomically (sorted keys, stable)."""
+    from walker_mj.util.jsonfile import dumps_json
+
+    return atomic_write_text(path, dumps_json(obj, indent=2, sort_keys=True) + "\n", force)
