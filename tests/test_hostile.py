@@ -293,6 +293,45 @@ def test_sweep_workers_exit_when_parent_dies(sig, tmp_path):
             pass
 
 
+def _children_of(pid: int) -> list[int]:
+    """Process ids whose parent is ``pid`` (from /proc/*/stat)."""
+    kids = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid:
+            kids.append(int(stat.parent.name))
+    return kids
+
+
+@pytest.mark.skipif(not Path("/proc/self").exists(), reason="needs /proc")
+def test_sigterm_to_sweep_command_stops_workers(tmp_path):
+    """walker-mj sweep with 2 jobs, SIGTERM to the parent: exit 143, its workers gone, no output or temporary."""
+    proc = subprocess.Popen([sys.executable, "-m", "walker_mj.cli.main", "sweep", "torque_limit", "--n", "4",
+                             "--steps", "200", "--jobs", "2", "--quiet", "--out", str(tmp_path / "out")],
+                            env=ENV, cwd=tmp_path, start_new_session=True, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + LIMIT
+        while len(kids := _children_of(proc.pid)) < 2 and time.monotonic() < deadline and proc.poll() is None:
+            time.sleep(0.05)
+        assert len(kids) >= 2, "the sweep's workers did not start"
+        time.sleep(0.5)  # let the workers start their runs
+        proc.send_signal(signal.SIGTERM)
+        _, err = proc.communicate(timeout=LIMIT)
+        assert proc.returncode == 143 and "Traceback" not in err, err
+        assert _children_gone(kids, 5.0), f"workers {kids} outlived the sweep"
+        out = tmp_path / "out"
+        assert not out.exists() or not any(out.iterdir())
+    finally:
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+
+
 # ---------------------------------------------------------------------- standard JSON, stdout
 def _strict_json(text: str):
     def bad(constant):

@@ -17,6 +17,7 @@ import importlib
 import sys
 
 from walker_mj.exceptions import WalkerError
+from walker_mj.util.atomic import reservation_scope
 from walker_mj.util.signals import Terminated, terminate_as_exception
 from walker_mj.util.stdio import StdoutClosed, guarded_stdout
 
@@ -45,10 +46,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the process exit code."""
-    parser = build_parser()
-    args = parser.parse_args(argv)
     try:
-        with terminate_as_exception(), guarded_stdout():
+        with terminate_as_exception(), guarded_stdout(), reservation_scope():
+            args = build_parser().parse_args(argv)  # usage errors: SystemExit(2) with one line
             return int(args.func(args) or 0)
     except StdoutClosed:
         return 141  # 128 + SIGPIPE, quietly, as a well-behaved filter does

@@ -38,6 +38,16 @@ _RESERVED: set[str] = set()
 """Absolute output paths checked without --force in this process (published exclusively)."""
 
 
+@contextlib.contextmanager
+def reservation_scope() -> Iterator[None]:
+    """Reservations made inside the block end with it (one command-line run is one scope)."""
+    before = set(_RESERVED)
+    try:
+        yield
+    finally:
+        _RESERVED.intersection_update(before)
+
+
 def _key(path: Path) -> str:
     return os.path.abspath(path)
 
