@@ -190,6 +190,29 @@ def test_concurrent_writers_without_force_one_wins(tmp_path):
     assert sorted(x.name for x in tmp_path.iterdir()) == ["r.md"]
 
 
+def test_exclusive_publish_without_hard_links(tmp_path):
+    """On a file system without hard links (os.link fails with EPERM) the exclusive publish still
+    creates a new file and refuses one that appeared, leaving no temporary."""
+    p = py(f"""
+        import errno, os
+        from walker_mj.util.atomic import OutputExistsError, atomic_path, atomic_write_text
+        def no_link(*a, **k):
+            raise OSError(errno.EPERM, "Operation not permitted")
+        os.link = no_link
+        d = {str(tmp_path)!r}
+        atomic_write_text(d + "/new.txt", "new", force=False)
+        try:
+            with atomic_path(d + "/old.txt", force=False) as tmp:
+                tmp.write_text("replaced")
+                open(d + "/old.txt", "w").write("old")  # appears after the check, before the publish
+        except OutputExistsError:
+            print("refused")
+    """, tmp_path)
+    assert p.returncode == 0 and p.stdout.strip() == "refused", p.stderr
+    assert (tmp_path / "new.txt").read_text() == "new" and (tmp_path / "old.txt").read_text() == "old"
+    assert sorted(x.name for x in tmp_path.iterdir()) == ["new.txt", "old.txt"]
+
+
 # ---------------------------------------------------------------------- SIGTERM in the write window
 _TERM_IN = {
     # (module, class or None, function): SIGTERM to this process right after that call, mid-write
