@@ -11,7 +11,6 @@ the full-order Poincare map under the controller) and reports its figures, with
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 
 from walker_mj.cli.common import nonneg_int
@@ -174,6 +173,7 @@ def run(args: argparse.Namespace) -> int:
     elif args.simulate or args.poincare:
         print("[evaluate] full-order checks running...", file=sys.stderr)
     out = evaluate_to_dict(gait, stated, args.simulate, args.poincare, args.torque_basis)
-    json.dump(out, sys.stdout, indent=2)
-    print()
+    from walker_mj.cli.common import print_json
+
+    print_json(out)
     return 0

@@ -37,6 +37,9 @@ import numpy as np
 from walker_mj.exceptions import SimulationError
 from walker_mj.params import WalkerParams
 from walker_mj.sim.mujoco_settings import FOOT_GEOMS, MOTORS, MujocoSettings, cone_enum, integrator_enum
+from walker_mj.util.mjlog import route_mujoco_warnings
+
+route_mujoco_warnings()  # no MUJOCO_LOG.TXT in the working folder, nothing on stdout
 
 ROT_INERTIA = 1e-9
 """Rotational inertia given to every point-mass body [kg m^2] (MuJoCo needs > 0)."""
