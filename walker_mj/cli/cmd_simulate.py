@@ -89,8 +89,8 @@ def run(args: argparse.Namespace) -> int:
     plot_paths = [] if args.no_plots else plot_targets(args)
     for path in plot_paths:
         check_output(path, args.force)
-    settings = settings_from_args(args)
     gait = resolve_gait(args.gait)
+    settings = settings_from_args(args)
     check_feasible(gait)
     print(f"simulating {args.steps} steps of gait '{gait.name or args.gait}' in the {args.engine} engine",
           file=sys.stderr)
