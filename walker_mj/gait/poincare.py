@@ -77,14 +77,16 @@ class FullOrderMap:
         model: Plant model (also used by the controller).
         controller: The HZD controller.
         rtol, atol: Integrator tolerances of each step.
+        method: Ideal-engine method, "dop853" (fast) or "solve_ivp" (the reference).
     """
 
     def __init__(self, model: ThreeLinkModel, controller: HZDController, rtol: float = 1e-11,
-                 atol: float = 1e-11) -> None:
+                 atol: float = 1e-11, method: str = "dop853") -> None:
         self.model = model
         self.controller = controller
         self.rtol = rtol
         self.atol = atol
+        self.method = method
 
     def step(self, z: np.ndarray) -> tuple[np.ndarray, float, float]:
         """One application of P: returns (P(z), step period [s], step length [m]).
@@ -94,8 +96,9 @@ class FullOrderMap:
         """
         q_m, dq_m = z_to_state(z)
         q_p, dq_p, _ = self.model.impact(q_m, dq_m)
+        self.controller.on_impact(q_p, dq_p)  # P starts with an impact: the controller sees it
         run = simulate_ideal(self.model, self.controller, q_p, dq_p, n_steps=1, rtol=self.rtol,
-                             atol=self.atol, sample_dt=0.05)
+                             atol=self.atol, sample_dt=0.05, method=self.method)
         if run.status != "ok" or not run.steps:
             raise SimulationError(f"Poincare map: step did not complete ({run.status}: {run.message})")
         st = run.steps[0]

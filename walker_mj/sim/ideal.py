@@ -1,110 +1,244 @@
 """Ideal hybrid simulator: rigid single support, instantaneous inelastic impacts.
 
-Continuous phase: dx/dt = f(x) + g(x) u with the stance foot pinned, integrated
-by ``scipy.integrate.solve_ivp``.  Impact: when the swing foot reaches the ground
-moving down while the guard is armed (swing foot at least
-:data:`~walker_mj.sim.records.ARM_DISTANCE` ahead of the stance foot), the impact
-map with relabelling gives the next step's initial state.  Falls and numerical
-failures end the run with a status, never an exception.
+Continuous phase: dx/dt = f(x) + g(x) u with the stance foot pinned.  The default
+method ("dop853") integrates the scalar closed form of the plant
+(:mod:`walker_mj.sim.scalar_plant`) under the controller's scalar law
+(``controller.scalar()``) with scipy's Fortran DOP853 and exact event location
+(:mod:`walker_mj.sim.phase_integrator`); "solve_ivp" is the reference (numpy
+right-hand side under ``scipy.integrate.solve_ivp``), kept to check the fast path.
+
+Impact: when the swing foot reaches the ground moving down while the guard is armed
+(swing foot at least :data:`~walker_mj.sim.records.ARM_DISTANCE` ahead of the stance
+foot), the impact map with relabelling gives the next step's initial state, and the
+engine calls ``controller.on_impact(q_plus, dq_plus)``.
+
+The pinned stance foot is only physical while the ground can push (normal force
+Fy > 0) and, with a friction coefficient ``mu``, while |Fx| <= mu Fy; the impact
+impulse must push too.  A run that needs otherwise ends ``lost_contact`` there.  A
+step that exhausts its work budget (accepted integrator steps) or wall-clock budget
+ends ``diverged``.  Falls and numerical failures end the run with a status, never an
+exception.
 """
 
 from __future__ import annotations
 
+import math
+import warnings
 from typing import Callable
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from walker_mj.control.base import Controller
 from walker_mj.model.three_link import ThreeLinkModel
+from walker_mj.sim.phase_integrator import ClosedLoopRHS, Event, hermite_sample, integrate_phase
 from walker_mj.sim.records import ARM_DISTANCE, RunResult, StepRecord
+from walker_mj.sim.scalar_plant import ScalarPlant
 
-Controller = Callable[[np.ndarray, np.ndarray], np.ndarray]
+ControllerLike = Controller | Callable[[np.ndarray, np.ndarray], np.ndarray]
+
+METHODS = ("dop853", "solve_ivp")
+
+FALL_HIP = 0.5
+"""The robot has fallen when the hip is below this fraction of the leg length."""
 
 
-def _step_once(model: ThreeLinkModel, controller: Controller, q0: np.ndarray, dq0: np.ndarray,
-               t0: float, t_max: float, rtol: float, atol: float):
-    """Integrate one single-support phase until an armed impact, a fall or t_max."""
+def scalar_law(controller: ControllerLike):
+    """The controller's pure-float law f(q1, q2, q3, dq1, dq2, dq3) -> (u2, u3) [N m].
+
+    A :class:`Controller` gives its own ``scalar()``; a plain callable (q, dq) -> u is wrapped.
+    """
+    if isinstance(controller, Controller):
+        if type(controller).scalar is Controller.scalar:
+            fast = _fast_hzd(controller)
+            if fast is not None:
+                return fast
+        return controller.scalar()
+
+    def law(q1, q2, q3, d1, d2, d3):
+        u = controller(np.array([q1, q2, q3]), np.array([d1, d2, d3]))
+        return float(u[0]), float(u[1])
+    return law
+
+
+def _fast_hzd(controller: Controller):
+    """The MuJoCo loop's scalar HZD law for an HZD controller that has no ``scalar()`` of its own yet."""
+    from walker_mj.control.hzd import HZDController
+
+    if type(controller) is not HZDController:
+        return None
+    try:
+        from walker_mj.sim.mujoco_sim import FastHZD
+    except ImportError:
+        return None
+    return FastHZD(controller).torque
+
+
+def _events(plant: ScalarPlant) -> list[Event]:
+    r = plant.r
+
+    def touch(y, f):
+        return plant.foot_height(y[0], y[1]), plant.foot_height_rate(y[0], y[1], y[3], y[4])
+
+    def hip(y, f):
+        return plant.hip_height(y[0]) - FALL_HIP * r, -r * math.sin(y[0]) * y[3]
+
+    def reverse(y, f):
+        return y[3], f[3]
+
+    return [Event("touch", touch, -1), Event("fall", hip, -1), Event("reverse", reverse, +1)]
+
+
+def contact_check(plant: ScalarPlant, mu: float | None):
+    """check(t, y, f, u2, u3) -> '' or why the pinned stance foot cannot hold (lift-off or slip)."""
+
+    def check(t, y, f, u2, u3):
+        fx, fy = plant.stance_force(y[0], y[1], y[2], y[3], y[4], y[5], f[3], f[4], f[5])
+        if not fy > 0.0:
+            return f"stance foot lifts off at t={t:.4f} s (normal force {fy:.4g} N)"
+        if mu is not None and abs(fx) > mu * fy:
+            return f"stance foot slips at t={t:.4f} s (|Fx/Fy| = {abs(fx) / fy:.3g} > mu = {mu:g})"
+        return ""
+    return check
+
+
+def _step_fast(plant: ScalarPlant, rhs: ClosedLoopRHS, q0, dq0, t0, t_max, rtol, atol, mu, budget):
+    """One single-support phase on DOP853: (sampler, outcome, message, (t_e, x_e) or None, t_end)."""
+    r = plant.r
+
+    def accept(name, y):
+        return name != "touch" or plant.foot_ahead(y[0], y[1]) >= ARM_DISTANCE
+
+    ph = integrate_phase(rhs, np.concatenate([q0, dq0]), t0, t_max, rtol, atol, _events(plant), accept,
+                         contact_check(plant, mu), max_points=budget[0], wall_budget=budget[1])
+    sampler = lambda ts: hermite_sample(ph, ts)  # noqa: E731
+    if ph.outcome == "event":
+        if ph.event == "touch":
+            return sampler, "impact", "", (ph.t_end, ph.y_end), ph.t_end
+        what = {"fall": f"hip below {FALL_HIP * r:.2f} m", "reverse": "stance leg reversed (falls backwards)"}
+        return sampler, "fell", f"{what[ph.event]} at t={ph.t_end:.3f} s", None, ph.t_end
+    if ph.outcome == "stopped":
+        return sampler, "lost_contact", ph.event, None, ph.t_end
+    if ph.outcome == "failed":
+        return sampler, "diverged", f"{ph.event} at t={ph.t_end:.3f} s", None, ph.t_end
+    return sampler, "no_impact", f"no impact within {t_max:.2f} s of the step start", None, ph.t_end
+
+
+def _step_reference(model: ThreeLinkModel, ddq, q0, dq0, t0, t_max, rtol, atol):
+    """One single-support phase on solve_ivp (the reference; ``ddq(q, dq)`` the closed loop):
+    same return as :func:`_step_fast`."""
     r = model.params.r
 
-    fused = getattr(controller, "model", None) is model and hasattr(controller, "closed_loop")
-
     def rhs(t, x):
-        q, dq = x[:3], x[3:]
-        if fused:
-            ddq = controller.closed_loop(q, dq)[1]
-        else:
-            ddq = model.accel(q, dq, controller(q, dq))
-        return np.concatenate([dq, ddq])
+        return np.concatenate([x[3:], ddq(x[:3], x[3:])])
 
     def height(t, x):
         return model.swing_foot(x[:3])[1]
 
-    height.terminal = True
-    height.direction = -1
-
     def fall(t, x):
-        # hip below half the leg length, or stance leg past horizontal
-        return model.hip(x[:3])[1] - 0.5 * r
-
-    fall.terminal = True
-    fall.direction = -1
+        return model.hip(x[:3])[1] - FALL_HIP * r
 
     def reverse(t, x):
-        # the stance leg stops and rotates back: the robot falls backwards
         return x[3]
 
-    reverse.terminal = True
-    reverse.direction = 1
+    height.terminal = fall.terminal = reverse.terminal = True
+    height.direction, fall.direction, reverse.direction = -1, -1, 1
+    x, t, pieces = np.concatenate([q0, dq0]), t0, []
 
-    x = np.concatenate([q0, dq0])
-    t = t0
-    pieces = []
+    def sampler(ts):
+        xs = np.empty((ts.size, 6))
+        for sol in pieces:
+            lo, hi = sol.t[0], sol.t[-1]
+            mask = (ts >= lo - 1e-12) & (ts <= hi + 1e-12)
+            if np.any(mask):
+                xs[mask] = sol.sol(np.clip(ts[mask], lo, hi)).T
+        return xs
+
     while True:
         sol = solve_ivp(rhs, (t, t0 + t_max), x, method="DOP853", rtol=rtol, atol=atol,
                         events=(height, fall, reverse), dense_output=True)
-        if sol.status == -1 or not np.all(np.isfinite(sol.y)):
-            pieces.append(sol)
-            return pieces, "diverged", sol.message, None
         pieces.append(sol)
+        t_last = float(sol.t[-1])
+        if sol.status == -1 or not np.all(np.isfinite(sol.y)):
+            return sampler, "diverged", sol.message, None, t_last
         if sol.t_events[1].size:
-            return pieces, "fell", f"hip below {0.5 * r:.2f} m at t={sol.t_events[1][0]:.3f} s", None
+            return sampler, "fell", f"hip below {FALL_HIP * r:.2f} m at t={sol.t_events[1][0]:.3f} s", None, t_last
         if sol.t_events[2].size:
-            return pieces, "fell", f"stance leg reversed (falls backwards) at t={sol.t_events[2][0]:.3f} s", None
+            return sampler, "fell", f"stance leg reversed (falls backwards) at t={sol.t_events[2][0]:.3f} s", \
+                None, t_last
         if sol.t_events[0].size:
-            te = float(sol.t_events[0][0])
-            xe = sol.y_events[0][0]
+            te, xe = float(sol.t_events[0][0]), sol.y_events[0][0]
             if model.swing_foot(xe[:3])[0] >= ARM_DISTANCE:
-                return pieces, "impact", "", (te, xe)
-            # touch before the guard is armed (mid-stance pass): keep going
-            t = te + 1e-9
+                return sampler, "impact", "", (te, xe), te
+            t = te + 1e-9  # touch before the guard is armed (mid-stance pass): keep going
             x = sol.sol(t)
             continue
-        return pieces, "no_impact", f"no impact within {t_max:.2f} s of the step start", None
+        return sampler, "no_impact", f"no impact within {t_max:.2f} s of the step start", None, t_last
 
 
-def simulate_ideal(model: ThreeLinkModel, controller: Controller, q0: np.ndarray, dq0: np.ndarray,
+def _reference_controller(model: ThreeLinkModel, controller: ControllerLike):
+    """(q, dq) -> ddq of the reference: the controller's fused closed loop when it runs on the plant."""
+    if getattr(controller, "model", None) is model and hasattr(controller, "closed_loop"):
+        return lambda q, dq: controller.closed_loop(q, dq)[1]
+    return lambda q, dq: model.accel(q, dq, controller(q, dq))
+
+
+def _impact_feasible(F2: np.ndarray, mu: float | None) -> str:
+    """'' or why the impact impulse F2 (horizontal, vertical) [N s] is not one the ground can give."""
+    if not F2[1] > 0.0:
+        return f"impact impulse pulls the foot into the ground (vertical impulse {F2[1]:.4g} N s)"
+    if mu is not None and abs(F2[0]) > mu * F2[1]:
+        return f"impact impulse outside the friction cone (|Ix/Iy| = {abs(F2[0]) / F2[1]:.3g} > mu = {mu:g})"
+    return ""
+
+
+def _first_contact_violation(ts, grf, mu: float | None) -> str:
+    """'' or the first sampled violation of the stance contact (the reference's check)."""
+    bad = np.flatnonzero(~(grf[:, 1] > 0.0) | ((np.abs(grf[:, 0]) > mu * grf[:, 1]) if mu is not None else False))
+    if not bad.size:
+        return ""
+    i = bad[0]
+    if not grf[i, 1] > 0.0:
+        return f"stance foot lifts off at t={ts[i]:.4f} s (normal force {grf[i, 1]:.4g} N)"
+    return f"stance foot slips at t={ts[i]:.4f} s (|Fx/Fy| = {abs(grf[i, 0]) / grf[i, 1]:.3g} > mu = {mu:g})"
+
+
+def simulate_ideal(model: ThreeLinkModel, controller: ControllerLike, q0: np.ndarray, dq0: np.ndarray,
                    n_steps: int, t_max_step: float = 2.0, rtol: float = 1e-9, atol: float = 1e-9,
-                   sample_dt: float = 1e-3, progress: Callable[[str], None] | None = None) -> RunResult:
+                   sample_dt: float = 1e-3, progress: Callable[[str], None] | None = None, *,
+                   mu: float | None = None, method: str = "dop853", max_points: int = 20000,
+                   wall_budget: float = 10.0) -> RunResult:
     """Walk ``n_steps`` steps of the ideal hybrid model under ``controller``.
 
     Args:
         model: The plant (analytic model).
-        controller: Function (q, dq) -> u [N m].
+        controller: A :class:`~walker_mj.control.base.Controller` (or a function (q, dq) -> u [N m]);
+            its ``on_impact`` is called after every impact, its saturation is its own.
         q0, dq0: Initial state, normally a post-impact state [rad, rad/s].
         n_steps: Number of impacts to simulate.
         t_max_step: Longest allowed step duration before ``no_impact`` [s].
         rtol, atol: Integrator tolerances.
         sample_dt: Spacing of the sampled trajectory [s].
         progress: Optional callable(str), called once per completed step.
+        mu: Friction coefficient of the stance foot and the impact (None: no slip limit,
+            the pinned foot's assumption); lift-off (normal force <= 0) is always checked.
+        method: "dop853" (fast, default) or "solve_ivp" (the reference).
+        max_points: Work budget per step: most accepted integrator steps ("dop853").
+        wall_budget: Wall-clock budget per step [s] ("dop853").
 
     Returns:
-        A :class:`RunResult` with per-step records and the sampled trajectory.
+        A :class:`RunResult` with per-step records and the sampled trajectory; status
+        ``ok``, ``fell``, ``no_impact``, ``diverged`` or ``lost_contact``.
     """
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {', '.join(METHODS)}, got {method!r}")
     q = np.asarray(q0, dtype=float).copy()
     dq = np.asarray(dq0, dtype=float).copy()
-    t = 0.0
-    foot_x = 0.0
-    stance = 0
+    law = scalar_law(controller)
+    plant = ScalarPlant(model)
+    rhs = ClosedLoopRHS(plant, law)
+    ref = _reference_controller(model, controller) if method == "solve_ivp" else None
+    t, foot_x, stance = 0.0, 0.0, 0
     steps: list[StepRecord] = []
     cols: dict[str, list] = {k: [] for k in ("t", "q", "dq", "u", "stance", "foot_x")}
     status, message = "ok", ""
@@ -112,38 +246,37 @@ def simulate_ideal(model: ThreeLinkModel, controller: Controller, q0: np.ndarray
     for k in range(n_steps):
         t_start = t
         try:
-            pieces, outcome, msg, event = _step_once(model, controller, q, dq, t, t_max_step, rtol, atol)
-        except (np.linalg.LinAlgError, ValueError, FloatingPointError) as exc:
-            status, message = "diverged", f"step {k}: {exc}"
+            with warnings.catch_warnings(), np.errstate(all="ignore"):
+                warnings.simplefilter("ignore")
+                if ref is None:
+                    sampler, outcome, msg, event, t_end = _step_fast(plant, rhs, q, dq, t, t_max_step, rtol, atol,
+                                                                     mu, (max_points, wall_budget))
+                else:
+                    sampler, outcome, msg, event, t_end = _step_reference(model, ref, q, dq, t, t_max_step,
+                                                                          rtol, atol)
+                ts = np.append(np.arange(np.ceil(t_start / sample_dt) * sample_dt, t_end, sample_dt), t_end)
+                xs = sampler(ts)
+                us = np.array([law(*x) for x in xs.tolist()]).reshape(-1, 2)
+                grf = model.stance_force(xs[:, :3], xs[:, 3:], model.accel(xs[:, :3], xs[:, 3:], us))
+        except (np.linalg.LinAlgError, ValueError, FloatingPointError, ZeroDivisionError, OverflowError) as exc:
+            status, message = "diverged", f"step {k}: numerical failure ({exc})"
             break
-        t_end = event[0] if event is not None else float(pieces[-1].t[-1])
-        # sample the step on a uniform grid (plus its end point)
-        ts = np.arange(np.ceil(t_start / sample_dt) * sample_dt, t_end, sample_dt)
-        ts = np.append(ts, t_end)
-        xs = np.empty((ts.size, 6))
-        for sol in pieces:
-            lo, hi = sol.t[0], sol.t[-1]
-            mask = (ts >= lo - 1e-12) & (ts <= hi + 1e-12)
-            if np.any(mask) and sol.sol is not None:
-                xs[mask] = sol.sol(np.clip(ts[mask], lo, hi)).T
-        us = np.array([controller(x[:3], x[3:]) for x in xs])
-        ddq = model.accel(xs[:, :3], xs[:, 3:], us)
-        grf = model.stance_force(xs[:, :3], xs[:, 3:], ddq)
         fy = grf[:, 1]
         # the pinned foot's assumption needs Fy > 0 (no lift-off) and |Fx| <= mu Fy (no slip)
         contact["min_normal_force"].append(float(np.min(fy)))
         contact["max_friction_ratio"].append(float(np.max(np.abs(grf[:, 0]) / np.maximum(fy, 1e-9))))
-        cols["t"].append(ts)
-        cols["q"].append(xs[:, :3])
-        cols["dq"].append(xs[:, 3:])
-        cols["u"].append(us)
-        cols["stance"].append(np.full(ts.size, stance))
-        cols["foot_x"].append(np.full(ts.size, foot_x))
+        for name, v in (("t", ts), ("q", xs[:, :3]), ("dq", xs[:, 3:]), ("u", us),
+                        ("stance", np.full(ts.size, stance)), ("foot_x", np.full(ts.size, foot_x))):
+            cols[name].append(v)
+        if outcome == "impact" and ref is not None:
+            violation = _first_contact_violation(ts, grf, mu)
+            if violation:
+                outcome, msg = "lost_contact", violation
         if outcome != "impact":
             status, message = outcome, f"step {k}: {msg}"
             break
         te, xe = event
-        q_m, dq_m = xe[:3], xe[3:]
+        q_m, dq_m = np.asarray(xe[:3]), np.asarray(xe[3:])
         q_p, dq_p, F2 = model.impact(q_m, dq_m)
         length = float(model.swing_foot(q_m)[0])
         steps.append(StepRecord(
@@ -153,13 +286,19 @@ def simulate_ideal(model: ThreeLinkModel, controller: Controller, q0: np.ndarray
         if not (np.all(np.isfinite(q_p)) and np.all(np.isfinite(dq_p))):
             status, message = "diverged", f"step {k}: non-finite state after impact"
             break
+        bad_impact = _impact_feasible(F2, mu)
+        if bad_impact:
+            status, message = "lost_contact", f"step {k}: {bad_impact} at t={te:.4f} s"
+            break
+        if isinstance(controller, Controller):
+            controller.on_impact(q_p, dq_p)
         if progress is not None:
             progress(f"step {k}: t={te:.3f} s period {te - t_start:.4f} s length {length:.4f} m")
         q, dq, t = q_p, dq_p, te
         foot_x += length
         stance = 1 - stance
     traj = {k: (np.concatenate(v) if v else np.zeros((0,))) for k, v in cols.items()}
-    info = {"stance_contact": contact,
+    info = {"stance_contact": contact, "method": method, "mu": mu,
             "note": "stance_contact: per step, least vertical ground force [N] and largest |Fx/Fy| the "
-                    "pinned stance foot needed (the ideal model does not enforce them)"}
+                    "pinned stance foot needed; a run that needs Fy <= 0 (or |Fx/Fy| > mu) ends lost_contact"}
     return RunResult(engine="ideal", status=status, message=message, steps=steps, traj=traj, info=info)

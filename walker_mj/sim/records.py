@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-STATUSES = ("ok", "fell", "no_impact", "diverged", "scuffed")
+STATUSES = ("ok", "fell", "no_impact", "diverged", "scuffed", "lost_contact")
 
 ARM_DISTANCE = 0.1
 """Impact guard arming [m]: the swing foot's impact counts only once it is this far

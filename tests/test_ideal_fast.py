@@ -1,0 +1,128 @@
+"""The fast ideal engine (scalar closed form on Fortran DOP853) against the solve_ivp reference."""
+
+import numpy as np
+import pytest
+
+from walker_mj.control.base import Controller
+from walker_mj.control.hzd import HZDController
+from walker_mj.gait.gaitfile import default_gait, seed_gait
+from walker_mj.gait.poincare import FullOrderMap, state_to_z
+from walker_mj.model.three_link import ThreeLinkModel
+from walker_mj.params import WalkerParams
+from walker_mj.sim.ideal import scalar_law, simulate_ideal
+from walker_mj.sim.scalar_plant import ScalarPlant
+from conftest import random_params
+
+
+def test_scalar_plant_matches_the_numpy_model(rng):
+    """Scalar accelerations, ground force and guard geometry equal the numpy model to 1e-12 relative."""
+    for _ in range(20):
+        model = ThreeLinkModel(random_params(rng))
+        plant = ScalarPlant(model)
+        q, dq, u = rng.normal(size=3), 3 * rng.normal(size=3), 20 * rng.normal(size=2)
+        ddq = model.accel(q, dq, u)
+        np.testing.assert_allclose(plant.accel(*q, *dq, *u), ddq, rtol=1e-12, atol=1e-12 * np.max(np.abs(ddq)))
+        F = model.stance_force(q, dq, ddq)
+        np.testing.assert_allclose(plant.stance_force(*q, *dq, *ddq), F, rtol=1e-12, atol=1e-10)
+        foot = model.swing_foot(q)
+        assert plant.foot_height(q[0], q[1]) == pytest.approx(foot[1], abs=1e-14)
+        assert plant.foot_ahead(q[0], q[1]) == pytest.approx(foot[0], abs=1e-14)
+        vy = model.point_velocity("swing_foot", q, dq)[1]
+        assert plant.foot_height_rate(q[0], q[1], dq[0], dq[1]) == pytest.approx(vy, abs=1e-13)
+        assert plant.hip_height(q[0]) == pytest.approx(model.hip(q)[1], abs=1e-14)
+
+
+def test_scalar_law_equals_the_controller_torque(rng):
+    """The law the engine integrates gives the controller's own torques (to 1e-9 N m)."""
+    g = default_gait()
+    ctrl = HZDController(ThreeLinkModel(g.params), g.vc, torque_limit=40.0)
+    law = scalar_law(ctrl)
+    q0, dq0 = g.post_impact_state()
+    for _ in range(20):
+        q, dq = q0 + 0.05 * rng.normal(size=3), dq0 + 0.3 * rng.normal(size=3)
+        np.testing.assert_allclose(law(*q, *dq), ctrl.torque(q, dq), rtol=1e-10, atol=1e-9)
+
+
+@pytest.fixture(scope="module", params=["default", "seed"])
+def both_runs(request):
+    g = default_gait() if request.param == "default" else seed_gait()
+    model = ThreeLinkModel(g.params)
+    q0, dq0 = g.post_impact_state()
+    runs = {m: simulate_ideal(model, HZDController(model, g.vc), q0, dq0, 3, method=m)
+            for m in ("dop853", "solve_ivp")}
+    return runs["dop853"], runs["solve_ivp"]
+
+
+def test_same_per_step_figures_as_the_reference(both_runs):
+    """Touchdown times, pre-impact states, lengths and impulses agree with solve_ivp to 1e-8; peaks to 1e-6."""
+    fast, ref = both_runs
+    assert fast.status == ref.status == "ok" and fast.n_steps == ref.n_steps == 3
+    for a, b in zip(fast.steps, ref.steps):
+        assert a.t_touchdown == pytest.approx(b.t_touchdown, abs=1e-9)
+        np.testing.assert_allclose(a.q_minus, b.q_minus, atol=1e-9)
+        np.testing.assert_allclose(a.dq_minus, b.dq_minus, atol=2e-9)
+        np.testing.assert_allclose(a.impulse, b.impulse, atol=1e-8)
+        assert a.step_length == pytest.approx(b.step_length, abs=1e-9)
+        assert a.peak_torque == pytest.approx(b.peak_torque, rel=1e-6)
+        assert a.peak_normal_force == pytest.approx(b.peak_normal_force, rel=1e-6)
+
+
+def test_same_sampled_trajectory_as_the_reference(both_runs):
+    """The sampled trajectories (same grid) agree to 1e-8 rad and 1e-7 rad/s."""
+    fast, ref = both_runs
+    np.testing.assert_allclose(fast.traj["t"], ref.traj["t"], atol=1e-9)
+    np.testing.assert_allclose(fast.traj["q"], ref.traj["q"], atol=1e-8)
+    np.testing.assert_allclose(fast.traj["dq"], ref.traj["dq"], atol=1e-7)
+
+
+def test_fixed_point_agrees_with_the_reference_map():
+    """The fast map's fixed point is the reference map's to 1e-9 (one reference Newton step moves it < 1e-9)."""
+    g = default_gait()
+    model = ThreeLinkModel(g.params)
+    fast = FullOrderMap(model, HZDController(model, g.vc))
+    pr = fast.fixed_point(state_to_z(g.q_minus, g.dq_minus), tol=1e-12)
+    ref = FullOrderMap(model, HZDController(model, g.vc), method="solve_ivp")
+    F = ref(pr.z) - pr.z
+    z_ref = pr.z - np.linalg.solve(pr.jacobian - np.eye(5), F)
+    assert np.max(np.abs(z_ref - pr.z)) < 1e-9
+    assert pr.spectral_radius < 1.0
+
+
+class _Counting(Controller):
+    """An HZD law that counts on_impact calls and checks the state it is given is post-impact."""
+
+    def __init__(self, inner, model):
+        self.inner, self.model_, self.calls = inner, model, []
+
+    def torque(self, q, dq):
+        return self.inner.torque(q, dq)
+
+    def on_impact(self, q_plus, dq_plus):
+        self.calls.append((np.array(q_plus), np.array(dq_plus)))
+
+
+def test_on_impact_is_called_after_every_impact():
+    """Every impact calls on_impact once with the relabelled post-impact state of the next step."""
+    g = default_gait()
+    model = ThreeLinkModel(g.params)
+    ctrl = _Counting(HZDController(model, g.vc), model)
+    q0, dq0 = g.post_impact_state()
+    run = simulate_ideal(model, ctrl, q0, dq0, 3, rtol=1e-8, atol=1e-8)
+    assert run.status == "ok" and len(ctrl.calls) == 3
+    for st, (qp, dqp) in zip(run.steps, ctrl.calls):
+        q_exp, dq_exp, _ = model.impact(np.array(st.q_minus), np.array(st.dq_minus))
+        np.testing.assert_allclose(qp, q_exp, atol=1e-14)
+        np.testing.assert_allclose(dqp, dq_exp, atol=1e-12)
+
+
+def test_mismatched_plant_runs_the_controller_model():
+    """With a heavier plant than the controller's model the fast path still agrees with the reference (1e-8)."""
+    g = default_gait()
+    plant = ThreeLinkModel(WalkerParams(m_torso=11.0))
+    ctrl = HZDController(ThreeLinkModel(g.params), g.vc)
+    q0, dq0 = g.post_impact_state()
+    a = simulate_ideal(plant, ctrl, q0, dq0, 2, method="dop853")
+    b = simulate_ideal(plant, ctrl, q0, dq0, 2, method="solve_ivp")
+    assert a.status == b.status and a.n_steps == b.n_steps
+    for sa, sb in zip(a.steps, b.steps):
+        np.testing.assert_allclose(sa.dq_minus, sb.dq_minus, atol=1e-8)
