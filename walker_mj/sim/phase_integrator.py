@@ -66,8 +66,9 @@ class ClosedLoopRHS:
         if c is not None and c[0] == y[0] and c[1] == y[1] and c[2] == y[2] and c[3] == y[3] \
                 and c[4] == y[4] and c[5] == y[5]:
             return c[6], c[7], c[8]
-        self(0.0, y)
-        return self.at(y)
+        f = self(0.0, y)
+        c = self.cache
+        return f, c[7], c[8]
 
 
 @dataclasses.dataclass

@@ -1,0 +1,99 @@
+#!/usr/bin/env python3
+"""Seconds per walking step: ideal engine (fast and solve_ivp reference) next to MuJoCo in the loop.
+
+All runs walk the default gait from its post-impact state in this one process, one
+after the other, each the best of ``--repeat`` (the machine may be shared; the load
+average is printed).  Ideal runs use the engine's defaults (rtol = atol = 1e-9, 1 ms
+samples); MuJoCo runs record their trajectory like the ideal ones, at the matched
+contact (the MJCF's 0.2 ms timestep, 1 kHz control) and at MuJoCo's default 2 ms
+timestep (control every physics step, 500 Hz).  Also timed: the full-order Poincare
+fixed point and eigenvalues of the gait, against one 10-step ideal run.
+
+Usage: .venv/bin/python scripts/bench_ideal.py [--steps 10] [--repeat 3]
+"""
+
+from __future__ import annotations
+
+import os
+
+for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ[_v] = "1"
+
+import argparse  # noqa: E402
+import math  # noqa: E402
+import sys  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a checkout without installing
+
+
+def _best(fn, repeat: int) -> tuple[float, object]:
+    best, out = math.inf, None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        out = fn()
+        best = min(best, time.perf_counter() - t0)
+    return best, out
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--steps", type=int, default=10, help="walking steps per run (default 10)")
+    ap.add_argument("--repeat", type=int, default=3, help="repetitions, best taken (default 3)")
+    ap.add_argument("--no-poincare", action="store_true", help="skip the Poincare timing")
+    args = ap.parse_args(argv)
+    if args.steps < 1 or args.repeat < 1:
+        print("bench_ideal: error: --steps and --repeat must be >= 1", file=sys.stderr)
+        return 2
+
+    from walker_mj.control.hzd import HZDController
+    from walker_mj.gait.gaitfile import default_gait
+    from walker_mj.gait.poincare import full_order_analysis
+    from walker_mj.model.three_link import ThreeLinkModel
+    from walker_mj.sim.ideal import simulate_ideal
+    from walker_mj.sim.mujoco_model import MujocoWalker
+    from walker_mj.sim.mujoco_sim import MujocoOptions, run_mujoco
+
+    gait = default_gait()
+    model = ThreeLinkModel(gait.params)
+    q0, dq0 = gait.post_impact_state()
+    n = args.steps
+    print(f"load average before: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+
+    def ideal(method: str):
+        return lambda: simulate_ideal(model, HZDController(model, gait.vc), q0, dq0, n, method=method)
+
+    def mujoco(timestep: float | None, control_dt: float):
+        walker = MujocoWalker(gait.params, timestep=timestep)
+        opt = MujocoOptions(timestep=timestep, control_dt=control_dt)
+        return lambda: run_mujoco(walker, HZDController(ThreeLinkModel(gait.params), gait.vc), q0, dq0, n, opt)
+
+    ideal(method="dop853")()  # warm-up: imports, caches
+    rows = [("ideal, DOP853 Fortran + scalar closed form (new)", *_best(ideal("dop853"), args.repeat)),
+            ("ideal, solve_ivp DOP853 + numpy (reference)", *_best(ideal("solve_ivp"), args.repeat)),
+            ("MuJoCo in the loop, 0.2 ms (matched contact)", *_best(mujoco(None, 1e-3), args.repeat)),
+            ("MuJoCo in the loop, 2 ms (MuJoCo's default)", *_best(mujoco(0.002, 0.002), args.repeat))]
+    per = {}
+    print(f"\n{'run':<52} {'status':>7} {'steps':>5} {'s/step':>9}")
+    for name, sec, run in rows:
+        per[name] = sec / max(run.n_steps, 1)
+        print(f"{name:<52} {run.status:>7} {run.n_steps:>5} {per[name]:9.4f}")
+    new, ref, mj02, mj2 = (per[r[0]] for r in rows)
+    print("\nratios (same run):")
+    print(f"  solve_ivp reference / new ideal        {ref / new:6.2f}x")
+    print(f"  MuJoCo 0.2 ms / new ideal              {mj02 / new:6.2f}x   (target >= 5)")
+    print(f"  MuJoCo 2 ms / new ideal                {mj2 / new:6.2f}x")
+    print(f"  MuJoCo 0.2 ms / solve_ivp reference    {mj02 / ref:6.2f}x")
+    if not args.no_poincare:
+        t10, _ = _best(lambda: simulate_ideal(model, HZDController(model, gait.vc), q0, dq0, 10), args.repeat)
+        tp, pr = _best(lambda: full_order_analysis(gait), 1)
+        print(f"\nfull-order Poincare fixed point + eigenvalues: {tp:.2f} s (|lambda|max {pr.spectral_radius:.4f}, "
+              f"{pr.iterations} Newton iterations); one 10-step ideal run: {t10:.2f} s; ratio {tp / t10:.1f} "
+              f"(target <= 10)")
+    print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
