@@ -28,13 +28,37 @@ from pathlib import Path  # noqa: E402
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a checkout without installing
 
 
-def _best(fn, repeat: int) -> tuple[float, object]:
-    best, out = math.inf, None
+def _best(fn, repeat: int) -> tuple[float, float, object]:
+    """(best wall [s], CPU of that repetition [s], result): CPU time is less sensitive to a shared machine."""
+    best, cpu, out = math.inf, math.inf, None
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         out = fn()
-        best = min(best, time.perf_counter() - t0)
-    return best, out
+        wall = time.perf_counter() - t0
+        if wall < best:
+            best, cpu = wall, time.process_time() - c0
+    return best, cpu, out
+
+
+def _counted(inner):
+    """A controller with ``inner``'s law that counts the law's evaluations (``.n``)."""
+    from walker_mj.control.base import Controller
+    from walker_mj.sim.ideal import scalar_law
+
+    class Counted(Controller):
+        n = 0
+
+        def torque(self, q, dq):
+            return inner.torque(q, dq)
+
+        def scalar(self):
+            law = scalar_law(inner)
+
+            def counted(*state):
+                self.n += 1
+                return law(*state)
+            return counted
+    return Counted()
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -42,6 +66,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--steps", type=int, default=10, help="walking steps per run (default 10)")
     ap.add_argument("--repeat", type=int, default=3, help="repetitions, best taken (default 3)")
     ap.add_argument("--no-poincare", action="store_true", help="skip the Poincare timing")
+    ap.add_argument("--basin", action="store_true", help="also time the 9 x 9 ideal basin")
     args = ap.parse_args(argv)
     if args.steps < 1 or args.repeat < 1:
         print("bench_ideal: error: --steps and --repeat must be >= 1", file=sys.stderr)
@@ -74,23 +99,34 @@ def main(argv: list[str] | None = None) -> int:
             ("ideal, solve_ivp DOP853 + numpy (reference)", *_best(ideal("solve_ivp"), args.repeat)),
             ("MuJoCo in the loop, 0.2 ms (matched contact)", *_best(mujoco(None, 1e-3), args.repeat)),
             ("MuJoCo in the loop, 2 ms (MuJoCo's default)", *_best(mujoco(0.002, 0.002), args.repeat))]
-    per = {}
-    print(f"\n{'run':<52} {'status':>7} {'steps':>5} {'s/step':>9}")
-    for name, sec, run in rows:
-        per[name] = sec / max(run.n_steps, 1)
-        print(f"{name:<52} {run.status:>7} {run.n_steps:>5} {per[name]:9.4f}")
+    per, cpu = {}, {}
+    print(f"\n{'run':<52} {'status':>7} {'steps':>5} {'wall s/step':>11} {'CPU s/step':>10}")
+    for name, sec, csec, run in rows:
+        per[name], cpu[name] = sec / max(run.n_steps, 1), csec / max(run.n_steps, 1)
+        print(f"{name:<52} {run.status:>7} {run.n_steps:>5} {per[name]:11.4f} {cpu[name]:10.4f}")
     new, ref, mj02, mj2 = (per[r[0]] for r in rows)
-    print("\nratios (same run):")
-    print(f"  solve_ivp reference / new ideal        {ref / new:6.2f}x")
-    print(f"  MuJoCo 0.2 ms / new ideal              {mj02 / new:6.2f}x   (target >= 5)")
-    print(f"  MuJoCo 2 ms / new ideal                {mj2 / new:6.2f}x")
-    print(f"  MuJoCo 0.2 ms / solve_ivp reference    {mj02 / ref:6.2f}x")
+    cnew, cref, cmj02, cmj2 = (cpu[r[0]] for r in rows)
+    print("\nratios (same run; wall, CPU):")
+    print(f"  solve_ivp reference / new ideal        {ref / new:6.2f}x {cref / cnew:6.2f}x")
+    print(f"  MuJoCo 0.2 ms / new ideal              {mj02 / new:6.2f}x {cmj02 / cnew:6.2f}x   (target >= 5)")
+    print(f"  MuJoCo 2 ms / new ideal                {mj2 / new:6.2f}x {cmj2 / cnew:6.2f}x")
+    print(f"  MuJoCo 0.2 ms / solve_ivp reference    {mj02 / ref:6.2f}x {cmj02 / cref:6.2f}x")
+    counted = _counted(HZDController(model, gait.vc))
+    simulate_ideal(model, counted, q0, dq0, 1)
+    print(f"  control-law evaluations in one step of the new engine (integration and 1 ms samples): {counted.n}")
     if not args.no_poincare:
-        t10, _ = _best(lambda: simulate_ideal(model, HZDController(model, gait.vc), q0, dq0, 10), args.repeat)
-        tp, pr = _best(lambda: full_order_analysis(gait), 1)
-        print(f"\nfull-order Poincare fixed point + eigenvalues: {tp:.2f} s (|lambda|max {pr.spectral_radius:.4f}, "
-              f"{pr.iterations} Newton iterations); one 10-step ideal run: {t10:.2f} s; ratio {tp / t10:.1f} "
-              f"(target <= 10)")
+        t10, c10, _ = _best(lambda: simulate_ideal(model, HZDController(model, gait.vc), q0, dq0, 10), args.repeat)
+        tp, cp, pr = _best(lambda: full_order_analysis(gait), 1)
+        print(f"\nfull-order Poincare fixed point + eigenvalues: {tp:.2f} s wall, {cp:.2f} s CPU (|lambda|max "
+              f"{pr.spectral_radius:.4f}, {pr.iterations} Newton iterations); one 10-step ideal run: {t10:.2f} s "
+              f"wall, {c10:.2f} s CPU; ratio {tp / t10:.1f} wall, {cp / c10:.1f} CPU (target <= 10)")
+    if args.basin:
+        from walker_mj.robust.basin import BasinSpec, run_basin
+
+        tb, cb, doc = _best(lambda: run_basin(gait, BasinSpec(n=9, engines=("ideal",)), progress=False,
+                                              stream=None), 1)
+        print(f"9 x 9 ideal basin: {tb:.2f} s wall, {cb:.2f} s CPU ({sum(r['steps'] for r in doc['runs'])} steps, "
+              f"{100 * doc['summary']['ideal']['fraction_converged']:.0f} % converge)")
     print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     return 0
 

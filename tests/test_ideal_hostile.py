@@ -148,3 +148,22 @@ def test_impact_impulse_must_push(setup):
     assert _impact_feasible(np.array([0.0, -1.0]), None)
     assert _impact_feasible(np.array([2.0, 1.0]), 1.0)
     assert not _impact_feasible(np.array([0.5, 1.0]), 1.0)
+    assert "lift off" in _impact_feasible(np.array([0.5, 1.0]), 1.0, liftoff_vy=-0.1)
+
+
+def test_impact_without_lift_off_is_lost_contact(setup):
+    """A pre-impact state whose impact drives the trailing foot down is flagged as infeasible (the engine stops there)."""
+    g, model = setup
+    plant = ScalarPlant(model)
+    # slow, torso-heavy touchdown: search a pre-impact rate along the gait's tangent whose lift-off is downward
+    q_m = np.asarray(g.q_minus, dtype=float)
+    found = None
+    for dq_m in (np.array([a, b, c]) for a in (-0.3, -1.0) for b in (-4.0, 4.0) for c in (-4.0, 4.0)):
+        q_p, dq_p, F2 = model.impact(q_m, dq_m)
+        if plant.foot_height_rate(q_p[0], q_p[1], dq_p[0], dq_p[1]) < 0.0 < F2[1]:
+            found = dq_m
+            break
+    assert found is not None
+    from walker_mj.sim.ideal import _impact_feasible
+    q_p, dq_p, F2 = model.impact(q_m, found)
+    assert "lift off" in _impact_feasible(F2, None, plant.foot_height_rate(q_p[0], q_p[1], dq_p[0], dq_p[1]))

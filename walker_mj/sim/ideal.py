@@ -183,8 +183,11 @@ def _reference_controller(model: ThreeLinkModel, controller: ControllerLike):
     return lambda q, dq: model.accel(q, dq, controller(q, dq))
 
 
-def _impact_feasible(F2: np.ndarray, mu: float | None) -> str:
-    """'' or why the impact impulse F2 (horizontal, vertical) [N s] is not one the ground can give."""
+def _impact_feasible(F2: np.ndarray, mu: float | None, liftoff_vy: float = 1.0) -> str:
+    """'' or why the impact is not one the ground can give: impulse F2 (horizontal, vertical) [N s],
+    vertical velocity of the trailing foot right after it [m/s] (it must lift off)."""
+    if not liftoff_vy > 0.0:
+        return f"the trailing foot does not lift off after the impact (vertical velocity {liftoff_vy:.3g} m/s)"
     if not F2[1] > 0.0:
         return f"impact impulse pulls the foot into the ground (vertical impulse {F2[1]:.4g} N s)"
     if mu is not None and abs(F2[0]) > mu * F2[1]:
@@ -286,7 +289,7 @@ def simulate_ideal(model: ThreeLinkModel, controller: ControllerLike, q0: np.nda
         if not (np.all(np.isfinite(q_p)) and np.all(np.isfinite(dq_p))):
             status, message = "diverged", f"step {k}: non-finite state after impact"
             break
-        bad_impact = _impact_feasible(F2, mu)
+        bad_impact = _impact_feasible(F2, mu, plant.foot_height_rate(q_p[0], q_p[1], dq_p[0], dq_p[1]))
         if bad_impact:
             status, message = "lost_contact", f"step {k}: {bad_impact} at t={te:.4f} s"
             break
