@@ -143,7 +143,13 @@ class GaitProblem:
     Args:
         params: Physical parameters.
         settings: Design settings.
+
+    Attributes:
+        gradients: "tangent" (default: Jacobians in one forward-mode pass, :mod:`walker_mj.gait.gradients`)
+            or "fd" (forward differences, n + 1 evaluations).
     """
+
+    gradients = "tangent"
 
     def __init__(self, params: WalkerParams | None = None, settings: DesignSettings | None = None) -> None:
         self.params = params or WalkerParams()
@@ -152,6 +158,7 @@ class GaitProblem:
         self.grid = phase_grid(self.settings.degree, self.settings.grid)
         self.weight = self.params.m_total * self.params.g
         self.n_eval = 0
+        self.n_tangent = 0
         self._cache_x: bytes | None = None
         self._cache: tuple | None = None
         self._jcache_x: bytes | None = None
@@ -171,11 +178,7 @@ class GaitProblem:
             return self._cache
         self.n_eval += 1
         try:
-            zd = self.zero_dynamics(x)
-            ineq = np.concatenate(list(inequality_parts(zd, self.settings, self.weight).values()))
-            eq = equality_parts(zd, self.settings)
-            eqv = np.concatenate(list(eq.values())) if eq else np.zeros(0)
-            cost = zd.cost / COST_SCALE
+            cost, ineq, eqv = self.from_zero_dynamics(self.zero_dynamics(x))
         except (GaitError, np.linalg.LinAlgError, FloatingPointError):
             cost, ineq, eqv = np.nan, None, None
         if ineq is None or not (np.isfinite(cost) and np.all(np.isfinite(ineq)) and np.all(np.isfinite(eqv))):
@@ -184,6 +187,13 @@ class GaitProblem:
             cost, ineq, eqv = 1e6, -np.ones(m_ineq), np.ones(m_eq)
         self._cache_x, self._cache = key, (float(cost), ineq, eqv)
         return self._cache
+
+    def from_zero_dynamics(self, zd: ZeroDynamics) -> tuple[float, np.ndarray, np.ndarray]:
+        """(scaled cost, inequalities, equalities) of an orbit (what :meth:`vector` returns, uncached)."""
+        ineq = np.concatenate(list(inequality_parts(zd, self.settings, self.weight).values()))
+        eq = equality_parts(zd, self.settings)
+        eqv = np.concatenate(list(eq.values())) if eq else np.zeros(0)
+        return zd.cost / COST_SCALE, ineq, eqv
 
     def _sizes(self) -> tuple[int, int]:
         if not hasattr(self, "_size_cache"):
@@ -200,6 +210,14 @@ class GaitProblem:
         key = x.tobytes()
         if key == self._jcache_x and self._jcache is not None:
             return self._jcache
+        if self.gradients == "tangent":  # one forward-mode pass (walker_mj.gait.gradients)
+            from walker_mj.gait.gradients import tangent_jacobians
+
+            out = tangent_jacobians(self, x)
+            if out is not None:
+                self.n_tangent += 1
+                self._jcache_x, self._jcache = key, out
+                return out
         f0, g0, e0 = self.vector(x)
         n = x.size
         gf = np.empty(n)
