@@ -5,6 +5,8 @@ Runs on one core (BLAS threads pinned to 1).  Prints:
 
 * the time of one evaluation of a candidate (closed-form fixed point, every
   constraint and the cost), median of many;
+* evaluations and time per optimisation from f0 with the tangent Jacobians
+  (:mod:`walker_mj.gait.gradients`) and with forward differences, side by side;
 * for a set of design problems, the time of a full optimisation from the seed's
   f0 (section IV.A.4.d), its iterations, evaluations, cost and whether every
   constraint holds -- including the anchor problems (cost 308.9 at >= 0.5 m/s with
@@ -64,6 +66,9 @@ def main() -> int:
                                  DesignSettings(degree=M, speed_min=0.5, torque_limit=40.0, clearance=clr)))
                 problems.append((f"anchor B: v=1.0, |u|<=37, M={M}, clearance {clr:.2f}",
                                  DesignSettings(degree=M, speed=1.0, torque_limit=37.0, clearance=clr)))
+    _gradients_side_by_side(problems[:2], args.repeat)
+    if args.quick:
+        return 0
     # headline: the full optimisation from f0, repeated (the machine may be shared: report min and median)
     for name, st in problems[:2]:
         ts = []
@@ -84,6 +89,50 @@ def main() -> int:
         if not res.success:
             print(f"    ({res.message[:110]})")
     return 0
+
+
+def _gradients_side_by_side(problems, repeat: int) -> None:
+    """Evaluations and time per optimisation from f0, tangent Jacobians vs forward differences, same run.
+
+    Evaluations are counted over every problem an optimisation builds (the degree homotopy included);
+    "tangent passes" are the forward-mode Jacobian passes (walker_mj.gait.gradients)."""
+    from walker_mj.gait.optimize import GaitProblem, optimize_gait
+
+    made: list = []
+    init = GaitProblem.__init__
+
+    def counting_init(self, *a, **k):
+        init(self, *a, **k)
+        made.append(self)
+
+    GaitProblem.__init__ = counting_init
+    old = GaitProblem.gradients
+    print(f"\nload average: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    print(f"{'problem':<44} {'Jacobians':>10} {'ok':>3} {'evals':>6} {'tangent':>8} {'wall[s]':>8} {'CPU[s]':>7} "
+          f"{'cost':>14}")
+    try:
+        for name, st in problems:
+            res_by = {}
+            for mode in ("fd", "tangent"):
+                GaitProblem.gradients = mode
+                best = (np.inf, np.inf, None, 0, 0)
+                for _ in range(repeat):
+                    made.clear()
+                    t0, c0 = time.perf_counter(), time.process_time()
+                    res = optimize_gait(settings=st)
+                    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+                    if wall < best[0]:
+                        best = (wall, cpu, res, sum(p.n_eval for p in made), sum(p.n_tangent for p in made))
+                wall, cpu, res, nev, ntan = best
+                res_by[mode] = (nev, wall, res.gait.metrics["cost"])
+                print(f"{name[:44]:<44} {mode:>10} {'yes' if res.success else 'NO':>3} {nev:6d} {ntan:8d} "
+                      f"{wall:8.2f} {cpu:7.2f} {res.gait.metrics['cost']:14.8f}")
+            (n_fd, t_fd, c_fd), (n_t, t_t, c_t) = res_by["fd"], res_by["tangent"]
+            print(f"{'':<44} {'ratio':>10}     {n_fd / max(n_t, 1):5.1f}x fewer evaluations, time x{t_t / t_fd:.2f}, "
+                  f"cost difference {abs(c_t - c_fd) / abs(c_fd):.1e} (relative)")
+    finally:
+        GaitProblem.gradients = old
+        GaitProblem.__init__ = init
 
 
 if __name__ == "__main__":

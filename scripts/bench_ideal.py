@@ -40,6 +40,19 @@ def _best(fn, repeat: int) -> tuple[float, float, object]:
     return best, cpu, out
 
 
+def _per_call(fn, n: int = 3000) -> float:
+    """Median seconds of one call of fn over 5 batches of n."""
+    import statistics
+
+    out = []
+    for _ in range(5):
+        t0 = time.perf_counter()
+        for _ in range(n):
+            fn()
+        out.append((time.perf_counter() - t0) / n)
+    return statistics.median(out)
+
+
 def _counted(inner):
     """A controller with ``inner``'s law that counts the law's evaluations (``.n``)."""
     from walker_mj.control.base import Controller
@@ -76,7 +89,8 @@ def main(argv: list[str] | None = None) -> int:
     from walker_mj.gait.gaitfile import default_gait
     from walker_mj.gait.poincare import full_order_analysis
     from walker_mj.model.three_link import ThreeLinkModel
-    from walker_mj.sim.ideal import simulate_ideal
+    from walker_mj.sim.ideal import scalar_law, simulate_ideal
+    from walker_mj.sim.scalar_plant import ScalarPlant
     from walker_mj.sim.mujoco_model import MujocoWalker
     from walker_mj.sim.mujoco_sim import MujocoOptions, run_mujoco
 
@@ -113,7 +127,13 @@ def main(argv: list[str] | None = None) -> int:
     print(f"  MuJoCo 0.2 ms / solve_ivp reference    {mj02 / ref:6.2f}x {cmj02 / cref:6.2f}x")
     counted = _counted(HZDController(model, gait.vc))
     simulate_ideal(model, counted, q0, dq0, 1)
-    print(f"  control-law evaluations in one step of the new engine (integration and 1 ms samples): {counted.n}")
+    law, plant = scalar_law(HZDController(model, gait.vc)), ScalarPlant(model)
+    state = [*q0, *dq0]
+    t_law = _per_call(lambda: law(*state))
+    t_plant = _per_call(lambda: plant.accel(*state, 1.0, 2.0))
+    print(f"  control-law evaluations in one step of the new engine (integration and 1 ms samples): {counted.n}; "
+          f"one law call {1e6 * t_law:.1f} us, one plant call {1e6 * t_plant:.1f} us "
+          f"(law x calls = {1e3 * t_law * counted.n:.0f} ms per step)")
     if not args.no_poincare:
         t10, c10, _ = _best(lambda: simulate_ideal(model, HZDController(model, gait.vc), q0, dq0, 10), args.repeat)
         tp, cp, pr = _best(lambda: full_order_analysis(gait), 1)

@@ -318,7 +318,7 @@ def plot_basin(doc: dict, path: str | Path) -> Path:
         ax.set_title(f"{e}: {100 * frac:.0f}% converge", fontsize=10)
         ax.set_xlabel("offset on dq1+ [rad/s]  (+: slower)")
     axes[0][0].set_ylabel("offset on torso q3+ [rad]")
-    fig.suptitle("Basin of attraction (green: converges, yellow: walks, red: falls)", fontsize=10)
+    fig.suptitle("Basin of attraction (green: converges, yellow: walks, red: falls or loses contact)", fontsize=10)
     return save_figure(fig, path)
 
 
