@@ -22,6 +22,7 @@ exception.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import warnings
 from typing import Callable
@@ -206,6 +207,50 @@ def _first_contact_violation(ts, grf, mu: float | None) -> str:
     return f"stance foot slips at t={ts[i]:.4f} s (|Fx/Fy| = {abs(grf[i, 0]) / grf[i, 1]:.3g} > mu = {mu:g})"
 
 
+@dataclasses.dataclass
+class _Context:
+    """What every step of one run needs (built once per run)."""
+
+    model: ThreeLinkModel
+    plant: ScalarPlant
+    rhs: ClosedLoopRHS
+    law: Callable
+    ref: Callable | None
+    t_max: float
+    rtol: float
+    atol: float
+    sample_dt: float
+    mu: float | None
+    budget: tuple[int, float]
+
+
+def _phase(ctx: _Context, q, dq, t: float):
+    """One single-support phase from (q, dq) at time t, sampled: (ts, xs, us, grf, outcome, message, event),
+    or the message of a numerical failure (str)."""
+    m = ctx.model
+    try:
+        with warnings.catch_warnings(), np.errstate(all="ignore"):
+            warnings.simplefilter("ignore")
+            if ctx.ref is None:
+                sampler, outcome, msg, event, t_end = _step_fast(ctx.plant, ctx.rhs, q, dq, t, ctx.t_max, ctx.rtol,
+                                                                 ctx.atol, ctx.mu, ctx.budget)
+            else:
+                sampler, outcome, msg, event, t_end = _step_reference(m, ctx.ref, q, dq, t, ctx.t_max, ctx.rtol,
+                                                                      ctx.atol)
+            dt = ctx.sample_dt
+            ts = np.append(np.arange(np.ceil(t / dt) * dt, t_end, dt), t_end)
+            xs = sampler(ts)
+            us = np.array([ctx.law(*x) for x in xs.tolist()]).reshape(-1, 2)
+            grf = m.stance_force(xs[:, :3], xs[:, 3:], m.accel(xs[:, :3], xs[:, 3:], us))
+    except (np.linalg.LinAlgError, ValueError, FloatingPointError, ZeroDivisionError, OverflowError) as exc:
+        return str(exc)
+    if outcome == "impact" and ctx.ref is not None:  # the reference checks the contact on its samples
+        violation = _first_contact_violation(ts, grf, ctx.mu)
+        if violation:
+            outcome, msg = "lost_contact", violation
+    return ts, xs, us, grf, outcome, msg, event
+
+
 def simulate_ideal(model: ThreeLinkModel, controller: ControllerLike, q0: np.ndarray, dq0: np.ndarray,
                    n_steps: int, t_max_step: float = 2.0, rtol: float = 1e-9, atol: float = 1e-9,
                    sample_dt: float = 1e-3, progress: Callable[[str], None] | None = None, *,
@@ -239,31 +284,20 @@ def simulate_ideal(model: ThreeLinkModel, controller: ControllerLike, q0: np.nda
     dq = np.asarray(dq0, dtype=float).copy()
     law = scalar_law(controller)
     plant = ScalarPlant(model)
-    rhs = ClosedLoopRHS(plant, law)
     ref = _reference_controller(model, controller) if method == "solve_ivp" else None
+    ctx = _Context(model, plant, ClosedLoopRHS(plant, law), law, ref, t_max_step, rtol, atol, sample_dt, mu,
+                   (max_points, wall_budget))
     t, foot_x, stance = 0.0, 0.0, 0
     steps: list[StepRecord] = []
     cols: dict[str, list] = {k: [] for k in ("t", "q", "dq", "u", "stance", "foot_x")}
     status, message = "ok", ""
     contact: dict[str, list[float]] = {"min_normal_force": [], "max_friction_ratio": []}
     for k in range(n_steps):
-        t_start = t
-        try:
-            with warnings.catch_warnings(), np.errstate(all="ignore"):
-                warnings.simplefilter("ignore")
-                if ref is None:
-                    sampler, outcome, msg, event, t_end = _step_fast(plant, rhs, q, dq, t, t_max_step, rtol, atol,
-                                                                     mu, (max_points, wall_budget))
-                else:
-                    sampler, outcome, msg, event, t_end = _step_reference(model, ref, q, dq, t, t_max_step,
-                                                                          rtol, atol)
-                ts = np.append(np.arange(np.ceil(t_start / sample_dt) * sample_dt, t_end, sample_dt), t_end)
-                xs = sampler(ts)
-                us = np.array([law(*x) for x in xs.tolist()]).reshape(-1, 2)
-                grf = model.stance_force(xs[:, :3], xs[:, 3:], model.accel(xs[:, :3], xs[:, 3:], us))
-        except (np.linalg.LinAlgError, ValueError, FloatingPointError, ZeroDivisionError, OverflowError) as exc:
-            status, message = "diverged", f"step {k}: numerical failure ({exc})"
+        out = _phase(ctx, q, dq, t)
+        if isinstance(out, str):
+            status, message = "diverged", f"step {k}: numerical failure ({out})"
             break
+        ts, xs, us, grf, outcome, msg, event = out
         fy = grf[:, 1]
         # the pinned foot's assumption needs Fy > 0 (no lift-off) and |Fx| <= mu Fy (no slip)
         contact["min_normal_force"].append(float(np.min(fy)))
@@ -271,10 +305,6 @@ def simulate_ideal(model: ThreeLinkModel, controller: ControllerLike, q0: np.nda
         for name, v in (("t", ts), ("q", xs[:, :3]), ("dq", xs[:, 3:]), ("u", us),
                         ("stance", np.full(ts.size, stance)), ("foot_x", np.full(ts.size, foot_x))):
             cols[name].append(v)
-        if outcome == "impact" and ref is not None:
-            violation = _first_contact_violation(ts, grf, mu)
-            if violation:
-                outcome, msg = "lost_contact", violation
         if outcome != "impact":
             status, message = outcome, f"step {k}: {msg}"
             break
@@ -283,7 +313,7 @@ def simulate_ideal(model: ThreeLinkModel, controller: ControllerLike, q0: np.nda
         q_p, dq_p, F2 = model.impact(q_m, dq_m)
         length = float(model.swing_foot(q_m)[0])
         steps.append(StepRecord(
-            index=k, t_touchdown=te, period=te - t_start, step_length=length, dq1_minus=float(dq_m[0]),
+            index=k, t_touchdown=te, period=te - t, step_length=length, dq1_minus=float(dq_m[0]),
             q_minus=q_m.tolist(), dq_minus=dq_m.tolist(), peak_torque=float(np.max(np.abs(us))),
             peak_normal_force=float(np.max(fy)), slip=0.0, impulse=F2.tolist()))
         if not (np.all(np.isfinite(q_p)) and np.all(np.isfinite(dq_p))):
@@ -296,7 +326,7 @@ def simulate_ideal(model: ThreeLinkModel, controller: ControllerLike, q0: np.nda
         if isinstance(controller, Controller):
             controller.on_impact(q_p, dq_p)
         if progress is not None:
-            progress(f"step {k}: t={te:.3f} s period {te - t_start:.4f} s length {length:.4f} m")
+            progress(f"step {k}: t={te:.3f} s period {te - t:.4f} s length {length:.4f} m")
         q, dq, t = q_p, dq_p, te
         foot_x += length
         stance = 1 - stance
