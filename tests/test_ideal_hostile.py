@@ -152,7 +152,7 @@ def test_impact_impulse_must_push(setup):
 
 
 def test_impact_without_lift_off_is_lost_contact(setup):
-    """A pre-impact state whose impact drives the trailing foot down is flagged as infeasible (the engine stops there)."""
+    """A pre-impact state whose impact drives the trailing foot down is flagged infeasible (the engine stops)."""
     g, model = setup
     plant = ScalarPlant(model)
     # slow, torso-heavy touchdown: search a pre-impact rate along the gait's tangent whose lift-off is downward

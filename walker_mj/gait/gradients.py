@@ -96,7 +96,8 @@ def zero_dynamics_tangent(problem, x: np.ndarray) -> tuple[ZeroDynamics, dict[st
     D_t = _dir(lambda qq: m.D(qq), [q], [t["q"]])
     I_t = np.einsum("kni,ni->kn", D_t[:, :, 0, :], lam) + np.einsum("ni,kni->kn", D[:, 0, :], t["lam"])
     G1_t = _dir(lambda qq: m.G(qq)[..., 0], [q], [t["q"]])
-    phi_t = np.einsum("ij,kj->ki", g.cumulative, -(G1_t * zd.I + zd.G1 * I_t) * dth - (zd.G1 * zd.I)[None] * dth_t[:, None])
+    dphi_t = -(G1_t * zd.I + zd.G1 * I_t) * dth - (zd.G1 * zd.I)[None] * dth_t[:, None]
+    phi_t = dphi_t @ g.cumulative.T
     # impact momentum ratio delta = sigma+ / I(q-) with sigma+ = D(q+)[0] . dq+ (unit dq1-)
     qp_t = t["q"][:, -1] @ RELABEL.T
     dqp_u = RELABEL @ dqe_u[:3]
