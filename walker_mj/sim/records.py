@@ -7,10 +7,11 @@ from typing import Any
 
 import numpy as np
 
-STATUSES = ("ok", "other_orbit", "fell", "no_impact", "diverged", "scuffed")
+STATUSES = ("ok", "other_orbit", "fell", "no_impact", "diverged", "scuffed", "lost_contact")
 """``ok``: every step walked on the designed orbit (MuJoCo: checked against the ideal fixed
 point when a reference is given); ``other_orbit``: every step walked, but the steady state is
-not the designed orbit (per-step spread or distance to the ideal fixed point too large)."""
+not the designed orbit (per-step spread or distance to the ideal fixed point too large);
+``lost_contact``: the ideal engine's pinned stance foot would lift off or slip."""
 
 ARM_DISTANCE = 0.1
 """Impact guard arming [m]: the swing foot's impact counts only once it is this far
