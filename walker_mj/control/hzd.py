@@ -16,6 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from walker_mj.control.base import Controller
+from walker_mj.control.gains import DEFAULT_GAINS
 from walker_mj.gait.virtual_constraints import VirtualConstraints
 from walker_mj.model.three_link import ThreeLinkModel
 
@@ -31,8 +32,8 @@ class HZDController(Controller):
         torque_limit: Optional saturation |u_i| <= torque_limit [N m].
     """
 
-    def __init__(self, model: ThreeLinkModel, constraints: VirtualConstraints, kp: float = 3200.0,
-                 kd: float = 320.0, torque_limit: float | None = None) -> None:
+    def __init__(self, model: ThreeLinkModel, constraints: VirtualConstraints, kp: float = DEFAULT_GAINS.kp,
+                 kd: float = DEFAULT_GAINS.kd, torque_limit: float | None = None) -> None:
         self.model = model
         self.vc = constraints
         self.kp = float(kp)
@@ -102,3 +103,8 @@ class HZDController(Controller):
     def __call__(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         """Same as :meth:`torque`."""
         return self.torque(q, dq)
+
+    def __repr__(self) -> str:
+        lim = "none" if self.torque_limit is None else f"{self.torque_limit:g} N m"
+        return (f"HZDController(kp={self.kp:g}, kd={self.kd:g}, torque_limit={lim}, degree={self.vc.degree}, "
+                f"q1 {self.vc.q1_plus:.4f} -> {self.vc.q1_minus:.4f} rad, {self.model!r})")

@@ -54,10 +54,34 @@ class Gait:
     name: str = ""
     extra: dict = dataclasses.field(default_factory=dict)
 
+    def model(self) -> ThreeLinkModel:
+        """The analytic model of the robot the gait was designed for (the controller's model)."""
+        return ThreeLinkModel(self.params)
+
+    def controller(self, gains=None, torque_limit: float | None = None):
+        """The HZD controller that enforces this gait on :meth:`model`.
+
+        Args:
+            gains: A :class:`~walker_mj.control.gains.Gains` (default: ``DEFAULT_GAINS``).
+            torque_limit: Optional saturation |u_i| <= torque_limit [N m].
+        """
+        from walker_mj.control.gains import DEFAULT_GAINS
+        from walker_mj.control.hzd import HZDController
+
+        g = DEFAULT_GAINS if gains is None else gains
+        return HZDController(self.model(), self.vc, kp=g.kp, kd=g.kd, torque_limit=torque_limit)
+
     def post_impact_state(self) -> tuple[np.ndarray, np.ndarray]:
         """(q+, dq+) after the impact that starts a step of this orbit [rad, rad/s]."""
-        q_p, dq_p, _ = ThreeLinkModel(self.params).impact(self.q_minus, self.dq_minus)
+        q_p, dq_p, _ = self.model().impact(self.q_minus, self.dq_minus)
         return q_p, dq_p
+
+    def __repr__(self) -> str:
+        m = self.metrics
+        figs = ", ".join(f"{k}={float(m[k]):.4g}" for k in ("speed", "step_length", "step_period", "max_torque")
+                         if isinstance(m.get(k), (int, float)))
+        return (f"Gait(name={self.name or 'unnamed'!r}, degree={self.vc.degree}, q1 {self.vc.q1_plus:.4f} -> "
+                f"{self.vc.q1_minus:.4f} rad" + (f", {figs}" if figs else "") + f", {self.params!r})")
 
     def to_dict(self) -> dict:
         """JSON-ready dict in the gait-file schema."""

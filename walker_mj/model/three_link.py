@@ -102,6 +102,9 @@ class ThreeLinkModel:
         self._P = np.einsum("n,nk,nl->kl", self._mass_vec, self._coef_mat, self._coef_mat)
         self._p1 = self._mass_vec @ self._coef_mat
 
+    def __repr__(self) -> str:
+        return f"ThreeLinkModel({self.params!r})"
+
     # ------------------------------------------------------------------ kinematics
     def phi(self, q: np.ndarray) -> np.ndarray:
         """Absolute angles (stance leg, swing leg, torso direction) [rad], (..., 3)."""

@@ -54,19 +54,23 @@ JOINTS = ("root_x", "root_z", "root_theta", "hip_0", "hip_1")
 
 
 def models_dir() -> Path:
-    """The folder holding the MJCF files (``walker_mj/../models``).
+    """The folder holding the MJCF files.
 
-    ``WALKER_MJ_MODELS`` in the environment overrides the location.
+    ``WALKER_MJ_MODELS`` in the environment overrides the location; otherwise the
+    installed package's ``walker_mj/models`` (a wheel ships ``models/`` there), then
+    the source checkout's top-level ``models/`` (editable installs, running from the tree).
 
     Raises:
         SimulationError: if the folder or its files cannot be found.
     """
     env = os.environ.get("WALKER_MJ_MODELS")
-    folder = Path(env) if env else Path(__file__).resolve().parents[2] / "models"
-    for name in (ROBOT_XML, SCENE_XML):
-        if not (folder / name).is_file():
-            raise SimulationError(f"MJCF model '{folder / name}' not found (set WALKER_MJ_MODELS to the models folder)")
-    return folder
+    package = Path(__file__).resolve().parents[1]
+    candidates = [Path(env)] if env else [package / "models", package.parent / "models"]
+    for folder in candidates:
+        if all((folder / name).is_file() for name in (ROBOT_XML, SCENE_XML)):
+            return folder
+    missing = next(folder / n for n in (ROBOT_XML, SCENE_XML) if not (folder / n).is_file())
+    raise SimulationError(f"MJCF model '{missing}' not found (set WALKER_MJ_MODELS to the models folder)")
 
 
 def model_path(scene: bool = True) -> Path:

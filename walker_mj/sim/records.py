@@ -84,6 +84,11 @@ class RunResult:
     traj: dict[str, np.ndarray] = dataclasses.field(default_factory=dict)
     info: dict[str, Any] = dataclasses.field(default_factory=dict)
 
+    def __repr__(self) -> str:
+        n = len(self.traj.get("t", ()))
+        msg = f", message={self.message!r}" if self.message else ""
+        return f"RunResult(engine={self.engine!r}, status={self.status!r}, n_steps={self.n_steps}, samples={n}{msg})"
+
     @property
     def n_steps(self) -> int:
         """Number of completed steps."""

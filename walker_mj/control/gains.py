@@ -1,0 +1,33 @@
+"""The output-feedback gains of the HZD controller: one default for the whole package."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+from walker_mj.exceptions import WalkerError
+
+
+@dataclasses.dataclass(frozen=True)
+class Gains:
+    """PD gains on the HZD outputs h: d2h/dt2 + kd dh/dt + kp h = 0.
+
+    Attributes:
+        kp: Proportional gain [1/s^2] (seed: 3200).
+        kd: Derivative gain [1/s] (seed: 320); kp = kd^2 / 32 gives a damping
+            ratio of about 2.8 (overdamped, poles near -10 and -310 1/s).
+    """
+
+    kp: float = 3200.0
+    kd: float = 320.0
+
+    def __post_init__(self) -> None:
+        for name in ("kp", "kd"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
+                raise WalkerError(f"gain '{name}' must be positive and finite, got {v!r}")
+            object.__setattr__(self, name, float(v))
+
+
+DEFAULT_GAINS = Gains()
+"""The seed's gains, used wherever a caller does not choose its own."""
