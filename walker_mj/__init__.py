@@ -1,13 +1,31 @@
 """walker_mj: HZD gaits for the planar three-link biped, ideal hybrid model and MuJoCo.
 
 Pipeline: parameters -> analytic model -> gait -> controller -> simulators ->
-comparison -> rendering -> command line.
+comparison -> rendering -> command line.  The entry points::
+
+    walker_mj.load_gait(name_or_path)      # "default", "seed", "speed-0.80", or a JSON file
+    walker_mj.simulate(gait, engine="mujoco", steps=20, settings=None)
+    walker_mj.optimize(speed=0.7, name="mine")
+    walker_mj.WalkerEnv(gait)              # Gymnasium environment (extra [gym])
 """
 
+from walker_mj.api import load_gait, optimize, simulate
+from walker_mj.control.gains import DEFAULT_GAINS, Gains
 from walker_mj.exceptions import GaitError, ParamsError, SimulationError, WalkerError
+from walker_mj.gait.gaitfile import Gait
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.params import WalkerParams
 
 __version__ = "0.1.0"
 
-__all__ = ["GaitError", "ParamsError", "SimulationError", "ThreeLinkModel", "WalkerError", "WalkerParams", "__version__"]
+__all__ = ["DEFAULT_GAINS", "Gait", "GaitError", "Gains", "ParamsError", "SimulationError", "ThreeLinkModel",
+           "WalkerEnv", "WalkerError", "WalkerParams", "__version__", "load_gait", "optimize", "simulate"]
+
+
+def __getattr__(name: str):
+    # the environment needs gymnasium (the [gym] extra): imported on first use only
+    if name == "WalkerEnv":
+        from walker_mj.env import WalkerEnv
+
+        return WalkerEnv
+    raise AttributeError(f"module 'walker_mj' has no attribute {name!r}")

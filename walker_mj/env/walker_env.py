@@ -1,0 +1,244 @@
+"""``WalkerEnv``: the MJCF three-link walker as a Gymnasium environment.
+
+One ``step`` is one control period (default 1 ms): the two hip motor torques are
+held over the physics substeps (zero-order hold), as in ``run_mujoco``.  The
+environment owns the contact bookkeeping the hybrid model assumes, with the same
+rules as the controller-in-the-loop engine: the swing foot can touch the floor only
+once it is :data:`~walker_mj.sim.records.ARM_DISTANCE` ahead of the stance foot
+(the mid-stance pass), the old stance foot's floor contact is switched off at the
+swing foot's first contact (the ideal impact's assumption), and the stance leg
+switches once that contact has lasted ``debounce``.
+
+Leg order (fixed): everything is relative to the *current stance leg*, so a policy
+needs no leg index.
+
+* action ``(tau_stance, tau_swing)`` [N m]: the hip motor of the stance leg, then
+  of the swing leg (each on its leg relative to the torso).  From an HZD-style
+  ``u = (u2, u3)``: ``tau_stance = -(u2 + u3)``, ``tau_swing = u2``.
+* observation (8,): seed coordinates of the stance leg's frame
+  ``(q1, q2, q3)`` [rad] (bounds: q1 and q2 in [-pi, pi], q3 in [0, 2 pi]),
+  ``(dq1, dq2, dq3)`` [rad/s] (|dq| <= :data:`MAX_RATE`), then the stance and swing
+  foot contact flags (1.0 when the foot's touch sensor reads a force).
+* ``info``: ``stance`` (the physical leg, 0 or 1), ``t`` [s], ``steps``
+  (touchdowns so far), ``touchdown`` (True on the step that switched the stance
+  leg) and ``touchdown_event`` (index, time, period, step length, pre- and
+  post-switch seed states), ``contact_pending`` (first contact seen, switch not yet),
+  ``status`` (``ok``, ``fell``, ``scuffed``, ``diverged``; as in ``RunResult``) and
+  ``message``.
+* reward: forward hip speed [m/s] minus ``ctrl_cost`` |tau|^2 [1/(N m)^2].
+* terminated: a fall (hip below ``fall_height`` r, torso past ``torso_limit``
+  from upright), a scuff (unarmed swing foot deeper than ``scuff_depth`` in the
+  floor), divergence or a state outside the observation bounds (status ``diverged``);
+  truncated after ``max_time`` seconds.
+"""
+
+from __future__ import annotations
+
+import math
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+from gymnasium import spaces
+
+from walker_mj.gait.gaitfile import Gait, default_gait
+from walker_mj.sim.mujoco_model import MujocoWalker
+from walker_mj.sim.records import ARM_DISTANCE
+
+MAX_RATE = 100.0
+"""Bound on the observed joint rates [rad/s]; a state outside the observation box ends the episode."""
+
+
+class WalkerEnv(gym.Env):
+    """The planar three-link walker in MuJoCo with motor-torque actions (see the module docstring).
+
+    Args:
+        gait: Gait whose post-impact state starts every episode and whose parameters
+            build the robot (default: the shipped default gait).
+        render_mode: None or ``"rgb_array"`` (the package's off-screen renderer).
+        control_dt: Control period [s]; a multiple of the physics timestep.
+        timestep: Physics timestep [s] (default: the MJCF's 0.2 ms).
+        torque_limit: Action bound |tau| <= torque_limit [N m] (actions are clipped).
+        debounce: Contact time before the stance switch [s].
+        reset_noise: Half-width of the uniform noise added to the initial joint rates [rad/s].
+        max_time: Episode length before truncation [s].
+        ctrl_cost: Weight of |tau|^2 in the reward [1/(N m)^2].
+        fall_height, torso_limit, scuff_depth: Termination thresholds [r, rad, m].
+        width, height: Rendered frame size [px].
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 30}
+
+    def __init__(self, gait: Gait | None = None, render_mode: str | None = None, control_dt: float = 1e-3,
+                 timestep: float | None = None, torque_limit: float = 100.0, debounce: float = 2e-3,
+                 reset_noise: float = 0.02, max_time: float = 30.0, ctrl_cost: float = 1e-4,
+                 fall_height: float = 0.5, torso_limit: float = 0.5 * math.pi, scuff_depth: float = 5e-3,
+                 width: int = 480, height: int = 360) -> None:
+        if render_mode not in (None, *self.metadata["render_modes"]):
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        self.gait = gait if gait is not None else default_gait()
+        self.walker = MujocoWalker(self.gait.params, scene=True, timestep=timestep)
+        dt = float(self.walker.model.opt.timestep)
+        self.nsub = int(round(control_dt / dt))
+        if self.nsub < 1 or abs(self.nsub * dt - control_dt) > 1e-9 * control_dt:
+            raise ValueError(f"control_dt {control_dt} s is not a multiple of the timestep {dt} s")
+        self.control_dt = self.nsub * dt
+        self.n_debounce = int(round(debounce / dt))
+        self.render_mode, self.width, self.height = render_mode, int(width), int(height)
+        self.torque_limit, self.reset_noise, self.max_time = float(torque_limit), float(reset_noise), float(max_time)
+        self.ctrl_cost, self.fall_z = float(ctrl_cost), float(fall_height) * self.walker.r
+        self.torso_limit, self.scuff_depth = float(torso_limit), float(scuff_depth)
+        lim = np.full(2, self.torque_limit)
+        self.action_space = spaces.Box(-lim, lim, dtype=np.float64)
+        low = np.array([-math.pi, -math.pi, 0.0, -MAX_RATE, -MAX_RATE, -MAX_RATE, 0.0, 0.0])
+        high = np.array([math.pi, math.pi, 2 * math.pi, MAX_RATE, MAX_RATE, MAX_RATE, 1.0, 1.0])
+        self.observation_space = spaces.Box(low, high, dtype=np.float64)
+        self._renderer = None
+        self._state_buf = np.zeros(mujoco.mj_stateSize(self.walker.model, mujoco.mjtState.mjSTATE_INTEGRATION))
+        self._reset_bookkeeping()
+
+    # ------------------------------------------------------------------ Gymnasium API
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        """Start at the gait's post-impact state (leg 0 in stance), joint rates perturbed by the seeded noise.
+
+        ``options`` may give ``q`` and ``dq`` (seed coordinates, leg 0 in stance) to start elsewhere.
+        """
+        super().reset(seed=seed)
+        q0, dq0 = self.gait.post_impact_state()
+        options = options or {}
+        q0 = np.asarray(options.get("q", q0), dtype=float)
+        dq0 = np.asarray(options.get("dq", dq0), dtype=float)
+        dq0 = dq0 + self.np_random.uniform(-self.reset_noise, self.reset_noise, size=3)
+        w, m, d = self.walker, self.walker.model, self.walker.data
+        mujoco.mj_resetData(m, d)
+        w.set_foot_collision(0, True)
+        w.set_foot_collision(1, False)
+        # the stance foot sphere rests on the floor (its lowest point at z = 0)
+        w.set_state(0, q0, dq0, foot=(0.0, w.foot_radius * (1.0 - math.cos(q0[0]))))
+        self._reset_bookkeeping()
+        return self._obs(), self._info(None)
+
+    def step(self, action):
+        """Hold ``action = (tau_stance, tau_swing)`` [N m] for one control period."""
+        tau = np.clip(np.asarray(action, dtype=float).reshape(2), -self.torque_limit, self.torque_limit)
+        w, d = self.walker, self.walker.data
+        x0, t0 = float(d.qpos[0]), float(d.time)
+        event = None
+        for _ in range(self.nsub):
+            d.ctrl[self.stance], d.ctrl[1 - self.stance] = tau[0], tau[1]
+            event = self._substep() or event
+            if self.status != "ok":
+                break
+        self._check_state(t0)
+        reward = (float(d.qpos[0]) - x0) / self.control_dt - self.ctrl_cost * float(tau @ tau)
+        terminated = self.status != "ok"
+        truncated = not terminated and d.time >= self.max_time
+        return self._obs(), reward, terminated, truncated, self._info(event)
+
+    def render(self):
+        """The scene seen by its tracking side camera, (height, width, 3) uint8 (``render_mode="rgb_array"``)."""
+        if self.render_mode != "rgb_array":
+            return None
+        if self._renderer is None:
+            from walker_mj.render.video import SceneRenderer
+
+            self._renderer = SceneRenderer(self.walker.model, self.width, self.height)
+        return self._renderer.frame(self.walker.data)
+
+    def close(self) -> None:
+        """Free the renderer's GL resources."""
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    # ------------------------------------------------------------------ observation and info
+    def seed_state(self) -> tuple[np.ndarray, np.ndarray]:
+        """(q [rad], dq [rad/s]) in the current stance leg's seed coordinates."""
+        q, dq, _, _ = self.walker.seed_state(self.stance)
+        return q, dq
+
+    def _contacts(self) -> tuple[float, float]:
+        sd, adr = self.walker.data.sensordata, self.walker.touch_adr
+        return float(sd[adr[self.stance]] > 0.0), float(sd[adr[1 - self.stance]] > 0.0)
+
+    def _obs(self) -> np.ndarray:
+        q, dq = self.seed_state()
+        return np.concatenate([q, dq, self._contacts()])
+
+    def _info(self, event: dict | None) -> dict:
+        return {"stance": self.stance, "t": float(self.walker.data.time), "steps": self.n_touchdowns,
+                "touchdown": event is not None, "touchdown_event": event, "contact_pending": self.pending > 0,
+                "status": self.status, "message": self.message}
+
+    # ------------------------------------------------------------------ contact bookkeeping
+    def _reset_bookkeeping(self) -> None:
+        self.stance, self.armed, self.pending = 0, False, 0
+        self.n_touchdowns, self.t_step_start = 0, 0.0
+        self.status, self.message = "ok", ""
+        self._first = None
+
+    def _substep(self) -> dict | None:
+        """One physics substep with arming, first contact, debounce and the stance switch."""
+        w, m, d = self.walker, self.walker.model, self.walker.data
+        swing = 1 - self.stance
+        if not self.armed:
+            q, _ = self.seed_state()
+            if w.r * (math.sin(q[0] + q[1]) - math.sin(q[0])) >= ARM_DISTANCE:
+                self.armed = True
+                w.set_foot_collision(swing, True)
+            elif w.foot_bottom(swing) < -self.scuff_depth:
+                self.status = "scuffed"
+                self.message = (f"step {self.n_touchdowns}: swing foot {-w.foot_bottom(swing) * 1000:.1f} mm "
+                                f"below the floor before the guard is armed at t={d.time:.3f} s")
+                return None
+        watch = self.armed and not self.pending
+        if watch:
+            sig = mujoco.mjtState.mjSTATE_INTEGRATION
+            mujoco.mj_getState(m, d, self._state_buf, sig)
+            before = (d.time, *self.seed_state())
+        mujoco.mj_step(m, d)
+        touching = d.sensordata[w.touch_adr[swing]] > 0.0
+        if watch and touching:
+            # first contact: redo the substep without the old stance foot (it leaves without an impulse)
+            mujoco.mj_setState(m, d, self._state_buf, sig)
+            w.set_foot_collision(self.stance, False)
+            mujoco.mj_step(m, d)
+            self.pending, self._first = 1, before
+            return self._switch() if self.n_debounce == 0 else None
+        if self.pending and touching:
+            self.pending += 1
+            return self._switch() if self.pending > self.n_debounce else None
+        if self.pending:  # contact lost before the debounce ended: a bounce, not a touchdown
+            self.pending = 0
+            w.set_foot_collision(self.stance, True)
+        return None
+
+    def _switch(self) -> dict:
+        """The stance switch after a touchdown; returns the touchdown event."""
+        w = self.walker
+        t_first, q_m, dq_m = self._first
+        w.set_foot_collision(self.stance, False)
+        self.stance, self.armed, self.pending = 1 - self.stance, False, 0
+        q_p, dq_p = self.seed_state()
+        event = {"index": self.n_touchdowns, "t_touchdown": float(t_first), "period": float(t_first - self.t_step_start),
+                 "step_length": float(w.r * (math.sin(q_m[0] + q_m[1]) - math.sin(q_m[0]))),
+                 "q_minus": q_m.tolist(), "dq_minus": dq_m.tolist(), "q_plus": q_p.tolist(), "dq_plus": dq_p.tolist()}
+        self.n_touchdowns += 1
+        self.t_step_start = float(t_first)
+        return event
+
+    def _check_state(self, t0: float) -> None:
+        """Falls and divergence at the end of a control period that started at ``t0`` [s]."""
+        d = self.walker.data
+        if self.status != "ok":
+            return
+        if d.time < t0:  # MuJoCo resets the data on bad accelerations
+            self.status, self.message = "diverged", f"MuJoCo reset the simulation after t={t0:.4f} s"
+        elif not (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))):
+            self.status, self.message = "diverged", f"non-finite state at t={d.time:.4f} s"
+        elif d.qpos[1] + self.walker.r < self.fall_z:
+            self.status, self.message = "fell", f"hip below {self.fall_z:.2f} m at t={d.time:.3f} s"
+        elif abs(d.qpos[2]) > self.torso_limit:
+            self.status, self.message = "fell", f"torso past {self.torso_limit:.2f} rad at t={d.time:.3f} s"
+        elif not self.observation_space.contains(self._obs()):
+            self.status, self.message = "diverged", f"state left the observation bounds at t={d.time:.3f} s"
