@@ -14,8 +14,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("compare", help="compare MuJoCo with the ideal hybrid model; write report.md, figures, "
                                        "metrics.json")
     add_gait_argument(p)
-    p.add_argument("--steps", type=pos_int, default=40, help="steps in each engine (default 40; >= 20)")
-    p.add_argument("--out", default="reports/compare", help="output folder (default reports/compare)")
+    p.add_argument("--steps", type=pos_int, default=40, help="steps in each engine (default 40; at least 12)")
+    p.add_argument("--out", default="out/compare", help="output folder (default out/compare)")
     p.add_argument("--contact-study", action="store_true",
                    help="also run the contact-option sweep (a few minutes on 2 cores)")
     p.add_argument("--study-json", default=None,
@@ -23,6 +23,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--study-steps", type=pos_int, default=100, help="steps per sweep point (default 100)")
     p.add_argument("--jobs", type=pos_int, default=2, help="worker processes for the sweep (default 2)")
     p.add_argument("--force", action="store_true", help="overwrite an existing report")
+    p.add_argument("--quiet", action="store_true", help="no progress on stderr (errors are still reported)")
     p.set_defaults(func=run)
 
 
@@ -41,9 +42,10 @@ def run(args: argparse.Namespace) -> int:
         check_output(out / name, args.force)
     gait = resolve_gait(args.gait)
     study = load_study(args.study_json) if args.study_json else bool(args.contact_study)
-    print(f"[compare] gait '{gait.name or args.gait}', {args.steps} steps per engine -> {out}/", file=sys.stderr)
+    note = (lambda s: None) if args.quiet else (lambda s: print(s, file=sys.stderr))
+    note(f"[compare] gait '{gait.name or args.gait}', {args.steps} steps per engine -> {out}/")
     metrics = build_report(gait, out, n_steps=args.steps, contact_study=study, study_steps=args.study_steps,
-                           jobs=args.jobs, progress=lambda s: print(s, file=sys.stderr))
+                           jobs=args.jobs, progress=note)
     print(f"{'measure':<56} {'target':>10} {'measured':>10}  met")
     for h in metrics["headline"]:
         fmt = (lambda v: f"{v:.2e}") if h["kind"] == "sci" else (lambda v: f"{100 * v:.2f} %")

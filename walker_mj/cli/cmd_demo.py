@@ -14,9 +14,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("demo", help="run the default gait in both engines; write metrics, plots, the comparison report and the video")
     p.add_argument("--out", default="out/demo", help="output folder (default out/demo)")
     p.add_argument("--steps", type=pos_int, default=10, help="number of steps (default 10)")
-    p.add_argument("--no-video", action="store_true", help="skip the video (videos/demo.mp4)")
+    p.add_argument("--no-video", action="store_true", help="skip the video (<out>/videos/demo.mp4)")
     p.add_argument("--force", action="store_true", help="overwrite existing outputs")
-    p.add_argument("--no-compare", action="store_true", help="skip the MuJoCo-vs-ideal report (compare/)")
+    p.add_argument("--no-compare", action="store_true",
+                   help="skip the MuJoCo-vs-ideal report (<out>/compare/, at least 20 steps per engine)")
+    p.add_argument("--quiet", action="store_true", help="no progress on stderr (errors are still reported)")
     p.set_defaults(func=run)
 
 
@@ -36,25 +38,27 @@ def run(args: argparse.Namespace) -> int:
     for name in names:
         check_output(out / name, getattr(args, "force", True))
     gait = default_gait()
-    print(f"[demo] ideal hybrid model, gait '{gait.name}', {args.steps} steps", file=sys.stderr)
+    quiet = getattr(args, "quiet", False)
+    note = (lambda text: None) if quiet else (lambda text: print(text, file=sys.stderr))
+    note(f"[demo] ideal hybrid model, gait '{gait.name}', {args.steps} steps")
     ideal = simulate("ideal", gait, args.steps)
     print_table(ideal)
     atomic_write_json(out / "ideal_metrics.json", ideal.to_dict())
     phase_portrait([ideal], out / "phase_ideal.png")
     joint_trajectories(ideal, out / "joints_ideal.png")
-    print(f"[demo] wrote {out}/ideal_metrics.json, phase_ideal.png, joints_ideal.png", file=sys.stderr)
+    note(f"[demo] wrote {out}/ideal_metrics.json, phase_ideal.png, joints_ideal.png")
     ok = ideal.status == "ok"
     # ---- comparison report (issue 5, walker_mj.compare): keep this block separate
     if not getattr(args, "no_compare", False):
-        ok = demo_compare(gait, out) and ok
+        ok = demo_compare(gait, out, quiet=quiet) and ok
     # ---- video (issue 6, walker_mj.render): keep this block last; pass runs already computed
     if not getattr(args, "no_video", False):
-        ok = demo_video(gait, out, args.steps, runs={"ideal": ideal}) and ok
+        ok = demo_video(gait, out, args.steps, runs={"ideal": ideal}, quiet=quiet) and ok
     return 0 if ok else 1
 
 
 # ---------------------------------------------------------------------- comparison report (issue 5)
-def demo_compare(gait, out: Path, steps: int = 20) -> bool:
+def demo_compare(gait, out: Path, steps: int = 20, quiet: bool = False) -> bool:
     """Write ``out/compare/`` (report.md, figures, metrics.json) and ``out/mujoco_metrics.json``.
 
     The comparison walks ``steps`` (>= 20) steps in both engines, without the contact
@@ -69,20 +73,20 @@ def demo_compare(gait, out: Path, steps: int = 20) -> bool:
     from walker_mj.util.atomic import atomic_write_json
 
     folder = out / "compare"
-    print(f"[demo] comparison MuJoCo vs ideal model, {steps} steps -> {folder}/", file=sys.stderr)
-    metrics = build_report(gait, folder, n_steps=max(20, steps), contact_study=False,
-                           progress=lambda s: print(s, file=sys.stderr))
+    note = (lambda text: None) if quiet else (lambda text: print(text, file=sys.stderr))
+    note(f"[demo] comparison MuJoCo vs ideal model, {steps} steps -> {folder}/")
+    metrics = build_report(gait, folder, n_steps=max(20, steps), contact_study=False, progress=note)
     atomic_write_json(out / "mujoco_metrics.json", json.loads((folder / "mujoco_run.json").read_text()))
     for h in metrics["headline"]:
-        print(f"[demo]   {h['measure']}: {h['measured']:.3g} (target {h['target']:.3g}) "
-              f"{'met' if h['met'] else 'NOT met'}", file=sys.stderr)
-    print(f"[demo] wrote {folder}/report.md, {out}/mujoco_metrics.json", file=sys.stderr)
+        note(f"[demo]   {h['measure']}: {h['measured']:.3g} (target {h['target']:.3g}) "
+             f"{'met' if h['met'] else 'NOT met'}")
+    note(f"[demo] wrote {folder}/report.md, {out}/mujoco_metrics.json")
     st = metrics["closed_loop"]["status"]
     return st["ideal"] == "ok" and st["mujoco"] == "ok"
 
 
 # ---------------------------------------------------------------------- video (issue 6)
-def demo_video(gait, out: Path, steps: int, runs: dict | None = None) -> bool:
+def demo_video(gait, out: Path, steps: int, runs: dict | None = None, quiet: bool = False) -> bool:
     """Render ``out/videos/demo.mp4``: the MuJoCo walk with the ideal model's ghost.
 
     Args:
@@ -91,6 +95,7 @@ def demo_video(gait, out: Path, steps: int, runs: dict | None = None) -> bool:
         steps: Number of steps.
         runs: Runs already computed, by engine ({"ideal": .., "mujoco": ..}); the
             missing ones are simulated.
+        quiet: No progress lines on stderr.
 
     Returns:
         True when the video was written; False when rendering failed (reported on
@@ -102,7 +107,7 @@ def demo_video(gait, out: Path, steps: int, runs: dict | None = None) -> bool:
     path = out / "videos" / "demo.mp4"
     try:
         _, drawn = render_walk(gait, steps, path, 640, 480, 30.0, ghost=True, engine="mujoco", force=True,
-                               runs=runs, label="demo")
+                               runs=runs, label="demo", quiet=quiet)
     except RenderError as exc:
         print(f"[demo] error: video not rendered: {exc}", file=sys.stderr)
         return False

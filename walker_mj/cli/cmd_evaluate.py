@@ -14,14 +14,19 @@ def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``evaluate`` sub-command."""
     p = sub.add_parser("evaluate", help="print a gait's closed-form metrics as JSON (gait file or seed vector)")
     p.add_argument("gait", nargs="?", default=None,
-                   help="gait JSON file, or 'default' / 'seed' (omit when giving --seed-f)")
+                   help="gait JSON file, or 'default', 'seed' or a library gait 'speed-0.40' .. 'speed-1.00' (omit when "
+                        "giving --seed-f)")
     p.add_argument("--seed-f", type=float, nargs=8, default=None, metavar="F",
                    help="the seed's 8-vector f = [q1-, dq1-, alpha_2..4, gamma_2..4] [rad, rad/s]")
     p.add_argument("--simulate", type=nonneg_int, default=0, metavar="N",
                    help="also walk N steps of the full-order closed-loop model from the fixed point "
                         "and report the last step")
     p.add_argument("--poincare", action="store_true",
-                   help="also compute the full-order Poincare fixed point and eigenvalues (slow: ~10 s)")
+                   help="also compute the full-order Poincare fixed point and eigenvalues (slow: about 15 s of "
+                        "CPU time, a minute or more of wall time on a busy machine)")
+    p.add_argument("--out", default=None, metavar="FILE", help="write the JSON to this file (default: stdout)")
+    p.add_argument("--force", action="store_true", help="overwrite an existing --out file")
+    p.add_argument("--quiet", action="store_true", help="no progress on stderr (errors are still reported)")
     p.set_defaults(func=run)
 
 
@@ -82,8 +87,9 @@ def run(args: argparse.Namespace) -> int:
     """Execute ``evaluate``."""
     import numpy as np
 
-    from walker_mj.cli.common import resolve_gait
+    from walker_mj.cli.common import check_output, resolve_gait
 
+    check_output(args.out, args.force)
     if (args.gait is None) == (args.seed_f is None):
         raise GaitError("give either a gait file (or 'default'/'seed') or --seed-f with 8 numbers")
     stated = None
@@ -103,9 +109,14 @@ def run(args: argparse.Namespace) -> int:
         gait = resolve_gait(args.gait)
         if args.gait == "seed":
             stated = float(gait.dq_minus[0])
-    if args.simulate or args.poincare:
+    if (args.simulate or args.poincare) and not getattr(args, "quiet", False):
         print("[evaluate] full-order checks running...", file=sys.stderr)
     out = evaluate_to_dict(gait, stated, args.simulate, args.poincare)
+    if args.out:
+        from walker_mj.util.atomic import atomic_write_json
+
+        atomic_write_json(args.out, out, force=True)
+        return 0
     json.dump(out, sys.stdout, indent=2)
     print()
     return 0

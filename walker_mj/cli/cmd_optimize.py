@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import sys
+from pathlib import Path
 
 from walker_mj.cli.common import check_output, parse_float, pos_float, pos_int
 
@@ -38,6 +40,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", default=None, help="gait JSON file to write (default: print the gait to stdout)")
     p.add_argument("--force", action="store_true", help="overwrite an existing --out file")
     p.add_argument("--quiet", action="store_true", help="no per-iteration progress on stderr")
+    p.add_argument("--name", default=None,
+                   help="name written into the gait (default: the --out file's stem, else 'optimized')")
     p.set_defaults(func=run)
 
 
@@ -74,7 +78,8 @@ def run(args: argparse.Namespace) -> int:
     if not res.success:
         print(f"walker-mj: optimisation failed: {res.message}", file=sys.stderr)
         return 1
-    gait = res.gait
+    name = args.name or (Path(args.out).stem if args.out else "optimized")
+    gait = dataclasses.replace(res.gait, name=name)
     if args.out:
         gait.save(args.out, force=True)
         print(f"[optimize] wrote {args.out}", file=sys.stderr)

@@ -34,7 +34,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("render", help="render a walk to an mp4 off-screen (EGL/OSMesa), optionally with the ideal ghost")
     add_gait_argument(p)
     p.add_argument("--steps", type=pos_int, default=6, help="number of steps (default 6)")
-    p.add_argument("--out", default="videos/walk.mp4", help="output mp4 (default videos/walk.mp4)")
+    p.add_argument("--out", default="out/render/walk.mp4", help="output mp4 (default out/render/walk.mp4)")
     p.add_argument("--width", type=even_size, default=640, help="frame width [px] (default 640)")
     p.add_argument("--height", type=even_size, default=480, help="frame height [px] (default 480)")
     p.add_argument("--fps", type=pos_float, default=30.0, help="video frame rate [1/s], at most 240 (default 30)")
@@ -43,12 +43,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--engine", default="mujoco",
                    help=f"engine drawn as the robot: {', '.join(ENGINES)} (default mujoco)")
     p.add_argument("--force", action="store_true", help="overwrite an existing output")
+    p.add_argument("--quiet", action="store_true", help="no progress on stderr (errors are still reported)")
     p.set_defaults(func=run)
 
 
 def render_walk(gait, steps: int, out: str | Path, width: int = 640, height: int = 480, fps: float = 30.0,
                 ghost: bool = False, engine: str = "mujoco", force: bool = True, runs: dict | None = None,
-                label: str = "render"):
+                label: str = "render", quiet: bool = False):
     """Simulate (unless ``runs`` has them) and render; returns (VideoInfo, drawn RunResult).
 
     Args:
@@ -62,11 +63,16 @@ def render_walk(gait, steps: int, out: str | Path, width: int = 640, height: int
         force: Overwrite an existing output.
         runs: Already computed runs by engine name ({"ideal": .., "mujoco": ..}).
         label: Prefix of the progress lines.
+        quiet: No progress lines on stderr.
     """
     from walker_mj.render.backend import ensure_backend
 
+    def note(text: str) -> None:
+        if not quiet:
+            print(f"[{label}] {text}", file=sys.stderr)
+
     backend = ensure_backend()  # before anything imports mujoco
-    print(f"[{label}] off-screen backend MUJOCO_GL={backend.name} ({backend.renderer})", file=sys.stderr)
+    note(f"off-screen backend MUJOCO_GL={backend.name} ({backend.renderer})")
     from walker_mj.cli.cmd_simulate import simulate
     from walker_mj.render.video import render_run
 
@@ -74,17 +80,16 @@ def render_walk(gait, steps: int, out: str | Path, width: int = 640, height: int
     needed = [engine] + (["ideal"] if ghost and engine != "ideal" else [])
     for name in needed:
         if name not in runs:
-            print(f"[{label}] simulating {steps} steps in the {name} engine", file=sys.stderr)
+            note(f"simulating {steps} steps in the {name} engine")
             runs[name] = simulate(name, gait, steps)
-            print(f"[{label}] {name}: {runs[name].n_steps} steps, status {runs[name].status}"
-                  + (f" ({runs[name].message})" if runs[name].message else ""), file=sys.stderr)
+            note(f"{name}: {runs[name].n_steps} steps, status {runs[name].status}"
+                 + (f" ({runs[name].message})" if runs[name].message else ""))
     drawn = runs[engine]
     info = render_run(drawn, gait.params, out, width=width, height=height, fps=fps,
-                      ghost=runs["ideal"] if ghost else None, force=force)
+                      ghost=runs["ideal"] if ghost else None, force=force, progress=not quiet)
     size_kb = Path(info.path).stat().st_size / 1024
-    print(f"[{label}] wrote {info.path}: {info.n_frames} frames {info.width}x{info.height} at {info.fps:g} fps "
-          f"({info.duration:.2f} s, {size_kb:.0f} kB), {info.render_fps:.0f} frames/s rendered+encoded",
-          file=sys.stderr)
+    note(f"wrote {info.path}: {info.n_frames} frames {info.width}x{info.height} at {info.fps:g} fps "
+         f"({info.duration:.2f} s, {size_kb:.0f} kB), {info.render_fps:.0f} frames/s rendered+encoded")
     return info, drawn
 
 
@@ -99,7 +104,7 @@ def run(args: argparse.Namespace) -> int:
     check_output(args.out, args.force)
     gait = resolve_gait(args.gait)
     _, drawn = render_walk(gait, args.steps, args.out, args.width, args.height, args.fps, args.ghost,
-                           args.engine, force=True)
+                           args.engine, force=True, quiet=args.quiet)
     if drawn.status != "ok":
         print(f"[render] note: the {drawn.engine} run ended early: {drawn.status} ({drawn.message})", file=sys.stderr)
         return 1

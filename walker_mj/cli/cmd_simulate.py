@@ -14,39 +14,40 @@ ENGINES = ("ideal", "mujoco")
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``simulate`` sub-command."""
+    from walker_mj.control.gains import DEFAULT_GAINS
+
     p = sub.add_parser("simulate", help="simulate a gait in the ideal hybrid model or in MuJoCo")
     p.add_argument("--engine", default="ideal", help=f"one of {', '.join(ENGINES)} (default ideal)")
     add_gait_argument(p)
     p.add_argument("--steps", type=pos_int, default=10, help="number of steps (default 10)")
-    p.add_argument("--kp", type=pos_float, default=3200.0, help="proportional gain [1/s^2] (default 3200)")
-    p.add_argument("--kd", type=pos_float, default=320.0, help="derivative gain [1/s] (default 320)")
-    p.add_argument("--json", dest="json_out", default=None, help="write the run's records to this JSON file")
+    p.add_argument("--kp", type=pos_float, default=DEFAULT_GAINS.kp,
+                   help=f"proportional gain [1/s^2] (default {DEFAULT_GAINS.kp:g})")
+    p.add_argument("--kd", type=pos_float, default=DEFAULT_GAINS.kd,
+                   help=f"derivative gain [1/s] (default {DEFAULT_GAINS.kd:g})")
+    p.add_argument("--out", "--json", dest="json_out", default=None, metavar="FILE",
+                   help="write the run's per-step records to this JSON file (--json is the same option)")
+    p.add_argument("--traj", default=None, metavar="FILE",
+                   help="write the sampled trajectory to this .npz or .csv file (t, q, dq, u, stance, ...)")
     p.add_argument("--plots", default=None,
-                   help="folder for the phase portrait and joint trajectory PNGs (default: the --json file's "
+                   help="folder for the phase portrait and joint trajectory PNGs (default: the --out file's "
                         "folder, else out/simulate)")
     p.add_argument("--no-plots", action="store_true", help="do not write the PNGs")
     p.add_argument("--force", action="store_true", help="overwrite existing outputs")
+    p.add_argument("--quiet", action="store_true", help="no progress on stderr (errors are still reported)")
     p.set_defaults(func=run)
 
 
-def simulate(engine: str, gait, steps: int, kp: float = 3200.0, kd: float = 320.0, progress=None):
+def simulate(engine: str, gait, steps: int, kp: float | None = None, kd: float | None = None, progress=None):
     """Run one engine on a gait from its post-impact state; returns a RunResult.
 
-    ``progress`` is an optional callable(str) called once per completed step.
+    Gains default to :data:`~walker_mj.control.gains.DEFAULT_GAINS`; ``progress`` is an
+    optional callable(str) called once per completed step.
     """
-    from walker_mj.control.hzd import HZDController
-    from walker_mj.model.three_link import ThreeLinkModel
+    from walker_mj.api import simulate as api_simulate
+    from walker_mj.control.gains import DEFAULT_GAINS, Gains
 
-    if engine == "ideal":
-        from walker_mj.sim.ideal import simulate_ideal
-
-        model = ThreeLinkModel(gait.params)
-        ctrl = HZDController(model, gait.vc, kp=kp, kd=kd)
-        q0, dq0 = gait.post_impact_state()
-        return simulate_ideal(model, ctrl, q0, dq0, steps, progress=progress)
-    from walker_mj.sim.mujoco_sim import simulate_mujoco  # noqa: F401  (added with the MuJoCo engine)
-
-    return simulate_mujoco(gait, steps, kp=kp, kd=kd, progress=progress)
+    gains = Gains(DEFAULT_GAINS.kp if kp is None else kp, DEFAULT_GAINS.kd if kd is None else kd)
+    return api_simulate(gait, engine=engine, steps=steps, gains=gains, progress=progress)
 
 
 def check_feasible(gait) -> None:
@@ -83,16 +84,21 @@ def run(args: argparse.Namespace) -> int:
     if args.engine not in ENGINES:
         raise WalkerError(f"unknown engine '{args.engine}' (choose from {', '.join(ENGINES)})")
     check_output(args.json_out, args.force)
+    if args.traj:
+        from walker_mj.sim.export import check_format
+
+        check_format(args.traj)
+        check_output(args.traj, args.force)
     plot_paths = [] if args.no_plots else plot_targets(args)
     for path in plot_paths:
         check_output(path, args.force)
     gait = resolve_gait(args.gait)
     check_feasible(gait)
-    print(f"simulating {args.steps} steps of gait '{gait.name or args.gait}' in the {args.engine} engine",
-          file=sys.stderr)
+    note = (lambda text: None) if args.quiet else (lambda text: print(text, file=sys.stderr))
+    note(f"simulating {args.steps} steps of gait '{gait.name or args.gait}' in the {args.engine} engine")
     from walker_mj.util.progress import Progress
 
-    bar = Progress(args.steps, f"{args.engine} steps")
+    bar = Progress(args.steps, f"{args.engine} steps", enabled=not args.quiet)
     result = simulate(args.engine, gait, args.steps, args.kp, args.kd, progress=lambda _msg: bar.update())
     bar.close()
     print_table(result)
@@ -103,19 +109,24 @@ def run(args: argparse.Namespace) -> int:
         from walker_mj.util.atomic import atomic_write_json
 
         atomic_write_json(args.json_out, result.to_dict(), force=True)
+    if args.traj:
+        from walker_mj.sim.export import save_trajectory
+
+        save_trajectory(result, args.traj, force=True)
+        note(f"trajectory written: {args.traj}")
     if plot_paths:
         from walker_mj.plots import joint_trajectories, phase_portrait
 
         phase_portrait([result], plot_paths[0], title=f"Phase portrait of q1, {args.engine} engine")
         joint_trajectories(result, plot_paths[1], title=f"Joint trajectories, {args.engine} engine")
-        print(f"plots written: {plot_paths[0]}, {plot_paths[1]}", file=sys.stderr)
+        note(f"plots written: {plot_paths[0]}, {plot_paths[1]}")
     return 0 if result.status == "ok" else 1
 
 
 def plot_targets(args: argparse.Namespace) -> list[Path]:
     """The two PNG paths: ``<folder>/<stem>_phase.png`` and ``<folder>/<stem>_joints.png``.
 
-    The folder is ``--plots``, else the ``--json`` file's folder, else ``out/simulate``; the
+    The folder is ``--plots``, else the ``--out`` file's folder, else ``out/simulate``; the
     stem is the JSON file's stem, else the engine's name.
     """
     if args.plots:

@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 
 from walker_mj.exceptions import GaitError
-from walker_mj.gait.gaitfile import Gait, default_gait, seed_gait
+from walker_mj.gait.gaitfile import Gait
 from walker_mj.util.atomic import check_writable
 
 
@@ -51,18 +51,17 @@ def pos_float(text: str) -> float:
 
 
 def add_gait_argument(parser: argparse.ArgumentParser) -> None:
-    """Add ``--gait`` (a gait JSON file, 'default' or 'seed')."""
+    """Add ``--gait`` (a gait JSON file or a library name)."""
     parser.add_argument("--gait", default="default",
-                        help="gait JSON file, or 'default' (shipped optimised gait) or 'seed' (seed eq. 36)")
+                        help="gait JSON file, or 'default' (shipped optimised gait), 'seed' (seed eq. 36) or a "
+                             "library gait 'speed-0.40' .. 'speed-1.00'")
 
 
 def resolve_gait(spec: str) -> Gait:
-    """Load the gait named on the command line (validated)."""
-    if spec == "default":
-        return default_gait()
-    if spec == "seed":
-        return seed_gait()
-    return Gait.load(Path(spec))
+    """Load the gait named on the command line (validated; see :func:`walker_mj.api.load_gait`)."""
+    from walker_mj.api import load_gait
+
+    return load_gait(spec)
 
 
 def check_output(path: str | Path | None, force: bool) -> None:

@@ -18,6 +18,7 @@ import mujoco
 import numpy as np
 
 from walker_mj.compare.impact import ContactSettings
+from walker_mj.control.gains import DEFAULT_GAINS
 from walker_mj.control.hzd import HZDController
 from walker_mj.gait.poincare import state_to_z, z_to_state
 from walker_mj.model.three_link import ThreeLinkModel
@@ -25,7 +26,7 @@ from walker_mj.sim.ideal import simulate_ideal
 from walker_mj.sim.mujoco_sim import FastHZD, MujocoOptions, run_mujoco
 from walker_mj.sim.records import ARM_DISTANCE, RunResult
 
-KP, KD = 3200.0, 320.0
+KP, KD = DEFAULT_GAINS.kp, DEFAULT_GAINS.kd
 """The seed's output gains [1/s^2], [1/s]."""
 
 

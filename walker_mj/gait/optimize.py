@@ -387,7 +387,6 @@ def metrics(zd: ZeroDynamics, settings: DesignSettings | None = None,
         "step_period": zd.step_period,
         "speed": zd.speed,
         "cost": zd.cost,
-        "cost_of_transport": zd.cost,  # same figure, named for plots
         "delta2": zd.delta2,
         "max_torque": zd.max_torque,
         "min_clearance": float(np.min(h)),

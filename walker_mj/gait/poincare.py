@@ -21,6 +21,7 @@ import dataclasses
 
 import numpy as np
 
+from walker_mj.control.gains import DEFAULT_GAINS
 from walker_mj.control.hzd import HZDController
 from walker_mj.exceptions import SimulationError
 from walker_mj.gait.gaitfile import Gait
@@ -151,7 +152,7 @@ class FullOrderMap:
                               jacobian=J, eigenvalues=eig, iterations=it, period=period, step_length=length)
 
 
-def full_order_analysis(gait: Gait, kp: float = 3200.0, kd: float = 320.0, tol: float = 1e-10,
+def full_order_analysis(gait: Gait, kp: float = DEFAULT_GAINS.kp, kd: float = DEFAULT_GAINS.kd, tol: float = 1e-10,
                         start: tuple[np.ndarray, np.ndarray] | None = None) -> PoincareResult:
     """Fixed point and eigenvalues of the full-order closed-loop map of a gait.
 

@@ -46,6 +46,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from walker_mj.control.gains import DEFAULT_GAINS
 from walker_mj.exceptions import SimulationError, WalkerError
 from walker_mj.gait.gaitfile import Gait
 from walker_mj.params import WalkerParams
@@ -106,7 +107,7 @@ def plant_params(nominal: WalkerParams, scales: dict | None) -> WalkerParams:
     return nominal.replace(**{k: getattr(nominal, k) * float(v) for k, v in scales.items()})
 
 
-def setup_case(gait: Gait, case: dict, kp: float = 3200.0, kd: float = 320.0):
+def setup_case(gait: Gait, case: dict, kp: float = DEFAULT_GAINS.kp, kd: float = DEFAULT_GAINS.kd):
     """The MuJoCo plant, loop options and controller of one case (see the module docstring).
 
     Returns:
@@ -145,7 +146,7 @@ def setup_case(gait: Gait, case: dict, kp: float = 3200.0, kd: float = 320.0):
     return walker, opt, ctrl, hooks
 
 
-def walk_mujoco(gait: Gait, case: dict, q0=None, dq0=None, kp: float = 3200.0, kd: float = 320.0):
+def walk_mujoco(gait: Gait, case: dict, q0=None, dq0=None, kp: float = DEFAULT_GAINS.kp, kd: float = DEFAULT_GAINS.kd):
     """Walk one case in MuJoCo; returns the :class:`~walker_mj.sim.records.RunResult`.
 
     Args:

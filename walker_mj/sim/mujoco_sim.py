@@ -35,6 +35,7 @@ import math
 import mujoco
 import numpy as np
 
+from walker_mj.control.gains import DEFAULT_GAINS
 from walker_mj.control.hzd import HZDController
 from walker_mj.exceptions import SimulationError
 from walker_mj.model.three_link import ThreeLinkModel
@@ -487,7 +488,7 @@ class _FakeData:
         self.qpos, self.qvel = qpos, qvel
 
 
-def simulate_mujoco(gait, n_steps: int, kp: float = 3200.0, kd: float = 320.0,
+def simulate_mujoco(gait, n_steps: int, kp: float = DEFAULT_GAINS.kp, kd: float = DEFAULT_GAINS.kd,
                     params: WalkerParams | None = None, options: MujocoOptions | None = None,
                     progress=None, **option_overrides) -> RunResult:
     """Walk a gait in MuJoCo from its post-impact state (the ``simulate --engine mujoco`` entry).

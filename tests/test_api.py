@@ -1,0 +1,98 @@
+"""The top-level Python API: load_gait, simulate, optimize, Gains, the one-line reprs, CLI gait names."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import walker_mj
+from walker_mj.cli.main import main as cli_main
+from walker_mj.gait.library import LIBRARY_SPEEDS, load_library
+
+
+def test_every_library_name_loads_its_gait():
+    """load_gait('speed-v') is the library gait of speed v (its stored speed to 1e-6 m/s), for every shipped speed."""
+    names = walker_mj.api.library_names()
+    by_speed = {round(float(g.metrics["speed"]), 2): g for g in load_library()}
+    assert {"default", "seed"} <= set(names)
+    for v in LIBRARY_SPEEDS:
+        g = walker_mj.load_gait(f"speed-{v:.2f}")
+        assert abs(g.metrics["speed"] - v) < 1e-6
+        assert np.array_equal(g.vc.alpha, by_speed[v].vc.alpha)
+
+
+def test_load_gait_passes_files_and_gaits_through(tmp_path):
+    """A Gait is returned as is; a saved gait file loads back with equal constraints."""
+    g = walker_mj.load_gait("speed-0.70")
+    assert walker_mj.load_gait(g) is g
+    path = g.save(tmp_path / "g.json")
+    assert np.array_equal(walker_mj.load_gait(path).vc.alpha, g.vc.alpha)
+
+
+def test_unknown_gait_name_is_one_clear_error():
+    """An unknown name that is no file is a GaitError that lists the valid names."""
+    with pytest.raises(walker_mj.GaitError, match="speed-0.80"):
+        walker_mj.load_gait("speed-0.85")
+
+
+@pytest.mark.parametrize("argv", [["evaluate", "speed-0.80"],
+                                  ["simulate", "--gait", "speed-0.50", "--steps", "1", "--no-plots"]])
+def test_cli_accepts_library_names(argv, capsys):
+    """The command line accepts library names where it takes a gait (exit 0)."""
+    assert cli_main(argv) == 0
+    out = capsys.readouterr().out
+    assert "speed-0.80" in out if argv[0] == "evaluate" else "status: ok" in out
+
+
+def test_simulate_ideal_walks_the_periodic_orbit():
+    """simulate(engine='ideal') on a library gait repeats its designed step period (1e-4 s) and length (1e-5 m)."""
+    g = walker_mj.load_gait("speed-0.60")
+    run = walker_mj.simulate(g, engine="ideal", steps=2)
+    assert run.status == "ok" and run.n_steps == 2
+    assert np.allclose(run.column("period"), g.metrics["step_period"], atol=1e-4)
+    assert np.allclose(run.column("step_length"), g.metrics["step_length"], atol=1e-5)
+
+
+def test_simulate_mujoco_with_settings_agrees_with_ideal():
+    """simulate(engine='mujoco', settings={...}) applies the settings and walks within 1 % of the ideal period."""
+    g = walker_mj.load_gait("default")
+    run = walker_mj.simulate(g, engine="mujoco", steps=2, settings={"debounce": 0.001})
+    assert run.status == "ok" and run.info["options"]["debounce"] == 0.001
+    assert np.allclose(run.column("period"), g.metrics["step_period"], rtol=0.01)
+
+
+def test_simulate_rejects_unknown_engine():
+    """A wrong engine name is a WalkerError naming the choices."""
+    with pytest.raises(walker_mj.WalkerError, match="ideal, mujoco"):
+        walker_mj.simulate("default", engine="bullet", steps=1)
+
+
+def test_gains_default_is_the_seed_and_reaches_the_controller():
+    """DEFAULT_GAINS is (3200, 320) and gait.controller() uses it; explicit gains override it."""
+    g = walker_mj.load_gait("default")
+    assert (walker_mj.DEFAULT_GAINS.kp, walker_mj.DEFAULT_GAINS.kd) == (3200.0, 320.0)
+    c = g.controller()
+    assert (c.kp, c.kd) == (3200.0, 320.0) and c.model.params == g.params
+    c2 = g.controller(walker_mj.Gains(kp=100.0, kd=20.0), torque_limit=30.0)
+    assert (c2.kp, c2.kd, c2.torque_limit) == (100.0, 20.0, 30.0)
+    with pytest.raises(walker_mj.WalkerError):
+        walker_mj.Gains(kp=-1.0)
+
+
+def test_optimize_names_the_gait_and_applies_settings():
+    """optimize(speed=..., name=..., degree=...) writes the name and the requested settings into the gait."""
+    res = walker_mj.optimize(speed=0.6, degree=6, maxiter=2, name="mine")
+    st = res.gait.extra["design"]["settings"]
+    assert res.gait.name == "mine" and st["speed"] == 0.6 and st["degree"] == 6
+    with pytest.raises(walker_mj.WalkerError):
+        walker_mj.optimize(no_such_setting=1)
+
+
+def test_reprs_are_one_informative_line():
+    """The main objects print as one short line naming their key numbers (no array dumps)."""
+    g = walker_mj.load_gait("speed-0.80")
+    run = walker_mj.simulate(g, steps=1)
+    for obj, must in [(g.params, "r=1.0"), (g.model(), "ThreeLinkModel"), (g, "speed-0.80"),
+                      (g.controller(), "kp=3200"), (run, "status='ok'")]:
+        text = repr(obj)
+        assert must in text and "\n" not in text and len(text) < 300 and "array(" not in text

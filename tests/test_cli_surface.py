@@ -1,0 +1,147 @@
+"""The command line's surface: generated synopsis, --out/--quiet everywhere, outputs under out/, exports, names."""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import importlib.util
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from walker_mj.cli.main import build_parser, main as cli_main
+
+ROOT = Path(__file__).resolve().parents[1]
+LONG = ("simulate", "demo", "render", "optimize", "evaluate", "sweep", "compare")
+"""Commands that can run for more than a second (view is interactive and runs until closed)."""
+
+
+def _synopsis_module():
+    spec = importlib.util.spec_from_file_location("cli_synopsis", ROOT / "scripts" / "cli_synopsis.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def _block(text: str, mod) -> str | None:
+    if mod.START not in text:
+        return None
+    return text[text.index(mod.START):text.index(mod.END) + len(mod.END)] + "\n"
+
+
+def _subparsers() -> dict[str, argparse.ArgumentParser]:
+    action = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    return dict(action.choices)
+
+
+def _options(name: str) -> set[str]:
+    return {s for a in _subparsers()[name]._actions for s in a.option_strings}
+
+
+def test_docs_synopsis_is_generated_from_the_parsers():
+    """docs/cli.md's command block equals scripts/cli_synopsis.py's output (no flag missing or stale)."""
+    mod = _synopsis_module()
+    assert _block((ROOT / "docs" / "cli.md").read_text(), mod) == mod.synopsis()
+
+
+def test_readme_synopsis_is_generated_from_the_parsers():
+    """README.md's command block (between the generator's markers) equals scripts/cli_synopsis.py's output."""
+    mod = _synopsis_module()
+    block = _block((ROOT / "README.md").read_text(), mod)
+    if block is None:
+        pytest.xfail("README.md does not carry the generated block yet (the lead pastes /work/coord/readme_13.md)")
+    assert block == mod.synopsis()
+
+
+def test_synopsis_lists_every_option():
+    """Every option string of every command appears in the synopsis (first spelling of each option)."""
+    text = _synopsis_module().synopsis()
+    for name, parser in _subparsers().items():
+        assert f"walker-mj {name}" in text
+        for action in parser._actions:
+            if action.option_strings and action.dest != "help":
+                assert action.option_strings[0] in text, (name, action.option_strings)
+
+
+@pytest.mark.parametrize("name", LONG)
+def test_long_commands_take_quiet_and_out(name):
+    """Every long-running command accepts --quiet and --out."""
+    assert {"--quiet", "--out"} <= _options(name)
+
+
+@pytest.mark.parametrize("name,expected", [("render", "out/render/walk.mp4"), ("compare", "out/compare"),
+                                           ("demo", "out/demo"), ("sweep", "out/sweeps")])
+def test_default_outputs_are_under_out(name, expected):
+    """Default output paths lie under out/ (ignored by git), never in tracked folders."""
+    out = next(a for a in _subparsers()[name]._actions if "--out" in a.option_strings)
+    assert out.default == expected
+
+
+def test_help_texts_state_the_real_limits():
+    """compare --help states the enforced minimum of 12 steps; demo --help names the real video path."""
+    helps = {n: " ".join(a.help or "" for a in p._actions) for n, p in _subparsers().items()}
+    assert "at least 12" in helps["compare"] and ">= 20" not in helps["compare"]
+    assert "<out>/videos/demo.mp4" in helps["demo"]
+    assert "~10 s" not in helps["evaluate"]
+
+
+def test_simulate_json_is_an_alias_of_out(tmp_path, capsys):
+    """simulate --json and --out write the same records file."""
+    a, b = tmp_path / "a.json", tmp_path / "b.json"
+    assert cli_main(["simulate", "--steps", "1", "--no-plots", "--quiet", "--out", str(a)]) == 0
+    assert cli_main(["simulate", "--steps", "1", "--no-plots", "--quiet", "--json", str(b)]) == 0
+    assert json.loads(a.read_text()) == json.loads(b.read_text())
+    assert capsys.readouterr().err == ""  # --quiet: nothing on stderr
+
+
+def test_simulate_exports_the_trajectory(tmp_path):
+    """--traj .csv and .npz hold the same samples; the first is the gait's post-impact state (1e-9 rad)."""
+    import walker_mj
+
+    paths = [tmp_path / "t.csv", tmp_path / "t.npz"]
+    for p in paths:
+        assert cli_main(["simulate", "--engine", "mujoco", "--steps", "1", "--no-plots", "--quiet",
+                         "--traj", str(p)]) == 0
+    with open(paths[0]) as fh:
+        rows = list(csv.reader(fh))
+    header, table = rows[0], np.array(rows[1:], dtype=float)
+    npz = np.load(paths[1])
+    assert header[:11] == ["t", "q1", "q2", "q3", "dq1", "dq2", "dq3", "u2", "u3", "stance", "foot_x"]
+    for i, name in enumerate(header):
+        assert np.allclose(table[:, i], npz[name], rtol=1e-9, atol=1e-12), name
+    q0, dq0 = walker_mj.load_gait("default").post_impact_state()
+    assert np.allclose(table[0, 1:7], np.concatenate([q0, dq0]), atol=1e-9)
+    assert np.all(np.diff(table[:, 0]) > 0)
+
+
+def test_simulate_refuses_unknown_trajectory_format(tmp_path, capsys):
+    """A --traj name that is neither .npz nor .csv is one error line, exit 2, before any work."""
+    assert cli_main(["simulate", "--steps", "1", "--no-plots", "--traj", str(tmp_path / "t.txt")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("walker-mj: error:") and ".npz or .csv" in err and err.count("\n") == 1
+
+
+def test_optimize_names_the_gait(tmp_path, monkeypatch, capsys):
+    """optimize --name writes that name; without it the --out file's stem (never an empty name)."""
+    import walker_mj
+    import walker_mj.gait.optimize as opt
+
+    gait = walker_mj.load_gait("speed-0.50")
+    fake = opt.OptimizeResult(gait=gait, x=np.zeros(1), success=True, message="", n_iter=0, n_eval=0, seconds=0.0)
+    monkeypatch.setattr(opt, "optimize_gait", lambda *a, **k: fake)
+    for extra, expected in ((["--name", "brisk"], "brisk"), ([], "mine")):
+        out = tmp_path / "mine.json"
+        assert cli_main(["optimize", "--quiet", "--force", "--out", str(out), *extra]) == 0
+        assert json.loads(out.read_text())["name"] == expected
+
+
+def test_metric_names_say_what_they_are():
+    """The gait metrics carry no 'cost_of_transport' alias of the N^2 m s cost; mechanical_cot is dimensionless."""
+    import walker_mj
+    from walker_mj.gait.optimize import evaluate_gait
+
+    _, m = evaluate_gait(walker_mj.load_gait("default"))
+    assert "cost_of_transport" not in m
+    assert 0.0 < m["mechanical_cot"] < 1.0 and m["cost"] > 10.0
