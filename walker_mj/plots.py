@@ -10,6 +10,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.ticker import MaxNLocator  # noqa: E402
 
 from walker_mj.sim.records import RunResult  # noqa: E402
 from walker_mj.util.atomic import atomic_path  # noqa: E402
@@ -24,25 +25,59 @@ def save_figure(fig, path: str | Path, dpi: float | None = 110) -> Path:
     return Path(path)
 
 
+TRANSIENT_LABEL = "impact transient (contact, before the stance switch)"
+"""Legend entry of the few-ms MuJoCo impact, drawn apart from the continuous phase."""
+
+
+def stance_segments(run: RunResult) -> list[tuple[slice, slice]]:
+    """Per stance period: (continuous phase, impact transient) sample ranges of ``run.traj``.
+
+    The ideal model's impact is instantaneous, so its transient ranges are empty.  In
+    MuJoCo the impact takes a few ms from the swing foot's first contact
+    (``StepRecord.t_touchdown``) to the stance switch; those samples are still in the
+    old stance leg's coordinates, and dq1 changes at almost constant q1 (a vertical
+    line at q1- in the phase portrait).  The transient range starts at the last sample
+    before contact, so the two pieces join.
+    """
+    t, st = run.traj["t"], run.traj["stance"]
+    breaks = np.flatnonzero(np.diff(st) != 0) + 1
+    out = []
+    for k, (a, b) in enumerate(zip(np.r_[0, breaks], np.r_[breaks, len(st)])):
+        a, b = int(a), int(b)
+        cut = b
+        if k < run.n_steps:
+            cut = a + int(np.searchsorted(t[a:b], run.steps[k].t_touchdown, side="right"))
+        out.append((slice(a, cut), slice(max(cut - 1, a), b) if cut < b else slice(b, b)))
+    return out
+
+
+def plot_phase(ax, run: RunResult, label: str, color: str, style: str = "-", lw: float = 1.2) -> None:
+    """dq1 against q1 of one run on ``ax``: continuous phases solid, impact transients thin dotted grey."""
+    q, dq = run.traj["q"], run.traj["dq"]
+    shown = False
+    for j, (cont, trans) in enumerate(stance_segments(run)):
+        ax.plot(q[cont, 0], dq[cont, 0], style, color=color, lw=lw, label=label if j == 0 else None)
+        if trans.stop > trans.start:
+            ax.plot(q[trans, 0], dq[trans, 0], ":", color="0.55", lw=0.8,
+                    label=None if shown else f"{TRANSIENT_LABEL}, {label}")
+            shown = True
+
+
 def phase_portrait(runs: Sequence[RunResult], path: str | Path, labels: Sequence[str] | None = None,
                    title: str = "Phase portrait of q1 (seed Figs. 6-7)") -> Path:
-    """Plot dq1 against q1 for one or more runs (impacts appear as jumps)."""
+    """Plot dq1 against q1 for one or more runs (impacts appear as jumps; see :func:`stance_segments`)."""
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
     labels = labels or [r.engine for r in runs]
     styles = ["-", "--", ":", "-."]
     for i, (run, lab) in enumerate(zip(runs, labels)):
-        q, dq = run.traj.get("q"), run.traj.get("dq")
-        if q is None or len(q) == 0:
+        if run.traj.get("q") is None or len(run.traj["q"]) == 0:
             continue
-        st = run.traj["stance"]
-        breaks = np.flatnonzero(np.diff(st) != 0) + 1
-        for j, (a, b) in enumerate(zip(np.r_[0, breaks], np.r_[breaks, len(st)])):
-            ax.plot(q[a:b, 0], dq[a:b, 0], styles[i % 4], color=f"C{i}", lw=1.2, label=lab if j == 0 else None)
+        plot_phase(ax, run, lab, f"C{i}", styles[i % 4])
     ax.set_xlabel("q1 [rad]")
     ax.set_ylabel("dq1 [rad/s]")
     ax.set_title(title)
     ax.grid(alpha=0.3)
-    ax.legend()
+    ax.legend(loc="lower center", bbox_to_anchor=(0.5, 1.08), ncol=2, fontsize=8, frameon=False)
     fig.tight_layout()
     return save_figure(fig, path)
 
@@ -50,7 +85,7 @@ def phase_portrait(runs: Sequence[RunResult], path: str | Path, labels: Sequence
 def joint_trajectories(run: RunResult, path: str | Path, title: str = "Joint trajectories (seed Fig. 8)") -> Path:
     """Plot q, dq and u against time for one run."""
     t = run.traj["t"]
-    fig, axes = plt.subplots(3, 1, figsize=(7.5, 7.0), sharex=True)
+    fig, axes = plt.subplots(3, 1, figsize=(8.5, 7.0), sharex=True)
     names = ["q1", "q2", "q3"]
     for k in range(3):
         axes[0].plot(t, run.traj["q"][:, k], label=names[k])
@@ -63,7 +98,7 @@ def joint_trajectories(run: RunResult, path: str | Path, title: str = "Joint tra
     axes[2].set_xlabel("t [s]")
     for ax in axes:
         ax.grid(alpha=0.3)
-        ax.legend(loc="upper right", fontsize=8)
+        ax.legend(loc="center left", bbox_to_anchor=(1.01, 0.5), fontsize=9, frameon=False)  # off the curves
     axes[0].set_title(title)
     fig.tight_layout()
     return save_figure(fig, path)
@@ -83,7 +118,8 @@ def step_series(runs: Sequence[RunResult], path: str | Path, labels: Sequence[st
     for ax, lab in zip(axes, ("period [s]", "step length [m]", "dq1- [rad/s]")):
         ax.set_ylabel(lab)
         ax.grid(alpha=0.3)
-    axes[0].legend()
+    axes[0].legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=max(1, len(runs)), fontsize=9, frameon=False)
     axes[-1].set_xlabel("step")
+    axes[-1].xaxis.set_major_locator(MaxNLocator(integer=True))  # steps are counts
     fig.tight_layout()
     return save_figure(fig, path, dpi=dpi)

@@ -20,7 +20,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from walker_mj.plots import save_figure, step_series  # noqa: E402
+from walker_mj.plots import plot_phase, save_figure, stance_segments, step_series  # noqa: E402
 from walker_mj.util.atomic import atomic_write_json, atomic_write_text  # noqa: E402
 
 FIGURES = ("phase_portrait.png", "joints_vs_phase.png", "step_series.png", "impact.png", "torques_grf.png",
@@ -53,17 +53,13 @@ def _clean(v):
 def fig_phase(cmp, path: Path) -> Path:
     """Phase portraits (q1, dq1) of both engines overlaid."""
     fig, ax = plt.subplots(figsize=(6.0, 4.0))
-    for run, style, lab in ((cmp.ideal, "-", "ideal"), (cmp.mujoco, "--", "MuJoCo")):
-        q, dq, st = run.traj["q"], run.traj["dq"], run.traj["stance"]
-        breaks = np.flatnonzero(np.diff(st) != 0) + 1
-        for j, (a, b) in enumerate(zip(np.r_[0, breaks], np.r_[breaks, len(st)])):
-            ax.plot(q[a:b, 0], dq[a:b, 0], style, color="C0" if lab == "ideal" else "C3", lw=1.0,
-                    label=lab if j == 0 else None)
+    for run, style, lab, color in ((cmp.ideal, "-", "ideal", "C0"), (cmp.mujoco, "--", "MuJoCo", "C3")):
+        plot_phase(ax, run, lab, color, style, lw=1.0)  # MuJoCo's impact transient drawn apart, labelled
     ax.set_xlabel("q1 [rad]")
     ax.set_ylabel("dq1 [rad/s]")
     ax.set_title("Phase portrait of the stance leg, all steps")
     ax.grid(alpha=0.3)
-    ax.legend()
+    ax.legend(loc="lower center", bbox_to_anchor=(0.5, 1.08), ncol=2, fontsize=7, frameon=False)
     fig.tight_layout()
     return _save(fig, path)
 
@@ -76,9 +72,9 @@ def _last_block(run):
 
 def fig_joints(cmp, vc, path: Path) -> Path:
     """Joint angles and rates over the phase s, last (steady-state) step of both engines."""
-    fig, axes = plt.subplots(2, 1, figsize=(6.4, 5.4), sharex=True)
+    fig, axes = plt.subplots(2, 1, figsize=(8.0, 5.4), sharex=True)
     for run, style, lab in ((cmp.ideal, "-", "ideal"), (cmp.mujoco, "--", "MuJoCo")):
-        b = _last_block(run)
+        b = stance_segments(run)[run.n_steps - 1][0]  # continuous phase of the last step, no impact transient
         s = vc.phase(run.traj["q"][b, 0])
         for k, name in enumerate(("q1", "q2", "q3")):
             axes[0].plot(s, run.traj["q"][b, k], style, color=f"C{k}", lw=1.1, label=f"{name} {lab}")
@@ -89,7 +85,7 @@ def fig_joints(cmp, vc, path: Path) -> Path:
     axes[0].set_title("Joints over the phase, steady-state step")
     for ax in axes:
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=6, ncol=3)
+        ax.legend(fontsize=8, loc="center left", bbox_to_anchor=(1.01, 0.5), frameon=False)  # off the curves
     fig.tight_layout()
     return _save(fig, path)
 
@@ -159,7 +155,7 @@ def fig_torques_grf(cmp, vc, path: Path) -> Path:
 
 def fig_poincare(pc: dict, path: Path) -> Path:
     """Full-order Poincare eigenvalues of both engines in the complex plane."""
-    fig, ax = plt.subplots(figsize=(4.2, 4.0))
+    fig, ax = plt.subplots(figsize=(5.4, 4.0))
     th = np.linspace(0, 2 * np.pi, 200)
     ax.plot(np.cos(th), np.sin(th), "k:", lw=0.8)
     for key, mk, c in (("ideal", "o", "C0"), ("mujoco", "x", "C3")):
@@ -171,7 +167,7 @@ def fig_poincare(pc: dict, path: Path) -> Path:
     ax.set_ylabel("Im")
     ax.set_title("Poincare eigenvalues")
     ax.grid(alpha=0.3)
-    ax.legend()
+    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), frameon=False)  # most eigenvalues sit at the origin
     fig.tight_layout()
     return _save(fig, path)
 

@@ -13,12 +13,16 @@ cancel the drift); the law above is the correct one.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from walker_mj.control.base import Controller
 from walker_mj.control.gains import DEFAULT_GAINS
-from walker_mj.gait.virtual_constraints import VirtualConstraints
-from walker_mj.model.three_link import ThreeLinkModel
+
+if TYPE_CHECKING:  # annotations only: control does not import gait or model (gait builds controllers)
+    from walker_mj.gait.virtual_constraints import VirtualConstraints
+    from walker_mj.model.three_link import ThreeLinkModel
 
 
 class HZDController(Controller):

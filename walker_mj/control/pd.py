@@ -13,12 +13,15 @@ periodic orbit; it shows that every engine drives any :class:`Controller`.
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from walker_mj.control.base import Controller, ScalarLaw
 from walker_mj.exceptions import WalkerError
-from walker_mj.gait.virtual_constraints import VirtualConstraints
+
+if TYPE_CHECKING:  # annotations only: control does not import gait (gait builds controllers)
+    from walker_mj.gait.virtual_constraints import VirtualConstraints
 
 
 class PDController(Controller):

@@ -1,13 +1,17 @@
-"""The ideal hybrid model's robot as a translucent second figure in the MuJoCo frame.
+"""The ideal hybrid model's robot as a thin translucent second figure in the MuJoCo frame.
 
 The ideal run's trajectory (seed coordinates ``q``, stance leg index ``stance`` and
 stance-foot world x ``foot_x``) gives the world positions of the robot's points,
 ``ThreeLinkModel.point(name, q) + (foot_x, 0)``, in the plane of motion (world
 x-z, y = 0, the plane the MuJoCo robot moves in).  Each frame those points are
 drawn as extra capsules and spheres appended to the renderer's ``MjvScene``
-(``mjv_initGeom`` + ``mjv_connector``), slightly thicker than the MuJoCo robot's
-geoms and translucent, so the two engines can be compared by eye: where they agree
-the MuJoCo robot is seen inside a pale halo.
+(``mjv_initGeom`` + ``mjv_connector``).
+
+The ghost is secondary: thinner than the MuJoCo robot's geoms, pale and
+translucent.  Drawn in the robot's own plane it would vanish inside the (thicker,
+opaque) robot wherever the two agree, so each point is moved along its ray from
+the camera to a plane :data:`FRONT` in front of the robot: it projects to the
+same pixel as the ideal robot's point, and is drawn over the MuJoCo robot.
 """
 
 from __future__ import annotations
@@ -17,20 +21,27 @@ import dataclasses
 import numpy as np
 
 from walker_mj.exceptions import RenderError
+from walker_mj.render.timeline import sample_indices
 
-GHOST_RGBA = (0.95, 0.95, 1.0, 0.35)
-"""Colour of the ghost (pale, translucent)."""
+GHOST_RGBA = (0.75, 0.95, 1.0, 0.45)
+"""Colour of the ghost (pale cyan, translucent); :data:`KEY_RGB` is how it reads on the backdrop."""
 
-LEG_RADIUS = 0.03
-"""Ghost leg and torso capsule radius [m] (the MuJoCo robot's legs are 0.015 m)."""
+LEG_RADIUS = 0.007
+"""Ghost leg and torso capsule radius [m] (the MuJoCo robot's legs are 0.015 m, its torso 0.02 m)."""
 
-HIP_RADIUS = 0.08
+HIP_RADIUS = 0.03
 """Ghost hip sphere radius [m] (MuJoCo robot: 0.06 m)."""
 
-MASS_RADIUS = 0.065
+MASS_RADIUS = 0.025
 """Ghost torso-mass sphere radius [m] (MuJoCo robot: 0.05 m)."""
 
+FRONT = -0.1
+"""World y of the plane the ghost is drawn in [m]: its hip sphere lies wholly in front of the
+robot's largest geom (the 0.06 m hip sphere) as seen by the side camera at y = -4 m."""
 
+
+KEY_RGB = (168, 200, 208)
+"""The ghost's colour as rendered over the backdrop (measured on a 640x480 frame), for the colour key [0-255]."""
 @dataclasses.dataclass
 class GhostFigure:
     """Per-frame world points of the ideal robot.
@@ -59,7 +70,6 @@ class GhostFigure:
             y: World y of the figure's plane [m].
         """
         from walker_mj.model.three_link import ThreeLinkModel
-        from walker_mj.render.video import sample_indices
 
         traj = result.traj
         t = np.asarray(traj.get("t", ()), dtype=float)
@@ -88,7 +98,7 @@ class GhostFigure:
         return len(self.hip)
 
     def decorate(self, k: int, scene) -> None:
-        """Append frame ``k``'s ghost geoms (3 capsules, 2 spheres) to ``scene``."""
+        """Append frame ``k``'s ghost geoms (3 capsules, 2 spheres) to ``scene`` (after ``update``)."""
         import mujoco
 
         k = min(int(k), len(self) - 1)
@@ -96,7 +106,9 @@ class GhostFigure:
             return
         rgba = np.asarray(self.rgba, dtype=np.float32)
         eye = np.eye(3).ravel()
-        hip = self.hip[k]
+        cam = np.asarray(scene.camera[0].pos, dtype=float)
+        front = lambda p: toward_camera(p, cam)  # noqa: E731
+        hip, torso = front(self.hip[k]), front(self.torso[k])
 
         def add(kind, size, pos):
             g = scene.geoms[scene.ngeom]
@@ -106,8 +118,18 @@ class GhostFigure:
             return g
 
         capsule = mujoco.mjtGeom.mjGEOM_CAPSULE
-        for a, b in ((self.feet[k, 0], hip), (self.feet[k, 1], hip), (hip, self.torso[k])):
+        for a, b in ((front(self.feet[k, 0]), hip), (front(self.feet[k, 1]), hip), (hip, torso)):
             g = add(capsule, (LEG_RADIUS, 0.0, 0.0), hip)
-            mujoco.mjv_connector(g, capsule, LEG_RADIUS, np.asarray(a, dtype=float), np.asarray(b, dtype=float))
+            mujoco.mjv_connector(g, capsule, LEG_RADIUS, a, b)
         add(mujoco.mjtGeom.mjGEOM_SPHERE, (HIP_RADIUS,) * 3, hip)
-        add(mujoco.mjtGeom.mjGEOM_SPHERE, (MASS_RADIUS,) * 3, self.torso[k])
+        add(mujoco.mjtGeom.mjGEOM_SPHERE, (MASS_RADIUS,) * 3, torso)
+
+
+def toward_camera(point: np.ndarray, camera: np.ndarray, y: float = FRONT) -> np.ndarray:
+    """The point on the ray from ``camera`` through ``point`` whose world y is ``y`` [m].
+
+    It projects to the same pixel as ``point`` (for a camera not in that plane).
+    """
+    p, c = np.asarray(point, dtype=float), np.asarray(camera, dtype=float)
+    lam = (y - c[1]) / (p[1] - c[1])
+    return c + lam * (p - c)

@@ -32,6 +32,7 @@ import numpy as np
 
 from walker_mj.exceptions import RenderError, WalkerError
 from walker_mj.render.backend import INSTALL_HINT, ensure_backend
+from walker_mj.render.timeline import frame_times, sample_indices
 
 CAMERA = "side"
 """Name of the tracking side camera in ``models/scene.xml``."""
@@ -263,20 +264,6 @@ def project(model, data, points: np.ndarray, width: int, height: int, camera: st
 
 
 # ---------------------------------------------------------------------- runs -> frames
-def frame_times(t_end: float, fps: float) -> np.ndarray:
-    """Video frame times ``k / fps`` for every k with ``k / fps <= t_end`` [s]."""
-    if not (fps > 0):
-        raise RenderError(f"fps must be positive, got {fps}")
-    n = int(np.floor(t_end * fps + 1e-9)) + 1
-    return np.arange(max(n, 1)) / float(fps)
-
-
-def sample_indices(t: np.ndarray, times: np.ndarray) -> np.ndarray:
-    """Index of the last sample at or before each time (clipped to the run)."""
-    idx = np.searchsorted(np.asarray(t, dtype=float), np.asarray(times, dtype=float) + 1e-9, side="right") - 1
-    return np.clip(idx, 0, len(t) - 1)
-
-
 def run_qpos(result, r: float, times: np.ndarray) -> np.ndarray:
     """MuJoCo qpos (len(times), 5) of a run at the given times.
 
@@ -304,27 +291,50 @@ def run_qpos(result, r: float, times: np.ndarray) -> np.ndarray:
     return np.array([qpos_from_seed(q[k], int(stance[k]), r, (foot_x[k], foot_z[k])) for k in range(idx.size)])
 
 
-def add_caption(frame: np.ndarray, text: str) -> np.ndarray:
-    """Write ``text`` in the top-left corner of ``frame`` (in place, also returned)."""
-    from PIL import Image, ImageDraw, ImageFont
+ROBOT_KEY_RGB = ((217, 140, 51), (89, 179, 89), (64, 115, 191))
+"""The MuJoCo robot's leg 0, leg 1 and torso colours (``models/three_link_walker.xml``) for the key."""
+
+
+def _font(frame: np.ndarray):
+    from PIL import ImageFont
 
     size = max(10, frame.shape[0] // 32)
     try:
-        font = ImageFont.load_default(size=size)
+        return ImageFont.load_default(size=size), size
     except TypeError:  # Pillow < 10.1: fixed-size bitmap font
-        font = ImageFont.load_default()
+        return ImageFont.load_default(), size
+
+
+def add_caption(frame: np.ndarray, text: str, key: list[tuple[str, tuple]] | None = None) -> np.ndarray:
+    """Write ``text`` in the top-left corner of ``frame`` (in place, also returned).
+
+    ``key``: optional colour key drawn in the bottom-left corner, one entry per line:
+    (label, colours [0-255 RGB], each drawn as a short thick bar before the label).
+    """
+    from PIL import Image, ImageDraw
+
+    font, size = _font(frame)
     img = Image.fromarray(frame)
     draw = ImageDraw.Draw(img)
     pad = max(2, size // 3)
     draw.text((pad + 1, pad + 1), text, fill=(0, 0, 0), font=font)
     draw.text((pad, pad), text, fill=(235, 235, 235), font=font)
+    for i, (label, colours) in enumerate(reversed(key or [])):
+        y = frame.shape[0] - (i + 1) * (size + pad) - pad
+        x = pad
+        for rgb in colours:
+            draw.rectangle((x, y + size // 3, x + size, y + size // 3 + max(2, size // 4)), fill=tuple(rgb))
+            x += size + pad // 2
+        draw.text((x + pad + 1, y + 1), label, fill=(0, 0, 0), font=font)
+        draw.text((x + pad, y), label, fill=(235, 235, 235), font=font)
     frame[...] = np.asarray(img)
     return frame
 
 
 def render_qpos(model, qpos: np.ndarray, width: int = 640, height: int = 480, settings: RenderSettings = FAST,
                 decorate: Callable[[int, object], None] | None = None, progress: bool = True,
-                label: str = "render", captions: list[str] | None = None) -> Iterator[np.ndarray]:
+                label: str = "render", captions: list[str] | None = None,
+                key: list[tuple[str, tuple]] | None = None) -> Iterator[np.ndarray]:
     """Yield one frame per row of ``qpos`` (kinematic replay, side camera).
 
     Args:
@@ -336,6 +346,7 @@ def render_qpos(model, qpos: np.ndarray, width: int = 640, height: int = 480, se
         progress: Show a progress bar on stderr.
         label: Progress label.
         captions: Optional text per frame, drawn in the top-left corner.
+        key: Optional colour key drawn on every captioned frame (see :func:`add_caption`).
     """
     import mujoco
 
@@ -353,7 +364,7 @@ def render_qpos(model, qpos: np.ndarray, width: int = 640, height: int = 480, se
                 decorate(k, rnd.scene)
             frame = rnd.render()
             if captions is not None:
-                frame = add_caption(frame, captions[k])
+                frame = add_caption(frame, captions[k], key)
             yield frame
             bar.update()
     bar.close()
@@ -515,9 +526,9 @@ def render_run(result, params, out: str | Path, width: int = 640, height: int = 
         end = min(float(t_end), end)
     times = frame_times(end, fps)
     qpos = run_qpos(result, params.r, times)
-    decorate = None
+    decorate = key = None
     if ghost is not None:
-        from walker_mj.render.ghost import GhostFigure
+        from walker_mj.render.ghost import KEY_RGB, GhostFigure
 
         figure = GhostFigure.from_run(ghost, params, times)
         decorate = figure.decorate
@@ -528,9 +539,11 @@ def render_run(result, params, out: str | Path, width: int = 640, height: int = 
         t_drawn = float(t[-1])
         captions = [f"{what}   t = {tk:5.2f} s" + (f"   ({name} run ended: {result.status})" if tk > t_drawn + 1e-9 else "")
                     for tk in times]
+        if ghost is not None:
+            key = [(f"{name} robot (solid)", ROBOT_KEY_RGB), ("ideal hybrid model (thin ghost)", (KEY_RGB,))]
     t0 = time.perf_counter()
     frames = render_qpos(model, qpos, width, height, settings, decorate, progress, label=f"render {Path(out).name}",
-                         captions=captions)
+                         captions=captions, key=key)
     path = write_video(out, frames, fps, (height, width), force=force)
     wall = time.perf_counter() - t0
     return VideoInfo(path=path, n_frames=len(times), fps=float(fps), duration=len(times) / float(fps),
