@@ -109,8 +109,8 @@ def _unpowered(env, seconds: float = 3.0):
 
 
 def test_unpowered_robot_falls_and_terminates(gait):
-    """With zero torque (scuff check off) the walker collapses: the episode terminates with status 'fell' within 3 s."""
-    terminated, truncated, info = _unpowered(walker_mj.WalkerEnv(gait, reset_noise=0.0, scuff_depth=1.0))
+    """With zero torque (scuff check off: scuff_depth=None) the walker collapses: the episode terminates with status 'fell' within 3 s."""
+    terminated, truncated, info = _unpowered(walker_mj.WalkerEnv(gait, reset_noise=0.0, scuff_depth=None))
     assert terminated and not truncated and info["status"] == "fell", info
 
 

@@ -14,6 +14,7 @@ import sys
 import time
 
 from walker_mj.cli.common import add_gait_argument, pos_float, pos_int, resolve_gait
+from walker_mj.control.gains import DEFAULT_GAINS, Gains
 from walker_mj.exceptions import WalkerError
 
 
@@ -22,8 +23,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("view", help="watch the MuJoCo walk in the interactive viewer (needs a display)")
     add_gait_argument(p)
     p.add_argument("--steps", type=pos_int, default=20, help="number of steps (default 20)")
-    p.add_argument("--kp", type=pos_float, default=3200.0, help="proportional gain [1/s^2] (default 3200)")
-    p.add_argument("--kd", type=pos_float, default=320.0, help="derivative gain [1/s] (default 320)")
+    p.add_argument("--kp", type=pos_float, default=DEFAULT_GAINS.kp,
+                   help=f"proportional gain [1/s^2] (default {DEFAULT_GAINS.kp:g})")
+    p.add_argument("--kd", type=pos_float, default=DEFAULT_GAINS.kd,
+                   help=f"derivative gain [1/s] (default {DEFAULT_GAINS.kd:g})")
     p.add_argument("--speed", type=pos_float, default=1.0, help="playback speed relative to real time (default 1)")
     p.set_defaults(func=run)
 
@@ -54,13 +57,11 @@ def run(args: argparse.Namespace) -> int:
         raise WalkerError("view needs a display (DISPLAY is not set); use 'walker-mj render' for off-screen video")
     import mujoco.viewer
 
-    from walker_mj.control.hzd import HZDController
-    from walker_mj.model.three_link import ThreeLinkModel
     from walker_mj.sim.mujoco_model import MujocoWalker
     from walker_mj.sim.mujoco_sim import MujocoOptions, run_mujoco
 
     walker = MujocoWalker(gait.params)
-    ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc, kp=args.kp, kd=args.kd)
+    ctrl = gait.controller(Gains(args.kp, args.kd))
     q0, dq0 = gait.post_impact_state()
     try:
         viewer = mujoco.viewer.launch_passive(walker.model, walker.data)

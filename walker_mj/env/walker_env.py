@@ -1,13 +1,16 @@
 """``WalkerEnv``: the MJCF three-link walker as a Gymnasium environment.
 
 One ``step`` is one control period (default 1 ms): the two hip motor torques are
-held over the physics substeps (zero-order hold), as in ``run_mujoco``.  The
-environment owns the contact bookkeeping the hybrid model assumes, with the same
-rules as the controller-in-the-loop engine: the swing foot can touch the floor only
-once it is :data:`~walker_mj.sim.records.ARM_DISTANCE` ahead of the stance foot
-(the mid-stance pass), the old stance foot's floor contact is switched off at the
-swing foot's first contact (the ideal impact's assumption), and the stance leg
-switches once that contact has lasted ``debounce``.
+held over the physics substeps (zero-order hold, on the motors of the period's
+start even if the stance leg switches inside it), as in ``run_mujoco``, with the
+same settings (:class:`~walker_mj.sim.mujoco_sim.MujocoOptions`).  The environment
+owns the contact bookkeeping the hybrid model assumes, with the same rules as the
+controller-in-the-loop engine: the swing foot can touch the floor only once it is
+:data:`~walker_mj.sim.records.ARM_DISTANCE` ahead of the stance foot (the
+mid-stance pass), the old stance foot's floor contact is switched off at the swing
+foot's first contact (the ideal impact's assumption), and the stance leg switches
+once that contact has lasted ``debounce``.  Near touchdown the substeps are taken
+one by one (``fine_zone``), elsewhere in one ``mj_step`` call.
 
 Leg order (fixed): everything is relative to the *current stance leg*, so a policy
 needs no leg index.
@@ -27,13 +30,14 @@ needs no leg index.
   ``message``.
 * reward: forward hip speed [m/s] minus ``ctrl_cost`` |tau|^2 [1/(N m)^2].
 * terminated: a fall (hip below ``fall_height`` r, torso past ``torso_limit``
-  from upright), a scuff (unarmed swing foot deeper than ``scuff_depth`` in the
+  from upright; ``MujocoOptions`` fields), a scuff (unarmed swing foot deeper than ``scuff_depth`` in the
   floor), divergence or a state outside the observation bounds (status ``diverged``);
   truncated after ``max_time`` seconds.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import gymnasium as gym
@@ -41,8 +45,10 @@ import mujoco
 import numpy as np
 from gymnasium import spaces
 
+from walker_mj.exceptions import SimulationError
 from walker_mj.gait.gaitfile import Gait, default_gait
-from walker_mj.sim.mujoco_model import MujocoWalker
+from walker_mj.sim.mujoco_model import MujocoWalker, seed_from_state
+from walker_mj.sim.mujoco_sim import MujocoOptions
 from walker_mj.sim.records import ARM_DISTANCE
 
 MAX_RATE = 100.0
@@ -56,38 +62,39 @@ class WalkerEnv(gym.Env):
         gait: Gait whose post-impact state starts every episode and whose parameters
             build the robot (default: the shipped default gait).
         render_mode: None or ``"rgb_array"`` (the package's off-screen renderer).
-        control_dt: Control period [s]; a multiple of the physics timestep.
-        timestep: Physics timestep [s] (default: the MJCF's 0.2 ms).
+        options: The MuJoCo loop settings shared with ``run_mujoco``
+            (:class:`~walker_mj.sim.mujoco_sim.MujocoOptions`): ``control_dt``, ``timestep``,
+            ``foot_radius``, ``debounce``, ``fall_height``, ``torso_limit``, ``scuff_depth``
+            (None: no scuff check) and ``fine_zone``; the others are the policy's business.
         torque_limit: Action bound |tau| <= torque_limit [N m] (actions are clipped).
-        debounce: Contact time before the stance switch [s].
         reset_noise: Half-width of the uniform noise added to the initial joint rates [rad/s].
         max_time: Episode length before truncation [s].
         ctrl_cost: Weight of |tau|^2 in the reward [1/(N m)^2].
-        fall_height, torso_limit, scuff_depth: Termination thresholds [r, rad, m].
         width, height: Rendered frame size [px].
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 30}
 
-    def __init__(self, gait: Gait | None = None, render_mode: str | None = None, control_dt: float = 1e-3,
-                 timestep: float | None = None, torque_limit: float = 100.0, debounce: float = 2e-3,
-                 reset_noise: float = 0.02, max_time: float = 30.0, ctrl_cost: float = 1e-4,
-                 fall_height: float = 0.5, torso_limit: float = 0.5 * math.pi, scuff_depth: float = 5e-3,
-                 width: int = 480, height: int = 360) -> None:
+    def __init__(self, gait: Gait | None = None, render_mode: str | None = None, options: MujocoOptions | None = None,
+                 torque_limit: float = 100.0, reset_noise: float = 0.02, max_time: float = 30.0,
+                 ctrl_cost: float = 1e-4, width: int = 480, height: int = 360, **option_overrides) -> None:
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        opt = dataclasses.replace(options or MujocoOptions(), **option_overrides)
+        opt.validate()
+        self.options = opt
         self.gait = gait if gait is not None else default_gait()
-        self.walker = MujocoWalker(self.gait.params, scene=True, timestep=timestep)
+        self.walker = MujocoWalker(self.gait.params, scene=True, timestep=opt.timestep, foot_radius=opt.foot_radius)
         dt = float(self.walker.model.opt.timestep)
-        self.nsub = int(round(control_dt / dt))
-        if self.nsub < 1 or abs(self.nsub * dt - control_dt) > 1e-9 * control_dt:
-            raise ValueError(f"control_dt {control_dt} s is not a multiple of the timestep {dt} s")
+        self.nsub = int(round(opt.control_dt / dt))
+        if self.nsub < 1 or abs(self.nsub * dt - opt.control_dt) > 1e-9 * opt.control_dt:
+            raise SimulationError(f"control_dt {opt.control_dt} s is not a multiple of the timestep {dt} s")
         self.control_dt = self.nsub * dt
-        self.n_debounce = int(round(debounce / dt))
+        self.n_debounce = int(round(opt.debounce / dt))
+        self.fall_z = opt.fall_height * self.walker.r
         self.render_mode, self.width, self.height = render_mode, int(width), int(height)
         self.torque_limit, self.reset_noise, self.max_time = float(torque_limit), float(reset_noise), float(max_time)
-        self.ctrl_cost, self.fall_z = float(ctrl_cost), float(fall_height) * self.walker.r
-        self.torso_limit, self.scuff_depth = float(torso_limit), float(scuff_depth)
+        self.ctrl_cost = float(ctrl_cost)
         lim = np.full(2, self.torque_limit)
         self.action_space = spaces.Box(-lim, lim, dtype=np.float64)
         low = np.array([-math.pi, -math.pi, 0.0, -MAX_RATE, -MAX_RATE, -MAX_RATE, 0.0, 0.0])
@@ -119,21 +126,26 @@ class WalkerEnv(gym.Env):
         return self._obs(), self._info(None)
 
     def step(self, action):
-        """Hold ``action = (tau_stance, tau_swing)`` [N m] for one control period."""
+        """Hold ``action = (tau_stance, tau_swing)`` [N m] on the current stance and swing motors for one control period."""
         tau = np.clip(np.asarray(action, dtype=float).reshape(2), -self.torque_limit, self.torque_limit)
-        w, d = self.walker, self.walker.data
+        w, m, d = self.walker, self.walker.model, self.walker.data
+        d.ctrl[self.stance], d.ctrl[1 - self.stance] = tau[0], tau[1]
         x0, t0 = float(d.qpos[0]), float(d.time)
         event = None
-        for _ in range(self.nsub):
-            d.ctrl[self.stance], d.ctrl[1 - self.stance] = tau[0], tau[1]
-            event = self._substep() or event
-            if self.status != "ok":
-                break
-        self._check_state(t0)
+        self._arm_or_scuff()
+        if self.status == "ok":
+            swing = 1 - self.stance
+            if self.armed and (self.pending or w.foot_bottom(swing) < self.options.fine_zone):
+                for _ in range(self.nsub):  # near touchdown: substep by substep
+                    event = self._substep() or event
+            else:
+                mujoco.mj_step(m, d, self.nsub)
+        obs = self._obs()
+        self._check_state(t0, obs)
         reward = (float(d.qpos[0]) - x0) / self.control_dt - self.ctrl_cost * float(tau @ tau)
         terminated = self.status != "ok"
         truncated = not terminated and d.time >= self.max_time
-        return self._obs(), reward, terminated, truncated, self._info(event)
+        return obs, reward, terminated, truncated, self._info(event)
 
     def render(self):
         """The scene seen by its tracking side camera, (height, width, 3) uint8 (``render_mode="rgb_array"``)."""
@@ -177,27 +189,31 @@ class WalkerEnv(gym.Env):
         self.status, self.message = "ok", ""
         self._first = None
 
+    def _arm_or_scuff(self) -> None:
+        """Once per control period, as in run_mujoco: arm the swing foot past ARM_DISTANCE, else check for a scuff."""
+        if self.armed:
+            return
+        w, swing = self.walker, 1 - self.stance
+        q, _ = self.seed_state()
+        if w.r * (math.sin(q[0] + q[1]) - math.sin(q[0])) >= ARM_DISTANCE:
+            self.armed = True
+            w.set_foot_collision(swing, True)
+        elif self.options.scuff_depth is not None and w.foot_bottom(swing) < -self.options.scuff_depth:
+            self.status = "scuffed"
+            self.message = (f"step {self.n_touchdowns}: swing foot {-w.foot_bottom(swing) * 1000:.1f} mm "
+                            f"below the floor before the guard is armed at t={w.data.time:.3f} s")
+
     def _substep(self) -> dict | None:
-        """One physics substep with arming, first contact, debounce and the stance switch."""
+        """One physics substep of an armed step: first contact, debounce and the stance switch."""
         w, m, d = self.walker, self.walker.model, self.walker.data
         swing = 1 - self.stance
-        if not self.armed:
-            q, _ = self.seed_state()
-            if w.r * (math.sin(q[0] + q[1]) - math.sin(q[0])) >= ARM_DISTANCE:
-                self.armed = True
-                w.set_foot_collision(swing, True)
-            elif w.foot_bottom(swing) < -self.scuff_depth:
-                self.status = "scuffed"
-                self.message = (f"step {self.n_touchdowns}: swing foot {-w.foot_bottom(swing) * 1000:.1f} mm "
-                                f"below the floor before the guard is armed at t={d.time:.3f} s")
-                return None
         watch = self.armed and not self.pending
         if watch:
             sig = mujoco.mjtState.mjSTATE_INTEGRATION
             mujoco.mj_getState(m, d, self._state_buf, sig)
-            before = (d.time, *self.seed_state())
+            before = (float(d.time), d.qpos.copy(), d.qvel.copy())
         mujoco.mj_step(m, d)
-        touching = d.sensordata[w.touch_adr[swing]] > 0.0
+        touching = self.armed and d.sensordata[w.touch_adr[swing]] > 0.0
         if watch and touching:
             # first contact: redo the substep without the old stance foot (it leaves without an impulse)
             mujoco.mj_setState(m, d, self._state_buf, sig)
@@ -216,7 +232,8 @@ class WalkerEnv(gym.Env):
     def _switch(self) -> dict:
         """The stance switch after a touchdown; returns the touchdown event."""
         w = self.walker
-        t_first, q_m, dq_m = self._first
+        t_first, qpos_m, qvel_m = self._first
+        q_m, dq_m, _, _ = seed_from_state(qpos_m, qvel_m, self.stance, w.r)
         w.set_foot_collision(self.stance, False)
         self.stance, self.armed, self.pending = 1 - self.stance, False, 0
         q_p, dq_p = self.seed_state()
@@ -227,7 +244,7 @@ class WalkerEnv(gym.Env):
         self.t_step_start = float(t_first)
         return event
 
-    def _check_state(self, t0: float) -> None:
+    def _check_state(self, t0: float, obs: np.ndarray) -> None:
         """Falls and divergence at the end of a control period that started at ``t0`` [s]."""
         d = self.walker.data
         if self.status != "ok":
@@ -238,7 +255,8 @@ class WalkerEnv(gym.Env):
             self.status, self.message = "diverged", f"non-finite state at t={d.time:.4f} s"
         elif d.qpos[1] + self.walker.r < self.fall_z:
             self.status, self.message = "fell", f"hip below {self.fall_z:.2f} m at t={d.time:.3f} s"
-        elif abs(d.qpos[2]) > self.torso_limit:
-            self.status, self.message = "fell", f"torso past {self.torso_limit:.2f} rad at t={d.time:.3f} s"
-        elif not self.observation_space.contains(self._obs()):
+        elif abs(d.qpos[2]) > self.options.torso_limit:
+            lim = self.options.torso_limit
+            self.status, self.message = "fell", f"torso past {lim:.2f} rad at t={d.time:.3f} s"
+        elif not (np.all(obs >= self.observation_space.low) and np.all(obs <= self.observation_space.high)):
             self.status, self.message = "diverged", f"state left the observation bounds at t={d.time:.3f} s"
