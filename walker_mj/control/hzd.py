@@ -18,15 +18,19 @@ the outputs (:mod:`walker_mj.control.correction`), armed by :meth:`on_impact`.
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from walker_mj.control.base import Controller, ScalarLaw
 from walker_mj.control.correction import Correction, make_correction
+from walker_mj.control.gains import DEFAULT_GAINS
 from walker_mj.exceptions import SimulationError
-from walker_mj.gait.virtual_constraints import VirtualConstraints
 from walker_mj.model.actuation import to_motor, to_seed
-from walker_mj.model.three_link import ThreeLinkModel
+
+if TYPE_CHECKING:  # annotations only: control does not import gait (gait builds controllers)
+    from walker_mj.gait.virtual_constraints import VirtualConstraints
+    from walker_mj.model.three_link import ThreeLinkModel
 
 
 DEFAULT_CORRECTION_PHASE = 0.2
@@ -67,8 +71,8 @@ class HZDController(Controller):
             only with a limit).
     """
 
-    def __init__(self, model: ThreeLinkModel, constraints: VirtualConstraints, kp: float = 3200.0,
-                 kd: float = 320.0, torque_limit: float | None = None,
+    def __init__(self, model: ThreeLinkModel, constraints: VirtualConstraints, kp: float = DEFAULT_GAINS.kp,
+                 kd: float = DEFAULT_GAINS.kd, torque_limit: float | None = None,
                  correction_phase: float | None = DEFAULT_CORRECTION_PHASE) -> None:
         self.model = model
         self.vc = constraints
@@ -192,3 +196,8 @@ class HZDController(Controller):
     def __call__(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         """Same as :meth:`torque`."""
         return self.torque(q, dq)
+
+    def __repr__(self) -> str:
+        lim = "none" if self.torque_limit is None else f"{self.torque_limit:g} N m"
+        return (f"HZDController(kp={self.kp:g}, kd={self.kd:g}, torque_limit={lim}, degree={self.vc.degree}, "
+                f"q1 {self.vc.q1_plus:.4f} -> {self.vc.q1_minus:.4f} rad, {self.model!r})")

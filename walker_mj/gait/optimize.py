@@ -440,7 +440,6 @@ def metrics(zd: ZeroDynamics, settings: DesignSettings | None = None,
         "speed": zd.speed,
         "torque_basis": basis,
         "cost": costs[basis],
-        "cost_of_transport": costs[basis],  # same figure, named for plots
         "cost_motor": costs["motor"],
         "cost_seed": costs["seed"],
         "delta2": zd.delta2,

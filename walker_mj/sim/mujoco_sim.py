@@ -37,6 +37,7 @@ import math
 import mujoco
 import numpy as np
 
+from walker_mj.control.gains import DEFAULT_GAINS
 from walker_mj.control.hzd import HZDController
 from walker_mj.control.hzd_fast import FastHZD  # noqa: F401  (re-export: it lives in control/)
 from walker_mj.exceptions import SimulationError
@@ -443,7 +444,7 @@ def split_overrides(overrides: dict) -> tuple[dict, dict]:
             {k: v for k, v in overrides.items() if k not in names})
 
 
-def simulate_mujoco(gait, n_steps: int, kp: float = 3200.0, kd: float = 320.0,
+def simulate_mujoco(gait, n_steps: int, kp: float = DEFAULT_GAINS.kp, kd: float = DEFAULT_GAINS.kd,
                     params: WalkerParams | None = None, options: MujocoOptions | None = None,
                     progress=None, settings: MujocoSettings | None = None, **overrides) -> RunResult:
     """Walk a gait in MuJoCo from its post-impact state (the ``simulate --engine mujoco`` entry).
