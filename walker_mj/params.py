@@ -15,6 +15,7 @@ from typing import Any, Mapping
 from walker_mj.exceptions import ParamsError
 
 _FIELDS = ("r", "l", "m", "m_hip", "m_torso", "g")
+_OPTIONAL = ("foot_radius",)  # written to JSON only when not at its default (old files stay valid)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -28,6 +29,9 @@ class WalkerParams:
         m_hip: Point mass at the hip [kg].
         m_torso: Point mass of the torso [kg].
         g: Gravitational acceleration [m/s^2].
+        foot_radius: Radius rho of each leg's circular-arc foot, centred on the leg axis
+            at r - rho from the hip and rolling without slip in stance [m]; 0 (default)
+            is the point foot.  Must be in [0, r).
     """
 
     r: float = 1.0
@@ -36,6 +40,7 @@ class WalkerParams:
     m_hip: float = 15.0
     m_torso: float = 10.0
     g: float = 9.81
+    foot_radius: float = 0.0
 
     def __post_init__(self) -> None:
         for name in _FIELDS:
@@ -45,6 +50,10 @@ class WalkerParams:
             if not math.isfinite(value) or value <= 0.0:
                 raise ParamsError(f"parameter '{name}' must be positive and finite, got {value!r}")
             object.__setattr__(self, name, float(value))
+        rho = self.foot_radius
+        if isinstance(rho, bool) or not isinstance(rho, (int, float)) or not (0.0 <= rho < self.r):
+            raise ParamsError(f"parameter 'foot_radius' must be a number in [0, r), got {rho!r}")
+        object.__setattr__(self, "foot_radius", float(rho))
 
     @property
     def m_total(self) -> float:
@@ -52,25 +61,28 @@ class WalkerParams:
         return 2.0 * self.m + self.m_hip + self.m_torso
 
     def to_dict(self) -> dict[str, float]:
-        """Return the parameters as a plain dict (the JSON schema)."""
-        return {name: getattr(self, name) for name in _FIELDS}
+        """Return the parameters as a plain dict (the JSON schema; foot_radius only when > 0)."""
+        out = {name: getattr(self, name) for name in _FIELDS}
+        if self.foot_radius:
+            out["foot_radius"] = self.foot_radius
+        return out
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> "WalkerParams":
-        """Build parameters from a mapping with exactly the six fields.
+        """Build parameters from a mapping with the six fields (and optionally foot_radius).
 
         Raises:
             ParamsError: on unknown keys, missing keys or invalid values.
         """
         if not isinstance(data, Mapping):
             raise ParamsError(f"parameters must be a JSON object, got {type(data).__name__}")
-        unknown = sorted(set(data) - set(_FIELDS))
+        unknown = sorted(set(data) - set(_FIELDS) - set(_OPTIONAL))
         if unknown:
-            raise ParamsError(f"unknown parameter '{unknown[0]}' (expected {', '.join(_FIELDS)})")
+            raise ParamsError(f"unknown parameter '{unknown[0]}' (expected {', '.join(_FIELDS + _OPTIONAL)})")
         missing = [name for name in _FIELDS if name not in data]
         if missing:
             raise ParamsError(f"missing parameter '{missing[0]}'")
-        return cls(**{name: data[name] for name in _FIELDS})
+        return cls(**{name: data[name] for name in _FIELDS + _OPTIONAL if name in data})
 
     def to_json(self, path: str | Path | None = None) -> str:
         """Serialise to JSON; also write it (atomically) to ``path`` if given."""

@@ -22,13 +22,34 @@ swing foot      hip - r e(q1+q2)             (r, -r, 0)
 torso mass      hip - l e(q1+q3)             (r, 0, -l)
 =============  ===========================  ==============================
 
-which is exactly the seed's forward kinematics (its section II.A).  All masses are
+which is exactly the seed's forward kinematics (its section II.A).
+
+Arc feet (``params.foot_radius = rho > 0``): each leg ends in a circular arc of
+radius rho centred on the leg axis at r - rho from the hip; the stance arc rolls
+without slip on flat ground.  The origin is then the stance contact point at
+q1 = 0: rolling puts the contact point at ``(-rho q1, 0)`` (it advances rho per
+radian the leg turns) and the stance arc's centre at ``(-rho q1, rho)``, so every
+material point is ``o(q1) + sum_k c_k e(phi_k)`` with ``o(q1) = (-rho q1, rho)`` and
+r replaced by r - rho in the coefficient on ``e(q1)`` (the stance mass: r/2 - rho).
+The swing foot's lowest point, the guard, is the swing arc's centre minus
+``(0, rho)``: coefficients ``(r - rho, -(r - rho), 0)`` and offset ``(-rho q1, 0)``;
+its height ``(r - rho)(cos q1 - cos(q1 + q2))`` vanishes at the same
+configurations as the point foot's.  The offset's velocity ``(-rho, 0) dq1`` adds,
+in closed form (``p_k = sum_n m_n c_nk``, ``w = W^T (p * cos phi)``):
+
+* to D: ``rho (e1 w^T + w e1^T) + m_tot rho^2 e1 e1^T`` -- D now depends on q1;
+* to C dq: ``-rho sum_l p_l sin(phi_l) dphi_l^2`` in the first row (the offset's
+  velocity is constant along q1, so dJ/dt keeps its form); G keeps its form.
+
+The generalised momentum of q1 is still the angular momentum about the (moving)
+contact point, the instantaneous centre of rotation of the rolling stance leg.  All masses are
 point masses, so ``D = sum m_i J_i^T J_i``, ``C = sum m_i J_i^T dJ_i/dt`` (a valid
 Christoffel-consistent factorisation: ``dD/dt - 2 C`` is skew-symmetric) and
 ``G = dV/dq``.  Every function accepts batches: ``q`` of shape ``(..., 3)``.
 
 The impact map uses the full five-coordinate extended model ``qe = (q, x_st, y_st)``
-whose inertia matrix is
+(``(x_st, y_st)``: the stance frame's origin, which moves with the stance foot's
+contact point when the foot is free) whose inertia matrix is
 
     De = [[D, A], [A^T, m_tot I2]],   A = sum_i m_i J_i^T,
 
@@ -80,14 +101,20 @@ class ThreeLinkModel:
         self.params = params if params is not None else WalkerParams()
         p = self.params
         r, l = p.r, p.l
+        self.rho = p.foot_radius
+        """Foot arc radius rho [m] (0: point foot)."""
+        rho, rc = self.rho, p.r - p.foot_radius  # rc: hip to the arc's centre along the leg
         # coefficient rows c_k on e(phi_k) for each point (see module docstring)
         self.coef = {
-            "stance_mass": np.array([r / 2, 0.0, 0.0]),
-            "hip": np.array([r, 0.0, 0.0]),
-            "swing_mass": np.array([r, -r / 2, 0.0]),
-            "swing_foot": np.array([r, -r, 0.0]),
-            "torso": np.array([r, 0.0, -l]),
+            "stance_mass": np.array([r / 2 - rho, 0.0, 0.0]),
+            "hip": np.array([rc, 0.0, 0.0]),
+            "swing_mass": np.array([rc, -r / 2, 0.0]),
+            "swing_foot": np.array([rc, -rc, 0.0]),
+            "torso": np.array([rc, 0.0, -l]),
         }
+        # height of each point's rolling offset o(q1) = (-rho q1, lift): the arc's centre
+        # is rho above the contact; the swing foot's lowest point is rho below its centre
+        self._lift = {name: (0.0 if name == "swing_foot" else rho) for name in self.coef}
         self.masses = {
             "stance_mass": p.m,
             "hip": p.m_hip,
@@ -110,13 +137,28 @@ class ThreeLinkModel:
     def point(self, name: str, q: np.ndarray) -> np.ndarray:
         """Position of a named point, stance foot at the origin [m], shape (..., 2)."""
         c = self.coef[name]
-        return np.einsum("k,...kj->...j", c, _e(self.phi(q)))
+        out = np.einsum("k,...kj->...j", c, _e(self.phi(q)))
+        if self.rho:
+            out = out + self._offset(q, self._lift[name])
+        return out
+
+    def _offset(self, q: np.ndarray, lift: float) -> np.ndarray:
+        """Rolling offset (-rho q1, lift) [m], shape (..., 2)."""
+        q1 = np.asarray(q, dtype=float)[..., 0]
+        return np.stack([-self.rho * q1, np.full(q1.shape, float(lift))], axis=-1)
+
+    def contact_point(self, q: np.ndarray) -> np.ndarray:
+        """Stance foot's contact point (-rho q1, 0) [m], (..., 2); the origin for a point foot."""
+        return self._offset(q, 0.0)
 
     def point_jacobian(self, name: str, q: np.ndarray) -> np.ndarray:
         """Jacobian d point / d q, shape (..., 2, 3)."""
         c = self.coef[name]
         de = _de(self.phi(q))  # (..., 3, 2)
-        return np.einsum("k,...ki,kj->...ij", c, de, _W)
+        J = np.einsum("k,...ki,kj->...ij", c, de, _W)
+        if self.rho:
+            J[..., 0, 0] -= self.rho
+        return J
 
     def point_velocity(self, name: str, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         """Velocity of a named point [m/s], shape (..., 2)."""
@@ -130,7 +172,10 @@ class ThreeLinkModel:
         ddphi = np.asarray(ddq, dtype=float) @ _W.T
         e, de = _e(ph), _de(ph)
         # d/dt (de(phi) dphi) = de ddphi + de' dphi^2, with de' = -e
-        return np.einsum("k,...kj->...j", c, de * ddphi[..., None] - e * (dphi**2)[..., None])
+        out = np.einsum("k,...kj->...j", c, de * ddphi[..., None] - e * (dphi**2)[..., None])
+        if self.rho:
+            out[..., 0] -= self.rho * ddphi[..., 0]
+        return out
 
     def hip(self, q: np.ndarray) -> np.ndarray:
         """Hip position [m], (..., 2)."""
@@ -140,15 +185,47 @@ class ThreeLinkModel:
         """Swing-foot position (x, y) relative to the stance foot [m], (..., 2)."""
         return self.point("swing_foot", q)
 
+    def swing_contact_jacobian(self, q: np.ndarray) -> np.ndarray:
+        """Jacobian of the swing foot's material contact point, shape (..., 2, 3).
+
+        The arc's point now lowest moves with its centre plus rho (dq1 + dq2) in x (the
+        swing leg's rotation); for a point foot it is :meth:`point_jacobian` of the foot.
+        """
+        J = self.point_jacobian("swing_foot", q)
+        if self.rho:
+            J[..., 0, :2] += self.rho
+        return J
+
+    def step_advance(self, q_minus: np.ndarray) -> np.ndarray:
+        """Step length: how far the stance frame's origin moves at an impact at q- [m], (...,).
+
+        The new frame's origin is the new contact point shifted back by -rho q1+, with
+        q1+ = q1- + q2-; for a point foot it is the swing foot's x.
+        """
+        q = np.asarray(q_minus, dtype=float)
+        x = self.swing_foot(q)[..., 0]
+        if self.rho:
+            x = x + self.rho * (q[..., 0] + q[..., 1])
+        return x
+
+    def _points(self, q: np.ndarray) -> np.ndarray:
+        """Positions of the four point masses [m], shape (..., 4, 2)."""
+        pts = np.einsum("nk,...kj->...nj", self._coef_mat, _e(self.phi(q)))
+        if self.rho:
+            pts = pts + self._offset(q, self.rho)[..., None, :]
+        return pts
+
     def com(self, q: np.ndarray) -> np.ndarray:
         """Centre of mass [m], (..., 2)."""
-        pts = np.einsum("nk,...kj->...nj", self._coef_mat, _e(self.phi(q)))
-        return np.einsum("n,...nj->...j", self._mass_vec, pts) / self.m_total
+        return np.einsum("n,...nj->...j", self._mass_vec, self._points(q)) / self.m_total
 
     def _jacobians(self, q: np.ndarray) -> np.ndarray:
         """Jacobians of the four point masses, shape (..., 4, 2, 3)."""
         de = _de(self.phi(q))  # (..., 3, 2)
-        return np.einsum("nk,...ki,kj->...nij", self._coef_mat, de, _W)
+        J = np.einsum("nk,...ki,kj->...nij", self._coef_mat, de, _W)
+        if self.rho:
+            J[..., 0, 0] -= self.rho
+        return J
 
     def _jacobian_dots(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         """Time derivatives dJ/dt of the point-mass Jacobians, shape (..., 4, 2, 3)."""
@@ -166,7 +243,27 @@ class ThreeLinkModel:
         """
         ph = self.phi(q)
         dphi = ph[..., :, None] - ph[..., None, :]
-        return _W.T @ (self._P * np.cos(dphi)) @ _W
+        out = _W.T @ (self._P * np.cos(dphi)) @ _W
+        if self.rho:
+            w = (self._p1 * np.cos(ph)) @ _W
+            out[..., 0, :] += self.rho * w
+            out[..., :, 0] += self.rho * w
+            out[..., 0, 0] += self.m_total * self.rho**2
+        return out
+
+    def dD_dq1(self, q: np.ndarray) -> np.ndarray:
+        """Partial derivative of D with respect to q1 [kg m^2/rad], shape (..., 3, 3).
+
+        Zero for a point foot (q1 cyclic); with arc feet rho (e1 w'^T + w' e1^T) with
+        w' = -W^T (p * sin phi).
+        """
+        ph = self.phi(q)
+        out = np.zeros(ph.shape[:-1] + (3, 3))
+        if self.rho:
+            w = -(self._p1 * np.sin(ph)) @ _W
+            out[..., 0, :] += self.rho * w
+            out[..., :, 0] += self.rho * w
+        return out
 
     def C(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         """Coriolis/centrifugal matrix C(q, dq) = sum m_i J_i^T dJ_i/dt, (..., 3, 3).
@@ -176,7 +273,10 @@ class ThreeLinkModel:
         ph = self.phi(q)
         w = np.asarray(dq, dtype=float) @ _W.T
         dphi = ph[..., :, None] - ph[..., None, :]
-        return _W.T @ (self._P * np.sin(dphi) * w[..., None, :]) @ _W
+        out = _W.T @ (self._P * np.sin(dphi) * w[..., None, :]) @ _W
+        if self.rho:
+            out[..., 0, :] -= self.rho * (self._p1 * np.sin(ph) * w) @ _W
+        return out
 
     def G(self, q: np.ndarray) -> np.ndarray:
         """Gravity vector G(q) = dV/dq [N m], shape (..., 3)."""
@@ -189,12 +289,14 @@ class ThreeLinkModel:
         w = np.asarray(dq, dtype=float) @ _W.T
         dphi = ph[..., :, None] - ph[..., None, :]
         cw = np.einsum("...kl,...l->...k", self._P * np.sin(dphi), w * w)
-        return (cw - self.params.g * self._p1 * np.sin(ph)) @ _W
+        out = (cw - self.params.g * self._p1 * np.sin(ph)) @ _W
+        if self.rho:
+            out[..., 0] -= self.rho * np.sum(self._p1 * np.sin(ph) * w * w, axis=-1)
+        return out
 
     def potential(self, q: np.ndarray) -> np.ndarray:
-        """Potential energy V(q), stance foot at height zero [J]."""
-        pts = np.einsum("nk,...kj->...nj", self._coef_mat, _e(self.phi(q)))
-        return self.params.g * np.einsum("n,...n->...", self._mass_vec, pts[..., 1])
+        """Potential energy V(q), ground at height zero [J]."""
+        return self.params.g * np.einsum("n,...n->...", self._mass_vec, self._points(q)[..., 1])
 
     def kinetic(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         """Kinetic energy 0.5 dq^T D dq [J]."""
@@ -217,14 +319,15 @@ class ThreeLinkModel:
 
         Args:
             q, dq: Joint state.
-            about: Point (x, y) relative to the stance foot; default the stance foot.
-            base_velocity: Velocity of the stance foot (extended model), default zero.
+            about: Point (x, y) in the stance frame; default the origin (for arc feet the
+                contact point at q1 = 0, not the current one: see :meth:`contact_point`).
+            base_velocity: Velocity of the stance frame's origin (extended model), default zero.
         """
         q = np.asarray(q, dtype=float)
         dq = np.asarray(dq, dtype=float)
         about = np.zeros(2) if about is None else np.asarray(about, dtype=float)
         vb = np.zeros(2) if base_velocity is None else np.asarray(base_velocity, dtype=float)
-        pts = np.einsum("nk,...kj->...nj", self._coef_mat, _e(self.phi(q)))
+        pts = self._points(q)
         vel = np.einsum("...nij,...j->...ni", self._jacobians(q), dq) + vb[..., None, :]
         rel = pts - about[..., None, :]
         cross = rel[..., 0] * vel[..., 1] - rel[..., 1] * vel[..., 0]
@@ -263,10 +366,14 @@ class ThreeLinkModel:
         return out
 
     def E2(self, q: np.ndarray) -> np.ndarray:
-        """Jacobian of the swing-foot position in the extended coordinates, (..., 2, 5)."""
+        """Jacobian of the swing foot's contact point in the extended coordinates, (..., 2, 5).
+
+        The material point of the foot that touches the ground (for arc feet the
+        arc's lowest point: :meth:`swing_contact_jacobian`), where the impulse acts.
+        """
         q = np.asarray(q, dtype=float)
         out = np.zeros(q.shape[:-1] + (2, 5))
-        out[..., :, :3] = self.point_jacobian("swing_foot", q)
+        out[..., :, :3] = self.swing_contact_jacobian(q)
         out[..., :, 3:] = np.eye(2)
         return out
 
@@ -275,8 +382,8 @@ class ThreeLinkModel:
 
         Returns:
             (dqe_plus, F2): the five extended velocities right after impact in the
-            *old* labelling (last two: the old stance foot's velocity [m/s]) and
-            the impulse on the swing foot (horizontal, vertical) [N s].
+            *old* labelling (last two: the velocity of the old stance foot's contact
+            point [m/s]) and the impulse on the swing foot (horizontal, vertical) [N s].
         """
         q = np.asarray(q_minus, dtype=float)
         dq = np.asarray(dq_minus, dtype=float)
@@ -322,7 +429,10 @@ class ThreeLinkModel:
         return np.stack(cols, axis=-1)
 
     def stance_force(self, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray) -> np.ndarray:
-        """Ground reaction force on the stance foot F = sum m_i a_i + m_tot g e_y [N], (..., 2)."""
+        """Ground reaction force on the stance foot F = sum m_i a_i + m_tot g e_y [N], (..., 2).
+
+        It acts at :meth:`contact_point` (the origin for a point foot).
+        """
         J = self._jacobians(q)
         Jd = self._jacobian_dots(q, dq)
         acc = np.einsum("...nij,...j->...ni", J, ddq) + np.einsum("...nij,...j->...ni", Jd, dq)
