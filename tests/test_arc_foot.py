@@ -225,3 +225,93 @@ def test_point_foot_takes_no_rolling_term(rng):
     assert not np.any(a.dD_dq1(q))
     q_p = q @ RELABEL.T
     assert np.array_equal(a.contact_point(q_p), np.zeros((4, 2)))
+
+
+# ---------------------------------------------------------------------- zero dynamics with arc feet
+from walker_mj.control.hzd import HZDController  # noqa: E402
+from walker_mj.gait.gaitfile import default_gait  # noqa: E402
+from walker_mj.gait.optimize import GaitProblem, x_from_alpha  # noqa: E402
+from walker_mj.gait.virtual_constraints import VirtualConstraints  # noqa: E402
+from walker_mj.gait.zero_dynamics import evaluate, phase_grid, restricted_map, zero_dynamics_rhs  # noqa: E402
+from walker_mj.sim.ideal import simulate_ideal  # noqa: E402
+
+
+@pytest.fixture(scope="module", params=[0.02, 0.05])
+def arc_orbit(request):
+    """(model, vc, zd): the default gait's free coefficients made impact invariant for an arc foot."""
+    g = default_gait()
+    prob = GaitProblem(g.params.replace(foot_radius=request.param))
+    zd = prob.zero_dynamics(x_from_alpha(g.vc.alpha, g.vc.q1_minus), dq1_floor=0.0)
+    vc = VirtualConstraints(zd_alpha(prob, g), float(zd.q_plus[0]), float(zd.q_minus[0]))
+    zd = evaluate(prob.model, vc, phase_grid(vc.degree, 401))
+    assert zd.exists
+    return prob.model, vc, zd
+
+
+def zd_alpha(prob, g):
+    from walker_mj.gait.optimize import alpha_from_x
+
+    return alpha_from_x(prob.model, x_from_alpha(g.vc.alpha, g.vc.q1_minus), prob.settings.degree)[0]
+
+
+def _integrate(model, vc, dq1_start):
+    """Integrate the 2-D zero dynamics from q1+ to q1-: (t_end, dq1 at q1-, solution)."""
+    def end(t, y):
+        return y[0] - vc.q1_minus
+
+    end.terminal = True
+    sol = solve_ivp(lambda t, y: [y[1], zero_dynamics_rhs(model, vc, y[0], y[1])], (0, 5), [vc.q1_plus, dq1_start],
+                    method="DOP853", rtol=1e-11, atol=1e-11, events=end, dense_output=True)
+    return float(sol.t_events[0][0]), float(sol.y_events[0][0][1]), sol
+
+
+def test_arc_fixed_point_matches_ode_integration(arc_orbit):
+    """From the closed-form post-impact rate the ODE of the zero dynamics ends at dq1* after the closed-form period (1e-6)."""
+    model, vc, zd = arc_orbit
+    t_end, dq1_end, sol = _integrate(model, vc, zd.dq1_plus)
+    assert dq1_end == pytest.approx(zd.dq1_minus, rel=1e-6)
+    assert t_end == pytest.approx(zd.step_period, rel=1e-6)
+    np.testing.assert_allclose(sol.sol(zd.t[::20])[1], zd.dq1[::20], rtol=1e-6)
+    assert np.max(np.abs(zd.growth - 1.0)) > 1e-3  # the rolling term is really there
+
+
+def test_arc_restricted_map_and_eigenvalue_match_ode(arc_orbit):
+    """The closed-form restricted map equals ODE + impact off the fixed point, and delta2 is its slope in zeta (1e-6)."""
+    model, vc, zd = arc_orbit
+    ratio = zd.dq1_plus / zd.dq1_minus
+    zetas = []
+    for dq1m in (0.9 * zd.dq1_minus, 1.1 * zd.dq1_minus):
+        _, ode = _integrate(model, vc, ratio * dq1m)[:2]
+        assert restricted_map(model, vc, dq1m, phase_grid(vc.degree, 401)) == pytest.approx(ode, rel=1e-6)
+        zetas.append((0.5 * (zd.I[-1] * dq1m) ** 2, 0.5 * (zd.I[-1] * ode) ** 2))
+    (z0, z0n), (z1, z1n) = zetas
+    assert (z1n - z0n) / (z1 - z0) == pytest.approx(zd.delta2, rel=1e-6)
+    assert zd.delta2 == pytest.approx(zd.growth[-1] * zd.delta**2, rel=1e-14)
+
+
+def test_arc_sigma_is_angular_momentum_about_contact_point(arc_orbit):
+    """On the orbit sigma = I dq1 is the angular momentum about the moving contact point (1e-10)."""
+    model, vc, zd = arc_orbit
+    L = model.angular_momentum(zd.q, zd.dq, about=model.contact_point(zd.q))
+    np.testing.assert_allclose(L, zd.I * zd.dq1, rtol=1e-10)
+
+
+def test_arc_full_order_ideal_walk_follows_the_closed_form_orbit(arc_orbit):
+    """The ideal engine (arc plant, HZD controller) from the orbit's post-impact state repeats period, dq1- and step length (1e-6)."""
+    model, vc, zd = arc_orbit
+    run = simulate_ideal(model, HZDController(model, vc), zd.q_plus, zd.dq_plus, 3, rtol=1e-11, atol=1e-11)
+    assert run.status == "ok" and run.n_steps == 3
+    for st in run.steps:
+        assert st.period == pytest.approx(zd.step_period, rel=1e-6)
+        assert st.dq1_minus == pytest.approx(zd.dq1_minus, rel=1e-6)
+        assert st.step_length == pytest.approx(zd.step_length, rel=1e-6)
+
+
+def test_point_foot_zero_dynamics_reproduce_shipped_metrics():
+    """foot_radius = 0 reproduces the shipped default gait's stored metrics (1e-12: its file's rounding of alpha)."""
+    from walker_mj.gait.optimize import evaluate_gait
+
+    g = default_gait()
+    _, m = evaluate_gait(g)
+    for k in ("step_period", "dq1_minus", "delta2", "cost", "step_length", "touchdown_vx", "liftoff_vy"):
+        assert m[k] == pytest.approx(g.metrics[k], rel=1e-12, abs=1e-15), k

@@ -20,7 +20,18 @@ lam(q1-), linear in dq1-).  The restricted Poincare map
     zeta-_{k+1} = delta^2 zeta-_k + Phi
 
 has the fixed point zeta* = Phi / (1 - delta^2), exponentially stable iff
-0 < delta^2 < 1, and it exists iff zeta > 0 along the whole step.  Everything else
+0 < delta^2 < 1, and it exists iff zeta > 0 along the whole step.  Arc feet (``model.rho > 0``): D depends on q1, so sigma -- still the angular
+momentum about the contact point, the rolling leg's instantaneous centre --
+obeys d sigma / dt = dT/dq1 - G1 with dT/dq1 = 1/2 dq^T (dD/dq1) dq, quadratic in
+dq1 on the manifold.  With a(q1) = lam^T (dD/dq1) lam / I,
+
+    d zeta / dq1 = a(q1) zeta - G1(q) I(q1),
+
+still linear in zeta: zeta(q1) = E(q1) (zeta+ + int_{q1+}^{q1} -G1 I / E dq1) with
+E = exp(int_{q1+}^{q1} a dq1).  So zeta- = E(q1-) zeta+ + Phi, the map is
+zeta-_{k+1} = E(q1-) delta^2 zeta-_k + Phi and zeta* = Phi / (1 - E(q1-) delta^2);
+:attr:`ZeroDynamics.delta2` is that map's eigenvalue E(q1-) delta^2.  For a point
+foot a = 0 and E = 1 exactly (the arithmetic is today's).  Everything else
 on the periodic orbit -- dq1(s), the step period, the torques, the stance ground
 reaction force and the impact impulse -- follows algebraically on a fine phase
 grid (cumulative Simpson quadrature), vectorised over the grid.
@@ -107,13 +118,17 @@ class ZeroDynamics:
 
     Per-grid-point arrays (length N, or (N, k)):
         s: phase; q (N, 3) [rad]; lam (N, 3) = dq/dq1; ddb (N, 2) = d2 q_b / dq1^2;
-        I (N,) = D[0,:] lam [kg m^2]; G1 (N,) [N m]; phi (N,) = int_{q1+}^{q1} -G1 I dq1
-        [kg^2 m^4/s^2]; zeta (N,) = sigma^2/2 on the orbit; dq1 (N,) [rad/s];
+        I (N,) = D[0,:] lam [kg m^2]; G1 (N,) [N m]; phi (N,) = zeta reached from
+        zeta+ = 0 (int_{q1+}^{q1} -G1 I dq1 for a point foot) [kg^2 m^4/s^2];
+        growth (N,) = E(q1) = exp(int_{q1+}^{q1} lam^T dD/dq1 lam / I dq1), the factor
+        by which the continuous phase scales zeta+ (1 for a point foot);
+        zeta (N,) = sigma^2/2 on the orbit (= growth * zeta+ + phi); dq1 (N,) [rad/s];
         dq (N, 3) [rad/s]; ddq (N, 3) [rad/s^2]; t (N,) [s]; u (N, 2) [N m];
         grf (N, 2) stance-foot ground force [N]; foot (N, 2) swing-foot position [m].
 
     Scalars:
-        delta: sigma+ / sigma- (impact momentum ratio); delta2 = delta^2.
+        delta: sigma+ / sigma- (impact momentum ratio); delta2: eigenvalue of the
+            restricted Poincare map, growth[-1] * delta^2 (delta^2 for a point foot).
         phi_end: Phi over the step; zeta_minus: fixed point zeta*.
         exists: True when 0 < delta^2 < 1, phi_end > 0, zeta > 0 and I > 0 on the grid.
         dq1_minus, dq1_plus [rad/s]; q_minus, dq_minus, q_plus, dq_plus (3,).
@@ -131,6 +146,7 @@ class ZeroDynamics:
     I: np.ndarray
     G1: np.ndarray
     phi: np.ndarray
+    growth: np.ndarray
     zeta: np.ndarray
     dq1: np.ndarray
     dq: np.ndarray
@@ -216,8 +232,7 @@ def evaluate_alpha(model: ThreeLinkModel, alpha: np.ndarray, q1_plus: float, q1_
     D0 = D[:, 0, :]
     I = np.einsum("ni,ni->n", D0, lam)
     G1 = model.G(q)[:, 0]
-    # d zeta / ds = -G1 I dtheta
-    phi = grid.cumulative @ (-G1 * I * dth)
+    growth, phi = _zeta_quadrature(model, grid, q, lam, I, G1, dth)
     phi_end = float(phi[-1])
     # impact with unit dq1- (everything is linear in dq1-)
     q_minus = q[-1].copy()
@@ -227,10 +242,14 @@ def evaluate_alpha(model: ThreeLinkModel, alpha: np.ndarray, q1_plus: float, q1_
     dq_plus_u = RELABEL @ dqe_u[:3]
     sigma_plus_u = float(model.D(q_plus)[0] @ dq_plus_u)
     delta = sigma_plus_u / float(I[-1])
-    delta2 = delta * delta
+    delta2 = delta * delta if growth is None else float(growth[-1]) * delta * delta
     denom = 1.0 - delta2
     zeta_minus = phi_end / denom if abs(denom) > 1e-12 else np.inf * np.sign(phi_end)
-    zeta = delta2 * zeta_minus + phi
+    if growth is None:
+        zeta = delta2 * zeta_minus + phi
+        growth = np.ones(n)
+    else:
+        zeta = growth * (delta * delta * zeta_minus) + phi
     exists = bool(0.0 < delta2 < 1.0 and phi_end > 0.0 and np.all(zeta > 0.0) and np.all(I > 0.0))
     Ipos = np.where(np.abs(I) > 1e-9, I, 1e-9)
     zf = np.maximum(zeta, ZETA_FLOOR) if np.all(np.isfinite(zeta)) else np.full(n, ZETA_FLOOR)
@@ -255,17 +274,33 @@ def evaluate_alpha(model: ThreeLinkModel, alpha: np.ndarray, q1_plus: float, q1_
     dq_plus = dq_plus_u * dq1_minus
     impulse = F2_u * dq1_minus
     v_liftoff = dqe_u[3:] * dq1_minus
-    v_touchdown = model.point_velocity("swing_foot", q_minus, dq_minus)
-    step_length = float(foot[-1, 0])
+    # the foot's material point that lands (for arc feet: its centre's velocity + rho * leg rate in x)
+    v_touchdown = np.einsum("ij,j->i", model.swing_contact_jacobian(q_minus), dq_minus)
+    # the stance frame's shift over a step (the swing foot's x for a point foot)
+    step_length = float(model.step_advance(q_minus)) if getattr(model, "rho", 0.0) else float(foot[-1, 0])
     speed = step_length / period if period > 0 else 0.0
     work = float(grid.simpson @ (np.einsum("ni,ni->n", u, u) * dtds))
     cost = work / step_length if step_length > 0 else np.inf
     return ZeroDynamics(
-        s=s, q=q, lam=lam, ddb=ddb, I=I, G1=G1, phi=phi, zeta=zeta, dq1=dq1, dq=dq, ddq=ddq, t=t,
+        s=s, q=q, lam=lam, ddb=ddb, I=I, G1=G1, phi=phi, growth=growth, zeta=zeta, dq1=dq1, dq=dq, ddq=ddq, t=t,
         u=u, grf=grf, foot=foot, delta=delta, delta2=delta2, phi_end=phi_end, zeta_minus=float(zeta_minus),
         exists=exists, dq1_minus=dq1_minus, dq1_plus=float(dq_plus[0]), q_minus=q_minus, dq_minus=dq_minus,
         q_plus=q_plus, dq_plus=dq_plus, impulse=impulse, v_touchdown=v_touchdown, v_liftoff=v_liftoff,
         step_length=step_length, step_period=period, speed=speed, cost=cost)
+
+
+def _zeta_quadrature(model: ThreeLinkModel, grid: PhaseGrid, q: np.ndarray, lam: np.ndarray, I: np.ndarray,
+                     G1: np.ndarray, dth: float) -> tuple[np.ndarray | None, np.ndarray]:
+    """(growth E(s) or None for a point foot, phi(s)) of d zeta/dq1 = a zeta - G1 I.
+
+    phi is zeta(s) reached from zeta+ = 0: for a point foot (a = 0) the quadrature
+    int -G1 I dq1; otherwise E(s) int_0^s (-G1 I dth / E) ds with E = exp(int_0^s a dth ds).
+    """
+    if not getattr(model, "rho", 0.0):
+        return None, grid.cumulative @ (-G1 * I * dth)
+    a = np.einsum("ni,nij,nj->n", lam, model.dD_dq1(q), lam) / np.where(np.abs(I) > 1e-9, I, 1e-9)
+    growth = np.exp(grid.cumulative @ (a * dth))
+    return growth, growth * (grid.cumulative @ (-G1 * I * dth / growth))
 
 
 def evaluate(model: ThreeLinkModel, vc: VirtualConstraints, grid: PhaseGrid | None = None) -> ZeroDynamics:
@@ -290,15 +325,17 @@ def restricted_map(model: ThreeLinkModel, vc: VirtualConstraints, dq1_minus: flo
                    grid: PhaseGrid | None = None) -> float:
     """One step of the restricted Poincare map in dq1- [rad/s] (nan if the step does not complete).
 
-    zeta-_{k+1} = delta^2 zeta-_k + Phi with zeta- = (I(q1-) dq1-)^2 / 2.
+    zeta-_{k+1} = delta2 zeta-_k + Phi with zeta- = (I(q1-) dq1-)^2 / 2 (delta2: the
+    map's eigenvalue, growth(q1-) delta^2).
     """
     zd = evaluate(model, vc, grid)
     I_m = float(zd.I[-1])
     zeta_k = 0.5 * (I_m * dq1_minus) ** 2
-    zeta_plus = zd.delta2 * zeta_k
-    if np.any(zeta_plus + zd.phi <= 0.0):
+    zeta_plus = zd.delta * zd.delta * zeta_k
+    zeta = zd.growth * zeta_plus + zd.phi
+    if np.any(zeta <= 0.0):
         return float("nan")
-    return -float(np.sqrt(2.0 * (zeta_plus + zd.phi_end))) / I_m
+    return -float(np.sqrt(2.0 * zeta[-1])) / I_m
 
 
 def mid_stance_coefficient(alpha: np.ndarray, index: int = 2) -> float:

@@ -145,7 +145,7 @@ def simulate_ideal(model: ThreeLinkModel, controller: Controller, q0: np.ndarray
         te, xe = event
         q_m, dq_m = xe[:3], xe[3:]
         q_p, dq_p, F2 = model.impact(q_m, dq_m)
-        length = float(model.swing_foot(q_m)[0])
+        length = float(model.step_advance(q_m))  # the stance frame's shift (arc feet roll)
         steps.append(StepRecord(
             index=k, t_touchdown=te, period=te - t_start, step_length=length, dq1_minus=float(dq_m[0]),
             q_minus=q_m.tolist(), dq_minus=dq_m.tolist(), peak_torque=float(np.max(np.abs(us))),
