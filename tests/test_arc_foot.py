@@ -315,3 +315,74 @@ def test_point_foot_zero_dynamics_reproduce_shipped_metrics():
     _, m = evaluate_gait(g)
     for k in ("step_period", "dq1_minus", "delta2", "cost", "step_length", "touchdown_vx", "liftoff_vy"):
         assert m[k] == pytest.approx(g.metrics[k], rel=1e-12, abs=1e-15), k
+
+
+# ---------------------------------------------------------------------- MuJoCo with a foot sphere of radius rho
+import mujoco  # noqa: E402
+
+from walker_mj.compare import dynamics as dyn  # noqa: E402
+from walker_mj.sim import mujoco_model as mm  # noqa: E402
+from walker_mj.sim.mujoco_sim import FastHZD, simulate_mujoco  # noqa: E402
+
+
+def _arc_jacobian(model, qpos, stance):
+    """d qe / d qpos for qe = (q, x_O, z_O), the arc model's stance-frame origin O = hip - model.hip(q)."""
+    J = mm.extended_jacobian(qpos, stance, model.params.r)
+    q, _ = mm.seed_from_qpos(qpos, stance, model.params.r)
+    J[3:] = 0.0
+    J[3, 0] = J[4, 1] = 1.0
+    J[3:] -= model.point_jacobian("hip", q) @ J[:3]
+    return J, q
+
+
+@pytest.mark.parametrize("rho", (0.02, 0.05))
+def test_mujoco_mass_matrix_and_free_accelerations_match_arc_extended_model(rho):
+    """MuJoCo (foot sphere rho) mass matrix = J^T De J and contact-free accelerations = De^-1 (Be u - He), arc coordinates (1e-6)."""
+    params = WalkerParams(foot_radius=rho)
+    model = ThreeLinkModel(params)
+    w = mm.MujocoWalker(params, scene=True, foot_radius=rho)
+    w.model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
+    M = np.zeros((5, 5))
+    for k, (q, dq, foot, fv, u) in enumerate(dyn.random_states(8, seed=3)):
+        stance = k % 2
+        w.data.ctrl[:] = mm.ctrl_from_u(u, stance)
+        w.set_state(stance, q, dq, foot, fv)
+        J, qs = _arc_jacobian(model, w.data.qpos, stance)
+        np.testing.assert_allclose(qs, q, atol=1e-12)
+        mujoco.mj_fullM(w.model, w.data, M)
+        expected = J.T @ model.De(q) @ J + dyn.rot_inertia_matrix()
+        assert np.max(np.abs(M - expected)) / np.max(np.abs(expected)) < 1e-12
+        qacc = w.data.qacc
+        ddq = J[:3] @ qacc
+        dq_s = J[:3] @ w.data.qvel
+        base_dd = qacc[:2] - model.point_acceleration("hip", q, dq_s, ddq)
+        got = np.concatenate([ddq, base_dd])
+        want = np.linalg.solve(model.De(q), np.concatenate([model.B @ u, np.zeros(2)]) - model.He(q, dq_s))
+        assert np.max(np.abs(got - want)) / np.max(np.abs(want)) < 1e-6
+
+
+def test_fast_controller_has_the_rolling_terms(rng):
+    """The MuJoCo loop's scalar HZD law equals HZDController on an arc-foot model (1e-10 relative)."""
+    g = default_gait()
+    model = ThreeLinkModel(g.params.replace(foot_radius=0.05))
+    ctrl = HZDController(model, g.vc)
+    fast = FastHZD(ctrl)
+    for _ in range(20):
+        q = np.array([rng.uniform(-0.3, 0.3), rng.uniform(-0.6, 0.6), np.pi + rng.uniform(-0.3, 0.3)])
+        dq = rng.normal(size=3)
+        u = ctrl.torque(q, dq)
+        np.testing.assert_allclose(fast.torque(*q, *dq), u, rtol=1e-10, atol=1e-10 * np.abs(u).max())
+
+
+def test_mujoco_rolling_sphere_walks_the_arc_orbit(arc_orbit):
+    """MuJoCo with a foot sphere of radius rho walks the arc model's period within 0.5 % and dq1- within 0.3 % (steps 10-19)."""
+    from walker_mj.gait.gaitfile import Gait
+
+    model, vc, zd = arc_orbit
+    gait = Gait(params=model.params, vc=vc, q_minus=zd.q_minus, dq_minus=zd.dq_minus)
+    run = simulate_mujoco(gait, 20, foot_radius=model.rho, record_traj=False)
+    assert run.status == "ok"
+    period = np.mean([s.period for s in run.steps[10:]])
+    dq1 = np.mean([s.dq1_minus for s in run.steps[10:]])
+    assert abs(period / zd.step_period - 1.0) < 5e-3
+    assert abs(dq1 / zd.dq1_minus - 1.0) < 3e-3

@@ -20,6 +20,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``optimize`` sub-command."""
     p = sub.add_parser("optimize", help="design a periodic gait (SLSQP on the closed-form zero dynamics)")
     p.add_argument("--params", default=None, help="WalkerParams JSON file (default: the standard parameters)")
+    p.add_argument("--foot-radius", type=_nonneg_float, default=None,
+                   help="radius of the rolling arc feet [m], written into the gait's parameters "
+                        "(default: the --params file's, else 0 = point feet)")
     p.add_argument("--speed", type=pos_float, default=None, help="required average speed [m/s] (default: free)")
     p.add_argument("--torque-limit", type=pos_float, default=None, help="bound on |u_i| [N m] (default: none)")
     p.add_argument("--degree", type=pos_int, default=None,
@@ -64,6 +67,8 @@ def run(args: argparse.Namespace) -> int:
 
     check_output(args.out, args.force)
     params = WalkerParams.from_json(args.params) if args.params else WalkerParams()
+    if args.foot_radius is not None:
+        params = params.replace(foot_radius=args.foot_radius)
     settings = settings_from_args(args)
     progress = None if args.quiet else (lambda line: print(f"[optimize] {line}", file=sys.stderr))
     res = optimize_gait(params, settings, maxiter=args.maxiter, progress=progress)

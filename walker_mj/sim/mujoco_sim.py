@@ -120,6 +120,10 @@ class FastHZD:
         model, vc = controller.model, controller.vc
         self.P = [[float(x) for x in row] for row in model._P]
         self.gp = [float(model.params.g * x) for x in model._p1]
+        # arc feet: the rolling terms of ThreeLinkModel.D and .H (zero for a point foot)
+        self.rho = float(getattr(model, "rho", 0.0))
+        self.prho = [self.rho * float(x) for x in model._p1]
+        self.mrho2 = float(model.m_total) * self.rho**2
         c0, c1, c2 = vc._poly
         self.c0 = [[float(x) for x in row[::-1]] for row in c0]  # highest power first (Horner)
         self.c1 = [[float(x) for x in row[::-1]] for row in c1]
@@ -170,6 +174,13 @@ class FastHZD:
         D02 = X02 + X12 + X22
         D11, D12, D22 = X11, X12, X22
         H0, H1, H2 = h0 + h1 + h2, h1, h2
+        if self.rho:
+            pr = self.prho
+            v0, v1, v2 = pr[0] * cos(p0), pr[1] * cos(p1), pr[2] * cos(p2)
+            D00 += 2.0 * (v0 + v1 + v2) + self.mrho2
+            D01 += v1
+            D02 += v2
+            H0 -= pr[0] * sin(p0) * w0s + pr[1] * sin(p1) * w1s + pr[2] * sin(p2) * w2s
         # inverse of the symmetric D by cofactors
         A00 = D11 * D22 - D12 * D12
         A01 = D02 * D12 - D01 * D22
