@@ -1,0 +1,192 @@
+#!/usr/bin/env python
+"""Arc feet: MuJoCo's foot sphere of radius rho against the point-foot and the arc-foot ideal models.
+
+Usage::
+
+    .venv/bin/python scripts/arc_feet.py [--steps 40] [--out reports/arc_feet] [--figure PATH] [--force]
+
+Two studies, both with MuJoCo's shipped contact defaults (``models/``: 0.2 ms implicitfast,
+foot ``solref 0.0005 6``, friction 2) and the foot sphere's radius equal to rho:
+
+* **designed gaits**: for rho = 1, 20, 50 mm a gait is optimised with that rho
+  (``optimize --robust --speed 0.6 --foot-radius rho``; stored in ``OUT/gaits/``, reused
+  when present) and walked ``--steps`` steps in MuJoCo; its steady state (mean of the last
+  10 steps) is compared with the gait's closed-form arc-foot orbit (period, dq1-).
+* **radius sweep**: the shipped default gait (designed for point feet) walked in MuJoCo with
+  spheres of 0.1 .. 50 mm, against the closed-form orbit of the same virtual constraints
+  in the point-foot model and in the arc-foot model of the same rho.
+
+Writes ``OUT/arc_feet.json`` and the figure (default ``docs/figures/arc_feet_period_error.png``);
+prints a table.  About 1-2 min on 2 cores.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from walker_mj.exceptions import WalkerError
+from walker_mj.gait.gaitfile import Gait, default_gait
+from walker_mj.gait.library import ROBUST_SETTINGS
+from walker_mj.gait.optimize import optimize_gait
+from walker_mj.gait.zero_dynamics import evaluate, phase_grid
+from walker_mj.model.three_link import ThreeLinkModel
+from walker_mj.sim.mujoco_sim import simulate_mujoco
+from walker_mj.util.atomic import atomic_write_json
+
+DESIGN_RADII = (0.001, 0.02, 0.05)
+"""Foot radii of the designed gaits [m]."""
+
+SWEEP_RADII = (0.0001, 0.0005, 0.001, 0.002, 0.005, 0.01, 0.02, 0.05)
+"""Foot radii of the sweep with the default gait [m] (MuJoCo needs 0 < rho < r/10)."""
+
+TAIL = 10
+"""Steady state: mean over the last TAIL steps."""
+
+
+def orbit(params, vc) -> dict:
+    """Closed-form orbit (period [s], dq1- [rad/s]) of virtual constraints ``vc`` on the model of ``params``."""
+    zd = evaluate(ThreeLinkModel(params), vc, phase_grid(vc.degree, 401))
+    return {"period": zd.step_period, "dq1_minus": zd.dq1_minus, "exists": zd.exists}
+
+
+def mujoco_steady(gait: Gait, rho: float, steps: int) -> dict:
+    """Walk ``gait`` in MuJoCo with a foot sphere of radius ``rho``; steady-state period and dq1-."""
+    t0 = time.perf_counter()
+    run = simulate_mujoco(gait, steps, foot_radius=rho, record_traj=False)
+    out = {"status": run.status, "message": run.message, "n_steps": run.n_steps,
+           "seconds": time.perf_counter() - t0}
+    if run.n_steps >= TAIL:
+        T = np.array([s.period for s in run.steps[-TAIL:]])
+        d = np.array([s.dq1_minus for s in run.steps[-TAIL:]])
+        out.update(period=float(T.mean()), period_std=float(T.std()), dq1_minus=float(d.mean()))
+    return out
+
+
+def _err(mj: dict, ideal: dict, key: str) -> float | None:
+    """Relative error (MuJoCo - ideal) / |ideal| [%]."""
+    if mj.get(key) is None:
+        return None
+    return 100.0 * (mj[key] - ideal[key]) / abs(ideal[key])
+
+
+def design_gait(rho: float, folder: Path) -> Gait:
+    """The gait designed for foot radius ``rho`` (from ``folder`` when already there)."""
+    path = folder / f"rho_{rho * 1000:g}mm.json"
+    if path.is_file():
+        return Gait.load(path)
+    params = default_gait().params.replace(foot_radius=rho)
+    res = optimize_gait(params, dataclasses.replace(ROBUST_SETTINGS, speed=0.6), maxiter=300)
+    if not res.success:
+        raise WalkerError(f"gait design for rho = {rho} m failed: {res.message}")
+    gait = dataclasses.replace(res.gait, name=f"arc-foot rho={rho * 1000:g}mm")
+    folder.mkdir(parents=True, exist_ok=True)
+    gait.save(path, force=False)
+    return gait
+
+
+def designed_study(folder: Path, steps: int) -> list[dict]:
+    """MuJoCo against the arc-foot orbit for the gaits designed with each rho."""
+    rows = []
+    for rho in DESIGN_RADII:
+        gait = design_gait(rho, folder / "gaits")
+        ideal = orbit(gait.params, gait.vc)
+        mj = mujoco_steady(gait, rho, steps)
+        rows.append({"rho": rho, "ideal_arc": ideal, "mujoco": mj, "period_err": _err(mj, ideal, "period"),
+                     "dq1_err": _err(mj, ideal, "dq1_minus")})
+        print(f"designed rho {rho * 1000:5.1f} mm: {mj['status']} {mj['n_steps']} steps, period err "
+              f"{rows[-1]['period_err']:+.3f} %, dq1- err {rows[-1]['dq1_err']:+.3f} % ({mj['seconds']:.1f} s)",
+              file=sys.stderr)
+    return rows
+
+
+def sweep_study(steps: int) -> list[dict]:
+    """The default gait in MuJoCo with each sphere radius, against both ideal models."""
+    gait = default_gait()
+    point = orbit(gait.params, gait.vc)
+    rows = []
+    for rho in SWEEP_RADII:
+        arc = orbit(gait.params.replace(foot_radius=rho), gait.vc)
+        mj = mujoco_steady(gait, rho, steps)
+        row = {"rho": rho, "mujoco": mj, "ideal_point": point, "ideal_arc": arc,
+               "period_err_point": _err(mj, point, "period"), "period_err_arc": _err(mj, arc, "period"),
+               "dq1_err_point": _err(mj, point, "dq1_minus"), "dq1_err_arc": _err(mj, arc, "dq1_minus")}
+        rows.append(row)
+        print(f"sweep rho {rho * 1000:5.1f} mm: {mj['status']}, period err vs point {row['period_err_point']:+.3f} %, "
+              f"vs arc {row['period_err_arc']:+.3f} % ({mj['seconds']:.1f} s)", file=sys.stderr)
+    return rows
+
+
+def figure(sweep: list[dict], designed: list[dict], path: Path) -> None:
+    """Period error against foot radius for both ideal models (log radius axis)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import matplotlib.ticker
+
+    from walker_mj.plots import save_figure
+
+    mm = np.array([r["rho"] * 1000 for r in sweep])
+    fig, ax = plt.subplots(figsize=(7.5, 4.2))
+    ax.axhspan(-0.5, 0.5, color="0.9", label="target +-0.5 %")
+    ax.axhline(0.0, color="0.5", lw=0.8)
+    ax.plot(mm, [r["period_err_point"] for r in sweep], "o-", color="C3",
+            label="default gait vs point-foot ideal")
+    ax.plot(mm, [r["period_err_arc"] for r in sweep], "s-", color="C0",
+            label="default gait vs arc-foot ideal (same rho)")
+    ax.plot([r["rho"] * 1000 for r in designed], [r["period_err"] for r in designed], "D", ms=8, color="C2",
+            label="gait designed for rho vs its arc-foot orbit")
+    ax.set_xscale("log")
+    ax.set_xticks(mm)
+    ax.xaxis.set_major_formatter(matplotlib.ticker.FormatStrFormatter("%g"))
+    ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+    ax.set_xlabel("foot radius rho [mm] (MuJoCo sphere = ideal model's arc)")
+    ax.set_ylabel("MuJoCo steady-state period error [%]")
+    ax.set_title("MuJoCo (shipped contact defaults) vs ideal hybrid model, 0.6 m/s", fontsize=10)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
+    fig.tight_layout()
+    save_figure(fig, path)
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--steps", type=int, default=40, help="MuJoCo steps per walk (default 40, >= 20)")
+    p.add_argument("--out", default="reports/arc_feet", help="folder for arc_feet.json and gaits/")
+    p.add_argument("--figure", default="docs/figures/arc_feet_period_error.png", help="figure path")
+    p.add_argument("--force", action="store_true", help="overwrite arc_feet.json and the figure")
+    args = p.parse_args(argv)
+    try:
+        out = Path(args.out)
+        if args.steps < 20:
+            raise WalkerError("--steps must be >= 20")
+        for path in (out / "arc_feet.json", Path(args.figure)):
+            if path.exists() and not args.force:
+                raise WalkerError(f"output '{path}' exists (use --force to overwrite)")
+        designed = designed_study(out, args.steps)
+        sweep = sweep_study(args.steps)
+        settings = {"steps": args.steps, "steady_state": f"mean of the last {TAIL} steps",
+                    "mujoco": "shipped models/ defaults (0.2 ms implicitfast, foot solref 0.0005 6, friction 2), "
+                              "foot sphere radius = rho, kp 3200 kd 320, 1 kHz control",
+                    "ideal": "closed-form HZD orbit of the gait's virtual constraints (401-point phase grid)"}
+        atomic_write_json(out / "arc_feet.json", {"settings": settings, "designed": designed, "sweep": sweep},
+                          force=True)
+        figure(sweep, designed, Path(args.figure))
+    except WalkerError as exc:
+        print(f"arc_feet: error: {exc}", file=sys.stderr)
+        return 2
+    print(f"{'rho [mm]':>9} {'vs point [%]':>13} {'vs arc [%]':>11}")
+    for r in sweep:
+        print(f"{r['rho'] * 1000:9.1f} {r['period_err_point']:+13.3f} {r['period_err_arc']:+11.3f}")
+    print(f"wrote {out / 'arc_feet.json'} and {args.figure}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
