@@ -14,7 +14,10 @@ foot ``solref 0.0005 6``, friction 2) and the foot sphere's radius equal to rho:
   10 steps) is compared with the gait's closed-form arc-foot orbit (period, dq1-).
 * **radius sweep**: the shipped default gait (designed for point feet) walked in MuJoCo with
   spheres of 0.1 .. 50 mm, against the closed-form orbit of the same virtual constraints
-  in the point-foot model and in the arc-foot model of the same rho.
+  in the point-foot model and in the arc-foot model of the same rho, and against the
+  full-order ideal engine with the arc-foot plant and MuJoCo's controller (the gait's
+  point-foot model: its constraints are not exactly impact invariant for rho > 0, so the
+  full-order orbit leaves the zero-dynamics manifold at each impact).
 
 Writes ``OUT/arc_feet.json`` and the figure (default ``docs/figures/arc_feet_period_error.png``);
 prints a table.  About 1-2 min on 2 cores.
@@ -35,7 +38,9 @@ from walker_mj.gait.gaitfile import Gait, default_gait
 from walker_mj.gait.library import ROBUST_SETTINGS
 from walker_mj.gait.optimize import optimize_gait
 from walker_mj.gait.zero_dynamics import evaluate, phase_grid
+from walker_mj.control.hzd import HZDController
 from walker_mj.model.three_link import ThreeLinkModel
+from walker_mj.sim.ideal import simulate_ideal
 from walker_mj.sim.mujoco_sim import simulate_mujoco
 from walker_mj.util.atomic import atomic_write_json
 
@@ -66,6 +71,23 @@ def mujoco_steady(gait: Gait, rho: float, steps: int) -> dict:
         d = np.array([s.dq1_minus for s in run.steps[-TAIL:]])
         out.update(period=float(T.mean()), period_std=float(T.std()), dq1_minus=float(d.mean()))
     return out
+
+
+def full_order_steady(gait: Gait, rho: float, steps: int = 8) -> dict:
+    """Ideal engine, arc-foot plant of ``rho``, the controller MuJoCo runs; steady state of the last 3 steps.
+
+    Starts on the closed-form arc-foot orbit's post-impact state, where it is already
+    close to its own periodic orbit.
+    """
+    plant = ThreeLinkModel(gait.params.replace(foot_radius=rho))
+    zd = evaluate(plant, gait.vc, phase_grid(gait.vc.degree, 401))
+    ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc)
+    run = simulate_ideal(plant, ctrl, zd.q_plus, zd.dq_plus, steps, rtol=1e-9, atol=1e-9)
+    if run.n_steps < steps:
+        return {"status": run.status, "period": None, "dq1_minus": None}
+    return {"status": run.status, "period": float(np.mean([s.period for s in run.steps[-3:]])),
+            "dq1_minus": float(np.mean([s.dq1_minus for s in run.steps[-3:]])),
+            "last_step_change": abs(run.steps[-1].period / run.steps[-2].period - 1.0)}
 
 
 def _err(mj: dict, ideal: dict, key: str) -> float | None:
@@ -112,13 +134,17 @@ def sweep_study(steps: int) -> list[dict]:
     rows = []
     for rho in SWEEP_RADII:
         arc = orbit(gait.params.replace(foot_radius=rho), gait.vc)
+        full = full_order_steady(gait, rho)
         mj = mujoco_steady(gait, rho, steps)
-        row = {"rho": rho, "mujoco": mj, "ideal_point": point, "ideal_arc": arc,
+        row = {"rho": rho, "mujoco": mj, "ideal_point": point, "ideal_arc": arc, "ideal_arc_full_order": full,
                "period_err_point": _err(mj, point, "period"), "period_err_arc": _err(mj, arc, "period"),
-               "dq1_err_point": _err(mj, point, "dq1_minus"), "dq1_err_arc": _err(mj, arc, "dq1_minus")}
+               "period_err_arc_full_order": _err(mj, full, "period"),
+               "dq1_err_point": _err(mj, point, "dq1_minus"), "dq1_err_arc": _err(mj, arc, "dq1_minus"),
+               "dq1_err_arc_full_order": _err(mj, full, "dq1_minus")}
         rows.append(row)
         print(f"sweep rho {rho * 1000:5.1f} mm: {mj['status']}, period err vs point {row['period_err_point']:+.3f} %, "
-              f"vs arc {row['period_err_arc']:+.3f} % ({mj['seconds']:.1f} s)", file=sys.stderr)
+              f"vs arc {row['period_err_arc']:+.3f} % (full order {row['period_err_arc_full_order']:+.3f} %) "
+              f"({mj['seconds']:.1f} s)", file=sys.stderr)
     return rows
 
 
@@ -138,8 +164,10 @@ def figure(sweep: list[dict], designed: list[dict], path: Path) -> None:
     ax.axhline(0.0, color="0.5", lw=0.8)
     ax.plot(mm, [r["period_err_point"] for r in sweep], "o-", color="C3",
             label="default gait vs point-foot ideal")
-    ax.plot(mm, [r["period_err_arc"] for r in sweep], "s-", color="C0",
-            label="default gait vs arc-foot ideal (same rho)")
+    ax.plot(mm, [r["period_err_arc_full_order"] for r in sweep], "s-", color="C0",
+            label="default gait vs arc-foot ideal (same rho),\nfull-order engine, MuJoCo's controller")
+    ax.plot(mm, [r["period_err_arc"] for r in sweep], "x", ms=8, color="C9",
+            label="default gait vs arc-foot closed-form orbit")
     ax.plot([r["rho"] * 1000 for r in designed], [r["period_err"] for r in designed], "D", ms=8, color="C2",
             label="gait designed for rho vs its arc-foot orbit")
     ax.set_xscale("log")
@@ -174,16 +202,22 @@ def main(argv=None) -> int:
         settings = {"steps": args.steps, "steady_state": f"mean of the last {TAIL} steps",
                     "mujoco": "shipped models/ defaults (0.2 ms implicitfast, foot solref 0.0005 6, friction 2), "
                               "foot sphere radius = rho, kp 3200 kd 320, 1 kHz control",
-                    "ideal": "closed-form HZD orbit of the gait's virtual constraints (401-point phase grid)"}
+                    "ideal": "closed-form HZD orbit of the gait's virtual constraints (401-point phase grid); "
+                             "full order: ideal engine, rtol 1e-9, mean of steps 6-8 from the closed-form orbit"}
         atomic_write_json(out / "arc_feet.json", {"settings": settings, "designed": designed, "sweep": sweep},
                           force=True)
         figure(sweep, designed, Path(args.figure))
     except WalkerError as exc:
         print(f"arc_feet: error: {exc}", file=sys.stderr)
         return 2
-    print(f"{'rho [mm]':>9} {'vs point [%]':>13} {'vs arc [%]':>11}")
+    print("period error of MuJoCo's steady state [%], default gait")
+    print(f"{'rho [mm]':>9} {'vs point':>9} {'vs arc':>9} {'vs arc full':>12}")
     for r in sweep:
-        print(f"{r['rho'] * 1000:9.1f} {r['period_err_point']:+13.3f} {r['period_err_arc']:+11.3f}")
+        print(f"{r['rho'] * 1000:9.1f} {r['period_err_point']:+9.3f} {r['period_err_arc']:+9.3f} "
+              f"{r['period_err_arc_full_order']:+12.3f}")
+    print("gaits designed for rho: period, dq1- error [%] vs their arc-foot orbit")
+    for r in designed:
+        print(f"{r['rho'] * 1000:9.1f} {r['period_err']:+9.3f} {r['dq1_err']:+9.3f}")
     print(f"wrote {out / 'arc_feet.json'} and {args.figure}")
     return 0
 

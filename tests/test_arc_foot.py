@@ -386,3 +386,47 @@ def test_mujoco_rolling_sphere_walks_the_arc_orbit(arc_orbit):
     dq1 = np.mean([s.dq1_minus for s in run.steps[10:]])
     assert abs(period / zd.step_period - 1.0) < 5e-3
     assert abs(dq1 / zd.dq1_minus - 1.0) < 3e-3
+
+
+# ---------------------------------------------------------------------- the parameter, files and the command line
+import json  # noqa: E402
+
+from walker_mj.cli.main import main  # noqa: E402
+from walker_mj.exceptions import ParamsError  # noqa: E402
+from walker_mj.gait.gaitfile import Gait as _Gait  # noqa: E402
+
+
+def test_foot_radius_parameter_round_trips_and_old_files_load(tmp_path):
+    """foot_radius survives JSON; files without it load as point feet; the point foot writes no new key."""
+    p = WalkerParams(foot_radius=0.02)
+    assert WalkerParams.from_json(p.to_json()) == p
+    old = {k: v for k, v in WalkerParams().to_dict().items()}
+    assert "foot_radius" not in old
+    assert WalkerParams.from_dict(old).foot_radius == 0.0
+    g = default_gait()
+    g2 = _Gait(params=p, vc=g.vc, q_minus=g.q_minus, dq_minus=g.dq_minus)
+    path = tmp_path / "g.json"
+    g2.save(path)
+    assert json.loads(path.read_text())["params"]["foot_radius"] == 0.02
+    assert _Gait.load(path).params.foot_radius == 0.02
+
+
+@pytest.mark.parametrize("value", [-0.01, 1.0, float("nan"), "2", True])
+def test_bad_foot_radius_is_one_clear_error(value):
+    """A negative, >= r, non-finite or non-numeric foot radius raises ParamsError naming the field."""
+    with pytest.raises(ParamsError, match="foot_radius"):
+        WalkerParams(foot_radius=value)
+
+
+@pytest.mark.parametrize("arg,words", [("-0.01", ("--foot-radius",)), ("1.5", ("foot_radius",)),
+                                       ("x", ("--foot-radius",))])
+def test_optimize_rejects_bad_foot_radius_with_one_line(arg, words, capsys):
+    """optimize --foot-radius with a bad value exits 2 with one error line, no traceback, before any work."""
+    try:
+        rc = main(["optimize", "--foot-radius", arg, "--quiet"])
+    except SystemExit as exc:
+        rc = exc.code
+    err = capsys.readouterr().err
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert rc == 2 and "Traceback" not in err
+    assert len(lines) == 1 and "error" in lines[0] and all(w in lines[0] for w in words), lines
