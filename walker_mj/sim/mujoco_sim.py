@@ -508,13 +508,16 @@ def simulate_mujoco(gait, n_steps: int, kp: float = 3200.0, kd: float = 320.0,
         n_steps: Number of steps.
         kp, kd: HZD gains [1/s^2, 1/s].
         params: Plant parameters (default: the gait's); the controller always uses
-            the gait's parameters.
+            the gait's parameters.  With arc feet (``foot_radius > 0``) and neither
+            ``options`` nor a ``foot_radius`` override, the foot sphere gets that radius.
         options: Loop settings; keyword overrides (e.g. ``debounce=0``) are applied on top.
         progress: Optional callable(str), called once per step.
 
     Returns:
         A :class:`RunResult` with the same per-step fields as the ideal engine.
     """
+    if options is None and "foot_radius" not in option_overrides and (params or gait.params).foot_radius > 0:
+        option_overrides["foot_radius"] = (params or gait.params).foot_radius  # arc feet: the sphere is the arc
     opt = dataclasses.replace(options or MujocoOptions(), **option_overrides)
     opt.validate()
     walker = MujocoWalker(params or gait.params, scene=True, timestep=opt.timestep, foot_radius=opt.foot_radius)
