@@ -297,7 +297,7 @@ def simulate_ideal(model: ThreeLinkModel, controller: ControllerLike, q0: np.nda
         te, xe = event
         q_m, dq_m = np.asarray(xe[:3]), np.asarray(xe[3:])
         q_p, dq_p, F2 = model.impact(q_m, dq_m)
-        length = float(model.swing_foot(q_m)[0])
+        length = float(model.step_advance(q_m))  # the stance frame's shift (arc feet roll)
         steps.append(StepRecord(
             index=k, t_touchdown=te, period=te - t, step_length=length, dq1_minus=float(dq_m[0]),
             q_minus=q_m.tolist(), dq_minus=dq_m.tolist(), peak_torque=peak(us),  # motor basis

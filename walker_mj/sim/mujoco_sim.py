@@ -454,7 +454,9 @@ def simulate_mujoco(gait, n_steps: int, kp: float = DEFAULT_GAINS.kp, kd: float 
         n_steps: Number of steps.
         kp, kd: HZD gains [1/s^2, 1/s].
         params: Plant parameters (default: the gait's); the controller always uses
-            the gait's parameters.
+            the gait's parameters.  With arc feet (``params.foot_radius > 0``) and no
+            ``foot_radius`` override, the foot sphere gets that radius (one number drives
+            both engines).
         options: Loop settings.
         progress: Optional callable(str), called once per step.
         settings: MuJoCo settings (default: the MJCF's own).
@@ -466,6 +468,9 @@ def simulate_mujoco(gait, n_steps: int, kp: float = DEFAULT_GAINS.kp, kd: float 
         A :class:`RunResult` with the same per-step fields as the ideal engine.
     """
     set_kw, opt_kw = split_overrides(overrides)
+    rho = (params or gait.params).foot_radius
+    if rho > 0 and "foot_radius" not in set_kw:
+        set_kw["foot_radius"] = rho  # arc feet: the sphere is the analytic model's arc
     st = (settings or default_settings()).replace(**set_kw)
     opt = dataclasses.replace(options or MujocoOptions(), **opt_kw)
     opt.validate()

@@ -37,6 +37,13 @@ class ScalarPlant:
         self.gp = tuple(g * x for x in self.p)
         self.weight = float(model.m_total) * g
         self.r = float(model.params.r)
+        # arc feet (rho > 0): the rolling offset o(q1) = (-rho q1, rho) of every point adds
+        # rho (e1 w^T + w e1^T) + m_tot rho^2 e1 e1^T to D and -rho sum_k p_k sin(phi_k) w_k^2
+        # to H's first row (model/three_link.py); the legs' own coefficients use r - rho
+        self.rho = float(model.rho)
+        self.rc = self.r - self.rho
+        self.prho = tuple(self.rho * x for x in self.p)
+        self.mrho = float(model.m_total) * self.rho
 
     def accel(self, q1: float, q2: float, q3: float, d1: float, d2: float, d3: float,
               u2: float, u3: float) -> tuple[float, float, float]:
@@ -58,6 +65,13 @@ class ScalarPlant:
         D02 = X02 + X12 + D22
         D12 = X12
         b0, b1, b2 = -(h0 + h1 + h2), u2 - h1, u3 - h2
+        if self.rho:
+            pr0, pr1, pr2 = self.prho
+            v0, v1, v2 = pr0 * cos(p0), pr1 * cos(p1), pr2 * cos(p2)
+            D00 += 2.0 * (v0 + v1 + v2) + self.mrho * self.rho
+            D01 += v1
+            D02 += v2
+            b0 += pr0 * sin(p0) * w0s + pr1 * sin(p1) * w1s + pr2 * sin(p2) * w2s
         A00 = D11 * D22 - D12 * D12
         A01 = D02 * D12 - D01 * D22
         A02 = D01 * D12 - D02 * D11
@@ -80,20 +94,20 @@ class ScalarPlant:
             ww = w * w
             fx += pk * (-c * a + s * ww)
             fy += pk * (-s * a - c * ww)
-        return fx, fy
+        return fx - self.mrho * a1, fy  # the rolling offset's acceleration (-rho ddq1, 0)
 
     def foot_height(self, q1: float, q2: float) -> float:
-        """Swing-foot height above the stance foot [m]."""
-        return self.r * (math.cos(q1) - math.cos(q1 + q2))
+        """Height of the swing foot's lowest point above the floor [m]."""
+        return self.rc * (math.cos(q1) - math.cos(q1 + q2))
 
     def foot_height_rate(self, q1: float, q2: float, d1: float, d2: float) -> float:
         """Time derivative of :meth:`foot_height` [m/s]."""
-        return self.r * (-math.sin(q1) * d1 + math.sin(q1 + q2) * (d1 + d2))
+        return self.rc * (-math.sin(q1) * d1 + math.sin(q1 + q2) * (d1 + d2))
 
     def foot_ahead(self, q1: float, q2: float) -> float:
-        """Horizontal swing-foot position relative to the stance foot [m]."""
-        return self.r * (math.sin(q1 + q2) - math.sin(q1))
+        """Horizontal swing-foot position in the stance frame [m] (``model.swing_foot(q)[0]``)."""
+        return self.rc * (math.sin(q1 + q2) - math.sin(q1)) - self.rho * q1
 
     def hip_height(self, q1: float) -> float:
-        """Hip height above the stance foot [m]."""
-        return self.r * math.cos(q1)
+        """Hip height above the floor [m]."""
+        return self.rho + self.rc * math.cos(q1)
