@@ -381,7 +381,7 @@ def test_mujoco_rolling_sphere_walks_the_arc_orbit(arc_orbit):
     model, vc, zd = arc_orbit
     gait = Gait(params=model.params, vc=vc, q_minus=zd.q_minus, dq_minus=zd.dq_minus)
     run = simulate_mujoco(gait, 20, record_traj=False)  # the sphere's radius comes from the gait's params
-    assert run.status == "ok" and run.info["options"]["foot_radius"] == model.rho
+    assert run.status == "ok" and run.info["mujoco"]["foot_radius"] == model.rho
     period = np.mean([s.period for s in run.steps[10:]])
     dq1 = np.mean([s.dq1_minus for s in run.steps[10:]])
     assert abs(period / zd.step_period - 1.0) < 5e-3
