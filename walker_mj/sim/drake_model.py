@@ -1,0 +1,328 @@
+"""The walker in Drake: the same MJCF through Drake's MuJoCo parser, and its contact settings.
+
+The robot comes from the one source of truth: :func:`walker_mj.sim.mujoco_model.load_spec`
+writes a :class:`~walker_mj.params.WalkerParams` into the MJCF through ``mujoco.MjSpec``;
+its XML (``spec.to_xml()``) goes through ``pydrake.multibody.parsing.Parser``.  Drake
+reads it faithfully where it matters -- the five joints (slide x, slide z, hinge theta,
+hinges psi_0, psi_1, all axes as in MuJoCo, so Drake's q and v *are* MuJoCo's qpos and
+qvel), the point masses with their 1e-9 kg m^2 rotational inertias, the two foot spheres
+and the floor half-space -- and skips what it does not support, which is added here in
+code:
+
+* the two hip motors (``spec.to_xml`` writes them as ``<general>``, which the parser
+  ignores): :class:`JointActuator` on ``hip_0`` / ``hip_1``;
+* collision filtering (``contype`` / ``conaffinity`` are not implemented by the parser):
+  the two feet never collide with each other, and the swing foot's floor contact is
+  switched at run time (:meth:`DrakeWalker.set_foot_collision`), as in MuJoCo;
+* contact parameters: the MJCF's ``solref`` / ``solimp`` are not read by Drake; the foot
+  and floor get the proximity properties of a :class:`DrakeContact` (below).
+
+Contact mapping (:meth:`DrakeContact.from_mujoco`).  MuJoCo's ``solref`` defines the
+penetration's *acceleration* ``a = -b v - k r`` in constraint space (impedance d ~ 1),
+i.e. mass-normalised: ``k = 1 / (timeconst dampratio)^2`` [1/s^2], ``b = 2 / timeconst``
+[1/s] (direct form: ``k = stiffness``, ``b = damping``).  Drake's SAP point contact is a
+linear Kelvin-Voigt force ``f = K (-phi - tau v)+`` in newtons.  The two agree when
+``K = m_eff k`` and ``tau = b / k``, with ``m_eff`` the effective mass of the contact
+(``1 / (n^T J M^-1 J^T n)``).  MuJoCo recomputes that scaling every step; Drake's K is
+fixed, so it is taken at the impacting foot at the gait's pre-impact state (old stance
+foot released, as in the walking loop).  No mapping exists for: solimp's impedance
+variation (d from 0.99 to 0.999 over 1 mm: <= 2 % on k), MuJoCo's residual softness
+``(1 - d) a0`` (a micrometre at rest), the pyramidal cone, impratio and noslip
+iterations (Drake uses the exact Coulomb cone, regularised by its solver), and the
+integrator (Drake's discrete step is its own implicit scheme).  Mapped exactly: the foot
+sphere, the friction coefficient (set on both the foot and the floor, since Drake
+combines two geometries' coefficients by the harmonic mean where MuJoCo takes the
+foot's) and the time step.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+import math
+
+import numpy as np
+
+from walker_mj.exceptions import SimulationError
+from walker_mj.model.three_link import ThreeLinkModel
+from walker_mj.params import WalkerParams
+from walker_mj.sim import mujoco_model as mm
+
+APPROXIMATIONS = ("sap", "lagged", "similar")
+"""Drake discrete contact approximations used here (``tamsi`` is deprecated in Drake)."""
+
+DRAKE_DEFAULT_TIME_STEP = 1e-3
+"""``MultibodyPlantConfig().time_step`` [s]."""
+
+
+def require_drake():
+    """Import pydrake, or raise :class:`SimulationError` with the install line."""
+    try:
+        import pydrake.all as pd  # noqa: F401
+    except ImportError:
+        raise SimulationError("the drake engine needs Drake: pip install 'walker_mj[drake]' "
+                              "(PyPI package 'drake')") from None
+    logging.getLogger("drake").setLevel(logging.ERROR)  # the parser's notes on skipped MJCF tags
+    return pd
+
+
+def mujoco_contact(params: WalkerParams | None = None) -> dict:
+    """The MJCF's foot contact settings, read through :mod:`walker_mj.sim.mujoco_model`.
+
+    Returns:
+        dict with ``solref`` (2,), ``solimp`` (5,), ``friction`` (sliding coefficient),
+        ``timestep`` [s], ``foot_radius`` [m].
+    """
+    w = mm.MujocoWalker(params, scene=True)
+    g = w.foot_geom[0]
+    return {"solref": w.model.geom_solref[g].tolist(), "solimp": w.model.geom_solimp[g].tolist(),
+            "friction": float(w.model.geom_friction[g, 0]), "timestep": float(w.model.opt.timestep),
+            "foot_radius": float(w.foot_radius)}
+
+
+def foot_effective_mass(params: WalkerParams, q_minus) -> float:
+    """Effective mass [kg] of the impacting foot, vertically, at the pre-impact configuration.
+
+    ``1 / (e_z^T E2 De^-1 E2^T e_z)`` in the extended model (both feet free): what the
+    impacting foot's normal contact accelerates when it is the only contact.
+    """
+    model = ThreeLinkModel(params)
+    q = np.asarray(q_minus, float)
+    row = model.E2(q)[1]
+    return float(1.0 / (row @ np.linalg.solve(model.De(q), row)))
+
+
+@dataclasses.dataclass(frozen=True)
+class DrakeContact:
+    """Drake plant and foot-floor contact settings.
+
+    Attributes:
+        label: Name in reports ("mapped", "defaults", ...).
+        time_step: Discrete plant step [s].
+        approximation: Discrete contact approximation, one of :data:`APPROXIMATIONS`.
+        stiffness: Point contact stiffness K of the foot-floor pair [N/m]; None: Drake's
+            default (from ``penetration_allowance`` and the robot's mass).
+        relaxation_time: SAP dissipation time scale tau [s] (``f = K (-phi - tau v)+``);
+            None: Drake's default (0.1 s per geometry).
+        hunt_crossley: Hunt-Crossley dissipation [s/m] (lagged, similar); None: Drake's default.
+        friction: Coulomb friction coefficient of the pair (static = dynamic).
+        foot_radius: Foot sphere radius [m].
+        penetration_allowance: Drake's default-stiffness setting [m].
+        stiction_tolerance: Friction regularisation of lagged / similar [m/s].
+    """
+
+    label: str = "defaults"
+    time_step: float = DRAKE_DEFAULT_TIME_STEP
+    approximation: str = "lagged"
+    stiffness: float | None = None
+    relaxation_time: float | None = None
+    hunt_crossley: float | None = None
+    friction: float = 2.0
+    foot_radius: float = mm.FOOT_RADIUS
+    penetration_allowance: float = 1e-3
+    stiction_tolerance: float = 1e-4
+
+    def validate(self) -> None:
+        """Raise :class:`SimulationError` naming the first bad field."""
+        if self.approximation not in APPROXIMATIONS:
+            raise SimulationError(f"Drake approximation must be one of {', '.join(APPROXIMATIONS)}, "
+                                  f"got {self.approximation!r}")
+        for name in ("time_step", "friction", "foot_radius", "penetration_allowance", "stiction_tolerance"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                raise SimulationError(f"Drake contact '{name}' must be positive, got {v!r}")
+        for name in ("stiffness", "relaxation_time", "hunt_crossley"):
+            v = getattr(self, name)
+            if v is not None and not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
+                raise SimulationError(f"Drake contact '{name}' must be >= 0 or None, got {v!r}")
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict."""
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def defaults(cls, params: WalkerParams | None = None) -> "DrakeContact":
+        """Drake's own defaults (``MultibodyPlantConfig()``: 1 ms, lagged, stiffness from a
+        1 mm penetration allowance), with the MJCF's foot sphere and friction."""
+        mj = mujoco_contact(params)
+        return cls(label="defaults", friction=mj["friction"], foot_radius=mj["foot_radius"])
+
+    @classmethod
+    def from_mujoco(cls, params: WalkerParams, q_minus, label: str = "mapped") -> "DrakeContact":
+        """SAP contact mapped from the MJCF's solref at the gait's pre-impact configuration
+        (see the module text), at MuJoCo's time step."""
+        mj = mujoco_contact(params)
+        a, b = mj["solref"]
+        if a > 0 and b > 0:  # (timeconst, dampratio)
+            k_acc, b_acc = 1.0 / (a * b) ** 2, 2.0 / a
+        elif a < 0 and b <= 0:  # direct (-stiffness, -damping), per unit effective mass
+            k_acc, b_acc = -a, -b
+        else:
+            raise SimulationError(f"cannot map the MJCF's solref {mj['solref']} to Drake")
+        m_eff = foot_effective_mass(params, q_minus)
+        return cls(label=label, time_step=mj["timestep"], approximation="sap", stiffness=m_eff * k_acc,
+                   relaxation_time=b_acc / k_acc, friction=mj["friction"], foot_radius=mj["foot_radius"])
+
+
+class DrakeWalker:
+    """The walker as a Drake ``MultibodyPlant`` in a diagram with its ``SceneGraph``.
+
+    Generalised coordinates are MuJoCo's (``qpos``, ``qvel``, see
+    :mod:`walker_mj.sim.mujoco_model`), so the same coordinate maps apply.  The plant is
+    stepped by hand (:meth:`step`), one discrete update at a time, and the contact forces of
+    that update are read from the same cached solve (:meth:`foot_forces`).
+
+    Args:
+        params: Physical parameters (default :class:`WalkerParams`).
+        contact: Contact settings (default :meth:`DrakeContact.defaults`).
+
+    Attributes:
+        params, contact, r, plant, scene_graph, diagram, context, plant_context, dt (time step [s]).
+    """
+
+    def __init__(self, params: WalkerParams | None = None, contact: DrakeContact | None = None) -> None:
+        pd = require_drake()
+        self.params = params if params is not None else WalkerParams()
+        self.contact = contact if contact is not None else DrakeContact.defaults(self.params)
+        self.contact.validate()
+        self.r = self.params.r
+        self.foot_radius = float(self.contact.foot_radius)
+        c = self.contact
+        cfg = pd.MultibodyPlantConfig(time_step=c.time_step, discrete_contact_approximation=c.approximation,
+                                      penetration_allowance=c.penetration_allowance,
+                                      stiction_tolerance=c.stiction_tolerance, use_sampled_output_ports=False)
+        builder = pd.DiagramBuilder()
+        plant, sg = pd.AddMultibodyPlant(cfg, builder)
+        xml = mm.load_spec(self.params, scene=True, foot_radius=self.foot_radius).to_xml()
+        try:
+            pd.Parser(plant).AddModelsFromString(xml, "xml")
+        except Exception as exc:  # the parser raises RuntimeError with its message
+            raise SimulationError(f"Drake cannot parse the MJCF walker: {exc}") from None
+        for name in mm.MOTORS:
+            plant.AddJointActuator(name, plant.GetJointByName(name.replace("_motor", "")))
+        self._set_contact_properties(pd, plant, sg)
+        plant.Finalize()
+        self.plant, self.scene_graph = plant, sg
+        self.diagram = builder.Build()
+        self.context = self.diagram.CreateDefaultContext()
+        self.plant_context = plant.GetMyMutableContextFromRoot(self.context)
+        self.sg_context = sg.GetMyMutableContextFromRoot(self.context)
+        self.dt = float(plant.time_step())
+        # the actuation port's fixed value, written in place (cheaper than FixValue per tick)
+        self._u_value = plant.get_actuation_input_port().FixValue(self.plant_context, np.zeros(2))
+        self._cr_port = plant.get_contact_results_output_port()
+        self._filters: dict[int, object] = {}
+        self._pd = pd
+
+    def _set_contact_properties(self, pd, plant, sg) -> None:
+        """Foot and floor proximity properties from :attr:`contact`; feet never collide with each other."""
+        insp = sg.model_inspector()
+        src = plant.get_source_id()
+        names = {insp.GetName(g).split("::")[-1]: g for g in insp.GetAllGeometryIds()
+                 if insp.GetProximityProperties(g) is not None}
+        missing = [n for n in (*mm.FOOT_GEOMS, "floor") if n not in names]
+        if missing:
+            raise SimulationError(f"Drake's model of the walker lacks the collision geometry {', '.join(missing)}")
+        c = self.contact
+        for name in (*mm.FOOT_GEOMS, "floor"):
+            props = pd.ProximityProperties()
+            props.AddProperty("material", "coulomb_friction", pd.CoulombFriction(c.friction, c.friction))
+            # Drake combines the pair's stiffnesses in series and its time scales by the sum:
+            # foot and floor get 2 K and tau / 2 each so that the pair has K and tau (an infinite
+            # floor stiffness would put NaN into Drake's stiffness-weighted contact point)
+            if c.stiffness is not None:
+                props.AddProperty("material", "point_contact_stiffness", 2.0 * c.stiffness)
+            if c.relaxation_time is not None:
+                props.AddProperty("material", "relaxation_time", 0.5 * c.relaxation_time)
+            if c.hunt_crossley is not None:  # the pair's value is a stiffness-weighted mean: set both
+                props.AddProperty("material", "hunt_crossley_dissipation", c.hunt_crossley)
+            sg.AssignRole(src, names[name], props, pd.RoleAssign.kReplace)
+        self.foot_geom = tuple(names[n] for n in mm.FOOT_GEOMS)
+        self.floor_geom = names["floor"]
+        sg.collision_filter_manager().Apply(
+            pd.CollisionFilterDeclaration().ExcludeWithin(pd.GeometrySet(list(self.foot_geom))))
+
+    # state ------------------------------------------------------------------
+    def set_qpos_qvel(self, qpos, qvel) -> None:
+        """Write MuJoCo-convention (qpos, qvel) into the plant."""
+        self.plant.SetPositions(self.plant_context, np.asarray(qpos, float))
+        self.plant.SetVelocities(self.plant_context, np.asarray(qvel, float))
+
+    def set_state(self, stance: int, q, dq, foot=(0.0, 0.0), foot_vel=(0.0, 0.0)) -> None:
+        """Write seed state (stance leg, q, dq) with the stance-foot point at ``foot`` [m]."""
+        self.set_qpos_qvel(mm.qpos_from_seed(q, stance, self.r, foot),
+                           mm.qvel_from_seed(q, dq, stance, self.r, foot_vel))
+
+    def qpos(self) -> np.ndarray:
+        """Generalised positions (MuJoCo's qpos) (5,)."""
+        return self.plant.GetPositions(self.plant_context)
+
+    def qvel(self) -> np.ndarray:
+        """Generalised velocities (MuJoCo's qvel) (5,)."""
+        return self.plant.GetVelocities(self.plant_context)
+
+    def seed_state(self, stance: int):
+        """Seed (q, dq, foot, foot_vel) for the given stance leg (see :func:`mujoco_model.seed_from_state`)."""
+        return mm.seed_from_state(self.qpos(), self.qvel(), stance, self.r)
+
+    def mass_matrix(self) -> np.ndarray:
+        """Drake's mass matrix ``CalcMassMatrix`` (5, 5) at the current state [kg, kg m, kg m^2]."""
+        return self.plant.CalcMassMatrix(self.plant_context)
+
+    def foot_bottom(self, leg: int) -> float:
+        """Height of the lowest point of the foot sphere of ``leg`` above the floor [m]."""
+        x = self.qpos()
+        phi = x[2] + x[3 + leg]  # absolute leg angle from straight down
+        return float(x[1] + self.r - (self.r - self.foot_radius) * math.cos(phi) - self.foot_radius)
+
+    # actuation, contact, stepping ----------------------------------------------
+    def set_torques(self, tau0: float, tau1: float) -> None:
+        """Hip motor torques (tau_0, tau_1) [N m], held until changed."""
+        self._u_value.GetMutableData().get_mutable_value().SetFromVector(np.array([tau0, tau1]))
+
+    def set_foot_collision(self, leg: int, enabled: bool) -> None:
+        """Enable or disable the floor contact of one foot (a transient collision filter)."""
+        cfm = self.scene_graph.collision_filter_manager(self.sg_context)
+        fid = self._filters.pop(leg, None)
+        if enabled and fid is not None:
+            cfm.RemoveDeclaration(fid)
+        elif not enabled:
+            if fid is not None:
+                self._filters[leg] = fid
+                return
+            pd = self._pd
+            self._filters[leg] = cfm.ApplyTransient(pd.CollisionFilterDeclaration().ExcludeBetween(
+                pd.GeometrySet(self.foot_geom[leg]), pd.GeometrySet(self.floor_geom)))
+
+    def foot_collision(self, leg: int) -> bool:
+        """Whether the foot of ``leg`` can touch the floor now."""
+        return leg not in self._filters
+
+    def foot_forces(self) -> np.ndarray:
+        """Floor force on each foot (2, 2): rows leg 0, leg 1, columns world (x, z) [N].
+
+        These are the forces of the next discrete update from the current state (the
+        solve is cached and reused by :meth:`step`)."""
+        out = np.zeros((2, 2))
+        cr = self._cr_port.Eval(self.plant_context)
+        for i in range(cr.num_point_pair_contacts()):
+            info = cr.point_pair_contact_info(i)
+            pair = info.point_pair()
+            f = info.contact_force()  # on body B, world frame
+            for leg, g in enumerate(self.foot_geom):
+                if pair.id_B == g:
+                    out[leg] += f[[0, 2]]
+                elif pair.id_A == g:
+                    out[leg] -= f[[0, 2]]
+        return out
+
+    def step(self) -> None:
+        """Advance the plant by one discrete time step (torques held)."""
+        nxt = self.plant.EvalUniquePeriodicDiscreteUpdate(self.plant_context)
+        self.plant_context.SetDiscreteState(nxt.get_vector(0).value())
+        self.context.SetTime(self.context.get_time() + self.dt)
+
+    @property
+    def time(self) -> float:
+        """Simulated time [s]."""
+        return self.context.get_time()
