@@ -9,12 +9,12 @@ from pathlib import Path
 
 from walker_mj.cli.common import add_gait_argument, check_output, pos_float, pos_int, resolve_gait
 
-ENGINES = ("ideal", "mujoco")
+ENGINES = ("ideal", "mujoco", "drake")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``simulate`` sub-command."""
-    p = sub.add_parser("simulate", help="simulate a gait in the ideal hybrid model or in MuJoCo")
+    p = sub.add_parser("simulate", help="simulate a gait in the ideal hybrid model, MuJoCo or Drake")
     p.add_argument("--engine", default="ideal", help=f"one of {', '.join(ENGINES)} (default ideal)")
     add_gait_argument(p)
     p.add_argument("--steps", type=pos_int, default=10, help="number of steps (default 10)")
@@ -44,6 +44,10 @@ def simulate(engine: str, gait, steps: int, kp: float = 3200.0, kd: float = 320.
         ctrl = HZDController(model, gait.vc, kp=kp, kd=kd)
         q0, dq0 = gait.post_impact_state()
         return simulate_ideal(model, ctrl, q0, dq0, steps, progress=progress)
+    if engine == "drake":
+        from walker_mj.sim.drake_sim import simulate_drake
+
+        return simulate_drake(gait, steps, kp=kp, kd=kd, progress=progress)
     from walker_mj.sim.mujoco_sim import simulate_mujoco  # noqa: F401  (added with the MuJoCo engine)
 
     return simulate_mujoco(gait, steps, kp=kp, kd=kd, progress=progress)

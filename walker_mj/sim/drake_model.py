@@ -23,9 +23,10 @@ i.e. mass-normalised: ``k = 1 / (timeconst dampratio)^2`` [1/s^2], ``b = 2 / tim
 [1/s] (direct form: ``k = stiffness``, ``b = damping``).  Drake's SAP point contact is a
 linear Kelvin-Voigt force ``f = K (-phi - tau v)+`` in newtons.  The two agree when
 ``K = m_eff k`` and ``tau = b / k``, with ``m_eff`` the effective mass of the contact
-(``1 / (n^T J M^-1 J^T n)``).  MuJoCo recomputes that scaling every step; Drake's K is
-fixed, so it is taken at the impacting foot at the gait's pre-impact state (old stance
-foot released, as in the walking loop).  No mapping exists for: solimp's impedance
+(:func:`foot_effective_mass`: the impacting foot sticking, as MuJoCo's constraint-space
+reference acceleration holds for the normal and friction rows alike).  MuJoCo recomputes
+that scaling every step; Drake's K is fixed, so it is taken at the impacting foot at the
+gait's pre-impact state (old stance foot released, as in the walking loop).  No mapping exists for: solimp's impedance
 variation (d from 0.99 to 0.999 over 1 mm: <= 2 % on k), MuJoCo's residual softness
 ``(1 - d) a0`` (a micrometre at rest), the pyramidal cone, impratio and noslip
 iterations (Drake uses the exact Coulomb cone, regularised by its solver), and the
@@ -80,16 +81,20 @@ def mujoco_contact(params: WalkerParams | None = None) -> dict:
             "foot_radius": float(w.foot_radius)}
 
 
-def foot_effective_mass(params: WalkerParams, q_minus) -> float:
-    """Effective mass [kg] of the impacting foot, vertically, at the pre-impact configuration.
+def foot_effective_mass(params: WalkerParams, q_minus, sticking: bool = True) -> float:
+    """Effective mass [kg] of the impacting foot's normal contact at the pre-impact configuration.
 
-    ``1 / (e_z^T E2 De^-1 E2^T e_z)`` in the extended model (both feet free): what the
-    impacting foot's normal contact accelerates when it is the only contact.
+    With ``W = E2 De^-1 E2^T`` the foot's 2x2 inverse inertia in the extended model (old
+    stance foot free, as after its release): ``(W^-1)_zz`` when the foot sticks (the
+    ideal impact's assumption, and what MuJoCo's reference acceleration imposes on the
+    normal and tangential rows alike), ``1 / W_zz`` when it slides freely.  For the
+    default gait: 28.0 kg sticking, 10.8 kg free.
     """
     model = ThreeLinkModel(params)
     q = np.asarray(q_minus, float)
-    row = model.E2(q)[1]
-    return float(1.0 / (row @ np.linalg.solve(model.De(q), row)))
+    E2 = model.E2(q)
+    W = E2 @ np.linalg.solve(model.De(q), E2.T)
+    return float(np.linalg.inv(W)[1, 1] if sticking else 1.0 / W[1, 1])
 
 
 @dataclasses.dataclass(frozen=True)
