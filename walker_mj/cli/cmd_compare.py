@@ -22,6 +22,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="use a finished contact study (JSON from scripts/contact_study.py) instead of running it")
     p.add_argument("--study-steps", type=pos_int, default=100, help="steps per sweep point (default 100)")
     p.add_argument("--jobs", type=pos_int, default=2, help="worker processes for the sweep (default 2)")
+    p.add_argument("--engines", default="ideal,mujoco",
+                   help="comma-separated engines from ideal,mujoco,drake (default ideal,mujoco); with drake: the "
+                        "three-engine report (walker_mj.compare.engines_report, needs the [drake] extra)")
     p.add_argument("--force", action="store_true", help="overwrite an existing report")
     p.set_defaults(func=run)
 
@@ -39,7 +42,10 @@ def run(args: argparse.Namespace) -> int:
         raise WalkerError(f"output '{out}' exists and is not a folder")
     for name in ("report.md", "metrics.json"):
         check_output(out / name, args.force)
+    engines = parse_engines(args.engines)
     gait = resolve_gait(args.gait)
+    if "drake" in engines:
+        return run_engines(args, gait, engines, out)
     study = load_study(args.study_json) if args.study_json else bool(args.contact_study)
     print(f"[compare] gait '{gait.name or args.gait}', {args.steps} steps per engine -> {out}/", file=sys.stderr)
     metrics = build_report(gait, out, n_steps=args.steps, contact_study=study, study_steps=args.study_steps,
@@ -52,3 +58,34 @@ def run(args: argparse.Namespace) -> int:
               f"{'yes' if h['met'] else 'no'}")
     st = metrics["closed_loop"]["status"]
     return 0 if st["ideal"] == "ok" and st["mujoco"] == "ok" else 1
+
+
+def parse_engines(text: str) -> tuple[str, ...]:
+    """The ``--engines`` list: known names, the ideal reference included."""
+    from walker_mj.exceptions import WalkerError
+
+    names = tuple(n.strip() for n in text.split(",") if n.strip())
+    bad = [n for n in names if n not in ("ideal", "mujoco", "drake")]
+    if bad or "ideal" not in names or len(names) < 2:
+        raise WalkerError(f"--engines must list ideal and at least one of mujoco, drake, got '{text}'")
+    return names
+
+
+def run_engines(args: argparse.Namespace, gait, engines: tuple[str, ...], out: Path) -> int:
+    """The three-engine report for one gait (``--engines ...,drake``)."""
+    from walker_mj.compare.engines_report import LABELS, build_engines_report
+    from walker_mj.sim.drake_model import require_drake
+
+    require_drake()
+    print(f"[compare] gait '{gait.name or args.gait}', engines {', '.join(engines)}, {args.steps} steps -> {out}/",
+          file=sys.stderr)
+    m = build_engines_report([gait], out, n_steps=args.steps, engines=engines,
+                             command=f"walker-mj compare --engines {args.engines} --steps {args.steps}",
+                             progress=lambda s: print(s, file=sys.stderr))
+    rows = next(iter(m["orbit"].values()))
+    print(f"{'engine':<16} {'status':<10} {'period err':>11} {'length err':>11} {'dq1- err':>10} {'wall [s]':>9}")
+    for label, r in rows.items():
+        errs = [f"{100 * r['rel'][k]:+.2f} %" if r["status"] == "ok" else "—" for k in ("period", "step_length",
+                                                                                     "dq1_minus")]
+        print(f"{LABELS[label]:<16} {r['status']:<10} {errs[0]:>11} {errs[1]:>11} {errs[2]:>10} {r['wall_s']:>9.1f}")
+    return 0 if all(r["status"] == "ok" for r in rows.values()) else 1

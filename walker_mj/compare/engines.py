@@ -177,12 +177,101 @@ def orbit_row(gait, n_steps: int = 30, engines=("ideal", "mujoco", "drake"), tai
     out = {}
     for label, job in jobs.items():
         run, wall = _timed(job)
+        info = run.info.get("contact") or run.info.get("options") or {}
+        rho = float(info.get("foot_radius", mm.FOOT_RADIUS))
         out[label] = {"status": run.status, "message": run.message, "n_steps": run.n_steps, "wall_s": wall,
-                      "steady": steady_state(run, tail), "run": run}
+                      "steady": steady_state(run, tail), "run": run,
+                      "slip_to_touchdown": 0.0 if label == "ideal" else slip_to_touchdown(run, gait.params.r, rho, tail)}
         if progress is not None:
             progress(f"[engines] {gait.name or 'gait'}: {label} {run.status} {run.n_steps} steps in {wall:.1f} s")
     ref = out["ideal"]["steady"]
     for row in out.values():
         st = row["steady"]
         row["rel"] = {k: (st[k] - ref[k]) / abs(ref[k]) if st and ref else math.nan for k in ORBIT_KEYS}
+    return out
+
+
+def drake_impact_convergence(gait, time_steps=(2e-4, 1e-4, 5e-5, 2e-5)) -> list[dict]:
+    """The mapped Drake impact at shrinking time steps (same K and tau): what is discretisation.
+
+    Returns:
+        One dict per time step: ``time_step`` [s], ``velocity_error``,
+        ``velocity_error_passive_ref``, ``impulse_error``, ``duration`` [s], ``peak_penetration`` [m].
+    """
+    import dataclasses
+
+    base = drake_settings(gait)["mapped"]
+    out = []
+    for dt in time_steps:
+        r = drake_impact(gait, dataclasses.replace(base, time_step=float(dt), label=f"mapped, dt={dt:g}"))
+        out.append({"time_step": float(dt), **{k: r[k] for k in ("velocity_error", "velocity_error_passive_ref",
+                                                                 "impulse_error", "duration", "peak_penetration")}})
+    return out
+
+
+def static_stiffness(contact: DrakeContact, params: WalkerParams | None = None, settle: float = 0.3) -> float:
+    """The pair's stiffness as Drake applies it [N/m]: m_tot g over the static penetration of
+    the robot standing still on one upright leg (torques zero, ``settle`` seconds)."""
+    p = params or WalkerParams()
+    w = DrakeWalker(p, contact)
+    w.set_foot_collision(1, False)
+    w.set_torques(0.0, 0.0)
+    w.set_state(0, [0.0, 0.0, math.pi], [0.0, 0.0, 0.0])
+    for _ in range(int(round(settle / w.dt))):
+        w.step()
+    return float(p.m_total * p.g / -w.foot_bottom(0))
+
+
+def slip_to_touchdown(run, r: float, rho: float, tail: int = 10) -> float:
+    """Mean stance-foot travel per step [m] from the stance switch to the next first contact.
+
+    From the sampled trajectory (``qpos``, 1 kHz), the rolling-corrected contact point
+    ``x_centre + rho phi`` of the stance foot, one value per step, averaged over the last
+    ``tail`` steps.  Stopping at the first contact (not at the switch, a debounce later)
+    keeps the released old stance foot's lift-off out of it; the same measure for every
+    compliant engine.
+    """
+    tr = run.traj
+    if not tr or "qpos" not in tr or run.n_steps == 0:
+        return math.nan
+    st, t, x = tr["stance"], tr["t"], tr["qpos"]
+    breaks = np.r_[0, np.flatnonzero(np.diff(st) != 0) + 1]
+    vals = []
+    for k, step in enumerate(run.steps):
+        if k >= len(breaks):
+            break
+        a = breaks[k]
+        b = a + int(np.searchsorted(t[a:], step.t_touchdown, side="right")) - 1
+        s = int(st[a])
+        phi = x[[a, b], 2] + x[[a, b], 3 + s]
+        cx = x[[a, b], 0] + (r - rho) * np.sin(phi) + rho * phi
+        vals.append(cx[1] - cx[0])
+    return float(np.mean(vals[-tail:])) if vals else math.nan
+
+
+def foot_radius_study(gait, radius: float = 2.5e-4, n_steps: int = 20, tail: int = 10) -> dict:
+    """Steady period error of MuJoCo and Drake (mapped) with the MJCF's foot sphere and a smaller one.
+
+    The 1 mm sphere rolls (a curved foot); if a residual shrinks with the radius in both
+    engines it is the geometry, not the contact law.
+
+    Returns:
+        dict radius [m] -> {"mujoco": rel. period error, "drake_mapped": rel. period error}.
+    """
+    import dataclasses
+
+    from walker_mj.compare.impact import ContactSettings
+    from walker_mj.control.hzd import HZDController
+    from walker_mj.sim.drake_sim import run_drake
+
+    ref = steady_state(run_ideal_gait(gait, n_steps), tail)["period"]
+    base = drake_settings(gait)["mapped"]
+    out = {}
+    for rad in (base.foot_radius, float(radius)):
+        mj = run_mujoco_gait(gait, n_steps, ContactSettings(foot_radius=rad), record_traj=False)
+        ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc, kp=KP, kd=KD)
+        dk = run_drake(DrakeWalker(gait.params, dataclasses.replace(base, foot_radius=rad)), ctrl,
+                       *gait.post_impact_state(), n_steps)
+        out[rad] = {name: (steady_state(run, tail)["period"] - ref) / ref if run.status == "ok" else math.nan
+                    for name, run in (("mujoco", mj), ("drake_mapped", dk))}
     return out

@@ -198,13 +198,15 @@ class DrakeWalker:
                                       stiction_tolerance=c.stiction_tolerance, use_sampled_output_ports=False)
         builder = pd.DiagramBuilder()
         plant, sg = pd.AddMultibodyPlant(cfg, builder)
-        xml = mm.load_spec(self.params, scene=True, foot_radius=self.foot_radius).to_xml()
+        spec = mm.load_spec(self.params, scene=True, foot_radius=self.foot_radius)
+        self.mj_model = spec.compile()
         try:
-            pd.Parser(plant).AddModelsFromString(xml, "xml")
+            pd.Parser(plant).AddModelsFromString(spec.to_xml(), "xml")
         except Exception as exc:  # the parser raises RuntimeError with its message
             raise SimulationError(f"Drake cannot parse the MJCF walker: {exc}") from None
         for name in mm.MOTORS:
             plant.AddJointActuator(name, plant.GetJointByName(name.replace("_motor", "")))
+        plant.mutable_gravity_field().set_gravity_vector(np.array(self.mj_model.opt.gravity, float))
         self._set_contact_properties(pd, plant, sg)
         plant.Finalize()
         self.plant, self.scene_graph = plant, sg
@@ -216,8 +218,34 @@ class DrakeWalker:
         # the actuation port's fixed value, written in place (cheaper than FixValue per tick)
         self._u_value = plant.get_actuation_input_port().FixValue(self.plant_context, np.zeros(2))
         self._cr_port = plant.get_contact_results_output_port()
+        self._exact_inertias(pd)
         self._filters: dict[int, object] = {}
         self._pd = pd
+
+    def _exact_inertias(self, pd) -> None:
+        """Masses, mass centres and the hip offset at full precision from the compiled MJCF.
+
+        ``MjSpec.to_xml`` writes 6 significant digits, so the parsed numbers of a WalkerParams
+        like m = 5.123456789 are off by up to 5e-7; the compiled ``mj_model`` holds the exact
+        ones.  The torso point mass (welded at l above the hip, a weld offset the parser fixed)
+        is folded into the torso body's spatial inertia, which is the same rigid body.
+        """
+        m, plant, ctx = self.mj_model, self.plant, self.plant_context
+
+        def inertia(name: str):
+            i = self.mj_model.body(name).id
+            rot = pd.RotationalInertia(*(float(x) for x in m.body_inertia[i]))
+            return pd.SpatialInertia.MakeFromCentralInertia(float(m.body_mass[i]), m.body_ipos[i].copy(), rot), i
+
+        torso, _ = inertia("torso")
+        tm, i_tm = inertia("torso_mass")
+        torso += tm.Shift(-m.body_pos[i_tm])  # about the torso origin, in the torso frame
+        plant.GetBodyByName("torso").SetSpatialInertiaInBodyFrame(ctx, torso)
+        plant.GetBodyByName("torso_mass").SetSpatialInertiaInBodyFrame(ctx, pd.SpatialInertia.Zero())
+        for leg in mm.LEG_BODIES:
+            plant.GetBodyByName(leg).SetSpatialInertiaInBodyFrame(ctx, inertia(leg)[0])
+        hip = pd.RigidTransform(m.body_pos[self.mj_model.body("torso").id].copy())
+        plant.GetJointByName("root_theta").frame_on_parent().SetPoseInParentFrame(ctx, hip)
 
     def _set_contact_properties(self, pd, plant, sg) -> None:
         """Foot and floor proximity properties from :attr:`contact`; feet never collide with each other."""
@@ -242,6 +270,10 @@ class DrakeWalker:
             if c.hunt_crossley is not None:  # the pair's value is a stiffness-weighted mean: set both
                 props.AddProperty("material", "hunt_crossley_dissipation", c.hunt_crossley)
             sg.AssignRole(src, names[name], props, pd.RoleAssign.kReplace)
+            if name != "floor":  # the sphere's radius and pose at full precision (see _exact_inertias)
+                g = self.mj_model.geom(name).id
+                sg.ChangeShape(src, names[name], pd.Sphere(float(self.mj_model.geom_size[g, 0])),
+                               pd.RigidTransform(self.mj_model.geom_pos[g].copy()))
         self.foot_geom = tuple(names[n] for n in mm.FOOT_GEOMS)
         self.floor_geom = names["floor"]
         sg.collision_filter_manager().Apply(

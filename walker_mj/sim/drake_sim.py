@@ -198,6 +198,7 @@ class _Loop:
         self.t_first = w.time
         q, dq, _, _ = w.seed_state(stance)
         self.q_minus, self.dq_minus = q, dq
+        self.slip = self.contact_x(stance) - self.slip_start  # before the release: the stance foot's own travel
         self.impulse, self.imp_leg, self.impulse_for = [0.0, 0.0], swing, None
         self.impulse_left = self.n_impulse
         if self.opt.release_at_contact:
@@ -215,7 +216,7 @@ class _Loop:
         rec = StepRecord(index=len(self.steps), t_touchdown=self.t_first, period=self.t_first - self.t_step_start,
                          step_length=float(length), dq1_minus=float(dqm[0]), q_minus=qm.tolist(),
                          dq_minus=dqm.tolist(), peak_torque=self.peak_u, peak_normal_force=self.peak_f,
-                         slip=self.contact_x(stance) - self.slip_start, impulse=None)
+                         slip=float(self.slip), impulse=None)
         self.steps.append(rec)
         if self.impulse_left:
             self.impulse_for = rec

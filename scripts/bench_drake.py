@@ -1,0 +1,89 @@
+#!/usr/bin/env python3
+"""Wall time of the Drake walk against MuJoCo's, side by side in one run.
+
+The same gait, controller (HZD at 1 kHz) and loop rules in MuJoCo (the MJCF's settings,
+0.2 ms) and in Drake at both settings of the comparison ("mapped": SAP at 0.2 ms;
+"defaults": lagged at 1 ms), interleaved and repeated (best of ``--repeat``).  Prints the
+wall time per engine, simulated seconds per wall second and the ratio Drake / MuJoCo.
+Not a test: timings depend on the machine and its load; the ratio is the figure.
+
+Usage: .venv/bin/python scripts/bench_drake.py [--steps 10] [--repeat 2] [--gait default]
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import platform
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a checkout without installing
+
+
+def _cpu() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown CPU"
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--steps", type=int, default=10, help="walking steps per run (default 10)")
+    parser.add_argument("--repeat", type=int, default=2, help="repetitions, best taken (default 2)")
+    parser.add_argument("--gait", default="default", help="gait file, 'default' or 'seed'")
+    args = parser.parse_args(argv)
+    if args.steps < 1 or args.repeat < 1:
+        print("bench_drake: error: --steps and --repeat must be >= 1", file=sys.stderr)
+        return 2
+    from walker_mj.cli.common import resolve_gait
+    from walker_mj.compare.engines import drake_settings
+    from walker_mj.control.hzd import HZDController
+    from walker_mj.exceptions import WalkerError
+    from walker_mj.model.three_link import ThreeLinkModel
+    from walker_mj.sim.drake_model import DrakeWalker
+    from walker_mj.sim.drake_sim import run_drake
+    from walker_mj.sim.mujoco_model import MujocoWalker
+    from walker_mj.sim.mujoco_sim import MujocoOptions, run_mujoco
+
+    try:
+        gait = resolve_gait(args.gait)
+        settings = drake_settings(gait)
+        engines = {"mujoco": (MujocoWalker(gait.params), run_mujoco)}
+        engines.update({f"drake_{k}": (DrakeWalker(gait.params, c), run_drake) for k, c in settings.items()})
+    except WalkerError as exc:
+        print(f"bench_drake: error: {exc}", file=sys.stderr)
+        return 2
+    q0, dq0 = gait.post_impact_state()
+    opt = MujocoOptions(record_traj=False)
+    best = {k: math.inf for k in engines}
+    sim_t = {}
+    for rep in range(args.repeat):
+        for name, (walker, run) in engines.items():
+            ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc)
+            t0 = time.perf_counter()
+            res = run(walker, ctrl, q0, dq0, args.steps, opt)
+            wall = time.perf_counter() - t0
+            if res.status != "ok":
+                print(f"bench_drake: error: {name} run ended {res.status} ({res.message})", file=sys.stderr)
+                return 1
+            best[name] = min(best[name], wall)
+            sim_t[name] = res.info["sim_time"]
+            print(f"  repeat {rep + 1}/{args.repeat} {name:<15} {wall:7.2f} s", file=sys.stderr, flush=True)
+    print(f"gait '{gait.name}', {args.steps} steps, best of {args.repeat}; CPU: {_cpu()} ({platform.machine()})")
+    print(f"{'engine':<15} {'time step':>10} {'wall [s]':>9} {'sim s / wall s':>15} {'ratio to MuJoCo':>16}")
+    dts = {"mujoco": engines["mujoco"][0].model.opt.timestep}
+    dts.update({f"drake_{k}": c.time_step for k, c in settings.items()})
+    for name in engines:
+        print(f"{name:<15} {1e3 * dts[name]:>8.2g}ms {best[name]:>9.2f} {sim_t[name] / best[name]:>15.2f} "
+              f"{best[name] / best['mujoco']:>16.1f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,154 @@
+"""Drake as a second engine: the same robot and loop as MuJoCo (skipped when Drake is absent)."""
+
+from __future__ import annotations
+
+import math
+import sys
+
+import numpy as np
+import pytest
+
+from walker_mj.gait.gaitfile import default_gait
+from walker_mj.params import WalkerParams
+
+
+@pytest.fixture(scope="module")
+def drake():
+    """pydrake, or skip the test."""
+    return pytest.importorskip("pydrake.all")
+
+
+@pytest.fixture(scope="module")
+def gait():
+    """The package's default gait."""
+    return default_gait()
+
+
+def test_mass_matrix_matches_extended_model(drake):
+    """Drake's CalcMassMatrix equals J^T De J to 1e-9 (to rounding with the MJCF's 1e-9 kg m^2 inertias)."""
+    from walker_mj.compare.engines import drake_mass_matrix_error
+
+    res = drake_mass_matrix_error(WalkerParams(), n=10)
+    assert res["max_rel_error"] < 1e-9
+    assert res["max_rel_error_with_rot_inertia"] < 1e-12
+
+
+def test_mass_matrix_follows_params(drake, rng):
+    """The MJCF edited from scaled WalkerParams still parses into J^T De J (one source of truth)."""
+    from conftest import random_params
+
+    from walker_mj.compare.engines import drake_mass_matrix_error
+
+    for _ in range(2):
+        res = drake_mass_matrix_error(random_params(rng), n=4, seed=3)
+        assert res["max_rel_error_with_rot_inertia"] < 1e-12
+
+
+def test_standing_carries_weight_with_mapped_stiffness(drake, gait):
+    """Standing still: the two feet carry m_tot g equally, and one foot sinks m_tot g / K (K as mapped, 1 %)."""
+    from walker_mj.compare.engines import static_stiffness
+    from walker_mj.sim.drake_model import DrakeContact, DrakeWalker
+
+    c = DrakeContact.from_mujoco(gait.params, gait.q_minus)
+    w = DrakeWalker(gait.params, c)
+    w.set_torques(0.0, 0.0)
+    w.set_state(0, [0.0, 0.0, math.pi], [0.0, 0.0, 0.0])
+    for _ in range(int(0.3 / w.dt)):
+        w.step()
+    F = w.foot_forces()
+    weight = gait.params.m_total * gait.params.g
+    assert F[:, 1].sum() == pytest.approx(weight, rel=1e-4)
+    assert F[0, 1] == pytest.approx(F[1, 1], rel=1e-4)
+    assert np.abs(F[:, 0]).max() < 1e-6 * weight
+    assert static_stiffness(c, gait.params) == pytest.approx(c.stiffness, rel=0.01)
+
+
+def test_disabled_foot_gets_no_force(drake, gait):
+    """A foot whose floor contact is switched off carries nothing, even below the floor; on again, it carries."""
+    from walker_mj.sim.drake_model import DrakeWalker
+
+    w = DrakeWalker(gait.params)
+    w.set_torques(0.0, 0.0)
+    w.set_state(0, [0.0, 0.0, math.pi], [0.0, 0.0, 0.0], foot=(0.0, -2e-4))
+    w.set_foot_collision(1, False)
+    assert w.foot_bottom(1) < 0.0 and w.foot_forces()[1, 1] == 0.0 and w.foot_forces()[0, 1] > 0.0
+    w.set_foot_collision(1, True)
+    assert w.foot_forces()[1, 1] > 0.0
+
+
+def test_impact_converges_to_mujocos(drake, gait):
+    """With the solref mapping, Drake's impact at a small time step matches MuJoCo's dq+ error within 0.5 points."""
+    import dataclasses
+
+    from walker_mj.compare.engines import drake_impact, drake_settings, mujoco_impact
+
+    c = dataclasses.replace(drake_settings(gait)["mapped"], time_step=2e-5)
+    dk, mj = drake_impact(gait, c), mujoco_impact(gait)
+    assert abs(dk["velocity_error"] - mj["velocity_error"]) < 5e-3
+    # both transients are short and shallow, and conserve momentum up to the carried weight
+    assert dk["duration"] < 3e-3 and dk["peak_penetration"] < 5e-4
+    assert dk["momentum_error"] < 0.02
+
+
+def test_impact_impulse_points_like_the_ideal(drake, gait):
+    """Drake's impact impulse (both settings) is within 20 % of F2, the same signs, dq+ within 15 %."""
+    from walker_mj.compare.engines import drake_impact, drake_settings
+
+    for c in drake_settings(gait).values():
+        r = drake_impact(gait, c)
+        assert np.all(np.sign(r["impulse"]) == np.sign(r["impulse_ideal"]))
+        assert r["impulse_error"] < 0.2 and r["velocity_error"] < 0.15
+
+
+def test_walk_defaults_keeps_the_designed_orbit(drake, gait):
+    """Drake (its defaults) walks 8 steps: status ok, period within 1 %, step length 0.5 %, one on_impact per step."""
+    from walker_mj.control.hzd import HZDController
+    from walker_mj.model.three_link import ThreeLinkModel
+    from walker_mj.sim.drake_model import DrakeContact, DrakeWalker
+    from walker_mj.sim.drake_sim import run_drake
+
+    class Counting(HZDController):
+        def on_impact(self, q_plus, dq_plus):
+            self.calls = getattr(self, "calls", []) + [(np.array(q_plus), np.array(dq_plus))]
+
+    ctrl = Counting(ThreeLinkModel(gait.params), gait.vc)
+    run = run_drake(DrakeWalker(gait.params, DrakeContact.defaults(gait.params)), ctrl, *gait.post_impact_state(), 8)
+    assert run.status == "ok" and run.n_steps == 8 and run.engine == "drake"
+    assert len(ctrl.calls) == 8
+    # the state handed over is the new stance leg's: q1+ near the designed q1+
+    assert all(abs(q[0] - gait.vc.q1_plus) < 0.02 for q, _ in ctrl.calls)
+    period, length = run.column("period")[-4:].mean(), run.column("step_length")[-4:].mean()
+    assert period == pytest.approx(gait.metrics["step_period"], rel=0.01)
+    assert length == pytest.approx(gait.metrics["step_length"], rel=0.005)
+    assert all(s.impulse is not None and s.impulse[1] > 0 for s in run.steps)
+
+
+@pytest.mark.slow
+def test_simulate_drake_walks_30_steps(drake, gait):
+    """simulate --engine drake's entry (mapped contact) walks the default gait 30 steps within 0.5 % of its period."""
+    from walker_mj.sim.drake_sim import simulate_drake
+
+    run = simulate_drake(gait, 30)
+    assert run.status == "ok" and run.n_steps == 30
+    assert run.column("period")[-10:].mean() == pytest.approx(gait.metrics["step_period"], rel=0.005)
+
+
+def test_cli_without_drake_is_one_error_line(monkeypatch, capsys, tmp_path):
+    """simulate --engine drake without Drake installed: one 'walker-mj: error:' line naming the extra, exit 2."""
+    from walker_mj.cli.main import main
+
+    for name in [m for m in sys.modules if m == "pydrake" or m.startswith("pydrake.")] + ["pydrake", "pydrake.all"]:
+        monkeypatch.setitem(sys.modules, name, None)
+    monkeypatch.delitem(sys.modules, "walker_mj.sim.drake_sim", raising=False)
+    code = main(["simulate", "--engine", "drake", "--steps", "1", "--no-plots"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2
+    assert err[-1].startswith("walker-mj: error:") and "walker_mj[drake]" in err[-1]
+
+
+def test_compare_rejects_unknown_engine(capsys):
+    """compare --engines with an unknown name: one error line, exit 2, nothing run."""
+    from walker_mj.cli.main import main
+
+    assert main(["compare", "--engines", "ideal,bullet", "--out", "unused_dir_never_written"]) == 2
+    assert capsys.readouterr().err.strip().startswith("walker-mj: error: --engines")

@@ -1,0 +1,387 @@
+"""The three-engine report: ideal, MuJoCo and Drake on the same gaits (``report.md``, figures, metrics).
+
+Built by :func:`build_engines_report` (``walker-mj compare --engines ideal,mujoco,drake`` for
+one gait, ``scripts/engines_report.py`` for the default, 0.4 and 1.0 m/s gaits).  Every
+figure and table names the settings it holds at: MuJoCo at the MJCF's options, Drake
+"mapped" (SAP at MuJoCo's time step, stiffness and time scale from the MJCF's solref, see
+:mod:`walker_mj.sim.drake_model`) and Drake "defaults" (``MultibodyPlantConfig()``).
+"""
+
+from __future__ import annotations
+
+import math
+import platform
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from walker_mj.compare import engines as E
+from walker_mj.plots import plt, save_figure, step_series
+from walker_mj.util.atomic import atomic_write_json, atomic_write_text
+
+DPI = 80
+LABELS = {"ideal": "ideal", "mujoco": "MuJoCo (MJCF)", "drake_mapped": "Drake mapped", "drake_defaults": "Drake defaults"}
+COLORS = {"ideal": "k", "mujoco": "C0", "drake_mapped": "C1", "drake_defaults": "C2"}
+
+
+def _clean(v):
+    """JSON-ready copy (non-finite floats -> None, numpy -> Python, RunResults dropped)."""
+    if isinstance(v, dict):
+        return {str(k): _clean(x) for k, x in v.items() if k != "run"}
+    if isinstance(v, (list, tuple, np.ndarray)):
+        return [_clean(x) for x in list(v)]
+    if isinstance(v, (float, np.floating)):
+        return float(v) if math.isfinite(float(v)) else None
+    if isinstance(v, np.integer):
+        return int(v)
+    return v
+
+
+def _gait_name(gait) -> str:
+    return gait.name or "gait"
+
+
+# ---------------------------------------------------------------------- figures
+def fig_impact(impacts: dict, conv: list, path: Path) -> Path:
+    """Impacting foot's normal force after the first contact, each engine; Drake's time-step convergence."""
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(10.5, 3.8))
+    for label, imp in impacts.items():
+        t = 1e3 * np.asarray(imp["trace"]["t"])
+        ax.plot(t, np.asarray(imp["trace"]["force"]) / 1e3, color=COLORS[label], lw=1.2,
+                label=f"{LABELS[label]} ({1e3 * imp['duration']:.1f} ms)")
+    ax.set_xlim(0, 10)
+    ax.set_xlabel("time from first contact [ms]")
+    ax.set_ylabel("normal force [kN]")
+    ax.set_title("Isolated impact, default gait")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="upper right")
+    dts = [1e3 * c["time_step"] for c in conv]
+    bx.semilogx(dts, [100 * c["velocity_error"] for c in conv], "o-", color="C1", label="Drake mapped: |dq+ err|")
+    bx.semilogx(dts, [100 * c["velocity_error_passive_ref"] for c in conv], "s--", color="C1",
+                label="Drake mapped: vs passive ref")
+    mj = impacts.get("mujoco")
+    if mj is not None:
+        bx.axhline(100 * mj["velocity_error"], color="C0", lw=1, label="MuJoCo (0.2 ms): |dq+ err|")
+        bx.axhline(100 * mj["velocity_error_passive_ref"], color="C0", ls="--", lw=1, label="MuJoCo: vs passive ref")
+    bx.set_xlabel("Drake time step [ms] (same K, tau)")
+    bx.set_ylabel("relative dq+ error [%]")
+    bx.set_title("Drake impact vs time step")
+    bx.grid(alpha=0.3, which="both")
+    bx.legend(fontsize=7, loc="upper left")
+    fig.tight_layout()
+    return save_figure(fig, path, dpi=DPI)
+
+
+def fig_orbit(orbits: dict, path: Path) -> Path:
+    """Relative steady-state error against the ideal orbit: period, step length, dq1-, per gait and engine."""
+    gaits = list(orbits)
+    labels = [k for k in LABELS if k != "ideal" and any(k in orbits[g] for g in gaits)]
+    fig, axes = plt.subplots(1, 3, figsize=(11.5, 3.8))
+    width = 0.8 / max(len(labels), 1)
+    for ax, key, title in zip(axes, E.ORBIT_KEYS, ("period", "step length", "dq1-")):
+        for j, lab in enumerate(labels):
+            vals = [100 * orbits[g][lab]["rel"][key] if lab in orbits[g] and orbits[g][lab]["status"] == "ok"
+                    else np.nan for g in gaits]
+            ax.bar(np.arange(len(gaits)) + (j - (len(labels) - 1) / 2) * width, vals, width, color=COLORS[lab],
+                   label=LABELS[lab])
+        ax.axhline(0.0, color="k", lw=0.8)
+        ax.set_xticks(np.arange(len(gaits)), gaits, fontsize=8)
+        ax.set_title(f"{title}: (engine - ideal) / ideal")
+        ax.set_ylabel("[%]")
+        ax.grid(alpha=0.3, axis="y")
+    axes[0].legend(fontsize=8, loc="best")
+    fig.tight_layout()
+    return save_figure(fig, path, dpi=DPI)
+
+
+def fig_steps(row: dict, path: Path) -> Path:
+    """Per-step period, step length and dq1- of one gait in every engine."""
+    labels = [k for k in LABELS if k in row]
+    return step_series([row[k]["run"] for k in labels], path, labels=[LABELS[k] for k in labels],
+                       colors=[COLORS[k] for k in labels], dpi=DPI)
+
+
+# ---------------------------------------------------------------------- markdown
+def _table(rows: list[list[str]]) -> str:
+    out = ["| " + " | ".join(rows[0]) + " |", "|" + "---|" * len(rows[0])]
+    out += ["| " + " | ".join(r) + " |" for r in rows[1:]]
+    return "\n".join(out) + "\n"
+
+
+def _v(x, fmt="{:.4f}") -> str:
+    return "—" if x is None or (isinstance(x, float) and not math.isfinite(x)) else fmt.format(x)
+
+
+def _pct(x) -> str:
+    return _v(None if x is None else 100 * x, "{:+.2f} %")
+
+
+def settings_section(m: dict) -> list[str]:
+    """The settings every number below holds at."""
+    mj = m["mujoco_settings"]
+    rows = [["engine", "time step", "contact law", "stiffness K (static, measured)", "dissipation", "friction"]]
+    rows.append(["MuJoCo (MJCF)", f"{1e3 * mj['timestep']:g} ms, {mj['integrator']}",
+                 f"soft constraint, {mj['cone']} cone, noslip {mj['noslip_iterations']}",
+                 f"solref {'/'.join(f'{x:g}' for x in mj['solref'])}, solimp "
+                 f"{'/'.join(f'{x:g}' for x in mj['solimp'][:3])}", "(in solref)", f"{mj['friction']:g}"])
+    for gname, d in m["drake_settings"].items():
+        for label, c in d.items():
+            diss = (f"relaxation time {1e3 * c['relaxation_time']:.1f} ms" if c["relaxation_time"] is not None
+                    else "Drake default")
+            rows.append([f"Drake {label} ({gname})", f"{1e3 * c['time_step']:g} ms, {c['approximation']}",
+                         "point contact, exact Coulomb cone",
+                         f"{_v(c['stiffness'], '{:.3g}')} N/m set ({c['static_stiffness']:.3g} N/m measured)",
+                         diss, f"{c['friction']:g}"])
+    return ["## Settings\n", _table(rows),
+            "Drake *mapped*: MuJoCo's solref is a mass-normalised spring-damper on the penetration "
+            "(k = 1/(timeconst dampratio)^2, b = 2/timeconst); Drake's SAP point contact is f = K(-phi - tau v)+ in "
+            "newtons, so K = m_eff k and tau = b/k with m_eff the sticking impacting foot's effective mass at the "
+            "gait's pre-impact state (walker_mj/sim/drake_model.py says what has no mapping: solimp's variation, "
+            "the pyramidal cone, impratio, noslip, the integrator). Drake *defaults*: MultibodyPlantConfig() "
+            "(1 ms, lagged, stiffness from a 1 mm penetration allowance, stiction tolerance 1e-4 m/s); the foot "
+            "sphere (1 mm) and friction are the MJCF's in both.\n"]
+
+
+def mass_section(m: dict) -> list[str]:
+    d, mj = m["mass_matrix"]["drake"], m["mass_matrix"]["mujoco"]
+    return ["## Mass matrix against J^T De J\n",
+            f"Over {d['n_states']} random states, both stance legs: max|M - J^T De J| / max|J^T De J|.\n",
+            _table([["engine", "point-mass model", "with the MJCF's 1e-9 kg m^2 inertias"],
+                    ["Drake CalcMassMatrix", f"{d['max_rel_error']:.2e}", f"{d['max_rel_error_with_rot_inertia']:.2e}"],
+                    ["MuJoCo mj_fullM", f"{mj['max_rel_error']:.2e}", f"{mj['max_rel_error_with_rot_inertia']:.2e}"]])]
+
+
+def impact_section(m: dict) -> list[str]:
+    rows = [["gait", "engine", "dq+ [rad/s]", "dq+ error", "vs passive ref", "impulse [N s]", "impulse error",
+             "duration [ms]", "peak pen. [mm]"]]
+    for gname, d in m["impact"].items():
+        ideal = next(iter(d.values()))
+        rows.append([gname, "ideal", " ".join(f"{x:.4f}" for x in ideal["dq_plus_ideal"]), "", "",
+                     " ".join(f"{x:.3f}" for x in ideal["impulse_ideal"]), "", "0", "0"])
+        for label, r in d.items():
+            rows.append([gname, LABELS[label], " ".join(f"{x:.4f}" for x in r["dq_plus"]),
+                         f"{100 * r['velocity_error']:.2f} %", f"{100 * r['velocity_error_passive_ref']:.2f} %",
+                         " ".join(f"{x:.3f}" for x in r["impulse"]), f"{100 * r['impulse_error']:.2f} %",
+                         f"{1e3 * r['duration']:.2f}", f"{1e3 * r['peak_penetration']:.3f}"])
+    conv = [["Drake mapped time step [ms]", "dq+ error", "vs passive ref", "impulse error", "duration [ms]",
+             "peak pen. [mm]"]]
+    for c in m["impact_convergence"]:
+        conv.append([f"{1e3 * c['time_step']:g}", f"{100 * c['velocity_error']:.2f} %",
+                     f"{100 * c['velocity_error_passive_ref']:.2f} %", f"{100 * c['impulse_error']:.2f} %",
+                     f"{1e3 * c['duration']:.2f}", f"{1e3 * c['peak_penetration']:.3f}"])
+    return ["## Isolated impact\n",
+            "From each gait's pre-impact state, torques zero, old stance foot released at the first contact; the "
+            "transient ends when the impacting foot's normal force falls below m_tot g after its peak. dq+ in the "
+            "new stance leg's coordinates; 'vs passive ref': against the ideal dq+ followed by the transient's "
+            "duration of zero-torque single support (removes gravity acting during a finite impact). The impulse is "
+            "the impacting foot's, integrated over the transient (it carries the weight meanwhile).\n",
+            _table(rows), "\nDrake mapped at smaller time steps (same K and tau), default gait:\n", _table(conv),
+            "\n![impact](figures/impact.png)\n"]
+
+
+def orbit_section(m: dict) -> list[str]:
+    rows = [["gait", "engine", "status", "steps", "period [s]", "err", "step length [m]", "err", "dq1- [rad/s]",
+             "err", "slip/step [mm]", "wall [s]"]]
+    for gname, d in m["orbit"].items():
+        for label, r in d.items():
+            st = r["steady"] or {}
+            ok = r["status"] == "ok"
+            rows.append([gname, LABELS[label], r["status"], str(r["n_steps"]), _v(st.get("period")),
+                         _pct(r["rel"]["period"]) if ok else "—", _v(st.get("step_length")),
+                         _pct(r["rel"]["step_length"]) if ok else "—", _v(st.get("dq1_minus")),
+                         _pct(r["rel"]["dq1_minus"]) if ok else "—", _v(1e3 * r["slip_to_touchdown"], "{:+.3f}"),
+                         f"{r['wall_s']:.1f}"])
+    ratio = [["gait", "Drake mapped / MuJoCo", "Drake defaults / MuJoCo"]]
+    for gname, d in m["wall_ratio"].items():
+        ratio.append([gname, _v(d.get("drake_mapped"), "{:.1f}"), _v(d.get("drake_defaults"), "{:.1f}")])
+    return ["## Closed-loop orbit\n",
+            f"{m['n_steps']} steps per engine from the gait's post-impact state, the same HZD controller "
+            f"(kp 3200, kd 320) at 1 kHz and the same loop rules (arming, debounce 2 ms, zero torque during the "
+            f"impact, old stance foot released at first contact); steady state = mean of the last 10 steps; err = "
+            f"(engine - ideal) / ideal; slip/step: the stance foot's rolling-corrected contact point from the stance "
+            f"switch to the next first contact, from each run's 1 kHz trajectory (the same measure for both compliant "
+            f"engines). Statuses are the engines' own.\n", _table(rows),
+            "\n![orbit errors](figures/orbit_errors.png)\n\n![steps, default gait](figures/steps_default.png)\n",
+            f"Wall time of the {m['n_steps']}-step runs above, measured in this one run ({m['machine']}):\n",
+            _table(ratio)]
+
+
+def write_markdown(m: dict, out: Path, discussion: str) -> Path:
+    """``out/report.md`` from the metrics."""
+    L = ["# Three engines: ideal hybrid model, MuJoCo, Drake\n",
+         f"Gaits: {', '.join(m['orbit'])}. Generated by `{m['command']}`.\n"]
+    L += settings_section(m) + mass_section(m) + impact_section(m) + orbit_section(m)
+    L += ["## Which residuals both compliant engines share\n", discussion]
+    L.append(f"---\n{m['machine']}; Python {sys.version.split()[0]}, MuJoCo {m['versions']['mujoco']}, "
+             f"Drake {m['versions']['drake']}\n")
+    return atomic_write_text(out / "report.md", "\n".join(L))
+
+
+# ---------------------------------------------------------------------- the whole report
+def _impacts(gait, engines) -> dict:
+    out = {}
+    if "mujoco" in engines:
+        out["mujoco"] = E.mujoco_impact(gait)
+    if "drake" in engines:
+        for label, c in E.drake_settings(gait).items():
+            out[f"drake_{label}"] = E.drake_impact(gait, c)
+    return out
+
+
+def _wall_ratio(row: dict) -> dict:
+    mj = row.get("mujoco")
+    if mj is None:
+        return {}
+    return {k: row[k]["wall_s"] / mj["wall_s"] for k in ("drake_mapped", "drake_defaults") if k in row}
+
+
+def build_engines_report(gaits, out: str | Path, n_steps: int = 30, engines=("ideal", "mujoco", "drake"),
+                         command: str = "walker-mj compare --engines ideal,mujoco,drake", radius_steps: int = 20,
+                         progress=None) -> dict:
+    """Run the three-engine comparison for ``gaits`` and write ``out/report.md``, figures, ``metrics.json``.
+
+    Args:
+        gaits: The gaits (the first one gets the per-step figure and the time-step study).
+        out: Output folder.
+        n_steps: Steps per engine and gait (>= 12: the steady state averages the last 10).
+        engines: Engines besides the ideal reference ("mujoco", "drake").
+        command: The command line recorded in the report.
+        radius_steps: Steps per run of the foot-radius attribution (first gait).
+        progress: Optional callable(str) for progress lines.
+
+    Returns:
+        The metrics dict (also written to ``metrics.json``).
+    """
+    import importlib.metadata
+
+    import mujoco
+
+    from walker_mj.compare import dynamics, impact
+
+    say = progress or (lambda msg: None)
+    out = Path(out)
+    g0 = gaits[0]
+    m: dict = {"command": command, "n_steps": n_steps, "engines": list(engines),
+               "machine": f"{platform.machine()}, {_cpu()}",
+               "versions": {"mujoco": mujoco.__version__, "drake": importlib.metadata.version("drake")},
+               "mujoco_settings": impact.model_defaults(g0.params), "drake_settings": {}, "impact": {}, "orbit": {},
+               "wall_ratio": {}}
+    say("[engines] mass matrices")
+    m["mass_matrix"] = {"drake": E.drake_mass_matrix_error(g0.params), "mujoco": dynamics.mass_matrix_error(g0.params)}
+    rows = {}
+    for gait in gaits:
+        name = _gait_name(gait)
+        m["drake_settings"][name] = {k: c.to_dict() | {"static_stiffness": E.static_stiffness(c, gait.params)}
+                                     for k, c in E.drake_settings(gait).items()}
+        say(f"[engines] {name}: isolated impacts")
+        m["impact"][name] = _impacts(gait, engines)
+        rows[name] = E.orbit_row(gait, n_steps, engines, progress=say)
+        m["orbit"][name] = rows[name]
+        m["wall_ratio"][name] = _wall_ratio(rows[name])
+    say("[engines] Drake impact against its time step")
+    m["impact_convergence"] = E.drake_impact_convergence(g0)
+    if "mujoco" in engines and "drake" in engines:
+        say("[engines] foot-radius attribution (MuJoCo and Drake mapped)")
+        m["foot_radius_steps"] = radius_steps
+        m["foot_radius_study"] = E.foot_radius_study(g0, n_steps=radius_steps)
+    figs = out / "figures"
+    fig_impact(m["impact"][_gait_name(g0)], m["impact_convergence"], figs / "impact.png")
+    fig_orbit(rows, figs / "orbit_errors.png")
+    fig_steps(rows[_gait_name(g0)], figs / "steps_default.png")
+    m = _clean(m)
+    atomic_write_json(out / "metrics.json", m)
+    write_markdown(m, out, discussion(m))
+    say(f"[engines] wrote {out}/report.md, metrics.json, figures/")
+    return m
+
+
+def _cpu() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown CPU"
+
+
+def _pcts(vals) -> str:
+    return ", ".join("—" if v is None else f"{100 * v:+.2f} %" for v in vals)
+
+
+def discussion(m: dict) -> str:
+    """The shared-residual discussion, every number from ``m`` (default gait first)."""
+    g0 = next(iter(m["impact"]))
+    imp, conv = m["impact"][g0], m["impact_convergence"]
+    L = []
+    mm_ = m["mass_matrix"]
+    L.append(f"* **Multibody model: nothing.** Drake's and MuJoCo's mass matrices differ from J^T De J by "
+             f"{mm_['drake']['max_rel_error']:.1e} and {mm_['mujoco']['max_rel_error']:.1e}, the MJCF's 1e-9 kg m^2 "
+             f"rotational inertias (with them: {mm_['drake']['max_rel_error_with_rot_inertia']:.0e}, "
+             f"{mm_['mujoco']['max_rel_error_with_rot_inertia']:.0e}). Every residual below is contact or geometry.")
+    mj, dm, dd = imp.get("mujoco"), imp.get("drake_mapped"), imp.get("drake_defaults")
+    if mj and dm:
+        L.append(f"* **The finite impact: shared.** With the mapped contact law Drake's dq+ error is "
+                 f"{100 * dm['velocity_error']:.2f} % at 0.2 ms and {100 * conv[-1]['velocity_error']:.2f} % at "
+                 f"{1e3 * conv[-1]['time_step']:g} ms, MuJoCo's {100 * mj['velocity_error']:.2f} % at 0.2 ms: the same "
+                 f"spring-damper converges to MuJoCo's figure in a second engine. Against the ideal dq+ followed by "
+                 f"passive single support over the transient, both fall to {100 * mj['velocity_error_passive_ref']:.2f} % "
+                 f"(MuJoCo) and {100 * conv[-1]['velocity_error_passive_ref']:.2f} % (Drake, "
+                 f"{1e3 * conv[-1]['time_step']:g} ms): the residual is the impact's duration "
+                 f"({1e3 * mj['duration']:.1f} ms, {1e3 * conv[-1]['duration']:.1f} ms) while gravity and the passive "
+                 f"dynamics act and the impacting foot carries the weight (impulse error "
+                 f"{100 * mj['impulse_error']:.1f} %, {100 * conv[-1]['impulse_error']:.1f} %). It belongs to compliant "
+                 f"contact at this stiffness, not to MuJoCo.")
+        L.append(f"* **At equal time step: the discretisation differs.** The contact's velocity time scale "
+                 f"m_eff/(K tau) = timeconst/2 = {1e3 * m['mujoco_settings']['solref'][0] / 2:.2f} ms is about one step. "
+                 f"MuJoCo evaluates the reference acceleration at the step's starting velocity, Drake's SAP force at its "
+                 f"end velocity (implicit); at 0.2 ms Drake's impact is longer ({1e3 * dm['duration']:.1f} ms) and "
+                 f"deeper ({1e3 * dm['peak_penetration']:.2f} mm vs {1e3 * mj['peak_penetration']:.2f} mm), and its "
+                 f"error ({100 * dm['velocity_error']:.2f} %) shrinks only with the time step.")
+    if dd:
+        L.append(f"* **Drake's defaults** (1 ms, lagged, K from a 1 mm allowance) give a soft, long impact "
+                 f"({1e3 * dd['duration']:.1f} ms, {1e3 * dd['peak_penetration']:.2f} mm, dq+ error "
+                 f"{100 * dd['velocity_error']:.1f} %, {100 * dd['velocity_error_passive_ref']:.1f} % against the passive "
+                 f"reference): the same mechanism, larger.")
+    L += _orbit_discussion(m)
+    return "\n".join(L) + "\n"
+
+
+def _radius_split(big: dict, small: dict, ratio: float) -> str:
+    """Split the period error at the large radius into a part linear in the radius and the rest."""
+    if any(d.get(k) is None for d in (big, small) for k in ("mujoco", "drake_mapped")):
+        return "(a run did not finish: no split)"
+    geo = {k: (big[k] - small[k]) / (1.0 - ratio) for k in ("mujoco", "drake_mapped")}
+    rest = {k: big[k] - geo[k] for k in geo}
+    return (f"Taking the geometric part as linear in the radius (the sphere rolls: a curved foot), it is "
+            f"{_pcts([geo['mujoco']])} in MuJoCo and {_pcts([geo['drake_mapped']])} in Drake -- shared, the "
+            f"geometry of any engine with a sphere foot -- and the rest, {_pcts([rest['mujoco']])} and "
+            f"{_pcts([rest['drake_mapped']])}, is each engine's contact.")
+
+
+def _orbit_discussion(m: dict) -> list[str]:
+    L = []
+    per = {g: {k: (r["rel"]["period"] if r["status"] == "ok" else None) for k, r in d.items() if k != "ideal"}
+           for g, d in m["orbit"].items()}
+    labs = [k for k in ("mujoco", "drake_mapped", "drake_defaults") if any(k in v for v in per.values())]
+    txt = "; ".join(f"{g}: " + _pcts([v.get(k) for k in labs]) for g, v in per.items())
+    L.append(f"* **Orbit period** ({', '.join(LABELS[k] for k in labs)}): {txt}.")
+    fr = m.get("foot_radius_study")
+    if fr:
+        (r_big, big), (r_small, small) = sorted(fr.items(), key=lambda kv: -float(kv[0]))[:2]
+        L.append(f"* **Foot sphere** (default gait, {m['foot_radius_steps']} steps): with the radius "
+                 f"{1e3 * float(r_big):g} mm -> {1e3 * float(r_small):g} mm the period error goes "
+                 f"{_pcts([big['mujoco']])} -> {_pcts([small['mujoco']])} (MuJoCo) and "
+                 f"{_pcts([big['drake_mapped']])} -> {_pcts([small['drake_mapped']])} (Drake mapped). "
+                 + _radius_split(big, small, float(r_small) / float(r_big)))
+    slips = {g: {k: r.get("slip_to_touchdown") for k, r in d.items() if k != "ideal" and r["status"] == "ok"}
+             for g, d in m["orbit"].items()}
+    txt = "; ".join(f"{g}: " + ", ".join(f"{LABELS[k]} {1e3 * v:+.3f} mm" for k, v in d.items() if v is not None)
+                    for g, d in slips.items())
+    L.append(f"* **Stance-foot travel per step** (switch to next first contact): {txt}. Soft friction is engine "
+             f"specific: MuJoCo's noslip post-processing against Drake's regularised friction (SAP's own, lagged's "
+             f"1e-4 m/s stiction tolerance). Note: the MuJoCo loop's StepRecord.slip is taken at the stance switch, "
+             f"a 2 ms debounce after the touchdown, when the released old stance foot is already moving; this table "
+             f"uses the trajectory instead.")
+    return L
