@@ -43,32 +43,37 @@ def _gait_name(gait) -> str:
 
 
 # ---------------------------------------------------------------------- figures
-def fig_impact(impacts: dict, conv: list, path: Path) -> Path:
+def fig_impact(impacts: dict, conv: list, path: Path, weight: float) -> Path:
     """Impacting foot's normal force after the first contact, each engine; Drake's time-step convergence."""
-    fig, (ax, bx) = plt.subplots(1, 2, figsize=(10.5, 3.8))
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(10.5, 4.6))
     for label, imp in impacts.items():
         t = 1e3 * np.asarray(imp["trace"]["t"])
-        ax.plot(t, np.asarray(imp["trace"]["force"]) / 1e3, color=COLORS[label], lw=1.2,
-                label=f"{LABELS[label]} ({1e3 * imp['duration']:.1f} ms)")
+        ax.semilogy(t, np.maximum(np.asarray(imp["trace"]["force"]), 1.0), color=COLORS[label], lw=1.2,
+                    label=f"{LABELS[label]} ({1e3 * imp['duration']:.1f} ms)")
+    ax.axhline(weight, color="k", ls=":", lw=1, label="m_tot g (end of the transient)")
     ax.set_xlim(0, 10)
+    ax.set_ylim(50, None)
     ax.set_xlabel("time from first contact [ms]")
-    ax.set_ylabel("normal force [kN]")
+    ax.set_ylabel("normal force [N]")
     ax.set_title("Isolated impact, default gait")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, loc="upper right")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2)
     dts = [1e3 * c["time_step"] for c in conv]
-    bx.semilogx(dts, [100 * c["velocity_error"] for c in conv], "o-", color="C1", label="Drake mapped: |dq+ err|")
+    bx.semilogx(dts, [100 * c["velocity_error"] for c in conv], "o-", color="C1", label="Drake mapped: dq+ error")
     bx.semilogx(dts, [100 * c["velocity_error_passive_ref"] for c in conv], "s--", color="C1",
                 label="Drake mapped: vs passive ref")
     mj = impacts.get("mujoco")
     if mj is not None:
-        bx.axhline(100 * mj["velocity_error"], color="C0", lw=1, label="MuJoCo (0.2 ms): |dq+ err|")
+        bx.axhline(100 * mj["velocity_error"], color="C0", lw=1, label="MuJoCo at 0.2 ms: dq+ error")
         bx.axhline(100 * mj["velocity_error_passive_ref"], color="C0", ls="--", lw=1, label="MuJoCo: vs passive ref")
+    bx.set_xticks(dts, [f"{d:g}" for d in dts])
+    bx.minorticks_off()
+    bx.set_ylim(0, None)
     bx.set_xlabel("Drake time step [ms] (same K, tau)")
     bx.set_ylabel("relative dq+ error [%]")
-    bx.set_title("Drake impact vs time step")
-    bx.grid(alpha=0.3, which="both")
-    bx.legend(fontsize=7, loc="upper left")
+    bx.set_title("Drake's impact against its time step")
+    bx.grid(alpha=0.3)
+    bx.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2)
     fig.tight_layout()
     return save_figure(fig, path, dpi=DPI)
 
@@ -77,7 +82,7 @@ def fig_orbit(orbits: dict, path: Path) -> Path:
     """Relative steady-state error against the ideal orbit: period, step length, dq1-, per gait and engine."""
     gaits = list(orbits)
     labels = [k for k in LABELS if k != "ideal" and any(k in orbits[g] for g in gaits)]
-    fig, axes = plt.subplots(1, 3, figsize=(11.5, 3.8))
+    fig, axes = plt.subplots(1, 3, figsize=(11.5, 4.2))
     width = 0.8 / max(len(labels), 1)
     for ax, key, title in zip(axes, E.ORBIT_KEYS, ("period", "step length", "dq1-")):
         for j, lab in enumerate(labels):
@@ -90,8 +95,9 @@ def fig_orbit(orbits: dict, path: Path) -> Path:
         ax.set_title(f"{title}: (engine - ideal) / ideal")
         ax.set_ylabel("[%]")
         ax.grid(alpha=0.3, axis="y")
-    axes[0].legend(fontsize=8, loc="best")
-    fig.tight_layout()
+    handles, names = axes[0].get_legend_handles_labels()
+    fig.legend(handles, names, loc="lower center", ncol=len(labels), fontsize=8)
+    fig.tight_layout(rect=(0, 0.08, 1, 1))
     return save_figure(fig, path, dpi=DPI)
 
 
@@ -286,7 +292,8 @@ def build_engines_report(gaits, out: str | Path, n_steps: int = 30, engines=("id
         m["foot_radius_steps"] = radius_steps
         m["foot_radius_study"] = E.foot_radius_study(g0, n_steps=radius_steps)
     figs = out / "figures"
-    fig_impact(m["impact"][_gait_name(g0)], m["impact_convergence"], figs / "impact.png")
+    fig_impact(m["impact"][_gait_name(g0)], m["impact_convergence"], figs / "impact.png",
+               g0.params.m_total * g0.params.g)
     fig_orbit(rows, figs / "orbit_errors.png")
     fig_steps(rows[_gait_name(g0)], figs / "steps_default.png")
     m = _clean(m)
