@@ -15,7 +15,7 @@ from typing import Any, Callable, Mapping
 from walker_mj.exceptions import GaitError, WalkerError
 from walker_mj.gait.gaitfile import Gait, default_gait, seed_gait
 
-ENGINES = ("ideal", "mujoco")
+ENGINES = ("ideal", "mujoco", "drake")
 
 
 def library_names() -> list[str]:
@@ -57,7 +57,8 @@ def simulate(gait: str | Path | Gait = "default", engine: str = "ideal", steps: 
 
     Args:
         gait: A :class:`Gait`, a library name or a gait file (see :func:`load_gait`).
-        engine: ``"ideal"`` (rigid hybrid model) or ``"mujoco"`` (MJCF with contacts).
+        engine: ``"ideal"`` (rigid hybrid model), ``"mujoco"`` (MJCF with contacts) or
+            ``"drake"`` (the same robot in Drake, needs the ``[drake]`` extra).
         steps: Number of steps (touchdowns).
         settings: Engine settings: for ``mujoco`` anything :func:`mujoco_settings` takes (a
             preset name, a ``MujocoSettings``, a ``MujocoOptions`` or a mapping of their fields);
@@ -80,6 +81,12 @@ def simulate(gait: str | Path | Gait = "default", engine: str = "ideal", steps: 
         kw = dict(settings or {})
         ctrl = controller if controller is not None else g.controller(gains)
         return simulate_ideal(g.model(), ctrl, q0, dq0, steps, progress=progress, **kw)
+    if engine == "drake":
+        from walker_mj.sim.drake_sim import simulate_drake
+
+        if controller is not None or settings is not None:
+            raise WalkerError("the drake engine takes the gait's HZD controller and its own contact settings")
+        return simulate_drake(g, steps, kp=gains.kp, kd=gains.kd, progress=progress)
     from walker_mj.sim.mujoco_model import MujocoWalker
     from walker_mj.sim.mujoco_sim import OrbitReference, run_mujoco
 

@@ -10,14 +10,14 @@ from pathlib import Path
 from walker_mj.cli.common import add_gait_argument, check_output, pos_float, pos_int, resolve_gait
 from walker_mj.cli.mujoco_args import add_settings_args, settings_from_args
 
-ENGINES = ("ideal", "mujoco")
+ENGINES = ("ideal", "mujoco", "drake")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``simulate`` sub-command."""
     from walker_mj.control.gains import DEFAULT_GAINS
 
-    p = sub.add_parser("simulate", help="simulate a gait in the ideal hybrid model or in MuJoCo")
+    p = sub.add_parser("simulate", help="simulate a gait in the ideal hybrid model, MuJoCo or Drake")
     p.add_argument("--engine", default="ideal", help=f"one of {', '.join(ENGINES)} (default ideal)")
     add_gait_argument(p)
     p.add_argument("--steps", type=pos_int, default=10, help="number of steps (default 10)")
