@@ -74,6 +74,21 @@ def test_output_that_is_a_folder_refused_even_with_force(tmp_path):
     assert sorted(x.name for x in tmp_path.iterdir()) == ["d"] and not any((tmp_path / "d").iterdir())
 
 
+@pytest.mark.parametrize("kind", ["symlink", "fifo"])
+def test_output_that_is_a_link_or_device_refused_even_with_force(kind, tmp_path):
+    """An output path that is a symbolic link or a FIFO is never renamed over, even with --force."""
+    (tmp_path / "target.json").write_text("target")
+    if kind == "symlink":
+        (tmp_path / "o").symlink_to("target.json")
+    else:
+        os.mkfifo(tmp_path / "o")
+    p = cli(["simulate", "--steps", 1, "--json", "o", "--force", "--no-plots"], tmp_path)
+    one_error_line(p, "'o'", "symbolic link" if kind == "symlink" else "not a regular file")
+    no_work(p)
+    assert (tmp_path / "o").is_symlink() == (kind == "symlink") and (tmp_path / "target.json").read_text() == "target"
+    assert sorted(x.name for x in tmp_path.iterdir()) == ["o", "target.json"]
+
+
 @pytest.mark.parametrize("argv", [
     ["simulate", "--steps", 1, "--json", "f/run.json"],
     ["simulate", "--steps", 1, "--plots", "f"],

@@ -64,13 +64,15 @@ def check_location(path: str | Path) -> Path:
     """Refuse an output path that no write could succeed on, whatever ``--force`` says.
 
     Raises:
-        OutputError: ``path`` is a folder or not a regular file, a parent is a file,
+        OutputError: ``path`` is a folder, a symbolic link or not a regular file, a parent is a file,
             or the folder it goes into cannot be written by this user.
     """
     path = Path(path)
     if path.is_dir():
         raise OutputError(f"output '{path}' is a folder, not a file")
-    if os.path.lexists(path) and not (path.is_file() or path.is_symlink()):
+    if path.is_symlink():  # publishing renames onto the name: it would replace the link, not its target
+        raise OutputError(f"output '{path}' is a symbolic link (to '{os.readlink(path)}'); name the file itself")
+    if os.path.lexists(path) and not path.is_file():  # a device, a pipe, a socket: never replaced
         raise OutputError(f"output '{path}' exists and is not a regular file")
     anc = _existing_ancestor(path)
     if not anc.is_dir():
