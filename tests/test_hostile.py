@@ -107,13 +107,19 @@ def test_output_under_a_file_refused_before_work(argv, tmp_path):
     assert sorted(x.name for x in tmp_path.iterdir()) == ["f"]
 
 
-def _as_other_user(args: list[str], cwd: Path) -> subprocess.CompletedProcess:
-    """Run the CLI as user 'nobody' (from root: import as root, then drop privileges) or as this user."""
+def _as_other_user(args: list[str], cwd: Path, preload: tuple[str, ...] = ()) -> subprocess.CompletedProcess:
+    """Run the CLI as user 'nobody' (from root: import as root, then drop privileges) or as this user.
+
+    The interpreter lives under /root, which 'nobody' cannot read: the modules the command imports
+    lazily (``preload``) are imported before the privileges are dropped.
+    """
     if os.geteuid() != 0:
         return cli(args, cwd)
+    modules = ", ".join(("locale", "walker_mj.cli.main", "walker_mj.util.jsonfile", "walker_mj.util.progress")
+                        + preload)
     code = f"""
         import os, sys
-        import walker_mj.cli.main, walker_mj.cli.cmd_simulate, walker_mj.gait.optimize, walker_mj.plots
+        import {modules}
         os.setgid(65534); os.setuid(65534)
         sys.exit(walker_mj.cli.main.main({[str(a) for a in args]!r}))
     """
@@ -158,7 +164,7 @@ def test_unreadable_input_is_one_line(kind, shared_dir):
         pytest.skip("permissions do not apply to this user")
     argv = (["simulate", "--steps", 1, "--gait", src, "--no-plots"] if kind == "gait"
             else ["optimize", "--params", src, "--quiet"])
-    p = _as_other_user(argv, shared_dir)
+    p = _as_other_user(argv, shared_dir, () if kind == "gait" else ("walker_mj.gait.optimize",))
     one_error_line(p, src.name, "cannot be read")
 
 
@@ -166,7 +172,7 @@ def test_unreadable_input_is_one_line(kind, shared_dir):
 def test_file_appearing_during_the_run_is_not_overwritten(tmp_path):
     """A file created at the output path while the run works is kept; the run ends with one line, exit 2."""
     out = tmp_path / "run.json"
-    proc = subprocess.Popen([sys.executable, "-m", "walker_mj.cli.main", "simulate", "--steps", "3", "--json",
+    proc = subprocess.Popen([sys.executable, "-m", "walker_mj.cli.main", "simulate", "--steps", "2", "--json",
                              str(out), "--no-plots"], cwd=tmp_path, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True)
     try:
