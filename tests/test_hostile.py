@@ -190,6 +190,21 @@ def test_file_appearing_during_the_run_is_not_overwritten(tmp_path):
     assert sorted(x.name for x in tmp_path.iterdir()) == ["run.json"]  # no temporary left
 
 
+@pytest.mark.parametrize("argv,existing", [
+    (["compare", "--out", "rep", "--steps", 12], "rep/figures/impact.png"),
+    (["demo", "--out", "rep", "--steps", 1], "rep/compare/mujoco_run.json"),
+], ids=["compare", "demo"])
+def test_every_report_file_is_checked_before_work(argv, existing, tmp_path):
+    """Any file the report would write (not only report.md) is refused up front without --force."""
+    target = tmp_path / existing
+    target.parent.mkdir(parents=True)
+    target.write_text("precious")
+    p = cli(argv, tmp_path)
+    one_error_line(p, target.name, "--force")
+    assert target.read_text() == "precious"
+    assert [x for x in tmp_path.rglob("*") if x.is_file()] == [target]
+
+
 def test_concurrent_writers_without_force_one_wins(tmp_path):
     """Two writers that both passed the start-up check: the first publishes, the second is refused."""
     p = py(f"""

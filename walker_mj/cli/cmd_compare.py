@@ -26,6 +26,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
+def report_outputs() -> list[str]:
+    """Every file ``build_report`` may write, relative to the report folder (checked before any work)."""
+    from walker_mj.compare.report import FIGURES
+
+    return ["report.md", "metrics.json", "mujoco_run.json", "contact_study.json", *(f"figures/{f}" for f in FIGURES)]
+
+
 def run(args: argparse.Namespace) -> int:
     """Execute ``compare``."""
     from walker_mj.cli.common import check_output
@@ -37,7 +44,7 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise WalkerError(f"output '{out}' exists and is not a folder")
-    for name in ("report.md", "metrics.json"):
+    for name in report_outputs():
         check_output(out / name, args.force)
     gait = resolve_gait(args.gait)
     study = load_study(args.study_json) if args.study_json else bool(args.contact_study)

@@ -32,7 +32,10 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
     names = ["ideal_metrics.json", "phase_ideal.png", "joints_ideal.png"]
     names += [] if getattr(args, "no_video", False) else ["videos/demo.mp4"]
-    names += [] if getattr(args, "no_compare", False) else ["compare/report.md", "mujoco_metrics.json"]
+    if not getattr(args, "no_compare", False):
+        from walker_mj.cli.cmd_compare import report_outputs
+
+        names += [f"compare/{name}" for name in report_outputs()] + ["mujoco_metrics.json"]
     for name in names:
         check_output(out / name, getattr(args, "force", True))
     gait = default_gait()
