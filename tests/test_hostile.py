@@ -74,6 +74,21 @@ def test_output_that_is_a_folder_refused_even_with_force(tmp_path):
     assert sorted(x.name for x in tmp_path.iterdir()) == ["d"] and not any((tmp_path / "d").iterdir())
 
 
+@pytest.mark.parametrize("kind", ["symlink", "fifo"])
+def test_output_that_is_a_link_or_device_refused_even_with_force(kind, tmp_path):
+    """An output path that is a symbolic link or a FIFO is never renamed over, even with --force."""
+    (tmp_path / "target.json").write_text("target")
+    if kind == "symlink":
+        (tmp_path / "o").symlink_to("target.json")
+    else:
+        os.mkfifo(tmp_path / "o")
+    p = cli(["simulate", "--steps", 1, "--json", "o", "--force", "--no-plots"], tmp_path)
+    one_error_line(p, "'o'", "symbolic link" if kind == "symlink" else "not a regular file")
+    no_work(p)
+    assert (tmp_path / "o").is_symlink() == (kind == "symlink") and (tmp_path / "target.json").read_text() == "target"
+    assert sorted(x.name for x in tmp_path.iterdir()) == ["o", "target.json"]
+
+
 @pytest.mark.parametrize("argv", [
     ["simulate", "--steps", 1, "--json", "f/run.json"],
     ["simulate", "--steps", 1, "--plots", "f"],
@@ -92,13 +107,19 @@ def test_output_under_a_file_refused_before_work(argv, tmp_path):
     assert sorted(x.name for x in tmp_path.iterdir()) == ["f"]
 
 
-def _as_other_user(args: list[str], cwd: Path) -> subprocess.CompletedProcess:
-    """Run the CLI as user 'nobody' (from root: import as root, then drop privileges) or as this user."""
+def _as_other_user(args: list[str], cwd: Path, preload: tuple[str, ...] = ()) -> subprocess.CompletedProcess:
+    """Run the CLI as user 'nobody' (from root: import as root, then drop privileges) or as this user.
+
+    The interpreter lives under /root, which 'nobody' cannot read: the modules the command imports
+    lazily (``preload``) are imported before the privileges are dropped.
+    """
     if os.geteuid() != 0:
         return cli(args, cwd)
+    modules = ", ".join(("locale", "walker_mj.cli.main", "walker_mj.util.jsonfile", "walker_mj.util.progress")
+                        + preload)
     code = f"""
         import os, sys
-        import walker_mj.cli.main, walker_mj.cli.cmd_simulate, walker_mj.gait.optimize, walker_mj.plots
+        import {modules}
         os.setgid(65534); os.setuid(65534)
         sys.exit(walker_mj.cli.main.main({[str(a) for a in args]!r}))
     """
@@ -143,7 +164,7 @@ def test_unreadable_input_is_one_line(kind, shared_dir):
         pytest.skip("permissions do not apply to this user")
     argv = (["simulate", "--steps", 1, "--gait", src, "--no-plots"] if kind == "gait"
             else ["optimize", "--params", src, "--quiet"])
-    p = _as_other_user(argv, shared_dir)
+    p = _as_other_user(argv, shared_dir, () if kind == "gait" else ("walker_mj.gait.optimize",))
     one_error_line(p, src.name, "cannot be read")
 
 
@@ -151,7 +172,7 @@ def test_unreadable_input_is_one_line(kind, shared_dir):
 def test_file_appearing_during_the_run_is_not_overwritten(tmp_path):
     """A file created at the output path while the run works is kept; the run ends with one line, exit 2."""
     out = tmp_path / "run.json"
-    proc = subprocess.Popen([sys.executable, "-m", "walker_mj.cli.main", "simulate", "--steps", "3", "--json",
+    proc = subprocess.Popen([sys.executable, "-m", "walker_mj.cli.main", "simulate", "--steps", "2", "--json",
                              str(out), "--no-plots"], cwd=tmp_path, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True)
     try:
@@ -167,6 +188,21 @@ def test_file_appearing_during_the_run_is_not_overwritten(tmp_path):
     assert len(errors) == 1 and "appeared" in errors[0] and "--force" in errors[0], errors
     assert out.read_text() == "precious"
     assert sorted(x.name for x in tmp_path.iterdir()) == ["run.json"]  # no temporary left
+
+
+@pytest.mark.parametrize("argv,existing", [
+    (["compare", "--out", "rep", "--steps", 12], "rep/figures/impact.png"),
+    (["demo", "--out", "rep", "--steps", 1], "rep/compare/mujoco_run.json"),
+], ids=["compare", "demo"])
+def test_every_report_file_is_checked_before_work(argv, existing, tmp_path):
+    """Any file the report would write (not only report.md) is refused up front without --force."""
+    target = tmp_path / existing
+    target.parent.mkdir(parents=True)
+    target.write_text("precious")
+    p = cli(argv, tmp_path)
+    one_error_line(p, target.name, "--force")
+    assert target.read_text() == "precious"
+    assert [x for x in tmp_path.rglob("*") if x.is_file()] == [target]
 
 
 def test_concurrent_writers_without_force_one_wins(tmp_path):

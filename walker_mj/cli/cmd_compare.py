@@ -32,6 +32,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
+def report_outputs() -> list[str]:
+    """Every file ``build_report`` may write, relative to the report folder (checked before any work)."""
+    from walker_mj.compare.report import FIGURES
+
+    return ["report.md", "metrics.json", "mujoco_run.json", "contact_study.json", *(f"figures/{f}" for f in FIGURES)]
+
+
 def run(args: argparse.Namespace) -> int:
     """Execute ``compare``."""
     from walker_mj.cli.common import check_output
@@ -43,7 +50,7 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise WalkerError(f"output '{out}' exists and is not a folder")
-    for name in ("report.md", "metrics.json"):
+    for name in report_outputs():
         check_output(out / name, args.force)
     settings = settings_from_args(args)
     engines = parse_engines(args.engines)
