@@ -585,9 +585,8 @@ def _absurd_gait(tmp_path: Path) -> Path:
     return write_gait(tmp_path / "absurd.json", lambda d: d["fixed_point"].__setitem__("q_minus", [3.0, -6.0, 10.0]))
 
 
-@pytest.mark.xfail(strict=False, reason="owned by branch i14 (ideal engine work budget)")
 def test_ideal_engine_has_a_work_budget(tmp_path):
-    """Absurd starts end the ideal engine's step with diverged/no_impact within the time limit (no hang)."""
+    """Absurd starts end the ideal engine's step non-ok (diverged, no_impact, lost_contact) within the time limit."""
     limit = 10
     gait = _absurd_gait(tmp_path)
     procs = [subprocess.Popen(argv, cwd=tmp_path, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -610,11 +609,10 @@ def test_ideal_engine_has_a_work_budget(tmp_path):
         for pr in procs:
             pr.kill()
     assert "Traceback" not in outs[0][1] and procs[0].returncode == 1
-    assert json.loads((tmp_path / "run.json").read_text())["status"] in ("diverged", "no_impact")
-    assert outs[1][0].strip() in ("diverged", "no_impact"), outs[1]
+    assert json.loads((tmp_path / "run.json").read_text())["status"] in ("diverged", "no_impact", "lost_contact")
+    assert outs[1][0].strip() in ("diverged", "no_impact", "lost_contact"), outs[1]
 
 
-@pytest.mark.xfail(strict=False, reason="owned by branch i14 (contact feasibility: lost_contact)")
 def test_ideal_engine_acts_on_negative_normal_force(tmp_path):
     """A post-impact rate x10 (negative stance normal force) is not 'ok' in the ideal engine."""
     p = py("""
@@ -630,7 +628,6 @@ def test_ideal_engine_acts_on_negative_normal_force(tmp_path):
     assert p.stdout.strip() not in ("ok", ""), p.stdout
 
 
-@pytest.mark.xfail(strict=False, reason="owned by branch i10 (impact transient)")
 def test_impact_transient_of_absurd_fixed_point_is_not_a_runtime_error(tmp_path):
     """The impact transient of a fixed point scaled by 1e6 or 0 ends with a WalkerError or a result."""
     p = py("""
@@ -665,24 +662,24 @@ def test_closed_loop_comparison_of_seed_gait_does_not_crash(tmp_path):
     assert p.returncode == 0 and p.stdout.strip() == "ok", p.stderr[-500:]
 
 
-@pytest.mark.xfail(strict=False, reason="owned by branch i12 (controller validation)")
 def test_controller_validates_gains_and_state(tmp_path):
     """HZDController refuses kp=nan and torque_limit=-5; a NaN state gives no NaN torque silently."""
     p = py("""
         import numpy as np
         from walker_mj.control.hzd import HZDController
+        from walker_mj.exceptions import WalkerError
         from walker_mj.gait.gaitfile import default_gait
         from walker_mj.model.three_link import ThreeLinkModel
         g = default_gait(); m = ThreeLinkModel(g.params)
         for kw in ({"kp": float("nan")}, {"kd": float("inf")}, {"torque_limit": -5.0}):
             try:
                 HZDController(m, g.vc, **kw)
-            except ValueError:
+            except (ValueError, WalkerError):
                 continue
             raise AssertionError(f"accepted {kw}")
         try:
             u = HZDController(m, g.vc).torque(np.full(3, np.nan), np.zeros(3))
-        except ValueError:
+        except (ValueError, WalkerError, FloatingPointError):
             u = (0.0, 0.0)
         assert np.all(np.isfinite(u)), u
         print("ok")

@@ -102,14 +102,16 @@ class _Counting(Controller):
 
 
 def test_on_impact_is_called_after_every_impact():
-    """Every impact calls on_impact once with the relabelled post-impact state of the next step."""
+    """The run's start and every impact call on_impact once, with the (relabelled) post-impact state."""
     g = default_gait()
     model = ThreeLinkModel(g.params)
     ctrl = _Counting(HZDController(model, g.vc), model)
     q0, dq0 = g.post_impact_state()
     run = simulate_ideal(model, ctrl, q0, dq0, 3, rtol=1e-8, atol=1e-8)
-    assert run.status == "ok" and len(ctrl.calls) == 3
-    for st, (qp, dqp) in zip(run.steps, ctrl.calls):
+    assert run.status == "ok" and len(ctrl.calls) == 1 + 3
+    np.testing.assert_array_equal(ctrl.calls[0][0], q0)
+    np.testing.assert_array_equal(ctrl.calls[0][1], dq0)
+    for st, (qp, dqp) in zip(run.steps, ctrl.calls[1:]):
         q_exp, dq_exp, _ = model.impact(np.array(st.q_minus), np.array(st.dq_minus))
         np.testing.assert_allclose(qp, q_exp, atol=1e-14)
         np.testing.assert_allclose(dqp, dq_exp, atol=1e-12)

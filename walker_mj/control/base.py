@@ -27,8 +27,9 @@ class Controller(abc.ABC):
         """u = (u2, u3) [N m] at state (q [rad], dq [rad/s]), stance leg's frame."""
 
     def on_impact(self, q_plus: np.ndarray, dq_plus: np.ndarray) -> None:
-        """Called by every engine right after each stance switch, with the post-impact
-        state in the new stance leg's coordinates.  Default: nothing (memoryless law)."""
+        """Called by every engine right after each stance switch, and once at the start of a
+        run (whose initial state is a post-impact state), with the post-impact state in the
+        new stance leg's coordinates.  Default: nothing (memoryless law)."""
 
     def scalar(self) -> ScalarLaw:
         """A pure-float law ``f(q1, q2, q3, dq1, dq2, dq3) -> (u2, u3)`` for hot loops.

@@ -238,7 +238,7 @@ def _phase(ctx: _Context, q, dq, t: float):
 def simulate_ideal(model: ThreeLinkModel, controller: ControllerLike, q0: np.ndarray, dq0: np.ndarray,
                    n_steps: int, t_max_step: float = 2.0, rtol: float = 1e-9, atol: float = 1e-9,
                    sample_dt: float = 1e-3, progress: Callable[[str], None] | None = None, *,
-                   mu: float | None = None, method: str = "dop853", max_points: int = 20000,
+                   mu: float | None = None, method: str = "dop853", max_points: int = 4000,
                    wall_budget: float = 10.0) -> RunResult:
     """Walk ``n_steps`` steps of the ideal hybrid model under ``controller``.
 
@@ -255,7 +255,8 @@ def simulate_ideal(model: ThreeLinkModel, controller: ControllerLike, q0: np.nda
         mu: Friction coefficient of the stance foot and the impact (None: no slip limit,
             the pinned foot's assumption); lift-off (normal force <= 0) is always checked.
         method: "dop853" (fast, default) or "solve_ivp" (the reference).
-        max_points: Work budget per step: most accepted integrator steps ("dop853").
+        max_points: Work budget per step: most accepted integrator steps ("dop853"; a step of
+            the shipped gaits takes 350-420 at rtol 1e-9).
         wall_budget: Wall-clock budget per step [s] ("dop853").
 
     Returns:

@@ -238,6 +238,7 @@ class _Walk:
         self.feet.enable(0, True)
         self.feet.enable(1, False)
         self.w.set_state(0, q0, np.asarray(dq0, dtype=float), foot=(0.0, self.rho * (1.0 - math.cos(q0[0]))))
+        self.controller.on_impact(q0, np.asarray(dq0, dtype=float))  # a run starts from a post-impact state
         self._new_step(0.0, self.feet.rolling_x(0))
 
     def _new_step(self, t_start: float, slip_start: float) -> None:

@@ -18,6 +18,7 @@ the accelerations, torques and ground force at each accepted point for free.
 from __future__ import annotations
 
 import dataclasses
+import math
 import time
 from typing import Callable
 
@@ -37,6 +38,15 @@ class Event:
     direction: int
 
 
+EVALS_PER_STEP = 40
+"""Right-hand-side evaluations allowed per accepted step of the work budget (DOP853 takes
+12 per step, plus rejected steps and event location)."""
+
+
+class BudgetExhausted(RuntimeError):
+    """The phase used up its work or wall-clock budget inside the solver."""
+
+
 class ClosedLoopRHS:
     """y' = (dq, ddq) under a scalar torque law; remembers its last evaluation (y, ddq, u).
 
@@ -50,8 +60,14 @@ class ClosedLoopRHS:
         self.law = law
         self.nfev = 0
         self.cache: tuple | None = None
+        self.limit = (math.inf, math.inf)  # (most evaluations, wall-clock deadline) of the phase
 
     def __call__(self, t: float, y) -> list:
+        if self.nfev >= self.limit[0] or (self.nfev & 255 == 0 and time.perf_counter() > self.limit[1]):
+            # the solver can shrink its step without ever accepting one, so the accepted-step
+            # budgets of the solout callback never run: the right-hand side enforces them too
+            raise BudgetExhausted(f"{self.nfev} right-hand-side evaluations without finishing the step "
+                                  "(work or wall-clock budget)")
         q1, q2, q3, d1, d2, d3 = y
         u2, u3 = self.law(q1, q2, q3, d1, d2, d3)
         a1, a2, a3 = self.plant.accel(q1, q2, q3, d1, d2, d3, u2, u3)
@@ -189,7 +205,7 @@ class _Recorder:
 
 def integrate_phase(rhs: ClosedLoopRHS, y0, t0: float, t_max: float, rtol: float, atol: float,
                     events: list[Event], accept: Callable[[str, np.ndarray], bool] | None = None,
-                    check: Callable | None = None, max_points: int = 20000,
+                    check: Callable | None = None, max_points: int = 4000,
                     wall_budget: float = 10.0) -> Phase:
     """Integrate y' = rhs(y) from (t0, y0) until an accepted event, ``check`` stops it, or t0 + t_max.
 
@@ -209,12 +225,26 @@ def integrate_phase(rhs: ClosedLoopRHS, y0, t0: float, t_max: float, rtol: float
         failure) has outcome "failed" and the reason in ``event``.
     """
     rec = _Recorder(rhs, events, check, time.perf_counter() + wall_budget, max_points)
+    rhs.limit = (rhs.nfev + EVALS_PER_STEP * max_points, rec.deadline)
+    try:
+        return _integrate(rhs, rec, y0, t0, t_max, rtol, atol, accept, max_points)
+    finally:
+        rhs.limit = (math.inf, math.inf)
+
+
+def _integrate(rhs: ClosedLoopRHS, rec: "_Recorder", y0, t0: float, t_max: float, rtol: float, atol: float,
+               accept, max_points: int) -> Phase:
+    """The body of :func:`integrate_phase` (restarts after ignored events, budgets, outcomes)."""
     t_end, y_start, t_start = t0 + t_max, list(map(float, y0)), t0
     while True:
         s = _solver(rhs, rtol, atol, max(1, max_points - len(rec.t) + 2))
         s.set_solout(rec)
         s.set_initial_value(y_start, t_start)
-        s.integrate(t_end)
+        try:
+            s.integrate(t_end)
+        except BudgetExhausted as exc:
+            return _phase(rec, "failed", str(exc), rec.t[-1] if rec.t else t0,
+                          np.array(rec.y[-1] if rec.y else y0))
         code = s.get_return_code()
         if rec.fired:
             hit = _first_accepted(rhs, rec, accept, rtol, atol)
