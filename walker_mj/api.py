@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 from pathlib import Path
-from typing import Any, Callable, Mapping
+from typing import Any, Callable
 
 from walker_mj.exceptions import GaitError, WalkerError
 from walker_mj.gait.gaitfile import Gait, default_gait, seed_gait

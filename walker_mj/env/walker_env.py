@@ -62,7 +62,7 @@ class WalkerEnv(gym.Env):
         gait: Gait whose post-impact state starts every episode and whose parameters
             build the robot (default: the shipped default gait).
         render_mode: None or ``"rgb_array"`` (the package's off-screen renderer).
-        options: The MuJoCo loop settings shared with ``run_mujoco``
+        settings: The MuJoCo loop settings shared with ``run_mujoco``
             (:class:`~walker_mj.sim.mujoco_sim.MujocoOptions`): ``control_dt``, ``timestep``,
             ``foot_radius``, ``debounce``, ``fall_height``, ``torso_limit``, ``scuff_depth``
             (None: no scuff check) and ``fine_zone``; the others are the policy's business.
@@ -71,18 +71,19 @@ class WalkerEnv(gym.Env):
         max_time: Episode length before truncation [s].
         ctrl_cost: Weight of |tau|^2 in the reward [1/(N m)^2].
         width, height: Rendered frame size [px].
+        **option_overrides: ``MujocoOptions`` fields applied on top of ``settings`` (e.g. ``debounce=0``).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 30}
 
-    def __init__(self, gait: Gait | None = None, render_mode: str | None = None, options: MujocoOptions | None = None,
+    def __init__(self, gait: Gait | None = None, render_mode: str | None = None, settings: MujocoOptions | None = None,
                  torque_limit: float = 100.0, reset_noise: float = 0.02, max_time: float = 30.0,
                  ctrl_cost: float = 1e-4, width: int = 480, height: int = 360, **option_overrides) -> None:
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
-        opt = dataclasses.replace(options or MujocoOptions(), **option_overrides)
+        opt = dataclasses.replace(settings or MujocoOptions(), **option_overrides)
         opt.validate()
-        self.options = opt
+        self.settings = opt
         self.gait = gait if gait is not None else default_gait()
         self.walker = MujocoWalker(self.gait.params, scene=True, timestep=opt.timestep, foot_radius=opt.foot_radius)
         dt = float(self.walker.model.opt.timestep)
@@ -135,7 +136,7 @@ class WalkerEnv(gym.Env):
         self._arm_or_scuff()
         if self.status == "ok":
             swing = 1 - self.stance
-            if self.armed and (self.pending or w.foot_bottom(swing) < self.options.fine_zone):
+            if self.armed and (self.pending or w.foot_bottom(swing) < self.settings.fine_zone):
                 for _ in range(self.nsub):  # near touchdown: substep by substep
                     event = self._substep() or event
             else:
@@ -198,7 +199,7 @@ class WalkerEnv(gym.Env):
         if w.r * (math.sin(q[0] + q[1]) - math.sin(q[0])) >= ARM_DISTANCE:
             self.armed = True
             w.set_foot_collision(swing, True)
-        elif self.options.scuff_depth is not None and w.foot_bottom(swing) < -self.options.scuff_depth:
+        elif self.settings.scuff_depth is not None and w.foot_bottom(swing) < -self.settings.scuff_depth:
             self.status = "scuffed"
             self.message = (f"step {self.n_touchdowns}: swing foot {-w.foot_bottom(swing) * 1000:.1f} mm "
                             f"below the floor before the guard is armed at t={w.data.time:.3f} s")
@@ -255,8 +256,8 @@ class WalkerEnv(gym.Env):
             self.status, self.message = "diverged", f"non-finite state at t={d.time:.4f} s"
         elif d.qpos[1] + self.walker.r < self.fall_z:
             self.status, self.message = "fell", f"hip below {self.fall_z:.2f} m at t={d.time:.3f} s"
-        elif abs(d.qpos[2]) > self.options.torso_limit:
-            lim = self.options.torso_limit
+        elif abs(d.qpos[2]) > self.settings.torso_limit:
+            lim = self.settings.torso_limit
             self.status, self.message = "fell", f"torso past {lim:.2f} rad at t={d.time:.3f} s"
         elif not (np.all(obs >= self.observation_space.low) and np.all(obs <= self.observation_space.high)):
             self.status, self.message = "diverged", f"state left the observation bounds at t={d.time:.3f} s"
