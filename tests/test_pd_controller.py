@@ -74,10 +74,7 @@ def test_mujoco_engine_runs_pd(gait, ideal_run):
 
     pd = PDController(gait.vc, KP, KD)
     q0, dq0 = gait.post_impact_state()
-    try:
-        res = run_mujoco(MujocoWalker(gait.params), pd, q0, dq0, 2)
-    except AttributeError as exc:  # pragma: no cover - until run_mujoco drives controllers through the seam
-        pytest.xfail(f"run_mujoco does not yet drive a generic Controller (it builds FastHZD): {exc}")
+    res = run_mujoco(MujocoWalker(gait.params), pd, q0, dq0, 2)
     assert res.status == "ok" and res.n_steps == 2, res.message
     tr = res.traj
     live = np.flatnonzero(np.any(tr["u"] != 0.0, axis=1))[::50]  # skip the passive impact windows
