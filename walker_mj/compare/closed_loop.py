@@ -119,10 +119,9 @@ def per_step(ideal: RunResult, mj: RunResult) -> dict:
     out = {}
     for key in ("period", "step_length", "dq1_minus"):
         out[key] = _rel(mj.column(key)[:n], ideal.column(key)[:n]).tolist()
-    qi = np.array([s.q_minus for s in ideal.steps[:n]])
-    qm = np.array([s.q_minus for s in mj.steps[:n]])
-    di = np.array([s.dq_minus for s in ideal.steps[:n]])
-    dm = np.array([s.dq_minus for s in mj.steps[:n]])
+    rows = lambda run, key: np.array([getattr(s, key) for s in run.steps[:n]], float).reshape(-1, 3)  # noqa: E731
+    qi, qm = rows(ideal, "q_minus"), rows(mj, "q_minus")
+    di, dm = rows(ideal, "dq_minus"), rows(mj, "dq_minus")
     out["q_minus_err"] = np.linalg.norm(qm - qi, axis=1).tolist()
     out["dq_minus_err"] = np.linalg.norm(dm - di, axis=1).tolist()
     return out
@@ -229,7 +228,7 @@ def stance_grf(gait, settings: MujocoSettings | None = None, kp: float = KP, kd:
     """MuJoCo's stance-foot contact force over one single-support phase against the analytic one.
 
     MuJoCo walks one stance phase (from ``q0, dq0``, default the gait's post-impact state;
-    swing foot collision off) under the HZD controller at 1 kHz.  At each control tick the
+    swing foot collision off) under the HZD controller at the settings' control period.  At each control tick the
     torque is computed, then ``mj_forward`` gives the contact force on the stance foot
     (``mj_contactForce``, rotated to the world) for exactly that state and torque; the
     analytic ``ThreeLinkModel.stance_force(q, dq, ddq)`` with ``ddq = accel(q, dq, u)`` is
@@ -245,9 +244,10 @@ def stance_grf(gait, settings: MujocoSettings | None = None, kp: float = KP, kd:
         force), ``max_abs`` [N], the same after ``settle`` (``rel_rms_settled``,
         ``max_abs_settled``), and the mean normal force of each (``mean_normal_*``) [N].
     """
-    from walker_mj.compare.impact import _foot_force
+    from walker_mj.sim.contact import Feet
 
     w = MujocoWalker(gait.params, settings=settings)
+    feet = Feet(w)
     m, d = w.model, w.data
     model = ThreeLinkModel(gait.params)
     ctrl = HZDController(model, gait.vc, kp=kp, kd=kd)
@@ -259,7 +259,6 @@ def stance_grf(gait, settings: MujocoSettings | None = None, kp: float = KP, kd:
     w.set_foot_collision(1, False)
     w.set_state(0, q0, dq0, foot=(0.0, rho * (1.0 - math.cos(q0[0]))))
     nsub = w.substeps
-    buf = np.zeros(6)
     S, FM, FA, T = [], [], [], []
     for _ in range(5000):
         q, dq, _, _ = w.seed_state(0)
@@ -268,7 +267,7 @@ def stance_grf(gait, settings: MujocoSettings | None = None, kp: float = KP, kd:
         u = np.array(fast.torque(*q, *dq))
         d.ctrl[:] = [-u[0] - u[1], u[0]]  # ctrl_from_u for stance leg 0
         mujoco.mj_forward(m, d)
-        FM.append(_foot_force(w, d, w.foot_geom[0], buf))
+        FM.append(feet.force(0))
         FA.append(model.stance_force(q, dq, model.accel(q, dq, u)))
         S.append(fast.phase(q[0]))
         T.append(d.time)

@@ -234,8 +234,10 @@ class _Transient:
             else:
                 mujoco.mj_step(self.m, self.d)
                 self._after_step()
-            if not np.all(np.isfinite(self.d.qvel)):
-                raise SimulationError(f"impact transient: MuJoCo diverged at t={self.d.time:.4f} s")
+            bad = self.d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0
+            if bad or not np.all(np.isfinite(self.d.qvel)):
+                raise SimulationError(f"impact transient: MuJoCo diverged (bad accelerations) at t={self.d.time:.4f} s "
+                                      f"from the pre-impact state")
             self.trace_t.append(float(self.d.time))
             self.trace_f.append(self.feet.force(1))
             self.trace_dq.append(self.w.seed_state(1)[1].copy())

@@ -537,6 +537,13 @@ def build_report(gait, out: str | Path, n_steps: int = 40, settings=None, contac
     cmp = cl.compare_closed_loop(gait, n_steps, settings, progress=lambda s: say(f"[compare]   {s}"))
     metrics["closed_loop"] = cmp.metrics
     mj_run = cmp.mujoco
+    for run in (cmp.ideal, mj_run):
+        if run.n_steps < 2:
+            from walker_mj.exceptions import SimulationError
+
+            raise SimulationError(f"the {run.engine} engine walked {run.n_steps} of {n_steps} steps ({run.status}: "
+                                  f"{run.message}): nothing to compare (try 'walker-mj simulate --engine "
+                                  f"{run.engine}')")
     study = None
     if isinstance(contact_study, dict):
         study = contact_study

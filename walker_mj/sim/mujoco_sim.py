@@ -55,7 +55,8 @@ class MujocoOptions:
     Attributes:
         impact_end: The impact ends once the new foot's normal velocity is below this
             fraction of its approach speed while it is on the floor [-].
-        impact_max: Longest impact [s]; the switch happens then anyway (recorded).
+        impact_max: Longest impact [s]; the switch happens then anyway (recorded).  A loss of
+            the new stance foot's contact within this time after the switch is a bounce.
         impact_torque: Torque between first contact and the switch: "zero", "hold" or "old".
         release_at_contact: Switch the old stance foot's floor collision off at the swing
             foot's first contact (the ideal impact's assumption: it leaves without an
@@ -323,12 +324,13 @@ class _Walk:
         self.status, self.message = "ok", ""
         self.steps: list[StepRecord] = []
         self.samples: list[tuple] = []
-        self.stance, self.armed = 0, False
+        self.stance, self.armed, self.past_arm = 0, False, False
         self.touch: Touchdown | None = None      # impact in progress
         self.open_imp: tuple | None = None        # (Touchdown, StepRecord) whose impulse window is open
         self.pending: StepRecord | None = None    # the step that the impact in progress ends
         self.u = (0.0, 0.0)
         self.ticks = 0
+        self.t_switch, self.bounce_rec, self.stance_on = 0.0, None, True
 
     def start(self, q0, dq0) -> None:
         """Reset MuJoCo to the seed state with leg 0's foot sphere resting on the floor."""
@@ -389,18 +391,25 @@ class _Walk:
         elif t - self.t_step_start > opt.t_max_step:
             self.stop("no_impact", f"step {len(self.steps)}: no impact within {opt.t_max_step:.2f} s")
         elif not self.armed:
-            swing = 1 - self.stance
-            if self.r * (math.sin(q1 + q2) - math.sin(q1)) >= ARM_DISTANCE:
+            self._arm(q1, q2, t)
+        return self.status != "ok"
+
+    def _arm(self, q1: float, q2: float, t: float) -> None:
+        """Arm the swing foot's floor collision past ARM_DISTANCE, once it is above the floor; scuffs before."""
+        swing, opt = 1 - self.stance, self.opt
+        self.past_arm = self.past_arm or self.r * (math.sin(q1 + q2) - math.sin(q1)) >= ARM_DISTANCE
+        if self.past_arm:
+            # a foot under the surface (the loaded stance foot has sunk into a soft floor) is not
+            # switched on inside the floor: it collides once it is above it
+            if self.feet.bottom(swing) > 0.0:
                 self.armed = True
                 self.feet.enable(swing, True)
-            elif opt.scuff_depth is not None:
-                # against the stance foot's own sinking: a soft floor lowers the whole robot
-                floor = min(0.0, self.feet.bottom(self.stance))
-                depth = floor - self.feet.bottom(swing)
-                if depth > opt.scuff_depth:
-                    self.stop("scuffed", f"step {len(self.steps)}: swing foot {1e3 * depth:.1f} mm below the stance "
-                                         f"foot's floor level before the guard is armed at t={t:.3f} s")
-        return self.status != "ok"
+        elif opt.scuff_depth is not None:
+            # against the stance foot's own sinking: a soft floor lowers the whole robot
+            depth = min(0.0, self.feet.bottom(self.stance)) - self.feet.bottom(swing)
+            if depth > opt.scuff_depth:
+                self.stop("scuffed", f"step {len(self.steps)}: swing foot {1e3 * depth:.1f} mm below the stance "
+                                     f"foot's floor level before the guard is armed at t={t:.3f} s")
 
     def control(self, s) -> None:
         """Torques for this period (zero-order hold), peaks and the trajectory sample."""
@@ -432,10 +441,7 @@ class _Walk:
     def coarse_period(self) -> None:
         """The whole control period in one ``mj_step`` call (no contact event is near)."""
         mujoco.mj_step(self.m, self.d, self.nsub)
-        f = self.feet.normal_force(self.stance)
-        self.peak_f = max(self.peak_f, f)
-        if f <= 0.0:
-            self.off_time += self.nsub * self.dt
+        self._stance_force(self.nsub * self.dt)
 
     def fine_period(self) -> None:
         """The control period one physics step at a time, following the contact events."""
@@ -447,16 +453,24 @@ class _Walk:
             else:
                 mujoco.mj_step(self.m, self.d)
             if self.touch is None:
-                f = self.feet.normal_force(self.stance)
-                self.peak_f = max(self.peak_f, f)
-                if f <= 0.0:
-                    self.off_time += self.dt
+                self._stance_force(self.dt)
             elif self.touch.update(self.feet, self.dt):
                 self.switch()
             if self.open_imp is not None:
                 self._impulse_window()
             if self.done():
                 return
+
+    def _stance_force(self, dt: float) -> None:
+        """Peak stance force, time off the floor, and rebounds right after the switch (bounces)."""
+        f = self.feet.normal_force(self.stance)
+        self.peak_f = max(self.peak_f, f)
+        on = f > 0.0
+        if not on:
+            self.off_time += dt
+            if self.stance_on and self.bounce_rec is not None and self.d.time - self.t_switch <= self.opt.impact_max:
+                self.bounce_rec.bounces += 1
+        self.stance_on = on
 
     def _impulse_window(self) -> None:
         td, rec = self.open_imp
@@ -496,7 +510,8 @@ class _Walk:
                           f"{rec.step_length:.4f} m dq1- {rec.dq1_minus:.4f} rad/s impact "
                           f"{1e3 * rec.impact_duration:.2f} ms")
         self.feet.enable(self.stance, False)
-        self.stance, self.armed = td.leg, False
+        self.stance, self.armed, self.past_arm = td.leg, False, False
+        self.t_switch, self.bounce_rec, self.stance_on = float(self.d.time), rec, True
         self.touch, self.pending = None, None
         if td.integrating(float(self.d.time)):
             self.open_imp = (td, rec)

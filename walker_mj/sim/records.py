@@ -49,7 +49,8 @@ class StepRecord:
             from the end of its own impact to its release at this step's touchdown [m] (0 ideal).
         impulse: Impulse on the touching-down foot (horizontal, vertical) [N s].
         impact_duration: First contact to the end of this step's impact [s] (0 ideal).
-        bounces: Times the touching-down foot lost contact during the impact (0 ideal).
+        bounces: Times the touching-down foot lost contact during the impact or in the rebound
+            right after it (within ``MujocoOptions.impact_max`` of the switch) (0 ideal).
         impact_slip: Slip of the touching-down foot's rolling contact point during the impact [m] (0 ideal).
         stance_off_time: Time during the step with the stance foot off the floor [s] (0 ideal).
         peak_motor_torque: Largest hip motor torque max(|u2 + u3|, |u2|) during the step [N m].
