@@ -63,9 +63,11 @@
              (5 mm: -1.2 %, 2 mm: -1.0 %, 1 mm: -0.6 % period error).
              contype=1, conaffinity=0: a foot collides with the floor
              (conaffinity 1) but never with the other foot.
-             friction 2: generous Coulomb coefficient (ideal: no slip); with the
-             pyramidal cone, friction 1 let the loaded stance foot lose contact
-             for single physics steps in 2-3 % of the stance phase.
+             friction 2: generous Coulomb coefficient (ideal: no slip).  MuJoCo's
+             pyramidal cone (condim 3, noslip on) holds a tangential/normal force
+             ratio only up to about half the coefficient (measured: a sliding
+             block sticks below 0.31 at friction 0.6, 0.51 at 1.0); the gaits need
+             up to 0.45, so the pyramidal cone needs friction >= 1.
              condim 3: sliding friction only, the foot rolls freely like the
              analytic pin joint.
              solref (0.5 ms, dampratio 6): a stiff contact whose impact lasts
@@ -74,13 +76,17 @@
              e^-2 = 13.5 % of the approach speed: a bounce; ideal: perfectly
              inelastic).  0.5 ms is 2.5 timesteps, inside MuJoCo's stability
              margin (0.4 ms scored marginally better but sits at 2 timesteps).
-             solimp (0.99, 0.999, 1 mm): nearly hard constraint, the impedance
-             saturates within 1 mm of penetration.
+             solimp (0.9, 0.999, 1 mm): the impedance rises from MuJoCo's default
+             dmin 0.9 at the surface (the lightly penetrating loaded stance foot) to
+             0.999 at 1 mm (the impact stays stiff).  dmin 0.99 made the stance
+             contact's force drop out for single steps and, at friction <= 1 or with
+             the elliptic cone, the 0.7-1.0 m/s gaits' stance foot slip and lift off
+             near the end of each step (scripts/friction_grid.py).
              priority 1: the foot's friction/solref/solimp are used as they are
              for the foot-floor contact (otherwise MuJoCo mixes them with the
              floor's defaults, which gives a 10x softer, slower impact). -->
         <geom type="sphere" size="0.001" contype="1" conaffinity="0" condim="3" group="3" priority="1"
-              friction="2 0.005 0.0001" solref="0.0005 6" solimp="0.99 0.999 0.001 0.5 2"
+              friction="2 0.005 0.0001" solref="0.0005 6" solimp="0.9 0.999 0.001 0.5 2"
               density="0" rgba="0.9 0.3 0.2 1"/>
       </default>
       <site type="sphere" size="0.01" group="4" rgba="1 1 0 1"/>

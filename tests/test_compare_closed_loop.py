@@ -77,12 +77,16 @@ def test_stance_force_matches_analytic():
 
 
 def test_pyramidal_unit_friction_makes_the_stance_contact_chatter():
-    """With friction 1 (pyramidal cone) the loaded stance foot loses contact in > 1 % of the phase; the default does not."""
+    """With friction 1 (pyramidal cone) and solimp dmin 0.99 the loaded stance foot loses contact in > 1 % of the
+    phase; the shipped dmin 0.9 removes that (< 0.5 %, ground force within 1 % RMS)."""
     from walker_mj.sim.mujoco_settings import MujocoSettings
 
-    r = cl.stance_grf(GAIT, MujocoSettings.from_mjcf().replace(friction=1.0))
+    hard = MujocoSettings.from_mjcf().replace(friction=1.0, solimp=(0.99, 0.999, 0.001, 0.5, 2.0))
+    r = cl.stance_grf(GAIT, hard)
     assert r["lost_contact_fraction"] > 0.01
     assert r["rel_rms_settled"] > 0.05
+    shipped = cl.stance_grf(GAIT, MujocoSettings.from_mjcf().replace(friction=1.0))
+    assert shipped["lost_contact_fraction"] < 0.005 and shipped["rel_rms_settled"] < 0.01
 
 
 def test_mujoco_step_map_is_stable():

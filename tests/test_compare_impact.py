@@ -28,7 +28,9 @@ def test_contact_law_alone_converges_to_rigid_impact_map():
 
 def test_critically_damped_contact_rebounds_with_exp_minus_two():
     """With damping ratio 1 the spring-damper releases the foot at e^-2 = 13.5 % of its approach speed (+-2 %)."""
-    r = gait_impact(GAIT, MJCF.replace(timestep=1e-4, solref=(0.002, 1.0)), gravity=False, stance_contact=False)
+    # a linear spring-damper needs a (nearly) constant impedance: solimp 0.99 -> 0.999
+    linear = MJCF.replace(timestep=1e-4, solref=(0.002, 1.0), solimp=(0.99, 0.999, 0.001, 0.5, 2.0))
+    r = gait_impact(GAIT, linear, gravity=False, stance_contact=False)
     assert abs(r.restitution - math.exp(-2.0)) <= 0.02
     assert r.bounce_height > 0.0
 

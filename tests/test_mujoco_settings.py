@@ -147,3 +147,19 @@ def test_bad_settings_flags_are_one_error_line(argv, capsys):
     text = capsys.readouterr().err
     errors = [line for line in text.splitlines() if "error" in line]
     assert len(errors) == 1 and "Traceback" not in text, text
+
+
+@pytest.mark.parametrize("command", [["simulate"], ["compare"], ["render"], ["sweep", "push"]])
+def test_every_mujoco_command_takes_the_settings_flags(command):
+    """simulate, compare, render and sweep parse --contact, --settings and every single-value flag."""
+    from walker_mj.cli.main import build_parser
+    from walker_mj.cli.mujoco_args import settings_from_args
+
+    args = build_parser().parse_args(command + ["--contact", "mujoco-default", "--timestep", "0.001", "--integrator",
+                                                "rk4", "--cone", "elliptic", "--solref", "0.004 1", "--solimp",
+                                                "0.9 0.95 0.001 0.5 2", "--friction", "0.8", "--noslip", "3",
+                                                "--foot-radius", "0.002", "--control-dt", "0.002", "--impratio", "2"])
+    st = settings_from_args(args)
+    assert st == preset("mujoco-default").replace(timestep=0.001, integrator="rk4", cone="elliptic",
+                                                   solref=(0.004, 1.0), friction=0.8, noslip_iterations=3,
+                                                   foot_radius=0.002, control_dt=0.002, impratio=2.0)

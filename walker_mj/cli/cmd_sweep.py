@@ -89,6 +89,10 @@ def run(args: argparse.Namespace) -> int:
         spec = SweepSpec(n=args.n or 9, seed=args.seed, steps=args.steps, scuff_check=not args.no_scuff_check,
                          mujoco=settings.to_dict())
         print(f"[sweep] MuJoCo settings ({settings.name}): {settings.text()}", file=sys.stderr)
+        from walker_mj.sim.mujoco_model import MujocoWalker
+
+        for warning in MujocoWalker(gait.params, settings=settings).effective["warnings"]:
+            print(f"walker-mj: warning: {warning}", file=sys.stderr)
         run_sweep(args.kind, gait, spec, jobs=jobs, out=out, force=True, progress=not args.quiet)
     print(f"[sweep] {args.kind}: {time.perf_counter() - t0:.1f} s with {jobs} job(s)", file=sys.stderr)
     return 0

@@ -119,6 +119,9 @@ def run_point(settings: dict, gait_json: str | None = None, n_steps: int = DEFAU
     base = default_settings()
     st = base.replace(**{k: (tuple(v) if isinstance(v, list) else v) for k, v in settings.items()})
     out: dict = {"group": group, "label": st.label(base), "settings": st.changes(base)}
+    from walker_mj.sim.mujoco_model import MujocoWalker
+
+    out["effective"] = MujocoWalker(gait.params, settings=st).effective
     try:
         r = gait_impact(gait, st)
         out["impact"] = {"velocity_error": r.velocity_error, "impulse_error": r.impulse_error,

@@ -222,7 +222,12 @@ class _Transient:
         self.trace_t, self.trace_f, self.trace_dq = [], [], []
 
     def momentum(self) -> np.ndarray:
-        """Total linear momentum (x, z) of the robot [N s] (subtree of the root body)."""
+        """Total linear momentum (x, z) of the robot now [N s] (subtree of the root body).
+
+        ``mj_forward`` first: after ``mj_step`` the derived quantities belong to the step's
+        start, one step behind ``qvel``; it changes no state.
+        """
+        mujoco.mj_forward(self.m, self.d)
         mujoco.mj_subtreeVel(self.m, self.d)
         return self.p.m_total * self.d.subtree_linvel[1][[0, 2]].copy()
 

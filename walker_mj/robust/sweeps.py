@@ -195,7 +195,8 @@ def run_case(gait: Gait, case: dict) -> dict:
             run = walk_mujoco(gait, case)
         except WalkerError as exc:
             return {"inputs": case, "status": "error", "steps": 0, "message": str(exc)}
-    out = {"inputs": case, "status": run.status, "steps": run.n_steps, "message": run.message}
+    out = {"inputs": case, "status": run.status, "steps": run.n_steps, "message": run.message,
+           "mujoco_warnings": run.info.get("mujoco", {}).get("warnings", [])}
     if run.steps:
         last = run.steps[-1]
         out["last_dq1_minus"] = float(last.dq1_minus)

@@ -39,6 +39,12 @@ def geom_force(model: mujoco.MjModel, data: mujoco.MjData, geom: int, buf: np.nd
     return out
 
 
+LIFT = 1e-5
+"""A foot is off the floor when its sphere's lowest point is more than this above it [m]: a
+stiff contact's force can drop out for a single physics step with the sphere at the
+surface to within a micrometre (chatter), which is not flight."""
+
+
 class Feet:
     """Contact queries and switches of both feet of one walker (its ``model`` and ``data``).
 
@@ -62,6 +68,10 @@ class Feet:
     def touching(self, leg: int) -> bool:
         """Whether the foot is pressed on the floor (touch sensor > 0)."""
         return self.data.sensordata[self.touch[leg]] > 0.0
+
+    def off_floor(self, leg: int) -> bool:
+        """Whether the foot is off the floor: no normal force and its lowest point above ``LIFT``."""
+        return self.data.sensordata[self.touch[leg]] <= 0.0 and self.bottom(leg) > LIFT
 
     def force(self, leg: int) -> np.ndarray:
         """World (x, z) floor force on the foot [N]."""

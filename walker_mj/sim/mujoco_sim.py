@@ -395,13 +395,13 @@ class _Walk:
         return self.status != "ok"
 
     def _arm(self, q1: float, q2: float, t: float) -> None:
-        """Arm the swing foot's floor collision past ARM_DISTANCE, once it is above the floor; scuffs before."""
+        """Arm the swing foot's floor collision past ARM_DISTANCE (once above the floor or descending); scuffs before."""
         swing, opt = 1 - self.stance, self.opt
         self.past_arm = self.past_arm or self.r * (math.sin(q1 + q2) - math.sin(q1)) >= ARM_DISTANCE
         if self.past_arm:
-            # a foot under the surface (the loaded stance foot has sunk into a soft floor) is not
-            # switched on inside the floor: it collides once it is above it
-            if self.feet.bottom(swing) > 0.0:
+            # a rising foot under the surface (the loaded stance foot has sunk into a soft floor)
+            # is not switched on inside the floor: it collides once above it or coming down
+            if self.feet.bottom(swing) > 0.0 or self.feet.normal_velocity(swing) < 0.0:
                 self.armed = True
                 self.feet.enable(swing, True)
         elif opt.scuff_depth is not None:
@@ -463,9 +463,8 @@ class _Walk:
 
     def _stance_force(self, dt: float) -> None:
         """Peak stance force, time off the floor, and rebounds right after the switch (bounces)."""
-        f = self.feet.normal_force(self.stance)
-        self.peak_f = max(self.peak_f, f)
-        on = f > 0.0
+        self.peak_f = max(self.peak_f, self.feet.normal_force(self.stance))
+        on = not self.feet.off_floor(self.stance)
         if not on:
             self.off_time += dt
             if self.stance_on and self.bounce_rec is not None and self.d.time - self.t_switch <= self.opt.impact_max:

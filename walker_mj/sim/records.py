@@ -52,7 +52,9 @@ class StepRecord:
         bounces: Times the touching-down foot lost contact during the impact or in the rebound
             right after it (within ``MujocoOptions.impact_max`` of the switch) (0 ideal).
         impact_slip: Slip of the touching-down foot's rolling contact point during the impact [m] (0 ideal).
-        stance_off_time: Time during the step with the stance foot off the floor [s] (0 ideal).
+        stance_off_time: Time during the step with the stance foot off the floor (no contact
+            force and its lowest point more than ``walker_mj.sim.contact.LIFT`` above the floor),
+            sampled at the control period away from touchdowns [s] (0 ideal).
         peak_motor_torque: Largest hip motor torque max(|u2 + u3|, |u2|) during the step [N m].
     """
 
