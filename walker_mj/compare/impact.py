@@ -222,7 +222,12 @@ class _Transient:
         self.trace_t, self.trace_f, self.trace_dq = [], [], []
 
     def momentum(self) -> np.ndarray:
-        """Total linear momentum (x, z) of the robot [N s] (subtree of the root body)."""
+        """Total linear momentum (x, z) of the robot now [N s] (subtree of the root body).
+
+        ``mj_forward`` first: after ``mj_step`` the derived quantities belong to the step's
+        start, one step behind ``qvel``; it changes no state.
+        """
+        mujoco.mj_forward(self.m, self.d)
         mujoco.mj_subtreeVel(self.m, self.d)
         return self.p.m_total * self.d.subtree_linvel[1][[0, 2]].copy()
 
@@ -234,8 +239,10 @@ class _Transient:
             else:
                 mujoco.mj_step(self.m, self.d)
                 self._after_step()
-            if not np.all(np.isfinite(self.d.qvel)):
-                raise SimulationError(f"impact transient: MuJoCo diverged at t={self.d.time:.4f} s")
+            bad = self.d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0
+            if bad or not np.all(np.isfinite(self.d.qvel)):
+                raise SimulationError(f"impact transient: MuJoCo diverged (bad accelerations) at t={self.d.time:.4f} s "
+                                      f"from the pre-impact state")
             self.trace_t.append(float(self.d.time))
             self.trace_f.append(self.feet.force(1))
             self.trace_dq.append(self.w.seed_state(1)[1].copy())
