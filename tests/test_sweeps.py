@@ -199,3 +199,36 @@ def test_tiny_basin_both_engines(gait, tmp_path):
     assert {r["inputs"]["engine"] for r in a["runs"]} == {"ideal", "mujoco"} and a["n_runs"] == 8
     assert (tmp_path / "basin.png").read_bytes()[:4] == b"\x89PNG"
     assert json.loads((tmp_path / "basin.json").read_text())["n_runs"] == 8
+
+
+def test_saturated_run_is_not_counted_as_survived():
+    """A run that walked with saturating motors is left out of the headline but counted in 'walked_saturating'."""
+    runs = [_run({"n_steps": 5, "push": {"step": 2, "phase": 0.5, "impulse": p}}, True) for p in (2.0, 4.0, 6.0)]
+    runs[1]["status"] = "saturated"
+    s = summarise("push", runs)
+    assert s["largest_push_survived"]["forward"]["0.5"] == 2.0
+    assert s["walked_saturating"]["largest_push_survived"]["forward"]["0.5"] == 6.0
+    assert s["n_saturated"] == 1
+
+
+def test_run_needing_more_than_the_limit_is_reported_saturated(gait):
+    """Under a motor limit below the design peak a walk is 'saturated': demand above the limit, applied within it."""
+    from walker_mj.robust.sweeps import run_case
+
+    limit = 0.8 * float(gait.metrics["max_torque_motor"])
+    r = run_case(gait, {"n_steps": 2, "torque_limit": limit})
+    assert r["status"] == "saturated" and "limit" in r["message"]
+    assert r["demand_peak_motor_torque"] > limit >= r["peak_motor_torque"] - 1e-9
+    assert r["saturated_ticks"] > 0
+
+
+def test_sweeps_run_under_the_default_motor_limit(gait):
+    """Without a stated limit every case carries LIMIT_FACTOR x the design peak motor torque; the torque sweep keeps its own."""
+    from walker_mj.robust.sweeps import LIMIT_FACTOR, sweep_limit
+
+    spec = tiny("slope")
+    limit = sweep_limit(gait, spec)
+    assert limit == pytest.approx(LIMIT_FACTOR * gait.metrics["max_torque_motor"])
+    assert all(c["torque_limit"] == limit for c in make_cases("slope", spec, limit))
+    tl = make_cases("torque_limit", tiny("torque_limit"), limit)
+    assert len({c["torque_limit"] for c in tl}) == len(tl) > 1

@@ -55,11 +55,14 @@ def joint_trajectories(run: RunResult, path: str | Path, title: str = "Joint tra
     for k in range(3):
         axes[0].plot(t, run.traj["q"][:, k], label=names[k])
         axes[1].plot(t, run.traj["dq"][:, k], label="d" + names[k])
-    for k in range(2):
-        axes[2].plot(t, run.traj["u"][:, k], label=f"u{k + 2}")
+    from walker_mj.model.actuation import to_motor
+
+    tau = to_motor(run.traj["u"])
+    for k, name in enumerate(("stance", "swing")):
+        axes[2].plot(t, tau[:, k], label=f"tau_{name}")
     axes[0].set_ylabel("angle [rad]")
     axes[1].set_ylabel("rate [rad/s]")
-    axes[2].set_ylabel("torque [N m]")
+    axes[2].set_ylabel("hip motor torque [N m]")
     axes[2].set_xlabel("t [s]")
     for ax in axes:
         ax.grid(alpha=0.3)

@@ -6,7 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from walker_mj.cli.common import add_gait_argument, pos_int, resolve_gait
+from walker_mj.cli.common import add_gait_argument, add_torque_limit_argument, pos_int, resolve_gait
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -22,6 +22,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="use a finished contact study (JSON from scripts/contact_study.py) instead of running it")
     p.add_argument("--study-steps", type=pos_int, default=100, help="steps per sweep point (default 100)")
     p.add_argument("--jobs", type=pos_int, default=2, help="worker processes for the sweep (default 2)")
+    add_torque_limit_argument(p)
     p.add_argument("--force", action="store_true", help="overwrite an existing report")
     p.set_defaults(func=run)
 
@@ -43,7 +44,8 @@ def run(args: argparse.Namespace) -> int:
     study = load_study(args.study_json) if args.study_json else bool(args.contact_study)
     print(f"[compare] gait '{gait.name or args.gait}', {args.steps} steps per engine -> {out}/", file=sys.stderr)
     metrics = build_report(gait, out, n_steps=args.steps, contact_study=study, study_steps=args.study_steps,
-                           jobs=args.jobs, progress=lambda s: print(s, file=sys.stderr))
+                           jobs=args.jobs, progress=lambda s: print(s, file=sys.stderr),
+                           torque_limit=args.torque_limit)
     print(f"{'measure':<56} {'target':>10} {'measured':>10}  met")
     for h in metrics["headline"]:
         fmt = (lambda v: f"{v:.2e}") if h["kind"] == "sci" else (lambda v: f"{100 * v:.2f} %")

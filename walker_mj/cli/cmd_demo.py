@@ -6,7 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from walker_mj.cli.common import pos_int
+from walker_mj.cli.common import add_torque_limit_argument, pos_int
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -15,6 +15,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", default="out/demo", help="output folder (default out/demo)")
     p.add_argument("--steps", type=pos_int, default=10, help="number of steps (default 10)")
     p.add_argument("--no-video", action="store_true", help="skip the video (videos/demo.mp4)")
+    add_torque_limit_argument(p)
     p.add_argument("--force", action="store_true", help="overwrite existing outputs")
     p.add_argument("--no-compare", action="store_true", help="skip the MuJoCo-vs-ideal report (compare/)")
     p.set_defaults(func=run)
@@ -37,7 +38,8 @@ def run(args: argparse.Namespace) -> int:
         check_output(out / name, getattr(args, "force", True))
     gait = default_gait()
     print(f"[demo] ideal hybrid model, gait '{gait.name}', {args.steps} steps", file=sys.stderr)
-    ideal = simulate("ideal", gait, args.steps)
+    limit = getattr(args, "torque_limit", None)
+    ideal = simulate("ideal", gait, args.steps, torque_limit=limit)
     print_table(ideal)
     atomic_write_json(out / "ideal_metrics.json", ideal.to_dict())
     phase_portrait([ideal], out / "phase_ideal.png")
@@ -46,15 +48,15 @@ def run(args: argparse.Namespace) -> int:
     ok = ideal.status == "ok"
     # ---- comparison report (issue 5, walker_mj.compare): keep this block separate
     if not getattr(args, "no_compare", False):
-        ok = demo_compare(gait, out) and ok
+        ok = demo_compare(gait, out, torque_limit=limit) and ok
     # ---- video (issue 6, walker_mj.render): keep this block last; pass runs already computed
     if not getattr(args, "no_video", False):
-        ok = demo_video(gait, out, args.steps, runs={"ideal": ideal}) and ok
+        ok = demo_video(gait, out, args.steps, runs={"ideal": ideal}, torque_limit=limit) and ok
     return 0 if ok else 1
 
 
 # ---------------------------------------------------------------------- comparison report (issue 5)
-def demo_compare(gait, out: Path, steps: int = 20) -> bool:
+def demo_compare(gait, out: Path, steps: int = 20, torque_limit: float | None = None) -> bool:
     """Write ``out/compare/`` (report.md, figures, metrics.json) and ``out/mujoco_metrics.json``.
 
     The comparison walks ``steps`` (>= 20) steps in both engines, without the contact
@@ -71,7 +73,7 @@ def demo_compare(gait, out: Path, steps: int = 20) -> bool:
     folder = out / "compare"
     print(f"[demo] comparison MuJoCo vs ideal model, {steps} steps -> {folder}/", file=sys.stderr)
     metrics = build_report(gait, folder, n_steps=max(20, steps), contact_study=False,
-                           progress=lambda s: print(s, file=sys.stderr))
+                           progress=lambda s: print(s, file=sys.stderr), torque_limit=torque_limit)
     atomic_write_json(out / "mujoco_metrics.json", json.loads((folder / "mujoco_run.json").read_text()))
     for h in metrics["headline"]:
         print(f"[demo]   {h['measure']}: {h['measured']:.3g} (target {h['target']:.3g}) "
@@ -82,7 +84,7 @@ def demo_compare(gait, out: Path, steps: int = 20) -> bool:
 
 
 # ---------------------------------------------------------------------- video (issue 6)
-def demo_video(gait, out: Path, steps: int, runs: dict | None = None) -> bool:
+def demo_video(gait, out: Path, steps: int, runs: dict | None = None, torque_limit: float | None = None) -> bool:
     """Render ``out/videos/demo.mp4``: the MuJoCo walk with the ideal model's ghost.
 
     Args:
@@ -102,7 +104,7 @@ def demo_video(gait, out: Path, steps: int, runs: dict | None = None) -> bool:
     path = out / "videos" / "demo.mp4"
     try:
         _, drawn = render_walk(gait, steps, path, 640, 480, 30.0, ghost=True, engine="mujoco", force=True,
-                               runs=runs, label="demo")
+                               runs=runs, label="demo", torque_limit=torque_limit)
     except RenderError as exc:
         print(f"[demo] error: video not rendered: {exc}", file=sys.stderr)
         return False

@@ -11,7 +11,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from walker_mj.cli.common import add_gait_argument, check_output, pos_float, pos_int, resolve_gait
+from walker_mj.cli.common import (add_gait_argument, add_torque_limit_argument, check_output, pos_float, pos_int,
+                                  resolve_gait)
 from walker_mj.exceptions import RenderError
 
 ENGINES = ("mujoco", "ideal")
@@ -42,13 +43,14 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="draw the ideal hybrid model's robot as a translucent second figure")
     p.add_argument("--engine", default="mujoco",
                    help=f"engine drawn as the robot: {', '.join(ENGINES)} (default mujoco)")
+    add_torque_limit_argument(p)
     p.add_argument("--force", action="store_true", help="overwrite an existing output")
     p.set_defaults(func=run)
 
 
 def render_walk(gait, steps: int, out: str | Path, width: int = 640, height: int = 480, fps: float = 30.0,
                 ghost: bool = False, engine: str = "mujoco", force: bool = True, runs: dict | None = None,
-                label: str = "render"):
+                label: str = "render", torque_limit: float | None = None):
     """Simulate (unless ``runs`` has them) and render; returns (VideoInfo, drawn RunResult).
 
     Args:
@@ -62,6 +64,7 @@ def render_walk(gait, steps: int, out: str | Path, width: int = 640, height: int
         force: Overwrite an existing output.
         runs: Already computed runs by engine name ({"ideal": .., "mujoco": ..}).
         label: Prefix of the progress lines.
+        torque_limit: Motor torque limit of the simulated runs [N m] (None: none).
     """
     from walker_mj.render.backend import ensure_backend
 
@@ -75,7 +78,7 @@ def render_walk(gait, steps: int, out: str | Path, width: int = 640, height: int
     for name in needed:
         if name not in runs:
             print(f"[{label}] simulating {steps} steps in the {name} engine", file=sys.stderr)
-            runs[name] = simulate(name, gait, steps)
+            runs[name] = simulate(name, gait, steps, torque_limit=torque_limit)
             print(f"[{label}] {name}: {runs[name].n_steps} steps, status {runs[name].status}"
                   + (f" ({runs[name].message})" if runs[name].message else ""), file=sys.stderr)
     drawn = runs[engine]
@@ -99,7 +102,7 @@ def run(args: argparse.Namespace) -> int:
     check_output(args.out, args.force)
     gait = resolve_gait(args.gait)
     _, drawn = render_walk(gait, args.steps, args.out, args.width, args.height, args.fps, args.ghost,
-                           args.engine, force=True)
+                           args.engine, force=True, torque_limit=args.torque_limit)
     if drawn.status != "ok":
         print(f"[render] note: the {drawn.engine} run ended early: {drawn.status} ({drawn.message})", file=sys.stderr)
         return 1

@@ -7,7 +7,8 @@ import json
 import sys
 from pathlib import Path
 
-from walker_mj.cli.common import add_gait_argument, check_output, pos_float, pos_int, resolve_gait
+from walker_mj.cli.common import (add_gait_argument, add_torque_limit_argument, check_output, pos_float, pos_int,
+                                  resolve_gait)
 
 ENGINES = ("ideal", "mujoco")
 
@@ -20,6 +21,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--steps", type=pos_int, default=10, help="number of steps (default 10)")
     p.add_argument("--kp", type=pos_float, default=3200.0, help="proportional gain [1/s^2] (default 3200)")
     p.add_argument("--kd", type=pos_float, default=320.0, help="derivative gain [1/s] (default 320)")
+    add_torque_limit_argument(p)
     p.add_argument("--json", dest="json_out", default=None, help="write the run's records to this JSON file")
     p.add_argument("--plots", default=None,
                    help="folder for the phase portrait and joint trajectory PNGs (default: the --json file's "
@@ -29,11 +31,20 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def simulate(engine: str, gait, steps: int, kp: float = 3200.0, kd: float = 320.0, progress=None):
+def simulate(engine: str, gait, steps: int, kp: float = 3200.0, kd: float = 320.0, progress=None,
+             torque_limit: float | None = None):
     """Run one engine on a gait from its post-impact state; returns a RunResult.
 
-    ``progress`` is an optional callable(str) called once per completed step.
+    ``progress`` is an optional callable(str) called once per completed step;
+    ``torque_limit`` [N m] saturates both hip motors (None: no limit); it is
+    recorded in the result's ``info``.
     """
+    run = _simulate(engine, gait, steps, kp, kd, progress, torque_limit)
+    run.info["torque_limit"] = torque_limit
+    return run
+
+
+def _simulate(engine: str, gait, steps: int, kp: float, kd: float, progress, torque_limit: float | None):
     from walker_mj.control.hzd import HZDController
     from walker_mj.model.three_link import ThreeLinkModel
 
@@ -41,12 +52,12 @@ def simulate(engine: str, gait, steps: int, kp: float = 3200.0, kd: float = 320.
         from walker_mj.sim.ideal import simulate_ideal
 
         model = ThreeLinkModel(gait.params)
-        ctrl = HZDController(model, gait.vc, kp=kp, kd=kd)
+        ctrl = HZDController(model, gait.vc, kp=kp, kd=kd, torque_limit=torque_limit)
         q0, dq0 = gait.post_impact_state()
         return simulate_ideal(model, ctrl, q0, dq0, steps, progress=progress)
     from walker_mj.sim.mujoco_sim import simulate_mujoco  # noqa: F401  (added with the MuJoCo engine)
 
-    return simulate_mujoco(gait, steps, kp=kp, kd=kd, progress=progress)
+    return simulate_mujoco(gait, steps, kp=kp, kd=kd, progress=progress, torque_limit=torque_limit)
 
 
 def check_feasible(gait) -> None:
@@ -66,13 +77,20 @@ def check_feasible(gait) -> None:
 
 
 def print_table(result, stream=None) -> None:
-    """Per-step period, step length and dq1- as a table (on ``stream``, default the current stdout)."""
+    """Per-step period, step length, dq1- and peak motor torque as a table (on ``stream``, default stdout).
+
+    With a torque limit in the run's info, a step whose peak reached it is marked ``limit``.
+    """
     stream = stream if stream is not None else sys.stdout
+    limit = result.info.get("torque_limit")
     print(f"{'step':>4} {'t_touchdown[s]':>14} {'period[s]':>10} {'length[m]':>10} {'dq1-[rad/s]':>12} "
-          f"{'peak|u|[Nm]':>11}", file=stream)
+          f"{'peak motor[Nm]':>14}", file=stream)
     for s in result.steps:
+        mark = " limit" if limit is not None and s.peak_torque >= limit * (1 - 1e-9) else ""
         print(f"{s.index:>4} {s.t_touchdown:>14.4f} {s.period:>10.4f} {s.step_length:>10.4f} {s.dq1_minus:>12.4f} "
-              f"{s.peak_torque:>11.2f}", file=stream)
+              f"{s.peak_torque:>14.2f}{mark}", file=stream)
+    if limit is not None:
+        print(f"motor torque limit: {limit:g} N m", file=stream)
     print(f"status: {result.status}" + (f" ({result.message})" if result.message else ""), file=stream)
 
 
@@ -93,7 +111,8 @@ def run(args: argparse.Namespace) -> int:
     from walker_mj.util.progress import Progress
 
     bar = Progress(args.steps, f"{args.engine} steps")
-    result = simulate(args.engine, gait, args.steps, args.kp, args.kd, progress=lambda _msg: bar.update())
+    result = simulate(args.engine, gait, args.steps, args.kp, args.kd, progress=lambda _msg: bar.update(),
+                      torque_limit=args.torque_limit)
     bar.close()
     print_table(result)
     if result.status != "ok":

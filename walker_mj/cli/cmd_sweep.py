@@ -13,7 +13,7 @@ import argparse
 import sys
 import time
 
-from walker_mj.cli.common import add_gait_argument, check_output, parse_int, pos_int, resolve_gait
+from walker_mj.cli.common import add_gait_argument, check_output, parse_int, pos_float, pos_int, resolve_gait
 
 KINDS = ("push", "slope", "mismatch", "noise", "torque_limit", "basin")
 
@@ -46,6 +46,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=_seed, default=0, help="base seed of the noise and random-mismatch samples")
     p.add_argument("--no-scuff-check", action="store_true",
                    help="do not end a run when the unarmed swing foot dips > 5 mm into the floor (only falls count)")
+    p.add_argument("--torque-limit", type=pos_float, default=None, metavar="L",
+                   help="motor torque limit of every run [N m] (default: 1.5 x the gait's design peak motor torque; "
+                        "a run that needs more saturates and is reported as 'saturated', not survived; "
+                        "not used by basin and torque_limit)")
     p.add_argument("--force", action="store_true", help="overwrite existing outputs")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
@@ -79,7 +83,8 @@ def run(args: argparse.Namespace) -> int:
     else:
         from walker_mj.robust.sweeps import SweepSpec, run_sweep
 
-        spec = SweepSpec(n=args.n or 9, seed=args.seed, steps=args.steps, scuff_check=not args.no_scuff_check)
+        spec = SweepSpec(n=args.n or 9, seed=args.seed, steps=args.steps, scuff_check=not args.no_scuff_check,
+                         torque_limit=args.torque_limit)
         run_sweep(args.kind, gait, spec, jobs=jobs, out=out, force=True, progress=not args.quiet)
     print(f"[sweep] {args.kind}: {time.perf_counter() - t0:.1f} s with {jobs} job(s)", file=sys.stderr)
     return 0

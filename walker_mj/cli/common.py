@@ -72,3 +72,10 @@ def check_output(path: str | Path | None, force: bool) -> None:
 
 
 __all__ = ["GaitError", "add_gait_argument", "check_output", "nonneg_int", "parse_float", "parse_int", "pos_float", "pos_int", "resolve_gait"]
+
+
+def add_torque_limit_argument(parser: argparse.ArgumentParser) -> None:
+    """The ``--torque-limit`` option: saturation of both hip motors [N m] (default: none)."""
+    parser.add_argument("--torque-limit", type=pos_float, default=None, metavar="L",
+                        help="motor torque limit [N m]: both hip motors saturate at |tau| <= L, in every engine "
+                             "(default: none)")

@@ -30,7 +30,8 @@ KP, KD = 3200.0, 320.0
 
 
 def run_mujoco_gait(gait, n_steps: int, settings: ContactSettings | None = None, kp: float = KP, kd: float = KD,
-                    q0=None, dq0=None, record_traj: bool = True, **option_overrides) -> RunResult:
+                    q0=None, dq0=None, record_traj: bool = True, torque_limit: float | None = None,
+                    **option_overrides) -> RunResult:
     """Walk a gait in MuJoCo with contact ``settings`` applied (default: the MJCF's options).
 
     Args:
@@ -40,23 +41,25 @@ def run_mujoco_gait(gait, n_steps: int, settings: ContactSettings | None = None,
         kp, kd: Output gains.
         q0, dq0: Initial state (default: the gait's post-impact state).
         record_traj: Keep the sampled trajectory.
+        torque_limit: Motor torque limit [N m] (None: none).
         **option_overrides: Fields of :class:`~walker_mj.sim.mujoco_sim.MujocoOptions`.
     """
     st = settings or ContactSettings()
     walker = st.walker(gait.params)
-    ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc, kp=kp, kd=kd)
+    ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc, kp=kp, kd=kd, torque_limit=torque_limit)
     if q0 is None:
         q0, dq0 = gait.post_impact_state()
     if st.foot_radius is not None:
         option_overrides.setdefault("foot_radius", float(st.foot_radius))
-    opt = MujocoOptions(record_traj=record_traj, **option_overrides)
+    opt = MujocoOptions(record_traj=record_traj, torque_limit=torque_limit, **option_overrides)
     return run_mujoco(walker, ctrl, q0, dq0, n_steps, opt)
 
 
-def run_ideal_gait(gait, n_steps: int, kp: float = KP, kd: float = KD, rtol: float = 1e-9) -> RunResult:
-    """Walk a gait in the ideal hybrid model from its post-impact state."""
+def run_ideal_gait(gait, n_steps: int, kp: float = KP, kd: float = KD, rtol: float = 1e-9,
+                   torque_limit: float | None = None) -> RunResult:
+    """Walk a gait in the ideal hybrid model from its post-impact state (motor limit [N m] optional)."""
     model = ThreeLinkModel(gait.params)
-    ctrl = HZDController(model, gait.vc, kp=kp, kd=kd)
+    ctrl = HZDController(model, gait.vc, kp=kp, kd=kd, torque_limit=torque_limit)
     q0, dq0 = gait.post_impact_state()
     return simulate_ideal(model, ctrl, q0, dq0, n_steps, rtol=rtol, atol=rtol)
 
@@ -306,7 +309,8 @@ TARGETS = {"period": 0.01, "step_length": 0.01, "dq1_minus": 0.02, "q_rms": 0.02
 
 def compare_closed_loop(gait, n_steps: int = 40, settings: ContactSettings | None = None, tail: int = 10,
                         poincare: bool = True, ideal_poincare_eigs: dict | None = None, grf: bool = True,
-                        ideal_rtol: float = 1e-9, progress=None) -> ClosedLoopComparison:
+                        ideal_rtol: float = 1e-9, progress=None,
+                        torque_limit: float | None = None) -> ClosedLoopComparison:
     """Run both engines ``n_steps`` steps from the gait's post-impact state and compare.
 
     Args:
@@ -320,12 +324,13 @@ def compare_closed_loop(gait, n_steps: int = 40, settings: ContactSettings | Non
         grf: Also compare the stance ground reaction force.
         ideal_rtol: Ideal integrator tolerance.
         progress: Optional callable(str) for progress lines.
+        torque_limit: Motor torque limit of both engines' walks [N m] (None: none).
     """
     say = progress or (lambda msg: None)
     say(f"ideal hybrid model: {n_steps} steps")
-    ideal = run_ideal_gait(gait, n_steps, rtol=ideal_rtol)
+    ideal = run_ideal_gait(gait, n_steps, rtol=ideal_rtol, torque_limit=torque_limit)
     say(f"MuJoCo: {n_steps} steps")
-    mj = run_mujoco_gait(gait, n_steps, settings)
+    mj = run_mujoco_gait(gait, n_steps, settings, torque_limit=torque_limit)
     ss_i, ss_m = steady_state(ideal, tail), steady_state(mj, tail)
     rms = phase_rms(ideal, mj, gait.vc)
     tail_rms = rms["q_rms"][-tail:] if rms["q_rms"] else [math.nan]

@@ -20,6 +20,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from walker_mj.model.actuation import to_motor  # noqa: E402
 from walker_mj.plots import save_figure, step_series  # noqa: E402
 from walker_mj.util.atomic import atomic_write_json, atomic_write_text  # noqa: E402
 
@@ -134,10 +135,11 @@ def fig_torques_grf(cmp, vc, path: Path) -> Path:
     for run, style, lab in ((cmp.ideal, "-", "ideal"), (cmp.mujoco, "--", "MuJoCo")):
         b = _last_block(run)
         s = vc.phase(run.traj["q"][b, 0])
-        for k in range(2):
-            axes[0].plot(s, run.traj["u"][b, k], style, color=f"C{k}", lw=1.1, label=f"u{k + 2} {lab}")
+        tau = to_motor(run.traj["u"][b])
+        for k, name in enumerate(("stance", "swing")):
+            axes[0].plot(s, tau[:, k], style, color=f"C{k}", lw=1.1, label=f"tau_{name} {lab}")
     axes[0].set_xlabel("phase s")
-    axes[0].set_ylabel("torque [N m]")
+    axes[0].set_ylabel("hip motor torque [N m]")
     axes[0].set_title("Controller torques, steady-state step")
     axes[0].legend(fontsize=7)
     axes[0].grid(alpha=0.3)
@@ -487,7 +489,8 @@ def write_markdown(metrics: dict, out: Path, have_study: bool) -> Path:
 
 # ---------------------------------------------------------------------- the whole report
 def build_report(gait, out: str | Path, n_steps: int = 40, settings=None, contact_study: bool | dict = False,
-                 study_steps: int = 100, jobs: int = 2, study_note: str = "", progress=None) -> dict:
+                 study_steps: int = 100, jobs: int = 2, study_note: str = "", progress=None,
+                 torque_limit: float | None = None) -> dict:
     """Run every comparison for ``gait`` and write ``out/report.md``, ``out/figures/*.png``, ``out/metrics.json``.
 
     Args:
@@ -500,6 +503,7 @@ def build_report(gait, out: str | Path, n_steps: int = 40, settings=None, contac
         jobs: Worker processes for the sweep.
         study_note: Extra text under the study table (e.g. the reasoning for the chosen defaults).
         progress: Optional callable(str) for progress lines.
+        torque_limit: Motor torque limit of the closed-loop walks [N m] (None: none).
 
     Returns:
         The metrics dict (also written to ``metrics.json``).
@@ -534,7 +538,9 @@ def build_report(gait, out: str | Path, n_steps: int = 40, settings=None, contac
     metrics["impact"] = {"walking": imp.metrics(), "breakdown": impact.impact_breakdown(gait, settings),
                          "phase_sensitivity": impact.phase_sensitivity(gait, settings)}
     say(f"[compare] closed loop: {n_steps} steps in each engine, Poincare maps, ground force")
-    cmp = cl.compare_closed_loop(gait, n_steps, settings, progress=lambda s: say(f"[compare]   {s}"))
+    cmp = cl.compare_closed_loop(gait, n_steps, settings, progress=lambda s: say(f"[compare]   {s}"),
+                                 torque_limit=torque_limit)
+    metrics["torque_limit"] = torque_limit
     metrics["closed_loop"] = cmp.metrics
     mj_run = cmp.mujoco
     study = None

@@ -18,14 +18,24 @@ each walked by :func:`run_case` in MuJoCo under the HZD controller of the gait
 * ``noise``: ``{"sigma_q": .., "sigma_dq": .., "seed": ..}``, white Gaussian
   noise [rad, rad/s] added to the seed coordinates (q, dq) the controller is
   given at every control period (the fall/arming logic sees the true state);
-* ``torque_limit``: motor torque saturation L [N m]: the hip actuators'
-  ``ctrlrange`` is set to [-L, L] (MuJoCo clamps) and the controller saturates
-  its outputs |u_i| <= L too;
+* ``torque_limit``: motor torque saturation L [N m]: the controller clips both
+  hip motor torques to [-L, L] and the hip actuators' ``ctrlrange`` is set to
+  [-L, L] too (MuJoCo clamps).  Every sweep runs under a stated motor limit,
+  :data:`LIMIT_FACTOR` times the gait's design peak motor torque unless the spec
+  names one (``SweepSpec.torque_limit``), and records it in each case;
 * ``scuff_check``: False turns MuJoCo's scuff status off (the unarmed swing
   foot may then pass through the floor, as in the ideal model; only falls,
   divergence and missed impacts end a run).  On by default: the shipped gaits
   pass mid-stance with zero nominal clearance, so a few millimetres of swing-foot
   tracking error already count as a scuff (the run's default 5 mm tolerance).
+
+Outcomes: ``ok`` (walked every step without ever needing more torque than the
+limit), ``saturated`` (walked every step, but the controller demanded more than
+the limit and the motors saturated: not counted as survived), or the engine's
+failure status.  Every run reports its peak applied and demanded motor torque.
+The headline figures count ``ok`` runs; the ``walked_saturating`` ones count
+``saturated`` runs as walking too (the ``torque_limit`` sweep, whose point is
+saturation, counts them as walking).
 
 Runs go through :func:`walker_mj.robust.runner.run_tasks` (a process pool by
 default, or any ``concurrent.futures.Executor``); the JSON of a sweep depends only
@@ -60,6 +70,15 @@ MISMATCH_FIELDS = ("m", "m_hip", "m_torso", "l", "r")
 
 PUSH_STEP = 2
 """Index of the step during which a push is applied (steps 0..1 settle the MuJoCo gait)."""
+
+LIMIT_FACTOR = 1.5
+"""Default motor torque limit of a sweep, as a multiple of the gait's design peak motor torque.
+
+A motor sized for the designed gait with 50 % headroom: the unperturbed MuJoCo walk of
+the default gait needs 1.03x its design peak with the impact-aware outputs (1.56x
+without), so the nominal walk never saturates while a perturbation that needs more
+than half again the design torque shows up as such.  For the default gait (design
+peak 38.8 N m) the limit is 58.2 N m."""
 
 
 # ------------------------------------------------------------------ one run
@@ -131,7 +150,8 @@ def setup_case(gait: Gait, case: dict, kp: float = 3200.0, kd: float = 320.0):
     if limit is not None:
         m.actuator_ctrllimited[:] = 1
         m.actuator_ctrlrange[:] = (-float(limit), float(limit))
-    ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc, kp=kp, kd=kd, torque_limit=limit)
+    ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc, kp=kp, kd=kd, torque_limit=limit,
+                         **({"correction_phase": case["correction_phase"]} if "correction_phase" in case else {}))
     hooks: dict[str, Any] = {}
     push = case.get("push")
     if push:
@@ -162,6 +182,8 @@ def walk_mujoco(gait: Gait, case: dict, q0=None, dq0=None, kp: float = 3200.0, k
     run = run_mujoco(walker, ctrl, q0, dq0, int(case["n_steps"]), opt, **hooks)
     if "hook" in hooks:
         run.info["push_time"] = hooks["hook"].t_applied
+    run.info["saturated_ticks"] = ctrl.n_saturated
+    run.info["demand_peak_motor_torque"] = ctrl.demand_peak
     return run
 
 
@@ -191,11 +213,20 @@ def run_case(gait: Gait, case: dict) -> dict:
         except WalkerError as exc:
             return {"inputs": case, "status": "error", "steps": 0, "message": str(exc)}
     out = {"inputs": case, "status": run.status, "steps": run.n_steps, "message": run.message}
+    limit = case.get("torque_limit")
     if run.steps:
         last = run.steps[-1]
         out["last_dq1_minus"] = float(last.dq1_minus)
         out["last_period"] = float(last.period)
-        out["max_peak_torque"] = float(max(s.peak_torque for s in run.steps))
+        out["peak_motor_torque"] = float(max(s.peak_torque for s in run.steps))
+    if limit is not None:
+        demand, ticks = float(run.info["demand_peak_motor_torque"]), int(run.info["saturated_ticks"])
+        out["demand_peak_motor_torque"] = demand
+        out["saturated_ticks"] = ticks
+        if run.status == "ok" and ticks:
+            out["status"] = "saturated"
+            out["message"] = (f"walked, but needed {demand:.1f} N m against the {limit:g} N m motor limit "
+                              f"(saturated at {ticks} control ticks)")
     if "push_time" in run.info:
         out["push_time"] = run.info["push_time"]
     return out
@@ -226,6 +257,9 @@ class SweepSpec:
         steps: Steps to walk (None: the kind's default: push 20 after the push,
             slope 50, others 20).
         scuff_check: Count a scuff of the unarmed swing foot as a failure.
+        torque_limit: Motor torque limit of every run [N m] (None: :data:`LIMIT_FACTOR`
+            times the gait's design peak motor torque); the ``torque_limit`` sweep
+            sets its own per run.
     """
 
     n: int = 9
@@ -245,19 +279,43 @@ class SweepSpec:
     torque_max: float = 40.0
     steps: int | None = None
     scuff_check: bool = True
+    torque_limit: float | None = None
 
 
 def _grid(lo: float, hi: float, n: int) -> list[float]:
     return [float(round(v, 10)) for v in np.linspace(lo, hi, n)]
 
 
-def make_cases(kind: str, spec: SweepSpec) -> list[dict]:
-    """The list of cases of a sweep (deterministic in ``spec``)."""
+def make_cases(kind: str, spec: SweepSpec, torque_limit: float | None = None) -> list[dict]:
+    """The list of cases of a sweep (deterministic in ``spec``), each under ``torque_limit`` [N m].
+
+    ``torque_limit`` defaults to ``spec.torque_limit``; the ``torque_limit`` sweep's
+    cases keep their own.
+    """
     cases = _make_cases(kind, spec)
-    if not spec.scuff_check:
-        for c in cases:
+    limit = spec.torque_limit if torque_limit is None else torque_limit
+    for c in cases:
+        if not spec.scuff_check:
             c["scuff_check"] = False
+        if limit is not None:
+            c.setdefault("torque_limit", float(limit))
     return cases
+
+
+def design_peak(gait: Gait) -> float:
+    """The gait's design peak motor torque [N m] (its metrics, else the closed-form orbit's)."""
+    if "max_torque_motor" in gait.metrics:
+        return float(gait.metrics["max_torque_motor"])
+    from walker_mj.gait.optimize import evaluate_gait
+
+    return float(evaluate_gait(gait)[1]["max_torque_motor"])
+
+
+def sweep_limit(gait: Gait, spec: SweepSpec) -> float:
+    """The motor torque limit a sweep runs under [N m] (see :data:`LIMIT_FACTOR`)."""
+    if spec.torque_limit is not None:
+        return float(spec.torque_limit)
+    return LIMIT_FACTOR * design_peak(gait)
 
 
 def _make_cases(kind: str, spec: SweepSpec) -> list[dict]:
@@ -307,7 +365,13 @@ def _make_cases(kind: str, spec: SweepSpec) -> list[dict]:
 
 # ------------------------------------------------------------------ summaries
 def _ok(r: dict) -> bool:
+    """Survived: walked every step within the motor limit."""
     return r["status"] == "ok"
+
+
+def _walked(r: dict) -> bool:
+    """Walked every step, possibly with saturating motors."""
+    return r["status"] in ("ok", "saturated")
 
 
 def _largest_contiguous(values: Sequence[float], ok: Sequence[bool]) -> float:
@@ -321,7 +385,23 @@ def _largest_contiguous(values: Sequence[float], ok: Sequence[bool]) -> float:
 
 
 def summarise(kind: str, runs: list[dict]) -> dict:
-    """Headline numbers of a sweep from its runs."""
+    """Headline numbers of a sweep from its runs (``ok`` runs), the same counting ``saturated`` ones as walking,
+    and the peak motor torque over the runs."""
+    if kind == "torque_limit":
+        out = _summarise(kind, runs, _walked)
+    else:
+        out = _summarise(kind, runs, _ok)
+        out["walked_saturating"] = _summarise(kind, runs, _walked)
+    peaks = [r["peak_motor_torque"] for r in runs if "peak_motor_torque" in r]
+    out["peak_motor_torque_max"] = max(peaks) if peaks else None
+    out["n_saturated"] = sum(r["status"] == "saturated" for r in runs)
+    limits = sorted({r["inputs"]["torque_limit"] for r in runs if r["inputs"].get("torque_limit") is not None})
+    out["torque_limit"] = limits[0] if len(limits) == 1 else None
+    return out
+
+
+def _summarise(kind: str, runs: list[dict], _ok) -> dict:
+    """Headline numbers of a sweep, a run counting as a success when ``_ok(run)``."""
     if kind == "push":
         out = {}
         for direction, sgn in (("forward", 1.0), ("backward", -1.0)):
@@ -381,13 +461,16 @@ def summarise(kind: str, runs: list[dict]) -> dict:
 
 
 def summary_lines(kind: str, summary: dict) -> list[str]:
-    """A short human-readable table of the headline numbers."""
+    """A short human-readable table of the headline numbers (within the motor limit, and walked saturating)."""
     lines = []
+    sat = summary.get("walked_saturating")
     if kind == "push":
-        lines.append(f"{'phase':>6} {'forward[N s]':>13} {'backward[N s]':>14}")
+        lines.append(f"{'phase':>6} {'forward[N s]':>13} {'backward[N s]':>14}   (walked saturating: fwd / bwd)")
         s = summary["largest_push_survived"]
+        w = sat["largest_push_survived"] if sat else s
         for ph in s["forward"]:
-            lines.append(f"{ph:>6} {s['forward'][ph]:>13.2f} {s['backward'][ph]:>14.2f}")
+            lines.append(f"{ph:>6} {s['forward'][ph]:>13.2f} {s['backward'][ph]:>14.2f}   "
+                         f"({w['forward'][ph]:.2f} / {w['backward'][ph]:.2f})")
     elif kind == "slope":
         rng = summary["slope_range_deg"]
         lines.append("slope range walked for %s steps: %s" % (
@@ -405,12 +488,20 @@ def summary_lines(kind: str, summary: dict) -> list[str]:
     elif kind == "torque_limit":
         v = summary["lowest_torque_limit_walking"]
         lines.append("lowest torque limit that walks: " + ("none in range" if v is None else f"{v:.2f} N m"))
+    if sat and kind in ("slope", "mismatch", "noise"):
+        lines += [f"walked saturating: {line.strip()}" for line in summary_lines(kind, sat)[-2:]]
+    if summary.get("peak_motor_torque_max") is not None:
+        lines.append(f"peak motor torque over the runs: {summary['peak_motor_torque_max']:.1f} N m; "
+                     f"{summary['n_saturated']} run(s) walked with saturating motors")
     return lines
 
 
 # ------------------------------------------------------------------ plots
-def plot_sweep(kind: str, runs: list[dict], path: str | Path, title: str = "") -> Path:
-    """Survival map or curve of a sweep as a small PNG."""
+def plot_sweep(kind: str, runs: list[dict], path: str | Path, title: str = "", note: str = "") -> Path:
+    """Survival map or curve of a sweep as a small PNG (``note`` is appended to the default title).
+
+    Runs that walked with saturating motors count as failed (0) in the maps and are
+    drawn orange in the curves."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -429,7 +520,8 @@ def plot_sweep(kind: str, runs: list[dict], path: str | Path, title: str = "") -
                 p = r["inputs"]["push"]
                 if math.copysign(1.0, p["impulse"]) != sgn:
                     continue
-                grid[mags.index(abs(p["impulse"])), phases.index(p["phase"])] = r["steps"] / need
+                grid[mags.index(abs(p["impulse"])), phases.index(p["phase"])] = r["steps"] / need if \
+                    r["status"] != "saturated" else 0.0
             im = ax.imshow(grid, origin="lower", aspect="auto", cmap="RdYlGn", vmin=0, vmax=1,
                            extent=(-0.5, len(phases) - 0.5, mags[0] - 0.5 * (mags[1] - mags[0]) if len(mags) > 1 else 0,
                                    mags[-1] + 0.5 * (mags[1] - mags[0]) if len(mags) > 1 else 1))
@@ -442,7 +534,7 @@ def plot_sweep(kind: str, runs: list[dict], path: str | Path, title: str = "") -
         fig, ax = plt.subplots(figsize=(5.6, 3.4), layout="constrained")
         a = [r["inputs"]["slope_deg"] for r in runs]
         st = [r["steps"] for r in runs]
-        col = ["C2" if _ok(r) else "C3" for r in runs]
+        col = [_colour(r) for r in runs]
         ax.plot(a, st, "-", color="0.6", lw=0.8)
         ax.scatter(a, st, c=col, zorder=3, s=22)
         ax.set_xlabel("ground slope [deg] (positive uphill)")
@@ -486,18 +578,23 @@ def plot_sweep(kind: str, runs: list[dict], path: str | Path, title: str = "") -
         lim = [r["inputs"]["torque_limit"] for r in runs]
         st = [r["steps"] for r in runs]
         ax.plot(lim, st, "-", color="0.6", lw=0.8)
-        ax.scatter(lim, st, c=["C2" if _ok(r) else "C3" for r in runs], zorder=3, s=22)
+        ax.scatter(lim, st, c=[_colour(r) for r in runs], zorder=3, s=22)
         ax.set_xlabel("motor torque limit [N m]")
         ax.set_ylabel("steps walked")
     else:
         raise WalkerError(f"unknown sweep kind '{kind}'")
     default = {"push": "MuJoCo: horizontal push on the torso during step %d" % PUSH_STEP,
-               "slope": "MuJoCo: constant ground slope (green: walked all steps)",
+               "slope": "MuJoCo: ground slope (green: walked, orange: saturated)",
                "mismatch": "MuJoCo: plant parameters differ from the controller's model",
                "noise": "MuJoCo: white measurement noise on (q, dq) given to the controller",
-               "torque_limit": "MuJoCo: motor torque limit (green: walked all steps)"}[kind]
-    fig.suptitle(title or default, fontsize=10)
+               "torque_limit": "MuJoCo: motor torque limit (green/orange: walked, orange: saturating)"}[kind]
+    fig.suptitle(title or default + note, fontsize=9)
     return save_figure(fig, path)
+
+
+def _colour(r: dict) -> str:
+    """Green: walked within the limit; orange: walked with saturating motors; red: failed."""
+    return "C2" if _ok(r) else ("C1" if r["status"] == "saturated" else "C3")
 
 
 # ------------------------------------------------------------------ the sweep driver
@@ -539,20 +636,31 @@ def run_sweep(kind: str, gait: Gait, spec: SweepSpec | None = None, jobs: int = 
     if paths:
         for p in paths:
             check_writable(p, force)
-    cases = make_cases(kind, spec)
+    peak = design_peak(gait)
+    limit = sweep_limit(gait, spec)
+    cases = make_cases(kind, spec, limit)
     runs = run_tasks(run_case, [{"gait": gait, "case": c} for c in cases], jobs=jobs, executor=executor,
                      label=f"sweep {kind}", progress=progress)
     summary = summarise(kind, runs)
     doc = {"kind": kind, "engine": "mujoco", "gait": {"name": gait.name, "fingerprint": gait_fingerprint(gait)},
-           "spec": dataclasses.asdict(spec), "summary": summary, "n_runs": len(runs), "runs": runs}
+           "spec": dataclasses.asdict(spec),
+           "motor_torque_limit": {"limit": None if kind == "torque_limit" else limit, "design_peak": peak,
+                                  "rule": ("swept" if kind == "torque_limit" else "as given" if spec.torque_limit
+                                           is not None else f"{LIMIT_FACTOR:g} x the gait's design peak"),
+                                  "unit": "N m (each hip motor)"},
+           "summary": summary, "n_runs": len(runs), "runs": runs}
     if paths:
         atomic_write_json(paths[0], doc, force=True)
-        plot_sweep(kind, runs, paths[1])
+        note = "" if kind == "torque_limit" else f", motor limit {limit:.1f} N m ({limit / peak:.2f}x design peak)"
+        plot_sweep(kind, runs, paths[1], note=note)
     if stream == "stdout":
         stream = sys.stdout
     if stream is not None:
         n_ok = sum(map(_ok, runs))
-        print(f"sweep {kind}: {len(runs)} runs, {n_ok} walked all their steps", file=stream)
+        n_sat = sum(r["status"] == "saturated" for r in runs)
+        lim = "" if kind == "torque_limit" else f" under a {limit:.1f} N m motor limit ({limit / peak:.2f}x design peak)"
+        print(f"sweep {kind}: {len(runs)} runs{lim}, {n_ok} walked all their steps within it, {n_sat} walked with "
+              f"saturating motors", file=stream)
         for line in summary_lines(kind, summary):
             print("  " + line, file=stream)
         if paths:
