@@ -506,8 +506,9 @@ def summary_lines(kind: str, summary: dict) -> list[str]:
 def plot_sweep(kind: str, runs: list[dict], path: str | Path, title: str = "", note: str = "") -> Path:
     """Survival map or curve of a sweep as a small PNG (``note`` is appended to the default title).
 
-    Runs that walked with saturating motors count as failed (0) in the maps and are
-    drawn orange in the curves."""
+    Runs that walked with saturating motors are marked x in the push maps and drawn
+    orange in the curves; the noise curves show the fraction walking within the limit and
+    the fraction walking at all."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -526,14 +527,15 @@ def plot_sweep(kind: str, runs: list[dict], path: str | Path, title: str = "", n
                 p = r["inputs"]["push"]
                 if math.copysign(1.0, p["impulse"]) != sgn:
                     continue
-                grid[mags.index(abs(p["impulse"])), phases.index(p["phase"])] = r["steps"] / need if \
-                    r["status"] != "saturated" else 0.0
+                grid[mags.index(abs(p["impulse"])), phases.index(p["phase"])] = r["steps"] / need
+                if r["status"] == "saturated":
+                    ax.plot(phases.index(p["phase"]), abs(p["impulse"]), "x", color="k", ms=4, mew=0.8)
             im = ax.imshow(grid, origin="lower", aspect="auto", cmap="RdYlGn", vmin=0, vmax=1,
                            extent=(-0.5, len(phases) - 0.5, mags[0] - 0.5 * (mags[1] - mags[0]) if len(mags) > 1 else 0,
                                    mags[-1] + 0.5 * (mags[1] - mags[0]) if len(mags) > 1 else 1))
             ax.set_xticks(range(len(phases)), [f"{p:g}" for p in phases])
             ax.set_xlabel("gait phase s of the push")
-            ax.set_title(f"{name} push")
+            ax.set_title(f"{name} push (x: walked with saturating motors)", fontsize=9)
         axes[0].set_ylabel("impulse on the torso [N s]")
         fig.colorbar(im, ax=axes, label="fraction of steps walked")
     elif kind == "slope":
@@ -552,7 +554,10 @@ def plot_sweep(kind: str, runs: list[dict], path: str | Path, title: str = "", n
             sel = [r for r in runs if r["inputs"].get("group") == "one" and f in r["inputs"]["plant"]]
             sc = [100 * (r["inputs"]["plant"][f] - 1) for r in sel]
             axes[0].plot(sc, [r["steps"] + 0.25 * (i - 2) for r in sel], "o-", ms=3, lw=1, label=f)
-        axes[0].set_xlabel("plant parameter error [%]")
+            sat = [(x, r["steps"] + 0.25 * (i - 2)) for x, r in zip(sc, sel) if r["status"] == "saturated"]
+            if sat:
+                axes[0].plot(*zip(*sat), "x", color="k", ms=5, mew=0.8)
+        axes[0].set_xlabel("plant parameter error [%] (x: walked with saturating motors)")
         axes[0].set_ylabel("steps walked")
         axes[0].legend(fontsize=7)
         grid = [r for r in runs if r["inputs"].get("group") == "map"]
@@ -574,8 +579,10 @@ def plot_sweep(kind: str, runs: list[dict], path: str | Path, title: str = "", n
         for ax, (channel, key, unit) in zip(axes, (("q", "sigma_q", "rad"), ("dq", "sigma_dq", "rad/s"))):
             sel = [r for r in runs if r["inputs"]["channel"] == channel]
             lv = sorted({r["inputs"]["noise"][key] for r in sel})
-            frac = [np.mean([_ok(r) for r in sel if r["inputs"]["noise"][key] == s]) for s in lv]
-            ax.plot([0] + lv, [1.0] + frac, "o-", ms=4)
+            for pred, lab, c in ((_ok, "within the limit", "C2"), (_walked, "walked (saturating too)", "C1")):
+                frac = [np.mean([pred(r) for r in sel if r["inputs"]["noise"][key] == s]) for s in lv]
+                ax.plot([0] + lv, [1.0] + frac, "o-", ms=4, color=c, label=lab)
+            ax.legend(fontsize=7, loc="center right")
             ax.set_ylim(-0.05, 1.05)
             ax.set_xlabel(f"noise std on {'angles' if channel == 'q' else 'rates'} [{unit}]")
             ax.set_ylabel("fraction of seeded runs walking")
