@@ -52,7 +52,8 @@ def load_gait(name_or_path: str | Path | Gait) -> Gait:
 
 
 def simulate(gait: str | Path | Gait = "default", engine: str = "ideal", steps: int = 10, settings: Any = None,
-             gains=None, controller=None, progress: Callable[[str], None] | None = None):
+             gains=None, controller=None, progress: Callable[[str], None] | None = None,
+             torque_limit: float | None = None):
     """Walk a gait from its post-impact state in one engine; returns a :class:`~walker_mj.sim.records.RunResult`.
 
     Args:
@@ -67,6 +68,8 @@ def simulate(gait: str | Path | Gait = "default", engine: str = "ideal", steps: 
         gains: HZD :class:`~walker_mj.control.gains.Gains` (default ``DEFAULT_GAINS``).
         controller: Any :class:`~walker_mj.control.base.Controller` instead of the gait's HZD one.
         progress: Optional callable(str), called once per step.
+        torque_limit: Motor torque limit [N m] of the gait's HZD controller in every engine
+            (MuJoCo: also the actuators' forcerange; None: MuJoCo's settings' limit, else none).
     """
     from walker_mj.control.gains import DEFAULT_GAINS
 
@@ -79,18 +82,21 @@ def simulate(gait: str | Path | Gait = "default", engine: str = "ideal", steps: 
         from walker_mj.sim.ideal import simulate_ideal
 
         kw = dict(settings or {})
-        ctrl = controller if controller is not None else g.controller(gains)
+        ctrl = controller if controller is not None else g.controller(gains, torque_limit=torque_limit)
         return simulate_ideal(g.model(), ctrl, q0, dq0, steps, progress=progress, **kw)
     if engine == "drake":
         from walker_mj.sim.drake_sim import simulate_drake
 
         if controller is not None or settings is not None:
             raise WalkerError("the drake engine takes the gait's HZD controller and its own contact settings")
+        if torque_limit is not None:
+            raise WalkerError("the drake engine has no torque limit yet")
         return simulate_drake(g, steps, kp=gains.kp, kd=gains.kd, progress=progress)
     from walker_mj.sim.mujoco_model import MujocoWalker
-    from walker_mj.sim.mujoco_sim import OrbitReference, run_mujoco
+    from walker_mj.sim.mujoco_sim import OrbitReference, plant_settings, run_mujoco
 
     st, opt = mujoco_settings(settings)
+    st = plant_settings(g.params, st, **({} if torque_limit is None else {"torque_limit": float(torque_limit)}))
     ctrl = controller if controller is not None else g.controller(gains, torque_limit=st.torque_limit)
     walker = MujocoWalker(g.params, scene=True, settings=st)
     return run_mujoco(walker, ctrl, q0, dq0, steps, opt, progress=progress, reference=OrbitReference.from_gait(g))

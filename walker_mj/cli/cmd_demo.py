@@ -6,7 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from walker_mj.cli.common import pos_int
+from walker_mj.cli.common import add_torque_limit_argument, pos_int
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -15,6 +15,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", default="out/demo", help="output folder (default out/demo)")
     p.add_argument("--steps", type=pos_int, default=10, help="number of steps (default 10)")
     p.add_argument("--no-video", action="store_true", help="skip the video (<out>/videos/demo.mp4)")
+    add_torque_limit_argument(p)
     p.add_argument("--force", action="store_true", help="overwrite existing outputs")
     p.add_argument("--no-compare", action="store_true",
                    help="skip the MuJoCo-vs-ideal report (<out>/compare/, at least 20 steps per engine)")
@@ -44,7 +45,8 @@ def run(args: argparse.Namespace) -> int:
     quiet = getattr(args, "quiet", False)
     note = (lambda text: None) if quiet else (lambda text: print(text, file=sys.stderr))
     note(f"[demo] ideal hybrid model, gait '{gait.name}', {args.steps} steps")
-    ideal = simulate("ideal", gait, args.steps)
+    limit = getattr(args, "torque_limit", None)
+    ideal = simulate("ideal", gait, args.steps, torque_limit=limit)
     print_table(ideal)
     atomic_write_json(out / "ideal_metrics.json", ideal.to_dict())
     phase_portrait([ideal], out / "phase_ideal.png")
@@ -53,15 +55,15 @@ def run(args: argparse.Namespace) -> int:
     ok = ideal.status == "ok"
     # ---- comparison report (issue 5, walker_mj.compare): keep this block separate
     if not getattr(args, "no_compare", False):
-        ok = demo_compare(gait, out, quiet=quiet) and ok
+        ok = demo_compare(gait, out, quiet=quiet, torque_limit=limit) and ok
     # ---- video (issue 6, walker_mj.render): keep this block last; pass runs already computed
     if not getattr(args, "no_video", False):
-        ok = demo_video(gait, out, args.steps, runs={"ideal": ideal}, quiet=quiet) and ok
+        ok = demo_video(gait, out, args.steps, runs={"ideal": ideal}, quiet=quiet, torque_limit=limit) and ok
     return 0 if ok else 1
 
 
 # ---------------------------------------------------------------------- comparison report (issue 5)
-def demo_compare(gait, out: Path, steps: int = 20, quiet: bool = False) -> bool:
+def demo_compare(gait, out: Path, steps: int = 20, quiet: bool = False, torque_limit: float | None = None) -> bool:
     """Write ``out/compare/`` (report.md, figures, metrics.json) and ``out/mujoco_metrics.json``.
 
     The comparison walks ``steps`` (>= 20) steps in both engines, without the contact
@@ -78,7 +80,8 @@ def demo_compare(gait, out: Path, steps: int = 20, quiet: bool = False) -> bool:
     folder = out / "compare"
     note = (lambda text: None) if quiet else (lambda text: print(text, file=sys.stderr))
     note(f"[demo] comparison MuJoCo vs ideal model, {steps} steps -> {folder}/")
-    metrics = build_report(gait, folder, n_steps=max(20, steps), contact_study=False, progress=note)
+    metrics = build_report(gait, folder, n_steps=max(20, steps), contact_study=False, progress=note,
+                           torque_limit=torque_limit)
     atomic_write_json(out / "mujoco_metrics.json", json.loads((folder / "mujoco_run.json").read_text()))
     for h in metrics["headline"]:
         note(f"[demo]   {h['measure']}: {h['measured']:.3g} (target {h['target']:.3g}) "
@@ -89,7 +92,8 @@ def demo_compare(gait, out: Path, steps: int = 20, quiet: bool = False) -> bool:
 
 
 # ---------------------------------------------------------------------- video (issue 6)
-def demo_video(gait, out: Path, steps: int, runs: dict | None = None, quiet: bool = False) -> bool:
+def demo_video(gait, out: Path, steps: int, runs: dict | None = None, quiet: bool = False,
+               torque_limit: float | None = None) -> bool:
     """Render ``out/videos/demo.mp4``: the MuJoCo walk with the ideal model's ghost.
 
     Args:
@@ -110,7 +114,7 @@ def demo_video(gait, out: Path, steps: int, runs: dict | None = None, quiet: boo
     path = out / "videos" / "demo.mp4"
     try:
         _, drawn = render_walk(gait, steps, path, 640, 480, 30.0, ghost=True, engine="mujoco", force=True,
-                               runs=runs, label="demo", quiet=quiet)
+                               runs=runs, label="demo", quiet=quiet, torque_limit=torque_limit)
     except RenderError as exc:
         print(f"[demo] error: video not rendered: {exc}", file=sys.stderr)
         return False

@@ -11,7 +11,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from walker_mj.cli.common import add_gait_argument, check_output, pos_float, pos_int, resolve_gait
+from walker_mj.cli.common import (add_gait_argument, add_torque_limit_argument, check_output, pos_float, pos_int,
+                                  resolve_gait)
 from walker_mj.cli.mujoco_args import add_settings_args, settings_from_args
 from walker_mj.exceptions import RenderError
 
@@ -43,6 +44,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="draw the ideal hybrid model's robot as a translucent second figure")
     p.add_argument("--engine", default="mujoco",
                    help=f"engine drawn as the robot: {', '.join(ENGINES)} (default mujoco)")
+    add_torque_limit_argument(p)
     p.add_argument("--force", action="store_true", help="overwrite an existing output")
     add_settings_args(p)
     p.add_argument("--quiet", action="store_true", help="no progress on stderr (errors are still reported)")
@@ -51,7 +53,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def render_walk(gait, steps: int, out: str | Path, width: int = 640, height: int = 480, fps: float = 30.0,
                 ghost: bool = False, engine: str = "mujoco", force: bool = True, runs: dict | None = None,
-                label: str = "render", settings=None, quiet: bool = False):
+                label: str = "render", settings=None, quiet: bool = False, torque_limit: float | None = None):
     """Simulate (unless ``runs`` has them) and render; returns (VideoInfo, drawn RunResult).
 
     Args:
@@ -67,6 +69,7 @@ def render_walk(gait, steps: int, out: str | Path, width: int = 640, height: int
         label: Prefix of the progress lines.
         settings: MuJoCo settings of the MuJoCo run (default: the MJCF's).
         quiet: No progress lines on stderr.
+        torque_limit: Motor torque limit of the simulated runs [N m] (None: none).
     """
     from walker_mj.render.backend import ensure_backend
 
@@ -84,7 +87,7 @@ def render_walk(gait, steps: int, out: str | Path, width: int = 640, height: int
     for name in needed:
         if name not in runs:
             note(f"simulating {steps} steps in the {name} engine")
-            runs[name] = simulate(name, gait, steps, settings=settings)
+            runs[name] = simulate(name, gait, steps, settings=settings, torque_limit=torque_limit)
             note(f"{name}: {runs[name].n_steps} steps, status {runs[name].status}"
                  + (f" ({runs[name].message})" if runs[name].message else ""))
     drawn = runs[engine]
@@ -111,7 +114,8 @@ def run(args: argparse.Namespace) -> int:
     settings = settings_from_args(args)
     gait = resolve_gait(args.gait)
     _, drawn = render_walk(gait, args.steps, args.out, args.width, args.height, args.fps, args.ghost,
-                           args.engine, force=True, settings=settings, quiet=args.quiet)
+                           args.engine, force=True, settings=settings, quiet=args.quiet,
+                           torque_limit=args.torque_limit)
     if drawn.status != "ok":
         print(f"[render] note: the {drawn.engine} run ended early: {drawn.status} ({drawn.message})", file=sys.stderr)
         return 1

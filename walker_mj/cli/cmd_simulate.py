@@ -6,7 +6,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from walker_mj.cli.common import add_gait_argument, check_output, pos_float, pos_int, resolve_gait
+from walker_mj.cli.common import (add_gait_argument, add_torque_limit_argument, check_output, pos_float, pos_int,
+                                  resolve_gait)
 from walker_mj.cli.mujoco_args import add_settings_args, settings_from_args
 
 ENGINES = ("ideal", "mujoco", "drake")
@@ -24,6 +25,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help=f"proportional gain [1/s^2] (default {DEFAULT_GAINS.kp:g})")
     p.add_argument("--kd", type=pos_float, default=DEFAULT_GAINS.kd,
                    help=f"derivative gain [1/s] (default {DEFAULT_GAINS.kd:g})")
+    add_torque_limit_argument(p)
     p.add_argument("--out", "--json", dest="json_out", default=None, metavar="FILE",
                    help="write the run's per-step records to this JSON file (--json is the same option)")
     p.add_argument("--traj", default=None, metavar="FILE",
@@ -39,19 +41,24 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def simulate(engine: str, gait, steps: int, kp: float | None = None, kd: float | None = None, progress=None,
-             settings=None):
+             settings=None, torque_limit: float | None = None):
     """Run one engine on a gait from its post-impact state; returns a RunResult.
 
     Gains default to :data:`~walker_mj.control.gains.DEFAULT_GAINS`; ``progress`` is an
     optional callable(str) called once per completed step; ``settings`` the MuJoCo engine's
-    :class:`~walker_mj.sim.mujoco_settings.MujocoSettings` (default: the MJCF's).
+    :class:`~walker_mj.sim.mujoco_settings.MujocoSettings` (default: the MJCF's);
+    ``torque_limit`` [N m] saturates both hip motors in every engine (None: the settings'
+    limit for MuJoCo, none for the ideal engine); it is recorded in the result's ``info``.
     """
     from walker_mj.api import simulate as api_simulate
     from walker_mj.control.gains import DEFAULT_GAINS, Gains
 
     gains = Gains(DEFAULT_GAINS.kp if kp is None else kp, DEFAULT_GAINS.kd if kd is None else kd)
-    return api_simulate(gait, engine=engine, steps=steps, gains=gains, progress=progress,
-                        settings=settings if engine == "mujoco" else None)
+    run = api_simulate(gait, engine=engine, steps=steps, gains=gains, progress=progress,
+                       settings=settings if engine == "mujoco" else None, torque_limit=torque_limit)
+    run.info["torque_limit"] = torque_limit if torque_limit is not None else run.info.get("mujoco", {}).get(
+        "torque_limit")
+    return run
 
 
 def check_feasible(gait) -> None:
@@ -71,13 +78,20 @@ def check_feasible(gait) -> None:
 
 
 def print_table(result, stream=None) -> None:
-    """Per-step period, step length and dq1- as a table (on ``stream``, default the current stdout)."""
+    """Per-step period, step length, dq1- and peak motor torque as a table (on ``stream``, default stdout).
+
+    With a torque limit in the run's info, a step whose peak reached it is marked ``limit``.
+    """
     stream = stream if stream is not None else sys.stdout
+    limit = result.info.get("torque_limit")
     print(f"{'step':>4} {'t_touchdown[s]':>14} {'period[s]':>10} {'length[m]':>10} {'dq1-[rad/s]':>12} "
-          f"{'peak|u|[Nm]':>11}", file=stream)
+          f"{'peak motor[Nm]':>14}", file=stream)
     for s in result.steps:
+        mark = " limit" if limit is not None and s.peak_torque >= limit * (1 - 1e-9) else ""
         print(f"{s.index:>4} {s.t_touchdown:>14.4f} {s.period:>10.4f} {s.step_length:>10.4f} {s.dq1_minus:>12.4f} "
-              f"{s.peak_torque:>11.2f}", file=stream)
+              f"{s.peak_torque:>14.2f}{mark}", file=stream)
+    if limit is not None:
+        print(f"motor torque limit: {limit:g} N m", file=stream)
     print(f"status: {result.status}" + (f" ({result.message})" if result.message else ""), file=stream)
 
 
@@ -107,7 +121,7 @@ def run(args: argparse.Namespace) -> int:
     if args.engine == "mujoco" and not args.quiet:
         print(f"MuJoCo settings ({settings.name}): {settings.text()}", file=sys.stderr)
     result = simulate(args.engine, gait, args.steps, args.kp, args.kd, progress=lambda _msg: bar.update(),
-                      settings=settings)
+                      settings=settings, torque_limit=args.torque_limit)
     bar.close()
     for warning in result.info.get("mujoco", {}).get("warnings", []):
         print(f"walker-mj: warning: {warning}", file=sys.stderr)

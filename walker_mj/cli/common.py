@@ -79,5 +79,12 @@ def print_json(obj) -> None:
     print(dumps_json(obj, indent=2))
 
 
-__all__ = ["GaitError", "add_gait_argument", "check_output", "nonneg_int", "parse_float", "parse_int", "pos_float", "pos_int",
-           "print_json", "resolve_gait"]
+def add_torque_limit_argument(parser: argparse.ArgumentParser) -> None:
+    """The ``--torque-limit`` option: saturation of both hip motors [N m] (default: none)."""
+    parser.add_argument("--torque-limit", type=pos_float, default=None, metavar="L",
+                        help="motor torque limit [N m]: both hip motors saturate at |tau| <= L, in every engine "
+                             "(MuJoCo: also the actuators' forcerange) (default: none)")
+
+
+__all__ = ["GaitError", "add_gait_argument", "add_torque_limit_argument", "check_output", "nonneg_int", "parse_float",
+           "parse_int", "pos_float", "pos_int", "print_json", "resolve_gait"]

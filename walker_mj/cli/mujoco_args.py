@@ -46,8 +46,7 @@ FLAGS = (("timestep", "--timestep", pos_float, "physics timestep [s]"),
          ("noslip_iterations", "--noslip", _nonneg_int, "noslip iterations (0: off)"),
          ("foot_radius", "--foot-radius", pos_float, "foot sphere radius [m]"),
          ("control_dt", "--control-dt", pos_float,
-          "control period [s] (rounded to whole timesteps; the run states what was used)"),
-         ("torque_limit", "--torque-limit", pos_float, "motor torque limit [N m] (actuator forcerange)"))
+          "control period [s] (rounded to whole timesteps; the run states what was used)"))
 """(settings field, flag, argparse type, help) of each single-value flag."""
 
 
@@ -79,6 +78,10 @@ def settings_from_args(args: argparse.Namespace):
     if getattr(args, "settings_file", None):
         st = MujocoSettings.from_json(args.settings_file, base=st)
     changes = {f: getattr(args, f"mj_{f}") for f, *_ in FLAGS if getattr(args, f"mj_{f}", None) is not None}
+    if getattr(args, "torque_limit", None) is not None:
+        # the one --torque-limit (cli.common) saturates the controller in every engine and is
+        # MuJoCo's actuator forcerange too
+        changes["torque_limit"] = args.torque_limit
     return st.replace(**changes)
 
 

@@ -24,7 +24,7 @@ from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.sim.ideal import simulate_ideal
 from walker_mj.sim.mujoco_model import MujocoWalker
 from walker_mj.sim.mujoco_settings import MujocoSettings
-from walker_mj.sim.mujoco_sim import FastHZD, MujocoOptions, run_mujoco
+from walker_mj.sim.mujoco_sim import FastHZD, MujocoOptions, OrbitReference, run_mujoco
 from walker_mj.sim.records import ARM_DISTANCE, RunResult
 
 KP, KD = DEFAULT_GAINS.kp, DEFAULT_GAINS.kd
@@ -32,7 +32,8 @@ KP, KD = DEFAULT_GAINS.kp, DEFAULT_GAINS.kd
 
 
 def run_mujoco_gait(gait, n_steps: int, settings: MujocoSettings | None = None, kp: float = KP, kd: float = KD,
-                    q0=None, dq0=None, record_traj: bool = True, **option_overrides) -> RunResult:
+                    q0=None, dq0=None, record_traj: bool = True, torque_limit: float | None = None,
+                    **option_overrides) -> RunResult:
     """Walk a gait in MuJoCo with contact ``settings`` applied (default: the MJCF's options).
 
     Args:
@@ -42,20 +43,26 @@ def run_mujoco_gait(gait, n_steps: int, settings: MujocoSettings | None = None, 
         kp, kd: Output gains.
         q0, dq0: Initial state (default: the gait's post-impact state).
         record_traj: Keep the sampled trajectory.
+        torque_limit: Motor torque limit [N m] (None: none).
         **option_overrides: Fields of :class:`~walker_mj.sim.mujoco_sim.MujocoOptions`.
     """
+    if torque_limit is not None:
+        settings = (settings or MujocoSettings.from_mjcf()).replace(torque_limit=float(torque_limit))
     walker = MujocoWalker(gait.params, settings=settings)
     ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc, kp=kp, kd=kd, torque_limit=walker.settings.torque_limit)
-    if q0 is None:
+    reference = None
+    if q0 is None:  # from the designed orbit's own start: 'ok' only on that orbit
         q0, dq0 = gait.post_impact_state()
+        reference = OrbitReference.from_gait(gait)
     opt = MujocoOptions(record_traj=record_traj, **option_overrides)
-    return run_mujoco(walker, ctrl, q0, dq0, n_steps, opt)
+    return run_mujoco(walker, ctrl, q0, dq0, n_steps, opt, reference=reference)
 
 
-def run_ideal_gait(gait, n_steps: int, kp: float = KP, kd: float = KD, rtol: float = 1e-9) -> RunResult:
-    """Walk a gait in the ideal hybrid model from its post-impact state."""
+def run_ideal_gait(gait, n_steps: int, kp: float = KP, kd: float = KD, rtol: float = 1e-9,
+                   torque_limit: float | None = None) -> RunResult:
+    """Walk a gait in the ideal hybrid model from its post-impact state (motor limit [N m] optional)."""
     model = ThreeLinkModel(gait.params)
-    ctrl = HZDController(model, gait.vc, kp=kp, kd=kd)
+    ctrl = HZDController(model, gait.vc, kp=kp, kd=kd, torque_limit=torque_limit)
     q0, dq0 = gait.post_impact_state()
     return simulate_ideal(model, ctrl, q0, dq0, n_steps, rtol=rtol, atol=rtol)
 
@@ -303,7 +310,8 @@ TARGETS = {"period": 0.01, "step_length": 0.01, "dq1_minus": 0.02, "q_rms": 0.02
 
 def compare_closed_loop(gait, n_steps: int = 40, settings: MujocoSettings | None = None, tail: int = 10,
                         poincare: bool = True, ideal_poincare_eigs: dict | None = None, grf: bool = True,
-                        ideal_rtol: float = 1e-9, progress=None) -> ClosedLoopComparison:
+                        ideal_rtol: float = 1e-9, progress=None,
+                        torque_limit: float | None = None) -> ClosedLoopComparison:
     """Run both engines ``n_steps`` steps from the gait's post-impact state and compare.
 
     Args:
@@ -317,12 +325,13 @@ def compare_closed_loop(gait, n_steps: int = 40, settings: MujocoSettings | None
         grf: Also compare the stance ground reaction force.
         ideal_rtol: Ideal integrator tolerance.
         progress: Optional callable(str) for progress lines.
+        torque_limit: Motor torque limit of both engines' walks [N m] (None: none).
     """
     say = progress or (lambda msg: None)
     say(f"ideal hybrid model: {n_steps} steps")
-    ideal = run_ideal_gait(gait, n_steps, rtol=ideal_rtol)
+    ideal = run_ideal_gait(gait, n_steps, rtol=ideal_rtol, torque_limit=torque_limit)
     say(f"MuJoCo: {n_steps} steps")
-    mj = run_mujoco_gait(gait, n_steps, settings)
+    mj = run_mujoco_gait(gait, n_steps, settings, torque_limit=torque_limit)
     ss_i, ss_m = steady_state(ideal, tail), steady_state(mj, tail)
     rms = phase_rms(ideal, mj, gait.vc)
     tail_rms = rms["q_rms"][-tail:] if rms["q_rms"] else [math.nan]

@@ -459,6 +459,15 @@ def split_overrides(overrides: dict) -> tuple[dict, dict]:
             {k: v for k, v in overrides.items() if k not in names})
 
 
+def plant_settings(params: WalkerParams, settings: MujocoSettings | None = None, **changes) -> MujocoSettings:
+    """The MuJoCo settings of a walk: ``settings`` (default: the MJCF's) with ``changes``; with arc
+    feet (``params.foot_radius > 0``) and no ``foot_radius`` change the foot sphere gets the arc's
+    radius, so one number drives both engines."""
+    if params.foot_radius > 0 and "foot_radius" not in changes:
+        changes["foot_radius"] = params.foot_radius
+    return (settings or default_settings()).replace(**changes)
+
+
 def simulate_mujoco(gait, n_steps: int, kp: float = DEFAULT_GAINS.kp, kd: float = DEFAULT_GAINS.kd,
                     params: WalkerParams | None = None, options: MujocoOptions | None = None,
                     progress=None, settings: MujocoSettings | None = None, **overrides) -> RunResult:
@@ -483,10 +492,7 @@ def simulate_mujoco(gait, n_steps: int, kp: float = DEFAULT_GAINS.kp, kd: float 
         A :class:`RunResult` with the same per-step fields as the ideal engine.
     """
     set_kw, opt_kw = split_overrides(overrides)
-    rho = (params or gait.params).foot_radius
-    if rho > 0 and "foot_radius" not in set_kw:
-        set_kw["foot_radius"] = rho  # arc feet: the sphere is the analytic model's arc
-    st = (settings or default_settings()).replace(**set_kw)
+    st = plant_settings(params or gait.params, settings, **set_kw)
     opt = dataclasses.replace(options or MujocoOptions(), **opt_kw)
     opt.validate()
     walker = MujocoWalker(params or gait.params, scene=True, settings=st)
