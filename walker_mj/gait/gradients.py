@@ -5,11 +5,12 @@ Forward mode through the closed-form hybrid zero dynamics: every quantity of
 respect to all n decision variables at once (a leading axis of length n), pushed
 through the same algebra (Bernstein matrices, the cumulative-Simpson operator,
 the fixed point zeta* = Phi / (1 - delta^2), dq1 = -sqrt(2 zeta) / I, the torques,
-the ground force, the step time).  The model's own functions (D, G, H, the ground
-force, foot position and velocity) and the decision-vector completion (impact
-invariance, mid-stance coefficient) are differentiated along each direction by
-central differences on the whole batch (one call per function for all
-directions; they are smooth closed forms, error ~1e-10 relative).
+the ground force, the step time).  The inertia matrix and the ground force have
+analytic tangents; the model's other closed forms (G, H, foot position and
+velocity) and the decision-vector completion (impact invariance, mid-stance
+coefficient) are differentiated along each direction by central differences on
+the whole batch (one call per function for all directions; smooth closed forms,
+error ~1e-10 relative).
 
 The cost and constraints are then differentiated *through the problem's own
 functions*: the tangent of every :class:`ZeroDynamics` field is applied as a
@@ -21,7 +22,7 @@ finite differences of ``problem.vector``).
 
 from __future__ import annotations
 
-import dataclasses
+import copy
 
 import numpy as np
 
@@ -45,6 +46,32 @@ def _dir(fn, args, tans, eps: float = EPS):
     return (plus - minus) / (2.0 * hh)
 
 
+_W = np.array([[1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [1.0, 0.0, 1.0]])
+"""phi = W q: absolute angles of stance leg, swing leg and torso (the model's convention)."""
+
+
+def _D_tangent(model, q, q_t):
+    """dD along q_t (analytic): D = W^T (P cos(phi_k - phi_l)) W, so dD = W^T (-P sin(dphi) d(dphi)) W."""
+    ph, ph_t = q @ _W.T, q_t @ _W.T
+    dphi = ph[..., :, None] - ph[..., None, :]
+    dphi_t = ph_t[..., :, None] - ph_t[..., None, :]
+    return _W.T @ (-model._P * np.sin(dphi) * dphi_t) @ _W
+
+
+def _force_tangent(model, q, dq, ddq, q_t, dq_t, ddq_t):
+    """d(stance ground force) along (q_t, dq_t, ddq_t) (analytic), shape (n, N, 2).
+
+    F = sum_k p_k (de(phi_k) ddphi_k - e(phi_k) w_k^2) + m_tot g e_y with e = (-sin, cos), de = (-cos, -sin)."""
+    p = model._p1
+    ph, w, a = q @ _W.T, dq @ _W.T, ddq @ _W.T
+    ph_t, w_t, a_t = q_t @ _W.T, dq_t @ _W.T, ddq_t @ _W.T
+    c, s = np.cos(ph), np.sin(ph)
+    ww = w * w
+    fx = p * (s * ph_t * a - c * a_t + c * ph_t * ww + 2.0 * s * w * w_t)
+    fy = p * (-c * ph_t * a - s * a_t + s * ph_t * ww - 2.0 * c * w * w_t)
+    return np.stack([fx.sum(-1), fy.sum(-1)], axis=-1)
+
+
 def _complete_tangents(problem, x: np.ndarray, h: float = 1e-6):
     """(alpha, q1p, q1m, dqe, F2) and their derivatives wrt x (leading axis n), central differences."""
     from walker_mj.gait.optimize import _complete
@@ -58,10 +85,15 @@ def _complete_tangents(problem, x: np.ndarray, h: float = 1e-6):
         e = np.zeros(n)
         e[k] = h
         ap, pp, mp, (dp, fp) = _complete(problem.model, x + e, deg)
-        am, pm, mm, (dm, fm) = _complete(problem.model, x - e, deg)
+        if np.array_equal(dp, dqe) and np.array_equal(fp, F2):
+            # x_k leaves the impact alone: the completion is affine in x_k, a one-sided difference is exact
+            am, pm, mm, (dm, fm), w = alpha, q1p, q1m, (dqe, F2), h
+        else:
+            am, pm, mm, (dm, fm) = _complete(problem.model, x - e, deg)
+            w = 2 * h
         for key, (a, b) in (("alpha", (ap, am)), ("q1p", (pp, pm)), ("q1m", (mp, mm)), ("dqe", (dp, dm)),
                             ("F2", (fp, fm))):
-            d[key][k] = (a - b) / (2 * h)
+            d[key][k] = (a - b) / w
     return (alpha, q1p, q1m, dqe, F2), d
 
 
@@ -93,7 +125,7 @@ def zero_dynamics_tangent(problem, x: np.ndarray) -> tuple[ZeroDynamics, dict[st
     dth, dth_t = q1m - q1p, t["dth"]
     q, lam, ddb = zd.q, zd.lam, zd.ddb
     D = m.D(q)
-    D_t = _dir(lambda qq: m.D(qq), [q], [t["q"]])
+    D_t = _D_tangent(m, q, t["q"])
     I_t = np.einsum("kni,ni->kn", D_t[:, :, 0, :], lam) + np.einsum("ni,kni->kn", D[:, 0, :], t["lam"])
     G1_t = _dir(lambda qq: m.G(qq)[..., 0], [q], [t["q"]])
     dphi_t = -(G1_t * zd.I + zd.G1 * I_t) * dth - (zd.G1 * zd.I)[None] * dth_t[:, None]
@@ -144,7 +176,7 @@ def _motion_tangents(problem, zd: ZeroDynamics, D, D_t, t, out, floor: float, dt
     ddq_t[..., 1:] += t["ddb"] * sq[None, :, None] + ddb[None] * sq_t[..., None]
     tau_t = np.einsum("knij,nj->kni", D_t, zd.ddq) + np.einsum("nij,knj->kni", D, ddq_t) + Hv_t
     u_t = tau_t[..., 1:]
-    grf_t = _dir(lambda qq, vv, aa: m.stance_force(qq, vv, aa), [zd.q, zd.dq, zd.ddq], [t["q"], dq_t, ddq_t])
+    grf_t = _force_tangent(m, zd.q, zd.dq, zd.ddq, t["q"], dq_t, ddq_t)
     foot_t = _dir(lambda qq: m.swing_foot(qq), [zd.q], [t["q"]])
     dtds = dth / dq1
     dtds_t = dth_t[:, None] / dq1 - dth * dq1_t / dq1**2
@@ -208,8 +240,8 @@ def tangent_jacobians(problem, x: np.ndarray, eps: float = 1e-6):
 
 def _shift(zd: ZeroDynamics, tan: dict, k: int, h: float) -> ZeroDynamics:
     """The orbit record with every field moved by h times its derivative along x_k."""
-    changes = {}
+    out = copy.copy(zd)  # shallow: the shifted fields are new objects, the others are shared read-only
     for name, t in tan.items():
         v = getattr(zd, name)
-        changes[name] = (v + h * t[k]) if isinstance(v, np.ndarray) else float(v + h * t[k])
-    return dataclasses.replace(zd, **changes)
+        setattr(out, name, (v + h * t[k]) if isinstance(v, np.ndarray) else float(v + h * t[k]))
+    return out
