@@ -126,3 +126,15 @@ def test_mismatched_plant_runs_the_controller_model():
     assert a.status == b.status and a.n_steps == b.n_steps
     for sa, sb in zip(a.steps, b.steps):
         np.testing.assert_allclose(sa.dq_minus, sb.dq_minus, atol=1e-8)
+
+
+def test_plain_function_controller_gives_the_same_walk():
+    """A plain (q, dq) -> u function is accepted and walks the same step as the Controller (1e-9)."""
+    g = default_gait()
+    model = ThreeLinkModel(g.params)
+    ctrl = HZDController(model, g.vc)
+    q0, dq0 = g.post_impact_state()
+    a = simulate_ideal(model, lambda q, dq: ctrl.torque(q, dq), q0, dq0, 1, rtol=1e-8, atol=1e-8)
+    b = simulate_ideal(model, ctrl, q0, dq0, 1, rtol=1e-8, atol=1e-8)
+    assert a.status == b.status == "ok"
+    np.testing.assert_allclose(a.steps[0].dq_minus, b.steps[0].dq_minus, atol=1e-9)

@@ -4,11 +4,11 @@
 control and step-size selection are compiled, only the right-hand side is Python.
 Its ``solout`` callback sees every accepted step; it records the step, checks the
 events for a sign change and the budgets, and stops the integrator when one fires.
-The event time is then located exactly (not on an interpolant): a quintic/cubic
-Hermite guess from the two bracketing accepted points, then Newton on the event
-function with the state at each guess obtained by integrating from the bracket's
-left end (one or two DOP853 steps), so the located state is as accurate as the
-integration itself.
+The event time is then located exactly (not on an interpolant): a guess from the
+cubic Hermite of the event function between the two bracketing accepted points,
+then Newton on the event function with the state at each iterate obtained by
+integrating from the bracket's left end (one or two DOP853 steps), so the located
+state is as accurate as the integration itself.
 
 DOP853 evaluates the right-hand side at the new point last in every step, so the
 right-hand side keeps its last result (``cache``) and the callback reuses it for
