@@ -41,16 +41,14 @@ def _best(fn, repeat: int) -> tuple[float, float, object]:
 
 
 def _per_call(fn, n: int = 3000) -> float:
-    """Median seconds of one call of fn over 5 batches of n."""
-    import statistics
-
+    """Least CPU seconds of one call of fn over 5 batches of n (CPU time: less sensitive to a shared machine)."""
     out = []
     for _ in range(5):
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         for _ in range(n):
             fn()
-        out.append((time.perf_counter() - t0) / n)
-    return statistics.median(out)
+        out.append((time.process_time() - t0) / n)
+    return min(out)
 
 
 def _counted(inner):
@@ -132,8 +130,8 @@ def main(argv: list[str] | None = None) -> int:
     t_law = _per_call(lambda: law(*state))
     t_plant = _per_call(lambda: plant.accel(*state, 1.0, 2.0))
     print(f"  control-law evaluations in one step of the new engine (integration and 1 ms samples): {counted.n}; "
-          f"one law call {1e6 * t_law:.1f} us, one plant call {1e6 * t_plant:.1f} us "
-          f"(law x calls = {1e3 * t_law * counted.n:.0f} ms per step)")
+          f"one law call {1e6 * t_law:.1f} us CPU, one plant call {1e6 * t_plant:.1f} us CPU "
+          f"(law x calls = {1e3 * t_law * counted.n:.0f} ms CPU per step)")
     if not args.no_poincare:
         t10, c10, _ = _best(lambda: simulate_ideal(model, HZDController(model, gait.vc), q0, dq0, 10), args.repeat)
         tp, cp, pr = _best(lambda: full_order_analysis(gait), 1)
