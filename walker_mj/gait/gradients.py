@@ -5,12 +5,11 @@ Forward mode through the closed-form hybrid zero dynamics: every quantity of
 respect to all n decision variables at once (a leading axis of length n), pushed
 through the same algebra (Bernstein matrices, the cumulative-Simpson operator,
 the fixed point zeta* = Phi / (1 - delta^2), dq1 = -sqrt(2 zeta) / I, the torques,
-the ground force, the step time).  The inertia matrix and the ground force have
-analytic tangents; the model's other closed forms (G, H, foot position and
-velocity) and the decision-vector completion (impact invariance, mid-stance
-coefficient) are differentiated along each direction by central differences on
-the whole batch (one call per function for all directions; smooth closed forms,
-error ~1e-10 relative).
+the ground force, the step time).  The model's closed forms (D, G, H, the ground
+force, the swing-foot position) have analytic tangents here; the swing foot's
+touchdown velocity and the decision-vector completion (impact invariance,
+mid-stance coefficient) are differentiated along each direction by central
+differences (smooth closed forms, error ~1e-10 relative).
 
 The cost and constraints are then differentiated *through the problem's own
 functions*: the tangent of every :class:`ZeroDynamics` field is applied as a
@@ -21,8 +20,6 @@ finite differences of ``problem.vector``).
 """
 
 from __future__ import annotations
-
-import copy
 
 import numpy as np
 
@@ -56,6 +53,33 @@ def _D_tangent(model, q, q_t):
     dphi = ph[..., :, None] - ph[..., None, :]
     dphi_t = ph_t[..., :, None] - ph_t[..., None, :]
     return _W.T @ (-model._P * np.sin(dphi) * dphi_t) @ _W
+
+
+def _H_tangent(model, q, dq, q_t, dq_t):
+    """dH along (q_t, dq_t) (analytic): H = W^T (sum_l P_kl sin(phi_k - phi_l) w_l^2 - g p_k sin phi_k)."""
+    ph, w, ph_t, w_t = q @ _W.T, dq @ _W.T, q_t @ _W.T, dq_t @ _W.T
+    dphi = ph[..., :, None] - ph[..., None, :]
+    dphi_t = ph_t[..., :, None] - ph_t[..., None, :]
+    P = model._P
+    h_t = np.einsum("...kl,...l->...k", P * np.cos(dphi) * dphi_t, w * w) \
+        + np.einsum("...kl,...l->...k", P * np.sin(dphi), 2.0 * w * w_t) \
+        - model.params.g * model._p1 * np.cos(ph) * ph_t
+    return h_t @ _W
+
+
+def _G1_tangent(model, q, q_t):
+    """dG1 along q_t (analytic): G = (-g p sin phi) W, and W's first column is (1, 1, 1)."""
+    ph, ph_t = q @ _W.T, q_t @ _W.T
+    return -model.params.g * np.sum(model._p1 * np.cos(ph) * ph_t, axis=-1)
+
+
+def _foot_tangent(model, q, q_t):
+    """d(swing-foot position) along q_t (analytic): foot = r e(phi_0) - r e(phi_1), e = (-sin, cos)."""
+    r = model.params.r
+    ph, ph_t = q @ _W.T, q_t @ _W.T
+    x_t = r * (-np.cos(ph[..., 0]) * ph_t[..., 0] + np.cos(ph[..., 1]) * ph_t[..., 1])
+    y_t = r * (-np.sin(ph[..., 0]) * ph_t[..., 0] + np.sin(ph[..., 1]) * ph_t[..., 1])
+    return np.stack([x_t, y_t], axis=-1)
 
 
 def _force_tangent(model, q, dq, ddq, q_t, dq_t, ddq_t):
@@ -127,14 +151,14 @@ def zero_dynamics_tangent(problem, x: np.ndarray) -> tuple[ZeroDynamics, dict[st
     D = m.D(q)
     D_t = _D_tangent(m, q, t["q"])
     I_t = np.einsum("kni,ni->kn", D_t[:, :, 0, :], lam) + np.einsum("ni,kni->kn", D[:, 0, :], t["lam"])
-    G1_t = _dir(lambda qq: m.G(qq)[..., 0], [q], [t["q"]])
+    G1_t = _G1_tangent(m, q, t["q"])
     dphi_t = -(G1_t * zd.I + zd.G1 * I_t) * dth - (zd.G1 * zd.I)[None] * dth_t[:, None]
     phi_t = dphi_t @ g.cumulative.T
     # impact momentum ratio delta = sigma+ / I(q-) with sigma+ = D(q+)[0] . dq+ (unit dq1-)
     qp_t = t["q"][:, -1] @ RELABEL.T
     dqp_u = RELABEL @ dqe_u[:3]
     dqp_u_t = d["dqe"][:, :3] @ RELABEL.T
-    Dp0_t = _dir(lambda qq: m.D(qq)[..., 0, :], [zd.q_plus[None].repeat(x.size, 0)], [qp_t])
+    Dp0_t = _D_tangent(m, zd.q_plus, qp_t)[:, 0, :]
     sig_t = Dp0_t @ dqp_u + dqp_u_t @ m.D(zd.q_plus)[0]
     delta_t = (sig_t - zd.delta * I_t[:, -1]) / zd.I[-1]
     d2_t = 2.0 * zd.delta * delta_t
@@ -162,7 +186,7 @@ def _motion_tangents(problem, zd: ZeroDynamics, D, D_t, t, out, floor: float, dt
     dq1 = zd.dq1
     dq1_t = -np.where(v > floor, v_t, 0.0)
     dq_t = t["lam"] * dq1[None, :, None] + lam[None] * dq1_t[..., None]
-    Hv_t = _dir(lambda qq, vv: m.H(qq, vv), [zd.q, zd.dq], [t["q"], dq_t])
+    Hv_t = _H_tangent(m, zd.q, zd.dq, t["q"], dq_t)
     sq, sq_t = dq1 * dq1, 2.0 * dq1 * dq1_t
     D0, D0_t = D[:, 0, :], D_t[:, :, 0, :]
     Hv = m.H(zd.q, zd.dq)
@@ -177,7 +201,7 @@ def _motion_tangents(problem, zd: ZeroDynamics, D, D_t, t, out, floor: float, dt
     tau_t = np.einsum("knij,nj->kni", D_t, zd.ddq) + np.einsum("nij,knj->kni", D, ddq_t) + Hv_t
     u_t = tau_t[..., 1:]
     grf_t = _force_tangent(m, zd.q, zd.dq, zd.ddq, t["q"], dq_t, ddq_t)
-    foot_t = _dir(lambda qq: m.swing_foot(qq), [zd.q], [t["q"]])
+    foot_t = _foot_tangent(m, zd.q, t["q"])
     dtds = dth / dq1
     dtds_t = dth_t[:, None] / dq1 - dth * dq1_t / dq1**2
     t_t = dtds_t @ g.cumulative.T
@@ -238,10 +262,25 @@ def tangent_jacobians(problem, x: np.ndarray, eps: float = 1e-6):
     return gf, Jg, Je
 
 
-def _shift(zd: ZeroDynamics, tan: dict, k: int, h: float) -> ZeroDynamics:
-    """The orbit record with every field moved by h times its derivative along x_k."""
-    out = copy.copy(zd)  # shallow: the shifted fields are new objects, the others are shared read-only
-    for name, t in tan.items():
+class _Shifted(ZeroDynamics):
+    """An orbit record whose fields are the base record's moved by h times their tangent along x_k.
+
+    Fields are computed when first read (the cost and constraint functions read about half of them)."""
+
+    def __getattr__(self, name: str):
+        src = self.__dict__.get("_src")
+        if src is None:
+            raise AttributeError(name)
+        zd, tan, k, h = src
         v = getattr(zd, name)
-        setattr(out, name, (v + h * t[k]) if isinstance(v, np.ndarray) else float(v + h * t[k]))
+        if name in tan:
+            v = (v + h * tan[name][k]) if isinstance(v, np.ndarray) else float(v + h * tan[name][k])
+        self.__dict__[name] = v
+        return v
+
+
+def _shift(zd: ZeroDynamics, tan: dict, k: int, h: float) -> ZeroDynamics:
+    """The orbit record with every field moved by h times its derivative along x_k (lazily)."""
+    out = object.__new__(_Shifted)
+    out.__dict__["_src"] = (zd, tan, k, h)
     return out
