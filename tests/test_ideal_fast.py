@@ -138,3 +138,18 @@ def test_plain_function_controller_gives_the_same_walk():
     b = simulate_ideal(model, ctrl, q0, dq0, 1, rtol=1e-8, atol=1e-8)
     assert a.status == b.status == "ok"
     np.testing.assert_allclose(a.steps[0].dq_minus, b.steps[0].dq_minus, atol=1e-9)
+
+
+@pytest.mark.parametrize("speed", [0.4, 0.6])
+def test_off_manifold_start_gets_the_reference_status(speed):
+    """Perturbed starts of library gaits end with the reference's status (fell / lost_contact) and message."""
+    from walker_mj.gait.library import nearest_gait
+
+    g = nearest_gait(speed)
+    model = ThreeLinkModel(g.params)
+    q0, dq0 = g.post_impact_state()
+    dq = dq0 + np.array([0.1, -0.3, 0.2])
+    a, b = (simulate_ideal(model, HZDController(model, g.vc), q0, dq, 2, sample_dt=5e-3, method=m)
+            for m in ("dop853", "solve_ivp"))
+    assert a.status == b.status != "ok"
+    assert a.message.split(" at t=")[0] == b.message.split(" at t=")[0]

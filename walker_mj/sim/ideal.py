@@ -244,7 +244,7 @@ def _phase(ctx: _Context, q, dq, t: float):
             grf = m.stance_force(xs[:, :3], xs[:, 3:], m.accel(xs[:, :3], xs[:, 3:], us))
     except (np.linalg.LinAlgError, ValueError, FloatingPointError, ZeroDivisionError, OverflowError) as exc:
         return str(exc)
-    if outcome == "impact" and ctx.ref is not None:  # the reference checks the contact on its samples
+    if outcome != "diverged" and ctx.ref is not None:  # the reference checks the contact on its samples
         violation = _first_contact_violation(ts, grf, ctx.mu)
         if violation:
             outcome, msg = "lost_contact", violation
