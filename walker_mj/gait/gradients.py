@@ -243,8 +243,8 @@ def tangent_jacobians(problem, x: np.ndarray, eps: float = 1e-6):
     try:
         with np.errstate(all="ignore"):
             zd, tan = zero_dynamics_tangent(problem, x)
-    except (ValueError, np.linalg.LinAlgError, FloatingPointError):
-        return None
+    except (ValueError, np.linalg.LinAlgError, FloatingPointError, ZeroDivisionError):
+        return None  # the caller falls back to finite differences (tests assert the tangent path is taken)
     if not all(np.all(np.isfinite(v)) for v in tan.values()):
         return None
     n = x.size
