@@ -52,7 +52,8 @@ class ClosedLoopRHS:
         self.cache: tuple | None = None
 
     def __call__(self, t: float, y) -> list:
-        q1, q2, q3, d1, d2, d3 = y
+        # Python floats: the law and the plant run 2-3x slower on numpy float64 scalars
+        q1, q2, q3, d1, d2, d3 = y if type(y) is list else y.tolist()
         u2, u3 = self.law(q1, q2, q3, d1, d2, d3)
         a1, a2, a3 = self.plant.accel(q1, q2, q3, d1, d2, d3, u2, u3)
         self.nfev += 1
@@ -132,7 +133,8 @@ def _locate(rhs, ev: Event, t0: float, y0, f0, t1: float, y1, f1, rtol: float, a
     ye = np.asarray(y1, dtype=float)
     for _ in range(5):
         ye = _advance(rhs, t0, y0, te, rtol, atol)
-        g, dg = ev.fn(list(ye), rhs.at(list(ye))[0])
+        yl = ye.tolist()
+        g, dg = ev.fn(yl, rhs.at(yl)[0])
         if dg == 0.0 or not np.isfinite(g):
             break
         step = g / dg
