@@ -126,7 +126,7 @@ def main(argv: list[str] | None = None) -> int:
     counted = _counted(HZDController(model, gait.vc))
     simulate_ideal(model, counted, q0, dq0, 1)
     law, plant = scalar_law(HZDController(model, gait.vc)), ScalarPlant(model)
-    state = [*q0, *dq0]
+    state = [float(v) for v in (*q0, *dq0)]  # the engine calls the law on Python floats
     t_law = _per_call(lambda: law(*state))
     t_plant = _per_call(lambda: plant.accel(*state, 1.0, 2.0))
     print(f"  control-law evaluations in one step of the new engine (integration and 1 ms samples): {counted.n}; "
