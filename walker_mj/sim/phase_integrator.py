@@ -18,6 +18,7 @@ the accelerations, torques and ground force at each accepted point for free.
 from __future__ import annotations
 
 import dataclasses
+import math
 import time
 from typing import Callable
 
@@ -178,7 +179,7 @@ class _Recorder:
         self.g = g
         if self.fired:
             return -1
-        if not all(map(np.isfinite, f)):
+        if not all(map(math.isfinite, f)):
             self.stop = "non-finite state or rates"
         elif self.check is not None:
             self.stop = self.check(t, yl, f, u2, u3) or ""
