@@ -128,3 +128,30 @@ def test_mismatched_plant_runs_the_controller_model():
     assert a.status == b.status and a.n_steps == b.n_steps
     for sa, sb in zip(a.steps, b.steps):
         np.testing.assert_allclose(sa.dq_minus, sb.dq_minus, atol=1e-8)
+
+
+def test_plain_function_controller_gives_the_same_walk():
+    """A plain (q, dq) -> u function is accepted and walks the same step as the Controller (1e-9)."""
+    g = default_gait()
+    model = ThreeLinkModel(g.params)
+    ctrl = HZDController(model, g.vc)
+    q0, dq0 = g.post_impact_state()
+    a = simulate_ideal(model, lambda q, dq: ctrl.torque(q, dq), q0, dq0, 1, rtol=1e-8, atol=1e-8)
+    b = simulate_ideal(model, ctrl, q0, dq0, 1, rtol=1e-8, atol=1e-8)
+    assert a.status == b.status == "ok"
+    np.testing.assert_allclose(a.steps[0].dq_minus, b.steps[0].dq_minus, atol=1e-9)
+
+
+@pytest.mark.parametrize("speed", [0.4, 0.6])
+def test_off_manifold_start_gets_the_reference_status(speed):
+    """Perturbed starts of library gaits end with the reference's status (fell / lost_contact) and message."""
+    from walker_mj.gait.library import nearest_gait
+
+    g = nearest_gait(speed)
+    model = ThreeLinkModel(g.params)
+    q0, dq0 = g.post_impact_state()
+    dq = dq0 + np.array([0.1, -0.3, 0.2])
+    a, b = (simulate_ideal(model, HZDController(model, g.vc), q0, dq, 2, sample_dt=5e-3, method=m)
+            for m in ("dop853", "solve_ivp"))
+    assert a.status == b.status != "ok"
+    assert a.message.split(" at t=")[0] == b.message.split(" at t=")[0]

@@ -4,11 +4,11 @@
 control and step-size selection are compiled, only the right-hand side is Python.
 Its ``solout`` callback sees every accepted step; it records the step, checks the
 events for a sign change and the budgets, and stops the integrator when one fires.
-The event time is then located exactly (not on an interpolant): a quintic/cubic
-Hermite guess from the two bracketing accepted points, then Newton on the event
-function with the state at each guess obtained by integrating from the bracket's
-left end (one or two DOP853 steps), so the located state is as accurate as the
-integration itself.
+The event time is then located exactly (not on an interpolant): a guess from the
+cubic Hermite of the event function between the two bracketing accepted points,
+then Newton on the event function with the state at each iterate obtained by
+integrating from the bracket's left end (one or two DOP853 steps), so the located
+state is as accurate as the integration itself.
 
 DOP853 evaluates the right-hand side at the new point last in every step, so the
 right-hand side keeps its last result (``cache``) and the callback reuses it for
@@ -68,7 +68,8 @@ class ClosedLoopRHS:
             # budgets of the solout callback never run: the right-hand side enforces them too
             raise BudgetExhausted(f"{self.nfev} right-hand-side evaluations without finishing the step "
                                   "(work or wall-clock budget)")
-        q1, q2, q3, d1, d2, d3 = y
+        # Python floats: the law and the plant run 2-3x slower on numpy float64 scalars
+        q1, q2, q3, d1, d2, d3 = y if type(y) is list else y.tolist()
         u2, u3 = self.law(q1, q2, q3, d1, d2, d3)
         a1, a2, a3 = self.plant.accel(q1, q2, q3, d1, d2, d3, u2, u3)
         self.nfev += 1
@@ -148,7 +149,8 @@ def _locate(rhs, ev: Event, t0: float, y0, f0, t1: float, y1, f1, rtol: float, a
     ye = np.asarray(y1, dtype=float)
     for _ in range(5):
         ye = _advance(rhs, t0, y0, te, rtol, atol)
-        g, dg = ev.fn(list(ye), rhs.at(list(ye))[0])
+        yl = ye.tolist()
+        g, dg = ev.fn(yl, rhs.at(yl)[0])
         if dg == 0.0 or not np.isfinite(g):
             break
         step = g / dg
@@ -192,7 +194,7 @@ class _Recorder:
         self.g = g
         if self.fired:
             return -1
-        if not all(map(np.isfinite, f)):
+        if not all(map(math.isfinite, f)):
             self.stop = "non-finite state or rates"
         elif self.check is not None:
             self.stop = self.check(t, yl, f, u2, u3) or ""
