@@ -3,6 +3,7 @@
 Usage (from the repository root; about 10 minutes on 2 cores)::
 
     python scripts/engines_report.py [--out reports/engines] [--steps 30] [--force]
+    python scripts/engines_report.py --from-metrics   # figures and report.md again from metrics.json
 
 Needs the ``[drake]`` extra.  Writes ``report.md``, ``metrics.json`` and ``figures/``.
 """
@@ -23,7 +24,18 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default="reports/engines")
     ap.add_argument("--steps", type=int, default=30)
     ap.add_argument("--force", action="store_true", help="overwrite an existing report")
+    ap.add_argument("--from-metrics", action="store_true",
+                    help="redraw the figures and rewrite report.md from the folder's metrics.json (no simulation)")
     args = ap.parse_args(argv)
+    if args.from_metrics:
+        import json
+
+        from walker_mj.compare.engines_report import discussion, write_figures, write_markdown
+
+        m = json.loads((Path(args.out) / "metrics.json").read_text())
+        write_figures(m, Path(args.out))
+        write_markdown(m, Path(args.out), discussion(m))
+        return 0
     from walker_mj.compare.engines_report import build_engines_report
     from walker_mj.gait.gaitfile import Gait, default_gait
     from walker_mj.gait.library import gait_dir

@@ -17,7 +17,9 @@ from pathlib import Path
 import numpy as np
 
 from walker_mj.compare import engines as E
-from walker_mj.plots import plt, save_figure, step_series
+from matplotlib.ticker import MaxNLocator
+
+from walker_mj.plots import plt, save_figure
 from walker_mj.util.atomic import atomic_write_json, atomic_write_text
 
 DPI = 80
@@ -36,6 +38,12 @@ def _clean(v):
     if isinstance(v, np.integer):
         return int(v)
     return v
+
+
+def _ordered(d: dict) -> list:
+    """(label, value) pairs of an engine-keyed dict in the report's order (JSON sorts keys)."""
+    keys = [k for k in (*LABELS, "mapped", "defaults") if k in d]
+    return [(k, d[k]) for k in keys]
 
 
 def _gait_name(gait) -> str:
@@ -101,11 +109,34 @@ def fig_orbit(orbits: dict, path: Path) -> Path:
     return save_figure(fig, path, dpi=DPI)
 
 
-def fig_steps(row: dict, path: Path) -> Path:
-    """Per-step period, step length and dq1- of one gait in every engine."""
-    labels = [k for k in LABELS if k in row]
-    return step_series([row[k]["run"] for k in labels], path, labels=[LABELS[k] for k in labels],
-                       colors=[COLORS[k] for k in labels], dpi=DPI)
+def fig_steps(row: dict, path: Path, title: str) -> Path:
+    """Per-step period, step length and dq1- of one gait in every engine (from the metrics' ``per_step``)."""
+    fig, axes = plt.subplots(3, 1, figsize=(6.6, 7.0), sharex=True)
+    for label, r in _ordered(row):
+        for ax, key in zip(axes, E.ORBIT_KEYS):
+            v = r["per_step"][key]
+            ax.plot(np.arange(len(v)), v, "o-", ms=3, lw=1, color=COLORS[label], label=LABELS[label])
+    for ax, lab in zip(axes, ("period [s]", "step length [m]", "dq1- [rad/s]")):
+        ax.set_ylabel(lab)
+        ax.grid(alpha=0.3)
+    axes[-1].set_xlabel("step")
+    axes[-1].xaxis.set_major_locator(MaxNLocator(integer=True))
+    axes[0].set_title(title)
+    handles, names = axes[0].get_legend_handles_labels()
+    fig.legend(handles, names, loc="lower center", ncol=4, fontsize=8)
+    fig.tight_layout(rect=(0, 0.05, 1, 1))
+    return save_figure(fig, path, dpi=DPI)
+
+
+def write_figures(m: dict, out: Path) -> list[Path]:
+    """Every figure of the report, from the metrics alone (so they can be redrawn without simulating)."""
+    figs = out / "figures"
+    g0 = next(iter(m["orbit"]))
+    p = m["params"]
+    return [fig_impact(m["impact"][g0], m["impact_convergence"], figs / "impact.png", p["m_total"] * p["g"]),
+            fig_orbit(m["orbit"], figs / "orbit_errors.png"),
+            fig_steps(m["orbit"][g0], figs / "steps_default.png",
+                      f"{g0} gait, {m['n_steps']} steps (settings: see the report)")]
 
 
 # ---------------------------------------------------------------------- markdown
@@ -132,7 +163,7 @@ def settings_section(m: dict) -> list[str]:
                  f"solref {'/'.join(f'{x:g}' for x in mj['solref'])}, solimp "
                  f"{'/'.join(f'{x:g}' for x in mj['solimp'][:3])}", "(in solref)", f"{mj['friction']:g}"])
     for gname, d in m["drake_settings"].items():
-        for label, c in d.items():
+        for label, c in _ordered(d):
             diss = (f"relaxation time {1e3 * c['relaxation_time']:.1f} ms" if c["relaxation_time"] is not None
                     else "Drake default")
             rows.append([f"Drake {label} ({gname})", f"{1e3 * c['time_step']:g} ms, {c['approximation']}",
@@ -162,10 +193,10 @@ def impact_section(m: dict) -> list[str]:
     rows = [["gait", "engine", "dq+ [rad/s]", "dq+ error", "vs passive ref", "impulse [N s]", "impulse error",
              "duration [ms]", "peak pen. [mm]"]]
     for gname, d in m["impact"].items():
-        ideal = next(iter(d.values()))
+        ideal = _ordered(d)[0][1]
         rows.append([gname, "ideal", " ".join(f"{x:.4f}" for x in ideal["dq_plus_ideal"]), "", "",
                      " ".join(f"{x:.3f}" for x in ideal["impulse_ideal"]), "", "0", "0"])
-        for label, r in d.items():
+        for label, r in _ordered(d):
             rows.append([gname, LABELS[label], " ".join(f"{x:.4f}" for x in r["dq_plus"]),
                          f"{100 * r['velocity_error']:.2f} %", f"{100 * r['velocity_error_passive_ref']:.2f} %",
                          " ".join(f"{x:.3f}" for x in r["impulse"]), f"{100 * r['impulse_error']:.2f} %",
@@ -187,13 +218,14 @@ def impact_section(m: dict) -> list[str]:
 
 
 def orbit_section(m: dict) -> list[str]:
-    rows = [["gait", "engine", "status", "steps", "period [s]", "err", "step length [m]", "err", "dq1- [rad/s]",
+    rows = [["gait", "engine", "status", "steps", "period [s]", "spread [ms]", "err", "step length [m]", "err", "dq1- [rad/s]",
              "err", "slip/step [mm]", "wall [s]"]]
     for gname, d in m["orbit"].items():
-        for label, r in d.items():
+        for label, r in _ordered(d):
             st = r["steady"] or {}
             ok = r["status"] == "ok"
             rows.append([gname, LABELS[label], r["status"], str(r["n_steps"]), _v(st.get("period")),
+                         _v(1e3 * st["period_spread"] if st else None, "{:.1f}"),
                          _pct(r["rel"]["period"]) if ok else "—", _v(st.get("step_length")),
                          _pct(r["rel"]["step_length"]) if ok else "—", _v(st.get("dq1_minus")),
                          _pct(r["rel"]["dq1_minus"]) if ok else "—", _v(1e3 * r["slip_to_touchdown"], "{:+.3f}"),
@@ -205,7 +237,7 @@ def orbit_section(m: dict) -> list[str]:
             f"{m['n_steps']} steps per engine from the gait's post-impact state, the same HZD controller "
             f"(kp 3200, kd 320) at 1 kHz and the same loop rules (arming, debounce 2 ms, zero torque during the "
             f"impact, old stance foot released at first contact); steady state = mean of the last 10 steps; err = "
-            f"(engine - ideal) / ideal; slip/step: the stance foot's rolling-corrected contact point from the stance "
+            f"(engine - ideal) / ideal; spread: max - min of the period over those 10 steps; slip/step: the stance foot's rolling-corrected contact point from the stance "
             f"switch to the next first contact, from each run's 1 kHz trajectory (the same measure for both compliant "
             f"engines). Statuses are the engines' own.\n", _table(rows),
             "\n![orbit errors](figures/orbit_errors.png)\n\n![steps, default gait](figures/steps_default.png)\n",
@@ -271,6 +303,7 @@ def build_engines_report(gaits, out: str | Path, n_steps: int = 30, engines=("id
     m: dict = {"command": command, "n_steps": n_steps, "engines": list(engines),
                "machine": f"{platform.machine()}, {_cpu()}",
                "versions": {"mujoco": mujoco.__version__, "drake": importlib.metadata.version("drake")},
+               "params": g0.params.to_dict() | {"m_total": g0.params.m_total},
                "mujoco_settings": impact.model_defaults(g0.params), "drake_settings": {}, "impact": {}, "orbit": {},
                "wall_ratio": {}}
     say("[engines] mass matrices")
@@ -291,13 +324,9 @@ def build_engines_report(gaits, out: str | Path, n_steps: int = 30, engines=("id
         say("[engines] foot-radius attribution (MuJoCo and Drake mapped)")
         m["foot_radius_steps"] = radius_steps
         m["foot_radius_study"] = E.foot_radius_study(g0, n_steps=radius_steps)
-    figs = out / "figures"
-    fig_impact(m["impact"][_gait_name(g0)], m["impact_convergence"], figs / "impact.png",
-               g0.params.m_total * g0.params.g)
-    fig_orbit(rows, figs / "orbit_errors.png")
-    fig_steps(rows[_gait_name(g0)], figs / "steps_default.png")
     m = _clean(m)
     atomic_write_json(out / "metrics.json", m)
+    write_figures(m, out)
     write_markdown(m, out, discussion(m))
     say(f"[engines] wrote {out}/report.md, metrics.json, figures/")
     return m
@@ -355,34 +384,58 @@ def discussion(m: dict) -> str:
     return "\n".join(L) + "\n"
 
 
-def _radius_split(big: dict, small: dict, ratio: float) -> str:
+def _radius_split(big: dict, small: dict, ratio: float, spread: float) -> str:
     """Split the period error at the large radius into a part linear in the radius and the rest."""
     if any(d.get(k) is None for d in (big, small) for k in ("mujoco", "drake_mapped")):
         return "(a run did not finish: no split)"
     geo = {k: (big[k] - small[k]) / (1.0 - ratio) for k in ("mujoco", "drake_mapped")}
-    rest = {k: big[k] - geo[k] for k in geo}
-    return (f"Taking the geometric part as linear in the radius (the sphere rolls: a curved foot), it is "
-            f"{_pcts([geo['mujoco']])} in MuJoCo and {_pcts([geo['drake_mapped']])} in Drake -- shared, the "
-            f"geometry of any engine with a sphere foot -- and the rest, {_pcts([rest['mujoco']])} and "
-            f"{_pcts([rest['drake_mapped']])}, is each engine's contact.")
+    both = all(abs(small[k]) < abs(big[k]) for k in geo)
+    same = abs(geo["mujoco"] - geo["drake_mapped"]) < spread
+    return ((f"The smaller sphere {'reduces the error in both engines' if both else 'does not reduce the error in both engines'}. "
+             f"Taken as linear in the radius (the sphere rolls: a curved foot), the geometric part is "
+             f"{_pcts([geo['mujoco']])} (MuJoCo) and {_pcts([geo['drake_mapped']])} (Drake); the two differ by "
+             f"{'less' if same else 'more'} than the step-to-step period spread ({100 * spread:.2f} %), so ")
+            + ("a sphere foot's geometry is a shared residual of a few tenths of a percent in the period."
+               if both and same else "this experiment does not resolve a common geometric part."))
+
+
+def _impact_loss(m: dict, gait: str, label: str):
+    """Relative loss of |dq1+| of an engine's isolated impact against the ideal map."""
+    r = m["impact"].get(gait, {}).get(label)
+    return None if r is None else 1.0 - abs(r["dq_plus"][0]) / abs(r["dq_plus_ideal"][0])
 
 
 def _orbit_discussion(m: dict) -> list[str]:
     L = []
-    per = {g: {k: (r["rel"]["period"] if r["status"] == "ok" else None) for k, r in d.items() if k != "ideal"}
-           for g, d in m["orbit"].items()}
-    labs = [k for k in ("mujoco", "drake_mapped", "drake_defaults") if any(k in v for v in per.values())]
-    txt = "; ".join(f"{g}: " + _pcts([v.get(k) for k in labs]) for g, v in per.items())
-    L.append(f"* **Orbit period** ({', '.join(LABELS[k] for k in labs)}): {txt}.")
+    labs = [k for k in ("mujoco", "drake_mapped", "drake_defaults") if any(k in d for d in m["orbit"].values())]
+    per, follows = {}, []
+    for g, d in m["orbit"].items():
+        per[g] = [d[k]["rel"]["period"] if k in d and d[k]["status"] == "ok" else None for k in labs]
+        loss = [_impact_loss(m, g, k) for k in labs]
+        pairs = sorted((lo, pe) for lo, pe in zip(loss, per[g]) if lo is not None and pe is not None)
+        if len(pairs) > 1 and all(b[1] > a[1] for a, b in zip(pairs, pairs[1:])):
+            follows.append(g)
+    txt = "; ".join(f"{g}: " + _pcts(v) for g, v in per.items())
+    loss_txt = "; ".join(f"{g}: " + ", ".join(f"{100 * _impact_loss(m, g, k):.1f} %" for k in labs
+                                               if _impact_loss(m, g, k) is not None) for g in m["orbit"])
+    others = [g for g in m["orbit"] if g not in follows]
+    L.append(f"* **Orbit period** ({', '.join(LABELS[k] for k in labs)}): {txt}. The isolated impacts' loss of "
+             f"|dq1+| is, in the same order, {loss_txt}. The period error grows with that loss on "
+             f"{', '.join(follows) or 'no gait'}" + (f", not on {', '.join(others)}" if others else "")
+             + ". Where it does, the residual is the shared mechanism of the impact above (a compliant impact "
+               "leaves the robot slower, the next step is longer), its size set by each engine's own impact.")
     fr = m.get("foot_radius_study")
     if fr:
         (r_big, big), (r_small, small) = sorted(fr.items(), key=lambda kv: -float(kv[0]))[:2]
-        L.append(f"* **Foot sphere** (default gait, {m['foot_radius_steps']} steps): with the radius "
+        g0 = next(iter(m["orbit"]))
+        spread = max(m["orbit"][g0][k]["steady"]["period_spread"] / m["orbit"][g0][k]["steady"]["period"]
+                     for k in ("mujoco", "drake_mapped"))
+        L.append(f"* **Foot sphere** ({g0} gait, {m['foot_radius_steps']} steps): with the radius "
                  f"{1e3 * float(r_big):g} mm -> {1e3 * float(r_small):g} mm the period error goes "
                  f"{_pcts([big['mujoco']])} -> {_pcts([small['mujoco']])} (MuJoCo) and "
                  f"{_pcts([big['drake_mapped']])} -> {_pcts([small['drake_mapped']])} (Drake mapped). "
-                 + _radius_split(big, small, float(r_small) / float(r_big)))
-    slips = {g: {k: r.get("slip_to_touchdown") for k, r in d.items() if k != "ideal" and r["status"] == "ok"}
+                 + _radius_split(big, small, float(r_small) / float(r_big), spread))
+    slips = {g: {k: r.get("slip_to_touchdown") for k, r in _ordered(d) if k != "ideal" and r["status"] == "ok"}
              for g, d in m["orbit"].items()}
     txt = "; ".join(f"{g}: " + ", ".join(f"{LABELS[k]} {1e3 * v:+.3f} mm" for k, v in d.items() if v is not None)
                     for g, d in slips.items())
