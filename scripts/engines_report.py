@@ -47,7 +47,8 @@ def main(argv=None) -> int:
     gaits = []
     for name in GAITS:
         gaits.append(default_gait() if name == "default" else Gait.load(gait_dir() / f"{name}.json"))
-    build_engines_report(gaits, out, n_steps=args.steps, command=f"python scripts/engines_report.py --steps {args.steps}",
+    build_engines_report(gaits, out, n_steps=args.steps,
+                         command=f"python scripts/engines_report.py --steps {args.steps}",
                          progress=lambda s: print(s, file=sys.stderr, flush=True))
     return 0
 

@@ -182,7 +182,8 @@ def orbit_row(gait, n_steps: int = 30, engines=("ideal", "mujoco", "drake"), tai
         out[label] = {"status": run.status, "message": run.message, "n_steps": run.n_steps, "wall_s": wall,
                       "steady": steady_state(run, tail), "run": run,
                       "per_step": {k: run.column(k).tolist() for k in ORBIT_KEYS},
-                      "slip_to_touchdown": 0.0 if label == "ideal" else slip_to_touchdown(run, gait.params.r, rho, tail)}
+                      "slip_to_touchdown": (0.0 if label == "ideal"
+                                            else slip_to_touchdown(run, gait.params.r, rho, tail))}
         if progress is not None:
             progress(f"[engines] {gait.name or 'gait'}: {label} {run.status} {run.n_steps} steps in {wall:.1f} s")
     ref = out["ideal"]["steady"]

@@ -23,7 +23,8 @@ from walker_mj.plots import plt, save_figure
 from walker_mj.util.atomic import atomic_write_json, atomic_write_text
 
 DPI = 80
-LABELS = {"ideal": "ideal", "mujoco": "MuJoCo (MJCF)", "drake_mapped": "Drake mapped", "drake_defaults": "Drake defaults"}
+LABELS = {"ideal": "ideal", "mujoco": "MuJoCo (MJCF)", "drake_mapped": "Drake mapped",
+          "drake_defaults": "Drake defaults"}
 COLORS = {"ideal": "k", "mujoco": "C0", "drake_mapped": "C1", "drake_defaults": "C2"}
 
 
@@ -51,7 +52,7 @@ def _gait_name(gait) -> str:
 
 
 # ---------------------------------------------------------------------- figures
-def fig_impact(impacts: dict, conv: list, path: Path, weight: float) -> Path:
+def fig_impact(impacts: dict, conv: list, path: Path, weight: float, note: str = "") -> Path:
     """Impacting foot's normal force after the first contact, each engine; Drake's time-step convergence."""
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(10.5, 4.6))
     for label, imp in impacts.items():
@@ -82,11 +83,12 @@ def fig_impact(impacts: dict, conv: list, path: Path, weight: float) -> Path:
     bx.set_title("Drake's impact against its time step")
     bx.grid(alpha=0.3)
     bx.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2)
+    fig.suptitle(note, fontsize=8)
     fig.tight_layout()
     return save_figure(fig, path, dpi=DPI)
 
 
-def fig_orbit(orbits: dict, path: Path) -> Path:
+def fig_orbit(orbits: dict, path: Path, note: str = "") -> Path:
     """Relative steady-state error against the ideal orbit: period, step length, dq1-, per gait and engine."""
     gaits = list(orbits)
     labels = [k for k in LABELS if k != "ideal" and any(k in orbits[g] for g in gaits)]
@@ -105,6 +107,7 @@ def fig_orbit(orbits: dict, path: Path) -> Path:
         ax.grid(alpha=0.3, axis="y")
     handles, names = axes[0].get_legend_handles_labels()
     fig.legend(handles, names, loc="lower center", ncol=len(labels), fontsize=8)
+    fig.suptitle(note, fontsize=8)
     fig.tight_layout(rect=(0, 0.08, 1, 1))
     return save_figure(fig, path, dpi=DPI)
 
@@ -121,7 +124,7 @@ def fig_steps(row: dict, path: Path, title: str) -> Path:
         ax.grid(alpha=0.3)
     axes[-1].set_xlabel("step")
     axes[-1].xaxis.set_major_locator(MaxNLocator(integer=True))
-    axes[0].set_title(title)
+    axes[0].set_title(title, fontsize=8)
     handles, names = axes[0].get_legend_handles_labels()
     fig.legend(handles, names, loc="lower center", ncol=4, fontsize=8)
     fig.tight_layout(rect=(0, 0.05, 1, 1))
@@ -133,10 +136,19 @@ def write_figures(m: dict, out: Path) -> list[Path]:
     figs = out / "figures"
     g0 = next(iter(m["orbit"]))
     p = m["params"]
-    return [fig_impact(m["impact"][g0], m["impact_convergence"], figs / "impact.png", p["m_total"] * p["g"]),
-            fig_orbit(m["orbit"], figs / "orbit_errors.png"),
-            fig_steps(m["orbit"][g0], figs / "steps_default.png",
-                      f"{g0} gait, {m['n_steps']} steps (settings: see the report)")]
+    note = settings_line(m)
+    return [fig_impact(m["impact"][g0], m["impact_convergence"], figs / "impact.png", p["m_total"] * p["g"], note),
+            fig_orbit(m["orbit"], figs / "orbit_errors.png",
+                      f"{m['n_steps']} steps, mean of the last 10, HZD at 1 kHz. {note}"),
+            fig_steps(m["orbit"][g0], figs / "steps_default.png", f"{g0} gait. {note}")]
+
+
+def settings_line(m: dict) -> str:
+    """One line naming the settings every figure holds at."""
+    mj = m["mujoco_settings"]
+    return (f"MuJoCo: MJCF ({1e3 * mj['timestep']:g} ms, solref {'/'.join(f'{x:g}' for x in mj['solref'])}); "
+            f"Drake mapped: SAP {1e3 * mj['timestep']:g} ms, K and tau from solref; Drake defaults: lagged 1 ms; "
+            f"foot sphere {1e3 * mj['foot_radius']:g} mm, friction {mj['friction']:g}")
 
 
 # ---------------------------------------------------------------------- markdown
@@ -218,7 +230,8 @@ def impact_section(m: dict) -> list[str]:
 
 
 def orbit_section(m: dict) -> list[str]:
-    rows = [["gait", "engine", "status", "steps", "period [s]", "spread [ms]", "err", "step length [m]", "err", "dq1- [rad/s]",
+    rows = [["gait", "engine", "status", "steps", "period [s]", "spread [ms]", "err", "step length [m]", "err",
+             "dq1- [rad/s]",
              "err", "slip/step [mm]", "wall [s]"]]
     for gname, d in m["orbit"].items():
         for label, r in _ordered(d):
@@ -237,7 +250,8 @@ def orbit_section(m: dict) -> list[str]:
             f"{m['n_steps']} steps per engine from the gait's post-impact state, the same HZD controller "
             f"(kp 3200, kd 320) at 1 kHz and the same loop rules (arming, debounce 2 ms, zero torque during the "
             f"impact, old stance foot released at first contact); steady state = mean of the last 10 steps; err = "
-            f"(engine - ideal) / ideal; spread: max - min of the period over those 10 steps; slip/step: the stance foot's rolling-corrected contact point from the stance "
+            f"(engine - ideal) / ideal; spread: max - min of the period over those 10 steps; slip/step: the stance "
+            f"foot's rolling-corrected contact point from the stance "
             f"switch to the next first contact, from each run's 1 kHz trajectory (the same measure for both compliant "
             f"engines). Statuses are the engines' own.\n", _table(rows),
             "\n![orbit errors](figures/orbit_errors.png)\n\n![steps, default gait](figures/steps_default.png)\n",
@@ -391,7 +405,8 @@ def _radius_split(big: dict, small: dict, ratio: float, spread: float) -> str:
     geo = {k: (big[k] - small[k]) / (1.0 - ratio) for k in ("mujoco", "drake_mapped")}
     both = all(abs(small[k]) < abs(big[k]) for k in geo)
     same = abs(geo["mujoco"] - geo["drake_mapped"]) < spread
-    return ((f"The smaller sphere {'reduces the error in both engines' if both else 'does not reduce the error in both engines'}. "
+    verb = "reduces the error in both engines" if both else "does not reduce the error in both engines"
+    return ((f"The smaller sphere {verb}. "
              f"Taken as linear in the radius (the sphere rolls: a curved foot), the geometric part is "
              f"{_pcts([geo['mujoco']])} (MuJoCo) and {_pcts([geo['drake_mapped']])} (Drake); the two differ by "
              f"{'less' if same else 'more'} than the step-to-step period spread ({100 * spread:.2f} %), so ")
@@ -419,11 +434,16 @@ def _orbit_discussion(m: dict) -> list[str]:
     loss_txt = "; ".join(f"{g}: " + ", ".join(f"{100 * _impact_loss(m, g, k):.1f} %" for k in labs
                                                if _impact_loss(m, g, k) is not None) for g in m["orbit"])
     others = [g for g in m["orbit"] if g not in follows]
+    flips = [g for g, v in per.items() if "mujoco" in labs and "drake_mapped" in labs
+             and None not in (v[labs.index("mujoco")], v[labs.index("drake_mapped")])
+             and v[labs.index("mujoco")] * v[labs.index("drake_mapped")] < 0]
     L.append(f"* **Orbit period** ({', '.join(LABELS[k] for k in labs)}): {txt}. The isolated impacts' loss of "
-             f"|dq1+| is, in the same order, {loss_txt}. The period error grows with that loss on "
+             f"|dq1+| is, in the same order, {loss_txt}. The period error is ordered like that loss on "
              f"{', '.join(follows) or 'no gait'}" + (f", not on {', '.join(others)}" if others else "")
-             + ". Where it does, the residual is the shared mechanism of the impact above (a compliant impact "
-               "leaves the robot slower, the next step is longer), its size set by each engine's own impact.")
+             + "; the ordering alone does not prove the cause. "
+             + (f"MuJoCo and Drake mapped disagree in sign on {', '.join(flips)}: there the orbit residual is not "
+                f"shared and is not attributed here." if flips else
+                "MuJoCo and Drake mapped agree in sign on every gait."))
     fr = m.get("foot_radius_study")
     if fr:
         (r_big, big), (r_small, small) = sorted(fr.items(), key=lambda kv: -float(kv[0]))[:2]

@@ -166,7 +166,7 @@ class _Loop:
 
     def substep(self, switched: bool) -> bool:
         """One discrete step with touchdown bookkeeping; returns whether the stance has switched."""
-        w, opt = self.w, self.opt
+        w = self.w
         stance, swing = self.stance, 1 - self.stance
         F = w.foot_forces()
         if self.armed and not self.pending and not switched and F[swing, 1] > 0.0:
@@ -277,7 +277,8 @@ def run_drake(walker: DrakeWalker, controller: Controller, q0, dq0, n_steps: int
             if len(loop.steps) >= n_steps and not loop.impulse_left:
                 break
     except (RuntimeError, FloatingPointError, ZeroDivisionError, ValueError) as exc:  # Drake's solver failures
-        loop.status, loop.message = "diverged", f"{type(exc).__name__}: {str(exc).splitlines()[0]} at t={walker.time:.4f} s"
+        first = str(exc).splitlines()[0] if str(exc) else ""
+        loop.status, loop.message = "diverged", f"{type(exc).__name__}: {first} at t={walker.time:.4f} s"
     return _result(loop, n_steps)
 
 
