@@ -455,6 +455,15 @@ def _orbit_discussion(m: dict) -> list[str]:
                  f"{_pcts([big['mujoco']])} -> {_pcts([small['mujoco']])} (MuJoCo) and "
                  f"{_pcts([big['drake_mapped']])} -> {_pcts([small['drake_mapped']])} (Drake mapped). "
                  + _radius_split(big, small, float(r_small) / float(r_big), spread))
+    peaks = "; ".join(f"{g}: " + ", ".join(f"{LABELS[k]} {r['steady']['peak_torque']:.1f}" for k, r in _ordered(d)
+                                           if r["steady"]) for g, d in m["orbit"].items())
+    ratios = [r["steady"]["peak_torque"] / d["ideal"]["steady"]["peak_torque"] for d in m["orbit"].values()
+              for k, r in d.items() if k != "ideal" and r["steady"] and d["ideal"]["steady"]]
+    if ratios:
+        L.append(f"* **Peak torque per step** [N m]: {peaks}. Every compliant run needs {min(ratios):.2f}-"
+                 f"{max(ratios):.2f} times the ideal model's peak, in both engines and both Drake settings alike: shared, "
+                 f"not one engine's -- it belongs to the finite impact or to the loop rules both engines run (zero "
+                 f"torque through the impact, 2 ms debounce), which this report does not separate.")
     slips = {g: {k: r.get("slip_to_touchdown") for k, r in _ordered(d) if k != "ideal" and r["status"] == "ok"}
              for g, d in m["orbit"].items()}
     txt = "; ".join(f"{g}: " + ", ".join(f"{LABELS[k]} {1e3 * v:+.3f} mm" for k, v in d.items() if v is not None)
