@@ -21,7 +21,6 @@ the seed's (u2, u3), and their optima's motor figures, for comparison.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
 from pathlib import Path

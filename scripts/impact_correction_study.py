@@ -7,9 +7,11 @@ contacts:
 
 * ``matched``: the MJCF's foot contact (solref 0.5 ms / dampratio 6, solimp
   0.99 0.999 1 mm: the contact study's match to the ideal impact);
-* ``mujoco-default``: the same model with the foot geoms' solref and solimp set
-  to MuJoCo's defaults (0.02 s / 1; 0.9 0.95 1 mm 0.5 2), timestep unchanged;
-  without the scuff status (the soft contact lets the feet sink a few mm).
+* ``mujoco-default``: every option at MuJoCo's default (the ``mujoco-default``
+  settings preset where ``walker_mj.sim.mujoco_settings`` exists; otherwise only
+  the foot geoms' solref and solimp at MuJoCo's defaults, 0.02 s / 1 and
+  0.9 0.95 1 mm 0.5 2, timestep kept, and no scuff status: the soft contact lets
+  the feet sink a few mm).
 
 Per run: the peak motor torque over the steps after the first two (and the
 median of the per-step peaks), against the ideal design peak; the step period and
@@ -21,7 +23,6 @@ dq1- of the last step against the designed orbit.  No torque limit.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 
@@ -31,9 +32,16 @@ CONTACTS = ("matched", "mujoco-default")
 
 
 def make_walker(gait, contact: str):
-    """The MuJoCo walker with the named foot contact (see the module docstring)."""
+    """The MuJoCo walker with the named contact: the settings presets where the package has them, else the
+    approximation of the module docstring."""
     from walker_mj.sim.mujoco_model import MujocoWalker
 
+    try:
+        from walker_mj.sim.mujoco_settings import preset
+    except ImportError:
+        preset = None
+    if preset is not None:
+        return MujocoWalker(gait.params, settings=preset(contact))
     walker = MujocoWalker(gait.params, scene=True)
     if contact == "mujoco-default":
         for g in walker.foot_geom:
@@ -59,7 +67,8 @@ def one_run(gait, contact: str, phase: float | None, steps: int) -> dict:
     later = run.steps[2:]
     if later:
         T, dq1 = float(gait.metrics["step_period"]), float(gait.dq_minus[0])
-        peaks = [s.peak_torque for s in later]
+        peaks = [s.peak_torque if getattr(s, "peak_motor_torque", None) is None else s.peak_motor_torque
+                 for s in later]
         out.update({"peak_motor_torque": max(peaks), "median_step_peak": float(np.median(peaks)),
                     "period": later[-1].period, "period_error": later[-1].period / T - 1.0,
                     "dq1_minus": later[-1].dq1_minus, "dq1_minus_error": later[-1].dq1_minus / dq1 - 1.0})

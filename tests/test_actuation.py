@@ -3,8 +3,16 @@
 import numpy as np
 import pytest
 
-from walker_mj.model.actuation import (MOTOR_TO_SEED, SEED_TO_MOTOR, check_basis, in_basis, motor_rates, peak,
-                                       to_motor, to_seed)
+from walker_mj.model.actuation import (
+    MOTOR_TO_SEED,
+    SEED_TO_MOTOR,
+    check_basis,
+    in_basis,
+    motor_rates,
+    peak,
+    to_motor,
+    to_seed,
+)
 
 
 def test_maps_are_inverse(rng):

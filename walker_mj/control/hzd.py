@@ -28,7 +28,6 @@ from walker_mj.gait.virtual_constraints import VirtualConstraints
 from walker_mj.model.actuation import to_motor, to_seed
 from walker_mj.model.three_link import ThreeLinkModel
 
-
 DEFAULT_CORRECTION_PHASE = 0.2
 """Default phase s_c by which the impact-aware correction vanishes.  Measured in MuJoCo on
 the default gait at the matched contact (scripts/impact_correction_study.py): the peak
