@@ -1,9 +1,9 @@
 #!/usr/bin/env python3
 """Seconds per walking step: ideal engine (fast and solve_ivp reference) next to MuJoCo in the loop.
 
-All runs walk the default gait from its post-impact state in this one process, one
-after the other, each the best of ``--repeat`` (the machine may be shared; the load
-average is printed).  Ideal runs use the engine's defaults (rtol = atol = 1e-9, 1 ms
+All runs walk the default gait from its post-impact state in this one process, each
+the best of ``--repeat`` repetitions taken round-robin across the runs (the machine
+may be shared; the load average is printed).  Ideal runs use the engine's defaults (rtol = atol = 1e-9, 1 ms
 samples); MuJoCo runs record their trajectory like the ideal ones, at the matched
 contact (the MJCF's 0.2 ms timestep, 1 kHz control) and at MuJoCo's default 2 ms
 timestep (control every physics step, 500 Hz).  Also timed: the full-order Poincare
@@ -38,6 +38,18 @@ def _best(fn, repeat: int) -> tuple[float, float, object]:
         if wall < best:
             best, cpu = wall, time.process_time() - c0
     return best, cpu, out
+
+
+def _interleaved(runs, repeat: int) -> list:
+    """(name, best wall, its CPU, result) per run, repetitions taken round-robin so that a change of the
+    machine's load hits every run alike."""
+    best = {name: (math.inf, math.inf, None) for name, _ in runs}
+    for _ in range(repeat):
+        for name, fn in runs:
+            wall, cpu, out = _best(fn, 1)
+            if wall < best[name][0]:
+                best[name] = (wall, cpu, out)
+    return [(name, *best[name]) for name, _ in runs]
 
 
 def _per_call(fn, n: int = 3000) -> float:
@@ -107,10 +119,10 @@ def main(argv: list[str] | None = None) -> int:
         return lambda: run_mujoco(walker, HZDController(ThreeLinkModel(gait.params), gait.vc), q0, dq0, n, opt)
 
     ideal(method="dop853")()  # warm-up: imports, caches
-    rows = [("ideal, DOP853 Fortran + scalar closed form (new)", *_best(ideal("dop853"), args.repeat)),
-            ("ideal, solve_ivp DOP853 + numpy (reference)", *_best(ideal("solve_ivp"), args.repeat)),
-            ("MuJoCo in the loop, 0.2 ms (matched contact)", *_best(mujoco(None, 1e-3), args.repeat)),
-            ("MuJoCo in the loop, 2 ms (MuJoCo's default)", *_best(mujoco(0.002, 0.002), args.repeat))]
+    rows = _interleaved([("ideal, DOP853 Fortran + scalar closed form (new)", ideal("dop853")),
+                         ("ideal, solve_ivp DOP853 + numpy (reference)", ideal("solve_ivp")),
+                         ("MuJoCo in the loop, 0.2 ms (matched contact)", mujoco(None, 1e-3)),
+                         ("MuJoCo in the loop, 2 ms (MuJoCo's default)", mujoco(0.002, 0.002))], args.repeat)
     per, cpu = {}, {}
     print(f"\n{'run':<52} {'status':>7} {'steps':>5} {'wall s/step':>11} {'CPU s/step':>10}")
     for name, sec, csec, run in rows:
