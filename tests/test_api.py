@@ -56,8 +56,8 @@ def test_simulate_ideal_walks_the_periodic_orbit():
 def test_simulate_mujoco_with_settings_agrees_with_ideal():
     """simulate(engine='mujoco', settings={...}) applies the settings and walks within 1 % of the ideal period."""
     g = walker_mj.load_gait("default")
-    run = walker_mj.simulate(g, engine="mujoco", steps=2, settings={"debounce": 0.001})
-    assert run.status == "ok" and run.info["options"]["debounce"] == 0.001
+    run = walker_mj.simulate(g, engine="mujoco", steps=2, settings={"timestep": 1e-4, "impact_max": 0.04})
+    assert run.status == "ok" and run.info["timestep"] == 1e-4 and run.info["options"]["impact_max"] == 0.04
     assert np.allclose(run.column("period"), g.metrics["step_period"], rtol=0.01)
 
 

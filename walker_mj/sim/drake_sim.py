@@ -259,7 +259,7 @@ class _Loop:
         length = r * (math.sin(qm[0] + qm[1]) - math.sin(qm[0]))
         rec = StepRecord(index=len(self.steps), t_touchdown=self.t_first, period=self.t_first - self.t_step_start,
                          step_length=float(length), dq1_minus=float(dqm[0]), q_minus=qm.tolist(),
-                         dq_minus=dqm.tolist(), peak_torque=self.peak_u, peak_normal_force=self.peak_f,
+                         dq_minus=dqm.tolist(), peak_torque=self.peak_u, peak_motor_torque=self.peak_u, peak_normal_force=self.peak_f,
                          slip=float(self.slip), impulse=None)
         self.steps.append(rec)
         if self.impulse_left:

@@ -301,7 +301,7 @@ def simulate_ideal(model: ThreeLinkModel, controller: ControllerLike, q0: np.nda
         length = float(model.step_advance(q_m))  # the stance frame's shift (arc feet roll)
         steps.append(StepRecord(
             index=k, t_touchdown=te, period=te - t, step_length=length, dq1_minus=float(dq_m[0]),
-            q_minus=q_m.tolist(), dq_minus=dq_m.tolist(), peak_torque=peak(us),  # motor basis
+            q_minus=q_m.tolist(), dq_minus=dq_m.tolist(), peak_torque=peak(us), peak_motor_torque=peak(us),
             peak_normal_force=float(np.max(fy)), slip=0.0, impulse=F2.tolist()))
         if not (np.all(np.isfinite(q_p)) and np.all(np.isfinite(dq_p))):
             status, message = "diverged", f"step {k}: non-finite state after impact"

@@ -389,7 +389,7 @@ class _Walk:
         self.pending = StepRecord(
             index=len(self.steps), t_touchdown=t, period=t - self.t_step_start, step_length=length,
             dq1_minus=float(dq_minus[0]), q_minus=q_minus.tolist(), dq_minus=dq_minus.tolist(),
-            peak_torque=self.peak_u, peak_normal_force=float(self.peak_f), slip=float(slip_end - self.slip_start),
+            peak_torque=self.peak_tau, peak_normal_force=float(self.peak_f), slip=float(slip_end - self.slip_start),
             impulse=None, stance_off_time=self.off_time, peak_motor_torque=self.peak_tau)
         phi, dphi = qpos[2] + qpos[3 + swing], qvel[2] + qvel[3 + swing]
         v_z = float(qvel[1] + (self.r - self.rho) * math.sin(phi) * dphi)
