@@ -117,10 +117,11 @@ def test_ideal_orbit_has_zero_output_error(runs):
 
 
 def test_contact_study_point_runs():
-    """One point of the contact study (coarse 1 ms timestep, 12 steps) walks and reports finite errors and a score."""
+    """One point of the contact study (the shipped 0.2 ms timestep, 12 steps) walks on the designed orbit and
+    reports finite errors and a score (at 1 ms MuJoCo's clamp softens the contact and the walk is other_orbit)."""
     from walker_mj.compare.contact_study import run_point, score
 
-    r = run_point({"timestep": 1e-3}, n_steps=12, tail=5)
+    r = run_point({"timestep": 2e-4}, n_steps=12, tail=5)
     assert r["walk"]["walked"], r["walk"]
     for key in ("period_rel_error", "step_length_rel_error", "dq1_minus_rel_error", "q_rms"):
         assert np.isfinite(r["walk"][key])

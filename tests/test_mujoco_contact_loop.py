@@ -49,7 +49,8 @@ def test_recorded_slip_is_the_contact_points_real_travel():
 
 
 def test_on_impact_is_called_at_every_switch_with_the_new_stance_state():
-    """controller.on_impact runs once per step with the new stance leg's post-impact state (a wrong labelling is O(1) off)."""
+    """controller.on_impact runs at the start and once per step with the new stance leg's post-impact state (a wrong
+    labelling is O(1) off)."""
     seen = []
 
     class Spy(HZDController):
@@ -57,7 +58,7 @@ def test_on_impact_is_called_at_every_switch_with_the_new_stance_state():
             seen.append((np.array(q_plus), np.array(dq_plus)))
 
     _, run = _walk(3, controller=Spy(ThreeLinkModel(GAIT.params), GAIT.vc))
-    assert len(seen) == run.n_steps == 3
+    assert len(seen) == 1 + run.n_steps == 4  # the run's start is a post-impact state too
     q_plus_ideal, dq_plus_ideal, _ = ThreeLinkModel(GAIT.params).impact(GAIT.q_minus, GAIT.dq_minus)
     for q, dq in seen:
         assert np.max(np.abs(q - q_plus_ideal)) < 0.01

@@ -63,6 +63,8 @@ def add_settings_args(parser: argparse.ArgumentParser) -> None:
             kw["choices"] = tuple(INTEGRATORS)
         if field == "cone":
             kw["choices"] = tuple(CONES)
+        if "choices" not in kw:
+            kw["metavar"] = flag.lstrip("-").upper().replace("-", "_")
         g.add_argument(flag, dest=f"mj_{field}", default=None, help=text, **kw)
 
 
