@@ -101,7 +101,8 @@ def test_impact_impulse_points_like_the_ideal(drake, gait):
 
 
 def test_walk_defaults_keeps_the_designed_orbit(drake, gait):
-    """Drake (its defaults) walks 8 steps: status ok, period within 1 %, step length 0.5 %, one on_impact per step."""
+    """Drake (its defaults) walks 8 steps: status ok, period within 1 %, step length 0.5 %, on_impact at the start
+    and once per step."""
     from walker_mj.control.hzd import HZDController
     from walker_mj.model.three_link import ThreeLinkModel
     from walker_mj.sim.drake_model import DrakeContact, DrakeWalker
@@ -114,7 +115,7 @@ def test_walk_defaults_keeps_the_designed_orbit(drake, gait):
     ctrl = Counting(ThreeLinkModel(gait.params), gait.vc)
     run = run_drake(DrakeWalker(gait.params, DrakeContact.defaults(gait.params)), ctrl, *gait.post_impact_state(), 8)
     assert run.status == "ok" and run.n_steps == 8 and run.engine == "drake"
-    assert len(ctrl.calls) == 8
+    assert len(ctrl.calls) == 1 + 8
     # the state handed over is the new stance leg's: q1+ near the designed q1+
     assert all(abs(q[0] - gait.vc.q1_plus) < 0.02 for q, _ in ctrl.calls)
     period, length = run.column("period")[-4:].mean(), run.column("step_length")[-4:].mean()
