@@ -2,8 +2,10 @@
 
 The controller works in the stance leg's seed coordinates, which is what the
 environment observes; its torques u = (u2, u3) map to the action
-(tau_stance, tau_swing) = (-(u2 + u3), u2).  At each touchdown the environment's
-info carries the post-switch state, handed to the controller's ``on_impact``.
+(tau_stance, tau_swing) = (-(u2 + u3), u2).  The reset state and, at each touchdown
+(the stance switch at the end of the impact), the post-switch state in the
+environment's info are handed to the controller's ``on_impact``, as ``run_mujoco``
+does.
 
     python examples/env_hzd.py [--steps 20] [--video out/env_hzd.mp4]
 """
@@ -20,7 +22,7 @@ import walker_mj
 
 def hzd_action(law, obs: np.ndarray, pending: bool) -> np.ndarray:
     """(tau_stance, tau_swing) [N m] from the scalar HZD law; passive while the touchdown is pending."""
-    if pending:  # between first contact and the stance switch, like run_mujoco's impact_torque="zero"
+    if pending:  # between first contact and the stance switch (the env applies impact_torque="zero" anyway)
         return np.zeros(2)
     u2, u3 = law(*obs[:6])
     return np.array([-(u2 + u3), u2])
@@ -37,6 +39,7 @@ def main(argv=None) -> int:
     controller = gait.controller()
     law = controller.scalar()
     obs, info = env.reset(seed=0)
+    controller.on_impact(obs[:3], obs[3:6])  # an episode starts from a post-impact state, as run_mujoco's walk
     frames, total = [], 0.0
     while info["steps"] < args.steps:
         obs, reward, terminated, truncated, info = env.step(hzd_action(law, obs, info["contact_pending"]))

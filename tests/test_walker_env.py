@@ -26,6 +26,7 @@ def hzd_episode(env, gait, n_steps: int, seed: int = 0):
     ctrl = gait.controller()
     law = ctrl.scalar()
     obs, info = env.reset(seed=seed)
+    ctrl.on_impact(obs[:3], obs[3:6])  # an episode starts from a post-impact state, as in run_mujoco
     events = []
     while info["steps"] < n_steps:
         if info["contact_pending"]:

@@ -1,16 +1,30 @@
 """``WalkerEnv``: the MJCF three-link walker as a Gymnasium environment.
 
-One ``step`` is one control period (default 1 ms): the two hip motor torques are
-held over the physics substeps (zero-order hold, on the motors of the period's
-start even if the stance leg switches inside it), as in ``run_mujoco``, with the
-same settings (:class:`~walker_mj.sim.mujoco_sim.MujocoOptions`).  The environment
-owns the contact bookkeeping the hybrid model assumes, with the same rules as the
-controller-in-the-loop engine: the swing foot can touch the floor only once it is
-:data:`~walker_mj.sim.records.ARM_DISTANCE` ahead of the stance foot (the
-mid-stance pass), the old stance foot's floor contact is switched off at the swing
-foot's first contact (the ideal impact's assumption), and the stance leg switches
-once that contact has lasted ``debounce``.  Near touchdown the substeps are taken
-one by one (``fine_zone``), elsewhere in one ``mj_step`` call.
+One ``step`` is one control period (``MujocoSettings.control_dt``, 1 ms in the MJCF):
+the two hip motor torques are held over the period's physics steps (zero-order hold,
+on the motors of the period's start even if the stance leg switches inside it), as in
+``run_mujoco``.  The MuJoCo side is one :class:`~walker_mj.sim.mujoco_settings.MujocoSettings`
+(timestep, solver, contact, foot radius, control period, motor torque limit); the contact
+rules are ``run_mujoco``'s, from the same pieces of :mod:`walker_mj.sim.contact` with the
+same :class:`~walker_mj.sim.mujoco_sim.MujocoOptions`:
+
+* the swing foot's floor collision is armed once it is
+  :data:`~walker_mj.sim.records.ARM_DISTANCE` ahead of the stance foot (the mid-stance
+  pass) and above the floor or descending; before that, a swing foot more than
+  ``scuff_depth`` below the stance foot's floor level is a scuff;
+* at the armed foot's first contact the old stance foot is released (the contact step
+  redone without its collision, ``release_at_contact``) and a
+  :class:`~walker_mj.sim.contact.Touchdown` follows the impact;
+* the stance leg switches when the impact ends on the contact itself (the new foot's
+  normal velocity has vanished while it is on the floor, ``impact_end``; at the latest
+  after ``impact_max``);
+* between first contact and the switch (``info["contact_pending"]``) the motors get
+  ``impact_torque``: ``"zero"`` (default: passive, as the ideal impact, from the first
+  contact's physics step on, whatever the action), ``"hold"`` (the torques held at first
+  contact) or ``"old"`` (the actions as given, in the old stance leg's frame).
+
+Near touchdown (armed swing foot within ``fine_zone`` of the floor, and through the
+impact) the physics steps are taken one by one, elsewhere in one ``mj_step`` call.
 
 Leg order (fixed): everything is relative to the *current stance leg*, so a policy
 needs no leg index.
@@ -24,15 +38,15 @@ needs no leg index.
   foot contact flags (1.0 when the foot's touch sensor reads a force).
 * ``info``: ``stance`` (the physical leg, 0 or 1), ``t`` [s], ``steps``
   (touchdowns so far), ``touchdown`` (True on the step that switched the stance
-  leg) and ``touchdown_event`` (index, time, period, step length, pre- and
-  post-switch seed states), ``contact_pending`` (first contact seen, switch not yet),
-  ``status`` (``ok``, ``fell``, ``scuffed``, ``diverged``; as in ``RunResult``) and
-  ``message``.
-* reward: forward hip speed [m/s] minus ``ctrl_cost`` |tau|^2 [1/(N m)^2].
+  leg) and ``touchdown_event`` (index, time of the state before first contact, period,
+  step length, pre-impact and post-switch seed states, impact duration [s] and
+  bounces), ``contact_pending`` (first contact seen, switch not yet), ``status``
+  (``ok``, ``fell``, ``scuffed``, ``diverged``; as in ``RunResult``) and ``message``.
+* reward: forward hip speed [m/s] minus ``ctrl_cost`` |tau|^2 [1/(N m)^2] (tau: the
+  clipped action).
 * terminated: a fall (hip below ``fall_height`` r, torso past ``torso_limit``
-  from upright; ``MujocoOptions`` fields), a scuff (unarmed swing foot deeper than ``scuff_depth`` in the
-  floor), divergence or a state outside the observation bounds (status ``diverged``);
-  truncated after ``max_time`` seconds.
+  from upright), a scuff, divergence or a state outside the observation bounds (status
+  ``diverged``); truncated after ``max_time`` seconds.
 """
 
 from __future__ import annotations
@@ -47,12 +61,40 @@ from gymnasium import spaces
 
 from walker_mj.exceptions import SimulationError
 from walker_mj.gait.gaitfile import Gait, default_gait
+from walker_mj.sim.contact import (
+    Feet,
+    Rewinder,
+    Touchdown,
+    foot_normal_velocity,
+    guard_passed,
+    may_arm,
+    scuff_depth,
+    step_releasing,
+)
 from walker_mj.sim.mujoco_model import MujocoWalker, seed_from_state
-from walker_mj.sim.mujoco_sim import MujocoOptions
-from walker_mj.sim.records import ARM_DISTANCE
+from walker_mj.sim.mujoco_settings import MujocoSettings, preset
+from walker_mj.sim.mujoco_sim import MujocoOptions, plant_settings, split_overrides
 
 MAX_RATE = 100.0
 """Bound on the observed joint rates [rad/s]; a state outside the observation box ends the episode."""
+DEFAULT_TORQUE_LIMIT = 100.0
+"""Action bound [N m] when neither ``torque_limit`` nor the settings give one."""
+
+
+def env_settings(params, settings: MujocoSettings | str | None, torque_limit: float | None,
+                 changes: dict) -> MujocoSettings:
+    """The environment's MuJoCo settings: ``settings`` (a preset name, None: the MJCF's) with
+    ``changes``, arc feet as in ``simulate_mujoco``, and the action bound as the motors' limit."""
+    if isinstance(settings, str):
+        settings = preset(settings)
+    elif settings is not None and not isinstance(settings, MujocoSettings):
+        raise SimulationError(f"settings must be a MujocoSettings, a preset name or None, got {type(settings).__name__}")
+    st = plant_settings(params, settings, **changes)
+    limit = torque_limit if torque_limit is not None else st.torque_limit
+    limit = DEFAULT_TORQUE_LIMIT if limit is None else limit
+    if isinstance(limit, bool) or not isinstance(limit, (int, float)) or not math.isfinite(limit) or limit <= 0:
+        raise SimulationError(f"torque_limit must be a positive number [N m], got {limit!r}")
+    return st if st.torque_limit == limit else st.replace(torque_limit=float(limit))
 
 
 class WalkerEnv(gym.Env):
@@ -62,47 +104,58 @@ class WalkerEnv(gym.Env):
         gait: Gait whose post-impact state starts every episode and whose parameters
             build the robot (default: the shipped default gait).
         render_mode: None or ``"rgb_array"`` (the package's off-screen renderer).
-        settings: The MuJoCo loop settings shared with ``run_mujoco``
-            (:class:`~walker_mj.sim.mujoco_sim.MujocoOptions`): ``control_dt``, ``timestep``,
-            ``foot_radius``, ``debounce``, ``fall_height``, ``torso_limit``, ``scuff_depth``
-            (None: no scuff check) and ``fine_zone``; the others are the policy's business.
-        torque_limit: Action bound |tau| <= torque_limit [N m] (actions are clipped).
+        settings: The MuJoCo side (:class:`~walker_mj.sim.mujoco_settings.MujocoSettings`,
+            a preset name such as ``"mujoco-default"``, or None: the MJCF's own).
+        options: The contact rules and termination checks shared with ``run_mujoco``
+            (:class:`~walker_mj.sim.mujoco_sim.MujocoOptions`): ``impact_end``,
+            ``impact_max``, ``impact_torque``, ``release_at_contact``, ``impulse_window``,
+            ``fall_height``, ``torso_limit``, ``scuff_depth`` (None: no scuff check) and
+            ``fine_zone``; the others are ``run_mujoco``'s walk records.
+        torque_limit: Action bound |tau| <= torque_limit [N m] (actions are clipped), also
+            the motors' limit in the settings; None: the settings' limit, else 100 N m.
         reset_noise: Half-width of the uniform noise added to the initial joint rates [rad/s].
         max_time: Episode length before truncation [s].
         ctrl_cost: Weight of |tau|^2 in the reward [1/(N m)^2].
         width, height: Rendered frame size [px].
-        **option_overrides: ``MujocoOptions`` fields applied on top of ``settings`` (e.g. ``debounce=0``).
+        **overrides: Fields of ``MujocoSettings`` (e.g. ``timestep=1e-3``) or of
+            ``MujocoOptions`` (e.g. ``scuff_depth=None``), applied on top.
+
+    Attributes:
+        settings (the MujocoSettings built into the model), options, walker
+        (:class:`~walker_mj.sim.mujoco_model.MujocoWalker`; ``walker.effective`` says what
+        MuJoCo uses, with warnings), control_dt (the control period used [s]).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 30}
 
-    def __init__(self, gait: Gait | None = None, render_mode: str | None = None, settings: MujocoOptions | None = None,
-                 torque_limit: float = 100.0, reset_noise: float = 0.02, max_time: float = 30.0,
-                 ctrl_cost: float = 1e-4, width: int = 480, height: int = 360, **option_overrides) -> None:
+    def __init__(self, gait: Gait | None = None, render_mode: str | None = None,
+                 settings: MujocoSettings | str | None = None, options: MujocoOptions | None = None,
+                 torque_limit: float | None = None, reset_noise: float = 0.02, max_time: float = 30.0,
+                 ctrl_cost: float = 1e-4, width: int = 480, height: int = 360, **overrides) -> None:
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
-        opt = dataclasses.replace(settings or MujocoOptions(), **option_overrides)
-        opt.validate()
-        self.settings = opt
         self.gait = gait if gait is not None else default_gait()
-        self.walker = MujocoWalker(self.gait.params, scene=True, timestep=opt.timestep, foot_radius=opt.foot_radius)
-        dt = float(self.walker.model.opt.timestep)
-        self.nsub = int(round(opt.control_dt / dt))
-        if self.nsub < 1 or abs(self.nsub * dt - opt.control_dt) > 1e-9 * opt.control_dt:
-            raise SimulationError(f"control_dt {opt.control_dt} s is not a multiple of the timestep {dt} s")
-        self.control_dt = self.nsub * dt
-        self.n_debounce = int(round(opt.debounce / dt))
-        self.fall_z = opt.fall_height * self.walker.r
+        set_kw, opt_kw = split_overrides(overrides)
+        bad = sorted(set(opt_kw) - {f.name for f in dataclasses.fields(MujocoOptions)})
+        if bad:
+            raise SimulationError(f"unknown WalkerEnv setting or option '{bad[0]}'")
+        self.options = dataclasses.replace(options or MujocoOptions(), **opt_kw)
+        self.options.validate()
+        self.settings = env_settings(self.gait.params, settings, torque_limit, set_kw)
+        self.walker = MujocoWalker(self.gait.params, scene=True, settings=self.settings)
+        self.feet, self._rew = Feet(self.walker), Rewinder(self.walker.model, self.walker.data)
+        self.dt, self.nsub, self.control_dt = float(self.walker.model.opt.timestep), self.walker.substeps, \
+            self.walker.control_dt
+        self.fall_z = self.options.fall_height * self.walker.r
         self.render_mode, self.width, self.height = render_mode, int(width), int(height)
-        self.torque_limit, self.reset_noise, self.max_time = float(torque_limit), float(reset_noise), float(max_time)
-        self.ctrl_cost = float(ctrl_cost)
+        self.torque_limit = float(self.settings.torque_limit)
+        self.reset_noise, self.max_time, self.ctrl_cost = float(reset_noise), float(max_time), float(ctrl_cost)
         lim = np.full(2, self.torque_limit)
         self.action_space = spaces.Box(-lim, lim, dtype=np.float64)
         low = np.array([-math.pi, -math.pi, 0.0, -MAX_RATE, -MAX_RATE, -MAX_RATE, 0.0, 0.0])
         high = np.array([math.pi, math.pi, 2 * math.pi, MAX_RATE, MAX_RATE, MAX_RATE, 1.0, 1.0])
         self.observation_space = spaces.Box(low, high, dtype=np.float64)
         self._renderer = None
-        self._state_buf = np.zeros(mujoco.mj_stateSize(self.walker.model, mujoco.mjtState.mjSTATE_INTEGRATION))
         self._reset_bookkeeping()
 
     # ------------------------------------------------------------------ Gymnasium API
@@ -117,10 +170,10 @@ class WalkerEnv(gym.Env):
         q0 = np.asarray(options.get("q", q0), dtype=float)
         dq0 = np.asarray(options.get("dq", dq0), dtype=float)
         dq0 = dq0 + self.np_random.uniform(-self.reset_noise, self.reset_noise, size=3)
-        w, m, d = self.walker, self.walker.model, self.walker.data
-        mujoco.mj_resetData(m, d)
-        w.set_foot_collision(0, True)
-        w.set_foot_collision(1, False)
+        w = self.walker
+        mujoco.mj_resetData(w.model, w.data)
+        self.feet.enable(0, True)
+        self.feet.enable(1, False)
         # the stance foot sphere rests on the floor (its lowest point at z = 0)
         w.set_state(0, q0, dq0, foot=(0.0, w.foot_radius * (1.0 - math.cos(q0[0]))))
         self._reset_bookkeeping()
@@ -129,18 +182,21 @@ class WalkerEnv(gym.Env):
     def step(self, action):
         """Hold ``action = (tau_stance, tau_swing)`` [N m] on the current stance and swing motors for one control period."""
         tau = np.clip(np.asarray(action, dtype=float).reshape(2), -self.torque_limit, self.torque_limit)
-        w, m, d = self.walker, self.walker.model, self.walker.data
-        d.ctrl[self.stance], d.ctrl[1 - self.stance] = tau[0], tau[1]
+        d = self.walker.data
+        if self.touch is None or self.options.impact_torque == "old":
+            d.ctrl[self.stance], d.ctrl[1 - self.stance] = tau[0], tau[1]
+        elif self.options.impact_torque == "zero":
+            d.ctrl[:] = 0.0
         x0, t0 = float(d.qpos[0]), float(d.time)
         event = None
-        self._arm_or_scuff()
+        if not self.armed:
+            self._guard()
         if self.status == "ok":
-            swing = 1 - self.stance
-            if self.armed and (self.pending or w.foot_bottom(swing) < self.settings.fine_zone):
-                for _ in range(self.nsub):  # near touchdown: substep by substep
+            if self.touch is not None or (self.armed and self.feet.bottom(1 - self.stance) < self.options.fine_zone):
+                for _ in range(self.nsub):  # near touchdown and through the impact: step by step
                     event = self._substep() or event
             else:
-                mujoco.mj_step(m, d, self.nsub)
+                mujoco.mj_step(self.walker.model, d, self.nsub)
         obs = self._obs()
         self._check_state(t0, obs)
         reward = (float(d.qpos[0]) - x0) / self.control_dt - self.ctrl_cost * float(tau @ tau)
@@ -171,8 +227,7 @@ class WalkerEnv(gym.Env):
         return q, dq
 
     def _contacts(self) -> tuple[float, float]:
-        sd, adr = self.walker.data.sensordata, self.walker.touch_adr
-        return float(sd[adr[self.stance]] > 0.0), float(sd[adr[1 - self.stance]] > 0.0)
+        return float(self.feet.touching(self.stance)), float(self.feet.touching(1 - self.stance))
 
     def _obs(self) -> np.ndarray:
         q, dq = self.seed_state()
@@ -180,67 +235,67 @@ class WalkerEnv(gym.Env):
 
     def _info(self, event: dict | None) -> dict:
         return {"stance": self.stance, "t": float(self.walker.data.time), "steps": self.n_touchdowns,
-                "touchdown": event is not None, "touchdown_event": event, "contact_pending": self.pending > 0,
+                "touchdown": event is not None, "touchdown_event": event, "contact_pending": self.touch is not None,
                 "status": self.status, "message": self.message}
 
     # ------------------------------------------------------------------ contact bookkeeping
     def _reset_bookkeeping(self) -> None:
-        self.stance, self.armed, self.pending = 0, False, 0
+        self.stance, self.armed, self.past_arm = 0, False, False
+        self.touch: Touchdown | None = None  # the impact in progress
         self.n_touchdowns, self.t_step_start = 0, 0.0
         self.status, self.message = "ok", ""
-        self._first = None
+        self._minus = None
 
-    def _arm_or_scuff(self) -> None:
-        """Once per control period, as in run_mujoco: arm the swing foot past ARM_DISTANCE, else check for a scuff."""
-        if self.armed:
-            return
-        w, swing = self.walker, 1 - self.stance
+    def _guard(self) -> None:
+        """Once per control period, as in run_mujoco: arm the swing foot past the guard, else check for a scuff."""
+        swing, opt = 1 - self.stance, self.options
         q, _ = self.seed_state()
-        if w.r * (math.sin(q[0] + q[1]) - math.sin(q[0])) >= ARM_DISTANCE:
-            self.armed = True
-            w.set_foot_collision(swing, True)
-        elif self.settings.scuff_depth is not None and w.foot_bottom(swing) < -self.settings.scuff_depth:
-            self.status = "scuffed"
-            self.message = (f"step {self.n_touchdowns}: swing foot {-w.foot_bottom(swing) * 1000:.1f} mm "
-                            f"below the floor before the guard is armed at t={w.data.time:.3f} s")
+        self.past_arm = self.past_arm or guard_passed(self.walker.r, q[0], q[1])
+        if self.past_arm:
+            if may_arm(self.feet, swing):
+                self.armed = True
+                self.feet.enable(swing, True)
+        elif opt.scuff_depth is not None:
+            depth = scuff_depth(self.feet, self.stance)
+            if depth > opt.scuff_depth:
+                self.status = "scuffed"
+                self.message = (f"step {self.n_touchdowns}: swing foot {1e3 * depth:.1f} mm below the stance foot's "
+                                f"floor level before the guard is armed at t={self.walker.data.time:.3f} s")
 
     def _substep(self) -> dict | None:
-        """One physics substep of an armed step: first contact, debounce and the stance switch."""
-        w, m, d = self.walker, self.walker.model, self.walker.data
-        swing = 1 - self.stance
-        watch = self.armed and not self.pending
-        if watch:
-            sig = mujoco.mjtState.mjSTATE_INTEGRATION
-            mujoco.mj_getState(m, d, self._state_buf, sig)
-            before = (float(d.time), d.qpos.copy(), d.qvel.copy())
-        mujoco.mj_step(m, d)
-        touching = self.armed and d.sensordata[w.touch_adr[swing]] > 0.0
-        if watch and touching:
-            # first contact: redo the substep without the old stance foot (it leaves without an impulse)
-            mujoco.mj_setState(m, d, self._state_buf, sig)
-            w.set_foot_collision(self.stance, False)
-            mujoco.mj_step(m, d)
-            self.pending, self._first = 1, before
-            return self._switch() if self.n_debounce == 0 else None
-        if self.pending and touching:
-            self.pending += 1
-            return self._switch() if self.pending > self.n_debounce else None
-        if self.pending:  # contact lost before the debounce ended: a bounce, not a touchdown
-            self.pending = 0
-            w.set_foot_collision(self.stance, True)
+        """One physics step near a touchdown: first contact (old stance foot released), the impact, the switch."""
+        if self.armed and self.touch is None:
+            pre = step_releasing(self.feet, self._rew, 1 - self.stance, self.stance, self.options.release_at_contact)
+            if pre is not None:
+                self._first_contact(*pre)
+        else:
+            mujoco.mj_step(self.walker.model, self.walker.data)
+        if self.touch is not None and self.touch.update(self.feet, self.dt):
+            return self._switch()
         return None
 
+    def _first_contact(self, t: float, qpos: np.ndarray, qvel: np.ndarray) -> None:
+        """The armed swing foot touched the floor; (t, qpos, qvel) is the state before the contact step."""
+        opt, swing, r = self.options, 1 - self.stance, self.walker.r
+        q_m, dq_m, _, _ = seed_from_state(qpos, qvel, self.stance, r)
+        self._minus = (t, q_m, dq_m)
+        v_z = foot_normal_velocity(qpos, qvel, swing, r, self.walker.foot_radius)
+        self.touch = Touchdown(leg=swing, t_first=t, v_approach=v_z, end_fraction=opt.impact_end,
+                               t_max=opt.impact_max, impulse_window=opt.impulse_window)
+        if opt.impact_torque == "zero":
+            self.walker.data.ctrl[:] = 0.0  # passive impact from the next physics step on
+
     def _switch(self) -> dict:
-        """The stance switch after a touchdown; returns the touchdown event."""
-        w = self.walker
-        t_first, qpos_m, qvel_m = self._first
-        q_m, dq_m, _, _ = seed_from_state(qpos_m, qvel_m, self.stance, w.r)
-        w.set_foot_collision(self.stance, False)
-        self.stance, self.armed, self.pending = 1 - self.stance, False, 0
+        """The impact is over: the touching-down leg becomes the stance leg; returns the touchdown event."""
+        td, r = self.touch, self.walker.r
+        t_first, q_m, dq_m = self._minus
+        self.feet.enable(self.stance, False)
+        self.stance, self.armed, self.past_arm, self.touch = td.leg, False, False, None
         q_p, dq_p = self.seed_state()
         event = {"index": self.n_touchdowns, "t_touchdown": float(t_first), "period": float(t_first - self.t_step_start),
-                 "step_length": float(w.r * (math.sin(q_m[0] + q_m[1]) - math.sin(q_m[0]))),
-                 "q_minus": q_m.tolist(), "dq_minus": dq_m.tolist(), "q_plus": q_p.tolist(), "dq_plus": dq_p.tolist()}
+                 "step_length": float(r * (math.sin(q_m[0] + q_m[1]) - math.sin(q_m[0]))),
+                 "q_minus": q_m.tolist(), "dq_minus": dq_m.tolist(), "q_plus": q_p.tolist(), "dq_plus": dq_p.tolist(),
+                 "impact_duration": float(td.duration), "bounces": int(td.bounces)}
         self.n_touchdowns += 1
         self.t_step_start = float(t_first)
         return event
@@ -256,8 +311,8 @@ class WalkerEnv(gym.Env):
             self.status, self.message = "diverged", f"non-finite state at t={d.time:.4f} s"
         elif d.qpos[1] + self.walker.r < self.fall_z:
             self.status, self.message = "fell", f"hip below {self.fall_z:.2f} m at t={d.time:.3f} s"
-        elif abs(d.qpos[2]) > self.settings.torso_limit:
-            lim = self.settings.torso_limit
+        elif abs(d.qpos[2]) > self.options.torso_limit:
+            lim = self.options.torso_limit
             self.status, self.message = "fell", f"torso past {lim:.2f} rad at t={d.time:.3f} s"
         elif not (np.all(obs >= self.observation_space.low) and np.all(obs <= self.observation_space.high)):
             self.status, self.message = "diverged", f"state left the observation bounds at t={d.time:.3f} s"

@@ -9,7 +9,10 @@
   the old stance foot leaves without an impulse);
 * :class:`Touchdown` -- one impact from its first contact: impulse, bounces, penetration, and
   the end of the impact, decided on the contact itself (the foot's normal velocity has
-  vanished while it is in contact), not after a fixed time.
+  vanished while it is in contact), not after a fixed time;
+* :func:`guard_passed`, :func:`may_arm`, :func:`scuff_depth` -- the swing foot's guard: its
+  floor collision is armed past :data:`~walker_mj.sim.records.ARM_DISTANCE`, and before
+  that a foot deep in the floor is a scuff.
 
 The rolling contact point: a sphere of radius rho rolling without slip on the floor keeps
 ``x_centre + rho * phi`` constant (phi: the leg's absolute angle, counter-clockwise seen
@@ -23,6 +26,8 @@ import math
 
 import mujoco
 import numpy as np
+
+from walker_mj.sim.records import ARM_DISTANCE
 
 
 def geom_force(model: mujoco.MjModel, data: mujoco.MjData, geom: int, buf: np.ndarray | None = None) -> np.ndarray:
@@ -43,6 +48,13 @@ LIFT = 1e-5
 """A foot is off the floor when its sphere's lowest point is more than this above it [m]: a
 stiff contact's force can drop out for a single physics step with the sphere at the
 surface to within a micrometre (chatter), which is not flight."""
+
+
+def foot_normal_velocity(qpos, qvel, leg: int, r: float, rho: float) -> float:
+    """Vertical velocity of ``leg``'s foot sphere centre at the MuJoCo state (qpos, qvel) [m/s]
+    (leg length ``r``, foot radius ``rho`` [m])."""
+    phi = qpos[2] + qpos[3 + leg]
+    return float(qvel[1] + (r - rho) * math.sin(phi) * (qvel[2] + qvel[3 + leg]))
 
 
 class Feet:
@@ -91,9 +103,7 @@ class Feet:
 
     def normal_velocity(self, leg: int) -> float:
         """Vertical velocity of the sphere's centre (= of its lowest point's material point) [m/s]."""
-        qpos, qvel = self.data.qpos, self.data.qvel
-        phi = qpos[2] + qpos[3 + leg]
-        return float(qvel[1] + (self.r - self.rho) * math.sin(phi) * (qvel[2] + qvel[3 + leg]))
+        return foot_normal_velocity(self.data.qpos, self.data.qvel, leg, self.r, self.rho)
 
     def contact_point_velocity(self, leg: int) -> float:
         """Horizontal velocity of the foot's material point at the sphere's bottom [m/s] (slip velocity)."""
@@ -144,6 +154,25 @@ def step_releasing(feet: Feet, rewinder: Rewinder, new_leg: int, old_leg: int, r
         feet.enable(old_leg, False)
         mujoco.mj_step(m, d)
     return before
+
+
+def guard_passed(r: float, q1: float, q2: float) -> bool:
+    """Whether the swing foot is ARM_DISTANCE ahead of the stance foot (leg length ``r`` [m],
+    seed angles q1, q2 [rad]): past mid-stance, where its impact may count."""
+    return r * (math.sin(q1 + q2) - math.sin(q1)) >= ARM_DISTANCE
+
+
+def may_arm(feet: Feet, swing: int) -> bool:
+    """Whether a swing foot past the guard may get its floor collision: once above the floor or
+    descending (a rising foot under the surface -- the loaded stance foot has sunk into a soft
+    floor -- is not switched on inside the floor)."""
+    return feet.bottom(swing) > 0.0 or feet.normal_velocity(swing) < 0.0
+
+
+def scuff_depth(feet: Feet, stance: int) -> float:
+    """How far the swing foot's lowest point is below the stance foot's floor level [m]
+    (against the stance foot's own sinking: a soft floor lowers the whole robot)."""
+    return min(0.0, feet.bottom(stance)) - feet.bottom(1 - stance)
 
 
 @dataclasses.dataclass

@@ -43,10 +43,19 @@ from walker_mj.control.hzd_fast import FastHZD  # noqa: F401  (re-export: it liv
 from walker_mj.exceptions import SimulationError
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.params import WalkerParams
-from walker_mj.sim.contact import Feet, Rewinder, Touchdown, step_releasing
+from walker_mj.sim.contact import (
+    Feet,
+    Rewinder,
+    Touchdown,
+    foot_normal_velocity,
+    guard_passed,
+    may_arm,
+    scuff_depth,
+    step_releasing,
+)
 from walker_mj.sim.mujoco_model import MujocoWalker, seed_from_state
 from walker_mj.sim.mujoco_settings import MujocoSettings, default_settings
-from walker_mj.sim.records import ARM_DISTANCE, RunResult, StepRecord
+from walker_mj.sim.records import RunResult, StepRecord
 
 IMPACT_TORQUES = ("zero", "hold", "old")
 
@@ -299,16 +308,13 @@ class _Walk:
     def _arm(self, q1: float, q2: float, t: float) -> None:
         """Arm the swing foot's floor collision past ARM_DISTANCE (once above the floor or descending); scuffs before."""
         swing, opt = 1 - self.stance, self.opt
-        self.past_arm = self.past_arm or self.r * (math.sin(q1 + q2) - math.sin(q1)) >= ARM_DISTANCE
+        self.past_arm = self.past_arm or guard_passed(self.r, q1, q2)
         if self.past_arm:
-            # a rising foot under the surface (the loaded stance foot has sunk into a soft floor)
-            # is not switched on inside the floor: it collides once above it or coming down
-            if self.feet.bottom(swing) > 0.0 or self.feet.normal_velocity(swing) < 0.0:
+            if may_arm(self.feet, swing):
                 self.armed = True
                 self.feet.enable(swing, True)
         elif opt.scuff_depth is not None:
-            # against the stance foot's own sinking: a soft floor lowers the whole robot
-            depth = min(0.0, self.feet.bottom(self.stance)) - self.feet.bottom(swing)
+            depth = scuff_depth(self.feet, self.stance)
             if depth > opt.scuff_depth:
                 self.stop("scuffed", f"step {len(self.steps)}: swing foot {1e3 * depth:.1f} mm below the stance "
                                      f"foot's floor level before the guard is armed at t={t:.3f} s")
@@ -391,8 +397,7 @@ class _Walk:
             dq1_minus=float(dq_minus[0]), q_minus=q_minus.tolist(), dq_minus=dq_minus.tolist(),
             peak_torque=self.peak_tau, peak_normal_force=float(self.peak_f), slip=float(slip_end - self.slip_start),
             impulse=None, stance_off_time=self.off_time, peak_motor_torque=self.peak_tau)
-        phi, dphi = qpos[2] + qpos[3 + swing], qvel[2] + qvel[3 + swing]
-        v_z = float(qvel[1] + (self.r - self.rho) * math.sin(phi) * dphi)
+        v_z = foot_normal_velocity(qpos, qvel, swing, self.r, self.rho)
         self.touch = Touchdown(leg=swing, t_first=t, v_approach=v_z, end_fraction=opt.impact_end,
                                t_max=opt.impact_max, impulse_window=opt.impulse_window)
         self.impact_x0 = _rolling_x(qpos, swing, self.r, self.rho)
