@@ -142,3 +142,56 @@ def test_rgb_array_frame_shows_the_robot(gait):
     env.close()
     assert frame.shape == (72, 96, 3) and frame.dtype == np.uint8
     assert frame.std() > 5.0
+
+
+def test_agrees_with_run_mujoco_at_a_preset(gait):
+    """At the 'mujoco-default' preset (2 ms steps) the env's control period and steps are run_mujoco's at that preset (periods to 1 ms, dq- to 1e-3 rad/s)."""
+    from walker_mj.sim.mujoco_settings import preset
+
+    ref = simulate_mujoco(gait, N_STEPS, settings=preset("mujoco-default"))
+    env = walker_mj.WalkerEnv(gait, settings="mujoco-default", reset_noise=0.0)
+    assert env.control_dt == pytest.approx(ref.info["control_dt"]) and env.nsub == ref.info["substeps"]
+    events, info = hzd_episode(env, gait, N_STEPS)
+    assert info["status"] == "ok" and len(events) == N_STEPS == len(ref.steps)
+    assert np.allclose([e["period"] for e in events], ref.column("period"), atol=1e-3)
+    assert np.allclose([e["dq_minus"] for e in events], [s.dq_minus for s in ref.steps], atol=1e-3)
+
+
+def test_pending_impact_is_passive_without_the_old_stance_foot(gait):
+    """Between first contact and the switch the motors are off whatever the action (impact_torque='zero') and the old stance foot's collision is off; each impact ends within impact_max."""
+    env = walker_mj.WalkerEnv(gait, reset_noise=0.0)
+    law = gait.controller().scalar()
+    obs, info = env.reset(seed=0)
+    pending, events = 0, []
+    while info["steps"] < 2:
+        u2, u3 = law(*obs[:6])  # the HZD action even during the impact: the env must not apply it
+        obs, _, terminated, truncated, info = env.step(np.array([-(u2 + u3), u2]))
+        assert not (terminated or truncated), info
+        if info["contact_pending"]:
+            pending += 1
+            assert np.all(env.walker.data.ctrl == 0.0)
+            assert not env.walker.foot_collision(info["stance"]) and env.walker.foot_collision(1 - info["stance"])
+        if info["touchdown"]:
+            events.append(info["touchdown_event"])
+    assert pending > 0
+    assert all(0.0 < e["impact_duration"] <= env.options.impact_max for e in events)
+
+
+def test_torque_limit_bounds_actions_and_motors(gait):
+    """torque_limit is the action box and the motors' forcerange; without it the settings' limit, else 100 N m."""
+    from walker_mj.sim.mujoco_settings import default_settings
+
+    env = walker_mj.WalkerEnv(gait, torque_limit=30.0)
+    assert np.all(env.action_space.high == 30.0) and env.settings.torque_limit == 30.0
+    assert np.allclose(env.walker.model.actuator_forcerange, [[-30.0, 30.0], [-30.0, 30.0]])
+    env = walker_mj.WalkerEnv(gait, settings=default_settings().replace(torque_limit=50.0))
+    assert np.all(env.action_space.high == 50.0)
+    assert np.all(walker_mj.WalkerEnv(gait).action_space.high == 100.0)
+
+
+@pytest.mark.parametrize("kw", [{"debounce": 0.002}, {"settings": 42}, {"settings": "no-such-preset"},
+                                {"torque_limit": -1.0}, {"impact_end": 0.0}])
+def test_bad_construction_is_one_clear_error(gait, kw):
+    """An unknown field, a bad settings value, preset or limit raises SimulationError (a WalkerError) naming it."""
+    with pytest.raises(walker_mj.WalkerError, match=r"debounce|settings|preset|torque_limit|impact_end"):
+        walker_mj.WalkerEnv(gait, **kw)
