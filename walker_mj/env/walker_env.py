@@ -144,8 +144,8 @@ class WalkerEnv(gym.Env):
         self.settings = env_settings(self.gait.params, settings, torque_limit, set_kw)
         self.walker = MujocoWalker(self.gait.params, scene=True, settings=self.settings)
         self.feet, self._rew = Feet(self.walker), Rewinder(self.walker.model, self.walker.data)
-        self.dt, self.nsub, self.control_dt = float(self.walker.model.opt.timestep), self.walker.substeps, \
-            self.walker.control_dt
+        self.dt = float(self.walker.model.opt.timestep)
+        self.nsub, self.control_dt = self.walker.substeps, self.walker.control_dt
         self.fall_z = self.options.fall_height * self.walker.r
         self.render_mode, self.width, self.height = render_mode, int(width), int(height)
         self.torque_limit = float(self.settings.torque_limit)
