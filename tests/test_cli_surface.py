@@ -50,8 +50,7 @@ def test_readme_synopsis_is_generated_from_the_parsers():
     """README.md's command block (between the generator's markers) equals scripts/cli_synopsis.py's output."""
     mod = _synopsis_module()
     block = _block((ROOT / "README.md").read_text(), mod)
-    if block is None:
-        pytest.xfail("README.md does not carry the generated block yet (the lead pastes /work/coord/readme_13.md)")
+    assert block is not None, "README.md lacks the generated synopsis block (markers)"
     assert block == mod.synopsis()
 
 

@@ -1,6 +1,6 @@
 """Hostile cases (issue 11): bad files and paths, faults, signals and concurrency against the command line
 and the API.  Every case runs in a subprocess with its own time limit, so a hang fails that case, not the
-suite.  Cases owned by other branches are marked xfail until those branches land."""
+suite."""
 
 from __future__ import annotations
 
@@ -646,7 +646,6 @@ def test_impact_transient_of_absurd_fixed_point_is_not_a_runtime_error(tmp_path)
     assert p.returncode == 0 and p.stdout.strip() == "ok", p.stderr[-500:]
 
 
-@pytest.mark.xfail(strict=False, reason="owned by branch i10 (closed-loop comparison AxisError)")
 def test_closed_loop_comparison_of_seed_gait_does_not_crash(tmp_path):
     """compare_closed_loop on the seed gait (which falls) ends without numpy AxisError."""
     p = py("""
