@@ -102,6 +102,7 @@ def main(argv: list[str] | None = None) -> int:
     from walker_mj.sim.ideal import scalar_law, simulate_ideal
     from walker_mj.sim.scalar_plant import ScalarPlant
     from walker_mj.sim.mujoco_model import MujocoWalker
+    from walker_mj.sim.mujoco_settings import default_settings
     from walker_mj.sim.mujoco_sim import MujocoOptions, run_mujoco
 
     gait = default_gait()
@@ -114,8 +115,9 @@ def main(argv: list[str] | None = None) -> int:
         return lambda: simulate_ideal(model, HZDController(model, gait.vc), q0, dq0, n, method=method)
 
     def mujoco(timestep: float | None, control_dt: float):
-        walker = MujocoWalker(gait.params, timestep=timestep)
-        opt = MujocoOptions(timestep=timestep, control_dt=control_dt)
+        st = default_settings().replace(control_dt=control_dt, **({} if timestep is None else {"timestep": timestep}))
+        walker = MujocoWalker(gait.params, settings=st)
+        opt = MujocoOptions()
         return lambda: run_mujoco(walker, HZDController(ThreeLinkModel(gait.params), gait.vc), q0, dq0, n, opt)
 
     ideal(method="dop853")()  # warm-up: imports, caches

@@ -18,7 +18,7 @@ import mujoco
 import numpy as np
 
 from walker_mj.control.gains import DEFAULT_GAINS
-from walker_mj.control.hzd import HZDController
+from walker_mj.control.hzd import DEFAULT_CORRECTION_PHASE, HZDController
 from walker_mj.gait.poincare import state_to_z, z_to_state
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.sim.ideal import simulate_ideal
@@ -33,7 +33,7 @@ KP, KD = DEFAULT_GAINS.kp, DEFAULT_GAINS.kd
 
 def run_mujoco_gait(gait, n_steps: int, settings: MujocoSettings | None = None, kp: float = KP, kd: float = KD,
                     q0=None, dq0=None, record_traj: bool = True, torque_limit: float | None = None,
-                    **option_overrides) -> RunResult:
+                    correction_phase: float | None = DEFAULT_CORRECTION_PHASE, **option_overrides) -> RunResult:
     """Walk a gait in MuJoCo with contact ``settings`` applied (default: the MJCF's options).
 
     Args:
@@ -44,12 +44,14 @@ def run_mujoco_gait(gait, n_steps: int, settings: MujocoSettings | None = None, 
         q0, dq0: Initial state (default: the gait's post-impact state).
         record_traj: Keep the sampled trajectory.
         torque_limit: Motor torque limit [N m] (None: none).
+        correction_phase: Phase where the impact-aware correction ends (None: plain outputs).
         **option_overrides: Fields of :class:`~walker_mj.sim.mujoco_sim.MujocoOptions`.
     """
     if torque_limit is not None:
         settings = (settings or MujocoSettings.from_mjcf()).replace(torque_limit=float(torque_limit))
     walker = MujocoWalker(gait.params, settings=settings)
-    ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc, kp=kp, kd=kd, torque_limit=walker.settings.torque_limit)
+    ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc, kp=kp, kd=kd, torque_limit=walker.settings.torque_limit,
+                         correction_phase=correction_phase)
     reference = None
     if q0 is None:  # from the designed orbit's own start: 'ok' only on that orbit
         q0, dq0 = gait.post_impact_state()
@@ -372,3 +374,21 @@ def compare_closed_loop(gait, n_steps: int = 40, settings: MujocoSettings | None
                           "peak_normal_mujoco": float(np.max(g["f_mujoco"][:, 1])),
                           "peak_normal_analytic": float(np.max(g["f_analytic"][:, 1]))}
     return ClosedLoopComparison(ideal=ideal, mujoco=mj, metrics=metrics, grf=g)
+
+
+def impact_aware_effect(gait, settings: MujocoSettings | None = None, n_steps: int = 20,
+                        torque_limit: float | None = None) -> dict:
+    """Peak motor torque [N m], steady period and dq1- of MuJoCo walks with plain and with impact-aware
+    outputs (the default correction), against the gait's design peak and ideal orbit."""
+    out = {"design_peak": float(gait.metrics.get("max_torque_motor", gait.metrics.get("max_torque", math.nan))),
+           "ideal_period": float(gait.metrics["step_period"]), "ideal_dq1_minus": float(gait.dq_minus[0]),
+           "n_steps": n_steps, "correction_phase": DEFAULT_CORRECTION_PHASE}
+    for name, phase in (("plain", None), ("impact_aware", DEFAULT_CORRECTION_PHASE)):
+        run = run_mujoco_gait(gait, n_steps, settings, record_traj=False, torque_limit=torque_limit,
+                              correction_phase=phase)
+        tail = run.steps[-min(10, max(1, run.n_steps // 2)):] if run.steps else []
+        out[name] = {"status": run.status, "steps": run.n_steps,
+                     "peak_motor_torque": max((s.peak_torque for s in run.steps[1:] or run.steps), default=math.nan),
+                     "period": float(np.mean([s.period for s in tail])) if tail else math.nan,
+                     "dq1_minus": float(np.mean([s.dq1_minus for s in tail])) if tail else math.nan}
+    return out

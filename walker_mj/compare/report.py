@@ -304,6 +304,20 @@ def study_summary(study: dict) -> str:
     return "\n".join(txt)
 
 
+def _impact_aware_md(ia: dict) -> str:
+    """The plain-vs-impact-aware table of section 4."""
+    rows = [["MuJoCo outputs", "status", "peak motor torque [N m] (x design)", "period error", "dq1- error"]]
+    for name, label in (("plain", "plain h = q_b - b(s)"),
+                        ("impact_aware", f"impact-aware (correction to s = {ia['correction_phase']:g}, the default)")):
+        r = ia[name]
+        rows.append([label, r["status"], f"{r['peak_motor_torque']:.1f} ({r['peak_motor_torque'] / ia['design_peak']:.2f}x)",
+                     _pct(r["period"] / ia["ideal_period"] - 1.0, sign=True),
+                     _pct((r["dq1_minus"] - ia["ideal_dq1_minus"]) / abs(ia["ideal_dq1_minus"]), sign=True)])
+    return (f"Impact-aware outputs (Morris and Grizzle 2009) against plain outputs, {ia['n_steps']} MuJoCo steps at "
+            f"these settings; design peak motor torque {ia['design_peak']:.1f} N m; the peak skips the first step:\n\n"
+            + _md_table(rows) + "\n")
+
+
 def write_markdown(metrics: dict, out: Path, have_study: bool) -> Path:
     """Write ``report.md`` from ``metrics`` (figures are referenced relative to ``out``)."""
     m = metrics
@@ -447,6 +461,8 @@ def write_markdown(metrics: dict, out: Path, have_study: bool) -> Path:
                   f"{g['max_abs']:.0f} / {g['max_abs_settled']:.1f}"],
                  ["fraction of the stance phase with the stance foot off the floor", _pct(g["lost_contact_fraction"])]]
     L.append(_md_table(rows) + "\n")
+    if "impact_aware" in metrics:
+        L.append(_impact_aware_md(metrics["impact_aware"]))
     L.append("The analytic force is `ThreeLinkModel.stance_force(q, dq, accel(q, dq, u))` at MuJoCo's state and "
              "torque, each control period (1 kHz) of one single-support phase started at the gait's post-impact "
              "state.  The MuJoCo peak torque is set by the correction right after its finite impact (the ideal "
@@ -538,6 +554,8 @@ def build_report(gait, out: str | Path, n_steps: int = 40, settings=None, contac
                                  torque_limit=torque_limit)
     metrics["torque_limit"] = torque_limit
     metrics["closed_loop"] = cmp.metrics
+    say("[compare] impact-aware outputs against plain outputs (MuJoCo)")
+    metrics["impact_aware"] = cl.impact_aware_effect(gait, settings, min(20, n_steps), torque_limit)
     mj_run = cmp.mujoco
     for run in (cmp.ideal, mj_run):
         if run.n_steps < 2:
