@@ -71,7 +71,7 @@ def one_run(gait, contact: str, phase: float | None, steps: int) -> dict:
                  for s in later]
         out.update({"peak_motor_torque": max(peaks), "median_step_peak": float(np.median(peaks)),
                     "period": later[-1].period, "period_error": later[-1].period / T - 1.0,
-                    "dq1_minus": later[-1].dq1_minus, "dq1_minus_error": later[-1].dq1_minus / dq1 - 1.0})
+                    "dq1_minus": later[-1].dq1_minus, "dq1_minus_error": (later[-1].dq1_minus - dq1) / abs(dq1)})
     return out
 
 

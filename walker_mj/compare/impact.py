@@ -145,7 +145,7 @@ class ImpactResult:
 
 
 def impact_transient(q_minus, dq_minus, params: WalkerParams | None = None,
-                     settings: MujocoSettings | None = None, window: float = 0.02,
+                     settings: MujocoSettings | None = None, window: float | None = None,
                      gravity: bool = True, stance_contact: bool = True, release_at_contact: bool = True,
                      end_fraction: float = 0.05, force_fraction: float = 0.02, lead: float = 0.0) -> ImpactResult:
     """Step MuJoCo through the touchdown from a pre-impact state and measure the transient.
@@ -160,7 +160,8 @@ def impact_transient(q_minus, dq_minus, params: WalkerParams | None = None,
             equal legs) [rad, rad/s].
         params: Physical parameters (plant and analytic model).
         settings: MuJoCo settings (default: the MJCF's).
-        window: How long after the start to step [s] (bounce detection).
+        window: How long after the start to step [s] (bounce detection; default: 20 ms or five
+            solref time constants times the damping ratio, whichever is longer).
         gravity: Keep gravity on (False isolates the contact law: no weight during the transient).
         stance_contact: Keep the old stance foot's floor contact (False: only the impacting foot collides).
         release_at_contact: Switch the old stance foot's collision off at the impacting
@@ -198,6 +199,9 @@ def impact_transient(q_minus, dq_minus, params: WalkerParams | None = None,
     w.set_foot_collision(1, True)
     w.data.ctrl[:] = 0.0
     w.set_state(0, q_start, dq_start, foot=(0.0, w.foot_radius * (1.0 - math.cos(q_start[0]))))
+    if window is None:  # the contact's own time scale: a soft contact's impact lasts about its time constant
+        tc = w.effective["contact"].get("timeconst")
+        window = max(0.02, 5.0 * tc * max(1.0, w.effective["contact"].get("dampratio", 1.0))) if tc else 0.02
     tr = _Transient(w, p, window, release_at_contact and stance_contact, end_fraction, force_fraction)
     tr.run()
     return tr.result(model, qm, dqm, gravity)

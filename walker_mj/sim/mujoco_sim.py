@@ -160,7 +160,7 @@ def classify_orbit(steps: list, reference: OrbitReference | None, opt: MujocoOpt
     if reference is None:
         return out | {"on_orbit": None, "reason": "no reference orbit given"}
     out["period_rel_error"] = float(T.mean() / reference.period - 1.0)
-    out["dq1_minus_rel_error"] = float(dq1.mean() / reference.dq1_minus - 1.0)
+    out["dq1_minus_rel_error"] = float((dq1.mean() - reference.dq1_minus) / abs(reference.dq1_minus))  # as the report
     why = []
     if out["period_spread"] > opt.orbit_spread:
         why.append(f"per-step period spread {100 * out['period_spread']:.2f} % > {100 * opt.orbit_spread:g} %")
