@@ -180,11 +180,6 @@ class ZeroDynamics:
         return float(np.max(np.abs(self.u)))
 
     @property
-    def friction_ratio(self) -> np.ndarray:
-        """|Fx / Fy| of the stance ground force along the step."""
-        return np.abs(self.grf[:, 0]) / np.maximum(self.grf[:, 1], 1e-12)
-
-    @property
     def impulse_ratio(self) -> float:
         """|Fx / Fy| of the impact impulse."""
         return float(abs(self.impulse[0]) / max(self.impulse[1], 1e-12))

@@ -74,7 +74,6 @@ RELABEL = np.array([[1.0, 1.0, 0.0], [0.0, -1.0, 0.0], [0.0, -1.0, 1.0]])
 # phi = W @ q : absolute angles of stance leg, swing leg and torso direction.
 _W = np.array([[1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [1.0, 0.0, 1.0]])
 
-POINTS = ("stance_mass", "hip", "swing_mass", "swing_foot", "torso")
 
 
 def _e(phi: np.ndarray) -> np.ndarray:
@@ -217,10 +216,6 @@ class ThreeLinkModel:
         if self.rho:
             pts = pts + self._offset(q, self.rho)[..., None, :]
         return pts
-
-    def com(self, q: np.ndarray) -> np.ndarray:
-        """Centre of mass [m], (..., 2)."""
-        return np.einsum("n,...nj->...j", self._mass_vec, self._points(q)) / self.m_total
 
     def _jacobians(self, q: np.ndarray) -> np.ndarray:
         """Jacobians of the four point masses, shape (..., 4, 2, 3)."""

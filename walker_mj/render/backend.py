@@ -32,8 +32,6 @@ from walker_mj.exceptions import RenderError
 CANDIDATES = ("egl", "osmesa")
 """Backends tried, in order, when the user did not set ``MUJOCO_GL``."""
 
-PACKAGES = {"egl": "libegl1 libegl-mesa0 libgl1-mesa-dri", "osmesa": "libosmesa6"}
-"""Debian packages that provide each backend."""
 
 INSTALL_HINT = ("off-screen rendering needs EGL (Debian packages: libegl1 libegl-mesa0 libgl1-mesa-dri) "
                 "or OSMesa (Debian package: libosmesa6)")

@@ -21,7 +21,7 @@ import multiprocessing
 import os
 import sys
 import threading
-from typing import Any, Callable, Iterable, Sequence
+from typing import Any, Callable, Sequence
 
 import numpy as np
 
@@ -126,8 +126,3 @@ def _watch_parent(parent_pid: int) -> None:
         time.sleep(WATCHDOG_PERIOD)
     os._exit(1)
 
-
-def chunked(items: Iterable[Any], size: int) -> list[list[Any]]:
-    """Split ``items`` into lists of at most ``size``."""
-    items = list(items)
-    return [items[i:i + size] for i in range(0, len(items), size)]

@@ -49,7 +49,6 @@ SCENE_XML = "scene.xml"
 LEG_BODIES = ("leg_0", "leg_1")
 FOOT_SITES = ("foot_0_site", "foot_1_site")
 TOUCH_SENSORS = ("foot_0_touch", "foot_1_touch")
-JOINTS = ("root_x", "root_z", "root_theta", "hip_0", "hip_1")
 
 
 def models_dir() -> Path:
@@ -358,11 +357,6 @@ class MujocoWalker:
     def foot_collision(self, leg: int) -> bool:
         """Whether the foot of ``leg`` can collide with the floor now."""
         return bool(self.model.geom_contype[self.foot_geom[leg]])
-
-    def foot_force(self, leg: int, data: mujoco.MjData | None = None) -> float:
-        """Normal floor force on the foot of ``leg`` from its touch sensor [N] (after mj_forward/mj_step)."""
-        d = self.data if data is None else data
-        return float(d.sensordata[self.touch_adr[leg]])
 
     def foot_point(self, leg: int, data: mujoco.MjData | None = None) -> np.ndarray:
         """World (x, z) of the analytic foot point of ``leg`` (r along the leg) [m]."""
