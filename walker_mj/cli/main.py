@@ -15,7 +15,7 @@ import sys
 
 from walker_mj.exceptions import WalkerError
 
-COMMANDS = ["simulate", "demo", "render", "optimize", "evaluate", "sweep", "view", "compare"]
+COMMANDS = ["simulate", "demo", "render", "optimize", "evaluate", "sweep", "view", "compare", "study"]
 """Sub-command modules, in the order ``--help`` lists them."""
 
 

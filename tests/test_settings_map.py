@@ -1,0 +1,128 @@
+"""The settings map (walker-mj study) on a tiny grid: its errors behave as the contact mechanics say,
+its slopes are finite, MuJoCo's time-constant clamp is reported, and its outputs are safe."""
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from walker_mj.cli.main import main
+from walker_mj.study import backend
+from walker_mj.study.map_report import write_report
+from walker_mj.study.settings_map import fit_slope, run_map
+from walker_mj.util.atomic import OutputExistsError
+
+
+@pytest.fixture(scope="module")
+def quick_map():
+    """The quick map of the default gait: 10-step walks, steady state over the last 4."""
+    return run_map(["default"], quick=True, n_steps=10, tail=4, jobs=2, progress=False)
+
+
+def _axis(mp, name):
+    return sorted((r for r in mp["results"] if r["axis"] == name), key=lambda r: r["value"])
+
+
+def test_every_point_walked_or_says_why(quick_map):
+    """Each point records its effective settings and a walk status; the matched point walks regularly."""
+    for r in quick_map["results"]:
+        assert "effective" in r and "walk" in r and "impact" in r, r
+        assert r["walk"].get("status") or r["walk"].get("error")
+    m = next(r for r in quick_map["results"] if r["axis"] == "preset" and r["value"] == "matched")
+    assert m["walk"]["regular"] and abs(m["walk"]["period_rel_error"]) < 0.01
+
+
+def test_error_shrinks_as_contact_stiffens(quick_map):
+    """Period and impact dq+ errors grow monotonically with solref's time constant (dampratio 6)."""
+    rows = _axis(quick_map, "timeconst_dr6")
+    per = [abs(r["walk"]["period_rel_error"]) for r in rows]
+    dqp = [r["impact"]["dq_plus_error"] for r in rows]
+    dur = [r["impact"]["duration"] for r in rows]
+    assert all(r["walk"]["regular"] for r in rows)
+    assert per[0] < per[1] < per[2] and dqp[0] < dqp[1] < dqp[2], (per, dqp)
+    assert dur[0] < dur[1] < dur[2]  # a softer contact makes a longer impact
+
+
+def test_error_shrinks_with_foot_radius(quick_map):
+    """The rolling foot: |period error| shrinks toward the point foot (10 -> 1 -> 0.1 mm)."""
+    per = [abs(r["walk"]["period_rel_error"]) for r in _axis(quick_map, "foot_radius")]
+    assert per[0] < per[1] < per[2], per
+
+
+def test_slopes_finite_and_physical(quick_map):
+    """The fitted orders are finite; the period error is linear in the foot radius (slope within 0.7..1.5)."""
+    f = quick_map["fits"]["foot_radius"]["default"]["period_rel_error"]
+    assert math.isfinite(f["slope"]) and 0.7 < f["slope"] < 1.5, f
+    g = quick_map["fits"]["timeconst_dr6"]["default"]["dq_plus_error"]
+    assert math.isfinite(g["slope"]) and 0.3 < g["slope"] < 1.5, g
+
+
+def test_fit_slope_recovers_a_power_law():
+    """fit_slope finds p of e0 + c x^p (floor removed) and flags a non-monotone series."""
+    x = np.array([1e-4, 1e-3, 3e-3, 1e-2, 3e-2])
+    f = fit_slope(x, -0.002 + 5.0 * x ** 1.5)
+    assert abs(f["slope"] - 1.5) < 0.01 and f["power_law"]  # the floor holds c x0^p too: a small bias
+    assert not fit_slope(x, [0.0, 0.01, -0.01, 0.02, -0.03])["power_law"]
+
+
+def test_clamp_reported_where_tc_below_two_timesteps(quick_map):
+    """At 1 ms the matched 0.5 ms contact runs at MuJoCo's clamp, 2 ms; the map lists it; 0.2 ms is not clamped."""
+    rows = {r["value"]: r["effective"] for r in _axis(quick_map, "timestep")}
+    assert rows[1e-3]["clamped"] and rows[1e-3]["timeconst_effective"] == pytest.approx(2e-3)
+    assert rows[1e-3]["timeconst_requested"] == pytest.approx(5e-4)
+    assert not rows[2e-4]["clamped"]
+    assert any(c["timestep"] == pytest.approx(1e-3) for c in quick_map["clamped"])
+    eff = backend.effective({"solref": [2e-4, 6.0]})
+    assert eff["clamped"] and eff["timeconst_effective"] == pytest.approx(4e-4)
+
+
+def test_control_period_is_whole_physics_steps():
+    """At a 2 ms timestep the 1 ms control period cannot hold: it becomes one physics step, and says so."""
+    eff = backend.effective({"timestep": 2e-3})
+    assert eff["substeps"] == 1 and eff["control_dt"] == pytest.approx(2e-3) and eff["control_dt_rounded"]
+
+
+def test_mujoco_default_preset_is_mujocos_own():
+    """The mujoco-default preset carries MuJoCo's compiled defaults (an empty model with one sphere)."""
+    m = mujoco.MjModel.from_xml_string("<mujoco><worldbody><geom type='sphere' size='0.1'/></worldbody></mujoco>")
+    md = backend.presets()["mujoco-default"]
+    assert md["timestep"] == m.opt.timestep and md["impratio"] == m.opt.impratio
+    assert md["solref"] == pytest.approx(m.geom_solref[0]) and md["solimp"] == pytest.approx(m.geom_solimp[0])
+    assert md["friction"] == m.geom_friction[0, 0] and md["noslip_iterations"] == m.opt.noslip_iterations
+
+
+def test_angular_momentum_about_contact(quick_map):
+    """Ideal impact: L+/L- = 1 about the contact point; MuJoCo's loss grows with tc and is mostly gravity's moment."""
+    rows = _axis(quick_map, "timeconst_dr6")
+    for r in rows:
+        assert abs(r["impact"]["ratio_ideal"] - 1.0) < 1e-9
+    dev = [1.0 - r["impact"]["ratio_mujoco"] for r in rows]
+    assert dev[0] < dev[1] < dev[2]
+    soft = rows[-1]["impact"]
+    dev_g = 1.0 - soft["ratio_gravity"]
+    assert abs(dev[-1] - dev_g) < 0.3 * dev[-1], (dev[-1], dev_g)
+
+
+def test_report_refuses_overwrite_and_replots(quick_map, tmp_path, capsys):
+    """The report, JSON and figures are written; a second write or `study` run refuses without --force."""
+    out = tmp_path / "map"
+    md = write_report(quick_map, out)
+    text = md.read_text()
+    assert "What to expect at MuJoCo's defaults" in text and "clamped" in text
+    assert (out / "settings_map.json").is_file() and len(list((out / "figures").glob("*.png"))) >= 5
+    with pytest.raises(OutputExistsError):
+        write_report(quick_map, out)
+    before = md.read_bytes()
+    rc = main(["study", "--quick", "--out", str(out)])
+    err = capsys.readouterr().err
+    assert rc == 2 and "exists" in err and "Traceback" not in err and md.read_bytes() == before
+    assert main(["study", "--out", str(out), "--replot", "--force"]) == 0
+    assert "What to expect" in md.read_text()
+
+
+def test_bad_gait_name_is_one_error_line(tmp_path, capsys):
+    """An unknown map gait: one error line, exit 2, nothing written."""
+    rc = main(["study", "--gaits", "speed_9.99.json", "--out", str(tmp_path / "m")])
+    err = capsys.readouterr().err
+    assert rc == 2 and "speed_9.99.json" in err and not (tmp_path / "m").exists()

@@ -1,0 +1,104 @@
+"""``walker-mj study``: the MuJoCo settings map (errors against the ideal model, one setting at a time).
+
+Writes ``<out>/report.md``, ``<out>/settings_map.json`` and ``<out>/figures/*.png``
+atomically; refuses existing outputs without ``--force``; ``--replot`` rebuilds the
+report and figures from an existing ``settings_map.json`` without running anything.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from walker_mj.cli.common import pos_int
+
+CPU = "Intel Xeon Processor (Sapphire Rapids-class, 2 cores, KVM)"
+"""The CPU the committed map was measured on (written into the report for its timing)."""
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``study`` sub-command."""
+    p = sub.add_parser("study", help="map MuJoCo's errors against the ideal model over its settings "
+                                     "(report.md, figures, JSON)")
+    p.add_argument("--out", default="reports/settings_map", help="output folder (default reports/settings_map)")
+    p.add_argument("--gaits", default=None,
+                   help="comma-separated gaits: 'default' or library files such as speed_0.40.json "
+                        "(default: default, speed_0.40, speed_0.80, speed_1.00)")
+    p.add_argument("--steps", type=pos_int, default=None, help="steps per walk (default 30; --quick 12)")
+    p.add_argument("--tail", type=pos_int, default=None,
+                   help="last steps averaged for the steady state (default 10; --quick 4)")
+    p.add_argument("--jobs", type=pos_int, default=2, help="worker processes (default 2)")
+    p.add_argument("--quick", action="store_true", help="a few points on the default gait only (about 20 s)")
+    p.add_argument("--replot", action="store_true",
+                   help="rebuild report and figures from <out>/settings_map.json (with --force if they exist)")
+    p.add_argument("--cpu", default=CPU, help="CPU model written beside the wall time")
+    p.add_argument("--force", action="store_true", help="overwrite existing outputs")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+
+
+def _gaits(text: str | None, quick: bool) -> list[str]:
+    from walker_mj.exceptions import WalkerError
+    from walker_mj.gait.library import gait_dir
+    from walker_mj.study.grid import MAP_GAITS
+
+    if text is None:
+        return ["default"] if quick else list(MAP_GAITS)
+    names = [t.strip() for t in text.split(",") if t.strip()]
+    for n in names:
+        if n != "default" and not (gait_dir() / n).is_file():
+            raise WalkerError(f"unknown map gait {n!r} (use 'default' or a file in {gait_dir()})")
+    if not names:
+        raise WalkerError("--gaits is empty")
+    return names
+
+
+def _commit() -> str | None:
+    try:
+        out = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, timeout=5)
+        return out.stdout.strip() or None
+    except (OSError, subprocess.SubprocessError):
+        return None
+
+
+def run(args: argparse.Namespace) -> int:
+    """Execute ``study``."""
+    from walker_mj.exceptions import WalkerError
+    from walker_mj.study.map_report import check_outputs, write_report
+    from walker_mj.study.settings_map import run_map, summarize
+
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise WalkerError(f"output folder '{out}' is a file")
+    if args.replot:
+        src = out / "settings_map.json"
+        if not src.is_file():
+            raise WalkerError(f"--replot needs '{src}'")
+        try:
+            mp = json.loads(src.read_text())
+        except (OSError, ValueError) as exc:
+            raise WalkerError(f"cannot read '{src}': {exc}") from None
+        if not isinstance(mp, dict) or "results" not in mp:
+            raise WalkerError(f"'{src}' is not a settings map (no 'results')")
+        path = write_report(summarize(mp), out, force=args.force, write_json=False)
+        print(f"[study] report rebuilt from {src}: {path}", file=sys.stderr)
+        return 0
+    check_outputs(out, args.force)
+    steps = args.steps or (12 if args.quick else 30)
+    tail = args.tail or (4 if args.quick else 10)
+    if tail >= steps:
+        raise WalkerError(f"--tail ({tail}) must be below --steps ({steps})")
+    gaits = _gaits(args.gaits, args.quick)
+    print(f"[study] {'quick ' if args.quick else ''}map of {len(gaits)} gait(s), {steps} steps, "
+          f"{args.jobs} job(s) -> {out}/", file=sys.stderr)
+    t0 = time.perf_counter()
+    mp = run_map(gaits, quick=args.quick, n_steps=steps, tail=tail, jobs=args.jobs, progress=not args.quiet)
+    mp["cpu"], mp["commit"] = args.cpu, _commit()
+    path = write_report(mp, out, force=args.force)
+    print(f"[study] {mp['n_points']} points in {time.perf_counter() - t0:.1f} s wall with {args.jobs} job(s) "
+          f"-> {path}", file=sys.stderr)
+    return 0

@@ -1,0 +1,107 @@
+"""The axes of the settings map: which MuJoCo setting is varied, over what values, with what held.
+
+Every axis varies one setting from a preset (default ``matched``, the shipped MJCF) and
+holds every other setting at the preset's value; ``held`` says what that is in words, for
+the figure titles.  Values are in SI units; ``scale`` and ``unit`` give the display.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+MAP_GAITS = ("default", "speed_0.40.json", "speed_0.80.json", "speed_1.00.json")
+"""The gaits of the map: the default (0.6 m/s) and the 0.4, 0.8 and 1.0 m/s library gaits."""
+
+GAIT_LABELS = {"default": "default 0.6 m/s", "speed_0.40.json": "0.4 m/s", "speed_0.80.json": "0.8 m/s",
+               "speed_1.00.json": "1.0 m/s"}
+
+MATCHED = "timestep 0.2 ms, solref 0.5 ms/6, solimp 0.99/0.999/1 mm, 1 mm foot, friction 2, pyramidal, noslip 5"
+"""The shipped (``matched``) settings in words."""
+
+HIGH_DAMPRATIO = 6.0
+"""The 'high' damping ratio of the time-constant axis (the matched contact's)."""
+
+TC4 = 0.004
+"""Time constant of the discretisation series [s]: 2 x the largest timestep (2 ms), so no
+point of it is clamped."""
+
+
+@dataclasses.dataclass(frozen=True)
+class Axis:
+    """One factor of the map.
+
+    Attributes:
+        name: Key in the results.
+        title: Figure/section title.
+        unit: Display unit of the values; ``scale`` multiplies SI values into it.
+        held: The settings held, in words.
+        values: The setting's values (SI).
+        points: One point (see :mod:`walker_mj.study.backend`) per value.
+        log: Convergence axis (log-log plot with fitted slopes) or not.
+    """
+
+    name: str
+    title: str
+    unit: str
+    scale: float
+    held: str
+    values: tuple
+    points: tuple
+    log: bool = True
+
+
+def _tc_axis(dampratio: float, values) -> Axis:
+    pts = []
+    for tc in values:
+        p = {"solref": [tc, dampratio]}
+        if tc < 2 * 2e-4:  # keep tc >= 2 timesteps: lower the timestep instead of letting MuJoCo clamp
+            p["timestep"] = tc / 2
+        pts.append(p)
+    return Axis(f"timeconst_dr{dampratio:g}", f"solref time constant at dampratio {dampratio:g}", "ms", 1e3,
+                f"matched otherwise ({MATCHED}); timestep tc/2 where tc < 0.4 ms", tuple(values), tuple(pts))
+
+
+def axes(quick: bool = False) -> list[Axis]:
+    """The map's axes (``quick``: three points on each convergence axis, for tests and a first look)."""
+    if quick:
+        tcs, dts, rhos = (5e-4, 2e-3, 5e-3), (2e-4, 1e-3), (1e-4, 1e-3, 1e-2)
+        mus = (0.6, 2.0)
+    else:
+        tcs = (2e-4, 5e-4, 1e-3, 2e-3, 5e-3, 1e-2, 2e-2)
+        dts = (5e-5, 1e-4, 2e-4, 2.5e-4, 5e-4, 1e-3, 2e-3)
+        rhos = (1e-4, 3e-4, 1e-3, 3e-3, 1e-2, 2e-2, 3e-2)
+        mus = (0.4, 0.5, 0.6, 0.8, 1.0, 1.5, 2.0)
+    out = [_tc_axis(HIGH_DAMPRATIO, tcs)]
+    if not quick:
+        out.append(_tc_axis(1.0, tcs))
+    out.append(Axis("timestep", "timestep (the matched 0.5 ms contact; MuJoCo clamps tc to 2 timesteps)", "ms", 1e3,
+                    f"matched otherwise ({MATCHED})", dts, tuple({"timestep": dt} for dt in dts)))
+    if not quick:
+        out.append(Axis("timestep_tc4", "timestep at a 4 ms contact (never clamped)", "ms", 1e3,
+                        f"solref 4 ms/6, matched otherwise", dts,
+                        tuple({"timestep": dt, "solref": [TC4, HIGH_DAMPRATIO]} for dt in dts)))
+    out.append(Axis("foot_radius", "foot radius", "mm", 1e3, f"matched otherwise ({MATCHED})", rhos,
+                    tuple({"foot_radius": r} for r in rhos)))
+    for cone in ("pyramidal", "elliptic"):
+        out.append(Axis(f"friction_{cone}", f"friction, {cone} cone", "", 1.0, f"matched otherwise ({MATCHED})",
+                        mus, tuple({"friction": mu, "cone": cone} for mu in mus), log=False))
+    return out
+
+
+def default_alone(quick: bool = False) -> list[tuple[str, dict]]:
+    """MuJoCo's default value of each setting alone (matched otherwise), then all of them: the
+    rows of the table 'what to expect at MuJoCo's defaults'.  Values are read from MuJoCo."""
+    from walker_mj.study.backend import MUJOCO_DEFAULT_FOOT, presets
+
+    md = presets()["mujoco-default"]
+    rows = [("matched (shipped)", {}),
+            (f"solref {md['solref'][0] * 1e3:g} ms/{md['solref'][1]:g} alone", {"solref": md["solref"]}),
+            ("solref and solimp at default", {"solref": md["solref"], "solimp": md["solimp"]}),
+            (f"timestep {md['timestep'] * 1e3:g} ms alone", {"timestep": md["timestep"]}),
+            (f"foot radius {MUJOCO_DEFAULT_FOOT * 1e3:g} mm alone", {"foot_radius": MUJOCO_DEFAULT_FOOT}),
+            (f"friction {md['friction']:g}, {md['cone']} cone", {"friction": md["friction"], "cone": md["cone"]}),
+            (f"friction {md['friction']:g}, elliptic cone", {"friction": md["friction"], "cone": "elliptic"}),
+            (f"integrator {md['integrator']}, noslip {md['noslip_iterations']}",
+             {"integrator": md["integrator"], "noslip_iterations": md["noslip_iterations"]}),
+            ("every setting at MuJoCo's default", {"preset": "mujoco-default"})]
+    return rows[:2] + rows[-1:] if quick else rows

@@ -1,0 +1,176 @@
+"""The settings map's report: ``report.md`` with its tables, figures and diagnosis, and ``settings_map.json``.
+
+:func:`write_report` writes everything atomically into one folder; :func:`check_outputs`
+refuses existing outputs (before any work starts) unless ``force``.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+from walker_mj.study import grid
+from walker_mj.study.diagnosis import diagnose
+from walker_mj.util.atomic import atomic_write_json, atomic_write_text, check_writable
+
+OUTPUTS = ("report.md", "settings_map.json")
+
+
+def check_outputs(folder: Path, force: bool, with_json: bool = True) -> None:
+    """Raise if the report, its figures or (``with_json``) its JSON exist and ``force`` is off."""
+    for name in OUTPUTS if with_json else OUTPUTS[:1]:
+        check_writable(folder / name, force)
+    figs = folder / "figures"
+    if figs.is_dir() and any(figs.glob("*.png")):
+        check_writable(next(figs.glob("*.png")), force)
+
+
+def _pct(v, digits: int = 2, sign: bool = True) -> str:
+    if v is None or not isinstance(v, (int, float)) or not math.isfinite(v):
+        return "—"
+    return f"{100 * v:+.{digits}f} %" if sign else f"{100 * v:.{digits}f} %"
+
+
+def _walk_note(w: dict) -> str:
+    if not w.get("walked"):
+        return f"**{w.get('status', 'error')} ({w.get('steps', 0)} steps)**"
+    if not w.get("regular"):
+        return f"**irregular (spread {_pct(w.get('period_spread'), 1, False)})**"
+    return ""
+
+
+def expectations_table(mp: dict) -> list[str]:
+    """Markdown: 'what to expect at MuJoCo's defaults' (period / dq1- / impact dq+ errors per gait)."""
+    g = mp["gaits"]
+    lines = ["| setting (matched otherwise) | " + " | ".join(grid.GAIT_LABELS.get(x, x) for x in g) + " |",
+             "|---|" + "---|" * len(g)]
+    for row in mp["expectations"]:
+        cells = []
+        for x in g:
+            c = row["gaits"][x]
+            note = _walk_note({"walked": c["status"] == "ok" and c["steps"] >= mp["n_steps"], "status": c["status"],
+                               "steps": c["steps"], "regular": c["regular"], "period_spread": c["period_spread"]})
+            cells.append(f"{_pct(c['period_rel_error'], 1)} / {_pct(c['dq1_minus_rel_error'], 1)} / "
+                         f"{_pct(c['dq_plus_error'], 1, False)}" + (f" {note}" if note else ""))
+        lines.append(f"| {row['setting']} | " + " | ".join(cells) + " |")
+    return lines
+
+
+def axis_table(mp: dict, axis: dict) -> list[str]:
+    """Markdown: per value, each gait's period / dq1- / dq+ errors and walk notes."""
+    g = mp["gaits"]
+    unit = f" [{axis['unit']}]" if axis["unit"] else ""
+    lines = [f"| value{unit} | tc used [ms] | " + " | ".join(grid.GAIT_LABELS.get(x, x) for x in g) + " |",
+             "|---|---|" + "---|" * len(g)]
+    for v in axis["values"]:
+        rs = [next(r for r in mp["results"] if r["axis"] == axis["name"] and r["gait"] == x and r["value"] == v)
+              for x in g]
+        e = rs[0].get("effective", {})
+        tc = f"{1e3 * e['timeconst_effective']:g}" + (" (clamped)" if e.get("clamped") else "") if e else "—"
+        cells = []
+        for r in rs:
+            w, imp = r.get("walk", {}), r.get("impact", {})
+            note = _walk_note(w)
+            cells.append(f"{_pct(w.get('period_rel_error'))} / {_pct(w.get('dq1_minus_rel_error'))} / "
+                         f"{_pct(imp.get('dq_plus_error'), 2, False)}" + (f" {note}" if note else ""))
+        lines.append(f"| {v * axis['scale']:g} | {tc} | " + " | ".join(cells) + " |")
+    return lines
+
+
+def slope_table(mp: dict, axis: dict) -> list[str]:
+    """Markdown: fitted slopes (and fit ranges) per gait and error."""
+    fits = mp["fits"].get(axis["name"], {})
+    lines = ["| gait | period | dq1- | impact dq+ |", "|---|---|---|---|"]
+    for g in mp["gaits"]:
+        cells = []
+        for key in ("period_rel_error", "dq1_minus_rel_error", "dq_plus_error"):
+            f = fits.get(g, {}).get(key, {})
+            if f.get("x_range") and math.isfinite(f.get("slope", math.nan)):
+                lo, hi = (x * axis["scale"] for x in f["x_range"])
+                head = (f"**{f['slope']:.2f}**" if f["power_law"] else f"{f['slope']:.2f} (2 points)" if f["n"] < 3
+                        else f"no power law ({f['slope']:.2f})")
+                cells.append(f"{head}, R² {f['r2']:.2f} ({lo:g}–{hi:g} {axis['unit']}, {f['n']} pts)")
+            else:
+                cells.append("— (within 0.02 % of the floor)")
+        lines.append(f"| {grid.GAIT_LABELS.get(g, g)} | " + " | ".join(cells) + " |")
+    return lines
+
+
+def presets_table(mp: dict) -> list[str]:
+    """Markdown: each preset's resolved settings and its errors per gait."""
+    g = mp["gaits"]
+    lines = ["| preset | " + " | ".join(grid.GAIT_LABELS.get(x, x) for x in g) + " |", "|---|" + "---|" * len(g)]
+    for name in mp["presets"]:
+        cells = []
+        for x in g:
+            r = next(r for r in mp["results"] if r["axis"] == "preset" and r["gait"] == x and r["value"] == name)
+            w, imp = r.get("walk", {}), r.get("impact", {})
+            note = _walk_note(w)
+            cells.append(f"{_pct(w.get('period_rel_error'), 1)} / {_pct(w.get('dq1_minus_rel_error'), 1)} / "
+                         f"{_pct(imp.get('dq_plus_error'), 1, False)}" + (f" {note}" if note else ""))
+        lines.append(f"| `{name}` | " + " | ".join(cells) + " |")
+    lines.append("")
+    for name, over in mp["presets"].items():
+        text = ", ".join(f"{k} {v}" for k, v in over.items()) or "the shipped MJCF, nothing overridden"
+        lines.append(f"- `{name}`: {text}")
+    return lines
+
+
+def render_markdown(mp: dict, figures: list[Path], folder: Path) -> str:
+    """The report's markdown text."""
+    rel = lambda p: Path(p).relative_to(folder).as_posix()  # noqa: E731
+    n, tail = mp["n_steps"], mp["tail"]
+    out = ["# MuJoCo settings map: where MuJoCo agrees with the ideal hybrid model", "",
+           f"Each point walks a gait {n} steps in MuJoCo from its post-impact state (the HZD controller on the "
+           f"analytic model, kp 3200, kd 320, 1 kHz control where the timestep divides 1 ms) and measures, against "
+           f"the ideal fixed point: the mean period and pre-impact stance rate dq1- of the last {tail} steps, and the "
+           f"impact's post-impact rates dq+ from the ideal pre-impact state (an isolated impact, "
+           f"`compare.impact.impact_transient`). Errors are MuJoCo minus ideal over |ideal|; dq+ is the norm of "
+           f"the rate error over the norm of the ideal dq+. One setting varies at a time; the others stay at the "
+           f"shipped `matched` settings ({grid.MATCHED}).", "",
+           f"Run: {mp['n_points']} points on {mp['jobs']} worker processes, wall time {mp['wall_time']:.0f} s "
+           f"({mp['cpu_seconds']:.0f} s summed over points), MuJoCo {mp['platform']['mujoco']}, "
+           f"{mp.get('cpu', 'CPU not recorded')}{', commit ' + mp['commit'] if mp.get('commit') else ''}."
+           + (" **Quick mode (few points): not the full map.**" if mp["quick"] else ""), "",
+           "A walk marked **irregular** walked every step but not on one repeating orbit (per-step period spread "
+           ">= 0.5 %): its mean errors describe another gait, not the designed one.", "",
+           "## What to expect at MuJoCo's defaults", "",
+           "Each MuJoCo default alone (values read from MuJoCo), then all of them; cells are period / dq1- / "
+           "impact dq+ errors.", ""]
+    out += expectations_table(mp)
+    out += ["", "## Presets", ""] + presets_table(mp)
+    if mp["clamped"]:
+        out += ["", "## MuJoCo's time-constant clamp", "",
+                "MuJoCo raises solref's time constant to 2 timesteps (the `refsafe` flag) without a warning; "
+                "at these points the contact the user asked for is not the one simulated:", ""]
+        out += [f"- timestep {1e3 * c['timestep']:g} ms: requested {1e3 * c['timeconst_requested']:g} ms, "
+                f"effective {1e3 * c['timeconst_effective']:g} ms ({c['axis']})" for c in mp["clamped"]]
+    diag = diagnose(mp)
+    by_name = {p.stem: p for p in figures}
+    for axis in mp["axes"]:
+        out += ["", f"## {axis['title'][0].upper() + axis['title'][1:]}", "", f"Held: {axis['held']}.", ""]
+        if axis["name"] in by_name:
+            out += [f"![{axis['title']}]({rel(by_name[axis['name']])})", ""]
+        if axis["log"]:
+            out += ["Fitted slopes p of log |e - e0| against log value (e0: the error at the most ideal value, "
+                    "the floor the other settings leave; regular walks only):", ""] + slope_table(mp, axis) + [""]
+        out += ["Period / dq1- / impact dq+ errors:", ""] + axis_table(mp, axis) + [""]
+        if axis["name"] + "_diagnosis" in by_name:
+            out += [f"![diagnosis]({rel(by_name[axis['name'] + '_diagnosis'])})", ""]
+        out += ["**Diagnosis.** " + diag.get(axis["name"], "")]
+    if "friction" in by_name:
+        out += ["", "## Friction and cone, both cones", "", f"![friction]({rel(by_name['friction'])})"]
+    return "\n".join(out) + "\n"
+
+
+def write_report(mp: dict, folder: str | Path, force: bool = False, write_json: bool = True) -> Path:
+    """Write ``settings_map.json`` (unless ``write_json`` is off), the figures and ``report.md`` into
+    ``folder``; returns report.md's path.  Existing outputs are refused unless ``force``."""
+    from walker_mj.study.map_figures import write_figures
+
+    folder = Path(folder)
+    check_outputs(folder, force, with_json=write_json)
+    if write_json:
+        atomic_write_json(folder / "settings_map.json", mp, force=True)
+    figs = write_figures(mp, folder / "figures")
+    return atomic_write_text(folder / "report.md", render_markdown(mp, figs, folder), force=True)

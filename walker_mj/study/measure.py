@@ -1,0 +1,172 @@
+"""One point of the settings map: walk a gait at a MuJoCo setting and measure it against the ideal model.
+
+Errors are MuJoCo minus the ideal fixed point, relative to the ideal value:
+
+* ``period`` and ``dq1_minus``: means over the last ``tail`` steps of an ``n_steps`` walk
+  from the gait's post-impact state;
+* ``dq_plus``: the isolated impact from the ideal pre-impact state (norm of the rate
+  error over the norm of the ideal dq+), and its stance-leg component ``dq1_plus``.
+
+Mechanical diagnosis, per point:
+
+* the impact: duration [s], rebound (release velocity over approach speed), bounce height
+  [m], and the angular momentum about the contact point after/before (ideal: exactly 1,
+  the rigid impulse acts at that point) with the part gravity's moment explains over the
+  impact's duration, ``1 - m g x_com T / L-``;
+* the walk: per-step period spread, the loaded stance foot's sink into the floor [m], the
+  time per step with the stance foot off the floor [s] and the peak motor torque [N m].
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from walker_mj.model.three_link import RELABEL, ThreeLinkModel
+from walker_mj.study import backend
+
+AIRBORNE = 1e-5
+"""The stance foot sphere counts as off the floor when its lowest point is this high [m]."""
+
+
+def load_gait(spec: str):
+    """A gait from a map gait name: ``default`` or a library file name such as ``speed_0.40.json``."""
+    from walker_mj.gait.gaitfile import Gait, default_gait
+    from walker_mj.gait.library import gait_dir
+
+    return default_gait() if spec == "default" else Gait.load(gait_dir() / spec)
+
+
+def ideal_reference(gait) -> dict:
+    """The ideal fixed point: period [s], step length [m], dq1- [rad/s], q+ [rad] and dq+ (3,) [rad/s]."""
+    model = ThreeLinkModel(gait.params)
+    q_plus, dq_plus, _ = model.impact(gait.q_minus, gait.dq_minus)
+    return {"period": float(gait.metrics["step_period"]), "dq1_minus": float(gait.dq_minus[0]),
+            "step_length": float(gait.metrics["step_length"]),
+            "dq_plus": np.asarray(dq_plus, float), "q_plus": np.asarray(q_plus, float)}
+
+
+def impact_momentum(gait, res) -> dict:
+    """Angular momentum about the impacting foot's contact point before and after MuJoCo's impact.
+
+    Before: the pre-impact state (old stance foot at rest), about the swing foot point.
+    After: at the transient's end, about the new stance foot point, with the configuration
+    the relabelled pre-impact one advanced by the integral of MuJoCo's rates over the
+    transient and the foot's velocity from MuJoCo's momentum balance (total momentum =
+    m_tot (foot velocity + pinned-model centre-of-mass velocity)); the foot's displacement
+    over the transient (at most its peak penetration) is neglected.  ``ratio_gravity`` is what
+    gravity's moment alone gives over the duration T, ``1 - m g x_com T / L-`` (contact forces
+    act at the contact point and have no moment about it).
+    """
+    model = ThreeLinkModel(gait.params)
+    m_tot = gait.params.m_total
+    qm, dqm = np.asarray(gait.q_minus, float), np.asarray(gait.dq_minus, float)
+    L_minus = float(model.angular_momentum(qm, dqm, about=model.swing_foot(qm)))
+    q_plus, dq_plus, _ = model.impact(qm, dqm)
+    L_ideal = float(model.angular_momentum(q_plus, dq_plus))
+    tr = res.trace
+    t = np.asarray(tr["t"], float)
+    keep = (t > tr["t_first"]) & (t <= tr["t_end"] + 1e-12)
+    ts = np.r_[tr["t_first"], t[keep]]
+    dqs = np.vstack([RELABEL @ dqm, np.asarray(tr["dq"], float)[keep]])
+    q_end = q_plus + np.trapezoid(dqs, ts, axis=0)
+    dq_end = np.asarray(res.dq_plus_mujoco, float)
+    p_end = m_tot * _com_velocity(model, qm, dqm) + np.asarray(res.momentum_change, float)
+    v_foot = p_end / m_tot - _com_velocity(model, q_end, dq_end)
+    L_after = float(model.angular_momentum(q_end, dq_end, base_velocity=v_foot))
+    x_com = float(model.com(q_plus)[0])
+    return {"L_minus": L_minus, "ratio_ideal": L_ideal / L_minus, "ratio_mujoco": L_after / L_minus,
+            "ratio_gravity": 1.0 - m_tot * gait.params.g * x_com * res.duration / L_minus,
+            "foot_velocity_end": v_foot.tolist()}
+
+
+def _com_velocity(model: ThreeLinkModel, q, dq) -> np.ndarray:
+    """Centre-of-mass velocity of the pinned model (stance foot at rest) [m/s]."""
+    J = np.einsum("n,nij->ij", model._mass_vec, model._jacobians(q)) / model.m_total
+    return J @ np.asarray(dq, float)
+
+
+def _impact_figures(gait, point: dict, ref: dict) -> dict:
+    try:
+        res = backend.impact(gait, point)
+    except Exception as exc:  # a setting can make the transient fail: a result, not a crash
+        return {"error": f"{type(exc).__name__}: {exc}"}
+    dq = np.asarray(res.dq_plus_mujoco, float)
+    out = {"dq_plus_error": float(np.linalg.norm(dq - ref["dq_plus"]) / np.linalg.norm(ref["dq_plus"])),
+           "dq1_plus_rel_error": float((dq[0] - ref["dq_plus"][0]) / abs(ref["dq_plus"][0])),
+           "duration": float(res.duration), "restitution": float(res.restitution),
+           "bounce_height": float(res.bounce_height), "peak_penetration": float(res.peak_penetration),
+           "impulse_error": float(res.impulse_error)}
+    out.update(impact_momentum(gait, res))
+    return out
+
+
+def _stance_bottom(run, rho: float, r: float) -> np.ndarray:
+    """Height of the stance foot sphere's lowest point per trajectory sample [m]."""
+    qpos, q1 = run.traj["qpos"], run.traj["q"][:, 0]
+    return qpos[:, 1] + r - (r - rho) * np.cos(q1) - rho
+
+
+def _walk_figures(run, ref: dict, rho: float, r: float, n_steps: int, tail: int) -> dict:
+    out = {"status": run.status, "message": run.message, "steps": run.n_steps,
+           "walked": run.status == "ok" and run.n_steps >= n_steps, "sim_time": float(run.info.get("sim_time", 0.0))}
+    if run.n_steps < tail:
+        return out
+    from walker_mj.compare.closed_loop import step_blocks
+
+    last = run.steps[-tail:]
+    per = np.array([s.period for s in last])
+    out["period"] = float(per.mean())
+    out["period_spread"] = float(per.std() / per.mean())
+    out["dq1_minus"] = float(np.mean([s.dq1_minus for s in last]))
+    out["step_length_rel_error"] = float(np.mean([s.step_length for s in last]) / ref["step_length"] - 1.0)
+    out["period_rel_error"] = (out["period"] - ref["period"]) / ref["period"]
+    out["dq1_minus_rel_error"] = (out["dq1_minus"] - ref["dq1_minus"]) / abs(ref["dq1_minus"])
+    out["peak_torque"] = float(max(s.peak_torque for s in last))
+    bottom = _stance_bottom(run, rho, r)
+    dt_s = float(np.median(np.diff(run.traj["t"]))) if len(run.traj["t"]) > 1 else 0.0
+    t = run.traj["t"]
+    sink, flight = [], []
+    for b, step in zip(step_blocks(run)[-tail:], last):
+        z = bottom[b][t[b] < step.t_touchdown]  # single support only: after the touchdown the old foot leaves
+        sink.append(float(np.median(-z)))
+        flight.append(float(np.count_nonzero(z > AIRBORNE) * dt_s))
+    out["stance_sink"] = float(np.mean(sink)) if sink else math.nan
+    out["flight_per_step"] = float(np.mean(flight)) if flight else math.nan
+    for key in ("impact_duration", "bounces", "flight_time", "slip"):  # per-step fields of newer loops
+        vals = [getattr(s, key) for s in last if getattr(s, key, None) is not None]
+        if vals:
+            out[f"{key}_mean"] = float(np.mean(vals))
+    out["regular"] = bool(out["walked"] and out["period_spread"] < 0.005)
+    return out
+
+
+def measure_point(gait_spec: str, point: dict, n_steps: int = 30, tail: int = 10,
+                  axis: str = "", value: float | str | None = None) -> dict:
+    """Measure one map point (a picklable task for :func:`walker_mj.robust.runner.run_tasks`).
+
+    Returns a JSON-ready dict: ``gait``, ``axis``, ``value``, ``point``, ``effective``
+    (settings after MuJoCo's clamp), ``walk``, ``impact`` and ``wall_time`` [s].  Failures
+    are recorded as ``error`` fields, never raised.
+    """
+    t0 = time.perf_counter()
+    gait = load_gait(gait_spec)
+    ref = ideal_reference(gait)
+    out = {"gait": gait_spec, "axis": axis, "value": value, "point": dict(point)}
+    try:
+        eff = backend.effective(point, gait.params)
+    except Exception as exc:
+        out["error"] = f"{type(exc).__name__}: {exc}"
+        out["wall_time"] = time.perf_counter() - t0
+        return out
+    out["effective"] = eff
+    out["impact"] = _impact_figures(gait, point, ref)
+    try:
+        run = backend.walk(gait, point, n_steps)
+        out["walk"] = _walk_figures(run, ref, eff["foot_radius"], gait.params.r, n_steps, tail)
+    except Exception as exc:
+        out["walk"] = {"error": f"{type(exc).__name__}: {exc}", "walked": False, "steps": 0, "regular": False}
+    out["wall_time"] = time.perf_counter() - t0
+    return out

@@ -1,0 +1,181 @@
+"""The settings map: MuJoCo's steady-state and impact errors against the ideal model, one setting at a time.
+
+:func:`run_map` measures every point of :func:`walker_mj.study.grid.axes` (plus the
+presets and MuJoCo's defaults one at a time) for every map gait, in parallel on
+:func:`walker_mj.robust.runner.run_tasks`; :func:`fit_slope` gives the convergence order
+of an error along a log axis; :func:`expectations` the table 'what to expect at MuJoCo's
+defaults'.  The result is one JSON-ready dict (see :func:`run_map`).
+"""
+
+from __future__ import annotations
+
+import math
+import platform
+import time
+
+import numpy as np
+
+from walker_mj.study import backend, grid
+from walker_mj.study.measure import measure_point
+
+METRICS = (("walk", "period_rel_error", "period"), ("walk", "dq1_minus_rel_error", "dq1-"),
+           ("impact", "dq_plus_error", "impact dq+"))
+"""(section, key, label) of the three errors the map plots."""
+
+MIN_EXCESS = 2e-4
+"""Excess errors below this (0.02 %, about the per-step jitter of a regular walk) are not fitted."""
+
+MIN_R2 = 0.8
+"""Below this coefficient of determination the fit is reported as 'no power law'."""
+
+
+def build_tasks(gaits, quick: bool, n_steps: int, tail: int) -> list[dict]:
+    """Keyword arguments of :func:`measure_point` for every (gait, axis, value), presets and default rows."""
+    tasks = []
+    for g in gaits:
+        for ax in grid.axes(quick):
+            for v, p in zip(ax.values, ax.points):
+                tasks.append({"gait_spec": g, "point": p, "axis": ax.name, "value": v})
+        for name in backend.presets():
+            tasks.append({"gait_spec": g, "point": {"preset": name}, "axis": "preset", "value": name})
+        for label, p in grid.default_alone(quick):
+            tasks.append({"gait_spec": g, "point": p, "axis": "default_alone", "value": label})
+    for t in tasks:
+        t.update(n_steps=n_steps, tail=tail)
+    return tasks
+
+
+def _walk_ok(res: dict) -> bool:
+    return bool(res.get("walk", {}).get("regular"))
+
+
+def _value(res: dict, section: str, key: str) -> float:
+    v = res.get(section, {}).get(key)
+    return float(v) if isinstance(v, (int, float)) and math.isfinite(v) else math.nan
+
+
+def fit_slope(x, y) -> dict:
+    """Power law of the error's excess over its value at the axis' most ideal point.
+
+    The error at the smallest ``x`` (stiffest contact, smallest timestep or radius) is the
+    floor left by the other settings, ``e0``; the factor's own contribution is
+    ``e(x) - e0``, fitted as ``log10|e - e0| = a + p log10 x`` over the points whose excess
+    is at least :data:`MIN_EXCESS`.  Returns ``slope`` p (nan with fewer than two points),
+    ``coef`` (p, a), ``floor`` e0, ``sign`` of the excess, ``r2``, ``x_range``, ``n`` and
+    ``power_law``: at least three points, one sign of the excess and r2 >= MIN_R2.
+    """
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    good = np.isfinite(x) & np.isfinite(y) & (x > 0)
+    nan = {"slope": math.nan, "coef": None, "x_range": None, "r2": math.nan, "power_law": False}
+    if good.sum() < 3:
+        return {**nan, "n": 0, "floor": math.nan, "sign": 0}
+    x, y = x[good], y[good]
+    i0 = int(np.argmin(x))
+    e0 = float(y[i0])
+    ex = y - e0
+    sel = (np.arange(len(x)) != i0) & (np.abs(ex) >= MIN_EXCESS)
+    sign = int(np.sign(np.sum(ex[sel]))) if sel.any() else 0
+    monotone = bool(sel.any() and np.all(np.sign(ex[sel]) == sign))
+    if sel.sum() < 2:
+        return {**nan, "n": int(sel.sum()), "floor": e0, "sign": sign}
+    lx, ly = np.log10(x[sel]), np.log10(np.abs(ex[sel]))
+    p, a = np.polyfit(lx, ly, 1)
+    res = ly - (a + p * lx)
+    ss = float(np.sum((ly - ly.mean()) ** 2))
+    r2 = 1.0 - float(np.sum(res ** 2)) / ss if ss > 0 else 1.0
+    return {"slope": float(p), "coef": [float(p), float(a)], "n": int(sel.sum()), "floor": e0, "sign": sign,
+            "r2": r2, "power_law": bool(r2 >= MIN_R2 and sel.sum() >= 3 and monotone), "x_range": [float(x[sel].min()), float(x[sel].max())]}
+
+
+def fits(results: list[dict], gaits, axes: list[dict]) -> dict:
+    """Slopes per (axis, gait, metric) on the log axes; walk errors use regular walks only."""
+    out: dict = {}
+    for ax in axes:
+        if not ax["log"]:
+            continue
+        out[ax["name"]] = {}
+        for g in gaits:
+            rows = [r for r in results if r["axis"] == ax["name"] and r["gait"] == g]
+            out[ax["name"]][g] = {}
+            for sec, key, _ in METRICS:
+                pts = [(r["value"], _value(r, sec, key)) for r in rows if sec == "impact" or _walk_ok(r)]
+                out[ax["name"]][g][key] = fit_slope([p[0] for p in pts], [p[1] for p in pts])
+    return out
+
+
+def expectations(results: list[dict], gaits) -> list[dict]:
+    """Rows of 'what to expect at MuJoCo's defaults': per default-valued setting and gait, the errors."""
+    rows = []
+    labels = list(dict.fromkeys(r["value"] for r in results if r["axis"] == "default_alone"))
+    for label in labels:
+        row = {"setting": label, "gaits": {}}
+        for g in gaits:
+            r = next(r for r in results if r["axis"] == "default_alone" and r["gait"] == g and r["value"] == label)
+            w, imp = r.get("walk", {}), r.get("impact", {})
+            row["gaits"][g] = {"period_rel_error": _value(r, "walk", "period_rel_error"),
+                               "dq1_minus_rel_error": _value(r, "walk", "dq1_minus_rel_error"),
+                               "dq_plus_error": _value(r, "impact", "dq_plus_error"),
+                               "period_spread": _value(r, "walk", "period_spread"),
+                               "peak_torque": _value(r, "walk", "peak_torque"),
+                               "status": w.get("status", "error"), "steps": w.get("steps", 0),
+                               "regular": bool(w.get("regular")), "impact_duration": imp.get("duration"),
+                               "timeconst_effective": r.get("effective", {}).get("timeconst_effective")}
+        rows.append(row)
+    return rows
+
+
+def clamped_points(results: list[dict]) -> list[dict]:
+    """The points where MuJoCo raised solref's time constant to 2 timesteps (one per setting)."""
+    seen, out = set(), []
+    for r in results:
+        e = r.get("effective", {})
+        if e.get("clamped"):
+            key = (e["timestep"], e["timeconst_requested"])
+            if key not in seen:
+                seen.add(key)
+                out.append({"timestep": e["timestep"], "timeconst_requested": e["timeconst_requested"],
+                            "timeconst_effective": e["timeconst_effective"], "axis": r["axis"]})
+    return out
+
+
+def run_map(gaits=grid.MAP_GAITS, quick: bool = False, n_steps: int = 30, tail: int = 10, jobs: int = 2,
+            progress: bool = True) -> dict:
+    """Measure the map.
+
+    Returns a JSON-ready dict: ``results`` (one per point and gait, see :func:`measure_point`),
+    ``fits``, ``expectations``, ``clamped``, ``axes`` (name, title, unit, scale, held, values,
+    log), ``presets`` (resolved overrides), and the run's ``n_steps``, ``tail``, ``jobs``,
+    ``quick``, ``wall_time`` [s], ``cpu_seconds`` (sum over points) and ``platform``.
+    """
+    from walker_mj.robust.runner import run_tasks
+
+    gaits = list(gaits)
+    tasks = build_tasks(gaits, quick, n_steps, tail)
+    t0 = time.perf_counter()
+    results = run_tasks(measure_point, tasks, jobs=jobs, label="settings map", progress=progress)
+    wall = time.perf_counter() - t0
+    mp = {"results": results, "gaits": gaits, "presets": backend.presets(), "axes": axes_dicts(quick),
+          "quick": quick, "n_steps": n_steps, "tail": tail,
+          "jobs": jobs, "wall_time": wall, "cpu_seconds": float(sum(r.get("wall_time", 0.0) for r in results)),
+          "n_points": len(results), "platform": {"python": platform.python_version(), "machine": platform.machine(),
+                                                 "mujoco": __import__("mujoco").__version__}}
+    return summarize(mp)
+
+
+def axes_dicts(quick: bool) -> list[dict]:
+    """The map's axes as JSON-ready dicts (name, title, unit, scale, held, values, log)."""
+    return [{"name": a.name, "title": a.title, "unit": a.unit, "scale": a.scale, "held": a.held,
+             "values": list(a.values), "log": a.log} for a in grid.axes(quick)]
+
+
+def summarize(mp: dict) -> dict:
+    """Add (or recompute) the map's derived parts from its ``results``: ``fits``, ``expectations``,
+    ``clamped``, ``axes`` and ``presets`` (so a replot applies the current analysis)."""
+    gaits, results = mp["gaits"], mp["results"]
+    if "axes" not in mp:  # the axes of a map are those it was run with (a replot keeps them)
+        mp["axes"] = axes_dicts(mp["quick"])
+    if "presets" not in mp:
+        mp["presets"] = backend.presets()
+    mp.update(fits=fits(results, gaits, mp["axes"]), expectations=expectations(results, gaits),
+              clamped=clamped_points(results))
+    return mp
