@@ -86,10 +86,11 @@ def test_control_period_is_whole_physics_steps():
 def test_mujoco_default_preset_is_mujocos_own():
     """The mujoco-default preset carries MuJoCo's compiled defaults (an empty model with one sphere)."""
     m = mujoco.MjModel.from_xml_string("<mujoco><worldbody><geom type='sphere' size='0.1'/></worldbody></mujoco>")
-    md = backend.presets()["mujoco-default"]
-    assert md["timestep"] == m.opt.timestep and md["impratio"] == m.opt.impratio
-    assert md["solref"] == pytest.approx(m.geom_solref[0]) and md["solimp"] == pytest.approx(m.geom_solimp[0])
-    assert md["friction"] == m.geom_friction[0, 0] and md["noslip_iterations"] == m.opt.noslip_iterations
+    md = backend.settings({"preset": "mujoco-default"})
+    assert md.timestep == m.opt.timestep and md.impratio == m.opt.impratio
+    assert md.solref == pytest.approx(m.geom_solref[0]) and md.solimp == pytest.approx(m.geom_solimp[0])
+    assert md.friction == m.geom_friction[0, 0] and md.noslip_iterations == m.opt.noslip_iterations
+    assert backend.effective({"preset": "mujoco-default"})["timeconst_effective"] == pytest.approx(m.geom_solref[0][0])
 
 
 def test_angular_momentum_about_contact(quick_map):
@@ -126,3 +127,30 @@ def test_bad_gait_name_is_one_error_line(tmp_path, capsys):
     rc = main(["study", "--gaits", "speed_9.99.json", "--out", str(tmp_path / "m")])
     err = capsys.readouterr().err
     assert rc == 2 and "speed_9.99.json" in err and not (tmp_path / "m").exists()
+
+
+@pytest.mark.parametrize("point", [{}, {"solref": [5e-4, 1.0]}, {"foot_radius": 0.02}])
+def test_angular_momentum_agrees_with_the_analytic_model(point):
+    """The map's L+/L- (MuJoCo's subtree momenta about the contact point) equals the analytic model's
+    angular momentum of MuJoCo's final state (rates, foot velocity, foot displacement) to 0.01 %."""
+    from walker_mj.gait.gaitfile import default_gait
+    from walker_mj.model.three_link import ThreeLinkModel
+    from walker_mj.study.measure import impact_momentum
+
+    g = default_gait()
+    res = backend.impact(g, point)
+    im = impact_momentum(g, point, res)
+    w = backend.walker(point, g.params)
+    m, d = w.model, w.data
+    w.set_foot_collision(0, False)
+    w.set_state(0, g.q_minus, g.dq_minus, foot=(0.0, w.foot_radius * (1 - math.cos(g.q_minus[0]))))
+    c = d.geom_xpos[w.foot_geom[1]][0]
+    while d.time < res.trace["t_end"] - 1e-12:
+        mujoco.mj_step(m, d)
+    model = ThreeLinkModel(g.params)
+    q, dq, foot, fv = w.seed_state(1)
+    vcom = fv + np.einsum("n,nij,j->i", model._mass_vec, model._jacobians(q), dq) / g.params.m_total
+    p = g.params.m_total * vcom
+    rel = foot - np.array([c, 0.0])
+    L_end = model.angular_momentum(q, dq, base_velocity=fv) + rel[0] * p[1] - rel[1] * p[0]
+    assert abs(L_end / im["L_minus"] - im["ratio_mujoco"]) < 1e-4

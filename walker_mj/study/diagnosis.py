@@ -51,6 +51,23 @@ def _gait0(mp):
     return mp["gaits"][0]
 
 
+def _fit_range(mp, axis, key) -> str:
+    sl = [f.get(key, {}).get("slope") for f in mp["fits"].get(axis, {}).values()]
+    sl = [x for x in sl if isinstance(x, (int, float)) and math.isfinite(x)]
+    return f"{min(sl):.2f} to {max(sl):.2f}" if sl else "—"
+
+
+def _gravity_verdict(r) -> str:
+    """Whether gravity's moment over the impact explains MuJoCo's loss of angular momentum at ``r``."""
+    dev, dev_g = 1.0 - _v(r, "impact", "ratio_mujoco"), 1.0 - _v(r, "impact", "ratio_gravity")
+    if not (math.isfinite(dev) and math.isfinite(dev_g)) or abs(dev) < 1e-3:
+        return ": the angular momentum is kept to 0.1 %"
+    if abs(dev - dev_g) <= 0.3 * abs(dev):
+        return (": the angular momentum MuJoCo loses is gravity's moment acting on the passive robot during a "
+                "finite impact")
+    return f": gravity's moment explains only {100 * dev_g / dev:.0f} % of the loss"
+
+
 def timeconst(mp, name: str) -> str:
     """Contact time constant: impact duration, angular momentum, rebound, sink."""
     g = _gait0(mp)
@@ -61,29 +78,38 @@ def timeconst(mp, name: str) -> str:
     tcs = [r["effective"]["timeconst_effective"] for r in rows]
     T = [_v(r, "impact", "duration") for r in rows]
     dr = lo["effective"]["dampratio"]
-    out = [f"({GAIT_LABELS.get(g, g)}.) The impact lasts {1e3 * T[0]:.1f} ms at tc {1e3 * tcs[0]:g} ms and "
-           f"{1e3 * T[-1]:.1f} ms at {1e3 * tcs[-1]:g} ms (duration ~ tc^{_slope(tcs, T):.2f}); the ideal impact "
+    out = [f"({GAIT_LABELS.get(g, g)} unless named.) The impact lasts {1e3 * T[0]:.1f} ms at tc {1e3 * tcs[0]:g} ms "
+           f"and {1e3 * T[-1]:.1f} ms at {1e3 * tcs[-1]:g} ms (duration ~ tc^{_slope(tcs, T):.2f}); the ideal impact "
            f"is instantaneous. The rigid impact conserves the angular momentum about the contact point "
-           f"(L+/L- = {_v(lo, 'impact', 'ratio_ideal'):.6f} in the ideal model); MuJoCo gives "
-           f"{_v(lo, 'impact', 'ratio_mujoco'):.4f} at {1e3 * tcs[0]:g} ms and {_v(hi, 'impact', 'ratio_mujoco'):.4f}"
-           f" at {1e3 * tcs[-1]:g} ms, of which gravity's moment about the contact point over the impact's duration "
-           f"alone, 1 - m g x_com T / L-, accounts for {_v(lo, 'impact', 'ratio_gravity'):.4f} and "
-           f"{_v(hi, 'impact', 'ratio_gravity'):.4f}: the dq+ error ({100 * _v(lo, 'impact', 'dq_plus_error'):.1f} % "
-           f"to {100 * _v(hi, 'impact', 'dq_plus_error'):.1f} %) is the passive robot falling during a finite "
-           f"impact."]
+           f"(L+/L- = {_v(lo, 'impact', 'ratio_ideal'):.6f} in the ideal model). MuJoCo gives "
+           f"{_v(lo, 'impact', 'ratio_mujoco'):.4f} at {1e3 * tcs[0]:g} ms and {_v(hi, 'impact', 'ratio_mujoco'):.4f} "
+           f"at {1e3 * tcs[-1]:g} ms, while gravity's moment about the contact point over the impact's duration "
+           f"alone, 1 - m g x_com T / L-, gives {_v(lo, 'impact', 'ratio_gravity'):.4f} and "
+           f"{_v(hi, 'impact', 'ratio_gravity'):.4f}" + _gravity_verdict(hi) + "."]
     rest = [_v(r, "impact", "restitution") for r in rows]
+    dq = [_v(r, "impact", "dq_plus_error") for r in rows]
     if dr <= 1.5:
-        out.append(f"At dampratio {dr:g} the contact is a critically damped spring: the foot is released with "
-                   f"{max(rest):.2f} of its approach speed at most (bounce up to "
-                   f"{1e3 * max(_v(r, 'impact', 'bounce_height') for r in rows):.2f} mm).")
+        out.append(f"At dampratio {dr:g} the contact is a critically damped spring that throws the foot back: it "
+                   f"leaves with {min(rest):.2f} to {max(rest):.2f} of its approach speed (bounce up to "
+                   f"{1e3 * max(_v(r, 'impact', 'bounce_height') for r in rows):.2f} mm), whatever the stiffness, so "
+                   f"the dq+ error does not vanish as tc shrinks ({100 * dq[0]:.1f} % at {1e3 * tcs[0]:g} ms, "
+                   f"{100 * min(dq):.1f} % at best): the rigid map is perfectly inelastic.")
     else:
-        out.append(f"At dampratio {dr:g} the over-damped contact never rebounds (restitution {max(rest):.3f}).")
-    sinks = [_v(r, "walk", "stance_sink") for r in _rows(mp, name, g)]
-    if any(math.isfinite(s) for s in sinks):
-        out.append(f"MuJoCo's contact stiffness scales as 1/(tc dampratio)^2: the loaded stance foot sinks "
-                   f"{1e3 * np.nanmin(sinks):.2f} to {1e3 * np.nanmax(sinks):.2f} mm, a shorter leg on a softer floor.")
-    out.append(_irregular(mp, name, 1e3, " ms"))
-    return " ".join(out)
+        out.append(f"At dampratio {dr:g} the over-damped contact never rebounds (restitution {max(rest):.3f}) and "
+                   f"the dq+ error shrinks with tc, from {100 * dq[-1]:.1f} % to {100 * dq[0]:.1f} % (fitted slopes "
+                   f"{_fit_range(mp, name, 'dq_plus_error')} over the gaits: about proportional to the impact's "
+                   f"duration).")
+    sinks = [_v(r, "walk", "stance_sink") for r in _rows(mp, name)]
+    if any(math.isfinite(x) for x in sinks):
+        out.append(f"MuJoCo's contact stiffness scales as 1/(tc dampratio)^2: the loaded stance foot sinks up to "
+                   f"{1e3 * np.nanmax(sinks):.2f} mm over the walks that ran, a shorter leg on a softer floor.")
+    scuffs = sorted({r["value"] for r in _rows(mp, name) if r.get("walk", {}).get("status") == "scuffed"})
+    if scuffs:
+        sc = ", ".join(f"{1e3 * x:g}" for x in scuffs)
+        why = (": with the stance foot sunk into the soft floor the unarmed swing foot passes more than 5 mm "
+               "below the floor level" if dr > 1.5 else " (the unarmed swing foot more than 5 mm below the floor)")
+        out.append(f"At tc {sc} ms some walks end `scuffed`{why}.")
+    return " ".join(out + [_irregular(mp, name, 1e3, " ms")])
 
 
 def timestep(mp, name: str) -> str:
@@ -91,25 +117,25 @@ def timestep(mp, name: str) -> str:
     g = _gait0(mp)
     rows = _rows(mp, name, g)
     cl = [r for r in rows if r.get("effective", {}).get("clamped")]
-    out = []
+    out = [f"({GAIT_LABELS.get(g, g)} unless named.)"]
     if cl:
         tcs = ", ".join(f"{1e3 * r['effective']['timeconst_effective']:g}" for r in cl)
         out.append(f"From timestep {1e3 * cl[0]['value']:g} ms on, MuJoCo silently raises the contact's time constant "
-                   f"to 2 timesteps ({tcs} ms): "
-                   f"the errors there are those of a softer contact (see the time-constant axis), not of the "
-                   f"integration.")
+                   f"to 2 timesteps ({tcs} ms): the errors there are those of a softer contact (compare the "
+                   f"time-constant axis at dampratio 6), not of the integration; the impact dq+ error grows from "
+                   f"{100 * _v(rows[0], 'impact', 'dq_plus_error'):.1f} % to "
+                   f"{100 * _v(rows[-1], 'impact', 'dq_plus_error'):.1f} %.")
     free = [r for r in rows if not r.get("effective", {}).get("clamped")]
     if len(free) >= 2:
         pe = ", ".join(f"{100 * _v(r, 'walk', 'period_rel_error'):+.2f}" for r in free)
         dts = ", ".join(f"{1e3 * r['value']:g}" for r in free)
-        out.append(f"Where the contact is not clamped, the period error runs {pe} % "
-                   f"at {dts} ms; MuJoCo detects the touchdown at the end "
-                   f"of a step, so the first contact starts with up to |v_z| dt of penetration, and the contact's "
-                   f"{1e3 * free[0]['effective']['timeconst_effective']:g} ms transient is resolved by "
-                   f"{free[0]['effective']['timeconst_effective'] / free[-1]['value']:.1f} to "
-                   f"{free[0]['effective']['timeconst_effective'] / free[0]['value']:.0f} steps.")
-    out.append(_irregular(mp, name, 1e3, " ms"))
-    return " ".join(out)
+        tc = free[0]["effective"]["timeconst_effective"]
+        out.append(f"Where the contact is not clamped the period error is {pe} % at {dts} ms: it converges to the "
+                   f"error of the {1e3 * tc:g} ms contact itself, not to zero (the floor is the contact, not the "
+                   f"integrator). The first contact is detected at the end of a step, with up to |v_z| dt of "
+                   f"penetration, and the {1e3 * tc:g} ms transient is resolved by {tc / free[-1]['value']:.0f} to "
+                   f"{tc / free[0]['value']:.0f} steps.")
+    return " ".join(out + [_irregular(mp, name, 1e3, " ms")])
 
 
 def foot_radius(mp, name: str) -> str:
@@ -140,17 +166,24 @@ def friction(mp, name: str) -> str:
     from walker_mj.study.measure import load_gait
 
     need = {g: float(load_gait(g).metrics.get("max_friction_ratio", math.nan)) for g in mp["gaits"]}
-    text = ("The gaits need a friction ratio |F_t|/F_n of at most " +
-            ", ".join(f"{need[g]:.2f} ({GAIT_LABELS.get(g, g)})" for g in mp["gaits"]) + " in single support.")
-    rows = _rows(mp, name)
-    flights = [(r, _v(r, "walk", "flight_per_step")) for r in rows]
-    worst = max(flights, key=lambda t: t[1] if math.isfinite(t[1]) else -1.0)
-    if math.isfinite(worst[1]) and worst[1] > 0.0015:
-        r = worst[0]
-        text += (f" The longest time per step with the stance foot off the floor is {1e3 * worst[1]:.0f} ms "
-                 f"({GAIT_LABELS.get(r['gait'], r['gait'])}, friction {r['value']:g}): with the foot free the "
-                 f"pinned-foot control law spins the robot about its hip instead of the stance foot.")
-    return text + " " + _irregular(mp, name)
+    text = [("The gaits need a friction ratio |F_t|/F_n of at most " +
+             ", ".join(f"{need[g]:.2f} ({GAIT_LABELS.get(g, g)})" for g in mp["gaits"]) + " in single support.")]
+    for g in mp["gaits"]:
+        rows = _rows(mp, name, g)
+        bad = [r for r in rows if not r.get("walk", {}).get("regular")]
+        if not bad:
+            text.append(f"{GAIT_LABELS.get(g, g)}: regular at every friction of the axis.")
+            continue
+        mus = ", ".join(f"{r['value']:g}" for r in bad)
+        fl = [_v(r, "walk", "flight_per_step") for r in bad]
+        enough = [r for r in bad if r["value"] >= 2.0 * need[g]]
+        en = ", ".join(f"{r['value']:g}" for r in enough)
+        why = (f"not a shortage of friction (at {en} the floor offers "
+               f"at least twice the need): " if enough else "")
+        text.append(f"{GAIT_LABELS.get(g, g)}: not the designed orbit at friction {mus}; {why}the stance foot is "
+                    f"off the floor {1e3 * np.nanmin(fl):.0f} to {1e3 * np.nanmax(fl):.0f} ms per step, and a free "
+                    f"foot under the pinned-foot control law turns the robot about the wrong point.")
+    return " ".join(text)
 
 
 def diagnose(mp: dict) -> dict:

@@ -21,6 +21,10 @@ MATCHED = "timestep 0.2 ms, solref 0.5 ms/6, solimp 0.99/0.999/1 mm, 1 mm foot, 
 HIGH_DAMPRATIO = 6.0
 """The 'high' damping ratio of the time-constant axis (the matched contact's)."""
 
+TYPICAL_FOOT = 0.02
+"""A foot sphere of the size published MJCF walkers use [m] (Menagerie Go2: 22 mm); MuJoCo
+itself has no default foot, so the ``mujoco-default`` preset keeps the MJCF's 1 mm."""
+
 TC4 = 0.004
 """Time constant of the discretisation series [s]: 2 x the largest timestep (2 ms), so no
 point of it is clamped."""
@@ -69,8 +73,9 @@ def axes(quick: bool = False) -> list[Axis]:
     else:
         tcs = (2e-4, 5e-4, 1e-3, 2e-3, 5e-3, 1e-2, 2e-2)
         dts = (5e-5, 1e-4, 2e-4, 2.5e-4, 5e-4, 1e-3, 2e-3)
+        dts_tc4 = (1e-4, 2e-4, 5e-4, 1e-3, 2e-3)
         rhos = (1e-4, 3e-4, 1e-3, 3e-3, 1e-2, 2e-2, 3e-2)
-        mus = (0.4, 0.5, 0.6, 0.8, 1.0, 1.5, 2.0)
+        mus = (0.4, 0.6, 0.8, 1.0, 2.0)
     out = [_tc_axis(HIGH_DAMPRATIO, tcs)]
     if not quick:
         out.append(_tc_axis(1.0, tcs))
@@ -78,8 +83,8 @@ def axes(quick: bool = False) -> list[Axis]:
                     f"matched otherwise ({MATCHED})", dts, tuple({"timestep": dt} for dt in dts)))
     if not quick:
         out.append(Axis("timestep_tc4", "timestep at a 4 ms contact (never clamped)", "ms", 1e3,
-                        f"solref 4 ms/6, matched otherwise", dts,
-                        tuple({"timestep": dt, "solref": [TC4, HIGH_DAMPRATIO]} for dt in dts)))
+                        "solref 4 ms/6, matched otherwise", dts_tc4,
+                        tuple({"timestep": dt, "solref": [TC4, HIGH_DAMPRATIO]} for dt in dts_tc4)))
     out.append(Axis("foot_radius", "foot radius", "mm", 1e3, f"matched otherwise ({MATCHED})", rhos,
                     tuple({"foot_radius": r} for r in rhos)))
     for cone in ("pyramidal", "elliptic"):
@@ -90,18 +95,22 @@ def axes(quick: bool = False) -> list[Axis]:
 
 def default_alone(quick: bool = False) -> list[tuple[str, dict]]:
     """MuJoCo's default value of each setting alone (matched otherwise), then all of them: the
-    rows of the table 'what to expect at MuJoCo's defaults'.  Values are read from MuJoCo."""
-    from walker_mj.study.backend import MUJOCO_DEFAULT_FOOT, presets
+    rows of the table 'what to expect at MuJoCo's defaults'.  Values are read from MuJoCo
+    (:func:`walker_mj.sim.mujoco_settings.mujoco_defaults`)."""
+    from walker_mj.sim.mujoco_settings import mujoco_defaults
 
-    md = presets()["mujoco-default"]
+    md = mujoco_defaults()
+    sr, si = list(md["solref"]), list(md["solimp"])
     rows = [("matched (shipped)", {}),
-            (f"solref {md['solref'][0] * 1e3:g} ms/{md['solref'][1]:g} alone", {"solref": md["solref"]}),
-            ("solref and solimp at default", {"solref": md["solref"], "solimp": md["solimp"]}),
+            (f"solref {sr[0] * 1e3:g} ms/{sr[1]:g} alone", {"solref": sr}),
+            ("solref and solimp at default", {"solref": sr, "solimp": si}),
             (f"timestep {md['timestep'] * 1e3:g} ms alone", {"timestep": md["timestep"]}),
-            (f"foot radius {MUJOCO_DEFAULT_FOOT * 1e3:g} mm alone", {"foot_radius": MUJOCO_DEFAULT_FOOT}),
+            (f"foot radius {TYPICAL_FOOT * 1e3:g} mm alone", {"foot_radius": TYPICAL_FOOT}),
             (f"friction {md['friction']:g}, {md['cone']} cone", {"friction": md["friction"], "cone": md["cone"]}),
             (f"friction {md['friction']:g}, elliptic cone", {"friction": md["friction"], "cone": "elliptic"}),
             (f"integrator {md['integrator']}, noslip {md['noslip_iterations']}",
              {"integrator": md["integrator"], "noslip_iterations": md["noslip_iterations"]}),
-            ("every setting at MuJoCo's default", {"preset": "mujoco-default"})]
-    return rows[:2] + rows[-1:] if quick else rows
+            ("every MuJoCo default (1 mm foot)", {"preset": "mujoco-default"}),
+            (f"every MuJoCo default and a {TYPICAL_FOOT * 1e3:g} mm foot",
+             {"preset": "mujoco-default", "foot_radius": TYPICAL_FOOT})]
+    return rows[:2] + rows[-2:-1] if quick else rows

@@ -128,7 +128,8 @@ def render_markdown(mp: dict, figures: list[Path], folder: Path) -> str:
            f"`compare.impact.impact_transient`). Errors are MuJoCo minus ideal over |ideal|; dq+ is the norm of "
            f"the rate error over the norm of the ideal dq+. One setting varies at a time; the others stay at the "
            f"shipped `matched` settings ({grid.MATCHED}).", "",
-           f"Run: {mp['n_points']} points on {mp['jobs']} worker processes, wall time {mp['wall_time']:.0f} s "
+           f"Run: {mp['n_points']} points ({mp.get('n_measured', mp['n_points'])} distinct settings measured) on "
+           f"{mp['jobs']} worker processes, wall time {mp['wall_time']:.0f} s "
            f"({mp['cpu_seconds']:.0f} s summed over points), MuJoCo {mp['platform']['mujoco']}, "
            f"{mp.get('cpu', 'CPU not recorded')}{', commit ' + mp['commit'] if mp.get('commit') else ''}."
            + (" **Quick mode (few points): not the full map.**" if mp["quick"] else ""), "",

@@ -24,7 +24,7 @@ import time
 
 import numpy as np
 
-from walker_mj.model.three_link import RELABEL, ThreeLinkModel
+from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.study import backend
 
 AIRBORNE = 1e-5
@@ -48,44 +48,44 @@ def ideal_reference(gait) -> dict:
             "dq_plus": np.asarray(dq_plus, float), "q_plus": np.asarray(q_plus, float)}
 
 
-def impact_momentum(gait, res) -> dict:
-    """Angular momentum about the impacting foot's contact point before and after MuJoCo's impact.
+def impact_momentum(gait, point: dict, res) -> dict:
+    """Angular momentum about the impact's contact point, before and after MuJoCo's impact.
 
-    Before: the pre-impact state (old stance foot at rest), about the swing foot point.
-    After: at the transient's end, about the new stance foot point, with the configuration
-    the relabelled pre-impact one advanced by the integral of MuJoCo's rates over the
-    transient and the foot's velocity from MuJoCo's momentum balance (total momentum =
-    m_tot (foot velocity + pinned-model centre-of-mass velocity)); the foot's displacement
-    over the transient (at most its peak penetration) is neglected.  ``ratio_gravity`` is what
-    gravity's moment alone gives over the duration T, ``1 - m g x_com T / L-`` (contact forces
-    act at the contact point and have no moment about it).
+    MuJoCo's own momenta (``mj_subtreeVel``: the robot's angular momentum about its centre
+    of mass plus (com - c) x p) about the fixed point c below the impacting foot sphere's
+    centre at first contact, at the start and at the end of the transient ``res``
+    (replayed from the same state, the old stance foot released as the walking loop does at
+    the first contact).  ``ratio_ideal`` is the rigid map's (1 up to rounding: its impulse
+    acts at c); ``ratio_gravity`` is what gravity's moment alone gives over the impact's
+    duration T, ``1 - m g x_com T / L-`` (the contact forces act at c: no moment).
     """
+    import mujoco
+
     model = ThreeLinkModel(gait.params)
     m_tot = gait.params.m_total
     qm, dqm = np.asarray(gait.q_minus, float), np.asarray(gait.dq_minus, float)
-    L_minus = float(model.angular_momentum(qm, dqm, about=model.swing_foot(qm)))
     q_plus, dq_plus, _ = model.impact(qm, dqm)
-    L_ideal = float(model.angular_momentum(q_plus, dq_plus))
-    tr = res.trace
-    t = np.asarray(tr["t"], float)
-    keep = (t > tr["t_first"]) & (t <= tr["t_end"] + 1e-12)
-    ts = np.r_[tr["t_first"], t[keep]]
-    dqs = np.vstack([RELABEL @ dqm, np.asarray(tr["dq"], float)[keep]])
-    q_end = q_plus + np.trapezoid(dqs, ts, axis=0)
-    dq_end = np.asarray(res.dq_plus_mujoco, float)
-    p_end = m_tot * _com_velocity(model, qm, dqm) + np.asarray(res.momentum_change, float)
-    v_foot = p_end / m_tot - _com_velocity(model, q_end, dq_end)
-    L_after = float(model.angular_momentum(q_end, dq_end, base_velocity=v_foot))
+    L_ideal = float(model.angular_momentum(q_plus, dq_plus)) / float(
+        model.angular_momentum(qm, dqm, about=model.swing_foot(qm)))
+    w = backend.walker(point, gait.params)
+    m, d = w.model, w.data
+    w.set_foot_collision(0, False)
+    w.set_foot_collision(1, True)
+    w.set_state(0, qm, dqm, foot=(0.0, w.foot_radius * (1.0 - math.cos(qm[0]))))
+    c = np.array([d.geom_xpos[w.foot_geom[1]][0], 0.0, 0.0])
+
+    def about_c() -> float:
+        mujoco.mj_forward(m, d)  # after mj_step the kinematics are those of the step's start
+        mujoco.mj_subtreeVel(m, d)
+        lin = m_tot * d.subtree_linvel[1]
+        return float(-(d.subtree_angmom[1] + np.cross(d.subtree_com[1] - c, lin))[1])  # about -y: seed sign
+
+    L_minus = about_c()
+    while d.time < res.trace["t_end"] - 1e-12:
+        mujoco.mj_step(m, d)
     x_com = float(model.com(q_plus)[0])
-    return {"L_minus": L_minus, "ratio_ideal": L_ideal / L_minus, "ratio_mujoco": L_after / L_minus,
-            "ratio_gravity": 1.0 - m_tot * gait.params.g * x_com * res.duration / L_minus,
-            "foot_velocity_end": v_foot.tolist()}
-
-
-def _com_velocity(model: ThreeLinkModel, q, dq) -> np.ndarray:
-    """Centre-of-mass velocity of the pinned model (stance foot at rest) [m/s]."""
-    J = np.einsum("n,nij->ij", model._mass_vec, model._jacobians(q)) / model.m_total
-    return J @ np.asarray(dq, float)
+    return {"L_minus": L_minus, "ratio_ideal": L_ideal, "ratio_mujoco": about_c() / L_minus,
+            "ratio_gravity": 1.0 - m_tot * gait.params.g * x_com * res.duration / L_minus}
 
 
 def _impact_figures(gait, point: dict, ref: dict) -> dict:
@@ -99,7 +99,7 @@ def _impact_figures(gait, point: dict, ref: dict) -> dict:
            "duration": float(res.duration), "restitution": float(res.restitution),
            "bounce_height": float(res.bounce_height), "peak_penetration": float(res.peak_penetration),
            "impulse_error": float(res.impulse_error)}
-    out.update(impact_momentum(gait, res))
+    out.update(impact_momentum(gait, point, res))
     return out
 
 

@@ -9,6 +9,7 @@ defaults'.  The result is one JSON-ready dict (see :func:`run_map`).
 
 from __future__ import annotations
 
+import json
 import math
 import platform
 import time
@@ -43,6 +44,21 @@ def build_tasks(gaits, quick: bool, n_steps: int, tail: int) -> list[dict]:
     for t in tasks:
         t.update(n_steps=n_steps, tail=tail)
     return tasks
+
+
+def dedupe(tasks: list[dict]) -> tuple[list[dict], list[int]]:
+    """The tasks with distinct (gait, effective MuJoCo settings), and each task's index among them."""
+    keys: dict = {}
+    unique, index = [], []
+    for t in tasks:
+        st = backend.settings(t["point"]).to_dict()
+        st.pop("name", None)
+        key = (t["gait_spec"], json.dumps(st, sort_keys=True))
+        if key not in keys:
+            keys[key] = len(unique)
+            unique.append(t)
+        index.append(keys[key])
+    return unique, index
 
 
 def _walk_ok(res: dict) -> bool:
@@ -145,20 +161,28 @@ def run_map(gaits=grid.MAP_GAITS, quick: bool = False, n_steps: int = 30, tail: 
     Returns a JSON-ready dict: ``results`` (one per point and gait, see :func:`measure_point`),
     ``fits``, ``expectations``, ``clamped``, ``axes`` (name, title, unit, scale, held, values,
     log), ``presets`` (resolved overrides), and the run's ``n_steps``, ``tail``, ``jobs``,
-    ``quick``, ``wall_time`` [s], ``cpu_seconds`` (sum over points) and ``platform``.
+    ``quick``, ``wall_time`` [s], ``cpu_seconds`` (sum over measured points), ``n_points``,
+    ``n_measured`` (distinct settings actually run; a setting on several axes runs once and
+    its copies say ``shared``) and ``platform``.
     """
     from walker_mj.robust.runner import run_tasks
 
     gaits = list(gaits)
     tasks = build_tasks(gaits, quick, n_steps, tail)
+    unique, index = dedupe(tasks)
     t0 = time.perf_counter()
-    results = run_tasks(measure_point, tasks, jobs=jobs, label="settings map", progress=progress)
+    done = run_tasks(measure_point, unique, jobs=jobs, label="settings map", progress=progress)
     wall = time.perf_counter() - t0
+    results = []
+    for t, i in zip(tasks, index):  # a setting reached from several axes is measured once
+        results.append({**done[i], "axis": t["axis"], "value": t["value"], "point": dict(t["point"]),
+                        "shared": unique[i]["axis"] != t["axis"] or unique[i]["value"] != t["value"]})
     mp = {"results": results, "gaits": gaits, "presets": backend.presets(), "axes": axes_dicts(quick),
           "quick": quick, "n_steps": n_steps, "tail": tail,
-          "jobs": jobs, "wall_time": wall, "cpu_seconds": float(sum(r.get("wall_time", 0.0) for r in results)),
-          "n_points": len(results), "platform": {"python": platform.python_version(), "machine": platform.machine(),
-                                                 "mujoco": __import__("mujoco").__version__}}
+          "jobs": jobs, "wall_time": wall, "cpu_seconds": float(sum(r.get("wall_time", 0.0) for r in done)),
+          "n_points": len(results), "n_measured": len(unique),
+          "platform": {"python": platform.python_version(), "machine": platform.machine(),
+                       "mujoco": __import__("mujoco").__version__}}
     return summarize(mp)
 
 
