@@ -28,9 +28,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--gaits", default=None,
                    help="comma-separated gaits: 'default' or library files such as speed_0.40.json "
                         "(default: default, speed_0.40, speed_0.80, speed_1.00)")
-    p.add_argument("--steps", type=pos_int, default=None, help="steps per walk (default 30; --quick 12)")
+    p.add_argument("--steps", type=pos_int, default=None, help="steps per walk (default 24; --quick 12)")
     p.add_argument("--tail", type=pos_int, default=None,
-                   help="last steps averaged for the steady state (default 10; --quick 4)")
+                   help="last steps averaged for the steady state (default 8; --quick 4)")
     p.add_argument("--jobs", type=pos_int, default=2, help="worker processes (default 2)")
     p.add_argument("--quick", action="store_true", help="a few points on the default gait only (about 20 s)")
     p.add_argument("--replot", action="store_true",
@@ -88,8 +88,8 @@ def run(args: argparse.Namespace) -> int:
         print(f"[study] report rebuilt from {src}: {path}", file=sys.stderr)
         return 0
     check_outputs(out, args.force)
-    steps = args.steps or (12 if args.quick else 30)
-    tail = args.tail or (4 if args.quick else 10)
+    steps = args.steps or (12 if args.quick else 24)
+    tail = args.tail or (4 if args.quick else 8)
     if tail >= steps:
         raise WalkerError(f"--tail ({tail}) must be below --steps ({steps})")
     gaits = _gaits(args.gaits, args.quick)

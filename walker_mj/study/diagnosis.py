@@ -36,13 +36,14 @@ def _slope(xs, ys) -> float:
 def _irregular(mp, axis, scale=1.0, unit="") -> str:
     bad = [r for r in _rows(mp, axis) if not r.get("walk", {}).get("regular")]
     if not bad:
-        return "Every walk on this axis is regular (per-step period spread < 0.5 %)."
+        return "Every walk on this axis is regular (per-step period spread <= 0.5 %)."
     items = []
     for r in bad:
         w = r.get("walk", {})
         what = (f"{w.get('status')} at step {w.get('steps')}" if not w.get("walked")
                 else f"irregular, spread {100 * _v(r, 'walk', 'period_spread'):.1f} %, "
-                     f"stance foot off the floor {1e3 * _v(r, 'walk', 'flight_per_step'):.0f} ms/step")
+                     f"stance foot off the floor {1e3 * _v(r, 'walk', 'stance_off_time_mean'):.0f} ms/step, "
+                     f"bounces on {100 * _v(r, 'walk', 'bounce_steps'):.0f} % of steps")
         items.append(f"{GAIT_LABELS.get(r['gait'], r['gait'])} at {r['value'] * scale:g}{unit} ({what})")
     return "Not the designed orbit: " + "; ".join(items) + "."
 
@@ -175,7 +176,7 @@ def friction(mp, name: str) -> str:
             text.append(f"{GAIT_LABELS.get(g, g)}: regular at every friction of the axis.")
             continue
         mus = ", ".join(f"{r['value']:g}" for r in bad)
-        fl = [_v(r, "walk", "flight_per_step") for r in bad]
+        fl = [_v(r, "walk", "stance_off_time_mean") for r in bad]
         enough = [r for r in bad if r["value"] >= 2.0 * need[g]]
         en = ", ".join(f"{r['value']:g}" for r in enough)
         why = (f"not a shortage of friction (at {en} the floor offers "

@@ -68,7 +68,7 @@ def _tc_axis(dampratio: float, values) -> Axis:
 def axes(quick: bool = False) -> list[Axis]:
     """The map's axes (``quick``: three points on each convergence axis, for tests and a first look)."""
     if quick:
-        tcs, dts, rhos = (5e-4, 2e-3, 5e-3), (2e-4, 1e-3), (1e-4, 1e-3, 1e-2)
+        tcs, dts, rhos = (5e-4, 2e-3, 5e-3), (2e-4, 1e-3), (1e-4, 3e-3, 1e-2)
         mus = (0.6, 2.0)
     else:
         tcs = (2e-4, 5e-4, 1e-3, 2e-3, 5e-3, 1e-2, 2e-2)

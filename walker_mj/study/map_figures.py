@@ -23,12 +23,14 @@ from walker_mj.plots import save_figure  # noqa: E402
 from walker_mj.study import grid  # noqa: E402
 from walker_mj.study.settings_map import METRICS  # noqa: E402
 
-DIAGNOSIS = (("impact", "duration", "impact duration [ms]", 1e3, "log"),
-             ("impact", "L_dev", "|1 - L+/L-| about the contact point", 1.0, "log"),
-             ("impact", "restitution", "impact rebound (release / approach speed)", 1.0, "linear"),
-             ("walk", "stance_sink", "loaded stance foot sink [mm]", 1e3, "linear"),
-             ("walk", "flight_per_step", "stance foot off the floor per step [ms]", 1e3, "linear"),
-             ("walk", "period_spread", "per-step period spread [%]", 100.0, "linear"))
+DIAGNOSIS = (("impact", "duration", "impact alone: duration [ms]", 1e3, "log"),
+             ("impact", "L_dev", "impact alone: |1 - L+/L-| about the contact point", 1.0, "log"),
+             ("impact", "restitution", "impact alone: rebound (release / approach speed)", 1.0, "linear"),
+             ("walk", "impact_duration_mean", "walk: impact duration [ms]", 1e3, "log"),
+             ("walk", "bounce_steps", "walk: fraction of steps with a bounce", 1.0, "linear"),
+             ("walk", "stance_sink", "walk: loaded stance foot sink [mm]", 1e3, "linear"),
+             ("walk", "stance_off_time_mean", "walk: stance foot off the floor per step [ms]", 1e3, "linear"),
+             ("walk", "period_spread", "walk: per-step period spread (max - min) [%]", 100.0, "linear"))
 """(section, key, label, scale, y scale) of the diagnosis panels; L_dev is derived."""
 
 
@@ -119,7 +121,7 @@ def convergence_figure(mp: dict, axis: dict, path: Path) -> Path:
 
 def diagnosis_figure(mp: dict, axis: dict, path: Path) -> Path:
     """The mechanical quantities behind the errors along ``axis`` (impact and walk)."""
-    fig, axs = plt.subplots(2, 3, figsize=(13, 6.6))
+    fig, axs = plt.subplots(2, 4, figsize=(15, 6.6))
     for ax, (sec, key, label, scale, ysc) in zip(axs.flat, DIAGNOSIS):
         for i, g in enumerate(mp["gaits"]):
             rows = _rows(mp, axis["name"], g)

@@ -36,7 +36,7 @@ def _walk_note(w: dict) -> str:
         return f"**{w.get('status', 'error')} ({w.get('steps', 0)} steps)**"
     if not w.get("regular"):
         return f"**irregular (spread {_pct(w.get('period_spread'), 1, False)})**"
-    return ""
+    return "†" if w.get("status") == "other_orbit" else ""
 
 
 def expectations_table(mp: dict) -> list[str]:
@@ -129,12 +129,17 @@ def render_markdown(mp: dict, figures: list[Path], folder: Path) -> str:
            f"the rate error over the norm of the ideal dq+. One setting varies at a time; the others stay at the "
            f"shipped `matched` settings ({grid.MATCHED}).", "",
            f"Run: {mp['n_points']} points ({mp.get('n_measured', mp['n_points'])} distinct settings measured) on "
-           f"{mp['jobs']} worker processes, wall time {mp['wall_time']:.0f} s "
-           f"({mp['cpu_seconds']:.0f} s summed over points), MuJoCo {mp['platform']['mujoco']}, "
+           f"{mp['jobs']} worker processes: wall time {mp['wall_time']:.0f} s, {mp['cpu_seconds']:.0f} CPU seconds "
+           f"summed over the points" + (f" (the machine's load average was {mp['load_average'][0]:.1f} at the start "
+                                        f"and {mp['load_average'][1]:.1f} at the end: the wall time includes other "
+                                        f"users' work)" if mp.get("load_average") else "") +
+           f", MuJoCo {mp['platform']['mujoco']}, "
            f"{mp.get('cpu', 'CPU not recorded')}{', commit ' + mp['commit'] if mp.get('commit') else ''}."
            + (" **Quick mode (few points): not the full map.**" if mp["quick"] else ""), "",
            "A walk marked **irregular** walked every step but not on one repeating orbit (per-step period spread "
-           ">= 0.5 %): its mean errors describe another gait, not the designed one.", "",
+           "(max - min) / mean > 0.5 % over the last steps): its mean errors describe another, wandering gait. "
+           "† marks a regular walk whose status is `other_orbit`: it repeats, but its period or dq1- is beyond the "
+           "designed orbit's 1 % / 2 % (the walking loop's rule, `sim.mujoco_sim.classify_orbit`).", "",
            "## What to expect at MuJoCo's defaults", "",
            "Each MuJoCo default alone (values read from MuJoCo), then all of them; cells are period / dq1- / "
            "impact dq+ errors.", ""]

@@ -13,8 +13,13 @@ Mechanical diagnosis, per point:
   [m], and the angular momentum about the contact point after/before (ideal: exactly 1,
   the rigid impulse acts at that point) with the part gravity's moment explains over the
   impact's duration, ``1 - m g x_com T / L-``;
-* the walk: per-step period spread, the loaded stance foot's sink into the floor [m], the
-  time per step with the stance foot off the floor [s] and the peak motor torque [N m].
+* the walk (the contact-aware loop's per-step records, averaged over the tail): per-step
+  period spread (max - min over mean), impact duration [s], bounces, time with the stance
+  foot off the floor [s], true slip [m], peak motor torque [N m]; and the loaded stance
+  foot's sink into the floor [m] from the trajectory.  A walk of every step that is not the
+  designed orbit (the loop's :func:`~walker_mj.sim.mujoco_sim.classify_orbit` against the
+  gait's fixed point) is ``other_orbit``; ``regular`` says whether it repeats at all
+  (period spread <= 0.5 %).
 """
 
 from __future__ import annotations
@@ -26,9 +31,6 @@ import numpy as np
 
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.study import backend
-
-AIRBORNE = 1e-5
-"""The stance foot sphere counts as off the floor when its lowest point is this high [m]."""
 
 
 def load_gait(spec: str):
@@ -109,38 +111,51 @@ def _stance_bottom(run, rho: float, r: float) -> np.ndarray:
     return qpos[:, 1] + r - (r - rho) * np.cos(q1) - rho
 
 
-def _walk_figures(run, ref: dict, rho: float, r: float, n_steps: int, tail: int) -> dict:
-    out = {"status": run.status, "message": run.message, "steps": run.n_steps,
-           "walked": run.status == "ok" and run.n_steps >= n_steps, "sim_time": float(run.info.get("sim_time", 0.0))}
-    if run.n_steps < tail:
-        return out
-    from walker_mj.compare.closed_loop import step_blocks
+PER_STEP = ("impact_duration", "bounces", "stance_off_time", "slip", "impact_slip", "peak_motor_torque")
+"""Per-step fields of the contact-aware loop averaged over the tail (``<name>_mean``)."""
 
+
+def _walk_figures(gait, run, ref: dict, rho: float, r: float, n_steps: int, tail: int) -> dict:
+    from walker_mj.sim.mujoco_sim import MujocoOptions, OrbitReference, classify_orbit
+
+    status = run.status
+    out = {"steps": run.n_steps, "walked": status in ("ok", "other_orbit") and run.n_steps >= n_steps,
+           "sim_time": float(run.info.get("sim_time", 0.0)), "message": run.message}
+    if run.n_steps < tail:
+        return out | {"status": status, "regular": False}
+    orbit = classify_orbit(run.steps, OrbitReference.from_gait(gait), MujocoOptions(orbit_tail=tail))
+    if status == "ok" and orbit["on_orbit"] is False:  # the loop's own rule, applied with the reference
+        status, out["message"] = "other_orbit", orbit["reason"]
     last = run.steps[-tail:]
-    per = np.array([s.period for s in last])
-    out["period"] = float(per.mean())
-    out["period_spread"] = float(per.std() / per.mean())
-    out["dq1_minus"] = float(np.mean([s.dq1_minus for s in last]))
-    out["step_length_rel_error"] = float(np.mean([s.step_length for s in last]) / ref["step_length"] - 1.0)
-    out["period_rel_error"] = (out["period"] - ref["period"]) / ref["period"]
-    out["dq1_minus_rel_error"] = (out["dq1_minus"] - ref["dq1_minus"]) / abs(ref["dq1_minus"])
-    out["peak_torque"] = float(max(s.peak_torque for s in last))
-    bottom = _stance_bottom(run, rho, r)
-    dt_s = float(np.median(np.diff(run.traj["t"]))) if len(run.traj["t"]) > 1 else 0.0
-    t = run.traj["t"]
-    sink, flight = [], []
-    for b, step in zip(step_blocks(run)[-tail:], last):
-        z = bottom[b][t[b] < step.t_touchdown]  # single support only: after the touchdown the old foot leaves
-        sink.append(float(np.median(-z)))
-        flight.append(float(np.count_nonzero(z > AIRBORNE) * dt_s))
-    out["stance_sink"] = float(np.mean(sink)) if sink else math.nan
-    out["flight_per_step"] = float(np.mean(flight)) if flight else math.nan
-    for key in ("impact_duration", "bounces", "flight_time", "slip"):  # per-step fields of newer loops
+    out.update(status=status, period=orbit["period"], period_spread=orbit["period_spread"],
+               dq1_minus=orbit["dq1_minus"], period_rel_error=orbit["period_rel_error"],
+               dq1_minus_rel_error=orbit["dq1_minus_rel_error"],
+               step_length_rel_error=float(np.mean([s.step_length for s in last]) / ref["step_length"] - 1.0),
+               peak_torque=float(max(s.peak_torque for s in last)))
+    for key in PER_STEP:
         vals = [getattr(s, key) for s in last if getattr(s, key, None) is not None]
         if vals:
             out[f"{key}_mean"] = float(np.mean(vals))
-    out["regular"] = bool(out["walked"] and out["period_spread"] < 0.005)
+    out["bounce_steps"] = float(np.mean([getattr(s, "bounces", 0) > 0 for s in last]))
+    out["stance_sink"] = _sink(run, last, rho, r, tail)
+    out["regular"] = bool(out["walked"] and out["period_spread"] <= MujocoOptions().orbit_spread)
     return out
+
+
+def _sink(run, last, rho: float, r: float, tail: int) -> float:
+    """Median sink of the loaded stance foot into the floor over the tail's single-support phases [m]."""
+    from walker_mj.compare.closed_loop import step_blocks
+
+    if not run.traj:
+        return math.nan
+    qpos, q1, t = run.traj["qpos"], run.traj["q"][:, 0], run.traj["t"]
+    bottom = qpos[:, 1] + r - (r - rho) * np.cos(q1) - rho  # the stance sphere's lowest point
+    sink = []
+    for b, step in zip(step_blocks(run)[-tail:], last):
+        z = bottom[b][t[b] < step.t_touchdown]  # single support only: after the touchdown the old foot leaves
+        if len(z):
+            sink.append(float(np.median(-z)))
+    return float(np.mean(sink)) if sink else math.nan
 
 
 def measure_point(gait_spec: str, point: dict, n_steps: int = 30, tail: int = 10,
@@ -148,10 +163,10 @@ def measure_point(gait_spec: str, point: dict, n_steps: int = 30, tail: int = 10
     """Measure one map point (a picklable task for :func:`walker_mj.robust.runner.run_tasks`).
 
     Returns a JSON-ready dict: ``gait``, ``axis``, ``value``, ``point``, ``effective``
-    (settings after MuJoCo's clamp), ``walk``, ``impact`` and ``wall_time`` [s].  Failures
+    (settings after MuJoCo's clamp), ``walk``, ``impact``, ``wall_time`` and ``cpu_time`` [s].  Failures
     are recorded as ``error`` fields, never raised.
     """
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     gait = load_gait(gait_spec)
     ref = ideal_reference(gait)
     out = {"gait": gait_spec, "axis": axis, "value": value, "point": dict(point)}
@@ -159,14 +174,14 @@ def measure_point(gait_spec: str, point: dict, n_steps: int = 30, tail: int = 10
         eff = backend.effective(point, gait.params)
     except Exception as exc:
         out["error"] = f"{type(exc).__name__}: {exc}"
-        out["wall_time"] = time.perf_counter() - t0
+        out["wall_time"], out["cpu_time"] = time.perf_counter() - t0, time.process_time() - c0
         return out
     out["effective"] = eff
     out["impact"] = _impact_figures(gait, point, ref)
     try:
         run = backend.walk(gait, point, n_steps)
-        out["walk"] = _walk_figures(run, ref, eff["foot_radius"], gait.params.r, n_steps, tail)
+        out["walk"] = _walk_figures(gait, run, ref, eff["foot_radius"], gait.params.r, n_steps, tail)
     except Exception as exc:
         out["walk"] = {"error": f"{type(exc).__name__}: {exc}", "walked": False, "steps": 0, "regular": False}
-    out["wall_time"] = time.perf_counter() - t0
+    out["wall_time"], out["cpu_time"] = time.perf_counter() - t0, time.process_time() - c0
     return out

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import platform
 import time
 
@@ -154,14 +155,15 @@ def clamped_points(results: list[dict]) -> list[dict]:
     return out
 
 
-def run_map(gaits=grid.MAP_GAITS, quick: bool = False, n_steps: int = 30, tail: int = 10, jobs: int = 2,
+def run_map(gaits=grid.MAP_GAITS, quick: bool = False, n_steps: int = 24, tail: int = 8, jobs: int = 2,
             progress: bool = True) -> dict:
     """Measure the map.
 
     Returns a JSON-ready dict: ``results`` (one per point and gait, see :func:`measure_point`),
     ``fits``, ``expectations``, ``clamped``, ``axes`` (name, title, unit, scale, held, values,
     log), ``presets`` (resolved overrides), and the run's ``n_steps``, ``tail``, ``jobs``,
-    ``quick``, ``wall_time`` [s], ``cpu_seconds`` (sum over measured points), ``n_points``,
+    ``quick``, ``wall_time`` [s], ``cpu_seconds`` (process CPU time summed over the measured
+    points), ``load_average`` (the machine's 1-minute load at start and end), ``n_points``,
     ``n_measured`` (distinct settings actually run; a setting on several axes runs once and
     its copies say ``shared``) and ``platform``.
     """
@@ -170,6 +172,7 @@ def run_map(gaits=grid.MAP_GAITS, quick: bool = False, n_steps: int = 30, tail: 
     gaits = list(gaits)
     tasks = build_tasks(gaits, quick, n_steps, tail)
     unique, index = dedupe(tasks)
+    load0 = os.getloadavg()[0] if hasattr(os, "getloadavg") else math.nan
     t0 = time.perf_counter()
     done = run_tasks(measure_point, unique, jobs=jobs, label="settings map", progress=progress)
     wall = time.perf_counter() - t0
@@ -179,7 +182,8 @@ def run_map(gaits=grid.MAP_GAITS, quick: bool = False, n_steps: int = 30, tail: 
                         "shared": unique[i]["axis"] != t["axis"] or unique[i]["value"] != t["value"]})
     mp = {"results": results, "gaits": gaits, "presets": backend.presets(), "axes": axes_dicts(quick),
           "quick": quick, "n_steps": n_steps, "tail": tail,
-          "jobs": jobs, "wall_time": wall, "cpu_seconds": float(sum(r.get("wall_time", 0.0) for r in done)),
+          "jobs": jobs, "wall_time": wall, "cpu_seconds": float(sum(r.get("cpu_time", 0.0) for r in done)),
+          "load_average": [load0, os.getloadavg()[0] if hasattr(os, "getloadavg") else math.nan],
           "n_points": len(results), "n_measured": len(unique),
           "platform": {"python": platform.python_version(), "machine": platform.machine(),
                        "mujoco": __import__("mujoco").__version__}}
