@@ -45,7 +45,7 @@ def test_error_shrinks_as_contact_stiffens(quick_map):
 
 
 def test_error_shrinks_with_foot_radius(quick_map):
-    """The rolling foot: |period error| shrinks toward the point foot (10 -> 1 -> 0.1 mm)."""
+    """The rolling foot: |period error| shrinks toward the point foot (10 -> 3 -> 0.1 mm)."""
     per = [abs(r["walk"]["period_rel_error"]) for r in _axis(quick_map, "foot_radius")]
     assert per[0] < per[1] < per[2], per
 
@@ -118,8 +118,20 @@ def test_report_refuses_overwrite_and_replots(quick_map, tmp_path, capsys):
     rc = main(["study", "--quick", "--out", str(out)])
     err = capsys.readouterr().err
     assert rc == 2 and "exists" in err and "Traceback" not in err and md.read_bytes() == before
-    assert main(["study", "--out", str(out), "--replot", "--force"]) == 0
-    assert "What to expect" in md.read_text()
+    rc = main(["study", "--out", str(out), "--replot"])  # rebuilding the report overwrites it: --force too
+    assert rc == 2 and md.read_bytes() == before and "exists" in capsys.readouterr().err
+
+
+def test_replot_applies_the_analysis_to_a_saved_map(quick_map):
+    """A map read back from its JSON gives the same fits and table (the replot path, without figures)."""
+    import json
+
+    from walker_mj.study.settings_map import summarize
+
+    back = summarize(json.loads(json.dumps(quick_map)))
+    assert back["expectations"] == quick_map["expectations"]
+    f0 = quick_map["fits"]["foot_radius"]["default"]["period_rel_error"]["slope"]
+    assert back["fits"]["foot_radius"]["default"]["period_rel_error"]["slope"] == pytest.approx(f0)
 
 
 def test_bad_gait_name_is_one_error_line(tmp_path, capsys):
