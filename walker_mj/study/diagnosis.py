@@ -34,18 +34,34 @@ def _slope(xs, ys) -> float:
 
 
 def _irregular(mp, axis, scale=1.0, unit="") -> str:
+    """One sentence per gait naming the values where the walk is not a regular repeating gait."""
     bad = [r for r in _rows(mp, axis) if not r.get("walk", {}).get("regular")]
     if not bad:
         return "Every walk on this axis is regular (per-step period spread <= 0.5 %)."
-    items = []
-    for r in bad:
-        w = r.get("walk", {})
-        what = (f"{w.get('status')} at step {w.get('steps')}" if not w.get("walked")
-                else f"irregular, spread {100 * _v(r, 'walk', 'period_spread'):.1f} %, "
-                     f"stance foot off the floor {1e3 * _v(r, 'walk', 'stance_off_time_mean'):.0f} ms/step, "
-                     f"bounces on {100 * _v(r, 'walk', 'bounce_steps'):.0f} % of steps")
-        items.append(f"{GAIT_LABELS.get(r['gait'], r['gait'])} at {r['value'] * scale:g}{unit} ({what})")
-    return "Not the designed orbit: " + "; ".join(items) + "."
+    parts = []
+    for g in mp["gaits"]:
+        rs = [r for r in bad if r["gait"] == g]
+        if not rs:
+            continue
+        ended = [f"{r['value'] * scale:g}{unit} ({r['walk'].get('status')} at step {r['walk'].get('steps')})"
+                 for r in rs if not r.get("walk", {}).get("walked")]
+        irr = [r for r in rs if r.get("walk", {}).get("walked")]
+        txt = f"{GAIT_LABELS.get(g, g)}: "
+        if irr:
+            sp = [100 * _v(r, "walk", "period_spread") for r in irr]
+            off = [1e3 * _v(r, "walk", "stance_off_time_mean") for r in irr]
+            bn = [100 * _v(r, "walk", "bounce_steps") for r in irr]
+            vals = ", ".join(f"{r['value'] * scale:g}" for r in irr)
+            if np.nanmax(off) < 1.0 and np.nanmax(bn) == 0.0:
+                how = "the stance foot stays on the floor and no impact bounces"
+            else:
+                how = (f"stance foot off the floor {np.nanmin(off):.0f}-{np.nanmax(off):.0f} ms per step, bounces on "
+                       f"{np.nanmin(bn):.0f}-{np.nanmax(bn):.0f} % of steps")
+            txt += f"irregular at {vals}{unit} (spread {min(sp):.1f}-{max(sp):.1f} %, {how})"
+        if ended:
+            txt += ("; " if irr else "") + "ended " + ", ".join(ended)
+        parts.append(txt)
+    return "Not a regular walk: " + "; ".join(parts) + "."
 
 
 def _gait0(mp):
@@ -181,9 +197,11 @@ def friction(mp, name: str) -> str:
         en = ", ".join(f"{r['value']:g}" for r in enough)
         why = (f"not a shortage of friction (at {en} the floor offers "
                f"at least twice the need): " if enough else "")
-        text.append(f"{GAIT_LABELS.get(g, g)}: not the designed orbit at friction {mus}; {why}the stance foot is "
-                    f"off the floor {1e3 * np.nanmin(fl):.0f} to {1e3 * np.nanmax(fl):.0f} ms per step, and a free "
-                    f"foot under the pinned-foot control law turns the robot about the wrong point.")
+        lo, hi = 1e3 * np.nanmin(fl), 1e3 * np.nanmax(fl)
+        span = f"{lo:.0f}" if round(lo) == round(hi) else f"{lo:.0f} to {hi:.0f}"
+        text.append(f"{GAIT_LABELS.get(g, g)}: not a regular walk at friction {mus}; {why}the stance foot is "
+                    f"off the floor {span} ms per step, and while it is free the pinned-foot control law acts on "
+                    f"the wrong model.")
     return " ".join(text)
 
 

@@ -52,7 +52,9 @@ def _plain_log(ax, which: str = "xy") -> None:
     for name in which:
         axis = ax.xaxis if name == "x" else ax.yaxis
         if (ax.get_xscale() if name == "x" else ax.get_yscale()) == "log":
-            axis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
+            lo, hi = ax.get_xlim() if name == "x" else ax.get_ylim()
+            wide = lo > 0 and hi / lo > 1e3
+            axis.set_major_locator(LogLocator(subs=(1.0,) if wide else (1.0, 2.0, 5.0)))
             axis.set_major_formatter(fmt)
             axis.set_minor_formatter(NullFormatter())
 

@@ -48,7 +48,8 @@ def expectations_table(mp: dict) -> list[str]:
         cells = []
         for x in g:
             c = row["gaits"][x]
-            note = _walk_note({"walked": c["status"] == "ok" and c["steps"] >= mp["n_steps"], "status": c["status"],
+            note = _walk_note({"walked": c["status"] in ("ok", "other_orbit") and c["steps"] >= mp["n_steps"],
+                               "status": c["status"],
                                "steps": c["steps"], "regular": c["regular"], "period_spread": c["period_spread"]})
             cells.append(f"{_pct(c['period_rel_error'], 1)} / {_pct(c['dq1_minus_rel_error'], 1)} / "
                          f"{_pct(c['dq_plus_error'], 1, False)}" + (f" {note}" if note else ""))
@@ -96,11 +97,17 @@ def slope_table(mp: dict, axis: dict) -> list[str]:
     return lines
 
 
+def _preset_order(mp: dict) -> list[str]:
+    from walker_mj.sim.mujoco_settings import PRESETS
+
+    return [p for p in PRESETS if p in mp["presets"]] + [p for p in mp["presets"] if p not in PRESETS]
+
+
 def presets_table(mp: dict) -> list[str]:
     """Markdown: each preset's resolved settings and its errors per gait."""
     g = mp["gaits"]
     lines = ["| preset | " + " | ".join(grid.GAIT_LABELS.get(x, x) for x in g) + " |", "|---|" + "---|" * len(g)]
-    for name in mp["presets"]:
+    for name in _preset_order(mp):
         cells = []
         for x in g:
             r = next(r for r in mp["results"] if r["axis"] == "preset" and r["gait"] == x and r["value"] == name)
@@ -110,7 +117,8 @@ def presets_table(mp: dict) -> list[str]:
                          f"{_pct(imp.get('dq_plus_error'), 1, False)}" + (f" {note}" if note else ""))
         lines.append(f"| `{name}` | " + " | ".join(cells) + " |")
     lines.append("")
-    for name, over in mp["presets"].items():
+    for name in _preset_order(mp):
+        over = mp["presets"][name]
         text = ", ".join(f"{k} {v}" for k, v in over.items()) or "the shipped MJCF, nothing overridden"
         lines.append(f"- `{name}`: {text}")
     return lines

@@ -128,8 +128,8 @@ def _walk_figures(gait, run, ref: dict, rho: float, r: float, n_steps: int, tail
         status, out["message"] = "other_orbit", orbit["reason"]
     last = run.steps[-tail:]
     out.update(status=status, period=orbit["period"], period_spread=orbit["period_spread"],
-               dq1_minus=orbit["dq1_minus"], period_rel_error=orbit["period_rel_error"],
-               dq1_minus_rel_error=orbit["dq1_minus_rel_error"],
+               dq1_minus=orbit["dq1_minus"], period_rel_error=(orbit["period"] - ref["period"]) / ref["period"],
+               dq1_minus_rel_error=(orbit["dq1_minus"] - ref["dq1_minus"]) / abs(ref["dq1_minus"]),
                step_length_rel_error=float(np.mean([s.step_length for s in last]) / ref["step_length"] - 1.0),
                peak_torque=float(max(s.peak_torque for s in last)))
     for key in PER_STEP:
