@@ -89,14 +89,13 @@ def _error_panel(ax, mp: dict, axis: dict, sec: str, key: str, label: str, log_x
         bad = ~ok & np.isfinite(y)
         ax.plot(x[bad], np.abs(y[bad]), "x", color=c, ms=7)
         fit = mp.get("fits", {}).get(axis["name"], {}).get(g, {}).get(key)
-        if log_x and fit and fit.get("coef") and math.isfinite(fit["slope"]):
+        if log_x and fit and fit.get("power_law"):  # a curve only where the excess is one power law
             lo, hi = fit["x_range"]
             xx = np.geomspace(lo, hi, 30)
             b, a = fit["coef"]
             yy = 100.0 * np.abs(fit["floor"] + fit["sign"] * 10 ** (a + b * np.log10(xx)))
-            tag = (f"slope {fit['slope']:.2f}" if fit["power_law"] else
-                   f"{fit['n']}-point slope {fit['slope']:.2f}" if fit["n"] < 3 else f"no power law (R2 {fit['r2']:.2f})")
-            ax.plot(xx * axis["scale"], yy, "--", color=c, lw=1.4, label=f"{grid.GAIT_LABELS.get(g, g)}: {tag}")
+            ax.plot(xx * axis["scale"], yy, "--", color=c, lw=1.4,
+                    label=f"{grid.GAIT_LABELS.get(g, g)}: slope {fit['slope']:.2f}")
     ax.set_yscale("log")
     if log_x:
         ax.set_xscale("log")
@@ -109,15 +108,19 @@ def _error_panel(ax, mp: dict, axis: dict, sec: str, key: str, label: str, log_x
 
 def convergence_figure(mp: dict, axis: dict, path: Path) -> Path:
     """Log-log |error| of period, dq1- and impact dq+ along ``axis``, with fitted slopes."""
-    fig, axs = plt.subplots(1, 3, figsize=(13, 4.6))
+    fig, axs = plt.subplots(1, 3, figsize=(13, 5.2))
     for ax, (sec, key, label) in zip(axs, METRICS):
         _error_panel(ax, mp, axis, sec, key, label, axis["log"])
         ax.set_title(f"{label} error (MuJoCo - ideal)" + (", a norm" if sec == "impact" else ""), fontsize=9)
     _title(fig, axis)
-    _legend(fig, axs, ncol=4)
-    fig.subplots_adjust(left=0.07, right=0.99, top=0.8, bottom=0.25, wspace=0.25)
-    fig.text(0.5, 0.005, "filled: MuJoCo above ideal, open: below, x: not a regular walk of every step; dashed: "
-             "e0 + c x^p, the slope p fitted to the excess over the error e0 at the most ideal setting", ha="center", fontsize=7)
+    for ax in axs:
+        ax.set_title(ax.get_title(), fontsize=9)
+    for ax in axs:  # one legend per panel below it: the fits differ between panels
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2, fontsize=6.5, frameon=False)
+    fig.subplots_adjust(left=0.07, right=0.99, top=0.82, bottom=0.33, wspace=0.25)
+    fig.text(0.5, 0.01, "filled: MuJoCo above ideal, open: below, x: not a regular walk of every step; dashed: "
+             "e0 + c x^p, the slope p fitted to the excess over the error e0 at the most ideal setting (drawn where it "
+             "is one power law)", ha="center", fontsize=7)
     return save_figure(fig, path, dpi=90)
 
 
