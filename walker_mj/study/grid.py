@@ -15,8 +15,11 @@ MAP_GAITS = ("default", "speed_0.40.json", "speed_0.80.json", "speed_1.00.json")
 GAIT_LABELS = {"default": "default 0.6 m/s", "speed_0.40.json": "0.4 m/s", "speed_0.80.json": "0.8 m/s",
                "speed_1.00.json": "1.0 m/s"}
 
-MATCHED = "timestep 0.2 ms, solref 0.5 ms/6, solimp 0.99/0.999/1 mm, 1 mm foot, friction 2, pyramidal, noslip 5"
-"""The shipped (``matched``) settings in words."""
+def matched_text() -> str:
+    """The shipped (``matched``) settings in words, read from the MJCF."""
+    from walker_mj.sim.mujoco_settings import preset
+
+    return preset("matched").text()
 
 HIGH_DAMPRATIO = 6.0
 """The 'high' damping ratio of the time-constant axis (the matched contact's)."""
@@ -54,7 +57,7 @@ class Axis:
     log: bool = True
 
 
-def _tc_axis(dampratio: float, values) -> Axis:
+def _tc_axis(dampratio: float, values, matched: str) -> Axis:
     pts = []
     for tc in values:
         p = {"solref": [tc, dampratio]}
@@ -62,7 +65,7 @@ def _tc_axis(dampratio: float, values) -> Axis:
             p["timestep"] = tc / 2
         pts.append(p)
     return Axis(f"timeconst_dr{dampratio:g}", f"solref time constant at dampratio {dampratio:g}", "ms", 1e3,
-                f"matched otherwise ({MATCHED}); timestep tc/2 where tc < 0.4 ms", tuple(values), tuple(pts))
+                f"matched otherwise ({matched}); timestep tc/2 where tc < 0.4 ms", tuple(values), tuple(pts))
 
 
 def axes(quick: bool = False) -> list[Axis]:
@@ -76,19 +79,20 @@ def axes(quick: bool = False) -> list[Axis]:
         dts_tc4 = (1e-4, 2e-4, 5e-4, 1e-3, 2e-3)
         rhos = (1e-4, 3e-4, 1e-3, 3e-3, 1e-2, 2e-2, 3e-2)
         mus = (0.4, 0.6, 0.8, 1.0, 2.0)
-    out = [_tc_axis(HIGH_DAMPRATIO, tcs)]
+    matched = matched_text()
+    out = [_tc_axis(HIGH_DAMPRATIO, tcs, matched)]
     if not quick:
-        out.append(_tc_axis(1.0, tcs))
+        out.append(_tc_axis(1.0, tcs, matched))
     out.append(Axis("timestep", "timestep (the matched 0.5 ms contact; MuJoCo clamps tc to 2 timesteps)", "ms", 1e3,
-                    f"matched otherwise ({MATCHED})", dts, tuple({"timestep": dt} for dt in dts)))
+                    f"matched otherwise ({matched})", dts, tuple({"timestep": dt} for dt in dts)))
     if not quick:
         out.append(Axis("timestep_tc4", "timestep at a 4 ms contact (never clamped)", "ms", 1e3,
                         "solref 4 ms/6, matched otherwise", dts_tc4,
                         tuple({"timestep": dt, "solref": [TC4, HIGH_DAMPRATIO]} for dt in dts_tc4)))
-    out.append(Axis("foot_radius", "foot radius", "mm", 1e3, f"matched otherwise ({MATCHED})", rhos,
+    out.append(Axis("foot_radius", "foot radius", "mm", 1e3, f"matched otherwise ({matched})", rhos,
                     tuple({"foot_radius": r} for r in rhos)))
     for cone in ("pyramidal", "elliptic"):
-        out.append(Axis(f"friction_{cone}", f"friction, {cone} cone", "", 1.0, f"matched otherwise ({MATCHED})",
+        out.append(Axis(f"friction_{cone}", f"friction, {cone} cone", "", 1.0, f"matched otherwise ({matched})",
                         mus, tuple({"friction": mu, "cone": cone} for mu in mus), log=False))
     return out
 

@@ -135,7 +135,7 @@ def render_markdown(mp: dict, figures: list[Path], folder: Path) -> str:
            f"impact's post-impact rates dq+ from the ideal pre-impact state (an isolated impact, "
            f"`compare.impact.impact_transient`). Errors are MuJoCo minus ideal over |ideal|; dq+ is the norm of "
            f"the rate error over the norm of the ideal dq+. One setting varies at a time; the others stay at the "
-           f"shipped `matched` settings ({grid.MATCHED}).", "",
+           f"shipped `matched` settings ({mp.get('matched', 'see the presets')}).", "",
            f"Run: {mp['n_points']} points ({mp.get('n_measured', mp['n_points'])} distinct settings measured) on "
            f"{mp['jobs']} worker processes: wall time {mp['wall_time']:.0f} s, {mp['cpu_seconds']:.0f} CPU seconds "
            f"summed over the points" + (f" (the machine's load average was {mp['load_average'][0]:.1f} at the start "

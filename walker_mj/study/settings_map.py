@@ -181,6 +181,7 @@ def run_map(gaits=grid.MAP_GAITS, quick: bool = False, n_steps: int = 24, tail: 
         results.append({**done[i], "axis": t["axis"], "value": t["value"], "point": dict(t["point"]),
                         "shared": unique[i]["axis"] != t["axis"] or unique[i]["value"] != t["value"]})
     mp = {"results": results, "gaits": gaits, "presets": backend.presets(), "axes": axes_dicts(quick),
+          "matched": grid.matched_text(),
           "quick": quick, "n_steps": n_steps, "tail": tail,
           "jobs": jobs, "wall_time": wall, "cpu_seconds": float(sum(r.get("cpu_time", 0.0) for r in done)),
           "load_average": [load0, os.getloadavg()[0] if hasattr(os, "getloadavg") else math.nan],
