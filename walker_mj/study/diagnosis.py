@@ -55,13 +55,22 @@ def _irregular(mp, axis, scale=1.0, unit="") -> str:
             if np.nanmax(off) < 1.0 and np.nanmax(bn) == 0.0:
                 how = "the stance foot stays on the floor and no impact bounces"
             else:
-                how = (f"stance foot off the floor {np.nanmin(off):.0f}-{np.nanmax(off):.0f} ms per step, bounces on "
-                       f"{np.nanmin(bn):.0f}-{np.nanmax(bn):.0f} % of steps")
-            txt += f"irregular at {vals}{unit} (spread {min(sp):.1f}-{max(sp):.1f} %, {how})"
+                how = (f"stance foot off the floor {_span(off, '.0f')} ms per step, bounces on "
+                       f"{_span(bn, '.0f')} % of steps")
+            txt += f"irregular at {vals}{unit} (spread {_span(sp)} %, {how})"
         if ended:
             txt += ("; " if irr else "") + "ended " + ", ".join(ended)
         parts.append(txt)
     return "Not a regular walk: " + "; ".join(parts) + "."
+
+
+def _span(vals, fmt: str = ".1f") -> str:
+    """'a-b' of finite values, or 'a' when they agree at the shown precision."""
+    v = [x for x in vals if isinstance(x, (int, float)) and math.isfinite(x)]
+    if not v:
+        return "—"
+    lo, hi = format(min(v), fmt), format(max(v), fmt)
+    return lo if lo == hi else f"{lo}-{hi}"
 
 
 def _gait0(mp):
@@ -197,11 +206,14 @@ def friction(mp, name: str) -> str:
         en = ", ".join(f"{r['value']:g}" for r in enough)
         why = (f"not a shortage of friction (at {en} the floor offers "
                f"at least twice the need): " if enough else "")
-        lo, hi = 1e3 * np.nanmin(fl), 1e3 * np.nanmax(fl)
-        span = f"{lo:.0f}" if round(lo) == round(hi) else f"{lo:.0f} to {hi:.0f}"
-        text.append(f"{GAIT_LABELS.get(g, g)}: not a regular walk at friction {mus}; {why}the stance foot is "
-                    f"off the floor {span} ms per step, and while it is free the pinned-foot control law acts on "
-                    f"the wrong model.")
+        sp = [100 * _v(r, "walk", "period_spread") for r in bad]
+        if np.nanmax(fl) < 1e-3:
+            how = (f"the stance foot stays on the floor (period spread {_span(sp)} %): the walk wanders without "
+                   f"losing contact")
+        else:
+            how = (f"the stance foot is off the floor {_span([1e3 * x for x in fl], '.0f')} ms per step, and while "
+                   f"it is free the pinned-foot control law acts on the wrong model")
+        text.append(f"{GAIT_LABELS.get(g, g)}: not a regular walk at friction {mus}; {why}{how}.")
     return " ".join(text)
 
 

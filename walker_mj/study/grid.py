@@ -83,7 +83,7 @@ def axes(quick: bool = False) -> list[Axis]:
     out = [_tc_axis(HIGH_DAMPRATIO, tcs, matched)]
     if not quick:
         out.append(_tc_axis(1.0, tcs, matched))
-    out.append(Axis("timestep", "timestep (the matched 0.5 ms contact; MuJoCo clamps tc to 2 timesteps)", "ms", 1e3,
+    out.append(Axis("timestep", "timestep (the matched contact; MuJoCo clamps tc to 2 timesteps)", "ms", 1e3,
                     f"matched otherwise ({matched})", dts, tuple({"timestep": dt} for dt in dts)))
     if not quick:
         out.append(Axis("timestep_tc4", "timestep at a 4 ms contact (never clamped)", "ms", 1e3,

@@ -88,7 +88,7 @@ def slope_table(mp: dict, axis: dict) -> list[str]:
             f = fits.get(g, {}).get(key, {})
             if f.get("x_range") and math.isfinite(f.get("slope", math.nan)):
                 lo, hi = (x * axis["scale"] for x in f["x_range"])
-                head = (f"**{f['slope']:.2f}**" if f["power_law"] else f"{f['slope']:.2f} (2 points)" if f["n"] < 3
+                head = (f"**{f['slope']:.2f}**" if f["power_law"] else f"{f['slope']:.2f} ({f['n']} points only)" if f["n"] < 4
                         else f"no power law ({f['slope']:.2f})")
                 cells.append(f"{head}, R² {f['r2']:.2f} ({lo:g}–{hi:g} {axis['unit']}, {f['n']} pts)")
             else:

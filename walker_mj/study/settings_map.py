@@ -79,7 +79,7 @@ def fit_slope(x, y) -> dict:
     ``e(x) - e0``, fitted as ``log10|e - e0| = a + p log10 x`` over the points whose excess
     is at least :data:`MIN_EXCESS`.  Returns ``slope`` p (nan with fewer than two points),
     ``coef`` (p, a), ``floor`` e0, ``sign`` of the excess, ``r2``, ``x_range``, ``n`` and
-    ``power_law``: at least three points, one sign of the excess and r2 >= MIN_R2.
+    ``power_law``: at least four points, one sign of the excess and r2 >= MIN_R2.
     """
     x, y = np.asarray(x, float), np.asarray(y, float)
     good = np.isfinite(x) & np.isfinite(y) & (x > 0)
@@ -101,7 +101,7 @@ def fit_slope(x, y) -> dict:
     ss = float(np.sum((ly - ly.mean()) ** 2))
     r2 = 1.0 - float(np.sum(res ** 2)) / ss if ss > 0 else 1.0
     return {"slope": float(p), "coef": [float(p), float(a)], "n": int(sel.sum()), "floor": e0, "sign": sign,
-            "r2": r2, "power_law": bool(r2 >= MIN_R2 and sel.sum() >= 3 and monotone), "x_range": [float(x[sel].min()), float(x[sel].max())]}
+            "r2": r2, "power_law": bool(r2 >= MIN_R2 and sel.sum() >= 4 and monotone), "x_range": [float(x[sel].min()), float(x[sel].max())]}
 
 
 def fits(results: list[dict], gaits, axes: list[dict]) -> dict:
