@@ -58,9 +58,14 @@ def _gaits(text: str | None, quick: bool) -> list[str]:
 
 
 def _commit() -> str | None:
+    """The checkout's commit (``+dirty`` with uncommitted changes), read before the run: the MJCF is
+    read from disk for every walker, so the commit at the start is the one the map holds at."""
     try:
-        out = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, timeout=5)
-        return out.stdout.strip() or None
+        head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, timeout=5)
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], capture_output=True,
+                               text=True, timeout=5)
+        rev = head.stdout.strip()
+        return (rev + ("+dirty" if dirty.stdout.strip() else "")) or None
     except (OSError, subprocess.SubprocessError):
         return None
 
@@ -84,7 +89,7 @@ def run(args: argparse.Namespace) -> int:
             raise WalkerError(f"cannot read '{src}': {exc}") from None
         if not isinstance(mp, dict) or "results" not in mp:
             raise WalkerError(f"'{src}' is not a settings map (no 'results')")
-        path = write_report(summarize(mp), out, force=args.force, write_json=False)
+        path = write_report(summarize(mp), out, force=args.force)
         print(f"[study] report rebuilt from {src}: {path}", file=sys.stderr)
         return 0
     check_outputs(out, args.force)
@@ -96,8 +101,9 @@ def run(args: argparse.Namespace) -> int:
     print(f"[study] {'quick ' if args.quick else ''}map of {len(gaits)} gait(s), {steps} steps, "
           f"{args.jobs} job(s) -> {out}/", file=sys.stderr)
     t0 = time.perf_counter()
+    commit = _commit()
     mp = run_map(gaits, quick=args.quick, n_steps=steps, tail=tail, jobs=args.jobs, progress=not args.quiet)
-    mp["cpu"], mp["commit"] = args.cpu, _commit()
+    mp["cpu"], mp["commit"] = args.cpu, commit
     path = write_report(mp, out, force=args.force)
     print(f"[study] {mp['n_points']} points in {time.perf_counter() - t0:.1f} s wall with {args.jobs} job(s) "
           f"-> {path}", file=sys.stderr)
