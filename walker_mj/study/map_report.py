@@ -57,6 +57,18 @@ def expectations_table(mp: dict) -> list[str]:
     return lines
 
 
+def torque_table(mp: dict) -> list[str]:
+    """Markdown: the largest commanded |u| over the last steps per default-valued setting and gait."""
+    g = mp["gaits"]
+    lines = ["| setting (matched otherwise) | " + " | ".join(grid.GAIT_LABELS.get(x, x) for x in g) + " |",
+             "|---|" + "---|" * len(g)]
+    for row in mp["expectations"]:
+        cells = [row["gaits"][x]["peak_torque"] for x in g]
+        lines.append(f"| {row['setting']} | " + " | ".join("—" if not math.isfinite(c) else f"{c:.0f}" for c in cells)
+                     + " |")
+    return lines
+
+
 def axis_table(mp: dict, axis: dict) -> list[str]:
     """Markdown: per value, each gait's period / dq1- / dq+ errors and walk notes."""
     g = mp["gaits"]
@@ -152,6 +164,9 @@ def render_markdown(mp: dict, figures: list[Path], folder: Path) -> str:
            "Each MuJoCo default alone (values read from MuJoCo), then all of them; cells are period / dq1- / "
            "impact dq+ errors.", ""]
     out += expectations_table(mp)
+    out += ["", "Largest commanded hip torque |u| over the last steps [N m] (the shipped gaits were designed for "
+            "|u| <= 40 N m in the ideal model; no torque limit is applied here):",
+            ""] + torque_table(mp)
     out += ["", "## Presets", ""] + presets_table(mp)
     if mp["clamped"]:
         out += ["", "## MuJoCo's time-constant clamp", "",
