@@ -1,0 +1,83 @@
+"""The map's one seam to the MuJoCo side: a point of the map -> settings, a walk and an isolated impact.
+
+A *point* is a plain dict (picklable, JSON-ready): ``{"preset": name}`` (default
+``matched``, see :data:`walker_mj.sim.mujoco_settings.PRESETS`) plus overrides of
+:class:`~walker_mj.sim.mujoco_settings.MujocoSettings` fields, in SI units::
+
+    timestep [s], solref (time constant [s], damping ratio), cone, friction,
+    foot_radius [m], integrator, impratio, noslip_iterations, solimp, control_dt [s]
+
+Everything else stays at the preset's value.  :func:`effective` states what MuJoCo
+actually runs, from :meth:`MujocoSettings.effective`: solref's time constant after
+MuJoCo's safety clamp (``timeconst >= 2 timestep`` unless ``refsafe`` is disabled) and
+the control period actually used (a whole number of physics steps).
+"""
+
+from __future__ import annotations
+
+from walker_mj.exceptions import WalkerError
+from walker_mj.sim.mujoco_settings import PRESETS, MujocoSettings, preset
+
+OVERRIDE_KEYS = ("timestep", "integrator", "solref", "solimp", "cone", "impratio", "noslip_iterations",
+                 "friction", "foot_radius", "control_dt")
+"""Keys a point may override (SI units)."""
+
+
+def presets() -> dict[str, dict]:
+    """Every named preset as the fields it changes against the MJCF (``matched``: none)."""
+    mjcf = MujocoSettings.from_mjcf()
+    return {name: preset(name).changes(mjcf) for name in PRESETS}
+
+
+def settings(point: dict) -> MujocoSettings:
+    """The :class:`MujocoSettings` of a point (its preset with its overrides)."""
+    name = point.get("preset", "matched")
+    if name not in PRESETS:
+        raise WalkerError(f"unknown preset {name!r} (known: {', '.join(PRESETS)})")
+    over = {k: (tuple(v) if isinstance(v, list) else v) for k, v in point.items() if k != "preset"}
+    bad = sorted(set(over) - set(OVERRIDE_KEYS))
+    if bad:
+        raise WalkerError(f"unknown map setting {bad[0]!r}")
+    return preset(name).replace(**over) if over else preset(name)
+
+
+def walker(point: dict, params=None):
+    """A fresh scene :class:`MujocoWalker` at ``point``."""
+    from walker_mj.sim.mujoco_model import MujocoWalker
+
+    return MujocoWalker(params, scene=True, settings=settings(point))
+
+
+def effective(point: dict, params=None) -> dict:
+    """What MuJoCo runs at this point (flat, JSON-ready).
+
+    Keys: every option as compiled (timestep, integrator, cone, impratio, noslip_iterations),
+    the foot-floor contact's ``solref``, ``solimp``, ``friction`` (after MuJoCo's priority
+    rule), ``foot_radius`` [m], ``timeconst_requested`` and ``timeconst_effective`` [s]
+    (after the clamp), ``clamped``, ``dampratio``, ``control_dt`` [s] (used), ``substeps``,
+    ``control_dt_rounded`` and MuJoCo-side ``warnings``.
+    """
+    e = walker(point, params).effective
+    c = e["contact"]
+    tc_req, tc = c.get("timeconst_requested"), c.get("timeconst")
+    return {"timestep": e["timestep"], "integrator": e["integrator"], "cone": e["cone"], "impratio": e["impratio"],
+            "noslip_iterations": e["noslip_iterations"], "solref": list(c["solref"]), "solimp": list(c["solimp"]),
+            "friction": c["friction"], "foot_radius": e["foot_radius"], "timeconst_requested": tc_req,
+            "timeconst_effective": tc, "clamped": bool(tc_req is not None and tc != tc_req),
+            "dampratio": c.get("dampratio"), "control_dt": e["control_dt"], "substeps": e["substeps"],
+            "control_dt_rounded": abs(e["control_dt"] - e["control_dt_requested"]) > 1e-9 * e["control_dt_requested"],
+            "warnings": list(e["warnings"])}
+
+
+def walk(gait, point: dict, n_steps: int):
+    """Walk ``gait`` for ``n_steps`` in MuJoCo at ``point`` (trajectory kept); a RunResult."""
+    from walker_mj.compare.closed_loop import run_mujoco_gait
+
+    return run_mujoco_gait(gait, n_steps, settings(point), record_traj=True)
+
+
+def impact(gait, point: dict, window: float = 0.08):
+    """The isolated impact from the gait's ideal pre-impact state at ``point`` (an ImpactResult)."""
+    from walker_mj.compare.impact import gait_impact
+
+    return gait_impact(gait, settings(point), window=window)
