@@ -24,9 +24,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``study`` sub-command."""
     p = sub.add_parser("study", help="map MuJoCo's errors against the ideal model over its settings "
                                      "(report.md, figures, JSON)")
-    p.add_argument("--out", default="reports/settings_map", help="output folder (default reports/settings_map)")
+    p.add_argument("--out", default="out/settings_map",
+                   help="output folder (default out/settings_map; the committed map is reports/settings_map)")
     p.add_argument("--gaits", default=None,
-                   help="comma-separated gaits: 'default' or library files such as speed_0.40.json "
+                   help="comma-separated gaits: 'default', library names such as speed-0.40 or files such as "
+                        "speed_0.40.json "
                         "(default: default, speed_0.40, speed_0.80, speed_1.00)")
     p.add_argument("--steps", type=pos_int, default=None, help="steps per walk (default 24; --quick 12)")
     p.add_argument("--tail", type=pos_int, default=None,
@@ -49,6 +51,8 @@ def _gaits(text: str | None, quick: bool) -> list[str]:
     if text is None:
         return ["default"] if quick else list(MAP_GAITS)
     names = [t.strip() for t in text.split(",") if t.strip()]
+    # library names as everywhere else on the command line: speed-0.40 is the file speed_0.40.json
+    names = [f"speed_{n[6:]}.json" if n.startswith("speed-") else n for n in names]
     for n in names:
         if n != "default" and not (gait_dir() / n).is_file():
             raise WalkerError(f"unknown map gait {n!r} (use 'default' or a file in {gait_dir()})")

@@ -262,7 +262,7 @@ def foot_radius_study(gait, radius: float = 2.5e-4, n_steps: int = 20, tail: int
     """
     import dataclasses
 
-    from walker_mj.compare.impact import ContactSettings
+    from walker_mj.sim.mujoco_settings import default_settings
     from walker_mj.control.hzd import HZDController
     from walker_mj.sim.drake_sim import run_drake
 
@@ -270,10 +270,10 @@ def foot_radius_study(gait, radius: float = 2.5e-4, n_steps: int = 20, tail: int
     base = drake_settings(gait)["mapped"]
     out = {}
     for rad in (base.foot_radius, float(radius)):
-        mj = run_mujoco_gait(gait, n_steps, ContactSettings(foot_radius=rad), record_traj=False)
+        mj = run_mujoco_gait(gait, n_steps, default_settings().replace(foot_radius=rad), record_traj=False)
         ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc, kp=KP, kd=KD)
         dk = run_drake(DrakeWalker(gait.params, dataclasses.replace(base, foot_radius=rad)), ctrl,
                        *gait.post_impact_state(), n_steps)
-        out[rad] = {name: (steady_state(run, tail)["period"] - ref) / ref if run.status == "ok" else math.nan
+        out[rad] = {name: (steady_state(run, tail)["period"] - ref) / ref if run.status in ("ok", "other_orbit") else math.nan
                     for name, run in (("mujoco", mj), ("drake_mapped", dk))}
     return out

@@ -248,8 +248,9 @@ def orbit_section(m: dict) -> list[str]:
         ratio.append([gname, _v(d.get("drake_mapped"), "{:.1f}"), _v(d.get("drake_defaults"), "{:.1f}")])
     return ["## Closed-loop orbit\n",
             f"{m['n_steps']} steps per engine from the gait's post-impact state, the same HZD controller "
-            f"(kp 3200, kd 320) at 1 kHz and the same loop rules (arming, debounce 2 ms, zero torque during the "
-            f"impact, old stance foot released at first contact); steady state = mean of the last 10 steps; err = "
+            f"(kp 3200, kd 320, impact-aware outputs) at 1 kHz and the same arming, zero torque during the "
+            f"impact and release of the old stance foot at first contact; the stance switch: MuJoCo's loop when the "
+            f"impact is over on the contact, Drake's after a 2 ms debounce; steady state = mean of the last 10 steps; err = "
             f"(engine - ideal) / ideal; spread: max - min of the period over those 10 steps; slip/step: the stance "
             f"foot's rolling-corrected contact point from the stance "
             f"switch to the next first contact, from each run's 1 kHz trajectory (the same measure for both compliant "
@@ -309,7 +310,8 @@ def build_engines_report(gaits, out: str | Path, n_steps: int = 30, engines=("id
 
     import mujoco
 
-    from walker_mj.compare import dynamics, impact
+    from walker_mj.compare import dynamics
+    from walker_mj.sim.mujoco_settings import MujocoSettings
 
     say = progress or (lambda msg: None)
     out = Path(out)
@@ -318,7 +320,7 @@ def build_engines_report(gaits, out: str | Path, n_steps: int = 30, engines=("id
                "machine": f"{platform.machine()}, {_cpu()}",
                "versions": {"mujoco": mujoco.__version__, "drake": importlib.metadata.version("drake")},
                "params": g0.params.to_dict() | {"m_total": g0.params.m_total},
-               "mujoco_settings": impact.model_defaults(g0.params), "drake_settings": {}, "impact": {}, "orbit": {},
+               "mujoco_settings": MujocoSettings.from_mjcf().to_dict(), "drake_settings": {}, "impact": {}, "orbit": {},
                "wall_ratio": {}}
     say("[engines] mass matrices")
     m["mass_matrix"] = {"drake": E.drake_mass_matrix_error(g0.params), "mujoco": dynamics.mass_matrix_error(g0.params)}
@@ -463,14 +465,13 @@ def _orbit_discussion(m: dict) -> list[str]:
         L.append(f"* **Peak torque per step** [N m]: {peaks}. Every compliant run needs {min(ratios):.2f}-"
                  f"{max(ratios):.2f} times the ideal model's peak, in both engines and both Drake settings alike: shared, "
                  f"not one engine's -- it belongs to the finite impact or to the loop rules both engines run (zero "
-                 f"torque through the impact, 2 ms debounce), which this report does not separate.")
+                 f"torque through the impact), which this report does not separate.")
     slips = {g: {k: r.get("slip_to_touchdown") for k, r in _ordered(d) if k != "ideal" and r["status"] == "ok"}
              for g, d in m["orbit"].items()}
     txt = "; ".join(f"{g}: " + ", ".join(f"{LABELS[k]} {1e3 * v:+.3f} mm" for k, v in d.items() if v is not None)
                     for g, d in slips.items())
     L.append(f"* **Stance-foot travel per step** (switch to next first contact): {txt}. Soft friction is engine "
              f"specific: MuJoCo's noslip post-processing against Drake's regularised friction (SAP's own, lagged's "
-             f"1e-4 m/s stiction tolerance). Note: the MuJoCo loop's StepRecord.slip is taken at the stance switch, "
-             f"a 2 ms debounce after the touchdown, when the released old stance foot is already moving; this table "
-             f"uses the trajectory instead.")
+             f"1e-4 m/s stiction tolerance). This table uses each run's trajectory, the same measure for both "
+             f"engines (MuJoCo's StepRecord.slip measures the rolling contact point itself).")
     return L
