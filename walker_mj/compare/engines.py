@@ -25,6 +25,7 @@ import time
 import numpy as np
 
 from walker_mj.compare.closed_loop import KP, KD, run_ideal_gait, run_mujoco_gait, steady_state
+from walker_mj.sim.mujoco_sim import OrbitReference
 from walker_mj.compare.dynamics import random_states, rot_inertia_matrix
 from walker_mj.compare.impact import _passive, gait_impact
 from walker_mj.model.three_link import ThreeLinkModel
@@ -172,7 +173,8 @@ def orbit_row(gait, n_steps: int = 30, engines=("ideal", "mujoco", "drake"), tai
         for label, c in drake_settings(gait).items():
             def job(c=c):
                 ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc, kp=KP, kd=KD)
-                return run_drake(DrakeWalker(gait.params, c), ctrl, *gait.post_impact_state(), n_steps)
+                return run_drake(DrakeWalker(gait.params, c), ctrl, *gait.post_impact_state(), n_steps,
+                                 reference=OrbitReference.from_gait(gait))
             jobs[f"drake_{label}"] = job
     out = {}
     for label, job in jobs.items():

@@ -22,6 +22,9 @@ from matplotlib.ticker import MaxNLocator
 from walker_mj.plots import plt, save_figure
 from walker_mj.util.atomic import atomic_write_json, atomic_write_text
 
+WALKED = ("ok", "other_orbit")
+"""Statuses of a run that walked every step (its figures are shown; the status column says which)."""
+
 DPI = 80
 LABELS = {"ideal": "ideal", "mujoco": "MuJoCo (MJCF)", "drake_mapped": "Drake mapped",
           "drake_defaults": "Drake defaults"}
@@ -96,7 +99,7 @@ def fig_orbit(orbits: dict, path: Path, note: str = "") -> Path:
     width = 0.8 / max(len(labels), 1)
     for ax, key, title in zip(axes, E.ORBIT_KEYS, ("period", "step length", "dq1-")):
         for j, lab in enumerate(labels):
-            vals = [100 * orbits[g][lab]["rel"][key] if lab in orbits[g] and orbits[g][lab]["status"] == "ok"
+            vals = [100 * orbits[g][lab]["rel"][key] if lab in orbits[g] and orbits[g][lab]["status"] in WALKED
                     else np.nan for g in gaits]
             ax.bar(np.arange(len(gaits)) + (j - (len(labels) - 1) / 2) * width, vals, width, color=COLORS[lab],
                    label=LABELS[lab])
@@ -236,7 +239,7 @@ def orbit_section(m: dict) -> list[str]:
     for gname, d in m["orbit"].items():
         for label, r in _ordered(d):
             st = r["steady"] or {}
-            ok = r["status"] == "ok"
+            ok = r["status"] in WALKED
             rows.append([gname, LABELS[label], r["status"], str(r["n_steps"]), _v(st.get("period")),
                          _v(1e3 * st["period_spread"] if st else None, "{:.1f}"),
                          _pct(r["rel"]["period"]) if ok else "—", _v(st.get("step_length")),
@@ -427,7 +430,7 @@ def _orbit_discussion(m: dict) -> list[str]:
     labs = [k for k in ("mujoco", "drake_mapped", "drake_defaults") if any(k in d for d in m["orbit"].values())]
     per, follows = {}, []
     for g, d in m["orbit"].items():
-        per[g] = [d[k]["rel"]["period"] if k in d and d[k]["status"] == "ok" else None for k in labs]
+        per[g] = [d[k]["rel"]["period"] if k in d and d[k]["status"] in WALKED else None for k in labs]
         loss = [_impact_loss(m, g, k) for k in labs]
         pairs = sorted((lo, pe) for lo, pe in zip(loss, per[g]) if lo is not None and pe is not None)
         if len(pairs) > 1 and all(b[1] > a[1] for a, b in zip(pairs, pairs[1:])):
@@ -466,7 +469,7 @@ def _orbit_discussion(m: dict) -> list[str]:
                  f"{max(ratios):.2f} times the ideal model's peak, in both engines and both Drake settings alike: shared, "
                  f"not one engine's -- it belongs to the finite impact or to the loop rules both engines run (zero "
                  f"torque through the impact), which this report does not separate.")
-    slips = {g: {k: r.get("slip_to_touchdown") for k, r in _ordered(d) if k != "ideal" and r["status"] == "ok"}
+    slips = {g: {k: r.get("slip_to_touchdown") for k, r in _ordered(d) if k != "ideal" and r["status"] in WALKED}
              for g, d in m["orbit"].items()}
     txt = "; ".join(f"{g}: " + ", ".join(f"{LABELS[k]} {1e3 * v:+.3f} mm" for k, v in d.items() if v is not None)
                     for g, d in slips.items())

@@ -217,6 +217,10 @@ class ThreeLinkModel:
             pts = pts + self._offset(q, self.rho)[..., None, :]
         return pts
 
+    def com(self, q: np.ndarray) -> np.ndarray:
+        """Centre of mass [m], (..., 2)."""
+        return np.einsum("n,...nj->...j", self._mass_vec, self._points(q)) / self.m_total
+
     def _jacobians(self, q: np.ndarray) -> np.ndarray:
         """Jacobians of the four point masses, shape (..., 4, 2, 3)."""
         de = _de(self.phi(q))  # (..., 3, 2)

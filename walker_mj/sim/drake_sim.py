@@ -278,7 +278,7 @@ class _Loop:
 
 
 def run_drake(walker: DrakeWalker, controller: Controller, q0, dq0, n_steps: int,
-              options: DrakeOptions | None = None, progress=None, hook=None) -> RunResult:
+              options: DrakeOptions | None = None, progress=None, hook=None, reference=None) -> RunResult:
     """Walk ``n_steps`` steps of the Drake walker under ``controller``, from seed state (q0, dq0).
 
     Args:
@@ -292,10 +292,13 @@ def run_drake(walker: DrakeWalker, controller: Controller, q0, dq0, n_steps: int
             ``foot_radius`` is the walker's).
         progress: Optional callable(str), called once per step.
         hook: Optional callable(walker, n_steps_done, s), once per control period.
+        reference: The designed orbit (:class:`~walker_mj.sim.mujoco_sim.OrbitReference`); with
+            it a walk of all steps is ``ok`` only on that orbit, else ``other_orbit`` (the MuJoCo
+            loop's rule, :func:`~walker_mj.sim.mujoco_sim.classify_orbit`).
 
     Returns:
-        A :class:`RunResult` (engine "drake"); falls, scuffs, divergence and missing
-        impacts are statuses, never exceptions.
+        A :class:`RunResult` (engine "drake"); falls, scuffs, divergence, missing impacts and
+        another orbit are statuses, never exceptions.
     """
     opt = options or DrakeOptions()
     opt.validate()
@@ -324,13 +327,19 @@ def run_drake(walker: DrakeWalker, controller: Controller, q0, dq0, n_steps: int
     except (RuntimeError, FloatingPointError, ZeroDivisionError, ValueError) as exc:  # Drake's solver failures
         first = str(exc).splitlines()[0] if str(exc) else ""
         loop.status, loop.message = "diverged", f"{type(exc).__name__}: {first} at t={walker.time:.4f} s"
-    return _result(loop, n_steps)
+    return _result(loop, n_steps, reference)
 
 
-def _result(loop: _Loop, n_steps: int) -> RunResult:
-    """The :class:`RunResult` of a finished loop."""
+def _result(loop: _Loop, n_steps: int, reference=None) -> RunResult:
+    """The :class:`RunResult` of a finished loop (the orbit check included)."""
+    from walker_mj.sim.mujoco_sim import MujocoOptions, classify_orbit
+
     if loop.status == "ok" and len(loop.steps) < n_steps:
         loop.status, loop.message = "no_impact", f"only {len(loop.steps)} of {n_steps} steps"
+    orbit = classify_orbit(loop.steps, reference, MujocoOptions())
+    if loop.status == "ok" and orbit["on_orbit"] is False:
+        loop.status = "other_orbit"
+        loop.message = f"walked {len(loop.steps)} steps, not on the designed orbit: {orbit['reason']}"
     if loop.impulse_for is not None and loop.impulse_for.impulse is None:
         loop.impulse_for.impulse = list(loop.impulse)
     traj = {}
@@ -340,7 +349,8 @@ def _result(loop: _Loop, n_steps: int) -> RunResult:
                 "foot_x": a[:, 10], "foot_z": a[:, 11], "s": a[:, 12], "qpos": a[:, 13:18]}
     w = loop.w
     info = {"timestep": w.dt, "control_dt": loop.opt.control_dt, "substeps": loop.nsub, "ticks": loop.ticks,
-            "sim_time": float(w.time), "options": dataclasses.asdict(loop.opt), "contact": w.contact.to_dict()}
+            "sim_time": float(w.time), "options": dataclasses.asdict(loop.opt), "contact": w.contact.to_dict(),
+            "orbit": orbit}
     return RunResult(engine="drake", status=loop.status, message=loop.message, steps=loop.steps, traj=traj,
                      info=info)
 
@@ -368,4 +378,7 @@ def simulate_drake(gait, n_steps: int, kp: float = 3200.0, kd: float = 320.0, co
     ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc, kp=kp, kd=kd,
                          torque_limit=(options.torque_limit if options else None))
     q0, dq0 = gait.post_impact_state()
-    return run_drake(walker, ctrl, q0, dq0, n_steps, options, progress=progress)
+    from walker_mj.sim.mujoco_sim import OrbitReference
+
+    return run_drake(walker, ctrl, q0, dq0, n_steps, options, progress=progress,
+                     reference=OrbitReference.from_gait(gait))
