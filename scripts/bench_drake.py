@@ -22,16 +22,6 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a checkout without installing
 
 
-def _cpu() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown CPU"
-
-
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=10, help="walking steps per run (default 10)")
@@ -47,6 +37,7 @@ def main(argv: list[str] | None = None) -> int:
     from walker_mj.exceptions import WalkerError
     from walker_mj.model.three_link import ThreeLinkModel
     from walker_mj.sim.drake_model import DrakeWalker
+    from walker_mj.util.machine import cpu_model
     from walker_mj.sim.drake_sim import run_drake
     from walker_mj.sim.mujoco_model import MujocoWalker
     from walker_mj.sim.mujoco_sim import MujocoOptions, run_mujoco
@@ -60,14 +51,16 @@ def main(argv: list[str] | None = None) -> int:
         print(f"bench_drake: error: {exc}", file=sys.stderr)
         return 2
     q0, dq0 = gait.post_impact_state()
-    opt = MujocoOptions(record_traj=False)
+    from walker_mj.sim.drake_sim import DrakeOptions
+
+    opts = {"mujoco": MujocoOptions(record_traj=False), "drake": DrakeOptions(record_traj=False)}
     best = {k: math.inf for k in engines}
     sim_t = {}
     for rep in range(args.repeat):
         for name, (walker, run) in engines.items():
             ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc)
             t0 = time.perf_counter()
-            res = run(walker, ctrl, q0, dq0, args.steps, opt)
+            res = run(walker, ctrl, q0, dq0, args.steps, opts["mujoco" if name == "mujoco" else "drake"])
             wall = time.perf_counter() - t0
             if res.status != "ok":
                 print(f"bench_drake: error: {name} run ended {res.status} ({res.message})", file=sys.stderr)
@@ -75,7 +68,7 @@ def main(argv: list[str] | None = None) -> int:
             best[name] = min(best[name], wall)
             sim_t[name] = res.info["sim_time"]
             print(f"  repeat {rep + 1}/{args.repeat} {name:<15} {wall:7.2f} s", file=sys.stderr, flush=True)
-    print(f"gait '{gait.name}', {args.steps} steps, best of {args.repeat}; CPU: {_cpu()} ({platform.machine()})")
+    print(f"gait '{gait.name}', {args.steps} steps, best of {args.repeat}; CPU: {cpu_model()} ({platform.machine()})")
     print(f"{'engine':<15} {'time step':>10} {'wall [s]':>9} {'sim s / wall s':>15} {'ratio to MuJoCo':>16}")
     dts = {"mujoco": engines["mujoco"][0].model.opt.timestep}
     dts.update({f"drake_{k}": c.time_step for k, c in settings.items()})

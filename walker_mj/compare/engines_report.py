@@ -21,6 +21,7 @@ from matplotlib.ticker import MaxNLocator
 
 from walker_mj.plots import plt, save_figure
 from walker_mj.util.atomic import atomic_write_json, atomic_write_text
+from walker_mj.util.machine import cpu_model
 
 WALKED = ("ok", "other_orbit")
 """Statuses of a run that walked every step (its figures are shown; the status column says which)."""
@@ -320,7 +321,7 @@ def build_engines_report(gaits, out: str | Path, n_steps: int = 30, engines=("id
     out = Path(out)
     g0 = gaits[0]
     m: dict = {"command": command, "n_steps": n_steps, "engines": list(engines),
-               "machine": f"{platform.machine()}, {_cpu()}",
+               "machine": f"{platform.machine()}, {cpu_model()}",
                "versions": {"mujoco": mujoco.__version__, "drake": importlib.metadata.version("drake")},
                "params": g0.params.to_dict() | {"m_total": g0.params.m_total},
                "mujoco_settings": MujocoSettings.from_mjcf().to_dict(), "drake_settings": {}, "impact": {}, "orbit": {},
@@ -350,15 +351,6 @@ def build_engines_report(gaits, out: str | Path, n_steps: int = 30, engines=("id
     say(f"[engines] wrote {out}/report.md, metrics.json, figures/")
     return m
 
-
-def _cpu() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown CPU"
 
 
 def _pcts(vals) -> str:
