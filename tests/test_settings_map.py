@@ -45,9 +45,11 @@ def test_error_shrinks_as_contact_stiffens(quick_map):
 
 
 def test_error_shrinks_with_foot_radius(quick_map):
-    """The rolling foot: |period error| shrinks toward the point foot (10 -> 3 -> 0.1 mm)."""
-    per = [abs(r["walk"]["period_rel_error"]) for r in _axis(quick_map, "foot_radius")]
-    assert per[0] < per[1] < per[2], per
+    """The rolling foot shortens the period: the signed period error falls with the radius (0.1 -> 3 -> 10 mm)
+    and is largest at 10 mm (near the point foot it crosses MuJoCo's positive impact residual)."""
+    per = [r["walk"]["period_rel_error"] for r in _axis(quick_map, "foot_radius")]
+    assert per[0] > per[1] > per[2], per
+    assert abs(per[2]) > max(abs(per[0]), abs(per[1])), per
 
 
 def test_slopes_finite_and_physical(quick_map):

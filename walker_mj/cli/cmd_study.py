@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -64,6 +63,8 @@ def _gaits(text: str | None, quick: bool) -> list[str]:
 def _commit() -> str | None:
     """The checkout's commit (``+dirty`` with uncommitted changes), read before the run: the MJCF is
     read from disk for every walker, so the commit at the start is the one the map holds at."""
+    import subprocess
+
     try:
         head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, timeout=5)
         dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], capture_output=True,
