@@ -22,6 +22,7 @@ import numpy as np  # noqa: E402
 
 from walker_mj.model.actuation import to_motor  # noqa: E402
 from walker_mj.plots import plot_phase, save_figure, stance_segments, step_series  # noqa: E402
+from walker_mj.util.machine import cpu_model  # noqa: E402
 from walker_mj.util.atomic import atomic_write_json, atomic_write_text  # noqa: E402
 
 FIGURES = ("phase_portrait.png", "joints_vs_phase.png", "step_series.png", "impact.png", "torques_grf.png",
@@ -318,9 +319,8 @@ def _impact_aware_md(ia: dict) -> str:
             + _md_table(rows) + "\n")
 
 
-def write_markdown(metrics: dict, out: Path, have_study: bool) -> Path:
-    """Write ``report.md`` from ``metrics`` (figures are referenced relative to ``out``)."""
-    m = metrics
+def _md_head(m: dict) -> list[str]:
+    """Title, settings line and the headline targets."""
     L = []
     L.append(f"# MuJoCo against the ideal hybrid model: validation report ({m['gait']['name'] or 'gait'})\n")
     L.append(f"Gait: `{m['gait']['name']}` (speed {m['gait'].get('speed', float('nan')):.3f} m/s, ideal period "
@@ -334,7 +334,12 @@ def write_markdown(metrics: dict, out: Path, have_study: bool) -> Path:
                      "yes" if h["met"] else "**no**",
                      "" if h["met"] else f"{h['by']:.1f}x the target: {h['why']}"])
     L.append(_md_table(rows) + "\n")
-    # dynamics
+    return L
+
+
+def _md_dynamics(m: dict) -> list[str]:
+    """Section 1: dynamics without contact."""
+    L = []
     d = m["dynamics"]
     L.append("## 1. Dynamics without contact\n")
     L.append("MuJoCo's coordinates map exactly to the extended seed coordinates qe = (q1, q2, q3, x_st, z_st) "
@@ -354,7 +359,12 @@ def write_markdown(metrics: dict, out: Path, have_study: bool) -> Path:
              f"{d['free_swing_implicitfast']['mujoco_energy_drift_rel']:.1e}"],
             ["  trajectory error [m, rad]", f"{d['free_swing_implicitfast']['state_error']:.1e}"]]
     L.append(_md_table(rows) + "\n")
-    # impact
+    return L
+
+
+def _md_impact(m: dict) -> list[str]:
+    """Section 2: the isolated impact and where its difference comes from."""
+    L = []
     i = m["impact"]["walking"]
     L.append("## 2. The impact\n")
     L.append("The robot is put in the gait's pre-impact state (old stance foot resting on the floor, the swing "
@@ -400,7 +410,12 @@ def write_markdown(metrics: dict, out: Path, have_study: bool) -> Path:
                  f"{_pct(ph['impulse_error'][0])} .. {_pct(ph['impulse_error'][1])}, largest spread of a post-impact "
                  f"rate {ph['dq_plus_spread']:.3f} rad/s.  This is the roughness of MuJoCo's step map (section 3).\n")
     L.append("![impact](figures/impact.png)\n")
-    # closed loop
+    return L
+
+
+def _md_closed_loop(m: dict) -> list[str]:
+    """Section 3: the closed loop, steady state, per step, Poincare."""
+    L = []
     c = m["closed_loop"]
     ss = c["steady_state"]
     L.append("## 3. Closed loop, step by step\n")
@@ -446,6 +461,13 @@ def write_markdown(metrics: dict, out: Path, have_study: bool) -> Path:
             rows.append([key] + [f"{x:.3g}" for x in a] + [f"{pc[key]['spectral_radius']:.3f}"])
         L.append(_md_table(rows) + "\n")
         L.append("![poincare](figures/poincare.png)\n")
+    return L
+
+
+def _md_torques(m: dict) -> list[str]:
+    """Section 4: torques, impact-aware outputs and the stance ground force."""
+    L = []
+    c = m["closed_loop"]
     L.append("## 4. Torques and the stance ground reaction force\n")
     t = c["torque"]
     g = c.get("grf", {})
@@ -461,8 +483,8 @@ def write_markdown(metrics: dict, out: Path, have_study: bool) -> Path:
                   f"{g['max_abs']:.0f} / {g['max_abs_settled']:.1f}"],
                  ["fraction of the stance phase with the stance foot off the floor", _pct(g["lost_contact_fraction"])]]
     L.append(_md_table(rows) + "\n")
-    if "impact_aware" in metrics:
-        L.append(_impact_aware_md(metrics["impact_aware"]))
+    if "impact_aware" in m:
+        L.append(_impact_aware_md(m["impact_aware"]))
     L.append("The analytic force is `ThreeLinkModel.stance_force(q, dq, accel(q, dq, u))` at MuJoCo's state and "
              "torque, each control period (1 kHz) of one single-support phase started at the gait's post-impact "
              "state.  The MuJoCo peak torque is set by the correction right after its finite impact (the ideal "
@@ -474,7 +496,12 @@ def write_markdown(metrics: dict, out: Path, have_study: bool) -> Path:
                  f"({_pct(g['lost_contact_fraction'])} of the phase: spikes in the right panel); see the contact "
                  "study's `contact lost` column.\n")
     L.append("![torques and ground reaction force](figures/torques_grf.png)\n")
-    # study
+    return L
+
+
+def _md_study(m: dict, have_study: bool) -> list[str]:
+    """Section 5: the contact study (or a pointer to it)."""
+    L = []
     L.append("## 5. Contact study\n")
     if have_study:
         from walker_mj.compare.contact_study import table_rows
@@ -495,7 +522,16 @@ def write_markdown(metrics: dict, out: Path, have_study: bool) -> Path:
         L.append("![contact study](figures/contact_study.png)\n")
     else:
         L.append("Not run for this report (use `walker-mj compare --contact-study` or `scripts/contact_study.py`).\n")
-    L.append(f"---\nmachine: {platform.machine()}, Python {sys.version.split()[0]}, MuJoCo {m['mujoco_version']}\n")
+    return L
+
+
+def write_markdown(metrics: dict, out: Path, have_study: bool) -> Path:
+    """Write ``report.md`` from ``metrics`` (figures are referenced relative to ``out``)."""
+    m = metrics
+    L = (_md_head(m) + _md_dynamics(m) + _md_impact(m) + _md_closed_loop(m) + _md_torques(m)
+         + _md_study(m, have_study))
+    L.append(f"---\nmachine: {platform.machine()}, {cpu_model()}, Python {sys.version.split()[0]}, "
+             f"MuJoCo {m['mujoco_version']}\n")
     return atomic_write_text(out / "report.md", "\n".join(L))
 
 
