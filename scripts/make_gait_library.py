@@ -47,6 +47,9 @@ def main() -> int:
     args = ap.parse_args()
     fig_dir = Path(args.figure).parent
     if args.figures_only:
+        from walker_mj.gait.library import load_library
+
+        draw_library_figure(load_library(), Path(args.figure))
         draw_gait_figures(fig_dir)
         return 0
     if args.only_over_bound:
@@ -67,31 +70,35 @@ def main() -> int:
     default.save(out / "default.json", force=True)
     print(dump_table(lib.values()))
 
+    draw_library_figure(list(lib.values()), Path(args.figure))
+    print(f"wrote {len(names)} gait files to {out}", file=sys.stderr)
+    draw_gait_figures(fig_dir)
+    return 0
+
+
+def draw_library_figure(gaits: list, path: Path) -> None:
+    """gait_library_cost.png: motor-basis cost and mechanical CoT against speed."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    v = [g.metrics["speed"] for g in lib.values()]
+    gaits = sorted(gaits, key=lambda g: g.metrics["speed"])
+    v = [g.metrics["speed"] for g in gaits]
     fig, ax = plt.subplots(figsize=(6, 3.6), dpi=110)
-    ax.plot(v, [g.metrics["cost"] for g in lib.values()], "o-", label="seed eq. 34: int u.u dt / L")
+    ax.plot(v, [g.metrics["cost_motor"] for g in gaits], "o-", label="cost: int tau.tau dt / L (motor torques)")
     ax.set_xlabel("average speed [m/s]")
     ax.set_ylabel("cost [N$^2$ m s]")
     ax2 = ax.twinx()
-    ax2.plot(v, [g.metrics["mechanical_cot"] for g in lib.values()], "s--", color="C1",
-             label="mechanical CoT")
-    ax2.set_ylabel("mechanical CoT int|u.dq| dt / (m g L) [-]")
-    ax.set_title("Gait library (M=8, |u|<=40 N m, mu<=0.45, 5 cm clearance)", fontsize=9)
+    ax2.plot(v, [g.metrics["mechanical_cot"] for g in gaits], "s--", color="C1", label="mechanical CoT")
+    ax2.set_ylabel("mechanical CoT int|tau.w| dt / (m g L) [-]")
+    ax.set_title("Gait library (M=8, |tau| <= 40 N m on the motors, mu <= 0.45, 5 cm clearance)", fontsize=9)
     h1, l1 = ax.get_legend_handles_labels()
     h2, l2 = ax2.get_legend_handles_labels()
-    ax.legend(h1 + h2, l1 + l2, fontsize=8, loc="upper left")
+    fig.legend(h1 + h2, l1 + l2, fontsize=8, loc="lower center", ncol=2, frameon=False)
     ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig_path = Path(args.figure)
-    save_figure(fig, fig_path, dpi=None)
-    print(f"wrote {len(names)} gait files to {out} and {fig_path}", file=sys.stderr)
-    draw_gait_figures(fig_dir)
-    return 0
+    fig.tight_layout(rect=(0, 0.08, 1, 1))
+    _save(fig, path)
 
 
 def _save(fig, path: Path) -> None:
@@ -146,7 +153,9 @@ def draw_gait_figures(fig_dir: Path) -> None:
     from walker_mj.control.hzd import HZDController
     from walker_mj.gait.constraints import DesignSettings, clearance_profile
     from walker_mj.gait.gaitfile import default_gait, seed_gait
+    from walker_mj.gait.optimize import torque_cost
     from walker_mj.gait.zero_dynamics import evaluate, phase_grid
+    from walker_mj.model.actuation import to_motor
     from walker_mj.model.three_link import ThreeLinkModel
     from walker_mj.sim.ideal import simulate_ideal
 
@@ -165,14 +174,15 @@ def draw_gait_figures(fig_dir: Path) -> None:
     a.legend(fontsize=7)
     a.set_title(f"default gait: {zd.speed:.2f} m/s, L={zd.step_length:.3f} m, T={zd.step_period:.3f} s", fontsize=9)
     a = ax[0, 1]
-    a.plot(zd.t, zd.u[:, 0], label="u2 hip (swing)")
-    a.plot(zd.t, zd.u[:, 1], label="u3 hip (torso)")
+    tau = to_motor(zd.u)
+    a.plot(zd.t, tau[:, 0], label="stance motor (torso-stance)")
+    a.plot(zd.t, tau[:, 1], label="swing motor (torso-swing)")
     a.axhline(40, color="k", lw=0.6, ls=":")
     a.axhline(-40, color="k", lw=0.6, ls=":")
     a.set_xlabel("t [s]")
-    a.set_ylabel("torque [N m]")
-    a.legend(fontsize=7)
-    a.set_title(f"cost {zd.cost:.1f} N^2 m s, delta^2 {zd.delta2:.3f}", fontsize=9)
+    a.set_ylabel("motor torque [N m]")
+    a.legend(fontsize=7, loc="lower left")
+    a.set_title(f"motor cost {torque_cost(zd, 'motor'):.1f} N^2 m s, delta^2 {zd.delta2:.3f}", fontsize=9)
     a = ax[1, 0]
     a.plot(zd.foot[:, 0], 100 * zd.foot[:, 1], label="swing foot")
     a.plot(zd.foot[:, 0], 100 * clearance_profile(zd.s, st.clearance), "k--", lw=0.8, label="clearance profile")
