@@ -33,15 +33,22 @@ IMPACT_TORQUES = ("zero", "hold", "old")
 
 @dataclasses.dataclass
 class DrakeOptions:
-    """Settings of Drake's controller-in-the-loop run (the rules of the first MuJoCo loop:
-    touchdown from the contact force with a debounce, zero torque until the switch).
+    """Settings of Drake's controller-in-the-loop run (arming, release at first contact and zero
+    torque until the switch as in the MuJoCo loop; the stance switch at the end of the impact's
+    compression, as the MuJoCo loop's ``sim.contact.Touchdown``, or after a debounce).
 
     Attributes:
         control_dt: Control period [s] (default 1 ms = 1 kHz); a multiple of the timestep.
         timestep: Physics timestep [s] (default: the MJCF's 0.2 ms).
         foot_radius: Foot collision sphere radius [m].
-        debounce: The swing foot's contact must persist this long before the stance
-            switch [s]; a shorter touch (bounce) is ignored.
+        switch: "contact" (default): the stance switches once the impacting foot's normal
+            velocity has vanished (>= 0), or has fallen to ``impact_end`` of its approach speed
+            with its force down to the robot's weight, at most ``impact_max`` after the first
+            contact (the MuJoCo loop's rule); "debounce": after ``debounce`` of contact.
+        impact_end: Fraction of the approach speed that ends the impact ("contact") [-].
+        impact_max: Longest impact before the switch happens anyway ("contact") [s].
+        debounce: ("debounce") the swing foot's contact must persist this long before the
+            stance switch [s]; a shorter touch (bounce) is ignored.
         impact_torque: Torque between first contact and the switch: "zero", "hold" or "old".
         release_at_contact: Switch the old stance foot's floor collision off at the swing
             foot's first contact (the ideal impact's assumption: the old stance foot leaves
@@ -63,6 +70,9 @@ class DrakeOptions:
     control_dt: float = 1e-3
     timestep: float | None = None
     foot_radius: float = 0.001
+    switch: str = "contact"
+    impact_end: float = 0.05
+    impact_max: float = 0.05
     debounce: float = 2e-3
     impact_torque: str = "zero"
     release_at_contact: bool = True
@@ -77,10 +87,13 @@ class DrakeOptions:
 
     def validate(self) -> None:
         """Raise :class:`SimulationError` naming the first bad field."""
-        for name in ("control_dt", "t_max_step", "fall_height", "torso_limit", "fine_zone", "foot_radius"):
+        for name in ("control_dt", "t_max_step", "fall_height", "torso_limit", "fine_zone", "foot_radius",
+                     "impact_end", "impact_max"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                 raise SimulationError(f"option '{name}' must be positive, got {v!r}")
+        if self.switch not in ("contact", "debounce"):
+            raise SimulationError(f"option 'switch' must be 'contact' or 'debounce', got {self.switch!r}")
         for name in ("debounce", "impulse_window"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
@@ -226,6 +239,12 @@ class _Loop:
         w.step()
         if switched:
             return True
+        if self.opt.switch == "contact" and (self.pending or (self.armed and F[swing, 1] > 0.0)):
+            self.pending += 1
+            if self.impact_over(swing, float(F[swing, 1])):
+                self.switch()
+                return True
+            return False
         if self.armed and F[swing, 1] > 0.0:
             self.pending += 1
             if self.pending > self.n_debounce:
@@ -236,6 +255,19 @@ class _Loop:
             w.set_foot_collision(stance, True)
         return False
 
+    def impact_over(self, leg: int, fz: float) -> bool:
+        """Whether the impact of ``leg`` has ended: its compression is over (normal velocity >= 0), or
+        its speed is down to ``impact_end`` of the approach speed with the force down to the weight,
+        or ``impact_max`` has passed (the MuJoCo loop's rule, ``sim.contact.Touchdown``)."""
+        vz = float(self.w.seed_state(leg)[3][1])
+        self.imp_peak_f = max(self.imp_peak_f, fz)
+        if fz > 0.0 and vz >= 0.0:
+            return True
+        weight = self.w.params.m_total * self.w.params.g
+        if abs(vz) <= self.opt.impact_end * self.v_approach and fz <= max(weight, 0.02 * self.imp_peak_f):
+            return True
+        return self.w.time - self.t_first >= self.opt.impact_max
+
     def first_contact(self, stance: int, swing: int) -> None:
         """The swing foot's first contact force: remember the pre-impact state, start the impulse."""
         w = self.w
@@ -244,6 +276,8 @@ class _Loop:
         self.q_minus, self.dq_minus = q, dq
         self.slip = self.contact_x(stance) - self.slip_start  # before the release: the stance foot's own travel
         self.impulse, self.imp_leg, self.impulse_for = [0.0, 0.0], swing, None
+        self.v_approach = max(-float(w.seed_state(swing)[3][1]), 1e-6)  # the impacting foot's approach speed
+        self.imp_peak_f = 0.0
         self.impulse_left = self.n_impulse
         if self.opt.release_at_contact:
             w.set_foot_collision(stance, False)
@@ -260,7 +294,7 @@ class _Loop:
         rec = StepRecord(index=len(self.steps), t_touchdown=self.t_first, period=self.t_first - self.t_step_start,
                          step_length=float(length), dq1_minus=float(dqm[0]), q_minus=qm.tolist(),
                          dq_minus=dqm.tolist(), peak_torque=self.peak_u, peak_motor_torque=self.peak_u, peak_normal_force=self.peak_f,
-                         slip=float(self.slip), impulse=None)
+                         slip=float(self.slip), impulse=None, impact_duration=float(w.time - self.t_first))
         self.steps.append(rec)
         if self.impulse_left:
             self.impulse_for = rec
