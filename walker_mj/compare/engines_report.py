@@ -253,8 +253,8 @@ def orbit_section(m: dict) -> list[str]:
     return ["## Closed-loop orbit\n",
             f"{m['n_steps']} steps per engine from the gait's post-impact state, the same HZD controller "
             f"(kp 3200, kd 320, impact-aware outputs) at 1 kHz and the same arming, zero torque during the "
-            f"impact and release of the old stance foot at first contact; the stance switch: MuJoCo's loop when the "
-            f"impact is over on the contact, Drake's after a 2 ms debounce; steady state = mean of the last 10 steps; err = "
+            f"impact, release of the old stance foot at first contact and the stance switch once the impact's "
+            f"compression is over on the contact; steady state = mean of the last 10 steps; err = "
             f"(engine - ideal) / ideal; spread: max - min of the period over those 10 steps; slip/step: the stance "
             f"foot's rolling-corrected contact point from the stance "
             f"switch to the next first contact, from each run's 1 kHz trajectory (the same measure for both compliant "
