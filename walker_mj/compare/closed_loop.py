@@ -386,9 +386,8 @@ def impact_aware_effect(gait, settings: MujocoSettings | None = None, n_steps: i
     for name, phase in (("plain", None), ("impact_aware", DEFAULT_CORRECTION_PHASE)):
         run = run_mujoco_gait(gait, n_steps, settings, record_traj=False, torque_limit=torque_limit,
                               correction_phase=phase)
-        tail = run.steps[-min(10, max(1, run.n_steps // 2)):] if run.steps else []
+        ss = steady_state(run, min(10, max(1, run.n_steps // 2)))
         out[name] = {"status": run.status, "steps": run.n_steps,
                      "peak_motor_torque": max((s.peak_torque for s in run.steps[1:] or run.steps), default=math.nan),
-                     "period": float(np.mean([s.period for s in tail])) if tail else math.nan,
-                     "dq1_minus": float(np.mean([s.dq1_minus for s in tail])) if tail else math.nan}
+                     "period": ss.get("period", math.nan), "dq1_minus": ss.get("dq1_minus", math.nan)}
     return out
