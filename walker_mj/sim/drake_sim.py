@@ -26,9 +26,10 @@ import numpy as np
 from walker_mj.control.base import Controller
 from walker_mj.exceptions import SimulationError
 from walker_mj.sim.drake_model import DrakeContact, DrakeWalker
+from walker_mj.sim.mujoco_sim import (IMPACT_TORQUES, MujocoOptions, OrbitReference, check_options,
+                                      classify_orbit)
 from walker_mj.sim.records import ARM_DISTANCE, RunResult, StepRecord
 
-IMPACT_TORQUES = ("zero", "hold", "old")
 
 
 @dataclasses.dataclass
@@ -87,21 +88,11 @@ class DrakeOptions:
 
     def validate(self) -> None:
         """Raise :class:`SimulationError` naming the first bad field."""
-        for name in ("control_dt", "t_max_step", "fall_height", "torso_limit", "fine_zone", "foot_radius",
-                     "impact_end", "impact_max"):
-            v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-                raise SimulationError(f"option '{name}' must be positive, got {v!r}")
+        check_options(self, positive=("control_dt", "t_max_step", "fall_height", "torso_limit", "fine_zone",
+                                      "foot_radius", "impact_end", "impact_max"),
+                      nonneg=("debounce", "impulse_window"), positive_or_none=("torque_limit", "scuff_depth", "timestep"))
         if self.switch not in ("contact", "debounce"):
             raise SimulationError(f"option 'switch' must be 'contact' or 'debounce', got {self.switch!r}")
-        for name in ("debounce", "impulse_window"):
-            v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
-                raise SimulationError(f"option '{name}' must be >= 0, got {v!r}")
-        for name in ("torque_limit", "scuff_depth", "timestep"):
-            v = getattr(self, name)
-            if v is not None and not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-                raise SimulationError(f"option '{name}' must be positive or None, got {v!r}")
         if self.impact_torque not in IMPACT_TORQUES:
             raise SimulationError(f"option 'impact_torque' must be one of {', '.join(IMPACT_TORQUES)}, "
                                   f"got {self.impact_torque!r}")
@@ -366,8 +357,6 @@ def run_drake(walker: DrakeWalker, controller: Controller, q0, dq0, n_steps: int
 
 def _result(loop: _Loop, n_steps: int, reference=None) -> RunResult:
     """The :class:`RunResult` of a finished loop (the orbit check included)."""
-    from walker_mj.sim.mujoco_sim import MujocoOptions, classify_orbit
-
     if loop.status == "ok" and len(loop.steps) < n_steps:
         loop.status, loop.message = "no_impact", f"only {len(loop.steps)} of {n_steps} steps"
     orbit = classify_orbit(loop.steps, reference, MujocoOptions())
@@ -412,7 +401,5 @@ def simulate_drake(gait, n_steps: int, kp: float = 3200.0, kd: float = 320.0, co
     ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc, kp=kp, kd=kd,
                          torque_limit=(options.torque_limit if options else None))
     q0, dq0 = gait.post_impact_state()
-    from walker_mj.sim.mujoco_sim import OrbitReference
-
     return run_drake(walker, ctrl, q0, dq0, n_steps, options, progress=progress,
                      reference=OrbitReference.from_gait(gait))

@@ -60,6 +60,27 @@ from walker_mj.sim.records import RunResult, StepRecord
 IMPACT_TORQUES = ("zero", "hold", "old")
 
 
+def _real(v) -> bool:
+    return not isinstance(v, bool) and isinstance(v, (int, float)) and math.isfinite(v)
+
+
+def check_options(opt, positive=(), nonneg=(), positive_or_none=()) -> None:
+    """Raise :class:`SimulationError` naming the first field of ``opt`` that is not a finite number
+    > 0 (``positive``), >= 0 (``nonneg``), or > 0 or None (``positive_or_none``)."""
+    for name in positive:
+        v = getattr(opt, name)
+        if not (_real(v) and v > 0):
+            raise SimulationError(f"option '{name}' must be positive, got {v!r}")
+    for name in nonneg:
+        v = getattr(opt, name)
+        if not (_real(v) and v >= 0):
+            raise SimulationError(f"option '{name}' must be >= 0, got {v!r}")
+    for name in positive_or_none:
+        v = getattr(opt, name)
+        if v is not None and not (_real(v) and v > 0):
+            raise SimulationError(f"option '{name}' must be positive or None, got {v!r}")
+
+
 @dataclasses.dataclass
 class MujocoOptions:
     """Settings of the controller-in-the-loop (the MuJoCo side is :class:`MujocoSettings`).
@@ -109,17 +130,9 @@ class MujocoOptions:
 
     def validate(self) -> None:
         """Raise :class:`SimulationError` naming the first bad field."""
-        for name in ("impact_end", "impact_max", "t_max_step", "fall_height", "torso_limit", "fine_zone",
-                     "orbit_spread", "orbit_period", "orbit_dq1"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-                raise SimulationError(f"option '{name}' must be positive, got {v!r}")
-        v = self.impulse_window
-        if isinstance(v, bool) or not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
-            raise SimulationError(f"option 'impulse_window' must be >= 0, got {v!r}")
-        v = self.scuff_depth
-        if v is not None and not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-            raise SimulationError(f"option 'scuff_depth' must be positive or None, got {v!r}")
+        check_options(self, positive=("impact_end", "impact_max", "t_max_step", "fall_height", "torso_limit",
+                                      "fine_zone", "orbit_spread", "orbit_period", "orbit_dq1"),
+                      nonneg=("impulse_window",), positive_or_none=("scuff_depth",))
         if isinstance(self.orbit_tail, bool) or not isinstance(self.orbit_tail, int) or self.orbit_tail < 1:
             raise SimulationError(f"option 'orbit_tail' must be a positive integer, got {self.orbit_tail!r}")
         if self.impact_torque not in IMPACT_TORQUES:
