@@ -1,4 +1,4 @@
-"""The fast ideal engine (scalar closed form on Fortran DOP853) against the solve_ivp reference."""
+"""The fast ideal engines (compiled kernel; scalar closed form on Fortran DOP853) against the solve_ivp reference."""
 
 import numpy as np
 import pytest
@@ -43,14 +43,29 @@ def test_scalar_law_equals_the_controller_torque(rng):
         np.testing.assert_allclose(law(*q, *dq), ctrl.torque(q, dq), rtol=1e-10, atol=1e-9)
 
 
-@pytest.fixture(scope="module", params=["default", "seed"])
-def both_runs(request):
-    g = default_gait() if request.param == "default" else seed_gait()
+FAST = ("compiled", "dop853")
+
+
+@pytest.fixture(scope="module")
+def reference_runs():
+    out = {}
+    for name in ("default", "seed"):
+        g = default_gait() if name == "default" else seed_gait()
+        model = ThreeLinkModel(g.params)
+        q0, dq0 = g.post_impact_state()
+        out[name] = (g, simulate_ideal(model, HZDController(model, g.vc), q0, dq0, 3, method="solve_ivp"))
+    return out
+
+
+@pytest.fixture(scope="module", params=[(gait, m) for gait in ("default", "seed") for m in FAST])
+def both_runs(request, reference_runs):
+    name, method = request.param
+    g, ref = reference_runs[name]
     model = ThreeLinkModel(g.params)
     q0, dq0 = g.post_impact_state()
-    runs = {m: simulate_ideal(model, HZDController(model, g.vc), q0, dq0, 3, method=m)
-            for m in ("dop853", "solve_ivp")}
-    return runs["dop853"], runs["solve_ivp"]
+    run = simulate_ideal(model, HZDController(model, g.vc), q0, dq0, 3, method=method)
+    assert run.info["method"] == method
+    return run, ref
 
 
 def test_same_per_step_figures_as_the_reference(both_runs):
@@ -75,11 +90,12 @@ def test_same_sampled_trajectory_as_the_reference(both_runs):
     np.testing.assert_allclose(fast.traj["dq"], ref.traj["dq"], atol=1e-7)
 
 
-def test_fixed_point_agrees_with_the_reference_map():
+@pytest.mark.parametrize("method", FAST)
+def test_fixed_point_agrees_with_the_reference_map(method):
     """The fast map's fixed point is the reference map's to 1e-9 (one reference Newton step moves it < 1e-9)."""
     g = default_gait()
     model = ThreeLinkModel(g.params)
-    fast = FullOrderMap(model, HZDController(model, g.vc))
+    fast = FullOrderMap(model, HZDController(model, g.vc), method=method)
     pr = fast.fixed_point(state_to_z(g.q_minus, g.dq_minus), tol=1e-12)
     ref = FullOrderMap(model, HZDController(model, g.vc), method="solve_ivp")
     F = ref(pr.z) - pr.z
@@ -117,13 +133,14 @@ def test_on_impact_is_called_after_every_impact():
         np.testing.assert_allclose(dqp, dq_exp, atol=1e-12)
 
 
-def test_mismatched_plant_runs_the_controller_model():
+@pytest.mark.parametrize("method", FAST)
+def test_mismatched_plant_runs_the_controller_model(method):
     """With a heavier plant than the controller's model the fast path still agrees with the reference (1e-8)."""
     g = default_gait()
     plant = ThreeLinkModel(WalkerParams(m_torso=11.0))
     ctrl = HZDController(ThreeLinkModel(g.params), g.vc)
     q0, dq0 = g.post_impact_state()
-    a = simulate_ideal(plant, ctrl, q0, dq0, 2, method="dop853")
+    a = simulate_ideal(plant, ctrl, q0, dq0, 2, method=method)
     b = simulate_ideal(plant, ctrl, q0, dq0, 2, method="solve_ivp")
     assert a.status == b.status and a.n_steps == b.n_steps
     for sa, sb in zip(a.steps, b.steps):
@@ -142,8 +159,9 @@ def test_plain_function_controller_gives_the_same_walk():
     np.testing.assert_allclose(a.steps[0].dq_minus, b.steps[0].dq_minus, atol=1e-9)
 
 
+@pytest.mark.parametrize("method", FAST)
 @pytest.mark.parametrize("speed", [0.4, 0.6])
-def test_off_manifold_start_gets_the_reference_status(speed):
+def test_off_manifold_start_gets_the_reference_status(speed, method):
     """Perturbed starts of library gaits end with the reference's status (fell / lost_contact) and message."""
     from walker_mj.gait.library import nearest_gait
 
@@ -152,6 +170,72 @@ def test_off_manifold_start_gets_the_reference_status(speed):
     q0, dq0 = g.post_impact_state()
     dq = dq0 + np.array([0.1, -0.3, 0.2])
     a, b = (simulate_ideal(model, HZDController(model, g.vc), q0, dq, 2, sample_dt=5e-3, method=m)
-            for m in ("dop853", "solve_ivp"))
+            for m in (method, "solve_ivp"))
     assert a.status == b.status != "ok"
     assert a.message.split(" at t=")[0] == b.message.split(" at t=")[0]
+
+
+def _pair(g, ctrl_kw=None, steps=3, **kw):
+    """The compiled and the solve_ivp run of gait g (same controller settings)."""
+    model = ThreeLinkModel(g.params)
+    q0, dq0 = g.post_impact_state()
+    ctrls = [HZDController(model, g.vc, **(ctrl_kw or {})) for _ in range(2)]
+    runs = [simulate_ideal(model, c, q0, dq0, steps, method=m, **kw) for c, m in zip(ctrls, ("compiled", "solve_ivp"))]
+    return runs, ctrls
+
+
+def test_compiled_kernel_saturates_like_the_controller():
+    """With a 25 N m motor limit the compiled walk equals the reference (1e-8) and peaks at the same demand (1e-6)."""
+    (a, b), (ca, cb) = _pair(default_gait(), {"torque_limit": 25.0})
+    assert a.status == b.status and a.n_steps == b.n_steps >= 1
+    for sa, sb in zip(a.steps, b.steps):
+        np.testing.assert_allclose(sa.dq_minus, sb.dq_minus, atol=1e-8)
+        assert sa.peak_motor_torque == pytest.approx(sb.peak_motor_torque, rel=1e-6)
+        assert sa.peak_motor_torque <= 25.0 + 1e-9
+    assert ca.n_saturated > 0 and cb.n_saturated > 0
+    assert ca.demand_peak == pytest.approx(cb.demand_peak, rel=1e-6) and ca.demand_peak > 25.0
+
+
+def test_compiled_kernel_rolls_arc_feet():
+    """With 2 cm arc feet the compiled walk equals the reference: touchdown 1e-9 s, pre-impact rates 1e-8."""
+    from pathlib import Path
+
+    from walker_mj.gait.gaitfile import Gait
+
+    g = Gait.load(Path(__file__).resolve().parents[1] / "reports" / "arc_feet" / "gaits" / "rho_20mm.json")
+    assert g.params.foot_radius == pytest.approx(0.02)
+    (a, b), _ = _pair(g, steps=2)
+    assert a.status == b.status == "ok"
+    for sa, sb in zip(a.steps, b.steps):
+        assert sa.t_touchdown == pytest.approx(sb.t_touchdown, abs=1e-9)
+        np.testing.assert_allclose(sa.dq_minus, sb.dq_minus, atol=1e-8)
+
+
+def test_compiled_kernel_reports_slip_like_the_reference():
+    """With friction 0.2 the compiled run stops lost_contact with the reference's slip message (to the time)."""
+    (a, b), _ = _pair(default_gait(), steps=2, mu=0.2)
+    assert a.status == b.status == "lost_contact"
+    assert a.message.split(" at t=")[0] == b.message.split(" at t=")[0]
+    ta, tb = (float(r.message.split(" at t=")[1].split(" s")[0]) for r in (a, b))
+    assert abs(ta - tb) <= 2e-3  # the reference checks its 1 ms samples, the kernel every accepted step
+
+
+def test_compiled_kernel_keeps_its_work_budget():
+    """A budget of 50 accepted steps ends the first step 'diverged' with the budget named, not a hang."""
+    g = default_gait()
+    model = ThreeLinkModel(g.params)
+    q0, dq0 = g.post_impact_state()
+    run = simulate_ideal(model, HZDController(model, g.vc), q0, dq0, 2, method="compiled", max_points=50)
+    assert run.status == "diverged" and run.n_steps == 0 and "more than 50 integrator steps" in run.message
+
+
+def test_auto_method_falls_back_for_other_controllers():
+    """'auto' runs a plain function on the Fortran path, and 'compiled' refuses it with the reason."""
+    g = default_gait()
+    model = ThreeLinkModel(g.params)
+    ctrl = HZDController(model, g.vc)
+    q0, dq0 = g.post_impact_state()
+    run = simulate_ideal(model, lambda q, dq: ctrl.torque(q, dq), q0, dq0, 1, rtol=1e-8, atol=1e-8)
+    assert run.status == "ok" and run.info["method"] == "dop853"
+    with pytest.raises(ValueError, match="HZD law only"):
+        simulate_ideal(model, lambda q, dq: ctrl.torque(q, dq), q0, dq0, 1, method="compiled")

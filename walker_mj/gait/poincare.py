@@ -78,11 +78,11 @@ class FullOrderMap:
         model: Plant model (also used by the controller).
         controller: The HZD controller.
         rtol, atol: Integrator tolerances of each step.
-        method: Ideal-engine method, "dop853" (fast) or "solve_ivp" (the reference).
+        method: Ideal-engine method (see :func:`~walker_mj.sim.ideal.simulate_ideal`; "auto" by default).
     """
 
     def __init__(self, model: ThreeLinkModel, controller: HZDController, rtol: float = 1e-11,
-                 atol: float = 1e-11, method: str = "dop853") -> None:
+                 atol: float = 1e-11, method: str = "auto") -> None:
         self.model = model
         self.controller = controller
         self.rtol = rtol

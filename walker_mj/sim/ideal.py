@@ -1,11 +1,15 @@
 """Ideal hybrid simulator: rigid single support, instantaneous inelastic impacts.
 
-Continuous phase: dx/dt = f(x) + g(x) u with the stance foot pinned.  The default
-method ("dop853") integrates the scalar closed form of the plant
-(:mod:`walker_mj.sim.scalar_plant`) under the controller's scalar law
-(``controller.scalar()``) with scipy's Fortran DOP853 and exact event location
-(:mod:`walker_mj.sim.phase_integrator`); "solve_ivp" is the reference (numpy
-right-hand side under ``scipy.integrate.solve_ivp``), kept to check the fast path.
+Continuous phase: dx/dt = f(x) + g(x) u with the stance foot pinned.  Methods:
+"compiled" runs the whole phase -- HZD law, plant closed form, DOP853 with event
+location -- in a numba kernel (:mod:`walker_mj.sim.compiled`, extra ``walker_mj[fast]``);
+"dop853" integrates the scalar closed form of the plant (:mod:`walker_mj.sim.scalar_plant`)
+under the controller's scalar law (``controller.scalar()``) with scipy's Fortran DOP853
+and exact event location (:mod:`walker_mj.sim.phase_integrator`), for any controller;
+"auto" (the default) is "compiled" where it can run (numba installed, an
+:class:`~walker_mj.control.hzd.HZDController`), else "dop853"; "solve_ivp" is the
+reference (numpy right-hand side under ``scipy.integrate.solve_ivp``), kept to check
+the fast paths.
 
 Impact: when the swing foot reaches the ground moving down while the guard is armed
 (swing foot at least :data:`~walker_mj.sim.records.ARM_DISTANCE` ahead of the stance
@@ -33,13 +37,14 @@ from scipy.integrate import solve_ivp
 from walker_mj.control.base import Controller
 from walker_mj.model.actuation import peak
 from walker_mj.model.three_link import ThreeLinkModel
+from walker_mj.sim import compiled
 from walker_mj.sim.phase_integrator import ClosedLoopRHS, Event, hermite_sample, integrate_phase
 from walker_mj.sim.records import ARM_DISTANCE, RunResult, StepRecord
 from walker_mj.sim.scalar_plant import ScalarPlant
 
 ControllerLike = Controller | Callable[[np.ndarray, np.ndarray], np.ndarray]
 
-METHODS = ("dop853", "solve_ivp")
+METHODS = ("auto", "compiled", "dop853", "solve_ivp")
 
 FALL_HIP = 0.5
 """The robot has fallen when the hip is below this fraction of the leg length."""
@@ -57,6 +62,22 @@ def scalar_law(controller: ControllerLike):
         u = controller(np.array([q1, q2, q3]), np.array([d1, d2, d3]))
         return float(u[0]), float(u[1])
     return law
+
+
+def resolve_method(method: str, controller) -> str:
+    """The method a run uses: "auto" becomes "compiled" where the kernel can run ``controller``, else "dop853".
+
+    Raises:
+        ValueError: for an unknown method, or "compiled" where the kernel cannot run (the reason).
+    """
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {', '.join(METHODS)}, got {method!r}")
+    why = compiled.why_not(controller) if method in ("auto", "compiled") else ""
+    if method == "compiled" and why:
+        raise ValueError(f"method 'compiled' cannot run here: {why}")
+    if method == "auto":
+        return "dop853" if why else "compiled"
+    return method
 
 
 def _events(plant: ScalarPlant) -> list[Event]:
@@ -87,15 +108,21 @@ def contact_check(plant: ScalarPlant, mu: float | None):
     return check
 
 
-def _step_fast(plant: ScalarPlant, rhs: ClosedLoopRHS, q0, dq0, t0, t_max, rtol, atol, mu, budget):
-    """One single-support phase on DOP853: (sampler, outcome, message, (t_e, x_e) or None, t_end)."""
+def _step_fast(plant: ScalarPlant, rhs: ClosedLoopRHS, q0, dq0, t0, t_max, rtol, atol, mu, budget,
+               kernel: "compiled.CompiledPhases | None" = None):
+    """One single-support phase on DOP853 (Fortran, or the compiled ``kernel``):
+    (sampler, outcome, message, (t_e, x_e) or None, t_end)."""
     r = plant.r
 
     def accept(name, y):
         return name != "touch" or plant.foot_ahead(y[0], y[1]) >= ARM_DISTANCE
 
-    ph = integrate_phase(rhs, np.concatenate([q0, dq0]), t0, t_max, rtol, atol, _events(plant), accept,
-                         contact_check(plant, mu), max_points=budget[0], wall_budget=budget[1])
+    y0 = np.concatenate([q0, dq0])
+    if kernel is not None:
+        ph = kernel.run(y0, t0, t_max, rtol, atol, mu, FALL_HIP * r, ARM_DISTANCE, max_points=budget[0])
+    else:
+        ph = integrate_phase(rhs, y0, t0, t_max, rtol, atol, _events(plant), accept, contact_check(plant, mu),
+                             max_points=budget[0], wall_budget=budget[1])
     sampler = lambda ts: hermite_sample(ph, ts)  # noqa: E731
     if ph.outcome == "event":
         if ph.event == "touch":
@@ -206,6 +233,7 @@ class _Context:
     sample_dt: float
     mu: float | None
     budget: tuple[int, float]
+    kernel: "compiled.CompiledPhases | None" = None
 
 
 def _phase(ctx: _Context, q, dq, t: float):
@@ -217,15 +245,18 @@ def _phase(ctx: _Context, q, dq, t: float):
             warnings.simplefilter("ignore")
             if ctx.ref is None:
                 sampler, outcome, msg, event, t_end = _step_fast(ctx.plant, ctx.rhs, q, dq, t, ctx.t_max, ctx.rtol,
-                                                                 ctx.atol, ctx.mu, ctx.budget)
+                                                                 ctx.atol, ctx.mu, ctx.budget, ctx.kernel)
             else:
                 sampler, outcome, msg, event, t_end = _step_reference(m, ctx.ref, q, dq, t, ctx.t_max, ctx.rtol,
                                                                       ctx.atol)
             dt = ctx.sample_dt
             ts = np.append(np.arange(np.ceil(t / dt) * dt, t_end, dt), t_end)
             xs = sampler(ts)
-            us = np.array([ctx.law(*x) for x in xs.tolist()]).reshape(-1, 2)
-            grf = m.stance_force(xs[:, :3], xs[:, 3:], m.accel(xs[:, :3], xs[:, 3:], us))
+            if ctx.kernel is not None:
+                us, grf = ctx.kernel.loads(xs)
+            else:
+                us = np.array([ctx.law(*x) for x in xs.tolist()]).reshape(-1, 2)
+                grf = m.stance_force(xs[:, :3], xs[:, 3:], m.accel(xs[:, :3], xs[:, 3:], us))
     except (np.linalg.LinAlgError, ValueError, FloatingPointError, ZeroDivisionError, OverflowError) as exc:
         return str(exc)
     if outcome != "diverged" and ctx.ref is not None:  # the reference checks the contact on its samples
@@ -254,24 +285,27 @@ def simulate_ideal(model: ThreeLinkModel, controller: ControllerLike, q0: np.nda
         progress: Optional callable(str), called once per completed step.
         mu: Friction coefficient of the stance foot and the impact (None: no slip limit,
             the pinned foot's assumption); lift-off (normal force <= 0) is always checked.
-        method: "dop853" (fast, default) or "solve_ivp" (the reference).
-        max_points: Work budget per step: most accepted integrator steps ("dop853"; a step of
-            the shipped gaits takes 350-420 at rtol 1e-9).
-        wall_budget: Wall-clock budget per step [s] ("dop853").
+        method: "auto" (default: "compiled" where it can run, else "dop853"), "compiled" (the numba
+            kernel; an error where it cannot run), "dop853" (Fortran DOP853, any controller) or
+            "solve_ivp" (the reference).
+        max_points: Work budget per step: most accepted integrator steps (a step of the
+            shipped gaits takes 350-420 at rtol 1e-9), and 40 law evaluations per allowed step.
+        wall_budget: Wall-clock budget per step [s] ("dop853"; the compiled kernel's work
+            budget bounds a step to well under a second).
 
     Returns:
         A :class:`RunResult` with per-step records and the sampled trajectory; status
         ``ok``, ``fell``, ``no_impact``, ``diverged`` or ``lost_contact``.
     """
-    if method not in METHODS:
-        raise ValueError(f"method must be one of {', '.join(METHODS)}, got {method!r}")
+    method = resolve_method(method, controller)
     q = np.asarray(q0, dtype=float).copy()
     dq = np.asarray(dq0, dtype=float).copy()
     law = scalar_law(controller)
     plant = ScalarPlant(model)
     ref = _reference_controller(model, controller) if method == "solve_ivp" else None
+    kernel = compiled.CompiledPhases(model, controller) if method == "compiled" else None
     ctx = _Context(model, plant, ClosedLoopRHS(plant, law), law, ref, t_max_step, rtol, atol, sample_dt, mu,
-                   (max_points, wall_budget))
+                   (max_points, wall_budget), kernel)
     t, foot_x, stance = 0.0, 0.0, 0
     steps: list[StepRecord] = []
     cols: dict[str, list] = {k: [] for k in ("t", "q", "dq", "u", "stance", "foot_x")}

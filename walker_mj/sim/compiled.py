@@ -1,0 +1,170 @@
+"""The compiled ideal engine's Python side: availability, packing, and phases as :class:`Phase` records.
+
+The kernel (:mod:`walker_mj.sim.kernel`, numba) runs a whole single-support phase:
+the HZD law of an :class:`~walker_mj.control.hzd.HZDController` (Bezier outputs,
+impact-aware correction, motor-basis saturation), the plant's closed form and
+DOP853 with event location, without returning to Python.  numba is the optional
+extra ``walker_mj[fast]``; without it, or for a controller the kernel does not
+know (any other :class:`~walker_mj.control.base.Controller`), the ideal engine
+uses the Fortran DOP853 path (:mod:`walker_mj.sim.phase_integrator`), which gives
+the same figures to the integration tolerance.
+
+The kernel enforces the work budgets (accepted steps and law evaluations of a
+phase, :data:`~walker_mj.sim.phase_integrator.EVALS_PER_STEP` per accepted step),
+which bound a phase to well under a second on any machine; it does not read a
+clock.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from walker_mj.control.hzd import HZDController
+from walker_mj.model.three_link import ThreeLinkModel
+from walker_mj.sim.phase_integrator import EVALS_PER_STEP, Phase
+
+EVENT_NAMES = ("touch", "fall", "reverse")
+
+_k = None  # the kernel module, imported on first use (numba's import takes about a second)
+_WHY = ""
+
+
+def _kernel():
+    """The kernel module, or None where numba is missing (the reason in ``_WHY``)."""
+    global _k, _WHY
+    if _k is None and not _WHY:
+        try:  # numba is optional (walker_mj[fast])
+            from walker_mj.sim import kernel
+        except ImportError as exc:
+            _WHY = f"numba is not installed ({exc}); install walker_mj[fast]"
+        else:
+            _k = kernel
+    return _k
+
+
+def available() -> bool:
+    """Whether the compiled kernel can be used (numba importable)."""
+    return _kernel() is not None
+
+
+def why_not(controller) -> str:
+    """'' when the kernel can run ``controller``, else the reason."""
+    if not isinstance(controller, HZDController):
+        return f"the compiled kernel runs the HZD law only, not {type(controller).__name__}"
+    for name in ("torque", "scalar", "constraint", "saturate"):
+        if getattr(type(controller), name) is not getattr(HZDController, name):
+            return f"{type(controller).__name__} overrides HZDController.{name}"
+    return _WHY if _kernel() is None else ""
+
+
+def plant_array(model: ThreeLinkModel) -> np.ndarray:
+    """The plant layout ``pp`` of :mod:`walker_mj.sim.kernel` for ``model``."""
+    P, p = model._P, [float(x) for x in model._p1]
+    g, rho, r = float(model.params.g), float(model.rho), float(model.params.r)
+    m = float(model.m_total)
+    return np.array([P[0, 0], P[1, 1], P[2, 2], P[0, 1], P[0, 2], P[1, 2], g * p[0], g * p[1], g * p[2],
+                     *p, m * g, rho, r - rho, m * rho, rho * p[0], rho * p[1], rho * p[2], r], dtype=float)
+
+
+def law_array(controller: HZDController) -> np.ndarray:
+    """The law layout ``lp`` of :mod:`walker_mj.sim.kernel` (correction slots unarmed)."""
+    model, vc = controller.model, controller.vc
+    P, p = model._P, [float(x) for x in model._p1]
+    g, rho = float(model.params.g), float(model.rho)
+    lim = math.inf if controller.torque_limit is None else float(controller.torque_limit)
+    return np.array([P[0, 0], P[1, 1], P[2, 2], P[0, 1], P[0, 2], P[1, 2], g * p[0], g * p[1], g * p[2],
+                     rho * p[0], rho * p[1], rho * p[2], float(model.m_total) * rho**2, rho,
+                     vc.q1_plus, 1.0 / vc.dtheta, controller.kp, controller.kd, lim,
+                     0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0], dtype=float)
+
+
+def bezier_array(controller: HZDController) -> np.ndarray:
+    """``bz``: the (6, n) Horner coefficients of b, db/ds, d2b/ds2 (highest power first, zero-padded)."""
+    c0, c1, c2 = controller.vc._poly
+    n = c0.shape[1]
+    out = np.zeros((6, n))
+    for k, c in enumerate((c0, c1, c2)):
+        out[2 * k:2 * k + 2, n - c.shape[1]:] = c[:, ::-1]
+    return out
+
+
+class CompiledPhases:
+    """Phases of one run of the ideal engine on the kernel: the plant ``model`` under ``controller``.
+
+    The controller's impact-aware correction is read at the start of every phase (the
+    engine arms it with ``on_impact`` before), and its saturation statistics are updated
+    after every phase, as the Python law updates them at every call.
+    """
+
+    def __init__(self, model: ThreeLinkModel, controller: HZDController) -> None:
+        why = why_not(controller)
+        if why:
+            raise ValueError(why)
+        self.controller = controller
+        self.pp = plant_array(model)
+        self.lp = law_array(controller)
+        self.bz = bezier_array(controller)
+        self.stats = np.zeros(3)
+
+    def _arm(self) -> None:
+        """Copy the controller's current correction into the law array."""
+        corr = self.controller.correction
+        if corr is None:
+            self.lp[19] = 0.0
+        else:
+            self.lp[19] = 1.0
+            self.lp[20:26] = corr.scalar_terms()
+
+    def _begin(self) -> None:
+        self._arm()
+        self.stats[:] = 0.0
+
+    def _end(self) -> None:
+        c = self.controller
+        c.n_saturated += int(self.stats[1])
+        if c.torque_limit is not None and self.stats[2] > c.demand_peak:
+            c.demand_peak = float(self.stats[2])
+
+    def run(self, y0, t0: float, t_max: float, rtol: float, atol: float, mu: float | None,
+            fall_height: float, arm: float, max_points: int = 4000) -> Phase:
+        """One phase from (t0, y0) (see :func:`walker_mj.sim.kernel.run_phase`) as a :class:`Phase`."""
+        rows = max_points + 2
+        T, Y, F, U = np.empty(rows), np.empty((rows, 6)), np.empty((rows, 6)), np.empty((rows, 2))
+        self._begin()
+        outcome, detail, n, value = _k.run_phase(
+            np.asarray(y0, dtype=float), float(t0), float(t_max), float(rtol), float(atol), self.lp, self.bz,
+            self.pp, math.inf if mu is None else float(mu), float(fall_height), float(arm), int(max_points),
+            float(EVALS_PER_STEP * max_points), T, Y, F, U, self.stats)
+        self._end()
+        kind, event = _describe(outcome, detail, value, T[n - 1], mu, max_points)
+        return Phase(t=T[:n].copy(), y=Y[:n].copy(), f=F[:n].copy(), u=U[:n].copy(), outcome=kind, event=event,
+                     t_end=float(T[n - 1]), y_end=Y[n - 1].copy())
+
+    def loads(self, xs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(torques (n, 2) [N m], stance ground force (n, 2) [N]) at sampled states xs (n, 6)."""
+        xs = np.ascontiguousarray(xs, dtype=float)
+        us, grf = np.empty((xs.shape[0], 2)), np.empty((xs.shape[0], 2))
+        self._begin()
+        _k.sample_loads(xs, self.lp, self.bz, self.pp, self.stats, us, grf)
+        self._end()
+        return us, grf
+
+
+def _describe(outcome: int, detail: int, value: float, t: float, mu: float | None, max_points: int):
+    """(Phase.outcome, Phase.event) of a kernel result, in the Fortran path's words."""
+    if outcome == _k.EVENT:
+        return "event", EVENT_NAMES[detail]
+    if outcome == _k.T_MAX:
+        return "t_max", ""
+    if outcome == _k.STOPPED:
+        if detail == _k.LIFT_OFF:
+            return "stopped", f"stance foot lifts off at t={t:.4f} s (normal force {value:.4g} N)"
+        return "stopped", f"stance foot slips at t={t:.4f} s (|Fx/Fy| = {value:.3g} > mu = {mu:g})"
+    return "failed", {
+        _k.NONFINITE: "non-finite state or rates",
+        _k.POINTS: f"more than {max_points} integrator steps in one step (work budget)",
+        _k.EVALS: f"{int(value)} right-hand-side evaluations without finishing the step (work budget)",
+        _k.SMALL_STEP: "step size became too small",
+    }[detail]

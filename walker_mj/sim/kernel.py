@@ -1,0 +1,427 @@
+"""Compiled (numba) single-support phase: HZD law, plant and DOP853 with event location in one loop.
+
+The same equations as :class:`~walker_mj.control.hzd_fast.FastHZD` (the law) and
+:class:`~walker_mj.sim.scalar_plant.ScalarPlant` (the plant), and the same
+integrator as ``scipy.integrate.solve_ivp(method="DOP853")`` (Hairer's 8(5,3)
+pair, its coefficients read from scipy, its error norm, step-size control and
+starting step), written as numba ``njit`` functions on flat float arrays so that
+the whole phase -- thousands of law and plant evaluations -- runs without Python.
+Only :mod:`walker_mj.sim.compiled` imports this module (numba is an optional extra).
+
+Layouts (built in one place, :mod:`walker_mj.sim.compiled`):
+
+* plant ``pp``: P00 P11 P22 P01 P02 P12 | g p0, g p1, g p2 | p0 p1 p2 | m g | rho, r - rho,
+  m rho | rho p0, rho p1, rho p2 | r  (SI units: kg m^2, N m, kg m, N, m);
+* law ``lp``: the controller model's P (6) | g p (3) | rho p (3) | m rho^2 | rho | q1+ | 1/dtheta |
+  kp | kd | motor limit (inf: none) | correction armed (0/1) | s0, 1/L, e2, e3, w2, w3;
+* ``bz``: (6, n) polynomial coefficients of b2, b3, db2/ds, db3/ds, d2b2/ds2, d2b3/ds2 in the
+  phase s, highest power first (Horner);
+* ``stats``: [law evaluations, evaluations with a clipped motor, largest motor demand (N m)].
+
+Phase outcomes (``run_phase``'s first return): :data:`EVENT`, :data:`T_MAX`, :data:`STOPPED`
+(the pinned foot cannot hold: detail 1 lift-off, 2 slip) or :data:`FAILED` (detail
+:data:`NONFINITE`, :data:`POINTS`, :data:`EVALS`, :data:`SMALL_STEP`).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+from scipy.integrate._ivp import dop853_coefficients as _dop
+
+EVENT, T_MAX, STOPPED, FAILED = 0, 1, 2, 3
+TOUCH, FALL, REVERSE = 0, 1, 2
+LIFT_OFF, SLIP = 1, 2
+NONFINITE, POINTS, EVALS, SMALL_STEP = 1, 2, 3, 4
+
+N_STAGES = _dop.N_STAGES
+A = np.ascontiguousarray(_dop.A[:N_STAGES, :N_STAGES], dtype=np.float64)
+B = np.ascontiguousarray(_dop.B, dtype=np.float64)
+C = np.ascontiguousarray(_dop.C[:N_STAGES], dtype=np.float64)
+E3 = np.ascontiguousarray(_dop.E3, dtype=np.float64)
+E5 = np.ascontiguousarray(_dop.E5, dtype=np.float64)
+ERROR_EXPONENT = -1.0 / 8.0  # DOP853's error estimator is of order 7
+SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
+
+_JIT = dict(cache=True, nogil=True, error_model="numpy")
+
+
+@njit(**_JIT)
+def _constraint(s, lp, bz):
+    """b, db/ds, d2b/ds2 of both outputs at phase s, with the impact-aware correction when armed."""
+    b0 = b1 = db0 = db1 = dd0 = dd1 = 0.0
+    for j in range(bz.shape[1]):
+        b0 = b0 * s + bz[0, j]
+        b1 = b1 * s + bz[1, j]
+        db0 = db0 * s + bz[2, j]
+        db1 = db1 * s + bz[3, j]
+        dd0 = dd0 * s + bz[4, j]
+        dd1 = dd1 * s + bz[5, j]
+    if lp[19] != 0.0:
+        s0, invL, e0, e1, w0, w1 = lp[20], lp[21], lp[22], lp[23], lp[24], lp[25]
+        x = (s - s0) * invL
+        if x <= 0.0:
+            b0 += e0 + w0 * x
+            b1 += e1 + w1 * x
+            db0 += w0 * invL
+            db1 += w1 * invL
+        elif x < 1.0:
+            x2 = x * x
+            h00, h10 = 2.0 * x2 * x - 3.0 * x2 + 1.0, x2 * x - 2.0 * x2 + x
+            d00, d10 = (6.0 * x2 - 6.0 * x) * invL, (3.0 * x2 - 4.0 * x + 1.0) * invL
+            i2 = invL * invL
+            e00, e10 = (12.0 * x - 6.0) * i2, (6.0 * x - 4.0) * i2
+            b0 += e0 * h00 + w0 * h10
+            b1 += e1 * h00 + w1 * h10
+            db0 += e0 * d00 + w0 * d10
+            db1 += e1 * d00 + w1 * d10
+            dd0 += e0 * e00 + w0 * e10
+            dd1 += e1 * e00 + w1 * e10
+    return b0, b1, db0, db1, dd0, dd1
+
+
+@njit(**_JIT)
+def _mass_and_bias(q1, q2, q3, d1, d2, d3, P, gp, pr, mrho2):
+    """D (six entries D00 D01 D02 D11 D12 D22) and H of the rolling-foot model in seed coordinates."""
+    p0, p1, p2 = q1, q1 + q2, q1 + q3
+    w0s, w1s, w2s = d1 * d1, (d1 + d2) * (d1 + d2), (d1 + d3) * (d1 + d3)
+    c01, c02, c12 = math.cos(p0 - p1), math.cos(p0 - p2), math.cos(p1 - p2)
+    s01, s02, s12 = math.sin(p0 - p1), math.sin(p0 - p2), math.sin(p1 - p2)
+    X01, X02, X12 = P[3] * c01, P[4] * c02, P[5] * c12
+    sp0, sp1, sp2 = math.sin(p0), math.sin(p1), math.sin(p2)
+    h0 = P[3] * s01 * w1s + P[4] * s02 * w2s - gp[0] * sp0
+    h1 = -P[3] * s01 * w0s + P[5] * s12 * w2s - gp[1] * sp1
+    h2 = -P[4] * s02 * w0s - P[5] * s12 * w1s - gp[2] * sp2
+    D00 = P[0] + P[1] + P[2] + 2.0 * (X01 + X02 + X12)
+    D01 = X01 + P[1] + X12
+    D02 = X02 + X12 + P[2]
+    H0 = h0 + h1 + h2
+    if mrho2 != 0.0:
+        v0, v1, v2 = pr[0] * math.cos(p0), pr[1] * math.cos(p1), pr[2] * math.cos(p2)
+        D00 += 2.0 * (v0 + v1 + v2) + mrho2
+        D01 += v1
+        D02 += v2
+        H0 -= pr[0] * sp0 * w0s + pr[1] * sp1 * w1s + pr[2] * sp2 * w2s
+    return D00, D01, D02, P[1], X12, P[2], H0, h1, h2
+
+
+@njit(**_JIT)
+def _cofactors(D00, D01, D02, D11, D12, D22):
+    """Adjugate entries and 1/det of the symmetric 3x3 D."""
+    A00 = D11 * D22 - D12 * D12
+    A01 = D02 * D12 - D01 * D22
+    A02 = D01 * D12 - D02 * D11
+    A11 = D00 * D22 - D02 * D02
+    A12 = D01 * D02 - D00 * D12
+    A22 = D00 * D11 - D01 * D01
+    return A00, A01, A02, A11, A12, A22, 1.0 / (D00 * A00 + D01 * A01 + D02 * A02)
+
+
+@njit(**_JIT)
+def law(q1, q2, q3, d1, d2, d3, lp, bz, stats):
+    """Seed-basis torques (u2, u3) [N m] of the HZD law (FastHZD.torque), counting into ``stats``."""
+    k = lp[15]
+    b0, b1, db0, db1, dd0, dd1 = _constraint((q1 - lp[14]) * k, lp, bz)
+    db0, db1, dd0, dd1 = db0 * k, db1 * k, dd0 * k * k, dd1 * k * k
+    D00, D01, D02, D11, D12, D22, H0, H1, H2 = _mass_and_bias(q1, q2, q3, d1, d2, d3, lp[0:6], lp[6:9],
+                                                              lp[9:12], lp[12])
+    A00, A01, A02, A11, A12, A22, inv = _cofactors(D00, D01, D02, D11, D12, D22)
+    f0 = -(A00 * H0 + A01 * H1 + A02 * H2) * inv
+    f1 = -(A01 * H0 + A11 * H1 + A12 * H2) * inv
+    f2 = -(A02 * H0 + A12 * H1 + A22 * H2) * inv
+    d1s = d1 * d1
+    lf0 = -db0 * f0 + f1 - dd0 * d1s
+    lf1 = -db1 * f0 + f2 - dd1 * d1s
+    L00 = (-db0 * A01 + A11) * inv
+    L01 = (-db0 * A02 + A12) * inv
+    L10 = (-db1 * A01 + A12) * inv
+    L11 = (-db1 * A02 + A22) * inv
+    r0 = -lp[16] * (q2 - b0) - lp[17] * (d2 - db0 * d1) - lf0
+    r1 = -lp[16] * (q3 - b1) - lp[17] * (d3 - db1 * d1) - lf1
+    ldet = L00 * L11 - L01 * L10
+    u2 = (L11 * r0 - L01 * r1) / ldet
+    u3 = (L00 * r1 - L10 * r0) / ldet
+    stats[0] += 1.0
+    lim = lp[18]
+    if lim < math.inf:
+        ts, tw = -(u2 + u3), u2
+        demand = max(abs(ts), abs(tw))
+        if demand > stats[2]:
+            stats[2] = demand
+        if demand > lim:
+            stats[1] += 1.0
+            ts = min(max(ts, -lim), lim)
+            tw = min(max(tw, -lim), lim)
+            u2, u3 = tw, -(ts + tw)
+    return u2, u3
+
+
+@njit(**_JIT)
+def accel(q1, q2, q3, d1, d2, d3, u2, u3, pp):
+    """ddq = D^-1 (B u - H) [rad/s^2] of the plant (ScalarPlant.accel)."""
+    D00, D01, D02, D11, D12, D22, H0, H1, H2 = _mass_and_bias(q1, q2, q3, d1, d2, d3, pp[0:6], pp[6:9],
+                                                              pp[16:19], pp[15] * pp[13])
+    A00, A01, A02, A11, A12, A22, inv = _cofactors(D00, D01, D02, D11, D12, D22)
+    b0, b1, b2 = -H0, u2 - H1, u3 - H2
+    return ((A00 * b0 + A01 * b1 + A02 * b2) * inv, (A01 * b0 + A11 * b1 + A12 * b2) * inv,
+            (A02 * b0 + A12 * b1 + A22 * b2) * inv)
+
+
+@njit(**_JIT)
+def stance_force(y, f, pp):
+    """Ground force (Fx, Fy) [N] the pinned stance foot needs at state y with derivative f."""
+    fx, fy = 0.0, pp[12]
+    for k in range(3):
+        ph, w, a = y[0], y[3], f[3]
+        if k > 0:  # swing leg and torso: absolute angle, rate and acceleration
+            ph, w, a = ph + y[k], w + y[3 + k], a + f[3 + k]
+        c, s = math.cos(ph), math.sin(ph)
+        fx += pp[9 + k] * (-c * a + s * w * w)
+        fy += pp[9 + k] * (-s * a - c * w * w)
+    return fx - pp[15] * f[3], fy  # the rolling offset's acceleration (-rho ddq1, 0)
+
+
+@njit(**_JIT)
+def rhs(y, out, lp, bz, pp, stats):
+    """out = (dq, ddq) of the closed loop at y; returns the torques (u2, u3) [N m]."""
+    u2, u3 = law(y[0], y[1], y[2], y[3], y[4], y[5], lp, bz, stats)
+    a1, a2, a3 = accel(y[0], y[1], y[2], y[3], y[4], y[5], u2, u3, pp)
+    out[0], out[1], out[2], out[3], out[4], out[5] = y[3], y[4], y[5], a1, a2, a3
+    return u2, u3
+
+
+@njit(**_JIT)
+def _event_values(y, f, pp, fall_height, out):
+    """out = (g, dg/dt) of touch (swing foot height), fall (hip height - limit), reverse (dq1)."""
+    rc = pp[14]
+    out[0] = rc * (math.cos(y[0]) - math.cos(y[0] + y[1]))
+    out[1] = rc * (-math.sin(y[0]) * y[3] + math.sin(y[0] + y[1]) * (y[3] + y[4]))
+    out[2] = pp[13] + rc * math.cos(y[0]) - fall_height
+    out[3] = -pp[19] * math.sin(y[0]) * y[3]
+    out[4], out[5] = y[3], f[3]
+
+
+@njit(**_JIT)
+def _rk_step(y, f, h, K, ynew, fnew, tmp, lp, bz, pp, stats):
+    """One DOP853 step of size h from (y, f): ynew, fnew, stages in K; returns (u2, u3) at ynew."""
+    K[0, :] = f
+    for s in range(1, N_STAGES):
+        for i in range(6):
+            acc = 0.0
+            for j in range(s):
+                acc += A[s, j] * K[j, i]
+            tmp[i] = y[i] + h * acc
+        rhs(tmp, K[s], lp, bz, pp, stats)
+    for i in range(6):
+        acc = 0.0
+        for j in range(N_STAGES):
+            acc += B[j] * K[j, i]
+        ynew[i] = y[i] + h * acc
+    u2, u3 = rhs(ynew, fnew, lp, bz, pp, stats)
+    K[N_STAGES, :] = fnew
+    return u2, u3
+
+
+@njit(**_JIT)
+def _error_norm(K, h, y, ynew, rtol, atol):
+    """DOP853's error norm (solve_ivp's ``_estimate_error_norm``)."""
+    e5, e3 = 0.0, 0.0
+    for i in range(6):
+        sc = atol + max(abs(y[i]), abs(ynew[i])) * rtol
+        a5, a3 = 0.0, 0.0
+        for j in range(N_STAGES + 1):
+            a5 += E5[j] * K[j, i]
+            a3 += E3[j] * K[j, i]
+        e5 += (a5 / sc) ** 2
+        e3 += (a3 / sc) ** 2
+    if e5 == 0.0 and e3 == 0.0:
+        return 0.0
+    return abs(h) * e5 / math.sqrt((e5 + 0.01 * e3) * 6.0)
+
+
+@njit(**_JIT)
+def _initial_step(y, f, span, rtol, atol, lp, bz, pp, stats):
+    """Hairer's starting step (solve_ivp's ``select_initial_step``, order 7) [s]."""
+    d0 = d1 = 0.0
+    for i in range(6):
+        sc = atol + abs(y[i]) * rtol
+        d0 += (y[i] / sc) ** 2
+        d1 += (f[i] / sc) ** 2
+    d0, d1 = math.sqrt(d0 / 6.0), math.sqrt(d1 / 6.0)
+    h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
+    h0 = min(h0, span)
+    y1 = y + h0 * f
+    f1 = np.empty(6)
+    rhs(y1, f1, lp, bz, pp, stats)
+    d2 = 0.0
+    for i in range(6):
+        d2 += ((f1[i] - f[i]) / (atol + abs(y[i]) * rtol)) ** 2
+    d2 = math.sqrt(d2 / 6.0) / h0
+    h1 = max(1e-6, h0 * 1e-3) if (d1 <= 1e-15 and d2 <= 1e-15) else (0.01 / max(d1, d2)) ** 0.125
+    return min(100.0 * h0, h1, span)
+
+
+@njit(**_JIT)
+def _hermite_root(g0, d0, g1, d1, h):
+    """Fraction tau in [0, 1] where the cubic Hermite of g (values g0, g1, rates d0, d1, span h) vanishes."""
+    tau = g0 / (g0 - g1) if g0 != g1 else 0.5
+    for _ in range(10):
+        t2 = tau * tau
+        t3 = t2 * tau
+        val = g0 * (2 * t3 - 3 * t2 + 1) + h * d0 * (t3 - 2 * t2 + tau) + g1 * (3 * t2 - 2 * t3) + h * d1 * (t3 - t2)
+        der = 6 * (g1 - g0) * (tau - t2) + h * d0 * (3 * t2 - 4 * tau + 1) + h * d1 * (3 * t2 - 2 * tau)
+        if der == 0.0:
+            break
+        new = min(max(tau - val / der, 0.0), 1.0)
+        if abs(new - tau) < 1e-15:
+            return new
+        tau = new
+    return tau
+
+
+@njit(**_JIT)
+def _locate(ev, t0, y0, f0, t1, g0, d0, g1, d1, ye, fe, K, tmp, lp, bz, pp, stats, fall_height):
+    """Time of event ev's zero in [t0, t1]: Hermite guess, then Newton on the state integrated from t0
+    (one DOP853 step, shorter than the accepted one); ye, fe hold the state there."""
+    te = t0 + _hermite_root(g0, d0, g1, d1, t1 - t0) * (t1 - t0)
+    vals = np.empty(6)
+    for _ in range(5):
+        _rk_step(y0, f0, te - t0, K, ye, fe, tmp, lp, bz, pp, stats)
+        _event_values(ye, fe, pp, fall_height, vals)
+        g, dg = vals[2 * ev], vals[2 * ev + 1]
+        if dg == 0.0 or not math.isfinite(g):
+            return te
+        new = min(max(te - g / dg, t0), t1)
+        if abs(new - te) <= 1e-14 * max(1.0, abs(te)):
+            return te
+        te = new
+    _rk_step(y0, f0, te - t0, K, ye, fe, tmp, lp, bz, pp, stats)
+    return te
+
+
+@njit(**_JIT)
+def _crossed(ev, a, b):
+    """Whether event ev's value went from a to b across zero in its direction (touch, fall: down; reverse: up)."""
+    if ev == REVERSE:
+        return a < 0.0 <= b
+    return a > 0.0 >= b
+
+
+@njit(**_JIT)
+def _contact(y, f, pp, mu):
+    """0 when the pinned foot holds at (y, f), else LIFT_OFF or SLIP; and the value that tells (Fy or |Fx/Fy|)."""
+    fx, fy = stance_force(y, f, pp)
+    if not fy > 0.0:
+        return LIFT_OFF, fy
+    if abs(fx) > mu * fy:
+        return SLIP, abs(fx) / fy
+    return 0, 0.0
+
+
+@njit(**_JIT)
+def _first_event(n, T, Y, F, gprev, gnew, K, tmp, ye, fe, lp, bz, pp, stats, fall_height, arm):
+    """(event, t) of the earliest accepted crossing in the last bracket [T[n-2], T[n-1]], or (-1, 0)."""
+    best, t_best = -1, math.inf
+    yb, fb = np.empty(6), np.empty(6)
+    for ev in range(3):
+        if not _crossed(ev, gprev[2 * ev], gnew[2 * ev]):
+            continue
+        te = _locate(ev, T[n - 2], Y[n - 2], F[n - 2], T[n - 1], gprev[2 * ev], gprev[2 * ev + 1],
+                     gnew[2 * ev], gnew[2 * ev + 1], yb, fb, K, tmp, lp, bz, pp, stats, fall_height)
+        if ev == TOUCH:
+            ahead = pp[14] * (math.sin(yb[0] + yb[1]) - math.sin(yb[0])) - pp[13] * yb[0]
+            if ahead < arm:
+                continue  # touch before the guard is armed (mid-stance pass)
+        if te < t_best:
+            best, t_best = ev, te
+            ye[:] = yb
+            fe[:] = fb
+    return best, t_best
+
+
+@njit(**_JIT)
+def _store(n, t, y, f, u2, u3, T, Y, F, U):
+    """Row n of the recorded phase."""
+    T[n] = t
+    Y[n, :] = y
+    F[n, :] = f
+    U[n, 0], U[n, 1] = u2, u3
+
+
+@njit(**_JIT)
+def run_phase(y0, t0, t_max, rtol, atol, lp, bz, pp, mu, fall_height, arm, max_points, max_evals,
+              T, Y, F, U, stats):
+    """Integrate one single-support phase from (t0, y0) until an armed touch, a fall, the stance leg
+    reversing, a contact violation, a budget, or t0 + t_max.
+
+    Accepted points go to T (s), Y (q, dq), F (dq, ddq), U (u2, u3), each with room for
+    max_points + 2 rows; an event point is the last row.  Returns (outcome, detail, n, value):
+    detail is the event (TOUCH, FALL, REVERSE), the contact violation or the failure; value the
+    violating force or ratio.
+    """
+    K = np.empty((N_STAGES + 1, 6))
+    tmp, ynew, fnew = np.empty(6), np.empty(6), np.empty(6)
+    gprev, gnew = np.empty(6), np.empty(6)
+    y, f = y0.copy(), np.empty(6)
+    u2, u3 = rhs(y, f, lp, bz, pp, stats)
+    t, t_end = t0, t0 + t_max
+    _store(0, t, y, f, u2, u3, T, Y, F, U)
+    _event_values(y, f, pp, fall_height, gprev)
+    n = 1
+    code, value = _contact(y, f, pp, mu)
+    if code:
+        return STOPPED, code, n, value
+    h_abs = _initial_step(y, f, t_max, rtol, atol, lp, bz, pp, stats)
+    rejected = False
+    while True:
+        if stats[0] >= max_evals:
+            return FAILED, EVALS, n, stats[0]
+        min_step = 10.0 * abs(np.nextafter(t, math.inf) - t)
+        if h_abs < min_step:
+            return FAILED, SMALL_STEP, n, h_abs
+        t_new = min(t + h_abs, t_end)
+        h = t_new - t
+        u2, u3 = _rk_step(y, f, h, K, ynew, fnew, tmp, lp, bz, pp, stats)
+        err = _error_norm(K, h, y, ynew, rtol, atol)
+        if not math.isfinite(err):
+            return FAILED, NONFINITE, n, err
+        if err >= 1.0:
+            h_abs *= max(MIN_FACTOR, SAFETY * err ** ERROR_EXPONENT)
+            rejected = True
+            continue
+        factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * err ** ERROR_EXPONENT)
+        h_abs *= min(1.0, factor) if rejected else factor
+        rejected = False
+        t = t_new
+        y[:] = ynew
+        f[:] = fnew
+        _store(n, t, y, f, u2, u3, T, Y, F, U)
+        n += 1
+        _event_values(y, f, pp, fall_height, gnew)
+        ev, te = _first_event(n, T, Y, F, gprev, gnew, K, tmp, ynew, fnew, lp, bz, pp, stats, fall_height, arm)
+        if ev >= 0:
+            n -= 1  # the event point replaces the accepted point past it
+            u2, u3 = law(ynew[0], ynew[1], ynew[2], ynew[3], ynew[4], ynew[5], lp, bz, stats)
+            _store(n, te, ynew, fnew, u2, u3, T, Y, F, U)
+            return EVENT, ev, n + 1, te
+        gprev[:] = gnew
+        code, value = _contact(y, f, pp, mu)
+        if code:
+            return STOPPED, code, n, value
+        if n > max_points:
+            return FAILED, POINTS, n, float(max_points)
+        if t >= t_end:
+            return T_MAX, 0, n, t
+
+
+@njit(**_JIT)
+def sample_loads(xs, lp, bz, pp, stats, us, grf):
+    """Torques us (n, 2) [N m] and stance-foot ground force grf (n, 2) [N] at sampled states xs (n, 6)."""
+    f = np.empty(6)
+    for i in range(xs.shape[0]):
+        y = xs[i]
+        u2, u3 = rhs(y, f, lp, bz, pp, stats)
+        us[i, 0], us[i, 1] = u2, u3
+        grf[i, 0], grf[i, 1] = stance_force(y, f, pp)
