@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Seconds per walking step: ideal engine (fast and solve_ivp reference) next to MuJoCo in the loop.
+"""Seconds per walking step: ideal engine (compiled, Fortran, solve_ivp reference) next to MuJoCo in the loop.
 
 All runs walk the default gait from its post-impact state in this one process, each
 the best of ``--repeat`` repetitions taken round-robin across the runs (the machine
@@ -120,30 +120,46 @@ def main(argv: list[str] | None = None) -> int:
         opt = MujocoOptions()
         return lambda: run_mujoco(walker, HZDController(ThreeLinkModel(gait.params), gait.vc), q0, dq0, n, opt)
 
-    ideal(method="dop853")()  # warm-up: imports, caches
-    rows = _interleaved([("ideal, DOP853 Fortran + scalar closed form (new)", ideal("dop853")),
+    from walker_mj.sim import compiled
+
+    if not compiled.available():
+        print(f"bench_ideal: error: the compiled kernel is not available: {compiled.unavailable()}", file=sys.stderr)
+        return 2
+    t_jit = time.perf_counter()
+    ideal(method="compiled")()  # warm-up: imports, numba's compile or its cache
+    t_jit = time.perf_counter() - t_jit
+    ideal(method="dop853")()
+    rows = _interleaved([("ideal, compiled kernel (numba; new)", ideal("compiled")),
+                         ("ideal, DOP853 Fortran + scalar closed form", ideal("dop853")),
                          ("ideal, solve_ivp DOP853 + numpy (reference)", ideal("solve_ivp")),
                          ("MuJoCo in the loop, 0.2 ms (matched contact)", mujoco(None, 1e-3)),
                          ("MuJoCo in the loop, 2 ms (MuJoCo's default)", mujoco(0.002, 0.002))], args.repeat)
     per, cpu = {}, {}
+    print(f"first compiled run (numba compile, or load of its cache): {t_jit:.2f} s")
     print(f"\n{'run':<52} {'status':>7} {'steps':>5} {'wall s/step':>11} {'CPU s/step':>10}")
     for name, sec, csec, run in rows:
         per[name], cpu[name] = sec / max(run.n_steps, 1), csec / max(run.n_steps, 1)
         print(f"{name:<52} {run.status:>7} {run.n_steps:>5} {per[name]:11.4f} {cpu[name]:10.4f}")
-    new, ref, mj02, mj2 = (per[r[0]] for r in rows)
-    cnew, cref, cmj02, cmj2 = (cpu[r[0]] for r in rows)
+    new, fort, ref, mj02, mj2 = (per[r[0]] for r in rows)
+    cnew, cfort, cref, cmj02, cmj2 = (cpu[r[0]] for r in rows)
     print("\nratios (same run; wall, CPU):")
-    print(f"  solve_ivp reference / new ideal        {ref / new:6.2f}x {cref / cnew:6.2f}x")
-    print(f"  MuJoCo 0.2 ms / new ideal              {mj02 / new:6.2f}x {cmj02 / cnew:6.2f}x   (target >= 5)")
-    print(f"  MuJoCo 2 ms / new ideal                {mj2 / new:6.2f}x {cmj2 / cnew:6.2f}x")
+    print(f"  solve_ivp reference / compiled         {ref / new:6.2f}x {cref / cnew:6.2f}x")
+    print(f"  Fortran DOP853 path / compiled         {fort / new:6.2f}x {cfort / cnew:6.2f}x")
+    print(f"  MuJoCo 0.2 ms / compiled               {mj02 / new:6.2f}x {cmj02 / cnew:6.2f}x   (target >= 5)")
+    print(f"  MuJoCo 2 ms / compiled                 {mj2 / new:6.2f}x {cmj2 / cnew:6.2f}x")
+    print(f"  MuJoCo 0.2 ms / Fortran DOP853 path    {mj02 / fort:6.2f}x {cmj02 / cfort:6.2f}x")
     print(f"  MuJoCo 0.2 ms / solve_ivp reference    {mj02 / ref:6.2f}x {cmj02 / cref:6.2f}x")
+    a, b = ideal("compiled")(), ideal("solve_ivp")()
+    dz = max(max(abs(x - y) for x, y in zip(sa.q_minus + sa.dq_minus, sb.q_minus + sb.dq_minus))
+             for sa, sb in zip(a.steps, b.steps))
+    print(f"  compiled against solve_ivp, {n} steps: largest pre-impact state difference {dz:.1e}")
     counted = _counted(HZDController(model, gait.vc))
-    simulate_ideal(model, counted, q0, dq0, 1)
+    simulate_ideal(model, counted, q0, dq0, 1, method="dop853")
     law, plant = scalar_law(HZDController(model, gait.vc)), ScalarPlant(model)
     state = [float(v) for v in (*q0, *dq0)]  # the engine calls the law on Python floats
     t_law = _per_call(lambda: law(*state))
     t_plant = _per_call(lambda: plant.accel(*state, 1.0, 2.0))
-    print(f"  control-law evaluations in one step of the new engine (integration and 1 ms samples): {counted.n}; "
+    print(f"  control-law evaluations in one step of the Fortran path (integration and 1 ms samples): {counted.n}; "
           f"one law call {1e6 * t_law:.1f} us CPU, one plant call {1e6 * t_plant:.1f} us CPU "
           f"(law x calls = {1e3 * t_law * counted.n:.0f} ms CPU per step)")
     if not args.no_poincare:

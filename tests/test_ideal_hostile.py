@@ -115,18 +115,20 @@ def test_friction_coefficient_is_acted_on(setup):
     assert _walk(setup, q0, dq0, n=2, mu=1.1 * need).status == "ok"
 
 
-def test_work_budget_ends_the_step_diverged(setup):
+@pytest.mark.parametrize("method", ["compiled", "dop853"])
+def test_work_budget_ends_the_step_diverged(setup, method):
     """A step that needs more accepted integrator steps than its budget ends diverged, naming the budget."""
     g, _ = setup
-    run = _walk(setup, *g.post_impact_state(), n=1, max_points=20)
+    run = _walk(setup, *g.post_impact_state(), n=1, max_points=20, method=method)
     assert run.status == "diverged" and "work budget" in run.message
 
 
 def test_wall_clock_budget_ends_the_step_diverged(setup):
-    """A step past its wall-clock budget ends diverged within a fraction of a second of it."""
+    """A step of the Fortran path past its wall-clock budget ends diverged within a fraction of a second of it."""
     g, _ = setup
     t0 = time.perf_counter()
-    run = _walk(setup, *g.post_impact_state(), n=1, wall_budget=0.02)
+    # the compiled kernel reads no clock (its work budget bounds it); a 1-step walk there takes ~3 ms
+    run = _walk(setup, *g.post_impact_state(), n=1, wall_budget=0.02, method="dop853")
     assert run.status == "diverged" and "wall-clock" in run.message
     assert time.perf_counter() - t0 < 2.0
 

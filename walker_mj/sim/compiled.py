@@ -49,6 +49,11 @@ def available() -> bool:
     return _kernel() is not None
 
 
+def unavailable() -> str:
+    """'' where the kernel imports, else why it does not."""
+    return "" if _kernel() is not None else _WHY
+
+
 def why_not(controller) -> str:
     """'' when the kernel can run ``controller``, else the reason."""
     if not isinstance(controller, HZDController):

@@ -269,7 +269,7 @@ def _phase(ctx: _Context, q, dq, t: float):
 def simulate_ideal(model: ThreeLinkModel, controller: ControllerLike, q0: np.ndarray, dq0: np.ndarray,
                    n_steps: int, t_max_step: float = 2.0, rtol: float = 1e-9, atol: float = 1e-9,
                    sample_dt: float = 1e-3, progress: Callable[[str], None] | None = None, *,
-                   mu: float | None = None, method: str = "dop853", max_points: int = 4000,
+                   mu: float | None = None, method: str = "auto", max_points: int = 4000,
                    wall_budget: float = 10.0) -> RunResult:
     """Walk ``n_steps`` steps of the ideal hybrid model under ``controller``.
 

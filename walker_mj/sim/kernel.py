@@ -342,6 +342,15 @@ def _first_event(n, T, Y, F, gprev, gnew, K, tmp, ye, fe, lp, bz, pp, stats, fal
 
 
 @njit(**_JIT)
+def _finite(y, f):
+    """Whether the state and its derivative are finite."""
+    for i in range(6):
+        if not (math.isfinite(y[i]) and math.isfinite(f[i])):
+            return False
+    return True
+
+
+@njit(**_JIT)
 def _store(n, t, y, f, u2, u3, T, Y, F, U):
     """Row n of the recorded phase."""
     T[n] = t
@@ -370,6 +379,8 @@ def run_phase(y0, t0, t_max, rtol, atol, lp, bz, pp, mu, fall_height, arm, max_p
     _store(0, t, y, f, u2, u3, T, Y, F, U)
     _event_values(y, f, pp, fall_height, gprev)
     n = 1
+    if not _finite(y, f):
+        return FAILED, NONFINITE, n, 0.0
     code, value = _contact(y, f, pp, mu)
     if code:
         return STOPPED, code, n, value
@@ -407,6 +418,8 @@ def run_phase(y0, t0, t_max, rtol, atol, lp, bz, pp, mu, fall_height, arm, max_p
             _store(n, te, ynew, fnew, u2, u3, T, Y, F, U)
             return EVENT, ev, n + 1, te
         gprev[:] = gnew
+        if not _finite(y, f):
+            return FAILED, NONFINITE, n, 0.0
         code, value = _contact(y, f, pp, mu)
         if code:
             return STOPPED, code, n, value
