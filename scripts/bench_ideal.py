@@ -20,6 +20,8 @@ for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ[_v] = "1"
 
 import argparse  # noqa: E402
+
+import numpy as np  # noqa: E402
 import math  # noqa: E402
 import sys  # noqa: E402
 import time  # noqa: E402
@@ -168,6 +170,21 @@ def main(argv: list[str] | None = None) -> int:
         print(f"\nfull-order Poincare fixed point + eigenvalues: {tp:.2f} s wall, {cp:.2f} s CPU (|lambda|max "
               f"{pr.spectral_radius:.4f}, {pr.iterations} Newton iterations); one 10-step ideal run: {t10:.2f} s "
               f"wall, {c10:.2f} s CPU; ratio {tp / t10:.1f} wall, {cp / c10:.1f} CPU (target <= 10)")
+        from walker_mj.gait.poincare import FullOrderMap, state_to_z
+
+        z = state_to_z(gait.q_minus, gait.dq_minus)
+        jac = {}
+        for label, meth, batched in (("batched, one compiled call", "compiled", True),
+                                     ("compiled, one simulate_ideal per step", "compiled", False),
+                                     ("Fortran DOP853, one simulate_ideal per step", "dop853", False)):
+            fm = FullOrderMap(model, HZDController(model, gait.vc), method=meth)
+            fn = (lambda: fm.jacobian(z)) if batched else (lambda: [fm(z + e) for e in 1e-6 * np.vstack(
+                [np.eye(5), -np.eye(5)])])
+            jac[label] = _best(fn, args.repeat)[0]
+        base = jac["batched, one compiled call"]
+        print("finite-difference Poincare Jacobian (10 perturbed steps):")
+        for label, sec in jac.items():
+            print(f"  {label:<46} {sec:7.4f} s  ({sec / base:5.2f}x the batched call)")
     if args.basin:
         from walker_mj.robust.basin import BasinSpec, run_basin
 

@@ -239,3 +239,21 @@ def test_auto_method_falls_back_for_other_controllers():
     assert run.status == "ok" and run.info["method"] == "dop853"
     with pytest.raises(ValueError, match="HZD law only"):
         simulate_ideal(model, lambda q, dq: ctrl.torque(q, dq), q0, dq0, 1, method="compiled")
+
+
+def test_batch_steps_equal_the_reference_steps(rng):
+    """Six perturbed starts in one compiled call reach the reference's pre-impact states (1e-9) and times (1e-9 s)."""
+    from walker_mj.sim.compiled import step_batch
+
+    g = default_gait()
+    model = ThreeLinkModel(g.params)
+    q0, dq0 = g.post_impact_state()
+    Q, DQ = q0 + 0.003 * rng.normal(size=(6, 3)), dq0 + 0.03 * rng.normal(size=(6, 3))
+    y, t, why = step_batch(model, HZDController(model, g.vc), Q, DQ)
+    assert why == [""] * 6
+    for i in range(6):
+        ref = simulate_ideal(model, HZDController(model, g.vc), Q[i], DQ[i], 1, method="solve_ivp")
+        assert ref.status == "ok"
+        st = ref.steps[0]
+        assert t[i] == pytest.approx(st.t_touchdown, abs=1e-9)
+        np.testing.assert_allclose(y[i], st.q_minus + st.dq_minus, atol=1e-9)

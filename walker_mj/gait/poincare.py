@@ -26,7 +26,8 @@ from walker_mj.control.hzd import HZDController
 from walker_mj.exceptions import SimulationError
 from walker_mj.gait.gaitfile import Gait
 from walker_mj.model.three_link import ThreeLinkModel
-from walker_mj.sim.ideal import simulate_ideal
+from walker_mj.sim.compiled import step_batch
+from walker_mj.sim.ideal import resolve_method, simulate_ideal
 
 
 def state_to_z(q: np.ndarray, dq: np.ndarray) -> np.ndarray:
@@ -108,15 +109,29 @@ class FullOrderMap:
     def __call__(self, z: np.ndarray) -> np.ndarray:
         return self.step(z)[0]
 
+    def batch(self, Z: np.ndarray) -> np.ndarray:
+        """P at every row of Z (N, 5): one compiled call where the kernel runs, else one step each.
+
+        Raises:
+            SimulationError: if a step does not end in an armed impact.
+        """
+        Z = np.atleast_2d(np.asarray(Z, dtype=float))
+        if resolve_method(self.method, self.controller) != "compiled":
+            return np.array([self(z) for z in Z])
+        post = [self.model.impact(*z_to_state(z))[:2] for z in Z]
+        y, _, why = step_batch(self.model, self.controller, np.array([p[0] for p in post]),
+                               np.array([p[1] for p in post]), rtol=self.rtol, atol=self.atol)
+        bad = [w for w in why if w]
+        if bad:
+            raise SimulationError(f"Poincare map: step did not complete ({bad[0]})")
+        return np.array([state_to_z(row[:3], row[3:]) for row in y])
+
     def jacobian(self, z: np.ndarray, h: float = 1e-6) -> np.ndarray:
-        """Central-difference Jacobian dP/dz (5, 5)."""
+        """Central-difference Jacobian dP/dz (5, 5): the 10 perturbed steps in one :meth:`batch`."""
         z = np.asarray(z, dtype=float)
-        J = np.empty((5, 5))
-        for i in range(5):
-            e = np.zeros(5)
-            e[i] = h
-            J[:, i] = (self(z + e) - self(z - e)) / (2 * h)
-        return J
+        E = h * np.eye(5)
+        P = self.batch(np.vstack([z + E, z - E]))
+        return (P[:5] - P[5:]).T / (2 * h)
 
     def fixed_point(self, z0: np.ndarray, tol: float = 1e-10, max_iter: int = 20,
                     h: float = 1e-6) -> PoincareResult:

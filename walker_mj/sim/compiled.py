@@ -173,3 +173,52 @@ def _describe(outcome: int, detail: int, value: float, t: float, mu: float | Non
         _k.EVALS: f"{int(value)} right-hand-side evaluations without finishing the step (work budget)",
         _k.SMALL_STEP: "step size became too small",
     }[detail]
+
+
+def step_batch(model: ThreeLinkModel, controller: HZDController, q_plus: np.ndarray, dq_plus: np.ndarray,
+               rtol: float = 1e-9, atol: float = 1e-9, t_max: float = 2.0, mu: float | None = None,
+               max_points: int = 4000) -> tuple[np.ndarray, np.ndarray, list[str]]:
+    """One single-support phase from each of N post-impact states, in one compiled call.
+
+    For the analyses that integrate many nearby trajectories (the finite-difference
+    Poincare map): each start arms the controller's impact-aware correction as the
+    engine's ``on_impact`` would (the controller is left armed for the last start).
+
+    Args:
+        model: The plant; controller: an :class:`HZDController` the kernel can run.
+        q_plus, dq_plus: (N, 3) post-impact states [rad, rad/s].
+
+    Returns:
+        (pre-impact states (N, 6) at the armed touchdown, phase durations (N,) [s],
+        per start '' or why the phase did not end in an armed touchdown).
+    """
+    from walker_mj.sim.ideal import FALL_HIP
+    from walker_mj.sim.records import ARM_DISTANCE
+
+    phases = CompiledPhases(model, controller)
+    q_plus, dq_plus = np.atleast_2d(q_plus).astype(float), np.atleast_2d(dq_plus).astype(float)
+    n = q_plus.shape[0]
+    LP = np.empty((n, phases.lp.size))
+    for i in range(n):
+        controller.on_impact(q_plus[i], dq_plus[i])
+        phases._arm()
+        LP[i] = phases.lp
+    y_end, t_end, codes, stats = np.empty((n, 6)), np.empty(n), np.empty((n, 2), dtype=np.int64), np.zeros((n, 3))
+    _k.run_batch(np.ascontiguousarray(np.hstack([q_plus, dq_plus])), LP, phases.bz, phases.pp, float(t_max),
+                 float(rtol), float(atol), math.inf if mu is None else float(mu), FALL_HIP * float(model.params.r),
+                 ARM_DISTANCE, int(max_points), float(EVALS_PER_STEP * max_points), y_end, t_end, codes, stats)
+    phases.stats = np.array([stats[:, 0].sum(), stats[:, 1].sum(), stats[:, 2].max(initial=0.0)])
+    phases._end()
+    why = [_batch_reason(o, d, t, mu, max_points) for (o, d), t in zip(codes.tolist(), t_end.tolist())]
+    return y_end, t_end, why
+
+
+def _batch_reason(outcome: int, detail: int, t: float, mu: float | None, max_points: int) -> str:
+    """'' for an armed touchdown, else why the phase ended otherwise."""
+    if outcome == _k.EVENT:
+        return "" if detail == _k.TOUCH else f"{'fell' if detail == _k.FALL else 'stance leg reversed'} at t={t:.3f} s"
+    if outcome == _k.T_MAX:
+        return f"no impact within {t:.2f} s"
+    if outcome == _k.STOPPED:
+        return f"the stance foot {'lifts off' if detail == _k.LIFT_OFF else 'slips'} at t={t:.4f} s"
+    return _describe(outcome, detail, math.nan, t, mu, max_points)[1]

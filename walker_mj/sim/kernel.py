@@ -438,3 +438,20 @@ def sample_loads(xs, lp, bz, pp, stats, us, grf):
         u2, u3 = rhs(y, f, lp, bz, pp, stats)
         us[i, 0], us[i, 1] = u2, u3
         grf[i, 0], grf[i, 1] = stance_force(y, f, pp)
+
+
+@njit(**_JIT)
+def run_batch(Y0, LP, bz, pp, t_max, rtol, atol, mu, fall_height, arm, max_points, max_evals, Y_END, T_END,
+              CODES, STATS):
+    """One phase from each row of Y0 (laws LP[i], statistics STATS[i]), from t = 0, in one call.
+
+    Writes each phase's end state Y_END[i], end time T_END[i] [s] and (outcome, detail) CODES[i].
+    """
+    rows = max_points + 2
+    T, Y, F, U = np.empty(rows), np.empty((rows, 6)), np.empty((rows, 6)), np.empty((rows, 2))
+    for i in range(Y0.shape[0]):
+        outcome, detail, n, _ = run_phase(Y0[i], 0.0, t_max, rtol, atol, LP[i], bz, pp, mu, fall_height, arm,
+                                          max_points, max_evals, T, Y, F, U, STATS[i])
+        Y_END[i, :] = Y[n - 1]
+        T_END[i] = T[n - 1]
+        CODES[i, 0], CODES[i, 1] = outcome, detail
