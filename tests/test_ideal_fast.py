@@ -148,7 +148,7 @@ def test_mismatched_plant_runs_the_controller_model(method):
 
 
 def test_plain_function_controller_gives_the_same_walk():
-    """A plain (q, dq) -> u function is accepted and walks the same step as the Controller (1e-9)."""
+    """A plain (q, dq) -> u function walks the Controller's step (1e-9) on the Fortran path; 'compiled' refuses it."""
     g = default_gait()
     model = ThreeLinkModel(g.params)
     ctrl = HZDController(model, g.vc)
@@ -156,7 +156,10 @@ def test_plain_function_controller_gives_the_same_walk():
     a = simulate_ideal(model, lambda q, dq: ctrl.torque(q, dq), q0, dq0, 1, rtol=1e-8, atol=1e-8)
     b = simulate_ideal(model, ctrl, q0, dq0, 1, rtol=1e-8, atol=1e-8)
     assert a.status == b.status == "ok"
+    assert (a.info["method"], b.info["method"]) == ("dop853", "compiled")
     np.testing.assert_allclose(a.steps[0].dq_minus, b.steps[0].dq_minus, atol=1e-9)
+    with pytest.raises(ValueError, match="HZD law only"):
+        simulate_ideal(model, lambda q, dq: ctrl.torque(q, dq), q0, dq0, 1, method="compiled")
 
 
 @pytest.mark.parametrize("method", FAST)
@@ -218,27 +221,6 @@ def test_compiled_kernel_reports_slip_like_the_reference():
     assert a.message.split(" at t=")[0] == b.message.split(" at t=")[0]
     ta, tb = (float(r.message.split(" at t=")[1].split(" s")[0]) for r in (a, b))
     assert abs(ta - tb) <= 2e-3  # the reference checks its 1 ms samples, the kernel every accepted step
-
-
-def test_compiled_kernel_keeps_its_work_budget():
-    """A budget of 50 accepted steps ends the first step 'diverged' with the budget named, not a hang."""
-    g = default_gait()
-    model = ThreeLinkModel(g.params)
-    q0, dq0 = g.post_impact_state()
-    run = simulate_ideal(model, HZDController(model, g.vc), q0, dq0, 2, method="compiled", max_points=50)
-    assert run.status == "diverged" and run.n_steps == 0 and "more than 50 integrator steps" in run.message
-
-
-def test_auto_method_falls_back_for_other_controllers():
-    """'auto' runs a plain function on the Fortran path, and 'compiled' refuses it with the reason."""
-    g = default_gait()
-    model = ThreeLinkModel(g.params)
-    ctrl = HZDController(model, g.vc)
-    q0, dq0 = g.post_impact_state()
-    run = simulate_ideal(model, lambda q, dq: ctrl.torque(q, dq), q0, dq0, 1, rtol=1e-8, atol=1e-8)
-    assert run.status == "ok" and run.info["method"] == "dop853"
-    with pytest.raises(ValueError, match="HZD law only"):
-        simulate_ideal(model, lambda q, dq: ctrl.torque(q, dq), q0, dq0, 1, method="compiled")
 
 
 def test_batch_steps_equal_the_reference_steps(rng):

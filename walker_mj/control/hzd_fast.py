@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 from walker_mj.control.hzd import HZDController
+from walker_mj.model.scalar_form import closed_form_constants, cofactors, correction_terms, mass_bias
 
 
 class FastHZD:
@@ -21,12 +22,7 @@ class FastHZD:
     def __init__(self, controller: HZDController) -> None:
         model, vc = controller.model, controller.vc
         self.controller = controller
-        self.P = [[float(x) for x in row] for row in model._P]
-        self.gp = [float(model.params.g * x) for x in model._p1]
-        # arc feet: the rolling terms of ThreeLinkModel.D and .H (zero for a point foot)
-        self.rho = float(getattr(model, "rho", 0.0))
-        self.prho = [self.rho * float(x) for x in model._p1]
-        self.mrho2 = float(model.m_total) * self.rho**2
+        self.consts = closed_form_constants(model)
         c0, c1, c2 = vc._poly
         self.c0 = [[float(x) for x in row[::-1]] for row in c0]  # highest power first (Horner)
         self.c1 = [[float(x) for x in row[::-1]] for row in c1]
@@ -51,76 +47,22 @@ class FastHZD:
                 for c in row:
                     acc = acc * s + c
                 b.append(acc)
-        b0, b1, db0, db1, ddb0, ddb1 = b
         corr = self.controller.correction
-        if corr is not None:
-            if corr is not self._corr_src:
-                self._corr_src, self._corr = corr, corr.scalar_terms()
-            s0, invL, e0, e1, w0, w1 = self._corr
-            x = (s - s0) * invL
-            if x <= 0.0:
-                # linear continuation before s0: p = e + v (s - s0), with v = w / L
-                b0 += e0 + w0 * x
-                b1 += e1 + w1 * x
-                db0 += w0 * invL
-                db1 += w1 * invL
-            elif x < 1.0:
-                x2 = x * x
-                h00, h10 = 2.0 * x2 * x - 3.0 * x2 + 1.0, x2 * x - 2.0 * x2 + x
-                d00, d10 = (6.0 * x2 - 6.0 * x) * invL, (3.0 * x2 - 4.0 * x + 1.0) * invL
-                i2 = invL * invL
-                dd00, dd10 = (12.0 * x - 6.0) * i2, (6.0 * x - 4.0) * i2
-                b0 += e0 * h00 + w0 * h10
-                b1 += e1 * h00 + w1 * h10
-                db0 += e0 * d00 + w0 * d10
-                db1 += e1 * d00 + w1 * d10
-                ddb0 += e0 * dd00 + w0 * dd10
-                ddb1 += e1 * dd00 + w1 * dd10
-        return b0, b1, db0, db1, ddb0, ddb1
+        if corr is None:
+            return b[0], b[1], b[2], b[3], b[4], b[5]
+        if corr is not self._corr_src:
+            self._corr_src, self._corr = corr, corr.scalar_terms()
+        c = correction_terms(s, *self._corr)
+        return b[0] + c[0], b[1] + c[1], b[2] + c[2], b[3] + c[3], b[4] + c[4], b[5] + c[5]
 
     def torque(self, q1: float, q2: float, q3: float, d1: float, d2: float, d3: float) -> tuple[float, float]:
         """u = (u2, u3) [N m] (seed basis) at seed state (q [rad], dq [rad/s])."""
-        cos, sin = math.cos, math.sin
         b0, b1, db0, db1, ddb0, ddb1 = self._constraint((q1 - self.q1p) * self.inv_dth)
         k = self.inv_dth
         db0, db1 = db0 * k, db1 * k
         ddb0, ddb1 = ddb0 * k * k, ddb1 * k * k
-        # absolute angles and rates
-        p0, p1, p2 = q1, q1 + q2, q1 + q3
-        w0, w1, w2 = d1, d1 + d2, d1 + d3
-        P = self.P
-        c01, c02, c12 = cos(p0 - p1), cos(p0 - p2), cos(p1 - p2)
-        s01, s02, s12 = sin(p0 - p1), sin(p0 - p2), sin(p1 - p2)
-        X00, X11, X22 = P[0][0], P[1][1], P[2][2]
-        X01, X02, X12 = P[0][1] * c01, P[0][2] * c02, P[1][2] * c12
-        # H in absolute angles: sum_l P_kl sin(p_k - p_l) w_l^2 - g p1_k sin p_k
-        w0s, w1s, w2s = w0 * w0, w1 * w1, w2 * w2
-        gp = self.gp
-        h0 = P[0][1] * s01 * w1s + P[0][2] * s02 * w2s - gp[0] * sin(p0)
-        h1 = -P[0][1] * s01 * w0s + P[1][2] * s12 * w2s - gp[1] * sin(p1)
-        h2 = -P[0][2] * s02 * w0s - P[1][2] * s12 * w1s - gp[2] * sin(p2)
-        # D = W^T X W, H = W^T h
-        D00 = X00 + X11 + X22 + 2.0 * (X01 + X02 + X12)
-        D01 = X01 + X11 + X12
-        D02 = X02 + X12 + X22
-        D11, D12, D22 = X11, X12, X22
-        H0, H1, H2 = h0 + h1 + h2, h1, h2
-        if self.rho:
-            pr = self.prho
-            v0, v1, v2 = pr[0] * cos(p0), pr[1] * cos(p1), pr[2] * cos(p2)
-            D00 += 2.0 * (v0 + v1 + v2) + self.mrho2
-            D01 += v1
-            D02 += v2
-            H0 -= pr[0] * sin(p0) * w0s + pr[1] * sin(p1) * w1s + pr[2] * sin(p2) * w2s
-        # inverse of the symmetric D by cofactors
-        A00 = D11 * D22 - D12 * D12
-        A01 = D02 * D12 - D01 * D22
-        A02 = D01 * D12 - D02 * D11
-        A11 = D00 * D22 - D02 * D02
-        A12 = D01 * D02 - D00 * D12
-        A22 = D00 * D11 - D01 * D01
-        det = D00 * A00 + D01 * A01 + D02 * A02
-        inv = 1.0 / det
+        D00, D01, D02, D11, D12, D22, H0, H1, H2 = mass_bias(q1, q2, q3, d1, d2, d3, *self.consts)
+        A00, A01, A02, A11, A12, A22, inv = cofactors(D00, D01, D02, D11, D12, D22)
         # free acceleration -D^-1 H
         f0 = -(A00 * H0 + A01 * H1 + A02 * H2) * inv
         f1 = -(A01 * H0 + A11 * H1 + A12 * H2) * inv

@@ -22,6 +22,7 @@ import math
 import numpy as np
 
 from walker_mj.control.hzd import HZDController
+from walker_mj.model.scalar_form import closed_form_constants
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.sim.phase_integrator import EVALS_PER_STEP, Phase
 
@@ -66,23 +67,18 @@ def why_not(controller) -> str:
 
 def plant_array(model: ThreeLinkModel) -> np.ndarray:
     """The plant layout ``pp`` of :mod:`walker_mj.sim.kernel` for ``model``."""
-    P, p = model._P, [float(x) for x in model._p1]
-    g, rho, r = float(model.params.g), float(model.rho), float(model.params.r)
-    m = float(model.m_total)
-    return np.array([P[0, 0], P[1, 1], P[2, 2], P[0, 1], P[0, 2], P[1, 2], g * p[0], g * p[1], g * p[2],
-                     *p, m * g, rho, r - rho, m * rho, rho * p[0], rho * p[1], rho * p[2], r], dtype=float)
+    p = [float(x) for x in model._p1]
+    g, rho, r, m = float(model.params.g), float(model.rho), float(model.params.r), float(model.m_total)
+    out = np.array([*closed_form_constants(model), *p, m * g, rho, r - rho, m * rho, r], dtype=float)
+    return out
 
 
 def law_array(controller: HZDController) -> np.ndarray:
     """The law layout ``lp`` of :mod:`walker_mj.sim.kernel` (correction slots unarmed)."""
     model, vc = controller.model, controller.vc
-    P, p = model._P, [float(x) for x in model._p1]
-    g, rho = float(model.params.g), float(model.rho)
     lim = math.inf if controller.torque_limit is None else float(controller.torque_limit)
-    return np.array([P[0, 0], P[1, 1], P[2, 2], P[0, 1], P[0, 2], P[1, 2], g * p[0], g * p[1], g * p[2],
-                     rho * p[0], rho * p[1], rho * p[2], float(model.m_total) * rho**2, rho,
-                     vc.q1_plus, 1.0 / vc.dtheta, controller.kp, controller.kd, lim,
-                     0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0], dtype=float)
+    return np.array([*closed_form_constants(model), float(model.rho), vc.q1_plus, 1.0 / vc.dtheta,
+                     controller.kp, controller.kd, lim, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0], dtype=float)
 
 
 def bezier_array(controller: HZDController) -> np.ndarray:

@@ -10,10 +10,10 @@ Only :mod:`walker_mj.sim.compiled` imports this module (numba is an optional ext
 
 Layouts (built in one place, :mod:`walker_mj.sim.compiled`):
 
-* plant ``pp``: P00 P11 P22 P01 P02 P12 | g p0, g p1, g p2 | p0 p1 p2 | m g | rho, r - rho,
-  m rho | rho p0, rho p1, rho p2 | r  (SI units: kg m^2, N m, kg m, N, m);
-* law ``lp``: the controller model's P (6) | g p (3) | rho p (3) | m rho^2 | rho | q1+ | 1/dtheta |
-  kp | kd | motor limit (inf: none) | correction armed (0/1) | s0, 1/L, e2, e3, w2, w3;
+* plant ``pp``: the 13 constants of :func:`walker_mj.model.scalar_form.closed_form_constants` |
+  p0 p1 p2 [kg m] | m g [N] | rho, r - rho, m rho, r [m, m, kg m, m] (indices ``PP_*``);
+* law ``lp``: the controller model's 13 constants | rho | q1+ | 1/dtheta | kp | kd | motor limit
+  (inf: none) | correction armed (0/1) | s0, 1/L, e2, e3, w2, w3 (from ``Correction.scalar_terms``);
 * ``bz``: (6, n) polynomial coefficients of b2, b3, db2/ds, db3/ds, d2b2/ds2, d2b3/ds2 in the
   phase s, highest power first (Horner);
 * ``stats``: [law evaluations, evaluations with a clipped motor, largest motor demand (N m)].
@@ -31,6 +31,10 @@ import numpy as np
 from numba import njit
 from scipy.integrate._ivp import dop853_coefficients as _dop
 
+from walker_mj.model import scalar_form
+from walker_mj.sim import phase_integrator
+
+PP_P, PP_WEIGHT, PP_RHO, PP_RC, PP_MRHO, PP_R = 13, 16, 17, 18, 19, 20
 EVENT, T_MAX, STOPPED, FAILED = 0, 1, 2, 3
 TOUCH, FALL, REVERSE = 0, 1, 2
 LIFT_OFF, SLIP = 1, 2
@@ -48,6 +52,12 @@ SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
 
 
+_correction_terms = njit(**_JIT)(scalar_form.correction_terms)
+_mass_bias = njit(**_JIT)(scalar_form.mass_bias)
+_cofactors = njit(**_JIT)(scalar_form.cofactors)
+_hermite_root = njit(**_JIT)(phase_integrator.hermite_root)
+
+
 @njit(**_JIT)
 def _constraint(s, lp, bz):
     """b, db/ds, d2b/ds2 of both outputs at phase s, with the impact-aware correction when armed."""
@@ -59,64 +69,18 @@ def _constraint(s, lp, bz):
         db1 = db1 * s + bz[3, j]
         dd0 = dd0 * s + bz[4, j]
         dd1 = dd1 * s + bz[5, j]
-    if lp[19] != 0.0:
-        s0, invL, e0, e1, w0, w1 = lp[20], lp[21], lp[22], lp[23], lp[24], lp[25]
-        x = (s - s0) * invL
-        if x <= 0.0:
-            b0 += e0 + w0 * x
-            b1 += e1 + w1 * x
-            db0 += w0 * invL
-            db1 += w1 * invL
-        elif x < 1.0:
-            x2 = x * x
-            h00, h10 = 2.0 * x2 * x - 3.0 * x2 + 1.0, x2 * x - 2.0 * x2 + x
-            d00, d10 = (6.0 * x2 - 6.0 * x) * invL, (3.0 * x2 - 4.0 * x + 1.0) * invL
-            i2 = invL * invL
-            e00, e10 = (12.0 * x - 6.0) * i2, (6.0 * x - 4.0) * i2
-            b0 += e0 * h00 + w0 * h10
-            b1 += e1 * h00 + w1 * h10
-            db0 += e0 * d00 + w0 * d10
-            db1 += e1 * d00 + w1 * d10
-            dd0 += e0 * e00 + w0 * e10
-            dd1 += e1 * e00 + w1 * e10
-    return b0, b1, db0, db1, dd0, dd1
+    if lp[19] == 0.0:
+        return b0, b1, db0, db1, dd0, dd1
+    c0, c1, c2, c3, c4, c5 = _correction_terms(s, lp[20], lp[21], lp[22], lp[23], lp[24], lp[25])
+    return b0 + c0, b1 + c1, db0 + c2, db1 + c3, dd0 + c4, dd1 + c5
 
 
 @njit(**_JIT)
-def _mass_and_bias(q1, q2, q3, d1, d2, d3, P, gp, pr, mrho2):
-    """D (six entries D00 D01 D02 D11 D12 D22) and H of the rolling-foot model in seed coordinates."""
-    p0, p1, p2 = q1, q1 + q2, q1 + q3
-    w0s, w1s, w2s = d1 * d1, (d1 + d2) * (d1 + d2), (d1 + d3) * (d1 + d3)
-    c01, c02, c12 = math.cos(p0 - p1), math.cos(p0 - p2), math.cos(p1 - p2)
-    s01, s02, s12 = math.sin(p0 - p1), math.sin(p0 - p2), math.sin(p1 - p2)
-    X01, X02, X12 = P[3] * c01, P[4] * c02, P[5] * c12
-    sp0, sp1, sp2 = math.sin(p0), math.sin(p1), math.sin(p2)
-    h0 = P[3] * s01 * w1s + P[4] * s02 * w2s - gp[0] * sp0
-    h1 = -P[3] * s01 * w0s + P[5] * s12 * w2s - gp[1] * sp1
-    h2 = -P[4] * s02 * w0s - P[5] * s12 * w1s - gp[2] * sp2
-    D00 = P[0] + P[1] + P[2] + 2.0 * (X01 + X02 + X12)
-    D01 = X01 + P[1] + X12
-    D02 = X02 + X12 + P[2]
-    H0 = h0 + h1 + h2
-    if mrho2 != 0.0:
-        v0, v1, v2 = pr[0] * math.cos(p0), pr[1] * math.cos(p1), pr[2] * math.cos(p2)
-        D00 += 2.0 * (v0 + v1 + v2) + mrho2
-        D01 += v1
-        D02 += v2
-        H0 -= pr[0] * sp0 * w0s + pr[1] * sp1 * w1s + pr[2] * sp2 * w2s
-    return D00, D01, D02, P[1], X12, P[2], H0, h1, h2
-
-
-@njit(**_JIT)
-def _cofactors(D00, D01, D02, D11, D12, D22):
-    """Adjugate entries and 1/det of the symmetric 3x3 D."""
-    A00 = D11 * D22 - D12 * D12
-    A01 = D02 * D12 - D01 * D22
-    A02 = D01 * D12 - D02 * D11
-    A11 = D00 * D22 - D02 * D02
-    A12 = D01 * D02 - D00 * D12
-    A22 = D00 * D11 - D01 * D01
-    return A00, A01, A02, A11, A12, A22, 1.0 / (D00 * A00 + D01 * A01 + D02 * A02)
+def _dynamics(q1, q2, q3, d1, d2, d3, c):
+    """D's six entries and H of the model whose :func:`~walker_mj.model.scalar_form.mass_bias` constants
+    are c[0:13]."""
+    return _mass_bias(q1, q2, q3, d1, d2, d3, c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8], c[9], c[10],
+                      c[11], c[12])
 
 
 @njit(**_JIT)
@@ -125,8 +89,7 @@ def law(q1, q2, q3, d1, d2, d3, lp, bz, stats):
     k = lp[15]
     b0, b1, db0, db1, dd0, dd1 = _constraint((q1 - lp[14]) * k, lp, bz)
     db0, db1, dd0, dd1 = db0 * k, db1 * k, dd0 * k * k, dd1 * k * k
-    D00, D01, D02, D11, D12, D22, H0, H1, H2 = _mass_and_bias(q1, q2, q3, d1, d2, d3, lp[0:6], lp[6:9],
-                                                              lp[9:12], lp[12])
+    D00, D01, D02, D11, D12, D22, H0, H1, H2 = _dynamics(q1, q2, q3, d1, d2, d3, lp)
     A00, A01, A02, A11, A12, A22, inv = _cofactors(D00, D01, D02, D11, D12, D22)
     f0 = -(A00 * H0 + A01 * H1 + A02 * H2) * inv
     f1 = -(A01 * H0 + A11 * H1 + A12 * H2) * inv
@@ -161,8 +124,7 @@ def law(q1, q2, q3, d1, d2, d3, lp, bz, stats):
 @njit(**_JIT)
 def accel(q1, q2, q3, d1, d2, d3, u2, u3, pp):
     """ddq = D^-1 (B u - H) [rad/s^2] of the plant (ScalarPlant.accel)."""
-    D00, D01, D02, D11, D12, D22, H0, H1, H2 = _mass_and_bias(q1, q2, q3, d1, d2, d3, pp[0:6], pp[6:9],
-                                                              pp[16:19], pp[15] * pp[13])
+    D00, D01, D02, D11, D12, D22, H0, H1, H2 = _dynamics(q1, q2, q3, d1, d2, d3, pp)
     A00, A01, A02, A11, A12, A22, inv = _cofactors(D00, D01, D02, D11, D12, D22)
     b0, b1, b2 = -H0, u2 - H1, u3 - H2
     return ((A00 * b0 + A01 * b1 + A02 * b2) * inv, (A01 * b0 + A11 * b1 + A12 * b2) * inv,
@@ -172,15 +134,15 @@ def accel(q1, q2, q3, d1, d2, d3, u2, u3, pp):
 @njit(**_JIT)
 def stance_force(y, f, pp):
     """Ground force (Fx, Fy) [N] the pinned stance foot needs at state y with derivative f."""
-    fx, fy = 0.0, pp[12]
+    fx, fy = 0.0, pp[PP_WEIGHT]
     for k in range(3):
         ph, w, a = y[0], y[3], f[3]
         if k > 0:  # swing leg and torso: absolute angle, rate and acceleration
             ph, w, a = ph + y[k], w + y[3 + k], a + f[3 + k]
         c, s = math.cos(ph), math.sin(ph)
-        fx += pp[9 + k] * (-c * a + s * w * w)
-        fy += pp[9 + k] * (-s * a - c * w * w)
-    return fx - pp[15] * f[3], fy  # the rolling offset's acceleration (-rho ddq1, 0)
+        fx += pp[PP_P + k] * (-c * a + s * w * w)
+        fy += pp[PP_P + k] * (-s * a - c * w * w)
+    return fx - pp[PP_MRHO] * f[3], fy  # the rolling offset's acceleration (-rho ddq1, 0)
 
 
 @njit(**_JIT)
@@ -195,11 +157,11 @@ def rhs(y, out, lp, bz, pp, stats):
 @njit(**_JIT)
 def _event_values(y, f, pp, fall_height, out):
     """out = (g, dg/dt) of touch (swing foot height), fall (hip height - limit), reverse (dq1)."""
-    rc = pp[14]
+    rc = pp[PP_RC]
     out[0] = rc * (math.cos(y[0]) - math.cos(y[0] + y[1]))
     out[1] = rc * (-math.sin(y[0]) * y[3] + math.sin(y[0] + y[1]) * (y[3] + y[4]))
-    out[2] = pp[13] + rc * math.cos(y[0]) - fall_height
-    out[3] = -pp[19] * math.sin(y[0]) * y[3]
+    out[2] = pp[PP_RHO] + rc * math.cos(y[0]) - fall_height
+    out[3] = -pp[PP_R] * math.sin(y[0]) * y[3]
     out[4], out[5] = y[3], f[3]
 
 
@@ -264,24 +226,6 @@ def _initial_step(y, f, span, rtol, atol, lp, bz, pp, stats):
 
 
 @njit(**_JIT)
-def _hermite_root(g0, d0, g1, d1, h):
-    """Fraction tau in [0, 1] where the cubic Hermite of g (values g0, g1, rates d0, d1, span h) vanishes."""
-    tau = g0 / (g0 - g1) if g0 != g1 else 0.5
-    for _ in range(10):
-        t2 = tau * tau
-        t3 = t2 * tau
-        val = g0 * (2 * t3 - 3 * t2 + 1) + h * d0 * (t3 - 2 * t2 + tau) + g1 * (3 * t2 - 2 * t3) + h * d1 * (t3 - t2)
-        der = 6 * (g1 - g0) * (tau - t2) + h * d0 * (3 * t2 - 4 * tau + 1) + h * d1 * (3 * t2 - 2 * tau)
-        if der == 0.0:
-            break
-        new = min(max(tau - val / der, 0.0), 1.0)
-        if abs(new - tau) < 1e-15:
-            return new
-        tau = new
-    return tau
-
-
-@njit(**_JIT)
 def _locate(ev, t0, y0, f0, t1, g0, d0, g1, d1, ye, fe, K, tmp, lp, bz, pp, stats, fall_height):
     """Time of event ev's zero in [t0, t1]: Hermite guess, then Newton on the state integrated from t0
     (one DOP853 step, shorter than the accepted one); ye, fe hold the state there."""
@@ -331,7 +275,7 @@ def _first_event(n, T, Y, F, gprev, gnew, K, tmp, ye, fe, lp, bz, pp, stats, fal
         te = _locate(ev, T[n - 2], Y[n - 2], F[n - 2], T[n - 1], gprev[2 * ev], gprev[2 * ev + 1],
                      gnew[2 * ev], gnew[2 * ev + 1], yb, fb, K, tmp, lp, bz, pp, stats, fall_height)
         if ev == TOUCH:
-            ahead = pp[14] * (math.sin(yb[0] + yb[1]) - math.sin(yb[0])) - pp[13] * yb[0]
+            ahead = pp[PP_RC] * (math.sin(yb[0] + yb[1]) - math.sin(yb[0])) - pp[PP_RHO] * yb[0]
             if ahead < arm:
                 continue  # touch before the guard is armed (mid-stance pass)
         if te < t_best:

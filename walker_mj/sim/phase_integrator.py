@@ -125,7 +125,7 @@ def _advance(rhs, t0: float, y0, t1: float, rtol: float, atol: float) -> np.ndar
     return np.asarray(s.integrate(t1), dtype=float)
 
 
-def _hermite_root(g0: float, d0: float, g1: float, d1: float, h: float) -> float:
+def hermite_root(g0: float, d0: float, g1: float, d1: float, h: float) -> float:
     """Fraction tau in [0, 1] where the cubic Hermite of g (values g0, g1, rates d0, d1, span h) vanishes."""
     tau = g0 / (g0 - g1) if g0 != g1 else 0.5
     for _ in range(10):
@@ -145,7 +145,7 @@ def _locate(rhs, ev: Event, t0: float, y0, f0, t1: float, y1, f1, rtol: float, a
     """(t, y) of ev's zero in [t0, t1] (bracketed by a sign change), on the integrated trajectory."""
     g0, d0 = ev.fn(y0, f0)
     g1, d1 = ev.fn(y1, f1)
-    te = t0 + _hermite_root(g0, d0, g1, d1, t1 - t0) * (t1 - t0)
+    te = t0 + hermite_root(g0, d0, g1, d1, t1 - t0) * (t1 - t0)
     ye = np.asarray(y1, dtype=float)
     for _ in range(5):
         ye = _advance(rhs, t0, y0, te, rtol, atol)
