@@ -266,6 +266,25 @@ def _phase(ctx: _Context, q, dq, t: float):
     return ts, xs, us, grf, outcome, msg, event
 
 
+def _impact(ctx: _Context, k: int, t: float, event, us: np.ndarray, fy: np.ndarray):
+    """The impact ending step k (started at t [s]): (its StepRecord, q+, dq+, None or the run's
+    (status, message) when the impact is not one the ground can give)."""
+    m = ctx.model
+    te, xe = event
+    q_m, dq_m = np.asarray(xe[:3]), np.asarray(xe[3:])
+    q_p, dq_p, F2 = m.impact(q_m, dq_m)
+    length = float(m.step_advance(q_m))  # the stance frame's shift (arc feet roll)
+    rec = StepRecord(index=k, t_touchdown=te, period=te - t, step_length=length, dq1_minus=float(dq_m[0]),
+                     q_minus=q_m.tolist(), dq_minus=dq_m.tolist(), peak_torque=peak(us), peak_motor_torque=peak(us),
+                     peak_normal_force=float(np.max(fy)), slip=0.0, impulse=F2.tolist())
+    if not (np.all(np.isfinite(q_p)) and np.all(np.isfinite(dq_p))):
+        return rec, q_p, dq_p, ("diverged", f"step {k}: non-finite state after impact")
+    bad = _impact_feasible(F2, ctx.mu, ctx.plant.foot_height_rate(q_p[0], q_p[1], dq_p[0], dq_p[1]))
+    if bad:
+        return rec, q_p, dq_p, ("lost_contact", f"step {k}: {bad} at t={te:.4f} s")
+    return rec, q_p, dq_p, None
+
+
 def simulate_ideal(model: ThreeLinkModel, controller: ControllerLike, q0: np.ndarray, dq0: np.ndarray,
                    n_steps: int, t_max_step: float = 2.0, rtol: float = 1e-9, atol: float = 1e-9,
                    sample_dt: float = 1e-3, progress: Callable[[str], None] | None = None, *,
@@ -329,21 +348,12 @@ def simulate_ideal(model: ThreeLinkModel, controller: ControllerLike, q0: np.nda
         if outcome != "impact":
             status, message = outcome, f"step {k}: {msg}"
             break
-        te, xe = event
-        q_m, dq_m = np.asarray(xe[:3]), np.asarray(xe[3:])
-        q_p, dq_p, F2 = model.impact(q_m, dq_m)
-        length = float(model.step_advance(q_m))  # the stance frame's shift (arc feet roll)
-        steps.append(StepRecord(
-            index=k, t_touchdown=te, period=te - t, step_length=length, dq1_minus=float(dq_m[0]),
-            q_minus=q_m.tolist(), dq_minus=dq_m.tolist(), peak_torque=peak(us), peak_motor_torque=peak(us),
-            peak_normal_force=float(np.max(fy)), slip=0.0, impulse=F2.tolist()))
-        if not (np.all(np.isfinite(q_p)) and np.all(np.isfinite(dq_p))):
-            status, message = "diverged", f"step {k}: non-finite state after impact"
+        rec, q_p, dq_p, end = _impact(ctx, k, t, event, us, fy)
+        steps.append(rec)
+        if end is not None:
+            status, message = end
             break
-        bad_impact = _impact_feasible(F2, mu, plant.foot_height_rate(q_p[0], q_p[1], dq_p[0], dq_p[1]))
-        if bad_impact:
-            status, message = "lost_contact", f"step {k}: {bad_impact} at t={te:.4f} s"
-            break
+        te, length = rec.t_touchdown, rec.step_length
         if isinstance(controller, Controller):
             controller.on_impact(q_p, dq_p)
         if progress is not None:
