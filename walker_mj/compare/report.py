@@ -536,6 +536,49 @@ def write_markdown(metrics: dict, out: Path, have_study: bool) -> Path:
 
 
 # ---------------------------------------------------------------------- the whole report
+def _header(gait, settings) -> dict:
+    """The report's opening metrics: the gait, its parameters, and the MuJoCo settings it runs at."""
+    import mujoco
+
+    from walker_mj.sim.mujoco_model import MujocoWalker
+    from walker_mj.sim.mujoco_settings import MujocoSettings
+
+    mjcf = MujocoSettings.from_mjcf()
+    st = settings if settings is not None else mjcf
+    walker = MujocoWalker(gait.params, settings=st)
+    return {"gait": {"name": gait.name, **{k: gait.metrics.get(k) for k in ("speed", "step_period",
+                                                                         "step_length", "delta2")}},
+            "params": gait.params.to_dict() | {"m_total": gait.params.m_total},
+            "mujoco_version": mujoco.__version__,
+            "mujoco_defaults": mjcf.to_dict(), "settings": st.changes(mjcf), "mujoco": walker.effective,
+            "foot_radius": st.foot_radius,
+            "mujoco_options_text": st.text() + "".join(f" ({w})" for w in walker.effective["warnings"])}
+
+
+def _require_walks(cmp, n_steps: int) -> None:
+    """Raise SimulationError unless both engines walked at least 2 steps (nothing to compare otherwise)."""
+    from walker_mj.exceptions import SimulationError
+
+    for run in (cmp.ideal, cmp.mujoco):
+        if run.n_steps < 2:
+            raise SimulationError(f"the {run.engine} engine walked {run.n_steps} of {n_steps} steps ({run.status}: "
+                                  f"{run.message}): nothing to compare (try 'walker-mj simulate --engine "
+                                  f"{run.engine}')")
+
+
+def _figures(cmp, imp, study, gait, figs: Path) -> None:
+    """The report's figures under ``figs``."""
+    fig_phase(cmp, figs / "phase_portrait.png")
+    fig_joints(cmp, gait.vc, figs / "joints_vs_phase.png")
+    fig_steps(cmp, figs / "step_series.png")
+    fig_impact(imp, figs / "impact.png")
+    fig_torques_grf(cmp, gait.vc, figs / "torques_grf.png")
+    if "poincare" in cmp.metrics:
+        fig_poincare(cmp.metrics["poincare"], figs / "poincare.png")
+    if study is not None:
+        fig_study(study, figs / "contact_study.png")
+
+
 def build_report(gait, out: str | Path, n_steps: int = 40, settings=None, contact_study: bool | dict = False,
                  study_steps: int = 100, jobs: int = 2, study_note: str = "", progress=None,
                  torque_limit: float | None = None) -> dict:
@@ -556,29 +599,13 @@ def build_report(gait, out: str | Path, n_steps: int = 40, settings=None, contac
     Returns:
         The metrics dict (also written to ``metrics.json``).
     """
-    import mujoco
-
     from walker_mj.compare import closed_loop as cl
     from walker_mj.compare import dynamics, impact
 
     say = progress or (lambda msg: None)
     out = Path(out)
     t0 = time.perf_counter()
-    metrics: dict = {"gait": {"name": gait.name, **{k: gait.metrics.get(k) for k in ("speed", "step_period",
-                                                                                  "step_length", "delta2")}},
-                     "params": gait.params.to_dict() | {"m_total": gait.params.m_total},
-                     "mujoco_version": mujoco.__version__}
-    from walker_mj.sim.mujoco_model import MujocoWalker
-    from walker_mj.sim.mujoco_settings import MujocoSettings
-
-    mjcf = MujocoSettings.from_mjcf()
-    st = settings if settings is not None else mjcf
-    walker = MujocoWalker(gait.params, settings=st)
-    metrics["mujoco_defaults"] = mjcf.to_dict()
-    metrics["settings"] = st.changes(mjcf)
-    metrics["mujoco"] = walker.effective
-    metrics["foot_radius"] = st.foot_radius
-    metrics["mujoco_options_text"] = st.text() + "".join(f" ({w})" for w in walker.effective["warnings"])
+    metrics = _header(gait, settings)
     say("[compare] dynamics: mass matrix, free accelerations, energy")
     metrics["dynamics"] = dynamics.compare_dynamics(gait.params)
     say("[compare] impact transient")
@@ -593,13 +620,7 @@ def build_report(gait, out: str | Path, n_steps: int = 40, settings=None, contac
     say("[compare] impact-aware outputs against plain outputs (MuJoCo)")
     metrics["impact_aware"] = cl.impact_aware_effect(gait, settings, min(20, n_steps), torque_limit)
     mj_run = cmp.mujoco
-    for run in (cmp.ideal, mj_run):
-        if run.n_steps < 2:
-            from walker_mj.exceptions import SimulationError
-
-            raise SimulationError(f"the {run.engine} engine walked {run.n_steps} of {n_steps} steps ({run.status}: "
-                                  f"{run.message}): nothing to compare (try 'walker-mj simulate --engine "
-                                  f"{run.engine}')")
+    _require_walks(cmp, n_steps)
     study = None
     if isinstance(contact_study, dict):
         study = contact_study
@@ -614,16 +635,7 @@ def build_report(gait, out: str | Path, n_steps: int = 40, settings=None, contac
     metrics["headline"] = headline(metrics)
     metrics["wall_time"] = time.perf_counter() - t0
     say("[compare] figures")
-    figs = out / "figures"
-    fig_phase(cmp, figs / "phase_portrait.png")
-    fig_joints(cmp, gait.vc, figs / "joints_vs_phase.png")
-    fig_steps(cmp, figs / "step_series.png")
-    fig_impact(imp, figs / "impact.png")
-    fig_torques_grf(cmp, gait.vc, figs / "torques_grf.png")
-    if "poincare" in cmp.metrics:
-        fig_poincare(cmp.metrics["poincare"], figs / "poincare.png")
-    if study is not None:
-        fig_study(study, figs / "contact_study.png")
+    _figures(cmp, imp, study, gait, out / "figures")
     metrics = _clean(metrics)
     atomic_write_json(out / "metrics.json", metrics)
     atomic_write_json(out / "mujoco_run.json", _clean(mj_run.to_dict()))
