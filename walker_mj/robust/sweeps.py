@@ -514,6 +514,104 @@ def summary_lines(kind: str, summary: dict) -> list[str]:
 
 
 # ------------------------------------------------------------------ plots
+def _plot_push(plt, runs: list[dict]):
+    """Fraction of steps walked against push phase and impulse, forward and backward (x: saturated)."""
+    phases = sorted({r["inputs"]["push"]["phase"] for r in runs})
+    mags = sorted({abs(r["inputs"]["push"]["impulse"]) for r in runs})
+    fig, axes = plt.subplots(1, 2, figsize=(8.0, 3.4), sharey=True, layout="constrained")
+    need = runs[0]["inputs"]["n_steps"] if runs else 1
+    half = 0.5 * (mags[1] - mags[0]) if len(mags) > 1 else 0.5
+    for ax, (name, sgn) in zip(axes, (("forward", 1.0), ("backward", -1.0))):
+        grid = np.full((len(mags), len(phases)), np.nan)
+        for r in runs:
+            p = r["inputs"]["push"]
+            if math.copysign(1.0, p["impulse"]) != sgn:
+                continue
+            grid[mags.index(abs(p["impulse"])), phases.index(p["phase"])] = r["steps"] / need
+            if r["status"] == "saturated":
+                ax.plot(phases.index(p["phase"]), abs(p["impulse"]), "x", color="k", ms=4, mew=0.8)
+        im = ax.imshow(grid, origin="lower", aspect="auto", cmap="RdYlGn", vmin=0, vmax=1,
+                       extent=(-0.5, len(phases) - 0.5, mags[0] - half, mags[-1] + half))
+        ax.set_xticks(range(len(phases)), [f"{p:g}" for p in phases])
+        ax.set_xlabel("gait phase s of the push")
+        ax.set_title(f"{name} push (x: walked with saturating motors)", fontsize=9)
+    axes[0].set_ylabel("impulse on the torso [N s]")
+    fig.colorbar(im, ax=axes, label="fraction of steps walked")
+    return fig
+
+
+def _plot_steps_curve(plt, runs: list[dict], key: str, xlabel: str):
+    """Steps walked against one swept input (green: walked, orange: saturated, red: failed)."""
+    from matplotlib.ticker import MaxNLocator
+
+    fig, ax = plt.subplots(figsize=(5.6, 3.4), layout="constrained")
+    x, st = [r["inputs"][key] for r in runs], [r["steps"] for r in runs]
+    ax.plot(x, st, "-", color="0.6", lw=0.8)
+    ax.scatter(x, st, c=[_colour(r) for r in runs], zorder=3, s=22)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel("steps walked")
+    ax.yaxis.set_major_locator(MaxNLocator(integer=True))
+    return fig
+
+
+def _plot_mismatch(plt, runs: list[dict]):
+    """Steps walked against one plant-parameter error at a time, and the torso-mass x leg-length map."""
+    from matplotlib.ticker import MaxNLocator
+
+    fig, axes = plt.subplots(1, 2, figsize=(9.4, 3.5), layout="constrained")
+    need = runs[0]["inputs"]["n_steps"] if runs else 1
+    for i, f in enumerate(MISMATCH_FIELDS):
+        sel = [r for r in runs if r["inputs"].get("group") == "one" and f in r["inputs"]["plant"]]
+        sc = [100 * (r["inputs"]["plant"][f] - 1) for r in sel]
+        axes[0].plot(sc, [r["steps"] + 0.25 * (i - 2) for r in sel], "o-", ms=3, lw=1, label=f)
+        sat = [(x, r["steps"] + 0.25 * (i - 2)) for x, r in zip(sc, sel) if r["status"] == "saturated"]
+        if sat:
+            axes[0].plot(*zip(*sat), "x", color="k", ms=5, mew=0.8)
+    axes[0].set_xlabel("plant parameter error [%] (x: walked with saturating motors)")
+    axes[0].set_ylabel("steps walked (curves offset by 0.25)")
+    axes[0].yaxis.set_major_locator(MaxNLocator(integer=True))
+    axes[0].legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0))  # off the data
+    grid = [r for r in runs if r["inputs"].get("group") == "map"]
+    if grid:
+        a = sorted({r["inputs"]["plant"]["m_torso"] for r in grid})
+        b = sorted({r["inputs"]["plant"]["r"] for r in grid})
+        z = np.full((len(b), len(a)), np.nan)
+        for r in grid:
+            z[b.index(r["inputs"]["plant"]["r"]), a.index(r["inputs"]["plant"]["m_torso"])] = r["steps"] / need
+        ha = 0.5 * (a[1] - a[0]) if len(a) > 1 else 0.05
+        hb = 0.5 * (b[1] - b[0]) if len(b) > 1 else 0.05
+        ext = (100 * (a[0] - ha - 1), 100 * (a[-1] + ha - 1), 100 * (b[0] - hb - 1), 100 * (b[-1] + hb - 1))
+        im = axes[1].imshow(z, origin="lower", aspect="auto", cmap="RdYlGn", vmin=0, vmax=1, extent=ext)
+        fig.colorbar(im, ax=axes[1], label="fraction of steps walked")
+        axes[1].set_xlabel("torso mass error [%]")
+        axes[1].set_ylabel("leg length error [%]")
+    return fig
+
+
+def _plot_noise(plt, runs: list[dict]):
+    """Fraction of seeded runs walking (within the limit; at all) against the noise level, per channel."""
+    fig, axes = plt.subplots(1, 2, figsize=(8.0, 3.6), layout="constrained")
+    for ax, (channel, key, unit) in zip(axes, (("q", "sigma_q", "rad"), ("dq", "sigma_dq", "rad/s"))):
+        sel = [r for r in runs if r["inputs"]["channel"] == channel]
+        lv = sorted({r["inputs"]["noise"][key] for r in sel})
+        for pred, lab, c in ((_ok, "within the limit", "C2"), (_walked, "walked (saturating too)", "C1")):
+            frac = [np.mean([pred(r) for r in sel if r["inputs"]["noise"][key] == s]) for s in lv]
+            ax.plot([0] + lv, [1.0] + frac, "o-", ms=4, color=c, label=lab)
+        ax.set_ylim(-0.05, 1.05)
+        ax.set_xlabel(f"noise std on {'angles' if channel == 'q' else 'rates'} [{unit}]")
+        ax.set_ylabel("fraction of seeded runs walking")
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, fontsize=7, loc="outside lower center", ncol=2)  # off the data
+    return fig
+
+
+_DEFAULT_TITLES = {"push": "MuJoCo: horizontal push on the torso during step %d" % PUSH_STEP,
+                   "slope": "MuJoCo: ground slope (green: walked, orange: saturated)",
+                   "mismatch": "MuJoCo: plant parameters differ from the controller's model",
+                   "noise": "MuJoCo: white measurement noise on (q, dq) given to the controller",
+                   "torque_limit": "MuJoCo: motor torque limit (green/orange: walked, orange: saturating)"}
+
+
 def plot_sweep(kind: str, runs: list[dict], path: str | Path, title: str = "", note: str = "") -> Path:
     """Survival map or curve of a sweep as a small PNG (``note`` is appended to the default title).
 
@@ -527,92 +625,19 @@ def plot_sweep(kind: str, runs: list[dict], path: str | Path, title: str = "", n
 
     from walker_mj.plots import save_figure
 
-    if kind == "push":
-        phases = sorted({r["inputs"]["push"]["phase"] for r in runs})
-        mags = sorted({abs(r["inputs"]["push"]["impulse"]) for r in runs})
-        fig, axes = plt.subplots(1, 2, figsize=(8.0, 3.4), sharey=True, layout="constrained")
-        need = runs[0]["inputs"]["n_steps"] if runs else 1
-        for ax, (name, sgn) in zip(axes, (("forward", 1.0), ("backward", -1.0))):
-            grid = np.full((len(mags), len(phases)), np.nan)
-            for r in runs:
-                p = r["inputs"]["push"]
-                if math.copysign(1.0, p["impulse"]) != sgn:
-                    continue
-                grid[mags.index(abs(p["impulse"])), phases.index(p["phase"])] = r["steps"] / need
-                if r["status"] == "saturated":
-                    ax.plot(phases.index(p["phase"]), abs(p["impulse"]), "x", color="k", ms=4, mew=0.8)
-            im = ax.imshow(grid, origin="lower", aspect="auto", cmap="RdYlGn", vmin=0, vmax=1,
-                           extent=(-0.5, len(phases) - 0.5, mags[0] - 0.5 * (mags[1] - mags[0]) if len(mags) > 1 else 0,
-                                   mags[-1] + 0.5 * (mags[1] - mags[0]) if len(mags) > 1 else 1))
-            ax.set_xticks(range(len(phases)), [f"{p:g}" for p in phases])
-            ax.set_xlabel("gait phase s of the push")
-            ax.set_title(f"{name} push (x: walked with saturating motors)", fontsize=9)
-        axes[0].set_ylabel("impulse on the torso [N s]")
-        fig.colorbar(im, ax=axes, label="fraction of steps walked")
-    elif kind == "slope":
-        fig, ax = plt.subplots(figsize=(5.6, 3.4), layout="constrained")
-        a = [r["inputs"]["slope_deg"] for r in runs]
-        st = [r["steps"] for r in runs]
-        col = [_colour(r) for r in runs]
-        ax.plot(a, st, "-", color="0.6", lw=0.8)
-        ax.scatter(a, st, c=col, zorder=3, s=22)
-        ax.set_xlabel("ground slope [deg] (positive uphill)")
-        ax.set_ylabel("steps walked")
-    elif kind == "mismatch":
-        fig, axes = plt.subplots(1, 2, figsize=(8.6, 3.5), layout="constrained")
-        need = runs[0]["inputs"]["n_steps"] if runs else 1
-        for i, f in enumerate(MISMATCH_FIELDS):
-            sel = [r for r in runs if r["inputs"].get("group") == "one" and f in r["inputs"]["plant"]]
-            sc = [100 * (r["inputs"]["plant"][f] - 1) for r in sel]
-            axes[0].plot(sc, [r["steps"] + 0.25 * (i - 2) for r in sel], "o-", ms=3, lw=1, label=f)
-            sat = [(x, r["steps"] + 0.25 * (i - 2)) for x, r in zip(sc, sel) if r["status"] == "saturated"]
-            if sat:
-                axes[0].plot(*zip(*sat), "x", color="k", ms=5, mew=0.8)
-        axes[0].set_xlabel("plant parameter error [%] (x: walked with saturating motors)")
-        axes[0].set_ylabel("steps walked")
-        axes[0].legend(fontsize=7)
-        grid = [r for r in runs if r["inputs"].get("group") == "map"]
-        if grid:
-            a = sorted({r["inputs"]["plant"]["m_torso"] for r in grid})
-            b = sorted({r["inputs"]["plant"]["r"] for r in grid})
-            z = np.full((len(b), len(a)), np.nan)
-            for r in grid:
-                z[b.index(r["inputs"]["plant"]["r"]), a.index(r["inputs"]["plant"]["m_torso"])] = r["steps"] / need
-            ha = 0.5 * (a[1] - a[0]) if len(a) > 1 else 0.05
-            hb = 0.5 * (b[1] - b[0]) if len(b) > 1 else 0.05
-            ext = (100 * (a[0] - ha - 1), 100 * (a[-1] + ha - 1), 100 * (b[0] - hb - 1), 100 * (b[-1] + hb - 1))
-            im = axes[1].imshow(z, origin="lower", aspect="auto", cmap="RdYlGn", vmin=0, vmax=1, extent=ext)
-            fig.colorbar(im, ax=axes[1], label="fraction of steps walked")
-            axes[1].set_xlabel("torso mass error [%]")
-            axes[1].set_ylabel("leg length error [%]")
-    elif kind == "noise":
-        fig, axes = plt.subplots(1, 2, figsize=(8.0, 3.2), layout="constrained")
-        for ax, (channel, key, unit) in zip(axes, (("q", "sigma_q", "rad"), ("dq", "sigma_dq", "rad/s"))):
-            sel = [r for r in runs if r["inputs"]["channel"] == channel]
-            lv = sorted({r["inputs"]["noise"][key] for r in sel})
-            for pred, lab, c in ((_ok, "within the limit", "C2"), (_walked, "walked (saturating too)", "C1")):
-                frac = [np.mean([pred(r) for r in sel if r["inputs"]["noise"][key] == s]) for s in lv]
-                ax.plot([0] + lv, [1.0] + frac, "o-", ms=4, color=c, label=lab)
-            ax.legend(fontsize=7, loc="center right")
-            ax.set_ylim(-0.05, 1.05)
-            ax.set_xlabel(f"noise std on {'angles' if channel == 'q' else 'rates'} [{unit}]")
-            ax.set_ylabel("fraction of seeded runs walking")
-    elif kind == "torque_limit":
-        fig, ax = plt.subplots(figsize=(5.6, 3.4), layout="constrained")
-        lim = [r["inputs"]["torque_limit"] for r in runs]
-        st = [r["steps"] for r in runs]
-        ax.plot(lim, st, "-", color="0.6", lw=0.8)
-        ax.scatter(lim, st, c=[_colour(r) for r in runs], zorder=3, s=22)
-        ax.set_xlabel("motor torque limit [N m]")
-        ax.set_ylabel("steps walked")
-    else:
+    if kind not in _DEFAULT_TITLES:
         raise WalkerError(f"unknown sweep kind '{kind}'")
-    default = {"push": "MuJoCo: horizontal push on the torso during step %d" % PUSH_STEP,
-               "slope": "MuJoCo: ground slope (green: walked, orange: saturated)",
-               "mismatch": "MuJoCo: plant parameters differ from the controller's model",
-               "noise": "MuJoCo: white measurement noise on (q, dq) given to the controller",
-               "torque_limit": "MuJoCo: motor torque limit (green/orange: walked, orange: saturating)"}[kind]
-    fig.suptitle(title or default + note, fontsize=9)
+    if kind == "push":
+        fig = _plot_push(plt, runs)
+    elif kind == "slope":
+        fig = _plot_steps_curve(plt, runs, "slope_deg", "ground slope [deg] (positive uphill)")
+    elif kind == "torque_limit":
+        fig = _plot_steps_curve(plt, runs, "torque_limit", "motor torque limit [N m]")
+    elif kind == "mismatch":
+        fig = _plot_mismatch(plt, runs)
+    else:
+        fig = _plot_noise(plt, runs)
+    fig.suptitle(title or _DEFAULT_TITLES[kind] + note, fontsize=9)
     return save_figure(fig, path)
 
 
