@@ -590,8 +590,11 @@ def _plot_mismatch(plt, runs: list[dict]):
 
 def _plot_noise(plt, runs: list[dict]):
     """Fraction of seeded runs walking (within the limit; at all) against the noise level, per channel."""
+    from matplotlib.ticker import MaxNLocator
+
     fig, axes = plt.subplots(1, 2, figsize=(8.0, 3.6), layout="constrained")
     for ax, (channel, key, unit) in zip(axes, (("q", "sigma_q", "rad"), ("dq", "sigma_dq", "rad/s"))):
+        ax.xaxis.set_major_locator(MaxNLocator(5))  # readable tick labels
         sel = [r for r in runs if r["inputs"]["channel"] == channel]
         lv = sorted({r["inputs"]["noise"][key] for r in sel})
         for pred, lab, c in ((_ok, "within the limit", "C2"), (_walked, "walked (saturating too)", "C1")):
