@@ -1,5 +1,7 @@
 """The fast ideal engines (compiled kernel; scalar closed form on Fortran DOP853) against the solve_ivp reference."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -239,3 +241,23 @@ def test_batch_steps_equal_the_reference_steps(rng):
         st = ref.steps[0]
         assert t[i] == pytest.approx(st.t_touchdown, abs=1e-9)
         np.testing.assert_allclose(y[i], st.q_minus + st.dq_minus, atol=1e-9)
+
+
+def test_kernel_cache_follows_every_compiled_source(tmp_path):
+    """The kernel's numba cache folder changes when any file it compiles changes (no stale kernel)."""
+    import shutil
+
+    from walker_mj.sim import compiled
+
+    root = Path(compiled.__file__).resolve().parents[1]
+    for rel in compiled.KERNEL_SOURCES:
+        (tmp_path / rel).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy(root / rel, tmp_path / rel)
+    first = compiled.cache_dir(tmp_path)
+    assert first == compiled.cache_dir(tmp_path)
+    seen = {first}
+    for rel in compiled.KERNEL_SOURCES:
+        with open(tmp_path / rel, "a") as fh:
+            fh.write("\n# edited\n")
+        seen.add(compiled.cache_dir(tmp_path))
+    assert len(seen) == 1 + len(compiled.KERNEL_SOURCES)

@@ -17,7 +17,10 @@ clock.
 
 from __future__ import annotations
 
+import hashlib
 import math
+import os
+from pathlib import Path
 
 import numpy as np
 
@@ -31,17 +34,41 @@ EVENT_NAMES = ("touch", "fall", "reverse")
 _k = None  # the kernel module, imported on first use (numba's import takes about a second)
 _WHY = ""
 
+KERNEL_SOURCES = ("sim/kernel.py", "model/scalar_form.py", "sim/phase_integrator.py")
+"""The files whose functions the kernel compiles (relative to the package)."""
+
+
+def cache_dir(root: Path | None = None) -> Path:
+    """numba's cache folder for the kernel: named by a hash of every file in :data:`KERNEL_SOURCES`.
+
+    numba checks only the file of each cached function, so an edit of the shared closed
+    form alone would leave a stale kernel; a new folder per source state cannot.  Under
+    ``NUMBA_CACHE_DIR`` when that is set, else the package's ``sim/__pycache__``.
+    """
+    root = Path(__file__).resolve().parents[1] if root is None else Path(root)
+    digest = hashlib.sha256()
+    for rel in KERNEL_SOURCES:
+        digest.update((root / rel).read_bytes())
+    base = Path(os.environ["NUMBA_CACHE_DIR"]) if os.environ.get("NUMBA_CACHE_DIR") else root / "sim" / "__pycache__"
+    return base / f"walker_mj-kernel-{digest.hexdigest()[:16]}"
+
 
 def _kernel():
     """The kernel module, or None where numba is missing (the reason in ``_WHY``)."""
     global _k, _WHY
     if _k is None and not _WHY:
         try:  # numba is optional (walker_mj[fast])
-            from walker_mj.sim import kernel
+            import numba
         except ImportError as exc:
             _WHY = f"numba is not installed ({exc}); install walker_mj[fast]"
-        else:
-            _k = kernel
+            return None
+        before = numba.config.CACHE_DIR
+        numba.config.CACHE_DIR = str(cache_dir())  # read when the kernel's functions are decorated
+        try:
+            from walker_mj.sim import kernel
+        finally:
+            numba.config.CACHE_DIR = before
+        _k = kernel
     return _k
 
 
