@@ -8,6 +8,46 @@ from walker_mj.control.hzd import HZDController
 from walker_mj.model.scalar_form import closed_form_constants, cofactors, correction_terms, mass_bias
 
 
+def hzd_torque(q1, q2, q3, d1, d2, d3, b0, b1, db0, db1, dd0, dd1, A00, A01, A02, A11, A12, A22, inv, H0, H1, H2,
+               kp, kd):
+    """Seed-basis torques (u2, u3) [N m] of the feedback-linearising output law.
+
+    Outputs y = (q2, q3) - b(q1) with b, db/dq1, d2b/dq1^2 = (b0, b1), (db0, db1), (dd0, dd1)
+    [rad, rad/rad, rad/rad^2]; D^-1 as the adjugate and 1/det of the controller model's D
+    (:func:`~walker_mj.model.scalar_form.cofactors`) and its H [N m]; u solves
+    L_g L_f y u = -kp y - kd dy/dt - L_f^2 y.  The compiled kernel compiles this same function
+    (so it calls no other Python function).
+    """
+    # free acceleration -D^-1 H
+    f0 = -(A00 * H0 + A01 * H1 + A02 * H2) * inv
+    f1 = -(A01 * H0 + A11 * H1 + A12 * H2) * inv
+    f2 = -(A02 * H0 + A12 * H1 + A22 * H2) * inv
+    d1s = d1 * d1
+    lf0 = -db0 * f0 + f1 - dd0 * d1s
+    lf1 = -db1 * f0 + f2 - dd1 * d1s
+    # L_g L_f y = [-db 1 0; -db 0 1] D^-1 B, with D^-1 B the columns 1 and 2 of D^-1
+    L00 = (-db0 * A01 + A11) * inv
+    L01 = (-db0 * A02 + A12) * inv
+    L10 = (-db1 * A01 + A12) * inv
+    L11 = (-db1 * A02 + A22) * inv
+    r0 = -kp * (q2 - b0) - kd * (d2 - db0 * d1) - lf0
+    r1 = -kp * (q3 - b1) - kd * (d3 - db1 * d1) - lf1
+    ldet = L00 * L11 - L01 * L10
+    return (L11 * r0 - L01 * r1) / ldet, (L00 * r1 - L10 * r0) / ldet
+
+
+def motor_clip(u2, u3, limit):
+    """(u2, u3, demand): seed-basis torques [N m] with both motor torques (tau_stance = -(u2 + u3),
+    tau_swing = u2) clipped to [-limit, limit], and the larger motor demand before clipping."""
+    ts, tw = -(u2 + u3), u2
+    demand = max(abs(ts), abs(tw))
+    if demand <= limit:
+        return u2, u3, demand
+    ts = min(max(ts, -limit), limit)
+    tw = min(max(tw, -limit), limit)
+    return tw, -(ts + tw), demand
+
+
 class FastHZD:
     """The law of an :class:`HZDController` in pure floats (about 5x faster than numpy on 3x3).
 
@@ -59,29 +99,9 @@ class FastHZD:
         """u = (u2, u3) [N m] (seed basis) at seed state (q [rad], dq [rad/s])."""
         b0, b1, db0, db1, ddb0, ddb1 = self._constraint((q1 - self.q1p) * self.inv_dth)
         k = self.inv_dth
-        db0, db1 = db0 * k, db1 * k
-        ddb0, ddb1 = ddb0 * k * k, ddb1 * k * k
         D00, D01, D02, D11, D12, D22, H0, H1, H2 = mass_bias(q1, q2, q3, d1, d2, d3, *self.consts)
-        A00, A01, A02, A11, A12, A22, inv = cofactors(D00, D01, D02, D11, D12, D22)
-        # free acceleration -D^-1 H
-        f0 = -(A00 * H0 + A01 * H1 + A02 * H2) * inv
-        f1 = -(A01 * H0 + A11 * H1 + A12 * H2) * inv
-        f2 = -(A02 * H0 + A12 * H1 + A22 * H2) * inv
-        # D^-1 B: columns 1 and 2 of D^-1
-        g01, g11, g21 = A01 * inv, A11 * inv, A12 * inv
-        g02, g12, g22 = A02 * inv, A12 * inv, A22 * inv
-        d1s = d1 * d1
-        lf2h0 = -db0 * f0 + f1 - ddb0 * d1s
-        lf2h1 = -db1 * f0 + f2 - ddb1 * d1s
-        L00 = -db0 * g01 + g11
-        L01 = -db0 * g02 + g12
-        L10 = -db1 * g01 + g21
-        L11 = -db1 * g02 + g22
-        r0 = -self.kp * (q2 - b0) - self.kd * (d2 - db0 * d1) - lf2h0
-        r1 = -self.kp * (q3 - b1) - self.kd * (d3 - db1 * d1) - lf2h1
-        ldet = L00 * L11 - L01 * L10
-        u2 = (L11 * r0 - L01 * r1) / ldet
-        u3 = (L00 * r1 - L10 * r0) / ldet
+        u2, u3 = hzd_torque(q1, q2, q3, d1, d2, d3, b0, b1, db0 * k, db1 * k, ddb0 * k * k, ddb1 * k * k,
+                            *cofactors(D00, D01, D02, D11, D12, D22), H0, H1, H2, self.kp, self.kd)
         if not (math.isfinite(u2) and math.isfinite(u3)):
             # FloatingPointError: every engine turns it into a 'diverged' status
             raise FloatingPointError(f"non-finite torque at q=({q1}, {q2}, {q3}), dq=({d1}, {d2}, {d3})")
@@ -91,17 +111,12 @@ class FastHZD:
 
     def _saturate(self, u2: float, u3: float) -> tuple[float, float]:
         """Clip both motor torques to the limit (same rule and statistics as HZDController.saturate)."""
-        lim = self.limit
-        ts, tw = -(u2 + u3), u2
-        demand = max(abs(ts), abs(tw))
+        u2, u3, demand = motor_clip(u2, u3, self.limit)
         ctrl = self.controller
         if demand > ctrl.demand_peak:
             ctrl.demand_peak = demand
-        if demand <= lim:
-            return u2, u3
-        ctrl.n_saturated += 1
-        ts = -lim if ts < -lim else (lim if ts > lim else ts)
-        tw = -lim if tw < -lim else (lim if tw > lim else tw)
-        return tw, -(ts + tw)
+        if demand > self.limit:
+            ctrl.n_saturated += 1
+        return u2, u3
 
     __call__ = torque

@@ -14,6 +14,7 @@ angles phi = (q1, q1+q2, q1+q3) and rates w = (d1, d1+d2, d1+d3):
   + m rho^2 e1 e1^T and H's first row -rho sum_k p_k sin(phi_k) w_k^2 (the rolling offset).
 
 Arguments are floats: P_kl [kg m^2], g p_k [N m], rho p_k [kg m^2], m rho^2 [kg m^2].
+The functions call no other Python function, so that numba can compile them as they are.
 """
 
 from __future__ import annotations

@@ -34,7 +34,7 @@ EVENT_NAMES = ("touch", "fall", "reverse")
 _k = None  # the kernel module, imported on first use (numba's import takes about a second)
 _WHY = ""
 
-KERNEL_SOURCES = ("sim/kernel.py", "model/scalar_form.py", "sim/phase_integrator.py")
+KERNEL_SOURCES = ("sim/kernel.py", "model/scalar_form.py", "control/hzd_fast.py", "sim/phase_integrator.py")
 """The files whose functions the kernel compiles (relative to the package)."""
 
 

@@ -31,6 +31,7 @@ import numpy as np
 from numba import njit
 from scipy.integrate._ivp import dop853_coefficients as _dop
 
+from walker_mj.control import hzd_fast
 from walker_mj.model import scalar_form
 from walker_mj.sim import phase_integrator
 
@@ -56,6 +57,8 @@ _correction_terms = njit(**_JIT)(scalar_form.correction_terms)
 _mass_bias = njit(**_JIT)(scalar_form.mass_bias)
 _cofactors = njit(**_JIT)(scalar_form.cofactors)
 _hermite_root = njit(**_JIT)(phase_integrator.hermite_root)
+_hzd_torque = njit(**_JIT)(hzd_fast.hzd_torque)
+_motor_clip = njit(**_JIT)(hzd_fast.motor_clip)
 
 
 @njit(**_JIT)
@@ -88,36 +91,17 @@ def law(q1, q2, q3, d1, d2, d3, lp, bz, stats):
     """Seed-basis torques (u2, u3) [N m] of the HZD law (FastHZD.torque), counting into ``stats``."""
     k = lp[15]
     b0, b1, db0, db1, dd0, dd1 = _constraint((q1 - lp[14]) * k, lp, bz)
-    db0, db1, dd0, dd1 = db0 * k, db1 * k, dd0 * k * k, dd1 * k * k
     D00, D01, D02, D11, D12, D22, H0, H1, H2 = _dynamics(q1, q2, q3, d1, d2, d3, lp)
     A00, A01, A02, A11, A12, A22, inv = _cofactors(D00, D01, D02, D11, D12, D22)
-    f0 = -(A00 * H0 + A01 * H1 + A02 * H2) * inv
-    f1 = -(A01 * H0 + A11 * H1 + A12 * H2) * inv
-    f2 = -(A02 * H0 + A12 * H1 + A22 * H2) * inv
-    d1s = d1 * d1
-    lf0 = -db0 * f0 + f1 - dd0 * d1s
-    lf1 = -db1 * f0 + f2 - dd1 * d1s
-    L00 = (-db0 * A01 + A11) * inv
-    L01 = (-db0 * A02 + A12) * inv
-    L10 = (-db1 * A01 + A12) * inv
-    L11 = (-db1 * A02 + A22) * inv
-    r0 = -lp[16] * (q2 - b0) - lp[17] * (d2 - db0 * d1) - lf0
-    r1 = -lp[16] * (q3 - b1) - lp[17] * (d3 - db1 * d1) - lf1
-    ldet = L00 * L11 - L01 * L10
-    u2 = (L11 * r0 - L01 * r1) / ldet
-    u3 = (L00 * r1 - L10 * r0) / ldet
+    u2, u3 = _hzd_torque(q1, q2, q3, d1, d2, d3, b0, b1, db0 * k, db1 * k, dd0 * k * k, dd1 * k * k,
+                         A00, A01, A02, A11, A12, A22, inv, H0, H1, H2, lp[16], lp[17])
     stats[0] += 1.0
     lim = lp[18]
     if lim < math.inf:
-        ts, tw = -(u2 + u3), u2
-        demand = max(abs(ts), abs(tw))
-        if demand > stats[2]:
-            stats[2] = demand
+        u2, u3, demand = _motor_clip(u2, u3, lim)
+        stats[2] = max(stats[2], demand)
         if demand > lim:
             stats[1] += 1.0
-            ts = min(max(ts, -lim), lim)
-            tw = min(max(tw, -lim), lim)
-            u2, u3 = tw, -(ts + tw)
     return u2, u3
 
 
