@@ -6,7 +6,8 @@ Usage::
     .venv/bin/python scripts/arc_feet.py [--steps 40] [--out reports/arc_feet] [--figure PATH] [--force]
 
 Two studies, both with MuJoCo's shipped contact defaults (``models/``: 0.2 ms implicitfast,
-foot ``solref 0.0005 6``, friction 2) and the foot sphere's radius equal to rho:
+foot ``solref 0.0005 6``, ``solimp 0.9 0.999 0.0002``, friction 2) and the foot sphere's radius
+equal to rho:
 
 * **designed gaits**: for rho = 1, 20, 50 mm a gait is optimised with that rho
   (``optimize --robust --speed 0.6 --foot-radius rho``; stored in ``OUT/gaits/``, reused
@@ -41,6 +42,7 @@ from walker_mj.gait.zero_dynamics import evaluate, phase_grid
 from walker_mj.control.hzd import HZDController
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.sim.ideal import simulate_ideal
+from walker_mj.sim.mujoco_settings import default_settings
 from walker_mj.sim.mujoco_sim import simulate_mujoco
 from walker_mj.util.atomic import atomic_write_json
 
@@ -200,8 +202,8 @@ def main(argv=None) -> int:
         designed = designed_study(out, args.steps)
         sweep = sweep_study(args.steps)
         settings = {"steps": args.steps, "steady_state": f"mean of the last {TAIL} steps",
-                    "mujoco": "shipped models/ defaults (0.2 ms implicitfast, foot solref 0.0005 6, friction 2), "
-                              "foot sphere radius = rho, kp 3200 kd 320, 1 kHz control",
+                    "mujoco": f"shipped models/ defaults ({default_settings().text()}), foot sphere radius = rho, "
+                              "kp 3200 kd 320",
                     "ideal": "closed-form HZD orbit of the gait's virtual constraints (401-point phase grid); "
                              "full order: ideal engine, rtol 1e-9, mean of steps 6-8 from the closed-form orbit"}
         atomic_write_json(out / "arc_feet.json", {"settings": settings, "designed": designed, "sweep": sweep},

@@ -5,9 +5,11 @@ Usage::
 
     .venv/bin/python scripts/arc_feet_residual.py [--steps 80] [--tail 40] [--gaits 1,20,50]
         [--variants all] [--out reports/arc_feet/residual.json] [--figure PATH] [--force]
+        [MuJoCo settings flags: the base, e.g. --solimp 0.9,0.999,0.001,0.5,2]
 
 For each gait designed for foot radius rho (``reports/arc_feet/gaits/rho_<mm>mm.json``) and
-each variant of the MuJoCo walk (one factor changed from the matched contact at a time: the
+each variant of the MuJoCo walk (one factor changed at a time from the base settings -- the
+MJCF's, i.e. the matched preset, unless a settings flag changes them: the
 foot's solimp dmin, the impact-aware correction, timestep and solref, damping ratio, control
 period, torque during the impact) the walk's last ``--tail`` steps are split, step by step,
 into
@@ -40,13 +42,15 @@ import mujoco
 import numpy as np
 
 from walker_mj.control.hzd import DEFAULT_CORRECTION_PHASE, HZDController
-from walker_mj.exceptions import WalkerError
+from walker_mj.cli.mujoco_args import add_settings_args, settings_from_args
+from walker_mj.exceptions import SimulationError, WalkerError
 from walker_mj.gait.gaitfile import Gait
 from walker_mj.gait.zero_dynamics import evaluate, phase_grid
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.sim.ideal import simulate_ideal
 from walker_mj.sim.contact import Feet
 from walker_mj.sim.mujoco_model import MujocoWalker
+from walker_mj.sim.mujoco_settings import MujocoSettings
 from walker_mj.sim.mujoco_sim import MujocoOptions, OrbitReference, plant_settings, run_mujoco
 from walker_mj.util.atomic import atomic_write_json
 
@@ -54,7 +58,7 @@ DIP = (0.99, 0.999, 0.001, 0.5, 2.0)
 """The earlier foot solimp (dmin 0.99) [-, -, m, -, -]."""
 
 VARIANTS = {
-    "matched": {},
+    "base": {},
     "dmin 0.99": {"solimp": DIP},
     "no correction": {"correction": None},
     "dmin 0.99 + no correction": {"solimp": DIP, "correction": None},
@@ -70,7 +74,7 @@ VARIANTS = {
     "dampratio 2": {"solref": (5e-4, 2.0)},
     "dampratio 1": {"solref": (5e-4, 1.0)},
 }
-"""One factor (or two) changed from the matched contact: MujocoSettings fields, ``impact_torque``
+"""One factor (or two) changed from the base settings: MujocoSettings fields, ``impact_torque``
 (MujocoOptions) and ``correction`` (the correction phase of BOTH engines' controllers)."""
 
 
@@ -119,12 +123,13 @@ class _EnergyBook:
         return self.energy[k1] - self.energy[k0], self.work[k1] - self.work[k0]
 
 
-def mujoco_walk(gait: Gait, steps: int, variant: dict):
-    """Walk ``gait`` in MuJoCo under ``variant``: (RunResult, switch log, energy book)."""
+def mujoco_walk(gait: Gait, steps: int, variant: dict, base: MujocoSettings | None = None):
+    """Walk ``gait`` in MuJoCo under ``variant`` of ``base`` (default: the MJCF's settings; the foot sphere
+    gets the gait's rho): (RunResult, the recording controller, energy book)."""
     v = dict(variant)
     corr = v.pop("correction", DEFAULT_CORRECTION_PHASE)
     opt = MujocoOptions(record_traj=False, impact_torque=v.pop("impact_torque", "zero"))
-    st = plant_settings(gait.params, None, **v)
+    st = plant_settings(gait.params, base, **v)
     walker = MujocoWalker(gait.params, scene=True, settings=st)
     ctrl = _Recorder(ThreeLinkModel(gait.params), gait.vc, torque_limit=st.torque_limit, correction_phase=corr,
                      walker=walker)
@@ -165,13 +170,13 @@ def _tail_rows(gait: Gait, run, log, book, tail: int, corr) -> list[dict]:
     return rows
 
 
-def study_one(gait: Gait, name: str, steps: int, tail: int) -> dict:
+def study_one(gait: Gait, name: str, steps: int, tail: int, base: MujocoSettings | None = None) -> dict:
     """One gait under one variant: steady-state errors and their per-step attribution (percent of the ideal)."""
     variant = VARIANTS[name]
     zd = evaluate(ThreeLinkModel(gait.params), gait.vc, phase_grid(gait.vc.degree, 401))
     T0, d0 = zd.step_period, zd.dq1_minus
     t0 = time.perf_counter()
-    run, ctrl, book = mujoco_walk(gait, steps, variant)
+    run, ctrl, book = mujoco_walk(gait, steps, variant, base)
     log, foot = ctrl.log, np.array(ctrl.foot[-tail:])
     out = {"variant": name, "changes": {k: list(v) if isinstance(v, tuple) else v for k, v in variant.items()},
            "status": run.status, "n_steps": run.n_steps, "ideal": {"period": T0, "dq1_minus": d0}}
@@ -202,7 +207,7 @@ def study_one(gait: Gait, name: str, steps: int, tail: int) -> dict:
     return out
 
 
-def figure(rows: list[dict], path: Path) -> None:
+def figure(rows: list[dict], base: MujocoSettings, path: Path) -> None:
     """Steady-state period and dq1- errors per variant, grouped by foot radius (targets shaded)."""
     import matplotlib
 
@@ -231,8 +236,8 @@ def figure(rows: list[dict], path: Path) -> None:
     axes[0].set_yticks(y, names)
     axes[0].invert_yaxis()
     axes[1].legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8, frameon=False)
-    fig.suptitle("One factor changed from the matched contact (0.2 ms implicitfast, solref 0.5 ms / 6, "
-                 "solimp dmin 0.9, 1 kHz, impact-aware outputs)", fontsize=9)
+    fig.suptitle(f"One factor changed from the base ({base.text()}; foot = rho)",
+                 fontsize=8, wrap=True)
     fig.tight_layout()
     save_figure(fig, path)
 
@@ -260,8 +265,10 @@ def main(argv=None) -> int:
     p.add_argument("--out", default="reports/arc_feet/residual.json", help="JSON output")
     p.add_argument("--figure", default="docs/figures/arc_feet_residual.png", help="figure path")
     p.add_argument("--force", action="store_true", help="overwrite the outputs")
+    add_settings_args(p)
     args = p.parse_args(argv)
     try:
+        base = settings_from_args(args)
         names = list(VARIANTS) if args.variants == "all" else [n.strip() for n in args.variants.split(",")]
         bad = [n for n in names if n not in VARIANTS]
         if bad:
@@ -276,21 +283,20 @@ def main(argv=None) -> int:
         rows = []
         for rho, gait in gaits.items():
             for name in names:
-                rows.append({"rho": rho} | study_one(gait, name, args.steps, args.tail))
+                rows.append({"rho": rho} | study_one(gait, name, args.steps, args.tail, base))
                 _print_row(rows[-1])
         settings = {"steps": args.steps, "tail": args.tail,
-                    "matched": "models/ defaults: 0.2 ms implicitfast, pyramidal, noslip 5, foot solref 0.0005 6, "
-                               "solimp 0.9 0.999 0.001 0.5 2, friction 2, foot sphere radius = rho; kp 3200 kd 320 "
-                               "at 1 kHz (zero-order hold), impact-aware outputs s_c = 0.2, torque-free impact, "
-                               "stance switch at the end of the impact's compression",
+                    "base": f"{base.name} ({base.text()}; foot radius = rho); kp 3200 kd "
+                               "320, zero-order hold over the control period, impact-aware outputs s_c = 0.2, "
+                               "torque-free impact, stance switch at the end of the impact's compression",
                     "ideal": "closed-form arc-foot HZD orbit of the gait (period, dq1-); per-step defects: ideal "
                              "engine (arc plant, the same controller) from MuJoCo's own post-switch state and from "
                              "the ideal impact map of MuJoCo's own pre-impact state",
                     "units": "errors and defects in % of the ideal orbit's period / |dq1-|; energies in % of the "
                              "pre-impact kinetic energy"}
         atomic_write_json(Path(args.out), {"settings": settings, "rows": rows}, force=True)
-        figure(rows, Path(args.figure))
-    except WalkerError as exc:
+        figure(rows, base, Path(args.figure))
+    except (WalkerError, SimulationError) as exc:
         print(f"arc_feet_residual: error: {exc}", file=sys.stderr)
         return 2
     print(f"wrote {args.out} and {args.figure}")
