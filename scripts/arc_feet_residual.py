@@ -218,12 +218,12 @@ def figure(rows: list[dict], base: MujocoSettings, path: Path) -> None:
 
     names = [n for n in VARIANTS if any(r["variant"] == n for r in rows)]
     radii = sorted({r["rho"] for r in rows})
-    fig, axes = plt.subplots(1, 2, figsize=(11, 0.42 * len(names) + 1.6), sharey=True)
+    fig, axes = plt.subplots(1, 2, figsize=(11, 0.42 * len(names) + 2.0), sharey=True)
     y = np.arange(len(names))
     h = 0.8 / len(radii)
     for ax, key, target, title in ((axes[0], "period_err", 0.5, "period error [%]"),
                                    (axes[1], "dq1_err", 0.3, "dq1- error [%]")):
-        ax.axvspan(-target, target, color="0.9", label=f"target +-{target:g} %")
+        ax.axvspan(-target, target, color="0.9")
         ax.axvline(0.0, color="0.5", lw=0.8)
         for i, rho in enumerate(radii):
             vals = [next((r.get(key, np.nan) for r in rows if r["rho"] == rho and r["variant"] == n), np.nan)
@@ -231,15 +231,28 @@ def figure(rows: list[dict], base: MujocoSettings, path: Path) -> None:
             ax.barh(y + (i - (len(radii) - 1) / 2) * h, np.clip(vals, -1.5, 1.5), height=h, color=f"C{i}",
                     label=f"gait designed for rho = {1e3 * rho:g} mm")
         ax.set_xlim(-1.5, 1.5)
-        ax.set_xlabel(f"MuJoCo vs arc-foot ideal orbit: {title} (clipped at +-1.5)")
+        ax.set_title(f"{title}, target +-{target:g} % (shaded)", fontsize=9)
         ax.grid(True, axis="x", alpha=0.3)
     axes[0].set_yticks(y, names)
     axes[0].invert_yaxis()
     axes[1].legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8, frameon=False)
-    fig.suptitle(f"One factor changed from the base ({base.text()}; foot = rho)",
-                 fontsize=8, wrap=True)
+    fig.supxlabel("MuJoCo vs the arc-foot ideal orbit, mean of the analysed steps [%] (bars clipped at +-1.5)",
+                  fontsize=9)
+    text = base.text()
+    cut = text.index(", solimp") + 1
+    fig.suptitle(f"One factor changed from the base: {text[:cut]}\n{text[cut:].strip()}; foot sphere = rho",
+                 fontsize=8)
     fig.tight_layout()
     save_figure(fig, path)
+
+
+def same_as_base(variant: dict, base: MujocoSettings) -> bool:
+    """Whether every MuJoCo setting ``variant`` changes already has that value in ``base``
+    (controller and loop changes never are)."""
+    fields = {k: v for k, v in variant.items() if k not in ("correction", "impact_torque")}
+    if len(fields) < len(variant) or not fields:
+        return False
+    return base.replace(**fields) == base
 
 
 def _print_row(r: dict) -> None:
@@ -283,6 +296,9 @@ def main(argv=None) -> int:
         rows = []
         for rho, gait in gaits.items():
             for name in names:
+                if same_as_base(VARIANTS[name], base):
+                    print(f"{1e3 * rho:5g} mm {name}: the base itself, skipped", file=sys.stderr)
+                    continue
                 rows.append({"rho": rho} | study_one(gait, name, args.steps, args.tail, base))
                 _print_row(rows[-1])
         settings = {"steps": args.steps, "tail": args.tail,
