@@ -4,6 +4,7 @@
 Usage::
 
     .venv/bin/python scripts/arc_feet.py [--steps 40] [--out reports/arc_feet] [--figure PATH] [--force]
+        [--gait-dir DIR] [MuJoCo settings flags, e.g. --solimp 0.9,0.999,0.0002,0.5,2]
 
 Two studies, both with MuJoCo's shipped contact defaults (``models/``: 0.2 ms implicitfast,
 foot ``solref 0.0005 6``, ``solimp 0.9 0.999 0.0002``, friction 2) and the foot sphere's radius
@@ -34,6 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
+from walker_mj.cli.mujoco_args import add_settings_args, settings_from_args
 from walker_mj.exceptions import WalkerError
 from walker_mj.gait.gaitfile import Gait, default_gait
 from walker_mj.gait.library import ROBUST_SETTINGS
@@ -42,7 +44,7 @@ from walker_mj.gait.zero_dynamics import evaluate, phase_grid
 from walker_mj.control.hzd import HZDController
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.sim.ideal import simulate_ideal
-from walker_mj.sim.mujoco_settings import default_settings
+from walker_mj.sim.mujoco_settings import MujocoSettings
 from walker_mj.sim.mujoco_sim import simulate_mujoco
 from walker_mj.util.atomic import atomic_write_json
 
@@ -62,10 +64,11 @@ def orbit(params, vc) -> dict:
     return {"period": zd.step_period, "dq1_minus": zd.dq1_minus, "exists": zd.exists}
 
 
-def mujoco_steady(gait: Gait, rho: float, steps: int) -> dict:
-    """Walk ``gait`` in MuJoCo with a foot sphere of radius ``rho``; steady-state period and dq1-."""
+def mujoco_steady(gait: Gait, rho: float, steps: int, settings: MujocoSettings | None = None) -> dict:
+    """Walk ``gait`` in MuJoCo (``settings``, default the MJCF's) with a foot sphere of radius ``rho``;
+    steady-state period and dq1-."""
     t0 = time.perf_counter()
-    run = simulate_mujoco(gait, steps, foot_radius=rho, record_traj=False)
+    run = simulate_mujoco(gait, steps, foot_radius=rho, record_traj=False, settings=settings)
     out = {"status": run.status, "message": run.message, "n_steps": run.n_steps,
            "seconds": time.perf_counter() - t0}
     if run.n_steps >= TAIL:
@@ -114,13 +117,13 @@ def design_gait(rho: float, folder: Path) -> Gait:
     return gait
 
 
-def designed_study(folder: Path, steps: int) -> list[dict]:
+def designed_study(folder: Path, steps: int, settings: MujocoSettings | None = None) -> list[dict]:
     """MuJoCo against the arc-foot orbit for the gaits designed with each rho."""
     rows = []
     for rho in DESIGN_RADII:
-        gait = design_gait(rho, folder / "gaits")
+        gait = design_gait(rho, folder)
         ideal = orbit(gait.params, gait.vc)
-        mj = mujoco_steady(gait, rho, steps)
+        mj = mujoco_steady(gait, rho, steps, settings)
         rows.append({"rho": rho, "ideal_arc": ideal, "mujoco": mj, "period_err": _err(mj, ideal, "period"),
                      "dq1_err": _err(mj, ideal, "dq1_minus")})
         print(f"designed rho {rho * 1000:5.1f} mm: {mj['status']} {mj['n_steps']} steps, period err "
@@ -129,7 +132,7 @@ def designed_study(folder: Path, steps: int) -> list[dict]:
     return rows
 
 
-def sweep_study(steps: int) -> list[dict]:
+def sweep_study(steps: int, settings: MujocoSettings | None = None) -> list[dict]:
     """The default gait in MuJoCo with each sphere radius, against both ideal models."""
     gait = default_gait()
     point = orbit(gait.params, gait.vc)
@@ -137,7 +140,7 @@ def sweep_study(steps: int) -> list[dict]:
     for rho in SWEEP_RADII:
         arc = orbit(gait.params.replace(foot_radius=rho), gait.vc)
         full = full_order_steady(gait, rho)
-        mj = mujoco_steady(gait, rho, steps)
+        mj = mujoco_steady(gait, rho, steps, settings)
         row = {"rho": rho, "mujoco": mj, "ideal_point": point, "ideal_arc": arc, "ideal_arc_full_order": full,
                "period_err_point": _err(mj, point, "period"), "period_err_arc": _err(mj, arc, "period"),
                "period_err_arc_full_order": _err(mj, full, "period"),
@@ -150,7 +153,7 @@ def sweep_study(steps: int) -> list[dict]:
     return rows
 
 
-def figure(sweep: list[dict], designed: list[dict], path: Path) -> None:
+def figure(sweep: list[dict], designed: list[dict], path: Path, label: str = "mjcf") -> None:
     """Period error against foot radius for both ideal models (log radius axis)."""
     import matplotlib
 
@@ -178,7 +181,8 @@ def figure(sweep: list[dict], designed: list[dict], path: Path) -> None:
     ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     ax.set_xlabel("foot radius rho [mm] (MuJoCo sphere = ideal model's arc)")
     ax.set_ylabel("MuJoCo steady-state period error [%]")
-    ax.set_title("MuJoCo (shipped contact defaults) vs ideal hybrid model, 0.6 m/s", fontsize=10)
+    what = "shipped contact defaults" if label == "mjcf" else f"shipped defaults with {label}"
+    ax.set_title(f"MuJoCo ({what}) vs ideal hybrid model, 0.6 m/s", fontsize=10)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
     fig.tight_layout()
@@ -191,6 +195,8 @@ def main(argv=None) -> int:
     p.add_argument("--out", default="reports/arc_feet", help="folder for arc_feet.json and gaits/")
     p.add_argument("--figure", default="docs/figures/arc_feet_period_error.png", help="figure path")
     p.add_argument("--force", action="store_true", help="overwrite arc_feet.json and the figure")
+    p.add_argument("--gait-dir", default=None, help="folder of the designed gaits (default OUT/gaits)")
+    add_settings_args(p)
     args = p.parse_args(argv)
     try:
         out = Path(args.out)
@@ -199,16 +205,17 @@ def main(argv=None) -> int:
         for path in (out / "arc_feet.json", Path(args.figure)):
             if path.exists() and not args.force:
                 raise WalkerError(f"output '{path}' exists (use --force to overwrite)")
-        designed = designed_study(out, args.steps)
-        sweep = sweep_study(args.steps)
+        st = settings_from_args(args)
+        designed = designed_study(Path(args.gait_dir) if args.gait_dir else out / "gaits", args.steps, st)
+        sweep = sweep_study(args.steps, st)
         settings = {"steps": args.steps, "steady_state": f"mean of the last {TAIL} steps",
-                    "mujoco": f"shipped models/ defaults ({default_settings().text()}), foot sphere radius = rho, "
+                    "mujoco": f"{st.name} ({st.text()}), foot sphere radius = rho, "
                               "kp 3200 kd 320",
                     "ideal": "closed-form HZD orbit of the gait's virtual constraints (401-point phase grid); "
                              "full order: ideal engine, rtol 1e-9, mean of steps 6-8 from the closed-form orbit"}
         atomic_write_json(out / "arc_feet.json", {"settings": settings, "designed": designed, "sweep": sweep},
                           force=True)
-        figure(sweep, designed, Path(args.figure))
+        figure(sweep, designed, Path(args.figure), st.label())
     except WalkerError as exc:
         print(f"arc_feet: error: {exc}", file=sys.stderr)
         return 2
