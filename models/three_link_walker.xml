@@ -71,14 +71,16 @@
              condim 3: sliding friction only, the foot rolls freely like the
              analytic pin joint.
              solref (0.5 ms, dampratio 6): a stiff contact whose impact lasts
-             about 1.4 ms (ideal: instantaneous), strongly over-damped so the
+             about 2.2 ms on the default gait (ideal: instantaneous), strongly over-damped so the
              penetration is not sprung back (a critically damped contact returns
              e^-2 = 13.5 % of the approach speed: a bounce; ideal: perfectly
              inelastic).  0.5 ms is 2.5 timesteps, inside MuJoCo's stability
              margin (0.4 ms scored marginally better but sits at 2 timesteps).
              solimp (0.9, 0.999, 1 mm): the impedance rises from MuJoCo's default
              dmin 0.9 at the surface (the lightly penetrating loaded stance foot) to
-             0.999 at 1 mm (the impact stays stiff).  dmin 0.99 made the stance
+             0.999 at 1 mm.  An impact penetrates only 0.44-0.49 mm, so it sees
+             d = 0.90-0.95 (docs/arc_feet.md: this sets the +0.4 % period residual;
+             a 0.2 mm width would reach dmax, measured there).  dmin 0.99 made the stance
              contact's force drop out for single steps and, at friction <= 1 or with
              the elliptic cone, the 0.7-1.0 m/s gaits' stance foot slip and lift off
              near the end of each step (scripts/friction_grid.py).

@@ -78,3 +78,18 @@ def test_impact_error_shrinks_with_transient_duration():
     slow = gait_impact(GAIT, MJCF.replace(solref=(0.002, 6.0)))
     assert slow.duration > 2.0 * fast.duration
     assert slow.velocity_error > 1.5 * fast.velocity_error
+
+
+def test_impact_depth_against_the_solimp_width_sets_its_stiffness():
+    """The shipped impact stays shallower than the solimp width (dmin's soft end); a width at the impact's depth
+    (0.2 mm) lets it reach dmax: it ends at least 1.5x sooner and 0.5 points closer to the rigid map's dq+.
+
+    Measured (default gait, 0.2 ms): width 1 mm 0.49 mm deep, 2.2 ms, dq+ 3.10 %; width 0.2 mm
+    0.22 mm deep, 0.8 ms, dq+ 1.70 %.
+    """
+    shipped = gait_impact(GAIT, MJCF)
+    assert shipped.peak_penetration < MJCF.solimp[2]
+    narrow = gait_impact(GAIT, MJCF.replace(solimp=MJCF.solimp[:2] + (2e-4,) + MJCF.solimp[3:]))
+    assert narrow.peak_penetration >= 2e-4
+    assert shipped.duration > 1.5 * narrow.duration
+    assert shipped.velocity_error > narrow.velocity_error + 0.005
