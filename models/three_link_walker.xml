@@ -71,24 +71,26 @@
              condim 3: sliding friction only, the foot rolls freely like the
              analytic pin joint.
              solref (0.5 ms, dampratio 6): a stiff contact whose impact lasts
-             about 2.2 ms on the default gait (ideal: instantaneous), strongly over-damped so the
-             penetration is not sprung back (a critically damped contact returns
-             e^-2 = 13.5 % of the approach speed: a bounce; ideal: perfectly
-             inelastic).  0.5 ms is 2.5 timesteps, inside MuJoCo's stability
-             margin (0.4 ms scored marginally better but sits at 2 timesteps).
-             solimp (0.9, 0.999, 1 mm): the impedance rises from MuJoCo's default
+             about 0.8 ms on the default gait (ideal: instantaneous), strongly
+             over-damped so the penetration is not sprung back (a critically damped
+             contact returns e^-2 = 13.5 % of the approach speed: a bounce; ideal:
+             perfectly inelastic).  0.5 ms is 2.5 timesteps, inside MuJoCo's
+             stability margin (0.4 ms scored marginally better but sits at 2 timesteps).
+             solimp (0.9, 0.999, 0.2 mm): the impedance rises from MuJoCo's default
              dmin 0.9 at the surface (the lightly penetrating loaded stance foot) to
-             0.999 at 1 mm.  An impact penetrates only 0.44-0.49 mm, so it sees
-             d = 0.90-0.95 (docs/arc_feet.md: this sets the +0.4 % period residual;
-             a 0.2 mm width would reach dmax, measured there).  dmin 0.99 made the stance
-             contact's force drop out for single steps and, at friction <= 1 or with
-             the elliptic cone, the 0.7-1.0 m/s gaits' stance foot slip and lift off
-             near the end of each step (scripts/friction_grid.py).
+             0.999 at 0.2 mm, the depth an impact reaches, so the impact is stiff
+             (0.8 ms, 0.22 mm deep, dq+ 1.7 % off the rigid map on the default gait).
+             With a 1 mm width an impact (0.44-0.49 mm deep) stayed at d = 0.90-0.95:
+             2.2 ms, dq+ 3.1 % off, and a +0.4 % period residual at every foot radius
+             (docs/arc_feet.md, scripts/arc_feet_residual.py).  dmin 0.99 made the
+             stance contact's force drop out for single steps and, at friction <= 1
+             or with the elliptic cone, the 0.7-1.0 m/s gaits' stance foot slip and
+             lift off near the end of each step (scripts/friction_grid.py).
              priority 1: the foot's friction/solref/solimp are used as they are
              for the foot-floor contact (otherwise MuJoCo mixes them with the
              floor's defaults, which gives a 10x softer, slower impact). -->
         <geom type="sphere" size="0.001" contype="1" conaffinity="0" condim="3" group="3" priority="1"
-              friction="2 0.005 0.0001" solref="0.0005 6" solimp="0.9 0.999 0.001 0.5 2"
+              friction="2 0.005 0.0001" solref="0.0005 6" solimp="0.9 0.999 0.0002 0.5 2"
               density="0" rgba="0.9 0.3 0.2 1"/>
       </default>
       <site type="sphere" size="0.01" group="4" rgba="1 1 0 1"/>

@@ -35,14 +35,16 @@ def test_saturated_run_never_exceeds_the_motor_limit(gait):
 
 
 def test_impact_correction_removes_the_post_touchdown_spike(gait):
-    """At the matched contact the corrected outputs keep the motor peak within 10 % of the design peak; plain ones exceed it by 30 %."""
+    """At the matched contact the corrected outputs keep the motor peak within 10 % of the design peak; plain ones exceed it by 25 %
+    and the corrected peak by 15 % (measured: 1.28x and 1.22x; at the former 1 mm solimp width's softer impact, 1.31x)."""
     design = float(gait.metrics["max_torque_motor"])
     _, plain = _walk(gait, 5, correction_phase=None)
     _, corr = _walk(gait, 5, correction_phase=0.2)
     assert plain.status == "ok" and corr.status == "ok"
     peak_plain = max(s.peak_torque for s in plain.steps[1:])
     peak_corr = max(s.peak_torque for s in corr.steps[1:])
-    assert peak_plain > 1.3 * design
+    assert peak_plain > 1.25 * design
     assert peak_corr < 1.1 * design
+    assert peak_plain > 1.15 * peak_corr
     # the walk itself is the same one: periods within 1 % of each other
     np.testing.assert_allclose(corr.column("period"), plain.column("period"), rtol=0.01)

@@ -81,15 +81,15 @@ def test_impact_error_shrinks_with_transient_duration():
 
 
 def test_impact_depth_against_the_solimp_width_sets_its_stiffness():
-    """The shipped impact stays shallower than the solimp width (dmin's soft end); a width at the impact's depth
-    (0.2 mm) lets it reach dmax: it ends at least 1.5x sooner and 0.5 points closer to the rigid map's dq+.
+    """The shipped impact goes deeper than the solimp width (it reaches dmax); a 1 mm width, deeper than the impact,
+    keeps it on dmin's soft end: it ends at least 1.5x later and 0.5 points further from the rigid map's dq+.
 
-    Measured (default gait, 0.2 ms): width 1 mm 0.49 mm deep, 2.2 ms, dq+ 3.10 %; width 0.2 mm
-    0.22 mm deep, 0.8 ms, dq+ 1.70 %.
+    Measured (default gait, 0.2 ms): width 0.2 mm (shipped) 0.22 mm deep, 0.8 ms, dq+ 1.70 %; width 1 mm
+    0.49 mm deep, 2.2 ms, dq+ 3.10 %.
     """
     shipped = gait_impact(GAIT, MJCF)
-    assert shipped.peak_penetration < MJCF.solimp[2]
-    narrow = gait_impact(GAIT, MJCF.replace(solimp=MJCF.solimp[:2] + (2e-4,) + MJCF.solimp[3:]))
-    assert narrow.peak_penetration >= 2e-4
-    assert shipped.duration > 1.5 * narrow.duration
-    assert shipped.velocity_error > narrow.velocity_error + 0.005
+    assert shipped.peak_penetration >= MJCF.solimp[2]
+    wide = gait_impact(GAIT, MJCF.replace(solimp=MJCF.solimp[:2] + (1e-3,) + MJCF.solimp[3:]))
+    assert wide.peak_penetration < 1e-3
+    assert wide.duration > 1.5 * shipped.duration
+    assert wide.velocity_error > shipped.velocity_error + 0.005
