@@ -28,7 +28,7 @@ def test_ideal_run_stays_on_the_gait_orbit(runs):
 def test_mujoco_steady_state_matches_ideal(runs):
     """MuJoCo's steady state (last 10 of 30 steps): period and step length within 1 %, dq1- within 2 % (targets).
 
-    Measured -0.55 % (period), -0.02 % (step length), +0.2 % (dq1-) with the MJCF defaults;
+    Measured -0.38 % (period), -0.01 % (step length), +0.03 % (dq1-) at the shipped contact (solimp width 0.2 mm);
     the steps scatter by +-0.2 % in period (contact phase within a timestep), so the
     period target has a margin of about 2x that scatter.
     """
@@ -41,7 +41,7 @@ def test_mujoco_steady_state_matches_ideal(runs):
 
 
 def test_joint_trajectories_over_phase_agree(runs):
-    """Per step, the joints (q2, q3) as functions of s differ by at most 0.02 rad RMS (target); measured ~2e-4 rad."""
+    """Per step, the joints (q2, q3) as functions of s differ by at most 0.02 rad RMS (target); measured ~7e-5 rad."""
     ideal, mj = runs
     # compare every MuJoCo step with the (periodic) ideal step 1
     for k in range(1, mj.n_steps):
@@ -54,7 +54,7 @@ def test_joint_trajectories_over_phase_agree(runs):
 
 
 def test_stance_foot_barely_slips(runs):
-    """The stance foot slips under 3 mm per step (ideal: pinned); measured up to 1.2 mm."""
+    """The stance foot slips under 3 mm per step (ideal: pinned); measured up to 0.03 mm."""
     _, mj = runs
     assert np.max(np.abs(mj.column("slip"))) <= 3e-3
 
@@ -62,8 +62,8 @@ def test_stance_foot_barely_slips(runs):
 def test_stance_force_matches_analytic():
     """MuJoCo's stance ground force follows ThreeLinkModel.stance_force: RMS difference after 30 ms <= 0.2 %, mid-stance within 1 % of the weight.
 
-    Measured with the MJCF defaults: 0.03 % RMS after the first 30 ms (2.4 % over the
-    whole phase: the first sample, where the stance foot starts unloaded), 0.13 N at
+    Measured at the shipped contact (solimp width 0.2 mm): 0.07 % RMS after the first 30 ms (2.4 % over the
+    whole phase: the first sample, where the stance foot starts unloaded), 0.19 N at
     most in mid-stance, mean normal force within 0.1 %, contact lost in 0.1 % of the phase.
     """
     r = cl.stance_grf(GAIT)

@@ -17,9 +17,9 @@ STIFF_OVERDAMPED = MJCF.replace(timestep=1e-4, solref=(0.001, 4.0))
 def test_contact_law_alone_converges_to_rigid_impact_map():
     """A stiff overdamped contact (1 ms, damping ratio 4, 0.1 ms step), no gravity, gives dq+ within 1.5 %, F2 within 2 %.
 
-    Measured 0.4 % and 0.8 %: with the weight and the old stance foot removed the only
-    differences left are the finite 3 ms duration (configuration moves ~3 mrad) and a
-    1.4 % rebound, so the margin is ~3x.
+    Measured 0.8 % and 0.2 % (shipped solimp 0.9 / 0.999 / 0.2 mm): with the weight and the old stance foot
+    removed the only differences left are the finite 2 ms duration (configuration moves ~2 mrad) and a
+    1.7 % rebound, so the margin is ~2x.
     """
     r = gait_impact(GAIT, STIFF_OVERDAMPED, gravity=False, stance_contact=False)
     assert r.velocity_error <= 0.015
@@ -62,9 +62,9 @@ def test_impact_transient_is_short_and_shallow():
 def test_default_impact_meets_the_targets():
     """With the MJCF defaults dq+ is within 5 % of the analytic map and the impulse within 10 % (targets).
 
-    Measured 2.7 % and 2.8 % (2.5-3.2 % over the phase of the first contact within a
-    timestep): what is left is gravity acting on the passive robot during the 1.4 ms
-    transient; against the ideal map followed by 1.4 ms of passive motion it is ~1 %.
+    Measured 1.7 % and 1.9 % (1.3-2.2 % over the phase of the first contact within a timestep; shipped
+    solimp 0.9 / 0.999 / 0.2 mm): what is left is gravity acting on the passive robot during the 0.8 ms
+    transient; against the ideal map followed by 0.8 ms of passive motion it is 0.6 %.
     """
     r = gait_impact(GAIT)
     assert r.velocity_error <= 0.05
