@@ -371,8 +371,8 @@ def discussion(m: dict) -> str:
     if mj and dm:
         L.append(f"* **The finite impact: shared.** With the mapped contact law Drake's dq+ error is "
                  f"{100 * dm['velocity_error']:.2f} % at 0.2 ms and {100 * conv[-1]['velocity_error']:.2f} % at "
-                 f"{1e3 * conv[-1]['time_step']:g} ms, MuJoCo's {100 * mj['velocity_error']:.2f} % at 0.2 ms: the same "
-                 f"spring-damper converges to MuJoCo's figure in a second engine. Against the ideal dq+ followed by "
+                 f"{1e3 * conv[-1]['time_step']:g} ms, MuJoCo's {100 * mj['velocity_error']:.2f} % at 0.2 ms: "
+                 f"{_agreement(conv[-1]['velocity_error'], mj['velocity_error'])}. Against the ideal dq+ followed by "
                  f"passive single support over the transient, both fall to {100 * mj['velocity_error_passive_ref']:.2f} % "
                  f"(MuJoCo) and {100 * conv[-1]['velocity_error_passive_ref']:.2f} % (Drake, "
                  f"{1e3 * conv[-1]['time_step']:g} ms): the residual is the impact's duration "
@@ -470,3 +470,12 @@ def _orbit_discussion(m: dict) -> list[str]:
              f"1e-4 m/s stiction tolerance). This table uses each run's trajectory, the same measure for both "
              f"engines (MuJoCo's StepRecord.slip measures the rolling contact point itself).")
     return L
+
+
+def _agreement(drake_err: float, mujoco_err: float) -> str:
+    """How Drake's converged impact error compares with MuJoCo's, in words with the gap in points."""
+    gap = 100 * (drake_err - mujoco_err)
+    if abs(gap) < 0.5:
+        return f"the same spring-damper converges to MuJoCo's figure in a second engine ({gap:+.2f} points)"
+    return (f"the mapped spring-damper stays {abs(gap):.1f} points {'above' if gap > 0 else 'below'} MuJoCo's figure "
+            "(the mapping takes solref only; MuJoCo's impact also passes through solimp's impedance)")

@@ -238,8 +238,9 @@ def headline(metrics: dict) -> list[dict]:
          "the foot also carries the weight m g T = {wT:.2f} N s during the transient; the momentum change "
          "(impulse minus weight) differs from F2 by {me}"),
         ("steady state: period, rel. error", 0.01, abs(cl["period_rel_error"]), "pct",
-         "shorter steps: the 5 mm foot sphere rolls (contact point moves {rho:.0f} mm per radian, like a curved "
-         "foot) and the post-impact rates differ (finite impact); at mid-stance the slow passage amplifies both"),
+         "shorter steps: the {rho:g} mm foot sphere rolls (contact point moves {rho:g} mm per radian, like a curved "
+         "foot: give the gait that foot radius for the arc-foot ideal) and the post-impact rates differ (finite "
+         "impact); at mid-stance the slow passage amplifies both"),
         ("steady state: step length, rel. error", 0.01, abs(cl["step_length_rel_error"]), "pct", ""),
         ("steady state: dq1-, rel. error", 0.02, abs(cl["dq1_minus_rel_error"]), "pct", ""),
         ("steady state: joint RMS over a step [rad]", 0.02, cl["q_rms"], "sci", ""),
@@ -277,12 +278,17 @@ def study_summary(study: dict) -> str:
     def line(p):
         w, i, g = p.get("walk", {}), p.get("impact", {}), p.get("grf", {})
         sc = p.get("score")
+        score = f"{sc:.2f}" if sc is not None and math.isfinite(sc) else f"none ({w.get('status', 'did not walk')})"
         return (f"dq+ {_pct(i.get('velocity_error'), 1)}, impulse {_pct(i.get('impulse_error'), 1)}, period "
                 f"{_pct(w.get('period_rel_error'), 2, True)}, dq1- {_pct(w.get('dq1_minus_rel_error'), 2, True)}, "
-                f"ground force {_pct(g.get('rel_rms'), 2)} RMS, score "
-                f"{sc:.2f}" if sc is not None and math.isfinite(sc) else "did not walk")
+                f"ground force {_pct(g.get('rel_rms'), 2)} RMS, score {score}")
 
-    txt = ["**Chosen defaults.** The MJCF contact options (foot `solref 0.0005 6`, foot radius 1 mm, friction 2; "
+    def duration(p):
+        d = p.get("impact", {}).get("duration")
+        return f"{1e3 * d:.1f} ms" if d is not None and math.isfinite(d) else "?"
+
+    txt = ["**Chosen defaults.** The MJCF contact options (foot `solref 0.0005 6`, `solimp 0.9 0.999 0.0002`, foot "
+           "radius 1 mm, friction 2; "
            "timestep 0.2 ms, implicitfast, pyramidal cone, impratio 1, noslip 5 kept) were chosen from this sweep: "
            f"they give {line(cur)}; the previous defaults (`solref 0.002 3`, foot radius 5 mm, friction 1) gave "
            f"{line(prev)}.  Each change alone, starting from the previous defaults:"]
@@ -290,7 +296,8 @@ def study_summary(study: dict) -> str:
         changed = {k for k in ("solref", "foot_radius", "friction") if k not in p["settings"]}
         txt.append(f"* only the new {', '.join(sorted(changed))}: {line(p)}")
     txt.append("\nWhy: the impact's error is gravity acting on the passive robot during the transient, so a "
-               "shorter transient (0.5 ms time constant: 1.4 ms instead of 5.2 ms) is closer to the instantaneous "
+               f"shorter transient (0.5 ms time constant: {duration(cur)} instead of {duration(prev)}) is closer to the "
+               "instantaneous "
                "impact, and over-damping (ratio 6) avoids the rebound of a critically damped contact (13-16 % of "
                "the approach speed, the `solref .../1` rows); the period's error is mostly the rolling of the foot "
                "sphere (a curved foot: the hip sits at rho + (r - rho) cos(phi), not r cos(phi), which speeds up the "
