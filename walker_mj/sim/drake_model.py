@@ -27,7 +27,8 @@ linear Kelvin-Voigt force ``f = K (-phi - tau v)+`` in newtons.  The two agree w
 reference acceleration holds for the normal and friction rows alike).  MuJoCo recomputes
 that scaling every step; Drake's K is fixed, so it is taken at the impacting foot at the
 gait's pre-impact state (old stance foot released, as in the walking loop).  No mapping exists for: solimp's impedance
-variation (d from 0.99 to 0.999 over 1 mm: <= 2 % on k), MuJoCo's residual softness
+(d from 0.9 at the surface to 0.999 over the foot's 0.2 mm width: MuJoCo's impact passes through the soft
+end, and Drake's mapped impact ends 1.0 point of dq+ error above MuJoCo's, reports/engines), MuJoCo's residual softness
 ``(1 - d) a0`` (a micrometre at rest), the pyramidal cone, impratio and noslip
 iterations (Drake uses the exact Coulomb cone, regularised by its solver), and the
 integrator (Drake's discrete step is its own implicit scheme).  Mapped exactly: the foot
