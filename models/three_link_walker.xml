@@ -63,11 +63,11 @@
              (5 mm: -1.2 %, 2 mm: -1.0 %, 1 mm: -0.6 % period error).
              contype=1, conaffinity=0: a foot collides with the floor
              (conaffinity 1) but never with the other foot.
-             friction 2: generous Coulomb coefficient (ideal: no slip).  MuJoCo's
-             pyramidal cone (condim 3, noslip on) holds a tangential/normal force
-             ratio only up to about half the coefficient (measured: a sliding
-             block sticks below 0.31 at friction 0.6, 0.51 at 1.0); the gaits need
-             up to 0.45, so the pyramidal cone needs friction >= 1.
+             friction 2: generous Coulomb coefficient (ideal: no slip).  With this
+             contact the pyramidal cone (condim 3, noslip on) holds a tangential/
+             normal force ratio of about 1 at most (scripts/friction_cone.py: 1.01
+             at friction 2; the full coefficient at 0.6, 0.94 of it at 1.0); the
+             gaits need up to 0.45.
              condim 3: sliding friction only, the foot rolls freely like the
              analytic pin joint.
              solref (0.5 ms, dampratio 6): a stiff contact whose impact lasts

@@ -163,3 +163,30 @@ def test_every_mujoco_command_takes_the_settings_flags(command):
     assert st == preset("mujoco-default").replace(timestep=0.001, integrator="rk4", cone="elliptic",
                                                    solref=(0.004, 1.0), friction=0.8, noslip_iterations=3,
                                                    foot_radius=0.002, control_dt=0.002, impratio=2.0)
+
+
+def _friction_cone_script():
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "scripts" / "friction_cone.py"
+    spec = importlib.util.spec_from_file_location("friction_cone", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_foot_contact_holds_coulomb_friction_with_the_elliptic_cone():
+    """A loaded block on the shipped foot contact holds 0.95 mu with the elliptic cone (mu = 1) and slides at 1.1 mu."""
+    fc = _friction_cone_script()
+    st = MujocoSettings.from_mjcf()
+    assert fc.holds(st, "elliptic", 1.0, 0.95)
+    assert not fc.holds(st, "elliptic", 1.0, 1.1)
+
+
+def test_pyramidal_cone_caps_the_held_force_ratio_near_one():
+    """With the pyramidal cone the block at friction 2 slides at a force ratio of 1.2 (the elliptic cone holds it)."""
+    fc = _friction_cone_script()
+    st = MujocoSettings.from_mjcf()
+    assert not fc.holds(st, "pyramidal", 2.0, 1.2)
+    assert fc.holds(st, "elliptic", 2.0, 1.2)
