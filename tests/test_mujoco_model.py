@@ -192,3 +192,23 @@ def test_jdot_qvel_matches_finite_differences():
             h = 1e-6
             dJ = (mm.extended_jacobian(qpos + h * qvel, stance, r) - mm.extended_jacobian(qpos - h * qvel, stance, r)) / (2 * h)
             np.testing.assert_allclose(mm.jdot_qvel(qpos, qvel, stance, r), dJ @ qvel, atol=1e-6)
+
+
+@pytest.mark.parametrize("rho", [0.001, 0.02, 0.05])
+def test_resting_state_rolls_the_stance_sphere_without_slip(rho):
+    """set_resting_state puts the stance sphere on the floor (1e-12 m) with its contact point at rest (1e-12 m/s)."""
+    from walker_mj.gait.gaitfile import default_gait
+
+    g = default_gait()
+    w = mm.MujocoWalker(g.params, foot_radius=rho)
+    q, dq = g.post_impact_state()
+    w.set_resting_state(q, dq)
+    geom = w.foot_geom[0]
+    centre = w.data.geom_xpos[geom]
+    vel = np.zeros(6)  # (angular, linear) at the geom centre, world frame
+    mujoco.mj_objectVelocity(w.model, w.data, mujoco.mjtObj.mjOBJ_GEOM, geom, vel, 0)
+    contact = centre - np.array([0.0, 0.0, rho])
+    v_contact = vel[3:] + np.cross(vel[:3], contact - centre)
+    assert centre[2] - rho == pytest.approx(0.0, abs=1e-12)
+    np.testing.assert_allclose(v_contact, 0.0, atol=1e-12)
+    assert np.linalg.norm(vel[:3]) > 0.5  # the leg turns, so the check can fail

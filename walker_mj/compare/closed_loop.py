@@ -264,10 +264,9 @@ def stance_grf(gait, settings: MujocoSettings | None = None, kp: float = KP, kd:
     fast = FastHZD(ctrl)
     if q0 is None:
         q0, dq0 = gait.post_impact_state()
-    rho = w.foot_radius
     w.set_foot_collision(0, True)
     w.set_foot_collision(1, False)
-    w.set_state(0, q0, dq0, foot=(0.0, rho * (1.0 - math.cos(q0[0]))))
+    w.set_resting_state(q0, dq0)
     nsub = w.substeps
     S, FM, FA, T = [], [], [], []
     for _ in range(5000):

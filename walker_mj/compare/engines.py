@@ -97,7 +97,7 @@ def drake_impact(gait, contact: DrakeContact, window: float = 0.02, settle_force
     w.set_foot_collision(0, True)
     w.set_foot_collision(1, True)
     w.set_torques(0.0, 0.0)
-    w.set_state(0, qm, dqm, foot=(0.0, w.foot_radius * (1.0 - math.cos(qm[0]))))
+    w.set_resting_state(qm, dqm)
     t_first = t_end = None
     J = np.zeros(2)
     peak = pen = 0.0

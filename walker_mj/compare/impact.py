@@ -198,7 +198,7 @@ def impact_transient(q_minus, dq_minus, params: WalkerParams | None = None,
     w.set_foot_collision(0, stance_contact)
     w.set_foot_collision(1, True)
     w.data.ctrl[:] = 0.0
-    w.set_state(0, q_start, dq_start, foot=(0.0, w.foot_radius * (1.0 - math.cos(q_start[0]))))
+    w.set_resting_state(q_start, dq_start)
     if window is None:  # the contact's own time scale: a soft contact's impact lasts about its time constant
         tc = w.effective["contact"].get("timeconst")
         window = max(0.02, 5.0 * tc * max(1.0, w.effective["contact"].get("dampratio", 1.0))) if tc else 0.02

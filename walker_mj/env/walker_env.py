@@ -175,7 +175,7 @@ class WalkerEnv(gym.Env):
         self.feet.enable(0, True)
         self.feet.enable(1, False)
         # the stance foot sphere rests on the floor (its lowest point at z = 0)
-        w.set_state(0, q0, dq0, foot=(0.0, w.foot_radius * (1.0 - math.cos(q0[0]))))
+        w.set_resting_state(q0, dq0)
         self._reset_bookkeeping()
         return self._obs(), self._info(None)
 

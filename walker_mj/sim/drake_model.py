@@ -291,6 +291,12 @@ class DrakeWalker:
         self.set_qpos_qvel(mm.qpos_from_seed(q, stance, self.r, foot),
                            mm.qvel_from_seed(q, dq, stance, self.r, foot_vel))
 
+    def set_resting_state(self, q, dq) -> None:
+        """Seed state (q, dq) on leg 0 with its foot sphere resting on the floor and rolling
+        (:func:`walker_mj.sim.mujoco_model.resting_foot`)."""
+        foot, foot_vel = mm.resting_foot(float(q[0]), float(dq[0]), self.foot_radius)
+        self.set_state(0, q, dq, foot, foot_vel)
+
     def qpos(self) -> np.ndarray:
         """Generalised positions (MuJoCo's qpos) (5,)."""
         return self.plant.GetPositions(self.plant_context)

@@ -336,7 +336,7 @@ def run_drake(walker: DrakeWalker, controller: Controller, q0, dq0, n_steps: int
     walker.context.SetTime(0.0)
     walker.set_foot_collision(0, True)
     walker.set_foot_collision(1, False)
-    walker.set_state(0, q0, np.asarray(dq0, float), foot=(0.0, walker.foot_radius * (1.0 - math.cos(q0[0]))))
+    walker.set_resting_state(q0, np.asarray(dq0, float))
     controller.on_impact(q0, np.asarray(dq0, float))  # a run starts from a post-impact state
     loop.slip_start = loop.contact_x(0)
     try:

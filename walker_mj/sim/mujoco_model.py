@@ -180,6 +180,20 @@ def _check_stance(stance: int) -> int:
     return int(stance)
 
 
+def resting_foot(q1: float, dq1: float, rho: float) -> tuple[tuple[float, float], tuple[float, float]]:
+    """(foot point (x, z) [m], its velocity [m/s]) of a stance foot sphere of radius rho [m] that rests on the
+    floor at x = 0 and rolls without slip, at stance angle q1 [rad] and rate dq1 [rad/s].
+
+    The seed maps place the leg's end point (r along the leg); on a sphere centred at r - rho it sits
+    rho (sin q1, 1 - cos q1) from the contact point, and rolling (the contact point's material point at
+    rest) moves it at dq1 rho (-(1 - cos q1), sin q1), as the arc-foot model's offset does.  The x of
+    the contact point is put at -rho sin q1, so the leg's end point is at x = 0.  rho = 0: the pinned
+    point foot.
+    """
+    c, s = math.cos(q1), math.sin(q1)
+    return (0.0, rho * (1.0 - c)), (-rho * (1.0 - c) * dq1, rho * s * dq1)
+
+
 def qpos_from_seed(q, stance: int, r: float, foot=(0.0, 0.0)) -> np.ndarray:
     """MuJoCo qpos (5,) from seed q = (q1, q2, q3) [rad] and the stance-foot point (x, z) [m]."""
     s = _check_stance(stance)
@@ -336,6 +350,11 @@ class MujocoWalker:
         d.qpos[:] = qpos_from_seed(q, stance, self.r, foot)
         d.qvel[:] = qvel_from_seed(q, dq, stance, self.r, foot_vel)
         mujoco.mj_forward(self.model, d)
+
+    def set_resting_state(self, q, dq, data: mujoco.MjData | None = None) -> None:
+        """Seed state (q, dq) on leg 0 with its foot sphere resting on the floor and rolling (:func:`resting_foot`)."""
+        foot, foot_vel = resting_foot(float(q[0]), float(dq[0]), self.foot_radius)
+        self.set_state(0, q, dq, foot, foot_vel, data)
 
     def seed_state(self, stance: int, data: mujoco.MjData | None = None):
         """Seed (q, dq, foot, foot_vel) of ``data`` for the given stance leg (see :func:`seed_from_state`)."""

@@ -261,7 +261,7 @@ class _Walk:
         q0 = np.asarray(q0, dtype=float)
         self.feet.enable(0, True)
         self.feet.enable(1, False)
-        self.w.set_state(0, q0, np.asarray(dq0, dtype=float), foot=(0.0, self.rho * (1.0 - math.cos(q0[0]))))
+        self.w.set_resting_state(q0, np.asarray(dq0, dtype=float))
         self.controller.on_impact(q0, np.asarray(dq0, dtype=float))  # a run starts from a post-impact state
         self._new_step(0.0, self.feet.rolling_x(0))
 

@@ -73,7 +73,7 @@ def impact_momentum(gait, point: dict, res) -> dict:
     m, d = w.model, w.data
     w.set_foot_collision(0, False)
     w.set_foot_collision(1, True)
-    w.set_state(0, qm, dqm, foot=(0.0, w.foot_radius * (1.0 - math.cos(qm[0]))))
+    w.set_resting_state(qm, dqm)
     c = np.array([d.geom_xpos[w.foot_geom[1]][0], 0.0, 0.0])
 
     def about_c() -> float:
