@@ -28,7 +28,7 @@ def test_ideal_run_stays_on_the_gait_orbit(runs):
 def test_mujoco_steady_state_matches_ideal(runs):
     """MuJoCo's steady state (last 10 of 30 steps): period and step length within 1 %, dq1- within 2 % (targets).
 
-    Measured -0.38 % (period), -0.01 % (step length), +0.03 % (dq1-) at the shipped contact (solimp width 0.2 mm);
+    Measured -0.22 % (period), -0.01 % (step length), -0.04 % (dq1-) at the shipped contact (solimp width 0.2 mm);
     the steps scatter by +-0.2 % in period (contact phase within a timestep), so the
     period target has a margin of about 2x that scatter.
     """

@@ -17,7 +17,7 @@ STIFF_OVERDAMPED = MJCF.replace(timestep=1e-4, solref=(0.001, 4.0))
 def test_contact_law_alone_converges_to_rigid_impact_map():
     """A stiff overdamped contact (1 ms, damping ratio 4, 0.1 ms step), no gravity, gives dq+ within 1.5 %, F2 within 2 %.
 
-    Measured 0.8 % and 0.2 % (shipped solimp 0.9 / 0.999 / 0.2 mm): with the weight and the old stance foot
+    Measured 0.9 % and 0.2 % (shipped solimp 0.9 / 0.999 / 0.2 mm): with the weight and the old stance foot
     removed the only differences left are the finite 2 ms duration (configuration moves ~2 mrad) and a
     1.7 % rebound, so the margin is ~2x.
     """
@@ -62,9 +62,9 @@ def test_impact_transient_is_short_and_shallow():
 def test_default_impact_meets_the_targets():
     """With the MJCF defaults dq+ is within 5 % of the analytic map and the impulse within 10 % (targets).
 
-    Measured 1.7 % and 1.9 % (1.3-2.2 % over the phase of the first contact within a timestep; shipped
+    Measured 1.7 % and 1.8 % (1.2-2.1 % over the phase of the first contact within a timestep; shipped
     solimp 0.9 / 0.999 / 0.2 mm): what is left is gravity acting on the passive robot during the 0.8 ms
-    transient; against the ideal map followed by 0.8 ms of passive motion it is 0.6 %.
+    transient; against the ideal map followed by 0.8 ms of passive motion it is 0.5 %.
     """
     r = gait_impact(GAIT)
     assert r.velocity_error <= 0.05
@@ -84,8 +84,8 @@ def test_impact_depth_against_the_solimp_width_sets_its_stiffness():
     """The shipped impact goes deeper than the solimp width (it reaches dmax); a 1 mm width, deeper than the impact,
     keeps it on dmin's soft end: it ends at least 1.5x later and 0.5 points further from the rigid map's dq+.
 
-    Measured (default gait, 0.2 ms): width 0.2 mm (shipped) 0.22 mm deep, 0.8 ms, dq+ 1.70 %; width 1 mm
-    0.49 mm deep, 2.2 ms, dq+ 3.10 %.
+    Measured (default gait, 0.2 ms): width 0.2 mm (shipped) 0.22 mm deep, 0.8 ms, dq+ 1.66 %; width 1 mm
+    0.49 mm deep, 2.2 ms, dq+ 3.06 %.
     """
     shipped = gait_impact(GAIT, MJCF)
     assert shipped.peak_penetration >= MJCF.solimp[2]

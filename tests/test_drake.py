@@ -79,7 +79,7 @@ def test_disabled_foot_gets_no_force(drake, gait):
 def test_impact_converges_to_mujocos(drake, gait):
     """With the solref mapping, Drake's impact at a small time step is within 1.5 points of MuJoCo's dq+ error (its defaults: 8).
 
-    Measured (default gait): MuJoCo 1.70 % (0.8 ms), Drake mapped 2.70 % (1.8 ms), Drake defaults 9.9 %.
+    Measured (default gait): MuJoCo 1.66 % (0.8 ms), Drake mapped 2.65 % (1.8 ms), Drake defaults 9.9 %.
     The mapping takes solref only; MuJoCo's impact reaches solimp's dmax within its 0.2 mm width."""
     import dataclasses
 
