@@ -97,21 +97,36 @@ def main(argv: list[str] | None = None) -> int:
         print("bench_ideal: error: --steps and --repeat must be >= 1", file=sys.stderr)
         return 2
 
-    from walker_mj.control.hzd import HZDController
     from walker_mj.gait.gaitfile import default_gait
-    from walker_mj.gait.poincare import full_order_analysis
+    from walker_mj.sim import compiled
+
+    if not compiled.available():
+        print(f"bench_ideal: error: the compiled kernel is not available: {compiled.unavailable()}", file=sys.stderr)
+        return 2
+    gait = default_gait()
+    print(f"load average before: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    _engines(gait, args.steps, args.repeat)
+    _law_cost(gait)
+    if not args.no_poincare:
+        _poincare(gait, args.repeat)
+        _jacobian(gait, args.repeat)
+    if args.basin:
+        _basin(gait)
+    print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    return 0
+
+
+def _runs(gait, n: int):
+    """(ideal(method), mujoco(timestep, control_dt)): factories of n-step walks of the gait."""
+    from walker_mj.control.hzd import HZDController
     from walker_mj.model.three_link import ThreeLinkModel
-    from walker_mj.sim.ideal import scalar_law, simulate_ideal
-    from walker_mj.sim.scalar_plant import ScalarPlant
+    from walker_mj.sim.ideal import simulate_ideal
     from walker_mj.sim.mujoco_model import MujocoWalker
     from walker_mj.sim.mujoco_settings import default_settings
     from walker_mj.sim.mujoco_sim import MujocoOptions, run_mujoco
 
-    gait = default_gait()
     model = ThreeLinkModel(gait.params)
     q0, dq0 = gait.post_impact_state()
-    n = args.steps
-    print(f"load average before: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
 
     def ideal(method: str):
         return lambda: simulate_ideal(model, HZDController(model, gait.vc), q0, dq0, n, method=method)
@@ -119,23 +134,23 @@ def main(argv: list[str] | None = None) -> int:
     def mujoco(timestep: float | None, control_dt: float):
         st = default_settings().replace(control_dt=control_dt, **({} if timestep is None else {"timestep": timestep}))
         walker = MujocoWalker(gait.params, settings=st)
-        opt = MujocoOptions()
-        return lambda: run_mujoco(walker, HZDController(ThreeLinkModel(gait.params), gait.vc), q0, dq0, n, opt)
+        return lambda: run_mujoco(walker, HZDController(ThreeLinkModel(gait.params), gait.vc), q0, dq0, n,
+                                  MujocoOptions())
+    return ideal, mujoco
 
-    from walker_mj.sim import compiled
 
-    if not compiled.available():
-        print(f"bench_ideal: error: the compiled kernel is not available: {compiled.unavailable()}", file=sys.stderr)
-        return 2
+def _engines(gait, n: int, repeat: int) -> None:
+    """Seconds per step of the three ideal paths and MuJoCo at 0.2 ms and 2 ms, their ratios, the agreement."""
+    ideal, mujoco = _runs(gait, n)
     t_jit = time.perf_counter()
-    ideal(method="compiled")()  # warm-up: imports, numba's compile or its cache
+    ideal("compiled")()  # warm-up: imports, numba's compile or its cache
     t_jit = time.perf_counter() - t_jit
-    ideal(method="dop853")()
+    ideal("dop853")()
     rows = _interleaved([("ideal, compiled kernel (numba; new)", ideal("compiled")),
                          ("ideal, DOP853 Fortran + scalar closed form", ideal("dop853")),
                          ("ideal, solve_ivp DOP853 + numpy (reference)", ideal("solve_ivp")),
                          ("MuJoCo in the loop, 0.2 ms (matched contact)", mujoco(None, 1e-3)),
-                         ("MuJoCo in the loop, 2 ms (MuJoCo's default)", mujoco(0.002, 0.002))], args.repeat)
+                         ("MuJoCo in the loop, 2 ms (MuJoCo's default)", mujoco(0.002, 0.002))], repeat)
     per, cpu = {}, {}
     print(f"first compiled run (numba compile, or load of its cache): {t_jit:.2f} s")
     print(f"\n{'run':<52} {'status':>7} {'steps':>5} {'wall s/step':>11} {'CPU s/step':>10}")
@@ -155,6 +170,17 @@ def main(argv: list[str] | None = None) -> int:
     dz = max(max(abs(x - y) for x, y in zip(sa.q_minus + sa.dq_minus, sb.q_minus + sb.dq_minus))
              for sa, sb in zip(a.steps, b.steps))
     print(f"  compiled against solve_ivp, {n} steps: largest pre-impact state difference {dz:.1e}")
+
+
+def _law_cost(gait) -> None:
+    """Law evaluations per step on the Fortran path, and the CPU time of one law and one plant call."""
+    from walker_mj.control.hzd import HZDController
+    from walker_mj.model.three_link import ThreeLinkModel
+    from walker_mj.sim.ideal import scalar_law, simulate_ideal
+    from walker_mj.sim.scalar_plant import ScalarPlant
+
+    model = ThreeLinkModel(gait.params)
+    q0, dq0 = gait.post_impact_state()
     counted = _counted(HZDController(model, gait.vc))
     simulate_ideal(model, counted, q0, dq0, 1, method="dop853")
     law, plant = scalar_law(HZDController(model, gait.vc)), ScalarPlant(model)
@@ -164,36 +190,49 @@ def main(argv: list[str] | None = None) -> int:
     print(f"  control-law evaluations in one step of the Fortran path (integration and 1 ms samples): {counted.n}; "
           f"one law call {1e6 * t_law:.1f} us CPU, one plant call {1e6 * t_plant:.1f} us CPU "
           f"(law x calls = {1e3 * t_law * counted.n:.0f} ms CPU per step)")
-    if not args.no_poincare:
-        t10, c10, _ = _best(lambda: simulate_ideal(model, HZDController(model, gait.vc), q0, dq0, 10), args.repeat)
-        tp, cp, pr = _best(lambda: full_order_analysis(gait), 1)
-        print(f"\nfull-order Poincare fixed point + eigenvalues: {tp:.2f} s wall, {cp:.2f} s CPU (|lambda|max "
-              f"{pr.spectral_radius:.4f}, {pr.iterations} Newton iterations); one 10-step ideal run: {t10:.2f} s "
-              f"wall, {c10:.2f} s CPU; ratio {tp / t10:.1f} wall, {cp / c10:.1f} CPU (target <= 10)")
-        from walker_mj.gait.poincare import FullOrderMap, state_to_z
 
-        z = state_to_z(gait.q_minus, gait.dq_minus)
-        jac = {}
-        for label, meth, batched in (("batched, one compiled call", "compiled", True),
-                                     ("compiled, one simulate_ideal per step", "compiled", False),
-                                     ("Fortran DOP853, one simulate_ideal per step", "dop853", False)):
-            fm = FullOrderMap(model, HZDController(model, gait.vc), method=meth)
-            fn = (lambda: fm.jacobian(z)) if batched else (lambda: [fm(z + e) for e in 1e-6 * np.vstack(
-                [np.eye(5), -np.eye(5)])])
-            jac[label] = _best(fn, args.repeat)[0]
-        base = jac["batched, one compiled call"]
-        print("finite-difference Poincare Jacobian (10 perturbed steps):")
-        for label, sec in jac.items():
-            print(f"  {label:<46} {sec:7.4f} s  ({sec / base:5.2f}x the batched call)")
-    if args.basin:
-        from walker_mj.robust.basin import BasinSpec, run_basin
 
-        tb, cb, doc = _best(lambda: run_basin(gait, BasinSpec(n=9, engines=("ideal",)), progress=False,
-                                              stream=None), 1)
-        print(f"9 x 9 ideal basin: {tb:.2f} s wall, {cb:.2f} s CPU ({sum(r['steps'] for r in doc['runs'])} steps, "
-              f"{100 * doc['summary']['ideal']['fraction_converged']:.0f} % converge)")
-    print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
-    return 0
+def _poincare(gait, repeat: int) -> None:
+    """The full-order fixed point and eigenvalues against one 10-step ideal run."""
+    from walker_mj.gait.poincare import full_order_analysis
+
+    ideal, _ = _runs(gait, 10)
+    t10, c10, _ = _best(ideal("auto"), repeat)
+    tp, cp, pr = _best(lambda: full_order_analysis(gait), 1)
+    print(f"\nfull-order Poincare fixed point + eigenvalues: {tp:.2f} s wall, {cp:.2f} s CPU (|lambda|max "
+          f"{pr.spectral_radius:.4f}, {pr.iterations} Newton iterations); one 10-step ideal run: {t10:.2f} s "
+          f"wall, {c10:.2f} s CPU; ratio {tp / t10:.1f} wall, {cp / c10:.1f} CPU (target <= 10)")
+
+
+def _jacobian(gait, repeat: int) -> None:
+    """The finite-difference Poincare Jacobian's 10 perturbed steps: batched, as ten compiled runs, on Fortran."""
+    from walker_mj.control.hzd import HZDController
+    from walker_mj.gait.poincare import FullOrderMap, state_to_z
+    from walker_mj.model.three_link import ThreeLinkModel
+
+    model = ThreeLinkModel(gait.params)
+    z = state_to_z(gait.q_minus, gait.dq_minus)
+    perturbed = 1e-6 * np.vstack([np.eye(5), -np.eye(5)])
+    jac = {}
+    for label, meth, batched in (("batched, one compiled call", "compiled", True),
+                                 ("compiled, one simulate_ideal per step", "compiled", False),
+                                 ("Fortran DOP853, one simulate_ideal per step", "dop853", False)):
+        fm = FullOrderMap(model, HZDController(model, gait.vc), method=meth)
+        fn = (lambda: fm.jacobian(z)) if batched else (lambda: [fm(z + e) for e in perturbed])
+        jac[label] = _best(fn, repeat)[0]
+    base = jac["batched, one compiled call"]
+    print("finite-difference Poincare Jacobian (10 perturbed steps):")
+    for label, sec in jac.items():
+        print(f"  {label:<46} {sec:7.4f} s  ({sec / base:5.2f}x the batched call)")
+
+
+def _basin(gait) -> None:
+    """The 9 x 9 ideal basin of attraction."""
+    from walker_mj.robust.basin import BasinSpec, run_basin
+
+    tb, cb, doc = _best(lambda: run_basin(gait, BasinSpec(n=9, engines=("ideal",)), progress=False, stream=None), 1)
+    print(f"9 x 9 ideal basin: {tb:.2f} s wall, {cb:.2f} s CPU ({sum(r['steps'] for r in doc['runs'])} steps, "
+          f"{100 * doc['summary']['ideal']['fraction_converged']:.0f} % converge)")
 
 
 if __name__ == "__main__":

@@ -34,10 +34,11 @@ if TYPE_CHECKING:  # annotations only: control does not import gait (gait builds
 
 DEFAULT_CORRECTION_PHASE = 0.2
 """Default phase s_c by which the impact-aware correction vanishes.  Measured in MuJoCo on
-the default gait at the matched contact (scripts/impact_correction_study.py, 20 steps,
-docs/actuators.md): the peak motor torque after touchdown falls from 51.3 N m (1.32x the
-design peak) without the correction to 42.2 N m (1.09x) with s_c = 0.2 (147.0 -> 54.9 N m
-at MuJoCo's default contact), with period and dq1- errors no larger."""
+the default gait (scripts/impact_correction_study.py, 20 steps, docs/actuators.md): the peak
+motor torque after touchdown falls from 51.4 N m (1.32x the design peak) without the
+correction to 42.4 N m (1.09x) with s_c = 0.2 at the matched contact, with the period and
+dq1- within 0.2 points of the plain outputs'; at MuJoCo's default contact from 145.8 to
+55.2 N m, on an irregular walk whose period moves by up to 4 points either way."""
 
 
 def _check_positive(name: str, value, allow_none: bool = False):
