@@ -157,7 +157,7 @@ def test_angular_momentum_agrees_with_the_analytic_model(point):
     w = backend.walker(point, g.params)
     m, d = w.model, w.data
     w.set_foot_collision(0, False)
-    w.set_state(0, g.q_minus, g.dq_minus, foot=(0.0, w.foot_radius * (1 - math.cos(g.q_minus[0]))))
+    w.set_resting_state(g.q_minus, g.dq_minus)  # the impact's start, as the map's measure makes it
     c = d.geom_xpos[w.foot_geom[1]][0]
     while d.time < res.trace["t_end"] - 1e-12:
         mujoco.mj_step(m, d)
