@@ -212,3 +212,12 @@ def test_resting_state_rolls_the_stance_sphere_without_slip(rho):
     assert centre[2] - rho == pytest.approx(0.0, abs=1e-12)
     np.testing.assert_allclose(v_contact, 0.0, atol=1e-12)
     assert np.linalg.norm(vel[:3]) > 0.5  # the leg turns, so the check can fail
+
+
+def test_step_length_is_the_arc_models_step_advance(rng):
+    """The engines' step length equals ThreeLinkModel.step_advance at random q- and foot radii (1e-14 m)."""
+    for _ in range(20):
+        rho = float(rng.uniform(0.0, 0.05))
+        model = ThreeLinkModel(WalkerParams(foot_radius=rho))
+        q = rng.normal(scale=0.4, size=3)
+        assert mm.step_length(q, model.params.r, rho) == pytest.approx(float(model.step_advance(q)), abs=1e-14)

@@ -71,7 +71,7 @@ from walker_mj.sim.contact import (
     scuff_depth,
     step_releasing,
 )
-from walker_mj.sim.mujoco_model import MujocoWalker, seed_from_state
+from walker_mj.sim.mujoco_model import MujocoWalker, seed_from_state, step_length
 from walker_mj.sim.mujoco_settings import MujocoSettings, preset
 from walker_mj.sim.mujoco_sim import MujocoOptions, plant_settings, split_overrides
 
@@ -293,7 +293,7 @@ class WalkerEnv(gym.Env):
         self.stance, self.armed, self.past_arm, self.touch = td.leg, False, False, None
         q_p, dq_p = self.seed_state()
         event = {"index": self.n_touchdowns, "t_touchdown": float(t_first), "period": float(t_first - self.t_step_start),
-                 "step_length": float(r * (math.sin(q_m[0] + q_m[1]) - math.sin(q_m[0]))),
+                 "step_length": step_length(q_m, r, self.walker.foot_radius),
                  "q_minus": q_m.tolist(), "dq_minus": dq_m.tolist(), "q_plus": q_p.tolist(), "dq_plus": dq_p.tolist(),
                  "impact_duration": float(td.duration), "bounces": int(td.bounces)}
         self.n_touchdowns += 1

@@ -26,6 +26,7 @@ import numpy as np
 from walker_mj.control.base import Controller
 from walker_mj.exceptions import SimulationError
 from walker_mj.sim.drake_model import DrakeContact, DrakeWalker
+from walker_mj.sim.mujoco_model import step_length
 from walker_mj.sim.mujoco_sim import (IMPACT_TORQUES, MujocoOptions, OrbitReference, check_options,
                                       classify_orbit)
 from walker_mj.sim.records import ARM_DISTANCE, RunResult, StepRecord
@@ -281,7 +282,7 @@ class _Loop:
         w, r = self.w, self.w.r
         stance, swing = self.stance, 1 - self.stance
         qm, dqm = self.q_minus, self.dq_minus
-        length = r * (math.sin(qm[0] + qm[1]) - math.sin(qm[0]))
+        length = step_length(qm, r, w.foot_radius)
         rec = StepRecord(index=len(self.steps), t_touchdown=self.t_first, period=self.t_first - self.t_step_start,
                          step_length=float(length), dq1_minus=float(dqm[0]), q_minus=qm.tolist(),
                          dq_minus=dqm.tolist(), peak_torque=self.peak_u, peak_motor_torque=self.peak_u, peak_normal_force=self.peak_f,

@@ -194,6 +194,17 @@ def resting_foot(q1: float, dq1: float, rho: float) -> tuple[tuple[float, float]
     return (0.0, rho * (1.0 - c)), (-rho * (1.0 - c) * dq1, rho * s * dq1)
 
 
+def step_length(q_minus, r: float, rho: float) -> float:
+    """Step length [m] of a touchdown at seed q- [rad] with legs of length r and foot spheres of radius rho [m].
+
+    The analytic model's measure (:meth:`~walker_mj.model.three_link.ThreeLinkModel.step_advance`):
+    how far the stance frame's origin moves, (r - rho)(sin(q1 + q2) - sin q1) + rho q2; for a point
+    foot, the swing foot's lead.
+    """
+    q1, q2 = float(q_minus[0]), float(q_minus[1])
+    return (r - rho) * (math.sin(q1 + q2) - math.sin(q1)) + rho * q2
+
+
 def qpos_from_seed(q, stance: int, r: float, foot=(0.0, 0.0)) -> np.ndarray:
     """MuJoCo qpos (5,) from seed q = (q1, q2, q3) [rad] and the stance-foot point (x, z) [m]."""
     s = _check_stance(stance)

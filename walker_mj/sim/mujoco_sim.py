@@ -53,7 +53,7 @@ from walker_mj.sim.contact import (
     scuff_depth,
     step_releasing,
 )
-from walker_mj.sim.mujoco_model import MujocoWalker, seed_from_state
+from walker_mj.sim.mujoco_model import MujocoWalker, seed_from_state, step_length
 from walker_mj.sim.mujoco_settings import MujocoSettings, default_settings
 from walker_mj.sim.records import RunResult, StepRecord
 
@@ -404,7 +404,7 @@ class _Walk:
         swing, opt = 1 - self.stance, self.opt
         q_minus, dq_minus, _, _ = seed_from_state(qpos, qvel, self.stance, self.r)
         slip_end = _rolling_x(qpos, self.stance, self.r, self.rho)
-        length = self.r * (math.sin(q_minus[0] + q_minus[1]) - math.sin(q_minus[0]))
+        length = step_length(q_minus, self.r, self.rho)
         self.pending = StepRecord(
             index=len(self.steps), t_touchdown=t, period=t - self.t_step_start, step_length=length,
             dq1_minus=float(dq_minus[0]), q_minus=q_minus.tolist(), dq_minus=dq_minus.tolist(),
