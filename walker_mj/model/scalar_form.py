@@ -83,3 +83,38 @@ def correction_terms(s, s0, invL, e0, e1, w0, w1):
     e00, e10 = (12.0 * x - 6.0) * i2, (6.0 * x - 4.0) * i2
     return (e0 * h00 + w0 * h10, e1 * h00 + w1 * h10, e0 * d00 + w0 * d10, e1 * d00 + w1 * d10,
             e0 * e00 + w0 * e10, e1 * e00 + w1 * e10)
+
+
+def stance_force(q1, q2, q3, d1, d2, d3, a1, a2, a3, p0, p1, p2, weight, mrho):
+    """(Fx, Fy) [N]: the ground force the stance foot needs at (q, dq) with accelerations ddq [rad/s^2].
+
+    F = sum_k p_k (de(phi_k) ddphi_k - e(phi_k) w_k^2) + m g e_y - m rho ddq1 e_x, with
+    e(phi) = (-sin phi, cos phi), p_k [kg m], weight = m g [N], mrho = m rho [kg m] (the
+    rolling offset's acceleration (-rho ddq1, 0)).
+    """
+    fx, fy = 0.0, weight
+    for pk, ph, w, a in ((p0, q1, d1, a1), (p1, q1 + q2, d1 + d2, a1 + a2), (p2, q1 + q3, d1 + d3, a1 + a3)):
+        c, s = math.cos(ph), math.sin(ph)
+        fx += pk * (-c * a + s * w * w)
+        fy += pk * (-s * a - c * w * w)
+    return fx - mrho * a1, fy
+
+
+def foot_height(q1, q2, rc):
+    """Height of the swing foot's lowest point above the floor [m]; rc = r - rho [m]."""
+    return rc * (math.cos(q1) - math.cos(q1 + q2))
+
+
+def foot_height_rate(q1, q2, d1, d2, rc):
+    """Time derivative of :func:`foot_height` [m/s]."""
+    return rc * (-math.sin(q1) * d1 + math.sin(q1 + q2) * (d1 + d2))
+
+
+def foot_ahead(q1, q2, rc, rho):
+    """Horizontal swing-foot position in the stance frame [m] (``ThreeLinkModel.swing_foot(q)[0]``)."""
+    return rc * (math.sin(q1 + q2) - math.sin(q1)) - rho * q1
+
+
+def hip_height(q1, rc, rho):
+    """Hip height above the floor [m]."""
+    return rho + rc * math.cos(q1)

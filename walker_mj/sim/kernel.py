@@ -56,6 +56,11 @@ _JIT = dict(cache=True, nogil=True, error_model="numpy")
 _correction_terms = njit(**_JIT)(scalar_form.correction_terms)
 _mass_bias = njit(**_JIT)(scalar_form.mass_bias)
 _cofactors = njit(**_JIT)(scalar_form.cofactors)
+_stance_force = njit(**_JIT)(scalar_form.stance_force)
+_foot_height = njit(**_JIT)(scalar_form.foot_height)
+_foot_height_rate = njit(**_JIT)(scalar_form.foot_height_rate)
+_foot_ahead = njit(**_JIT)(scalar_form.foot_ahead)
+_hip_height = njit(**_JIT)(scalar_form.hip_height)
 _hermite_root = njit(**_JIT)(phase_integrator.hermite_root)
 _hzd_torque = njit(**_JIT)(hzd_fast.hzd_torque)
 _motor_clip = njit(**_JIT)(hzd_fast.motor_clip)
@@ -118,15 +123,8 @@ def accel(q1, q2, q3, d1, d2, d3, u2, u3, pp):
 @njit(**_JIT)
 def stance_force(y, f, pp):
     """Ground force (Fx, Fy) [N] the pinned stance foot needs at state y with derivative f."""
-    fx, fy = 0.0, pp[PP_WEIGHT]
-    for k in range(3):
-        ph, w, a = y[0], y[3], f[3]
-        if k > 0:  # swing leg and torso: absolute angle, rate and acceleration
-            ph, w, a = ph + y[k], w + y[3 + k], a + f[3 + k]
-        c, s = math.cos(ph), math.sin(ph)
-        fx += pp[PP_P + k] * (-c * a + s * w * w)
-        fy += pp[PP_P + k] * (-s * a - c * w * w)
-    return fx - pp[PP_MRHO] * f[3], fy  # the rolling offset's acceleration (-rho ddq1, 0)
+    return _stance_force(y[0], y[1], y[2], y[3], y[4], y[5], f[3], f[4], f[5], pp[PP_P], pp[PP_P + 1], pp[PP_P + 2],
+                         pp[PP_WEIGHT], pp[PP_MRHO])
 
 
 @njit(**_JIT)
@@ -141,10 +139,10 @@ def rhs(y, out, lp, bz, pp, stats):
 @njit(**_JIT)
 def _event_values(y, f, pp, fall_height, out):
     """out = (g, dg/dt) of touch (swing foot height), fall (hip height - limit), reverse (dq1)."""
-    rc = pp[PP_RC]
-    out[0] = rc * (math.cos(y[0]) - math.cos(y[0] + y[1]))
-    out[1] = rc * (-math.sin(y[0]) * y[3] + math.sin(y[0] + y[1]) * (y[3] + y[4]))
-    out[2] = pp[PP_RHO] + rc * math.cos(y[0]) - fall_height
+    rc, rho = pp[PP_RC], pp[PP_RHO]
+    out[0] = _foot_height(y[0], y[1], rc)
+    out[1] = _foot_height_rate(y[0], y[1], y[3], y[4], rc)
+    out[2] = _hip_height(y[0], rc, rho) - fall_height
     out[3] = -pp[PP_R] * math.sin(y[0]) * y[3]
     out[4], out[5] = y[3], f[3]
 
@@ -250,8 +248,11 @@ def _contact(y, f, pp, mu):
 
 @njit(**_JIT)
 def _first_event(n, T, Y, F, gprev, gnew, K, tmp, ye, fe, lp, bz, pp, stats, fall_height, arm):
-    """(event, t) of the earliest accepted crossing in the last bracket [T[n-2], T[n-1]], or (-1, 0)."""
+    """(event, t) of the earliest accepted crossing in the last bracket [T[n-2], T[n-1]], or (-1, inf)."""
     best, t_best = -1, math.inf
+    if not (_crossed(TOUCH, gprev[0], gnew[0]) or _crossed(FALL, gprev[2], gnew[2])
+            or _crossed(REVERSE, gprev[4], gnew[4])):
+        return best, t_best  # the common case, every accepted step: nothing to locate, nothing allocated
     yb, fb = np.empty(6), np.empty(6)
     for ev in range(3):
         if not _crossed(ev, gprev[2 * ev], gnew[2 * ev]):
@@ -259,7 +260,7 @@ def _first_event(n, T, Y, F, gprev, gnew, K, tmp, ye, fe, lp, bz, pp, stats, fal
         te = _locate(ev, T[n - 2], Y[n - 2], F[n - 2], T[n - 1], gprev[2 * ev], gprev[2 * ev + 1],
                      gnew[2 * ev], gnew[2 * ev + 1], yb, fb, K, tmp, lp, bz, pp, stats, fall_height)
         if ev == TOUCH:
-            ahead = pp[PP_RC] * (math.sin(yb[0] + yb[1]) - math.sin(yb[0])) - pp[PP_RHO] * yb[0]
+            ahead = _foot_ahead(yb[0], yb[1], pp[PP_RC], pp[PP_RHO])
             if ahead < arm:
                 continue  # touch before the guard is armed (mid-stance pass)
         if te < t_best:

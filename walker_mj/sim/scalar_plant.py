@@ -8,16 +8,15 @@ w = (d1, d1+d2, d1+d3):
 
 * D and H from :func:`walker_mj.model.scalar_form.mass_bias`, D solved by cofactors
   (it is symmetric positive definite);
-* the stance-foot ground force F = sum_k p_k (de(phi_k) ddphi_k - e(phi_k) w_k^2)
-  + m_tot g e_y with e(phi) = (-sin phi, cos phi), de = (-cos phi, -sin phi).
+* the stance-foot ground force and the guard geometry from the same module's
+  ``stance_force``, ``foot_height`` ... ``hip_height``.
 
 A test checks every function against the numpy model to rounding.
 """
 
 from __future__ import annotations
 
-import math
-
+from walker_mj.model import scalar_form
 from walker_mj.model.scalar_form import closed_form_constants, cofactors, mass_bias
 from walker_mj.model.three_link import ThreeLinkModel
 
@@ -53,29 +52,20 @@ class ScalarPlant:
     def stance_force(self, q1: float, q2: float, q3: float, d1: float, d2: float, d3: float,
                      a1: float, a2: float, a3: float) -> tuple[float, float]:
         """Ground force (Fx, Fy) [N] the pinned stance foot needs at state (q, dq) and accelerations ddq."""
-        cos, sin = math.cos, math.sin
-        p = self.p
-        fx = 0.0
-        fy = self.weight
-        for pk, ph, w, a in ((p[0], q1, d1, a1), (p[1], q1 + q2, d1 + d2, a1 + a2), (p[2], q1 + q3, d1 + d3, a1 + a3)):
-            c, s = cos(ph), sin(ph)
-            ww = w * w
-            fx += pk * (-c * a + s * ww)
-            fy += pk * (-s * a - c * ww)
-        return fx - self.mrho * a1, fy  # the rolling offset's acceleration (-rho ddq1, 0)
+        return scalar_form.stance_force(q1, q2, q3, d1, d2, d3, a1, a2, a3, *self.p, self.weight, self.mrho)
 
     def foot_height(self, q1: float, q2: float) -> float:
         """Height of the swing foot's lowest point above the floor [m]."""
-        return self.rc * (math.cos(q1) - math.cos(q1 + q2))
+        return scalar_form.foot_height(q1, q2, self.rc)
 
     def foot_height_rate(self, q1: float, q2: float, d1: float, d2: float) -> float:
         """Time derivative of :meth:`foot_height` [m/s]."""
-        return self.rc * (-math.sin(q1) * d1 + math.sin(q1 + q2) * (d1 + d2))
+        return scalar_form.foot_height_rate(q1, q2, d1, d2, self.rc)
 
     def foot_ahead(self, q1: float, q2: float) -> float:
         """Horizontal swing-foot position in the stance frame [m] (``model.swing_foot(q)[0]``)."""
-        return self.rc * (math.sin(q1 + q2) - math.sin(q1)) - self.rho * q1
+        return scalar_form.foot_ahead(q1, q2, self.rc, self.rho)
 
     def hip_height(self, q1: float) -> float:
         """Hip height above the floor [m]."""
-        return self.rho + self.rc * math.cos(q1)
+        return scalar_form.hip_height(q1, self.rc, self.rho)
