@@ -73,19 +73,20 @@ class DrakeOptions:
     timestep: float | None = None
     foot_radius: float = 0.001
     switch: str = "contact"
-    impact_end: float = 0.05
-    impact_max: float = 0.05
+    # the rules shared with the MuJoCo loop take its defaults, so the two loops cannot drift apart
+    impact_end: float = MujocoOptions.impact_end
+    impact_max: float = MujocoOptions.impact_max
     debounce: float = 2e-3
-    impact_torque: str = "zero"
-    release_at_contact: bool = True
+    impact_torque: str = MujocoOptions.impact_torque
+    release_at_contact: bool = MujocoOptions.release_at_contact
     torque_limit: float | None = None
-    t_max_step: float = 2.0
-    fall_height: float = 0.5
-    torso_limit: float = 0.5 * math.pi
-    scuff_depth: float | None = 5e-3
-    fine_zone: float = 0.02
-    impulse_window: float = 0.01
-    record_traj: bool = True
+    t_max_step: float = MujocoOptions.t_max_step
+    fall_height: float = MujocoOptions.fall_height
+    torso_limit: float = MujocoOptions.torso_limit
+    scuff_depth: float | None = MujocoOptions.scuff_depth
+    fine_zone: float = MujocoOptions.fine_zone
+    impulse_window: float = MujocoOptions.impulse_window
+    record_traj: bool = MujocoOptions.record_traj
 
     def validate(self) -> None:
         """Raise :class:`SimulationError` naming the first bad field."""
