@@ -1,6 +1,6 @@
 """Print the command synopsis of ``walker-mj``, generated from its argument parsers.
 
-The README's command block is this script's output (``tests/test_cli_synopsis.py``
+docs/cli.md's command block is this script's output (``tests/test_cli_surface.py``
 checks that they are equal), so it cannot drift from the real flags::
 
     python scripts/cli_synopsis.py > /tmp/synopsis.md

@@ -6,6 +6,7 @@ import argparse
 import csv
 import importlib.util
 import json
+import re
 from pathlib import Path
 
 import numpy as np
@@ -46,12 +47,27 @@ def test_docs_synopsis_is_generated_from_the_parsers():
     assert _block((ROOT / "docs" / "cli.md").read_text(), mod) == mod.synopsis()
 
 
-def test_readme_synopsis_is_generated_from_the_parsers():
-    """README.md's command block (between the generator's markers) equals scripts/cli_synopsis.py's output."""
-    mod = _synopsis_module()
-    block = _block((ROOT / "README.md").read_text(), mod)
-    assert block is not None, "README.md lacks the generated synopsis block (markers)"
-    assert block == mod.synopsis()
+def test_readme_names_every_command():
+    """README.md's task table names every command of the parser (the full synopsis lives in docs/cli.md)."""
+    text = (ROOT / "README.md").read_text()
+    missing = [name for name in _subparsers() if f"walker-mj {name}" not in text]
+    assert not missing, missing
+
+
+def test_readme_results_table_is_generated_from_the_reports():
+    """README.md's results table equals what scripts/readme_results.py builds from the committed reports."""
+    spec = importlib.util.spec_from_file_location("readme_results", ROOT / "scripts" / "readme_results.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    text = (ROOT / "README.md").read_text()
+    assert mod.replaced(text, mod.table()) == text
+
+
+def test_readme_is_a_manual():
+    """README.md stays a manual: at most 250 lines, no commit hashes."""
+    text = (ROOT / "README.md").read_text()
+    assert len(text.splitlines()) <= 250
+    assert not re.search(r"\bcommit [0-9a-f]{7}\b", text)
 
 
 def test_synopsis_lists_every_option():
