@@ -55,25 +55,19 @@ import dataclasses
 import math
 
 import gymnasium as gym
-import mujoco
 import numpy as np
 from gymnasium import spaces
 
 from walker_mj.exceptions import SimulationError
 from walker_mj.gait.gaitfile import Gait, default_gait
-from walker_mj.sim.contact import (
-    Feet,
-    Rewinder,
-    Touchdown,
-    foot_normal_velocity,
-    guard_passed,
-    may_arm,
-    scuff_depth,
-    step_releasing,
-)
-from walker_mj.sim.mujoco_model import MujocoWalker, seed_from_state, step_length
+from walker_mj.sim.mujoco_model import MujocoWalker
+from walker_mj.sim.mujoco_plant import MujocoPlant
 from walker_mj.sim.mujoco_settings import MujocoSettings, preset
 from walker_mj.sim.mujoco_sim import MujocoOptions, plant_settings, split_overrides
+from walker_mj.walk.loop import ContactWalk
+
+ENDLESS = 2**62
+"""Steps of an episode's walk: it ends by termination or truncation, never by a step count."""
 
 MAX_RATE = 100.0
 """Bound on the observed joint rates [rad/s]; a state outside the observation box ends the episode."""
@@ -143,7 +137,11 @@ class WalkerEnv(gym.Env):
         self.options.validate()
         self.settings = env_settings(self.gait.params, settings, torque_limit, set_kw)
         self.walker = MujocoWalker(self.gait.params, scene=True, settings=self.settings)
-        self.feet, self._rew = Feet(self.walker), Rewinder(self.walker.model, self.walker.data)
+        self.plant = MujocoPlant(self.walker)
+        self.feet = self.plant.feet
+        # the walk's rules; an episode ends at max_time (truncation), not with the walk's no_impact
+        self._rules = dataclasses.replace(self.options, record_traj=False,
+                                          t_max_step=max(self.options.t_max_step, float(max_time) + 1.0))
         self.dt = float(self.walker.model.opt.timestep)
         self.nsub, self.control_dt = self.walker.substeps, self.walker.control_dt
         self.fall_z = self.options.fall_height * self.walker.r
@@ -170,33 +168,19 @@ class WalkerEnv(gym.Env):
         q0 = np.asarray(options.get("q", q0), dtype=float)
         dq0 = np.asarray(options.get("dq", dq0), dtype=float)
         dq0 = dq0 + self.np_random.uniform(-self.reset_noise, self.reset_noise, size=3)
-        w = self.walker
-        mujoco.mj_resetData(w.model, w.data)
-        self.feet.enable(0, True)
-        self.feet.enable(1, False)
-        # the stance foot sphere rests on the floor (its lowest point at z = 0)
-        w.set_resting_state(q0, dq0)
         self._reset_bookkeeping()
+        self.walk.start(q0, dq0)
         return self._obs(), self._info(None)
 
     def step(self, action):
         """Hold ``action = (tau_stance, tau_swing)`` [N m] on the current stance and swing motors for one control period."""
         tau = np.clip(np.asarray(action, dtype=float).reshape(2), -self.torque_limit, self.torque_limit)
         d = self.walker.data
-        if self.touch is None or self.options.impact_torque == "old":
-            d.ctrl[self.stance], d.ctrl[1 - self.stance] = tau[0], tau[1]
-        elif self.options.impact_torque == "zero":
-            d.ctrl[:] = 0.0
         x0, t0 = float(d.qpos[0]), float(d.time)
-        event = None
-        if not self.armed:
-            self._guard()
-        if self.status == "ok":
-            if self.touch is not None or (self.armed and self.feet.bottom(1 - self.stance) < self.options.fine_zone):
-                for _ in range(self.nsub):  # near touchdown and through the impact: step by step
-                    event = self._substep() or event
-            else:
-                mujoco.mj_step(self.walker.model, d, self.nsub)
+        if self.walk.status == "ok":
+            self.walk.tick(motors=(float(tau[0]), float(tau[1])))
+        switched = self.walk.switched
+        event = None if switched is None else self._event(*switched)
         obs = self._obs()
         self._check_state(t0, obs)
         reward = (float(d.qpos[0]) - x0) / self.control_dt - self.ctrl_cost * float(tau @ tau)
@@ -235,84 +219,51 @@ class WalkerEnv(gym.Env):
 
     def _info(self, event: dict | None) -> dict:
         return {"stance": self.stance, "t": float(self.walker.data.time), "steps": self.n_touchdowns,
-                "touchdown": event is not None, "touchdown_event": event, "contact_pending": self.touch is not None,
+                "touchdown": event is not None, "touchdown_event": event, "contact_pending": self.walk.touch is not None,
                 "status": self.status, "message": self.message}
 
     # ------------------------------------------------------------------ contact bookkeeping
     def _reset_bookkeeping(self) -> None:
-        self.stance, self.armed, self.past_arm = 0, False, False
-        self.touch: Touchdown | None = None  # the impact in progress
-        self.n_touchdowns, self.t_step_start = 0, 0.0
-        self.status, self.message = "ok", ""
-        self._minus = None
+        self.walk = ContactWalk(self.plant, None, self._rules, ENDLESS)
 
-    def _guard(self) -> None:
-        """Once per control period, as in run_mujoco: arm the swing foot past the guard, else check for a scuff."""
-        swing, opt = 1 - self.stance, self.options
-        q, _ = self.seed_state()
-        self.past_arm = self.past_arm or guard_passed(self.walker.r, q[0], q[1])
-        if self.past_arm:
-            if may_arm(self.feet, swing):
-                self.armed = True
-                self.feet.enable(swing, True)
-        elif opt.scuff_depth is not None:
-            depth = scuff_depth(self.feet, self.stance)
-            if depth > opt.scuff_depth:
-                self.status = "scuffed"
-                self.message = (f"step {self.n_touchdowns}: swing foot {1e3 * depth:.1f} mm below the stance foot's "
-                                f"floor level before the guard is armed at t={self.walker.data.time:.3f} s")
+    @property
+    def stance(self) -> int:
+        """The current stance leg (0 or 1)."""
+        return self.walk.stance
 
-    def _substep(self) -> dict | None:
-        """One physics step near a touchdown: first contact (old stance foot released), the impact, the switch."""
-        if self.armed and self.touch is None:
-            pre = step_releasing(self.feet, self._rew, 1 - self.stance, self.stance, self.options.release_at_contact)
-            if pre is not None:
-                self._first_contact(*pre)
-        else:
-            mujoco.mj_step(self.walker.model, self.walker.data)
-        if self.touch is not None and self.touch.update(self.feet, self.dt):
-            return self._switch()
-        return None
+    @property
+    def status(self) -> str:
+        """The episode's status (``ok`` while it runs; the walk's statuses, see ``run_mujoco``)."""
+        return self.walk.status
 
-    def _first_contact(self, t: float, qpos: np.ndarray, qvel: np.ndarray) -> None:
-        """The armed swing foot touched the floor; (t, qpos, qvel) is the state before the contact step."""
-        opt, swing, r = self.options, 1 - self.stance, self.walker.r
-        q_m, dq_m, _, _ = seed_from_state(qpos, qvel, self.stance, r)
-        self._minus = (t, q_m, dq_m)
-        v_z = foot_normal_velocity(qpos, qvel, swing, r, self.walker.foot_radius)
-        self.touch = Touchdown(leg=swing, t_first=t, v_approach=v_z, end_fraction=opt.impact_end,
-                               t_max=opt.impact_max, impulse_window=opt.impulse_window)
-        if opt.impact_torque == "zero":
-            self.walker.data.ctrl[:] = 0.0  # passive impact from the next physics step on
+    @property
+    def message(self) -> str:
+        return self.walk.message
 
-    def _switch(self) -> dict:
-        """The impact is over: the touching-down leg becomes the stance leg; returns the touchdown event."""
-        td, r = self.touch, self.walker.r
-        t_first, q_m, dq_m = self._minus
-        self.feet.enable(self.stance, False)
-        self.stance, self.armed, self.past_arm, self.touch = td.leg, False, False, None
-        q_p, dq_p = self.seed_state()
-        event = {"index": self.n_touchdowns, "t_touchdown": float(t_first), "period": float(t_first - self.t_step_start),
-                 "step_length": step_length(q_m, r, self.walker.foot_radius),
-                 "q_minus": q_m.tolist(), "dq_minus": dq_m.tolist(), "q_plus": q_p.tolist(), "dq_plus": dq_p.tolist(),
-                 "impact_duration": float(td.duration), "bounces": int(td.bounces)}
-        self.n_touchdowns += 1
-        self.t_step_start = float(t_first)
-        return event
+    @property
+    def n_touchdowns(self) -> int:
+        return len(self.walk.steps)
+
+    def _event(self, rec, q_plus, dq_plus) -> dict:
+        """The touchdown event of a stance switch (the walk's step record and the post-impact state)."""
+        return {"index": rec.index, "t_touchdown": float(rec.t_touchdown), "period": float(rec.period),
+                "step_length": rec.step_length, "q_minus": list(rec.q_minus), "dq_minus": list(rec.dq_minus),
+                "q_plus": q_plus.tolist(), "dq_plus": dq_plus.tolist(),
+                "impact_duration": float(rec.impact_duration), "bounces": int(rec.bounces)}
 
     def _check_state(self, t0: float, obs: np.ndarray) -> None:
-        """Falls and divergence at the end of a control period that started at ``t0`` [s]."""
-        d = self.walker.data
+        """Falls and divergence at the end of a control period that started at ``t0`` [s] (the walk
+        checks at the start of the next period; an episode ends at once)."""
+        d, stop = self.walker.data, self.walk.stop
         if self.status != "ok":
             return
         if d.time < t0:  # MuJoCo resets the data on bad accelerations
-            self.status, self.message = "diverged", f"MuJoCo reset the simulation after t={t0:.4f} s"
+            stop("diverged", f"MuJoCo reset the simulation after t={t0:.4f} s")
         elif not (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))):
-            self.status, self.message = "diverged", f"non-finite state at t={d.time:.4f} s"
+            stop("diverged", f"non-finite state at t={d.time:.4f} s")
         elif d.qpos[1] + self.walker.r < self.fall_z:
-            self.status, self.message = "fell", f"hip below {self.fall_z:.2f} m at t={d.time:.3f} s"
+            stop("fell", f"hip below {self.fall_z:.2f} m at t={d.time:.3f} s")
         elif abs(d.qpos[2]) > self.options.torso_limit:
-            lim = self.options.torso_limit
-            self.status, self.message = "fell", f"torso past {lim:.2f} rad at t={d.time:.3f} s"
+            stop("fell", f"torso past {self.options.torso_limit:.2f} rad at t={d.time:.3f} s")
         elif not (np.all(obs >= self.observation_space.low) and np.all(obs <= self.observation_space.high)):
-            self.status, self.message = "diverged", f"state left the observation bounds at t={d.time:.3f} s"
+            stop("diverged", f"state left the observation bounds at t={d.time:.3f} s")

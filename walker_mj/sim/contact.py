@@ -28,6 +28,7 @@ import mujoco
 import numpy as np
 
 from walker_mj.sim.records import ARM_DISTANCE
+from walker_mj.walk import plant
 
 
 def geom_force(model: mujoco.MjModel, data: mujoco.MjData, geom: int, buf: np.ndarray | None = None) -> np.ndarray:
@@ -57,8 +58,8 @@ def foot_normal_velocity(qpos, qvel, leg: int, r: float, rho: float) -> float:
     return float(qvel[1] + (r - rho) * math.sin(phi) * (qvel[2] + qvel[3 + leg]))
 
 
-class Feet:
-    """Contact queries and switches of both feet of one walker (its ``model`` and ``data``).
+class Feet(plant.Feet):
+    """MuJoCo's contact queries and switches of both feet of one walker (its ``model`` and ``data``).
 
     Args:
         walker: The :class:`~walker_mj.sim.mujoco_model.MujocoWalker`.
@@ -72,6 +73,11 @@ class Feet:
         self.geom = walker.foot_geom
         self.touch = walker.touch_adr
         self._buf = np.zeros(6)
+
+    @property
+    def time(self) -> float:
+        """MuJoCo's simulated time [s]."""
+        return float(self.data.time)
 
     def normal_force(self, leg: int) -> float:
         """Normal floor force on the foot from its touch sensor [N] (0: no contact)."""
@@ -234,7 +240,7 @@ class Touchdown:
 
     def update(self, feet: Feet, dt: float) -> bool:
         """Account for the physics step just taken (length ``dt`` [s]); True the step the impact ends."""
-        t = float(feet.data.time)
+        t = feet.time
         on = feet.touching(self.leg)
         if self.integrating(t - dt):
             self.impulse += feet.force(self.leg) * dt

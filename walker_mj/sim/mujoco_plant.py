@@ -1,0 +1,62 @@
+"""MuJoCo as a :class:`~walker_mj.walk.plant.ContactPlant` of the one walking loop.
+
+The feet are :class:`~walker_mj.sim.contact.Feet` (touch sensors, the foot sphere's geom);
+a first contact is found by :func:`~walker_mj.sim.contact.step_releasing`, which redoes the
+contact step without the old stance foot.  MuJoCo's warnings end a walk as ``diverged``.
+"""
+
+from __future__ import annotations
+
+import mujoco
+
+from walker_mj.sim.contact import Feet, Rewinder, step_releasing
+from walker_mj.sim.mujoco_model import MujocoWalker
+from walker_mj.walk.plant import ContactPlant
+
+
+def mujoco_warnings(d: mujoco.MjData) -> list[str]:
+    """Names of the MuJoCo warnings raised so far."""
+    return [mujoco.mjtWarning(i).name for i in range(int(mujoco.mjtWarning.mjNWARNING)) if d.warning[i].number > 0]
+
+
+class MujocoPlant(ContactPlant):
+    """The MJCF walker (:class:`~walker_mj.sim.mujoco_model.MujocoWalker`) behind the loop's seam."""
+
+    engine, label = "mujoco", "MuJoCo"
+
+    def __init__(self, walker: MujocoWalker) -> None:
+        super().__init__(walker, Feet(walker), walker.r, walker.foot_radius, float(walker.model.opt.timestep),
+                         walker.substeps)
+        self.m, self.d = walker.model, walker.data
+        self.rew = Rewinder(walker.model, walker.data)
+
+    def start(self, q0, dq0) -> None:
+        mujoco.mj_resetData(self.m, self.d)
+        self.feet.enable(0, True)
+        self.feet.enable(1, False)
+        self.walker.set_resting_state(q0, dq0)
+
+    def qpos(self) -> list:
+        return self.d.qpos.tolist()
+
+    def qvel(self) -> list:
+        return self.d.qvel.tolist()
+
+    def seed_state(self, stance: int):
+        return self.walker.seed_state(stance)
+
+    def set_motors(self, tau0: float, tau1: float) -> None:
+        ctrl = self.d.ctrl
+        ctrl[0], ctrl[1] = tau0, tau1
+
+    def step(self, n: int = 1) -> None:
+        mujoco.mj_step(self.m, self.d, n)
+
+    def step_watching(self, new_leg: int, old_leg: int, release: bool):
+        return step_releasing(self.feet, self.rew, new_leg, old_leg, release)
+
+    def warnings(self) -> list[str]:
+        return mujoco_warnings(self.d)
+
+    def info(self) -> dict:
+        return {"mujoco": self.walker.effective}
