@@ -12,10 +12,12 @@ import dataclasses
 from pathlib import Path
 from typing import Any, Callable
 
+from walker_mj import engines
 from walker_mj.exceptions import GaitError, WalkerError
 from walker_mj.gait.gaitfile import Gait, default_gait, seed_gait
 
-ENGINES = ("ideal", "mujoco", "drake")
+ENGINES = engines.names()
+"""The built-in engines (the registry :mod:`walker_mj.engines` holds any added since)."""
 
 
 def library_names() -> list[str]:
@@ -58,8 +60,9 @@ def simulate(gait: str | Path | Gait = "default", engine: str = "ideal", steps: 
 
     Args:
         gait: A :class:`Gait`, a library name or a gait file (see :func:`load_gait`).
-        engine: ``"ideal"`` (rigid hybrid model), ``"mujoco"`` (MJCF with contacts) or
-            ``"drake"`` (the same robot in Drake, needs the ``[drake]`` extra).
+        engine: A registered engine (:mod:`walker_mj.engines`): ``"ideal"`` (rigid hybrid model),
+            ``"mujoco"`` (MJCF with contacts), ``"drake"`` (the same robot in Drake, needs the
+            ``[drake]`` extra) or one you registered.
         steps: Number of steps (touchdowns).
         settings: Engine settings: for ``mujoco`` anything :func:`mujoco_settings` takes (a
             preset name, a ``MujocoSettings``, a ``MujocoOptions`` or a mapping of their fields);
@@ -74,32 +77,10 @@ def simulate(gait: str | Path | Gait = "default", engine: str = "ideal", steps: 
     from walker_mj.control.gains import DEFAULT_GAINS
 
     g = load_gait(gait)
-    if engine not in ENGINES:
-        raise WalkerError(f"unknown engine '{engine}' (choose from {', '.join(ENGINES)})")
+    runner = engines.get(engine)
     gains = DEFAULT_GAINS if gains is None else gains
-    q0, dq0 = g.post_impact_state()
-    if engine == "ideal":
-        from walker_mj.sim.ideal import simulate_ideal
-
-        kw = dict(settings or {})
-        ctrl = controller if controller is not None else g.controller(gains, torque_limit=torque_limit)
-        return simulate_ideal(g.model(), ctrl, q0, dq0, steps, progress=progress, **kw)
-    if engine == "drake":
-        from walker_mj.sim.drake_sim import simulate_drake
-
-        if controller is not None or settings is not None:
-            raise WalkerError("the drake engine takes the gait's HZD controller and its own contact settings")
-        if torque_limit is not None:
-            raise WalkerError("the drake engine has no torque limit yet")
-        return simulate_drake(g, steps, kp=gains.kp, kd=gains.kd, progress=progress)
-    from walker_mj.sim.mujoco_model import MujocoWalker
-    from walker_mj.sim.mujoco_sim import OrbitReference, plant_settings, run_mujoco
-
-    st, opt = mujoco_settings(settings)
-    st = plant_settings(g.params, st, **({} if torque_limit is None else {"torque_limit": float(torque_limit)}))
-    ctrl = controller if controller is not None else g.controller(gains, torque_limit=st.torque_limit)
-    walker = MujocoWalker(g.params, scene=True, settings=st)
-    return run_mujoco(walker, ctrl, q0, dq0, steps, opt, progress=progress, reference=OrbitReference.from_gait(g))
+    return runner.run(g, steps, settings=settings, gains=gains, controller=controller, torque_limit=torque_limit,
+                      progress=progress)
 
 
 def mujoco_settings(settings: Any = None):

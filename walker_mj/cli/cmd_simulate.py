@@ -9,8 +9,8 @@ from pathlib import Path
 from walker_mj.cli.common import (add_gait_argument, add_torque_limit_argument, check_output, pos_float, pos_int,
                                   resolve_gait)
 from walker_mj.cli.mujoco_args import add_settings_args, settings_from_args
+from walker_mj.engines import names as engine_names
 
-ENGINES = ("ideal", "mujoco", "drake")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -18,7 +18,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     from walker_mj.control.gains import DEFAULT_GAINS
 
     p = sub.add_parser("simulate", help="simulate a gait in the ideal hybrid model, MuJoCo or Drake")
-    p.add_argument("--engine", default="ideal", help=f"one of {', '.join(ENGINES)} (default ideal)")
+    p.add_argument("--engine", default="ideal",
+                   help=f"a registered engine: {', '.join(engine_names())} (default ideal)")
     add_gait_argument(p)
     p.add_argument("--steps", type=pos_int, default=10, help="number of steps (default 10)")
     p.add_argument("--kp", type=pos_float, default=DEFAULT_GAINS.kp,
@@ -50,12 +51,14 @@ def simulate(engine: str, gait, steps: int, kp: float | None = None, kd: float |
     ``torque_limit`` [N m] saturates both hip motors in every engine (None: the settings'
     limit for MuJoCo, none for the ideal engine); it is recorded in the result's ``info``.
     """
+    from walker_mj import engines
     from walker_mj.api import simulate as api_simulate
     from walker_mj.control.gains import DEFAULT_GAINS, Gains
 
     gains = Gains(DEFAULT_GAINS.kp if kp is None else kp, DEFAULT_GAINS.kd if kd is None else kd)
     run = api_simulate(gait, engine=engine, steps=steps, gains=gains, progress=progress,
-                       settings=settings if engine == "mujoco" else None, torque_limit=torque_limit)
+                       settings=settings if engines.get(engine).takes_settings else None,
+                       torque_limit=torque_limit)
     run.info["torque_limit"] = torque_limit if torque_limit is not None else run.info.get("mujoco", {}).get(
         "torque_limit")
     return run
@@ -99,8 +102,9 @@ def run(args: argparse.Namespace) -> int:
     """Execute ``simulate``."""
     from walker_mj.exceptions import WalkerError
 
-    if args.engine not in ENGINES:
-        raise WalkerError(f"unknown engine '{args.engine}' (choose from {', '.join(ENGINES)})")
+    from walker_mj import engines
+
+    engines.get(args.engine)  # an unknown engine is one line naming the known ones
     check_output(args.json_out, args.force)
     if args.traj:
         from walker_mj.sim.export import check_format

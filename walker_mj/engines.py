@@ -1,0 +1,126 @@
+"""The engine registry: every way to walk a gait, by name (dm_control's ``SUITE`` is the pattern).
+
+An engine is a runner ``run(gait, steps, *, settings, gains, controller, torque_limit, progress)
+-> RunResult``.  :func:`walker_mj.simulate`, the command line (``--engine NAME``) and the
+studies look engines up here, so a new engine is one module plus one :func:`register` call.
+A contact engine needs only a :class:`~walker_mj.walk.plant.ContactPlant` factory:
+:func:`contact_engine` wraps it in the one walking loop::
+
+    from walker_mj import engines
+    engines.register("myengine", engines.contact_engine(lambda gait, settings: MyPlant(gait.params)))
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Callable
+
+from walker_mj.exceptions import WalkerError
+
+
+@dataclasses.dataclass(frozen=True)
+class Engine:
+    """One registered engine.
+
+    Attributes:
+        name: Its name (``--engine NAME``).
+        run: The runner (see the module docstring).
+        takes_settings: Whether it takes MuJoCo settings (``--contact``, ``--timestep``, ...).
+        doc: One line for help texts.
+    """
+
+    name: str
+    run: Callable
+    takes_settings: bool = False
+    doc: str = ""
+
+
+ENGINES: dict[str, Engine] = {}
+
+
+def register(name: str, run: Callable, takes_settings: bool = False, doc: str = "") -> Engine:
+    """Add (or replace) an engine under ``name``; returns it."""
+    if not isinstance(name, str) or not name.isidentifier():
+        raise WalkerError(f"engine name must be an identifier, got {name!r}")
+    ENGINES[name] = Engine(name, run, takes_settings, doc)
+    return ENGINES[name]
+
+
+def unregister(name: str) -> None:
+    """Remove an engine (tests register toy engines and remove them again)."""
+    ENGINES.pop(name, None)
+
+
+def get(name: str) -> Engine:
+    """The engine called ``name``, else a :class:`WalkerError` naming the known ones."""
+    if name not in ENGINES:
+        raise WalkerError(f"unknown engine '{name}' (choose from {', '.join(ENGINES)})")
+    return ENGINES[name]
+
+
+def names() -> tuple[str, ...]:
+    """The registered engines' names, in registration order."""
+    return tuple(ENGINES)
+
+
+def _controller(gait, gains, controller, torque_limit):
+    return controller if controller is not None else gait.controller(gains, torque_limit=torque_limit)
+
+
+def contact_engine(make_plant: Callable, options: Callable | None = None) -> Callable:
+    """A runner walking ``make_plant(gait, settings)`` in the one loop (the gait's orbit as reference).
+
+    ``options(settings)`` gives the loop's :class:`~walker_mj.walk.rules.WalkOptions` (default: the defaults).
+    """
+    def run(gait, steps, *, settings=None, gains, controller=None, torque_limit=None, progress=None):
+        from walker_mj.walk.loop import walk
+        from walker_mj.walk.rules import OrbitReference
+
+        plant = make_plant(gait, settings)
+        ctrl = _controller(gait, gains, controller, torque_limit)
+        q0, dq0 = gait.post_impact_state()
+        return walk(plant, ctrl, q0, dq0, steps, options(settings) if options else None, progress=progress,
+                    reference=OrbitReference.from_gait(gait))
+    return run
+
+
+def _run_ideal(gait, steps, *, settings=None, gains, controller=None, torque_limit=None, progress=None):
+    from walker_mj.sim.ideal import simulate_ideal
+
+    ctrl = _controller(gait, gains, controller, torque_limit)
+    q0, dq0 = gait.post_impact_state()
+    return simulate_ideal(gait.model(), ctrl, q0, dq0, steps, progress=progress, **dict(settings or {}))
+
+
+def _run_mujoco(gait, steps, *, settings=None, gains, controller=None, torque_limit=None, progress=None):
+    from walker_mj.api import mujoco_settings
+    from walker_mj.sim.mujoco_model import MujocoWalker
+    from walker_mj.sim.mujoco_plant import MujocoPlant
+    from walker_mj.sim.mujoco_sim import plant_settings
+    from walker_mj.walk.loop import walk
+    from walker_mj.walk.rules import OrbitReference
+
+    st, opt = mujoco_settings(settings)
+    st = plant_settings(gait.params, st, **({} if torque_limit is None else {"torque_limit": float(torque_limit)}))
+    ctrl = _controller(gait, gains, controller, st.torque_limit)
+    plant = MujocoPlant(MujocoWalker(gait.params, scene=True, settings=st))
+    q0, dq0 = gait.post_impact_state()
+    return walk(plant, ctrl, q0, dq0, steps, opt, progress=progress, reference=OrbitReference.from_gait(gait))
+
+
+def _run_drake(gait, steps, *, settings=None, gains, controller=None, torque_limit=None, progress=None):
+    from walker_mj.sim.drake_model import DrakeContact, DrakeWalker
+    from walker_mj.sim.drake_sim import run_drake
+    from walker_mj.walk.rules import OrbitReference
+
+    if settings is not None:
+        raise WalkerError("the drake engine takes its own contact settings (mapped from the MJCF), not MuJoCo's")
+    walker = DrakeWalker(gait.params, DrakeContact.from_mujoco(gait.params, gait.q_minus))
+    ctrl = _controller(gait, gains, controller, torque_limit)
+    q0, dq0 = gait.post_impact_state()
+    return run_drake(walker, ctrl, q0, dq0, steps, progress=progress, reference=OrbitReference.from_gait(gait))
+
+
+register("ideal", _run_ideal, doc="the ideal hybrid model (rigid pinned foot, instantaneous impact)")
+register("mujoco", _run_mujoco, takes_settings=True, doc="MuJoCo with contacts (the shipped MJCF)")
+register("drake", _run_drake, doc="Drake with contacts (the [drake] extra), contact mapped from the MJCF")
