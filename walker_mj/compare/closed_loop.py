@@ -350,7 +350,7 @@ def compare_closed_loop(gait, n_steps: int = 40, settings: MujocoSettings | None
     metrics = {"n_steps": n_steps, "status": {"ideal": ideal.status, "mujoco": mj.status},
                "messages": {"ideal": ideal.message, "mujoco": mj.message},
                "per_step": per_step(ideal, mj), "phase_rms": rms, "steady_state": steady,
-               "targets": TARGETS,
+               "targets": TARGETS, "gains": {"kp": KP, "kd": KD},
                "torque": {"peak_ideal": ss_i.get("peak_torque"), "peak_mujoco": ss_m.get("peak_torque"),
                           "rms_difference": steady["u_rms"]},
                "settings": mj.info.get("mujoco", {})}

@@ -426,8 +426,10 @@ def _md_closed_loop(m: dict) -> list[str]:
     c = m["closed_loop"]
     ss = c["steady_state"]
     L.append("## 3. Closed loop, step by step\n")
+    gains = c.get("gains")
+    gains_text = f"Kp = {gains['kp']:g}, Kd = {gains['kd']:g}" if gains else "gains not recorded in this run"
     L.append(f"Both engines start from the gait's post-impact state under the same HZD controller "
-             f"(Kp = 3200, Kd = 320, the analytic model); status ideal: {c['status']['ideal']}, "
+             f"({gains_text}, the analytic model); status ideal: {c['status']['ideal']}, "
              f"MuJoCo: {c['status']['mujoco']}.  Steady state = mean of the last {ss['mujoco'].get('n', 0)} steps.\n")
     rows = [["steady state", "ideal", "MuJoCo", "rel. difference"]]
     for key, unit in (("period", "s"), ("step_length", "m"), ("dq1_minus", "rad/s"), ("speed", "m/s")):
