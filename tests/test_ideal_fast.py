@@ -190,7 +190,7 @@ def _pair(g, ctrl_kw=None, steps=3, **kw):
 
 
 def test_compiled_kernel_saturates_like_the_controller():
-    """With a 25 N m motor limit the compiled walk equals the reference (1e-8) and peaks at the same demand (1e-6)."""
+    """With a 25 N m motor limit the compiled walk equals the reference (1e-8) and peaks at the same demand (1e-4)."""
     (a, b), (ca, cb) = _pair(default_gait(), {"torque_limit": 25.0})
     assert a.status == b.status and a.n_steps == b.n_steps >= 1
     for sa, sb in zip(a.steps, b.steps):
@@ -198,7 +198,10 @@ def test_compiled_kernel_saturates_like_the_controller():
         assert sa.peak_motor_torque == pytest.approx(sb.peak_motor_torque, rel=1e-6)
         assert sa.peak_motor_torque <= 25.0 + 1e-9
     assert ca.n_saturated > 0 and cb.n_saturated > 0
-    assert ca.demand_peak == pytest.approx(cb.demand_peak, rel=1e-6) and ca.demand_peak > 25.0
+    # the demand peak is a max over every law evaluation, trial stages and the event search included, on a steep
+    # post-impact spike (about 1057 N m): the two paths' libm and search iterates move it by 9e-6 relative on an
+    # AMD EPYC (1e-7 on the Intel Xeon), while the walk itself agrees to 1e-8
+    assert ca.demand_peak == pytest.approx(cb.demand_peak, rel=1e-4) and ca.demand_peak > 25.0
 
 
 def test_compiled_kernel_rolls_arc_feet():
