@@ -200,7 +200,7 @@ def test_compiled_kernel_saturates_like_the_controller():
     assert ca.n_saturated > 0 and cb.n_saturated > 0
     # the demand peak is a max over every law evaluation, trial stages and the event search included, on a steep
     # post-impact spike (about 1057 N m): the two paths' libm and search iterates move it by 9e-6 relative on an
-    # AMD EPYC (1e-7 on the Intel Xeon), while the walk itself agrees to 1e-8
+    # AMD EPYC (within 1e-6 on the Intel Xeon of earlier sessions), while the walk itself agrees to 1e-8
     assert ca.demand_peak == pytest.approx(cb.demand_peak, rel=1e-4) and ca.demand_peak > 25.0
 
 
