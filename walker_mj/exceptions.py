@@ -23,3 +23,7 @@ class SimulationError(WalkerError):
 
 class RenderError(WalkerError):
     """Off-screen rendering could not start or failed."""
+
+
+class RobotError(WalkerError, ValueError):
+    """A robot description is malformed (names the offending field)."""
