@@ -1,0 +1,166 @@
+"""MuJoCo models (MJCF) generated from a robot description, Menagerie style.
+
+``robot_xml(robot)`` is the robot (``models/<name>/<name>.xml``), ``scene_xml(robot)`` the
+scene that includes it (``models/<name>/scene.xml``: the three-link scene's floor, light,
+sky and side camera, the camera raised to the robot's hip).  The robot is planar: the root
+body is the torso at the hip with slides ``root_x``, ``root_z`` and the hinge
+``root_pitch`` about (0, -1, 0), then per leg the hinges ``<joint>_<leg>`` (coordinates:
+:mod:`walker_mj.robot.floating`).  Each hinge carries the reflected rotor inertia as
+``armature`` and the description's limits as ``range``; each leg ends in a sphere foot
+(the arc's radius, or the settings' small sphere for a point foot, its lowest point at the
+foot point).  Options and the foot contact come from a
+:class:`~walker_mj.sim.mujoco_settings.MujocoSettings`, by default the three-link MJCF's
+own (the matched contact of docs/validation.md), so both robots share one home for them.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+from walker_mj.robot.description import RobotDescription
+
+ROT_INERTIA_FLOOR = 1e-9
+"""Rotational inertia written for a link whose description says 0 (MuJoCo needs > 0) [kg m^2]."""
+
+LEGS = (0, 1)
+
+
+COLOURS = {"torso": "0.25 0.45 0.75 1", 0: "0.85 0.55 0.2 1", 1: "0.35 0.7 0.35 1"}
+"""The three-link walker's colours: torso blue, leg 0 orange, leg 1 green."""
+
+
+def _f(x: float) -> str:
+    """A number as MJCF text (15 significant digits, no negative zero)."""
+    return f"{float(x) + 0.0:.15g}"
+
+
+def _settings(settings):
+    if settings is None:
+        from walker_mj.sim.mujoco_settings import MujocoSettings
+
+        return MujocoSettings.from_mjcf()
+    return settings
+
+
+def _foot_radius(robot: RobotDescription, s) -> float:
+    """The foot sphere's radius: the arc's, or the settings' small sphere for a point foot."""
+    return robot.foot.radius if robot.foot.kind == "arc" else s.foot_radius
+
+
+def _header(robot: RobotDescription, s) -> list[str]:
+    foot_r = _foot_radius(robot, s)
+    solref, solimp = " ".join(map(_f, s.solref)), " ".join(map(_f, s.solimp))
+    return [
+        f"<!-- {robot.name}: generated from its robot description by walker_mj.robot.mjcf (do not edit by hand;",
+        "     regenerate with scripts/make_robot_models.py).  Planar: the root body is the torso at the hip",
+        "     (root_x, root_z slides, root_pitch hinge about (0, -1, 0)); hinge angles are counter-clockwise",
+        "     seen from -y, 0 = leg straight down under an upright torso; armature = gear^2 * rotor inertia. -->",
+        f'<mujoco model="{robot.name}">',
+        '  <compiler angle="radian" autolimits="true" inertiafromgeom="false"/>',
+        f'  <option timestep="{_f(s.timestep)}" integrator="{s.integrator}" cone="{s.cone}" '
+        f'impratio="{_f(s.impratio)}" noslip_iterations="{int(s.noslip_iterations)}" gravity="0 0 {_f(-robot.gravity)}"/>',
+        "  <custom>",
+        f'    <numeric name="control_dt" data="{_f(s.control_dt)}"/>',
+        "  </custom>",
+        "  <default>",
+        f'    <default class="{robot.name}">',
+        '      <motor gear="1"/>',
+        '      <joint damping="0" frictionloss="0"/>',
+        '      <default class="visual">',
+        '        <geom type="capsule" contype="0" conaffinity="0" group="2" density="0"/>',
+        "      </default>",
+        '      <default class="foot">',
+        f'        <geom type="sphere" size="{_f(foot_r)}" contype="1" conaffinity="0" condim="3" group="3" '
+        f'priority="1" friction="{_f(s.friction)} 0.005 0.0001" solref="{solref}" solimp="{solimp}" density="0"/>',
+        "      </default>",
+        '      <site type="sphere" size="0.01" group="4"/>',
+        "    </default>",
+        "  </default>",
+    ]
+
+
+def _inertial(mass: float, com_z: float, inertia: float) -> str:
+    i = _f(max(inertia, ROT_INERTIA_FLOOR))
+    return f'<inertial pos="0 0 {_f(com_z)}" mass="{_f(mass)}" diaginertia="{i} {i} {i}"/>'
+
+
+def _leg(robot: RobotDescription, leg: int, indent: str, foot_r: float) -> list[str]:
+    lines, closers = [], []
+    pos = 0.0
+    for k, (link, joint) in enumerate(zip(robot.leg, robot.joints)):
+        pad = indent + "  " * k
+        limits = ""
+        if joint.lower is not None or joint.upper is not None:
+            lo = _f(joint.lower) if joint.lower is not None else "-1e10"
+            hi = _f(joint.upper) if joint.upper is not None else "1e10"
+            limits = f' range="{lo} {hi}"'
+        lines += [
+            f'{pad}<body name="{link.name}_{leg}" pos="0 0 {_f(-pos)}">',
+            f'{pad}  <joint name="{joint.name}_{leg}" type="hinge" axis="0 -1 0" armature="{_f(joint.armature)}"{limits}/>',
+            f"{pad}  {_inertial(link.mass, -link.com, link.inertia)}",
+            f'{pad}  <geom name="{link.name}_{leg}_geom" class="visual" fromto="0 0 0 0 0 {_f(-link.length)}" size="0.02" '
+            f'rgba="{COLOURS[leg]}"/>',
+        ]
+        closers.append(f"{pad}</body>")
+        pos = link.length
+    pad = indent + "  " * len(robot.leg)
+    last = robot.leg[-1].length
+    lines.append(f'{pad}<geom name="foot_{leg}" class="foot" pos="0 0 {_f(-(last - foot_r))}"/>')
+    lines.append(f'{pad}<site name="foot_{leg}_site" pos="0 0 {_f(-last)}"/>')
+    return lines + closers[::-1]
+
+
+def robot_xml(robot: RobotDescription, settings=None) -> str:
+    """The robot's MJCF text (see the module docstring)."""
+    s = _settings(settings)
+    t = robot.torso
+    lines = _header(robot, s) + [
+        "  <worldbody>",
+        f'    <body name="{t.name}" pos="0 0 {_f(robot.leg_length)}" childclass="{robot.name}">',
+        '      <joint name="root_x" type="slide" axis="1 0 0"/>',
+        '      <joint name="root_z" type="slide" axis="0 0 1"/>',
+        '      <joint name="root_pitch" type="hinge" axis="0 -1 0"/>',
+        f"      {_inertial(t.mass, t.com, t.inertia)}",
+        f'      <geom name="{t.name}_geom" class="visual" fromto="0 0 0 0 0 {_f(t.length)}" size="0.03" '
+        f'rgba="{COLOURS["torso"]}"/>',
+        '      <site name="hip_site" pos="0 0 0"/>',
+    ]
+    for leg in LEGS:
+        lines += _leg(robot, leg, "      ", _foot_radius(robot, s))
+    lines += ["    </body>", "  </worldbody>", "  <actuator>"]
+    limit = f' ctrlrange="{_f(-s.torque_limit)} {_f(s.torque_limit)}"' if s.torque_limit else ""
+    lines += [f'    <motor name="{j.name}_{leg}_motor" joint="{j.name}_{leg}" class="{robot.name}"{limit}/>'
+              for leg in LEGS for j in robot.joints]
+    lines += ["  </actuator>", "</mujoco>", ""]
+    return "\n".join(lines)
+
+
+def scene_xml(robot: RobotDescription) -> str:
+    """The scene (floor, light, sky, side camera) including ``<name>.xml``, from the three-link scene."""
+    from walker_mj.sim.mujoco_model import ROBOT_XML, SCENE_XML, models_dir
+
+    text = (models_dir() / SCENE_XML).read_text()
+    hip = robot.leg_length
+    subs = [(r'<include file="' + re.escape(ROBOT_XML) + '"/>', f'<include file="{robot.name}.xml"/>'),
+            (r'<mujoco model="[^"]*"', f'<mujoco model="{robot.name}_scene"'),
+            (r'<statistic center="0 0 [^"]*" extent="[^"]*"/>',
+             f'<statistic center="0 0 {_f(0.8 * hip)}" extent="{_f(2 * hip)}"/>'),
+            (r'pos="0 -4 [^"]*"', f'pos="0 {_f(-4 * hip)} {_f(0.9 * hip)}"')]
+    for pattern, new in subs:
+        text, count = re.subn(pattern, new, text)
+        if count != 1:
+            raise RuntimeError(f"the three-link scene changed: {pattern!r} matched {count} times")
+    return re.sub(r"<!--.*?-->\n", "", text, count=1, flags=re.S).replace(
+        "<mujoco", f"<!-- Scene for {robot.name}: generated by walker_mj.robot.mjcf.scene_xml from the three-link "
+        "scene (models/scene.xml). -->\n<mujoco", 1)
+
+
+def write_models(robot: RobotDescription, folder: str | Path) -> list[Path]:
+    """Write ``<name>.xml`` and ``scene.xml`` into ``folder`` (atomically); return the paths."""
+    from walker_mj.util.atomic import atomic_write_text
+
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    return [atomic_write_text(folder / f"{robot.name}.xml", robot_xml(robot)),
+            atomic_write_text(folder / "scene.xml", scene_xml(robot))]
