@@ -70,7 +70,7 @@ def planar(request):
 
 def test_relabel_is_an_involution_that_swaps_the_legs(planar, rng):
     """Relabelling twice is the identity; once swaps the legs' absolute angles and keeps the torso's."""
-    R, t = planar.RELABEL, planar._tree
+    R, t = planar.RELABEL, planar.tree
     assert np.array_equal(R @ R, np.eye(planar.n))
     q = rng.normal(size=planar.n)
     phi, phi_plus = planar.phi(q), planar.phi(R @ q)

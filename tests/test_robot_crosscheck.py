@@ -102,7 +102,7 @@ def test_impact_stops_the_foot_and_keeps_angular_momentum(robot):
 def test_relabelled_state_is_the_same_motion():
     """RABBIT: after relabelling, the pinned model on the new stance foot gives every body its position and velocity."""
     model = PlanarModel(load_robot("rabbit"))
-    n, t = model.n, model._tree
+    n, t = model.n, model.tree
     swap = np.arange(n)
     swap[t.stance], swap[t.swing] = t.swing, t.stance
     for q, dq in rm.touchdown_states(model, 6):
@@ -112,3 +112,20 @@ def test_relabelled_state_is_the_same_motion():
         v_new = np.einsum("bij,j->bi", model.body_jacobians(q_plus), dq_plus)
         assert np.abs(v_new - v_old[swap]).max() < 1e-10
         assert np.abs(model.body_points(q_plus) + model.swing_foot(q) - model.body_points(q)[swap]).max() < 1e-12
+
+
+def test_floating_map_rejects_a_third_leg():
+    """stance must be leg 0 or 1: anything else is a ValueError naming stance."""
+    from walker_mj.robot.floating import floating_qpos
+
+    model = PlanarModel(load_robot("rabbit"))
+    with pytest.raises(ValueError, match="stance must be leg 0 or 1"):
+        floating_qpos(model, np.zeros(model.n), stance=2)
+
+
+def test_top_level_api_loads_a_robot():
+    """walker_mj.load_robot and walker_mj.PlanarModel give RABBIT's five-coordinate model of 32 kg."""
+    import walker_mj
+
+    model = walker_mj.PlanarModel(walker_mj.load_robot("rabbit"))
+    assert model.n == 5 and model.m_total == pytest.approx(32.0, rel=1e-15)

@@ -7,19 +7,24 @@ comparison -> rendering -> command line.  The entry points::
     walker_mj.simulate(gait, engine="mujoco", steps=20, settings=None)
     walker_mj.optimize(speed=0.7, name="mine")
     walker_mj.WalkerEnv(gait)              # Gymnasium environment (extra [gym])
+    walker_mj.load_robot("rabbit")         # a robot description ("three-link", "rabbit" or a JSON file)
+    walker_mj.PlanarModel(robot)           # its analytic model (docs/robots.md)
 """
 
 from walker_mj.api import load_gait, optimize, simulate
 from walker_mj.control.gains import DEFAULT_GAINS, Gains
-from walker_mj.exceptions import GaitError, ParamsError, SimulationError, WalkerError
+from walker_mj.exceptions import GaitError, ParamsError, RobotError, SimulationError, WalkerError
 from walker_mj.gait.gaitfile import Gait
+from walker_mj.model.planar import PlanarModel
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.params import WalkerParams
+from walker_mj.robot import RobotDescription, load_robot
 
 __version__ = "0.1.0"
 
-__all__ = ["DEFAULT_GAINS", "Gait", "GaitError", "Gains", "ParamsError", "SimulationError", "ThreeLinkModel",
-           "WalkerEnv", "WalkerError", "WalkerParams", "__version__", "load_gait", "optimize", "simulate"]
+__all__ = ["DEFAULT_GAINS", "Gait", "GaitError", "Gains", "ParamsError", "PlanarModel", "RobotDescription",
+           "RobotError", "SimulationError", "ThreeLinkModel", "WalkerEnv", "WalkerError", "WalkerParams", "__version__",
+           "load_gait", "load_robot", "optimize", "simulate"]
 
 
 def __getattr__(name: str):

@@ -61,4 +61,7 @@
     <motor name="hip_1_motor" joint="hip_1" class="rabbit"/>
     <motor name="knee_1_motor" joint="knee_1" class="rabbit"/>
   </actuator>
+  <keyframe>
+    <key name="home" qpos="0 0 0 0 0 0 0"/>
+  </keyframe>
 </mujoco>

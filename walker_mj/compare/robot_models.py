@@ -42,7 +42,7 @@ def leg_ends(model: PlanarModel, q: np.ndarray, base: np.ndarray) -> tuple[np.nd
     """World positions of the stance and swing legs' ends (the foot points; for arc feet rho past the arc's centre)."""
     phi = model.phi(q)
     ends = []
-    for centre, body in ((model.contact_point(q), model._tree.stance[-1]), (model.swing_foot(q), model._tree.swing[-1])):
+    for centre, body in ((model.contact_point(q), model.tree.stance[-1]), (model.swing_foot(q), model.tree.swing[-1])):
         axis = np.array([-np.sin(phi[body]), np.cos(phi[body])])  # e(phi): from the leg's end towards its joint
         ends.append(np.asarray(base) + centre + np.r_[0.0, model.rho] - model.rho * axis)
     return ends[0], ends[1]

@@ -58,8 +58,16 @@ def _dot(M: np.ndarray, v: np.ndarray) -> np.ndarray:
     return np.einsum("...ab,...b->...a", M, v)
 
 
-class _Tree:
-    """Body indices, parents, W and the relabelling of the stance-rooted tree for legs of N links."""
+class BodyTree:
+    """Body indices, W and the relabelling of the stance-rooted tree for legs of N links.
+
+    Attributes:
+        n: Bodies (and coordinates), 2 N + 1.
+        stance, swing: Body index of each leg's link k (0 = the thigh).
+        torso: The torso's body index (2 N).
+        W: phi = W q (integer, unit lower triangular).
+        relabel: q+ = relabel @ q- (new stance leg = old swing leg).
+    """
 
     def __init__(self, n_links: int) -> None:
         N = n_links
@@ -93,9 +101,10 @@ class PlanarModel:
         if not isinstance(robot, RobotDescription):
             raise TypeError(f"robot must be a RobotDescription, got {type(robot).__name__}")
         self.robot = robot
-        tree = _Tree(robot.n_links)
+        tree = BodyTree(robot.n_links)
         self.n, self.W, self.RELABEL = tree.n, tree.W, tree.relabel
-        self._tree = tree
+        self.tree = tree
+        """Body indices of the legs' links and the torso (:class:`BodyTree`)."""
         self.rho = robot.foot.radius
         """Foot arc radius rho [m] (0: point foot)."""
         self.g = robot.gravity
@@ -122,7 +131,7 @@ class PlanarModel:
     @property
     def body_names(self) -> list[str]:
         """Body names in angle order (stance leg foot to hip, swing leg hip to foot, torso)."""
-        t, leg = self._tree, self.robot.leg
+        t, leg = self.tree, self.robot.leg
         names = [""] * self.n
         for k, link in enumerate(leg):
             names[t.stance[k]] = f"stance_{link.name}"
@@ -136,7 +145,7 @@ class PlanarModel:
         return [f"{side}_{j.name}" for side in ("stance", "swing") for j in self.robot.joints]
 
     def _body_link(self, b: int):
-        t = self._tree
+        t = self.tree
         if b == t.torso:
             return self.robot.torso
         k = t.stance.index(b) if b in t.stance else t.swing.index(b)
@@ -144,7 +153,7 @@ class PlanarModel:
 
     def _points_table(self) -> tuple[dict[str, np.ndarray], dict[str, float]]:
         """Coefficient vectors (on e(phi)) and lifts of the named points (see the module docstring)."""
-        t, leg, rho, n = self._tree, self.robot.leg, self.rho, self.n
+        t, leg, rho, n = self.tree, self.robot.leg, self.rho, self.n
         eye = np.eye(n)
         length = [ln.length for ln in leg]
         pivot = length[:-1] + [length[-1] - rho]  # stance leg: the last link pivots on its arc's centre
@@ -168,7 +177,7 @@ class PlanarModel:
 
     def _motor_rows(self) -> tuple[np.ndarray, np.ndarray]:
         """Rows T and offsets of the motor joint angles psi = T q + offset (MuJoCo's hinge angles)."""
-        t, W = self._tree, self.W
+        t, W = self.tree, self.W
         rows, offset = [], []
         for chain in (t.stance, t.swing):
             parents = [t.torso] + chain[:-1]
@@ -232,14 +241,14 @@ class PlanarModel:
         """Jacobian of the swing foot's material contact point (the arc rolls with its shin), (..., 2, n)."""
         J = self.point_jacobian("swing_foot", q)
         if self.rho:
-            J[..., 0, :] += self.rho * self.W[self._tree.swing[-1]]
+            J[..., 0, :] += self.rho * self.W[self.tree.swing[-1]]
         return J
 
     def step_advance(self, q_minus: np.ndarray) -> np.ndarray:
         """How far the stance frame's origin moves at an impact at q- [m], (...,)."""
         x = self.swing_foot(q_minus)[..., 0]
         if self.rho:
-            x = x + self.rho * self.phi(q_minus)[..., self._tree.swing[-1]]
+            x = x + self.rho * self.phi(q_minus)[..., self.tree.swing[-1]]
         return x
 
     def body_points(self, q: np.ndarray) -> np.ndarray:

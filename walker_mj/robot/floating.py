@@ -35,7 +35,7 @@ def floating_qpos(model: PlanarModel, q: np.ndarray, base: np.ndarray = (0.0, 0.
     """The engines' generalised positions of the state (q, stance frame at ``base``), (nq,)."""
     q = np.asarray(q, dtype=float)
     hip = np.asarray(base, dtype=float) + model.hip(q)
-    pitch = model.phi(q)[model._tree.torso] - np.pi
+    pitch = model.phi(q)[model.tree.torso] - np.pi
     psi = model.motor_angles(q)[_leg_rows(model, stance)]
     return np.r_[hip[0], hip[1] - model.robot.leg_length, pitch, psi]
 
@@ -46,7 +46,7 @@ def floating_jacobian(model: PlanarModel, q: np.ndarray, stance: int = 0) -> np.
     J = np.zeros((n + 2, n + 2))
     J[:2, :n] = model.point_jacobian("hip", q)
     J[:2, n:] = np.eye(2)
-    J[2, :n] = model.W[model._tree.torso]
+    J[2, :n] = model.W[model.tree.torso]
     J[3:, :n] = model.T[_leg_rows(model, stance)]
     return J
 

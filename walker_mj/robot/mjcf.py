@@ -132,7 +132,9 @@ def robot_xml(robot: RobotDescription, settings=None) -> str:
     limit = f' ctrlrange="{_f(-s.torque_limit)} {_f(s.torque_limit)}"' if s.torque_limit else ""
     lines += [f'    <motor name="{j.name}_{leg}_motor" joint="{j.name}_{leg}" class="{robot.name}"{limit}/>'
               for leg in LEGS for j in robot.joints]
-    lines += ["  </actuator>", "</mujoco>", ""]
+    lines += ["  </actuator>", "  <keyframe>",
+              f'    <key name="home" qpos="{" ".join(["0"] * (3 + 2 * robot.n_links))}"/>',
+              "  </keyframe>", "</mujoco>", ""]
     return "\n".join(lines)
 
 
