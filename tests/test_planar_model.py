@@ -129,12 +129,43 @@ def test_unactuated_flow_conserves_energy(planar):
 
 
 def test_accel_rejects_wrong_input_size(planar):
-    """u of the wrong length is a ValueError naming u."""
-    with pytest.raises(ValueError, match="u must have"):
+    """u or tau of the wrong length is a ValueError naming it."""
+    with pytest.raises(ValueError, match="^u must have"):
         planar.accel(np.zeros(planar.n), np.zeros(planar.n), np.zeros(planar.n))
+    with pytest.raises(ValueError, match="^tau must have"):
+        planar.accel(np.zeros(planar.n), np.zeros(planar.n), tau=np.zeros(planar.n))
+
+
+def test_motor_torques_and_relative_inputs_agree(planar, rng):
+    """Motor torques tau act as the relative-coordinate inputs u = T'^T tau (B_motor = B T'^T), batched too."""
+    q, dq = _states(rng, planar.n, 4)
+    tau = rng.uniform(-50.0, 50.0, (4, planar.n - 1))
+    u = tau @ planar.T[:, 1:]
+    assert np.allclose(planar.accel(q, dq, tau=tau), planar.accel(q, dq, u=u), atol=1e-10)
+    assert np.allclose(planar.input_force(tau=tau)[..., 0], 0.0, atol=1e-12)  # no motor acts on q[0]
 
 
 def test_model_needs_a_description():
     """PlanarModel of something else is a TypeError naming robot."""
     with pytest.raises(TypeError, match="robot must be"):
         PlanarModel(WalkerParams())
+
+
+def test_point_acceleration_is_the_derivative_of_velocity(planar, rng):
+    """point_acceleration equals the time derivative of point_velocity along (dq, ddq) (central differences)."""
+    q, dq = _states(rng, planar.n, 1)
+    q, dq, ddq = q[0], dq[0], rng.uniform(-3.0, 3.0, planar.n)
+    h = 1e-6
+    for name in ("hip", "swing_foot"):
+        fd = (planar.point_velocity(name, q + h * dq, dq + h * ddq)
+              - planar.point_velocity(name, q - h * dq, dq - h * ddq)) / (2 * h)
+        assert np.abs(fd - planar.point_acceleration(name, q, dq, ddq)).max() < 1e-7
+
+
+def test_stance_force_is_the_extended_models_constraint_force(planar, rng):
+    """The stance ground reaction equals the extended model's base rows De[n:, :n] ddq + He[n:] (foot pinned)."""
+    q, dq = _states(rng, planar.n, 6)
+    ddq = rng.uniform(-3.0, 3.0, q.shape)
+    n = planar.n
+    expected = np.einsum("...ij,...j->...i", planar.De(q)[..., n:, :n], ddq) + planar.He(q, dq)[..., n:]
+    assert _close(planar.stance_force(q, dq, ddq), expected)

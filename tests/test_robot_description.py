@@ -24,10 +24,10 @@ def test_every_shipped_value_names_its_source(name):
 
 @pytest.mark.parametrize("name", sorted(BUILTIN))
 def test_round_trip(name, tmp_path):
-    """to_json then from_json gives back the same description and the same sources."""
+    """save then from_json gives back the same description and the same sources."""
     robot = load_robot(name)
     path = tmp_path / "r.json"
-    robot.to_json(path)
+    robot.save(path)
     again = RobotDescription.from_json(path)
     assert again == robot and dict(again.sources) == dict(robot.sources)
 

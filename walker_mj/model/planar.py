@@ -215,15 +215,9 @@ class PlanarModel:
         """Velocity of a named point [m/s], (..., 2)."""
         return _dot(self.point_jacobian(name, q), np.asarray(dq, dtype=float))
 
-    def point_acceleration(self, name: str, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray) -> np.ndarray:
-        """Acceleration J ddq + dJ/dt dq of a named point [m/s^2], (..., 2)."""
-        ph = self.phi(q)
-        w, dw = self.phi(dq), self.phi(ddq)
-        terms = _de(ph) * dw[..., None] - _e(ph) * (w**2)[..., None]
-        out = np.einsum("k,...kj->...j", self.coef[name], terms)
-        if self.rho:
-            out[..., 0] -= self.rho * np.asarray(ddq, dtype=float)[..., 0]
-        return out
+    def contact_point(self, q: np.ndarray) -> np.ndarray:
+        """Stance foot's contact point (-rho q[0], 0) [m], (..., 2)."""
+        return self._offset(q, 0.0)
 
     def hip(self, q: np.ndarray) -> np.ndarray:
         """Hip position [m], (..., 2)."""
@@ -232,10 +226,6 @@ class PlanarModel:
     def swing_foot(self, q: np.ndarray) -> np.ndarray:
         """Swing foot's lowest point relative to the stance frame [m], (..., 2)."""
         return self.point("swing_foot", q)
-
-    def contact_point(self, q: np.ndarray) -> np.ndarray:
-        """Stance foot's contact point (-rho q[0], 0) [m], (..., 2)."""
-        return self._offset(q, 0.0)
 
     def swing_contact_jacobian(self, q: np.ndarray) -> np.ndarray:
         """Jacobian of the swing foot's material contact point (the arc rolls with its shin), (..., 2, n)."""
@@ -262,6 +252,16 @@ class PlanarModel:
         if self.rho:
             J[..., 0, 0] -= self.rho
         return J
+
+    def point_acceleration(self, name: str, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray) -> np.ndarray:
+        """Acceleration J ddq + dJ/dt dq of a named point [m/s^2], (..., 2)."""
+        ph = self.phi(q)
+        w, dw = self.phi(dq), self.phi(ddq)
+        terms = _de(ph) * dw[..., None] - _e(ph) * (w**2)[..., None]
+        out = np.einsum("k,...kj->...j", self.coef[name], terms)
+        if self.rho:
+            out[..., 0] -= self.rho * np.asarray(ddq, dtype=float)[..., 0]
+        return out
 
     def com(self, q: np.ndarray) -> np.ndarray:
         """Centre of mass of the robot [m], (..., 2)."""
@@ -323,14 +323,23 @@ class PlanarModel:
         """Total mechanical energy [J]."""
         return self.kinetic(q, dq) + self.potential(q)
 
-    def accel(self, q: np.ndarray, dq: np.ndarray, u: np.ndarray | None = None) -> np.ndarray:
-        """Single-support forward dynamics D^-1 (B u - C dq - G) [rad/s^2]; u on the relative coordinates."""
-        rhs = -self.H(q, dq)
-        if u is not None:
-            u = np.asarray(u, dtype=float)
-            if u.shape[-1:] != (self.n - 1,):
-                raise ValueError(f"u must have {self.n - 1} entries in its last axis, got shape {u.shape}")
-            rhs = rhs + _dot(self.B, u)
+    def input_force(self, u: np.ndarray | None = None, tau: np.ndarray | None = None) -> np.ndarray:
+        """Generalised force B u + B_motor tau [N m], (..., n): u on the relative coordinates q[1:],
+        tau the motor torques (:attr:`motor_names`); either may be None."""
+        total = np.zeros(self.n)
+        for name, value, B in (("u", u, self.B), ("tau", tau, self.B_motor)):
+            if value is None:
+                continue
+            value = np.asarray(value, dtype=float)
+            if value.shape[-1:] != (B.shape[1],):
+                raise ValueError(f"{name} must have {B.shape[1]} entries in its last axis, got shape {value.shape}")
+            total = total + value @ B.T
+        return total
+
+    def accel(self, q: np.ndarray, dq: np.ndarray, u: np.ndarray | None = None,
+              tau: np.ndarray | None = None) -> np.ndarray:
+        """Single-support forward dynamics D^-1 (B u + B_motor tau - C dq - G) [rad/s^2]."""
+        rhs = self.input_force(u, tau) - self.H(q, dq)
         return np.linalg.solve(self.D(q), rhs[..., None])[..., 0]
 
     def angular_momentum(self, q: np.ndarray, dq: np.ndarray, about: np.ndarray | None = None,

@@ -176,16 +176,17 @@ class RobotDescription:
             sources=sources,
         )
 
-    def to_json(self, path: str | Path | None = None) -> str:
-        """Serialise to JSON; also write it (atomically) to ``path`` if given."""
+    def to_json(self) -> str:
+        """The JSON text of :meth:`to_dict`."""
         import json
 
-        text = json.dumps(self.to_dict(), indent=2) + "\n"
-        if path is not None:
-            from walker_mj.util.atomic import atomic_write_text
+        return json.dumps(self.to_dict(), indent=2) + "\n"
 
-            atomic_write_text(path, text)
-        return text
+    def save(self, path: str | Path) -> Path:
+        """Write :meth:`to_json` to ``path`` (atomically); return the path."""
+        from walker_mj.util.atomic import atomic_write_text
+
+        return atomic_write_text(path, self.to_json())
 
     @classmethod
     def from_json(cls, path: str | Path) -> "RobotDescription":
@@ -218,23 +219,22 @@ class _Reader:
             return None
         return real_number(obj["value"], f"'{key}'", RobotError)
 
-    def link(self, obj: Any, key: str) -> Link:
+    def _named(self, obj: Any, key: str, keys: tuple[str, ...]) -> str:
+        """Check a link or joint object's keys; return its name."""
         _require_object(obj, f"'{key}'")
-        _no_unknown(obj, ("name",) + _LINK_KEYS, f"'{key}'")
-        for k in ("name",) + _LINK_KEYS:
-            if k not in obj:
-                raise RobotError(f"'{key}' is missing '{k}'")
-        return Link(_name(obj["name"], f"{key}.name"),
-                    *(self.number(obj[k], f"{key}.{k}") for k in _LINK_KEYS))
+        _no_unknown(obj, ("name",) + keys, f"'{key}'")
+        missing = [k for k in ("name",) + keys if k not in obj]
+        if missing:
+            raise RobotError(f"'{key}' is missing '{missing[0]}'")
+        return _name(obj["name"], f"{key}.name")
+
+    def link(self, obj: Any, key: str) -> Link:
+        name = self._named(obj, key, _LINK_KEYS)
+        return Link(name, *(self.number(obj[k], f"{key}.{k}") for k in _LINK_KEYS))
 
     def joint(self, obj: Any, key: str) -> Joint:
-        _require_object(obj, f"'{key}'")
-        _no_unknown(obj, ("name",) + _JOINT_KEYS, f"'{key}'")
-        for k in ("name",) + _JOINT_KEYS:
-            if k not in obj:
-                raise RobotError(f"'{key}' is missing '{k}'")
-        return Joint(_name(obj["name"], f"{key}.name"),
-                     *(self.number(obj[k], f"{key}.{k}", optional=k in ("lower", "upper")) for k in _JOINT_KEYS))
+        name = self._named(obj, key, _JOINT_KEYS)
+        return Joint(name, *(self.number(obj[k], f"{key}.{k}", optional=k in ("lower", "upper")) for k in _JOINT_KEYS))
 
     def foot(self, obj: Any) -> Foot:
         _require_object(obj, "'foot'")
