@@ -111,3 +111,14 @@ def test_load_robot_bad_names_and_files(tmp_path):
         load_robot(str(bad))
     with pytest.raises(RobotError, match="robot must be"):
         load_robot(3)
+
+
+def test_python_api_takes_integers_and_names_bad_fields():
+    """Built in Python, integers are accepted as floats; a string mass is a RobotError naming link and field."""
+    from walker_mj.robot import Foot, Joint, Link
+
+    robot = RobotDescription(name="ints", torso=Link("torso", 12, 1, 0, 1), leg=(Link("leg", 5, 1, 0.5, 0),),
+                             joints=(Joint("hip", 1, 0, None, None),), foot=Foot(), gravity=10)
+    assert robot.mass == 22.0 and isinstance(robot.torso.mass, float)
+    with pytest.raises(RobotError, match="'leg.mass'"):
+        Link("leg", "5", 1, 0.5, 0)

@@ -56,6 +56,9 @@ class Link:
     com: float
     inertia: float
 
+    def __post_init__(self) -> None:
+        _as_floats(self, _LINK_KEYS)
+
 
 @dataclasses.dataclass(frozen=True)
 class Joint:
@@ -74,6 +77,9 @@ class Joint:
     lower: float | None
     upper: float | None
 
+    def __post_init__(self) -> None:
+        _as_floats(self, _JOINT_KEYS, optional=("lower", "upper"))
+
     @property
     def armature(self) -> float:
         """Reflected rotor inertia gear^2 * rotor_inertia [kg m^2] on the joint angle."""
@@ -86,6 +92,9 @@ class Foot:
 
     kind: str = "point"
     radius: float = 0.0
+
+    def __post_init__(self) -> None:
+        _as_floats(self, ("radius",))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -102,6 +111,7 @@ class RobotDescription:
     sources: Mapping[str, str] = dataclasses.field(default_factory=dict, compare=False)
 
     def __post_init__(self) -> None:
+        _as_floats(self, ("gravity",))
         _check_robot(self)
 
     @property
@@ -251,6 +261,15 @@ class _Reader:
                 raise RobotError("'foot' of type arc is missing 'radius'")
             return Foot("arc", self.number(obj["radius"], "foot.radius"))
         raise RobotError(f"'foot.type' must be \"point\" or \"arc\", got {kind!r}")
+
+
+def _as_floats(obj: Any, keys: tuple[str, ...], optional: tuple[str, ...] = ()) -> None:
+    """Store the numeric fields of a frozen dataclass as floats (RobotError naming a non-number)."""
+    for key in keys:
+        value = getattr(obj, key)
+        if value is None and key in optional:
+            continue
+        object.__setattr__(obj, key, real_number(value, f"'{getattr(obj, 'name', type(obj).__name__)}.{key}'", RobotError))
 
 
 def _require_object(obj: Any, what: str) -> None:
