@@ -51,7 +51,8 @@ from walker_mj.sim.ideal import simulate_ideal
 from walker_mj.sim.contact import Feet
 from walker_mj.sim.mujoco_model import MujocoWalker
 from walker_mj.sim.mujoco_settings import MujocoSettings
-from walker_mj.sim.mujoco_sim import MujocoOptions, OrbitReference, plant_settings, run_mujoco
+from walker_mj.sim.mujoco_sim import MujocoOptions, plant_settings, run_mujoco
+from walker_mj.sim.outcome import OrbitReference
 from walker_mj.util.atomic import atomic_write_json
 
 DIP = (0.99, 0.999, 0.001, 0.5, 2.0)

@@ -12,7 +12,8 @@ from walker_mj.gait.gaitfile import default_gait
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.sim.mujoco_model import MujocoWalker
 from walker_mj.sim.mujoco_settings import MujocoSettings
-from walker_mj.sim.mujoco_sim import MujocoOptions, OrbitReference, classify_orbit, run_mujoco, simulate_mujoco
+from walker_mj.sim.mujoco_sim import MujocoOptions, run_mujoco, simulate_mujoco
+from walker_mj.sim.outcome import OrbitReference, classify_orbit
 from walker_mj.sim.records import StepRecord
 
 GAIT = default_gait()

@@ -54,13 +54,14 @@ def load_gait(name_or_path: str | Path | Gait) -> Gait:
 def simulate(gait: str | Path | Gait = "default", engine: str = "ideal", steps: int = 10, settings: Any = None,
              gains=None, controller=None, progress: Callable[[str], None] | None = None,
              torque_limit: float | None = None):
-    """Walk a gait from its post-impact state in one engine; returns a :class:`~walker_mj.sim.records.RunResult`.
+    """Walk a gait from its post-impact state in one engine; returns a :class:`~walker_mj.sim.records.RunResult`
+    whose ``status`` means the same in every engine (:data:`walker_mj.sim.outcome.STATUSES`).
 
     Args:
         gait: A :class:`Gait`, a library name or a gait file (see :func:`load_gait`).
         engine: ``"ideal"`` (rigid hybrid model), ``"mujoco"`` (MJCF with contacts) or
             ``"drake"`` (the same robot in Drake, needs the ``[drake]`` extra).
-        steps: Number of steps (touchdowns).
+        steps: Number of steps (touchdowns), an int >= 1 (ValueError otherwise).
         settings: Engine settings: for ``mujoco`` anything :func:`mujoco_settings` takes (a
             preset name, a ``MujocoSettings``, a ``MujocoOptions`` or a mapping of their fields);
             for ``ideal`` a mapping of :func:`~walker_mj.sim.ideal.simulate_ideal`'s keywords
@@ -72,7 +73,9 @@ def simulate(gait: str | Path | Gait = "default", engine: str = "ideal", steps: 
             (MuJoCo: also the actuators' forcerange; None: MuJoCo's settings' limit, else none).
     """
     from walker_mj.control.gains import DEFAULT_GAINS
+    from walker_mj.sim.outcome import OrbitReference, check_steps
 
+    steps = check_steps(steps)
     g = load_gait(gait)
     if engine not in ENGINES:
         raise WalkerError(f"unknown engine '{engine}' (choose from {', '.join(ENGINES)})")
@@ -83,7 +86,8 @@ def simulate(gait: str | Path | Gait = "default", engine: str = "ideal", steps: 
 
         kw = dict(settings or {})
         ctrl = controller if controller is not None else g.controller(gains, torque_limit=torque_limit)
-        return simulate_ideal(g.model(), ctrl, q0, dq0, steps, progress=progress, **kw)
+        return simulate_ideal(g.model(), ctrl, q0, dq0, steps, progress=progress,
+                              **({"reference": OrbitReference.from_gait(g)} | kw))
     if engine == "drake":
         from walker_mj.sim.drake_sim import simulate_drake
 
@@ -93,7 +97,7 @@ def simulate(gait: str | Path | Gait = "default", engine: str = "ideal", steps: 
             raise WalkerError("the drake engine has no torque limit yet")
         return simulate_drake(g, steps, kp=gains.kp, kd=gains.kd, progress=progress)
     from walker_mj.sim.mujoco_model import MujocoWalker
-    from walker_mj.sim.mujoco_sim import OrbitReference, plant_settings, run_mujoco
+    from walker_mj.sim.mujoco_sim import plant_settings, run_mujoco
 
     st, opt = mujoco_settings(settings)
     st = plant_settings(g.params, st, **({} if torque_limit is None else {"torque_limit": float(torque_limit)}))

@@ -110,6 +110,7 @@ def demo_video(gait, out: Path, steps: int, runs: dict | None = None, quiet: boo
     """
     from walker_mj.cli.cmd_render import render_walk
     from walker_mj.exceptions import RenderError
+    from walker_mj.sim.outcome import verdict_line
 
     path = out / "videos" / "demo.mp4"
     try:
@@ -119,5 +120,5 @@ def demo_video(gait, out: Path, steps: int, runs: dict | None = None, quiet: boo
         print(f"[demo] error: video not rendered: {exc}", file=sys.stderr)
         return False
     if drawn.status != "ok":
-        print(f"[demo] note: the MuJoCo run ended early: {drawn.status} ({drawn.message})", file=sys.stderr)
+        print(verdict_line("mujoco", drawn.status, drawn.n_steps, steps, drawn.message), file=sys.stderr)
     return drawn.status == "ok"

@@ -84,12 +84,13 @@ def evaluate_to_dict(gait, stated_dq1=None, n_sim: int = 0, poincare: bool = Fal
         from walker_mj.control.hzd import HZDController
         from walker_mj.model.three_link import ThreeLinkModel
         from walker_mj.sim.ideal import simulate_ideal
+        from walker_mj.sim.outcome import OrbitReference
 
         model = ThreeLinkModel(gait.params)
         ctrl = HZDController(model, gait.vc)
         # from the gait's own (stated or stored) pre-impact state, not from the closed-form fixed point
         q0, dq0, _ = model.impact(np.asarray(gait.q_minus), np.asarray(gait.dq_minus))
-        run = simulate_ideal(model, ctrl, q0, dq0, n_sim)
+        run = simulate_ideal(model, ctrl, q0, dq0, n_sim, reference=OrbitReference.from_gait(gait))
         sim = {"status": run.status, "message": run.message, "n_steps": run.n_steps}
         if run.steps:
             st = run.steps[-1]

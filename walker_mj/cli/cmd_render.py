@@ -109,6 +109,7 @@ def run(args: argparse.Namespace) -> int:
         raise RenderError(f"output must be an .mp4 file, got '{args.out}'")
     check_output(args.out, args.force)
     from walker_mj.render.backend import ensure_backend
+    from walker_mj.sim.outcome import exit_code, verdict_line
 
     ensure_backend()  # before the settings import mujoco
     settings = settings_from_args(args)
@@ -117,6 +118,5 @@ def run(args: argparse.Namespace) -> int:
                            args.engine, force=True, settings=settings, quiet=args.quiet,
                            torque_limit=args.torque_limit)
     if drawn.status != "ok":
-        print(f"[render] note: the {drawn.engine} run ended early: {drawn.status} ({drawn.message})", file=sys.stderr)
-        return 1
-    return 0
+        print(verdict_line(drawn.engine, drawn.status, drawn.n_steps, args.steps, drawn.message), file=sys.stderr)
+    return exit_code(drawn.status)

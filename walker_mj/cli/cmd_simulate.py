@@ -90,14 +90,17 @@ def print_table(result, stream=None) -> None:
         mark = " limit" if limit is not None and s.peak_torque >= limit * (1 - 1e-9) else ""
         print(f"{s.index:>4} {s.t_touchdown:>14.4f} {s.period:>10.4f} {s.step_length:>10.4f} {s.dq1_minus:>12.4f} "
               f"{s.peak_torque:>14.2f}{mark}", file=stream)
+    sat = result.info.get("saturation") or {}
     if limit is not None:
-        print(f"motor torque limit: {limit:g} N m", file=stream)
+        clipped = f"; clipped on {sat['steps']} of {result.n_steps} steps" if sat.get("ticks") else ""
+        print(f"motor torque limit: {limit:g} N m{clipped}", file=stream)
     print(f"status: {result.status}" + (f" ({result.message})" if result.message else ""), file=stream)
 
 
 def run(args: argparse.Namespace) -> int:
     """Execute ``simulate``."""
     from walker_mj.exceptions import WalkerError
+    from walker_mj.sim.outcome import exit_code, verdict_line
 
     if args.engine not in ENGINES:
         raise WalkerError(f"unknown engine '{args.engine}' (choose from {', '.join(ENGINES)})")
@@ -127,8 +130,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"walker-mj: warning: {warning}", file=sys.stderr)
     print_table(result)
     if result.status != "ok":
-        print(f"walker-mj: error: the {args.engine} run ended early after {result.n_steps} of {args.steps} steps: "
-              f"{result.status} ({result.message})", file=sys.stderr)
+        print(verdict_line(args.engine, result.status, result.n_steps, args.steps, result.message), file=sys.stderr)
     if args.json_out:
         from walker_mj.util.atomic import atomic_write_json
 
@@ -144,7 +146,7 @@ def run(args: argparse.Namespace) -> int:
         phase_portrait([result], plot_paths[0], title=f"Phase portrait of q1, {args.engine} engine")
         joint_trajectories(result, plot_paths[1], title=f"Joint trajectories, {args.engine} engine")
         note(f"plots written: {plot_paths[0]}, {plot_paths[1]}")
-    return 0 if result.status == "ok" else 1
+    return exit_code(result.status)
 
 
 def plot_targets(args: argparse.Namespace) -> list[Path]:

@@ -18,13 +18,15 @@ import mujoco
 import numpy as np
 
 from walker_mj.control.gains import DEFAULT_GAINS
+from walker_mj.exceptions import GaitError
 from walker_mj.control.hzd import DEFAULT_CORRECTION_PHASE, HZDController
 from walker_mj.gait.poincare import state_to_z, z_to_state
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.sim.ideal import simulate_ideal
 from walker_mj.sim.mujoco_model import MujocoWalker
 from walker_mj.sim.mujoco_settings import MujocoSettings
-from walker_mj.sim.mujoco_sim import FastHZD, MujocoOptions, OrbitReference, run_mujoco
+from walker_mj.sim.mujoco_sim import FastHZD, MujocoOptions, run_mujoco
+from walker_mj.sim.outcome import OrbitReference
 from walker_mj.sim.records import ARM_DISTANCE, RunResult
 
 KP, KD = DEFAULT_GAINS.kp, DEFAULT_GAINS.kd
@@ -66,7 +68,21 @@ def run_ideal_gait(gait, n_steps: int, kp: float = KP, kd: float = KD, rtol: flo
     model = ThreeLinkModel(gait.params)
     ctrl = HZDController(model, gait.vc, kp=kp, kd=kd, torque_limit=torque_limit)
     q0, dq0 = gait.post_impact_state()
-    return simulate_ideal(model, ctrl, q0, dq0, n_steps, rtol=rtol, atol=rtol)
+    return simulate_ideal(model, ctrl, q0, dq0, n_steps, rtol=rtol, atol=rtol, reference=OrbitReference.from_gait(gait))
+
+
+def designed_orbit(gait) -> OrbitReference:
+    """The gait's designed orbit (:meth:`OrbitReference.from_gait`); GaitError when it has none."""
+    ref = OrbitReference.from_gait(gait)
+    if ref is None:
+        raise GaitError(f"gait '{gait.name or 'unnamed'}' has no periodic orbit to compare against "
+                        f"(its zero dynamics have none and its file gives no step_period)")
+    return ref
+
+
+def _number(v) -> float:
+    """A metrics entry as a float (nan when it is missing or not a number)."""
+    return float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else math.nan
 
 
 def _rel(a, b) -> np.ndarray:
@@ -379,8 +395,9 @@ def impact_aware_effect(gait, settings: MujocoSettings | None = None, n_steps: i
                         torque_limit: float | None = None) -> dict:
     """Peak motor torque [N m], steady period and dq1- of MuJoCo walks with plain and with impact-aware
     outputs (the default correction), against the gait's design peak and ideal orbit."""
-    out = {"design_peak": float(gait.metrics.get("max_torque_motor", gait.metrics.get("max_torque", math.nan))),
-           "ideal_period": float(gait.metrics["step_period"]), "ideal_dq1_minus": float(gait.dq_minus[0]),
+    ref = designed_orbit(gait)
+    out = {"design_peak": _number(gait.metrics.get("max_torque_motor", gait.metrics.get("max_torque"))),
+           "ideal_period": ref.period, "ideal_dq1_minus": ref.dq1_minus,
            "n_steps": n_steps, "correction_phase": DEFAULT_CORRECTION_PHASE}
     for name, phase in (("plain", None), ("impact_aware", DEFAULT_CORRECTION_PHASE)):
         run = run_mujoco_gait(gait, n_steps, settings, record_traj=False, torque_limit=torque_limit,

@@ -75,9 +75,11 @@ def quick_points() -> list[dict]:
 
 
 def _ideal_reference(gait) -> dict:
-    return {"period": float(gait.metrics.get("step_period", math.nan)),
-            "step_length": float(gait.metrics.get("step_length", math.nan)),
-            "dq1_minus": float(gait.dq_minus[0])}
+    from walker_mj.compare.closed_loop import designed_orbit
+
+    ref = designed_orbit(gait)
+    return {"period": ref.period, "step_length": math.nan if ref.step_length is None else ref.step_length,
+            "dq1_minus": ref.dq1_minus}
 
 
 def _output_rms(run, vc, tail: int) -> float:

@@ -25,7 +25,7 @@ import time
 import numpy as np
 
 from walker_mj.compare.closed_loop import KP, KD, run_ideal_gait, run_mujoco_gait, steady_state
-from walker_mj.sim.mujoco_sim import OrbitReference
+from walker_mj.sim.outcome import OrbitReference, completed
 from walker_mj.compare.dynamics import random_states, rot_inertia_matrix
 from walker_mj.compare.impact import _passive, gait_impact
 from walker_mj.model.three_link import ThreeLinkModel
@@ -276,6 +276,6 @@ def foot_radius_study(gait, radius: float = 2.5e-4, n_steps: int = 20, tail: int
         ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc, kp=KP, kd=KD)
         dk = run_drake(DrakeWalker(gait.params, dataclasses.replace(base, foot_radius=rad)), ctrl,
                        *gait.post_impact_state(), n_steps)
-        out[rad] = {name: (steady_state(run, tail)["period"] - ref) / ref if run.status in ("ok", "other_orbit") else math.nan
+        out[rad] = {name: (steady_state(run, tail)["period"] - ref) / ref if completed(run.status) else math.nan
                     for name, run in (("mujoco", mj), ("drake_mapped", dk))}
     return out

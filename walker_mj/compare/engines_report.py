@@ -21,10 +21,8 @@ from matplotlib.ticker import MaxNLocator
 
 from walker_mj.plots import plt, save_figure
 from walker_mj.util.atomic import atomic_write_json, atomic_write_text
+from walker_mj.sim.outcome import COMPLETED as WALKED  # statuses of a run that walked every step: figures shown
 from walker_mj.util.machine import cpu_model
-
-WALKED = ("ok", "other_orbit")
-"""Statuses of a run that walked every step (its figures are shown; the status column says which)."""
 
 DPI = 80
 LABELS = {"ideal": "ideal", "mujoco": "MuJoCo (MJCF)", "drake_mapped": "Drake mapped",

@@ -29,10 +29,10 @@ each walked by :func:`run_case` in MuJoCo under the HZD controller of the gait
   pass mid-stance with zero nominal clearance, so a few millimetres of swing-foot
   tracking error already count as a scuff (the run's default 5 mm tolerance).
 
-Outcomes: ``ok`` (walked every step without ever needing more torque than the
-limit), ``saturated`` (walked every step, but the controller demanded more than
-the limit and the motors saturated: not counted as survived), or the engine's
-failure status.  Every run reports its peak applied and demanded motor torque.
+Outcomes: the run's status (:mod:`walker_mj.sim.outcome`, the same in every command):
+``ok`` (walked every step without ever needing more torque than the limit),
+``saturated`` (walked every step, but the controller demanded more than the limit
+and the motors saturated: not counted as survived), or the engine's failure status.  Every run reports its peak applied and demanded motor torque.
 The headline figures count ``ok`` runs; the ``walked_saturating`` ones count
 ``saturated`` runs as walking too (the ``torque_limit`` sweep, whose point is
 saturation, counts them as walking).
@@ -229,11 +229,7 @@ def run_case(gait: Gait, case: dict) -> dict:
     if limit is not None:
         demand, ticks = float(run.info["demand_peak_motor_torque"]), int(run.info["saturated_ticks"])
         out["demand_peak_motor_torque"] = demand
-        out["saturated_ticks"] = ticks
-        if run.status == "ok" and ticks:
-            out["status"] = "saturated"
-            out["message"] = (f"walked, but needed {demand:.1f} N m against the {limit:g} N m motor limit "
-                              f"(saturated at {ticks} control ticks)")
+        out["saturated_ticks"] = ticks  # the run's status says 'saturated' for these (walker_mj.sim.outcome)
     if "push_time" in run.info:
         out["push_time"] = run.info["push_time"]
     return out

@@ -132,22 +132,39 @@ class Rewinder:
         mujoco.mj_setState(self.model, self.data, self.buf, self.sig)
 
 
+def contact_begun(feet: Feet, leg: int) -> bool:
+    """After a physics step: whether the floor's force on ``leg``'s foot acted in that step.
+
+    Euler and the implicit integrators compute the contact once, at the step's start state, so
+    the touch sensor read after the step says whether the force acted.  RK4 also evaluates it at
+    the stage states up to the step's end, so a foot that is in the floor at the end state (its
+    kinematics recomputed here) took part too: otherwise the contact begins unseen inside one
+    step and the next step's start state, recorded as pre-impact, already carries part of the
+    impact (dq1- scattered by up to 30 % at 1 ms)."""
+    if feet.touching(leg):
+        return True
+    if feet.model.opt.integrator != mujoco.mjtIntegrator.mjINT_RK4:
+        return False
+    mujoco.mj_kinematics(feet.model, feet.data)
+    return feet.bottom(leg) < 0.0
+
+
 def step_releasing(feet: Feet, rewinder: Rewinder, new_leg: int, old_leg: int, release: bool = True):
     """One physics step watching for the first contact of ``new_leg``'s foot.
 
     Returns:
-        None if the foot did not touch the floor in this step; else ``(t, qpos, qvel)`` of
-        the state before the contact step (the pre-impact state).  With ``release`` the
-        contact step is redone with ``old_leg``'s collision off, so the old stance foot
-        takes no part in the impact (even 20 us of its loaded contact during the impact
-        shifts the new swing leg's rate by several %).
+        None if the floor's force did not act on the foot in this step (:func:`contact_begun`);
+        else ``(t, qpos, qvel)`` of the state before the step, the last one before the contact
+        force begins (the pre-impact state).  With ``release`` the contact step is redone with
+        ``old_leg``'s collision off, so the old stance foot takes no part in the impact (even
+        20 us of its loaded contact during the impact shifts the new swing leg's rate by several %).
     """
     m, d = feet.model, feet.data
     before = (float(d.time), d.qpos.copy(), d.qvel.copy())
     if release:
         rewinder.save()
     mujoco.mj_step(m, d)
-    if not feet.touching(new_leg):
+    if not contact_begun(feet, new_leg):
         return None
     if release:
         rewinder.restore()

@@ -27,8 +27,8 @@ from walker_mj.control.base import Controller
 from walker_mj.exceptions import SimulationError
 from walker_mj.sim.drake_model import DrakeContact, DrakeWalker
 from walker_mj.sim.mujoco_model import step_length
-from walker_mj.sim.mujoco_sim import (IMPACT_TORQUES, MujocoOptions, OrbitReference, check_options,
-                                      classify_orbit)
+from walker_mj.sim.mujoco_sim import MujocoOptions
+from walker_mj.sim.outcome import IMPACT_TORQUES, OrbitReference, Saturation, check_options, conclude
 from walker_mj.sim.records import ARM_DISTANCE, RunResult, StepRecord
 
 
@@ -124,6 +124,7 @@ class _Loop:
         self.u = (0.0, 0.0)
         self.status, self.message = "ok", ""
         self.ticks = 0
+        self.saturation = Saturation(controller)
 
     # geometry helpers ----------------------------------------------------------
     def contact_x(self, leg: int) -> float:
@@ -163,12 +164,19 @@ class _Loop:
         swing = 1 - self.stance
         if self.armed:
             return False
+        depth = self.opt.scuff_depth
+        h = self.w.foot_bottom(swing)
         if self.w.r * (math.sin(q[0] + q[1]) - math.sin(q[0])) >= ARM_DISTANCE:
+            under = min(0.0, self.w.foot_bottom(self.stance)) - h  # below the stance foot's floor level
+            if depth is not None and under > 0.0:  # a ground strike at the guard (the MuJoCo loop's rule)
+                self.status = "scuffed"
+                self.message = (f"step {len(self.steps)}: ground strike: swing foot {1e3 * under:.2f} mm under the "
+                                f"stance foot's floor level where its guard arms ({ARM_DISTANCE:g} m ahead) at "
+                                f"t={t:.3f} s")
+                return True
             self.armed = True
             self.w.set_foot_collision(swing, True)
             return False
-        depth = self.opt.scuff_depth
-        h = self.w.foot_bottom(swing)
         if depth is not None and h < -depth:
             self.status = "scuffed"
             self.message = (f"step {len(self.steps)}: swing foot {-h * 1000:.1f} mm below the floor before the "
@@ -289,6 +297,7 @@ class _Loop:
                          dq_minus=dqm.tolist(), peak_torque=self.peak_u, peak_motor_torque=self.peak_u, peak_normal_force=self.peak_f,
                          slip=float(self.slip), impulse=None, impact_duration=float(w.time - self.t_first))
         self.steps.append(rec)
+        self.saturation.step_done()
         if self.impulse_left:
             self.impulse_for = rec
         else:
@@ -319,9 +328,9 @@ def run_drake(walker: DrakeWalker, controller: Controller, q0, dq0, n_steps: int
             ``foot_radius`` is the walker's).
         progress: Optional callable(str), called once per step.
         hook: Optional callable(walker, n_steps_done, s), once per control period.
-        reference: The designed orbit (:class:`~walker_mj.sim.mujoco_sim.OrbitReference`); with
-            it a walk of all steps is ``ok`` only on that orbit, else ``other_orbit`` (the MuJoCo
-            loop's rule, :func:`~walker_mj.sim.mujoco_sim.classify_orbit`).
+        reference: The designed orbit (:class:`~walker_mj.sim.outcome.OrbitReference`); with
+            it a walk of all steps is ``ok`` only on that orbit (every engine's rule,
+            :func:`~walker_mj.sim.outcome.conclude`).
 
     Returns:
         A :class:`RunResult` (engine "drake"); falls, scuffs, divergence, missing impacts and
@@ -361,10 +370,8 @@ def _result(loop: _Loop, n_steps: int, reference=None) -> RunResult:
     """The :class:`RunResult` of a finished loop (the orbit check included)."""
     if loop.status == "ok" and len(loop.steps) < n_steps:
         loop.status, loop.message = "no_impact", f"only {len(loop.steps)} of {n_steps} steps"
-    orbit = classify_orbit(loop.steps, reference, MujocoOptions())
-    if loop.status == "ok" and orbit["on_orbit"] is False:
-        loop.status = "other_orbit"
-        loop.message = f"walked {len(loop.steps)} steps, not on the designed orbit: {orbit['reason']}"
+    loop.status, loop.message, verdict = conclude(loop.status, loop.message, loop.steps, reference, MujocoOptions(),
+                                                  loop.saturation, friction=loop.w.contact.friction, contact=True)
     if loop.impulse_for is not None and loop.impulse_for.impulse is None:
         loop.impulse_for.impulse = list(loop.impulse)
     traj = {}
@@ -374,8 +381,7 @@ def _result(loop: _Loop, n_steps: int, reference=None) -> RunResult:
                 "foot_x": a[:, 10], "foot_z": a[:, 11], "s": a[:, 12], "qpos": a[:, 13:18]}
     w = loop.w
     info = {"timestep": w.dt, "control_dt": loop.opt.control_dt, "substeps": loop.nsub, "ticks": loop.ticks,
-            "sim_time": float(w.time), "options": dataclasses.asdict(loop.opt), "contact": w.contact.to_dict(),
-            "orbit": orbit}
+            "sim_time": float(w.time), "options": dataclasses.asdict(loop.opt), "contact": w.contact.to_dict()} | verdict
     return RunResult(engine="drake", status=loop.status, message=loop.message, steps=loop.steps, traj=traj,
                      info=info)
 

@@ -39,6 +39,7 @@ from walker_mj.model.actuation import peak
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.sim import compiled
 from walker_mj.sim.phase_integrator import ClosedLoopRHS, Event, hermite_sample, integrate_phase
+from walker_mj.sim.outcome import OrbitReference, OrbitRule, Saturation, conclude
 from walker_mj.sim.records import ARM_DISTANCE, RunResult, StepRecord
 from walker_mj.sim.scalar_plant import ScalarPlant
 
@@ -289,7 +290,8 @@ def simulate_ideal(model: ThreeLinkModel, controller: ControllerLike, q0: np.nda
                    n_steps: int, t_max_step: float = 2.0, rtol: float = 1e-9, atol: float = 1e-9,
                    sample_dt: float = 1e-3, progress: Callable[[str], None] | None = None, *,
                    mu: float | None = None, method: str = "auto", max_points: int = 4000,
-                   wall_budget: float = 10.0) -> RunResult:
+                   wall_budget: float = 10.0, reference: OrbitReference | None = None,
+                   orbit_rule: OrbitRule | None = None) -> RunResult:
     """Walk ``n_steps`` steps of the ideal hybrid model under ``controller``.
 
     Args:
@@ -311,11 +313,17 @@ def simulate_ideal(model: ThreeLinkModel, controller: ControllerLike, q0: np.nda
             shipped gaits takes 350-420 at rtol 1e-9), and 40 law evaluations per allowed step.
         wall_budget: Wall-clock budget per step [s] ("dop853"; the compiled kernel's work
             budget bounds a step to well under a second).
+        reference: The designed orbit (:class:`~walker_mj.sim.outcome.OrbitReference`); with it a
+            walk of every step is ``ok`` only on that orbit (the rule of every engine,
+            :func:`~walker_mj.sim.outcome.conclude`), else ``other_orbit``.
+        orbit_rule: The orbit rule's thresholds (default :class:`~walker_mj.sim.outcome.OrbitRule`).
 
     Returns:
         A :class:`RunResult` with per-step records and the sampled trajectory; status
-        ``ok``, ``fell``, ``no_impact``, ``diverged`` or ``lost_contact``.
+        ``ok``, ``saturated``, ``other_orbit``, ``fell``, ``no_impact``, ``diverged`` or ``lost_contact``.
     """
+    if isinstance(n_steps, bool) or not isinstance(n_steps, (int, np.integer)) or n_steps < 1:
+        raise ValueError(f"n_steps must be a positive integer, got {n_steps!r}")
     method = resolve_method(method, controller)
     q = np.asarray(q0, dtype=float).copy()
     dq = np.asarray(dq0, dtype=float).copy()
@@ -329,6 +337,7 @@ def simulate_ideal(model: ThreeLinkModel, controller: ControllerLike, q0: np.nda
     steps: list[StepRecord] = []
     cols: dict[str, list] = {k: [] for k in ("t", "q", "dq", "u", "stance", "foot_x")}
     status, message = "ok", ""
+    saturation = Saturation(controller)
     contact: dict[str, list[float]] = {"min_normal_force": [], "max_friction_ratio": []}
     if isinstance(controller, Controller):
         controller.on_impact(q, dq)  # the run starts from a post-impact state, as the MuJoCo loop's
@@ -350,6 +359,7 @@ def simulate_ideal(model: ThreeLinkModel, controller: ControllerLike, q0: np.nda
             break
         rec, q_p, dq_p, end = _impact(ctx, k, t, event, us, fy)
         steps.append(rec)
+        saturation.step_done()
         if end is not None:
             status, message = end
             break
@@ -362,7 +372,8 @@ def simulate_ideal(model: ThreeLinkModel, controller: ControllerLike, q0: np.nda
         foot_x += length
         stance = 1 - stance
     traj = {k: (np.concatenate(v) if v else np.zeros((0,))) for k, v in cols.items()}
+    status, message, verdict = conclude(status, message, steps, reference, orbit_rule or OrbitRule(), saturation)
     info = {"stance_contact": contact, "method": method, "mu": mu,
             "note": "stance_contact: per step, least vertical ground force [N] and largest |Fx/Fy| the "
-                    "pinned stance foot needed; a run that needs Fy <= 0 (or |Fx/Fy| > mu) ends lost_contact"}
+                    "pinned stance foot needed; a run that needs Fy <= 0 (or |Fx/Fy| > mu) ends lost_contact"} | verdict
     return RunResult(engine="ideal", status=status, message=message, steps=steps, traj=traj, info=info)

@@ -25,8 +25,8 @@ law).
 
 Per step the records hold, besides the ideal engine's fields, the impact's duration and
 bounces, the time the stance foot spent off the floor, the true slip of its rolling contact
-point and the peak motor torque.  Given a reference (the gait's ideal fixed point) a walk
-that completes but settles elsewhere is ``other_orbit``, never ``ok``.
+point and the peak motor torque.  A walk of every step is judged by the rule of every engine,
+:func:`walker_mj.sim.outcome.conclude` (``slipping``, ``other_orbit``, ``saturated`` or ``ok``).
 """
 
 from __future__ import annotations
@@ -55,31 +55,8 @@ from walker_mj.sim.contact import (
 )
 from walker_mj.sim.mujoco_model import MujocoWalker, seed_from_state, step_length
 from walker_mj.sim.mujoco_settings import MujocoSettings, default_settings
-from walker_mj.sim.records import RunResult, StepRecord
-
-IMPACT_TORQUES = ("zero", "hold", "old")
-
-
-def _real(v) -> bool:
-    return not isinstance(v, bool) and isinstance(v, (int, float)) and math.isfinite(v)
-
-
-def check_options(opt, positive=(), nonneg=(), positive_or_none=()) -> None:
-    """Raise :class:`SimulationError` naming the first field of ``opt`` that is not a finite number
-    > 0 (``positive``), >= 0 (``nonneg``), or > 0 or None (``positive_or_none``)."""
-    for name in positive:
-        v = getattr(opt, name)
-        if not (_real(v) and v > 0):
-            raise SimulationError(f"option '{name}' must be positive, got {v!r}")
-    for name in nonneg:
-        v = getattr(opt, name)
-        if not (_real(v) and v >= 0):
-            raise SimulationError(f"option '{name}' must be >= 0, got {v!r}")
-    for name in positive_or_none:
-        v = getattr(opt, name)
-        if v is not None and not (_real(v) and v > 0):
-            raise SimulationError(f"option '{name}' must be positive or None, got {v!r}")
-
+from walker_mj.sim.outcome import IMPACT_TORQUES, OrbitReference, OrbitRule, Saturation, check_options, conclude
+from walker_mj.sim.records import ARM_DISTANCE, RunResult, StepRecord
 
 @dataclasses.dataclass
 class MujocoOptions:
@@ -99,14 +76,14 @@ class MujocoOptions:
         torso_limit: The run ``fell`` when |torso angle from upright| exceeds this [rad].
         scuff_depth: The run is ``scuffed`` when the unarmed swing foot's lowest point is
             more than this below the stance foot's own (the floor as the loaded stance
-            foot has pressed it, so a soft floor's sinking is not a scuff) [m] (None: off).
+            foot has pressed it, so a soft floor's sinking is not a scuff) [m], or when it is
+            below that level at all once it reaches the guard (a ground strike: the ideal
+            engine's rule; its collision would switch on inside the floor) (None: both off).
         fine_zone: Armed swing foot height below which physics steps are taken one by one [m].
         impulse_window: Time from first contact over which the touchdown foot's contact
             force is integrated into the recorded impulse [s].
-        orbit_tail: Steps at the end of the walk that decide ``ok`` vs ``other_orbit``.
-        orbit_spread: Largest per-step period spread (max - min) / mean over the tail [-].
-        orbit_period: Largest |period / ideal period - 1| of the tail's mean [-].
-        orbit_dq1: Largest |dq1- / ideal dq1- - 1| of the tail's mean [-].
+        orbit_tail, orbit_spread, orbit_period, orbit_dq1, slip_limit, airborne_limit: The
+            rule that judges a walk of every step, in every engine (:class:`~walker_mj.sim.outcome.OrbitRule`).
         record_traj: Keep the sampled trajectory (one sample per control period, at the
             start of the period): the ideal engine's keys ``t, q, dq, u, stance, foot_x, s``
             plus ``foot_z`` (stance foot point height [m]) and ``qpos`` (N, 5).
@@ -122,66 +99,25 @@ class MujocoOptions:
     scuff_depth: float | None = 5e-3
     fine_zone: float = 0.02
     impulse_window: float = 0.01
-    orbit_tail: int = 10
-    orbit_spread: float = 0.005
-    orbit_period: float = 0.01
-    orbit_dq1: float = 0.02
+    orbit_tail: int = OrbitRule.orbit_tail
+    orbit_spread: float = OrbitRule.orbit_spread
+    orbit_period: float = OrbitRule.orbit_period
+    orbit_dq1: float = OrbitRule.orbit_dq1
+    slip_limit: float = OrbitRule.slip_limit
+    airborne_limit: float = OrbitRule.airborne_limit
     record_traj: bool = True
 
     def validate(self) -> None:
         """Raise :class:`SimulationError` naming the first bad field."""
         check_options(self, positive=("impact_end", "impact_max", "t_max_step", "fall_height", "torso_limit",
-                                      "fine_zone", "orbit_spread", "orbit_period", "orbit_dq1"),
+                                      "fine_zone", "orbit_spread", "orbit_period", "orbit_dq1", "slip_limit",
+                                      "airborne_limit"),
                       nonneg=("impulse_window",), positive_or_none=("scuff_depth",))
         if isinstance(self.orbit_tail, bool) or not isinstance(self.orbit_tail, int) or self.orbit_tail < 1:
             raise SimulationError(f"option 'orbit_tail' must be a positive integer, got {self.orbit_tail!r}")
         if self.impact_torque not in IMPACT_TORQUES:
             raise SimulationError(f"option 'impact_torque' must be one of {', '.join(IMPACT_TORQUES)}, "
                                   f"got {self.impact_torque!r}")
-
-
-@dataclasses.dataclass(frozen=True)
-class OrbitReference:
-    """The designed orbit a walk is checked against: the ideal fixed point's period [s] and dq1- [rad/s]."""
-
-    period: float
-    dq1_minus: float
-
-    @classmethod
-    def from_gait(cls, gait) -> OrbitReference | None:
-        """The gait's own fixed point (None when the gait file carries no period)."""
-        T = gait.metrics.get("step_period") if isinstance(gait.metrics, dict) else None
-        if T is None or not math.isfinite(float(T)) or T <= 0:
-            return None
-        return cls(period=float(T), dq1_minus=float(gait.dq_minus[0]))
-
-
-def classify_orbit(steps: list, reference: OrbitReference | None, opt: MujocoOptions) -> dict:
-    """Whether the last steps are the designed orbit (JSON-ready; ``on_orbit`` None without a reference).
-
-    Decided over the last ``min(orbit_tail, n // 2)`` steps (at least 1): the per-step
-    period spread, and the tail's mean period and dq1- against the reference.
-    """
-    n = len(steps)
-    if not n:
-        return {"on_orbit": None, "reason": "no steps"}
-    tail = steps[-max(1, min(opt.orbit_tail, n // 2)):]
-    T = np.array([s.period for s in tail])
-    dq1 = np.array([s.dq1_minus for s in tail])
-    out = {"tail": len(tail), "period": float(T.mean()), "dq1_minus": float(dq1.mean()),
-           "period_spread": float((T.max() - T.min()) / T.mean())}
-    if reference is None:
-        return out | {"on_orbit": None, "reason": "no reference orbit given"}
-    out["period_rel_error"] = float(T.mean() / reference.period - 1.0)
-    out["dq1_minus_rel_error"] = float((dq1.mean() - reference.dq1_minus) / abs(reference.dq1_minus))  # as the report
-    why = []
-    if out["period_spread"] > opt.orbit_spread:
-        why.append(f"per-step period spread {100 * out['period_spread']:.2f} % > {100 * opt.orbit_spread:g} %")
-    if abs(out["period_rel_error"]) > opt.orbit_period:
-        why.append(f"period {100 * out['period_rel_error']:+.2f} % from the ideal (limit {100 * opt.orbit_period:g} %)")
-    if abs(out["dq1_minus_rel_error"]) > opt.orbit_dq1:
-        why.append(f"dq1- {100 * out['dq1_minus_rel_error']:+.2f} % from the ideal (limit {100 * opt.orbit_dq1:g} %)")
-    return out | {"on_orbit": not why, "reason": "; ".join(why)}
 
 
 def _warnings(d: mujoco.MjData) -> list[str]:
@@ -253,6 +189,7 @@ class _Walk:
         self.pending: StepRecord | None = None    # the step that the impact in progress ends
         self.u = (0.0, 0.0)
         self.ticks = 0
+        self.saturation = Saturation(controller)
         self.t_switch, self.bounce_rec, self.stance_on = 0.0, None, True
 
     def start(self, q0, dq0) -> None:
@@ -319,18 +256,22 @@ class _Walk:
         return self.status != "ok"
 
     def _arm(self, q1: float, q2: float, t: float) -> None:
-        """Arm the swing foot's floor collision past ARM_DISTANCE (once above the floor or descending); scuffs before."""
+        """Arm the swing foot's floor collision past ARM_DISTANCE (once above the floor or descending); scuffs
+        before; a foot found under the stance foot's floor level when it reaches the guard is a ground strike."""
         swing, opt = 1 - self.stance, self.opt
         self.past_arm = self.past_arm or guard_passed(self.r, q1, q2)
+        depth = scuff_depth(self.feet, self.stance) if opt.scuff_depth is not None else -math.inf
         if self.past_arm:
-            if may_arm(self.feet, swing):
+            if depth > 0.0:
+                self.stop("scuffed", f"step {len(self.steps)}: ground strike: swing foot {1e3 * depth:.2f} mm under "
+                                     f"the stance foot's floor level where its guard arms ({ARM_DISTANCE:g} m ahead) "
+                                     f"at t={t:.3f} s")
+            elif may_arm(self.feet, swing):
                 self.armed = True
                 self.feet.enable(swing, True)
-        elif opt.scuff_depth is not None:
-            depth = scuff_depth(self.feet, self.stance)
-            if depth > opt.scuff_depth:
-                self.stop("scuffed", f"step {len(self.steps)}: swing foot {1e3 * depth:.1f} mm below the stance "
-                                     f"foot's floor level before the guard is armed at t={t:.3f} s")
+        elif opt.scuff_depth is not None and depth > opt.scuff_depth:
+            self.stop("scuffed", f"step {len(self.steps)}: swing foot {1e3 * depth:.1f} mm below the stance "
+                                 f"foot's floor level before the guard is armed at t={t:.3f} s")
 
     def control(self, s) -> None:
         """Torques for this period (zero-order hold), peaks and the trajectory sample."""
@@ -424,6 +365,7 @@ class _Walk:
         x_switch = self.feet.rolling_x(td.leg)
         rec.impact_slip = x_switch - self.impact_x0
         self.steps.append(rec)
+        self.saturation.step_done()
         if self.progress is not None:
             self.progress(f"step {rec.index}: t={rec.t_touchdown:.3f} s period {rec.period:.4f} s length "
                           f"{rec.step_length:.4f} m dq1- {rec.dq1_minus:.4f} rad/s impact "
@@ -449,9 +391,9 @@ class _Walk:
             self.stop("no_impact", f"only {len(self.steps)} of {self.n_steps} steps")
         if self.open_imp is not None:
             self.open_imp[1].impulse = self.open_imp[0].impulse.tolist()
-        orbit = classify_orbit(self.steps, reference, self.opt)
-        if self.status == "ok" and orbit["on_orbit"] is False:
-            self.stop("other_orbit", f"walked {len(self.steps)} steps, not on the designed orbit: {orbit['reason']}")
+        friction = self.w.effective.get("contact", {}).get("friction")
+        self.status, self.message, verdict = conclude(self.status, self.message, self.steps, reference, self.opt,
+                                                      self.saturation, friction=friction, contact=True)
         traj = {}
         if self.opt.record_traj:
             a = np.array(self.samples, dtype=float).reshape(-1, 18)
@@ -459,7 +401,7 @@ class _Walk:
                     "foot_x": a[:, 10], "foot_z": a[:, 11], "s": a[:, 12], "qpos": a[:, 13:18]}
         info = {"timestep": self.dt, "control_dt": self.w.control_dt, "substeps": self.nsub, "ticks": self.ticks,
                 "sim_time": float(self.d.time), "options": dataclasses.asdict(self.opt), "warnings": warn,
-                "mujoco": self.w.effective, "orbit": orbit}
+                "mujoco": self.w.effective} | verdict
         return RunResult(engine="mujoco", status=self.status, message=self.message, steps=self.steps, traj=traj,
                          info=info)
 

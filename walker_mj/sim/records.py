@@ -7,11 +7,7 @@ from typing import Any
 
 import numpy as np
 
-STATUSES = ("ok", "other_orbit", "fell", "no_impact", "diverged", "scuffed", "lost_contact")
-"""``ok``: every step walked on the designed orbit (MuJoCo: checked against the ideal fixed
-point when a reference is given); ``other_orbit``: every step walked, but the steady state is
-not the designed orbit (per-step spread or distance to the ideal fixed point too large);
-``lost_contact``: the ideal engine's pinned stance foot would lift off or slip."""
+from walker_mj.sim.outcome import STATUSES  # noqa: F401  (defined once, for every engine)
 
 ARM_DISTANCE = 0.1
 """Impact guard arming [m]: the swing foot's impact counts only once it is this far
@@ -87,7 +83,7 @@ class RunResult:
 
     Attributes:
         engine: "ideal" or "mujoco".
-        status: One of ``STATUSES``; ``ok`` when every requested step was walked.
+        status: One of :data:`walker_mj.sim.outcome.STATUSES` (the same meaning in every engine).
         message: Human-readable reason for a non-ok status.
         steps: Per-step records.
         traj: Sampled trajectory: arrays ``t`` [s], ``q`` (N, 3) [rad], ``dq`` (N, 3)

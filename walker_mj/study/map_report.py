@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+from walker_mj.sim.outcome import completed
 from walker_mj.study import grid
 from walker_mj.study.diagnosis import diagnose
 from walker_mj.util.atomic import atomic_write_json, atomic_write_text, check_writable
@@ -48,7 +49,7 @@ def expectations_table(mp: dict) -> list[str]:
         cells = []
         for x in g:
             c = row["gaits"][x]
-            note = _walk_note({"walked": c["status"] in ("ok", "other_orbit") and c["steps"] >= mp["n_steps"],
+            note = _walk_note({"walked": completed(c["status"]) and c["steps"] >= mp["n_steps"],
                                "status": c["status"],
                                "steps": c["steps"], "regular": c["regular"], "period_spread": c["period_spread"]})
             cells.append(f"{_pct(c['period_rel_error'], 1)} / {_pct(c['dq1_minus_rel_error'], 1)} / "
@@ -159,7 +160,7 @@ def render_markdown(mp: dict, figures: list[Path], folder: Path) -> str:
            "A walk marked **irregular** walked every step but not on one repeating orbit (per-step period spread "
            "(max - min) / mean > 0.5 % over the last steps): its mean errors describe another, wandering gait. "
            "† marks a regular walk whose status is `other_orbit`: it repeats, but its period or dq1- is beyond the "
-           "designed orbit's 1 % / 2 % (the walking loop's rule, `sim.mujoco_sim.classify_orbit`).", "",
+           "designed orbit's 1 % / 2 % (every engine's rule, `sim.outcome.classify_orbit`).", "",
            "## What to expect at MuJoCo's defaults", "",
            "Each MuJoCo default alone (values read from MuJoCo), then all of them; cells are period / dq1- / "
            "impact dq+ errors.", ""]

@@ -17,7 +17,7 @@ Mechanical diagnosis, per point:
   period spread (max - min over mean), impact duration [s], bounces, time with the stance
   foot off the floor [s], true slip [m], peak motor torque [N m]; and the loaded stance
   foot's sink into the floor [m] from the trajectory.  A walk of every step that is not the
-  designed orbit (the loop's :func:`~walker_mj.sim.mujoco_sim.classify_orbit` against the
+  designed orbit (every engine's :func:`~walker_mj.sim.outcome.classify_orbit` against the
   gait's fixed point) is ``other_orbit``; ``regular`` says whether it repeats at all
   (period spread <= 0.5 %).
 """
@@ -43,10 +43,12 @@ def load_gait(spec: str):
 
 def ideal_reference(gait) -> dict:
     """The ideal fixed point: period [s], step length [m], dq1- [rad/s], q+ [rad] and dq+ (3,) [rad/s]."""
+    from walker_mj.compare.closed_loop import designed_orbit
+
     model = ThreeLinkModel(gait.params)
     q_plus, dq_plus, _ = model.impact(gait.q_minus, gait.dq_minus)
-    return {"period": float(gait.metrics["step_period"]), "dq1_minus": float(gait.dq_minus[0]),
-            "step_length": float(gait.metrics["step_length"]),
+    ref = designed_orbit(gait)
+    return {"period": ref.period, "dq1_minus": ref.dq1_minus, "step_length": ref.step_length,
             "dq_plus": np.asarray(dq_plus, float), "q_plus": np.asarray(q_plus, float)}
 
 
@@ -116,14 +118,14 @@ PER_STEP = ("impact_duration", "bounces", "stance_off_time", "slip", "impact_sli
 
 
 def _walk_figures(gait, run, ref: dict, rho: float, r: float, n_steps: int, tail: int) -> dict:
-    from walker_mj.sim.mujoco_sim import MujocoOptions, OrbitReference, classify_orbit
+    from walker_mj.sim.outcome import OrbitReference, OrbitRule, classify_orbit, completed
 
     status = run.status
-    out = {"steps": run.n_steps, "walked": status in ("ok", "other_orbit") and run.n_steps >= n_steps,
+    out = {"steps": run.n_steps, "walked": completed(status) and run.n_steps >= n_steps,
            "sim_time": float(run.info.get("sim_time", 0.0)), "message": run.message}
     if run.n_steps < tail:
         return out | {"status": status, "regular": False}
-    orbit = classify_orbit(run.steps, OrbitReference.from_gait(gait), MujocoOptions(orbit_tail=tail))
+    orbit = classify_orbit(run.steps, OrbitReference.from_gait(gait), OrbitRule(orbit_tail=tail))
     if status == "ok" and orbit["on_orbit"] is False:  # the loop's own rule, applied with the reference
         status, out["message"] = "other_orbit", orbit["reason"]
     last = run.steps[-tail:]
@@ -138,7 +140,7 @@ def _walk_figures(gait, run, ref: dict, rho: float, r: float, n_steps: int, tail
             out[f"{key}_mean"] = float(np.mean(vals))
     out["bounce_steps"] = float(np.mean([getattr(s, "bounces", 0) > 0 for s in last]))
     out["stance_sink"] = _sink(run, last, rho, r, tail)
-    out["regular"] = bool(out["walked"] and out["period_spread"] <= MujocoOptions().orbit_spread)
+    out["regular"] = bool(out["walked"] and out["period_spread"] <= OrbitRule.orbit_spread)
     return out
 
 

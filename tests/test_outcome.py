@@ -1,0 +1,208 @@
+"""What a status and a record mean (issue 20): one rule in every engine, records of what happened."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import walker_mj
+from walker_mj.control.hzd import HZDController
+from walker_mj.gait.gaitfile import default_gait
+from walker_mj.model.three_link import ThreeLinkModel
+from walker_mj.sim.mujoco_model import MujocoWalker
+from walker_mj.sim.mujoco_sim import MujocoOptions, _Walk
+from walker_mj.sim.outcome import STATUSES, OrbitReference, exit_code
+
+ROOT = Path(__file__).resolve().parents[1]
+ENV = {"PYTHONPATH": str(ROOT), "MPLBACKEND": "Agg", "MUJOCO_GL": "egl", "PATH": "/usr/bin:/bin"}
+GAIT = default_gait()
+HEAVY = dataclasses.replace(GAIT, params=dataclasses.replace(GAIT.params, m_torso=3 * GAIT.params.m_torso))
+"""The default gait's file with a torso three times as heavy: its metrics are not its parameters' orbit."""
+
+
+def _cli(args, cwd, timeout=120):
+    return subprocess.run([sys.executable, "-m", "walker_mj.cli.main", *map(str, args)], cwd=cwd, env=ENV,
+                          capture_output=True, text=True, timeout=timeout)
+
+
+# ---------------------------------------------------------------- the record: the last state before contact
+@pytest.mark.parametrize("settings", [None, {"timestep": 1e-3, "integrator": "rk4"}], ids=["default", "rk4-1ms"])
+def test_pre_impact_record_is_before_the_contact(settings):
+    """dq1- is the same every step (spread < 1 %) and within 1 % of the orbit's; peaks within 15 % of the design's."""
+    run = walker_mj.simulate(GAIT, engine="mujoco", steps=8, settings=settings)
+    assert run.n_steps == 8, run.message
+    dq1 = run.column("dq1_minus")
+    ref = OrbitReference.from_gait(GAIT)
+    assert (dq1.max() - dq1.min()) / abs(dq1.mean()) < 0.01, dq1
+    assert abs(dq1.mean() / ref.dq1_minus - 1) < 0.01, dq1
+    assert run.column("peak_motor_torque").max() < 1.15 * GAIT.metrics["max_torque"]
+    assert "dq1-" not in run.message, run.message
+
+
+# ---------------------------------------------------------------- slipping
+def test_a_sliding_walk_says_so_with_its_slip_and_friction():
+    """A gait needing friction 0.36 on a 0.30 floor (elliptic cone) is 'slipping', naming mm/step, ms off the floor and both frictions."""
+    gait = walker_mj.load_gait("speed-0.90")
+    run = walker_mj.simulate(gait, engine="mujoco", steps=10, settings={"friction": 0.3, "cone": "elliptic"})
+    assert run.status == "slipping", (run.status, run.message)
+    slide = run.info["stance_slide"]
+    tail = run.steps[-slide["tail"]:]
+    assert slide["slip_per_step"] == pytest.approx(np.mean([abs(s.slip) for s in tail]), rel=1e-12)
+    assert slide["airborne_per_step"] == pytest.approx(np.mean([s.stance_off_time for s in tail]), rel=1e-12)
+    assert slide["slip_per_step"] > 5e-4 and slide["friction"] == pytest.approx(0.3)
+    assert slide["friction_needed"] == pytest.approx(gait.metrics["max_friction_ratio"], rel=1e-6)
+    for text in (f"{1e3 * slide['slip_per_step']:.2f} mm", f"{1e3 * slide['airborne_per_step']:.1f} ms", "0.36", "0.30"):
+        assert text in run.message, (text, run.message)
+
+
+def test_the_matched_floor_does_not_slide():
+    """On the MJCF's floor the default gait slips < 0.1 mm and is never off the floor per step: 'ok', not slipping."""
+    run = walker_mj.simulate(GAIT, engine="mujoco", steps=6)
+    assert run.status == "ok", run.message
+    assert run.info["stance_slide"]["slip_per_step"] < 1e-4 and run.info["stance_slide"]["airborne_per_step"] == 0
+
+
+# ---------------------------------------------------------------- saturation: one meaning of ok
+@pytest.mark.parametrize("engine", ["ideal", "mujoco"])
+def test_clipped_motors_are_saturated_not_ok(engine):
+    """At a 35 N m limit (the gait needs 38.8) every engine says 'saturated', naming the steps clipped, as the sweep does."""
+    run = walker_mj.simulate(GAIT, engine=engine, steps=6, torque_limit=35.0)
+    sat = run.info["saturation"]
+    assert run.n_steps == 6 and run.status == "saturated", (run.status, run.message)
+    assert sat["torque_limit"] == 35.0 and sat["ticks"] > 0 and 1 <= sat["steps"] <= 6
+    assert sat["demand_peak"] > 35.0 and f"on {sat['steps']} of 6 steps" in run.message
+    assert max(s.peak_motor_torque for s in run.steps) <= 35.0 * (1 + 1e-9)
+
+
+def test_sweep_and_simulate_agree_on_saturation():
+    """The sweep's case and simulate give the same status and clipped-evaluation count for one walk."""
+    from walker_mj.robust.sweeps import run_case
+
+    case = run_case(GAIT, {"n_steps": 4, "torque_limit": 35.0})
+    run = walker_mj.simulate(GAIT, engine="mujoco", steps=4, torque_limit=35.0)
+    assert case["status"] == run.status == "saturated"
+    assert case["saturated_ticks"] == run.info["saturation"]["ticks"]
+
+
+# ---------------------------------------------------------------- one orbit rule, a computed reference
+def test_ideal_engine_checks_the_orbit():
+    """A gait file whose torso is 3x its design's walks ~43 % off the file's period: the ideal engine says other_orbit."""
+    run = walker_mj.simulate(HEAVY, engine="ideal", steps=6)
+    assert run.n_steps == 6 and run.status == "other_orbit", (run.status, run.message)
+    ref = run.info["orbit"]["reference"]
+    assert ref["source"] == "zero dynamics" and "not its parameters' fixed point" in ref["note"]
+    assert abs(run.steps[-1].period / GAIT.metrics["step_period"] - 1) > 0.3
+
+
+def test_reference_is_the_fixed_point_of_the_files_parameters():
+    """The computed reference of the heavy-torso file is the orbit the ideal engine converges to (period within 0.5 %)."""
+    ref = OrbitReference.from_gait(HEAVY)
+    run = walker_mj.simulate(HEAVY, engine="ideal", steps=40)
+    assert run.status == "ok", run.message
+    assert run.steps[-1].period == pytest.approx(ref.period, rel=5e-3)
+    assert run.steps[-1].dq1_minus == pytest.approx(ref.dq1_minus, rel=5e-3)
+
+
+def test_the_shipped_gait_keeps_its_own_figures():
+    """A gait file that agrees with its parameters is checked against its own period and dq1- (unchanged figures)."""
+    ref = OrbitReference.from_gait(GAIT)
+    assert ref.source == "gait file" and ref.note == ""
+    assert (ref.period, ref.dq1_minus) == (GAIT.metrics["step_period"], float(GAIT.dq_minus[0]))
+
+
+@pytest.mark.parametrize("value", ["0.848", [0.848], None, "missing"])
+def test_unusable_step_period_falls_back_to_the_computed_orbit(value):
+    """metrics.step_period as a string, a list, null or missing: the reference is the computed fixed point (no TypeError)."""
+    metrics = {k: v for k, v in GAIT.metrics.items() if k != "step_period"}
+    if value != "missing":
+        metrics["step_period"] = value
+    ref = OrbitReference.from_gait(dataclasses.replace(GAIT, metrics=metrics))
+    assert ref.source == "zero dynamics" and ref.period == pytest.approx(GAIT.metrics["step_period"], rel=1e-9)
+
+
+def test_mujoco_walk_of_a_gait_without_period_is_judged():
+    """A gait without metrics.step_period walks in MuJoCo and is judged against the computed orbit ('ok', reference named)."""
+    gait = dataclasses.replace(GAIT, metrics={k: v for k, v in GAIT.metrics.items() if k != "step_period"})
+    run = walker_mj.simulate(gait, engine="mujoco", steps=4)
+    assert run.status == "ok", run.message
+    assert run.info["orbit"]["reference"]["source"] == "zero dynamics"
+
+
+def test_impact_aware_effect_without_step_period():
+    """compare's impact-aware figures take the computed orbit for the seed gait (no step_period) instead of KeyError."""
+    from walker_mj.compare.closed_loop import impact_aware_effect
+
+    out = impact_aware_effect(walker_mj.load_gait("seed"), n_steps=1)
+    assert out["ideal_period"] == pytest.approx(OrbitReference.from_gait(walker_mj.load_gait("seed")).period)
+    assert out["ideal_period"] > 0 and math.isfinite(out["ideal_dq1_minus"])
+
+
+def test_study_reference_without_step_period():
+    """study's ideal reference for a gait file lacking step_period and step_length is the computed orbit."""
+    from walker_mj.study.measure import ideal_reference
+
+    gait = dataclasses.replace(GAIT, metrics={})
+    ref = ideal_reference(gait)
+    assert ref["period"] == pytest.approx(GAIT.metrics["step_period"], rel=1e-9)
+    assert ref["step_length"] == pytest.approx(GAIT.metrics["step_length"], rel=1e-6)
+
+
+@pytest.mark.parametrize("steps", [-5, 0, True, 2.5, "3"])
+def test_api_refuses_bad_steps(steps):
+    """walker_mj.simulate refuses steps that are not an int >= 1 with a ValueError naming 'steps'."""
+    with pytest.raises(ValueError, match="steps"):
+        walker_mj.simulate(GAIT, steps=steps)
+
+
+def test_statuses_are_defined_once():
+    """Every status a command can print is in the one list, and the exit code says walked / not the designed walk / ended early."""
+    assert {exit_code(s) for s in STATUSES} == {0, 1, 3}
+    assert [s for s in STATUSES if exit_code(s) == 0] == ["ok"]
+    assert {s for s in STATUSES if exit_code(s) == 3} == {"saturated", "slipping", "other_orbit"}
+
+
+# ---------------------------------------------------------------- a swing foot under the floor at its guard
+@pytest.mark.parametrize("rate", [-1.3, 1.3], ids=["descending", "rising"])
+def test_foot_under_the_floor_at_the_guard_is_a_strike(rate):
+    """A swing foot 0.12 rad more upright than the stance leg, past the guard, is a 'scuffed' ground strike naming its depth (0.02 mm)."""
+    q1 = -0.12
+    q = np.array([q1, -q1, GAIT.q_minus[2]])  # swing leg vertical: its foot r (1 - cos q1) below the stance foot
+    walker = MujocoWalker(GAIT.params, scene=True)
+    ctrl = HZDController(ThreeLinkModel(GAIT.params), GAIT.vc)
+    walk = _Walk(walker, ctrl, MujocoOptions(), 3, None, None, None)
+    walk.start(q, np.array([rate, 0.0, 0.0]))
+    assert walk.check(walk.read())
+    depth = (walker.r - walker.foot_radius) * (1 - math.cos(q1))  # the foot spheres' lowest points
+    assert walk.status == "scuffed" and not walk.armed, walk.message
+    assert "ground strike" in walk.message, walk.message
+    said = float(walk.message.split("swing foot ")[1].split(" mm")[0])
+    assert said == pytest.approx(1e3 * depth, abs=0.02), walk.message
+
+
+# ---------------------------------------------------------------- the command line's wording and exit code
+def test_completed_walk_on_another_orbit_is_not_an_early_end(tmp_path):
+    """simulate of a walk of every step on another orbit: a warning naming it, never 'ended early', exit 3, JSON written."""
+    path = tmp_path / "heavy.json"
+    path.write_text(json.dumps(HEAVY.to_dict()))
+    p = _cli(["simulate", "--gait", path, "--steps", 4, "--no-plots", "--quiet", "--out", "run.json"], tmp_path)
+    assert p.returncode == 3, (p.returncode, p.stderr)
+    assert "ended early" not in p.stderr and "Traceback" not in p.stderr
+    assert "walked all 4 steps, but not the designed walk: other_orbit" in p.stderr, p.stderr
+    assert json.loads((tmp_path / "run.json").read_text())["status"] == "other_orbit"
+
+
+def test_early_end_keeps_its_wording(tmp_path):
+    """A walk that stops early still says 'ended early after k of n steps' and exits 1."""
+    d = GAIT.to_dict()
+    d["fixed_point"]["q_minus"] = [3.0, -6.0, 10.0]
+    path = tmp_path / "absurd.json"
+    path.write_text(json.dumps(d))
+    p = _cli(["simulate", "--gait", path, "--steps", 2, "--no-plots", "--quiet"], tmp_path)
+    assert p.returncode == 1 and "ended early after 0 of 2 steps" in p.stderr, (p.returncode, p.stderr)

@@ -1,0 +1,300 @@
+"""What a run's status means, decided once for every engine (ideal, MuJoCo, Drake).
+
+A run first ends the engine's own way: it walked every step (the engine says ``ok``) or it
+stopped with a failure (``fell``, ``no_impact``, ``diverged``, ``scuffed``, ``lost_contact``).
+A walk of every step is then judged here, by :func:`conclude`, in this order:
+
+1. ``slipping``: the stance foot slid or left the floor (over the orbit tail, more than
+   :attr:`OrbitRule.slip_limit` per step or :attr:`OrbitRule.airborne_limit` per step) where the
+   floor's friction is below what the gait needs (contact engines only);
+2. ``other_orbit``: the tail is not the designed orbit (:func:`classify_orbit`);
+3. ``saturated``: the motors were clipped at their torque limit (on the designed orbit);
+4. ``ok``: the designed walk, within the motor limit.
+
+The designed orbit (:class:`OrbitReference`) is the gait's closed-form zero-dynamics fixed
+point for the gait file's own parameters; the file's ``metrics.step_period`` is used only when
+it agrees with that fixed point.  Exit codes of the commands follow :func:`exit_code`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import Any
+
+import numpy as np
+
+from walker_mj.exceptions import SimulationError
+
+STATUSES = ("ok", "saturated", "slipping", "other_orbit", "fell", "no_impact", "diverged", "scuffed", "lost_contact")
+"""``ok``: every step walked on the designed orbit without clipping the motors; ``saturated``:
+the same with the motors clipped at their limit; ``slipping``: every step walked with the stance
+foot sliding or airborne on a floor whose friction is below the gait's need; ``other_orbit``: every
+step walked, but the tail is not the designed orbit; the rest end the run early (``lost_contact``:
+the ideal engine's pinned stance foot would lift off or slip)."""
+
+COMPLETED = ("ok", "saturated", "slipping", "other_orbit")
+"""The statuses of a run that walked every requested step."""
+
+IMPACT_TORQUES = ("zero", "hold", "old")
+"""Torque of the contact engines between first contact and the stance switch."""
+
+AGREE = 1e-4
+"""Largest relative difference between a gait file's period / dq1- and its computed fixed point
+for the file to count as describing its own parameters [-]."""
+
+
+def completed(status: str) -> bool:
+    """Whether a run with this status walked every requested step."""
+    return status in COMPLETED
+
+
+def exit_code(status: str) -> int:
+    """A walking command's exit code: 0 ``ok``; 3 every step walked but not the designed walk
+    (``saturated``, ``slipping``, ``other_orbit``); 1 the walk ended early."""
+    if status == "ok":
+        return 0
+    return 3 if completed(status) else 1
+
+
+def verdict_line(engine: str, status: str, n_done: int, n_steps: int, message: str) -> str:
+    """The one stderr line of a walk that is not ``ok`` (the wording every command uses)."""
+    if completed(status):
+        return (f"walker-mj: warning: the {engine} run walked all {n_done} steps, but not the designed walk: "
+                f"{status} ({message})")
+    return f"walker-mj: error: the {engine} run ended early after {n_done} of {n_steps} steps: {status} ({message})"
+
+
+def _real(v) -> bool:
+    return not isinstance(v, bool) and isinstance(v, (int, float)) and math.isfinite(v)
+
+
+def check_steps(steps) -> int:
+    """``steps`` as an int >= 1; ValueError naming ``steps`` otherwise (bools, floats and strings too)."""
+    if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 1:
+        raise ValueError(f"steps must be a positive integer, got {steps!r}")
+    return int(steps)
+
+
+def check_options(opt, positive=(), nonneg=(), positive_or_none=()) -> None:
+    """Raise :class:`SimulationError` naming the first field of ``opt`` that is not a finite number
+    > 0 (``positive``), >= 0 (``nonneg``), or > 0 or None (``positive_or_none``)."""
+    for name in positive:
+        v = getattr(opt, name)
+        if not (_real(v) and v > 0):
+            raise SimulationError(f"option '{name}' must be positive, got {v!r}")
+    for name in nonneg:
+        v = getattr(opt, name)
+        if not (_real(v) and v >= 0):
+            raise SimulationError(f"option '{name}' must be >= 0, got {v!r}")
+    for name in positive_or_none:
+        v = getattr(opt, name)
+        if v is not None and not (_real(v) and v > 0):
+            raise SimulationError(f"option '{name}' must be positive or None, got {v!r}")
+
+
+@dataclasses.dataclass(frozen=True)
+class OrbitRule:
+    """When a walk of every step is the designed one (the same numbers in every engine).
+
+    Attributes:
+        orbit_tail: Steps at the end of the walk that decide (at most half the walk) [-].
+        orbit_spread: Largest per-step period spread (max - min) / mean over the tail [-].
+        orbit_period: Largest |period / designed period - 1| of the tail's mean [-].
+        orbit_dq1: Largest |dq1- / designed dq1- - 1| of the tail's mean [-].
+        slip_limit: Largest mean |slip| of the stance foot per step over the tail [m].
+        airborne_limit: Largest mean time per step the stance foot is off the floor over the tail [s].
+    """
+
+    orbit_tail: int = 10
+    orbit_spread: float = 0.005
+    orbit_period: float = 0.01
+    orbit_dq1: float = 0.02
+    slip_limit: float = 5e-4
+    airborne_limit: float = 1e-3
+
+
+@dataclasses.dataclass(frozen=True)
+class OrbitReference:
+    """The designed orbit a walk is checked against.
+
+    Attributes:
+        period: Step period [s].
+        dq1_minus: Stance-leg rate just before touchdown [rad/s].
+        step_length: Step length [m] (None: unknown).
+        friction_ratio: Largest |Fx / Fy| the stance foot needs on the orbit (None: unknown).
+        source: ``"gait file"`` (its metrics agree with its parameters) or ``"zero dynamics"``
+            (computed from the constraints and the file's parameters).
+        note: Why the file's own figures were not used ('' when they were).
+    """
+
+    period: float
+    dq1_minus: float
+    step_length: float | None = None
+    friction_ratio: float | None = None
+    source: str = "gait file"
+    note: str = ""
+
+    @classmethod
+    def from_gait(cls, gait) -> OrbitReference | None:
+        """The gait's designed orbit for its own parameters (None when its zero dynamics have no
+        periodic orbit and the file gives no usable period either)."""
+        from walker_mj.gait.optimize import evaluate_gait
+
+        metrics = gait.metrics if isinstance(gait.metrics, dict) else {}
+        T_file, dq1_file = metrics.get("step_period"), float(gait.dq_minus[0])
+        file_ok = _real(T_file) and T_file > 0 and math.isfinite(dq1_file) and dq1_file != 0.0
+        try:
+            zd, m = evaluate_gait(gait)
+            fixed = (float(m["step_period"]), float(zd.dq1_minus), _ratio(m.get("step_length")),
+                     _ratio(m.get("max_friction_ratio"))) if zd.exists else None
+        except Exception:  # noqa: BLE001  (a gait the closed form cannot judge: the file's figures, if any)
+            fixed = None
+        if fixed is None:
+            return cls(float(T_file), dq1_file, _ratio(metrics.get("step_length")),
+                       _ratio(metrics.get("max_friction_ratio"))) if file_ok else None
+        T, dq1, length, mu = fixed
+        if file_ok and abs(T_file / T - 1.0) <= AGREE and abs(dq1_file / dq1 - 1.0) <= AGREE:
+            return cls(float(T_file), dq1_file, _ratio(metrics.get("step_length")) or length, mu)
+        if not file_ok:
+            note = f"the gait file gives no usable step_period ({T_file!r})"
+        else:
+            note = (f"the gait file's step_period {T_file:.4g} s and dq1- {dq1_file:.4g} rad/s are not its "
+                    f"parameters' fixed point ({T:.4g} s, {dq1:.4g} rad/s)")
+        return cls(T, dq1, length, mu, source="zero dynamics", note=note)
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict."""
+        return dataclasses.asdict(self)
+
+
+def _ratio(v) -> float | None:
+    return float(v) if _real(v) and v > 0 else None
+
+
+def _tail(steps: list, rule) -> list:
+    return steps[-max(1, min(rule.orbit_tail, len(steps) // 2)):]
+
+
+def classify_orbit(steps: list, reference: OrbitReference | None, rule) -> dict:
+    """Whether the last steps are the designed orbit (JSON-ready; ``on_orbit`` None without a reference).
+
+    ``rule``: an :class:`OrbitRule` or any options object with its ``orbit_*`` fields.  Decided over
+    the last ``min(orbit_tail, n // 2)`` steps (at least 1): the per-step period spread, and the
+    tail's mean period and dq1- against the reference.
+    """
+    n = len(steps)
+    if not n:
+        return {"on_orbit": None, "reason": "no steps"}
+    tail = _tail(steps, rule)
+    T = np.array([s.period for s in tail])
+    dq1 = np.array([s.dq1_minus for s in tail])
+    out = {"tail": len(tail), "period": float(T.mean()), "dq1_minus": float(dq1.mean()),
+           "period_spread": float((T.max() - T.min()) / T.mean())}
+    if reference is None:
+        return out | {"on_orbit": None, "reason": "no reference orbit given"}
+    out["reference"] = reference.to_dict()
+    out["period_rel_error"] = float(T.mean() / reference.period - 1.0)
+    out["dq1_minus_rel_error"] = float((dq1.mean() - reference.dq1_minus) / abs(reference.dq1_minus))  # as the report
+    why = []
+    if out["period_spread"] > rule.orbit_spread:
+        why.append(f"per-step period spread {100 * out['period_spread']:.2f} % > {100 * rule.orbit_spread:g} %")
+    if abs(out["period_rel_error"]) > rule.orbit_period:
+        why.append(f"period {100 * out['period_rel_error']:+.2f} % from the designed orbit's "
+                   f"(limit {100 * rule.orbit_period:g} %)")
+    if abs(out["dq1_minus_rel_error"]) > rule.orbit_dq1:
+        why.append(f"dq1- {100 * out['dq1_minus_rel_error']:+.2f} % from the designed orbit's "
+                   f"(limit {100 * rule.orbit_dq1:g} %)")
+    return out | {"on_orbit": not why, "reason": "; ".join(why)}
+
+
+def stance_slide(steps: list, reference: OrbitReference | None, friction: float | None, rule) -> dict:
+    """The stance foot's slip and time off the floor per step over the tail, and the friction the
+    gait needs against what the floor gives (JSON-ready; ``sliding`` True past the rule's limits)."""
+    if not steps:
+        return {"sliding": False}
+    tail = _tail(steps, rule)
+    slip = float(np.mean([abs(s.slip) for s in tail]))
+    air = float(np.mean([s.stance_off_time for s in tail]))
+    need = reference.friction_ratio if reference is not None else None
+    out = {"tail": len(tail), "slip_per_step": slip, "airborne_per_step": air, "friction_needed": need,
+           "friction": friction}
+    moving = slip > rule.slip_limit or air > rule.airborne_limit
+    short = need is not None and friction is not None and friction < need
+    text = f"stance foot slips {1e3 * slip:.2f} mm and is off the floor {1e3 * air:.1f} ms per step"
+    if need is not None and friction is not None:
+        text += f"; the gait needs a friction ratio of {need:.2f}, the floor gives {friction:.2f}"
+    return out | {"sliding": bool(moving and short), "moving": bool(moving), "text": text}
+
+
+class Saturation:
+    """Counts, per step, the control evaluations at which a controller clipped its motors (its
+    ``n_saturated``; nothing for a controller without a limit or without the count)."""
+
+    def __init__(self, controller) -> None:
+        self.ctrl = controller
+        self.limit = getattr(controller, "torque_limit", None)
+        self.first = self.last = self._count()
+        self.per_step: list[int] = []
+
+    def _count(self) -> int | None:
+        v = getattr(self.ctrl, "n_saturated", None)
+        return int(v) if isinstance(v, (int, np.integer)) and not isinstance(v, bool) else None
+
+    def step_done(self) -> None:
+        """Close one step's count (call it once per completed step)."""
+        c = self._count()
+        if c is not None and self.last is not None:
+            self.per_step.append(c - self.last)
+            self.last = c
+
+    def info(self) -> dict:
+        """JSON-ready: the limit [N m], clipped evaluations, steps with any, peak demand [N m]."""
+        c = self._count()
+        ticks = None if c is None or self.first is None else c - self.first
+        demand = getattr(self.ctrl, "demand_peak", None)
+        return {"torque_limit": self.limit, "ticks": ticks, "steps": sum(1 for k in self.per_step if k),
+                "demand_peak": float(demand) if self.limit is not None and _real(demand) else None}
+
+
+def conclude(status: str, message: str, steps: list, reference: OrbitReference | None, rule,
+             saturation: Saturation | None = None, friction: float | None = None,
+             contact: bool = False) -> tuple[str, str, dict]:
+    """The final (status, message, info) of a run whose engine said (status, message).
+
+    Args:
+        status, message: The engine's own verdict (``ok``: every requested step walked).
+        steps: The run's :class:`~walker_mj.sim.records.StepRecord` list.
+        reference: The designed orbit (None: no orbit check).
+        rule: :class:`OrbitRule` or an options object with its fields.
+        saturation: The run's :class:`Saturation` (None: not tracked).
+        friction: The floor's friction coefficient (contact engines).
+        contact: Whether the engine has a real contact (slip and time off the floor are measured).
+
+    Returns:
+        (status, message, info) with ``info`` holding ``orbit``, ``saturation`` and (contact
+        engines) ``stance_slide``.
+    """
+    orbit = classify_orbit(steps, reference, rule)
+    info: dict[str, Any] = {"orbit": orbit}
+    sat = saturation.info() if saturation is not None else None
+    if sat is not None:
+        info["saturation"] = sat
+    slide = stance_slide(steps, reference, friction, rule) if contact else None
+    if slide is not None:
+        info["stance_slide"] = slide
+    if status != "ok":
+        return status, message, info
+    n = len(steps)
+    if slide is not None and slide["sliding"]:
+        return "slipping", f"walked {n} steps sliding: {slide['text']} (last {slide['tail']} steps)", info
+    if orbit["on_orbit"] is False:
+        text = f"walked {n} steps, not on the designed orbit: {orbit['reason']}"
+        if slide is not None and slide["moving"]:
+            text += f"; {slide['text']}"
+        return "other_orbit", text, info
+    if sat is not None and sat["ticks"]:
+        return "saturated", (f"walked {n} steps, but needed {sat['demand_peak']:.1f} N m against the "
+                             f"{sat['torque_limit']:g} N m motor limit (saturated at {sat['ticks']} control "
+                             f"evaluations, on {sat['steps']} of {n} steps)"), info
+    return "ok", message, info
