@@ -18,7 +18,7 @@ from walker_mj.gait.gaitfile import default_gait
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.sim.mujoco_model import MujocoWalker
 from walker_mj.sim.mujoco_sim import MujocoOptions, _Walk
-from walker_mj.sim.outcome import STATUSES, OrbitReference, exit_code
+from walker_mj.sim.outcome import STATUSES, OrbitReference, exit_code, worst_exit_code
 
 ROOT = Path(__file__).resolve().parents[1]
 ENV = {"PYTHONPATH": str(ROOT), "MPLBACKEND": "Agg", "MUJOCO_GL": "egl", "PATH": "/usr/bin:/bin"}
@@ -166,6 +166,7 @@ def test_statuses_are_defined_once():
     assert {exit_code(s) for s in STATUSES} == {0, 1, 3}
     assert [s for s in STATUSES if exit_code(s) == 0] == ["ok"]
     assert {s for s in STATUSES if exit_code(s) == 3} == {"saturated", "slipping", "other_orbit"}
+    assert (worst_exit_code(["ok", "other_orbit"]), worst_exit_code(["fell", "other_orbit"])) == (3, 1)
 
 
 # ---------------------------------------------------------------- a swing foot under the floor at its guard
@@ -206,3 +207,19 @@ def test_early_end_keeps_its_wording(tmp_path):
     path.write_text(json.dumps(d))
     p = _cli(["simulate", "--gait", path, "--steps", 2, "--no-plots", "--quiet"], tmp_path)
     assert p.returncode == 1 and "ended early after 0 of 2 steps" in p.stderr, (p.returncode, p.stderr)
+
+
+def test_drake_foot_under_the_floor_at_the_guard_is_a_strike():
+    """Drake's loop applies the same guard rule: a swing foot under the stance foot's level at the guard is a ground strike."""
+    pytest.importorskip("pydrake")
+    from walker_mj.sim.drake_model import DrakeContact, DrakeWalker
+    from walker_mj.sim.drake_sim import DrakeOptions, _Loop
+
+    walker = DrakeWalker(GAIT.params, DrakeContact.from_mujoco(GAIT.params, GAIT.q_minus))
+    loop = _Loop(walker, HZDController(ThreeLinkModel(GAIT.params), GAIT.vc), DrakeOptions(), None, None)
+    walker.set_foot_collision(0, True)
+    walker.set_foot_collision(1, False)
+    walker.set_resting_state(np.array([-0.12, 0.12, GAIT.q_minus[2]]), np.array([-1.3, 0.0, 0.0]))
+    q, _, _ = loop.seed()
+    assert loop.arm(q, 0.0) and loop.status == "scuffed" and "ground strike" in loop.message, loop.message
+    assert not loop.armed

@@ -71,8 +71,14 @@ def run(args: argparse.Namespace) -> int:
         val = h["measured"]
         print(f"{h['measure']:<56} {fmt(h['target']):>10} {fmt(val) if val is not None else '—':>10}  "
               f"{'yes' if h['met'] else 'no'}")
-    st = metrics["closed_loop"]["status"]
-    return 0 if st["ideal"] == "ok" and st["mujoco"] == "ok" else 1
+    from walker_mj.sim.outcome import verdict_line, worst_exit_code
+
+    cl = metrics["closed_loop"]
+    for engine, status in cl["status"].items():
+        if status != "ok":
+            print(verdict_line(engine, status, cl["steps_walked"][engine], cl["n_steps"], cl["messages"][engine]),
+                  file=sys.stderr)
+    return worst_exit_code(cl["status"].values())
 
 
 def parse_engines(text: str) -> tuple[str, ...]:

@@ -365,11 +365,13 @@ def compare_closed_loop(gait, n_steps: int = 40, settings: MujocoSettings | None
     }
     metrics = {"n_steps": n_steps, "status": {"ideal": ideal.status, "mujoco": mj.status},
                "messages": {"ideal": ideal.message, "mujoco": mj.message},
+               "steps_walked": {"ideal": ideal.n_steps, "mujoco": mj.n_steps},
                "per_step": per_step(ideal, mj), "phase_rms": rms, "steady_state": steady,
                "targets": TARGETS,
                "torque": {"peak_ideal": ss_i.get("peak_torque"), "peak_mujoco": ss_m.get("peak_torque"),
                           "rms_difference": steady["u_rms"]},
-               "settings": mj.info.get("mujoco", {})}
+               "settings": mj.info.get("mujoco", {}), "stance_slide": mj.info.get("stance_slide", {}),
+               "saturation": {"ideal": ideal.info.get("saturation"), "mujoco": mj.info.get("saturation")}}
     if poincare and mj.n_steps >= tail:
         say("Poincare eigenvalues (ideal: full-order map; MuJoCo: finite differences)")
         eig_i = ideal_poincare_eigs or ideal_poincare(gait)

@@ -441,7 +441,18 @@ def _md_closed_loop(m: dict) -> list[str]:
     rows.append(["joint RMS over s (q2, q3) [rad]", "", f"{ss['q_rms']:.1e}", ""])
     rows.append(["rate RMS over s [rad/s]", "", f"{ss['dq_rms']:.1e}", ""])
     rows.append(["stance slip per step [mm]", "0", f"{1e3 * ss['mujoco'].get('slip', float('nan')):.2f}", ""])
+    slide = c.get("stance_slide") or {}
+    if slide.get("tail"):
+        rows.append(["stance foot off the floor per step [ms]", "0", f"{1e3 * slide['airborne_per_step']:.2f}", ""])
+        need, have = slide.get("friction_needed"), slide.get("friction")
+        if need is not None and have is not None:
+            rows.append(["friction ratio: the gait needs / the floor gives", f"{need:.2f}", f"{have:.2f}",
+                         "short" if have < need else ""])
     L.append(_md_table(rows) + "\n")
+    for engine in ("ideal", "mujoco"):
+        if c["status"][engine] != "ok":
+            L.append(f"{'MuJoCo' if engine == 'mujoco' else 'Ideal'} status `{c['status'][engine]}`: "
+                     f"{c['messages'][engine]}\n")
     ps, pr = c["per_step"], c["phase_rms"]
     rows = [["step", "period", "step length", "dq1-", "|q- diff| [rad]", "|dq- diff| [rad/s]", "joint RMS [rad]"]]
     for k in range(len(ps["period"])):

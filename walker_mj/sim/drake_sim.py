@@ -25,6 +25,7 @@ import numpy as np
 
 from walker_mj.control.base import Controller
 from walker_mj.exceptions import SimulationError
+from walker_mj.sim.contact import LIFT
 from walker_mj.sim.drake_model import DrakeContact, DrakeWalker
 from walker_mj.sim.mujoco_model import step_length
 from walker_mj.sim.mujoco_sim import MujocoOptions
@@ -168,7 +169,7 @@ class _Loop:
         h = self.w.foot_bottom(swing)
         if self.w.r * (math.sin(q[0] + q[1]) - math.sin(q[0])) >= ARM_DISTANCE:
             under = min(0.0, self.w.foot_bottom(self.stance)) - h  # below the stance foot's floor level
-            if depth is not None and under > 0.0:  # a ground strike at the guard (the MuJoCo loop's rule)
+            if depth is not None and under > LIFT:  # a ground strike at the guard (the MuJoCo loop's rule)
                 self.status = "scuffed"
                 self.message = (f"step {len(self.steps)}: ground strike: swing foot {1e3 * under:.2f} mm under the "
                                 f"stance foot's floor level where its guard arms ({ARM_DISTANCE:g} m ahead) at "

@@ -46,6 +46,7 @@ from walker_mj.params import WalkerParams
 from walker_mj.sim.contact import (
     Feet,
     Rewinder,
+    LIFT,
     Touchdown,
     foot_normal_velocity,
     guard_passed,
@@ -77,8 +78,9 @@ class MujocoOptions:
         scuff_depth: The run is ``scuffed`` when the unarmed swing foot's lowest point is
             more than this below the stance foot's own (the floor as the loaded stance
             foot has pressed it, so a soft floor's sinking is not a scuff) [m], or when it is
-            below that level at all once it reaches the guard (a ground strike: the ideal
-            engine's rule; its collision would switch on inside the floor) (None: both off).
+            below that level by more than ``sim.contact.LIFT`` (10 um) once it reaches the guard
+            (a ground strike: the ideal engine's rule; its collision would switch on inside the
+            floor) (None: both off).
         fine_zone: Armed swing foot height below which physics steps are taken one by one [m].
         impulse_window: Time from first contact over which the touchdown foot's contact
             force is integrated into the recorded impulse [s].
@@ -262,7 +264,7 @@ class _Walk:
         self.past_arm = self.past_arm or guard_passed(self.r, q1, q2)
         depth = scuff_depth(self.feet, self.stance) if opt.scuff_depth is not None else -math.inf
         if self.past_arm:
-            if depth > 0.0:
+            if depth > LIFT:  # under the floor by more than contact chatter; at it (a start at touchdown): arm
                 self.stop("scuffed", f"step {len(self.steps)}: ground strike: swing foot {1e3 * depth:.2f} mm under "
                                      f"the stance foot's floor level where its guard arms ({ARM_DISTANCE:g} m ahead) "
                                      f"at t={t:.3f} s")

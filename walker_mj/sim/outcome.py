@@ -57,6 +57,13 @@ def exit_code(status: str) -> int:
     return 3 if completed(status) else 1
 
 
+def worst_exit_code(statuses) -> int:
+    """The exit code of a command that walked several runs: 1 if any ended early, else 3 if any is
+    not the designed walk, else 0."""
+    codes = {exit_code(s) for s in statuses}
+    return 1 if 1 in codes else (3 if 3 in codes else 0)
+
+
 def verdict_line(engine: str, status: str, n_done: int, n_steps: int, message: str) -> str:
     """The one stderr line of a walk that is not ``ok`` (the wording every command uses)."""
     if completed(status):
