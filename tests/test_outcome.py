@@ -223,3 +223,15 @@ def test_drake_foot_under_the_floor_at_the_guard_is_a_strike():
     q, _, _ = loop.seed()
     assert loop.arm(q, 0.0) and loop.status == "scuffed" and "ground strike" in loop.message, loop.message
     assert not loop.armed
+
+
+def test_render_of_a_walk_on_another_orbit_writes_the_video_and_exits_3(tmp_path):
+    """render of the heavy-torso file (ideal engine, 2 steps): the mp4 is written, one warning names other_orbit, exit 3."""
+    path = tmp_path / "heavy.json"
+    path.write_text(json.dumps(HEAVY.to_dict()))
+    out = tmp_path / "walk.mp4"
+    p = _cli(["render", "--gait", path, "--engine", "ideal", "--steps", 2, "--width", 64, "--height", 48, "--fps", 10,
+              "--out", out, "--quiet"], tmp_path)
+    assert p.returncode == 3, (p.returncode, p.stderr)
+    assert out.stat().st_size > 0 and "ended early" not in p.stderr
+    assert "walked all 2 steps, but not the designed walk: other_orbit" in p.stderr, p.stderr
