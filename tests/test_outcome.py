@@ -235,3 +235,20 @@ def test_render_of_a_walk_on_another_orbit_writes_the_video_and_exits_3(tmp_path
     assert p.returncode == 3, (p.returncode, p.stderr)
     assert out.stat().st_size > 0 and "ended early" not in p.stderr
     assert "walked all 2 steps, but not the designed walk: other_orbit" in p.stderr, p.stderr
+
+
+def test_compare_report_names_the_slide():
+    """compare's closed-loop section on a 0.30 floor for a gait needing 0.36: status, ms off the floor and both frictions."""
+    from walker_mj.compare.closed_loop import compare_closed_loop
+    from walker_mj.compare.report import _md_closed_loop
+    from walker_mj.sim.mujoco_settings import default_settings
+
+    gait = walker_mj.load_gait("speed-0.90")
+    cmp = compare_closed_loop(gait, 10, default_settings().replace(friction=0.3, cone="elliptic"), tail=5,
+                              poincare=False, grf=False)
+    c = cmp.metrics
+    assert c["status"]["mujoco"] == "slipping" and c["steps_walked"] == {"ideal": 10, "mujoco": 10}
+    text = "\n".join(_md_closed_loop({"closed_loop": c}))
+    slide = c["stance_slide"]
+    assert f"| {1e3 * slide['airborne_per_step']:.2f} |" in text and "| 0.36 | 0.30 | short |" in text, text
+    assert "MuJoCo status `slipping`" in text
