@@ -56,14 +56,15 @@ def load_gait(name_or_path: str | Path | Gait) -> Gait:
 def simulate(gait: str | Path | Gait = "default", engine: str = "ideal", steps: int = 10, settings: Any = None,
              gains=None, controller=None, progress: Callable[[str], None] | None = None,
              torque_limit: float | None = None):
-    """Walk a gait from its post-impact state in one engine; returns a :class:`~walker_mj.sim.records.RunResult`.
+    """Walk a gait from its post-impact state in one engine; returns a :class:`~walker_mj.sim.records.RunResult`
+    whose ``status`` means the same in every engine (:data:`walker_mj.sim.outcome.STATUSES`).
 
     Args:
         gait: A :class:`Gait`, a library name or a gait file (see :func:`load_gait`).
         engine: A registered engine (:mod:`walker_mj.engines`): ``"ideal"`` (rigid hybrid model),
             ``"mujoco"`` (MJCF with contacts), ``"drake"`` (the same robot in Drake, needs the
             ``[drake]`` extra) or one you registered.
-        steps: Number of steps (touchdowns).
+        steps: Number of steps (touchdowns), an int >= 1 (ValueError otherwise).
         settings: Engine settings: for ``mujoco`` anything :func:`mujoco_settings` takes (a
             preset name, a ``MujocoSettings``, a ``MujocoOptions`` or a mapping of their fields);
             for ``ideal`` a mapping of :func:`~walker_mj.sim.ideal.simulate_ideal`'s keywords
@@ -75,7 +76,9 @@ def simulate(gait: str | Path | Gait = "default", engine: str = "ideal", steps: 
             (MuJoCo: also the actuators' forcerange; None: MuJoCo's settings' limit, else none).
     """
     from walker_mj.control.gains import DEFAULT_GAINS
+    from walker_mj.sim.outcome import check_steps
 
+    steps = check_steps(steps)
     g = load_gait(gait)
     runner = engines.get(engine)
     gains = DEFAULT_GAINS if gains is None else gains

@@ -86,10 +86,12 @@ def contact_engine(make_plant: Callable, options: Callable | None = None) -> Cal
 
 def _run_ideal(gait, steps, *, settings=None, gains, controller=None, torque_limit=None, progress=None):
     from walker_mj.sim.ideal import simulate_ideal
+    from walker_mj.sim.outcome import OrbitReference
 
     ctrl = _controller(gait, gains, controller, torque_limit)
     q0, dq0 = gait.post_impact_state()
-    return simulate_ideal(gait.model(), ctrl, q0, dq0, steps, progress=progress, **dict(settings or {}))
+    kw = {"reference": OrbitReference.from_gait(gait)} | dict(settings or {})
+    return simulate_ideal(gait.model(), ctrl, q0, dq0, steps, progress=progress, **kw)
 
 
 def _run_mujoco(gait, steps, *, settings=None, gains, controller=None, torque_limit=None, progress=None):

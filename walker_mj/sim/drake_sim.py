@@ -125,6 +125,9 @@ class DrakePlant(plant.ContactPlant):
         w.step()
         return pre
 
+    def friction(self) -> float | None:
+        return self.walker.contact.friction
+
     def info(self) -> dict:
         return {"contact": self.walker.contact.to_dict()}
 

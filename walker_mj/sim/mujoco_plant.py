@@ -58,5 +58,8 @@ class MujocoPlant(ContactPlant):
     def warnings(self) -> list[str]:
         return mujoco_warnings(self.d)
 
+    def friction(self) -> float | None:
+        return self.walker.effective.get("contact", {}).get("friction")
+
     def info(self) -> dict:
         return {"mujoco": self.walker.effective}

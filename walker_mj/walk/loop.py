@@ -33,11 +33,12 @@ import math
 import numpy as np
 
 from walker_mj.exceptions import SimulationError
-from walker_mj.sim.contact import Touchdown, foot_normal_velocity, guard_passed, may_arm, scuff_depth
+from walker_mj.sim.contact import LIFT, Touchdown, foot_normal_velocity, guard_passed, may_arm, scuff_depth
 from walker_mj.sim.mujoco_model import seed_from_state, step_length  # pure planar geometry, no MuJoCo call
-from walker_mj.sim.records import RunResult, StepRecord
+from walker_mj.sim.outcome import Saturation, conclude
+from walker_mj.sim.records import ARM_DISTANCE, RunResult, StepRecord
 from walker_mj.walk.plant import ContactPlant
-from walker_mj.walk.rules import OrbitReference, WalkOptions, classify_orbit
+from walker_mj.walk.rules import OrbitReference, WalkOptions
 
 TRAJ_COLUMNS = 18
 """Columns of one trajectory sample: t, q (3), dq (3), u (2), stance, foot_x, foot_z, s, qpos (5)."""
@@ -121,6 +122,7 @@ class ContactWalk:
         self.u = (0.0, 0.0)
         self.ticks = 0
         self.t_switch, self.bounce_rec, self.stance_on = 0.0, None, True
+        self.saturation = Saturation(self.controller) if self.controller is not None else None
         q0, dq0 = np.asarray(q0, dtype=float), np.asarray(dq0, dtype=float)
         self.p.start(q0, dq0)
         self.t_last = self.p.time
@@ -195,18 +197,22 @@ class ContactWalk:
         return self.status != "ok"
 
     def _arm(self, q1: float, q2: float, t: float) -> None:
-        """Arm the swing foot's floor collision past ARM_DISTANCE (once above the floor or descending); scuffs before."""
+        """Arm the swing foot's floor collision past ARM_DISTANCE (once above the floor or descending); scuffs
+        before; a foot found under the stance foot's floor level when it reaches the guard is a ground strike."""
         swing, opt = 1 - self.stance, self.opt
         self.past_arm = self.past_arm or guard_passed(self.r, q1, q2)
+        depth = scuff_depth(self.feet, self.stance) if opt.scuff_depth is not None else -math.inf
         if self.past_arm:
-            if may_arm(self.feet, swing):
+            if depth > LIFT:  # under the floor by more than contact chatter; at it (a start at touchdown): arm
+                self.stop("scuffed", f"step {len(self.steps)}: ground strike: swing foot {1e3 * depth:.2f} mm under "
+                                     f"the stance foot's floor level where its guard arms ({ARM_DISTANCE:g} m ahead) "
+                                     f"at t={t:.3f} s")
+            elif may_arm(self.feet, swing):
                 self.armed = True
                 self.feet.enable(swing, True)
-        elif opt.scuff_depth is not None:
-            depth = scuff_depth(self.feet, self.stance)
-            if depth > opt.scuff_depth:
-                self.stop("scuffed", f"step {len(self.steps)}: swing foot {1e3 * depth:.1f} mm below the stance "
-                                     f"foot's floor level before the guard is armed at t={t:.3f} s")
+        elif opt.scuff_depth is not None and depth > opt.scuff_depth:
+            self.stop("scuffed", f"step {len(self.steps)}: swing foot {1e3 * depth:.1f} mm below the stance "
+                                 f"foot's floor level before the guard is armed at t={t:.3f} s")
 
     def control(self, s, motors=None) -> None:
         """Torques for this period (zero-order hold), peaks and the trajectory sample."""
@@ -304,6 +310,8 @@ class ContactWalk:
         x_switch = self.feet.rolling_x(td.leg)
         rec.impact_slip = x_switch - self.impact_x0
         self.steps.append(rec)
+        if self.saturation is not None:
+            self.saturation.step_done()
         if self.progress is not None:
             self.progress(f"step {rec.index}: t={rec.t_touchdown:.3f} s period {rec.period:.4f} s length "
                           f"{rec.step_length:.4f} m dq1- {rec.dq1_minus:.4f} rad/s impact "
@@ -331,12 +339,11 @@ class ContactWalk:
             self.stop("no_impact", f"only {len(self.steps)} of {self.n_steps} steps")
         if self.open_imp is not None:
             self.open_imp[1].impulse = self.open_imp[0].impulse.tolist()
-        orbit = classify_orbit(self.steps, reference, self.opt)
-        if self.status == "ok" and orbit["on_orbit"] is False:
-            self.stop("other_orbit", f"walked {len(self.steps)} steps, not on the designed orbit: {orbit['reason']}")
+        self.status, self.message, verdict = conclude(self.status, self.message, self.steps, reference, self.opt,
+                                                      self.saturation, friction=self.p.friction(), contact=True)
         traj = trajectory(self.samples) if self.opt.record_traj else {}
         info = {"timestep": self.dt, "control_dt": self.p.control_dt, "substeps": self.nsub, "ticks": self.ticks,
                 "sim_time": float(self.p.time), "options": dataclasses.asdict(self.opt), "warnings": warn,
-                "orbit": orbit, **self.p.info()}
+                **self.p.info(), **verdict}
         return RunResult(engine=self.p.engine, status=self.status, message=self.message, steps=self.steps,
                          traj=traj, info=info)

@@ -126,6 +126,10 @@ class ContactPlant(abc.ABC):
         """Names of the engine's warnings raised so far (a run with any is ``diverged``)."""
         return []
 
+    def friction(self) -> float | None:
+        """The foot-floor friction coefficient in force (for the slip verdict; None: unknown)."""
+        return None
+
     def info(self) -> dict:
         """What the engine used (JSON-ready), for ``RunResult.info``."""
         return {}
