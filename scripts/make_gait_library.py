@@ -199,6 +199,10 @@ def draw_gait_figures(fig_dir: Path) -> None:
     a2 = a.twinx()
     a2.plot(zd.t, zd.grf[:, 1], "C1", label="Fy")
     a2.set_ylabel("Fy [N]")
+    h1, l1 = a.get_legend_handles_labels()
+    h2, l2 = a2.get_legend_handles_labels()
+    a2.legend(h1 + h2, l1 + l2, fontsize=7, loc="lower center", bbox_to_anchor=(0.5, 1.12), ncol=2,
+              frameon=False)  # one legend for both axes, above the panel (off the data)
     a.set_title(f"|Fx/Fy| <= {np.max(np.abs(zd.grf[:, 0] / zd.grf[:, 1])):.3f}; impulse ratio "
                 f"{abs(zd.impulse[0] / zd.impulse[1]):.3f}", fontsize=9)
     fig.tight_layout()

@@ -110,16 +110,24 @@ def test_output_under_a_file_refused_before_work(argv, tmp_path):
 def _as_other_user(args: list[str], cwd: Path, preload: tuple[str, ...] = ()) -> subprocess.CompletedProcess:
     """Run the CLI as user 'nobody' (from root: import as root, then drop privileges) or as this user.
 
-    The interpreter lives under /root, which 'nobody' cannot read: the modules the command imports
-    lazily (``preload``) are imported before the privileges are dropped.
+    Neither the interpreter (under /root) nor the checkout (a clean clone under a 0700 folder, as CI
+    makes) need be readable by 'nobody': every module of the package (the commands import theirs
+    lazily) and ``preload`` are imported before the privileges are dropped.
     """
     if os.geteuid() != 0:
         return cli(args, cwd)
     modules = ", ".join(("locale", "walker_mj.cli.main", "walker_mj.util.jsonfile", "walker_mj.util.progress")
                         + preload)
     code = f"""
-        import os, sys
+        import importlib, os, pkgutil, sys
+        import walker_mj
+        for info in pkgutil.walk_packages(walker_mj.__path__, "walker_mj.", onerror=lambda name: None):
+            try:  # optional extras (drake, gymnasium) may be absent: their modules are then not needed
+                importlib.import_module(info.name)
+            except Exception:
+                pass
         import {modules}
+        walker_mj.cli.main.build_parser()
         os.setgid(65534); os.setuid(65534)
         sys.exit(walker_mj.cli.main.main({[str(a) for a in args]!r}))
     """

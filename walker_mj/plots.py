@@ -1,4 +1,5 @@
-"""Matplotlib figures (PNG, Agg backend): phase portraits and joint trajectories."""
+"""Matplotlib figures (PNG, Agg backend): phase portraits and joint trajectories, and the style
+every figure of the package shares (set here once: every figure module imports this one)."""
 
 from __future__ import annotations
 
@@ -14,6 +15,16 @@ from matplotlib.ticker import MaxNLocator  # noqa: E402
 
 from walker_mj.sim.records import RunResult  # noqa: E402
 from walker_mj.util.atomic import atomic_path  # noqa: E402
+
+matplotlib.rcParams["axes.formatter.useoffset"] = False  # ticks read 0.50885, never "+5.088e-1" and 0.00005
+
+
+def fit_title(text: str, fig, fontsize: float) -> str:
+    """``text`` wrapped onto lines that fit the width of ``fig`` at ``fontsize`` (points)."""
+    import textwrap
+
+    chars = int(fig.get_figwidth() * 72 / (0.6 * fontsize))  # an average glyph is ~0.6 em wide
+    return textwrap.fill(text, width=max(chars, 20))
 
 
 def save_figure(fig, path: str | Path, dpi: float | None = 110) -> Path:

@@ -72,7 +72,19 @@ def run(args: argparse.Namespace) -> int:
         print(f"{h['measure']:<56} {fmt(h['target']):>10} {fmt(val) if val is not None else '—':>10}  "
               f"{'yes' if h['met'] else 'no'}")
     st = metrics["closed_loop"]["status"]
-    return 0 if st["ideal"] == "ok" and st["mujoco"] == "ok" else 1
+    return verdict({k: (st[k], "") for k in ("ideal", "mujoco")}, out)
+
+
+def verdict(statuses: dict, out: Path) -> int:
+    """Exit code of a comparison: 0 when every engine's run is ``ok``; else 1 with one line on stderr
+    naming each run that is not (label -> (status, message))."""
+    bad = [f"{label} {status}" + (f" ({msg})" if msg else "") for label, (status, msg) in statuses.items()
+           if status != "ok"]
+    if not bad:
+        return 0
+    print(f"walker-mj: not every engine walked the designed orbit: {'; '.join(bad)} (the report in {out}/ "
+          f"has the figures)", file=sys.stderr)
+    return 1
 
 
 def parse_engines(text: str) -> tuple[str, ...]:
@@ -92,15 +104,34 @@ def run_engines(args: argparse.Namespace, gait, engines: tuple[str, ...], out: P
     from walker_mj.sim.drake_model import require_drake
 
     require_drake()
-    print(f"[compare] gait '{gait.name or args.gait}', engines {', '.join(engines)}, {args.steps} steps -> {out}/",
-          file=sys.stderr)
+    settings = settings_from_args(args)
+    note = (lambda s: None) if args.quiet else (lambda s: print(s, file=sys.stderr))
+    note(f"[compare] gait '{gait.name or args.gait}', engines {', '.join(engines)}, {args.steps} steps -> {out}/")
+    note(f"[compare] MuJoCo settings ({settings.name}): {settings.text()}")
     m = build_engines_report([gait], out, n_steps=args.steps, engines=engines,
-                             command=f"walker-mj compare --engines {args.engines} --steps {args.steps}",
-                             progress=lambda s: print(s, file=sys.stderr))
+                             command=command_line(args),
+                             progress=note, settings=settings)
     rows = next(iter(m["orbit"].values()))
-    print(f"{'engine':<16} {'status':<10} {'period err':>11} {'length err':>11} {'dq1- err':>10} {'wall [s]':>9}")
+    print_orbit_table(rows)
+    return verdict({LABELS[k]: (r["status"], r["message"]) for k, r in rows.items()}, out)
+
+
+def command_line(args: argparse.Namespace) -> str:
+    """The three-engine command as the report records it (the options that change its numbers)."""
+    parts = ["walker-mj compare", f"--gait {args.gait}", f"--engines {args.engines}", f"--steps {args.steps}"]
+    for flag, value in (("--torque-limit", args.torque_limit), ("--contact", args.contact),
+                        ("--settings", args.settings_file)):
+        if value is not None:
+            parts.append(f"{flag} {value:g}" if isinstance(value, float) else f"{flag} {value}")
+    return " ".join(parts)
+
+
+def print_orbit_table(rows: dict) -> None:
+    """Each engine's status and steady errors against the ideal run, as the report gives them
+    (a walk on another orbit keeps its numbers; "—" only where the report has none)."""
+    from walker_mj.compare.engines_report import LABELS, WALKED, _pct
+
+    print(f"{'engine':<16} {'status':<12} {'period err':>11} {'length err':>11} {'dq1- err':>10} {'wall [s]':>9}")
     for label, r in rows.items():
-        errs = [f"{100 * r['rel'][k]:+.2f} %" if r["status"] == "ok" else "—" for k in ("period", "step_length",
-                                                                                     "dq1_minus")]
-        print(f"{LABELS[label]:<16} {r['status']:<10} {errs[0]:>11} {errs[1]:>11} {errs[2]:>10} {r['wall_s']:>9.1f}")
-    return 0 if all(r["status"] == "ok" for r in rows.values()) else 1
+        errs = [_pct(r["rel"][k]) if r["status"] in WALKED else "—" for k in ("period", "step_length", "dq1_minus")]
+        print(f"{LABELS[label]:<16} {r['status']:<12} {errs[0]:>11} {errs[1]:>11} {errs[2]:>10} {r['wall_s']:>9.1f}")

@@ -83,8 +83,8 @@ def run(args: argparse.Namespace) -> int:
     m = res.gait.metrics
     b = settings.torque_basis
     print(f"[optimize] {'converged' if res.success else 'FAILED'} in {res.n_iter} iterations, "
-          f"{res.n_eval} evaluations, {res.seconds:.2f} s: cost {m[f'cost_{b}']:.2f} ({b} basis; motor "
-          f"{m['cost_motor']:.2f}, seed {m['cost_seed']:.2f}), speed {m['speed']:.3f} m/s, peak torque "
+          f"{res.n_eval} evaluations, {res.seconds:.2f} s: cost {m[f'cost_{b}']:.3f} ({b} basis; motor "
+          f"{m['cost_motor']:.3f}, seed {m['cost_seed']:.3f}), speed {m['speed']:.3f} m/s, peak torque "
           f"{m[f'max_torque_{b}']:.1f} N m ({b}; motor {m['max_torque_motor']:.1f}, seed {m['max_torque_seed']:.1f}), "
           f"delta2 {m['delta2']:.3f}", file=sys.stderr)
     if not res.success:

@@ -13,7 +13,7 @@ from pathlib import Path
 
 from walker_mj.cli.common import (add_gait_argument, add_torque_limit_argument, check_output, pos_float, pos_int,
                                   resolve_gait)
-from walker_mj.cli.mujoco_args import add_settings_args, settings_from_args
+from walker_mj.cli.mujoco_args import add_settings_args, refuse_unused_settings, settings_from_args
 from walker_mj.exceptions import RenderError
 
 ENGINES = ("mujoco", "ideal")
@@ -103,6 +103,8 @@ def run(args: argparse.Namespace) -> int:
     """Execute ``render``."""
     if args.engine not in ENGINES:
         raise RenderError(f"unknown engine '{args.engine}' (choose from {', '.join(ENGINES)})")
+    if args.engine != "mujoco":
+        refuse_unused_settings(args, f"a render of the {args.engine} engine")
     if args.fps > MAX_FPS:
         raise RenderError(f"--fps must be at most {MAX_FPS:g}, got {args.fps:g}")
     if not str(args.out).lower().endswith(".mp4"):

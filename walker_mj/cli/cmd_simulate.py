@@ -8,7 +8,7 @@ from pathlib import Path
 
 from walker_mj.cli.common import (add_gait_argument, add_torque_limit_argument, check_output, pos_float, pos_int,
                                   resolve_gait)
-from walker_mj.cli.mujoco_args import add_settings_args, settings_from_args
+from walker_mj.cli.mujoco_args import add_settings_args, refuse_unused_settings, settings_from_args
 
 ENGINES = ("ideal", "mujoco", "drake")
 
@@ -30,10 +30,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="write the run's per-step records to this JSON file (--json is the same option)")
     p.add_argument("--traj", default=None, metavar="FILE",
                    help="write the sampled trajectory to this .npz or .csv file (t, q, dq, u, stance, ...)")
-    p.add_argument("--plots", default=None,
-                   help="folder for the phase portrait and joint trajectory PNGs (default: the --out file's "
-                        "folder, else out/simulate)")
-    p.add_argument("--no-plots", action="store_true", help="do not write the PNGs")
+    p.add_argument("--plots", default=None, metavar="FOLDER",
+                   help="write the phase portrait and joint trajectory PNGs into FOLDER (default: no PNGs)")
+    p.add_argument("--no-plots", action="store_true", help="no PNGs (the default; kept for older scripts)")
     p.add_argument("--force", action="store_true", help="overwrite existing outputs")
     add_settings_args(p)
     p.add_argument("--quiet", action="store_true", help="no progress on stderr (errors are still reported)")
@@ -101,13 +100,17 @@ def run(args: argparse.Namespace) -> int:
 
     if args.engine not in ENGINES:
         raise WalkerError(f"unknown engine '{args.engine}' (choose from {', '.join(ENGINES)})")
+    if args.engine != "mujoco":
+        refuse_unused_settings(args, f"the {args.engine} engine")
     check_output(args.json_out, args.force)
     if args.traj:
         from walker_mj.sim.export import check_format
 
         check_format(args.traj)
         check_output(args.traj, args.force)
-    plot_paths = [] if args.no_plots else plot_targets(args)
+    if args.plots and args.no_plots:
+        raise WalkerError("--plots and --no-plots contradict each other: give one")
+    plot_paths = plot_targets(args) if args.plots else []
     for path in plot_paths:
         check_output(path, args.force)
     gait = resolve_gait(args.gait)
@@ -148,16 +151,8 @@ def run(args: argparse.Namespace) -> int:
 
 
 def plot_targets(args: argparse.Namespace) -> list[Path]:
-    """The two PNG paths: ``<folder>/<stem>_phase.png`` and ``<folder>/<stem>_joints.png``.
-
-    The folder is ``--plots``, else the ``--out`` file's folder, else ``out/simulate``; the
-    stem is the JSON file's stem, else the engine's name.
-    """
-    if args.plots:
-        folder = Path(args.plots)
-    elif args.json_out:
-        folder = Path(args.json_out).parent
-    else:
-        folder = Path("out") / "simulate"
+    """The two PNG paths asked for with ``--plots FOLDER``: ``FOLDER/<stem>_phase.png`` and
+    ``FOLDER/<stem>_joints.png``; the stem is the ``--out`` file's stem, else the engine's name."""
+    folder = Path(args.plots)
     stem = Path(args.json_out).stem if args.json_out else args.engine
     return [folder / f"{stem}_phase.png", folder / f"{stem}_joints.png"]

@@ -14,7 +14,7 @@ import sys
 import time
 
 from walker_mj.cli.common import add_gait_argument, check_output, parse_int, pos_float, pos_int, resolve_gait
-from walker_mj.cli.mujoco_args import add_settings_args, settings_from_args, settings_given
+from walker_mj.cli.mujoco_args import add_settings_args, refuse_unused_settings, settings_from_args
 
 KINDS = ("push", "slope", "mismatch", "noise", "torque_limit", "basin")
 
@@ -72,11 +72,9 @@ def run(args: argparse.Namespace) -> int:
                                                                        f"sweep_{args.kind}.png")
     for name in names:
         check_output(out / name, args.force)
+    if args.kind == "basin":
+        refuse_unused_settings(args, "'sweep basin' (at the MJCF's own settings)")
     settings = settings_from_args(args)
-    if args.kind == "basin" and settings_given(args):
-        from walker_mj.exceptions import WalkerError
-
-        raise WalkerError("the MuJoCo settings flags apply to the MuJoCo sweeps; 'sweep basin' uses the MJCF's")
     gait = resolve_gait(args.gait)
     jobs = args.jobs or default_jobs()
     t0 = time.perf_counter()

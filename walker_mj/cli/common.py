@@ -7,7 +7,7 @@ from pathlib import Path
 
 from walker_mj.exceptions import GaitError
 from walker_mj.gait.gaitfile import Gait
-from walker_mj.util.atomic import check_writable
+from walker_mj.util.atomic import check_writable, claim_output
 
 
 def parse_int(text: str) -> int:
@@ -67,9 +67,11 @@ def resolve_gait(spec: str) -> Gait:
 def check_output(path: str | Path | None, force: bool) -> None:
     """Before any work starts: refuse an output path no write could succeed on (a folder, a parent
     that is a file, a read-only folder) and, unless --force, an existing file (the path is then
-    reserved: the final write will not replace a file that appears meanwhile)."""
+    reserved: the final write will not replace a file that appears meanwhile); an output named twice
+    by one command (or one inside another) is refused too."""
     if path is not None:
         check_writable(path, force)
+        claim_output(path)
 
 
 def print_json(obj) -> None:

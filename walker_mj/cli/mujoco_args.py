@@ -87,7 +87,28 @@ def settings_from_args(args: argparse.Namespace):
     return st.replace(**changes)
 
 
+def given_flags(args: argparse.Namespace) -> list[str]:
+    """The MuJoCo settings flags given on the command line, as spelt there."""
+    named = [("--contact", getattr(args, "contact", None)), ("--settings", getattr(args, "settings_file", None))]
+    named += [(flag, getattr(args, f"mj_{f}", None)) for f, flag, *_ in FLAGS]
+    return [flag for flag, value in named if value is not None]
+
+
 def settings_given(args: argparse.Namespace) -> bool:
     """Whether any MuJoCo settings flag was given."""
-    return bool(getattr(args, "contact", None) or getattr(args, "settings_file", None)
-                or any(getattr(args, f"mj_{f}", None) is not None for f, *_ in FLAGS))
+    return bool(given_flags(args))
+
+
+def refuse_unused_settings(args: argparse.Namespace, run: str) -> None:
+    """Refuse MuJoCo settings flags on a run that uses no MuJoCo setting (``run`` names it, e.g.
+    "the ideal engine"): one line naming the flags, before any work.
+
+    Raises:
+        WalkerError: a MuJoCo settings flag was given.
+    """
+    from walker_mj.exceptions import WalkerError
+
+    flags = given_flags(args)
+    if flags:
+        raise WalkerError(f"{', '.join(flags)}: MuJoCo settings, but {run} uses none of them "
+                          f"(drop {'it' if len(flags) == 1 else 'them'}, or run the MuJoCo engine)")

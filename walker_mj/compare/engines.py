@@ -36,10 +36,11 @@ from walker_mj.sim.drake_model import DrakeContact, DrakeWalker
 ORBIT_KEYS = ("period", "step_length", "dq1_minus")
 
 
-def drake_settings(gait) -> dict[str, DrakeContact]:
-    """The two Drake settings of the comparison for a gait: ``mapped`` and ``defaults``."""
-    return {"mapped": DrakeContact.from_mujoco(gait.params, gait.q_minus),
-            "defaults": DrakeContact.defaults(gait.params)}
+def drake_settings(gait, settings=None) -> dict[str, DrakeContact]:
+    """The two Drake settings of the comparison for a gait: ``mapped`` and ``defaults`` (both from
+    the MuJoCo ``settings``' contact, default: the MJCF's)."""
+    return {"mapped": DrakeContact.from_mujoco(gait.params, gait.q_minus, settings=settings),
+            "defaults": DrakeContact.defaults(gait.params, settings)}
 
 
 def drake_mass_matrix_error(params: WalkerParams | None = None, n: int = 20, seed: int = 0) -> dict:
@@ -133,9 +134,9 @@ def drake_impact(gait, contact: DrakeContact, window: float = 0.02, settle_force
             "trace": {"t": trace_t, "force": trace_f}, "settings": contact.to_dict()}
 
 
-def mujoco_impact(gait) -> dict:
-    """MuJoCo's isolated impact at the MJCF's settings, in :func:`drake_impact`'s keys."""
-    r = gait_impact(gait)
+def mujoco_impact(gait, settings=None) -> dict:
+    """MuJoCo's isolated impact at ``settings`` (default: the MJCF's), in :func:`drake_impact`'s keys."""
+    r = gait_impact(gait, settings)
     tr = r.trace
     t = np.asarray(tr["t"]) - tr["t_first"]
     keep = t >= 0.0
@@ -154,8 +155,11 @@ def _timed(fn):
 
 
 def orbit_row(gait, n_steps: int = 30, engines=("ideal", "mujoco", "drake"), tail: int = 10,
-              progress=None) -> dict:
+              progress=None, settings=None) -> dict:
     """Closed-loop runs of one gait in each engine (and both Drake settings), timed.
+
+    ``settings``: MuJoCo's settings (default: the MJCF's); the Drake settings are mapped from
+    their contact, and their ``torque_limit`` saturates the motors in every engine.
 
     Returns:
         dict engine label -> {``status``, ``message``, ``n_steps``, ``wall_s``, ``steady``
@@ -166,13 +170,14 @@ def orbit_row(gait, n_steps: int = 30, engines=("ideal", "mujoco", "drake"), tai
     from walker_mj.control.hzd import HZDController
     from walker_mj.sim.drake_sim import run_drake
 
-    jobs = {"ideal": lambda: run_ideal_gait(gait, n_steps)}
+    limit = settings.torque_limit if settings is not None else None
+    jobs = {"ideal": lambda: run_ideal_gait(gait, n_steps, torque_limit=limit)}
     if "mujoco" in engines:
-        jobs["mujoco"] = lambda: run_mujoco_gait(gait, n_steps)
+        jobs["mujoco"] = lambda: run_mujoco_gait(gait, n_steps, settings)
     if "drake" in engines:
-        for label, c in drake_settings(gait).items():
+        for label, c in drake_settings(gait, settings).items():
             def job(c=c):
-                ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc, kp=KP, kd=KD)
+                ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc, kp=KP, kd=KD, torque_limit=limit)
                 return run_drake(DrakeWalker(gait.params, c), ctrl, *gait.post_impact_state(), n_steps,
                                  reference=OrbitReference.from_gait(gait))
             jobs[f"drake_{label}"] = job
@@ -195,7 +200,7 @@ def orbit_row(gait, n_steps: int = 30, engines=("ideal", "mujoco", "drake"), tai
     return out
 
 
-def drake_impact_convergence(gait, time_steps=(2e-4, 1e-4, 5e-5, 2e-5)) -> list[dict]:
+def drake_impact_convergence(gait, time_steps=(2e-4, 1e-4, 5e-5, 2e-5), settings=None) -> list[dict]:
     """The mapped Drake impact at shrinking time steps (same K and tau): what is discretisation.
 
     Returns:
@@ -204,7 +209,7 @@ def drake_impact_convergence(gait, time_steps=(2e-4, 1e-4, 5e-5, 2e-5)) -> list[
     """
     import dataclasses
 
-    base = drake_settings(gait)["mapped"]
+    base = drake_settings(gait, settings)["mapped"]
     out = []
     for dt in time_steps:
         r = drake_impact(gait, dataclasses.replace(base, time_step=float(dt), label=f"mapped, dt={dt:g}"))
@@ -253,7 +258,7 @@ def slip_to_touchdown(run, r: float, rho: float, tail: int = 10) -> float:
     return float(np.mean(vals[-tail:])) if vals else math.nan
 
 
-def foot_radius_study(gait, radius: float = 2.5e-4, n_steps: int = 20, tail: int = 10) -> dict:
+def foot_radius_study(gait, radius: float = 2.5e-4, n_steps: int = 20, tail: int = 10, settings=None) -> dict:
     """Steady period error of MuJoCo and Drake (mapped) with the MJCF's foot sphere and a smaller one.
 
     The 1 mm sphere rolls (a curved foot); if a residual shrinks with the radius in both
@@ -268,12 +273,13 @@ def foot_radius_study(gait, radius: float = 2.5e-4, n_steps: int = 20, tail: int
     from walker_mj.control.hzd import HZDController
     from walker_mj.sim.drake_sim import run_drake
 
-    ref = steady_state(run_ideal_gait(gait, n_steps), tail)["period"]
-    base = drake_settings(gait)["mapped"]
+    st = settings if settings is not None else default_settings()
+    ref = steady_state(run_ideal_gait(gait, n_steps, torque_limit=st.torque_limit), tail)["period"]
+    base = drake_settings(gait, settings)["mapped"]
     out = {}
     for rad in (base.foot_radius, float(radius)):
-        mj = run_mujoco_gait(gait, n_steps, default_settings().replace(foot_radius=rad), record_traj=False)
-        ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc, kp=KP, kd=KD)
+        mj = run_mujoco_gait(gait, n_steps, st.replace(foot_radius=rad), record_traj=False)
+        ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc, kp=KP, kd=KD, torque_limit=st.torque_limit)
         dk = run_drake(DrakeWalker(gait.params, dataclasses.replace(base, foot_radius=rad)), ctrl,
                        *gait.post_impact_state(), n_steps)
         out[rad] = {name: (steady_state(run, tail)["period"] - ref) / ref if run.status in ("ok", "other_orbit") else math.nan

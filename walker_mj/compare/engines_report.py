@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import platform
+import re
 import sys
 from pathlib import Path
 
@@ -19,15 +20,16 @@ import numpy as np
 from walker_mj.compare import engines as E
 from matplotlib.ticker import MaxNLocator
 
-from walker_mj.plots import plt, save_figure
-from walker_mj.util.atomic import atomic_write_json, atomic_write_text
+from walker_mj.plots import fit_title, plt, save_figure
+from walker_mj.util.atomic import atomic_write_json, atomic_write_text, staged_folder
+from walker_mj.sim.mujoco_settings import SHIPPED
 from walker_mj.util.machine import cpu_model
 
 WALKED = ("ok", "other_orbit")
 """Statuses of a run that walked every step (its figures are shown; the status column says which)."""
 
 DPI = 80
-LABELS = {"ideal": "ideal", "mujoco": "MuJoCo (MJCF)", "drake_mapped": "Drake mapped",
+LABELS = {"ideal": "ideal", "mujoco": "MuJoCo", "drake_mapped": "Drake mapped",
           "drake_defaults": "Drake defaults"}
 COLORS = {"ideal": "k", "mujoco": "C0", "drake_mapped": "C1", "drake_defaults": "C2"}
 
@@ -55,8 +57,18 @@ def _gait_name(gait) -> str:
     return gait.name or "gait"
 
 
+def steps_figure(m: dict) -> str:
+    """File name of the per-step figure of the report's first gait: ``steps_<gait>.png``."""
+    return f"steps_{re.sub(r'[^A-Za-z0-9._-]+', '_', next(iter(m['orbit'])))}.png"
+
+
+def mujoco_label(m: dict) -> str:
+    """The MuJoCo engine's label in this report: its settings' name."""
+    return f"MuJoCo ({m['mujoco_settings'].get('name') or SHIPPED})"
+
+
 # ---------------------------------------------------------------------- figures
-def fig_impact(impacts: dict, conv: list, path: Path, weight: float, note: str = "") -> Path:
+def fig_impact(impacts: dict, conv: list, path: Path, weight: float, note: str = "", gait: str = "gait") -> Path:
     """Impacting foot's normal force after the first contact, each engine; Drake's time-step convergence."""
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(10.5, 4.6))
     for label, imp in impacts.items():
@@ -68,7 +80,7 @@ def fig_impact(impacts: dict, conv: list, path: Path, weight: float, note: str =
     ax.set_ylim(50, None)
     ax.set_xlabel("time from first contact [ms]")
     ax.set_ylabel("normal force [N]")
-    ax.set_title("Isolated impact, default gait")
+    ax.set_title(f"Isolated impact, {gait} gait")
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2)
     dts = [1e3 * c["time_step"] for c in conv]
@@ -77,7 +89,7 @@ def fig_impact(impacts: dict, conv: list, path: Path, weight: float, note: str =
                 label="Drake mapped: vs passive ref")
     mj = impacts.get("mujoco")
     if mj is not None:
-        bx.axhline(100 * mj["velocity_error"], color="C0", lw=1, label="MuJoCo at 0.2 ms: dq+ error")
+        bx.axhline(100 * mj["velocity_error"], color="C0", lw=1, label="MuJoCo: dq+ error")
         bx.axhline(100 * mj["velocity_error_passive_ref"], color="C0", ls="--", lw=1, label="MuJoCo: vs passive ref")
     bx.set_xticks(dts, [f"{d:g}" for d in dts])
     bx.minorticks_off()
@@ -87,7 +99,7 @@ def fig_impact(impacts: dict, conv: list, path: Path, weight: float, note: str =
     bx.set_title("Drake's impact against its time step")
     bx.grid(alpha=0.3)
     bx.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2)
-    fig.suptitle(note, fontsize=8)
+    fig.suptitle(fit_title(note, fig, 8), fontsize=8)
     fig.tight_layout()
     return save_figure(fig, path, dpi=DPI)
 
@@ -111,7 +123,7 @@ def fig_orbit(orbits: dict, path: Path, note: str = "") -> Path:
         ax.grid(alpha=0.3, axis="y")
     handles, names = axes[0].get_legend_handles_labels()
     fig.legend(handles, names, loc="lower center", ncol=len(labels), fontsize=8)
-    fig.suptitle(note, fontsize=8)
+    fig.suptitle(fit_title(note, fig, 8), fontsize=8)
     fig.tight_layout(rect=(0, 0.08, 1, 1))
     return save_figure(fig, path, dpi=DPI)
 
@@ -128,7 +140,7 @@ def fig_steps(row: dict, path: Path, title: str) -> Path:
         ax.grid(alpha=0.3)
     axes[-1].set_xlabel("step")
     axes[-1].xaxis.set_major_locator(MaxNLocator(integer=True))
-    axes[0].set_title(title, fontsize=8)
+    axes[0].set_title(fit_title(title, fig, 8), fontsize=8)
     handles, names = axes[0].get_legend_handles_labels()
     fig.legend(handles, names, loc="lower center", ncol=4, fontsize=8)
     fig.tight_layout(rect=(0, 0.05, 1, 1))
@@ -141,18 +153,20 @@ def write_figures(m: dict, out: Path) -> list[Path]:
     g0 = next(iter(m["orbit"]))
     p = m["params"]
     note = settings_line(m)
-    return [fig_impact(m["impact"][g0], m["impact_convergence"], figs / "impact.png", p["m_total"] * p["g"], note),
+    return [fig_impact(m["impact"][g0], m["impact_convergence"], figs / "impact.png", p["m_total"] * p["g"], note,
+                       gait=g0),
             fig_orbit(m["orbit"], figs / "orbit_errors.png",
                       f"{m['n_steps']} steps, mean of the last 10, HZD at 1 kHz. {note}"),
-            fig_steps(m["orbit"][g0], figs / "steps_default.png", f"{g0} gait. {note}")]
+            fig_steps(m["orbit"][g0], figs / steps_figure(m), f"{g0} gait. {note}")]
 
 
 def settings_line(m: dict) -> str:
     """One line naming the settings every figure holds at."""
     mj = m["mujoco_settings"]
-    return (f"MuJoCo: MJCF ({1e3 * mj['timestep']:g} ms, solref {'/'.join(f'{x:g}' for x in mj['solref'])}); "
+    tl = "" if mj.get("torque_limit") is None else f"; motor limit {mj['torque_limit']:g} N m"
+    return (f"{mujoco_label(m)}: {1e3 * mj['timestep']:g} ms, solref {'/'.join(f'{x:g}' for x in mj['solref'])}; "
             f"Drake mapped: SAP {1e3 * mj['timestep']:g} ms, K and tau from solref; Drake defaults: lagged 1 ms; "
-            f"foot sphere {1e3 * mj['foot_radius']:g} mm, friction {mj['friction']:g}")
+            f"foot sphere {1e3 * mj['foot_radius']:g} mm, friction {mj['friction']:g}{tl}")
 
 
 # ---------------------------------------------------------------------- markdown
@@ -174,7 +188,7 @@ def settings_section(m: dict) -> list[str]:
     """The settings every number below holds at."""
     mj = m["mujoco_settings"]
     rows = [["engine", "time step", "contact law", "stiffness K (static, measured)", "dissipation", "friction"]]
-    rows.append(["MuJoCo (MJCF)", f"{1e3 * mj['timestep']:g} ms, {mj['integrator']}",
+    rows.append([mujoco_label(m), f"{1e3 * mj['timestep']:g} ms, {mj['integrator']}",
                  f"soft constraint, {mj['cone']} cone, noslip {mj['noslip_iterations']}",
                  f"solref {'/'.join(f'{x:g}' for x in mj['solref'])}, solimp "
                  f"{'/'.join(f'{x:g}' for x in mj['solimp'][:3])}", "(in solref)", f"{mj['friction']:g}"])
@@ -229,7 +243,8 @@ def impact_section(m: dict) -> list[str]:
             "new stance leg's coordinates; 'vs passive ref': against the ideal dq+ followed by the transient's "
             "duration of zero-torque single support (removes gravity acting during a finite impact). The impulse is "
             "the impacting foot's, integrated over the transient (it carries the weight meanwhile).\n",
-            _table(rows), "\nDrake mapped at smaller time steps (same K and tau), default gait:\n", _table(conv),
+            _table(rows), f"\nDrake mapped at smaller time steps (same K and tau), {next(iter(m['orbit']))} gait:\n",
+            _table(conv),
             "\n![impact](figures/impact.png)\n"]
 
 
@@ -259,7 +274,8 @@ def orbit_section(m: dict) -> list[str]:
             f"foot's rolling-corrected contact point from the stance "
             f"switch to the next first contact, from each run's 1 kHz trajectory (the same measure for both compliant "
             f"engines). Statuses are the engines' own.\n", _table(rows),
-            "\n![orbit errors](figures/orbit_errors.png)\n\n![steps, default gait](figures/steps_default.png)\n",
+            f"\n![orbit errors](figures/orbit_errors.png)\n\n![steps, {next(iter(m['orbit']))} gait]"
+            f"(figures/{steps_figure(m)})\n",
             f"Wall time of the {m['n_steps']}-step runs above, measured in this one run ({m['machine']}):\n",
             _table(ratio)]
 
@@ -276,12 +292,12 @@ def write_markdown(m: dict, out: Path, discussion: str) -> Path:
 
 
 # ---------------------------------------------------------------------- the whole report
-def _impacts(gait, engines) -> dict:
+def _impacts(gait, engines, settings) -> dict:
     out = {}
     if "mujoco" in engines:
-        out["mujoco"] = E.mujoco_impact(gait)
+        out["mujoco"] = E.mujoco_impact(gait, settings)
     if "drake" in engines:
-        for label, c in E.drake_settings(gait).items():
+        for label, c in E.drake_settings(gait, settings).items():
             out[f"drake_{label}"] = E.drake_impact(gait, c)
     return out
 
@@ -295,7 +311,7 @@ def _wall_ratio(row: dict) -> dict:
 
 def build_engines_report(gaits, out: str | Path, n_steps: int = 30, engines=("ideal", "mujoco", "drake"),
                          command: str = "walker-mj compare --engines ideal,mujoco,drake", radius_steps: int = 20,
-                         progress=None) -> dict:
+                         progress=None, settings=None) -> dict:
     """Run the three-engine comparison for ``gaits`` and write ``out/report.md``, figures, ``metrics.json``.
 
     Args:
@@ -306,6 +322,8 @@ def build_engines_report(gaits, out: str | Path, n_steps: int = 30, engines=("id
         command: The command line recorded in the report.
         radius_steps: Steps per run of the foot-radius attribution (first gait).
         progress: Optional callable(str) for progress lines.
+        settings: MuJoCo's :class:`~walker_mj.sim.mujoco_settings.MujocoSettings` (default: the MJCF's);
+            Drake's are mapped from their contact, their ``torque_limit`` holds in every engine.
 
     Returns:
         The metrics dict (also written to ``metrics.json``).
@@ -318,36 +336,38 @@ def build_engines_report(gaits, out: str | Path, n_steps: int = 30, engines=("id
     from walker_mj.sim.mujoco_settings import MujocoSettings
 
     say = progress or (lambda msg: None)
+    settings = settings if settings is not None else MujocoSettings.from_mjcf()
     out = Path(out)
     g0 = gaits[0]
     m: dict = {"command": command, "n_steps": n_steps, "engines": list(engines),
                "machine": f"{platform.machine()}, {cpu_model()}",
                "versions": {"mujoco": mujoco.__version__, "drake": importlib.metadata.version("drake")},
                "params": g0.params.to_dict() | {"m_total": g0.params.m_total},
-               "mujoco_settings": MujocoSettings.from_mjcf().to_dict(), "drake_settings": {}, "impact": {}, "orbit": {},
-               "wall_ratio": {}}
+               "mujoco_settings": settings.to_dict(), "torque_limit": settings.torque_limit, "drake_settings": {},
+               "impact": {}, "orbit": {}, "wall_ratio": {}}
     say("[engines] mass matrices")
     m["mass_matrix"] = {"drake": E.drake_mass_matrix_error(g0.params), "mujoco": dynamics.mass_matrix_error(g0.params)}
     rows = {}
     for gait in gaits:
         name = _gait_name(gait)
         m["drake_settings"][name] = {k: c.to_dict() | {"static_stiffness": E.static_stiffness(c, gait.params)}
-                                     for k, c in E.drake_settings(gait).items()}
+                                     for k, c in E.drake_settings(gait, settings).items()}
         say(f"[engines] {name}: isolated impacts")
-        m["impact"][name] = _impacts(gait, engines)
-        rows[name] = E.orbit_row(gait, n_steps, engines, progress=say)
+        m["impact"][name] = _impacts(gait, engines, settings)
+        rows[name] = E.orbit_row(gait, n_steps, engines, progress=say, settings=settings)
         m["orbit"][name] = rows[name]
         m["wall_ratio"][name] = _wall_ratio(rows[name])
     say("[engines] Drake impact against its time step")
-    m["impact_convergence"] = E.drake_impact_convergence(g0)
+    m["impact_convergence"] = E.drake_impact_convergence(g0, settings=settings)
     if "mujoco" in engines and "drake" in engines:
         say("[engines] foot-radius attribution (MuJoCo and Drake mapped)")
         m["foot_radius_steps"] = radius_steps
-        m["foot_radius_study"] = E.foot_radius_study(g0, n_steps=radius_steps)
+        m["foot_radius_study"] = E.foot_radius_study(g0, n_steps=radius_steps, settings=settings)
     m = _clean(m)
-    atomic_write_json(out / "metrics.json", m)
-    write_figures(m, out)
-    write_markdown(m, out, discussion(m))
+    with staged_folder(out) as stage:  # the report is published whole, or not at all
+        atomic_write_json(stage / "metrics.json", m)
+        write_figures(m, stage)
+        write_markdown(m, stage, discussion(m))
     say(f"[engines] wrote {out}/report.md, metrics.json, figures/")
     return m
 

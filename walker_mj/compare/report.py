@@ -23,7 +23,7 @@ import numpy as np  # noqa: E402
 from walker_mj.model.actuation import to_motor  # noqa: E402
 from walker_mj.plots import plot_phase, save_figure, stance_segments, step_series  # noqa: E402
 from walker_mj.util.machine import cpu_model  # noqa: E402
-from walker_mj.util.atomic import atomic_write_json, atomic_write_text  # noqa: E402
+from walker_mj.util.atomic import atomic_write_json, atomic_write_text, staged_folder  # noqa: E402
 
 FIGURES = ("phase_portrait.png", "joints_vs_phase.png", "step_series.png", "impact.png", "torques_grf.png",
            "poincare.png", "contact_study.png")
@@ -642,13 +642,14 @@ def build_report(gait, out: str | Path, n_steps: int = 40, settings=None, contac
     metrics["headline"] = headline(metrics)
     metrics["wall_time"] = time.perf_counter() - t0
     say("[compare] figures")
-    _figures(cmp, imp, study, gait, out / "figures")
     metrics = _clean(metrics)
-    atomic_write_json(out / "metrics.json", metrics)
-    atomic_write_json(out / "mujoco_run.json", _clean(mj_run.to_dict()))
-    if study is not None:  # reusable: walker-mj compare --study-json out/contact_study.json
-        atomic_write_json(out / "contact_study.json", _clean(study))
-    write_markdown(metrics, out, study is not None)
+    with staged_folder(out) as stage:  # the report is published whole, or not at all
+        _figures(cmp, imp, study, gait, stage / "figures")
+        atomic_write_json(stage / "metrics.json", metrics)
+        atomic_write_json(stage / "mujoco_run.json", _clean(mj_run.to_dict()))
+        if study is not None:  # reusable: walker-mj compare --study-json out/contact_study.json
+            atomic_write_json(stage / "contact_study.json", _clean(study))
+        write_markdown(metrics, stage, study is not None)
     say(f"[compare] wrote {out}/report.md, metrics.json, mujoco_run.json, figures/")
     return metrics
 

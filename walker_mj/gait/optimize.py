@@ -339,6 +339,9 @@ def optimize_gait(params: WalkerParams | None = None, settings: DesignSettings |
             if res2.success or not res.success:
                 res = res2
     res.seconds = time.perf_counter() - t0
+    if progress is not None:
+        st = res_settings(settings)
+        progress(result_line(res.gait.metrics, st.torque_basis, st.grid))
     return res
 
 
@@ -387,6 +390,13 @@ def _optimize_once(params: WalkerParams | None, settings: DesignSettings | None,
     msg = str(res.message) + ("" if not bad else f"; violated: {', '.join(bad)}")
     return OptimizeResult(gait=gait, x=x, success=ok, message=msg, n_iter=int(res.nit),
                           n_eval=prob.n_eval, seconds=time.perf_counter() - t0)
+
+
+def result_line(m: dict, basis: str, grid: int) -> str:
+    """The log's last line: the designed gait's cost as its file states it (the figure and rounding
+    the command's summary repeats); the iterations before it are on the coarser design grid."""
+    return (f"result    cost {m[f'cost_{basis}']:10.3f}  ({basis} basis, on the {METRICS_GRID}-point metrics grid; "
+            f"the iterations' cost is on the {grid}-point design grid)")
 
 
 def _simpson(n: int) -> np.ndarray:

@@ -29,7 +29,7 @@ import numpy as np
 from walker_mj.exceptions import WalkerError
 from walker_mj.gait.gaitfile import Gait
 from walker_mj.robust.runner import run_tasks
-from walker_mj.util.atomic import atomic_write_json, check_writable
+from walker_mj.util.atomic import atomic_write_json, check_writable, staged_folder
 
 ENGINES = ("ideal", "mujoco")
 
@@ -245,8 +245,9 @@ def run_basin(gait: Gait, spec: BasinSpec | None = None, jobs: int = 1, executor
            "spec": dataclasses.asdict(spec), "reference_orbit": refs, "summary": summary,
            "n_runs": len(runs), "runs": runs}
     if paths:
-        atomic_write_json(paths[0], doc, force=True)
-        plot_basin(doc, paths[1])
+        with staged_folder(paths[0].parent, force) as stage:  # both files, or neither
+            atomic_write_json(stage / paths[0].name, doc)
+            plot_basin(doc, stage / paths[1].name)
     if stream == "stdout":
         stream = sys.stdout
     if stream is not None:

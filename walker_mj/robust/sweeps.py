@@ -61,7 +61,7 @@ from walker_mj.exceptions import SimulationError, WalkerError
 from walker_mj.gait.gaitfile import Gait
 from walker_mj.params import WalkerParams
 from walker_mj.robust.runner import run_tasks, task_seeds
-from walker_mj.util.atomic import atomic_write_json, check_writable
+from walker_mj.util.atomic import atomic_write_json, check_writable, staged_folder
 
 KINDS = ("push", "slope", "mismatch", "noise", "torque_limit")
 """The MuJoCo sweeps (the ideal/MuJoCo basin lives in :mod:`walker_mj.robust.basin`)."""
@@ -702,9 +702,10 @@ def run_sweep(kind: str, gait: Gait, spec: SweepSpec | None = None, jobs: int = 
                                   "unit": "N m (each hip motor)"},
            "summary": summary, "n_runs": len(runs), "runs": runs}
     if paths:
-        atomic_write_json(paths[0], doc, force=True)
         note = "" if kind == "torque_limit" else f", motor limit {limit:.1f} N m ({limit / peak:.2f}x design peak)"
-        plot_sweep(kind, runs, paths[1], note=note)
+        with staged_folder(paths[0].parent, force) as stage:  # both files, or neither
+            atomic_write_json(stage / paths[0].name, doc)
+            plot_sweep(kind, runs, stage / paths[1].name, note=note)
     if stream == "stdout":
         stream = sys.stdout
     if stream is not None:

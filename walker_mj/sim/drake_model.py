@@ -68,14 +68,15 @@ def require_drake():
     return pd
 
 
-def mujoco_contact(params: WalkerParams | None = None) -> dict:
-    """The MJCF's foot contact settings, read through :mod:`walker_mj.sim.mujoco_model`.
+def mujoco_contact(params: WalkerParams | None = None, settings=None) -> dict:
+    """The MJCF's foot contact settings (or those of ``settings``, a
+    :class:`~walker_mj.sim.mujoco_settings.MujocoSettings`), read through :mod:`walker_mj.sim.mujoco_model`.
 
     Returns:
         dict with ``solref`` (2,), ``solimp`` (5,), ``friction`` (sliding coefficient),
         ``timestep`` [s], ``foot_radius`` [m].
     """
-    w = mm.MujocoWalker(params, scene=True)
+    w = mm.MujocoWalker(params, scene=True, settings=settings)
     g = w.foot_geom[0]
     return {"solref": w.model.geom_solref[g].tolist(), "solimp": w.model.geom_solimp[g].tolist(),
             "friction": float(w.model.geom_friction[g, 0]), "timestep": float(w.model.opt.timestep),
@@ -147,17 +148,17 @@ class DrakeContact:
         return dataclasses.asdict(self)
 
     @classmethod
-    def defaults(cls, params: WalkerParams | None = None) -> "DrakeContact":
+    def defaults(cls, params: WalkerParams | None = None, settings=None) -> "DrakeContact":
         """Drake's own defaults (``MultibodyPlantConfig()``: 1 ms, lagged, stiffness from a
-        1 mm penetration allowance), with the MJCF's foot sphere and friction."""
-        mj = mujoco_contact(params)
+        1 mm penetration allowance), with the MJCF's (or ``settings``') foot sphere and friction."""
+        mj = mujoco_contact(params, settings)
         return cls(label="defaults", friction=mj["friction"], foot_radius=mj["foot_radius"])
 
     @classmethod
-    def from_mujoco(cls, params: WalkerParams, q_minus, label: str = "mapped") -> "DrakeContact":
-        """SAP contact mapped from the MJCF's solref at the gait's pre-impact configuration
-        (see the module text), at MuJoCo's time step."""
-        mj = mujoco_contact(params)
+    def from_mujoco(cls, params: WalkerParams, q_minus, label: str = "mapped", settings=None) -> "DrakeContact":
+        """SAP contact mapped from the MJCF's solref (or that of ``settings``, MuJoCo settings) at the
+        gait's pre-impact configuration (see the module text), at MuJoCo's time step."""
+        mj = mujoco_contact(params, settings)
         a, b = mj["solref"]
         if a > 0 and b > 0:  # (timeconst, dampratio)
             k_acc, b_acc = 1.0 / (a * b) ** 2, 2.0 / a

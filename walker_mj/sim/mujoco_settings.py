@@ -71,6 +71,9 @@ DEFAULT_CONTROL_DT = 1e-3
 MAX_TIMESTEP = 0.01
 """Largest accepted physics timestep [s]."""
 
+SHIPPED = "matched"
+"""Name of the shipped MJCF's own settings (the ``matched`` preset): one name everywhere."""
+
 FOOT_GEOMS = ("foot_0", "foot_1")
 FLOOR_GEOM = "floor"
 MOTORS = ("hip_0_motor", "hip_1_motor")
@@ -118,8 +121,9 @@ class MujocoSettings:
             physics steps (see :meth:`control_substeps`).
         torque_limit: Motor torque limit [N m], written to both hip actuators'
             ``forcerange`` (None: unlimited).
-        name: Where the values came from (a preset's name, "mjcf", "custom", a file);
-            not part of equality.
+        name: Where the values came from (a preset's name -- the shipped MJCF's are "matched" --,
+            "mjcf:FILE" for another MJCF, "file:NAME" for a settings file) and, after a "+", the
+            fields changed since (:func:`settings_name`); not part of equality.
     """
 
     timestep: float
@@ -180,15 +184,16 @@ class MujocoSettings:
 
         from walker_mj.sim.mujoco_model import model_path
 
-        p = Path(path) if path is not None else model_path(scene=True)
+        shipped = model_path(scene=True)
+        p = Path(path) if path is not None else shipped
         try:
             spec = mujoco.MjSpec.from_file(str(p))
         except Exception as exc:
             raise SimulationError(f"cannot load '{p}': {exc}") from None
-        return cls.from_spec(spec, name="mjcf")
+        return cls.from_spec(spec, name=SHIPPED if p.resolve() == shipped.resolve() else f"mjcf:{p.name}")
 
     @classmethod
-    def from_spec(cls, spec, name: str = "mjcf") -> MujocoSettings:
+    def from_spec(cls, spec, name: str = "matched") -> MujocoSettings:
         """The settings held by an (uncompiled) :class:`mujoco.MjSpec` of the walker."""
         feet = [spec.geom(n) for n in FOOT_GEOMS]
         if any(f is None for f in feet):
@@ -252,7 +257,9 @@ class MujocoSettings:
         bad = sorted(set(changes) - set(_FIELDS))
         if bad:
             raise SimulationError(f"unknown setting '{bad[0]}' (known: {', '.join(_FIELDS)})")
-        return dataclasses.replace(self, **changes, name=name or f"{self.name}+{','.join(sorted(changes))}")
+        new = dataclasses.replace(self, **changes)
+        moved = [k for k in changes if getattr(new, k) != getattr(self, k)]
+        return dataclasses.replace(new, name=name or settings_name(self.name, moved))
 
     # ------------------------------------------------------------------ views
     def to_dict(self) -> dict:
@@ -268,12 +275,13 @@ class MujocoSettings:
         return {k: a[k] for k in _FIELDS if a[k] != b[k]}
 
     def label(self, base: MujocoSettings | None = None) -> str:
-        """Short text naming the fields changed against ``base`` ("mjcf" when none)."""
+        """Short text naming the fields changed against ``base`` and their values (the base's name
+        when none)."""
         parts = []
         for k, v in self.changes(base).items():
             txt = "/".join(f"{x:g}" for x in v) if isinstance(v, list) else (f"{v:g}" if isinstance(v, float) else v)
             parts.append(f"{k}={txt}")
-        return ", ".join(parts) or "mjcf"
+        return ", ".join(parts) or (base.name if base is not None else SHIPPED)
 
     def text(self) -> str:
         """One line naming every value (for reports)."""
@@ -335,6 +343,18 @@ class MujocoSettings:
                 "noslip_iterations": int(o.noslip_iterations), "contact": contact, "substeps": n,
                 "control_dt": used, "control_dt_requested": self.control_dt, "torque_limit": self.torque_limit,
                 "foot_radius": self.foot_radius, "settings": self.to_dict(), "warnings": warnings}
+
+
+def settings_name(name: str, fields) -> str:
+    """The one naming rule of settings: ``ROOT+field,field`` (each changed field once, sorted).
+
+    ``name`` is the settings' current name (``ROOT`` or ``ROOT+fields``), ``fields`` the ones
+    changed now: ``settings_name("mujoco-default+torque_limit", ["torque_limit"])`` is
+    ``"mujoco-default+torque_limit"``.
+    """
+    root, _, tail = name.partition("+")
+    moved = sorted({f for f in tail.split(",") if f} | set(fields))
+    return f"{root}+{','.join(moved)}" if moved else root
 
 
 def _spec_torque_limit(spec) -> float | None:
@@ -437,8 +457,8 @@ def preset(name: str) -> MujocoSettings:
         SimulationError: for an unknown name.
     """
     mjcf = MujocoSettings.from_mjcf()
-    if name == "matched":
-        return dataclasses.replace(mjcf, name="matched")
+    if name == SHIPPED:
+        return mjcf
     if name not in PRESETS:
         raise SimulationError(f"unknown contact preset '{name}' (choose from {', '.join(PRESETS)})")
     base = dataclasses.replace(mjcf, **mujoco_defaults(), name="mujoco-default")

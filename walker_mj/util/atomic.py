@@ -37,15 +37,40 @@ class OutputExistsError(OutputError, FileExistsError):
 _RESERVED: set[str] = set()
 """Absolute output paths checked without --force in this process (published exclusively)."""
 
+_CLAIMED: dict[str, str] = {}
+"""Absolute output path -> the path as the command named it, for every output of this command."""
+
+INCOMPLETE = ".incomplete"
+"""Marker file in a report folder while its files are moved into place (see :func:`staged_folder`)."""
+
 
 @contextlib.contextmanager
 def reservation_scope() -> Iterator[None]:
-    """Reservations made inside the block end with it (one command-line run is one scope)."""
-    before = set(_RESERVED)
+    """Reservations and claims made inside the block end with it (one command-line run is one scope)."""
+    before, claimed = set(_RESERVED), dict(_CLAIMED)
     try:
         yield
     finally:
         _RESERVED.intersection_update(before)
+        _CLAIMED.clear()
+        _CLAIMED.update(claimed)
+
+
+def claim_output(path: str | Path) -> None:
+    """Record ``path`` as one output of this command; refuse a path named twice, or one inside
+    (or holding) another output, before any work.
+
+    Raises:
+        OutputError: two outputs of the command would be the same file, or one would be inside the other.
+    """
+    key = _key(Path(path))
+    for other, shown in _CLAIMED.items():
+        if other == key:
+            also = "" if shown == str(path) else f" (as '{shown}')"
+            raise OutputError(f"output '{path}' is named twice by this command{also}: each output needs its own file")
+        if key.startswith(other + os.sep) or other.startswith(key + os.sep):
+            raise OutputError(f"output '{path}' and output '{shown}' overlap (one would be inside the other)")
+    _CLAIMED[key] = str(path)
 
 
 def _key(path: Path) -> str:
@@ -116,10 +141,14 @@ def _publish(tmp: Path, path: Path, exclusive: bool) -> None:
     os.unlink(tmp)
 
 
+TEMP_PREFIX = ".wm-"
+"""Start of every temporary's name (short: a legal output name leaves room for it)."""
+
+
 def _make_temporary(path: Path, suffix: str) -> Path:
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=suffix)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=TEMP_PREFIX, suffix=suffix[-16:])
     except OSError as exc:
         raise OutputError(f"cannot write output '{path}': {exc.strerror or exc}") from None
     os.close(fd)
@@ -179,3 +208,54 @@ def atomic_write_json(path: str | Path, obj: Any, force: bool = True) -> Path:
     from walker_mj.util.jsonfile import dumps_json
 
     return atomic_write_text(path, dumps_json(obj, indent=2, sort_keys=True) + "\n", force)
+
+
+@contextlib.contextmanager
+def staged_folder(path: str | Path, force: bool = True) -> Iterator[Path]:
+    """Yield an empty temporary sibling folder of ``path``; on success move its files into ``path``.
+
+    A command writes its whole report into the yielded folder; only when every file is written
+    are they moved into place (one rename each; files of ``path`` this run did not write are
+    kept).  While they move, ``path/.incomplete`` marks the folder (a run killed in that window
+    leaves the marker).  On any exception nothing is published and the temporary folder is
+    removed: no partial report.  Without ``force`` (or for a reserved file) an existing file
+    is never replaced.
+
+    Raises:
+        OutputError: ``path`` is not a folder, or writing failed.
+    """
+    import shutil
+
+    path = Path(path)
+    if os.path.lexists(path) and not path.is_dir():
+        raise OutputError(f"output '{path}' exists and is not a folder")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        stage = Path(tempfile.mkdtemp(dir=path.parent, prefix=TEMP_PREFIX))
+    except OSError as exc:
+        raise OutputError(f"cannot write output '{path}': {exc.strerror or exc}") from None
+    try:
+        yield stage
+        _publish_folder(stage, path, force)
+    except OSError as exc:
+        if isinstance(exc, WalkerError):
+            raise
+        raise OutputError(f"writing '{path}' failed: {exc.strerror or exc}") from None
+    finally:
+        shutil.rmtree(stage, ignore_errors=True)
+
+
+def _publish_folder(stage: Path, path: Path, force: bool) -> None:
+    """Move every file under ``stage`` to the same place under ``path`` (see :func:`staged_folder`)."""
+    files = sorted(p for p in stage.rglob("*") if p.is_file())
+    path.mkdir(parents=True, exist_ok=True)
+    marker = path / INCOMPLETE
+    marker.write_text("a walker-mj run was moving its files into this folder and did not finish\n")
+    for src in files:
+        dest = path / src.relative_to(stage)
+        check_location(dest)
+        dest.parent.mkdir(parents=True, exist_ok=True)
+        _publish(src, dest, exclusive=not force or _key(dest) in _RESERVED)
+        if src.exists():
+            src.unlink()
+    marker.unlink(missing_ok=True)

@@ -1,0 +1,329 @@
+"""The command line tells the truth (issue 20): no dropped option, no contradicting message or figure,
+no output that collides with, mixes into or outlives another."""
+
+from __future__ import annotations
+
+import errno
+import json
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from walker_mj.cli.main import main
+from walker_mj.util import atomic
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def one_line(rc: int, err: str, *words: str, code: int = 2) -> str:
+    """Exit ``code``, no traceback, one stderr line 'walker-mj: error: ...' naming ``words``."""
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert "Traceback" not in err and rc == code, (rc, err)
+    assert len(lines) == 1 and lines[0].startswith("walker-mj: error: "), lines
+    for w in words:
+        assert w in lines[0], (w, lines[0])
+    return lines[0]
+
+
+def files_under(folder: Path) -> list[str]:
+    """Every file and folder under ``folder`` (temporaries included), relative, sorted."""
+    return sorted(str(p.relative_to(folder)) for p in folder.rglob("*"))
+
+
+# ---------------------------------------------------------------------- compare --engines ...,drake
+def _fake_row(status: str, rel: float, message: str = "") -> dict:
+    return {"status": status, "message": message, "n_steps": 12, "wall_s": 1.0,
+            "rel": {"period": rel, "step_length": rel / 10, "dq1_minus": rel / 100}}
+
+
+@pytest.fixture
+def engines_call(monkeypatch):
+    """Run ``compare --engines ideal,mujoco,drake`` with the report builder replaced by a recorder."""
+    import walker_mj.compare.engines_report as er
+    import walker_mj.sim.drake_model as dm
+
+    seen = {}
+
+    def fake_build(gaits, out, **kw):
+        seen.update(kw, gait=gaits[0].name, out=Path(out))
+        rows = {"ideal": _fake_row("ok", 0.0), "mujoco": _fake_row("ok", 0.001),
+                "drake_mapped": _fake_row("other_orbit", -0.0209, "period -2.09 % from the ideal"),
+                "drake_defaults": _fake_row("fell", float("nan"), "fell at step 3")}
+        rows["drake_defaults"]["rel"] = {k: None for k in rows["drake_defaults"]["rel"]}
+        return {"orbit": {gaits[0].name: rows}}
+
+    monkeypatch.setattr(er, "build_engines_report", fake_build)
+    monkeypatch.setattr(dm, "require_drake", lambda: None)
+
+    def call(*argv):
+        return main(["compare", "--engines", "ideal,mujoco,drake", "--steps", "12", *map(str, argv)]), seen
+    return call
+
+
+def test_compare_engines_passes_torque_limit_contact_and_quiet(engines_call, capsys, tmp_path):
+    """--torque-limit and --contact reach the three-engine report; --quiet silences its progress."""
+    rc, seen = engines_call("--gait", "speed-0.40", "--torque-limit", 30, "--contact", "mujoco-default",
+                            "--quiet", "--out", tmp_path / "r")
+    err = capsys.readouterr().err
+    st = seen["settings"]
+    assert st.torque_limit == 30.0 and st.timestep == pytest.approx(0.002)  # MuJoCo's default timestep
+    assert st.name == "mujoco-default+torque_limit"
+    assert "--torque-limit 30" in seen["command"] and "--contact mujoco-default" in seen["command"]
+    seen["progress"]("a progress line")
+    assert "[compare]" not in err and "a progress line" not in capsys.readouterr().err
+    assert rc == 1
+
+
+def test_compare_engines_exit_1_says_why_and_prints_the_reports_numbers(engines_call, capsys, tmp_path):
+    """Exit 1 comes with one line naming each engine that is not ok; an other-orbit row keeps its -2.09 %."""
+    rc, _ = engines_call("--out", tmp_path / "r", "--quiet")
+    out, err = capsys.readouterr()
+    assert rc == 1
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert len(lines) == 1 and "Drake mapped other_orbit" in lines[0] and "Drake defaults fell" in lines[0], lines
+    mapped = next(ln for ln in out.splitlines() if ln.startswith("Drake mapped"))
+    assert "-2.09 %" in mapped, mapped
+    defaults = next(ln for ln in out.splitlines() if ln.startswith("Drake defaults"))
+    assert "—" in defaults and "nan" not in defaults.lower()
+
+
+def test_engines_report_figures_name_the_gait_and_fit(monkeypatch, tmp_path):
+    """Figures of a non-default gait name it (titles, per-step file), and no title runs off the figure."""
+    import walker_mj.compare.engines_report as er
+
+    m = json.loads((ROOT / "reports" / "engines" / "metrics.json").read_text())
+    m["orbit"] = {"speed-0.40": m["orbit"]["speed-0.40"]}
+    m["impact"] = {"speed-0.40": m["impact"]["speed-0.40"]}
+    figs = []
+
+    def keep(fig, path, dpi=None):
+        fig.canvas.draw()
+        figs.append((Path(path).name, fig))
+        return Path(path)
+
+    monkeypatch.setattr(er, "save_figure", keep)
+    er.write_figures(m, tmp_path)
+    names = [n for n, _ in figs]
+    assert "steps_speed-0.40.png" in names and "steps_default.png" not in names, names
+    for name, fig in figs:
+        box = fig.bbox
+        texts = [t for ax in fig.axes for t in (ax.title, ax._left_title, ax._right_title)] + fig.texts
+        for t in texts:
+            if not t.get_text():
+                continue
+            assert "default gait" not in t.get_text(), (name, t.get_text())
+            ext = t.get_window_extent()
+            assert ext.x0 >= box.x0 - 1 and ext.x1 <= box.x1 + 1, (name, t.get_text()[:60], ext, box)
+
+
+# ---------------------------------------------------------------------- simulate's outputs
+def test_simulate_writes_no_plots_unasked_and_repeats(monkeypatch, tmp_path, capsys):
+    """`simulate --steps 3` writes nothing; the identical second call succeeds too."""
+    monkeypatch.chdir(tmp_path)
+    assert main(["simulate", "--steps", "3", "--quiet"]) == 0
+    assert main(["simulate", "--steps", "3", "--quiet"]) == 0
+    assert files_under(tmp_path) == []
+    assert main(["simulate", "--steps", "1", "--quiet", "--plots", "p"]) == 0
+    assert files_under(tmp_path) == ["p", "p/ideal_joints.png", "p/ideal_phase.png"]
+    capsys.readouterr()
+
+
+@pytest.mark.parametrize("engine,flags", [("ideal", ["--contact", "mujoco-default"]),
+                                          ("ideal", ["--friction", "1e-4", "--timestep", "0.01"]),
+                                          ("drake", ["--friction", "1e-4"])])
+def test_simulate_refuses_mujoco_settings_for_other_engines(engine, flags, tmp_path, capsys):
+    """MuJoCo settings with --engine ideal/drake: one line naming the flags, exit 2, nothing written."""
+    rc = main(["simulate", "--engine", engine, "--steps", "1", "--out", str(tmp_path / "r.json"), *flags])
+    one_line(rc, capsys.readouterr().err, *[f for f in flags if f.startswith("--")], f"the {engine} engine")
+    assert files_under(tmp_path) == []
+
+
+def test_render_and_sweep_basin_refuse_unused_mujoco_settings(tmp_path, capsys):
+    """render --engine ideal and sweep basin refuse MuJoCo settings the same way (one line, exit 2)."""
+    rc = main(["render", "--engine", "ideal", "--friction", "0.5", "--out", str(tmp_path / "w.mp4")])
+    one_line(rc, capsys.readouterr().err, "--friction", "ideal engine")
+    rc = main(["sweep", "basin", "--contact", "mujoco-default", "--out", str(tmp_path / "s")])
+    one_line(rc, capsys.readouterr().err, "--contact", "sweep basin")
+    assert files_under(tmp_path) == []
+
+
+# ---------------------------------------------------------------------- settings names
+def test_settings_carry_one_name():
+    """A field changed twice is named once; the shipped settings have one name however reached."""
+    from walker_mj.api import mujoco_settings
+    from walker_mj.params import WalkerParams
+    from walker_mj.sim.mujoco_settings import MujocoSettings, preset, settings_name
+    from walker_mj.sim.mujoco_sim import plant_settings
+
+    st = plant_settings(WalkerParams(), preset("mujoco-default").replace(torque_limit=30.0), torque_limit=30.0)
+    assert st.name == "mujoco-default+torque_limit"
+    assert MujocoSettings.from_mjcf().name == preset("matched").name == mujoco_settings(None)[0].name == "matched"
+    assert preset("matched").replace(friction=2.0).name == "matched"  # the value did not change
+    assert settings_name("matched+timestep", ["friction", "timestep"]) == "matched+friction,timestep"
+
+
+def test_simulate_and_compare_name_the_same_settings_alike(capsys, tmp_path):
+    """simulate and compare print the same name for the same --torque-limit settings."""
+    from walker_mj.cli.main import build_parser
+    from walker_mj.cli.mujoco_args import settings_from_args
+
+    parser = build_parser()
+    names = {cmd[0]: settings_from_args(parser.parse_args([*cmd, "--torque-limit", "30"])).name
+             for cmd in (["simulate"], ["compare"], ["render"], ["sweep", "slope"])}
+    assert set(names.values()) == {"matched+torque_limit"}, names
+    rc = main(["simulate", "--engine", "mujoco", "--steps", "1", "--torque-limit", "30"])
+    err = capsys.readouterr().err
+    assert rc in (0, 1) and "MuJoCo settings (matched+torque_limit)" in err, err
+
+
+# ---------------------------------------------------------------------- figures and figures' numbers
+class _Run:
+    """The part of a RunResult that :func:`walker_mj.plots.step_series` reads."""
+
+    engine = "ideal"
+
+    def __init__(self, cols: dict):
+        self.cols, self.n_steps = cols, len(next(iter(cols.values())))
+
+    def column(self, key):
+        return np.asarray(self.cols[key])
+
+
+def _offsets(fig) -> list[str]:
+    fig.canvas.draw()
+    return [a.get_offset_text().get_text() for ax in fig.axes for a in (ax.xaxis, ax.yaxis)
+            if a.get_offset_text().get_text()]
+
+
+def test_step_series_has_no_offset_tick_labels(monkeypatch, tmp_path):
+    """A step length varying by 5e-5 around 0.5088 m is labelled 0.5088..., never '+5.088e-1' and 0.00000."""
+    import walker_mj.plots as plots
+
+    figs = []
+    monkeypatch.setattr(plots, "save_figure", lambda fig, path, dpi=None: figs.append(fig))
+    n = 10
+    plots.step_series([_Run({"period": 0.848 + 1e-5 * np.arange(n), "step_length": 0.5088 + 5e-6 * np.arange(n),
+                             "dq1_minus": -1.31 + 1e-6 * np.arange(n)})], tmp_path / "s.png")
+    assert _offsets(figs[0]) == []
+    labels = [t.get_text() for t in figs[0].axes[1].get_yticklabels() if t.get_text()]
+    assert all(re.fullmatch(r"0\.508\d+", lab.replace("\u2212", "-")) for lab in labels), labels
+
+
+def test_gait_default_figure_has_a_legend_for_both_axes(monkeypatch, tmp_path):
+    """gait_default.png's friction-ratio / Fy panel names both curves in one legend; no offset labels."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("make_gait_library", ROOT / "scripts" / "make_gait_library.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    figs = {}
+    monkeypatch.setattr(mod, "_save", lambda fig, path: figs.setdefault(Path(path).name, fig))
+    mod.draw_gait_figures(tmp_path)
+    fig = figs["gait_default.png"]
+    ratio = next(ax for ax in fig.axes if ax.get_ylabel() == "friction ratio")
+    legends = [ax.get_legend() for ax in fig.axes if ax.get_legend() is not None] + fig.legends
+    entries = [{t.get_text() for t in leg.get_texts()} for leg in legends]
+    assert any({"Fx/Fy stance", "Fy"} <= e for e in entries), entries
+    twins = [ax for ax in fig.axes if ax.bbox.bounds == ratio.bbox.bounds and ax.get_legend() is not None]
+    assert any({"Fx/Fy stance", "Fy"} <= {t.get_text() for t in ax.get_legend().get_texts()} for ax in twins)
+    assert _offsets(fig) == []
+
+
+def test_optimize_log_ends_with_the_summarys_cost(tmp_path, capsys):
+    """optimize's last log line states the cost its summary and gait file state, at the same rounding."""
+    rc = main(["optimize", "--degree", "6", "--maxiter", "15", "--out", str(tmp_path / "g.json")])
+    err = capsys.readouterr().err
+    log = [ln for ln in err.splitlines() if ln.startswith("[optimize] ") and " cost " in ln]
+    last, summary = log[-2], log[-1]
+    assert last.startswith("[optimize] result"), log[-3:]
+    cost_log = re.search(r"cost\s+([0-9.]+)", last).group(1)
+    cost_summary = re.search(r": cost ([0-9.]+)", summary).group(1)
+    assert cost_log == cost_summary, (last, summary)
+    if rc == 0:
+        stored = json.loads((tmp_path / "g.json").read_text())["metrics"]["cost_motor"]
+        assert f"{stored:.3f}" == cost_summary
+
+
+# ---------------------------------------------------------------------- outputs never collide or mix
+def test_two_outputs_naming_one_file_are_refused(tmp_path, capsys):
+    """--out x.csv --traj x.csv (or --plots inside --out): one line, exit 2, before any work, no file."""
+    rc = main(["simulate", "--steps", "1", "--out", str(tmp_path / "x.csv"), "--traj", str(tmp_path / "x.csv")])
+    one_line(rc, capsys.readouterr().err, "x.csv", "named twice")
+    rc = main(["simulate", "--steps", "1", "--out", str(tmp_path / "a.json"), "--plots", str(tmp_path / "a.json")])
+    one_line(rc, capsys.readouterr().err, "a.json", "overlap")
+    assert files_under(tmp_path) == []
+
+
+def test_long_legal_output_name_is_written(tmp_path, capsys):
+    """A 250-byte file name (legal: NAME_MAX is 255) is written; its temporary's name is not longer."""
+    out = tmp_path / ("r" * 245 + ".json")
+    assert main(["simulate", "--steps", "1", "--quiet", "--out", str(out)]) == 0, capsys.readouterr().err
+    assert json.loads(out.read_text())["n_steps"] == 1
+    assert files_under(tmp_path) == [out.name]
+
+
+def _old_report(folder: Path) -> None:
+    (folder / "figures").mkdir(parents=True)
+    (folder / "report.md").write_text("old report")
+    (folder / "figures" / "a.png").write_text("old figure")
+    (folder / "notes.txt").write_text("the user's own file")
+
+
+@pytest.mark.parametrize("failure", [KeyboardInterrupt, OSError(errno.ENOSPC, "No space left on device")])
+def test_staged_report_folder_is_published_whole_or_not_at_all(tmp_path, failure):
+    """A report rewritten with force and stopped midway (interrupt, full disk) leaves the old one as it was."""
+    out = tmp_path / "report"
+    _old_report(out)
+    before = {p: (out / p).read_text() for p in ("report.md", "figures/a.png", "notes.txt")}
+    with pytest.raises((KeyboardInterrupt, atomic.OutputError)):
+        with atomic.staged_folder(out, force=True) as stage:
+            atomic.atomic_write_text(stage / "report.md", "new report")
+            raise failure
+    assert {p: (out / p).read_text() for p in before} == before
+    assert files_under(tmp_path) == ["report", "report/figures", "report/figures/a.png", "report/notes.txt",
+                                     "report/report.md"]
+    with atomic.staged_folder(out, force=True) as stage:
+        atomic.atomic_write_text(stage / "report.md", "new report")
+        atomic.atomic_write_text(stage / "figures" / "a.png", "new figure")
+    assert [(out / p).read_text() for p in before] == ["new report", "new figure", "the user's own file"]
+    assert files_under(tmp_path) == ["report", "report/figures", "report/figures/a.png", "report/notes.txt",
+                                     "report/report.md"]
+
+
+def test_folder_killed_while_moving_is_marked_incomplete(monkeypatch, tmp_path):
+    """A run stopped between two of its files' renames leaves the folder marked '.incomplete'."""
+    out = tmp_path / "report"
+    _old_report(out)
+    real, moved = atomic._publish, []
+
+    def stop_after_one(tmp, path, exclusive):
+        if moved:
+            raise KeyboardInterrupt
+        moved.append(path)
+        real(tmp, path, exclusive)
+
+    with pytest.raises(KeyboardInterrupt):
+        with atomic.staged_folder(out) as stage:
+            atomic.atomic_write_text(stage / "figures" / "a.png", "new figure")
+            atomic.atomic_write_text(stage / "report.md", "new report")
+            monkeypatch.setattr(atomic, "_publish", stop_after_one)  # the moves into place stop after one
+    assert len(moved) == 1
+    assert (out / atomic.INCOMPLETE).is_file()
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(atomic.TEMP_PREFIX)]
+
+
+def test_sweep_error_after_its_runs_leaves_no_json(monkeypatch, tmp_path, capsys):
+    """A sweep whose figure fails leaves neither its JSON nor a temporary (both files, or neither)."""
+    import walker_mj.robust.sweeps as sw
+    from walker_mj.gait.gaitfile import default_gait
+
+    def broken_plot(*a, **k):
+        raise RuntimeError("figure failed")
+
+    monkeypatch.setattr(sw, "plot_sweep", broken_plot)
+    with pytest.raises(RuntimeError, match="figure failed"):
+        sw.run_sweep("push", default_gait(), sw.SweepSpec(n=2, steps=2), jobs=1, out=tmp_path / "s",
+                     progress=False, stream=None)
+    assert files_under(tmp_path) == [] or files_under(tmp_path) == ["s"]
