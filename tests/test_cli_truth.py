@@ -311,7 +311,7 @@ def test_folder_killed_while_moving_is_marked_incomplete(monkeypatch, tmp_path):
             monkeypatch.setattr(atomic, "_publish", stop_after_one)  # the moves into place stop after one
     assert len(moved) == 1
     assert (out / atomic.INCOMPLETE).is_file()
-    assert not [p for p in tmp_path.iterdir() if p.name.startswith(atomic.TEMP_PREFIX)]
+    assert not [p for p in tmp_path.rglob("*") if p.name.startswith(atomic.TEMP_PREFIX)]
 
 
 def test_sweep_error_after_its_runs_leaves_no_json(monkeypatch, tmp_path, capsys):
@@ -326,4 +326,34 @@ def test_sweep_error_after_its_runs_leaves_no_json(monkeypatch, tmp_path, capsys
     with pytest.raises(RuntimeError, match="figure failed"):
         sw.run_sweep("push", default_gait(), sw.SweepSpec(n=2, steps=2), jobs=1, out=tmp_path / "s",
                      progress=False, stream=None)
-    assert files_under(tmp_path) == [] or files_under(tmp_path) == ["s"]
+    assert files_under(tmp_path) == []  # not even the folder it would have created
+
+
+@pytest.mark.slow
+def test_compare_engines_torque_limit_holds_in_every_engine(tmp_path, capsys):
+    """compare --engines ideal,mujoco,drake --torque-limit 30: the report records it and no engine's peak exceeds it."""
+    pytest.importorskip("pydrake.all")
+    from walker_mj.compare.engines_report import report_files
+    from walker_mj.gait.gaitfile import default_gait
+
+    out = tmp_path / "r"
+    rc = main(["compare", "--engines", "ideal,mujoco,drake", "--steps", "12", "--torque-limit", "30", "--quiet",
+               "--out", str(out)])
+    err = capsys.readouterr().err
+    assert rc == 0 and err == "" or rc == 1 and len(err.strip().splitlines()) == 1, (rc, err)
+    m = json.loads((out / "metrics.json").read_text())
+    assert m["torque_limit"] == 30.0 and m["mujoco_settings"]["torque_limit"] == 30.0
+    peaks = {k: r["steady"]["peak_torque"] for k, r in m["orbit"]["default"].items() if r["steady"]}
+    assert len(peaks) == 4 and max(peaks.values()) <= 30.0 * (1 + 1e-9), peaks
+    assert sorted(str(p.relative_to(out)) for p in out.rglob("*") if p.is_file()) == sorted(report_files(default_gait()))
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]
+
+
+def test_simulate_drake_honours_the_torque_limit(capsys):
+    """simulate --engine drake --torque-limit 30 (the help says: every engine): no step's peak exceeds 30 N m."""
+    pytest.importorskip("pydrake.all")
+    rc = main(["simulate", "--engine", "drake", "--steps", "2", "--torque-limit", "30", "--quiet"])
+    out, err = capsys.readouterr()
+    assert "no torque limit" not in err and rc in (0, 1), err
+    peaks = [float(ln.split()[5]) for ln in out.splitlines() if re.match(r"\s+\d+\s", ln)]
+    assert len(peaks) == 2 and max(peaks) <= 30.0 + 5e-3 and "motor torque limit: 30 N m" in out, out

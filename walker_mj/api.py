@@ -85,13 +85,12 @@ def simulate(gait: str | Path | Gait = "default", engine: str = "ideal", steps: 
         ctrl = controller if controller is not None else g.controller(gains, torque_limit=torque_limit)
         return simulate_ideal(g.model(), ctrl, q0, dq0, steps, progress=progress, **kw)
     if engine == "drake":
-        from walker_mj.sim.drake_sim import simulate_drake
+        from walker_mj.sim.drake_sim import DrakeOptions, simulate_drake
 
         if controller is not None or settings is not None:
             raise WalkerError("the drake engine takes the gait's HZD controller and its own contact settings")
-        if torque_limit is not None:
-            raise WalkerError("the drake engine has no torque limit yet")
-        return simulate_drake(g, steps, kp=gains.kp, kd=gains.kd, progress=progress)
+        opt = DrakeOptions(torque_limit=None if torque_limit is None else float(torque_limit))
+        return simulate_drake(g, steps, kp=gains.kp, kd=gains.kd, progress=progress, options=opt)
     from walker_mj.sim.mujoco_model import MujocoWalker
     from walker_mj.sim.mujoco_sim import OrbitReference, plant_settings, run_mujoco
 

@@ -51,11 +51,17 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise WalkerError(f"output '{out}' exists and is not a folder")
-    for name in report_outputs():
-        check_output(out / name, args.force)
-    settings = settings_from_args(args)
     engines = parse_engines(args.engines)
     gait = resolve_gait(args.gait)
+    if "drake" in engines:
+        from walker_mj.compare.engines_report import report_files
+
+        names = report_files(gait)
+    else:
+        names = report_outputs()
+    for name in names:
+        check_output(out / name, args.force)
+    settings = settings_from_args(args)
     if "drake" in engines:
         return run_engines(args, gait, engines, out)
     study = load_study(args.study_json) if args.study_json else bool(args.contact_study)

@@ -57,9 +57,15 @@ def _gait_name(gait) -> str:
     return gait.name or "gait"
 
 
-def steps_figure(m: dict) -> str:
+def steps_figure(gait_name: str) -> str:
     """File name of the per-step figure of the report's first gait: ``steps_<gait>.png``."""
-    return f"steps_{re.sub(r'[^A-Za-z0-9._-]+', '_', next(iter(m['orbit'])))}.png"
+    return f"steps_{re.sub(r'[^A-Za-z0-9._-]+', '_', gait_name)}.png"
+
+
+def report_files(gait) -> list[str]:
+    """Every file :func:`build_engines_report` writes for ``gait`` first, relative to its folder."""
+    return ["report.md", "metrics.json", "figures/impact.png", "figures/orbit_errors.png",
+            f"figures/{steps_figure(_gait_name(gait))}"]
 
 
 def mujoco_label(m: dict) -> str:
@@ -157,7 +163,7 @@ def write_figures(m: dict, out: Path) -> list[Path]:
                        gait=g0),
             fig_orbit(m["orbit"], figs / "orbit_errors.png",
                       f"{m['n_steps']} steps, mean of the last 10, HZD at 1 kHz. {note}"),
-            fig_steps(m["orbit"][g0], figs / steps_figure(m), f"{g0} gait. {note}")]
+            fig_steps(m["orbit"][g0], figs / steps_figure(g0), f"{g0} gait. {note}")]
 
 
 def settings_line(m: dict) -> str:
@@ -275,7 +281,7 @@ def orbit_section(m: dict) -> list[str]:
             f"switch to the next first contact, from each run's 1 kHz trajectory (the same measure for both compliant "
             f"engines). Statuses are the engines' own.\n", _table(rows),
             f"\n![orbit errors](figures/orbit_errors.png)\n\n![steps, {next(iter(m['orbit']))} gait]"
-            f"(figures/{steps_figure(m)})\n",
+            f"(figures/{steps_figure(next(iter(m['orbit'])))})\n",
             f"Wall time of the {m['n_steps']}-step runs above, measured in this one run ({m['machine']}):\n",
             _table(ratio)]
 

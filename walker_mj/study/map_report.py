@@ -11,7 +11,7 @@ from pathlib import Path
 
 from walker_mj.study import grid
 from walker_mj.study.diagnosis import diagnose
-from walker_mj.util.atomic import atomic_write_json, atomic_write_text, check_writable
+from walker_mj.util.atomic import atomic_write_json, atomic_write_text, check_writable, staged_folder
 
 OUTPUTS = ("report.md", "settings_map.json")
 
@@ -199,7 +199,9 @@ def write_report(mp: dict, folder: str | Path, force: bool = False, write_json: 
 
     folder = Path(folder)
     check_outputs(folder, force, with_json=write_json)
-    if write_json:
-        atomic_write_json(folder / "settings_map.json", mp, force=True)
-    figs = write_figures(mp, folder / "figures")
-    return atomic_write_text(folder / "report.md", render_markdown(mp, figs, folder), force=True)
+    with staged_folder(folder) as stage:  # the report is published whole, or not at all
+        if write_json:
+            atomic_write_json(stage / "settings_map.json", mp, force=True)
+        figs = write_figures(mp, stage / "figures")
+        atomic_write_text(stage / "report.md", render_markdown(mp, figs, stage), force=True)
+    return folder / "report.md"

@@ -212,14 +212,14 @@ def atomic_write_json(path: str | Path, obj: Any, force: bool = True) -> Path:
 
 @contextlib.contextmanager
 def staged_folder(path: str | Path, force: bool = True) -> Iterator[Path]:
-    """Yield an empty temporary sibling folder of ``path``; on success move its files into ``path``.
+    """Yield an empty temporary folder inside ``path``; on success move its files into ``path``.
 
-    A command writes its whole report into the yielded folder; only when every file is written
-    are they moved into place (one rename each; files of ``path`` this run did not write are
-    kept).  While they move, ``path/.incomplete`` marks the folder (a run killed in that window
-    leaves the marker).  On any exception nothing is published and the temporary folder is
-    removed: no partial report.  Without ``force`` (or for a reserved file) an existing file
-    is never replaced.
+    A command writes its whole report into the yielded folder (``path/.wm-XXXX``); only when
+    every file is written are they moved into place (one rename each; files of ``path`` this run
+    did not write are kept).  While they move, ``path/.incomplete`` marks the folder (a run killed
+    in that window leaves the marker).  On any exception nothing is published, the temporary
+    folder is removed, and so is ``path`` if this call created it: no partial report.  Without
+    ``force`` (or for a reserved file) an existing file is never replaced.
 
     Raises:
         OutputError: ``path`` is not a folder, or writing failed.
@@ -229,26 +229,31 @@ def staged_folder(path: str | Path, force: bool = True) -> Iterator[Path]:
     path = Path(path)
     if os.path.lexists(path) and not path.is_dir():
         raise OutputError(f"output '{path}' exists and is not a folder")
+    created = not path.exists()
     try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        stage = Path(tempfile.mkdtemp(dir=path.parent, prefix=TEMP_PREFIX))
+        path.mkdir(parents=True, exist_ok=True)
+        stage = Path(tempfile.mkdtemp(dir=path, prefix=TEMP_PREFIX))
     except OSError as exc:
         raise OutputError(f"cannot write output '{path}': {exc.strerror or exc}") from None
+    done = False
     try:
         yield stage
         _publish_folder(stage, path, force)
+        done = True
     except OSError as exc:
         if isinstance(exc, WalkerError):
             raise
         raise OutputError(f"writing '{path}' failed: {exc.strerror or exc}") from None
     finally:
         shutil.rmtree(stage, ignore_errors=True)
+        if created and not done:
+            with contextlib.suppress(OSError):
+                path.rmdir()  # only if empty: what this call made
 
 
 def _publish_folder(stage: Path, path: Path, force: bool) -> None:
     """Move every file under ``stage`` to the same place under ``path`` (see :func:`staged_folder`)."""
     files = sorted(p for p in stage.rglob("*") if p.is_file())
-    path.mkdir(parents=True, exist_ok=True)
     marker = path / INCOMPLETE
     marker.write_text("a walker-mj run was moving its files into this folder and did not finish\n")
     for src in files:
