@@ -231,6 +231,7 @@ def draw_gait_figures(fig_dir: Path) -> None:
     a.axhline(-2.2689, color="C3", ls="--", label="seed's stated dq1- = -2.2689")
     a.axhline(zs.dq1_minus, color="k", ls=":", label=f"closed-form fixed point {zs.dq1_minus:.4f}")
     a.set_xlabel("step")
+    a.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(integer=True))  # steps are counts
     a.set_ylabel("dq1- [rad/s]")
     a.legend(fontsize=7)
     a.set_title("not periodic as published", fontsize=9)

@@ -229,6 +229,9 @@ def test_gait_default_figure_has_a_legend_for_both_axes(monkeypatch, tmp_path):
     twins = [ax for ax in fig.axes if ax.bbox.bounds == ratio.bbox.bounds and ax.get_legend() is not None]
     assert any({"Fx/Fy stance", "Fy"} <= {t.get_text() for t in ax.get_legend().get_texts()} for ax in twins)
     assert _offsets(fig) == []
+    steps = next(ax for ax in figs["gait_seed.png"].axes if ax.get_xlabel() == "step")
+    ticks = [t for t in steps.get_xticks() if steps.get_xlim()[0] <= t <= steps.get_xlim()[1]]
+    assert ticks and all(float(t).is_integer() for t in ticks), ticks  # steps are counts
 
 
 def test_optimize_log_ends_with_the_summarys_cost(tmp_path, capsys):
