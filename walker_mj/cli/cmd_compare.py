@@ -51,11 +51,17 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise WalkerError(f"output '{out}' exists and is not a folder")
-    for name in report_outputs():
-        check_output(out / name, args.force)
-    settings = settings_from_args(args)
     engines = parse_engines(args.engines)
     gait = resolve_gait(args.gait)
+    if "drake" in engines:
+        from walker_mj.compare.engines_report import report_files
+
+        names = report_files(gait)
+    else:
+        names = report_outputs()
+    for name in names:
+        check_output(out / name, args.force)
+    settings = settings_from_args(args)
     if "drake" in engines:
         return run_engines(args, gait, engines, out)
     study = load_study(args.study_json) if args.study_json else bool(args.contact_study)
@@ -71,14 +77,23 @@ def run(args: argparse.Namespace) -> int:
         val = h["measured"]
         print(f"{h['measure']:<56} {fmt(h['target']):>10} {fmt(val) if val is not None else '—':>10}  "
               f"{'yes' if h['met'] else 'no'}")
-    from walker_mj.sim.outcome import verdict_line, worst_exit_code
-
     cl = metrics["closed_loop"]
-    for engine, status in cl["status"].items():
-        if status != "ok":
-            print(verdict_line(engine, status, cl["steps_walked"][engine], cl["n_steps"], cl["messages"][engine]),
-                  file=sys.stderr)
-    return worst_exit_code(cl["status"].values())
+    return verdict({k: (cl["status"][k], cl["messages"][k]) for k in cl["status"]}, out)
+
+
+def verdict(statuses: dict, out: Path) -> int:
+    """Exit code of a comparison (:func:`walker_mj.sim.outcome.worst_exit_code`: 0 when every engine's run
+    is ``ok``, 3 when every run walked all its steps but one is not the designed walk, 1 when one ended
+    early), with one line on stderr naming each run that is not ``ok`` (label -> (status, message))."""
+    from walker_mj.sim.outcome import worst_exit_code
+
+    bad = [f"{label} {status}" + (f" ({msg})" if msg else "") for label, (status, msg) in statuses.items()
+           if status != "ok"]
+    if not bad:
+        return 0
+    print(f"walker-mj: not every engine walked the designed walk: {'; '.join(bad)} (the report in {out}/ "
+          f"has the figures)", file=sys.stderr)
+    return worst_exit_code(status for status, _ in statuses.values())
 
 
 def parse_engines(text: str) -> tuple[str, ...]:
@@ -98,15 +113,34 @@ def run_engines(args: argparse.Namespace, gait, engines: tuple[str, ...], out: P
     from walker_mj.sim.drake_model import require_drake
 
     require_drake()
-    print(f"[compare] gait '{gait.name or args.gait}', engines {', '.join(engines)}, {args.steps} steps -> {out}/",
-          file=sys.stderr)
+    settings = settings_from_args(args)
+    note = (lambda s: None) if args.quiet else (lambda s: print(s, file=sys.stderr))
+    note(f"[compare] gait '{gait.name or args.gait}', engines {', '.join(engines)}, {args.steps} steps -> {out}/")
+    note(f"[compare] MuJoCo settings ({settings.name}): {settings.text()}")
     m = build_engines_report([gait], out, n_steps=args.steps, engines=engines,
-                             command=f"walker-mj compare --engines {args.engines} --steps {args.steps}",
-                             progress=lambda s: print(s, file=sys.stderr))
+                             command=command_line(args),
+                             progress=note, settings=settings)
     rows = next(iter(m["orbit"].values()))
-    print(f"{'engine':<16} {'status':<10} {'period err':>11} {'length err':>11} {'dq1- err':>10} {'wall [s]':>9}")
+    print_orbit_table(rows)
+    return verdict({LABELS[k]: (r["status"], r["message"]) for k, r in rows.items()}, out)
+
+
+def command_line(args: argparse.Namespace) -> str:
+    """The three-engine command as the report records it (the options that change its numbers)."""
+    parts = ["walker-mj compare", f"--gait {args.gait}", f"--engines {args.engines}", f"--steps {args.steps}"]
+    for flag, value in (("--torque-limit", args.torque_limit), ("--contact", args.contact),
+                        ("--settings", args.settings_file)):
+        if value is not None:
+            parts.append(f"{flag} {value:g}" if isinstance(value, float) else f"{flag} {value}")
+    return " ".join(parts)
+
+
+def print_orbit_table(rows: dict) -> None:
+    """Each engine's status and steady errors against the ideal run, as the report gives them
+    (a walk on another orbit keeps its numbers; "—" only where the report has none)."""
+    from walker_mj.compare.engines_report import LABELS, WALKED, _pct
+
+    print(f"{'engine':<16} {'status':<12} {'period err':>11} {'length err':>11} {'dq1- err':>10} {'wall [s]':>9}")
     for label, r in rows.items():
-        errs = [f"{100 * r['rel'][k]:+.2f} %" if r["status"] == "ok" else "—" for k in ("period", "step_length",
-                                                                                     "dq1_minus")]
-        print(f"{LABELS[label]:<16} {r['status']:<10} {errs[0]:>11} {errs[1]:>11} {errs[2]:>10} {r['wall_s']:>9.1f}")
-    return 0 if all(r["status"] == "ok" for r in rows.values()) else 1
+        errs = [_pct(r["rel"][k]) if r["status"] in WALKED else "—" for k in ("period", "step_length", "dq1_minus")]
+        print(f"{LABELS[label]:<16} {r['status']:<12} {errs[0]:>11} {errs[1]:>11} {errs[2]:>10} {r['wall_s']:>9.1f}")
