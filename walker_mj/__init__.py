@@ -9,12 +9,16 @@ comparison -> rendering -> command line.  The entry points::
     walker_mj.WalkerEnv(gait)              # Gymnasium environment (extra [gym])
 """
 
-from walker_mj.api import load_gait, optimize, simulate
-from walker_mj.control.gains import DEFAULT_GAINS, Gains
-from walker_mj.exceptions import GaitError, ParamsError, SimulationError, WalkerError
-from walker_mj.gait.gaitfile import Gait
-from walker_mj.model.three_link import ThreeLinkModel
-from walker_mj.params import WalkerParams
+from walker_mj.render.backend import set_aside_invalid_gl
+
+set_aside_invalid_gl()  # before anything imports mujoco: an unknown MUJOCO_GL must not stop a run that draws nothing
+
+from walker_mj.api import load_gait, optimize, simulate  # noqa: E402
+from walker_mj.control.gains import DEFAULT_GAINS, Gains  # noqa: E402
+from walker_mj.exceptions import GaitError, ParamsError, SimulationError, WalkerError  # noqa: E402
+from walker_mj.gait.gaitfile import Gait  # noqa: E402
+from walker_mj.model.three_link import ThreeLinkModel  # noqa: E402
+from walker_mj.params import WalkerParams  # noqa: E402
 
 __version__ = "0.1.0"
 

@@ -12,7 +12,7 @@ import dataclasses
 from pathlib import Path
 from typing import Any, Callable
 
-from walker_mj.exceptions import GaitError, WalkerError
+from walker_mj.exceptions import ArgumentError, ArgumentTypeError, GaitError, WalkerError
 from walker_mj.gait.gaitfile import Gait, default_gait, seed_gait
 
 ENGINES = ("ideal", "mujoco", "drake")
@@ -71,17 +71,20 @@ def simulate(gait: str | Path | Gait = "default", engine: str = "ideal", steps: 
         torque_limit: Motor torque limit [N m] of the gait's HZD controller in every engine
             (MuJoCo: also the actuators' forcerange; None: MuJoCo's settings' limit, else none).
     """
-    from walker_mj.control.gains import DEFAULT_GAINS
+    from walker_mj.util.limits import check_steps
 
     g = load_gait(gait)
     if engine not in ENGINES:
-        raise WalkerError(f"unknown engine '{engine}' (choose from {', '.join(ENGINES)})")
-    gains = DEFAULT_GAINS if gains is None else gains
+        raise ArgumentError(f"engine: unknown engine {engine!r} (choose from {', '.join(ENGINES)})")
+    steps = check_steps(steps)
+    gains = _gains(gains)
+    if controller is not None:
+        controller = _controller(controller, g, gains, torque_limit)
     q0, dq0 = g.post_impact_state()
     if engine == "ideal":
         from walker_mj.sim.ideal import simulate_ideal
 
-        kw = dict(settings or {})
+        kw = _ideal_settings(settings)
         ctrl = controller if controller is not None else g.controller(gains, torque_limit=torque_limit)
         return simulate_ideal(g.model(), ctrl, q0, dq0, steps, progress=progress, **kw)
     if engine == "drake":
@@ -117,12 +120,104 @@ def mujoco_settings(settings: Any = None):
     elif isinstance(settings, MujocoOptions):
         st, opt = default_settings(), settings
     elif isinstance(settings, str):
-        st, opt = preset(settings), MujocoOptions()
+        st, opt = _named("settings", lambda: preset(settings)), MujocoOptions()
     else:
-        set_kw, opt_kw = split_overrides(dict(settings or {}))
-        st, opt = default_settings().replace(**set_kw), MujocoOptions(**opt_kw)
-    opt.validate()
+        known = [f.name for f in dataclasses.fields(MujocoSettings) if f.name != "name"]
+        known += [f.name for f in dataclasses.fields(MujocoOptions)]
+        set_kw, opt_kw = split_overrides(_mapping("settings", settings, known))
+        st = _named("settings", lambda: default_settings().replace(**set_kw))
+        opt = MujocoOptions(**opt_kw)
+    _named("settings", opt.validate)
     return st, opt
+
+
+_IDEAL_SETTINGS = ("t_max_step", "rtol", "atol", "sample_dt", "mu", "method", "max_points", "wall_budget")
+"""The keywords of :func:`~walker_mj.sim.ideal.simulate_ideal` that ``simulate(settings=...)`` may set."""
+
+
+def _ideal_settings(settings) -> dict:
+    """The ideal engine's keywords from ``settings`` (None or a mapping), checked by name and value."""
+    import math
+
+    kw = _mapping("settings", settings, _IDEAL_SETTINGS)
+    for name, value in kw.items():
+        if name == "method":
+            continue
+        if name == "mu" and value is None:
+            continue
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+            raise ArgumentError(f"settings: '{name}' must be a positive finite number, got {value!r}")
+        if name == "max_points" and not isinstance(value, int):
+            raise ArgumentTypeError(f"settings: 'max_points' must be an integer, got {value!r}")
+    return kw
+
+
+def _mapping(arg: str, value, known) -> dict:
+    """``value`` (None or a mapping with string keys among ``known``) as a dict; errors name ``arg``
+    and suggest the close name of a misspelt key."""
+    import difflib
+    from collections.abc import Mapping
+
+    if value is None:
+        return {}
+    if not isinstance(value, Mapping):
+        raise ArgumentTypeError(f"{arg} must be a mapping of setting names to values, got {type(value).__name__}")
+    for key in value:
+        if key not in known:
+            close = difflib.get_close_matches(str(key), list(known), n=1)
+            hint = f" (did you mean {close[0]!r}?)" if close else f" (known: {', '.join(known)})"
+            raise ArgumentError(f"{arg}: unknown setting {key!r}{hint}")
+    return dict(value)
+
+
+def _named(arg: str, build: Callable[[], Any]):
+    """``build()``, with a SimulationError it raises re-raised as an ArgumentError naming ``arg``."""
+    from walker_mj.exceptions import SimulationError
+
+    try:
+        return build()
+    except SimulationError as exc:
+        raise ArgumentError(f"{arg}: {exc}") from None
+
+
+def _gains(gains):
+    """``gains`` as :class:`~walker_mj.control.gains.Gains`: None (the default), a Gains or a (kp, kd) pair."""
+    from walker_mj.control.gains import DEFAULT_GAINS, Gains
+
+    if gains is None:
+        return DEFAULT_GAINS
+    if isinstance(gains, Gains):
+        return gains
+    if isinstance(gains, (tuple, list)) and len(gains) == 2:
+        try:
+            return Gains(*gains)
+        except WalkerError as exc:
+            raise ArgumentError(f"gains: {exc}") from None
+    raise ArgumentTypeError(f"gains must be a Gains or a (kp, kd) pair, got {gains!r}")
+
+
+CONTROLLERS = ("hzd", "pd")
+"""Controllers :func:`simulate` builds by name from the gait: its HZD controller, or PD joint tracking
+of its virtual constraints (:class:`~walker_mj.control.pd.PDController`, its default gains)."""
+
+
+def _controller(controller, gait: Gait, gains, torque_limit):
+    """A Controller or a callable as given; a name of :data:`CONTROLLERS` built from ``gait``."""
+    from walker_mj.control.base import Controller
+
+    if isinstance(controller, str):
+        if controller == "hzd":
+            return gait.controller(gains, torque_limit=torque_limit)
+        if controller == "pd":
+            from walker_mj.control.pd import PDController
+
+            return PDController(gait.vc, torque_limit=torque_limit)
+        raise ArgumentError(f"controller: unknown name {controller!r} (choose from {', '.join(CONTROLLERS)}, or "
+                            f"pass a Controller)")
+    if not isinstance(controller, Controller) and not callable(controller):
+        raise ArgumentTypeError(f"controller must be a Controller, a function (q, dq) -> u or one of "
+                                f"{', '.join(CONTROLLERS)}, got {type(controller).__name__}")
+    return controller
 
 
 def optimize(speed: float | None = None, settings=None, params=None, name: str = "", robust: bool = False,
@@ -145,13 +240,19 @@ def optimize(speed: float | None = None, settings=None, params=None, name: str =
     from walker_mj.gait.library import ROBUST_SETTINGS
     from walker_mj.gait.optimize import optimize_gait
 
+    import math
+
     base = settings if settings is not None else (ROBUST_SETTINGS if robust else DesignSettings())
     if speed is not None:
+        if isinstance(speed, bool) or not isinstance(speed, (int, float)) or not math.isfinite(speed) or speed <= 0:
+            raise ArgumentError(f"speed must be a positive number [m/s] or None, got {speed!r}")
         changes["speed"] = float(speed)
+    known = [f.name for f in dataclasses.fields(DesignSettings)]
+    _mapping("optimize", changes, known)
     try:
         st = dataclasses.replace(base, **changes)
-    except TypeError as exc:
-        raise WalkerError(f"optimize: {exc}") from None
+    except (TypeError, GaitError) as exc:
+        raise ArgumentError(f"optimize: {exc}") from None
     res = optimize_gait(params, st, maxiter=maxiter, progress=progress)
     if name:
         res.gait = dataclasses.replace(res.gait, name=str(name))

@@ -23,3 +23,11 @@ class SimulationError(WalkerError):
 
 class RenderError(WalkerError):
     """Off-screen rendering could not start or failed."""
+
+
+class ArgumentError(WalkerError, ValueError):
+    """A bad value of a named argument or setting (the message names it)."""
+
+
+class ArgumentTypeError(WalkerError, TypeError):
+    """An argument or setting of the wrong type (the message names it)."""

@@ -6,7 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from walker_mj.cli.common import add_gait_argument, add_torque_limit_argument, pos_int, resolve_gait
+from walker_mj.cli.common import add_gait_argument, add_torque_limit_argument, job_count, resolve_gait, step_count
 from walker_mj.cli.mujoco_args import add_settings_args, settings_from_args
 
 
@@ -15,14 +15,14 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("compare", help="compare MuJoCo with the ideal hybrid model; write report.md, figures, "
                                        "metrics.json")
     add_gait_argument(p)
-    p.add_argument("--steps", type=pos_int, default=40, help="steps in each engine (default 40; at least 12)")
+    p.add_argument("--steps", type=step_count, default=40, help="steps in each engine (default 40; at least 12)")
     p.add_argument("--out", default="out/compare", help="output folder (default out/compare)")
     p.add_argument("--contact-study", action="store_true",
                    help="also run the contact-option sweep (a few minutes on 2 cores)")
     p.add_argument("--study-json", default=None,
                    help="use a finished contact study (JSON from scripts/contact_study.py) instead of running it")
-    p.add_argument("--study-steps", type=pos_int, default=100, help="steps per sweep point (default 100)")
-    p.add_argument("--jobs", type=pos_int, default=2, help="worker processes for the sweep (default 2)")
+    p.add_argument("--study-steps", type=step_count, default=100, help="steps per sweep point (default 100)")
+    p.add_argument("--jobs", type=job_count, default=2, help="worker processes for the sweep (default 2)")
     p.add_argument("--engines", default="ideal,mujoco",
                    help="comma-separated engines from ideal,mujoco,drake (default ideal,mujoco); with drake: the "
                         "three-engine report (walker_mj.compare.engines_report, needs the [drake] extra)")

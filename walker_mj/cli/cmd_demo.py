@@ -6,14 +6,14 @@ import argparse
 import sys
 from pathlib import Path
 
-from walker_mj.cli.common import add_torque_limit_argument, pos_int
+from walker_mj.cli.common import add_torque_limit_argument, step_count
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``demo`` sub-command."""
     p = sub.add_parser("demo", help="run the default gait in both engines; write metrics, plots, the comparison report and the video")
     p.add_argument("--out", default="out/demo", help="output folder (default out/demo)")
-    p.add_argument("--steps", type=pos_int, default=10, help="number of steps (default 10)")
+    p.add_argument("--steps", type=step_count, default=10, help="number of steps (default 10)")
     p.add_argument("--no-video", action="store_true", help="skip the video (<out>/videos/demo.mp4)")
     add_torque_limit_argument(p)
     p.add_argument("--force", action="store_true", help="overwrite existing outputs")

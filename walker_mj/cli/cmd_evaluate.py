@@ -13,8 +13,13 @@ from __future__ import annotations
 import argparse
 import sys
 
-from walker_mj.cli.common import nonneg_int
+from walker_mj.cli.common import nonneg_int, step_count
 from walker_mj.exceptions import GaitError
+
+
+def _simulate_steps(text: str) -> int:
+    """argparse type of ``--simulate``: 0 (off) or a number of steps (:func:`step_count`)."""
+    return 0 if nonneg_int(text) == 0 else step_count(text)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -25,7 +30,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "giving --seed-f)")
     p.add_argument("--seed-f", type=float, nargs=8, default=None, metavar="F",
                    help="the seed's 8-vector f = [q1-, dq1-, alpha_2..4, gamma_2..4] [rad, rad/s]")
-    p.add_argument("--simulate", type=nonneg_int, default=0, metavar="N",
+    p.add_argument("--simulate", type=_simulate_steps, default=0, metavar="N",
                    help="also walk N steps of the full-order closed-loop model from the fixed point "
                         "and report the last step")
     p.add_argument("--poincare", action="store_true",

@@ -12,8 +12,8 @@ import sys
 from pathlib import Path
 
 from walker_mj.cli.common import (add_gait_argument, add_torque_limit_argument, check_output, pos_float, pos_int,
-                                  resolve_gait)
-from walker_mj.cli.mujoco_args import add_settings_args, settings_from_args
+                                  resolve_gait, step_count)
+from walker_mj.cli.mujoco_args import add_settings_args, announce_work, settings_from_args
 from walker_mj.exceptions import RenderError
 
 ENGINES = ("mujoco", "ideal")
@@ -35,7 +35,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``render`` sub-command."""
     p = sub.add_parser("render", help="render a walk to an mp4 off-screen (EGL/OSMesa), optionally with the ideal ghost")
     add_gait_argument(p)
-    p.add_argument("--steps", type=pos_int, default=6, help="number of steps (default 6)")
+    p.add_argument("--steps", type=step_count, default=6, help="number of steps (default 6)")
     p.add_argument("--out", default="out/render/walk.mp4", help="output mp4 (default out/render/walk.mp4)")
     p.add_argument("--width", type=even_size, default=640, help="frame width [px] (default 640)")
     p.add_argument("--height", type=even_size, default=480, help="frame height [px] (default 480)")
@@ -113,6 +113,9 @@ def run(args: argparse.Namespace) -> int:
     ensure_backend()  # before the settings import mujoco
     settings = settings_from_args(args)
     gait = resolve_gait(args.gait)
+    if args.engine == "mujoco":
+        announce_work(settings, args.steps, gait,
+                      (lambda text: None) if args.quiet else (lambda text: print(f"[render] {text}", file=sys.stderr)))
     _, drawn = render_walk(gait, args.steps, args.out, args.width, args.height, args.fps, args.ghost,
                            args.engine, force=True, settings=settings, quiet=args.quiet,
                            torque_limit=args.torque_limit)

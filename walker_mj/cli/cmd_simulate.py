@@ -6,9 +6,9 @@ import argparse
 import sys
 from pathlib import Path
 
-from walker_mj.cli.common import (add_gait_argument, add_torque_limit_argument, check_output, pos_float, pos_int,
-                                  resolve_gait)
-from walker_mj.cli.mujoco_args import add_settings_args, settings_from_args
+from walker_mj.cli.common import (add_gait_argument, add_torque_limit_argument, check_output, pos_float, resolve_gait,
+                                  step_count)
+from walker_mj.cli.mujoco_args import add_settings_args, announce_work, settings_from_args
 
 ENGINES = ("ideal", "mujoco", "drake")
 
@@ -20,7 +20,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("simulate", help="simulate a gait in the ideal hybrid model, MuJoCo or Drake")
     p.add_argument("--engine", default="ideal", help=f"one of {', '.join(ENGINES)} (default ideal)")
     add_gait_argument(p)
-    p.add_argument("--steps", type=pos_int, default=10, help="number of steps (default 10)")
+    p.add_argument("--steps", type=step_count, default=10, help="number of steps (default 10)")
     p.add_argument("--kp", type=pos_float, default=DEFAULT_GAINS.kp,
                    help=f"proportional gain [1/s^2] (default {DEFAULT_GAINS.kp:g})")
     p.add_argument("--kd", type=pos_float, default=DEFAULT_GAINS.kd,
@@ -114,6 +114,8 @@ def run(args: argparse.Namespace) -> int:
     settings = settings_from_args(args)
     check_feasible(gait)
     note = (lambda text: None) if args.quiet else (lambda text: print(text, file=sys.stderr))
+    if args.engine == "mujoco":
+        announce_work(settings, args.steps, gait, note)
     note(f"simulating {args.steps} steps of gait '{gait.name or args.gait}' in the {args.engine} engine")
     from walker_mj.util.progress import Progress
 

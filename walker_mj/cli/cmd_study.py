@@ -13,7 +13,7 @@ import sys
 import time
 from pathlib import Path
 
-from walker_mj.cli.common import pos_int
+from walker_mj.cli.common import job_count, pos_int, step_count
 
 CPU = "Intel Xeon Processor (Sapphire Rapids-class, 2 cores, KVM)"
 """The CPU the committed map was measured on (written into the report for its timing)."""
@@ -29,10 +29,10 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="comma-separated gaits: 'default', library names such as speed-0.40 or files such as "
                         "speed_0.40.json "
                         "(default: default, speed_0.40, speed_0.80, speed_1.00)")
-    p.add_argument("--steps", type=pos_int, default=None, help="steps per walk (default 24; --quick 12)")
+    p.add_argument("--steps", type=step_count, default=None, help="steps per walk (default 24; --quick 12)")
     p.add_argument("--tail", type=pos_int, default=None,
                    help="last steps averaged for the steady state (default 8; --quick 4)")
-    p.add_argument("--jobs", type=pos_int, default=2, help="worker processes (default 2)")
+    p.add_argument("--jobs", type=job_count, default=2, help="worker processes (default 2)")
     p.add_argument("--quick", action="store_true", help="a few points on the default gait only (about 20 s)")
     p.add_argument("--replot", action="store_true",
                    help="rebuild report and figures from <out>/settings_map.json (with --force if they exist)")

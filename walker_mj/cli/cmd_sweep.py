@@ -13,7 +13,8 @@ import argparse
 import sys
 import time
 
-from walker_mj.cli.common import add_gait_argument, check_output, parse_int, pos_float, pos_int, resolve_gait
+from walker_mj.cli.common import (add_gait_argument, check_output, job_count, parse_int, pos_float, pos_int,
+                                  resolve_gait, step_count)
 from walker_mj.cli.mujoco_args import add_settings_args, settings_from_args, settings_given
 
 KINDS = ("push", "slope", "mismatch", "noise", "torque_limit", "basin")
@@ -40,9 +41,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_gait_argument(p)
     p.add_argument("--n", type=_grid_size, default=None,
                    help="levels per axis (default: 9; basin 11)")
-    p.add_argument("--steps", type=pos_int, default=None,
+    p.add_argument("--steps", type=step_count, default=None,
                    help="steps to walk (default: push 20 after the push, slope 50, basin 15, others 20)")
-    p.add_argument("--jobs", type=pos_int, default=None, help="worker processes (default: the CPU count)")
+    p.add_argument("--jobs", type=job_count, default=None, help="worker processes (default: the CPU count)")
     p.add_argument("--out", default="out/sweeps", help="output folder (default out/sweeps)")
     p.add_argument("--seed", type=_seed, default=0, help="base seed of the noise and random-mismatch samples")
     p.add_argument("--no-scuff-check", action="store_true",
@@ -92,6 +93,10 @@ def run(args: argparse.Namespace) -> int:
 
         spec = SweepSpec(n=args.n or 9, seed=args.seed, steps=args.steps, scuff_check=not args.no_scuff_check,
                          mujoco=settings.to_dict(), torque_limit=args.torque_limit)
+        from walker_mj.robust.sweeps import check_sweep_work, design_peak, make_cases
+
+        design_peak(gait)  # a gait file's bad design peak is refused before the settings line
+        check_sweep_work(spec, make_cases(args.kind, spec))
         print(f"[sweep] MuJoCo settings ({settings.name}): {settings.text()}", file=sys.stderr)
         from walker_mj.sim.mujoco_model import MujocoWalker
 

@@ -12,7 +12,7 @@ import argparse
 import sys
 import time
 
-from walker_mj.cli.common import add_gait_argument, pos_float, pos_int, resolve_gait
+from walker_mj.cli.common import add_gait_argument, pos_float, resolve_gait, step_count
 from walker_mj.control.gains import DEFAULT_GAINS, Gains
 from walker_mj.exceptions import WalkerError
 
@@ -21,7 +21,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``view`` sub-command."""
     p = sub.add_parser("view", help="watch the MuJoCo walk in the interactive viewer (needs a display)")
     add_gait_argument(p)
-    p.add_argument("--steps", type=pos_int, default=20, help="number of steps (default 20)")
+    p.add_argument("--steps", type=step_count, default=20, help="number of steps (default 20)")
     p.add_argument("--kp", type=pos_float, default=DEFAULT_GAINS.kp,
                    help=f"proportional gain [1/s^2] (default {DEFAULT_GAINS.kp:g})")
     p.add_argument("--kd", type=pos_float, default=DEFAULT_GAINS.kd,

@@ -42,6 +42,26 @@ def pos_int(text: str) -> int:
     return value
 
 
+def step_count(text: str) -> int:
+    """argparse type: a number of steps, an integer in [1, MAX_STEPS] (:mod:`walker_mj.util.limits`)."""
+    from walker_mj.util.limits import MAX_STEPS
+
+    value = pos_int(text)
+    if value > MAX_STEPS:
+        raise argparse.ArgumentTypeError(f"at most {MAX_STEPS} steps, got {value}")
+    return value
+
+
+def job_count(text: str) -> int:
+    """argparse type: worker processes, an integer in [1, JOBS_PER_CPU x the CPU count]."""
+    from walker_mj.util.limits import JOBS_PER_CPU, max_jobs
+
+    value = pos_int(text)
+    if value > max_jobs():
+        raise argparse.ArgumentTypeError(f"at most {max_jobs()} ({JOBS_PER_CPU} per CPU), got {value}")
+    return value
+
+
 def pos_float(text: str) -> float:
     """argparse type: a finite number > 0."""
     value = parse_float(text)
@@ -86,5 +106,5 @@ def add_torque_limit_argument(parser: argparse.ArgumentParser) -> None:
                              "(MuJoCo: also the actuators' forcerange) (default: none)")
 
 
-__all__ = ["GaitError", "add_gait_argument", "add_torque_limit_argument", "check_output", "nonneg_int", "parse_float",
-           "parse_int", "pos_float", "pos_int", "print_json", "resolve_gait"]
+__all__ = ["GaitError", "add_gait_argument", "add_torque_limit_argument", "check_output", "job_count", "nonneg_int",
+           "parse_float", "parse_int", "pos_float", "pos_int", "print_json", "resolve_gait", "step_count"]

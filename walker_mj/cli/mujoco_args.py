@@ -91,3 +91,29 @@ def settings_given(args: argparse.Namespace) -> bool:
     """Whether any MuJoCo settings flag was given."""
     return bool(getattr(args, "contact", None) or getattr(args, "settings_file", None)
                 or any(getattr(args, f"mj_{f}", None) is not None for f, *_ in FLAGS))
+
+
+LONG_WALK_SECONDS = 30.0
+"""A MuJoCo walk estimated to take longer than this [s] is announced with its estimate."""
+
+
+def announce_work(settings, n_steps: int, gait, note) -> None:
+    """Refuse a MuJoCo walk that cannot finish (one line, before any work); ``note`` (a callable) says
+    how long one will take when the estimate is over :data:`LONG_WALK_SECONDS`.
+
+    Raises:
+        ArgumentError: the walk's worst case is over :data:`walker_mj.util.limits.MAX_MUJOCO_SECONDS`.
+    """
+    from walker_mj.sim.mujoco_sim import MujocoOptions, check_work
+    from walker_mj.util.jsonfile import is_finite_number
+    from walker_mj.util.limits import duration_text, mujoco_work
+
+    opt = MujocoOptions()
+    worst = check_work(settings, n_steps, opt)
+    period = gait.metrics.get("step_period") if isinstance(gait.metrics, dict) else None
+    period = float(period) if is_finite_number(period) and 0 < period < opt.t_max_step else opt.t_max_step
+    work = mujoco_work(n_steps, period, settings.timestep, settings.integrator)
+    if work["seconds"] > LONG_WALK_SECONDS:
+        note(f"this walk takes about {work['physics_steps']:.3g} MuJoCo physics steps: expect about "
+             f"{duration_text(work['seconds'])} (at most {duration_text(worst['seconds'])}; estimated from "
+             f"walker_mj.util.limits' per-step cost)")

@@ -16,7 +16,6 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
-import numbers
 from pathlib import Path
 from typing import Any, Mapping
 
@@ -26,6 +25,7 @@ from walker_mj.exceptions import GaitError, ParamsError
 from walker_mj.gait.virtual_constraints import VirtualConstraints
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.params import WalkerParams
+from walker_mj.util.jsonfile import is_number as _is_number
 
 _TOP_KEYS = {"params", "degree", "alpha", "q1_plus", "q1_minus", "fixed_point", "metrics"}
 _OPTIONAL_KEYS = {"name", "description", "design", "non_finite"}
@@ -164,11 +164,6 @@ class Gait:
 def _short(value: Any) -> str:
     text = repr(value)
     return text if len(text) <= 40 else f"{text[:20]}...({len(text)} characters)"
-
-
-def _is_number(value: Any) -> bool:
-    """A real number (numpy's included), not a bool and not a string."""
-    return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
 
 
 def _number(value: Any, name: str, source: str) -> float:

@@ -74,6 +74,33 @@ class Backend:
 
 _CHOSEN: Backend | None = None
 
+_SET_ASIDE: str | None = None
+"""A ``MUJOCO_GL`` value MuJoCo's import refuses, set aside by :func:`set_aside_invalid_gl`."""
+
+
+def valid_gl_values(system: str | None = None) -> tuple[str, ...]:
+    """The ``MUJOCO_GL`` values ``import mujoco`` accepts on ``system`` (default: this one), as its
+    ``rendering/classic/gl_context.py`` checks them (any other value makes the import raise)."""
+    import platform
+
+    system = system or platform.system()
+    extra = {"Linux": ("glx", "egl", "osmesa"), "Windows": ("wgl",), "Darwin": ("cgl",)}.get(system, ())
+    return ("disable", "disabled", "off", "false", "0", "enable", "enabled", "on", "true", "1", "glfw", "", *extra)
+
+
+def set_aside_invalid_gl() -> None:
+    """Let a process that renders nothing import MuJoCo under a ``MUJOCO_GL`` MuJoCo refuses.
+
+    ``import mujoco`` raises on an unknown ``MUJOCO_GL`` even where nothing renders (the ideal
+    engine, MuJoCo's physics); such a value is replaced by ``disable`` (MuJoCo's own "no OpenGL")
+    and kept, so that :func:`ensure_backend` refuses it in one line when something does render.
+    """
+    global _SET_ASIDE
+    value = os.environ.get("MUJOCO_GL")
+    if value is not None and value.lower() not in valid_gl_values() and _gl_module() is None:
+        _SET_ASIDE = value
+        os.environ["MUJOCO_GL"] = "disable"
+
 
 def probe(name: str, timeout: float = 120.0) -> tuple[bool, str]:
     """Try backend ``name`` with a tiny render in a child process.
@@ -159,6 +186,9 @@ def ensure_backend(candidates: tuple[str, ...] | None = None) -> Backend:
     global _CHOSEN
     if _CHOSEN is not None and candidates is None:
         return _CHOSEN
+    if _SET_ASIDE is not None:
+        raise RenderError(f"MUJOCO_GL={_SET_ASIDE!r} is not an OpenGL backend MuJoCo knows (on this system: "
+                          f"{', '.join(v for v in valid_gl_values() if v)}); unset it or choose one")
     user = os.environ.get("MUJOCO_GL", "").strip()
     user_set = bool(user) and candidates is None
     if candidates is None:

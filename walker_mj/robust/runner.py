@@ -25,6 +25,7 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
+from walker_mj.util.limits import worker_count
 from walker_mj.util.progress import Progress
 from walker_mj.util.signals import default_signals_in_worker
 
@@ -50,13 +51,15 @@ def run_tasks(fn: Callable[..., Any], tasks: Sequence[dict], jobs: int = 1,
     Args:
         fn: A module-level (picklable) function.
         tasks: Keyword arguments for each call.
-        jobs: Worker processes when no executor is given (1 = run in this process).
+        jobs: Worker processes when no executor is given (1 = run in this process); never more
+            are started than there are tasks, nor than :func:`walker_mj.util.limits.max_jobs`.
         executor: Optional executor to use instead (not shut down here).
         label: Progress-bar label.
         progress: Show a progress bar on stderr.
     """
     bar = Progress(len(tasks), label, enabled=progress)
     results: list[Any] = [None] * len(tasks)
+    jobs = worker_count(jobs, len(tasks))
     if executor is None and jobs <= 1:
         for i, kw in enumerate(tasks):
             results[i] = fn(**kw)

@@ -57,10 +57,11 @@ from typing import Any, Sequence
 import numpy as np
 
 from walker_mj.control.gains import DEFAULT_GAINS
-from walker_mj.exceptions import SimulationError, WalkerError
+from walker_mj.exceptions import GaitError, SimulationError, WalkerError
 from walker_mj.gait.gaitfile import Gait
 from walker_mj.params import WalkerParams
 from walker_mj.robust.runner import run_tasks, task_seeds
+from walker_mj.util.jsonfile import is_finite_number
 from walker_mj.util.atomic import atomic_write_json, check_writable
 
 KINDS = ("push", "slope", "mismatch", "noise", "torque_limit")
@@ -319,10 +320,27 @@ def make_cases(kind: str, spec: SweepSpec, torque_limit: float | None = None) ->
     return cases
 
 
+def check_sweep_work(spec: SweepSpec, cases: list[dict]) -> None:
+    """Refuse, before any worker starts, a sweep whose longest walk cannot finish in MuJoCo."""
+    from walker_mj.sim.mujoco_settings import MujocoSettings
+    from walker_mj.sim.mujoco_sim import check_work
+
+    settings = MujocoSettings.from_dict(spec.mujoco or {})
+    check_work(settings, max(int(c["n_steps"]) for c in cases))
+
+
 def design_peak(gait: Gait) -> float:
-    """The gait's design peak motor torque [N m] (its metrics, else the closed-form orbit's)."""
+    """The gait's design peak motor torque [N m] (its metrics, else the closed-form orbit's).
+
+    Raises:
+        GaitError: the gait file's ``metrics.max_torque_motor`` is not a positive finite number.
+    """
     if "max_torque_motor" in gait.metrics:
-        return float(gait.metrics["max_torque_motor"])
+        value = gait.metrics["max_torque_motor"]
+        if not is_finite_number(value) or value <= 0:
+            raise GaitError(f"gait '{gait.name or 'unnamed'}': metrics 'max_torque_motor' (the design peak motor "
+                            f"torque, N m) must be a positive number, got {value!r}")
+        return float(value)
     from walker_mj.gait.optimize import evaluate_gait
 
     return float(evaluate_gait(gait)[1]["max_torque_motor"])
@@ -691,6 +709,7 @@ def run_sweep(kind: str, gait: Gait, spec: SweepSpec | None = None, jobs: int = 
     peak = design_peak(gait)
     limit = sweep_limit(gait, spec)
     cases = make_cases(kind, spec, limit)
+    check_sweep_work(spec, cases)
     runs = run_tasks(run_case, [{"gait": gait, "case": c} for c in cases], jobs=jobs, executor=executor,
                      label=f"sweep {kind}", progress=progress)
     summary = summarise(kind, runs)

@@ -30,11 +30,11 @@ or MuJoCo's direct form (-stiffness [1/s^2], -damping [1/s]); solimp is
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
 from pathlib import Path
 
 from walker_mj.exceptions import SimulationError
+from walker_mj.util.jsonfile import is_finite_number, is_number, read_json
 
 # mujoco is imported inside the functions: the command line reads these names before the
 # render command has chosen MuJoCo's OpenGL backend (which must precede ``import mujoco``).
@@ -70,6 +70,8 @@ DEFAULT_CONTROL_DT = 1e-3
 """Control period [s] when the MJCF has no ``control_dt`` numeric (1 kHz)."""
 MAX_TIMESTEP = 0.01
 """Largest accepted physics timestep [s]."""
+MAX_NOSLIP_ITERATIONS = 1000
+"""Most noslip iterations (MuJoCo's default is 0, the shipped MJCF's 5; each one is a solver pass per step)."""
 
 FOOT_GEOMS = ("foot_0", "foot_1")
 FLOOR_GEOM = "floor"
@@ -80,8 +82,8 @@ _FIELDS = ("timestep", "integrator", "cone", "impratio", "noslip_iterations", "s
 
 
 def _num(name: str, v, lo: float = 0.0, hi: float = math.inf, strict: bool = True) -> float:
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-        raise SimulationError(f"setting '{name}' must be a finite number, got {v!r}")
+    if not is_finite_number(v):
+        raise SimulationError(f"setting '{name}' must be a finite number, got {_short(v)}")
     if (v <= lo if strict else v < lo) or v > hi:
         rng = f"({lo:g}, {hi:g}]" if strict else f"[{lo:g}, {hi:g}]"
         raise SimulationError(f"setting '{name}' must be in {rng}, got {v!r}")
@@ -89,13 +91,16 @@ def _num(name: str, v, lo: float = 0.0, hi: float = math.inf, strict: bool = Tru
 
 
 def _tuple(name: str, v, n: int) -> tuple:
-    try:
-        out = tuple(float(x) for x in v)
-    except (TypeError, ValueError):
-        raise SimulationError(f"setting '{name}' must be {n} numbers, got {v!r}") from None
-    if len(out) != n or not all(math.isfinite(x) for x in out):
-        raise SimulationError(f"setting '{name}' must be {n} finite numbers, got {v!r}")
-    return out
+    """``v`` as ``n`` finite floats: a list, tuple or array of numbers (no strings, no booleans)."""
+    items = list(v) if isinstance(v, (list, tuple)) or hasattr(v, "__array__") else None
+    if items is None or len(items) != n or not all(is_finite_number(x) for x in items):
+        raise SimulationError(f"setting '{name}' must be {n} finite numbers, got {_short(v)}")
+    return tuple(float(x) for x in items)
+
+
+def _short(value) -> str:
+    text = repr(value)
+    return text if len(text) <= 40 else f"{text[:20]}...({len(text)} characters)"
 
 
 @dataclasses.dataclass(frozen=True)
@@ -145,8 +150,9 @@ class MujocoSettings:
             raise SimulationError(f"setting 'cone' must be one of {', '.join(CONES)}, got {self.cone!r}")
         set_("impratio", _num("impratio", self.impratio))
         n = self.noslip_iterations
-        if isinstance(n, bool) or not isinstance(n, int) and not (isinstance(n, float) and n.is_integer()) or n < 0:
-            raise SimulationError(f"setting 'noslip_iterations' must be an integer >= 0, got {n!r}")
+        if not is_number(n) or not 0 <= n <= MAX_NOSLIP_ITERATIONS or not float(n).is_integer():
+            raise SimulationError(f"setting 'noslip_iterations' must be an integer in [0, {MAX_NOSLIP_ITERATIONS}], "
+                                  f"got {_short(n)}")
         set_("noslip_iterations", int(n))
         sr = _tuple("solref", self.solref, 2)
         if not (sr[0] > 0 and sr[1] > 0) and not (sr[0] <= 0 and sr[1] <= 0 and sr[0] < 0):
@@ -232,14 +238,10 @@ class MujocoSettings:
 
     @classmethod
     def from_json(cls, path: str | Path, base: MujocoSettings | None = None) -> MujocoSettings:
-        """Settings from a JSON file (see :meth:`from_dict`); errors name the file."""
+        """Settings from a JSON file (see :meth:`from_dict`), read like a gait file
+        (:func:`walker_mj.util.jsonfile.read_json`: a regular file, size and depth capped); errors name the file."""
         p = Path(path)
-        try:
-            data = json.loads(p.read_text(encoding="utf-8"))
-        except FileNotFoundError:
-            raise SimulationError(f"settings file '{p}' not found") from None
-        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-            raise SimulationError(f"settings file '{p}' is not readable JSON: {exc}") from None
+        data = read_json(p, "settings file", SimulationError)
         try:
             return cls.from_dict(data, base=base, name=f"file:{p.name}")
         except SimulationError as exc:

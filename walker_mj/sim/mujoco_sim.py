@@ -56,6 +56,7 @@ from walker_mj.sim.contact import (
 from walker_mj.sim.mujoco_model import MujocoWalker, seed_from_state, step_length
 from walker_mj.sim.mujoco_settings import MujocoSettings, default_settings
 from walker_mj.sim.records import RunResult, StepRecord
+from walker_mj.util.limits import check_mujoco_work
 
 IMPACT_TORQUES = ("zero", "hold", "old")
 
@@ -193,6 +194,24 @@ def _warnings(d: mujoco.MjData) -> list[str]:
     return out
 
 
+def check_work(settings: MujocoSettings, n_steps: int, options: MujocoOptions | None = None) -> dict:
+    """Refuse a walk of ``n_steps`` under ``settings`` whose worst case (every step lasting
+    ``t_max_step``) cannot finish in a sane time; returns that worst case's work
+    (:func:`walker_mj.util.limits.check_mujoco_work`, which raises the ArgumentError)."""
+    opt = options or MujocoOptions()
+    return check_mujoco_work(n_steps, opt.t_max_step, settings.timestep, settings.integrator)
+
+
+_RESET_WARNINGS = ("mjWARN_BADQACC", "mjWARN_BADQVEL", "mjWARN_BADQPOS")
+"""The warnings MuJoCo raises when it resets the data (the state became non-finite or huge)."""
+
+
+def _was_reset(d: mujoco.MjData) -> bool:
+    """Whether MuJoCo has reset the data (a reset at the walk's first period leaves the time at 0, so the
+    clock alone cannot tell)."""
+    return any(d.warning[int(getattr(mujoco.mjtWarning, w))].number > 0 for w in _RESET_WARNINGS)
+
+
 def run_mujoco(walker: MujocoWalker, controller: HZDController, q0, dq0, n_steps: int,
                options: MujocoOptions | None = None, progress=None, hook=None, measure=None,
                reference: OrbitReference | None = None) -> RunResult:
@@ -224,6 +243,7 @@ def run_mujoco(walker: MujocoWalker, controller: HZDController, q0, dq0, n_steps
     opt.validate()
     if isinstance(n_steps, bool) or not isinstance(n_steps, (int, np.integer)) or n_steps < 1:
         raise SimulationError(f"n_steps must be a positive integer, got {n_steps!r}")
+    check_work(walker.settings, int(n_steps), opt)
     walk = _Walk(walker, controller, opt, int(n_steps), progress, hook, measure)
     walk.start(q0, dq0)
     try:
@@ -290,7 +310,7 @@ class _Walk:
                 self.fine_period()
             else:
                 self.coarse_period()
-            if self.d.time < t_last:  # MuJoCo resets the data on bad accelerations
+            if self.d.time < t_last or _was_reset(self.d):  # MuJoCo resets the data on bad accelerations
                 self.stop("diverged", f"MuJoCo reset the simulation ({', '.join(_warnings(self.d))})")
             t_last = self.d.time
             self.ticks += 1

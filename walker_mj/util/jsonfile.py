@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import json
 import math
+import numbers
+import stat
 from pathlib import Path
 from typing import Any
 
@@ -18,6 +20,12 @@ from walker_mj.exceptions import WalkerError
 
 MAX_INT_DIGITS = 400
 """Longest integer literal accepted in an input file (anything longer is not a physical number)."""
+
+MAX_FILE_BYTES = 16 * 2**20
+"""Largest input JSON file read (16 MiB; a gait file is about 3 kB, a contact study a few hundred kB)."""
+
+MAX_DEPTH = 64
+"""Deepest nesting of arrays and objects accepted in an input file (a gait file nests 3 deep)."""
 
 NON_FINITE_KEY = "non_finite"
 """Top-level key of :func:`dumps_json` output naming the values written as null."""
@@ -36,6 +44,9 @@ def parse_json(text: str, name: str, error: type[WalkerError] = WalkerError) -> 
         error: "<name> is not valid JSON: ..." (also for absurdly long integers and nesting
             too deep to parse).
     """
+    depth = nesting_depth(text)
+    if depth > MAX_DEPTH:
+        raise error(f"{name} is nested {depth} deep (at most {MAX_DEPTH}): not an input file of this package")
     try:
         return json.loads(text, parse_int=_parse_int)
     except RecursionError:
@@ -52,21 +63,77 @@ def read_json(path: str | Path, what: str, error: type[WalkerError] = WalkerErro
         what: How the message names it (e.g. "gait file").
         error: The exception class to raise.
 
+    Only a regular file (or a link to one) is read, at most :data:`MAX_FILE_BYTES` of it, so a
+    FIFO, a device such as ``/dev/zero`` or a huge file is refused before any read.
+
     Raises:
-        error: "<what> '<path>' does not exist", "... cannot be read: ..." or "... is not valid JSON: ...".
+        error: "<what> '<path>' does not exist", "... is a folder / a FIFO / a device, not a regular
+            file", "... is too large", "... cannot be read: ..." or "... is not valid JSON: ...".
     """
     path = Path(path)
-    if path.is_dir():
-        raise error(f"{what} '{path}' is a folder, not a file")
-    if not path.is_file():
-        raise error(f"{what} '{path}' does not exist")
     try:
-        text = path.read_bytes().decode("utf-8")
+        info = path.stat()
+    except FileNotFoundError:
+        raise error(f"{what} '{path}' does not exist") from None
+    except OSError as exc:
+        raise error(f"{what} '{path}' cannot be read: {exc.strerror or exc}") from None
+    if not stat.S_ISREG(info.st_mode):
+        raise error(f"{what} '{path}' is {_kind(info.st_mode)}, not a regular file")
+    if info.st_size > MAX_FILE_BYTES:
+        raise error(f"{what} '{path}' is too large ({info.st_size} bytes; at most {MAX_FILE_BYTES})")
+    try:
+        with open(path, "rb") as fh:  # a regular file: this neither blocks nor reads without end
+            data = fh.read(MAX_FILE_BYTES + 1)
+        if len(data) > MAX_FILE_BYTES:
+            raise error(f"{what} '{path}' is too large (more than {MAX_FILE_BYTES} bytes)")
+        text = data.decode("utf-8")
     except OSError as exc:
         raise error(f"{what} '{path}' cannot be read: {exc.strerror or exc}") from None
     except UnicodeDecodeError as exc:
         raise error(f"{what} '{path}' is not valid JSON: {exc}") from None
     return parse_json(text, f"{what} '{path}'", error)
+
+
+def _kind(mode: int) -> str:
+    """What a file that is not a regular file is, in words."""
+    for test, words in ((stat.S_ISDIR, "a folder"), (stat.S_ISFIFO, "a FIFO (named pipe)"),
+                        (stat.S_ISCHR, "a character device"), (stat.S_ISBLK, "a block device"),
+                        (stat.S_ISSOCK, "a socket")):
+        if test(mode):
+            return words
+    return "not a plain file"
+
+
+def nesting_depth(text: str) -> int:
+    """The deepest nesting of ``[`` and ``{`` in JSON ``text`` (brackets inside strings not counted);
+    linear in the text, without recursion."""
+    codes = np.frombuffer(text.encode("utf-8", "replace"), dtype=np.uint8)
+    if codes.size == 0:
+        return 0
+    idx = np.arange(codes.size)
+    slash = codes == ord("\\")
+    run = idx - np.maximum.accumulate(np.where(slash, -1, idx))  # backslashes ending at each index
+    before = np.concatenate(([0], run[:-1]))
+    quote = (codes == ord('"')) & (before % 2 == 0)  # a quote not escaped by an odd run of backslashes
+    outside = np.cumsum(quote) % 2 == 0  # after an even number of quotes (a closing quote is inside: no bracket)
+    step = (np.isin(codes, (ord("["), ord("{"))).astype(np.int64)
+            - np.isin(codes, (ord("]"), ord("}"))).astype(np.int64)) * outside
+    return int(np.cumsum(step).max(initial=0))
+
+
+def is_number(value: Any) -> bool:
+    """A real number (numpy's included), not a bool and not a string: the one type rule of input files."""
+    return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
+
+
+def is_finite_number(value: Any) -> bool:
+    """:func:`is_number` and finite as a float (an integer too large for a float is not)."""
+    if not is_number(value):
+        return False
+    try:
+        return math.isfinite(float(value))
+    except OverflowError:
+        return False
 
 
 def to_standard(obj: Any, pointer: str = "", non_finite: dict[str, str] | None = None) -> Any:
