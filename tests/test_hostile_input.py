@@ -307,3 +307,13 @@ def test_unreadable_kind_is_named(tmp_path):
     with pytest.raises(Exception, match="does not exist"):
         read_json(tmp_path / "none.json", "gait file")
     assert stat.S_ISDIR(tmp_path.stat().st_mode)
+
+
+def test_evaluate_of_zero_coefficient_gait_is_standard_json(tmp_path):
+    """A gait with all Bezier coefficients 0 (it walks nowhere) is evaluated without a traceback (it divided by
+    its zero step length): the cost of transport is null, listed under non_finite."""
+    path = write_gait(tmp_path / "g.json", lambda d: d.__setitem__("alpha", [[0.0] * len(d["alpha"][0])] * 2))
+    p = cli(["evaluate", path], tmp_path)
+    assert "Traceback" not in p.stderr and p.returncode in (0, 1), p.stderr
+    doc = json.loads(p.stdout)
+    assert doc["non_finite"]["/closed_form_if_invariant/metrics/mechanical_cot"] == "nan"

@@ -24,6 +24,7 @@ gradients are forward differences of the whole (cost, constraints) vector at onc
 from __future__ import annotations
 
 import dataclasses
+import math
 import time
 from typing import Callable, Sequence
 
@@ -478,6 +479,8 @@ def mechanical_cot(zd: ZeroDynamics, weight: float | None = None) -> float:
     power = np.sum(np.abs(to_motor(zd.u) * motor_rates(zd.dq)), axis=1)
     dtds = (zd.q[-1, 0] - zd.q[0, 0]) / zd.dq1
     work = float(_simpson(zd.s.size) @ (power * dtds))
+    if zd.step_length == 0.0:  # a degenerate gait (e.g. zero coefficients) walks nowhere: no cost of transport
+        return math.nan
     return work / (weight * zd.step_length)
 
 
