@@ -317,3 +317,25 @@ def test_evaluate_of_zero_coefficient_gait_is_standard_json(tmp_path):
     assert "Traceback" not in p.stderr and p.returncode in (0, 1), p.stderr
     doc = json.loads(p.stdout)
     assert doc["non_finite"]["/closed_form_if_invariant/metrics/mechanical_cot"] == "nan"
+
+
+def test_no_writable_numba_cache_falls_back_with_one_warning(tmp_path):
+    """Where numba finds no writable cache folder (read-only install, unwritable HOME: simulated by making every
+    numba cache locator fail), the ideal engine walks on the Fortran path with one warning line, not a
+    'cannot cache function' traceback; the period agrees with the gait's to 1e-6 s."""
+    pytest.importorskip("numba")
+    p = py("""
+        import sys
+        import numba.core.caching as caching
+        def refuse(self):
+            raise PermissionError(13, "Permission denied", self.get_cache_path())
+        caching._CacheLocator.ensure_cache_path = refuse
+        from walker_mj.cli.main import main
+        sys.exit(main(["simulate", "--steps", "1", "--no-plots", "--quiet", "--out", "run.json"]))
+    """, tmp_path)
+    assert p.returncode == 0 and "Traceback" not in p.stderr, p.stderr
+    lines = p.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("walker-mj: warning: numba cannot cache"), lines
+    run = json.loads((tmp_path / "run.json").read_text())
+    period = walker_mj.load_gait("default").metrics["step_period"]
+    assert abs(run["steps"][0]["period"] - period) < 1e-6, (run["steps"][0]["period"], period)

@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import sys
+import warnings
 
 from walker_mj.exceptions import WalkerError
 from walker_mj.util.atomic import reservation_scope
@@ -44,8 +45,14 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """A Python warning as one line ``walker-mj: warning: ...`` on stderr (no source line)."""
+    _fail(str(message), 0, "warning: ")
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the process exit code."""
+    warnings.showwarning = _show_warning
     try:
         with terminate_as_exception(), guarded_stdout(), reservation_scope():
             args = build_parser().parse_args(argv)  # usage errors: SystemExit(2) with one line

@@ -20,6 +20,8 @@ from __future__ import annotations
 import hashlib
 import math
 import os
+import sys
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -66,6 +68,15 @@ def _kernel():
         numba.config.CACHE_DIR = str(cache_dir())  # read when the kernel's functions are decorated
         try:
             from walker_mj.sim import kernel
+        except RuntimeError as exc:  # numba found no writable cache folder (read-only install, unwritable HOME)
+            if "cannot cache" not in str(exc):
+                raise
+            sys.modules.pop("walker_mj.sim.kernel", None)
+            _WHY = f"numba cannot cache the compiled kernel here ({exc})"
+            warnings.warn(f"{_WHY}: the ideal engine uses the Fortran DOP853 path (the same figures to the "
+                          f"integration tolerance, slower); set NUMBA_CACHE_DIR to a writable folder to compile it",
+                          RuntimeWarning, stacklevel=2)
+            return None
         finally:
             numba.config.CACHE_DIR = before
         _k = kernel
