@@ -93,14 +93,19 @@ def test_huge_impratio_ends_as_diverged(tmp_path):
     assert run.status == "diverged" and "reset" in run.message and run.n_steps == 0
 
 
+def special_file(kind: str, tmp_path: Path) -> Path:
+    """A FIFO in ``tmp_path`` (``kind`` "fifo") or ``/dev/zero`` ("zero")."""
+    if kind == "zero":
+        return Path("/dev/zero")
+    path = tmp_path / "x.json"
+    os.mkfifo(path)
+    return path
+
+
 @pytest.mark.parametrize("kind", ["fifo", "zero"])
 def test_settings_file_that_is_not_a_regular_file_is_refused(kind, tmp_path):
     """--settings FIFO (blocked for ever) or /dev/zero (read without end): one line saying what it is."""
-    path = tmp_path / "s.json"
-    if kind == "fifo":
-        os.mkfifo(path)
-    else:
-        path = Path("/dev/zero")
+    path = special_file(kind, tmp_path)
     what = "FIFO" if kind == "fifo" else "character device"
     refused(cli([*SIM, "--settings", path], tmp_path, timeout=30), tmp_path, "settings file", what,
             "not a regular file")
@@ -109,11 +114,7 @@ def test_settings_file_that_is_not_a_regular_file_is_refused(kind, tmp_path):
 @pytest.mark.parametrize("kind", ["fifo", "zero"])
 def test_gait_that_is_not_a_regular_file_says_what_it_is(kind, tmp_path):
     """A FIFO or /dev/zero given as the gait is reported as such, not as 'does not exist'."""
-    path = tmp_path / "g.json"
-    if kind == "fifo":
-        os.mkfifo(path)
-    else:
-        path = Path("/dev/zero")
+    path = special_file(kind, tmp_path)
     line = refused(cli([*SIM, "--gait", path], tmp_path, timeout=30), tmp_path, "not a regular file")
     assert "does not exist" not in line
 
