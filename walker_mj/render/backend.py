@@ -188,7 +188,7 @@ def ensure_backend(candidates: tuple[str, ...] | None = None) -> Backend:
         return _CHOSEN
     if _SET_ASIDE is not None:
         raise RenderError(f"MUJOCO_GL={_SET_ASIDE!r} is not an OpenGL backend MuJoCo knows (on this system: "
-                          f"{', '.join(v for v in valid_gl_values() if v)}); unset it or choose one")
+                          f"{', '.join(v for v in valid_gl_values() if v)}); unset it or choose one; {INSTALL_HINT}")
     user = os.environ.get("MUJOCO_GL", "").strip()
     user_set = bool(user) and candidates is None
     if candidates is None:
