@@ -204,7 +204,8 @@ def _describe(outcome: int, detail: int, value: float, t: float, mu: float | Non
     return "failed", {
         _k.NONFINITE: "non-finite state or rates",
         _k.POINTS: f"more than {max_points} integrator steps in one step (work budget)",
-        _k.EVALS: f"{int(value)} right-hand-side evaluations without finishing the step (work budget)",
+        _k.EVALS: (f"{int(value)}" if math.isfinite(value) else "too many")  # the batch passes no count (nan)
+        + " right-hand-side evaluations without finishing the step (work budget)",
         _k.SMALL_STEP: "step size became too small",
     }[detail]
 
