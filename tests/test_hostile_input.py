@@ -355,3 +355,23 @@ def test_evaluate_of_constant_coefficient_gait_is_standard_json(tmp_path):
     p = cli(["evaluate", write_gait(tmp_path / "g.json", flat)], tmp_path)
     assert "Traceback" not in p.stderr and p.returncode in (0, 1), p.stderr
     assert json.loads(p.stdout)["periodic_orbit_exists"] is False
+
+
+def test_work_bound_admits_the_usual_walks_and_announces_long_ones():
+    """MAX_STEPS steps at the shipped settings (and rk4 at 1 ms) pass the work check; a walk estimated over
+    30 s is announced with its estimate; 1e-9 s is refused naming the 30 min bound."""
+    from walker_mj.cli.mujoco_args import announce_work
+    from walker_mj.sim.mujoco_settings import default_settings
+    from walker_mj.sim.mujoco_sim import check_work
+
+    st = default_settings()
+    assert check_work(st, MAX_STEPS)["seconds"] < 1800
+    assert check_work(st.replace(integrator="rk4", timestep=1e-3), MAX_STEPS)["seconds"] < 1800
+    notes = []
+    gait = walker_mj.load_gait("default")
+    announce_work(st, 10, gait, notes.append)
+    assert notes == []
+    announce_work(st.replace(timestep=5e-6), 10, gait, notes.append)
+    assert len(notes) == 1 and "expect about" in notes[0], notes
+    with pytest.raises(ArgumentError, match="30 min"):
+        announce_work(st.replace(timestep=1e-9), 1, gait, notes.append)
