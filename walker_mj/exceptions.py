@@ -25,6 +25,10 @@ class RenderError(WalkerError):
     """Off-screen rendering could not start or failed."""
 
 
+class RobotError(WalkerError, ValueError):
+    """A robot description is malformed (names the offending field)."""
+
+
 class ArgumentError(WalkerError, ValueError):
     """A bad value of a named argument or setting (the message names it)."""
 
