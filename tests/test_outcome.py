@@ -156,10 +156,11 @@ def test_study_reference_without_step_period():
     assert ref["step_length"] == pytest.approx(GAIT.metrics["step_length"], rel=1e-6)
 
 
-@pytest.mark.parametrize("steps", [-5, 0, True, 2.5, "3"])
-def test_api_refuses_bad_steps(steps):
-    """walker_mj.simulate refuses steps that are not an int >= 1 with a ValueError naming 'steps'."""
-    with pytest.raises(ValueError, match="steps"):
+@pytest.mark.parametrize("steps,error", [(-5, ValueError), (0, ValueError), (True, TypeError), (2.5, TypeError),
+                                         ("3", TypeError)])
+def test_api_refuses_bad_steps(steps, error):
+    """walker_mj.simulate refuses steps that are not an int >= 1 (ValueError; TypeError for a non-integer) naming 'steps'."""
+    with pytest.raises(error, match="steps"):
         walker_mj.simulate(GAIT, steps=steps)
 
 

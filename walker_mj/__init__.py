@@ -11,14 +11,18 @@ comparison -> rendering -> command line.  The entry points::
     walker_mj.PlanarModel(robot)           # its analytic model (docs/robots.md)
 """
 
-from walker_mj.api import load_gait, optimize, simulate
-from walker_mj.control.gains import DEFAULT_GAINS, Gains
-from walker_mj.exceptions import GaitError, ParamsError, RobotError, SimulationError, WalkerError
-from walker_mj.gait.gaitfile import Gait
-from walker_mj.model.planar import PlanarModel
-from walker_mj.model.three_link import ThreeLinkModel
-from walker_mj.params import WalkerParams
-from walker_mj.robot import RobotDescription, load_robot
+from walker_mj.render.backend import set_aside_invalid_gl
+
+set_aside_invalid_gl()  # before anything imports mujoco: an unknown MUJOCO_GL must not stop a run that draws nothing
+
+from walker_mj.api import load_gait, optimize, simulate  # noqa: E402
+from walker_mj.control.gains import DEFAULT_GAINS, Gains  # noqa: E402
+from walker_mj.exceptions import GaitError, ParamsError, RobotError, SimulationError, WalkerError  # noqa: E402
+from walker_mj.gait.gaitfile import Gait  # noqa: E402
+from walker_mj.model.planar import PlanarModel  # noqa: E402
+from walker_mj.model.three_link import ThreeLinkModel  # noqa: E402
+from walker_mj.params import WalkerParams  # noqa: E402
+from walker_mj.robot import RobotDescription, load_robot  # noqa: E402
 
 __version__ = "0.1.0"
 

@@ -27,3 +27,11 @@ class RenderError(WalkerError):
 
 class RobotError(WalkerError, ValueError):
     """A robot description is malformed (names the offending field)."""
+
+
+class ArgumentError(WalkerError, ValueError):
+    """A bad value of a named argument or setting (the message names it)."""
+
+
+class ArgumentTypeError(WalkerError, TypeError):
+    """An argument or setting of the wrong type (the message names it)."""

@@ -19,6 +19,10 @@ def mujoco_warnings(d: mujoco.MjData) -> list[str]:
     return [mujoco.mjtWarning(i).name for i in range(int(mujoco.mjtWarning.mjNWARNING)) if d.warning[i].number > 0]
 
 
+_RESET_WARNINGS = ("mjWARN_BADQACC", "mjWARN_BADQVEL", "mjWARN_BADQPOS")
+"""The warnings MuJoCo raises when it resets the data (the state became non-finite or huge)."""
+
+
 class MujocoPlant(ContactPlant):
     """The MJCF walker (:class:`~walker_mj.sim.mujoco_model.MujocoWalker`) behind the loop's seam."""
 
@@ -60,6 +64,10 @@ class MujocoPlant(ContactPlant):
 
     def friction(self) -> float | None:
         return self.walker.effective.get("contact", {}).get("friction")
+
+    def was_reset(self) -> bool:
+        # MuJoCo counts these warnings when it resets the data (it keeps the counts through the reset)
+        return any(self.d.warning[int(getattr(mujoco.mjtWarning, w))].number > 0 for w in _RESET_WARNINGS)
 
     def info(self) -> dict:
         return {"mujoco": self.walker.effective}

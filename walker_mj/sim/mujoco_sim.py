@@ -16,8 +16,9 @@ from walker_mj.sim.mujoco_model import MujocoWalker
 from walker_mj.sim.mujoco_plant import MujocoPlant, mujoco_warnings
 from walker_mj.sim.mujoco_settings import MujocoSettings, default_settings
 from walker_mj.sim.records import RunResult
+from walker_mj.util.limits import check_mujoco_work
 from walker_mj.walk.loop import rolling_x as _rolling_x  # noqa: F401  (re-export for the studies)
-from walker_mj.walk.loop import walk
+from walker_mj.walk.loop import check_steps, walk
 from walker_mj.walk.rules import (IMPACT_TORQUES, OrbitReference, WalkOptions,  # noqa: F401  (re-exports)
                                   check_options, classify_orbit)
 
@@ -25,6 +26,14 @@ MujocoOptions = WalkOptions
 """The loop's rules under their former name (one set for every engine: :class:`~walker_mj.walk.rules.WalkOptions`)."""
 
 _warnings = mujoco_warnings
+
+
+def check_work(settings: MujocoSettings, n_steps: int, options: WalkOptions | None = None) -> dict:
+    """Refuse a walk of ``n_steps`` under ``settings`` whose worst case (every step lasting
+    ``t_max_step``) cannot finish in a sane time; returns that worst case's work
+    (:func:`walker_mj.util.limits.check_mujoco_work`, which raises the ArgumentError)."""
+    opt = options or WalkOptions()
+    return check_mujoco_work(n_steps, opt.t_max_step, settings.timestep, settings.integrator)
 
 
 def run_mujoco(walker: MujocoWalker, controller, q0, dq0, n_steps: int, options: WalkOptions | None = None,
@@ -35,6 +44,7 @@ def run_mujoco(walker: MujocoWalker, controller, q0, dq0, n_steps: int, options:
     the arguments are :func:`~walker_mj.walk.loop.walk`'s, with ``walker`` the MuJoCo model and data (its
     data is reset and overwritten; its ``settings`` give the timestep and the control period).
     """
+    check_work(walker.settings, check_steps(n_steps), options)
     return walk(MujocoPlant(walker), controller, q0, dq0, n_steps, options, progress=progress, hook=hook,
                 measure=measure, reference=reference)
 

@@ -76,13 +76,6 @@ def _real(v) -> bool:
     return not isinstance(v, bool) and isinstance(v, (int, float)) and math.isfinite(v)
 
 
-def check_steps(steps) -> int:
-    """``steps`` as an int >= 1; ValueError naming ``steps`` otherwise (bools, floats and strings too)."""
-    if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 1:
-        raise ValueError(f"steps must be a positive integer, got {steps!r}")
-    return int(steps)
-
-
 def check_options(opt, positive=(), nonneg=(), positive_or_none=()) -> None:
     """Raise :class:`SimulationError` naming the first field of ``opt`` that is not a finite number
     > 0 (``positive``), >= 0 (``nonneg``), or > 0 or None (``positive_or_none``)."""

@@ -167,7 +167,7 @@ class ContactWalk:
             first = str(exc).splitlines()[0] if str(exc) else ""
             self.stop("diverged", f"{type(exc).__name__}: {first} at t={self.p.time:.4f} s")
             return False
-        if self.p.time < self.t_last:  # MuJoCo resets the data on bad accelerations
+        if self.p.time < self.t_last or self.p.was_reset():  # MuJoCo resets the data on bad accelerations
             self.stop("diverged", f"{self.p.label} reset the simulation ({', '.join(self.p.warnings())})")
         self.t_last = self.p.time
         self.ticks += 1

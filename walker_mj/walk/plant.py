@@ -130,6 +130,11 @@ class ContactPlant(abc.ABC):
         """The foot-floor friction coefficient in force (for the slip verdict; None: unknown)."""
         return None
 
+    def was_reset(self) -> bool:
+        """Whether the engine has reset its state on its own (MuJoCo does on a non-finite acceleration);
+        the walk is then ``diverged``, also where the reset leaves the clock where it was."""
+        return False
+
     def info(self) -> dict:
         """What the engine used (JSON-ready), for ``RunResult.info``."""
         return {}
