@@ -31,6 +31,8 @@ def test_scalar_plant_matches_the_numpy_model(rng):
         assert plant.foot_ahead(q[0], q[1]) == pytest.approx(foot[0], abs=1e-14)
         vy = model.point_velocity("swing_foot", q, dq)[1]
         assert plant.foot_height_rate(q[0], q[1], dq[0], dq[1]) == pytest.approx(vy, abs=1e-13)
+        vx = model.point_velocity("swing_foot", q, dq)[0]
+        assert plant.foot_ahead_rate(q[0], q[1], dq[0], dq[1]) == pytest.approx(vx, abs=1e-13)
         assert plant.hip_height(q[0]) == pytest.approx(model.hip(q)[1], abs=1e-14)
 
 

@@ -115,6 +115,27 @@ def foot_ahead(q1, q2, rc, rho):
     return rc * (math.sin(q1 + q2) - math.sin(q1)) - rho * q1
 
 
+def foot_ahead_rate(q1, q2, d1, d2, rc, rho):
+    """Time derivative of :func:`foot_ahead` [m/s]."""
+    return rc * (math.cos(q1 + q2) * (d1 + d2) - math.cos(q1) * d1) - rho * d1
+
+
+ARMS_CLEAR, ARMS_AT_FLOOR, ARMS_UNDER_FLOOR = 0, 1, 2
+
+
+def arming_verdict(height, height_rate, tol):
+    """What it means that the swing foot's guard arms with the foot ``height`` [m] above the floor,
+    moving at ``height_rate`` [m/s]: :data:`ARMS_CLEAR` (above, or rising out of the top ``tol`` [m]
+    of the floor: the touchdown is still to come), :data:`ARMS_AT_FLOOR` (within ``tol`` under the
+    surface and moving down: the touchdown is now) or :data:`ARMS_UNDER_FLOOR` (more than ``tol``
+    under the floor: the foot went through the ground before the guard armed, a ground strike)."""
+    if height < -tol:
+        return ARMS_UNDER_FLOOR
+    if height <= 0.0 and height_rate < 0.0:
+        return ARMS_AT_FLOOR
+    return ARMS_CLEAR
+
+
 def hip_height(q1, rc, rho):
     """Hip height above the floor [m]."""
     return rho + rc * math.cos(q1)

@@ -29,7 +29,7 @@ from walker_mj.model.scalar_form import closed_form_constants
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.sim.phase_integrator import EVALS_PER_STEP, Phase
 
-EVENT_NAMES = ("touch", "fall", "reverse")
+EVENT_NAMES = ("touch", "fall", "reverse", "arm")
 
 _k = None  # the kernel module, imported on first use (numba's import takes about a second)
 _WHY = ""
@@ -156,14 +156,15 @@ class CompiledPhases:
             c.demand_peak = float(self.stats[2])
 
     def run(self, y0, t0: float, t_max: float, rtol: float, atol: float, mu: float | None,
-            fall_height: float, arm: float, max_points: int = 4000) -> Phase:
+            fall_height: float, arm: float, floor_tol: float, max_points: int = 4000) -> Phase:
         """One phase from (t0, y0) (see :func:`walker_mj.sim.kernel.run_phase`) as a :class:`Phase`."""
         rows = max_points + 2
         T, Y, F, U = np.empty(rows), np.empty((rows, 6)), np.empty((rows, 6)), np.empty((rows, 2))
         self._begin()
         outcome, detail, n, value = _k.run_phase(
             np.asarray(y0, dtype=float), float(t0), float(t_max), float(rtol), float(atol), self.lp, self.bz,
-            self.pp, math.inf if mu is None else float(mu), float(fall_height), float(arm), int(max_points),
+            self.pp, math.inf if mu is None else float(mu), float(fall_height), float(arm), float(floor_tol),
+            int(max_points),
             float(EVALS_PER_STEP * max_points), T, Y, F, U, self.stats)
         self._end()
         kind, event = _describe(outcome, detail, value, T[n - 1], mu, max_points)
@@ -213,10 +214,11 @@ def step_batch(model: ThreeLinkModel, controller: HZDController, q_plus: np.ndar
 
     Returns:
         (pre-impact states (N, 6) at the armed touchdown, phase durations (N,) [s],
-        per start '' or why the phase did not end in an armed touchdown).
+        per start '' or why the phase did not end in an armed touchdown, in the engine's words).
     """
-    from walker_mj.sim.ideal import FALL_HIP
-    from walker_mj.sim.records import ARM_DISTANCE
+    from walker_mj.sim.ideal import FALL_HIP, arming_outcome
+    from walker_mj.sim.records import ARM_DISTANCE, FLOOR_TOLERANCE
+    from walker_mj.sim.scalar_plant import ScalarPlant
 
     phases = CompiledPhases(model, controller)
     q_plus, dq_plus = np.atleast_2d(q_plus).astype(float), np.atleast_2d(dq_plus).astype(float)
@@ -229,15 +231,19 @@ def step_batch(model: ThreeLinkModel, controller: HZDController, q_plus: np.ndar
     y_end, t_end, codes, stats = np.empty((n, 6)), np.empty(n), np.empty((n, 2), dtype=np.int64), np.zeros((n, 3))
     _k.run_batch(np.ascontiguousarray(np.hstack([q_plus, dq_plus])), LP, phases.bz, phases.pp, float(t_max),
                  float(rtol), float(atol), math.inf if mu is None else float(mu), FALL_HIP * float(model.params.r),
-                 ARM_DISTANCE, int(max_points), float(EVALS_PER_STEP * max_points), y_end, t_end, codes, stats)
+                 ARM_DISTANCE, FLOOR_TOLERANCE, int(max_points), float(EVALS_PER_STEP * max_points), y_end, t_end,
+                 codes, stats)
     phases.stats = np.array([stats[:, 0].sum(), stats[:, 1].sum(), stats[:, 2].max(initial=0.0)])
     phases._end()
-    why = [_batch_reason(o, d, t, mu, max_points) for (o, d), t in zip(codes.tolist(), t_end.tolist())]
+    plant = ScalarPlant(model)
+    why = [_batch_reason(o, d, t, mu, max_points) if (o, d) != (_k.EVENT, _k.ARM) else
+           arming_outcome(plant.foot_height(y[0], y[1]), plant.foot_height_rate(y[0], y[1], y[3], y[4]), t)[1]
+           for (o, d), t, y in zip(codes.tolist(), t_end.tolist(), y_end.tolist())]
     return y_end, t_end, why
 
 
 def _batch_reason(outcome: int, detail: int, t: float, mu: float | None, max_points: int) -> str:
-    """'' for an armed touchdown, else why the phase ended otherwise."""
+    """'' for an armed touchdown, else why the phase ended otherwise (not for an ARM event)."""
     if outcome == _k.EVENT:
         return "" if detail == _k.TOUCH else f"{'fell' if detail == _k.FALL else 'stance leg reversed'} at t={t:.3f} s"
     if outcome == _k.T_MAX:

@@ -16,6 +16,13 @@ Impact: when the swing foot reaches the ground moving down while the guard is ar
 foot), the impact map with relabelling gives the next step's initial state, and the
 engine calls ``controller.on_impact(q_plus, dq_plus)``.
 
+Before the guard arms (the mid-stance pass) the floor is ignored for the swing foot.  A foot
+that went under the floor there and is still under it when the guard arms has struck the
+ground already: the run ends ``scuffed`` at the arming, naming the depth (more than
+:data:`~walker_mj.sim.records.FLOOR_TOLERANCE`; a foot at the floor and moving down there
+touches down there).  The deepest unarmed dip of every step is recorded in
+``info["unarmed_dip"]`` (sampled); it does not end the run (the model's mid-stance pass).
+
 The pinned stance foot is only physical while the ground can push (normal force
 Fy > 0) and, with a friction coefficient ``mu``, while |Fx| <= mu Fy; the impact
 impulse must push too.  A run that needs otherwise ends ``lost_contact`` there.  A
@@ -36,10 +43,11 @@ from scipy.integrate import solve_ivp
 
 from walker_mj.control.base import Controller
 from walker_mj.model.actuation import peak
+from walker_mj.model.scalar_form import ARMS_CLEAR, ARMS_UNDER_FLOOR, arming_verdict
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.sim import compiled
 from walker_mj.sim.phase_integrator import ClosedLoopRHS, Event, hermite_sample, integrate_phase
-from walker_mj.sim.records import ARM_DISTANCE, RunResult, StepRecord
+from walker_mj.sim.records import ARM_DISTANCE, FLOOR_TOLERANCE, RunResult, StepRecord
 from walker_mj.sim.scalar_plant import ScalarPlant
 
 ControllerLike = Controller | Callable[[np.ndarray, np.ndarray], np.ndarray]
@@ -92,7 +100,21 @@ def _events(plant: ScalarPlant) -> list[Event]:
     def reverse(y, f):
         return y[3], f[3]
 
-    return [Event("touch", touch, -1), Event("fall", hip, -1), Event("reverse", reverse, +1)]
+    def arm(y, f):
+        return plant.foot_ahead(y[0], y[1]) - ARM_DISTANCE, plant.foot_ahead_rate(y[0], y[1], y[3], y[4])
+
+    return [Event("touch", touch, -1), Event("fall", hip, -1), Event("reverse", reverse, +1),
+            Event("arm", arm, +1)]
+
+
+def arming_outcome(height: float, height_rate: float, t: float) -> tuple[str, str]:
+    """("impact", "") or ("scuffed", why) for a guard that arms at time t [s] with the swing foot
+    ``height`` [m] above the floor moving at ``height_rate`` [m/s] (it arms under the floor or at it:
+    see :func:`~walker_mj.model.scalar_form.arming_verdict`)."""
+    if arming_verdict(height, height_rate, FLOOR_TOLERANCE) == ARMS_UNDER_FLOOR:
+        return "scuffed", (f"swing foot {-1e3 * height:.2f} mm below the floor when its guard armed at t={t:.4f} s "
+                           "(it went through the ground during the mid-stance pass: a ground strike)")
+    return "impact", ""
 
 
 def contact_check(plant: ScalarPlant, mu: float | None):
@@ -115,16 +137,25 @@ def _step_fast(plant: ScalarPlant, rhs: ClosedLoopRHS, q0, dq0, t0, t_max, rtol,
     r = plant.r
 
     def accept(name, y):
+        if name == "arm":
+            return arming_verdict(plant.foot_height(y[0], y[1]), plant.foot_height_rate(y[0], y[1], y[3], y[4]),
+                                  FLOOR_TOLERANCE) != ARMS_CLEAR
         return name != "touch" or plant.foot_ahead(y[0], y[1]) >= ARM_DISTANCE
 
     y0 = np.concatenate([q0, dq0])
     if kernel is not None:
-        ph = kernel.run(y0, t0, t_max, rtol, atol, mu, FALL_HIP * r, ARM_DISTANCE, max_points=budget[0])
+        ph = kernel.run(y0, t0, t_max, rtol, atol, mu, FALL_HIP * r, ARM_DISTANCE, FLOOR_TOLERANCE,
+                        max_points=budget[0])
     else:
         ph = integrate_phase(rhs, y0, t0, t_max, rtol, atol, _events(plant), accept, contact_check(plant, mu),
                              max_points=budget[0], wall_budget=budget[1])
     sampler = lambda ts: hermite_sample(ph, ts)  # noqa: E731
     if ph.outcome == "event":
+        if ph.event == "arm":
+            y = ph.y_end
+            outcome, msg = arming_outcome(plant.foot_height(y[0], y[1]), plant.foot_height_rate(y[0], y[1], y[3], y[4]),
+                                          ph.t_end)
+            return sampler, outcome, msg, ((ph.t_end, ph.y_end) if outcome == "impact" else None), ph.t_end
         if ph.event == "touch":
             return sampler, "impact", "", (ph.t_end, ph.y_end), ph.t_end
         what = {"fall": f"hip below {FALL_HIP * r:.2f} m", "reverse": "stance leg reversed (falls backwards)"}
@@ -153,8 +184,11 @@ def _step_reference(model: ThreeLinkModel, ddq, q0, dq0, t0, t_max, rtol, atol):
     def reverse(t, x):
         return x[3]
 
-    height.terminal = fall.terminal = reverse.terminal = True
-    height.direction, fall.direction, reverse.direction = -1, -1, 1
+    def arm(t, x):
+        return model.swing_foot(x[:3])[0] - ARM_DISTANCE
+
+    height.terminal = fall.terminal = reverse.terminal = arm.terminal = True
+    height.direction, fall.direction, reverse.direction, arm.direction = -1, -1, 1, 1
     x, t, pieces = np.concatenate([q0, dq0]), t0, []
 
     def sampler(ts):
@@ -168,7 +202,7 @@ def _step_reference(model: ThreeLinkModel, ddq, q0, dq0, t0, t_max, rtol, atol):
 
     while True:
         sol = solve_ivp(rhs, (t, t0 + t_max), x, method="DOP853", rtol=rtol, atol=atol,
-                        events=(height, fall, reverse), dense_output=True)
+                        events=(height, fall, reverse, arm), dense_output=True)
         pieces.append(sol)
         t_last = float(sol.t[-1])
         if sol.status == -1 or not np.all(np.isfinite(sol.y)):
@@ -183,6 +217,15 @@ def _step_reference(model: ThreeLinkModel, ddq, q0, dq0, t0, t_max, rtol, atol):
             if model.swing_foot(xe[:3])[0] >= ARM_DISTANCE:
                 return sampler, "impact", "", (te, xe), te
             t = te + 1e-9  # touch before the guard is armed (mid-stance pass): keep going
+            x = sol.sol(t)
+            continue
+        if sol.t_events[3].size:
+            te, xe = float(sol.t_events[3][0]), sol.y_events[3][0]
+            foot = model.swing_foot(xe[:3])[1], model.point_velocity("swing_foot", xe[:3], xe[3:])[1]
+            if arming_verdict(*foot, FLOOR_TOLERANCE) != ARMS_CLEAR:
+                outcome, msg = arming_outcome(*foot, te)
+                return sampler, outcome, msg, ((te, xe) if outcome == "impact" else None), te
+            t = te + 1e-9  # the guard arms with the foot above the floor: keep going
             x = sol.sol(t)
             continue
         return sampler, "no_impact", f"no impact within {t_max:.2f} s of the step start", None, t_last
@@ -266,6 +309,24 @@ def _phase(ctx: _Context, q, dq, t: float):
     return ts, xs, us, grf, outcome, msg, event
 
 
+def _armed_under_floor(plant: ScalarPlant, q, dq, t: float) -> str:
+    """'' or why a step that starts at time t [s] from (q, dq) with its guard armed cannot be walked
+    (the swing foot is in the floor already: a ground strike)."""
+    if plant.foot_ahead(q[0], q[1]) < ARM_DISTANCE:
+        return ""
+    outcome, msg = arming_outcome(plant.foot_height(q[0], q[1]), 1.0, t)  # at the start only depth counts
+    return msg if outcome == "scuffed" else ""
+
+
+def _unarmed_dip(model: ThreeLinkModel, ts: np.ndarray, xs: np.ndarray) -> tuple[float, float]:
+    """(depth [m], time [s]) of the deepest sample of the unarmed swing foot under the floor ((0, nan): none
+    deeper than :data:`~walker_mj.sim.records.FLOOR_TOLERANCE`)."""
+    foot = model.swing_foot(xs[:, :3])
+    below = np.where(foot[:, 0] < ARM_DISTANCE, -foot[:, 1], 0.0)
+    i = int(np.argmax(below)) if below.size else 0
+    return (float(below[i]), float(ts[i])) if below.size and below[i] > FLOOR_TOLERANCE else (0.0, math.nan)
+
+
 def _impact(ctx: _Context, k: int, t: float, event, us: np.ndarray, fy: np.ndarray):
     """The impact ending step k (started at t [s]): (its StepRecord, q+, dq+, None or the run's
     (status, message) when the impact is not one the ground can give)."""
@@ -314,7 +375,8 @@ def simulate_ideal(model: ThreeLinkModel, controller: ControllerLike, q0: np.nda
 
     Returns:
         A :class:`RunResult` with per-step records and the sampled trajectory; status
-        ``ok``, ``fell``, ``no_impact``, ``diverged`` or ``lost_contact``.
+        ``ok``, ``fell``, ``no_impact``, ``diverged``, ``lost_contact`` or ``scuffed`` (the swing
+        foot under the floor when its guard arms).
     """
     method = resolve_method(method, controller)
     q = np.asarray(q0, dtype=float).copy()
@@ -330,9 +392,14 @@ def simulate_ideal(model: ThreeLinkModel, controller: ControllerLike, q0: np.nda
     cols: dict[str, list] = {k: [] for k in ("t", "q", "dq", "u", "stance", "foot_x")}
     status, message = "ok", ""
     contact: dict[str, list[float]] = {"min_normal_force": [], "max_friction_ratio": []}
+    dip: dict[str, list[float]] = {"depth": [], "t": []}
     if isinstance(controller, Controller):
         controller.on_impact(q, dq)  # the run starts from a post-impact state, as the MuJoCo loop's
     for k in range(n_steps):
+        strike = _armed_under_floor(plant, q, dq, t)
+        if strike:
+            status, message = "scuffed", f"step {k}: {strike}"
+            break
         out = _phase(ctx, q, dq, t)
         if isinstance(out, str):
             status, message = "diverged", f"step {k}: numerical failure ({out})"
@@ -342,6 +409,8 @@ def simulate_ideal(model: ThreeLinkModel, controller: ControllerLike, q0: np.nda
         # the pinned foot's assumption needs Fy > 0 (no lift-off) and |Fx| <= mu Fy (no slip)
         contact["min_normal_force"].append(float(np.min(fy)))
         contact["max_friction_ratio"].append(float(np.max(np.abs(grf[:, 0]) / np.maximum(fy, 1e-9))))
+        for key, v in zip(("depth", "t"), _unarmed_dip(model, ts, xs)):
+            dip[key].append(v)
         for name, v in (("t", ts), ("q", xs[:, :3]), ("dq", xs[:, 3:]), ("u", us),
                         ("stance", np.full(ts.size, stance)), ("foot_x", np.full(ts.size, foot_x))):
             cols[name].append(v)
@@ -362,7 +431,11 @@ def simulate_ideal(model: ThreeLinkModel, controller: ControllerLike, q0: np.nda
         foot_x += length
         stance = 1 - stance
     traj = {k: (np.concatenate(v) if v else np.zeros((0,))) for k, v in cols.items()}
-    info = {"stance_contact": contact, "method": method, "mu": mu,
+    info = {"stance_contact": contact, "unarmed_dip": dip, "method": method, "mu": mu,
             "note": "stance_contact: per step, least vertical ground force [N] and largest |Fx/Fy| the "
-                    "pinned stance foot needed; a run that needs Fy <= 0 (or |Fx/Fy| > mu) ends lost_contact"}
+                    "pinned stance foot needed; a run that needs Fy <= 0 (or |Fx/Fy| > mu) ends lost_contact. "
+                    "unarmed_dip: per step, the deepest sampled point [m] (and its time [s]) of the swing foot "
+                    "under the floor before its guard armed (the mid-stance pass ignores the floor there; "
+                    "MuJoCo's scuff_depth makes a deeper one a scuff); a foot still under the floor when the guard "
+                    "arms ends the run scuffed"}
     return RunResult(engine="ideal", status=status, message=message, steps=steps, traj=traj, info=info)

@@ -18,6 +18,11 @@ Layouts (built in one place, :mod:`walker_mj.sim.compiled`):
   phase s, highest power first (Horner);
 * ``stats``: [law evaluations, evaluations with a clipped motor, largest motor demand (N m)].
 
+Events: :data:`TOUCH` (the swing foot reaches the floor moving down, counted once the guard is
+armed), :data:`FALL`, :data:`REVERSE`, and :data:`ARM` (the guard arms with the swing foot under
+the floor: see :func:`walker_mj.model.scalar_form.arming_verdict`; a foot at the floor there is a
+TOUCH, one deeper an ARM event).
+
 Phase outcomes (``run_phase``'s first return): :data:`EVENT`, :data:`T_MAX`, :data:`STOPPED`
 (the pinned foot cannot hold: detail 1 lift-off, 2 slip) or :data:`FAILED` (detail
 :data:`NONFINITE`, :data:`POINTS`, :data:`EVALS`, :data:`SMALL_STEP`).
@@ -37,9 +42,11 @@ from walker_mj.sim import phase_integrator
 
 PP_P, PP_WEIGHT, PP_RHO, PP_RC, PP_MRHO, PP_R = 13, 16, 17, 18, 19, 20
 EVENT, T_MAX, STOPPED, FAILED = 0, 1, 2, 3
-TOUCH, FALL, REVERSE = 0, 1, 2
+TOUCH, FALL, REVERSE, ARM = 0, 1, 2, 3
+N_EVENTS = 4
 LIFT_OFF, SLIP = 1, 2
 NONFINITE, POINTS, EVALS, SMALL_STEP = 1, 2, 3, 4
+ARMS_CLEAR = scalar_form.ARMS_CLEAR
 
 N_STAGES = _dop.N_STAGES
 A = np.ascontiguousarray(_dop.A[:N_STAGES, :N_STAGES], dtype=np.float64)
@@ -60,6 +67,8 @@ _stance_force = njit(**_JIT)(scalar_form.stance_force)
 _foot_height = njit(**_JIT)(scalar_form.foot_height)
 _foot_height_rate = njit(**_JIT)(scalar_form.foot_height_rate)
 _foot_ahead = njit(**_JIT)(scalar_form.foot_ahead)
+_foot_ahead_rate = njit(**_JIT)(scalar_form.foot_ahead_rate)
+_arming_verdict = njit(**_JIT)(scalar_form.arming_verdict)
 _hip_height = njit(**_JIT)(scalar_form.hip_height)
 _hermite_root = njit(**_JIT)(phase_integrator.hermite_root)
 _hzd_torque = njit(**_JIT)(hzd_fast.hzd_torque)
@@ -137,14 +146,17 @@ def rhs(y, out, lp, bz, pp, stats):
 
 
 @njit(**_JIT)
-def _event_values(y, f, pp, fall_height, out):
-    """out = (g, dg/dt) of touch (swing foot height), fall (hip height - limit), reverse (dq1)."""
+def _event_values(y, f, pp, fall_height, arm, out):
+    """out = (g, dg/dt) of touch (swing foot height), fall (hip height - limit), reverse (dq1) and
+    arm (swing foot lead - arm)."""
     rc, rho = pp[PP_RC], pp[PP_RHO]
     out[0] = _foot_height(y[0], y[1], rc)
     out[1] = _foot_height_rate(y[0], y[1], y[3], y[4], rc)
     out[2] = _hip_height(y[0], rc, rho) - fall_height
     out[3] = -pp[PP_R] * math.sin(y[0]) * y[3]
     out[4], out[5] = y[3], f[3]
+    out[6] = _foot_ahead(y[0], y[1], rc, rho) - arm
+    out[7] = _foot_ahead_rate(y[0], y[1], y[3], y[4], rc, rho)
 
 
 @njit(**_JIT)
@@ -208,14 +220,14 @@ def _initial_step(y, f, span, rtol, atol, lp, bz, pp, stats):
 
 
 @njit(**_JIT)
-def _locate(ev, t0, y0, f0, t1, g0, d0, g1, d1, ye, fe, K, tmp, lp, bz, pp, stats, fall_height):
+def _locate(ev, t0, y0, f0, t1, g0, d0, g1, d1, ye, fe, K, tmp, lp, bz, pp, stats, fall_height, arm):
     """Time of event ev's zero in [t0, t1]: Hermite guess, then Newton on the state integrated from t0
     (one DOP853 step, shorter than the accepted one); ye, fe hold the state there."""
     te = t0 + _hermite_root(g0, d0, g1, d1, t1 - t0) * (t1 - t0)
-    vals = np.empty(6)
+    vals = np.empty(2 * N_EVENTS)
     for _ in range(5):
         _rk_step(y0, f0, te - t0, K, ye, fe, tmp, lp, bz, pp, stats)
-        _event_values(ye, fe, pp, fall_height, vals)
+        _event_values(ye, fe, pp, fall_height, arm, vals)
         g, dg = vals[2 * ev], vals[2 * ev + 1]
         if dg == 0.0 or not math.isfinite(g):
             return te
@@ -229,8 +241,8 @@ def _locate(ev, t0, y0, f0, t1, g0, d0, g1, d1, ye, fe, K, tmp, lp, bz, pp, stat
 
 @njit(**_JIT)
 def _crossed(ev, a, b):
-    """Whether event ev's value went from a to b across zero in its direction (touch, fall: down; reverse: up)."""
-    if ev == REVERSE:
+    """Whether event ev's value went from a to b across zero in its direction (touch, fall: down; reverse, arm: up)."""
+    if ev == REVERSE or ev == ARM:
         return a < 0.0 <= b
     return a > 0.0 >= b
 
@@ -247,22 +259,35 @@ def _contact(y, f, pp, mu):
 
 
 @njit(**_JIT)
-def _first_event(n, T, Y, F, gprev, gnew, K, tmp, ye, fe, lp, bz, pp, stats, fall_height, arm):
+def _accepted(ev, y, pp, arm, floor_tol):
+    """Whether a located crossing of event ev at state y counts: a touch once the guard is armed
+    (before, the mid-stance pass ignores the floor), the arming only with the foot under the floor."""
+    if ev == TOUCH:
+        return _foot_ahead(y[0], y[1], pp[PP_RC], pp[PP_RHO]) >= arm
+    if ev == ARM:
+        rc = pp[PP_RC]
+        return _arming_verdict(_foot_height(y[0], y[1], rc), _foot_height_rate(y[0], y[1], y[3], y[4], rc),
+                               floor_tol) != ARMS_CLEAR
+    return True
+
+
+@njit(**_JIT)
+def _first_event(n, T, Y, F, gprev, gnew, K, tmp, ye, fe, lp, bz, pp, stats, fall_height, arm, floor_tol):
     """(event, t) of the earliest accepted crossing in the last bracket [T[n-2], T[n-1]], or (-1, inf)."""
     best, t_best = -1, math.inf
-    if not (_crossed(TOUCH, gprev[0], gnew[0]) or _crossed(FALL, gprev[2], gnew[2])
-            or _crossed(REVERSE, gprev[4], gnew[4])):
+    crossed = False
+    for ev in range(N_EVENTS):
+        crossed = crossed or _crossed(ev, gprev[2 * ev], gnew[2 * ev])
+    if not crossed:
         return best, t_best  # the common case, every accepted step: nothing to locate, nothing allocated
     yb, fb = np.empty(6), np.empty(6)
-    for ev in range(3):
+    for ev in range(N_EVENTS):
         if not _crossed(ev, gprev[2 * ev], gnew[2 * ev]):
             continue
         te = _locate(ev, T[n - 2], Y[n - 2], F[n - 2], T[n - 1], gprev[2 * ev], gprev[2 * ev + 1],
-                     gnew[2 * ev], gnew[2 * ev + 1], yb, fb, K, tmp, lp, bz, pp, stats, fall_height)
-        if ev == TOUCH:
-            ahead = _foot_ahead(yb[0], yb[1], pp[PP_RC], pp[PP_RHO])
-            if ahead < arm:
-                continue  # touch before the guard is armed (mid-stance pass)
+                     gnew[2 * ev], gnew[2 * ev + 1], yb, fb, K, tmp, lp, bz, pp, stats, fall_height, arm)
+        if not _accepted(ev, yb, pp, arm, floor_tol):
+            continue
         if te < t_best:
             best, t_best = ev, te
             ye[:] = yb
@@ -289,24 +314,25 @@ def _store(n, t, y, f, u2, u3, T, Y, F, U):
 
 
 @njit(**_JIT)
-def run_phase(y0, t0, t_max, rtol, atol, lp, bz, pp, mu, fall_height, arm, max_points, max_evals,
+def run_phase(y0, t0, t_max, rtol, atol, lp, bz, pp, mu, fall_height, arm, floor_tol, max_points, max_evals,
               T, Y, F, U, stats):
-    """Integrate one single-support phase from (t0, y0) until an armed touch, a fall, the stance leg
-    reversing, a contact violation, a budget, or t0 + t_max.
+    """Integrate one single-support phase from (t0, y0) until an armed touch, the guard arming with
+    the foot under the floor (more than ``floor_tol`` [m] deep, or at the floor moving down), a fall,
+    the stance leg reversing, a contact violation, a budget, or t0 + t_max.
 
     Accepted points go to T (s), Y (q, dq), F (dq, ddq), U (u2, u3), each with room for
     max_points + 2 rows; an event point is the last row.  Returns (outcome, detail, n, value):
-    detail is the event (TOUCH, FALL, REVERSE), the contact violation or the failure; value the
+    detail is the event (TOUCH, FALL, REVERSE, ARM), the contact violation or the failure; value the
     violating force or ratio.
     """
     K = np.empty((N_STAGES + 1, 6))
     tmp, ynew, fnew = np.empty(6), np.empty(6), np.empty(6)
-    gprev, gnew = np.empty(6), np.empty(6)
+    gprev, gnew = np.empty(2 * N_EVENTS), np.empty(2 * N_EVENTS)
     y, f = y0.copy(), np.empty(6)
     u2, u3 = rhs(y, f, lp, bz, pp, stats)
     t, t_end = t0, t0 + t_max
     _store(0, t, y, f, u2, u3, T, Y, F, U)
-    _event_values(y, f, pp, fall_height, gprev)
+    _event_values(y, f, pp, fall_height, arm, gprev)
     n = 1
     if not _finite(y, f):
         return FAILED, NONFINITE, n, 0.0
@@ -339,8 +365,9 @@ def run_phase(y0, t0, t_max, rtol, atol, lp, bz, pp, mu, fall_height, arm, max_p
         f[:] = fnew
         _store(n, t, y, f, u2, u3, T, Y, F, U)
         n += 1
-        _event_values(y, f, pp, fall_height, gnew)
-        ev, te = _first_event(n, T, Y, F, gprev, gnew, K, tmp, ynew, fnew, lp, bz, pp, stats, fall_height, arm)
+        _event_values(y, f, pp, fall_height, arm, gnew)
+        ev, te = _first_event(n, T, Y, F, gprev, gnew, K, tmp, ynew, fnew, lp, bz, pp, stats, fall_height, arm,
+                              floor_tol)
         if ev >= 0:
             n -= 1  # the event point replaces the accepted point past it
             u2, u3 = law(ynew[0], ynew[1], ynew[2], ynew[3], ynew[4], ynew[5], lp, bz, stats)
@@ -370,8 +397,8 @@ def sample_loads(xs, lp, bz, pp, stats, us, grf):
 
 
 @njit(**_JIT)
-def run_batch(Y0, LP, bz, pp, t_max, rtol, atol, mu, fall_height, arm, max_points, max_evals, Y_END, T_END,
-              CODES, STATS):
+def run_batch(Y0, LP, bz, pp, t_max, rtol, atol, mu, fall_height, arm, floor_tol, max_points, max_evals, Y_END,
+              T_END, CODES, STATS):
     """One phase from each row of Y0 (laws LP[i], statistics STATS[i]), from t = 0, in one call.
 
     Writes each phase's end state Y_END[i], end time T_END[i] [s] and (outcome, detail) CODES[i].
@@ -380,7 +407,7 @@ def run_batch(Y0, LP, bz, pp, t_max, rtol, atol, mu, fall_height, arm, max_point
     T, Y, F, U = np.empty(rows), np.empty((rows, 6)), np.empty((rows, 6)), np.empty((rows, 2))
     for i in range(Y0.shape[0]):
         outcome, detail, n, _ = run_phase(Y0[i], 0.0, t_max, rtol, atol, LP[i], bz, pp, mu, fall_height, arm,
-                                          max_points, max_evals, T, Y, F, U, STATS[i])
+                                          floor_tol, max_points, max_evals, T, Y, F, U, STATS[i])
         Y_END[i, :] = Y[n - 1]
         T_END[i] = T[n - 1]
         CODES[i, 0], CODES[i, 1] = outcome, detail

@@ -19,6 +19,11 @@ ahead of the stance foot (past mid-stance).  Both engines use this one value: th
 ideal model ignores the floor for the swing foot before, and MuJoCo enables the
 swing foot's floor collision only after."""
 
+FLOOR_TOLERANCE = 1e-6
+"""How far under the floor [m] the ideal engine's swing foot may be when its guard arms (the
+integration's rounding): deeper, the foot went through the ground during the mid-stance pass
+and is still in it, a ground strike that ends the run ``scuffed``."""
+
 
 def _clean(value: Any) -> Any:
     if isinstance(value, np.ndarray):

@@ -66,6 +66,10 @@ class ScalarPlant:
         """Horizontal swing-foot position in the stance frame [m] (``model.swing_foot(q)[0]``)."""
         return scalar_form.foot_ahead(q1, q2, self.rc, self.rho)
 
+    def foot_ahead_rate(self, q1: float, q2: float, d1: float, d2: float) -> float:
+        """Time derivative of :meth:`foot_ahead` [m/s]."""
+        return scalar_form.foot_ahead_rate(q1, q2, d1, d2, self.rc, self.rho)
+
     def hip_height(self, q1: float) -> float:
         """Hip height above the floor [m]."""
         return scalar_form.hip_height(q1, self.rc, self.rho)

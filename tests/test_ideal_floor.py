@@ -1,0 +1,175 @@
+"""The ideal engine's swing foot and the floor: a foot under the floor when its guard arms is a ground strike."""
+
+import json
+import re
+
+import numpy as np
+import pytest
+
+from walker_mj.control.hzd import HZDController
+from walker_mj.exceptions import SimulationError
+from walker_mj.gait.gaitfile import Gait, default_gait, seed_gait
+from walker_mj.gait.library import nearest_gait
+from walker_mj.gait.poincare import FullOrderMap, state_to_z
+from walker_mj.model.scalar_form import ARMS_AT_FLOOR, ARMS_CLEAR, ARMS_UNDER_FLOOR, arming_verdict
+from walker_mj.model.three_link import ThreeLinkModel
+from walker_mj.sim.ideal import simulate_ideal
+from walker_mj.sim.records import ARM_DISTANCE, FLOOR_TOLERANCE
+
+METHODS = ("compiled", "dop853", "solve_ivp")
+
+
+def sunk_gait(early: float, late: float, speed: float = 0.6) -> Gait:
+    """The library gait of ``speed`` [m/s] with its swing output's interior Bezier coefficients moved (alpha_0,
+    alpha_1, alpha_M-1, alpha_M kept, so it stays impact invariant): +early on alpha_2 swings the foot down behind
+    the stance foot, -late on alpha_3..6 holds it back so that it passes the stance foot late, low, under the floor."""
+    d = nearest_gait(speed).to_dict()
+    a = np.array(d["alpha"])
+    a[0, 2] += early
+    a[0, 3:7] -= late
+    d["alpha"] = a.tolist()
+    d.pop("design", None)
+    return Gait.from_dict(d)
+
+
+def walk(gait: Gait, method: str, n: int = 1):
+    model = ThreeLinkModel(gait.params)
+    q0, dq0 = gait.post_impact_state()
+    return model, simulate_ideal(model, HZDController(model, gait.vc), q0, dq0, n, method=method)
+
+
+def reported_depth(message: str) -> float:
+    """The depth [m] a ground-strike message names."""
+    return 1e-3 * float(re.search(r"swing foot ([0-9.]+) mm below the floor", message).group(1))
+
+
+# (early, late, speed): the swing foot arms 1.3 mm, 11 mm and 17.6 mm under the floor; the last two dip 1.9 and
+# 2.0 cm behind the stance foot first, then arm 0.13 and 12.4 mm under it
+STRIKES = [(0.0, 0.3, 0.6), (0.0, 1.0, 0.6), (0.0, 2.0, 0.9), (1.5, 0.3, 0.6), (1.9, 1.2, 0.6)]
+
+
+@pytest.mark.parametrize("early,late,speed", STRIKES)
+def test_a_foot_under_the_floor_at_arming_ends_the_run_scuffed_on_every_path(early, late, speed):
+    """Armed 0.1-18 mm under the floor: `scuffed` at the arming, no step completed, the same message on all three
+    paths, naming the depth the trajectory has there (to 0.01 mm) and the arming time."""
+    messages = set()
+    for method in METHODS:
+        model, run = walk(sunk_gait(early, late, speed), method)
+        assert run.status == "scuffed" and run.n_steps == 0, (method, run.status, run.message)
+        q_end = run.traj["q"][-1]
+        foot = model.swing_foot(q_end)
+        assert foot[0] == pytest.approx(ARM_DISTANCE, abs=1e-7)  # the run ended where the guard armed
+        assert foot[1] < -FLOOR_TOLERANCE
+        assert reported_depth(run.message) == pytest.approx(-foot[1], abs=1e-5)
+        assert f"t={run.traj['t'][-1]:.4f} s" in run.message
+        messages.add(run.message)
+    assert len(messages) == 1, messages
+
+
+def test_no_completed_step_has_its_armed_swing_foot_under_the_floor():
+    """Over a family of gaits dipping 0-3 cm (the seed-like backward swipe included), every step the engine
+    completes keeps the armed swing foot above the floor (sampled every millisecond), and every run that arms
+    a foot under it ends scuffed."""
+    seen = {"ok": 0, "scuffed": 0}
+    for early in (0.0, 1.0, 2.5):
+        for late in (0.0, 0.2, 0.6, 1.2):
+            model, run = walk(sunk_gait(early, late), "dop853", 2)
+            t, q = run.traj["t"], run.traj["q"]
+            foot = model.swing_foot(q)
+            ends = [s.t_touchdown for s in run.steps]
+            done = t <= (ends[-1] if ends else -1.0)
+            armed = foot[:, 0] >= ARM_DISTANCE
+            assert np.all(foot[done & armed, 1] >= -FLOOR_TOLERANCE), (early, late, run.status)
+            if run.status == "scuffed":
+                assert foot[-1, 1] < -FLOOR_TOLERANCE and "when its guard armed" in run.message
+            seen[run.status] = seen.get(run.status, 0) + 1
+    assert seen["ok"] >= 3 and seen["scuffed"] >= 3, seen  # both kinds occur in the family
+
+
+@pytest.mark.parametrize("gait", ["sunk", "seed"])
+def test_an_unarmed_dip_that_clears_before_arming_is_walked_and_recorded(gait):
+    """A swing foot 1.9 cm (the seed gait: 1.29 cm) under the floor behind the stance foot but above it when the
+    guard arms is the model's mid-stance pass, as today: the steps complete, `ok`, and info records each step's
+    dip, the depth the constraint surface gives (to 10 um, the 1 ms sampling), the same on all three paths."""
+    g = sunk_gait(1.5, 0.0) if gait == "sunk" else seed_gait()
+    model = ThreeLinkModel(g.params)
+    s = np.linspace(0.0, 1.0, 20001)
+    q1 = g.vc.q1_plus + s * (g.vc.q1_minus - g.vc.q1_plus)
+    shape = model.swing_foot(np.stack([q1, g.vc.alpha[0] @ _bernstein(s, g.vc.degree), 0 * s], axis=1))
+    designed = -np.min(shape[shape[:, 0] < ARM_DISTANCE, 1])
+    depths = []
+    for method in METHODS:
+        model, run = walk(g, method, 2)
+        assert run.status == "ok" and run.n_steps == 2, (method, run.message)
+        dip = run.info["unarmed_dip"]
+        assert len(dip["depth"]) == 2
+        q = run.traj["q"]
+        foot = model.swing_foot(q)
+        first = run.traj["t"] <= run.steps[0].t_touchdown
+        assert dip["depth"][0] == pytest.approx(-np.min(foot[first & (foot[:, 0] < ARM_DISTANCE), 1]), abs=1e-9)
+        assert dip["depth"][1] == pytest.approx(designed, abs=1e-5)
+        depths.append(dip["depth"][0])
+    assert designed > 0.0125
+    assert max(depths) - min(depths) < 1e-5
+
+
+def _bernstein(s: np.ndarray, m: int) -> np.ndarray:
+    """(m + 1, len(s)) Bernstein basis of degree m at s."""
+    from math import comb
+
+    return np.array([comb(m, k) * s**k * (1 - s) ** (m - k) for k in range(m + 1)])
+
+
+def test_a_step_that_starts_armed_under_the_floor_is_refused_as_a_ground_strike():
+    """A start with the swing foot 0.2 m ahead and 1 cm deep is `scuffed` at t=0 on every path, with one message."""
+    g = default_gait()
+    model = ThreeLinkModel(g.params)
+    # q1 = -0.2: foot ahead by sin(q1 + q2) - sin(q1) = 0.2, height cos(q1) - cos(q1 + q2)
+    q1 = -0.2
+    q2 = float(np.arcsin(0.2 + np.sin(q1))) - q1
+    q = np.array([q1, q2, 3.0])
+    assert model.swing_foot(q)[1] < -0.01
+    msgs = set()
+    for method in METHODS:
+        run = simulate_ideal(model, HZDController(model, g.vc), q, np.array([-1.0, 0.0, 0.0]), 1, method=method)
+        assert run.status == "scuffed" and run.n_steps == 0 and "t=0.0000 s" in run.message, run.message
+        msgs.add(run.message)
+    assert len(msgs) == 1
+
+
+def test_the_arming_verdict_separates_clear_touchdown_and_ground_strike():
+    """Above the floor or rising out of its top micrometre: clear; at the floor moving down: a touchdown now;
+    deeper than the tolerance: a ground strike whatever the foot's motion."""
+    tol = FLOOR_TOLERANCE
+    assert arming_verdict(0.01, -1.0, tol) == ARMS_CLEAR
+    assert arming_verdict(-0.5 * tol, 0.3, tol) == ARMS_CLEAR
+    assert arming_verdict(-0.5 * tol, -0.3, tol) == ARMS_AT_FLOOR
+    assert arming_verdict(0.0, -0.3, tol) == ARMS_AT_FLOOR
+    assert arming_verdict(-2 * tol, 0.3, tol) == ARMS_UNDER_FLOOR
+    assert arming_verdict(-0.02, -0.3, tol) == ARMS_UNDER_FLOOR
+
+
+def test_the_full_order_map_refuses_a_step_through_the_floor():
+    """P(z) of a gait whose foot arms under the floor raises, naming the depth, one step at a time and in a batch."""
+    g = sunk_gait(0.0, 1.0)
+    model = ThreeLinkModel(g.params)
+    fmap = FullOrderMap(model, HZDController(model, g.vc))
+    z = state_to_z(np.asarray(g.q_minus), np.asarray(g.dq_minus))
+    with pytest.raises(SimulationError, match=r"scuffed: .*mm below the floor when its guard armed"):
+        fmap.step(z)
+    with pytest.raises(SimulationError, match=r"mm below the floor when its guard armed"):
+        fmap.batch(np.vstack([z, z + 1e-6]))
+
+
+def test_evaluate_reports_the_ground_strike(tmp_path, capsys):
+    """`evaluate --simulate 2 --poincare` of such a gait: the simulation is `scuffed` and no orbit is claimed."""
+    from walker_mj.cli.main import main
+
+    path = tmp_path / "sunk.json"
+    path.write_text(json.dumps(sunk_gait(0.0, 1.0).to_dict()))
+    assert main(["evaluate", str(path), "--simulate", "2", "--poincare"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    sim = out["full_order_simulation"]
+    assert sim["status"] == "scuffed" and sim["n_steps"] == 0 and "below the floor" in sim["message"]
+    orbit = out["full_order_poincare"]
+    assert orbit["exists"] is False and "below the floor" in orbit["message"]
