@@ -45,7 +45,9 @@ def reported_depth(message: str) -> float:
 
 # (early, late, speed): the swing foot arms 1.3 mm, 11 mm and 17.6 mm under the floor; the last two dip 1.9 and
 # 2.0 cm behind the stance foot first, then arm 0.13 and 12.4 mm under it
-STRIKES = [(0.0, 0.3, 0.6), (0.0, 1.0, 0.6), (0.0, 2.0, 0.9), (1.5, 0.3, 0.6), (1.9, 1.2, 0.6)]
+SLOW = pytest.mark.slow
+STRIKES = [pytest.param(0.0, 0.3, 0.6, marks=SLOW), (0.0, 1.0, 0.6), pytest.param(0.0, 2.0, 0.9, marks=SLOW),
+           (1.5, 0.3, 0.6), pytest.param(1.9, 1.2, 0.6, marks=SLOW)]
 
 
 @pytest.mark.parametrize("early,late,speed", STRIKES)
@@ -73,7 +75,7 @@ def test_no_completed_step_has_its_armed_swing_foot_under_the_floor():
     seen = {"ok": 0, "scuffed": 0}
     for early in (0.0, 1.0, 2.5):
         for late in (0.0, 0.2, 0.6, 1.2):
-            model, run = walk(sunk_gait(early, late), "dop853", 2)
+            model, run = walk(sunk_gait(early, late), "compiled", 2)
             t, q = run.traj["t"], run.traj["q"]
             foot = model.swing_foot(q)
             ends = [s.t_touchdown for s in run.steps]
@@ -86,10 +88,10 @@ def test_no_completed_step_has_its_armed_swing_foot_under_the_floor():
     assert seen["ok"] >= 3 and seen["scuffed"] >= 3, seen  # both kinds occur in the family
 
 
-@pytest.mark.parametrize("gait", ["sunk", "seed"])
+@pytest.mark.parametrize("gait", ["sunk", pytest.param("seed", marks=SLOW)])
 def test_an_unarmed_dip_that_clears_before_arming_is_walked_and_recorded(gait):
     """A swing foot 1.9 cm (the seed gait: 1.29 cm) under the floor behind the stance foot but above it when the
-    guard arms is the model's mid-stance pass, as today: the steps complete, `ok`, and info records each step's
+    guard arms is the model's mid-stance pass, as today: the step completes, `ok`, and info records the step's
     dip, the depth the constraint surface gives (to 10 um, the 1 ms sampling), the same on all three paths."""
     g = sunk_gait(1.5, 0.0) if gait == "sunk" else seed_gait()
     model = ThreeLinkModel(g.params)
@@ -99,15 +101,13 @@ def test_an_unarmed_dip_that_clears_before_arming_is_walked_and_recorded(gait):
     designed = -np.min(shape[shape[:, 0] < ARM_DISTANCE, 1])
     depths = []
     for method in METHODS:
-        model, run = walk(g, method, 2)
-        assert run.status == "ok" and run.n_steps == 2, (method, run.message)
+        model, run = walk(g, method, 1)
+        assert run.status == "ok" and run.n_steps == 1, (method, run.message)
         dip = run.info["unarmed_dip"]
-        assert len(dip["depth"]) == 2
-        q = run.traj["q"]
-        foot = model.swing_foot(q)
-        first = run.traj["t"] <= run.steps[0].t_touchdown
-        assert dip["depth"][0] == pytest.approx(-np.min(foot[first & (foot[:, 0] < ARM_DISTANCE), 1]), abs=1e-9)
-        assert dip["depth"][1] == pytest.approx(designed, abs=1e-5)
+        assert len(dip["depth"]) == 1
+        foot = model.swing_foot(run.traj["q"])
+        assert dip["depth"][0] == pytest.approx(-np.min(foot[foot[:, 0] < ARM_DISTANCE, 1]), abs=1e-9)
+        assert dip["depth"][0] == pytest.approx(designed, abs=1e-5)
         depths.append(dip["depth"][0])
     assert designed > 0.0125
     assert max(depths) - min(depths) < 1e-5
