@@ -39,7 +39,8 @@ def main(argv=None) -> int:
     controller = gait.controller()
     law = controller.scalar()
     obs, info = env.reset(seed=0)
-    controller.on_impact(obs[:3], obs[3:6])  # an episode starts from a post-impact state, as run_mujoco's walk
+    start = info["start"]  # an episode starts from a post-impact state, as run_mujoco's walk
+    controller.on_impact(np.array(start["q"]), np.array(start["dq"]))
     frames, total = [], 0.0
     while info["steps"] < args.steps:
         obs, reward, terminated, truncated, info = env.step(hzd_action(law, obs, info["contact_pending"]))

@@ -26,7 +26,8 @@ def hzd_episode(env, gait, n_steps: int, seed: int = 0):
     ctrl = gait.controller()
     law = ctrl.scalar()
     obs, info = env.reset(seed=seed)
-    ctrl.on_impact(obs[:3], obs[3:6])  # an episode starts from a post-impact state, as in run_mujoco
+    # an episode starts from a post-impact state, as in run_mujoco, which arms the controller with it as given
+    ctrl.on_impact(np.array(info["start"]["q"]), np.array(info["start"]["dq"]))
     events = []
     while info["steps"] < n_steps:
         if info["contact_pending"]:
@@ -68,14 +69,39 @@ def test_exported_from_package():
 
 
 def test_agrees_with_run_mujoco(gait):
-    """With no reset noise, the HZD law through the env reproduces run_mujoco's steps (periods to 1 ms, dq- to 1e-3 rad/s)."""
+    """With no reset noise, the HZD law through the env, armed with info["start"], reproduces run_mujoco's steps bit
+    for bit (periods, dq-, step lengths)."""
     ref = simulate_mujoco(gait, N_STEPS)
     env = walker_mj.WalkerEnv(gait, reset_noise=0.0)
     events, info = hzd_episode(env, gait, N_STEPS)
     assert info["status"] == "ok" and len(events) == N_STEPS
-    assert np.allclose([e["period"] for e in events], ref.column("period"), atol=1e-3)
-    assert np.allclose([e["dq_minus"] for e in events], [s.dq_minus for s in ref.steps], atol=1e-3)
-    assert np.allclose([e["step_length"] for e in events], ref.column("step_length"), atol=1e-4)
+    assert [e["period"] for e in events] == ref.column("period").tolist()
+    assert [e["dq_minus"] for e in events] == [list(s.dq_minus) for s in ref.steps]
+    assert [e["step_length"] for e in events] == ref.column("step_length").tolist()
+
+
+def test_start_state_is_the_one_given():
+    """info["start"] is the reset state as given (the gait's q+, dq+ plus the seeded noise); the observation is the
+    same state read back from MuJoCo, to 1e-12."""
+    g = walker_mj.load_gait("default")
+    env = walker_mj.WalkerEnv(g, reset_noise=0.05)
+    obs, info = env.reset(seed=1)
+    q0, dq0 = g.post_impact_state()
+    assert info["start"]["q"] == q0.tolist()
+    assert np.all(np.abs(np.array(info["start"]["dq"]) - dq0) <= 0.05)
+    np.testing.assert_allclose(obs[:6], info["start"]["q"] + info["start"]["dq"], atol=1e-12)
+
+
+def test_reset_observation_flags_the_stance_foot_on_the_floor(gait):
+    """At reset the stance foot rests on the floor (lowest point within 1e-9 m): flags [1, 0], as after a step."""
+    env = walker_mj.WalkerEnv(gait, reset_noise=0.0)
+    obs, info = env.reset(seed=0)
+    assert abs(env.feet.bottom(0)) < 1e-9
+    assert obs[6:].tolist() == [1.0, 0.0]
+    law = gait.controller().scalar()
+    u2, u3 = law(*obs[:6])
+    obs, *_ = env.step(np.array([-(u2 + u3), u2]))
+    assert obs[6:].tolist() == [1.0, 0.0]
 
 
 def test_touchdown_switches_stance_and_relabels(gait):
@@ -145,20 +171,17 @@ def test_rgb_array_frame_shows_the_robot(gait):
 
 
 def test_agrees_with_run_mujoco_at_a_preset(gait):
-    """At the 'mujoco-default' preset (2 ms steps) the env's control period and first two steps are run_mujoco's (periods to 1 ms, dq- to 1e-3 rad/s)."""
+    """At the 'mujoco-default' preset (2 ms steps) the env's control period and steps are run_mujoco's, bit for bit."""
     from walker_mj.sim.mujoco_settings import preset
 
-    # two steps, not four: MuJoCo's defaults walk an irregular orbit (other_orbit) on which the
-    # two loops' 1e-16 differences (their auxiliary MuJoCo calls between physics steps) grow about
-    # 10x per step, to 7e-3 rad/s in dq- by the fourth
-    n = 2
+    n = N_STEPS
     ref = simulate_mujoco(gait, n, settings=preset("mujoco-default"))
     env = walker_mj.WalkerEnv(gait, settings="mujoco-default", reset_noise=0.0)
     assert env.control_dt == pytest.approx(ref.info["control_dt"]) and env.nsub == ref.info["substeps"]
     events, info = hzd_episode(env, gait, n)
     assert info["status"] == "ok" and len(events) == n == len(ref.steps)
-    assert np.allclose([e["period"] for e in events], ref.column("period"), atol=1e-3)
-    assert np.allclose([e["dq_minus"] for e in events], [s.dq_minus for s in ref.steps], atol=1e-3)
+    assert [e["period"] for e in events] == ref.column("period").tolist()
+    assert [e["dq_minus"] for e in events] == [list(s.dq_minus) for s in ref.steps]
 
 
 def test_pending_impact_is_passive_without_the_old_stance_foot(gait):
@@ -199,3 +222,77 @@ def test_bad_construction_is_one_clear_error(gait, kw):
     """An unknown field, a bad settings value, preset or limit raises SimulationError (a WalkerError) naming it."""
     with pytest.raises(walker_mj.WalkerError, match=r"debounce|settings|preset|torque_limit|impact_end"):
         walker_mj.WalkerEnv(gait, **kw)
+
+
+NAN = float("nan")
+
+
+@pytest.mark.parametrize("kw,name", [({"reset_noise": NAN}, "reset_noise"), ({"reset_noise": -1.0}, "reset_noise"),
+                                     ({"reset_noise": 1e9}, "reset_noise"), ({"max_time": NAN}, "max_time"),
+                                     ({"max_time": -1.0}, "max_time"), ({"max_time": "30"}, "max_time"),
+                                     ({"ctrl_cost": NAN}, "ctrl_cost"), ({"gait": "speed_0.80"}, "gait"),
+                                     ({"gait": 42}, "gait")])
+def test_bad_argument_is_a_value_or_type_error_naming_it(kw, name):
+    """NaN, negative, huge or string episode settings, an unknown gait: ValueError / TypeError naming the argument."""
+    with pytest.raises((ValueError, TypeError), match=name):
+        walker_mj.WalkerEnv(**kw)
+
+
+def test_gait_by_library_name_is_that_gait():
+    """gait="speed-0.80" is the library gait of that name (as load_gait gives it): episodes start from its q+, dq+."""
+    env = walker_mj.WalkerEnv(gait="speed-0.80", reset_noise=0.0)
+    obs, info = env.reset(seed=0)
+    q0, dq0 = walker_mj.load_gait("speed-0.80").post_impact_state()
+    assert info["start"] == {"q": q0.tolist(), "dq": dq0.tolist()}
+
+
+@pytest.mark.parametrize("options,cls,words", [
+    ({"q": [NAN] * 3}, ValueError, "'q'"), ({"q": [0.1, 0.2]}, ValueError, "'q'"),
+    ({"dq": [1e6, 0.0, 0.0]}, ValueError, "observation bounds"),
+    ({"q": [0.0, 0.0, 9.0]}, ValueError, "observation bounds"),
+    ({"qq": [0.0, 0.0, 3.0]}, ValueError, "unknown reset option 'qq'"), ([1, 2], TypeError, "reset options")])
+def test_bad_reset_options_are_refused_naming_them(gait, options, cls, words):
+    """A NaN or short q, a start outside the observation box, an unknown option or a non-dict is an error naming it,
+    never a NaN or out-of-bounds observation."""
+    env = walker_mj.WalkerEnv(gait)
+    with pytest.raises(cls, match=words):
+        env.reset(seed=0, options=options)
+
+
+@pytest.mark.parametrize("action", [[NAN, NAN], [0.0, float("inf")], [1.0, 2.0, 3.0], "ab"])
+def test_bad_action_is_a_value_error_naming_it(gait, action):
+    """A non-finite or malformed action raises ValueError naming the action (it never walks on with a NaN reward)."""
+    env = walker_mj.WalkerEnv(gait)
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="action"):
+        env.step(action)
+    obs, reward, terminated, truncated, info = env.step(np.zeros(2))  # the episode is unharmed
+    assert np.all(np.isfinite(obs)) and np.isfinite(reward) and info["status"] == "ok"
+
+
+def test_without_gymnasium_the_error_names_the_extra(monkeypatch):
+    """With gymnasium missing, walker_mj.WalkerEnv raises an ImportError naming `pip install walker_mj[gym]`."""
+    import sys
+
+    monkeypatch.setitem(sys.modules, "gymnasium", None)  # import gymnasium fails as if it were not installed
+    for mod in [m for m in sys.modules if m == "walker_mj.env" or m.startswith("walker_mj.env.")]:
+        monkeypatch.delitem(sys.modules, mod)
+    with pytest.raises(ImportError, match=r"pip install walker_mj\[gym\]") as exc:
+        walker_mj.WalkerEnv
+    assert type(exc.value) is ImportError
+
+
+@pytest.mark.skipif(not hasattr(__import__("walker_mj.render.backend").render.backend, "set_aside_invalid_gl"),
+                    reason="the package's MUJOCO_GL guard (walker_mj.render.backend.set_aside_invalid_gl, issue 20) "
+                           "is not in this checkout yet")
+def test_unknown_mujoco_gl_does_not_stop_an_env_that_renders_nothing():
+    """MUJOCO_GL=nonsense: WalkerEnv() builds, resets and steps (exit 0); only rendering would need a backend."""
+    import os
+    import subprocess
+    import sys
+
+    code = ("import walker_mj, numpy as np\nenv = walker_mj.WalkerEnv()\nenv.reset(seed=0)\n"
+            "obs, *_ = env.step(np.zeros(2))\nprint('stepped', obs[6:])")
+    proc = subprocess.run([sys.executable, "-c", code], env={**os.environ, "MUJOCO_GL": "nonsense"},
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0 and "stepped" in proc.stdout, proc.stderr[-500:]

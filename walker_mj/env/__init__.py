@@ -4,9 +4,15 @@ Importing this package registers ``walker_mj/Walker-v0``, so
 ``gymnasium.make("walker_mj/Walker-v0", render_mode="rgb_array")`` works too.
 """
 
-import gymnasium
+try:
+    import gymnasium
+except ModuleNotFoundError as exc:
+    if exc.name != "gymnasium":
+        raise
+    raise ImportError("walker_mj.WalkerEnv needs Gymnasium, the [gym] extra: pip install walker_mj[gym]",
+                      name="gymnasium") from exc
 
-from walker_mj.env.walker_env import WalkerEnv
+from walker_mj.env.walker_env import WalkerEnv  # noqa: E402
 
 ENV_ID = "walker_mj/Walker-v0"
 

@@ -35,7 +35,9 @@ needs no leg index.
 * observation (8,): seed coordinates of the stance leg's frame
   ``(q1, q2, q3)`` [rad] (bounds: q1 and q2 in [-pi, pi], q3 in [0, 2 pi]),
   ``(dq1, dq2, dq3)`` [rad/s] (|dq| <= :data:`MAX_RATE`), then the stance and swing
-  foot contact flags (1.0 when the foot's touch sensor reads a force).
+  foot contact flags (1.0 when the foot's floor collision is on and it is on the floor: its
+  touch sensor reads a force, or its lowest point is within ``walker_mj.sim.contact.LIFT``
+  of the floor, as the stance foot resting on it at reset).
 * ``info``: ``stance`` (the physical leg, 0 or 1), ``t`` [s], ``steps``
   (touchdowns so far), ``touchdown`` (True on the step that switched the stance
   leg) and ``touchdown_event`` (index, time of the state before first contact, period,
@@ -53,14 +55,16 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
 
 import gymnasium as gym
 import mujoco
 import numpy as np
 from gymnasium import spaces
 
-from walker_mj.exceptions import SimulationError
+from walker_mj.exceptions import GaitError, SimulationError
 from walker_mj.gait.gaitfile import Gait, default_gait
+from walker_mj.params import positive_number, real_number
 from walker_mj.sim.contact import (
     Feet,
     Rewinder,
@@ -79,6 +83,32 @@ MAX_RATE = 100.0
 """Bound on the observed joint rates [rad/s]; a state outside the observation box ends the episode."""
 DEFAULT_TORQUE_LIMIT = 100.0
 """Action bound [N m] when neither ``torque_limit`` nor the settings give one."""
+RESET_OPTIONS = ("q", "dq")
+"""What ``reset(options=...)`` may give."""
+
+
+def _gait(gait) -> Gait:
+    """The environment's gait: a :class:`Gait`, a gait name or file (``walker_mj.load_gait``), None: the default."""
+    if gait is None:
+        return default_gait()
+    if isinstance(gait, Gait):
+        return gait
+    if not isinstance(gait, (str, os.PathLike)):
+        raise TypeError(f"gait must be a Gait, a gait name or a gait file, got {type(gait).__name__}")
+    from walker_mj.api import load_gait
+
+    try:
+        return load_gait(gait)
+    except GaitError as exc:
+        raise GaitError(f"gait: {exc}") from None
+
+
+def _nonneg(value, what: str, high: float = math.inf) -> float:
+    """``value`` as a finite float in [0, high] (ValueError naming ``what``)."""
+    v = real_number(value, what, ValueError)
+    if not 0.0 <= v <= high:
+        raise ValueError(f"{what} must be in [0, {high:g}], got {value!r}")
+    return v
 
 
 def env_settings(params, settings: MujocoSettings | str | None, torque_limit: float | None,
@@ -95,6 +125,19 @@ def env_settings(params, settings: MujocoSettings | str | None, torque_limit: fl
     if isinstance(limit, bool) or not isinstance(limit, (int, float)) or not math.isfinite(limit) or limit <= 0:
         raise SimulationError(f"torque_limit must be a positive number [N m], got {limit!r}")
     return st if st.torque_limit == limit else st.replace(torque_limit=float(limit))
+
+
+def _vector(options: dict, key: str, default: np.ndarray) -> np.ndarray:
+    """Reset option ``key`` as 3 finite numbers (``default`` when not given)."""
+    if key not in options:
+        return default
+    try:
+        v = np.asarray(options[key], dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"reset option {key!r} must be 3 numbers, got {options[key]!r}") from None
+    if v.shape != (3,) or not np.all(np.isfinite(v)):
+        raise ValueError(f"reset option {key!r} must be 3 finite numbers, got {options[key]!r}")
+    return v
 
 
 class WalkerEnv(gym.Env):
@@ -134,7 +177,10 @@ class WalkerEnv(gym.Env):
                  ctrl_cost: float = 1e-4, width: int = 480, height: int = 360, **overrides) -> None:
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
-        self.gait = gait if gait is not None else default_gait()
+        self.reset_noise = _nonneg(reset_noise, "reset_noise [rad/s]", MAX_RATE)
+        self.max_time = positive_number(max_time, "max_time [s]", ValueError)
+        self.ctrl_cost = _nonneg(ctrl_cost, "ctrl_cost [1/(N m)^2]")
+        self.gait = _gait(gait)
         set_kw, opt_kw = split_overrides(overrides)
         bad = sorted(set(opt_kw) - {f.name for f in dataclasses.fields(MujocoOptions)})
         if bad:
@@ -149,7 +195,6 @@ class WalkerEnv(gym.Env):
         self.fall_z = self.options.fall_height * self.walker.r
         self.render_mode, self.width, self.height = render_mode, int(width), int(height)
         self.torque_limit = float(self.settings.torque_limit)
-        self.reset_noise, self.max_time, self.ctrl_cost = float(reset_noise), float(max_time), float(ctrl_cost)
         lim = np.full(2, self.torque_limit)
         self.action_space = spaces.Box(-lim, lim, dtype=np.float64)
         low = np.array([-math.pi, -math.pi, 0.0, -MAX_RATE, -MAX_RATE, -MAX_RATE, 0.0, 0.0])
@@ -163,25 +208,61 @@ class WalkerEnv(gym.Env):
         """Start at the gait's post-impact state (leg 0 in stance), joint rates perturbed by the seeded noise.
 
         ``options`` may give ``q`` and ``dq`` (seed coordinates, leg 0 in stance) to start elsewhere.
+        ``info["start"]`` is the state the episode starts from, ``{"q": ..., "dq": ...}`` (the noise
+        included), as given: a controller's ``on_impact`` that gets it arms as in ``run_mujoco``
+        (the observation is read back from MuJoCo's coordinates, which round it by about 1e-16).
+
+        Raises:
+            TypeError, ValueError: ``options`` not a dict, an unknown option, a ``q`` or ``dq``
+                not of 3 finite numbers, or a start (with its noise) outside the observation bounds.
         """
         super().reset(seed=seed)
-        q0, dq0 = self.gait.post_impact_state()
-        options = options or {}
-        q0 = np.asarray(options.get("q", q0), dtype=float)
-        dq0 = np.asarray(options.get("dq", dq0), dtype=float)
+        q0, dq0 = self._start(options)
         dq0 = dq0 + self.np_random.uniform(-self.reset_noise, self.reset_noise, size=3)
+        self._check_start(q0, dq0)
         w = self.walker
         mujoco.mj_resetData(w.model, w.data)
         self.feet.enable(0, True)
         self.feet.enable(1, False)
         # the stance foot sphere rests on the floor (its lowest point at z = 0)
         w.set_resting_state(q0, dq0)
+        mujoco.mj_kinematics(w.model, w.data)  # the feet's positions, for the reset observation's contact flags
         self._reset_bookkeeping()
-        return self._obs(), self._info(None)
+        info = self._info(None)
+        info["start"] = {"q": q0.tolist(), "dq": dq0.tolist()}
+        return self._obs(), info
+
+    def _start(self, options) -> tuple[np.ndarray, np.ndarray]:
+        """(q, dq) of ``reset``'s options, the gait's post-impact state by default."""
+        q0, dq0 = self.gait.post_impact_state()
+        if options is None:
+            return q0, dq0
+        if not isinstance(options, dict):
+            raise TypeError(f"reset options must be a dict with keys {' and '.join(RESET_OPTIONS)}, "
+                            f"got {type(options).__name__}")
+        bad = sorted(set(options) - set(RESET_OPTIONS), key=str)
+        if bad:
+            raise ValueError(f"unknown reset option {bad[0]!r} (known: {', '.join(RESET_OPTIONS)})")
+        return _vector(options, "q", q0), _vector(options, "dq", dq0)
+
+    def _check_start(self, q0: np.ndarray, dq0: np.ndarray) -> None:
+        """A start outside the observation bounds cannot be observed: refused."""
+        x = np.concatenate([q0, dq0])
+        low, high = self.observation_space.low[:6], self.observation_space.high[:6]
+        out = np.flatnonzero((x < low) | (x > high))
+        if out.size:
+            i = int(out[0])
+            name = ("q", "dq")[i // 3]
+            raise ValueError(f"reset: the start's {name}[{i % 3}] = {x[i]:.6g} is outside the observation bounds "
+                             f"[{low[i]:.6g}, {high[i]:.6g}] (reset option {name!r}, reset_noise {self.reset_noise:g})")
 
     def step(self, action):
-        """Hold ``action = (tau_stance, tau_swing)`` [N m] on the current stance and swing motors for one control period."""
-        tau = np.clip(np.asarray(action, dtype=float).reshape(2), -self.torque_limit, self.torque_limit)
+        """Hold ``action = (tau_stance, tau_swing)`` [N m] on the current stance and swing motors for one control period.
+
+        Raises:
+            ValueError: an action that is not 2 finite numbers.
+        """
+        tau = self._action(action)
         d = self.walker.data
         if self.touch is None or self.options.impact_torque == "old":
             d.ctrl[self.stance], d.ctrl[1 - self.stance] = tau[0], tau[1]
@@ -203,6 +284,16 @@ class WalkerEnv(gym.Env):
         terminated = self.status != "ok"
         truncated = not terminated and d.time >= self.max_time
         return obs, reward, terminated, truncated, self._info(event)
+
+    def _action(self, action) -> np.ndarray:
+        """The action as 2 finite torques, clipped to the action box [N m]."""
+        try:
+            tau = np.asarray(action, dtype=float).reshape(2)
+        except (TypeError, ValueError):
+            raise ValueError(f"action must be 2 numbers (tau_stance, tau_swing) [N m], got {action!r}") from None
+        if not np.all(np.isfinite(tau)):
+            raise ValueError(f"action must be 2 finite torques [N m], got {tau.tolist()}")
+        return np.clip(tau, -self.torque_limit, self.torque_limit)
 
     def render(self):
         """The scene seen by its tracking side camera, (height, width, 3) uint8 (``render_mode="rgb_array"``)."""
@@ -226,8 +317,12 @@ class WalkerEnv(gym.Env):
         q, dq, _, _ = self.walker.seed_state(self.stance)
         return q, dq
 
+    def _on_floor(self, leg: int) -> float:
+        """1.0 when the foot's floor collision is on and the foot is on the floor (see the observation)."""
+        return float(self.walker.foot_collision(leg) and not self.feet.off_floor(leg))
+
     def _contacts(self) -> tuple[float, float]:
-        return float(self.feet.touching(self.stance)), float(self.feet.touching(1 - self.stance))
+        return self._on_floor(self.stance), self._on_floor(1 - self.stance)
 
     def _obs(self) -> np.ndarray:
         q, dq = self.seed_state()
