@@ -120,19 +120,31 @@ def _bernstein(s: np.ndarray, m: int) -> np.ndarray:
     return np.array([comb(m, k) * s**k * (1 - s) ** (m - k) for k in range(m + 1)])
 
 
-def test_a_step_that_starts_armed_under_the_floor_is_refused_as_a_ground_strike():
-    """A start with the swing foot 0.2 m ahead and 1 cm deep is `scuffed` at t=0 on every path, with one message."""
+def _armed_under(depth: float, ahead: float = 0.15) -> np.ndarray:
+    """A configuration (q1, q2, q3) of the unit-leg point-foot walker with the swing foot ``ahead`` [m] in front of
+    the stance foot and ``depth`` [m] under the floor (foot: x = sin(q1 + q2) - sin q1, y = cos q1 - cos(q1 + q2))."""
+    from scipy.optimize import brentq
+
+    def height(q1):
+        return np.cos(q1) - np.cos(np.arcsin(ahead + np.sin(q1))) + depth
+
+    q1 = brentq(height, -0.6, -0.5 * ahead)
+    return np.array([q1, np.arcsin(ahead + np.sin(q1)) - q1, 3.0])
+
+
+@pytest.mark.parametrize("depth", [1e-3, 1e-2, 3e-2])
+def test_a_step_that_starts_armed_under_the_floor_is_refused_as_a_ground_strike(depth):
+    """A start with the swing foot 0.15 m ahead and 1 mm to 3 cm deep is `scuffed` at t=0 on every path, with one
+    message naming that depth (to 0.01 mm)."""
     g = default_gait()
     model = ThreeLinkModel(g.params)
-    # q1 = -0.2: foot ahead by sin(q1 + q2) - sin(q1) = 0.2, height cos(q1) - cos(q1 + q2)
-    q1 = -0.2
-    q2 = float(np.arcsin(0.2 + np.sin(q1))) - q1
-    q = np.array([q1, q2, 3.0])
-    assert model.swing_foot(q)[1] < -0.01
+    q = _armed_under(depth)
+    assert model.swing_foot(q) == pytest.approx([0.15, -depth], abs=1e-12)
     msgs = set()
     for method in METHODS:
         run = simulate_ideal(model, HZDController(model, g.vc), q, np.array([-1.0, 0.0, 0.0]), 1, method=method)
         assert run.status == "scuffed" and run.n_steps == 0 and "t=0.0000 s" in run.message, run.message
+        assert reported_depth(run.message) == pytest.approx(depth, abs=1e-5)
         msgs.add(run.message)
     assert len(msgs) == 1
 
