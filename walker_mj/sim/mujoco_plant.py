@@ -39,6 +39,7 @@ class MujocoPlant(ContactPlant):
         self.feet.enable(0, True)
         self.feet.enable(1, False)
         self.walker.set_resting_state(q0, dq0)
+        mujoco.mj_kinematics(self.m, self.d)  # the feet's positions at the start (geom_xpos), not mj_resetData's zeros
 
     def qpos(self) -> list:
         return self.d.qpos.tolist()
