@@ -43,6 +43,7 @@ from walker_mj.gait.optimize import optimize_gait
 from walker_mj.gait.zero_dynamics import evaluate, phase_grid
 from walker_mj.control.hzd import HZDController
 from walker_mj.model.three_link import ThreeLinkModel
+from walker_mj.provenance import stamp
 from walker_mj.sim.ideal import simulate_ideal
 from walker_mj.sim.mujoco_settings import MujocoSettings
 from walker_mj.sim.mujoco_sim import simulate_mujoco
@@ -213,7 +214,8 @@ def main(argv=None) -> int:
                               "kp 3200 kd 320",
                     "ideal": "closed-form HZD orbit of the gait's virtual constraints (401-point phase grid); "
                              "full order: ideal engine, rtol 1e-9, mean of steps 6-8 from the closed-form orbit"}
-        atomic_write_json(out / "arc_feet.json", {"settings": settings, "designed": designed, "sweep": sweep},
+        atomic_write_json(out / "arc_feet.json", {"settings": settings, "designed": designed, "sweep": sweep,
+                                                  "provenance": stamp()},
                           force=True)
         figure(sweep, designed, Path(args.figure), st.label())
     except WalkerError as exc:

@@ -52,6 +52,7 @@ from walker_mj.sim.contact import Feet
 from walker_mj.sim.mujoco_model import MujocoWalker
 from walker_mj.sim.mujoco_settings import MujocoSettings
 from walker_mj.sim.mujoco_sim import MujocoOptions, OrbitReference, plant_settings, run_mujoco
+from walker_mj.provenance import stamp
 from walker_mj.util.atomic import atomic_write_json
 
 DIP = (0.99, 0.999, 0.001, 0.5, 2.0)
@@ -310,7 +311,7 @@ def main(argv=None) -> int:
                              "the ideal impact map of MuJoCo's own pre-impact state",
                     "units": "errors and defects in % of the ideal orbit's period / |dq1-|; energies in % of the "
                              "pre-impact kinetic energy"}
-        atomic_write_json(Path(args.out), {"settings": settings, "rows": rows}, force=True)
+        atomic_write_json(Path(args.out), {"settings": settings, "rows": rows, "provenance": stamp()}, force=True)
         figure(rows, base, Path(args.figure))
     except (WalkerError, SimulationError) as exc:
         print(f"arc_feet_residual: error: {exc}", file=sys.stderr)

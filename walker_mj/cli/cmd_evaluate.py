@@ -15,6 +15,7 @@ import sys
 
 from walker_mj.cli.common import nonneg_int
 from walker_mj.exceptions import GaitError
+from walker_mj.provenance import stamp
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -61,7 +62,7 @@ def evaluate_to_dict(gait, stated_dq1=None, n_sim: int = 0, poincare: bool = Fal
     zd, m = evaluate_gait(gait, settings, basis)
     defect = invariance_defect(ThreeLinkModel(gait.params), gait.vc)
     invariant = defect.holds()
-    out = {"name": gait.name, "degree": gait.vc.degree,
+    out = {"name": gait.name, "degree": gait.vc.degree, "provenance": stamp(),
            "impact_invariant": invariant, "invariance_defect": defect.to_dict(), "invariance_tol": INVARIANCE_TOL}
     closed = {"metrics": m, "periodic_orbit_exists": bool(zd.exists),
               "violations": violations(zd, settings, gait.params.m_total * gait.params.g),

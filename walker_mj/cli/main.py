@@ -21,7 +21,7 @@ from walker_mj.util.atomic import reservation_scope
 from walker_mj.util.signals import Terminated, terminate_as_exception
 from walker_mj.util.stdio import StdoutClosed, guarded_stdout
 
-COMMANDS = ["simulate", "demo", "render", "optimize", "evaluate", "sweep", "view", "compare", "study"]
+COMMANDS = ["simulate", "demo", "render", "optimize", "evaluate", "sweep", "view", "compare", "study", "validate"]
 """Sub-command modules, in the order ``--help`` lists them."""
 
 

@@ -28,6 +28,7 @@ import time
 import numpy as np
 
 from walker_mj.compare.impact import gait_impact
+from walker_mj.provenance import stamp
 from walker_mj.sim.mujoco_settings import default_settings
 
 DEFAULT_STEPS = 100
@@ -219,7 +220,7 @@ def run_study(points: list[dict] | None = None, gait_json: str | None = None, n_
     ok = [i for i, r in enumerate(results)
           if math.isfinite(r["score"]) and (base is None or r["wall_time"] <= 3.0 * base) and _margin_ok(r)]
     best = min(ok, key=lambda i: results[i]["score"]) if ok else None
-    return {"points": results, "best": best, "n_steps": n_steps, "targets": TARGETS}
+    return {"points": results, "best": best, "n_steps": n_steps, "targets": TARGETS, "provenance": stamp()}
 
 
 def table_rows(study: dict) -> list[list[str]]:

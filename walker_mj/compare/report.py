@@ -9,8 +9,6 @@ from __future__ import annotations
 
 import json
 import math
-import platform
-import sys
 import time
 from pathlib import Path
 
@@ -22,7 +20,7 @@ import numpy as np  # noqa: E402
 
 from walker_mj.model.actuation import to_motor  # noqa: E402
 from walker_mj.plots import plot_phase, save_figure, stance_segments, step_series  # noqa: E402
-from walker_mj.util.machine import cpu_model  # noqa: E402
+from walker_mj.provenance import made_with, stamp  # noqa: E402
 from walker_mj.util.atomic import atomic_write_json, atomic_write_text  # noqa: E402
 
 FIGURES = ("phase_portrait.png", "joints_vs_phase.png", "step_series.png", "impact.png", "torques_grf.png",
@@ -537,8 +535,7 @@ def write_markdown(metrics: dict, out: Path, have_study: bool) -> Path:
     m = metrics
     L = (_md_head(m) + _md_dynamics(m) + _md_impact(m) + _md_closed_loop(m) + _md_torques(m)
          + _md_study(m, have_study))
-    L.append(f"---\nmachine: {platform.machine()}, {cpu_model()}, Python {sys.version.split()[0]}, "
-             f"MuJoCo {m['mujoco_version']}\n")
+    L.append(f"---\n{made_with(m['provenance'])}\n")
     return atomic_write_text(out / "report.md", "\n".join(L))
 
 
@@ -556,7 +553,7 @@ def _header(gait, settings) -> dict:
     return {"gait": {"name": gait.name, **{k: gait.metrics.get(k) for k in ("speed", "step_period",
                                                                          "step_length", "delta2")}},
             "params": gait.params.to_dict() | {"m_total": gait.params.m_total},
-            "mujoco_version": mujoco.__version__,
+            "mujoco_version": mujoco.__version__, "provenance": stamp(),
             "mujoco_defaults": mjcf.to_dict(), "settings": st.changes(mjcf), "mujoco": walker.effective,
             "foot_radius": st.foot_radius,
             "mujoco_options_text": st.text() + "".join(f" ({w})" for w in walker.effective["warnings"])}

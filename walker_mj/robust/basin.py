@@ -29,6 +29,7 @@ import numpy as np
 from walker_mj.exceptions import WalkerError
 from walker_mj.gait.gaitfile import Gait
 from walker_mj.robust.runner import run_tasks
+from walker_mj.provenance import stamp
 from walker_mj.util.atomic import atomic_write_json, check_writable
 
 ENGINES = ("ideal", "mujoco")
@@ -243,7 +244,7 @@ def run_basin(gait: Gait, spec: BasinSpec | None = None, jobs: int = 1, executor
 
     doc = {"kind": "basin", "gait": {"name": gait.name, "fingerprint": gait_fingerprint(gait)},
            "spec": dataclasses.asdict(spec), "reference_orbit": refs, "summary": summary,
-           "n_runs": len(runs), "runs": runs}
+           "n_runs": len(runs), "runs": runs, "provenance": stamp()}
     if paths:
         atomic_write_json(paths[0], doc, force=True)
         plot_basin(doc, paths[1])

@@ -61,6 +61,7 @@ from walker_mj.exceptions import SimulationError, WalkerError
 from walker_mj.gait.gaitfile import Gait
 from walker_mj.params import WalkerParams
 from walker_mj.robust.runner import run_tasks, task_seeds
+from walker_mj.provenance import stamp
 from walker_mj.util.atomic import atomic_write_json, check_writable
 
 KINDS = ("push", "slope", "mismatch", "noise", "torque_limit")
@@ -700,7 +701,7 @@ def run_sweep(kind: str, gait: Gait, spec: SweepSpec | None = None, jobs: int = 
                                   "rule": ("swept" if kind == "torque_limit" else "as given" if spec.torque_limit
                                            is not None else f"{LIMIT_FACTOR:g} x the gait's design peak"),
                                   "unit": "N m (each hip motor)"},
-           "summary": summary, "n_runs": len(runs), "runs": runs}
+           "summary": summary, "n_runs": len(runs), "runs": runs, "provenance": stamp()}
     if paths:
         atomic_write_json(paths[0], doc, force=True)
         note = "" if kind == "torque_limit" else f", motor limit {limit:.1f} N m ({limit / peak:.2f}x design peak)"

@@ -7,6 +7,8 @@ from typing import Any
 
 import numpy as np
 
+from walker_mj.provenance import stamp
+
 STATUSES = ("ok", "other_orbit", "fell", "no_impact", "diverged", "scuffed", "lost_contact")
 """``ok``: every step walked on the designed orbit (MuJoCo: checked against the ideal fixed
 point when a reference is given); ``other_orbit``: every step walked, but the steady state is
@@ -117,7 +119,8 @@ class RunResult:
         return np.array([getattr(s, name) for s in self.steps], dtype=float)
 
     def to_dict(self, with_traj: bool = False) -> dict:
-        """JSON-ready dict of the run (trajectory optional)."""
+        """JSON-ready dict of the run (trajectory optional), with the software and machine that made it
+        (``provenance``: :func:`walker_mj.provenance.stamp`)."""
         out = {
             "engine": self.engine,
             "status": self.status,
@@ -125,6 +128,7 @@ class RunResult:
             "n_steps": self.n_steps,
             "steps": [s.to_dict() for s in self.steps],
             "info": _clean(self.info),
+            "provenance": stamp(),
         }
         if with_traj:
             out["traj"] = _clean(self.traj)

@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+from walker_mj.provenance import made_with
 from walker_mj.study import grid
 from walker_mj.study.diagnosis import diagnose
 from walker_mj.util.atomic import atomic_write_json, atomic_write_text, check_writable
@@ -189,6 +190,8 @@ def render_markdown(mp: dict, figures: list[Path], folder: Path) -> str:
         out += ["**Diagnosis.** " + diag.get(axis["name"], "")]
     if "friction" in by_name:
         out += ["", "## Friction and cone, both cones", "", f"![friction]({rel(by_name['friction'])})"]
+    if mp.get("provenance"):  # maps written before the stamp existed have none
+        out += ["", "---", made_with(mp["provenance"])]
     return "\n".join(out) + "\n"
 
 

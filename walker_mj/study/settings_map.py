@@ -17,6 +17,7 @@ import time
 
 import numpy as np
 
+from walker_mj.provenance import stamp
 from walker_mj.study import backend, grid
 from walker_mj.study.measure import measure_point
 
@@ -187,7 +188,8 @@ def run_map(gaits=grid.MAP_GAITS, quick: bool = False, n_steps: int = 24, tail: 
           "load_average": [load0, os.getloadavg()[0] if hasattr(os, "getloadavg") else math.nan],
           "n_points": len(results), "n_measured": len(unique),
           "platform": {"python": platform.python_version(), "machine": platform.machine(),
-                       "mujoco": __import__("mujoco").__version__}}
+                       "mujoco": __import__("mujoco").__version__},
+          "provenance": stamp()}
     return summarize(mp)
 
 

@@ -1,0 +1,171 @@
+"""The validation suite: claims, comparison with the committed outputs, the command, and the committed matrix."""
+
+from __future__ import annotations
+
+import json
+import math
+from decimal import Decimal
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from walker_mj.exceptions import WalkerError
+from walker_mj.validate import suite
+from walker_mj.validate.claims import BY_NAME, CLAIMS, STATED
+from walker_mj.validate.measures import MEASURES
+from walker_mj.validate.references import DOCS_VERSIONS, References, committed, file_name
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _cli(*args, timeout=120):
+    return subprocess.run([sys.executable, "-m", "walker_mj.cli.main", "validate", *args], capture_output=True,
+                          text=True, timeout=timeout)
+
+
+def _output(mj, drake, values):
+    st = {"mujoco": mj, "drake": drake}
+    return (file_name(st), {"provenance": st, "claims": [{"name": k, "measured": v} for k, v in values.items()]})
+
+
+def test_every_claim_is_complete():
+    """Each claim names a known measure, a tolerance with its reason, a source, and an engine; names are unique."""
+    assert len(BY_NAME) == len(CLAIMS)
+    for c in CLAIMS:
+        assert c.measure in MEASURES, c.name
+        assert c.why.strip() and c.source.strip() and c.settings.strip(), c.name
+        assert c.engine in ("mujoco", "drake", "none"), c.name
+        assert c.tol > 0 or c.unit == "count", f"{c.name}: only a count may need an exact match"
+
+
+def test_select():
+    """The default is the fast subset, --full is every claim, names pick claims or whole measures, unknown names fail."""
+    fast, full = suite.select(), suite.select(full=True)
+    assert set(c.name for c in fast) < set(c.name for c in full) == set(BY_NAME)
+    assert [c.name for c in suite.select(["design_default"])] == ["design_period", "design_delta2"]
+    with pytest.raises(WalkerError, match="unknown claim 'nope'"):
+        suite.select(["walk_period", "nope"])
+
+
+def test_row_passes_only_within_tolerance_and_target():
+    """A figure within tolerance of its committed value passes; outside it, beyond the docs' target, or not
+    finite, it fails; without a committed value it is 'new'."""
+    installed = {"mujoco": "9.9", "drake": None}
+    refs = References(installed, outputs=[_output("9.9", None, {"walk_period": -0.29, "impact_dq_plus": 4.98})])
+    c = BY_NAME["walk_period"]
+    assert suite._row(c, -0.29 + 0.99 * c.tol, None, refs)["result"] == "pass"
+    assert suite._row(c, -0.29 - 1.01 * c.tol, None, refs)["result"] == "fail"
+    assert suite._row(c, math.nan, None, refs)["result"] == "fail"
+    dq = BY_NAME["impact_dq_plus"]  # target: <= 5 %
+    assert suite._row(dq, 5.01, None, refs)["result"] == "fail"
+    assert suite._row(BY_NAME["walk_dq1_minus"], 0.01, None, refs)["result"] == "new"
+    assert suite._row(c, None, "skipped: no Drake", refs)["result"] == "skip"
+    assert suite._row(c, None, "the run failed: RuntimeError: x", refs)["result"] == "fail"
+
+
+def test_reference_is_the_installed_versions_output():
+    """A MuJoCo claim compares with the output of the installed MuJoCo; without one, with the docs' output,
+    marked as another version; Drake claims need both versions to match."""
+    docs = _output(DOCS_VERSIONS["mujoco"], DOCS_VERSIONS["drake"], {"walk_period": -0.29, "drake_impact_mapped": 4.2})
+    new = _output("9.9", "1.0", {"walk_period": -0.20, "drake_impact_mapped": 4.3})
+    refs = References({"mujoco": "9.9", "drake": "1.0"}, outputs=[docs, new])
+    assert refs.lookup("walk_period", "mujoco") == (-0.20, new[0], True)
+    other = References({"mujoco": "9.8", "drake": "1.0"}, outputs=[docs, new])
+    assert other.lookup("walk_period", "mujoco") == (-0.29, docs[0], False)
+    assert other.lookup("drake_impact_mapped", "drake") == (4.2, docs[0], False)
+
+
+def test_cli_bad_input_is_one_line(tmp_path):
+    """Unknown claims, an unreadable --reference and an existing --out without --force: one line, exit 2,
+    the existing file untouched."""
+    r = _cli("--claims", "nope", "--out", str(tmp_path / "v.json"))
+    assert r.returncode == 2 and r.stderr.strip().count("\n") == 0 and "unknown claim 'nope'" in r.stderr
+    r = _cli("--claims", "design_default", "--reference", str(tmp_path / "missing.json"))
+    assert r.returncode == 2 and "does not exist" in r.stderr and "Traceback" not in r.stderr
+    (tmp_path / "v.json").write_text("keep")
+    r = _cli("--claims", "design_default", "--out", str(tmp_path / "v.json"))
+    assert r.returncode == 2 and "exists" in r.stderr
+    assert (tmp_path / "v.json").read_text() == "keep"
+
+
+def test_cli_runs_claims_against_the_committed_output(tmp_path):
+    """'walker-mj validate --claims design_default' recomputes the closed-form orbit, prints measured against
+    committed with the tolerance, passes, and writes a stamped JSON."""
+    out = tmp_path / "v.json"
+    r = _cli("--claims", "design_default", "--quiet", "--out", str(out))
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "design_period" in r.stdout and "+-1e-06" in r.stdout and "2 passed, 0 failed" in r.stdout
+    doc = json.loads(out.read_text())
+    assert doc["provenance"]["mujoco"] and [row["result"] for row in doc["claims"]] == ["pass", "pass"]
+
+
+def test_committed_outputs_cover_every_claim():
+    """The docs' committed output (a --full run) holds a measured value for every claim, and every committed
+    output names its versions in its file name."""
+    outs = dict(committed())
+    docs = outs[file_name(DOCS_VERSIONS)]
+    measured = {r["name"] for r in docs["claims"] if r["measured"] is not None}
+    assert measured == set(BY_NAME)
+    for name, doc in outs.items():
+        assert name == file_name(doc["provenance"])
+
+
+def _docs_values() -> dict:
+    docs = dict(committed())[file_name(DOCS_VERSIONS)]
+    return {r["name"]: r["measured"] for r in docs["claims"]}
+
+
+def test_docs_figures_agree_with_the_committed_output():
+    """Every figure the README and docs print for a claim is there, and within the claim's tolerance (plus the
+    printed rounding) of the committed suite output at the versions the docs name."""
+    values = _docs_values()
+    for name, (path, text, printed) in STATED.items():
+        assert text.format(printed) in (ROOT / path).read_text(), f"{name}: '{text.format(printed)}' not in {path}"
+        rounding = 0.5 * 10.0 ** Decimal(printed).as_tuple().exponent
+        committed_value = values[name]
+        gap = abs(float(printed) - committed_value)
+        assert gap <= BY_NAME[name].tolerance(committed_value) + rounding, (name, printed, committed_value)
+
+
+def test_a_contact_change_fails_the_impact_claims():
+    """The impact tolerance is tight enough for a real engine change: the former 1 mm solimp width (dq+ about
+    3.1 %) fails impact_dq_plus against the committed 0.2 mm figure."""
+    from walker_mj.compare.impact import gait_impact
+    from walker_mj.gait.gaitfile import default_gait
+    from walker_mj.provenance import stamp
+    from walker_mj.sim.mujoco_settings import preset
+
+    st = preset("matched")
+    wide = st.replace(solimp=(st.solimp[0], st.solimp[1], 0.001, st.solimp[3], st.solimp[4]))
+    measured = 100.0 * gait_impact(default_gait(), wide).velocity_error
+    refs = References(stamp(), outputs=list(committed()))
+    assert suite._row(BY_NAME["impact_dq_plus"], measured, None, refs)["result"] == "fail", measured
+
+
+def test_a_contact_change_fails_the_walk_claims():
+    """The closed-loop tolerance sees a contact change of a few tenths of a point: the default gait with the former
+    1 mm solimp width (docs/validation.md: +0.06 % against -0.29 % at 0.2 mm) fails walk_period against the
+    installed version's committed value."""
+    from walker_mj.compare.closed_loop import run_mujoco_gait
+    from walker_mj.gait.gaitfile import default_gait
+    from walker_mj.provenance import stamp
+    from walker_mj.sim.mujoco_settings import preset
+    from walker_mj.validate.measures import _orbit_err, _steady
+
+    g = default_gait()
+    st = preset("matched")
+    wide = st.replace(solimp=(st.solimp[0], st.solimp[1], 0.001, st.solimp[3], st.solimp[4]))
+    run = run_mujoco_gait(g, 40, wide, record_traj=False)
+    measured = _orbit_err(_steady(run), {"period": float(g.metrics["step_period"])}, "period")
+    refs = References(stamp(), outputs=list(committed()))
+    assert suite._row(BY_NAME["walk_period"], measured, None, refs)["result"] == "fail", measured
+
+
+@pytest.mark.slow
+def test_full_suite_passes():
+    """Every claim of the full suite passes on the installed engines (Drake's skip without the extra)."""
+    doc = suite.run_suite(suite.select(full=True))
+    failed = [(r["name"], r["measured"], r["committed"], r["message"]) for r in doc["claims"] if r["result"] == "fail"]
+    assert not failed, failed

@@ -1,0 +1,68 @@
+"""``walker-mj validate``: the project's validation claims as a suite, run on the installed engines.
+
+Prints one row per claim (measured against the committed value of the installed engine version, the
+tolerance and the docs' target) and writes the JSON (``--out``, refused if it exists unless ``--force``).
+Exit code 0 when every claim run passed (or has no committed value yet), 1 when one failed, 2 on bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``validate`` sub-command."""
+    p = sub.add_parser("validate", help="run the validation claims and compare with the committed figures "
+                                        "(pass/fail table, JSON)")
+    which = p.add_mutually_exclusive_group()
+    which.add_argument("--fast", action="store_true", help="the fast subset (the default; about 1-2 min)")
+    which.add_argument("--full", action="store_true", help="every claim (Drake's walks too; several minutes)")
+    which.add_argument("--claims", default=None, metavar="NAMES",
+                       help="comma-separated claim or measure names (see --list)")
+    p.add_argument("--list", action="store_true", help="list the claims, their settings and tolerances; run nothing")
+    p.add_argument("--reference", default=None, metavar="FILE",
+                   help="compare every claim with this suite output instead of the committed ones "
+                        "(reports/versions/*.json)")
+    p.add_argument("--out", default="out/validate.json", metavar="FILE",
+                   help="JSON output (default out/validate.json)")
+    p.add_argument("--force", action="store_true", help="overwrite an existing --out file")
+    p.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    p.set_defaults(func=run)
+
+
+def _list() -> int:
+    from walker_mj.validate.claims import CLAIMS
+
+    for c in CLAIMS:
+        tol = f"{c.tol:g}{' (relative)' if c.relative else (' ' + c.unit if c.unit not in ('', 'count') else '')}"
+        print(f"{c.name} [{'fast' if c.fast else 'full'}, {c.engine}]: {c.title}\n    settings: {c.settings}\n"
+              f"    tolerance {tol}: {c.why}\n    stated in: {c.source}")
+    return 0
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the selected claims; print the table; write the JSON."""
+    from walker_mj.exceptions import WalkerError
+    from walker_mj.util.atomic import atomic_write_json, check_writable
+    from walker_mj.validate.references import load_output
+    from walker_mj.validate.suite import run_suite, select, table
+
+    if args.list:
+        return _list()
+    names = None
+    if args.claims is not None:
+        names = [n.strip() for n in args.claims.split(",") if n.strip()]
+        if not names:
+            raise WalkerError("--claims is empty")
+    claims = select(names, full=args.full)
+    if args.reference is not None:
+        load_output(args.reference)  # one error line now, not after the runs
+    out = check_writable(args.out, args.force)
+    say = None if args.quiet else (lambda msg: print(msg, file=sys.stderr, flush=True))
+    doc = run_suite(claims, reference=args.reference, progress=say)
+    doc["selection"] = "claims" if names else ("full" if args.full else "fast")
+    atomic_write_json(out, doc, force=True)
+    print(table(doc))
+    print(f"wrote {out}")
+    return 1 if doc["summary"]["fail"] else 0

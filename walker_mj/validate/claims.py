@@ -1,0 +1,316 @@
+"""The project's validation claims, one entry each: what is run, at which settings, the figure, its tolerance
+and why the tolerance is what it is.
+
+A claim passes when its measured figure is within ``tol`` of the value committed for the installed engine
+version (``reports/versions/*.json``, see :mod:`walker_mj.validate.references`) and, where the claim
+states a target (``target``: the bound the docs promise, e.g. dq+ within 5 %), also meets that target.
+Figures are in the unit named (per cent as per-cent numbers, so a tolerance of 0.1 is 0.1 points).
+
+Three kinds of tolerance appear, each stated per claim:
+
+* **round-off**: analytic against MuJoCo where the two models are the same; a few hundred ulps;
+* **modelling gap, deterministic**: the figure is set by a fixed difference between the models (the
+  MJCF's 1e-9 kg m^2 point inertias, an integrator's truncation error, one isolated impact from a fixed
+  start); a tolerance of a few per cent of the figure, orders of magnitude below what a change of the
+  engine's contact or integration shows;
+* **closed-loop walks**: a 10-step mean of MuJoCo's steps moves when the start moves by round-off
+  (``scripts/walk_wander.py``); three of its standard deviations are the tolerance, and irregular
+  (chaotic) walks are claimed only by their status, not their figures.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+WALK_WANDER = 0.25
+"""Points of per cent a regular walk's 10-step mean period may move: three standard deviations of that mean
+over starts that differ by 1e-12 (``scripts/walk_wander.py``, MuJoCo 4.0.1, AMD EPYC: 0.040-0.089 points
+over the default gait and the 1 / 20 / 50 mm arc-foot gaits, spread up to 0.22).  Another CPU, BLAS or
+MuJoCo's own arithmetic moves a walk by as much (4.0.1 -> 4.1.0: up to 0.20 points), while a contact change
+moves it by more (the former 1 mm solimp width: +0.35 to +0.5 points)."""
+
+WALK_WANDER_DQ1 = 0.12
+"""The same for the 10-step mean dq1-: three standard deviations (0.018-0.038 points, spread up to 0.10)."""
+
+IMPACT_TOL = 0.05
+"""Points of per cent an isolated impact's dq+ or impulse error may move: the impact runs from a fixed
+state with zero torque, so it is deterministic for a given engine build; 0.05 points is 3 % of the matched
+figure and 25x below the 1.2-point spread that moving the first contact within one timestep gives
+(``compare.impact.phase_sensitivity``), which any change of the contact's timing or impedance shows."""
+
+ROUNDOFF_REL = 0.25
+"""Relative tolerance of the round-off-sized modelling gaps (the MJCF's point inertias, the factorisations):
+the figure is fixed by the model to its order of magnitude; a quarter of it absorbs another CPU's or BLAS's
+arithmetic, while a modelling or solver change moves it by orders of magnitude."""
+
+
+@dataclasses.dataclass(frozen=True)
+class Claim:
+    """One validation claim.
+
+    Attributes:
+        name: Identifier (``walker-mj validate --claims NAME``).
+        measure: The run it reads (:data:`walker_mj.validate.measures.MEASURES`).
+        key: The figure in that run's dict.
+        title: What is claimed, in words.
+        settings: The settings it holds at.
+        source: Where the docs state it.
+        unit: Display unit ("%", "ms", "N m", "rad", "s", "count", "" for a ratio).
+        tol: Allowed |measured - committed| (in ``unit``; relative to the committed value when ``relative``).
+        why: Why the tolerance is what it is.
+        engine: The engine the figure depends on: "mujoco", "drake" or "none" (numpy/scipy only).
+        fast: Part of the fast subset (``walker-mj validate``, ``.ci/run``).
+        relative: ``tol`` is relative to the committed value.
+        target: The docs' own bound on the figure, as (``"<="`` or ``"abs<="``, value); None: no target.
+        fmt: Format of the value in the table.
+    """
+
+    name: str
+    measure: str
+    key: str
+    title: str
+    settings: str
+    source: str
+    unit: str
+    tol: float
+    why: str
+    engine: str = "mujoco"
+    fast: bool = True
+    relative: bool = False
+    target: tuple | None = None
+    fmt: str = "+.2f"
+
+    def tolerance(self, committed: float) -> float:
+        """The allowed |measured - committed| in the claim's unit."""
+        return self.tol * abs(committed) if self.relative else self.tol
+
+
+MATCHED = "matched (the shipped MJCF: 0.2 ms implicitfast, pyramidal, noslip 5, foot solref 0.5 ms / 6, " \
+          "solimp 0.9 / 0.999 / 0.2 mm, friction 2, 1 mm sphere), 1 kHz control, impact-aware outputs"
+MJDEF = "mujoco-default (every option and contact parameter at MuJoCo's defaults, 1 mm sphere)"
+WALK_WHY = (f"closed-loop walk: WALK_WANDER, 3 standard deviations ({WALK_WANDER:g} points) of its 10-step "
+            "mean over starts 1e-12 apart (scripts/walk_wander.py)")
+DQ1_WHY = f"closed-loop walk: WALK_WANDER_DQ1, 3 standard deviations ({WALK_WANDER_DQ1:g} points) of its 10-step mean"
+VALIDATION = "docs/validation.md, README"
+ARC = "docs/arc_feet.md, README"
+DRAKE = "docs/drake.md, README"
+
+
+def _dyn(name, key, title, tol_why, target=None, relative=True, tol=ROUNDOFF_REL):
+    return Claim(name, "dynamics", key, title, "default parameters, 20 random states (seeded)", VALIDATION, "",
+                 tol, tol_why, relative=relative, target=target, fmt=".2g")
+
+
+def _impact(name, measure, key, title, settings, target=None, tol=IMPACT_TOL, unit="%", fmt=".2f",
+            why=None):
+    return Claim(name, measure, key, title, f"default gait, isolated impact from its pre-impact state, {settings}",
+                 VALIDATION, unit, tol, why or "isolated impact from a fixed state: deterministic per build "
+                 f"(IMPACT_TOL: {IMPACT_TOL:g} points, 25x below the within-a-timestep phase spread)",
+                 target=target, fmt=fmt)
+
+
+def _walk(name, key, title, target=None, tol=WALK_WANDER, unit="%", why=WALK_WHY, fmt="+.2f", relative=False):
+    return Claim(name, "walk_matched", key, title, f"default gait, 40 steps per engine, last 10, {MATCHED}",
+                 VALIDATION, unit, tol, why, target=target, fmt=fmt, relative=relative)
+
+
+def _arc(mm, what):
+    key = f"{'period' if what == 'period' else 'dq1'}_{mm}mm"
+    period = what == "period"
+    return Claim(f"arc_{key}", "arc_designed", key, f"gait designed for {mm} mm arc feet: MuJoCo's {what} "
+                 "error against its arc-foot orbit", f"{MATCHED}; sphere radius {mm} mm; 40 steps, last 10", ARC,
+                 "%", WALK_WANDER if period else WALK_WANDER_DQ1, WALK_WHY if period else DQ1_WHY,
+                 target=("abs<=", 0.5 if period else 0.3))
+
+
+def _lib(gait):
+    return Claim(f"library_period_{gait}", "library_matched", f"period_{gait}", f"{gait}: MuJoCo's steady period "
+                 "error against its ideal orbit", f"30 steps, last 10, {MATCHED}", "README (friction grid, "
+                 "pyramidal 2)", "%", WALK_WANDER, WALK_WHY)
+
+
+def _drake_walk(label, gait, fmt="+.2f"):
+    return Claim(f"{label}_{gait}", "drake_walks", f"{label}_{gait}", f"{gait}: {label.replace('_', ' ')}'s "
+                 "steady period error against the ideal engine", "30 steps, last 10; mapped: MuJoCo's solref as "
+                 "Drake point contact at 0.2 ms; defaults: MultibodyPlantConfig()", DRAKE, "%", WALK_WANDER,
+                 WALK_WHY, engine="drake", fast=False, fmt=fmt)
+
+
+def _status(name, measure, key, title, settings, source, engine="mujoco", fast=True):
+    return Claim(name, measure, key, title, settings, source, "count", 0.0, "a count of statuses: exact",
+                 engine=engine, fast=fast, fmt=".0f")
+
+
+CLAIMS: tuple[Claim, ...] = (
+    _dyn("mass_matrix", "mass_matrix", "MuJoCo's mass matrix against J^T De J (max rel. error; the MJCF's "
+         "1e-9 kg m^2 point inertias)", "ROUNDOFF_REL: the point inertias' gap, fixed by the model",
+         target=("<=", 1e-6)),
+    _dyn("mass_matrix_rot", "mass_matrix_rot", "the same with the point inertias in the analytic model",
+         "round-off: 1e-14 absolute (about 50 ulps of the entries)", target=("<=", 1e-12), relative=False,
+         tol=1e-14),
+    _dyn("free_acceleration", "free_acceleration", "MuJoCo's contact-free accelerations against the analytic "
+         "extended model (max rel. error)", "ROUNDOFF_REL: the point inertias' gap", target=("<=", 1e-6)),
+    _dyn("energy_pinned", "energy_pinned", "MuJoCo's data.energy against the analytic energy, stance foot at "
+         "rest (max rel. error)", "ROUNDOFF_REL: the point inertias' gap"),
+    _dyn("rk4_energy_drift", "rk4_energy_drift", "RK4 at 0.1 ms: energy drift over a 0.5 s free swing "
+         "(relative)", "round-off: 1e-13 absolute; RK4's own drift at 0.1 ms is below it", relative=False,
+         tol=1e-13),
+    _dyn("rk4_state", "rk4_state", "RK4 at 0.1 ms follows the analytic ODE over 0.5 s [m/rad]",
+         "ROUNDOFF_REL: RK4's truncation error at a fixed timestep is deterministic"),
+    _dyn("implicitfast_energy_drift", "implicitfast_energy_drift", "implicitfast at 0.2 ms: energy drift over "
+         "the 0.5 s swing (relative; first order in the timestep)", "2 %: the integrator's truncation error at a "
+         "fixed timestep, far above round-off, far below a change of scheme", tol=0.02),
+    _impact("impact_dq_plus", "impact_matched", "dq_plus", "impact: post-impact rates against the rigid map "
+            "(|dq+ error| / |dq+|)", MATCHED, target=("<=", 5.0)),
+    _impact("impact_dq_plus_passive", "impact_matched", "dq_plus_passive", "impact: dq+ against the rigid map "
+            "followed by passive motion over the impact's duration", MATCHED),
+    _impact("impact_impulse", "impact_matched", "impulse", "impact: impulse on the impacting foot against F2",
+            MATCHED, target=("<=", 10.0)),
+    _impact("impact_duration", "impact_matched", "duration", "impact: first contact to the stance switch",
+            MATCHED, tol=0.1, unit="ms", fmt=".1f", why="a whole number of 0.2 ms timesteps: 0.1 ms fails on "
+            "one step more or less"),
+    _impact("impact_penetration", "impact_matched", "penetration", "impact: peak penetration (the solimp width "
+            "is 0.2 mm)", MATCHED, tol=0.01, unit="mm", fmt=".3f", why="deterministic per build; 0.01 mm is 5 % "
+            "of the figure and of the solimp width it is compared with"),
+    _impact("impact_dq_plus_mujoco_default", "impact_mujoco_default", "dq_plus", "impact at MuJoCo's defaults: "
+            "dq+ against the rigid map", MJDEF, tol=0.3, fmt=".1f", why="deterministic per build; 0.3 points is "
+            "1 % of the figure, which the printed precision (0.1) resolves"),
+    _impact("impact_impulse_mujoco_default", "impact_mujoco_default", "impulse", "impact at MuJoCo's defaults: "
+            "impulse against F2", MJDEF, tol=0.3, fmt=".1f", why="as the dq+ error at MuJoCo's defaults"),
+    _walk("walk_ok", "status_ok", "the 40-step walks are on the designed orbit in both engines (1 = ok)", tol=0.0,
+          unit="count", why="a status: exact", fmt=".0f"),
+    _walk("walk_period", "period", "steady state: MuJoCo's period against the ideal engine's",
+          target=("abs<=", 1.0)),
+    _walk("walk_step_length", "step_length", "steady state: step length", target=("abs<=", 1.0), tol=0.05,
+          why="the step length is set by the touchdown geometry: its per-step scatter is 0.003 %, 10x below "
+          "the period's; 0.05 points"),
+    _walk("walk_dq1_minus", "dq1_minus", "steady state: dq1-", target=("abs<=", 2.0), tol=WALK_WANDER_DQ1,
+          why=DQ1_WHY),
+    _walk("walk_q_rms", "q_rms", "joint RMS over a step (q2, q3 against s) [rad]", target=("<=", 0.02),
+          tol=ROUNDOFF_REL, unit="rad", relative=True, fmt=".2g", why="ROUNDOFF_REL: tens of microradians, "
+          "set by the contact's compliance; a quarter of it"),
+    _walk("walk_eig_mujoco", "eig_mujoco", "Poincare: MuJoCo's dominant eigenvalue (finite differences, "
+          "h = 1e-2)", tol=0.005, unit="", fmt=".3f", why="the docs measure it stable to 0.002 across base "
+          "points; 0.005"),
+    _walk("walk_eig_ideal", "eig_ideal", "Poincare: the ideal full-order dominant eigenvalue (= delta^2 of the "
+          "zero dynamics to 2e-7)", tol=1e-6, unit="", fmt=".5f", why="ideal engine at rtol 1e-9: 1e-6"),
+    _walk("walk_grf", "grf", "stance ground force, RMS difference after the first 30 ms", target=("<=", 5.0),
+          tol=0.05, why="a mean over a stance of 1 kHz samples; 0.05 points"),
+    _walk("walk_peak_torque", "peak_torque_mujoco", "peak motor torque in MuJoCo's steady steps (ideal 38.8)",
+          tol=1.5, unit="N m", fmt=".1f", why="a maximum of 1 kHz samples over the 10 steps, which wander with "
+          "round-off as the period does (39.9 / 40.8 N m at MuJoCo 4.0.1 / 4.1.0); 1.5 N m, 4 % of it"),
+    Claim("torque_impact_aware", "impact_aware_matched", "aware", "peak motor torque after touchdown, "
+          "impact-aware outputs (design 38.8 N m)", f"default gait, 20 MuJoCo steps, {MATCHED}", "README, "
+          "docs/actuators.md", "N m", 1.0, "a maximum over 19 touchdowns of 1 kHz samples; 1 N m, 2.5 % of the "
+          "design peak (the 1 mm solimp width moved the plain figure by 15 N m)", fmt=".1f"),
+    Claim("torque_plain", "impact_aware_matched", "plain", "the same with plain outputs",
+          f"default gait, 20 MuJoCo steps, {MATCHED} but plain outputs", "README, docs/actuators.md", "N m", 1.0,
+          "as the impact-aware figure", fmt=".1f"),
+    Claim("torque_impact_aware_mujoco_default", "impact_aware_mujoco_default", "aware", "the impact-aware peak at "
+          "MuJoCo's defaults", f"default gait, 20 MuJoCo steps, {MJDEF}", "README, docs/actuators.md", "N m", 3.0,
+          "an irregular walk's maximum: 3 N m, 5 % of it", fast=False, fmt=".1f"),
+    Claim("torque_plain_mujoco_default", "impact_aware_mujoco_default", "plain", "the plain outputs' peak at "
+          "MuJoCo's defaults", f"default gait, 20 MuJoCo steps, {MJDEF}", "README, docs/actuators.md", "N m",
+          10.0, "an irregular walk's maximum of a 3.8x spike: 10 N m, 7 % of it", fast=False, fmt=".1f"),
+    Claim("design_period", "design_default", "period", "the default gait's closed-form period",
+          "closed-form zero dynamics, 401-point phase grid", "README (gait design)", "s", 1e-6,
+          "closed form and quadrature: 1e-6 s, far above round-off", engine="none", fmt=".6f"),
+    Claim("design_delta2", "design_default", "delta2", "the default gait's delta^2 (the restricted Poincare "
+          "map's eigenvalue)", "closed-form zero dynamics, 401-point phase grid", "README (gait design)", "",
+          1e-6, "closed form: 1e-6", engine="none", fmt=".6f"),
+    _arc(1, "period"), _arc(20, "period"), _arc(50, "period"),
+    _arc(1, "dq1-"), _arc(20, "dq1-"), _arc(50, "dq1-"),
+    Claim("arc_20mm_vs_point", "arc_sweep_20mm", "vs_point", "default gait on a 20 mm sphere: period error "
+          "against the point-foot ideal", f"{MATCHED}; sphere 20 mm; 40 steps, last 10", ARC, "%", WALK_WANDER,
+          WALK_WHY),
+    Claim("arc_20mm_vs_arc", "arc_sweep_20mm", "vs_arc_full", "the same against the 20 mm arc-foot ideal (full "
+          "order, MuJoCo's controller)", f"{MATCHED}; sphere 20 mm; 40 steps, last 10", ARC, "%", WALK_WANDER,
+          WALK_WHY, target=("abs<=", 0.5)),
+    _status("library_matched_ok", "library_matched", "ok", "library gaits (0.4-1.0 m/s, 7) on the designed "
+            "orbit at matched (0.4 m/s: other_orbit)", f"30 steps each, {MATCHED}", "README (friction grid)"),
+    *(_lib(g) for g in ("speed-0.50", "speed-0.60", "speed-0.70", "speed-0.80", "speed-0.90", "speed-1.00")),
+    _status("library_mujoco_default_walked", "library_mujoco_default", "walked", "library gaits that walk 30 "
+            "steps at MuJoCo's defaults (no fall, scuff, divergence)", f"30 steps each, {MJDEF}",
+            "README (at mujoco-default)"),
+    _status("library_mujoco_default_ok", "library_mujoco_default", "ok", "of them on the designed orbit (they "
+            "walk irregularly: none)", f"30 steps each, {MJDEF}", "README (at mujoco-default)"),
+    Claim("drake_mass_matrix", "drake_impact", "mass_matrix", "Drake's CalcMassMatrix against J^T De J",
+          "default parameters, 20 random states", DRAKE, "", ROUNDOFF_REL, "ROUNDOFF_REL: the point inertias' gap",
+          engine="drake", relative=True, target=("<=", 1e-6), fmt=".2g"),
+    Claim("drake_impact_mapped", "drake_impact", "mapped", "Drake's isolated impact, mapped contact at 0.2 ms: "
+          "dq+ error", "default gait; MuJoCo's solref mapped through the foot's effective mass", DRAKE, "%",
+          IMPACT_TOL, "IMPACT_TOL: an isolated impact is deterministic per build", engine="drake"),
+    Claim("drake_impact_mapped_fine", "drake_impact", "mapped_fine", "the same at 0.02 ms", "default gait, mapped "
+          "contact, 0.02 ms", DRAKE, "%", IMPACT_TOL, "IMPACT_TOL", engine="drake"),
+    Claim("drake_impact_mapped_fine_passive", "drake_impact", "mapped_fine_passive", "the same against the rigid "
+          "map followed by passive motion", "default gait, mapped contact, 0.02 ms", DRAKE, "%", IMPACT_TOL,
+          "IMPACT_TOL", engine="drake"),
+    Claim("drake_impact_defaults", "drake_impact", "defaults", "Drake's defaults (1 ms, 5e5 N/m): dq+ error",
+          "default gait, MultibodyPlantConfig()", DRAKE, "%", 0.1, "deterministic; 0.1 points, the printed "
+          "precision", engine="drake", fmt=".1f"),
+    _drake_walk("drake_mapped", "default"), _drake_walk("drake_mapped", "speed-1.00"),
+    _drake_walk("drake_defaults", "speed-1.00"),
+    _status("drake_mapped_default_ok", "drake_walks", "drake_mapped_default_ok", "Drake mapped walks the default "
+            "gait on the designed orbit", "30 steps", DRAKE, engine="drake", fast=False),
+    _status("drake_defaults_default_ok", "drake_walks", "drake_defaults_default_ok", "Drake's defaults do not "
+            "(other_orbit)", "30 steps", DRAKE, engine="drake", fast=False),
+)
+"""Every claim, in the order the table prints them."""
+
+BY_NAME = {c.name: c for c in CLAIMS}
+
+STATED = {
+    "mass_matrix": ("docs/validation.md", "**{}** (5e-16", "1.1e-10"),
+    "mass_matrix_rot": ("docs/validation.md", "({} with the 1e-9", "5e-16"),
+    "free_acceleration": ("docs/validation.md", "**{}** |", "2.1e-9"),
+    "energy_pinned": ("docs/validation.md", "m_tot g z_st` to {} with", "2e-10"),
+    "rk4_energy_drift": ("docs/validation.md", "conserves it to {} and", "2e-15"),
+    "rk4_state": ("docs/validation.md", "the analytic ODE to {} m/rad", "5e-11"),
+    "implicitfast_energy_drift": ("docs/validation.md", "drifts by {} (first order", "2.7e-4"),
+    "impact_dq_plus": ("docs/validation.md", "| 5 % | **{} %**", "1.66"),
+    "impact_dq_plus_passive": ("docs/validation.md", "({} % against the ideal map", "0.53"),
+    "impact_impulse": ("docs/validation.md", "| 10 % | **{} %**", "1.82"),
+    "impact_duration": ("README.md", "over the {} ms impact", "0.8"),
+    "impact_penetration": ("docs/drake.md", "MuJoCo 1.66 % (0.8 ms, {} mm)", "0.22"),
+    "impact_dq_plus_mujoco_default": ("docs/validation.md", "| {} % |\n| impact: impulse", "28.5"),
+    "impact_impulse_mujoco_default": ("docs/validation.md", "| {} % |\n| steady state: period", "33.7"),
+    "walk_period": ("docs/validation.md", "| 1 % | **{} %**", "-0.29"),
+    "walk_step_length": ("docs/validation.md", "| 1 % | **{} %**", "-0.01"),
+    "walk_dq1_minus": ("docs/validation.md", "| 2 % | **{} %**", "+0.01"),
+    "walk_q_rms": ("docs/validation.md", "**{} rad**", "7.2e-5"),
+    "walk_eig_mujoco": ("docs/validation.md", "**0.708 / {}**", "0.710"),
+    "walk_eig_ideal": ("README.md", "dominant eigenvalue, {},", "0.70787"),
+    "walk_grf": ("docs/validation.md", "| (5 %, ours) | **{} %**", "0.07"),
+    "walk_peak_torque": ("README.md", "**38.8 / {} N m**", "39.1"),
+    "torque_impact_aware": ("docs/validation.md", "**{} / 51.4 N m**", "42.4"),
+    "torque_plain": ("docs/validation.md", "**42.4 / {} N m**", "51.4"),
+    "torque_impact_aware_mujoco_default": ("docs/validation.md", "| {} / 145.8 N m |", "55.2"),
+    "torque_plain_mujoco_default": ("docs/validation.md", "| 55.2 / {} N m |", "145.8"),
+    "design_period": ("README.md", "period {} s; peak motor torque", "0.848"),
+    "design_delta2": ("README.md", "delta^2 = {};", "0.708"),
+    "arc_period_1mm": ("docs/arc_feet.md", "| 1 mm  | 0.8491 / 0.8487 s | {} % |", "+0.04"),
+    "arc_period_20mm": ("docs/arc_feet.md", "| 20 mm | 0.8616 / 0.8606 s | {} % |", "+0.12"),
+    "arc_period_50mm": ("docs/arc_feet.md", "| 50 mm | 0.8770 / 0.8768 s | {} % |", "+0.03"),
+    "arc_dq1_1mm": ("docs/arc_feet.md", "| 1 mm  | 0.8491 / 0.8487 s | +0.04 % | {} % |", "+0.09"),
+    "arc_dq1_20mm": ("docs/arc_feet.md", "| 20 mm | 0.8616 / 0.8606 s | +0.12 % | {} % |", "+0.12"),
+    "arc_dq1_50mm": ("docs/arc_feet.md", "| 50 mm | 0.8770 / 0.8768 s | +0.03 % | {} % |", "+0.08"),
+    "arc_20mm_vs_point": ("README.md", "20 mm sphere, against the point-foot ideal | {} % |", "-6.29"),
+    "arc_20mm_vs_arc": ("README.md", "against the arc-foot ideal of 20 mm | {} % |", "-0.00"),
+    "library_period_speed-0.50": ("README.md", "| ok -0.82 % | ok {} % |", "-0.02"),
+    "library_period_speed-0.60": ("README.md", "| ok -0.60 % | ok {} % |", "-0.22"),
+    "library_period_speed-0.70": ("README.md", "| ok -0.42 % | ok {} % |", "-0.29"),
+    "library_period_speed-0.80": ("README.md", "| ok -0.37 % | ok {} % | ok -0.33 %", "-0.30"),
+    "library_period_speed-0.90": ("README.md", "| ok -0.30 % | ok {} % | ok -0.29 %", "-0.30"),
+    "library_period_speed-1.00": ("README.md", "| ok -0.30 % | ok {} % |", "-0.26"),
+    "drake_mass_matrix": ("README.md", "`CalcMassMatrix` matches J^T De J to {}", "1.1e-10"),
+    "drake_impact_mapped": ("README.md", "error falls from {} % at 0.2 ms", "4.25"),
+    "drake_impact_mapped_fine": ("README.md", "at 0.2 ms to {} % at 0.02 ms", "2.65"),
+    "drake_impact_mapped_fine_passive": ("README.md", "they fall to 0.53 % and {} %", "0.12"),
+    "drake_impact_defaults": ("docs/drake.md", "Drake defaults {} %.", "13.8"),
+    "drake_mapped_default": ("README.md", "| -0.22 % (ok) | {} % (ok) |", "-0.28"),
+    "drake_mapped_speed-1.00": ("README.md", "| -0.26 % (ok) | {} % (ok) |", "-0.36"),
+    "drake_defaults_speed-1.00": ("README.md", "| -0.36 % (ok) | {} % (other_orbit) |", "-0.62"),
+}
+"""Where the docs print each claim's figure: claim -> (file, the text around it with ``{}`` for the figure, the
+figure as printed).  ``tests/test_validate.py`` checks that the text is there and that the printed figure is
+within the claim's tolerance (plus its rounding) of the docs' committed suite output."""

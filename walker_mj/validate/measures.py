@@ -1,0 +1,233 @@
+"""The runs behind the validation claims: each measure runs once and returns the figures several claims read.
+
+A measure is a function of nothing (the settings it holds at are written in it and in the claims'
+``settings`` text) returning a flat dict of figures in the claims' display units (per cent as per-cent
+numbers, ms, N m).  :data:`MEASURES` names them; :mod:`walker_mj.validate.claims` points into them.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+ARC_GAITS = Path(__file__).resolve().parents[2] / "reports" / "arc_feet" / "gaits"
+"""The gaits designed for 1 / 20 / 50 mm arc feet (``scripts/arc_feet.py``): in the checkout, not the wheel."""
+
+MATCHED_LIBRARY = ("speed-0.40", "speed-0.50", "speed-0.60", "speed-0.70", "speed-0.80", "speed-0.90", "speed-1.00")
+"""The library gaits of the friction grid (the default gait is ``speed-0.60``)."""
+
+
+class Skip(Exception):
+    """A measure that cannot run here (a missing extra or file); its claims are skipped, not failed."""
+
+
+def _pct(x: float) -> float:
+    return 100.0 * float(x)
+
+
+def _default():
+    from walker_mj.gait.gaitfile import default_gait
+
+    return default_gait()
+
+
+def dynamics() -> dict:
+    """MuJoCo's mass matrix, free accelerations and energy against the analytic extended model."""
+    from walker_mj.compare import dynamics as D
+
+    p = _default().params
+    mm, acc, en = D.mass_matrix_error(p), D.free_acceleration_error(p), D.energy_error(p)
+    rk4 = D.free_swing(p, integrator="rk4", timestep=1e-4).metrics()
+    imp = D.free_swing(p, integrator="implicitfast", timestep=2e-4).metrics()
+    return {"mass_matrix": mm["max_rel_error"], "mass_matrix_rot": mm["max_rel_error_with_rot_inertia"],
+            "free_acceleration": acc["max_rel_error"], "energy_pinned": en["max_rel_error"],
+            "rk4_energy_drift": rk4["mujoco_energy_drift_rel"], "rk4_state": rk4["state_error"],
+            "implicitfast_energy_drift": imp["mujoco_energy_drift_rel"]}
+
+
+def _impact(preset: str) -> dict:
+    from walker_mj.compare.impact import gait_impact
+    from walker_mj.sim.mujoco_settings import preset as get_preset
+
+    r = gait_impact(_default(), get_preset(preset))
+    return {"dq_plus": _pct(r.velocity_error), "dq_plus_passive": _pct(r.velocity_error_passive_ref),
+            "impulse": _pct(r.impulse_error), "duration": 1e3 * r.duration,
+            "penetration": 1e3 * r.peak_penetration, "bounces": float(r.bounces)}
+
+
+def impact_matched() -> dict:
+    """The default gait's isolated impact at the shipped (matched) contact."""
+    return _impact("matched")
+
+
+def impact_mujoco_default() -> dict:
+    """The same impact at every MuJoCo default."""
+    return _impact("mujoco-default")
+
+
+def walk_matched() -> dict:
+    """Default gait, 40 steps in the ideal engine and in MuJoCo (matched), steady state of the last 10,
+    Poincare eigenvalues (ideal full order, MuJoCo finite differences) and the stance ground force."""
+    from walker_mj.compare.closed_loop import compare_closed_loop
+
+    m = compare_closed_loop(_default(), 40).metrics
+    ss = m["steady_state"]
+    return {"status_ok": float(m["status"]["mujoco"] == "ok" and m["status"]["ideal"] == "ok"),
+            "period": _pct(ss["period_rel_error"]), "step_length": _pct(ss["step_length_rel_error"]),
+            "dq1_minus": _pct(ss["dq1_minus_rel_error"]), "q_rms": ss["q_rms"],
+            "eig_ideal": m["poincare"]["ideal"]["abs"][0], "eig_mujoco": m["poincare"]["mujoco"]["abs"][0],
+            "grf": _pct(m["grf"]["rel_rms_settled"]), "peak_torque_mujoco": m["torque"]["peak_mujoco"]}
+
+
+def _impact_aware(preset: str) -> dict:
+    from walker_mj.compare.closed_loop import impact_aware_effect
+    from walker_mj.sim.mujoco_settings import preset as get_preset
+
+    r = impact_aware_effect(_default(), get_preset(preset), 20)
+    return {"aware": r["impact_aware"]["peak_motor_torque"], "plain": r["plain"]["peak_motor_torque"]}
+
+
+def impact_aware_matched() -> dict:
+    """Peak motor torque after touchdown, 20 MuJoCo steps, impact-aware and plain outputs, matched."""
+    return _impact_aware("matched")
+
+
+def impact_aware_mujoco_default() -> dict:
+    """The same at every MuJoCo default."""
+    return _impact_aware("mujoco-default")
+
+
+def design_default() -> dict:
+    """The default gait's closed-form orbit, recomputed (no engine: numpy and scipy)."""
+    from walker_mj.gait.zero_dynamics import evaluate, phase_grid
+    from walker_mj.model.three_link import ThreeLinkModel
+
+    g = _default()
+    zd = evaluate(ThreeLinkModel(g.params), g.vc, phase_grid(g.vc.degree, 401))
+    return {"period": zd.step_period, "delta2": zd.delta2, "dq1_minus": zd.dq1_minus}
+
+
+def _orbit_err(mj: dict, ideal: dict, key: str) -> float:
+    return _pct((mj[key] - ideal[key]) / abs(ideal[key])) if mj.get(key) is not None else math.nan
+
+
+def _steady(run, tail: int = 10) -> dict:
+    if run.n_steps < tail:
+        return {}
+    return {"period": float(np.mean(run.column("period")[-tail:])),
+            "dq1_minus": float(np.mean(run.column("dq1_minus")[-tail:]))}
+
+
+def arc_designed() -> dict:
+    """The gaits designed for 1 / 20 / 50 mm arc feet, 40 MuJoCo steps (matched, sphere = rho), against
+    their closed-form arc-foot orbit."""
+    from walker_mj.gait.gaitfile import Gait
+    from walker_mj.gait.zero_dynamics import evaluate, phase_grid
+    from walker_mj.model.three_link import ThreeLinkModel
+    from walker_mj.sim.mujoco_sim import simulate_mujoco
+
+    out = {}
+    for mm in (1, 20, 50):
+        path = ARC_GAITS / f"rho_{mm}mm.json"
+        if not path.is_file():
+            raise Skip(f"the designed arc-foot gaits are in the checkout ({path} not found)")
+        g = Gait.load(path)
+        zd = evaluate(ThreeLinkModel(g.params), g.vc, phase_grid(g.vc.degree, 401))
+        run = simulate_mujoco(g, 40, foot_radius=g.params.foot_radius, record_traj=False)
+        ss, ideal = _steady(run), {"period": zd.step_period, "dq1_minus": zd.dq1_minus}
+        out[f"period_{mm}mm"] = _orbit_err(ss, ideal, "period")
+        out[f"dq1_{mm}mm"] = _orbit_err(ss, ideal, "dq1_minus")
+    return out
+
+
+def arc_sweep_20mm() -> dict:
+    """The default gait (point-foot design) on a 20 mm sphere, 40 MuJoCo steps, against the point-foot
+    closed-form orbit and the full-order arc-foot ideal engine with MuJoCo's controller."""
+    from walker_mj.control.hzd import HZDController
+    from walker_mj.gait.zero_dynamics import evaluate, phase_grid
+    from walker_mj.model.three_link import ThreeLinkModel
+    from walker_mj.sim.ideal import simulate_ideal
+    from walker_mj.sim.mujoco_sim import simulate_mujoco
+
+    g, rho = _default(), 0.02
+    point = evaluate(ThreeLinkModel(g.params), g.vc, phase_grid(g.vc.degree, 401))
+    plant = ThreeLinkModel(g.params.replace(foot_radius=rho))
+    arc = evaluate(plant, g.vc, phase_grid(g.vc.degree, 401))
+    full = simulate_ideal(plant, HZDController(ThreeLinkModel(g.params), g.vc), arc.q_plus, arc.dq_plus, 8,
+                          rtol=1e-9, atol=1e-9)
+    ss = _steady(simulate_mujoco(g, 40, foot_radius=rho, record_traj=False))
+    full_ss = _steady(full, 3)
+    return {"vs_point": _orbit_err(ss, {"period": point.step_period}, "period"),
+            "vs_arc_full": _orbit_err(ss, full_ss, "period") if full_ss else math.nan}
+
+
+def _library(preset: str) -> dict:
+    from walker_mj.api import load_gait, simulate
+
+    out, walked, ok = {}, 0, 0
+    for name in MATCHED_LIBRARY:
+        run = simulate(name, engine="mujoco", steps=30, settings=preset)
+        walked += run.n_steps == 30 and run.status not in ("fell", "scuffed", "diverged", "no_impact")
+        ok += run.status == "ok"
+        ss = _steady(run)
+        out[f"period_{name}"] = _orbit_err(ss, {"period": float(load_gait(name).metrics["step_period"])}, "period")
+    return out | {"walked": float(walked), "ok": float(ok)}
+
+
+def library_matched() -> dict:
+    """The seven library gaits, 30 MuJoCo steps each at matched (friction 2, pyramidal)."""
+    return _library("matched")
+
+
+def library_mujoco_default() -> dict:
+    """The same at every MuJoCo default."""
+    return _library("mujoco-default")
+
+
+def _need_drake() -> None:
+    import importlib.util
+
+    if importlib.util.find_spec("pydrake") is None:
+        raise Skip("Drake is not installed (pip install -e '.[drake]')")
+
+
+def drake_impact() -> dict:
+    """Drake's isolated impact of the default gait: mapped contact at 0.2 and 0.02 ms, Drake's defaults;
+    Drake's mass matrix."""
+    _need_drake()
+    import dataclasses
+
+    from walker_mj.compare import engines as E
+
+    g = _default()
+    c = E.drake_settings(g)
+    mapped, defaults = E.drake_impact(g, c["mapped"]), E.drake_impact(g, c["defaults"])
+    fine = E.drake_impact(g, dataclasses.replace(c["mapped"], time_step=2e-5, label="mapped, dt=2e-05"))
+    return {"mapped": _pct(mapped["velocity_error"]), "mapped_fine": _pct(fine["velocity_error"]),
+            "mapped_fine_passive": _pct(fine["velocity_error_passive_ref"]), "defaults": _pct(defaults["velocity_error"]),
+            "mass_matrix": E.drake_mass_matrix_error(g.params)["max_rel_error"]}
+
+
+def drake_walks() -> dict:
+    """Default, 0.4 and 1.0 m/s gaits, 30 steps in the ideal engine and Drake (mapped, defaults):
+    steady period error of the last 10 steps, and which runs are on the designed orbit."""
+    _need_drake()
+    from walker_mj.api import load_gait
+    from walker_mj.compare.engines import orbit_row
+
+    out = {}
+    for name in ("default", "speed-0.40", "speed-1.00"):
+        row = orbit_row(load_gait(name), 30, engines=("drake",))
+        for label in ("drake_mapped", "drake_defaults"):
+            out[f"{label}_{name}"] = _pct(row[label]["rel"]["period"])
+            out[f"{label}_{name}_ok"] = float(row[label]["status"] == "ok")
+    return out
+
+
+MEASURES = {f.__name__: f for f in (dynamics, impact_matched, impact_mujoco_default, walk_matched,
+                                    impact_aware_matched, impact_aware_mujoco_default, design_default,
+                                    arc_designed, arc_sweep_20mm, library_matched, library_mujoco_default,
+                                    drake_impact, drake_walks)}
+"""Measure name -> function."""

@@ -1,0 +1,115 @@
+"""Run the validation claims on the installed engines and compare each with its committed value.
+
+:func:`select` picks claims (the fast subset, the whole suite, or by name); :func:`run_suite` runs each
+measure once, fills one row per claim and returns the JSON-ready output (stamped); :func:`table` prints it.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+from walker_mj.exceptions import WalkerError
+from walker_mj.provenance import stamp
+from walker_mj.validate.claims import BY_NAME, CLAIMS, Claim
+from walker_mj.validate.measures import MEASURES, Skip
+from walker_mj.validate.references import References
+
+
+def select(names: list[str] | None = None, full: bool = False) -> list[Claim]:
+    """The claims to run: ``names`` (each a claim or measure name, in the suite's order), else every claim
+    (``full``) or the fast subset.  Raises WalkerError naming an unknown name."""
+    if not names:
+        return [c for c in CLAIMS if full or c.fast]
+    unknown = [n for n in names if n not in BY_NAME and n not in MEASURES]
+    if unknown:
+        raise WalkerError(f"unknown claim '{unknown[0]}' (see 'walker-mj validate --list')")
+    return [c for c in CLAIMS if c.name in names or c.measure in names]
+
+
+def _target_met(claim: Claim, value: float) -> bool | None:
+    if claim.target is None:
+        return None
+    op, bound = claim.target
+    return bool(abs(value) <= bound if op == "abs<=" else value <= bound)
+
+
+def _row(claim: Claim, value, error: str | None, refs: References) -> dict:
+    committed, source, same = refs.lookup(claim.name, claim.engine)
+    row = {"name": claim.name, "title": claim.title, "settings": claim.settings, "source": claim.source,
+           "engine": claim.engine, "unit": claim.unit, "measured": value, "committed": committed,
+           "committed_in": source, "committed_same_versions": same, "why_tolerance": claim.why,
+           "target": list(claim.target) if claim.target else None, "tolerance": None, "meets_target": None,
+           "within_tolerance": None, "message": error or ""}
+    if error is not None:
+        row["result"] = "skip" if error.startswith("skipped: ") else "fail"
+        return row
+    if not isinstance(value, (int, float)) or not math.isfinite(value):
+        row.update(result="fail", message="the run gave no finite figure (fell short or diverged)")
+        return row
+    row["meets_target"] = _target_met(claim, value)
+    if committed is None:
+        row["result"] = "fail" if row["meets_target"] is False else "new"
+        row["message"] = "no committed value for this claim"
+        return row
+    row["tolerance"] = claim.tolerance(committed)
+    row["within_tolerance"] = abs(value - committed) <= row["tolerance"]
+    row["result"] = "pass" if row["within_tolerance"] and row["meets_target"] is not False else "fail"
+    return row
+
+
+def run_suite(claims: list[Claim], reference: str | None = None, progress=None) -> dict:
+    """Run ``claims`` (each measure once) and compare; ``reference``: one suite output file to compare
+    every claim with instead of the committed outputs.  Returns the suite output (JSON-ready)."""
+    say = progress or (lambda msg: None)
+    st = stamp()
+    refs = References(st, only=reference)
+    t0 = time.perf_counter()
+    results, errors, seconds = {}, {}, {}
+    for measure in dict.fromkeys(c.measure for c in claims):
+        say(f"[validate] {measure}: {MEASURES[measure].__doc__.splitlines()[0]}")
+        t = time.perf_counter()
+        try:
+            results[measure] = MEASURES[measure]()
+        except Skip as exc:
+            errors[measure] = f"skipped: {exc}"
+        except Exception as exc:  # noqa: BLE001 - a run that crashes is a failed claim, reported in its row
+            errors[measure] = f"the run failed: {type(exc).__name__}: {exc}"
+        seconds[measure] = time.perf_counter() - t
+    rows = []
+    for c in claims:
+        value = results.get(c.measure, {}).get(c.key)
+        rows.append(_row(c, None if value is None else float(value), errors.get(c.measure), refs))
+    counts = {k: sum(r["result"] == k for r in rows) for k in ("pass", "fail", "new", "skip")}
+    return {"provenance": st, "reference": reference, "summary": counts, "claims": rows,
+            "measure_seconds": seconds, "wall_time": time.perf_counter() - t0}
+
+
+def _fmt(claim: Claim, value) -> str:
+    if value is None:
+        return "-"
+    return format(value, claim.fmt)
+
+
+def table(doc: dict) -> str:
+    """The pass/fail table of a suite output (measured, committed with its versions, tolerance, target)."""
+    head = ("claim", "measured", "committed", "tolerance", "target", "result")
+    lines = []
+    for r in doc["claims"]:
+        c = BY_NAME.get(r["name"])
+        fmt = (lambda v: "-" if v is None else f"{v:.3g}") if c is None else (lambda v, c=c: _fmt(c, v))
+        unit = f" {r['unit']}" if r["unit"] not in ("", "count") else ""
+        where = "" if r["committed_same_versions"] or r["committed_in"] is None else " (other version)"
+        tol = "-" if r["tolerance"] is None else f"+-{r['tolerance']:.2g}"
+        target = "-" if not r["target"] else ("|x| " if r["target"][0] == "abs<=" else "") + f"<= {r['target'][1]:g}"
+        note = r["message"].removeprefix("skipped: ")
+        result = r["result"] + (f": {note}" if note and r["result"] != "pass" else "")
+        lines.append((r["name"], fmt(r["measured"]) + (unit if r["measured"] is not None else ""),
+                      fmt(r["committed"]) + where, tol, target, result))
+    widths = [max(len(h), *(len(x[i]) for x in lines)) if lines else len(h) for i, h in enumerate(head)]
+    out = ["  ".join(h.ljust(w) for h, w in zip(head, widths))]
+    out += ["  ".join(x.ljust(w) for x, w in zip(line, widths)).rstrip() for line in lines]
+    s = doc["summary"]
+    out.append(f"{s['pass']} passed, {s['fail']} failed, {s['new']} without a committed value, {s['skip']} skipped "
+               f"({doc['wall_time']:.0f} s)")
+    return "\n".join(out)
