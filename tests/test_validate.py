@@ -163,6 +163,17 @@ def test_a_contact_change_fails_the_walk_claims():
     assert suite._row(BY_NAME["walk_period"], measured, None, refs)["result"] == "fail", measured
 
 
+def test_versions_table_is_generated_from_the_committed_outputs():
+    """reports/versions/README.md's table equals scripts/versions_table.py's output (no stale or hand-edited row)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("versions_table", ROOT / "scripts" / "versions_table.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    text = (ROOT / "reports" / "versions" / "README.md").read_text()
+    assert mod._replace(text, mod.table()) == text
+
+
 @pytest.mark.slow
 def test_full_suite_passes():
     """Every claim of the full suite passes on the installed engines (Drake's skip without the extra)."""
