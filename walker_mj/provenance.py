@@ -9,10 +9,6 @@ one-line "Made with ..." sentence.  Versions are read from the installed distrib
 from __future__ import annotations
 
 import functools
-import importlib.metadata
-import platform
-
-from walker_mj.util.machine import cpu_model
 
 STAMPED = ("mujoco", "drake", "numpy", "scipy", "numba")
 """Distributions whose versions a stamp records (besides Python)."""
@@ -22,6 +18,8 @@ LABELS = {"mujoco": "MuJoCo", "drake": "Drake", "numpy": "numpy", "scipy": "scip
 
 
 def _version(dist: str) -> str | None:
+    import importlib.metadata  # here, not at import: importing walker_mj.sim must not need it
+
     try:
         return importlib.metadata.version(dist)
     except importlib.metadata.PackageNotFoundError:
@@ -30,6 +28,10 @@ def _version(dist: str) -> str | None:
 
 @functools.lru_cache(maxsize=1)
 def _cached() -> tuple:
+    import platform
+
+    from walker_mj.util.machine import cpu_model
+
     fields = {name: _version(name) for name in STAMPED}
     fields |= {"python": platform.python_version(), "platform": platform.platform(),
                "machine": platform.machine(), "cpu": cpu_model()}

@@ -107,7 +107,11 @@ def table(doc: dict) -> str:
         lines.append((r["name"], fmt(r["measured"]) + (unit if r["measured"] is not None else ""),
                       fmt(r["committed"]) + where, tol, target, result))
     widths = [max(len(h), *(len(x[i]) for x in lines)) if lines else len(h) for i, h in enumerate(head)]
-    out = ["  ".join(h.ljust(w) for h, w in zip(head, widths))]
+    st = doc["provenance"]
+    sources = sorted({r["committed_in"] for r in doc["claims"] if r["committed_in"]}) or ["none"]
+    out = [f"installed: MuJoCo {st.get('mujoco')}, Drake {st.get('drake') or '-'} ({st.get('cpu')}); committed "
+           f"values from {', '.join(sources)}",
+           "  ".join(h.ljust(w) for h, w in zip(head, widths))]
     out += ["  ".join(x.ljust(w) for x, w in zip(line, widths)).rstrip() for line in lines]
     s = doc["summary"]
     out.append(f"{s['pass']} passed, {s['fail']} failed, {s['new']} without a committed value, {s['skip']} skipped "
