@@ -91,9 +91,9 @@ MJDEF = "mujoco-default (every option and contact parameter at MuJoCo's defaults
 WALK_WHY = (f"closed-loop walk: WALK_WANDER, 3 standard deviations ({WALK_WANDER:g} points) of its 10-step "
             "mean over starts 1e-12 apart (scripts/walk_wander.py)")
 DQ1_WHY = f"closed-loop walk: WALK_WANDER_DQ1, 3 standard deviations ({WALK_WANDER_DQ1:g} points) of its 10-step mean"
-VALIDATION = "docs/validation.md, README"
-ARC = "docs/arc_feet.md, README"
-DRAKE = "docs/drake.md, README"
+VALIDATION = "docs/validation.md, docs/results.md"
+ARC = "docs/arc_feet.md, docs/results.md"
+DRAKE = "docs/drake.md, docs/results.md"
 
 
 def _dyn(name, key, title, tol_why, target=None, relative=True, tol=ROUNDOFF_REL):
@@ -125,7 +125,7 @@ def _arc(mm, what):
 
 def _lib(gait):
     return Claim(f"library_period_{gait}", "library_matched", f"period_{gait}", f"{gait}: MuJoCo's steady period "
-                 "error against its ideal orbit", f"30 steps, last 10, {MATCHED}", "README (friction grid, "
+                 "error against its ideal orbit", f"30 steps, last 10, {MATCHED}", "docs/results.md (friction grid, "
                  "pyramidal 2)", "%", WALK_WANDER, WALK_WHY)
 
 
@@ -200,23 +200,23 @@ CLAIMS: tuple[Claim, ...] = (
           tol=1.5, unit="N m", fmt=".1f", why="a maximum of 1 kHz samples over the 10 steps, which wander with "
           "round-off as the period does (39.9 / 40.8 N m at MuJoCo 4.0.1 / 4.1.0); 1.5 N m, 4 % of it"),
     Claim("torque_impact_aware", "impact_aware_matched", "aware", "peak motor torque after touchdown, "
-          "impact-aware outputs (design 38.8 N m)", f"default gait, 20 MuJoCo steps, {MATCHED}", "README, "
+          "impact-aware outputs (design 38.8 N m)", f"default gait, 20 MuJoCo steps, {MATCHED}", "docs/results.md, "
           "docs/actuators.md", "N m", 1.0, "a maximum over 19 touchdowns of 1 kHz samples; 1 N m, 2.5 % of the "
           "design peak (the 1 mm solimp width moved the plain figure by 15 N m)", fmt=".1f"),
     Claim("torque_plain", "impact_aware_matched", "plain", "the same with plain outputs",
-          f"default gait, 20 MuJoCo steps, {MATCHED} but plain outputs", "README, docs/actuators.md", "N m", 1.0,
+          f"default gait, 20 MuJoCo steps, {MATCHED} but plain outputs", "docs/results.md, docs/actuators.md", "N m", 1.0,
           "as the impact-aware figure", fmt=".1f"),
     Claim("torque_impact_aware_mujoco_default", "impact_aware_mujoco_default", "aware", "the impact-aware peak at "
-          "MuJoCo's defaults", f"default gait, 20 MuJoCo steps, {MJDEF}", "README, docs/actuators.md", "N m", 3.0,
+          "MuJoCo's defaults", f"default gait, 20 MuJoCo steps, {MJDEF}", "docs/results.md, docs/actuators.md", "N m", 3.0,
           "an irregular walk's maximum: 3 N m, 5 % of it", fast=False, fmt=".1f"),
     Claim("torque_plain_mujoco_default", "impact_aware_mujoco_default", "plain", "the plain outputs' peak at "
-          "MuJoCo's defaults", f"default gait, 20 MuJoCo steps, {MJDEF}", "README, docs/actuators.md", "N m",
+          "MuJoCo's defaults", f"default gait, 20 MuJoCo steps, {MJDEF}", "docs/results.md, docs/actuators.md", "N m",
           10.0, "an irregular walk's maximum of a 3.8x spike: 10 N m, 7 % of it", fast=False, fmt=".1f"),
     Claim("design_period", "design_default", "period", "the default gait's closed-form period",
-          "closed-form zero dynamics, 401-point phase grid", "README (gait design)", "s", 1e-6,
+          "closed-form zero dynamics, 401-point phase grid", "docs/results.md (gait design)", "s", 1e-6,
           "closed form and quadrature: 1e-6 s, far above round-off", engine="none", fmt=".6f"),
     Claim("design_delta2", "design_default", "delta2", "the default gait's delta^2 (the restricted Poincare "
-          "map's eigenvalue)", "closed-form zero dynamics, 401-point phase grid", "README (gait design)", "",
+          "map's eigenvalue)", "closed-form zero dynamics, 401-point phase grid", "docs/results.md (gait design)", "",
           1e-6, "closed form: 1e-6", engine="none", fmt=".6f"),
     _arc(1, "period"), _arc(20, "period"), _arc(50, "period"),
     _arc(1, "dq1-"), _arc(20, "dq1-"), _arc(50, "dq1-"),
@@ -227,13 +227,13 @@ CLAIMS: tuple[Claim, ...] = (
           "order, MuJoCo's controller)", f"{MATCHED}; sphere 20 mm; 40 steps, last 10", ARC, "%", WALK_WANDER,
           WALK_WHY, target=("abs<=", 0.5)),
     _status("library_matched_ok", "library_matched", "ok", "library gaits (0.4-1.0 m/s, 7) on the designed "
-            "orbit at matched (0.4 m/s: other_orbit)", f"30 steps each, {MATCHED}", "README (friction grid)"),
+            "orbit at matched (0.4 m/s: other_orbit)", f"30 steps each, {MATCHED}", "docs/results.md (friction grid)"),
     *(_lib(g) for g in ("speed-0.50", "speed-0.60", "speed-0.70", "speed-0.80", "speed-0.90", "speed-1.00")),
     _status("library_mujoco_default_walked", "library_mujoco_default", "walked", "library gaits that walk 30 "
             "steps at MuJoCo's defaults (no fall, scuff, divergence)", f"30 steps each, {MJDEF}",
-            "README (at mujoco-default)"),
+            "docs/results.md (at mujoco-default)"),
     _status("library_mujoco_default_ok", "library_mujoco_default", "ok", "of them on the designed orbit (they "
-            "walk irregularly: none)", f"30 steps each, {MJDEF}", "README (at mujoco-default)"),
+            "walk irregularly: none)", f"30 steps each, {MJDEF}", "docs/results.md (at mujoco-default)"),
     Claim("drake_mass_matrix", "drake_impact", "mass_matrix", "Drake's CalcMassMatrix against J^T De J",
           "default parameters, 20 random states", DRAKE, "", ROUNDOFF_REL, "ROUNDOFF_REL: the point inertias' gap",
           engine="drake", relative=True, target=("<=", 1e-6), fmt=".2g"),
@@ -270,7 +270,7 @@ STATED = {
     "impact_dq_plus": ("docs/validation.md", "| 5 % | **{} %**", "1.66"),
     "impact_dq_plus_passive": ("docs/validation.md", "({} % against the ideal map", "0.53"),
     "impact_impulse": ("docs/validation.md", "| 10 % | **{} %**", "1.82"),
-    "impact_duration": ("README.md", "over the {} ms impact", "0.8"),
+    "impact_duration": ("docs/results.md", "over the {} ms impact", "0.8"),
     "impact_penetration": ("docs/drake.md", "MuJoCo 1.66 % (0.8 ms, {} mm)", "0.22"),
     "impact_dq_plus_mujoco_default": ("docs/validation.md", "| {} % |\n| impact: impulse", "28.5"),
     "impact_impulse_mujoco_default": ("docs/validation.md", "| {} % |\n| steady state: period", "33.7"),
@@ -279,37 +279,37 @@ STATED = {
     "walk_dq1_minus": ("docs/validation.md", "| 2 % | **{} %**", "+0.01"),
     "walk_q_rms": ("docs/validation.md", "**{} rad**", "7.2e-5"),
     "walk_eig_mujoco": ("docs/validation.md", "**0.708 / {}**", "0.710"),
-    "walk_eig_ideal": ("README.md", "dominant eigenvalue, {},", "0.70787"),
+    "walk_eig_ideal": ("docs/results.md", "dominant eigenvalue, {},", "0.70787"),
     "walk_grf": ("docs/validation.md", "| (5 %, ours) | **{} %**", "0.07"),
-    "walk_peak_torque": ("README.md", "**38.8 / {} N m**", "39.1"),
+    "walk_peak_torque": ("docs/results.md", "**38.8 / {} N m**", "39.1"),
     "torque_impact_aware": ("docs/validation.md", "**{} / 51.4 N m**", "42.4"),
     "torque_plain": ("docs/validation.md", "**42.4 / {} N m**", "51.4"),
     "torque_impact_aware_mujoco_default": ("docs/validation.md", "| {} / 145.8 N m |", "55.2"),
     "torque_plain_mujoco_default": ("docs/validation.md", "| 55.2 / {} N m |", "145.8"),
-    "design_period": ("README.md", "period {} s; peak motor torque", "0.848"),
-    "design_delta2": ("README.md", "delta^2 = {};", "0.708"),
+    "design_period": ("docs/results.md", "period {} s; peak motor torque", "0.848"),
+    "design_delta2": ("docs/results.md", "delta^2 = {};", "0.708"),
     "arc_period_1mm": ("docs/arc_feet.md", "| 1 mm  | 0.8491 / 0.8487 s | {} % |", "+0.04"),
     "arc_period_20mm": ("docs/arc_feet.md", "| 20 mm | 0.8616 / 0.8606 s | {} % |", "+0.12"),
     "arc_period_50mm": ("docs/arc_feet.md", "| 50 mm | 0.8770 / 0.8768 s | {} % |", "+0.03"),
     "arc_dq1_1mm": ("docs/arc_feet.md", "| 1 mm  | 0.8491 / 0.8487 s | +0.04 % | {} % |", "+0.09"),
     "arc_dq1_20mm": ("docs/arc_feet.md", "| 20 mm | 0.8616 / 0.8606 s | +0.12 % | {} % |", "+0.12"),
     "arc_dq1_50mm": ("docs/arc_feet.md", "| 50 mm | 0.8770 / 0.8768 s | +0.03 % | {} % |", "+0.08"),
-    "arc_20mm_vs_point": ("README.md", "20 mm sphere, against the point-foot ideal | {} % |", "-6.29"),
-    "arc_20mm_vs_arc": ("README.md", "against the arc-foot ideal of 20 mm | {} % |", "-0.00"),
-    "library_period_speed-0.50": ("README.md", "| ok -0.82 % | ok {} % |", "-0.02"),
-    "library_period_speed-0.60": ("README.md", "| ok -0.60 % | ok {} % |", "-0.22"),
-    "library_period_speed-0.70": ("README.md", "| ok -0.42 % | ok {} % |", "-0.29"),
-    "library_period_speed-0.80": ("README.md", "| ok -0.37 % | ok {} % | ok -0.33 %", "-0.30"),
-    "library_period_speed-0.90": ("README.md", "| ok -0.30 % | ok {} % | ok -0.29 %", "-0.30"),
-    "library_period_speed-1.00": ("README.md", "| ok -0.30 % | ok {} % |", "-0.26"),
-    "drake_mass_matrix": ("README.md", "`CalcMassMatrix` matches J^T De J to {}", "1.1e-10"),
-    "drake_impact_mapped": ("README.md", "error falls from {} % at 0.2 ms", "4.25"),
-    "drake_impact_mapped_fine": ("README.md", "at 0.2 ms to {} % at 0.02 ms", "2.65"),
-    "drake_impact_mapped_fine_passive": ("README.md", "they fall to 0.53 % and {} %", "0.12"),
+    "arc_20mm_vs_point": ("docs/results.md", "20 mm sphere, against the point-foot ideal | {} % |", "-6.29"),
+    "arc_20mm_vs_arc": ("docs/results.md", "against the arc-foot ideal of 20 mm | {} % |", "-0.00"),
+    "library_period_speed-0.50": ("docs/results.md", "| ok -0.82 % | ok {} % |", "-0.02"),
+    "library_period_speed-0.60": ("docs/results.md", "| ok -0.60 % | ok {} % |", "-0.22"),
+    "library_period_speed-0.70": ("docs/results.md", "| ok -0.42 % | ok {} % |", "-0.29"),
+    "library_period_speed-0.80": ("docs/results.md", "| ok -0.37 % | ok {} % | ok -0.33 %", "-0.30"),
+    "library_period_speed-0.90": ("docs/results.md", "| ok -0.30 % | ok {} % | ok -0.29 %", "-0.30"),
+    "library_period_speed-1.00": ("docs/results.md", "| ok -0.30 % | ok {} % |", "-0.26"),
+    "drake_mass_matrix": ("docs/results.md", "`CalcMassMatrix` matches J^T De J to {}", "1.1e-10"),
+    "drake_impact_mapped": ("docs/results.md", "error falls from {} % at 0.2 ms", "4.25"),
+    "drake_impact_mapped_fine": ("docs/results.md", "at 0.2 ms to {} % at 0.02 ms", "2.65"),
+    "drake_impact_mapped_fine_passive": ("docs/results.md", "they fall to 0.53 % and {} %", "0.12"),
     "drake_impact_defaults": ("docs/drake.md", "Drake defaults {} %.", "13.8"),
-    "drake_mapped_default": ("README.md", "| -0.22 % (ok) | {} % (ok) |", "-0.28"),
-    "drake_mapped_speed-1.00": ("README.md", "| -0.26 % (ok) | {} % (ok) |", "-0.36"),
-    "drake_defaults_speed-1.00": ("README.md", "| -0.36 % (ok) | {} % (other_orbit) |", "-0.62"),
+    "drake_mapped_default": ("docs/results.md", "| -0.22 % (ok) | {} % (ok) |", "-0.28"),
+    "drake_mapped_speed-1.00": ("docs/results.md", "| -0.26 % (ok) | {} % (ok) |", "-0.36"),
+    "drake_defaults_speed-1.00": ("docs/results.md", "| -0.36 % (ok) | {} % (other_orbit) |", "-0.62"),
 }
 """Where the docs print each claim's figure: claim -> (file, the text around it with ``{}`` for the figure, the
 figure as printed).  ``tests/test_validate.py`` checks that the text is there and that the printed figure is
