@@ -36,7 +36,7 @@ def _made_with(metrics: dict) -> str:
     """The engine version and machine a report records (older reports name only MuJoCo's version)."""
     stamp = metrics.get("provenance") or metrics.get("stamp") or {}
     versions = stamp.get("versions", {}) if isinstance(stamp, dict) else {}
-    mujoco = versions.get("mujoco") or metrics.get("mujoco_version", "unrecorded")
+    mujoco = stamp.get("mujoco") or versions.get("mujoco") or metrics.get("mujoco_version", "unrecorded")
     cpu = stamp.get("cpu") if isinstance(stamp, dict) else None
     return f"MuJoCo {mujoco}" + (f", {cpu}" if cpu else ", CPU not recorded in the report")
 

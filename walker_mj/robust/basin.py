@@ -29,6 +29,7 @@ import numpy as np
 from walker_mj.exceptions import WalkerError
 from walker_mj.gait.gaitfile import Gait
 from walker_mj.robust.runner import run_tasks
+from walker_mj.provenance import stamp
 from walker_mj.util.atomic import atomic_write_json, check_writable, staged_folder
 
 ENGINES = ("ideal", "mujoco")
@@ -243,7 +244,7 @@ def run_basin(gait: Gait, spec: BasinSpec | None = None, jobs: int = 1, executor
 
     doc = {"kind": "basin", "gait": {"name": gait.name, "fingerprint": gait_fingerprint(gait)},
            "spec": dataclasses.asdict(spec), "reference_orbit": refs, "summary": summary,
-           "n_runs": len(runs), "runs": runs}
+           "n_runs": len(runs), "runs": runs, "provenance": stamp()}
     if paths:
         with staged_folder(paths[0].parent, force) as stage:  # both files, or neither
             atomic_write_json(stage / paths[0].name, doc)

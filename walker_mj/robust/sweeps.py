@@ -61,6 +61,7 @@ from walker_mj.exceptions import GaitError, SimulationError, WalkerError
 from walker_mj.gait.gaitfile import Gait
 from walker_mj.params import WalkerParams
 from walker_mj.robust.runner import run_tasks, task_seeds
+from walker_mj.provenance import stamp
 from walker_mj.util.jsonfile import is_finite_number
 from walker_mj.util.atomic import atomic_write_json, check_writable, staged_folder
 
@@ -715,7 +716,7 @@ def run_sweep(kind: str, gait: Gait, spec: SweepSpec | None = None, jobs: int = 
                                   "rule": ("swept" if kind == "torque_limit" else "as given" if spec.torque_limit
                                            is not None else f"{LIMIT_FACTOR:g} x the gait's design peak"),
                                   "unit": "N m (each hip motor)"},
-           "summary": summary, "n_runs": len(runs), "runs": runs}
+           "summary": summary, "n_runs": len(runs), "runs": runs, "provenance": stamp()}
     if paths:
         note = "" if kind == "torque_limit" else f", motor limit {limit:.1f} N m ({limit / peak:.2f}x design peak)"
         with staged_folder(paths[0].parent, force) as stage:  # both files, or neither

@@ -7,6 +7,7 @@ from typing import Any
 
 import numpy as np
 
+from walker_mj.provenance import stamp
 from walker_mj.sim.outcome import STATUSES  # noqa: F401  (defined once, for every engine)
 
 ARM_DISTANCE = 0.1
@@ -118,7 +119,8 @@ class RunResult:
         return np.array([getattr(s, name) for s in self.steps], dtype=float)
 
     def to_dict(self, with_traj: bool = False) -> dict:
-        """JSON-ready dict of the run (trajectory optional)."""
+        """JSON-ready dict of the run (trajectory optional), with the software and machine that made it
+        (``provenance``: :func:`walker_mj.provenance.stamp`)."""
         out = {
             "engine": self.engine,
             "status": self.status,
@@ -126,6 +128,7 @@ class RunResult:
             "n_steps": self.n_steps,
             "steps": [s.to_dict() for s in self.steps],
             "info": _clean(self.info),
+            "provenance": stamp(),
         }
         if with_traj:
             out["traj"] = _clean(self.traj)
