@@ -62,18 +62,18 @@ class Gait:
         """The analytic model of the robot the gait was designed for (the controller's model)."""
         return ThreeLinkModel(self.params)
 
-    def controller(self, gains=None, torque_limit: float | None = None):
-        """The HZD controller that enforces this gait on :meth:`model`.
+    def controller(self, gains=None, torque_limit: float | None = None, kind: str = "fl", **options):
+        """The output controller that enforces this gait on :meth:`model` (default: feedback linearisation).
 
         Args:
             gains: A :class:`~walker_mj.control.gains.Gains` (default: ``DEFAULT_GAINS``).
-            torque_limit: Optional saturation |u_i| <= torque_limit [N m].
+            torque_limit: Optional motor torque limit [N m].
+            kind: ``"fl"`` or ``"clf-qp"`` (:data:`~walker_mj.control.CONTROLLERS`).
+            **options: Further constructor arguments of the controller.
         """
-        from walker_mj.control.gains import DEFAULT_GAINS
-        from walker_mj.control.hzd import HZDController
+        from walker_mj.control import make_controller
 
-        g = DEFAULT_GAINS if gains is None else gains
-        return HZDController(self.model(), self.vc, kp=g.kp, kd=g.kd, torque_limit=torque_limit)
+        return make_controller(kind, self.model(), self.vc, gains, torque_limit, **options)
 
     def post_impact_state(self) -> tuple[np.ndarray, np.ndarray]:
         """(q+, dq+) after the impact that starts a step of this orbit [rad, rad/s]."""

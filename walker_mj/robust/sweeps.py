@@ -23,6 +23,10 @@ each walked by :func:`run_case` in MuJoCo under the HZD controller of the gait
   [-L, L] too (MuJoCo clamps).  Every sweep runs under a stated motor limit,
   :data:`LIMIT_FACTOR` times the gait's design peak motor torque unless the spec
   names one (``SweepSpec.torque_limit``), and records it in each case;
+* ``controller``: ``"fl"`` (default: feedback linearisation, motors clipped) or ``"clf-qp"``
+  (the torque-constrained CLF-QP, :mod:`walker_mj.control.clf_qp`), with its constructor
+  arguments in ``controller_options``; a CLF-QP run also reports its QP statistics
+  (``controller_stats``: relaxation and active constraints);
 * ``scuff_check``: False turns MuJoCo's scuff status off (the unarmed swing
   foot may then pass through the floor, as in the ideal model; only falls,
   divergence and missed impacts end a run).  On by default: the shipped gaits
@@ -133,7 +137,8 @@ def setup_case(gait: Gait, case: dict, kp: float = DEFAULT_GAINS.kp, kd: float =
         (walker, options, controller, hooks): ``hooks`` are the keyword arguments
         (``hook``, ``measure``) to hand to :func:`~walker_mj.sim.mujoco_sim.run_mujoco`.
     """
-    from walker_mj.control.hzd import HZDController
+    from walker_mj.control import make_controller
+    from walker_mj.control.gains import Gains
     from walker_mj.model.three_link import ThreeLinkModel
     from walker_mj.sim.mujoco_model import MujocoWalker
     from walker_mj.sim.mujoco_sim import MujocoOptions
@@ -156,8 +161,11 @@ def setup_case(gait: Gait, case: dict, kp: float = DEFAULT_GAINS.kp, kd: float =
     if limit is not None:
         m.actuator_ctrllimited[:] = 1
         m.actuator_ctrlrange[:] = (-float(limit), float(limit))
-    ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc, kp=kp, kd=kd, torque_limit=limit,
-                         **({"correction_phase": case["correction_phase"]} if "correction_phase" in case else {}))
+    options = dict(case.get("controller_options") or {})
+    if "correction_phase" in case:
+        options["correction_phase"] = case["correction_phase"]
+    ctrl = make_controller(case.get("controller", "fl"), ThreeLinkModel(gait.params), gait.vc, Gains(kp, kd),
+                           limit, **options)
     hooks: dict[str, Any] = {}
     push = case.get("push")
     if push:
@@ -190,6 +198,8 @@ def walk_mujoco(gait: Gait, case: dict, q0=None, dq0=None, kp: float = DEFAULT_G
         run.info["push_time"] = hooks["hook"].t_applied
     run.info["saturated_ticks"] = ctrl.n_saturated
     run.info["demand_peak_motor_torque"] = ctrl.demand_peak
+    if hasattr(ctrl, "stats"):
+        run.info["controller_stats"] = ctrl.stats()
     return run
 
 
@@ -236,6 +246,8 @@ def run_case(gait: Gait, case: dict) -> dict:
                               f"(saturated at {ticks} control ticks)")
     if "push_time" in run.info:
         out["push_time"] = run.info["push_time"]
+    if "controller_stats" in run.info:
+        out["controller_stats"] = run.info["controller_stats"]
     return out
 
 

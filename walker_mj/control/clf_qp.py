@@ -1,0 +1,314 @@
+"""A torque-saturated, contact-aware CLF-QP on the HZD outputs: the controller that respects the motors.
+
+The outputs are the HZD controller's, y = q_b - b(s) (with the same impact-aware correction,
+:mod:`walker_mj.control.correction`), with output dynamics ddy = Lf^2 y + LgLf y u.  In the
+output acceleration mu = ddy the problem is linear:
+
+* the rapidly exponentially stabilising control Lyapunov function of Ames, Galloway, Sreenath
+  and Grizzle ("Rapidly exponentially stabilizing control Lyapunov functions and hybrid zero
+  dynamics", IEEE TAC 59(4), 2014): eta = (y, dy), V = eta^T P_eps eta with P the solution of
+  the continuous algebraic Riccati equation of the double integrator (Q = I, R = I) and
+  P_eps = diag(I/eps, I) P diag(I/eps, I); Vdot = LfV + LgV mu, and the condition
+  Vdot + (gamma / eps) V <= delta with gamma = lambda_min(Q) / lambda_max(P);
+* the relaxation delta, penalised by p delta^2, as in Galloway, Sreenath, Ames and Grizzle
+  ("Torque saturation in bipedal robotic walking through optimization-based control Lyapunov
+  function based quadratic programs", IEEE Access 3, 2015), so that the QP stays feasible when
+  the motors cannot give the decrease;
+* the two hip motors in their box, |tau_stance|, |tau_swing| <= L (the project's motor basis,
+  :mod:`walker_mj.model.actuation`: tau_stance = -(u2 + u3), tau_swing = u2);
+* the pinned stance foot's unilateral normal force F_y >= F_min and friction cone
+  |F_x| <= mu_f F_y: the ground reaction (:func:`~walker_mj.model.scalar_form.stance_force`)
+  is affine in the accelerations, which are affine in u, so these are linear too.
+
+The cost is |mu - mu_ref|^2 + p delta^2.  ``reference="pd"`` (the default) takes mu_ref =
+-kp y - kd dy, the feedback-linearising law's output acceleration: wherever that law's torque
+is inside every constraint and meets the CLF condition the two controllers apply the same
+torque; ``reference="min-norm"`` takes mu_ref = 0, the pointwise min-norm controller of the
+papers.  The QP is solved exactly by :mod:`walker_mj.control.qp`.
+
+The input-output map is taken from the feedback-linearising law itself
+(:func:`~walker_mj.control.hzd_fast.hzd_torque`), which is affine in the commanded output
+acceleration v: u(v) = (LgLf y)^-1 (v - Lf^2 y).  Three evaluations give u0 = u(0) and the
+columns of (LgLf y)^-1, so u = u0 + (LgLf y)^-1 mu with the very model and outputs of
+:class:`~walker_mj.control.hzd.HZDController`.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from walker_mj.control import qp
+from walker_mj.control.qp import INFEASIBLE, solve, unconstrained
+from walker_mj.control.base import Controller, ScalarLaw
+from walker_mj.control.gains import DEFAULT_GAINS
+from walker_mj.control.hzd import DEFAULT_CORRECTION_PHASE, HZDController, _check_positive
+from walker_mj.control.hzd_fast import FastHZD, hzd_torque
+from walker_mj.exceptions import SimulationError
+from walker_mj.model.scalar_form import cofactors, mass_bias, stance_force
+
+if TYPE_CHECKING:
+    from walker_mj.gait.virtual_constraints import VirtualConstraints
+    from walker_mj.model.three_link import ThreeLinkModel
+
+DEFAULT_EPS = 0.1
+"""The RES-CLF's rate parameter eps [s]: V decays at least at gamma / eps = 3.7 1/s (gamma = 0.366)."""
+
+DEFAULT_PENALTY = 1.0
+"""Weight p of the relaxation delta^2 in the cost, against |mu - mu_ref|^2 [(rad/s^2)^2]."""
+
+DEFAULT_FRICTION = 0.8
+"""Friction coefficient the controller assumes for the stance foot's cone [-] (the default gait needs
+0.38; the MJCF's foot has 2)."""
+
+REFERENCES = ("pd", "min-norm")
+"""The preferred output acceleration mu_ref of the cost (see the module docstring)."""
+
+LABELS = ("stance_max", "stance_min", "swing_max", "swing_min", "normal_force", "friction_fwd", "friction_bwd")
+"""The constraints by bit of the active-set mask: motor box (0-3), normal force (4), friction cone (5-6)."""
+
+_NO_LIMIT = 1e6
+"""The motor box used without a torque limit [N m] (keeps the polygon bounded; never reached)."""
+
+
+def care_double_integrator() -> tuple[float, float, float, float]:
+    """(p11, p12, p22, gamma): the CARE solution of one output channel's double integrator (Q = I,
+    R = 1) and gamma = lambda_min(Q) / lambda_max(P)."""
+    from scipy.linalg import solve_continuous_are
+
+    P = solve_continuous_are(np.array([[0.0, 1.0], [0.0, 0.0]]), np.array([[0.0], [1.0]]), np.eye(2), np.eye(1))
+    return float(P[0, 0]), float(P[0, 1]), float(P[1, 1]), float(1.0 / np.linalg.eigvalsh(P).max())
+
+
+class CLFQPController(Controller):
+    """The relaxed RES-CLF-QP with motor box and stance-foot contact constraints (see the module).
+
+    Args:
+        model: Analytic model used by the controller (may differ from the plant).
+        constraints: Virtual constraints of the gait.
+        torque_limit: Motor torque limit L [N m] on both hip motors (None: no box).
+        eps: RES-CLF rate parameter [s] (> 0).
+        penalty: Weight p of delta^2 (> 0).
+        friction: Friction coefficient of the stance-foot cone (> 0), or None for no cone.
+        min_normal_force: Smallest normal force the QP allows [N] (>= 0), or None for no
+            unilateral constraint.
+        reference: ``"pd"`` or ``"min-norm"`` (:data:`REFERENCES`).
+        kp, kd: Gains of the ``"pd"`` reference [1/s^2, 1/s].
+        correction_phase: The impact-aware correction of the outputs (as in HZDController).
+
+    Attributes (statistics since construction or :meth:`reset_stats`):
+        ticks: Control evaluations.
+        n_saturated: Ticks at which a motor-box constraint was active.
+        n_contact: Ticks at which a contact constraint (normal force, cone) was active.
+        n_relaxed: Ticks with delta > 0 (the CLF condition could not be met, or not cheaply).
+        n_infeasible: Ticks at which the contact constraints excluded the whole box (solved on
+            the box alone).
+        delta_max: Largest relaxation delta.
+        demand_peak: Largest motor torque of the QP's optimum without its linear constraints [N m].
+        active_counts: Ticks each constraint of :data:`LABELS` was active.
+    """
+
+    def __init__(self, model: ThreeLinkModel, constraints: VirtualConstraints, torque_limit: float | None = None,
+                 eps: float = DEFAULT_EPS, penalty: float = DEFAULT_PENALTY, friction: float | None = DEFAULT_FRICTION,
+                 min_normal_force: float | None = 0.0, reference: str = "pd", kp: float = DEFAULT_GAINS.kp,
+                 kd: float = DEFAULT_GAINS.kd, correction_phase: float | None = DEFAULT_CORRECTION_PHASE) -> None:
+        self.hzd = HZDController(model, constraints, kp=kp, kd=kd, correction_phase=correction_phase)
+        self.model, self.vc = model, constraints
+        self.torque_limit = _check_positive("torque_limit", torque_limit, allow_none=True)
+        self.eps = _check_positive("eps", eps)
+        self.penalty = _check_positive("penalty", penalty)
+        self.friction = _check_positive("friction", friction, allow_none=True)
+        if min_normal_force is not None and (isinstance(min_normal_force, bool) or not isinstance(
+                min_normal_force, (int, float)) or not math.isfinite(min_normal_force) or min_normal_force < 0):
+            raise SimulationError(f"controller 'min_normal_force' must be >= 0 and finite, got {min_normal_force!r}")
+        self.min_normal_force = None if min_normal_force is None else float(min_normal_force)
+        if reference not in REFERENCES:
+            raise SimulationError(f"controller 'reference' must be one of {', '.join(REFERENCES)}, got {reference!r}")
+        self.reference = reference
+        p11, p12, p22, gamma = care_double_integrator()
+        self._clf = (p11 / eps**2, p12 / eps, p22, gamma / eps)
+        self._fast = FastHZD(self.hzd)
+        L = _NO_LIMIT if self.torque_limit is None else self.torque_limit
+        self._args = (float(kp) if reference == "pd" else 0.0, float(kd) if reference == "pd" else 0.0,
+                      *self._clf, L, self.penalty, -1.0 if self.friction is None else self.friction,
+                      -1.0 if self.min_normal_force is None else self.min_normal_force,
+                      *(float(x) for x in model._p1), float(model.m_total * model.params.g),
+                      float(model.m_total * model.rho))
+        self.reset_stats()
+
+    @property
+    def correction(self):
+        """The armed impact-aware correction (or None)."""
+        return self.hzd.correction
+
+    def reset_stats(self) -> None:
+        """Zero the statistics."""
+        self.ticks = self.n_saturated = self.n_contact = self.n_relaxed = self.n_infeasible = 0
+        self.delta_max = self.demand_peak = 0.0
+        self.active_counts = [0] * len(LABELS)
+
+    def stats(self) -> dict:
+        """The statistics as a JSON-ready dict."""
+        return {"ticks": self.ticks, "saturated_ticks": self.n_saturated, "contact_active_ticks": self.n_contact,
+                "relaxed_ticks": self.n_relaxed, "infeasible_ticks": self.n_infeasible,
+                "delta_max": self.delta_max, "demand_peak_motor_torque": self.demand_peak,
+                "active_counts": dict(zip(LABELS, self.active_counts))}
+
+    def on_impact(self, q_plus: np.ndarray, dq_plus: np.ndarray) -> None:
+        """Arm the outputs' impact-aware correction for the step starting at (q+, dq+)."""
+        self.hzd.on_impact(q_plus, dq_plus)
+
+    def phase(self, q1: float) -> float:
+        """Gait phase s(q1) of the virtual constraints."""
+        return self.hzd.phase(q1)
+
+    def torque(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+        """u = (u2, u3) [N m] (seed basis) at (q [rad], dq [rad/s])."""
+        q = np.asarray(q, dtype=float)
+        dq = np.asarray(dq, dtype=float)
+        return np.array(self.law(*(float(v) for v in q), *(float(v) for v in dq)))
+
+    def scalar(self) -> ScalarLaw:
+        """The pure-float law (:meth:`law`)."""
+        return self.law
+
+    def law(self, q1: float, q2: float, q3: float, d1: float, d2: float, d3: float) -> tuple[float, float]:
+        """u = (u2, u3) [N m] (seed basis): the QP's optimum (:func:`clf_qp_torque`), statistics updated."""
+        f = self._fast
+        k = f.inv_dth
+        b0, b1, db0, db1, ddb0, ddb1 = f._constraint((q1 - f.q1p) * k)
+        u2, u3, delta, active, status, demand = _core()(
+            q1, q2, q3, d1, d2, d3, b0, b1, db0 * k, db1 * k, ddb0 * k * k, ddb1 * k * k, *f.consts, *self._args)
+        if not (math.isfinite(u2) and math.isfinite(u3)):
+            # FloatingPointError: every engine turns it into a 'diverged' status
+            raise FloatingPointError(f"non-finite torque at q=({q1}, {q2}, {q3}), dq=({d1}, {d2}, {d3})")
+        self._count(delta, active, status, demand)
+        return u2, u3
+
+    def _count(self, delta: float, active: int, status: int, demand: float) -> None:
+        self.ticks += 1
+        if status == qp.INFEASIBLE:
+            self.n_infeasible += 1
+        if active & 0b1111:
+            self.n_saturated += 1
+        if active & 0b1110000:
+            self.n_contact += 1
+        if delta > 0.0:
+            self.n_relaxed += 1
+            if delta > self.delta_max:
+                self.delta_max = delta
+        if active:
+            for i in range(len(LABELS)):
+                if active >> i & 1:
+                    self.active_counts[i] += 1
+        if demand > self.demand_peak:
+            self.demand_peak = demand
+
+    def __repr__(self) -> str:
+        lim = "none" if self.torque_limit is None else f"{self.torque_limit:g} N m"
+        return (f"CLFQPController(eps={self.eps:g}, penalty={self.penalty:g}, reference={self.reference}, "
+                f"torque_limit={lim}, friction={self.friction}, {self.model!r})")
+
+
+# ------------------------------------------------------------------ the law on plain floats
+def clf_qp_torque(q1, q2, q3, d1, d2, d3, b0, b1, db0, db1, dd0, dd1, P00, P11, P22, P01, P02, P12, gp0, gp1, gp2,
+                  pr0, pr1, pr2, mrho2, kp, kd, ca, cb, cc, rate, L, penalty, friction, fmin, p0, p1, p2, weight,
+                  mrho):
+    """(u2, u3, delta, active, status, demand): the CLF-QP's seed-basis torque [N m] at (q, dq).
+
+    b, db/dq1, d2b/dq1^2 of the (corrected) outputs as :func:`~walker_mj.control.hzd_fast.hzd_torque`
+    takes them; (P00 .. mrho2) the controller model's closed-form constants; kp, kd the reference's
+    gains (0, 0: min-norm); (ca, cb, cc) = (p11 / eps^2, p12 / eps, p22) and rate = gamma / eps of the
+    RES-CLF; L the motor limit [N m]; friction < 0 and fmin < 0 switch the cone and the normal-force
+    bound off; (p0, p1, p2, weight, mrho) the stance-force constants.  ``active`` is the bit mask of
+    :data:`LABELS`, ``status`` :func:`~walker_mj.control.qp.solve`'s, ``demand`` the larger motor
+    torque of the optimum without the linear constraints.
+    """
+    D00, D01, D02, D11, D12, D22, H0, H1, H2 = mass_bias(q1, q2, q3, d1, d2, d3, P00, P11, P22, P01, P02, P12,
+                                                         gp0, gp1, gp2, pr0, pr1, pr2, mrho2)
+    A00, A01, A02, A11, A12, A22, inv = cofactors(D00, D01, D02, D11, D12, D22)
+    # hzd_torque is affine in the commanded output acceleration: u(v) = Ainv (v - Lf^2 y)
+    u0, u1 = hzd_torque(q1, b0, b1, d1, d2, d3, b0, b1, db0, db1, dd0, dd1, A00, A01, A02, A11, A12, A22, inv,
+                        H0, H1, H2, 0.0, 0.0)
+    a0, a1 = hzd_torque(q1, b0 - 1.0, b1, d1, d2, d3, b0, b1, db0, db1, dd0, dd1, A00, A01, A02, A11, A12, A22,
+                        inv, H0, H1, H2, 1.0, 0.0)
+    c0, c1 = hzd_torque(q1, b0, b1 - 1.0, d1, d2, d3, b0, b1, db0, db1, dd0, dd1, A00, A01, A02, A11, A12, A22,
+                        inv, H0, H1, H2, 1.0, 0.0)
+    i00, i01, i10, i11 = a0 - u0, c0 - u0, a1 - u1, c1 - u1  # (LgLf y)^-1
+    y0, y1 = q2 - b0, q3 - b1
+    v0, v1 = d2 - db0 * d1, d3 - db1 * d1
+    r0, r1 = -kp * y0 - kd * v0, -kp * y1 - kd * v1
+    # the RES-CLF row LgV mu <= -LfV - rate V + delta
+    V = ca * (y0 * y0 + y1 * y1) + 2.0 * cb * (y0 * v0 + y1 * v1) + cc * (v0 * v0 + v1 * v1)
+    g0, g1 = 2.0 * (cb * y0 + cc * v0), 2.0 * (cb * y1 + cc * v1)
+    h = -2.0 * (ca * (y0 * v0 + y1 * v1) + cb * (v0 * v0 + v1 * v1)) - rate * V
+    # the motor box in mu: tau = tau0 + T mu
+    ts0, tw0 = -(u0 + u1), u0
+    T00, T01, T10, T11 = -(i00 + i10), -(i01 + i11), i00, i01
+    det = T00 * T11 - T01 * T10
+    box = [((T11 * (L - ts0) - T01 * (L - tw0)) / det, (T00 * (L - tw0) - T10 * (L - ts0)) / det, 2),
+           ((T11 * (-L - ts0) - T01 * (L - tw0)) / det, (T00 * (L - tw0) - T10 * (-L - ts0)) / det, 1),
+           ((T11 * (-L - ts0) - T01 * (-L - tw0)) / det, (T00 * (-L - tw0) - T10 * (-L - ts0)) / det, 3),
+           ((T11 * (L - ts0) - T01 * (-L - tw0)) / det, (T00 * (-L - tw0) - T10 * (L - ts0)) / det, 0)]
+    planes = [(0.0, 0.0, 0.0, 0)]
+    planes.pop()
+    if friction >= 0.0 or fmin >= 0.0:
+        # the stance force is affine in ddq, ddq = D^-1 (B u - H) affine in mu
+        e0, e1, e2 = -H0, u0 - H1, u1 - H2
+        x0 = (A00 * e0 + A01 * e1 + A02 * e2) * inv
+        x1 = (A01 * e0 + A11 * e1 + A12 * e2) * inv
+        x2 = (A02 * e0 + A12 * e1 + A22 * e2) * inv
+        fx, fy = stance_force(q1, q2, q3, d1, d2, d3, x0, x1, x2, p0, p1, p2, weight, mrho)
+        ax, ay = stance_force(q1, q2, q3, d1, d2, d3, x0 + (A01 * i00 + A02 * i10) * inv,
+                              x1 + (A11 * i00 + A12 * i10) * inv, x2 + (A12 * i00 + A22 * i10) * inv,
+                              p0, p1, p2, weight, mrho)
+        bx, by = stance_force(q1, q2, q3, d1, d2, d3, x0 + (A01 * i01 + A02 * i11) * inv,
+                              x1 + (A11 * i01 + A12 * i11) * inv, x2 + (A12 * i01 + A22 * i11) * inv,
+                              p0, p1, p2, weight, mrho)
+        ax, ay, bx, by = ax - fx, ay - fy, bx - fx, by - fy
+        if fmin >= 0.0:
+            planes.append((-ay, -by, fy - fmin, 4))
+        if friction >= 0.0:
+            planes.append((ax - friction * ay, bx - friction * by, friction * fy - fx, 5))
+            planes.append((-ax - friction * ay, -bx - friction * by, friction * fy + fx, 6))
+    m0, m1, delta, active, status = solve(r0, r1, g0, g1, h, penalty, box, planes)
+    if status == INFEASIBLE:
+        m0, m1, delta, active, _ = solve(r0, r1, g0, g1, h, penalty, box, planes[:0])
+    w0, w1 = unconstrained(r0, r1, g0, g1, h, penalty)
+    d2_, d3_ = u0 + i00 * w0 + i01 * w1, u1 + i10 * w0 + i11 * w1
+    demand = max(abs(d2_ + d3_), abs(d2_))
+    return u0 + i00 * m0 + i01 * m1, u1 + i10 * m0 + i11 * m1, delta, active, status, demand
+
+
+_CORE = None
+
+
+def _core():
+    """:func:`clf_qp_torque`, compiled with numba where it is installed (else the plain function)."""
+    global _CORE
+    if _CORE is None:
+        _CORE = compile_chain(clf_qp_torque, (mass_bias, cofactors, hzd_torque, stance_force, qp.clip, qp._f,
+                                              qp._clamp, qp._edge_min, qp.unconstrained, qp._inside, qp.solve))
+    return _CORE
+
+
+def compile_chain(top, callees):
+    """``top`` compiled with numba ``njit``, each of ``callees`` (in dependency order, plain-float
+    functions) compiled and bound by name into the globals of those after it; ``top`` itself
+    where numba is missing (the same function on plain floats) or ``WALKER_MJ_NO_JIT`` is set."""
+    import os
+    import types
+
+    if os.environ.get("WALKER_MJ_NO_JIT"):
+        return top
+    try:
+        from numba import njit
+    except ImportError:  # numba is optional (walker_mj[fast])
+        return top
+    env = {}
+    for fn in (*callees, top):
+        bound = types.FunctionType(fn.__code__, {**fn.__globals__, **env}, fn.__name__, fn.__defaults__)
+        env[fn.__name__] = njit(nogil=True, error_model="numpy")(bound)
+    return env[top.__name__]
