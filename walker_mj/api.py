@@ -66,7 +66,9 @@ def simulate(gait: str | Path | Gait = "default", engine: str = "ideal", steps: 
             for ``ideal`` a mapping of :func:`~walker_mj.sim.ideal.simulate_ideal`'s keywords
             (``rtol``, ``atol``, ``t_max_step``, ``sample_dt``).
         gains: HZD :class:`~walker_mj.control.gains.Gains` (default ``DEFAULT_GAINS``).
-        controller: Any :class:`~walker_mj.control.base.Controller` instead of the gait's HZD one.
+        controller: Any :class:`~walker_mj.control.base.Controller` instead of the gait's HZD one,
+            or a controller name (``"fl"``, ``"clf-qp"``: :data:`~walker_mj.control.CONTROLLERS`) built
+            for the gait with ``gains`` and ``torque_limit``.
         progress: Optional callable(str), called once per step.
         torque_limit: Motor torque limit [N m] of the gait's HZD controller in every engine
             (MuJoCo: also the actuators' forcerange; None: MuJoCo's settings' limit, else none).
@@ -82,24 +84,36 @@ def simulate(gait: str | Path | Gait = "default", engine: str = "ideal", steps: 
         from walker_mj.sim.ideal import simulate_ideal
 
         kw = dict(settings or {})
-        ctrl = controller if controller is not None else g.controller(gains, torque_limit=torque_limit)
+        ctrl = _controller(g, controller, gains, torque_limit)
         return simulate_ideal(g.model(), ctrl, q0, dq0, steps, progress=progress, **kw)
     if engine == "drake":
         from walker_mj.sim.drake_sim import simulate_drake
 
-        if controller is not None or settings is not None:
-            raise WalkerError("the drake engine takes the gait's HZD controller and its own contact settings")
-        if torque_limit is not None:
-            raise WalkerError("the drake engine has no torque limit yet")
-        return simulate_drake(g, steps, kp=gains.kp, kd=gains.kd, progress=progress)
+        if settings is not None:
+            raise WalkerError("the drake engine takes its own contact settings")
+        if torque_limit is not None and not isinstance(controller, str):
+            raise WalkerError("the drake engine has no torque limit yet (a named controller takes one)")
+        ctrl = None if controller is None else _controller(g, controller, gains, torque_limit)
+        return simulate_drake(g, steps, kp=gains.kp, kd=gains.kd, progress=progress, controller=ctrl)
     from walker_mj.sim.mujoco_model import MujocoWalker
     from walker_mj.sim.mujoco_sim import OrbitReference, plant_settings, run_mujoco
 
     st, opt = mujoco_settings(settings)
     st = plant_settings(g.params, st, **({} if torque_limit is None else {"torque_limit": float(torque_limit)}))
-    ctrl = controller if controller is not None else g.controller(gains, torque_limit=st.torque_limit)
+    ctrl = _controller(g, controller, gains, st.torque_limit)
     walker = MujocoWalker(g.params, scene=True, settings=st)
     return run_mujoco(walker, ctrl, q0, dq0, steps, opt, progress=progress, reference=OrbitReference.from_gait(g))
+
+
+def _controller(gait: Gait, controller, gains, torque_limit: float | None):
+    """``controller`` itself, or the gait's controller of that name (None: ``"fl"``) with the gains and limit."""
+    from walker_mj.control.base import Controller
+
+    if isinstance(controller, Controller):
+        return controller
+    if controller is not None and not isinstance(controller, str):
+        raise TypeError(f"controller must be a Controller or a controller name, got {type(controller).__name__}")
+    return gait.controller(gains, torque_limit=torque_limit, kind=controller or "fl")
 
 
 def mujoco_settings(settings: Any = None):

@@ -187,6 +187,15 @@ class CLFQPController(Controller):
         self._count(delta, active, status, demand)
         return u2, u3
 
+    def problem(self, q1: float, q2: float, q3: float, d1: float, d2: float, d3: float) -> tuple:
+        """The QP at a state (plain Python, :func:`clf_qp_problem`'s tuple; for benches and checks)."""
+        f = self._fast
+        k = f.inv_dth
+        b0, b1, db0, db1, ddb0, ddb1 = f._constraint((q1 - f.q1p) * k)
+        a = self._args
+        return clf_qp_problem(q1, q2, q3, d1, d2, d3, b0, b1, db0 * k, db1 * k, ddb0 * k * k, ddb1 * k * k,
+                              *f.consts, *a[:7], *a[8:])
+
     def _count(self, delta: float, active: int, status: int, demand: float) -> None:
         self.ticks += 1
         if status == qp.INFEASIBLE:
@@ -213,18 +222,17 @@ class CLFQPController(Controller):
 
 
 # ------------------------------------------------------------------ the law on plain floats
-def clf_qp_torque(q1, q2, q3, d1, d2, d3, b0, b1, db0, db1, dd0, dd1, P00, P11, P22, P01, P02, P12, gp0, gp1, gp2,
-                  pr0, pr1, pr2, mrho2, kp, kd, ca, cb, cc, rate, L, penalty, friction, fmin, p0, p1, p2, weight,
-                  mrho):
-    """(u2, u3, delta, active, status, demand): the CLF-QP's seed-basis torque [N m] at (q, dq).
+def clf_qp_problem(q1, q2, q3, d1, d2, d3, b0, b1, db0, db1, dd0, dd1, P00, P11, P22, P01, P02, P12, gp0, gp1, gp2,
+                   pr0, pr1, pr2, mrho2, kp, kd, ca, cb, cc, rate, L, friction, fmin, p0, p1, p2, weight, mrho):
+    """The QP at (q, dq) in the output accelerations mu: (u0, u1, i00, i01, i10, i11, r0, r1, g0, g1, h, box, planes).
 
     b, db/dq1, d2b/dq1^2 of the (corrected) outputs as :func:`~walker_mj.control.hzd_fast.hzd_torque`
     takes them; (P00 .. mrho2) the controller model's closed-form constants; kp, kd the reference's
     gains (0, 0: min-norm); (ca, cb, cc) = (p11 / eps^2, p12 / eps, p22) and rate = gamma / eps of the
     RES-CLF; L the motor limit [N m]; friction < 0 and fmin < 0 switch the cone and the normal-force
-    bound off; (p0, p1, p2, weight, mrho) the stance-force constants.  ``active`` is the bit mask of
-    :data:`LABELS`, ``status`` :func:`~walker_mj.control.qp.solve`'s, ``demand`` the larger motor
-    torque of the optimum without the linear constraints.
+    bound off; (p0, p1, p2, weight, mrho) the stance-force constants.  Returns u = u0 + Ainv mu's
+    u0 and Ainv = (LgLf y)^-1, the reference mu_ref = r, the relaxed CLF row g . mu <= h + delta,
+    the motor box's labelled corners in mu and the contact half-planes (a0, a1, b, label).
     """
     D00, D01, D02, D11, D12, D22, H0, H1, H2 = mass_bias(q1, q2, q3, d1, d2, d3, P00, P11, P22, P01, P02, P12,
                                                          gp0, gp1, gp2, pr0, pr1, pr2, mrho2)
@@ -236,10 +244,9 @@ def clf_qp_torque(q1, q2, q3, d1, d2, d3, b0, b1, db0, db1, dd0, dd1, P00, P11, 
                         inv, H0, H1, H2, 1.0, 0.0)
     c0, c1 = hzd_torque(q1, b0, b1 - 1.0, d1, d2, d3, b0, b1, db0, db1, dd0, dd1, A00, A01, A02, A11, A12, A22,
                         inv, H0, H1, H2, 1.0, 0.0)
-    i00, i01, i10, i11 = a0 - u0, c0 - u0, a1 - u1, c1 - u1  # (LgLf y)^-1
+    i00, i01, i10, i11 = a0 - u0, c0 - u0, a1 - u1, c1 - u1
     y0, y1 = q2 - b0, q3 - b1
     v0, v1 = d2 - db0 * d1, d3 - db1 * d1
-    r0, r1 = -kp * y0 - kd * v0, -kp * y1 - kd * v1
     # the RES-CLF row LgV mu <= -LfV - rate V + delta
     V = ca * (y0 * y0 + y1 * y1) + 2.0 * cb * (y0 * v0 + y1 * v1) + cc * (v0 * v0 + v1 * v1)
     g0, g1 = 2.0 * (cb * y0 + cc * v0), 2.0 * (cb * y1 + cc * v1)
@@ -273,12 +280,28 @@ def clf_qp_torque(q1, q2, q3, d1, d2, d3, b0, b1, db0, db1, dd0, dd1, P00, P11, 
         if friction >= 0.0:
             planes.append((ax - friction * ay, bx - friction * by, friction * fy - fx, 5))
             planes.append((-ax - friction * ay, -bx - friction * by, friction * fy + fx, 6))
+    return u0, u1, i00, i01, i10, i11, -kp * y0 - kd * v0, -kp * y1 - kd * v1, g0, g1, h, box, planes
+
+
+def clf_qp_torque(q1, q2, q3, d1, d2, d3, b0, b1, db0, db1, dd0, dd1, P00, P11, P22, P01, P02, P12, gp0, gp1, gp2,
+                  pr0, pr1, pr2, mrho2, kp, kd, ca, cb, cc, rate, L, penalty, friction, fmin, p0, p1, p2, weight,
+                  mrho):
+    """(u2, u3, delta, active, status, demand): the CLF-QP's seed-basis torque [N m] at (q, dq).
+
+    The arguments are :func:`clf_qp_problem`'s with the relaxation's weight ``penalty``.  ``active``
+    is the bit mask of :data:`LABELS`, ``status`` :func:`~walker_mj.control.qp.solve`'s (where the
+    contact half-planes exclude the whole box it is solved on the box alone), ``demand`` the larger
+    motor torque of the optimum without the linear constraints.
+    """
+    u0, u1, i00, i01, i10, i11, r0, r1, g0, g1, h, box, planes = clf_qp_problem(
+        q1, q2, q3, d1, d2, d3, b0, b1, db0, db1, dd0, dd1, P00, P11, P22, P01, P02, P12, gp0, gp1, gp2, pr0, pr1,
+        pr2, mrho2, kp, kd, ca, cb, cc, rate, L, friction, fmin, p0, p1, p2, weight, mrho)
     m0, m1, delta, active, status = solve(r0, r1, g0, g1, h, penalty, box, planes)
     if status == INFEASIBLE:
         m0, m1, delta, active, _ = solve(r0, r1, g0, g1, h, penalty, box, planes[:0])
     w0, w1 = unconstrained(r0, r1, g0, g1, h, penalty)
-    d2_, d3_ = u0 + i00 * w0 + i01 * w1, u1 + i10 * w0 + i11 * w1
-    demand = max(abs(d2_ + d3_), abs(d2_))
+    w2, w3 = u0 + i00 * w0 + i01 * w1, u1 + i10 * w0 + i11 * w1
+    demand = max(abs(w2 + w3), abs(w2))
     return u0 + i00 * m0 + i01 * m1, u1 + i10 * m0 + i11 * m1, delta, active, status, demand
 
 
@@ -289,8 +312,8 @@ def _core():
     """:func:`clf_qp_torque`, compiled with numba where it is installed (else the plain function)."""
     global _CORE
     if _CORE is None:
-        _CORE = compile_chain(clf_qp_torque, (mass_bias, cofactors, hzd_torque, stance_force, qp.clip, qp._f,
-                                              qp._clamp, qp._edge_min, qp.unconstrained, qp._inside, qp.solve))
+        _CORE = compile_chain(clf_qp_torque, (mass_bias, cofactors, hzd_torque, stance_force, clf_qp_problem, qp.clip,
+                                              qp._f, qp._clamp, qp._edge_min, qp.unconstrained, qp._inside, qp.solve))
     return _CORE
 
 

@@ -381,7 +381,7 @@ def _result(loop: _Loop, n_steps: int, reference=None) -> RunResult:
 
 
 def simulate_drake(gait, n_steps: int, kp: float = 3200.0, kd: float = 320.0, contact: DrakeContact | None = None,
-                   params=None, options: DrakeOptions | None = None, progress=None) -> RunResult:
+                   params=None, options: DrakeOptions | None = None, progress=None, controller=None) -> RunResult:
     """Walk a gait in Drake from its post-impact state (the ``simulate --engine drake`` entry).
 
     Args:
@@ -393,6 +393,8 @@ def simulate_drake(gait, n_steps: int, kp: float = 3200.0, kd: float = 320.0, co
         params: Plant parameters (default: the gait's); the controller uses the gait's.
         options: Loop settings (:class:`DrakeOptions`).
         progress: Optional callable(str), called once per step.
+        controller: A :class:`~walker_mj.control.base.Controller` instead of the gait's HZD one
+            (``kp``, ``kd`` and the options' torque limit are then its own).
     """
     from walker_mj.control.hzd import HZDController
     from walker_mj.model.three_link import ThreeLinkModel
@@ -400,8 +402,10 @@ def simulate_drake(gait, n_steps: int, kp: float = 3200.0, kd: float = 320.0, co
     p = params or gait.params
     c = contact or DrakeContact.from_mujoco(p, gait.q_minus)
     walker = DrakeWalker(p, c)
-    ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc, kp=kp, kd=kd,
-                         torque_limit=(options.torque_limit if options else None))
+    ctrl = controller
+    if ctrl is None:
+        ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc, kp=kp, kd=kd,
+                             torque_limit=(options.torque_limit if options else None))
     q0, dq0 = gait.post_impact_state()
     return run_drake(walker, ctrl, q0, dq0, n_steps, options, progress=progress,
                      reference=OrbitReference.from_gait(gait))

@@ -1,0 +1,210 @@
+"""The CLF-QP controller and its exact QP solver: against a QP library, the model's stance force, FL, the engines."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import walker_mj
+from walker_mj.control import make_controller
+from walker_mj.control import qp
+from walker_mj.control.clf_qp import CLFQPController
+from walker_mj.exceptions import WalkerError
+from walker_mj.model.actuation import to_motor
+
+LIMIT = 58.2  # 1.5x the default gait's design peak motor torque [N m]
+
+
+@pytest.fixture(scope="module")
+def gait():
+    return walker_mj.load_gait("default")
+
+
+def _random_problem(rng, n_planes):
+    """A random instance: r, (g, h), p, the box parallelogram (vertices, half-planes) and extra planes."""
+    T = rng.normal(size=(2, 2)) * rng.uniform(0.1, 3.0)
+    tau0 = rng.normal(size=2) * 20.0
+    L = rng.uniform(5.0, 60.0)
+    Tinv = np.linalg.inv(T)
+    corners = [((L, L), 2), ((-L, L), 1), ((-L, -L), 3), ((L, -L), 0)]
+    box = [(*(Tinv @ (np.array(c) - tau0)), lab) for c, lab in corners]
+    rows = [(T[0], L - tau0[0]), (-T[0], L + tau0[0]), (T[1], L - tau0[1]), (-T[1], L + tau0[1])]
+    planes = [(*rng.normal(size=2), float(rng.normal() * 30.0), 4 + k) for k in range(n_planes)]
+    return (rng.normal(size=2) * 40.0, rng.normal(size=2), float(rng.normal() * 20.0), 10 ** rng.uniform(-2, 4),
+            box, rows, planes)
+
+
+def _library(r, g, h, p, rows, planes):
+    """The same QP in (x0, x1, delta) solved by quadprog; None where it reports it infeasible."""
+    quadprog = pytest.importorskip("quadprog")
+    G = np.diag([2.0, 2.0, 2.0 * p])
+    a = np.array([2.0 * r[0], 2.0 * r[1], 0.0])
+    C = [np.array([-g[0], -g[1], 1.0])]
+    b = [-h]
+    for row, rhs in rows:
+        C.append(np.array([-row[0], -row[1], 0.0]))
+        b.append(-rhs)
+    for a0, a1, rhs, _ in planes:
+        C.append(np.array([-a0, -a1, 0.0]))
+        b.append(-rhs)
+    try:
+        x = quadprog.solve_qp(G, a, np.array(C).T, np.array(b), 0)[0]
+    except ValueError:
+        return None
+    return x
+
+
+def test_solver_matches_quadprog_on_random_problems():
+    """On 400 random problems (some infeasible) the exact solver's x and delta are quadprog's (1e-6), and it reports
+    exactly the problems quadprog finds infeasible."""
+    rng = np.random.default_rng(7)
+    n_inf = n_relaxed = 0
+    for _ in range(400):
+        r, g, h, p, box, rows, planes = _random_problem(rng, int(rng.integers(0, 4)))
+        x0, x1, delta, active, status = qp.solve(r[0], r[1], g[0], g[1], h, p, box, planes)
+        ref = _library(r, g, h, p, rows, planes)
+        if ref is None:
+            n_inf += 1
+            assert status == qp.INFEASIBLE
+            continue
+        assert status != qp.INFEASIBLE
+        scale = 1.0 + np.abs(ref).max()
+        assert abs(x0 - ref[0]) < 1e-6 * scale and abs(x1 - ref[1]) < 1e-6 * scale
+        assert abs(delta - max(0.0, ref[2])) < 1e-6 * scale
+        n_relaxed += delta > 1e-9
+    assert n_inf >= 10 and n_relaxed >= 50  # both kinds were exercised
+
+
+def test_solver_reports_the_active_constraints():
+    """A preferred point outside one box edge lands on that edge with only its bit set, and delta = 0 when the CLF
+    row is slack."""
+    box = [(1.0, 1.0, 2), (-1.0, 1.0, 1), (-1.0, -1.0, 3), (1.0, -1.0, 0)]
+    x0, x1, delta, active, _ = qp.solve(0.0, 5.0, 0.0, 0.0, 1.0, 1.0, box, [])
+    assert (x0, x1) == pytest.approx((0.0, 1.0)) and active == 1 << 2 and delta == 0.0
+    x0, x1, delta, active, _ = qp.solve(5.0, 5.0, 0.0, 0.0, 1.0, 1.0, box, [])
+    assert (x0, x1) == pytest.approx((1.0, 1.0)) and active == (1 << 2) | (1 << 0)
+
+
+def _states(gait, n, seed=3):
+    rng = np.random.default_rng(seed)
+    q, dq = gait.post_impact_state()
+    for _ in range(n):
+        yield q + rng.normal(size=3) * 0.03, dq + rng.normal(size=3) * 0.3
+
+
+def test_torques_stay_in_the_motor_box(gait):
+    """At 200 perturbed states under a 20 N m limit both motor torques stay within it (1e-9), and the box binds."""
+    c = gait.controller(kind="clf-qp", torque_limit=20.0)
+    for q, dq in _states(gait, 200):
+        tau = to_motor(c.torque(q, dq))
+        assert np.all(np.abs(tau) <= 20.0 * (1 + 1e-9))
+    assert c.n_saturated > 20 and c.ticks == 200
+
+
+def test_contact_constraints_hold_in_the_model(gait):
+    """With a normal-force floor of 300 N and a cone of 0.2 the model's own stance force (ThreeLinkModel.stance_force
+    at the controller's torque) meets both to 1e-6 N, and the floor binds at some states."""
+    m = gait.model()
+    c = CLFQPController(m, gait.vc, torque_limit=200.0, friction=0.2, min_normal_force=300.0)
+    bound = 0
+    for q, dq in _states(gait, 150, seed=5):
+        before = c.active_counts[4]
+        u = c.torque(q, dq)
+        fx, fy = m.stance_force(q, dq, m.accel(q, dq, u))
+        if c.n_infeasible:
+            c.n_infeasible = 0
+            continue
+        assert fy >= 300.0 - 1e-6 and abs(fx) <= 0.2 * fy + 1e-6
+        if c.active_counts[4] > before:
+            bound += 1
+            assert fy == pytest.approx(300.0, abs=1e-6)
+    assert bound >= 5
+
+
+def test_equals_feedback_linearisation_where_nothing_binds(gait):
+    """Without constraints and with the CLF condition met, the CLF-QP's torque is feedback linearisation's (1e-9)."""
+    m = gait.model()
+    c = CLFQPController(m, gait.vc, friction=None, min_normal_force=None)
+    fl = make_controller("fl", m, gait.vc)
+    n = 0
+    for q, dq in _states(gait, 100, seed=11):
+        relaxed = c.n_relaxed
+        u = c.torque(q, dq)
+        if c.n_relaxed == relaxed:
+            n += 1
+            assert np.allclose(u, fl.torque(q, dq), rtol=1e-9, atol=1e-9)
+    assert n >= 20
+
+
+def test_bad_arguments_are_named(gait):
+    """Bad options raise an error naming the argument; an unknown controller kind names the choices."""
+    m = gait.model()
+    for kw, name in ((dict(eps=-1.0), "eps"), (dict(penalty=0.0), "penalty"), (dict(friction=math.nan), "friction"),
+                     (dict(min_normal_force=-1.0), "min_normal_force"), (dict(reference="lqr"), "reference"),
+                     (dict(torque_limit=0.0), "torque_limit")):
+        with pytest.raises(WalkerError, match=name):
+            CLFQPController(m, gait.vc, **kw)
+    with pytest.raises(WalkerError, match="fl, clf-qp"):
+        make_controller("mpc", m, gait.vc)
+
+
+def test_ideal_walk_is_feedback_linearisations_orbit(gait):
+    """Ideal engine (reference path), 6 steps: CLF-QP under 1.5x the design peak walks FL's orbit (period and dq1-
+    within 1e-6 relative) and never asks the motors for more than the limit."""
+    c = gait.controller(kind="clf-qp", torque_limit=LIMIT)
+    run = walker_mj.simulate(gait, "ideal", steps=6, controller=c)
+    ref = walker_mj.simulate(gait, "ideal", steps=6)
+    assert run.status == "ok" and len(run.steps) == 6
+    assert np.allclose(run.column("period"), ref.column("period"), rtol=1e-6)
+    assert np.allclose(run.column("dq1_minus"), ref.column("dq1_minus"), rtol=1e-6)
+    assert np.abs(to_motor(run.traj["u"])).max() <= LIMIT * (1 + 1e-9)
+
+
+def test_mujoco_walk_is_feedback_linearisations_orbit(gait):
+    """MuJoCo, matched contact, 20 steps under 1.5x the design peak: the CLF-QP walks ok, its tail period within
+    0.1 % of FL's, applied motor torques within the limit."""
+    c = gait.controller(kind="clf-qp", torque_limit=LIMIT)
+    run = walker_mj.simulate(gait, "mujoco", steps=20, controller=c, torque_limit=LIMIT)
+    ref = walker_mj.simulate(gait, "mujoco", steps=20, torque_limit=LIMIT)
+    assert run.status == "ok", run.message
+    assert abs(run.info["orbit"]["period"] / ref.info["orbit"]["period"] - 1) < 1e-3
+    assert np.abs(to_motor(run.traj["u"])).max() <= LIMIT * (1 + 1e-9)
+
+
+def test_walker_env_walks_under_the_clf_qp(gait):
+    """WalkerEnv driven by the CLF-QP's law (motor basis actions) walks 3 steps without a fall."""
+    env = walker_mj.WalkerEnv(gait, reset_noise=0.0)
+    c = gait.controller(kind="clf-qp", torque_limit=LIMIT)
+    law = c.scalar()
+    obs, info = env.reset(seed=0)
+    c.on_impact(obs[:3], obs[3:6])
+    for _ in range(5000):
+        u2, u3 = law(*(float(v) for v in obs[:6]))
+        obs, _, terminated, truncated, info = env.step(np.array([-(u2 + u3), u2]))
+        if info["touchdown"]:
+            c.on_impact(obs[:3], obs[3:6])
+        if terminated or truncated or info["steps"] >= 3:
+            break
+    assert info["steps"] >= 3 and info["status"] == "ok", info
+
+
+@pytest.mark.slow
+def test_drake_walks_the_clf_qp_by_name(gait):
+    """Drake (where installed), 4 steps: simulate(controller="clf-qp") walks ok with motor torques within the limit
+    and step periods within 0.5 % of FL's in Drake."""
+    pytest.importorskip("pydrake")
+    run = walker_mj.simulate(gait, "drake", steps=4, controller="clf-qp", torque_limit=LIMIT)
+    ref = walker_mj.simulate(gait, "drake", steps=4)
+    assert run.status in ("ok", "other_orbit") and len(run.steps) == 4, run.message
+    assert np.allclose(run.column("period"), ref.column("period"), rtol=5e-3)
+    assert np.abs(to_motor(run.traj["u"])).max() <= LIMIT * (1 + 1e-9)
+
+
+def test_simulate_names_a_bad_controller(gait):
+    """simulate() with an unknown controller name or a wrong type raises an error naming it."""
+    with pytest.raises(WalkerError, match="unknown controller 'pid'"):
+        walker_mj.simulate(gait, "ideal", steps=1, controller="pid")
+    with pytest.raises(TypeError, match="controller"):
+        walker_mj.simulate(gait, "ideal", steps=1, controller=3)
