@@ -25,6 +25,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--steps", type=int, default=20, help="walking steps per in-the-loop run (default 20)")
     parser.add_argument("--repeat", type=int, default=3, help="repetitions, best taken (default 3)")
     parser.add_argument("--gait", default="default", help="gait file, 'default' or 'seed'")
+    parser.add_argument("--controller", default="fl", help="controller in the loop: fl (default) or clf-qp")
+    parser.add_argument("--torque-limit", type=float, default=None, help="motor torque limit of the controller [N m]")
     args = parser.parse_args(argv)
     if args.steps < 1 or args.repeat < 1:
         print("bench_mujoco: --steps and --repeat must be >= 1", file=sys.stderr)
@@ -33,7 +35,7 @@ def main(argv: list[str] | None = None) -> int:
     import mujoco
 
     from walker_mj.cli.common import resolve_gait
-    from walker_mj.control.hzd import HZDController
+    from walker_mj.control import make_controller
     from walker_mj.exceptions import WalkerError
     from walker_mj.model.three_link import ThreeLinkModel
     from walker_mj.sim.mujoco_model import MujocoWalker
@@ -47,8 +49,13 @@ def main(argv: list[str] | None = None) -> int:
     walker = MujocoWalker(gait.params)
     m, d = walker.model, walker.data
     dt = m.opt.timestep
-    ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc)
+    try:
+        ctrl = make_controller(args.controller, ThreeLinkModel(gait.params), gait.vc, torque_limit=args.torque_limit)
+    except WalkerError as exc:
+        print(f"bench_mujoco: error: {exc}", file=sys.stderr)
+        return 2
     q0, dq0 = gait.post_impact_state()
+    ctrl.scalar()(*map(float, q0), *map(float, dq0))  # compiles a numba law before the timing
     opt = MujocoOptions(record_traj=False)
 
     loop_best, plain_best, plain_chunk_best = math.inf, math.inf, math.inf
@@ -83,7 +90,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"repeat {rep + 1}/{args.repeat}: loop {loop_wall:.3f} s", file=sys.stderr)
 
     sim_t = n_phys * dt
-    rows = [("controller in the loop (1 kHz, ZOH)", loop_best),
+    rows = [(f"{args.controller} in the loop (1 kHz, ZOH)", loop_best),
             ("plain mj_step, zero control, one call", plain_best),
             (f"plain mj_step, zero control, nstep={walker.substeps} per call", plain_chunk_best)]
     print(f"model: timestep {dt * 1e3:.3f} ms, {n_phys} physics steps = {sim_t:.2f} s simulated "

@@ -135,7 +135,22 @@ def test_equals_feedback_linearisation_where_nothing_binds(gait):
         if c.n_relaxed == relaxed:
             n += 1
             assert np.allclose(u, fl.torque(q, dq), rtol=1e-9, atol=1e-9)
-    assert n >= 20
+    assert n >= 90  # the default eps: FL's acceleration meets the CLF condition, nothing to relax
+
+
+def test_default_eps_makes_fl_meet_the_res_clf_condition():
+    """At the default eps and gains, FL's output dynamics meet Vdot + (gamma/eps) V <= 0 everywhere: the Lyapunov
+    matrix A_cl^T P_eps + P_eps A_cl + (gamma/eps) P_eps is negative definite (largest eigenvalue < -1)."""
+    from walker_mj.control.clf_qp import DEFAULT_EPS, care_double_integrator
+    from walker_mj.control.gains import DEFAULT_GAINS
+
+    p11, p12, p22, gamma = care_double_integrator()
+    S = np.diag([1.0 / DEFAULT_EPS, 1.0])
+    Pe = S @ np.array([[p11, p12], [p12, p22]]) @ S
+    A = np.array([[0.0, 1.0], [-DEFAULT_GAINS.kp, -DEFAULT_GAINS.kd]])
+    assert np.linalg.eigvalsh(A.T @ Pe + Pe @ A + gamma / DEFAULT_EPS * Pe).max() < -1.0
+    # and the CARE solution is the double integrator's: P = [[sqrt 3, 1], [1, sqrt 3]], gamma = 1 / (1 + sqrt 3)
+    assert np.allclose([p11, p12, p22, gamma], [3**0.5, 1.0, 3**0.5, 1 / (1 + 3**0.5)], rtol=1e-9)
 
 
 def test_bad_arguments_are_named(gait):
@@ -208,3 +223,24 @@ def test_simulate_names_a_bad_controller(gait):
         walker_mj.simulate(gait, "ideal", steps=1, controller="pid")
     with pytest.raises(TypeError, match="controller"):
         walker_mj.simulate(gait, "ideal", steps=1, controller=3)
+
+
+def test_cli_simulate_and_sweep_take_the_controller(tmp_path, capsys):
+    """`simulate --controller clf-qp` walks (exit 0, the JSON names the controller); an unknown name exits 2 with one
+    error line naming the choices; a sweep spec's controller reaches its cases."""
+    import json
+
+    from walker_mj.cli.main import main as cli_main
+    from walker_mj.robust.sweeps import SweepSpec, make_cases
+
+    out = tmp_path / "r.json"
+    assert cli_main(["simulate", "--controller", "clf-qp", "--torque-limit", "58.2", "--steps", "2", "--no-plots",
+                     "--quiet", "--out", str(out)]) == 0
+    assert "controller" in out.read_text() and "clf-qp" in out.read_text()
+    capsys.readouterr()
+    with pytest.raises(SystemExit) as exc:
+        cli_main(["simulate", "--controller", "pid", "--steps", "1", "--no-plots"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert exc.value.code == 2 and "'fl', 'clf-qp'" in err[-1]
+    assert all(c["controller"] == "clf-qp" for c in make_cases("push", SweepSpec(n=2, controller="clf-qp")))
+    json.loads(out.read_text())

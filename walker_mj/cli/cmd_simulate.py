@@ -6,8 +6,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from walker_mj.cli.common import (add_gait_argument, add_torque_limit_argument, check_output, pos_float, pos_int,
-                                  resolve_gait)
+from walker_mj.cli.common import (add_controller_argument, add_gait_argument, add_torque_limit_argument,
+                                  check_output, pos_float, pos_int, resolve_gait)
 from walker_mj.cli.mujoco_args import add_settings_args, settings_from_args
 
 ENGINES = ("ideal", "mujoco", "drake")
@@ -26,6 +26,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--kd", type=pos_float, default=DEFAULT_GAINS.kd,
                    help=f"derivative gain [1/s] (default {DEFAULT_GAINS.kd:g})")
     add_torque_limit_argument(p)
+    add_controller_argument(p)
     p.add_argument("--out", "--json", dest="json_out", default=None, metavar="FILE",
                    help="write the run's per-step records to this JSON file (--json is the same option)")
     p.add_argument("--traj", default=None, metavar="FILE",
@@ -41,21 +42,24 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def simulate(engine: str, gait, steps: int, kp: float | None = None, kd: float | None = None, progress=None,
-             settings=None, torque_limit: float | None = None):
+             settings=None, torque_limit: float | None = None, controller: str = "fl"):
     """Run one engine on a gait from its post-impact state; returns a RunResult.
 
     Gains default to :data:`~walker_mj.control.gains.DEFAULT_GAINS`; ``progress`` is an
     optional callable(str) called once per completed step; ``settings`` the MuJoCo engine's
     :class:`~walker_mj.sim.mujoco_settings.MujocoSettings` (default: the MJCF's);
     ``torque_limit`` [N m] saturates both hip motors in every engine (None: the settings'
-    limit for MuJoCo, none for the ideal engine); it is recorded in the result's ``info``.
+    limit for MuJoCo, none for the ideal engine); it is recorded in the result's ``info``;
+    ``controller`` names the output controller (``fl`` or ``clf-qp``).
     """
     from walker_mj.api import simulate as api_simulate
     from walker_mj.control.gains import DEFAULT_GAINS, Gains
 
     gains = Gains(DEFAULT_GAINS.kp if kp is None else kp, DEFAULT_GAINS.kd if kd is None else kd)
     run = api_simulate(gait, engine=engine, steps=steps, gains=gains, progress=progress,
-                       settings=settings if engine == "mujoco" else None, torque_limit=torque_limit)
+                       settings=settings if engine == "mujoco" else None, torque_limit=torque_limit,
+                       controller=None if engine == "drake" and controller == "fl" else controller)
+    run.info["controller"] = controller
     run.info["torque_limit"] = torque_limit if torque_limit is not None else run.info.get("mujoco", {}).get(
         "torque_limit")
     return run
@@ -121,7 +125,7 @@ def run(args: argparse.Namespace) -> int:
     if args.engine == "mujoco" and not args.quiet:
         print(f"MuJoCo settings ({settings.name}): {settings.text()}", file=sys.stderr)
     result = simulate(args.engine, gait, args.steps, args.kp, args.kd, progress=lambda _msg: bar.update(),
-                      settings=settings, torque_limit=args.torque_limit)
+                      settings=settings, torque_limit=args.torque_limit, controller=args.controller)
     bar.close()
     for warning in result.info.get("mujoco", {}).get("warnings", []):
         print(f"walker-mj: warning: {warning}", file=sys.stderr)

@@ -13,7 +13,8 @@ import argparse
 import sys
 import time
 
-from walker_mj.cli.common import add_gait_argument, check_output, parse_int, pos_float, pos_int, resolve_gait
+from walker_mj.cli.common import (add_controller_argument, add_gait_argument, check_output, parse_int, pos_float,
+                                  pos_int, resolve_gait)
 from walker_mj.cli.mujoco_args import add_settings_args, settings_from_args, settings_given
 
 KINDS = ("push", "slope", "mismatch", "noise", "torque_limit", "basin")
@@ -51,6 +52,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="motor torque limit of every run [N m] (default: 1.5 x the gait's design peak motor torque; "
                         "a run that needs more saturates and is reported as 'saturated', not survived; "
                         "not used by basin and torque_limit)")
+    add_controller_argument(p)
     p.add_argument("--force", action="store_true", help="overwrite existing outputs")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     add_settings_args(p)
@@ -91,7 +93,7 @@ def run(args: argparse.Namespace) -> int:
         from walker_mj.robust.sweeps import SweepSpec, run_sweep
 
         spec = SweepSpec(n=args.n or 9, seed=args.seed, steps=args.steps, scuff_check=not args.no_scuff_check,
-                         mujoco=settings.to_dict(), torque_limit=args.torque_limit)
+                         mujoco=settings.to_dict(), torque_limit=args.torque_limit, controller=args.controller)
         print(f"[sweep] MuJoCo settings ({settings.name}): {settings.text()}", file=sys.stderr)
         from walker_mj.sim.mujoco_model import MujocoWalker
 

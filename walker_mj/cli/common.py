@@ -86,5 +86,14 @@ def add_torque_limit_argument(parser: argparse.ArgumentParser) -> None:
                              "(MuJoCo: also the actuators' forcerange) (default: none)")
 
 
-__all__ = ["GaitError", "add_gait_argument", "add_torque_limit_argument", "check_output", "nonneg_int", "parse_float",
+def add_controller_argument(parser: argparse.ArgumentParser) -> None:
+    """The ``--controller`` option: the output controller of the gait (:data:`walker_mj.control.CONTROLLERS`)."""
+    from walker_mj.control import CONTROLLERS
+
+    parser.add_argument("--controller", choices=CONTROLLERS, default="fl",
+                        help="output controller: fl (feedback linearisation, motors clipped at the limit; default) "
+                             "or clf-qp (CLF-QP with the motor limit and the stance foot's contact as constraints)")
+
+
+__all__ = ["GaitError", "add_controller_argument", "add_gait_argument", "add_torque_limit_argument", "check_output", "nonneg_int", "parse_float",
            "parse_int", "pos_float", "pos_int", "print_json", "resolve_gait"]

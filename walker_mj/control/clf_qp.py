@@ -53,8 +53,15 @@ if TYPE_CHECKING:
     from walker_mj.gait.virtual_constraints import VirtualConstraints
     from walker_mj.model.three_link import ThreeLinkModel
 
-DEFAULT_EPS = 0.1
-"""The RES-CLF's rate parameter eps [s]: V decays at least at gamma / eps = 3.7 1/s (gamma = 0.366)."""
+DEFAULT_EPS = 0.05
+"""The RES-CLF's rate parameter eps [s]: V decays at least at gamma / eps = 7.3 1/s (gamma = 0.366).
+
+Chosen so that feedback linearisation's output acceleration at the default gains (kp = 3200,
+kd = 320) meets the RES-CLF condition at every state: A_cl^T P_eps + P_eps A_cl + (gamma/eps) P_eps
+is negative definite for eps in about [0.03, 0.07] (largest eigenvalue -52 at 0.05; +66 at 0.1,
+where 20 % of the nominal MuJoCo ticks relaxed the condition and moved the period by 0.14 %).
+So with the ``pd`` reference the CLF-QP applies feedback linearisation's torque wherever no motor
+or contact constraint binds, and differs from it only where one does."""
 
 DEFAULT_PENALTY = 1.0
 """Weight p of the relaxation delta^2 in the cost, against |mu - mu_ref|^2 [(rad/s^2)^2]."""

@@ -286,6 +286,7 @@ class SweepSpec:
         torque_limit: Motor torque limit of every run [N m] (None: :data:`LIMIT_FACTOR`
             times the gait's design peak motor torque); the ``torque_limit`` sweep
             sets its own per run.
+        controller: The output controller of every run (``fl`` or ``clf-qp``).
     """
 
     n: int = 9
@@ -307,6 +308,7 @@ class SweepSpec:
     scuff_check: bool = True
     mujoco: dict | None = None
     torque_limit: float | None = None
+    controller: str = "fl"
 
 
 def _grid(lo: float, hi: float, n: int) -> list[float]:
@@ -326,6 +328,8 @@ def make_cases(kind: str, spec: SweepSpec, torque_limit: float | None = None) ->
             c["scuff_check"] = False
         if spec.mujoco:
             c["mujoco"] = dict(spec.mujoco)
+        if spec.controller != "fl":
+            c["controller"] = spec.controller
         if limit is not None:
             c.setdefault("torque_limit", float(limit))
     return cases
