@@ -6,7 +6,8 @@ The problems are the controller's own, at the states of a MuJoCo walk of the def
 at some ticks), every ``--every``-th control tick.  Each candidate solves every problem (the
 3-variable QP in (mu, delta)); the table gives microseconds per solve (best of ``--repeat``)
 and the largest difference from the exact solver's mu [rad/s^2] (relative to 1 + |mu|).
-Candidates: the exact solver compiled (numba) and in plain Python; quadprog directly;
+Candidates: the exact solver in plain Python (compiled, it runs inside the law: the law's
+per-tick cost is timed beside feedback linearisation's); quadprog directly;
 qpsolvers over each installed backend (osqp, proxqp, daqp, quadprog).  Not a test: timings
 depend on the machine and its load.
 
@@ -23,8 +24,9 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a checkout without installing
 
 
-def problems(every: int) -> list[tuple]:
-    """The CLF-QP problems (r, g, h, p, box, planes) at the ticks of a pushed MuJoCo walk."""
+def problems(every: int) -> tuple[list[tuple], list[tuple], object, float]:
+    """(problems, states, controller, seconds per Python problem build): the CLF-QP problems
+    (r, g, h, p, box, planes) at the ticks of a pushed MuJoCo walk, and those states."""
     import numpy as np
 
     import walker_mj
@@ -37,13 +39,15 @@ def problems(every: int) -> list[tuple]:
     walker, opt, ctrl, hooks = setup_case(gait, case)
     opt.record_traj = True
     run = run_mujoco(walker, ctrl, *gait.post_impact_state(), 6, opt, **hooks)
-    q, dq = run.traj["q"][::every], run.traj["dq"][::every]
+    states = [(*map(float, qi), *map(float, dqi)) for qi, dqi in zip(run.traj["q"][::every], run.traj["dq"][::every])]
     out = []
-    for qi, dqi in zip(q, dq):
-        u0, u1, i00, i01, i10, i11, r0, r1, g0, g1, h, box, planes = ctrl.problem(*map(float, qi), *map(float, dqi))
+    t0 = time.perf_counter()
+    for x in states:
+        u0, u1, i00, i01, i10, i11, r0, r1, g0, g1, h, box, planes = ctrl.problem(*x)
         out.append(((r0, r1), (g0, g1), h, ctrl.penalty, box, planes))
+    build = (time.perf_counter() - t0) / len(states)
     del np
-    return out
+    return out, states, ctrl, build
 
 
 def dense(prob) -> tuple:
@@ -71,13 +75,9 @@ def dense(prob) -> tuple:
 def candidates() -> dict:
     """name -> solve(prob) returning (mu0, mu1)."""
     from walker_mj.control import qp
-    from walker_mj.control.clf_qp import compile_chain
 
-    jit_solve = compile_chain(qp.solve, (qp.clip, qp._f, qp._clamp, qp._edge_min, qp.unconstrained, qp._inside))
-    out = {}
-    for name, fn in (("exact (numba)", jit_solve), ("exact (Python)", qp.solve)):
-        out[name] = (lambda fn: lambda pr, d: fn(pr[0][0], pr[0][1], pr[1][0], pr[1][1], pr[2], pr[3], pr[4],
-                                                 pr[5])[:2])(fn)
+    out = {"exact (Python)": lambda pr, d: qp.solve(pr[0][0], pr[0][1], pr[1][0], pr[1][1], pr[2], pr[3], pr[4],
+                                                     pr[5])[:2]}
     try:
         import quadprog
 
@@ -105,11 +105,27 @@ def main(argv: list[str] | None = None) -> int:
     if args.every < 1 or args.repeat < 1:
         print("bench_qp: --every and --repeat must be >= 1", file=sys.stderr)
         return 2
-    probs = problems(args.every)
+    import warnings
+
+    import walker_mj
+
+    warnings.simplefilter("ignore")  # qpsolvers' dense-to-sparse conversion notes for osqp
+    probs, states, ctrl, build = problems(args.every)
     mats = [dense(p) for p in probs]
     cands = candidates()
-    exact = [cands["exact (numba)"](p, d) for p, d in zip(probs, mats)]  # also compiles
-    print(f"{len(probs)} problems from a pushed MuJoCo walk (default gait, 58.2 N m limit)")
+    exact = [cands["exact (Python)"](p, d) for p, d in zip(probs, mats)]
+    fl = walker_mj.load_gait("default").controller(torque_limit=ctrl.torque_limit).scalar()
+    print(f"{len(probs)} problems from a pushed MuJoCo walk (default gait, {ctrl.torque_limit:g} N m limit)")
+    print("whole control law per tick (numba where installed):")
+    for name, law in (("fl (FastHZD, clipped)", fl), ("clf-qp (problem + exact solve)", ctrl.law)):
+        best = float("inf")
+        for _ in range(args.repeat):
+            t0 = time.perf_counter()
+            for x in states:
+                law(*x)
+            best = min(best, time.perf_counter() - t0)
+        print(f"  {name:<32s} {1e6 * best / len(states):8.1f} us/tick")
+    print(f"the problem built in plain Python: {1e6 * build:.1f} us/tick; the solve alone:")
     print(f"{'solver':<22s} {'us/solve':>10s} {'max |mu - exact| / (1 + |mu|)':>32s}")
     for name, fn in cands.items():
         best = float("inf")

@@ -115,11 +115,16 @@ def _sel(runs, **kw):
                                    for k, v in kw.items())]
 
 
-def _largest(rs) -> float:
-    """Largest |impulse| such that every smaller one tried walks on (0 if the smallest does not)."""
+def _walked(r) -> bool:
+    """Walked every step without a fall, scuff or divergence (on any orbit)."""
+    return r["status"] in ("ok", "other_orbit")
+
+
+def _largest(rs, good=lambda r: r["walks_on"]) -> float:
+    """Largest |impulse| such that every smaller one tried is ``good`` (default: walks on; 0 if the smallest is not)."""
     best = 0.0
     for r in sorted(rs, key=lambda r: abs(r["inputs"]["push"]["impulse"])):
-        if not r["walks_on"]:
+        if not good(r):
             break
         best = abs(r["inputs"]["push"]["impulse"])
     return best
@@ -162,7 +167,7 @@ def write_report(out: Path, runs: list[dict], meta: dict) -> Path:
         L.append(f"| {r['inputs']['controller']} | {r['factor']:g}x | {r['status']} | "
                  f"{'-' if per is None else f'{per:.5f}'} | {r['saturated_ticks']} | {_qp_line([r])} |")
     L += ["", "## Largest push after which the controller walks on [N s]", "",
-          "| limit | direction | phase | fl | clf-qp | fl runs walked all steps (any orbit) | clf-qp runs walked |",
+          "| limit | direction | phase | fl | clf-qp | fl: largest walked (any orbit) | clf-qp: largest walked |",
           "|---|---|---|---|---|---|---|"]
     fig, axes = plt.subplots(1, len(meta["factors"]), figsize=(4 * len(meta["factors"]), 3.2), squeeze=False,
                              layout="constrained")
@@ -177,7 +182,7 @@ def write_report(out: Path, runs: list[dict], meta: dict) -> Path:
                           if r["inputs"]["push"]["phase"] == ph and math.copysign(1, r["inputs"]["push"]["impulse"]) == sgn]
                     row.append(_largest(rs))
                     vals[c].append(row[-1])
-                    walked.append(f"{sum(r['steps'] == r['inputs']['n_steps'] for r in rs)}/{len(rs)}")
+                    walked.append(f"{_largest(rs, _walked):g}")
                 labels.append(f"{name} {ph:g}")
                 L.append(f"| {f:g}x | {name} | {ph:g} | {row[0]:g} | {row[1]:g} | {walked[0]} | {walked[1]} |")
         x = range(len(labels))
@@ -190,17 +195,42 @@ def write_report(out: Path, runs: list[dict], meta: dict) -> Path:
     fig.savefig(out / "push.png", dpi=110)
     plt.close(fig)
     L += ["", "![pushes](push.png)", "", "## Push runs: statuses and QP statistics", "",
-          "| limit | controller | walks on | statuses | saturated ticks (mean) | QP statistics |",
-          "|---|---|---|---|---|---|"]
+          "| limit | controller | walks on | walked all steps (any orbit) | statuses | saturated ticks (mean) | "
+          "QP statistics |", "|---|---|---|---|---|---|---|"]
     for f in meta["factors"]:
         for c in CONTROLLERS:
             rs = _sel(runs, study="push", factor=f, controller=c)
             st = {}
             for r in rs:
                 st[r["status"]] = st.get(r["status"], 0) + 1
-            L.append(f"| {f:g}x | {c} | {sum(r['walks_on'] for r in rs)}/{len(rs)} | "
+            L.append(f"| {f:g}x | {c} | {sum(r['walks_on'] for r in rs)}/{len(rs)} | {sum(map(_walked, rs))}/{len(rs)} | "
                      + ", ".join(f"{k} {v}" for k, v in sorted(st.items()))
                      + f" | {sum(r['saturated_ticks'] for r in rs) / max(1, len(rs)):.0f} | {_qp_line(rs)} |")
+    L += ["", "## Every CLF-QP run: relaxation and active constraints", "",
+          "| study | limit | perturbation | status (steps) | box active | contact active | relaxed | max delta | "
+          "peak demand [N m] |", "|---|---|---|---|---|---|---|---|---|"]
+    qruns = [r for r in runs if r.get("qp")]
+    for r in qruns:
+        q, n = r["qp"], max(1, r["qp"]["ticks"])
+        what = r["inputs"].get("push") or r["inputs"].get("plant") or r.get("start") or (
+            f"limit {r['inputs']['torque_limit']:g} N m" if r["study"] == "torque_limit" else "-")
+        if isinstance(what, dict) and "impulse" in what:
+            what = f"push {what['impulse']:+g} N s at s = {what['phase']:g}"
+        L.append(f"| {r['study']} | {r['factor'] or '-'} | {what} | {r['status']} ({r['steps']}) | "
+                 f"{100 * q['saturated_ticks'] / n:.1f} % | {100 * q['contact_active_ticks'] / n:.2f} % | "
+                 f"{100 * q['relaxed_ticks'] / n:.1f} % | {q['delta_max']:.3g} | {q['demand_peak_motor_torque']:.0f} |")
+    fig, ax = plt.subplots(figsize=(5.6, 3.6), layout="constrained")
+    for ok, col, lab in ((True, "C2", "walks on"), (False, "C3", "does not")):
+        sel = [r for r in qruns if r["walks_on"] == ok]
+        ax.scatter([100 * r["qp"]["saturated_ticks"] / max(1, r["qp"]["ticks"]) for r in sel],
+                   [100 * r["qp"]["relaxed_ticks"] / max(1, r["qp"]["ticks"]) for r in sel], s=14, c=col, label=lab)
+    ax.set_xlabel("ticks with a motor bound active [%]")
+    ax.set_ylabel("ticks with the CLF condition relaxed [%]")
+    ax.set_title("CLF-QP runs (all studies)", fontsize=9)
+    ax.legend(fontsize=8)
+    fig.savefig(out / "qp_stats.png", dpi=110)
+    plt.close(fig)
+    L += ["", "![QP statistics per run](qp_stats.png)"]
     for study, title in (("mismatch", "Model mismatch (plant scaled, controller nominal)"),
                          ("basin", "Basin of attraction (post-impact state offsets)")):
         L += ["", f"## {title}", "", "| limit | case | fl | clf-qp |", "|---|---|---|---|"]
