@@ -243,4 +243,18 @@ def test_cli_simulate_and_sweep_take_the_controller(tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert exc.value.code == 2 and "'fl', 'clf-qp'" in err[-1]
     assert all(c["controller"] == "clf-qp" for c in make_cases("push", SweepSpec(n=2, controller="clf-qp")))
+    assert cli_main(["sweep", "basin", "--controller", "clf-qp", "--out", str(tmp_path / "b"), "--quiet"]) == 2
+    assert "feedback linearisation only" in capsys.readouterr().err
     json.loads(out.read_text())
+
+
+def test_compare_closed_loop_walks_take_the_controller(gait):
+    """compare's closed-loop walks run the named controller: the ideal walk under clf-qp at 1.5x the design peak has
+    FL's step periods (1e-6 relative) and the MuJoCo walk's motor torques stay within the limit."""
+    from walker_mj.compare import closed_loop as cl
+
+    run = cl.run_ideal_gait(gait, 2, torque_limit=LIMIT, controller="clf-qp")
+    ref = cl.run_ideal_gait(gait, 2, torque_limit=LIMIT)
+    assert np.allclose(run.column("period"), ref.column("period"), rtol=1e-6)
+    mj = cl.run_mujoco_gait(gait, 2, torque_limit=LIMIT, controller="clf-qp")
+    assert mj.status == "ok" and np.abs(to_motor(mj.traj["u"])).max() <= LIMIT * (1 + 1e-9)

@@ -6,7 +6,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from walker_mj.cli.common import add_gait_argument, add_torque_limit_argument, pos_int, resolve_gait
+from walker_mj.cli.common import add_controller_argument, add_gait_argument, add_torque_limit_argument, pos_int, \
+    resolve_gait
 from walker_mj.cli.mujoco_args import add_settings_args, settings_from_args
 
 
@@ -27,6 +28,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="comma-separated engines from ideal,mujoco,drake (default ideal,mujoco); with drake: the "
                         "three-engine report (walker_mj.compare.engines_report, needs the [drake] extra)")
     add_torque_limit_argument(p)
+    add_controller_argument(p)
     p.add_argument("--force", action="store_true", help="overwrite an existing report")
     add_settings_args(p)
     p.add_argument("--quiet", action="store_true", help="no progress on stderr (errors are still reported)")
@@ -57,6 +59,8 @@ def run(args: argparse.Namespace) -> int:
     engines = parse_engines(args.engines)
     gait = resolve_gait(args.gait)
     if "drake" in engines:
+        if args.controller != "fl":
+            raise WalkerError("--controller clf-qp is not in the three-engine report yet; use --engines ideal,mujoco")
         return run_engines(args, gait, engines, out)
     study = load_study(args.study_json) if args.study_json else bool(args.contact_study)
     note = (lambda s: None) if args.quiet else (lambda s: print(s, file=sys.stderr))
@@ -64,7 +68,7 @@ def run(args: argparse.Namespace) -> int:
     note(f"[compare] MuJoCo settings ({settings.name}): {settings.text()}")
     metrics = build_report(gait, out, n_steps=args.steps, settings=settings, contact_study=study,
                            study_steps=args.study_steps, jobs=args.jobs, progress=note,
-                           torque_limit=args.torque_limit)
+                           torque_limit=args.torque_limit, controller=args.controller)
     print(f"{'measure':<56} {'target':>10} {'measured':>10}  met")
     for h in metrics["headline"]:
         fmt = (lambda v: f"{v:.2e}") if h["kind"] == "sci" else (lambda v: f"{100 * v:.2f} %")

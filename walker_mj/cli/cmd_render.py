@@ -11,8 +11,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from walker_mj.cli.common import (add_gait_argument, add_torque_limit_argument, check_output, pos_float, pos_int,
-                                  resolve_gait)
+from walker_mj.cli.common import (add_controller_argument, add_gait_argument, add_torque_limit_argument,
+                                  check_output, pos_float, pos_int, resolve_gait)
 from walker_mj.cli.mujoco_args import add_settings_args, settings_from_args
 from walker_mj.exceptions import RenderError
 
@@ -45,6 +45,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--engine", default="mujoco",
                    help=f"engine drawn as the robot: {', '.join(ENGINES)} (default mujoco)")
     add_torque_limit_argument(p)
+    add_controller_argument(p)
     p.add_argument("--force", action="store_true", help="overwrite an existing output")
     add_settings_args(p)
     p.add_argument("--quiet", action="store_true", help="no progress on stderr (errors are still reported)")
@@ -53,7 +54,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def render_walk(gait, steps: int, out: str | Path, width: int = 640, height: int = 480, fps: float = 30.0,
                 ghost: bool = False, engine: str = "mujoco", force: bool = True, runs: dict | None = None,
-                label: str = "render", settings=None, quiet: bool = False, torque_limit: float | None = None):
+                label: str = "render", settings=None, quiet: bool = False, torque_limit: float | None = None,
+                controller: str = "fl"):
     """Simulate (unless ``runs`` has them) and render; returns (VideoInfo, drawn RunResult).
 
     Args:
@@ -70,6 +72,7 @@ def render_walk(gait, steps: int, out: str | Path, width: int = 640, height: int
         settings: MuJoCo settings of the MuJoCo run (default: the MJCF's).
         quiet: No progress lines on stderr.
         torque_limit: Motor torque limit of the simulated runs [N m] (None: none).
+        controller: Output controller of the simulated runs (``fl`` or ``clf-qp``).
     """
     from walker_mj.render.backend import ensure_backend
 
@@ -87,7 +90,8 @@ def render_walk(gait, steps: int, out: str | Path, width: int = 640, height: int
     for name in needed:
         if name not in runs:
             note(f"simulating {steps} steps in the {name} engine")
-            runs[name] = simulate(name, gait, steps, settings=settings, torque_limit=torque_limit)
+            runs[name] = simulate(name, gait, steps, settings=settings, torque_limit=torque_limit,
+                                  controller=controller)
             note(f"{name}: {runs[name].n_steps} steps, status {runs[name].status}"
                  + (f" ({runs[name].message})" if runs[name].message else ""))
     drawn = runs[engine]
@@ -115,7 +119,7 @@ def run(args: argparse.Namespace) -> int:
     gait = resolve_gait(args.gait)
     _, drawn = render_walk(gait, args.steps, args.out, args.width, args.height, args.fps, args.ghost,
                            args.engine, force=True, settings=settings, quiet=args.quiet,
-                           torque_limit=args.torque_limit)
+                           torque_limit=args.torque_limit, controller=args.controller)
     if drawn.status != "ok":
         print(f"[render] note: the {drawn.engine} run ended early: {drawn.status} ({drawn.message})", file=sys.stderr)
         return 1

@@ -79,6 +79,11 @@ def run(args: argparse.Namespace) -> int:
         from walker_mj.exceptions import WalkerError
 
         raise WalkerError("the MuJoCo settings flags apply to the MuJoCo sweeps; 'sweep basin' uses the MJCF's")
+    if args.kind == "basin" and args.controller != "fl":
+        from walker_mj.exceptions import WalkerError
+
+        raise WalkerError("'sweep basin' runs feedback linearisation only; the CLF-QP's basin is in "
+                          "scripts/controller_study.py")
     gait = resolve_gait(args.gait)
     jobs = args.jobs or default_jobs()
     t0 = time.perf_counter()

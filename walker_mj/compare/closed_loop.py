@@ -17,7 +17,8 @@ import math
 import mujoco
 import numpy as np
 
-from walker_mj.control.gains import DEFAULT_GAINS
+from walker_mj.control import make_controller
+from walker_mj.control.gains import DEFAULT_GAINS, Gains
 from walker_mj.control.hzd import DEFAULT_CORRECTION_PHASE, HZDController
 from walker_mj.gait.poincare import state_to_z, z_to_state
 from walker_mj.model.three_link import ThreeLinkModel
@@ -33,7 +34,8 @@ KP, KD = DEFAULT_GAINS.kp, DEFAULT_GAINS.kd
 
 def run_mujoco_gait(gait, n_steps: int, settings: MujocoSettings | None = None, kp: float = KP, kd: float = KD,
                     q0=None, dq0=None, record_traj: bool = True, torque_limit: float | None = None,
-                    correction_phase: float | None = DEFAULT_CORRECTION_PHASE, **option_overrides) -> RunResult:
+                    correction_phase: float | None = DEFAULT_CORRECTION_PHASE, controller: str = "fl",
+                    **option_overrides) -> RunResult:
     """Walk a gait in MuJoCo with contact ``settings`` applied (default: the MJCF's options).
 
     Args:
@@ -45,13 +47,14 @@ def run_mujoco_gait(gait, n_steps: int, settings: MujocoSettings | None = None, 
         record_traj: Keep the sampled trajectory.
         torque_limit: Motor torque limit [N m] (None: none).
         correction_phase: Phase where the impact-aware correction ends (None: plain outputs).
+        controller: ``fl`` (feedback linearisation) or ``clf-qp``.
         **option_overrides: Fields of :class:`~walker_mj.sim.mujoco_sim.MujocoOptions`.
     """
     if torque_limit is not None:
         settings = (settings or MujocoSettings.from_mjcf()).replace(torque_limit=float(torque_limit))
     walker = MujocoWalker(gait.params, settings=settings)
-    ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc, kp=kp, kd=kd, torque_limit=walker.settings.torque_limit,
-                         correction_phase=correction_phase)
+    ctrl = make_controller(controller, ThreeLinkModel(gait.params), gait.vc, Gains(kp, kd),
+                           walker.settings.torque_limit, correction_phase=correction_phase)
     reference = None
     if q0 is None:  # from the designed orbit's own start: 'ok' only on that orbit
         q0, dq0 = gait.post_impact_state()
@@ -61,10 +64,11 @@ def run_mujoco_gait(gait, n_steps: int, settings: MujocoSettings | None = None, 
 
 
 def run_ideal_gait(gait, n_steps: int, kp: float = KP, kd: float = KD, rtol: float = 1e-9,
-                   torque_limit: float | None = None) -> RunResult:
-    """Walk a gait in the ideal hybrid model from its post-impact state (motor limit [N m] optional)."""
+                   torque_limit: float | None = None, controller: str = "fl") -> RunResult:
+    """Walk a gait in the ideal hybrid model from its post-impact state (motor limit [N m] optional;
+    ``controller``: ``fl`` or ``clf-qp``)."""
     model = ThreeLinkModel(gait.params)
-    ctrl = HZDController(model, gait.vc, kp=kp, kd=kd, torque_limit=torque_limit)
+    ctrl = make_controller(controller, model, gait.vc, Gains(kp, kd), torque_limit)
     q0, dq0 = gait.post_impact_state()
     return simulate_ideal(model, ctrl, q0, dq0, n_steps, rtol=rtol, atol=rtol)
 
@@ -312,7 +316,7 @@ TARGETS = {"period": 0.01, "step_length": 0.01, "dq1_minus": 0.02, "q_rms": 0.02
 def compare_closed_loop(gait, n_steps: int = 40, settings: MujocoSettings | None = None, tail: int = 10,
                         poincare: bool = True, ideal_poincare_eigs: dict | None = None, grf: bool = True,
                         ideal_rtol: float = 1e-9, progress=None,
-                        torque_limit: float | None = None) -> ClosedLoopComparison:
+                        torque_limit: float | None = None, controller: str = "fl") -> ClosedLoopComparison:
     """Run both engines ``n_steps`` steps from the gait's post-impact state and compare.
 
     Args:
@@ -327,12 +331,14 @@ def compare_closed_loop(gait, n_steps: int = 40, settings: MujocoSettings | None
         ideal_rtol: Ideal integrator tolerance.
         progress: Optional callable(str) for progress lines.
         torque_limit: Motor torque limit of both engines' walks [N m] (None: none).
+        controller: Output controller of both engines' walks (``fl`` or ``clf-qp``); the Poincare maps
+            and the ground-force comparison keep feedback linearisation.
     """
     say = progress or (lambda msg: None)
     say(f"ideal hybrid model: {n_steps} steps")
-    ideal = run_ideal_gait(gait, n_steps, rtol=ideal_rtol, torque_limit=torque_limit)
+    ideal = run_ideal_gait(gait, n_steps, rtol=ideal_rtol, torque_limit=torque_limit, controller=controller)
     say(f"MuJoCo: {n_steps} steps")
-    mj = run_mujoco_gait(gait, n_steps, settings, torque_limit=torque_limit)
+    mj = run_mujoco_gait(gait, n_steps, settings, torque_limit=torque_limit, controller=controller)
     ss_i, ss_m = steady_state(ideal, tail), steady_state(mj, tail)
     rms = phase_rms(ideal, mj, gait.vc)
     tail_rms = rms["q_rms"][-tail:] if rms["q_rms"] else [math.nan]

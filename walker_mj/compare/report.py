@@ -588,7 +588,7 @@ def _figures(cmp, imp, study, gait, figs: Path) -> None:
 
 def build_report(gait, out: str | Path, n_steps: int = 40, settings=None, contact_study: bool | dict = False,
                  study_steps: int = 100, jobs: int = 2, study_note: str = "", progress=None,
-                 torque_limit: float | None = None) -> dict:
+                 torque_limit: float | None = None, controller: str = "fl") -> dict:
     """Run every comparison for ``gait`` and write ``out/report.md``, ``out/figures/*.png``, ``out/metrics.json``.
 
     Args:
@@ -602,6 +602,7 @@ def build_report(gait, out: str | Path, n_steps: int = 40, settings=None, contac
         study_note: Extra text under the study table (e.g. the reasoning for the chosen defaults).
         progress: Optional callable(str) for progress lines.
         torque_limit: Motor torque limit of the closed-loop walks [N m] (None: none).
+        controller: Output controller of the closed-loop walks (``fl`` or ``clf-qp``).
 
     Returns:
         The metrics dict (also written to ``metrics.json``).
@@ -621,8 +622,9 @@ def build_report(gait, out: str | Path, n_steps: int = 40, settings=None, contac
                          "phase_sensitivity": impact.phase_sensitivity(gait, settings)}
     say(f"[compare] closed loop: {n_steps} steps in each engine, Poincare maps, ground force")
     cmp = cl.compare_closed_loop(gait, n_steps, settings, progress=lambda s: say(f"[compare]   {s}"),
-                                 torque_limit=torque_limit)
+                                 torque_limit=torque_limit, controller=controller)
     metrics["torque_limit"] = torque_limit
+    metrics["controller"] = controller
     metrics["closed_loop"] = cmp.metrics
     say("[compare] impact-aware outputs against plain outputs (MuJoCo)")
     metrics["impact_aware"] = cl.impact_aware_effect(gait, settings, min(20, n_steps), torque_limit)

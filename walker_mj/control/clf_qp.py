@@ -64,7 +64,9 @@ So with the ``pd`` reference the CLF-QP applies feedback linearisation's torque 
 or contact constraint binds, and differs from it only where one does."""
 
 DEFAULT_PENALTY = 1.0
-"""Weight p of the relaxation delta^2 in the cost, against |mu - mu_ref|^2 [(rad/s^2)^2]."""
+"""Weight p of the relaxation delta^2 in the cost, against |mu - mu_ref|^2 (mu in rad/s^2, delta in the units
+of dV/dt).  Not tuned: in a trial of four pushes at 1.5x the design peak (eps 0.1) p = 1 and p = 1e4 ended
+alike in three and p = 1 better in the fourth."""
 
 DEFAULT_FRICTION = 0.8
 """Friction coefficient the controller assumes for the stance foot's cone [-] (the default gait needs
