@@ -70,7 +70,9 @@ def simulate(gait: str | Path | Gait = "default", engine: str = "ideal", steps: 
             for ``ideal`` a mapping of :func:`~walker_mj.sim.ideal.simulate_ideal`'s keywords
             (``rtol``, ``atol``, ``t_max_step``, ``sample_dt``).
         gains: HZD :class:`~walker_mj.control.gains.Gains` (default ``DEFAULT_GAINS``).
-        controller: Any :class:`~walker_mj.control.base.Controller` instead of the gait's HZD one.
+        controller: Any :class:`~walker_mj.control.base.Controller` instead of the gait's HZD one,
+            or a controller name (``"fl"``, ``"clf-qp"``: :data:`~walker_mj.control.CONTROLLERS`) built
+            for the gait with ``gains`` and ``torque_limit``.
         progress: Optional callable(str), called once per step.
         torque_limit: Motor torque limit [N m] of the gait's HZD controller in every engine
             (MuJoCo: also the actuators' forcerange; None: MuJoCo's settings' limit, else none).
@@ -182,23 +184,20 @@ def _gains(gains):
     raise ArgumentTypeError(f"gains must be a Gains or a (kp, kd) pair, got {gains!r}")
 
 
-CONTROLLERS = ("hzd", "pd")
-"""Controllers :func:`simulate` builds by name from the gait: its HZD controller, or PD joint tracking
-of its virtual constraints (:class:`~walker_mj.control.pd.PDController`, its default gains)."""
+CONTROLLERS = ("fl", "clf-qp", "pd")
+"""Controller names :func:`simulate` builds from the gait: the output controllers of
+:data:`walker_mj.control.CONTROLLERS` (``"hzd"`` is accepted for ``"fl"``) and the model-free PD law."""
 
 
 def _controller(controller, gait: Gait, gains, torque_limit):
-    """A Controller or a callable as given; a name of :data:`CONTROLLERS` built from ``gait``."""
+    """A Controller or a callable as given; a name of :data:`CONTROLLERS` checked and handed on (the
+    engine builds it from ``gait`` with the motor limit it resolves, :func:`walker_mj.engines.build_controller`)."""
     from walker_mj.control.base import Controller
 
     if isinstance(controller, str):
-        if controller == "hzd":
-            return gait.controller(gains, torque_limit=torque_limit)
-        if controller == "pd":
-            from walker_mj.control.pd import PDController
-
-            return PDController(gait.vc, torque_limit=torque_limit)
-        raise ArgumentError(f"controller: unknown name {controller!r} (choose from {', '.join(CONTROLLERS)}, or "
+        if controller in (*CONTROLLERS, "hzd"):
+            return controller
+        raise ArgumentError(f"controller: unknown controller {controller!r} (choose from {', '.join(CONTROLLERS)}, or "
                             f"pass a Controller)")
     if not isinstance(controller, Controller) and not callable(controller):
         raise ArgumentTypeError(f"controller must be a Controller, a function (q, dq) -> u or one of "

@@ -63,8 +63,18 @@ def names() -> tuple[str, ...]:
     return tuple(ENGINES)
 
 
-def _controller(gait, gains, controller, torque_limit):
-    return controller if controller is not None else gait.controller(gains, torque_limit=torque_limit)
+def build_controller(gait, gains, controller, torque_limit):
+    """``controller`` itself, or the gait's controller of that name (None or ``"hzd"``: ``"fl"``, feedback
+    linearisation; ``"clf-qp"``; ``"pd"``, the model-free PD law) with the gains and the motor limit [N m]."""
+    if controller is not None and not isinstance(controller, str):
+        return controller
+    if controller == "pd":
+        from walker_mj.control.pd import PDController
+
+        return PDController(gait.vc, torque_limit=torque_limit)
+    kind = "fl" if controller in (None, "hzd") else controller
+    return gait.controller(gains, torque_limit=torque_limit, kind=kind)
+
 
 
 def contact_engine(make_plant: Callable, options: Callable | None = None) -> Callable:
@@ -77,7 +87,7 @@ def contact_engine(make_plant: Callable, options: Callable | None = None) -> Cal
         from walker_mj.walk.rules import OrbitReference
 
         plant = make_plant(gait, settings)
-        ctrl = _controller(gait, gains, controller, torque_limit)
+        ctrl = build_controller(gait, gains, controller, torque_limit)
         q0, dq0 = gait.post_impact_state()
         return walk(plant, ctrl, q0, dq0, steps, options(settings) if options else None, progress=progress,
                     reference=OrbitReference.from_gait(gait))
@@ -88,7 +98,7 @@ def _run_ideal(gait, steps, *, settings=None, gains, controller=None, torque_lim
     from walker_mj.sim.ideal import simulate_ideal
     from walker_mj.sim.outcome import OrbitReference
 
-    ctrl = _controller(gait, gains, controller, torque_limit)
+    ctrl = build_controller(gait, gains, controller, torque_limit)
     q0, dq0 = gait.post_impact_state()
     kw = {"reference": OrbitReference.from_gait(gait)} | dict(settings or {})
     return simulate_ideal(gait.model(), ctrl, q0, dq0, steps, progress=progress, **kw)
@@ -104,7 +114,7 @@ def _run_mujoco(gait, steps, *, settings=None, gains, controller=None, torque_li
 
     st, opt = mujoco_settings(settings)
     st = plant_settings(gait.params, st, **({} if torque_limit is None else {"torque_limit": float(torque_limit)}))
-    ctrl = _controller(gait, gains, controller, st.torque_limit)
+    ctrl = build_controller(gait, gains, controller, st.torque_limit)
     check_work(st, check_steps(steps), opt)
     plant = MujocoPlant(MujocoWalker(gait.params, scene=True, settings=st))
     q0, dq0 = gait.post_impact_state()
@@ -119,7 +129,7 @@ def _run_drake(gait, steps, *, settings=None, gains, controller=None, torque_lim
     if settings is not None:
         raise WalkerError("the drake engine takes its own contact settings (mapped from the MJCF), not MuJoCo's")
     walker = DrakeWalker(gait.params, DrakeContact.from_mujoco(gait.params, gait.q_minus))
-    ctrl = _controller(gait, gains, controller, torque_limit)
+    ctrl = build_controller(gait, gains, controller, torque_limit)
     q0, dq0 = gait.post_impact_state()
     return run_drake(walker, ctrl, q0, dq0, steps, progress=progress, reference=OrbitReference.from_gait(gait))
 

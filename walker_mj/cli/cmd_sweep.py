@@ -13,8 +13,8 @@ import argparse
 import sys
 import time
 
-from walker_mj.cli.common import (add_gait_argument, check_output, job_count, parse_int, pos_float, pos_int,
-                                  resolve_gait, step_count)
+from walker_mj.cli.common import (add_controller_argument, add_gait_argument, check_output, job_count, parse_int,
+                                  pos_float, pos_int, resolve_gait, step_count)
 from walker_mj.cli.mujoco_args import add_settings_args, refuse_unused_settings, settings_from_args, settings_given
 
 KINDS = ("push", "slope", "mismatch", "noise", "torque_limit", "basin")
@@ -52,6 +52,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="motor torque limit of every run [N m] (default: 1.5 x the gait's design peak motor torque; "
                         "a run that needs more saturates and is reported as 'saturated', not survived; "
                         "not used by basin and torque_limit)")
+    add_controller_argument(p)
     p.add_argument("--force", action="store_true", help="overwrite existing outputs")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     add_settings_args(p)
@@ -76,6 +77,11 @@ def run(args: argparse.Namespace) -> int:
     if args.kind == "basin":
         refuse_unused_settings(args, "'sweep basin' (at the MJCF's own settings)")
     settings = settings_from_args(args)
+    if args.kind == "basin" and args.controller != "fl":
+        from walker_mj.exceptions import WalkerError
+
+        raise WalkerError("'sweep basin' runs feedback linearisation only; the CLF-QP's basin is in "
+                          "scripts/controller_study.py")
     gait = resolve_gait(args.gait)
     jobs = args.jobs or default_jobs()
     t0 = time.perf_counter()
@@ -90,7 +96,7 @@ def run(args: argparse.Namespace) -> int:
         from walker_mj.robust.sweeps import SweepSpec, run_sweep
 
         spec = SweepSpec(n=args.n or 9, seed=args.seed, steps=args.steps, scuff_check=not args.no_scuff_check,
-                         mujoco=settings.to_dict(), torque_limit=args.torque_limit)
+                         mujoco=settings.to_dict(), torque_limit=args.torque_limit, controller=args.controller)
         from walker_mj.robust.sweeps import check_sweep_work, design_peak, make_cases
 
         design_peak(gait)  # a gait file's bad design peak is refused before the settings line

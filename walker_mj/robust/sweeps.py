@@ -23,6 +23,10 @@ each walked by :func:`run_case` in MuJoCo under the HZD controller of the gait
   [-L, L] too (MuJoCo clamps).  Every sweep runs under a stated motor limit,
   :data:`LIMIT_FACTOR` times the gait's design peak motor torque unless the spec
   names one (``SweepSpec.torque_limit``), and records it in each case;
+* ``controller``: ``"fl"`` (default: feedback linearisation, motors clipped) or ``"clf-qp"``
+  (the torque-constrained CLF-QP, :mod:`walker_mj.control.clf_qp`), with its constructor
+  arguments in ``controller_options``; a CLF-QP run also reports its QP statistics
+  (``controller_stats``: relaxation and active constraints);
 * ``scuff_check``: False turns MuJoCo's scuff status off (the unarmed swing
   foot may then pass through the floor, as in the ideal model; only falls,
   divergence and missed impacts end a run).  On by default: the shipped gaits
@@ -135,7 +139,8 @@ def setup_case(gait: Gait, case: dict, kp: float = DEFAULT_GAINS.kp, kd: float =
         (walker, options, controller, hooks): ``hooks`` are the keyword arguments
         (``hook``, ``measure``) to hand to :func:`~walker_mj.sim.mujoco_sim.run_mujoco`.
     """
-    from walker_mj.control.hzd import HZDController
+    from walker_mj.control import make_controller
+    from walker_mj.control.gains import Gains
     from walker_mj.model.three_link import ThreeLinkModel
     from walker_mj.sim.mujoco_model import MujocoWalker
     from walker_mj.sim.mujoco_sim import MujocoOptions
@@ -158,8 +163,11 @@ def setup_case(gait: Gait, case: dict, kp: float = DEFAULT_GAINS.kp, kd: float =
     if limit is not None:
         m.actuator_ctrllimited[:] = 1
         m.actuator_ctrlrange[:] = (-float(limit), float(limit))
-    ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc, kp=kp, kd=kd, torque_limit=limit,
-                         **({"correction_phase": case["correction_phase"]} if "correction_phase" in case else {}))
+    options = dict(case.get("controller_options") or {})
+    if "correction_phase" in case:
+        options["correction_phase"] = case["correction_phase"]
+    ctrl = make_controller(case.get("controller", "fl"), ThreeLinkModel(gait.params), gait.vc, Gains(kp, kd),
+                           limit, **options)
     hooks: dict[str, Any] = {}
     push = case.get("push")
     if push:
@@ -192,6 +200,8 @@ def walk_mujoco(gait: Gait, case: dict, q0=None, dq0=None, kp: float = DEFAULT_G
         run.info["push_time"] = hooks["hook"].t_applied
     run.info["saturated_ticks"] = ctrl.n_saturated
     run.info["demand_peak_motor_torque"] = ctrl.demand_peak
+    if hasattr(ctrl, "stats"):
+        run.info["controller_stats"] = ctrl.stats()
     return run
 
 
@@ -234,6 +244,8 @@ def run_case(gait: Gait, case: dict) -> dict:
         out["saturated_ticks"] = ticks  # the run's status says 'saturated' for these (walker_mj.sim.outcome)
     if "push_time" in run.info:
         out["push_time"] = run.info["push_time"]
+    if "controller_stats" in run.info:
+        out["controller_stats"] = run.info["controller_stats"]
     return out
 
 
@@ -272,6 +284,7 @@ class SweepSpec:
         torque_limit: Motor torque limit of every run [N m] (None: :data:`LIMIT_FACTOR`
             times the gait's design peak motor torque); the ``torque_limit`` sweep
             sets its own per run.
+        controller: The output controller of every run (``fl`` or ``clf-qp``).
     """
 
     n: int = 9
@@ -293,6 +306,7 @@ class SweepSpec:
     scuff_check: bool = True
     mujoco: dict | None = None
     torque_limit: float | None = None
+    controller: str = "fl"
 
 
 def _grid(lo: float, hi: float, n: int) -> list[float]:
@@ -312,6 +326,8 @@ def make_cases(kind: str, spec: SweepSpec, torque_limit: float | None = None) ->
             c["scuff_check"] = False
         if spec.mujoco:
             c["mujoco"] = dict(spec.mujoco)
+        if spec.controller != "fl":
+            c["controller"] = spec.controller
         if limit is not None:
             c.setdefault("torque_limit", float(limit))
     return cases
