@@ -11,6 +11,7 @@ reports record.
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import json
 import sys
 from pathlib import Path
@@ -41,6 +42,14 @@ def _made_with(metrics: dict) -> str:
     return f"MuJoCo {mujoco}" + (f", {cpu}" if cpu else ", CPU not recorded in the report")
 
 
+def _versions_sentence(root: Path) -> str:
+    """The version matrix's sentence (``scripts/versions_table.py``, from the committed suite outputs)."""
+    spec = importlib.util.spec_from_file_location("versions_table", root / "scripts" / "versions_table.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod.sentence()
+
+
 def table(root: Path = ROOT) -> str:
     """The Markdown block, markers included."""
     runs = {name: json.loads((root / path).read_text()) for name, path in REPORTS.items()}
@@ -53,7 +62,7 @@ def table(root: Path = ROOT) -> str:
                      f"{_figure(other) if other else '-'} |")
     made = {name: _made_with(m) for name, m in runs.items()}
     lines += ["", f"Made with: matched contact {made['matched']}; MuJoCo's defaults {made['mujoco-default']} "
-              f"(from {', '.join(REPORTS.values())}).", "", END]
+              f"(from {', '.join(REPORTS.values())}).", "", _versions_sentence(root), "", END]
     return "\n".join(lines) + "\n"
 
 
