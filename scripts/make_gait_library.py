@@ -34,7 +34,6 @@ ROOT = Path(__file__).resolve().parents[1]
 def main() -> int:
     from walker_mj.gait.library import (DEFAULT_SPEED, LIBRARY_SPEEDS, ROBUST_SETTINGS, design_library,
                                         dump_table, library_filename)
-    from walker_mj.plots import save_figure
     from walker_mj.util.atomic import check_writable
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])

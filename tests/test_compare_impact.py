@@ -3,7 +3,6 @@
 import math
 
 import numpy as np
-import pytest
 
 from walker_mj.compare.impact import gait_impact
 from walker_mj.sim.mujoco_settings import MujocoSettings

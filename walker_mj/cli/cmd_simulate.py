@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 from walker_mj.cli.common import (add_controller_argument, add_gait_argument, add_torque_limit_argument,
-                                  check_output, pos_float, pos_int, resolve_gait, step_count)
+                                  check_output, pos_float, resolve_gait, step_count)
 from walker_mj.cli.mujoco_args import add_settings_args, announce_work, refuse_unused_settings, settings_from_args
 from walker_mj.engines import names as engine_names
 

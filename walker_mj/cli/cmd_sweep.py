@@ -15,7 +15,7 @@ import time
 
 from walker_mj.cli.common import (add_controller_argument, add_gait_argument, check_output, job_count, parse_int,
                                   pos_float, pos_int, resolve_gait, step_count)
-from walker_mj.cli.mujoco_args import add_settings_args, refuse_unused_settings, settings_from_args, settings_given
+from walker_mj.cli.mujoco_args import add_settings_args, refuse_unused_settings, settings_from_args
 
 KINDS = ("push", "slope", "mismatch", "noise", "torque_limit", "basin")
 

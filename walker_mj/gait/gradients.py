@@ -147,7 +147,7 @@ def zero_dynamics_tangent(problem, x: np.ndarray) -> tuple[ZeroDynamics, dict[st
     zd = evaluate_alpha(m, alpha, q1p, q1m, problem.grid, dq1_floor=floor, impact=(dqe_u, F2_u))
     g, t = problem.grid, _grid_tangents(problem, alpha, q1p, q1m, d)
     dth, dth_t = q1m - q1p, t["dth"]
-    q, lam, ddb = zd.q, zd.lam, zd.ddb
+    q, lam = zd.q, zd.lam
     D = m.D(q)
     D_t = _D_tangent(m, q, t["q"])
     I_t = np.einsum("kni,ni->kn", D_t[:, :, 0, :], lam) + np.einsum("ni,kni->kn", D[:, 0, :], t["lam"])
