@@ -1,0 +1,226 @@
+"""Robot-generic hybrid zero dynamics on a :class:`~walker_mj.model.planar.PlanarModel`.
+
+Outputs and phase (Westervelt, Grizzle, Chevallereau, Choi, Morris, *Feedback Control of
+Dynamic Bipedal Robot Locomotion*, 2007, ch. 5-6).  The actuated coordinates are the
+relative ones, ``q_a = H0 q = q[1:]``; the phase variable is linear, ``theta = c q``, by
+default the absolute angle of the line from the stance foot to the hip for a two-link leg
+of equal links (the mean of the stance shin's and thigh's absolute angles: exact for
+RABBIT's 0.4 m + 0.4 m leg; :func:`stance_leg_phase` refuses other legs).  With
+``s = (theta - theta+) / (theta- - theta+)`` the virtual constraints are
+
+    y = H0 q - b(s),   b: Bezier curves of degree M, coefficients alpha (n-1, M+1).
+
+``H = [H0; c]`` is invertible, so on the surface ``q(theta) = H^-1 (b(s), theta)``.
+
+Impact invariance.  The gait is fixed by its pre-impact configuration q- (the swing foot
+on the ground) and alpha_2 .. alpha_{M-1}: alpha_M = H0 q-, theta- = c q-,
+q+ = R q-, alpha_0 = H0 q+, theta+ = c q+, and alpha_1 puts b'(0) along the post-impact
+velocity Delta(q-) q'(theta-), so that y = dy = 0 after the impact
+(:func:`impact_invariant`).
+
+Zero dynamics (point feet: q[0] is cyclic).  sigma = D[0, :] dq, the angular momentum
+about the stance foot, obeys d sigma/dt = -G[0]; on the surface sigma = kappa1(theta)
+dtheta with kappa1 = D[0, :] q'(theta), so zeta = sigma^2/2 obeys d zeta / d theta =
+kappa1 kappa2 with kappa2 = -G[0] (closed form up to one quadrature, as in
+:mod:`walker_mj.gait.zero_dynamics`).  The impact gives sigma+ = delta sigma- and the
+restricted Poincare map zeta-_{k+1} = delta^2 zeta-_k - V(theta-) has the fixed point
+zeta* = -V(theta-) / (1 - delta^2).  Torques, ground force and period follow on the grid.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+
+import numpy as np
+from scipy.integrate import cumulative_simpson, simpson
+
+from walker_mj.gait.bezier import bezier_derivs
+from walker_mj.model.planar import PlanarModel
+
+
+def stance_leg_phase(model: PlanarModel) -> np.ndarray:
+    """Row c of theta = c q: the stance foot-to-hip line's absolute angle (legs of two equal links)."""
+    leg = model.robot.leg
+    if len(leg) != 2 or abs(leg[0].length - leg[1].length) > 1e-12 or model.rho:
+        raise ValueError("model: the linear phase needs point feet and legs of two equal links")
+    t = model.tree
+    return 0.5 * (model.W[t.stance[1]] + model.W[t.stance[0]])
+
+
+@dataclasses.dataclass(frozen=True)
+class PlanarHZD:
+    """Virtual constraints y = H0 q - b(s(c q)) of a planar model.
+
+    Attributes:
+        model: The planar model (point feet).
+        alpha: Bezier coefficients, (n - 1, M + 1).
+        theta_plus, theta_minus: Phase at the start and the end of the step [rad].
+        c: Phase row, theta = c q.
+    """
+
+    model: PlanarModel
+    alpha: np.ndarray
+    theta_plus: float
+    theta_minus: float
+    c: np.ndarray
+
+    @property
+    def H0(self) -> np.ndarray:
+        """Rows of the actuated (relative) coordinates, (n - 1, n)."""
+        return np.eye(self.model.n)[1:]
+
+    @functools.cached_property
+    def Hinv(self) -> np.ndarray:
+        """Inverse of [H0; c]."""
+        return np.linalg.inv(np.vstack([self.H0, self.c]))
+
+    @property
+    def dtheta(self) -> float:
+        """theta- - theta+ [rad]."""
+        return self.theta_minus - self.theta_plus
+
+    def phase(self, q: np.ndarray) -> np.ndarray:
+        """s(q) (unclipped), (...,)."""
+        return (np.asarray(q, dtype=float) @ self.c - self.theta_plus) / self.dtheta
+
+    def outputs(self, q: np.ndarray, dq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """y and dy/dt, each (..., n - 1)."""
+        q, dq = np.asarray(q, dtype=float), np.asarray(dq, dtype=float)
+        b, db, _ = bezier_derivs(self.alpha, self.phase(q))
+        ds = (dq @ self.c / self.dtheta)[..., None]
+        return q[..., 1:] - b, dq[..., 1:] - db * ds
+
+    def surface(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """q(theta), q'(theta), q''(theta) on the constraint surface, each (..., n)."""
+        theta = np.asarray(theta, dtype=float)
+        b, db, ddb = bezier_derivs(self.alpha, (theta - self.theta_plus) / self.dtheta)
+        Hi = self.Hinv
+        q = np.concatenate([b, theta[..., None]], axis=-1) @ Hi.T
+        dq = np.concatenate([db / self.dtheta, np.ones(theta.shape + (1,))], axis=-1) @ Hi.T
+        ddq = np.concatenate([ddb / self.dtheta**2, np.zeros(theta.shape + (1,))], axis=-1) @ Hi.T
+        return q, dq, ddq
+
+    def closed_loop(self, q: np.ndarray, dq: np.ndarray, kp: float, kd: float) -> tuple[np.ndarray, np.ndarray]:
+        """Feedback-linearising input u on q[1:] (model.B) giving ddy = -kp y - kd dy, and the ddq it yields."""
+        m = self.model
+        q, dq = np.asarray(q, dtype=float), np.asarray(dq, dtype=float)
+        s = self.phase(q)
+        b, db, ddb = bezier_derivs(self.alpha, s)
+        ds = float(self.c @ dq) / self.dtheta
+        y, dy = q[1:] - b, dq[1:] - db * ds
+        J = self.H0 - np.outer(db, self.c) / self.dtheta
+        D = m.D(q)
+        DiBH = np.linalg.solve(D, np.column_stack([m.B, m.H(q, dq)]))
+        DiB, DiH = DiBH[:, :-1], DiBH[:, -1]
+        u = np.linalg.solve(J @ DiB, -kp * y - kd * dy + J @ DiH + ddb * ds**2)
+        return u, DiB @ u - DiH
+
+    def motor_torque(self, u: np.ndarray) -> np.ndarray:
+        """Motor torques tau with B_motor tau = B u [N m], (..., n - 1)."""
+        return np.asarray(u, dtype=float) @ np.linalg.inv(self.model.B_motor[1:]).T
+
+
+def impact_invariant(model: PlanarModel, q_minus: np.ndarray, interior: np.ndarray,
+                     c: np.ndarray | None = None) -> PlanarHZD:
+    """The impact-invariant HZD through q- with alpha_2 .. alpha_{M-1} = ``interior`` ((n-1, M-2))."""
+    q_minus = np.asarray(q_minus, dtype=float)
+    interior = np.atleast_2d(np.asarray(interior, dtype=float))
+    n = model.n
+    if q_minus.shape != (n,):
+        raise ValueError(f"q_minus must have shape ({n},), got {q_minus.shape}")
+    if interior.shape[0] != n - 1 or interior.shape[1] < 1:
+        raise ValueError(f"interior must have shape ({n - 1}, M - 2) with M >= 3, got {interior.shape}")
+    c = stance_leg_phase(model) if c is None else np.asarray(c, dtype=float)
+    M = interior.shape[1] + 2
+    q_plus = model.RELABEL @ q_minus
+    th_m, th_p = float(c @ q_minus), float(c @ q_plus)
+    dth = th_m - th_p
+    a_M, a_Mm1 = q_minus[1:], interior[:, -1]
+    Hi = np.linalg.inv(np.vstack([np.eye(n)[1:], c]))
+    tangent = Hi @ np.concatenate([M * (a_M - a_Mm1) / dth, [1.0]])
+    dq_plus = model.impact_matrix(q_minus) @ tangent
+    a_0 = q_plus[1:]
+    a_1 = a_0 + dth / M * dq_plus[1:] / float(c @ dq_plus)
+    alpha = np.column_stack([a_0, a_1, interior, a_M])
+    return PlanarHZD(model, alpha, th_p, th_m, c)
+
+
+@dataclasses.dataclass(frozen=True)
+class PlanarZeroDynamics:
+    """The zero dynamics of a :class:`PlanarHZD` on a phase grid (odd number of points).
+
+    Attributes:
+        theta, s: Grid, theta+ to theta-.
+        q, dq_dtheta, ddq_dtheta: Surface configuration and its derivatives on the grid.
+        kappa1, kappa2: sigma = kappa1 dtheta/dt, d sigma/dt = kappa2.
+        V: V(theta) = -int_{theta+}^{theta} kappa1 kappa2.
+        delta: sigma+ = delta sigma-.
+    """
+
+    hzd: PlanarHZD
+    theta: np.ndarray
+    s: np.ndarray
+    q: np.ndarray
+    dq_dtheta: np.ndarray
+    ddq_dtheta: np.ndarray
+    kappa1: np.ndarray
+    kappa2: np.ndarray
+    V: np.ndarray
+    delta: float
+
+    @classmethod
+    def build(cls, hzd: PlanarHZD, n_grid: int = 201) -> PlanarZeroDynamics:
+        """Evaluate the zero dynamics on ``n_grid`` phase points."""
+        if n_grid < 3 or n_grid % 2 == 0:
+            raise ValueError(f"n_grid must be odd and >= 3, got {n_grid}")
+        m = hzd.model
+        s = np.linspace(0.0, 1.0, n_grid)
+        theta = hzd.theta_plus + s * hzd.dtheta
+        q, dq, ddq = hzd.surface(theta)
+        k1 = np.einsum("...j,...j->...", m.D(q)[..., 0, :], dq)
+        k2 = -m.G(q)[..., 0]
+        V = -hzd.dtheta * cumulative_simpson(k1 * k2, x=s, initial=0.0)
+        dq_plus = m.impact_matrix(q[-1]) @ dq[-1]
+        delta = float(m.D(q[0])[0] @ dq_plus) / k1[-1]
+        return cls(hzd, theta, s, q, dq, ddq, k1, k2, V, delta)
+
+    @property
+    def delta2(self) -> float:
+        """Eigenvalue of the restricted Poincare map zeta-_{k+1} = delta^2 zeta-_k - V(theta-)."""
+        return self.delta**2
+
+    @property
+    def zeta_star(self) -> float:
+        """Fixed point zeta- (nan where delta^2 >= 1)."""
+        return -self.V[-1] / (1.0 - self.delta2) if self.delta2 < 1.0 else float("nan")
+
+    def zeta(self, zeta_minus: float | None = None) -> np.ndarray:
+        """zeta(theta) on the grid for a step ending at zeta- (default: the fixed point)."""
+        zm = self.zeta_star if zeta_minus is None else zeta_minus
+        return self.delta2 * zm - self.V
+
+    def orbit(self, zeta_minus: float | None = None, floor: float | None = None) -> dict[str, np.ndarray | float]:
+        """The step from zeta- on the grid: dtheta/dt, dq, ddq, u, motor tau, stance force, period, cost.
+
+        ``floor``: clip zeta and |kappa1| from below instead of refusing a step that does not
+        cross (for an optimiser's infeasible iterates; the constraints then reject them).
+        """
+        m, hzd = self.hzd.model, self.hzd
+        zeta, k1 = self.zeta(zeta_minus), np.abs(self.kappa1)
+        if floor is not None:
+            zeta, k1 = np.maximum(zeta, floor), np.maximum(k1, floor)
+        elif np.any(zeta <= 0.0) or np.any(self.kappa1 * self.kappa1[-1] <= 0.0):
+            raise ValueError("zeta_minus: the zero dynamics do not cross the step (zeta <= 0 or kappa1 = 0)")
+        direction = np.sign(hzd.dtheta)
+        w = direction * np.sqrt(2.0 * zeta) / k1  # dtheta/dt
+        qp, qpp = self.dq_dtheta, self.ddq_dtheta
+        dq = qp * w[:, None]
+        D, Hb = m.D(self.q), m.H(self.q, dq)
+        wdot = -(np.einsum("gj,gj->g", D[:, 0], qpp) * w**2 + Hb[:, 0]) / np.einsum("gj,gj->g", D[:, 0], qp)
+        ddq = qp * wdot[:, None] + qpp * (w**2)[:, None]
+        u = (np.einsum("gij,gj->gi", D, ddq) + Hb)[:, 1:]
+        tau = hzd.motor_torque(u)
+        return {"w": w, "dq": dq, "ddq": ddq, "u": u, "tau": tau,
+                "force": m.stance_force(self.q, dq, ddq), "period": float(hzd.dtheta * simpson(1.0 / w, x=self.s)),
+                "cost": float(hzd.dtheta * simpson(np.sum(tau**2, axis=-1) / w, x=self.s))}

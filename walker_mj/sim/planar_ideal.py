@@ -1,0 +1,79 @@
+"""Ideal hybrid simulation of a described planar biped under the robot-generic HZD controller.
+
+Single support: ``D ddq + H = B u`` with ``u`` from :meth:`PlanarHZD.torque` (feedback
+linearisation, ddy = -kp y - kd dy), integrated by scipy's ``solve_ivp`` (DOP853) to the
+touchdown event (the swing foot's height crossing zero downwards past mid-step); then the rigid
+impact map with relabelling (:meth:`PlanarModel.impact`).  A touchdown before mid-step, a
+step longer than ``max_step_time`` or an impulse outside the friction cone ends the walk
+with a status other than ``ok``.  This is the reference path (scalar, readable), not the
+compiled one.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from walker_mj.gait.planar_hzd import PlanarHZD
+
+
+@dataclasses.dataclass
+class PlanarWalk:
+    """Result of :func:`simulate_planar`: per step the pre-impact state, the period and the status."""
+
+    status: str
+    q_minus: list[np.ndarray] = dataclasses.field(default_factory=list)
+    dq_minus: list[np.ndarray] = dataclasses.field(default_factory=list)
+    periods: list[float] = dataclasses.field(default_factory=list)
+    post_impact_outputs: list[float] = dataclasses.field(default_factory=list)
+    """max(|y|, |dy|) right after each impact."""
+    peak_torque: float = 0.0
+    """Largest |motor torque| seen at the solver's output points [N m]."""
+
+
+def simulate_planar(hzd: PlanarHZD, q0: np.ndarray, dq0: np.ndarray, steps: int, kp: float = 400.0,
+                    kd: float = 40.0, mu: float = 0.6, max_step_time: float = 2.0, rtol: float = 1e-10,
+                    atol: float = 1e-10) -> PlanarWalk:
+    """Walk ``steps`` steps from (q0, dq0) at the start of a step."""
+    if not isinstance(steps, int) or steps < 1:
+        raise ValueError(f"steps must be a positive integer, got {steps!r}")
+    for name, v in (("kp", kp), ("kd", kd), ("max_step_time", max_step_time)):
+        if not np.isfinite(v) or v <= 0:
+            raise ValueError(f"{name} must be a positive finite number, got {v!r}")
+    m, n = hzd.model, hzd.model.n
+    q, dq = np.asarray(q0, dtype=float).copy(), np.asarray(dq0, dtype=float).copy()
+    if q.shape != (n,) or dq.shape != (n,):
+        raise ValueError(f"q0 and dq0 must have shape ({n},)")
+    walk = PlanarWalk(status="ok")
+
+    def rhs(_t: float, x: np.ndarray) -> np.ndarray:
+        return np.concatenate([x[n:], hzd.closed_loop(x[:n], x[n:], kp, kd)[1]])
+
+    def touchdown(_t: float, x: np.ndarray) -> float:
+        return float(m.swing_foot(x[:n])[1])
+
+    touchdown.terminal, touchdown.direction = True, -1.0
+    for _ in range(steps):
+        sol = solve_ivp(rhs, (0.0, max_step_time), np.concatenate([q, dq]), method="DOP853",
+                        events=touchdown, rtol=rtol, atol=atol)
+        taus = [np.abs(hzd.motor_torque(hzd.closed_loop(x[:n], x[n:], kp, kd)[0])).max() for x in sol.y.T]
+        walk.peak_torque = max(walk.peak_torque, float(max(taus)))
+        if not sol.t_events[0].size:
+            walk.status = "no touchdown"
+            return walk
+        x = sol.y_events[0][0]
+        if hzd.phase(x[:n]) < 0.5:
+            walk.status = "early touchdown"
+            return walk
+        walk.periods.append(float(sol.t_events[0][0]))
+        walk.q_minus.append(x[:n].copy())
+        walk.dq_minus.append(x[n:].copy())
+        q, dq, F2 = m.impact(x[:n], x[n:])
+        if F2[1] <= 0 or abs(F2[0]) > mu * F2[1]:
+            walk.status = "impulse outside the friction cone"
+            return walk
+        y, dy = hzd.outputs(q, dq)
+        walk.post_impact_outputs.append(float(max(np.abs(y).max(), np.abs(dy).max())))
+    return walk
