@@ -155,3 +155,15 @@ def test_mujoco_sketch_walks_near_the_ideal_orbit(gait):
     assert np.abs(np.array(walk.periods) / orbit["period"] - 1.0).max() < 0.01
     scale = np.abs(orbit["dq"][-1]).max()
     assert max(np.abs(d - orbit["dq"][-1]).max() for d in walk.dq_minus) < 0.01 * scale
+
+
+def test_full_order_eigenvalues_match_the_zero_dynamics(gait):
+    """The full-order Poincare map's largest eigenvalue is delta^2 (1e-5); the transverse ones are below 1e-3."""
+    from walker_mj.sim.planar_poincare import poincare_jacobian
+
+    hzd, zd, orbit, _ = gait
+    q0, dq0, _ = hzd.model.impact(zd.q[-1], orbit["dq"][-1])
+    ev = np.linalg.eigvals(poincare_jacobian(hzd, np.r_[q0, dq0]))
+    ev = ev[np.argsort(-np.abs(ev))]
+    assert abs(ev[0] - zd.delta2) < 1e-5
+    assert np.abs(ev[1:]).max() < 1e-3
