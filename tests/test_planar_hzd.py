@@ -99,7 +99,7 @@ def test_walk_outputs_zero_after_every_impact(walk):
 
 
 def test_full_order_follows_the_restricted_poincare_map(gait):
-    """Started on the surface off the fixed point (zeta- 18 % high), the walk's zeta- obey zeta_{k+1} = delta^2 zeta_k - V(theta-) (1e-6)."""
+    """Started on the surface off the fixed point (zeta- 18 % high), the walk's zeta- obey zeta_{k+1} = delta^2 zeta_k - V(theta-) (1e-8 relative)."""
     hzd, zd, _, _ = gait
     model = hzd.model
     orbit = zd.orbit(1.3 * zd.zeta_star)  # the step after a pre-impact zeta of 1.3 zeta*
@@ -111,7 +111,7 @@ def test_full_order_follows_the_restricted_poincare_map(gait):
     zetas = 0.5 * np.array(sigma) ** 2
     predicted = zd.delta2 * zeta0 - zd.V[-1]
     for z in zetas:
-        assert abs(z - predicted) <= 1e-6 * predicted
+        assert abs(z - predicted) <= 1e-8 * predicted
         predicted = zd.delta2 * predicted - zd.V[-1]
     assert abs(zetas[-1] - zd.zeta_star) < abs(zeta0 - zd.zeta_star)  # converging: delta^2 < 1
 
@@ -157,6 +157,7 @@ def test_mujoco_sketch_walks_near_the_ideal_orbit(gait):
     assert max(np.abs(d - orbit["dq"][-1]).max() for d in walk.dq_minus) < 0.01 * scale
 
 
+@pytest.mark.slow
 def test_full_order_eigenvalues_match_the_zero_dynamics(gait):
     """The full-order Poincare map's largest eigenvalue is delta^2 (1e-5); the transverse ones are below 1e-3."""
     from walker_mj.sim.planar_poincare import poincare_jacobian
