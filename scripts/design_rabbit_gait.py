@@ -27,10 +27,18 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, default=GAIT_DIR)
     args = ap.parse_args()
+    names = ("rabbit_frost.json", "rabbit_frost_no_rotor.json")
+    existing = [str(args.out / name) for name in names if (args.out / name).exists()]
+    if existing:
+        print(f"error: {', '.join(existing)} exist; remove them or pass --out DIR", file=sys.stderr)
+        return 2
+    if not args.out.is_dir():
+        print(f"error: --out {args.out} is not a folder", file=sys.stderr)
+        return 2
     problem = GaitProblem()
     robot = load_robot("rabbit")
     print(f"python {platform.python_version()}, numpy {np.__version__}, scipy {scipy.__version__}, {platform.processor() or platform.machine()}")
-    for rotors, name in ((True, "rabbit_frost.json"), (False, "rabbit_frost_no_rotor.json")):
+    for rotors, name in zip((True, False), names):
         model = PlanarModel(robot if rotors else without_rotors(robot))
         # SLSQP from the symmetric guess converges without the margins; the margins are a refinement from there
         r0 = optimize_gait(model, dataclasses.replace(problem, margin=0.0))
