@@ -3,6 +3,9 @@
 Writes ``<out>/report.md``, ``<out>/settings_map.json`` and ``<out>/figures/*.png``
 atomically; refuses existing outputs without ``--force``; ``--replot`` rebuilds the
 report and figures from an existing ``settings_map.json`` without running anything.
+The points run on Dask (``--jobs`` local workers or ``--scheduler``) and stream to
+``<out>/points.jsonl`` as they finish; an interrupted study continues with ``--resume``
+(finished points are not run again) and the journal is removed once the report is written.
 """
 
 from __future__ import annotations
@@ -14,6 +17,7 @@ import time
 from pathlib import Path
 
 from walker_mj.cli.common import pos_int
+from walker_mj.cli.runner_args import add_runner_args
 
 CPU = "Intel Xeon Processor (Sapphire Rapids-class, 2 cores, KVM)"
 """The CPU the committed map was measured on (written into the report for its timing)."""
@@ -32,8 +36,15 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--steps", type=pos_int, default=None, help="steps per walk (default 24; --quick 12)")
     p.add_argument("--tail", type=pos_int, default=None,
                    help="last steps averaged for the steady state (default 8; --quick 4)")
-    p.add_argument("--jobs", type=pos_int, default=2, help="worker processes (default 2)")
+    p.add_argument("--jobs", type=pos_int, default=2, help="local Dask worker processes (default 2; 1: this process)")
+    add_runner_args(p)
     p.add_argument("--quick", action="store_true", help="a few points on the default gait only (about 20 s)")
+    p.add_argument("--fine", action="store_true", help="12 times as many points on every axis (the fine map, "
+                                                       "reports/settings_map_fine)")
+    p.add_argument("--resume", action="store_true",
+                   help="continue the interrupted study in --out from its points.jsonl (same arguments)")
+    p.add_argument("--keep-going", action="store_true",
+                   help="a point whose worker dies is recorded as an error and the study goes on (default: stop)")
     p.add_argument("--replot", action="store_true",
                    help="rebuild report and figures from <out>/settings_map.json (with --force if they exist)")
     p.add_argument("--cpu", default=CPU, help="CPU model written beside the wall time")
@@ -79,12 +90,14 @@ def run(args: argparse.Namespace) -> int:
     """Execute ``study``."""
     from walker_mj.exceptions import WalkerError
     from walker_mj.study.map_report import check_outputs, write_report
-    from walker_mj.study.settings_map import run_map, summarize
+    from walker_mj.study.settings_map import JOURNAL, run_map, summarize
 
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise WalkerError(f"output folder '{out}' is a file")
     if args.replot:
+        if args.resume:
+            raise WalkerError("--replot runs nothing: drop --resume")
         src = out / "settings_map.json"
         if not src.is_file():
             raise WalkerError(f"--replot needs '{src}'")
@@ -97,19 +110,30 @@ def run(args: argparse.Namespace) -> int:
         path = write_report(summarize(mp), out, force=args.force)
         print(f"[study] report rebuilt from {src}: {path}", file=sys.stderr)
         return 0
+    if args.quick and args.fine:
+        raise WalkerError("--quick and --fine: choose one")
     check_outputs(out, args.force)
+    journal = out / JOURNAL
+    if journal.exists() and not args.resume:
+        if not args.force:
+            raise WalkerError(f"'{journal}' holds an interrupted study: --resume to continue it, --force to start over")
+        journal.unlink()
     steps = args.steps or (12 if args.quick else 24)
     tail = args.tail or (4 if args.quick else 8)
     if tail >= steps:
         raise WalkerError(f"--tail ({tail}) must be below --steps ({steps})")
     gaits = _gaits(args.gaits, args.quick)
-    print(f"[study] {'quick ' if args.quick else ''}map of {len(gaits)} gait(s), {steps} steps, "
-          f"{args.jobs} job(s) -> {out}/", file=sys.stderr)
+    where = args.scheduler or f"{args.jobs} local job(s)"
+    print(f"[study] {'quick ' if args.quick else 'fine ' if args.fine else ''}map of {len(gaits)} gait(s), "
+          f"{steps} steps, on {where} -> {out}/", file=sys.stderr)
     t0 = time.perf_counter()
     commit = _commit()
-    mp = run_map(gaits, quick=args.quick, n_steps=steps, tail=tail, jobs=args.jobs, progress=not args.quiet)
+    mp = run_map(gaits, quick=args.quick, n_steps=steps, tail=tail, jobs=args.jobs, progress=not args.quiet,
+                 fine=args.fine, scheduler=args.scheduler, journal=journal, resume=args.resume,
+                 keep_going=args.keep_going)
     mp["cpu"], mp["commit"] = args.cpu, commit
     path = write_report(mp, out, force=args.force)
-    print(f"[study] {mp['n_points']} points in {time.perf_counter() - t0:.1f} s wall with {args.jobs} job(s) "
-          f"-> {path}", file=sys.stderr)
+    journal.unlink(missing_ok=True)
+    print(f"[study] {mp['n_points']} points in {time.perf_counter() - t0:.1f} s wall on {where} "
+          f"({mp['n_resumed']} measured points resumed) -> {path}", file=sys.stderr)
     return 0

@@ -57,6 +57,19 @@ class Axis:
     log: bool = True
 
 
+FINE = 12
+"""The fine map's points per coarse point on every axis (``axes(fine=True)``), over the same ranges."""
+
+
+def _finer(values: tuple, log: bool) -> tuple:
+    """``FINE`` times as many values from the first to the last of ``values`` (log- or evenly spaced, 4 digits)."""
+    import numpy as np
+
+    lo, hi, n = values[0], values[-1], FINE * len(values)
+    grid = np.geomspace(lo, hi, n) if log else np.linspace(lo, hi, n)
+    return tuple(dict.fromkeys(float(f"{v:.4g}") for v in grid))
+
+
 def _tc_axis(dampratio: float, values, matched: str) -> Axis:
     pts = []
     for tc in values:
@@ -68,8 +81,11 @@ def _tc_axis(dampratio: float, values, matched: str) -> Axis:
                 f"matched otherwise ({matched}); timestep tc/2 where tc < 0.4 ms", tuple(values), tuple(pts))
 
 
-def axes(quick: bool = False) -> list[Axis]:
-    """The map's axes (``quick``: three points on each convergence axis, for tests and a first look)."""
+def axes(quick: bool = False, fine: bool = False) -> list[Axis]:
+    """The map's axes (``quick``: three points on each convergence axis, for tests and a first look;
+    ``fine``: :data:`FINE` times as many points over the same ranges)."""
+    if quick and fine:
+        raise ValueError("quick and fine: choose one")
     if quick:
         tcs, dts, rhos = (5e-4, 2e-3, 5e-3), (2e-4, 1e-3), (1e-4, 3e-3, 1e-2)
         mus = (0.6, 2.0)
@@ -79,6 +95,9 @@ def axes(quick: bool = False) -> list[Axis]:
         dts_tc4 = (1e-4, 2e-4, 5e-4, 1e-3, 2e-3)
         rhos = (1e-4, 3e-4, 1e-3, 3e-3, 1e-2, 2e-2, 3e-2)
         mus = (0.4, 0.6, 0.8, 1.0, 2.0)
+    if fine:
+        tcs, dts, dts_tc4, rhos = (_finer(v, True) for v in (tcs, dts, dts_tc4, rhos))
+        mus = _finer(mus, False)
     matched = matched_text()
     out = [_tc_axis(HIGH_DAMPRATIO, tcs, matched)]
     if not quick:

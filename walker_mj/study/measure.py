@@ -185,3 +185,10 @@ def measure_point(gait_spec: str, point: dict, n_steps: int = 30, tail: int = 10
         out["walk"] = {"error": f"{type(exc).__name__}: {exc}", "walked": False, "steps": 0, "regular": False}
     out["wall_time"], out["cpu_time"] = time.perf_counter() - t0, time.process_time() - c0
     return out
+
+
+def failed_point(task: dict, message: str) -> dict:
+    """The result of a point whose worker died (``task``: :func:`measure_point`'s kwargs): errors only."""
+    return {"gait": task["gait_spec"], "axis": task.get("axis", ""), "value": task.get("value"),
+            "point": dict(task["point"]), "error": message, "impact": {"error": message},
+            "walk": {"error": message, "walked": False, "steps": 0, "regular": False}}

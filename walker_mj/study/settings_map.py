@@ -31,11 +31,15 @@ MIN_R2 = 0.8
 """Below this coefficient of determination the fit is reported as 'no power law'."""
 
 
-def build_tasks(gaits, quick: bool, n_steps: int, tail: int) -> list[dict]:
+JOURNAL = "points.jsonl"
+"""The map's results journal in its output folder while it runs (one JSON line per finished point)."""
+
+
+def build_tasks(gaits, quick: bool, n_steps: int, tail: int, fine: bool = False) -> list[dict]:
     """Keyword arguments of :func:`measure_point` for every (gait, axis, value), presets and default rows."""
     tasks = []
     for g in gaits:
-        for ax in grid.axes(quick):
+        for ax in grid.axes(quick, fine):
             for v, p in zip(ax.values, ax.points):
                 tasks.append({"gait_spec": g, "point": p, "axis": ax.name, "value": v})
         for name in backend.presets():
@@ -156,34 +160,44 @@ def clamped_points(results: list[dict]) -> list[dict]:
 
 
 def run_map(gaits=grid.MAP_GAITS, quick: bool = False, n_steps: int = 24, tail: int = 8, jobs: int = 2,
-            progress: bool = True) -> dict:
+            progress: bool = True, fine: bool = False, scheduler=None, journal=None, resume: bool = False,
+            keep_going: bool = False) -> dict:
     """Measure the map.
+
+    ``fine`` takes :data:`walker_mj.study.grid.FINE` times as many points per axis; the points run
+    on :func:`walker_mj.runner.tasks.run_tasks` (``jobs`` local Dask workers, or the cluster
+    at ``scheduler``), streamed to ``journal`` (``resume``: skip the points it holds); a
+    point whose worker dies stops the map, or with ``keep_going`` is recorded as an error.
 
     Returns a JSON-ready dict: ``results`` (one per point and gait, see :func:`measure_point`),
     ``fits``, ``expectations``, ``clamped``, ``axes`` (name, title, unit, scale, held, values,
     log), ``presets`` (resolved overrides), and the run's ``n_steps``, ``tail``, ``jobs``,
-    ``quick``, ``wall_time`` [s], ``cpu_seconds`` (process CPU time summed over the measured
+    ``quick``, ``fine``, ``wall_time`` [s] (of this run; ``n_resumed`` points came from the journal), ``cpu_seconds`` (process CPU time summed over the measured
     points), ``load_average`` (the machine's 1-minute load at start and end), ``n_points``,
     ``n_measured`` (distinct settings actually run; a setting on several axes runs once and
     its copies say ``shared``) and ``platform``.
     """
-    from walker_mj.robust.runner import run_tasks
+    from walker_mj.runner.journal import Journal
+    from walker_mj.runner.tasks import run_tasks
+    from walker_mj.study.measure import failed_point
 
     gaits = list(gaits)
-    tasks = build_tasks(gaits, quick, n_steps, tail)
+    tasks = build_tasks(gaits, quick, n_steps, tail, fine)
     unique, index = dedupe(tasks)
+    n_resumed = len(Journal(journal, unique, "settings map", True).done) if resume and journal else 0
     load0 = os.getloadavg()[0] if hasattr(os, "getloadavg") else math.nan
     t0 = time.perf_counter()
-    done = run_tasks(measure_point, unique, jobs=jobs, label="settings map", progress=progress)
+    done = run_tasks(measure_point, unique, jobs=jobs, label="settings map", progress=progress, scheduler=scheduler,
+                     journal=journal, resume=resume, on_death=failed_point if keep_going else None)
     wall = time.perf_counter() - t0
     results = []
     for t, i in zip(tasks, index):  # a setting reached from several axes is measured once
         results.append({**done[i], "axis": t["axis"], "value": t["value"], "point": dict(t["point"]),
                         "shared": unique[i]["axis"] != t["axis"] or unique[i]["value"] != t["value"]})
-    mp = {"results": results, "gaits": gaits, "presets": backend.presets(), "axes": axes_dicts(quick),
+    mp = {"results": results, "gaits": gaits, "presets": backend.presets(), "axes": axes_dicts(quick, fine),
           "matched": grid.matched_text(),
-          "quick": quick, "n_steps": n_steps, "tail": tail,
-          "jobs": jobs, "wall_time": wall, "cpu_seconds": float(sum(r.get("cpu_time", 0.0) for r in done)),
+          "quick": quick, "fine": fine, "n_steps": n_steps, "tail": tail, "scheduler": _where(scheduler),
+          "jobs": jobs, "wall_time": wall, "n_resumed": n_resumed, "cpu_seconds": float(sum(r.get("cpu_time", 0.0) for r in done)),
           "load_average": [load0, os.getloadavg()[0] if hasattr(os, "getloadavg") else math.nan],
           "n_points": len(results), "n_measured": len(unique),
           "platform": {"python": platform.python_version(), "machine": platform.machine(),
@@ -191,10 +205,17 @@ def run_map(gaits=grid.MAP_GAITS, quick: bool = False, n_steps: int = 24, tail: 
     return summarize(mp)
 
 
-def axes_dicts(quick: bool) -> list[dict]:
+def _where(scheduler) -> str:
+    """Where the map ran, in words (a scheduler address, or the local default)."""
+    if scheduler is None:
+        return "local"
+    return scheduler if isinstance(scheduler, str) else str(getattr(scheduler, "scheduler", scheduler))
+
+
+def axes_dicts(quick: bool, fine: bool = False) -> list[dict]:
     """The map's axes as JSON-ready dicts (name, title, unit, scale, held, values, log)."""
     return [{"name": a.name, "title": a.title, "unit": a.unit, "scale": a.scale, "held": a.held,
-             "values": list(a.values), "log": a.log} for a in grid.axes(quick)]
+             "values": list(a.values), "log": a.log} for a in grid.axes(quick, fine)]
 
 
 def summarize(mp: dict) -> dict:

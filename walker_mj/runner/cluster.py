@@ -1,0 +1,124 @@
+"""Where the tasks run: a Dask cluster, local by default, or an existing one named by its address.
+
+:func:`dask_client` yields a ``distributed.Client``: on a ``LocalCluster`` of ``jobs``
+single-threaded worker processes started for the run (no server to start, no dashboard,
+its scratch space in a temporary folder), or on the scheduler at ``address``.  Leaving
+the block (normally, on an error, Ctrl-C or SIGTERM) closes the client and the local
+cluster, kills any of its worker processes still alive and removes the scratch folder.
+Local workers ignore SIGINT (the parent handles Ctrl-C), and a worker that dies fails
+its task at once (``allowed-failures`` 0) so the runner can name the case.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import os
+import re
+import shutil
+import signal
+import tempfile
+from typing import Iterator
+
+from walker_mj.exceptions import WalkerError
+
+ADDRESS = re.compile(r"^(tcp|tls|ws|wss|ucx|inproc)://\S+$")
+"""What a scheduler address looks like (``tcp://host:8786``)."""
+
+CONNECT_TIMEOUT = "20s"
+"""How long to wait for a scheduler named by its address."""
+
+CLOSE_TIMEOUT = 10
+"""Seconds the local cluster gets to close before its workers are killed."""
+
+
+def dask_available() -> bool:
+    """Whether ``dask.distributed`` can be imported (the ``[dask]`` extra)."""
+    try:
+        import distributed  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def check_address(address: str) -> str:
+    """``address`` if it looks like a scheduler address, else a ValueError naming the argument."""
+    if not isinstance(address, str) or not ADDRESS.match(address):
+        raise ValueError(f"scheduler: expected an address such as tcp://host:8786, got {address!r}")
+    return address
+
+
+def _worker_setup() -> int:
+    """Run once in each local worker: leave SIGINT (a Ctrl-C to the process group) to the parent; its pid."""
+    with contextlib.suppress(ValueError):  # not the main thread: nothing to do
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+    return os.getpid()
+
+
+def _is_child(pid: int) -> bool:
+    """Whether ``pid`` is still a child of this process (so a recycled pid is never killed)."""
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return int(f.read().rsplit(")", 1)[1].split()[1]) == os.getpid()
+    except (OSError, ValueError, IndexError):
+        return False
+
+
+@contextlib.contextmanager
+def dask_client(jobs: int, address: str | None = None, processes: bool = True) -> Iterator:
+    """A ``distributed.Client`` for one run (see the module docstring).
+
+    Args:
+        jobs: Local workers (each one process with one thread; ``processes=False``: threads
+            of this process).
+        address: An existing scheduler's address; no local cluster is started then.
+        processes: Local workers as processes (the default) or as threads.
+    """
+    if not dask_available():
+        raise WalkerError("Dask is not installed: pip install 'walker_mj[dask]'")
+    import dask
+    import distributed
+
+    if address is not None:
+        check_address(address)
+        try:
+            client = distributed.Client(address, timeout=CONNECT_TIMEOUT, set_as_default=False)
+        except (OSError, TimeoutError) as exc:
+            raise WalkerError(f"cannot reach the Dask scheduler at {address}: {exc}") from None
+        try:
+            yield client
+        finally:
+            client.close()
+        return
+    scratch = tempfile.mkdtemp(prefix="walker-mj-dask-")
+    cluster = client = None
+    pids: list[int] = []
+    try:
+        with dask.config.set({"distributed.scheduler.allowed-failures": 0,
+                              "distributed.worker.daemon": True, "temporary-directory": scratch,
+                              "distributed.admin.tick.limit": "1h"}):
+            cluster = distributed.LocalCluster(
+                n_workers=max(1, int(jobs)) if processes else 1, threads_per_worker=1 if processes else max(1, int(jobs)),
+                processes=processes, dashboard_address=None, host="127.0.0.1" if processes else None,
+                local_directory=scratch, silence_logs=logging.CRITICAL)
+            client = distributed.Client(cluster, set_as_default=False)
+        if processes:
+            pids = list(client.run(_worker_setup).values())
+        yield client
+    finally:
+        _close(client, cluster, pids)
+        shutil.rmtree(scratch, ignore_errors=True)
+
+
+def _close(client, cluster, pids: list[int]) -> None:
+    """Close the client and cluster, then SIGKILL any worker process that survived."""
+    with contextlib.suppress(Exception):
+        if client is not None:
+            client.close(timeout=CLOSE_TIMEOUT)
+    with contextlib.suppress(Exception):
+        if cluster is not None:
+            cluster.close(timeout=CLOSE_TIMEOUT)
+    for pid in pids:
+        if _is_child(pid):
+            with contextlib.suppress(OSError):
+                os.kill(pid, signal.SIGKILL)
