@@ -14,6 +14,7 @@ import sys
 import time
 
 from walker_mj.cli.common import add_gait_argument, check_output, parse_int, pos_float, pos_int, resolve_gait
+from walker_mj.cli.runner_args import add_runner_args
 from walker_mj.cli.mujoco_args import add_settings_args, settings_from_args, settings_given
 
 KINDS = ("push", "slope", "mismatch", "noise", "torque_limit", "basin")
@@ -42,7 +43,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="levels per axis (default: 9; basin 11)")
     p.add_argument("--steps", type=pos_int, default=None,
                    help="steps to walk (default: push 20 after the push, slope 50, basin 15, others 20)")
-    p.add_argument("--jobs", type=pos_int, default=None, help="worker processes (default: the CPU count)")
+    p.add_argument("--jobs", type=pos_int, default=None,
+                   help="local Dask worker processes (default: the CPU count; 1: this process)")
+    add_runner_args(p)
     p.add_argument("--out", default="out/sweeps", help="output folder (default out/sweeps)")
     p.add_argument("--seed", type=_seed, default=0, help="base seed of the noise and random-mismatch samples")
     p.add_argument("--no-scuff-check", action="store_true",
@@ -86,7 +89,7 @@ def run(args: argparse.Namespace) -> int:
         spec = BasinSpec(n=args.n or 11, scuff_check=not args.no_scuff_check)
         if args.steps:
             spec.n_steps = args.steps
-        run_basin(gait, spec, jobs=jobs, out=out, force=True, progress=not args.quiet)
+        run_basin(gait, spec, jobs=jobs, out=out, force=True, progress=not args.quiet, scheduler=args.scheduler)
     else:
         from walker_mj.robust.sweeps import SweepSpec, run_sweep
 
@@ -97,6 +100,8 @@ def run(args: argparse.Namespace) -> int:
 
         for warning in MujocoWalker(gait.params, settings=settings).effective["warnings"]:
             print(f"walker-mj: warning: {warning}", file=sys.stderr)
-        run_sweep(args.kind, gait, spec, jobs=jobs, out=out, force=True, progress=not args.quiet)
-    print(f"[sweep] {args.kind}: {time.perf_counter() - t0:.1f} s with {jobs} job(s)", file=sys.stderr)
+        run_sweep(args.kind, gait, spec, jobs=jobs, out=out, force=True, progress=not args.quiet,
+                  scheduler=args.scheduler)
+    where = args.scheduler or f"{jobs} local job(s)"
+    print(f"[sweep] {args.kind}: {time.perf_counter() - t0:.1f} s on {where}", file=sys.stderr)
     return 0

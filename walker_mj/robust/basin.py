@@ -207,8 +207,11 @@ class BasinSpec:
 
 def run_basin(gait: Gait, spec: BasinSpec | None = None, jobs: int = 1, executor=None,
               out: str | Path | None = None, force: bool = True, progress: bool = True,
-              stream="stdout") -> dict:
+              stream="stdout", scheduler=None) -> dict:
     """Compute the basin on the grid for each engine; write ``basin.json`` / ``basin.png`` in ``out``.
+
+    The points run on :func:`walker_mj.runner.tasks.run_tasks` (``jobs`` local Dask workers,
+    the cluster at ``scheduler``, or ``executor``).
 
     Returns:
         The basin document (what the JSON holds).
@@ -229,7 +232,8 @@ def run_basin(gait: Gait, spec: BasinSpec | None = None, jobs: int = 1, executor
     tasks = [{"gait": gait, "engine": e, "d_rate": a, "d_torso": b, "n_steps": spec.n_steps, "ref": refs[e],
               "tol": spec.tol, "scuff_depth": 5e-3 if spec.scuff_check else None}
              for e in spec.engines for a in rates for b in torsos]
-    runs = run_tasks(basin_point, tasks, jobs=jobs, executor=executor, label="basin", progress=progress)
+    runs = run_tasks(basin_point, tasks, jobs=jobs, executor=executor, label="basin", progress=progress,
+                     scheduler=scheduler)
     summary = {}
     for e in spec.engines:
         sel = [r for r in runs if r["inputs"]["engine"] == e]

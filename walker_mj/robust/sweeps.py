@@ -37,8 +37,8 @@ The headline figures count ``ok`` runs; the ``walked_saturating`` ones count
 ``saturated`` runs as walking too (the ``torque_limit`` sweep, whose point is
 saturation, counts them as walking).
 
-Runs go through :func:`walker_mj.robust.runner.run_tasks` (a process pool by
-default, or any ``concurrent.futures.Executor``); the JSON of a sweep depends only
+Runs go through :func:`walker_mj.runner.tasks.run_tasks` (a local Dask cluster by
+default, an existing one given its scheduler, or any ``concurrent.futures.Executor``); the JSON of a sweep depends only
 on its inputs and seed, never on the number of jobs.  Outputs are written
 atomically.
 """
@@ -664,7 +664,7 @@ def output_paths(kind: str, out: str | Path) -> tuple[Path, Path]:
 
 def run_sweep(kind: str, gait: Gait, spec: SweepSpec | None = None, jobs: int = 1, executor=None,
               out: str | Path | None = None, force: bool = True, progress: bool = True,
-              stream="stdout") -> dict:
+              stream="stdout", scheduler=None) -> dict:
     """Run one sweep; write ``sweep_<kind>.json`` and ``.png`` in ``out`` (if given); print its table.
 
     Args:
@@ -672,11 +672,13 @@ def run_sweep(kind: str, gait: Gait, spec: SweepSpec | None = None, jobs: int = 
         gait: The gait walked (and the controller's model).
         spec: Ranges and resolution.
         jobs: Worker processes (ignored when ``executor`` is given).
-        executor: Any ``concurrent.futures.Executor`` (e.g. Dask's ``client.get_executor()``).
+        executor: Any ``concurrent.futures.Executor`` instead of Dask.
         out: Output folder (None: write nothing).
         force: Overwrite existing outputs.
         progress: Progress bar on stderr.
         stream: Where the summary table goes ("stdout": the current sys.stdout; None: nowhere).
+        scheduler: A Dask scheduler address (``tcp://host:8786``) or ``distributed.Client``
+            (default: ``jobs`` local workers; see :mod:`walker_mj.runner.tasks`).
 
     Returns:
         The sweep document (what the JSON holds).
@@ -692,7 +694,7 @@ def run_sweep(kind: str, gait: Gait, spec: SweepSpec | None = None, jobs: int = 
     limit = sweep_limit(gait, spec)
     cases = make_cases(kind, spec, limit)
     runs = run_tasks(run_case, [{"gait": gait, "case": c} for c in cases], jobs=jobs, executor=executor,
-                     label=f"sweep {kind}", progress=progress)
+                     label=f"sweep {kind}", progress=progress, scheduler=scheduler)
     summary = summarise(kind, runs)
     doc = {"kind": kind, "engine": "mujoco", "gait": {"name": gait.name, "fingerprint": gait_fingerprint(gait)},
            "spec": dataclasses.asdict(spec),

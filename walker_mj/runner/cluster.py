@@ -1,12 +1,14 @@
 """Where the tasks run: a Dask cluster, local by default, or an existing one named by its address.
 
 :func:`dask_client` yields a ``distributed.Client``: on a ``LocalCluster`` of ``jobs``
-single-threaded worker processes started for the run (no server to start, no dashboard,
-its scratch space in a temporary folder), or on the scheduler at ``address``.  Leaving
+single-threaded worker processes started for the run (no server to start; it listens on
+127.0.0.1 only, its status pages on a free port; its scratch space in a temporary folder), or on the scheduler at ``address``.  Leaving
 the block (normally, on an error, Ctrl-C or SIGTERM) closes the client and the local
 cluster, kills any of its worker processes still alive and removes the scratch folder.
-Local workers ignore SIGINT (the parent handles Ctrl-C), and a worker that dies fails
-its task at once (``allowed-failures`` 0) so the runner can name the case.
+Local workers ignore SIGINT (the parent handles Ctrl-C).  Each worker holds only the task
+it runs (``worker-saturation`` 1) and a worker that dies fails its tasks at once
+(``allowed-failures`` 0), so the runner names the case; the scheduler fails every task
+the worker held, which can include one that had just finished but was not yet reported.
 """
 
 from __future__ import annotations
@@ -25,7 +27,7 @@ from walker_mj.exceptions import WalkerError
 ADDRESS = re.compile(r"^(tcp|tls|ws|wss|ucx|inproc)://\S+$")
 """What a scheduler address looks like (``tcp://host:8786``)."""
 
-CONNECT_TIMEOUT = "20s"
+CONNECT_TIMEOUT = "10s"
 """How long to wait for a scheduler named by its address."""
 
 CLOSE_TIMEOUT = 10
@@ -94,12 +96,12 @@ def dask_client(jobs: int, address: str | None = None, processes: bool = True) -
     cluster = client = None
     pids: list[int] = []
     try:
-        with dask.config.set({"distributed.scheduler.allowed-failures": 0,
+        with dask.config.set({"distributed.scheduler.allowed-failures": 0, "distributed.scheduler.worker-saturation": 1.0,
                               "distributed.worker.daemon": True, "temporary-directory": scratch,
                               "distributed.admin.tick.limit": "1h"}):
             cluster = distributed.LocalCluster(
                 n_workers=max(1, int(jobs)) if processes else 1, threads_per_worker=1 if processes else max(1, int(jobs)),
-                processes=processes, dashboard_address=None, host="127.0.0.1" if processes else None,
+                processes=processes, dashboard_address=":0", host="127.0.0.1" if processes else None,
                 local_directory=scratch, silence_logs=logging.CRITICAL)
             client = distributed.Client(cluster, set_as_default=False)
         if processes:

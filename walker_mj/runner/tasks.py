@@ -123,6 +123,7 @@ def _on_dask(client, fn, tasks, todo, finish, on_death, label, results, bar) -> 
     token = uuid.uuid4().hex[:8]
     futures = {client.submit(fn, **tasks[i], key=f"{label.replace(' ', '-')}-{i}-{token}", pure=False): i
                for i in todo}
+    bar.restart()
     try:
         for fut in distributed.as_completed(list(futures), loop=client.loop):
             i = futures[fut]
@@ -131,7 +132,7 @@ def _on_dask(client, fn, tasks, todo, finish, on_death, label, results, bar) -> 
             except distributed.client.FutureCancelledError as exc:
                 raise WorkerDied(f"{describe(i, tasks[i])} was cancelled by the scheduler: {exc}") from None
             except distributed.KilledWorker as exc:
-                message = f"a worker died running {describe(i, tasks[i])}: {exc}"
+                message = f"a worker died while it held {describe(i, tasks[i])}: {exc}"
                 if on_death is None:
                     raise WorkerDied(message + " (finished tasks are kept in the journal, if any)") from None
                 print(f"walker-mj: warning: {message}", file=sys.stderr)

@@ -27,6 +27,10 @@ class Progress:
         self._tty = bool(getattr(self.stream, "isatty", lambda: False)())
         self._last = 0.0
 
+    def restart(self) -> None:
+        """Start the clock again (the work begins now, e.g. once a cluster is up), so the time left is right."""
+        self.t0 = time.perf_counter()
+
     def update(self, n: int = 1) -> None:
         """Mark ``n`` more items done."""
         self.done += n
