@@ -94,6 +94,7 @@ def _states(gait, n, seed=3):
         yield q + rng.normal(size=3) * 0.03, dq + rng.normal(size=3) * 0.3
 
 
+@pytest.mark.slow  # the default suite stays under 5 minutes; run with -m slow
 def test_torques_stay_in_the_motor_box(gait):
     """At 200 perturbed states under a 20 N m limit both motor torques stay within it (1e-9), and the box binds."""
     c = gait.controller(kind="clf-qp", torque_limit=20.0)

@@ -317,6 +317,7 @@ def test_folder_killed_while_moving_is_marked_incomplete(monkeypatch, tmp_path):
     assert not [p for p in tmp_path.rglob("*") if p.name.startswith(atomic.TEMP_PREFIX)]
 
 
+@pytest.mark.slow  # the default suite stays under 5 minutes; run with -m slow
 def test_sweep_error_after_its_runs_leaves_no_json(monkeypatch, tmp_path, capsys):
     """A sweep whose figure fails leaves neither its JSON nor a temporary (both files, or neither)."""
     import walker_mj.robust.sweeps as sw

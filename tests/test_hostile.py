@@ -294,6 +294,7 @@ def test_sigterm_in_write_window_leaves_no_temporary(what, tmp_path):
     assert left == [], left
 
 
+@pytest.mark.slow  # the default suite stays under 5 minutes; run with -m slow
 def test_sigterm_while_encoding_video_leaves_no_temporary(tmp_path):
     """SIGTERM while the .mp4 is encoded: no .walk.mp4.*.mp4 temporary, no video, exit 143."""
     pytest.importorskip("mediapy")

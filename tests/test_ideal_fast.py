@@ -230,6 +230,7 @@ def test_compiled_kernel_reports_slip_like_the_reference():
     assert abs(ta - tb) <= 2e-3  # the reference checks its 1 ms samples, the kernel every accepted step
 
 
+@pytest.mark.slow  # the default suite stays under 5 minutes; run with -m slow
 def test_batch_steps_equal_the_reference_steps(rng):
     """Six perturbed starts in one compiled call reach the reference's pre-impact states (1e-9) and times (1e-9 s)."""
     from walker_mj.sim.compiled import step_batch

@@ -225,6 +225,7 @@ def test_early_end_keeps_its_wording(tmp_path):
     assert p.returncode == 1 and "ended early after 0 of 2 steps" in p.stderr, (p.returncode, p.stderr)
 
 
+@pytest.mark.slow  # the default suite stays under 5 minutes; run with -m slow
 def test_render_of_a_walk_on_another_orbit_writes_the_video_and_exits_3(tmp_path):
     """render of the heavy-torso file (ideal engine, 2 steps): the mp4 is written, one warning names other_orbit, exit 3."""
     path = tmp_path / "heavy.json"

@@ -161,6 +161,7 @@ def test_interrupted_video_leaves_no_file(tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.slow  # the default suite stays under 5 minutes; run with -m slow
 def test_render_cli_ideal_with_ghost(tmp_path):
     """`walker-mj render --engine ideal --ghost` exits 0 and writes an mp4 of the requested size."""
     from walker_mj.render.video import probe_video

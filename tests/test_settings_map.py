@@ -107,6 +107,7 @@ def test_angular_momentum_about_contact(quick_map):
     assert abs(dev[-1] - dev_g) < 0.3 * dev[-1], (dev[-1], dev_g)
 
 
+@pytest.mark.slow  # the default suite stays under 5 minutes; run with -m slow
 def test_report_refuses_overwrite_and_replots(quick_map, tmp_path, capsys):
     """The report, JSON and figures are written; a second write or `study` run refuses without --force."""
     out = tmp_path / "map"

@@ -190,6 +190,7 @@ def test_perturbed_state_moves_only_the_requested_coordinates(gait):
     assert np.allclose(q - q0, [0, 0, -0.2]) and np.allclose(dq - dq0, [0.1, 0, 0])
 
 
+@pytest.mark.slow  # the default suite stays under 5 minutes; run with -m slow
 def test_tiny_basin_both_engines(gait, tmp_path):
     """A 2 x 2 basin runs in both engines, writes basin.json + basin.png, identical for 1 and 2 jobs."""
     spec = BasinSpec(n=2, rate_span=0.1, torso_span=0.05, n_steps=2, tol=0.5, n_ref=3)

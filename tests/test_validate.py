@@ -144,6 +144,7 @@ def test_a_contact_change_fails_the_impact_claims():
     assert suite._row(BY_NAME["impact_dq_plus"], measured, None, refs)["result"] == "fail", measured
 
 
+@pytest.mark.slow  # the default suite stays under 5 minutes; run with -m slow
 def test_a_contact_change_fails_the_walk_claims():
     """The closed-loop tolerance sees a contact change of a few tenths of a point: the default gait with the former
     1 mm solimp width (docs/validation.md: +0.06 % against -0.29 % at 0.2 mm) fails walk_period against the
