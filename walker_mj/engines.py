@@ -122,16 +122,12 @@ def _run_mujoco(gait, steps, *, settings=None, gains, controller=None, torque_li
 
 
 def _run_drake(gait, steps, *, settings=None, gains, controller=None, torque_limit=None, progress=None):
-    from walker_mj.sim.drake_model import DrakeContact, DrakeWalker
-    from walker_mj.sim.drake_sim import run_drake
-    from walker_mj.walk.rules import OrbitReference
+    from walker_mj.sim.drake_sim import simulate_drake
 
     if settings is not None:
         raise WalkerError("the drake engine takes its own contact settings (mapped from the MJCF), not MuJoCo's")
-    walker = DrakeWalker(gait.params, DrakeContact.from_mujoco(gait.params, gait.q_minus))
-    ctrl = build_controller(gait, gains, controller, torque_limit)
-    q0, dq0 = gait.post_impact_state()
-    return run_drake(walker, ctrl, q0, dq0, steps, progress=progress, reference=OrbitReference.from_gait(gait))
+    return simulate_drake(gait, steps, progress=progress,
+                          controller=build_controller(gait, gains, controller, torque_limit))
 
 
 register("ideal", _run_ideal, doc="the ideal hybrid model (rigid pinned foot, instantaneous impact)")
