@@ -18,6 +18,7 @@ clock.
 from __future__ import annotations
 
 import hashlib
+import importlib
 import math
 import os
 import sys
@@ -36,7 +37,8 @@ EVENT_NAMES = ("touch", "fall", "reverse", "arm")
 _k = None  # the kernel module, imported on first use (numba's import takes about a second)
 _WHY = ""
 
-KERNEL_SOURCES = ("sim/kernel.py", "model/scalar_form.py", "control/hzd_fast.py", "sim/phase_integrator.py")
+KERNEL_SOURCES = ("sim/kernel.py", "model/scalar_form.py", "control/hzd_fast.py", "sim/phase_integrator.py",
+                  "sim/mujoco_kernel.py")
 """The files whose functions the kernel compiles (relative to the package)."""
 
 
@@ -59,28 +61,33 @@ def _kernel():
     """The kernel module, or None where numba is missing (the reason in ``_WHY``)."""
     global _k, _WHY
     if _k is None and not _WHY:
-        try:  # numba is optional (walker_mj[fast])
-            import numba
-        except ImportError as exc:
-            _WHY = f"numba is not installed ({exc}); install walker_mj[fast]"
-            return None
-        before = numba.config.CACHE_DIR
-        numba.config.CACHE_DIR = str(cache_dir())  # read when the kernel's functions are decorated
-        try:
-            from walker_mj.sim import kernel
-        except RuntimeError as exc:  # numba found no writable cache folder (read-only install, unwritable HOME)
-            if "cannot cache" not in str(exc):
-                raise
-            sys.modules.pop("walker_mj.sim.kernel", None)
-            _WHY = f"numba cannot cache the compiled kernel here ({exc})"
-            warnings.warn(f"{_WHY}: the ideal engine uses the Fortran DOP853 path (the same figures to the "
-                          f"integration tolerance, slower); set NUMBA_CACHE_DIR to a writable folder to compile it",
-                          RuntimeWarning, stacklevel=2)
-            return None
-        finally:
-            numba.config.CACHE_DIR = before
-        _k = kernel
+        _k, _WHY = load("kernel")
     return _k
+
+
+def load(name: str):
+    """(module, '') for the compiled module ``walker_mj.sim.NAME`` (one of :data:`KERNEL_SOURCES`), imported
+    with numba's cache in :func:`cache_dir`; (None, why) where numba is missing or cannot cache here."""
+    try:  # numba is optional (walker_mj[fast])
+        import numba
+    except ImportError as exc:
+        return None, f"numba is not installed ({exc}); install walker_mj[fast]"
+    before = numba.config.CACHE_DIR
+    numba.config.CACHE_DIR = str(cache_dir())  # read when the module's functions are decorated
+    try:
+        module = importlib.import_module(f"walker_mj.sim.{name}")
+    except RuntimeError as exc:  # numba found no writable cache folder (read-only install, unwritable HOME)
+        if "cannot cache" not in str(exc):
+            raise
+        sys.modules.pop(f"walker_mj.sim.{name}", None)
+        why = f"numba cannot cache the compiled kernel here ({exc})"
+        warnings.warn(f"{why}: the ideal engine uses the Fortran DOP853 path (the same figures to the "
+                      f"integration tolerance, slower); set NUMBA_CACHE_DIR to a writable folder to compile it",
+                      RuntimeWarning, stacklevel=3)
+        return None, why
+    finally:
+        numba.config.CACHE_DIR = before
+    return module, ""
 
 
 def available() -> bool:

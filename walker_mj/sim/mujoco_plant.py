@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import mujoco
 
+from walker_mj.sim import mujoco_ticks
 from walker_mj.sim.contact import Feet, Rewinder, step_releasing
 from walker_mj.sim.mujoco_model import MujocoWalker
 from walker_mj.walk.plant import ContactPlant
@@ -59,6 +60,9 @@ class MujocoPlant(ContactPlant):
 
     def step_watching(self, new_leg: int, old_leg: int, release: bool):
         return step_releasing(self.feet, self.rew, new_leg, old_leg, release)
+
+    def accelerator(self, walk):
+        return mujoco_ticks.accelerator(walk)
 
     def warnings(self) -> list[str]:
         return mujoco_warnings(self.d)

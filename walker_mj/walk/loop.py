@@ -141,8 +141,16 @@ class ContactWalk:
         return self.status != "ok" or (len(self.steps) >= self.n_steps and self.open_imp is None)
 
     def run(self) -> None:
-        """Ticks until the steps are walked or the run ends."""
+        """Ticks until the steps are walked or the run ends; the plant's accelerator (if any) takes the quiet ones."""
+        fast = self.p.accelerator(self)
         while not self.done():
+            if fast is not None:
+                code = fast.advance()
+                if code == fast.k.FULL:
+                    continue
+                if code == fast.k.RESET:
+                    self.after_physics()
+                    break
             if not self.tick():
                 break
 
@@ -167,11 +175,15 @@ class ContactWalk:
             first = str(exc).splitlines()[0] if str(exc) else ""
             self.stop("diverged", f"{type(exc).__name__}: {first} at t={self.p.time:.4f} s")
             return False
+        self.after_physics()
+        return True
+
+    def after_physics(self) -> None:
+        """After a control period's physics: a clock gone back or an engine's own reset ends the walk."""
         if self.p.time < self.t_last or self.p.was_reset():  # MuJoCo resets the data on bad accelerations
             self.stop("diverged", f"{self.p.label} reset the simulation ({', '.join(self.p.warnings())})")
         self.t_last = self.p.time
         self.ticks += 1
-        return True
 
     def read(self):
         """Seed state (q1, q2, q3, d1, d2, d3), (x_hip, z_hip - r) and the torso angle; None if non-finite."""

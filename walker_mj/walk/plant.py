@@ -122,6 +122,12 @@ class ContactPlant(abc.ABC):
         state before the contact step (the pre-impact state), the step taken (with ``release``)
         without ``old_leg``'s floor collision."""
 
+    def accelerator(self, walk):
+        """An object whose ``advance()`` runs the walk's quiet control periods faster than the loop's Python
+        ticks, with the same records (see :mod:`walker_mj.sim.mujoco_ticks`); None (the default): every tick is
+        the loop's."""
+        return None
+
     def warnings(self) -> list[str]:
         """Names of the engine's warnings raised so far (a run with any is ``diverged``)."""
         return []

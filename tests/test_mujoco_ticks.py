@@ -1,0 +1,98 @@
+"""The compiled quiet ticks of the MuJoCo walk give the Python loop's records bit for bit, in every case they run."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+import walker_mj
+from walker_mj.sim import mujoco_ticks
+
+pytestmark = pytest.mark.skipif(mujoco_ticks._module() is None, reason="numba missing: no compiled ticks")
+
+
+def _walk(monkeypatch, compiled: bool, **kw):
+    if compiled:
+        monkeypatch.delenv("WALKER_MJ_NO_JIT", raising=False)
+    else:
+        monkeypatch.setenv("WALKER_MJ_NO_JIT", "1")
+    calls = []
+    real = mujoco_ticks.QuietTicks.advance
+
+    def counted(self):
+        t0 = self.walk.ticks
+        code = real(self)
+        calls.append(self.walk.ticks - t0)
+        return code
+
+    monkeypatch.setattr(mujoco_ticks.QuietTicks, "advance", counted)
+    run = walker_mj.simulate(kw.pop("gait", "default"), engine="mujoco", **kw)
+    return run, sum(calls)
+
+
+def _same(a, b):
+    """Statuses, messages, every step record, the trajectory and the info (bar the options' object) are equal."""
+    assert (a.status, a.message) == (b.status, b.message)
+    assert [dataclasses.asdict(s) for s in a.steps] == [dataclasses.asdict(s) for s in b.steps]
+    assert a.traj.keys() == b.traj.keys()
+    for k in a.traj:
+        np.testing.assert_array_equal(a.traj[k], b.traj[k], err_msg=k)
+    assert a.info == b.info
+
+
+CASES = {
+    "default": dict(steps=3),
+    "torque-limit-30": dict(steps=3, torque_limit=30.0),
+    "mujoco-default": dict(steps=3, settings="mujoco-default"),
+    "no-trajectory": dict(steps=3, settings={"record_traj": False}),
+    "speed-0.80": dict(gait="speed-0.80", steps=3),
+    "rk4": dict(steps=2, settings={"integrator": "rk4", "timestep": 1e-3}),
+}
+
+
+@pytest.mark.parametrize("name", list(CASES))
+def test_compiled_ticks_equal_the_python_loop(monkeypatch, name):
+    """Records, trajectory and info of a MuJoCo walk are identical with and without the compiled quiet ticks."""
+    py, n_py = _walk(monkeypatch, False, **CASES[name])
+    fast, n_fast = _walk(monkeypatch, True, **CASES[name])
+    _same(py, fast)
+    assert n_py == 0 and n_fast > 0.8 * fast.info["ticks"], (n_py, n_fast, fast.info["ticks"])
+
+
+@pytest.mark.parametrize("kw, status", [({"settings": {"torso_limit": 0.2}}, "fell"),
+                                        ({"settings": {"t_max_step": 0.5}}, "no_impact"),
+                                        ({"torque_limit": 3.0}, "scuffed")])
+def test_compiled_ticks_hand_an_early_end_to_the_loop(monkeypatch, kw, status):
+    """A walk that ends mid-step (torso past its limit at 0.68 s, no impact in 0.5 s, a 3 N m scuff at 0.2 s) ends
+    with the Python loop's status and message, at the same tick."""
+    py, _ = _walk(monkeypatch, False, steps=3, **kw)
+    fast, n_fast = _walk(monkeypatch, True, steps=3, **kw)
+    assert py.status == status and py.info["ticks"] > 100, py.message
+    _same(py, fast)
+    assert n_fast > 100
+
+
+def test_compiled_ticks_hand_a_reset_to_the_loop(monkeypatch):
+    """A MuJoCo reset inside a compiled tick (absurd impratio) ends the walk ``diverged`` as the loop does."""
+    settings = {"impratio": 1e300}
+    py, _ = _walk(monkeypatch, False, steps=2, settings=settings)
+    fast, _ = _walk(monkeypatch, True, steps=2, settings=settings)
+    assert py.status == "diverged", py.message
+    _same(py, fast)
+
+
+def test_no_compiled_ticks_with_a_hook():
+    """A walk with a perturbation hook runs every tick in Python (the hook sees each one)."""
+    from walker_mj.control.hzd import HZDController
+    from walker_mj.model.three_link import ThreeLinkModel
+    from walker_mj.sim.mujoco_model import MujocoWalker
+    from walker_mj.sim.mujoco_sim import run_mujoco
+
+    g = walker_mj.load_gait("default")
+    seen = []
+    run = run_mujoco(MujocoWalker(g.params), HZDController(ThreeLinkModel(g.params), g.vc), *g.post_impact_state(),
+                     2, hook=lambda w, n, s: seen.append(s))
+    assert run.status == "ok" and len(seen) == run.info["ticks"] and all(math.isfinite(s) for s in seen)

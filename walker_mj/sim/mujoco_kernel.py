@@ -1,0 +1,162 @@
+"""Compiled control periods of the three-link MuJoCo walk: the loop's quiet ticks without Python.
+
+:func:`quiet_ticks` runs, in one numba call, the control periods of
+:class:`~walker_mj.walk.loop.ContactWalk` in which nothing but physics happens: the seed
+state read from ``qpos``/``qvel``, the fall, torso and timeout checks, the unarmed guard and
+scuff checks, the HZD law (:func:`walker_mj.sim.kernel.law`, the same floating-point operations
+as :class:`~walker_mj.control.hzd_fast.FastHZD`), the hip motors, peaks, the trajectory sample,
+the physics steps (MuJoCo's own ``mj_step``, called through its C API) and the stance foot's
+force and flight bookkeeping.  It returns *before* any tick that needs the loop's Python
+rules (arming, a fall, a scuff, a first contact, an impact), leaving the state of that tick's
+start untouched, so the Python tick that follows gives the same records bit for bit (tested).
+
+Fine ticks (an armed swing foot near the floor) run here too, one physics step at a time:
+when the swing foot's touch sensor fires inside one, the tick is rewound (MuJoCo's integration
+state by ``mj_setState``, the bookkeeping from copies) and handed to Python, which finds the
+same contact in the same physics step.
+
+Only :mod:`walker_mj.sim.mujoco_ticks` imports this module, through the compiled kernel's
+loader (:func:`walker_mj.sim.compiled.load`: numba's cache folder and its fallbacks).
+
+Layouts (built in :mod:`walker_mj.sim.mujoco_ticks`):
+
+* ``st``: the walk's bookkeeping (indices ``ST_*``), read and written;
+* ``op``: the options (indices ``OP_*``);
+* ``ix``: touch-sensor addresses and foot geoms of legs 0 and 1, the reset warnings' indices,
+  the integration state's spec;
+* ``rows``: (max ticks, 18) trajectory samples (:data:`walker_mj.walk.loop.TRAJ_COLUMNS`).
+"""
+
+from __future__ import annotations
+
+import glob
+import math
+import os
+
+import llvmlite.binding as llvm
+import mujoco
+from numba import njit, types
+
+from walker_mj.sim import kernel
+
+NEED_PYTHON, RESET, FULL = 0, 1, 2
+"""Return codes: the next tick needs the Python loop; the last tick's physics reset MuJoCo or
+moved its clock back (the loop's post-physics check ends the walk); the sample buffer is full."""
+
+(ST_STANCE, ST_ARMED, ST_PAST, ST_T0, ST_PEAK_U, ST_PEAK_TAU, ST_PEAK_F, ST_OFF, ST_ON, ST_T_SWITCH, ST_BOUNCE_REC,
+ ST_BOUNCES, ST_T_LAST, ST_TICKS, ST_ROWS, ST_U2, ST_U3, ST_SIZE) = range(18)
+(OP_R, OP_FALL, OP_TORSO, OP_T_MAX, OP_SCUFF, OP_FINE, OP_DT, OP_NSUB, OP_IMPACT_MAX, OP_ARM, OP_LIFT, OP_RHO,
+ OP_RECORD, OP_FINE_OK, OP_DTHETA, OP_SIZE) = range(16)
+IX_TOUCH, IX_GEOM, IX_RESET, IX_SPEC = 0, 2, 4, 7
+
+
+def _library() -> str:
+    """Path of the MuJoCo shared library that the ``mujoco`` package loaded."""
+    root = os.path.dirname(mujoco.__file__)
+    for pattern in ("libmujoco.so*", "libmujoco*.dylib", "mujoco.dll"):
+        found = sorted(glob.glob(os.path.join(root, pattern)))
+        if found:
+            return found[0]
+    raise ImportError(f"no MuJoCo shared library found in {root}")
+
+
+llvm.load_library_permanently(_library())  # the same library the bindings use: its symbols for the calls below
+_mj_step = types.ExternalFunction("mj_step", types.void(types.uintp, types.uintp))
+_mj_get_state = types.ExternalFunction("mj_getState", types.void(types.uintp, types.uintp, types.uintp, types.intc))
+_mj_set_state = types.ExternalFunction("mj_setState", types.void(types.uintp, types.uintp, types.uintp, types.intc))
+_JIT = kernel._JIT
+
+
+@njit(**_JIT)
+def _time(mp, dp, tbuf):
+    _mj_get_state(mp, dp, tbuf.ctypes.data, 1)  # mjSTATE_TIME
+    return tbuf[0]
+
+
+@njit(**_JIT)
+def _stance_force(st, op, ix, sens, gxpos, t, dt):
+    """The loop's ``_stance_force``: peak stance force, time off the floor, bounces after the switch."""
+    leg = int(st[ST_STANCE])
+    f = sens[ix[IX_TOUCH + leg]]
+    st[ST_PEAK_F] = max(st[ST_PEAK_F], f)
+    on = not (f <= 0.0 and gxpos[ix[IX_GEOM + leg], 2] - op[OP_RHO] > op[OP_LIFT])
+    if not on:
+        st[ST_OFF] += dt
+        if st[ST_ON] != 0.0 and st[ST_BOUNCE_REC] != 0.0 and t - st[ST_T_SWITCH] <= op[OP_IMPACT_MAX]:
+            st[ST_BOUNCES] += 1.0
+    st[ST_ON] = 1.0 if on else 0.0
+
+
+@njit(**_JIT)
+def quiet_ticks(mp, dp, qpos, qvel, ctrl, sens, gxpos, warn, lp, bz, stats, st, op, ix, rows, snap, tbuf, spare):
+    """Run quiet control periods until one needs the Python loop (see the module docstring); returns a code."""
+    r, nsub, dt = op[OP_R], int(op[OP_NSUB]), op[OP_DT]
+    st0, stats0 = spare[:ST_SIZE], spare[ST_SIZE:ST_SIZE + 3]
+    while int(st[ST_ROWS]) < rows.shape[0]:
+        t = _time(mp, dp, tbuf)
+        stance = int(st[ST_STANCE])
+        swing = 1 - stance
+        ps, dps = qpos[3 + stance], qvel[3 + stance]
+        q1, q2, q3 = qpos[2] + ps, qpos[4 - stance] - ps, math.pi - ps
+        d1, d2, d3 = qvel[2] + dps, qvel[4 - stance] - dps, -dps
+        x, z, torso = qpos[0], qpos[1], qpos[2]
+        if not (math.isfinite(q1) and math.isfinite(q2) and math.isfinite(q3) and math.isfinite(d1)
+                and math.isfinite(d2) and math.isfinite(d3) and math.isfinite(x) and math.isfinite(z)):
+            return NEED_PYTHON
+        if z + r < op[OP_FALL] * r or abs(torso) > op[OP_TORSO] or t - st[ST_T0] > op[OP_T_MAX]:
+            return NEED_PYTHON
+        rho = op[OP_RHO]
+        b_swing = gxpos[ix[IX_GEOM + swing], 2] - rho
+        fine = False
+        if st[ST_ARMED] == 0.0:
+            if st[ST_PAST] != 0.0 or r * (math.sin(q1 + q2) - math.sin(q1)) >= op[OP_ARM]:
+                return NEED_PYTHON  # arming is the loop's
+            if math.isfinite(op[OP_SCUFF]):
+                b_stance = gxpos[ix[IX_GEOM + stance], 2] - rho
+                if min(0.0, b_stance) - b_swing > op[OP_SCUFF]:
+                    return NEED_PYTHON
+        elif b_swing < op[OP_FINE]:
+            if op[OP_FINE_OK] == 0.0:
+                return NEED_PYTHON
+            fine = True
+            st0[:] = st
+            _mj_get_state(mp, dp, snap.ctypes.data, ix[IX_SPEC])
+        stats0[:] = stats
+        u2, u3 = kernel.law(q1, q2, q3, d1, d2, d3, lp, bz, stats)
+        if not (math.isfinite(u2) and math.isfinite(u3)):
+            stats[:] = stats0  # the Python law raises here (a diverged walk): nothing counted twice
+            return NEED_PYTHON
+        if stance == 0:
+            ctrl[0], ctrl[1] = -u2 - u3, u2
+        else:
+            ctrl[0], ctrl[1] = u2, -u2 - u3
+        st[ST_U2], st[ST_U3] = u2, u3
+        st[ST_PEAK_U] = max(st[ST_PEAK_U], abs(u2), abs(u3))
+        st[ST_PEAK_TAU] = max(st[ST_PEAK_TAU], abs(u2 + u3), abs(u2))
+        if op[OP_RECORD] != 0.0:
+            row = rows[int(st[ST_ROWS])]
+            row[0], row[1], row[2], row[3], row[4], row[5], row[6] = t, q1, q2, q3, d1, d2, d3
+            row[7], row[8], row[9] = u2, u3, stance
+            row[10], row[11] = x + r * math.sin(q1), z + r - r * math.cos(q1)
+            row[12] = (q1 - lp[14]) / op[OP_DTHETA]  # HZDController.phase
+            row[13:18] = qpos[:5]
+            st[ST_ROWS] += 1.0
+        if not fine:
+            for _ in range(nsub):
+                _mj_step(mp, dp)
+            _stance_force(st, op, ix, sens, gxpos, _time(mp, dp, tbuf), nsub * dt)
+        else:
+            for _ in range(nsub):
+                _mj_step(mp, dp)
+                if sens[ix[IX_TOUCH + swing]] > 0.0:  # the first contact: the loop's, from this tick's start
+                    _mj_set_state(mp, dp, snap.ctypes.data, ix[IX_SPEC])
+                    st[:] = st0
+                    stats[:] = stats0
+                    return NEED_PYTHON
+                _stance_force(st, op, ix, sens, gxpos, _time(mp, dp, tbuf), dt)
+        t_now = _time(mp, dp, tbuf)
+        if t_now < st[ST_T_LAST] or warn[ix[IX_RESET]] > 0 or warn[ix[IX_RESET + 1]] > 0 or warn[ix[IX_RESET + 2]] > 0:
+            return RESET
+        st[ST_T_LAST] = t_now
+        st[ST_TICKS] += 1.0
+    return FULL

@@ -1,0 +1,132 @@
+"""The MuJoCo plant's accelerator: the walk's quiet control periods on the compiled kernel.
+
+:class:`QuietTicks` packs a :class:`~walker_mj.walk.loop.ContactWalk`'s bookkeeping, the HZD
+law and the MuJoCo arrays for :func:`walker_mj.sim.mujoco_kernel.quiet_ticks`, runs it, and
+unpacks the result; the loop then takes the tick the kernel handed back in Python.  The records
+are the Python loop's bit for bit (tests/test_mujoco_ticks.py); only the time per tick changes.
+
+It runs when all of these hold (else every tick is the loop's, as before): numba imports
+(the ``fast`` extra), the environment variable ``WALKER_MJ_NO_JIT`` is unset, the controller
+is a plain :class:`~walker_mj.control.hzd.HZDController` (the law the kernel compiles), and the
+walk has no perturbation hook and no measurement model.  With MuJoCo's RK4 integrator the
+fine ticks near a touchdown stay in Python (its contact check recomputes the kinematics).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+
+import mujoco
+import numpy as np
+
+from walker_mj.sim import compiled
+from walker_mj.sim.contact import LIFT
+from walker_mj.sim.records import ARM_DISTANCE
+
+BLOCK = 4096
+"""Control periods per kernel call at most (the trajectory buffer's rows)."""
+
+_RESET = ("mjWARN_BADQACC", "mjWARN_BADQVEL", "mjWARN_BADQPOS")
+_mk = None
+_WHY = ""
+
+
+def _module():
+    """The compiled module, or None (the reason in ``_WHY``)."""
+    global _mk, _WHY
+    if _mk is None and not _WHY:
+        _mk, _WHY = compiled.load("mujoco_kernel")
+    return _mk
+
+
+def why_not(walk) -> str:
+    """'' when :class:`QuietTicks` can run ``walk``, else the reason."""
+    if os.environ.get("WALKER_MJ_NO_JIT"):
+        return "WALKER_MJ_NO_JIT is set"
+    if walk.hook is not None or walk.measure is not None:
+        return "the walk has a perturbation hook or a measurement model"
+    why = compiled.why_not(walk.controller) if walk.controller is not None else "no controller"
+    if why:
+        return why
+    return "" if _module() is not None else _WHY
+
+
+def accelerator(walk):
+    """A :class:`QuietTicks` for ``walk`` where it can run (:func:`why_not`), else None."""
+    return QuietTicks(walk) if not why_not(walk) else None
+
+
+class QuietTicks:
+    """The compiled quiet ticks of one walk on one :class:`~walker_mj.sim.mujoco_plant.MujocoPlant`."""
+
+    def __init__(self, walk) -> None:
+        k = _module()
+        self.k, self.walk = k, walk
+        p, opt = walk.p, walk.opt
+        self.m, self.d = p.m, p.d
+        self.lp = compiled.law_array(walk.controller)
+        self.bz = compiled.bezier_array(walk.controller)
+        self.stats = np.zeros(3)
+        self.st = np.zeros(k.ST_SIZE)
+        self.op = np.zeros(k.OP_SIZE)
+        self.op[[k.OP_R, k.OP_FALL, k.OP_TORSO, k.OP_T_MAX, k.OP_FINE, k.OP_DT, k.OP_NSUB, k.OP_IMPACT_MAX, k.OP_ARM,
+                 k.OP_LIFT, k.OP_RHO]] = (walk.r, opt.fall_height, opt.torso_limit, opt.t_max_step, opt.fine_zone,
+                                          walk.dt, walk.nsub, opt.impact_max, ARM_DISTANCE, LIFT, walk.rho)
+        self.op[k.OP_SCUFF] = math.nan if opt.scuff_depth is None else opt.scuff_depth
+        self.op[k.OP_DTHETA] = walk.controller.vc.dtheta
+        self.op[k.OP_RECORD] = 1.0 if opt.record_traj else 0.0
+        self.op[k.OP_FINE_OK] = 0.0 if self.m.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4 else 1.0
+        w = p.walker
+        spec = int(mujoco.mjtState.mjSTATE_INTEGRATION)
+        self.ix = np.array([*w.touch_adr, *w.foot_geom, *(int(getattr(mujoco.mjtWarning, n)) for n in _RESET), spec],
+                           dtype=np.int64)
+        self.rows = np.zeros((BLOCK, 18))
+        self.snap = np.zeros(mujoco.mj_stateSize(self.m, spec))
+        self.tbuf = np.zeros(1)
+        self.spare = np.zeros(k.ST_SIZE + 3)
+
+    def _pack(self) -> None:
+        w, st, k = self.walk, self.st, self.k
+        st[[k.ST_STANCE, k.ST_ARMED, k.ST_PAST, k.ST_T0, k.ST_PEAK_U, k.ST_PEAK_TAU, k.ST_PEAK_F, k.ST_OFF, k.ST_ON,
+            k.ST_T_SWITCH, k.ST_BOUNCE_REC, k.ST_BOUNCES, k.ST_T_LAST, k.ST_TICKS, k.ST_ROWS]] = (
+            w.stance, w.armed, w.past_arm, w.t_step_start, w.peak_u, w.peak_tau, w.peak_f, w.off_time, w.stance_on,
+            w.t_switch, w.bounce_rec is not None, 0.0, w.t_last, 0.0, 0.0)
+        st[k.ST_U2], st[k.ST_U3] = w.u
+        corr = w.controller.correction
+        if corr is None:
+            self.lp[19] = 0.0
+        else:
+            self.lp[19] = 1.0
+            self.lp[20:26] = corr.scalar_terms()
+        self.stats[:] = 0.0
+
+    def _unpack(self) -> None:
+        w, st, k = self.walk, self.st, self.k
+        w.peak_u, w.peak_tau, w.peak_f = float(st[k.ST_PEAK_U]), float(st[k.ST_PEAK_TAU]), float(st[k.ST_PEAK_F])
+        w.off_time, w.stance_on, w.t_last = float(st[k.ST_OFF]), bool(st[k.ST_ON]), float(st[k.ST_T_LAST])
+        w.ticks += int(st[k.ST_TICKS])
+        if st[k.ST_BOUNCES] and w.bounce_rec is not None:
+            w.bounce_rec.bounces += int(st[k.ST_BOUNCES])
+        n = int(st[k.ST_ROWS])
+        if n:
+            w.samples.extend(map(tuple, self.rows[:n].tolist()))
+        w.u = (float(st[k.ST_U2]), float(st[k.ST_U3]))
+        c = w.controller
+        c.n_saturated += int(self.stats[1])
+        if c.torque_limit is not None and self.stats[2] > c.demand_peak:
+            c.demand_peak = float(self.stats[2])
+
+    def advance(self) -> int:
+        """Run quiet ticks from the walk's present state; returns the kernel's code (``NEED_PYTHON``, ``RESET``
+        after a tick whose physics failed, ``FULL``); an impact in progress or an open impulse window is the loop's."""
+        w = self.walk
+        if w.touch is not None or w.open_imp is not None:
+            return self.k.NEED_PYTHON
+        self._pack()
+        d = self.d
+        code = self.k.quiet_ticks(self.m._address, d._address, d.qpos, d.qvel, d.ctrl, d.sensordata, d.geom_xpos,
+                                  d.warning.number, self.lp, self.bz, self.stats, self.st, self.op, self.ix, self.rows,
+                                  self.snap, self.tbuf, self.spare)
+        self._unpack()
+        return int(code)
