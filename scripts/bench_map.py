@@ -2,8 +2,8 @@
 
 The map side runs settings-map points (:func:`walker_mj.study.measure.measure_point`) on a
 local Dask cluster of ``--jobs`` worker processes and counts, in each worker, every physics
-step MuJoCo takes for a point (``mujoco.mj_step`` wrapped: the count costs the map side, not
-the limit).  The bare side runs, on the same cluster and for each point, just that many
+step MuJoCo takes for a point (``mujoco.mj_step`` wrapped, plus the compiled quiet ticks' own
+count, :data:`walker_mj.sim.mujoco_ticks.COUNTS`: the count costs the map side, not the limit).  The bare side runs, on the same cluster and for each point, just that many
 physics steps of the same model at the same settings in one C call
 (``mj_step(m, d, nstep=n)``, from the gait's initial state, controls at zero).  Both sides
 alternate ``--rounds`` times (map, bare, map, bare, ...) so they see the same machine load;
@@ -31,9 +31,11 @@ from walker_mj.study.settings_map import build_tasks, dedupe
 
 def counted_point(**kw) -> dict:
     """One map point (:func:`measure_point`); returns the physics steps it took."""
+    from walker_mj.sim import mujoco_ticks
     from walker_mj.study.measure import measure_point
 
     real, count = mujoco.mj_step, [0]
+    kernel0 = mujoco_ticks.COUNTS["physics_steps"]  # the steps the compiled ticks take call MuJoCo's C API
 
     def counted(m, d, nstep=1):
         count[0] += nstep
@@ -44,7 +46,7 @@ def counted_point(**kw) -> dict:
         measure_point(**kw)
     finally:
         mujoco.mj_step = real
-    return {"steps": count[0]}
+    return {"steps": count[0] + mujoco_ticks.COUNTS["physics_steps"] - kernel0}
 
 
 def bare_steps(gait_spec: str, point: dict, steps: int) -> dict:

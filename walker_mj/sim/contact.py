@@ -33,16 +33,20 @@ from walker_mj.walk import plant
 
 def geom_force(model: mujoco.MjModel, data: mujoco.MjData, geom: int, buf: np.ndarray | None = None) -> np.ndarray:
     """World (x, z) contact force on ``geom``, summed over its contacts [N] (after mj_forward / mj_step)."""
-    out = np.zeros(2)
-    buf = np.zeros(6) if buf is None else buf
-    for i in range(data.ncon):
-        c = data.contact[i]
-        g1, g2 = c.geom
-        if g1 == geom or g2 == geom:
-            mujoco.mj_contactForce(model, data, i, buf)
-            fw = c.frame.reshape(3, 3).T @ buf[:3]  # contact frame rows: normal, tangents; force of geom1 on geom2
-            out += (1.0 if g2 == geom else -1.0) * fw[[0, 2]]
-    return out
+    fx = fz = 0.0
+    if data.ncon:
+        buf = np.zeros(6) if buf is None else buf
+        con = data.contact
+        geoms, frames = con.geom, con.frame
+        for i in range(data.ncon):
+            g1, g2 = geoms[i]
+            if g1 == geom or g2 == geom:
+                mujoco.mj_contactForce(model, data, i, buf)
+                f = frames[i]  # contact frame rows: normal, tangents; the force of geom1 on geom2
+                sign = 1.0 if g2 == geom else -1.0
+                fx += sign * (f[0] * buf[0] + f[3] * buf[1] + f[6] * buf[2])
+                fz += sign * (f[2] * buf[0] + f[5] * buf[1] + f[8] * buf[2])
+    return np.array([fx, fz])
 
 
 LIFT = 1e-5

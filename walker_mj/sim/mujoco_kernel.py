@@ -44,7 +44,7 @@ NEED_PYTHON, RESET, FULL = 0, 1, 2
 moved its clock back (the loop's post-physics check ends the walk); the sample buffer is full."""
 
 (ST_STANCE, ST_ARMED, ST_PAST, ST_T0, ST_PEAK_U, ST_PEAK_TAU, ST_PEAK_F, ST_OFF, ST_ON, ST_T_SWITCH, ST_BOUNCE_REC,
- ST_BOUNCES, ST_T_LAST, ST_TICKS, ST_ROWS, ST_U2, ST_U3, ST_SIZE) = range(18)
+ ST_BOUNCES, ST_T_LAST, ST_TICKS, ST_ROWS, ST_U2, ST_U3, ST_PHYSICS, ST_SIZE) = range(19)
 (OP_R, OP_FALL, OP_TORSO, OP_T_MAX, OP_SCUFF, OP_FINE, OP_DT, OP_NSUB, OP_IMPACT_MAX, OP_ARM, OP_LIFT, OP_RHO,
  OP_RECORD, OP_FINE_OK, OP_DTHETA, OP_SIZE) = range(16)
 IX_TOUCH, IX_GEOM, IX_RESET, IX_SPEC = 0, 2, 4, 7
@@ -144,13 +144,17 @@ def quiet_ticks(mp, dp, qpos, qvel, ctrl, sens, gxpos, warn, lp, bz, stats, st, 
         if not fine:
             for _ in range(nsub):
                 _mj_step(mp, dp)
+            st[ST_PHYSICS] += nsub
             _stance_force(st, op, ix, sens, gxpos, _time(mp, dp, tbuf), nsub * dt)
         else:
             for _ in range(nsub):
                 _mj_step(mp, dp)
+                st[ST_PHYSICS] += 1.0
                 if sens[ix[IX_TOUCH + swing]] > 0.0:  # the first contact: the loop's, from this tick's start
                     _mj_set_state(mp, dp, snap.ctypes.data, ix[IX_SPEC])
+                    n_phys = st[ST_PHYSICS]
                     st[:] = st0
+                    st[ST_PHYSICS] = n_phys  # the steps taken, rewound or not (for the benches' counts)
                     stats[:] = stats0
                     return NEED_PYTHON
                 _stance_force(st, op, ix, sens, gxpos, _time(mp, dp, tbuf), dt)

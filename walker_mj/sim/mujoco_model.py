@@ -27,6 +27,7 @@ Virtual work with the motor torques ``tau_i`` on ``psi_i`` gives
 
 from __future__ import annotations
 
+import copy
 import math
 import os
 from pathlib import Path
@@ -165,12 +166,28 @@ def _write_settings(spec: mujoco.MjSpec, st: MujocoSettings) -> None:
 
 def load_model(params: WalkerParams | None = None, scene: bool = True, settings: MujocoSettings | None = None,
                timestep: float | None = None, foot_radius: float | None = None) -> mujoco.MjModel:
-    """Compiled :class:`mujoco.MjModel` for ``params`` and ``settings`` (see :func:`load_spec`)."""
-    spec = load_spec(params, scene=scene, settings=settings, timestep=timestep, foot_radius=foot_radius)
-    try:
-        return spec.compile()
-    except Exception as exc:
-        raise SimulationError(f"cannot compile the MJCF walker: {exc}") from None
+    """Compiled :class:`mujoco.MjModel` for ``params`` and ``settings`` (see :func:`load_spec`): a fresh copy of
+    the one compiled for the same arguments before in this process (a copy takes ~1 ms, a compile ~25 ms: studies
+    build several walkers per point), so the caller may edit it (foot collisions, sweeps).  The key holds the MJCF
+    files' paths, sizes and modification times, so an edited or moved MJCF is compiled anew."""
+    files = [models_dir() / name for name in (SCENE_XML, ROBOT_XML)]
+    stamp = [(str(f), f.stat().st_mtime_ns, f.stat().st_size) if f.is_file() else (str(f),) for f in files]
+    key = repr((params, scene, settings, timestep, foot_radius, stamp))
+    model = _COMPILED.get(key)
+    if model is None:
+        spec = load_spec(params, scene=scene, settings=settings, timestep=timestep, foot_radius=foot_radius)
+        try:
+            model = spec.compile()
+        except Exception as exc:
+            raise SimulationError(f"cannot compile the MJCF walker: {exc}") from None
+        if len(_COMPILED) >= 16:
+            _COMPILED.pop(next(iter(_COMPILED)))
+        _COMPILED[key] = model
+    return copy.copy(model)
+
+
+_COMPILED: dict[str, mujoco.MjModel] = {}
+"""The models :func:`load_model` compiled, by the repr of its arguments (the 16 newest)."""
 
 
 # ---------------------------------------------------------------------- coordinate maps

@@ -27,6 +27,10 @@ from walker_mj.sim.records import ARM_DISTANCE
 BLOCK = 4096
 """Control periods per kernel call at most (the trajectory buffer's rows)."""
 
+COUNTS = {"ticks": 0, "physics_steps": 0}
+"""Control periods and physics steps this process has run on the kernel (rewound fine steps included), for the
+benches that count MuJoCo's work."""
+
 _RESET = ("mjWARN_BADQACC", "mjWARN_BADQVEL", "mjWARN_BADQPOS")
 _mk = None
 _WHY = ""
@@ -92,6 +96,7 @@ class QuietTicks:
             k.ST_T_SWITCH, k.ST_BOUNCE_REC, k.ST_BOUNCES, k.ST_T_LAST, k.ST_TICKS, k.ST_ROWS]] = (
             w.stance, w.armed, w.past_arm, w.t_step_start, w.peak_u, w.peak_tau, w.peak_f, w.off_time, w.stance_on,
             w.t_switch, w.bounce_rec is not None, 0.0, w.t_last, 0.0, 0.0)
+        st[k.ST_PHYSICS] = 0.0
         st[k.ST_U2], st[k.ST_U3] = w.u
         corr = w.controller.correction
         if corr is None:
@@ -106,6 +111,8 @@ class QuietTicks:
         w.peak_u, w.peak_tau, w.peak_f = float(st[k.ST_PEAK_U]), float(st[k.ST_PEAK_TAU]), float(st[k.ST_PEAK_F])
         w.off_time, w.stance_on, w.t_last = float(st[k.ST_OFF]), bool(st[k.ST_ON]), float(st[k.ST_T_LAST])
         w.ticks += int(st[k.ST_TICKS])
+        COUNTS["ticks"] += int(st[k.ST_TICKS])
+        COUNTS["physics_steps"] += int(st[k.ST_PHYSICS])
         if st[k.ST_BOUNCES] and w.bounce_rec is not None:
             w.bounce_rec.bounces += int(st[k.ST_BOUNCES])
         n = int(st[k.ST_ROWS])
