@@ -2,9 +2,13 @@
 """Throughput of the controller-in-the-loop MuJoCo walk vs plain mj_step with zero control.
 
 Both run on the same compiled model and timestep, side by side in this process,
-each repeated (best of ``--repeat``).  Figures: physics steps per second and
+each repeated (best of ``--repeat``), and the walk once more with every tick in
+Python (``WALKER_MJ_NO_JIT``: the compiled quiet ticks of
+:mod:`walker_mj.sim.mujoco_ticks` off).  Figures: physics steps per second and
 simulated seconds per wall second; the ratio in-the-loop / plain is the figure of
-merit (goal: >= 0.5).  Not a test: timings depend on the machine and its load.
+merit (goal: >= 0.7).  The plain walker falls (zero control), so its contacts are
+not the walk's: the ratio says how much of the time the loop adds, not more.  Not a
+test: timings depend on the machine and its load.
 
 Usage: .venv/bin/python scripts/bench_mujoco.py [--steps 20] [--repeat 3]
 """
@@ -13,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import sys
 import time
 from pathlib import Path
@@ -38,6 +43,7 @@ def main(argv: list[str] | None = None) -> int:
     from walker_mj.control import make_controller
     from walker_mj.exceptions import WalkerError
     from walker_mj.model.three_link import ThreeLinkModel
+    from walker_mj.sim import mujoco_ticks
     from walker_mj.sim.mujoco_model import MujocoWalker
     from walker_mj.sim.mujoco_sim import MujocoOptions, run_mujoco
 
@@ -58,7 +64,7 @@ def main(argv: list[str] | None = None) -> int:
     ctrl.scalar()(*map(float, q0), *map(float, dq0))  # compiles a numba law before the timing
     opt = MujocoOptions(record_traj=False)
 
-    loop_best, plain_best, plain_chunk_best = math.inf, math.inf, math.inf
+    loop_best, plain_best, plain_chunk_best, py_best = math.inf, math.inf, math.inf, math.inf
     n_phys = 0
     for rep in range(args.repeat):
         t0 = time.perf_counter()
@@ -68,6 +74,15 @@ def main(argv: list[str] | None = None) -> int:
             print(f"bench_mujoco: the walk ended early: {run.status} ({run.message})", file=sys.stderr)
         n_phys = int(round(d.time / dt))  # physics steps the walk took
         loop_best = min(loop_best, loop_wall)
+
+        # the same walk with every tick in Python (the compiled quiet ticks switched off)
+        os.environ["WALKER_MJ_NO_JIT"] = "1"
+        try:
+            t0 = time.perf_counter()
+            run_mujoco(walker, ctrl, q0, dq0, args.steps, opt)
+            py_best = min(py_best, time.perf_counter() - t0)
+        finally:
+            os.environ.pop("WALKER_MJ_NO_JIT")
 
         # plain stepping, same model and timestep, zero control, same start, same number of steps
         mujoco.mj_resetData(m, d)
@@ -91,14 +106,21 @@ def main(argv: list[str] | None = None) -> int:
 
     sim_t = n_phys * dt
     rows = [(f"{args.controller} in the loop (1 kHz, ZOH)", loop_best),
+            (f"{args.controller} in the loop, every tick in Python", py_best),
             ("plain mj_step, zero control, one call", plain_best),
             (f"plain mj_step, zero control, nstep={walker.substeps} per call", plain_chunk_best)]
+    from walker_mj.util.machine import cpu_model
+
+    print(f"CPU: {cpu_model()} ({os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f}); MuJoCo "
+          f"{mujoco.__version__}; compiled quiet ticks: {mujoco_ticks.why_not_text(ctrl) or 'yes'}")
     print(f"model: timestep {dt * 1e3:.3f} ms, {n_phys} physics steps = {sim_t:.2f} s simulated "
           f"({args.steps} walking steps), best of {args.repeat}")
     for name, wall in rows:
         print(f"  {name:<48s} {n_phys / wall / 1e3:8.1f} k steps/s  {sim_t / wall:7.1f} x real time")
-    print(f"ratio in-the-loop / plain (one call): {plain_best / loop_best:.2f}   (goal >= 0.50)")
+    print(f"ratio in-the-loop / plain (one call): {plain_best / loop_best:.2f}   (goal >= 0.70)")
     print(f"ratio in-the-loop / plain (per control period): {plain_chunk_best / loop_best:.2f}")
+    print(f"ratio Python-loop / plain (one call): {plain_best / py_best:.2f}; compiled / Python loop speed-up "
+          f"{py_best / loop_best:.2f}x")
     return 0
 
 

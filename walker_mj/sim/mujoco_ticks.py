@@ -46,14 +46,17 @@ def _module():
 
 def why_not(walk) -> str:
     """'' when :class:`QuietTicks` can run ``walk``, else the reason."""
-    if os.environ.get("WALKER_MJ_NO_JIT"):
-        return "WALKER_MJ_NO_JIT is set"
     if walk.hook is not None or walk.measure is not None:
         return "the walk has a perturbation hook or a measurement model"
-    why = compiled.why_not(walk.controller) if walk.controller is not None else "no controller"
-    if why:
-        return why
-    return "" if _module() is not None else _WHY
+    return why_not_text(walk.controller)
+
+
+def why_not_text(controller) -> str:
+    """'' when a hook-free walk under ``controller`` runs on the compiled ticks, else the reason (for reports)."""
+    if os.environ.get("WALKER_MJ_NO_JIT"):
+        return "WALKER_MJ_NO_JIT is set"
+    return (compiled.why_not(controller) if controller is not None else "no controller") or (
+        "" if _module() is not None else _WHY)
 
 
 def accelerator(walk):
