@@ -126,6 +126,16 @@ def law_array(controller: HZDController) -> np.ndarray:
                      controller.kp, controller.kd, lim, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0], dtype=float)
 
 
+def arm_law(lp: np.ndarray, controller: HZDController) -> None:
+    """Copy the controller's current impact-aware correction into the law layout ``lp`` (or unarm it)."""
+    corr = controller.correction
+    if corr is None:
+        lp[19] = 0.0
+    else:
+        lp[19] = 1.0
+        lp[20:26] = corr.scalar_terms()
+
+
 def bezier_array(controller: HZDController) -> np.ndarray:
     """``bz``: the (6, n) Horner coefficients of b, db/ds, d2b/ds2 (highest power first, zero-padded)."""
     c0, c1, c2 = controller.vc._poly
@@ -154,17 +164,8 @@ class CompiledPhases:
         self.bz = bezier_array(controller)
         self.stats = np.zeros(3)
 
-    def _arm(self) -> None:
-        """Copy the controller's current correction into the law array."""
-        corr = self.controller.correction
-        if corr is None:
-            self.lp[19] = 0.0
-        else:
-            self.lp[19] = 1.0
-            self.lp[20:26] = corr.scalar_terms()
-
     def _begin(self) -> None:
-        self._arm()
+        arm_law(self.lp, self.controller)
         self.stats[:] = 0.0
 
     def _end(self) -> None:
@@ -245,7 +246,7 @@ def step_batch(model: ThreeLinkModel, controller: HZDController, q_plus: np.ndar
     LP = np.empty((n, phases.lp.size))
     for i in range(n):
         controller.on_impact(q_plus[i], dq_plus[i])
-        phases._arm()
+        arm_law(phases.lp, phases.controller)
         LP[i] = phases.lp
     y_end, t_end, codes, stats = np.empty((n, 6)), np.empty(n), np.empty((n, 2), dtype=np.int64), np.zeros((n, 3))
     _k.run_batch(np.ascontiguousarray(np.hstack([q_plus, dq_plus])), LP, phases.bz, phases.pp, float(t_max),

@@ -101,12 +101,7 @@ class QuietTicks:
             w.t_switch, w.bounce_rec is not None, 0.0, w.t_last, 0.0, 0.0)
         st[k.ST_PHYSICS] = 0.0
         st[k.ST_U2], st[k.ST_U3] = w.u
-        corr = w.controller.correction
-        if corr is None:
-            self.lp[19] = 0.0
-        else:
-            self.lp[19] = 1.0
-            self.lp[20:26] = corr.scalar_terms()
+        compiled.arm_law(self.lp, w.controller)
         self.stats[:] = 0.0
 
     def _unpack(self) -> None:
