@@ -19,13 +19,13 @@ from __future__ import annotations
 
 import argparse
 import os
-import platform
 import statistics
 import time
 
 import mujoco
 
 from walker_mj.runner.cluster import dask_client
+from walker_mj.util.machine import cpu_model
 from walker_mj.runner.tasks import run_tasks
 from walker_mj.study.settings_map import build_tasks, dedupe
 
@@ -86,7 +86,7 @@ def main() -> None:
             walls["bare"].append(_timed(bare_steps, bare, client))
     n, total = len(tasks), sum(c["steps"] for c in counts)
     rate = {k: n / statistics.median(v) for k, v in walls.items()}
-    print(f"CPU: {platform.processor() or platform.machine()}, {os.cpu_count()} cores; load average "
+    print(f"CPU: {cpu_model()}, {os.cpu_count()} cores; MuJoCo {mujoco.__version__}; load average "
           f"{load0:.1f} at start, {os.getloadavg()[0]:.1f} at end (the cores are shared)")
     print(f"{n} quick-map points of the default gait, {args.steps} steps each, {total} physics steps in all; "
           f"{args.jobs} Dask worker processes, {args.rounds} rounds (median)")
