@@ -50,8 +50,8 @@ from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.sim.ideal import simulate_ideal
 from walker_mj.sim.contact import Feet
 from walker_mj.sim.mujoco_model import MujocoWalker
-from walker_mj.sim.mujoco_settings import MujocoSettings
-from walker_mj.sim.mujoco_sim import MujocoOptions, plant_settings, run_mujoco
+from walker_mj.sim.mujoco_settings import MujocoSettings, resolve
+from walker_mj.sim.mujoco_sim import MujocoOptions, run_mujoco
 from walker_mj.sim.outcome import OrbitReference
 from walker_mj.provenance import stamp
 from walker_mj.util.atomic import atomic_write_json
@@ -131,7 +131,7 @@ def mujoco_walk(gait: Gait, steps: int, variant: dict, base: MujocoSettings | No
     v = dict(variant)
     corr = v.pop("correction", DEFAULT_CORRECTION_PHASE)
     opt = MujocoOptions(record_traj=False, impact_torque=v.pop("impact_torque", "zero"))
-    st = plant_settings(gait.params, base, **v)
+    st = resolve(base, params=gait.params, **v)
     walker = MujocoWalker(gait.params, scene=True, settings=st)
     ctrl = _Recorder(ThreeLinkModel(gait.params), gait.vc, torque_limit=st.torque_limit, correction_phase=corr,
                      walker=walker)

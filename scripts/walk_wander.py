@@ -24,7 +24,8 @@ from walker_mj.gait.zero_dynamics import evaluate, phase_grid
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.provenance import stamp
 from walker_mj.sim.mujoco_model import MujocoWalker
-from walker_mj.sim.mujoco_sim import MujocoOptions, plant_settings, run_mujoco
+from walker_mj.sim.mujoco_settings import resolve
+from walker_mj.sim.mujoco_sim import MujocoOptions, run_mujoco
 from walker_mj.validate.measures import ARC_GAITS
 
 
@@ -34,7 +35,7 @@ def walks(gait: Gait, repeat: int, eps: float, steps: int) -> dict:
     q0, dq0 = gait.post_impact_state()
     rows = []
     for k in range(repeat):
-        walker = MujocoWalker(gait.params, scene=True, settings=plant_settings(gait.params))
+        walker = MujocoWalker(gait.params, scene=True, settings=resolve(params=gait.params))
         run = run_mujoco(walker, gait.controller(), q0, np.asarray(dq0) * (1.0 + k * eps), steps,
                          MujocoOptions(record_traj=False))
         T, d = run.column("period")[-10:], run.column("dq1_minus")[-10:]

@@ -155,9 +155,9 @@ def test_settings_carry_one_name():
     from walker_mj.api import mujoco_settings
     from walker_mj.params import WalkerParams
     from walker_mj.sim.mujoco_settings import MujocoSettings, preset, settings_name
-    from walker_mj.sim.mujoco_sim import plant_settings
+    from walker_mj.sim.mujoco_settings import resolve
 
-    st = plant_settings(WalkerParams(), preset("mujoco-default").replace(torque_limit=30.0), torque_limit=30.0)
+    st = resolve(preset("mujoco-default").replace(torque_limit=30.0), params=WalkerParams(), torque_limit=30.0)
     assert st.name == "mujoco-default+torque_limit"
     assert MujocoSettings.from_mjcf().name == preset("matched").name == mujoco_settings(None)[0].name == "matched"
     assert preset("matched").replace(friction=2.0).name == "matched"  # the value did not change

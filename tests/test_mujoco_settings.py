@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import shutil
 
@@ -190,3 +191,62 @@ def test_pyramidal_cone_caps_the_held_force_ratio_near_one():
     st = MujocoSettings.from_mjcf()
     assert not fc.holds(st, "pyramidal", 2.0, 1.2)
     assert fc.holds(st, "elliptic", 2.0, 1.2)
+
+
+# ---------------------------------------------------------------------- the one field list and the one resolver
+def test_every_setting_reaches_the_flags_the_json_and_the_study_from_one_field_list():
+    """Each MujocoSettings field is a flag (or the common --torque-limit), a JSON key and a map override."""
+    from walker_mj.cli.mujoco_args import FLAGS
+    from walker_mj.study.backend import OVERRIDE_KEYS
+    from walker_mj.sim.mujoco_settings import FIELDS, SETTING_FIELDS
+
+    names = {f.name for f in dataclasses.fields(MujocoSettings)} - {"name"}
+    assert set(FIELDS) == names
+    flagged = {f for f, *_ in FLAGS}
+    assert flagged == {f.name for f in SETTING_FIELDS if f.metadata["flag"]} == names - {"torque_limit", "slope_deg"}
+    assert set(OVERRIDE_KEYS) == names - {"torque_limit"}
+    st = MujocoSettings.from_mjcf().replace(friction=0.7, torque_limit=33.0, slope_deg=-2.0)
+    assert MujocoSettings.from_dict(json.loads(json.dumps(st.to_dict()))) == st
+
+
+def test_resolver_orders_preset_file_fields_arc_foot_and_limit(tmp_path):
+    """resolve: the file overrides the preset, fields the file, an arc foot sets the sphere, the limit comes last."""
+    from walker_mj.params import WalkerParams
+    from walker_mj.sim.mujoco_settings import resolve
+
+    f = tmp_path / "s.json"
+    f.write_text(json.dumps({"friction": 0.9, "timestep": 5e-4}))
+    st = resolve("mujoco-default", file=f, params=WalkerParams(foot_radius=0.05), torque_limit=30, timestep=1e-3)
+    assert st == preset("mujoco-default").replace(friction=0.9, timestep=1e-3, foot_radius=0.05, torque_limit=30.0)
+    assert resolve(None) == resolve("matched") == resolve({}) == MujocoSettings.from_mjcf()
+    assert resolve({"preset": "menagerie-op3", "friction": 1.5}) == preset("menagerie-op3").replace(friction=1.5)
+    assert resolve(params=WalkerParams(foot_radius=0.05), foot_radius=0.003).foot_radius == 0.003
+    with pytest.raises(SimulationError, match="settings must be"):
+        resolve(3.0)
+
+
+def test_slope_setting_tilts_gravity_in_the_one_loader():
+    """slope_deg a (positive uphill) compiles to gravity g (-sin a, 0, -cos a) with the parameters' |g|."""
+    import math
+
+    import numpy as np
+
+    from walker_mj.params import WalkerParams
+
+    p = WalkerParams(g=9.5)
+    for a in (-4.0, 0.0, 2.5):
+        g = np.array(mm.MujocoWalker(p, settings=MujocoSettings.from_mjcf().replace(slope_deg=a)).model.opt.gravity)
+        r = math.radians(a)
+        assert np.allclose(g, 9.5 * np.array([-math.sin(r), 0.0, -math.cos(r)]), rtol=0, atol=1e-12)
+    assert "slope_deg" not in MujocoSettings.from_mjcf().to_dict()  # older files and reports keep their keys
+    with pytest.raises(SimulationError, match="slope_deg"):
+        MujocoSettings.from_mjcf().replace(slope_deg=45.0)
+
+
+def test_torque_limit_setting_limits_the_motor_command_and_torque():
+    """A torque limit L compiles to forcerange and ctrlrange [-L, L] on both hip motors (none: unlimited)."""
+    m = mm.MujocoWalker(settings=MujocoSettings.from_mjcf().replace(torque_limit=25.0)).model
+    assert m.actuator_ctrllimited.tolist() == [1, 1] and m.actuator_forcelimited.tolist() == [1, 1]
+    assert m.actuator_ctrlrange.tolist() == m.actuator_forcerange.tolist() == [[-25.0, 25.0]] * 2
+    free = mm.MujocoWalker().model
+    assert free.actuator_forcelimited.tolist() == [0, 0] and free.actuator_ctrllimited.tolist() == [0, 0]

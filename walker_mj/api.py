@@ -100,20 +100,17 @@ def mujoco_settings(settings: Any = None):
     a :class:`~walker_mj.sim.mujoco_settings.MujocoSettings`, a
     :class:`~walker_mj.sim.mujoco_sim.MujocoOptions`, or a mapping of the fields of either.
     """
-    from walker_mj.sim.mujoco_settings import MujocoSettings, default_settings, preset
+    from walker_mj.sim.mujoco_settings import FIELDS, MujocoSettings, resolve
     from walker_mj.sim.mujoco_sim import MujocoOptions, split_overrides
 
-    if isinstance(settings, MujocoSettings):
-        st, opt = settings, MujocoOptions()
-    elif isinstance(settings, MujocoOptions):
-        st, opt = default_settings(), settings
-    elif isinstance(settings, str):
-        st, opt = _named("settings", lambda: preset(settings)), MujocoOptions()
+    if isinstance(settings, MujocoOptions):
+        st, opt = _named("settings", resolve), settings
+    elif settings is None or isinstance(settings, (str, MujocoSettings)):
+        st, opt = _named("settings", lambda: resolve(settings)), MujocoOptions()
     else:
-        known = [f.name for f in dataclasses.fields(MujocoSettings) if f.name != "name"]
-        known += [f.name for f in dataclasses.fields(MujocoOptions)]
+        known = [*FIELDS, *(f.name for f in dataclasses.fields(MujocoOptions))]
         set_kw, opt_kw = split_overrides(_mapping("settings", settings, known))
-        st = _named("settings", lambda: default_settings().replace(**set_kw))
+        st = _named("settings", lambda: resolve(**set_kw))
         opt = MujocoOptions(**opt_kw)
     _named("settings", opt.validate)
     return st, opt

@@ -108,12 +108,13 @@ def _run_mujoco(gait, steps, *, settings=None, gains, controller=None, torque_li
     from walker_mj.api import mujoco_settings
     from walker_mj.sim.mujoco_model import MujocoWalker
     from walker_mj.sim.mujoco_plant import MujocoPlant
-    from walker_mj.sim.mujoco_sim import check_work, plant_settings
+    from walker_mj.sim.mujoco_settings import resolve
+    from walker_mj.sim.mujoco_sim import check_work
     from walker_mj.walk.loop import check_steps, walk
     from walker_mj.walk.rules import OrbitReference
 
     st, opt = mujoco_settings(settings)
-    st = plant_settings(gait.params, st, **({} if torque_limit is None else {"torque_limit": float(torque_limit)}))
+    st = resolve(st, params=gait.params, torque_limit=torque_limit)
     ctrl = build_controller(gait, gains, controller, st.torque_limit)
     check_work(st, check_steps(steps), opt)
     plant = MujocoPlant(MujocoWalker(gait.params, scene=True, settings=st))

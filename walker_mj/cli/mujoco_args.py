@@ -11,7 +11,7 @@ from __future__ import annotations
 import argparse
 
 from walker_mj.cli.common import parse_float, pos_float
-from walker_mj.sim.mujoco_settings import CONES, INTEGRATORS, PRESETS
+from walker_mj.sim.mujoco_settings import PRESETS, SETTING_FIELDS, resolve
 
 
 def _floats(n: int):
@@ -36,18 +36,13 @@ def _nonneg_int(text: str) -> int:
     return v
 
 
-FLAGS = (("timestep", "--timestep", pos_float, "physics timestep [s]"),
-         ("integrator", "--integrator", None, f"one of {', '.join(INTEGRATORS)}"),
-         ("cone", "--cone", None, f"friction cone: {', '.join(CONES)}"),
-         ("impratio", "--impratio", pos_float, "frictional-to-normal impedance ratio"),
-         ("solref", "--solref", _floats(2), "foot contact solref 'TIMECONST DAMPRATIO' [s, -] (or direct '-K -B')"),
-         ("solimp", "--solimp", _floats(5), "foot contact solimp 'DMIN DMAX WIDTH MID POWER'"),
-         ("friction", "--friction", pos_float, "foot sliding friction coefficient"),
-         ("noslip_iterations", "--noslip", _nonneg_int, "noslip iterations (0: off)"),
-         ("foot_radius", "--foot-radius", pos_float, "foot sphere radius [m]"),
-         ("control_dt", "--control-dt", pos_float,
-          "control period [s] (rounded to whole timesteps; the run states what was used)"))
-"""(settings field, flag, argparse type, help) of each single-value flag."""
+_TYPES = {"positive": pos_float, "count": _nonneg_int, "choice": None, "floats2": _floats(2), "floats5": _floats(5)}
+"""argparse type of each field kind of :data:`~walker_mj.sim.mujoco_settings.SETTING_FIELDS`."""
+
+FLAGS = tuple((f.name, f.metadata["flag"], _TYPES[f.metadata["kind"]], f.metadata["help"], f.metadata["choices"])
+              for f in SETTING_FIELDS if f.metadata["flag"])
+"""(settings field, flag, argparse type, help, choices) of each single-value flag, from the settings' one field
+list (the torque limit's flag is the common ``--torque-limit``)."""
 
 
 def add_settings_args(parser: argparse.ArgumentParser) -> None:
@@ -57,13 +52,11 @@ def add_settings_args(parser: argparse.ArgumentParser) -> None:
                    help=f"named preset: {', '.join(PRESETS)}")
     g.add_argument("--settings", dest="settings_file", default=None, metavar="FILE",
                    help="JSON file of MuJoCo settings (any subset of the fields; optional \"preset\")")
-    for field, flag, typ, text in FLAGS:
+    for field, flag, typ, text, choices in FLAGS:
         kw = {"type": typ} if typ is not None else {}
-        if field == "integrator":
-            kw["choices"] = tuple(INTEGRATORS)
-        if field == "cone":
-            kw["choices"] = tuple(CONES)
-        if "choices" not in kw:
+        if choices:
+            kw["choices"] = choices
+        else:
             kw["metavar"] = flag.lstrip("-").upper().replace("-", "_")
         g.add_argument(flag, dest=f"mj_{field}", default=None, help=text, **kw)
 
@@ -74,17 +67,10 @@ def settings_from_args(args: argparse.Namespace):
     Raises:
         SimulationError: an unreadable settings file or an invalid combination (one line).
     """
-    from walker_mj.sim.mujoco_settings import MujocoSettings, preset
-
-    st = preset(args.contact) if getattr(args, "contact", None) else MujocoSettings.from_mjcf()
-    if getattr(args, "settings_file", None):
-        st = MujocoSettings.from_json(args.settings_file, base=st)
     changes = {f: getattr(args, f"mj_{f}") for f, *_ in FLAGS if getattr(args, f"mj_{f}", None) is not None}
-    if getattr(args, "torque_limit", None) is not None:
-        # the one --torque-limit (cli.common) saturates the controller in every engine and is
-        # MuJoCo's actuator forcerange too
-        changes["torque_limit"] = args.torque_limit
-    return st.replace(**changes)
+    # the one --torque-limit (cli.common) saturates the controller in every engine and is MuJoCo's motor limit too
+    return resolve(getattr(args, "contact", None), file=getattr(args, "settings_file", None),
+                   torque_limit=getattr(args, "torque_limit", None), **changes)
 
 
 def given_flags(args: argparse.Namespace) -> list[str]:

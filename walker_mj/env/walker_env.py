@@ -66,8 +66,8 @@ from walker_mj.gait.gaitfile import Gait, default_gait
 from walker_mj.params import positive_number, real_number
 from walker_mj.sim.mujoco_model import MujocoWalker
 from walker_mj.sim.mujoco_plant import MujocoPlant
-from walker_mj.sim.mujoco_settings import MujocoSettings, preset
-from walker_mj.sim.mujoco_sim import MujocoOptions, plant_settings, split_overrides
+from walker_mj.sim.mujoco_settings import MujocoSettings, resolve
+from walker_mj.sim.mujoco_sim import MujocoOptions, split_overrides
 from walker_mj.walk.loop import ContactWalk
 
 ENDLESS = 2**62
@@ -122,11 +122,9 @@ def env_settings(params, settings: MujocoSettings | str | None, torque_limit: fl
                  changes: dict) -> MujocoSettings:
     """The environment's MuJoCo settings: ``settings`` (a preset name, None: the MJCF's) with
     ``changes``, arc feet as in ``simulate_mujoco``, and the action bound as the motors' limit."""
-    if isinstance(settings, str):
-        settings = preset(settings)
-    elif settings is not None and not isinstance(settings, MujocoSettings):
+    if settings is not None and not isinstance(settings, (str, MujocoSettings)):
         raise SimulationError(f"settings must be a MujocoSettings, a preset name or None, got {type(settings).__name__}")
-    st = plant_settings(params, settings, **changes)
+    st = resolve(settings, params=params, **changes)
     limit = torque_limit if torque_limit is not None else st.torque_limit
     limit = DEFAULT_TORQUE_LIMIT if limit is None else limit
     if isinstance(limit, bool) or not isinstance(limit, (int, float)) or not math.isfinite(limit) or limit <= 0:

@@ -145,24 +145,16 @@ def setup_case(gait: Gait, case: dict, kp: float = DEFAULT_GAINS.kp, kd: float =
     from walker_mj.sim.mujoco_model import MujocoWalker
     from walker_mj.sim.mujoco_sim import MujocoOptions
 
-    limit = case.get("torque_limit")
-    from walker_mj.sim.mujoco_settings import MujocoSettings
+    from walker_mj.sim.mujoco_settings import resolve
 
+    limit = case.get("torque_limit")
     opt = MujocoOptions(record_traj=False)
     if case.get("scuff_check", True) is False:
         opt.scuff_depth = None
-    settings = MujocoSettings.from_dict(case.get("mujoco") or {})
-    if limit is not None:
-        settings = settings.replace(torque_limit=float(limit))
+    slope = {"slope_deg": float(case["slope_deg"])} if case.get("slope_deg") else {}
+    settings = resolve(case.get("mujoco") or {}, torque_limit=limit, **slope)
     walker = MujocoWalker(plant_params(gait.params, case.get("plant")), scene=True, settings=settings)
     m = walker.model
-    slope = math.radians(float(case.get("slope_deg", 0.0)))
-    if slope:
-        g = walker.params.g
-        m.opt.gravity[:] = (-g * math.sin(slope), 0.0, -g * math.cos(slope))
-    if limit is not None:
-        m.actuator_ctrllimited[:] = 1
-        m.actuator_ctrlrange[:] = (-float(limit), float(limit))
     options = dict(case.get("controller_options") or {})
     if "correction_phase" in case:
         options["correction_phase"] = case["correction_phase"]

@@ -141,7 +141,8 @@ def _write_params(spec: mujoco.MjSpec, p: WalkerParams, foot_radius: float) -> N
 
 
 def _write_settings(spec: mujoco.MjSpec, st: MujocoSettings) -> None:
-    """Options, both feet's contact parameters and the motors' force limit from ``st``."""
+    """Options, both feet's contact parameters, the motors' limits and the ground slope from ``st``
+    (after :func:`_write_params`, which sets gravity upright)."""
     o = spec.option
     o.timestep = st.timestep
     o.integrator = integrator_enum(st.integrator)
@@ -158,9 +159,12 @@ def _write_settings(spec: mujoco.MjSpec, st: MujocoSettings) -> None:
         a = spec.actuator(name)
         if st.torque_limit is None:
             a.forcelimited = mujoco.mjtLimited.mjLIMITED_FALSE
-        else:
-            a.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
-            a.forcerange = [-st.torque_limit, st.torque_limit]
+        else:  # the motor's torque (forcerange) and its command (ctrlrange, the same for a gear-1 motor)
+            a.forcelimited = a.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
+            a.forcerange = a.ctrlrange = [-st.torque_limit, st.torque_limit]
+    if st.slope_deg:  # a ground slope is gravity tilted about y (its magnitude is the parameters' g)
+        g, slope = -float(o.gravity[2]), math.radians(st.slope_deg)
+        o.gravity = [-g * math.sin(slope), 0.0, -g * math.cos(slope)]
 
 
 def load_model(params: WalkerParams | None = None, scene: bool = True, settings: MujocoSettings | None = None,

@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Mapping
 from pathlib import Path
 
 from walker_mj.exceptions import SimulationError
@@ -80,8 +81,21 @@ FOOT_GEOMS = ("foot_0", "foot_1")
 FLOOR_GEOM = "floor"
 MOTORS = ("hip_0_motor", "hip_1_motor")
 
-_FIELDS = ("timestep", "integrator", "cone", "impratio", "noslip_iterations", "solref", "solimp", "friction",
-           "foot_radius", "control_dt", "torque_limit")
+SLOPE_LIMIT_DEG = 30.0
+"""Largest ground slope [deg] a setting may ask for (either way)."""
+
+
+def _setting(default=dataclasses.MISSING, *, flag: str | None = None, kind: str = "positive", text: str = "",
+             choices: tuple = (), written: str = "always"):
+    """A :class:`MujocoSettings` field with what the command line and JSON files need to know of it.
+
+    ``flag``: its single-value command-line flag (None: none here); ``kind``: how that flag's text is
+    read (``positive``, ``count``, ``choice``, ``floats2``, ``floats5``); ``text``: its help;
+    ``written``: ``always`` or ``nonzero`` (left out of :meth:`MujocoSettings.to_dict` at 0, so older
+    files and reports stay as they were).
+    """
+    meta = {"flag": flag, "kind": kind, "help": text, "choices": tuple(choices), "written": written}
+    return dataclasses.field(default=default, metadata=meta)
 
 
 def _num(name: str, v, lo: float = 0.0, hi: float = math.inf, strict: bool = True) -> float:
@@ -125,23 +139,30 @@ class MujocoSettings:
         control_dt: Requested control period [s]; the loop uses a whole number of
             physics steps (see :meth:`control_substeps`).
         torque_limit: Motor torque limit [N m], written to both hip actuators'
-            ``forcerange`` (None: unlimited).
+            ``forcerange`` and ``ctrlrange`` (None: unlimited).
+        slope_deg: Ground slope [deg] in [-30, 30], positive uphill: gravity (magnitude from the
+            walker's parameters) is tilted by it about the y axis; written to JSON only when not 0.
         name: Where the values came from (a preset's name -- the shipped MJCF's are "matched" --,
             "mjcf:FILE" for another MJCF, "file:NAME" for a settings file) and, after a "+", the
             fields changed since (:func:`settings_name`); not part of equality.
     """
 
-    timestep: float
-    integrator: str
-    cone: str
-    impratio: float
-    noslip_iterations: int
-    solref: tuple
-    solimp: tuple
-    friction: float
-    foot_radius: float
-    control_dt: float = DEFAULT_CONTROL_DT
-    torque_limit: float | None = None
+    timestep: float = _setting(flag="--timestep", kind="positive", text="physics timestep [s]")
+    integrator: str = _setting(flag="--integrator", kind="choice", choices=INTEGRATORS,
+                               text=f"one of {', '.join(INTEGRATORS)}")
+    cone: str = _setting(flag="--cone", kind="choice", choices=CONES, text=f"friction cone: {', '.join(CONES)}")
+    impratio: float = _setting(flag="--impratio", kind="positive", text="frictional-to-normal impedance ratio")
+    noslip_iterations: int = _setting(flag="--noslip", kind="count", text="noslip iterations (0: off)")
+    solref: tuple = _setting(flag="--solref", kind="floats2",
+                             text="foot contact solref 'TIMECONST DAMPRATIO' [s, -] (or direct '-K -B')")
+    solimp: tuple = _setting(flag="--solimp", kind="floats5", text="foot contact solimp 'DMIN DMAX WIDTH MID POWER'")
+    friction: float = _setting(flag="--friction", kind="positive", text="foot sliding friction coefficient")
+    foot_radius: float = _setting(flag="--foot-radius", kind="positive", text="foot sphere radius [m]")
+    control_dt: float = _setting(DEFAULT_CONTROL_DT, flag="--control-dt", kind="positive",
+                                 text="control period [s] (rounded to whole timesteps; the run states what was used)")
+    torque_limit: float | None = _setting(None, text="motor torque limit [N m] (the common --torque-limit flag)")
+    slope_deg: float = _setting(0.0, text="ground slope [deg], positive uphill (gravity tilted about the y axis)",
+                                written="nonzero")
     name: str = dataclasses.field(default="custom", compare=False)
 
     def __post_init__(self) -> None:
@@ -173,6 +194,7 @@ class MujocoSettings:
         set_("control_dt", _num("control_dt", self.control_dt, hi=0.1))
         if self.torque_limit is not None:
             set_("torque_limit", _num("torque_limit", self.torque_limit))
+        set_("slope_deg", _num("slope_deg", self.slope_deg, lo=-SLOPE_LIMIT_DEG, hi=SLOPE_LIMIT_DEG, strict=False))
 
     # ------------------------------------------------------------------ construction
     @classmethod
@@ -233,9 +255,9 @@ class MujocoSettings:
         pre = data.pop("preset", None)
         if pre is not None:
             base = preset(pre)
-        bad = sorted(set(data) - set(_FIELDS))
+        bad = sorted(set(data) - set(FIELDS))
         if bad:
-            raise SimulationError(f"unknown setting '{bad[0]}' (known: {', '.join(_FIELDS)})")
+            raise SimulationError(f"unknown setting '{bad[0]}' (known: {', '.join(FIELDS)})")
         base = base if base is not None else cls.from_mjcf()
         if not data:
             return base
@@ -256,9 +278,9 @@ class MujocoSettings:
         """A copy with ``changes`` (validated); renamed ``<name>+field,...`` unless ``name`` is given."""
         if not changes:
             return self
-        bad = sorted(set(changes) - set(_FIELDS))
+        bad = sorted(set(changes) - set(FIELDS))
         if bad:
-            raise SimulationError(f"unknown setting '{bad[0]}' (known: {', '.join(_FIELDS)})")
+            raise SimulationError(f"unknown setting '{bad[0]}' (known: {', '.join(FIELDS)})")
         new = dataclasses.replace(self, **changes)
         moved = [k for k in changes if getattr(new, k) != getattr(self, k)]
         return dataclasses.replace(new, name=name or settings_name(self.name, moved))
@@ -266,7 +288,8 @@ class MujocoSettings:
     # ------------------------------------------------------------------ views
     def to_dict(self) -> dict:
         """JSON-ready dict of every field (a settings file that reproduces these settings)."""
-        out = {k: getattr(self, k) for k in _FIELDS}
+        out = {f.name: getattr(self, f.name) for f in SETTING_FIELDS
+               if f.metadata["written"] == "always" or getattr(self, f.name)}
         out["solref"], out["solimp"] = list(self.solref), list(self.solimp)
         return out | {"name": self.name}
 
@@ -274,7 +297,7 @@ class MujocoSettings:
         """Fields that differ from ``base`` (default: the MJCF's settings)."""
         base = base if base is not None else MujocoSettings.from_mjcf()
         a, b = self.to_dict(), base.to_dict()
-        return {k: a[k] for k in _FIELDS if a[k] != b[k]}
+        return {k: a.get(k, 0.0) for k in FIELDS if a.get(k, 0.0) != b.get(k, 0.0)}
 
     def label(self, base: MujocoSettings | None = None) -> str:
         """Short text naming the fields changed against ``base`` and their values (the base's name
@@ -291,7 +314,8 @@ class MujocoSettings:
         return (f"timestep {self.timestep:g} s, {self.integrator}, {self.cone} cone, impratio {self.impratio:g}, "
                 f"noslip {self.noslip_iterations}, solref {'/'.join(f'{x:g}' for x in self.solref)}, solimp "
                 f"{'/'.join(f'{x:g}' for x in self.solimp)}, friction {self.friction:g}, foot radius "
-                f"{1e3 * self.foot_radius:g} mm, control period {1e3 * self.control_dt:g} ms, torque limit {tl}")
+                f"{1e3 * self.foot_radius:g} mm, control period {1e3 * self.control_dt:g} ms, torque limit {tl}"
+                + (f", slope {self.slope_deg:g} deg" if self.slope_deg else ""))
 
     def control_substeps(self) -> tuple[int, float, str]:
         """Physics steps per control period: (n, the control period used [s], note or "").
@@ -346,6 +370,13 @@ class MujocoSettings:
                 "control_dt": used, "control_dt_requested": self.control_dt, "torque_limit": self.torque_limit,
                 "foot_radius": self.foot_radius, "settings": self.to_dict(), "warnings": warnings}
 
+
+SETTING_FIELDS: tuple[dataclasses.Field, ...] = tuple(f for f in dataclasses.fields(MujocoSettings) if f.compare)
+"""The one field list of the MuJoCo settings (every field but ``name``), with each field's flag and help in
+its ``metadata``: :mod:`walker_mj.cli.mujoco_args` makes the flags from it, :meth:`MujocoSettings.from_dict`
+and :meth:`MujocoSettings.to_dict` read and write JSON by it, and the study's points may override any of it."""
+FIELDS: tuple[str, ...] = tuple(f.name for f in SETTING_FIELDS)
+"""The settings' field names, in order."""
 
 def settings_name(name: str, fields) -> str:
     """The one naming rule of settings: ``ROOT+field,field`` (each changed field once, sorted).
@@ -474,3 +505,39 @@ def preset(name: str) -> MujocoSettings:
 def default_settings() -> MujocoSettings:
     """The settings used when none are given: the MJCF's own (:meth:`MujocoSettings.from_mjcf`)."""
     return MujocoSettings.from_mjcf()
+
+
+def resolve(settings=None, *, params=None, file=None, torque_limit: float | None = None,
+            **changes) -> MujocoSettings:
+    """The one resolver of MuJoCo settings: every way in (Python, command line, studies, sweeps) ends here.
+
+    Order of precedence, last wins: ``settings`` -- None (the MJCF's own), a preset name, a
+    :class:`MujocoSettings` or a mapping of its fields (optionally ``"preset"`` as the base, see
+    :meth:`MujocoSettings.from_dict`) --, then the JSON settings ``file``, then ``changes`` (fields), then
+    the foot: with arc feet (``params.foot_radius > 0``) and no ``foot_radius`` change, the foot sphere
+    gets the arc's radius (one number drives every engine), then ``torque_limit`` [N m] when given.
+    Changed fields are named by :func:`settings_name`.
+
+    Raises:
+        SimulationError: an unknown preset or field, an unreadable file or an invalid value (one line).
+    """
+    if settings is None:
+        base = default_settings()
+    elif isinstance(settings, MujocoSettings):
+        base = settings
+    elif isinstance(settings, str):
+        base = preset(settings)
+    elif isinstance(settings, Mapping):
+        data = {k: v for k, v in settings.items() if k != "name"}
+        base = preset(data.pop("preset")) if "preset" in data else default_settings()
+        changes = data | changes
+    else:
+        raise SimulationError(f"settings must be a MujocoSettings, a preset name, a mapping of its fields or None, "
+                              f"got {type(settings).__name__}")
+    if file is not None:
+        base = MujocoSettings.from_json(file, base=base)
+    if params is not None and params.foot_radius > 0 and "foot_radius" not in changes:
+        changes["foot_radius"] = params.foot_radius
+    if torque_limit is not None:
+        changes["torque_limit"] = float(torque_limit)
+    return base.replace(**changes)

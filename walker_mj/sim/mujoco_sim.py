@@ -14,7 +14,7 @@ from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.params import WalkerParams
 from walker_mj.sim.mujoco_model import MujocoWalker
 from walker_mj.sim.mujoco_plant import MujocoPlant, mujoco_warnings
-from walker_mj.sim.mujoco_settings import MujocoSettings, default_settings
+from walker_mj.sim.mujoco_settings import FIELDS, MujocoSettings, resolve
 from walker_mj.sim.records import RunResult
 from walker_mj.util.limits import check_mujoco_work
 from walker_mj.walk.loop import rolling_x as _rolling_x  # noqa: F401  (re-export for the studies)
@@ -51,18 +51,8 @@ def run_mujoco(walker: MujocoWalker, controller, q0, dq0, n_steps: int, options:
 
 def split_overrides(overrides: dict) -> tuple[dict, dict]:
     """Split keyword overrides into (MujocoSettings fields, MujocoOptions fields)."""
-    names = {f.name for f in dataclasses.fields(MujocoSettings)} - {"name"}
-    return ({k: v for k, v in overrides.items() if k in names},
-            {k: v for k, v in overrides.items() if k not in names})
-
-
-def plant_settings(params: WalkerParams, settings: MujocoSettings | None = None, **changes) -> MujocoSettings:
-    """The MuJoCo settings of a walk: ``settings`` (default: the MJCF's) with ``changes``; with arc
-    feet (``params.foot_radius > 0``) and no ``foot_radius`` change the foot sphere gets the arc's
-    radius, so one number drives both engines."""
-    if params.foot_radius > 0 and "foot_radius" not in changes:
-        changes["foot_radius"] = params.foot_radius
-    return (settings or default_settings()).replace(**changes)
+    return ({k: v for k, v in overrides.items() if k in FIELDS},
+            {k: v for k, v in overrides.items() if k not in FIELDS})
 
 
 def simulate_mujoco(gait, n_steps: int, kp: float = DEFAULT_GAINS.kp, kd: float = DEFAULT_GAINS.kd,
@@ -89,7 +79,7 @@ def simulate_mujoco(gait, n_steps: int, kp: float = DEFAULT_GAINS.kp, kd: float 
         A :class:`RunResult` with the same per-step fields as the ideal engine.
     """
     set_kw, opt_kw = split_overrides(overrides)
-    st = plant_settings(params or gait.params, settings, **set_kw)
+    st = resolve(settings, params=params or gait.params, **set_kw)
     opt = dataclasses.replace(options or MujocoOptions(), **opt_kw)
     opt.validate()
     walker = MujocoWalker(params or gait.params, scene=True, settings=st)

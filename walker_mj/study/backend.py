@@ -16,11 +16,11 @@ the control period actually used (a whole number of physics steps).
 from __future__ import annotations
 
 from walker_mj.exceptions import WalkerError
-from walker_mj.sim.mujoco_settings import PRESETS, MujocoSettings, preset
+from walker_mj.sim.mujoco_settings import FIELDS, PRESETS, MujocoSettings, preset, resolve
 
-OVERRIDE_KEYS = ("timestep", "integrator", "solref", "solimp", "cone", "impratio", "noslip_iterations",
-                 "friction", "foot_radius", "control_dt")
-"""Keys a point may override (SI units)."""
+OVERRIDE_KEYS = tuple(f for f in FIELDS if f != "torque_limit")
+"""Keys a point may override (SI units): every MuJoCo setting but the motor limit, which the map leaves to
+the gait's controller."""
 
 
 def presets() -> dict[str, dict]:
@@ -34,11 +34,10 @@ def settings(point: dict) -> MujocoSettings:
     name = point.get("preset", "matched")
     if name not in PRESETS:
         raise WalkerError(f"unknown preset {name!r} (known: {', '.join(PRESETS)})")
-    over = {k: (tuple(v) if isinstance(v, list) else v) for k, v in point.items() if k != "preset"}
-    bad = sorted(set(over) - set(OVERRIDE_KEYS))
+    bad = sorted(set(point) - {"preset", *OVERRIDE_KEYS})
     if bad:
         raise WalkerError(f"unknown map setting {bad[0]!r}")
-    return preset(name).replace(**over) if over else preset(name)
+    return resolve(point)
 
 
 def walker(point: dict, params=None):
