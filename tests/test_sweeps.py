@@ -8,6 +8,7 @@ import mujoco
 import numpy as np
 import pytest
 
+from walker_mj.exceptions import WalkerError
 from walker_mj.gait.gaitfile import default_gait
 from walker_mj.robust import sweeps
 from walker_mj.robust.basin import BasinSpec, basin_point, perturbed_state, run_basin
@@ -233,3 +234,22 @@ def test_sweeps_run_under_the_default_motor_limit(gait):
     assert all(c["torque_limit"] == limit for c in make_cases("slope", spec, limit))
     tl = make_cases("torque_limit", tiny("torque_limit"), limit)
     assert len({c["torque_limit"] for c in tl}) == len(tl) > 1
+
+
+def test_a_registered_sweep_kind_runs_through_the_driver_unchanged(gait, tmp_path, monkeypatch):
+    """A toy kind (its cases, summary, lines, plot) added to the registry runs, prints and writes like the others."""
+    import io
+
+    from walker_mj.robust import sweeps as S
+
+    toy = S.SweepKind("toy", lambda spec: [{"n_steps": 1, "slope_deg": a} for a in (-1.0, 0.0)],
+                      lambda runs, ok: {"n_ok": sum(map(ok, runs))}, lambda summary: [f"toy ok: {summary['n_ok']}"],
+                      lambda plt, runs: S._plot_steps_curve(plt, runs, "slope_deg", "slope [deg]"), "toy sweep")
+    monkeypatch.setitem(S.SWEEPS, "toy", toy)
+    text = io.StringIO()
+    doc = run_sweep("toy", gait, SweepSpec(), jobs=1, out=tmp_path, progress=False, stream=text)
+    assert [r["inputs"]["slope_deg"] for r in doc["runs"]] == [-1.0, 0.0] and doc["n_runs"] == 2
+    assert f"toy ok: {doc['summary']['n_ok']}" in text.getvalue()
+    assert (tmp_path / "sweep_toy.json").is_file() and (tmp_path / "sweep_toy.png").stat().st_size > 0
+    with pytest.raises(WalkerError, match="unknown sweep kind 'nope'"):
+        run_sweep("nope", gait, SweepSpec(), progress=False)

@@ -17,8 +17,10 @@ from walker_mj.cli.common import (add_controller_argument, add_gait_argument, ch
                                   pos_float, pos_int, resolve_gait, step_count)
 from walker_mj.cli.mujoco_args import add_settings_args, refuse_unused_settings, settings_from_args
 from walker_mj.cli.runner_args import add_runner_args
+from walker_mj.robust.sweeps import KINDS as SWEEP_KINDS
 
-KINDS = ("push", "slope", "mismatch", "noise", "torque_limit", "basin")
+KINDS = (*SWEEP_KINDS, "basin")
+"""The registered MuJoCo sweeps (:data:`walker_mj.robust.sweeps.SWEEPS`) and the basin of attraction."""
 
 
 def _grid_size(text: str) -> int:

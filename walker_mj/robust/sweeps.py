@@ -56,7 +56,7 @@ import json
 import math
 import sys
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any, Callable, Sequence
 
 import numpy as np
 
@@ -68,9 +68,6 @@ from walker_mj.robust.runner import run_tasks, task_seeds
 from walker_mj.provenance import stamp
 from walker_mj.util.jsonfile import is_finite_number
 from walker_mj.util.atomic import atomic_write_json, check_writable, staged_folder
-
-KINDS = ("push", "slope", "mismatch", "noise", "torque_limit")
-"""The MuJoCo sweeps (the ideal/MuJoCo basin lives in :mod:`walker_mj.robust.basin`)."""
 
 MISMATCH_FIELDS = ("m", "m_hip", "m_torso", "l", "r")
 """Plant parameters varied by the mismatch sweep (masses, torso length, leg length)."""
@@ -327,11 +324,10 @@ def make_cases(kind: str, spec: SweepSpec, torque_limit: float | None = None) ->
 
 def check_sweep_work(spec: SweepSpec, cases: list[dict]) -> None:
     """Refuse, before any worker starts, a sweep whose longest walk cannot finish in MuJoCo."""
-    from walker_mj.sim.mujoco_settings import MujocoSettings
+    from walker_mj.sim.mujoco_settings import resolve
     from walker_mj.sim.mujoco_sim import check_work
 
-    settings = MujocoSettings.from_dict(spec.mujoco or {})
-    check_work(settings, max(int(c["n_steps"]) for c in cases))
+    check_work(resolve(spec.mujoco or {}), max(int(c["n_steps"]) for c in cases))
 
 
 def design_peak(gait: Gait) -> float:
@@ -358,49 +354,66 @@ def sweep_limit(gait: Gait, spec: SweepSpec) -> float:
     return LIMIT_FACTOR * design_peak(gait)
 
 
+def _levels(spec: SweepSpec) -> int:
+    return max(int(spec.n), 2)
+
+
+def _push_cases(spec: SweepSpec) -> list[dict]:
+    n = _levels(spec)
+    steps = PUSH_STEP + 1 + (spec.steps or 20)
+    mags = _grid(spec.push_max / n, spec.push_max, n)
+    return [{"n_steps": steps, "push": {"step": PUSH_STEP, "phase": float(ph), "impulse": sgn * p}}
+            for sgn in (1.0, -1.0) for ph in spec.push_phases for p in mags]
+
+
+def _slope_cases(spec: SweepSpec) -> list[dict]:
+    n = _levels(spec)
+    k = n if n % 2 else n + 1  # odd: includes the flat floor
+    lo = -spec.slope_max if spec.slope_min is None else spec.slope_min
+    levels = sorted(float(a) for a in spec.slopes) if spec.slopes else _grid(lo, spec.slope_max, k)
+    return [{"n_steps": spec.steps or 50, "slope_deg": a} for a in levels]
+
+
+def _mismatch_cases(spec: SweepSpec) -> list[dict]:
+    n = _levels(spec)
+    k = n if n % 2 else n + 1
+    wide = _grid(1.0 - spec.mismatch_wide, 1.0 + spec.mismatch_wide, k)
+    km = max(int(spec.map_n), 2)
+    scales = _grid(1.0 - spec.mismatch, 1.0 + spec.mismatch, km if km % 2 else km + 1)
+    steps = spec.steps or 20
+    cases = [{"n_steps": steps, "group": "one", "plant": {f: s}} for f in MISMATCH_FIELDS for s in wide]
+    cases += [{"n_steps": steps, "group": "map", "plant": {"m_torso": a, "r": b}}
+              for a in scales for b in scales]
+    rng = np.random.default_rng(np.random.SeedSequence(spec.seed))
+    for _ in range(2 * n):
+        f = rng.uniform(1.0 - spec.mismatch, 1.0 + spec.mismatch, len(MISMATCH_FIELDS))
+        cases.append({"n_steps": steps, "group": "random",
+                      "plant": {k2: float(round(v, 6)) for k2, v in zip(MISMATCH_FIELDS, f)}})
+    return cases
+
+
+def _noise_cases(spec: SweepSpec) -> list[dict]:
+    n = _levels(spec)
+    steps = spec.steps or 20
+    cases = []
+    for channel, smax in (("q", spec.sigma_q_max), ("dq", spec.sigma_dq_max)):
+        for s in _grid(smax / n, smax, n):
+            for rep in range(spec.noise_repeats):
+                cases.append({"n_steps": steps, "channel": channel, "repeat": rep,
+                              "noise": {"sigma_q": s if channel == "q" else 0.0,
+                                        "sigma_dq": s if channel == "dq" else 0.0}})
+    for case, seed in zip(cases, task_seeds(spec.seed, len(cases))):
+        case["noise"]["seed"] = seed
+    return cases
+
+
+def _torque_limit_cases(spec: SweepSpec) -> list[dict]:
+    return [{"n_steps": spec.steps or 20, "torque_limit": v}
+            for v in _grid(spec.torque_min, spec.torque_max, _levels(spec))]
+
+
 def _make_cases(kind: str, spec: SweepSpec) -> list[dict]:
-    n = max(int(spec.n), 2)
-    if kind == "push":
-        steps = PUSH_STEP + 1 + (spec.steps or 20)
-        mags = _grid(spec.push_max / n, spec.push_max, n)
-        return [{"n_steps": steps, "push": {"step": PUSH_STEP, "phase": float(ph), "impulse": sgn * p}}
-                for sgn in (1.0, -1.0) for ph in spec.push_phases for p in mags]
-    if kind == "slope":
-        k = n if n % 2 else n + 1  # odd: includes the flat floor
-        lo = -spec.slope_max if spec.slope_min is None else spec.slope_min
-        levels = sorted(float(a) for a in spec.slopes) if spec.slopes else _grid(lo, spec.slope_max, k)
-        return [{"n_steps": spec.steps or 50, "slope_deg": a} for a in levels]
-    if kind == "mismatch":
-        k = n if n % 2 else n + 1
-        wide = _grid(1.0 - spec.mismatch_wide, 1.0 + spec.mismatch_wide, k)
-        km = max(int(spec.map_n), 2)
-        scales = _grid(1.0 - spec.mismatch, 1.0 + spec.mismatch, km if km % 2 else km + 1)
-        steps = spec.steps or 20
-        cases = [{"n_steps": steps, "group": "one", "plant": {f: s}} for f in MISMATCH_FIELDS for s in wide]
-        cases += [{"n_steps": steps, "group": "map", "plant": {"m_torso": a, "r": b}}
-                  for a in scales for b in scales]
-        rng = np.random.default_rng(np.random.SeedSequence(spec.seed))
-        for _ in range(2 * n):
-            f = rng.uniform(1.0 - spec.mismatch, 1.0 + spec.mismatch, len(MISMATCH_FIELDS))
-            cases.append({"n_steps": steps, "group": "random",
-                          "plant": {k2: float(round(v, 6)) for k2, v in zip(MISMATCH_FIELDS, f)}})
-        return cases
-    if kind == "noise":
-        steps = spec.steps or 20
-        cases = []
-        for channel, smax in (("q", spec.sigma_q_max), ("dq", spec.sigma_dq_max)):
-            for s in _grid(smax / n, smax, n):
-                for rep in range(spec.noise_repeats):
-                    cases.append({"n_steps": steps, "channel": channel, "repeat": rep,
-                                  "noise": {"sigma_q": s if channel == "q" else 0.0,
-                                            "sigma_dq": s if channel == "dq" else 0.0}})
-        for case, seed in zip(cases, task_seeds(spec.seed, len(cases))):
-            case["noise"]["seed"] = seed
-        return cases
-    if kind == "torque_limit":
-        return [{"n_steps": spec.steps or 20, "torque_limit": v}
-                for v in _grid(spec.torque_min, spec.torque_max, n)]
-    raise WalkerError(f"unknown sweep kind '{kind}' (choose from {', '.join(KINDS)}, basin)")
+    return sweep_kind(kind).cases(spec)
 
 
 # ------------------------------------------------------------------ summaries
@@ -427,7 +440,7 @@ def _largest_contiguous(values: Sequence[float], ok: Sequence[bool]) -> float:
 def summarise(kind: str, runs: list[dict]) -> dict:
     """Headline numbers of a sweep from its runs (``ok`` runs), the same counting ``saturated`` ones as walking,
     and the peak motor torque over the runs."""
-    if kind == "torque_limit":
+    if sweep_kind(kind).own_limit:
         out = _summarise(kind, runs, _walked)
     else:
         out = _summarise(kind, runs, _ok)
@@ -442,98 +455,122 @@ def summarise(kind: str, runs: list[dict]) -> dict:
 
 def _summarise(kind: str, runs: list[dict], _ok) -> dict:
     """Headline numbers of a sweep, a run counting as a success when ``_ok(run)``."""
-    if kind == "push":
-        out = {}
-        for direction, sgn in (("forward", 1.0), ("backward", -1.0)):
-            per = {}
-            for ph in sorted({r["inputs"]["push"]["phase"] for r in runs}):
-                sel = [r for r in runs if r["inputs"]["push"]["phase"] == ph
-                       and math.copysign(1.0, r["inputs"]["push"]["impulse"]) == sgn]
-                mags = [abs(r["inputs"]["push"]["impulse"]) for r in sel]
-                per[f"{ph:g}"] = _largest_contiguous(mags, [_ok(r) for r in sel])
-            out[direction] = per
-        return {"largest_push_survived": out, "unit": "N s"}
-    if kind == "slope":
-        ang = [r["inputs"]["slope_deg"] for r in runs]
-        ok = [_ok(r) for r in runs]
-        up = _largest_contiguous([a for a in ang if a >= 0], [o for a, o in zip(ang, ok) if a >= 0])
-        down = _largest_contiguous([-a for a in ang if a <= 0], [o for a, o in zip(ang, ok) if a <= 0])
-        flat_ok = any(o for a, o in zip(ang, ok) if a == 0)
-        return {"slope_range_deg": [-down, up] if flat_ok else None, "unit": "deg (positive uphill)",
-                "n_steps": runs[0]["inputs"]["n_steps"] if runs else None}
-    if kind == "mismatch":
-        one = {}
-        for f in MISMATCH_FIELDS:
-            sel = [r for r in runs if r["inputs"].get("group") == "one" and f in r["inputs"]["plant"]]
-            sc = [r["inputs"]["plant"][f] for r in sel]
-            ok = [_ok(r) for r in sel]
-            lo = _largest_contiguous([1 - s for s in sc if s <= 1], [o for s, o in zip(sc, ok) if s <= 1])
-            hi = _largest_contiguous([s - 1 for s in sc if s >= 1], [o for s, o in zip(sc, ok) if s >= 1])
-            one[f] = [round(-lo, 6), round(hi, 6)]
-        grid = [r for r in runs if r["inputs"].get("group") == "map"]
-        rand = [r for r in runs if r["inputs"].get("group") == "random"]
-        return {"tolerated_relative_error": one,
-                "map_m_torso_r_fraction_ok": (sum(map(_ok, grid)) / len(grid)) if grid else None,
-                "random_all_fields_fraction_ok": (sum(map(_ok, rand)) / len(rand)) if rand else None}
-    if kind == "noise":
-        out = {}
-        for channel in ("q", "dq"):
-            sel = [r for r in runs if r["inputs"]["channel"] == channel]
-            key = "sigma_q" if channel == "q" else "sigma_dq"
-            levels = sorted({r["inputs"]["noise"][key] for r in sel})
-            ok = [all(_ok(r) for r in sel if r["inputs"]["noise"][key] == s) for s in levels]
-            out[f"largest_{key}_all_survived"] = _largest_contiguous(levels, ok)
-            out[f"survival_{key}"] = {f"{s:g}": sum(_ok(r) for r in sel if r["inputs"]["noise"][key] == s)
-                                      / max(1, sum(1 for r in sel if r["inputs"]["noise"][key] == s))
-                                      for s in levels}
-        out["unit"] = "rad, rad/s (white, per 1 kHz control sample)"
-        return out
-    if kind == "torque_limit":
-        lim = [r["inputs"]["torque_limit"] for r in runs]
-        ok = [_ok(r) for r in runs]
-        lowest = None
-        for v, good in sorted(zip(lim, ok), reverse=True):
-            if not good:
-                break
-            lowest = v
-        return {"lowest_torque_limit_walking": lowest, "unit": "N m"}
-    raise WalkerError(f"unknown sweep kind '{kind}'")
+    return sweep_kind(kind).summarise(runs, _ok)
+
+
+def _push_summary(runs: list[dict], _ok) -> dict:
+    out = {}
+    for direction, sgn in (("forward", 1.0), ("backward", -1.0)):
+        per = {}
+        for ph in sorted({r["inputs"]["push"]["phase"] for r in runs}):
+            sel = [r for r in runs if r["inputs"]["push"]["phase"] == ph
+                   and math.copysign(1.0, r["inputs"]["push"]["impulse"]) == sgn]
+            mags = [abs(r["inputs"]["push"]["impulse"]) for r in sel]
+            per[f"{ph:g}"] = _largest_contiguous(mags, [_ok(r) for r in sel])
+        out[direction] = per
+    return {"largest_push_survived": out, "unit": "N s"}
+
+
+def _slope_summary(runs: list[dict], _ok) -> dict:
+    ang = [r["inputs"]["slope_deg"] for r in runs]
+    ok = [_ok(r) for r in runs]
+    up = _largest_contiguous([a for a in ang if a >= 0], [o for a, o in zip(ang, ok) if a >= 0])
+    down = _largest_contiguous([-a for a in ang if a <= 0], [o for a, o in zip(ang, ok) if a <= 0])
+    flat_ok = any(o for a, o in zip(ang, ok) if a == 0)
+    return {"slope_range_deg": [-down, up] if flat_ok else None, "unit": "deg (positive uphill)",
+            "n_steps": runs[0]["inputs"]["n_steps"] if runs else None}
+
+
+def _mismatch_summary(runs: list[dict], _ok) -> dict:
+    one = {}
+    for f in MISMATCH_FIELDS:
+        sel = [r for r in runs if r["inputs"].get("group") == "one" and f in r["inputs"]["plant"]]
+        sc = [r["inputs"]["plant"][f] for r in sel]
+        ok = [_ok(r) for r in sel]
+        lo = _largest_contiguous([1 - s for s in sc if s <= 1], [o for s, o in zip(sc, ok) if s <= 1])
+        hi = _largest_contiguous([s - 1 for s in sc if s >= 1], [o for s, o in zip(sc, ok) if s >= 1])
+        one[f] = [round(-lo, 6), round(hi, 6)]
+    grid = [r for r in runs if r["inputs"].get("group") == "map"]
+    rand = [r for r in runs if r["inputs"].get("group") == "random"]
+    return {"tolerated_relative_error": one,
+            "map_m_torso_r_fraction_ok": (sum(map(_ok, grid)) / len(grid)) if grid else None,
+            "random_all_fields_fraction_ok": (sum(map(_ok, rand)) / len(rand)) if rand else None}
+
+
+def _noise_summary(runs: list[dict], _ok) -> dict:
+    out = {}
+    for channel in ("q", "dq"):
+        sel = [r for r in runs if r["inputs"]["channel"] == channel]
+        key = "sigma_q" if channel == "q" else "sigma_dq"
+        levels = sorted({r["inputs"]["noise"][key] for r in sel})
+        ok = [all(_ok(r) for r in sel if r["inputs"]["noise"][key] == s) for s in levels]
+        out[f"largest_{key}_all_survived"] = _largest_contiguous(levels, ok)
+        out[f"survival_{key}"] = {f"{s:g}": sum(_ok(r) for r in sel if r["inputs"]["noise"][key] == s)
+                                  / max(1, sum(1 for r in sel if r["inputs"]["noise"][key] == s))
+                                  for s in levels}
+    out["unit"] = "rad, rad/s (white, per 1 kHz control sample)"
+    return out
+
+
+def _torque_limit_summary(runs: list[dict], _ok) -> dict:
+    lim = [r["inputs"]["torque_limit"] for r in runs]
+    ok = [_ok(r) for r in runs]
+    lowest = None
+    for v, good in sorted(zip(lim, ok), reverse=True):
+        if not good:
+            break
+        lowest = v
+    return {"lowest_torque_limit_walking": lowest, "unit": "N m"}
 
 
 def summary_lines(kind: str, summary: dict) -> list[str]:
     """A short human-readable table of the headline numbers (within the motor limit, and walked saturating)."""
-    lines = []
+    sk = sweep_kind(kind)
+    lines = sk.lines(summary)
     sat = summary.get("walked_saturating")
-    if kind == "push":
-        lines.append(f"{'phase':>6} {'forward[N s]':>13} {'backward[N s]':>14}   (walked saturating: fwd / bwd)")
-        s = summary["largest_push_survived"]
-        w = sat["largest_push_survived"] if sat else s
-        for ph in s["forward"]:
-            lines.append(f"{ph:>6} {s['forward'][ph]:>13.2f} {s['backward'][ph]:>14.2f}   "
-                         f"({w['forward'][ph]:.2f} / {w['backward'][ph]:.2f})")
-    elif kind == "slope":
-        rng = summary["slope_range_deg"]
-        lines.append("slope range walked for %s steps: %s" % (
-            summary["n_steps"], "none" if rng is None else f"{rng[0]:+.2f} .. {rng[1]:+.2f} deg (+ uphill)"))
-    elif kind == "mismatch":
-        lines.append(f"{'field':>8} {'tolerated error':>18}")
-        for f, (lo, hi) in summary["tolerated_relative_error"].items():
-            lines.append(f"{f:>8} {100 * lo:>+8.1f}% .. {100 * hi:+.1f}%")
-        for key in ("map_m_torso_r_fraction_ok", "random_all_fields_fraction_ok"):
-            if summary[key] is not None:
-                lines.append(f"{key}: {summary[key]:.2f}")
-    elif kind == "noise":
-        lines.append(f"largest angle noise with every run walking: {summary['largest_sigma_q_all_survived']:.4g} rad")
-        lines.append(f"largest rate noise with every run walking:  {summary['largest_sigma_dq_all_survived']:.4g} rad/s")
-    elif kind == "torque_limit":
-        v = summary["lowest_torque_limit_walking"]
-        lines.append("lowest torque limit that walks: " + ("none in range" if v is None else f"{v:.2f} N m"))
-    if sat and kind in ("slope", "mismatch", "noise"):
+    if sat and sk.saturating_lines:
         lines += [f"walked saturating: {line.strip()}" for line in summary_lines(kind, sat)[-2:]]
     if summary.get("peak_motor_torque_max") is not None:
         lines.append(f"peak motor torque over the runs: {summary['peak_motor_torque_max']:.1f} N m; "
                      f"{summary['n_saturated']} run(s) walked with saturating motors")
     return lines
+
+
+def _push_lines(summary: dict) -> list[str]:
+    lines = [f"{'phase':>6} {'forward[N s]':>13} {'backward[N s]':>14}   (walked saturating: fwd / bwd)"]
+    sat = summary.get("walked_saturating")
+    s = summary["largest_push_survived"]
+    w = sat["largest_push_survived"] if sat else s
+    for ph in s["forward"]:
+        lines.append(f"{ph:>6} {s['forward'][ph]:>13.2f} {s['backward'][ph]:>14.2f}   "
+                     f"({w['forward'][ph]:.2f} / {w['backward'][ph]:.2f})")
+    return lines
+
+
+def _slope_lines(summary: dict) -> list[str]:
+    rng = summary["slope_range_deg"]
+    return ["slope range walked for %s steps: %s" % (
+        summary["n_steps"], "none" if rng is None else f"{rng[0]:+.2f} .. {rng[1]:+.2f} deg (+ uphill)")]
+
+
+def _mismatch_lines(summary: dict) -> list[str]:
+    lines = [f"{'field':>8} {'tolerated error':>18}"]
+    for f, (lo, hi) in summary["tolerated_relative_error"].items():
+        lines.append(f"{f:>8} {100 * lo:>+8.1f}% .. {100 * hi:+.1f}%")
+    for key in ("map_m_torso_r_fraction_ok", "random_all_fields_fraction_ok"):
+        if summary[key] is not None:
+            lines.append(f"{key}: {summary[key]:.2f}")
+    return lines
+
+
+def _noise_lines(summary: dict) -> list[str]:
+    return [f"largest angle noise with every run walking: {summary['largest_sigma_q_all_survived']:.4g} rad",
+            f"largest rate noise with every run walking:  {summary['largest_sigma_dq_all_survived']:.4g} rad/s"]
+
+
+def _torque_limit_lines(summary: dict) -> list[str]:
+    v = summary["lowest_torque_limit_walking"]
+    return ["lowest torque limit that walks: " + ("none in range" if v is None else f"{v:.2f} N m")]
 
 
 # ------------------------------------------------------------------ plots
@@ -631,13 +668,6 @@ def _plot_noise(plt, runs: list[dict]):
     return fig
 
 
-_DEFAULT_TITLES = {"push": "MuJoCo: horizontal push on the torso during step %d" % PUSH_STEP,
-                   "slope": "MuJoCo: ground slope (green: walked, orange: saturated)",
-                   "mismatch": "MuJoCo: plant parameters differ from the controller's model",
-                   "noise": "MuJoCo: white measurement noise on (q, dq) given to the controller",
-                   "torque_limit": "MuJoCo: motor torque limit (green/orange: walked, orange: saturating)"}
-
-
 def plot_sweep(kind: str, runs: list[dict], path: str | Path, title: str = "", note: str = "") -> Path:
     """Survival map or curve of a sweep as a small PNG (``note`` is appended to the default title).
 
@@ -651,25 +681,69 @@ def plot_sweep(kind: str, runs: list[dict], path: str | Path, title: str = "", n
 
     from walker_mj.plots import save_figure
 
-    if kind not in _DEFAULT_TITLES:
-        raise WalkerError(f"unknown sweep kind '{kind}'")
-    if kind == "push":
-        fig = _plot_push(plt, runs)
-    elif kind == "slope":
-        fig = _plot_steps_curve(plt, runs, "slope_deg", "ground slope [deg] (positive uphill)")
-    elif kind == "torque_limit":
-        fig = _plot_steps_curve(plt, runs, "torque_limit", "motor torque limit [N m]")
-    elif kind == "mismatch":
-        fig = _plot_mismatch(plt, runs)
-    else:
-        fig = _plot_noise(plt, runs)
-    fig.suptitle(title or _DEFAULT_TITLES[kind] + note, fontsize=9)
+    sk = sweep_kind(kind)
+    fig = sk.plot(plt, runs)
+    fig.suptitle(title or sk.title + note, fontsize=9)
     return save_figure(fig, path)
 
 
 def _colour(r: dict) -> str:
     """Green: walked within the limit; orange: walked with saturating motors; red: failed."""
     return "C2" if _ok(r) else ("C1" if r["status"] == "saturated" else "C3")
+
+
+# ------------------------------------------------------------------ the registry of sweep kinds
+@dataclasses.dataclass(frozen=True)
+class SweepKind:
+    """One kind of sweep: its cases, its headline numbers, their lines and its figure.
+
+    Attributes:
+        name: ``walker-mj sweep NAME``.
+        cases: ``cases(spec) -> list of case dicts`` (see the module docstring).
+        summarise: ``summarise(runs, ok) -> dict``, a run counting as a success when ``ok(run)``.
+        lines: ``lines(summary) -> list of str``, the table printed and kept.
+        plot: ``plot(plt, runs) -> Figure``.
+        title: The figure's default title.
+        own_limit: The sweep sets each run's motor limit itself (success is walking, saturated or not).
+        saturating_lines: Repeat the last two lines for the runs that walked with saturating motors.
+    """
+
+    name: str
+    cases: Callable
+    summarise: Callable
+    lines: Callable
+    plot: Callable
+    title: str
+    own_limit: bool = False
+    saturating_lines: bool = False
+
+
+SWEEPS: dict[str, SweepKind] = {k.name: k for k in (
+    SweepKind("push", _push_cases, _push_summary, _push_lines, _plot_push,
+              "MuJoCo: horizontal push on the torso during step %d" % PUSH_STEP),
+    SweepKind("slope", _slope_cases, _slope_summary, _slope_lines,
+              lambda plt, runs: _plot_steps_curve(plt, runs, "slope_deg", "ground slope [deg] (positive uphill)"),
+              "MuJoCo: ground slope (green: walked, orange: saturated)", saturating_lines=True),
+    SweepKind("mismatch", _mismatch_cases, _mismatch_summary, _mismatch_lines, _plot_mismatch,
+              "MuJoCo: plant parameters differ from the controller's model", saturating_lines=True),
+    SweepKind("noise", _noise_cases, _noise_summary, _noise_lines, _plot_noise,
+              "MuJoCo: white measurement noise on (q, dq) given to the controller", saturating_lines=True),
+    SweepKind("torque_limit", _torque_limit_cases, _torque_limit_summary, _torque_limit_lines,
+              lambda plt, runs: _plot_steps_curve(plt, runs, "torque_limit", "motor torque limit [N m]"),
+              "MuJoCo: motor torque limit (green/orange: walked, orange: saturating)", own_limit=True),
+)}
+"""The MuJoCo sweeps by name (the ideal/MuJoCo basin lives in :mod:`walker_mj.robust.basin`): a new kind is
+its four functions and one entry here."""
+
+KINDS = tuple(SWEEPS)
+"""The MuJoCo sweeps' names."""
+
+
+def sweep_kind(name: str) -> SweepKind:
+    """The sweep kind called ``name``, else a :class:`WalkerError` naming the known ones."""
+    if name not in SWEEPS:
+        raise WalkerError(f"unknown sweep kind '{name}' (choose from {', '.join(KINDS)}, basin)")
+    return SWEEPS[name]
 
 
 # ------------------------------------------------------------------ the sweep driver
@@ -706,8 +780,7 @@ def run_sweep(kind: str, gait: Gait, spec: SweepSpec | None = None, jobs: int = 
     Returns:
         The sweep document (what the JSON holds).
     """
-    if kind not in KINDS:
-        raise WalkerError(f"unknown sweep kind '{kind}' (choose from {', '.join(KINDS)}, basin)")
+    own_limit = sweep_kind(kind).own_limit
     spec = spec or SweepSpec()
     paths = output_paths(kind, out) if out is not None else None
     if paths:
@@ -722,13 +795,13 @@ def run_sweep(kind: str, gait: Gait, spec: SweepSpec | None = None, jobs: int = 
     summary = summarise(kind, runs)
     doc = {"kind": kind, "engine": "mujoco", "gait": {"name": gait.name, "fingerprint": gait_fingerprint(gait)},
            "spec": dataclasses.asdict(spec),
-           "motor_torque_limit": {"limit": None if kind == "torque_limit" else limit, "design_peak": peak,
-                                  "rule": ("swept" if kind == "torque_limit" else "as given" if spec.torque_limit
+           "motor_torque_limit": {"limit": None if own_limit else limit, "design_peak": peak,
+                                  "rule": ("swept" if own_limit else "as given" if spec.torque_limit
                                            is not None else f"{LIMIT_FACTOR:g} x the gait's design peak"),
                                   "unit": "N m (each hip motor)"},
            "summary": summary, "n_runs": len(runs), "runs": runs, "provenance": stamp()}
     if paths:
-        note = "" if kind == "torque_limit" else f", motor limit {limit:.1f} N m ({limit / peak:.2f}x design peak)"
+        note = "" if own_limit else f", motor limit {limit:.1f} N m ({limit / peak:.2f}x design peak)"
         with staged_folder(paths[0].parent, force) as stage:  # both files, or neither
             atomic_write_json(stage / paths[0].name, doc)
             plot_sweep(kind, runs, stage / paths[1].name, note=note)
@@ -737,7 +810,7 @@ def run_sweep(kind: str, gait: Gait, spec: SweepSpec | None = None, jobs: int = 
     if stream is not None:
         n_ok = sum(map(_ok, runs))
         n_sat = sum(r["status"] == "saturated" for r in runs)
-        lim = "" if kind == "torque_limit" else f" under a {limit:.1f} N m motor limit ({limit / peak:.2f}x design peak)"
+        lim = "" if own_limit else f" under a {limit:.1f} N m motor limit ({limit / peak:.2f}x design peak)"
         print(f"sweep {kind}: {len(runs)} runs{lim}, {n_ok} walked all their steps within it, {n_sat} walked with "
               f"saturating motors", file=stream)
         for line in summary_lines(kind, summary):
@@ -747,5 +820,5 @@ def run_sweep(kind: str, gait: Gait, spec: SweepSpec | None = None, jobs: int = 
     return doc
 
 
-__all__ = ["KINDS", "SweepSpec", "make_cases", "plot_sweep", "run_case", "run_sweep", "setup_case", "summarise",
+__all__ = ["KINDS", "SWEEPS", "SweepKind", "SweepSpec", "make_cases", "plot_sweep", "run_case", "run_sweep", "setup_case", "summarise",
            "walk_mujoco"]
