@@ -87,13 +87,14 @@ def evaluate_to_dict(gait, stated_dq1=None, n_sim: int = 0, poincare: bool = Fal
     out["fixed_point_dq1_minus"] = zd.dq1_minus
     out["periodic_as_stated"] = bool(abs(ref - zd.dq1_minus) <= 1e-6 * max(1.0, abs(zd.dq1_minus)))
     if n_sim:
-        from walker_mj.control.hzd import HZDController
+        from walker_mj.control.gains import DEFAULT_GAINS
+        from walker_mj.engines import build_controller
         from walker_mj.model.three_link import ThreeLinkModel
         from walker_mj.sim.ideal import simulate_ideal
         from walker_mj.sim.outcome import OrbitReference
 
         model = ThreeLinkModel(gait.params)
-        ctrl = HZDController(model, gait.vc)
+        ctrl = build_controller(gait, DEFAULT_GAINS, "fl", None)
         # from the gait's own (stated or stored) pre-impact state, not from the closed-form fixed point
         q0, dq0, _ = model.impact(np.asarray(gait.q_minus), np.asarray(gait.dq_minus))
         run = simulate_ideal(model, ctrl, q0, dq0, n_sim, reference=OrbitReference.from_gait(gait))
@@ -139,13 +140,14 @@ def full_order_orbit(gait, start=None) -> dict:
 
 def _one_step(gait, q_minus, dq_minus):
     """The ideal step record from the post-impact state of (q-, dq-) (None if it fails)."""
-    from walker_mj.control.hzd import HZDController
+    from walker_mj.control.gains import DEFAULT_GAINS
+    from walker_mj.engines import build_controller
     from walker_mj.model.three_link import ThreeLinkModel
     from walker_mj.sim.ideal import simulate_ideal
 
     model = ThreeLinkModel(gait.params)
     q0, dq0, _ = model.impact(q_minus, dq_minus)
-    run = simulate_ideal(model, HZDController(model, gait.vc), q0, dq0, 1, rtol=1e-10, atol=1e-10)
+    run = simulate_ideal(model, build_controller(gait, DEFAULT_GAINS, "fl", None), q0, dq0, 1, rtol=1e-10, atol=1e-10)
     return run.steps[0] if run.steps else None
 
 

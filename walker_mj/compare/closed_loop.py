@@ -17,16 +17,15 @@ import math
 import mujoco
 import numpy as np
 
-from walker_mj.control import make_controller
 from walker_mj.control.gains import DEFAULT_GAINS, Gains
+from walker_mj.engines import build_controller
 from walker_mj.exceptions import GaitError
 from walker_mj.control.hzd import DEFAULT_CORRECTION_PHASE, HZDController
 from walker_mj.gait.poincare import state_to_z, z_to_state
 from walker_mj.model.three_link import ThreeLinkModel
-from walker_mj.sim.ideal import simulate_ideal
 from walker_mj.sim.mujoco_model import MujocoWalker
 from walker_mj.sim.mujoco_settings import MujocoSettings
-from walker_mj.sim.mujoco_sim import FastHZD, MujocoOptions, run_mujoco
+from walker_mj.sim.mujoco_sim import FastHZD, MujocoOptions
 from walker_mj.sim.outcome import OrbitReference
 from walker_mj.sim.records import ARM_DISTANCE, RunResult
 
@@ -52,27 +51,23 @@ def run_mujoco_gait(gait, n_steps: int, settings: MujocoSettings | None = None, 
         controller: ``fl`` (feedback linearisation) or ``clf-qp``.
         **option_overrides: Fields of :class:`~walker_mj.sim.mujoco_sim.MujocoOptions`.
     """
-    if torque_limit is not None:
-        settings = (settings or MujocoSettings.from_mjcf()).replace(torque_limit=float(torque_limit))
-    walker = MujocoWalker(gait.params, settings=settings)
-    ctrl = make_controller(controller, ThreeLinkModel(gait.params), gait.vc, Gains(kp, kd),
-                           walker.settings.torque_limit, correction_phase=correction_phase)
-    reference = None
-    if q0 is None:  # from the designed orbit's own start: 'ok' only on that orbit
-        q0, dq0 = gait.post_impact_state()
-        reference = OrbitReference.from_gait(gait)
-    opt = MujocoOptions(record_traj=record_traj, **option_overrides)
-    return run_mujoco(walker, ctrl, q0, dq0, n_steps, opt, reference=reference)
+    from walker_mj import engines
+
+    start = None if q0 is None else (q0, dq0)  # from the designed orbit's own start: 'ok' only on that orbit
+    return engines.get("mujoco").run(gait, n_steps, settings=settings, gains=Gains(kp, kd), controller=controller,
+                                     torque_limit=torque_limit, options=MujocoOptions(record_traj=record_traj,
+                                                                                      **option_overrides),
+                                     start=start, controller_options={"correction_phase": correction_phase})
 
 
 def run_ideal_gait(gait, n_steps: int, kp: float = KP, kd: float = KD, rtol: float = 1e-9,
                    torque_limit: float | None = None, controller: str = "fl") -> RunResult:
     """Walk a gait in the ideal hybrid model from its post-impact state (motor limit [N m] optional;
-    ``controller``: ``fl`` or ``clf-qp``)."""
-    model = ThreeLinkModel(gait.params)
-    ctrl = make_controller(controller, model, gait.vc, Gains(kp, kd), torque_limit)
-    q0, dq0 = gait.post_impact_state()
-    return simulate_ideal(model, ctrl, q0, dq0, n_steps, rtol=rtol, atol=rtol, reference=OrbitReference.from_gait(gait))
+    ``controller``: ``fl`` or ``clf-qp``): :func:`walker_mj.simulate` at tolerances ``rtol``."""
+    from walker_mj.api import simulate
+
+    return simulate(gait, "ideal", n_steps, settings={"rtol": rtol, "atol": rtol}, gains=Gains(kp, kd),
+                    controller=controller, torque_limit=torque_limit)
 
 
 def designed_orbit(gait) -> OrbitReference:
@@ -205,7 +200,7 @@ def mujoco_step_map(gait, z, settings: MujocoSettings | None = None, kp: float =
     if run.n_steps < 2:
         raise RuntimeError(f"MuJoCo step map: {run.status} ({run.message})")
     model = ThreeLinkModel(gait.params)
-    ctrl = HZDController(model, gait.vc, kp=kp, kd=kd)
+    ctrl = build_controller(gait, Gains(kp, kd), "fl", None)
     st = run.steps[1]
     return _to_section(model, ctrl, st.q_minus, st.dq_minus)
 
@@ -280,7 +275,7 @@ def stance_grf(gait, settings: MujocoSettings | None = None, kp: float = KP, kd:
     feet = Feet(w)
     m, d = w.model, w.data
     model = ThreeLinkModel(gait.params)
-    ctrl = HZDController(model, gait.vc, kp=kp, kd=kd)
+    ctrl = build_controller(gait, Gains(kp, kd), "fl", None)
     fast = FastHZD(ctrl)
     if q0 is None:
         q0, dq0 = gait.post_impact_state()
@@ -382,7 +377,7 @@ def compare_closed_loop(gait, n_steps: int = 40, settings: MujocoSettings | None
         say("Poincare eigenvalues (ideal: full-order map; MuJoCo: finite differences)")
         eig_i = ideal_poincare_eigs or ideal_poincare(gait)
         model = ThreeLinkModel(gait.params)
-        ctrl = HZDController(model, gait.vc, kp=KP, kd=KD)
+        ctrl = build_controller(gait, Gains(KP, KD), "fl", None)
         last = mj.steps[-1]
         z_star = _to_section(model, ctrl, last.q_minus, last.dq_minus)
         eig_m = mujoco_poincare(gait, z_star, settings)

@@ -24,6 +24,8 @@ import time
 
 import numpy as np
 
+from walker_mj.control.gains import Gains
+from walker_mj.engines import build_controller
 from walker_mj.compare.closed_loop import KP, KD, run_ideal_gait, run_mujoco_gait, steady_state
 from walker_mj.sim.outcome import OrbitReference, completed
 from walker_mj.compare.dynamics import random_states, rot_inertia_matrix
@@ -167,7 +169,6 @@ def orbit_row(gait, n_steps: int = 30, engines=("ideal", "mujoco", "drake"), tai
         dq1- against the ideal run), ``run`` (the RunResult)}.  Labels: ``ideal``,
         ``mujoco``, ``drake_mapped``, ``drake_defaults``.
     """
-    from walker_mj.control.hzd import HZDController
     from walker_mj.sim.drake_sim import run_drake
 
     limit = settings.torque_limit if settings is not None else None
@@ -177,7 +178,7 @@ def orbit_row(gait, n_steps: int = 30, engines=("ideal", "mujoco", "drake"), tai
     if "drake" in engines:
         for label, c in drake_settings(gait, settings).items():
             def job(c=c):
-                ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc, kp=KP, kd=KD, torque_limit=limit)
+                ctrl = build_controller(gait, Gains(KP, KD), "fl", limit)
                 return run_drake(DrakeWalker(gait.params, c), ctrl, *gait.post_impact_state(), n_steps,
                                  reference=OrbitReference.from_gait(gait))
             jobs[f"drake_{label}"] = job
@@ -270,7 +271,6 @@ def foot_radius_study(gait, radius: float = 2.5e-4, n_steps: int = 20, tail: int
     import dataclasses
 
     from walker_mj.sim.mujoco_settings import default_settings
-    from walker_mj.control.hzd import HZDController
     from walker_mj.sim.drake_sim import run_drake
 
     st = settings if settings is not None else default_settings()
@@ -279,7 +279,7 @@ def foot_radius_study(gait, radius: float = 2.5e-4, n_steps: int = 20, tail: int
     out = {}
     for rad in (base.foot_radius, float(radius)):
         mj = run_mujoco_gait(gait, n_steps, st.replace(foot_radius=rad), record_traj=False)
-        ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc, kp=KP, kd=KD, torque_limit=st.torque_limit)
+        ctrl = build_controller(gait, Gains(KP, KD), "fl", st.torque_limit)
         dk = run_drake(DrakeWalker(gait.params, dataclasses.replace(base, foot_radius=rad)), ctrl,
                        *gait.post_impact_state(), n_steps)
         out[rad] = {name: (steady_state(run, tail)["period"] - ref) / ref if completed(run.status) else math.nan

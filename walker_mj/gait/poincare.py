@@ -21,7 +21,7 @@ import dataclasses
 
 import numpy as np
 
-from walker_mj.control.gains import DEFAULT_GAINS
+from walker_mj.control.gains import DEFAULT_GAINS, Gains
 from walker_mj.control.hzd import HZDController
 from walker_mj.exceptions import SimulationError
 from walker_mj.gait.gaitfile import Gait
@@ -181,7 +181,7 @@ def full_order_analysis(gait: Gait, kp: float = DEFAULT_GAINS.kp, kd: float = DE
         start: Pre-impact state (q-, dq-) to start Newton from; default the gait's stored one.
     """
     model = ThreeLinkModel(gait.params)
-    ctrl = HZDController(model, gait.vc, kp=kp, kd=kd)
+    ctrl = gait.controller(Gains(kp, kd))
     fmap = FullOrderMap(model, ctrl)
     q0, dq0 = start if start is not None else (gait.q_minus, gait.dq_minus)
     return fmap.fixed_point(state_to_z(np.asarray(q0), np.asarray(dq0)), tol=tol)

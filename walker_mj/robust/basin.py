@@ -26,6 +26,8 @@ from pathlib import Path
 
 import numpy as np
 
+from walker_mj.control.gains import DEFAULT_GAINS
+from walker_mj.engines import build_controller
 from walker_mj.exceptions import WalkerError
 from walker_mj.gait.gaitfile import Gait
 from walker_mj.robust.runner import run_tasks
@@ -98,7 +100,6 @@ def basin_point(gait: Gait, engine: str, d_rate: float, d_torso: float, n_steps:
     names the first sample where the force would lift the foot or exceed the
     friction cone of coefficient ``mu`` (MuJoCo's foot friction is 1).
     """
-    from walker_mj.control.hzd import HZDController
     from walker_mj.model.three_link import ThreeLinkModel
 
     ref = np.asarray(ref, dtype=float)
@@ -111,7 +112,7 @@ def basin_point(gait: Gait, engine: str, d_rate: float, d_torso: float, n_steps:
         from walker_mj.sim.ideal import simulate_ideal
 
         model = ThreeLinkModel(gait.params)
-        ctrl = HZDController(model, gait.vc)
+        ctrl = build_controller(gait, DEFAULT_GAINS, "fl", None)
         q, dq = q0, dq0
         while len(errors) < n_steps:
             k = min(chunk, n_steps - len(errors))
@@ -155,7 +156,6 @@ def basin_point(gait: Gait, engine: str, d_rate: float, d_torso: float, n_steps:
 def reference_orbit(gait: Gait, engine: str, n_ref: int = 20) -> list:
     """z of the engine's own periodic orbit (ideal: the gait's fixed point; MuJoCo: a settled walk)."""
     if engine == "ideal":
-        from walker_mj.control.hzd import HZDController
         from walker_mj.model.three_link import ThreeLinkModel
         from walker_mj.sim.ideal import simulate_ideal
 
@@ -164,7 +164,7 @@ def reference_orbit(gait: Gait, engine: str, n_ref: int = 20) -> list:
         q, dq = gait.post_impact_state()
         # the stored fixed point, unless one step moves it (a gait stored off its orbit): then settle
         for n in (1, n_ref):
-            run = simulate_ideal(model, HZDController(model, gait.vc), q, dq, n, rtol=1e-9, atol=1e-9,
+            run = simulate_ideal(model, build_controller(gait, DEFAULT_GAINS, "fl", None), q, dq, n, rtol=1e-9, atol=1e-9,
                                  sample_dt=0.05)
             if run.status != "ok":
                 raise WalkerError(f"the unperturbed ideal walk fails ({run.status}: {run.message})")

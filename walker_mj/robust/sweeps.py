@@ -60,14 +60,19 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from walker_mj.control.gains import DEFAULT_GAINS
+from walker_mj.control.gains import DEFAULT_GAINS, Gains
+from walker_mj.engines import mujoco_setup
 from walker_mj.exceptions import GaitError, SimulationError, WalkerError
 from walker_mj.gait.gaitfile import Gait
 from walker_mj.params import WalkerParams
 from walker_mj.robust.runner import run_tasks, task_seeds
 from walker_mj.provenance import stamp
+from walker_mj.sim.mujoco_settings import resolve
 from walker_mj.util.jsonfile import is_finite_number
 from walker_mj.util.atomic import atomic_write_json, check_writable, staged_folder
+
+# MuJoCo itself (walker_mj.sim.mujoco_sim, mujoco) is imported inside the functions that walk: the command
+# line imports this module for its sweep kinds before the render command has chosen MuJoCo's GL backend.
 
 MISMATCH_FIELDS = ("m", "m_hip", "m_torso", "l", "r")
 """Plant parameters varied by the mismatch sweep (masses, torso length, leg length)."""
@@ -136,27 +141,20 @@ def setup_case(gait: Gait, case: dict, kp: float = DEFAULT_GAINS.kp, kd: float =
         (walker, options, controller, hooks): ``hooks`` are the keyword arguments
         (``hook``, ``measure``) to hand to :func:`~walker_mj.sim.mujoco_sim.run_mujoco`.
     """
-    from walker_mj.control import make_controller
-    from walker_mj.control.gains import Gains
-    from walker_mj.model.three_link import ThreeLinkModel
-    from walker_mj.sim.mujoco_model import MujocoWalker
-    from walker_mj.sim.mujoco_sim import MujocoOptions
+    from walker_mj.sim.mujoco_sim import MujocoOptions  # imports mujoco: see the note at the imports
 
-    from walker_mj.sim.mujoco_settings import resolve
-
-    limit = case.get("torque_limit")
     opt = MujocoOptions(record_traj=False)
     if case.get("scuff_check", True) is False:
         opt.scuff_depth = None
-    slope = {"slope_deg": float(case["slope_deg"])} if case.get("slope_deg") else {}
-    settings = resolve(case.get("mujoco") or {}, torque_limit=limit, **slope)
-    walker = MujocoWalker(plant_params(gait.params, case.get("plant")), scene=True, settings=settings)
-    m = walker.model
     options = dict(case.get("controller_options") or {})
     if "correction_phase" in case:
         options["correction_phase"] = case["correction_phase"]
-    ctrl = make_controller(case.get("controller", "fl"), ThreeLinkModel(gait.params), gait.vc, Gains(kp, kd),
-                           limit, **options)
+    walker, opt, ctrl = mujoco_setup(gait, resolve(case.get("mujoco") or {}), gains=Gains(kp, kd),
+                                     changes={"slope_deg": float(case["slope_deg"])} if case.get("slope_deg") else {},
+                                     controller=case.get("controller", "fl"), torque_limit=case.get("torque_limit"),
+                                     params=plant_params(gait.params, case.get("plant")), options=opt,
+                                     controller_options=options)
+    m = walker.model
     hooks: dict[str, Any] = {}
     push = case.get("push")
     if push:
@@ -324,8 +322,7 @@ def make_cases(kind: str, spec: SweepSpec, torque_limit: float | None = None) ->
 
 def check_sweep_work(spec: SweepSpec, cases: list[dict]) -> None:
     """Refuse, before any worker starts, a sweep whose longest walk cannot finish in MuJoCo."""
-    from walker_mj.sim.mujoco_settings import resolve
-    from walker_mj.sim.mujoco_sim import check_work
+    from walker_mj.sim.mujoco_sim import check_work  # imports mujoco: see the note at the imports
 
     check_work(resolve(spec.mujoco or {}), max(int(c["n_steps"]) for c in cases))
 

@@ -8,13 +8,11 @@ from __future__ import annotations
 import dataclasses
 
 from walker_mj.control.gains import DEFAULT_GAINS
-from walker_mj.control.hzd import HZDController
 from walker_mj.control.hzd_fast import FastHZD  # noqa: F401  (re-export: it lives in control/)
-from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.params import WalkerParams
 from walker_mj.sim.mujoco_model import MujocoWalker
 from walker_mj.sim.mujoco_plant import MujocoPlant, mujoco_warnings
-from walker_mj.sim.mujoco_settings import FIELDS, MujocoSettings, resolve
+from walker_mj.sim.mujoco_settings import FIELDS, MujocoSettings
 from walker_mj.sim.records import RunResult
 from walker_mj.util.limits import check_mujoco_work
 from walker_mj.walk.loop import rolling_x as _rolling_x  # noqa: F401  (re-export for the studies)
@@ -78,11 +76,11 @@ def simulate_mujoco(gait, n_steps: int, kp: float = DEFAULT_GAINS.kp, kd: float 
     Returns:
         A :class:`RunResult` with the same per-step fields as the ideal engine.
     """
+    from walker_mj import engines
+    from walker_mj.control.gains import Gains
+
     set_kw, opt_kw = split_overrides(overrides)
-    st = resolve(settings, params=params or gait.params, **set_kw)
     opt = dataclasses.replace(options or MujocoOptions(), **opt_kw)
     opt.validate()
-    walker = MujocoWalker(params or gait.params, scene=True, settings=st)
-    ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc, kp=kp, kd=kd, torque_limit=st.torque_limit)
-    q0, dq0 = gait.post_impact_state()
-    return run_mujoco(walker, ctrl, q0, dq0, n_steps, opt, progress=progress, reference=OrbitReference.from_gait(gait))
+    return engines.get("mujoco").run(gait, n_steps, settings=settings, changes=set_kw, gains=Gains(kp, kd),
+                                     params=params, options=opt, progress=progress)

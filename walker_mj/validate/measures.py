@@ -145,7 +145,8 @@ def arc_designed() -> dict:
 def arc_sweep_20mm() -> dict:
     """The default gait (point-foot design) on a 20 mm sphere, 40 MuJoCo steps, against the point-foot
     closed-form orbit and the full-order arc-foot ideal engine with MuJoCo's controller."""
-    from walker_mj.control.hzd import HZDController
+    from walker_mj.control.gains import DEFAULT_GAINS
+    from walker_mj.engines import build_controller
     from walker_mj.gait.zero_dynamics import evaluate, phase_grid
     from walker_mj.model.three_link import ThreeLinkModel
     from walker_mj.sim.ideal import simulate_ideal
@@ -155,7 +156,7 @@ def arc_sweep_20mm() -> dict:
     point = evaluate(ThreeLinkModel(g.params), g.vc, phase_grid(g.vc.degree, 401))
     plant = ThreeLinkModel(g.params.replace(foot_radius=rho))
     arc = evaluate(plant, g.vc, phase_grid(g.vc.degree, 401))
-    full = simulate_ideal(plant, HZDController(ThreeLinkModel(g.params), g.vc), arc.q_plus, arc.dq_plus, 8,
+    full = simulate_ideal(plant, build_controller(g, DEFAULT_GAINS, "fl", None), arc.q_plus, arc.dq_plus, 8,
                           rtol=1e-9, atol=1e-9)
     ss = _steady(simulate_mujoco(g, 40, foot_radius=rho, record_traj=False))
     full_ss = _steady(full, 3)
