@@ -54,9 +54,9 @@ def main(argv=None) -> int:
             print(f"best (score {study['points'][b]['score']:.2f}): {study['points'][b]['label']}")
         print(f"total wall time {study['wall_time_total']:.1f} s", file=sys.stderr)
         if args.out:
-            from walker_mj.compare.report import _clean
+            from walker_mj.util.report import clean
 
-            atomic_write_json(args.out, _clean(study), force=True)
+            atomic_write_json(args.out, clean(study), force=True)
             print(f"wrote {args.out}", file=sys.stderr)
     except WalkerError as exc:
         print(f"contact_study: error: {exc}", file=sys.stderr)

@@ -24,6 +24,8 @@ import sys
 import time
 from pathlib import Path
 
+from walker_mj.util.report import pct
+
 FRICTIONS = (0.6, 0.8, 1.0, 2.0)
 CONES = ("pyramidal", "elliptic")
 N_STEPS = 30
@@ -51,10 +53,6 @@ def run_one(gait_path: str, settings: dict, n_steps: int = N_STEPS) -> dict:
             "warnings": run.info.get("mujoco", {}).get("warnings", [])}
 
 
-def _pct(v) -> str:
-    return "—" if v is None else f"{100 * v:+.2f} %"
-
-
 def grid_table(rows: list[dict], gaits: list[str]) -> str:
     """Markdown: one row per gait, one column per (cone, friction): status and period error."""
     head = ["gait"] + [f"{c[:4]} mu={mu:g}" for c in CONES for mu in FRICTIONS]
@@ -66,7 +64,7 @@ def grid_table(rows: list[dict], gaits: list[str]) -> str:
                 r = next(x for x in rows if x["gait"] == g and x["cone"] == c and x["friction"] == mu)
                 mark = "ok" if r["status"] == "ok" else f"**{r['status']}**"
                 extra = f" off {r['max_off_ms']:.0f} ms" if r["max_off_ms"] > 0.5 else ""
-                cells.append(f"{mark} {_pct(r['period_rel_error'])} (spread {100 * (r['period_spread'] or 0):.2f} %)"
+                cells.append(f"{mark} {pct(r['period_rel_error'], sign=True)} (spread {100 * (r['period_spread'] or 0):.2f} %)"
                              f"{extra}")
         out.append("| " + " | ".join(cells) + " |")
     return "\n".join(out)
@@ -77,8 +75,8 @@ def default_table(rows: list[dict]) -> str:
     out = ["| gait | status | steps | period err | dq1- err | spread | impact [ms] | peak motor torque [N m] |",
            "|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        out.append(f"| {r['gait']} | {r['status']} | {r['steps']} | {_pct(r['period_rel_error'])} | "
-                   f"{_pct(r['dq1_minus_rel_error'])} | {100 * (r['period_spread'] or 0):.2f} % | "
+        out.append(f"| {r['gait']} | {r['status']} | {r['steps']} | {pct(r['period_rel_error'], sign=True)} | "
+                   f"{pct(r['dq1_minus_rel_error'], sign=True)} | {100 * (r['period_spread'] or 0):.2f} % | "
                    f"{r['impact_ms']:.1f} | {r['peak_motor_torque']:.0f} |")
     return "\n".join(out)
 

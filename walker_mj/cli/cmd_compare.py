@@ -142,9 +142,10 @@ def command_line(args: argparse.Namespace) -> str:
 def print_orbit_table(rows: dict) -> None:
     """Each engine's status and steady errors against the ideal run, as the report gives them
     (a walk on another orbit keeps its numbers; "—" only where the report has none)."""
-    from walker_mj.compare.engines_report import LABELS, WALKED, _pct
+    from walker_mj.compare.engines_report import LABELS, WALKED
+    from walker_mj.util.report import pct
 
     print(f"{'engine':<16} {'status':<12} {'period err':>11} {'length err':>11} {'dq1- err':>10} {'wall [s]':>9}")
     for label, r in rows.items():
-        errs = [_pct(r["rel"][k]) if r["status"] in WALKED else "—" for k in ("period", "step_length", "dq1_minus")]
+        errs = [pct(r["rel"][k], sign=True) if r["status"] in WALKED else "—" for k in ("period", "step_length", "dq1_minus")]
         print(f"{LABELS[label]:<16} {r['status']:<12} {errs[0]:>11} {errs[1]:>11} {errs[2]:>10} {r['wall_s']:>9.1f}")

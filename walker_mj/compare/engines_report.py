@@ -25,24 +25,12 @@ from walker_mj.sim.mujoco_settings import SHIPPED
 from walker_mj.sim.outcome import COMPLETED as WALKED  # statuses of a run that walked every step: figures shown
 from walker_mj.provenance import made_with, stamp
 from walker_mj.util.machine import cpu_model
+from walker_mj.util.report import clean, gains_text, md_table, pct
 
 DPI = 80
 LABELS = {"ideal": "ideal", "mujoco": "MuJoCo", "drake_mapped": "Drake mapped",
           "drake_defaults": "Drake defaults"}
 COLORS = {"ideal": "k", "mujoco": "C0", "drake_mapped": "C1", "drake_defaults": "C2"}
-
-
-def _clean(v):
-    """JSON-ready copy (non-finite floats -> None, numpy -> Python, RunResults dropped)."""
-    if isinstance(v, dict):
-        return {str(k): _clean(x) for k, x in v.items() if k != "run"}
-    if isinstance(v, (list, tuple, np.ndarray)):
-        return [_clean(x) for x in list(v)]
-    if isinstance(v, (float, np.floating)):
-        return float(v) if math.isfinite(float(v)) else None
-    if isinstance(v, np.integer):
-        return int(v)
-    return v
 
 
 def _ordered(d: dict) -> list:
@@ -174,18 +162,8 @@ def settings_line(m: dict) -> str:
 
 
 # ---------------------------------------------------------------------- markdown
-def _table(rows: list[list[str]]) -> str:
-    out = ["| " + " | ".join(rows[0]) + " |", "|" + "---|" * len(rows[0])]
-    out += ["| " + " | ".join(r) + " |" for r in rows[1:]]
-    return "\n".join(out) + "\n"
-
-
 def _v(x, fmt="{:.4f}") -> str:
     return "—" if x is None or (isinstance(x, float) and not math.isfinite(x)) else fmt.format(x)
-
-
-def _pct(x) -> str:
-    return _v(None if x is None else 100 * x, "{:+.2f} %")
 
 
 def settings_section(m: dict) -> list[str]:
@@ -204,7 +182,7 @@ def settings_section(m: dict) -> list[str]:
                          "point contact, exact Coulomb cone",
                          f"{_v(c['stiffness'], '{:.3g}')} N/m set ({c['static_stiffness']:.3g} N/m measured)",
                          diss, f"{c['friction']:g}"])
-    return ["## Settings\n", _table(rows),
+    return ["## Settings\n", md_table(rows) + "\n",
             "Drake *mapped*: MuJoCo's solref is a mass-normalised spring-damper on the penetration "
             "(k = 1/(timeconst dampratio)^2, b = 2/timeconst); Drake's SAP point contact is f = K(-phi - tau v)+ in "
             "newtons, so K = m_eff k and tau = b/k with m_eff the sticking impacting foot's effective mass at the "
@@ -218,9 +196,9 @@ def mass_section(m: dict) -> list[str]:
     d, mj = m["mass_matrix"]["drake"], m["mass_matrix"]["mujoco"]
     return ["## Mass matrix against J^T De J\n",
             f"Over {d['n_states']} random states, both stance legs: max|M - J^T De J| / max|J^T De J|.\n",
-            _table([["engine", "point-mass model", "with the MJCF's 1e-9 kg m^2 inertias"],
+            md_table([["engine", "point-mass model", "with the MJCF's 1e-9 kg m^2 inertias"],
                     ["Drake CalcMassMatrix", f"{d['max_rel_error']:.2e}", f"{d['max_rel_error_with_rot_inertia']:.2e}"],
-                    ["MuJoCo mj_fullM", f"{mj['max_rel_error']:.2e}", f"{mj['max_rel_error_with_rot_inertia']:.2e}"]])]
+                    ["MuJoCo mj_fullM", f"{mj['max_rel_error']:.2e}", f"{mj['max_rel_error_with_rot_inertia']:.2e}"]]) + "\n"]
 
 
 def impact_section(m: dict) -> list[str]:
@@ -247,8 +225,8 @@ def impact_section(m: dict) -> list[str]:
             "new stance leg's coordinates; 'vs passive ref': against the ideal dq+ followed by the transient's "
             "duration of zero-torque single support (removes gravity acting during a finite impact). The impulse is "
             "the impacting foot's, integrated over the transient (it carries the weight meanwhile).\n",
-            _table(rows), f"\nDrake mapped at smaller time steps (same K and tau), {next(iter(m['orbit']))} gait:\n",
-            _table(conv),
+            md_table(rows) + "\n", f"\nDrake mapped at smaller time steps (same K and tau), {next(iter(m['orbit']))} gait:\n",
+            md_table(conv) + "\n",
             "\n![impact](figures/impact.png)\n"]
 
 
@@ -262,26 +240,26 @@ def orbit_section(m: dict) -> list[str]:
             ok = r["status"] in WALKED
             rows.append([gname, LABELS[label], r["status"], str(r["n_steps"]), _v(st.get("period")),
                          _v(1e3 * st["period_spread"] if st else None, "{:.1f}"),
-                         _pct(r["rel"]["period"]) if ok else "—", _v(st.get("step_length")),
-                         _pct(r["rel"]["step_length"]) if ok else "—", _v(st.get("dq1_minus")),
-                         _pct(r["rel"]["dq1_minus"]) if ok else "—", _v(1e3 * r["slip_to_touchdown"], "{:+.3f}"),
+                         pct(r["rel"]["period"], sign=True) if ok else "—", _v(st.get("step_length")),
+                         pct(r["rel"]["step_length"], sign=True) if ok else "—", _v(st.get("dq1_minus")),
+                         pct(r["rel"]["dq1_minus"], sign=True) if ok else "—", _v(1e3 * r["slip_to_touchdown"], "{:+.3f}"),
                          f"{r['wall_s']:.1f}"])
     ratio = [["gait", "Drake mapped / MuJoCo", "Drake defaults / MuJoCo"]]
     for gname, d in m["wall_ratio"].items():
         ratio.append([gname, _v(d.get("drake_mapped"), "{:.1f}"), _v(d.get("drake_defaults"), "{:.1f}")])
     return ["## Closed-loop orbit\n",
             f"{m['n_steps']} steps per engine from the gait's post-impact state, the same HZD controller "
-            f"(kp 3200, kd 320, impact-aware outputs) at 1 kHz and the same arming, zero torque during the "
+            f"({gains_text(m.get('gains'))}, impact-aware outputs) at 1 kHz and the same arming, zero torque during the "
             f"impact, release of the old stance foot at first contact and the stance switch once the impact's "
             f"compression is over on the contact; steady state = mean of the last 10 steps; err = "
             f"(engine - ideal) / ideal; spread: max - min of the period over those 10 steps; slip/step: the stance "
             f"foot's rolling-corrected contact point from the stance "
             f"switch to the next first contact, from each run's 1 kHz trajectory (the same measure for both compliant "
-            f"engines). Statuses are the engines' own.\n", _table(rows),
+            f"engines). Statuses are the engines' own.\n", md_table(rows) + "\n",
             f"\n![orbit errors](figures/orbit_errors.png)\n\n![steps, {next(iter(m['orbit']))} gait]"
             f"(figures/{steps_figure(next(iter(m['orbit'])))})\n",
             f"Wall time of the {m['n_steps']}-step runs above, measured in this one run ({m['machine']}):\n",
-            _table(ratio)]
+            md_table(ratio) + "\n"]
 
 
 def write_markdown(m: dict, out: Path, discussion: str) -> Path:
@@ -348,7 +326,7 @@ def build_engines_report(gaits, out: str | Path, n_steps: int = 30, engines=("id
                "provenance": stamp(),
                "params": g0.params.to_dict() | {"m_total": g0.params.m_total},
                "mujoco_settings": settings.to_dict(), "torque_limit": settings.torque_limit, "drake_settings": {},
-               "impact": {}, "orbit": {}, "wall_ratio": {}}
+               "impact": {}, "orbit": {}, "wall_ratio": {}, "gains": {"kp": E.KP, "kd": E.KD}}
     say("[engines] mass matrices")
     m["mass_matrix"] = {"drake": E.drake_mass_matrix_error(g0.params), "mujoco": dynamics.mass_matrix_error(g0.params)}
     rows = {}
@@ -367,7 +345,7 @@ def build_engines_report(gaits, out: str | Path, n_steps: int = 30, engines=("id
         say("[engines] foot-radius attribution (MuJoCo and Drake mapped)")
         m["foot_radius_steps"] = radius_steps
         m["foot_radius_study"] = E.foot_radius_study(g0, n_steps=radius_steps, settings=settings)
-    m = _clean(m)
+    m = clean(m, drop=("run",))
     with staged_folder(out) as stage:  # the report is published whole, or not at all
         atomic_write_json(stage / "metrics.json", m)
         write_figures(m, stage)
@@ -378,7 +356,7 @@ def build_engines_report(gaits, out: str | Path, n_steps: int = 30, engines=("id
 
 
 def _pcts(vals) -> str:
-    return ", ".join("—" if v is None else f"{100 * v:+.2f} %" for v in vals)
+    return ", ".join(pct(v, sign=True) for v in vals)
 
 
 def discussion(m: dict) -> str:

@@ -21,6 +21,7 @@ from walker_mj.model.actuation import to_motor  # noqa: E402
 from walker_mj.plots import plot_phase, save_figure, stance_segments, step_series  # noqa: E402
 from walker_mj.provenance import made_with, stamp  # noqa: E402
 from walker_mj.util.atomic import atomic_write_json, atomic_write_text, staged_folder  # noqa: E402
+from walker_mj.util.report import MISSING, clean, gains_text, is_real, md_table, pct, span  # noqa: E402
 
 FIGURES = ("phase_portrait.png", "joints_vs_phase.png", "step_series.png", "impact.png", "torques_grf.png",
            "poincare.png", "contact_study.png")
@@ -29,23 +30,6 @@ DPI = 80
 
 def _save(fig, path: Path) -> Path:
     return save_figure(fig, path, dpi=DPI)
-
-
-def _clean(v):
-    if isinstance(v, dict):
-        return {str(k): _clean(x) for k, x in v.items()}
-    if isinstance(v, (list, tuple)):
-        return [_clean(x) for x in v]
-    if isinstance(v, np.ndarray):
-        return _clean(v.tolist())
-    if isinstance(v, (np.floating, float)):
-        f = float(v)
-        return f if math.isfinite(f) else None
-    if isinstance(v, (np.integer,)):
-        return int(v)
-    if isinstance(v, (np.bool_,)):
-        return bool(v)
-    return v
 
 
 # ---------------------------------------------------------------------- figures
@@ -208,19 +192,6 @@ def fig_study(study: dict, path: Path) -> Path:
 
 
 # ---------------------------------------------------------------------- markdown
-def _pct(v, digits=2, sign=False) -> str:
-    if v is None or not math.isfinite(v):
-        return "—"
-    return f"{100 * v:+.{digits}f} %" if sign else f"{100 * v:.{digits}f} %"
-
-
-def _md_table(rows: list[list[str]]) -> str:
-    esc = lambda c: str(c).replace("|", "\\|")  # noqa: E731  (a bar inside a cell would split it)
-    out = ["| " + " | ".join(map(esc, rows[0])) + " |", "|" + "---|" * len(rows[0])]
-    out += ["| " + " | ".join(map(esc, r)) + " |" for r in rows[1:]]
-    return "\n".join(out)
-
-
 def headline(metrics: dict) -> list[dict]:
     """The issue's targets with the measured values: list of {measure, target, measured, met, why}."""
     dyn, imp, cl = metrics["dynamics"], metrics["impact"]["walking"], metrics["closed_loop"]["steady_state"]
@@ -230,7 +201,7 @@ def headline(metrics: dict) -> list[dict]:
         ("free accelerations, max rel. error", 1e-6, dyn["free_acceleration"]["max_rel_error"], "sci", ""),
         ("impact: post-impact joint rates, |dq+ error|/|dq+|", 0.05, imp["velocity_error"], "pct",
          "finite transient: for its {T:.1f} ms the passive robot falls under gravity (against the ideal impact "
-         "followed by {T:.1f} ms of passive motion the error is {vp}); the soft contact itself adds ~1 %"),
+         "followed by {T:.1f} ms of passive motion the error is {vp}, the soft contact's own share)"),
         ("impact: impulse on the impacting foot, |J - F2|/|F2|", 0.10, imp["impulse_error"], "pct",
          "the foot also carries the weight m g T = {wT:.2f} N s during the transient; the momentum change "
          "(impulse minus weight) differs from F2 by {me}"),
@@ -245,8 +216,8 @@ def headline(metrics: dict) -> list[dict]:
     T = 1e3 * imp["duration"]
     p = metrics.get("params", {})
     wT = p.get("m_total", 40.0) * p.get("g", 9.81) * imp["duration"]
-    fmt = {"T": T, "vp": _pct(imp.get("velocity_error_passive_ref")), "wT": wT,
-           "me": _pct(imp.get("momentum_error")), "rho": 1e3 * metrics.get("foot_radius", 0.005)}
+    fmt = {"T": T, "vp": pct(imp.get("velocity_error_passive_ref")), "wT": wT,
+           "me": pct(imp.get("momentum_error")), "rho": 1e3 * metrics.get("foot_radius", 0.005)}
     out = []
     for name, target, val, kind, why in rows:
         met = val is not None and math.isfinite(val) and val <= target
@@ -258,55 +229,86 @@ def headline(metrics: dict) -> list[dict]:
 def _fmt(v, kind):
     if v is None or not math.isfinite(v):
         return "—"
-    return f"{v:.2e}" if kind == "sci" else _pct(v)
+    return f"{v:.2e}" if kind == "sci" else pct(v)
+
+
+def _point_line(p: dict) -> str:
+    """One study point's headline figures."""
+    w, i, g = p.get("walk", {}), p.get("impact", {}), p.get("grf", {})
+    sc = p.get("score")
+    score = f"{sc:.2f}" if is_real(sc) else f"none ({w.get('status', 'did not walk')})"
+    return (f"dq+ {pct(i.get('velocity_error'), 1)}, impulse {pct(i.get('impulse_error'), 1)}, period "
+            f"{pct(w.get('period_rel_error'), 2, True)}, dq1- {pct(w.get('dq1_minus_rel_error'), 2, True)}, "
+            f"ground force {pct(g.get('rel_rms'), 2)} RMS, score {score}")
+
+
+def _settings_text(st: dict) -> str:
+    """Settings fields as the report names them (``st``: MujocoSettings fields, any subset)."""
+    parts = {"solref": lambda v: f"`solref {' '.join(f'{x:g}' for x in v)}`",
+             "solimp": lambda v: f"`solimp {' '.join(f'{x:g}' for x in v)}`",
+             "foot_radius": lambda v: f"foot radius {1e3 * v:g} mm", "friction": lambda v: f"friction {v:g}",
+             "timestep": lambda v: f"timestep {1e3 * v:g} ms", "integrator": str, "cone": lambda v: f"{v} cone",
+             "impratio": lambda v: f"impratio {v:g}", "noslip_iterations": lambda v: f"noslip {v}"}
+    return ", ".join(f(st[k]) for k, f in parts.items() if k in st)
+
+
+def _chosen_text(by: dict, cur: dict, prev: dict) -> list[str]:
+    """The chosen defaults against the previous ones and each change alone, from the study's points."""
+    mine = cur.get("effective", {}).get("settings")
+    named = f"the MJCF contact options ({_settings_text(mine)})" if mine else "the MJCF's contact options"
+    txt = [f"**Chosen defaults.** This sweep compares {named} with the previous defaults "
+           f"({_settings_text(prev['settings'])}): the MJCF's give {_point_line(cur)}; the previous gave "
+           f"{_point_line(prev)}.  Each change alone, starting from the previous defaults:"]
+    for p in by.get("previous + one change", []):
+        changed = sorted(set(prev["settings"]) - set(p["settings"]))
+        txt.append(f"* only the new {', '.join(changed)}: {_point_line(p)}")
+    return txt
+
+
+def _rows_where(points: list[dict], key: str, test) -> list[dict]:
+    return [p for p in points if key in p["settings"] and test(p["settings"][key])]
+
+
+def _why_text(points: list[dict], cur: dict, prev: dict) -> str:
+    """What the sweep's rows show about each change, every figure from them."""
+    mine = cur.get("effective", {}).get("settings", {})
+    dur = lambda p: p.get("impact", {}).get("duration")  # noqa: E731
+    ms = lambda v: f"{1e3 * v:.1f} ms" if is_real(v) else MISSING  # noqa: E731
+    out = [f"The impact's transient lasts {ms(dur(cur))} at the MJCF's settings against {ms(dur(prev))} at the "
+           f"previous ones"]
+    critical = _rows_where(points, "solref", lambda v: v[0] > 0 and v[1] == 1.0)
+    if critical:
+        out.append(f"critically damped contacts (the `solref .../1` rows) rebound at "
+                   f"{span(p['impact'].get('restitution') for p in critical)} of the approach speed, against "
+                   f"{pct(cur.get('impact', {}).get('restitution'), 0)} at damping ratio "
+                   f"{mine.get('solref', [0, float('nan')])[1]:g}")
+    mu = prev["settings"].get("friction")
+    low = _rows_where(points, "friction", lambda v: v == mu)
+    if low:
+        out.append(f"at friction {mu:g} the stance ground force is off by {span((p.get('grf', {}).get('rel_rms') for p in low), 2)} "
+                   f"RMS and the stance contact is lost {span((p.get('grf', {}).get('lost_contact_fraction') for p in low), 2)} "
+                   f"of the phase (the MJCF's: {pct(cur.get('grf', {}).get('rel_rms'))}, "
+                   f"{pct(cur.get('grf', {}).get('lost_contact_fraction'))})")
+    dear = [p for p in points if p["settings"].get("integrator") == "rk4" or p["settings"].get("timestep", 1) < 2e-4]
+    if dear and is_real(cur.get("wall_time")):
+        out.append("; ".join(f"{p['label']} takes {p['wall_time'] / cur['wall_time']:.1f}x the MJCF's wall time at "
+                             f"score {p['score']:.2f}" if is_real(p.get("score")) else
+                             f"{p['label']} takes {p['wall_time'] / cur['wall_time']:.1f}x the MJCF's wall time and "
+                             f"scores none ({p.get('walk', {}).get('status', 'did not walk')})" for p in dear)
+                   + (f"; the MJCF's score: {cur['score']:.2f}" if is_real(cur.get("score")) else ""))
+    return "; ".join(out) + "."
 
 
 def study_summary(study: dict) -> str:
-    """Text on the chosen defaults from a study that holds the "previous defaults" points."""
-    pts = study["points"]
-    by = {}
-    for p in pts:
+    """Text on the chosen defaults from a study that holds the "previous defaults" points (every figure from it)."""
+    by: dict[str, list] = {}
+    for p in study["points"]:
         by.setdefault(p["group"], []).append(p)
     cur = by.get("default", [None])[0]
     prev = by.get("previous defaults", [None])[0]
     if cur is None or prev is None:
         return ""
-
-    def line(p):
-        w, i, g = p.get("walk", {}), p.get("impact", {}), p.get("grf", {})
-        sc = p.get("score")
-        score = f"{sc:.2f}" if sc is not None and math.isfinite(sc) else f"none ({w.get('status', 'did not walk')})"
-        return (f"dq+ {_pct(i.get('velocity_error'), 1)}, impulse {_pct(i.get('impulse_error'), 1)}, period "
-                f"{_pct(w.get('period_rel_error'), 2, True)}, dq1- {_pct(w.get('dq1_minus_rel_error'), 2, True)}, "
-                f"ground force {_pct(g.get('rel_rms'), 2)} RMS, score {score}")
-
-    def duration(p):
-        d = p.get("impact", {}).get("duration")
-        return f"{1e3 * d:.1f} ms" if d is not None and math.isfinite(d) else "?"
-
-    txt = ["**Chosen defaults.** The MJCF contact options (foot `solref 0.0005 6`, `solimp 0.9 0.999 0.0002`, foot "
-           "radius 1 mm, friction 2; "
-           "timestep 0.2 ms, implicitfast, pyramidal cone, impratio 1, noslip 5 kept) were chosen from this sweep: "
-           f"they give {line(cur)}; the previous defaults (`solref 0.002 3`, foot radius 5 mm, friction 1) gave "
-           f"{line(prev)}.  Each change alone, starting from the previous defaults:"]
-    for p in by.get("previous + one change", []):
-        changed = {k for k in ("solref", "foot_radius", "friction") if k not in p["settings"]}
-        txt.append(f"* only the new {', '.join(sorted(changed))}: {line(p)}")
-    txt.append("\nWhy: the impact's error is gravity acting on the passive robot during the transient, so a "
-               f"shorter transient (0.5 ms time constant: {duration(cur)} instead of {duration(prev)}) is closer to the "
-               "instantaneous "
-               "impact, and over-damping (ratio 6) avoids the rebound of a critically damped contact (13-16 % of "
-               "the approach speed, the `solref .../1` rows); the period's error is mostly the rolling of the foot "
-               "sphere (a curved foot: the hip sits at rho + (r - rho) cos(phi), not r cos(phi), which speeds up the "
-               "slow mid-stance passage; 5 mm -> 1 mm); friction 2 stops the loaded stance foot's contact from "
-               "dropping out for single steps under the pyramidal cone (`contact lost` column), which made the "
-               "ground force 12-15 % RMS off.  A 0.1 ms timestep or RK4 cost 2-3x more and are not closer; the "
-               "elliptic cone or impratio 10 give slightly smaller impact errors but bring the stance-contact "
-               "dropouts back.  Rows with a rebound (`solref .../1`, direct `-1e6/-3000`) also show the touchdown "
-               "detection being fooled by the bounce (dq1- recorded at a re-contact).  RK4's impulse and dq1- "
-               "figures are outliers (its post-impact rates are not): the contact data read after `mj_step` "
-               "apparently do not belong to the recorded state with that integrator -- left uninvestigated.")
-    return "\n".join(txt)
+    return "\n".join(_chosen_text(by, cur, prev)) + "\n\n" + _why_text(study["points"], cur, prev)
 
 
 def _impact_aware_md(ia: dict) -> str:
@@ -316,11 +318,11 @@ def _impact_aware_md(ia: dict) -> str:
                         ("impact_aware", f"impact-aware (correction to s = {ia['correction_phase']:g}, the default)")):
         r = ia[name]
         rows.append([label, r["status"], f"{r['peak_motor_torque']:.1f} ({r['peak_motor_torque'] / ia['design_peak']:.2f}x)",
-                     _pct(r["period"] / ia["ideal_period"] - 1.0, sign=True),
-                     _pct((r["dq1_minus"] - ia["ideal_dq1_minus"]) / abs(ia["ideal_dq1_minus"]), sign=True)])
+                     pct(r["period"] / ia["ideal_period"] - 1.0, sign=True),
+                     pct((r["dq1_minus"] - ia["ideal_dq1_minus"]) / abs(ia["ideal_dq1_minus"]), sign=True)])
     return (f"Impact-aware outputs (Morris and Grizzle 2009) against plain outputs, {ia['n_steps']} MuJoCo steps at "
             f"these settings; design peak motor torque {ia['design_peak']:.1f} N m; the peak skips the first step:\n\n"
-            + _md_table(rows) + "\n")
+            + md_table(rows) + "\n")
 
 
 def _md_head(m: dict) -> list[str]:
@@ -337,7 +339,7 @@ def _md_head(m: dict) -> list[str]:
         rows.append([h["measure"], _fmt(h["target"], h["kind"]), _fmt(h["measured"], h["kind"]),
                      "yes" if h["met"] else "**no**",
                      "" if h["met"] else f"{h['by']:.1f}x the target: {h['why']}"])
-    L.append(_md_table(rows) + "\n")
+    L.append(md_table(rows) + "\n")
     return L
 
 
@@ -362,7 +364,7 @@ def _md_dynamics(m: dict) -> list[str]:
             ["passive free swing, implicitfast 0.2 ms: energy drift (rel.)",
              f"{d['free_swing_implicitfast']['mujoco_energy_drift_rel']:.1e}"],
             ["  trajectory error [m, rad]", f"{d['free_swing_implicitfast']['state_error']:.1e}"]]
-    L.append(_md_table(rows) + "\n")
+    L.append(md_table(rows) + "\n")
     return L
 
 
@@ -381,14 +383,14 @@ def _md_impact(m: dict) -> list[str]:
              np.array2string(np.array(i["dq_plus_mujoco"]), precision=4)],
             ["ideal dq+ then passive motion for the transient's duration [rad/s]",
              np.array2string(np.array(i["dq_plus_passive_ref"]), precision=4), ""],
-            ["|dq+ error| / |dq+|", "", _pct(i["velocity_error"])],
-            ["  against ideal + passive transient", "", _pct(i["velocity_error_passive_ref"])],
+            ["|dq+ error| / |dq+|", "", pct(i["velocity_error"])],
+            ["  against ideal + passive transient", "", pct(i["velocity_error_passive_ref"])],
             ["impulse on the impacting foot [N s]", np.array2string(np.array(i["impulse_ideal"]), precision=3),
              np.array2string(np.array(i["impulse_mujoco"]), precision=3)],
-            ["|J - F2| / |F2|", "", _pct(i["impulse_error"])],
+            ["|J - F2| / |F2|", "", pct(i["impulse_error"])],
             ["momentum change (impulse minus weight) [N s], error",
              np.array2string(np.array(i["impulse_ideal"]), precision=3),
-             np.array2string(np.array(i["momentum_change"]), precision=3) + f", {_pct(i['momentum_error'])}"],
+             np.array2string(np.array(i["momentum_change"]), precision=3) + f", {pct(i['momentum_error'])}"],
             ["transient duration [ms]", "0", f"{1e3 * i['duration']:.1f}"],
             ["peak penetration [mm]", "0", f"{1e3 * i['peak_penetration']:.2f}"],
             ["slip of the impacting foot [mm]", "0", f"{1e3 * i['slip']:.3f}"],
@@ -396,22 +398,22 @@ def _md_impact(m: dict) -> list[str]:
             ["bounce height [mm]", "0", f"{1e3 * i['bounce_height']:.3f}"],
             ["old stance foot velocity after impact [m/s]", np.array2string(np.array(i["old_foot_velocity_ideal"]), precision=3),
              np.array2string(np.array(i["old_foot_velocity_mujoco"]), precision=3)]]
-    L.append(_md_table(rows) + "\n")
+    L.append(md_table(rows) + "\n")
     bd = m["impact"]["breakdown"]
     rows = [["conditions", "dq+ error", "vs ideal + passive T", "impulse error", "momentum error", "rebound", "T [ms]"]]
     names = {"walking": "walking (old foot released at contact)", "old_foot_kept": "old stance foot kept until it lifts",
              "no_stance_contact": "old stance foot never collides", "contact_law_only": "... and no gravity (contact law alone)"}
     for k, v in bd.items():
-        rows.append([names.get(k, k), _pct(v["velocity_error"]), _pct(v["velocity_error_passive_ref"]),
-                     _pct(v["impulse_error"]), _pct(v["momentum_error"]), f"{v['restitution']:.3f}",
+        rows.append([names.get(k, k), pct(v["velocity_error"]), pct(v["velocity_error_passive_ref"]),
+                     pct(v["impulse_error"]), pct(v["momentum_error"]), f"{v['restitution']:.3f}",
                      f"{1e3 * v['duration']:.1f}"])
     L.append("Where the difference comes from (same contact settings, non-ideal effects removed one at a time):\n")
-    L.append(_md_table(rows) + "\n")
+    L.append(md_table(rows) + "\n")
     ph = m["impact"].get("phase_sensitivity")
     if ph:
         L.append(f"Phase of the first contact within a timestep (start 0 .. 4/5 of a step earlier): dq+ error "
-                 f"{_pct(ph['velocity_error'][0])} .. {_pct(ph['velocity_error'][1])}, impulse error "
-                 f"{_pct(ph['impulse_error'][0])} .. {_pct(ph['impulse_error'][1])}, largest spread of a post-impact "
+                 f"{pct(ph['velocity_error'][0])} .. {pct(ph['velocity_error'][1])}, impulse error "
+                 f"{pct(ph['impulse_error'][0])} .. {pct(ph['impulse_error'][1])}, largest spread of a post-impact "
                  f"rate {ph['dq_plus_spread']:.3f} rad/s.  This is the roughness of MuJoCo's step map (section 3).\n")
     L.append("![impact](figures/impact.png)\n")
     return L
@@ -424,15 +426,14 @@ def _md_closed_loop(m: dict) -> list[str]:
     ss = c["steady_state"]
     L.append("## 3. Closed loop, step by step\n")
     gains = c.get("gains")
-    gains_text = f"Kp = {gains['kp']:g}, Kd = {gains['kd']:g}" if gains else "gains not recorded in this run"
     L.append(f"Both engines start from the gait's post-impact state under the same HZD controller "
-             f"({gains_text}, the analytic model); status ideal: {c['status']['ideal']}, "
+             f"({gains_text(gains, ' = ')}, the analytic model); status ideal: {c['status']['ideal']}, "
              f"MuJoCo: {c['status']['mujoco']}.  Steady state = mean of the last {ss['mujoco'].get('n', 0)} steps.\n")
     rows = [["steady state", "ideal", "MuJoCo", "rel. difference"]]
     for key, unit in (("period", "s"), ("step_length", "m"), ("dq1_minus", "rad/s"), ("speed", "m/s")):
         a, b = ss["ideal"].get(key), ss["mujoco"].get(key)
         rel = (b - a) / abs(a) if a and b is not None else math.nan
-        rows.append([f"{key} [{unit}]", f"{a:.5f}", f"{b:.5f}", _pct(rel, 3, True)])
+        rows.append([f"{key} [{unit}]", f"{a:.5f}", f"{b:.5f}", pct(rel, 3, True)])
     rows.append(["pre-impact state q- [rad]", np.array2string(np.array(ss["ideal"]["q_minus"]), precision=4),
                  np.array2string(np.array(ss["mujoco"]["q_minus"]), precision=4), f"|diff| {ss['q_minus_err']:.1e}"])
     rows.append(["pre-impact rates dq- [rad/s]", np.array2string(np.array(ss["ideal"]["dq_minus"]), precision=4),
@@ -447,7 +448,7 @@ def _md_closed_loop(m: dict) -> list[str]:
         if need is not None and have is not None:
             rows.append(["friction ratio: the gait needs / the floor gives", f"{need:.2f}", f"{have:.2f}",
                          "short" if have < need else ""])
-    L.append(_md_table(rows) + "\n")
+    L.append(md_table(rows) + "\n")
     for engine in ("ideal", "mujoco"):
         if c["status"][engine] != "ok":
             L.append(f"{'MuJoCo' if engine == 'mujoco' else 'Ideal'} status `{c['status'][engine]}`: "
@@ -455,11 +456,11 @@ def _md_closed_loop(m: dict) -> list[str]:
     ps, pr = c["per_step"], c["phase_rms"]
     rows = [["step", "period", "step length", "dq1-", "|q- diff| [rad]", "|dq- diff| [rad/s]", "joint RMS [rad]"]]
     for k in range(len(ps["period"])):
-        rows.append([str(k), _pct(ps["period"][k], 2, True), _pct(ps["step_length"][k], 3, True),
-                     _pct(ps["dq1_minus"][k], 2, True), f"{ps['q_minus_err'][k]:.1e}", f"{ps['dq_minus_err'][k]:.1e}",
+        rows.append([str(k), pct(ps["period"][k], 2, True), pct(ps["step_length"][k], 3, True),
+                     pct(ps["dq1_minus"][k], 2, True), f"{ps['q_minus_err'][k]:.1e}", f"{ps['dq_minus_err'][k]:.1e}",
                      f"{pr['q_rms'][k]:.1e}" if k < len(pr["q_rms"]) else "—"])
     L.append("Per step (MuJoCo minus ideal, relative):\n")
-    L.append(_md_table(rows) + "\n")
+    L.append(md_table(rows) + "\n")
     L.append("![phase portrait](figures/phase_portrait.png) ![steps](figures/step_series.png)\n")
     L.append("![joints over s](figures/joints_vs_phase.png)\n")
     if "poincare" in c:
@@ -476,7 +477,7 @@ def _md_closed_loop(m: dict) -> list[str]:
         for key in ("ideal", "mujoco"):
             a = pc[key]["abs"]
             rows.append([key] + [f"{x:.3g}" for x in a] + [f"{pc[key]['spectral_radius']:.3f}"])
-        L.append(_md_table(rows) + "\n")
+        L.append(md_table(rows) + "\n")
         L.append("![poincare](figures/poincare.png)\n")
     return L
 
@@ -494,12 +495,12 @@ def _md_torques(m: dict) -> list[str]:
     if g:
         rows += [["stance force: mean normal, MuJoCo / analytic [N]",
                   f"{g['mean_normal_mujoco']:.1f} / {g['mean_normal_analytic']:.1f}"],
-                 ["stance force: RMS difference / RMS normal force, whole phase", _pct(g["rel_rms"])],
-                 ["  after the first 30 ms (the unloaded start)", _pct(g["rel_rms_settled"], 3)],
+                 ["stance force: RMS difference / RMS normal force, whole phase", pct(g["rel_rms"])],
+                 ["  after the first 30 ms (the unloaded start)", pct(g["rel_rms_settled"], 3)],
                  ["stance force: max |difference|, whole phase / after 30 ms [N]",
                   f"{g['max_abs']:.0f} / {g['max_abs_settled']:.1f}"],
-                 ["fraction of the stance phase with the stance foot off the floor", _pct(g["lost_contact_fraction"])]]
-    L.append(_md_table(rows) + "\n")
+                 ["fraction of the stance phase with the stance foot off the floor", pct(g["lost_contact_fraction"])]]
+    L.append(md_table(rows) + "\n")
     if "impact_aware" in m:
         L.append(_impact_aware_md(m["impact_aware"]))
     L.append("The analytic force is `ThreeLinkModel.stance_force(q, dq, accel(q, dq, u))` at MuJoCo's state and "
@@ -510,7 +511,7 @@ def _md_torques(m: dict) -> list[str]:
              "penetration within ~1 ms.\n")
     if g and g.get("lost_contact_fraction", 0.0) > 0.01:
         L.append("With these options the loaded stance foot loses its contact for single physics steps "
-                 f"({_pct(g['lost_contact_fraction'])} of the phase: spikes in the right panel); see the contact "
+                 f"({pct(g['lost_contact_fraction'])} of the phase: spikes in the right panel); see the contact "
                  "study's `contact lost` column.\n")
     L.append("![torques and ground reaction force](figures/torques_grf.png)\n")
     return L
@@ -532,7 +533,7 @@ def _md_study(m: dict, have_study: bool) -> list[str]:
                  f"Bold: the best score among points at most 3x slower than the default whose solref time "
                  f"constant is at least 2.5 timesteps (MuJoCo's stability limit is 2: a point on the limit is "
                  f"clamped, i.e. changes, at a slightly larger timestep).\n")
-        L.append(_md_table(table_rows(st)) + "\n")
+        L.append(md_table(table_rows(st)) + "\n")
         L.append(study_summary(st) + "\n")
         if m.get("study_note"):
             L.append(m["study_note"] + "\n")
@@ -653,13 +654,13 @@ def build_report(gait, out: str | Path, n_steps: int = 40, settings=None, contac
     metrics["headline"] = headline(metrics)
     metrics["wall_time"] = time.perf_counter() - t0
     say("[compare] figures")
-    metrics = _clean(metrics)
+    metrics = clean(metrics)
     with staged_folder(out) as stage:  # the report is published whole, or not at all
         _figures(cmp, imp, study, gait, stage / "figures")
         atomic_write_json(stage / "metrics.json", metrics)
-        atomic_write_json(stage / "mujoco_run.json", _clean(mj_run.to_dict()))
+        atomic_write_json(stage / "mujoco_run.json", clean(mj_run.to_dict()))
         if study is not None:  # reusable: walker-mj compare --study-json out/contact_study.json
-            atomic_write_json(stage / "contact_study.json", _clean(study))
+            atomic_write_json(stage / "contact_study.json", clean(study))
         write_markdown(metrics, stage, study is not None)
     say(f"[compare] wrote {out}/report.md, metrics.json, mujoco_run.json, figures/")
     return metrics

@@ -15,12 +15,17 @@ the control period actually used (a whole number of physics steps).
 
 from __future__ import annotations
 
+from walker_mj.control.gains import DEFAULT_GAINS
 from walker_mj.exceptions import WalkerError
 from walker_mj.sim.mujoco_settings import FIELDS, PRESETS, MujocoSettings, preset, resolve
 
 OVERRIDE_KEYS = tuple(f for f in FIELDS if f != "torque_limit")
 """Keys a point may override (SI units): every MuJoCo setting but the motor limit, which the map leaves to
 the gait's controller."""
+
+
+GAINS = DEFAULT_GAINS
+"""The output gains every walk of the map runs with (recorded in the map)."""
 
 
 def presets() -> dict[str, dict]:
@@ -72,7 +77,7 @@ def walk(gait, point: dict, n_steps: int):
     """Walk ``gait`` for ``n_steps`` in MuJoCo at ``point`` (trajectory kept); a RunResult."""
     from walker_mj.compare.closed_loop import run_mujoco_gait
 
-    return run_mujoco_gait(gait, n_steps, settings(point), record_traj=True)
+    return run_mujoco_gait(gait, n_steps, settings(point), GAINS.kp, GAINS.kd, record_traj=True)
 
 
 def impact(gait, point: dict, window: float = 0.08):

@@ -14,6 +14,7 @@ from walker_mj.sim.outcome import completed
 from walker_mj.study import grid
 from walker_mj.study.diagnosis import diagnose
 from walker_mj.util.atomic import atomic_write_json, atomic_write_text, check_writable, staged_folder
+from walker_mj.util.report import MISSING, gains_text, is_real, md_table, pct
 
 OUTPUTS = ("report.md", "settings_map.json")
 
@@ -27,25 +28,18 @@ def check_outputs(folder: Path, force: bool, with_json: bool = True) -> None:
         check_writable(next(figs.glob("*.png")), force)
 
 
-def _pct(v, digits: int = 2, sign: bool = True) -> str:
-    if v is None or not isinstance(v, (int, float)) or not math.isfinite(v):
-        return "—"
-    return f"{100 * v:+.{digits}f} %" if sign else f"{100 * v:.{digits}f} %"
-
-
 def _walk_note(w: dict) -> str:
     if not w.get("walked"):
         return f"**{w.get('status', 'error')} ({w.get('steps', 0)} steps)**"
     if not w.get("regular"):
-        return f"**irregular (spread {_pct(w.get('period_spread'), 1, False)})**"
+        return f"**irregular (spread {pct(w.get('period_spread'), 1)})**"
     return "†" if w.get("status") == "other_orbit" else ""
 
 
 def expectations_table(mp: dict) -> list[str]:
     """Markdown: 'what to expect at MuJoCo's defaults' (period / dq1- / impact dq+ errors per gait)."""
     g = mp["gaits"]
-    lines = ["| setting (matched otherwise) | " + " | ".join(grid.GAIT_LABELS.get(x, x) for x in g) + " |",
-             "|---|" + "---|" * len(g)]
+    rows = [["setting (matched otherwise)", *(grid.GAIT_LABELS.get(x, x) for x in g)]]
     for row in mp["expectations"]:
         cells = []
         for x in g:
@@ -53,30 +47,27 @@ def expectations_table(mp: dict) -> list[str]:
             note = _walk_note({"walked": completed(c["status"]) and c["steps"] >= mp["n_steps"],
                                "status": c["status"],
                                "steps": c["steps"], "regular": c["regular"], "period_spread": c["period_spread"]})
-            cells.append(f"{_pct(c['period_rel_error'], 1)} / {_pct(c['dq1_minus_rel_error'], 1)} / "
-                         f"{_pct(c['dq_plus_error'], 1, False)}" + (f" {note}" if note else ""))
-        lines.append(f"| {row['setting']} | " + " | ".join(cells) + " |")
-    return lines
+            cells.append(f"{pct(c['period_rel_error'], 1, sign=True)} / {pct(c['dq1_minus_rel_error'], 1, sign=True)} / "
+                         f"{pct(c['dq_plus_error'], 1)}" + (f" {note}" if note else ""))
+        rows.append([row["setting"], *cells])
+    return md_table(rows).split("\n")
 
 
 def torque_table(mp: dict) -> list[str]:
     """Markdown: the largest commanded |u| over the last steps per default-valued setting and gait."""
     g = mp["gaits"]
-    lines = ["| setting (matched otherwise) | " + " | ".join(grid.GAIT_LABELS.get(x, x) for x in g) + " |",
-             "|---|" + "---|" * len(g)]
+    rows = [["setting (matched otherwise)", *(grid.GAIT_LABELS.get(x, x) for x in g)]]
     for row in mp["expectations"]:
         cells = [row["gaits"][x]["peak_torque"] for x in g]
-        lines.append(f"| {row['setting']} | " + " | ".join("—" if not math.isfinite(c) else f"{c:.0f}" for c in cells)
-                     + " |")
-    return lines
+        rows.append([row["setting"], *(f"{c:.0f}" if is_real(c) else MISSING for c in cells)])
+    return md_table(rows).split("\n")
 
 
 def axis_table(mp: dict, axis: dict) -> list[str]:
     """Markdown: per value, each gait's period / dq1- / dq+ errors and walk notes."""
     g = mp["gaits"]
     unit = f" [{axis['unit']}]" if axis["unit"] else ""
-    lines = [f"| value{unit} | tc used [ms] | " + " | ".join(grid.GAIT_LABELS.get(x, x) for x in g) + " |",
-             "|---|---|" + "---|" * len(g)]
+    rows = [[f"value{unit}", "tc used [ms]", *(grid.GAIT_LABELS.get(x, x) for x in g)]]
     for v in axis["values"]:
         rs = [next(r for r in mp["results"] if r["axis"] == axis["name"] and r["gait"] == x and r["value"] == v)
               for x in g]
@@ -86,16 +77,16 @@ def axis_table(mp: dict, axis: dict) -> list[str]:
         for r in rs:
             w, imp = r.get("walk", {}), r.get("impact", {})
             note = _walk_note(w)
-            cells.append(f"{_pct(w.get('period_rel_error'))} / {_pct(w.get('dq1_minus_rel_error'))} / "
-                         f"{_pct(imp.get('dq_plus_error'), 2, False)}" + (f" {note}" if note else ""))
-        lines.append(f"| {v * axis['scale']:g} | {tc} | " + " | ".join(cells) + " |")
-    return lines
+            cells.append(f"{pct(w.get('period_rel_error'), sign=True)} / {pct(w.get('dq1_minus_rel_error'), sign=True)} / "
+                         f"{pct(imp.get('dq_plus_error'))}" + (f" {note}" if note else ""))
+        rows.append([f"{v * axis['scale']:g}", tc, *cells])
+    return md_table(rows).split("\n")
 
 
 def slope_table(mp: dict, axis: dict) -> list[str]:
     """Markdown: fitted slopes (and fit ranges) per gait and error."""
     fits = mp["fits"].get(axis["name"], {})
-    lines = ["| gait | period | dq1- | impact dq+ |", "|---|---|---|---|"]
+    rows = [["gait", "period", "dq1-", "impact dq+"]]
     for g in mp["gaits"]:
         cells = []
         for key in ("period_rel_error", "dq1_minus_rel_error", "dq_plus_error"):
@@ -107,8 +98,8 @@ def slope_table(mp: dict, axis: dict) -> list[str]:
                 cells.append(f"{head}, R² {f['r2']:.2f} ({lo:g}–{hi:g} {axis['unit']}, {f['n']} pts)")
             else:
                 cells.append("— (within 0.02 % of the floor)")
-        lines.append(f"| {grid.GAIT_LABELS.get(g, g)} | " + " | ".join(cells) + " |")
-    return lines
+        rows.append([grid.GAIT_LABELS.get(g, g), *cells])
+    return md_table(rows).split("\n")
 
 
 def _preset_order(mp: dict) -> list[str]:
@@ -120,17 +111,17 @@ def _preset_order(mp: dict) -> list[str]:
 def presets_table(mp: dict) -> list[str]:
     """Markdown: each preset's resolved settings and its errors per gait."""
     g = mp["gaits"]
-    lines = ["| preset | " + " | ".join(grid.GAIT_LABELS.get(x, x) for x in g) + " |", "|---|" + "---|" * len(g)]
+    rows = [["preset", *(grid.GAIT_LABELS.get(x, x) for x in g)]]
     for name in _preset_order(mp):
         cells = []
         for x in g:
             r = next(r for r in mp["results"] if r["axis"] == "preset" and r["gait"] == x and r["value"] == name)
             w, imp = r.get("walk", {}), r.get("impact", {})
             note = _walk_note(w)
-            cells.append(f"{_pct(w.get('period_rel_error'), 1)} / {_pct(w.get('dq1_minus_rel_error'), 1)} / "
-                         f"{_pct(imp.get('dq_plus_error'), 1, False)}" + (f" {note}" if note else ""))
-        lines.append(f"| `{name}` | " + " | ".join(cells) + " |")
-    lines.append("")
+            cells.append(f"{pct(w.get('period_rel_error'), 1, sign=True)} / {pct(w.get('dq1_minus_rel_error'), 1, sign=True)} / "
+                         f"{pct(imp.get('dq_plus_error'), 1)}" + (f" {note}" if note else ""))
+        rows.append([f"`{name}`", *cells])
+    lines = md_table(rows).split("\n") + [""]
     for name in _preset_order(mp):
         over = mp["presets"][name]
         text = ", ".join(f"{k} {v}" for k, v in over.items()) or "the shipped MJCF, nothing overridden"
@@ -144,7 +135,7 @@ def render_markdown(mp: dict, figures: list[Path], folder: Path) -> str:
     n, tail = mp["n_steps"], mp["tail"]
     out = ["# MuJoCo settings map: where MuJoCo agrees with the ideal hybrid model", "",
            f"Each point walks a gait {n} steps in MuJoCo from its post-impact state (the HZD controller on the "
-           f"analytic model, kp 3200, kd 320, 1 kHz control where the timestep divides 1 ms) and measures, against "
+           f"analytic model, {gains_text(mp.get('gains'))}, 1 kHz control where the timestep divides 1 ms) and measures, against "
            f"the ideal fixed point: the mean period and pre-impact stance rate dq1- of the last {tail} steps, and the "
            f"impact's post-impact rates dq+ from the ideal pre-impact state (an isolated impact, "
            f"`compare.impact.impact_transient`). Errors are MuJoCo minus ideal over |ideal|; dq+ is the norm of "

@@ -196,7 +196,7 @@ def run_map(gaits=grid.MAP_GAITS, quick: bool = False, n_steps: int = 24, tail: 
         results.append({**done[i], "axis": t["axis"], "value": t["value"], "point": dict(t["point"]),
                         "shared": unique[i]["axis"] != t["axis"] or unique[i]["value"] != t["value"]})
     mp = {"results": results, "gaits": gaits, "presets": backend.presets(), "axes": axes_dicts(quick, fine),
-          "matched": grid.matched_text(),
+          "matched": grid.matched_text(), "gains": {"kp": backend.GAINS.kp, "kd": backend.GAINS.kd},
           "quick": quick, "fine": fine, "n_steps": n_steps, "tail": tail, "scheduler": _where(scheduler),
           "jobs": jobs, "wall_time": wall, "n_resumed": n_resumed, "cpu_seconds": float(sum(r.get("cpu_time", 0.0) for r in done)),
           "load_average": [load0, os.getloadavg()[0] if hasattr(os, "getloadavg") else math.nan],

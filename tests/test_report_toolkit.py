@@ -1,0 +1,88 @@
+"""The report toolkit (percentages, JSON-ready numbers, Markdown tables) and reports that state what their run measured."""
+
+from __future__ import annotations
+
+import copy
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from walker_mj.util.report import MISSING, clean, gains_text, md_table, pct, span
+
+REPORTS = Path(__file__).resolve().parents[1] / "reports"
+
+
+def test_pct_and_span_format_fractions_and_mark_missing_values():
+    """pct/span print fractions as percentages and a dash for None, NaN, inf, bools and text."""
+    assert pct(0.012345) == "1.23 %" and pct(-0.01, 1, sign=True) == "-1.0 %" and pct(0.02, 0, True) == "+2 %"
+    assert all(pct(v) == MISSING for v in (None, math.nan, math.inf, True, "0.1"))
+    assert span([0.153, 0.0952, None, math.nan, 0.1375]) == "10-15 %" and span([0.5, 0.5]) == "50 %"
+    assert span([]) == MISSING
+
+
+def test_md_table_escapes_a_bar_inside_a_cell():
+    """A '|' inside a cell is escaped, so every row keeps the header's number of columns."""
+    text = md_table([["a", "b"], ["|x|", "1"], ["2", "y"]])
+    assert text.splitlines()[1] == "|---|---|"
+    assert all(line.replace("\\|", "").count("|") == 3 for line in text.splitlines())
+    assert "\\|x\\|" in text
+
+
+def test_clean_makes_numpy_and_non_finite_values_json_ready():
+    """clean turns numpy scalars and arrays into Python values, NaN/inf into None and drops the named keys."""
+    out = clean({1: np.float64(np.nan), "a": np.arange(3), "b": (np.int64(4), np.bool_(True)), "run": object()},
+                drop=("run",))
+    assert out == {"1": None, "a": [0, 1, 2], "b": [4, True]}
+    json.dumps(out)
+
+
+def test_gains_text_states_the_recorded_gains_or_their_absence():
+    """The gains printed are the run's own; a run that did not record them says so."""
+    assert gains_text({"kp": 100.0, "kd": 20.0}) == "kp 100, kd 20"
+    assert gains_text({"kp": 1.5, "kd": 2}, " = ") == "kp = 1.5, kd = 2"
+    assert gains_text(None) == gains_text({"kp": 1.0}) == "gains not recorded in this run"
+
+
+@pytest.fixture(scope="module")
+def study():
+    path = REPORTS / "default" / "contact_study.json"
+    if not path.is_file():
+        pytest.skip("the committed contact study is in the checkout")
+    return json.loads(path.read_text())
+
+
+def test_contact_study_summary_states_the_studys_own_figures(study):
+    """The summary's rebound, ground-force and cost figures move with the study's data (no fixed findings)."""
+    from walker_mj.compare.report import study_summary
+
+    s = copy.deepcopy(study)
+    for p in s["points"]:
+        sr = p["settings"].get("solref")
+        if sr and sr[0] > 0 and sr[1] == 1.0:
+            p["impact"]["restitution"] = 0.21 if sr[0] > 0.003 else 0.33
+        if p["settings"].get("friction") == 1.0:
+            p["grf"]["rel_rms"] = 0.125
+        if p["settings"].get("integrator") == "rk4":
+            p["wall_time"] = 7.0 * next(q["wall_time"] for q in s["points"] if q["group"] == "default")
+    text = study_summary(s)
+    assert "rebound at 21-33 % of the approach speed" in text
+    assert "off by 12.50 % RMS" in text and "integrator=rk4 takes 7.0x" in text
+    for stale in ("13-16 %", "12-15 %", "left uninvestigated", "2-3x"):
+        assert stale not in text
+
+
+def test_engines_and_map_reports_print_the_gains_that_ran():
+    """The engines report and the settings map's report name the gains their JSON recorded, not fixed ones."""
+    from walker_mj.compare.engines_report import orbit_section
+    from walker_mj.study.map_report import render_markdown
+    from walker_mj.study.settings_map import summarize
+
+    m = json.loads((REPORTS / "engines" / "metrics.json").read_text()) | {"gains": {"kp": 1234.0, "kd": 56.0}}
+    assert "(kp 1234, kd 56," in "".join(orbit_section(m))
+    mp = summarize(json.loads((REPORTS / "settings_map" / "settings_map.json").read_text()))
+    mp["gains"] = {"kp": 1234.0, "kd": 56.0}
+    text = render_markdown(mp, [], REPORTS / "settings_map")
+    assert "kp 1234, kd 56" in text and "3200" not in text.split("\n")[2]
