@@ -96,3 +96,25 @@ def test_reprs_are_one_informative_line():
                       (g.controller(), "kp=3200"), (run, "status='ok'")]:
         text = repr(obj)
         assert must in text and "\n" not in text and len(text) < 300 and "array(" not in text
+
+
+def test_one_step_count_check_names_the_argument_in_every_engine():
+    """0, 2.5, True and MAX_STEPS + 1 steps: a ValueError/TypeError naming the argument (also a SimulationError)
+    from simulate, the ideal engine and the contact loop alike."""
+    from walker_mj.exceptions import SimulationError
+    from walker_mj.gait.gaitfile import default_gait
+    from walker_mj.sim.ideal import simulate_ideal
+    from walker_mj.util.limits import MAX_STEPS
+    from walker_mj.walk.loop import walk
+
+    g = default_gait()
+    q0, dq0 = g.post_impact_state()
+    doors = {"steps": lambda n: walker_mj.simulate(g, steps=n),
+             "n_steps": lambda n: simulate_ideal(g.model(), g.controller(), q0, dq0, n)}
+    loop = lambda n: walk(None, None, q0, dq0, n)  # noqa: E731  (refused before the plant is touched)
+    for name, door in [*doors.items(), ("n_steps", loop)]:
+        for bad, kind in ((0, ValueError), (MAX_STEPS + 1, ValueError), (2.5, TypeError), (True, TypeError),
+                          (np.float64(3.0), TypeError)):
+            with pytest.raises(kind, match=f"^{name} must be") as err:
+                door(bad)
+            assert isinstance(err.value, SimulationError), (name, bad)

@@ -35,3 +35,13 @@ class ArgumentError(WalkerError, ValueError):
 
 class ArgumentTypeError(WalkerError, TypeError):
     """An argument or setting of the wrong type (the message names it)."""
+
+
+class StepCountError(ArgumentError, SimulationError):
+    """A number of steps out of range: a ValueError naming the argument, and to an engine's caller the
+    SimulationError of a walk that cannot be set up."""
+
+
+class StepCountTypeError(ArgumentTypeError, SimulationError):
+    """A number of steps that is no integer: a TypeError naming the argument, and to an engine's caller the
+    SimulationError of a walk that cannot be set up."""

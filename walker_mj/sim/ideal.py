@@ -50,6 +50,7 @@ from walker_mj.sim.phase_integrator import ClosedLoopRHS, Event, hermite_sample,
 from walker_mj.sim.outcome import OrbitReference, OrbitRule, Saturation, conclude
 from walker_mj.sim.records import ARM_DISTANCE, FLOOR_TOLERANCE, RunResult, StepRecord
 from walker_mj.sim.scalar_plant import ScalarPlant
+from walker_mj.util.limits import check_steps
 
 ControllerLike = Controller | Callable[[np.ndarray, np.ndarray], np.ndarray]
 
@@ -384,8 +385,7 @@ def simulate_ideal(model: ThreeLinkModel, controller: ControllerLike, q0: np.nda
         ``ok``, ``saturated``, ``other_orbit``, ``fell``, ``no_impact``, ``diverged``, ``lost_contact`` or
         ``scuffed`` (the swing foot under the floor when its guard arms).
     """
-    if isinstance(n_steps, bool) or not isinstance(n_steps, (int, np.integer)) or n_steps < 1:
-        raise ValueError(f"n_steps must be a positive integer, got {n_steps!r}")
+    n_steps = check_steps(n_steps, "n_steps")
     method = resolve_method(method, controller)
     q = np.asarray(q0, dtype=float).copy()
     dq = np.asarray(dq0, dtype=float).copy()

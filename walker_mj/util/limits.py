@@ -18,7 +18,7 @@ import math
 import numbers
 import os
 
-from walker_mj.exceptions import ArgumentError, ArgumentTypeError
+from walker_mj.exceptions import ArgumentError, ArgumentTypeError, StepCountError, StepCountTypeError
 
 MAX_STEPS = 1000
 """Most steps of one walk (about 14 min of walking at the default gait's 0.85 s period; a
@@ -38,17 +38,19 @@ a 1e-6 s timestep (implicitfast) took 69 s there (40 us per physics step)."""
 
 
 def check_steps(steps, name: str = "steps") -> int:
-    """``steps`` as an int in [1, MAX_STEPS].
+    """``steps`` as an int in [1, MAX_STEPS]: the one step-count check of every engine, command and call
+    (the messages name ``name``).
 
     Raises:
-        ArgumentTypeError: not an integer (a bool, a float such as 2.5, a string).
-        ArgumentError: below 1 or above :data:`MAX_STEPS`.
+        StepCountTypeError: not an integer (a bool, a float such as 2.5, a string): an ArgumentTypeError
+            (TypeError) and a SimulationError.
+        StepCountError: below 1 or above :data:`MAX_STEPS`: an ArgumentError (ValueError) and a SimulationError.
     """
     if isinstance(steps, bool) or not isinstance(steps, numbers.Integral):
-        raise ArgumentTypeError(f"{name} must be an integer, got {steps!r} ({type(steps).__name__})")
+        raise StepCountTypeError(f"{name} must be an integer, got {steps!r} ({type(steps).__name__})")
     steps = int(steps)
     if not 1 <= steps <= MAX_STEPS:
-        raise ArgumentError(f"{name} must be in [1, {MAX_STEPS}], got {steps}")
+        raise StepCountError(f"{name} must be in [1, {MAX_STEPS}], got {steps}")
     return steps
 
 

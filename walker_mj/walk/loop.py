@@ -32,11 +32,11 @@ import math
 
 import numpy as np
 
-from walker_mj.exceptions import SimulationError
 from walker_mj.sim.contact import LIFT, Touchdown, foot_normal_velocity, guard_passed, may_arm, scuff_depth
 from walker_mj.sim.mujoco_model import seed_from_state, step_length  # pure planar geometry, no MuJoCo call
 from walker_mj.sim.outcome import Saturation, conclude
 from walker_mj.sim.records import ARM_DISTANCE, RunResult, StepRecord
+from walker_mj.util import limits
 from walker_mj.walk.plant import ContactPlant
 from walker_mj.walk.rules import OrbitReference, WalkOptions
 
@@ -59,10 +59,8 @@ def trajectory(samples: list) -> dict:
 
 
 def check_steps(n_steps) -> int:
-    """``n_steps`` as a positive int, else :class:`SimulationError` naming it."""
-    if isinstance(n_steps, bool) or not isinstance(n_steps, (int, np.integer)) or n_steps < 1:
-        raise SimulationError(f"n_steps must be a positive integer, got {n_steps!r}")
-    return int(n_steps)
+    """``n_steps`` through the one step-count check (:func:`walker_mj.util.limits.check_steps`)."""
+    return limits.check_steps(n_steps, "n_steps")
 
 
 def walk(plant: ContactPlant, controller, q0, dq0, n_steps: int, options: WalkOptions | None = None,
