@@ -25,6 +25,7 @@ import numpy as np
 from walker_mj.control.base import Controller, ScalarLaw
 from walker_mj.control.correction import Correction, make_correction
 from walker_mj.control.gains import DEFAULT_GAINS
+from walker_mj.control.hzd_fast import FastHZD
 from walker_mj.exceptions import SimulationError
 from walker_mj.model.actuation import to_motor, to_seed
 
@@ -190,8 +191,6 @@ class HZDController(Controller):
 
     def scalar(self) -> ScalarLaw:
         """The pure-float law of :class:`~walker_mj.control.hzd_fast.FastHZD` (same torques, same state)."""
-        from walker_mj.control.hzd_fast import FastHZD
-
         return FastHZD(self).torque
 
     def __call__(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:

@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
-from walker_mj.control.hzd import HZDController
 from walker_mj.model.scalar_form import closed_form_constants, cofactors, correction_terms, mass_bias
+
+if TYPE_CHECKING:  # annotations only: hzd imports this module (HZDController.scalar)
+    from walker_mj.control.hzd import HZDController
 
 
 def hzd_torque(q1, q2, q3, d1, d2, d3, b0, b1, db0, db1, dd0, dd1, A00, A01, A02, A11, A12, A22, inv, H0, H1, H2,

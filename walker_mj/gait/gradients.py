@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from walker_mj.gait.decision import complete
 from walker_mj.gait.zero_dynamics import ZETA_FLOOR, ZeroDynamics, evaluate_alpha
 from walker_mj.model.three_link import RELABEL
 
@@ -98,22 +99,20 @@ def _force_tangent(model, q, dq, ddq, q_t, dq_t, ddq_t):
 
 def _complete_tangents(problem, x: np.ndarray, h: float = 1e-6):
     """(alpha, q1p, q1m, dqe, F2) and their derivatives wrt x (leading axis n), central differences."""
-    from walker_mj.gait.optimize import _complete
-
     deg = problem.settings.degree
-    alpha, q1p, q1m, (dqe, F2) = _complete(problem.model, x, deg)
+    alpha, q1p, q1m, (dqe, F2) = complete(problem.model, x, deg)
     n = x.size
     d = {"alpha": np.empty((n,) + alpha.shape), "q1p": np.empty(n), "q1m": np.empty(n),
          "dqe": np.empty((n, 5)), "F2": np.empty((n, 2))}
     for k in range(n):
         e = np.zeros(n)
         e[k] = h
-        ap, pp, mp, (dp, fp) = _complete(problem.model, x + e, deg)
+        ap, pp, mp, (dp, fp) = complete(problem.model, x + e, deg)
         if np.array_equal(dp, dqe) and np.array_equal(fp, F2):
             # x_k leaves the impact alone: the completion is affine in x_k, a one-sided difference is exact
             am, pm, mm, (dm, fm), w = alpha, q1p, q1m, (dqe, F2), h
         else:
-            am, pm, mm, (dm, fm) = _complete(problem.model, x - e, deg)
+            am, pm, mm, (dm, fm) = complete(problem.model, x - e, deg)
             w = 2 * h
         for key, (a, b) in (("alpha", (ap, am)), ("q1p", (pp, pm)), ("q1m", (mp, mm)), ("dqe", (dp, dm)),
                             ("F2", (fp, fm))):

@@ -33,11 +33,13 @@ from scipy.optimize import least_squares, minimize
 
 from walker_mj.exceptions import GaitError
 from walker_mj.gait.constraints import DesignSettings, equality_parts, inequality_parts, violations
+from walker_mj.gait.decision import alpha_from_x, complete, n_free, x_from_alpha
 from walker_mj.gait.gaitfile import Gait
+from walker_mj.gait.gradients import tangent_jacobians
 from walker_mj.gait.virtual_constraints import SEED_F0_DEG, VirtualConstraints
-from walker_mj.gait.zero_dynamics import ZeroDynamics, evaluate_alpha, mid_stance_coefficient, phase_grid
+from walker_mj.gait.zero_dynamics import ZeroDynamics, evaluate_alpha, phase_grid
 from walker_mj.model.actuation import BASES, check_basis, in_basis, motor_rates, to_motor
-from walker_mj.model.three_link import RELABEL, ThreeLinkModel
+from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.params import WalkerParams
 
 METRICS_GRID = 401
@@ -45,67 +47,6 @@ METRICS_GRID = 401
 
 COST_SCALE = 100.0
 """The optimiser minimises cost / COST_SCALE."""
-
-
-def n_free(degree: int) -> int:
-    """Number of decision variables for Bezier degree ``degree``: 2M - 3."""
-    return 2 * degree - 3
-
-
-def alpha_from_x(model: ThreeLinkModel, x: np.ndarray, degree: int) -> tuple[np.ndarray, float, float]:
-    """Complete Bezier coefficients from the decision vector.
-
-    Args:
-        model: Analytic model (impact map).
-        x: Decision vector [q1-, alpha_2..alpha_{M-1} without alpha_{M//2}, gamma_2..gamma_M] [rad].
-        degree: Bezier degree M >= 4.
-
-    Returns:
-        (alpha (2, M+1), q1_plus, q1_minus).
-    """
-    alpha, q1p, q1m, _ = _complete(model, x, degree)
-    return alpha, q1p, q1m
-
-
-def _complete(model: ThreeLinkModel, x: np.ndarray, degree: int):
-    """alpha_from_x plus the unit-rate impact (dqe, F2) at q-, computed once.
-
-    Same arithmetic as :func:`impact_invariant_alpha` (tested to agree), but the
-    impact solve is returned for reuse by the zero-dynamics evaluation.
-    """
-    x = np.asarray(x, dtype=float)
-    M = int(degree)
-    if M < 4 or x.shape != (n_free(M),):
-        raise GaitError(f"decision vector for degree {M} needs {n_free(M)} entries, got {x.shape}")
-    q1m = float(x[0])
-    tail = np.zeros((2, M - 1))
-    tail[0, -1] = -2.0 * q1m
-    free_q2 = [k - 2 for k in range(2, M) if k != M // 2]  # alpha_2..alpha_{M-1} except the central one
-    tail[0, free_q2] = x[1:M - 2]
-    tail[1, :] = x[M - 2:]
-    q_minus = np.array([q1m, tail[0, -1], tail[1, -1]])
-    q1p = q1m + q_minus[1]
-    dtheta = q1m - q1p
-    if abs(dtheta) < 1e-9:
-        raise GaitError("degenerate gait: q1_plus equals q1_minus")
-    lam_m = np.array([1.0, *(M * (tail[:, -1] - tail[:, -2]) / dtheta)])
-    dqe, F2 = model.impact_extended(q_minus, lam_m)
-    dq_plus = RELABEL @ dqe[:3]
-    if abs(dq_plus[0]) < 1e-12:
-        raise GaitError("impact gives zero stance rate: gait cannot be impact invariant")
-    alpha0 = (RELABEL @ q_minus)[1:]
-    alpha = np.concatenate([alpha0[:, None], (alpha0 + dtheta / M * dq_plus[1:] / dq_plus[0])[:, None], tail],
-                           axis=1)
-    alpha[0, M // 2] = mid_stance_coefficient(alpha, M // 2)
-    return alpha, q1p, q1m, (dqe, F2)
-
-
-def x_from_alpha(alpha: np.ndarray, q1_minus: float) -> np.ndarray:
-    """The free part of complete coefficients (inverse of :func:`alpha_from_x` on its image)."""
-    alpha = np.asarray(alpha, dtype=float)
-    M = alpha.shape[1] - 1
-    free_q2 = [k for k in range(2, M) if k != M // 2]
-    return np.concatenate([[q1_minus], alpha[0, free_q2], alpha[1, 2:]])
 
 
 def elevate(alpha: np.ndarray, degree: int) -> np.ndarray:
@@ -170,7 +111,7 @@ class GaitProblem:
 
     def zero_dynamics(self, x: np.ndarray, dq1_floor: float | None = None) -> ZeroDynamics:
         """Closed-form zero dynamics of the candidate ``x``."""
-        alpha, q1p, q1m, imp = _complete(self.model, x, self.settings.degree)
+        alpha, q1p, q1m, imp = complete(self.model, x, self.settings.degree)
         floor = 0.5 * self.settings.dq1_min if dq1_floor is None else dq1_floor
         return evaluate_alpha(self.model, alpha, q1p, q1m, self.grid, dq1_floor=floor, impact=imp)
 
@@ -215,8 +156,6 @@ class GaitProblem:
         if key == self._jcache_x and self._jcache is not None:
             return self._jcache
         if self.gradients == "tangent":  # one forward-mode pass (walker_mj.gait.gradients)
-            from walker_mj.gait.gradients import tangent_jacobians
-
             out = tangent_jacobians(self, x)
             if out is not None:
                 self.n_tangent += 1
