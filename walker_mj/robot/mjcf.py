@@ -19,6 +19,7 @@ import re
 from pathlib import Path
 
 from walker_mj.robot.description import RobotDescription
+from walker_mj.sim.model_files import ROBOT_XML, SCENE_XML, models_dir
 
 ROT_INERTIA_FLOOR = 1e-9
 """Rotational inertia written for a link whose description says 0 (MuJoCo needs > 0) [kg m^2]."""
@@ -140,8 +141,6 @@ def robot_xml(robot: RobotDescription, settings=None) -> str:
 
 def scene_xml(robot: RobotDescription) -> str:
     """The scene (floor, light, sky, side camera) including ``<name>.xml``, from the three-link scene."""
-    from walker_mj.sim.mujoco_model import ROBOT_XML, SCENE_XML, models_dir
-
     text = (models_dir() / SCENE_XML).read_text()
     hip = robot.leg_length
     subs = [(r'<include file="' + re.escape(ROBOT_XML) + '"/>', f'<include file="{robot.name}.xml"/>'),

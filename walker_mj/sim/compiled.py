@@ -30,6 +30,8 @@ from walker_mj.control.hzd import HZDController
 from walker_mj.model.scalar_form import closed_form_constants
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.sim.phase_integrator import EVALS_PER_STEP, Phase
+from walker_mj.sim.records import ARM_DISTANCE, FALL_HIP, FLOOR_TOLERANCE, arming_outcome
+from walker_mj.sim.scalar_plant import ScalarPlant
 
 EVENT_NAMES = ("touch", "fall", "reverse", "arm")
 
@@ -228,10 +230,6 @@ def step_batch(model: ThreeLinkModel, controller: HZDController, q_plus: np.ndar
         (pre-impact states (N, 6) at the armed touchdown, phase durations (N,) [s],
         per start '' or why the phase did not end in an armed touchdown, in the engine's words).
     """
-    from walker_mj.sim.ideal import FALL_HIP, arming_outcome
-    from walker_mj.sim.records import ARM_DISTANCE, FLOOR_TOLERANCE
-    from walker_mj.sim.scalar_plant import ScalarPlant
-
     phases = CompiledPhases(model, controller)
     q_plus, dq_plus = np.atleast_2d(q_plus).astype(float), np.atleast_2d(dq_plus).astype(float)
     n = q_plus.shape[0]

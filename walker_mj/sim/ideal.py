@@ -43,22 +43,18 @@ from scipy.integrate import solve_ivp
 
 from walker_mj.control.base import Controller
 from walker_mj.model.actuation import peak
-from walker_mj.model.scalar_form import ARMS_CLEAR, ARMS_UNDER_FLOOR, arming_verdict
+from walker_mj.model.scalar_form import ARMS_CLEAR, arming_verdict
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.sim import compiled
 from walker_mj.sim.phase_integrator import ClosedLoopRHS, Event, hermite_sample, integrate_phase
 from walker_mj.sim.outcome import OrbitReference, OrbitRule, Saturation, conclude
-from walker_mj.sim.records import ARM_DISTANCE, FLOOR_TOLERANCE, RunResult, StepRecord
+from walker_mj.sim.records import ARM_DISTANCE, FALL_HIP, FLOOR_TOLERANCE, RunResult, StepRecord, arming_outcome
 from walker_mj.sim.scalar_plant import ScalarPlant
 from walker_mj.util.limits import check_steps
 
 ControllerLike = Controller | Callable[[np.ndarray, np.ndarray], np.ndarray]
 
 METHODS = ("auto", "compiled", "dop853", "solve_ivp")
-
-FALL_HIP = 0.5
-"""The robot has fallen when the hip is below this fraction of the leg length."""
-
 
 def scalar_law(controller: ControllerLike):
     """The controller's pure-float law f(q1, q2, q3, dq1, dq2, dq3) -> (u2, u3) [N m].
@@ -107,16 +103,6 @@ def _events(plant: ScalarPlant) -> list[Event]:
 
     return [Event("touch", touch, -1), Event("fall", hip, -1), Event("reverse", reverse, +1),
             Event("arm", arm, +1)]
-
-
-def arming_outcome(height: float, height_rate: float, t: float) -> tuple[str, str]:
-    """("impact", "") or ("scuffed", why) for a guard that arms at time t [s] with the swing foot
-    ``height`` [m] above the floor moving at ``height_rate`` [m/s] (it arms under the floor or at it:
-    see :func:`~walker_mj.model.scalar_form.arming_verdict`)."""
-    if arming_verdict(height, height_rate, FLOOR_TOLERANCE) == ARMS_UNDER_FLOOR:
-        return "scuffed", (f"swing foot {-1e3 * height:.2f} mm below the floor when its guard armed at t={t:.4f} s "
-                           "(it went through the ground during the mid-stance pass: a ground strike)")
-    return "impact", ""
 
 
 def contact_check(plant: ScalarPlant, mu: float | None):

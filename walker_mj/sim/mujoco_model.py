@@ -28,14 +28,13 @@ Virtual work with the motor torques ``tau_i`` on ``psi_i`` gives
 from __future__ import annotations
 
 import math
-import os
-from pathlib import Path
 
 import mujoco
 import numpy as np
 
 from walker_mj.exceptions import SimulationError
 from walker_mj.params import WalkerParams
+from walker_mj.sim.model_files import ROBOT_XML, SCENE_XML, model_path, models_dir  # noqa: F401  (re-exported)
 from walker_mj.sim.mujoco_settings import FOOT_GEOMS, MOTORS, MujocoSettings, cone_enum, integrator_enum
 from walker_mj.util.mjlog import route_mujoco_warnings
 
@@ -44,36 +43,9 @@ route_mujoco_warnings()  # no MUJOCO_LOG.TXT in the working folder, nothing on s
 ROT_INERTIA = 1e-9
 """Rotational inertia given to every point-mass body [kg m^2] (MuJoCo needs > 0)."""
 
-ROBOT_XML = "three_link_walker.xml"
-SCENE_XML = "scene.xml"
 LEG_BODIES = ("leg_0", "leg_1")
 FOOT_SITES = ("foot_0_site", "foot_1_site")
 TOUCH_SENSORS = ("foot_0_touch", "foot_1_touch")
-
-
-def models_dir() -> Path:
-    """The folder holding the MJCF files.
-
-    ``WALKER_MJ_MODELS`` in the environment overrides the location; otherwise the
-    installed package's ``walker_mj/models`` (a wheel ships ``models/`` there), then
-    the source checkout's top-level ``models/`` (editable installs, running from the tree).
-
-    Raises:
-        SimulationError: if the folder or its files cannot be found.
-    """
-    env = os.environ.get("WALKER_MJ_MODELS")
-    package = Path(__file__).resolve().parents[1]
-    candidates = [Path(env)] if env else [package / "models", package.parent / "models"]
-    for folder in candidates:
-        if all((folder / name).is_file() for name in (ROBOT_XML, SCENE_XML)):
-            return folder
-    missing = next(folder / n for n in (ROBOT_XML, SCENE_XML) if not (folder / n).is_file())
-    raise SimulationError(f"MJCF model '{missing}' not found (set WALKER_MJ_MODELS to the models folder)")
-
-
-def model_path(scene: bool = True) -> Path:
-    """Path of ``scene.xml`` (``scene=True``) or of the bare robot ``three_link_walker.xml``."""
-    return models_dir() / (SCENE_XML if scene else ROBOT_XML)
 
 
 def load_spec(params: WalkerParams | None = None, scene: bool = True, settings: MujocoSettings | None = None,

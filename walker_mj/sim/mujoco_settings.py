@@ -35,6 +35,7 @@ from collections.abc import Mapping
 from pathlib import Path
 
 from walker_mj.exceptions import SimulationError
+from walker_mj.sim.model_files import model_path
 from walker_mj.util.jsonfile import is_finite_number, is_number, read_json
 
 # mujoco is imported inside the functions: the command line reads these names before the
@@ -209,8 +210,6 @@ class MujocoSettings:
             SimulationError: the file cannot be read, the feet differ, or a value is invalid.
         """
         import mujoco
-
-        from walker_mj.sim.mujoco_model import model_path
 
         shipped = model_path(scene=True)
         p = Path(path) if path is not None else shipped
