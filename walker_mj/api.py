@@ -15,6 +15,7 @@ from typing import Any, Callable
 from walker_mj import engines
 from walker_mj.exceptions import ArgumentError, ArgumentTypeError, GaitError, WalkerError
 from walker_mj.gait.gaitfile import Gait, default_gait, seed_gait
+from walker_mj.util.arguments import mapping
 
 ENGINES = engines.names()
 """The built-in engines (the registry :mod:`walker_mj.engines` holds any added since)."""
@@ -94,26 +95,11 @@ def simulate(gait: str | Path | Gait = "default", engine: str = "ideal", steps: 
 
 
 def mujoco_settings(settings: Any = None):
-    """(MujocoSettings, MujocoOptions) from what :func:`simulate` accepts for the MuJoCo engine.
+    """(MujocoSettings, MujocoOptions) from what :func:`simulate` accepts for the MuJoCo engine
+    (:func:`walker_mj.sim.mujoco_sim.mujoco_settings`)."""
+    from walker_mj.sim.mujoco_sim import mujoco_settings as read  # imports mujoco: `import walker_mj` does not
 
-    ``settings``: None (the MJCF's own), a preset name (``"matched"``, ``"mujoco-default"``, ...),
-    a :class:`~walker_mj.sim.mujoco_settings.MujocoSettings`, a
-    :class:`~walker_mj.sim.mujoco_sim.MujocoOptions`, or a mapping of the fields of either.
-    """
-    from walker_mj.sim.mujoco_settings import FIELDS, MujocoSettings, resolve
-    from walker_mj.sim.mujoco_sim import MujocoOptions, split_overrides
-
-    if isinstance(settings, MujocoOptions):
-        st, opt = _named("settings", resolve), settings
-    elif settings is None or isinstance(settings, (str, MujocoSettings)):
-        st, opt = _named("settings", lambda: resolve(settings)), MujocoOptions()
-    else:
-        known = [*FIELDS, *(f.name for f in dataclasses.fields(MujocoOptions))]
-        set_kw, opt_kw = split_overrides(_mapping("settings", settings, known))
-        st = _named("settings", lambda: resolve(**set_kw))
-        opt = MujocoOptions(**opt_kw)
-    _named("settings", opt.validate)
-    return st, opt
+    return read(settings)
 
 
 _IDEAL_SETTINGS = ("t_max_step", "rtol", "atol", "sample_dt", "mu", "method", "max_points", "wall_budget")
@@ -124,7 +110,7 @@ def _ideal_settings(settings) -> dict:
     """The ideal engine's keywords from ``settings`` (None or a mapping), checked by name and value."""
     import math
 
-    kw = _mapping("settings", settings, _IDEAL_SETTINGS)
+    kw = mapping("settings", settings, _IDEAL_SETTINGS)
     for name, value in kw.items():
         if name == "method":
             continue
@@ -135,34 +121,6 @@ def _ideal_settings(settings) -> dict:
         if name == "max_points" and not isinstance(value, int):
             raise ArgumentTypeError(f"settings: 'max_points' must be an integer, got {value!r}")
     return kw
-
-
-def _mapping(arg: str, value, known) -> dict:
-    """``value`` (None or a mapping with string keys among ``known``) as a dict; errors name ``arg``
-    and suggest the close name of a misspelt key."""
-    import difflib
-    from collections.abc import Mapping
-
-    if value is None:
-        return {}
-    if not isinstance(value, Mapping):
-        raise ArgumentTypeError(f"{arg} must be a mapping of setting names to values, got {type(value).__name__}")
-    for key in value:
-        if key not in known:
-            close = difflib.get_close_matches(str(key), list(known), n=1)
-            hint = f" (did you mean {close[0]!r}?)" if close else f" (known: {', '.join(known)})"
-            raise ArgumentError(f"{arg}: unknown setting {key!r}{hint}")
-    return dict(value)
-
-
-def _named(arg: str, build: Callable[[], Any]):
-    """``build()``, with a SimulationError it raises re-raised as an ArgumentError naming ``arg``."""
-    from walker_mj.exceptions import SimulationError
-
-    try:
-        return build()
-    except SimulationError as exc:
-        raise ArgumentError(f"{arg}: {exc}") from None
 
 
 def _gains(gains):
@@ -230,7 +188,7 @@ def optimize(speed: float | None = None, settings=None, params=None, name: str =
             raise ArgumentError(f"speed must be a positive number [m/s] or None, got {speed!r}")
         changes["speed"] = float(speed)
     known = [f.name for f in dataclasses.fields(DesignSettings)]
-    _mapping("optimize", changes, known)
+    mapping("optimize", changes, known)
     try:
         st = dataclasses.replace(base, **changes)
     except (TypeError, GaitError) as exc:

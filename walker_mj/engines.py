@@ -15,6 +15,7 @@ from __future__ import annotations
 import dataclasses
 from typing import Callable
 
+from walker_mj.control import build_controller  # noqa: F401  (re-exported: the engines' controllers)
 from walker_mj.exceptions import WalkerError
 
 
@@ -63,21 +64,6 @@ def names() -> tuple[str, ...]:
     return tuple(ENGINES)
 
 
-def build_controller(gait, gains, controller, torque_limit, **options):
-    """``controller`` itself, or the gait's controller of that name (None or ``"hzd"``: ``"fl"``, feedback
-    linearisation; ``"clf-qp"``; ``"pd"``, the model-free PD law) with the gains and the motor limit [N m]
-    (``options``: further constructor arguments of an output controller, e.g. ``correction_phase``).
-    The one place a gait's controller is built."""
-    if controller is not None and not isinstance(controller, str):
-        return controller
-    if controller == "pd":
-        from walker_mj.control.pd import PDController
-
-        return PDController(gait.vc, torque_limit=torque_limit)
-    kind = "fl" if controller in (None, "hzd") else controller
-    return gait.controller(gains, torque_limit=torque_limit, kind=kind, **options)
-
-
 def contact_engine(make_plant: Callable, options: Callable | None = None) -> Callable:
     """A runner walking ``make_plant(gait, settings)`` in the one loop (the gait's orbit as reference).
 
@@ -105,42 +91,14 @@ def _run_ideal(gait, steps, *, settings=None, gains, controller=None, torque_lim
     return simulate_ideal(gait.model(), ctrl, q0, dq0, steps, progress=progress, **kw)
 
 
-def mujoco_setup(gait, settings=None, *, changes=None, gains=None, controller=None, torque_limit=None, params=None,
-                 options=None, controller_options=None):
-    """(walker, loop options, controller) of a MuJoCo walk of ``gait``: the one place they are built.
-
-    Args:
-        settings: Anything :func:`walker_mj.api.mujoco_settings` takes (None: the MJCF's own).
-        changes: Settings fields set on top (an explicit ``foot_radius`` wins over arc feet).
-        gains, controller, torque_limit: As :func:`walker_mj.simulate`'s; the limit [N m] is the motors'
-            (forcerange) and the controller's (None: the settings' own).
-        params: The plant's parameters (default: the gait's; the controller always uses the gait's); arc
-            feet give the foot sphere its radius (:func:`~walker_mj.sim.mujoco_settings.resolve`).
-        options: The loop's :class:`~walker_mj.walk.rules.WalkOptions` (default: those of ``settings``).
-        controller_options: Further constructor arguments of the gait's controller.
-    """
-    from walker_mj.api import mujoco_settings
-    from walker_mj.control.gains import DEFAULT_GAINS
-    from walker_mj.sim.mujoco_model import MujocoWalker
-    from walker_mj.sim.mujoco_settings import resolve
-
-    st, opt = mujoco_settings(settings)
-    plant = params if params is not None else gait.params
-    changes = dict(changes or {}) | ({} if torque_limit is None else {"torque_limit": float(torque_limit)})
-    st = resolve(st, params=plant, **changes)
-    ctrl = build_controller(gait, gains if gains is not None else DEFAULT_GAINS, controller, st.torque_limit,
-                            **(controller_options or {}))
-    return MujocoWalker(plant, scene=True, settings=st), options if options is not None else opt, ctrl
-
-
 def _run_mujoco(gait, steps, *, settings=None, gains, controller=None, torque_limit=None, progress=None,
                 changes=None, params=None, options=None, start=None, hook=None, measure=None,
                 controller_options=None):
     """The MuJoCo engine; besides the runner's keywords (the module docstring) the front doors of the
-    studies may give :func:`mujoco_setup`'s ``changes``, ``params``, ``options`` and ``controller_options``, a ``start``
+    studies may give :func:`~walker_mj.sim.mujoco_sim.mujoco_setup`'s ``changes``, ``params``, ``options`` and ``controller_options``, a ``start``
     state (q0, dq0) (then no orbit is judged: the walk starts off the designed one) and the loop's ``hook``
     and ``measure`` (:func:`walker_mj.walk.loop.walk`)."""
-    from walker_mj.sim.mujoco_sim import run_mujoco
+    from walker_mj.sim.mujoco_sim import mujoco_setup, run_mujoco  # imports mujoco: `import walker_mj` does not
     from walker_mj.walk.rules import OrbitReference
 
     walker, opt, ctrl = mujoco_setup(gait, settings, changes=changes, gains=gains, controller=controller,

@@ -3,6 +3,7 @@
 from walker_mj.control.base import Controller
 from walker_mj.control.hzd import HZDController
 from walker_mj.control.hzd_fast import FastHZD
+from walker_mj.control.pd import PDController
 from walker_mj.exceptions import WalkerError
 
 CONTROLLERS = ("fl", "clf-qp")
@@ -31,4 +32,18 @@ def make_controller(kind: str, model, constraints, gains=None, torque_limit: flo
     raise WalkerError(f"unknown controller {kind!r} (choose from {', '.join(CONTROLLERS)})")
 
 
-__all__ = ["CONTROLLERS", "Controller", "FastHZD", "HZDController", "make_controller"]
+def build_controller(gait, gains, controller, torque_limit, **options):
+    """``controller`` itself, or the gait's controller of that name (None or ``"hzd"``: ``"fl"``, feedback
+    linearisation; ``"clf-qp"``; ``"pd"``, the model-free PD law) with the gains and the motor limit [N m]
+    (``options``: further constructor arguments of an output controller, e.g. ``correction_phase``).
+    The one place a gait's controller is built."""
+    if controller is not None and not isinstance(controller, str):
+        return controller
+    if controller == "pd":
+        return PDController(gait.vc, torque_limit=torque_limit)
+    kind = "fl" if controller in (None, "hzd") else controller
+    return gait.controller(gains, torque_limit=torque_limit, kind=kind, **options)
+
+
+__all__ = ["CONTROLLERS", "Controller", "FastHZD", "HZDController", "PDController", "build_controller",
+           "make_controller"]

@@ -61,7 +61,6 @@ from typing import Any, Callable, Sequence
 import numpy as np
 
 from walker_mj.control.gains import DEFAULT_GAINS, Gains
-from walker_mj.engines import mujoco_setup
 from walker_mj.exceptions import GaitError, SimulationError, WalkerError
 from walker_mj.gait.gaitfile import Gait
 from walker_mj.params import WalkerParams
@@ -141,7 +140,7 @@ def setup_case(gait: Gait, case: dict, kp: float = DEFAULT_GAINS.kp, kd: float =
         (walker, options, controller, hooks): ``hooks`` are the keyword arguments
         (``hook``, ``measure``) to hand to :func:`~walker_mj.sim.mujoco_sim.run_mujoco`.
     """
-    from walker_mj.sim.mujoco_sim import MujocoOptions  # imports mujoco: see the note at the imports
+    from walker_mj.sim.mujoco_sim import MujocoOptions, mujoco_setup  # imports mujoco: see the note at the imports
 
     opt = MujocoOptions(record_traj=False)
     if case.get("scuff_check", True) is False:

@@ -1,19 +1,23 @@
-"""The controller in the loop in MuJoCo: :func:`run_mujoco` (the one walking loop of
-:mod:`walker_mj.walk.loop` on the MuJoCo plant) and the ``simulate --engine mujoco`` entry
-:func:`simulate_mujoco`, with the split of keyword overrides into MuJoCo settings and loop rules.
+"""The controller in the loop in MuJoCo: :func:`mujoco_setup` (the one place a MuJoCo walk's settings,
+walker and controller are built, behind the ``mujoco`` engine of :mod:`walker_mj.engines`), :func:`run_mujoco`
+(the one walking loop of :mod:`walker_mj.walk.loop` on the MuJoCo plant), :func:`mujoco_settings` (what
+``walker_mj.simulate(settings=...)`` accepts) and the ``simulate_mujoco`` entry, with the split of keyword
+overrides into MuJoCo settings and loop rules.
 """
 
 from __future__ import annotations
 
 import dataclasses
 
-from walker_mj.control.gains import DEFAULT_GAINS
+from walker_mj.control import build_controller
+from walker_mj.control.gains import DEFAULT_GAINS, Gains
 from walker_mj.control.hzd_fast import FastHZD  # noqa: F401  (re-export: it lives in control/)
 from walker_mj.params import WalkerParams
 from walker_mj.sim.mujoco_model import MujocoWalker
 from walker_mj.sim.mujoco_plant import MujocoPlant, mujoco_warnings
-from walker_mj.sim.mujoco_settings import FIELDS, MujocoSettings
+from walker_mj.sim.mujoco_settings import FIELDS, MujocoSettings, resolve
 from walker_mj.sim.records import RunResult
+from walker_mj.util.arguments import mapping, named
 from walker_mj.util.limits import check_mujoco_work
 from walker_mj.walk.loop import rolling_x as _rolling_x  # noqa: F401  (re-export for the studies)
 from walker_mj.walk.loop import check_steps, walk
@@ -53,6 +57,49 @@ def split_overrides(overrides: dict) -> tuple[dict, dict]:
             {k: v for k, v in overrides.items() if k not in FIELDS})
 
 
+def mujoco_settings(settings=None):
+    """(MujocoSettings, MujocoOptions) from what :func:`simulate` accepts for the MuJoCo engine.
+
+    ``settings``: None (the MJCF's own), a preset name (``"matched"``, ``"mujoco-default"``, ...),
+    a :class:`~walker_mj.sim.mujoco_settings.MujocoSettings`, a
+    :class:`~walker_mj.sim.mujoco_sim.MujocoOptions`, or a mapping of the fields of either.
+    """
+    if isinstance(settings, MujocoOptions):
+        st, opt = named("settings", resolve), settings
+    elif settings is None or isinstance(settings, (str, MujocoSettings)):
+        st, opt = named("settings", lambda: resolve(settings)), MujocoOptions()
+    else:
+        known = [*FIELDS, *(f.name for f in dataclasses.fields(MujocoOptions))]
+        set_kw, opt_kw = split_overrides(mapping("settings", settings, known))
+        st = named("settings", lambda: resolve(**set_kw))
+        opt = MujocoOptions(**opt_kw)
+    named("settings", opt.validate)
+    return st, opt
+
+
+def mujoco_setup(gait, settings=None, *, changes=None, gains=None, controller=None, torque_limit=None, params=None,
+                 options=None, controller_options=None):
+    """(walker, loop options, controller) of a MuJoCo walk of ``gait``: the one place they are built.
+
+    Args:
+        settings: Anything :func:`mujoco_settings` takes (None: the MJCF's own).
+        changes: Settings fields set on top (an explicit ``foot_radius`` wins over arc feet).
+        gains, controller, torque_limit: As :func:`walker_mj.simulate`'s; the limit [N m] is the motors'
+            (forcerange) and the controller's (None: the settings' own).
+        params: The plant's parameters (default: the gait's; the controller always uses the gait's); arc
+            feet give the foot sphere its radius (:func:`~walker_mj.sim.mujoco_settings.resolve`).
+        options: The loop's :class:`~walker_mj.walk.rules.WalkOptions` (default: those of ``settings``).
+        controller_options: Further constructor arguments of the gait's controller.
+    """
+    st, opt = mujoco_settings(settings)
+    plant = params if params is not None else gait.params
+    changes = dict(changes or {}) | ({} if torque_limit is None else {"torque_limit": float(torque_limit)})
+    st = resolve(st, params=plant, **changes)
+    ctrl = build_controller(gait, gains if gains is not None else DEFAULT_GAINS, controller, st.torque_limit,
+                            **(controller_options or {}))
+    return MujocoWalker(plant, scene=True, settings=st), options if options is not None else opt, ctrl
+
+
 def simulate_mujoco(gait, n_steps: int, kp: float = DEFAULT_GAINS.kp, kd: float = DEFAULT_GAINS.kd,
                     params: WalkerParams | None = None, options: MujocoOptions | None = None,
                     progress=None, settings: MujocoSettings | None = None, **overrides) -> RunResult:
@@ -76,11 +123,9 @@ def simulate_mujoco(gait, n_steps: int, kp: float = DEFAULT_GAINS.kp, kd: float 
     Returns:
         A :class:`RunResult` with the same per-step fields as the ideal engine.
     """
-    from walker_mj import engines
-    from walker_mj.control.gains import Gains
-
     set_kw, opt_kw = split_overrides(overrides)
     opt = dataclasses.replace(options or MujocoOptions(), **opt_kw)
     opt.validate()
-    return engines.get("mujoco").run(gait, n_steps, settings=settings, changes=set_kw, gains=Gains(kp, kd),
-                                     params=params, options=opt, progress=progress)
+    walker, opt, ctrl = mujoco_setup(gait, settings, changes=set_kw, gains=Gains(kp, kd), params=params, options=opt)
+    q0, dq0 = gait.post_impact_state()
+    return run_mujoco(walker, ctrl, q0, dq0, n_steps, opt, progress=progress, reference=OrbitReference.from_gait(gait))
