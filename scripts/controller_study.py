@@ -60,7 +60,7 @@ def walk(gait_name: str, case: dict, recover: int, tail: int, start: dict | None
            "demand_peak_motor_torque": float(ctrl.demand_peak),
            "orbit": run.info.get("orbit")}
     if run.steps:
-        out["peak_motor_torque"] = float(max(getattr(s, "peak_motor_torque", s.peak_torque) for s in run.steps))
+        out["peak_motor_torque"] = float(max(s.peak_torque for s in run.steps))
         out["periods"] = [float(s.period) for s in run.steps]
     if hasattr(ctrl, "stats"):
         out["qp"] = ctrl.stats()

@@ -48,7 +48,7 @@ def run_one(gait_path: str, settings: dict, n_steps: int = N_STEPS) -> dict:
             "message": run.message, "steps": run.n_steps, "period_rel_error": orbit.get("period_rel_error"),
             "dq1_minus_rel_error": orbit.get("dq1_minus_rel_error"), "period_spread": orbit.get("period_spread"),
             "max_off_ms": max((1e3 * s.stance_off_time for s in steps[1:]), default=0.0),
-            "peak_motor_torque": max((s.peak_motor_torque for s in steps), default=0.0),
+            "peak_motor_torque": max((s.peak_torque for s in steps), default=0.0),
             "impact_ms": (1e3 * steps[-1].impact_duration) if steps else None,
             "warnings": run.info.get("mujoco", {}).get("warnings", [])}
 

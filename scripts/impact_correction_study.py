@@ -67,8 +67,7 @@ def one_run(gait, contact: str, phase: float | None, steps: int) -> dict:
     later = run.steps[2:]
     if later:
         T, dq1 = float(gait.metrics["step_period"]), float(gait.dq_minus[0])
-        peaks = [s.peak_torque if getattr(s, "peak_motor_torque", None) is None else s.peak_motor_torque
-                 for s in later]
+        peaks = [s.peak_torque for s in later]
         out.update({"peak_motor_torque": max(peaks), "median_step_peak": float(np.median(peaks)),
                     "period": later[-1].period, "period_error": later[-1].period / T - 1.0,
                     "dq1_minus": later[-1].dq1_minus, "dq1_minus_error": (later[-1].dq1_minus - dq1) / abs(dq1)})

@@ -80,11 +80,6 @@ def given_flags(args: argparse.Namespace) -> list[str]:
     return [flag for flag, value in named if value is not None]
 
 
-def settings_given(args: argparse.Namespace) -> bool:
-    """Whether any MuJoCo settings flag was given."""
-    return bool(given_flags(args))
-
-
 def refuse_unused_settings(args: argparse.Namespace, run: str) -> None:
     """Refuse MuJoCo settings flags on a run that uses no MuJoCo setting (``run`` names it, e.g.
     "the ideal engine"): one line naming the flags, before any work.

@@ -67,10 +67,3 @@ def peak(u: np.ndarray, basis: str = DEFAULT_BASIS) -> float:
     """Largest |component| of seed-basis torques ``u`` (..., 2) in ``basis`` [N m] (0 if empty)."""
     a = np.abs(in_basis(u, basis))
     return float(np.max(a)) if a.size else 0.0
-
-
-def motor_peak_scalar(u2: float, u3: float) -> float:
-    """max(|tau_stance|, |tau_swing|) [N m] of one seed-basis sample (hot-loop form)."""
-    a = abs(u2 + u3)
-    b = abs(u2)
-    return a if a > b else b

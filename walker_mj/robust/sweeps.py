@@ -223,7 +223,7 @@ def run_case(gait: Gait, case: dict) -> dict:
         last = run.steps[-1]
         out["last_dq1_minus"] = float(last.dq1_minus)
         out["last_period"] = float(last.period)
-        out["peak_motor_torque"] = float(max(_motor_peak(s) for s in run.steps))
+        out["peak_motor_torque"] = float(max(s.peak_torque for s in run.steps))
     if limit is not None:
         demand, ticks = float(run.info["demand_peak_motor_torque"]), int(run.info["saturated_ticks"])
         out["demand_peak_motor_torque"] = demand
@@ -233,12 +233,6 @@ def run_case(gait: Gait, case: dict) -> dict:
     if "controller_stats" in run.info:
         out["controller_stats"] = run.info["controller_stats"]
     return out
-
-
-def _motor_peak(step) -> float:
-    """A step's peak motor torque [N m] (``peak_motor_torque`` where the record has it)."""
-    value = getattr(step, "peak_motor_torque", None)
-    return float(step.peak_torque if value is None else value)
 
 
 # ------------------------------------------------------------------ sweep definitions

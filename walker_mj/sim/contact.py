@@ -111,13 +111,6 @@ class Feet(plant.Feet):
         """Vertical velocity of the sphere's centre (= of its lowest point's material point) [m/s]."""
         return foot_normal_velocity(self.data.qpos, self.data.qvel, leg, self.r, self.rho)
 
-    def contact_point_velocity(self, leg: int) -> float:
-        """Horizontal velocity of the foot's material point at the sphere's bottom [m/s] (slip velocity)."""
-        qpos, qvel = self.data.qpos, self.data.qvel
-        phi, dphi = qpos[2] + qpos[3 + leg], qvel[2] + qvel[3 + leg]
-        # centre velocity plus omega x (0, -rho): the bottom point moves by +rho dphi relative to the centre
-        return float(qvel[0] + (self.r - self.rho) * math.cos(phi) * dphi + self.rho * dphi)
-
     def enable(self, leg: int, on: bool) -> None:
         """Switch the foot's floor collision on or off (see ``MujocoWalker.set_foot_collision``)."""
         self.walker.set_foot_collision(leg, on)

@@ -324,7 +324,7 @@ def _impact(ctx: _Context, k: int, t: float, event, us: np.ndarray, fy: np.ndarr
     q_p, dq_p, F2 = m.impact(q_m, dq_m)
     length = float(m.step_advance(q_m))  # the stance frame's shift (arc feet roll)
     rec = StepRecord(index=k, t_touchdown=te, period=te - t, step_length=length, dq1_minus=float(dq_m[0]),
-                     q_minus=q_m.tolist(), dq_minus=dq_m.tolist(), peak_torque=peak(us), peak_motor_torque=peak(us),
+                     q_minus=q_m.tolist(), dq_minus=dq_m.tolist(), peak_torque=peak(us),
                      peak_normal_force=float(np.max(fy)), slip=0.0, impulse=F2.tolist())
     if not (np.all(np.isfinite(q_p)) and np.all(np.isfinite(dq_p))):
         return rec, q_p, dq_p, ("diverged", f"step {k}: non-finite state after impact")

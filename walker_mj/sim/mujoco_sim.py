@@ -14,7 +14,7 @@ from walker_mj.control.gains import DEFAULT_GAINS, Gains
 from walker_mj.control.hzd_fast import FastHZD  # noqa: F401  (re-export: it lives in control/)
 from walker_mj.params import WalkerParams
 from walker_mj.sim.mujoco_model import MujocoWalker
-from walker_mj.sim.mujoco_plant import MujocoPlant, mujoco_warnings
+from walker_mj.sim.mujoco_plant import MujocoPlant
 from walker_mj.sim.mujoco_settings import FIELDS, MujocoSettings, resolve
 from walker_mj.sim.records import RunResult
 from walker_mj.util.arguments import mapping, named
@@ -27,7 +27,6 @@ from walker_mj.walk.rules import (IMPACT_TORQUES, OrbitReference, WalkOptions,  
 MujocoOptions = WalkOptions
 """The loop's rules under their former name (one set for every engine: :class:`~walker_mj.walk.rules.WalkOptions`)."""
 
-_warnings = mujoco_warnings
 
 
 def check_work(settings: MujocoSettings, n_steps: int, options: WalkOptions | None = None) -> dict:

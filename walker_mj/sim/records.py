@@ -73,7 +73,9 @@ class StepRecord:
         stance_off_time: Time during the step with the stance foot off the floor (no contact
             force and its lowest point more than ``walker_mj.sim.contact.LIFT`` above the floor),
             sampled at the control period away from touchdowns [s] (0 ideal).
-        peak_motor_torque: Largest hip motor torque max(|u2 + u3|, |u2|) during the step [N m].
+
+    ``peak_motor_torque`` is ``peak_torque`` under its other name (a read-only alias; run files written before
+    this record had one value keep it under both names, and nothing reads it from files).
     """
 
     index: int
@@ -91,7 +93,11 @@ class StepRecord:
     bounces: int = 0
     impact_slip: float = 0.0
     stance_off_time: float = 0.0
-    peak_motor_torque: float | None = None
+
+    @property
+    def peak_motor_torque(self) -> float:
+        """The step's largest hip motor torque [N m]: :attr:`peak_torque`."""
+        return self.peak_torque
 
     def to_dict(self) -> dict:
         """JSON-ready dict."""

@@ -107,12 +107,6 @@ def _impact_figures(gait, point: dict, ref: dict) -> dict:
     return out
 
 
-def _stance_bottom(run, rho: float, r: float) -> np.ndarray:
-    """Height of the stance foot sphere's lowest point per trajectory sample [m]."""
-    qpos, q1 = run.traj["qpos"], run.traj["q"][:, 0]
-    return qpos[:, 1] + r - (r - rho) * np.cos(q1) - rho
-
-
 PER_STEP = ("impact_duration", "bounces", "stance_off_time", "slip", "impact_slip", "peak_motor_torque")
 """Per-step fields of the contact-aware loop averaged over the tail (``<name>_mean``)."""
 

@@ -18,7 +18,7 @@ import math
 import numbers
 import os
 
-from walker_mj.exceptions import ArgumentError, ArgumentTypeError, StepCountError, StepCountTypeError
+from walker_mj.exceptions import ArgumentError, StepCountError, StepCountTypeError
 
 MAX_STEPS = 1000
 """Most steps of one walk (about 14 min of walking at the default gait's 0.85 s period; a
@@ -57,15 +57,6 @@ def check_steps(steps, name: str = "steps") -> int:
 def max_jobs() -> int:
     """The most worker processes a command may start: :data:`JOBS_PER_CPU` x the CPU count."""
     return JOBS_PER_CPU * max(1, os.cpu_count() or 1)
-
-
-def check_jobs(jobs, name: str = "jobs") -> int:
-    """``jobs`` as an int in [1, :func:`max_jobs`] (the messages name ``name``)."""
-    if isinstance(jobs, bool) or not isinstance(jobs, numbers.Integral):
-        raise ArgumentTypeError(f"{name} must be an integer, got {jobs!r}")
-    if not 1 <= int(jobs) <= max_jobs():
-        raise ArgumentError(f"{name} must be in [1, {max_jobs()}] ({JOBS_PER_CPU} per CPU), got {int(jobs)}")
-    return int(jobs)
 
 
 def worker_count(jobs: int, n_tasks: int) -> int:

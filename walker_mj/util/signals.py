@@ -48,10 +48,3 @@ def terminate_as_exception() -> Iterator[None]:
     finally:
         for s, handler in old.items():
             signal.signal(s, handler)
-
-
-def default_signals_in_worker() -> None:
-    """In a worker process: SIGTERM/SIGHUP end it at once, SIGINT is left to the parent."""
-    for s in _SIGNALS:
-        signal.signal(s, signal.SIG_DFL)
-    signal.signal(signal.SIGINT, signal.SIG_IGN)

@@ -293,7 +293,7 @@ class ContactWalk:
             step_length=step_length(q_minus, self.r, self.rho),
             dq1_minus=float(dq_minus[0]), q_minus=q_minus.tolist(), dq_minus=dq_minus.tolist(),
             peak_torque=self.peak_tau, peak_normal_force=float(self.peak_f), slip=float(slip_end - self.slip_start),
-            impulse=None, stance_off_time=self.off_time, peak_motor_torque=self.peak_tau)
+            impulse=None, stance_off_time=self.off_time)
         v_z = foot_normal_velocity(qpos, qvel, swing, self.r, self.rho)
         self.touch = Touchdown(leg=swing, t_first=t, v_approach=v_z, end_fraction=opt.impact_end,
                                t_max=opt.impact_max, impulse_window=opt.impulse_window)
