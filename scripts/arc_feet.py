@@ -156,10 +156,7 @@ def sweep_study(steps: int, settings: MujocoSettings | None = None) -> list[dict
 
 def figure(sweep: list[dict], designed: list[dict], path: Path, label: str = "mjcf") -> None:
     """Period error against foot radius for both ideal models (log radius axis)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from walker_mj.plots import plt  # the Agg backend is chosen there, once
     import matplotlib.ticker
 
     from walker_mj.plots import save_figure

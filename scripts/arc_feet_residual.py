@@ -211,10 +211,7 @@ def study_one(gait: Gait, name: str, steps: int, tail: int, base: MujocoSettings
 
 def figure(rows: list[dict], base: MujocoSettings, path: Path) -> None:
     """Steady-state period and dq1- errors per variant, grouped by foot radius (targets shaded)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from walker_mj.plots import plt  # the Agg backend is chosen there, once
 
     from walker_mj.plots import save_figure
 

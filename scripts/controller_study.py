@@ -144,10 +144,7 @@ def _qp_line(rs) -> str:
 
 def write_report(out: Path, runs: list[dict], meta: dict, provenance: dict | None = None) -> Path:
     """report.md and the plots of a study (from its runs, meta and the provenance stamp of the run)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from walker_mj.plots import plt  # the Agg backend is chosen there, once
 
     out.mkdir(parents=True, exist_ok=True)
     L = ["# Feedback linearisation (clipped) against the CLF-QP (constrained), MuJoCo, matched contact", "",

@@ -77,10 +77,7 @@ def main() -> int:
 
 def draw_library_figure(gaits: list, path: Path) -> None:
     """gait_library_cost.png: motor-basis cost and mechanical CoT against speed."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from walker_mj.plots import plt  # the Agg backend is chosen there, once
 
     gaits = sorted(gaits, key=lambda g: g.metrics["speed"])
     v = [g.metrics["speed"] for g in gaits]
@@ -143,10 +140,8 @@ def redesign_over_bound(out: Path) -> None:
 
 def draw_gait_figures(fig_dir: Path) -> None:
     """gait_default.png and gait_seed.png."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from walker_mj.plots import plt  # the Agg backend is chosen there, once
+    from matplotlib.ticker import MaxNLocator
     import numpy as np
 
     from walker_mj.control.hzd import HZDController
@@ -230,7 +225,7 @@ def draw_gait_figures(fig_dir: Path) -> None:
     a.axhline(-2.2689, color="C3", ls="--", label="seed's stated dq1- = -2.2689")
     a.axhline(zs.dq1_minus, color="k", ls=":", label=f"closed-form fixed point {zs.dq1_minus:.4f}")
     a.set_xlabel("step")
-    a.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(integer=True))  # steps are counts
+    a.xaxis.set_major_locator(MaxNLocator(integer=True))  # steps are counts
     a.set_ylabel("dq1- [rad/s]")
     a.legend(fontsize=7)
     a.set_title("not periodic as published", fontsize=9)

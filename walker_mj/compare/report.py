@@ -11,17 +11,13 @@ import math
 import time
 from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from walker_mj.model.actuation import to_motor  # noqa: E402
-from walker_mj.plots import plot_phase, save_figure, stance_segments, step_series  # noqa: E402
-from walker_mj.provenance import made_with, stamp  # noqa: E402
-from walker_mj.util.atomic import atomic_write_json, atomic_write_text, staged_folder  # noqa: E402
-from walker_mj.util.report import MISSING, clean, gains_text, is_real, md_table, pct, span  # noqa: E402
+from walker_mj.model.actuation import to_motor
+from walker_mj.plots import plot_phase, plt, save_figure, stance_segments, step_series  # Agg chosen there, once
+from walker_mj.provenance import made_with, stamp
+from walker_mj.util.atomic import atomic_write_json, atomic_write_text, staged_folder
+from walker_mj.util.report import MISSING, clean, gains_text, is_real, md_table, pct, span
 
 FIGURES = ("phase_portrait.png", "joints_vs_phase.png", "step_series.png", "impact.png", "torques_grf.png",
            "poincare.png", "contact_study.png")

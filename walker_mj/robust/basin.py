@@ -290,13 +290,9 @@ def _axis_extent(runs: list[dict], axis: str, other: str) -> list[float]:
 
 def plot_basin(doc: dict, path: str | Path) -> Path:
     """Side-by-side basin maps (converged / walked but not converged / fell) per engine."""
-    import matplotlib
+    from matplotlib.colors import ListedColormap  # matplotlib is heavy: loaded when a figure is drawn
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from matplotlib.colors import ListedColormap
-
-    from walker_mj.plots import save_figure
+    from walker_mj.plots import plt, save_figure
 
     engines = list(doc["spec"]["engines"])
     fig, axes = plt.subplots(1, len(engines), figsize=(4.2 * len(engines) + 0.6, 3.8), sharey=True, squeeze=False,

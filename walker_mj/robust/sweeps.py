@@ -664,12 +664,7 @@ def plot_sweep(kind: str, runs: list[dict], path: str | Path, title: str = "", n
     Runs that walked with saturating motors are marked x in the push maps and drawn
     orange in the curves; the noise curves show the fraction walking within the limit and
     the fraction walking at all."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from walker_mj.plots import save_figure
+    from walker_mj.plots import plt, save_figure  # matplotlib is heavy: loaded when a figure is drawn
 
     sk = sweep_kind(kind)
     fig = sk.plot(plt, runs)

@@ -12,16 +12,12 @@ import math
 import textwrap
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter  # noqa: E402
-import numpy as np  # noqa: E402
-
-from walker_mj.plots import save_figure  # noqa: E402
-from walker_mj.study import grid  # noqa: E402
-from walker_mj.study.settings_map import METRICS  # noqa: E402
+from walker_mj.plots import plt, save_figure  # the Agg backend is chosen there, once
+from walker_mj.study import grid
+from walker_mj.study.settings_map import METRICS
 
 DIAGNOSIS = (("impact", "duration", "impact alone: duration [ms]", 1e3, "log"),
              ("impact", "L_dev", "impact alone: |1 - L+/L-| about the contact point", 1.0, "log"),
