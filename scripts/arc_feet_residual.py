@@ -50,8 +50,8 @@ from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.sim.ideal import simulate_ideal
 from walker_mj.sim.contact import Feet
 from walker_mj.sim.mujoco_model import MujocoWalker
-from walker_mj.sim.mujoco_settings import MujocoSettings
-from walker_mj.sim.mujoco_sim import MujocoOptions, plant_settings, run_mujoco
+from walker_mj.sim.mujoco_settings import MujocoSettings, resolve
+from walker_mj.sim.mujoco_sim import MujocoOptions, run_mujoco
 from walker_mj.sim.outcome import OrbitReference
 from walker_mj.provenance import stamp
 from walker_mj.util.atomic import atomic_write_json
@@ -131,7 +131,7 @@ def mujoco_walk(gait: Gait, steps: int, variant: dict, base: MujocoSettings | No
     v = dict(variant)
     corr = v.pop("correction", DEFAULT_CORRECTION_PHASE)
     opt = MujocoOptions(record_traj=False, impact_torque=v.pop("impact_torque", "zero"))
-    st = plant_settings(gait.params, base, **v)
+    st = resolve(base, params=gait.params, **v)
     walker = MujocoWalker(gait.params, scene=True, settings=st)
     ctrl = _Recorder(ThreeLinkModel(gait.params), gait.vc, torque_limit=st.torque_limit, correction_phase=corr,
                      walker=walker)
@@ -211,10 +211,7 @@ def study_one(gait: Gait, name: str, steps: int, tail: int, base: MujocoSettings
 
 def figure(rows: list[dict], base: MujocoSettings, path: Path) -> None:
     """Steady-state period and dq1- errors per variant, grouped by foot radius (targets shaded)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from walker_mj.plots import plt  # the Agg backend is chosen there, once
 
     from walker_mj.plots import save_figure
 

@@ -15,6 +15,7 @@ from __future__ import annotations
 import dataclasses
 from typing import Callable
 
+from walker_mj.control import build_controller  # noqa: F401  (re-exported: the engines' controllers)
 from walker_mj.exceptions import WalkerError
 
 
@@ -63,20 +64,6 @@ def names() -> tuple[str, ...]:
     return tuple(ENGINES)
 
 
-def build_controller(gait, gains, controller, torque_limit):
-    """``controller`` itself, or the gait's controller of that name (None or ``"hzd"``: ``"fl"``, feedback
-    linearisation; ``"clf-qp"``; ``"pd"``, the model-free PD law) with the gains and the motor limit [N m]."""
-    if controller is not None and not isinstance(controller, str):
-        return controller
-    if controller == "pd":
-        from walker_mj.control.pd import PDController
-
-        return PDController(gait.vc, torque_limit=torque_limit)
-    kind = "fl" if controller in (None, "hzd") else controller
-    return gait.controller(gains, torque_limit=torque_limit, kind=kind)
-
-
-
 def contact_engine(make_plant: Callable, options: Callable | None = None) -> Callable:
     """A runner walking ``make_plant(gait, settings)`` in the one loop (the gait's orbit as reference).
 
@@ -104,21 +91,26 @@ def _run_ideal(gait, steps, *, settings=None, gains, controller=None, torque_lim
     return simulate_ideal(gait.model(), ctrl, q0, dq0, steps, progress=progress, **kw)
 
 
-def _run_mujoco(gait, steps, *, settings=None, gains, controller=None, torque_limit=None, progress=None):
-    from walker_mj.api import mujoco_settings
-    from walker_mj.sim.mujoco_model import MujocoWalker
-    from walker_mj.sim.mujoco_plant import MujocoPlant
-    from walker_mj.sim.mujoco_sim import check_work, plant_settings
-    from walker_mj.walk.loop import check_steps, walk
+def _run_mujoco(gait, steps, *, settings=None, gains, controller=None, torque_limit=None, progress=None,
+                changes=None, params=None, options=None, start=None, hook=None, measure=None,
+                controller_options=None):
+    """The MuJoCo engine; besides the runner's keywords (the module docstring) the front doors of the
+    studies may give :func:`~walker_mj.sim.mujoco_sim.mujoco_setup`'s ``changes``, ``params``, ``options`` and ``controller_options``, a ``start``
+    state (q0, dq0) (then no orbit is judged: the walk starts off the designed one) and the loop's ``hook``
+    and ``measure`` (:func:`walker_mj.walk.loop.walk`)."""
+    from walker_mj.sim.mujoco_sim import mujoco_setup, run_mujoco  # imports mujoco: `import walker_mj` does not
     from walker_mj.walk.rules import OrbitReference
 
-    st, opt = mujoco_settings(settings)
-    st = plant_settings(gait.params, st, **({} if torque_limit is None else {"torque_limit": float(torque_limit)}))
-    ctrl = build_controller(gait, gains, controller, st.torque_limit)
-    check_work(st, check_steps(steps), opt)
-    plant = MujocoPlant(MujocoWalker(gait.params, scene=True, settings=st))
-    q0, dq0 = gait.post_impact_state()
-    return walk(plant, ctrl, q0, dq0, steps, opt, progress=progress, reference=OrbitReference.from_gait(gait))
+    walker, opt, ctrl = mujoco_setup(gait, settings, changes=changes, gains=gains, controller=controller,
+                                     torque_limit=torque_limit, params=params, options=options,
+                                     controller_options=controller_options)
+    if start is None:
+        q0, dq0 = gait.post_impact_state()
+        reference = OrbitReference.from_gait(gait)
+    else:
+        (q0, dq0), reference = start, None
+    return run_mujoco(walker, ctrl, q0, dq0, steps, opt, progress=progress, hook=hook, measure=measure,
+                      reference=reference)
 
 
 def _run_drake(gait, steps, *, settings=None, gains, controller=None, torque_limit=None, progress=None):

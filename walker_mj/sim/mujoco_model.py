@@ -29,14 +29,13 @@ from __future__ import annotations
 
 import copy
 import math
-import os
-from pathlib import Path
 
 import mujoco
 import numpy as np
 
 from walker_mj.exceptions import SimulationError
 from walker_mj.params import WalkerParams
+from walker_mj.sim.model_files import ROBOT_XML, SCENE_XML, model_path, models_dir  # noqa: F401  (re-exported)
 from walker_mj.sim.mujoco_settings import FOOT_GEOMS, MOTORS, MujocoSettings, cone_enum, integrator_enum
 from walker_mj.util.mjlog import route_mujoco_warnings
 
@@ -45,36 +44,9 @@ route_mujoco_warnings()  # no MUJOCO_LOG.TXT in the working folder, nothing on s
 ROT_INERTIA = 1e-9
 """Rotational inertia given to every point-mass body [kg m^2] (MuJoCo needs > 0)."""
 
-ROBOT_XML = "three_link_walker.xml"
-SCENE_XML = "scene.xml"
 LEG_BODIES = ("leg_0", "leg_1")
 FOOT_SITES = ("foot_0_site", "foot_1_site")
 TOUCH_SENSORS = ("foot_0_touch", "foot_1_touch")
-
-
-def models_dir() -> Path:
-    """The folder holding the MJCF files.
-
-    ``WALKER_MJ_MODELS`` in the environment overrides the location; otherwise the
-    installed package's ``walker_mj/models`` (a wheel ships ``models/`` there), then
-    the source checkout's top-level ``models/`` (editable installs, running from the tree).
-
-    Raises:
-        SimulationError: if the folder or its files cannot be found.
-    """
-    env = os.environ.get("WALKER_MJ_MODELS")
-    package = Path(__file__).resolve().parents[1]
-    candidates = [Path(env)] if env else [package / "models", package.parent / "models"]
-    for folder in candidates:
-        if all((folder / name).is_file() for name in (ROBOT_XML, SCENE_XML)):
-            return folder
-    missing = next(folder / n for n in (ROBOT_XML, SCENE_XML) if not (folder / n).is_file())
-    raise SimulationError(f"MJCF model '{missing}' not found (set WALKER_MJ_MODELS to the models folder)")
-
-
-def model_path(scene: bool = True) -> Path:
-    """Path of ``scene.xml`` (``scene=True``) or of the bare robot ``three_link_walker.xml``."""
-    return models_dir() / (SCENE_XML if scene else ROBOT_XML)
 
 
 def load_spec(params: WalkerParams | None = None, scene: bool = True, settings: MujocoSettings | None = None,
@@ -142,7 +114,8 @@ def _write_params(spec: mujoco.MjSpec, p: WalkerParams, foot_radius: float) -> N
 
 
 def _write_settings(spec: mujoco.MjSpec, st: MujocoSettings) -> None:
-    """Options, both feet's contact parameters and the motors' force limit from ``st``."""
+    """Options, both feet's contact parameters, the motors' limits and the ground slope from ``st``
+    (after :func:`_write_params`, which sets gravity upright)."""
     o = spec.option
     o.timestep = st.timestep
     o.integrator = integrator_enum(st.integrator)
@@ -159,9 +132,12 @@ def _write_settings(spec: mujoco.MjSpec, st: MujocoSettings) -> None:
         a = spec.actuator(name)
         if st.torque_limit is None:
             a.forcelimited = mujoco.mjtLimited.mjLIMITED_FALSE
-        else:
-            a.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
-            a.forcerange = [-st.torque_limit, st.torque_limit]
+        else:  # the motor's torque (forcerange) and its command (ctrlrange, the same for a gear-1 motor)
+            a.forcelimited = a.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
+            a.forcerange = a.ctrlrange = [-st.torque_limit, st.torque_limit]
+    if st.slope_deg:  # a ground slope is gravity tilted about y (its magnitude is the parameters' g)
+        g, slope = -float(o.gravity[2]), math.radians(st.slope_deg)
+        o.gravity = [-g * math.sin(slope), 0.0, -g * math.cos(slope)]
 
 
 def load_model(params: WalkerParams | None = None, scene: bool = True, settings: MujocoSettings | None = None,
