@@ -10,9 +10,10 @@
 * :class:`Touchdown` -- one impact from its first contact: impulse, bounces, penetration, and
   the end of the impact, decided on the contact itself (the foot's normal velocity has
   vanished while it is in contact), not after a fixed time;
-* :func:`guard_passed`, :func:`may_arm`, :func:`scuff_depth` -- the swing foot's guard: its
-  floor collision is armed past :data:`~walker_mj.sim.records.ARM_DISTANCE`, and before
-  that a foot deep in the floor is a scuff.
+* :func:`may_arm`, :func:`scuff_depth` -- the swing foot's guard: its floor collision is armed
+  past :data:`~walker_mj.sim.records.ARM_DISTANCE` (the robot's layout says when,
+  :meth:`~walker_mj.walk.layout.Layout.guard_passed`), and before that a foot deep in the floor
+  is a scuff.
 
 The rolling contact point: a sphere of radius rho rolling without slip on the floor keeps
 ``x_centre + rho * phi`` constant (phi: the leg's absolute angle, counter-clockwise seen
@@ -27,8 +28,8 @@ import math
 import mujoco
 import numpy as np
 
-from walker_mj.sim.records import ARM_DISTANCE
 from walker_mj.walk import plant
+from walker_mj.walk.layout import ThreeLinkLayout
 
 
 def geom_force(model: mujoco.MjModel, data: mujoco.MjData, geom: int, buf: np.ndarray | None = None) -> np.ndarray:
@@ -51,22 +52,19 @@ stiff contact's force can drop out for a single physics step with the sphere at 
 surface to within a micrometre (chatter), which is not flight."""
 
 
-def foot_normal_velocity(qpos, qvel, leg: int, r: float, rho: float) -> float:
-    """Vertical velocity of ``leg``'s foot sphere centre at the MuJoCo state (qpos, qvel) [m/s]
-    (leg length ``r``, foot radius ``rho`` [m])."""
-    phi = qpos[2] + qpos[3 + leg]
-    return float(qvel[1] + (r - rho) * math.sin(phi) * (qvel[2] + qvel[3 + leg]))
-
-
 class Feet(plant.Feet):
     """MuJoCo's contact queries and switches of both feet of one walker (its ``model`` and ``data``).
 
     Args:
-        walker: The :class:`~walker_mj.sim.mujoco_model.MujocoWalker`.
+        walker: The :class:`~walker_mj.sim.mujoco_model.MujocoWalker` (or any walker with its ids, e.g.
+            :class:`~walker_mj.sim.mujoco_robot.RobotWalker`).
+        layout: The robot's :class:`~walker_mj.walk.layout.Layout` (default: the walker's ``layout``, else
+            the three-link walker's).
     """
 
-    def __init__(self, walker) -> None:
+    def __init__(self, walker, layout=None) -> None:
         self.walker = walker
+        self.layout = layout or getattr(walker, "layout", None) or ThreeLinkLayout(walker.r, walker.foot_radius)
         self.model, self.data = walker.model, walker.data
         self.rho = walker.foot_radius
         self.r = walker.r
@@ -97,7 +95,7 @@ class Feet(plant.Feet):
 
     def angle(self, leg: int) -> float:
         """Absolute leg angle phi (counter-clockwise from straight down, seen from -y) [rad]."""
-        return float(self.data.qpos[2] + self.data.qpos[3 + leg])
+        return self.layout.foot_angle(self.data.qpos, leg)
 
     def rolling_x(self, leg: int) -> float:
         """Rolling-corrected contact point ``x_centre + rho * phi`` [m]: constant while the sphere rolls without slip."""
@@ -109,7 +107,7 @@ class Feet(plant.Feet):
 
     def normal_velocity(self, leg: int) -> float:
         """Vertical velocity of the sphere's centre (= of its lowest point's material point) [m/s]."""
-        return foot_normal_velocity(self.data.qpos, self.data.qvel, leg, self.r, self.rho)
+        return self.layout.foot_normal_velocity(self.data.qpos, self.data.qvel, leg)
 
     def contact_point_velocity(self, leg: int) -> float:
         """Horizontal velocity of the foot's material point at the sphere's bottom [m/s] (slip velocity)."""
@@ -177,12 +175,6 @@ def step_releasing(feet: Feet, rewinder: Rewinder, new_leg: int, old_leg: int, r
         feet.enable(old_leg, False)
         mujoco.mj_step(m, d)
     return before
-
-
-def guard_passed(r: float, q1: float, q2: float) -> bool:
-    """Whether the swing foot is ARM_DISTANCE ahead of the stance foot (leg length ``r`` [m],
-    seed angles q1, q2 [rad]): past mid-stance, where its impact may count."""
-    return r * (math.sin(q1 + q2) - math.sin(q1)) >= ARM_DISTANCE
 
 
 def may_arm(feet: Feet, swing: int) -> bool:

@@ -49,6 +49,7 @@ from walker_mj.exceptions import SimulationError
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.params import WalkerParams
 from walker_mj.sim import mujoco_model as mm
+from walker_mj.walk.layout import ThreeLinkLayout
 
 APPROXIMATIONS = ("sap", "lagged", "similar")
 """Drake discrete contact approximations used here (``tamsi`` is deprecated in Drake)."""
@@ -194,6 +195,7 @@ class DrakeWalker:
         self.contact.validate()
         self.r = self.params.r
         self.foot_radius = float(self.contact.foot_radius)
+        self.layout = ThreeLinkLayout(self.r, self.foot_radius)
         c = self.contact
         cfg = pd.MultibodyPlantConfig(time_step=c.time_step, discrete_contact_approximation=c.approximation,
                                       penetration_allowance=c.penetration_allowance,
@@ -316,14 +318,12 @@ class DrakeWalker:
 
     def foot_bottom(self, leg: int) -> float:
         """Height of the lowest point of the foot sphere of ``leg`` above the floor [m]."""
-        x = self.qpos()
-        phi = x[2] + x[3 + leg]  # absolute leg angle from straight down
-        return float(x[1] + self.r - (self.r - self.foot_radius) * math.cos(phi) - self.foot_radius)
+        return self.layout.foot_bottom(self.qpos(), leg)
 
     # actuation, contact, stepping ----------------------------------------------
-    def set_torques(self, tau0: float, tau1: float) -> None:
-        """Hip motor torques (tau_0, tau_1) [N m], held until changed."""
-        self._u_value.GetMutableData().get_mutable_value().SetFromVector(np.array([tau0, tau1]))
+    def set_torques(self, *tau: float) -> None:
+        """Motor torques [N m] (leg 0's joints, then leg 1's: three-link (tau_0, tau_1)), held until changed."""
+        self._u_value.GetMutableData().get_mutable_value().SetFromVector(np.array(tau))
 
     def set_foot_collision(self, leg: int, enabled: bool) -> None:
         """Enable or disable the floor contact of one foot (a transient collision filter)."""

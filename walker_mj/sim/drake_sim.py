@@ -18,11 +18,11 @@ import dataclasses
 import numpy as np
 
 from walker_mj.exceptions import SimulationError
-from walker_mj.sim.contact import LIFT, foot_normal_velocity
+from walker_mj.sim.contact import LIFT
 from walker_mj.sim.drake_model import DrakeContact, DrakeWalker
 from walker_mj.sim.records import RunResult
 from walker_mj.walk import plant
-from walker_mj.walk.loop import rolling_x, walk
+from walker_mj.walk.loop import walk
 from walker_mj.walk.rules import OrbitReference, WalkOptions, check_options
 
 
@@ -52,7 +52,7 @@ class DrakeFeet(plant.Feet):
     """The loop's foot queries on a :class:`DrakeWalker` (forces of the next discrete update)."""
 
     def __init__(self, walker: DrakeWalker) -> None:
-        self.w, self.r, self.rho = walker, walker.r, walker.foot_radius
+        self.w, self.layout = walker, walker.layout
 
     @property
     def time(self) -> float:
@@ -68,13 +68,13 @@ class DrakeFeet(plant.Feet):
         return self.w.foot_forces()[leg].copy()
 
     def rolling_x(self, leg: int) -> float:
-        return rolling_x(self.w.qpos(), leg, self.r, self.rho)
+        return self.layout.rolling_x(self.w.qpos(), leg)
 
     def bottom(self, leg: int) -> float:
         return self.w.foot_bottom(leg)
 
     def normal_velocity(self, leg: int) -> float:
-        return foot_normal_velocity(self.w.qpos(), self.w.qvel(), leg, self.r, self.rho)
+        return self.layout.foot_normal_velocity(self.w.qpos(), self.w.qvel(), leg)
 
     def enable(self, leg: int, on: bool) -> None:
         self.w.set_foot_collision(leg, on)
@@ -90,7 +90,7 @@ class DrakePlant(plant.ContactPlant):
         nsub = int(round(control_dt / walker.dt))
         if nsub < 1 or abs(nsub * walker.dt - control_dt) > 1e-9 * control_dt + 1e-15:
             raise SimulationError(f"control_dt {control_dt} s is not a multiple of Drake's time step {walker.dt} s")
-        super().__init__(walker, DrakeFeet(walker), walker.r, walker.foot_radius, walker.dt, nsub)
+        super().__init__(walker, DrakeFeet(walker), walker.r, walker.foot_radius, walker.dt, nsub, walker.layout)
 
     def start(self, q0, dq0) -> None:
         w = self.walker
@@ -105,11 +105,8 @@ class DrakePlant(plant.ContactPlant):
     def qvel(self) -> list:
         return self.walker.qvel().tolist()
 
-    def seed_state(self, stance: int):
-        return self.walker.seed_state(stance)
-
-    def set_motors(self, tau0: float, tau1: float) -> None:
-        self.walker.set_torques(tau0, tau1)
+    def set_motors(self, *tau: float) -> None:
+        self.walker.set_torques(*tau)
 
     def step(self, n: int = 1) -> None:
         for _ in range(n):

@@ -24,13 +24,16 @@ _RESET_WARNINGS = ("mjWARN_BADQACC", "mjWARN_BADQVEL", "mjWARN_BADQPOS")
 
 
 class MujocoPlant(ContactPlant):
-    """The MJCF walker (:class:`~walker_mj.sim.mujoco_model.MujocoWalker`) behind the loop's seam."""
+    """The MJCF walker behind the loop's seam: the three-link
+    :class:`~walker_mj.sim.mujoco_model.MujocoWalker` or a described robot's
+    :class:`~walker_mj.sim.mujoco_robot.RobotWalker` (its ``layout``)."""
 
     engine, label = "mujoco", "MuJoCo"
 
     def __init__(self, walker: MujocoWalker) -> None:
-        super().__init__(walker, Feet(walker), walker.r, walker.foot_radius, float(walker.model.opt.timestep),
-                         walker.substeps)
+        layout = getattr(walker, "layout", None)
+        super().__init__(walker, Feet(walker, layout), walker.r, walker.foot_radius,
+                         float(walker.model.opt.timestep), walker.substeps, layout)
         self.m, self.d = walker.model, walker.data
         self.rew = Rewinder(walker.model, walker.data)
 
@@ -47,12 +50,8 @@ class MujocoPlant(ContactPlant):
     def qvel(self) -> list:
         return self.d.qvel.tolist()
 
-    def seed_state(self, stance: int):
-        return self.walker.seed_state(stance)
-
-    def set_motors(self, tau0: float, tau1: float) -> None:
-        ctrl = self.d.ctrl
-        ctrl[0], ctrl[1] = tau0, tau1
+    def set_motors(self, *tau: float) -> None:
+        self.d.ctrl[:] = tau
 
     def step(self, n: int = 1) -> None:
         mujoco.mj_step(self.m, self.d, n)

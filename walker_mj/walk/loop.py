@@ -3,11 +3,13 @@
 One iteration per control period, a whole number of physics steps of a
 :class:`~walker_mj.walk.plant.ContactPlant`:
 
-1. read the planar state and map it to seed coordinates for the current stance leg;
+1. read the planar state and map it to the robot's analytic coordinates for the current stance leg
+   (the plant's :class:`~walker_mj.walk.layout.Layout`: the three-link walker's seed coordinates, or
+   any described robot's);
 2. checks: falls, a missing impact, arming of the swing foot's floor collision past
    :data:`~walker_mj.sim.records.ARM_DISTANCE` (the mid-stance pass), scuffs before it;
 3. the torques: the controller's scalar law (or, for the environment, the given motor
-   torques), mapped to the hip motors and held over the period;
+   torques), mapped to the motors by the layout and held over the period;
 4. physics: the whole period in one call, or -- near a touchdown (armed swing foot within
    ``fine_zone`` of the floor) and through the impact -- one physics step at a time.
 
@@ -33,29 +35,27 @@ import math
 import numpy as np
 
 from walker_mj.exceptions import SimulationError
-from walker_mj.sim.contact import LIFT, Touchdown, foot_normal_velocity, guard_passed, may_arm, scuff_depth
-from walker_mj.sim.mujoco_model import seed_from_state, step_length  # pure planar geometry, no MuJoCo call
+from walker_mj.sim.contact import LIFT, Touchdown, may_arm, scuff_depth
 from walker_mj.sim.outcome import Saturation, conclude
 from walker_mj.sim.records import ARM_DISTANCE, RunResult, StepRecord
+from walker_mj.walk.layout import ThreeLinkLayout
 from walker_mj.walk.plant import ContactPlant
 from walker_mj.walk.rules import OrbitReference, WalkOptions
 
 TRAJ_COLUMNS = 18
-"""Columns of one trajectory sample: t, q (3), dq (3), u (2), stance, foot_x, foot_z, s, qpos (5)."""
+"""Columns of one three-link trajectory sample: t, q (3), dq (3), u (2), stance, foot_x, foot_z, s, qpos (5)
+(:attr:`walker_mj.walk.layout.Layout.traj_columns` for any robot)."""
 
 
 def rolling_x(qpos, leg: int, r: float, rho: float) -> float:
-    """Rolling-corrected contact point x_centre + rho phi of ``leg``'s foot at ``qpos`` [m] (see
-    :mod:`walker_mj.sim.contact`)."""
-    phi = float(qpos[2] + qpos[3 + leg])
-    return float(qpos[0]) + (r - rho) * math.sin(phi) + rho * phi
+    """Rolling-corrected contact point x_centre + rho phi of the three-link walker's ``leg`` foot at ``qpos`` [m]
+    (see :mod:`walker_mj.sim.contact`; any robot: :meth:`walker_mj.walk.layout.Layout.rolling_x`)."""
+    return ThreeLinkLayout(r, rho).rolling_x(qpos, leg)
 
 
-def trajectory(samples: list) -> dict:
-    """The sampled trajectory (one sample per control period) as named arrays."""
-    a = np.array(samples, dtype=float).reshape(-1, TRAJ_COLUMNS)
-    return {"t": a[:, 0], "q": a[:, 1:4], "dq": a[:, 4:7], "u": a[:, 7:9], "stance": a[:, 9].astype(int),
-            "foot_x": a[:, 10], "foot_z": a[:, 11], "s": a[:, 12], "qpos": a[:, 13:18]}
+def trajectory(samples: list, layout=None) -> dict:
+    """The sampled trajectory (one sample per control period) as named arrays (default layout: the three-link's)."""
+    return (layout or ThreeLinkLayout(1.0, 0.0)).trajectory(samples)
 
 
 def check_steps(n_steps) -> int:
@@ -73,15 +73,16 @@ def walk(plant: ContactPlant, controller, q0, dq0, n_steps: int, options: WalkOp
         plant: The engine adapter (its state is reset and overwritten).
         controller: A :class:`~walker_mj.control.base.Controller`; ``on_impact(q+, dq+)`` is
             called at the start and at every stance switch.
-        q0, dq0: Initial seed state with leg 0 in stance [rad, rad/s], normally a post-impact
-            state; the stance foot starts at x = 0, resting on the floor.
+        q0, dq0: Initial state in the plant's analytic coordinates (its layout's) with leg 0 in
+            stance [rad, rad/s], normally a post-impact state; the stance foot starts at x = 0,
+            resting on the floor.
         n_steps: Number of touchdowns to walk.
         options: The loop's rules (:class:`~walker_mj.walk.rules.WalkOptions`).
         progress: Optional callable(str), called once per step.
         hook: Optional callable(walker, n_steps_done, s), once per control period before the
             torque is computed (e.g. a push through MuJoCo's ``xfrc_applied``).
-        measure: Optional callable(q1, q2, q3, dq1, dq2, dq3) -> the 6 values the controller
-            sees (e.g. sensor noise); default: the true seed state.
+        measure: Optional callable(*q, *dq) -> the 2 n values the controller sees (e.g. sensor
+            noise; three-link: q1, q2, q3, dq1, dq2, dq3); default: the true state.
         reference: The designed orbit; with it a walk of all steps is ``ok`` only on that orbit.
 
     Returns:
@@ -101,7 +102,8 @@ class ContactWalk:
 
     def __init__(self, plant: ContactPlant, controller, opt: WalkOptions, n_steps: int, progress=None, hook=None,
                  measure=None) -> None:
-        self.p, self.feet = plant, plant.feet
+        self.p, self.feet, self.lay = plant, plant.feet, plant.layout
+        self.n = self.lay.n
         self.controller = controller
         self.law = controller.scalar() if controller is not None else None
         self.opt, self.n_steps, self.progress, self.hook, self.measure = opt, n_steps, progress, hook, measure
@@ -119,7 +121,7 @@ class ContactWalk:
         self.open_imp: tuple | None = None        # (Touchdown, StepRecord) whose impulse window is open
         self.pending: StepRecord | None = None    # the step that the impact in progress ends
         self.switched: tuple | None = None        # (record, q+, dq+) of the last tick's switch
-        self.u = (0.0, 0.0)
+        self.u = (0.0,) * self.lay.n_u
         self.ticks = 0
         self.t_switch, self.bounce_rec, self.stance_on = 0.0, None, True
         self.saturation = Saturation(self.controller) if self.controller is not None else None
@@ -146,8 +148,9 @@ class ContactWalk:
             if not self.tick():
                 break
 
-    def tick(self, motors: tuple[float, float] | None = None) -> bool:
-        """One control period; ``motors`` = (tau_stance, tau_swing) [N m] instead of the controller's law.
+    def tick(self, motors: tuple | None = None) -> bool:
+        """One control period; ``motors`` [N m] instead of the controller's law (the stance leg's motors, then the
+        swing leg's: (tau_stance, tau_swing) for the three-link walker).
 
         Returns False when the walk ended before the physics of this period."""
         self.switched = None
@@ -174,10 +177,8 @@ class ContactWalk:
         return True
 
     def read(self):
-        """Seed state (q1, q2, q3, d1, d2, d3), (x_hip, z_hip - r) and the torso angle; None if non-finite."""
-        x, v, si, wi = self.p.qpos(), self.p.qvel(), 3 + self.stance, 4 - self.stance
-        ps, dps = x[si], v[si]
-        s = (x[2] + ps, x[wi] - ps, math.pi - ps, v[2] + dps, v[wi] - dps, -dps, x[0], x[1], x[2])
+        """The layout's state (q..., dq..., x_hip, z_hip - L, torso angle); None if non-finite."""
+        s = self.lay.read(self.p.qpos(), self.p.qvel(), self.stance)
         if not all(math.isfinite(val) for val in s):
             self.stop("diverged", f"non-finite state at t={self.p.time:.4f} s")
             return None
@@ -185,22 +186,22 @@ class ContactWalk:
 
     def check(self, s) -> bool:
         """Falls, timeouts, arming and scuffs; True when the run ends here."""
-        q1, q2, t, opt = s[0], s[1], self.p.time, self.opt
-        if s[7] + self.r < opt.fall_height * self.r:
-            self.stop("fell", f"hip below {opt.fall_height * self.r:.2f} m at t={t:.3f} s")
-        elif abs(s[8]) > opt.torso_limit:
+        t, opt, L = self.p.time, self.opt, self.lay.leg_length
+        if s[-2] + L < opt.fall_height * L:
+            self.stop("fell", f"hip below {opt.fall_height * L:.2f} m at t={t:.3f} s")
+        elif abs(s[-1]) > opt.torso_limit:
             self.stop("fell", f"torso past {opt.torso_limit:.2f} rad at t={t:.3f} s")
         elif t - self.t_step_start > opt.t_max_step:
             self.stop("no_impact", f"step {len(self.steps)}: no impact within {opt.t_max_step:.2f} s")
         elif not self.armed:
-            self._arm(q1, q2, t)
+            self._arm(s, t)
         return self.status != "ok"
 
-    def _arm(self, q1: float, q2: float, t: float) -> None:
+    def _arm(self, s, t: float) -> None:
         """Arm the swing foot's floor collision past ARM_DISTANCE (once above the floor or descending); scuffs
         before; a foot found under the stance foot's floor level when it reaches the guard is a ground strike."""
         swing, opt = 1 - self.stance, self.opt
-        self.past_arm = self.past_arm or guard_passed(self.r, q1, q2)
+        self.past_arm = self.past_arm or self.lay.guard_passed(s)
         depth = scuff_depth(self.feet, self.stance) if opt.scuff_depth is not None else -math.inf
         if self.past_arm:
             if depth > LIFT:  # under the floor by more than contact chatter; at it (a start at touchdown): arm
@@ -216,34 +217,29 @@ class ContactWalk:
 
     def control(self, s, motors=None) -> None:
         """Torques for this period (zero-order hold), peaks and the trajectory sample."""
-        q1, q2, q3, d1, d2, d3 = s[:6]
+        lay, state = self.lay, s[:2 * self.n]
         if self.hook is not None:
-            self.hook(self.p.walker, len(self.steps), self.controller.phase(q1) if self.controller else math.nan)
+            self.hook(self.p.walker, len(self.steps), lay.phase(self.controller, s) if self.controller else math.nan)
         if self.touch is not None and self.opt.impact_torque != "old":
             if self.opt.impact_torque == "zero":
-                self.u = (0.0, 0.0)
+                self.u = (0.0,) * lay.n_u
         elif motors is not None:
-            ts, tw = float(motors[0]), float(motors[1])
-            self.u = (tw, -ts - tw)
+            self.u = lay.u_from_stance_motors(motors)
         elif self.measure is None:
-            self.u = self.law(q1, q2, q3, d1, d2, d3)
+            self.u = self.law(*state)
         else:
-            self.u = self.law(*self.measure(q1, q2, q3, d1, d2, d3))
-        u2, u3 = self.u
-        if not (math.isfinite(u2) and math.isfinite(u3)):
+            self.u = self.law(*self.measure(*state))
+        if not all(math.isfinite(v) for v in self.u):
             self.stop("diverged", f"non-finite torque at t={self.p.time:.4f} s")
             return
-        if self.stance == 0:
-            self.p.set_motors(-u2 - u3, u2)
-        else:
-            self.p.set_motors(u2, -u2 - u3)
-        self.peak_u = max(self.peak_u, abs(u2), abs(u3))
-        self.peak_tau = max(self.peak_tau, abs(u2 + u3), abs(u2))
+        tau = lay.motors(self.u, self.stance)
+        self.p.set_motors(*tau)
+        self.peak_u = max(self.peak_u, *(abs(v) for v in self.u))
+        self.peak_tau = max(self.peak_tau, *(abs(v) for v in tau))
         if self.opt.record_traj:
-            phase = self.controller.phase(q1) if self.controller is not None else math.nan
-            self.samples.append((self.p.time, q1, q2, q3, d1, d2, d3, u2, u3, self.stance,
-                                 s[6] + self.r * math.sin(q1), s[7] + self.r - self.r * math.cos(q1),
-                                 phase, *self.p.qpos()))
+            phase = lay.phase(self.controller, s) if self.controller is not None else math.nan
+            self.samples.append((self.p.time, *state, *self.u, self.stance, *lay.stance_foot(s), phase,
+                                 *self.p.qpos()))
 
     def coarse_period(self) -> None:
         """The whole control period in one call (no contact event is near)."""
@@ -287,21 +283,21 @@ class ContactWalk:
 
     def first_contact(self, t: float, qpos, qvel) -> None:
         """The armed swing foot touched the floor: record the step it ends, start following the impact."""
-        swing, opt = 1 - self.stance, self.opt
-        q_minus, dq_minus, _, _ = seed_from_state(qpos, qvel, self.stance, self.r)
-        slip_end = rolling_x(qpos, self.stance, self.r, self.rho)
+        swing, opt, lay = 1 - self.stance, self.opt, self.lay
+        q_minus, dq_minus = lay.state(qpos, qvel, self.stance)
+        slip_end = lay.rolling_x(qpos, self.stance)
         self.pending = StepRecord(
             index=len(self.steps), t_touchdown=t, period=t - self.t_step_start,
-            step_length=step_length(q_minus, self.r, self.rho),
+            step_length=lay.step_length(q_minus, qpos, self.stance),
             dq1_minus=float(dq_minus[0]), q_minus=q_minus.tolist(), dq_minus=dq_minus.tolist(),
             peak_torque=self.peak_tau, peak_normal_force=float(self.peak_f), slip=float(slip_end - self.slip_start),
             impulse=None, stance_off_time=self.off_time, peak_motor_torque=self.peak_tau)
-        v_z = foot_normal_velocity(qpos, qvel, swing, self.r, self.rho)
+        v_z = lay.foot_normal_velocity(qpos, qvel, swing)
         self.touch = Touchdown(leg=swing, t_first=t, v_approach=v_z, end_fraction=opt.impact_end,
                                t_max=opt.impact_max, impulse_window=opt.impulse_window)
-        self.impact_x0 = rolling_x(qpos, swing, self.r, self.rho)
+        self.impact_x0 = lay.rolling_x(qpos, swing)
         if opt.impact_torque == "zero":
-            self.p.set_motors(0.0, 0.0)  # passive impact from the next physics step on
+            self.p.set_motors(*(0.0,) * lay.n_motors)  # passive impact from the next physics step on
 
     def switch(self) -> None:
         """The impact is over: the touching-down leg becomes the stance leg."""
@@ -324,7 +320,7 @@ class ContactWalk:
             self.open_imp = (td, rec)
         else:
             rec.impulse = td.impulse.tolist()
-        q, dq, _, _ = self.p.seed_state(self.stance)
+        q, dq = self.lay.state(self.p.qpos(), self.p.qvel(), self.stance)
         self.switched = (rec, q, dq)
         if self.controller is not None:
             self.controller.on_impact(q, dq)
@@ -341,7 +337,7 @@ class ContactWalk:
             self.open_imp[1].impulse = self.open_imp[0].impulse.tolist()
         self.status, self.message, verdict = conclude(self.status, self.message, self.steps, reference, self.opt,
                                                       self.saturation, friction=self.p.friction(), contact=True)
-        traj = trajectory(self.samples) if self.opt.record_traj else {}
+        traj = self.lay.trajectory(self.samples) if self.opt.record_traj else {}
         info = {"timestep": self.dt, "control_dt": self.p.control_dt, "substeps": self.nsub, "ticks": self.ticks,
                 "sim_time": float(self.p.time), "options": dataclasses.asdict(self.opt), "warnings": warn,
                 **self.p.info(), **verdict}

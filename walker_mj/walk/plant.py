@@ -1,8 +1,10 @@
 """The seam between the one walking loop and a contact engine: :class:`ContactPlant`.
 
 An engine adapter gives the loop the planar walker's state in MuJoCo's layout (``qpos =
-(x_hip, z_hip - r, torso angle, leg 0 angle, leg 1 angle)`` relative to the torso, ``qvel``
-its rates), per-foot contact queries (:class:`Feet`), the two hip motors, and physics steps.
+(x_hip, z_hip - L, torso angle, leg 0's joint angles, leg 1's)`` relative to their parent links,
+``qvel`` its rates), the robot's :class:`~walker_mj.walk.layout.Layout` (the analytic coordinates,
+motors and foot geometry on top of that), per-foot contact queries (:class:`Feet`), the motors,
+and physics steps.
 Everything else -- arming, scuffs, first contact, release of the old stance foot, the
 impact's end, the stance switch, records, statuses and the orbit check -- is the loop's
 (:mod:`walker_mj.walk.loop`), so every engine is judged by one set of rules.
@@ -67,6 +69,7 @@ class ContactPlant(abc.ABC):
         walker: The engine's own walker object (handed to perturbation hooks).
         feet: The :class:`Feet` queries.
         r, foot_radius: Leg length and foot sphere radius [m].
+        layout: The robot's :class:`~walker_mj.walk.layout.Layout` (default: the three-link walker's).
         dt: Physics time step [s]; ``substeps``: physics steps per control period.
         failures: Exception types the engine raises for a failed physics step (a ``diverged`` status).
     """
@@ -75,9 +78,13 @@ class ContactPlant(abc.ABC):
     label: str = "?"
     failures: tuple = ()
 
-    def __init__(self, walker, feet: Feet, r: float, foot_radius: float, dt: float, substeps: int) -> None:
+    def __init__(self, walker, feet: Feet, r: float, foot_radius: float, dt: float, substeps: int,
+                 layout=None) -> None:
+        from walker_mj.walk.layout import ThreeLinkLayout  # the layout imports the engines' geometry
+
         self.walker, self.feet = walker, feet
         self.r, self.foot_radius, self.dt, self.substeps = r, foot_radius, dt, substeps
+        self.layout = layout if layout is not None else ThreeLinkLayout(r, foot_radius)
 
     @property
     def time(self) -> float:
@@ -91,24 +98,20 @@ class ContactPlant(abc.ABC):
 
     @abc.abstractmethod
     def start(self, q0, dq0) -> None:
-        """Reset to the seed state (q0, dq0), leg 0 in stance with its foot resting on the floor,
+        """Reset to the analytic state (q0, dq0) (the layout's coordinates), leg 0 in stance with its foot resting on the floor,
         leg 0's floor collision on and leg 1's off."""
 
     @abc.abstractmethod
     def qpos(self) -> list:
-        """Planar positions (5 floats, see the module docstring)."""
+        """Planar positions (``layout.nq`` floats, see the module docstring)."""
 
     @abc.abstractmethod
     def qvel(self) -> list:
-        """Planar rates (5 floats)."""
+        """Planar rates (``layout.nq`` floats)."""
 
     @abc.abstractmethod
-    def seed_state(self, stance: int):
-        """(q, dq, foot, foot_vel) in ``stance``'s seed coordinates (numpy arrays)."""
-
-    @abc.abstractmethod
-    def set_motors(self, tau0: float, tau1: float) -> None:
-        """Hold hip motor torques on legs 0 and 1 [N m] until changed."""
+    def set_motors(self, *tau: float) -> None:
+        """Hold the motor torques [N m] until changed: leg 0's joints, then leg 1's (three-link: the two hips)."""
 
     @abc.abstractmethod
     def step(self, n: int = 1) -> None:

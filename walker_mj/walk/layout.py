@@ -1,0 +1,229 @@
+"""A robot's layout as the walking loop sees it: from the engine's floating state to the analytic model and back.
+
+Every contact engine gives the loop the planar walker in MJCF coordinates (``qpos = (x_hip,
+z_hip - L, torso pitch, leg 0's joints, leg 1's joints)``, L the straight leg's length, the
+joints' angles relative to their parent link, counter-clockwise seen from -y; ``qvel`` their
+rates).  A :class:`Layout` is what the loop needs of the robot on top of that:
+
+* :meth:`~Layout.read`: the analytic (q, dq) for the current stance leg, the hip and the torso
+  angle, as one tuple of floats ``(q..., dq..., x_hip, z_hip - L, pitch)`` (:meth:`~Layout.state`:
+  the same as arrays, for the records);
+* :meth:`~Layout.motors`: the engine's motor torques (leg 0's joints, then leg 1's) from the
+  controller's generalised forces ``u`` on ``q[1:]``;
+* the swing foot's guard (:meth:`~Layout.guard_passed`: :data:`~walker_mj.sim.records.ARM_DISTANCE`
+  ahead of the stance foot), the step length, the rolling contact point ``x_centre + rho phi``
+  of a foot sphere of radius rho on the last link (phi its absolute angle), the sphere's
+  normal velocity and lowest point, and the seed state written back (:meth:`~Layout.resting_state`).
+
+:class:`ThreeLinkLayout` is the seed's walker (q = (q1, q2, q3), u = (u2, u3), two hip
+motors), written with the closed forms of :mod:`walker_mj.sim.mujoco_model` and
+:mod:`walker_mj.sim.contact`, so its records are those of the three-link loop to the bit.
+:class:`PlanarLayout` is any described robot (:class:`~walker_mj.model.planar.PlanarModel`,
+RABBIT's knees and four motors included): the maps of :mod:`walker_mj.robot.floating`,
+precomputed as matrices.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from walker_mj.robot.floating import _leg_rows, floating_qpos, floating_qvel
+from walker_mj.sim.mujoco_model import qpos_from_seed, qvel_from_seed, resting_foot, seed_from_state, step_length
+from walker_mj.sim.records import ARM_DISTANCE
+
+
+class Layout:
+    """The loop's view of one robot (see the module docstring).
+
+    Attributes:
+        n: Analytic coordinates (q has n entries); ``n_u``: controller inputs (n - 1);
+            ``nq``: engine coordinates; ``n_motors``: motors.
+        leg_length: Hip to foot point with the leg straight, L [m] (the fall height's unit).
+        rho: The engine's foot sphere radius [m].
+    """
+
+    n: int
+    n_u: int
+    nq: int
+    n_motors: int
+    leg_length: float
+    rho: float
+
+    @property
+    def traj_columns(self) -> int:
+        """Columns of one trajectory sample: t, q, dq, u, stance, foot_x, foot_z, s, qpos."""
+        return 1 + 2 * self.n + self.n_u + 4 + self.nq
+
+    def trajectory(self, samples: list) -> dict:
+        """The sampled trajectory (one sample per control period) as named arrays."""
+        n, nu = self.n, self.n_u
+        a = np.array(samples, dtype=float).reshape(-1, self.traj_columns)
+        k = 1 + 2 * n + nu
+        return {"t": a[:, 0], "q": a[:, 1:1 + n], "dq": a[:, 1 + n:1 + 2 * n], "u": a[:, 1 + 2 * n:k],
+                "stance": a[:, k].astype(int), "foot_x": a[:, k + 1], "foot_z": a[:, k + 2], "s": a[:, k + 3],
+                "qpos": a[:, k + 4:]}
+
+    def phase(self, controller, s) -> float:
+        """The controller's phase at the read state ``s``."""
+        return controller.phase(s[0])
+
+
+class ThreeLinkLayout(Layout):
+    """The seed's three-link walker: qpos = (x, z, torso, psi_0, psi_1), seed (q1, q2, q3), two hip motors.
+
+    Args:
+        r: Leg length [m]; rho: the engine's foot sphere radius [m].
+    """
+
+    n, n_u, nq, n_motors = 3, 2, 5, 2
+
+    def __init__(self, r: float, rho: float) -> None:
+        self.r = self.leg_length = r
+        self.rho = rho
+
+    def read(self, x, v, stance: int) -> tuple:
+        si, wi = 3 + stance, 4 - stance
+        ps, dps = x[si], v[si]
+        return (x[2] + ps, x[wi] - ps, math.pi - ps, v[2] + dps, v[wi] - dps, -dps, x[0], x[1], x[2])
+
+    def state(self, qpos, qvel, stance: int) -> tuple[np.ndarray, np.ndarray]:
+        """Seed (q, dq) arrays of the engine state."""
+        q, dq, _, _ = seed_from_state(qpos, qvel, stance, self.r)
+        return q, dq
+
+    def motors(self, u, stance: int) -> tuple[float, float]:
+        u2, u3 = u
+        return (-u2 - u3, u2) if stance == 0 else (u2, -u2 - u3)
+
+    def u_from_stance_motors(self, motors) -> tuple[float, float]:
+        """u from (tau_stance, tau_swing) [N m] (the Gymnasium environment's action)."""
+        ts, tw = float(motors[0]), float(motors[1])
+        return (tw, -ts - tw)
+
+    def stance_foot(self, s) -> tuple[float, float]:
+        """The stance foot point (x, z) [m] of the read state ``s``."""
+        q1 = s[0]
+        return s[6] + self.r * math.sin(q1), s[7] + self.r - self.r * math.cos(q1)
+
+    def guard_passed(self, s) -> bool:
+        """Whether the swing foot is ARM_DISTANCE ahead of the stance foot: past mid-stance, where its impact may
+        count."""
+        q1 = s[0]
+        return self.r * (math.sin(q1 + s[1]) - math.sin(q1)) >= ARM_DISTANCE
+
+    def step_length(self, q_minus, qpos, stance: int) -> float:
+        return step_length(q_minus, self.r, self.rho)
+
+    def foot_angle(self, qpos, leg: int) -> float:
+        """Absolute angle of the foot's link (counter-clockwise from straight down, seen from -y) [rad]."""
+        return float(qpos[2] + qpos[3 + leg])
+
+    def rolling_x(self, qpos, leg: int) -> float:
+        phi = float(qpos[2] + qpos[3 + leg])
+        return float(qpos[0]) + (self.r - self.rho) * math.sin(phi) + self.rho * phi
+
+    def foot_normal_velocity(self, qpos, qvel, leg: int) -> float:
+        """Vertical velocity of the foot sphere's centre [m/s]."""
+        phi = qpos[2] + qpos[3 + leg]
+        return float(qvel[1] + (self.r - self.rho) * math.sin(phi) * (qvel[2] + qvel[3 + leg]))
+
+    def foot_bottom(self, qpos, leg: int) -> float:
+        """Height of the foot sphere's lowest point above the floor [m]."""
+        phi = qpos[2] + qpos[3 + leg]
+        return float(qpos[1] + self.r - (self.r - self.rho) * math.cos(phi) - self.rho)
+
+    def resting_state(self, q, dq) -> tuple[np.ndarray, np.ndarray]:
+        """(qpos, qvel) of seed state (q, dq) on leg 0, its foot sphere resting on the floor and rolling."""
+        foot, foot_vel = resting_foot(float(q[0]), float(dq[0]), self.rho)
+        return qpos_from_seed(q, 0, self.r, foot), qvel_from_seed(q, dq, 0, self.r, foot_vel)
+
+
+class PlanarLayout(Layout):
+    """A described planar biped (:class:`~walker_mj.model.planar.PlanarModel`) in its generated MJCF's coordinates.
+
+    Args:
+        model: The analytic model (point feet: the robot-generic HZD's).
+        rho: The engine's foot sphere radius [m] (its lowest point at the foot point of a straight shin).
+    """
+
+    def __init__(self, model, rho: float) -> None:
+        self.model = model
+        N = model.robot.n_links
+        self.N, self.n, self.n_u, self.nq, self.n_motors = N, model.n, model.n - 1, 3 + 2 * N, 2 * N
+        self.leg_length = model.robot.leg_length
+        self.rho = rho
+        self.lengths = [ln.length for ln in model.robot.leg]
+        self.centre = self.lengths[:-1] + [self.lengths[-1] - rho]  # to the foot sphere's centre
+        self.rows = [_leg_rows(model, s) for s in (0, 1)]
+        A = np.vstack([model.W[model.tree.torso], model.T])  # (torso angle, motor angles) = A q + offset
+        self.Ainv = np.linalg.inv(A)
+        self.offset = np.r_[math.pi, -model.motor_offset]  # (pitch + pi, psi - motor offset) = A q
+        self.to_u = model.B_motor[1:]  # u = B_motor[1:] tau
+        self.to_tau = np.linalg.inv(self.to_u)
+
+    def state(self, qpos, qvel, stance: int) -> tuple[np.ndarray, np.ndarray]:
+        """Analytic (q, dq) arrays of the engine state."""
+        x, v = np.asarray(qpos, dtype=float), np.asarray(qvel, dtype=float)
+        rows = self.rows[stance]  # leg-0-first <-> stance-first is a swap, its own inverse
+        q = self.Ainv @ (np.r_[x[2], x[3:][rows]] + self.offset)
+        dq = self.Ainv @ np.r_[v[2], v[3:][rows]]
+        return q, dq
+
+    def read(self, x, v, stance: int) -> tuple:
+        q, dq = self.state(x, v, stance)
+        return (*q.tolist(), *dq.tolist(), float(x[0]), float(x[1]), float(x[2]))
+
+    def motors(self, u, stance: int) -> tuple:
+        tau = self.to_tau @ np.asarray(u, dtype=float)  # stance leg's joints, then the swing leg's
+        return tuple(tau[self.rows[stance]].tolist())
+
+    def u_from_stance_motors(self, motors) -> tuple:
+        """u from the motor torques, stance leg's joints then the swing leg's [N m]."""
+        return tuple((self.to_u @ np.asarray(motors, dtype=float)).tolist())
+
+    def phase(self, controller, s) -> float:
+        return controller.phase(s[:self.n])
+
+    def _angles(self, qpos, leg: int) -> list[float]:
+        """Absolute angles of ``leg``'s links, hip to foot [rad]."""
+        phi, out = float(qpos[2]), []
+        for k in range(self.N):
+            phi += float(qpos[3 + leg * self.N + k])
+            out.append(phi)
+        return out
+
+    def _reach(self, qpos, leg: int, lengths) -> tuple[float, float]:
+        """(x, z) of a point ``lengths`` down ``leg``'s links, relative to the hip [m]."""
+        ph = self._angles(qpos, leg)
+        return (sum(a * math.sin(p) for a, p in zip(lengths, ph)), -sum(a * math.cos(p) for a, p in zip(lengths, ph)))
+
+    def stance_foot(self, s) -> tuple[float, float]:
+        hip = self.model.hip(np.array(s[:self.n]))
+        return s[-3] - float(hip[0]), s[-2] + self.leg_length - float(hip[1])
+
+    def guard_passed(self, s) -> bool:
+        return float(self.model.swing_foot(np.array(s[:self.n]))[0]) >= ARM_DISTANCE
+
+    def step_length(self, q_minus, qpos, stance: int) -> float:
+        return self.rolling_x(qpos, 1 - stance) - self.rolling_x(qpos, stance)
+
+    def foot_angle(self, qpos, leg: int) -> float:
+        return self._angles(qpos, leg)[-1]
+
+    def rolling_x(self, qpos, leg: int) -> float:
+        return float(qpos[0]) + self._reach(qpos, leg, self.centre)[0] + self.rho * self.foot_angle(qpos, leg)
+
+    def foot_normal_velocity(self, qpos, qvel, leg: int) -> float:
+        ph, w = self._angles(qpos, leg), self._angles(qvel, leg)
+        return float(qvel[1]) + sum(a * math.sin(p) * dp for a, p, dp in zip(self.centre, ph, w))
+
+    def foot_bottom(self, qpos, leg: int) -> float:
+        return float(qpos[1]) + self.leg_length + self._reach(qpos, leg, self.centre)[1] - self.rho
+
+    def resting_state(self, q, dq) -> tuple[np.ndarray, np.ndarray]:
+        """(qpos, qvel) of (q, dq) on leg 0, its foot sphere resting on the floor at x = 0 and rolling."""
+        foot, foot_vel = resting_foot(float(q[0]), float(dq[0]), self.rho)
+        return (floating_qpos(self.model, q, foot, stance=0),
+                floating_qvel(self.model, q, dq, foot_vel, stance=0))
