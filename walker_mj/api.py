@@ -53,9 +53,33 @@ def load_gait(name_or_path: str | Path | Gait) -> Gait:
     return Gait.load(path)
 
 
+THREE_LINK = "three-link"
+"""The robot name of the seed's three-link walker (its own closed-form engines and MJCF)."""
+
+
+def robot_gait_for(gait, robot):
+    """The gait to walk: a three-link :class:`Gait` (``robot`` None or ``"three-link"``), else the described
+    robot's :class:`~walker_mj.gait.robot_gait.RobotGait` (``robot``: a name, a description file or a
+    :class:`~walker_mj.robot.RobotDescription`; ``gait``: ``default``, a shipped gait's name or a gait file).
+
+    Raises:
+        RobotError: an unknown robot or a bad description; GaitError: a gait that is not the robot's.
+    """
+    from walker_mj.robot import RobotDescription, load_robot
+
+    if robot is None or (isinstance(robot, str) and robot == THREE_LINK):
+        return load_gait(gait)
+    from walker_mj.gait.robot_gait import robot_gait
+
+    desc = robot if isinstance(robot, RobotDescription) else load_robot(robot)
+    if isinstance(gait, Gait):
+        raise GaitError(f"gait: a three-link Gait cannot walk robot '{desc.name}'; give one of its gaits")
+    return robot_gait(desc, gait)
+
+
 def simulate(gait: str | Path | Gait = "default", engine: str = "ideal", steps: int = 10, settings: Any = None,
              gains=None, controller=None, progress: Callable[[str], None] | None = None,
-             torque_limit: float | None = None):
+             torque_limit: float | None = None, robot=None):
     """Walk a gait from its post-impact state in one engine; returns a :class:`~walker_mj.sim.records.RunResult`
     whose ``status`` means the same in every engine (:data:`walker_mj.sim.outcome.STATUSES`).
 
@@ -76,15 +100,19 @@ def simulate(gait: str | Path | Gait = "default", engine: str = "ideal", steps: 
         progress: Optional callable(str), called once per step.
         torque_limit: Motor torque limit [N m] of the gait's HZD controller in every engine
             (MuJoCo: also the actuators' forcerange; None: MuJoCo's settings' limit, else none).
+        robot: None or ``"three-link"`` (the seed's walker), or a described robot (``"rabbit"``, a description
+            file, a :class:`~walker_mj.robot.RobotDescription`): then ``gait`` is one of its gaits
+            (``default``: its shipped one) and the gains default to the robot-generic law's
+            (:data:`~walker_mj.control.planar.PLANAR_GAINS`).
     """
     from walker_mj.util.limits import check_steps
 
-    g = load_gait(gait)
+    g = robot_gait_for(gait, robot)
     if engine not in engines.names():
         raise ArgumentError(f"engine: unknown engine {engine!r} (choose from {', '.join(engines.names())})")
     runner = engines.get(engine)
     steps = check_steps(steps)
-    gains = _gains(gains)
+    gains = _gains(gains) if gains is not None or not engines.described(g) else g.default_gains
     if controller is not None:
         controller = _controller(controller, g, gains, torque_limit)
     if engine == "ideal":

@@ -94,7 +94,22 @@ def contact_engine(make_plant: Callable, options: Callable | None = None) -> Cal
     return run
 
 
+def described(gait) -> bool:
+    """Whether ``gait`` is a described robot's (:class:`~walker_mj.gait.robot_gait.RobotGait`), walked by
+    :mod:`walker_mj.sim.robot_engines`, rather than a three-link :class:`~walker_mj.gait.gaitfile.Gait`."""
+    return hasattr(gait, "plant")
+
+
 def _run_ideal(gait, steps, *, settings=None, gains, controller=None, torque_limit=None, progress=None):
+    if described(gait):
+        from walker_mj.control.planar import PlanarHZDController
+        from walker_mj.sim import robot_engines
+
+        robot_engines.refuse_settings("ideal", settings)
+        ctrl = build_controller(gait, gains, controller, torque_limit)
+        if not isinstance(ctrl, PlanarHZDController) or ctrl.torque_limit is not None:
+            raise WalkerError("controller: the ideal engine of a described robot runs the gait's HZD law, unlimited")
+        return robot_engines.run_ideal(gait, steps, ctrl, progress)
     from walker_mj.sim.ideal import simulate_ideal
     from walker_mj.sim.outcome import OrbitReference
 
@@ -113,7 +128,14 @@ def _run_mujoco(gait, steps, *, settings=None, gains, controller=None, torque_li
     from walker_mj.walk.rules import OrbitReference
 
     st, opt = mujoco_settings(settings)
-    st = plant_settings(gait.params, st, **({} if torque_limit is None else {"torque_limit": float(torque_limit)}))
+    limit = {} if torque_limit is None else {"torque_limit": float(torque_limit)}
+    if described(gait):
+        from walker_mj.sim import robot_engines
+
+        st = st.replace(**limit)
+        return robot_engines.run_mujoco(gait, steps, build_controller(gait, gains, controller, st.torque_limit), st,
+                                        opt, progress)
+    st = plant_settings(gait.params, st, **limit)
     ctrl = build_controller(gait, gains, controller, st.torque_limit)
     check_work(st, check_steps(steps), opt)
     plant = MujocoPlant(MujocoWalker(gait.params, scene=True, settings=st))
@@ -126,6 +148,10 @@ def _run_drake(gait, steps, *, settings=None, gains, controller=None, torque_lim
 
     if settings is not None:
         raise WalkerError("the drake engine takes its own contact settings (mapped from the MJCF), not MuJoCo's")
+    if described(gait):
+        from walker_mj.sim import robot_engines
+
+        return robot_engines.run_drake(gait, steps, build_controller(gait, gains, controller, torque_limit), progress)
     return simulate_drake(gait, steps, progress=progress,
                           controller=build_controller(gait, gains, controller, torque_limit))
 

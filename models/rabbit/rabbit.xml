@@ -38,7 +38,7 @@
           <inertial pos="0 0 -0.24" mass="3.2" diaginertia="0.2 0.2 0.2"/>
           <geom name="tibia_0_geom" class="visual" fromto="0 0 0 0 0 -0.4" size="0.02" rgba="0.85 0.55 0.2 1"/>
           <geom name="foot_0" class="foot" pos="0 0 -0.399"/>
-          <site name="foot_0_site" pos="0 0 -0.4"/>
+          <site name="foot_0_site" pos="0 0 -0.4" size="0.002"/>
         </body>
       </body>
       <body name="femur_1" pos="0 0 0">
@@ -50,7 +50,7 @@
           <inertial pos="0 0 -0.24" mass="3.2" diaginertia="0.2 0.2 0.2"/>
           <geom name="tibia_1_geom" class="visual" fromto="0 0 0 0 0 -0.4" size="0.02" rgba="0.35 0.7 0.35 1"/>
           <geom name="foot_1" class="foot" pos="0 0 -0.399"/>
-          <site name="foot_1_site" pos="0 0 -0.4"/>
+          <site name="foot_1_site" pos="0 0 -0.4" size="0.002"/>
         </body>
       </body>
     </body>
@@ -61,6 +61,10 @@
     <motor name="hip_1_motor" joint="hip_1" class="rabbit"/>
     <motor name="knee_1_motor" joint="knee_1" class="rabbit"/>
   </actuator>
+  <sensor>
+    <touch name="foot_0_touch" site="foot_0_site"/>
+    <touch name="foot_1_touch" site="foot_1_site"/>
+  </sensor>
   <keyframe>
     <key name="home" qpos="0 0 0 0 0 0 0"/>
   </keyframe>

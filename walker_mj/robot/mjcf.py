@@ -2,7 +2,8 @@
 
 ``robot_xml(robot)`` is the robot (``models/<name>/<name>.xml``), ``scene_xml(robot)`` the
 scene that includes it (``models/<name>/scene.xml``: the three-link scene's floor, light,
-sky and side camera, the camera raised to the robot's hip).  The robot is planar: the root
+sky and side camera, the camera raised to the robot's hip).  Each foot has a touch sensor
+``foot_<leg>_touch`` on its site ``foot_<leg>_site`` (the normal contact force the walking loop reads).  The robot is planar: the root
 body is the torso at the hip with slides ``root_x``, ``root_z`` and the hinge
 ``root_pitch`` about (0, -1, 0), then per leg the hinges ``<joint>_<leg>`` (coordinates:
 :mod:`walker_mj.robot.floating`).  Each hinge carries the reflected rotor inertia as
@@ -48,6 +49,10 @@ def _foot_radius(robot: RobotDescription, s) -> float:
     return robot.foot.radius if robot.foot.kind == "arc" else s.foot_radius
 
 
+MJCF_INTEGRATORS = {"euler": "Euler", "rk4": "RK4", "implicit": "implicit", "implicitfast": "implicitfast"}
+"""MJCF's keyword for each integrator name of the settings."""
+
+
 def _header(robot: RobotDescription, s) -> list[str]:
     foot_r = _foot_radius(robot, s)
     solref, solimp = " ".join(map(_f, s.solref)), " ".join(map(_f, s.solimp))
@@ -58,7 +63,7 @@ def _header(robot: RobotDescription, s) -> list[str]:
         "     seen from -y, 0 = leg straight down under an upright torso; armature = gear^2 * rotor inertia. -->",
         f'<mujoco model="{robot.name}">',
         '  <compiler angle="radian" autolimits="true" inertiafromgeom="false"/>',
-        f'  <option timestep="{_f(s.timestep)}" integrator="{s.integrator}" cone="{s.cone}" '
+        f'  <option timestep="{_f(s.timestep)}" integrator="{MJCF_INTEGRATORS[s.integrator]}" cone="{s.cone}" '
         f'impratio="{_f(s.impratio)}" noslip_iterations="{int(s.noslip_iterations)}" gravity="0 0 {_f(-robot.gravity)}"/>',
         "  <custom>",
         f'    <numeric name="control_dt" data="{_f(s.control_dt)}"/>',
@@ -107,7 +112,8 @@ def _leg(robot: RobotDescription, leg: int, indent: str, foot_r: float) -> list[
     pad = indent + "  " * len(robot.leg)
     last = robot.leg[-1].length
     lines.append(f'{pad}<geom name="foot_{leg}" class="foot" pos="0 0 {_f(-(last - foot_r))}"/>')
-    lines.append(f'{pad}<site name="foot_{leg}_site" pos="0 0 {_f(-last)}"/>')
+    # the touch sensor counts contacts inside its site: a sphere that holds the foot sphere's contact point
+    lines.append(f'{pad}<site name="foot_{leg}_site" pos="0 0 {_f(-last)}" size="{_f(2 * foot_r)}"/>')
     return lines + closers[::-1]
 
 
@@ -132,7 +138,9 @@ def robot_xml(robot: RobotDescription, settings=None) -> str:
     limit = f' ctrlrange="{_f(-s.torque_limit)} {_f(s.torque_limit)}"' if s.torque_limit else ""
     lines += [f'    <motor name="{j.name}_{leg}_motor" joint="{j.name}_{leg}" class="{robot.name}"{limit}/>'
               for leg in LEGS for j in robot.joints]
-    lines += ["  </actuator>", "  <keyframe>",
+    lines += ["  </actuator>", "  <sensor>"]
+    lines += [f'    <touch name="foot_{leg}_touch" site="foot_{leg}_site"/>' for leg in LEGS]
+    lines += ["  </sensor>", "  <keyframe>",
               f'    <key name="home" qpos="{" ".join(["0"] * (3 + 2 * robot.n_links))}"/>',
               "  </keyframe>", "</mujoco>", ""]
     return "\n".join(lines)

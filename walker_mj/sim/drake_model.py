@@ -48,8 +48,11 @@ import numpy as np
 from walker_mj.exceptions import SimulationError
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.params import WalkerParams
+from walker_mj.model.planar import PlanarModel
 from walker_mj.sim import mujoco_model as mm
-from walker_mj.walk.layout import ThreeLinkLayout
+from walker_mj.sim.mujoco_robot import RobotWalker, robot_spec
+from walker_mj.sim.mujoco_settings import default_settings
+from walker_mj.walk.layout import PlanarLayout, ThreeLinkLayout
 
 APPROXIMATIONS = ("sap", "lagged", "similar")
 """Drake discrete contact approximations used here (``tamsi`` is deprecated in Drake)."""
@@ -69,31 +72,33 @@ def require_drake():
     return pd
 
 
-def mujoco_contact(params: WalkerParams | None = None, settings=None) -> dict:
+def mujoco_contact(params: WalkerParams | None = None, settings=None, robot=None) -> dict:
     """The MJCF's foot contact settings (or those of ``settings``, a
-    :class:`~walker_mj.sim.mujoco_settings.MujocoSettings`), read through :mod:`walker_mj.sim.mujoco_model`.
+    :class:`~walker_mj.sim.mujoco_settings.MujocoSettings`), read through :mod:`walker_mj.sim.mujoco_model`
+    (``robot``: a described robot's generated MJCF instead, :mod:`walker_mj.sim.mujoco_robot`).
 
     Returns:
         dict with ``solref`` (2,), ``solimp`` (5,), ``friction`` (sliding coefficient),
         ``timestep`` [s], ``foot_radius`` [m].
     """
-    w = mm.MujocoWalker(params, scene=True, settings=settings)
+    w = mm.MujocoWalker(params, scene=True, settings=settings) if robot is None else RobotWalker(robot, settings)
     g = w.foot_geom[0]
     return {"solref": w.model.geom_solref[g].tolist(), "solimp": w.model.geom_solimp[g].tolist(),
             "friction": float(w.model.geom_friction[g, 0]), "timestep": float(w.model.opt.timestep),
             "foot_radius": float(w.foot_radius)}
 
 
-def foot_effective_mass(params: WalkerParams, q_minus, sticking: bool = True) -> float:
+def foot_effective_mass(params: WalkerParams, q_minus, sticking: bool = True, robot=None) -> float:
     """Effective mass [kg] of the impacting foot's normal contact at the pre-impact configuration.
 
     With ``W = E2 De^-1 E2^T`` the foot's 2x2 inverse inertia in the extended model (old
     stance foot free, as after its release): ``(W^-1)_zz`` when the foot sticks (the
     ideal impact's assumption, and what MuJoCo's reference acceleration imposes on the
     normal and tangential rows alike), ``1 / W_zz`` when it slides freely.  For the
-    default gait: 28.0 kg sticking, 10.8 kg free.
+    default gait: 28.0 kg sticking, 10.8 kg free.  ``robot``: a described robot's
+    :class:`~walker_mj.model.planar.PlanarModel` instead of the three-link's.
     """
-    model = ThreeLinkModel(params)
+    model = ThreeLinkModel(params) if robot is None else PlanarModel(robot)
     q = np.asarray(q_minus, float)
     E2 = model.E2(q)
     W = E2 @ np.linalg.solve(model.De(q), E2.T)
@@ -156,10 +161,12 @@ class DrakeContact:
         return cls(label="defaults", friction=mj["friction"], foot_radius=mj["foot_radius"])
 
     @classmethod
-    def from_mujoco(cls, params: WalkerParams, q_minus, label: str = "mapped", settings=None) -> "DrakeContact":
+    def from_mujoco(cls, params: WalkerParams, q_minus, label: str = "mapped", settings=None,
+                    robot=None) -> "DrakeContact":
         """SAP contact mapped from the MJCF's solref (or that of ``settings``, MuJoCo settings) at the
-        gait's pre-impact configuration (see the module text), at MuJoCo's time step."""
-        mj = mujoco_contact(params, settings)
+        gait's pre-impact configuration (see the module text), at MuJoCo's time step (``robot``: a
+        described robot's MJCF and model, ``q_minus`` in its coordinates)."""
+        mj = mujoco_contact(params, settings, robot)
         a, b = mj["solref"]
         if a > 0 and b > 0:  # (timeconst, dampratio)
             k_acc, b_acc = 1.0 / (a * b) ** 2, 2.0 / a
@@ -167,7 +174,7 @@ class DrakeContact:
             k_acc, b_acc = -a, -b
         else:
             raise SimulationError(f"cannot map the MJCF's solref {mj['solref']} to Drake")
-        m_eff = foot_effective_mass(params, q_minus)
+        m_eff = foot_effective_mass(params, q_minus, robot=robot)
         return cls(label=label, time_step=mj["timestep"], approximation="sap", stiffness=m_eff * k_acc,
                    relaxation_time=b_acc / k_acc, friction=mj["friction"], foot_radius=mj["foot_radius"])
 
@@ -183,33 +190,49 @@ class DrakeWalker:
     Args:
         params: Physical parameters (default :class:`WalkerParams`).
         contact: Contact settings (default :meth:`DrakeContact.defaults`).
+        robot: A described robot (:class:`~walker_mj.robot.RobotDescription`) instead of the three-link
+            walker: its generated MJCF (:func:`~walker_mj.sim.mujoco_robot.robot_spec`), its joint
+            limits and reflected rotor inertias as the parser reads them, one actuator per motor, and its
+            :class:`~walker_mj.walk.layout.PlanarLayout`.
 
     Attributes:
-        params, contact, r, plant, scene_graph, diagram, context, plant_context, dt (time step [s]).
+        params, robot, layout, contact, r, plant, scene_graph, diagram, context, plant_context, dt (time step [s]).
     """
 
-    def __init__(self, params: WalkerParams | None = None, contact: DrakeContact | None = None) -> None:
+    def __init__(self, params: WalkerParams | None = None, contact: DrakeContact | None = None,
+                 robot=None) -> None:
         pd = require_drake()
         self.params = params if params is not None else WalkerParams()
+        self.robot = robot
         self.contact = contact if contact is not None else DrakeContact.defaults(self.params)
         self.contact.validate()
-        self.r = self.params.r
         self.foot_radius = float(self.contact.foot_radius)
-        self.layout = ThreeLinkLayout(self.r, self.foot_radius)
+        if robot is None:
+            self.r = self.params.r
+            self.layout = ThreeLinkLayout(self.r, self.foot_radius)
+            spec = mm.load_spec(self.params, scene=True, foot_radius=self.foot_radius)
+        else:
+            self.r = robot.leg_length
+            self.layout = PlanarLayout(PlanarModel(robot), self.foot_radius)
+            spec = robot_spec(robot, default_settings().replace(foot_radius=self.foot_radius))
         c = self.contact
         cfg = pd.MultibodyPlantConfig(time_step=c.time_step, discrete_contact_approximation=c.approximation,
                                       penetration_allowance=c.penetration_allowance,
                                       stiction_tolerance=c.stiction_tolerance, use_sampled_output_ports=False)
         builder = pd.DiagramBuilder()
         plant, sg = pd.AddMultibodyPlant(cfg, builder)
-        spec = mm.load_spec(self.params, scene=True, foot_radius=self.foot_radius)
         self.mj_model = spec.compile()
         try:
             pd.Parser(plant).AddModelsFromString(spec.to_xml(), "xml")
         except Exception as exc:  # the parser raises RuntimeError with its message
             raise SimulationError(f"Drake cannot parse the MJCF walker: {exc}") from None
-        for name in mm.MOTORS:
-            plant.AddJointActuator(name, plant.GetJointByName(name.replace("_motor", "")))
+        motors = [(a.name, a.target) for a in spec.actuators]
+        rotors = {} if robot is None else {f"{j.name}_{leg}": j for leg in (0, 1) for j in robot.joints}
+        for name, joint in motors:
+            act = plant.AddJointActuator(name, plant.GetJointByName(joint))
+            if joint in rotors:  # the parser skips MJCF's armature: the same reflected inertia gear^2 * rotor
+                act.set_default_rotor_inertia(rotors[joint].rotor_inertia)
+                act.set_default_gear_ratio(rotors[joint].gear)
         plant.mutable_gravity_field().set_gravity_vector(np.array(self.mj_model.opt.gravity, float))
         self._set_contact_properties(pd, plant, sg)
         plant.Finalize()
@@ -220,11 +243,19 @@ class DrakeWalker:
         self.sg_context = sg.GetMyMutableContextFromRoot(self.context)
         self.dt = float(plant.time_step())
         # the actuation port's fixed value, written in place (cheaper than FixValue per tick)
-        self._u_value = plant.get_actuation_input_port().FixValue(self.plant_context, np.zeros(2))
+        self._u_value = plant.get_actuation_input_port().FixValue(self.plant_context, np.zeros(len(motors)))
         self._cr_port = plant.get_contact_results_output_port()
-        self._exact_inertias(pd)
+        self._perm = self._mujoco_order(spec)
+        if robot is None:
+            self._exact_inertias(pd)
         self._filters: dict[int, object] = {}
         self._pd = pd
+
+    def _mujoco_order(self, spec):
+        """Drake's position index of each MuJoCo coordinate (None where they agree, as for the three-link walker:
+        Drake numbers a tree breadth first, MuJoCo depth first, so two legs of two links differ)."""
+        perm = np.array([self.plant.GetJointByName(j.name).position_start() for j in spec.joints])
+        return None if np.array_equal(perm, np.arange(perm.size)) else perm
 
     def _exact_inertias(self, pd) -> None:
         """Masses, mass centres and the hip offset at full precision from the compiled MJCF.
@@ -286,8 +317,16 @@ class DrakeWalker:
     # state ------------------------------------------------------------------
     def set_qpos_qvel(self, qpos, qvel) -> None:
         """Write MuJoCo-convention (qpos, qvel) into the plant."""
-        self.plant.SetPositions(self.plant_context, np.asarray(qpos, float))
-        self.plant.SetVelocities(self.plant_context, np.asarray(qvel, float))
+        qpos, qvel = np.asarray(qpos, float), np.asarray(qvel, float)
+        if self._perm is not None:
+            qpos, qvel = self._to_drake(qpos), self._to_drake(qvel)
+        self.plant.SetPositions(self.plant_context, qpos)
+        self.plant.SetVelocities(self.plant_context, qvel)
+
+    def _to_drake(self, x: np.ndarray) -> np.ndarray:
+        out = np.empty_like(x)
+        out[self._perm] = x
+        return out
 
     def set_state(self, stance: int, q, dq, foot=(0.0, 0.0), foot_vel=(0.0, 0.0)) -> None:
         """Write seed state (stance leg, q, dq) with the stance-foot point at ``foot`` [m]."""
@@ -296,17 +335,22 @@ class DrakeWalker:
 
     def set_resting_state(self, q, dq) -> None:
         """Seed state (q, dq) on leg 0 with its foot sphere resting on the floor and rolling
-        (:func:`walker_mj.sim.mujoco_model.resting_foot`)."""
+        (:func:`walker_mj.sim.mujoco_model.resting_foot`; a described robot: its layout's analytic state)."""
+        if self.robot is not None:
+            self.set_qpos_qvel(*self.layout.resting_state(q, dq))
+            return
         foot, foot_vel = mm.resting_foot(float(q[0]), float(dq[0]), self.foot_radius)
         self.set_state(0, q, dq, foot, foot_vel)
 
     def qpos(self) -> np.ndarray:
         """Generalised positions (MuJoCo's qpos) (5,)."""
-        return self.plant.GetPositions(self.plant_context)
+        q = self.plant.GetPositions(self.plant_context)
+        return q if self._perm is None else q[self._perm]
 
     def qvel(self) -> np.ndarray:
         """Generalised velocities (MuJoCo's qvel) (5,)."""
-        return self.plant.GetVelocities(self.plant_context)
+        v = self.plant.GetVelocities(self.plant_context)
+        return v if self._perm is None else v[self._perm]
 
     def seed_state(self, stance: int):
         """Seed (q, dq, foot, foot_vel) for the given stance leg (see :func:`mujoco_model.seed_from_state`)."""

@@ -1,0 +1,86 @@
+"""A described robot in MuJoCo: its generated MJCF (:mod:`walker_mj.robot.mjcf`) compiled under MuJoCo settings.
+
+:class:`RobotWalker` is the described robot's counterpart of the three-link
+:class:`~walker_mj.sim.mujoco_model.MujocoWalker`: the same ids (foot spheres, their touch
+sensors and bodies, motors), the same collision switch and foot queries, and the robot's
+:class:`~walker_mj.walk.layout.PlanarLayout` for the analytic coordinates.  The robot's XML is
+written from the description with the settings in it (timestep, integrator, foot contact,
+motor limit: one home, :class:`~walker_mj.sim.mujoco_settings.MujocoSettings`), and the scene
+(floor, light, camera) includes it from memory, so a user's description file needs no files
+on disk.
+"""
+
+from __future__ import annotations
+
+import mujoco
+
+from walker_mj.exceptions import SimulationError
+from walker_mj.model.planar import PlanarModel
+from walker_mj.robot.description import RobotDescription
+from walker_mj.robot.mjcf import _foot_radius, robot_xml, scene_xml
+from walker_mj.sim.mujoco_model import TOUCH_SENSORS, MujocoWalker
+from walker_mj.sim.mujoco_settings import FOOT_GEOMS, MujocoSettings, default_settings
+from walker_mj.walk.layout import PlanarLayout
+
+
+def robot_spec(robot: RobotDescription, settings: MujocoSettings | None = None) -> mujoco.MjSpec:
+    """The robot's scene as an :class:`mujoco.MjSpec` (the MJCF generated under ``settings``, default the matched ones)."""
+    st = settings if settings is not None else default_settings()
+    try:
+        return mujoco.MjSpec.from_string(scene_xml(robot), include={f"{robot.name}.xml": robot_xml(robot, st).encode()})
+    except Exception as exc:  # mujoco raises ValueError with the XML error
+        raise SimulationError(f"cannot load the MJCF of robot '{robot.name}': {exc}") from None
+
+
+class RobotWalker:
+    """A described planar biped compiled in MuJoCo, with the ids and maps the walking loop needs.
+
+    Args:
+        robot: The description.
+        settings: MuJoCo settings (default: the matched contact of the three-link MJCF).
+
+    Attributes:
+        robot, settings, spec, model, data, layout (:class:`~walker_mj.walk.layout.PlanarLayout`),
+        r (the straight leg's length [m]), foot_radius (the foot sphere's [m]), substeps,
+        control_dt, effective, foot_geom / leg_body / motor: ids, touch_adr.
+    """
+
+    def __init__(self, robot: RobotDescription, settings: MujocoSettings | None = None) -> None:
+        if not isinstance(robot, RobotDescription):
+            raise TypeError(f"robot must be a RobotDescription, got {type(robot).__name__}")
+        self.robot = robot
+        self.settings = settings if settings is not None else default_settings()
+        self.spec = robot_spec(robot, self.settings)
+        try:
+            self.model = self.spec.compile()
+        except Exception as exc:
+            raise SimulationError(f"cannot compile the MJCF of robot '{robot.name}': {exc}") from None
+        self.data = mujoco.MjData(self.model)
+        self.r = robot.leg_length
+        self.foot_radius = _foot_radius(robot, self.settings)
+        self.layout = PlanarLayout(PlanarModel(robot), self.foot_radius)
+        self.substeps, self.control_dt, _ = self.settings.control_substeps()
+        self.effective = self.settings.effective(self.model)
+        m = self.model
+        self.foot_geom = tuple(mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, n) for n in FOOT_GEOMS)
+        sens = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SENSOR, n) for n in TOUCH_SENSORS]
+        if min(self.foot_geom) < 0 or min(sens) < 0:
+            raise SimulationError(f"the MJCF of robot '{robot.name}' lacks a foot geom or its touch sensor")
+        self.leg_body = tuple(int(m.geom_bodyid[g]) for g in self.foot_geom)
+        self.touch_adr = tuple(int(m.sensor_adr[i]) for i in sens)
+        self.floor_geom = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "floor")
+        self._contype = int(m.geom_contype[self.foot_geom[0]])
+
+    def set_resting_state(self, q, dq) -> None:
+        """The analytic state (q, dq) on leg 0, its foot sphere resting on the floor at x = 0 and rolling."""
+        self.data.qpos[:], self.data.qvel[:] = self.layout.resting_state(q, dq)
+        mujoco.mj_forward(self.model, self.data)
+
+    def seed_state(self, stance: int):
+        """The analytic (q, dq) for the given stance leg (the layout's :meth:`~walker_mj.walk.layout.PlanarLayout.state`)."""
+        return self.layout.state(self.data.qpos, self.data.qvel, stance)
+
+    # the three-link walker's contact switch and foot queries, on the same ids
+    set_foot_collision = MujocoWalker.set_foot_collision
+    foot_collision = MujocoWalker.foot_collision
+    foot_bottom = MujocoWalker.foot_bottom

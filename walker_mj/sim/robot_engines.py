@@ -1,0 +1,76 @@
+"""A described robot's gait (:class:`~walker_mj.gait.robot_gait.RobotGait`) in each engine.
+
+The registry's runners (:mod:`walker_mj.engines`) hand a described robot's gait here: MuJoCo
+and Drake walk it through the one walking loop (:func:`walker_mj.walk.loop.walk`) on the
+robot's generated MJCF, judged against the zero dynamics' orbit by the same rules as the
+three-link walker; the ideal engine is :func:`~walker_mj.sim.planar_ideal.simulate_planar`,
+one step at a time, its verdict mapped onto the shared statuses and records.
+"""
+
+from __future__ import annotations
+
+from walker_mj.exceptions import WalkerError
+from walker_mj.sim.mujoco_plant import MujocoPlant
+from walker_mj.sim.mujoco_robot import RobotWalker
+from walker_mj.sim.outcome import OrbitRule, conclude
+from walker_mj.sim.planar_ideal import simulate_planar
+from walker_mj.sim.records import RunResult, StepRecord
+from walker_mj.util.limits import check_mujoco_work
+from walker_mj.walk.loop import check_steps, walk
+
+IDEAL_STATUS = {"no touchdown": "no_impact", "early touchdown": "scuffed",
+                "impulse outside the friction cone": "lost_contact"}
+"""The robot-generic ideal engine's verdicts as the shared statuses (:data:`walker_mj.sim.outcome.STATUSES`)."""
+
+
+def run_ideal(gait, steps: int, ctrl, progress=None) -> RunResult:
+    """Walk ``steps`` steps of the ideal hybrid model under the gait's HZD law (``ctrl``'s gains)."""
+    hzd, model = gait.hzd, gait.model()
+    q, dq = gait.post_impact_state()
+    records, t, status, message = [], 0.0, "ok", ""
+    for k in range(check_steps(steps)):
+        w = simulate_planar(hzd, q, dq, steps=1, kp=ctrl.kp, kd=ctrl.kd)
+        if w.status != "ok":
+            status, message = IDEAL_STATUS.get(w.status, "diverged"), f"step {k}: {w.status}"
+            break
+        qm, dqm, period = w.q_minus[0], w.dq_minus[0], w.periods[0]
+        t += period
+        records.append(StepRecord(index=k, t_touchdown=t, period=period, step_length=float(model.step_advance(qm)),
+                                  dq1_minus=float(dqm[0]), q_minus=qm.tolist(), dq_minus=dqm.tolist(),
+                                  peak_torque=w.peak_torque, peak_normal_force=0.0, peak_motor_torque=w.peak_torque))
+        if progress is not None:
+            progress(f"step {k}: t={t:.3f} s period {period:.4f} s dq1- {dqm[0]:.4f} rad/s")
+        q, dq, _ = model.impact(qm, dqm)
+    status, message, info = conclude(status, message, records, gait.reference(), OrbitRule())
+    return RunResult(engine="ideal", status=status, message=message, steps=records,
+                     info={"robot": gait.plant.name, "gait": gait.name, "kp": ctrl.kp, "kd": ctrl.kd, **info})
+
+
+def run_mujoco(gait, steps: int, ctrl, settings, options, progress=None) -> RunResult:
+    """Walk ``steps`` steps of the robot's MJCF under ``settings`` (MuJoCo settings) and ``options`` (the loop's)."""
+    check_mujoco_work(check_steps(steps), options.t_max_step, settings.timestep, settings.integrator)
+    plant = MujocoPlant(RobotWalker(gait.plant, settings))
+    q0, dq0 = gait.post_impact_state()
+    run = walk(plant, ctrl, q0, dq0, steps, options, progress=progress, reference=gait.reference())
+    run.info.update(robot=gait.plant.name, gait=gait.name)
+    return run
+
+
+def run_drake(gait, steps: int, ctrl, progress=None) -> RunResult:
+    """Walk ``steps`` steps of the robot in Drake, its contact mapped from the MJCF at the gait's pre-impact state."""
+    from walker_mj.sim.drake_model import DrakeContact, DrakeWalker  # Drake is an optional extra
+    from walker_mj.sim.drake_sim import run_drake as run
+
+    contact = DrakeContact.from_mujoco(None, gait.q_minus, robot=gait.plant)
+    q0, dq0 = gait.post_impact_state()
+    out = run(DrakeWalker(contact=contact, robot=gait.plant), ctrl, q0, dq0, steps, progress=progress,
+              reference=gait.reference())
+    out.info.update(robot=gait.plant.name, gait=gait.name)
+    return out
+
+
+def refuse_settings(engine: str, settings) -> None:
+    """The ideal and Drake engines of a described robot take no settings yet: refused, naming them."""
+    if settings:
+        raise WalkerError(f"settings: the {engine} engine of a described robot takes no settings yet, got {settings!r}")
+
