@@ -1,4 +1,4 @@
-"""Walk the committed RABBIT gait 10 steps in the ideal hybrid model and in MuJoCo (the sketch loop).
+"""Walk the committed RABBIT gait 10 steps in the ideal hybrid model and in MuJoCo (the one walking loop).
 
     .venv/bin/python scripts/rabbit_walk_check.py [GAIT_FILE] [--steps N]
 
@@ -20,9 +20,7 @@ import numpy as np
 from walker_mj.gait.planar_gaitfile import GAIT_DIR, load_planar_gait
 from walker_mj.gait.planar_hzd import PlanarZeroDynamics
 from walker_mj.sim.planar_ideal import simulate_planar
-from walker_mj.sim.planar_mujoco import walk_mujoco
-
-SCENE = Path(__file__).resolve().parent.parent / "models" / "rabbit" / "scene.xml"
+import walker_mj
 
 
 def main() -> int:
@@ -46,10 +44,13 @@ def main() -> int:
     q0, dq0, _ = hzd.model.impact(zd.q[-1], dqm)
     scale = np.abs(dqm).max()
     for name, run in (("ideal", lambda: simulate_planar(hzd, q0, dq0, steps=args.steps)),
-                      ("mujoco", lambda: walk_mujoco(hzd, SCENE, q0, dq0, steps=args.steps))):
+                      ("mujoco", lambda: walker_mj.simulate(args.gait, engine="mujoco", steps=args.steps,
+                                                            robot=doc["robot"]))):
         t0 = time.perf_counter()
         walk = run()
         wall = time.perf_counter() - t0
+        if name == "mujoco":
+            walk.periods, walk.dq_minus = walk.column("period"), [np.array(s.dq_minus) for s in walk.steps]
         per = np.array(walk.periods)
         err = max((np.abs(d - dqm).max() / scale for d in walk.dq_minus), default=np.nan)
         print(f"{name}: {walk.status}, {len(per)} steps, period {per.min():.6f}-{per.max():.6f} s "

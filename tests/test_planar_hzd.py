@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 
@@ -143,18 +141,17 @@ def test_bad_arguments_raise_value_errors():
 
 
 @pytest.mark.slow
-def test_mujoco_sketch_walks_near_the_ideal_orbit(gait):
-    """MuJoCo (models/rabbit/scene.xml) under the same controller: 10 steps, period within 1 % and dq- within 1 % of the ideal."""
-    from walker_mj.sim.planar_mujoco import walk_mujoco
+def test_mujoco_walks_near_the_ideal_orbit(gait):
+    """MuJoCo (the generated MJCF) through the one walking loop: 10 steps, period within 1 % and dq- within 1 % of
+    the ideal."""
+    import walker_mj
 
-    hzd, zd, orbit, _ = gait
-    q0, dq0, _ = hzd.model.impact(zd.q[-1], orbit["dq"][-1])
-    scene = Path(__file__).resolve().parent.parent / "models" / "rabbit" / "scene.xml"
-    walk = walk_mujoco(hzd, scene, q0, dq0, steps=10)
-    assert walk.status == "ok" and len(walk.periods) == 10
-    assert np.abs(np.array(walk.periods) / orbit["period"] - 1.0).max() < 0.01
+    _, _, orbit, _ = gait
+    run = walker_mj.simulate(GAIT, engine="mujoco", steps=10, robot="rabbit")
+    assert run.status == "ok" and run.n_steps == 10, run.message
+    assert np.abs(run.column("period") / orbit["period"] - 1.0).max() < 0.01
     scale = np.abs(orbit["dq"][-1]).max()
-    assert max(np.abs(d - orbit["dq"][-1]).max() for d in walk.dq_minus) < 0.01 * scale
+    assert max(np.abs(np.array(s.dq_minus) - orbit["dq"][-1]).max() for s in run.steps) < 0.01 * scale
 
 
 @pytest.mark.slow

@@ -67,6 +67,8 @@ def robot_gait_for(gait, robot):
     """
     from walker_mj.robot import RobotDescription, load_robot
 
+    if robot is None and engines.described(gait):
+        return gait
     if robot is None or (isinstance(robot, str) and robot == THREE_LINK):
         return load_gait(gait)
     from walker_mj.gait.robot_gait import robot_gait

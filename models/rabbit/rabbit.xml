@@ -11,7 +11,7 @@
   <default>
     <default class="rabbit">
       <motor gear="1"/>
-      <joint damping="0" frictionloss="0"/>
+      <joint damping="0" frictionloss="0" solreflimit="0.002 1"/>
       <default class="visual">
         <geom type="capsule" contype="0" conaffinity="0" group="2" density="0"/>
       </default>

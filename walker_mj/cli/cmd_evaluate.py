@@ -153,9 +153,13 @@ def run(args: argparse.Namespace) -> int:
     """Execute ``evaluate``."""
     import numpy as np
 
-    from walker_mj.cli.common import check_output, resolve_gait
+    from walker_mj.cli.common import check_output, described, refuse_for_robot, resolve_gait
 
+    refuse_for_robot(args, **{"--seed-f": args.seed_f is not None, "--simulate": bool(args.simulate),
+                              "--poincare": args.poincare, "--torque-basis seed": args.torque_basis != "motor"})
     check_output(args.out, args.force)
+    if described(args):
+        return _write(args, robot_gait_to_dict(args.gait or "default", args.robot))
     if (args.gait is None) == (args.seed_f is None):
         raise GaitError("give either a gait file (or 'default'/'seed') or --seed-f with 8 numbers")
     stated = None
@@ -185,7 +189,21 @@ def run(args: argparse.Namespace) -> int:
               "not hold; computing the full-order orbit...", file=sys.stderr)
     elif (args.simulate or args.poincare) and not quiet:
         print("[evaluate] full-order checks running...", file=sys.stderr)
-    out = evaluate_to_dict(gait, stated, args.simulate, args.poincare, args.torque_basis)
+    return _write(args, evaluate_to_dict(gait, stated, args.simulate, args.poincare, args.torque_basis))
+
+
+def robot_gait_to_dict(gait: str, robot: str) -> dict:
+    """A described robot's gait: the file's design metrics and the zero dynamics' figures recomputed from it."""
+    from walker_mj.api import robot_gait_for
+
+    g = robot_gait_for(gait, robot)
+    return {"robot": g.plant.name, "gait": g.name, "file": str(g.path), "rotor_inertia_modelled":
+            g.doc.get("rotor_inertia_modelled"), "zero_dynamics": g.metrics, "design_metrics": g.doc.get("metrics"),
+            "provenance": stamp()}
+
+
+def _write(args: argparse.Namespace, out: dict) -> int:
+    """The JSON on stdout, or into ``--out``."""
     if args.out:
         from walker_mj.util.atomic import atomic_write_json
 

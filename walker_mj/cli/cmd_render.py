@@ -12,7 +12,8 @@ import sys
 from pathlib import Path
 
 from walker_mj.cli.common import (add_controller_argument, add_gait_argument, add_torque_limit_argument,
-                                  check_output, pos_float, pos_int, resolve_gait, step_count)
+                                  check_output, pos_float, pos_int, refuse_for_robot, resolve_robot_gait,
+                                  step_count)
 from walker_mj.cli.mujoco_args import add_settings_args, announce_work, refuse_unused_settings, settings_from_args
 from walker_mj.exceptions import RenderError
 
@@ -82,6 +83,7 @@ def render_walk(gait, steps: int, out: str | Path, width: int = 640, height: int
 
     backend = ensure_backend()  # before anything imports mujoco
     note(f"off-screen backend MUJOCO_GL={backend.name} ({backend.renderer})")
+    from walker_mj import engines
     from walker_mj.cli.cmd_simulate import simulate
     from walker_mj.render.video import render_run
 
@@ -95,8 +97,13 @@ def render_walk(gait, steps: int, out: str | Path, width: int = 640, height: int
             note(f"{name}: {runs[name].n_steps} steps, status {runs[name].status}"
                  + (f" ({runs[name].message})" if runs[name].message else ""))
     drawn = runs[engine]
-    info = render_run(drawn, gait.params, out, width=width, height=height, fps=fps,
-                      ghost=runs["ideal"] if ghost else None, force=force, progress=not quiet)
+    model = None
+    if engines.described(gait):  # its generated MJCF, under the settings that walked it
+        from walker_mj.sim.mujoco_robot import RobotWalker
+
+        model = RobotWalker(gait.plant, settings).model
+    info = render_run(drawn, getattr(gait, "params", None), out, width=width, height=height, fps=fps,
+                      ghost=runs["ideal"] if ghost else None, force=force, progress=not quiet, model=model)
     size_kb = Path(info.path).stat().st_size / 1024
     note(f"wrote {info.path}: {info.n_frames} frames {info.width}x{info.height} at {info.fps:g} fps "
          f"({info.duration:.2f} s, {size_kb:.0f} kB), {info.render_fps:.0f} frames/s rendered+encoded")
@@ -113,13 +120,14 @@ def run(args: argparse.Namespace) -> int:
         raise RenderError(f"--fps must be at most {MAX_FPS:g}, got {args.fps:g}")
     if not str(args.out).lower().endswith(".mp4"):
         raise RenderError(f"output must be an .mp4 file, got '{args.out}'")
+    refuse_for_robot(args, **{"--ghost": args.ghost, "--engine ideal": args.engine != "mujoco"})
     check_output(args.out, args.force)
     from walker_mj.render.backend import ensure_backend
     from walker_mj.sim.outcome import exit_code, verdict_line
 
     ensure_backend()  # before the settings import mujoco
     settings = settings_from_args(args)
-    gait = resolve_gait(args.gait)
+    gait = resolve_robot_gait(args)
     if args.engine == "mujoco":
         announce_work(settings, args.steps, gait,
                       (lambda text: None) if args.quiet else (lambda text: print(f"[render] {text}", file=sys.stderr)))

@@ -7,7 +7,8 @@ import sys
 from pathlib import Path
 
 from walker_mj.cli.common import (add_controller_argument, add_gait_argument, add_torque_limit_argument,
-                                  check_output, pos_float, resolve_gait, step_count)
+                                  check_output, described, pos_float, refuse_for_robot, resolve_robot_gait,
+                                  step_count)
 from walker_mj.cli.mujoco_args import add_settings_args, announce_work, refuse_unused_settings, settings_from_args
 from walker_mj.engines import names as engine_names
 
@@ -16,16 +17,18 @@ from walker_mj.engines import names as engine_names
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``simulate`` sub-command."""
     from walker_mj.control.gains import DEFAULT_GAINS
+    from walker_mj.control.planar import PLANAR_GAINS
 
     p = sub.add_parser("simulate", help="simulate a gait in the ideal hybrid model, MuJoCo or Drake")
     p.add_argument("--engine", default="ideal",
                    help=f"a registered engine: {', '.join(engine_names())} (default ideal)")
     add_gait_argument(p)
     p.add_argument("--steps", type=step_count, default=10, help="number of steps (default 10)")
-    p.add_argument("--kp", type=pos_float, default=DEFAULT_GAINS.kp,
-                   help=f"proportional gain [1/s^2] (default {DEFAULT_GAINS.kp:g})")
-    p.add_argument("--kd", type=pos_float, default=DEFAULT_GAINS.kd,
-                   help=f"derivative gain [1/s] (default {DEFAULT_GAINS.kd:g})")
+    p.add_argument("--kp", type=pos_float, default=None,
+                   help=f"proportional gain [1/s^2] (default {DEFAULT_GAINS.kp:g}; a described robot: "
+                        f"{PLANAR_GAINS.kp:g})")
+    p.add_argument("--kd", type=pos_float, default=None,
+                   help=f"derivative gain [1/s] (default {DEFAULT_GAINS.kd:g}; a described robot: {PLANAR_GAINS.kd:g})")
     add_torque_limit_argument(p)
     add_controller_argument(p)
     p.add_argument("--out", "--json", dest="json_out", default=None, metavar="FILE",
@@ -45,7 +48,8 @@ def simulate(engine: str, gait, steps: int, kp: float | None = None, kd: float |
              settings=None, torque_limit: float | None = None, controller: str = "fl"):
     """Run one engine on a gait from its post-impact state; returns a RunResult.
 
-    Gains default to :data:`~walker_mj.control.gains.DEFAULT_GAINS`; ``progress`` is an
+    Gains default to :data:`~walker_mj.control.gains.DEFAULT_GAINS` (a described robot's gait: the gait's
+    own, :data:`~walker_mj.control.planar.PLANAR_GAINS`); ``progress`` is an
     optional callable(str) called once per completed step; ``settings`` the MuJoCo engine's
     :class:`~walker_mj.sim.mujoco_settings.MujocoSettings` (default: the MJCF's);
     ``torque_limit`` [N m] saturates both hip motors in every engine (None: the settings'
@@ -56,7 +60,8 @@ def simulate(engine: str, gait, steps: int, kp: float | None = None, kd: float |
     from walker_mj.api import simulate as api_simulate
     from walker_mj.control.gains import DEFAULT_GAINS, Gains
 
-    gains = Gains(DEFAULT_GAINS.kp if kp is None else kp, DEFAULT_GAINS.kd if kd is None else kd)
+    base = gait.default_gains if engines.described(gait) else DEFAULT_GAINS
+    gains = Gains(base.kp if kp is None else kp, base.kd if kd is None else kd)
     run = api_simulate(gait, engine=engine, steps=steps, gains=gains, progress=progress,
                        settings=settings if engines.get(engine).takes_settings else None,
                        torque_limit=torque_limit, controller=controller)
@@ -120,12 +125,16 @@ def run(args: argparse.Namespace) -> int:
         check_output(args.traj, args.force)
     if args.plots and args.no_plots:
         raise WalkerError("--plots and --no-plots contradict each other: give one")
+    refuse_for_robot(args, **{"--plots": bool(args.plots),
+                              "--traj with the ideal engine (it records no trajectory of a described robot)":
+                              bool(args.traj) and args.engine == "ideal"})
     plot_paths = plot_targets(args) if args.plots else []
     for path in plot_paths:
         check_output(path, args.force)
-    gait = resolve_gait(args.gait)
+    gait = resolve_robot_gait(args)
     settings = settings_from_args(args)
-    check_feasible(gait)
+    if not described(args):
+        check_feasible(gait)
     note = (lambda text: None) if args.quiet else (lambda text: print(text, file=sys.stderr))
     if args.engine == "mujoco":
         announce_work(settings, args.steps, gait, note)

@@ -77,6 +77,58 @@ def add_gait_argument(parser: argparse.ArgumentParser) -> None:
                              "library gait 'speed-0.40' .. 'speed-1.00'")
 
 
+THREE_LINK = "three-link"
+"""``--robot``'s default: the seed's three-link walker."""
+
+ROBOT_COMMANDS = ("simulate", "evaluate", "render")
+"""The sub-commands that walk a described robot; the others refuse any robot but the three-link walker."""
+
+
+def add_robot_argument(parser: argparse.ArgumentParser, command: str) -> None:
+    """The ``--robot`` option (every sub-command has it: those outside :data:`ROBOT_COMMANDS` refuse a
+    described robot in :func:`check_robot`, with one line)."""
+    takes = command in ROBOT_COMMANDS
+    parser.add_argument("--robot", default=THREE_LINK, metavar="ROBOT",
+                        help=("three-link (default), rabbit, or a robot description JSON file" if takes else
+                              "three-link only (the default; the described robots walk in "
+                              f"{', '.join(ROBOT_COMMANDS)})"))
+    parser.set_defaults(robot_command=command)
+
+
+def check_robot(args: argparse.Namespace) -> None:
+    """Refuse ``--robot`` other than the three-link walker on a sub-command that cannot take one (one line)."""
+    from walker_mj.exceptions import ArgumentError
+
+    robot = getattr(args, "robot", THREE_LINK)
+    command = getattr(args, "robot_command", None)
+    if robot != THREE_LINK and command not in ROBOT_COMMANDS:
+        raise ArgumentError(f"--robot {robot}: 'walker-mj {command}' takes the three-link walker only (yet); "
+                            f"{', '.join(ROBOT_COMMANDS)} take a described robot")
+
+
+def resolve_robot_gait(args: argparse.Namespace):
+    """The gait of ``--gait`` for ``--robot``: a three-link :class:`Gait`, or the described robot's
+    :class:`~walker_mj.gait.robot_gait.RobotGait` (:func:`walker_mj.api.robot_gait_for`)."""
+    from walker_mj.api import robot_gait_for
+
+    robot = getattr(args, "robot", THREE_LINK)
+    return resolve_gait(args.gait) if robot == THREE_LINK else robot_gait_for(args.gait, robot)
+
+
+def described(args: argparse.Namespace) -> bool:
+    """Whether ``--robot`` names a described robot (not the three-link walker)."""
+    return getattr(args, "robot", THREE_LINK) != THREE_LINK
+
+
+def refuse_for_robot(args: argparse.Namespace, **given) -> None:
+    """Refuse options a described robot's run does not take yet (``given``: flag -> whether it was given)."""
+    from walker_mj.exceptions import ArgumentError
+
+    bad = [flag for flag, on in given.items() if on]
+    if described(args) and bad:
+        raise ArgumentError(f"{bad[0]}: not available with --robot {args.robot} (yet)")
+
+
 def resolve_gait(spec: str) -> Gait:
     """Load the gait named on the command line (validated; see :func:`walker_mj.api.load_gait`)."""
     from walker_mj.api import load_gait

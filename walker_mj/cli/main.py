@@ -17,6 +17,7 @@ import importlib
 import sys
 import warnings
 
+from walker_mj.cli.common import add_robot_argument, check_robot
 from walker_mj.exceptions import WalkerError
 from walker_mj.util.atomic import reservation_scope
 from walker_mj.util.signals import Terminated, terminate_as_exception
@@ -42,6 +43,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub.required = True
     for name in COMMANDS:
         importlib.import_module(f"walker_mj.cli.cmd_{name}").register(sub)
+        add_robot_argument(sub.choices[name], name)
     return parser
 
 
@@ -56,6 +58,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         with terminate_as_exception(), guarded_stdout(), reservation_scope():
             args = build_parser().parse_args(argv)  # usage errors: SystemExit(2) with one line
+            check_robot(args)
             return int(args.func(args) or 0)
     except StdoutClosed:
         return 141  # 128 + SIGPIPE, quietly, as a well-behaved filter does

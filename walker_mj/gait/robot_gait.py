@@ -2,7 +2,7 @@
 
 It wraps a robot-generic HZD gait file (:mod:`walker_mj.gait.planar_gaitfile`) with what every
 engine asks of a gait -- the robot it was designed for, its post-impact state, its controller and
-its designed orbit (the zero dynamics' fixed point, :class:`~walker_mj.sim.outcome.OrbitReference`)
+its designed orbit (the fixed point of its zero dynamics on a fine grid, :class:`~walker_mj.sim.outcome.OrbitReference`)
 -- as the three-link :class:`~walker_mj.gait.gaitfile.Gait` does.  :func:`robot_gait` finds a
 gait by name for a robot (``default`` is the robot's shipped gait).
 """
@@ -58,9 +58,24 @@ class RobotGait:
 
     @functools.cached_property
     def orbit(self) -> dict:
-        """The designed step (:meth:`~walker_mj.gait.planar_hzd.PlanarZeroDynamics.orbit`) plus ``q`` on its grid."""
-        zd = PlanarZeroDynamics.build(self.hzd, ORBIT_GRID)
-        return {**zd.orbit(self.zeta_minus), "q": zd.q}
+        """The designed step (:meth:`~walker_mj.gait.planar_hzd.PlanarZeroDynamics.orbit` at the fixed point of the
+        :data:`ORBIT_GRID`-node zero dynamics, not the 41-node design's zeta-) plus ``q`` on its grid."""
+        zd = self.zero_dynamics
+        return {**zd.orbit(), "q": zd.q}
+
+    @property
+    def metrics(self) -> dict:
+        """The designed orbit's figures under the three-link gait file's names (``step_period`` [s],
+        ``step_length`` [m], ``speed`` [m/s], ``max_torque`` [N m]) and the zero dynamics' ``delta2``, ``zeta_minus``."""
+        o, length = self.orbit, float(self.hzd.model.step_advance(self.q_minus))
+        return {"step_period": float(o["period"]), "step_length": length, "speed": length / float(o["period"]),
+                "max_torque": float(np.abs(o["tau"]).max()), "cost_per_step": float(o["cost"]),
+                "delta2": float(self.zero_dynamics.delta2), "zeta_minus": float(self.zero_dynamics.zeta_star)}
+
+    @functools.cached_property
+    def zero_dynamics(self) -> PlanarZeroDynamics:
+        """The zero dynamics on :data:`ORBIT_GRID` phase points."""
+        return PlanarZeroDynamics.build(self.hzd, ORBIT_GRID)
 
     @property
     def q_minus(self) -> np.ndarray:

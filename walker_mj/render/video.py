@@ -492,7 +492,7 @@ class VideoInfo:
 
 def render_run(result, params, out: str | Path, width: int = 640, height: int = 480, fps: float = 30.0,
                ghost=None, settings: RenderSettings = FAST, force: bool = True, progress: bool = True,
-               t_end: float | None = None, caption: bool = True) -> VideoInfo:
+               t_end: float | None = None, caption: bool = True, model=None) -> VideoInfo:
     """Render a run to an mp4 in real time (one frame every 1/fps s of simulated time).
 
     Args:
@@ -508,6 +508,8 @@ def render_run(result, params, out: str | Path, width: int = 640, height: int = 
         t_end: Last time to render [s] (default: the end of the longer of the run and the
             ghost; a run that ended earlier holds its last pose).
         caption: Write the engine(s) and the time in the top-left corner.
+        model: The compiled MuJoCo scene to draw (default: the three-link walker's for ``params``); a
+            described robot's (:class:`~walker_mj.sim.mujoco_robot.RobotWalker`) needs a run with ``qpos``.
 
     Returns:
         A :class:`VideoInfo`.
@@ -515,7 +517,7 @@ def render_run(result, params, out: str | Path, width: int = 640, height: int = 
     import time
 
     backend = ensure_backend()
-    model = load_scene(params)
+    model = load_scene(params) if model is None else model
     t = np.asarray(result.traj.get("t", ()), dtype=float)
     if t.size == 0:
         raise RenderError(f"the {result.engine} run has no trajectory to render")
@@ -525,7 +527,7 @@ def render_run(result, params, out: str | Path, width: int = 640, height: int = 
     if t_end is not None:
         end = min(float(t_end), end)
     times = frame_times(end, fps)
-    qpos = run_qpos(result, params.r, times)
+    qpos = run_qpos(result, params.r if params is not None else None, times)
     decorate = key = None
     if ghost is not None:
         from walker_mj.render.ghost import KEY_RGB, GhostFigure

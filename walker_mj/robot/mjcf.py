@@ -26,6 +26,11 @@ ROT_INERTIA_FLOOR = 1e-9
 
 LEGS = (0, 1)
 
+LIMIT_SOLREF = (0.002, 1.0)
+"""solreflimit of every joint limit (time constant [s], damping ratio): stiffer than MuJoCo's default (0.02, 1),
+which lets a knee driven at 8 rad/s into its limit hyperextend by 0.059 rad (3.4 deg); with this, 0.0057 rad
+(tests/test_rabbit_loop.py).  MuJoCo raises the time constant to 2 timesteps where the step is longer."""
+
 
 COLOURS = {"torso": "0.25 0.45 0.75 1", 0: "0.85 0.55 0.2 1", 1: "0.35 0.7 0.35 1"}
 """The three-link walker's colours: torso blue, leg 0 orange, leg 1 green."""
@@ -71,7 +76,7 @@ def _header(robot: RobotDescription, s) -> list[str]:
         "  <default>",
         f'    <default class="{robot.name}">',
         '      <motor gear="1"/>',
-        '      <joint damping="0" frictionloss="0"/>',
+        f'      <joint damping="0" frictionloss="0" solreflimit="{" ".join(map(_f, LIMIT_SOLREF))}"/>',
         '      <default class="visual">',
         '        <geom type="capsule" contype="0" conaffinity="0" group="2" density="0"/>',
         "      </default>",

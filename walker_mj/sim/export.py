@@ -18,8 +18,8 @@ from walker_mj.util.atomic import atomic_write_bytes
 
 FORMATS = (".npz", ".csv")
 
-_SPLIT = {"q": ("q1", "q2", "q3"), "dq": ("dq1", "dq2", "dq3"), "u": ("u2", "u3"),
-          "qpos": tuple(f"qpos{i}" for i in range(5))}
+_FIRST = {"q": 1, "dq": 1, "u": 2, "qpos": 0}
+"""Index of each array's first column name: q1.., dq1.., u2.. (u acts on q[1:]), qpos0.. (any robot's width)."""
 
 
 def trajectory_columns(result) -> dict[str, np.ndarray]:
@@ -31,7 +31,8 @@ def trajectory_columns(result) -> dict[str, np.ndarray]:
     for key, values in traj.items():
         arr = np.asarray(values)
         if arr.ndim == 2:
-            names = _SPLIT.get(key, tuple(f"{key}{i}" for i in range(arr.shape[1])))
+            first = _FIRST.get(key, 0)
+            names = tuple(f"{key}{first + i}" for i in range(arr.shape[1]))
             cols.update({n: arr[:, i] for i, n in enumerate(names)})
         else:
             cols[key] = arr
