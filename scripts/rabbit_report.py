@@ -16,6 +16,7 @@ Wall times are this machine's (the CPU named in the stamp), with whatever else r
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 from pathlib import Path
@@ -58,20 +59,26 @@ def plot(runs: dict, period: float, path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(7, 3.5))
+    fig, (ax, zoom) = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
     for label, run in runs.items():
-        ax.plot(np.arange(run.n_steps), run.column("period"), ".-", ms=3, lw=0.8, label=f"{label}: {run.status}")
+        per = run.column("period")
+        ax.plot(np.arange(run.n_steps), per, ".-", ms=3, lw=0.8, label=f"{label}: {run.status}")
+        if run.status == "ok":
+            zoom.plot(np.arange(run.n_steps), 100 * (per / period - 1.0), ".-", ms=3, lw=0.8, label=label)
     ax.axhline(period, color="k", lw=0.8, ls="--", label=f"designed orbit {period:.4f} s")
-    ax.set_xlabel("step")
     ax.set_ylabel("period [s]")
     ax.set_title("RABBIT, shipped gait: step period in each engine")
     ax.legend(fontsize=7)
+    zoom.axhline(0.0, color="k", lw=0.8, ls="--")
+    zoom.set_xlabel("step")
+    zoom.set_ylabel("period - designed [%]  (ok walks)")
+    zoom.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
 
 
-def markdown(rows: list[dict], gait, st: dict, steps: int, drake_steps: int) -> str:
+def markdown(rows: list[dict], gait, st: dict, steps: int, drake_steps: int, load: tuple) -> str:
     ref = gait.reference()
     lines = ["# RABBIT through the one walking loop", "",
              f"Gait `{gait.name}` (`{gait.path.relative_to(ROOT)}`), designed orbit from its zero dynamics: period "
@@ -89,7 +96,10 @@ def markdown(rows: list[dict], gait, st: dict, steps: int, drake_steps: int) -> 
     lines += [f"* {r['case']}: {r['message']}" for r in rows if r["status"] != "ok"] or ["* none"]
     lines += ["", "Wall time per step: the whole walk's wall time (start-up included) over its steps, the walks run "
               "one after the other in one process; machine shared with other work. Knee max: the largest knee angle "
-              "in the sampled trajectory (upper limit 0: no hyperextension); the ideal run records no trajectory.",
+              "in the sampled trajectory (upper limit 0: no hyperextension); the ideal run records no trajectory. "
+              f"Load average (1 min) at the start and the end: {load[0]:.1f}, {load[1]:.1f} on "
+              f"{os.cpu_count()} CPUs. The MuJoCo period's resolution is its 0.2 ms time step (2 ms at MuJoCo's "
+              "defaults).",
               "", "![periods](periods.png)", "", made_with(st), ""]
     return "\n".join(lines)
 
@@ -111,7 +121,7 @@ def main() -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     gait = robot_gait(walker_mj.load_robot("rabbit"))
     period = gait.reference().period
-    runs, rows = {}, []
+    runs, rows, load0 = {}, [], os.getloadavg()[0]
     for label, engine, settings in CASES:
         n = args.drake_steps if engine == "drake" else args.steps
         run, wall = walk(engine, settings, n)
@@ -119,10 +129,11 @@ def main() -> int:
         rows.append(row(label, run, wall, period))
         print(f"{label}: {run.status}, {run.n_steps} steps, {rows[-1]['wall_per_step_ms']:.0f} ms/step", file=sys.stderr)
     st = stamp()
-    atomic_write_json(paths[1], {"provenance": st, "rows": rows, "runs": {k: r.to_dict() for k, r in runs.items()}},
+    atomic_write_json(paths[1], {"provenance": st, "load_average": [load0, os.getloadavg()[0]], "rows": rows, "runs": {k: r.to_dict() for k, r in runs.items()}},
                       force=True)
     plot(runs, period, paths[2])
-    atomic_write_text(paths[0], markdown(rows, gait, st, args.steps, args.drake_steps))
+    load = (load0, os.getloadavg()[0])
+    atomic_write_text(paths[0], markdown(rows, gait, st, args.steps, args.drake_steps, load))
     print(f"wrote {', '.join(str(p) for p in paths)}", file=sys.stderr)
     return 0
 

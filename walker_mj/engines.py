@@ -97,7 +97,9 @@ def contact_engine(make_plant: Callable, options: Callable | None = None) -> Cal
 def described(gait) -> bool:
     """Whether ``gait`` is a described robot's (:class:`~walker_mj.gait.robot_gait.RobotGait`), walked by
     :mod:`walker_mj.sim.robot_engines`, rather than a three-link :class:`~walker_mj.gait.gaitfile.Gait`."""
-    return hasattr(gait, "plant")
+    from walker_mj.gait.robot_gait import RobotGait  # engines import lazily: the registry loads nothing it does not run
+
+    return isinstance(gait, RobotGait)
 
 
 def _run_ideal(gait, steps, *, settings=None, gains, controller=None, torque_limit=None, progress=None):

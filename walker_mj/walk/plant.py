@@ -18,6 +18,8 @@ from __future__ import annotations
 
 import abc
 
+from walker_mj.walk.layout import ThreeLinkLayout
+
 
 class Feet(abc.ABC):
     """Contact queries and switches of both feet (legs 0 and 1) of one plant."""
@@ -80,8 +82,6 @@ class ContactPlant(abc.ABC):
 
     def __init__(self, walker, feet: Feet, r: float, foot_radius: float, dt: float, substeps: int,
                  layout=None) -> None:
-        from walker_mj.walk.layout import ThreeLinkLayout  # the layout imports the engines' geometry
-
         self.walker, self.feet = walker, feet
         self.r, self.foot_radius, self.dt, self.substeps = r, foot_radius, dt, substeps
         self.layout = layout if layout is not None else ThreeLinkLayout(r, foot_radius)
