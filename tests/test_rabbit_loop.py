@@ -53,6 +53,29 @@ def test_planar_layout_of_the_three_link_description_is_the_closed_form():
             assert gen.foot_bottom(x, leg) == pytest.approx(ref.foot_bottom(x, leg), abs=1e-12)
 
 
+def test_planar_layout_walks_the_three_link_walker_as_the_closed_form():
+    """The three-link walker's 3 MuJoCo steps through the one loop with the generic PlanarLayout of its description
+    give the closed-form layout's records and trajectory (1e-12)."""
+    from walker_mj.sim.mujoco_model import MujocoWalker
+    from walker_mj.sim.mujoco_plant import MujocoPlant
+    from walker_mj.walk.loop import walk
+    from walker_mj.walk.rules import OrbitReference
+
+    g = walker_mj.load_gait("default")
+    ref = walker_mj.simulate(g, engine="mujoco", steps=3)
+    w = MujocoWalker(g.params, scene=True)
+    w.layout = PlanarLayout(PlanarModel(three_link_description(g.params)), w.foot_radius)
+    w.layout.phase = lambda controller, s: controller.phase(s[0])  # the three-link controllers' phase takes q1
+    run = walk(MujocoPlant(w), g.controller(), *g.post_impact_state(), 3, reference=OrbitReference.from_gait(g))
+    assert run.status == ref.status == "ok"
+    for a, b in zip(ref.steps, run.steps, strict=True):
+        for field in ("period", "step_length", "dq1_minus", "slip", "peak_torque", "impact_duration"):
+            assert getattr(a, field) == pytest.approx(getattr(b, field), abs=1e-12), field
+        np.testing.assert_allclose(a.dq_minus, b.dq_minus, rtol=0, atol=1e-12)
+    for key in ("q", "dq", "u", "foot_x", "foot_z", "qpos"):
+        np.testing.assert_allclose(run.traj[key], ref.traj[key], rtol=0, atol=1e-12)
+
+
 def test_rabbit_layout_agrees_with_mujoco_kinematics():
     """RABBIT's layout against MuJoCo's own kinematics at random states: foot sphere height and rolling point
     (1e-12 m), foot vertical velocity against the geom's finite difference (1e-6 m/s), and state round trip."""
@@ -118,12 +141,15 @@ def test_rabbit_mujoco_walk_tracks_the_ideal_orbit(gait):
 
 def test_rabbit_ideal_engine_walks_the_designed_orbit(gait):
     """The ideal engine through walker_mj.simulate: ok, periods equal to the zero dynamics' to 1e-8, steps of the
-    designed length (1e-8 m)."""
+    designed length (1e-8 m); the orbit it walks keeps both knees within their limits."""
     run = walker_mj.simulate(robot="rabbit", engine="ideal", steps=3)
     assert run.status == "ok"
     ref = gait.reference()
     np.testing.assert_allclose(run.column("period"), ref.period, rtol=1e-8)
     np.testing.assert_allclose(run.column("step_length"), ref.step_length, rtol=0, atol=1e-8)
+    knee = [j for j in RABBIT.joints if j.name == "knee"][0]
+    angles = gait.model().motor_angles(gait.orbit["q"])[:, 1::2]  # stance and swing knee on the orbit's grid
+    assert angles.max() <= knee.upper and angles.min() >= knee.lower
 
 
 @pytest.mark.slow
