@@ -263,3 +263,23 @@ def test_evaluate_reports_the_rabbit_orbit(capsys):
     zd, design = out["zero_dynamics"], out["design_metrics"]
     assert zd["step_period"] == pytest.approx(design["period"], rel=1e-6)
     assert zd["speed"] == pytest.approx(design["speed"], rel=1e-6)
+
+
+def test_a_users_description_file_walks_like_the_shipped_robot(tmp_path):
+    """RABBIT's description saved under another name, with a gait file naming that file, walks two MuJoCo steps
+    through simulate(robot=FILE) with the shipped robot's records (equal: the same numbers)."""
+    from walker_mj.gait.robot_gait import DEFAULT_GAITS
+    from walker_mj.gait.planar_gaitfile import GAIT_DIR
+
+    desc = json.loads(RABBIT.to_json())
+    desc["name"] = "my_rabbit"
+    robot_file = tmp_path / "my_rabbit.json"
+    robot_file.write_text(json.dumps(desc))
+    doc = json.loads((GAIT_DIR / f"{DEFAULT_GAITS['rabbit']}.json").read_text())
+    doc["robot"] = str(robot_file)
+    gait_file = tmp_path / "my_gait.json"
+    gait_file.write_text(json.dumps(doc))
+    mine = walker_mj.simulate(str(gait_file), engine="mujoco", steps=2, robot=str(robot_file))
+    ref = walker_mj.simulate(engine="mujoco", steps=2, robot="rabbit")
+    assert mine.status == ref.status == "ok" and mine.info["robot"] == "my_rabbit"
+    assert [s.to_dict() for s in mine.steps] == [s.to_dict() for s in ref.steps]
