@@ -81,7 +81,24 @@ def contact_engine(make_plant: Callable, options: Callable | None = None) -> Cal
     return run
 
 
+def described(gait) -> bool:
+    """Whether ``gait`` is a described robot's (:class:`~walker_mj.gait.robot_gait.RobotGait`), walked by
+    :mod:`walker_mj.sim.robot_engines`, rather than a three-link :class:`~walker_mj.gait.gaitfile.Gait`."""
+    from walker_mj.gait.robot_gait import RobotGait  # engines import lazily: the registry loads nothing it does not run
+
+    return isinstance(gait, RobotGait)
+
+
 def _run_ideal(gait, steps, *, settings=None, gains, controller=None, torque_limit=None, progress=None):
+    if described(gait):
+        from walker_mj.control.planar import PlanarHZDController
+        from walker_mj.sim import robot_engines
+
+        robot_engines.refuse_settings("ideal", settings)
+        ctrl = build_controller(gait, gains, controller, torque_limit)
+        if not isinstance(ctrl, PlanarHZDController) or ctrl.torque_limit is not None:
+            raise WalkerError("controller: the ideal engine of a described robot runs the gait's HZD law, unlimited")
+        return robot_engines.run_ideal(gait, steps, ctrl, progress)
     from walker_mj.sim.ideal import simulate_ideal
     from walker_mj.sim.outcome import OrbitReference
 
@@ -101,6 +118,17 @@ def _run_mujoco(gait, steps, *, settings=None, gains, controller=None, torque_li
     from walker_mj.sim.mujoco_sim import mujoco_setup, run_mujoco  # imports mujoco: `import walker_mj` does not
     from walker_mj.walk.rules import OrbitReference
 
+    if described(gait):
+        from walker_mj.sim import robot_engines
+        from walker_mj.sim.mujoco_sim import mujoco_settings
+
+        if any(v is not None for v in (changes, params, start, hook, measure, controller_options)):
+            raise WalkerError("a described robot's MuJoCo walk takes settings, gains, a controller and a torque "
+                              "limit only (no study keywords yet)")
+        st, opt = mujoco_settings(settings)
+        st = st.replace(**({} if torque_limit is None else {"torque_limit": float(torque_limit)}))
+        return robot_engines.run_mujoco(gait, steps, build_controller(gait, gains, controller, st.torque_limit), st,
+                                        options if options is not None else opt, progress)
     walker, opt, ctrl = mujoco_setup(gait, settings, changes=changes, gains=gains, controller=controller,
                                      torque_limit=torque_limit, params=params, options=options,
                                      controller_options=controller_options)
@@ -118,6 +146,10 @@ def _run_drake(gait, steps, *, settings=None, gains, controller=None, torque_lim
 
     if settings is not None:
         raise WalkerError("the drake engine takes its own contact settings (mapped from the MJCF), not MuJoCo's")
+    if described(gait):
+        from walker_mj.sim import robot_engines
+
+        return robot_engines.run_drake(gait, steps, build_controller(gait, gains, controller, torque_limit), progress)
     return simulate_drake(gait, steps, progress=progress,
                           controller=build_controller(gait, gains, controller, torque_limit))
 

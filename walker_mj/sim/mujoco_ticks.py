@@ -7,8 +7,9 @@ are the Python loop's bit for bit (tests/test_mujoco_ticks.py); only the time pe
 
 It runs when all of these hold (else every tick is the loop's, as before): numba imports
 (the ``fast`` extra), the environment variable ``WALKER_MJ_NO_JIT`` is unset, the controller
-is a plain :class:`~walker_mj.control.hzd.HZDController` (the law the kernel compiles), and the
-walk has no perturbation hook and no measurement model.  With MuJoCo's RK4 integrator the
+is a plain :class:`~walker_mj.control.hzd.HZDController` (the law the kernel compiles), the robot is
+the three-link walker (:class:`~walker_mj.walk.layout.ThreeLinkLayout`), and the walk has no
+perturbation hook and no measurement model.  With MuJoCo's RK4 integrator the
 fine ticks near a touchdown stay in Python (its contact check recomputes the kinematics).
 """
 
@@ -23,6 +24,7 @@ import numpy as np
 from walker_mj.sim import compiled
 from walker_mj.sim.contact import LIFT
 from walker_mj.sim.records import ARM_DISTANCE
+from walker_mj.walk.layout import ThreeLinkLayout
 
 BLOCK = 4096
 """Control periods per kernel call at most (the trajectory buffer's rows)."""
@@ -48,6 +50,8 @@ def why_not(walk) -> str:
     """'' when :class:`QuietTicks` can run ``walk``, else the reason."""
     if walk.hook is not None or walk.measure is not None:
         return "the walk has a perturbation hook or a measurement model"
+    if type(walk.lay) is not ThreeLinkLayout:
+        return f"the compiled ticks know the three-link walker only, not {type(walk.lay).__name__}"
     return why_not_text(walk.controller)
 
 
