@@ -11,11 +11,14 @@ from __future__ import annotations
 import dataclasses
 from pathlib import Path
 from typing import Any, Callable
+import math
 
 from walker_mj import engines
 from walker_mj.exceptions import ArgumentError, ArgumentTypeError, GaitError, WalkerError
 from walker_mj.gait.gaitfile import Gait, default_gait, seed_gait
 from walker_mj.util.arguments import mapping
+from walker_mj.control.gains import DEFAULT_GAINS, Gains
+from walker_mj.util.limits import check_steps
 
 ENGINES = engines.names()
 """The built-in engines (the registry :mod:`walker_mj.engines` holds any added since)."""
@@ -78,8 +81,6 @@ def simulate(gait: str | Path | Gait = "default", engine: str = "ideal", steps: 
         torque_limit: Motor torque limit [N m] of the gait's HZD controller in every engine
             (MuJoCo: also the actuators' forcerange; None: MuJoCo's settings' limit, else none).
     """
-    from walker_mj.util.limits import check_steps
-
     g = load_gait(gait)
     if engine not in engines.names():
         raise ArgumentError(f"engine: unknown engine {engine!r} (choose from {', '.join(engines.names())})")
@@ -108,8 +109,6 @@ _IDEAL_SETTINGS = ("t_max_step", "rtol", "atol", "sample_dt", "mu", "method", "m
 
 def _ideal_settings(settings) -> dict:
     """The ideal engine's keywords from ``settings`` (None or a mapping), checked by name and value."""
-    import math
-
     kw = mapping("settings", settings, _IDEAL_SETTINGS)
     for name, value in kw.items():
         if name == "method":
@@ -125,8 +124,6 @@ def _ideal_settings(settings) -> dict:
 
 def _gains(gains):
     """``gains`` as :class:`~walker_mj.control.gains.Gains`: None (the default), a Gains or a (kp, kd) pair."""
-    from walker_mj.control.gains import DEFAULT_GAINS, Gains
-
     if gains is None:
         return DEFAULT_GAINS
     if isinstance(gains, Gains):
@@ -179,8 +176,6 @@ def optimize(speed: float | None = None, settings=None, params=None, name: str =
     from walker_mj.gait.constraints import DesignSettings
     from walker_mj.gait.library import ROBUST_SETTINGS
     from walker_mj.gait.optimize import optimize_gait
-
-    import math
 
     base = settings if settings is not None else (ROBUST_SETTINGS if robust else DesignSettings())
     if speed is not None:

@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from walker_mj.exceptions import ParamsError
+from walker_mj.util.jsonfile import parse_json, read_json
 
 _FIELDS = ("r", "l", "m", "m_hip", "m_torso", "g")
 _OPTIONAL = ("foot_radius",)  # written to JSON only when not at its default (old files stay valid)
@@ -92,8 +93,6 @@ class WalkerParams:
     @classmethod
     def from_json(cls, path_or_text: str | Path) -> "WalkerParams":
         """Load from a JSON file path (or a JSON string starting with '{')."""
-        from walker_mj.util.jsonfile import parse_json, read_json
-
         text = str(path_or_text)
         if not text.lstrip().startswith("{"):
             data = read_json(text, "parameter file", ParamsError)

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 from typing import Sequence
+import textwrap
 
 import matplotlib
 
@@ -21,8 +22,6 @@ matplotlib.rcParams["axes.formatter.useoffset"] = False  # ticks read 0.50885, n
 
 def fit_title(text: str, fig, fontsize: float) -> str:
     """``text`` wrapped onto lines that fit the width of ``fig`` at ``fontsize`` (points)."""
-    import textwrap
-
     chars = int(fig.get_figwidth() * 72 / (0.6 * fontsize))  # an average glyph is ~0.6 em wide
     return textwrap.fill(text, width=max(chars, 20))
 

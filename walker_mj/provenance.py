@@ -9,6 +9,7 @@ one-line "Made with ..." sentence.  Versions are read from the installed distrib
 from __future__ import annotations
 
 import functools
+import platform
 
 STAMPED = ("mujoco", "drake", "numpy", "scipy", "numba")
 """Distributions whose versions a stamp records (besides Python)."""
@@ -28,8 +29,6 @@ def _version(dist: str) -> str | None:
 
 @functools.lru_cache(maxsize=1)
 def _cached() -> tuple:
-    import platform
-
     from walker_mj.util.machine import cpu_model
 
     fields = {name: _version(name) for name in STAMPED}

@@ -9,6 +9,8 @@ from pathlib import Path
 from walker_mj.cli.common import (add_controller_argument, add_gait_argument, add_torque_limit_argument, job_count,
                                   resolve_gait, step_count)
 from walker_mj.cli.mujoco_args import add_settings_args, settings_from_args
+from walker_mj.exceptions import WalkerError
+from walker_mj.util.report import pct
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -46,7 +48,6 @@ def run(args: argparse.Namespace) -> int:
     """Execute ``compare``."""
     from walker_mj.cli.common import check_output
     from walker_mj.compare.report import build_report, load_study
-    from walker_mj.exceptions import WalkerError
 
     if args.steps < 12:
         raise WalkerError(f"--steps must be at least 12 (the steady state averages the last 10), got {args.steps}")
@@ -102,8 +103,6 @@ def verdict(statuses: dict, out: Path) -> int:
 
 def parse_engines(text: str) -> tuple[str, ...]:
     """The ``--engines`` list: known names, the ideal reference included."""
-    from walker_mj.exceptions import WalkerError
-
     names = tuple(n.strip() for n in text.split(",") if n.strip())
     bad = [n for n in names if n not in ("ideal", "mujoco", "drake")]
     if bad or "ideal" not in names or len(names) < 2:
@@ -143,7 +142,6 @@ def print_orbit_table(rows: dict) -> None:
     """Each engine's status and steady errors against the ideal run, as the report gives them
     (a walk on another orbit keeps its numbers; "—" only where the report has none)."""
     from walker_mj.compare.engines_report import LABELS, WALKED
-    from walker_mj.util.report import pct
 
     print(f"{'engine':<16} {'status':<12} {'period err':>11} {'length err':>11} {'dq1- err':>10} {'wall [s]':>9}")
     for label, r in rows.items():

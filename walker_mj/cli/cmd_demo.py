@@ -5,8 +5,11 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+import json
 
 from walker_mj.cli.common import add_torque_limit_argument, step_count
+from walker_mj.exceptions import RenderError
+from walker_mj.util.atomic import atomic_write_json
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -28,7 +31,6 @@ def run(args: argparse.Namespace) -> int:
     from walker_mj.cli.cmd_simulate import print_table, simulate
     from walker_mj.gait.gaitfile import default_gait
     from walker_mj.plots import joint_trajectories, phase_portrait
-    from walker_mj.util.atomic import atomic_write_json
 
     from walker_mj.cli.common import check_output
 
@@ -72,10 +74,7 @@ def demo_compare(gait, out: Path, steps: int = 20, quiet: bool = False, torque_l
     Returns:
         True when both engines walked every step.
     """
-    import json
-
     from walker_mj.compare.report import build_report
-    from walker_mj.util.atomic import atomic_write_json
 
     folder = out / "compare"
     note = (lambda text: None) if quiet else (lambda text: print(text, file=sys.stderr))
@@ -109,7 +108,6 @@ def demo_video(gait, out: Path, steps: int, runs: dict | None = None, quiet: boo
         one line: the demo's other outputs stay valid).
     """
     from walker_mj.cli.cmd_render import render_walk
-    from walker_mj.exceptions import RenderError
     from walker_mj.sim.outcome import verdict_line
 
     path = out / "videos" / "demo.mp4"

@@ -16,6 +16,8 @@ import sys
 from walker_mj.cli.common import nonneg_int, step_count
 from walker_mj.exceptions import GaitError
 from walker_mj.provenance import stamp
+from walker_mj.control.gains import DEFAULT_GAINS
+from walker_mj.exceptions import SimulationError
 
 
 def _simulate_steps(text: str) -> int:
@@ -122,7 +124,6 @@ def full_order_orbit(gait, start=None) -> dict:
     import numpy as np
 
     from walker_mj.control.hzd import DEFAULT_CORRECTION_PHASE
-    from walker_mj.exceptions import SimulationError
     from walker_mj.gait.poincare import full_order_analysis
 
     ctrl = {"kp": 3200.0, "kd": 320.0, "correction_phase": DEFAULT_CORRECTION_PHASE}
@@ -140,7 +141,6 @@ def full_order_orbit(gait, start=None) -> dict:
 
 def _one_step(gait, q_minus, dq_minus):
     """The ideal step record from the post-impact state of (q-, dq-) (None if it fails)."""
-    from walker_mj.control.gains import DEFAULT_GAINS
     from walker_mj.engines import build_controller
     from walker_mj.model.three_link import ThreeLinkModel
     from walker_mj.sim.ideal import simulate_ideal

@@ -53,8 +53,6 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def settings_from_args(args: argparse.Namespace):
     """DesignSettings from the command line."""
-    import dataclasses
-
     from walker_mj.gait.constraints import DesignSettings
     from walker_mj.gait.library import ROBUST_SETTINGS
 

@@ -10,13 +10,14 @@ from walker_mj.cli.common import (add_controller_argument, add_gait_argument, ad
                                   check_output, pos_float, resolve_gait, step_count)
 from walker_mj.cli.mujoco_args import add_settings_args, announce_work, refuse_unused_settings, settings_from_args
 from walker_mj.engines import names as engine_names
+from walker_mj.control.gains import DEFAULT_GAINS, Gains
+from walker_mj.exceptions import GaitError, WalkerError
+from walker_mj.util.progress import Progress
 
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``simulate`` sub-command."""
-    from walker_mj.control.gains import DEFAULT_GAINS
-
     p = sub.add_parser("simulate", help="simulate a gait in the ideal hybrid model, MuJoCo or Drake")
     p.add_argument("--engine", default="ideal",
                    help=f"a registered engine: {', '.join(engine_names())} (default ideal)")
@@ -54,7 +55,6 @@ def simulate(engine: str, gait, steps: int, kp: float | None = None, kd: float |
     """
     from walker_mj import engines
     from walker_mj.api import simulate as api_simulate
-    from walker_mj.control.gains import DEFAULT_GAINS, Gains
 
     gains = Gains(DEFAULT_GAINS.kp if kp is None else kp, DEFAULT_GAINS.kd if kd is None else kd)
     run = api_simulate(gait, engine=engine, steps=steps, gains=gains, progress=progress,
@@ -68,7 +68,6 @@ def simulate(engine: str, gait, steps: int, kp: float | None = None, kd: float |
 
 def check_feasible(gait) -> None:
     """Refuse a gait the evaluator flags infeasible (no periodic orbit of its hybrid zero dynamics)."""
-    from walker_mj.exceptions import GaitError, WalkerError
     from walker_mj.gait.optimize import evaluate_gait
 
     try:
@@ -104,7 +103,6 @@ def print_table(result, stream=None) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Execute ``simulate``."""
-    from walker_mj.exceptions import WalkerError
     from walker_mj.sim.outcome import exit_code, verdict_line
 
     from walker_mj import engines
@@ -130,7 +128,6 @@ def run(args: argparse.Namespace) -> int:
     if args.engine == "mujoco":
         announce_work(settings, args.steps, gait, note)
     note(f"simulating {args.steps} steps of gait '{gait.name or args.gait}' in the {args.engine} engine")
-    from walker_mj.util.progress import Progress
 
     bar = Progress(args.steps, f"{args.engine} steps", enabled=not args.quiet)
     if args.engine == "mujoco" and not args.quiet:

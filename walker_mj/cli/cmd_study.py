@@ -15,9 +15,11 @@ import json
 import sys
 import time
 from pathlib import Path
+import subprocess
 
 from walker_mj.cli.common import job_count, pos_int, step_count
 from walker_mj.cli.runner_args import add_runner_args
+from walker_mj.exceptions import WalkerError
 
 CPU = "Intel Xeon Processor (Sapphire Rapids-class, 2 cores, KVM)"
 """The CPU the committed map was measured on (written into the report for its timing)."""
@@ -54,7 +56,6 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def _gaits(text: str | None, quick: bool) -> list[str]:
-    from walker_mj.exceptions import WalkerError
     from walker_mj.gait.library import gait_dir
     from walker_mj.study.grid import MAP_GAITS
 
@@ -74,8 +75,6 @@ def _gaits(text: str | None, quick: bool) -> list[str]:
 def _commit() -> str | None:
     """The checkout's commit (``+dirty`` with uncommitted changes), read before the run: the MJCF is
     read from disk for every walker, so the commit at the start is the one the map holds at."""
-    import subprocess
-
     try:
         head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, timeout=5)
         dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], capture_output=True,
@@ -88,7 +87,6 @@ def _commit() -> str | None:
 
 def run(args: argparse.Namespace) -> int:
     """Execute ``study``."""
-    from walker_mj.exceptions import WalkerError
     from walker_mj.study.map_report import check_outputs, write_report
     from walker_mj.study.settings_map import JOURNAL, run_map, summarize
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+from pathlib import Path
 
 from walker_mj.cli.common import (add_controller_argument, add_gait_argument, check_output, job_count, parse_int,
                                   pos_float, pos_int, resolve_gait, step_count)
@@ -66,8 +67,6 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Execute ``sweep``."""
-    from pathlib import Path
-
     from walker_mj.robust.runner import default_jobs
 
     out = Path(args.out)

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import argparse
 import sys
+from walker_mj.exceptions import WalkerError
+from walker_mj.util.atomic import atomic_write_json, check_writable
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -43,8 +45,6 @@ def _list() -> int:
 
 def run(args: argparse.Namespace) -> int:
     """Run the selected claims; print the table; write the JSON."""
-    from walker_mj.exceptions import WalkerError
-    from walker_mj.util.atomic import atomic_write_json, check_writable
     from walker_mj.validate.references import load_output
     from walker_mj.validate.suite import run_suite, select, table
 

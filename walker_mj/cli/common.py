@@ -8,6 +8,8 @@ from pathlib import Path
 from walker_mj.exceptions import GaitError
 from walker_mj.gait.gaitfile import Gait
 from walker_mj.util.atomic import check_writable, claim_output
+from walker_mj.util.jsonfile import dumps_json
+from walker_mj.util.limits import JOBS_PER_CPU, MAX_STEPS, max_jobs
 
 
 def parse_int(text: str) -> int:
@@ -44,8 +46,6 @@ def pos_int(text: str) -> int:
 
 def step_count(text: str) -> int:
     """argparse type: a number of steps, an integer in [1, MAX_STEPS] (:mod:`walker_mj.util.limits`)."""
-    from walker_mj.util.limits import MAX_STEPS
-
     value = pos_int(text)
     if value > MAX_STEPS:
         raise argparse.ArgumentTypeError(f"at most {MAX_STEPS} steps, got {value}")
@@ -54,8 +54,6 @@ def step_count(text: str) -> int:
 
 def job_count(text: str) -> int:
     """argparse type: worker processes, an integer in [1, JOBS_PER_CPU x the CPU count]."""
-    from walker_mj.util.limits import JOBS_PER_CPU, max_jobs
-
     value = pos_int(text)
     if value > max_jobs():
         raise argparse.ArgumentTypeError(f"at most {max_jobs()} ({JOBS_PER_CPU} per CPU), got {value}")
@@ -96,8 +94,6 @@ def check_output(path: str | Path | None, force: bool) -> None:
 
 def print_json(obj) -> None:
     """Print ``obj`` on stdout as standard JSON (non-finite numbers as null, listed under "non_finite")."""
-    from walker_mj.util.jsonfile import dumps_json
-
     print(dumps_json(obj, indent=2))
 
 

@@ -12,6 +12,9 @@ import argparse
 
 from walker_mj.cli.common import parse_float, pos_float
 from walker_mj.sim.mujoco_settings import PRESETS, SETTING_FIELDS, resolve
+from walker_mj.exceptions import WalkerError
+from walker_mj.util.jsonfile import is_finite_number
+from walker_mj.util.limits import duration_text, mujoco_work
 
 
 def _floats(n: int):
@@ -87,8 +90,6 @@ def refuse_unused_settings(args: argparse.Namespace, run: str) -> None:
     Raises:
         WalkerError: a MuJoCo settings flag was given.
     """
-    from walker_mj.exceptions import WalkerError
-
     flags = given_flags(args)
     if flags:
         raise WalkerError(f"{', '.join(flags)}: MuJoCo settings, but {run} uses none of them "
@@ -107,8 +108,6 @@ def announce_work(settings, n_steps: int, gait, note) -> None:
         ArgumentError: the walk's worst case is over :data:`walker_mj.util.limits.MAX_MUJOCO_SECONDS`.
     """
     from walker_mj.sim.mujoco_sim import MujocoOptions, check_work
-    from walker_mj.util.jsonfile import is_finite_number
-    from walker_mj.util.limits import duration_text, mujoco_work
 
     opt = MujocoOptions()
     worst = check_work(settings, n_steps, opt)

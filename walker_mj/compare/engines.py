@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import math
 import time
+import dataclasses
 
 import numpy as np
 
@@ -208,8 +209,6 @@ def drake_impact_convergence(gait, time_steps=(2e-4, 1e-4, 5e-5, 2e-5), settings
         One dict per time step: ``time_step`` [s], ``velocity_error``,
         ``velocity_error_passive_ref``, ``impulse_error``, ``duration`` [s], ``peak_penetration`` [m].
     """
-    import dataclasses
-
     base = drake_settings(gait, settings)["mapped"]
     out = []
     for dt in time_steps:
@@ -268,8 +267,6 @@ def foot_radius_study(gait, radius: float = 2.5e-4, n_steps: int = 20, tail: int
     Returns:
         dict radius [m] -> {"mujoco": rel. period error, "drake_mapped": rel. period error}.
     """
-    import dataclasses
-
     from walker_mj.sim.mujoco_settings import default_settings
     from walker_mj.sim.drake_sim import run_drake
 

@@ -18,6 +18,8 @@ from walker_mj.plots import plot_phase, plt, save_figure, stance_segments, step_
 from walker_mj.provenance import made_with, stamp
 from walker_mj.util.atomic import atomic_write_json, atomic_write_text, staged_folder
 from walker_mj.util.report import MISSING, clean, gains_text, is_real, md_table, pct, span
+from walker_mj.exceptions import SimulationError, WalkerError
+from walker_mj.util.jsonfile import read_json
 
 FIGURES = ("phase_portrait.png", "joints_vs_phase.png", "step_series.png", "impact.png", "torques_grf.png",
            "poincare.png", "contact_study.png")
@@ -570,8 +572,6 @@ def _header(gait, settings) -> dict:
 
 def _require_walks(cmp, n_steps: int) -> None:
     """Raise SimulationError unless both engines walked at least 2 steps (nothing to compare otherwise)."""
-    from walker_mj.exceptions import SimulationError
-
     for run in (cmp.ideal, cmp.mujoco):
         if run.n_steps < 2:
             raise SimulationError(f"the {run.engine} engine walked {run.n_steps} of {n_steps} steps ({run.status}: "
@@ -664,9 +664,6 @@ def build_report(gait, out: str | Path, n_steps: int = 40, settings=None, contac
 
 def load_study(path: str | Path) -> dict:
     """Read a contact study written by ``scripts/contact_study.py``."""
-    from walker_mj.exceptions import WalkerError
-    from walker_mj.util.jsonfile import read_json
-
     p = Path(path)
     data = read_json(p, "contact study file", WalkerError)
     if not isinstance(data, dict) or "points" not in data or "n_steps" not in data:

@@ -5,6 +5,7 @@ from walker_mj.control.hzd import HZDController
 from walker_mj.control.hzd_fast import FastHZD
 from walker_mj.control.pd import PDController
 from walker_mj.exceptions import WalkerError
+from walker_mj.control.gains import DEFAULT_GAINS
 
 CONTROLLERS = ("fl", "clf-qp")
 """The output controllers of a gait by name: ``fl`` feedback linearisation (:class:`HZDController`,
@@ -20,8 +21,6 @@ def make_controller(kind: str, model, constraints, gains=None, torque_limit: flo
     output gains (the CLF-QP's ``pd`` reference); ``options`` go to the controller's constructor
     (e.g. ``correction_phase``, or the CLF-QP's ``eps``, ``penalty``, ``friction``).
     """
-    from walker_mj.control.gains import DEFAULT_GAINS
-
     g = DEFAULT_GAINS if gains is None else gains
     if kind == "fl":
         return HZDController(model, constraints, kp=g.kp, kd=g.kd, torque_limit=torque_limit, **options)

@@ -26,6 +26,8 @@ from walker_mj.gait.virtual_constraints import VirtualConstraints
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.params import WalkerParams
 from walker_mj.util.jsonfile import is_number as _is_number
+from walker_mj.util.atomic import atomic_write_text
+from walker_mj.util.jsonfile import dumps_json, read_json
 
 _TOP_KEYS = {"params", "degree", "alpha", "q1_plus", "q1_minus", "fixed_point", "metrics"}
 _OPTIONAL_KEYS = {"name", "description", "design", "non_finite"}
@@ -107,9 +109,6 @@ class Gait:
 
     def save(self, path: str | Path, force: bool = True) -> Path:
         """Write the gait file atomically."""
-        from walker_mj.util.atomic import atomic_write_text
-        from walker_mj.util.jsonfile import dumps_json
-
         return atomic_write_text(path, dumps_json(self.to_dict(), indent=2) + "\n", force=force)
 
     @classmethod
@@ -156,8 +155,6 @@ class Gait:
     @classmethod
     def load(cls, path: str | Path) -> "Gait":
         """Load and validate a gait file."""
-        from walker_mj.util.jsonfile import read_json
-
         return cls.from_dict(read_json(path, "gait file", GaitError), source=str(path))
 
 

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import dataclasses
 from typing import Sequence
+from math import comb
 
 import numpy as np
 
@@ -62,7 +63,6 @@ class VirtualConstraints:
         object.__setattr__(self, "alpha", a)
         # monomial (power-basis) coefficients of b, b', b'' for fast scalar evaluation
         M = a.shape[1] - 1
-        from math import comb
         T = np.zeros((M + 1, M + 1))  # b(s) = sum_j c_j s^j, c = alpha @ T
         for k in range(M + 1):
             for j in range(k, M + 1):

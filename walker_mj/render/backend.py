@@ -26,6 +26,7 @@ import dataclasses
 import os
 import subprocess
 import sys
+import platform
 
 from walker_mj.exceptions import RenderError
 
@@ -81,8 +82,6 @@ _SET_ASIDE: str | None = None
 def valid_gl_values(system: str | None = None) -> tuple[str, ...]:
     """The ``MUJOCO_GL`` values ``import mujoco`` accepts on ``system`` (default: this one), as its
     ``rendering/classic/gl_context.py`` checks them (any other value makes the import raise)."""
-    import platform
-
     system = system or platform.system()
     extra = {"Linux": ("glx", "egl", "osmesa"), "Windows": ("wgl",), "Darwin": ("cgl",)}.get(system, ())
     return ("disable", "disabled", "off", "false", "0", "enable", "enabled", "on", "true", "1", "glfw", "", *extra)

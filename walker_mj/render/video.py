@@ -27,12 +27,15 @@ import re
 import subprocess
 from pathlib import Path
 from typing import Callable, Iterable, Iterator
+import time
 
 import numpy as np
 
 from walker_mj.exceptions import RenderError, WalkerError
 from walker_mj.render.backend import INSTALL_HINT, ensure_backend
 from walker_mj.render.timeline import frame_times, sample_indices
+from walker_mj.util.atomic import atomic_path
+from walker_mj.util.progress import Progress
 
 CAMERA = "side"
 """Name of the tracking side camera in ``models/scene.xml``."""
@@ -350,8 +353,6 @@ def render_qpos(model, qpos: np.ndarray, width: int = 640, height: int = 480, se
     """
     import mujoco
 
-    from walker_mj.util.progress import Progress
-
     data = mujoco.MjData(model)
     bar = Progress(len(qpos), label=label, enabled=progress)
     with SceneRenderer(model, width, height, settings) as rnd:
@@ -390,8 +391,6 @@ def write_video(path: str | Path, frames: Iterable[np.ndarray], fps: float, shap
         RenderError: ffmpeg fails, a frame has the wrong shape, or no frame was given.
     """
     import mediapy
-
-    from walker_mj.util.atomic import atomic_path
 
     height, width = shape
     if height % 2 or width % 2:
@@ -457,8 +456,6 @@ def write_image(path: str | Path, image: np.ndarray, force: bool = True) -> Path
     """Write a PNG atomically."""
     import mediapy
 
-    from walker_mj.util.atomic import atomic_path
-
     with atomic_path(path, force=force, suffix=".png") as tmp:
         mediapy.write_image(tmp, image)
         os.chmod(tmp, 0o644)
@@ -512,8 +509,6 @@ def render_run(result, params, out: str | Path, width: int = 640, height: int = 
     Returns:
         A :class:`VideoInfo`.
     """
-    import time
-
     backend = ensure_backend()
     model = load_scene(params)
     t = np.asarray(result.traj.get("t", ()), dtype=float)

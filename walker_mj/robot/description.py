@@ -26,9 +26,12 @@ import dataclasses
 import math
 from pathlib import Path
 from typing import Any, Mapping
+import json
 
 from walker_mj.exceptions import RobotError
 from walker_mj.params import WalkerParams, real_number
+from walker_mj.util.atomic import atomic_write_text
+from walker_mj.util.jsonfile import read_json
 
 UNITS = {"length": "m", "mass": "kg", "inertia": "kg m^2", "angle": "rad", "gravity": "m/s^2"}
 """The units every description uses (the file must state exactly these)."""
@@ -188,21 +191,15 @@ class RobotDescription:
 
     def to_json(self) -> str:
         """The JSON text of :meth:`to_dict`."""
-        import json
-
         return json.dumps(self.to_dict(), indent=2) + "\n"
 
     def save(self, path: str | Path) -> Path:
         """Write :meth:`to_json` to ``path`` (atomically); return the path."""
-        from walker_mj.util.atomic import atomic_write_text
-
         return atomic_write_text(path, self.to_json())
 
     @classmethod
     def from_json(cls, path: str | Path) -> "RobotDescription":
         """Load a description file; errors name the file and the field."""
-        from walker_mj.util.jsonfile import read_json
-
         data = read_json(path, "robot description", RobotError)
         try:
             return cls.from_dict(data)

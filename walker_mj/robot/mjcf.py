@@ -20,6 +20,7 @@ from pathlib import Path
 
 from walker_mj.robot.description import RobotDescription
 from walker_mj.sim.model_files import ROBOT_XML, SCENE_XML, models_dir
+from walker_mj.util.atomic import atomic_write_text
 
 ROT_INERTIA_FLOOR = 1e-9
 """Rotational inertia written for a link whose description says 0 (MuJoCo needs > 0) [kg m^2]."""
@@ -159,8 +160,6 @@ def scene_xml(robot: RobotDescription) -> str:
 
 def write_models(robot: RobotDescription, folder: str | Path) -> list[Path]:
     """Write ``<name>.xml`` and ``scene.xml`` into ``folder`` (atomically); return the paths."""
-    from walker_mj.util.atomic import atomic_write_text
-
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     return [atomic_write_text(folder / f"{robot.name}.xml", robot_xml(robot)),

@@ -18,6 +18,7 @@ from pathlib import Path
 
 from walker_mj.robot.description import RobotDescription
 from walker_mj.robot.mjcf import LEGS, _f
+from walker_mj.util.atomic import atomic_write_text
 
 _BIG = "1e6"  # limits of the unlimited prismatic joints (URDF requires a <limit>)
 
@@ -80,6 +81,4 @@ def robot_urdf(robot: RobotDescription) -> str:
 
 def write_urdf(robot: RobotDescription, path: str | Path) -> Path:
     """Write the URDF (atomically) to ``path``."""
-    from walker_mj.util.atomic import atomic_write_text
-
     return atomic_write_text(path, robot_urdf(robot))

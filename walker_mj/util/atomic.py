@@ -22,8 +22,10 @@ import os
 import tempfile
 from pathlib import Path
 from typing import Any, Iterator
+import shutil
 
 from walker_mj.exceptions import WalkerError
+from walker_mj.util.jsonfile import dumps_json
 
 
 class OutputError(WalkerError, OSError):
@@ -205,8 +207,6 @@ def atomic_write_bytes(path: str | Path, data: bytes, force: bool = True) -> Pat
 def atomic_write_json(path: str | Path, obj: Any, force: bool = True) -> Path:
     """Serialise ``obj`` to standard JSON first (see :func:`walker_mj.util.jsonfile.dumps_json`),
     then write it atomically (sorted keys, stable)."""
-    from walker_mj.util.jsonfile import dumps_json
-
     return atomic_write_text(path, dumps_json(obj, indent=2, sort_keys=True) + "\n", force)
 
 
@@ -224,8 +224,6 @@ def staged_folder(path: str | Path, force: bool = True) -> Iterator[Path]:
     Raises:
         OutputError: ``path`` is not a folder, or writing failed.
     """
-    import shutil
-
     path = Path(path)
     if os.path.lexists(path) and not path.is_dir():
         raise OutputError(f"output '{path}' exists and is not a folder")

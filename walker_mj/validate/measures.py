@@ -9,8 +9,10 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+import dataclasses
 
 import numpy as np
+from walker_mj.control.gains import DEFAULT_GAINS
 
 ARC_GAITS = Path(__file__).resolve().parents[2] / "reports" / "arc_feet" / "gaits"
 """The gaits designed for 1 / 20 / 50 mm arc feet (``scripts/arc_feet.py``): in the checkout, not the wheel."""
@@ -145,7 +147,6 @@ def arc_designed() -> dict:
 def arc_sweep_20mm() -> dict:
     """The default gait (point-foot design) on a 20 mm sphere, 40 MuJoCo steps, against the point-foot
     closed-form orbit and the full-order arc-foot ideal engine with MuJoCo's controller."""
-    from walker_mj.control.gains import DEFAULT_GAINS
     from walker_mj.engines import build_controller
     from walker_mj.gait.zero_dynamics import evaluate, phase_grid
     from walker_mj.model.three_link import ThreeLinkModel
@@ -198,7 +199,6 @@ def drake_impact() -> dict:
     """Drake's isolated impact of the default gait: mapped contact at 0.2 and 0.02 ms, Drake's defaults;
     Drake's mass matrix."""
     _need_drake()
-    import dataclasses
 
     from walker_mj.compare import engines as E
 
