@@ -23,8 +23,8 @@
        measurements in docs/mujoco.md; the comparison issue sweeps them):
        * timestep 0.2 ms: 5 substeps per 1 kHz control period; the foot contact's
          0.5 ms time constant needs timestep <= 0.25 ms (MuJoCo: timeconst >= 2 dt;
-         we keep 2.5 dt).  The contact study found 0.1 ms, or RK4, 2-3x slower and
-         not closer to the ideal model (docs/validation.md).
+         we keep 2.5 dt).  The contact study (reports/default/report.md) times 0.1 ms
+         and RK4 against this setting and scores their agreement with the ideal model.
        * implicitfast: the usual stable choice; there is no joint damping, so it
          behaves like semi-implicit Euler here.
        * pyramidal cone, impratio 1: with the elliptic cone the stance foot lost
@@ -60,35 +60,36 @@
              Radius 1 mm (a choice): a sphere rolls, so the hip rides at
              rho + (r - rho) cos(phi) instead of r cos(phi): a curved foot.  The
              gait's slow mid-stance passage makes the period sensitive to it
-             (5 mm: -1.2 %, 2 mm: -1.0 %, 1 mm: -0.6 % period error).
+             (the contact study's foot-radius rows: reports/default/report.md).
              contype=1, conaffinity=0: a foot collides with the floor
              (conaffinity 1) but never with the other foot.
              friction 2: generous Coulomb coefficient (ideal: no slip).  With this
              contact the pyramidal cone (condim 3, noslip on) holds a tangential/
-             normal force ratio of about 1 at most (scripts/friction_cone.py: 1.01
-             at friction 2; the full coefficient at 0.6, 0.94 of it at 1.0); the
-             gaits need up to 0.45.
+             normal force ratio below the coefficient (scripts/friction_cone.py
+             measures the ratio it holds at each friction); the shipped gaits were
+             designed for a ratio of at most 0.45.
              condim 3: sliding friction only, the foot rolls freely like the
              analytic pin joint.
-             solref (0.5 ms, dampratio 6): a stiff contact whose impact lasts
-             about 0.8 ms on the default gait (ideal: instantaneous), strongly
+             solref (0.5 ms, dampratio 6): a stiff contact whose impact is short
+             (its duration: reports/default/report.md; ideal: instantaneous), strongly
              over-damped so the penetration is not sprung back (a critically damped
              contact returns e^-2 = 13.5 % of the approach speed: a bounce; ideal:
              perfectly inelastic).  0.5 ms is 2.5 timesteps, inside MuJoCo's
-             stability margin (0.4 ms scored marginally better but sits at 2 timesteps).
+             stability margin (the study also lists 0.4 ms, which sits at 2 timesteps).
              solimp (0.9, 0.999, 0.2 mm): the impedance rises from MuJoCo's default
              dmin 0.9 at the surface (the lightly penetrating loaded stance foot) to
-             0.999 at 0.2 mm, the depth an impact reaches, so the impact is stiff
-             (0.8 ms, 0.22 mm deep, dq+ 1.7 % off the rigid map on the default gait).
-             With a 1 mm width an impact (0.44-0.49 mm deep) stayed at d = 0.90-0.95:
-             2.2 ms, dq+ 3.1 % off, and a +0.4 % period residual at every foot radius
-             (docs/arc_feet.md, scripts/arc_feet_residual.py).  dmin 0.99 made the
+             0.999 at 0.2 mm, about the depth an impact reaches, so the impact is stiff
+             (its duration, depth and dq+ error on the default gait:
+             reports/default/report.md).  With a 1 mm width an impact stayed at the
+             low impedance: longer, further off the rigid map, and with a period
+             residual at every foot radius (docs/arc_feet.md states the figures,
+             scripts/arc_feet_residual.py measures them).  dmin 0.99 made the
              stance contact's force drop out for single steps and, at friction <= 1
              or with the elliptic cone, the 0.7-1.0 m/s gaits' stance foot slip and
              lift off near the end of each step (scripts/friction_grid.py).
              priority 1: the foot's friction/solref/solimp are used as they are
              for the foot-floor contact (otherwise MuJoCo mixes them with the
-             floor's defaults, which gives a 10x softer, slower impact). -->
+             floor's defaults, which gives a much softer, slower impact). -->
         <geom type="sphere" size="0.001" contype="1" conaffinity="0" condim="3" group="3" priority="1"
               friction="2 0.005 0.0001" solref="0.0005 6" solimp="0.9 0.999 0.0002 0.5 2"
               density="0" rgba="0.9 0.3 0.2 1"/>

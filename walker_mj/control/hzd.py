@@ -34,12 +34,10 @@ if TYPE_CHECKING:  # annotations only: control does not import gait (gait builds
     from walker_mj.model.three_link import ThreeLinkModel
 
 DEFAULT_CORRECTION_PHASE = 0.2
-"""Default phase s_c by which the impact-aware correction vanishes.  Measured in MuJoCo on
-the default gait (scripts/impact_correction_study.py, 20 steps, docs/actuators.md): the peak
-motor torque after touchdown falls from 51.4 N m (1.32x the design peak) without the
-correction to 42.4 N m (1.09x) with s_c = 0.2 at the matched contact, with the period and
-dq1- within 0.2 points of the plain outputs'; at MuJoCo's default contact from 145.8 to
-55.2 N m, on an irregular walk whose period moves by up to 4 points either way."""
+"""Default phase s_c by which the impact-aware correction vanishes, chosen from MuJoCo walks of
+the default gait (``scripts/impact_correction_study.py``): the correction removes most of the
+motor-torque spike after touchdown and leaves the period and dq1- where the plain outputs put
+them; docs/actuators.md states the measured peaks and errors for each s_c and contact."""
 
 
 def _check_positive(name: str, value, allow_none: bool = False):

@@ -82,11 +82,11 @@ PUSH_STEP = 2
 LIMIT_FACTOR = 1.5
 """Default motor torque limit of a sweep, as a multiple of the gait's design peak motor torque.
 
-A motor sized for the designed gait with 50 % headroom: the unperturbed MuJoCo walk of
-the default gait needs 1.03x its design peak with the impact-aware outputs (1.56x
-without), so the nominal walk never saturates while a perturbation that needs more
-than half again the design torque shows up as such.  For the default gait (design
-peak 38.8 N m) the limit is 58.2 N m."""
+A motor sized for the designed gait with 50 % headroom, so that the unperturbed MuJoCo walk
+(with the impact-aware outputs it needs little more than the design peak: docs/actuators.md
+states the measured peaks) does not saturate while a perturbation that needs more than half
+again the design torque shows up as such.  Every sweep records its limit and the design peak
+(``motor_torque_limit`` in its JSON)."""
 
 
 # ------------------------------------------------------------------ one run
