@@ -250,3 +250,15 @@ def test_torque_limit_setting_limits_the_motor_command_and_torque():
     assert m.actuator_ctrlrange.tolist() == m.actuator_forcerange.tolist() == [[-25.0, 25.0]] * 2
     free = mm.MujocoWalker().model
     assert free.actuator_forcelimited.tolist() == [0, 0] and free.actuator_ctrllimited.tolist() == [0, 0]
+
+
+def test_drakes_foot_sphere_comes_from_the_same_resolver():
+    """Drake's contact reads the foot sphere through the one resolver: an arc foot's radius, else the MJCF's."""
+    from walker_mj.params import WalkerParams
+    from walker_mj.sim.drake_model import mujoco_contact
+
+    assert mujoco_contact(WalkerParams(foot_radius=0.02))["foot_radius"] == 0.02
+    assert mujoco_contact(WalkerParams())["foot_radius"] == MujocoSettings.from_mjcf().foot_radius
+    st = MujocoSettings.from_mjcf().replace(friction=0.7)
+    assert mujoco_contact(WalkerParams(foot_radius=0.03), st) == mujoco_contact(
+        WalkerParams(foot_radius=0.03), st.replace(foot_radius=0.03)) and mujoco_contact(None, st)["friction"] == 0.7

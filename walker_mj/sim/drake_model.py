@@ -49,6 +49,7 @@ from walker_mj.exceptions import SimulationError
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.params import WalkerParams
 from walker_mj.sim import mujoco_model as mm
+from walker_mj.sim.mujoco_settings import resolve
 
 APPROXIMATIONS = ("sap", "lagged", "similar")
 """Drake discrete contact approximations used here (``tamsi`` is deprecated in Drake)."""
@@ -70,13 +71,15 @@ def require_drake():
 
 def mujoco_contact(params: WalkerParams | None = None, settings=None) -> dict:
     """The MJCF's foot contact settings (or those of ``settings``, a
-    :class:`~walker_mj.sim.mujoco_settings.MujocoSettings`), read through :mod:`walker_mj.sim.mujoco_model`.
+    :class:`~walker_mj.sim.mujoco_settings.MujocoSettings`), read through :mod:`walker_mj.sim.mujoco_model`,
+    resolved as every engine's (:func:`~walker_mj.sim.mujoco_settings.resolve`: arc feet,
+    ``params.foot_radius > 0``, give the foot sphere their radius).
 
     Returns:
         dict with ``solref`` (2,), ``solimp`` (5,), ``friction`` (sliding coefficient),
         ``timestep`` [s], ``foot_radius`` [m].
     """
-    w = mm.MujocoWalker(params, scene=True, settings=settings)
+    w = mm.MujocoWalker(params, scene=True, settings=resolve(settings, params=params))
     g = w.foot_geom[0]
     return {"solref": w.model.geom_solref[g].tolist(), "solimp": w.model.geom_solimp[g].tolist(),
             "friction": float(w.model.geom_friction[g, 0]), "timestep": float(w.model.opt.timestep),
