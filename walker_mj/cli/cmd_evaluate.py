@@ -126,7 +126,7 @@ def full_order_orbit(gait, start=None) -> dict:
     from walker_mj.control.hzd import DEFAULT_CORRECTION_PHASE
     from walker_mj.gait.poincare import full_order_analysis
 
-    ctrl = {"kp": 3200.0, "kd": 320.0, "correction_phase": DEFAULT_CORRECTION_PHASE}
+    ctrl = {"kp": DEFAULT_GAINS.kp, "kd": DEFAULT_GAINS.kd, "correction_phase": DEFAULT_CORRECTION_PHASE}
     try:
         pr = full_order_analysis(gait, start=start)
     except SimulationError as exc:
