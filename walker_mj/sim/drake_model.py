@@ -51,7 +51,7 @@ from walker_mj.params import WalkerParams
 from walker_mj.model.planar import PlanarModel
 from walker_mj.sim import mujoco_model as mm
 from walker_mj.sim.mujoco_robot import RobotWalker, robot_spec
-from walker_mj.sim.mujoco_settings import default_settings
+from walker_mj.sim.mujoco_settings import default_settings, resolve
 from walker_mj.walk.layout import PlanarLayout, ThreeLinkLayout
 
 APPROXIMATIONS = ("sap", "lagged", "similar")
@@ -74,14 +74,19 @@ def require_drake():
 
 def mujoco_contact(params: WalkerParams | None = None, settings=None, robot=None) -> dict:
     """The MJCF's foot contact settings (or those of ``settings``, a
-    :class:`~walker_mj.sim.mujoco_settings.MujocoSettings`), read through :mod:`walker_mj.sim.mujoco_model`
-    (``robot``: a described robot's generated MJCF instead, :mod:`walker_mj.sim.mujoco_robot`).
+    :class:`~walker_mj.sim.mujoco_settings.MujocoSettings`), read through :mod:`walker_mj.sim.mujoco_model`,
+    resolved as every engine's (:func:`~walker_mj.sim.mujoco_settings.resolve`: arc feet,
+    ``params.foot_radius > 0``, give the foot sphere their radius); ``robot``: a described robot's generated
+    MJCF instead (:mod:`walker_mj.sim.mujoco_robot`).
 
     Returns:
         dict with ``solref`` (2,), ``solimp`` (5,), ``friction`` (sliding coefficient),
         ``timestep`` [s], ``foot_radius`` [m].
     """
-    w = mm.MujocoWalker(params, scene=True, settings=settings) if robot is None else RobotWalker(robot, settings)
+    if robot is None:
+        w = mm.MujocoWalker(params, scene=True, settings=resolve(settings, params=params))
+    else:
+        w = RobotWalker(robot, settings)
     g = w.foot_geom[0]
     return {"solref": w.model.geom_solref[g].tolist(), "solimp": w.model.geom_solimp[g].tolist(),
             "friction": float(w.model.geom_friction[g, 0]), "timestep": float(w.model.opt.timestep),
