@@ -57,7 +57,7 @@ def main() -> int:
             return 1
         save_planar_gait(args.out / name, "rabbit", rotors, problem, r["x"], fine["metrics"],
                          {"design": {"iterations": int(r["result"].nit), "wall_s": round(r["wall_s"], 1),
-                                     "method": "scipy SLSQP, finite differences"}})
+                                     "method": "scipy SLSQP, exact complex-step Jacobians"}})
     return 0
 
 

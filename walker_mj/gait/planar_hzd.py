@@ -25,6 +25,11 @@ kappa1 kappa2 with kappa2 = -G[0] (closed form up to one quadrature, as in
 :mod:`walker_mj.gait.zero_dynamics`).  The impact gives sigma+ = delta sigma- and the
 restricted Poincare map zeta-_{k+1} = delta^2 zeta-_k - V(theta-) has the fixed point
 zeta* = -V(theta-) / (1 - delta^2).  Torques, ground force and period follow on the grid.
+
+Batches.  :func:`impact_invariant`, :meth:`PlanarZeroDynamics.build` and
+:meth:`PlanarZeroDynamics.orbit` also take a batch of gaits (q- of shape (..., n), then alpha
+(..., n - 1, M + 1), theta+- and delta of shape (...)), real or complex: gait design evaluates its
+complex-step derivatives as one batch (:mod:`walker_mj.gait.planar_optimize`).
 """
 
 from __future__ import annotations
@@ -35,8 +40,19 @@ import functools
 import numpy as np
 from scipy.integrate import cumulative_simpson, simpson
 
-from walker_mj.gait.bezier import bezier_derivs
+from walker_mj.gait.bezier import bernstein, bezier_derivs
 from walker_mj.model.planar import PlanarModel
+
+
+def _scalar(a: np.ndarray) -> float | np.ndarray:
+    """A 0-d real array as a float (the single gait's theta+-, delta), anything else as it is."""
+    a = np.asarray(a)
+    return float(a) if a.ndim == 0 and not np.iscomplexobj(a) else a
+
+
+def _cabs(a: np.ndarray) -> np.ndarray:
+    """|a| for real a, continued analytically (a sign(Re a)) for complex a."""
+    return a * np.sign(np.real(a)) if np.iscomplexobj(a) else np.abs(a)
 
 
 def stance_leg_phase(model: PlanarModel) -> np.ndarray:
@@ -55,7 +71,7 @@ class PlanarHZD:
     Attributes:
         model: The planar model (point feet).
         alpha: Bezier coefficients, (n - 1, M + 1).
-        theta_plus, theta_minus: Phase at the start and the end of the step [rad].
+        theta_plus, theta_minus: Phase at the start and the end of the step [rad] (arrays for a batch).
         c: Phase row, theta = c q.
     """
 
@@ -94,11 +110,29 @@ class PlanarHZD:
     def surface(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """q(theta), q'(theta), q''(theta) on the constraint surface, each (..., n)."""
         theta = np.asarray(theta, dtype=float)
-        b, db, ddb = bezier_derivs(self.alpha, (theta - self.theta_plus) / self.dtheta)
+        return self.surface_at_phase((theta - self.theta_plus) / self.dtheta, theta)
+
+    def surface_at_phase(self, s: np.ndarray, theta: np.ndarray | None = None
+                         ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """q, q'(theta), q''(theta) on the surface at real phases s: (G,) for a batch of gaits
+        (results (..., G, n)), any shape for one gait (``theta``: the phases' theta, if known)."""
+        s = np.asarray(s, dtype=float)
+        if self.alpha.ndim == 2:
+            b, db, ddb = bezier_derivs(self.alpha, s)
+            dth = self.dtheta
+            theta = self.theta_plus + s * dth if theta is None else theta
+        else:  # a batch: alpha (..., n-1, M+1), one grid s (G,)
+            M = self.alpha.shape[-1] - 1
+            d1 = M * np.diff(self.alpha, axis=-1)
+            d2 = (M - 1) * np.diff(d1, axis=-1)
+            b, db, ddb = (np.einsum("gk,...ik->...gi", bernstein(a.shape[-1] - 1, s), a) for a in (self.alpha, d1, d2))
+            dth = np.asarray(self.dtheta)[..., None, None]
+            theta = np.asarray(self.theta_plus)[..., None] + s * dth[..., 0]
+        one = np.ones(b.shape[:-1] + (1,))
         Hi = self.Hinv
         q = np.concatenate([b, theta[..., None]], axis=-1) @ Hi.T
-        dq = np.concatenate([db / self.dtheta, np.ones(theta.shape + (1,))], axis=-1) @ Hi.T
-        ddq = np.concatenate([ddb / self.dtheta**2, np.zeros(theta.shape + (1,))], axis=-1) @ Hi.T
+        dq = np.concatenate([db / dth, one], axis=-1) @ Hi.T
+        ddq = np.concatenate([ddb / dth**2, 0.0 * one], axis=-1) @ Hi.T
         return q, dq, ddq
 
     def closed_loop(self, q: np.ndarray, dq: np.ndarray, kp: float, kd: float) -> tuple[np.ndarray, np.ndarray]:
@@ -118,32 +152,35 @@ class PlanarHZD:
 
     def motor_torque(self, u: np.ndarray) -> np.ndarray:
         """Motor torques tau with B_motor tau = B u [N m], (..., n - 1)."""
-        return np.asarray(u, dtype=float) @ np.linalg.inv(self.model.B_motor[1:]).T
+        return np.asarray(u) @ np.linalg.inv(self.model.B_motor[1:]).T
 
 
 def impact_invariant(model: PlanarModel, q_minus: np.ndarray, interior: np.ndarray,
                      c: np.ndarray | None = None) -> PlanarHZD:
-    """The impact-invariant HZD through q- with alpha_2 .. alpha_{M-1} = ``interior`` ((n-1, M-2))."""
-    q_minus = np.asarray(q_minus, dtype=float)
-    interior = np.atleast_2d(np.asarray(interior, dtype=float))
+    """The impact-invariant HZD through q- with alpha_2 .. alpha_{M-1} = ``interior`` ((n-1, M-2)),
+    or a batch of them (q- (..., n), interior (..., n-1, M-2))."""
+    q_minus, interior = np.asarray(q_minus), np.asarray(interior)
+    q_minus = q_minus if np.iscomplexobj(q_minus) else q_minus.astype(float)
+    interior = interior if np.iscomplexobj(interior) else interior.astype(float)
+    interior = interior[:, None] if interior.ndim == 1 else interior
     n = model.n
-    if q_minus.shape != (n,):
+    if q_minus.shape[-1:] != (n,):
         raise ValueError(f"q_minus must have shape ({n},), got {q_minus.shape}")
-    if interior.shape[0] != n - 1 or interior.shape[1] < 1:
+    if interior.shape[:-2] != q_minus.shape[:-1] or interior.shape[-2] != n - 1 or interior.shape[-1] < 1:
         raise ValueError(f"interior must have shape ({n - 1}, M - 2) with M >= 3, got {interior.shape}")
     c = stance_leg_phase(model) if c is None else np.asarray(c, dtype=float)
-    M = interior.shape[1] + 2
-    q_plus = model.RELABEL @ q_minus
-    th_m, th_p = float(c @ q_minus), float(c @ q_plus)
-    dth = th_m - th_p
-    a_M, a_Mm1 = q_minus[1:], interior[:, -1]
+    M = interior.shape[-1] + 2
+    q_plus = q_minus @ model.RELABEL.T
+    th_m, th_p = q_minus @ c, q_plus @ c
+    dth = (th_m - th_p)[..., None]
+    a_M, a_Mm1 = q_minus[..., 1:], interior[..., -1]
     Hi = np.linalg.inv(np.vstack([np.eye(n)[1:], c]))
-    tangent = Hi @ np.concatenate([M * (a_M - a_Mm1) / dth, [1.0]])
-    dq_plus = model.impact_matrix(q_minus) @ tangent
-    a_0 = q_plus[1:]
-    a_1 = a_0 + dth / M * dq_plus[1:] / float(c @ dq_plus)
-    alpha = np.column_stack([a_0, a_1, interior, a_M])
-    return PlanarHZD(model, alpha, th_p, th_m, c)
+    tangent = np.concatenate([M * (a_M - a_Mm1) / dth, np.ones_like(dth)], axis=-1) @ Hi.T
+    dq_plus = np.einsum("...ij,...j->...i", model.impact_matrix(q_minus), tangent)
+    a_0 = q_plus[..., 1:]
+    a_1 = a_0 + dth / M * dq_plus[..., 1:] / (dq_plus @ c)[..., None]
+    alpha = np.concatenate([a_0[..., None], a_1[..., None], interior, a_M[..., None]], axis=-1)
+    return PlanarHZD(model, alpha, _scalar(th_p), _scalar(th_m), c)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -168,6 +205,8 @@ class PlanarZeroDynamics:
     kappa2: np.ndarray
     V: np.ndarray
     delta: float
+    D: np.ndarray | None = None
+    """The inertia matrix on the grid, (..., G, n, n) (None: the orbit evaluates it)."""
 
     @classmethod
     def build(cls, hzd: PlanarHZD, n_grid: int = 201) -> PlanarZeroDynamics:
@@ -176,14 +215,16 @@ class PlanarZeroDynamics:
             raise ValueError(f"n_grid must be odd and >= 3, got {n_grid}")
         m = hzd.model
         s = np.linspace(0.0, 1.0, n_grid)
-        theta = hzd.theta_plus + s * hzd.dtheta
-        q, dq, ddq = hzd.surface(theta)
-        k1 = np.einsum("...j,...j->...", m.D(q)[..., 0, :], dq)
+        dth = np.asarray(hzd.dtheta)[..., None]
+        theta = np.asarray(hzd.theta_plus)[..., None] + s * dth
+        q, dq, ddq = hzd.surface_at_phase(s)
+        D = m.D(q)
+        k1 = np.einsum("...j,...j->...", D[..., 0, :], dq)
         k2 = -m.G(q)[..., 0]
-        V = -hzd.dtheta * cumulative_simpson(k1 * k2, x=s, initial=0.0)
-        dq_plus = m.impact_matrix(q[-1]) @ dq[-1]
-        delta = float(m.D(q[0])[0] @ dq_plus) / k1[-1]
-        return cls(hzd, theta, s, q, dq, ddq, k1, k2, V, delta)
+        V = -dth * cumulative_simpson(k1 * k2, x=s, initial=0.0)
+        dq_plus = np.einsum("...ij,...j->...i", m.impact_matrix(q[..., -1, :]), dq[..., -1, :])
+        delta = np.einsum("...j,...j->...", D[..., 0, 0, :], dq_plus) / k1[..., -1]
+        return cls(hzd, theta, s, q, dq, ddq, k1, k2, V, _scalar(delta), D)
 
     @property
     def delta2(self) -> float:
@@ -192,13 +233,13 @@ class PlanarZeroDynamics:
 
     @property
     def zeta_star(self) -> float:
-        """Fixed point zeta- (nan where delta^2 >= 1)."""
+        """Fixed point zeta- (nan where delta^2 >= 1; one gait only)."""
         return -self.V[-1] / (1.0 - self.delta2) if self.delta2 < 1.0 else float("nan")
 
-    def zeta(self, zeta_minus: float | None = None) -> np.ndarray:
-        """zeta(theta) on the grid for a step ending at zeta- (default: the fixed point)."""
+    def zeta(self, zeta_minus: float | np.ndarray | None = None) -> np.ndarray:
+        """zeta(theta) on the grid for a step ending at zeta- (default: the fixed point), (..., G)."""
         zm = self.zeta_star if zeta_minus is None else zeta_minus
-        return self.delta2 * zm - self.V
+        return (np.asarray(self.delta2) * zm)[..., None] - self.V
 
     def orbit(self, zeta_minus: float | None = None, floor: float | None = None) -> dict[str, np.ndarray | float]:
         """The step from zeta- on the grid: dtheta/dt, dq, ddq, u, motor tau, stance force, period, cost.
@@ -207,20 +248,22 @@ class PlanarZeroDynamics:
         cross (for an optimiser's infeasible iterates; the constraints then reject them).
         """
         m, hzd = self.hzd.model, self.hzd
-        zeta, k1 = self.zeta(zeta_minus), np.abs(self.kappa1)
+        zeta, k1 = self.zeta(zeta_minus), _cabs(self.kappa1)
         if floor is not None:
-            zeta, k1 = np.maximum(zeta, floor), np.maximum(k1, floor)
-        elif np.any(zeta <= 0.0) or np.any(self.kappa1 * self.kappa1[-1] <= 0.0):
+            zeta, k1 = (np.where(np.real(a) > floor, a, floor) for a in (zeta, k1))
+        elif np.any(np.real(zeta) <= 0.0) or np.any(np.real(self.kappa1 * self.kappa1[..., -1:]) <= 0.0):
             raise ValueError("zeta_minus: the zero dynamics do not cross the step (zeta <= 0 or kappa1 = 0)")
-        direction = np.sign(hzd.dtheta)
-        w = direction * np.sqrt(2.0 * zeta) / k1  # dtheta/dt
+        dth = np.asarray(hzd.dtheta)[..., None]
+        w = np.sign(np.real(dth)) * np.sqrt(2.0 * zeta) / k1  # dtheta/dt
         qp, qpp = self.dq_dtheta, self.ddq_dtheta
-        dq = qp * w[:, None]
-        D, Hb = m.D(self.q), m.H(self.q, dq)
-        wdot = -(np.einsum("gj,gj->g", D[:, 0], qpp) * w**2 + Hb[:, 0]) / np.einsum("gj,gj->g", D[:, 0], qp)
-        ddq = qp * wdot[:, None] + qpp * (w**2)[:, None]
-        u = (np.einsum("gij,gj->gi", D, ddq) + Hb)[:, 1:]
+        dq = qp * w[..., None]
+        D, Hb = (m.D(self.q) if self.D is None else self.D), m.H(self.q, dq)
+        D0 = D[..., 0, :]
+        wdot = -(np.einsum("...j,...j->...", D0, qpp) * w**2 + Hb[..., 0]) / np.einsum("...j,...j->...", D0, qp)
+        ddq = qp * wdot[..., None] + qpp * (w**2)[..., None]
+        u = (np.einsum("...ij,...j->...i", D, ddq) + Hb)[..., 1:]
         tau = hzd.motor_torque(u)
+        period = dth[..., 0] * simpson(1.0 / w, x=self.s)
+        cost = dth[..., 0] * simpson(np.sum(tau**2, axis=-1) / w, x=self.s)
         return {"w": w, "dq": dq, "ddq": ddq, "u": u, "tau": tau,
-                "force": m.stance_force(self.q, dq, ddq), "period": float(hzd.dtheta * simpson(1.0 / w, x=self.s)),
-                "cost": float(hzd.dtheta * simpson(np.sum(tau**2, axis=-1) / w, x=self.s))}
+                "force": m.stance_force(self.q, dq, ddq), "period": _scalar(period), "cost": _scalar(cost)}

@@ -12,7 +12,7 @@ limits (no hyperextension), the swing foot above the ground and at least ``clear
 mid-stance, the step time in its range, the swing foot descending at touchdown, the impact
 impulse in the friction cone and the new swing foot lifting off.  Cost: the integral of
 |tau|^2 over the step (tau the joint torques of the motors, model.B_motor).  scipy's SLSQP
-with finite differences.
+with the exact (complex-step) Jacobians of :func:`jacobians`, or finite differences.
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ import time
 import numpy as np
 from scipy.optimize import minimize
 
-from walker_mj.gait.planar_hzd import PlanarHZD, PlanarZeroDynamics, impact_invariant
+from walker_mj.gait.planar_hzd import PlanarHZD, PlanarZeroDynamics, _cabs, impact_invariant
 from walker_mj.model.planar import PlanarModel
 
 
@@ -51,13 +51,15 @@ class GaitProblem:
 
 
 def unpack(model: PlanarModel, problem: GaitProblem, x: np.ndarray) -> tuple[PlanarHZD, float]:
-    """(hzd, zeta-) from a decision vector."""
+    """(hzd, zeta-) from a decision vector (or a batch of them, (..., size), real or complex)."""
     n, M = model.n, problem.degree
-    x = np.asarray(x, dtype=float)
-    if x.shape != (n + (n - 1) * (M - 2) + 1,):
+    x = np.asarray(x)
+    x = x if np.iscomplexobj(x) else x.astype(float)
+    if x.ndim < 1 or x.shape[-1] != n + (n - 1) * (M - 2) + 1:
         raise ValueError(f"x must have {n + (n - 1) * (M - 2) + 1} entries, got shape {x.shape}")
-    interior = x[n:-1].reshape(n - 1, M - 2)
-    return impact_invariant(model, x[:n], interior), float(x[-1])
+    interior = x[..., n:-1].reshape(x.shape[:-1] + (n - 1, M - 2))
+    zm = x[..., -1]
+    return impact_invariant(model, x[..., :n], interior), (float(zm) if x.ndim == 1 and zm.dtype == float else zm)
 
 
 def pack(hzd: PlanarHZD, zeta_minus: float) -> np.ndarray:
@@ -67,37 +69,66 @@ def pack(hzd: PlanarHZD, zeta_minus: float) -> np.ndarray:
 
 
 def evaluate(model: PlanarModel, problem: GaitProblem, x: np.ndarray) -> dict:
-    """Cost, equality and inequality vectors (>= 0) and the gait's metrics at x."""
+    """Cost, equality and inequality vectors (>= 0) and, for one real x, the gait's metrics at x.
+
+    ``x`` may be a batch (..., size), real or complex; the vectors are then (..., k)."""
     hzd, zm = unpack(model, problem, x)
     zd = PlanarZeroDynamics.build(hzd, problem.n_grid)
     orb = zd.orbit(zm, floor=1e-6)
-    q_minus, q = zd.q[-1], zd.q
-    step = float(model.step_advance(q_minus))
+    q, n = zd.q, model.n
+    q_minus, dq_minus = q[..., -1, :], orb["dq"][..., -1, :]
+    step = model.step_advance(q_minus)
     T = orb["period"]
     foot = model.swing_foot(q)
-    knees = model.motor_angles(q)[:, 1::2]  # (stance knee, swing knee) for legs of two links
+    knees = model.motor_angles(q)[..., 1::2]  # (stance knee, swing knee) for legs of two links
     knee = [j for j in model.robot.joints if j.name == "knee"][0]
-    F, tmax, mu = orb["force"], problem.torque_max, problem.mu
-    dqe, F2 = model.impact_extended(q_minus, orb["dq"][-1])
-    lift = model.point_velocity("swing_foot", model.RELABEL @ q_minus, dqe[: model.n] @ model.RELABEL.T)[1]
-    descend = model.point_velocity("swing_foot", q_minus, orb["dq"][-1])[1]
+    F, tau, tmax, mu = orb["force"], orb["tau"], problem.torque_max, problem.mu
+    flat = tau.shape[:-2] + (-1,)
+    dqe, F2 = model.impact_extended(q_minus, dq_minus)
+    lift = model.point_velocity("swing_foot", q_minus @ model.RELABEL.T, dqe[..., :n] @ model.RELABEL.T)[..., 1]
+    descend = model.point_velocity("swing_foot", q_minus, dq_minus)[..., 1]
     mid = problem.n_grid // 2
-    eq = np.array([foot[-1, 1], (zm * (1.0 - zd.delta2) + zd.V[-1]), (step - problem.speed * T)])
+    col = [np.asarray(v)[..., None] for v in (T - problem.step_time[0], problem.step_time[1] - T, step - 0.05,
+                                               -descend, lift, F2[..., 1] / model.m_total,
+                                               (mu * F2[..., 1] - _cabs(F2[..., 0])) / model.m_total)]
+    eq = np.stack([foot[..., -1, 1], (zm * (1.0 - zd.delta2) + zd.V[..., -1]), (step - problem.speed * T)], axis=-1)
     ineq = np.concatenate([
-        zd.zeta(zm) - 1e-3, np.sign(zd.kappa1[-1]) * zd.kappa1 - 0.05,
-        (tmax - orb["tau"].ravel()) / tmax, (tmax + orb["tau"].ravel()) / tmax,
-        (mu * F[:, 1] - np.abs(F[:, 0])) / (model.m_total * model.g) - problem.margin,
-        knees.ravel() - knee.lower - problem.margin, knee.upper - knees.ravel() - problem.margin,
-        foot[1:-1, 1], [foot[mid, 1] - problem.clearance],
-        [T - problem.step_time[0], problem.step_time[1] - T, step - 0.05],
-        [-descend, lift, F2[1] / (model.m_total * 1.0), (mu * F2[1] - abs(F2[0])) / model.m_total],
-    ])
-    metrics = {"cost_per_step": orb["cost"], "cost_per_distance": orb["cost"] / step if step > 0 else np.inf,
-               "period": T, "step_length": step, "speed": step / T, "peak_torque": float(np.abs(orb["tau"]).max()),
-               "clearance_mid": float(foot[mid, 1]), "delta2": zd.delta2, "zeta_minus": zm,
-               "min_friction_margin": float(np.min(mu * F[:, 1] - np.abs(F[:, 0]))),
-               "max_knee": float(knees.max()), "min_knee": float(knees.min())}
-    return {"cost": orb["cost"], "eq": eq, "ineq": ineq, "metrics": metrics, "hzd": hzd}
+        zd.zeta(zm) - 1e-3, np.sign(np.real(zd.kappa1[..., -1:])) * zd.kappa1 - 0.05,
+        (tmax - tau.reshape(flat)) / tmax, (tmax + tau.reshape(flat)) / tmax,
+        (mu * F[..., 1] - _cabs(F[..., 0])) / (model.m_total * model.g) - problem.margin,
+        knees.reshape(flat) - knee.lower - problem.margin, knee.upper - knees.reshape(flat) - problem.margin,
+        foot[..., 1:-1, 1], foot[..., mid:mid + 1, 1] - problem.clearance, *col], axis=-1)
+    out = {"cost": orb["cost"], "eq": eq, "ineq": ineq, "hzd": hzd}
+    if np.ndim(x) == 1 and not np.iscomplexobj(x):
+        step = float(step)
+        out["metrics"] = {
+            "cost_per_step": orb["cost"], "cost_per_distance": orb["cost"] / step if step > 0 else np.inf,
+            "period": T, "step_length": step, "speed": step / T, "peak_torque": float(np.abs(tau).max()),
+            "clearance_mid": float(foot[mid, 1]), "delta2": zd.delta2, "zeta_minus": zm,
+            "min_friction_margin": float(np.min(mu * F[:, 1] - np.abs(F[:, 0]))),
+            "max_knee": float(knees.max()), "min_knee": float(knees.min())}
+    return out
+
+
+def jacobians(model: PlanarModel, problem: GaitProblem, x: np.ndarray, h: float = 1e-30) -> dict:
+    """:func:`evaluate`'s cost, eq and ineq at x with their exact derivatives d/dx, by the complex step.
+
+    f'(x) e_k = Im f(x + i h e_k) / h (Squire and Trapp, SIAM Review 40(1), 1998): every function of
+    :func:`evaluate` is real-analytic where it is differentiable (|a| continued as a sign(Re a)), so
+    with h = 1e-30 the truncation error (h^2 f^(3) / 6) is far below rounding and no difference is
+    taken: the derivatives are exact to rounding.  All size(x) directions run as one complex batch.
+
+    Returns:
+        {"cost", "eq", "ineq": values at x; "d_cost" (size,), "d_eq", "d_ineq" (k, size)}.
+    """
+    x = np.asarray(x, dtype=float)
+    out = evaluate(model, problem, x + 1j * h * np.eye(x.size))
+    res = {}
+    for key in ("cost", "eq", "ineq"):
+        v = np.asarray(out[key])
+        res[key] = np.real(v[0])
+        res["d_" + key] = np.imag(v).T / h
+    return res
 
 
 def initial_guess(model: PlanarModel, problem: GaitProblem, half_angle: float = 0.2, knee: float = 0.3,
@@ -127,25 +158,37 @@ def initial_guess(model: PlanarModel, problem: GaitProblem, half_angle: float = 
     return x
 
 
-def optimize_gait(model: PlanarModel, problem: GaitProblem = GaitProblem(), x0: np.ndarray | None = None,
-                  maxiter: int = 300) -> dict:
-    """SLSQP on :func:`evaluate` (finite differences); returns x, metrics, scipy's result and the wall time."""
-    x0 = initial_guess(model, problem) if x0 is None else np.asarray(x0, dtype=float)
-    cache: dict[bytes, dict] = {}
+GRADIENTS = ("complex-step", "finite-difference")
+"""How :func:`optimize_gait` differentiates: exact complex-step Jacobians (:func:`jacobians`, the default) or
+scipy's forward differences (the original design's, kept for the side-by-side timing)."""
 
-    def ev(x: np.ndarray) -> dict:
-        key = x.tobytes()
+
+def optimize_gait(model: PlanarModel, problem: GaitProblem = GaitProblem(), x0: np.ndarray | None = None,
+                  maxiter: int = 300, gradients: str = "complex-step") -> dict:
+    """SLSQP on :func:`evaluate`; returns x, metrics, scipy's result and the wall time."""
+    if gradients not in GRADIENTS:
+        raise ValueError(f"gradients must be one of {GRADIENTS}, got {gradients!r}")
+    x0 = initial_guess(model, problem) if x0 is None else np.asarray(x0, dtype=float)
+    cache: dict[tuple, dict] = {}
+
+    def ev(x: np.ndarray, jac: bool = False) -> dict:
+        key = (x.tobytes(), jac)
         if key not in cache:
             cache.clear()
-            cache[key] = evaluate(model, problem, x)
+            cache[key] = jacobians(model, problem, x) if jac else evaluate(model, problem, x)
         return cache[key]
 
     scale = 1e-3  # cost [N^2 m^2 s] to order one
+    exact = gradients == "complex-step"
+    fun = (lambda x: scale * ev(x, exact)["cost"])
+    cons = [{"type": kind, "fun": (lambda x, k=key: ev(x, exact)[k])} for kind, key in (("eq", "eq"), ("ineq", "ineq"))]
+    kwargs = {}
+    if exact:
+        kwargs["jac"] = lambda x: scale * ev(x, True)["d_cost"]
+        for con in cons:
+            con["jac"] = (lambda x, k=con["type"]: ev(x, True)["d_" + k])
     t0 = time.perf_counter()
-    res = minimize(lambda x: scale * ev(x)["cost"], x0, method="SLSQP",
-                   constraints=[{"type": "eq", "fun": lambda x: ev(x)["eq"]},
-                                {"type": "ineq", "fun": lambda x: ev(x)["ineq"]}],
-                   options={"maxiter": maxiter, "ftol": 1e-9})
+    res = minimize(fun, x0, method="SLSQP", constraints=cons, options={"maxiter": maxiter, "ftol": 1e-9}, **kwargs)
     wall = time.perf_counter() - t0
     out = evaluate(model, problem, res.x)
     return {"x": res.x, "result": res, "wall_s": wall, "metrics": out["metrics"], "hzd": out["hzd"],

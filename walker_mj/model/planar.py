@@ -34,6 +34,9 @@ Dynamics, closed form and vectorised over batches ``q`` of shape (..., n).  With
   ``A^T = de(phi)^T diag(p) W``;
 * the impact map by the Schur complement of De on the impacting foot's Jacobian, then
   the relabelling ``R = W^-1 S W`` (S swaps the two legs' bodies).
+
+Every method also takes complex arguments and returns complex results (the same formulas),
+for the complex-step derivatives of gait design.
 """
 
 from __future__ import annotations
@@ -41,6 +44,13 @@ from __future__ import annotations
 import numpy as np
 
 from walker_mj.robot.description import RobotDescription
+
+
+def _num(a) -> np.ndarray:
+    """a as a float array, or as a complex one where it is complex (the complex-step derivatives of
+    :mod:`walker_mj.gait.planar_optimize`)."""
+    a = np.asarray(a)
+    return a if np.iscomplexobj(a) else a.astype(float, copy=False)
 
 
 def _e(phi: np.ndarray) -> np.ndarray:
@@ -189,14 +199,14 @@ class PlanarModel:
     # ------------------------------------------------------------------ kinematics
     def phi(self, q: np.ndarray) -> np.ndarray:
         """Absolute body angles (:attr:`body_names` order) [rad], (..., n)."""
-        return np.asarray(q, dtype=float) @ self.W.T
+        return _num(q) @ self.W.T
 
     def motor_angles(self, q: np.ndarray) -> np.ndarray:
         """Motor joint angles psi (:attr:`motor_names` order) [rad], (..., 2N)."""
-        return np.asarray(q, dtype=float) @ self.T.T + self.motor_offset
+        return _num(q) @ self.T.T + self.motor_offset
 
     def _offset(self, q: np.ndarray, lift: float) -> np.ndarray:
-        q0 = np.asarray(q, dtype=float)[..., 0]
+        q0 = _num(q)[..., 0]
         return np.stack([-self.rho * q0, np.full(q0.shape, float(lift))], axis=-1)
 
     def point(self, name: str, q: np.ndarray) -> np.ndarray:
@@ -213,7 +223,7 @@ class PlanarModel:
 
     def point_velocity(self, name: str, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         """Velocity of a named point [m/s], (..., 2)."""
-        return _dot(self.point_jacobian(name, q), np.asarray(dq, dtype=float))
+        return _dot(self.point_jacobian(name, q), _num(dq))
 
     def contact_point(self, q: np.ndarray) -> np.ndarray:
         """Stance foot's contact point (-rho q[0], 0) [m], (..., 2)."""
@@ -260,7 +270,7 @@ class PlanarModel:
         terms = _de(ph) * dw[..., None] - _e(ph) * (w**2)[..., None]
         out = np.einsum("k,...kj->...j", self.coef[name], terms)
         if self.rho:
-            out[..., 0] -= self.rho * np.asarray(ddq, dtype=float)[..., 0]
+            out[..., 0] -= self.rho * _num(ddq)[..., 0]
         return out
 
     def com(self, q: np.ndarray) -> np.ndarray:
@@ -316,7 +326,7 @@ class PlanarModel:
 
     def kinetic(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         """Kinetic energy 0.5 dq^T D dq [J]."""
-        dq = np.asarray(dq, dtype=float)
+        dq = _num(dq)
         return 0.5 * np.einsum("...a,...a->...", dq, _dot(self.D(q), dq))
 
     def energy(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
@@ -330,7 +340,7 @@ class PlanarModel:
         for name, value, B in (("u", u, self.B), ("tau", tau, self.B_motor)):
             if value is None:
                 continue
-            value = np.asarray(value, dtype=float)
+            value = _num(value)
             if value.shape[-1:] != (B.shape[1],):
                 raise ValueError(f"{name} must have {B.shape[1]} entries in its last axis, got shape {value.shape}")
             total = total + value @ B.T
@@ -345,9 +355,9 @@ class PlanarModel:
     def angular_momentum(self, q: np.ndarray, dq: np.ndarray, about: np.ndarray | None = None,
                          base_velocity: np.ndarray | None = None) -> np.ndarray:
         """Angular momentum of the links about a point (z) [kg m^2/s] (rotors: see docs/robots.md)."""
-        dq = np.asarray(dq, dtype=float)
-        about = np.zeros(2) if about is None else np.asarray(about, dtype=float)
-        vb = np.zeros(2) if base_velocity is None else np.asarray(base_velocity, dtype=float)
+        dq = _num(dq)
+        about = np.zeros(2) if about is None else _num(about)
+        vb = np.zeros(2) if base_velocity is None else _num(base_velocity)
         rel = self.body_points(q) - about[..., None, :]
         vel = np.einsum("...bij,...j->...bi", self.body_jacobians(q), dq) + vb[..., None, :]
         cross = rel[..., 0] * vel[..., 1] - rel[..., 1] * vel[..., 0]
@@ -358,19 +368,19 @@ class PlanarModel:
         ph, w, dw = self.phi(q), self.phi(dq), self.phi(ddq)
         F = np.einsum("k,...kj->...j", self._p, _de(ph) * dw[..., None] - _e(ph) * (w**2)[..., None])
         if self.rho:
-            F[..., 0] -= self.m_total * self.rho * np.asarray(ddq, dtype=float)[..., 0]
+            F[..., 0] -= self.m_total * self.rho * _num(ddq)[..., 0]
         F[..., 1] += self.m_total * self.g
         return F
 
     # ------------------------------------------------------------------ extended model
     def De(self, q: np.ndarray) -> np.ndarray:
         """Inertia matrix of qe = (q, x_st, y_st), the stance frame free, (..., n+2, n+2)."""
-        q = np.asarray(q, dtype=float)
+        q = _num(q)
         n = self.n
         At = np.einsum("...ki,k,kj->...ij", _de(self.phi(q)), self._p, self.W)  # (..., 2, n)
         if self.rho:
             At[..., 0, 0] -= self.m_total * self.rho
-        out = np.zeros(q.shape[:-1] + (n + 2, n + 2))
+        out = np.zeros(q.shape[:-1] + (n + 2, n + 2), dtype=At.dtype)
         out[..., :n, :n] = self.D(q)
         out[..., n:, :n] = At
         out[..., :n, n:] = np.swapaxes(At, -1, -2)
@@ -380,7 +390,7 @@ class PlanarModel:
     def He(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         """Bias vector of the extended model (any stance-frame velocity), (..., n+2)."""
         ph, w = self.phi(q), self.phi(dq)
-        out = np.zeros(ph.shape[:-1] + (self.n + 2,))
+        out = np.zeros(ph.shape[:-1] + (self.n + 2,), dtype=np.result_type(ph, w))
         out[..., : self.n] = self.H(q, dq)
         out[..., self.n:] = -np.einsum("k,...kj->...j", self._p, _e(ph) * (w**2)[..., None])
         out[..., -1] += self.m_total * self.g
@@ -388,8 +398,8 @@ class PlanarModel:
 
     def E2(self, q: np.ndarray) -> np.ndarray:
         """Jacobian of the swing foot's contact point in the extended coordinates, (..., 2, n+2)."""
-        q = np.asarray(q, dtype=float)
-        out = np.zeros(q.shape[:-1] + (2, self.n + 2))
+        q = _num(q)
+        out = np.zeros(q.shape[:-1] + (2, self.n + 2), dtype=q.dtype)
         out[..., :, : self.n] = self.swing_contact_jacobian(q)
         out[..., :, self.n:] = np.eye(2)
         return out
@@ -401,8 +411,8 @@ class PlanarModel:
             (dqe_plus, F2): extended velocities right after (last two: the old stance frame's
             velocity) and the impulse on the impacting foot [N s].
         """
-        q = np.asarray(q_minus, dtype=float)
-        dqe = np.zeros(q.shape[:-1] + (self.n + 2,))
+        q = _num(q_minus)
+        dqe = np.zeros(q.shape[:-1] + (self.n + 2,), dtype=np.result_type(q, _num(dq_minus)))
         dqe[..., : self.n] = dq_minus
         E2 = self.E2(q)
         Dinv_Et = np.linalg.solve(self.De(q), np.swapaxes(E2, -1, -2))  # (..., n+2, 2)
@@ -412,12 +422,13 @@ class PlanarModel:
     def impact(self, q_minus: np.ndarray, dq_minus: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Impact with relabelling: (q+, dq+, F2), new stance leg = old swing leg."""
         dqe_plus, F2 = self.impact_extended(q_minus, dq_minus)
-        return (np.asarray(q_minus, dtype=float) @ self.RELABEL.T,
+        return (_num(q_minus) @ self.RELABEL.T,
                 dqe_plus[..., : self.n] @ self.RELABEL.T, F2)
 
     def impact_matrix(self, q_minus: np.ndarray) -> np.ndarray:
         """Linear map dq+ = Delta(q-) dq- (relabelled), (..., n, n)."""
-        q = np.asarray(q_minus, dtype=float)
-        eye = np.broadcast_to(np.eye(self.n), q.shape[:-1] + (self.n, self.n))
-        cols = [self.impact(q, eye[..., j])[1] for j in range(self.n)]
-        return np.stack(cols, axis=-1)
+        q, n = _num(q_minus), self.n
+        E2 = self.E2(q)
+        Dinv_Et = np.linalg.solve(self.De(q), np.swapaxes(E2, -1, -2))  # (..., n+2, 2)
+        lam = np.linalg.solve(E2 @ Dinv_Et, E2[..., :, :n])  # F2 = -lam dq- (the old stance frame at rest)
+        return self.RELABEL @ (np.eye(n) - Dinv_Et[..., :n, :] @ lam)

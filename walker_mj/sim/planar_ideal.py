@@ -1,12 +1,14 @@
 """Ideal hybrid simulation of a described planar biped under the robot-generic HZD controller.
 
-Single support: ``D ddq + H = B u`` with ``u`` from :meth:`PlanarHZD.torque` (feedback
-linearisation, ddy = -kp y - kd dy), integrated by scipy's ``solve_ivp`` (DOP853) to the
+Single support: ``D ddq + H = B u`` with ``u`` from :meth:`PlanarHZD.closed_loop` (feedback
+linearisation, ddy = -kp y - kd dy) or from another controller (``controller(q, dq) -> u``, e.g.
+:class:`~walker_mj.control.planar_clf_qp.PlanarCLFQP`), integrated by scipy's ``solve_ivp`` (DOP853) to the
 touchdown event (the swing foot's height crossing zero downwards past mid-step); then the rigid
 impact map with relabelling (:meth:`PlanarModel.impact`).  A touchdown before mid-step, a
 step longer than ``max_step_time`` or an impulse outside the friction cone ends the walk
-with a status other than ``ok``.  This is the reference path (scalar, readable), not the
-compiled one.
+with a status other than ``ok``.  ``method="compiled"`` evaluates the feedback-linearising law and the
+plant in one numba function (:mod:`walker_mj.sim.planar_compiled`); ``"reference"`` in numpy
+(:meth:`PlanarHZD.closed_loop`); ``"auto"`` (the default) takes the compiled one where numba is installed.
 """
 
 from __future__ import annotations
@@ -17,6 +19,10 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from walker_mj.gait.planar_hzd import PlanarHZD
+from walker_mj.sim import planar_compiled
+
+METHODS = ("auto", "compiled", "reference")
+"""How :func:`simulate_planar` evaluates the feedback-linearising law (see the module docstring)."""
 
 
 @dataclasses.dataclass
@@ -33,10 +39,22 @@ class PlanarWalk:
     """Largest |motor torque| seen at the solver's output points [N m]."""
 
 
+def closed_loop_law(hzd: PlanarHZD, kp: float, kd: float, method: str = "auto", controller=None):
+    """(q, dq) -> (u, ddq): the feedback-linearising law (``method``), or ``controller``'s u on the model."""
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+    if controller is not None:
+        return lambda q, dq: (lambda u: (u, hzd.model.accel(q, dq, u)))(np.asarray(controller(q, dq), dtype=float))
+    if method == "compiled" or (method == "auto" and planar_compiled.available()):
+        return planar_compiled.CompiledLaw(hzd, kp, kd)
+    return lambda q, dq: hzd.closed_loop(q, dq, kp, kd)
+
+
 def simulate_planar(hzd: PlanarHZD, q0: np.ndarray, dq0: np.ndarray, steps: int, kp: float = 400.0,
                     kd: float = 40.0, mu: float = 0.6, max_step_time: float = 2.0, rtol: float = 1e-10,
-                    atol: float = 1e-10) -> PlanarWalk:
-    """Walk ``steps`` steps from (q0, dq0) at the start of a step."""
+                    atol: float = 1e-10, method: str = "auto", controller=None) -> PlanarWalk:
+    """Walk ``steps`` steps from (q0, dq0) at the start of a step (``controller``: u(q, dq) on q[1:]
+    instead of the feedback-linearising law at (kp, kd))."""
     if not isinstance(steps, int) or steps < 1:
         raise ValueError(f"steps must be a positive integer, got {steps!r}")
     for name, v in (("kp", kp), ("kd", kd), ("max_step_time", max_step_time)):
@@ -47,9 +65,10 @@ def simulate_planar(hzd: PlanarHZD, q0: np.ndarray, dq0: np.ndarray, steps: int,
     if q.shape != (n,) or dq.shape != (n,):
         raise ValueError(f"q0 and dq0 must have shape ({n},)")
     walk = PlanarWalk(status="ok")
+    law = closed_loop_law(hzd, kp, kd, method, controller)
 
     def rhs(_t: float, x: np.ndarray) -> np.ndarray:
-        return np.concatenate([x[n:], hzd.closed_loop(x[:n], x[n:], kp, kd)[1]])
+        return np.concatenate([x[n:], law(x[:n], x[n:])[1]])
 
     def touchdown(_t: float, x: np.ndarray) -> float:
         return float(m.swing_foot(x[:n])[1])
@@ -58,7 +77,7 @@ def simulate_planar(hzd: PlanarHZD, q0: np.ndarray, dq0: np.ndarray, steps: int,
     for _ in range(steps):
         sol = solve_ivp(rhs, (0.0, max_step_time), np.concatenate([q, dq]), method="DOP853",
                         events=touchdown, rtol=rtol, atol=atol)
-        taus = [np.abs(hzd.motor_torque(hzd.closed_loop(x[:n], x[n:], kp, kd)[0])).max() for x in sol.y.T]
+        taus = [np.abs(hzd.motor_torque(law(x[:n], x[n:])[0])).max() for x in sol.y.T]
         walk.peak_torque = max(walk.peak_torque, float(max(taus)))
         if not sol.t_events[0].size:
             walk.status = "no touchdown"
