@@ -19,18 +19,7 @@ import scipy
 from walker_mj.gait.planar_optimize import GaitProblem, optimize_gait
 from walker_mj.model.planar import PlanarModel
 from walker_mj.robot import load_robot
-
-
-def cpu_name() -> str:
-    """The CPU's model name (/proc/cpuinfo), or the platform's processor string."""
-    try:
-        with open("/proc/cpuinfo") as fh:
-            for line in fh:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
+from walker_mj.util.machine import cpu_model
 
 
 def design(model: PlanarModel, problem: GaitProblem, gradients: str) -> dict:
@@ -43,7 +32,7 @@ def design(model: PlanarModel, problem: GaitProblem, gradients: str) -> dict:
 
 
 def main() -> None:
-    print(f"CPU: {cpu_name()} ({os.cpu_count()} logical cores, load {os.getloadavg()[0]:.1f}); python "
+    print(f"CPU: {cpu_model()} ({os.cpu_count()} logical cores, load {os.getloadavg()[0]:.1f}); python "
           f"{platform.python_version()}, numpy {np.__version__}, scipy {scipy.__version__}")
     model, problem = PlanarModel(load_robot("rabbit")), GaitProblem()
     walls = {}

@@ -1,0 +1,63 @@
+"""The compiled (numba) robot-generic closed loop against the numpy reference, and the ideal engine on it."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from walker_mj.gait.planar_gaitfile import GAIT_DIR, load_planar_gait
+from walker_mj.gait.planar_hzd import PlanarHZD, PlanarZeroDynamics
+from walker_mj.model.planar import PlanarModel
+from walker_mj.robot import load_robot
+from walker_mj.sim import planar_compiled
+from walker_mj.sim.planar_ideal import simulate_planar
+
+pytestmark = pytest.mark.skipif(not planar_compiled.available(), reason="numba not installed")
+
+
+@pytest.fixture(scope="module")
+def rabbit():
+    hzd, _, _ = load_planar_gait(GAIT_DIR / "rabbit_frost.json")
+    zd = PlanarZeroDynamics.build(hzd, 401)
+    q0, dq0, _ = hzd.model.impact(zd.q[-1], zd.orbit()["dq"][-1])
+    return hzd, q0, dq0
+
+
+def _three_link_hzd() -> PlanarHZD:
+    """A three-link HZD on the general model with arbitrary Bezier outputs (degree 4) and phase q[0]."""
+    model = PlanarModel(load_robot("three-link"))
+    alpha = np.random.default_rng(1).uniform(-0.5, 0.5, (2, 5)) + np.array([[0.4], [2.9]])
+    return PlanarHZD(model, alpha, -0.3, 0.3, np.array([1.0, 0.0, 0.0]))
+
+
+def test_compiled_law_equals_reference(rabbit):
+    """At random states, RABBIT's and the three-link's compiled u and ddq equal closed_loop's to 1e-12 relative."""
+    rng = np.random.default_rng(0)
+    for hzd in (rabbit[0], _three_link_hzd()):
+        law = planar_compiled.CompiledLaw(hzd, 400.0, 40.0)
+        for _ in range(20):
+            q = hzd.surface(np.array(hzd.theta_plus + rng.uniform() * hzd.dtheta))[0] + 0.05 * rng.normal(size=hzd.model.n)
+            dq = rng.normal(size=hzd.model.n)
+            u, ddq = law(q, dq)
+            u_ref, ddq_ref = hzd.closed_loop(q, dq, 400.0, 40.0)
+            assert np.abs(u - u_ref).max() <= 1e-12 * max(1.0, np.abs(u_ref).max())
+            assert np.abs(ddq - ddq_ref).max() <= 1e-12 * max(1.0, np.abs(ddq_ref).max())
+
+
+def test_compiled_walk_equals_reference_walk(rabbit):
+    """Three steps from the fixed point: periods (1e-10 s), pre-impact states (1e-8) and peak torque (1e-6 N m) agree."""
+    hzd, q0, dq0 = rabbit
+    fast = simulate_planar(hzd, q0, dq0, steps=3, method="compiled")
+    ref = simulate_planar(hzd, q0, dq0, steps=3, method="reference")
+    assert fast.status == ref.status == "ok"
+    assert np.abs(np.array(fast.periods) - ref.periods).max() < 1e-10
+    assert np.abs(np.array(fast.q_minus) - ref.q_minus).max() < 1e-8
+    assert np.abs(np.array(fast.dq_minus) - ref.dq_minus).max() < 1e-8
+    assert abs(fast.peak_torque - ref.peak_torque) < 1e-6
+
+
+def test_unknown_method_is_refused(rabbit):
+    """simulate_planar names the argument for an unknown method."""
+    hzd, q0, dq0 = rabbit
+    with pytest.raises(ValueError, match="method"):
+        simulate_planar(hzd, q0, dq0, steps=1, method="fast")
