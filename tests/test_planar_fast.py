@@ -31,17 +31,20 @@ def _three_link_hzd() -> PlanarHZD:
 
 
 def test_compiled_law_equals_reference(rabbit):
-    """At random states, RABBIT's and the three-link's compiled u and ddq equal closed_loop's to 1e-12 relative."""
+    """At random states, RABBIT's and the three-link's compiled u, ddq and io_map equal the reference's to 1e-12 relative."""
     rng = np.random.default_rng(0)
     for hzd in (rabbit[0], _three_link_hzd()):
-        law = planar_compiled.CompiledLaw(hzd, 400.0, 40.0)
+        fast = planar_compiled.CompiledHZD(hzd)
         for _ in range(20):
             q = hzd.surface(np.array(hzd.theta_plus + rng.uniform() * hzd.dtheta))[0] + 0.05 * rng.normal(size=hzd.model.n)
             dq = rng.normal(size=hzd.model.n)
-            u, ddq = law(q, dq)
+            u, ddq = fast.closed_loop(q, dq, 400.0, 40.0)
             u_ref, ddq_ref = hzd.closed_loop(q, dq, 400.0, 40.0)
             assert np.abs(u - u_ref).max() <= 1e-12 * max(1.0, np.abs(u_ref).max())
             assert np.abs(ddq - ddq_ref).max() <= 1e-12 * max(1.0, np.abs(ddq_ref).max())
+            io, io_ref = fast.io_map(q, dq), hzd.io_map(q, dq)
+            for key, ref in io_ref.items():
+                assert np.abs(io[key] - ref).max() <= 1e-12 * max(1.0, np.abs(ref).max()), key
 
 
 def test_compiled_walk_equals_reference_walk(rabbit):

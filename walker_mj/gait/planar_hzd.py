@@ -135,20 +135,27 @@ class PlanarHZD:
         ddq = np.concatenate([ddb / dth**2, 0.0 * one], axis=-1) @ Hi.T
         return q, dq, ddq
 
-    def closed_loop(self, q: np.ndarray, dq: np.ndarray, kp: float, kd: float) -> tuple[np.ndarray, np.ndarray]:
-        """Feedback-linearising input u on q[1:] (model.B) giving ddy = -kp y - kd dy, and the ddq it yields."""
+    def io_map(self, q: np.ndarray, dq: np.ndarray) -> dict[str, np.ndarray]:
+        """The outputs' dynamics at one state: ddy = LgLf (u - u0), ddq = DiB u - DiH.
+
+        Returns {"y", "dy", "LgLf" (n-1, n-1), "u0" (the u giving ddy = 0), "DiB", "DiH"}."""
         m = self.model
         q, dq = np.asarray(q, dtype=float), np.asarray(dq, dtype=float)
         s = self.phase(q)
         b, db, ddb = bezier_derivs(self.alpha, s)
         ds = float(self.c @ dq) / self.dtheta
-        y, dy = q[1:] - b, dq[1:] - db * ds
         J = self.H0 - np.outer(db, self.c) / self.dtheta
-        D = m.D(q)
-        DiBH = np.linalg.solve(D, np.column_stack([m.B, m.H(q, dq)]))
+        DiBH = np.linalg.solve(m.D(q), np.column_stack([m.B, m.H(q, dq)]))
         DiB, DiH = DiBH[:, :-1], DiBH[:, -1]
-        u = np.linalg.solve(J @ DiB, -kp * y - kd * dy + J @ DiH + ddb * ds**2)
-        return u, DiB @ u - DiH
+        LgLf = J @ DiB
+        return {"y": q[1:] - b, "dy": dq[1:] - db * ds, "LgLf": LgLf,
+                "u0": np.linalg.solve(LgLf, J @ DiH + ddb * ds**2), "DiB": DiB, "DiH": DiH}
+
+    def closed_loop(self, q: np.ndarray, dq: np.ndarray, kp: float, kd: float) -> tuple[np.ndarray, np.ndarray]:
+        """Feedback-linearising input u on q[1:] (model.B) giving ddy = -kp y - kd dy, and the ddq it yields."""
+        io = self.io_map(q, dq)
+        u = io["u0"] + np.linalg.solve(io["LgLf"], -kp * io["y"] - kd * io["dy"])
+        return u, io["DiB"] @ u - io["DiH"]
 
     def motor_torque(self, u: np.ndarray) -> np.ndarray:
         """Motor torques tau with B_motor tau = B u [N m], (..., n - 1)."""

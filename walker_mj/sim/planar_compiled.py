@@ -43,8 +43,8 @@ def _bernstein_sum(coef: np.ndarray, s: float, out: np.ndarray) -> None:
         binom = binom * (M - k) / (k + 1)
 
 
-def _closed_loop(q, dq, W, P, p, Drot, g, c, theta_plus, dtheta, a0, a1, a2, kp, kd, u, ddq):
-    """Feedback-linearising u (on q[1:]) into ``u`` and the resulting ddq into ``ddq``."""
+def _io_map(q, dq, W, P, p, Drot, g, c, theta_plus, dtheta, a0, a1, a2, y, dy, LgLf, u0, DiB, DiH):
+    """PlanarHZD.io_map into the arrays y, dy, LgLf, u0, DiB, DiH."""
     n = q.size
     ph, w = W @ q, W @ dq
     Pc = np.empty((n, n))
@@ -55,41 +55,46 @@ def _closed_loop(q, dq, W, P, p, Drot, g, c, theta_plus, dtheta, a0, a1, a2, kp,
             Pc[k, l] = P[k, l] * math.cos(d)
             sw[k] += P[k, l] * math.sin(d) * w[l] * w[l]
         sw[k] -= g * p[k] * math.sin(ph[k])
-    D = W.T @ Pc @ W + Drot
-    h = W.T @ sw
+    Dinv = np.linalg.inv(W.T @ Pc @ W + Drot)
+    DiB[:, :] = Dinv[:, 1:]
+    DiH[:] = Dinv @ (W.T @ sw)
     b, db, ddb = np.empty(n - 1), np.empty(n - 1), np.empty(n - 1)
     s = (np.dot(c, q) - theta_plus) / dtheta
     ds = np.dot(c, dq) / dtheta
     _bernstein_sum(a0, s, b)
     _bernstein_sum(a1, s, db)
     _bernstein_sum(a2, s, ddb)
-    Dinv = np.linalg.inv(D)
-    DiB = np.ascontiguousarray(Dinv[:, 1:])
-    DiH = Dinv @ h
     J = np.empty((n - 1, n))
     for i in range(n - 1):
+        y[i] = q[i + 1] - b[i]
+        dy[i] = dq[i + 1] - db[i] * ds
         for j in range(n):
             J[i, j] = (1.0 if j == i + 1 else 0.0) - db[i] * c[j] / dtheta
-    r = np.empty(n - 1)
-    JDiH = J @ DiH
-    for i in range(n - 1):
-        r[i] = -kp * (q[i + 1] - b[i]) - kd * (dq[i + 1] - db[i] * ds) + JDiH[i] + ddb[i] * ds * ds
-    u[:] = np.linalg.solve(J @ DiB, r)
+    LgLf[:, :] = J @ DiB
+    u0[:] = np.linalg.solve(LgLf, J @ DiH + ddb * ds * ds)
+
+
+def _closed_loop(q, dq, W, P, p, Drot, g, c, theta_plus, dtheta, a0, a1, a2, kp, kd, u, ddq):
+    """Feedback-linearising u (on q[1:]) into ``u`` and the resulting ddq into ``ddq``."""
+    n = q.size
+    y, dy, u0, DiH = np.empty(n - 1), np.empty(n - 1), np.empty(n - 1), np.empty(n)
+    LgLf, DiB = np.empty((n - 1, n - 1)), np.empty((n, n - 1))
+    _io_map(q, dq, W, P, p, Drot, g, c, theta_plus, dtheta, a0, a1, a2, y, dy, LgLf, u0, DiB, DiH)
+    u[:] = u0 + np.linalg.solve(LgLf, -kp * y - kd * dy)
     ddq[:] = DiB @ u - DiH
 
 
 if njit is not None:
     _bernstein_sum = njit(cache=True, nogil=True)(_bernstein_sum)
+    _io_map = njit(cache=True, nogil=True)(_io_map)
     _closed_loop = njit(cache=True, nogil=True)(_closed_loop)
 
 
-class CompiledLaw:
-    """The compiled closed loop of one :class:`~walker_mj.gait.planar_hzd.PlanarHZD` at gains (kp, kd).
+class CompiledHZD:
+    """The compiled law of one :class:`~walker_mj.gait.planar_hzd.PlanarHZD`: its :meth:`closed_loop` and
+    :meth:`io_map` with the same signatures and results (to rounding)."""
 
-    Calls return (u, ddq) as :meth:`PlanarHZD.closed_loop` does.
-    """
-
-    def __init__(self, hzd, kp: float, kd: float) -> None:
+    def __init__(self, hzd) -> None:
         if njit is None:
             raise RuntimeError("numba is not installed; install walker_mj[fast]")
         m = hzd.model
@@ -101,10 +106,21 @@ class CompiledLaw:
         self._args = (np.ascontiguousarray(m.W), np.ascontiguousarray(m._P), np.ascontiguousarray(m._p),
                       np.ascontiguousarray(m._Drot), float(m.g), np.ascontiguousarray(hzd.c, dtype=float),
                       float(hzd.theta_plus), float(hzd.dtheta), alpha, np.ascontiguousarray(d1),
-                      np.ascontiguousarray(d2), float(kp), float(kd))
+                      np.ascontiguousarray(d2))
         self.n = m.n
 
-    def __call__(self, q: np.ndarray, dq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def closed_loop(self, q: np.ndarray, dq: np.ndarray, kp: float, kd: float) -> tuple[np.ndarray, np.ndarray]:
+        """(u, ddq) of feedback linearisation at gains (kp, kd)."""
         u, ddq = np.empty(self.n - 1), np.empty(self.n)
-        _closed_loop(np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(dq, dtype=float), *self._args, u, ddq)
+        _closed_loop(np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(dq, dtype=float), *self._args,
+                     float(kp), float(kd), u, ddq)
         return u, ddq
+
+    def io_map(self, q: np.ndarray, dq: np.ndarray) -> dict[str, np.ndarray]:
+        """{"y", "dy", "LgLf", "u0", "DiB", "DiH"} as :meth:`PlanarHZD.io_map`."""
+        k = self.n - 1
+        out = {"y": np.empty(k), "dy": np.empty(k), "LgLf": np.empty((k, k)), "u0": np.empty(k),
+               "DiB": np.empty((self.n, k)), "DiH": np.empty(self.n)}
+        _io_map(np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(dq, dtype=float), *self._args,
+                *out.values())
+        return out

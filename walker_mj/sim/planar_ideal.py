@@ -43,10 +43,18 @@ def closed_loop_law(hzd: PlanarHZD, kp: float, kd: float, method: str = "auto", 
     """(q, dq) -> (u, ddq): the feedback-linearising law (``method``), or ``controller``'s u on the model."""
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+    compiled = method == "compiled" or (method == "auto" and planar_compiled.available())
+    fast = planar_compiled.CompiledHZD(hzd) if compiled else None
     if controller is not None:
-        return lambda q, dq: (lambda u: (u, hzd.model.accel(q, dq, u)))(np.asarray(controller(q, dq), dtype=float))
-    if method == "compiled" or (method == "auto" and planar_compiled.available()):
-        return planar_compiled.CompiledLaw(hzd, kp, kd)
+        def law(q, dq):
+            u = np.asarray(controller(q, dq), dtype=float)
+            if fast is None:
+                return u, hzd.model.accel(q, dq, u)
+            io = fast.io_map(q, dq)  # the plant D^-1 B and D^-1 H
+            return u, io["DiB"] @ u - io["DiH"]
+        return law
+    if fast is not None:
+        return lambda q, dq: fast.closed_loop(q, dq, kp, kd)
     return lambda q, dq: hzd.closed_loop(q, dq, kp, kd)
 
 
