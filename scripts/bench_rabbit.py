@@ -4,7 +4,7 @@
 
 Both walk the committed gait (walker_mj/data/gaits/rabbit/rabbit_frost.json) from its post-impact fixed
 point under the same feedback-linearising law (kp 400, kd 40).  The ideal engine is
-:func:`walker_mj.sim.planar_ideal.simulate_planar` (``method``: compiled, and the numpy reference
+:func:`walker_mj.sim.planar_ideal.simulate_planar` (``method``: "compiled", the whole phase in numba, and "reference", solve_ivp on the numpy law,
 for scale); MuJoCo's loop is the one function :func:`mujoco_loop` (today the sketch loop
 ``walker_mj.sim.planar_mujoco.walk_mujoco``; swap it there for the one loop).  The compiled law is
 compiled (or loaded from numba's cache) before timing.  Prints the best of R wall times per step of
@@ -82,7 +82,7 @@ def main() -> int:
     print(f"CPU: {cpu_model()} ({os.cpu_count()} logical cores, load {os.getloadavg()[0]:.1f} at start); "
           f"python {platform.python_version()}, numpy {np.__version__}, mujoco {mujoco.__version__}")
     print(f"RABBIT, committed gait (period {orbit['period']:.4f} s), {args.steps} steps, best of {args.repeats}")
-    rows = [("ideal, compiled law", lambda k: simulate_planar(hzd, q0, dq0, steps=k, method="compiled")),
+    rows = [("ideal, compiled phase", lambda k: simulate_planar(hzd, q0, dq0, steps=k, method="compiled")),
             ("ideal, numpy reference", lambda k: simulate_planar(hzd, q0, dq0, steps=k, method="reference")),
             (f"MuJoCo: {MUJOCO_LOOP_NAME}", lambda k: mujoco_loop(hzd, q0, dq0, k))]
     times = {}

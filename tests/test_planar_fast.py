@@ -48,7 +48,7 @@ def test_compiled_law_equals_reference(rabbit):
 
 
 def test_compiled_walk_equals_reference_walk(rabbit):
-    """Three steps from the fixed point: periods (1e-10 s), pre-impact states (1e-8) and peak torque (1e-6 N m) agree."""
+    """Three steps from the fixed point, compiled phase against solve_ivp on the numpy law: periods (1e-10 s), pre-impact states (1e-8) and peak torque (1e-6 N m) agree."""
     hzd, q0, dq0 = rabbit
     fast = simulate_planar(hzd, q0, dq0, steps=3, method="compiled")
     ref = simulate_planar(hzd, q0, dq0, steps=3, method="reference")
@@ -64,3 +64,11 @@ def test_unknown_method_is_refused(rabbit):
     hzd, q0, dq0 = rabbit
     with pytest.raises(ValueError, match="method"):
         simulate_planar(hzd, q0, dq0, steps=1, method="fast")
+
+
+def test_compiled_phase_reports_no_touchdown_like_the_reference(rabbit):
+    """A step cut at 0.1 s (the swing foot still up) ends 'no touchdown' with no step recorded, in both paths."""
+    hzd, q0, dq0 = rabbit
+    for method in ("compiled", "reference"):
+        walk = simulate_planar(hzd, q0, dq0, steps=2, max_step_time=0.1, method=method)
+        assert walk.status == "no touchdown" and walk.periods == []

@@ -7,8 +7,14 @@ flat float arrays so that numba compiles it for any n = 2 N + 1:
     phi = W q,  D = W^T (P cos(phi_k - phi_l)) W + D_rot,  H = W^T (P sin(phi_k - phi_l) w^2 - g p sin phi),
     y = q[1:] - b(s),  J = H0 - b'(s) c / dtheta,  u = (J D^-1 B)^-1 (v + J D^-1 H + b''(s) ds^2).
 
-The same equations as the reference, so the two agree to rounding (tests/test_planar_fast.py).  numba
-is the optional extra ``walker_mj[fast]``: :func:`available` says whether this path can run.
+The same equations as the reference, so the two agree to rounding (tests/test_planar_fast.py).
+
+:func:`run_phase` integrates a whole single-support phase under that law without returning to Python:
+DOP853 (Hairer's 8(5,3) pair, its coefficients read from scipy) with solve_ivp's error norm, step-size
+control and starting step, the touchdown event (swing foot height crossing zero downwards) located by
+Illinois regula falsi on the state re-integrated from the bracket's left end (one DOP853 step), and
+the largest motor torque at the accepted points.  numba is the optional extra ``walker_mj[fast]``:
+:func:`available` says whether this path can run.
 """
 
 from __future__ import annotations
@@ -16,6 +22,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
+
+from scipy.integrate._ivp import dop853_coefficients as _dop
 
 from walker_mj.gait.bezier import bezier_derivative_coefficients
 
@@ -43,10 +51,41 @@ def _bernstein_sum(coef: np.ndarray, s: float, out: np.ndarray) -> None:
         binom = binom * (M - k) / (k + 1)
 
 
+def _solve_in_place(A, X):
+    """X <- A^-1 X by Gaussian elimination with partial pivoting (A is overwritten; small dense systems)."""
+    n, m = A.shape[0], X.shape[1]
+    for k in range(n):
+        piv = k
+        for i in range(k + 1, n):
+            if abs(A[i, k]) > abs(A[piv, k]):
+                piv = i
+        if piv != k:
+            for j in range(n):
+                A[k, j], A[piv, j] = A[piv, j], A[k, j]
+            for j in range(m):
+                X[k, j], X[piv, j] = X[piv, j], X[k, j]
+        for i in range(k + 1, n):
+            f = A[i, k] / A[k, k]
+            for j in range(k + 1, n):
+                A[i, j] -= f * A[k, j]
+            for j in range(m):
+                X[i, j] -= f * X[k, j]
+    for k in range(n - 1, -1, -1):
+        for j in range(m):
+            acc = X[k, j]
+            for i in range(k + 1, n):
+                acc -= A[k, i] * X[i, j]
+            X[k, j] = acc / A[k, k]
+
+
 def _io_map(q, dq, W, P, p, Drot, g, c, theta_plus, dtheta, a0, a1, a2, y, dy, LgLf, u0, DiB, DiH):
-    """PlanarHZD.io_map into the arrays y, dy, LgLf, u0, DiB, DiH."""
+    """PlanarHZD.io_map into the arrays y, dy, LgLf, u0, DiB, DiH (explicit loops: n is small)."""
     n = q.size
-    ph, w = W @ q, W @ dq
+    ph, w = np.zeros(n), np.zeros(n)
+    for k in range(n):
+        for j in range(n):
+            ph[k] += W[k, j] * q[j]
+            w[k] += W[k, j] * dq[j]
     Pc = np.empty((n, n))
     sw = np.zeros(n)
     for k in range(n):
@@ -55,23 +94,54 @@ def _io_map(q, dq, W, P, p, Drot, g, c, theta_plus, dtheta, a0, a1, a2, y, dy, L
             Pc[k, l] = P[k, l] * math.cos(d)
             sw[k] += P[k, l] * math.sin(d) * w[l] * w[l]
         sw[k] -= g * p[k] * math.sin(ph[k])
-    Dinv = np.linalg.inv(W.T @ Pc @ W + Drot)
-    DiB[:, :] = Dinv[:, 1:]
-    DiH[:] = Dinv @ (W.T @ sw)
+    PW = np.zeros((n, n))  # Pc W
+    for k in range(n):
+        for j in range(n):
+            for l in range(n):
+                PW[k, j] += Pc[k, l] * W[l, j]
+    D = Drot.copy()
+    X = np.zeros((n, n))  # columns: B = e_1 .. e_{n-1}, then H
+    for i in range(n):
+        for j in range(n):
+            for k in range(n):
+                D[i, j] += W[k, i] * PW[k, j]
+        for k in range(n):
+            X[i, n - 1] += W[k, i] * sw[k]
+        if i > 0:
+            X[i, i - 1] = 1.0
+    _solve_in_place(D, X)
+    for i in range(n):
+        for j in range(n - 1):
+            DiB[i, j] = X[i, j]
+        DiH[i] = X[i, n - 1]
     b, db, ddb = np.empty(n - 1), np.empty(n - 1), np.empty(n - 1)
-    s = (np.dot(c, q) - theta_plus) / dtheta
-    ds = np.dot(c, dq) / dtheta
+    s = 0.0
+    ds = 0.0
+    for j in range(n):
+        s += c[j] * q[j]
+        ds += c[j] * dq[j]
+    s = (s - theta_plus) / dtheta
+    ds = ds / dtheta
     _bernstein_sum(a0, s, b)
     _bernstein_sum(a1, s, db)
     _bernstein_sum(a2, s, ddb)
-    J = np.empty((n - 1, n))
+    R = np.empty((n - 1, 1))
     for i in range(n - 1):
         y[i] = q[i + 1] - b[i]
         dy[i] = dq[i + 1] - db[i] * ds
+        cDiH, r = 0.0, DiH[i + 1]
         for j in range(n):
-            J[i, j] = (1.0 if j == i + 1 else 0.0) - db[i] * c[j] / dtheta
-    LgLf[:, :] = J @ DiB
-    u0[:] = np.linalg.solve(LgLf, J @ DiH + ddb * ds * ds)
+            cDiH += c[j] * DiH[j]
+        R[i, 0] = r - db[i] / dtheta * cDiH + ddb[i] * ds * ds  # J DiH + b'' ds^2
+        for j in range(n - 1):
+            cDiB = 0.0
+            for k in range(n):
+                cDiB += c[k] * DiB[k, j]
+            LgLf[i, j] = DiB[i + 1, j] - db[i] / dtheta * cDiB  # J DiB
+    A = LgLf.copy()
+    _solve_in_place(A, R)
+    for i in range(n - 1):
+        u0[i] = R[i, 0]
 
 
 def _closed_loop(q, dq, W, P, p, Drot, g, c, theta_plus, dtheta, a0, a1, a2, kp, kd, u, ddq):
@@ -80,14 +150,152 @@ def _closed_loop(q, dq, W, P, p, Drot, g, c, theta_plus, dtheta, a0, a1, a2, kp,
     y, dy, u0, DiH = np.empty(n - 1), np.empty(n - 1), np.empty(n - 1), np.empty(n)
     LgLf, DiB = np.empty((n - 1, n - 1)), np.empty((n, n - 1))
     _io_map(q, dq, W, P, p, Drot, g, c, theta_plus, dtheta, a0, a1, a2, y, dy, LgLf, u0, DiB, DiH)
-    u[:] = u0 + np.linalg.solve(LgLf, -kp * y - kd * dy)
-    ddq[:] = DiB @ u - DiH
+    v = np.empty((n - 1, 1))
+    for i in range(n - 1):
+        v[i, 0] = -kp * y[i] - kd * dy[i]
+    _solve_in_place(LgLf, v)
+    for i in range(n - 1):
+        u[i] = u0[i] + v[i, 0]
+    for i in range(n):
+        acc = -DiH[i]
+        for j in range(n - 1):
+            acc += DiB[i, j] * u[j]
+        ddq[i] = acc
+
+
+N_STAGES = _dop.N_STAGES
+_A = np.ascontiguousarray(_dop.A[:N_STAGES, :N_STAGES], dtype=np.float64)
+_B = np.ascontiguousarray(_dop.B, dtype=np.float64)
+_E3 = np.ascontiguousarray(_dop.E3, dtype=np.float64)
+_E5 = np.ascontiguousarray(_dop.E5, dtype=np.float64)
+TOUCHDOWN, NO_TOUCHDOWN, FAILED = 0, 1, 2
+"""run_phase's outcomes: the event was located, t_max reached, or the integration failed (non-finite state,
+step size below rounding, or more than max_steps accepted steps)."""
+
+
+def _rhs(y, f, u, law, kp, kd):
+    """f = (dq, ddq) at y = (q, dq) under the law; u receives the input."""
+    n = y.size // 2
+    ddq = np.empty(n)
+    W, P, p, Drot, g, c, tp, dth, a0, a1, a2 = law
+    _closed_loop(y[:n], y[n:], W, P, p, Drot, g, c, tp, dth, a0, a1, a2, kp, kd, u, ddq)
+    f[:n] = y[n:]
+    f[n:] = ddq
+
+
+def _dop_step(y, f, h, K, law, kp, kd, u):
+    """One DOP853 step of size h from (y, f): the new state, its derivative in K[N_STAGES], its input in u."""
+    K[0] = f
+    for s in range(1, N_STAGES):
+        dy = np.zeros(y.size)
+        for j in range(s):
+            dy += _A[s, j] * K[j]
+        _rhs(y + h * dy, K[s], u, law, kp, kd)
+    y_new = y + h * (_B @ K[:N_STAGES])
+    _rhs(y_new, K[N_STAGES], u, law, kp, kd)
+    return y_new
+
+
+def _error_norm(K, h, y, y_new, rtol, atol):
+    """solve_ivp's DOP853 error norm."""
+    scale = atol + np.maximum(np.abs(y), np.abs(y_new)) * rtol
+    e5 = np.sum((K.T @ _E5 / scale) ** 2)
+    e3 = np.sum((K.T @ _E3 / scale) ** 2)
+    if e5 == 0.0 and e3 == 0.0:
+        return 0.0
+    return abs(h) * e5 / math.sqrt((e5 + 0.01 * e3) * y.size)
+
+
+def _initial_step(y, f, span, rtol, atol, law, kp, kd, u):
+    """solve_ivp's starting step (Hairer's, error order 7)."""
+    scale = atol + np.abs(y) * rtol
+    d0, d1 = math.sqrt(np.mean((y / scale) ** 2)), math.sqrt(np.mean((f / scale) ** 2))
+    h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
+    h0 = min(h0, span)
+    f1 = np.empty(y.size)
+    _rhs(y + h0 * f, f1, u, law, kp, kd)
+    d2 = math.sqrt(np.mean(((f1 - f) / scale) ** 2)) / h0
+    h1 = max(1e-6, h0 * 1e-3) if (d1 <= 1e-15 and d2 <= 1e-15) else (0.01 / max(d1, d2)) ** 0.125
+    return min(100.0 * h0, h1, span)
+
+
+def _height(y, W, foot):
+    """Swing foot height sum_k foot_k cos(phi_k) (point feet)."""
+    n = y.size // 2
+    return np.dot(foot, np.cos(W @ y[:n]))
+
+
+def _locate(t0, y0, f0, g0, t1, g1, K, law, kp, kd, u, foot):
+    """(te, ye): the touchdown in [t0, t1] by Illinois regula falsi on the re-integrated state (u at ye)."""
+    a, ga, b, gb, side = 0.0, g0, t1 - t0, g1, 0
+    h, ye = b, y0
+    for _ in range(100):
+        h = (a * gb - b * ga) / (gb - ga)
+        ye = _dop_step(y0, f0, h, K, law, kp, kd, u)
+        g = _height(ye, law[0], foot)
+        if g > 0.0:
+            a, ga = h, g
+            if side == -1:
+                gb *= 0.5
+            side = -1
+        elif g < 0.0:
+            b, gb = h, g
+            if side == 1:
+                ga *= 0.5
+            side = 1
+        else:
+            break
+        if b - a <= 1e-13:
+            break
+    return t0 + h, ye
+
+
+def run_phase(y0, t_max, rtol, atol, law, kp, kd, foot, T, max_steps):
+    """Integrate from y0 (t = 0) to the touchdown: (outcome, t_end, y_end, largest |T u| at accepted points)."""
+    n2 = y0.size
+    K = np.empty((N_STAGES + 1, n2))
+    u = np.empty(n2 // 2 - 1)
+    f = np.empty(n2)
+    _rhs(y0, f, u, law, kp, kd)
+    peak = np.max(np.abs(T @ u))
+    t, y, g = 0.0, y0.copy(), _height(y0, law[0], foot)
+    h_abs = _initial_step(y0, f, t_max, rtol, atol, law, kp, kd, u)
+    for _ in range(max_steps):
+        rejected = False
+        while True:
+            if h_abs < 10.0 * (np.nextafter(t, np.inf) - t):
+                return FAILED, t, y, peak
+            h = min(h_abs, t_max - t)
+            y_new = _dop_step(y, f, h, K, law, kp, kd, u)
+            err = _error_norm(K, h, y, y_new, rtol, atol)
+            if err < 1.0:
+                factor = 10.0 if err == 0.0 else min(10.0, 0.9 * err ** -0.125)
+                h_abs = h * (min(1.0, factor) if rejected else factor)
+                break
+            h_abs = h * max(0.2, 0.9 * err ** -0.125)
+            rejected = True
+        if not np.all(np.isfinite(y_new)):
+            return FAILED, t, y, peak
+        g_new = _height(y_new, law[0], foot)
+        if g >= 0.0 and g_new <= 0.0 and not (g == 0.0 and g_new == 0.0):
+            te, ye = _locate(t, y, f, g, t + h, g_new, K, law, kp, kd, u, foot)
+            return TOUCHDOWN, te, ye, max(peak, np.max(np.abs(T @ u)))
+        peak = max(peak, np.max(np.abs(T @ u)))
+        t, y, g = t + h, y_new, g_new
+        f = K[N_STAGES].copy()
+        if t >= t_max:
+            return NO_TOUCHDOWN, t, y, peak
+    return FAILED, t, y, peak
 
 
 if njit is not None:
     _bernstein_sum = njit(cache=True, nogil=True)(_bernstein_sum)
+    _solve_in_place = njit(cache=True, nogil=True)(_solve_in_place)
     _io_map = njit(cache=True, nogil=True)(_io_map)
     _closed_loop = njit(cache=True, nogil=True)(_closed_loop)
+    _rhs, _dop_step, _error_norm, _initial_step, _height, _locate, run_phase = (
+        njit(cache=True, nogil=True)(fn) for fn in (_rhs, _dop_step, _error_norm, _initial_step, _height, _locate,
+                                                     run_phase))
 
 
 class CompiledHZD:
@@ -108,6 +316,15 @@ class CompiledHZD:
                       float(hzd.theta_plus), float(hzd.dtheta), alpha, np.ascontiguousarray(d1),
                       np.ascontiguousarray(d2))
         self.n = m.n
+        self._foot = np.ascontiguousarray(m.coef["swing_foot"], dtype=float)
+        self._T = np.ascontiguousarray(np.linalg.inv(m.B_motor[1:]))
+
+    def phase(self, q0: np.ndarray, dq0: np.ndarray, kp: float, kd: float, t_max: float, rtol: float, atol: float,
+              max_steps: int = 100_000) -> tuple[int, float, np.ndarray, float]:
+        """:func:`run_phase` from (q0, dq0): (outcome, duration [s], state (q, dq) at the end, peak |tau| [N m])."""
+        y0 = np.ascontiguousarray(np.concatenate([q0, dq0]), dtype=float)
+        return run_phase(y0, float(t_max), float(rtol), float(atol), self._args, float(kp), float(kd), self._foot,
+                         self._T, int(max_steps))
 
     def closed_loop(self, q: np.ndarray, dq: np.ndarray, kp: float, kd: float) -> tuple[np.ndarray, np.ndarray]:
         """(u, ddq) of feedback linearisation at gains (kp, kd)."""

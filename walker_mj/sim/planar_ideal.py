@@ -6,9 +6,12 @@ linearisation, ddy = -kp y - kd dy) or from another controller (``controller(q, 
 touchdown event (the swing foot's height crossing zero downwards past mid-step); then the rigid
 impact map with relabelling (:meth:`PlanarModel.impact`).  A touchdown before mid-step, a
 step longer than ``max_step_time`` or an impulse outside the friction cone ends the walk
-with a status other than ``ok``.  ``method="compiled"`` evaluates the feedback-linearising law and the
-plant in one numba function (:mod:`walker_mj.sim.planar_compiled`); ``"reference"`` in numpy
-(:meth:`PlanarHZD.closed_loop`); ``"auto"`` (the default) takes the compiled one where numba is installed.
+with a status other than ``ok`` (``integration failed`` where the compiled integrator stops on a
+non-finite state, a vanishing step or its step budget).  ``method="compiled"`` runs each whole phase
+-- law, plant, DOP853 and the touchdown event -- in numba (:func:`walker_mj.sim.planar_compiled.run_phase`);
+``"reference"`` integrates with solve_ivp on the numpy law (:meth:`PlanarHZD.closed_loop`); ``"auto"``
+(the default) takes the compiled one where numba is installed.  With a ``controller`` the phase runs on
+solve_ivp (the plant compiled where numba is).
 """
 
 from __future__ import annotations
@@ -41,10 +44,7 @@ class PlanarWalk:
 
 def closed_loop_law(hzd: PlanarHZD, kp: float, kd: float, method: str = "auto", controller=None):
     """(q, dq) -> (u, ddq): the feedback-linearising law (``method``), or ``controller``'s u on the model."""
-    if method not in METHODS:
-        raise ValueError(f"method must be one of {METHODS}, got {method!r}")
-    compiled = method == "compiled" or (method == "auto" and planar_compiled.available())
-    fast = planar_compiled.CompiledHZD(hzd) if compiled else None
+    fast = _compiled(hzd, method)
     if controller is not None:
         def law(q, dq):
             u = np.asarray(controller(q, dq), dtype=float)
@@ -56,6 +56,37 @@ def closed_loop_law(hzd: PlanarHZD, kp: float, kd: float, method: str = "auto", 
     if fast is not None:
         return lambda q, dq: fast.closed_loop(q, dq, kp, kd)
     return lambda q, dq: hzd.closed_loop(q, dq, kp, kd)
+
+
+def _compiled(hzd: PlanarHZD, method: str):
+    """The compiled law where ``method`` asks for it (or "auto" finds numba), else None."""
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+    if method == "compiled" or (method == "auto" and planar_compiled.available()):
+        return planar_compiled.CompiledHZD(hzd)
+    return None
+
+
+def _solve_ivp_phase(hzd: PlanarHZD, law, y0: np.ndarray, t_max: float, rtol: float, atol: float):
+    """One phase on solve_ivp: (outcome, duration, state at its end, peak |tau| at the output points)."""
+    m, n = hzd.model, hzd.model.n
+
+    def rhs(_t: float, x: np.ndarray) -> np.ndarray:
+        return np.concatenate([x[n:], law(x[:n], x[n:])[1]])
+
+    def touchdown(_t: float, x: np.ndarray) -> float:
+        return float(m.swing_foot(x[:n])[1])
+
+    touchdown.terminal, touchdown.direction = True, -1.0
+    sol = solve_ivp(rhs, (0.0, t_max), y0, method="DOP853", events=touchdown, rtol=rtol, atol=atol)
+    peak = float(max(np.abs(hzd.motor_torque(law(x[:n], x[n:])[0])).max() for x in sol.y.T))
+    if not sol.t_events[0].size:
+        return "no touchdown", float(sol.t[-1]), sol.y[:, -1], peak
+    return "touchdown", float(sol.t_events[0][0]), sol.y_events[0][0], peak
+
+
+_OUTCOMES = {planar_compiled.TOUCHDOWN: "touchdown", planar_compiled.NO_TOUCHDOWN: "no touchdown",
+             planar_compiled.FAILED: "integration failed"}
 
 
 def simulate_planar(hzd: PlanarHZD, q0: np.ndarray, dq0: np.ndarray, steps: int, kp: float = 400.0,
@@ -73,28 +104,27 @@ def simulate_planar(hzd: PlanarHZD, q0: np.ndarray, dq0: np.ndarray, steps: int,
     if q.shape != (n,) or dq.shape != (n,):
         raise ValueError(f"q0 and dq0 must have shape ({n},)")
     walk = PlanarWalk(status="ok")
-    law = closed_loop_law(hzd, kp, kd, method, controller)
+    fast = _compiled(hzd, method) if controller is None else None
+    if fast is not None:  # the whole phase compiled
+        def phase(y0):
+            outcome, t, y, peak = fast.phase(y0[:n], y0[n:], kp, kd, max_step_time, rtol, atol)
+            return _OUTCOMES[outcome], t, y, peak
+    else:
+        law = closed_loop_law(hzd, kp, kd, method, controller)
 
-    def rhs(_t: float, x: np.ndarray) -> np.ndarray:
-        return np.concatenate([x[n:], law(x[:n], x[n:])[1]])
+        def phase(y0):
+            return _solve_ivp_phase(hzd, law, y0, max_step_time, rtol, atol)
 
-    def touchdown(_t: float, x: np.ndarray) -> float:
-        return float(m.swing_foot(x[:n])[1])
-
-    touchdown.terminal, touchdown.direction = True, -1.0
     for _ in range(steps):
-        sol = solve_ivp(rhs, (0.0, max_step_time), np.concatenate([q, dq]), method="DOP853",
-                        events=touchdown, rtol=rtol, atol=atol)
-        taus = [np.abs(hzd.motor_torque(law(x[:n], x[n:])[0])).max() for x in sol.y.T]
-        walk.peak_torque = max(walk.peak_torque, float(max(taus)))
-        if not sol.t_events[0].size:
-            walk.status = "no touchdown"
+        outcome, t, x, peak = phase(np.concatenate([q, dq]))
+        walk.peak_torque = max(walk.peak_torque, peak)
+        if outcome != "touchdown":
+            walk.status = outcome
             return walk
-        x = sol.y_events[0][0]
         if hzd.phase(x[:n]) < 0.5:
             walk.status = "early touchdown"
             return walk
-        walk.periods.append(float(sol.t_events[0][0]))
+        walk.periods.append(t)
         walk.q_minus.append(x[:n].copy())
         walk.dq_minus.append(x[n:].copy())
         q, dq, F2 = m.impact(x[:n], x[n:])
