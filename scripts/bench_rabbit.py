@@ -1,14 +1,15 @@
-"""RABBIT per walking step, side by side in one run: the ideal engine (compiled law) and MuJoCo with the controller in the loop.
+"""RABBIT per walking step, side by side in one run: the ideal engine and MuJoCo with the controller in the loop.
 
     .venv/bin/python scripts/bench_rabbit.py [--steps N] [--repeats R]
 
 Both walk the committed gait (walker_mj/data/gaits/rabbit/rabbit_frost.json) from its post-impact fixed
 point under the same feedback-linearising law (kp 400, kd 40).  The ideal engine is
-:func:`walker_mj.sim.planar_ideal.simulate_planar` (``method``: "compiled", the whole phase in numba, and "reference", solve_ivp on the numpy law,
-for scale); MuJoCo's loop is the one function :func:`mujoco_loop` (today the sketch loop
-``walker_mj.sim.planar_mujoco.walk_mujoco``; swap it there for the one loop).  The compiled law is
-compiled (or loaded from numba's cache) before timing.  Prints the best of R wall times per step of
-each, the ratio, and the CPU.
+:func:`walker_mj.sim.planar_ideal.simulate_planar`, ``method="compiled"`` (the whole phase in numba) and,
+for scale, ``"reference"`` (solve_ivp on the numpy law); MuJoCo's loop is the one function
+:func:`mujoco_loop` (today the sketch loop ``walker_mj.sim.planar_mujoco.walk_mujoco``; swap it there
+for the one loop); bare ``mj_step`` calls for one period give the floor under any MuJoCo loop.  The
+compiled phase is compiled (or loaded from numba's cache) before timing.  Prints the best of R wall
+times per step of each, the ratios, and the CPU.
 """
 
 from __future__ import annotations

@@ -180,15 +180,15 @@ def optimize_gait(model: PlanarModel, problem: GaitProblem = GaitProblem(), x0: 
 
     scale = 1e-3  # cost [N^2 m^2 s] to order one
     exact = gradients == "complex-step"
-    fun = (lambda x: scale * ev(x, exact)["cost"])
-    cons = [{"type": kind, "fun": (lambda x, k=key: ev(x, exact)[k])} for kind, key in (("eq", "eq"), ("ineq", "ineq"))]
+    cons = [{"type": kind, "fun": (lambda x, k=kind: ev(x, exact)[k])} for kind in ("eq", "ineq")]
     kwargs = {}
     if exact:
         kwargs["jac"] = lambda x: scale * ev(x, True)["d_cost"]
         for con in cons:
             con["jac"] = (lambda x, k=con["type"]: ev(x, True)["d_" + k])
     t0 = time.perf_counter()
-    res = minimize(fun, x0, method="SLSQP", constraints=cons, options={"maxiter": maxiter, "ftol": 1e-9}, **kwargs)
+    res = minimize(lambda x: scale * ev(x, exact)["cost"], x0, method="SLSQP", constraints=cons,
+                   options={"maxiter": maxiter, "ftol": 1e-9}, **kwargs)
     wall = time.perf_counter() - t0
     out = evaluate(model, problem, res.x)
     return {"x": res.x, "result": res, "wall_s": wall, "metrics": out["metrics"], "hzd": out["hzd"],
