@@ -157,7 +157,6 @@ def test_mujoco_sketch_walks_near_the_ideal_orbit(gait):
     assert max(np.abs(d - orbit["dq"][-1]).max() for d in walk.dq_minus) < 0.01 * scale
 
 
-@pytest.mark.slow
 def test_full_order_eigenvalues_match_the_zero_dynamics(gait):
     """The full-order Poincare map's largest eigenvalue is delta^2 (1e-5); the transverse ones are below 1e-3."""
     from walker_mj.sim.planar_poincare import poincare_jacobian
