@@ -169,3 +169,21 @@ def test_stance_force_is_the_extended_models_constraint_force(planar, rng):
     n = planar.n
     expected = np.einsum("...ij,...j->...i", planar.De(q)[..., n:, :n], ddq) + planar.He(q, dq)[..., n:]
     assert _close(planar.stance_force(q, dq, ddq), expected)
+
+
+def test_impact_matrix_is_the_impact_map(planar, rng):
+    """impact_matrix (one Schur-complement solve) times dq- is impact()'s dq+ to 1e-12, one state and a batch."""
+    q, dq = _states(rng, planar.n, count=8)
+    batch = np.einsum("...ij,...j->...i", planar.impact_matrix(q), dq)
+    assert _close(batch, planar.impact(q, dq)[1])
+    assert _close(planar.impact_matrix(q[0]) @ dq[0], planar.impact(q[0], dq[0])[1])
+
+
+def test_complex_arguments_continue_the_real_model(planar, rng):
+    """Complex-step derivatives of D, H and the impact map equal their central differences (1e-6 relative)."""
+    q, dq = _states(rng, planar.n, count=1)
+    q, dq, e, h = q[0], dq[0], rng.standard_normal(planar.n), 1e-30
+    for fn in (lambda x: planar.D(x), lambda x: planar.H(x, dq), lambda x: planar.impact(x, dq)[1]):
+        cs = np.imag(fn(q + 1j * h * e)) / h
+        fd = (fn(q + 1e-6 * e) - fn(q - 1e-6 * e)) / 2e-6
+        assert np.abs(cs - fd).max() <= 1e-6 * max(1.0, np.abs(fd).max())

@@ -169,7 +169,7 @@ def impact_invariant(model: PlanarModel, q_minus: np.ndarray, interior: np.ndarr
     q_minus, interior = np.asarray(q_minus), np.asarray(interior)
     q_minus = q_minus if np.iscomplexobj(q_minus) else q_minus.astype(float)
     interior = interior if np.iscomplexobj(interior) else interior.astype(float)
-    interior = interior[:, None] if interior.ndim == 1 else interior
+    interior = np.atleast_2d(interior)
     n = model.n
     if q_minus.shape[-1:] != (n,):
         raise ValueError(f"q_minus must have shape ({n},), got {q_minus.shape}")

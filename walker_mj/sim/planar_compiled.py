@@ -1,4 +1,4 @@
-"""The robot-generic HZD law and plant compiled with numba: one function for the ideal engine's right-hand side.
+"""The robot-generic HZD law, plant and single-support phase compiled with numba: the fast ideal engine.
 
 :meth:`walker_mj.gait.planar_hzd.PlanarHZD.closed_loop` (feedback linearisation, ddy = -kp y - kd dy)
 on :class:`~walker_mj.model.planar.PlanarModel`'s closed form (point feet), written as loops on
@@ -20,6 +20,7 @@ the largest motor torque at the accepted points.  numba is the optional extra ``
 from __future__ import annotations
 
 import math
+import os
 
 import numpy as np
 
@@ -27,9 +28,11 @@ from scipy.integrate._ivp import dop853_coefficients as _dop
 
 from walker_mj.gait.bezier import bezier_derivative_coefficients
 
-try:  # numba is optional (walker_mj[fast])
+try:  # numba is optional (walker_mj[fast]); WALKER_MJ_NO_JIT switches it off, as for the CLF-QP's core
     from numba import njit
 except ImportError:  # pragma: no cover - exercised where numba is missing
+    njit = None
+if os.environ.get("WALKER_MJ_NO_JIT"):
     njit = None
 
 
@@ -288,14 +291,18 @@ def run_phase(y0, t_max, rtol, atol, law, kp, kd, foot, T, max_steps):
     return FAILED, t, y, peak
 
 
+def _jit(fn):
+    """fn compiled with numba, cached on disk where numba finds a writable cache folder."""
+    try:
+        return njit(cache=True, nogil=True)(fn)
+    except RuntimeError:  # no writable cache folder (read-only install): compile in each process
+        return njit(nogil=True)(fn)
+
+
 if njit is not None:
-    _bernstein_sum = njit(cache=True, nogil=True)(_bernstein_sum)
-    _solve_in_place = njit(cache=True, nogil=True)(_solve_in_place)
-    _io_map = njit(cache=True, nogil=True)(_io_map)
-    _closed_loop = njit(cache=True, nogil=True)(_closed_loop)
-    _rhs, _dop_step, _error_norm, _initial_step, _height, _locate, run_phase = (
-        njit(cache=True, nogil=True)(fn) for fn in (_rhs, _dop_step, _error_norm, _initial_step, _height, _locate,
-                                                     run_phase))
+    (_bernstein_sum, _solve_in_place, _io_map, _closed_loop, _rhs, _dop_step, _error_norm, _initial_step, _height,
+     _locate, run_phase) = (_jit(fn) for fn in (_bernstein_sum, _solve_in_place, _io_map, _closed_loop, _rhs,
+                                                _dop_step, _error_norm, _initial_step, _height, _locate, run_phase))
 
 
 class CompiledHZD:
