@@ -54,7 +54,10 @@ class PlanarCLFQP:
 
     def __init__(self, hzd: PlanarHZD, torque_limit: float | None = None, eps: float = DEFAULT_EPS,
                  penalty: float = DEFAULT_PENALTY, kp: float = 400.0, kd: float = 40.0, reference: str = "pd") -> None:
-        import quadprog  # the test extra's (and the qp extra's) QP solver
+        try:
+            import quadprog  # the test extra's (and the qp extra's) QP solver
+        except ImportError as exc:
+            raise ImportError(f"PlanarCLFQP needs quadprog ({exc}); install walker_mj[qp]") from exc
 
         if not isinstance(hzd, PlanarHZD):
             raise TypeError(f"hzd must be a PlanarHZD, got {type(hzd).__name__}")

@@ -291,18 +291,20 @@ def run_phase(y0, t_max, rtol, atol, law, kp, kd, foot, T, max_steps):
     return FAILED, t, y, peak
 
 
-def _jit(fn):
+def _jit(fn, **options):
     """fn compiled with numba, cached on disk where numba finds a writable cache folder."""
     try:
-        return njit(cache=True, nogil=True)(fn)
+        return njit(cache=True, nogil=True, **options)(fn)
     except RuntimeError:  # no writable cache folder (read-only install): compile in each process
-        return njit(nogil=True)(fn)
+        return njit(nogil=True, **options)(fn)
 
 
 if njit is not None:
-    (_bernstein_sum, _solve_in_place, _io_map, _closed_loop, _rhs, _dop_step, _error_norm, _initial_step, _height,
-     _locate, run_phase) = (_jit(fn) for fn in (_bernstein_sum, _solve_in_place, _io_map, _closed_loop, _rhs,
-                                                _dop_step, _error_norm, _initial_step, _height, _locate, run_phase))
+    # the phase's small helpers are inlined into their callers (fewer libraries to link: compiles faster)
+    _rhs, _error_norm, _initial_step, _height = (_jit(fn, inline="always")
+                                                  for fn in (_rhs, _error_norm, _initial_step, _height))
+    (_bernstein_sum, _solve_in_place, _io_map, _closed_loop, _dop_step, _locate, run_phase) = (
+        _jit(fn) for fn in (_bernstein_sum, _solve_in_place, _io_map, _closed_loop, _dop_step, _locate, run_phase))
 
 
 class CompiledHZD:
