@@ -169,3 +169,14 @@ def test_angular_momentum_agrees_with_the_analytic_model(point):
     rel = foot - np.array([c, 0.0])
     L_end = model.angular_momentum(q, dq, base_velocity=fv) + rel[0] * p[1] - rel[1] * p[0]
     assert abs(L_end / im["L_minus"] - im["ratio_mujoco"]) < 1e-4
+
+
+def test_report_says_which_points_were_resumed():
+    """A map finished with --resume says how many points came from the earlier run's journal (its wall time is not
+    this run's); a map without resumed points says nothing of it."""
+    from walker_mj.study.map_report import _resumed_text
+
+    mp = {"n_points": 2120, "n_measured": 2100, "n_resumed": 454}
+    text = _resumed_text(mp)
+    assert "454 of the 2100" in text and "other 1646" in text
+    assert _resumed_text({**mp, "n_resumed": 0}) == "" and _resumed_text({"n_points": 5}) == ""

@@ -19,6 +19,16 @@ from walker_mj.util.report import MISSING, gains_text, is_real, md_table, pct
 OUTPUTS = ("report.md", "settings_map.json")
 
 
+def _resumed_text(mp: dict) -> str:
+    """The sentence saying that part of the map came from an interrupted run's journal (its wall time not above)."""
+    k = int(mp.get("n_resumed") or 0)
+    if not k:
+        return ""
+    return (f" {k} of the {mp.get('n_measured', mp['n_points'])} measured points were resumed from an interrupted "
+            f"run's journal (`--resume`): the wall time above is this run's, for the other "
+            f"{mp.get('n_measured', mp['n_points']) - k}; the CPU seconds are summed over every point, both runs.")
+
+
 def check_outputs(folder: Path, force: bool, with_json: bool = True) -> None:
     """Raise if the report, its figures or (``with_json``) its JSON exist and ``force`` is off."""
     for name in OUTPUTS if with_json else OUTPUTS[:1]:
@@ -148,6 +158,7 @@ def render_markdown(mp: dict, figures: list[Path], folder: Path) -> str:
                                         f"users' work)" if mp.get("load_average") else "") +
            f", MuJoCo {mp['platform']['mujoco']}, "
            f"{mp.get('cpu', 'CPU not recorded')}{', commit ' + mp['commit'] if mp.get('commit') else ''}."
+           + _resumed_text(mp)
            + (" **Quick mode (few points): not the full map.**" if mp["quick"] else ""), "",
            "A walk marked **irregular** walked every step but not on one repeating orbit (per-step period spread "
            "(max - min) / mean > 0.5 % over the last steps): its mean errors describe another, wandering gait. "
