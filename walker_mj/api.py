@@ -19,6 +19,7 @@ from walker_mj.gait.gaitfile import Gait, default_gait, seed_gait
 from walker_mj.util.arguments import mapping
 from walker_mj.control.gains import DEFAULT_GAINS, Gains
 from walker_mj.util.limits import check_steps
+from walker_mj.control.base import Controller
 
 ENGINES = engines.names()
 """The built-in engines (the registry :mod:`walker_mj.engines` holds any added since)."""
@@ -144,8 +145,6 @@ CONTROLLERS = ("fl", "clf-qp", "pd")
 def _controller(controller, gait: Gait, gains, torque_limit):
     """A Controller or a callable as given; a name of :data:`CONTROLLERS` checked and handed on (the
     engine builds it from ``gait`` with the motor limit it resolves, :func:`walker_mj.engines.build_controller`)."""
-    from walker_mj.control.base import Controller
-
     if isinstance(controller, str):
         if controller in (*CONTROLLERS, "hzd"):
             return controller

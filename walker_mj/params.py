@@ -15,6 +15,7 @@ from typing import Any, Mapping
 
 from walker_mj.exceptions import ParamsError
 from walker_mj.util.jsonfile import parse_json, read_json
+from walker_mj.util.atomic import atomic_write_text
 
 _FIELDS = ("r", "l", "m", "m_hip", "m_torso", "g")
 _OPTIONAL = ("foot_radius",)  # written to JSON only when not at its default (old files stay valid)
@@ -85,8 +86,6 @@ class WalkerParams:
         """Serialise to JSON; also write it (atomically) to ``path`` if given."""
         text = json.dumps(self.to_dict(), indent=2) + "\n"
         if path is not None:
-            from walker_mj.util.atomic import atomic_write_text
-
             atomic_write_text(path, text)
         return text
 

@@ -16,6 +16,7 @@ from matplotlib.ticker import MaxNLocator  # noqa: E402
 
 from walker_mj.sim.records import RunResult  # noqa: E402
 from walker_mj.util.atomic import atomic_path  # noqa: E402
+from walker_mj.model.actuation import to_motor
 
 matplotlib.rcParams["axes.formatter.useoffset"] = False  # ticks read 0.50885, never "+5.088e-1" and 0.00005
 
@@ -100,7 +101,6 @@ def joint_trajectories(run: RunResult, path: str | Path, title: str = "Joint tra
     for k in range(3):
         axes[0].plot(t, run.traj["q"][:, k], label=names[k])
         axes[1].plot(t, run.traj["dq"][:, k], label="d" + names[k])
-    from walker_mj.model.actuation import to_motor
 
     tau = to_motor(run.traj["u"])
     for k, name in enumerate(("stance", "swing")):

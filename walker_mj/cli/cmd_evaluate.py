@@ -18,6 +18,13 @@ from walker_mj.exceptions import GaitError
 from walker_mj.provenance import stamp
 from walker_mj.control.gains import DEFAULT_GAINS
 from walker_mj.exceptions import SimulationError
+from walker_mj.control.hzd import DEFAULT_CORRECTION_PHASE
+from walker_mj.engines import build_controller
+from walker_mj.gait.gaitfile import Gait
+from walker_mj.gait.virtual_constraints import from_seed_f
+from walker_mj.model.three_link import ThreeLinkModel
+from walker_mj.params import WalkerParams
+from walker_mj.util.atomic import atomic_write_json
 
 
 def _simulate_steps(text: str) -> int:
@@ -55,7 +62,6 @@ def evaluate_to_dict(gait, stated_dq1=None, n_sim: int = 0, poincare: bool = Fal
     from walker_mj.gait.constraints import DesignSettings, violations
     from walker_mj.gait.invariance import INVARIANCE_TOL, invariance_defect
     from walker_mj.gait.optimize import evaluate_gait
-    from walker_mj.model.three_link import ThreeLinkModel
 
     design = gait.extra.get("design", {}) if isinstance(gait.extra, dict) else {}
     settings = None
@@ -89,9 +95,6 @@ def evaluate_to_dict(gait, stated_dq1=None, n_sim: int = 0, poincare: bool = Fal
     out["fixed_point_dq1_minus"] = zd.dq1_minus
     out["periodic_as_stated"] = bool(abs(ref - zd.dq1_minus) <= 1e-6 * max(1.0, abs(zd.dq1_minus)))
     if n_sim:
-        from walker_mj.control.gains import DEFAULT_GAINS
-        from walker_mj.engines import build_controller
-        from walker_mj.model.three_link import ThreeLinkModel
         from walker_mj.sim.ideal import simulate_ideal
         from walker_mj.sim.outcome import OrbitReference
 
@@ -123,7 +126,6 @@ def full_order_orbit(gait, start=None) -> dict:
     """Fixed point of the full-order map under the default HZD controller, with its step figures."""
     import numpy as np
 
-    from walker_mj.control.hzd import DEFAULT_CORRECTION_PHASE
     from walker_mj.gait.poincare import full_order_analysis
 
     ctrl = {"kp": DEFAULT_GAINS.kp, "kd": DEFAULT_GAINS.kd, "correction_phase": DEFAULT_CORRECTION_PHASE}
@@ -141,8 +143,6 @@ def full_order_orbit(gait, start=None) -> dict:
 
 def _one_step(gait, q_minus, dq_minus):
     """The ideal step record from the post-impact state of (q-, dq-) (None if it fails)."""
-    from walker_mj.engines import build_controller
-    from walker_mj.model.three_link import ThreeLinkModel
     from walker_mj.sim.ideal import simulate_ideal
 
     model = ThreeLinkModel(gait.params)
@@ -162,11 +162,6 @@ def run(args: argparse.Namespace) -> int:
         raise GaitError("give either a gait file (or 'default'/'seed') or --seed-f with 8 numbers")
     stated = None
     if args.seed_f is not None:
-        from walker_mj.gait.gaitfile import Gait
-        from walker_mj.gait.virtual_constraints import from_seed_f
-        from walker_mj.model.three_link import ThreeLinkModel
-        from walker_mj.params import WalkerParams
-
         if not np.all(np.isfinite(args.seed_f)):
             raise GaitError("--seed-f values must be finite")
         params = WalkerParams()
@@ -178,7 +173,6 @@ def run(args: argparse.Namespace) -> int:
         if args.gait == "seed":
             stated = float(gait.dq_minus[0])
     from walker_mj.gait.invariance import invariance_defect
-    from walker_mj.model.three_link import ThreeLinkModel
 
     quiet = getattr(args, "quiet", False)
     defect = invariance_defect(ThreeLinkModel(gait.params), gait.vc)
@@ -189,8 +183,6 @@ def run(args: argparse.Namespace) -> int:
         print("[evaluate] full-order checks running...", file=sys.stderr)
     out = evaluate_to_dict(gait, stated, args.simulate, args.poincare, args.torque_basis)
     if args.out:
-        from walker_mj.util.atomic import atomic_write_json
-
         atomic_write_json(args.out, out, force=True)
         return 0
     from walker_mj.cli.common import print_json

@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 from walker_mj.cli.common import check_output, parse_float, pos_float, pos_int
+from walker_mj.params import WalkerParams
 
 
 def _nonneg_float(text: str) -> float:
@@ -68,7 +69,6 @@ def settings_from_args(args: argparse.Namespace):
 def run(args: argparse.Namespace) -> int:
     """Execute ``optimize``."""
     from walker_mj.gait.optimize import optimize_gait
-    from walker_mj.params import WalkerParams
 
     check_output(args.out, args.force)
     params = WalkerParams.from_json(args.params) if args.params else WalkerParams()

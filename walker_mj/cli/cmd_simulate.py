@@ -13,6 +13,7 @@ from walker_mj.engines import names as engine_names
 from walker_mj.control.gains import DEFAULT_GAINS, Gains
 from walker_mj.exceptions import GaitError, WalkerError
 from walker_mj.util.progress import Progress
+from walker_mj.util.atomic import atomic_write_json
 
 
 
@@ -141,8 +142,6 @@ def run(args: argparse.Namespace) -> int:
     if result.status != "ok":
         print(verdict_line(args.engine, result.status, result.n_steps, args.steps, result.message), file=sys.stderr)
     if args.json_out:
-        from walker_mj.util.atomic import atomic_write_json
-
         atomic_write_json(args.json_out, result.to_dict(), force=True)
     if args.traj:
         from walker_mj.sim.export import save_trajectory

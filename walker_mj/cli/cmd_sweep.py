@@ -19,6 +19,7 @@ from walker_mj.cli.common import (add_controller_argument, add_gait_argument, ch
 from walker_mj.cli.mujoco_args import add_settings_args, refuse_unused_settings, settings_from_args
 from walker_mj.cli.runner_args import add_runner_args
 from walker_mj.robust.sweeps import KINDS as SWEEP_KINDS
+from walker_mj.exceptions import WalkerError
 
 KINDS = (*SWEEP_KINDS, "basin")
 """The registered MuJoCo sweeps (:data:`walker_mj.robust.sweeps.SWEEPS`) and the basin of attraction."""
@@ -71,8 +72,6 @@ def run(args: argparse.Namespace) -> int:
 
     out = Path(args.out)
     if out.exists() and not out.is_dir():
-        from walker_mj.exceptions import WalkerError
-
         raise WalkerError(f"output folder '{out}' is a file")
     names = ("basin.json", "basin.png") if args.kind == "basin" else (f"sweep_{args.kind}.json",
                                                                        f"sweep_{args.kind}.png")
@@ -82,8 +81,6 @@ def run(args: argparse.Namespace) -> int:
         refuse_unused_settings(args, "'sweep basin' (at the MJCF's own settings)")
     settings = settings_from_args(args)
     if args.kind == "basin" and args.controller != "fl":
-        from walker_mj.exceptions import WalkerError
-
         raise WalkerError("'sweep basin' runs feedback linearisation only; the CLF-QP's basin is in "
                           "scripts/controller_study.py")
     gait = resolve_gait(args.gait)

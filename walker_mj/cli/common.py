@@ -10,6 +10,8 @@ from walker_mj.gait.gaitfile import Gait
 from walker_mj.util.atomic import check_writable, claim_output
 from walker_mj.util.jsonfile import dumps_json
 from walker_mj.util.limits import JOBS_PER_CPU, MAX_STEPS, max_jobs
+from walker_mj.api import load_gait
+from walker_mj.control import CONTROLLERS
 
 
 def parse_int(text: str) -> int:
@@ -77,8 +79,6 @@ def add_gait_argument(parser: argparse.ArgumentParser) -> None:
 
 def resolve_gait(spec: str) -> Gait:
     """Load the gait named on the command line (validated; see :func:`walker_mj.api.load_gait`)."""
-    from walker_mj.api import load_gait
-
     return load_gait(spec)
 
 
@@ -106,8 +106,6 @@ def add_torque_limit_argument(parser: argparse.ArgumentParser) -> None:
 
 def add_controller_argument(parser: argparse.ArgumentParser) -> None:
     """The ``--controller`` option: the output controller of the gait (:data:`walker_mj.control.CONTROLLERS`)."""
-    from walker_mj.control import CONTROLLERS
-
     parser.add_argument("--controller", choices=CONTROLLERS, default="fl",
                         help="output controller: fl (feedback linearisation, motors clipped at the limit; default) "
                              "or clf-qp (CLF-QP with the motor limit and the stance foot's contact as constraints)")

@@ -28,6 +28,7 @@ from walker_mj.sim.mujoco_settings import MujocoSettings
 from walker_mj.sim.mujoco_sim import FastHZD, MujocoOptions
 from walker_mj.sim.outcome import OrbitReference
 from walker_mj.sim.records import ARM_DISTANCE, RunResult
+from walker_mj.api import simulate
 
 KP, KD = DEFAULT_GAINS.kp, DEFAULT_GAINS.kd
 """The seed's output gains [1/s^2], [1/s]."""
@@ -64,8 +65,6 @@ def run_ideal_gait(gait, n_steps: int, kp: float = KP, kd: float = KD, rtol: flo
                    torque_limit: float | None = None, controller: str = "fl") -> RunResult:
     """Walk a gait in the ideal hybrid model from its post-impact state (motor limit [N m] optional;
     ``controller``: ``fl`` or ``clf-qp``): :func:`walker_mj.simulate` at tolerances ``rtol``."""
-    from walker_mj.api import simulate
-
     return simulate(gait, "ideal", n_steps, settings={"rtol": rtol, "atol": rtol}, gains=Gains(kp, kd),
                     controller=controller, torque_limit=torque_limit)
 

@@ -30,6 +30,7 @@ import numpy as np
 from walker_mj.compare.impact import gait_impact
 from walker_mj.provenance import stamp
 from walker_mj.sim.mujoco_settings import default_settings
+from walker_mj.gait.gaitfile import Gait, default_gait
 
 DEFAULT_STEPS = 100
 
@@ -116,7 +117,6 @@ def run_point(settings: dict, gait_json: str | None = None, n_steps: int = DEFAU
         ``wall_time`` [s]; failures are recorded (``error``), never raised.
     """
     from walker_mj.compare.closed_loop import run_mujoco_gait
-    from walker_mj.gait.gaitfile import Gait, default_gait
 
     gait = Gait.load(gait_json) if gait_json else default_gait()
     base = default_settings()

@@ -69,6 +69,7 @@ from walker_mj.sim.mujoco_plant import MujocoPlant
 from walker_mj.sim.mujoco_settings import MujocoSettings, resolve
 from walker_mj.sim.mujoco_sim import MujocoOptions, split_overrides
 from walker_mj.walk.loop import ContactWalk
+from walker_mj.api import load_gait
 
 ENDLESS = 2**62
 """Steps of an episode's walk: it ends by termination or truncation, never by a step count."""
@@ -89,7 +90,6 @@ def _gait(gait) -> Gait:
         return gait
     if not isinstance(gait, (str, os.PathLike)):
         raise TypeError(f"gait must be a Gait, a gait name or a gait file, got {type(gait).__name__}")
-    from walker_mj.api import load_gait
 
     try:
         return load_gait(gait)

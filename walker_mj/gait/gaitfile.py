@@ -28,6 +28,8 @@ from walker_mj.params import WalkerParams
 from walker_mj.util.jsonfile import is_number as _is_number
 from walker_mj.util.atomic import atomic_write_text
 from walker_mj.util.jsonfile import dumps_json, read_json
+from walker_mj.control import make_controller
+from walker_mj.gait.virtual_constraints import SEED_F_PUBLISHED, from_seed_f
 
 _TOP_KEYS = {"params", "degree", "alpha", "q1_plus", "q1_minus", "fixed_point", "metrics"}
 _OPTIONAL_KEYS = {"name", "description", "design", "non_finite"}
@@ -73,8 +75,6 @@ class Gait:
             kind: ``"fl"`` or ``"clf-qp"`` (:data:`~walker_mj.control.CONTROLLERS`).
             **options: Further constructor arguments of the controller.
         """
-        from walker_mj.control import make_controller
-
         return make_controller(kind, self.model(), self.vc, gains, torque_limit, **options)
 
     def post_impact_state(self) -> tuple[np.ndarray, np.ndarray]:
@@ -213,8 +213,6 @@ def seed_gait(params: WalkerParams | None = None) -> Gait:
     Note: as published it is *not* periodic (see the gait-design results); this
     constructor takes the seed's dq1- at face value.
     """
-    from walker_mj.gait.virtual_constraints import SEED_F_PUBLISHED, from_seed_f
-
     params = params or WalkerParams()
     model = ThreeLinkModel(params)
     vc, dq1 = from_seed_f(model, SEED_F_PUBLISHED)

@@ -22,6 +22,7 @@ import numpy as np
 
 from walker_mj.exceptions import RenderError
 from walker_mj.render.timeline import sample_indices
+from walker_mj.model.three_link import ThreeLinkModel
 
 GHOST_RGBA = (0.75, 0.95, 1.0, 0.45)
 """Colour of the ghost (pale cyan, translucent); :data:`KEY_RGB` is how it reads on the backdrop."""
@@ -69,8 +70,6 @@ class GhostFigure:
             times: Frame times [s]; after the run ends its last pose is held.
             y: World y of the figure's plane [m].
         """
-        from walker_mj.model.three_link import ThreeLinkModel
-
         traj = result.traj
         t = np.asarray(traj.get("t", ()), dtype=float)
         if t.size == 0:

@@ -33,6 +33,7 @@ from walker_mj.gait.gaitfile import Gait
 from walker_mj.robust.runner import run_tasks
 from walker_mj.provenance import stamp
 from walker_mj.util.atomic import atomic_write_json, check_writable, staged_folder
+from walker_mj.model.three_link import ThreeLinkModel
 
 ENGINES = ("ideal", "mujoco")
 
@@ -100,8 +101,6 @@ def basin_point(gait: Gait, engine: str, d_rate: float, d_torso: float, n_steps:
     names the first sample where the force would lift the foot or exceed the
     friction cone of coefficient ``mu`` (MuJoCo's foot friction is 1).
     """
-    from walker_mj.model.three_link import ThreeLinkModel
-
     ref = np.asarray(ref, dtype=float)
     q0, dq0 = perturbed_state(gait, d_rate, d_torso)
     inputs = {"engine": engine, "d_rate": float(d_rate), "d_torso": float(d_torso)}
@@ -156,7 +155,6 @@ def basin_point(gait: Gait, engine: str, d_rate: float, d_torso: float, n_steps:
 def reference_orbit(gait: Gait, engine: str, n_ref: int = 20) -> list:
     """z of the engine's own periodic orbit (ideal: the gait's fixed point; MuJoCo: a settled walk)."""
     if engine == "ideal":
-        from walker_mj.model.three_link import ThreeLinkModel
         from walker_mj.sim.ideal import simulate_ideal
 
         model = ThreeLinkModel(gait.params)

@@ -31,11 +31,11 @@ import numpy as np
 
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.study import backend
+from walker_mj.gait.gaitfile import Gait, default_gait
 
 
 def load_gait(spec: str):
     """A gait from a map gait name: ``default`` or a library file name such as ``speed_0.40.json``."""
-    from walker_mj.gait.gaitfile import Gait, default_gait
     from walker_mj.gait.library import gait_dir
 
     return default_gait() if spec == "default" else Gait.load(gait_dir() / spec)

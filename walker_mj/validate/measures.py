@@ -13,6 +13,10 @@ import dataclasses
 
 import numpy as np
 from walker_mj.control.gains import DEFAULT_GAINS
+from walker_mj.api import load_gait, simulate
+from walker_mj.engines import build_controller
+from walker_mj.gait.gaitfile import Gait, default_gait
+from walker_mj.model.three_link import ThreeLinkModel
 
 ARC_GAITS = Path(__file__).resolve().parents[2] / "reports" / "arc_feet" / "gaits"
 """The gaits designed for 1 / 20 / 50 mm arc feet (``scripts/arc_feet.py``): in the checkout, not the wheel."""
@@ -30,8 +34,6 @@ def _pct(x: float) -> float:
 
 
 def _default():
-    from walker_mj.gait.gaitfile import default_gait
-
     return default_gait()
 
 
@@ -104,7 +106,6 @@ def impact_aware_mujoco_default() -> dict:
 def design_default() -> dict:
     """The default gait's closed-form orbit, recomputed (no engine: numpy and scipy)."""
     from walker_mj.gait.zero_dynamics import evaluate, phase_grid
-    from walker_mj.model.three_link import ThreeLinkModel
 
     g = _default()
     zd = evaluate(ThreeLinkModel(g.params), g.vc, phase_grid(g.vc.degree, 401))
@@ -125,9 +126,7 @@ def _steady(run, tail: int = 10) -> dict:
 def arc_designed() -> dict:
     """The gaits designed for 1 / 20 / 50 mm arc feet, 40 MuJoCo steps (matched, sphere = rho), against
     their closed-form arc-foot orbit."""
-    from walker_mj.gait.gaitfile import Gait
     from walker_mj.gait.zero_dynamics import evaluate, phase_grid
-    from walker_mj.model.three_link import ThreeLinkModel
     from walker_mj.sim.mujoco_sim import simulate_mujoco
 
     out = {}
@@ -147,9 +146,7 @@ def arc_designed() -> dict:
 def arc_sweep_20mm() -> dict:
     """The default gait (point-foot design) on a 20 mm sphere, 40 MuJoCo steps, against the point-foot
     closed-form orbit and the full-order arc-foot ideal engine with MuJoCo's controller."""
-    from walker_mj.engines import build_controller
     from walker_mj.gait.zero_dynamics import evaluate, phase_grid
-    from walker_mj.model.three_link import ThreeLinkModel
     from walker_mj.sim.ideal import simulate_ideal
     from walker_mj.sim.mujoco_sim import simulate_mujoco
 
@@ -166,8 +163,6 @@ def arc_sweep_20mm() -> dict:
 
 
 def _library(preset: str) -> dict:
-    from walker_mj.api import load_gait, simulate
-
     out, walked, ok = {}, 0, 0
     for name in MATCHED_LIBRARY:
         run = simulate(name, engine="mujoco", steps=30, settings=preset)
@@ -215,7 +210,6 @@ def drake_walks() -> dict:
     """Default, 0.4 and 1.0 m/s gaits, 30 steps in the ideal engine and Drake (mapped, defaults):
     steady period error of the last 10 steps, and which runs are on the designed orbit."""
     _need_drake()
-    from walker_mj.api import load_gait
     from walker_mj.compare.engines import orbit_row
 
     out = {}
