@@ -13,6 +13,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+import numpy as np
+
 from walker_mj.cli.common import nonneg_int, step_count
 from walker_mj.exceptions import GaitError
 from walker_mj.provenance import stamp
@@ -57,8 +59,6 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def evaluate_to_dict(gait, stated_dq1=None, n_sim: int = 0, poincare: bool = False, basis: str = "motor") -> dict:
     """Metrics (and full-order checks where needed or asked) of a gait as a JSON-ready dict."""
-    import numpy as np
-
     from walker_mj.gait.constraints import DesignSettings, violations
     from walker_mj.gait.invariance import INVARIANCE_TOL, invariance_defect
     from walker_mj.gait.optimize import evaluate_gait
@@ -124,8 +124,6 @@ def evaluate_to_dict(gait, stated_dq1=None, n_sim: int = 0, poincare: bool = Fal
 
 def full_order_orbit(gait, start=None) -> dict:
     """Fixed point of the full-order map under the default HZD controller, with its step figures."""
-    import numpy as np
-
     from walker_mj.gait.poincare import full_order_analysis
 
     ctrl = {"kp": DEFAULT_GAINS.kp, "kd": DEFAULT_GAINS.kd, "correction_phase": DEFAULT_CORRECTION_PHASE}
@@ -153,8 +151,6 @@ def _one_step(gait, q_minus, dq_minus):
 
 def run(args: argparse.Namespace) -> int:
     """Execute ``evaluate``."""
-    import numpy as np
-
     from walker_mj.cli.common import check_output, resolve_gait
 
     check_output(args.out, args.force)

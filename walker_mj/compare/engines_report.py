@@ -9,14 +9,16 @@ figure and table names the settings it holds at: MuJoCo at the MJCF's options, D
 
 from __future__ import annotations
 
+import importlib.metadata
 import math
 import platform
 import re
 from pathlib import Path
 
+import mujoco
 import numpy as np
 
-from walker_mj.compare import engines as E
+from walker_mj.compare import engines as E  # (imports mujoco too)
 from matplotlib.ticker import MaxNLocator
 
 from walker_mj.plots import fit_title, plt, save_figure
@@ -309,10 +311,6 @@ def build_engines_report(gaits, out: str | Path, n_steps: int = 30, engines=("id
     Returns:
         The metrics dict (also written to ``metrics.json``).
     """
-    import importlib.metadata
-
-    import mujoco
-
     from walker_mj.compare import dynamics
     from walker_mj.sim.mujoco_settings import MujocoSettings
 

@@ -553,7 +553,7 @@ def write_markdown(metrics: dict, out: Path, have_study: bool) -> Path:
 # ---------------------------------------------------------------------- the whole report
 def _header(gait, settings) -> dict:
     """The report's opening metrics: the gait, its parameters, and the MuJoCo settings it runs at."""
-    import mujoco
+    import mujoco  # on use: only building a report needs mujoco (importing this module must not load it)
 
     from walker_mj.sim.mujoco_model import MujocoWalker
     from walker_mj.sim.mujoco_settings import MujocoSettings

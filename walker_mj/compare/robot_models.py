@@ -56,7 +56,7 @@ def _dynamics_residuals(model, q, dq, stance, M, bias) -> tuple[float, float]:
 def mujoco_residuals(robot: RobotDescription, states, model: PlanarModel | None = None) -> dict[str, float]:
     """Largest residuals of MuJoCo's mj_fullM, qfrc_bias, foot sites and centre of mass (MJCF of ``robot``)
     against ``model`` (default: the model of the same robot)."""
-    import mujoco
+    import mujoco  # on use: only building a report needs mujoco (importing this module must not load it)
 
     from walker_mj.robot.mjcf import robot_xml
 

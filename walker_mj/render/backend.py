@@ -161,7 +161,7 @@ def _install_context(name: str) -> None:
     except ImportError as exc:
         raise RenderError(f"{name} backend failed in this process ({exc}); {INSTALL_HINT}") from None
     gl_context.GLContext = GLContext
-    import mujoco
+    import mujoco  # only now: MUJOCO_GL must be set before mujoco is first imported
 
     mujoco.GLContext = GLContext
 

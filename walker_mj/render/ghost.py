@@ -98,7 +98,7 @@ class GhostFigure:
 
     def decorate(self, k: int, scene) -> None:
         """Append frame ``k``'s ghost geoms (3 capsules, 2 spheres) to ``scene`` (after ``update``)."""
-        import mujoco
+        import mujoco  # on use: importing this module must not load mujoco before MUJOCO_GL is chosen
 
         k = min(int(k), len(self) - 1)
         if scene.ngeom + 5 > scene.maxgeom:

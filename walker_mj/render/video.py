@@ -84,8 +84,8 @@ FAST = RenderSettings()
 
 def setup_ffmpeg() -> str:
     """Point mediapy at imageio-ffmpeg's binary; returns its path."""
-    import imageio_ffmpeg
-    import mediapy
+    import imageio_ffmpeg  # heavy (video writing): only when a video is made
+    import mediapy  # heavy (video writing): only when a video is made
 
     exe = imageio_ffmpeg.get_ffmpeg_exe()
     mediapy.set_ffmpeg(exe)
@@ -93,7 +93,7 @@ def setup_ffmpeg() -> str:
 
 
 def _ffmpeg() -> str:
-    import imageio_ffmpeg
+    import imageio_ffmpeg  # heavy (video writing): only when a video is made
 
     return imageio_ffmpeg.get_ffmpeg_exe()
 
@@ -117,7 +117,7 @@ class SceneRenderer:
     def __init__(self, model, width: int = 640, height: int = 480, settings: RenderSettings = FAST,
                  camera: str = CAMERA, scene_option=None) -> None:
         ensure_backend()
-        import mujoco
+        import mujoco  # on use: importing this module must not load mujoco before MUJOCO_GL is chosen
 
         if width < 2 or height < 2:
             raise RenderError(f"frame size must be at least 2x2 pixels, got {width}x{height}")
@@ -163,7 +163,7 @@ class SceneRenderer:
 
     def _add_backdrop(self, data, scene) -> None:
         """A flat rectangle at 90 % of the far clipping distance, facing the camera, filling the view."""
-        import mujoco
+        import mujoco  # on use: importing this module must not load mujoco before MUJOCO_GL is chosen
 
         if scene.ngeom >= scene.maxgeom:
             return
@@ -229,7 +229,7 @@ def render_keyframe(model, key: str = "home", width: int = 160, height: int = 12
     Raises:
         RenderError: No such keyframe.
     """
-    import mujoco
+    import mujoco  # on use: importing this module must not load mujoco before MUJOCO_GL is chosen
 
     kid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, key)
     if kid < 0:
@@ -254,7 +254,7 @@ def project(model, data, points: np.ndarray, width: int, height: int, camera: st
     Returns:
         (N, 2) array of (column, row) [px], row 0 at the top.
     """
-    import mujoco
+    import mujoco  # on use: importing this module must not load mujoco before MUJOCO_GL is chosen
 
     cid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, camera)
     pos = data.cam_xpos[cid]
@@ -299,7 +299,7 @@ ROBOT_KEY_RGB = ((217, 140, 51), (89, 179, 89), (64, 115, 191))
 
 
 def _font(frame: np.ndarray):
-    from PIL import ImageFont
+    from PIL import ImageFont  # heavy (video writing): only when a video is made
 
     size = max(10, frame.shape[0] // 32)
     try:
@@ -314,7 +314,7 @@ def add_caption(frame: np.ndarray, text: str, key: list[tuple[str, tuple]] | Non
     ``key``: optional colour key drawn in the bottom-left corner, one entry per line:
     (label, colours [0-255 RGB], each drawn as a short thick bar before the label).
     """
-    from PIL import Image, ImageDraw
+    from PIL import Image, ImageDraw  # heavy (video writing): only when a video is made
 
     font, size = _font(frame)
     img = Image.fromarray(frame)
@@ -351,7 +351,7 @@ def render_qpos(model, qpos: np.ndarray, width: int = 640, height: int = 480, se
         captions: Optional text per frame, drawn in the top-left corner.
         key: Optional colour key drawn on every captioned frame (see :func:`add_caption`).
     """
-    import mujoco
+    import mujoco  # on use: importing this module must not load mujoco before MUJOCO_GL is chosen
 
     data = mujoco.MjData(model)
     bar = Progress(len(qpos), label=label, enabled=progress)
@@ -390,7 +390,7 @@ def write_video(path: str | Path, frames: Iterable[np.ndarray], fps: float, shap
     Raises:
         RenderError: ffmpeg fails, a frame has the wrong shape, or no frame was given.
     """
-    import mediapy
+    import mediapy  # heavy (video writing): only when a video is made
 
     height, width = shape
     if height % 2 or width % 2:
@@ -454,7 +454,7 @@ def decode_video(path: str | Path, max_frames: int | None = None) -> np.ndarray:
 
 def write_image(path: str | Path, image: np.ndarray, force: bool = True) -> Path:
     """Write a PNG atomically."""
-    import mediapy
+    import mediapy  # heavy (video writing): only when a video is made
 
     with atomic_path(path, force=force, suffix=".png") as tmp:
         mediapy.write_image(tmp, image)

@@ -157,7 +157,7 @@ def setup_case(gait: Gait, case: dict, kp: float = DEFAULT_GAINS.kp, kd: float =
     hooks: dict[str, Any] = {}
     push = case.get("push")
     if push:
-        import mujoco
+        import mujoco  # on use: importing this module must not load mujoco before MUJOCO_GL is chosen
 
         body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "torso_mass")
         hooks["hook"] = _Push(body, push["step"], push["phase"], push["impulse"], walker.control_dt)
@@ -194,7 +194,7 @@ def walk_mujoco(gait: Gait, case: dict, q0=None, dq0=None, kp: float = DEFAULT_G
 @contextlib.contextmanager
 def quiet_mujoco_warnings():
     """Silence MuJoCo's warning printer inside the block (restores the previous handler)."""
-    import mujoco
+    import mujoco  # on use: importing this module must not load mujoco before MUJOCO_GL is chosen
 
     old = mujoco.get_mju_user_warning()
     mujoco.set_mju_user_warning(lambda msg: None)
@@ -592,7 +592,7 @@ def _plot_push(plt, runs: list[dict]):
 
 def _plot_steps_curve(plt, runs: list[dict], key: str, xlabel: str):
     """Steps walked against one swept input (green: walked, orange: saturated, red: failed)."""
-    from matplotlib.ticker import MaxNLocator
+    from matplotlib.ticker import MaxNLocator  # matplotlib is heavy: loaded when a figure is drawn
 
     fig, ax = plt.subplots(figsize=(5.6, 3.4), layout="constrained")
     x, st = [r["inputs"][key] for r in runs], [r["steps"] for r in runs]
@@ -606,7 +606,7 @@ def _plot_steps_curve(plt, runs: list[dict], key: str, xlabel: str):
 
 def _plot_mismatch(plt, runs: list[dict]):
     """Steps walked against one plant-parameter error at a time, and the torso-mass x leg-length map."""
-    from matplotlib.ticker import MaxNLocator
+    from matplotlib.ticker import MaxNLocator  # matplotlib is heavy: loaded when a figure is drawn
 
     fig, axes = plt.subplots(1, 2, figsize=(9.4, 3.5), layout="constrained")
     need = runs[0]["inputs"]["n_steps"] if runs else 1
@@ -640,7 +640,7 @@ def _plot_mismatch(plt, runs: list[dict]):
 
 def _plot_noise(plt, runs: list[dict]):
     """Fraction of seeded runs walking (within the limit; at all) against the noise level, per channel."""
-    from matplotlib.ticker import MaxNLocator
+    from matplotlib.ticker import MaxNLocator  # matplotlib is heavy: loaded when a figure is drawn
 
     fig, axes = plt.subplots(1, 2, figsize=(8.0, 3.6), layout="constrained")
     for ax, (channel, key, unit) in zip(axes, (("q", "sigma_q", "rad"), ("dq", "sigma_dq", "rad/s"))):

@@ -79,7 +79,7 @@ def dask_client(jobs: int, address: str | None = None, processes: bool = True) -
     if not dask_available():
         raise WalkerError("Dask is not installed: pip install 'walker_mj[dask]'")
     import dask
-    import distributed
+    import distributed  # optional (the [dask] extra), and heavy: only when a cluster is used
 
     if address is not None:
         check_address(address)

@@ -118,7 +118,7 @@ def _dispatch(fn, tasks, todo, jobs, executor, scheduler, finish, on_death, labe
 
 def _on_dask(client, fn, tasks, todo, finish, on_death, label, results, bar) -> None:
     """Submit ``todo`` to ``client``, collect as they finish; cancel what is left on any exit."""
-    import distributed
+    import distributed  # optional (the [dask] extra), and heavy: only when a cluster is used
 
     token = uuid.uuid4().hex[:8]
     futures = {client.submit(fn, **tasks[i], key=f"{label.replace(' ', '-')}-{i}-{token}", pure=False): i

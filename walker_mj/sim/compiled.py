@@ -62,7 +62,7 @@ def _kernel():
     global _k, _WHY
     if _k is None and not _WHY:
         try:  # numba is optional (walker_mj[fast])
-            import numba
+            import numba  # numba's import takes about a second: only when the compiled path runs
         except ImportError as exc:
             _WHY = f"numba is not installed ({exc}); install walker_mj[fast]"
             return None

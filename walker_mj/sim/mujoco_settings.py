@@ -48,14 +48,14 @@ CONES = ("pyramidal", "elliptic")
 
 def integrator_enum(name: str):
     """MuJoCo's ``mjtIntegrator`` value of an integrator name."""
-    import mujoco
+    import mujoco  # on use: importing this module must not load mujoco before MUJOCO_GL is chosen
 
     return getattr(mujoco.mjtIntegrator, f"mjINT_{name.upper()}")
 
 
 def cone_enum(name: str):
     """MuJoCo's ``mjtCone`` value of a cone name."""
-    import mujoco
+    import mujoco  # on use: importing this module must not load mujoco before MUJOCO_GL is chosen
 
     return getattr(mujoco.mjtCone, f"mjCONE_{name.upper()}")
 
@@ -209,7 +209,7 @@ class MujocoSettings:
         Raises:
             SimulationError: the file cannot be read, the feet differ, or a value is invalid.
         """
-        import mujoco
+        import mujoco  # on use: importing this module must not load mujoco before MUJOCO_GL is chosen
 
         shipped = model_path(scene=True)
         p = Path(path) if path is not None else shipped
@@ -341,7 +341,7 @@ class MujocoSettings:
             ``settings`` (this object's dict); ``warnings`` (list of strings, empty when
             nothing was changed).
         """
-        import mujoco
+        import mujoco  # on use: importing this module must not load mujoco before MUJOCO_GL is chosen
 
         o = model.opt
         integrator, cone = _names(o)
@@ -391,7 +391,7 @@ def settings_name(name: str, fields) -> str:
 
 def _spec_torque_limit(spec) -> float | None:
     """The hip motors' symmetric force limit [N m] in a spec (None when unlimited)."""
-    import mujoco
+    import mujoco  # on use: importing this module must not load mujoco before MUJOCO_GL is chosen
 
     lims = []
     for n in MOTORS:
@@ -419,7 +419,7 @@ def foot_floor_contact(model) -> dict:
     solimp are mixed with weights solmix_1 / (solmix_1 + solmix_2) and friction is the
     maximum of the two (MuJoCo's documented contact-parameter rule).
     """
-    import mujoco
+    import mujoco  # on use: importing this module must not load mujoco before MUJOCO_GL is chosen
 
     foot = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, FOOT_GEOMS[0])
     floor = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, FLOOR_GEOM)
@@ -445,7 +445,7 @@ def mujoco_defaults() -> dict:
     Returns the option values (timestep, integrator, cone, impratio, noslip_iterations)
     and the default geom's solref, solimp and sliding friction.
     """
-    import mujoco
+    import mujoco  # on use: importing this module must not load mujoco before MUJOCO_GL is chosen
 
     spec = mujoco.MjSpec()
     o, g = spec.option, spec.default.geom

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import dataclasses
 
+import numpy as np
+
 MAP_GAITS = ("default", "speed_0.40.json", "speed_0.80.json", "speed_1.00.json")
 """The gaits of the map: the default (0.6 m/s) and the 0.4, 0.8 and 1.0 m/s library gaits."""
 
@@ -63,8 +65,6 @@ FINE = 12
 
 def _finer(values: tuple, log: bool) -> tuple:
     """``FINE`` times as many values from the first to the last of ``values`` (log- or evenly spaced, 4 digits)."""
-    import numpy as np
-
     lo, hi, n = values[0], values[-1], FINE * len(values)
     grid = np.geomspace(lo, hi, n) if log else np.linspace(lo, hi, n)
     return tuple(dict.fromkeys(float(f"{v:.4g}") for v in grid))

@@ -63,7 +63,7 @@ def impact_momentum(gait, point: dict, res) -> dict:
     acts at c); ``ratio_gravity`` is what gravity's moment alone gives over the impact's
     duration T, ``1 - m g x_com T / L-`` (the contact forces act at c: no moment).
     """
-    import mujoco
+    import mujoco  # on use: importing this module must not load mujoco before MUJOCO_GL is chosen
 
     model = ThreeLinkModel(gait.params)
     m_tot = gait.params.m_total

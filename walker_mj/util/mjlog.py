@@ -26,7 +26,7 @@ def route_mujoco_warnings() -> None:
     global _installed
     if _installed:
         return
-    import mujoco
+    import mujoco  # on use: importing this module must not load mujoco before MUJOCO_GL is chosen
 
     mujoco.set_mju_user_warning(_warn)
     _installed = True
