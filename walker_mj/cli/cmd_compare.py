@@ -11,6 +11,8 @@ from walker_mj.cli.common import (add_controller_argument, add_gait_argument, ad
 from walker_mj.cli.mujoco_args import add_settings_args, settings_from_args
 from walker_mj.exceptions import WalkerError
 from walker_mj.util.report import pct
+from walker_mj.cli.common import check_output
+from walker_mj.sim.outcome import worst_exit_code
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -46,7 +48,6 @@ def report_outputs() -> list[str]:
 
 def run(args: argparse.Namespace) -> int:
     """Execute ``compare``."""
-    from walker_mj.cli.common import check_output
     from walker_mj.compare.report import build_report, load_study
 
     if args.steps < 12:
@@ -90,8 +91,6 @@ def verdict(statuses: dict, out: Path) -> int:
     """Exit code of a comparison (:func:`walker_mj.sim.outcome.worst_exit_code`: 0 when every engine's run
     is ``ok``, 3 when every run walked all its steps but one is not the designed walk, 1 when one ended
     early), with one line on stderr naming each run that is not ``ok`` (label -> (status, message))."""
-    from walker_mj.sim.outcome import worst_exit_code
-
     bad = [f"{label} {status}" + (f" ({msg})" if msg else "") for label, (status, msg) in statuses.items()
            if status != "ok"]
     if not bad:

@@ -11,6 +11,7 @@ from walker_mj.cli.common import add_torque_limit_argument, step_count
 from walker_mj.exceptions import RenderError
 from walker_mj.util.atomic import atomic_write_json
 from walker_mj.gait.gaitfile import default_gait
+from walker_mj.cli.common import check_output
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -31,8 +32,6 @@ def run(args: argparse.Namespace) -> int:
     """Execute ``demo``."""
     from walker_mj.cli.cmd_simulate import print_table, simulate
     from walker_mj.plots import joint_trajectories, phase_portrait
-
-    from walker_mj.cli.common import check_output
 
     out = Path(args.out)
     names = ["ideal_metrics.json", "phase_ideal.png", "joints_ideal.png"]

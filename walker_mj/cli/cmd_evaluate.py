@@ -27,6 +27,7 @@ from walker_mj.gait.virtual_constraints import from_seed_f
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.params import WalkerParams
 from walker_mj.util.atomic import atomic_write_json
+from walker_mj.cli.common import check_output, print_json, resolve_gait
 
 
 def _simulate_steps(text: str) -> int:
@@ -151,8 +152,6 @@ def _one_step(gait, q_minus, dq_minus):
 
 def run(args: argparse.Namespace) -> int:
     """Execute ``evaluate``."""
-    from walker_mj.cli.common import check_output, resolve_gait
-
     check_output(args.out, args.force)
     if (args.gait is None) == (args.seed_f is None):
         raise GaitError("give either a gait file (or 'default'/'seed') or --seed-f with 8 numbers")
@@ -181,7 +180,6 @@ def run(args: argparse.Namespace) -> int:
     if args.out:
         atomic_write_json(args.out, out, force=True)
         return 0
-    from walker_mj.cli.common import print_json
 
     print_json(out)
     return 0

@@ -9,6 +9,7 @@ from pathlib import Path
 
 from walker_mj.cli.common import check_output, parse_float, pos_float, pos_int
 from walker_mj.params import WalkerParams
+from walker_mj.cli.common import print_json
 
 
 def _nonneg_float(text: str) -> float:
@@ -93,7 +94,5 @@ def run(args: argparse.Namespace) -> int:
         gait.save(args.out, force=True)
         print(f"[optimize] wrote {args.out}", file=sys.stderr)
     else:
-        from walker_mj.cli.common import print_json
-
         print_json(gait.to_dict())
     return 0

@@ -15,6 +15,8 @@ from walker_mj.cli.common import (add_controller_argument, add_gait_argument, ad
                                   check_output, pos_float, pos_int, resolve_gait, step_count)
 from walker_mj.cli.mujoco_args import add_settings_args, announce_work, refuse_unused_settings, settings_from_args
 from walker_mj.exceptions import RenderError
+from walker_mj.render.backend import ensure_backend
+from walker_mj.sim.outcome import exit_code, verdict_line
 
 ENGINES = ("mujoco", "ideal")
 MAX_SIZE = 4096
@@ -74,8 +76,6 @@ def render_walk(gait, steps: int, out: str | Path, width: int = 640, height: int
         torque_limit: Motor torque limit of the simulated runs [N m] (None: none).
         controller: Output controller of the simulated runs (``fl`` or ``clf-qp``).
     """
-    from walker_mj.render.backend import ensure_backend
-
     def note(text: str) -> None:
         if not quiet:
             print(f"[{label}] {text}", file=sys.stderr)
@@ -114,8 +114,6 @@ def run(args: argparse.Namespace) -> int:
     if not str(args.out).lower().endswith(".mp4"):
         raise RenderError(f"output must be an .mp4 file, got '{args.out}'")
     check_output(args.out, args.force)
-    from walker_mj.render.backend import ensure_backend
-    from walker_mj.sim.outcome import exit_code, verdict_line
 
     ensure_backend()  # before the settings import mujoco
     settings = settings_from_args(args)

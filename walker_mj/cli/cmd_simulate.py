@@ -14,6 +14,8 @@ from walker_mj.control.gains import DEFAULT_GAINS, Gains
 from walker_mj.exceptions import GaitError, WalkerError
 from walker_mj.util.progress import Progress
 from walker_mj.util.atomic import atomic_write_json
+from walker_mj import engines
+from walker_mj.sim.outcome import exit_code, verdict_line
 
 
 
@@ -54,7 +56,6 @@ def simulate(engine: str, gait, steps: int, kp: float | None = None, kd: float |
     limit for MuJoCo, none for the ideal engine); it is recorded in the result's ``info``;
     ``controller`` names the output controller (``fl`` or ``clf-qp``).
     """
-    from walker_mj import engines
     from walker_mj.api import simulate as api_simulate
 
     gains = Gains(DEFAULT_GAINS.kp if kp is None else kp, DEFAULT_GAINS.kd if kd is None else kd)
@@ -104,10 +105,6 @@ def print_table(result, stream=None) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Execute ``simulate``."""
-    from walker_mj.sim.outcome import exit_code, verdict_line
-
-    from walker_mj import engines
-
     engines.get(args.engine)  # an unknown engine is one line naming the known ones
     if args.engine != "mujoco":
         refuse_unused_settings(args, f"the {args.engine} engine")

@@ -20,6 +20,8 @@ from walker_mj.cli.mujoco_args import add_settings_args, refuse_unused_settings,
 from walker_mj.cli.runner_args import add_runner_args
 from walker_mj.robust.sweeps import KINDS as SWEEP_KINDS
 from walker_mj.exceptions import WalkerError
+from walker_mj.robust.runner import default_jobs
+from walker_mj.robust.sweeps import SweepSpec, check_sweep_work, design_peak, make_cases, run_sweep
 
 KINDS = (*SWEEP_KINDS, "basin")
 """The registered MuJoCo sweeps (:data:`walker_mj.robust.sweeps.SWEEPS`) and the basin of attraction."""
@@ -68,8 +70,6 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Execute ``sweep``."""
-    from walker_mj.robust.runner import default_jobs
-
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise WalkerError(f"output folder '{out}' is a file")
@@ -94,11 +94,8 @@ def run(args: argparse.Namespace) -> int:
             spec.n_steps = args.steps
         run_basin(gait, spec, jobs=jobs, out=out, force=True, progress=not args.quiet, scheduler=args.scheduler)
     else:
-        from walker_mj.robust.sweeps import SweepSpec, run_sweep
-
         spec = SweepSpec(n=args.n or 9, seed=args.seed, steps=args.steps, scuff_check=not args.no_scuff_check,
                          mujoco=settings.to_dict(), torque_limit=args.torque_limit, controller=args.controller)
-        from walker_mj.robust.sweeps import check_sweep_work, design_peak, make_cases
 
         design_peak(gait)  # a gait file's bad design peak is refused before the settings line
         check_sweep_work(spec, make_cases(args.kind, spec))

@@ -29,6 +29,9 @@ from walker_mj.sim.mujoco_sim import FastHZD, MujocoOptions
 from walker_mj.sim.outcome import OrbitReference
 from walker_mj.sim.records import ARM_DISTANCE, RunResult
 from walker_mj.api import simulate
+from walker_mj import engines
+from walker_mj.gait.poincare import full_order_analysis
+from walker_mj.sim.contact import Feet
 
 KP, KD = DEFAULT_GAINS.kp, DEFAULT_GAINS.kd
 """The seed's output gains [1/s^2], [1/s]."""
@@ -52,8 +55,6 @@ def run_mujoco_gait(gait, n_steps: int, settings: MujocoSettings | None = None, 
         controller: ``fl`` (feedback linearisation) or ``clf-qp``.
         **option_overrides: Fields of :class:`~walker_mj.sim.mujoco_sim.MujocoOptions`.
     """
-    from walker_mj import engines
-
     start = None if q0 is None else (q0, dq0)  # from the designed orbit's own start: 'ok' only on that orbit
     return engines.get("mujoco").run(gait, n_steps, settings=settings, gains=Gains(kp, kd), controller=controller,
                                      torque_limit=torque_limit, options=MujocoOptions(record_traj=record_traj,
@@ -239,8 +240,6 @@ def _eig_dict(J: np.ndarray) -> dict:
 
 def ideal_poincare(gait, kp: float = KP, kd: float = KD) -> dict:
     """Eigenvalues of the ideal closed loop's full-order map (:mod:`walker_mj.gait.poincare`)."""
-    from walker_mj.gait.poincare import full_order_analysis
-
     res = full_order_analysis(gait, kp=kp, kd=kd)
     return _eig_dict(res.jacobian) | {"fixed_point_residual": res.residual, "z": res.z.tolist(),
                                       "period": res.period, "step_length": res.step_length}
@@ -268,8 +267,6 @@ def stance_grf(gait, settings: MujocoSettings | None = None, kp: float = KP, kd:
         force), ``max_abs`` [N], the same after ``settle`` (``rel_rms_settled``,
         ``max_abs_settled``), and the mean normal force of each (``mean_normal_*``) [N].
     """
-    from walker_mj.sim.contact import Feet
-
     w = MujocoWalker(gait.params, settings=settings)
     feet = Feet(w)
     m, d = w.model, w.data

@@ -31,6 +31,7 @@ from walker_mj.compare.impact import gait_impact
 from walker_mj.provenance import stamp
 from walker_mj.sim.mujoco_settings import default_settings
 from walker_mj.gait.gaitfile import Gait, default_gait
+from walker_mj.sim.mujoco_model import MujocoWalker
 
 DEFAULT_STEPS = 100
 
@@ -122,7 +123,6 @@ def run_point(settings: dict, gait_json: str | None = None, n_steps: int = DEFAU
     base = default_settings()
     st = base.replace(**{k: (tuple(v) if isinstance(v, list) else v) for k, v in settings.items()})
     out: dict = {"group": group, "label": st.label(base), "settings": st.changes(base)}
-    from walker_mj.sim.mujoco_model import MujocoWalker
 
     out["effective"] = MujocoWalker(gait.params, settings=st).effective
     try:

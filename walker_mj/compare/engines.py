@@ -35,6 +35,7 @@ from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.params import WalkerParams
 from walker_mj.sim import mujoco_model as mm
 from walker_mj.sim.drake_model import DrakeContact, DrakeWalker
+from walker_mj.sim.mujoco_settings import default_settings
 
 ORBIT_KEYS = ("period", "step_length", "dq1_minus")
 
@@ -267,7 +268,6 @@ def foot_radius_study(gait, radius: float = 2.5e-4, n_steps: int = 20, tail: int
     Returns:
         dict radius [m] -> {"mujoco": rel. period error, "drake_mapped": rel. period error}.
     """
-    from walker_mj.sim.mujoco_settings import default_settings
     from walker_mj.sim.drake_sim import run_drake
 
     st = settings if settings is not None else default_settings()

@@ -28,6 +28,8 @@ from walker_mj.sim.outcome import COMPLETED as WALKED  # statuses of a run that 
 from walker_mj.provenance import made_with, stamp
 from walker_mj.util.machine import cpu_model
 from walker_mj.util.report import clean, gains_text, md_table, pct
+from walker_mj.compare import dynamics
+from walker_mj.sim.mujoco_settings import MujocoSettings
 
 DPI = 80
 LABELS = {"ideal": "ideal", "mujoco": "MuJoCo", "drake_mapped": "Drake mapped",
@@ -311,9 +313,6 @@ def build_engines_report(gaits, out: str | Path, n_steps: int = 30, engines=("id
     Returns:
         The metrics dict (also written to ``metrics.json``).
     """
-    from walker_mj.compare import dynamics
-    from walker_mj.sim.mujoco_settings import MujocoSettings
-
     say = progress or (lambda msg: None)
     settings = settings if settings is not None else MujocoSettings.from_mjcf()
     out = Path(out)

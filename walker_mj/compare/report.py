@@ -20,6 +20,7 @@ from walker_mj.util.atomic import atomic_write_json, atomic_write_text, staged_f
 from walker_mj.util.report import MISSING, clean, gains_text, is_real, md_table, pct, span
 from walker_mj.exceptions import SimulationError, WalkerError
 from walker_mj.util.jsonfile import read_json
+from walker_mj.compare import dynamics, impact
 
 FIGURES = ("phase_portrait.png", "joints_vs_phase.png", "step_series.png", "impact.png", "torques_grf.png",
            "poincare.png", "contact_study.png")
@@ -614,7 +615,6 @@ def build_report(gait, out: str | Path, n_steps: int = 40, settings=None, contac
         The metrics dict (also written to ``metrics.json``).
     """
     from walker_mj.compare import closed_loop as cl
-    from walker_mj.compare import dynamics, impact
 
     say = progress or (lambda msg: None)
     out = Path(out)

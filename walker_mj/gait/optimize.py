@@ -41,6 +41,7 @@ from walker_mj.gait.zero_dynamics import ZeroDynamics, evaluate_alpha, phase_gri
 from walker_mj.model.actuation import BASES, check_basis, in_basis, motor_rates, to_motor
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.params import WalkerParams
+from walker_mj.gait.constraints import clearance_profile
 
 METRICS_GRID = 401
 """Phase-grid points for the reported metrics (the design grid has DesignSettings.grid points)."""
@@ -376,7 +377,6 @@ def metrics(zd: ZeroDynamics, settings: DesignSettings | None = None,
     h = zd.foot[:, 1]
     n = h.size
     mid = (n - 1) // 2
-    from walker_mj.gait.constraints import clearance_profile
 
     prof = clearance_profile(zd.s, settings.clearance)
     fr = np.abs(zd.grf[:, 0]) / np.maximum(zd.grf[:, 1], 1e-12)

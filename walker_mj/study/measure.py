@@ -32,6 +32,7 @@ import numpy as np
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.study import backend
 from walker_mj.gait.gaitfile import Gait, default_gait
+from walker_mj.sim.outcome import OrbitReference, OrbitRule, classify_orbit, completed
 
 
 def load_gait(spec: str):
@@ -112,8 +113,6 @@ PER_STEP = ("impact_duration", "bounces", "stance_off_time", "slip", "impact_sli
 
 
 def _walk_figures(gait, run, ref: dict, rho: float, r: float, n_steps: int, tail: int) -> dict:
-    from walker_mj.sim.outcome import OrbitReference, OrbitRule, classify_orbit, completed
-
     status = run.status
     out = {"steps": run.n_steps, "walked": completed(status) and run.n_steps >= n_steps,
            "sim_time": float(run.info.get("sim_time", 0.0)), "message": run.message}

@@ -20,6 +20,7 @@ import numpy as np
 from walker_mj.provenance import stamp
 from walker_mj.study import backend, grid
 from walker_mj.study.measure import measure_point
+from walker_mj.study.measure import failed_point
 
 METRICS = (("walk", "period_rel_error", "period"), ("walk", "dq1_minus_rel_error", "dq1-"),
            ("impact", "dq_plus_error", "impact dq+"))
@@ -180,7 +181,6 @@ def run_map(gaits=grid.MAP_GAITS, quick: bool = False, n_steps: int = 24, tail: 
     """
     from walker_mj.runner.journal import Journal
     from walker_mj.runner.tasks import run_tasks
-    from walker_mj.study.measure import failed_point
 
     gaits = list(gaits)
     tasks = build_tasks(gaits, quick, n_steps, tail, fine)
