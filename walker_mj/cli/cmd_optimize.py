@@ -8,6 +8,8 @@ import sys
 from pathlib import Path
 
 from walker_mj.cli.common import check_output, parse_float, pos_float, pos_int
+from walker_mj.params import WalkerParams
+from walker_mj.cli.common import print_json
 
 
 def _nonneg_float(text: str) -> float:
@@ -68,7 +70,6 @@ def settings_from_args(args: argparse.Namespace):
 def run(args: argparse.Namespace) -> int:
     """Execute ``optimize``."""
     from walker_mj.gait.optimize import optimize_gait
-    from walker_mj.params import WalkerParams
 
     check_output(args.out, args.force)
     params = WalkerParams.from_json(args.params) if args.params else WalkerParams()
@@ -93,7 +94,5 @@ def run(args: argparse.Namespace) -> int:
         gait.save(args.out, force=True)
         print(f"[optimize] wrote {args.out}", file=sys.stderr)
     else:
-        from walker_mj.cli.common import print_json
-
         print_json(gait.to_dict())
     return 0

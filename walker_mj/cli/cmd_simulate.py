@@ -14,6 +14,9 @@ from walker_mj.engines import names as engine_names
 from walker_mj.control.gains import DEFAULT_GAINS, Gains
 from walker_mj.exceptions import GaitError, WalkerError
 from walker_mj.util.progress import Progress
+from walker_mj.util.atomic import atomic_write_json
+from walker_mj import engines
+from walker_mj.sim.outcome import exit_code, verdict_line
 
 
 
@@ -58,7 +61,6 @@ def simulate(engine: str, gait, steps: int, kp: float | None = None, kd: float |
     limit for MuJoCo, none for the ideal engine); it is recorded in the result's ``info``;
     ``controller`` names the output controller (``fl`` or ``clf-qp``).
     """
-    from walker_mj import engines
     from walker_mj.api import simulate as api_simulate
 
     base = gait.default_gains if engines.described(gait) else DEFAULT_GAINS
@@ -109,10 +111,6 @@ def print_table(result, stream=None) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Execute ``simulate``."""
-    from walker_mj.sim.outcome import exit_code, verdict_line
-
-    from walker_mj import engines
-
     engines.get(args.engine)  # an unknown engine is one line naming the known ones
     if args.engine != "mujoco":
         refuse_unused_settings(args, f"the {args.engine} engine")
@@ -151,8 +149,6 @@ def run(args: argparse.Namespace) -> int:
     if result.status != "ok":
         print(verdict_line(args.engine, result.status, result.n_steps, args.steps, result.message), file=sys.stderr)
     if args.json_out:
-        from walker_mj.util.atomic import atomic_write_json
-
         atomic_write_json(args.json_out, result.to_dict(), force=True)
     if args.traj:
         from walker_mj.sim.export import save_trajectory

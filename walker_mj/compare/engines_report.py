@@ -9,14 +9,16 @@ figure and table names the settings it holds at: MuJoCo at the MJCF's options, D
 
 from __future__ import annotations
 
+import importlib.metadata
 import math
 import platform
 import re
 from pathlib import Path
 
+import mujoco
 import numpy as np
 
-from walker_mj.compare import engines as E
+from walker_mj.compare import engines as E  # (imports mujoco too)
 from matplotlib.ticker import MaxNLocator
 
 from walker_mj.plots import fit_title, plt, save_figure
@@ -26,6 +28,8 @@ from walker_mj.sim.outcome import COMPLETED as WALKED  # statuses of a run that 
 from walker_mj.provenance import made_with, stamp
 from walker_mj.util.machine import cpu_model
 from walker_mj.util.report import clean, gains_text, md_table, pct
+from walker_mj.compare import dynamics
+from walker_mj.sim.mujoco_settings import MujocoSettings
 
 DPI = 80
 LABELS = {"ideal": "ideal", "mujoco": "MuJoCo", "drake_mapped": "Drake mapped",
@@ -309,13 +313,6 @@ def build_engines_report(gaits, out: str | Path, n_steps: int = 30, engines=("id
     Returns:
         The metrics dict (also written to ``metrics.json``).
     """
-    import importlib.metadata
-
-    import mujoco
-
-    from walker_mj.compare import dynamics
-    from walker_mj.sim.mujoco_settings import MujocoSettings
-
     say = progress or (lambda msg: None)
     settings = settings if settings is not None else MujocoSettings.from_mjcf()
     out = Path(out)

@@ -71,7 +71,7 @@ def load(name: str):
     """(module, '') for the compiled module ``walker_mj.sim.NAME`` (one of :data:`KERNEL_SOURCES`), imported
     with numba's cache in :func:`cache_dir`; (None, why) where numba is missing or cannot cache here."""
     try:  # numba is optional (walker_mj[fast])
-        import numba
+        import numba  # numba's import takes about a second: only when the compiled path runs
     except ImportError as exc:
         return None, f"numba is not installed ({exc}); install walker_mj[fast]"
     before = numba.config.CACHE_DIR

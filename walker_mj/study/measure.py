@@ -31,11 +31,12 @@ import numpy as np
 
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.study import backend
+from walker_mj.gait.gaitfile import Gait, default_gait
+from walker_mj.sim.outcome import OrbitReference, OrbitRule, classify_orbit, completed
 
 
 def load_gait(spec: str):
     """A gait from a map gait name: ``default`` or a library file name such as ``speed_0.40.json``."""
-    from walker_mj.gait.gaitfile import Gait, default_gait
     from walker_mj.gait.library import gait_dir
 
     return default_gait() if spec == "default" else Gait.load(gait_dir() / spec)
@@ -63,7 +64,7 @@ def impact_momentum(gait, point: dict, res) -> dict:
     acts at c); ``ratio_gravity`` is what gravity's moment alone gives over the impact's
     duration T, ``1 - m g x_com T / L-`` (the contact forces act at c: no moment).
     """
-    import mujoco
+    import mujoco  # on use: importing this module must not load mujoco before MUJOCO_GL is chosen
 
     model = ThreeLinkModel(gait.params)
     m_tot = gait.params.m_total
@@ -112,8 +113,6 @@ PER_STEP = ("impact_duration", "bounces", "stance_off_time", "slip", "impact_sli
 
 
 def _walk_figures(gait, run, ref: dict, rho: float, r: float, n_steps: int, tail: int) -> dict:
-    from walker_mj.sim.outcome import OrbitReference, OrbitRule, classify_orbit, completed
-
     status = run.status
     out = {"steps": run.n_steps, "walked": completed(status) and run.n_steps >= n_steps,
            "sim_time": float(run.info.get("sim_time", 0.0)), "message": run.message}
