@@ -1,4 +1,17 @@
-"""``WalkerEnv``: the MJCF three-link walker as a Gymnasium environment.
+"""``WalkerEnv``: the MJCF three-link walker, or a described robot (RABBIT), as a Gymnasium environment.
+
+``robot`` picks the walker: None or ``"three-link"`` (the seed's walker, described below), or a
+described robot (``"rabbit"``, a description file, a :class:`~walker_mj.robot.RobotDescription`)
+walked on its generated MJCF (:class:`~walker_mj.sim.mujoco_robot.RobotWalker`) through the same
+loop, with ``gait`` one of its gaits (``None``/``"default"``: its shipped one) or a
+:class:`~walker_mj.gait.robot_gait.RobotGait`.  The spaces are sized from the robot's layout
+(n analytic coordinates, n - 1 motors): for a robot with legs of N links the action is the
+stance leg's joint torques (hip down to the last joint), then the swing leg's (RABBIT:
+``(stance hip, stance knee, swing hip, swing knee)`` [N m], ``tau = B_motor^-1 u`` of an
+HZD-style ``u`` on q[1:]); the observation is the robot's own (q, dq) of the stance leg's frame
+(:mod:`walker_mj.model.planar`; bounds: q[0 .. 2N-1] in [-pi, pi], the torso's q[2N] in
+[0, 2 pi], |dq| <= :data:`MAX_RATE`) and the two contact flags.  Everything else (contact
+rules, info, reward, termination) is the three-link walker's.
 
 One ``step`` is one control period (``MujocoSettings.control_dt``, 1 ms in the MJCF):
 the two hip motor torques are held over the period's physics steps (zero-order hold,
@@ -61,6 +74,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from walker_mj import engines
 from walker_mj.exceptions import GaitError, SimulationError
 from walker_mj.gait.gaitfile import Gait, default_gait
 from walker_mj.params import positive_number, real_number
@@ -81,8 +95,16 @@ RESET_OPTIONS = ("q", "dq")
 """What ``reset(options=...)`` may give."""
 
 
-def _gait(gait) -> Gait:
-    """The environment's gait: a :class:`Gait`, a gait name or file (``walker_mj.load_gait``), None: the default."""
+def _gait(gait, robot=None):
+    """The environment's gait: a :class:`Gait`, a gait name or file (``walker_mj.load_gait``), None: the default;
+    with a described ``robot`` (or a :class:`~walker_mj.gait.robot_gait.RobotGait`) that robot's gait
+    (:func:`walker_mj.api.robot_gait_for`; an unknown robot is a RobotError naming it)."""
+    from walker_mj.api import THREE_LINK, robot_gait_for
+
+    if (robot is not None and not (isinstance(robot, str) and robot == THREE_LINK)) or engines.described(gait):
+        if isinstance(gait, os.PathLike):
+            gait = os.fspath(gait)
+        return robot_gait_for("default" if gait is None else gait, robot)
     if gait is None:
         return default_gait()
     if isinstance(gait, Gait):
@@ -106,15 +128,16 @@ def _nonneg(value, what: str, high: float = math.inf) -> float:
 
 
 def _vector(options: dict, key: str, default: np.ndarray) -> np.ndarray:
-    """Reset option ``key`` as 3 finite numbers (``default`` when not given)."""
+    """Reset option ``key`` as finite numbers, as many as ``default`` has (``default`` when not given)."""
     if key not in options:
         return default
+    n = default.size
     try:
         v = np.asarray(options[key], dtype=float)
     except (TypeError, ValueError):
-        raise ValueError(f"reset option {key!r} must be 3 numbers, got {options[key]!r}") from None
-    if v.shape != (3,) or not np.all(np.isfinite(v)):
-        raise ValueError(f"reset option {key!r} must be 3 finite numbers, got {options[key]!r}")
+        raise ValueError(f"reset option {key!r} must be {n} numbers, got {options[key]!r}") from None
+    if v.shape != (n,) or not np.all(np.isfinite(v)):
+        raise ValueError(f"reset option {key!r} must be {n} finite numbers, got {options[key]!r}")
     return v
 
 
@@ -133,11 +156,11 @@ def env_settings(params, settings: MujocoSettings | str | None, torque_limit: fl
 
 
 class WalkerEnv(gym.Env):
-    """The planar three-link walker in MuJoCo with motor-torque actions (see the module docstring).
+    """A planar walker in MuJoCo with motor-torque actions (see the module docstring).
 
     Args:
         gait: Gait whose post-impact state starts every episode and whose parameters
-            build the robot (default: the shipped default gait).
+            build the robot (default: the shipped default gait of ``robot``).
         render_mode: None or ``"rgb_array"`` (the package's off-screen renderer).
         settings: The MuJoCo side (:class:`~walker_mj.sim.mujoco_settings.MujocoSettings`,
             a preset name such as ``"mujoco-default"``, or None: the MJCF's own).
@@ -152,13 +175,18 @@ class WalkerEnv(gym.Env):
         max_time: Episode length before truncation [s].
         ctrl_cost: Weight of |tau|^2 in the reward [1/(N m)^2].
         width, height: Rendered frame size [px].
+        robot: None or ``"three-link"`` (the seed's walker), or a described robot (``"rabbit"``, a
+            description file, a :class:`~walker_mj.robot.RobotDescription`); a RobotError (a
+            ValueError) names an unknown one.
         **overrides: Fields of ``MujocoSettings`` (e.g. ``timestep=1e-3``) or of
             ``MujocoOptions`` (e.g. ``scuff_depth=None``), applied on top.
 
     Attributes:
         settings (the MujocoSettings built into the model), options, walker
-        (:class:`~walker_mj.sim.mujoco_model.MujocoWalker`; ``walker.effective`` says what
-        MuJoCo uses, with warnings), control_dt (the control period used [s]).
+        (:class:`~walker_mj.sim.mujoco_model.MujocoWalker`, a described robot's
+        :class:`~walker_mj.sim.mujoco_robot.RobotWalker`; ``walker.effective`` says what
+        MuJoCo uses, with warnings), layout (the loop's view of the robot: ``n`` coordinates,
+        ``n_u`` motors), control_dt (the control period used [s]).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 30}
@@ -166,23 +194,22 @@ class WalkerEnv(gym.Env):
     def __init__(self, gait: Gait | None = None, render_mode: str | None = None,
                  settings: MujocoSettings | str | None = None, options: MujocoOptions | None = None,
                  torque_limit: float | None = None, reset_noise: float = 0.02, max_time: float = 30.0,
-                 ctrl_cost: float = 1e-4, width: int = 480, height: int = 360, **overrides) -> None:
+                 ctrl_cost: float = 1e-4, width: int = 480, height: int = 360, robot=None, **overrides) -> None:
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         self.reset_noise = _nonneg(reset_noise, "reset_noise [rad/s]", MAX_RATE)
         self.max_time = positive_number(max_time, "max_time [s]", ValueError)
         self.ctrl_cost = _nonneg(ctrl_cost, "ctrl_cost [1/(N m)^2]")
-        self.gait = _gait(gait)
+        self.gait = _gait(gait, robot)
         set_kw, opt_kw = split_overrides(overrides)
         bad = sorted(set(opt_kw) - {f.name for f in dataclasses.fields(MujocoOptions)})
         if bad:
             raise SimulationError(f"unknown WalkerEnv setting or option '{bad[0]}'")
         self.options = dataclasses.replace(options or MujocoOptions(), **opt_kw)
         self.options.validate()
-        self.settings = env_settings(self.gait.params, settings, torque_limit, set_kw)
-        self.walker = MujocoWalker(self.gait.params, scene=True, settings=self.settings)
+        self.walker = self._walker(settings, torque_limit, set_kw)
         self.plant = MujocoPlant(self.walker)
-        self.feet = self.plant.feet
+        self.feet, self.layout = self.plant.feet, self.plant.layout
         # the walk's rules; an episode ends at max_time (truncation), not with the walk's no_impact
         self._rules = dataclasses.replace(self.options, record_traj=False,
                                           t_max_step=max(self.options.t_max_step, self.max_time + 1.0))
@@ -191,30 +218,41 @@ class WalkerEnv(gym.Env):
         self.fall_z = self.options.fall_height * self.walker.r
         self.render_mode, self.width, self.height = render_mode, int(width), int(height)
         self.torque_limit = float(self.settings.torque_limit)
-        lim = np.full(2, self.torque_limit)
+        n, nu = self.layout.n, self.layout.n_u
+        lim = np.full(nu, self.torque_limit)
         self.action_space = spaces.Box(-lim, lim, dtype=np.float64)
-        low = np.array([-math.pi, -math.pi, 0.0, -MAX_RATE, -MAX_RATE, -MAX_RATE, 0.0, 0.0])
-        high = np.array([math.pi, math.pi, 2 * math.pi, MAX_RATE, MAX_RATE, MAX_RATE, 1.0, 1.0])
+        low = np.r_[np.full(n - 1, -math.pi), 0.0, np.full(n, -MAX_RATE), 0.0, 0.0]
+        high = np.r_[np.full(n - 1, math.pi), 2 * math.pi, np.full(n, MAX_RATE), 1.0, 1.0]
         self.observation_space = spaces.Box(low, high, dtype=np.float64)
         self._renderer = None
         self._reset_bookkeeping()
+
+    def _walker(self, settings, torque_limit, changes: dict):
+        """The MuJoCo model of the gait's robot under the environment's settings (sets ``self.settings``)."""
+        if engines.described(self.gait):
+            from walker_mj.sim.mujoco_robot import RobotWalker
+
+            self.settings = env_settings(None, settings, torque_limit, changes)
+            return RobotWalker(self.gait.plant, self.settings)
+        self.settings = env_settings(self.gait.params, settings, torque_limit, changes)
+        return MujocoWalker(self.gait.params, scene=True, settings=self.settings)
 
     # ------------------------------------------------------------------ Gymnasium API
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         """Start at the gait's post-impact state (leg 0 in stance), joint rates perturbed by the seeded noise.
 
-        ``options`` may give ``q`` and ``dq`` (seed coordinates, leg 0 in stance) to start elsewhere.
+        ``options`` may give ``q`` and ``dq`` (the robot's n coordinates, leg 0 in stance) to start elsewhere.
         ``info["start"]`` is the state the episode starts from, ``{"q": ..., "dq": ...}`` (the noise
         included), as given: a controller's ``on_impact`` that gets it arms as in ``run_mujoco``
         (the observation is read back from MuJoCo's coordinates, which round it by about 1e-16).
 
         Raises:
             TypeError, ValueError: ``options`` not a dict, an unknown option, a ``q`` or ``dq``
-                not of 3 finite numbers, or a start (with its noise) outside the observation bounds.
+                not of n finite numbers, or a start (with its noise) outside the observation bounds.
         """
         super().reset(seed=seed)
         q0, dq0 = self._start(options)
-        dq0 = dq0 + self.np_random.uniform(-self.reset_noise, self.reset_noise, size=3)
+        dq0 = dq0 + self.np_random.uniform(-self.reset_noise, self.reset_noise, size=self.layout.n)
         self._check_start(q0, dq0)
         self._reset_bookkeeping()
         self.walk.start(q0, dq0)
@@ -237,26 +275,27 @@ class WalkerEnv(gym.Env):
 
     def _check_start(self, q0: np.ndarray, dq0: np.ndarray) -> None:
         """A start outside the observation bounds cannot be observed: refused."""
-        x = np.concatenate([q0, dq0])
-        low, high = self.observation_space.low[:6], self.observation_space.high[:6]
+        x, n = np.concatenate([q0, dq0]), self.layout.n
+        low, high = self.observation_space.low[:2 * n], self.observation_space.high[:2 * n]
         out = np.flatnonzero((x < low) | (x > high))
         if out.size:
             i = int(out[0])
-            name = ("q", "dq")[i // 3]
-            raise ValueError(f"reset: the start's {name}[{i % 3}] = {x[i]:.6g} is outside the observation bounds "
+            name = ("q", "dq")[i // n]
+            raise ValueError(f"reset: the start's {name}[{i % n}] = {x[i]:.6g} is outside the observation bounds "
                              f"[{low[i]:.6g}, {high[i]:.6g}] (reset option {name!r}, reset_noise {self.reset_noise:g})")
 
     def step(self, action):
-        """Hold ``action = (tau_stance, tau_swing)`` [N m] on the current stance and swing motors for one control period.
+        """Hold ``action = (tau_stance, tau_swing)`` [N m] (a described robot: the stance leg's joint torques, then the
+        swing leg's) on the current stance and swing motors for one control period.
 
         Raises:
-            ValueError: an action that is not 2 finite numbers.
+            ValueError: an action that is not ``action_space.shape[0]`` finite numbers.
         """
         tau = self._action(action)
         d = self.walker.data
         x0, t0 = float(d.qpos[0]), float(d.time)
         if self.walk.status == "ok":
-            self.walk.tick(motors=(float(tau[0]), float(tau[1])))
+            self.walk.tick(motors=tuple(tau.tolist()))
         switched = self.walk.switched
         event = None if switched is None else self._event(*switched)
         obs = self._obs()
@@ -267,13 +306,15 @@ class WalkerEnv(gym.Env):
         return obs, reward, terminated, truncated, self._info(event)
 
     def _action(self, action) -> np.ndarray:
-        """The action as 2 finite torques, clipped to the action box [N m]."""
+        """The action as finite motor torques, clipped to the action box [N m]."""
+        k = self.layout.n_u
         try:
-            tau = np.asarray(action, dtype=float).reshape(2)
+            tau = np.asarray(action, dtype=float).reshape(k)
         except (TypeError, ValueError):
-            raise ValueError(f"action must be 2 numbers (tau_stance, tau_swing) [N m], got {action!r}") from None
+            raise ValueError(f"action must be {k} numbers ({', '.join(self.motor_names)}) [N m], "
+                             f"got {action!r}") from None
         if not np.all(np.isfinite(tau)):
-            raise ValueError(f"action must be 2 finite torques [N m], got {tau.tolist()}")
+            raise ValueError(f"action must be {k} finite torques [N m], got {tau.tolist()}")
         return np.clip(tau, -self.torque_limit, self.torque_limit)
 
     def render(self):
@@ -293,9 +334,16 @@ class WalkerEnv(gym.Env):
             self._renderer = None
 
     # ------------------------------------------------------------------ observation and info
+    @property
+    def motor_names(self) -> list[str]:
+        """The action's entries: ``tau_stance, tau_swing``, or a described robot's motors (stance leg's first)."""
+        if engines.described(self.gait):
+            return [f"tau_{name}" for name in self.layout.model.motor_names]
+        return ["tau_stance", "tau_swing"]
+
     def seed_state(self) -> tuple[np.ndarray, np.ndarray]:
-        """(q [rad], dq [rad/s]) in the current stance leg's seed coordinates."""
-        q, dq, _, _ = self.walker.seed_state(self.stance)
+        """(q [rad], dq [rad/s]) in the current stance leg's seed coordinates (a described robot: its own)."""
+        q, dq = self.walker.seed_state(self.stance)[:2]
         return q, dq
 
     def _on_floor(self, leg: int) -> float:
