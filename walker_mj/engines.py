@@ -122,13 +122,13 @@ def _run_mujoco(gait, steps, *, settings=None, gains, controller=None, torque_li
         from walker_mj.sim import robot_engines
         from walker_mj.sim.mujoco_sim import mujoco_settings
 
-        if any(v is not None for v in (changes, params, start, hook, measure, controller_options)):
-            raise WalkerError("a described robot's MuJoCo walk takes settings, gains, a controller and a torque "
-                              "limit only (no study keywords yet)")
+        if any(v is not None for v in (changes, params, start, measure, controller_options)):
+            raise WalkerError("a described robot's MuJoCo walk takes settings, gains, a controller, a torque "
+                              "limit and a hook only (no other study keywords yet)")
         st, opt = mujoco_settings(settings)
         st = st.replace(**({} if torque_limit is None else {"torque_limit": float(torque_limit)}))
         return robot_engines.run_mujoco(gait, steps, build_controller(gait, gains, controller, st.torque_limit), st,
-                                        options if options is not None else opt, progress)
+                                        options if options is not None else opt, progress, hook)
     walker, opt, ctrl = mujoco_setup(gait, settings, changes=changes, gains=gains, controller=controller,
                                      torque_limit=torque_limit, params=params, options=options,
                                      controller_options=controller_options)

@@ -46,12 +46,13 @@ def run_ideal(gait, steps: int, ctrl, progress=None) -> RunResult:
                      info={"robot": gait.plant.name, "gait": gait.name, "kp": ctrl.kp, "kd": ctrl.kd, **info})
 
 
-def run_mujoco(gait, steps: int, ctrl, settings, options, progress=None) -> RunResult:
-    """Walk ``steps`` steps of the robot's MJCF under ``settings`` (MuJoCo settings) and ``options`` (the loop's)."""
+def run_mujoco(gait, steps: int, ctrl, settings, options, progress=None, hook=None) -> RunResult:
+    """Walk ``steps`` steps of the robot's MJCF under ``settings`` (MuJoCo settings) and ``options`` (the loop's);
+    ``hook``: the loop's per-period hook (:func:`walker_mj.walk.loop.walk`, e.g. a push)."""
     check_mujoco_work(check_steps(steps), options.t_max_step, settings.timestep, settings.integrator)
     plant = MujocoPlant(RobotWalker(gait.plant, settings))
     q0, dq0 = gait.post_impact_state()
-    run = walk(plant, ctrl, q0, dq0, steps, options, progress=progress, reference=gait.reference())
+    run = walk(plant, ctrl, q0, dq0, steps, options, progress=progress, hook=hook, reference=gait.reference())
     run.info.update(robot=gait.plant.name, gait=gait.name)
     return run
 
