@@ -245,7 +245,7 @@ def test_bad_robots_are_one_error_line(tmp_path, capsys):
     cases = [["simulate", "--robot", "bunny"], ["simulate", "--robot", str(bad)],
              ["simulate", "--robot", str(tmp_path / "missing.json")], ["sweep", "push", "--robot", "rabbit"],
              ["simulate", "--robot", "rabbit", "--gait", "speed-0.60"], ["evaluate", "--robot", "rabbit", "--poincare"],
-             ["render", "--robot", "rabbit", "--ghost", "--out", str(tmp_path / "v.mp4")]]
+             ["render", "--robot", "rabbit", "--engine", "ideal", "--out", str(tmp_path / "v.mp4")]]
     for argv in cases:
         assert cli_main(argv) == 2, argv
         err = capsys.readouterr().err.strip().splitlines()

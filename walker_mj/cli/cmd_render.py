@@ -97,13 +97,14 @@ def render_walk(gait, steps: int, out: str | Path, width: int = 640, height: int
             note(f"{name}: {runs[name].n_steps} steps, status {runs[name].status}"
                  + (f" ({runs[name].message})" if runs[name].message else ""))
     drawn = runs[engine]
-    model = None
-    if engines.described(gait):  # its generated MJCF, under the settings that walked it
+    model = ghost_model = None
+    if engines.described(gait):  # its generated MJCF, under the settings that walked it; the ghost: its model
         from walker_mj.sim.mujoco_robot import RobotWalker
 
-        model = RobotWalker(gait.plant, settings).model
+        model, ghost_model = RobotWalker(gait.plant, settings).model, gait.model()
     info = render_run(drawn, getattr(gait, "params", None), out, width=width, height=height, fps=fps,
-                      ghost=runs["ideal"] if ghost else None, force=force, progress=not quiet, model=model)
+                      ghost=runs["ideal"] if ghost else None, force=force, progress=not quiet, model=model,
+                      ghost_model=ghost_model)
     size_kb = Path(info.path).stat().st_size / 1024
     note(f"wrote {info.path}: {info.n_frames} frames {info.width}x{info.height} at {info.fps:g} fps "
          f"({info.duration:.2f} s, {size_kb:.0f} kB), {info.render_fps:.0f} frames/s rendered+encoded")
@@ -120,7 +121,7 @@ def run(args: argparse.Namespace) -> int:
         raise RenderError(f"--fps must be at most {MAX_FPS:g}, got {args.fps:g}")
     if not str(args.out).lower().endswith(".mp4"):
         raise RenderError(f"output must be an .mp4 file, got '{args.out}'")
-    refuse_for_robot(args, **{"--ghost": args.ghost, "--engine ideal": args.engine != "mujoco"})
+    refuse_for_robot(args, **{"--engine ideal": args.engine != "mujoco"})
     check_output(args.out, args.force)
     from walker_mj.render.backend import ensure_backend
     from walker_mj.sim.outcome import exit_code, verdict_line

@@ -1,11 +1,13 @@
 """The ideal hybrid model's robot as a thin translucent second figure in the MuJoCo frame.
 
-The ideal run's trajectory (seed coordinates ``q``, stance leg index ``stance`` and
+The ideal run's trajectory (the analytic coordinates ``q``, stance leg index ``stance`` and
 stance-foot world x ``foot_x``) gives the world positions of the robot's points,
-``ThreeLinkModel.point(name, q) + (foot_x, 0)``, in the plane of motion (world
-x-z, y = 0, the plane the MuJoCo robot moves in).  Each frame those points are
-drawn as extra capsules and spheres appended to the renderer's ``MjvScene``
-(``mjv_initGeom`` + ``mjv_connector``).
+``model.point(name, q) + (foot_x, 0)``, in the plane of motion (world x-z, y = 0, the plane
+the MuJoCo robot moves in): the three-link walker's :class:`~walker_mj.model.three_link.ThreeLinkModel`
+(feet, hip, torso mass), or a described robot's :class:`~walker_mj.model.planar.PlanarModel`
+(each leg foot, joints, hip; the torso's centre of mass).  Each frame those points are drawn as
+extra capsules (each leg's links, hip to torso) and spheres (hip, torso) appended to the
+renderer's ``MjvScene`` (``mjv_initGeom`` + ``mjv_connector``).
 
 The ghost is secondary: thinner than the MuJoCo robot's geoms, pale and
 translucent.  Drawn in the robot's own plane it would vanish inside the (thicker,
@@ -47,30 +49,40 @@ class GhostFigure:
     """Per-frame world points of the ideal robot.
 
     Attributes:
-        feet: (N, 2, 3) world positions of foot 0 and foot 1 (physical legs) [m].
+        legs: (N, 2, K, 3) world positions along leg 0 and leg 1 (physical legs), foot first, the
+            joints up the leg, the hip last (K = links per leg + 1) [m].
         hip: (N, 3) hip [m].
-        torso: (N, 3) torso point mass [m].
+        torso: (N, 3) torso point mass (a described robot: the torso's centre of mass) [m].
         rgba: Colour.
     """
 
-    feet: np.ndarray
+    legs: np.ndarray
     hip: np.ndarray
     torso: np.ndarray
     rgba: tuple = GHOST_RGBA
 
+    @property
+    def feet(self) -> np.ndarray:
+        """(N, 2, 3) world positions of foot 0 and foot 1 [m]."""
+        return self.legs[:, :, 0]
+
     @classmethod
-    def from_run(cls, result, params, times: np.ndarray, y: float = 0.0) -> "GhostFigure":
+    def from_run(cls, result, params, times: np.ndarray, y: float = 0.0, model=None) -> "GhostFigure":
         """Ghost poses of ``result`` (normally the ideal run) at the frame times.
 
         Args:
             result: :class:`~walker_mj.sim.records.RunResult` with ``t``, ``q``,
                 ``stance`` and ``foot_x`` in its trajectory.
-            params: Its :class:`~walker_mj.params.WalkerParams`.
+            params: Its :class:`~walker_mj.params.WalkerParams` (the three-link walker's; unused with ``model``).
             times: Frame times [s]; after the run ends its last pose is held.
             y: World y of the figure's plane [m].
+            model: The analytic model whose points are drawn (default: the three-link walker of ``params``;
+                a described robot's :class:`~walker_mj.model.planar.PlanarModel`).
         """
-        from walker_mj.model.three_link import ThreeLinkModel
+        if model is None:
+            from walker_mj.model.three_link import ThreeLinkModel
 
+            model = ThreeLinkModel(params)
         traj = result.traj
         t = np.asarray(traj.get("t", ()), dtype=float)
         if t.size == 0:
@@ -79,30 +91,33 @@ class GhostFigure:
         q = np.asarray(traj["q"], dtype=float)[idx]
         stance = np.asarray(traj["stance"]).astype(int)[idx]
         foot_x = np.asarray(traj["foot_x"], dtype=float)[idx]
-        model = ThreeLinkModel(params)
         off = np.stack([foot_x, np.zeros_like(foot_x)], axis=1)
 
         def world(p2):
             p2 = p2 + off
             return np.stack([p2[:, 0], np.full(len(p2), y), p2[:, 1]], axis=1)
 
-        stance_foot = world(np.zeros((len(idx), 2)))
-        swing_foot = world(model.point("swing_foot", q))
-        feet = np.empty((len(idx), 2, 3))
+        stance_joints, swing_joints, torso = point_names(model)
+        hip = world(model.point("hip", q))
+        stance_leg = [world(np.zeros((len(idx), 2)))] + [world(model.point(nm, q)) for nm in stance_joints] + [hip]
+        swing_leg = [world(model.point("swing_foot", q))] + [world(model.point(nm, q)) for nm in swing_joints] + [hip]
+        legs = np.empty((len(idx), 2, len(stance_leg), 3))
         rows = np.arange(len(idx))
-        feet[rows, stance] = stance_foot
-        feet[rows, 1 - stance] = swing_foot
-        return cls(feet=feet, hip=world(model.point("hip", q)), torso=world(model.point("torso", q)))
+        legs[rows, stance] = np.stack(stance_leg, axis=1)
+        legs[rows, 1 - stance] = np.stack(swing_leg, axis=1)
+        return cls(legs=legs, hip=hip, torso=world(model.point(torso, q)))
 
     def __len__(self) -> int:
         return len(self.hip)
 
     def decorate(self, k: int, scene) -> None:
-        """Append frame ``k``'s ghost geoms (3 capsules, 2 spheres) to ``scene`` (after ``update``)."""
+        """Append frame ``k``'s ghost geoms (a capsule per leg link and one for the torso, 2 spheres) to ``scene``
+        (after ``update``)."""
         import mujoco
 
         k = min(int(k), len(self) - 1)
-        if scene.ngeom + 5 > scene.maxgeom:
+        links = [(leg, j) for leg in (0, 1) for j in range(self.legs.shape[2] - 1)]
+        if scene.ngeom + len(links) + 3 > scene.maxgeom:
             return
         rgba = np.asarray(self.rgba, dtype=np.float32)
         eye = np.eye(3).ravel()
@@ -118,11 +133,24 @@ class GhostFigure:
             return g
 
         capsule = mujoco.mjtGeom.mjGEOM_CAPSULE
-        for a, b in ((front(self.feet[k, 0]), hip), (front(self.feet[k, 1]), hip), (hip, torso)):
+        pairs = [(front(self.legs[k, leg, j]), front(self.legs[k, leg, j + 1])) for leg, j in links]
+        for a, b in pairs + [(hip, torso)]:
             g = add(capsule, (LEG_RADIUS, 0.0, 0.0), hip)
             mujoco.mjv_connector(g, capsule, LEG_RADIUS, a, b)
         add(mujoco.mjtGeom.mjGEOM_SPHERE, (HIP_RADIUS,) * 3, hip)
         add(mujoco.mjtGeom.mjGEOM_SPHERE, (MASS_RADIUS,) * 3, torso)
+
+
+def point_names(model) -> tuple[list[str], list[str], str]:
+    """The named points between foot and hip of the stance and swing legs (foot side first) and the torso's point of
+    ``model``: none and ``torso`` for the three-link walker, the knees (any joints below the hip) and
+    ``<torso>_com`` for a described robot."""
+    robot = getattr(model, "robot", None)
+    if robot is None:
+        return [], [], "torso"
+    below_hip = [link.name for link in robot.leg[1:]][::-1]  # the joints at the top of the lower links, foot side first
+    return ([f"stance_{n}_joint" for n in below_hip], [f"swing_{n}_joint" for n in below_hip],
+            f"{robot.torso.name}_com")
 
 
 def toward_camera(point: np.ndarray, camera: np.ndarray, y: float = FRONT) -> np.ndarray:

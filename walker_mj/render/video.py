@@ -489,7 +489,7 @@ class VideoInfo:
 
 def render_run(result, params, out: str | Path, width: int = 640, height: int = 480, fps: float = 30.0,
                ghost=None, settings: RenderSettings = FAST, force: bool = True, progress: bool = True,
-               t_end: float | None = None, caption: bool = True, model=None) -> VideoInfo:
+               t_end: float | None = None, caption: bool = True, model=None, ghost_model=None) -> VideoInfo:
     """Render a run to an mp4 in real time (one frame every 1/fps s of simulated time).
 
     Args:
@@ -507,6 +507,8 @@ def render_run(result, params, out: str | Path, width: int = 640, height: int = 
         caption: Write the engine(s) and the time in the top-left corner.
         model: The compiled MuJoCo scene to draw (default: the three-link walker's for ``params``); a
             described robot's (:class:`~walker_mj.sim.mujoco_robot.RobotWalker`) needs a run with ``qpos``.
+        ghost_model: The ghost's analytic model (default: the three-link walker of ``params``; a described
+            robot's :class:`~walker_mj.model.planar.PlanarModel`, see :class:`~walker_mj.render.ghost.GhostFigure`).
 
     Returns:
         A :class:`VideoInfo`.
@@ -527,7 +529,7 @@ def render_run(result, params, out: str | Path, width: int = 640, height: int = 
     if ghost is not None:
         from walker_mj.render.ghost import KEY_RGB, GhostFigure
 
-        figure = GhostFigure.from_run(ghost, params, times)
+        figure = GhostFigure.from_run(ghost, params, times, model=ghost_model)
         decorate = figure.decorate
     captions = None
     if caption:

@@ -4,10 +4,14 @@ The registry's runners (:mod:`walker_mj.engines`) hand a described robot's gait 
 and Drake walk it through the one walking loop (:func:`walker_mj.walk.loop.walk`) on the
 robot's generated MJCF, judged against the zero dynamics' orbit by the same rules as the
 three-link walker; the ideal engine is :func:`~walker_mj.sim.planar_ideal.simulate_planar`,
-one step at a time, its verdict mapped onto the shared statuses and records.
+one step at a time, its verdict mapped onto the shared statuses and records; a walk on the designed
+orbit gets its trajectory from the orbit (:func:`orbit_trajectory`, for the video's ghost).
 """
 
 from __future__ import annotations
+
+import numpy as np
+from scipy.integrate import cumulative_trapezoid
 
 from walker_mj.exceptions import WalkerError
 from walker_mj.sim.mujoco_plant import MujocoPlant
@@ -43,7 +47,32 @@ def run_ideal(gait, steps: int, ctrl, progress=None) -> RunResult:
         q, dq, _ = model.impact(qm, dqm)
     status, message, info = conclude(status, message, records, gait.reference(), OrbitRule())
     return RunResult(engine="ideal", status=status, message=message, steps=records,
+                     traj=orbit_trajectory(gait, records) if status == "ok" else {},
                      info={"robot": gait.plant.name, "gait": gait.name, "kp": ctrl.kp, "kd": ctrl.kd, **info})
+
+
+def orbit_trajectory(gait, records: list[StepRecord]) -> dict[str, np.ndarray]:
+    """The trajectory of an ideal walk on the designed orbit: each walked step is the orbit's path q(s) on the zero
+    dynamics' phase grid (the one path of the virtual constraints), timed by the orbit (t(s) = dtheta int ds / w,
+    trapezoidal) scaled to the step's own period, from the step's start, the stance leg alternating and the stance
+    foot advancing by the recorded step lengths: arrays ``t``, ``q``, ``dq``, ``stance``, ``foot_x``, ``s``."""
+    zd, o = gait.zero_dynamics, gait.orbit
+    t_grid = gait.hzd.dtheta * cumulative_trapezoid(1.0 / o["w"], zd.s, initial=0.0)
+    t, q, dq, stance, foot_x, s = [], [], [], [], [], []
+    t0 = x0 = 0.0
+    for k, rec in enumerate(records):
+        scale = rec.period / t_grid[-1]
+        t.append(t0 + t_grid * scale)
+        q.append(o["q"])
+        dq.append(o["dq"] / scale)
+        stance.append(np.full(t_grid.size, k % 2))
+        foot_x.append(np.full(t_grid.size, x0))
+        s.append(zd.s)
+        t0, x0 = rec.t_touchdown, x0 + rec.step_length
+    if not records:
+        return {}
+    return {"t": np.concatenate(t), "q": np.concatenate(q), "dq": np.concatenate(dq),
+            "stance": np.concatenate(stance), "foot_x": np.concatenate(foot_x), "s": np.concatenate(s)}
 
 
 def run_mujoco(gait, steps: int, ctrl, settings, options, progress=None, hook=None) -> RunResult:
