@@ -48,15 +48,19 @@ def main(argv=None) -> int:
         if info["touchdown"]:
             ev = info["touchdown_event"]
             controller.on_impact(np.array(ev["q_plus"]), np.array(ev["dq_plus"]))
-            print(f"step {ev['index']:2d}: t={ev['t_touchdown']:.3f} s period {ev['period']:.4f} s "
-                  f"length {ev['step_length']:.4f} m")
+            print(
+                f"step {ev['index']:2d}: t={ev['t_touchdown']:.3f} s period {ev['period']:.4f} s "
+                f"length {ev['step_length']:.4f} m"
+            )
         if args.video and len(frames) < info["t"] * env.metadata["render_fps"]:
             frames.append(env.render())
         if terminated or truncated:
             break
     env.close()
-    print(f"status: {info['status']} {info['message']}".rstrip() + f"; {info['steps']} steps in {info['t']:.2f} s, "
-          f"return {total:.1f}")
+    print(
+        f"status: {info['status']} {info['message']}".rstrip() + f"; {info['steps']} steps in {info['t']:.2f} s, "
+        f"return {total:.1f}"
+    )
     if args.video:
         from walker_mj.render.video import write_video
 

@@ -25,8 +25,10 @@ import sys
 import time
 from pathlib import Path
 
-ANCHORS = {"A": {"speed_min": 0.5, "torque_limit": 40.0, "anchor_cost": 296.0, "stated": 308.9},
-           "B": {"speed": 1.0, "torque_limit": 37.0, "anchor_cost": 423.3, "stated": 428.8}}
+ANCHORS = {
+    "A": {"speed_min": 0.5, "torque_limit": 40.0, "anchor_cost": 296.0, "stated": 308.9},
+    "B": {"speed": 1.0, "torque_limit": 37.0, "anchor_cost": 423.3, "stated": 428.8},
+}
 CLEARANCES = (0.0, 0.02, 0.05)
 
 
@@ -44,26 +46,47 @@ def main() -> int:
     args = ap.parse_args()
     bases = ("motor", "seed") if args.seed_basis else ("motor",)
     rows = []
-    print(f"{'anchor':<6} {'basis':<5} {'M':>2} {'clear':>5} {'ok':>3} {'cost_motor':>10} {'cost_seed':>9} "
-          f"{'peak_motor':>10} {'peak_seed':>9} {'speed':>6} {'time[s]':>7}", flush=True)
+    print(
+        f"{'anchor':<6} {'basis':<5} {'M':>2} {'clear':>5} {'ok':>3} {'cost_motor':>10} {'cost_seed':>9} "
+        f"{'peak_motor':>10} {'peak_seed':>9} {'speed':>6} {'time[s]':>7}",
+        flush=True,
+    )
     for key in args.anchors:
         a = ANCHORS[key]
         for basis in bases:
             for M in args.degrees:
                 for clr in args.clearances:
-                    st = DesignSettings(degree=M, clearance=clr, torque_basis=basis, torque_limit=a["torque_limit"],
-                                        speed=a.get("speed"), speed_min=a.get("speed_min"))
+                    st = DesignSettings(
+                        degree=M,
+                        clearance=clr,
+                        torque_basis=basis,
+                        torque_limit=a["torque_limit"],
+                        speed=a.get("speed"),
+                        speed_min=a.get("speed_min"),
+                    )
                     t0 = time.perf_counter()
                     res = optimize_gait(settings=st)
                     m = res.gait.metrics
-                    row = {"anchor": key, "basis": basis, "degree": M, "clearance": clr, "success": res.success,
-                           "message": res.message, "seconds": time.perf_counter() - t0,
-                           **{k: float(m[k]) for k in ("cost_motor", "cost_seed", "max_torque_motor",
-                                                       "max_torque_seed", "speed")}}
+                    row = {
+                        "anchor": key,
+                        "basis": basis,
+                        "degree": M,
+                        "clearance": clr,
+                        "success": res.success,
+                        "message": res.message,
+                        "seconds": time.perf_counter() - t0,
+                        **{
+                            k: float(m[k])
+                            for k in ("cost_motor", "cost_seed", "max_torque_motor", "max_torque_seed", "speed")
+                        },
+                    }
                     rows.append(row)
-                    print(f"{key:<6} {basis:<5} {M:>2} {clr:>5.2f} {'yes' if res.success else 'NO':>3} "
-                          f"{row['cost_motor']:>10.1f} {row['cost_seed']:>9.1f} {row['max_torque_motor']:>10.2f} "
-                          f"{row['max_torque_seed']:>9.2f} {row['speed']:>6.3f} {row['seconds']:>7.1f}", flush=True)
+                    print(
+                        f"{key:<6} {basis:<5} {M:>2} {clr:>5.2f} {'yes' if res.success else 'NO':>3} "
+                        f"{row['cost_motor']:>10.1f} {row['cost_seed']:>9.1f} {row['max_torque_motor']:>10.2f} "
+                        f"{row['max_torque_seed']:>9.2f} {row['speed']:>6.3f} {row['seconds']:>7.1f}",
+                        flush=True,
+                    )
                     if args.json:
                         atomic_write_json(Path(args.json), {"anchors": ANCHORS, "rows": rows}, force=True)
     return 0

@@ -70,8 +70,7 @@ def mujoco_steady(gait: Gait, rho: float, steps: int, settings: MujocoSettings |
     steady-state period and dq1-."""
     t0 = time.perf_counter()
     run = simulate_mujoco(gait, steps, foot_radius=rho, record_traj=False, settings=settings)
-    out = {"status": run.status, "message": run.message, "n_steps": run.n_steps,
-           "seconds": time.perf_counter() - t0}
+    out = {"status": run.status, "message": run.message, "n_steps": run.n_steps, "seconds": time.perf_counter() - t0}
     if run.n_steps >= TAIL:
         T = np.array([s.period for s in run.steps[-TAIL:]])
         d = np.array([s.dq1_minus for s in run.steps[-TAIL:]])
@@ -91,9 +90,12 @@ def full_order_steady(gait: Gait, rho: float, steps: int = 8) -> dict:
     run = simulate_ideal(plant, ctrl, zd.q_plus, zd.dq_plus, steps, rtol=1e-9, atol=1e-9)
     if run.n_steps < steps:
         return {"status": run.status, "period": None, "dq1_minus": None}
-    return {"status": run.status, "period": float(np.mean([s.period for s in run.steps[-3:]])),
-            "dq1_minus": float(np.mean([s.dq1_minus for s in run.steps[-3:]])),
-            "last_step_change": abs(run.steps[-1].period / run.steps[-2].period - 1.0)}
+    return {
+        "status": run.status,
+        "period": float(np.mean([s.period for s in run.steps[-3:]])),
+        "dq1_minus": float(np.mean([s.dq1_minus for s in run.steps[-3:]])),
+        "last_step_change": abs(run.steps[-1].period / run.steps[-2].period - 1.0),
+    }
 
 
 def _err(mj: dict, ideal: dict, key: str) -> float | None:
@@ -125,11 +127,20 @@ def designed_study(folder: Path, steps: int, settings: MujocoSettings | None = N
         gait = design_gait(rho, folder)
         ideal = orbit(gait.params, gait.vc)
         mj = mujoco_steady(gait, rho, steps, settings)
-        rows.append({"rho": rho, "ideal_arc": ideal, "mujoco": mj, "period_err": _err(mj, ideal, "period"),
-                     "dq1_err": _err(mj, ideal, "dq1_minus")})
-        print(f"designed rho {rho * 1000:5.1f} mm: {mj['status']} {mj['n_steps']} steps, period err "
-              f"{rows[-1]['period_err']:+.3f} %, dq1- err {rows[-1]['dq1_err']:+.3f} % ({mj['seconds']:.1f} s)",
-              file=sys.stderr)
+        rows.append(
+            {
+                "rho": rho,
+                "ideal_arc": ideal,
+                "mujoco": mj,
+                "period_err": _err(mj, ideal, "period"),
+                "dq1_err": _err(mj, ideal, "dq1_minus"),
+            }
+        )
+        print(
+            f"designed rho {rho * 1000:5.1f} mm: {mj['status']} {mj['n_steps']} steps, period err "
+            f"{rows[-1]['period_err']:+.3f} %, dq1- err {rows[-1]['dq1_err']:+.3f} % ({mj['seconds']:.1f} s)",
+            file=sys.stderr,
+        )
     return rows
 
 
@@ -142,15 +153,26 @@ def sweep_study(steps: int, settings: MujocoSettings | None = None) -> list[dict
         arc = orbit(gait.params.replace(foot_radius=rho), gait.vc)
         full = full_order_steady(gait, rho)
         mj = mujoco_steady(gait, rho, steps, settings)
-        row = {"rho": rho, "mujoco": mj, "ideal_point": point, "ideal_arc": arc, "ideal_arc_full_order": full,
-               "period_err_point": _err(mj, point, "period"), "period_err_arc": _err(mj, arc, "period"),
-               "period_err_arc_full_order": _err(mj, full, "period"),
-               "dq1_err_point": _err(mj, point, "dq1_minus"), "dq1_err_arc": _err(mj, arc, "dq1_minus"),
-               "dq1_err_arc_full_order": _err(mj, full, "dq1_minus")}
+        row = {
+            "rho": rho,
+            "mujoco": mj,
+            "ideal_point": point,
+            "ideal_arc": arc,
+            "ideal_arc_full_order": full,
+            "period_err_point": _err(mj, point, "period"),
+            "period_err_arc": _err(mj, arc, "period"),
+            "period_err_arc_full_order": _err(mj, full, "period"),
+            "dq1_err_point": _err(mj, point, "dq1_minus"),
+            "dq1_err_arc": _err(mj, arc, "dq1_minus"),
+            "dq1_err_arc_full_order": _err(mj, full, "dq1_minus"),
+        }
         rows.append(row)
-        print(f"sweep rho {rho * 1000:5.1f} mm: {mj['status']}, period err vs point {row['period_err_point']:+.3f} %, "
-              f"vs arc {row['period_err_arc']:+.3f} % (full order {row['period_err_arc_full_order']:+.3f} %) "
-              f"({mj['seconds']:.1f} s)", file=sys.stderr)
+        print(
+            f"sweep rho {rho * 1000:5.1f} mm: {mj['status']}, period err vs point {row['period_err_point']:+.3f} %, "
+            f"vs arc {row['period_err_arc']:+.3f} % (full order {row['period_err_arc_full_order']:+.3f} %) "
+            f"({mj['seconds']:.1f} s)",
+            file=sys.stderr,
+        )
     return rows
 
 
@@ -165,14 +187,30 @@ def figure(sweep: list[dict], designed: list[dict], path: Path, label: str = "mj
     fig, ax = plt.subplots(figsize=(7.5, 4.2))
     ax.axhspan(-0.5, 0.5, color="0.9", label="target +-0.5 %")
     ax.axhline(0.0, color="0.5", lw=0.8)
-    ax.plot(mm, [r["period_err_point"] for r in sweep], "o-", color="C3",
-            label="default gait vs point-foot ideal")
-    ax.plot(mm, [r["period_err_arc_full_order"] for r in sweep], "s-", color="C0",
-            label="default gait vs arc-foot ideal (same rho),\nfull-order engine, MuJoCo's controller")
-    ax.plot(mm, [r["period_err_arc"] for r in sweep], "x", ms=8, color="C9",
-            label="default gait vs arc-foot closed-form orbit")
-    ax.plot([r["rho"] * 1000 for r in designed], [r["period_err"] for r in designed], "D", ms=8, color="C2",
-            label="gait designed for rho vs its arc-foot orbit")
+    ax.plot(mm, [r["period_err_point"] for r in sweep], "o-", color="C3", label="default gait vs point-foot ideal")
+    ax.plot(
+        mm,
+        [r["period_err_arc_full_order"] for r in sweep],
+        "s-",
+        color="C0",
+        label="default gait vs arc-foot ideal (same rho),\nfull-order engine, MuJoCo's controller",
+    )
+    ax.plot(
+        mm,
+        [r["period_err_arc"] for r in sweep],
+        "x",
+        ms=8,
+        color="C9",
+        label="default gait vs arc-foot closed-form orbit",
+    )
+    ax.plot(
+        [r["rho"] * 1000 for r in designed],
+        [r["period_err"] for r in designed],
+        "D",
+        ms=8,
+        color="C2",
+        label="gait designed for rho vs its arc-foot orbit",
+    )
     ax.set_xscale("log")
     ax.set_xticks(mm)
     ax.xaxis.set_major_formatter(matplotlib.ticker.FormatStrFormatter("%g"))
@@ -206,14 +244,18 @@ def main(argv=None) -> int:
         st = settings_from_args(args)
         designed = designed_study(Path(args.gait_dir) if args.gait_dir else out / "gaits", args.steps, st)
         sweep = sweep_study(args.steps, st)
-        settings = {"steps": args.steps, "steady_state": f"mean of the last {TAIL} steps",
-                    "mujoco": f"{st.name} ({st.text()}), foot sphere radius = rho, "
-                              "kp 3200 kd 320",
-                    "ideal": "closed-form HZD orbit of the gait's virtual constraints (401-point phase grid); "
-                             "full order: ideal engine, rtol 1e-9, mean of steps 6-8 from the closed-form orbit"}
-        atomic_write_json(out / "arc_feet.json", {"settings": settings, "designed": designed, "sweep": sweep,
-                                                  "provenance": stamp()},
-                          force=True)
+        settings = {
+            "steps": args.steps,
+            "steady_state": f"mean of the last {TAIL} steps",
+            "mujoco": f"{st.name} ({st.text()}), foot sphere radius = rho, kp 3200 kd 320",
+            "ideal": "closed-form HZD orbit of the gait's virtual constraints (401-point phase grid); "
+            "full order: ideal engine, rtol 1e-9, mean of steps 6-8 from the closed-form orbit",
+        }
+        atomic_write_json(
+            out / "arc_feet.json",
+            {"settings": settings, "designed": designed, "sweep": sweep, "provenance": stamp()},
+            force=True,
+        )
         figure(sweep, designed, Path(args.figure), st.label())
     except WalkerError as exc:
         print(f"arc_feet: error: {exc}", file=sys.stderr)
@@ -221,8 +263,10 @@ def main(argv=None) -> int:
     print("period error of MuJoCo's steady state [%], default gait")
     print(f"{'rho [mm]':>9} {'vs point':>9} {'vs arc':>9} {'vs arc full':>12}")
     for r in sweep:
-        print(f"{r['rho'] * 1000:9.1f} {r['period_err_point']:+9.3f} {r['period_err_arc']:+9.3f} "
-              f"{r['period_err_arc_full_order']:+12.3f}")
+        print(
+            f"{r['rho'] * 1000:9.1f} {r['period_err_point']:+9.3f} {r['period_err_arc']:+9.3f} "
+            f"{r['period_err_arc_full_order']:+12.3f}"
+        )
     print("gaits designed for rho: period, dq1- error [%] vs their arc-foot orbit")
     for r in designed:
         print(f"{r['rho'] * 1000:9.1f} {r['period_err']:+9.3f} {r['dq1_err']:+9.3f}")

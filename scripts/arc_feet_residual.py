@@ -113,6 +113,7 @@ class _EnergyBook:
                 self.energy[key] = float(d.energy[0] + d.energy[1])  # of the state the step started from
                 self.w += float(d.ctrl[0] * (d.qpos[3] - hip[0]) + d.ctrl[1] * (d.qpos[4] - hip[1]))
                 self.work[round(float(d.time) * 1e7)] = self.w
+
         mujoco.mj_step = step
         return self
 
@@ -133,8 +134,9 @@ def mujoco_walk(gait: Gait, steps: int, variant: dict, base: MujocoSettings | No
     opt = MujocoOptions(record_traj=False, impact_torque=v.pop("impact_torque", "zero"))
     st = resolve(base, params=gait.params, **v)
     walker = MujocoWalker(gait.params, scene=True, settings=st)
-    ctrl = _Recorder(ThreeLinkModel(gait.params), gait.vc, torque_limit=st.torque_limit, correction_phase=corr,
-                     walker=walker)
+    ctrl = _Recorder(
+        ThreeLinkModel(gait.params), gait.vc, torque_limit=st.torque_limit, correction_phase=corr, walker=walker
+    )
     q0, dq0 = gait.post_impact_state()
     with _EnergyBook(walker.model) as book:
         run = run_mujoco(walker, ctrl, q0, dq0, steps, opt, reference=OrbitReference.from_gait(gait))
@@ -154,7 +156,7 @@ def _tail_rows(gait: Gait, run, log, book, tail: int, corr) -> list[dict]:
     model, rows = ThreeLinkModel(gait.params), []
     for k in range(len(run.steps) - tail, len(run.steps)):
         prev, cur = run.steps[k - 1], run.steps[k]
-        t_sw, qp, dqp = log[k]                       # log[0] is the start; log[k] follows step k-1's impact
+        t_sw, qp, dqp = log[k]  # log[0] is the start; log[k] follows step k-1's impact
         qm, dqm = np.array(prev.q_minus), np.array(prev.dq_minus)
         qpi, dqpi, _ = model.impact(qm, dqm)
         T_id, d_id, W_id = ideal_step(model, gait, qp, dqp, corr)
@@ -162,13 +164,25 @@ def _tail_rows(gait: Gait, run, log, book, tail: int, corr) -> list[dict]:
         dE_st, W_st = book.between(t_sw, cur.t_touchdown)
         dE_imp, _ = book.between(prev.t_touchdown, t_sw)
         ke_m = float(model.kinetic(qm, dqm))
-        rows.append({"period": cur.period, "t_imp": t_sw - prev.t_touchdown, "t_stance": cur.t_touchdown - t_sw,
-                     "T_ideal_from_switch": T_id, "T_ideal_from_map": T_map, "dq1": cur.dq1_minus,
-                     "dq1_ideal_from_switch": d_id, "dq1_ideal_from_map": d_map,
-                     "period_switch": t_sw - log[k - 1][0] if k > 1 else math.nan,
-                     "contact_work_stance": dE_st - W_st, "ke_minus": ke_m, "motor_work_stance": W_st,
-                     "motor_work_ideal": W_id,
-                     "impact_energy": dE_imp, "impact_energy_ideal": float(model.kinetic(qpi, dqpi)) - ke_m})
+        rows.append(
+            {
+                "period": cur.period,
+                "t_imp": t_sw - prev.t_touchdown,
+                "t_stance": cur.t_touchdown - t_sw,
+                "T_ideal_from_switch": T_id,
+                "T_ideal_from_map": T_map,
+                "dq1": cur.dq1_minus,
+                "dq1_ideal_from_switch": d_id,
+                "dq1_ideal_from_map": d_map,
+                "period_switch": t_sw - log[k - 1][0] if k > 1 else math.nan,
+                "contact_work_stance": dE_st - W_st,
+                "ke_minus": ke_m,
+                "motor_work_stance": W_st,
+                "motor_work_ideal": W_id,
+                "impact_energy": dE_imp,
+                "impact_energy_ideal": float(model.kinetic(qpi, dqpi)) - ke_m,
+            }
+        )
     return rows
 
 
@@ -180,8 +194,13 @@ def study_one(gait: Gait, name: str, steps: int, tail: int, base: MujocoSettings
     t0 = time.perf_counter()
     run, ctrl, book = mujoco_walk(gait, steps, variant, base)
     log, foot = ctrl.log, np.array(ctrl.foot[-tail:])
-    out = {"variant": name, "changes": {k: list(v) if isinstance(v, tuple) else v for k, v in variant.items()},
-           "status": run.status, "n_steps": run.n_steps, "ideal": {"period": T0, "dq1_minus": d0}}
+    out = {
+        "variant": name,
+        "changes": {k: list(v) if isinstance(v, tuple) else v for k, v in variant.items()},
+        "status": run.status,
+        "n_steps": run.n_steps,
+        "ideal": {"period": T0, "dq1_minus": d0},
+    }
     if run.n_steps < steps:
         return out | {"message": run.message}
     tail_rows = _tail_rows(gait, run, log, book, tail, variant.get("correction", DEFAULT_CORRECTION_PHASE))
@@ -189,13 +208,15 @@ def study_one(gait: Gait, name: str, steps: int, tail: int, base: MujocoSettings
     pT, pd = (lambda x: float(100 * np.nanmean(x) / T0)), (lambda x: float(100 * np.mean(x) / abs(d0)))
     last10 = run.steps[-10:]
     out |= {
-        "period_err": pT(r["period"] - T0), "period_err_sem": float(100 * r["period"].std() / math.sqrt(tail) / T0),
+        "period_err": pT(r["period"] - T0),
+        "period_err_sem": float(100 * r["period"].std() / math.sqrt(tail) / T0),
         "dq1_err": pd(r["dq1"] - d0),
         "period_err_last10": 100 * (np.mean([s.period for s in last10]) - T0) / T0,
         "dq1_err_last10": 100 * (np.mean([s.dq1_minus for s in last10]) - d0) / abs(d0),
         "period_err_switch_to_switch": pT(r["period_switch"] - T0),
         "impact_ms": float(1e3 * r["t_imp"].mean()),
-        "switch_foot_vz_mm_s": float(1e3 * foot[:, 0].mean()), "switch_foot_depth_um": float(-1e6 * foot[:, 1].mean()),
+        "switch_foot_vz_mm_s": float(1e3 * foot[:, 0].mean()),
+        "switch_foot_depth_um": float(-1e6 * foot[:, 1].mean()),
         "defect_period_impact": pT(r["t_imp"] + r["T_ideal_from_switch"] - r["T_ideal_from_map"]),
         "defect_period_stance": pT(r["t_stance"] - r["T_ideal_from_switch"]),
         "defect_dq1_impact": pd(r["dq1_ideal_from_switch"] - r["dq1_ideal_from_map"]),
@@ -203,9 +224,11 @@ def study_one(gait: Gait, name: str, steps: int, tail: int, base: MujocoSettings
         "contact_work_stance_pct_ke": float(100 * np.mean(r["contact_work_stance"] / r["ke_minus"])),
         "motor_work_stance_pct_ke": float(100 * np.mean(r["motor_work_stance"] / r["ke_minus"])),
         "motor_work_ideal_pct_ke": float(100 * np.mean(r["motor_work_ideal"] / r["ke_minus"])),
-        "impact_energy_excess_pct_ke": float(100 * np.mean((r["impact_energy"] - r["impact_energy_ideal"])
-                                                           / r["ke_minus"])),
-        "seconds": time.perf_counter() - t0}
+        "impact_energy_excess_pct_ke": float(
+            100 * np.mean((r["impact_energy"] - r["impact_energy_ideal"]) / r["ke_minus"])
+        ),
+        "seconds": time.perf_counter() - t0,
+    }
     return out
 
 
@@ -220,27 +243,35 @@ def figure(rows: list[dict], base: MujocoSettings, path: Path) -> None:
     fig, axes = plt.subplots(1, 2, figsize=(11, 0.42 * len(names) + 2.0), sharey=True)
     y = np.arange(len(names))
     h = 0.8 / len(radii)
-    for ax, key, target, title in ((axes[0], "period_err", 0.5, "period error [%]"),
-                                   (axes[1], "dq1_err", 0.3, "dq1- error [%]")):
+    for ax, key, target, title in (
+        (axes[0], "period_err", 0.5, "period error [%]"),
+        (axes[1], "dq1_err", 0.3, "dq1- error [%]"),
+    ):
         ax.axvspan(-target, target, color="0.9")
         ax.axvline(0.0, color="0.5", lw=0.8)
         for i, rho in enumerate(radii):
-            vals = [next((r.get(key, np.nan) for r in rows if r["rho"] == rho and r["variant"] == n), np.nan)
-                    for n in names]
-            ax.barh(y + (i - (len(radii) - 1) / 2) * h, np.clip(vals, -1.5, 1.5), height=h, color=f"C{i}",
-                    label=f"gait designed for rho = {1e3 * rho:g} mm")
+            vals = [
+                next((r.get(key, np.nan) for r in rows if r["rho"] == rho and r["variant"] == n), np.nan) for n in names
+            ]
+            ax.barh(
+                y + (i - (len(radii) - 1) / 2) * h,
+                np.clip(vals, -1.5, 1.5),
+                height=h,
+                color=f"C{i}",
+                label=f"gait designed for rho = {1e3 * rho:g} mm",
+            )
         ax.set_xlim(-1.5, 1.5)
         ax.set_title(f"{title}, target +-{target:g} % (shaded)", fontsize=9)
         ax.grid(True, axis="x", alpha=0.3)
     axes[0].set_yticks(y, names)
     axes[0].invert_yaxis()
     axes[1].legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8, frameon=False)
-    fig.supxlabel("MuJoCo vs the arc-foot ideal orbit, mean of the analysed steps [%] (bars clipped at +-1.5)",
-                  fontsize=9)
+    fig.supxlabel(
+        "MuJoCo vs the arc-foot ideal orbit, mean of the analysed steps [%] (bars clipped at +-1.5)", fontsize=9
+    )
     text = base.text()
     cut = text.index(", solimp") + 1
-    fig.suptitle(f"One factor changed from the base: {text[:cut]}\n{text[cut:].strip()}; foot sphere = rho",
-                 fontsize=8)
+    fig.suptitle(f"One factor changed from the base: {text[:cut]}\n{text[cut:].strip()}; foot sphere = rho", fontsize=8)
     fig.tight_layout()
     save_figure(fig, path)
 
@@ -258,13 +289,15 @@ def _print_row(r: dict) -> None:
     if "period_err" not in r:
         print(f"{1e3 * r['rho']:5g} mm {r['variant']:26s} {r['status']} ({r['n_steps']} steps) {r.get('message', '')}")
         return
-    print(f"{1e3 * r['rho']:5g} mm {r['variant']:26s} {r['status']:11s} T {r['period_err']:+.3f}+-{r['period_err_sem']:.3f} "
-          f"dq1 {r['dq1_err']:+.3f} | last10 {r['period_err_last10']:+.3f} {r['dq1_err_last10']:+.3f} | imp "
-          f"{r['impact_ms']:.2f} ms (switch: foot vz {r['switch_foot_vz_mm_s']:+.1f} mm/s, depth "
-          f"{r['switch_foot_depth_um']:.0f} um), defects T imp {r['defect_period_impact']:+.3f} st {r['defect_period_stance']:+.3f}"
-          f", dq1 imp {r['defect_dq1_impact']:+.3f} st {r['defect_dq1_stance']:+.3f} | W_contact "
-          f"{r['contact_work_stance_pct_ke']:+.3f} % KE, impact dE excess {r['impact_energy_excess_pct_ke']:+.3f} % KE",
-          flush=True)
+    print(
+        f"{1e3 * r['rho']:5g} mm {r['variant']:26s} {r['status']:11s} T {r['period_err']:+.3f}+-{r['period_err_sem']:.3f} "
+        f"dq1 {r['dq1_err']:+.3f} | last10 {r['period_err_last10']:+.3f} {r['dq1_err_last10']:+.3f} | imp "
+        f"{r['impact_ms']:.2f} ms (switch: foot vz {r['switch_foot_vz_mm_s']:+.1f} mm/s, depth "
+        f"{r['switch_foot_depth_um']:.0f} um), defects T imp {r['defect_period_impact']:+.3f} st {r['defect_period_stance']:+.3f}"
+        f", dq1 imp {r['defect_dq1_impact']:+.3f} st {r['defect_dq1_stance']:+.3f} | W_contact "
+        f"{r['contact_work_stance_pct_ke']:+.3f} % KE, impact dE excess {r['impact_energy_excess_pct_ke']:+.3f} % KE",
+        flush=True,
+    )
 
 
 def main(argv=None) -> int:
@@ -290,8 +323,9 @@ def main(argv=None) -> int:
         for path in (Path(args.out), Path(args.figure)):
             if path.exists() and not args.force:
                 raise WalkerError(f"output '{path}' exists (use --force to overwrite)")
-        gaits = {float(mm) / 1e3: Gait.load(Path(args.gait_dir) / f"rho_{mm.strip()}mm.json")
-                 for mm in args.gaits.split(",")}
+        gaits = {
+            float(mm) / 1e3: Gait.load(Path(args.gait_dir) / f"rho_{mm.strip()}mm.json") for mm in args.gaits.split(",")
+        }
         rows = []
         for rho, gait in gaits.items():
             for name in names:
@@ -300,15 +334,18 @@ def main(argv=None) -> int:
                     continue
                 rows.append({"rho": rho} | study_one(gait, name, args.steps, args.tail, base))
                 _print_row(rows[-1])
-        settings = {"steps": args.steps, "tail": args.tail,
-                    "base": f"{base.name} ({base.text()}; foot radius = rho); kp 3200 kd "
-                               "320, zero-order hold over the control period, impact-aware outputs s_c = 0.2, "
-                               "torque-free impact, stance switch at the end of the impact's compression",
-                    "ideal": "closed-form arc-foot HZD orbit of the gait (period, dq1-); per-step defects: ideal "
-                             "engine (arc plant, the same controller) from MuJoCo's own post-switch state and from "
-                             "the ideal impact map of MuJoCo's own pre-impact state",
-                    "units": "errors and defects in % of the ideal orbit's period / |dq1-|; energies in % of the "
-                             "pre-impact kinetic energy"}
+        settings = {
+            "steps": args.steps,
+            "tail": args.tail,
+            "base": f"{base.name} ({base.text()}; foot radius = rho); kp 3200 kd "
+            "320, zero-order hold over the control period, impact-aware outputs s_c = 0.2, "
+            "torque-free impact, stance switch at the end of the impact's compression",
+            "ideal": "closed-form arc-foot HZD orbit of the gait (period, dq1-); per-step defects: ideal "
+            "engine (arc plant, the same controller) from MuJoCo's own post-switch state and from "
+            "the ideal impact map of MuJoCo's own pre-impact state",
+            "units": "errors and defects in % of the ideal orbit's period / |dq1-|; energies in % of the "
+            "pre-impact kinetic energy",
+        }
         atomic_write_json(Path(args.out), {"settings": settings, "rows": rows, "provenance": stamp()}, force=True)
         figure(rows, base, Path(args.figure))
     except (WalkerError, SimulationError) as exc:

@@ -32,8 +32,20 @@ sys.path.insert(0, str(ROOT))  # run from a checkout without installing
 
 def _cli(n: int, out: Path, env: dict) -> tuple[float, float]:
     """(wall s, simulated s) of one ``walker-mj simulate --engine mujoco`` process of ``n`` steps."""
-    cmd = [sys.executable, "-m", "walker_mj.cli.main", "simulate", "--engine", "mujoco", "--steps", str(n),
-           "--out", str(out), "--quiet", "--force"]
+    cmd = [
+        sys.executable,
+        "-m",
+        "walker_mj.cli.main",
+        "simulate",
+        "--engine",
+        "mujoco",
+        "--steps",
+        str(n),
+        "--out",
+        str(out),
+        "--quiet",
+        "--force",
+    ]
     t0 = time.perf_counter()
     proc = subprocess.run(cmd, env=env, capture_output=True, text=True)
     wall = time.perf_counter() - t0
@@ -85,8 +97,10 @@ def main(argv: list[str] | None = None) -> int:
             for n in best:
                 wall, sim[n] = _cli(n, Path(tmp) / f"walk{n}.json", env)
                 best[n] = min(best[n], wall)
-            print(f"repeat {rep + 1}/{args.repeat}: " + ", ".join(f"{n} steps {best[n]:.2f} s" for n in best),
-                  file=sys.stderr)
+            print(
+                f"repeat {rep + 1}/{args.repeat}: " + ", ".join(f"{n} steps {best[n]:.2f} s" for n in best),
+                file=sys.stderr,
+            )
     import mujoco
 
     from walker_mj.sim.mujoco_model import MujocoWalker
@@ -95,11 +109,15 @@ def main(argv: list[str] | None = None) -> int:
     n_phys = int(round((sim[1 + args.steps] - sim[1]) / dt))
     bare = _bare(n_phys, args.repeat)
     loop = best[1 + args.steps] - best[1]
-    print(f"CPU: {cpu_name()}; MuJoCo {mujoco.__version__}; timestep {dt * 1e3:.3f} ms; "
-          f"{'Python loop (WALKER_MJ_NO_JIT)' if args.no_jit else 'compiled quiet ticks'}")
-    print(f"walker-mj simulate --engine mujoco: {1 + args.steps} steps {best[1 + args.steps]:.2f} s, 1 step "
-          f"{best[1]:.2f} s (best of {args.repeat}); the {args.steps} extra steps: {loop:.2f} s for "
-          f"{sim[1 + args.steps] - sim[1]:.2f} s simulated ({n_phys} physics steps)")
+    print(
+        f"CPU: {cpu_name()}; MuJoCo {mujoco.__version__}; timestep {dt * 1e3:.3f} ms; "
+        f"{'Python loop (WALKER_MJ_NO_JIT)' if args.no_jit else 'compiled quiet ticks'}"
+    )
+    print(
+        f"walker-mj simulate --engine mujoco: {1 + args.steps} steps {best[1 + args.steps]:.2f} s, 1 step "
+        f"{best[1]:.2f} s (best of {args.repeat}); the {args.steps} extra steps: {loop:.2f} s for "
+        f"{sim[1 + args.steps] - sim[1]:.2f} s simulated ({n_phys} physics steps)"
+    )
     print(f"bare mj_step over the same physics steps: {bare:.2f} s")
     print(f"ratio bare / CLI (start-up taken out): {bare / loop:.2f}   (goal >= 0.70)")
     return 0

@@ -73,8 +73,10 @@ def main(argv: list[str] | None = None) -> int:
     dts = {"mujoco": engines["mujoco"][0].model.opt.timestep}
     dts.update({f"drake_{k}": c.time_step for k, c in settings.items()})
     for name in engines:
-        print(f"{name:<15} {1e3 * dts[name]:>8.2g}ms {best[name]:>9.2f} {sim_t[name] / best[name]:>15.2f} "
-              f"{best[name] / best['mujoco']:>16.1f}")
+        print(
+            f"{name:<15} {1e3 * dts[name]:>8.2g}ms {best[name]:>9.2f} {sim_t[name] / best[name]:>15.2f} "
+            f"{best[name] / best['mujoco']:>16.1f}"
+        )
     return 0
 
 

@@ -52,8 +52,10 @@ def main() -> int:
             t = time.perf_counter()
             prob.vector(x)
             times.append(time.perf_counter() - t)
-        print(f"one evaluation (degree {M}, {prob.settings.grid}-point grid, fixed point + all constraints + cost): "
-              f"median {1e3 * np.median(times):.3f} ms, 95th percentile {1e3 * np.percentile(times, 95):.3f} ms")
+        print(
+            f"one evaluation (degree {M}, {prob.settings.grid}-point grid, fixed point + all constraints + cost): "
+            f"median {1e3 * np.median(times):.3f} ms, 95th percentile {1e3 * np.percentile(times, 95):.3f} ms"
+        )
 
     problems = [
         ("CLI default (M=8, 5 cm clearance, mu 0.6)", DesignSettings(degree=8)),
@@ -62,10 +64,18 @@ def main() -> int:
     if not args.quick:
         for M in (4, 6, 8, 10):
             for clr in (0.0, 0.02, 0.05):
-                problems.append((f"anchor A: v>=0.5, |u|<=40, M={M}, clearance {clr:.2f}",
-                                 DesignSettings(degree=M, speed_min=0.5, torque_limit=40.0, clearance=clr)))
-                problems.append((f"anchor B: v=1.0, |u|<=37, M={M}, clearance {clr:.2f}",
-                                 DesignSettings(degree=M, speed=1.0, torque_limit=37.0, clearance=clr)))
+                problems.append(
+                    (
+                        f"anchor A: v>=0.5, |u|<=40, M={M}, clearance {clr:.2f}",
+                        DesignSettings(degree=M, speed_min=0.5, torque_limit=40.0, clearance=clr),
+                    )
+                )
+                problems.append(
+                    (
+                        f"anchor B: v=1.0, |u|<=37, M={M}, clearance {clr:.2f}",
+                        DesignSettings(degree=M, speed=1.0, torque_limit=37.0, clearance=clr),
+                    )
+                )
     _gradients_side_by_side(problems[:2], args.repeat)
     if args.quick:
         return 0
@@ -75,17 +85,21 @@ def main() -> int:
         for _ in range(args.repeat):
             res = optimize_gait(settings=st)
             ts.append(res.seconds)
-        print(f"full optimisation from f0, {name}: min {min(ts):.2f} s, median {np.median(ts):.2f} s over "
-              f"{args.repeat} runs ({'all constraints met' if res.success else 'FAILED'}, cost "
-              f"{res.gait.metrics['cost']:.1f})")
+        print(
+            f"full optimisation from f0, {name}: min {min(ts):.2f} s, median {np.median(ts):.2f} s over "
+            f"{args.repeat} runs ({'all constraints met' if res.success else 'FAILED'}, cost "
+            f"{res.gait.metrics['cost']:.1f})"
+        )
 
-    print(f"\n{'problem':<52} {'ok':>3} {'time[s]':>8} {'iter':>5} {'evals':>6} {'cost':>9} {'speed':>6} "
-          f"{'|u|max':>7}")
+    print(f"\n{'problem':<52} {'ok':>3} {'time[s]':>8} {'iter':>5} {'evals':>6} {'cost':>9} {'speed':>6} {'|u|max':>7}")
     for name, st in problems:
         res = optimize_gait(settings=st)
         m = res.gait.metrics
-        print(f"{name:<52} {'yes' if res.success else 'NO':>3} {res.seconds:8.2f} {res.n_iter:5d} {res.n_eval:6d} "
-              f"{m['cost']:9.1f} {m['speed']:6.3f} {m['max_torque']:7.1f}", flush=True)
+        print(
+            f"{name:<52} {'yes' if res.success else 'NO':>3} {res.seconds:8.2f} {res.n_iter:5d} {res.n_eval:6d} "
+            f"{m['cost']:9.1f} {m['speed']:6.3f} {m['max_torque']:7.1f}",
+            flush=True,
+        )
         if not res.success:
             print(f"    ({res.message[:110]})")
     return 0
@@ -108,8 +122,10 @@ def _gradients_side_by_side(problems, repeat: int) -> None:
     GaitProblem.__init__ = counting_init
     old = GaitProblem.gradients
     print(f"\nload average: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
-    print(f"{'problem':<44} {'Jacobians':>10} {'ok':>3} {'evals':>6} {'tangent':>8} {'wall[s]':>8} {'CPU[s]':>7} "
-          f"{'cost':>14}")
+    print(
+        f"{'problem':<44} {'Jacobians':>10} {'ok':>3} {'evals':>6} {'tangent':>8} {'wall[s]':>8} {'CPU[s]':>7} "
+        f"{'cost':>14}"
+    )
     try:
         for name, st in problems:
             res_by = {}
@@ -125,11 +141,15 @@ def _gradients_side_by_side(problems, repeat: int) -> None:
                         best = (wall, cpu, res, sum(p.n_eval for p in made), sum(p.n_tangent for p in made))
                 wall, cpu, res, nev, ntan = best
                 res_by[mode] = (nev, wall, res.gait.metrics["cost"])
-                print(f"{name[:44]:<44} {mode:>10} {'yes' if res.success else 'NO':>3} {nev:6d} {ntan:8d} "
-                      f"{wall:8.2f} {cpu:7.2f} {res.gait.metrics['cost']:14.8f}")
+                print(
+                    f"{name[:44]:<44} {mode:>10} {'yes' if res.success else 'NO':>3} {nev:6d} {ntan:8d} "
+                    f"{wall:8.2f} {cpu:7.2f} {res.gait.metrics['cost']:14.8f}"
+                )
             (n_fd, t_fd, c_fd), (n_t, t_t, c_t) = res_by["fd"], res_by["tangent"]
-            print(f"{'':<44} {'ratio':>10}     {n_fd / max(n_t, 1):5.1f}x fewer evaluations, time x{t_t / t_fd:.2f}, "
-                  f"cost difference {abs(c_t - c_fd) / abs(c_fd):.1e} (relative)")
+            print(
+                f"{'':<44} {'ratio':>10}     {n_fd / max(n_t, 1):5.1f}x fewer evaluations, time x{t_t / t_fd:.2f}, "
+                f"cost difference {abs(c_t - c_fd) / abs(c_fd):.1e} (relative)"
+            )
     finally:
         GaitProblem.gradients = old
         GaitProblem.__init__ = init

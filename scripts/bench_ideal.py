@@ -82,7 +82,9 @@ def _counted(inner):
             def counted(*state):
                 self.n += 1
                 return law(*state)
+
             return counted
+
     return Counted()
 
 
@@ -134,8 +136,10 @@ def _runs(gait, n: int):
     def mujoco(timestep: float | None, control_dt: float):
         st = default_settings().replace(control_dt=control_dt, **({} if timestep is None else {"timestep": timestep}))
         walker = MujocoWalker(gait.params, settings=st)
-        return lambda: run_mujoco(walker, HZDController(ThreeLinkModel(gait.params), gait.vc), q0, dq0, n,
-                                  MujocoOptions())
+        return lambda: run_mujoco(
+            walker, HZDController(ThreeLinkModel(gait.params), gait.vc), q0, dq0, n, MujocoOptions()
+        )
+
     return ideal, mujoco
 
 
@@ -146,11 +150,16 @@ def _engines(gait, n: int, repeat: int) -> None:
     ideal("compiled")()  # warm-up: imports, numba's compile or its cache
     t_jit = time.perf_counter() - t_jit
     ideal("dop853")()
-    rows = _interleaved([("ideal, compiled kernel (numba; new)", ideal("compiled")),
-                         ("ideal, DOP853 Fortran + scalar closed form", ideal("dop853")),
-                         ("ideal, solve_ivp DOP853 + numpy (reference)", ideal("solve_ivp")),
-                         ("MuJoCo in the loop, 0.2 ms (matched contact)", mujoco(None, 1e-3)),
-                         ("MuJoCo in the loop, 2 ms (MuJoCo's default)", mujoco(0.002, 0.002))], repeat)
+    rows = _interleaved(
+        [
+            ("ideal, compiled kernel (numba; new)", ideal("compiled")),
+            ("ideal, DOP853 Fortran + scalar closed form", ideal("dop853")),
+            ("ideal, solve_ivp DOP853 + numpy (reference)", ideal("solve_ivp")),
+            ("MuJoCo in the loop, 0.2 ms (matched contact)", mujoco(None, 1e-3)),
+            ("MuJoCo in the loop, 2 ms (MuJoCo's default)", mujoco(0.002, 0.002)),
+        ],
+        repeat,
+    )
     per, cpu = {}, {}
     print(f"first compiled run (numba compile, or load of its cache): {t_jit:.2f} s")
     print(f"\n{'run':<52} {'status':>7} {'steps':>5} {'wall s/step':>11} {'CPU s/step':>10}")
@@ -167,8 +176,10 @@ def _engines(gait, n: int, repeat: int) -> None:
     print(f"  MuJoCo 0.2 ms / Fortran DOP853 path    {mj02 / fort:6.2f}x {cmj02 / cfort:6.2f}x")
     print(f"  MuJoCo 0.2 ms / solve_ivp reference    {mj02 / ref:6.2f}x {cmj02 / cref:6.2f}x")
     a, b = ideal("compiled")(), ideal("solve_ivp")()
-    dz = max(max(abs(x - y) for x, y in zip(sa.q_minus + sa.dq_minus, sb.q_minus + sb.dq_minus))
-             for sa, sb in zip(a.steps, b.steps))
+    dz = max(
+        max(abs(x - y) for x, y in zip(sa.q_minus + sa.dq_minus, sb.q_minus + sb.dq_minus))
+        for sa, sb in zip(a.steps, b.steps)
+    )
     print(f"  compiled against solve_ivp, {n} steps: largest pre-impact state difference {dz:.1e}")
 
 
@@ -187,9 +198,11 @@ def _law_cost(gait) -> None:
     state = [float(v) for v in (*q0, *dq0)]  # the engine calls the law on Python floats
     t_law = _per_call(lambda: law(*state))
     t_plant = _per_call(lambda: plant.accel(*state, 1.0, 2.0))
-    print(f"  control-law evaluations in one step of the Fortran path (integration and 1 ms samples): {counted.n}; "
-          f"one law call {1e6 * t_law:.1f} us CPU, one plant call {1e6 * t_plant:.1f} us CPU "
-          f"(law x calls = {1e3 * t_law * counted.n:.0f} ms CPU per step)")
+    print(
+        f"  control-law evaluations in one step of the Fortran path (integration and 1 ms samples): {counted.n}; "
+        f"one law call {1e6 * t_law:.1f} us CPU, one plant call {1e6 * t_plant:.1f} us CPU "
+        f"(law x calls = {1e3 * t_law * counted.n:.0f} ms CPU per step)"
+    )
 
 
 def _poincare(gait, repeat: int) -> None:
@@ -199,9 +212,11 @@ def _poincare(gait, repeat: int) -> None:
     ideal, _ = _runs(gait, 10)
     t10, c10, _ = _best(ideal("auto"), repeat)
     tp, cp, pr = _best(lambda: full_order_analysis(gait), 1)
-    print(f"\nfull-order Poincare fixed point + eigenvalues: {tp:.2f} s wall, {cp:.2f} s CPU (|lambda|max "
-          f"{pr.spectral_radius:.4f}, {pr.iterations} Newton iterations); one 10-step ideal run: {t10:.2f} s "
-          f"wall, {c10:.2f} s CPU; ratio {tp / t10:.1f} wall, {cp / c10:.1f} CPU (target <= 10)")
+    print(
+        f"\nfull-order Poincare fixed point + eigenvalues: {tp:.2f} s wall, {cp:.2f} s CPU (|lambda|max "
+        f"{pr.spectral_radius:.4f}, {pr.iterations} Newton iterations); one 10-step ideal run: {t10:.2f} s "
+        f"wall, {c10:.2f} s CPU; ratio {tp / t10:.1f} wall, {cp / c10:.1f} CPU (target <= 10)"
+    )
 
 
 def _jacobian(gait, repeat: int) -> None:
@@ -214,9 +229,11 @@ def _jacobian(gait, repeat: int) -> None:
     z = state_to_z(gait.q_minus, gait.dq_minus)
     perturbed = 1e-6 * np.vstack([np.eye(5), -np.eye(5)])
     jac = {}
-    for label, meth, batched in (("batched, one compiled call", "compiled", True),
-                                 ("compiled, one simulate_ideal per step", "compiled", False),
-                                 ("Fortran DOP853, one simulate_ideal per step", "dop853", False)):
+    for label, meth, batched in (
+        ("batched, one compiled call", "compiled", True),
+        ("compiled, one simulate_ideal per step", "compiled", False),
+        ("Fortran DOP853, one simulate_ideal per step", "dop853", False),
+    ):
         fm = FullOrderMap(model, HZDController(model, gait.vc), method=meth)
         fn = (lambda: fm.jacobian(z)) if batched else (lambda: [fm(z + e) for e in perturbed])
         jac[label] = _best(fn, repeat)[0]
@@ -231,8 +248,10 @@ def _basin(gait) -> None:
     from walker_mj.robust.basin import BasinSpec, run_basin
 
     tb, cb, doc = _best(lambda: run_basin(gait, BasinSpec(n=9, engines=("ideal",)), progress=False, stream=None), 1)
-    print(f"9 x 9 ideal basin: {tb:.2f} s wall, {cb:.2f} s CPU ({sum(r['steps'] for r in doc['runs'])} steps, "
-          f"{100 * doc['summary']['ideal']['fraction_converged']:.0f} % converge)")
+    print(
+        f"9 x 9 ideal basin: {tb:.2f} s wall, {cb:.2f} s CPU ({sum(r['steps'] for r in doc['runs'])} steps, "
+        f"{100 * doc['summary']['ideal']['fraction_converged']:.0f} % converge)"
+    )
 
 
 if __name__ == "__main__":

@@ -29,6 +29,7 @@ from walker_mj.util.machine import cpu_model
 from walker_mj.runner.tasks import run_tasks
 from walker_mj.study.settings_map import build_tasks, dedupe
 
+
 def counted_point(**kw) -> dict:
     """One map point (:func:`measure_point`); returns the physics steps it took."""
     from walker_mj.sim import mujoco_ticks
@@ -86,13 +87,19 @@ def main() -> None:
             walls["bare"].append(_timed(bare_steps, bare, client))
     n, total = len(tasks), sum(c["steps"] for c in counts)
     rate = {k: n / statistics.median(v) for k, v in walls.items()}
-    print(f"CPU: {cpu_model()}, {os.cpu_count()} cores; MuJoCo {mujoco.__version__}; load average "
-          f"{load0:.1f} at start, {os.getloadavg()[0]:.1f} at end (the cores are shared)")
-    print(f"{n} quick-map points of the default gait, {args.steps} steps each, {total} physics steps in all; "
-          f"{args.jobs} Dask worker processes, {args.rounds} rounds (median)")
+    print(
+        f"CPU: {cpu_model()}, {os.cpu_count()} cores; MuJoCo {mujoco.__version__}; load average "
+        f"{load0:.1f} at start, {os.getloadavg()[0]:.1f} at end (the cores are shared)"
+    )
+    print(
+        f"{n} quick-map points of the default gait, {args.steps} steps each, {total} physics steps in all; "
+        f"{args.jobs} Dask worker processes, {args.rounds} rounds (median)"
+    )
     print(f"map  : {rate['map']:.3f} points/s   (walls {', '.join(f'{w:.1f}' for w in walls['map'])} s)")
-    print(f"bare : {rate['bare']:.3f} points/s   (walls {', '.join(f'{w:.1f}' for w in walls['bare'])} s; "
-          f"{total / statistics.median(walls['bare']):.0f} mj_step/s)")
+    print(
+        f"bare : {rate['bare']:.3f} points/s   (walls {', '.join(f'{w:.1f}' for w in walls['bare'])} s; "
+        f"{total / statistics.median(walls['bare']):.0f} mj_step/s)"
+    )
     threads = []
     print(f"ratio map / bare mj_step limit: {rate['map'] / rate['bare']:.2f}", flush=True)
     if args.threads:
@@ -100,8 +107,10 @@ def main() -> None:
             run_tasks(counted_point, tasks[:1], scheduler=client, progress=False, label="bench")
             threads = [_timed(counted_point, tasks, client) for _ in range(args.rounds)]
     if threads:
-        print(f"threads ({args.jobs} in one process): {n / statistics.median(threads):.3f} points/s, "
-              f"{statistics.median(walls['map']) / statistics.median(threads):.2f}x the processes' rate")
+        print(
+            f"threads ({args.jobs} in one process): {n / statistics.median(threads):.3f} points/s, "
+            f"{statistics.median(walls['map']) / statistics.median(threads):.2f}x the processes' rate"
+        )
 
 
 if __name__ == "__main__":

@@ -105,22 +105,30 @@ def main(argv: list[str] | None = None) -> int:
         print(f"repeat {rep + 1}/{args.repeat}: loop {loop_wall:.3f} s", file=sys.stderr)
 
     sim_t = n_phys * dt
-    rows = [(f"{args.controller} in the loop (1 kHz, ZOH)", loop_best),
-            (f"{args.controller} in the loop, every tick in Python", py_best),
-            ("plain mj_step, zero control, one call", plain_best),
-            (f"plain mj_step, zero control, nstep={walker.substeps} per call", plain_chunk_best)]
+    rows = [
+        (f"{args.controller} in the loop (1 kHz, ZOH)", loop_best),
+        (f"{args.controller} in the loop, every tick in Python", py_best),
+        ("plain mj_step, zero control, one call", plain_best),
+        (f"plain mj_step, zero control, nstep={walker.substeps} per call", plain_chunk_best),
+    ]
     from walker_mj.util.machine import cpu_model
 
-    print(f"CPU: {cpu_model()} ({os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f}); MuJoCo "
-          f"{mujoco.__version__}; compiled quiet ticks: {mujoco_ticks.why_not_text(ctrl) or 'yes'}")
-    print(f"model: timestep {dt * 1e3:.3f} ms, {n_phys} physics steps = {sim_t:.2f} s simulated "
-          f"({args.steps} walking steps), best of {args.repeat}")
+    print(
+        f"CPU: {cpu_model()} ({os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f}); MuJoCo "
+        f"{mujoco.__version__}; compiled quiet ticks: {mujoco_ticks.why_not_text(ctrl) or 'yes'}"
+    )
+    print(
+        f"model: timestep {dt * 1e3:.3f} ms, {n_phys} physics steps = {sim_t:.2f} s simulated "
+        f"({args.steps} walking steps), best of {args.repeat}"
+    )
     for name, wall in rows:
         print(f"  {name:<48s} {n_phys / wall / 1e3:8.1f} k steps/s  {sim_t / wall:7.1f} x real time")
     print(f"ratio in-the-loop / plain (one call): {plain_best / loop_best:.2f}   (goal >= 0.70)")
     print(f"ratio in-the-loop / plain (per control period): {plain_chunk_best / loop_best:.2f}")
-    print(f"ratio Python-loop / plain (one call): {plain_best / py_best:.2f}; compiled / Python loop speed-up "
-          f"{py_best / loop_best:.2f}x")
+    print(
+        f"ratio Python-loop / plain (one call): {plain_best / py_best:.2f}; compiled / Python loop speed-up "
+        f"{py_best / loop_best:.2f}x"
+    )
     return 0
 
 

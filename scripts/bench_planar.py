@@ -50,12 +50,21 @@ def main() -> None:
     from walker_mj.util.machine import cpu_model
 
     rng = np.random.default_rng(0)
-    models = {"three-link closed form": ThreeLinkModel(), "three-link general": PlanarModel(three_link_description()),
-              "rabbit general": PlanarModel(load_robot("rabbit"))}
-    ops = {"D": lambda m, q, dq: m.D(q), "H": lambda m, q, dq: m.H(q, dq), "De": lambda m, q, dq: m.De(q),
-           "impact": lambda m, q, dq: m.impact(q, dq)}
-    print(f"CPU: {cpu_model()}, {os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f} "
-          f"(a shared machine: compare the ratios, measured in this one run)")
+    models = {
+        "three-link closed form": ThreeLinkModel(),
+        "three-link general": PlanarModel(three_link_description()),
+        "rabbit general": PlanarModel(load_robot("rabbit")),
+    }
+    ops = {
+        "D": lambda m, q, dq: m.D(q),
+        "H": lambda m, q, dq: m.H(q, dq),
+        "De": lambda m, q, dq: m.De(q),
+        "impact": lambda m, q, dq: m.impact(q, dq),
+    }
+    print(
+        f"CPU: {cpu_model()}, {os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f} "
+        f"(a shared machine: compare the ratios, measured in this one run)"
+    )
     for batch in (None, 1000):
         shape = () if batch is None else (batch,)
         calls = {}
@@ -63,7 +72,7 @@ def main() -> None:
             n = 5 if name.startswith("rabbit") else 3
             q, dq = rng.uniform(-1, 1, shape + (n,)), rng.uniform(-2, 2, shape + (n,))
             for op, f in ops.items():
-                calls[(name, op)] = (lambda f=f, m=m, q=q, dq=dq: f(m, q, dq))
+                calls[(name, op)] = lambda f=f, m=m, q=q, dq=dq: f(m, q, dq)
         per = _rounds(calls, args.calls if batch is None else max(1, args.calls // 100))
         scale = 1.0 if batch is None else 1.0 / batch
         label = "one state" if batch is None else f"per state, batch of {batch}"

@@ -34,8 +34,12 @@ def problems(every: int) -> tuple[list[tuple], list[tuple], object, float]:
     from walker_mj.sim.mujoco_sim import run_mujoco
 
     gait = walker_mj.load_gait("default")
-    case = {"controller": "clf-qp", "torque_limit": 58.215, "n_steps": 6,
-            "push": {"step": PUSH_STEP, "phase": 0.5, "impulse": 12.0}}
+    case = {
+        "controller": "clf-qp",
+        "torque_limit": 58.215,
+        "n_steps": 6,
+        "push": {"step": PUSH_STEP, "phase": 0.5, "impulse": 12.0},
+    }
     walker, opt, ctrl, hooks = setup_case(gait, case)
     opt.record_traj = True
     run = run_mujoco(walker, ctrl, *gait.post_impact_state(), 6, opt, **hooks)
@@ -76,8 +80,9 @@ def candidates() -> dict:
     """name -> solve(prob) returning (mu0, mu1)."""
     from walker_mj.control import qp
 
-    out = {"exact (Python)": lambda pr, d: qp.solve(pr[0][0], pr[0][1], pr[1][0], pr[1][1], pr[2], pr[3], pr[4],
-                                                     pr[5])[:2]}
+    out = {
+        "exact (Python)": lambda pr, d: qp.solve(pr[0][0], pr[0][1], pr[1][0], pr[1][1], pr[2], pr[3], pr[4], pr[5])[:2]
+    }
     try:
         import quadprog
 
@@ -90,8 +95,9 @@ def candidates() -> dict:
         for s in ("osqp", "proxqp", "daqp", "quadprog"):
             if s in qpsolvers.available_solvers:
                 kw = {"eps_abs": 1e-9, "eps_rel": 1e-9} if s in ("osqp", "proxqp") else {}
-                out[f"qpsolvers/{s}"] = (lambda s, kw: lambda pr, d: tuple(
-                    qpsolvers.solve_qp(d[0], d[1], d[2], d[3], solver=s, **kw)[:2]))(s, kw)
+                out[f"qpsolvers/{s}"] = (
+                    lambda s, kw: lambda pr, d: tuple(qpsolvers.solve_qp(d[0], d[1], d[2], d[3], solver=s, **kw)[:2])
+                )(s, kw)
     except ImportError:
         pass
     return out
@@ -133,8 +139,12 @@ def main(argv: list[str] | None = None) -> int:
             t0 = time.perf_counter()
             sol = [fn(p, d) for p, d in zip(probs, mats)]
             best = min(best, time.perf_counter() - t0)
-        err = max(max(abs(a - b) for a, b in zip(s, e)) / (1.0 + max(abs(e[0]), abs(e[1])))
-                  if s[0] is not None else float("inf") for s, e in zip(sol, exact))
+        err = max(
+            max(abs(a - b) for a, b in zip(s, e)) / (1.0 + max(abs(e[0]), abs(e[1])))
+            if s[0] is not None
+            else float("inf")
+            for s, e in zip(sol, exact)
+        )
         print(f"{name:<22s} {1e6 * best / len(probs):10.1f} {err:32.2e}")
     return 0
 

@@ -81,12 +81,16 @@ def main() -> int:
     orbit = zd.orbit()
     q0, dq0, _ = hzd.model.impact(zd.q[-1], orbit["dq"][-1])
     simulate_planar(hzd, q0, dq0, steps=1, method="compiled")  # compile (or load the cache) before timing
-    print(f"CPU: {cpu_model()} ({os.cpu_count()} logical cores, load {os.getloadavg()[0]:.1f} at start); "
-          f"python {platform.python_version()}, numpy {np.__version__}, mujoco {mujoco.__version__}")
+    print(
+        f"CPU: {cpu_model()} ({os.cpu_count()} logical cores, load {os.getloadavg()[0]:.1f} at start); "
+        f"python {platform.python_version()}, numpy {np.__version__}, mujoco {mujoco.__version__}"
+    )
     print(f"RABBIT, committed gait (period {orbit['period']:.4f} s), {args.steps} steps, best of {args.repeats}")
-    rows = [("ideal, compiled phase", lambda k: simulate_planar(hzd, q0, dq0, steps=k, method="compiled")),
-            ("ideal, numpy reference", lambda k: simulate_planar(hzd, q0, dq0, steps=k, method="reference")),
-            (f"MuJoCo: {MUJOCO_LOOP_NAME}", mujoco_loop)]
+    rows = [
+        ("ideal, compiled phase", lambda k: simulate_planar(hzd, q0, dq0, steps=k, method="compiled")),
+        ("ideal, numpy reference", lambda k: simulate_planar(hzd, q0, dq0, steps=k, method="reference")),
+        (f"MuJoCo: {MUJOCO_LOOP_NAME}", mujoco_loop),
+    ]
     times = {}
     for name, fn in rows:
         times[name], status = per_step(fn, args.steps, args.repeats)
@@ -94,8 +98,10 @@ def main() -> int:
     bare = min(bare_mj_step(orbit["period"], args.steps) for _ in range(args.repeats))
     print(f"  {'bare mj_step for one period (no controller, a floor)':>55}: {1e3 * bare:9.2f} ms per step")
     mj = times[rows[-1][0]]
-    print(f"ratio MuJoCo / ideal compiled: {mj / times[rows[0][0]]:.1f}x; MuJoCo / ideal reference: "
-          f"{mj / times[rows[1][0]]:.1f}x; bare mj_step / ideal compiled: {bare / times[rows[0][0]]:.1f}x")
+    print(
+        f"ratio MuJoCo / ideal compiled: {mj / times[rows[0][0]]:.1f}x; MuJoCo / ideal reference: "
+        f"{mj / times[rows[1][0]]:.1f}x; bare mj_step / ideal compiled: {bare / times[rows[0][0]]:.1f}x"
+    )
     return 0
 
 

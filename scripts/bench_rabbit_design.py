@@ -47,28 +47,38 @@ def stability(model: PlanarModel, problem: GaitProblem, x: np.ndarray) -> None:
     q0, dq0, _ = model.impact(zd.q[-1], zd.orbit()["dq"][-1])
     ev = np.linalg.eigvals(poincare_jacobian(hzd, np.r_[q0, dq0]))
     ev = ev[np.argsort(-np.abs(ev))]
-    print(f"    cost {m['cost_per_step']:.6f} N^2 m^2 s per step ({m['cost_per_distance']:.4f} per m), peak "
-          f"{m['peak_torque']:.4f} N m, step {m['step_length']:.6f} m, period {m['period']:.6f} s, "
-          f"clearance {m['clearance_mid']:.6f} m, knees {m['min_knee']:.4f} to {m['max_knee']:.4f} rad; "
-          f"max |eq| {np.abs(fine['eq']).max():.1e}, min ineq {fine['ineq'].min():.1e}")
-    print(f"    delta^2 {zd.delta2:.7f}; full-order eigenvalues |.|: {np.abs(ev[0]):.7f} (delta^2 to "
-          f"{abs(ev[0] - zd.delta2):.1e}), the other {ev.size - 1} at most {np.abs(ev[1:]).max():.1e}")
+    print(
+        f"    cost {m['cost_per_step']:.6f} N^2 m^2 s per step ({m['cost_per_distance']:.4f} per m), peak "
+        f"{m['peak_torque']:.4f} N m, step {m['step_length']:.6f} m, period {m['period']:.6f} s, "
+        f"clearance {m['clearance_mid']:.6f} m, knees {m['min_knee']:.4f} to {m['max_knee']:.4f} rad; "
+        f"max |eq| {np.abs(fine['eq']).max():.1e}, min ineq {fine['ineq'].min():.1e}"
+    )
+    print(
+        f"    delta^2 {zd.delta2:.7f}; full-order eigenvalues |.|: {np.abs(ev[0]):.7f} (delta^2 to "
+        f"{abs(ev[0] - zd.delta2):.1e}), the other {ev.size - 1} at most {np.abs(ev[1:]).max():.1e}"
+    )
 
 
 def main() -> None:
-    print(f"CPU: {cpu_model()} ({os.cpu_count()} logical cores, load {os.getloadavg()[0]:.1f}); python "
-          f"{platform.python_version()}, numpy {np.__version__}, scipy {scipy.__version__}")
+    print(
+        f"CPU: {cpu_model()} ({os.cpu_count()} logical cores, load {os.getloadavg()[0]:.1f}); python "
+        f"{platform.python_version()}, numpy {np.__version__}, scipy {scipy.__version__}"
+    )
     model, problem = PlanarModel(load_robot("rabbit")), GaitProblem()
     walls, designs = {}, {}
     for gradients in ("complex-step", "finite-difference"):
         r = designs[gradients] = design(model, problem, gradients)
         m = r["metrics"]
         walls[gradients] = r["wall_s"]
-        print(f"{gradients:>17}: {r['wall_s']:.1f} s wall, {r['nit']} iterations, {r['result'].message}; "
-              f"max |eq| {r['max_eq']:.1e}, min ineq {r['min_ineq']:.1e}; cost {m['cost_per_step']:.4f} N^2 m^2 s, "
-              f"peak {m['peak_torque']:.2f} N m, step {m['step_length']:.4f} m, period {m['period']:.4f} s, "
-              f"delta^2 {m['delta2']:.6f}")
-    print(f"ratio finite-difference / complex-step wall time: {walls['finite-difference'] / walls['complex-step']:.1f}x")
+        print(
+            f"{gradients:>17}: {r['wall_s']:.1f} s wall, {r['nit']} iterations, {r['result'].message}; "
+            f"max |eq| {r['max_eq']:.1e}, min ineq {r['min_ineq']:.1e}; cost {m['cost_per_step']:.4f} N^2 m^2 s, "
+            f"peak {m['peak_torque']:.2f} N m, step {m['step_length']:.4f} m, period {m['period']:.4f} s, "
+            f"delta^2 {m['delta2']:.6f}"
+        )
+    print(
+        f"ratio finite-difference / complex-step wall time: {walls['finite-difference'] / walls['complex-step']:.1f}x"
+    )
     print("check grid (201 nodes, no margins):")
     print("  complex-step optimum:")
     stability(model, problem, designs["complex-step"]["x"])

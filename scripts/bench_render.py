@@ -47,8 +47,9 @@ def main() -> int:
     model = load_scene()
     # a walking-like pose sweep (the frames differ, as in a video)
     phase = np.linspace(0.0, 1.0, args.frames)
-    qpos = np.array([qpos_from_seed([0.2 - 0.4 * s, -0.4 + 0.8 * s, np.pi - 0.1], 0, 1.0, (0.3 * s, 0.0))
-                     for s in phase])
+    qpos = np.array(
+        [qpos_from_seed([0.2 - 0.4 * s, -0.4 + 0.8 * s, np.pi - 0.1], 0, 1.0, (0.3 * s, 0.0)) for s in phase]
+    )
 
     default = RenderSettings.mujoco_defaults()
     no_sr = dataclasses.replace(default, shadows=False, reflections=False)
@@ -95,13 +96,19 @@ def main() -> int:
     seq = np.repeat(qpos, int(np.ceil(n / len(qpos))), axis=0)[:n]
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
-        write_video(Path(tmp) / "bench.mp4", render_qpos(model, seq, args.width, args.height, FAST, progress=False),
-                    30.0, (args.height, args.width))
+        write_video(
+            Path(tmp) / "bench.mp4",
+            render_qpos(model, seq, args.width, args.height, FAST, progress=False),
+            30.0,
+            (args.height, args.width),
+        )
         wall = time.perf_counter() - t0
     print(f"\nvideo pipeline (render + encode, chosen settings): {n / wall:.1f} frames/s ({n} frames in {wall:.2f} s)")
     chosen = float(np.median(results["CHOSEN: also skybox off, flat backdrop"]))
-    print(f"goal >= 100 fps at 640x480: chosen settings median {chosen:.1f} fps "
-          f"({'met' if chosen >= 100 else 'NOT met'}; best {max(results['CHOSEN: also skybox off, flat backdrop']):.1f})")
+    print(
+        f"goal >= 100 fps at 640x480: chosen settings median {chosen:.1f} fps "
+        f"({'met' if chosen >= 100 else 'NOT met'}; best {max(results['CHOSEN: also skybox off, flat backdrop']):.1f})"
+    )
     return 0
 
 

@@ -29,8 +29,10 @@ def main() -> None:
     args = ap.parse_args()
     gait = default_gait()
     # tiny, distinct plant changes so the walks are not literally identical (all still walk)
-    tasks = [{"gait": gait, "case": {"n_steps": args.steps, "plant": {"m_torso": 1.0 + 0.001 * (i % 5)}}}
-             for i in range(args.runs)]
+    tasks = [
+        {"gait": gait, "case": {"n_steps": args.steps, "plant": {"m_torso": 1.0 + 0.001 * (i % 5)}}}
+        for i in range(args.runs)
+    ]
     run_case(gait, {"n_steps": 1})  # warm-up (imports, first compile)
     rows = []
     for jobs in args.jobs:
@@ -42,16 +44,22 @@ def main() -> None:
         rows.append((jobs, dt, args.runs / dt, ok, steps))
     base = rows[0][2]
     load = os.getloadavg()
-    print(f"machine: {os.cpu_count()} CPUs (shared; load average {load[0]:.1f} {load[1]:.1f} {load[2]:.1f}); "
-          f"{args.runs} walks of {args.steps} steps per job count")
+    print(
+        f"machine: {os.cpu_count()} CPUs (shared; load average {load[0]:.1f} {load[1]:.1f} {load[2]:.1f}); "
+        f"{args.runs} walks of {args.steps} steps per job count"
+    )
     print(f"{'jobs':>4} {'wall[s]':>8} {'runs/s':>7} {'steps/s':>8} {'speed-up':>8} {'1000 runs[min]':>14} {'ok':>5}")
     for jobs, dt, rps, ok, steps in rows:
-        print(f"{jobs:>4} {dt:>8.2f} {rps:>7.2f} {steps / dt:>8.1f} {rps / base:>8.2f} {1000 / rps / 60:>14.2f} "
-              f"{ok:>3}/{args.runs}")
+        print(
+            f"{jobs:>4} {dt:>8.2f} {rps:>7.2f} {steps / dt:>8.1f} {rps / base:>8.2f} {1000 / rps / 60:>14.2f} "
+            f"{ok:>3}/{args.runs}"
+        )
     best = max(r[2] for r in rows)
     goal = 1000 / best <= 300
-    print(f"goal 1000 x {args.steps}-step runs <= 5 min: {'met' if goal else 'NOT met'} "
-          f"(best measured {1000 / best / 60:.2f} min)")
+    print(
+        f"goal 1000 x {args.steps}-step runs <= 5 min: {'met' if goal else 'NOT met'} "
+        f"(best measured {1000 / best / 60:.2f} min)"
+    )
     # the machine is shared: the fastest single run (best of 3) projects what 2 idle cores would give
     single = []
     for _ in range(3):
@@ -59,8 +67,10 @@ def main() -> None:
         run_case(gait, {"n_steps": args.steps})
         single.append(time.perf_counter() - t0)
     t1 = min(single)
-    print(f"fastest single run {t1:.3f} s -> idle-machine projection: {1 / t1:.2f} runs/s per core, "
-          f"1000 runs on 2 idle cores in {1000 * t1 / 2 / 60:.2f} min")
+    print(
+        f"fastest single run {t1:.3f} s -> idle-machine projection: {1 / t1:.2f} runs/s per core, "
+        f"1000 runs on 2 idle cores in {1000 * t1 / 2 / 60:.2f} min"
+    )
 
 
 if __name__ == "__main__":

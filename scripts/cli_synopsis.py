@@ -32,7 +32,7 @@ def usage_line(parser: argparse.ArgumentParser) -> str:
     parser.formatter_class = lambda prog: argparse.HelpFormatter(prog, width=WIDTH + len(prefix))
     text = parser.format_usage().rstrip().replace(" [-h]", "")
     lines = text.removeprefix(prefix).split("\n")
-    return "\n".join([lines[0], *(line[len(prefix):] for line in lines[1:])])
+    return "\n".join([lines[0], *(line[len(prefix) :] for line in lines[1:])])
 
 
 def synopsis() -> str:

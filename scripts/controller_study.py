@@ -53,12 +53,20 @@ def walk(gait_name: str, case: dict, recover: int, tail: int, start: dict | None
     q0, dq0 = perturbed_state(gait, **start) if start else gait.post_impact_state()
     t0 = time.perf_counter()
     with quiet_mujoco_warnings():
-        run = run_mujoco(walker, ctrl, q0, dq0, int(case["n_steps"]), opt, reference=OrbitReference.from_gait(gait),
-                         **hooks)
-    out = {"inputs": case, "start": start, "status": run.status, "steps": run.n_steps, "message": run.message,
-           "wall_s": time.perf_counter() - t0, "saturated_ticks": int(ctrl.n_saturated),
-           "demand_peak_motor_torque": float(ctrl.demand_peak),
-           "orbit": run.info.get("orbit")}
+        run = run_mujoco(
+            walker, ctrl, q0, dq0, int(case["n_steps"]), opt, reference=OrbitReference.from_gait(gait), **hooks
+        )
+    out = {
+        "inputs": case,
+        "start": start,
+        "status": run.status,
+        "steps": run.n_steps,
+        "message": run.message,
+        "wall_s": time.perf_counter() - t0,
+        "saturated_ticks": int(ctrl.n_saturated),
+        "demand_peak_motor_torque": float(ctrl.demand_peak),
+        "orbit": run.info.get("orbit"),
+    }
     if run.steps:
         out["peak_motor_torque"] = float(max(s.peak_torque for s in run.steps))
         out["periods"] = [float(s.period) for s in run.steps]
@@ -84,18 +92,26 @@ def make_tasks(gait_name: str, peak: float, recover: int, tail: int, quick: bool
             for sgn in (1.0, -1.0):
                 for ph in PUSH_PHASES:
                     for p in mags:
-                        case = dict(common, n_steps=PUSH_STEP + 1 + recover + tail,
-                                    push={"step": PUSH_STEP, "phase": ph, "impulse": sgn * p})
+                        case = dict(
+                            common,
+                            n_steps=PUSH_STEP + 1 + recover + tail,
+                            push={"step": PUSH_STEP, "phase": ph, "impulse": sgn * p},
+                        )
                         tasks.append({"study": "push", "case": case})
             for field, levels in MISMATCH.items():
                 for s in levels:
                     tasks.append({"study": "mismatch", "case": dict(common, n_steps=recover + tail, plant={field: s})})
             for dr in BASIN_RATE:
                 for dt in BASIN_TORSO:
-                    tasks.append({"study": "basin", "case": dict(common, n_steps=recover + tail),
-                                  "start": {"d_rate": dr, "d_torso": dt}})
+                    tasks.append(
+                        {
+                            "study": "basin",
+                            "case": dict(common, n_steps=recover + tail),
+                            "start": {"d_rate": dr, "d_torso": dt},
+                        }
+                    )
             tasks.append({"study": "nominal", "case": dict(common, n_steps=recover + tail)})
-        for lim in (TORQUE_LIMITS[::2] if quick else TORQUE_LIMITS):
+        for lim in TORQUE_LIMITS[::2] if quick else TORQUE_LIMITS:
             tasks.append({"study": "torque_limit", "case": dict(base, torque_limit=lim, n_steps=recover + tail)})
     for t in tasks:
         t.update(gait_name=gait_name, recover=recover, tail=tail)
@@ -111,8 +127,11 @@ def run_task(study: str, gait_name: str, case: dict, recover: int, tail: int, st
 
 # ------------------------------------------------------------------ report
 def _sel(runs, **kw):
-    return [r for r in runs if all((r.get(k) if k in ("study", "factor") else r["inputs"].get(k)) == v
-                                   for k, v in kw.items())]
+    return [
+        r
+        for r in runs
+        if all((r.get(k) if k in ("study", "factor") else r["inputs"].get(k)) == v for k, v in kw.items())
+    ]
 
 
 def _walked(r) -> bool:
@@ -135,11 +154,15 @@ def _qp_line(rs) -> str:
     if not qs:
         return "-"
     ticks = sum(q["ticks"] for q in qs) or 1
-    frac = {k: sum(q[k] for q in qs) / ticks for k in ("saturated_ticks", "contact_active_ticks", "relaxed_ticks",
-                                                        "infeasible_ticks")}
-    return (f"box {100 * frac['saturated_ticks']:.1f} %, contact {100 * frac['contact_active_ticks']:.2f} %, "
-            f"relaxed {100 * frac['relaxed_ticks']:.1f} %, infeasible {100 * frac['infeasible_ticks']:.2f} %, "
-            f"max delta {max(q['delta_max'] for q in qs):.3g}")
+    frac = {
+        k: sum(q[k] for q in qs) / ticks
+        for k in ("saturated_ticks", "contact_active_ticks", "relaxed_ticks", "infeasible_ticks")
+    }
+    return (
+        f"box {100 * frac['saturated_ticks']:.1f} %, contact {100 * frac['contact_active_ticks']:.2f} %, "
+        f"relaxed {100 * frac['relaxed_ticks']:.1f} %, infeasible {100 * frac['infeasible_ticks']:.2f} %, "
+        f"max delta {max(q['delta_max'] for q in qs):.3g}"
+    )
 
 
 def write_report(out: Path, runs: list[dict], meta: dict, provenance: dict | None = None) -> Path:
@@ -147,27 +170,44 @@ def write_report(out: Path, runs: list[dict], meta: dict, provenance: dict | Non
     from walker_mj.plots import plt  # the Agg backend is chosen there, once
 
     out.mkdir(parents=True, exist_ok=True)
-    L = ["# Feedback linearisation (clipped) against the CLF-QP (constrained), MuJoCo, matched contact", "",
-         f"Default gait, design peak motor torque {meta['design_peak']:.1f} N m; motor limits "
-         + ", ".join(f"{f:g}x" for f in meta["factors"]) + ".  A run walks on when it ends `ok` under the orbit "
-         f"check with the {meta['tail']} steps after {meta['recover']} recovery steps on the designed orbit "
-         "(spread <= 0.5 %, period within 1 %, dq1- within 2 % of the ideal); torques are within the limit by "
-         "construction (clipped / constrained).", "",
-         f"Grid: pushes {meta['push_mags']} N s forward and backward at phases {meta['push_phases']} of step 2; "
-         f"mismatch {meta['mismatch']} (one field at a time); basin offsets dq1+ {meta['basin_rate']} rad/s x "
-         f"q3+ {meta['basin_torso']} rad; torque-limit scan {meta['torque_limits']} N m.  {meta['n_runs']} runs, "
-         f"{meta['wall_s']:.0f} s wall with {meta['jobs']} jobs (AMD EPYC, 2 cores shared with other sessions).", ""]
-    L += ["## Nominal (no perturbation)", "", "| controller | limit | status | mean period of the tail [s] | "
-          "saturated ticks | QP statistics |", "|---|---|---|---|---|---|"]
+    L = [
+        "# Feedback linearisation (clipped) against the CLF-QP (constrained), MuJoCo, matched contact",
+        "",
+        f"Default gait, design peak motor torque {meta['design_peak']:.1f} N m; motor limits "
+        + ", ".join(f"{f:g}x" for f in meta["factors"])
+        + ".  A run walks on when it ends `ok` under the orbit "
+        f"check with the {meta['tail']} steps after {meta['recover']} recovery steps on the designed orbit "
+        "(spread <= 0.5 %, period within 1 %, dq1- within 2 % of the ideal); torques are within the limit by "
+        "construction (clipped / constrained).",
+        "",
+        f"Grid: pushes {meta['push_mags']} N s forward and backward at phases {meta['push_phases']} of step 2; "
+        f"mismatch {meta['mismatch']} (one field at a time); basin offsets dq1+ {meta['basin_rate']} rad/s x "
+        f"q3+ {meta['basin_torso']} rad; torque-limit scan {meta['torque_limits']} N m.  {meta['n_runs']} runs, "
+        f"{meta['wall_s']:.0f} s wall with {meta['jobs']} jobs (AMD EPYC, 2 cores shared with other sessions).",
+        "",
+    ]
+    L += [
+        "## Nominal (no perturbation)",
+        "",
+        "| controller | limit | status | mean period of the tail [s] | saturated ticks | QP statistics |",
+        "|---|---|---|---|---|---|",
+    ]
     for r in _sel(runs, study="nominal"):
         per = (r.get("orbit") or {}).get("period")
-        L.append(f"| {r['inputs']['controller']} | {r['factor']:g}x | {r['status']} | "
-                 f"{'-' if per is None else f'{per:.5f}'} | {r['saturated_ticks']} | {_qp_line([r])} |")
-    L += ["", "## Largest push after which the controller walks on [N s]", "",
-          "| limit | direction | phase | fl | clf-qp | fl: largest walked (any orbit) | clf-qp: largest walked |",
-          "|---|---|---|---|---|---|---|"]
-    fig, axes = plt.subplots(1, len(meta["factors"]), figsize=(4 * len(meta["factors"]), 3.2), squeeze=False,
-                             layout="constrained")
+        L.append(
+            f"| {r['inputs']['controller']} | {r['factor']:g}x | {r['status']} | "
+            f"{'-' if per is None else f'{per:.5f}'} | {r['saturated_ticks']} | {_qp_line([r])} |"
+        )
+    L += [
+        "",
+        "## Largest push after which the controller walks on [N s]",
+        "",
+        "| limit | direction | phase | fl | clf-qp | fl: largest walked (any orbit) | clf-qp: largest walked |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    fig, axes = plt.subplots(
+        1, len(meta["factors"]), figsize=(4 * len(meta["factors"]), 3.2), squeeze=False, layout="constrained"
+    )
     for ax, f in zip(axes[0], meta["factors"]):
         labels, vals = [], {c: [] for c in CONTROLLERS}
         for sgn, name in ((1.0, "fwd"), (-1.0, "bwd")):
@@ -175,8 +215,12 @@ def write_report(out: Path, runs: list[dict], meta: dict, provenance: dict | Non
                 row = []
                 walked = []
                 for c in CONTROLLERS:
-                    rs = [r for r in _sel(runs, study="push", factor=f, controller=c)
-                          if r["inputs"]["push"]["phase"] == ph and math.copysign(1, r["inputs"]["push"]["impulse"]) == sgn]
+                    rs = [
+                        r
+                        for r in _sel(runs, study="push", factor=f, controller=c)
+                        if r["inputs"]["push"]["phase"] == ph
+                        and math.copysign(1, r["inputs"]["push"]["impulse"]) == sgn
+                    ]
                     row.append(_largest(rs))
                     vals[c].append(row[-1])
                     walked.append(f"{_largest(rs, _walked):g}")
@@ -191,36 +235,61 @@ def write_report(out: Path, runs: list[dict], meta: dict, provenance: dict | Non
     axes[0][0].legend(fontsize=8)
     fig.savefig(out / "push.png", dpi=110)
     plt.close(fig)
-    L += ["", "![pushes](push.png)", "", "## Push runs: statuses and QP statistics", "",
-          "| limit | controller | walks on | walked all steps (any orbit) | statuses | saturated ticks (mean) | "
-          "QP statistics |", "|---|---|---|---|---|---|---|"]
+    L += [
+        "",
+        "![pushes](push.png)",
+        "",
+        "## Push runs: statuses and QP statistics",
+        "",
+        "| limit | controller | walks on | walked all steps (any orbit) | statuses | saturated ticks (mean) | "
+        "QP statistics |",
+        "|---|---|---|---|---|---|---|",
+    ]
     for f in meta["factors"]:
         for c in CONTROLLERS:
             rs = _sel(runs, study="push", factor=f, controller=c)
             st = {}
             for r in rs:
                 st[r["status"]] = st.get(r["status"], 0) + 1
-            L.append(f"| {f:g}x | {c} | {sum(r['walks_on'] for r in rs)}/{len(rs)} | {sum(map(_walked, rs))}/{len(rs)} | "
-                     + ", ".join(f"{k} {v}" for k, v in sorted(st.items()))
-                     + f" | {sum(r['saturated_ticks'] for r in rs) / max(1, len(rs)):.0f} | {_qp_line(rs)} |")
-    L += ["", "## Every CLF-QP run: relaxation and active constraints", "",
-          "| study | limit | perturbation | status (steps) | box active | contact active | relaxed | max delta | "
-          "peak demand [N m] |", "|---|---|---|---|---|---|---|---|---|"]
+            L.append(
+                f"| {f:g}x | {c} | {sum(r['walks_on'] for r in rs)}/{len(rs)} | {sum(map(_walked, rs))}/{len(rs)} | "
+                + ", ".join(f"{k} {v}" for k, v in sorted(st.items()))
+                + f" | {sum(r['saturated_ticks'] for r in rs) / max(1, len(rs)):.0f} | {_qp_line(rs)} |"
+            )
+    L += [
+        "",
+        "## Every CLF-QP run: relaxation and active constraints",
+        "",
+        "| study | limit | perturbation | status (steps) | box active | contact active | relaxed | max delta | "
+        "peak demand [N m] |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
     qruns = [r for r in runs if r.get("qp")]
     for r in qruns:
         q, n = r["qp"], max(1, r["qp"]["ticks"])
-        what = r["inputs"].get("push") or r["inputs"].get("plant") or r.get("start") or (
-            f"limit {r['inputs']['torque_limit']:g} N m" if r["study"] == "torque_limit" else "-")
+        what = (
+            r["inputs"].get("push")
+            or r["inputs"].get("plant")
+            or r.get("start")
+            or (f"limit {r['inputs']['torque_limit']:g} N m" if r["study"] == "torque_limit" else "-")
+        )
         if isinstance(what, dict) and "impulse" in what:
             what = f"push {what['impulse']:+g} N s at s = {what['phase']:g}"
-        L.append(f"| {r['study']} | {r['factor'] or '-'} | {what} | {r['status']} ({r['steps']}) | "
-                 f"{100 * q['saturated_ticks'] / n:.1f} % | {100 * q['contact_active_ticks'] / n:.2f} % | "
-                 f"{100 * q['relaxed_ticks'] / n:.1f} % | {q['delta_max']:.3g} | {q['demand_peak_motor_torque']:.0f} |")
+        L.append(
+            f"| {r['study']} | {r['factor'] or '-'} | {what} | {r['status']} ({r['steps']}) | "
+            f"{100 * q['saturated_ticks'] / n:.1f} % | {100 * q['contact_active_ticks'] / n:.2f} % | "
+            f"{100 * q['relaxed_ticks'] / n:.1f} % | {q['delta_max']:.3g} | {q['demand_peak_motor_torque']:.0f} |"
+        )
     fig, ax = plt.subplots(figsize=(5.6, 3.6), layout="constrained")
     for ok, col, lab in ((True, "C2", "walks on"), (False, "C3", "does not")):
         sel = [r for r in qruns if r["walks_on"] == ok]
-        ax.scatter([100 * r["qp"]["saturated_ticks"] / max(1, r["qp"]["ticks"]) for r in sel],
-                   [100 * r["qp"]["relaxed_ticks"] / max(1, r["qp"]["ticks"]) for r in sel], s=14, c=col, label=lab)
+        ax.scatter(
+            [100 * r["qp"]["saturated_ticks"] / max(1, r["qp"]["ticks"]) for r in sel],
+            [100 * r["qp"]["relaxed_ticks"] / max(1, r["qp"]["ticks"]) for r in sel],
+            s=14,
+            c=col,
+            label=lab,
+        )
     ax.set_xlabel("ticks with a motor bound active [%]")
     ax.set_ylabel("ticks with the CLF condition relaxed [%]")
     ax.set_title("CLF-QP runs (all studies)", fontsize=9)
@@ -228,8 +297,10 @@ def write_report(out: Path, runs: list[dict], meta: dict, provenance: dict | Non
     fig.savefig(out / "qp_stats.png", dpi=110)
     plt.close(fig)
     L += ["", "![QP statistics per run](qp_stats.png)"]
-    for study, title in (("mismatch", "Model mismatch (plant scaled, controller nominal)"),
-                         ("basin", "Basin of attraction (post-impact state offsets)")):
+    for study, title in (
+        ("mismatch", "Model mismatch (plant scaled, controller nominal)"),
+        ("basin", "Basin of attraction (post-impact state offsets)"),
+    ):
         L += ["", f"## {title}", "", "| limit | case | fl | clf-qp |", "|---|---|---|---|"]
         for f in meta["factors"]:
             fl = _sel(runs, study=study, factor=f, controller="fl")
@@ -280,12 +351,22 @@ def main(argv: list[str] | None = None) -> int:
     t0 = time.perf_counter()
     runs = run_tasks(run_task, tasks, jobs=args.jobs, label="controllers")
     wall = time.perf_counter() - t0
-    meta = {"gait": "default", "design_peak": peak, "factors": list(FACTORS[-1:] if args.quick else FACTORS),
-            "recover": args.recover, "tail": args.tail, "n_runs": len(runs), "wall_s": wall, "jobs": args.jobs,
-            "push_phases": list(PUSH_PHASES), "push_mags": sorted({abs(t["case"]["push"]["impulse"])
-                                                                     for t in tasks if t["study"] == "push"}),
-            "mismatch": MISMATCH, "basin_rate": list(BASIN_RATE), "basin_torso": list(BASIN_TORSO),
-            "torque_limits": sorted({t["case"]["torque_limit"] for t in tasks if t["study"] == "torque_limit"})}
+    meta = {
+        "gait": "default",
+        "design_peak": peak,
+        "factors": list(FACTORS[-1:] if args.quick else FACTORS),
+        "recover": args.recover,
+        "tail": args.tail,
+        "n_runs": len(runs),
+        "wall_s": wall,
+        "jobs": args.jobs,
+        "push_phases": list(PUSH_PHASES),
+        "push_mags": sorted({abs(t["case"]["push"]["impulse"]) for t in tasks if t["study"] == "push"}),
+        "mismatch": MISMATCH,
+        "basin_rate": list(BASIN_RATE),
+        "basin_torso": list(BASIN_TORSO),
+        "torque_limits": sorted({t["case"]["torque_limit"] for t in tasks if t["study"] == "torque_limit"}),
+    }
     from walker_mj.util.atomic import atomic_write_json
 
     out.mkdir(parents=True, exist_ok=True)

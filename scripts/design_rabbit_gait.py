@@ -37,7 +37,9 @@ def main() -> int:
         return 2
     problem = GaitProblem()
     robot = load_robot("rabbit")
-    print(f"python {platform.python_version()}, numpy {np.__version__}, scipy {scipy.__version__}, {platform.processor() or platform.machine()}")
+    print(
+        f"python {platform.python_version()}, numpy {np.__version__}, scipy {scipy.__version__}, {platform.processor() or platform.machine()}"
+    )
     for rotors, name in zip((True, False), names):
         model = PlanarModel(robot if rotors else without_rotors(robot))
         # SLSQP from the symmetric guess converges without the margins; the margins are a refinement from there
@@ -48,16 +50,30 @@ def main() -> int:
         fine = evaluate(model, GaitProblem(n_grid=201, margin=0.0), r["x"])
         ok = r["result"].success and r["max_eq"] < 1e-8 and r["min_ineq"] > -1e-8
         print(f"rotors={rotors}: {r['result'].message} ({r['result'].nit} iterations, {r['wall_s']:.1f} s wall)")
-        print(f"  design grid: max |eq| {r['max_eq']:.1e}, min ineq {r['min_ineq']:.1e}; "
-              f"201-point grid: max |eq| {np.abs(fine['eq']).max():.1e}, min ineq {fine['ineq'].min():.1e}")
+        print(
+            f"  design grid: max |eq| {r['max_eq']:.1e}, min ineq {r['min_ineq']:.1e}; "
+            f"201-point grid: max |eq| {np.abs(fine['eq']).max():.1e}, min ineq {fine['ineq'].min():.1e}"
+        )
         for k, v in fine["metrics"].items():
             print(f"  {k}: {v:.6g}")
         if not ok:
             print(f"error: the design with rotors={rotors} did not converge; no file written", file=sys.stderr)
             return 1
-        save_planar_gait(args.out / name, "rabbit", rotors, problem, r["x"], fine["metrics"],
-                         {"design": {"iterations": int(r["result"].nit), "wall_s": round(r["wall_s"], 1),
-                                     "method": "scipy SLSQP, exact complex-step Jacobians"}})
+        save_planar_gait(
+            args.out / name,
+            "rabbit",
+            rotors,
+            problem,
+            r["x"],
+            fine["metrics"],
+            {
+                "design": {
+                    "iterations": int(r["result"].nit),
+                    "wall_s": round(r["wall_s"], 1),
+                    "method": "scipy SLSQP, exact complex-step Jacobians",
+                }
+            },
+        )
     return 0
 
 

@@ -24,8 +24,11 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default="reports/engines")
     ap.add_argument("--steps", type=int, default=30)
     ap.add_argument("--force", action="store_true", help="overwrite an existing report")
-    ap.add_argument("--from-metrics", action="store_true",
-                    help="redraw the figures and rewrite report.md from the folder's metrics.json (no simulation)")
+    ap.add_argument(
+        "--from-metrics",
+        action="store_true",
+        help="redraw the figures and rewrite report.md from the folder's metrics.json (no simulation)",
+    )
     args = ap.parse_args(argv)
     if args.from_metrics:
         import json
@@ -47,9 +50,13 @@ def main(argv=None) -> int:
     gaits = []
     for name in GAITS:
         gaits.append(default_gait() if name == "default" else Gait.load(gait_dir() / f"{name}.json"))
-    build_engines_report(gaits, out, n_steps=args.steps,
-                         command=f"python scripts/engines_report.py --steps {args.steps}",
-                         progress=lambda s: print(s, file=sys.stderr, flush=True))
+    build_engines_report(
+        gaits,
+        out,
+        n_steps=args.steps,
+        command=f"python scripts/engines_report.py --steps {args.steps}",
+        progress=lambda s: print(s, file=sys.stderr, flush=True),
+    )
     return 0
 
 

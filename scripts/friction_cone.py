@@ -102,8 +102,10 @@ def main(argv: list[str] | None = None) -> int:
     except (WalkerError, OSError, ValueError) as exc:
         print(f"friction_cone: error: {exc}", file=sys.stderr)
         return 2
-    print(f"Contact: {st.text()}; a {MASS:g} kg block on one foot sphere, pushed for 0.5 s; it holds when its mean "
-          f"speed over the last 0.2 s stays below {1e3 * HOLD_SPEED:g} mm/s.\n")
+    print(
+        f"Contact: {st.text()}; a {MASS:g} kg block on one foot sphere, pushed for 0.5 s; it holds when its mean "
+        f"speed over the last 0.2 s stays below {1e3 * HOLD_SPEED:g} mm/s.\n"
+    )
     print("| cone | friction mu | largest force ratio held | held / mu |")
     print("|---|---|---|---|")
     for cone in ("pyramidal", "elliptic"):

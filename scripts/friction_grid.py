@@ -44,13 +44,21 @@ def run_one(gait_path: str, settings: dict, n_steps: int = N_STEPS) -> dict:
         run = simulate_mujoco(gait, n_steps, settings=st, record_traj=False)
     orbit = run.info.get("orbit", {})
     steps = run.steps
-    return {"gait": Path(gait_path).stem, "friction": st.friction, "cone": st.cone, "status": run.status,
-            "message": run.message, "steps": run.n_steps, "period_rel_error": orbit.get("period_rel_error"),
-            "dq1_minus_rel_error": orbit.get("dq1_minus_rel_error"), "period_spread": orbit.get("period_spread"),
-            "max_off_ms": max((1e3 * s.stance_off_time for s in steps[1:]), default=0.0),
-            "peak_motor_torque": max((s.peak_torque for s in steps), default=0.0),
-            "impact_ms": (1e3 * steps[-1].impact_duration) if steps else None,
-            "warnings": run.info.get("mujoco", {}).get("warnings", [])}
+    return {
+        "gait": Path(gait_path).stem,
+        "friction": st.friction,
+        "cone": st.cone,
+        "status": run.status,
+        "message": run.message,
+        "steps": run.n_steps,
+        "period_rel_error": orbit.get("period_rel_error"),
+        "dq1_minus_rel_error": orbit.get("dq1_minus_rel_error"),
+        "period_spread": orbit.get("period_spread"),
+        "max_off_ms": max((1e3 * s.stance_off_time for s in steps[1:]), default=0.0),
+        "peak_motor_torque": max((s.peak_torque for s in steps), default=0.0),
+        "impact_ms": (1e3 * steps[-1].impact_duration) if steps else None,
+        "warnings": run.info.get("mujoco", {}).get("warnings", []),
+    }
 
 
 def grid_table(rows: list[dict], gaits: list[str]) -> str:
@@ -64,20 +72,26 @@ def grid_table(rows: list[dict], gaits: list[str]) -> str:
                 r = next(x for x in rows if x["gait"] == g and x["cone"] == c and x["friction"] == mu)
                 mark = "ok" if r["status"] == "ok" else f"**{r['status']}**"
                 extra = f" off {r['max_off_ms']:.0f} ms" if r["max_off_ms"] > 0.5 else ""
-                cells.append(f"{mark} {pct(r['period_rel_error'], sign=True)} (spread {100 * (r['period_spread'] or 0):.2f} %)"
-                             f"{extra}")
+                cells.append(
+                    f"{mark} {pct(r['period_rel_error'], sign=True)} (spread {100 * (r['period_spread'] or 0):.2f} %)"
+                    f"{extra}"
+                )
         out.append("| " + " | ".join(cells) + " |")
     return "\n".join(out)
 
 
 def default_table(rows: list[dict]) -> str:
     """Markdown: every gait at mujoco-default."""
-    out = ["| gait | status | steps | period err | dq1- err | spread | impact [ms] | peak motor torque [N m] |",
-           "|---|---|---|---|---|---|---|---|"]
+    out = [
+        "| gait | status | steps | period err | dq1- err | spread | impact [ms] | peak motor torque [N m] |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
     for r in rows:
-        out.append(f"| {r['gait']} | {r['status']} | {r['steps']} | {pct(r['period_rel_error'], sign=True)} | "
-                   f"{pct(r['dq1_minus_rel_error'], sign=True)} | {100 * (r['period_spread'] or 0):.2f} % | "
-                   f"{r['impact_ms']:.1f} | {r['peak_motor_torque']:.0f} |")
+        out.append(
+            f"| {r['gait']} | {r['status']} | {r['steps']} | {pct(r['period_rel_error'], sign=True)} | "
+            f"{pct(r['dq1_minus_rel_error'], sign=True)} | {100 * (r['period_spread'] or 0):.2f} % | "
+            f"{r['impact_ms']:.1f} | {r['peak_motor_torque']:.0f} |"
+        )
     return "\n".join(out)
 
 
@@ -98,8 +112,12 @@ def main(argv=None) -> int:
     base = settings_from_args(args)
     gdir = Path(__file__).resolve().parents[1] / "walker_mj" / "data" / "gaits"
     gaits = [g for g in sorted(gdir.glob("*.json")) if not args.gaits or g.stem in args.gaits]
-    tasks = [{"gait_path": str(g), "settings": base.replace(friction=mu, cone=c).to_dict()}
-             for g in gaits for c in CONES for mu in FRICTIONS]
+    tasks = [
+        {"gait_path": str(g), "settings": base.replace(friction=mu, cone=c).to_dict()}
+        for g in gaits
+        for c in CONES
+        for mu in FRICTIONS
+    ]
     if not args.no_default:
         tasks += [{"gait_path": str(g), "settings": preset("mujoco-default").to_dict()} for g in gaits]
     t0 = time.perf_counter()
@@ -117,8 +135,9 @@ def main(argv=None) -> int:
     print(f"\n[friction_grid] {len(res)} runs in {wall:.0f} s with {args.jobs} job(s)", file=sys.stderr)
     if args.json:
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.json).write_text(json.dumps({"base": base.to_dict(), "grid": grid, "mujoco_default": dflt,
-                                               "wall_time": wall}, indent=1))
+        Path(args.json).write_text(
+            json.dumps({"base": base.to_dict(), "grid": grid, "mujoco_default": dflt, "wall_time": wall}, indent=1)
+        )
     return 0
 
 

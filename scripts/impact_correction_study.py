@@ -62,15 +62,27 @@ def one_run(gait, contact: str, phase: float | None, steps: int) -> dict:
     # mid-stance below the floor plane, so only falls end a run there (no scuff status)
     opt = MujocoOptions(record_traj=False, scuff_depth=None if contact == "mujoco-default" else 5e-3)
     run = run_mujoco(make_walker(gait, contact), ctrl, q0, dq0, steps, opt)
-    out = {"contact": contact, "correction_phase": phase, "status": run.status, "steps": run.n_steps,
-           "message": run.message}
+    out = {
+        "contact": contact,
+        "correction_phase": phase,
+        "status": run.status,
+        "steps": run.n_steps,
+        "message": run.message,
+    }
     later = run.steps[2:]
     if later:
         T, dq1 = float(gait.metrics["step_period"]), float(gait.dq_minus[0])
         peaks = [s.peak_torque for s in later]
-        out.update({"peak_motor_torque": max(peaks), "median_step_peak": float(np.median(peaks)),
-                    "period": later[-1].period, "period_error": later[-1].period / T - 1.0,
-                    "dq1_minus": later[-1].dq1_minus, "dq1_minus_error": (later[-1].dq1_minus - dq1) / abs(dq1)})
+        out.update(
+            {
+                "peak_motor_torque": max(peaks),
+                "median_step_peak": float(np.median(peaks)),
+                "period": later[-1].period,
+                "period_error": later[-1].period / T - 1.0,
+                "dq1_minus": later[-1].dq1_minus,
+                "dq1_minus_error": (later[-1].dq1_minus - dq1) / abs(dq1),
+            }
+        )
     return out
 
 
@@ -85,10 +97,15 @@ def main() -> int:
     args = ap.parse_args()
     gait = default_gait()
     design = float(gait.metrics["max_torque_motor"])
-    print(f"default gait: design peak motor torque {design:.2f} N m, period {gait.metrics['step_period']:.4f} s, "
-          f"dq1- {gait.dq_minus[0]:.4f} rad/s")
-    print(f"{'contact':<15} {'s_c':>5} {'status':>9} {'peak[Nm]':>9} {'x design':>8} {'median':>7} "
-          f"{'period err':>10} {'dq1- err':>9}", flush=True)
+    print(
+        f"default gait: design peak motor torque {design:.2f} N m, period {gait.metrics['step_period']:.4f} s, "
+        f"dq1- {gait.dq_minus[0]:.4f} rad/s"
+    )
+    print(
+        f"{'contact':<15} {'s_c':>5} {'status':>9} {'peak[Nm]':>9} {'x design':>8} {'median':>7} "
+        f"{'period err':>10} {'dq1- err':>9}",
+        flush=True,
+    )
     rows = []
     for contact in CONTACTS:
         for text in args.phases:
@@ -96,9 +113,12 @@ def main() -> int:
             r = one_run(gait, contact, phase, args.steps)
             rows.append(r)
             if "peak_motor_torque" in r:
-                print(f"{contact:<15} {text:>5} {r['status']:>9} {r['peak_motor_torque']:9.1f} "
-                      f"{r['peak_motor_torque'] / design:8.2f} {r['median_step_peak']:7.1f} "
-                      f"{100 * r['period_error']:+9.2f}% {100 * r['dq1_minus_error']:+8.2f}%", flush=True)
+                print(
+                    f"{contact:<15} {text:>5} {r['status']:>9} {r['peak_motor_torque']:9.1f} "
+                    f"{r['peak_motor_torque'] / design:8.2f} {r['median_step_peak']:7.1f} "
+                    f"{100 * r['period_error']:+9.2f}% {100 * r['dq1_minus_error']:+8.2f}%",
+                    flush=True,
+                )
             else:
                 print(f"{contact:<15} {text:>5} {r['status']:>9} ({r['message']})", flush=True)
     if args.json:

@@ -32,8 +32,14 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def main() -> int:
-    from walker_mj.gait.library import (DEFAULT_SPEED, LIBRARY_SPEEDS, ROBUST_SETTINGS, design_library,
-                                        dump_table, library_filename)
+    from walker_mj.gait.library import (
+        DEFAULT_SPEED,
+        LIBRARY_SPEEDS,
+        ROBUST_SETTINGS,
+        design_library,
+        dump_table,
+        library_filename,
+    )
     from walker_mj.util.atomic import check_writable
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -41,8 +47,11 @@ def main() -> int:
     ap.add_argument("--figure", default=str(ROOT / "docs" / "figures" / "gait_library_cost.png"))
     ap.add_argument("--force", action="store_true", help="overwrite existing files")
     ap.add_argument("--figures-only", action="store_true", help="only redraw gait_default.png and gait_seed.png")
-    ap.add_argument("--only-over-bound", action="store_true",
-                    help="redesign only the shipped gaits violating ROBUST_SETTINGS; refresh the others' metrics")
+    ap.add_argument(
+        "--only-over-bound",
+        action="store_true",
+        help="redesign only the shipped gaits violating ROBUST_SETTINGS; refresh the others' metrics",
+    )
     args = ap.parse_args()
     fig_dir = Path(args.figure).parent
     if args.figures_only:
@@ -59,13 +68,15 @@ def main() -> int:
     for n in names:
         check_writable(out / n, args.force)
     print(f"designing {len(LIBRARY_SPEEDS)} gaits with {ROBUST_SETTINGS}", file=sys.stderr)
-    lib = design_library(LIBRARY_SPEEDS, settings=ROBUST_SETTINGS,
-                         progress=lambda line: print(f"  {line}", file=sys.stderr))
+    lib = design_library(
+        LIBRARY_SPEEDS, settings=ROBUST_SETTINGS, progress=lambda line: print(f"  {line}", file=sys.stderr)
+    )
     for v, g in lib.items():
         g.save(out / library_filename(v), force=True)
     default = dataclasses.replace(lib[DEFAULT_SPEED], name="default")
-    default.extra["description"] = (f"default gait: library gait at {DEFAULT_SPEED} m/s "
-                                    "(walker_mj.gait.library.ROBUST_SETTINGS)")
+    default.extra["description"] = (
+        f"default gait: library gait at {DEFAULT_SPEED} m/s (walker_mj.gait.library.ROBUST_SETTINGS)"
+    )
     default.save(out / "default.json", force=True)
     print(dump_table(lib.values()))
 
@@ -132,8 +143,11 @@ def redesign_over_bound(out: Path) -> None:
         dataclasses.replace(g, metrics=m, extra=extra).save(path, force=True)
         print(f"  {path.name}: within the bound; metrics rewritten", file=sys.stderr)
     if bad:
-        lib = design_library(sorted({DEFAULT_SPEED, *bad}), settings=ROBUST_SETTINGS,
-                             progress=lambda line: print(f"  {line}", file=sys.stderr))
+        lib = design_library(
+            sorted({DEFAULT_SPEED, *bad}),
+            settings=ROBUST_SETTINGS,
+            progress=lambda line: print(f"  {line}", file=sys.stderr),
+        )
         for v in bad:
             lib[v].save(files[v], force=True)
 
@@ -195,10 +209,14 @@ def draw_gait_figures(fig_dir: Path) -> None:
     a2.set_ylabel("Fy [N]")
     h1, l1 = a.get_legend_handles_labels()
     h2, l2 = a2.get_legend_handles_labels()
-    a2.legend(h1 + h2, l1 + l2, fontsize=7, loc="lower center", bbox_to_anchor=(0.5, 1.12), ncol=2,
-              frameon=False)  # one legend for both axes, above the panel (off the data)
-    a.set_title(f"|Fx/Fy| <= {np.max(np.abs(zd.grf[:, 0] / zd.grf[:, 1])):.3f}; impulse ratio "
-                f"{abs(zd.impulse[0] / zd.impulse[1]):.3f}", fontsize=9)
+    a2.legend(
+        h1 + h2, l1 + l2, fontsize=7, loc="lower center", bbox_to_anchor=(0.5, 1.12), ncol=2, frameon=False
+    )  # one legend for both axes, above the panel (off the data)
+    a.set_title(
+        f"|Fx/Fy| <= {np.max(np.abs(zd.grf[:, 0] / zd.grf[:, 1])):.3f}; impulse ratio "
+        f"{abs(zd.impulse[0] / zd.impulse[1]):.3f}",
+        fontsize=9,
+    )
     fig.tight_layout()
     _save(fig, fig_dir / "gait_default.png")
 
@@ -214,8 +232,12 @@ def draw_gait_figures(fig_dir: Path) -> None:
     a.axhline(0, color="k", lw=0.6)
     i = int(np.argmin(zs.foot[:, 1]))
     a.plot(zs.s[i], 100 * zs.foot[i, 1], "rv")
-    a.annotate(f"{100 * zs.foot[i, 1]:.2f} cm at s={zs.s[i]:.2f}", (zs.s[i], 100 * zs.foot[i, 1]), fontsize=8,
-               xytext=(0.35, -1.2))
+    a.annotate(
+        f"{100 * zs.foot[i, 1]:.2f} cm at s={zs.s[i]:.2f}",
+        (zs.s[i], 100 * zs.foot[i, 1]),
+        fontsize=8,
+        xytext=(0.35, -1.2),
+    )
     a.set_xlabel("phase s")
     a.set_ylabel("swing-foot height [cm]")
     a.set_title("seed eq. 36: swing foot under the ground", fontsize=9)

@@ -21,8 +21,12 @@ from walker_mj.util.limits import PHYSICS_STEP_SECONDS
 def walk_cost(integrator: str, timestep: float) -> float:
     """Wall time of a 2-step walk divided by its physics steps [s]."""
     t = time.perf_counter()
-    run = walker_mj.simulate("default", engine="mujoco", steps=2,
-                             settings={"integrator": integrator, "timestep": timestep, "control_dt": 1e-3})
+    run = walker_mj.simulate(
+        "default",
+        engine="mujoco",
+        steps=2,
+        settings={"integrator": integrator, "timestep": timestep, "control_dt": 1e-3},
+    )
     wall = time.perf_counter() - t
     return wall / (run.info["sim_time"] / run.info["timestep"])
 
@@ -31,8 +35,10 @@ def main() -> None:
     timestep = float(sys.argv[1]) if len(sys.argv) > 1 else 2e-5
     walker_mj.simulate("default", engine="mujoco", steps=1)  # imports and model compile out of the timing
     for name in INTEGRATORS:
-        print(f"{name:>13}: {1e6 * walk_cost(name, timestep):6.2f} us per physics step at {timestep:g} s "
-              f"(limits: {1e6 * PHYSICS_STEP_SECONDS[name]:.1f})")
+        print(
+            f"{name:>13}: {1e6 * walk_cost(name, timestep):6.2f} us per physics step at {timestep:g} s "
+            f"(limits: {1e6 * PHYSICS_STEP_SECONDS[name]:.1f})"
+        )
 
 
 if __name__ == "__main__":

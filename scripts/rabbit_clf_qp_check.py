@@ -51,10 +51,12 @@ def main() -> int:
             k = min(len(walk.periods), len(fl.periods))
             dT = np.abs(np.array(walk.periods[:k]) - fl.periods[:k]).max() if k else float("nan")
             ddq = np.abs(np.array(walk.dq_minus[:k]) - fl.dq_minus[:k]).max() if k else float("nan")
-            print(f"box {'none' if L is None else f'{L:g} N m':>8}, {name:>12}: {walk.status}, {len(walk.periods)} steps; "
-                  f"vs FL: periods {dT:.1e} s, dq- {ddq:.1e} rad/s; ticks {ctrl.ticks} (bound active "
-                  f"{ctrl.saturated_ticks}, relaxed {ctrl.relaxed_ticks}, delta max {ctrl.delta_max:.3g}); "
-                  f"|tau| max {ctrl.tau_peak:.6f} N m (FL {fl.peak_torque:.2f}); {wall:.1f} s wall")
+            print(
+                f"box {'none' if L is None else f'{L:g} N m':>8}, {name:>12}: {walk.status}, {len(walk.periods)} steps; "
+                f"vs FL: periods {dT:.1e} s, dq- {ddq:.1e} rad/s; ticks {ctrl.ticks} (bound active "
+                f"{ctrl.saturated_ticks}, relaxed {ctrl.relaxed_ticks}, delta max {ctrl.delta_max:.3g}); "
+                f"|tau| max {ctrl.tau_peak:.6f} N m (FL {fl.peak_torque:.2f}); {wall:.1f} s wall"
+            )
     return 0
 
 

@@ -39,13 +39,16 @@ def main() -> int:
     zd = PlanarZeroDynamics.build(hzd, 401)
     orbit = zd.orbit()
     dqm = orbit["dq"][-1]
-    print(f"zero dynamics (401 nodes): period {orbit['period']:.9f} s, zeta* {zd.zeta_star:.6f}, "
-          f"delta^2 {zd.delta2:.6f}, |dq-| max {np.abs(dqm).max():.4f} rad/s")
+    print(
+        f"zero dynamics (401 nodes): period {orbit['period']:.9f} s, zeta* {zd.zeta_star:.6f}, "
+        f"delta^2 {zd.delta2:.6f}, |dq-| max {np.abs(dqm).max():.4f} rad/s"
+    )
     q0, dq0, _ = hzd.model.impact(zd.q[-1], dqm)
     scale = np.abs(dqm).max()
-    for name, run in (("ideal", lambda: simulate_planar(hzd, q0, dq0, steps=args.steps)),
-                      ("mujoco", lambda: walker_mj.simulate(args.gait, engine="mujoco", steps=args.steps,
-                                                            robot=doc["robot"]))):
+    for name, run in (
+        ("ideal", lambda: simulate_planar(hzd, q0, dq0, steps=args.steps)),
+        ("mujoco", lambda: walker_mj.simulate(args.gait, engine="mujoco", steps=args.steps, robot=doc["robot"])),
+    ):
         t0 = time.perf_counter()
         walk = run()
         wall = time.perf_counter() - t0
@@ -53,9 +56,11 @@ def main() -> int:
             walk.periods, walk.dq_minus = walk.column("period"), [np.array(s.dq_minus) for s in walk.steps]
         per = np.array(walk.periods)
         err = max((np.abs(d - dqm).max() / scale for d in walk.dq_minus), default=np.nan)
-        print(f"{name}: {walk.status}, {len(per)} steps, period {per.min():.6f}-{per.max():.6f} s "
-              f"(max rel. error {np.abs(per / orbit['period'] - 1).max():.2e}), "
-              f"max |dq- error| / max |dq-| {err:.2e}, wall {wall:.1f} s")
+        print(
+            f"{name}: {walk.status}, {len(per)} steps, period {per.min():.6f}-{per.max():.6f} s "
+            f"(max rel. error {np.abs(per / orbit['period'] - 1).max():.2e}), "
+            f"max |dq- error| / max |dq-| {err:.2e}, wall {wall:.1f} s"
+        )
     return 0
 
 

@@ -54,15 +54,28 @@ def table(root: Path = ROOT) -> str:
     """The Markdown block, markers included."""
     runs = {name: json.loads((root / path).read_text()) for name, path in REPORTS.items()}
     rows = {name: {r["measure"]: r for r in m["headline"]} for name, m in runs.items()}
-    lines = [START, "", "| measure (default gait, MuJoCo against the ideal model) | target | matched contact "
-             "| MuJoCo's defaults |", "|---|---|---|---|"]
+    lines = [
+        START,
+        "",
+        "| measure (default gait, MuJoCo against the ideal model) | target | matched contact | MuJoCo's defaults |",
+        "|---|---|---|---|",
+    ]
     for measure, row in rows["matched"].items():
         other = rows["mujoco-default"].get(measure)
-        lines.append(f"| {measure.replace('|', '&#124;')} | {_target(row)} | {_figure(row)} | "
-                     f"{_figure(other) if other else '-'} |")
+        lines.append(
+            f"| {measure.replace('|', '&#124;')} | {_target(row)} | {_figure(row)} | "
+            f"{_figure(other) if other else '-'} |"
+        )
     made = {name: _made_with(m) for name, m in runs.items()}
-    lines += ["", f"Made with: matched contact {made['matched']}; MuJoCo's defaults {made['mujoco-default']} "
-              f"(from {', '.join(REPORTS.values())}).", "", _versions_sentence(root), "", END]
+    lines += [
+        "",
+        f"Made with: matched contact {made['matched']}; MuJoCo's defaults {made['mujoco-default']} "
+        f"(from {', '.join(REPORTS.values())}).",
+        "",
+        _versions_sentence(root),
+        "",
+        END,
+    ]
     return "\n".join(lines) + "\n"
 
 
@@ -83,8 +96,7 @@ def main(argv: list[str] | None = None) -> int:
     new = replaced(text, table())
     if args.check:
         if new != text:
-            print("README.md's results table differs from the reports: run scripts/readme_results.py",
-                  file=sys.stderr)
+            print("README.md's results table differs from the reports: run scripts/readme_results.py", file=sys.stderr)
             return 1
         return 0
     if new != text:

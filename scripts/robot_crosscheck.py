@@ -36,8 +36,10 @@ def main() -> int:
         import pinocchio
     except ImportError:
         pinocchio = None
-    print(f"MuJoCo {mujoco.__version__}, Pinocchio {pinocchio.__version__ if pinocchio else 'not installed'}, "
-          f"numpy {np.__version__}; {args.states} random states, both legs as stance")
+    print(
+        f"MuJoCo {mujoco.__version__}, Pinocchio {pinocchio.__version__ if pinocchio else 'not installed'}, "
+        f"numpy {np.__version__}; {args.states} random states, both legs as stance"
+    )
     for name in args.robots:
         try:
             robot = load_robot(name)
@@ -57,8 +59,10 @@ def main() -> int:
         q = np.zeros(model.n)
         q[-1] = np.pi
         rotor = model.T.T @ np.diag(model.armature) @ model.T
-        print(f"  reflected rotor inertia at the upright pose: diag(D) {np.round(np.diag(model.D(q)), 3)}, "
-              f"of which rotors {np.round(np.diag(rotor), 3)} kg m^2")
+        print(
+            f"  reflected rotor inertia at the upright pose: diag(D) {np.round(np.diag(model.D(q)), 3)}, "
+            f"of which rotors {np.round(np.diag(rotor), 3)} kg m^2"
+        )
     return 0
 
 

@@ -27,8 +27,9 @@ SPECS = {
     # 1.5 N s resolution up to 24 N s, 5 phases, both directions, 20 steps after the push
     "push": SweepSpec(n=16, push_max=24.0),
     # downhill -8 .. -0.5 deg in 0.5 deg steps, then -0.4 .. +1.0 deg in 0.1 deg steps (uphill fails early), 50 steps
-    "slope": SweepSpec(slopes=tuple([-8.0 + 0.5 * i for i in range(16)]
-                                    + [round(-0.4 + 0.1 * i, 1) for i in range(15)])),
+    "slope": SweepSpec(
+        slopes=tuple([-8.0 + 0.5 * i for i in range(16)] + [round(-0.4 + 0.1 * i, 1) for i in range(15)])
+    ),
     # one field at a time -50 .. +50 % in 12.5 % steps; m_torso x r map and 18 random samples within +-20 %
     "mismatch": SweepSpec(n=9, mismatch_wide=0.5, mismatch=0.2, map_n=5),
     # 8 levels x 3 seeded repeats per channel
@@ -71,8 +72,13 @@ def main() -> int:
             doc = run_sweep(name, gait, SPECS[name], jobs=args.jobs, out=out, force=True)
             png = out / f"sweep_{name}.png"
         dt = time.perf_counter() - t0
-        headline[name] = {"summary": doc["summary"], "n_runs": doc["n_runs"], "wall_s": round(dt, 1),
-                          "jobs": args.jobs, "gait": doc["gait"]}
+        headline[name] = {
+            "summary": doc["summary"],
+            "n_runs": doc["n_runs"],
+            "wall_s": round(dt, 1),
+            "jobs": args.jobs,
+            "gait": doc["gait"],
+        }
         print(f"[run_sweeps] {name}: {doc['n_runs']} runs in {dt:.1f} s", file=sys.stderr)
         if not args.no_figures and not name.endswith("_noscuff"):
             dest = ROOT / "docs" / "figures" / f"sweep_{name}.png"

@@ -74,12 +74,14 @@ def sentence() -> str:
     st = docs["provenance"]
     tested = sorted({d["provenance"]["mujoco"] for _, d in others} | {st["mujoco"]})
     drakes = sorted({d["provenance"].get("drake") for _, d in others if d["provenance"].get("drake")} | {st["drake"]})
-    return (f"The figures in this README and in docs/ were made with MuJoCo {st['mujoco']} and Drake {st['drake']}; "
-            f"`walker-mj validate` reproduces each within its stated tolerance from the committed suite output "
-            f"at those versions (numpy {st['numpy']}, scipy {st['scipy']}, numba {st['numba']}, Python "
-            f"{st['python']}, {st['cpu']}), and the suite has been run and committed for MuJoCo "
-            f"{', '.join(tested)} and Drake {', '.join(drakes)}, the tested range that pyproject.toml pins "
-            f"([reports/versions/](reports/versions/README.md) lists what moves between them).")
+    return (
+        f"The figures in this README and in docs/ were made with MuJoCo {st['mujoco']} and Drake {st['drake']}; "
+        f"`walker-mj validate` reproduces each within its stated tolerance from the committed suite output "
+        f"at those versions (numpy {st['numpy']}, scipy {st['scipy']}, numba {st['numba']}, Python "
+        f"{st['python']}, {st['cpu']}), and the suite has been run and committed for MuJoCo "
+        f"{', '.join(tested)} and Drake {', '.join(drakes)}, the tested range that pyproject.toml pins "
+        f"([reports/versions/](reports/versions/README.md) lists what moves between them)."
+    )
 
 
 def _replace(text: str, block: str) -> str:

@@ -36,11 +36,17 @@ def walks(gait: Gait, repeat: int, eps: float, steps: int) -> dict:
     rows = []
     for k in range(repeat):
         walker = MujocoWalker(gait.params, scene=True, settings=resolve(params=gait.params))
-        run = run_mujoco(walker, gait.controller(), q0, np.asarray(dq0) * (1.0 + k * eps), steps,
-                         MujocoOptions(record_traj=False))
+        run = run_mujoco(
+            walker, gait.controller(), q0, np.asarray(dq0) * (1.0 + k * eps), steps, MujocoOptions(record_traj=False)
+        )
         T, d = run.column("period")[-10:], run.column("dq1_minus")[-10:]
-        rows.append({"status": run.status, "period": 100 * (T.mean() - zd.step_period) / zd.step_period,
-                     "dq1": 100 * (d.mean() - zd.dq1_minus) / abs(zd.dq1_minus)})
+        rows.append(
+            {
+                "status": run.status,
+                "period": 100 * (T.mean() - zd.step_period) / zd.step_period,
+                "dq1": 100 * (d.mean() - zd.dq1_minus) / abs(zd.dq1_minus),
+            }
+        )
     out = {"walks": rows}
     for key in ("period", "dq1"):
         v = np.array([r[key] for r in rows])
@@ -55,14 +61,17 @@ def main(argv=None) -> int:
     p.add_argument("--steps", type=int, default=40)
     p.add_argument("--json", default=None)
     args = p.parse_args(argv)
-    gaits = {"default": default_gait()} | {f"arc {mm} mm": Gait.load(ARC_GAITS / f"rho_{mm}mm.json")
-                                            for mm in (1, 20, 50)}
+    gaits = {"default": default_gait()} | {
+        f"arc {mm} mm": Gait.load(ARC_GAITS / f"rho_{mm}mm.json") for mm in (1, 20, 50)
+    }
     t0 = time.perf_counter()
     res = {name: walks(g, args.repeat, args.eps, args.steps) for name, g in gaits.items()}
     print(f"{'gait':>10} {'period spread':>14} {'std':>6} {'dq1- spread':>12} {'std':>6}  (points of %)")
     for name, r in res.items():
-        print(f"{name:>10} {r['period']['spread']:14.3f} {r['period']['std']:6.3f} {r['dq1']['spread']:12.3f} "
-              f"{r['dq1']['std']:6.3f}")
+        print(
+            f"{name:>10} {r['period']['spread']:14.3f} {r['period']['std']:6.3f} {r['dq1']['spread']:12.3f} "
+            f"{r['dq1']['std']:6.3f}"
+        )
     print(f"{args.repeat} walks per gait, eps {args.eps:g}, {args.steps} steps; {time.perf_counter() - t0:.0f} s")
     if args.json:
         with open(args.json, "w") as f:

@@ -35,8 +35,9 @@ def test_unknown_gait_name_is_one_clear_error():
         walker_mj.load_gait("speed-0.85")
 
 
-@pytest.mark.parametrize("argv", [["evaluate", "speed-0.80"],
-                                  ["simulate", "--gait", "speed-0.50", "--steps", "1", "--no-plots"]])
+@pytest.mark.parametrize(
+    "argv", [["evaluate", "speed-0.80"], ["simulate", "--gait", "speed-0.50", "--steps", "1", "--no-plots"]]
+)
 def test_cli_accepts_library_names(argv, capsys):
     """The command line accepts library names where it takes a gait (exit 0)."""
     assert cli_main(argv) == 0
@@ -92,8 +93,13 @@ def test_reprs_are_one_informative_line():
     """The main objects print as one short line naming their key numbers (no array dumps)."""
     g = walker_mj.load_gait("speed-0.80")
     run = walker_mj.simulate(g, steps=1)
-    for obj, must in [(g.params, "r=1.0"), (g.model(), "ThreeLinkModel"), (g, "speed-0.80"),
-                      (g.controller(), "kp=3200"), (run, "status='ok'")]:
+    for obj, must in [
+        (g.params, "r=1.0"),
+        (g.model(), "ThreeLinkModel"),
+        (g, "speed-0.80"),
+        (g.controller(), "kp=3200"),
+        (run, "status='ok'"),
+    ]:
         text = repr(obj)
         assert must in text and "\n" not in text and len(text) < 300 and "array(" not in text
 
@@ -109,12 +115,19 @@ def test_one_step_count_check_names_the_argument_in_every_engine():
 
     g = default_gait()
     q0, dq0 = g.post_impact_state()
-    doors = {"steps": lambda n: walker_mj.simulate(g, steps=n),
-             "n_steps": lambda n: simulate_ideal(g.model(), g.controller(), q0, dq0, n)}
+    doors = {
+        "steps": lambda n: walker_mj.simulate(g, steps=n),
+        "n_steps": lambda n: simulate_ideal(g.model(), g.controller(), q0, dq0, n),
+    }
     loop = lambda n: walk(None, None, q0, dq0, n)  # noqa: E731  (refused before the plant is touched)
     for name, door in [*doors.items(), ("n_steps", loop)]:
-        for bad, kind in ((0, ValueError), (MAX_STEPS + 1, ValueError), (2.5, TypeError), (True, TypeError),
-                          (np.float64(3.0), TypeError)):
+        for bad, kind in (
+            (0, ValueError),
+            (MAX_STEPS + 1, ValueError),
+            (2.5, TypeError),
+            (True, TypeError),
+            (np.float64(3.0), TypeError),
+        ):
             with pytest.raises(kind, match=f"^{name} must be") as err:
                 door(bad)
             assert isinstance(err.value, SimulationError), (name, bad)

@@ -28,7 +28,7 @@ def _symbolic_rolling_model():
     # rolling without slip: the contact point advances by rho per radian of the leg, the
     # stance arc's centre sits rho above it, the hip r - rho further along the leg
     centre = sp.Matrix([-rho * q1, rho])
-    leg1 = sp.Matrix([-sp.sin(q1), sp.cos(q1)])          # contact -> hip direction, stance leg
+    leg1 = sp.Matrix([-sp.sin(q1), sp.cos(q1)])  # contact -> hip direction, stance leg
     leg2 = sp.Matrix([-sp.sin(q1 + q2), sp.cos(q1 + q2)])  # swing leg, foot -> hip
     torso = sp.Matrix([sp.sin(q1 + q3), -sp.cos(q1 + q3)])  # hip -> torso mass (q3 = pi: up)
     hip = centre + (r - rho) * leg1
@@ -43,8 +43,10 @@ def _symbolic_rolling_model():
     C = sp.zeros(3, 3)
     for k in range(3):
         for j in range(3):
-            C[k, j] = sum(sp.Rational(1, 2) * (sp.diff(D[k, j], q[i]) + sp.diff(D[k, i], q[j]) - sp.diff(D[i, j], q[k]))
-                          * dq[i] for i in range(3))
+            C[k, j] = sum(
+                sp.Rational(1, 2) * (sp.diff(D[k, j], q[i]) + sp.diff(D[k, i], q[j]) - sp.diff(D[i, j], q[k])) * dq[i]
+                for i in range(3)
+            )
     G = sp.Matrix([sp.diff(V, qi) for qi in q])
     args = (q, dq, (r, l, m, mh, mt, g, rho))
     return [sp.lambdify(args, X, "numpy") for X in (D, C, G, sp.diff(D, q1))]
@@ -100,8 +102,10 @@ def test_stance_contact_point_does_not_slip(rng):
         # arc centre: rho above the contact point, straight below the hip along the stance leg
         centre = model.hip(q) - (model.params.r - rho) * np.array([-np.sin(q[0]), np.cos(q[0])])
         np.testing.assert_allclose(centre, model.contact_point(q) + [0.0, rho], atol=1e-14)
-        v_centre = model.point_velocity("hip", q, dq) - (model.params.r - rho) * np.array(
-            [-np.cos(q[0]), -np.sin(q[0])]) * dq[0]
+        v_centre = (
+            model.point_velocity("hip", q, dq)
+            - (model.params.r - rho) * np.array([-np.cos(q[0]), -np.sin(q[0])]) * dq[0]
+        )
         v_material = v_centre + rho * dq[0] * np.array([1.0, 0.0])  # + omega x (contact - centre)
         np.testing.assert_allclose(v_material, 0.0, atol=1e-14)
 
@@ -165,12 +169,14 @@ def test_impact_conserves_angular_momentum_about_contact_point(rho, rng):
         assert L_plus == pytest.approx(L_minus, rel=1e-10, abs=1e-10)
         v_contact = model.swing_contact_jacobian(q) @ dqe[:3] + dqe[3:]
         np.testing.assert_allclose(v_contact, 0.0, atol=1e-10)
+
         # the impulse is the change of the total linear momentum
         def momentum(qd, vb):
             return sum(mi * (J @ qd + vb) for mi, J in zip(model._mass_vec, model._jacobians(q)))
 
-        np.testing.assert_allclose(momentum(dqe[:3], dqe[3:]) - momentum(dq, np.zeros(2)), F,
-                                   atol=1e-10 * max(1.0, np.abs(F).max()))
+        np.testing.assert_allclose(
+            momentum(dqe[:3], dqe[3:]) - momentum(dq, np.zeros(2)), F, atol=1e-10 * max(1.0, np.abs(F).max())
+        )
 
 
 @pytest.mark.parametrize("rho", RHOS)
@@ -182,8 +188,12 @@ def test_relabelled_state_is_the_same_motion(rho, rng):
         dqe, _ = model.impact_extended(q, dq)
         q_p, dq_p, _ = model.impact(q, dq)
         shift = np.array([model.step_advance(q), 0.0])
-        for old, new in (("stance_mass", "swing_mass"), ("swing_mass", "stance_mass"), ("hip", "hip"),
-                         ("torso", "torso")):
+        for old, new in (
+            ("stance_mass", "swing_mass"),
+            ("swing_mass", "stance_mass"),
+            ("hip", "hip"),
+            ("torso", "torso"),
+        ):
             np.testing.assert_allclose(model.point(new, q_p) + shift, model.point(old, q), atol=1e-12)
             v_old = model.point_velocity(old, q, dqe[:3]) + dqe[3:]
             np.testing.assert_allclose(model.point_velocity(new, q_p, dq_p), v_old, atol=1e-10)
@@ -256,12 +266,21 @@ def zd_alpha(prob, g):
 
 def _integrate(model, vc, dq1_start):
     """Integrate the 2-D zero dynamics from q1+ to q1-: (t_end, dq1 at q1-, solution)."""
+
     def end(t, y):
         return y[0] - vc.q1_minus
 
     end.terminal = True
-    sol = solve_ivp(lambda t, y: [y[1], zero_dynamics_rhs(model, vc, y[0], y[1])], (0, 5), [vc.q1_plus, dq1_start],
-                    method="DOP853", rtol=1e-11, atol=1e-11, events=end, dense_output=True)
+    sol = solve_ivp(
+        lambda t, y: [y[1], zero_dynamics_rhs(model, vc, y[0], y[1])],
+        (0, 5),
+        [vc.q1_plus, dq1_start],
+        method="DOP853",
+        rtol=1e-11,
+        atol=1e-11,
+        events=end,
+        dense_output=True,
+    )
     return float(sol.t_events[0][0]), float(sol.y_events[0][0][1]), sol
 
 
@@ -418,8 +437,9 @@ def test_bad_foot_radius_is_one_clear_error(value):
         WalkerParams(foot_radius=value)
 
 
-@pytest.mark.parametrize("arg,words", [("-0.01", ("--foot-radius",)), ("1.5", ("foot_radius",)),
-                                       ("x", ("--foot-radius",))])
+@pytest.mark.parametrize(
+    "arg,words", [("-0.01", ("--foot-radius",)), ("1.5", ("foot_radius",)), ("x", ("--foot-radius",))]
+)
 def test_optimize_rejects_bad_foot_radius_with_one_line(arg, words, capsys):
     """optimize --foot-radius with a bad value exits 2 with one error line, no traceback, before any work."""
     try:

@@ -32,8 +32,15 @@ def _random_problem(rng, n_planes):
     box = [(*(Tinv @ (np.array(c) - tau0)), lab) for c, lab in corners]
     rows = [(T[0], L - tau0[0]), (-T[0], L + tau0[0]), (T[1], L - tau0[1]), (-T[1], L + tau0[1])]
     planes = [(*rng.normal(size=2), float(rng.normal() * 30.0), 4 + k) for k in range(n_planes)]
-    return (rng.normal(size=2) * 40.0, rng.normal(size=2), float(rng.normal() * 20.0), 10 ** rng.uniform(-2, 4),
-            box, rows, planes)
+    return (
+        rng.normal(size=2) * 40.0,
+        rng.normal(size=2),
+        float(rng.normal() * 20.0),
+        10 ** rng.uniform(-2, 4),
+        box,
+        rows,
+        planes,
+    )
 
 
 def _library(r, g, h, p, rows, planes):
@@ -157,9 +164,14 @@ def test_default_eps_makes_fl_meet_the_res_clf_condition():
 def test_bad_arguments_are_named(gait):
     """Bad options raise an error naming the argument; an unknown controller kind names the choices."""
     m = gait.model()
-    for kw, name in ((dict(eps=-1.0), "eps"), (dict(penalty=0.0), "penalty"), (dict(friction=math.nan), "friction"),
-                     (dict(min_normal_force=-1.0), "min_normal_force"), (dict(reference="lqr"), "reference"),
-                     (dict(torque_limit=0.0), "torque_limit")):
+    for kw, name in (
+        (dict(eps=-1.0), "eps"),
+        (dict(penalty=0.0), "penalty"),
+        (dict(friction=math.nan), "friction"),
+        (dict(min_normal_force=-1.0), "min_normal_force"),
+        (dict(reference="lqr"), "reference"),
+        (dict(torque_limit=0.0), "torque_limit"),
+    ):
         with pytest.raises(WalkerError, match=name):
             CLFQPController(m, gait.vc, **kw)
     with pytest.raises(WalkerError, match="fl, clf-qp"):
@@ -236,8 +248,21 @@ def test_cli_simulate_and_sweep_take_the_controller(tmp_path, capsys):
     from walker_mj.robust.sweeps import SweepSpec, make_cases
 
     out = tmp_path / "r.json"
-    assert cli_main(["simulate", "--controller", "clf-qp", "--torque-limit", "58.2", "--steps", "2", "--no-plots",
-                     "--quiet", "--out", str(out)]) in (0, 3)  # 3: walked every step, motors at the limit (saturated)
+    assert cli_main(
+        [
+            "simulate",
+            "--controller",
+            "clf-qp",
+            "--torque-limit",
+            "58.2",
+            "--steps",
+            "2",
+            "--no-plots",
+            "--quiet",
+            "--out",
+            str(out),
+        ]
+    ) in (0, 3)  # 3: walked every step, motors at the limit (saturated)
     assert "controller" in out.read_text() and "clf-qp" in out.read_text()
     capsys.readouterr()
     with pytest.raises(SystemExit) as exc:

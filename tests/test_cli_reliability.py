@@ -82,8 +82,9 @@ def _gait_argv(command, path, tmp_path):
 
 
 @pytest.mark.parametrize("case", GAIT_CASES)
-@pytest.mark.parametrize("command", [c for c in ("simulate", "render", "evaluate", "sweep", "view", "compare")
-                                     if c in COMMANDS])
+@pytest.mark.parametrize(
+    "command", [c for c in ("simulate", "render", "evaluate", "sweep", "view", "compare") if c in COMMANDS]
+)
 def test_bad_gait_file_is_one_error_line_before_work(command, case, bad_files, tmp_path, capsys):
     """A malformed, schema-violating or missing gait file: one error line naming the file, exit 2, no output."""
     # 'view' needs a display for real work; with a bad gait it must fail on the gait first, display or not
@@ -94,8 +95,7 @@ def test_bad_gait_file_is_one_error_line_before_work(command, case, bad_files, t
     assert not (tmp_path / "out").exists() or not any((tmp_path / "out").iterdir())
 
 
-@pytest.mark.parametrize("case", ["malformed", "binary", "params_negative", "params_unknown", "params_list",
-                                  "missing"])
+@pytest.mark.parametrize("case", ["malformed", "binary", "params_negative", "params_unknown", "params_list", "missing"])
 def test_bad_params_file_is_one_error_line(case, bad_files, tmp_path, capsys):
     """optimize --params with a malformed, schema-violating or missing file: one error line, exit 2, no output."""
     out = tmp_path / "g.json"
@@ -162,11 +162,18 @@ def test_every_command_rejects_unknown_engine_and_options(command, tmp_path, cap
 
 def test_subprocess_errors_have_no_traceback(bad_files, tmp_path):
     """As a real process (python -m walker_mj.cli.main): one stderr line, exit 2, no traceback."""
-    for argv in (["simulate", "--gait", str(bad_files["malformed"])],
-                 ["simulate", "--engine", "nope"],
-                 ["sweep", "slope", "--steps", "-1"]):
-        p = subprocess.run([sys.executable, "-m", "walker_mj.cli.main", *argv], capture_output=True, text=True,
-                           cwd=tmp_path, timeout=120)
+    for argv in (
+        ["simulate", "--gait", str(bad_files["malformed"])],
+        ["simulate", "--engine", "nope"],
+        ["sweep", "slope", "--steps", "-1"],
+    ):
+        p = subprocess.run(
+            [sys.executable, "-m", "walker_mj.cli.main", *argv],
+            capture_output=True,
+            text=True,
+            cwd=tmp_path,
+            timeout=120,
+        )
         assert p.returncode == 2, p.stderr
         assert "Traceback" not in p.stderr
         assert len([ln for ln in p.stderr.splitlines() if ln.strip()]) == 1, p.stderr
@@ -183,8 +190,10 @@ def _gait_file(tmp_path, name, edit):
 
 def test_simulate_refuses_infeasible_gait(tmp_path, capsys):
     """A gait whose zero dynamics have no periodic orbit (evaluator verdict) is refused before simulating."""
+
     def lean(d):
         d["alpha"][1] = [a + 0.3 for a in d["alpha"][1]]  # torso 0.3 rad further back: no orbit
+
     path = _gait_file(tmp_path, "infeasible.json", lean)
     for engine in ("ideal", "mujoco"):
         out = tmp_path / f"{engine}.json"
@@ -196,8 +205,10 @@ def test_simulate_refuses_infeasible_gait(tmp_path, capsys):
 @pytest.mark.parametrize("engine", ["ideal", "mujoco"])
 def test_run_that_falls_ends_with_status_and_data(engine, tmp_path, capsys):
     """A gait started far too slowly falls at once: exit 1, one clear stderr error line, JSON with the status."""
+
     def slow(d):
         d["fixed_point"]["dq_minus"] = [0.3 * v for v in d["fixed_point"]["dq_minus"]]
+
     path = _gait_file(tmp_path, "slow.json", slow)
     out = tmp_path / "run.json"
     rc, stdout, err = run_cli(["simulate", "--engine", engine, "--gait", path, "--steps", 5, "--json", out], capsys)
@@ -283,9 +294,24 @@ def test_simulate_metrics_json_is_bit_identical(engine, steps, tmp_path, capsys)
 def test_sweep_json_is_bit_identical_across_runs_and_jobs(tmp_path, capsys):
     """walker-mj sweep torque_limit gives the same JSON bytes with 1 job and with 2 jobs."""
     for jobs in (1, 2):
-        rc, stdout, _ = run_cli(["sweep", "torque_limit", "--n", 2, "--steps", 2, "--jobs", jobs, "--quiet",
-                                 "--out", tmp_path / f"j{jobs}"], capsys)
+        rc, stdout, _ = run_cli(
+            [
+                "sweep",
+                "torque_limit",
+                "--n",
+                2,
+                "--steps",
+                2,
+                "--jobs",
+                jobs,
+                "--quiet",
+                "--out",
+                tmp_path / f"j{jobs}",
+            ],
+            capsys,
+        )
         assert rc == 0 and "lowest torque limit" in stdout
-    assert (tmp_path / "j1" / "sweep_torque_limit.json").read_bytes() == \
-        (tmp_path / "j2" / "sweep_torque_limit.json").read_bytes()
+    assert (tmp_path / "j1" / "sweep_torque_limit.json").read_bytes() == (
+        tmp_path / "j2" / "sweep_torque_limit.json"
+    ).read_bytes()
     assert (tmp_path / "j1" / "sweep_torque_limit.png").stat().st_size > 0

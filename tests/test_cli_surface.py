@@ -29,7 +29,7 @@ def _synopsis_module():
 def _block(text: str, mod) -> str | None:
     if mod.START not in text:
         return None
-    return text[text.index(mod.START):text.index(mod.END) + len(mod.END)] + "\n"
+    return text[text.index(mod.START) : text.index(mod.END) + len(mod.END)] + "\n"
 
 
 def _subparsers() -> dict[str, argparse.ArgumentParser]:
@@ -86,8 +86,10 @@ def test_long_commands_take_quiet_and_out(name):
     assert {"--quiet", "--out"} <= _options(name)
 
 
-@pytest.mark.parametrize("name,expected", [("render", "out/render/walk.mp4"), ("compare", "out/compare"),
-                                           ("demo", "out/demo"), ("sweep", "out/sweeps")])
+@pytest.mark.parametrize(
+    "name,expected",
+    [("render", "out/render/walk.mp4"), ("compare", "out/compare"), ("demo", "out/demo"), ("sweep", "out/sweeps")],
+)
 def test_default_outputs_are_under_out(name, expected):
     """Default output paths lie under out/ (ignored by git), never in tracked folders."""
     out = next(a for a in _subparsers()[name]._actions if "--out" in a.option_strings)
@@ -117,8 +119,9 @@ def test_simulate_exports_the_trajectory(tmp_path):
 
     paths = [tmp_path / "t.csv", tmp_path / "t.npz"]
     for p in paths:
-        assert cli_main(["simulate", "--engine", "mujoco", "--steps", "1", "--no-plots", "--quiet",
-                         "--traj", str(p)]) == 0
+        assert (
+            cli_main(["simulate", "--engine", "mujoco", "--steps", "1", "--no-plots", "--quiet", "--traj", str(p)]) == 0
+        )
     with open(paths[0]) as fh:
         rows = list(csv.reader(fh))
     header, table = rows[0], np.array(rows[1:], dtype=float)

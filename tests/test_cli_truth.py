@@ -34,8 +34,13 @@ def files_under(folder: Path) -> list[str]:
 
 # ---------------------------------------------------------------------- compare --engines ...,drake
 def _fake_row(status: str, rel: float, message: str = "") -> dict:
-    return {"status": status, "message": message, "n_steps": 12, "wall_s": 1.0,
-            "rel": {"period": rel, "step_length": rel / 10, "dq1_minus": rel / 100}}
+    return {
+        "status": status,
+        "message": message,
+        "n_steps": 12,
+        "wall_s": 1.0,
+        "rel": {"period": rel, "step_length": rel / 10, "dq1_minus": rel / 100},
+    }
 
 
 @pytest.fixture
@@ -48,9 +53,12 @@ def engines_call(monkeypatch):
 
     def fake_build(gaits, out, **kw):
         seen.update(kw, gait=gaits[0].name, out=Path(out))
-        rows = {"ideal": _fake_row("ok", 0.0), "mujoco": _fake_row("ok", 0.001),
-                "drake_mapped": _fake_row("other_orbit", -0.0209, "period -2.09 % from the ideal"),
-                "drake_defaults": _fake_row("fell", float("nan"), "fell at step 3")}
+        rows = {
+            "ideal": _fake_row("ok", 0.0),
+            "mujoco": _fake_row("ok", 0.001),
+            "drake_mapped": _fake_row("other_orbit", -0.0209, "period -2.09 % from the ideal"),
+            "drake_defaults": _fake_row("fell", float("nan"), "fell at step 3"),
+        }
         rows["drake_defaults"]["rel"] = {k: None for k in rows["drake_defaults"]["rel"]}
         return {"orbit": {gaits[0].name: rows}}
 
@@ -59,13 +67,15 @@ def engines_call(monkeypatch):
 
     def call(*argv):
         return main(["compare", "--engines", "ideal,mujoco,drake", "--steps", "12", *map(str, argv)]), seen
+
     return call
 
 
 def test_compare_engines_passes_torque_limit_contact_and_quiet(engines_call, capsys, tmp_path):
     """--torque-limit and --contact reach the three-engine report; --quiet silences its progress."""
-    rc, seen = engines_call("--gait", "speed-0.40", "--torque-limit", 30, "--contact", "mujoco-default",
-                            "--quiet", "--out", tmp_path / "r")
+    rc, seen = engines_call(
+        "--gait", "speed-0.40", "--torque-limit", 30, "--contact", "mujoco-default", "--quiet", "--out", tmp_path / "r"
+    )
     err = capsys.readouterr().err
     st = seen["settings"]
     assert st.torque_limit == 30.0 and st.timestep == pytest.approx(0.002)  # MuJoCo's default timestep
@@ -130,9 +140,14 @@ def test_simulate_writes_no_plots_unasked_and_repeats(monkeypatch, tmp_path, cap
     capsys.readouterr()
 
 
-@pytest.mark.parametrize("engine,flags", [("ideal", ["--contact", "mujoco-default"]),
-                                          ("ideal", ["--friction", "1e-4", "--timestep", "0.01"]),
-                                          ("drake", ["--friction", "1e-4"])])
+@pytest.mark.parametrize(
+    "engine,flags",
+    [
+        ("ideal", ["--contact", "mujoco-default"]),
+        ("ideal", ["--friction", "1e-4", "--timestep", "0.01"]),
+        ("drake", ["--friction", "1e-4"]),
+    ],
+)
 def test_simulate_refuses_mujoco_settings_for_other_engines(engine, flags, tmp_path, capsys):
     """MuJoCo settings with --engine ideal/drake: one line naming the flags, exit 2, nothing written."""
     rc = main(["simulate", "--engine", engine, "--steps", "1", "--out", str(tmp_path / "r.json"), *flags])
@@ -170,8 +185,10 @@ def test_simulate_and_compare_name_the_same_settings_alike(capsys, tmp_path):
     from walker_mj.cli.mujoco_args import settings_from_args
 
     parser = build_parser()
-    names = {cmd[0]: settings_from_args(parser.parse_args([*cmd, "--torque-limit", "30"])).name
-             for cmd in (["simulate"], ["compare"], ["render"], ["sweep", "slope"])}
+    names = {
+        cmd[0]: settings_from_args(parser.parse_args([*cmd, "--torque-limit", "30"])).name
+        for cmd in (["simulate"], ["compare"], ["render"], ["sweep", "slope"])
+    }
     assert set(names.values()) == {"matched+torque_limit"}, names
     rc = main(["simulate", "--engine", "mujoco", "--steps", "1", "--torque-limit", "30"])
     err = capsys.readouterr().err
@@ -193,8 +210,12 @@ class _Run:
 
 def _offsets(fig) -> list[str]:
     fig.canvas.draw()
-    return [a.get_offset_text().get_text() for ax in fig.axes for a in (ax.xaxis, ax.yaxis)
-            if a.get_offset_text().get_text()]
+    return [
+        a.get_offset_text().get_text()
+        for ax in fig.axes
+        for a in (ax.xaxis, ax.yaxis)
+        if a.get_offset_text().get_text()
+    ]
 
 
 def test_step_series_has_no_offset_tick_labels(monkeypatch, tmp_path):
@@ -204,8 +225,18 @@ def test_step_series_has_no_offset_tick_labels(monkeypatch, tmp_path):
     figs = []
     monkeypatch.setattr(plots, "save_figure", lambda fig, path, dpi=None: figs.append(fig))
     n = 10
-    plots.step_series([_Run({"period": 0.848 + 1e-5 * np.arange(n), "step_length": 0.5088 + 5e-6 * np.arange(n),
-                             "dq1_minus": -1.31 + 1e-6 * np.arange(n)})], tmp_path / "s.png")
+    plots.step_series(
+        [
+            _Run(
+                {
+                    "period": 0.848 + 1e-5 * np.arange(n),
+                    "step_length": 0.5088 + 5e-6 * np.arange(n),
+                    "dq1_minus": -1.31 + 1e-6 * np.arange(n),
+                }
+            )
+        ],
+        tmp_path / "s.png",
+    )
     assert _offsets(figs[0]) == []
     labels = [t.get_text() for t in figs[0].axes[1].get_yticklabels() if t.get_text()]
     assert all(re.fullmatch(r"0\.508\d+", lab.replace("\u2212", "-")) for lab in labels), labels
@@ -285,14 +316,24 @@ def test_staged_report_folder_is_published_whole_or_not_at_all(tmp_path, failure
             atomic.atomic_write_text(stage / "report.md", "new report")
             raise failure
     assert {p: (out / p).read_text() for p in before} == before
-    assert files_under(tmp_path) == ["report", "report/figures", "report/figures/a.png", "report/notes.txt",
-                                     "report/report.md"]
+    assert files_under(tmp_path) == [
+        "report",
+        "report/figures",
+        "report/figures/a.png",
+        "report/notes.txt",
+        "report/report.md",
+    ]
     with atomic.staged_folder(out, force=True) as stage:
         atomic.atomic_write_text(stage / "report.md", "new report")
         atomic.atomic_write_text(stage / "figures" / "a.png", "new figure")
     assert [(out / p).read_text() for p in before] == ["new report", "new figure", "the user's own file"]
-    assert files_under(tmp_path) == ["report", "report/figures", "report/figures/a.png", "report/notes.txt",
-                                     "report/report.md"]
+    assert files_under(tmp_path) == [
+        "report",
+        "report/figures",
+        "report/figures/a.png",
+        "report/notes.txt",
+        "report/report.md",
+    ]
 
 
 def test_folder_killed_while_moving_is_marked_incomplete(monkeypatch, tmp_path):
@@ -328,8 +369,9 @@ def test_sweep_error_after_its_runs_leaves_no_json(monkeypatch, tmp_path, capsys
 
     monkeypatch.setattr(sw, "plot_sweep", broken_plot)
     with pytest.raises(RuntimeError, match="figure failed"):
-        sw.run_sweep("push", default_gait(), sw.SweepSpec(n=2, steps=2), jobs=1, out=tmp_path / "s",
-                     progress=False, stream=None)
+        sw.run_sweep(
+            "push", default_gait(), sw.SweepSpec(n=2, steps=2), jobs=1, out=tmp_path / "s", progress=False, stream=None
+        )
     assert files_under(tmp_path) == []  # not even the folder it would have created
 
 
@@ -341,15 +383,29 @@ def test_compare_engines_torque_limit_holds_in_every_engine(tmp_path, capsys):
     from walker_mj.gait.gaitfile import default_gait
 
     out = tmp_path / "r"
-    rc = main(["compare", "--engines", "ideal,mujoco,drake", "--steps", "12", "--torque-limit", "30", "--quiet",
-               "--out", str(out)])
+    rc = main(
+        [
+            "compare",
+            "--engines",
+            "ideal,mujoco,drake",
+            "--steps",
+            "12",
+            "--torque-limit",
+            "30",
+            "--quiet",
+            "--out",
+            str(out),
+        ]
+    )
     err = capsys.readouterr().err
     assert rc == 0 and err == "" or rc in (1, 3) and len(err.strip().splitlines()) == 1, (rc, err)
     m = json.loads((out / "metrics.json").read_text())
     assert m["torque_limit"] == 30.0 and m["mujoco_settings"]["torque_limit"] == 30.0
     peaks = {k: r["steady"]["peak_torque"] for k, r in m["orbit"]["default"].items() if r["steady"]}
     assert len(peaks) == 4 and max(peaks.values()) <= 30.0 * (1 + 1e-9), peaks
-    assert sorted(str(p.relative_to(out)) for p in out.rglob("*") if p.is_file()) == sorted(report_files(default_gait()))
+    assert sorted(str(p.relative_to(out)) for p in out.rglob("*") if p.is_file()) == sorted(
+        report_files(default_gait())
+    )
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]
 
 

@@ -45,10 +45,18 @@ def test_joint_trajectories_over_phase_agree(runs):
     ideal, mj = runs
     # compare every MuJoCo step with the (periodic) ideal step 1
     for k in range(1, mj.n_steps):
-        one = cl.RunResult(engine="mujoco", status="ok", steps=[mj.steps[k]],
-                           traj={key: v[cl.step_blocks(mj)[k]] for key, v in mj.traj.items()})
-        ref = cl.RunResult(engine="ideal", status="ok", steps=[ideal.steps[1]],
-                           traj={key: v[cl.step_blocks(ideal)[1]] for key, v in ideal.traj.items()})
+        one = cl.RunResult(
+            engine="mujoco",
+            status="ok",
+            steps=[mj.steps[k]],
+            traj={key: v[cl.step_blocks(mj)[k]] for key, v in mj.traj.items()},
+        )
+        ref = cl.RunResult(
+            engine="ideal",
+            status="ok",
+            steps=[ideal.steps[1]],
+            traj={key: v[cl.step_blocks(ideal)[1]] for key, v in ideal.traj.items()},
+        )
         rms = cl.phase_rms(ref, one, GAIT.vc)
         assert rms["q_rms"][0] <= 0.02
 

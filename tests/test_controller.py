@@ -155,8 +155,16 @@ def test_correction_is_zero_on_an_invariant_orbit(setup):
     np.testing.assert_allclose(ctrl.correction.v, 0.0, atol=1e-10)
 
 
-@pytest.mark.parametrize("kwargs", [{"kp": float("nan")}, {"kd": -1.0}, {"torque_limit": -5.0},
-                                    {"torque_limit": float("inf")}, {"correction_phase": 1.5}])
+@pytest.mark.parametrize(
+    "kwargs",
+    [
+        {"kp": float("nan")},
+        {"kd": -1.0},
+        {"torque_limit": -5.0},
+        {"torque_limit": float("inf")},
+        {"correction_phase": 1.5},
+    ],
+)
 def test_bad_controller_settings_are_rejected(setup, kwargs):
     """kp = nan, a negative gain, a negative or infinite torque limit and s_c > 1 raise SimulationError."""
     from walker_mj.exceptions import SimulationError

@@ -44,8 +44,9 @@ def _exit_on(i: int, bad: int) -> int:
 
 def _no_timing(results: list[dict]) -> str:
     """The results as canonical JSON without their timing fields (NaN compares equal as text)."""
-    return json.dumps([{k: v for k, v in r.items() if k not in ("wall_time", "cpu_time")} for r in results],
-                      sort_keys=True)
+    return json.dumps(
+        [{k: v for k, v in r.items() if k not in ("wall_time", "cpu_time")} for r in results], sort_keys=True
+    )
 
 
 @pytest.fixture(scope="module")
@@ -58,8 +59,15 @@ def one_worker():
 
 
 def _cli(args, cwd, env=None, **kw):
-    return subprocess.Popen([sys.executable, "-m", "walker_mj.cli.main", *map(str, args)], cwd=cwd,
-                            env=env or ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kw)
+    return subprocess.Popen(
+        [sys.executable, "-m", "walker_mj.cli.main", *map(str, args)],
+        cwd=cwd,
+        env=env or ENV,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        **kw,
+    )
 
 
 def _lines(path: Path) -> int:
@@ -82,8 +90,10 @@ def test_map_points_identical_on_one_and_two_workers(one_worker):
     from walker_mj.study.measure import measure_point
 
     points = [{}, {"timestep": 1e-3}, {"foot_radius": 3e-3}]
-    tasks = [{"gait_spec": "default", "point": p, "n_steps": 3, "tail": 1, "axis": "a", "value": k}
-             for k, p in enumerate(points)]
+    tasks = [
+        {"gait_spec": "default", "point": p, "n_steps": 3, "tail": 1, "axis": "a", "value": k}
+        for k, p in enumerate(points)
+    ]
     serial = run_tasks(measure_point, tasks, jobs=1, progress=False)
     two = run_tasks(measure_point, tasks, jobs=2, progress=False)
     one = run_tasks(measure_point, tasks, scheduler=one_worker, progress=False)
@@ -95,10 +105,14 @@ def test_map_points_identical_on_one_and_two_workers(one_worker):
 def test_sweep_cli_same_json_on_one_and_two_workers_and_a_scheduler(tmp_path, one_worker):
     """walker-mj sweep torque_limit with --jobs 1, --jobs 2 and --scheduler ADDRESS writes the same JSON."""
     out = {}
-    for name, extra in (("j1", ["--jobs", "1"]), ("j2", ["--jobs", "2"]),
-                        ("sch", ["--scheduler", one_worker.scheduler.address])):
-        p = _cli(["sweep", "torque_limit", "--n", "2", "--steps", "2", "--quiet", "--out", tmp_path / name, *extra],
-                 tmp_path)
+    for name, extra in (
+        ("j1", ["--jobs", "1"]),
+        ("j2", ["--jobs", "2"]),
+        ("sch", ["--scheduler", one_worker.scheduler.address]),
+    ):
+        p = _cli(
+            ["sweep", "torque_limit", "--n", "2", "--steps", "2", "--quiet", "--out", tmp_path / name, *extra], tmp_path
+        )
         _, err = p.communicate(timeout=LIMIT)
         assert p.returncode == 0, err
         out[name] = (tmp_path / name / "sweep_torque_limit.json").read_text()
@@ -156,11 +170,23 @@ def test_interrupted_study_resumes_without_recomputing(tmp_path):
     assert sorted(x.name for x in out.iterdir()) == ["points.jsonl"], list(out.iterdir())
     kept = [json.loads(line) for line in (out / "points.jsonl").read_text().splitlines()[1:]]
     assert len(kept) >= 2
-    refused = subprocess.run([sys.executable, "-m", "walker_mj.cli.main", *map(str, _study(out))], cwd=tmp_path,
-                             env=ENV, capture_output=True, text=True, timeout=LIMIT)
+    refused = subprocess.run(
+        [sys.executable, "-m", "walker_mj.cli.main", *map(str, _study(out))],
+        cwd=tmp_path,
+        env=ENV,
+        capture_output=True,
+        text=True,
+        timeout=LIMIT,
+    )
     assert refused.returncode == 2 and "--resume" in refused.stderr and "Traceback" not in refused.stderr
-    done = subprocess.run([sys.executable, "-m", "walker_mj.cli.main", *map(str, _study(out, "--resume"))],
-                          cwd=tmp_path, env=ENV, capture_output=True, text=True, timeout=LIMIT)
+    done = subprocess.run(
+        [sys.executable, "-m", "walker_mj.cli.main", *map(str, _study(out, "--resume"))],
+        cwd=tmp_path,
+        env=ENV,
+        capture_output=True,
+        text=True,
+        timeout=LIMIT,
+    )
     assert done.returncode == 0, done.stderr
     assert not (out / "points.jsonl").exists()
     mp = json.loads((out / "settings_map.json").read_text())
@@ -235,7 +261,23 @@ def test_bad_jobs_and_scheduler_refused(tmp_path):
     """jobs=0 raises ValueError naming jobs; --scheduler without a scheme is one error line, exit 2."""
     with pytest.raises(ValueError, match="jobs"):
         run_tasks(_square, [{"i": 1}], jobs=0)
-    p = subprocess.run([sys.executable, "-m", "walker_mj.cli.main", "study", "--quick", "--scheduler", "localhost",
-                        "--out", tmp_path / "m"], cwd=tmp_path, env=ENV, capture_output=True, text=True, timeout=LIMIT)
+    p = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "walker_mj.cli.main",
+            "study",
+            "--quick",
+            "--scheduler",
+            "localhost",
+            "--out",
+            tmp_path / "m",
+        ],
+        cwd=tmp_path,
+        env=ENV,
+        capture_output=True,
+        text=True,
+        timeout=LIMIT,
+    )
     assert p.returncode == 2 and "tcp://host:8786" in p.stderr and "Traceback" not in p.stderr
     assert not (tmp_path / "m").exists()

@@ -34,9 +34,11 @@ def test_every_mujoco_door_walks_the_front_doors_records(limited):
     """simulate_mujoco, run_mujoco_gait, a sweep case and a study point give simulate's step records exactly."""
     st, ref = limited
     assert ref.n_steps == N  # a walk of every step: the records compared are whole steps
-    doors = {"simulate_mujoco": simulate_mujoco(GAIT, N, timestep=1e-3, torque_limit=40.0),
-             "run_mujoco_gait": cl.run_mujoco_gait(GAIT, N, st),
-             "sweep case": walk_mujoco(GAIT, {"n_steps": N, "torque_limit": 40.0, "mujoco": st.to_dict()})}
+    doors = {
+        "simulate_mujoco": simulate_mujoco(GAIT, N, timestep=1e-3, torque_limit=40.0),
+        "run_mujoco_gait": cl.run_mujoco_gait(GAIT, N, st),
+        "sweep case": walk_mujoco(GAIT, {"n_steps": N, "torque_limit": 40.0, "mujoco": st.to_dict()}),
+    }
     for name, run in doors.items():
         assert _steps(run) == _steps(ref), name
     point = {"preset": "matched", "timestep": 1e-3}

@@ -24,8 +24,11 @@ def _fd5(prob, x, h=1e-5):
     return gf, Jg, Je
 
 
-@pytest.mark.parametrize("settings", [DesignSettings(), DesignSettings(degree=4, torque_limit=40.0, speed=0.6)],
-                         ids=["default-M8", "M4-torque-speed"])
+@pytest.mark.parametrize(
+    "settings",
+    [DesignSettings(), DesignSettings(degree=4, torque_limit=40.0, speed=0.6)],
+    ids=["default-M8", "M4-torque-speed"],
+)
 def test_tangent_jacobians_match_finite_differences(settings):
     """Cost gradient and constraint Jacobians equal 5-point differences of problem.vector (2e-6 of their size)."""
     prob = GaitProblem(settings=settings)

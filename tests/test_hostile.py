@@ -25,14 +25,27 @@ LIMIT = 60
 
 def cli(args, cwd, timeout=LIMIT, env=None, **kw) -> subprocess.CompletedProcess:
     """Run ``walker-mj args`` as a process; fails the test (TimeoutExpired) if it hangs."""
-    return subprocess.run([sys.executable, "-m", "walker_mj.cli.main", *map(str, args)], cwd=cwd,
-                          env=env or ENV, capture_output=True, text=True, timeout=timeout, **kw)
+    return subprocess.run(
+        [sys.executable, "-m", "walker_mj.cli.main", *map(str, args)],
+        cwd=cwd,
+        env=env or ENV,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        **kw,
+    )
 
 
 def py(code: str, cwd, timeout=LIMIT, env=None) -> subprocess.CompletedProcess:
     """Run a Python snippet as a process with a time limit."""
-    return subprocess.run([sys.executable, "-c", textwrap.dedent(code)], cwd=cwd, env=env or ENV,
-                          capture_output=True, text=True, timeout=timeout)
+    return subprocess.run(
+        [sys.executable, "-c", textwrap.dedent(code)],
+        cwd=cwd,
+        env=env or ENV,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
 
 
 def one_error_line(p: subprocess.CompletedProcess, *words: str, code: int = 2) -> str:
@@ -89,14 +102,18 @@ def test_output_that_is_a_link_or_device_refused_even_with_force(kind, tmp_path)
     assert sorted(x.name for x in tmp_path.iterdir()) == ["o", "target.json"]
 
 
-@pytest.mark.parametrize("argv", [
-    ["simulate", "--steps", 1, "--json", "f/run.json"],
-    ["simulate", "--steps", 1, "--plots", "f"],
-    ["demo", "--out", "f", "--steps", 1],
-    ["optimize", "--out", "f/g.json", "--quiet"],
-    ["render", "--out", "f/w.mp4", "--steps", 1],
-    ["sweep", "slope", "--out", "f", "--n", 2, "--jobs", 1],
-], ids=["simulate-json", "simulate-plots", "demo-out", "optimize-out", "render-out", "sweep-out"])
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["simulate", "--steps", 1, "--json", "f/run.json"],
+        ["simulate", "--steps", 1, "--plots", "f"],
+        ["demo", "--out", "f", "--steps", 1],
+        ["optimize", "--out", "f/g.json", "--quiet"],
+        ["render", "--out", "f/w.mp4", "--steps", 1],
+        ["sweep", "slope", "--out", "f", "--n", 2, "--jobs", 1],
+    ],
+    ids=["simulate-json", "simulate-plots", "demo-out", "optimize-out", "render-out", "sweep-out"],
+)
 def test_output_under_a_file_refused_before_work(argv, tmp_path):
     """An output whose parent is a file (incl. --plots FILE, demo --out FILE): one line naming it, exit 2."""
     (tmp_path / "f").write_text("a file")
@@ -116,8 +133,9 @@ def _as_other_user(args: list[str], cwd: Path, preload: tuple[str, ...] = ()) ->
     """
     if os.geteuid() != 0:
         return cli(args, cwd)
-    modules = ", ".join(("locale", "walker_mj.cli.main", "walker_mj.util.jsonfile", "walker_mj.util.progress")
-                        + preload)
+    modules = ", ".join(
+        ("locale", "walker_mj.cli.main", "walker_mj.util.jsonfile", "walker_mj.util.progress") + preload
+    )
     code = f"""
         import importlib, os, pkgutil, sys
         import walker_mj
@@ -170,8 +188,11 @@ def test_unreadable_input_is_one_line(kind, shared_dir):
     src.chmod(0o600 if os.geteuid() == 0 else 0o000)
     if not _permissions_bite(src, os.R_OK):
         pytest.skip("permissions do not apply to this user")
-    argv = (["simulate", "--steps", 1, "--gait", src, "--no-plots"] if kind == "gait"
-            else ["optimize", "--params", src, "--quiet"])
+    argv = (
+        ["simulate", "--steps", 1, "--gait", src, "--no-plots"]
+        if kind == "gait"
+        else ["optimize", "--params", src, "--quiet"]
+    )
     p = _as_other_user(argv, shared_dir, () if kind == "gait" else ("walker_mj.gait.optimize",))
     one_error_line(p, src.name, "cannot be read")
 
@@ -180,9 +201,14 @@ def test_unreadable_input_is_one_line(kind, shared_dir):
 def test_file_appearing_during_the_run_is_not_overwritten(tmp_path):
     """A file created at the output path while the run works is kept; the run ends with one line, exit 2."""
     out = tmp_path / "run.json"
-    proc = subprocess.Popen([sys.executable, "-m", "walker_mj.cli.main", "simulate", "--steps", "2", "--json",
-                             str(out), "--no-plots"], cwd=tmp_path, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "walker_mj.cli.main", "simulate", "--steps", "2", "--json", str(out), "--no-plots"],
+        cwd=tmp_path,
+        env=ENV,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     try:
         # the start-up check has passed once the run announces itself
         first = proc.stderr.readline()
@@ -198,10 +224,14 @@ def test_file_appearing_during_the_run_is_not_overwritten(tmp_path):
     assert sorted(x.name for x in tmp_path.iterdir()) == ["run.json"]  # no temporary left
 
 
-@pytest.mark.parametrize("argv,existing", [
-    (["compare", "--out", "rep", "--steps", 12], "rep/figures/impact.png"),
-    (["demo", "--out", "rep", "--steps", 1], "rep/compare/mujoco_run.json"),
-], ids=["compare", "demo"])
+@pytest.mark.parametrize(
+    "argv,existing",
+    [
+        (["compare", "--out", "rep", "--steps", 12], "rep/figures/impact.png"),
+        (["demo", "--out", "rep", "--steps", 1], "rep/compare/mujoco_run.json"),
+    ],
+    ids=["compare", "demo"],
+)
 def test_every_report_file_is_checked_before_work(argv, existing, tmp_path):
     """Any file the report would write (not only report.md) is refused up front without --force."""
     target = tmp_path / existing
@@ -215,9 +245,10 @@ def test_every_report_file_is_checked_before_work(argv, existing, tmp_path):
 
 def test_concurrent_writers_without_force_one_wins(tmp_path):
     """Two writers that both passed the start-up check: the first publishes, the second is refused."""
-    p = py(f"""
+    p = py(
+        f"""
         from walker_mj.util.atomic import OutputExistsError, atomic_write_text, check_writable
-        path = {str(tmp_path / 'r.md')!r}
+        path = {str(tmp_path / "r.md")!r}
         check_writable(path, force=False)      # writer A's start-up check
         # writer B (another process) passes its own check and publishes first
         import subprocess, sys
@@ -227,7 +258,9 @@ def test_concurrent_writers_without_force_one_wins(tmp_path):
             atomic_write_text(path, "A", force=True)   # the command line passes force=True after its check
         except OutputExistsError as exc:
             print("refused:", exc)
-    """, tmp_path)
+    """,
+        tmp_path,
+    )
     assert p.returncode == 0, p.stderr
     assert "refused:" in p.stdout and "appeared" in p.stdout
     assert (tmp_path / "r.md").read_text() == "B"
@@ -237,7 +270,8 @@ def test_concurrent_writers_without_force_one_wins(tmp_path):
 def test_exclusive_publish_without_hard_links(tmp_path):
     """On a file system without hard links (os.link fails with EPERM) the exclusive publish still
     creates a new file and refuses one that appeared, leaving no temporary."""
-    p = py(f"""
+    p = py(
+        f"""
         import errno, os
         from walker_mj.util.atomic import OutputExistsError, atomic_path, atomic_write_text
         def no_link(*a, **k):
@@ -251,7 +285,9 @@ def test_exclusive_publish_without_hard_links(tmp_path):
                 open(d + "/old.txt", "w").write("old")  # appears after the check, before the publish
         except OutputExistsError:
             print("refused")
-    """, tmp_path)
+    """,
+        tmp_path,
+    )
     assert p.returncode == 0 and p.stdout.strip() == "refused", p.stderr
     assert (tmp_path / "new.txt").read_text() == "new" and (tmp_path / "old.txt").read_text() == "old"
     assert sorted(x.name for x in tmp_path.iterdir()) == ["new.txt", "old.txt"]
@@ -323,8 +359,12 @@ def test_sigterm_while_encoding_video_leaves_no_temporary(tmp_path):
 def _children_gone(pids: list[int], timeout: float) -> bool:
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
-        alive = [p for p in pids if Path(f"/proc/{p}").exists() and
-                 "zombie" not in Path(f"/proc/{p}/status").read_text(errors="replace").lower()]
+        alive = [
+            p
+            for p in pids
+            if Path(f"/proc/{p}").exists()
+            and "zombie" not in Path(f"/proc/{p}/status").read_text(errors="replace").lower()
+        ]
         if not alive:
             return True
         time.sleep(0.1)
@@ -343,8 +383,13 @@ def test_sweep_workers_exit_when_parent_dies(sig, tmp_path):
             time.sleep(60)
         run_tasks(task, [{{"i": i}} for i in range(4)], jobs=2, progress=False)
     """
-    proc = subprocess.Popen([sys.executable, "-c", textwrap.dedent(code)], env=ENV, start_new_session=True,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    proc = subprocess.Popen(
+        [sys.executable, "-c", textwrap.dedent(code)],
+        env=ENV,
+        start_new_session=True,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+    )
     try:
         deadline = time.monotonic() + LIMIT
         while len(list(tmp_path.glob("w*"))) < 2 and time.monotonic() < deadline:
@@ -377,10 +422,30 @@ def _children_of(pid: int) -> list[int]:
 @pytest.mark.skipif(not Path("/proc/self").exists(), reason="needs /proc")
 def test_sigterm_to_sweep_command_stops_workers(tmp_path):
     """walker-mj sweep with 2 jobs, SIGTERM to the parent: exit 143, its workers gone, no output or temporary."""
-    proc = subprocess.Popen([sys.executable, "-m", "walker_mj.cli.main", "sweep", "torque_limit", "--n", "4",
-                             "--steps", "200", "--jobs", "2", "--quiet", "--out", str(tmp_path / "out")],
-                            env=ENV, cwd=tmp_path, start_new_session=True, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "walker_mj.cli.main",
+            "sweep",
+            "torque_limit",
+            "--n",
+            "4",
+            "--steps",
+            "200",
+            "--jobs",
+            "2",
+            "--quiet",
+            "--out",
+            str(tmp_path / "out"),
+        ],
+        env=ENV,
+        cwd=tmp_path,
+        start_new_session=True,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     try:
         deadline = time.monotonic() + LIMIT
         while len(kids := _children_of(proc.pid)) < 2 and time.monotonic() < deadline and proc.poll() is None:
@@ -404,13 +469,16 @@ def test_sigterm_to_sweep_command_stops_workers(tmp_path):
 def _strict_json(text: str):
     def bad(constant):
         raise AssertionError(f"non-standard JSON constant {constant}")
+
     return json.loads(text, parse_constant=bad)
 
 
 def test_evaluate_of_infeasible_gait_prints_standard_json(tmp_path):
     """evaluate of a gait with an infinite cost prints standard JSON: null plus the reason in non_finite."""
+
     def lean(d):
         d["alpha"][0] = [a - 1.0 for a in d["alpha"][0]]
+
     path = write_gait(tmp_path / "g.json", lean)
     p = cli(["evaluate", path], tmp_path)
     assert p.returncode == 0, p.stderr
@@ -425,12 +493,15 @@ def test_evaluate_of_infeasible_gait_prints_standard_json(tmp_path):
 
 def test_json_files_are_standard(tmp_path):
     """Every JSON file the package writes is standard: non-finite numbers become null with the reason."""
-    p = py(f"""
+    p = py(
+        f"""
         import numpy as np
         from walker_mj.util.atomic import atomic_write_json
-        atomic_write_json({str(tmp_path / 'x.json')!r}, {{"a": float("nan"), "b": [1.0, np.float32("-inf")],
+        atomic_write_json({str(tmp_path / "x.json")!r}, {{"a": float("nan"), "b": [1.0, np.float32("-inf")],
                                                           "c": {{"d/e": np.inf}}, "n": np.int64(3)}})
-    """, tmp_path)
+    """,
+        tmp_path,
+    )
     assert p.returncode == 0, p.stderr
     doc = _strict_json((tmp_path / "x.json").read_text())
     assert doc["a"] is None and doc["b"] == [1.0, None] and doc["c"]["d/e"] is None and doc["n"] == 3
@@ -442,8 +513,15 @@ def test_closed_stdout_is_a_quiet_exit(tmp_path):
     r, w = os.pipe()
     os.close(r)
     try:
-        p = subprocess.run([sys.executable, "-m", "walker_mj.cli.main", "evaluate", "default"], cwd=tmp_path,
-                           env=ENV, stdout=w, stderr=subprocess.PIPE, text=True, timeout=LIMIT)
+        p = subprocess.run(
+            [sys.executable, "-m", "walker_mj.cli.main", "evaluate", "default"],
+            cwd=tmp_path,
+            env=ENV,
+            stdout=w,
+            stderr=subprocess.PIPE,
+            text=True,
+            timeout=LIMIT,
+        )
     finally:
         os.close(w)
     assert p.returncode == 141, p.stderr
@@ -454,8 +532,15 @@ def test_closed_stdout_is_a_quiet_exit(tmp_path):
 def test_full_stdout_is_one_line(tmp_path):
     """stdout on a full device (> /dev/full): one error line naming standard output, exit 2."""
     with open("/dev/full", "w") as full:
-        p = subprocess.run([sys.executable, "-m", "walker_mj.cli.main", "evaluate", "default"], cwd=tmp_path,
-                           env=ENV, stdout=full, stderr=subprocess.PIPE, text=True, timeout=LIMIT)
+        p = subprocess.run(
+            [sys.executable, "-m", "walker_mj.cli.main", "evaluate", "default"],
+            cwd=tmp_path,
+            env=ENV,
+            stdout=full,
+            stderr=subprocess.PIPE,
+            text=True,
+            timeout=LIMIT,
+        )
     one_error_line(p, "standard output")
 
 
@@ -494,18 +579,23 @@ def test_hostile_gait_file_is_one_line(case, tmp_path):
 @pytest.mark.parametrize("degree", [13, 60, 1100])
 def test_evaluate_and_simulate_agree_on_max_degree(degree, tmp_path):
     """A gait above the maximum Bezier degree (12) is refused by evaluate and simulate with the same line."""
+
     def high(d):
         d["degree"] = degree
         d["alpha"] = [[0.1] * (degree + 1), [0.2] * (degree + 1)]
+
     path = write_gait(tmp_path / "g.json", high)
-    lines = [one_error_line(cli(argv, tmp_path), "degree", "12")
-             for argv in (["evaluate", path], ["simulate", "--gait", path, "--no-plots"])]
+    lines = [
+        one_error_line(cli(argv, tmp_path), "degree", "12")
+        for argv in (["evaluate", path], ["simulate", "--gait", path, "--no-plots"])
+    ]
     assert lines[0] == lines[1]
 
 
 @pytest.mark.parametrize("bad", ["strings", "booleans", "fixed_point_strings"])
 def test_gait_numbers_must_be_numbers(bad, tmp_path):
     """Gait alpha (or fixed point) given as strings or booleans is refused with one line naming the field."""
+
     def edit(d):
         if bad == "strings":
             d["alpha"][0] = [str(a) for a in d["alpha"][0]]
@@ -513,6 +603,7 @@ def test_gait_numbers_must_be_numbers(bad, tmp_path):
             d["alpha"][1][2] = True
         else:
             d["fixed_point"]["q_minus"] = [str(v) for v in d["fixed_point"]["q_minus"]]
+
     path = write_gait(tmp_path / "g.json", edit)
     field = "fixed_point.q_minus" if bad == "fixed_point_strings" else "alpha"
     for argv in (["evaluate", path], ["simulate", "--gait", path, "--no-plots"]):
@@ -522,7 +613,8 @@ def test_gait_numbers_must_be_numbers(bad, tmp_path):
 # ---------------------------------------------------------------------- API
 def test_params_accept_numpy_scalars_and_refuse_non_numbers(tmp_path):
     """WalkerParams takes numpy.float32/int64 (as the equal floats) and refuses bools, strings, huge ints."""
-    p = py("""
+    p = py(
+        """
         import numpy as np
         from walker_mj.exceptions import ParamsError
         from walker_mj.params import WalkerParams
@@ -536,13 +628,16 @@ def test_params_accept_numpy_scalars_and_refuse_non_numbers(tmp_path):
             else:
                 raise AssertionError(f"accepted r={bad!r}")
         print("ok")
-    """, tmp_path)
+    """,
+        tmp_path,
+    )
     assert p.returncode == 0 and p.stdout.strip() == "ok", p.stderr
 
 
 def test_accel_refuses_wrong_length_torque(tmp_path):
     """ThreeLinkModel.accel refuses a length-1 u instead of broadcasting it to both motors."""
-    p = py("""
+    p = py(
+        """
         import numpy as np
         from walker_mj.model.three_link import ThreeLinkModel
         from walker_mj.params import WalkerParams
@@ -558,7 +653,9 @@ def test_accel_refuses_wrong_length_torque(tmp_path):
         a = m.accel(q, dq, np.array([1.0, 2.0]))
         assert np.allclose(m.accel(np.tile(q, (4, 1)), np.zeros((4, 3)), np.tile([1.0, 2.0], (4, 1))), a)
         print("ok")
-    """, tmp_path)
+    """,
+        tmp_path,
+    )
     assert p.returncode == 0 and p.stdout.strip() == "ok", p.stderr
 
 
@@ -572,7 +669,8 @@ def test_view_with_bad_display_is_one_line(tmp_path):
 
 def test_unstable_mujoco_run_leaves_no_log_file(tmp_path):
     """An unstable MuJoCo run writes no MUJOCO_LOG.TXT into the working folder and nothing on stdout."""
-    p = py("""
+    p = py(
+        """
         from walker_mj.control.hzd import HZDController
         from walker_mj.gait.gaitfile import default_gait
         from walker_mj.model.three_link import ThreeLinkModel
@@ -582,7 +680,9 @@ def test_unstable_mujoco_run_leaves_no_log_file(tmp_path):
         q0, dq0 = g.post_impact_state()
         r = run_mujoco(MujocoWalker(g.params), HZDController(ThreeLinkModel(g.params), g.vc), q0, dq0 * 1e3, 2)
         assert r.status != "ok"
-    """, tmp_path)
+    """,
+        tmp_path,
+    )
     assert p.returncode == 0, p.stderr
     assert "MuJoCo warning" in p.stderr  # the warning is reported, on stderr
     assert p.stdout == ""
@@ -598,10 +698,26 @@ def test_ideal_engine_has_a_work_budget(tmp_path):
     """Absurd starts end the ideal engine's step non-ok (diverged, no_impact, lost_contact) within the time limit."""
     limit = 10
     gait = _absurd_gait(tmp_path)
-    procs = [subprocess.Popen(argv, cwd=tmp_path, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-             for argv in ([sys.executable, "-m", "walker_mj.cli.main", "simulate", "--gait", str(gait), "--steps",
-                           "1", "--json", "run.json", "--no-plots"],
-                          [sys.executable, "-c", textwrap.dedent("""
+    procs = [
+        subprocess.Popen(argv, cwd=tmp_path, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        for argv in (
+            [
+                sys.executable,
+                "-m",
+                "walker_mj.cli.main",
+                "simulate",
+                "--gait",
+                str(gait),
+                "--steps",
+                "1",
+                "--json",
+                "run.json",
+                "--no-plots",
+            ],
+            [
+                sys.executable,
+                "-c",
+                textwrap.dedent("""
                               import numpy as np
                               from walker_mj.control.hzd import HZDController
                               from walker_mj.gait.gaitfile import default_gait
@@ -610,7 +726,10 @@ def test_ideal_engine_has_a_work_budget(tmp_path):
                               g = default_gait(); m = ThreeLinkModel(g.params)
                               r = simulate_ideal(m, HZDController(m, g.vc), np.full(3, 100.0), np.zeros(3), 1)
                               print(r.status)
-                          """)])]
+                          """),
+            ],
+        )
+    ]
     deadline = time.monotonic() + limit
     try:
         outs = [pr.communicate(timeout=max(0.1, deadline - time.monotonic())) for pr in procs]
@@ -624,7 +743,8 @@ def test_ideal_engine_has_a_work_budget(tmp_path):
 
 def test_ideal_engine_acts_on_negative_normal_force(tmp_path):
     """A post-impact rate x10 (negative stance normal force) is not 'ok' in the ideal engine."""
-    p = py("""
+    p = py(
+        """
         from walker_mj.control.hzd import HZDController
         from walker_mj.gait.gaitfile import default_gait
         from walker_mj.model.three_link import ThreeLinkModel
@@ -632,14 +752,18 @@ def test_ideal_engine_acts_on_negative_normal_force(tmp_path):
         g = default_gait(); m = ThreeLinkModel(g.params)
         q0, dq0 = g.post_impact_state()
         print(simulate_ideal(m, HZDController(m, g.vc), q0, 10 * dq0, 1).status)
-    """, tmp_path, timeout=30)
+    """,
+        tmp_path,
+        timeout=30,
+    )
     assert p.returncode == 0, p.stderr
     assert p.stdout.strip() not in ("ok", ""), p.stdout
 
 
 def test_impact_transient_of_absurd_fixed_point_is_not_a_runtime_error(tmp_path):
     """The impact transient of a fixed point scaled by 1e6 or 0 ends with a WalkerError or a result."""
-    p = py("""
+    p = py(
+        """
         import dataclasses
         from walker_mj.compare.impact import gait_impact
         from walker_mj.exceptions import WalkerError
@@ -651,13 +775,17 @@ def test_impact_transient_of_absurd_fixed_point_is_not_a_runtime_error(tmp_path)
             except WalkerError:
                 pass
         print("ok")
-    """, tmp_path, timeout=30)
+    """,
+        tmp_path,
+        timeout=30,
+    )
     assert p.returncode == 0 and p.stdout.strip() == "ok", p.stderr[-500:]
 
 
 def test_closed_loop_comparison_of_seed_gait_does_not_crash(tmp_path):
     """compare_closed_loop on the seed gait (which falls) ends without numpy AxisError."""
-    p = py("""
+    p = py(
+        """
         from walker_mj.compare.closed_loop import compare_closed_loop
         from walker_mj.exceptions import WalkerError
         from walker_mj.gait.gaitfile import seed_gait
@@ -666,13 +794,17 @@ def test_closed_loop_comparison_of_seed_gait_does_not_crash(tmp_path):
         except WalkerError:
             pass
         print("ok")
-    """, tmp_path, timeout=LIMIT)
+    """,
+        tmp_path,
+        timeout=LIMIT,
+    )
     assert p.returncode == 0 and p.stdout.strip() == "ok", p.stderr[-500:]
 
 
 def test_controller_validates_gains_and_state(tmp_path):
     """HZDController refuses kp=nan and torque_limit=-5; a NaN state gives no NaN torque silently."""
-    p = py("""
+    p = py(
+        """
         import numpy as np
         from walker_mj.control.hzd import HZDController
         from walker_mj.exceptions import WalkerError
@@ -691,5 +823,8 @@ def test_controller_validates_gains_and_state(tmp_path):
             u = (0.0, 0.0)
         assert np.all(np.isfinite(u)), u
         print("ok")
-    """, tmp_path, timeout=30)
+    """,
+        tmp_path,
+        timeout=30,
+    )
     assert p.returncode == 0 and p.stdout.strip() == "ok", p.stderr[-500:]

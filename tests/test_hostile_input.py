@@ -52,14 +52,17 @@ def refused(p, tmp_path: Path, *words: str) -> str:
 
 
 # ---------------------------------------------------------------- unbounded work
-@pytest.mark.parametrize("argv", [
-    ["simulate", "--steps", "1000000000", "--no-plots"],
-    ["sweep", "slope", "--steps", "1000000000"],
-    pytest.param(["study", "--steps", "1000000000"], marks=pytest.mark.slow),
-    pytest.param(["compare", "--steps", "1000000000"], marks=pytest.mark.slow),
-    pytest.param(["evaluate", "--simulate", "1000000000"], marks=pytest.mark.slow),
-    pytest.param(["render", "--steps", "1000000000", "--out", "v.mp4"], marks=pytest.mark.slow),
-])
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["simulate", "--steps", "1000000000", "--no-plots"],
+        ["sweep", "slope", "--steps", "1000000000"],
+        pytest.param(["study", "--steps", "1000000000"], marks=pytest.mark.slow),
+        pytest.param(["compare", "--steps", "1000000000"], marks=pytest.mark.slow),
+        pytest.param(["evaluate", "--simulate", "1000000000"], marks=pytest.mark.slow),
+        pytest.param(["render", "--steps", "1000000000", "--out", "v.mp4"], marks=pytest.mark.slow),
+    ],
+)
 def test_absurd_step_counts_are_refused_at_once(argv, tmp_path):
     """--steps 1e9 (any command) is refused before any work with one line naming the bound, within 30 s."""
     p = cli(argv, tmp_path, timeout=30)
@@ -107,8 +110,9 @@ def test_settings_file_that_is_not_a_regular_file_is_refused(kind, tmp_path):
     """--settings FIFO (blocked for ever) or /dev/zero (read without end): one line saying what it is."""
     path = special_file(kind, tmp_path)
     what = "FIFO" if kind == "fifo" else "character device"
-    refused(cli([*SIM, "--settings", path], tmp_path, timeout=30), tmp_path, "settings file", what,
-            "not a regular file")
+    refused(
+        cli([*SIM, "--settings", path], tmp_path, timeout=30), tmp_path, "settings file", what, "not a regular file"
+    )
 
 
 @pytest.mark.parametrize("kind", ["fifo", "zero"])
@@ -132,7 +136,7 @@ def test_oversized_json_file_is_refused_unread(tmp_path, monkeypatch, capsys):
 def test_never_more_workers_than_tasks():
     """2 tasks with 64 jobs start 2 workers; jobs are capped at JOBS_PER_CPU x the CPU count."""
     assert worker_count(64, 2) == 2
-    assert worker_count(10 ** 6, 10 ** 6) == max_jobs()
+    assert worker_count(10**6, 10**6) == max_jobs()
     assert worker_count(3, 0) == 1
 
 
@@ -157,12 +161,15 @@ def test_absurd_jobs_refused(tmp_path):
 
 
 # ---------------------------------------------------------------- tracebacks
-@pytest.mark.parametrize("flag_or_file", [
-    ["--noslip", "99999999999999999999999"],
-    {"noslip_iterations": 1e300},
-    "[" * 100_000,
-    '{"noslip_iterations": ' + "1" * 5000 + "}",
-])
+@pytest.mark.parametrize(
+    "flag_or_file",
+    [
+        ["--noslip", "99999999999999999999999"],
+        {"noslip_iterations": 1e300},
+        "[" * 100_000,
+        '{"noslip_iterations": ' + "1" * 5000 + "}",
+    ],
+)
 def test_settings_that_raised_are_one_line(flag_or_file, tmp_path, monkeypatch, capsys):
     """A huge noslip (flag or file), 100 000 nested brackets or a 5000-digit integer: one line, exit 2."""
     if isinstance(flag_or_file, list):
@@ -179,8 +186,9 @@ def test_sweep_refuses_a_bad_design_peak(value, tmp_path, monkeypatch, capsys):
     """A gait whose metrics.max_torque_motor is 0, null, negative or a string: sweep refuses it with one line
     (it raised, or ran every walk as 'error' and exited 0)."""
     path = write_gait(tmp_path / "g.json", lambda d: d["metrics"].__setitem__("max_torque_motor", value))
-    p = main_in_process(["sweep", "slope", "--n", "2", "--gait", path, "--out", "sw", "--quiet"], tmp_path,
-                        monkeypatch, capsys)
+    p = main_in_process(
+        ["sweep", "slope", "--n", "2", "--gait", path, "--out", "sw", "--quiet"], tmp_path, monkeypatch, capsys
+    )
     one_error_line(p, "max_torque_motor")
     assert not (tmp_path / "sw").exists() or not any((tmp_path / "sw").iterdir())
 
@@ -192,8 +200,12 @@ def _bad_gl_env() -> dict:
 def test_bad_mujoco_gl_does_not_stop_physics(tmp_path):
     """MUJOCO_GL=nonsense: walker_mj still reads the MJCF's settings (MuJoCo's physics, nothing drawn);
     render refuses it in one line, writing nothing."""
-    p = py("import walker_mj; from walker_mj.sim.mujoco_settings import default_settings; "
-           "print(default_settings().timestep)", tmp_path, env=_bad_gl_env())
+    p = py(
+        "import walker_mj; from walker_mj.sim.mujoco_settings import default_settings; "
+        "print(default_settings().timestep)",
+        tmp_path,
+        env=_bad_gl_env(),
+    )
     assert p.returncode == 0 and float(p.stdout) > 0, p.stderr
     p = cli(["render", "--steps", "1", "--out", "v.mp4", "--quiet"], tmp_path, env=_bad_gl_env())
     one_error_line(p, "MUJOCO_GL='nonsense'")
@@ -208,18 +220,31 @@ def test_ideal_simulate_ignores_a_bad_mujoco_gl(tmp_path):
 
 
 # ---------------------------------------------------------------- silently accepted or unclear
-@pytest.mark.parametrize("settings", [{"solref": [True, True]}, {"solref": ["0.02", 1]},
-                                      {"solimp": ["0.9", 0.95, 0.001, 0.5, 2]}])
+@pytest.mark.parametrize(
+    "settings", [{"solref": [True, True]}, {"solref": ["0.02", 1]}, {"solimp": ["0.9", 0.95, 0.001, 0.5, 2]}]
+)
 def test_settings_file_numbers_must_be_numbers(settings, tmp_path, monkeypatch, capsys):
     """Strings and booleans in a settings file are refused naming the setting (as a gait file's are)."""
     path = tmp_path / "s.json"
     path.write_text(json.dumps(settings))
-    refused(main_in_process([*SIM, "--settings", path], tmp_path, monkeypatch, capsys), tmp_path, "s.json",
-            next(iter(settings)))
+    refused(
+        main_in_process([*SIM, "--settings", path], tmp_path, monkeypatch, capsys),
+        tmp_path,
+        "s.json",
+        next(iter(settings)),
+    )
 
 
-@pytest.mark.parametrize("steps,kind", [(2.5, ArgumentTypeError), ("3", ArgumentTypeError), (True, ArgumentTypeError),
-                                        (MAX_STEPS + 1, ArgumentError), (10 ** 9, ArgumentError)])
+@pytest.mark.parametrize(
+    "steps,kind",
+    [
+        (2.5, ArgumentTypeError),
+        ("3", ArgumentTypeError),
+        (True, ArgumentTypeError),
+        (MAX_STEPS + 1, ArgumentError),
+        (10**9, ArgumentError),
+    ],
+)
 def test_api_steps_named(steps, kind):
     """simulate(steps=...) of a non-integer or an absurd count raises a TypeError/ValueError naming 'steps'."""
     with pytest.raises(kind, match="steps"):
@@ -227,14 +252,17 @@ def test_api_steps_named(steps, kind):
     assert issubclass(ArgumentTypeError, TypeError) and issubclass(ArgumentError, ValueError)
 
 
-@pytest.mark.parametrize("engine,settings,kind,words", [
-    ("mujoco", {"timestepp": 1e-3}, ArgumentError, ("settings", "'timestepp'", "did you mean 'timestep'")),
-    ("mujoco", [1, 2], ArgumentTypeError, ("settings", "mapping")),
-    ("ideal", {"rtoll": 1e-6}, ArgumentError, ("settings", "did you mean 'rtol'")),
-    ("ideal", {"mu": -1}, ArgumentError, ("settings", "'mu'")),
-    ("ideal", [1, 2], ArgumentTypeError, ("settings",)),
-    ("mujoco", {"friction": -1}, ArgumentError, ("settings", "friction")),
-])
+@pytest.mark.parametrize(
+    "engine,settings,kind,words",
+    [
+        ("mujoco", {"timestepp": 1e-3}, ArgumentError, ("settings", "'timestepp'", "did you mean 'timestep'")),
+        ("mujoco", [1, 2], ArgumentTypeError, ("settings", "mapping")),
+        ("ideal", {"rtoll": 1e-6}, ArgumentError, ("settings", "did you mean 'rtol'")),
+        ("ideal", {"mu": -1}, ArgumentError, ("settings", "'mu'")),
+        ("ideal", [1, 2], ArgumentTypeError, ("settings",)),
+        ("mujoco", {"friction": -1}, ArgumentError, ("settings", "friction")),
+    ],
+)
 def test_api_settings_named(engine, settings, kind, words):
     """A misspelt setting (with the close name), a list, mu = -1 or a negative friction name the argument."""
     with pytest.raises(kind) as err:
@@ -291,14 +319,14 @@ def test_settings_type_rule_matches_gait_files():
         with pytest.raises(SimulationError, match="solref"):
             st.replace(solref=bad)
     with pytest.raises(SimulationError, match="noslip_iterations"):
-        st.replace(noslip_iterations=10 ** 23)
+        st.replace(noslip_iterations=10**23)
 
 
 def test_depth_scan_ignores_brackets_in_strings():
     """The nesting-depth cap counts brackets outside strings only (escaped quotes included)."""
     from walker_mj.util.jsonfile import nesting_depth
 
-    assert nesting_depth(json.dumps({"a": ["x]]]\"[[[[", [1]]})) == 3
+    assert nesting_depth(json.dumps({"a": ['x]]]"[[[[', [1]]})) == 3
     assert nesting_depth("[" * 1000 + "]" * 1000) == 1000
     assert nesting_depth('"\\\\"') == 0
 
@@ -318,7 +346,8 @@ def test_no_writable_numba_cache_falls_back_with_one_warning(tmp_path):
     numba cache locator fail), the ideal engine walks on the Fortran path with one warning line, not a
     'cannot cache function' traceback; the period agrees with the gait's to 1e-6 s."""
     pytest.importorskip("numba")
-    p = py("""
+    p = py(
+        """
         import sys
         import numba.core.caching as caching
         def refuse(self):
@@ -326,7 +355,9 @@ def test_no_writable_numba_cache_falls_back_with_one_warning(tmp_path):
         caching._CacheLocator.ensure_cache_path = refuse
         from walker_mj.cli.main import main
         sys.exit(main(["simulate", "--steps", "1", "--no-plots", "--quiet", "--out", "run.json"]))
-    """, tmp_path)
+    """,
+        tmp_path,
+    )
     assert p.returncode == 0 and "Traceback" not in p.stderr, p.stderr
     lines = p.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("walker-mj: warning: numba cannot cache"), lines
@@ -351,9 +382,11 @@ def test_work_budget_reason_without_a_count():
 def test_evaluate_of_constant_coefficient_gait_is_standard_json(tmp_path):
     """A gait whose outputs are constant (every row of alpha one value) is evaluated to standard JSON saying
     no periodic orbit exists, without a traceback."""
+
     def flat(d):
         n = len(d["alpha"][0])
         d["alpha"] = [[0.3] * n, [2.8] * n]
+
     p = cli(["evaluate", write_gait(tmp_path / "g.json", flat)], tmp_path)
     assert "Traceback" not in p.stderr and p.returncode in (0, 1), p.stderr
     assert json.loads(p.stdout)["periodic_orbit_exists"] is False

@@ -176,8 +176,10 @@ def test_off_manifold_start_gets_the_reference_status(speed, method):
     model = ThreeLinkModel(g.params)
     q0, dq0 = g.post_impact_state()
     dq = dq0 + np.array([0.1, -0.3, 0.2])
-    a, b = (simulate_ideal(model, HZDController(model, g.vc), q0, dq, 2, sample_dt=5e-3, method=m)
-            for m in (method, "solve_ivp"))
+    a, b = (
+        simulate_ideal(model, HZDController(model, g.vc), q0, dq, 2, sample_dt=5e-3, method=m)
+        for m in (method, "solve_ivp")
+    )
     assert a.status == b.status != "ok"
     assert a.message.split(" at t=")[0] == b.message.split(" at t=")[0]
 

@@ -46,8 +46,13 @@ def reported_depth(message: str) -> float:
 # (early, late, speed): the swing foot arms 1.3 mm, 11 mm and 17.6 mm under the floor; the last two dip 1.9 and
 # 2.0 cm behind the stance foot first, then arm 0.13 and 12.4 mm under it
 SLOW = pytest.mark.slow
-STRIKES = [pytest.param(0.0, 0.3, 0.6, marks=SLOW), (0.0, 1.0, 0.6), pytest.param(0.0, 2.0, 0.9, marks=SLOW),
-           (1.5, 0.3, 0.6), pytest.param(1.9, 1.2, 0.6, marks=SLOW)]
+STRIKES = [
+    pytest.param(0.0, 0.3, 0.6, marks=SLOW),
+    (0.0, 1.0, 0.6),
+    pytest.param(0.0, 2.0, 0.9, marks=SLOW),
+    (1.5, 0.3, 0.6),
+    pytest.param(1.9, 1.2, 0.6, marks=SLOW),
+]
 
 
 @pytest.mark.parametrize("early,late,speed", STRIKES)

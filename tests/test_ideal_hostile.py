@@ -22,8 +22,10 @@ LIMIT_S = 20.0
 @contextlib.contextmanager
 def time_limit(seconds: float):
     """Fail the case (TimeoutError) instead of hanging the suite."""
+
     def handler(signum, frame):
         raise TimeoutError(f"case ran past its {seconds:.0f} s limit")
+
     old = signal.signal(signal.SIGALRM, handler)
     signal.setitimer(signal.ITIMER_REAL, seconds)
     try:
@@ -147,6 +149,7 @@ def test_impact_impulse_must_push(setup):
     plant = ScalarPlant(model)
     assert plant.weight == pytest.approx(model.m_total * g.params.g)
     from walker_mj.sim.ideal import _impact_feasible
+
     assert _impact_feasible(np.array([0.0, -1.0]), None)
     assert _impact_feasible(np.array([2.0, 1.0]), 1.0)
     assert not _impact_feasible(np.array([0.5, 1.0]), 1.0)
@@ -167,5 +170,6 @@ def test_impact_without_lift_off_is_lost_contact(setup):
             break
     assert found is not None
     from walker_mj.sim.ideal import _impact_feasible
+
     q_p, dq_p, F2 = model.impact(q_m, found)
     assert "lift off" in _impact_feasible(F2, None, plant.foot_height_rate(q_p[0], q_p[1], dq_p[0], dq_p[1]))

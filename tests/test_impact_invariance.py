@@ -11,8 +11,8 @@ from walker_mj.gait.virtual_constraints import VirtualConstraints, impact_invari
 def _random_x(rng, degree):
     x = np.empty(n_free(degree))
     x[0] = rng.uniform(-0.4, -0.15)
-    x[1:degree - 2] = rng.uniform(-0.5, 0.8, degree - 3)
-    x[degree - 2:] = rng.uniform(2.7, 3.5, degree - 1)
+    x[1 : degree - 2] = rng.uniform(-0.5, 0.8, degree - 3)
+    x[degree - 2 :] = rng.uniform(2.7, 3.5, degree - 1)
     return x
 
 

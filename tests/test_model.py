@@ -151,6 +151,7 @@ def test_impact_conserves_angular_momentum_about_impact_point(model, rng):
     L_minus = model.angular_momentum(q, dq, about=foot)
     L_plus = model.angular_momentum(q, dqe[:, :3], about=foot, base_velocity=dqe[:, 3:])
     np.testing.assert_allclose(L_plus, L_minus, rtol=1e-10)
+
     # and linear momentum changes by exactly the impulse
     def momentum(dq_, vb):
         J = model._jacobians(q)

@@ -23,8 +23,15 @@ MJCF = MujocoSettings.from_mjcf()
 def _walk(n, hook=None, controller=None, settings=None):
     w = MujocoWalker(GAIT.params, settings=settings)
     ctrl = controller or HZDController(ThreeLinkModel(GAIT.params), GAIT.vc)
-    run = run_mujoco(w, ctrl, *GAIT.post_impact_state(), n, MujocoOptions(record_traj=False), hook=hook,
-                     reference=OrbitReference.from_gait(GAIT))
+    run = run_mujoco(
+        w,
+        ctrl,
+        *GAIT.post_impact_state(),
+        n,
+        MujocoOptions(record_traj=False),
+        hook=hook,
+        reference=OrbitReference.from_gait(GAIT),
+    )
     return w, run
 
 
@@ -93,9 +100,23 @@ def test_changed_orbit_is_not_ok():
 
 def test_classify_orbit_thresholds():
     """On the reference with a small spread: on orbit; a 1 % spread or 2 % period offset: not."""
+
     def steps(periods):
-        return [StepRecord(index=i, t_touchdown=0.0, period=T, step_length=0.5, dq1_minus=-1.3, q_minus=[0, 0, 0],
-                           dq_minus=[0, 0, 0], peak_torque=0.0, peak_normal_force=0.0) for i, T in enumerate(periods)]
+        return [
+            StepRecord(
+                index=i,
+                t_touchdown=0.0,
+                period=T,
+                step_length=0.5,
+                dq1_minus=-1.3,
+                q_minus=[0, 0, 0],
+                dq_minus=[0, 0, 0],
+                peak_torque=0.0,
+                peak_normal_force=0.0,
+            )
+            for i, T in enumerate(periods)
+        ]
+
     ref, opt = OrbitReference(period=1.0, dq1_minus=-1.3), MujocoOptions()
     assert classify_orbit(steps([1.001, 0.999] * 10), ref, opt)["on_orbit"] is True
     assert classify_orbit(steps([1.005, 0.995] * 10), ref, opt)["on_orbit"] is False
@@ -109,8 +130,14 @@ def test_soft_floor_sinking_is_not_a_scuff():
     sink = []
     w = MujocoWalker(GAIT.params, settings=soft)
     ctrl = HZDController(ThreeLinkModel(GAIT.params), GAIT.vc)
-    run = run_mujoco(w, ctrl, *GAIT.post_impact_state(), 4, MujocoOptions(record_traj=False),
-                     hook=lambda walker, n, s: sink.append(-min(walker.foot_bottom(0), walker.foot_bottom(1))))
+    run = run_mujoco(
+        w,
+        ctrl,
+        *GAIT.post_impact_state(),
+        4,
+        MujocoOptions(record_traj=False),
+        hook=lambda walker, n, s: sink.append(-min(walker.foot_bottom(0), walker.foot_bottom(1))),
+    )
     assert max(sink) > 5e-3  # the stance foot sinks beyond the scuff depth ...
     assert run.status in ("ok", "other_orbit") and run.n_steps == 4, run.message  # ... and it is not a scuff
 

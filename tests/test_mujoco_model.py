@@ -18,8 +18,14 @@ RNG = np.random.default_rng(20261213)
 
 
 def _random_params(rng) -> WalkerParams:
-    return WalkerParams(r=rng.uniform(0.6, 1.4), l=rng.uniform(0.2, 0.9), m=rng.uniform(2.0, 10.0),
-                        m_hip=rng.uniform(5.0, 25.0), m_torso=rng.uniform(3.0, 20.0), g=rng.uniform(9.0, 10.5))
+    return WalkerParams(
+        r=rng.uniform(0.6, 1.4),
+        l=rng.uniform(0.2, 0.9),
+        m=rng.uniform(2.0, 10.0),
+        m_hip=rng.uniform(5.0, 25.0),
+        m_torso=rng.uniform(3.0, 20.0),
+        g=rng.uniform(9.0, 10.5),
+    )
 
 
 PARAMS = [WalkerParams()] + [_random_params(RNG) for _ in range(3)]
@@ -72,8 +78,9 @@ def test_mapping_round_trips_both_ways():
             qpos = mm.qpos_from_seed(q, stance, r, foot)
             qvel = mm.qvel_from_seed(q, dq, stance, r, fv)
             q2, dq2, foot2, fv2 = mm.seed_from_state(qpos, qvel, stance, r)
-            np.testing.assert_allclose(np.concatenate([q2, dq2, foot2, fv2]),
-                                       np.concatenate([q, dq, foot, fv]), atol=1e-12)
+            np.testing.assert_allclose(
+                np.concatenate([q2, dq2, foot2, fv2]), np.concatenate([q, dq, foot, fv]), atol=1e-12
+            )
             qpos0, qvel0 = rng.uniform(-1, 1, 5), rng.uniform(-2, 2, 5)
             qs, dqs, f, fvel = mm.seed_from_state(qpos0, qvel0, stance, r)
             np.testing.assert_allclose(mm.qpos_from_seed(qs, stance, r, f), qpos0, atol=1e-12)
@@ -97,10 +104,12 @@ def test_seed_points_match_mujoco_positions():
         xz = lambda v: np.array([v[0], v[2]])  # noqa: E731
         np.testing.assert_allclose(xz(w.data.xpos[bid("torso")]), foot + model.point("hip", q), atol=1e-12)
         np.testing.assert_allclose(xz(w.data.xpos[bid("torso_mass")]), foot + model.point("torso", q), atol=1e-12)
-        np.testing.assert_allclose(xz(w.data.xipos[w.leg_body[stance]]), foot + model.point("stance_mass", q),
-                                   atol=1e-12)
-        np.testing.assert_allclose(xz(w.data.xipos[w.leg_body[1 - stance]]), foot + model.point("swing_mass", q),
-                                   atol=1e-12)
+        np.testing.assert_allclose(
+            xz(w.data.xipos[w.leg_body[stance]]), foot + model.point("stance_mass", q), atol=1e-12
+        )
+        np.testing.assert_allclose(
+            xz(w.data.xipos[w.leg_body[1 - stance]]), foot + model.point("swing_mass", q), atol=1e-12
+        )
         np.testing.assert_allclose(w.foot_point(stance), foot, atol=1e-12)
         np.testing.assert_allclose(w.foot_point(1 - stance), foot + model.swing_foot(q), atol=1e-12)
 
@@ -115,8 +124,11 @@ def test_feet_lowest_point_is_r_below_hip_and_only_feet_collide():
     assert abs(w.data.xpos[hip, 2] - p.r) < 1e-12
     for leg in (0, 1):
         assert abs(w.foot_bottom(leg)) < 1e-12
-    colliding = {mujoco.mj_id2name(w.model, mujoco.mjtObj.mjOBJ_GEOM, g) for g in range(w.model.ngeom)
-                 if w.model.geom_contype[g] or w.model.geom_conaffinity[g]}
+    colliding = {
+        mujoco.mj_id2name(w.model, mujoco.mjtObj.mjOBJ_GEOM, g)
+        for g in range(w.model.ngeom)
+        if w.model.geom_contype[g] or w.model.geom_conaffinity[g]
+    }
     assert colliding == {"foot_0", "foot_1", "floor"}
     # the feet never collide with each other
     c0, a0 = w.model.geom_contype[w.foot_geom[0]], w.model.geom_conaffinity[w.foot_geom[0]]
@@ -135,11 +147,18 @@ def test_total_mass_and_gravity_follow_params():
 def test_every_element_is_named():
     """Every body, joint, geom, site, actuator, sensor, camera, light, material, texture and key has a name."""
     m = mm.load_model(scene=True)
-    kinds = {mujoco.mjtObj.mjOBJ_BODY: m.nbody, mujoco.mjtObj.mjOBJ_JOINT: m.njnt, mujoco.mjtObj.mjOBJ_GEOM: m.ngeom,
-             mujoco.mjtObj.mjOBJ_SITE: m.nsite, mujoco.mjtObj.mjOBJ_ACTUATOR: m.nu,
-             mujoco.mjtObj.mjOBJ_CAMERA: m.ncam, mujoco.mjtObj.mjOBJ_LIGHT: m.nlight,
-             mujoco.mjtObj.mjOBJ_MATERIAL: m.nmat, mujoco.mjtObj.mjOBJ_TEXTURE: m.ntex,
-             mujoco.mjtObj.mjOBJ_KEY: m.nkey}
+    kinds = {
+        mujoco.mjtObj.mjOBJ_BODY: m.nbody,
+        mujoco.mjtObj.mjOBJ_JOINT: m.njnt,
+        mujoco.mjtObj.mjOBJ_GEOM: m.ngeom,
+        mujoco.mjtObj.mjOBJ_SITE: m.nsite,
+        mujoco.mjtObj.mjOBJ_ACTUATOR: m.nu,
+        mujoco.mjtObj.mjOBJ_CAMERA: m.ncam,
+        mujoco.mjtObj.mjOBJ_LIGHT: m.nlight,
+        mujoco.mjtObj.mjOBJ_MATERIAL: m.nmat,
+        mujoco.mjtObj.mjOBJ_TEXTURE: m.ntex,
+        mujoco.mjtObj.mjOBJ_KEY: m.nkey,
+    }
     for kind, n in kinds.items():
         start = 1 if kind == mujoco.mjtObj.mjOBJ_BODY else 0  # body 0 is the world
         for i in range(start, n):
@@ -190,7 +209,9 @@ def test_jdot_qvel_matches_finite_differences():
             qpos = mm.qpos_from_seed(q, stance, r, foot)
             qvel = mm.qvel_from_seed(q, dq, stance, r, fv)
             h = 1e-6
-            dJ = (mm.extended_jacobian(qpos + h * qvel, stance, r) - mm.extended_jacobian(qpos - h * qvel, stance, r)) / (2 * h)
+            dJ = (
+                mm.extended_jacobian(qpos + h * qvel, stance, r) - mm.extended_jacobian(qpos - h * qvel, stance, r)
+            ) / (2 * h)
             np.testing.assert_allclose(mm.jdot_qvel(qpos, qvel, stance, r), dJ @ qvel, atol=1e-6)
 
 

@@ -19,7 +19,8 @@ from walker_mj.sim.mujoco_sim import simulate_mujoco
 def test_mujoco_default_equals_a_fresh_mujoco_model():
     """Preset mujoco-default compiles to exactly the options and geom contact values of a fresh MuJoCo model."""
     fresh = mujoco.MjModel.from_xml_string(
-        '<mujoco><worldbody><geom name="g" type="sphere" size="0.1"/></worldbody></mujoco>')
+        '<mujoco><worldbody><geom name="g" type="sphere" size="0.1"/></worldbody></mujoco>'
+    )
     w = mm.MujocoWalker(settings=preset("mujoco-default"))
     m = w.model
     for name in ("timestep", "integrator", "cone", "impratio", "noslip_iterations"):
@@ -50,7 +51,8 @@ def test_edited_mjcf_values_are_read_not_replaced(tmp_path, monkeypatch):
         shutil.copy(mm.model_path(scene=name == mm.SCENE_XML), tmp_path / name)
     xml = (tmp_path / mm.ROBOT_XML).read_text()
     xml = xml.replace('size="0.001" contype="1"', 'size="0.004" contype="1"').replace(
-        'timestep="0.0002"', 'timestep="0.002"')
+        'timestep="0.0002"', 'timestep="0.002"'
+    )
     (tmp_path / mm.ROBOT_XML).write_text(xml)
     monkeypatch.setenv("WALKER_MJ_MODELS", str(tmp_path))
     w = mm.MujocoWalker()
@@ -133,9 +135,19 @@ def test_torque_limit_becomes_the_actuator_forcerange():
     assert not any(w.model.actuator_forcelimited[a] for a in w.motor)
 
 
-@pytest.mark.parametrize("argv", [["--contact", "nope"], ["--solref", "0.02"], ["--solimp", "0.9 2 0.001 0.5 2"],
-                                  ["--timestep", "-1"], ["--cone", "round"], ["--noslip", "1.5"],
-                                  ["--settings", "/nonexistent/s.json"], ["--foot-radius", "0.5"]])
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["--contact", "nope"],
+        ["--solref", "0.02"],
+        ["--solimp", "0.9 2 0.001 0.5 2"],
+        ["--timestep", "-1"],
+        ["--cone", "round"],
+        ["--noslip", "1.5"],
+        ["--settings", "/nonexistent/s.json"],
+        ["--foot-radius", "0.5"],
+    ],
+)
 def test_bad_settings_flags_are_one_error_line(argv, capsys):
     """Every bad MuJoCo settings flag gives exit code 2 and one error line, no traceback."""
     from walker_mj.cli.main import main
@@ -156,14 +168,45 @@ def test_every_mujoco_command_takes_the_settings_flags(command):
     from walker_mj.cli.main import build_parser
     from walker_mj.cli.mujoco_args import settings_from_args
 
-    args = build_parser().parse_args(command + ["--contact", "mujoco-default", "--timestep", "0.001", "--integrator",
-                                                "rk4", "--cone", "elliptic", "--solref", "0.004 1", "--solimp",
-                                                "0.9 0.95 0.001 0.5 2", "--friction", "0.8", "--noslip", "3",
-                                                "--foot-radius", "0.002", "--control-dt", "0.002", "--impratio", "2"])
+    args = build_parser().parse_args(
+        command
+        + [
+            "--contact",
+            "mujoco-default",
+            "--timestep",
+            "0.001",
+            "--integrator",
+            "rk4",
+            "--cone",
+            "elliptic",
+            "--solref",
+            "0.004 1",
+            "--solimp",
+            "0.9 0.95 0.001 0.5 2",
+            "--friction",
+            "0.8",
+            "--noslip",
+            "3",
+            "--foot-radius",
+            "0.002",
+            "--control-dt",
+            "0.002",
+            "--impratio",
+            "2",
+        ]
+    )
     st = settings_from_args(args)
-    assert st == preset("mujoco-default").replace(timestep=0.001, integrator="rk4", cone="elliptic",
-                                                   solref=(0.004, 1.0), friction=0.8, noslip_iterations=3,
-                                                   foot_radius=0.002, control_dt=0.002, impratio=2.0)
+    assert st == preset("mujoco-default").replace(
+        timestep=0.001,
+        integrator="rk4",
+        cone="elliptic",
+        solref=(0.004, 1.0),
+        friction=0.8,
+        noslip_iterations=3,
+        foot_radius=0.002,
+        control_dt=0.002,
+        impratio=2.0,
+    )
 
 
 def _friction_cone_script():
@@ -260,5 +303,8 @@ def test_drakes_foot_sphere_comes_from_the_same_resolver():
     assert mujoco_contact(WalkerParams(foot_radius=0.02))["foot_radius"] == 0.02
     assert mujoco_contact(WalkerParams())["foot_radius"] == MujocoSettings.from_mjcf().foot_radius
     st = MujocoSettings.from_mjcf().replace(friction=0.7)
-    assert mujoco_contact(WalkerParams(foot_radius=0.03), st) == mujoco_contact(
-        WalkerParams(foot_radius=0.03), st.replace(foot_radius=0.03)) and mujoco_contact(None, st)["friction"] == 0.7
+    assert (
+        mujoco_contact(WalkerParams(foot_radius=0.03), st)
+        == mujoco_contact(WalkerParams(foot_radius=0.03), st.replace(foot_radius=0.03))
+        and mujoco_contact(None, st)["friction"] == 0.7
+    )

@@ -62,9 +62,14 @@ def test_compiled_ticks_equal_the_python_loop(monkeypatch, name):
     assert n_py == 0 and n_fast > 0.8 * fast.info["ticks"], (n_py, n_fast, fast.info["ticks"])
 
 
-@pytest.mark.parametrize("kw, status", [({"settings": {"torso_limit": 0.2}}, "fell"),
-                                        ({"settings": {"t_max_step": 0.5}}, "no_impact"),
-                                        ({"torque_limit": 3.0}, "scuffed")])
+@pytest.mark.parametrize(
+    "kw, status",
+    [
+        ({"settings": {"torso_limit": 0.2}}, "fell"),
+        ({"settings": {"t_max_step": 0.5}}, "no_impact"),
+        ({"torque_limit": 3.0}, "scuffed"),
+    ],
+)
 def test_compiled_ticks_hand_an_early_end_to_the_loop(monkeypatch, kw, status):
     """A walk that ends mid-step (torso past its limit at 0.68 s, no impact in 0.5 s, a 3 N m scuff at 0.2 s) ends
     with the Python loop's status and message, at the same tick."""
@@ -93,6 +98,11 @@ def test_no_compiled_ticks_with_a_hook():
 
     g = walker_mj.load_gait("default")
     seen = []
-    run = run_mujoco(MujocoWalker(g.params), HZDController(ThreeLinkModel(g.params), g.vc), *g.post_impact_state(),
-                     2, hook=lambda w, n, s: seen.append(s))
+    run = run_mujoco(
+        MujocoWalker(g.params),
+        HZDController(ThreeLinkModel(g.params), g.vc),
+        *g.post_impact_state(),
+        2,
+        hook=lambda w, n, s: seen.append(s),
+    )
     assert run.status == "ok" and len(seen) == run.info["ticks"] and all(math.isfinite(s) for s in seen)

@@ -104,8 +104,9 @@ def test_toy_engine_walks_through_the_front_door(toy_engine):
 def test_toy_engine_walks_through_the_cli(toy_engine, tmp_path):
     """The command line takes a registered engine by name without any change to it."""
     out = tmp_path / "toy.json"
-    assert cli_main(["simulate", "--engine", toy_engine, "--steps", "2", "--no-plots", "--quiet",
-                     "--out", str(out)]) == 0
+    assert (
+        cli_main(["simulate", "--engine", toy_engine, "--steps", "2", "--no-plots", "--quiet", "--out", str(out)]) == 0
+    )
     data = json.loads(out.read_text())
     assert data["engine"] == "toy" and len(data["steps"]) == 2
 

@@ -36,8 +36,9 @@ def test_constraints_flag_the_seed_gait_below_ground():
     zd = evaluate(ThreeLinkModel(g.params), g.vc)
     bad = violations(zd, DesignSettings(degree=4), WEIGHT)
     assert bad == ["height_before_mid"]
-    assert np.min(inequality_parts(zd, DesignSettings(degree=4), WEIGHT)["height_before_mid"]) * 0.01 == \
-        pytest.approx(np.min(zd.foot[:, 1]), rel=1e-12)
+    assert np.min(inequality_parts(zd, DesignSettings(degree=4), WEIGHT)["height_before_mid"]) * 0.01 == pytest.approx(
+        np.min(zd.foot[:, 1]), rel=1e-12
+    )
 
 
 def test_constraints_detect_friction_torque_and_speed():
@@ -47,8 +48,9 @@ def test_constraints_detect_friction_torque_and_speed():
     base = DesignSettings(degree=g.vc.degree)
     assert violations(zd, base, WEIGHT) == []
     fr = float(np.max(np.abs(zd.grf[:, 0]) / zd.grf[:, 1]))
-    assert "friction_plus" in violations(zd, dataclasses.replace(base, mu=0.9 * fr), WEIGHT) or \
-        "friction_minus" in violations(zd, dataclasses.replace(base, mu=0.9 * fr), WEIGHT)
+    assert "friction_plus" in violations(
+        zd, dataclasses.replace(base, mu=0.9 * fr), WEIGHT
+    ) or "friction_minus" in violations(zd, dataclasses.replace(base, mu=0.9 * fr), WEIGHT)
     assert violations(zd, dataclasses.replace(base, mu=1.01 * fr), WEIGHT) == []
     for basis in ("motor", "seed"):
         top = peak(zd.u, basis)
@@ -104,8 +106,9 @@ def test_cost_in_each_basis_is_its_own_quadrature():
     assert torque_cost(zd, "motor") == pytest.approx(torque_cost(fine, "motor"), rel=1e-6)
     # tau.tau = 2 u2^2 + 2 u2 u3 + u3^2 > u.u wherever u2 (u2 + u3) > 0: the bases really differ here
     assert abs(torque_cost(zd, "motor") - zd.cost) > 0.05 * zd.cost
-    assert np.all(np.isclose(np.sum(to_motor(zd.u) ** 2, 1), 2 * zd.u[:, 0] ** 2 + 2 * zd.u[:, 0] * zd.u[:, 1]
-                             + zd.u[:, 1] ** 2))
+    assert np.all(
+        np.isclose(np.sum(to_motor(zd.u) ** 2, 1), 2 * zd.u[:, 0] ** 2 + 2 * zd.u[:, 0] * zd.u[:, 1] + zd.u[:, 1] ** 2)
+    )
 
 
 @pytest.fixture(scope="module")
@@ -181,8 +184,16 @@ def test_cli_evaluate_seed_vector(capsys):
     assert out["periodic_as_stated"] is False
     assert out["stated_dq1_minus"] == pytest.approx(-2.2689)
     assert -1.55 < out["fixed_point_dq1_minus"] < -1.4
-    for k in ("step_length", "step_period", "speed", "cost", "delta2", "max_torque", "min_clearance",
-              "max_friction_ratio"):
+    for k in (
+        "step_length",
+        "step_period",
+        "speed",
+        "cost",
+        "delta2",
+        "max_torque",
+        "min_clearance",
+        "max_friction_ratio",
+    ):
         assert np.isfinite(out["metrics"][k])
 
 
@@ -212,8 +223,24 @@ def test_cli_optimize_refuses_to_overwrite(tmp_path, capsys):
     out.write_text("keep")
     assert main(["optimize", "--quiet", "--out", str(out)]) == 2
     assert out.read_text() == "keep"
-    assert main(["optimize", "--quiet", "--speed", "0.5", "--torque-limit", "40", "--torque-basis", "seed",
-                 "--out", str(out), "--force"]) == 0
+    assert (
+        main(
+            [
+                "optimize",
+                "--quiet",
+                "--speed",
+                "0.5",
+                "--torque-limit",
+                "40",
+                "--torque-basis",
+                "seed",
+                "--out",
+                str(out),
+                "--force",
+            ]
+        )
+        == 0
+    )
     g = Gait.load(out)
     assert g.metrics["speed"] == pytest.approx(0.5, rel=1e-6)
     assert g.metrics["max_torque"] <= 40 * (1 + 1e-6)

@@ -30,8 +30,14 @@ HEAVY = dataclasses.replace(GAIT, params=dataclasses.replace(GAIT.params, m_tors
 
 
 def _cli(args, cwd, timeout=120):
-    return subprocess.run([sys.executable, "-m", "walker_mj.cli.main", *map(str, args)], cwd=cwd, env=ENV,
-                          capture_output=True, text=True, timeout=timeout)
+    return subprocess.run(
+        [sys.executable, "-m", "walker_mj.cli.main", *map(str, args)],
+        cwd=cwd,
+        env=ENV,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
 
 
 # ---------------------------------------------------------------- the record: the last state before contact
@@ -55,12 +61,17 @@ def test_a_sliding_walk_says_so_with_its_slip_and_friction():
     run = walker_mj.simulate(gait, engine="mujoco", steps=10, settings={"friction": 0.3, "cone": "elliptic"})
     assert run.status == "slipping", (run.status, run.message)
     slide = run.info["stance_slide"]
-    tail = run.steps[-slide["tail"]:]
+    tail = run.steps[-slide["tail"] :]
     assert slide["slip_per_step"] == pytest.approx(np.mean([abs(s.slip) for s in tail]), rel=1e-12)
     assert slide["airborne_per_step"] == pytest.approx(np.mean([s.stance_off_time for s in tail]), rel=1e-12)
     assert slide["slip_per_step"] > 5e-4 and slide["friction"] == pytest.approx(0.3)
     assert slide["friction_needed"] == pytest.approx(gait.metrics["max_friction_ratio"], rel=1e-6)
-    for text in (f"{1e3 * slide['slip_per_step']:.2f} mm", f"{1e3 * slide['airborne_per_step']:.1f} ms", "0.36", "0.30"):
+    for text in (
+        f"{1e3 * slide['slip_per_step']:.2f} mm",
+        f"{1e3 * slide['airborne_per_step']:.1f} ms",
+        "0.36",
+        "0.30",
+    ):
         assert text in run.message, (text, run.message)
 
 
@@ -156,8 +167,9 @@ def test_study_reference_without_step_period():
     assert ref["step_length"] == pytest.approx(GAIT.metrics["step_length"], rel=1e-6)
 
 
-@pytest.mark.parametrize("steps,error", [(-5, ValueError), (0, ValueError), (True, TypeError), (2.5, TypeError),
-                                         ("3", TypeError)])
+@pytest.mark.parametrize(
+    "steps,error", [(-5, ValueError), (0, ValueError), (True, TypeError), (2.5, TypeError), ("3", TypeError)]
+)
 def test_api_refuses_bad_steps(steps, error):
     """walker_mj.simulate refuses steps that are not an int >= 1 (ValueError; TypeError for a non-integer) naming 'steps'."""
     with pytest.raises(error, match="steps"):
@@ -231,8 +243,27 @@ def test_render_of_a_walk_on_another_orbit_writes_the_video_and_exits_3(tmp_path
     path = tmp_path / "heavy.json"
     path.write_text(json.dumps(HEAVY.to_dict()))
     out = tmp_path / "walk.mp4"
-    p = _cli(["render", "--gait", path, "--engine", "ideal", "--steps", 2, "--width", 64, "--height", 48, "--fps", 10,
-              "--out", out, "--quiet"], tmp_path)
+    p = _cli(
+        [
+            "render",
+            "--gait",
+            path,
+            "--engine",
+            "ideal",
+            "--steps",
+            2,
+            "--width",
+            64,
+            "--height",
+            48,
+            "--fps",
+            10,
+            "--out",
+            out,
+            "--quiet",
+        ],
+        tmp_path,
+    )
     assert p.returncode == 3, (p.returncode, p.stderr)
     assert out.stat().st_size > 0 and "ended early" not in p.stderr
     assert "walked all 2 steps, but not the designed walk: other_orbit" in p.stderr, p.stderr
@@ -245,8 +276,9 @@ def test_compare_report_names_the_slide():
     from walker_mj.sim.mujoco_settings import default_settings
 
     gait = walker_mj.load_gait("speed-0.90")
-    cmp = compare_closed_loop(gait, 10, default_settings().replace(friction=0.3, cone="elliptic"), tail=5,
-                              poincare=False, grf=False)
+    cmp = compare_closed_loop(
+        gait, 10, default_settings().replace(friction=0.3, cone="elliptic"), tail=5, poincare=False, grf=False
+    )
     c = cmp.metrics
     assert c["status"]["mujoco"] == "slipping" and c["steps_walked"] == {"ideal": 10, "mujoco": 10}
     text = "\n".join(_md_closed_loop({"closed_loop": c}))

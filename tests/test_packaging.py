@@ -44,10 +44,14 @@ def test_models_and_gaits_are_shipped():
     """The MJCF files and every shipped gait file are covered by package data."""
     cfg = _config()
     assert cfg["package-dir"]["walker_mj.models"] == "models"
-    shipped = {p.resolve() for pkg, pats in cfg["package-data"].items() for pat in pats
-               for p in _source(pkg, cfg).glob(pat)}
-    needed = [ROOT / "models" / mujoco_model.ROBOT_XML, ROOT / "models" / mujoco_model.SCENE_XML,
-              *(ROOT / "walker_mj" / "data" / "gaits").rglob("*.json")]
+    shipped = {
+        p.resolve() for pkg, pats in cfg["package-data"].items() for pat in pats for p in _source(pkg, cfg).glob(pat)
+    }
+    needed = [
+        ROOT / "models" / mujoco_model.ROBOT_XML,
+        ROOT / "models" / mujoco_model.SCENE_XML,
+        *(ROOT / "walker_mj" / "data" / "gaits").rglob("*.json"),
+    ]
     assert all(p.resolve() in shipped for p in needed)
 
 

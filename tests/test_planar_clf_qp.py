@@ -64,8 +64,11 @@ def test_box_below_the_peak_ten_steps(gait, limit):
 def test_bad_arguments_are_refused(gait):
     """A non-positive torque limit or eps and an unknown reference are refused naming the argument."""
     hzd = gait[0]
-    for kwargs, name in (({"torque_limit": 0.0}, "torque_limit"), ({"eps": -1.0}, "eps"),
-                         ({"reference": "x"}, "reference")):
+    for kwargs, name in (
+        ({"torque_limit": 0.0}, "torque_limit"),
+        ({"eps": -1.0}, "eps"),
+        ({"reference": "x"}, "reference"),
+    ):
         with pytest.raises(ValueError, match=name):
             PlanarCLFQP(hzd, **kwargs)
     with pytest.raises(TypeError, match="hzd"):

@@ -36,7 +36,9 @@ def test_compiled_law_equals_reference(rabbit):
     for hzd in (rabbit[0], _three_link_hzd()):
         fast = planar_compiled.CompiledHZD(hzd)
         for _ in range(20):
-            q = hzd.surface(np.array(hzd.theta_plus + rng.uniform() * hzd.dtheta))[0] + 0.05 * rng.normal(size=hzd.model.n)
+            q = hzd.surface(np.array(hzd.theta_plus + rng.uniform() * hzd.dtheta))[0] + 0.05 * rng.normal(
+                size=hzd.model.n
+            )
             dq = rng.normal(size=hzd.model.n)
             u, ddq = fast.closed_loop(q, dq, 400.0, 40.0)
             u_ref, ddq_ref = hzd.closed_loop(q, dq, 400.0, 40.0)

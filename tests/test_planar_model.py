@@ -30,8 +30,7 @@ def pair(request):
 
 
 def _states(rng, n, count=40):
-    return (rng.uniform(-1.5, 1.5, (count, n)) + np.r_[0.0, np.zeros(n - 2), np.pi],
-            rng.uniform(-3.0, 3.0, (count, n)))
+    return (rng.uniform(-1.5, 1.5, (count, n)) + np.r_[0.0, np.zeros(n - 2), np.pi], rng.uniform(-3.0, 3.0, (count, n)))
 
 
 def test_three_link_dynamics_unchanged(pair, rng):
@@ -55,11 +54,16 @@ def test_three_link_impact_and_kinematics_unchanged(pair, rng):
     assert _close(old.swing_foot(q), new.swing_foot(q)) and _close(old.E2(q), new.E2(q))
     assert _close(old.point_jacobian("swing_foot", q), new.point_jacobian("swing_foot", q))
     assert _close(old.step_advance(q), new.step_advance(q)) and _close(old.com(q), new.com(q))
-    assert _close(old.energy(q, dq), new.energy(q, dq)) and _close(old.angular_momentum(q, dq), new.angular_momentum(q, dq))
+    assert _close(old.energy(q, dq), new.energy(q, dq)) and _close(
+        old.angular_momentum(q, dq), new.angular_momentum(q, dq)
+    )
 
 
-MODELS = {"rabbit": lambda: PlanarModel(load_robot("rabbit")), "chain3_arc": lambda: PlanarModel(chain_robot(3, 0.05)),
-          "chain2": lambda: PlanarModel(chain_robot(2))}
+MODELS = {
+    "rabbit": lambda: PlanarModel(load_robot("rabbit")),
+    "chain3_arc": lambda: PlanarModel(chain_robot(3, 0.05)),
+    "chain2": lambda: PlanarModel(chain_robot(2)),
+}
 
 
 @pytest.fixture(params=sorted(MODELS))
@@ -93,8 +97,10 @@ def test_jacobians_match_finite_differences(planar, rng):
     q = _states(rng, planar.n, 1)[0][0]
     h = 1e-6
     for name in ("hip", "swing_foot", f"{planar.robot.torso.name}_com"):
-        fd = np.stack([(planar.point(name, q + h * e) - planar.point(name, q - h * e)) / (2 * h)
-                       for e in np.eye(planar.n)], axis=-1)
+        fd = np.stack(
+            [(planar.point(name, q + h * e) - planar.point(name, q - h * e)) / (2 * h) for e in np.eye(planar.n)],
+            axis=-1,
+        )
         assert np.abs(fd - planar.point_jacobian(name, q)).max() < 1e-8
     fd = np.array([(planar.potential(q + h * e) - planar.potential(q - h * e)) / (2 * h) for e in np.eye(planar.n)])
     assert np.abs(fd - planar.G(q)).max() < 1e-6 * max(1.0, np.abs(fd).max())
@@ -106,8 +112,11 @@ def test_motor_inputs_are_virtual_work(planar, rng):
     h = 1e-6
     rates = (planar.motor_angles(q[0] + h * dq[0]) - planar.motor_angles(q[0] - h * dq[0])) / (2 * h)
     assert np.allclose(planar.B_motor.T @ dq[0], rates, atol=1e-8)
-    bare = PlanarModel(dataclasses.replace(planar.robot, joints=tuple(
-        dataclasses.replace(j, rotor_inertia=0.0) for j in planar.robot.joints)))
+    bare = PlanarModel(
+        dataclasses.replace(
+            planar.robot, joints=tuple(dataclasses.replace(j, rotor_inertia=0.0) for j in planar.robot.joints)
+        )
+    )
     extra = planar.D(q[0]) - bare.D(q[0])
     assert np.allclose(extra, planar.T.T @ np.diag(planar.armature) @ planar.T, atol=1e-13)
 
@@ -157,8 +166,10 @@ def test_point_acceleration_is_the_derivative_of_velocity(planar, rng):
     q, dq, ddq = q[0], dq[0], rng.uniform(-3.0, 3.0, planar.n)
     h = 1e-6
     for name in ("hip", "swing_foot"):
-        fd = (planar.point_velocity(name, q + h * dq, dq + h * ddq)
-              - planar.point_velocity(name, q - h * dq, dq - h * ddq)) / (2 * h)
+        fd = (
+            planar.point_velocity(name, q + h * dq, dq + h * ddq)
+            - planar.point_velocity(name, q - h * dq, dq - h * ddq)
+        ) / (2 * h)
         assert np.abs(fd - planar.point_acceleration(name, q, dq, ddq)).max() < 1e-7
 
 

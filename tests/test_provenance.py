@@ -30,8 +30,16 @@ def test_stamp_names_the_loaded_versions():
 
 def test_made_with_sentence():
     """The reports' line names MuJoCo, Python and the CPU; packages that are absent are left out; bad input is a TypeError."""
-    st = {"mujoco": "4.0.1", "drake": None, "numpy": "2.0", "scipy": "1.1", "numba": None, "python": "3.11.7",
-          "platform": "Linux-x", "cpu": "Some CPU"}
+    st = {
+        "mujoco": "4.0.1",
+        "drake": None,
+        "numpy": "2.0",
+        "scipy": "1.1",
+        "numba": None,
+        "python": "3.11.7",
+        "platform": "Linux-x",
+        "cpu": "Some CPU",
+    }
     line = made_with(st)
     assert line == "Made with MuJoCo 4.0.1, numpy 2.0, scipy 1.1, Python 3.11.7; Linux-x, Some CPU."
     with pytest.raises(TypeError, match="st"):
@@ -41,8 +49,23 @@ def test_made_with_sentence():
 def test_simulate_run_file_is_stamped(tmp_path):
     """A run JSON written by 'walker-mj simulate --out' carries the stamp of the process that ran it."""
     out = tmp_path / "run.json"
-    r = subprocess.run([sys.executable, "-m", "walker_mj.cli.main", "simulate", "--steps", "2", "--no-plots",
-                        "--quiet", "--out", str(out)], capture_output=True, text=True, timeout=120)
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "walker_mj.cli.main",
+            "simulate",
+            "--steps",
+            "2",
+            "--no-plots",
+            "--quiet",
+            "--out",
+            str(out),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert r.returncode == 0, r.stderr
     assert json.loads(out.read_text())["provenance"] == stamp()
 

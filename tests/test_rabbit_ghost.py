@@ -93,7 +93,27 @@ def test_render_with_the_ghost_writes_the_video(tmp_path):
     from walker_mj.render.video import probe_video
 
     out = tmp_path / "rabbit.mp4"
-    assert cli_main(["render", "--robot", "rabbit", "--ghost", "--steps", "1", "--fps", "10", "--width", "64",
-                     "--height", "48", "--quiet", "--out", str(out)]) == 0
+    assert (
+        cli_main(
+            [
+                "render",
+                "--robot",
+                "rabbit",
+                "--ghost",
+                "--steps",
+                "1",
+                "--fps",
+                "10",
+                "--width",
+                "64",
+                "--height",
+                "48",
+                "--quiet",
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
     n_frames, width, height = probe_video(out)
     assert (width, height) == (64, 48) and n_frames >= 6  # a step of about 0.6 s at 10 fps

@@ -88,8 +88,9 @@ def test_rabbit_layout_agrees_with_mujoco_kinematics():
             mujoco.mj_kinematics(m, d)
             g = w.foot_geom[leg]
             assert lay.foot_bottom(x, leg) == pytest.approx(d.geom_xpos[g, 2] - w.foot_radius, abs=1e-12)
-            assert lay.rolling_x(x, leg) == pytest.approx(d.geom_xpos[g, 0] + w.foot_radius * lay.foot_angle(x, leg),
-                                                          abs=1e-12)
+            assert lay.rolling_x(x, leg) == pytest.approx(
+                d.geom_xpos[g, 0] + w.foot_radius * lay.foot_angle(x, leg), abs=1e-12
+            )
             h = 1e-7
             d.qpos[:] = x + h * v
             mujoco.mj_kinematics(m, d)
@@ -214,6 +215,7 @@ def test_knee_limit_stops_a_hyperextending_knee(engine):
 
         def step():
             mujoco.mj_step(w.model, w.data)
+
     x, v = np.zeros(7), np.zeros(7)
     x[1], x[4], v[4] = 1.0, -0.05, 8.0  # the hip 1 m higher: no floor contact
     if engine == "drake":
@@ -231,8 +233,10 @@ def test_knee_limit_stops_a_hyperextending_knee(engine):
 def test_rabbit_trajectory_export_keeps_every_coordinate(tmp_path):
     """simulate --robot rabbit --traj writes all five q and dq columns and the four u (not the three-link's 3 and 2)."""
     out = tmp_path / "t.csv"
-    assert cli_main(["simulate", "--robot", "rabbit", "--engine", "mujoco", "--steps", "1", "--quiet",
-                     "--traj", str(out)]) == 0
+    assert (
+        cli_main(["simulate", "--robot", "rabbit", "--engine", "mujoco", "--steps", "1", "--quiet", "--traj", str(out)])
+        == 0
+    )
     header = out.read_text().splitlines()[0].split(",")
     for name in ("q1", "q5", "dq5", "u2", "u5", "qpos6"):
         assert name in header, header
@@ -242,10 +246,15 @@ def test_bad_robots_are_one_error_line(tmp_path, capsys):
     """Unknown robot names, bad description files and commands that cannot take a robot: exit 2, one line."""
     bad = tmp_path / "bad.json"
     bad.write_text(json.dumps({"name": "x"}))
-    cases = [["simulate", "--robot", "bunny"], ["simulate", "--robot", str(bad)],
-             ["simulate", "--robot", str(tmp_path / "missing.json")], ["sweep", "push", "--robot", "rabbit"],
-             ["simulate", "--robot", "rabbit", "--gait", "speed-0.60"], ["evaluate", "--robot", "rabbit", "--poincare"],
-             ["render", "--robot", "rabbit", "--engine", "ideal", "--out", str(tmp_path / "v.mp4")]]
+    cases = [
+        ["simulate", "--robot", "bunny"],
+        ["simulate", "--robot", str(bad)],
+        ["simulate", "--robot", str(tmp_path / "missing.json")],
+        ["sweep", "push", "--robot", "rabbit"],
+        ["simulate", "--robot", "rabbit", "--gait", "speed-0.60"],
+        ["evaluate", "--robot", "rabbit", "--poincare"],
+        ["render", "--robot", "rabbit", "--engine", "ideal", "--out", str(tmp_path / "v.mp4")],
+    ]
     for argv in cases:
         assert cli_main(argv) == 2, argv
         err = capsys.readouterr().err.strip().splitlines()

@@ -58,10 +58,14 @@ def test_report_section_replaces_itself(sweep, tmp_path):
     assert text.startswith("# RABBIT\n\nthe compare report\n\n" + sweep.SECTION)
 
 
-@pytest.mark.parametrize("rows,fwd,back", [
-    (((5.0, "ok"), (10.0, "ok"), (20.0, "fell"), (-10.0, "ok")), 10.0, 10.0),
-    (((10.0, "scuffed"), (5.0, "ok"), (-5.0, "ok"), (-10.0, "other_orbit")), 5.0, 5.0),
-    (((5.0, "saturated"), (10.0, "ok"), (-5.0, "fell")), 0.0, 0.0)])
+@pytest.mark.parametrize(
+    "rows,fwd,back",
+    [
+        (((5.0, "ok"), (10.0, "ok"), (20.0, "fell"), (-10.0, "ok")), 10.0, 10.0),
+        (((10.0, "scuffed"), (5.0, "ok"), (-5.0, "ok"), (-10.0, "other_orbit")), 5.0, 5.0),
+        (((5.0, "saturated"), (10.0, "ok"), (-5.0, "fell")), 0.0, 0.0),
+    ],
+)
 def test_survived_is_the_largest_push_below_the_first_failure(sweep, rows, fwd, back):
     """The headline 'largest push survived' counts only pushes up to the first non-ok one in each direction (in
     order of magnitude; saturated is not survived)."""

@@ -93,7 +93,9 @@ def test_golden_frame_rms(scene):
     golden = mediapy.read_image(GOLDEN)[..., :3].astype(float)
     frame = render_keyframe(scene, "home", 160, 120).astype(float)
     rms = float(np.sqrt(np.mean((frame - golden) ** 2)))
-    assert rms < GOLDEN_RMS_TOL, f"home frame differs from {GOLDEN.name}: RMS {rms:.2f} (regenerate with scripts/make_golden_frame.py after an intended change)"
+    assert rms < GOLDEN_RMS_TOL, (
+        f"home frame differs from {GOLDEN.name}: RMS {rms:.2f} (regenerate with scripts/make_golden_frame.py after an intended change)"
+    )
     moved = render_keyframe(scene, "home", 160, 120, qpos_offset=[0.1, 0, 0, 0, 0]).astype(float)
     assert float(np.sqrt(np.mean((moved - golden) ** 2))) > GOLDEN_RMS_TOL, "the tolerance detects a 0.1 m shift"
 
@@ -121,8 +123,10 @@ def test_ghost_coincides_with_replayed_robot(scene, short_ideal):
     ghost = GhostFigure.from_run(result, gait.params, times)
     qpos = run_qpos(result, gait.params.r, times)
     data = mujoco.MjData(scene)
-    site = {n: mujoco.mj_name2id(scene, mujoco.mjtObj.mjOBJ_SITE, n)
-            for n in ("foot_0_site", "foot_1_site", "hip_site", "torso_site")}
+    site = {
+        n: mujoco.mj_name2id(scene, mujoco.mjtObj.mjOBJ_SITE, n)
+        for n in ("foot_0_site", "foot_1_site", "hip_site", "torso_site")
+    }
     for k, qp in enumerate(qpos):
         data.qpos[:] = qp
         mujoco.mj_kinematics(scene, data)
@@ -167,8 +171,27 @@ def test_render_cli_ideal_with_ghost(tmp_path):
     from walker_mj.render.video import probe_video
 
     out = tmp_path / "cli.mp4"
-    proc = _run([sys.executable, "-m", "walker_mj.cli.main", "render", "--engine", "ideal", "--ghost", "--steps", "1",
-                 "--width", "64", "--height", "48", "--fps", "10", "--out", str(out)])
+    proc = _run(
+        [
+            sys.executable,
+            "-m",
+            "walker_mj.cli.main",
+            "render",
+            "--engine",
+            "ideal",
+            "--ghost",
+            "--steps",
+            "1",
+            "--width",
+            "64",
+            "--height",
+            "48",
+            "--fps",
+            "10",
+            "--out",
+            str(out),
+        ]
+    )
     assert proc.returncode == 0, proc.stderr
     n, w, h = probe_video(out)
     assert (w, h) == (64, 48) and n >= 3
@@ -176,8 +199,17 @@ def test_render_cli_ideal_with_ghost(tmp_path):
     assert again.returncode == 2 and "--force" in again.stderr and "Traceback" not in again.stderr
 
 
-@pytest.mark.parametrize("argv", [["--width", "101"], ["--height", "8"], ["--fps", "0"], ["--fps", "1000"], ["--engine", "bullet"],
-                                  ["--out", "video.avi"]])
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["--width", "101"],
+        ["--height", "8"],
+        ["--fps", "0"],
+        ["--fps", "1000"],
+        ["--engine", "bullet"],
+        ["--out", "video.avi"],
+    ],
+)
 def test_render_cli_bad_input_one_line(argv, tmp_path):
     """Bad render arguments give one error line and exit code 2, never a traceback."""
     args = list(argv) if "--out" in argv else list(argv) + ["--out", str(tmp_path / "x.mp4")]
@@ -191,8 +223,10 @@ def test_render_cli_bad_input_one_line(argv, tmp_path):
 def test_missing_backend_message(tmp_path):
     """A backend that cannot start gives exit 2 and one line naming the Debian packages, and writes nothing."""
     out = tmp_path / "none.mp4"
-    proc = _run([sys.executable, "-m", "walker_mj.cli.main", "render", "--engine", "ideal", "--steps", "1",
-                 "--out", str(out)], env_update={"MUJOCO_GL": "no-such-backend"})
+    proc = _run(
+        [sys.executable, "-m", "walker_mj.cli.main", "render", "--engine", "ideal", "--steps", "1", "--out", str(out)],
+        env_update={"MUJOCO_GL": "no-such-backend"},
+    )
     assert proc.returncode == 2
     lines = [ln for ln in proc.stderr.splitlines() if ln.strip()]
     assert len(lines) == 1, proc.stderr
@@ -206,21 +240,28 @@ def test_egl_failure_falls_back_then_names_packages():
 
     if ctypes.util.find_library("OSMesa"):
         pytest.skip("OSMesa is installed here: the fallback would succeed")
-    code = ("from walker_mj.render.backend import ensure_backend\n"
-            "from walker_mj.exceptions import RenderError\n"
-            "try:\n    ensure_backend()\nexcept RenderError as e:\n    print(e)\n")
-    proc = _run([sys.executable, "-c", code], env_update={"__EGL_VENDOR_LIBRARY_FILENAMES": "/nonexistent/egl.json"},
-                unset=("MUJOCO_GL",))
+    code = (
+        "from walker_mj.render.backend import ensure_backend\n"
+        "from walker_mj.exceptions import RenderError\n"
+        "try:\n    ensure_backend()\nexcept RenderError as e:\n    print(e)\n"
+    )
+    proc = _run(
+        [sys.executable, "-c", code],
+        env_update={"__EGL_VENDOR_LIBRARY_FILENAMES": "/nonexistent/egl.json"},
+        unset=("MUJOCO_GL",),
+    )
     assert "MUJOCO_GL=egl" in proc.stdout and "MUJOCO_GL=osmesa" in proc.stdout, proc.stdout + proc.stderr
     assert "libegl1 libegl-mesa0 libgl1-mesa-dri" in proc.stdout and "libosmesa6" in proc.stdout
 
 
 def test_backend_after_mujoco_was_imported():
     """Rendering works when mujoco was imported before the backend was chosen (no MUJOCO_GL): a non-blank frame."""
-    code = ("import mujoco\n"
-            "from walker_mj.render.video import load_scene, render_keyframe\n"
-            "img = render_keyframe(load_scene(), 'home', 64, 48)\n"
-            "print('STD', float(img.std()))\n")
+    code = (
+        "import mujoco\n"
+        "from walker_mj.render.video import load_scene, render_keyframe\n"
+        "img = render_keyframe(load_scene(), 'home', 64, 48)\n"
+        "print('STD', float(img.std()))\n"
+    )
     proc = _run([sys.executable, "-c", code], unset=("MUJOCO_GL", "PYOPENGL_PLATFORM"))
     assert proc.returncode == 0, proc.stderr
     std = float(proc.stdout.split("STD")[-1])

@@ -33,8 +33,9 @@ def test_md_table_escapes_a_bar_inside_a_cell():
 
 def test_clean_makes_numpy_and_non_finite_values_json_ready():
     """clean turns numpy scalars and arrays into Python values, NaN/inf into None and drops the named keys."""
-    out = clean({1: np.float64(np.nan), "a": np.arange(3), "b": (np.int64(4), np.bool_(True)), "run": object()},
-                drop=("run",))
+    out = clean(
+        {1: np.float64(np.nan), "a": np.arange(3), "b": (np.int64(4), np.bool_(True)), "run": object()}, drop=("run",)
+    )
     assert out == {"1": None, "a": [0, 1, 2], "b": [4, True]}
     json.dumps(out)
 

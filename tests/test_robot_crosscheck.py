@@ -17,8 +17,11 @@ from walker_mj.robot.urdf import robot_urdf
 
 ROOT = Path(__file__).resolve().parents[1]
 TOL = 1e-10
-ROBOTS = {"rabbit": lambda: load_robot("rabbit"), "chain3_arc": lambda: chain_robot(3, 0.05),
-          "chain2": lambda: chain_robot(2)}
+ROBOTS = {
+    "rabbit": lambda: load_robot("rabbit"),
+    "chain3_arc": lambda: chain_robot(3, 0.05),
+    "chain2": lambda: chain_robot(2),
+}
 
 
 @pytest.fixture(params=sorted(ROBOTS))

@@ -63,21 +63,24 @@ def _set(d, path, value):
         d[last] = value
 
 
-@pytest.mark.parametrize("path, value, message", [
-    (("torso", "mass", "source"), "", "torso.mass.*source"),
-    (("torso", "mass", "source"), KeyError, "torso.mass.*source"),
-    (("leg", 0, "mass", "value"), -1.0, "leg\\[0\\].mass"),
-    (("leg", 1, "com", "value"), 0.5, "leg\\[1\\].com"),
-    (("leg", 1, "inertia", "value"), "heavy", "leg\\[1\\].inertia"),
-    (("joints", 1, "lower", "value"), 0.5, "joints\\[1\\]"),
-    (("joints", 0, "gear", "value"), 0.0, "joints\\[0\\].gear"),
-    (("units", "length"), "mm", "units"),
-    (("torso", "colour"), "red", "unknown key 'colour'"),
-    (("foot", "type"), "wheel", "foot.type"),
-    (("foot", "radius"), {"value": 0.1, "source": "x"}, "unknown key 'radius'"),
-    (("joints",), [], "joints"),
-    (("gravity",), KeyError, "missing 'gravity'"),
-])
+@pytest.mark.parametrize(
+    "path, value, message",
+    [
+        (("torso", "mass", "source"), "", "torso.mass.*source"),
+        (("torso", "mass", "source"), KeyError, "torso.mass.*source"),
+        (("leg", 0, "mass", "value"), -1.0, "leg\\[0\\].mass"),
+        (("leg", 1, "com", "value"), 0.5, "leg\\[1\\].com"),
+        (("leg", 1, "inertia", "value"), "heavy", "leg\\[1\\].inertia"),
+        (("joints", 1, "lower", "value"), 0.5, "joints\\[1\\]"),
+        (("joints", 0, "gear", "value"), 0.0, "joints\\[0\\].gear"),
+        (("units", "length"), "mm", "units"),
+        (("torso", "colour"), "red", "unknown key 'colour'"),
+        (("foot", "type"), "wheel", "foot.type"),
+        (("foot", "radius"), {"value": 0.1, "source": "x"}, "unknown key 'radius'"),
+        (("joints",), [], "joints"),
+        (("gravity",), KeyError, "missing 'gravity'"),
+    ],
+)
 def test_bad_description_is_one_clear_error(path, value, message):
     """A malformed description raises one RobotError (a ValueError) naming the field."""
     data = _rabbit_dict()
@@ -117,8 +120,14 @@ def test_python_api_takes_integers_and_names_bad_fields():
     """Built in Python, integers are accepted as floats; a string mass is a RobotError naming link and field."""
     from walker_mj.robot import Foot, Joint, Link
 
-    robot = RobotDescription(name="ints", torso=Link("torso", 12, 1, 0, 1), leg=(Link("leg", 5, 1, 0.5, 0),),
-                             joints=(Joint("hip", 1, 0, None, None),), foot=Foot(), gravity=10)
+    robot = RobotDescription(
+        name="ints",
+        torso=Link("torso", 12, 1, 0, 1),
+        leg=(Link("leg", 5, 1, 0.5, 0),),
+        joints=(Joint("hip", 1, 0, None, None),),
+        foot=Foot(),
+        gravity=10,
+    )
     assert robot.mass == 22.0 and isinstance(robot.torso.mass, float)
     with pytest.raises(RobotError, match="'leg.mass'"):
         Link("leg", "5", 1, 0.5, 0)

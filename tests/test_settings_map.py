@@ -63,7 +63,7 @@ def test_slopes_finite_and_physical(quick_map):
 def test_fit_slope_recovers_a_power_law():
     """fit_slope finds p of e0 + c x^p (floor removed) and flags a non-monotone series."""
     x = np.array([1e-4, 1e-3, 3e-3, 1e-2, 3e-2])
-    f = fit_slope(x, -0.002 + 50.0 * x ** 1.5)
+    f = fit_slope(x, -0.002 + 50.0 * x**1.5)
     assert abs(f["slope"] - 1.5) < 0.01 and f["power_law"]  # the floor holds c x0^p too: a small bias
     assert not fit_slope(x, [0.0, 0.01, -0.01, 0.02, -0.03])["power_law"]
 

@@ -64,8 +64,14 @@ def test_torque_limit_caps_the_motor_torques(gait):
     limit = 20.0
     walker, opt, ctrl, _ = setup_case(gait, {"n_steps": 1, "torque_limit": limit})
     seen = []
-    run_mujoco(walker, ctrl, *gait.post_impact_state(), 1, opt,
-               hook=lambda w, n, s: seen.append(np.abs(w.data.actuator_force).max()))
+    run_mujoco(
+        walker,
+        ctrl,
+        *gait.post_impact_state(),
+        1,
+        opt,
+        hook=lambda w, n, s: seen.append(np.abs(w.data.actuator_force).max()),
+    )
     seen = np.array(seen[1:])  # actuator forces of the previous control period
     assert seen.max() <= limit + 1e-9
     assert seen.max() > 0.99 * limit
@@ -107,14 +113,20 @@ def _run(inputs, ok):
 
 def test_summary_takes_the_contiguous_range_only():
     """Headline limits stop at the first failure from the nominal side, ignoring isolated later successes."""
-    runs = [_run({"n_steps": 5, "torque_limit": v}, ok) for v, ok in
-            [(10.0, True), (15.0, False), (20.0, True), (25.0, True), (30.0, True)]]
+    runs = [
+        _run({"n_steps": 5, "torque_limit": v}, ok)
+        for v, ok in [(10.0, True), (15.0, False), (20.0, True), (25.0, True), (30.0, True)]
+    ]
     assert summarise("torque_limit", runs)["lowest_torque_limit_walking"] == 20.0
-    runs = [_run({"n_steps": 5, "slope_deg": a}, ok) for a, ok in
-            [(-2.0, True), (-1.0, False), (0.0, True), (1.0, True), (2.0, False), (3.0, True)]]
+    runs = [
+        _run({"n_steps": 5, "slope_deg": a}, ok)
+        for a, ok in [(-2.0, True), (-1.0, False), (0.0, True), (1.0, True), (2.0, False), (3.0, True)]
+    ]
     assert summarise("slope", runs)["slope_range_deg"] == [0.0, 1.0]
-    runs = [_run({"n_steps": 5, "push": {"step": 2, "phase": 0.5, "impulse": p}}, ok) for p, ok in
-            [(2.0, True), (4.0, True), (6.0, False), (8.0, True), (-2.0, False), (-4.0, True)]]
+    runs = [
+        _run({"n_steps": 5, "push": {"step": 2, "phase": 0.5, "impulse": p}}, ok)
+        for p, ok in [(2.0, True), (4.0, True), (6.0, False), (8.0, True), (-2.0, False), (-4.0, True)]
+    ]
     s = summarise("push", runs)["largest_push_survived"]
     assert s["forward"]["0.5"] == 4.0 and s["backward"]["0.5"] == 0.0
 
@@ -161,8 +173,7 @@ def test_interrupted_sweep_leaves_previous_output_intact(gait, tmp_path, monkeyp
 
     monkeypatch.setattr(sweeps, "run_case", interrupted)
     with pytest.raises(KeyboardInterrupt):
-        run_sweep("slope", gait, SweepSpec(n=3, steps=1), jobs=1, out=tmp_path, force=True, progress=False,
-                  stream=None)
+        run_sweep("slope", gait, SweepSpec(n=3, steps=1), jobs=1, out=tmp_path, force=True, progress=False, stream=None)
     assert old.read_text() == '{"old": true}\n'
     assert sorted(p.name for p in tmp_path.iterdir()) == ["sweep_slope.json"]
 
@@ -242,9 +253,14 @@ def test_a_registered_sweep_kind_runs_through_the_driver_unchanged(gait, tmp_pat
 
     from walker_mj.robust import sweeps as S
 
-    toy = S.SweepKind("toy", lambda spec: [{"n_steps": 1, "slope_deg": a} for a in (-1.0, 0.0)],
-                      lambda runs, ok: {"n_ok": sum(map(ok, runs))}, lambda summary: [f"toy ok: {summary['n_ok']}"],
-                      lambda plt, runs: S._plot_steps_curve(plt, runs, "slope_deg", "slope [deg]"), "toy sweep")
+    toy = S.SweepKind(
+        "toy",
+        lambda spec: [{"n_steps": 1, "slope_deg": a} for a in (-1.0, 0.0)],
+        lambda runs, ok: {"n_ok": sum(map(ok, runs))},
+        lambda summary: [f"toy ok: {summary['n_ok']}"],
+        lambda plt, runs: S._plot_steps_curve(plt, runs, "slope_deg", "slope [deg]"),
+        "toy sweep",
+    )
     monkeypatch.setitem(S.SWEEPS, "toy", toy)
     text = io.StringIO()
     doc = run_sweep("toy", gait, SweepSpec(), jobs=1, out=tmp_path, progress=False, stream=text)

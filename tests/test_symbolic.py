@@ -34,8 +34,10 @@ def _symbolic_model():
     C = sp.zeros(3, 3)
     for k in range(3):
         for j in range(3):
-            C[k, j] = sum(sp.Rational(1, 2) * (sp.diff(D[k, j], q[i]) + sp.diff(D[k, i], q[j]) - sp.diff(D[i, j], q[k]))
-                          * dq[i] for i in range(3))
+            C[k, j] = sum(
+                sp.Rational(1, 2) * (sp.diff(D[k, j], q[i]) + sp.diff(D[k, i], q[j]) - sp.diff(D[i, j], q[k])) * dq[i]
+                for i in range(3)
+            )
     G = sp.Matrix([sp.diff(V, qi) for qi in q])
     args = (q, dq, (r, l, m, mh, mt, g))
     return (sp.lambdify(args, D, "numpy"), sp.lambdify(args, C, "numpy"), sp.lambdify(args, G, "numpy"))

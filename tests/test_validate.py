@@ -21,8 +21,9 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def _cli(*args, timeout=120):
-    return subprocess.run([sys.executable, "-m", "walker_mj.cli.main", "validate", *args], capture_output=True,
-                          text=True, timeout=timeout)
+    return subprocess.run(
+        [sys.executable, "-m", "walker_mj.cli.main", "validate", *args], capture_output=True, text=True, timeout=timeout
+    )
 
 
 def _output(mj, drake, values):

@@ -216,8 +216,16 @@ def test_torque_limit_bounds_actions_and_motors(gait):
     assert np.all(walker_mj.WalkerEnv(gait).action_space.high == 100.0)
 
 
-@pytest.mark.parametrize("kw", [{"debounce": 0.002}, {"settings": 42}, {"settings": "no-such-preset"},
-                                {"torque_limit": -1.0}, {"impact_end": 0.0}])
+@pytest.mark.parametrize(
+    "kw",
+    [
+        {"debounce": 0.002},
+        {"settings": 42},
+        {"settings": "no-such-preset"},
+        {"torque_limit": -1.0},
+        {"impact_end": 0.0},
+    ],
+)
 def test_bad_construction_is_one_clear_error(gait, kw):
     """An unknown field, a bad settings value, preset or limit raises SimulationError (a WalkerError) naming it."""
     with pytest.raises(walker_mj.WalkerError, match=r"debounce|settings|preset|torque_limit|impact_end"):
@@ -227,11 +235,20 @@ def test_bad_construction_is_one_clear_error(gait, kw):
 NAN = float("nan")
 
 
-@pytest.mark.parametrize("kw,name", [({"reset_noise": NAN}, "reset_noise"), ({"reset_noise": -1.0}, "reset_noise"),
-                                     ({"reset_noise": 1e9}, "reset_noise"), ({"max_time": NAN}, "max_time"),
-                                     ({"max_time": -1.0}, "max_time"), ({"max_time": "30"}, "max_time"),
-                                     ({"ctrl_cost": NAN}, "ctrl_cost"), ({"gait": "speed_0.80"}, "gait"),
-                                     ({"gait": 42}, "gait")])
+@pytest.mark.parametrize(
+    "kw,name",
+    [
+        ({"reset_noise": NAN}, "reset_noise"),
+        ({"reset_noise": -1.0}, "reset_noise"),
+        ({"reset_noise": 1e9}, "reset_noise"),
+        ({"max_time": NAN}, "max_time"),
+        ({"max_time": -1.0}, "max_time"),
+        ({"max_time": "30"}, "max_time"),
+        ({"ctrl_cost": NAN}, "ctrl_cost"),
+        ({"gait": "speed_0.80"}, "gait"),
+        ({"gait": 42}, "gait"),
+    ],
+)
 def test_bad_argument_is_a_value_or_type_error_naming_it(kw, name):
     """NaN, negative, huge or string episode settings, an unknown gait: ValueError / TypeError naming the argument."""
     with pytest.raises((ValueError, TypeError), match=name):
@@ -246,11 +263,17 @@ def test_gait_by_library_name_is_that_gait():
     assert info["start"] == {"q": q0.tolist(), "dq": dq0.tolist()}
 
 
-@pytest.mark.parametrize("options,cls,words", [
-    ({"q": [NAN] * 3}, ValueError, "'q'"), ({"q": [0.1, 0.2]}, ValueError, "'q'"),
-    ({"dq": [1e6, 0.0, 0.0]}, ValueError, "observation bounds"),
-    ({"q": [0.0, 0.0, 9.0]}, ValueError, "observation bounds"),
-    ({"qq": [0.0, 0.0, 3.0]}, ValueError, "unknown reset option 'qq'"), ([1, 2], TypeError, "reset options")])
+@pytest.mark.parametrize(
+    "options,cls,words",
+    [
+        ({"q": [NAN] * 3}, ValueError, "'q'"),
+        ({"q": [0.1, 0.2]}, ValueError, "'q'"),
+        ({"dq": [1e6, 0.0, 0.0]}, ValueError, "observation bounds"),
+        ({"q": [0.0, 0.0, 9.0]}, ValueError, "observation bounds"),
+        ({"qq": [0.0, 0.0, 3.0]}, ValueError, "unknown reset option 'qq'"),
+        ([1, 2], TypeError, "reset options"),
+    ],
+)
 def test_bad_reset_options_are_refused_naming_them(gait, options, cls, words):
     """A NaN or short q, a start outside the observation box, an unknown option or a non-dict is an error naming it,
     never a NaN or out-of-bounds observation."""
@@ -282,17 +305,26 @@ def test_without_gymnasium_the_error_names_the_extra(monkeypatch):
     assert type(exc.value) is ImportError
 
 
-@pytest.mark.skipif(not hasattr(__import__("walker_mj.render.backend").render.backend, "set_aside_invalid_gl"),
-                    reason="the package's MUJOCO_GL guard (walker_mj.render.backend.set_aside_invalid_gl, issue 20) "
-                           "is not in this checkout yet")
+@pytest.mark.skipif(
+    not hasattr(__import__("walker_mj.render.backend").render.backend, "set_aside_invalid_gl"),
+    reason="the package's MUJOCO_GL guard (walker_mj.render.backend.set_aside_invalid_gl, issue 20) "
+    "is not in this checkout yet",
+)
 def test_unknown_mujoco_gl_does_not_stop_an_env_that_renders_nothing():
     """MUJOCO_GL=nonsense: WalkerEnv() builds, resets and steps (exit 0); only rendering would need a backend."""
     import os
     import subprocess
     import sys
 
-    code = ("import walker_mj, numpy as np\nenv = walker_mj.WalkerEnv()\nenv.reset(seed=0)\n"
-            "obs, *_ = env.step(np.zeros(2))\nprint('stepped', obs[6:])")
-    proc = subprocess.run([sys.executable, "-c", code], env={**os.environ, "MUJOCO_GL": "nonsense"},
-                          capture_output=True, text=True, timeout=120)
+    code = (
+        "import walker_mj, numpy as np\nenv = walker_mj.WalkerEnv()\nenv.reset(seed=0)\n"
+        "obs, *_ = env.step(np.zeros(2))\nprint('stepped', obs[6:])"
+    )
+    proc = subprocess.run(
+        [sys.executable, "-c", code],
+        env={**os.environ, "MUJOCO_GL": "nonsense"},
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert proc.returncode == 0 and "stepped" in proc.stdout, proc.stderr[-500:]

@@ -32,7 +32,7 @@ def hzd_episode(env, n_steps: int):
     ctrl.on_impact(np.array(info["start"]["q"]), np.array(info["start"]["dq"]))
     events = []
     while info["steps"] < n_steps:
-        action = np.zeros(env.layout.n_u) if info["contact_pending"] else env.layout.to_tau @ law(*obs[:2 * n])
+        action = np.zeros(env.layout.n_u) if info["contact_pending"] else env.layout.to_tau @ law(*obs[: 2 * n])
         obs, _, terminated, truncated, info = env.step(action)
         if info["touchdown"]:
             ev = info["touchdown_event"]
@@ -96,8 +96,9 @@ def test_unpowered_rabbit_falls_and_terminates(env):
     assert terminated and info["status"] in ("fell", "scuffed")
 
 
-@pytest.mark.parametrize("robot,words", [("no-such-robot", "unknown robot 'no-such-robot'"),
-                                         (42, "robot must be a name")])
+@pytest.mark.parametrize(
+    "robot,words", [("no-such-robot", "unknown robot 'no-such-robot'"), (42, "robot must be a name")]
+)
 def test_bad_robot_is_a_value_error_naming_it(robot, words):
     """An unknown robot name or a non-name: RobotError (a ValueError) naming the robot and the known ones."""
     with pytest.raises(RobotError, match=words) as exc:

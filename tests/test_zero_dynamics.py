@@ -33,6 +33,7 @@ def full_run(gait, zd):
 
 def _integrate_zd(model, vc, q1_start, dq1_start):
     """Integrate the zero dynamics (q1, dq1) until q1 reaches q1-; returns (t_end, dq1_end)."""
+
     def rhs(t, y):
         return [y[1], zero_dynamics_rhs(model, vc, y[0], y[1])]
 
@@ -68,8 +69,15 @@ def test_zeta_profile_matches_ode_integration(gait, zd):
     t = zd.t[::10]
     y = sol.sol(t) if sol.sol is not None else None
     if y is None:
-        sol2 = solve_ivp(lambda tt, yy: [yy[1], zero_dynamics_rhs(model, gait.vc, yy[0], yy[1])], (0, t[-1]),
-                         [zd.q_plus[0], zd.dq1_plus], t_eval=t, rtol=1e-11, atol=1e-11, method="DOP853")
+        sol2 = solve_ivp(
+            lambda tt, yy: [yy[1], zero_dynamics_rhs(model, gait.vc, yy[0], yy[1])],
+            (0, t[-1]),
+            [zd.q_plus[0], zd.dq1_plus],
+            t_eval=t,
+            rtol=1e-11,
+            atol=1e-11,
+            method="DOP853",
+        )
         y = sol2.y
     np.testing.assert_allclose(y[0], zd.q[::10, 0], atol=1e-6)
     np.testing.assert_allclose(y[1], zd.dq1[::10], rtol=1e-6)

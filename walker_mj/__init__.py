@@ -26,9 +26,26 @@ from walker_mj.robot import RobotDescription, load_robot  # noqa: E402
 
 __version__ = "0.1.0"
 
-__all__ = ["DEFAULT_GAINS", "Gait", "GaitError", "Gains", "ParamsError", "PlanarModel", "RobotDescription",
-           "RobotError", "SimulationError", "ThreeLinkModel", "WalkerEnv", "WalkerError", "WalkerParams", "__version__",
-           "load_gait", "load_robot", "optimize", "simulate"]
+__all__ = [
+    "DEFAULT_GAINS",
+    "Gait",
+    "GaitError",
+    "Gains",
+    "ParamsError",
+    "PlanarModel",
+    "RobotDescription",
+    "RobotError",
+    "SimulationError",
+    "ThreeLinkModel",
+    "WalkerEnv",
+    "WalkerError",
+    "WalkerParams",
+    "__version__",
+    "load_gait",
+    "load_robot",
+    "optimize",
+    "simulate",
+]
 
 
 def __getattr__(name: str):

@@ -1,9 +1,9 @@
 """The Python entry points: load a gait, design one, walk it in either engine.
 
-    import walker_mj
-    gait = walker_mj.load_gait("speed-0.80")
-    run = walker_mj.simulate(gait, engine="mujoco", steps=20)
-    res = walker_mj.optimize(speed=0.7, name="my-gait")
+import walker_mj
+gait = walker_mj.load_gait("speed-0.80")
+run = walker_mj.simulate(gait, engine="mujoco", steps=20)
+res = walker_mj.optimize(speed=0.7, name="my-gait")
 """
 
 from __future__ import annotations
@@ -29,7 +29,7 @@ def library_names() -> list[str]:
     """Names :func:`load_gait` accepts besides a file: ``default``, ``seed`` and the shipped library's."""
     from walker_mj.gait.library import gait_dir
 
-    speeds = sorted(p.stem[len("speed_"):] for p in gait_dir().glob("speed_*.json"))
+    speeds = sorted(p.stem[len("speed_") :] for p in gait_dir().glob("speed_*.json"))
     return ["default", "seed", *(f"speed-{v}" for v in speeds)]
 
 
@@ -51,7 +51,7 @@ def load_gait(name_or_path: str | Path | Gait) -> Gait:
     if spec.startswith("speed-") and spec in library_names():
         from walker_mj.gait.library import gait_dir
 
-        return Gait.load(gait_dir() / f"speed_{spec[len('speed-'):]}.json")
+        return Gait.load(gait_dir() / f"speed_{spec[len('speed-') :]}.json")
     path = Path(spec)
     if not path.exists() and path.suffix != ".json":
         raise GaitError(f"unknown gait '{spec}': not a file, and not one of {', '.join(library_names())}")
@@ -84,9 +84,17 @@ def robot_gait_for(gait, robot):
     return robot_gait(desc, gait)
 
 
-def simulate(gait: str | Path | Gait = "default", engine: str = "ideal", steps: int = 10, settings: Any = None,
-             gains=None, controller=None, progress: Callable[[str], None] | None = None,
-             torque_limit: float | None = None, robot=None):
+def simulate(
+    gait: str | Path | Gait = "default",
+    engine: str = "ideal",
+    steps: int = 10,
+    settings: Any = None,
+    gains=None,
+    controller=None,
+    progress: Callable[[str], None] | None = None,
+    torque_limit: float | None = None,
+    robot=None,
+):
     """Walk a gait from its post-impact state in one engine; returns a :class:`~walker_mj.sim.records.RunResult`
     whose ``status`` means the same in every engine (:data:`walker_mj.sim.outcome.STATUSES`).
 
@@ -122,8 +130,9 @@ def simulate(gait: str | Path | Gait = "default", engine: str = "ideal", steps: 
         controller = _controller(controller, g, gains, torque_limit)
     if engine == "ideal":
         settings = _ideal_settings(settings)
-    return runner.run(g, steps, settings=settings, gains=gains, controller=controller, torque_limit=torque_limit,
-                      progress=progress)
+    return runner.run(
+        g, steps, settings=settings, gains=gains, controller=controller, torque_limit=torque_limit, progress=progress
+    )
 
 
 def mujoco_settings(settings: Any = None):
@@ -178,16 +187,28 @@ def _controller(controller, gait: Gait, gains, torque_limit):
     if isinstance(controller, str):
         if controller in (*CONTROLLERS, "hzd"):
             return controller
-        raise ArgumentError(f"controller: unknown controller {controller!r} (choose from {', '.join(CONTROLLERS)}, or "
-                            f"pass a Controller)")
+        raise ArgumentError(
+            f"controller: unknown controller {controller!r} (choose from {', '.join(CONTROLLERS)}, or "
+            f"pass a Controller)"
+        )
     if not isinstance(controller, Controller) and not callable(controller):
-        raise ArgumentTypeError(f"controller must be a Controller, a function (q, dq) -> u or one of "
-                                f"{', '.join(CONTROLLERS)}, got {type(controller).__name__}")
+        raise ArgumentTypeError(
+            f"controller must be a Controller, a function (q, dq) -> u or one of "
+            f"{', '.join(CONTROLLERS)}, got {type(controller).__name__}"
+        )
     return controller
 
 
-def optimize(speed: float | None = None, settings=None, params=None, name: str = "", robust: bool = False,
-             maxiter: int = 300, progress: Callable[[str], None] | None = None, **changes):
+def optimize(
+    speed: float | None = None,
+    settings=None,
+    params=None,
+    name: str = "",
+    robust: bool = False,
+    maxiter: int = 300,
+    progress: Callable[[str], None] | None = None,
+    **changes,
+):
     """Design a gait (SLSQP on the closed-form zero dynamics); returns an ``OptimizeResult``.
 
     Args:
@@ -221,5 +242,3 @@ def optimize(speed: float | None = None, settings=None, params=None, name: str =
     if name:
         res.gait = dataclasses.replace(res.gait, name=str(name))
     return res
-
-

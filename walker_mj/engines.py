@@ -69,6 +69,7 @@ def contact_engine(make_plant: Callable, options: Callable | None = None) -> Cal
 
     ``options(settings)`` gives the loop's :class:`~walker_mj.walk.rules.WalkOptions` (default: the defaults).
     """
+
     def run(gait, steps, *, settings=None, gains, controller=None, torque_limit=None, progress=None):
         from walker_mj.walk.loop import walk
         from walker_mj.walk.rules import OrbitReference
@@ -76,8 +77,17 @@ def contact_engine(make_plant: Callable, options: Callable | None = None) -> Cal
         plant = make_plant(gait, settings)
         ctrl = build_controller(gait, gains, controller, torque_limit)
         q0, dq0 = gait.post_impact_state()
-        return walk(plant, ctrl, q0, dq0, steps, options(settings) if options else None, progress=progress,
-                    reference=OrbitReference.from_gait(gait))
+        return walk(
+            plant,
+            ctrl,
+            q0,
+            dq0,
+            steps,
+            options(settings) if options else None,
+            progress=progress,
+            reference=OrbitReference.from_gait(gait),
+        )
+
     return run
 
 
@@ -108,9 +118,23 @@ def _run_ideal(gait, steps, *, settings=None, gains, controller=None, torque_lim
     return simulate_ideal(gait.model(), ctrl, q0, dq0, steps, progress=progress, **kw)
 
 
-def _run_mujoco(gait, steps, *, settings=None, gains, controller=None, torque_limit=None, progress=None,
-                changes=None, params=None, options=None, start=None, hook=None, measure=None,
-                controller_options=None):
+def _run_mujoco(
+    gait,
+    steps,
+    *,
+    settings=None,
+    gains,
+    controller=None,
+    torque_limit=None,
+    progress=None,
+    changes=None,
+    params=None,
+    options=None,
+    start=None,
+    hook=None,
+    measure=None,
+    controller_options=None,
+):
     """The MuJoCo engine; besides the runner's keywords (the module docstring) the front doors of the
     studies may give :func:`~walker_mj.sim.mujoco_sim.mujoco_setup`'s ``changes``, ``params``, ``options`` and ``controller_options``, a ``start``
     state (q0, dq0) (then no orbit is judged: the walk starts off the designed one) and the loop's ``hook``
@@ -123,22 +147,40 @@ def _run_mujoco(gait, steps, *, settings=None, gains, controller=None, torque_li
         from walker_mj.sim.mujoco_sim import mujoco_settings
 
         if any(v is not None for v in (changes, params, start, measure, controller_options)):
-            raise WalkerError("a described robot's MuJoCo walk takes settings, gains, a controller, a torque "
-                              "limit and a hook only (no other study keywords yet)")
+            raise WalkerError(
+                "a described robot's MuJoCo walk takes settings, gains, a controller, a torque "
+                "limit and a hook only (no other study keywords yet)"
+            )
         st, opt = mujoco_settings(settings)
         st = st.replace(**({} if torque_limit is None else {"torque_limit": float(torque_limit)}))
-        return robot_engines.run_mujoco(gait, steps, build_controller(gait, gains, controller, st.torque_limit), st,
-                                        options if options is not None else opt, progress, hook)
-    walker, opt, ctrl = mujoco_setup(gait, settings, changes=changes, gains=gains, controller=controller,
-                                     torque_limit=torque_limit, params=params, options=options,
-                                     controller_options=controller_options)
+        return robot_engines.run_mujoco(
+            gait,
+            steps,
+            build_controller(gait, gains, controller, st.torque_limit),
+            st,
+            options if options is not None else opt,
+            progress,
+            hook,
+        )
+    walker, opt, ctrl = mujoco_setup(
+        gait,
+        settings,
+        changes=changes,
+        gains=gains,
+        controller=controller,
+        torque_limit=torque_limit,
+        params=params,
+        options=options,
+        controller_options=controller_options,
+    )
     if start is None:
         q0, dq0 = gait.post_impact_state()
         reference = OrbitReference.from_gait(gait)
     else:
         (q0, dq0), reference = start, None
-    return run_mujoco(walker, ctrl, q0, dq0, steps, opt, progress=progress, hook=hook, measure=measure,
-                      reference=reference)
+    return run_mujoco(
+        walker, ctrl, q0, dq0, steps, opt, progress=progress, hook=hook, measure=measure, reference=reference
+    )
 
 
 def _run_drake(gait, steps, *, settings=None, gains, controller=None, torque_limit=None, progress=None):
@@ -150,8 +192,9 @@ def _run_drake(gait, steps, *, settings=None, gains, controller=None, torque_lim
         from walker_mj.sim import robot_engines
 
         return robot_engines.run_drake(gait, steps, build_controller(gait, gains, controller, torque_limit), progress)
-    return simulate_drake(gait, steps, progress=progress,
-                          controller=build_controller(gait, gains, controller, torque_limit))
+    return simulate_drake(
+        gait, steps, progress=progress, controller=build_controller(gait, gains, controller, torque_limit)
+    )
 
 
 register("ideal", _run_ideal, doc="the ideal hybrid model (rigid pinned foot, instantaneous impact)")

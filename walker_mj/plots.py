@@ -69,13 +69,23 @@ def plot_phase(ax, run: RunResult, label: str, color: str, style: str = "-", lw:
     for j, (cont, trans) in enumerate(stance_segments(run)):
         ax.plot(q[cont, 0], dq[cont, 0], style, color=color, lw=lw, label=label if j == 0 else None)
         if trans.stop > trans.start:
-            ax.plot(q[trans, 0], dq[trans, 0], ":", color="0.55", lw=0.8,
-                    label=None if shown else f"{TRANSIENT_LABEL}, {label}")
+            ax.plot(
+                q[trans, 0],
+                dq[trans, 0],
+                ":",
+                color="0.55",
+                lw=0.8,
+                label=None if shown else f"{TRANSIENT_LABEL}, {label}",
+            )
             shown = True
 
 
-def phase_portrait(runs: Sequence[RunResult], path: str | Path, labels: Sequence[str] | None = None,
-                   title: str = "Phase portrait of q1 (seed Figs. 6-7)") -> Path:
+def phase_portrait(
+    runs: Sequence[RunResult],
+    path: str | Path,
+    labels: Sequence[str] | None = None,
+    title: str = "Phase portrait of q1 (seed Figs. 6-7)",
+) -> Path:
     """Plot dq1 against q1 for one or more runs (impacts appear as jumps; see :func:`stance_segments`)."""
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
     labels = labels or [r.engine for r in runs]
@@ -117,9 +127,14 @@ def joint_trajectories(run: RunResult, path: str | Path, title: str = "Joint tra
     return save_figure(fig, path)
 
 
-def step_series(runs: Sequence[RunResult], path: str | Path, labels: Sequence[str] | None = None,
-                colors: Sequence[str] | None = None, figsize: tuple[float, float] = (6.4, 6.4),
-                dpi: float | None = 110) -> Path:
+def step_series(
+    runs: Sequence[RunResult],
+    path: str | Path,
+    labels: Sequence[str] | None = None,
+    colors: Sequence[str] | None = None,
+    figsize: tuple[float, float] = (6.4, 6.4),
+    dpi: float | None = 110,
+) -> Path:
     """Per-step period, step length and dq1- against the step index."""
     labels = labels or [r.engine for r in runs]
     colors = colors or [f"C{i}" for i in range(len(runs))]

@@ -32,8 +32,12 @@ def _cached() -> tuple:
     from walker_mj.util.machine import cpu_model
 
     fields = {name: _version(name) for name in STAMPED}
-    fields |= {"python": platform.python_version(), "platform": platform.platform(),
-               "machine": platform.machine(), "cpu": cpu_model()}
+    fields |= {
+        "python": platform.python_version(),
+        "platform": platform.platform(),
+        "machine": platform.machine(),
+        "cpu": cpu_model(),
+    }
     return tuple(fields.items())
 
 

@@ -6,8 +6,14 @@ import argparse
 import sys
 from pathlib import Path
 
-from walker_mj.cli.common import (add_controller_argument, add_gait_argument, add_torque_limit_argument, job_count,
-                                  resolve_gait, step_count)
+from walker_mj.cli.common import (
+    add_controller_argument,
+    add_gait_argument,
+    add_torque_limit_argument,
+    job_count,
+    resolve_gait,
+    step_count,
+)
 from walker_mj.cli.mujoco_args import add_settings_args, settings_from_args
 from walker_mj.exceptions import WalkerError
 from walker_mj.util.report import pct
@@ -17,20 +23,28 @@ from walker_mj.sim.outcome import worst_exit_code
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``compare`` sub-command."""
-    p = sub.add_parser("compare", help="compare MuJoCo with the ideal hybrid model; write report.md, figures, "
-                                       "metrics.json")
+    p = sub.add_parser(
+        "compare", help="compare MuJoCo with the ideal hybrid model; write report.md, figures, metrics.json"
+    )
     add_gait_argument(p)
     p.add_argument("--steps", type=step_count, default=40, help="steps in each engine (default 40; at least 12)")
     p.add_argument("--out", default="out/compare", help="output folder (default out/compare)")
-    p.add_argument("--contact-study", action="store_true",
-                   help="also run the contact-option sweep (a few minutes on 2 cores)")
-    p.add_argument("--study-json", default=None,
-                   help="use a finished contact study (JSON from scripts/contact_study.py) instead of running it")
+    p.add_argument(
+        "--contact-study", action="store_true", help="also run the contact-option sweep (a few minutes on 2 cores)"
+    )
+    p.add_argument(
+        "--study-json",
+        default=None,
+        help="use a finished contact study (JSON from scripts/contact_study.py) instead of running it",
+    )
     p.add_argument("--study-steps", type=step_count, default=100, help="steps per sweep point (default 100)")
     p.add_argument("--jobs", type=job_count, default=2, help="worker processes for the sweep (default 2)")
-    p.add_argument("--engines", default="ideal,mujoco",
-                   help="comma-separated engines from ideal,mujoco,drake (default ideal,mujoco); with drake: the "
-                        "three-engine report (walker_mj.compare.engines_report, needs the [drake] extra)")
+    p.add_argument(
+        "--engines",
+        default="ideal,mujoco",
+        help="comma-separated engines from ideal,mujoco,drake (default ideal,mujoco); with drake: the "
+        "three-engine report (walker_mj.compare.engines_report, needs the [drake] extra)",
+    )
     add_torque_limit_argument(p)
     add_controller_argument(p)
     p.add_argument("--force", action="store_true", help="overwrite an existing report")
@@ -74,15 +88,26 @@ def run(args: argparse.Namespace) -> int:
     note = (lambda s: None) if args.quiet else (lambda s: print(s, file=sys.stderr))
     note(f"[compare] gait '{gait.name or args.gait}', {args.steps} steps per engine -> {out}/")
     note(f"[compare] MuJoCo settings ({settings.name}): {settings.text()}")
-    metrics = build_report(gait, out, n_steps=args.steps, settings=settings, contact_study=study,
-                           study_steps=args.study_steps, jobs=args.jobs, progress=note,
-                           torque_limit=args.torque_limit, controller=args.controller)
+    metrics = build_report(
+        gait,
+        out,
+        n_steps=args.steps,
+        settings=settings,
+        contact_study=study,
+        study_steps=args.study_steps,
+        jobs=args.jobs,
+        progress=note,
+        torque_limit=args.torque_limit,
+        controller=args.controller,
+    )
     print(f"{'measure':<56} {'target':>10} {'measured':>10}  met")
     for h in metrics["headline"]:
         fmt = (lambda v: f"{v:.2e}") if h["kind"] == "sci" else (lambda v: f"{100 * v:.2f} %")
         val = h["measured"]
-        print(f"{h['measure']:<56} {fmt(h['target']):>10} {fmt(val) if val is not None else '—':>10}  "
-              f"{'yes' if h['met'] else 'no'}")
+        print(
+            f"{h['measure']:<56} {fmt(h['target']):>10} {fmt(val) if val is not None else '—':>10}  "
+            f"{'yes' if h['met'] else 'no'}"
+        )
     cl = metrics["closed_loop"]
     return verdict({k: (cl["status"][k], cl["messages"][k]) for k in cl["status"]}, out)
 
@@ -91,12 +116,18 @@ def verdict(statuses: dict, out: Path) -> int:
     """Exit code of a comparison (:func:`walker_mj.sim.outcome.worst_exit_code`: 0 when every engine's run
     is ``ok``, 3 when every run walked all its steps but one is not the designed walk, 1 when one ended
     early), with one line on stderr naming each run that is not ``ok`` (label -> (status, message))."""
-    bad = [f"{label} {status}" + (f" ({msg})" if msg else "") for label, (status, msg) in statuses.items()
-           if status != "ok"]
+    bad = [
+        f"{label} {status}" + (f" ({msg})" if msg else "")
+        for label, (status, msg) in statuses.items()
+        if status != "ok"
+    ]
     if not bad:
         return 0
-    print(f"walker-mj: not every engine walked the designed walk: {'; '.join(bad)} (the report in {out}/ "
-          f"has the figures)", file=sys.stderr)
+    print(
+        f"walker-mj: not every engine walked the designed walk: {'; '.join(bad)} (the report in {out}/ "
+        f"has the figures)",
+        file=sys.stderr,
+    )
     return worst_exit_code(status for status, _ in statuses.values())
 
 
@@ -119,9 +150,9 @@ def run_engines(args: argparse.Namespace, gait, engines: tuple[str, ...], out: P
     note = (lambda s: None) if args.quiet else (lambda s: print(s, file=sys.stderr))
     note(f"[compare] gait '{gait.name or args.gait}', engines {', '.join(engines)}, {args.steps} steps -> {out}/")
     note(f"[compare] MuJoCo settings ({settings.name}): {settings.text()}")
-    m = build_engines_report([gait], out, n_steps=args.steps, engines=engines,
-                             command=command_line(args),
-                             progress=note, settings=settings)
+    m = build_engines_report(
+        [gait], out, n_steps=args.steps, engines=engines, command=command_line(args), progress=note, settings=settings
+    )
     rows = next(iter(m["orbit"].values()))
     print_orbit_table(rows)
     return verdict({LABELS[k]: (r["status"], r["message"]) for k, r in rows.items()}, out)
@@ -130,8 +161,11 @@ def run_engines(args: argparse.Namespace, gait, engines: tuple[str, ...], out: P
 def command_line(args: argparse.Namespace) -> str:
     """The three-engine command as the report records it (the options that change its numbers)."""
     parts = ["walker-mj compare", f"--gait {args.gait}", f"--engines {args.engines}", f"--steps {args.steps}"]
-    for flag, value in (("--torque-limit", args.torque_limit), ("--contact", args.contact),
-                        ("--settings", args.settings_file)):
+    for flag, value in (
+        ("--torque-limit", args.torque_limit),
+        ("--contact", args.contact),
+        ("--settings", args.settings_file),
+    ):
         if value is not None:
             parts.append(f"{flag} {value:g}" if isinstance(value, float) else f"{flag} {value}")
     return " ".join(parts)
@@ -144,5 +178,8 @@ def print_orbit_table(rows: dict) -> None:
 
     print(f"{'engine':<16} {'status':<12} {'period err':>11} {'length err':>11} {'dq1- err':>10} {'wall [s]':>9}")
     for label, r in rows.items():
-        errs = [pct(r["rel"][k], sign=True) if r["status"] in WALKED else "—" for k in ("period", "step_length", "dq1_minus")]
+        errs = [
+            pct(r["rel"][k], sign=True) if r["status"] in WALKED else "—"
+            for k in ("period", "step_length", "dq1_minus")
+        ]
         print(f"{LABELS[label]:<16} {r['status']:<12} {errs[0]:>11} {errs[1]:>11} {errs[2]:>10} {r['wall_s']:>9.1f}")

@@ -16,14 +16,19 @@ from walker_mj.cli.common import check_output
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``demo`` sub-command."""
-    p = sub.add_parser("demo", help="run the default gait in both engines; write metrics, plots, the comparison report and the video")
+    p = sub.add_parser(
+        "demo", help="run the default gait in both engines; write metrics, plots, the comparison report and the video"
+    )
     p.add_argument("--out", default="out/demo", help="output folder (default out/demo)")
     p.add_argument("--steps", type=step_count, default=10, help="number of steps (default 10)")
     p.add_argument("--no-video", action="store_true", help="skip the video (<out>/videos/demo.mp4)")
     add_torque_limit_argument(p)
     p.add_argument("--force", action="store_true", help="overwrite existing outputs")
-    p.add_argument("--no-compare", action="store_true",
-                   help="skip the MuJoCo-vs-ideal report (<out>/compare/, at least 20 steps per engine)")
+    p.add_argument(
+        "--no-compare",
+        action="store_true",
+        help="skip the MuJoCo-vs-ideal report (<out>/compare/, at least 20 steps per engine)",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress on stderr (errors are still reported)")
     p.set_defaults(func=run)
 
@@ -78,20 +83,24 @@ def demo_compare(gait, out: Path, steps: int = 20, quiet: bool = False, torque_l
     folder = out / "compare"
     note = (lambda text: None) if quiet else (lambda text: print(text, file=sys.stderr))
     note(f"[demo] comparison MuJoCo vs ideal model, {steps} steps -> {folder}/")
-    metrics = build_report(gait, folder, n_steps=max(20, steps), contact_study=False, progress=note,
-                           torque_limit=torque_limit)
+    metrics = build_report(
+        gait, folder, n_steps=max(20, steps), contact_study=False, progress=note, torque_limit=torque_limit
+    )
     atomic_write_json(out / "mujoco_metrics.json", json.loads((folder / "mujoco_run.json").read_text()))
     for h in metrics["headline"]:
-        note(f"[demo]   {h['measure']}: {h['measured']:.3g} (target {h['target']:.3g}) "
-             f"{'met' if h['met'] else 'NOT met'}")
+        note(
+            f"[demo]   {h['measure']}: {h['measured']:.3g} (target {h['target']:.3g}) "
+            f"{'met' if h['met'] else 'NOT met'}"
+        )
     note(f"[demo] wrote {folder}/report.md, {out}/mujoco_metrics.json")
     st = metrics["closed_loop"]["status"]
     return st["ideal"] == "ok" and st["mujoco"] == "ok"
 
 
 # ---------------------------------------------------------------------- video (issue 6)
-def demo_video(gait, out: Path, steps: int, runs: dict | None = None, quiet: bool = False,
-               torque_limit: float | None = None) -> bool:
+def demo_video(
+    gait, out: Path, steps: int, runs: dict | None = None, quiet: bool = False, torque_limit: float | None = None
+) -> bool:
     """Render ``out/videos/demo.mp4``: the MuJoCo walk with the ideal model's ghost.
 
     Args:
@@ -111,8 +120,21 @@ def demo_video(gait, out: Path, steps: int, runs: dict | None = None, quiet: boo
 
     path = out / "videos" / "demo.mp4"
     try:
-        _, drawn = render_walk(gait, steps, path, 640, 480, 30.0, ghost=True, engine="mujoco", force=True,
-                               runs=runs, label="demo", quiet=quiet, torque_limit=torque_limit)
+        _, drawn = render_walk(
+            gait,
+            steps,
+            path,
+            640,
+            480,
+            30.0,
+            ghost=True,
+            engine="mujoco",
+            force=True,
+            runs=runs,
+            label="demo",
+            quiet=quiet,
+            torque_limit=torque_limit,
+        )
     except RenderError as exc:
         print(f"[demo] error: video not rendered: {exc}", file=sys.stderr)
         return False

@@ -38,20 +38,41 @@ def _simulate_steps(text: str) -> int:
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``evaluate`` sub-command."""
     p = sub.add_parser("evaluate", help="print a gait's closed-form metrics as JSON (gait file or seed vector)")
-    p.add_argument("gait", nargs="?", default=None,
-                   help="gait JSON file, or 'default', 'seed' or a library gait 'speed-0.40' .. 'speed-1.00' (omit when "
-                        "giving --seed-f)")
-    p.add_argument("--seed-f", type=float, nargs=8, default=None, metavar="F",
-                   help="the seed's 8-vector f = [q1-, dq1-, alpha_2..4, gamma_2..4] [rad, rad/s]")
-    p.add_argument("--simulate", type=_simulate_steps, default=0, metavar="N",
-                   help="also walk N steps of the full-order closed-loop model from the fixed point "
-                        "and report the last step")
-    p.add_argument("--poincare", action="store_true",
-                   help="also compute the full-order Poincare fixed point and eigenvalues (a few seconds; "
-                        "always done for a gait that is not impact invariant)")
-    p.add_argument("--torque-basis", choices=("motor", "seed"), default="motor",
-                   help="basis of 'cost' and 'max_torque': the hip motors (default) or the seed's (u2, u3); "
-                        "both are reported as cost_<basis>, max_torque_<basis>")
+    p.add_argument(
+        "gait",
+        nargs="?",
+        default=None,
+        help="gait JSON file, or 'default', 'seed' or a library gait 'speed-0.40' .. 'speed-1.00' (omit when "
+        "giving --seed-f)",
+    )
+    p.add_argument(
+        "--seed-f",
+        type=float,
+        nargs=8,
+        default=None,
+        metavar="F",
+        help="the seed's 8-vector f = [q1-, dq1-, alpha_2..4, gamma_2..4] [rad, rad/s]",
+    )
+    p.add_argument(
+        "--simulate",
+        type=_simulate_steps,
+        default=0,
+        metavar="N",
+        help="also walk N steps of the full-order closed-loop model from the fixed point and report the last step",
+    )
+    p.add_argument(
+        "--poincare",
+        action="store_true",
+        help="also compute the full-order Poincare fixed point and eigenvalues (a few seconds; "
+        "always done for a gait that is not impact invariant)",
+    )
+    p.add_argument(
+        "--torque-basis",
+        choices=("motor", "seed"),
+        default="motor",
+        help="basis of 'cost' and 'max_torque': the hip motors (default) or the seed's (u2, u3); "
+        "both are reported as cost_<basis>, max_torque_<basis>",
+    )
     p.add_argument("--out", default=None, metavar="FILE", help="write the JSON to this file (default: stdout)")
     p.add_argument("--force", action="store_true", help="overwrite an existing --out file")
     p.add_argument("--quiet", action="store_true", help="no progress on stderr (errors are still reported)")
@@ -76,20 +97,33 @@ def evaluate_to_dict(gait, stated_dq1=None, n_sim: int = 0, poincare: bool = Fal
     zd, m = evaluate_gait(gait, settings, basis)
     defect = invariance_defect(ThreeLinkModel(gait.params), gait.vc)
     invariant = defect.holds()
-    out = {"name": gait.name, "degree": gait.vc.degree, "provenance": stamp(),
-           "impact_invariant": invariant, "invariance_defect": defect.to_dict(), "invariance_tol": INVARIANCE_TOL}
-    closed = {"metrics": m, "periodic_orbit_exists": bool(zd.exists),
-              "violations": violations(zd, settings, gait.params.m_total * gait.params.g),
-              "settings_checked": settings.to_dict()}
+    out = {
+        "name": gait.name,
+        "degree": gait.vc.degree,
+        "provenance": stamp(),
+        "impact_invariant": invariant,
+        "invariance_defect": defect.to_dict(),
+        "invariance_tol": INVARIANCE_TOL,
+    }
+    closed = {
+        "metrics": m,
+        "periodic_orbit_exists": bool(zd.exists),
+        "violations": violations(zd, settings, gait.params.m_total * gait.params.g),
+        "settings_checked": settings.to_dict(),
+    }
     if invariant:
         out.update(closed)
         out["figures_from"] = {"metrics": "closed-form hybrid zero dynamics (the gait is impact invariant)"}
     else:
         out["closed_form_if_invariant"] = {
-            **closed, "holds": False,
-            "note": "closed-form figures assume impact invariance, which this gait lacks: they are not its orbit"}
-        out["figures_from"] = {"closed_form_if_invariant": "closed-form hybrid zero dynamics: does NOT hold",
-                               "full_order_orbit": "fixed point of the full-order map under the HZD controller"}
+            **closed,
+            "holds": False,
+            "note": "closed-form figures assume impact invariance, which this gait lacks: they are not its orbit",
+        }
+        out["figures_from"] = {
+            "closed_form_if_invariant": "closed-form hybrid zero dynamics: does NOT hold",
+            "full_order_orbit": "fixed point of the full-order map under the HZD controller",
+        }
     stored = float(gait.dq_minus[0])
     ref = stated_dq1 if stated_dq1 is not None else stored
     out["stated_dq1_minus"] = ref
@@ -107,9 +141,16 @@ def evaluate_to_dict(gait, stated_dq1=None, n_sim: int = 0, poincare: bool = Fal
         sim = {"status": run.status, "message": run.message, "n_steps": run.n_steps}
         if run.steps:
             st = run.steps[-1]
-            sim.update({"step_length": st.step_length, "step_period": st.period,
-                        "speed": st.step_length / st.period, "dq1_minus": st.dq1_minus,
-                        "max_torque": st.peak_torque, "impulse": st.impulse})
+            sim.update(
+                {
+                    "step_length": st.step_length,
+                    "step_period": st.period,
+                    "speed": st.step_length / st.period,
+                    "dq1_minus": st.dq1_minus,
+                    "max_torque": st.peak_torque,
+                    "impulse": st.impulse,
+                }
+            )
         out["full_order_simulation"] = sim
     if poincare or not invariant:
         orbit = full_order_orbit(gait, (zd.q_minus, zd.dq_minus) if zd.exists else None)
@@ -118,8 +159,9 @@ def evaluate_to_dict(gait, stated_dq1=None, n_sim: int = 0, poincare: bool = Fal
             out["periodic_orbit_exists"] = orbit["exists"]
             # the closed-form fixed point is not the gait's: compare the stated rate with the true orbit
             out["closed_form_if_invariant"]["fixed_point_dq1_minus"] = out.pop("fixed_point_dq1_minus")
-            out["periodic_as_stated"] = bool(orbit["exists"] and abs(ref - orbit["dq1_minus"])
-                                             <= 1e-6 * max(1.0, abs(orbit["dq1_minus"])))
+            out["periodic_as_stated"] = bool(
+                orbit["exists"] and abs(ref - orbit["dq1_minus"]) <= 1e-6 * max(1.0, abs(orbit["dq1_minus"]))
+            )
     return out
 
 
@@ -133,11 +175,19 @@ def full_order_orbit(gait, start=None) -> dict:
     except SimulationError as exc:
         return {"exists": False, "message": str(exc), "controller": ctrl}
     steps = _one_step(gait, pr.q_minus, pr.dq_minus)
-    return {"exists": True, "controller": ctrl, "fixed_point_z": pr.z.tolist(), "dq1_minus": float(pr.z[2]),
-            "step_period": pr.period, "step_length": pr.step_length, "speed": pr.step_length / pr.period,
-            "max_torque_motor": steps.peak_torque if steps is not None else None,
-            "eigenvalue_moduli": np.abs(pr.eigenvalues).tolist(), "spectral_radius": pr.spectral_radius,
-            "residual": pr.residual}
+    return {
+        "exists": True,
+        "controller": ctrl,
+        "fixed_point_z": pr.z.tolist(),
+        "dq1_minus": float(pr.z[2]),
+        "step_period": pr.period,
+        "step_length": pr.step_length,
+        "speed": pr.step_length / pr.period,
+        "max_torque_motor": steps.peak_torque if steps is not None else None,
+        "eigenvalue_moduli": np.abs(pr.eigenvalues).tolist(),
+        "spectral_radius": pr.spectral_radius,
+        "residual": pr.residual,
+    }
 
 
 def _one_step(gait, q_minus, dq_minus):
@@ -152,8 +202,15 @@ def _one_step(gait, q_minus, dq_minus):
 
 def run(args: argparse.Namespace) -> int:
     """Execute ``evaluate``."""
-    refuse_for_robot(args, **{"--seed-f": args.seed_f is not None, "--simulate": bool(args.simulate),
-                              "--poincare": args.poincare, "--torque-basis seed": args.torque_basis != "motor"})
+    refuse_for_robot(
+        args,
+        **{
+            "--seed-f": args.seed_f is not None,
+            "--simulate": bool(args.simulate),
+            "--poincare": args.poincare,
+            "--torque-basis seed": args.torque_basis != "motor",
+        },
+    )
     check_output(args.out, args.force)
     if described(args):
         return _write(args, robot_gait_to_dict(args.gait or "default", args.robot))
@@ -165,8 +222,7 @@ def run(args: argparse.Namespace) -> int:
             raise GaitError("--seed-f values must be finite")
         params = WalkerParams()
         vc, stated = from_seed_f(ThreeLinkModel(params), args.seed_f)
-        gait = Gait(params=params, vc=vc, q_minus=vc.q_minus, dq_minus=vc.lam(np.array(1.0)) * stated,
-                    name="seed-f")
+        gait = Gait(params=params, vc=vc, q_minus=vc.q_minus, dq_minus=vc.lam(np.array(1.0)) * stated, name="seed-f")
     else:
         gait = resolve_gait(args.gait)
         if args.gait == "seed":
@@ -176,8 +232,11 @@ def run(args: argparse.Namespace) -> int:
     quiet = getattr(args, "quiet", False)
     defect = invariance_defect(ThreeLinkModel(gait.params), gait.vc)
     if not defect.holds():
-        print(f"[evaluate] the gait is NOT impact invariant (defect {defect.worst:.3g}): its closed-form figures do "
-              "not hold; computing the full-order orbit...", file=sys.stderr)
+        print(
+            f"[evaluate] the gait is NOT impact invariant (defect {defect.worst:.3g}): its closed-form figures do "
+            "not hold; computing the full-order orbit...",
+            file=sys.stderr,
+        )
     elif (args.simulate or args.poincare) and not quiet:
         print("[evaluate] full-order checks running...", file=sys.stderr)
     return _write(args, evaluate_to_dict(gait, stated, args.simulate, args.poincare, args.torque_basis))
@@ -188,9 +247,15 @@ def robot_gait_to_dict(gait: str, robot: str) -> dict:
     from walker_mj.api import robot_gait_for
 
     g = robot_gait_for(gait, robot)
-    return {"robot": g.plant.name, "gait": g.name, "file": str(g.path), "rotor_inertia_modelled":
-            g.doc.get("rotor_inertia_modelled"), "zero_dynamics": g.metrics, "design_metrics": g.doc.get("metrics"),
-            "provenance": stamp()}
+    return {
+        "robot": g.plant.name,
+        "gait": g.name,
+        "file": str(g.path),
+        "rotor_inertia_modelled": g.doc.get("rotor_inertia_modelled"),
+        "zero_dynamics": g.metrics,
+        "design_metrics": g.doc.get("metrics"),
+        "provenance": stamp(),
+    }
 
 
 def _write(args: argparse.Namespace, out: dict) -> int:

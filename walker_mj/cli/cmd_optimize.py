@@ -23,33 +23,62 @@ def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``optimize`` sub-command."""
     p = sub.add_parser("optimize", help="design a periodic gait (SLSQP on the closed-form zero dynamics)")
     p.add_argument("--params", default=None, help="WalkerParams JSON file (default: the standard parameters)")
-    p.add_argument("--foot-radius", type=_nonneg_float, default=None,
-                   help="radius of the rolling arc feet [m], written into the gait's parameters "
-                        "(default: the --params file's, else 0 = point feet)")
+    p.add_argument(
+        "--foot-radius",
+        type=_nonneg_float,
+        default=None,
+        help="radius of the rolling arc feet [m], written into the gait's parameters "
+        "(default: the --params file's, else 0 = point feet)",
+    )
     p.add_argument("--speed", type=pos_float, default=None, help="required average speed [m/s] (default: free)")
-    p.add_argument("--torque-limit", type=pos_float, default=None,
-                   help="bound on each torque [N m] in --torque-basis (default: none)")
-    p.add_argument("--torque-basis", choices=("motor", "seed"), default=None,
-                   help="basis of the torque bound and of the cost: 'motor' (the two hip motors, "
-                        "tau_stance = -(u2+u3), tau_swing = u2; default) or 'seed' (u2, u3 on q2, q3)")
-    p.add_argument("--degree", type=pos_int, default=None,
-                   help="Bezier degree M >= 4 (default 8: see docs/gait_design.md)")
-    p.add_argument("--clearance", type=_nonneg_float, default=None,
-                   help="peak swing-foot clearance past mid-stance [m] (default 0.05)")
+    p.add_argument(
+        "--torque-limit",
+        type=pos_float,
+        default=None,
+        help="bound on each torque [N m] in --torque-basis (default: none)",
+    )
+    p.add_argument(
+        "--torque-basis",
+        choices=("motor", "seed"),
+        default=None,
+        help="basis of the torque bound and of the cost: 'motor' (the two hip motors, "
+        "tau_stance = -(u2+u3), tau_swing = u2; default) or 'seed' (u2, u3 on q2, q3)",
+    )
+    p.add_argument(
+        "--degree", type=pos_int, default=None, help="Bezier degree M >= 4 (default 8: see docs/gait_design.md)"
+    )
+    p.add_argument(
+        "--clearance",
+        type=_nonneg_float,
+        default=None,
+        help="peak swing-foot clearance past mid-stance [m] (default 0.05)",
+    )
     p.add_argument("--mu", type=pos_float, default=None, help="friction coefficient to respect (default 0.6)")
-    p.add_argument("--touchdown-vx-max", type=pos_float, default=None,
-                   help="bound on |horizontal swing-foot speed| at touchdown [m/s] (default: none)")
-    p.add_argument("--touchdown-vy-max", type=pos_float, default=None,
-                   help="bound on the downward swing-foot speed at touchdown [m/s] (default: none)")
-    p.add_argument("--robust", action="store_true",
-                   help="use the settings of the shipped gaits (motor torques <= 40 N m, mu 0.45, gentle touchdown); "
-                        "explicit options override them")
+    p.add_argument(
+        "--touchdown-vx-max",
+        type=pos_float,
+        default=None,
+        help="bound on |horizontal swing-foot speed| at touchdown [m/s] (default: none)",
+    )
+    p.add_argument(
+        "--touchdown-vy-max",
+        type=pos_float,
+        default=None,
+        help="bound on the downward swing-foot speed at touchdown [m/s] (default: none)",
+    )
+    p.add_argument(
+        "--robust",
+        action="store_true",
+        help="use the settings of the shipped gaits (motor torques <= 40 N m, mu 0.45, gentle touchdown); "
+        "explicit options override them",
+    )
     p.add_argument("--maxiter", type=pos_int, default=300, help="SLSQP iteration limit (default 300)")
     p.add_argument("--out", default=None, help="gait JSON file to write (default: print the gait to stdout)")
     p.add_argument("--force", action="store_true", help="overwrite an existing --out file")
     p.add_argument("--quiet", action="store_true", help="no per-iteration progress on stderr")
-    p.add_argument("--name", default=None,
-                   help="name written into the gait (default: the --out file's stem, else 'optimized')")
+    p.add_argument(
+        "--name", default=None, help="name written into the gait (default: the --out file's stem, else 'optimized')"
+    )
     p.set_defaults(func=run)
 
 
@@ -60,7 +89,16 @@ def settings_from_args(args: argparse.Namespace):
 
     base = ROBUST_SETTINGS if args.robust else DesignSettings(degree=8)
     changes = {}
-    for name in ("speed", "torque_limit", "torque_basis", "degree", "clearance", "mu", "touchdown_vx_max", "touchdown_vy_max"):
+    for name in (
+        "speed",
+        "torque_limit",
+        "torque_basis",
+        "degree",
+        "clearance",
+        "mu",
+        "touchdown_vx_max",
+        "touchdown_vy_max",
+    ):
         value = getattr(args, name)
         if value is not None:
             changes[name] = value
@@ -80,11 +118,14 @@ def run(args: argparse.Namespace) -> int:
     res = optimize_gait(params, settings, maxiter=args.maxiter, progress=progress)
     m = res.gait.metrics
     b = settings.torque_basis
-    print(f"[optimize] {'converged' if res.success else 'FAILED'} in {res.n_iter} iterations, "
-          f"{res.n_eval} evaluations, {res.seconds:.2f} s: cost {m[f'cost_{b}']:.3f} ({b} basis; motor "
-          f"{m['cost_motor']:.3f}, seed {m['cost_seed']:.3f}), speed {m['speed']:.3f} m/s, peak torque "
-          f"{m[f'max_torque_{b}']:.1f} N m ({b}; motor {m['max_torque_motor']:.1f}, seed {m['max_torque_seed']:.1f}), "
-          f"delta2 {m['delta2']:.3f}", file=sys.stderr)
+    print(
+        f"[optimize] {'converged' if res.success else 'FAILED'} in {res.n_iter} iterations, "
+        f"{res.n_eval} evaluations, {res.seconds:.2f} s: cost {m[f'cost_{b}']:.3f} ({b} basis; motor "
+        f"{m['cost_motor']:.3f}, seed {m['cost_seed']:.3f}), speed {m['speed']:.3f} m/s, peak torque "
+        f"{m[f'max_torque_{b}']:.1f} N m ({b}; motor {m['max_torque_motor']:.1f}, seed {m['max_torque_seed']:.1f}), "
+        f"delta2 {m['delta2']:.3f}",
+        file=sys.stderr,
+    )
     if not res.success:
         print(f"walker-mj: optimisation failed: {res.message}", file=sys.stderr)
         return 1

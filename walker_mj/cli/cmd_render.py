@@ -11,9 +11,17 @@ import argparse
 import sys
 from pathlib import Path
 
-from walker_mj.cli.common import (add_controller_argument, add_gait_argument, add_torque_limit_argument,
-                                  check_output, pos_float, pos_int, refuse_for_robot, resolve_robot_gait,
-                                  step_count)
+from walker_mj.cli.common import (
+    add_controller_argument,
+    add_gait_argument,
+    add_torque_limit_argument,
+    check_output,
+    pos_float,
+    pos_int,
+    refuse_for_robot,
+    resolve_robot_gait,
+    step_count,
+)
 from walker_mj.cli.mujoco_args import add_settings_args, announce_work, refuse_unused_settings, settings_from_args
 from walker_mj.exceptions import RenderError
 from walker_mj.render.backend import ensure_backend
@@ -36,17 +44,21 @@ def even_size(text: str) -> int:
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``render`` sub-command."""
-    p = sub.add_parser("render", help="render a walk to an mp4 off-screen (EGL/OSMesa), optionally with the ideal ghost")
+    p = sub.add_parser(
+        "render", help="render a walk to an mp4 off-screen (EGL/OSMesa), optionally with the ideal ghost"
+    )
     add_gait_argument(p)
     p.add_argument("--steps", type=step_count, default=6, help="number of steps (default 6)")
     p.add_argument("--out", default="out/render/walk.mp4", help="output mp4 (default out/render/walk.mp4)")
     p.add_argument("--width", type=even_size, default=640, help="frame width [px] (default 640)")
     p.add_argument("--height", type=even_size, default=480, help="frame height [px] (default 480)")
     p.add_argument("--fps", type=pos_float, default=30.0, help="video frame rate [1/s], at most 240 (default 30)")
-    p.add_argument("--ghost", action="store_true",
-                   help="draw the ideal hybrid model's robot as a translucent second figure")
-    p.add_argument("--engine", default="mujoco",
-                   help=f"engine drawn as the robot: {', '.join(ENGINES)} (default mujoco)")
+    p.add_argument(
+        "--ghost", action="store_true", help="draw the ideal hybrid model's robot as a translucent second figure"
+    )
+    p.add_argument(
+        "--engine", default="mujoco", help=f"engine drawn as the robot: {', '.join(ENGINES)} (default mujoco)"
+    )
     add_torque_limit_argument(p)
     add_controller_argument(p)
     p.add_argument("--force", action="store_true", help="overwrite an existing output")
@@ -55,10 +67,23 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def render_walk(gait, steps: int, out: str | Path, width: int = 640, height: int = 480, fps: float = 30.0,
-                ghost: bool = False, engine: str = "mujoco", force: bool = True, runs: dict | None = None,
-                label: str = "render", settings=None, quiet: bool = False, torque_limit: float | None = None,
-                controller: str = "fl"):
+def render_walk(
+    gait,
+    steps: int,
+    out: str | Path,
+    width: int = 640,
+    height: int = 480,
+    fps: float = 30.0,
+    ghost: bool = False,
+    engine: str = "mujoco",
+    force: bool = True,
+    runs: dict | None = None,
+    label: str = "render",
+    settings=None,
+    quiet: bool = False,
+    torque_limit: float | None = None,
+    controller: str = "fl",
+):
     """Simulate (unless ``runs`` has them) and render; returns (VideoInfo, drawn RunResult).
 
     Args:
@@ -77,6 +102,7 @@ def render_walk(gait, steps: int, out: str | Path, width: int = 640, height: int
         torque_limit: Motor torque limit of the simulated runs [N m] (None: none).
         controller: Output controller of the simulated runs (``fl`` or ``clf-qp``).
     """
+
     def note(text: str) -> None:
         if not quiet:
             print(f"[{label}] {text}", file=sys.stderr)
@@ -92,22 +118,37 @@ def render_walk(gait, steps: int, out: str | Path, width: int = 640, height: int
     for name in needed:
         if name not in runs:
             note(f"simulating {steps} steps in the {name} engine")
-            runs[name] = simulate(name, gait, steps, settings=settings, torque_limit=torque_limit,
-                                  controller=controller)
-            note(f"{name}: {runs[name].n_steps} steps, status {runs[name].status}"
-                 + (f" ({runs[name].message})" if runs[name].message else ""))
+            runs[name] = simulate(
+                name, gait, steps, settings=settings, torque_limit=torque_limit, controller=controller
+            )
+            note(
+                f"{name}: {runs[name].n_steps} steps, status {runs[name].status}"
+                + (f" ({runs[name].message})" if runs[name].message else "")
+            )
     drawn = runs[engine]
     model = ghost_model = None
     if engines.described(gait):  # its generated MJCF, under the settings that walked it; the ghost: its model
         from walker_mj.sim.mujoco_robot import RobotWalker
 
         model, ghost_model = RobotWalker(gait.plant, settings).model, gait.model()
-    info = render_run(drawn, getattr(gait, "params", None), out, width=width, height=height, fps=fps,
-                      ghost=runs["ideal"] if ghost else None, force=force, progress=not quiet, model=model,
-                      ghost_model=ghost_model)
+    info = render_run(
+        drawn,
+        getattr(gait, "params", None),
+        out,
+        width=width,
+        height=height,
+        fps=fps,
+        ghost=runs["ideal"] if ghost else None,
+        force=force,
+        progress=not quiet,
+        model=model,
+        ghost_model=ghost_model,
+    )
     size_kb = Path(info.path).stat().st_size / 1024
-    note(f"wrote {info.path}: {info.n_frames} frames {info.width}x{info.height} at {info.fps:g} fps "
-         f"({info.duration:.2f} s, {size_kb:.0f} kB), {info.render_fps:.0f} frames/s rendered+encoded")
+    note(
+        f"wrote {info.path}: {info.n_frames} frames {info.width}x{info.height} at {info.fps:g} fps "
+        f"({info.duration:.2f} s, {size_kb:.0f} kB), {info.render_fps:.0f} frames/s rendered+encoded"
+    )
     return info, drawn
 
 
@@ -128,11 +169,27 @@ def run(args: argparse.Namespace) -> int:
     settings = settings_from_args(args)
     gait = resolve_robot_gait(args)
     if args.engine == "mujoco":
-        announce_work(settings, args.steps, gait,
-                      (lambda text: None) if args.quiet else (lambda text: print(f"[render] {text}", file=sys.stderr)))
-    _, drawn = render_walk(gait, args.steps, args.out, args.width, args.height, args.fps, args.ghost,
-                           args.engine, force=True, settings=settings, quiet=args.quiet,
-                           torque_limit=args.torque_limit, controller=args.controller)
+        announce_work(
+            settings,
+            args.steps,
+            gait,
+            (lambda text: None) if args.quiet else (lambda text: print(f"[render] {text}", file=sys.stderr)),
+        )
+    _, drawn = render_walk(
+        gait,
+        args.steps,
+        args.out,
+        args.width,
+        args.height,
+        args.fps,
+        args.ghost,
+        args.engine,
+        force=True,
+        settings=settings,
+        quiet=args.quiet,
+        torque_limit=args.torque_limit,
+        controller=args.controller,
+    )
     if drawn.status != "ok":
         print(verdict_line(drawn.engine, drawn.status, drawn.n_steps, args.steps, drawn.message), file=sys.stderr)
     return exit_code(drawn.status)

@@ -6,9 +6,17 @@ import argparse
 import sys
 from pathlib import Path
 
-from walker_mj.cli.common import (add_controller_argument, add_gait_argument, add_torque_limit_argument,
-                                  check_output, described, pos_float, refuse_for_robot, resolve_robot_gait,
-                                  step_count)
+from walker_mj.cli.common import (
+    add_controller_argument,
+    add_gait_argument,
+    add_torque_limit_argument,
+    check_output,
+    described,
+    pos_float,
+    refuse_for_robot,
+    resolve_robot_gait,
+    step_count,
+)
 from walker_mj.cli.mujoco_args import add_settings_args, announce_work, refuse_unused_settings, settings_from_args
 from walker_mj.engines import names as engine_names
 from walker_mj.control.gains import DEFAULT_GAINS, Gains
@@ -19,29 +27,50 @@ from walker_mj import engines
 from walker_mj.sim.outcome import exit_code, verdict_line
 
 
-
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``simulate`` sub-command."""
     from walker_mj.control.planar import PLANAR_GAINS  # the robot-generic law: numpy work at import, not at CLI start
 
     p = sub.add_parser("simulate", help="simulate a gait in the ideal hybrid model, MuJoCo or Drake")
-    p.add_argument("--engine", default="ideal",
-                   help=f"a registered engine: {', '.join(engine_names())} (default ideal)")
+    p.add_argument(
+        "--engine", default="ideal", help=f"a registered engine: {', '.join(engine_names())} (default ideal)"
+    )
     add_gait_argument(p)
     p.add_argument("--steps", type=step_count, default=10, help="number of steps (default 10)")
-    p.add_argument("--kp", type=pos_float, default=None,
-                   help=f"proportional gain [1/s^2] (default {DEFAULT_GAINS.kp:g}; a described robot: "
-                        f"{PLANAR_GAINS.kp:g})")
-    p.add_argument("--kd", type=pos_float, default=None,
-                   help=f"derivative gain [1/s] (default {DEFAULT_GAINS.kd:g}; a described robot: {PLANAR_GAINS.kd:g})")
+    p.add_argument(
+        "--kp",
+        type=pos_float,
+        default=None,
+        help=f"proportional gain [1/s^2] (default {DEFAULT_GAINS.kp:g}; a described robot: {PLANAR_GAINS.kp:g})",
+    )
+    p.add_argument(
+        "--kd",
+        type=pos_float,
+        default=None,
+        help=f"derivative gain [1/s] (default {DEFAULT_GAINS.kd:g}; a described robot: {PLANAR_GAINS.kd:g})",
+    )
     add_torque_limit_argument(p)
     add_controller_argument(p)
-    p.add_argument("--out", "--json", dest="json_out", default=None, metavar="FILE",
-                   help="write the run's per-step records to this JSON file (--json is the same option)")
-    p.add_argument("--traj", default=None, metavar="FILE",
-                   help="write the sampled trajectory to this .npz or .csv file (t, q, dq, u, stance, ...)")
-    p.add_argument("--plots", default=None, metavar="FOLDER",
-                   help="write the phase portrait and joint trajectory PNGs into FOLDER (default: no PNGs)")
+    p.add_argument(
+        "--out",
+        "--json",
+        dest="json_out",
+        default=None,
+        metavar="FILE",
+        help="write the run's per-step records to this JSON file (--json is the same option)",
+    )
+    p.add_argument(
+        "--traj",
+        default=None,
+        metavar="FILE",
+        help="write the sampled trajectory to this .npz or .csv file (t, q, dq, u, stance, ...)",
+    )
+    p.add_argument(
+        "--plots",
+        default=None,
+        metavar="FOLDER",
+        help="write the phase portrait and joint trajectory PNGs into FOLDER (default: no PNGs)",
+    )
     p.add_argument("--no-plots", action="store_true", help="no PNGs (the default; kept for older scripts)")
     p.add_argument("--force", action="store_true", help="overwrite existing outputs")
     add_settings_args(p)
@@ -49,8 +78,17 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def simulate(engine: str, gait, steps: int, kp: float | None = None, kd: float | None = None, progress=None,
-             settings=None, torque_limit: float | None = None, controller: str = "fl"):
+def simulate(
+    engine: str,
+    gait,
+    steps: int,
+    kp: float | None = None,
+    kd: float | None = None,
+    progress=None,
+    settings=None,
+    torque_limit: float | None = None,
+    controller: str = "fl",
+):
     """Run one engine on a gait from its post-impact state; returns a RunResult.
 
     Gains default to :data:`~walker_mj.control.gains.DEFAULT_GAINS` (a described robot's gait: the gait's
@@ -65,12 +103,20 @@ def simulate(engine: str, gait, steps: int, kp: float | None = None, kd: float |
 
     base = gait.default_gains if engines.described(gait) else DEFAULT_GAINS
     gains = Gains(base.kp if kp is None else kp, base.kd if kd is None else kd)
-    run = api_simulate(gait, engine=engine, steps=steps, gains=gains, progress=progress,
-                       settings=settings if engines.get(engine).takes_settings else None,
-                       torque_limit=torque_limit, controller=controller)
+    run = api_simulate(
+        gait,
+        engine=engine,
+        steps=steps,
+        gains=gains,
+        progress=progress,
+        settings=settings if engines.get(engine).takes_settings else None,
+        torque_limit=torque_limit,
+        controller=controller,
+    )
     run.info["controller"] = controller
-    run.info["torque_limit"] = torque_limit if torque_limit is not None else run.info.get("mujoco", {}).get(
-        "torque_limit")
+    run.info["torque_limit"] = (
+        torque_limit if torque_limit is not None else run.info.get("mujoco", {}).get("torque_limit")
+    )
     return run
 
 
@@ -85,8 +131,10 @@ def check_feasible(gait) -> None:
     except Exception:  # the closed-form check cannot judge this gait: let the simulation report a status
         return
     if not zd.exists:
-        raise GaitError(f"gait '{gait.name or 'unnamed'}' is infeasible: its hybrid zero dynamics have no periodic "
-                        f"orbit (see 'walker-mj evaluate')")
+        raise GaitError(
+            f"gait '{gait.name or 'unnamed'}' is infeasible: its hybrid zero dynamics have no periodic "
+            f"orbit (see 'walker-mj evaluate')"
+        )
 
 
 def print_table(result, stream=None) -> None:
@@ -96,12 +144,18 @@ def print_table(result, stream=None) -> None:
     """
     stream = stream if stream is not None else sys.stdout
     limit = result.info.get("torque_limit")
-    print(f"{'step':>4} {'t_touchdown[s]':>14} {'period[s]':>10} {'length[m]':>10} {'dq1-[rad/s]':>12} "
-          f"{'peak motor[Nm]':>14}", file=stream)
+    print(
+        f"{'step':>4} {'t_touchdown[s]':>14} {'period[s]':>10} {'length[m]':>10} {'dq1-[rad/s]':>12} "
+        f"{'peak motor[Nm]':>14}",
+        file=stream,
+    )
     for s in result.steps:
         mark = " limit" if limit is not None and s.peak_torque >= limit * (1 - 1e-9) else ""
-        print(f"{s.index:>4} {s.t_touchdown:>14.4f} {s.period:>10.4f} {s.step_length:>10.4f} {s.dq1_minus:>12.4f} "
-              f"{s.peak_torque:>14.2f}{mark}", file=stream)
+        print(
+            f"{s.index:>4} {s.t_touchdown:>14.4f} {s.period:>10.4f} {s.step_length:>10.4f} {s.dq1_minus:>12.4f} "
+            f"{s.peak_torque:>14.2f}{mark}",
+            file=stream,
+        )
     sat = result.info.get("saturation") or {}
     if limit is not None:
         clipped = f"; clipped on {sat['steps']} of {result.n_steps} steps" if sat.get("ticks") else ""
@@ -122,9 +176,14 @@ def run(args: argparse.Namespace) -> int:
         check_output(args.traj, args.force)
     if args.plots and args.no_plots:
         raise WalkerError("--plots and --no-plots contradict each other: give one")
-    refuse_for_robot(args, **{"--plots": bool(args.plots),
-                              "--traj with the ideal engine (it records no trajectory of a described robot)":
-                              bool(args.traj) and args.engine == "ideal"})
+    refuse_for_robot(
+        args,
+        **{
+            "--plots": bool(args.plots),
+            "--traj with the ideal engine (it records no trajectory of a described robot)": bool(args.traj)
+            and args.engine == "ideal",
+        },
+    )
     plot_paths = plot_targets(args) if args.plots else []
     for path in plot_paths:
         check_output(path, args.force)
@@ -140,8 +199,17 @@ def run(args: argparse.Namespace) -> int:
     bar = Progress(args.steps, f"{args.engine} steps", enabled=not args.quiet)
     if args.engine == "mujoco" and not args.quiet:
         print(f"MuJoCo settings ({settings.name}): {settings.text()}", file=sys.stderr)
-    result = simulate(args.engine, gait, args.steps, args.kp, args.kd, progress=lambda _msg: bar.update(),
-                      settings=settings, torque_limit=args.torque_limit, controller=args.controller)
+    result = simulate(
+        args.engine,
+        gait,
+        args.steps,
+        args.kp,
+        args.kd,
+        progress=lambda _msg: bar.update(),
+        settings=settings,
+        torque_limit=args.torque_limit,
+        controller=args.controller,
+    )
     bar.close()
     for warning in result.info.get("mujoco", {}).get("warnings", []):
         print(f"walker-mj: warning: {warning}", file=sys.stderr)

@@ -27,28 +27,48 @@ CPU = "Intel Xeon Processor (Sapphire Rapids-class, 2 cores, KVM)"
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``study`` sub-command."""
-    p = sub.add_parser("study", help="map MuJoCo's errors against the ideal model over its settings "
-                                     "(report.md, figures, JSON)")
-    p.add_argument("--out", default="out/settings_map",
-                   help="output folder (default out/settings_map; the committed map is reports/settings_map)")
-    p.add_argument("--gaits", default=None,
-                   help="comma-separated gaits: 'default', library names such as speed-0.40 or files such as "
-                        "speed_0.40.json "
-                        "(default: default, speed_0.40, speed_0.80, speed_1.00)")
+    p = sub.add_parser(
+        "study", help="map MuJoCo's errors against the ideal model over its settings (report.md, figures, JSON)"
+    )
+    p.add_argument(
+        "--out",
+        default="out/settings_map",
+        help="output folder (default out/settings_map; the committed map is reports/settings_map)",
+    )
+    p.add_argument(
+        "--gaits",
+        default=None,
+        help="comma-separated gaits: 'default', library names such as speed-0.40 or files such as "
+        "speed_0.40.json "
+        "(default: default, speed_0.40, speed_0.80, speed_1.00)",
+    )
     p.add_argument("--steps", type=step_count, default=None, help="steps per walk (default 24; --quick 12)")
-    p.add_argument("--tail", type=pos_int, default=None,
-                   help="last steps averaged for the steady state (default 8; --quick 4)")
+    p.add_argument(
+        "--tail", type=pos_int, default=None, help="last steps averaged for the steady state (default 8; --quick 4)"
+    )
     p.add_argument("--jobs", type=job_count, default=2, help="local Dask worker processes (default 2; 1: this process)")
     add_runner_args(p)
     p.add_argument("--quick", action="store_true", help="a few points on the default gait only (about 20 s)")
-    p.add_argument("--fine", action="store_true", help="12 times as many points on every axis (the fine map, "
-                                                       "reports/settings_map_fine)")
-    p.add_argument("--resume", action="store_true",
-                   help="continue the interrupted study in --out from its points.jsonl (same arguments)")
-    p.add_argument("--keep-going", action="store_true",
-                   help="a point whose worker dies is recorded as an error and the study goes on (default: stop)")
-    p.add_argument("--replot", action="store_true",
-                   help="rebuild report and figures from <out>/settings_map.json (with --force if they exist)")
+    p.add_argument(
+        "--fine",
+        action="store_true",
+        help="12 times as many points on every axis (the fine map, reports/settings_map_fine)",
+    )
+    p.add_argument(
+        "--resume",
+        action="store_true",
+        help="continue the interrupted study in --out from its points.jsonl (same arguments)",
+    )
+    p.add_argument(
+        "--keep-going",
+        action="store_true",
+        help="a point whose worker dies is recorded as an error and the study goes on (default: stop)",
+    )
+    p.add_argument(
+        "--replot",
+        action="store_true",
+        help="rebuild report and figures from <out>/settings_map.json (with --force if they exist)",
+    )
     p.add_argument("--cpu", default=CPU, help="CPU model written beside the wall time")
     p.add_argument("--force", action="store_true", help="overwrite existing outputs")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -77,8 +97,9 @@ def _commit() -> str | None:
     read from disk for every walker, so the commit at the start is the one the map holds at."""
     try:
         head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, timeout=5)
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], capture_output=True,
-                               text=True, timeout=5)
+        dirty = subprocess.run(
+            ["git", "status", "--porcelain", "--untracked-files=no"], capture_output=True, text=True, timeout=5
+        )
         rev = head.stdout.strip()
         return (rev + ("+dirty" if dirty.stdout.strip() else "")) or None
     except (OSError, subprocess.SubprocessError):
@@ -122,16 +143,32 @@ def run(args: argparse.Namespace) -> int:
         raise WalkerError(f"--tail ({tail}) must be below --steps ({steps})")
     gaits = _gaits(args.gaits, args.quick)
     where = args.scheduler or f"{args.jobs} local job(s)"
-    print(f"[study] {'quick ' if args.quick else 'fine ' if args.fine else ''}map of {len(gaits)} gait(s), "
-          f"{steps} steps, on {where} -> {out}/", file=sys.stderr)
+    print(
+        f"[study] {'quick ' if args.quick else 'fine ' if args.fine else ''}map of {len(gaits)} gait(s), "
+        f"{steps} steps, on {where} -> {out}/",
+        file=sys.stderr,
+    )
     t0 = time.perf_counter()
     commit = _commit()
-    mp = run_map(gaits, quick=args.quick, n_steps=steps, tail=tail, jobs=args.jobs, progress=not args.quiet,
-                 fine=args.fine, scheduler=args.scheduler, journal=journal, resume=args.resume,
-                 keep_going=args.keep_going)
+    mp = run_map(
+        gaits,
+        quick=args.quick,
+        n_steps=steps,
+        tail=tail,
+        jobs=args.jobs,
+        progress=not args.quiet,
+        fine=args.fine,
+        scheduler=args.scheduler,
+        journal=journal,
+        resume=args.resume,
+        keep_going=args.keep_going,
+    )
     mp["cpu"], mp["commit"] = args.cpu, commit
     path = write_report(mp, out, force=args.force)
     journal.unlink(missing_ok=True)
-    print(f"[study] {mp['n_points']} points in {time.perf_counter() - t0:.1f} s wall on {where} "
-          f"({mp['n_resumed']} measured points resumed) -> {path}", file=sys.stderr)
+    print(
+        f"[study] {mp['n_points']} points in {time.perf_counter() - t0:.1f} s wall on {where} "
+        f"({mp['n_resumed']} measured points resumed) -> {path}",
+        file=sys.stderr,
+    )
     return 0

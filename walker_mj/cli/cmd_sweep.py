@@ -14,8 +14,17 @@ import sys
 import time
 from pathlib import Path
 
-from walker_mj.cli.common import (add_controller_argument, add_gait_argument, check_output, job_count, parse_int,
-                                  pos_float, pos_int, resolve_gait, step_count)
+from walker_mj.cli.common import (
+    add_controller_argument,
+    add_gait_argument,
+    check_output,
+    job_count,
+    parse_int,
+    pos_float,
+    pos_int,
+    resolve_gait,
+    step_count,
+)
 from walker_mj.cli.mujoco_args import add_settings_args, refuse_unused_settings, settings_from_args
 from walker_mj.cli.runner_args import add_runner_args
 from walker_mj.robust.sweeps import KINDS as SWEEP_KINDS
@@ -36,7 +45,7 @@ def _grid_size(text: str) -> int:
 
 def _seed(text: str) -> int:
     value = parse_int(text)
-    if not 0 <= value < 2 ** 63:
+    if not 0 <= value < 2**63:
         raise argparse.ArgumentTypeError(f"must be in [0, 2^63), got {value}")
     return value
 
@@ -46,21 +55,36 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("sweep", help="robustness sweeps in MuJoCo and the basin of attraction (JSON + PNG)")
     p.add_argument("kind", metavar="KIND", choices=KINDS, help=f"one of {', '.join(KINDS)}")
     add_gait_argument(p)
-    p.add_argument("--n", type=_grid_size, default=None,
-                   help="levels per axis (default: 9; basin 11)")
-    p.add_argument("--steps", type=step_count, default=None,
-                   help="steps to walk (default: push 20 after the push, slope 50, basin 15, others 20)")
-    p.add_argument("--jobs", type=job_count, default=None,
-                   help="local Dask worker processes (default: the CPU count; 1: this process)")
+    p.add_argument("--n", type=_grid_size, default=None, help="levels per axis (default: 9; basin 11)")
+    p.add_argument(
+        "--steps",
+        type=step_count,
+        default=None,
+        help="steps to walk (default: push 20 after the push, slope 50, basin 15, others 20)",
+    )
+    p.add_argument(
+        "--jobs",
+        type=job_count,
+        default=None,
+        help="local Dask worker processes (default: the CPU count; 1: this process)",
+    )
     add_runner_args(p)
     p.add_argument("--out", default="out/sweeps", help="output folder (default out/sweeps)")
     p.add_argument("--seed", type=_seed, default=0, help="base seed of the noise and random-mismatch samples")
-    p.add_argument("--no-scuff-check", action="store_true",
-                   help="do not end a run when the unarmed swing foot dips > 5 mm into the floor (only falls count)")
-    p.add_argument("--torque-limit", type=pos_float, default=None, metavar="L",
-                   help="motor torque limit of every run [N m] (default: 1.5 x the gait's design peak motor torque; "
-                        "a run that needs more saturates and is reported as 'saturated', not survived; "
-                        "not used by basin and torque_limit)")
+    p.add_argument(
+        "--no-scuff-check",
+        action="store_true",
+        help="do not end a run when the unarmed swing foot dips > 5 mm into the floor (only falls count)",
+    )
+    p.add_argument(
+        "--torque-limit",
+        type=pos_float,
+        default=None,
+        metavar="L",
+        help="motor torque limit of every run [N m] (default: 1.5 x the gait's design peak motor torque; "
+        "a run that needs more saturates and is reported as 'saturated', not survived; "
+        "not used by basin and torque_limit)",
+    )
     add_controller_argument(p)
     p.add_argument("--force", action="store_true", help="overwrite existing outputs")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -73,16 +97,18 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise WalkerError(f"output folder '{out}' is a file")
-    names = ("basin.json", "basin.png") if args.kind == "basin" else (f"sweep_{args.kind}.json",
-                                                                       f"sweep_{args.kind}.png")
+    names = (
+        ("basin.json", "basin.png") if args.kind == "basin" else (f"sweep_{args.kind}.json", f"sweep_{args.kind}.png")
+    )
     for name in names:
         check_output(out / name, args.force)
     if args.kind == "basin":
         refuse_unused_settings(args, "'sweep basin' (at the MJCF's own settings)")
     settings = settings_from_args(args)
     if args.kind == "basin" and args.controller != "fl":
-        raise WalkerError("'sweep basin' runs feedback linearisation only; the CLF-QP's basin is in "
-                          "scripts/controller_study.py")
+        raise WalkerError(
+            "'sweep basin' runs feedback linearisation only; the CLF-QP's basin is in scripts/controller_study.py"
+        )
     gait = resolve_gait(args.gait)
     jobs = args.jobs or default_jobs()
     t0 = time.perf_counter()
@@ -94,8 +120,15 @@ def run(args: argparse.Namespace) -> int:
             spec.n_steps = args.steps
         run_basin(gait, spec, jobs=jobs, out=out, force=True, progress=not args.quiet, scheduler=args.scheduler)
     else:
-        spec = SweepSpec(n=args.n or 9, seed=args.seed, steps=args.steps, scuff_check=not args.no_scuff_check,
-                         mujoco=settings.to_dict(), torque_limit=args.torque_limit, controller=args.controller)
+        spec = SweepSpec(
+            n=args.n or 9,
+            seed=args.seed,
+            steps=args.steps,
+            scuff_check=not args.no_scuff_check,
+            mujoco=settings.to_dict(),
+            torque_limit=args.torque_limit,
+            controller=args.controller,
+        )
 
         design_peak(gait)  # a gait file's bad design peak is refused before the settings line
         check_sweep_work(spec, make_cases(args.kind, spec))
@@ -104,8 +137,9 @@ def run(args: argparse.Namespace) -> int:
 
         for warning in MujocoWalker(gait.params, settings=settings).effective["warnings"]:
             print(f"walker-mj: warning: {warning}", file=sys.stderr)
-        run_sweep(args.kind, gait, spec, jobs=jobs, out=out, force=True, progress=not args.quiet,
-                  scheduler=args.scheduler)
+        run_sweep(
+            args.kind, gait, spec, jobs=jobs, out=out, force=True, progress=not args.quiet, scheduler=args.scheduler
+        )
     where = args.scheduler or f"{jobs} local job(s)"
     print(f"[sweep] {args.kind}: {time.perf_counter() - t0:.1f} s on {where}", file=sys.stderr)
     return 0

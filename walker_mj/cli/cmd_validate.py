@@ -15,19 +15,23 @@ from walker_mj.util.atomic import atomic_write_json, check_writable
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``validate`` sub-command."""
-    p = sub.add_parser("validate", help="run the validation claims and compare with the committed figures "
-                                        "(pass/fail table, JSON)")
+    p = sub.add_parser(
+        "validate", help="run the validation claims and compare with the committed figures (pass/fail table, JSON)"
+    )
     which = p.add_mutually_exclusive_group()
     which.add_argument("--fast", action="store_true", help="the fast subset (the default; about 1-2 min)")
     which.add_argument("--full", action="store_true", help="every claim (Drake's walks too; several minutes)")
-    which.add_argument("--claims", default=None, metavar="NAMES",
-                       help="comma-separated claim or measure names (see --list)")
+    which.add_argument(
+        "--claims", default=None, metavar="NAMES", help="comma-separated claim or measure names (see --list)"
+    )
     p.add_argument("--list", action="store_true", help="list the claims, their settings and tolerances; run nothing")
-    p.add_argument("--reference", default=None, metavar="FILE",
-                   help="compare every claim with this suite output instead of the committed ones "
-                        "(reports/versions/*.json)")
-    p.add_argument("--out", default="out/validate.json", metavar="FILE",
-                   help="JSON output (default out/validate.json)")
+    p.add_argument(
+        "--reference",
+        default=None,
+        metavar="FILE",
+        help="compare every claim with this suite output instead of the committed ones (reports/versions/*.json)",
+    )
+    p.add_argument("--out", default="out/validate.json", metavar="FILE", help="JSON output (default out/validate.json)")
     p.add_argument("--force", action="store_true", help="overwrite an existing --out file")
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
     p.set_defaults(func=run)
@@ -38,8 +42,10 @@ def _list() -> int:
 
     for c in CLAIMS:
         tol = f"{c.tol:g}{' (relative)' if c.relative else (' ' + c.unit if c.unit not in ('', 'count') else '')}"
-        print(f"{c.name} [{'fast' if c.fast else 'full'}, {c.engine}]: {c.title}\n    settings: {c.settings}\n"
-              f"    tolerance {tol}: {c.why}\n    stated in: {c.source}")
+        print(
+            f"{c.name} [{'fast' if c.fast else 'full'}, {c.engine}]: {c.title}\n    settings: {c.settings}\n"
+            f"    tolerance {tol}: {c.why}\n    stated in: {c.source}"
+        )
     return 0
 
 

@@ -22,10 +22,15 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("view", help="watch the MuJoCo walk in the interactive viewer (needs a display)")
     add_gait_argument(p)
     p.add_argument("--steps", type=step_count, default=20, help="number of steps (default 20)")
-    p.add_argument("--kp", type=pos_float, default=DEFAULT_GAINS.kp,
-                   help=f"proportional gain [1/s^2] (default {DEFAULT_GAINS.kp:g})")
-    p.add_argument("--kd", type=pos_float, default=DEFAULT_GAINS.kd,
-                   help=f"derivative gain [1/s] (default {DEFAULT_GAINS.kd:g})")
+    p.add_argument(
+        "--kp",
+        type=pos_float,
+        default=DEFAULT_GAINS.kp,
+        help=f"proportional gain [1/s^2] (default {DEFAULT_GAINS.kp:g})",
+    )
+    p.add_argument(
+        "--kd", type=pos_float, default=DEFAULT_GAINS.kd, help=f"derivative gain [1/s] (default {DEFAULT_GAINS.kd:g})"
+    )
     p.add_argument("--speed", type=pos_float, default=1.0, help="playback speed relative to real time (default 1)")
     p.set_defaults(func=run)
 
@@ -72,8 +77,16 @@ def run(args: argparse.Namespace) -> int:
         cam.type = mujoco.mjtCamera.mjCAMERA_FIXED
         cam.fixedcamid = mujoco.mj_name2id(walker.model, mujoco.mjtObj.mjOBJ_CAMERA, "side")
         try:
-            result = run_mujoco(walker, ctrl, q0, dq0, args.steps, MujocoOptions(record_traj=False),
-                                progress=lambda line: print(line, file=sys.stderr), hook=_ViewerHook(viewer, args.speed))
+            result = run_mujoco(
+                walker,
+                ctrl,
+                q0,
+                dq0,
+                args.steps,
+                MujocoOptions(record_traj=False),
+                progress=lambda line: print(line, file=sys.stderr),
+                hook=_ViewerHook(viewer, args.speed),
+            )
         except KeyboardInterrupt:
             print("viewer closed", file=sys.stderr)
             return 0

@@ -72,9 +72,12 @@ def pos_float(text: str) -> float:
 
 def add_gait_argument(parser: argparse.ArgumentParser) -> None:
     """Add ``--gait`` (a gait JSON file or a library name)."""
-    parser.add_argument("--gait", default="default",
-                        help="gait JSON file, or 'default' (shipped optimised gait), 'seed' (seed eq. 36) or a "
-                             "library gait 'speed-0.40' .. 'speed-1.00'")
+    parser.add_argument(
+        "--gait",
+        default="default",
+        help="gait JSON file, or 'default' (shipped optimised gait), 'seed' (seed eq. 36) or a "
+        "library gait 'speed-0.40' .. 'speed-1.00'",
+    )
 
 
 THREE_LINK = "three-link"
@@ -88,10 +91,16 @@ def add_robot_argument(parser: argparse.ArgumentParser, command: str) -> None:
     """The ``--robot`` option (every sub-command has it: those outside :data:`ROBOT_COMMANDS` refuse a
     described robot in :func:`check_robot`, with one line)."""
     takes = command in ROBOT_COMMANDS
-    parser.add_argument("--robot", default=THREE_LINK, metavar="ROBOT",
-                        help=("three-link (default), rabbit, or a robot description JSON file" if takes else
-                              "three-link only (the default; the described robots walk in "
-                              f"{', '.join(ROBOT_COMMANDS)})"))
+    parser.add_argument(
+        "--robot",
+        default=THREE_LINK,
+        metavar="ROBOT",
+        help=(
+            "three-link (default), rabbit, or a robot description JSON file"
+            if takes
+            else f"three-link only (the default; the described robots walk in {', '.join(ROBOT_COMMANDS)})"
+        ),
+    )
     parser.set_defaults(robot_command=command)
 
 
@@ -102,8 +111,10 @@ def check_robot(args: argparse.Namespace) -> None:
     robot = getattr(args, "robot", THREE_LINK)
     command = getattr(args, "robot_command", None)
     if robot != THREE_LINK and command not in ROBOT_COMMANDS:
-        raise ArgumentError(f"--robot {robot}: 'walker-mj {command}' takes the three-link walker only (yet); "
-                            f"{', '.join(ROBOT_COMMANDS)} take a described robot")
+        raise ArgumentError(
+            f"--robot {robot}: 'walker-mj {command}' takes the three-link walker only (yet); "
+            f"{', '.join(ROBOT_COMMANDS)} take a described robot"
+        )
 
 
 def resolve_robot_gait(args: argparse.Namespace):
@@ -151,18 +162,40 @@ def print_json(obj) -> None:
 
 def add_torque_limit_argument(parser: argparse.ArgumentParser) -> None:
     """The ``--torque-limit`` option: saturation of both hip motors [N m] (default: none)."""
-    parser.add_argument("--torque-limit", type=pos_float, default=None, metavar="L",
-                        help="motor torque limit [N m]: both hip motors saturate at |tau| <= L, in every engine "
-                             "(MuJoCo: also the actuators' forcerange) (default: none)")
+    parser.add_argument(
+        "--torque-limit",
+        type=pos_float,
+        default=None,
+        metavar="L",
+        help="motor torque limit [N m]: both hip motors saturate at |tau| <= L, in every engine "
+        "(MuJoCo: also the actuators' forcerange) (default: none)",
+    )
 
 
 def add_controller_argument(parser: argparse.ArgumentParser) -> None:
     """The ``--controller`` option: the output controller of the gait (:data:`walker_mj.control.CONTROLLERS`)."""
-    parser.add_argument("--controller", choices=CONTROLLERS, default="fl",
-                        help="output controller: fl (feedback linearisation, motors clipped at the limit; default) "
-                             "or clf-qp (CLF-QP with the motor limit and the stance foot's contact as constraints)")
+    parser.add_argument(
+        "--controller",
+        choices=CONTROLLERS,
+        default="fl",
+        help="output controller: fl (feedback linearisation, motors clipped at the limit; default) "
+        "or clf-qp (CLF-QP with the motor limit and the stance foot's contact as constraints)",
+    )
 
 
-__all__ = ["GaitError", "add_controller_argument", "add_gait_argument", "add_torque_limit_argument", "check_output",
-           "job_count", "nonneg_int", "parse_float", "parse_int", "pos_float", "pos_int", "print_json", "resolve_gait",
-           "step_count"]
+__all__ = [
+    "GaitError",
+    "add_controller_argument",
+    "add_gait_argument",
+    "add_torque_limit_argument",
+    "check_output",
+    "job_count",
+    "nonneg_int",
+    "parse_float",
+    "parse_int",
+    "pos_float",
+    "pos_int",
+    "print_json",
+    "resolve_gait",
+    "step_count",
+]

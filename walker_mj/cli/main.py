@@ -37,8 +37,8 @@ class _Parser(argparse.ArgumentParser):
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser with every registered sub-command."""
     parser = _Parser(
-        prog="walker-mj",
-        description="HZD walking of the planar three-link biped: ideal hybrid model and MuJoCo.")
+        prog="walker-mj", description="HZD walking of the planar three-link biped: ideal hybrid model and MuJoCo."
+    )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
     for name in COMMANDS:

@@ -26,6 +26,7 @@ def _floats(n: int):
         if not all(v == v and abs(v) != float("inf") for v in vals):
             raise argparse.ArgumentTypeError(f"expected finite numbers, got {text!r}")
         return vals
+
     return parse
 
 
@@ -42,8 +43,11 @@ def _nonneg_int(text: str) -> int:
 _TYPES = {"positive": pos_float, "count": _nonneg_int, "choice": None, "floats2": _floats(2), "floats5": _floats(5)}
 """argparse type of each field kind of :data:`~walker_mj.sim.mujoco_settings.SETTING_FIELDS`."""
 
-FLAGS = tuple((f.name, f.metadata["flag"], _TYPES[f.metadata["kind"]], f.metadata["help"], f.metadata["choices"])
-              for f in SETTING_FIELDS if f.metadata["flag"])
+FLAGS = tuple(
+    (f.name, f.metadata["flag"], _TYPES[f.metadata["kind"]], f.metadata["help"], f.metadata["choices"])
+    for f in SETTING_FIELDS
+    if f.metadata["flag"]
+)
 """(settings field, flag, argparse type, help, choices) of each single-value flag, from the settings' one field
 list (the torque limit's flag is the common ``--torque-limit``)."""
 
@@ -51,10 +55,16 @@ list (the torque limit's flag is the common ``--torque-limit``)."""
 def add_settings_args(parser: argparse.ArgumentParser) -> None:
     """Add ``--contact``, ``--settings`` and one flag per MuJoCo setting (default: the MJCF's values)."""
     g = parser.add_argument_group("MuJoCo settings (default: the MJCF's own values)")
-    g.add_argument("--contact", choices=PRESETS, default=None, metavar="PRESET",
-                   help=f"named preset: {', '.join(PRESETS)}")
-    g.add_argument("--settings", dest="settings_file", default=None, metavar="FILE",
-                   help="JSON file of MuJoCo settings (any subset of the fields; optional \"preset\")")
+    g.add_argument(
+        "--contact", choices=PRESETS, default=None, metavar="PRESET", help=f"named preset: {', '.join(PRESETS)}"
+    )
+    g.add_argument(
+        "--settings",
+        dest="settings_file",
+        default=None,
+        metavar="FILE",
+        help='JSON file of MuJoCo settings (any subset of the fields; optional "preset")',
+    )
     for field, flag, typ, text, choices in FLAGS:
         kw = {"type": typ} if typ is not None else {}
         if choices:
@@ -72,8 +82,12 @@ def settings_from_args(args: argparse.Namespace):
     """
     changes = {f: getattr(args, f"mj_{f}") for f, *_ in FLAGS if getattr(args, f"mj_{f}", None) is not None}
     # the one --torque-limit (cli.common) saturates the controller in every engine and is MuJoCo's motor limit too
-    return resolve(getattr(args, "contact", None), file=getattr(args, "settings_file", None),
-                   torque_limit=getattr(args, "torque_limit", None), **changes)
+    return resolve(
+        getattr(args, "contact", None),
+        file=getattr(args, "settings_file", None),
+        torque_limit=getattr(args, "torque_limit", None),
+        **changes,
+    )
 
 
 def given_flags(args: argparse.Namespace) -> list[str]:
@@ -92,8 +106,10 @@ def refuse_unused_settings(args: argparse.Namespace, run: str) -> None:
     """
     flags = given_flags(args)
     if flags:
-        raise WalkerError(f"{', '.join(flags)}: MuJoCo settings, but {run} uses none of them "
-                          f"(drop {'it' if len(flags) == 1 else 'them'}, or run the MuJoCo engine)")
+        raise WalkerError(
+            f"{', '.join(flags)}: MuJoCo settings, but {run} uses none of them "
+            f"(drop {'it' if len(flags) == 1 else 'them'}, or run the MuJoCo engine)"
+        )
 
 
 LONG_WALK_SECONDS = 30.0
@@ -115,6 +131,8 @@ def announce_work(settings, n_steps: int, gait, note) -> None:
     period = float(period) if is_finite_number(period) and 0 < period < opt.t_max_step else opt.t_max_step
     work = mujoco_work(n_steps, period, settings.timestep, settings.integrator)
     if work["seconds"] > LONG_WALK_SECONDS:
-        note(f"this walk takes about {work['physics_steps']:.3g} MuJoCo physics steps: expect about "
-             f"{duration_text(work['seconds'])} (at most {duration_text(worst['seconds'])}; estimated from "
-             f"walker_mj.util.limits' per-step cost)")
+        note(
+            f"this walk takes about {work['physics_steps']:.3g} MuJoCo physics steps: expect about "
+            f"{duration_text(work['seconds'])} (at most {duration_text(worst['seconds'])}; estimated from "
+            f"walker_mj.util.limits' per-step cost)"
+        )

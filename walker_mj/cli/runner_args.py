@@ -11,12 +11,18 @@ def _address(text: str) -> str:
     try:
         return check_address(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a Dask scheduler address such as tcp://host:8786, "
-                                         f"got {text!r}") from None
+        raise argparse.ArgumentTypeError(
+            f"expected a Dask scheduler address such as tcp://host:8786, got {text!r}"
+        ) from None
 
 
 def add_runner_args(parser: argparse.ArgumentParser) -> None:
     """Add ``--scheduler ADDRESS``."""
-    parser.add_argument("--scheduler", type=_address, default=None, metavar="ADDRESS",
-                        help="run on the existing Dask cluster whose scheduler is at ADDRESS (tcp://host:8786; "
-                             "default: a local cluster of --jobs worker processes; see docs/dask.md)")
+    parser.add_argument(
+        "--scheduler",
+        type=_address,
+        default=None,
+        metavar="ADDRESS",
+        help="run on the existing Dask cluster whose scheduler is at ADDRESS (tcp://host:8786; "
+        "default: a local cluster of --jobs worker processes; see docs/dask.md)",
+    )

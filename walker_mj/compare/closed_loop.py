@@ -37,10 +37,20 @@ KP, KD = DEFAULT_GAINS.kp, DEFAULT_GAINS.kd
 """The seed's output gains [1/s^2], [1/s]."""
 
 
-def run_mujoco_gait(gait, n_steps: int, settings: MujocoSettings | None = None, kp: float = KP, kd: float = KD,
-                    q0=None, dq0=None, record_traj: bool = True, torque_limit: float | None = None,
-                    correction_phase: float | None = DEFAULT_CORRECTION_PHASE, controller: str = "fl",
-                    **option_overrides) -> RunResult:
+def run_mujoco_gait(
+    gait,
+    n_steps: int,
+    settings: MujocoSettings | None = None,
+    kp: float = KP,
+    kd: float = KD,
+    q0=None,
+    dq0=None,
+    record_traj: bool = True,
+    torque_limit: float | None = None,
+    correction_phase: float | None = DEFAULT_CORRECTION_PHASE,
+    controller: str = "fl",
+    **option_overrides,
+) -> RunResult:
     """Walk a gait in MuJoCo with contact ``settings`` applied (default: the MJCF's options).
 
     Args:
@@ -56,26 +66,49 @@ def run_mujoco_gait(gait, n_steps: int, settings: MujocoSettings | None = None, 
         **option_overrides: Fields of :class:`~walker_mj.sim.mujoco_sim.MujocoOptions`.
     """
     start = None if q0 is None else (q0, dq0)  # from the designed orbit's own start: 'ok' only on that orbit
-    return engines.get("mujoco").run(gait, n_steps, settings=settings, gains=Gains(kp, kd), controller=controller,
-                                     torque_limit=torque_limit, options=MujocoOptions(record_traj=record_traj,
-                                                                                      **option_overrides),
-                                     start=start, controller_options={"correction_phase": correction_phase})
+    return engines.get("mujoco").run(
+        gait,
+        n_steps,
+        settings=settings,
+        gains=Gains(kp, kd),
+        controller=controller,
+        torque_limit=torque_limit,
+        options=MujocoOptions(record_traj=record_traj, **option_overrides),
+        start=start,
+        controller_options={"correction_phase": correction_phase},
+    )
 
 
-def run_ideal_gait(gait, n_steps: int, kp: float = KP, kd: float = KD, rtol: float = 1e-9,
-                   torque_limit: float | None = None, controller: str = "fl") -> RunResult:
+def run_ideal_gait(
+    gait,
+    n_steps: int,
+    kp: float = KP,
+    kd: float = KD,
+    rtol: float = 1e-9,
+    torque_limit: float | None = None,
+    controller: str = "fl",
+) -> RunResult:
     """Walk a gait in the ideal hybrid model from its post-impact state (motor limit [N m] optional;
     ``controller``: ``fl`` or ``clf-qp``): :func:`walker_mj.simulate` at tolerances ``rtol``."""
-    return simulate(gait, "ideal", n_steps, settings={"rtol": rtol, "atol": rtol}, gains=Gains(kp, kd),
-                    controller=controller, torque_limit=torque_limit)
+    return simulate(
+        gait,
+        "ideal",
+        n_steps,
+        settings={"rtol": rtol, "atol": rtol},
+        gains=Gains(kp, kd),
+        controller=controller,
+        torque_limit=torque_limit,
+    )
 
 
 def designed_orbit(gait) -> OrbitReference:
     """The gait's designed orbit (:meth:`OrbitReference.from_gait`); GaitError when it has none."""
     ref = OrbitReference.from_gait(gait)
     if ref is None:
-        raise GaitError(f"gait '{gait.name or 'unnamed'}' has no periodic orbit to compare against "
-                        f"(its zero dynamics have none and its file gives no step_period)")
+        raise GaitError(
+            f"gait '{gait.name or 'unnamed'}' has no periodic orbit to compare against "
+            f"(its zero dynamics have none and its file gives no step_period)"
+        )
     return ref
 
 
@@ -130,8 +163,8 @@ def phase_rms(ideal: RunResult, mj: RunResult, vc) -> dict:
         du = _interp_s(sm, mj.traj["u"][b], grid) - _interp_s(si, ideal.traj["u"][a], grid)
         out["q_rms"].append(float(np.sqrt(np.mean(dq_[:, 1:] ** 2))))
         out["q_max"].append(float(np.max(np.abs(dq_[:, 1:]))))
-        out["dq_rms"].append(float(np.sqrt(np.mean(ddq ** 2))))
-        out["u_rms"].append(float(np.sqrt(np.mean(du ** 2))))
+        out["dq_rms"].append(float(np.sqrt(np.mean(ddq**2))))
+        out["u_rms"].append(float(np.sqrt(np.mean(du**2))))
     return out
 
 
@@ -205,8 +238,9 @@ def mujoco_step_map(gait, z, settings: MujocoSettings | None = None, kp: float =
     return _to_section(model, ctrl, st.q_minus, st.dq_minus)
 
 
-def mujoco_poincare(gait, z_star, settings: MujocoSettings | None = None, h: float = 1e-2, kp: float = KP,
-                    kd: float = KD) -> dict:
+def mujoco_poincare(
+    gait, z_star, settings: MujocoSettings | None = None, h: float = 1e-2, kp: float = KP, kd: float = KD
+) -> dict:
     """Eigenvalues of MuJoCo's step map by central differences at ``z_star``.
 
     Args:
@@ -225,8 +259,9 @@ def mujoco_poincare(gait, z_star, settings: MujocoSettings | None = None, h: flo
     for i in range(5):
         e = np.zeros(5)
         e[i] = h
-        J[:, i] = (mujoco_step_map(gait, z_star + e, settings, kp, kd)
-                   - mujoco_step_map(gait, z_star - e, settings, kp, kd)) / (2 * h)
+        J[:, i] = (
+            mujoco_step_map(gait, z_star + e, settings, kp, kd) - mujoco_step_map(gait, z_star - e, settings, kp, kd)
+        ) / (2 * h)
     res = float(np.linalg.norm(mujoco_step_map(gait, z_star, settings, kp, kd) - z_star))
     return _eig_dict(J) | {"fixed_point_residual": res}
 
@@ -234,20 +269,35 @@ def mujoco_poincare(gait, z_star, settings: MujocoSettings | None = None, h: flo
 def _eig_dict(J: np.ndarray) -> dict:
     eig = np.linalg.eigvals(J)
     eig = eig[np.argsort(-np.abs(eig))]
-    return {"eigenvalues": [[float(e.real), float(e.imag)] for e in eig], "abs": np.abs(eig).tolist(),
-            "spectral_radius": float(np.max(np.abs(eig))), "jacobian": J.tolist()}
+    return {
+        "eigenvalues": [[float(e.real), float(e.imag)] for e in eig],
+        "abs": np.abs(eig).tolist(),
+        "spectral_radius": float(np.max(np.abs(eig))),
+        "jacobian": J.tolist(),
+    }
 
 
 def ideal_poincare(gait, kp: float = KP, kd: float = KD) -> dict:
     """Eigenvalues of the ideal closed loop's full-order map (:mod:`walker_mj.gait.poincare`)."""
     res = full_order_analysis(gait, kp=kp, kd=kd)
-    return _eig_dict(res.jacobian) | {"fixed_point_residual": res.residual, "z": res.z.tolist(),
-                                      "period": res.period, "step_length": res.step_length}
+    return _eig_dict(res.jacobian) | {
+        "fixed_point_residual": res.residual,
+        "z": res.z.tolist(),
+        "period": res.period,
+        "step_length": res.step_length,
+    }
 
 
 # ---------------------------------------------------------------------- ground reaction force
-def stance_grf(gait, settings: MujocoSettings | None = None, kp: float = KP, kd: float = KD, q0=None,
-               dq0=None, settle: float = 0.03) -> dict:
+def stance_grf(
+    gait,
+    settings: MujocoSettings | None = None,
+    kp: float = KP,
+    kd: float = KD,
+    q0=None,
+    dq0=None,
+    settle: float = 0.03,
+) -> dict:
     """MuJoCo's stance-foot contact force over one single-support phase against the analytic one.
 
     MuJoCo walks one stance phase (from ``q0, dq0``, default the gait's post-impact state;
@@ -296,13 +346,20 @@ def stance_grf(gait, settings: MujocoSettings | None = None, kp: float = KP, kd:
     diff = FM - FA
     scale = float(np.sqrt(np.mean(FA[:, 1] ** 2)))
     late = T >= settle
-    return {"t": T, "s": np.array(S), "f_mujoco": FM, "f_analytic": FA,
-            "rel_rms": float(np.sqrt(np.mean(diff ** 2)) / scale), "max_abs": float(np.max(np.abs(diff))),
-            "rel_rms_settled": float(np.sqrt(np.mean(diff[late] ** 2)) / scale),
-            "max_abs_settled": float(np.max(np.abs(diff[late]))),
-            "mean_normal_mujoco": float(np.mean(FM[:, 1])), "mean_normal_analytic": float(np.mean(FA[:, 1])),
-            "duration": float(T[-1] - T[0]) if len(T) else 0.0,
-            "lost_contact_fraction": float(np.mean((FM[:, 1] <= 0.0) & (FA[:, 1] > 0.0)))}
+    return {
+        "t": T,
+        "s": np.array(S),
+        "f_mujoco": FM,
+        "f_analytic": FA,
+        "rel_rms": float(np.sqrt(np.mean(diff**2)) / scale),
+        "max_abs": float(np.max(np.abs(diff))),
+        "rel_rms_settled": float(np.sqrt(np.mean(diff[late] ** 2)) / scale),
+        "max_abs_settled": float(np.max(np.abs(diff[late]))),
+        "mean_normal_mujoco": float(np.mean(FM[:, 1])),
+        "mean_normal_analytic": float(np.mean(FA[:, 1])),
+        "duration": float(T[-1] - T[0]) if len(T) else 0.0,
+        "lost_contact_fraction": float(np.mean((FM[:, 1] <= 0.0) & (FA[:, 1] > 0.0))),
+    }
 
 
 # ---------------------------------------------------------------------- the whole comparison
@@ -320,10 +377,19 @@ TARGETS = {"period": 0.01, "step_length": 0.01, "dq1_minus": 0.02, "q_rms": 0.02
 """Steady-state targets of the issue: relative errors (period, step length, dq1-) and joint RMS [rad]."""
 
 
-def compare_closed_loop(gait, n_steps: int = 40, settings: MujocoSettings | None = None, tail: int = 10,
-                        poincare: bool = True, ideal_poincare_eigs: dict | None = None, grf: bool = True,
-                        ideal_rtol: float = 1e-9, progress=None,
-                        torque_limit: float | None = None, controller: str = "fl") -> ClosedLoopComparison:
+def compare_closed_loop(
+    gait,
+    n_steps: int = 40,
+    settings: MujocoSettings | None = None,
+    tail: int = 10,
+    poincare: bool = True,
+    ideal_poincare_eigs: dict | None = None,
+    grf: bool = True,
+    ideal_rtol: float = 1e-9,
+    progress=None,
+    torque_limit: float | None = None,
+    controller: str = "fl",
+) -> ClosedLoopComparison:
     """Run both engines ``n_steps`` steps from the gait's post-impact state and compare.
 
     Args:
@@ -350,7 +416,8 @@ def compare_closed_loop(gait, n_steps: int = 40, settings: MujocoSettings | None
     rms = phase_rms(ideal, mj, gait.vc)
     tail_rms = rms["q_rms"][-tail:] if rms["q_rms"] else [math.nan]
     steady = {
-        "ideal": ss_i, "mujoco": ss_m,
+        "ideal": ss_i,
+        "mujoco": ss_m,
         "period_rel_error": float(_rel(ss_m["period"], ss_i["period"])) if ss_m else math.nan,
         "step_length_rel_error": float(_rel(ss_m["step_length"], ss_i["step_length"])) if ss_m else math.nan,
         "dq1_minus_rel_error": float(_rel(ss_m["dq1_minus"], ss_i["dq1_minus"])) if ss_m else math.nan,
@@ -360,15 +427,25 @@ def compare_closed_loop(gait, n_steps: int = 40, settings: MujocoSettings | None
         "q_minus_err": float(np.linalg.norm(np.subtract(ss_m["q_minus"], ss_i["q_minus"]))) if ss_m else math.nan,
         "dq_minus_err": float(np.linalg.norm(np.subtract(ss_m["dq_minus"], ss_i["dq_minus"]))) if ss_m else math.nan,
     }
-    metrics = {"n_steps": n_steps, "status": {"ideal": ideal.status, "mujoco": mj.status},
-               "messages": {"ideal": ideal.message, "mujoco": mj.message},
-               "steps_walked": {"ideal": ideal.n_steps, "mujoco": mj.n_steps},
-               "per_step": per_step(ideal, mj), "phase_rms": rms, "steady_state": steady,
-               "targets": TARGETS, "gains": {"kp": KP, "kd": KD},
-               "torque": {"peak_ideal": ss_i.get("peak_torque"), "peak_mujoco": ss_m.get("peak_torque"),
-                          "rms_difference": steady["u_rms"]},
-               "settings": mj.info.get("mujoco", {}), "stance_slide": mj.info.get("stance_slide", {}),
-               "saturation": {"ideal": ideal.info.get("saturation"), "mujoco": mj.info.get("saturation")}}
+    metrics = {
+        "n_steps": n_steps,
+        "status": {"ideal": ideal.status, "mujoco": mj.status},
+        "messages": {"ideal": ideal.message, "mujoco": mj.message},
+        "steps_walked": {"ideal": ideal.n_steps, "mujoco": mj.n_steps},
+        "per_step": per_step(ideal, mj),
+        "phase_rms": rms,
+        "steady_state": steady,
+        "targets": TARGETS,
+        "gains": {"kp": KP, "kd": KD},
+        "torque": {
+            "peak_ideal": ss_i.get("peak_torque"),
+            "peak_mujoco": ss_m.get("peak_torque"),
+            "rms_difference": steady["u_rms"],
+        },
+        "settings": mj.info.get("mujoco", {}),
+        "stance_slide": mj.info.get("stance_slide", {}),
+        "saturation": {"ideal": ideal.info.get("saturation"), "mujoco": mj.info.get("saturation")},
+    }
     if poincare and mj.n_steps >= tail:
         say("Poincare eigenvalues (ideal: full-order map; MuJoCo: finite differences)")
         eig_i = ideal_poincare_eigs or ideal_poincare(gait)
@@ -382,27 +459,48 @@ def compare_closed_loop(gait, n_steps: int = 40, settings: MujocoSettings | None
     if grf:
         say("stance ground reaction force")
         g = stance_grf(gait, settings)
-        metrics["grf"] = {k: g[k] for k in ("rel_rms", "max_abs", "rel_rms_settled", "max_abs_settled",
-                                            "mean_normal_mujoco", "mean_normal_analytic", "duration",
-                                            "lost_contact_fraction")} | {
-                          "peak_normal_mujoco": float(np.max(g["f_mujoco"][:, 1])),
-                          "peak_normal_analytic": float(np.max(g["f_analytic"][:, 1]))}
+        metrics["grf"] = {
+            k: g[k]
+            for k in (
+                "rel_rms",
+                "max_abs",
+                "rel_rms_settled",
+                "max_abs_settled",
+                "mean_normal_mujoco",
+                "mean_normal_analytic",
+                "duration",
+                "lost_contact_fraction",
+            )
+        } | {
+            "peak_normal_mujoco": float(np.max(g["f_mujoco"][:, 1])),
+            "peak_normal_analytic": float(np.max(g["f_analytic"][:, 1])),
+        }
     return ClosedLoopComparison(ideal=ideal, mujoco=mj, metrics=metrics, grf=g)
 
 
-def impact_aware_effect(gait, settings: MujocoSettings | None = None, n_steps: int = 20,
-                        torque_limit: float | None = None) -> dict:
+def impact_aware_effect(
+    gait, settings: MujocoSettings | None = None, n_steps: int = 20, torque_limit: float | None = None
+) -> dict:
     """Peak motor torque [N m], steady period and dq1- of MuJoCo walks with plain and with impact-aware
     outputs (the default correction), against the gait's design peak and ideal orbit."""
     ref = designed_orbit(gait)
-    out = {"design_peak": _number(gait.metrics.get("max_torque_motor", gait.metrics.get("max_torque"))),
-           "ideal_period": ref.period, "ideal_dq1_minus": ref.dq1_minus,
-           "n_steps": n_steps, "correction_phase": DEFAULT_CORRECTION_PHASE}
+    out = {
+        "design_peak": _number(gait.metrics.get("max_torque_motor", gait.metrics.get("max_torque"))),
+        "ideal_period": ref.period,
+        "ideal_dq1_minus": ref.dq1_minus,
+        "n_steps": n_steps,
+        "correction_phase": DEFAULT_CORRECTION_PHASE,
+    }
     for name, phase in (("plain", None), ("impact_aware", DEFAULT_CORRECTION_PHASE)):
-        run = run_mujoco_gait(gait, n_steps, settings, record_traj=False, torque_limit=torque_limit,
-                              correction_phase=phase)
+        run = run_mujoco_gait(
+            gait, n_steps, settings, record_traj=False, torque_limit=torque_limit, correction_phase=phase
+        )
         ss = steady_state(run, min(10, max(1, run.n_steps // 2)))
-        out[name] = {"status": run.status, "steps": run.n_steps,
-                     "peak_motor_torque": max((s.peak_torque for s in run.steps[1:] or run.steps), default=math.nan),
-                     "period": ss.get("period", math.nan), "dq1_minus": ss.get("dq1_minus", math.nan)}
+        out[name] = {
+            "status": run.status,
+            "steps": run.n_steps,
+            "peak_motor_torque": max((s.peak_torque for s in run.steps[1:] or run.steps), default=math.nan),
+            "period": ss.get("period", math.nan),
+            "dq1_minus": ss.get("dq1_minus", math.nan),
+        }
     return out

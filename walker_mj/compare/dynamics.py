@@ -28,8 +28,12 @@ from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.params import WalkerParams
 from walker_mj.sim import mujoco_model as mm
 
-INTEGRATORS = {"euler": mujoco.mjtIntegrator.mjINT_EULER, "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
-               "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT, "rk4": mujoco.mjtIntegrator.mjINT_RK4}
+INTEGRATORS = {
+    "euler": mujoco.mjtIntegrator.mjINT_EULER,
+    "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
+    "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT,
+    "rk4": mujoco.mjtIntegrator.mjINT_RK4,
+}
 """MuJoCo integrators by lower-case name."""
 
 
@@ -43,8 +47,15 @@ def random_states(n: int, seed: int = 0) -> list[tuple[np.ndarray, np.ndarray, n
     out = []
     for _ in range(n):
         q = np.array([rng.uniform(-0.5, 0.5), rng.uniform(-1.0, 1.0), math.pi + rng.uniform(-0.6, 0.6)])
-        out.append((q, rng.uniform(-3.0, 3.0, 3), rng.uniform(-1.0, 1.0, 2), rng.uniform(-1.0, 1.0, 2),
-                    rng.uniform(-100.0, 100.0, 2)))
+        out.append(
+            (
+                q,
+                rng.uniform(-3.0, 3.0, 3),
+                rng.uniform(-1.0, 1.0, 2),
+                rng.uniform(-1.0, 1.0, 2),
+                rng.uniform(-100.0, 100.0, 2),
+            )
+        )
     return out
 
 
@@ -197,11 +208,19 @@ def _extended_rhs(model: ThreeLinkModel):
         qe_dot = x[5:]
         acc = np.linalg.solve(model.De(q), -model.He(q, dq))
         return np.concatenate([qe_dot, acc])
+
     return rhs
 
 
-def free_swing(params: WalkerParams | None = None, duration: float = 0.5, timestep: float = 1e-4,
-               integrator: str = "rk4", q0=None, dq0=None, foot_vel0=(0.3, 1.5)) -> SwingResult:
+def free_swing(
+    params: WalkerParams | None = None,
+    duration: float = 0.5,
+    timestep: float = 1e-4,
+    integrator: str = "rk4",
+    q0=None,
+    dq0=None,
+    foot_vel0=(0.3, 1.5),
+) -> SwingResult:
     """Passive free swing (no contact, no torque) in MuJoCo and in the analytic extended model.
 
     The robot is thrown (foot velocity ``foot_vel0``) with its joints swinging; MuJoCo's
@@ -246,14 +265,22 @@ def free_swing(params: WalkerParams | None = None, duration: float = 0.5, timest
     sol = solve_ivp(_extended_rhs(model), (0.0, t[-1]), x0, method="DOP853", rtol=1e-12, atol=1e-12, t_eval=t)
     ref = sol.y.T
     e_id = np.array([analytic_energy(model, x[:3], x[5:8], x[3:5], x[8:]) for x in ref])
-    return SwingResult(t=t, energy_mujoco=e_mj, energy_analytic=e_an, energy_ideal=e_id,
-                       state_error=float(np.max(np.abs(states[:, :5] - ref[:, :5]))),
-                       rate_error=float(np.max(np.abs(states[:, 5:] - ref[:, 5:]))))
+    return SwingResult(
+        t=t,
+        energy_mujoco=e_mj,
+        energy_analytic=e_an,
+        energy_ideal=e_id,
+        state_error=float(np.max(np.abs(states[:, :5] - ref[:, :5]))),
+        rate_error=float(np.max(np.abs(states[:, 5:] - ref[:, 5:]))),
+    )
 
 
 def compare_dynamics(params: WalkerParams | None = None) -> dict:
     """All contact-free comparisons (mass matrix, accelerations, free swing) as one JSON-ready dict."""
-    return {"mass_matrix": mass_matrix_error(params), "free_acceleration": free_acceleration_error(params),
-            "energy_pinned": energy_error(params),
-            "free_swing_rk4": free_swing(params).metrics(),
-            "free_swing_implicitfast": free_swing(params, timestep=2e-4, integrator="implicitfast").metrics()}
+    return {
+        "mass_matrix": mass_matrix_error(params),
+        "free_acceleration": free_acceleration_error(params),
+        "energy_pinned": energy_error(params),
+        "free_swing_rk4": free_swing(params).metrics(),
+        "free_swing_implicitfast": free_swing(params, timestep=2e-4, integrator="implicitfast").metrics(),
+    }

@@ -43,8 +43,10 @@ ORBIT_KEYS = ("period", "step_length", "dq1_minus")
 def drake_settings(gait, settings=None) -> dict[str, DrakeContact]:
     """The two Drake settings of the comparison for a gait: ``mapped`` and ``defaults`` (both from
     the MuJoCo ``settings``' contact, default: the MJCF's)."""
-    return {"mapped": DrakeContact.from_mujoco(gait.params, gait.q_minus, settings=settings),
-            "defaults": DrakeContact.defaults(gait.params, settings)}
+    return {
+        "mapped": DrakeContact.from_mujoco(gait.params, gait.q_minus, settings=settings),
+        "defaults": DrakeContact.defaults(gait.params, settings),
+    }
 
 
 def drake_mass_matrix_error(params: WalkerParams | None = None, n: int = 20, seed: int = 0) -> dict:
@@ -131,11 +133,20 @@ def drake_impact(gait, contact: DrakeContact, window: float = 0.02, settle_force
         raise RuntimeError("Drake impact transient did not end within the window")
     dq_passive = _passive(model, q_plus, dq_plus, t_end - t_first)
     rel = lambda a, b: float(np.linalg.norm(a - b) / np.linalg.norm(b))  # noqa: E731
-    return {"dq_plus": dq_end.tolist(), "dq_plus_ideal": dq_plus.tolist(), "velocity_error": rel(dq_end, dq_plus),
-            "velocity_error_passive_ref": rel(dq_end, dq_passive), "impulse": J.tolist(),
-            "impulse_ideal": np.asarray(F2).tolist(), "impulse_error": rel(J, F2), "momentum_error": rel(dp, F2),
-            "duration": t_end - t_first, "peak_penetration": -pen,
-            "trace": {"t": trace_t, "force": trace_f}, "settings": contact.to_dict()}
+    return {
+        "dq_plus": dq_end.tolist(),
+        "dq_plus_ideal": dq_plus.tolist(),
+        "velocity_error": rel(dq_end, dq_plus),
+        "velocity_error_passive_ref": rel(dq_end, dq_passive),
+        "impulse": J.tolist(),
+        "impulse_ideal": np.asarray(F2).tolist(),
+        "impulse_error": rel(J, F2),
+        "momentum_error": rel(dp, F2),
+        "duration": t_end - t_first,
+        "peak_penetration": -pen,
+        "trace": {"t": trace_t, "force": trace_f},
+        "settings": contact.to_dict(),
+    }
 
 
 def mujoco_impact(gait, settings=None) -> dict:
@@ -144,12 +155,19 @@ def mujoco_impact(gait, settings=None) -> dict:
     tr = r.trace
     t = np.asarray(tr["t"]) - tr["t_first"]
     keep = t >= 0.0
-    return {"dq_plus": r.dq_plus_mujoco.tolist(), "dq_plus_ideal": r.dq_plus_ideal.tolist(),
-            "velocity_error": r.velocity_error, "velocity_error_passive_ref": r.velocity_error_passive_ref,
-            "impulse": r.impulse_mujoco.tolist(), "impulse_ideal": r.impulse_ideal.tolist(),
-            "impulse_error": r.impulse_error, "momentum_error": r.momentum_error, "duration": r.duration,
-            "peak_penetration": r.peak_penetration,
-            "trace": {"t": t[keep].tolist(), "force": np.asarray(tr["force"])[keep, 1].tolist()}}
+    return {
+        "dq_plus": r.dq_plus_mujoco.tolist(),
+        "dq_plus_ideal": r.dq_plus_ideal.tolist(),
+        "velocity_error": r.velocity_error,
+        "velocity_error_passive_ref": r.velocity_error_passive_ref,
+        "impulse": r.impulse_mujoco.tolist(),
+        "impulse_ideal": r.impulse_ideal.tolist(),
+        "impulse_error": r.impulse_error,
+        "momentum_error": r.momentum_error,
+        "duration": r.duration,
+        "peak_penetration": r.peak_penetration,
+        "trace": {"t": t[keep].tolist(), "force": np.asarray(tr["force"])[keep, 1].tolist()},
+    }
 
 
 def _timed(fn):
@@ -158,8 +176,9 @@ def _timed(fn):
     return out, time.perf_counter() - t0
 
 
-def orbit_row(gait, n_steps: int = 30, engines=("ideal", "mujoco", "drake"), tail: int = 10,
-              progress=None, settings=None) -> dict:
+def orbit_row(
+    gait, n_steps: int = 30, engines=("ideal", "mujoco", "drake"), tail: int = 10, progress=None, settings=None
+) -> dict:
     """Closed-loop runs of one gait in each engine (and both Drake settings), timed.
 
     ``settings``: MuJoCo's settings (default: the MJCF's); the Drake settings are mapped from
@@ -179,21 +198,33 @@ def orbit_row(gait, n_steps: int = 30, engines=("ideal", "mujoco", "drake"), tai
         jobs["mujoco"] = lambda: run_mujoco_gait(gait, n_steps, settings)
     if "drake" in engines:
         for label, c in drake_settings(gait, settings).items():
+
             def job(c=c):
                 ctrl = build_controller(gait, Gains(KP, KD), "fl", limit)
-                return run_drake(DrakeWalker(gait.params, c), ctrl, *gait.post_impact_state(), n_steps,
-                                 reference=OrbitReference.from_gait(gait))
+                return run_drake(
+                    DrakeWalker(gait.params, c),
+                    ctrl,
+                    *gait.post_impact_state(),
+                    n_steps,
+                    reference=OrbitReference.from_gait(gait),
+                )
+
             jobs[f"drake_{label}"] = job
     out = {}
     for label, job in jobs.items():
         run, wall = _timed(job)
         info = run.info.get("contact") or run.info.get("options") or {}
         rho = float(info.get("foot_radius", info.get("mujoco", {}).get("foot_radius", 0.001)))
-        out[label] = {"status": run.status, "message": run.message, "n_steps": run.n_steps, "wall_s": wall,
-                      "steady": steady_state(run, tail), "run": run,
-                      "per_step": {k: run.column(k).tolist() for k in ORBIT_KEYS},
-                      "slip_to_touchdown": (0.0 if label == "ideal"
-                                            else slip_to_touchdown(run, gait.params.r, rho, tail))}
+        out[label] = {
+            "status": run.status,
+            "message": run.message,
+            "n_steps": run.n_steps,
+            "wall_s": wall,
+            "steady": steady_state(run, tail),
+            "run": run,
+            "per_step": {k: run.column(k).tolist() for k in ORBIT_KEYS},
+            "slip_to_touchdown": (0.0 if label == "ideal" else slip_to_touchdown(run, gait.params.r, rho, tail)),
+        }
         if progress is not None:
             progress(f"[engines] {gait.name or 'gait'}: {label} {run.status} {run.n_steps} steps in {wall:.1f} s")
     ref = out["ideal"]["steady"]
@@ -214,8 +245,21 @@ def drake_impact_convergence(gait, time_steps=(2e-4, 1e-4, 5e-5, 2e-5), settings
     out = []
     for dt in time_steps:
         r = drake_impact(gait, dataclasses.replace(base, time_step=float(dt), label=f"mapped, dt={dt:g}"))
-        out.append({"time_step": float(dt), **{k: r[k] for k in ("velocity_error", "velocity_error_passive_ref",
-                                                                 "impulse_error", "duration", "peak_penetration")}})
+        out.append(
+            {
+                "time_step": float(dt),
+                **{
+                    k: r[k]
+                    for k in (
+                        "velocity_error",
+                        "velocity_error_passive_ref",
+                        "impulse_error",
+                        "duration",
+                        "peak_penetration",
+                    )
+                },
+            }
+        )
     return out
 
 
@@ -277,8 +321,14 @@ def foot_radius_study(gait, radius: float = 2.5e-4, n_steps: int = 20, tail: int
     for rad in (base.foot_radius, float(radius)):
         mj = run_mujoco_gait(gait, n_steps, st.replace(foot_radius=rad), record_traj=False)
         ctrl = build_controller(gait, Gains(KP, KD), "fl", st.torque_limit)
-        dk = run_drake(DrakeWalker(gait.params, dataclasses.replace(base, foot_radius=rad)), ctrl,
-                       *gait.post_impact_state(), n_steps)
-        out[rad] = {name: (steady_state(run, tail)["period"] - ref) / ref if completed(run.status) else math.nan
-                    for name, run in (("mujoco", mj), ("drake_mapped", dk))}
+        dk = run_drake(
+            DrakeWalker(gait.params, dataclasses.replace(base, foot_radius=rad)),
+            ctrl,
+            *gait.post_impact_state(),
+            n_steps,
+        )
+        out[rad] = {
+            name: (steady_state(run, tail)["period"] - ref) / ref if completed(run.status) else math.nan
+            for name, run in (("mujoco", mj), ("drake_mapped", dk))
+        }
     return out

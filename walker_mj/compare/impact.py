@@ -37,6 +37,7 @@ from walker_mj.sim.contact import Feet, Rewinder, Touchdown, step_releasing
 from walker_mj.sim.mujoco_model import MujocoWalker
 from walker_mj.sim.mujoco_settings import MujocoSettings, default_settings
 
+
 def _walker(params: WalkerParams | None, settings: MujocoSettings | None) -> MujocoWalker:
     """A fresh scene walker with ``settings`` built in (default: the MJCF's)."""
     return MujocoWalker(params, scene=True, settings=settings)
@@ -104,8 +105,7 @@ class ImpactResult:
     def velocity_error_passive_ref(self) -> float:
         """Velocity error against the ideal impact followed by ``duration`` of passive (zero-torque)
         single support: what is left once gravity acting during the finite transient is accounted for."""
-        return float(np.linalg.norm(self.dq_plus_mujoco - self.dq_plus_passive)
-                     / np.linalg.norm(self.dq_plus_passive))
+        return float(np.linalg.norm(self.dq_plus_mujoco - self.dq_plus_passive) / np.linalg.norm(self.dq_plus_passive))
 
     @property
     def impulse_error(self) -> float:
@@ -125,29 +125,48 @@ class ImpactResult:
     def metrics(self) -> dict:
         """JSON-ready numbers."""
         out = {
-            "dq_plus_ideal": self.dq_plus_ideal.tolist(), "dq_plus_mujoco": self.dq_plus_mujoco.tolist(),
+            "dq_plus_ideal": self.dq_plus_ideal.tolist(),
+            "dq_plus_mujoco": self.dq_plus_mujoco.tolist(),
             "velocity_error": self.velocity_error,
             "dq_plus_passive_ref": self.dq_plus_passive.tolist(),
             "velocity_error_passive_ref": self.velocity_error_passive_ref,
             "velocity_error_per_joint": (np.abs(self.dq_plus_mujoco - self.dq_plus_ideal)).tolist(),
-            "impulse_ideal": self.impulse_ideal.tolist(), "impulse_mujoco": self.impulse_mujoco.tolist(),
-            "impulse_error": self.impulse_error, "impulse_stance": self.impulse_stance.tolist(),
-            "momentum_change": self.momentum_change.tolist(), "momentum_error": self.momentum_error,
-            "duration": self.duration, "peak_penetration": self.peak_penetration, "slip": self.slip,
-            "release_velocity": self.release_velocity, "restitution": self.restitution,
-            "bounce_height": self.bounce_height, "approach_velocity": self.approach_velocity.tolist(),
-            "stance_liftoff": self.stance_liftoff, "bounces": self.bounces,
+            "impulse_ideal": self.impulse_ideal.tolist(),
+            "impulse_mujoco": self.impulse_mujoco.tolist(),
+            "impulse_error": self.impulse_error,
+            "impulse_stance": self.impulse_stance.tolist(),
+            "momentum_change": self.momentum_change.tolist(),
+            "momentum_error": self.momentum_error,
+            "duration": self.duration,
+            "peak_penetration": self.peak_penetration,
+            "slip": self.slip,
+            "release_velocity": self.release_velocity,
+            "restitution": self.restitution,
+            "bounce_height": self.bounce_height,
+            "approach_velocity": self.approach_velocity.tolist(),
+            "stance_liftoff": self.stance_liftoff,
+            "bounces": self.bounces,
             "old_foot_velocity_ideal": self.old_foot_velocity_ideal.tolist(),
             "old_foot_velocity_mujoco": self.old_foot_velocity_mujoco.tolist(),
-            "settings": self.settings.to_dict(), "effective": self.effective,
+            "settings": self.settings.to_dict(),
+            "effective": self.effective,
         }
         return out
 
 
-def impact_transient(q_minus, dq_minus, params: WalkerParams | None = None,
-                     settings: MujocoSettings | None = None, window: float | None = None,
-                     gravity: bool = True, stance_contact: bool = True, release_at_contact: bool = True,
-                     end_fraction: float = 0.05, force_fraction: float = 0.02, lead: float = 0.0) -> ImpactResult:
+def impact_transient(
+    q_minus,
+    dq_minus,
+    params: WalkerParams | None = None,
+    settings: MujocoSettings | None = None,
+    window: float | None = None,
+    gravity: bool = True,
+    stance_contact: bool = True,
+    release_at_contact: bool = True,
+    end_fraction: float = 0.05,
+    force_fraction: float = 0.02,
+    lead: float = 0.0,
+) -> ImpactResult:
     """Step MuJoCo through the touchdown from a pre-impact state and measure the transient.
 
     The contact code is the walk's (:mod:`walker_mj.sim.contact`): the first contact of the
@@ -192,7 +211,7 @@ def impact_transient(q_minus, dq_minus, params: WalkerParams | None = None,
     q_start, dq_start = qm, dqm
     if lead > 0.0:
         ddq = model.accel(qm, dqm)
-        q_start, dq_start = qm - dqm * lead + 0.5 * ddq * lead ** 2, dqm - ddq * lead
+        q_start, dq_start = qm - dqm * lead + 0.5 * ddq * lead**2, dqm - ddq * lead
     if not gravity:
         w.model.opt.gravity[:] = 0.0
     w.set_foot_collision(0, stance_contact)
@@ -210,8 +229,9 @@ def impact_transient(q_minus, dq_minus, params: WalkerParams | None = None,
 class _Transient:
     """The stepping and bookkeeping of :func:`impact_transient` (old stance leg 0, impacting leg 1)."""
 
-    def __init__(self, w: MujocoWalker, p: WalkerParams, window: float, release: bool, end_fraction: float,
-                 force_fraction: float) -> None:
+    def __init__(
+        self, w: MujocoWalker, p: WalkerParams, window: float, release: bool, end_fraction: float, force_fraction: float
+    ) -> None:
         self.w, self.p, self.m, self.d = w, p, w.model, w.data
         self.feet, self.rew = Feet(w), Rewinder(w.model, w.data)
         self.dt = float(w.model.opt.timestep)
@@ -245,15 +265,19 @@ class _Transient:
                 self._after_step()
             bad = self.d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0
             if bad or not np.all(np.isfinite(self.d.qvel)):
-                raise SimulationError(f"impact transient: MuJoCo diverged (bad accelerations) at t={self.d.time:.4f} s "
-                                      f"from the pre-impact state")
+                raise SimulationError(
+                    f"impact transient: MuJoCo diverged (bad accelerations) at t={self.d.time:.4f} s "
+                    f"from the pre-impact state"
+                )
             self.trace_t.append(float(self.d.time))
             self.trace_f.append(self.feet.force(1))
             self.trace_dq.append(self.w.seed_state(1)[1].copy())
         if self.td is None:
             vz = self.w.seed_state(1)[3][1]
-            raise SimulationError(f"impact transient: the swing foot did not reach the floor within "
-                                  f"{self.n * self.dt * 1e3:.0f} ms (its vertical velocity is {vz:+.3g} m/s)")
+            raise SimulationError(
+                f"impact transient: the swing foot did not reach the floor within "
+                f"{self.n * self.dt * 1e3:.0f} ms (its vertical velocity is {vz:+.3g} m/s)"
+            )
         if self.end is None:
             raise SimulationError(f"impact transient: the impact did not end within {self.n * self.dt * 1e3:.0f} ms")
 
@@ -264,9 +288,16 @@ class _Transient:
         if pre is None:
             return
         self.p0, self.x0 = p0, self.feet.rolling_x(1)
-        self.td = Touchdown(leg=1, t_first=t0, v_approach=float(self.approach[1]), end_fraction=self.end_fraction,
-                            settle_force=self.p.m_total * self.p.g, force_fraction=self.force_fraction,
-                            t_max=self.n * self.dt, impulse_window=math.inf)
+        self.td = Touchdown(
+            leg=1,
+            t_first=t0,
+            v_approach=float(self.approach[1]),
+            end_fraction=self.end_fraction,
+            settle_force=self.p.m_total * self.p.g,
+            force_fraction=self.force_fraction,
+            t_max=self.n * self.dt,
+            impulse_window=math.inf,
+        )
         self._after_step()
 
     def _after_step(self) -> None:
@@ -276,9 +307,14 @@ class _Transient:
         if self.end is None:
             self.J_old += feet.force(0) * self.dt
         if ended:
-            self.end = {"t": t, "dq": self.w.seed_state(1)[1].copy(), "fv_old": self.w.seed_state(0)[3].copy(),
-                        "slip": feet.rolling_x(1) - self.x0, "dp": self.momentum() - self.p0,
-                        "impulse": td.impulse.copy()}
+            self.end = {
+                "t": t,
+                "dq": self.w.seed_state(1)[1].copy(),
+                "fv_old": self.w.seed_state(0)[3].copy(),
+                "slip": feet.rolling_x(1) - self.x0,
+                "dp": self.momentum() - self.p0,
+                "impulse": td.impulse.copy(),
+            }
         if math.isnan(self.t_lift) and not on_old and feet.bottom(0) > 0.0:
             self.t_lift = t - td.t_first
         if not self.released and not feet.touching(1):
@@ -295,15 +331,33 @@ class _Transient:
         ref_model = model if gravity else ThreeLinkModel(self.p.replace(g=1e-12))  # MuJoCo's conditions
         dq_passive = _passive(ref_model, model.impact(qm, dqm)[0], dq_plus, e["t"] - td.t_first)
         return ImpactResult(
-            dq_plus_passive=dq_passive, dq_plus_ideal=dq_plus, dq_plus_mujoco=np.asarray(e["dq"]),
-            impulse_ideal=np.asarray(F2), impulse_mujoco=e["impulse"], impulse_stance=self.J_old,
-            momentum_change=e["dp"], duration=e["t"] - td.t_first, peak_penetration=td.peak_penetration,
-            slip=float(e["slip"]), release_velocity=self.release_v, bounce_height=self.bounce,
-            approach_velocity=self.approach, stance_liftoff=self.t_lift, old_foot_velocity_ideal=dqe_plus[3:].copy(),
-            old_foot_velocity_mujoco=np.asarray(e["fv_old"]), settings=self.w.settings, effective=self.w.effective,
+            dq_plus_passive=dq_passive,
+            dq_plus_ideal=dq_plus,
+            dq_plus_mujoco=np.asarray(e["dq"]),
+            impulse_ideal=np.asarray(F2),
+            impulse_mujoco=e["impulse"],
+            impulse_stance=self.J_old,
+            momentum_change=e["dp"],
+            duration=e["t"] - td.t_first,
+            peak_penetration=td.peak_penetration,
+            slip=float(e["slip"]),
+            release_velocity=self.release_v,
+            bounce_height=self.bounce,
+            approach_velocity=self.approach,
+            stance_liftoff=self.t_lift,
+            old_foot_velocity_ideal=dqe_plus[3:].copy(),
+            old_foot_velocity_mujoco=np.asarray(e["fv_old"]),
+            settings=self.w.settings,
+            effective=self.w.effective,
             bounces=td.bounces,
-            trace={"t": np.array(self.trace_t), "force": np.array(self.trace_f), "dq": np.array(self.trace_dq),
-                   "t_first": td.t_first, "t_end": e["t"]})
+            trace={
+                "t": np.array(self.trace_t),
+                "force": np.array(self.trace_f),
+                "dq": np.array(self.trace_dq),
+                "t_first": td.t_first,
+                "t_end": e["t"],
+            },
+        )
 
 
 def _passive(model: ThreeLinkModel, q, dq, T: float, n: int = 50) -> np.ndarray:
@@ -343,8 +397,13 @@ def phase_sensitivity(gait, settings: MujocoSettings | None = None, n: int = 5) 
     ve = [r.velocity_error for r in res]
     ie = [r.impulse_error for r in res]
     du = [r.duration for r in res]
-    return {"velocity_error": [min(ve), max(ve)], "impulse_error": [min(ie), max(ie)],
-            "duration": [min(du), max(du)], "n": n, "dq_plus_spread": float(np.max(np.ptp([r.dq_plus_mujoco for r in res], axis=0)))}
+    return {
+        "velocity_error": [min(ve), max(ve)],
+        "impulse_error": [min(ie), max(ie)],
+        "duration": [min(du), max(du)],
+        "n": n,
+        "dq_plus_spread": float(np.max(np.ptp([r.dq_plus_mujoco for r in res], axis=0))),
+    }
 
 
 def impact_breakdown(gait, settings: MujocoSettings | None = None) -> dict:
@@ -358,11 +417,19 @@ def impact_breakdown(gait, settings: MujocoSettings | None = None) -> dict:
         with velocity_error, impulse_error, momentum_error, restitution, duration.
     """
     out = {}
-    for name, kw in (("walking", {}), ("old_foot_kept", {"release_at_contact": False}),
-                     ("no_stance_contact", {"stance_contact": False}),
-                     ("contact_law_only", {"stance_contact": False, "gravity": False})):
+    for name, kw in (
+        ("walking", {}),
+        ("old_foot_kept", {"release_at_contact": False}),
+        ("no_stance_contact", {"stance_contact": False}),
+        ("contact_law_only", {"stance_contact": False, "gravity": False}),
+    ):
         r = gait_impact(gait, settings, **kw)
-        out[name] = {"velocity_error": r.velocity_error, "velocity_error_passive_ref": r.velocity_error_passive_ref,
-                     "impulse_error": r.impulse_error,
-                     "momentum_error": r.momentum_error, "restitution": r.restitution, "duration": r.duration}
+        out[name] = {
+            "velocity_error": r.velocity_error,
+            "velocity_error_passive_ref": r.velocity_error_passive_ref,
+            "impulse_error": r.impulse_error,
+            "momentum_error": r.momentum_error,
+            "restitution": r.restitution,
+            "duration": r.duration,
+        }
     return out

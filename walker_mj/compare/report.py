@@ -22,8 +22,15 @@ from walker_mj.exceptions import SimulationError, WalkerError
 from walker_mj.util.jsonfile import read_json
 from walker_mj.compare import dynamics, impact
 
-FIGURES = ("phase_portrait.png", "joints_vs_phase.png", "step_series.png", "impact.png", "torques_grf.png",
-           "poincare.png", "contact_study.png")
+FIGURES = (
+    "phase_portrait.png",
+    "joints_vs_phase.png",
+    "step_series.png",
+    "impact.png",
+    "torques_grf.png",
+    "poincare.png",
+    "contact_study.png",
+)
 DPI = 80
 
 
@@ -74,8 +81,9 @@ def fig_joints(cmp, vc, path: Path) -> Path:
 
 def fig_steps(cmp, path: Path) -> Path:
     """Per-step period, step length and dq1- against the step index."""
-    return step_series([cmp.ideal, cmp.mujoco], path, labels=["ideal", "MuJoCo"], colors=["C0", "C3"],
-                       figsize=(6.0, 5.6), dpi=DPI)
+    return step_series(
+        [cmp.ideal, cmp.mujoco], path, labels=["ideal", "MuJoCo"], colors=["C0", "C3"], figsize=(6.0, 5.6), dpi=DPI
+    )
 
 
 def fig_impact(imp, path: Path) -> Path:
@@ -126,7 +134,9 @@ def fig_torques_grf(cmp, vc, path: Path) -> Path:
         axes[1].plot(g["s"], g["f_analytic"][:, 1], "k--", lw=1.0, label="analytic normal")
         axes[1].plot(g["s"], g["f_mujoco"][:, 0], color="C1", lw=0.8, label="MuJoCo tangential")
         axes[1].plot(g["s"], g["f_analytic"][:, 0], "k:", lw=1.0, label="analytic tangential")
-        axes[1].set_ylim(min(-50.0, float(np.min(g["f_analytic"][:, 0])) - 50), 1.6 * float(np.max(g["f_analytic"][:, 1])))
+        axes[1].set_ylim(
+            min(-50.0, float(np.min(g["f_analytic"][:, 0])) - 50), 1.6 * float(np.max(g["f_analytic"][:, 1]))
+        )
     axes[1].set_xlabel("phase s")
     axes[1].set_ylabel("stance-foot force [N]")
     axes[1].set_title("Stance ground reaction force")
@@ -160,14 +170,20 @@ def fig_study(study: dict, path: Path) -> Path:
     fig, axes = plt.subplots(1, 2, figsize=(9.0, 3.8))
     groups = sorted({p["group"] for p in study["points"]})
     for gi, grp in enumerate(groups):
-        pts = [p for p in study["points"] if p["group"] == grp and p.get("score") is not None
-               and math.isfinite(p["score"])]
+        pts = [
+            p for p in study["points"] if p["group"] == grp and p.get("score") is not None and math.isfinite(p["score"])
+        ]
         if not pts:
             continue
         w = [p["wall_time"] for p in pts]
         axes[0].plot(w, [p["score"] for p in pts], "o", color=f"C{gi % 10}", label=grp)
-        axes[1].plot([100 * abs(p["impact"]["velocity_error"]) for p in pts],
-                     [100 * abs(p["walk"]["period_rel_error"]) for p in pts], "o", color=f"C{gi % 10}", label=grp)
+        axes[1].plot(
+            [100 * abs(p["impact"]["velocity_error"]) for p in pts],
+            [100 * abs(p["walk"]["period_rel_error"]) for p in pts],
+            "o",
+            color=f"C{gi % 10}",
+            label=grp,
+        )
     b = study.get("best")
     if b is not None:
         p = study["points"][b]
@@ -195,19 +211,39 @@ def headline(metrics: dict) -> list[dict]:
     """The issue's targets with the measured values: list of {measure, target, measured, met, why}."""
     dyn, imp, cl = metrics["dynamics"], metrics["impact"]["walking"], metrics["closed_loop"]["steady_state"]
     rows = [
-        ("mass matrix, max rel. error", 1e-6, dyn["mass_matrix"]["max_rel_error"], "sci",
-         "point masses get 1e-9 kg m^2 of rotational inertia in MuJoCo"),
+        (
+            "mass matrix, max rel. error",
+            1e-6,
+            dyn["mass_matrix"]["max_rel_error"],
+            "sci",
+            "point masses get 1e-9 kg m^2 of rotational inertia in MuJoCo",
+        ),
         ("free accelerations, max rel. error", 1e-6, dyn["free_acceleration"]["max_rel_error"], "sci", ""),
-        ("impact: post-impact joint rates, |dq+ error|/|dq+|", 0.05, imp["velocity_error"], "pct",
-         "finite transient: for its {T:.1f} ms the passive robot falls under gravity (against the ideal impact "
-         "followed by {T:.1f} ms of passive motion the error is {vp}, the soft contact's own share)"),
-        ("impact: impulse on the impacting foot, |J - F2|/|F2|", 0.10, imp["impulse_error"], "pct",
-         "the foot also carries the weight m g T = {wT:.2f} N s during the transient; the momentum change "
-         "(impulse minus weight) differs from F2 by {me}"),
-        ("steady state: period, rel. error", 0.01, abs(cl["period_rel_error"]), "pct",
-         "shorter steps: the {rho:g} mm foot sphere rolls (contact point moves {rho:g} mm per radian, like a curved "
-         "foot: give the gait that foot radius for the arc-foot ideal) and the post-impact rates differ (finite "
-         "impact); at mid-stance the slow passage amplifies both"),
+        (
+            "impact: post-impact joint rates, |dq+ error|/|dq+|",
+            0.05,
+            imp["velocity_error"],
+            "pct",
+            "finite transient: for its {T:.1f} ms the passive robot falls under gravity (against the ideal impact "
+            "followed by {T:.1f} ms of passive motion the error is {vp}, the soft contact's own share)",
+        ),
+        (
+            "impact: impulse on the impacting foot, |J - F2|/|F2|",
+            0.10,
+            imp["impulse_error"],
+            "pct",
+            "the foot also carries the weight m g T = {wT:.2f} N s during the transient; the momentum change "
+            "(impulse minus weight) differs from F2 by {me}",
+        ),
+        (
+            "steady state: period, rel. error",
+            0.01,
+            abs(cl["period_rel_error"]),
+            "pct",
+            "shorter steps: the {rho:g} mm foot sphere rolls (contact point moves {rho:g} mm per radian, like a curved "
+            "foot: give the gait that foot radius for the arc-foot ideal) and the post-impact rates differ (finite "
+            "impact); at mid-stance the slow passage amplifies both",
+        ),
         ("steady state: step length, rel. error", 0.01, abs(cl["step_length_rel_error"]), "pct", ""),
         ("steady state: dq1-, rel. error", 0.02, abs(cl["dq1_minus_rel_error"]), "pct", ""),
         ("steady state: joint RMS over a step [rad]", 0.02, cl["q_rms"], "sci", ""),
@@ -215,13 +251,27 @@ def headline(metrics: dict) -> list[dict]:
     T = 1e3 * imp["duration"]
     p = metrics.get("params", {})
     wT = p.get("m_total", 40.0) * p.get("g", 9.81) * imp["duration"]
-    fmt = {"T": T, "vp": pct(imp.get("velocity_error_passive_ref")), "wT": wT,
-           "me": pct(imp.get("momentum_error")), "rho": 1e3 * metrics.get("foot_radius", 0.005)}
+    fmt = {
+        "T": T,
+        "vp": pct(imp.get("velocity_error_passive_ref")),
+        "wT": wT,
+        "me": pct(imp.get("momentum_error")),
+        "rho": 1e3 * metrics.get("foot_radius", 0.005),
+    }
     out = []
     for name, target, val, kind, why in rows:
         met = val is not None and math.isfinite(val) and val <= target
-        out.append({"measure": name, "target": target, "measured": val, "met": bool(met), "kind": kind,
-                    "by": (val / target if target else math.nan), "why": "" if met else why.format(**fmt)})
+        out.append(
+            {
+                "measure": name,
+                "target": target,
+                "measured": val,
+                "met": bool(met),
+                "kind": kind,
+                "by": (val / target if target else math.nan),
+                "why": "" if met else why.format(**fmt),
+            }
+        )
     return out
 
 
@@ -236,18 +286,26 @@ def _point_line(p: dict) -> str:
     w, i, g = p.get("walk", {}), p.get("impact", {}), p.get("grf", {})
     sc = p.get("score")
     score = f"{sc:.2f}" if is_real(sc) else f"none ({w.get('status', 'did not walk')})"
-    return (f"dq+ {pct(i.get('velocity_error'), 1)}, impulse {pct(i.get('impulse_error'), 1)}, period "
-            f"{pct(w.get('period_rel_error'), 2, True)}, dq1- {pct(w.get('dq1_minus_rel_error'), 2, True)}, "
-            f"ground force {pct(g.get('rel_rms'), 2)} RMS, score {score}")
+    return (
+        f"dq+ {pct(i.get('velocity_error'), 1)}, impulse {pct(i.get('impulse_error'), 1)}, period "
+        f"{pct(w.get('period_rel_error'), 2, True)}, dq1- {pct(w.get('dq1_minus_rel_error'), 2, True)}, "
+        f"ground force {pct(g.get('rel_rms'), 2)} RMS, score {score}"
+    )
 
 
 def _settings_text(st: dict) -> str:
     """Settings fields as the report names them (``st``: MujocoSettings fields, any subset)."""
-    parts = {"solref": lambda v: f"`solref {' '.join(f'{x:g}' for x in v)}`",
-             "solimp": lambda v: f"`solimp {' '.join(f'{x:g}' for x in v)}`",
-             "foot_radius": lambda v: f"foot radius {1e3 * v:g} mm", "friction": lambda v: f"friction {v:g}",
-             "timestep": lambda v: f"timestep {1e3 * v:g} ms", "integrator": str, "cone": lambda v: f"{v} cone",
-             "impratio": lambda v: f"impratio {v:g}", "noslip_iterations": lambda v: f"noslip {v}"}
+    parts = {
+        "solref": lambda v: f"`solref {' '.join(f'{x:g}' for x in v)}`",
+        "solimp": lambda v: f"`solimp {' '.join(f'{x:g}' for x in v)}`",
+        "foot_radius": lambda v: f"foot radius {1e3 * v:g} mm",
+        "friction": lambda v: f"friction {v:g}",
+        "timestep": lambda v: f"timestep {1e3 * v:g} ms",
+        "integrator": str,
+        "cone": lambda v: f"{v} cone",
+        "impratio": lambda v: f"impratio {v:g}",
+        "noslip_iterations": lambda v: f"noslip {v}",
+    }
     return ", ".join(f(st[k]) for k, f in parts.items() if k in st)
 
 
@@ -255,9 +313,11 @@ def _chosen_text(by: dict, cur: dict, prev: dict) -> list[str]:
     """The chosen defaults against the previous ones and each change alone, from the study's points."""
     mine = cur.get("effective", {}).get("settings")
     named = f"the MJCF contact options ({_settings_text(mine)})" if mine else "the MJCF's contact options"
-    txt = [f"**Chosen defaults.** This sweep compares {named} with the previous defaults "
-           f"({_settings_text(prev['settings'])}): the MJCF's give {_point_line(cur)}; the previous gave "
-           f"{_point_line(prev)}.  Each change alone, starting from the previous defaults:"]
+    txt = [
+        f"**Chosen defaults.** This sweep compares {named} with the previous defaults "
+        f"({_settings_text(prev['settings'])}): the MJCF's give {_point_line(cur)}; the previous gave "
+        f"{_point_line(prev)}.  Each change alone, starting from the previous defaults:"
+    ]
     for p in by.get("previous + one change", []):
         changed = sorted(set(prev["settings"]) - set(p["settings"]))
         txt.append(f"* only the new {', '.join(changed)}: {_point_line(p)}")
@@ -273,28 +333,40 @@ def _why_text(points: list[dict], cur: dict, prev: dict) -> str:
     mine = cur.get("effective", {}).get("settings", {})
     dur = lambda p: p.get("impact", {}).get("duration")  # noqa: E731
     ms = lambda v: f"{1e3 * v:.1f} ms" if is_real(v) else MISSING  # noqa: E731
-    out = [f"The impact's transient lasts {ms(dur(cur))} at the MJCF's settings against {ms(dur(prev))} at the "
-           f"previous ones"]
+    out = [
+        f"The impact's transient lasts {ms(dur(cur))} at the MJCF's settings against {ms(dur(prev))} at the "
+        f"previous ones"
+    ]
     critical = _rows_where(points, "solref", lambda v: v[0] > 0 and v[1] == 1.0)
     if critical:
-        out.append(f"critically damped contacts (the `solref .../1` rows) rebound at "
-                   f"{span(p['impact'].get('restitution') for p in critical)} of the approach speed, against "
-                   f"{pct(cur.get('impact', {}).get('restitution'), 0)} at damping ratio "
-                   f"{mine.get('solref', [0, float('nan')])[1]:g}")
+        out.append(
+            f"critically damped contacts (the `solref .../1` rows) rebound at "
+            f"{span(p['impact'].get('restitution') for p in critical)} of the approach speed, against "
+            f"{pct(cur.get('impact', {}).get('restitution'), 0)} at damping ratio "
+            f"{mine.get('solref', [0, float('nan')])[1]:g}"
+        )
     mu = prev["settings"].get("friction")
     low = _rows_where(points, "friction", lambda v: v == mu)
     if low:
-        out.append(f"at friction {mu:g} the stance ground force is off by {span((p.get('grf', {}).get('rel_rms') for p in low), 2)} "
-                   f"RMS and the stance contact is lost {span((p.get('grf', {}).get('lost_contact_fraction') for p in low), 2)} "
-                   f"of the phase (the MJCF's: {pct(cur.get('grf', {}).get('rel_rms'))}, "
-                   f"{pct(cur.get('grf', {}).get('lost_contact_fraction'))})")
+        out.append(
+            f"at friction {mu:g} the stance ground force is off by {span((p.get('grf', {}).get('rel_rms') for p in low), 2)} "
+            f"RMS and the stance contact is lost {span((p.get('grf', {}).get('lost_contact_fraction') for p in low), 2)} "
+            f"of the phase (the MJCF's: {pct(cur.get('grf', {}).get('rel_rms'))}, "
+            f"{pct(cur.get('grf', {}).get('lost_contact_fraction'))})"
+        )
     dear = [p for p in points if p["settings"].get("integrator") == "rk4" or p["settings"].get("timestep", 1) < 2e-4]
     if dear and is_real(cur.get("wall_time")):
-        out.append("; ".join(f"{p['label']} takes {p['wall_time'] / cur['wall_time']:.1f}x the MJCF's wall time at "
-                             f"score {p['score']:.2f}" if is_real(p.get("score")) else
-                             f"{p['label']} takes {p['wall_time'] / cur['wall_time']:.1f}x the MJCF's wall time and "
-                             f"scores none ({p.get('walk', {}).get('status', 'did not walk')})" for p in dear)
-                   + (f"; the MJCF's score: {cur['score']:.2f}" if is_real(cur.get("score")) else ""))
+        out.append(
+            "; ".join(
+                f"{p['label']} takes {p['wall_time'] / cur['wall_time']:.1f}x the MJCF's wall time at "
+                f"score {p['score']:.2f}"
+                if is_real(p.get("score"))
+                else f"{p['label']} takes {p['wall_time'] / cur['wall_time']:.1f}x the MJCF's wall time and "
+                f"scores none ({p.get('walk', {}).get('status', 'did not walk')})"
+                for p in dear
+            )
+            + (f"; the MJCF's score: {cur['score']:.2f}" if is_real(cur.get("score")) else "")
+        )
     return "; ".join(out) + "."
 
 
@@ -313,31 +385,50 @@ def study_summary(study: dict) -> str:
 def _impact_aware_md(ia: dict) -> str:
     """The plain-vs-impact-aware table of section 4."""
     rows = [["MuJoCo outputs", "status", "peak motor torque [N m] (x design)", "period error", "dq1- error"]]
-    for name, label in (("plain", "plain h = q_b - b(s)"),
-                        ("impact_aware", f"impact-aware (correction to s = {ia['correction_phase']:g}, the default)")):
+    for name, label in (
+        ("plain", "plain h = q_b - b(s)"),
+        ("impact_aware", f"impact-aware (correction to s = {ia['correction_phase']:g}, the default)"),
+    ):
         r = ia[name]
-        rows.append([label, r["status"], f"{r['peak_motor_torque']:.1f} ({r['peak_motor_torque'] / ia['design_peak']:.2f}x)",
-                     pct(r["period"] / ia["ideal_period"] - 1.0, sign=True),
-                     pct((r["dq1_minus"] - ia["ideal_dq1_minus"]) / abs(ia["ideal_dq1_minus"]), sign=True)])
-    return (f"Impact-aware outputs (Morris and Grizzle 2009) against plain outputs, {ia['n_steps']} MuJoCo steps at "
-            f"these settings; design peak motor torque {ia['design_peak']:.1f} N m; the peak skips the first step:\n\n"
-            + md_table(rows) + "\n")
+        rows.append(
+            [
+                label,
+                r["status"],
+                f"{r['peak_motor_torque']:.1f} ({r['peak_motor_torque'] / ia['design_peak']:.2f}x)",
+                pct(r["period"] / ia["ideal_period"] - 1.0, sign=True),
+                pct((r["dq1_minus"] - ia["ideal_dq1_minus"]) / abs(ia["ideal_dq1_minus"]), sign=True),
+            ]
+        )
+    return (
+        f"Impact-aware outputs (Morris and Grizzle 2009) against plain outputs, {ia['n_steps']} MuJoCo steps at "
+        f"these settings; design peak motor torque {ia['design_peak']:.1f} N m; the peak skips the first step:\n\n"
+        + md_table(rows)
+        + "\n"
+    )
 
 
 def _md_head(m: dict) -> list[str]:
     """Title, settings line and the headline targets."""
     L = []
     L.append(f"# MuJoCo against the ideal hybrid model: validation report ({m['gait']['name'] or 'gait'})\n")
-    L.append(f"Gait: `{m['gait']['name']}` (speed {m['gait'].get('speed', float('nan')):.3f} m/s, ideal period "
-             f"{m['gait'].get('step_period', float('nan')):.4f} s); {m['closed_loop']['n_steps']} steps in each "
-             f"engine; MuJoCo options: {m['mujoco_options_text']}.  Generated by `walker-mj compare` "
-             f"in {m['wall_time']:.0f} s.  Every number is in `metrics.json`.\n")
+    L.append(
+        f"Gait: `{m['gait']['name']}` (speed {m['gait'].get('speed', float('nan')):.3f} m/s, ideal period "
+        f"{m['gait'].get('step_period', float('nan')):.4f} s); {m['closed_loop']['n_steps']} steps in each "
+        f"engine; MuJoCo options: {m['mujoco_options_text']}.  Generated by `walker-mj compare` "
+        f"in {m['wall_time']:.0f} s.  Every number is in `metrics.json`.\n"
+    )
     L.append("## Headline: the targets\n")
     rows = [["measure", "target", "measured", "met", "by how much / why"]]
     for h in m["headline"]:
-        rows.append([h["measure"], _fmt(h["target"], h["kind"]), _fmt(h["measured"], h["kind"]),
-                     "yes" if h["met"] else "**no**",
-                     "" if h["met"] else f"{h['by']:.1f}x the target: {h['why']}"])
+        rows.append(
+            [
+                h["measure"],
+                _fmt(h["target"], h["kind"]),
+                _fmt(h["measured"], h["kind"]),
+                "yes" if h["met"] else "**no**",
+                "" if h["met"] else f"{h['by']:.1f}x the target: {h['why']}",
+            ]
+        )
     L.append(md_table(rows) + "\n")
     return L
 
@@ -347,22 +438,44 @@ def _md_dynamics(m: dict) -> list[str]:
     L = []
     d = m["dynamics"]
     L.append("## 1. Dynamics without contact\n")
-    L.append("MuJoCo's coordinates map exactly to the extended seed coordinates qe = (q1, q2, q3, x_st, z_st) "
-             "(`extended_jacobian`): the mass matrix must be J^T De J, the contact-free accelerations "
-             "De^-1 (Be u - He), and `data.energy` (flag `mjENBL_ENERGY`) the analytic K + V.\n")
-    rows = [["quantity", "value"],
-            ["mass matrix, max rel. error (20 random states, both stance legs)", f"{d['mass_matrix']['max_rel_error']:.1e}"],
-            ["  with the 1e-9 kg m^2 rotational inertias added", f"{d['mass_matrix']['max_rel_error_with_rot_inertia']:.1e}"],
-            ["free accelerations (random torques), max rel. error", f"{d['free_acceleration']['max_rel_error']:.1e}"],
-            ["energy, stance foot at rest: data.energy vs ThreeLinkModel.energy + m g z_st, max rel. error",
-             f"{d['energy_pinned']['max_rel_error']:.1e}"],
-            ["energy, flying robot: MuJoCo vs analytic at the same state along a free swing, max rel. error",
-             f"{d['free_swing_rk4']['energy_map_max_rel_error']:.1e}"],
-            ["passive free swing 0.5 s, RK4 0.1 ms: energy drift (rel.)", f"{d['free_swing_rk4']['mujoco_energy_drift_rel']:.1e}"],
-            ["  trajectory vs analytic ODE (DOP853): max position error [m, rad]", f"{d['free_swing_rk4']['state_error']:.1e}"],
-            ["passive free swing, implicitfast 0.2 ms: energy drift (rel.)",
-             f"{d['free_swing_implicitfast']['mujoco_energy_drift_rel']:.1e}"],
-            ["  trajectory error [m, rad]", f"{d['free_swing_implicitfast']['state_error']:.1e}"]]
+    L.append(
+        "MuJoCo's coordinates map exactly to the extended seed coordinates qe = (q1, q2, q3, x_st, z_st) "
+        "(`extended_jacobian`): the mass matrix must be J^T De J, the contact-free accelerations "
+        "De^-1 (Be u - He), and `data.energy` (flag `mjENBL_ENERGY`) the analytic K + V.\n"
+    )
+    rows = [
+        ["quantity", "value"],
+        [
+            "mass matrix, max rel. error (20 random states, both stance legs)",
+            f"{d['mass_matrix']['max_rel_error']:.1e}",
+        ],
+        [
+            "  with the 1e-9 kg m^2 rotational inertias added",
+            f"{d['mass_matrix']['max_rel_error_with_rot_inertia']:.1e}",
+        ],
+        ["free accelerations (random torques), max rel. error", f"{d['free_acceleration']['max_rel_error']:.1e}"],
+        [
+            "energy, stance foot at rest: data.energy vs ThreeLinkModel.energy + m g z_st, max rel. error",
+            f"{d['energy_pinned']['max_rel_error']:.1e}",
+        ],
+        [
+            "energy, flying robot: MuJoCo vs analytic at the same state along a free swing, max rel. error",
+            f"{d['free_swing_rk4']['energy_map_max_rel_error']:.1e}",
+        ],
+        [
+            "passive free swing 0.5 s, RK4 0.1 ms: energy drift (rel.)",
+            f"{d['free_swing_rk4']['mujoco_energy_drift_rel']:.1e}",
+        ],
+        [
+            "  trajectory vs analytic ODE (DOP853): max position error [m, rad]",
+            f"{d['free_swing_rk4']['state_error']:.1e}",
+        ],
+        [
+            "passive free swing, implicitfast 0.2 ms: energy drift (rel.)",
+            f"{d['free_swing_implicitfast']['mujoco_energy_drift_rel']:.1e}",
+        ],
+        ["  trajectory error [m, rad]", f"{d['free_swing_implicitfast']['state_error']:.1e}"],
+    ]
     L.append(md_table(rows) + "\n")
     return L
 
@@ -372,48 +485,80 @@ def _md_impact(m: dict) -> list[str]:
     L = []
     i = m["impact"]["walking"]
     L.append("## 2. The impact\n")
-    L.append("The robot is put in the gait's pre-impact state (old stance foot resting on the floor, the swing "
-             "foot's sphere touching it) and MuJoCo is stepped with zero hip torque; at the first contact the old "
-             "stance foot's collision is switched off (as in the walking loop: the ideal map's old stance foot "
-             "leaves without an impulse).  The transient ends when the impacting foot's normal force falls back "
-             "below the robot's weight.\n")
-    rows = [["quantity", "ideal", "MuJoCo"],
-            ["dq+ [rad/s]", np.array2string(np.array(i["dq_plus_ideal"]), precision=4),
-             np.array2string(np.array(i["dq_plus_mujoco"]), precision=4)],
-            ["ideal dq+ then passive motion for the transient's duration [rad/s]",
-             np.array2string(np.array(i["dq_plus_passive_ref"]), precision=4), ""],
-            ["|dq+ error| / |dq+|", "", pct(i["velocity_error"])],
-            ["  against ideal + passive transient", "", pct(i["velocity_error_passive_ref"])],
-            ["impulse on the impacting foot [N s]", np.array2string(np.array(i["impulse_ideal"]), precision=3),
-             np.array2string(np.array(i["impulse_mujoco"]), precision=3)],
-            ["|J - F2| / |F2|", "", pct(i["impulse_error"])],
-            ["momentum change (impulse minus weight) [N s], error",
-             np.array2string(np.array(i["impulse_ideal"]), precision=3),
-             np.array2string(np.array(i["momentum_change"]), precision=3) + f", {pct(i['momentum_error'])}"],
-            ["transient duration [ms]", "0", f"{1e3 * i['duration']:.1f}"],
-            ["peak penetration [mm]", "0", f"{1e3 * i['peak_penetration']:.2f}"],
-            ["slip of the impacting foot [mm]", "0", f"{1e3 * i['slip']:.3f}"],
-            ["rebound (release speed / approach speed)", "0", f"{i['restitution']:.3f}"],
-            ["bounce height [mm]", "0", f"{1e3 * i['bounce_height']:.3f}"],
-            ["old stance foot velocity after impact [m/s]", np.array2string(np.array(i["old_foot_velocity_ideal"]), precision=3),
-             np.array2string(np.array(i["old_foot_velocity_mujoco"]), precision=3)]]
+    L.append(
+        "The robot is put in the gait's pre-impact state (old stance foot resting on the floor, the swing "
+        "foot's sphere touching it) and MuJoCo is stepped with zero hip torque; at the first contact the old "
+        "stance foot's collision is switched off (as in the walking loop: the ideal map's old stance foot "
+        "leaves without an impulse).  The transient ends when the impacting foot's normal force falls back "
+        "below the robot's weight.\n"
+    )
+    rows = [
+        ["quantity", "ideal", "MuJoCo"],
+        [
+            "dq+ [rad/s]",
+            np.array2string(np.array(i["dq_plus_ideal"]), precision=4),
+            np.array2string(np.array(i["dq_plus_mujoco"]), precision=4),
+        ],
+        [
+            "ideal dq+ then passive motion for the transient's duration [rad/s]",
+            np.array2string(np.array(i["dq_plus_passive_ref"]), precision=4),
+            "",
+        ],
+        ["|dq+ error| / |dq+|", "", pct(i["velocity_error"])],
+        ["  against ideal + passive transient", "", pct(i["velocity_error_passive_ref"])],
+        [
+            "impulse on the impacting foot [N s]",
+            np.array2string(np.array(i["impulse_ideal"]), precision=3),
+            np.array2string(np.array(i["impulse_mujoco"]), precision=3),
+        ],
+        ["|J - F2| / |F2|", "", pct(i["impulse_error"])],
+        [
+            "momentum change (impulse minus weight) [N s], error",
+            np.array2string(np.array(i["impulse_ideal"]), precision=3),
+            np.array2string(np.array(i["momentum_change"]), precision=3) + f", {pct(i['momentum_error'])}",
+        ],
+        ["transient duration [ms]", "0", f"{1e3 * i['duration']:.1f}"],
+        ["peak penetration [mm]", "0", f"{1e3 * i['peak_penetration']:.2f}"],
+        ["slip of the impacting foot [mm]", "0", f"{1e3 * i['slip']:.3f}"],
+        ["rebound (release speed / approach speed)", "0", f"{i['restitution']:.3f}"],
+        ["bounce height [mm]", "0", f"{1e3 * i['bounce_height']:.3f}"],
+        [
+            "old stance foot velocity after impact [m/s]",
+            np.array2string(np.array(i["old_foot_velocity_ideal"]), precision=3),
+            np.array2string(np.array(i["old_foot_velocity_mujoco"]), precision=3),
+        ],
+    ]
     L.append(md_table(rows) + "\n")
     bd = m["impact"]["breakdown"]
     rows = [["conditions", "dq+ error", "vs ideal + passive T", "impulse error", "momentum error", "rebound", "T [ms]"]]
-    names = {"walking": "walking (old foot released at contact)", "old_foot_kept": "old stance foot kept until it lifts",
-             "no_stance_contact": "old stance foot never collides", "contact_law_only": "... and no gravity (contact law alone)"}
+    names = {
+        "walking": "walking (old foot released at contact)",
+        "old_foot_kept": "old stance foot kept until it lifts",
+        "no_stance_contact": "old stance foot never collides",
+        "contact_law_only": "... and no gravity (contact law alone)",
+    }
     for k, v in bd.items():
-        rows.append([names.get(k, k), pct(v["velocity_error"]), pct(v["velocity_error_passive_ref"]),
-                     pct(v["impulse_error"]), pct(v["momentum_error"]), f"{v['restitution']:.3f}",
-                     f"{1e3 * v['duration']:.1f}"])
+        rows.append(
+            [
+                names.get(k, k),
+                pct(v["velocity_error"]),
+                pct(v["velocity_error_passive_ref"]),
+                pct(v["impulse_error"]),
+                pct(v["momentum_error"]),
+                f"{v['restitution']:.3f}",
+                f"{1e3 * v['duration']:.1f}",
+            ]
+        )
     L.append("Where the difference comes from (same contact settings, non-ideal effects removed one at a time):\n")
     L.append(md_table(rows) + "\n")
     ph = m["impact"].get("phase_sensitivity")
     if ph:
-        L.append(f"Phase of the first contact within a timestep (start 0 .. 4/5 of a step earlier): dq+ error "
-                 f"{pct(ph['velocity_error'][0])} .. {pct(ph['velocity_error'][1])}, impulse error "
-                 f"{pct(ph['impulse_error'][0])} .. {pct(ph['impulse_error'][1])}, largest spread of a post-impact "
-                 f"rate {ph['dq_plus_spread']:.3f} rad/s.  This is the roughness of MuJoCo's step map (section 3).\n")
+        L.append(
+            f"Phase of the first contact within a timestep (start 0 .. 4/5 of a step earlier): dq+ error "
+            f"{pct(ph['velocity_error'][0])} .. {pct(ph['velocity_error'][1])}, impulse error "
+            f"{pct(ph['impulse_error'][0])} .. {pct(ph['impulse_error'][1])}, largest spread of a post-impact "
+            f"rate {ph['dq_plus_spread']:.3f} rad/s.  This is the roughness of MuJoCo's step map (section 3).\n"
+        )
     L.append("![impact](figures/impact.png)\n")
     return L
 
@@ -425,18 +570,32 @@ def _md_closed_loop(m: dict) -> list[str]:
     ss = c["steady_state"]
     L.append("## 3. Closed loop, step by step\n")
     gains = c.get("gains")
-    L.append(f"Both engines start from the gait's post-impact state under the same HZD controller "
-             f"({gains_text(gains, ' = ')}, the analytic model); status ideal: {c['status']['ideal']}, "
-             f"MuJoCo: {c['status']['mujoco']}.  Steady state = mean of the last {ss['mujoco'].get('n', 0)} steps.\n")
+    L.append(
+        f"Both engines start from the gait's post-impact state under the same HZD controller "
+        f"({gains_text(gains, ' = ')}, the analytic model); status ideal: {c['status']['ideal']}, "
+        f"MuJoCo: {c['status']['mujoco']}.  Steady state = mean of the last {ss['mujoco'].get('n', 0)} steps.\n"
+    )
     rows = [["steady state", "ideal", "MuJoCo", "rel. difference"]]
     for key, unit in (("period", "s"), ("step_length", "m"), ("dq1_minus", "rad/s"), ("speed", "m/s")):
         a, b = ss["ideal"].get(key), ss["mujoco"].get(key)
         rel = (b - a) / abs(a) if a and b is not None else math.nan
         rows.append([f"{key} [{unit}]", f"{a:.5f}", f"{b:.5f}", pct(rel, 3, True)])
-    rows.append(["pre-impact state q- [rad]", np.array2string(np.array(ss["ideal"]["q_minus"]), precision=4),
-                 np.array2string(np.array(ss["mujoco"]["q_minus"]), precision=4), f"|diff| {ss['q_minus_err']:.1e}"])
-    rows.append(["pre-impact rates dq- [rad/s]", np.array2string(np.array(ss["ideal"]["dq_minus"]), precision=4),
-                 np.array2string(np.array(ss["mujoco"]["dq_minus"]), precision=4), f"|diff| {ss['dq_minus_err']:.1e}"])
+    rows.append(
+        [
+            "pre-impact state q- [rad]",
+            np.array2string(np.array(ss["ideal"]["q_minus"]), precision=4),
+            np.array2string(np.array(ss["mujoco"]["q_minus"]), precision=4),
+            f"|diff| {ss['q_minus_err']:.1e}",
+        ]
+    )
+    rows.append(
+        [
+            "pre-impact rates dq- [rad/s]",
+            np.array2string(np.array(ss["ideal"]["dq_minus"]), precision=4),
+            np.array2string(np.array(ss["mujoco"]["dq_minus"]), precision=4),
+            f"|diff| {ss['dq_minus_err']:.1e}",
+        ]
+    )
     rows.append(["joint RMS over s (q2, q3) [rad]", "", f"{ss['q_rms']:.1e}", ""])
     rows.append(["rate RMS over s [rad/s]", "", f"{ss['dq_rms']:.1e}", ""])
     rows.append(["stance slip per step [mm]", "0", f"{1e3 * ss['mujoco'].get('slip', float('nan')):.2f}", ""])
@@ -445,19 +604,35 @@ def _md_closed_loop(m: dict) -> list[str]:
         rows.append(["stance foot off the floor per step [ms]", "0", f"{1e3 * slide['airborne_per_step']:.2f}", ""])
         need, have = slide.get("friction_needed"), slide.get("friction")
         if need is not None and have is not None:
-            rows.append(["friction ratio: the gait needs / the floor gives", f"{need:.2f}", f"{have:.2f}",
-                         "short" if have < need else ""])
+            rows.append(
+                [
+                    "friction ratio: the gait needs / the floor gives",
+                    f"{need:.2f}",
+                    f"{have:.2f}",
+                    "short" if have < need else "",
+                ]
+            )
     L.append(md_table(rows) + "\n")
     for engine in ("ideal", "mujoco"):
         if c["status"][engine] != "ok":
-            L.append(f"{'MuJoCo' if engine == 'mujoco' else 'Ideal'} status `{c['status'][engine]}`: "
-                     f"{c['messages'][engine]}\n")
+            L.append(
+                f"{'MuJoCo' if engine == 'mujoco' else 'Ideal'} status `{c['status'][engine]}`: "
+                f"{c['messages'][engine]}\n"
+            )
     ps, pr = c["per_step"], c["phase_rms"]
     rows = [["step", "period", "step length", "dq1-", "|q- diff| [rad]", "|dq- diff| [rad/s]", "joint RMS [rad]"]]
     for k in range(len(ps["period"])):
-        rows.append([str(k), pct(ps["period"][k], 2, True), pct(ps["step_length"][k], 3, True),
-                     pct(ps["dq1_minus"][k], 2, True), f"{ps['q_minus_err'][k]:.1e}", f"{ps['dq_minus_err'][k]:.1e}",
-                     f"{pr['q_rms'][k]:.1e}" if k < len(pr["q_rms"]) else "—"])
+        rows.append(
+            [
+                str(k),
+                pct(ps["period"][k], 2, True),
+                pct(ps["step_length"][k], 3, True),
+                pct(ps["dq1_minus"][k], 2, True),
+                f"{ps['q_minus_err'][k]:.1e}",
+                f"{ps['dq_minus_err'][k]:.1e}",
+                f"{pr['q_rms'][k]:.1e}" if k < len(pr["q_rms"]) else "—",
+            ]
+        )
     L.append("Per step (MuJoCo minus ideal, relative):\n")
     L.append(md_table(rows) + "\n")
     L.append("![phase portrait](figures/phase_portrait.png) ![steps](figures/step_series.png)\n")
@@ -465,13 +640,15 @@ def _md_closed_loop(m: dict) -> list[str]:
     if "poincare" in c:
         pc = c["poincare"]
         L.append("### Poincare eigenvalues (full order, 5 x 5)\n")
-        L.append("Ideal: `walker_mj.gait.poincare` (Newton fixed point, finite differences of the exact map).  "
-                 "MuJoCo: central differences (h = 1e-2) of MuJoCo's own step map on the pre-impact state "
-                 "(MuJoCo starts each evaluation at the pre-impact state, goes through its own impact transient "
-                 "and one step; the next pre-impact sample is moved onto the impact surface by one Taylor step).  "
-                 "MuJoCo's map is rough on the 1e-3 scale (the contact starts at a random fraction of a "
-                 "timestep), so its small eigenvalues are noise; the dominant one is repeatable to ~0.002 across base "
-                 "points with the default contact (to ~0.05 with the softer 2 ms contacts of the study).\n")
+        L.append(
+            "Ideal: `walker_mj.gait.poincare` (Newton fixed point, finite differences of the exact map).  "
+            "MuJoCo: central differences (h = 1e-2) of MuJoCo's own step map on the pre-impact state "
+            "(MuJoCo starts each evaluation at the pre-impact state, goes through its own impact transient "
+            "and one step; the next pre-impact sample is moved onto the impact surface by one Taylor step).  "
+            "MuJoCo's map is rough on the 1e-3 scale (the contact starts at a random fraction of a "
+            "timestep), so its small eigenvalues are noise; the dominant one is repeatable to ~0.002 across base "
+            "points with the default contact (to ~0.05 with the softer 2 ms contacts of the study).\n"
+        )
         rows = [["", "|lambda_1|", "|lambda_2|", "|lambda_3|", "|lambda_4|", "|lambda_5|", "spectral radius"]]
         for key in ("ideal", "mujoco"):
             a = pc[key]["abs"]
@@ -488,30 +665,42 @@ def _md_torques(m: dict) -> list[str]:
     L.append("## 4. Torques and the stance ground reaction force\n")
     t = c["torque"]
     g = c.get("grf", {})
-    rows = [["quantity", "value"],
-            ["peak |u| over the last steps, ideal / MuJoCo [N m]", f"{t['peak_ideal']:.1f} / {t['peak_mujoco']:.1f}"],
-            ["torque RMS difference over s, steady state [N m]", f"{t['rms_difference']:.2f}"]]
+    rows = [
+        ["quantity", "value"],
+        ["peak |u| over the last steps, ideal / MuJoCo [N m]", f"{t['peak_ideal']:.1f} / {t['peak_mujoco']:.1f}"],
+        ["torque RMS difference over s, steady state [N m]", f"{t['rms_difference']:.2f}"],
+    ]
     if g:
-        rows += [["stance force: mean normal, MuJoCo / analytic [N]",
-                  f"{g['mean_normal_mujoco']:.1f} / {g['mean_normal_analytic']:.1f}"],
-                 ["stance force: RMS difference / RMS normal force, whole phase", pct(g["rel_rms"])],
-                 ["  after the first 30 ms (the unloaded start)", pct(g["rel_rms_settled"], 3)],
-                 ["stance force: max |difference|, whole phase / after 30 ms [N]",
-                  f"{g['max_abs']:.0f} / {g['max_abs_settled']:.1f}"],
-                 ["fraction of the stance phase with the stance foot off the floor", pct(g["lost_contact_fraction"])]]
+        rows += [
+            [
+                "stance force: mean normal, MuJoCo / analytic [N]",
+                f"{g['mean_normal_mujoco']:.1f} / {g['mean_normal_analytic']:.1f}",
+            ],
+            ["stance force: RMS difference / RMS normal force, whole phase", pct(g["rel_rms"])],
+            ["  after the first 30 ms (the unloaded start)", pct(g["rel_rms_settled"], 3)],
+            [
+                "stance force: max |difference|, whole phase / after 30 ms [N]",
+                f"{g['max_abs']:.0f} / {g['max_abs_settled']:.1f}",
+            ],
+            ["fraction of the stance phase with the stance foot off the floor", pct(g["lost_contact_fraction"])],
+        ]
     L.append(md_table(rows) + "\n")
     if "impact_aware" in m:
         L.append(_impact_aware_md(m["impact_aware"]))
-    L.append("The analytic force is `ThreeLinkModel.stance_force(q, dq, accel(q, dq, u))` at MuJoCo's state and "
-             "torque, each control period (1 kHz) of one single-support phase started at the gait's post-impact "
-             "state.  The MuJoCo peak torque is set by the correction right after its finite impact (the ideal "
-             "post-impact state is on the zero-dynamics manifold; MuJoCo's is not quite).  The largest force "
-             "difference is at the start, where the stance foot starts unloaded and sinks to its static "
-             "penetration within ~1 ms.\n")
+    L.append(
+        "The analytic force is `ThreeLinkModel.stance_force(q, dq, accel(q, dq, u))` at MuJoCo's state and "
+        "torque, each control period (1 kHz) of one single-support phase started at the gait's post-impact "
+        "state.  The MuJoCo peak torque is set by the correction right after its finite impact (the ideal "
+        "post-impact state is on the zero-dynamics manifold; MuJoCo's is not quite).  The largest force "
+        "difference is at the start, where the stance foot starts unloaded and sinks to its static "
+        "penetration within ~1 ms.\n"
+    )
     if g and g.get("lost_contact_fraction", 0.0) > 0.01:
-        L.append("With these options the loaded stance foot loses its contact for single physics steps "
-                 f"({pct(g['lost_contact_fraction'])} of the phase: spikes in the right panel); see the contact "
-                 "study's `contact lost` column.\n")
+        L.append(
+            "With these options the loaded stance foot loses its contact for single physics steps "
+            f"({pct(g['lost_contact_fraction'])} of the phase: spikes in the right panel); see the contact "
+            "study's `contact lost` column.\n"
+        )
     L.append("![torques and ground reaction force](figures/torques_grf.png)\n")
     return L
 
@@ -524,14 +713,16 @@ def _md_study(m: dict, have_study: bool) -> list[str]:
         from walker_mj.compare.contact_study import table_rows
 
         st = m["contact_study"]
-        L.append(f"One factor at a time around the MJCF defaults ({m['mujoco_options_text']}), plus combinations; "
-                 f"each point: the impact measures, a {st['n_steps']}-step walk (walks = all steps without fall, "
-                 f"scuff or divergence), steady-state errors against the ideal orbit, and the wall time of the walk "
-                 f"(2 shared cores: +-50 %).  Score = worst measure / target over the six targets and the "
-                 f"stance ground force (RMS difference <= 5 %, our own target; < 1: all met).  "
-                 f"Bold: the best score among points at most 3x slower than the default whose solref time "
-                 f"constant is at least 2.5 timesteps (MuJoCo's stability limit is 2: a point on the limit is "
-                 f"clamped, i.e. changes, at a slightly larger timestep).\n")
+        L.append(
+            f"One factor at a time around the MJCF defaults ({m['mujoco_options_text']}), plus combinations; "
+            f"each point: the impact measures, a {st['n_steps']}-step walk (walks = all steps without fall, "
+            f"scuff or divergence), steady-state errors against the ideal orbit, and the wall time of the walk "
+            f"(2 shared cores: +-50 %).  Score = worst measure / target over the six targets and the "
+            f"stance ground force (RMS difference <= 5 %, our own target; < 1: all met).  "
+            f"Bold: the best score among points at most 3x slower than the default whose solref time "
+            f"constant is at least 2.5 timesteps (MuJoCo's stability limit is 2: a point on the limit is "
+            f"clamped, i.e. changes, at a slightly larger timestep).\n"
+        )
         L.append(md_table(table_rows(st)) + "\n")
         L.append(study_summary(st) + "\n")
         if m.get("study_note"):
@@ -545,8 +736,7 @@ def _md_study(m: dict, have_study: bool) -> list[str]:
 def write_markdown(metrics: dict, out: Path, have_study: bool) -> Path:
     """Write ``report.md`` from ``metrics`` (figures are referenced relative to ``out``)."""
     m = metrics
-    L = (_md_head(m) + _md_dynamics(m) + _md_impact(m) + _md_closed_loop(m) + _md_torques(m)
-         + _md_study(m, have_study))
+    L = _md_head(m) + _md_dynamics(m) + _md_impact(m) + _md_closed_loop(m) + _md_torques(m) + _md_study(m, have_study)
     L.append(f"---\n{made_with(m['provenance'])}\n")
     return atomic_write_text(out / "report.md", "\n".join(L))
 
@@ -562,22 +752,31 @@ def _header(gait, settings) -> dict:
     mjcf = MujocoSettings.from_mjcf()
     st = settings if settings is not None else mjcf
     walker = MujocoWalker(gait.params, settings=st)
-    return {"gait": {"name": gait.name, **{k: gait.metrics.get(k) for k in ("speed", "step_period",
-                                                                         "step_length", "delta2")}},
-            "params": gait.params.to_dict() | {"m_total": gait.params.m_total},
-            "mujoco_version": mujoco.__version__, "provenance": stamp(),
-            "mujoco_defaults": mjcf.to_dict(), "settings": st.changes(mjcf), "mujoco": walker.effective,
-            "foot_radius": st.foot_radius,
-            "mujoco_options_text": st.text() + "".join(f" ({w})" for w in walker.effective["warnings"])}
+    return {
+        "gait": {
+            "name": gait.name,
+            **{k: gait.metrics.get(k) for k in ("speed", "step_period", "step_length", "delta2")},
+        },
+        "params": gait.params.to_dict() | {"m_total": gait.params.m_total},
+        "mujoco_version": mujoco.__version__,
+        "provenance": stamp(),
+        "mujoco_defaults": mjcf.to_dict(),
+        "settings": st.changes(mjcf),
+        "mujoco": walker.effective,
+        "foot_radius": st.foot_radius,
+        "mujoco_options_text": st.text() + "".join(f" ({w})" for w in walker.effective["warnings"]),
+    }
 
 
 def _require_walks(cmp, n_steps: int) -> None:
     """Raise SimulationError unless both engines walked at least 2 steps (nothing to compare otherwise)."""
     for run in (cmp.ideal, cmp.mujoco):
         if run.n_steps < 2:
-            raise SimulationError(f"the {run.engine} engine walked {run.n_steps} of {n_steps} steps ({run.status}: "
-                                  f"{run.message}): nothing to compare (try 'walker-mj simulate --engine "
-                                  f"{run.engine}')")
+            raise SimulationError(
+                f"the {run.engine} engine walked {run.n_steps} of {n_steps} steps ({run.status}: "
+                f"{run.message}): nothing to compare (try 'walker-mj simulate --engine "
+                f"{run.engine}')"
+            )
 
 
 def _figures(cmp, imp, study, gait, figs: Path) -> None:
@@ -593,9 +792,19 @@ def _figures(cmp, imp, study, gait, figs: Path) -> None:
         fig_study(study, figs / "contact_study.png")
 
 
-def build_report(gait, out: str | Path, n_steps: int = 40, settings=None, contact_study: bool | dict = False,
-                 study_steps: int = 100, jobs: int = 2, study_note: str = "", progress=None,
-                 torque_limit: float | None = None, controller: str = "fl") -> dict:
+def build_report(
+    gait,
+    out: str | Path,
+    n_steps: int = 40,
+    settings=None,
+    contact_study: bool | dict = False,
+    study_steps: int = 100,
+    jobs: int = 2,
+    study_note: str = "",
+    progress=None,
+    torque_limit: float | None = None,
+    controller: str = "fl",
+) -> dict:
     """Run every comparison for ``gait`` and write ``out/report.md``, ``out/figures/*.png``, ``out/metrics.json``.
 
     Args:
@@ -624,11 +833,20 @@ def build_report(gait, out: str | Path, n_steps: int = 40, settings=None, contac
     metrics["dynamics"] = dynamics.compare_dynamics(gait.params)
     say("[compare] impact transient")
     imp = impact.gait_impact(gait, settings)
-    metrics["impact"] = {"walking": imp.metrics(), "breakdown": impact.impact_breakdown(gait, settings),
-                         "phase_sensitivity": impact.phase_sensitivity(gait, settings)}
+    metrics["impact"] = {
+        "walking": imp.metrics(),
+        "breakdown": impact.impact_breakdown(gait, settings),
+        "phase_sensitivity": impact.phase_sensitivity(gait, settings),
+    }
     say(f"[compare] closed loop: {n_steps} steps in each engine, Poincare maps, ground force")
-    cmp = cl.compare_closed_loop(gait, n_steps, settings, progress=lambda s: say(f"[compare]   {s}"),
-                                 torque_limit=torque_limit, controller=controller)
+    cmp = cl.compare_closed_loop(
+        gait,
+        n_steps,
+        settings,
+        progress=lambda s: say(f"[compare]   {s}"),
+        torque_limit=torque_limit,
+        controller=controller,
+    )
     metrics["torque_limit"] = torque_limit
     metrics["controller"] = controller
     metrics["closed_loop"] = cmp.metrics

@@ -73,8 +73,10 @@ def mujoco_residuals(robot: RobotDescription, states, model: PlanarModel | None 
             mujoco.mj_fullM(m, d, M)
             res = _dynamics_residuals(model, q, dq, stance, M, d.qfrc_bias)
             st, sw = leg_ends(model, q, base)
-            feet = max(_rel(d.site(f"foot_{stance}_site").xpos[[0, 2]], st),
-                       _rel(d.site(f"foot_{1 - stance}_site").xpos[[0, 2]], sw))
+            feet = max(
+                _rel(d.site(f"foot_{stance}_site").xpos[[0, 2]], st),
+                _rel(d.site(f"foot_{1 - stance}_site").xpos[[0, 2]], sw),
+            )
             com = _rel(d.subtree_com[m.body(robot.torso.name).id][[0, 2]], np.asarray(base) + model.com(q))
             for key, value in zip(out, (*res, feet, com)):
                 out[key] = max(out[key], value)
@@ -107,7 +109,7 @@ class PinocchioModel:
         """Pinocchio's configuration of the floating coordinates x."""
         out = np.zeros(self.model.nq)
         for joint, xi in zip(self.joints, x):
-            out[joint.idx_q: joint.idx_q + joint.nq] = (np.cos(xi), np.sin(xi)) if joint.nq == 2 else xi
+            out[joint.idx_q : joint.idx_q + joint.nq] = (np.cos(xi), np.sin(xi)) if joint.nq == 2 else xi
         return out
 
     def velocity(self, x: np.ndarray) -> np.ndarray:
@@ -141,8 +143,10 @@ def pinocchio_residuals(robot: RobotDescription, states, model: PlanarModel | No
             res = _dynamics_residuals(model, q, dq, stance, P.mass_matrix(qp), bias)
             com = _rel(P.pin.centerOfMass(P.model, P.data, qp)[[0, 2]], np.asarray(base) + model.com(q))
             P.pin.framesForwardKinematics(P.model, P.data, qp)
-            feet = max(_rel(P.frame(f"foot_{1 - stance}"), np.asarray(base) + model.swing_foot(q) + lift),
-                       _rel(P.frame(f"foot_{stance}"), np.asarray(base) + model.contact_point(q) + lift))
+            feet = max(
+                _rel(P.frame(f"foot_{1 - stance}"), np.asarray(base) + model.swing_foot(q) + lift),
+                _rel(P.frame(f"foot_{stance}"), np.asarray(base) + model.contact_point(q) + lift),
+            )
             for key, value in zip(out, (*res, feet, com)):
                 out[key] = max(out[key], value)
     return out

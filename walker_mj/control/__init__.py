@@ -13,8 +13,9 @@ motor torques clipped at a limit), ``clf-qp`` the torque-constrained CLF-QP
 (:class:`~walker_mj.control.clf_qp.CLFQPController`)."""
 
 
-def make_controller(kind: str, model, constraints, gains=None, torque_limit: float | None = None,
-                    **options) -> Controller:
+def make_controller(
+    kind: str, model, constraints, gains=None, torque_limit: float | None = None, **options
+) -> Controller:
     """The controller ``kind`` (:data:`CONTROLLERS`) of virtual constraints on ``model``.
 
     ``gains`` (a :class:`~walker_mj.control.gains.Gains`, default ``DEFAULT_GAINS``) are the
@@ -44,5 +45,12 @@ def build_controller(gait, gains, controller, torque_limit, **options):
     return gait.controller(gains, torque_limit=torque_limit, kind=kind, **options)
 
 
-__all__ = ["CONTROLLERS", "Controller", "FastHZD", "HZDController", "PDController", "build_controller",
-           "make_controller"]
+__all__ = [
+    "CONTROLLERS",
+    "Controller",
+    "FastHZD",
+    "HZDController",
+    "PDController",
+    "build_controller",
+    "make_controller",
+]

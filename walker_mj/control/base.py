@@ -37,9 +37,11 @@ class Controller(abc.ABC):
         The default wraps :meth:`torque`; a controller may return a faster path it
         owns.  It must return the same torques as :meth:`torque` (to rounding) and
         see the same :meth:`on_impact` state."""
+
         def law(q1: float, q2: float, q3: float, d1: float, d2: float, d3: float) -> tuple[float, float]:
             u = self.torque(np.array([q1, q2, q3]), np.array([d1, d2, d3]))
             return float(u[0]), float(u[1])
+
         return law
 
     def phase(self, q1: float) -> float:

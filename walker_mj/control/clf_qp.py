@@ -119,18 +119,32 @@ class CLFQPController(Controller):
         active_counts: Ticks each constraint of :data:`LABELS` was active.
     """
 
-    def __init__(self, model: ThreeLinkModel, constraints: VirtualConstraints, torque_limit: float | None = None,
-                 eps: float = DEFAULT_EPS, penalty: float = DEFAULT_PENALTY, friction: float | None = DEFAULT_FRICTION,
-                 min_normal_force: float | None = 0.0, reference: str = "pd", kp: float = DEFAULT_GAINS.kp,
-                 kd: float = DEFAULT_GAINS.kd, correction_phase: float | None = DEFAULT_CORRECTION_PHASE) -> None:
+    def __init__(
+        self,
+        model: ThreeLinkModel,
+        constraints: VirtualConstraints,
+        torque_limit: float | None = None,
+        eps: float = DEFAULT_EPS,
+        penalty: float = DEFAULT_PENALTY,
+        friction: float | None = DEFAULT_FRICTION,
+        min_normal_force: float | None = 0.0,
+        reference: str = "pd",
+        kp: float = DEFAULT_GAINS.kp,
+        kd: float = DEFAULT_GAINS.kd,
+        correction_phase: float | None = DEFAULT_CORRECTION_PHASE,
+    ) -> None:
         self.hzd = HZDController(model, constraints, kp=kp, kd=kd, correction_phase=correction_phase)
         self.model, self.vc = model, constraints
         self.torque_limit = _check_positive("torque_limit", torque_limit, allow_none=True)
         self.eps = _check_positive("eps", eps)
         self.penalty = _check_positive("penalty", penalty)
         self.friction = _check_positive("friction", friction, allow_none=True)
-        if min_normal_force is not None and (isinstance(min_normal_force, bool) or not isinstance(
-                min_normal_force, (int, float)) or not math.isfinite(min_normal_force) or min_normal_force < 0):
+        if min_normal_force is not None and (
+            isinstance(min_normal_force, bool)
+            or not isinstance(min_normal_force, (int, float))
+            or not math.isfinite(min_normal_force)
+            or min_normal_force < 0
+        ):
             raise SimulationError(f"controller 'min_normal_force' must be >= 0 and finite, got {min_normal_force!r}")
         self.min_normal_force = None if min_normal_force is None else float(min_normal_force)
         if reference not in REFERENCES:
@@ -140,11 +154,18 @@ class CLFQPController(Controller):
         self._clf = (p11 / eps**2, p12 / eps, p22, gamma / eps)
         self._fast = FastHZD(self.hzd)
         L = _NO_LIMIT if self.torque_limit is None else self.torque_limit
-        self._args = (float(kp) if reference == "pd" else 0.0, float(kd) if reference == "pd" else 0.0,
-                      *self._clf, L, self.penalty, -1.0 if self.friction is None else self.friction,
-                      -1.0 if self.min_normal_force is None else self.min_normal_force,
-                      *(float(x) for x in model._p1), float(model.m_total * model.params.g),
-                      float(model.m_total * model.rho))
+        self._args = (
+            float(kp) if reference == "pd" else 0.0,
+            float(kd) if reference == "pd" else 0.0,
+            *self._clf,
+            L,
+            self.penalty,
+            -1.0 if self.friction is None else self.friction,
+            -1.0 if self.min_normal_force is None else self.min_normal_force,
+            *(float(x) for x in model._p1),
+            float(model.m_total * model.params.g),
+            float(model.m_total * model.rho),
+        )
         self.reset_stats()
 
     @property
@@ -160,10 +181,16 @@ class CLFQPController(Controller):
 
     def stats(self) -> dict:
         """The statistics as a JSON-ready dict."""
-        return {"ticks": self.ticks, "saturated_ticks": self.n_saturated, "contact_active_ticks": self.n_contact,
-                "relaxed_ticks": self.n_relaxed, "infeasible_ticks": self.n_infeasible,
-                "delta_max": self.delta_max, "demand_peak_motor_torque": self.demand_peak,
-                "active_counts": dict(zip(LABELS, self.active_counts))}
+        return {
+            "ticks": self.ticks,
+            "saturated_ticks": self.n_saturated,
+            "contact_active_ticks": self.n_contact,
+            "relaxed_ticks": self.n_relaxed,
+            "infeasible_ticks": self.n_infeasible,
+            "delta_max": self.delta_max,
+            "demand_peak_motor_torque": self.demand_peak,
+            "active_counts": dict(zip(LABELS, self.active_counts)),
+        }
 
     def on_impact(self, q_plus: np.ndarray, dq_plus: np.ndarray) -> None:
         """Arm the outputs' impact-aware correction for the step starting at (q+, dq+)."""
@@ -189,7 +216,8 @@ class CLFQPController(Controller):
         k = f.inv_dth
         b0, b1, db0, db1, ddb0, ddb1 = f._constraint((q1 - f.q1p) * k)
         u2, u3, delta, active, status, demand = _core()(
-            q1, q2, q3, d1, d2, d3, b0, b1, db0 * k, db1 * k, ddb0 * k * k, ddb1 * k * k, *f.consts, *self._args)
+            q1, q2, q3, d1, d2, d3, b0, b1, db0 * k, db1 * k, ddb0 * k * k, ddb1 * k * k, *f.consts, *self._args
+        )
         if not (math.isfinite(u2) and math.isfinite(u3)):
             # FloatingPointError: every engine turns it into a 'diverged' status
             raise FloatingPointError(f"non-finite torque at q=({q1}, {q2}, {q3}), dq=({d1}, {d2}, {d3})")
@@ -202,8 +230,9 @@ class CLFQPController(Controller):
         k = f.inv_dth
         b0, b1, db0, db1, ddb0, ddb1 = f._constraint((q1 - f.q1p) * k)
         a = self._args
-        return clf_qp_problem(q1, q2, q3, d1, d2, d3, b0, b1, db0 * k, db1 * k, ddb0 * k * k, ddb1 * k * k,
-                              *f.consts, *a[:7], *a[8:])
+        return clf_qp_problem(
+            q1, q2, q3, d1, d2, d3, b0, b1, db0 * k, db1 * k, ddb0 * k * k, ddb1 * k * k, *f.consts, *a[:7], *a[8:]
+        )
 
     def _count(self, delta: float, active: int, status: int, demand: float) -> None:
         self.ticks += 1
@@ -226,13 +255,54 @@ class CLFQPController(Controller):
 
     def __repr__(self) -> str:
         lim = "none" if self.torque_limit is None else f"{self.torque_limit:g} N m"
-        return (f"CLFQPController(eps={self.eps:g}, penalty={self.penalty:g}, reference={self.reference}, "
-                f"torque_limit={lim}, friction={self.friction}, {self.model!r})")
+        return (
+            f"CLFQPController(eps={self.eps:g}, penalty={self.penalty:g}, reference={self.reference}, "
+            f"torque_limit={lim}, friction={self.friction}, {self.model!r})"
+        )
 
 
 # ------------------------------------------------------------------ the law on plain floats
-def clf_qp_problem(q1, q2, q3, d1, d2, d3, b0, b1, db0, db1, dd0, dd1, P00, P11, P22, P01, P02, P12, gp0, gp1, gp2,
-                   pr0, pr1, pr2, mrho2, kp, kd, ca, cb, cc, rate, L, friction, fmin, p0, p1, p2, weight, mrho):
+def clf_qp_problem(
+    q1,
+    q2,
+    q3,
+    d1,
+    d2,
+    d3,
+    b0,
+    b1,
+    db0,
+    db1,
+    dd0,
+    dd1,
+    P00,
+    P11,
+    P22,
+    P01,
+    P02,
+    P12,
+    gp0,
+    gp1,
+    gp2,
+    pr0,
+    pr1,
+    pr2,
+    mrho2,
+    kp,
+    kd,
+    ca,
+    cb,
+    cc,
+    rate,
+    L,
+    friction,
+    fmin,
+    p0,
+    p1,
+    p2,
+    weight,
+    mrho,
+):
     """The QP at (q, dq) in the output accelerations mu: (u0, u1, i00, i01, i10, i11, r0, r1, g0, g1, h, box, planes).
 
     b, db/dq1, d2b/dq1^2 of the (corrected) outputs as :func:`~walker_mj.control.hzd_fast.hzd_torque`
@@ -243,16 +313,66 @@ def clf_qp_problem(q1, q2, q3, d1, d2, d3, b0, b1, db0, db1, dd0, dd1, P00, P11,
     u0 and Ainv = (LgLf y)^-1, the reference mu_ref = r, the relaxed CLF row g . mu <= h + delta,
     the motor box's labelled corners in mu and the contact half-planes (a0, a1, b, label).
     """
-    D00, D01, D02, D11, D12, D22, H0, H1, H2 = mass_bias(q1, q2, q3, d1, d2, d3, P00, P11, P22, P01, P02, P12,
-                                                         gp0, gp1, gp2, pr0, pr1, pr2, mrho2)
+    D00, D01, D02, D11, D12, D22, H0, H1, H2 = mass_bias(
+        q1, q2, q3, d1, d2, d3, P00, P11, P22, P01, P02, P12, gp0, gp1, gp2, pr0, pr1, pr2, mrho2
+    )
     A00, A01, A02, A11, A12, A22, inv = cofactors(D00, D01, D02, D11, D12, D22)
     # hzd_torque is affine in the commanded output acceleration: u(v) = Ainv (v - Lf^2 y)
-    u0, u1 = hzd_torque(q1, b0, b1, d1, d2, d3, b0, b1, db0, db1, dd0, dd1, A00, A01, A02, A11, A12, A22, inv,
-                        H0, H1, H2, 0.0, 0.0)
-    a0, a1 = hzd_torque(q1, b0 - 1.0, b1, d1, d2, d3, b0, b1, db0, db1, dd0, dd1, A00, A01, A02, A11, A12, A22,
-                        inv, H0, H1, H2, 1.0, 0.0)
-    c0, c1 = hzd_torque(q1, b0, b1 - 1.0, d1, d2, d3, b0, b1, db0, db1, dd0, dd1, A00, A01, A02, A11, A12, A22,
-                        inv, H0, H1, H2, 1.0, 0.0)
+    u0, u1 = hzd_torque(
+        q1, b0, b1, d1, d2, d3, b0, b1, db0, db1, dd0, dd1, A00, A01, A02, A11, A12, A22, inv, H0, H1, H2, 0.0, 0.0
+    )
+    a0, a1 = hzd_torque(
+        q1,
+        b0 - 1.0,
+        b1,
+        d1,
+        d2,
+        d3,
+        b0,
+        b1,
+        db0,
+        db1,
+        dd0,
+        dd1,
+        A00,
+        A01,
+        A02,
+        A11,
+        A12,
+        A22,
+        inv,
+        H0,
+        H1,
+        H2,
+        1.0,
+        0.0,
+    )
+    c0, c1 = hzd_torque(
+        q1,
+        b0,
+        b1 - 1.0,
+        d1,
+        d2,
+        d3,
+        b0,
+        b1,
+        db0,
+        db1,
+        dd0,
+        dd1,
+        A00,
+        A01,
+        A02,
+        A11,
+        A12,
+        A22,
+        inv,
+        H0,
+        H1,
+        H2,
+        1.0,
+        0.0,
+    )
     i00, i01, i10, i11 = a0 - u0, c0 - u0, a1 - u1, c1 - u1
     y0, y1 = q2 - b0, q3 - b1
     v0, v1 = d2 - db0 * d1, d3 - db1 * d1
@@ -264,10 +384,12 @@ def clf_qp_problem(q1, q2, q3, d1, d2, d3, b0, b1, db0, db1, dd0, dd1, P00, P11,
     ts0, tw0 = -(u0 + u1), u0
     T00, T01, T10, T11 = -(i00 + i10), -(i01 + i11), i00, i01
     det = T00 * T11 - T01 * T10
-    box = [((T11 * (L - ts0) - T01 * (L - tw0)) / det, (T00 * (L - tw0) - T10 * (L - ts0)) / det, 2),
-           ((T11 * (-L - ts0) - T01 * (L - tw0)) / det, (T00 * (L - tw0) - T10 * (-L - ts0)) / det, 1),
-           ((T11 * (-L - ts0) - T01 * (-L - tw0)) / det, (T00 * (-L - tw0) - T10 * (-L - ts0)) / det, 3),
-           ((T11 * (L - ts0) - T01 * (-L - tw0)) / det, (T00 * (-L - tw0) - T10 * (L - ts0)) / det, 0)]
+    box = [
+        ((T11 * (L - ts0) - T01 * (L - tw0)) / det, (T00 * (L - tw0) - T10 * (L - ts0)) / det, 2),
+        ((T11 * (-L - ts0) - T01 * (L - tw0)) / det, (T00 * (L - tw0) - T10 * (-L - ts0)) / det, 1),
+        ((T11 * (-L - ts0) - T01 * (-L - tw0)) / det, (T00 * (-L - tw0) - T10 * (-L - ts0)) / det, 3),
+        ((T11 * (L - ts0) - T01 * (-L - tw0)) / det, (T00 * (-L - tw0) - T10 * (L - ts0)) / det, 0),
+    ]
     planes = [(0.0, 0.0, 0.0, 0)]
     planes.pop()
     if friction >= 0.0 or fmin >= 0.0:
@@ -277,12 +399,38 @@ def clf_qp_problem(q1, q2, q3, d1, d2, d3, b0, b1, db0, db1, dd0, dd1, P00, P11,
         x1 = (A01 * e0 + A11 * e1 + A12 * e2) * inv
         x2 = (A02 * e0 + A12 * e1 + A22 * e2) * inv
         fx, fy = stance_force(q1, q2, q3, d1, d2, d3, x0, x1, x2, p0, p1, p2, weight, mrho)
-        ax, ay = stance_force(q1, q2, q3, d1, d2, d3, x0 + (A01 * i00 + A02 * i10) * inv,
-                              x1 + (A11 * i00 + A12 * i10) * inv, x2 + (A12 * i00 + A22 * i10) * inv,
-                              p0, p1, p2, weight, mrho)
-        bx, by = stance_force(q1, q2, q3, d1, d2, d3, x0 + (A01 * i01 + A02 * i11) * inv,
-                              x1 + (A11 * i01 + A12 * i11) * inv, x2 + (A12 * i01 + A22 * i11) * inv,
-                              p0, p1, p2, weight, mrho)
+        ax, ay = stance_force(
+            q1,
+            q2,
+            q3,
+            d1,
+            d2,
+            d3,
+            x0 + (A01 * i00 + A02 * i10) * inv,
+            x1 + (A11 * i00 + A12 * i10) * inv,
+            x2 + (A12 * i00 + A22 * i10) * inv,
+            p0,
+            p1,
+            p2,
+            weight,
+            mrho,
+        )
+        bx, by = stance_force(
+            q1,
+            q2,
+            q3,
+            d1,
+            d2,
+            d3,
+            x0 + (A01 * i01 + A02 * i11) * inv,
+            x1 + (A11 * i01 + A12 * i11) * inv,
+            x2 + (A12 * i01 + A22 * i11) * inv,
+            p0,
+            p1,
+            p2,
+            weight,
+            mrho,
+        )
         ax, ay, bx, by = ax - fx, ay - fy, bx - fx, by - fy
         if fmin >= 0.0:
             planes.append((-ay, -by, fy - fmin, 4))
@@ -292,9 +440,48 @@ def clf_qp_problem(q1, q2, q3, d1, d2, d3, b0, b1, db0, db1, dd0, dd1, P00, P11,
     return u0, u1, i00, i01, i10, i11, -kp * y0 - kd * v0, -kp * y1 - kd * v1, g0, g1, h, box, planes
 
 
-def clf_qp_torque(q1, q2, q3, d1, d2, d3, b0, b1, db0, db1, dd0, dd1, P00, P11, P22, P01, P02, P12, gp0, gp1, gp2,
-                  pr0, pr1, pr2, mrho2, kp, kd, ca, cb, cc, rate, L, penalty, friction, fmin, p0, p1, p2, weight,
-                  mrho):
+def clf_qp_torque(
+    q1,
+    q2,
+    q3,
+    d1,
+    d2,
+    d3,
+    b0,
+    b1,
+    db0,
+    db1,
+    dd0,
+    dd1,
+    P00,
+    P11,
+    P22,
+    P01,
+    P02,
+    P12,
+    gp0,
+    gp1,
+    gp2,
+    pr0,
+    pr1,
+    pr2,
+    mrho2,
+    kp,
+    kd,
+    ca,
+    cb,
+    cc,
+    rate,
+    L,
+    penalty,
+    friction,
+    fmin,
+    p0,
+    p1,
+    p2,
+    weight,
+    mrho,
+):
     """(u2, u3, delta, active, status, demand): the CLF-QP's seed-basis torque [N m] at (q, dq).
 
     The arguments are :func:`clf_qp_problem`'s with the relaxation's weight ``penalty``.  ``active``
@@ -303,8 +490,46 @@ def clf_qp_torque(q1, q2, q3, d1, d2, d3, b0, b1, db0, db1, dd0, dd1, P00, P11, 
     motor torque of the optimum without the linear constraints.
     """
     u0, u1, i00, i01, i10, i11, r0, r1, g0, g1, h, box, planes = clf_qp_problem(
-        q1, q2, q3, d1, d2, d3, b0, b1, db0, db1, dd0, dd1, P00, P11, P22, P01, P02, P12, gp0, gp1, gp2, pr0, pr1,
-        pr2, mrho2, kp, kd, ca, cb, cc, rate, L, friction, fmin, p0, p1, p2, weight, mrho)
+        q1,
+        q2,
+        q3,
+        d1,
+        d2,
+        d3,
+        b0,
+        b1,
+        db0,
+        db1,
+        dd0,
+        dd1,
+        P00,
+        P11,
+        P22,
+        P01,
+        P02,
+        P12,
+        gp0,
+        gp1,
+        gp2,
+        pr0,
+        pr1,
+        pr2,
+        mrho2,
+        kp,
+        kd,
+        ca,
+        cb,
+        cc,
+        rate,
+        L,
+        friction,
+        fmin,
+        p0,
+        p1,
+        p2,
+        weight,
+        mrho,
+    )
     m0, m1, delta, active, status = solve(r0, r1, g0, g1, h, penalty, box, planes)
     if status == INFEASIBLE:
         m0, m1, delta, active, _ = solve(r0, r1, g0, g1, h, penalty, box, planes[:0])
@@ -321,8 +546,23 @@ def _core():
     """:func:`clf_qp_torque`, compiled with numba where it is installed (else the plain function)."""
     global _CORE
     if _CORE is None:
-        _CORE = compile_chain(clf_qp_torque, (mass_bias, cofactors, hzd_torque, stance_force, clf_qp_problem, qp.clip,
-                                              qp._f, qp._clamp, qp._edge_min, qp.unconstrained, qp._inside, qp.solve))
+        _CORE = compile_chain(
+            clf_qp_torque,
+            (
+                mass_bias,
+                cofactors,
+                hzd_torque,
+                stance_force,
+                clf_qp_problem,
+                qp.clip,
+                qp._f,
+                qp._clamp,
+                qp._edge_min,
+                qp.unconstrained,
+                qp._inside,
+                qp.solve,
+            ),
+        )
     return _CORE
 
 

@@ -57,12 +57,12 @@ class Correction:
     def scalar_terms(self) -> tuple[float, float, float, float, float, float]:
         """(s0, 1/L, e2, e3, v2 L, v3 L) for the pure-float path."""
         L = self.sc - self.s0
-        return (float(self.s0), 1.0 / L, float(self.e[0]), float(self.e[1]),
-                float(self.v[0] * L), float(self.v[1] * L))
+        return (float(self.s0), 1.0 / L, float(self.e[0]), float(self.e[1]), float(self.v[0] * L), float(self.v[1] * L))
 
 
-def make_correction(vc, sc: float, q_plus: np.ndarray, dq_plus: np.ndarray,
-                    min_phase_rate: float = 1e-3) -> Correction | None:
+def make_correction(
+    vc, sc: float, q_plus: np.ndarray, dq_plus: np.ndarray, min_phase_rate: float = 1e-3
+) -> Correction | None:
     """The correction of a step starting at (q+ [rad], dq+ [rad/s]), or None when it cannot apply.
 
     None when the post-impact phase is already at or past ``sc``, when the phase

@@ -43,8 +43,12 @@ them; docs/actuators.md states the measured peaks and errors for each s_c and co
 def _check_positive(name: str, value, allow_none: bool = False):
     if value is None and allow_none:
         return None
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)) \
-            or not math.isfinite(value) or value <= 0:
+    if (
+        isinstance(value, bool)
+        or not isinstance(value, (int, float, np.floating, np.integer))
+        or not math.isfinite(value)
+        or value <= 0
+    ):
         raise SimulationError(f"controller '{name}' must be a positive finite number, got {value!r}")
     return float(value)
 
@@ -71,9 +75,15 @@ class HZDController(Controller):
             only with a limit).
     """
 
-    def __init__(self, model: ThreeLinkModel, constraints: VirtualConstraints, kp: float = DEFAULT_GAINS.kp,
-                 kd: float = DEFAULT_GAINS.kd, torque_limit: float | None = None,
-                 correction_phase: float | None = DEFAULT_CORRECTION_PHASE) -> None:
+    def __init__(
+        self,
+        model: ThreeLinkModel,
+        constraints: VirtualConstraints,
+        kp: float = DEFAULT_GAINS.kp,
+        kd: float = DEFAULT_GAINS.kd,
+        torque_limit: float | None = None,
+        correction_phase: float | None = DEFAULT_CORRECTION_PHASE,
+    ) -> None:
         self.model = model
         self.vc = constraints
         self.kp = _check_positive("kp", kp)
@@ -138,8 +148,9 @@ class HZDController(Controller):
         lglfh = dhdq @ sol[:, 1:]
         return h, lfh, lf2h, lglfh, sol
 
-    def lie_derivatives(self, q: np.ndarray, dq: np.ndarray, D: np.ndarray | None = None,
-                        Hv: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    def lie_derivatives(
+        self, q: np.ndarray, dq: np.ndarray, D: np.ndarray | None = None, Hv: np.ndarray | None = None
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Return h, Lf h, Lf^2 h and LgLf h (shapes (2,), (2,), (2,), (2, 2)) of the (corrected) outputs.
 
         ``D`` and ``Hv`` (inertia matrix and bias vector at (q, dq)) may be passed
@@ -167,8 +178,9 @@ class HZDController(Controller):
         self.n_saturated += 1
         return to_seed(np.clip(tau, -self.torque_limit, self.torque_limit))
 
-    def torque(self, q: np.ndarray, dq: np.ndarray, D: np.ndarray | None = None,
-               Hv: np.ndarray | None = None) -> np.ndarray:
+    def torque(
+        self, q: np.ndarray, dq: np.ndarray, D: np.ndarray | None = None, Hv: np.ndarray | None = None
+    ) -> np.ndarray:
         """Hip torques u = (u2, u3) [N m] in the seed basis (motor-saturated if a limit is set)."""
         h, lfh, lf2h, lglfh, _ = self._lie(q, dq, D, Hv)
         return self._law(h, lfh, lf2h, lglfh)
@@ -197,5 +209,7 @@ class HZDController(Controller):
 
     def __repr__(self) -> str:
         lim = "none" if self.torque_limit is None else f"{self.torque_limit:g} N m"
-        return (f"HZDController(kp={self.kp:g}, kd={self.kd:g}, torque_limit={lim}, degree={self.vc.degree}, "
-                f"q1 {self.vc.q1_plus:.4f} -> {self.vc.q1_minus:.4f} rad, {self.model!r})")
+        return (
+            f"HZDController(kp={self.kp:g}, kd={self.kd:g}, torque_limit={lim}, degree={self.vc.degree}, "
+            f"q1 {self.vc.q1_plus:.4f} -> {self.vc.q1_minus:.4f} rad, {self.model!r})"
+        )

@@ -11,8 +11,9 @@ if TYPE_CHECKING:  # annotations only: hzd imports this module (HZDController.sc
     from walker_mj.control.hzd import HZDController
 
 
-def hzd_torque(q1, q2, q3, d1, d2, d3, b0, b1, db0, db1, dd0, dd1, A00, A01, A02, A11, A12, A22, inv, H0, H1, H2,
-               kp, kd):
+def hzd_torque(
+    q1, q2, q3, d1, d2, d3, b0, b1, db0, db1, dd0, dd1, A00, A01, A02, A11, A12, A22, inv, H0, H1, H2, kp, kd
+):
     """Seed-basis torques (u2, u3) [N m] of the feedback-linearising output law.
 
     Outputs y = (q2, q3) - b(q1) with b, db/dq1, d2b/dq1^2 = (b0, b1), (db0, db1), (dd0, dd1)
@@ -103,8 +104,26 @@ class FastHZD:
         b0, b1, db0, db1, ddb0, ddb1 = self._constraint((q1 - self.q1p) * self.inv_dth)
         k = self.inv_dth
         D00, D01, D02, D11, D12, D22, H0, H1, H2 = mass_bias(q1, q2, q3, d1, d2, d3, *self.consts)
-        u2, u3 = hzd_torque(q1, q2, q3, d1, d2, d3, b0, b1, db0 * k, db1 * k, ddb0 * k * k, ddb1 * k * k,
-                            *cofactors(D00, D01, D02, D11, D12, D22), H0, H1, H2, self.kp, self.kd)
+        u2, u3 = hzd_torque(
+            q1,
+            q2,
+            q3,
+            d1,
+            d2,
+            d3,
+            b0,
+            b1,
+            db0 * k,
+            db1 * k,
+            ddb0 * k * k,
+            ddb1 * k * k,
+            *cofactors(D00, D01, D02, D11, D12, D22),
+            H0,
+            H1,
+            H2,
+            self.kp,
+            self.kd,
+        )
         if not (math.isfinite(u2) and math.isfinite(u3)):
             # FloatingPointError: every engine turns it into a 'diverged' status
             raise FloatingPointError(f"non-finite torque at q=({q1}, {q2}, {q3}), dq=({d1}, {d2}, {d3})")

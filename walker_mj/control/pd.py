@@ -64,7 +64,7 @@ class PDController(Controller):
 
         def bern(w, s, n):
             t = 1.0 - s
-            return sum(c * s ** k * t ** (n - k) for k, c in enumerate(w))
+            return sum(c * s**k * t ** (n - k) for k, c in enumerate(w))
 
         def law(q1, q2, q3, d1, d2, d3):
             s = (q1 - q1p) * k_s
@@ -80,8 +80,10 @@ class PDController(Controller):
 
     def __repr__(self) -> str:
         lim = "none" if self.torque_limit is None else f"{self.torque_limit:g} N m"
-        return (f"PDController(kp={self.kp.tolist()} N m/rad, kd={self.kd.tolist()} N m s/rad, "
-                f"torque_limit={lim}, reference degree {self.reference.degree})")
+        return (
+            f"PDController(kp={self.kp.tolist()} N m/rad, kd={self.kd.tolist()} N m s/rad, "
+            f"torque_limit={lim}, reference degree {self.reference.degree})"
+        )
 
 
 def _pair(value, name: str) -> np.ndarray:

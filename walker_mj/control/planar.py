@@ -28,8 +28,9 @@ class PlanarHZDController(Controller):
         torque_limit: Motor torque limit [N m] (None: none).
     """
 
-    def __init__(self, hzd, kp: float = PLANAR_GAINS.kp, kd: float = PLANAR_GAINS.kd,
-                 torque_limit: float | None = None) -> None:
+    def __init__(
+        self, hzd, kp: float = PLANAR_GAINS.kp, kd: float = PLANAR_GAINS.kd, torque_limit: float | None = None
+    ) -> None:
         Gains(kp, kd)  # validates both
         if torque_limit is not None and not (np.isfinite(torque_limit) and torque_limit > 0):
             raise ValueError(f"torque_limit must be a positive number [N m] or None, got {torque_limit!r}")
@@ -55,6 +56,7 @@ class PlanarHZDController(Controller):
 
         def law(*state: float) -> tuple:
             return tuple(self.torque(np.array(state[:n]), np.array(state[n:])).tolist())
+
         return law
 
     def phase(self, q) -> float:

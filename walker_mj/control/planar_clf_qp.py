@@ -52,8 +52,16 @@ class PlanarCLFQP:
     ``relaxed_ticks`` (delta > 1e-9), ``delta_max``, ``tau_peak`` (largest |tau| applied [N m]).
     """
 
-    def __init__(self, hzd: PlanarHZD, torque_limit: float | None = None, eps: float = DEFAULT_EPS,
-                 penalty: float = DEFAULT_PENALTY, kp: float = 400.0, kd: float = 40.0, reference: str = "pd") -> None:
+    def __init__(
+        self,
+        hzd: PlanarHZD,
+        torque_limit: float | None = None,
+        eps: float = DEFAULT_EPS,
+        penalty: float = DEFAULT_PENALTY,
+        kp: float = 400.0,
+        kd: float = 40.0,
+        reference: str = "pd",
+    ) -> None:
         try:
             import quadprog  # the test extra's (and the qp extra's) QP solver
         except ImportError as exc:
@@ -87,9 +95,15 @@ class PlanarCLFQP:
         V = float(ca * y @ y + 2.0 * cb * y @ dy + cc * dy @ dy)
         Ainv = np.linalg.inv(io["LgLf"])
         ref = -self.kp * y - self.kd * dy if self.reference == "pd" else np.zeros_like(y)
-        return {"u0": io["u0"], "Ainv": Ainv, "tau0": self._T @ io["u0"], "K": self._T @ Ainv,
-                "g": 2.0 * (cb * y + cc * dy), "h": float(-2.0 * (ca * y @ dy + cb * dy @ dy) - rate * V),
-                "mu_ref": ref}
+        return {
+            "u0": io["u0"],
+            "Ainv": Ainv,
+            "tau0": self._T @ io["u0"],
+            "K": self._T @ Ainv,
+            "g": 2.0 * (cb * y + cc * dy),
+            "h": float(-2.0 * (ca * y @ dy + cb * dy @ dy) - rate * V),
+            "mu_ref": ref,
+        }
 
     def __call__(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         pr = self.problem(q, dq)
@@ -100,8 +114,8 @@ class PlanarCLFQP:
         C[:k, 0], C[k, 0], rhs[0] = -pr["g"], 1.0, -pr["h"]
         if box:
             L, K, t0 = self.torque_limit, pr["K"], pr["tau0"]
-            C[:k, 1:k + 1], C[:k, k + 1:] = -K.T, K.T
-            rhs[1:k + 1], rhs[k + 1:] = t0 - L, -L - t0
+            C[:k, 1 : k + 1], C[:k, k + 1 :] = -K.T, K.T
+            rhs[1 : k + 1], rhs[k + 1 :] = t0 - L, -L - t0
         a = np.zeros(k + 1)
         a[:k] = 2.0 * pr["mu_ref"]
         z, _, _, _, _, active = self._solve_qp(self._G, a, C, rhs)

@@ -73,8 +73,7 @@ def _edge_min(vx, vy, dx, dy, r0, r1, g0, g1, h, p):
         return _f(vx, vy, r0, r1, g0, g1, h, p), 0.0
     gv, gd = g0 * vx + g1 * vy - h, g0 * dx + g1 * dy
     ed = ex * dx + ey * dy
-    cands = (_clamp(-ed / dd), _clamp(-(ed + p * gd * gv) / (dd + p * gd * gd)),
-             _clamp(-gv / gd) if gd != 0.0 else 0.0)
+    cands = (_clamp(-ed / dd), _clamp(-(ed + p * gd * gv) / (dd + p * gd * gd)), _clamp(-gv / gd) if gd != 0.0 else 0.0)
     best, tb = 1e300, 0.0
     for t in cands:
         v = _f(vx + t * dx, vy + t * dy, r0, r1, g0, g1, h, p)
@@ -92,8 +91,9 @@ def unconstrained(r0: float, r1: float, g0: float, g1: float, h: float, p: float
     return r0 - k * g0, r1 - k * g1
 
 
-def solve(r0: float, r1: float, g0: float, g1: float, h: float, p: float, box: list,
-          planes: list) -> tuple[float, float, float, int, int]:
+def solve(
+    r0: float, r1: float, g0: float, g1: float, h: float, p: float, box: list, planes: list
+) -> tuple[float, float, float, int, int]:
     """Minimise |x - r|^2 + p max(0, g . x - h)^2 over ``box`` cut by ``planes``.
 
     Args:

@@ -9,8 +9,9 @@ try:
 except ModuleNotFoundError as exc:
     if exc.name != "gymnasium":
         raise
-    raise ImportError("walker_mj.WalkerEnv needs Gymnasium, the [gym] extra: pip install walker_mj[gym]",
-                      name="gymnasium") from exc
+    raise ImportError(
+        "walker_mj.WalkerEnv needs Gymnasium, the [gym] extra: pip install walker_mj[gym]", name="gymnasium"
+    ) from exc
 
 from walker_mj.env.walker_env import WalkerEnv  # noqa: E402
 

@@ -141,12 +141,15 @@ def _vector(options: dict, key: str, default: np.ndarray) -> np.ndarray:
     return v
 
 
-def env_settings(params, settings: MujocoSettings | str | None, torque_limit: float | None,
-                 changes: dict) -> MujocoSettings:
+def env_settings(
+    params, settings: MujocoSettings | str | None, torque_limit: float | None, changes: dict
+) -> MujocoSettings:
     """The environment's MuJoCo settings: ``settings`` (a preset name, None: the MJCF's) with
     ``changes``, arc feet as in ``simulate_mujoco``, and the action bound as the motors' limit."""
     if settings is not None and not isinstance(settings, (str, MujocoSettings)):
-        raise SimulationError(f"settings must be a MujocoSettings, a preset name or None, got {type(settings).__name__}")
+        raise SimulationError(
+            f"settings must be a MujocoSettings, a preset name or None, got {type(settings).__name__}"
+        )
     st = resolve(settings, params=params, **changes)
     limit = torque_limit if torque_limit is not None else st.torque_limit
     limit = DEFAULT_TORQUE_LIMIT if limit is None else limit
@@ -191,10 +194,21 @@ class WalkerEnv(gym.Env):
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 30}
 
-    def __init__(self, gait: Gait | None = None, render_mode: str | None = None,
-                 settings: MujocoSettings | str | None = None, options: MujocoOptions | None = None,
-                 torque_limit: float | None = None, reset_noise: float = 0.02, max_time: float = 30.0,
-                 ctrl_cost: float = 1e-4, width: int = 480, height: int = 360, robot=None, **overrides) -> None:
+    def __init__(
+        self,
+        gait: Gait | None = None,
+        render_mode: str | None = None,
+        settings: MujocoSettings | str | None = None,
+        options: MujocoOptions | None = None,
+        torque_limit: float | None = None,
+        reset_noise: float = 0.02,
+        max_time: float = 30.0,
+        ctrl_cost: float = 1e-4,
+        width: int = 480,
+        height: int = 360,
+        robot=None,
+        **overrides,
+    ) -> None:
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         self.reset_noise = _nonneg(reset_noise, "reset_noise [rad/s]", MAX_RATE)
@@ -211,8 +225,9 @@ class WalkerEnv(gym.Env):
         self.plant = MujocoPlant(self.walker)
         self.feet, self.layout = self.plant.feet, self.plant.layout
         # the walk's rules; an episode ends at max_time (truncation), not with the walk's no_impact
-        self._rules = dataclasses.replace(self.options, record_traj=False,
-                                          t_max_step=max(self.options.t_max_step, self.max_time + 1.0))
+        self._rules = dataclasses.replace(
+            self.options, record_traj=False, t_max_step=max(self.options.t_max_step, self.max_time + 1.0)
+        )
         self.dt = float(self.walker.model.opt.timestep)
         self.nsub, self.control_dt = self.walker.substeps, self.walker.control_dt
         self.fall_z = self.options.fall_height * self.walker.r
@@ -266,8 +281,9 @@ class WalkerEnv(gym.Env):
         if options is None:
             return q0, dq0
         if not isinstance(options, dict):
-            raise TypeError(f"reset options must be a dict with keys {' and '.join(RESET_OPTIONS)}, "
-                            f"got {type(options).__name__}")
+            raise TypeError(
+                f"reset options must be a dict with keys {' and '.join(RESET_OPTIONS)}, got {type(options).__name__}"
+            )
         bad = sorted(set(options) - set(RESET_OPTIONS), key=str)
         if bad:
             raise ValueError(f"unknown reset option {bad[0]!r} (known: {', '.join(RESET_OPTIONS)})")
@@ -276,13 +292,15 @@ class WalkerEnv(gym.Env):
     def _check_start(self, q0: np.ndarray, dq0: np.ndarray) -> None:
         """A start outside the observation bounds cannot be observed: refused."""
         x, n = np.concatenate([q0, dq0]), self.layout.n
-        low, high = self.observation_space.low[:2 * n], self.observation_space.high[:2 * n]
+        low, high = self.observation_space.low[: 2 * n], self.observation_space.high[: 2 * n]
         out = np.flatnonzero((x < low) | (x > high))
         if out.size:
             i = int(out[0])
             name = ("q", "dq")[i // n]
-            raise ValueError(f"reset: the start's {name}[{i % n}] = {x[i]:.6g} is outside the observation bounds "
-                             f"[{low[i]:.6g}, {high[i]:.6g}] (reset option {name!r}, reset_noise {self.reset_noise:g})")
+            raise ValueError(
+                f"reset: the start's {name}[{i % n}] = {x[i]:.6g} is outside the observation bounds "
+                f"[{low[i]:.6g}, {high[i]:.6g}] (reset option {name!r}, reset_noise {self.reset_noise:g})"
+            )
 
     def step(self, action):
         """Hold ``action = (tau_stance, tau_swing)`` [N m] (a described robot: the stance leg's joint torques, then the
@@ -311,8 +329,9 @@ class WalkerEnv(gym.Env):
         try:
             tau = np.asarray(action, dtype=float).reshape(k)
         except (TypeError, ValueError):
-            raise ValueError(f"action must be {k} numbers ({', '.join(self.motor_names)}) [N m], "
-                             f"got {action!r}") from None
+            raise ValueError(
+                f"action must be {k} numbers ({', '.join(self.motor_names)}) [N m], got {action!r}"
+            ) from None
         if not np.all(np.isfinite(tau)):
             raise ValueError(f"action must be {k} finite torques [N m], got {tau.tolist()}")
         return np.clip(tau, -self.torque_limit, self.torque_limit)
@@ -358,9 +377,16 @@ class WalkerEnv(gym.Env):
         return np.concatenate([q, dq, self._contacts()])
 
     def _info(self, event: dict | None) -> dict:
-        return {"stance": self.stance, "t": float(self.walker.data.time), "steps": self.n_touchdowns,
-                "touchdown": event is not None, "touchdown_event": event, "contact_pending": self.walk.touch is not None,
-                "status": self.status, "message": self.message}
+        return {
+            "stance": self.stance,
+            "t": float(self.walker.data.time),
+            "steps": self.n_touchdowns,
+            "touchdown": event is not None,
+            "touchdown_event": event,
+            "contact_pending": self.walk.touch is not None,
+            "status": self.status,
+            "message": self.message,
+        }
 
     # ------------------------------------------------------------------ contact bookkeeping
     def _reset_bookkeeping(self) -> None:
@@ -386,10 +412,18 @@ class WalkerEnv(gym.Env):
 
     def _event(self, rec, q_plus, dq_plus) -> dict:
         """The touchdown event of a stance switch (the walk's step record and the post-impact state)."""
-        return {"index": rec.index, "t_touchdown": float(rec.t_touchdown), "period": float(rec.period),
-                "step_length": rec.step_length, "q_minus": list(rec.q_minus), "dq_minus": list(rec.dq_minus),
-                "q_plus": q_plus.tolist(), "dq_plus": dq_plus.tolist(),
-                "impact_duration": float(rec.impact_duration), "bounces": int(rec.bounces)}
+        return {
+            "index": rec.index,
+            "t_touchdown": float(rec.t_touchdown),
+            "period": float(rec.period),
+            "step_length": rec.step_length,
+            "q_minus": list(rec.q_minus),
+            "dq_minus": list(rec.dq_minus),
+            "q_plus": q_plus.tolist(),
+            "dq_plus": dq_plus.tolist(),
+            "impact_duration": float(rec.impact_duration),
+            "bounces": int(rec.bounces),
+        }
 
     def _check_state(self, t0: float, obs: np.ndarray) -> None:
         """Falls and divergence at the end of a control period that started at ``t0`` [s] (the walk

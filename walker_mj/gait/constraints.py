@@ -89,8 +89,16 @@ class DesignSettings:
             raise GaitError(f"friction coefficient must be in (0, 5], got {self.mu}")
         if not (0.0 <= self.clearance < 0.5):
             raise GaitError(f"clearance must be in [0, 0.5) m, got {self.clearance}")
-        for name in ("speed", "speed_min", "speed_max", "torque_limit", "step_length_min",
-                     "step_length_max", "touchdown_vx_max", "touchdown_vy_max"):
+        for name in (
+            "speed",
+            "speed_min",
+            "speed_max",
+            "torque_limit",
+            "step_length_min",
+            "step_length_max",
+            "touchdown_vx_max",
+            "touchdown_vy_max",
+        ):
             v = getattr(self, name)
             if v is not None and not (np.isfinite(v) and v > 0):
                 raise GaitError(f"setting '{name}' must be positive, got {v}")
@@ -200,8 +208,7 @@ def equality_parts(zd: ZeroDynamics, settings: DesignSettings) -> dict[str, np.n
     return out
 
 
-def constraint_report(zd: ZeroDynamics, settings: DesignSettings, weight: float,
-                      tol: float = 1e-6) -> dict[str, float]:
+def constraint_report(zd: ZeroDynamics, settings: DesignSettings, weight: float, tol: float = 1e-6) -> dict[str, float]:
     """Smallest margin of each named constraint (negative: violated; equalities as -|h|)."""
     rep = {k: float(np.min(v)) if v.size else 0.0 for k, v in inequality_parts(zd, settings, weight).items()}
     rep.update({k: -float(np.max(np.abs(v))) for k, v in equality_parts(zd, settings).items()})

@@ -49,8 +49,8 @@ def complete(model: ThreeLinkModel, x: np.ndarray, degree: int):
     tail = np.zeros((2, M - 1))
     tail[0, -1] = -2.0 * q1m
     free_q2 = [k - 2 for k in range(2, M) if k != M // 2]  # alpha_2..alpha_{M-1} except the central one
-    tail[0, free_q2] = x[1:M - 2]
-    tail[1, :] = x[M - 2:]
+    tail[0, free_q2] = x[1 : M - 2]
+    tail[1, :] = x[M - 2 :]
     q_minus = np.array([q1m, tail[0, -1], tail[1, -1]])
     q1p = q1m + q_minus[1]
     dtheta = q1m - q1p
@@ -62,8 +62,7 @@ def complete(model: ThreeLinkModel, x: np.ndarray, degree: int):
     if abs(dq_plus[0]) < 1e-12:
         raise GaitError("impact gives zero stance rate: gait cannot be impact invariant")
     alpha0 = (RELABEL @ q_minus)[1:]
-    alpha = np.concatenate([alpha0[:, None], (alpha0 + dtheta / M * dq_plus[1:] / dq_plus[0])[:, None], tail],
-                           axis=1)
+    alpha = np.concatenate([alpha0[:, None], (alpha0 + dtheta / M * dq_plus[1:] / dq_plus[0])[:, None], tail], axis=1)
     alpha[0, M // 2] = mid_stance_coefficient(alpha, M // 2)
     return alpha, q1p, q1m, (dqe, F2)
 

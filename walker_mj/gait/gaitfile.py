@@ -84,10 +84,15 @@ class Gait:
 
     def __repr__(self) -> str:
         m = self.metrics
-        figs = ", ".join(f"{k}={float(m[k]):.4g}" for k in ("speed", "step_length", "step_period", "max_torque")
-                         if isinstance(m.get(k), (int, float)))
-        return (f"Gait(name={self.name or 'unnamed'!r}, degree={self.vc.degree}, q1 {self.vc.q1_plus:.4f} -> "
-                f"{self.vc.q1_minus:.4f} rad" + (f", {figs}" if figs else "") + f", {self.params!r})")
+        figs = ", ".join(
+            f"{k}={float(m[k]):.4g}"
+            for k in ("speed", "step_length", "step_period", "max_torque")
+            if isinstance(m.get(k), (int, float))
+        )
+        return (
+            f"Gait(name={self.name or 'unnamed'!r}, degree={self.vc.degree}, q1 {self.vc.q1_plus:.4f} -> "
+            f"{self.vc.q1_minus:.4f} rad" + (f", {figs}" if figs else "") + f", {self.params!r})"
+        )
 
     def to_dict(self) -> dict:
         """JSON-ready dict in the gait-file schema."""
@@ -97,10 +102,13 @@ class Gait:
             "alpha": self.vc.alpha.tolist(),
             "q1_plus": self.vc.q1_plus,
             "q1_minus": self.vc.q1_minus,
-            "fixed_point": {"q_minus": np.asarray(self.q_minus).tolist(),
-                            "dq_minus": np.asarray(self.dq_minus).tolist()},
-            "metrics": {k: (float(v) if isinstance(v, (int, float, np.floating)) else v)
-                        for k, v in self.metrics.items()},
+            "fixed_point": {
+                "q_minus": np.asarray(self.q_minus).tolist(),
+                "dq_minus": np.asarray(self.dq_minus).tolist(),
+            },
+            "metrics": {
+                k: (float(v) if isinstance(v, (int, float, np.floating)) else v) for k, v in self.metrics.items()
+            },
         }
         if self.name:
             out["name"] = self.name
@@ -149,8 +157,15 @@ class Gait:
         except GaitError as exc:
             raise GaitError(f"{source}: {exc}") from None
         extra = {k: data[k] for k in _OPTIONAL_KEYS - {"name", "non_finite"} if k in data}
-        return cls(params=params, vc=vc, q_minus=q_minus, dq_minus=dq_minus, metrics=dict(metrics),
-                   name=str(data.get("name", "")), extra=extra)
+        return cls(
+            params=params,
+            vc=vc,
+            q_minus=q_minus,
+            dq_minus=dq_minus,
+            metrics=dict(metrics),
+            name=str(data.get("name", "")),
+            extra=extra,
+        )
 
     @classmethod
     def load(cls, path: str | Path) -> "Gait":
@@ -188,6 +203,7 @@ def _shape_of(value: Any) -> list[int] | str:
 
 def _number_array(value: Any, name: str, source: str, shape: tuple[int, ...]) -> np.ndarray:
     """A nested list of exactly ``shape`` holding finite real numbers (no strings, no booleans)."""
+
     def flat(v: Any, dims: tuple[int, ...]) -> list:
         if not dims:
             if not _is_number(v):

@@ -62,9 +62,11 @@ def _H_tangent(model, q, dq, q_t, dq_t):
     dphi = ph[..., :, None] - ph[..., None, :]
     dphi_t = ph_t[..., :, None] - ph_t[..., None, :]
     P = model._P
-    h_t = np.einsum("...kl,...l->...k", P * np.cos(dphi) * dphi_t, w * w) \
-        + np.einsum("...kl,...l->...k", P * np.sin(dphi), 2.0 * w * w_t) \
+    h_t = (
+        np.einsum("...kl,...l->...k", P * np.cos(dphi) * dphi_t, w * w)
+        + np.einsum("...kl,...l->...k", P * np.sin(dphi), 2.0 * w * w_t)
         - model.params.g * model._p1 * np.cos(ph) * ph_t
+    )
     return h_t @ _W
 
 
@@ -102,8 +104,13 @@ def _complete_tangents(problem, x: np.ndarray, h: float = 1e-6):
     deg = problem.settings.degree
     alpha, q1p, q1m, (dqe, F2) = complete(problem.model, x, deg)
     n = x.size
-    d = {"alpha": np.empty((n,) + alpha.shape), "q1p": np.empty(n), "q1m": np.empty(n),
-         "dqe": np.empty((n, 5)), "F2": np.empty((n, 2))}
+    d = {
+        "alpha": np.empty((n,) + alpha.shape),
+        "q1p": np.empty(n),
+        "q1m": np.empty(n),
+        "dqe": np.empty((n, 5)),
+        "F2": np.empty((n, 2)),
+    }
     for k in range(n):
         e = np.zeros(n)
         e[k] = h
@@ -114,8 +121,13 @@ def _complete_tangents(problem, x: np.ndarray, h: float = 1e-6):
         else:
             am, pm, mm, (dm, fm) = complete(problem.model, x - e, deg)
             w = 2 * h
-        for key, (a, b) in (("alpha", (ap, am)), ("q1p", (pp, pm)), ("q1m", (mp, mm)), ("dqe", (dp, dm)),
-                            ("F2", (fp, fm))):
+        for key, (a, b) in (
+            ("alpha", (ap, am)),
+            ("q1p", (pp, pm)),
+            ("q1m", (mp, mm)),
+            ("dqe", (dp, dm)),
+            ("F2", (fp, fm)),
+        ):
             d[key][k] = (a - b) / w
     return (alpha, q1p, q1m, dqe, F2), d
 
@@ -128,8 +140,12 @@ def _grid_tangents(problem, alpha, q1p, q1m, d):
     Bt = lambda B: np.einsum("Nj,kij->kNi", B, d["alpha"])  # noqa: E731  (B @ alpha'.T per direction)
     db = g.B1 @ alpha.T / dth
     ddb = g.B2 @ alpha.T / dth**2
-    t = {"dth": dth_t, "b": Bt(g.B0), "db": Bt(g.B1) / dth - db[None] * (dth_t / dth)[:, None, None],
-         "ddb": Bt(g.B2) / dth**2 - 2.0 * ddb[None] * (dth_t / dth)[:, None, None]}
+    t = {
+        "dth": dth_t,
+        "b": Bt(g.B0),
+        "db": Bt(g.B1) / dth - db[None] * (dth_t / dth)[:, None, None],
+        "ddb": Bt(g.B2) / dth**2 - 2.0 * ddb[None] * (dth_t / dth)[:, None, None],
+    }
     t["q"] = np.concatenate([(d["q1p"][:, None] + s[None] * dth_t[:, None])[..., None], t["b"]], axis=2)
     t["lam"] = np.concatenate([np.zeros(t["db"].shape[:2] + (1,)), t["db"]], axis=2)
     return t
@@ -164,9 +180,21 @@ def zero_dynamics_tangent(problem, x: np.ndarray) -> tuple[ZeroDynamics, dict[st
     denom = 1.0 - zd.delta2
     zm_t = (phi_t[:, -1] + zd.zeta_minus * d2_t) / denom
     zeta_t = d2_t[:, None] * zd.zeta_minus + zd.delta2 * zm_t[:, None] + phi_t
-    out = {"q": t["q"], "lam": t["lam"], "ddb": t["ddb"], "I": I_t, "G1": G1_t, "phi": phi_t, "zeta": zeta_t,
-           "delta": delta_t, "delta2": d2_t, "phi_end": phi_t[:, -1], "zeta_minus": zm_t,
-           "q_minus": t["q"][:, -1], "q_plus": qp_t}
+    out = {
+        "q": t["q"],
+        "lam": t["lam"],
+        "ddb": t["ddb"],
+        "I": I_t,
+        "G1": G1_t,
+        "phi": phi_t,
+        "zeta": zeta_t,
+        "delta": delta_t,
+        "delta2": d2_t,
+        "phi_end": phi_t[:, -1],
+        "zeta_minus": zm_t,
+        "q_minus": t["q"][:, -1],
+        "q_plus": qp_t,
+    }
     out.update(_motion_tangents(problem, zd, D, D_t, t, out, floor, dth, dth_t))
     out.update(_impact_tangents(problem, zd, dqe_u, F2_u, d, dqp_u, dqp_u_t, out))
     return zd, out
@@ -209,9 +237,20 @@ def _motion_tangents(problem, zd: ZeroDynamics, D, D_t, t, out, floor: float, dt
     uu = np.einsum("ni,ni->n", zd.u, zd.u)
     work = float(g.simpson @ (uu * dtds))
     work_t = (2.0 * np.einsum("kni,ni->kn", u_t, zd.u) * dtds + uu * dtds_t) @ g.simpson
-    return {"dq1": dq1_t, "dq": dq_t, "ddq": ddq_t, "u": u_t, "grf": grf_t, "foot": foot_t, "t": t_t,
-            "step_length": L_t, "step_period": P_t, "speed": L_t / P - L * P_t / P**2,
-            "cost": work_t / L - work * L_t / L**2, "dq1_minus": dq1_t[:, -1]}
+    return {
+        "dq1": dq1_t,
+        "dq": dq_t,
+        "ddq": ddq_t,
+        "u": u_t,
+        "grf": grf_t,
+        "foot": foot_t,
+        "t": t_t,
+        "step_length": L_t,
+        "step_period": P_t,
+        "speed": L_t / P - L * P_t / P**2,
+        "cost": work_t / L - work * L_t / L**2,
+        "dq1_minus": dq1_t[:, -1],
+    }
 
 
 def _impact_tangents(problem, zd: ZeroDynamics, dqe_u, F2_u, d, dqp_u, dqp_u_t, out):
@@ -221,12 +260,19 @@ def _impact_tangents(problem, zd: ZeroDynamics, dqe_u, F2_u, d, dqp_u, dqp_u_t, 
     lam_m_t = out["lam"][:, -1]
     dq_minus_t = lam_m_t * dm + zd.lam[-1][None] * dm_t[:, None]
     dq_plus_t = dqp_u_t * dm + dqp_u[None] * dm_t[:, None]
-    vt_t = _dir(lambda qq, vv: m.point_velocity("swing_foot", qq, vv),
-                [zd.q_minus[None].repeat(dm_t.size, 0), zd.dq_minus[None].repeat(dm_t.size, 0)],
-                [out["q_minus"], dq_minus_t])
-    return {"dq_minus": dq_minus_t, "dq_plus": dq_plus_t, "dq1_plus": dq_plus_t[:, 0],
-            "impulse": d["F2"] * dm + F2_u[None] * dm_t[:, None],
-            "v_liftoff": d["dqe"][:, 3:] * dm + dqe_u[3:][None] * dm_t[:, None], "v_touchdown": vt_t}
+    vt_t = _dir(
+        lambda qq, vv: m.point_velocity("swing_foot", qq, vv),
+        [zd.q_minus[None].repeat(dm_t.size, 0), zd.dq_minus[None].repeat(dm_t.size, 0)],
+        [out["q_minus"], dq_minus_t],
+    )
+    return {
+        "dq_minus": dq_minus_t,
+        "dq_plus": dq_plus_t,
+        "dq1_plus": dq_plus_t[:, 0],
+        "impulse": d["F2"] * dm + F2_u[None] * dm_t[:, None],
+        "v_liftoff": d["dqe"][:, 3:] * dm + dqe_u[3:][None] * dm_t[:, None],
+        "v_touchdown": vt_t,
+    }
 
 
 def tangent_jacobians(problem, x: np.ndarray, eps: float = 1e-6):

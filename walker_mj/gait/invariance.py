@@ -45,8 +45,15 @@ class InvarianceDefect:
     @property
     def worst(self) -> float:
         """Largest of all the defects."""
-        return float(max(np.max(np.abs(self.position)), np.max(np.abs(self.slope)),
-                         np.max(np.abs(self.alpha0)), np.max(np.abs(self.alpha1)), abs(self.phase_plus)))
+        return float(
+            max(
+                np.max(np.abs(self.position)),
+                np.max(np.abs(self.slope)),
+                np.max(np.abs(self.alpha0)),
+                np.max(np.abs(self.alpha1)),
+                abs(self.phase_plus),
+            )
+        )
 
     def holds(self, tol: float = INVARIANCE_TOL) -> bool:
         """True when every defect is within ``tol``."""
@@ -54,9 +61,14 @@ class InvarianceDefect:
 
     def to_dict(self) -> dict:
         """JSON-ready dict (outputs in the order q2 swing, q3 torso)."""
-        return {"position_rad": self.position.tolist(), "slope": self.slope.tolist(),
-                "phase_plus": self.phase_plus, "alpha0_rad": self.alpha0.tolist(),
-                "alpha1_rad": self.alpha1.tolist(), "worst": self.worst}
+        return {
+            "position_rad": self.position.tolist(),
+            "slope": self.slope.tolist(),
+            "phase_plus": self.phase_plus,
+            "alpha0_rad": self.alpha0.tolist(),
+            "alpha1_rad": self.alpha1.tolist(),
+            "worst": self.worst,
+        }
 
 
 def invariance_defect(model: ThreeLinkModel, vc: VirtualConstraints) -> InvarianceDefect:
@@ -71,5 +83,10 @@ def invariance_defect(model: ThreeLinkModel, vc: VirtualConstraints) -> Invarian
     a0 = q_plus[1:]
     # alpha_1 of invariant constraints with this alpha_0: a0 + dtheta / M * slope
     a1 = a0 + vc.dtheta / M * slope
-    return InvarianceDefect(position=np.abs(q_plus[1:] - b), slope=np.abs(slope - db), phase_plus=s_plus,
-                            alpha0=vc.alpha[:, 0] - a0, alpha1=vc.alpha[:, 1] - a1)
+    return InvarianceDefect(
+        position=np.abs(q_plus[1:] - b),
+        slope=np.abs(slope - db),
+        phase_plus=s_plus,
+        alpha0=vc.alpha[:, 0] - a0,
+        alpha1=vc.alpha[:, 1] - a1,
+    )

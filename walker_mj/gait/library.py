@@ -25,8 +25,15 @@ LIBRARY_SPEEDS = tuple(round(0.4 + 0.1 * k, 2) for k in range(7))
 DEFAULT_SPEED = 0.6
 """Speed of the default gait [m/s]."""
 
-ROBUST_SETTINGS = DesignSettings(degree=8, torque_limit=40.0, torque_basis="motor", mu=0.45, clearance=0.05,
-                                 touchdown_vx_max=0.5, touchdown_vy_max=0.8)
+ROBUST_SETTINGS = DesignSettings(
+    degree=8,
+    torque_limit=40.0,
+    torque_basis="motor",
+    mu=0.45,
+    clearance=0.05,
+    touchdown_vx_max=0.5,
+    touchdown_vy_max=0.8,
+)
 """Design settings of the shipped gaits: both hip motor torques <= 40 N m, friction ratio <= 0.45
 (margin under mu = 0.6), 5 cm clearance, touchdown foot speed |vx| <= 0.5 m/s and
 downward <= 0.8 m/s."""
@@ -57,9 +64,12 @@ def nearest_gait(speed: float, folder: str | Path | None = None) -> Gait:
     return min(gaits, key=lambda g: abs(float(g.metrics.get("speed", 0.0)) - speed))
 
 
-def design_library(speeds: Iterable[float] = LIBRARY_SPEEDS, params: WalkerParams | None = None,
-                   settings: DesignSettings = ROBUST_SETTINGS,
-                   progress: Callable[[str], None] | None = None) -> dict[float, Gait]:
+def design_library(
+    speeds: Iterable[float] = LIBRARY_SPEEDS,
+    params: WalkerParams | None = None,
+    settings: DesignSettings = ROBUST_SETTINGS,
+    progress: Callable[[str], None] | None = None,
+) -> dict[float, Gait]:
     """Design one gait per speed, warm-starting each from its neighbour.
 
     Each speed is also tried from the seed's f0; the cheaper feasible result is kept.
@@ -85,15 +95,28 @@ def design_library(speeds: Iterable[float] = LIBRARY_SPEEDS, params: WalkerParam
         out[float(v)] = gait
         if progress is not None:
             m = gait.metrics
-            progress(f"{v:.2f} m/s: cost {m['cost']:.1f}, |u| <= {m['max_torque']:.1f} N m, "
-                     f"delta2 {m['delta2']:.3f}, {best.seconds:.2f} s")
+            progress(
+                f"{v:.2f} m/s: cost {m['cost']:.1f}, |u| <= {m['max_torque']:.1f} N m, "
+                f"delta2 {m['delta2']:.3f}, {best.seconds:.2f} s"
+            )
     return out
 
 
 def gait_summary(gait: Gait) -> dict[str, float]:
     """The headline metrics of a gait (for tables)."""
-    keys = ("speed", "step_length", "step_period", "cost", "mechanical_cot", "max_torque", "delta2",
-            "max_friction_ratio", "min_clearance", "touchdown_vx", "touchdown_vy")
+    keys = (
+        "speed",
+        "step_length",
+        "step_period",
+        "cost",
+        "mechanical_cot",
+        "max_torque",
+        "delta2",
+        "max_friction_ratio",
+        "min_clearance",
+        "touchdown_vx",
+        "touchdown_vy",
+    )
     return {k: float(gait.metrics[k]) for k in keys if k in gait.metrics}
 
 
@@ -107,4 +130,3 @@ def dump_table(gaits: Iterable[Gait]) -> str:
     for r in rows:
         lines.append("| " + " | ".join(f"{r[k]:.3f}" for k in keys) + " |")
     return "\n".join(lines)
-

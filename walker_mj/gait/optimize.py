@@ -181,7 +181,9 @@ class GaitProblem:
     def bounds(self) -> list[tuple[float, float]]:
         """Box bounds on the decision vector."""
         lo, hi = self.settings.q1_minus_bounds
-        rest = [(-np.pi, np.pi)] * (self.settings.degree - 3) + [(np.pi / 3, 5 * np.pi / 3)] * (self.settings.degree - 1)
+        rest = [(-np.pi, np.pi)] * (self.settings.degree - 3) + [(np.pi / 3, 5 * np.pi / 3)] * (
+            self.settings.degree - 1
+        )
         return [(lo, hi)] + rest
 
 
@@ -193,8 +195,9 @@ class _Feasible(Exception):
         self.x = x
 
 
-def _restore_feasibility(prob: GaitProblem, x0: np.ndarray, lo: np.ndarray, hi: np.ndarray,
-                         margin: float = 0.02, eq_tol: float = 1e-3) -> np.ndarray:
+def _restore_feasibility(
+    prob: GaitProblem, x0: np.ndarray, lo: np.ndarray, hi: np.ndarray, margin: float = 0.02, eq_tol: float = 1e-3
+) -> np.ndarray:
     """Phase 1: least squares on the constraint violations (aiming at a small margin) from ``x0``.
 
     Stops at the first point where every inequality holds and the equalities hold
@@ -215,8 +218,7 @@ def _restore_feasibility(prob: GaitProblem, x0: np.ndarray, lo: np.ndarray, hi: 
 
     x0 = np.clip(x0, lo + 1e-9, hi - 1e-9)
     try:
-        sol = least_squares(resid, x0, jac=jac, bounds=(lo, hi), method="trf", x_scale=1.0,
-                            max_nfev=200)
+        sol = least_squares(resid, x0, jac=jac, bounds=(lo, hi), method="trf", x_scale=1.0, max_nfev=200)
     except _Feasible as done:
         return done.x
     return np.asarray(sol.x, dtype=float)
@@ -245,9 +247,14 @@ class OptimizeResult:
     seconds: float
 
 
-def optimize_gait(params: WalkerParams | None = None, settings: DesignSettings | None = None,
-                  x0: np.ndarray | None = None, maxiter: int = 200, ftol: float = 1e-9,
-                  progress: Callable[[str], None] | None = None) -> OptimizeResult:
+def optimize_gait(
+    params: WalkerParams | None = None,
+    settings: DesignSettings | None = None,
+    x0: np.ndarray | None = None,
+    maxiter: int = 200,
+    ftol: float = 1e-9,
+    progress: Callable[[str], None] | None = None,
+) -> OptimizeResult:
     """Design a gait: minimise the seed's cost subject to every constraint.
 
     Args:
@@ -271,8 +278,9 @@ def optimize_gait(params: WalkerParams | None = None, settings: DesignSettings |
         # homotopy in the degree: solve at a lower degree from f0, elevate (same curve, still exactly feasible)
         if progress is not None:
             progress(f"degree {st['degree']} from f0 failed; restarting from the degree-{low_degree} optimum")
-        low = _optimize_once(params, dataclasses.replace(res_settings(settings), degree=low_degree), None,
-                             maxiter, ftol, progress)
+        low = _optimize_once(
+            params, dataclasses.replace(res_settings(settings), degree=low_degree), None, maxiter, ftol, progress
+        )
         if low.success:
             a = elevate(low.gait.vc.alpha, st["degree"])
             x_start = x_from_alpha(a, low.gait.vc.q1_minus)
@@ -291,15 +299,23 @@ def res_settings(settings: DesignSettings | None) -> DesignSettings:
     return settings if settings is not None else DesignSettings()
 
 
-def _optimize_once(params: WalkerParams | None, settings: DesignSettings | None, x0: np.ndarray | None,
-                   maxiter: int, ftol: float, progress: Callable[[str], None] | None) -> OptimizeResult:
+def _optimize_once(
+    params: WalkerParams | None,
+    settings: DesignSettings | None,
+    x0: np.ndarray | None,
+    maxiter: int,
+    ftol: float,
+    progress: Callable[[str], None] | None,
+) -> OptimizeResult:
     """One SLSQP run (with the feasibility phase when the start is infeasible)."""
     t0 = time.perf_counter()
     prob = GaitProblem(params, settings)
     x0 = seed_start(prob.model, prob.settings.degree) if x0 is None else np.asarray(x0, dtype=float)
     if x0.shape != (n_free(prob.settings.degree),):
-        raise GaitError(f"start vector needs {n_free(prob.settings.degree)} entries for degree "
-                        f"{prob.settings.degree}, got {x0.shape}")
+        raise GaitError(
+            f"start vector needs {n_free(prob.settings.degree)} entries for degree "
+            f"{prob.settings.degree}, got {x0.shape}"
+        )
     lo = np.array([b[0] for b in prob.bounds()])
     hi = np.array([b[1] for b in prob.bounds()])
     x0 = np.clip(x0, lo, hi)
@@ -321,23 +337,39 @@ def _optimize_once(params: WalkerParams | None, settings: DesignSettings | None,
             worst = min(0.0, float(np.min(g)) if g.size else 0.0) - (float(np.max(np.abs(e))) if e.size else 0.0)
             progress(f"iter {it[0]:3d}  cost {f * COST_SCALE:10.3f}  worst violation {worst:.2e}")
 
-    res = minimize(lambda x: prob.vector(x)[0], x0, jac=lambda x: prob.jacobians(x)[0], method="SLSQP",
-                   bounds=prob.bounds(), constraints=cons, callback=callback,
-                   options={"maxiter": maxiter, "ftol": ftol})
+    res = minimize(
+        lambda x: prob.vector(x)[0],
+        x0,
+        jac=lambda x: prob.jacobians(x)[0],
+        method="SLSQP",
+        bounds=prob.bounds(),
+        constraints=cons,
+        callback=callback,
+        options={"maxiter": maxiter, "ftol": ftol},
+    )
     x = np.asarray(res.x, dtype=float)
     gait = make_gait(prob, x)
     bad = gait.extra["design"]["violations"]
     ok = bool(res.success) and not bad
     msg = str(res.message) + ("" if not bad else f"; violated: {', '.join(bad)}")
-    return OptimizeResult(gait=gait, x=x, success=ok, message=msg, n_iter=int(res.nit),
-                          n_eval=prob.n_eval, seconds=time.perf_counter() - t0)
+    return OptimizeResult(
+        gait=gait,
+        x=x,
+        success=ok,
+        message=msg,
+        n_iter=int(res.nit),
+        n_eval=prob.n_eval,
+        seconds=time.perf_counter() - t0,
+    )
 
 
 def result_line(m: dict, basis: str, grid: int) -> str:
     """The log's last line: the designed gait's cost as its file states it (the figure and rounding
     the command's summary repeats); the iterations before it are on the coarser design grid."""
-    return (f"result    cost {m[f'cost_{basis}']:10.3f}  ({basis} basis, on the {METRICS_GRID}-point metrics grid; "
-            f"the iterations' cost is on the {grid}-point design grid)")
+    return (
+        f"result    cost {m[f'cost_{basis}']:10.3f}  ({basis} basis, on the {METRICS_GRID}-point metrics grid; "
+        f"the iterations' cost is on the {grid}-point design grid)"
+    )
 
 
 def _simpson(n: int) -> np.ndarray:
@@ -363,8 +395,9 @@ def torque_cost(zd: ZeroDynamics, basis: str = "motor", weights: np.ndarray | No
     return work / zd.step_length if zd.step_length > 0 else np.inf
 
 
-def metrics(zd: ZeroDynamics, settings: DesignSettings | None = None,
-            weight: float | None = None, basis: str = "motor") -> dict[str, float | str]:
+def metrics(
+    zd: ZeroDynamics, settings: DesignSettings | None = None, weight: float | None = None, basis: str = "motor"
+) -> dict[str, float | str]:
     """The gait-file metrics of an orbit (units in :class:`~walker_mj.gait.gaitfile.Gait`).
 
     ``cost`` and ``max_torque`` are in torque basis ``basis`` (the motors by default,
@@ -399,7 +432,7 @@ def metrics(zd: ZeroDynamics, settings: DesignSettings | None = None,
         "max_torque_stance": float(np.max(tau[:, 0])),
         "max_torque_swing": float(np.max(tau[:, 1])),
         "min_clearance": float(np.min(h)),
-        "min_clearance_margin_after_mid": float(np.min((h - prof)[mid + 1:n - 1])) if n > 3 else 0.0,
+        "min_clearance_margin_after_mid": float(np.min((h - prof)[mid + 1 : n - 1])) if n > 3 else 0.0,
         "peak_swing_height": float(np.max(h)),
         "max_friction_ratio": float(np.max(fr)),
         "impulse_friction_ratio": zd.impulse_ratio,
@@ -444,15 +477,27 @@ def make_gait(prob: GaitProblem, x: np.ndarray, name: str = "") -> Gait:
     bad = violations(zd, prob.settings, prob.weight)
     # metrics on a fine grid (quadrature error ~1e-7); constraints are checked where enforced
     zd = evaluate_alpha(prob.model, alpha, q1p, q1m, phase_grid(prob.settings.degree, METRICS_GRID))
-    design = {"settings": prob.settings.to_dict(), "x": np.asarray(x).tolist(), "violations": bad,
-              "cost_definition": f"int tau^T tau dt / step_length (seed eq. 34) with tau the "
-                                 f"{prob.settings.torque_basis}-basis torques [N^2 m s]"}
-    return Gait(params=prob.params, vc=vc, q_minus=zd.q_minus, dq_minus=zd.dq_minus,
-                metrics=metrics(zd, prob.settings, prob.weight), name=name, extra={"design": design})
+    design = {
+        "settings": prob.settings.to_dict(),
+        "x": np.asarray(x).tolist(),
+        "violations": bad,
+        "cost_definition": f"int tau^T tau dt / step_length (seed eq. 34) with tau the "
+        f"{prob.settings.torque_basis}-basis torques [N^2 m s]",
+    }
+    return Gait(
+        params=prob.params,
+        vc=vc,
+        q_minus=zd.q_minus,
+        dq_minus=zd.dq_minus,
+        metrics=metrics(zd, prob.settings, prob.weight),
+        name=name,
+        extra={"design": design},
+    )
 
 
-def evaluate_gait(gait: Gait, settings: DesignSettings | None = None,
-                  basis: str = "motor") -> tuple[ZeroDynamics, dict[str, float]]:
+def evaluate_gait(
+    gait: Gait, settings: DesignSettings | None = None, basis: str = "motor"
+) -> tuple[ZeroDynamics, dict[str, float]]:
     """Closed-form zero dynamics and metrics of an existing gait (its own virtual constraints).
 
     The gait's stored fixed point is not used: dq1- comes from the closed-form
@@ -462,9 +507,11 @@ def evaluate_gait(gait: Gait, settings: DesignSettings | None = None,
     """
     settings = settings or DesignSettings(degree=max(4, gait.vc.degree))
     model = ThreeLinkModel(gait.params)
-    zd = evaluate_alpha(model, gait.vc.alpha, gait.vc.q1_plus, gait.vc.q1_minus,
-                        phase_grid(gait.vc.degree, settings.grid))
-    fine = evaluate_alpha(model, gait.vc.alpha, gait.vc.q1_plus, gait.vc.q1_minus,
-                          phase_grid(gait.vc.degree, METRICS_GRID))
+    zd = evaluate_alpha(
+        model, gait.vc.alpha, gait.vc.q1_plus, gait.vc.q1_minus, phase_grid(gait.vc.degree, settings.grid)
+    )
+    fine = evaluate_alpha(
+        model, gait.vc.alpha, gait.vc.q1_plus, gait.vc.q1_minus, phase_grid(gait.vc.degree, METRICS_GRID)
+    )
     m = metrics(fine, settings, gait.params.m_total * gait.params.g, basis)
     return zd, m

@@ -29,14 +29,20 @@ def without_rotors(robot: RobotDescription) -> RobotDescription:
     return dataclasses.replace(robot, joints=joints)
 
 
-def save_planar_gait(path: Path, robot: str, rotors: bool, problem: GaitProblem, x: np.ndarray,
-                     metrics: dict, extra: dict | None = None) -> None:
+def save_planar_gait(
+    path: Path, robot: str, rotors: bool, problem: GaitProblem, x: np.ndarray, metrics: dict, extra: dict | None = None
+) -> None:
     """Write a gait file; refuses to overwrite an existing file."""
     path = Path(path)
     if path.exists():
         raise FileExistsError(f"path: {path} exists; remove it first")
-    doc = {"robot": robot, "rotor_inertia_modelled": rotors, "problem": dataclasses.asdict(problem),
-           "x": [float(v) for v in x], "metrics": {k: float(v) for k, v in metrics.items()}}
+    doc = {
+        "robot": robot,
+        "rotor_inertia_modelled": rotors,
+        "problem": dataclasses.asdict(problem),
+        "x": [float(v) for v in x],
+        "metrics": {k: float(v) for k, v in metrics.items()},
+    }
     doc.update(extra or {})
     tmp = path.with_suffix(".tmp")
     tmp.write_text(json.dumps(doc, indent=1) + "\n")

@@ -112,8 +112,9 @@ class PlanarHZD:
         theta = np.asarray(theta, dtype=float)
         return self.surface_at_phase((theta - self.theta_plus) / self.dtheta, theta)
 
-    def surface_at_phase(self, s: np.ndarray, theta: np.ndarray | None = None
-                         ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def surface_at_phase(
+        self, s: np.ndarray, theta: np.ndarray | None = None
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """q, q'(theta), q''(theta) on the surface at real phases s: (G,) for a batch of gaits
         (results (..., G, n)), any shape for one gait (``theta``: the phases' theta, if known)."""
         s = np.asarray(s, dtype=float)
@@ -148,8 +149,14 @@ class PlanarHZD:
         DiBH = np.linalg.solve(m.D(q), np.column_stack([m.B, m.H(q, dq)]))
         DiB, DiH = DiBH[:, :-1], DiBH[:, -1]
         LgLf = J @ DiB
-        return {"y": q[1:] - b, "dy": dq[1:] - db * ds, "LgLf": LgLf,
-                "u0": np.linalg.solve(LgLf, J @ DiH + ddb * ds**2), "DiB": DiB, "DiH": DiH}
+        return {
+            "y": q[1:] - b,
+            "dy": dq[1:] - db * ds,
+            "LgLf": LgLf,
+            "u0": np.linalg.solve(LgLf, J @ DiH + ddb * ds**2),
+            "DiB": DiB,
+            "DiH": DiH,
+        }
 
     def closed_loop(self, q: np.ndarray, dq: np.ndarray, kp: float, kd: float) -> tuple[np.ndarray, np.ndarray]:
         """Feedback-linearising input u on q[1:] (model.B) giving ddy = -kp y - kd dy, and the ddq it yields."""
@@ -162,8 +169,9 @@ class PlanarHZD:
         return np.asarray(u) @ np.linalg.inv(self.model.B_motor[1:]).T
 
 
-def impact_invariant(model: PlanarModel, q_minus: np.ndarray, interior: np.ndarray,
-                     c: np.ndarray | None = None) -> PlanarHZD:
+def impact_invariant(
+    model: PlanarModel, q_minus: np.ndarray, interior: np.ndarray, c: np.ndarray | None = None
+) -> PlanarHZD:
     """The impact-invariant HZD through q- with alpha_2 .. alpha_{M-1} = ``interior`` ((n-1, M-2)),
     or a batch of them (q- (..., n), interior (..., n-1, M-2))."""
     q_minus, interior = np.asarray(q_minus), np.asarray(interior)
@@ -272,5 +280,13 @@ class PlanarZeroDynamics:
         tau = hzd.motor_torque(u)
         period = dth[..., 0] * simpson(1.0 / w, x=self.s)
         cost = dth[..., 0] * simpson(np.sum(tau**2, axis=-1) / w, x=self.s)
-        return {"w": w, "dq": dq, "ddq": ddq, "u": u, "tau": tau,
-                "force": m.stance_force(self.q, dq, ddq), "period": _scalar(period), "cost": _scalar(cost)}
+        return {
+            "w": w,
+            "dq": dq,
+            "ddq": ddq,
+            "u": u,
+            "tau": tau,
+            "force": m.stance_force(self.q, dq, ddq),
+            "period": _scalar(period),
+            "cost": _scalar(cost),
+        }

@@ -88,25 +88,51 @@ def evaluate(model: PlanarModel, problem: GaitProblem, x: np.ndarray) -> dict:
     lift = model.point_velocity("swing_foot", q_minus @ model.RELABEL.T, dqe[..., :n] @ model.RELABEL.T)[..., 1]
     descend = model.point_velocity("swing_foot", q_minus, dq_minus)[..., 1]
     mid = problem.n_grid // 2
-    col = [np.asarray(v)[..., None] for v in (T - problem.step_time[0], problem.step_time[1] - T, step - 0.05,
-                                               -descend, lift, F2[..., 1] / model.m_total,
-                                               (mu * F2[..., 1] - _cabs(F2[..., 0])) / model.m_total)]
+    col = [
+        np.asarray(v)[..., None]
+        for v in (
+            T - problem.step_time[0],
+            problem.step_time[1] - T,
+            step - 0.05,
+            -descend,
+            lift,
+            F2[..., 1] / model.m_total,
+            (mu * F2[..., 1] - _cabs(F2[..., 0])) / model.m_total,
+        )
+    ]
     eq = np.stack([foot[..., -1, 1], (zm * (1.0 - zd.delta2) + zd.V[..., -1]), (step - problem.speed * T)], axis=-1)
-    ineq = np.concatenate([
-        zd.zeta(zm) - 1e-3, np.sign(np.real(zd.kappa1[..., -1:])) * zd.kappa1 - 0.05,
-        (tmax - tau.reshape(flat)) / tmax, (tmax + tau.reshape(flat)) / tmax,
-        (mu * F[..., 1] - _cabs(F[..., 0])) / (model.m_total * model.g) - problem.margin,
-        knees.reshape(flat) - knee.lower - problem.margin, knee.upper - knees.reshape(flat) - problem.margin,
-        foot[..., 1:-1, 1], foot[..., mid:mid + 1, 1] - problem.clearance, *col], axis=-1)
+    ineq = np.concatenate(
+        [
+            zd.zeta(zm) - 1e-3,
+            np.sign(np.real(zd.kappa1[..., -1:])) * zd.kappa1 - 0.05,
+            (tmax - tau.reshape(flat)) / tmax,
+            (tmax + tau.reshape(flat)) / tmax,
+            (mu * F[..., 1] - _cabs(F[..., 0])) / (model.m_total * model.g) - problem.margin,
+            knees.reshape(flat) - knee.lower - problem.margin,
+            knee.upper - knees.reshape(flat) - problem.margin,
+            foot[..., 1:-1, 1],
+            foot[..., mid : mid + 1, 1] - problem.clearance,
+            *col,
+        ],
+        axis=-1,
+    )
     out = {"cost": orb["cost"], "eq": eq, "ineq": ineq, "hzd": hzd}
     if np.ndim(x) == 1 and not np.iscomplexobj(x):
         step = float(step)
         out["metrics"] = {
-            "cost_per_step": orb["cost"], "cost_per_distance": orb["cost"] / step if step > 0 else np.inf,
-            "period": T, "step_length": step, "speed": step / T, "peak_torque": float(np.abs(tau).max()),
-            "clearance_mid": float(foot[mid, 1]), "delta2": zd.delta2, "zeta_minus": zm,
+            "cost_per_step": orb["cost"],
+            "cost_per_distance": orb["cost"] / step if step > 0 else np.inf,
+            "period": T,
+            "step_length": step,
+            "speed": step / T,
+            "peak_torque": float(np.abs(tau).max()),
+            "clearance_mid": float(foot[mid, 1]),
+            "delta2": zd.delta2,
+            "zeta_minus": zm,
             "min_friction_margin": float(np.min(mu * F[:, 1] - np.abs(F[:, 0]))),
-            "max_knee": float(knees.max()), "min_knee": float(knees.min())}
+            "max_knee": float(knees.max()),
+            "min_knee": float(knees.min()),
+        }
     return out
 
 
@@ -131,8 +157,14 @@ def jacobians(model: PlanarModel, problem: GaitProblem, x: np.ndarray, h: float 
     return res
 
 
-def initial_guess(model: PlanarModel, problem: GaitProblem, half_angle: float = 0.2, knee: float = 0.3,
-                  lean: float = 0.1, lift_knee: float = 1.2) -> np.ndarray:
+def initial_guess(
+    model: PlanarModel,
+    problem: GaitProblem,
+    half_angle: float = 0.2,
+    knee: float = 0.3,
+    lean: float = 0.1,
+    lift_knee: float = 1.2,
+) -> np.ndarray:
     """A symmetric starting point: legs at +-half_angle, knees bent, torso leaning, swing knee bent mid-step."""
     n, M = model.n, problem.degree
     c = np.array([1.0, 0.5, 0.0, 0.0, 0.0])
@@ -163,8 +195,13 @@ GRADIENTS = ("complex-step", "finite-difference")
 scipy's forward differences (the original design's, kept for the side-by-side timing)."""
 
 
-def optimize_gait(model: PlanarModel, problem: GaitProblem = GaitProblem(), x0: np.ndarray | None = None,
-                  maxiter: int = 300, gradients: str = "complex-step") -> dict:
+def optimize_gait(
+    model: PlanarModel,
+    problem: GaitProblem = GaitProblem(),
+    x0: np.ndarray | None = None,
+    maxiter: int = 300,
+    gradients: str = "complex-step",
+) -> dict:
     """SLSQP on :func:`evaluate`; returns x, metrics, scipy's result and the wall time."""
     if gradients not in GRADIENTS:
         raise ValueError(f"gradients must be one of {GRADIENTS}, got {gradients!r}")
@@ -185,11 +222,24 @@ def optimize_gait(model: PlanarModel, problem: GaitProblem = GaitProblem(), x0: 
     if exact:
         kwargs["jac"] = lambda x: scale * ev(x, True)["d_cost"]
         for con in cons:
-            con["jac"] = (lambda x, k=con["type"]: ev(x, True)["d_" + k])
+            con["jac"] = lambda x, k=con["type"]: ev(x, True)["d_" + k]
     t0 = time.perf_counter()
-    res = minimize(lambda x: scale * ev(x, exact)["cost"], x0, method="SLSQP", constraints=cons,
-                   options={"maxiter": maxiter, "ftol": 1e-9}, **kwargs)
+    res = minimize(
+        lambda x: scale * ev(x, exact)["cost"],
+        x0,
+        method="SLSQP",
+        constraints=cons,
+        options={"maxiter": maxiter, "ftol": 1e-9},
+        **kwargs,
+    )
     wall = time.perf_counter() - t0
     out = evaluate(model, problem, res.x)
-    return {"x": res.x, "result": res, "wall_s": wall, "metrics": out["metrics"], "hzd": out["hzd"],
-            "max_eq": float(np.abs(out["eq"]).max()), "min_ineq": float(out["ineq"].min())}
+    return {
+        "x": res.x,
+        "result": res,
+        "wall_s": wall,
+        "metrics": out["metrics"],
+        "hzd": out["hzd"],
+        "max_eq": float(np.abs(out["eq"]).max()),
+        "min_ineq": float(out["ineq"].min()),
+    }

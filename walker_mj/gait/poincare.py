@@ -82,8 +82,14 @@ class FullOrderMap:
         method: Ideal-engine method (see :func:`~walker_mj.sim.ideal.simulate_ideal`; "auto" by default).
     """
 
-    def __init__(self, model: ThreeLinkModel, controller: HZDController, rtol: float = 1e-11,
-                 atol: float = 1e-11, method: str = "auto") -> None:
+    def __init__(
+        self,
+        model: ThreeLinkModel,
+        controller: HZDController,
+        rtol: float = 1e-11,
+        atol: float = 1e-11,
+        method: str = "auto",
+    ) -> None:
         self.model = model
         self.controller = controller
         self.rtol = rtol
@@ -99,8 +105,17 @@ class FullOrderMap:
         q_m, dq_m = z_to_state(z)
         q_p, dq_p, _ = self.model.impact(q_m, dq_m)
         self.controller.on_impact(q_p, dq_p)  # P starts with an impact: the controller sees it
-        run = simulate_ideal(self.model, self.controller, q_p, dq_p, n_steps=1, rtol=self.rtol,
-                             atol=self.atol, sample_dt=0.05, method=self.method)
+        run = simulate_ideal(
+            self.model,
+            self.controller,
+            q_p,
+            dq_p,
+            n_steps=1,
+            rtol=self.rtol,
+            atol=self.atol,
+            sample_dt=0.05,
+            method=self.method,
+        )
         if run.status != "ok" or not run.steps:
             raise SimulationError(f"Poincare map: step did not complete ({run.status}: {run.message})")
         st = run.steps[0]
@@ -119,8 +134,14 @@ class FullOrderMap:
         if resolve_method(self.method, self.controller) != "compiled":
             return np.array([self(z) for z in Z])
         post = [self.model.impact(*z_to_state(z))[:2] for z in Z]
-        y, _, why = step_batch(self.model, self.controller, np.array([p[0] for p in post]),
-                               np.array([p[1] for p in post]), rtol=self.rtol, atol=self.atol)
+        y, _, why = step_batch(
+            self.model,
+            self.controller,
+            np.array([p[0] for p in post]),
+            np.array([p[1] for p in post]),
+            rtol=self.rtol,
+            atol=self.atol,
+        )
         bad = [w for w in why if w]
         if bad:
             raise SimulationError(f"Poincare map: step did not complete ({bad[0]})")
@@ -133,8 +154,7 @@ class FullOrderMap:
         P = self.batch(np.vstack([z + E, z - E]))
         return (P[:5] - P[5:]).T / (2 * h)
 
-    def fixed_point(self, z0: np.ndarray, tol: float = 1e-10, max_iter: int = 20,
-                    h: float = 1e-6) -> PoincareResult:
+    def fixed_point(self, z0: np.ndarray, tol: float = 1e-10, max_iter: int = 20, h: float = 1e-6) -> PoincareResult:
         """Newton's method (chord variant) on P(z) - z from ``z0``.
 
         The Jacobian is computed at ``z0`` and reused while the iteration
@@ -166,12 +186,26 @@ class FullOrderMap:
         eig = np.linalg.eigvals(J)
         eig = eig[np.argsort(-np.abs(eig))]
         q_m, dq_m = z_to_state(z)
-        return PoincareResult(z=z, q_minus=q_m, dq_minus=dq_m, residual=float(np.linalg.norm(Pz - z)),
-                              jacobian=J, eigenvalues=eig, iterations=it, period=period, step_length=length)
+        return PoincareResult(
+            z=z,
+            q_minus=q_m,
+            dq_minus=dq_m,
+            residual=float(np.linalg.norm(Pz - z)),
+            jacobian=J,
+            eigenvalues=eig,
+            iterations=it,
+            period=period,
+            step_length=length,
+        )
 
 
-def full_order_analysis(gait: Gait, kp: float = DEFAULT_GAINS.kp, kd: float = DEFAULT_GAINS.kd, tol: float = 1e-10,
-                        start: tuple[np.ndarray, np.ndarray] | None = None) -> PoincareResult:
+def full_order_analysis(
+    gait: Gait,
+    kp: float = DEFAULT_GAINS.kp,
+    kd: float = DEFAULT_GAINS.kd,
+    tol: float = 1e-10,
+    start: tuple[np.ndarray, np.ndarray] | None = None,
+) -> PoincareResult:
     """Fixed point and eigenvalues of the full-order closed-loop map of a gait.
 
     Args:

@@ -68,9 +68,15 @@ class RobotGait:
         """The designed orbit's figures under the three-link gait file's names (``step_period`` [s],
         ``step_length`` [m], ``speed`` [m/s], ``max_torque`` [N m]) and the zero dynamics' ``delta2``, ``zeta_minus``."""
         o, length = self.orbit, float(self.hzd.model.step_advance(self.q_minus))
-        return {"step_period": float(o["period"]), "step_length": length, "speed": length / float(o["period"]),
-                "max_torque": float(np.abs(o["tau"]).max()), "cost_per_step": float(o["cost"]),
-                "delta2": float(self.zero_dynamics.delta2), "zeta_minus": float(self.zero_dynamics.zeta_star)}
+        return {
+            "step_period": float(o["period"]),
+            "step_length": length,
+            "speed": length / float(o["period"]),
+            "max_torque": float(np.abs(o["tau"]).max()),
+            "cost_per_step": float(o["cost"]),
+            "delta2": float(self.zero_dynamics.delta2),
+            "zeta_minus": float(self.zero_dynamics.zeta_star),
+        }
 
     @functools.cached_property
     def zero_dynamics(self) -> PlanarZeroDynamics:
@@ -97,8 +103,9 @@ class RobotGait:
     def controller(self, gains=None, torque_limit: float | None = None, kind: str = "fl"):
         """The feedback-linearising HZD controller of this gait (the only kind for a described robot yet)."""
         if kind not in ("fl", "hzd"):
-            raise GaitError(f"controller: a described robot's gait takes the feedback-linearising law ('fl') only, "
-                            f"got {kind!r}")
+            raise GaitError(
+                f"controller: a described robot's gait takes the feedback-linearising law ('fl') only, got {kind!r}"
+            )
         g = gains or PLANAR_GAINS
         return PlanarHZDController(self.hzd, g.kp, g.kd, torque_limit=torque_limit)
 
@@ -106,10 +113,13 @@ class RobotGait:
         """The designed orbit the walks are judged against."""
         o = self.orbit
         force = o["force"]
-        return OrbitReference(period=float(o["period"]), dq1_minus=float(self.dq_minus[0]),
-                              step_length=float(self.hzd.model.step_advance(self.q_minus)),
-                              friction_ratio=float(np.max(np.abs(force[:, 0] / force[:, 1]))),
-                              source="zero dynamics")
+        return OrbitReference(
+            period=float(o["period"]),
+            dq1_minus=float(self.dq_minus[0]),
+            step_length=float(self.hzd.model.step_advance(self.q_minus)),
+            friction_ratio=float(np.max(np.abs(force[:, 0] / force[:, 1]))),
+            source="zero dynamics",
+        )
 
 
 def robot_gait(robot: RobotDescription, gait: str | Path | RobotGait = "default") -> RobotGait:
@@ -129,8 +139,10 @@ def robot_gait(robot: RobotDescription, gait: str | Path | RobotGait = "default"
         shipped = sorted(p.stem for p in GAIT_DIR.glob("*.json"))
         path = GAIT_DIR / f"{spec}.json" if spec in shipped else Path(spec)
         if not path.is_file():
-            raise GaitError(f"gait: unknown gait '{spec}' for robot '{robot.name}' (not a file, and not one of "
-                            f"default, {', '.join(shipped)})")
+            raise GaitError(
+                f"gait: unknown gait '{spec}' for robot '{robot.name}' (not a file, and not one of "
+                f"default, {', '.join(shipped)})"
+            )
         g = RobotGait(path)
     if g.robot.name != robot.name:
         raise GaitError(f"gait: '{g.name}' was designed for robot '{g.robot.name}', not '{robot.name}'")

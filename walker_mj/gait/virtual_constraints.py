@@ -122,8 +122,7 @@ class VirtualConstraints:
 
     def to_dict(self) -> dict:
         """JSON-ready dict (alpha as nested lists)."""
-        return {"alpha": self.alpha.tolist(), "q1_plus": self.q1_plus, "q1_minus": self.q1_minus,
-                "degree": self.degree}
+        return {"alpha": self.alpha.tolist(), "q1_plus": self.q1_plus, "q1_minus": self.q1_minus, "degree": self.degree}
 
 
 def impact_invariant_alpha(model: ThreeLinkModel, q1_minus: float, tail: np.ndarray) -> tuple[np.ndarray, float]:

@@ -185,9 +185,15 @@ class ZeroDynamics:
         return float(abs(self.impulse[0]) / max(self.impulse[1], 1e-12))
 
 
-def evaluate_alpha(model: ThreeLinkModel, alpha: np.ndarray, q1_plus: float, q1_minus: float,
-                   grid: PhaseGrid | None = None, dq1_floor: float = 0.0,
-                   impact: tuple[np.ndarray, np.ndarray] | None = None) -> ZeroDynamics:
+def evaluate_alpha(
+    model: ThreeLinkModel,
+    alpha: np.ndarray,
+    q1_plus: float,
+    q1_minus: float,
+    grid: PhaseGrid | None = None,
+    dq1_floor: float = 0.0,
+    impact: tuple[np.ndarray, np.ndarray] | None = None,
+) -> ZeroDynamics:
     """Evaluate the hybrid zero dynamics of impact-invariant virtual constraints.
 
     Args:
@@ -277,15 +283,46 @@ def evaluate_alpha(model: ThreeLinkModel, alpha: np.ndarray, q1_plus: float, q1_
     work = float(grid.simpson @ (np.einsum("ni,ni->n", u, u) * dtds))
     cost = work / step_length if step_length > 0 else np.inf
     return ZeroDynamics(
-        s=s, q=q, lam=lam, ddb=ddb, I=I, G1=G1, phi=phi, growth=growth, zeta=zeta, dq1=dq1, dq=dq, ddq=ddq, t=t,
-        u=u, grf=grf, foot=foot, delta=delta, delta2=delta2, phi_end=phi_end, zeta_minus=float(zeta_minus),
-        exists=exists, dq1_minus=dq1_minus, dq1_plus=float(dq_plus[0]), q_minus=q_minus, dq_minus=dq_minus,
-        q_plus=q_plus, dq_plus=dq_plus, impulse=impulse, v_touchdown=v_touchdown, v_liftoff=v_liftoff,
-        step_length=step_length, step_period=period, speed=speed, cost=cost)
+        s=s,
+        q=q,
+        lam=lam,
+        ddb=ddb,
+        I=I,
+        G1=G1,
+        phi=phi,
+        growth=growth,
+        zeta=zeta,
+        dq1=dq1,
+        dq=dq,
+        ddq=ddq,
+        t=t,
+        u=u,
+        grf=grf,
+        foot=foot,
+        delta=delta,
+        delta2=delta2,
+        phi_end=phi_end,
+        zeta_minus=float(zeta_minus),
+        exists=exists,
+        dq1_minus=dq1_minus,
+        dq1_plus=float(dq_plus[0]),
+        q_minus=q_minus,
+        dq_minus=dq_minus,
+        q_plus=q_plus,
+        dq_plus=dq_plus,
+        impulse=impulse,
+        v_touchdown=v_touchdown,
+        v_liftoff=v_liftoff,
+        step_length=step_length,
+        step_period=period,
+        speed=speed,
+        cost=cost,
+    )
 
 
-def _zeta_quadrature(model: ThreeLinkModel, grid: PhaseGrid, q: np.ndarray, lam: np.ndarray, I: np.ndarray,
-                     G1: np.ndarray, dth: float) -> tuple[np.ndarray | None, np.ndarray]:
+def _zeta_quadrature(
+    model: ThreeLinkModel, grid: PhaseGrid, q: np.ndarray, lam: np.ndarray, I: np.ndarray, G1: np.ndarray, dth: float
+) -> tuple[np.ndarray | None, np.ndarray]:
     """(growth E(s) or None for a point foot, phi(s)) of d zeta/dq1 = a zeta - G1 I.
 
     phi is zeta(s) reached from zeta+ = 0: for a point foot (a = 0) the quadrature
@@ -316,8 +353,9 @@ def zero_dynamics_rhs(model: ThreeLinkModel, vc: VirtualConstraints, q1: float, 
     return float(-(Hv[0] + D0[1:] @ ddb * dq1**2) / (D0 @ lam))
 
 
-def restricted_map(model: ThreeLinkModel, vc: VirtualConstraints, dq1_minus: float,
-                   grid: PhaseGrid | None = None) -> float:
+def restricted_map(
+    model: ThreeLinkModel, vc: VirtualConstraints, dq1_minus: float, grid: PhaseGrid | None = None
+) -> float:
     """One step of the restricted Poincare map in dq1- [rad/s] (nan if the step does not complete).
 
     zeta-_{k+1} = delta2 zeta-_k + Phi with zeta- = (I(q1-) dq1-)^2 / 2 (delta2: the

@@ -346,14 +346,16 @@ class PlanarModel:
             total = total + value @ B.T
         return total
 
-    def accel(self, q: np.ndarray, dq: np.ndarray, u: np.ndarray | None = None,
-              tau: np.ndarray | None = None) -> np.ndarray:
+    def accel(
+        self, q: np.ndarray, dq: np.ndarray, u: np.ndarray | None = None, tau: np.ndarray | None = None
+    ) -> np.ndarray:
         """Single-support forward dynamics D^-1 (B u + B_motor tau - C dq - G) [rad/s^2]."""
         rhs = self.input_force(u, tau) - self.H(q, dq)
         return np.linalg.solve(self.D(q), rhs[..., None])[..., 0]
 
-    def angular_momentum(self, q: np.ndarray, dq: np.ndarray, about: np.ndarray | None = None,
-                         base_velocity: np.ndarray | None = None) -> np.ndarray:
+    def angular_momentum(
+        self, q: np.ndarray, dq: np.ndarray, about: np.ndarray | None = None, base_velocity: np.ndarray | None = None
+    ) -> np.ndarray:
         """Angular momentum of the links about a point (z) [kg m^2/s] (rotors: see docs/robots.md)."""
         dq = _num(dq)
         about = np.zeros(2) if about is None else _num(about)
@@ -392,7 +394,7 @@ class PlanarModel:
         ph, w = self.phi(q), self.phi(dq)
         out = np.zeros(ph.shape[:-1] + (self.n + 2,), dtype=np.result_type(ph, w))
         out[..., : self.n] = self.H(q, dq)
-        out[..., self.n:] = -np.einsum("k,...kj->...j", self._p, _e(ph) * (w**2)[..., None])
+        out[..., self.n :] = -np.einsum("k,...kj->...j", self._p, _e(ph) * (w**2)[..., None])
         out[..., -1] += self.m_total * self.g
         return out
 
@@ -401,7 +403,7 @@ class PlanarModel:
         q = _num(q)
         out = np.zeros(q.shape[:-1] + (2, self.n + 2), dtype=q.dtype)
         out[..., :, : self.n] = self.swing_contact_jacobian(q)
-        out[..., :, self.n:] = np.eye(2)
+        out[..., :, self.n :] = np.eye(2)
         return out
 
     def impact_extended(self, q_minus: np.ndarray, dq_minus: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -422,8 +424,7 @@ class PlanarModel:
     def impact(self, q_minus: np.ndarray, dq_minus: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Impact with relabelling: (q+, dq+, F2), new stance leg = old swing leg."""
         dqe_plus, F2 = self.impact_extended(q_minus, dq_minus)
-        return (_num(q_minus) @ self.RELABEL.T,
-                dqe_plus[..., : self.n] @ self.RELABEL.T, F2)
+        return (_num(q_minus) @ self.RELABEL.T, dqe_plus[..., : self.n] @ self.RELABEL.T, F2)
 
     def impact_matrix(self, q_minus: np.ndarray) -> np.ndarray:
         """Linear map dq+ = Delta(q-) dq- (relabelled), (..., n, n)."""

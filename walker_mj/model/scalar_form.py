@@ -27,8 +27,21 @@ def closed_form_constants(model) -> tuple[float, ...]:
     :class:`~walker_mj.model.three_link.ThreeLinkModel`: the constant arguments of :func:`mass_bias`."""
     P, p = model._P, [float(x) for x in model._p1]
     g, rho = float(model.params.g), float(model.rho)
-    return (float(P[0, 0]), float(P[1, 1]), float(P[2, 2]), float(P[0, 1]), float(P[0, 2]), float(P[1, 2]),
-            g * p[0], g * p[1], g * p[2], rho * p[0], rho * p[1], rho * p[2], float(model.m_total) * rho**2)
+    return (
+        float(P[0, 0]),
+        float(P[1, 1]),
+        float(P[2, 2]),
+        float(P[0, 1]),
+        float(P[0, 2]),
+        float(P[1, 2]),
+        g * p[0],
+        g * p[1],
+        g * p[2],
+        rho * p[0],
+        rho * p[1],
+        rho * p[2],
+        float(model.m_total) * rho**2,
+    )
 
 
 def mass_bias(q1, q2, q3, d1, d2, d3, P00, P11, P22, P01, P02, P12, gp0, gp1, gp2, pr0, pr1, pr2, mrho2):
@@ -81,8 +94,14 @@ def correction_terms(s, s0, invL, e0, e1, w0, w1):
     d00, d10 = (6.0 * x2 - 6.0 * x) * invL, (3.0 * x2 - 4.0 * x + 1.0) * invL
     i2 = invL * invL
     e00, e10 = (12.0 * x - 6.0) * i2, (6.0 * x - 4.0) * i2
-    return (e0 * h00 + w0 * h10, e1 * h00 + w1 * h10, e0 * d00 + w0 * d10, e1 * d00 + w1 * d10,
-            e0 * e00 + w0 * e10, e1 * e00 + w1 * e10)
+    return (
+        e0 * h00 + w0 * h10,
+        e1 * h00 + w1 * h10,
+        e0 * d00 + w0 * d10,
+        e1 * d00 + w1 * d10,
+        e0 * e00 + w0 * e10,
+        e1 * e00 + w1 * e10,
+    )
 
 
 def stance_force(q1, q2, q3, d1, d2, d3, a1, a2, a3, p0, p1, p2, weight, mrho):

@@ -75,7 +75,6 @@ RELABEL = np.array([[1.0, 1.0, 0.0], [0.0, -1.0, 0.0], [0.0, -1.0, 1.0]])
 _W = np.array([[1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [1.0, 0.0, 1.0]])
 
 
-
 def _e(phi: np.ndarray) -> np.ndarray:
     """Unit vector e(phi) = (-sin phi, cos phi), shape (..., 2)."""
     return np.stack([-np.sin(phi), np.cos(phi)], axis=-1)
@@ -314,13 +313,15 @@ class ThreeLinkModel:
         if u is not None:
             u = np.asarray(u, dtype=float)
             if u.shape[-1:] != (self.B.shape[1],):
-                raise ValueError(f"u must have {self.B.shape[1]} entries (u2, u3) in its last axis, "
-                                 f"got shape {u.shape}")
+                raise ValueError(
+                    f"u must have {self.B.shape[1]} entries (u2, u3) in its last axis, got shape {u.shape}"
+                )
             rhs = rhs + np.einsum("ab,...b->...a", self.B, u)
         return np.linalg.solve(self.D(q), rhs[..., None])[..., 0]
 
-    def angular_momentum(self, q: np.ndarray, dq: np.ndarray, about: np.ndarray | None = None,
-                         base_velocity: np.ndarray | None = None) -> np.ndarray:
+    def angular_momentum(
+        self, q: np.ndarray, dq: np.ndarray, about: np.ndarray | None = None, base_velocity: np.ndarray | None = None
+    ) -> np.ndarray:
         """Angular momentum of the whole robot about a point (z component) [kg m^2/s].
 
         Args:

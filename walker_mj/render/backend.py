@@ -34,8 +34,10 @@ CANDIDATES = ("egl", "osmesa")
 """Backends tried, in order, when the user did not set ``MUJOCO_GL``."""
 
 
-INSTALL_HINT = ("off-screen rendering needs EGL (Debian packages: libegl1 libegl-mesa0 libgl1-mesa-dri) "
-                "or OSMesa (Debian package: libosmesa6)")
+INSTALL_HINT = (
+    "off-screen rendering needs EGL (Debian packages: libegl1 libegl-mesa0 libgl1-mesa-dri) "
+    "or OSMesa (Debian package: libosmesa6)"
+)
 
 # A real 8x8 render in a fresh interpreter: import, GL context, MjrContext, read-back.
 _PROBE = r"""
@@ -115,15 +117,14 @@ def probe(name: str, timeout: float = 120.0) -> tuple[bool, str]:
     env["MUJOCO_GL"] = name
     env.pop("PYOPENGL_PLATFORM", None)  # let mujoco set the matching one
     try:
-        proc = subprocess.run([sys.executable, "-c", _PROBE], env=env, capture_output=True, text=True,
-                              timeout=timeout)
+        proc = subprocess.run([sys.executable, "-c", _PROBE], env=env, capture_output=True, text=True, timeout=timeout)
     except subprocess.TimeoutExpired:
         return False, f"no answer within {timeout:.0f} s"
     except OSError as exc:
         return False, str(exc)
     for line in proc.stdout.splitlines():
         if line.startswith("WALKER_MJ_GL_OK"):
-            return True, line[len("WALKER_MJ_GL_OK"):].strip()
+            return True, line[len("WALKER_MJ_GL_OK") :].strip()
     lines = [ln.strip() for ln in (proc.stderr or "").splitlines() if ln.strip()]
     reason = lines[-1] if lines else f"exit status {proc.returncode}"
     return False, reason[:160]
@@ -149,8 +150,10 @@ def _install_context(name: str) -> None:
     if current == name:
         return
     if os.environ.get("PYOPENGL_PLATFORM", name) != name:
-        raise RenderError(f"mujoco was imported with MUJOCO_GL={current!r} and PyOpenGL is fixed to "
-                          f"'{os.environ['PYOPENGL_PLATFORM']}'; set MUJOCO_GL={name} before starting")
+        raise RenderError(
+            f"mujoco was imported with MUJOCO_GL={current!r} and PyOpenGL is fixed to "
+            f"'{os.environ['PYOPENGL_PLATFORM']}'; set MUJOCO_GL={name} before starting"
+        )
     try:
         if name == "egl":
             from mujoco.egl import GLContext
@@ -186,8 +189,10 @@ def ensure_backend(candidates: tuple[str, ...] | None = None) -> Backend:
     if _CHOSEN is not None and candidates is None:
         return _CHOSEN
     if _SET_ASIDE is not None:
-        raise RenderError(f"MUJOCO_GL={_SET_ASIDE!r} is not an OpenGL backend MuJoCo knows (on this system: "
-                          f"{', '.join(v for v in valid_gl_values() if v)}); unset it or choose one; {INSTALL_HINT}")
+        raise RenderError(
+            f"MUJOCO_GL={_SET_ASIDE!r} is not an OpenGL backend MuJoCo knows (on this system: "
+            f"{', '.join(v for v in valid_gl_values() if v)}); unset it or choose one; {INSTALL_HINT}"
+        )
     user = os.environ.get("MUJOCO_GL", "").strip()
     user_set = bool(user) and candidates is None
     if candidates is None:

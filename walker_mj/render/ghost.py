@@ -45,6 +45,8 @@ robot's largest geom (the 0.06 m hip sphere) as seen by the side camera at y = -
 
 KEY_RGB = (168, 200, 208)
 """The ghost's colour as rendered over the backdrop (measured on a 640x480 frame), for the colour key [0-255]."""
+
+
 @dataclasses.dataclass
 class GhostFigure:
     """Per-frame world points of the ideal robot.
@@ -81,7 +83,6 @@ class GhostFigure:
                 a described robot's :class:`~walker_mj.model.planar.PlanarModel`).
         """
         if model is None:
-
             model = ThreeLinkModel(params)
         traj = result.traj
         t = np.asarray(traj.get("t", ()), dtype=float)
@@ -149,8 +150,11 @@ def point_names(model) -> tuple[list[str], list[str], str]:
     if robot is None:
         return [], [], "torso"
     below_hip = [link.name for link in robot.leg[1:]][::-1]  # the joints at the top of the lower links, foot side first
-    return ([f"stance_{n}_joint" for n in below_hip], [f"swing_{n}_joint" for n in below_hip],
-            f"{robot.torso.name}_com")
+    return (
+        [f"stance_{n}_joint" for n in below_hip],
+        [f"swing_{n}_joint" for n in below_hip],
+        f"{robot.torso.name}_com",
+    )
 
 
 def toward_camera(point: np.ndarray, camera: np.ndarray, y: float = FRONT) -> np.ndarray:

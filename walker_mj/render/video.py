@@ -114,8 +114,15 @@ class SceneRenderer:
         RenderError: The backend or the GL context cannot start, or the camera is missing.
     """
 
-    def __init__(self, model, width: int = 640, height: int = 480, settings: RenderSettings = FAST,
-                 camera: str = CAMERA, scene_option=None) -> None:
+    def __init__(
+        self,
+        model,
+        width: int = 640,
+        height: int = 480,
+        settings: RenderSettings = FAST,
+        camera: str = CAMERA,
+        scene_option=None,
+    ) -> None:
         ensure_backend()
         import mujoco  # on use: importing this module must not load mujoco before MUJOCO_GL is chosen
 
@@ -137,8 +144,9 @@ class SceneRenderer:
             self.renderer = mujoco.Renderer(model, self.height, self.width)
         except Exception as exc:  # GL context or framebuffer failures
             text = str(exc).strip().splitlines()
-            raise RenderError(f"cannot start the off-screen renderer: {text[0] if text else type(exc).__name__}; "
-                              f"{INSTALL_HINT}") from None
+            raise RenderError(
+                f"cannot start the off-screen renderer: {text[0] if text else type(exc).__name__}; {INSTALL_HINT}"
+            ) from None
         self._flags = {
             mujoco.mjtRndFlag.mjRND_SHADOW: settings.shadows,
             mujoco.mjtRndFlag.mjRND_REFLECTION: settings.reflections,
@@ -174,9 +182,14 @@ class SceneRenderer:
         half_h = dist * np.tan(np.deg2rad(m.cam_fovy[cid]) / 2)
         half_w = half_h * self.width / self.height
         g = scene.geoms[scene.ngeom]
-        mujoco.mjv_initGeom(g, mujoco.mjtGeom.mjGEOM_BOX, np.array([1.5 * half_w, 1.5 * half_h, 0.01 * dist]),
-                            data.cam_xpos[cid] - dist * mat[:, 2], mat.ravel(),
-                            np.asarray(self.settings.backdrop, dtype=np.float32))
+        mujoco.mjv_initGeom(
+            g,
+            mujoco.mjtGeom.mjGEOM_BOX,
+            np.array([1.5 * half_w, 1.5 * half_h, 0.01 * dist]),
+            data.cam_xpos[cid] - dist * mat[:, 2],
+            mat.ravel(),
+            np.asarray(self.settings.backdrop, dtype=np.float32),
+        )
         g.specular, g.shininess, g.reflectance, g.emission = 0.0, 0.0, 0.0, 0.0
         g.category = mujoco.mjtCatBit.mjCAT_DECOR
         scene.ngeom += 1
@@ -214,8 +227,15 @@ def load_scene(params=None):
     return load_model(params)
 
 
-def render_keyframe(model, key: str = "home", width: int = 160, height: int = 120, settings: RenderSettings = FAST,
-                    scene_option=None, qpos_offset=None) -> np.ndarray:
+def render_keyframe(
+    model,
+    key: str = "home",
+    width: int = 160,
+    height: int = 120,
+    settings: RenderSettings = FAST,
+    scene_option=None,
+    qpos_offset=None,
+) -> np.ndarray:
     """One frame of a keyframe of the scene (the golden frame and the tests use ``home``).
 
     Args:
@@ -334,10 +354,18 @@ def add_caption(frame: np.ndarray, text: str, key: list[tuple[str, tuple]] | Non
     return frame
 
 
-def render_qpos(model, qpos: np.ndarray, width: int = 640, height: int = 480, settings: RenderSettings = FAST,
-                decorate: Callable[[int, object], None] | None = None, progress: bool = True,
-                label: str = "render", captions: list[str] | None = None,
-                key: list[tuple[str, tuple]] | None = None) -> Iterator[np.ndarray]:
+def render_qpos(
+    model,
+    qpos: np.ndarray,
+    width: int = 640,
+    height: int = 480,
+    settings: RenderSettings = FAST,
+    decorate: Callable[[int, object], None] | None = None,
+    progress: bool = True,
+    label: str = "render",
+    captions: list[str] | None = None,
+    key: list[tuple[str, tuple]] | None = None,
+) -> Iterator[np.ndarray]:
     """Yield one frame per row of ``qpos`` (kinematic replay, side camera).
 
     Args:
@@ -372,8 +400,14 @@ def render_qpos(model, qpos: np.ndarray, width: int = 640, height: int = 480, se
 
 
 # ---------------------------------------------------------------------- video files
-def write_video(path: str | Path, frames: Iterable[np.ndarray], fps: float, shape: tuple[int, int],
-                force: bool = True, crf: float = 23.0) -> Path:
+def write_video(
+    path: str | Path,
+    frames: Iterable[np.ndarray],
+    fps: float,
+    shape: tuple[int, int],
+    force: bool = True,
+    crf: float = 23.0,
+) -> Path:
     """Write frames to an H.264 mp4 atomically (temporary file, renamed when complete).
 
     Args:
@@ -400,8 +434,14 @@ def write_video(path: str | Path, frames: Iterable[np.ndarray], fps: float, shap
     n = 0
     try:
         with atomic_path(path, force=force, suffix=".mp4") as tmp:
-            with mediapy.VideoWriter(tmp, shape=(height, width), fps=fps, codec="h264", crf=crf,
-                                     ffmpeg_args=["-preset", "veryfast", "-movflags", "+faststart"]) as writer:
+            with mediapy.VideoWriter(
+                tmp,
+                shape=(height, width),
+                fps=fps,
+                codec="h264",
+                crf=crf,
+                ffmpeg_args=["-preset", "veryfast", "-movflags", "+faststart"],
+            ) as writer:
                 for frame in frames:
                     if frame.shape != (height, width, 3):
                         raise RenderError(f"frame {n} has shape {frame.shape}, expected {(height, width, 3)}")
@@ -487,9 +527,22 @@ class VideoInfo:
     backend: str
 
 
-def render_run(result, params, out: str | Path, width: int = 640, height: int = 480, fps: float = 30.0,
-               ghost=None, settings: RenderSettings = FAST, force: bool = True, progress: bool = True,
-               t_end: float | None = None, caption: bool = True, model=None, ghost_model=None) -> VideoInfo:
+def render_run(
+    result,
+    params,
+    out: str | Path,
+    width: int = 640,
+    height: int = 480,
+    fps: float = 30.0,
+    ghost=None,
+    settings: RenderSettings = FAST,
+    force: bool = True,
+    progress: bool = True,
+    t_end: float | None = None,
+    caption: bool = True,
+    model=None,
+    ghost_model=None,
+) -> VideoInfo:
     """Render a run to an mp4 in real time (one frame every 1/fps s of simulated time).
 
     Args:
@@ -536,15 +589,34 @@ def render_run(result, params, out: str | Path, width: int = 640, height: int = 
         name = {"mujoco": "MuJoCo", "ideal": "ideal model"}.get(result.engine, result.engine)
         what = f"{name} (solid)" + (" vs ideal hybrid model (ghost)" if ghost is not None else "")
         t_drawn = float(t[-1])
-        captions = [f"{what}   t = {tk:5.2f} s" + (f"   ({name} run ended: {result.status})" if tk > t_drawn + 1e-9 else "")
-                    for tk in times]
+        captions = [
+            f"{what}   t = {tk:5.2f} s" + (f"   ({name} run ended: {result.status})" if tk > t_drawn + 1e-9 else "")
+            for tk in times
+        ]
         if ghost is not None:
             key = [(f"{name} robot (solid)", ROBOT_KEY_RGB), ("ideal hybrid model (thin ghost)", (KEY_RGB,))]
     t0 = time.perf_counter()
-    frames = render_qpos(model, qpos, width, height, settings, decorate, progress, label=f"render {Path(out).name}",
-                         captions=captions, key=key)
+    frames = render_qpos(
+        model,
+        qpos,
+        width,
+        height,
+        settings,
+        decorate,
+        progress,
+        label=f"render {Path(out).name}",
+        captions=captions,
+        key=key,
+    )
     path = write_video(out, frames, fps, (height, width), force=force)
     wall = time.perf_counter() - t0
-    return VideoInfo(path=path, n_frames=len(times), fps=float(fps), duration=len(times) / float(fps),
-                     width=width, height=height, render_fps=len(times) / wall if wall > 0 else float("inf"),
-                     backend=f"{backend.name} ({backend.renderer})")
+    return VideoInfo(
+        path=path,
+        n_frames=len(times),
+        fps=float(fps),
+        duration=len(times) / float(fps),
+        width=width,
+        height=height,
+        render_fps=len(times) / wall if wall > 0 else float("inf"),
+        backend=f"{backend.name} ({backend.renderer})",
+    )

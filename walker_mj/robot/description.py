@@ -139,6 +139,7 @@ class RobotDescription:
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON form (every number with its source)."""
+
         def val(key: str, value: float | None) -> dict[str, Any]:
             return {"value": value, "source": self.sources.get(key, "")}
 
@@ -149,12 +150,16 @@ class RobotDescription:
         if self.foot.kind == "arc":
             foot["radius"] = val("foot.radius", self.foot.radius)
         return {
-            "name": self.name, "description": self.description, "units": dict(UNITS),
+            "name": self.name,
+            "description": self.description,
+            "units": dict(UNITS),
             "gravity": val("gravity", self.gravity),
             "torso": link("torso", self.torso),
             "leg": [link(f"leg[{i}]", ln) for i, ln in enumerate(self.leg)],
-            "joints": [{"name": j.name, **{k: val(f"joints[{i}].{k}", getattr(j, k)) for k in _JOINT_KEYS}}
-                       for i, j in enumerate(self.joints)],
+            "joints": [
+                {"name": j.name, **{k: val(f"joints[{i}].{k}", getattr(j, k)) for k in _JOINT_KEYS}}
+                for i, j in enumerate(self.joints)
+            ],
             "foot": foot,
         }
 
@@ -257,7 +262,7 @@ class _Reader:
             if "radius" not in obj:
                 raise RobotError("'foot' of type arc is missing 'radius'")
             return Foot("arc", self.number(obj["radius"], "foot.radius"))
-        raise RobotError(f"'foot.type' must be \"point\" or \"arc\", got {kind!r}")
+        raise RobotError(f'\'foot.type\' must be "point" or "arc", got {kind!r}')
 
 
 def _as_floats(obj: Any, keys: tuple[str, ...], optional: tuple[str, ...] = ()) -> None:
@@ -266,7 +271,9 @@ def _as_floats(obj: Any, keys: tuple[str, ...], optional: tuple[str, ...] = ()) 
         value = getattr(obj, key)
         if value is None and key in optional:
             continue
-        object.__setattr__(obj, key, real_number(value, f"'{getattr(obj, 'name', type(obj).__name__)}.{key}'", RobotError))
+        object.__setattr__(
+            obj, key, real_number(value, f"'{getattr(obj, 'name', type(obj).__name__)}.{key}'", RobotError)
+        )
 
 
 def _require_object(obj: Any, what: str) -> None:
@@ -308,10 +315,11 @@ def _check_robot(robot: RobotDescription) -> None:
         if joint.lower is not None and joint.upper is not None and not joint.lower < joint.upper:
             raise RobotError(f"'joints[{i}]': lower limit {joint.lower} must be below upper limit {joint.upper}")
     if robot.foot.kind not in ("point", "arc"):
-        raise RobotError(f"'foot.type' must be \"point\" or \"arc\", got {robot.foot.kind!r}")
+        raise RobotError(f'\'foot.type\' must be "point" or "arc", got {robot.foot.kind!r}')
     if robot.foot.kind == "arc" and not 0.0 < robot.foot.radius < robot.leg[-1].length:
-        raise RobotError(f"'foot.radius' must be in (0, {robot.leg[-1].length}) (the last link's length), "
-                         f"got {robot.foot.radius!r}")
+        raise RobotError(
+            f"'foot.radius' must be in (0, {robot.leg[-1].length}) (the last link's length), got {robot.foot.radius!r}"
+        )
     if robot.foot.kind == "point" and robot.foot.radius != 0.0:
         raise RobotError("a point foot has no radius")
 
@@ -340,10 +348,14 @@ def three_link_description(params: WalkerParams | None = None) -> RobotDescripti
         "torso.length": f"{src}.l (drawn only)",
         "torso.com": f"{src}: l m_torso / (m_hip + m_torso) above the hip",
         "torso.inertia": f"{src}: m_hip m_torso l^2 / (m_hip + m_torso), the point masses about their centre",
-        "leg[0].mass": f"{src}.m", "leg[0].length": f"{src}.r", "leg[0].com": f"{src}: r/2 (the seed)",
+        "leg[0].mass": f"{src}.m",
+        "leg[0].length": f"{src}.r",
+        "leg[0].com": f"{src}: r/2 (the seed)",
         "leg[0].inertia": "point mass (the seed): zero",
-        "joints[0].gear": "ideal torque source (the seed): 1", "joints[0].rotor_inertia": "none in the seed: 0",
-        "joints[0].lower": "unlimited (the seed)", "joints[0].upper": "unlimited (the seed)",
+        "joints[0].gear": "ideal torque source (the seed): 1",
+        "joints[0].rotor_inertia": "none in the seed: 0",
+        "joints[0].lower": "unlimited (the seed)",
+        "joints[0].upper": "unlimited (the seed)",
         "foot.type": f"{src}.foot_radius: 0 is the seed's point foot, > 0 an arc",
     }
     foot = Foot("point", 0.0)
@@ -351,10 +363,15 @@ def three_link_description(params: WalkerParams | None = None) -> RobotDescripti
         foot = Foot("arc", p.foot_radius)
         sources["foot.radius"] = f"{src}.foot_radius"
     return RobotDescription(
-        name="three_link", description="The seed report's planar three-link biped (point masses).",
+        name="three_link",
+        description="The seed report's planar three-link biped (point masses).",
         torso=Link("torso", m_t, p.l, p.l * p.m_torso / m_t, p.m_hip * p.m_torso * p.l**2 / m_t),
-        leg=(Link("leg", p.m, p.r, p.r / 2, 0.0),), joints=(Joint("hip", 1.0, 0.0, None, None),),
-        foot=foot, gravity=p.g, sources=sources)
+        leg=(Link("leg", p.m, p.r, p.r / 2, 0.0),),
+        joints=(Joint("hip", 1.0, 0.0, None, None),),
+        foot=foot,
+        gravity=p.g,
+        sources=sources,
+    )
 
 
 BUILTIN = {"three-link": "three_link.json", "rabbit": "rabbit.json"}

@@ -51,8 +51,9 @@ def floating_jacobian(model: PlanarModel, q: np.ndarray, stance: int = 0) -> np.
     return J
 
 
-def floating_qvel(model: PlanarModel, q: np.ndarray, dq: np.ndarray, base_velocity: np.ndarray = (0.0, 0.0),
-                  stance: int = 0) -> np.ndarray:
+def floating_qvel(
+    model: PlanarModel, q: np.ndarray, dq: np.ndarray, base_velocity: np.ndarray = (0.0, 0.0), stance: int = 0
+) -> np.ndarray:
     """The engines' generalised velocities J dqe, (nv,)."""
     return floating_jacobian(model, q, stance) @ np.r_[np.asarray(dq, dtype=float), base_velocity]
 

@@ -27,35 +27,56 @@ def _link(name: str, mass: float = 0.0, com_z: float = 0.0, inertia: float = 0.0
     if mass == 0.0:
         return [f'  <link name="{name}"/>']
     i = _f(inertia)
-    return [f'  <link name="{name}">', "    <inertial>",
-            f'      <origin xyz="0 0 {_f(com_z)}" rpy="0 0 0"/>', f'      <mass value="{_f(mass)}"/>',
-            f'      <inertia ixx="{i}" ixy="0" ixz="0" iyy="{i}" iyz="0" izz="{i}"/>',
-            "    </inertial>", "  </link>"]
+    return [
+        f'  <link name="{name}">',
+        "    <inertial>",
+        f'      <origin xyz="0 0 {_f(com_z)}" rpy="0 0 0"/>',
+        f'      <mass value="{_f(mass)}"/>',
+        f'      <inertia ixx="{i}" ixy="0" ixz="0" iyy="{i}" iyz="0" izz="{i}"/>',
+        "    </inertial>",
+        "  </link>",
+    ]
 
 
-def _joint(name: str, kind: str, parent: str, child: str, z: float = 0.0, axis: str = "0 -1 0",
-           limits: tuple[float | None, float | None] = (None, None)) -> list[str]:
+def _joint(
+    name: str,
+    kind: str,
+    parent: str,
+    child: str,
+    z: float = 0.0,
+    axis: str = "0 -1 0",
+    limits: tuple[float | None, float | None] = (None, None),
+) -> list[str]:
     lo, hi = limits
     if kind == "revolute" and lo is None and hi is None:
         kind = "continuous"
-    lines = [f'  <joint name="{name}" type="{kind}">', f'    <origin xyz="0 0 {_f(z)}" rpy="0 0 0"/>',
-             f'    <parent link="{parent}"/>', f'    <child link="{child}"/>']
+    lines = [
+        f'  <joint name="{name}" type="{kind}">',
+        f'    <origin xyz="0 0 {_f(z)}" rpy="0 0 0"/>',
+        f'    <parent link="{parent}"/>',
+        f'    <child link="{child}"/>',
+    ]
     if kind != "fixed":
         lines.append(f'    <axis xyz="{axis}"/>')
     if kind == "prismatic":
         lines.append(f'    <limit lower="-{_BIG}" upper="{_BIG}" effort="{_BIG}" velocity="{_BIG}"/>')
     elif kind == "revolute":
-        lines.append(f'    <limit lower="{_f(lo if lo is not None else -1e6)}" upper="{_f(hi if hi is not None else 1e6)}" '
-                     f'effort="{_BIG}" velocity="{_BIG}"/>')
+        lines.append(
+            f'    <limit lower="{_f(lo if lo is not None else -1e6)}" upper="{_f(hi if hi is not None else 1e6)}" '
+            f'effort="{_BIG}" velocity="{_BIG}"/>'
+        )
     return lines + ["  </joint>"]
 
 
 def robot_urdf(robot: RobotDescription) -> str:
     """The URDF text of ``robot`` (see the module docstring)."""
     t = robot.torso
-    lines = ['<?xml version="1.0"?>',
-             f"<!-- {robot.name}: generated from its robot description by walker_mj.robot.urdf (do not edit). -->",
-             f'<robot name="{robot.name}">', '  <link name="world"/>']
+    lines = [
+        '<?xml version="1.0"?>',
+        f"<!-- {robot.name}: generated from its robot description by walker_mj.robot.urdf (do not edit). -->",
+        f'<robot name="{robot.name}">',
+        '  <link name="world"/>',
+    ]
     lines += _link("root_x_link") + _link("root_z_link") + _link(t.name, t.mass, t.com, t.inertia)
     lines += _joint("root_x", "prismatic", "world", "root_x_link", axis="1 0 0")
     lines += _joint("root_z", "prismatic", "root_x_link", "root_z_link", z=robot.leg_length, axis="0 0 1")
@@ -72,10 +93,14 @@ def robot_urdf(robot: RobotDescription) -> str:
     for leg in LEGS:
         for joint in robot.joints:
             name = f"{joint.name}_{leg}"
-            lines += [f'  <transmission name="{name}_transmission" type="SimpleTransmission">',
-                      f'    <joint name="{name}"/>', f'    <actuator name="{name}_motor"/>',
-                      f"    <mechanicalReduction>{_f(joint.gear)}</mechanicalReduction>",
-                      f"    <motorInertia>{_f(joint.rotor_inertia)}</motorInertia>", "  </transmission>"]
+            lines += [
+                f'  <transmission name="{name}_transmission" type="SimpleTransmission">',
+                f'    <joint name="{name}"/>',
+                f'    <actuator name="{name}_motor"/>',
+                f"    <mechanicalReduction>{_f(joint.gear)}</mechanicalReduction>",
+                f"    <motorInertia>{_f(joint.rotor_inertia)}</motorInertia>",
+                "  </transmission>",
+            ]
     return "\n".join(lines + ["</robot>", ""])
 
 

@@ -87,8 +87,18 @@ def _ideal_contact_violation(model, run, mu: float) -> str:
     return f"{kind} at t={run.traj['t'][i]:.3f} s (F = {F[i, 0]:.0f}, {F[i, 1]:.0f} N)"
 
 
-def basin_point(gait: Gait, engine: str, d_rate: float, d_torso: float, n_steps: int, ref: list,
-                tol: float, chunk: int = 4, scuff_depth: float | None = 5e-3, mu: float = 1.0) -> dict:
+def basin_point(
+    gait: Gait,
+    engine: str,
+    d_rate: float,
+    d_torso: float,
+    n_steps: int,
+    ref: list,
+    tol: float,
+    chunk: int = 4,
+    scuff_depth: float | None = 5e-3,
+    mu: float = 1.0,
+) -> dict:
     """Walk one perturbed initial state; returns inputs, status, steps, converged, errors.
 
     The ideal run is simulated ``chunk`` steps at a time (continuing from the
@@ -122,8 +132,13 @@ def basin_point(gait: Gait, engine: str, d_rate: float, d_torso: float, n_steps:
             if t_scuff is not None:
                 done = [s for s in run.steps if s.t_touchdown <= t_scuff]
                 errors += _errors(done, ref)
-                status, message = "scuffed", (f"swing foot more than {scuff_depth * 1000:.0f} mm below the floor "
-                                              f"before the guard is armed (step {len(errors)})")
+                status, message = (
+                    "scuffed",
+                    (
+                        f"swing foot more than {scuff_depth * 1000:.0f} mm below the floor "
+                        f"before the guard is armed (step {len(errors)})"
+                    ),
+                )
                 break
             errors += _errors(run.steps, ref)
             if run.status != "ok":
@@ -147,9 +162,16 @@ def basin_point(gait: Gait, engine: str, d_rate: float, d_torso: float, n_steps:
     else:
         raise WalkerError(f"unknown engine '{engine}' (choose from {', '.join(ENGINES)})")
     converged = status == "ok" and bool(errors) and errors[-1] <= tol
-    return {"inputs": inputs, "status": status, "message": message, "steps": len(errors),
-            "converged": bool(converged), "final_error": errors[-1] if errors else None,
-            "first_error": errors[0] if errors else None, "contact_violation": contact}
+    return {
+        "inputs": inputs,
+        "status": status,
+        "message": message,
+        "steps": len(errors),
+        "converged": bool(converged),
+        "final_error": errors[-1] if errors else None,
+        "first_error": errors[0] if errors else None,
+        "contact_violation": contact,
+    }
 
 
 def reference_orbit(gait: Gait, engine: str, n_ref: int = 20) -> list:
@@ -162,8 +184,9 @@ def reference_orbit(gait: Gait, engine: str, n_ref: int = 20) -> list:
         q, dq = gait.post_impact_state()
         # the stored fixed point, unless one step moves it (a gait stored off its orbit): then settle
         for n in (1, n_ref):
-            run = simulate_ideal(model, build_controller(gait, DEFAULT_GAINS, "fl", None), q, dq, n, rtol=1e-9, atol=1e-9,
-                                 sample_dt=0.05)
+            run = simulate_ideal(
+                model, build_controller(gait, DEFAULT_GAINS, "fl", None), q, dq, n, rtol=1e-9, atol=1e-9, sample_dt=0.05
+            )
             if run.status != "ok":
                 raise WalkerError(f"the unperturbed ideal walk fails ({run.status}: {run.message})")
             z_next = section(run.steps[-1].q_minus, run.steps[-1].dq_minus)
@@ -204,9 +227,17 @@ class BasinSpec:
     n_ref: int = 20
 
 
-def run_basin(gait: Gait, spec: BasinSpec | None = None, jobs: int = 1, executor=None,
-              out: str | Path | None = None, force: bool = True, progress: bool = True,
-              stream="stdout", scheduler=None) -> dict:
+def run_basin(
+    gait: Gait,
+    spec: BasinSpec | None = None,
+    jobs: int = 1,
+    executor=None,
+    out: str | Path | None = None,
+    force: bool = True,
+    progress: bool = True,
+    stream="stdout",
+    scheduler=None,
+) -> dict:
     """Compute the basin on the grid for each engine; write ``basin.json`` / ``basin.png`` in ``out``.
 
     The points run on :func:`walker_mj.runner.tasks.run_tasks` (``jobs`` local Dask workers,
@@ -228,25 +259,47 @@ def run_basin(gait: Gait, spec: BasinSpec | None = None, jobs: int = 1, executor
     rates = [float(round(v, 10)) for v in np.linspace(-spec.rate_span, spec.rate_span, n)]
     torsos = [float(round(v, 10)) for v in np.linspace(-spec.torso_span, spec.torso_span, n)]
     refs = {e: reference_orbit(gait, e, spec.n_ref) for e in spec.engines}
-    tasks = [{"gait": gait, "engine": e, "d_rate": a, "d_torso": b, "n_steps": spec.n_steps, "ref": refs[e],
-              "tol": spec.tol, "scuff_depth": 5e-3 if spec.scuff_check else None}
-             for e in spec.engines for a in rates for b in torsos]
-    runs = run_tasks(basin_point, tasks, jobs=jobs, executor=executor, label="basin", progress=progress,
-                     scheduler=scheduler)
+    tasks = [
+        {
+            "gait": gait,
+            "engine": e,
+            "d_rate": a,
+            "d_torso": b,
+            "n_steps": spec.n_steps,
+            "ref": refs[e],
+            "tol": spec.tol,
+            "scuff_depth": 5e-3 if spec.scuff_check else None,
+        }
+        for e in spec.engines
+        for a in rates
+        for b in torsos
+    ]
+    runs = run_tasks(
+        basin_point, tasks, jobs=jobs, executor=executor, label="basin", progress=progress, scheduler=scheduler
+    )
     summary = {}
     for e in spec.engines:
         sel = [r for r in runs if r["inputs"]["engine"] == e]
-        summary[e] = {"fraction_converged": sum(r["converged"] for r in sel) / len(sel),
-                      "fraction_walked": sum(r["status"] == "ok" for r in sel) / len(sel),
-                      "fraction_converged_contact_feasible": sum(r["converged"] and not r.get("contact_violation")
-                                                                 for r in sel) / len(sel),
-                      "largest_rate_offset_converged": _axis_extent(sel, "d_rate", "d_torso"),
-                      "largest_torso_offset_converged": _axis_extent(sel, "d_torso", "d_rate")}
+        summary[e] = {
+            "fraction_converged": sum(r["converged"] for r in sel) / len(sel),
+            "fraction_walked": sum(r["status"] == "ok" for r in sel) / len(sel),
+            "fraction_converged_contact_feasible": sum(r["converged"] and not r.get("contact_violation") for r in sel)
+            / len(sel),
+            "largest_rate_offset_converged": _axis_extent(sel, "d_rate", "d_torso"),
+            "largest_torso_offset_converged": _axis_extent(sel, "d_torso", "d_rate"),
+        }
     from walker_mj.robust.sweeps import gait_fingerprint
 
-    doc = {"kind": "basin", "gait": {"name": gait.name, "fingerprint": gait_fingerprint(gait)},
-           "spec": dataclasses.asdict(spec), "reference_orbit": refs, "summary": summary,
-           "n_runs": len(runs), "runs": runs, "provenance": stamp()}
+    doc = {
+        "kind": "basin",
+        "gait": {"name": gait.name, "fingerprint": gait_fingerprint(gait)},
+        "spec": dataclasses.asdict(spec),
+        "reference_orbit": refs,
+        "summary": summary,
+        "n_runs": len(runs),
+        "runs": runs,
+        "provenance": stamp(),
+    }
     if paths:
         with staged_folder(paths[0].parent, force) as stage:  # both files, or neither
             atomic_write_json(stage / paths[0].name, doc)
@@ -254,14 +307,20 @@ def run_basin(gait: Gait, spec: BasinSpec | None = None, jobs: int = 1, executor
     if stream == "stdout":
         stream = sys.stdout
     if stream is not None:
-        print(f"basin: {len(runs)} runs ({n} x {n} grid per engine, tol {spec.tol:g}, {spec.n_steps} steps)",
-              file=stream)
-        print(f"  {'engine':>7} {'converged':>9} {'walked':>7} {'d_rate range[rad/s]':>22} {'d_torso range[rad]':>20}",
-              file=stream)
+        print(
+            f"basin: {len(runs)} runs ({n} x {n} grid per engine, tol {spec.tol:g}, {spec.n_steps} steps)", file=stream
+        )
+        print(
+            f"  {'engine':>7} {'converged':>9} {'walked':>7} {'d_rate range[rad/s]':>22} {'d_torso range[rad]':>20}",
+            file=stream,
+        )
         for e, s in summary.items():
             a, b = s["largest_rate_offset_converged"], s["largest_torso_offset_converged"]
-            print(f"  {e:>7} {s['fraction_converged']:>9.2f} {s['fraction_walked']:>7.2f} "
-                  f"{a[0]:>+10.3f} .. {a[1]:+.3f} {b[0]:>+9.3f} .. {b[1]:+.3f}", file=stream)
+            print(
+                f"  {e:>7} {s['fraction_converged']:>9.2f} {s['fraction_walked']:>7.2f} "
+                f"{a[0]:>+10.3f} .. {a[1]:+.3f} {b[0]:>+9.3f} .. {b[1]:+.3f}",
+                file=stream,
+            )
         if paths:
             print(f"  wrote {paths[0]} and {paths[1]}", file=stream)
     return doc
@@ -293,8 +352,9 @@ def plot_basin(doc: dict, path: str | Path) -> Path:
     from walker_mj.plots import plt, save_figure
 
     engines = list(doc["spec"]["engines"])
-    fig, axes = plt.subplots(1, len(engines), figsize=(4.2 * len(engines) + 0.6, 3.8), sharey=True, squeeze=False,
-                             layout="constrained")
+    fig, axes = plt.subplots(
+        1, len(engines), figsize=(4.2 * len(engines) + 0.6, 3.8), sharey=True, squeeze=False, layout="constrained"
+    )
     cmap = ListedColormap(["#d73027", "#fee08b", "#1a9850"])
     for ax, e in zip(axes[0], engines):
         sel = [r for r in doc["runs"] if r["inputs"]["engine"] == e]
@@ -303,16 +363,29 @@ def plot_basin(doc: dict, path: str | Path) -> Path:
         z = np.full((len(b), len(a)), np.nan)
         for r in sel:
             z[b.index(r["inputs"]["d_torso"]), a.index(r["inputs"]["d_rate"])] = (
-                2 if r["converged"] else (1 if r["status"] == "ok" else 0))
+                2 if r["converged"] else (1 if r["status"] == "ok" else 0)
+            )
         da = (a[1] - a[0]) / 2 if len(a) > 1 else 0.5
         db = (b[1] - b[0]) / 2 if len(b) > 1 else 0.5
-        ax.imshow(z, origin="lower", aspect="auto", cmap=cmap, vmin=-0.5, vmax=2.5,
-                  extent=(a[0] - da, a[-1] + da, b[0] - db, b[-1] + db))
+        ax.imshow(
+            z,
+            origin="lower",
+            aspect="auto",
+            cmap=cmap,
+            vmin=-0.5,
+            vmax=2.5,
+            extent=(a[0] - da, a[-1] + da, b[0] - db, b[-1] + db),
+        )
         ax.plot([0], [0], "k+", ms=10)
         viol = [r for r in sel if r.get("contact_violation")]
         if viol:
-            ax.plot([r["inputs"]["d_rate"] for r in viol], [r["inputs"]["d_torso"] for r in viol], "kx", ms=4,
-                    label="ideal contact force infeasible (lift-off/slip)")
+            ax.plot(
+                [r["inputs"]["d_rate"] for r in viol],
+                [r["inputs"]["d_torso"] for r in viol],
+                "kx",
+                ms=4,
+                label="ideal contact force infeasible (lift-off/slip)",
+            )
             ax.legend(fontsize=6, loc="lower left")
         frac = doc["summary"][e]["fraction_converged"]
         ax.set_title(f"{e}: {100 * frac:.0f}% converge", fontsize=10)

@@ -148,11 +148,17 @@ def setup_case(gait: Gait, case: dict, kp: float = DEFAULT_GAINS.kp, kd: float =
     options = dict(case.get("controller_options") or {})
     if "correction_phase" in case:
         options["correction_phase"] = case["correction_phase"]
-    walker, opt, ctrl = mujoco_setup(gait, resolve(case.get("mujoco") or {}), gains=Gains(kp, kd),
-                                     changes={"slope_deg": float(case["slope_deg"])} if case.get("slope_deg") else {},
-                                     controller=case.get("controller", "fl"), torque_limit=case.get("torque_limit"),
-                                     params=plant_params(gait.params, case.get("plant")), options=opt,
-                                     controller_options=options)
+    walker, opt, ctrl = mujoco_setup(
+        gait,
+        resolve(case.get("mujoco") or {}),
+        gains=Gains(kp, kd),
+        changes={"slope_deg": float(case["slope_deg"])} if case.get("slope_deg") else {},
+        controller=case.get("controller", "fl"),
+        torque_limit=case.get("torque_limit"),
+        params=plant_params(gait.params, case.get("plant")),
+        options=opt,
+        controller_options=options,
+    )
     m = walker.model
     hooks: dict[str, Any] = {}
     push = case.get("push")
@@ -216,8 +222,13 @@ def run_case(gait: Gait, case: dict) -> dict:
             run = walk_mujoco(gait, case)
         except WalkerError as exc:
             return {"inputs": case, "status": "error", "steps": 0, "message": str(exc)}
-    out = {"inputs": case, "status": run.status, "steps": run.n_steps, "message": run.message,
-           "mujoco_warnings": run.info.get("mujoco", {}).get("warnings", [])}
+    out = {
+        "inputs": case,
+        "status": run.status,
+        "steps": run.n_steps,
+        "message": run.message,
+        "mujoco_warnings": run.info.get("mujoco", {}).get("warnings", []),
+    }
     limit = case.get("torque_limit")
     if run.steps:
         last = run.steps[-1]
@@ -329,8 +340,10 @@ def design_peak(gait: Gait) -> float:
     if "max_torque_motor" in gait.metrics:
         value = gait.metrics["max_torque_motor"]
         if not is_finite_number(value) or value <= 0:
-            raise GaitError(f"gait '{gait.name or 'unnamed'}': metrics 'max_torque_motor' (the design peak motor "
-                            f"torque, N m) must be a positive number, got {value!r}")
+            raise GaitError(
+                f"gait '{gait.name or 'unnamed'}': metrics 'max_torque_motor' (the design peak motor "
+                f"torque, N m) must be a positive number, got {value!r}"
+            )
         return float(value)
     from walker_mj.gait.optimize import evaluate_gait
 
@@ -352,8 +365,12 @@ def _push_cases(spec: SweepSpec) -> list[dict]:
     n = _levels(spec)
     steps = PUSH_STEP + 1 + (spec.steps or 20)
     mags = _grid(spec.push_max / n, spec.push_max, n)
-    return [{"n_steps": steps, "push": {"step": PUSH_STEP, "phase": float(ph), "impulse": sgn * p}}
-            for sgn in (1.0, -1.0) for ph in spec.push_phases for p in mags]
+    return [
+        {"n_steps": steps, "push": {"step": PUSH_STEP, "phase": float(ph), "impulse": sgn * p}}
+        for sgn in (1.0, -1.0)
+        for ph in spec.push_phases
+        for p in mags
+    ]
 
 
 def _slope_cases(spec: SweepSpec) -> list[dict]:
@@ -372,13 +389,17 @@ def _mismatch_cases(spec: SweepSpec) -> list[dict]:
     scales = _grid(1.0 - spec.mismatch, 1.0 + spec.mismatch, km if km % 2 else km + 1)
     steps = spec.steps or 20
     cases = [{"n_steps": steps, "group": "one", "plant": {f: s}} for f in MISMATCH_FIELDS for s in wide]
-    cases += [{"n_steps": steps, "group": "map", "plant": {"m_torso": a, "r": b}}
-              for a in scales for b in scales]
+    cases += [{"n_steps": steps, "group": "map", "plant": {"m_torso": a, "r": b}} for a in scales for b in scales]
     rng = np.random.default_rng(np.random.SeedSequence(spec.seed))
     for _ in range(2 * n):
         f = rng.uniform(1.0 - spec.mismatch, 1.0 + spec.mismatch, len(MISMATCH_FIELDS))
-        cases.append({"n_steps": steps, "group": "random",
-                      "plant": {k2: float(round(v, 6)) for k2, v in zip(MISMATCH_FIELDS, f)}})
+        cases.append(
+            {
+                "n_steps": steps,
+                "group": "random",
+                "plant": {k2: float(round(v, 6)) for k2, v in zip(MISMATCH_FIELDS, f)},
+            }
+        )
     return cases
 
 
@@ -389,17 +410,23 @@ def _noise_cases(spec: SweepSpec) -> list[dict]:
     for channel, smax in (("q", spec.sigma_q_max), ("dq", spec.sigma_dq_max)):
         for s in _grid(smax / n, smax, n):
             for rep in range(spec.noise_repeats):
-                cases.append({"n_steps": steps, "channel": channel, "repeat": rep,
-                              "noise": {"sigma_q": s if channel == "q" else 0.0,
-                                        "sigma_dq": s if channel == "dq" else 0.0}})
+                cases.append(
+                    {
+                        "n_steps": steps,
+                        "channel": channel,
+                        "repeat": rep,
+                        "noise": {"sigma_q": s if channel == "q" else 0.0, "sigma_dq": s if channel == "dq" else 0.0},
+                    }
+                )
     for case, seed in zip(cases, task_seeds(spec.seed, len(cases))):
         case["noise"]["seed"] = seed
     return cases
 
 
 def _torque_limit_cases(spec: SweepSpec) -> list[dict]:
-    return [{"n_steps": spec.steps or 20, "torque_limit": v}
-            for v in _grid(spec.torque_min, spec.torque_max, _levels(spec))]
+    return [
+        {"n_steps": spec.steps or 20, "torque_limit": v} for v in _grid(spec.torque_min, spec.torque_max, _levels(spec))
+    ]
 
 
 def _make_cases(kind: str, spec: SweepSpec) -> list[dict]:
@@ -453,8 +480,11 @@ def _push_summary(runs: list[dict], _ok) -> dict:
     for direction, sgn in (("forward", 1.0), ("backward", -1.0)):
         per = {}
         for ph in sorted({r["inputs"]["push"]["phase"] for r in runs}):
-            sel = [r for r in runs if r["inputs"]["push"]["phase"] == ph
-                   and math.copysign(1.0, r["inputs"]["push"]["impulse"]) == sgn]
+            sel = [
+                r
+                for r in runs
+                if r["inputs"]["push"]["phase"] == ph and math.copysign(1.0, r["inputs"]["push"]["impulse"]) == sgn
+            ]
             mags = [abs(r["inputs"]["push"]["impulse"]) for r in sel]
             per[f"{ph:g}"] = _largest_contiguous(mags, [_ok(r) for r in sel])
         out[direction] = per
@@ -467,8 +497,11 @@ def _slope_summary(runs: list[dict], _ok) -> dict:
     up = _largest_contiguous([a for a in ang if a >= 0], [o for a, o in zip(ang, ok) if a >= 0])
     down = _largest_contiguous([-a for a in ang if a <= 0], [o for a, o in zip(ang, ok) if a <= 0])
     flat_ok = any(o for a, o in zip(ang, ok) if a == 0)
-    return {"slope_range_deg": [-down, up] if flat_ok else None, "unit": "deg (positive uphill)",
-            "n_steps": runs[0]["inputs"]["n_steps"] if runs else None}
+    return {
+        "slope_range_deg": [-down, up] if flat_ok else None,
+        "unit": "deg (positive uphill)",
+        "n_steps": runs[0]["inputs"]["n_steps"] if runs else None,
+    }
 
 
 def _mismatch_summary(runs: list[dict], _ok) -> dict:
@@ -482,9 +515,11 @@ def _mismatch_summary(runs: list[dict], _ok) -> dict:
         one[f] = [round(-lo, 6), round(hi, 6)]
     grid = [r for r in runs if r["inputs"].get("group") == "map"]
     rand = [r for r in runs if r["inputs"].get("group") == "random"]
-    return {"tolerated_relative_error": one,
-            "map_m_torso_r_fraction_ok": (sum(map(_ok, grid)) / len(grid)) if grid else None,
-            "random_all_fields_fraction_ok": (sum(map(_ok, rand)) / len(rand)) if rand else None}
+    return {
+        "tolerated_relative_error": one,
+        "map_m_torso_r_fraction_ok": (sum(map(_ok, grid)) / len(grid)) if grid else None,
+        "random_all_fields_fraction_ok": (sum(map(_ok, rand)) / len(rand)) if rand else None,
+    }
 
 
 def _noise_summary(runs: list[dict], _ok) -> dict:
@@ -495,9 +530,11 @@ def _noise_summary(runs: list[dict], _ok) -> dict:
         levels = sorted({r["inputs"]["noise"][key] for r in sel})
         ok = [all(_ok(r) for r in sel if r["inputs"]["noise"][key] == s) for s in levels]
         out[f"largest_{key}_all_survived"] = _largest_contiguous(levels, ok)
-        out[f"survival_{key}"] = {f"{s:g}": sum(_ok(r) for r in sel if r["inputs"]["noise"][key] == s)
-                                  / max(1, sum(1 for r in sel if r["inputs"]["noise"][key] == s))
-                                  for s in levels}
+        out[f"survival_{key}"] = {
+            f"{s:g}": sum(_ok(r) for r in sel if r["inputs"]["noise"][key] == s)
+            / max(1, sum(1 for r in sel if r["inputs"]["noise"][key] == s))
+            for s in levels
+        }
     out["unit"] = "rad, rad/s (white, per 1 kHz control sample)"
     return out
 
@@ -521,8 +558,10 @@ def summary_lines(kind: str, summary: dict) -> list[str]:
     if sat and sk.saturating_lines:
         lines += [f"walked saturating: {line.strip()}" for line in summary_lines(kind, sat)[-2:]]
     if summary.get("peak_motor_torque_max") is not None:
-        lines.append(f"peak motor torque over the runs: {summary['peak_motor_torque_max']:.1f} N m; "
-                     f"{summary['n_saturated']} run(s) walked with saturating motors")
+        lines.append(
+            f"peak motor torque over the runs: {summary['peak_motor_torque_max']:.1f} N m; "
+            f"{summary['n_saturated']} run(s) walked with saturating motors"
+        )
     return lines
 
 
@@ -532,15 +571,19 @@ def _push_lines(summary: dict) -> list[str]:
     s = summary["largest_push_survived"]
     w = sat["largest_push_survived"] if sat else s
     for ph in s["forward"]:
-        lines.append(f"{ph:>6} {s['forward'][ph]:>13.2f} {s['backward'][ph]:>14.2f}   "
-                     f"({w['forward'][ph]:.2f} / {w['backward'][ph]:.2f})")
+        lines.append(
+            f"{ph:>6} {s['forward'][ph]:>13.2f} {s['backward'][ph]:>14.2f}   "
+            f"({w['forward'][ph]:.2f} / {w['backward'][ph]:.2f})"
+        )
     return lines
 
 
 def _slope_lines(summary: dict) -> list[str]:
     rng = summary["slope_range_deg"]
-    return ["slope range walked for %s steps: %s" % (
-        summary["n_steps"], "none" if rng is None else f"{rng[0]:+.2f} .. {rng[1]:+.2f} deg (+ uphill)")]
+    return [
+        "slope range walked for %s steps: %s"
+        % (summary["n_steps"], "none" if rng is None else f"{rng[0]:+.2f} .. {rng[1]:+.2f} deg (+ uphill)")
+    ]
 
 
 def _mismatch_lines(summary: dict) -> list[str]:
@@ -554,8 +597,10 @@ def _mismatch_lines(summary: dict) -> list[str]:
 
 
 def _noise_lines(summary: dict) -> list[str]:
-    return [f"largest angle noise with every run walking: {summary['largest_sigma_q_all_survived']:.4g} rad",
-            f"largest rate noise with every run walking:  {summary['largest_sigma_dq_all_survived']:.4g} rad/s"]
+    return [
+        f"largest angle noise with every run walking: {summary['largest_sigma_q_all_survived']:.4g} rad",
+        f"largest rate noise with every run walking:  {summary['largest_sigma_dq_all_survived']:.4g} rad/s",
+    ]
 
 
 def _torque_limit_lines(summary: dict) -> list[str]:
@@ -580,8 +625,15 @@ def _plot_push(plt, runs: list[dict]):
             grid[mags.index(abs(p["impulse"])), phases.index(p["phase"])] = r["steps"] / need
             if r["status"] == "saturated":
                 ax.plot(phases.index(p["phase"]), abs(p["impulse"]), "x", color="k", ms=4, mew=0.8)
-        im = ax.imshow(grid, origin="lower", aspect="auto", cmap="RdYlGn", vmin=0, vmax=1,
-                       extent=(-0.5, len(phases) - 0.5, mags[0] - half, mags[-1] + half))
+        im = ax.imshow(
+            grid,
+            origin="lower",
+            aspect="auto",
+            cmap="RdYlGn",
+            vmin=0,
+            vmax=1,
+            extent=(-0.5, len(phases) - 0.5, mags[0] - half, mags[-1] + half),
+        )
         ax.set_xticks(range(len(phases)), [f"{p:g}" for p in phases])
         ax.set_xlabel("gait phase s of the push")
         ax.set_title(f"{name} push (x: walked with saturating motors)", fontsize=9)
@@ -703,20 +755,55 @@ class SweepKind:
     saturating_lines: bool = False
 
 
-SWEEPS: dict[str, SweepKind] = {k.name: k for k in (
-    SweepKind("push", _push_cases, _push_summary, _push_lines, _plot_push,
-              "MuJoCo: horizontal push on the torso during step %d" % PUSH_STEP),
-    SweepKind("slope", _slope_cases, _slope_summary, _slope_lines,
-              lambda plt, runs: _plot_steps_curve(plt, runs, "slope_deg", "ground slope [deg] (positive uphill)"),
-              "MuJoCo: ground slope (green: walked, orange: saturated)", saturating_lines=True),
-    SweepKind("mismatch", _mismatch_cases, _mismatch_summary, _mismatch_lines, _plot_mismatch,
-              "MuJoCo: plant parameters differ from the controller's model", saturating_lines=True),
-    SweepKind("noise", _noise_cases, _noise_summary, _noise_lines, _plot_noise,
-              "MuJoCo: white measurement noise on (q, dq) given to the controller", saturating_lines=True),
-    SweepKind("torque_limit", _torque_limit_cases, _torque_limit_summary, _torque_limit_lines,
-              lambda plt, runs: _plot_steps_curve(plt, runs, "torque_limit", "motor torque limit [N m]"),
-              "MuJoCo: motor torque limit (green/orange: walked, orange: saturating)", own_limit=True),
-)}
+SWEEPS: dict[str, SweepKind] = {
+    k.name: k
+    for k in (
+        SweepKind(
+            "push",
+            _push_cases,
+            _push_summary,
+            _push_lines,
+            _plot_push,
+            "MuJoCo: horizontal push on the torso during step %d" % PUSH_STEP,
+        ),
+        SweepKind(
+            "slope",
+            _slope_cases,
+            _slope_summary,
+            _slope_lines,
+            lambda plt, runs: _plot_steps_curve(plt, runs, "slope_deg", "ground slope [deg] (positive uphill)"),
+            "MuJoCo: ground slope (green: walked, orange: saturated)",
+            saturating_lines=True,
+        ),
+        SweepKind(
+            "mismatch",
+            _mismatch_cases,
+            _mismatch_summary,
+            _mismatch_lines,
+            _plot_mismatch,
+            "MuJoCo: plant parameters differ from the controller's model",
+            saturating_lines=True,
+        ),
+        SweepKind(
+            "noise",
+            _noise_cases,
+            _noise_summary,
+            _noise_lines,
+            _plot_noise,
+            "MuJoCo: white measurement noise on (q, dq) given to the controller",
+            saturating_lines=True,
+        ),
+        SweepKind(
+            "torque_limit",
+            _torque_limit_cases,
+            _torque_limit_summary,
+            _torque_limit_lines,
+            lambda plt, runs: _plot_steps_curve(plt, runs, "torque_limit", "motor torque limit [N m]"),
+            "MuJoCo: motor torque limit (green/orange: walked, orange: saturating)",
+            own_limit=True,
+        ),
+    )
+}
 """The MuJoCo sweeps by name (the ideal/MuJoCo basin lives in :mod:`walker_mj.robust.basin`): a new kind is
 its four functions and one entry here."""
 
@@ -744,9 +831,18 @@ def output_paths(kind: str, out: str | Path) -> tuple[Path, Path]:
     return out / f"sweep_{kind}.json", out / f"sweep_{kind}.png"
 
 
-def run_sweep(kind: str, gait: Gait, spec: SweepSpec | None = None, jobs: int = 1, executor=None,
-              out: str | Path | None = None, force: bool = True, progress: bool = True,
-              stream="stdout", scheduler=None) -> dict:
+def run_sweep(
+    kind: str,
+    gait: Gait,
+    spec: SweepSpec | None = None,
+    jobs: int = 1,
+    executor=None,
+    out: str | Path | None = None,
+    force: bool = True,
+    progress: bool = True,
+    stream="stdout",
+    scheduler=None,
+) -> dict:
     """Run one sweep; write ``sweep_<kind>.json`` and ``.png`` in ``out`` (if given); print its table.
 
     Args:
@@ -775,16 +871,38 @@ def run_sweep(kind: str, gait: Gait, spec: SweepSpec | None = None, jobs: int = 
     limit = sweep_limit(gait, spec)
     cases = make_cases(kind, spec, limit)
     check_sweep_work(spec, cases)
-    runs = run_tasks(run_case, [{"gait": gait, "case": c} for c in cases], jobs=jobs, executor=executor,
-                     label=f"sweep {kind}", progress=progress, scheduler=scheduler)
+    runs = run_tasks(
+        run_case,
+        [{"gait": gait, "case": c} for c in cases],
+        jobs=jobs,
+        executor=executor,
+        label=f"sweep {kind}",
+        progress=progress,
+        scheduler=scheduler,
+    )
     summary = summarise(kind, runs)
-    doc = {"kind": kind, "engine": "mujoco", "gait": {"name": gait.name, "fingerprint": gait_fingerprint(gait)},
-           "spec": dataclasses.asdict(spec),
-           "motor_torque_limit": {"limit": None if own_limit else limit, "design_peak": peak,
-                                  "rule": ("swept" if own_limit else "as given" if spec.torque_limit
-                                           is not None else f"{LIMIT_FACTOR:g} x the gait's design peak"),
-                                  "unit": "N m (each hip motor)"},
-           "summary": summary, "n_runs": len(runs), "runs": runs, "provenance": stamp()}
+    doc = {
+        "kind": kind,
+        "engine": "mujoco",
+        "gait": {"name": gait.name, "fingerprint": gait_fingerprint(gait)},
+        "spec": dataclasses.asdict(spec),
+        "motor_torque_limit": {
+            "limit": None if own_limit else limit,
+            "design_peak": peak,
+            "rule": (
+                "swept"
+                if own_limit
+                else "as given"
+                if spec.torque_limit is not None
+                else f"{LIMIT_FACTOR:g} x the gait's design peak"
+            ),
+            "unit": "N m (each hip motor)",
+        },
+        "summary": summary,
+        "n_runs": len(runs),
+        "runs": runs,
+        "provenance": stamp(),
+    }
     if paths:
         note = "" if own_limit else f", motor limit {limit:.1f} N m ({limit / peak:.2f}x design peak)"
         with staged_folder(paths[0].parent, force) as stage:  # both files, or neither
@@ -796,8 +914,11 @@ def run_sweep(kind: str, gait: Gait, spec: SweepSpec | None = None, jobs: int = 
         n_ok = sum(map(_ok, runs))
         n_sat = sum(r["status"] == "saturated" for r in runs)
         lim = "" if own_limit else f" under a {limit:.1f} N m motor limit ({limit / peak:.2f}x design peak)"
-        print(f"sweep {kind}: {len(runs)} runs{lim}, {n_ok} walked all their steps within it, {n_sat} walked with "
-              f"saturating motors", file=stream)
+        print(
+            f"sweep {kind}: {len(runs)} runs{lim}, {n_ok} walked all their steps within it, {n_sat} walked with "
+            f"saturating motors",
+            file=stream,
+        )
         for line in summary_lines(kind, summary):
             print("  " + line, file=stream)
         if paths:
@@ -805,5 +926,16 @@ def run_sweep(kind: str, gait: Gait, spec: SweepSpec | None = None, jobs: int = 
     return doc
 
 
-__all__ = ["KINDS", "SWEEPS", "SweepKind", "SweepSpec", "make_cases", "plot_sweep", "run_case", "run_sweep", "setup_case", "summarise",
-           "walk_mujoco"]
+__all__ = [
+    "KINDS",
+    "SWEEPS",
+    "SweepKind",
+    "SweepSpec",
+    "make_cases",
+    "plot_sweep",
+    "run_case",
+    "run_sweep",
+    "setup_case",
+    "summarise",
+    "walk_mujoco",
+]

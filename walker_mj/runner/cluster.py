@@ -96,13 +96,24 @@ def dask_client(jobs: int, address: str | None = None, processes: bool = True) -
     cluster = client = None
     pids: list[int] = []
     try:
-        with dask.config.set({"distributed.scheduler.allowed-failures": 0, "distributed.scheduler.worker-saturation": 1.0,
-                              "distributed.worker.daemon": True, "temporary-directory": scratch,
-                              "distributed.admin.tick.limit": "1h"}):
+        with dask.config.set(
+            {
+                "distributed.scheduler.allowed-failures": 0,
+                "distributed.scheduler.worker-saturation": 1.0,
+                "distributed.worker.daemon": True,
+                "temporary-directory": scratch,
+                "distributed.admin.tick.limit": "1h",
+            }
+        ):
             cluster = distributed.LocalCluster(
-                n_workers=max(1, int(jobs)) if processes else 1, threads_per_worker=1 if processes else max(1, int(jobs)),
-                processes=processes, dashboard_address=":0", host="127.0.0.1" if processes else None,
-                local_directory=scratch, silence_logs=logging.CRITICAL)
+                n_workers=max(1, int(jobs)) if processes else 1,
+                threads_per_worker=1 if processes else max(1, int(jobs)),
+                processes=processes,
+                dashboard_address=":0",
+                host="127.0.0.1" if processes else None,
+                local_directory=scratch,
+                silence_logs=logging.CRITICAL,
+            )
             client = distributed.Client(cluster, set_as_default=False)
         if processes:
             pids = list(client.run(_worker_setup).values())

@@ -74,8 +74,10 @@ class Journal:
         except ValueError:
             head = None
         if head != self.header:
-            raise WalkerError(f"'{self.path}' is the journal of a different run "
-                              f"({(head or {}).get('label', 'unreadable header')}): remove it to start over")
+            raise WalkerError(
+                f"'{self.path}' is the journal of a different run "
+                f"({(head or {}).get('label', 'unreadable header')}): remove it to start over"
+            )
         for line in lines[1:-1]:
             try:
                 rec = json.loads(line)

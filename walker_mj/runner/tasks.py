@@ -45,12 +45,21 @@ def describe(i: int, kwargs: dict, width: int = 160) -> str:
         text = repr(v)
         parts.append(f"{k}={text if len(text) <= 60 else text[:57] + '...'}")
     text = ", ".join(parts)
-    return f"task {i} ({text if len(text) <= width else text[:width - 3] + '...'})"
+    return f"task {i} ({text if len(text) <= width else text[: width - 3] + '...'})"
 
 
-def run_tasks(fn: Callable[..., Any], tasks: Sequence[dict], jobs: int = 1, executor: cf.Executor | None = None,
-              label: str = "sweep", progress: bool = True, scheduler=None, journal: str | Path | None = None,
-              resume: bool = False, on_death: Callable[[dict, str], Any] | None = None) -> list[Any]:
+def run_tasks(
+    fn: Callable[..., Any],
+    tasks: Sequence[dict],
+    jobs: int = 1,
+    executor: cf.Executor | None = None,
+    label: str = "sweep",
+    progress: bool = True,
+    scheduler=None,
+    journal: str | Path | None = None,
+    resume: bool = False,
+    on_death: Callable[[dict, str], Any] | None = None,
+) -> list[Any]:
     """Run ``fn(**kwargs)`` for every kwargs dict in ``tasks``; results in task order.
 
     Args:
@@ -104,8 +113,11 @@ def _dispatch(fn, tasks, todo, jobs, executor, scheduler, finish, on_death, labe
         return
     if scheduler is None and (jobs == 1 or len(todo) == 1 or not dask_available()):
         if jobs > 1:
-            print(f"walker-mj: warning: Dask is not installed, running the {len(todo)} tasks in this process "
-                  "(pip install 'walker_mj[dask]' for parallel runs)", file=sys.stderr)
+            print(
+                f"walker-mj: warning: Dask is not installed, running the {len(todo)} tasks in this process "
+                "(pip install 'walker_mj[dask]' for parallel runs)",
+                file=sys.stderr,
+            )
         for i in todo:
             finish(i, fn(**tasks[i]))
         return
@@ -121,8 +133,7 @@ def _on_dask(client, fn, tasks, todo, finish, on_death, label, results, bar) -> 
     import distributed  # optional (the [dask] extra), and heavy: only when a cluster is used
 
     token = uuid.uuid4().hex[:8]
-    futures = {client.submit(fn, **tasks[i], key=f"{label.replace(' ', '-')}-{i}-{token}", pure=False): i
-               for i in todo}
+    futures = {client.submit(fn, **tasks[i], key=f"{label.replace(' ', '-')}-{i}-{token}", pure=False): i for i in todo}
     bar.restart()
     try:
         for fut in distributed.as_completed(list(futures), loop=client.loop):

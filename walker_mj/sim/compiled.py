@@ -39,8 +39,13 @@ EVENT_NAMES = ("touch", "fall", "reverse", "arm")
 _k = None  # the kernel module, imported on first use (numba's import takes about a second)
 _WHY = ""
 
-KERNEL_SOURCES = ("sim/kernel.py", "model/scalar_form.py", "control/hzd_fast.py", "sim/phase_integrator.py",
-                  "sim/mujoco_kernel.py")
+KERNEL_SOURCES = (
+    "sim/kernel.py",
+    "model/scalar_form.py",
+    "control/hzd_fast.py",
+    "sim/phase_integrator.py",
+    "sim/mujoco_kernel.py",
+)
 """The files whose functions the kernel compiles (relative to the package)."""
 
 
@@ -83,9 +88,12 @@ def load(name: str):
             raise
         sys.modules.pop(f"walker_mj.sim.{name}", None)
         why = f"numba cannot cache the compiled kernel here ({exc})"
-        warnings.warn(f"{why}: the ideal engine uses the Fortran DOP853 path (the same figures to the "
-                      f"integration tolerance, slower); set NUMBA_CACHE_DIR to a writable folder to compile it",
-                      RuntimeWarning, stacklevel=3)
+        warnings.warn(
+            f"{why}: the ideal engine uses the Fortran DOP853 path (the same figures to the "
+            f"integration tolerance, slower); set NUMBA_CACHE_DIR to a writable folder to compile it",
+            RuntimeWarning,
+            stacklevel=3,
+        )
         return None, why
     finally:
         numba.config.CACHE_DIR = before
@@ -124,8 +132,25 @@ def law_array(controller: HZDController) -> np.ndarray:
     """The law layout ``lp`` of :mod:`walker_mj.sim.kernel` (correction slots unarmed)."""
     model, vc = controller.model, controller.vc
     lim = math.inf if controller.torque_limit is None else float(controller.torque_limit)
-    return np.array([*closed_form_constants(model), float(model.rho), vc.q1_plus, 1.0 / vc.dtheta,
-                     controller.kp, controller.kd, lim, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0], dtype=float)
+    return np.array(
+        [
+            *closed_form_constants(model),
+            float(model.rho),
+            vc.q1_plus,
+            1.0 / vc.dtheta,
+            controller.kp,
+            controller.kd,
+            lim,
+            0.0,
+            0.0,
+            1.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        dtype=float,
+    )
 
 
 def arm_law(lp: np.ndarray, controller: HZDController) -> None:
@@ -144,7 +169,7 @@ def bezier_array(controller: HZDController) -> np.ndarray:
     n = c0.shape[1]
     out = np.zeros((6, n))
     for k, c in enumerate((c0, c1, c2)):
-        out[2 * k:2 * k + 2, n - c.shape[1]:] = c[:, ::-1]
+        out[2 * k : 2 * k + 2, n - c.shape[1] :] = c[:, ::-1]
     return out
 
 
@@ -176,21 +201,56 @@ class CompiledPhases:
         if c.torque_limit is not None and self.stats[2] > c.demand_peak:
             c.demand_peak = float(self.stats[2])
 
-    def run(self, y0, t0: float, t_max: float, rtol: float, atol: float, mu: float | None,
-            fall_height: float, arm: float, floor_tol: float, max_points: int = 4000) -> Phase:
+    def run(
+        self,
+        y0,
+        t0: float,
+        t_max: float,
+        rtol: float,
+        atol: float,
+        mu: float | None,
+        fall_height: float,
+        arm: float,
+        floor_tol: float,
+        max_points: int = 4000,
+    ) -> Phase:
         """One phase from (t0, y0) (see :func:`walker_mj.sim.kernel.run_phase`) as a :class:`Phase`."""
         rows = max_points + 2
         T, Y, F, U = np.empty(rows), np.empty((rows, 6)), np.empty((rows, 6)), np.empty((rows, 2))
         self._begin()
         outcome, detail, n, value = _k.run_phase(
-            np.asarray(y0, dtype=float), float(t0), float(t_max), float(rtol), float(atol), self.lp, self.bz,
-            self.pp, math.inf if mu is None else float(mu), float(fall_height), float(arm), float(floor_tol),
+            np.asarray(y0, dtype=float),
+            float(t0),
+            float(t_max),
+            float(rtol),
+            float(atol),
+            self.lp,
+            self.bz,
+            self.pp,
+            math.inf if mu is None else float(mu),
+            float(fall_height),
+            float(arm),
+            float(floor_tol),
             int(max_points),
-            float(EVALS_PER_STEP * max_points), T, Y, F, U, self.stats)
+            float(EVALS_PER_STEP * max_points),
+            T,
+            Y,
+            F,
+            U,
+            self.stats,
+        )
         self._end()
         kind, event = _describe(outcome, detail, value, T[n - 1], mu, max_points)
-        return Phase(t=T[:n].copy(), y=Y[:n].copy(), f=F[:n].copy(), u=U[:n].copy(), outcome=kind, event=event,
-                     t_end=float(T[n - 1]), y_end=Y[n - 1].copy())
+        return Phase(
+            t=T[:n].copy(),
+            y=Y[:n].copy(),
+            f=F[:n].copy(),
+            u=U[:n].copy(),
+            outcome=kind,
+            event=event,
+            t_end=float(T[n - 1]),
+            y_end=Y[n - 1].copy(),
+        )
 
     def loads(self, xs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(torques (n, 2) [N m], stance ground force (n, 2) [N]) at sampled states xs (n, 6)."""
@@ -221,9 +281,17 @@ def _describe(outcome: int, detail: int, value: float, t: float, mu: float | Non
     }[detail]
 
 
-def step_batch(model: ThreeLinkModel, controller: HZDController, q_plus: np.ndarray, dq_plus: np.ndarray,
-               rtol: float = 1e-9, atol: float = 1e-9, t_max: float = 2.0, mu: float | None = None,
-               max_points: int = 4000) -> tuple[np.ndarray, np.ndarray, list[str]]:
+def step_batch(
+    model: ThreeLinkModel,
+    controller: HZDController,
+    q_plus: np.ndarray,
+    dq_plus: np.ndarray,
+    rtol: float = 1e-9,
+    atol: float = 1e-9,
+    t_max: float = 2.0,
+    mu: float | None = None,
+    max_points: int = 4000,
+) -> tuple[np.ndarray, np.ndarray, list[str]]:
     """One single-support phase from each of N post-impact states, in one compiled call.
 
     For the analyses that integrate many nearby trajectories (the finite-difference
@@ -247,16 +315,34 @@ def step_batch(model: ThreeLinkModel, controller: HZDController, q_plus: np.ndar
         arm_law(phases.lp, phases.controller)
         LP[i] = phases.lp
     y_end, t_end, codes, stats = np.empty((n, 6)), np.empty(n), np.empty((n, 2), dtype=np.int64), np.zeros((n, 3))
-    _k.run_batch(np.ascontiguousarray(np.hstack([q_plus, dq_plus])), LP, phases.bz, phases.pp, float(t_max),
-                 float(rtol), float(atol), math.inf if mu is None else float(mu), FALL_HIP * float(model.params.r),
-                 ARM_DISTANCE, FLOOR_TOLERANCE, int(max_points), float(EVALS_PER_STEP * max_points), y_end, t_end,
-                 codes, stats)
+    _k.run_batch(
+        np.ascontiguousarray(np.hstack([q_plus, dq_plus])),
+        LP,
+        phases.bz,
+        phases.pp,
+        float(t_max),
+        float(rtol),
+        float(atol),
+        math.inf if mu is None else float(mu),
+        FALL_HIP * float(model.params.r),
+        ARM_DISTANCE,
+        FLOOR_TOLERANCE,
+        int(max_points),
+        float(EVALS_PER_STEP * max_points),
+        y_end,
+        t_end,
+        codes,
+        stats,
+    )
     phases.stats = np.array([stats[:, 0].sum(), stats[:, 1].sum(), stats[:, 2].max(initial=0.0)])
     phases._end()
     plant = ScalarPlant(model)
-    why = [_batch_reason(o, d, t, mu, max_points) if (o, d) != (_k.EVENT, _k.ARM) else
-           arming_outcome(plant.foot_height(y[0], y[1]), plant.foot_height_rate(y[0], y[1], y[3], y[4]), t)[1]
-           for (o, d), t, y in zip(codes.tolist(), t_end.tolist(), y_end.tolist())]
+    why = [
+        _batch_reason(o, d, t, mu, max_points)
+        if (o, d) != (_k.EVENT, _k.ARM)
+        else arming_outcome(plant.foot_height(y[0], y[1]), plant.foot_height_rate(y[0], y[1], y[3], y[4]), t)[1]
+        for (o, d), t, y in zip(codes.tolist(), t_end.tolist(), y_end.tolist())
+    ]
     return y_end, t_end, why
 
 

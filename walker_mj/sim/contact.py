@@ -259,8 +259,13 @@ class Touchdown:
         f = feet.normal_force(self.leg)
         self.peak_force = max(self.peak_force, f)
         vz = feet.normal_velocity(self.leg)
-        if on and (vz >= 0.0 or (vz >= -self.end_fraction * abs(self.v_approach)
-                                 and f <= max(self.settle_force, self.force_fraction * self.peak_force))):
+        if on and (
+            vz >= 0.0
+            or (
+                vz >= -self.end_fraction * abs(self.v_approach)
+                and f <= max(self.settle_force, self.force_fraction * self.peak_force)
+            )
+        ):
             self.t_end = t
             return True
         if t - self.t_first >= self.t_max:

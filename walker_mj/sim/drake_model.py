@@ -66,8 +66,9 @@ def require_drake():
     try:
         import pydrake.all as pd  # noqa: F401
     except ImportError:
-        raise SimulationError("the drake engine needs Drake: pip install 'walker_mj[drake]' "
-                              "(PyPI package 'drake')") from None
+        raise SimulationError(
+            "the drake engine needs Drake: pip install 'walker_mj[drake]' (PyPI package 'drake')"
+        ) from None
     logging.getLogger("drake").setLevel(logging.ERROR)  # the parser's notes on skipped MJCF tags
     return pd
 
@@ -88,9 +89,13 @@ def mujoco_contact(params: WalkerParams | None = None, settings=None, robot=None
     else:
         w = RobotWalker(robot, settings)
     g = w.foot_geom[0]
-    return {"solref": w.model.geom_solref[g].tolist(), "solimp": w.model.geom_solimp[g].tolist(),
-            "friction": float(w.model.geom_friction[g, 0]), "timestep": float(w.model.opt.timestep),
-            "foot_radius": float(w.foot_radius)}
+    return {
+        "solref": w.model.geom_solref[g].tolist(),
+        "solimp": w.model.geom_solimp[g].tolist(),
+        "friction": float(w.model.geom_friction[g, 0]),
+        "timestep": float(w.model.opt.timestep),
+        "foot_radius": float(w.foot_radius),
+    }
 
 
 def foot_effective_mass(params: WalkerParams, q_minus, sticking: bool = True, robot=None) -> float:
@@ -143,8 +148,9 @@ class DrakeContact:
     def validate(self) -> None:
         """Raise :class:`SimulationError` naming the first bad field."""
         if self.approximation not in APPROXIMATIONS:
-            raise SimulationError(f"Drake approximation must be one of {', '.join(APPROXIMATIONS)}, "
-                                  f"got {self.approximation!r}")
+            raise SimulationError(
+                f"Drake approximation must be one of {', '.join(APPROXIMATIONS)}, got {self.approximation!r}"
+            )
         for name in ("time_step", "friction", "foot_radius", "penetration_allowance", "stiction_tolerance"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
@@ -166,8 +172,9 @@ class DrakeContact:
         return cls(label="defaults", friction=mj["friction"], foot_radius=mj["foot_radius"])
 
     @classmethod
-    def from_mujoco(cls, params: WalkerParams, q_minus, label: str = "mapped", settings=None,
-                    robot=None) -> "DrakeContact":
+    def from_mujoco(
+        cls, params: WalkerParams, q_minus, label: str = "mapped", settings=None, robot=None
+    ) -> "DrakeContact":
         """SAP contact mapped from the MJCF's solref (or that of ``settings``, MuJoCo settings) at the
         gait's pre-impact configuration (see the module text), at MuJoCo's time step (``robot``: a
         described robot's MJCF and model, ``q_minus`` in its coordinates)."""
@@ -180,8 +187,15 @@ class DrakeContact:
         else:
             raise SimulationError(f"cannot map the MJCF's solref {mj['solref']} to Drake")
         m_eff = foot_effective_mass(params, q_minus, robot=robot)
-        return cls(label=label, time_step=mj["timestep"], approximation="sap", stiffness=m_eff * k_acc,
-                   relaxation_time=b_acc / k_acc, friction=mj["friction"], foot_radius=mj["foot_radius"])
+        return cls(
+            label=label,
+            time_step=mj["timestep"],
+            approximation="sap",
+            stiffness=m_eff * k_acc,
+            relaxation_time=b_acc / k_acc,
+            friction=mj["friction"],
+            foot_radius=mj["foot_radius"],
+        )
 
 
 class DrakeWalker:
@@ -204,8 +218,7 @@ class DrakeWalker:
         params, robot, layout, contact, r, plant, scene_graph, diagram, context, plant_context, dt (time step [s]).
     """
 
-    def __init__(self, params: WalkerParams | None = None, contact: DrakeContact | None = None,
-                 robot=None) -> None:
+    def __init__(self, params: WalkerParams | None = None, contact: DrakeContact | None = None, robot=None) -> None:
         pd = require_drake()
         self.params = params if params is not None else WalkerParams()
         self.robot = robot
@@ -221,9 +234,13 @@ class DrakeWalker:
             self.layout = PlanarLayout(PlanarModel(robot), self.foot_radius)
             spec = robot_spec(robot, default_settings().replace(foot_radius=self.foot_radius))
         c = self.contact
-        cfg = pd.MultibodyPlantConfig(time_step=c.time_step, discrete_contact_approximation=c.approximation,
-                                      penetration_allowance=c.penetration_allowance,
-                                      stiction_tolerance=c.stiction_tolerance, use_sampled_output_ports=False)
+        cfg = pd.MultibodyPlantConfig(
+            time_step=c.time_step,
+            discrete_contact_approximation=c.approximation,
+            penetration_allowance=c.penetration_allowance,
+            stiction_tolerance=c.stiction_tolerance,
+            use_sampled_output_ports=False,
+        )
         builder = pd.DiagramBuilder()
         plant, sg = pd.AddMultibodyPlant(cfg, builder)
         self.mj_model = spec.compile()
@@ -291,8 +308,11 @@ class DrakeWalker:
         """Foot and floor proximity properties from :attr:`contact`; feet never collide with each other."""
         insp = sg.model_inspector()
         src = plant.get_source_id()
-        names = {insp.GetName(g).split("::")[-1]: g for g in insp.GetAllGeometryIds()
-                 if insp.GetProximityProperties(g) is not None}
+        names = {
+            insp.GetName(g).split("::")[-1]: g
+            for g in insp.GetAllGeometryIds()
+            if insp.GetProximityProperties(g) is not None
+        }
         missing = [n for n in (*mm.FOOT_GEOMS, "floor") if n not in names]
         if missing:
             raise SimulationError(f"Drake's model of the walker lacks the collision geometry {', '.join(missing)}")
@@ -312,12 +332,17 @@ class DrakeWalker:
             sg.AssignRole(src, names[name], props, pd.RoleAssign.kReplace)
             if name != "floor":  # the sphere's radius and pose at full precision (see _exact_inertias)
                 g = self.mj_model.geom(name).id
-                sg.ChangeShape(src, names[name], pd.Sphere(float(self.mj_model.geom_size[g, 0])),
-                               pd.RigidTransform(self.mj_model.geom_pos[g].copy()))
+                sg.ChangeShape(
+                    src,
+                    names[name],
+                    pd.Sphere(float(self.mj_model.geom_size[g, 0])),
+                    pd.RigidTransform(self.mj_model.geom_pos[g].copy()),
+                )
         self.foot_geom = tuple(names[n] for n in mm.FOOT_GEOMS)
         self.floor_geom = names["floor"]
         sg.collision_filter_manager().Apply(
-            pd.CollisionFilterDeclaration().ExcludeWithin(pd.GeometrySet(list(self.foot_geom))))
+            pd.CollisionFilterDeclaration().ExcludeWithin(pd.GeometrySet(list(self.foot_geom)))
+        )
 
     # state ------------------------------------------------------------------
     def set_qpos_qvel(self, qpos, qvel) -> None:
@@ -335,8 +360,9 @@ class DrakeWalker:
 
     def set_state(self, stance: int, q, dq, foot=(0.0, 0.0), foot_vel=(0.0, 0.0)) -> None:
         """Write seed state (stance leg, q, dq) with the stance-foot point at ``foot`` [m]."""
-        self.set_qpos_qvel(mm.qpos_from_seed(q, stance, self.r, foot),
-                           mm.qvel_from_seed(q, dq, stance, self.r, foot_vel))
+        self.set_qpos_qvel(
+            mm.qpos_from_seed(q, stance, self.r, foot), mm.qvel_from_seed(q, dq, stance, self.r, foot_vel)
+        )
 
     def set_resting_state(self, q, dq) -> None:
         """Seed state (q, dq) on leg 0 with its foot sphere resting on the floor and rolling
@@ -385,8 +411,11 @@ class DrakeWalker:
                 self._filters[leg] = fid
                 return
             pd = self._pd
-            self._filters[leg] = cfm.ApplyTransient(pd.CollisionFilterDeclaration().ExcludeBetween(
-                pd.GeometrySet(self.foot_geom[leg]), pd.GeometrySet(self.floor_geom)))
+            self._filters[leg] = cfm.ApplyTransient(
+                pd.CollisionFilterDeclaration().ExcludeBetween(
+                    pd.GeometrySet(self.foot_geom[leg]), pd.GeometrySet(self.floor_geom)
+                )
+            )
 
     def foot_collision(self, leg: int) -> bool:
         """Whether the foot of ``leg`` can touch the floor now."""

@@ -129,8 +129,17 @@ class DrakePlant(plant.ContactPlant):
         return {"contact": self.walker.contact.to_dict()}
 
 
-def run_drake(walker: DrakeWalker, controller, q0, dq0, n_steps: int, options: DrakeOptions | None = None,
-              progress=None, hook=None, reference: OrbitReference | None = None) -> RunResult:
+def run_drake(
+    walker: DrakeWalker,
+    controller,
+    q0,
+    dq0,
+    n_steps: int,
+    options: DrakeOptions | None = None,
+    progress=None,
+    hook=None,
+    reference: OrbitReference | None = None,
+) -> RunResult:
     """Walk ``n_steps`` steps of the Drake walker under ``controller``, from seed state (q0, dq0).
 
     The one walking loop (:func:`walker_mj.walk.loop.walk`) on :class:`DrakePlant`; the arguments
@@ -141,12 +150,30 @@ def run_drake(walker: DrakeWalker, controller, q0, dq0, n_steps: int, options: D
     opt.validate()
     if opt.timestep is not None and abs(opt.timestep - walker.dt) > 1e-12:
         raise SimulationError(f"Drake's time step is {walker.dt} s (set it in DrakeContact), not {opt.timestep}")
-    return walk(DrakePlant(walker, opt.control_dt), controller, q0, dq0, n_steps, opt, progress=progress,
-                hook=hook, reference=reference)
+    return walk(
+        DrakePlant(walker, opt.control_dt),
+        controller,
+        q0,
+        dq0,
+        n_steps,
+        opt,
+        progress=progress,
+        hook=hook,
+        reference=reference,
+    )
 
 
-def simulate_drake(gait, n_steps: int, kp: float = 3200.0, kd: float = 320.0, contact: DrakeContact | None = None,
-                   params=None, options: DrakeOptions | None = None, progress=None, controller=None) -> RunResult:
+def simulate_drake(
+    gait,
+    n_steps: int,
+    kp: float = 3200.0,
+    kd: float = 320.0,
+    contact: DrakeContact | None = None,
+    params=None,
+    options: DrakeOptions | None = None,
+    progress=None,
+    controller=None,
+) -> RunResult:
     """Walk a gait in Drake from its post-impact state (the ``simulate --engine drake`` entry).
 
     Args:
@@ -169,8 +196,10 @@ def simulate_drake(gait, n_steps: int, kp: float = 3200.0, kd: float = 320.0, co
     walker = DrakeWalker(p, c)
     ctrl = controller
     if ctrl is None:
-        ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc, kp=kp, kd=kd,
-                             torque_limit=(options.torque_limit if options else None))
+        ctrl = HZDController(
+            ThreeLinkModel(gait.params), gait.vc, kp=kp, kd=kd, torque_limit=(options.torque_limit if options else None)
+        )
     q0, dq0 = gait.post_impact_state()
-    return run_drake(walker, ctrl, q0, dq0, n_steps, options, progress=progress,
-                     reference=OrbitReference.from_gait(gait))
+    return run_drake(
+        walker, ctrl, q0, dq0, n_steps, options, progress=progress, reference=OrbitReference.from_gait(gait)
+    )

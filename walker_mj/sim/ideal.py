@@ -56,6 +56,7 @@ ControllerLike = Controller | Callable[[np.ndarray, np.ndarray], np.ndarray]
 
 METHODS = ("auto", "compiled", "dop853", "solve_ivp")
 
+
 def scalar_law(controller: ControllerLike):
     """The controller's pure-float law f(q1, q2, q3, dq1, dq2, dq3) -> (u2, u3) [N m].
 
@@ -67,6 +68,7 @@ def scalar_law(controller: ControllerLike):
     def law(q1, q2, q3, d1, d2, d3):
         u = controller(np.array([q1, q2, q3]), np.array([d1, d2, d3]))
         return float(u[0]), float(u[1])
+
     return law
 
 
@@ -101,8 +103,7 @@ def _events(plant: ScalarPlant) -> list[Event]:
     def arm(y, f):
         return plant.foot_ahead(y[0], y[1]) - ARM_DISTANCE, plant.foot_ahead_rate(y[0], y[1], y[3], y[4])
 
-    return [Event("touch", touch, -1), Event("fall", hip, -1), Event("reverse", reverse, +1),
-            Event("arm", arm, +1)]
+    return [Event("touch", touch, -1), Event("fall", hip, -1), Event("reverse", reverse, +1), Event("arm", arm, +1)]
 
 
 def contact_check(plant: ScalarPlant, mu: float | None):
@@ -115,34 +116,63 @@ def contact_check(plant: ScalarPlant, mu: float | None):
         if mu is not None and abs(fx) > mu * fy:
             return f"stance foot slips at t={t:.4f} s (|Fx/Fy| = {abs(fx) / fy:.3g} > mu = {mu:g})"
         return ""
+
     return check
 
 
-def _step_fast(plant: ScalarPlant, rhs: ClosedLoopRHS, q0, dq0, t0, t_max, rtol, atol, mu, budget,
-               kernel: "compiled.CompiledPhases | None" = None):
+def _step_fast(
+    plant: ScalarPlant,
+    rhs: ClosedLoopRHS,
+    q0,
+    dq0,
+    t0,
+    t_max,
+    rtol,
+    atol,
+    mu,
+    budget,
+    kernel: "compiled.CompiledPhases | None" = None,
+):
     """One single-support phase on DOP853 (Fortran, or the compiled ``kernel``):
     (sampler, outcome, message, (t_e, x_e) or None, t_end)."""
     r = plant.r
 
     def accept(name, y):
         if name == "arm":
-            return arming_verdict(plant.foot_height(y[0], y[1]), plant.foot_height_rate(y[0], y[1], y[3], y[4]),
-                                  FLOOR_TOLERANCE) != ARMS_CLEAR
+            return (
+                arming_verdict(
+                    plant.foot_height(y[0], y[1]), plant.foot_height_rate(y[0], y[1], y[3], y[4]), FLOOR_TOLERANCE
+                )
+                != ARMS_CLEAR
+            )
         return name != "touch" or plant.foot_ahead(y[0], y[1]) >= ARM_DISTANCE
 
     y0 = np.concatenate([q0, dq0])
     if kernel is not None:
-        ph = kernel.run(y0, t0, t_max, rtol, atol, mu, FALL_HIP * r, ARM_DISTANCE, FLOOR_TOLERANCE,
-                        max_points=budget[0])
+        ph = kernel.run(
+            y0, t0, t_max, rtol, atol, mu, FALL_HIP * r, ARM_DISTANCE, FLOOR_TOLERANCE, max_points=budget[0]
+        )
     else:
-        ph = integrate_phase(rhs, y0, t0, t_max, rtol, atol, _events(plant), accept, contact_check(plant, mu),
-                             max_points=budget[0], wall_budget=budget[1])
+        ph = integrate_phase(
+            rhs,
+            y0,
+            t0,
+            t_max,
+            rtol,
+            atol,
+            _events(plant),
+            accept,
+            contact_check(plant, mu),
+            max_points=budget[0],
+            wall_budget=budget[1],
+        )
     sampler = lambda ts: hermite_sample(ph, ts)  # noqa: E731
     if ph.outcome == "event":
         if ph.event == "arm":
             y = ph.y_end
-            outcome, msg = arming_outcome(plant.foot_height(y[0], y[1]), plant.foot_height_rate(y[0], y[1], y[3], y[4]),
-                                          ph.t_end)
+            outcome, msg = arming_outcome(
+                plant.foot_height(y[0], y[1]), plant.foot_height_rate(y[0], y[1], y[3], y[4]), ph.t_end
+            )
             return sampler, outcome, msg, ((ph.t_end, ph.y_end) if outcome == "impact" else None), ph.t_end
         if ph.event == "touch":
             return sampler, "impact", "", (ph.t_end, ph.y_end), ph.t_end
@@ -189,8 +219,16 @@ def _step_reference(model: ThreeLinkModel, ddq, q0, dq0, t0, t_max, rtol, atol):
         return xs
 
     while True:
-        sol = solve_ivp(rhs, (t, t0 + t_max), x, method="DOP853", rtol=rtol, atol=atol,
-                        events=(height, fall, reverse, arm), dense_output=True)
+        sol = solve_ivp(
+            rhs,
+            (t, t0 + t_max),
+            x,
+            method="DOP853",
+            rtol=rtol,
+            atol=atol,
+            events=(height, fall, reverse, arm),
+            dense_output=True,
+        )
         pieces.append(sol)
         t_last = float(sol.t[-1])
         if sol.status == -1 or not np.all(np.isfinite(sol.y)):
@@ -198,8 +236,13 @@ def _step_reference(model: ThreeLinkModel, ddq, q0, dq0, t0, t_max, rtol, atol):
         if sol.t_events[1].size:
             return sampler, "fell", f"hip below {FALL_HIP * r:.2f} m at t={sol.t_events[1][0]:.3f} s", None, t_last
         if sol.t_events[2].size:
-            return sampler, "fell", f"stance leg reversed (falls backwards) at t={sol.t_events[2][0]:.3f} s", \
-                None, t_last
+            return (
+                sampler,
+                "fell",
+                f"stance leg reversed (falls backwards) at t={sol.t_events[2][0]:.3f} s",
+                None,
+                t_last,
+            )
         if sol.t_events[0].size:
             te, xe = float(sol.t_events[0][0]), sol.y_events[0][0]
             if model.swing_foot(xe[:3])[0] >= ARM_DISTANCE:
@@ -275,11 +318,13 @@ def _phase(ctx: _Context, q, dq, t: float):
         with warnings.catch_warnings(), np.errstate(all="ignore"):
             warnings.simplefilter("ignore")
             if ctx.ref is None:
-                sampler, outcome, msg, event, t_end = _step_fast(ctx.plant, ctx.rhs, q, dq, t, ctx.t_max, ctx.rtol,
-                                                                 ctx.atol, ctx.mu, ctx.budget, ctx.kernel)
+                sampler, outcome, msg, event, t_end = _step_fast(
+                    ctx.plant, ctx.rhs, q, dq, t, ctx.t_max, ctx.rtol, ctx.atol, ctx.mu, ctx.budget, ctx.kernel
+                )
             else:
-                sampler, outcome, msg, event, t_end = _step_reference(m, ctx.ref, q, dq, t, ctx.t_max, ctx.rtol,
-                                                                      ctx.atol)
+                sampler, outcome, msg, event, t_end = _step_reference(
+                    m, ctx.ref, q, dq, t, ctx.t_max, ctx.rtol, ctx.atol
+                )
             dt = ctx.sample_dt
             ts = np.append(np.arange(np.ceil(t / dt) * dt, t_end, dt), t_end)
             xs = sampler(ts)
@@ -323,9 +368,19 @@ def _impact(ctx: _Context, k: int, t: float, event, us: np.ndarray, fy: np.ndarr
     q_m, dq_m = np.asarray(xe[:3]), np.asarray(xe[3:])
     q_p, dq_p, F2 = m.impact(q_m, dq_m)
     length = float(m.step_advance(q_m))  # the stance frame's shift (arc feet roll)
-    rec = StepRecord(index=k, t_touchdown=te, period=te - t, step_length=length, dq1_minus=float(dq_m[0]),
-                     q_minus=q_m.tolist(), dq_minus=dq_m.tolist(), peak_torque=peak(us),
-                     peak_normal_force=float(np.max(fy)), slip=0.0, impulse=F2.tolist())
+    rec = StepRecord(
+        index=k,
+        t_touchdown=te,
+        period=te - t,
+        step_length=length,
+        dq1_minus=float(dq_m[0]),
+        q_minus=q_m.tolist(),
+        dq_minus=dq_m.tolist(),
+        peak_torque=peak(us),
+        peak_normal_force=float(np.max(fy)),
+        slip=0.0,
+        impulse=F2.tolist(),
+    )
     if not (np.all(np.isfinite(q_p)) and np.all(np.isfinite(dq_p))):
         return rec, q_p, dq_p, ("diverged", f"step {k}: non-finite state after impact")
     bad = _impact_feasible(F2, ctx.mu, ctx.plant.foot_height_rate(q_p[0], q_p[1], dq_p[0], dq_p[1]))
@@ -334,12 +389,25 @@ def _impact(ctx: _Context, k: int, t: float, event, us: np.ndarray, fy: np.ndarr
     return rec, q_p, dq_p, None
 
 
-def simulate_ideal(model: ThreeLinkModel, controller: ControllerLike, q0: np.ndarray, dq0: np.ndarray,
-                   n_steps: int, t_max_step: float = 2.0, rtol: float = 1e-9, atol: float = 1e-9,
-                   sample_dt: float = 1e-3, progress: Callable[[str], None] | None = None, *,
-                   mu: float | None = None, method: str = "auto", max_points: int = 4000,
-                   wall_budget: float = 10.0, reference: OrbitReference | None = None,
-                   orbit_rule: OrbitRule | None = None) -> RunResult:
+def simulate_ideal(
+    model: ThreeLinkModel,
+    controller: ControllerLike,
+    q0: np.ndarray,
+    dq0: np.ndarray,
+    n_steps: int,
+    t_max_step: float = 2.0,
+    rtol: float = 1e-9,
+    atol: float = 1e-9,
+    sample_dt: float = 1e-3,
+    progress: Callable[[str], None] | None = None,
+    *,
+    mu: float | None = None,
+    method: str = "auto",
+    max_points: int = 4000,
+    wall_budget: float = 10.0,
+    reference: OrbitReference | None = None,
+    orbit_rule: OrbitRule | None = None,
+) -> RunResult:
     """Walk ``n_steps`` steps of the ideal hybrid model under ``controller``.
 
     Args:
@@ -379,8 +447,20 @@ def simulate_ideal(model: ThreeLinkModel, controller: ControllerLike, q0: np.nda
     plant = ScalarPlant(model)
     ref = _reference_controller(model, controller) if method == "solve_ivp" else None
     kernel = compiled.CompiledPhases(model, controller) if method == "compiled" else None
-    ctx = _Context(model, plant, ClosedLoopRHS(plant, law), law, ref, t_max_step, rtol, atol, sample_dt, mu,
-                   (max_points, wall_budget), kernel)
+    ctx = _Context(
+        model,
+        plant,
+        ClosedLoopRHS(plant, law),
+        law,
+        ref,
+        t_max_step,
+        rtol,
+        atol,
+        sample_dt,
+        mu,
+        (max_points, wall_budget),
+        kernel,
+    )
     t, foot_x, stance = 0.0, 0.0, 0
     steps: list[StepRecord] = []
     cols: dict[str, list] = {k: [] for k in ("t", "q", "dq", "u", "stance", "foot_x")}
@@ -406,8 +486,14 @@ def simulate_ideal(model: ThreeLinkModel, controller: ControllerLike, q0: np.nda
         contact["max_friction_ratio"].append(float(np.max(np.abs(grf[:, 0]) / np.maximum(fy, 1e-9))))
         for key, v in zip(("depth", "t"), _unarmed_dip(model, ts, xs)):
             dip[key].append(v)
-        for name, v in (("t", ts), ("q", xs[:, :3]), ("dq", xs[:, 3:]), ("u", us),
-                        ("stance", np.full(ts.size, stance)), ("foot_x", np.full(ts.size, foot_x))):
+        for name, v in (
+            ("t", ts),
+            ("q", xs[:, :3]),
+            ("dq", xs[:, 3:]),
+            ("u", us),
+            ("stance", np.full(ts.size, stance)),
+            ("foot_x", np.full(ts.size, foot_x)),
+        ):
             cols[name].append(v)
         if outcome != "impact":
             status, message = outcome, f"step {k}: {msg}"
@@ -428,11 +514,16 @@ def simulate_ideal(model: ThreeLinkModel, controller: ControllerLike, q0: np.nda
         stance = 1 - stance
     traj = {k: (np.concatenate(v) if v else np.zeros((0,))) for k, v in cols.items()}
     status, message, verdict = conclude(status, message, steps, reference, orbit_rule or OrbitRule(), saturation)
-    info = {"stance_contact": contact, "unarmed_dip": dip, "method": method, "mu": mu,
-            "note": "stance_contact: per step, least vertical ground force [N] and largest |Fx/Fy| the "
-                    "pinned stance foot needed; a run that needs Fy <= 0 (or |Fx/Fy| > mu) ends lost_contact. "
-                    "unarmed_dip: per step, the deepest sampled point [m] (and its time [s]) of the swing foot "
-                    "under the floor before its guard armed (the mid-stance pass ignores the floor there; "
-                    "MuJoCo's scuff_depth makes a deeper one a scuff); a foot still under the floor when the guard "
-                    "arms ends the run scuffed"} | verdict
+    info = {
+        "stance_contact": contact,
+        "unarmed_dip": dip,
+        "method": method,
+        "mu": mu,
+        "note": "stance_contact: per step, least vertical ground force [N] and largest |Fx/Fy| the "
+        "pinned stance foot needed; a run that needs Fy <= 0 (or |Fx/Fy| > mu) ends lost_contact. "
+        "unarmed_dip: per step, the deepest sampled point [m] (and its time [s]) of the swing foot "
+        "under the floor before its guard armed (the mid-stance pass ignores the floor there; "
+        "MuJoCo's scuff_depth makes a deeper one a scuff); a foot still under the floor when the guard "
+        "arms ends the run scuffed",
+    } | verdict
     return RunResult(engine="ideal", status=status, message=message, steps=steps, traj=traj, info=info)

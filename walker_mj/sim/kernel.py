@@ -96,8 +96,9 @@ def _constraint(s, lp, bz):
 def _dynamics(q1, q2, q3, d1, d2, d3, c):
     """D's six entries and H of the model whose :func:`~walker_mj.model.scalar_form.mass_bias` constants
     are c[0:13]."""
-    return _mass_bias(q1, q2, q3, d1, d2, d3, c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8], c[9], c[10],
-                      c[11], c[12])
+    return _mass_bias(
+        q1, q2, q3, d1, d2, d3, c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8], c[9], c[10], c[11], c[12]
+    )
 
 
 @njit(**_JIT)
@@ -107,8 +108,32 @@ def law(q1, q2, q3, d1, d2, d3, lp, bz, stats):
     b0, b1, db0, db1, dd0, dd1 = _constraint((q1 - lp[14]) * k, lp, bz)
     D00, D01, D02, D11, D12, D22, H0, H1, H2 = _dynamics(q1, q2, q3, d1, d2, d3, lp)
     A00, A01, A02, A11, A12, A22, inv = _cofactors(D00, D01, D02, D11, D12, D22)
-    u2, u3 = _hzd_torque(q1, q2, q3, d1, d2, d3, b0, b1, db0 * k, db1 * k, dd0 * k * k, dd1 * k * k,
-                         A00, A01, A02, A11, A12, A22, inv, H0, H1, H2, lp[16], lp[17])
+    u2, u3 = _hzd_torque(
+        q1,
+        q2,
+        q3,
+        d1,
+        d2,
+        d3,
+        b0,
+        b1,
+        db0 * k,
+        db1 * k,
+        dd0 * k * k,
+        dd1 * k * k,
+        A00,
+        A01,
+        A02,
+        A11,
+        A12,
+        A22,
+        inv,
+        H0,
+        H1,
+        H2,
+        lp[16],
+        lp[17],
+    )
     stats[0] += 1.0
     lim = lp[18]
     if lim < math.inf:
@@ -125,15 +150,32 @@ def accel(q1, q2, q3, d1, d2, d3, u2, u3, pp):
     D00, D01, D02, D11, D12, D22, H0, H1, H2 = _dynamics(q1, q2, q3, d1, d2, d3, pp)
     A00, A01, A02, A11, A12, A22, inv = _cofactors(D00, D01, D02, D11, D12, D22)
     b0, b1, b2 = -H0, u2 - H1, u3 - H2
-    return ((A00 * b0 + A01 * b1 + A02 * b2) * inv, (A01 * b0 + A11 * b1 + A12 * b2) * inv,
-            (A02 * b0 + A12 * b1 + A22 * b2) * inv)
+    return (
+        (A00 * b0 + A01 * b1 + A02 * b2) * inv,
+        (A01 * b0 + A11 * b1 + A12 * b2) * inv,
+        (A02 * b0 + A12 * b1 + A22 * b2) * inv,
+    )
 
 
 @njit(**_JIT)
 def stance_force(y, f, pp):
     """Ground force (Fx, Fy) [N] the pinned stance foot needs at state y with derivative f."""
-    return _stance_force(y[0], y[1], y[2], y[3], y[4], y[5], f[3], f[4], f[5], pp[PP_P], pp[PP_P + 1], pp[PP_P + 2],
-                         pp[PP_WEIGHT], pp[PP_MRHO])
+    return _stance_force(
+        y[0],
+        y[1],
+        y[2],
+        y[3],
+        y[4],
+        y[5],
+        f[3],
+        f[4],
+        f[5],
+        pp[PP_P],
+        pp[PP_P + 1],
+        pp[PP_P + 2],
+        pp[PP_WEIGHT],
+        pp[PP_MRHO],
+    )
 
 
 @njit(**_JIT)
@@ -266,8 +308,10 @@ def _accepted(ev, y, pp, arm, floor_tol):
         return _foot_ahead(y[0], y[1], pp[PP_RC], pp[PP_RHO]) >= arm
     if ev == ARM:
         rc = pp[PP_RC]
-        return _arming_verdict(_foot_height(y[0], y[1], rc), _foot_height_rate(y[0], y[1], y[3], y[4], rc),
-                               floor_tol) != ARMS_CLEAR
+        return (
+            _arming_verdict(_foot_height(y[0], y[1], rc), _foot_height_rate(y[0], y[1], y[3], y[4], rc), floor_tol)
+            != ARMS_CLEAR
+        )
     return True
 
 
@@ -284,8 +328,27 @@ def _first_event(n, T, Y, F, gprev, gnew, K, tmp, ye, fe, lp, bz, pp, stats, fal
     for ev in range(N_EVENTS):
         if not _crossed(ev, gprev[2 * ev], gnew[2 * ev]):
             continue
-        te = _locate(ev, T[n - 2], Y[n - 2], F[n - 2], T[n - 1], gprev[2 * ev], gprev[2 * ev + 1],
-                     gnew[2 * ev], gnew[2 * ev + 1], yb, fb, K, tmp, lp, bz, pp, stats, fall_height, arm)
+        te = _locate(
+            ev,
+            T[n - 2],
+            Y[n - 2],
+            F[n - 2],
+            T[n - 1],
+            gprev[2 * ev],
+            gprev[2 * ev + 1],
+            gnew[2 * ev],
+            gnew[2 * ev + 1],
+            yb,
+            fb,
+            K,
+            tmp,
+            lp,
+            bz,
+            pp,
+            stats,
+            fall_height,
+            arm,
+        )
         if not _accepted(ev, yb, pp, arm, floor_tol):
             continue
         if te < t_best:
@@ -314,8 +377,9 @@ def _store(n, t, y, f, u2, u3, T, Y, F, U):
 
 
 @njit(**_JIT)
-def run_phase(y0, t0, t_max, rtol, atol, lp, bz, pp, mu, fall_height, arm, floor_tol, max_points, max_evals,
-              T, Y, F, U, stats):
+def run_phase(
+    y0, t0, t_max, rtol, atol, lp, bz, pp, mu, fall_height, arm, floor_tol, max_points, max_evals, T, Y, F, U, stats
+):
     """Integrate one single-support phase from (t0, y0) until an armed touch, the guard arming with
     the foot under the floor (more than ``floor_tol`` [m] deep, or at the floor moving down), a fall,
     the stance leg reversing, a contact violation, a budget, or t0 + t_max.
@@ -354,10 +418,10 @@ def run_phase(y0, t0, t_max, rtol, atol, lp, bz, pp, mu, fall_height, arm, floor
         if not math.isfinite(err):
             return FAILED, NONFINITE, n, err
         if err >= 1.0:
-            h_abs *= max(MIN_FACTOR, SAFETY * err ** ERROR_EXPONENT)
+            h_abs *= max(MIN_FACTOR, SAFETY * err**ERROR_EXPONENT)
             rejected = True
             continue
-        factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * err ** ERROR_EXPONENT)
+        factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * err**ERROR_EXPONENT)
         h_abs *= min(1.0, factor) if rejected else factor
         rejected = False
         t = t_new
@@ -366,8 +430,9 @@ def run_phase(y0, t0, t_max, rtol, atol, lp, bz, pp, mu, fall_height, arm, floor
         _store(n, t, y, f, u2, u3, T, Y, F, U)
         n += 1
         _event_values(y, f, pp, fall_height, arm, gnew)
-        ev, te = _first_event(n, T, Y, F, gprev, gnew, K, tmp, ynew, fnew, lp, bz, pp, stats, fall_height, arm,
-                              floor_tol)
+        ev, te = _first_event(
+            n, T, Y, F, gprev, gnew, K, tmp, ynew, fnew, lp, bz, pp, stats, fall_height, arm, floor_tol
+        )
         if ev >= 0:
             n -= 1  # the event point replaces the accepted point past it
             u2, u3 = law(ynew[0], ynew[1], ynew[2], ynew[3], ynew[4], ynew[5], lp, bz, stats)
@@ -397,8 +462,25 @@ def sample_loads(xs, lp, bz, pp, stats, us, grf):
 
 
 @njit(**_JIT)
-def run_batch(Y0, LP, bz, pp, t_max, rtol, atol, mu, fall_height, arm, floor_tol, max_points, max_evals, Y_END,
-              T_END, CODES, STATS):
+def run_batch(
+    Y0,
+    LP,
+    bz,
+    pp,
+    t_max,
+    rtol,
+    atol,
+    mu,
+    fall_height,
+    arm,
+    floor_tol,
+    max_points,
+    max_evals,
+    Y_END,
+    T_END,
+    CODES,
+    STATS,
+):
     """One phase from each row of Y0 (laws LP[i], statistics STATS[i]), from t = 0, in one call.
 
     Writes each phase's end state Y_END[i], end time T_END[i] [s] and (outcome, detail) CODES[i].
@@ -406,8 +488,27 @@ def run_batch(Y0, LP, bz, pp, t_max, rtol, atol, mu, fall_height, arm, floor_tol
     rows = max_points + 2
     T, Y, F, U = np.empty(rows), np.empty((rows, 6)), np.empty((rows, 6)), np.empty((rows, 2))
     for i in range(Y0.shape[0]):
-        outcome, detail, n, _ = run_phase(Y0[i], 0.0, t_max, rtol, atol, LP[i], bz, pp, mu, fall_height, arm,
-                                          floor_tol, max_points, max_evals, T, Y, F, U, STATS[i])
+        outcome, detail, n, _ = run_phase(
+            Y0[i],
+            0.0,
+            t_max,
+            rtol,
+            atol,
+            LP[i],
+            bz,
+            pp,
+            mu,
+            fall_height,
+            arm,
+            floor_tol,
+            max_points,
+            max_evals,
+            T,
+            Y,
+            F,
+            U,
+            STATS[i],
+        )
         Y_END[i, :] = Y[n - 1]
         T_END[i] = T[n - 1]
         CODES[i, 0], CODES[i, 1] = outcome, detail

@@ -43,10 +43,45 @@ NEED_PYTHON, RESET, FULL = 0, 1, 2
 """Return codes: the next tick needs the Python loop; the last tick's physics reset MuJoCo or
 moved its clock back (the loop's post-physics check ends the walk); the sample buffer is full."""
 
-(ST_STANCE, ST_ARMED, ST_PAST, ST_T0, ST_PEAK_U, ST_PEAK_TAU, ST_PEAK_F, ST_OFF, ST_ON, ST_T_SWITCH, ST_BOUNCE_REC,
- ST_BOUNCES, ST_T_LAST, ST_TICKS, ST_ROWS, ST_U2, ST_U3, ST_PHYSICS, ST_SIZE) = range(19)
-(OP_R, OP_FALL, OP_TORSO, OP_T_MAX, OP_SCUFF, OP_FINE, OP_DT, OP_NSUB, OP_IMPACT_MAX, OP_ARM, OP_LIFT, OP_RHO,
- OP_RECORD, OP_FINE_OK, OP_DTHETA, OP_SIZE) = range(16)
+(
+    ST_STANCE,
+    ST_ARMED,
+    ST_PAST,
+    ST_T0,
+    ST_PEAK_U,
+    ST_PEAK_TAU,
+    ST_PEAK_F,
+    ST_OFF,
+    ST_ON,
+    ST_T_SWITCH,
+    ST_BOUNCE_REC,
+    ST_BOUNCES,
+    ST_T_LAST,
+    ST_TICKS,
+    ST_ROWS,
+    ST_U2,
+    ST_U3,
+    ST_PHYSICS,
+    ST_SIZE,
+) = range(19)
+(
+    OP_R,
+    OP_FALL,
+    OP_TORSO,
+    OP_T_MAX,
+    OP_SCUFF,
+    OP_FINE,
+    OP_DT,
+    OP_NSUB,
+    OP_IMPACT_MAX,
+    OP_ARM,
+    OP_LIFT,
+    OP_RHO,
+    OP_RECORD,
+    OP_FINE_OK,
+    OP_DTHETA,
+    OP_SIZE,
+) = range(16)
 IX_TOUCH, IX_GEOM, IX_RESET, IX_SPEC = 0, 2, 4, 7
 
 
@@ -91,7 +126,7 @@ def _stance_force(st, op, ix, sens, gxpos, t, dt):
 def quiet_ticks(mp, dp, qpos, qvel, ctrl, sens, gxpos, warn, lp, bz, stats, st, op, ix, rows, snap, tbuf, spare):
     """Run quiet control periods until one needs the Python loop (see the module docstring); returns a code."""
     r, nsub, dt = op[OP_R], int(op[OP_NSUB]), op[OP_DT]
-    st0, stats0 = spare[:ST_SIZE], spare[ST_SIZE:ST_SIZE + 3]
+    st0, stats0 = spare[:ST_SIZE], spare[ST_SIZE : ST_SIZE + 3]
     while int(st[ST_ROWS]) < rows.shape[0]:
         t = _time(mp, dp, tbuf)
         stance = int(st[ST_STANCE])
@@ -100,8 +135,16 @@ def quiet_ticks(mp, dp, qpos, qvel, ctrl, sens, gxpos, warn, lp, bz, stats, st, 
         q1, q2, q3 = qpos[2] + ps, qpos[4 - stance] - ps, math.pi - ps
         d1, d2, d3 = qvel[2] + dps, qvel[4 - stance] - dps, -dps
         x, z, torso = qpos[0], qpos[1], qpos[2]
-        if not (math.isfinite(q1) and math.isfinite(q2) and math.isfinite(q3) and math.isfinite(d1)
-                and math.isfinite(d2) and math.isfinite(d3) and math.isfinite(x) and math.isfinite(z)):
+        if not (
+            math.isfinite(q1)
+            and math.isfinite(q2)
+            and math.isfinite(q3)
+            and math.isfinite(d1)
+            and math.isfinite(d2)
+            and math.isfinite(d3)
+            and math.isfinite(x)
+            and math.isfinite(z)
+        ):
             return NEED_PYTHON
         if z + r < op[OP_FALL] * r or abs(torso) > op[OP_TORSO] or t - st[ST_T0] > op[OP_T_MAX]:
             return NEED_PYTHON

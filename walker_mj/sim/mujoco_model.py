@@ -49,8 +49,13 @@ FOOT_SITES = ("foot_0_site", "foot_1_site")
 TOUCH_SENSORS = ("foot_0_touch", "foot_1_touch")
 
 
-def load_spec(params: WalkerParams | None = None, scene: bool = True, settings: MujocoSettings | None = None,
-              timestep: float | None = None, foot_radius: float | None = None) -> mujoco.MjSpec:
+def load_spec(
+    params: WalkerParams | None = None,
+    scene: bool = True,
+    settings: MujocoSettings | None = None,
+    timestep: float | None = None,
+    foot_radius: float | None = None,
+) -> mujoco.MjSpec:
     """Load the MJCF as an :class:`mujoco.MjSpec` with the numbers of ``params`` and ``settings`` written in.
 
     This is the one place where settings enter the model.  With ``settings=None`` the
@@ -140,8 +145,13 @@ def _write_settings(spec: mujoco.MjSpec, st: MujocoSettings) -> None:
         o.gravity = [-g * math.sin(slope), 0.0, -g * math.cos(slope)]
 
 
-def load_model(params: WalkerParams | None = None, scene: bool = True, settings: MujocoSettings | None = None,
-               timestep: float | None = None, foot_radius: float | None = None) -> mujoco.MjModel:
+def load_model(
+    params: WalkerParams | None = None,
+    scene: bool = True,
+    settings: MujocoSettings | None = None,
+    timestep: float | None = None,
+    foot_radius: float | None = None,
+) -> mujoco.MjModel:
     """Compiled :class:`mujoco.MjModel` for ``params`` and ``settings`` (see :func:`load_spec`): a fresh copy of
     the one compiled for the same arguments before in this process (a copy takes ~1 ms, a compile ~25 ms: studies
     build several walkers per point), so the caller may edit it (foot collisions, sweeps).  The key holds the MJCF
@@ -320,12 +330,19 @@ class MujocoWalker:
         leg, floor_geom: id of the floor (-1 without the scene).
     """
 
-    def __init__(self, params: WalkerParams | None = None, scene: bool = True, timestep: float | None = None,
-                 foot_radius: float | None = None, settings: MujocoSettings | None = None) -> None:
+    def __init__(
+        self,
+        params: WalkerParams | None = None,
+        scene: bool = True,
+        timestep: float | None = None,
+        foot_radius: float | None = None,
+        settings: MujocoSettings | None = None,
+    ) -> None:
         self.params = params if params is not None else WalkerParams()
         st = settings if settings is not None else MujocoSettings.from_mjcf(model_path(scene))
-        self.settings = st.replace(**{k: v for k, v in (("timestep", timestep), ("foot_radius", foot_radius))
-                                      if v is not None})
+        self.settings = st.replace(
+            **{k: v for k, v in (("timestep", timestep), ("foot_radius", foot_radius)) if v is not None}
+        )
         self.model = load_model(self.params, scene=scene, settings=self.settings)
         self.data = mujoco.MjData(self.model)
         self.r = self.params.r
@@ -348,7 +365,9 @@ class MujocoWalker:
         self._contype = int(m.geom_contype[self.foot_geom[0]])
 
     # seed <-> MuJoCo --------------------------------------------------------
-    def set_state(self, stance: int, q, dq, foot=(0.0, 0.0), foot_vel=(0.0, 0.0), data: mujoco.MjData | None = None) -> None:
+    def set_state(
+        self, stance: int, q, dq, foot=(0.0, 0.0), foot_vel=(0.0, 0.0), data: mujoco.MjData | None = None
+    ) -> None:
         """Write seed state (stance leg, q, dq) into ``data`` (default ``self.data``) and run mj_forward."""
         d = self.data if data is None else data
         d.qpos[:] = qpos_from_seed(q, stance, self.r, foot)

@@ -33,8 +33,15 @@ class MujocoPlant(ContactPlant):
 
     def __init__(self, walker: MujocoWalker) -> None:
         layout = getattr(walker, "layout", None)
-        super().__init__(walker, Feet(walker, layout), walker.r, walker.foot_radius,
-                         float(walker.model.opt.timestep), walker.substeps, layout)
+        super().__init__(
+            walker,
+            Feet(walker, layout),
+            walker.r,
+            walker.foot_radius,
+            float(walker.model.opt.timestep),
+            walker.substeps,
+            layout,
+        )
         self.m, self.d = walker.model, walker.data
         self.rew = Rewinder(walker.model, walker.data)
 

@@ -64,8 +64,12 @@ def _names(model_opt) -> tuple[str, str]:
     """(integrator, cone) names of a model's or spec's option struct."""
     inv_int = {int(integrator_enum(k)): k for k in INTEGRATORS}
     inv_cone = {int(cone_enum(k)): k for k in CONES}
-    return (inv_int.get(int(model_opt.integrator), str(int(model_opt.integrator))),
-            inv_cone.get(int(model_opt.cone), str(int(model_opt.cone))))
+    return (
+        inv_int.get(int(model_opt.integrator), str(int(model_opt.integrator))),
+        inv_cone.get(int(model_opt.cone), str(int(model_opt.cone))),
+    )
+
+
 CONTROL_DT_NUMERIC = "control_dt"
 """Name of the MJCF ``<custom><numeric>`` that holds the control period [s]."""
 DEFAULT_CONTROL_DT = 1e-3
@@ -86,8 +90,15 @@ SLOPE_LIMIT_DEG = 30.0
 """Largest ground slope [deg] a setting may ask for (either way)."""
 
 
-def _setting(default=dataclasses.MISSING, *, flag: str | None = None, kind: str = "positive", text: str = "",
-             choices: tuple = (), written: str = "always"):
+def _setting(
+    default=dataclasses.MISSING,
+    *,
+    flag: str | None = None,
+    kind: str = "positive",
+    text: str = "",
+    choices: tuple = (),
+    written: str = "always",
+):
     """A :class:`MujocoSettings` field with what the command line and JSON files need to know of it.
 
     ``flag``: its single-value command-line flag (None: none here); ``kind``: how that flag's text is
@@ -149,46 +160,59 @@ class MujocoSettings:
     """
 
     timestep: float = _setting(flag="--timestep", kind="positive", text="physics timestep [s]")
-    integrator: str = _setting(flag="--integrator", kind="choice", choices=INTEGRATORS,
-                               text=f"one of {', '.join(INTEGRATORS)}")
+    integrator: str = _setting(
+        flag="--integrator", kind="choice", choices=INTEGRATORS, text=f"one of {', '.join(INTEGRATORS)}"
+    )
     cone: str = _setting(flag="--cone", kind="choice", choices=CONES, text=f"friction cone: {', '.join(CONES)}")
     impratio: float = _setting(flag="--impratio", kind="positive", text="frictional-to-normal impedance ratio")
     noslip_iterations: int = _setting(flag="--noslip", kind="count", text="noslip iterations (0: off)")
-    solref: tuple = _setting(flag="--solref", kind="floats2",
-                             text="foot contact solref 'TIMECONST DAMPRATIO' [s, -] (or direct '-K -B')")
+    solref: tuple = _setting(
+        flag="--solref", kind="floats2", text="foot contact solref 'TIMECONST DAMPRATIO' [s, -] (or direct '-K -B')"
+    )
     solimp: tuple = _setting(flag="--solimp", kind="floats5", text="foot contact solimp 'DMIN DMAX WIDTH MID POWER'")
     friction: float = _setting(flag="--friction", kind="positive", text="foot sliding friction coefficient")
     foot_radius: float = _setting(flag="--foot-radius", kind="positive", text="foot sphere radius [m]")
-    control_dt: float = _setting(DEFAULT_CONTROL_DT, flag="--control-dt", kind="positive",
-                                 text="control period [s] (rounded to whole timesteps; the run states what was used)")
+    control_dt: float = _setting(
+        DEFAULT_CONTROL_DT,
+        flag="--control-dt",
+        kind="positive",
+        text="control period [s] (rounded to whole timesteps; the run states what was used)",
+    )
     torque_limit: float | None = _setting(None, text="motor torque limit [N m] (the common --torque-limit flag)")
-    slope_deg: float = _setting(0.0, text="ground slope [deg], positive uphill (gravity tilted about the y axis)",
-                                written="nonzero")
+    slope_deg: float = _setting(
+        0.0, text="ground slope [deg], positive uphill (gravity tilted about the y axis)", written="nonzero"
+    )
     name: str = dataclasses.field(default="custom", compare=False)
 
     def __post_init__(self) -> None:
         set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731  (frozen: normalise once)
         set_("timestep", _num("timestep", self.timestep, hi=MAX_TIMESTEP))
         if self.integrator not in INTEGRATORS:
-            raise SimulationError(f"setting 'integrator' must be one of {', '.join(INTEGRATORS)}, "
-                                  f"got {self.integrator!r}")
+            raise SimulationError(
+                f"setting 'integrator' must be one of {', '.join(INTEGRATORS)}, got {self.integrator!r}"
+            )
         if self.cone not in CONES:
             raise SimulationError(f"setting 'cone' must be one of {', '.join(CONES)}, got {self.cone!r}")
         set_("impratio", _num("impratio", self.impratio))
         n = self.noslip_iterations
         if not is_number(n) or not 0 <= n <= MAX_NOSLIP_ITERATIONS or not float(n).is_integer():
-            raise SimulationError(f"setting 'noslip_iterations' must be an integer in [0, {MAX_NOSLIP_ITERATIONS}], "
-                                  f"got {_short(n)}")
+            raise SimulationError(
+                f"setting 'noslip_iterations' must be an integer in [0, {MAX_NOSLIP_ITERATIONS}], got {_short(n)}"
+            )
         set_("noslip_iterations", int(n))
         sr = _tuple("solref", self.solref, 2)
         if not (sr[0] > 0 and sr[1] > 0) and not (sr[0] <= 0 and sr[1] <= 0 and sr[0] < 0):
-            raise SimulationError(f"setting 'solref' must be (time constant > 0, damping ratio > 0) or "
-                                  f"(-stiffness < 0, -damping <= 0), got {self.solref!r}")
+            raise SimulationError(
+                f"setting 'solref' must be (time constant > 0, damping ratio > 0) or "
+                f"(-stiffness < 0, -damping <= 0), got {self.solref!r}"
+            )
         set_("solref", sr)
         si = _tuple("solimp", self.solimp, 5)
         if not (0.0 < si[0] <= si[1] < 1.0 and si[2] >= 0.0 and 0.0 < si[3] < 1.0 and si[4] >= 1.0):
-            raise SimulationError(f"setting 'solimp' must satisfy 0 < dmin <= dmax < 1, width >= 0, "
-                                  f"0 < midpoint < 1, power >= 1, got {self.solimp!r}")
+            raise SimulationError(
+                f"setting 'solimp' must satisfy 0 < dmin <= dmax < 1, width >= 0, "
+                f"0 < midpoint < 1, power >= 1, got {self.solimp!r}"
+            )
         set_("solimp", si)
         set_("friction", _num("friction", self.friction))
         set_("foot_radius", _num("foot_radius", self.foot_radius, hi=0.5))
@@ -225,20 +249,33 @@ class MujocoSettings:
         feet = [spec.geom(n) for n in FOOT_GEOMS]
         if any(f is None for f in feet):
             raise SimulationError(f"the MJCF lacks the foot geoms {', '.join(FOOT_GEOMS)}")
-        vals = [(float(f.size[0]), tuple(map(float, f.solref)), tuple(map(float, f.solimp)), float(f.friction[0]))
-                for f in feet]
+        vals = [
+            (float(f.size[0]), tuple(map(float, f.solref)), tuple(map(float, f.solimp)), float(f.friction[0]))
+            for f in feet
+        ]
         if vals[0] != vals[1]:
-            raise SimulationError(f"the two foot geoms of the MJCF differ (radius, solref, solimp, friction): "
-                                  f"{vals[0]} vs {vals[1]}")
+            raise SimulationError(
+                f"the two foot geoms of the MJCF differ (radius, solref, solimp, friction): {vals[0]} vs {vals[1]}"
+            )
         rho, solref, solimp, mu = vals[0]
         o = spec.option
         integrator, cone = _names(o)
         num = spec.numeric(CONTROL_DT_NUMERIC)
         control_dt = float(num.data[0]) if num is not None and len(num.data) else DEFAULT_CONTROL_DT
-        return cls(timestep=float(o.timestep), integrator=integrator, cone=cone,
-                   impratio=float(o.impratio), noslip_iterations=int(o.noslip_iterations), solref=solref,
-                   solimp=solimp, friction=mu, foot_radius=rho, control_dt=control_dt,
-                   torque_limit=_spec_torque_limit(spec), name=name)
+        return cls(
+            timestep=float(o.timestep),
+            integrator=integrator,
+            cone=cone,
+            impratio=float(o.impratio),
+            noslip_iterations=int(o.noslip_iterations),
+            solref=solref,
+            solimp=solimp,
+            friction=mu,
+            foot_radius=rho,
+            control_dt=control_dt,
+            torque_limit=_spec_torque_limit(spec),
+            name=name,
+        )
 
     @classmethod
     def from_dict(cls, data: dict, base: MujocoSettings | None = None, name: str = "custom") -> MujocoSettings:
@@ -287,8 +324,11 @@ class MujocoSettings:
     # ------------------------------------------------------------------ views
     def to_dict(self) -> dict:
         """JSON-ready dict of every field (a settings file that reproduces these settings)."""
-        out = {f.name: getattr(self, f.name) for f in SETTING_FIELDS
-               if f.metadata["written"] == "always" or getattr(self, f.name)}
+        out = {
+            f.name: getattr(self, f.name)
+            for f in SETTING_FIELDS
+            if f.metadata["written"] == "always" or getattr(self, f.name)
+        }
         out["solref"], out["solimp"] = list(self.solref), list(self.solimp)
         return out | {"name": self.name}
 
@@ -310,11 +350,13 @@ class MujocoSettings:
     def text(self) -> str:
         """One line naming every value (for reports)."""
         tl = "none" if self.torque_limit is None else f"{self.torque_limit:g} N m"
-        return (f"timestep {self.timestep:g} s, {self.integrator}, {self.cone} cone, impratio {self.impratio:g}, "
-                f"noslip {self.noslip_iterations}, solref {'/'.join(f'{x:g}' for x in self.solref)}, solimp "
-                f"{'/'.join(f'{x:g}' for x in self.solimp)}, friction {self.friction:g}, foot radius "
-                f"{1e3 * self.foot_radius:g} mm, control period {1e3 * self.control_dt:g} ms, torque limit {tl}"
-                + (f", slope {self.slope_deg:g} deg" if self.slope_deg else ""))
+        return (
+            f"timestep {self.timestep:g} s, {self.integrator}, {self.cone} cone, impratio {self.impratio:g}, "
+            f"noslip {self.noslip_iterations}, solref {'/'.join(f'{x:g}' for x in self.solref)}, solimp "
+            f"{'/'.join(f'{x:g}' for x in self.solimp)}, friction {self.friction:g}, foot radius "
+            f"{1e3 * self.foot_radius:g} mm, control period {1e3 * self.control_dt:g} ms, torque limit {tl}"
+            + (f", slope {self.slope_deg:g} deg" if self.slope_deg else "")
+        )
 
     def control_substeps(self) -> tuple[int, float, str]:
         """Physics steps per control period: (n, the control period used [s], note or "").
@@ -326,8 +368,10 @@ class MujocoSettings:
         used = n * self.timestep
         note = ""
         if abs(used - self.control_dt) > 1e-9 * self.control_dt:
-            note = (f"control period {1e3 * self.control_dt:g} ms is not a whole number of {1e3 * self.timestep:g} ms "
-                    f"timesteps: using {n} step(s) = {1e3 * used:g} ms")
+            note = (
+                f"control period {1e3 * self.control_dt:g} ms is not a whole number of {1e3 * self.timestep:g} ms "
+                f"timesteps: using {n} step(s) = {1e3 * used:g} ms"
+            )
         return n, used, note
 
     def effective(self, model) -> dict:
@@ -356,18 +400,31 @@ class MujocoSettings:
             contact["timeconst"] = tc
             contact["dampratio"] = sr[1]
             if tc != sr[0]:
-                warnings.append(f"MuJoCo's safety clamp raises the contact time constant from {1e3 * sr[0]:g} ms to "
-                                f"2 timesteps = {1e3 * tc:g} ms: a stiffer solref has no effect at this timestep")
+                warnings.append(
+                    f"MuJoCo's safety clamp raises the contact time constant from {1e3 * sr[0]:g} ms to "
+                    f"2 timesteps = {1e3 * tc:g} ms: a stiffer solref has no effect at this timestep"
+                )
         else:
             contact["timeconst_requested"] = contact["timeconst"] = None
             contact["stiffness"], contact["damping"] = -sr[0], -sr[1]
         n, used, note = self.control_substeps()
         if note:
             warnings.append(note)
-        return {"timestep": dt, "integrator": integrator, "cone": cone, "impratio": float(o.impratio),
-                "noslip_iterations": int(o.noslip_iterations), "contact": contact, "substeps": n,
-                "control_dt": used, "control_dt_requested": self.control_dt, "torque_limit": self.torque_limit,
-                "foot_radius": self.foot_radius, "settings": self.to_dict(), "warnings": warnings}
+        return {
+            "timestep": dt,
+            "integrator": integrator,
+            "cone": cone,
+            "impratio": float(o.impratio),
+            "noslip_iterations": int(o.noslip_iterations),
+            "contact": contact,
+            "substeps": n,
+            "control_dt": used,
+            "control_dt_requested": self.control_dt,
+            "torque_limit": self.torque_limit,
+            "foot_radius": self.foot_radius,
+            "settings": self.to_dict(),
+            "warnings": warnings,
+        }
 
 
 SETTING_FIELDS: tuple[dataclasses.Field, ...] = tuple(f for f in dataclasses.fields(MujocoSettings) if f.compare)
@@ -376,6 +433,7 @@ its ``metadata``: :mod:`walker_mj.cli.mujoco_args` makes the flags from it, :met
 and :meth:`MujocoSettings.to_dict` read and write JSON by it, and the study's points may override any of it."""
 FIELDS: tuple[str, ...] = tuple(f.name for f in SETTING_FIELDS)
 """The settings' field names, in order."""
+
 
 def settings_name(name: str, fields) -> str:
     """The one naming rule of settings: ``ROOT+field,field`` (each changed field once, sorted).
@@ -400,7 +458,8 @@ def _spec_torque_limit(spec) -> float | None:
             raise SimulationError(f"the MJCF lacks the motor '{n}'")
         lo, hi = float(a.forcerange[0]), float(a.forcerange[1])
         limited = a.forcelimited == mujoco.mjtLimited.mjLIMITED_TRUE or (
-            a.forcelimited == mujoco.mjtLimited.mjLIMITED_AUTO and (lo != 0.0 or hi != 0.0))
+            a.forcelimited == mujoco.mjtLimited.mjLIMITED_AUTO and (lo != 0.0 or hi != 0.0)
+        )
         if not limited:
             lims.append(None)
         elif lo != -hi or hi <= 0:
@@ -426,17 +485,28 @@ def foot_floor_contact(model) -> dict:
     g = lambda arr, i: [float(x) for x in arr[i]]  # noqa: E731
     if floor < 0 or model.geom_priority[foot] > model.geom_priority[floor]:
         src = "foot" if floor >= 0 else "foot (no floor in the model)"
-        return {"solref": g(model.geom_solref, foot), "solimp": g(model.geom_solimp, foot),
-                "friction": float(model.geom_friction[foot, 0]), "source": src}
+        return {
+            "solref": g(model.geom_solref, foot),
+            "solimp": g(model.geom_solimp, foot),
+            "friction": float(model.geom_friction[foot, 0]),
+            "source": src,
+        }
     if model.geom_priority[floor] > model.geom_priority[foot]:
-        return {"solref": g(model.geom_solref, floor), "solimp": g(model.geom_solimp, floor),
-                "friction": float(model.geom_friction[floor, 0]), "source": "floor"}
+        return {
+            "solref": g(model.geom_solref, floor),
+            "solimp": g(model.geom_solimp, floor),
+            "friction": float(model.geom_friction[floor, 0]),
+            "source": "floor",
+        }
     m1, m2 = float(model.geom_solmix[foot]), float(model.geom_solmix[floor])
     w = 0.5 if m1 + m2 <= 0 else m1 / (m1 + m2)
     mix = lambda a: [w * x + (1 - w) * y for x, y in zip(a[foot], a[floor])]  # noqa: E731
-    return {"solref": mix(model.geom_solref), "solimp": mix(model.geom_solimp),
-            "friction": float(max(model.geom_friction[foot, 0], model.geom_friction[floor, 0])),
-            "source": f"mixed (solmix weight {w:g} on the foot)"}
+    return {
+        "solref": mix(model.geom_solref),
+        "solimp": mix(model.geom_solimp),
+        "friction": float(max(model.geom_friction[foot, 0], model.geom_friction[floor, 0])),
+        "source": f"mixed (solmix weight {w:g} on the foot)",
+    }
 
 
 def mujoco_defaults() -> dict:
@@ -450,14 +520,25 @@ def mujoco_defaults() -> dict:
     spec = mujoco.MjSpec()
     o, g = spec.option, spec.default.geom
     integrator, cone = _names(o)
-    return {"timestep": float(o.timestep), "integrator": integrator, "cone": cone,
-            "impratio": float(o.impratio), "noslip_iterations": int(o.noslip_iterations),
-            "solref": tuple(float(x) for x in g.solref), "solimp": tuple(float(x) for x in g.solimp),
-            "friction": float(g.friction[0])}
+    return {
+        "timestep": float(o.timestep),
+        "integrator": integrator,
+        "cone": cone,
+        "impratio": float(o.impratio),
+        "noslip_iterations": int(o.noslip_iterations),
+        "solref": tuple(float(x) for x in g.solref),
+        "solimp": tuple(float(x) for x in g.solimp),
+        "friction": float(g.friction[0]),
+    }
 
 
-MENAGERIE_QUADRUPED = {"cone": "elliptic", "impratio": 100.0, "solimp": (0.015, 1.0 - 1e-4, 0.031, 0.5, 2.0),
-                       "friction": 0.8, "foot_radius": 0.022}
+MENAGERIE_QUADRUPED = {
+    "cone": "elliptic",
+    "impratio": 100.0,
+    "solimp": (0.015, 1.0 - 1e-4, 0.031, 0.5, 2.0),
+    "friction": 0.8,
+    "foot_radius": 0.022,
+}
 """Foot contact of the MuJoCo Menagerie quadrupeds ``unitree_go2/go2.xml`` and
 ``anybotics_anymal_c/anymal_c.xml`` (read for this preset): both set
 ``<option cone="elliptic" impratio="100"/>`` and leave timestep (2 ms), integrator
@@ -506,8 +587,7 @@ def default_settings() -> MujocoSettings:
     return MujocoSettings.from_mjcf()
 
 
-def resolve(settings=None, *, params=None, file=None, torque_limit: float | None = None,
-            **changes) -> MujocoSettings:
+def resolve(settings=None, *, params=None, file=None, torque_limit: float | None = None, **changes) -> MujocoSettings:
     """The one resolver of MuJoCo settings: every way in (Python, command line, studies, sweeps) ends here.
 
     Order of precedence, last wins: ``settings`` -- None (the MJCF's own), a preset name, a
@@ -531,8 +611,10 @@ def resolve(settings=None, *, params=None, file=None, torque_limit: float | None
         base = preset(data.pop("preset")) if "preset" in data else default_settings()
         changes = data | changes
     else:
-        raise SimulationError(f"settings must be a MujocoSettings, a preset name, a mapping of its fields or None, "
-                              f"got {type(settings).__name__}")
+        raise SimulationError(
+            f"settings must be a MujocoSettings, a preset name, a mapping of its fields or None, "
+            f"got {type(settings).__name__}"
+        )
     if file is not None:
         base = MujocoSettings.from_json(file, base=base)
     if params is not None and params.foot_radius > 0 and "foot_radius" not in changes:

@@ -21,12 +21,11 @@ from walker_mj.util.arguments import mapping, named
 from walker_mj.util.limits import check_mujoco_work
 from walker_mj.walk.loop import rolling_x as _rolling_x  # noqa: F401  (re-export for the studies)
 from walker_mj.walk.loop import check_steps, walk
-from walker_mj.walk.rules import (IMPACT_TORQUES, OrbitReference, WalkOptions,  # noqa: F401  (re-exports)
-                                  check_options, classify_orbit)
+from walker_mj.walk.rules import IMPACT_TORQUES, check_options, classify_orbit  # noqa: F401  (re-exports)
+from walker_mj.walk.rules import OrbitReference, WalkOptions
 
 MujocoOptions = WalkOptions
 """The loop's rules under their former name (one set for every engine: :class:`~walker_mj.walk.rules.WalkOptions`)."""
-
 
 
 def check_work(settings: MujocoSettings, n_steps: int, options: WalkOptions | None = None) -> dict:
@@ -37,8 +36,18 @@ def check_work(settings: MujocoSettings, n_steps: int, options: WalkOptions | No
     return check_mujoco_work(n_steps, opt.t_max_step, settings.timestep, settings.integrator)
 
 
-def run_mujoco(walker: MujocoWalker, controller, q0, dq0, n_steps: int, options: WalkOptions | None = None,
-               progress=None, hook=None, measure=None, reference: OrbitReference | None = None) -> RunResult:
+def run_mujoco(
+    walker: MujocoWalker,
+    controller,
+    q0,
+    dq0,
+    n_steps: int,
+    options: WalkOptions | None = None,
+    progress=None,
+    hook=None,
+    measure=None,
+    reference: OrbitReference | None = None,
+) -> RunResult:
     """Walk ``n_steps`` steps of the MJCF walker under ``controller``, from seed state (q0, dq0).
 
     The one walking loop (:func:`walker_mj.walk.loop.walk`) on :class:`~walker_mj.sim.mujoco_plant.MujocoPlant`;
@@ -46,14 +55,26 @@ def run_mujoco(walker: MujocoWalker, controller, q0, dq0, n_steps: int, options:
     data is reset and overwritten; its ``settings`` give the timestep and the control period).
     """
     check_work(walker.settings, check_steps(n_steps), options)
-    return walk(MujocoPlant(walker), controller, q0, dq0, n_steps, options, progress=progress, hook=hook,
-                measure=measure, reference=reference)
+    return walk(
+        MujocoPlant(walker),
+        controller,
+        q0,
+        dq0,
+        n_steps,
+        options,
+        progress=progress,
+        hook=hook,
+        measure=measure,
+        reference=reference,
+    )
 
 
 def split_overrides(overrides: dict) -> tuple[dict, dict]:
     """Split keyword overrides into (MujocoSettings fields, MujocoOptions fields)."""
-    return ({k: v for k, v in overrides.items() if k in FIELDS},
-            {k: v for k, v in overrides.items() if k not in FIELDS})
+    return (
+        {k: v for k, v in overrides.items() if k in FIELDS},
+        {k: v for k, v in overrides.items() if k not in FIELDS},
+    )
 
 
 def mujoco_settings(settings=None):
@@ -76,8 +97,18 @@ def mujoco_settings(settings=None):
     return st, opt
 
 
-def mujoco_setup(gait, settings=None, *, changes=None, gains=None, controller=None, torque_limit=None, params=None,
-                 options=None, controller_options=None):
+def mujoco_setup(
+    gait,
+    settings=None,
+    *,
+    changes=None,
+    gains=None,
+    controller=None,
+    torque_limit=None,
+    params=None,
+    options=None,
+    controller_options=None,
+):
     """(walker, loop options, controller) of a MuJoCo walk of ``gait``: the one place they are built.
 
     Args:
@@ -94,14 +125,23 @@ def mujoco_setup(gait, settings=None, *, changes=None, gains=None, controller=No
     plant = params if params is not None else gait.params
     changes = dict(changes or {}) | ({} if torque_limit is None else {"torque_limit": float(torque_limit)})
     st = resolve(st, params=plant, **changes)
-    ctrl = build_controller(gait, gains if gains is not None else DEFAULT_GAINS, controller, st.torque_limit,
-                            **(controller_options or {}))
+    ctrl = build_controller(
+        gait, gains if gains is not None else DEFAULT_GAINS, controller, st.torque_limit, **(controller_options or {})
+    )
     return MujocoWalker(plant, scene=True, settings=st), options if options is not None else opt, ctrl
 
 
-def simulate_mujoco(gait, n_steps: int, kp: float = DEFAULT_GAINS.kp, kd: float = DEFAULT_GAINS.kd,
-                    params: WalkerParams | None = None, options: MujocoOptions | None = None,
-                    progress=None, settings: MujocoSettings | None = None, **overrides) -> RunResult:
+def simulate_mujoco(
+    gait,
+    n_steps: int,
+    kp: float = DEFAULT_GAINS.kp,
+    kd: float = DEFAULT_GAINS.kd,
+    params: WalkerParams | None = None,
+    options: MujocoOptions | None = None,
+    progress=None,
+    settings: MujocoSettings | None = None,
+    **overrides,
+) -> RunResult:
     """Walk a gait in MuJoCo from its post-impact state (the ``simulate --engine mujoco`` entry).
 
     Args:

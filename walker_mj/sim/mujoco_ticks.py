@@ -60,7 +60,8 @@ def why_not_text(controller) -> str:
     if os.environ.get("WALKER_MJ_NO_JIT"):
         return "WALKER_MJ_NO_JIT is set"
     return (compiled.why_not(controller) if controller is not None else "no controller") or (
-        "" if _module() is not None else _WHY)
+        "" if _module() is not None else _WHY
+    )
 
 
 def accelerator(walk):
@@ -81,17 +82,42 @@ class QuietTicks:
         self.stats = np.zeros(3)
         self.st = np.zeros(k.ST_SIZE)
         self.op = np.zeros(k.OP_SIZE)
-        self.op[[k.OP_R, k.OP_FALL, k.OP_TORSO, k.OP_T_MAX, k.OP_FINE, k.OP_DT, k.OP_NSUB, k.OP_IMPACT_MAX, k.OP_ARM,
-                 k.OP_LIFT, k.OP_RHO]] = (walk.r, opt.fall_height, opt.torso_limit, opt.t_max_step, opt.fine_zone,
-                                          walk.dt, walk.nsub, opt.impact_max, ARM_DISTANCE, LIFT, walk.rho)
+        self.op[
+            [
+                k.OP_R,
+                k.OP_FALL,
+                k.OP_TORSO,
+                k.OP_T_MAX,
+                k.OP_FINE,
+                k.OP_DT,
+                k.OP_NSUB,
+                k.OP_IMPACT_MAX,
+                k.OP_ARM,
+                k.OP_LIFT,
+                k.OP_RHO,
+            ]
+        ] = (
+            walk.r,
+            opt.fall_height,
+            opt.torso_limit,
+            opt.t_max_step,
+            opt.fine_zone,
+            walk.dt,
+            walk.nsub,
+            opt.impact_max,
+            ARM_DISTANCE,
+            LIFT,
+            walk.rho,
+        )
         self.op[k.OP_SCUFF] = math.nan if opt.scuff_depth is None else opt.scuff_depth
         self.op[k.OP_DTHETA] = walk.controller.vc.dtheta
         self.op[k.OP_RECORD] = 1.0 if opt.record_traj else 0.0
         self.op[k.OP_FINE_OK] = 0.0 if self.m.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4 else 1.0
         w = p.walker
         spec = int(mujoco.mjtState.mjSTATE_INTEGRATION)
-        self.ix = np.array([*w.touch_adr, *w.foot_geom, *(int(getattr(mujoco.mjtWarning, n)) for n in _RESET), spec],
-                           dtype=np.int64)
+        self.ix = np.array(
+            [*w.touch_adr, *w.foot_geom, *(int(getattr(mujoco.mjtWarning, n)) for n in _RESET), spec], dtype=np.int64
+        )
         self.rows = np.zeros((BLOCK, 18))
         self.snap = np.zeros(mujoco.mj_stateSize(self.m, spec))
         self.tbuf = np.zeros(1)
@@ -99,10 +125,41 @@ class QuietTicks:
 
     def _pack(self) -> None:
         w, st, k = self.walk, self.st, self.k
-        st[[k.ST_STANCE, k.ST_ARMED, k.ST_PAST, k.ST_T0, k.ST_PEAK_U, k.ST_PEAK_TAU, k.ST_PEAK_F, k.ST_OFF, k.ST_ON,
-            k.ST_T_SWITCH, k.ST_BOUNCE_REC, k.ST_BOUNCES, k.ST_T_LAST, k.ST_TICKS, k.ST_ROWS]] = (
-            w.stance, w.armed, w.past_arm, w.t_step_start, w.peak_u, w.peak_tau, w.peak_f, w.off_time, w.stance_on,
-            w.t_switch, w.bounce_rec is not None, 0.0, w.t_last, 0.0, 0.0)
+        st[
+            [
+                k.ST_STANCE,
+                k.ST_ARMED,
+                k.ST_PAST,
+                k.ST_T0,
+                k.ST_PEAK_U,
+                k.ST_PEAK_TAU,
+                k.ST_PEAK_F,
+                k.ST_OFF,
+                k.ST_ON,
+                k.ST_T_SWITCH,
+                k.ST_BOUNCE_REC,
+                k.ST_BOUNCES,
+                k.ST_T_LAST,
+                k.ST_TICKS,
+                k.ST_ROWS,
+            ]
+        ] = (
+            w.stance,
+            w.armed,
+            w.past_arm,
+            w.t_step_start,
+            w.peak_u,
+            w.peak_tau,
+            w.peak_f,
+            w.off_time,
+            w.stance_on,
+            w.t_switch,
+            w.bounce_rec is not None,
+            0.0,
+            w.t_last,
+            0.0,
+            0.0,
+        )
         st[k.ST_PHYSICS] = 0.0
         st[k.ST_U2], st[k.ST_U3] = w.u
         compiled.arm_law(self.lp, w.controller)
@@ -134,8 +191,25 @@ class QuietTicks:
             return self.k.NEED_PYTHON
         self._pack()
         d = self.d
-        code = self.k.quiet_ticks(self.m._address, d._address, d.qpos, d.qvel, d.ctrl, d.sensordata, d.geom_xpos,
-                                  d.warning.number, self.lp, self.bz, self.stats, self.st, self.op, self.ix, self.rows,
-                                  self.snap, self.tbuf, self.spare)
+        code = self.k.quiet_ticks(
+            self.m._address,
+            d._address,
+            d.qpos,
+            d.qvel,
+            d.ctrl,
+            d.sensordata,
+            d.geom_xpos,
+            d.warning.number,
+            self.lp,
+            self.bz,
+            self.stats,
+            self.st,
+            self.op,
+            self.ix,
+            self.rows,
+            self.snap,
+            self.tbuf,
+            self.spare,
+        )
         self._unpack()
         return int(code)

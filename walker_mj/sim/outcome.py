@@ -67,8 +67,10 @@ def worst_exit_code(statuses) -> int:
 def verdict_line(engine: str, status: str, n_done: int, n_steps: int, message: str) -> str:
     """The one stderr line of a walk that is not ``ok`` (the wording every command uses)."""
     if completed(status):
-        return (f"walker-mj: warning: the {engine} run walked all {n_done} steps, but not the designed walk: "
-                f"{status} ({message})")
+        return (
+            f"walker-mj: warning: the {engine} run walked all {n_done} steps, but not the designed walk: "
+            f"{status} ({message})"
+        )
     return f"walker-mj: error: the {engine} run ended early after {n_done} of {n_steps} steps: {status} ({message})"
 
 
@@ -146,21 +148,39 @@ class OrbitReference:
         file_ok = _real(T_file) and T_file > 0 and math.isfinite(dq1_file) and dq1_file != 0.0
         try:
             zd, m = evaluate_gait(gait)
-            fixed = (float(m["step_period"]), float(zd.dq1_minus), _ratio(m.get("step_length")),
-                     _ratio(m.get("max_friction_ratio"))) if zd.exists else None
+            fixed = (
+                (
+                    float(m["step_period"]),
+                    float(zd.dq1_minus),
+                    _ratio(m.get("step_length")),
+                    _ratio(m.get("max_friction_ratio")),
+                )
+                if zd.exists
+                else None
+            )
         except Exception:  # noqa: BLE001  (a gait the closed form cannot judge: the file's figures, if any)
             fixed = None
         if fixed is None:
-            return cls(float(T_file), dq1_file, _ratio(metrics.get("step_length")),
-                       _ratio(metrics.get("max_friction_ratio"))) if file_ok else None
+            return (
+                cls(
+                    float(T_file),
+                    dq1_file,
+                    _ratio(metrics.get("step_length")),
+                    _ratio(metrics.get("max_friction_ratio")),
+                )
+                if file_ok
+                else None
+            )
         T, dq1, length, mu = fixed
         if file_ok and abs(T_file / T - 1.0) <= AGREE and abs(dq1_file / dq1 - 1.0) <= AGREE:
             return cls(float(T_file), dq1_file, _ratio(metrics.get("step_length")) or length, mu)
         if not file_ok:
             note = f"the gait file gives no usable step_period ({T_file!r})"
         else:
-            note = (f"the gait file's step_period {T_file:.4g} s and dq1- {dq1_file:.4g} rad/s are not its "
-                    f"parameters' fixed point ({T:.4g} s, {dq1:.4g} rad/s)")
+            note = (
+                f"the gait file's step_period {T_file:.4g} s and dq1- {dq1_file:.4g} rad/s are not its "
+                f"parameters' fixed point ({T:.4g} s, {dq1:.4g} rad/s)"
+            )
         return cls(T, dq1, length, mu, source="zero dynamics", note=note)
 
     def to_dict(self) -> dict:
@@ -173,7 +193,7 @@ def _ratio(v) -> float | None:
 
 
 def _tail(steps: list, rule) -> list:
-    return steps[-max(1, min(rule.orbit_tail, len(steps) // 2)):]
+    return steps[-max(1, min(rule.orbit_tail, len(steps) // 2)) :]
 
 
 def classify_orbit(steps: list, reference: OrbitReference | None, rule) -> dict:
@@ -189,8 +209,12 @@ def classify_orbit(steps: list, reference: OrbitReference | None, rule) -> dict:
     tail = _tail(steps, rule)
     T = np.array([s.period for s in tail])
     dq1 = np.array([s.dq1_minus for s in tail])
-    out = {"tail": len(tail), "period": float(T.mean()), "dq1_minus": float(dq1.mean()),
-           "period_spread": float((T.max() - T.min()) / T.mean())}
+    out = {
+        "tail": len(tail),
+        "period": float(T.mean()),
+        "dq1_minus": float(dq1.mean()),
+        "period_spread": float((T.max() - T.min()) / T.mean()),
+    }
     if reference is None:
         return out | {"on_orbit": None, "reason": "no reference orbit given"}
     out["reference"] = reference.to_dict()
@@ -200,11 +224,15 @@ def classify_orbit(steps: list, reference: OrbitReference | None, rule) -> dict:
     if out["period_spread"] > rule.orbit_spread:
         why.append(f"per-step period spread {100 * out['period_spread']:.2f} % > {100 * rule.orbit_spread:g} %")
     if abs(out["period_rel_error"]) > rule.orbit_period:
-        why.append(f"period {100 * out['period_rel_error']:+.2f} % from the designed orbit's "
-                   f"(limit {100 * rule.orbit_period:g} %)")
+        why.append(
+            f"period {100 * out['period_rel_error']:+.2f} % from the designed orbit's "
+            f"(limit {100 * rule.orbit_period:g} %)"
+        )
     if abs(out["dq1_minus_rel_error"]) > rule.orbit_dq1:
-        why.append(f"dq1- {100 * out['dq1_minus_rel_error']:+.2f} % from the designed orbit's "
-                   f"(limit {100 * rule.orbit_dq1:g} %)")
+        why.append(
+            f"dq1- {100 * out['dq1_minus_rel_error']:+.2f} % from the designed orbit's "
+            f"(limit {100 * rule.orbit_dq1:g} %)"
+        )
     return out | {"on_orbit": not why, "reason": "; ".join(why)}
 
 
@@ -217,8 +245,13 @@ def stance_slide(steps: list, reference: OrbitReference | None, friction: float 
     slip = float(np.mean([abs(s.slip) for s in tail]))
     air = float(np.mean([s.stance_off_time for s in tail]))
     need = reference.friction_ratio if reference is not None else None
-    out = {"tail": len(tail), "slip_per_step": slip, "airborne_per_step": air, "friction_needed": need,
-           "friction": friction}
+    out = {
+        "tail": len(tail),
+        "slip_per_step": slip,
+        "airborne_per_step": air,
+        "friction_needed": need,
+        "friction": friction,
+    }
     moving = slip > rule.slip_limit or air > rule.airborne_limit
     short = need is not None and friction is not None and friction < need
     text = f"stance foot slips {1e3 * slip:.2f} mm and is off the floor {1e3 * air:.1f} ms per step"
@@ -253,13 +286,24 @@ class Saturation:
         c = self._count()
         ticks = None if c is None or self.first is None else c - self.first
         demand = getattr(self.ctrl, "demand_peak", None)
-        return {"torque_limit": self.limit, "ticks": ticks, "steps": sum(1 for k in self.per_step if k),
-                "demand_peak": float(demand) if self.limit is not None and _real(demand) else None}
+        return {
+            "torque_limit": self.limit,
+            "ticks": ticks,
+            "steps": sum(1 for k in self.per_step if k),
+            "demand_peak": float(demand) if self.limit is not None and _real(demand) else None,
+        }
 
 
-def conclude(status: str, message: str, steps: list, reference: OrbitReference | None, rule,
-             saturation: Saturation | None = None, friction: float | None = None,
-             contact: bool = False) -> tuple[str, str, dict]:
+def conclude(
+    status: str,
+    message: str,
+    steps: list,
+    reference: OrbitReference | None,
+    rule,
+    saturation: Saturation | None = None,
+    friction: float | None = None,
+    contact: bool = False,
+) -> tuple[str, str, dict]:
     """The final (status, message, info) of a run whose engine said (status, message).
 
     Args:
@@ -294,7 +338,13 @@ def conclude(status: str, message: str, steps: list, reference: OrbitReference |
             text += f"; {slide['text']}"
         return "other_orbit", text, info
     if sat is not None and sat["ticks"]:
-        return "saturated", (f"walked {n} steps, but needed {sat['demand_peak']:.1f} N m against the "
-                             f"{sat['torque_limit']:g} N m motor limit (saturated at {sat['ticks']} control "
-                             f"evaluations, on {sat['steps']} of {n} steps)"), info
+        return (
+            "saturated",
+            (
+                f"walked {n} steps, but needed {sat['demand_peak']:.1f} N m against the "
+                f"{sat['torque_limit']:g} N m motor limit (saturated at {sat['ticks']} control "
+                f"evaluations, on {sat['steps']} of {n} steps)"
+            ),
+            info,
+        )
     return "ok", message, info

@@ -66,8 +66,9 @@ class ClosedLoopRHS:
         if self.nfev >= self.limit[0] or (self.nfev & 255 == 0 and time.perf_counter() > self.limit[1]):
             # the solver can shrink its step without ever accepting one, so the accepted-step
             # budgets of the solout callback never run: the right-hand side enforces them too
-            raise BudgetExhausted(f"{self.nfev} right-hand-side evaluations without finishing the step "
-                                  "(work or wall-clock budget)")
+            raise BudgetExhausted(
+                f"{self.nfev} right-hand-side evaluations without finishing the step (work or wall-clock budget)"
+            )
         # Python floats: the law and the plant run 2-3x slower on numpy float64 scalars
         q1, q2, q3, d1, d2, d3 = y if type(y) is list else y.tolist()
         u2, u3 = self.law(q1, q2, q3, d1, d2, d3)
@@ -80,8 +81,15 @@ class ClosedLoopRHS:
     def at(self, y) -> tuple[list, float, float]:
         """(f, u2, u3) at state y, from the cache when y is the last state evaluated."""
         c = self.cache
-        if c is not None and c[0] == y[0] and c[1] == y[1] and c[2] == y[2] and c[3] == y[3] \
-                and c[4] == y[4] and c[5] == y[5]:
+        if (
+            c is not None
+            and c[0] == y[0]
+            and c[1] == y[1]
+            and c[2] == y[2]
+            and c[3] == y[3]
+            and c[4] == y[4]
+            and c[5] == y[5]
+        ):
             return c[6], c[7], c[8]
         f = self(0.0, y)
         c = self.cache
@@ -205,10 +213,19 @@ class _Recorder:
         return -1 if self.stop else 0
 
 
-def integrate_phase(rhs: ClosedLoopRHS, y0, t0: float, t_max: float, rtol: float, atol: float,
-                    events: list[Event], accept: Callable[[str, np.ndarray], bool] | None = None,
-                    check: Callable | None = None, max_points: int = 4000,
-                    wall_budget: float = 10.0) -> Phase:
+def integrate_phase(
+    rhs: ClosedLoopRHS,
+    y0,
+    t0: float,
+    t_max: float,
+    rtol: float,
+    atol: float,
+    events: list[Event],
+    accept: Callable[[str, np.ndarray], bool] | None = None,
+    check: Callable | None = None,
+    max_points: int = 4000,
+    wall_budget: float = 10.0,
+) -> Phase:
     """Integrate y' = rhs(y) from (t0, y0) until an accepted event, ``check`` stops it, or t0 + t_max.
 
     Args:
@@ -234,8 +251,9 @@ def integrate_phase(rhs: ClosedLoopRHS, y0, t0: float, t_max: float, rtol: float
         rhs.limit = (math.inf, math.inf)
 
 
-def _integrate(rhs: ClosedLoopRHS, rec: "_Recorder", y0, t0: float, t_max: float, rtol: float, atol: float,
-               accept, max_points: int) -> Phase:
+def _integrate(
+    rhs: ClosedLoopRHS, rec: "_Recorder", y0, t0: float, t_max: float, rtol: float, atol: float, accept, max_points: int
+) -> Phase:
     """The body of :func:`integrate_phase` (restarts after ignored events, budgets, outcomes)."""
     t_end, y_start, t_start = t0 + t_max, list(map(float, y0)), t0
     while True:
@@ -245,8 +263,7 @@ def _integrate(rhs: ClosedLoopRHS, rec: "_Recorder", y0, t0: float, t_max: float
         try:
             s.integrate(t_end)
         except BudgetExhausted as exc:
-            return _phase(rec, "failed", str(exc), rec.t[-1] if rec.t else t0,
-                          np.array(rec.y[-1] if rec.y else y0))
+            return _phase(rec, "failed", str(exc), rec.t[-1] if rec.t else t0, np.array(rec.y[-1] if rec.y else y0))
         code = s.get_return_code()
         if rec.fired:
             hit = _first_accepted(rhs, rec, accept, rtol, atol)
@@ -259,8 +276,11 @@ def _integrate(rhs: ClosedLoopRHS, rec: "_Recorder", y0, t0: float, t_max: float
             outcome = "stopped" if not rec.stop.startswith(("more than", "wall-clock", "non-finite")) else "failed"
             return _phase(rec, outcome, rec.stop, rec.t[-1], np.array(rec.y[-1]))
         if code < 0:
-            msg = {-2: "integrator step budget exhausted", -3: "step size became too small",
-                   -4: "problem became stiff"}.get(code, f"integrator failed (code {code})")
+            msg = {
+                -2: "integrator step budget exhausted",
+                -3: "step size became too small",
+                -4: "problem became stiff",
+            }.get(code, f"integrator failed (code {code})")
             return _phase(rec, "failed", msg, rec.t[-1] if rec.t else t0, np.array(rec.y[-1] if rec.y else y0))
         return _phase(rec, "t_max", "", rec.t[-1], np.array(rec.y[-1]))
 
@@ -287,9 +307,16 @@ def _phase(rec: _Recorder, outcome: str, event: str, t_end: float, y_end: np.nda
     if not t or t_end > t[-1]:
         fe, u2, u3 = rec.rhs.at(yl)
         t.append(float(t_end)), y.append(yl), f.append(fe), u.append((u2, u3))
-    return Phase(t=np.array(t), y=np.array(y).reshape(-1, 6), f=np.array(f).reshape(-1, 6),
-                 u=np.array(u).reshape(-1, 2), outcome=outcome, event=event, t_end=float(t_end),
-                 y_end=np.array(yl))
+    return Phase(
+        t=np.array(t),
+        y=np.array(y).reshape(-1, 6),
+        f=np.array(f).reshape(-1, 6),
+        u=np.array(u).reshape(-1, 2),
+        outcome=outcome,
+        event=event,
+        t_end=float(t_end),
+        y_end=np.array(yl),
+    )
 
 
 def hermite_sample(phase: Phase, ts: np.ndarray) -> np.ndarray:
@@ -307,11 +334,20 @@ def hermite_sample(phase: Phase, ts: np.ndarray) -> np.ndarray:
     hh = h[:, None]
     s2, s3 = s * s, s * s * s
     s4, s5 = s3 * s, s3 * s2
-    q = (q0 * (1 - 10 * s3 + 15 * s4 - 6 * s5) + q1 * (10 * s3 - 15 * s4 + 6 * s5)
-         + hh * v0 * (s - 6 * s3 + 8 * s4 - 3 * s5) + hh * v1 * (-4 * s3 + 7 * s4 - 3 * s5)
-         + hh * hh * a0 * (0.5 * s2 - 1.5 * s3 + 1.5 * s4 - 0.5 * s5) + hh * hh * a1 * (0.5 * s3 - s4 + 0.5 * s5))
+    q = (
+        q0 * (1 - 10 * s3 + 15 * s4 - 6 * s5)
+        + q1 * (10 * s3 - 15 * s4 + 6 * s5)
+        + hh * v0 * (s - 6 * s3 + 8 * s4 - 3 * s5)
+        + hh * v1 * (-4 * s3 + 7 * s4 - 3 * s5)
+        + hh * hh * a0 * (0.5 * s2 - 1.5 * s3 + 1.5 * s4 - 0.5 * s5)
+        + hh * hh * a1 * (0.5 * s3 - s4 + 0.5 * s5)
+    )
     # rates: the derivative of the same quintic (error O(h^5))
-    v = (q0 * (-30 * s2 + 60 * s3 - 30 * s4) + q1 * (30 * s2 - 60 * s3 + 30 * s4)) / hh \
-        + v0 * (1 - 18 * s2 + 32 * s3 - 15 * s4) + v1 * (-12 * s2 + 28 * s3 - 15 * s4) \
-        + hh * a0 * (s - 4.5 * s2 + 6 * s3 - 2.5 * s4) + hh * a1 * (1.5 * s2 - 4 * s3 + 2.5 * s4)
+    v = (
+        (q0 * (-30 * s2 + 60 * s3 - 30 * s4) + q1 * (30 * s2 - 60 * s3 + 30 * s4)) / hh
+        + v0 * (1 - 18 * s2 + 32 * s3 - 15 * s4)
+        + v1 * (-12 * s2 + 28 * s3 - 15 * s4)
+        + hh * a0 * (s - 4.5 * s2 + 6 * s3 - 2.5 * s4)
+        + hh * a1 * (1.5 * s2 - 4 * s3 + 2.5 * s4)
+    )
     return np.concatenate([q, v], axis=1)

@@ -272,10 +272,10 @@ def run_phase(y0, t_max, rtol, atol, law, kp, kd, foot, T, max_steps):
             y_new = _dop_step(y, f, h, K, law, kp, kd, u)
             err = _error_norm(K, h, y, y_new, rtol, atol)
             if err < 1.0:
-                factor = 10.0 if err == 0.0 else min(10.0, 0.9 * err ** -0.125)
+                factor = 10.0 if err == 0.0 else min(10.0, 0.9 * err**-0.125)
                 h_abs = h * (min(1.0, factor) if rejected else factor)
                 break
-            h_abs = h * max(0.2, 0.9 * err ** -0.125)
+            h_abs = h * max(0.2, 0.9 * err**-0.125)
             rejected = True
         if not np.all(np.isfinite(y_new)):
             return FAILED, t, y, peak
@@ -301,10 +301,12 @@ def _jit(fn, **options):
 
 if njit is not None:
     # the phase's small helpers are inlined into their callers (fewer libraries to link: compiles faster)
-    _rhs, _error_norm, _initial_step, _height = (_jit(fn, inline="always")
-                                                  for fn in (_rhs, _error_norm, _initial_step, _height))
+    _rhs, _error_norm, _initial_step, _height = (
+        _jit(fn, inline="always") for fn in (_rhs, _error_norm, _initial_step, _height)
+    )
     (_bernstein_sum, _solve_in_place, _io_map, _closed_loop, _dop_step, _locate, run_phase) = (
-        _jit(fn) for fn in (_bernstein_sum, _solve_in_place, _io_map, _closed_loop, _dop_step, _locate, run_phase))
+        _jit(fn) for fn in (_bernstein_sum, _solve_in_place, _io_map, _closed_loop, _dop_step, _locate, run_phase)
+    )
 
 
 class CompiledHZD:
@@ -320,33 +322,73 @@ class CompiledHZD:
         alpha = np.ascontiguousarray(hzd.alpha, dtype=float)
         d1 = bezier_derivative_coefficients(alpha)
         d2 = bezier_derivative_coefficients(d1) if d1.shape[1] > 1 else np.zeros((alpha.shape[0], 1))
-        self._args = (np.ascontiguousarray(m.W), np.ascontiguousarray(m._P), np.ascontiguousarray(m._p),
-                      np.ascontiguousarray(m._Drot), float(m.g), np.ascontiguousarray(hzd.c, dtype=float),
-                      float(hzd.theta_plus), float(hzd.dtheta), alpha, np.ascontiguousarray(d1),
-                      np.ascontiguousarray(d2))
+        self._args = (
+            np.ascontiguousarray(m.W),
+            np.ascontiguousarray(m._P),
+            np.ascontiguousarray(m._p),
+            np.ascontiguousarray(m._Drot),
+            float(m.g),
+            np.ascontiguousarray(hzd.c, dtype=float),
+            float(hzd.theta_plus),
+            float(hzd.dtheta),
+            alpha,
+            np.ascontiguousarray(d1),
+            np.ascontiguousarray(d2),
+        )
         self.n = m.n
         self._foot = np.ascontiguousarray(m.coef["swing_foot"], dtype=float)
         self._T = np.ascontiguousarray(np.linalg.inv(m.B_motor[1:]))
 
-    def phase(self, q0: np.ndarray, dq0: np.ndarray, kp: float, kd: float, t_max: float, rtol: float, atol: float,
-              max_steps: int = 100_000) -> tuple[int, float, np.ndarray, float]:
+    def phase(
+        self,
+        q0: np.ndarray,
+        dq0: np.ndarray,
+        kp: float,
+        kd: float,
+        t_max: float,
+        rtol: float,
+        atol: float,
+        max_steps: int = 100_000,
+    ) -> tuple[int, float, np.ndarray, float]:
         """:func:`run_phase` from (q0, dq0): (outcome, duration [s], state (q, dq) at the end, peak |tau| [N m])."""
         y0 = np.ascontiguousarray(np.concatenate([q0, dq0]), dtype=float)
-        return run_phase(y0, float(t_max), float(rtol), float(atol), self._args, float(kp), float(kd), self._foot,
-                         self._T, int(max_steps))
+        return run_phase(
+            y0,
+            float(t_max),
+            float(rtol),
+            float(atol),
+            self._args,
+            float(kp),
+            float(kd),
+            self._foot,
+            self._T,
+            int(max_steps),
+        )
 
     def closed_loop(self, q: np.ndarray, dq: np.ndarray, kp: float, kd: float) -> tuple[np.ndarray, np.ndarray]:
         """(u, ddq) of feedback linearisation at gains (kp, kd)."""
         u, ddq = np.empty(self.n - 1), np.empty(self.n)
-        _closed_loop(np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(dq, dtype=float), *self._args,
-                     float(kp), float(kd), u, ddq)
+        _closed_loop(
+            np.ascontiguousarray(q, dtype=float),
+            np.ascontiguousarray(dq, dtype=float),
+            *self._args,
+            float(kp),
+            float(kd),
+            u,
+            ddq,
+        )
         return u, ddq
 
     def io_map(self, q: np.ndarray, dq: np.ndarray) -> dict[str, np.ndarray]:
         """{"y", "dy", "LgLf", "u0", "DiB", "DiH"} as :meth:`PlanarHZD.io_map`."""
         k = self.n - 1
-        out = {"y": np.empty(k), "dy": np.empty(k), "LgLf": np.empty((k, k)), "u0": np.empty(k),
-               "DiB": np.empty((self.n, k)), "DiH": np.empty(self.n)}
-        _io_map(np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(dq, dtype=float), *self._args,
-                *out.values())
+        out = {
+            "y": np.empty(k),
+            "dy": np.empty(k),
+            "LgLf": np.empty((k, k)),
+            "u0": np.empty(k),
+            "DiB": np.empty((self.n, k)),
+            "DiH": np.empty(self.n),
+        }
+        _io_map(np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(dq, dtype=float), *self._args, *out.values())
         return out

@@ -46,12 +46,14 @@ def closed_loop_law(hzd: PlanarHZD, kp: float, kd: float, method: str = "auto", 
     """(q, dq) -> (u, ddq): the feedback-linearising law (``method``), or ``controller``'s u on the model."""
     fast = _compiled(hzd, method)
     if controller is not None:
+
         def law(q, dq):
             u = np.asarray(controller(q, dq), dtype=float)
             if fast is None:
                 return u, hzd.model.accel(q, dq, u)
             io = fast.io_map(q, dq)  # the plant D^-1 B and D^-1 H
             return u, io["DiB"] @ u - io["DiH"]
+
         return law
     if fast is not None:
         return lambda q, dq: fast.closed_loop(q, dq, kp, kd)
@@ -85,13 +87,27 @@ def _solve_ivp_phase(hzd: PlanarHZD, law, y0: np.ndarray, t_max: float, rtol: fl
     return "touchdown", float(sol.t_events[0][0]), sol.y_events[0][0], peak
 
 
-_OUTCOMES = {planar_compiled.TOUCHDOWN: "touchdown", planar_compiled.NO_TOUCHDOWN: "no touchdown",
-             planar_compiled.FAILED: "integration failed"}
+_OUTCOMES = {
+    planar_compiled.TOUCHDOWN: "touchdown",
+    planar_compiled.NO_TOUCHDOWN: "no touchdown",
+    planar_compiled.FAILED: "integration failed",
+}
 
 
-def simulate_planar(hzd: PlanarHZD, q0: np.ndarray, dq0: np.ndarray, steps: int, kp: float = 400.0,
-                    kd: float = 40.0, mu: float = 0.6, max_step_time: float = 2.0, rtol: float = 1e-10,
-                    atol: float = 1e-10, method: str = "auto", controller=None) -> PlanarWalk:
+def simulate_planar(
+    hzd: PlanarHZD,
+    q0: np.ndarray,
+    dq0: np.ndarray,
+    steps: int,
+    kp: float = 400.0,
+    kd: float = 40.0,
+    mu: float = 0.6,
+    max_step_time: float = 2.0,
+    rtol: float = 1e-10,
+    atol: float = 1e-10,
+    method: str = "auto",
+    controller=None,
+) -> PlanarWalk:
     """Walk ``steps`` steps from (q0, dq0) at the start of a step (``controller``: u(q, dq) on q[1:]
     instead of the feedback-linearising law at (kp, kd))."""
     if not isinstance(steps, int) or steps < 1:
@@ -106,6 +122,7 @@ def simulate_planar(hzd: PlanarHZD, q0: np.ndarray, dq0: np.ndarray, steps: int,
     walk = PlanarWalk(status="ok")
     fast = _compiled(hzd, method) if controller is None else None
     if fast is not None:  # the whole phase compiled
+
         def phase(y0):
             outcome, t, y, peak = fast.phase(y0[:n], y0[n:], kp, kd, max_step_time, rtol, atol)
             return _OUTCOMES[outcome], t, y, peak

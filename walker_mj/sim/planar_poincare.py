@@ -24,8 +24,9 @@ def step_map(hzd: PlanarHZD, x: np.ndarray, kp: float, kd: float) -> np.ndarray:
     return np.concatenate([q, dq])
 
 
-def poincare_jacobian(hzd: PlanarHZD, x_star: np.ndarray, kp: float = 400.0, kd: float = 40.0,
-                      eps: float = 1e-6) -> np.ndarray:
+def poincare_jacobian(
+    hzd: PlanarHZD, x_star: np.ndarray, kp: float = 400.0, kd: float = 40.0, eps: float = 1e-6
+) -> np.ndarray:
     """d P / d x at x_star (central differences, step eps), (2 n, 2 n)."""
     x_star = np.asarray(x_star, dtype=float)
     if not eps > 0:

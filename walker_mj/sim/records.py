@@ -32,8 +32,10 @@ def arming_outcome(height: float, height_rate: float, t: float) -> tuple[str, st
     ``height`` [m] above the floor moving at ``height_rate`` [m/s] (it arms under the floor or at it:
     see :func:`~walker_mj.model.scalar_form.arming_verdict`)."""
     if arming_verdict(height, height_rate, FLOOR_TOLERANCE) == ARMS_UNDER_FLOOR:
-        return "scuffed", (f"swing foot {-1e3 * height:.2f} mm below the floor when its guard armed at t={t:.4f} s "
-                           "(it went through the ground during the mid-stance pass: a ground strike)")
+        return "scuffed", (
+            f"swing foot {-1e3 * height:.2f} mm below the floor when its guard armed at t={t:.4f} s "
+            "(it went through the ground during the mid-stance pass: a ground strike)"
+        )
     return "impact", ""
 
 

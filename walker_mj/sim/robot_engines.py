@@ -22,8 +22,11 @@ from walker_mj.sim.records import RunResult, StepRecord
 from walker_mj.util.limits import check_mujoco_work
 from walker_mj.walk.loop import check_steps, walk
 
-IDEAL_STATUS = {"no touchdown": "no_impact", "early touchdown": "scuffed",
-                "impulse outside the friction cone": "lost_contact"}
+IDEAL_STATUS = {
+    "no touchdown": "no_impact",
+    "early touchdown": "scuffed",
+    "impulse outside the friction cone": "lost_contact",
+}
 """The robot-generic ideal engine's verdicts as the shared statuses (:data:`walker_mj.sim.outcome.STATUSES`)."""
 
 
@@ -39,16 +42,31 @@ def run_ideal(gait, steps: int, ctrl, progress=None) -> RunResult:
             break
         qm, dqm, period = w.q_minus[0], w.dq_minus[0], w.periods[0]
         t += period
-        records.append(StepRecord(index=k, t_touchdown=t, period=period, step_length=float(model.step_advance(qm)),
-                                  dq1_minus=float(dqm[0]), q_minus=qm.tolist(), dq_minus=dqm.tolist(),
-                                  peak_torque=w.peak_torque, peak_normal_force=0.0))
+        records.append(
+            StepRecord(
+                index=k,
+                t_touchdown=t,
+                period=period,
+                step_length=float(model.step_advance(qm)),
+                dq1_minus=float(dqm[0]),
+                q_minus=qm.tolist(),
+                dq_minus=dqm.tolist(),
+                peak_torque=w.peak_torque,
+                peak_normal_force=0.0,
+            )
+        )
         if progress is not None:
             progress(f"step {k}: t={t:.3f} s period {period:.4f} s dq1- {dqm[0]:.4f} rad/s")
         q, dq, _ = model.impact(qm, dqm)
     status, message, info = conclude(status, message, records, gait.reference(), OrbitRule())
-    return RunResult(engine="ideal", status=status, message=message, steps=records,
-                     traj=orbit_trajectory(gait, records) if status == "ok" else {},
-                     info={"robot": gait.plant.name, "gait": gait.name, "kp": ctrl.kp, "kd": ctrl.kd, **info})
+    return RunResult(
+        engine="ideal",
+        status=status,
+        message=message,
+        steps=records,
+        traj=orbit_trajectory(gait, records) if status == "ok" else {},
+        info={"robot": gait.plant.name, "gait": gait.name, "kp": ctrl.kp, "kd": ctrl.kd, **info},
+    )
 
 
 def orbit_trajectory(gait, records: list[StepRecord]) -> dict[str, np.ndarray]:
@@ -71,8 +89,14 @@ def orbit_trajectory(gait, records: list[StepRecord]) -> dict[str, np.ndarray]:
         t0, x0 = rec.t_touchdown, x0 + rec.step_length
     if not records:
         return {}
-    return {"t": np.concatenate(t), "q": np.concatenate(q), "dq": np.concatenate(dq),
-            "stance": np.concatenate(stance), "foot_x": np.concatenate(foot_x), "s": np.concatenate(s)}
+    return {
+        "t": np.concatenate(t),
+        "q": np.concatenate(q),
+        "dq": np.concatenate(dq),
+        "stance": np.concatenate(stance),
+        "foot_x": np.concatenate(foot_x),
+        "s": np.concatenate(s),
+    }
 
 
 def run_mujoco(gait, steps: int, ctrl, settings, options, progress=None, hook=None) -> RunResult:
@@ -93,8 +117,15 @@ def run_drake(gait, steps: int, ctrl, progress=None) -> RunResult:
 
     contact = DrakeContact.from_mujoco(None, gait.q_minus, robot=gait.plant)
     q0, dq0 = gait.post_impact_state()
-    out = run(DrakeWalker(contact=contact, robot=gait.plant), ctrl, q0, dq0, steps, progress=progress,
-              reference=gait.reference())
+    out = run(
+        DrakeWalker(contact=contact, robot=gait.plant),
+        ctrl,
+        q0,
+        dq0,
+        steps,
+        progress=progress,
+        reference=gait.reference(),
+    )
     out.info.update(robot=gait.plant.name, gait=gait.name)
     return out
 
@@ -103,4 +134,3 @@ def refuse_settings(engine: str, settings) -> None:
     """The ideal and Drake engines of a described robot take no settings yet: refused, naming them."""
     if settings:
         raise WalkerError(f"settings: the {engine} engine of a described robot takes no settings yet, got {settings!r}")
-

@@ -40,17 +40,22 @@ class ScalarPlant:
         self.rc = self.r - self.rho
         self.mrho = float(model.m_total) * self.rho
 
-    def accel(self, q1: float, q2: float, q3: float, d1: float, d2: float, d3: float,
-              u2: float, u3: float) -> tuple[float, float, float]:
+    def accel(
+        self, q1: float, q2: float, q3: float, d1: float, d2: float, d3: float, u2: float, u3: float
+    ) -> tuple[float, float, float]:
         """ddq = D^-1 (B u - H) [rad/s^2] for hip torques (u2, u3) [N m]."""
         D00, D01, D02, D11, D12, D22, H0, H1, H2 = mass_bias(q1, q2, q3, d1, d2, d3, *self.consts)
         A00, A01, A02, A11, A12, A22, inv = cofactors(D00, D01, D02, D11, D12, D22)
         b0, b1, b2 = -H0, u2 - H1, u3 - H2
-        return ((A00 * b0 + A01 * b1 + A02 * b2) * inv, (A01 * b0 + A11 * b1 + A12 * b2) * inv,
-                (A02 * b0 + A12 * b1 + A22 * b2) * inv)
+        return (
+            (A00 * b0 + A01 * b1 + A02 * b2) * inv,
+            (A01 * b0 + A11 * b1 + A12 * b2) * inv,
+            (A02 * b0 + A12 * b1 + A22 * b2) * inv,
+        )
 
-    def stance_force(self, q1: float, q2: float, q3: float, d1: float, d2: float, d3: float,
-                     a1: float, a2: float, a3: float) -> tuple[float, float]:
+    def stance_force(
+        self, q1: float, q2: float, q3: float, d1: float, d2: float, d3: float, a1: float, a2: float, a3: float
+    ) -> tuple[float, float]:
         """Ground force (Fx, Fy) [N] the pinned stance foot needs at state (q, dq) and accelerations ddq."""
         return scalar_form.stance_force(q1, q2, q3, d1, d2, d3, a1, a2, a3, *self.p, self.weight, self.mrho)
 

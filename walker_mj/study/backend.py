@@ -64,13 +64,25 @@ def effective(point: dict, params=None) -> dict:
     e = walker(point, params).effective
     c = e["contact"]
     tc_req, tc = c.get("timeconst_requested"), c.get("timeconst")
-    return {"timestep": e["timestep"], "integrator": e["integrator"], "cone": e["cone"], "impratio": e["impratio"],
-            "noslip_iterations": e["noslip_iterations"], "solref": list(c["solref"]), "solimp": list(c["solimp"]),
-            "friction": c["friction"], "foot_radius": e["foot_radius"], "timeconst_requested": tc_req,
-            "timeconst_effective": tc, "clamped": bool(tc_req is not None and tc != tc_req),
-            "dampratio": c.get("dampratio"), "control_dt": e["control_dt"], "substeps": e["substeps"],
-            "control_dt_rounded": abs(e["control_dt"] - e["control_dt_requested"]) > 1e-9 * e["control_dt_requested"],
-            "warnings": list(e["warnings"])}
+    return {
+        "timestep": e["timestep"],
+        "integrator": e["integrator"],
+        "cone": e["cone"],
+        "impratio": e["impratio"],
+        "noslip_iterations": e["noslip_iterations"],
+        "solref": list(c["solref"]),
+        "solimp": list(c["solimp"]),
+        "friction": c["friction"],
+        "foot_radius": e["foot_radius"],
+        "timeconst_requested": tc_req,
+        "timeconst_effective": tc,
+        "clamped": bool(tc_req is not None and tc != tc_req),
+        "dampratio": c.get("dampratio"),
+        "control_dt": e["control_dt"],
+        "substeps": e["substeps"],
+        "control_dt_rounded": abs(e["control_dt"] - e["control_dt_requested"]) > 1e-9 * e["control_dt_requested"],
+        "warnings": list(e["warnings"]),
+    }
 
 
 def walk(gait, point: dict, n_steps: int):

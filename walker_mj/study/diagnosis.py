@@ -18,8 +18,10 @@ from walker_mj.study.grid import GAIT_LABELS
 
 
 def _rows(mp, axis, gait=None):
-    return sorted((r for r in mp["results"] if r["axis"] == axis and (gait is None or r["gait"] == gait)),
-                  key=lambda r: (r["gait"], r["value"]))
+    return sorted(
+        (r for r in mp["results"] if r["axis"] == axis and (gait is None or r["gait"] == gait)),
+        key=lambda r: (r["gait"], r["value"]),
+    )
 
 
 def _v(r, sec, key):
@@ -43,8 +45,11 @@ def _irregular(mp, axis, scale=1.0, unit="") -> str:
         rs = [r for r in bad if r["gait"] == g]
         if not rs:
             continue
-        ended = [f"{r['value'] * scale:g}{unit} ({r['walk'].get('status')} at step {r['walk'].get('steps')})"
-                 for r in rs if not r.get("walk", {}).get("walked")]
+        ended = [
+            f"{r['value'] * scale:g}{unit} ({r['walk'].get('status')} at step {r['walk'].get('steps')})"
+            for r in rs
+            if not r.get("walk", {}).get("walked")
+        ]
         irr = [r for r in rs if r.get("walk", {}).get("walked")]
         txt = f"{GAIT_LABELS.get(g, g)}: "
         if irr:
@@ -55,8 +60,10 @@ def _irregular(mp, axis, scale=1.0, unit="") -> str:
             if np.nanmax(off) < 1.0 and np.nanmax(bn) == 0.0:
                 how = "the stance foot stays on the floor and no impact bounces"
             else:
-                how = (f"stance foot off the floor {_span(off, '.0f')} ms per step, bounces on "
-                       f"{_span(bn, '.0f')} % of steps")
+                how = (
+                    f"stance foot off the floor {_span(off, '.0f')} ms per step, bounces on "
+                    f"{_span(bn, '.0f')} % of steps"
+                )
             txt += f"irregular at {vals}{unit} (spread {_span(sp)} %, {how})"
         if ended:
             txt += ("; " if irr else "") + "ended " + ", ".join(ended)
@@ -89,8 +96,9 @@ def _gravity_verdict(r) -> str:
     if not (math.isfinite(dev) and math.isfinite(dev_g)) or abs(dev) < 1e-3:
         return ": the angular momentum is kept to 0.1 %"
     if abs(dev - dev_g) <= 0.3 * abs(dev):
-        return (": the angular momentum MuJoCo loses is gravity's moment acting on the passive robot during a "
-                "finite impact")
+        return (
+            ": the angular momentum MuJoCo loses is gravity's moment acting on the passive robot during a finite impact"
+        )
     return f": gravity's moment explains only {100 * dev_g / dev:.0f} % of the loss"
 
 
@@ -104,36 +112,48 @@ def timeconst(mp, name: str) -> str:
     tcs = [r["effective"]["timeconst_effective"] for r in rows]
     T = [_v(r, "impact", "duration") for r in rows]
     dr = lo["effective"]["dampratio"]
-    out = [f"({GAIT_LABELS.get(g, g)} unless named.) The impact lasts {1e3 * T[0]:.1f} ms at tc {1e3 * tcs[0]:g} ms "
-           f"and {1e3 * T[-1]:.1f} ms at {1e3 * tcs[-1]:g} ms (duration ~ tc^{_slope(tcs, T):.2f}); the ideal impact "
-           f"is instantaneous. The rigid impact conserves the angular momentum about the contact point "
-           f"(L+/L- = {_v(lo, 'impact', 'ratio_ideal'):.6f} in the ideal model). MuJoCo gives "
-           f"{_v(lo, 'impact', 'ratio_mujoco'):.4f} at {1e3 * tcs[0]:g} ms and {_v(hi, 'impact', 'ratio_mujoco'):.4f} "
-           f"at {1e3 * tcs[-1]:g} ms, while gravity's moment about the contact point over the impact's duration "
-           f"alone, 1 - m g x_com T / L-, gives {_v(lo, 'impact', 'ratio_gravity'):.4f} and "
-           f"{_v(hi, 'impact', 'ratio_gravity'):.4f}" + _gravity_verdict(hi) + "."]
+    out = [
+        f"({GAIT_LABELS.get(g, g)} unless named.) The impact lasts {1e3 * T[0]:.1f} ms at tc {1e3 * tcs[0]:g} ms "
+        f"and {1e3 * T[-1]:.1f} ms at {1e3 * tcs[-1]:g} ms (duration ~ tc^{_slope(tcs, T):.2f}); the ideal impact "
+        f"is instantaneous. The rigid impact conserves the angular momentum about the contact point "
+        f"(L+/L- = {_v(lo, 'impact', 'ratio_ideal'):.6f} in the ideal model). MuJoCo gives "
+        f"{_v(lo, 'impact', 'ratio_mujoco'):.4f} at {1e3 * tcs[0]:g} ms and {_v(hi, 'impact', 'ratio_mujoco'):.4f} "
+        f"at {1e3 * tcs[-1]:g} ms, while gravity's moment about the contact point over the impact's duration "
+        f"alone, 1 - m g x_com T / L-, gives {_v(lo, 'impact', 'ratio_gravity'):.4f} and "
+        f"{_v(hi, 'impact', 'ratio_gravity'):.4f}" + _gravity_verdict(hi) + "."
+    ]
     rest = [_v(r, "impact", "restitution") for r in rows]
     dq = [_v(r, "impact", "dq_plus_error") for r in rows]
     if dr <= 1.5:
-        out.append(f"At dampratio {dr:g} the contact is a critically damped spring that throws the foot back: it "
-                   f"leaves with {min(rest):.2f} to {max(rest):.2f} of its approach speed (bounce up to "
-                   f"{1e3 * max(_v(r, 'impact', 'bounce_height') for r in rows):.2f} mm), whatever the stiffness, so "
-                   f"the dq+ error does not vanish as tc shrinks ({100 * dq[0]:.1f} % at {1e3 * tcs[0]:g} ms, "
-                   f"{100 * min(dq):.1f} % at best): the rigid map is perfectly inelastic.")
+        out.append(
+            f"At dampratio {dr:g} the contact is a critically damped spring that throws the foot back: it "
+            f"leaves with {min(rest):.2f} to {max(rest):.2f} of its approach speed (bounce up to "
+            f"{1e3 * max(_v(r, 'impact', 'bounce_height') for r in rows):.2f} mm), whatever the stiffness, so "
+            f"the dq+ error does not vanish as tc shrinks ({100 * dq[0]:.1f} % at {1e3 * tcs[0]:g} ms, "
+            f"{100 * min(dq):.1f} % at best): the rigid map is perfectly inelastic."
+        )
     else:
-        out.append(f"At dampratio {dr:g} the over-damped contact never rebounds (restitution {max(rest):.3f}) and "
-                   f"the dq+ error shrinks with tc, from {100 * dq[-1]:.1f} % to {100 * dq[0]:.1f} % (fitted slopes "
-                   f"{_fit_range(mp, name, 'dq_plus_error')} over the gaits: about proportional to the impact's "
-                   f"duration).")
+        out.append(
+            f"At dampratio {dr:g} the over-damped contact never rebounds (restitution {max(rest):.3f}) and "
+            f"the dq+ error shrinks with tc, from {100 * dq[-1]:.1f} % to {100 * dq[0]:.1f} % (fitted slopes "
+            f"{_fit_range(mp, name, 'dq_plus_error')} over the gaits: about proportional to the impact's "
+            f"duration)."
+        )
     sinks = [_v(r, "walk", "stance_sink") for r in _rows(mp, name)]
     if any(math.isfinite(x) for x in sinks):
-        out.append(f"MuJoCo's contact stiffness scales as 1/(tc dampratio)^2: the loaded stance foot sinks up to "
-                   f"{1e3 * np.nanmax(sinks):.2f} mm over the walks that ran, a shorter leg on a softer floor.")
+        out.append(
+            f"MuJoCo's contact stiffness scales as 1/(tc dampratio)^2: the loaded stance foot sinks up to "
+            f"{1e3 * np.nanmax(sinks):.2f} mm over the walks that ran, a shorter leg on a softer floor."
+        )
     scuffs = sorted({r["value"] for r in _rows(mp, name) if r.get("walk", {}).get("status") == "scuffed"})
     if scuffs:
         sc = ", ".join(f"{1e3 * x:g}" for x in scuffs)
-        why = (": with the stance foot sunk into the soft floor the unarmed swing foot passes more than 5 mm "
-               "below the floor level" if dr > 1.5 else " (the unarmed swing foot more than 5 mm below the floor)")
+        why = (
+            ": with the stance foot sunk into the soft floor the unarmed swing foot passes more than 5 mm "
+            "below the floor level"
+            if dr > 1.5
+            else " (the unarmed swing foot more than 5 mm below the floor)"
+        )
         out.append(f"At tc {sc} ms some walks end `scuffed`{why}.")
     return " ".join(out + [_irregular(mp, name, 1e3, " ms")])
 
@@ -146,21 +166,25 @@ def timestep(mp, name: str) -> str:
     out = [f"({GAIT_LABELS.get(g, g)} unless named.)"]
     if cl:
         tcs = ", ".join(f"{1e3 * r['effective']['timeconst_effective']:g}" for r in cl)
-        out.append(f"From timestep {1e3 * cl[0]['value']:g} ms on, MuJoCo silently raises the contact's time constant "
-                   f"to 2 timesteps ({tcs} ms): the errors there are those of a softer contact (compare the "
-                   f"time-constant axis at dampratio 6), not of the integration; the impact dq+ error grows from "
-                   f"{100 * _v(rows[0], 'impact', 'dq_plus_error'):.1f} % to "
-                   f"{100 * _v(rows[-1], 'impact', 'dq_plus_error'):.1f} %.")
+        out.append(
+            f"From timestep {1e3 * cl[0]['value']:g} ms on, MuJoCo silently raises the contact's time constant "
+            f"to 2 timesteps ({tcs} ms): the errors there are those of a softer contact (compare the "
+            f"time-constant axis at dampratio 6), not of the integration; the impact dq+ error grows from "
+            f"{100 * _v(rows[0], 'impact', 'dq_plus_error'):.1f} % to "
+            f"{100 * _v(rows[-1], 'impact', 'dq_plus_error'):.1f} %."
+        )
     free = [r for r in rows if not r.get("effective", {}).get("clamped")]
     if len(free) >= 2:
         pe = ", ".join(f"{100 * _v(r, 'walk', 'period_rel_error'):+.2f}" for r in free)
         dts = ", ".join(f"{1e3 * r['value']:g}" for r in free)
         tc = free[0]["effective"]["timeconst_effective"]
-        out.append(f"Where the contact is not clamped the period error is {pe} % at {dts} ms: it converges to the "
-                   f"error of the {1e3 * tc:g} ms contact itself, not to zero (the floor is the contact, not the "
-                   f"integrator). The first contact is detected at the end of a step, with up to |v_z| dt of "
-                   f"penetration, and the {1e3 * tc:g} ms transient is resolved by {tc / free[-1]['value']:.0f} to "
-                   f"{tc / free[0]['value']:.0f} steps.")
+        out.append(
+            f"Where the contact is not clamped the period error is {pe} % at {dts} ms: it converges to the "
+            f"error of the {1e3 * tc:g} ms contact itself, not to zero (the floor is the contact, not the "
+            f"integrator). The first contact is detected at the end of a step, with up to |v_z| dt of "
+            f"penetration, and the {1e3 * tc:g} ms transient is resolved by {tc / free[-1]['value']:.0f} to "
+            f"{tc / free[0]['value']:.0f} steps."
+        )
     return " ".join(out + [_irregular(mp, name, 1e3, " ms")])
 
 
@@ -175,15 +199,19 @@ def foot_radius(mp, name: str) -> str:
             out.append(f"{GAIT_LABELS.get(g, g)}: {100 * per_mm:+.2f} % of period per mm (slope {f['slope']:.2f})")
     g = _gait0(mp)
     rows = [r for r in _rows(mp, name, g) if "dq_plus_error" in r.get("impact", {})]
-    text = ("A sphere rolls: its contact point moves forward by rho per radian of leg rotation and the hip rides "
-            "on rho + (r - rho) cos(phi) instead of r cos(phi), a curved foot the point-foot model does not have. "
-            "The period error grows linearly with the radius (" + "; ".join(out) + ").")
+    text = (
+        "A sphere rolls: its contact point moves forward by rho per radian of leg rotation and the hip rides "
+        "on rho + (r - rho) cos(phi) instead of r cos(phi), a curved foot the point-foot model does not have. "
+        "The period error grows linearly with the radius (" + "; ".join(out) + ")."
+    )
     if rows:
         sl = [_v(r, "walk", "step_length_rel_error") for r in rows]
-        text += (f" The step length changes by {100 * sl[0]:+.2f} % to {100 * sl[-1]:+.2f} % and the impact is "
-                 f"nearly unchanged (dq+ error {100 * _v(rows[0], 'impact', 'dq_plus_error'):.1f} % at "
-                 f"{1e3 * rows[0]['value']:g} mm, {100 * _v(rows[-1], 'impact', 'dq_plus_error'):.1f} % at "
-                 f"{1e3 * rows[-1]['value']:g} mm): the radius acts on the stance phase, not on the impact.")
+        text += (
+            f" The step length changes by {100 * sl[0]:+.2f} % to {100 * sl[-1]:+.2f} % and the impact is "
+            f"nearly unchanged (dq+ error {100 * _v(rows[0], 'impact', 'dq_plus_error'):.1f} % at "
+            f"{1e3 * rows[0]['value']:g} mm, {100 * _v(rows[-1], 'impact', 'dq_plus_error'):.1f} % at "
+            f"{1e3 * rows[-1]['value']:g} mm): the radius acts on the stance phase, not on the impact."
+        )
     return text + " " + _irregular(mp, name, 1e3, " mm")
 
 
@@ -192,8 +220,13 @@ def friction(mp, name: str) -> str:
     from walker_mj.study.measure import load_gait
 
     need = {g: float(load_gait(g).metrics.get("max_friction_ratio", math.nan)) for g in mp["gaits"]}
-    text = [("The gaits need a friction ratio |F_t|/F_n of at most " +
-             ", ".join(f"{need[g]:.2f} ({GAIT_LABELS.get(g, g)})" for g in mp["gaits"]) + " in single support.")]
+    text = [
+        (
+            "The gaits need a friction ratio |F_t|/F_n of at most "
+            + ", ".join(f"{need[g]:.2f} ({GAIT_LABELS.get(g, g)})" for g in mp["gaits"])
+            + " in single support."
+        )
+    ]
     for g in mp["gaits"]:
         rows = _rows(mp, name, g)
         bad = [r for r in rows if not r.get("walk", {}).get("regular")]
@@ -204,15 +237,18 @@ def friction(mp, name: str) -> str:
         fl = [_v(r, "walk", "stance_off_time_mean") for r in bad]
         enough = [r for r in bad if r["value"] >= 2.0 * need[g]]
         en = ", ".join(f"{r['value']:g}" for r in enough)
-        why = (f"not a shortage of friction (at {en} the floor offers "
-               f"at least twice the need): " if enough else "")
+        why = f"not a shortage of friction (at {en} the floor offers at least twice the need): " if enough else ""
         sp = [100 * _v(r, "walk", "period_spread") for r in bad]
         if np.nanmax(fl) < 1e-3:
-            how = (f"the stance foot stays on the floor (period spread {_span(sp)} %): the walk wanders without "
-                   f"losing contact")
+            how = (
+                f"the stance foot stays on the floor (period spread {_span(sp)} %): the walk wanders without "
+                f"losing contact"
+            )
         else:
-            how = (f"the stance foot is off the floor {_span([1e3 * x for x in fl], '.0f')} ms per step, and while "
-                   f"it is free the pinned-foot control law acts on the wrong model")
+            how = (
+                f"the stance foot is off the floor {_span([1e3 * x for x in fl], '.0f')} ms per step, and while "
+                f"it is free the pinned-foot control law acts on the wrong model"
+            )
         text.append(f"{GAIT_LABELS.get(g, g)}: not a regular walk at friction {mus}; {why}{how}.")
     return " ".join(text)
 

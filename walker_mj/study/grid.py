@@ -14,14 +14,20 @@ import numpy as np
 MAP_GAITS = ("default", "speed_0.40.json", "speed_0.80.json", "speed_1.00.json")
 """The gaits of the map: the default (0.6 m/s) and the 0.4, 0.8 and 1.0 m/s library gaits."""
 
-GAIT_LABELS = {"default": "default 0.6 m/s", "speed_0.40.json": "0.4 m/s", "speed_0.80.json": "0.8 m/s",
-               "speed_1.00.json": "1.0 m/s"}
+GAIT_LABELS = {
+    "default": "default 0.6 m/s",
+    "speed_0.40.json": "0.4 m/s",
+    "speed_0.80.json": "0.8 m/s",
+    "speed_1.00.json": "1.0 m/s",
+}
+
 
 def matched_text() -> str:
     """The shipped (``matched``) settings in words, read from the MJCF."""
     from walker_mj.sim.mujoco_settings import preset
 
     return preset("matched").text()
+
 
 HIGH_DAMPRATIO = 6.0
 """The 'high' damping ratio of the time-constant axis (the matched contact's)."""
@@ -77,8 +83,15 @@ def _tc_axis(dampratio: float, values, matched: str) -> Axis:
         if tc < 2 * 2e-4:  # keep tc >= 2 timesteps: lower the timestep instead of letting MuJoCo clamp
             p["timestep"] = tc / 2
         pts.append(p)
-    return Axis(f"timeconst_dr{dampratio:g}", f"solref time constant at dampratio {dampratio:g}", "ms", 1e3,
-                f"matched otherwise ({matched}); timestep tc/2 where tc < 0.4 ms", tuple(values), tuple(pts))
+    return Axis(
+        f"timeconst_dr{dampratio:g}",
+        f"solref time constant at dampratio {dampratio:g}",
+        "ms",
+        1e3,
+        f"matched otherwise ({matched}); timestep tc/2 where tc < 0.4 ms",
+        tuple(values),
+        tuple(pts),
+    )
 
 
 def axes(quick: bool = False, fine: bool = False) -> list[Axis]:
@@ -102,17 +115,53 @@ def axes(quick: bool = False, fine: bool = False) -> list[Axis]:
     out = [_tc_axis(HIGH_DAMPRATIO, tcs, matched)]
     if not quick:
         out.append(_tc_axis(1.0, tcs, matched))
-    out.append(Axis("timestep", "timestep (the matched contact; MuJoCo clamps tc to 2 timesteps)", "ms", 1e3,
-                    f"matched otherwise ({matched})", dts, tuple({"timestep": dt} for dt in dts)))
+    out.append(
+        Axis(
+            "timestep",
+            "timestep (the matched contact; MuJoCo clamps tc to 2 timesteps)",
+            "ms",
+            1e3,
+            f"matched otherwise ({matched})",
+            dts,
+            tuple({"timestep": dt} for dt in dts),
+        )
+    )
     if not quick:
-        out.append(Axis("timestep_tc4", "timestep at a 4 ms contact (never clamped)", "ms", 1e3,
-                        "solref 4 ms/6, matched otherwise", dts_tc4,
-                        tuple({"timestep": dt, "solref": [TC4, HIGH_DAMPRATIO]} for dt in dts_tc4)))
-    out.append(Axis("foot_radius", "foot radius", "mm", 1e3, f"matched otherwise ({matched})", rhos,
-                    tuple({"foot_radius": r} for r in rhos)))
+        out.append(
+            Axis(
+                "timestep_tc4",
+                "timestep at a 4 ms contact (never clamped)",
+                "ms",
+                1e3,
+                "solref 4 ms/6, matched otherwise",
+                dts_tc4,
+                tuple({"timestep": dt, "solref": [TC4, HIGH_DAMPRATIO]} for dt in dts_tc4),
+            )
+        )
+    out.append(
+        Axis(
+            "foot_radius",
+            "foot radius",
+            "mm",
+            1e3,
+            f"matched otherwise ({matched})",
+            rhos,
+            tuple({"foot_radius": r} for r in rhos),
+        )
+    )
     for cone in ("pyramidal", "elliptic"):
-        out.append(Axis(f"friction_{cone}", f"friction, {cone} cone", "", 1.0, f"matched otherwise ({matched})",
-                        mus, tuple({"friction": mu, "cone": cone} for mu in mus), log=False))
+        out.append(
+            Axis(
+                f"friction_{cone}",
+                f"friction, {cone} cone",
+                "",
+                1.0,
+                f"matched otherwise ({matched})",
+                mus,
+                tuple({"friction": mu, "cone": cone} for mu in mus),
+                log=False,
+            )
+        )
     return out
 
 
@@ -124,16 +173,22 @@ def default_alone(quick: bool = False) -> list[tuple[str, dict]]:
 
     md = mujoco_defaults()
     sr, si = list(md["solref"]), list(md["solimp"])
-    rows = [("matched (shipped)", {}),
-            (f"solref {sr[0] * 1e3:g} ms/{sr[1]:g} alone", {"solref": sr}),
-            ("solref and solimp at default", {"solref": sr, "solimp": si}),
-            (f"timestep {md['timestep'] * 1e3:g} ms alone", {"timestep": md["timestep"]}),
-            (f"foot radius {TYPICAL_FOOT * 1e3:g} mm alone", {"foot_radius": TYPICAL_FOOT}),
-            (f"friction {md['friction']:g}, {md['cone']} cone", {"friction": md["friction"], "cone": md["cone"]}),
-            (f"friction {md['friction']:g}, elliptic cone", {"friction": md["friction"], "cone": "elliptic"}),
-            (f"integrator {md['integrator']}, noslip {md['noslip_iterations']}",
-             {"integrator": md["integrator"], "noslip_iterations": md["noslip_iterations"]}),
-            ("every MuJoCo default (1 mm foot)", {"preset": "mujoco-default"}),
-            (f"every MuJoCo default and a {TYPICAL_FOOT * 1e3:g} mm foot",
-             {"preset": "mujoco-default", "foot_radius": TYPICAL_FOOT})]
+    rows = [
+        ("matched (shipped)", {}),
+        (f"solref {sr[0] * 1e3:g} ms/{sr[1]:g} alone", {"solref": sr}),
+        ("solref and solimp at default", {"solref": sr, "solimp": si}),
+        (f"timestep {md['timestep'] * 1e3:g} ms alone", {"timestep": md["timestep"]}),
+        (f"foot radius {TYPICAL_FOOT * 1e3:g} mm alone", {"foot_radius": TYPICAL_FOOT}),
+        (f"friction {md['friction']:g}, {md['cone']} cone", {"friction": md["friction"], "cone": md["cone"]}),
+        (f"friction {md['friction']:g}, elliptic cone", {"friction": md["friction"], "cone": "elliptic"}),
+        (
+            f"integrator {md['integrator']}, noslip {md['noslip_iterations']}",
+            {"integrator": md["integrator"], "noslip_iterations": md["noslip_iterations"]},
+        ),
+        ("every MuJoCo default (1 mm foot)", {"preset": "mujoco-default"}),
+        (
+            f"every MuJoCo default and a {TYPICAL_FOOT * 1e3:g} mm foot",
+            {"preset": "mujoco-default", "foot_radius": TYPICAL_FOOT},
+        ),
+    ]
     return rows[:2] + rows[-2:-1] if quick else rows

@@ -19,14 +19,16 @@ from walker_mj.plots import plt, save_figure  # the Agg backend is chosen there,
 from walker_mj.study import grid
 from walker_mj.study.settings_map import METRICS
 
-DIAGNOSIS = (("impact", "duration", "impact alone: duration [ms]", 1e3, "log"),
-             ("impact", "L_dev", "impact alone: |1 - L+/L-| about the contact point", 1.0, "log"),
-             ("impact", "restitution", "impact alone: rebound (release / approach speed)", 1.0, "linear"),
-             ("walk", "impact_duration_mean", "walk: impact duration [ms]", 1e3, "log"),
-             ("walk", "bounce_steps", "walk: fraction of steps with a bounce", 1.0, "linear"),
-             ("walk", "stance_sink", "walk: loaded stance foot sink [mm]", 1e3, "linear"),
-             ("walk", "stance_off_time_mean", "walk: stance foot off the floor per step [ms]", 1e3, "linear"),
-             ("walk", "period_spread", "walk: per-step period spread (max - min) [%]", 100.0, "linear"))
+DIAGNOSIS = (
+    ("impact", "duration", "impact alone: duration [ms]", 1e3, "log"),
+    ("impact", "L_dev", "impact alone: |1 - L+/L-| about the contact point", 1.0, "log"),
+    ("impact", "restitution", "impact alone: rebound (release / approach speed)", 1.0, "linear"),
+    ("walk", "impact_duration_mean", "walk: impact duration [ms]", 1e3, "log"),
+    ("walk", "bounce_steps", "walk: fraction of steps with a bounce", 1.0, "linear"),
+    ("walk", "stance_sink", "walk: loaded stance foot sink [mm]", 1e3, "linear"),
+    ("walk", "stance_off_time_mean", "walk: stance foot off the floor per step [ms]", 1e3, "linear"),
+    ("walk", "period_spread", "walk: per-step period spread (max - min) [%]", 100.0, "linear"),
+)
 """(section, key, label, scale, y scale) of the diagnosis panels; L_dev is derived."""
 
 
@@ -90,8 +92,14 @@ def _error_panel(ax, mp: dict, axis: dict, sec: str, key: str, label: str, log_x
             xx = np.geomspace(lo, hi, 30)
             b, a = fit["coef"]
             yy = 100.0 * np.abs(fit["floor"] + fit["sign"] * 10 ** (a + b * np.log10(xx)))
-            ax.plot(xx * axis["scale"], yy, "--", color=c, lw=1.4,
-                    label=f"{grid.GAIT_LABELS.get(g, g)}: slope {fit['slope']:.2f}")
+            ax.plot(
+                xx * axis["scale"],
+                yy,
+                "--",
+                color=c,
+                lw=1.4,
+                label=f"{grid.GAIT_LABELS.get(g, g)}: slope {fit['slope']:.2f}",
+            )
     ax.set_yscale("log")
     if log_x:
         ax.set_xscale("log")
@@ -114,9 +122,15 @@ def convergence_figure(mp: dict, axis: dict, path: Path) -> Path:
     for ax in axs:  # one legend per panel below it: the fits differ between panels
         ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2, fontsize=6.5, frameon=False)
     fig.subplots_adjust(left=0.07, right=0.99, top=0.82, bottom=0.33, wspace=0.25)
-    fig.text(0.5, 0.01, "filled: MuJoCo above ideal, open: below, x: not a regular walk of every step; dashed: "
-             "e0 + c x^p, the slope p fitted to the excess over the error e0 at the most ideal setting (drawn where it "
-             "is one power law)", ha="center", fontsize=7)
+    fig.text(
+        0.5,
+        0.01,
+        "filled: MuJoCo above ideal, open: below, x: not a regular walk of every step; dashed: "
+        "e0 + c x^p, the slope p fitted to the excess over the error e0 at the most ideal setting (drawn where it "
+        "is one power law)",
+        ha="center",
+        fontsize=7,
+    )
     return save_figure(fig, path, dpi=90)
 
 
@@ -157,8 +171,13 @@ def friction_figure(mp: dict, axes_: list[dict], path: Path) -> Path:
     fig.suptitle("friction coefficient and cone\n" + textwrap.fill(f"held: {axes_[0]['held']}", 150), fontsize=9)
     _legend(fig, axs.flat, ncol=4, y=0.02)
     fig.subplots_adjust(left=0.06, right=0.99, top=0.9, bottom=0.15, wspace=0.25, hspace=0.45)
-    fig.text(0.5, 0.005, "filled: MuJoCo above ideal, open: below, x: not a regular walk of every step",
-             ha="center", fontsize=7)
+    fig.text(
+        0.5,
+        0.005,
+        "filled: MuJoCo above ideal, open: below, x: not a regular walk of every step",
+        ha="center",
+        fontsize=7,
+    )
     return save_figure(fig, path, dpi=90)
 
 

@@ -24,9 +24,11 @@ def _resumed_text(mp: dict) -> str:
     k = int(mp.get("n_resumed") or 0)
     if not k:
         return ""
-    return (f" {k} of the {mp.get('n_measured', mp['n_points'])} measured points were resumed from an interrupted "
-            f"run's journal (`--resume`): the wall time above is this run's, for the other "
-            f"{mp.get('n_measured', mp['n_points']) - k}; the CPU seconds are summed over every point, both runs.")
+    return (
+        f" {k} of the {mp.get('n_measured', mp['n_points'])} measured points were resumed from an interrupted "
+        f"run's journal (`--resume`): the wall time above is this run's, for the other "
+        f"{mp.get('n_measured', mp['n_points']) - k}; the CPU seconds are summed over every point, both runs."
+    )
 
 
 def check_outputs(folder: Path, force: bool, with_json: bool = True) -> None:
@@ -54,11 +56,19 @@ def expectations_table(mp: dict) -> list[str]:
         cells = []
         for x in g:
             c = row["gaits"][x]
-            note = _walk_note({"walked": completed(c["status"]) and c["steps"] >= mp["n_steps"],
-                               "status": c["status"],
-                               "steps": c["steps"], "regular": c["regular"], "period_spread": c["period_spread"]})
-            cells.append(f"{pct(c['period_rel_error'], 1, sign=True)} / {pct(c['dq1_minus_rel_error'], 1, sign=True)} / "
-                         f"{pct(c['dq_plus_error'], 1)}" + (f" {note}" if note else ""))
+            note = _walk_note(
+                {
+                    "walked": completed(c["status"]) and c["steps"] >= mp["n_steps"],
+                    "status": c["status"],
+                    "steps": c["steps"],
+                    "regular": c["regular"],
+                    "period_spread": c["period_spread"],
+                }
+            )
+            cells.append(
+                f"{pct(c['period_rel_error'], 1, sign=True)} / {pct(c['dq1_minus_rel_error'], 1, sign=True)} / "
+                f"{pct(c['dq_plus_error'], 1)}" + (f" {note}" if note else "")
+            )
         rows.append([row["setting"], *cells])
     return md_table(rows).split("\n")
 
@@ -79,16 +89,20 @@ def axis_table(mp: dict, axis: dict) -> list[str]:
     unit = f" [{axis['unit']}]" if axis["unit"] else ""
     rows = [[f"value{unit}", "tc used [ms]", *(grid.GAIT_LABELS.get(x, x) for x in g)]]
     for v in axis["values"]:
-        rs = [next(r for r in mp["results"] if r["axis"] == axis["name"] and r["gait"] == x and r["value"] == v)
-              for x in g]
+        rs = [
+            next(r for r in mp["results"] if r["axis"] == axis["name"] and r["gait"] == x and r["value"] == v)
+            for x in g
+        ]
         e = rs[0].get("effective", {})
         tc = f"{1e3 * e['timeconst_effective']:g}" + (" (clamped)" if e.get("clamped") else "") if e else "—"
         cells = []
         for r in rs:
             w, imp = r.get("walk", {}), r.get("impact", {})
             note = _walk_note(w)
-            cells.append(f"{pct(w.get('period_rel_error'), sign=True)} / {pct(w.get('dq1_minus_rel_error'), sign=True)} / "
-                         f"{pct(imp.get('dq_plus_error'))}" + (f" {note}" if note else ""))
+            cells.append(
+                f"{pct(w.get('period_rel_error'), sign=True)} / {pct(w.get('dq1_minus_rel_error'), sign=True)} / "
+                f"{pct(imp.get('dq_plus_error'))}" + (f" {note}" if note else "")
+            )
         rows.append([f"{v * axis['scale']:g}", tc, *cells])
     return md_table(rows).split("\n")
 
@@ -103,8 +117,13 @@ def slope_table(mp: dict, axis: dict) -> list[str]:
             f = fits.get(g, {}).get(key, {})
             if f.get("x_range") and math.isfinite(f.get("slope", math.nan)):
                 lo, hi = (x * axis["scale"] for x in f["x_range"])
-                head = (f"**{f['slope']:.2f}**" if f["power_law"] else f"{f['slope']:.2f} ({f['n']} points only)" if f["n"] < 4
-                        else f"no power law ({f['slope']:.2f})")
+                head = (
+                    f"**{f['slope']:.2f}**"
+                    if f["power_law"]
+                    else f"{f['slope']:.2f} ({f['n']} points only)"
+                    if f["n"] < 4
+                    else f"no power law ({f['slope']:.2f})"
+                )
                 cells.append(f"{head}, R² {f['r2']:.2f} ({lo:g}–{hi:g} {axis['unit']}, {f['n']} pts)")
             else:
                 cells.append("— (within 0.02 % of the floor)")
@@ -128,8 +147,10 @@ def presets_table(mp: dict) -> list[str]:
             r = next(r for r in mp["results"] if r["axis"] == "preset" and r["gait"] == x and r["value"] == name)
             w, imp = r.get("walk", {}), r.get("impact", {})
             note = _walk_note(w)
-            cells.append(f"{pct(w.get('period_rel_error'), 1, sign=True)} / {pct(w.get('dq1_minus_rel_error'), 1, sign=True)} / "
-                         f"{pct(imp.get('dq_plus_error'), 1)}" + (f" {note}" if note else ""))
+            cells.append(
+                f"{pct(w.get('period_rel_error'), 1, sign=True)} / {pct(w.get('dq1_minus_rel_error'), 1, sign=True)} / "
+                f"{pct(imp.get('dq_plus_error'), 1)}" + (f" {note}" if note else "")
+            )
         rows.append([f"`{name}`", *cells])
     lines = md_table(rows).split("\n") + [""]
     for name in _preset_order(mp):
@@ -143,41 +164,65 @@ def render_markdown(mp: dict, figures: list[Path], folder: Path) -> str:
     """The report's markdown text."""
     rel = lambda p: Path(p).relative_to(folder).as_posix()  # noqa: E731
     n, tail = mp["n_steps"], mp["tail"]
-    out = ["# MuJoCo settings map: where MuJoCo agrees with the ideal hybrid model", "",
-           f"Each point walks a gait {n} steps in MuJoCo from its post-impact state (the HZD controller on the "
-           f"analytic model, {gains_text(mp.get('gains'))}, 1 kHz control where the timestep divides 1 ms) and measures, against "
-           f"the ideal fixed point: the mean period and pre-impact stance rate dq1- of the last {tail} steps, and the "
-           f"impact's post-impact rates dq+ from the ideal pre-impact state (an isolated impact, "
-           f"`compare.impact.impact_transient`). Errors are MuJoCo minus ideal over |ideal|; dq+ is the norm of "
-           f"the rate error over the norm of the ideal dq+. One setting varies at a time; the others stay at the "
-           f"shipped `matched` settings ({mp.get('matched', 'see the presets')}).", "",
-           f"Run: {mp['n_points']} points ({mp.get('n_measured', mp['n_points'])} distinct settings measured) on "
-           f"{mp['jobs']} worker processes: wall time {mp['wall_time']:.0f} s, {mp['cpu_seconds']:.0f} CPU seconds "
-           f"summed over the points" + (f" (the machine's load average was {mp['load_average'][0]:.1f} at the start "
-                                        f"and {mp['load_average'][1]:.1f} at the end: the wall time includes other "
-                                        f"users' work)" if mp.get("load_average") else "") +
-           f", MuJoCo {mp['platform']['mujoco']}, "
-           f"{mp.get('cpu', 'CPU not recorded')}{', commit ' + mp['commit'] if mp.get('commit') else ''}."
-           + _resumed_text(mp)
-           + (" **Quick mode (few points): not the full map.**" if mp["quick"] else ""), "",
-           "A walk marked **irregular** walked every step but not on one repeating orbit (per-step period spread "
-           "(max - min) / mean > 0.5 % over the last steps): its mean errors describe another, wandering gait. "
-           "† marks a regular walk whose status is `other_orbit`: it repeats, but its period or dq1- is beyond the "
-           "designed orbit's 1 % / 2 % (every engine's rule, `sim.outcome.classify_orbit`).", "",
-           "## What to expect at MuJoCo's defaults", "",
-           "Each MuJoCo default alone (values read from MuJoCo), then all of them; cells are period / dq1- / "
-           "impact dq+ errors.", ""]
+    out = [
+        "# MuJoCo settings map: where MuJoCo agrees with the ideal hybrid model",
+        "",
+        f"Each point walks a gait {n} steps in MuJoCo from its post-impact state (the HZD controller on the "
+        f"analytic model, {gains_text(mp.get('gains'))}, 1 kHz control where the timestep divides 1 ms) and measures, against "
+        f"the ideal fixed point: the mean period and pre-impact stance rate dq1- of the last {tail} steps, and the "
+        f"impact's post-impact rates dq+ from the ideal pre-impact state (an isolated impact, "
+        f"`compare.impact.impact_transient`). Errors are MuJoCo minus ideal over |ideal|; dq+ is the norm of "
+        f"the rate error over the norm of the ideal dq+. One setting varies at a time; the others stay at the "
+        f"shipped `matched` settings ({mp.get('matched', 'see the presets')}).",
+        "",
+        f"Run: {mp['n_points']} points ({mp.get('n_measured', mp['n_points'])} distinct settings measured) on "
+        f"{mp['jobs']} worker processes: wall time {mp['wall_time']:.0f} s, {mp['cpu_seconds']:.0f} CPU seconds "
+        f"summed over the points"
+        + (
+            f" (the machine's load average was {mp['load_average'][0]:.1f} at the start "
+            f"and {mp['load_average'][1]:.1f} at the end: the wall time includes other "
+            f"users' work)"
+            if mp.get("load_average")
+            else ""
+        )
+        + f", MuJoCo {mp['platform']['mujoco']}, "
+        f"{mp.get('cpu', 'CPU not recorded')}{', commit ' + mp['commit'] if mp.get('commit') else ''}."
+        + _resumed_text(mp)
+        + (" **Quick mode (few points): not the full map.**" if mp["quick"] else ""),
+        "",
+        "A walk marked **irregular** walked every step but not on one repeating orbit (per-step period spread "
+        "(max - min) / mean > 0.5 % over the last steps): its mean errors describe another, wandering gait. "
+        "† marks a regular walk whose status is `other_orbit`: it repeats, but its period or dq1- is beyond the "
+        "designed orbit's 1 % / 2 % (every engine's rule, `sim.outcome.classify_orbit`).",
+        "",
+        "## What to expect at MuJoCo's defaults",
+        "",
+        "Each MuJoCo default alone (values read from MuJoCo), then all of them; cells are period / dq1- / "
+        "impact dq+ errors.",
+        "",
+    ]
     out += expectations_table(mp)
-    out += ["", "Largest commanded hip torque |u| over the last steps [N m] (the shipped gaits were designed for "
-            "|u| <= 40 N m in the ideal model; no torque limit is applied here):",
-            ""] + torque_table(mp)
+    out += [
+        "",
+        "Largest commanded hip torque |u| over the last steps [N m] (the shipped gaits were designed for "
+        "|u| <= 40 N m in the ideal model; no torque limit is applied here):",
+        "",
+    ] + torque_table(mp)
     out += ["", "## Presets", ""] + presets_table(mp)
     if mp["clamped"]:
-        out += ["", "## MuJoCo's time-constant clamp", "",
-                "MuJoCo raises solref's time constant to 2 timesteps (the `refsafe` flag) without a warning; "
-                "at these points the contact the user asked for is not the one simulated:", ""]
-        out += [f"- timestep {1e3 * c['timestep']:g} ms: requested {1e3 * c['timeconst_requested']:g} ms, "
-                f"effective {1e3 * c['timeconst_effective']:g} ms ({c['axis']})" for c in mp["clamped"]]
+        out += [
+            "",
+            "## MuJoCo's time-constant clamp",
+            "",
+            "MuJoCo raises solref's time constant to 2 timesteps (the `refsafe` flag) without a warning; "
+            "at these points the contact the user asked for is not the one simulated:",
+            "",
+        ]
+        out += [
+            f"- timestep {1e3 * c['timestep']:g} ms: requested {1e3 * c['timeconst_requested']:g} ms, "
+            f"effective {1e3 * c['timeconst_effective']:g} ms ({c['axis']})"
+            for c in mp["clamped"]
+        ]
     diag = diagnose(mp)
     by_name = {p.stem: p for p in figures}
     for axis in mp["axes"]:
@@ -185,8 +230,15 @@ def render_markdown(mp: dict, figures: list[Path], folder: Path) -> str:
         if axis["name"] in by_name:
             out += [f"![{axis['title']}]({rel(by_name[axis['name']])})", ""]
         if axis["log"]:
-            out += ["Fitted slopes p of log |e - e0| against log value (e0: the error at the most ideal value, "
-                    "the floor the other settings leave; regular walks only):", ""] + slope_table(mp, axis) + [""]
+            out += (
+                [
+                    "Fitted slopes p of log |e - e0| against log value (e0: the error at the most ideal value, "
+                    "the floor the other settings leave; regular walks only):",
+                    "",
+                ]
+                + slope_table(mp, axis)
+                + [""]
+            )
         out += ["Period / dq1- / impact dq+ errors:", ""] + axis_table(mp, axis) + [""]
         if axis["name"] + "_diagnosis" in by_name:
             out += [f"![diagnosis]({rel(by_name[axis['name'] + '_diagnosis'])})", ""]

@@ -49,8 +49,13 @@ def ideal_reference(gait) -> dict:
     model = ThreeLinkModel(gait.params)
     q_plus, dq_plus, _ = model.impact(gait.q_minus, gait.dq_minus)
     ref = designed_orbit(gait)
-    return {"period": ref.period, "dq1_minus": ref.dq1_minus, "step_length": ref.step_length,
-            "dq_plus": np.asarray(dq_plus, float), "q_plus": np.asarray(q_plus, float)}
+    return {
+        "period": ref.period,
+        "dq1_minus": ref.dq1_minus,
+        "step_length": ref.step_length,
+        "dq_plus": np.asarray(dq_plus, float),
+        "q_plus": np.asarray(q_plus, float),
+    }
 
 
 def impact_momentum(gait, point: dict, res) -> dict:
@@ -71,7 +76,8 @@ def impact_momentum(gait, point: dict, res) -> dict:
     qm, dqm = np.asarray(gait.q_minus, float), np.asarray(gait.dq_minus, float)
     q_plus, dq_plus, _ = model.impact(qm, dqm)
     L_ideal = float(model.angular_momentum(q_plus, dq_plus)) / float(
-        model.angular_momentum(qm, dqm, about=model.swing_foot(qm)))
+        model.angular_momentum(qm, dqm, about=model.swing_foot(qm))
+    )
     w = backend.walker(point, gait.params)
     m, d = w.model, w.data
     w.set_foot_collision(0, False)
@@ -89,8 +95,12 @@ def impact_momentum(gait, point: dict, res) -> dict:
     while d.time < res.trace["t_end"] - 1e-12:
         mujoco.mj_step(m, d)
     x_com = float(model.com(q_plus)[0])
-    return {"L_minus": L_minus, "ratio_ideal": L_ideal, "ratio_mujoco": about_c() / L_minus,
-            "ratio_gravity": 1.0 - m_tot * gait.params.g * x_com * res.duration / L_minus}
+    return {
+        "L_minus": L_minus,
+        "ratio_ideal": L_ideal,
+        "ratio_mujoco": about_c() / L_minus,
+        "ratio_gravity": 1.0 - m_tot * gait.params.g * x_com * res.duration / L_minus,
+    }
 
 
 def _impact_figures(gait, point: dict, ref: dict) -> dict:
@@ -99,11 +109,15 @@ def _impact_figures(gait, point: dict, ref: dict) -> dict:
     except Exception as exc:  # a setting can make the transient fail: a result, not a crash
         return {"error": f"{type(exc).__name__}: {exc}"}
     dq = np.asarray(res.dq_plus_mujoco, float)
-    out = {"dq_plus_error": float(np.linalg.norm(dq - ref["dq_plus"]) / np.linalg.norm(ref["dq_plus"])),
-           "dq1_plus_rel_error": float((dq[0] - ref["dq_plus"][0]) / abs(ref["dq_plus"][0])),
-           "duration": float(res.duration), "restitution": float(res.restitution),
-           "bounce_height": float(res.bounce_height), "peak_penetration": float(res.peak_penetration),
-           "impulse_error": float(res.impulse_error)}
+    out = {
+        "dq_plus_error": float(np.linalg.norm(dq - ref["dq_plus"]) / np.linalg.norm(ref["dq_plus"])),
+        "dq1_plus_rel_error": float((dq[0] - ref["dq_plus"][0]) / abs(ref["dq_plus"][0])),
+        "duration": float(res.duration),
+        "restitution": float(res.restitution),
+        "bounce_height": float(res.bounce_height),
+        "peak_penetration": float(res.peak_penetration),
+        "impulse_error": float(res.impulse_error),
+    }
     out.update(impact_momentum(gait, point, res))
     return out
 
@@ -114,19 +128,28 @@ PER_STEP = ("impact_duration", "bounces", "stance_off_time", "slip", "impact_sli
 
 def _walk_figures(gait, run, ref: dict, rho: float, r: float, n_steps: int, tail: int) -> dict:
     status = run.status
-    out = {"steps": run.n_steps, "walked": completed(status) and run.n_steps >= n_steps,
-           "sim_time": float(run.info.get("sim_time", 0.0)), "message": run.message}
+    out = {
+        "steps": run.n_steps,
+        "walked": completed(status) and run.n_steps >= n_steps,
+        "sim_time": float(run.info.get("sim_time", 0.0)),
+        "message": run.message,
+    }
     if run.n_steps < tail:
         return out | {"status": status, "regular": False}
     orbit = classify_orbit(run.steps, OrbitReference.from_gait(gait), OrbitRule(orbit_tail=tail))
     if status == "ok" and orbit["on_orbit"] is False:  # the loop's own rule, applied with the reference
         status, out["message"] = "other_orbit", orbit["reason"]
     last = run.steps[-tail:]
-    out.update(status=status, period=orbit["period"], period_spread=orbit["period_spread"],
-               dq1_minus=orbit["dq1_minus"], period_rel_error=(orbit["period"] - ref["period"]) / ref["period"],
-               dq1_minus_rel_error=(orbit["dq1_minus"] - ref["dq1_minus"]) / abs(ref["dq1_minus"]),
-               step_length_rel_error=float(np.mean([s.step_length for s in last]) / ref["step_length"] - 1.0),
-               peak_torque=float(max(s.peak_torque for s in last)))
+    out.update(
+        status=status,
+        period=orbit["period"],
+        period_spread=orbit["period_spread"],
+        dq1_minus=orbit["dq1_minus"],
+        period_rel_error=(orbit["period"] - ref["period"]) / ref["period"],
+        dq1_minus_rel_error=(orbit["dq1_minus"] - ref["dq1_minus"]) / abs(ref["dq1_minus"]),
+        step_length_rel_error=float(np.mean([s.step_length for s in last]) / ref["step_length"] - 1.0),
+        peak_torque=float(max(s.peak_torque for s in last)),
+    )
     for key in PER_STEP:
         vals = [getattr(s, key) for s in last if getattr(s, key, None) is not None]
         if vals:
@@ -153,8 +176,9 @@ def _sink(run, last, rho: float, r: float, tail: int) -> float:
     return float(np.mean(sink)) if sink else math.nan
 
 
-def measure_point(gait_spec: str, point: dict, n_steps: int = 30, tail: int = 10,
-                  axis: str = "", value: float | str | None = None) -> dict:
+def measure_point(
+    gait_spec: str, point: dict, n_steps: int = 30, tail: int = 10, axis: str = "", value: float | str | None = None
+) -> dict:
     """Measure one map point (a picklable task for :func:`walker_mj.robust.runner.run_tasks`).
 
     Returns a JSON-ready dict: ``gait``, ``axis``, ``value``, ``point``, ``effective``
@@ -184,6 +208,12 @@ def measure_point(gait_spec: str, point: dict, n_steps: int = 30, tail: int = 10
 
 def failed_point(task: dict, message: str) -> dict:
     """The result of a point whose worker died (``task``: :func:`measure_point`'s kwargs): errors only."""
-    return {"gait": task["gait_spec"], "axis": task.get("axis", ""), "value": task.get("value"),
-            "point": dict(task["point"]), "error": message, "impact": {"error": message},
-            "walk": {"error": message, "walked": False, "steps": 0, "regular": False}}
+    return {
+        "gait": task["gait_spec"],
+        "axis": task.get("axis", ""),
+        "value": task.get("value"),
+        "point": dict(task["point"]),
+        "error": message,
+        "impact": {"error": message},
+        "walk": {"error": message, "walked": False, "steps": 0, "regular": False},
+    }

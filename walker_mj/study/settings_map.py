@@ -22,8 +22,11 @@ from walker_mj.study import backend, grid
 from walker_mj.study.measure import measure_point
 from walker_mj.study.measure import failed_point
 
-METRICS = (("walk", "period_rel_error", "period"), ("walk", "dq1_minus_rel_error", "dq1-"),
-           ("impact", "dq_plus_error", "impact dq+"))
+METRICS = (
+    ("walk", "period_rel_error", "period"),
+    ("walk", "dq1_minus_rel_error", "dq1-"),
+    ("impact", "dq_plus_error", "impact dq+"),
+)
 """(section, key, label) of the three errors the map plots."""
 
 MIN_EXCESS = 2e-4
@@ -105,9 +108,17 @@ def fit_slope(x, y) -> dict:
     p, a = np.polyfit(lx, ly, 1)
     res = ly - (a + p * lx)
     ss = float(np.sum((ly - ly.mean()) ** 2))
-    r2 = 1.0 - float(np.sum(res ** 2)) / ss if ss > 0 else 1.0
-    return {"slope": float(p), "coef": [float(p), float(a)], "n": int(sel.sum()), "floor": e0, "sign": sign,
-            "r2": r2, "power_law": bool(r2 >= MIN_R2 and sel.sum() >= 4 and monotone), "x_range": [float(x[sel].min()), float(x[sel].max())]}
+    r2 = 1.0 - float(np.sum(res**2)) / ss if ss > 0 else 1.0
+    return {
+        "slope": float(p),
+        "coef": [float(p), float(a)],
+        "n": int(sel.sum()),
+        "floor": e0,
+        "sign": sign,
+        "r2": r2,
+        "power_law": bool(r2 >= MIN_R2 and sel.sum() >= 4 and monotone),
+        "x_range": [float(x[sel].min()), float(x[sel].max())],
+    }
 
 
 def fits(results: list[dict], gaits, axes: list[dict]) -> dict:
@@ -135,14 +146,18 @@ def expectations(results: list[dict], gaits) -> list[dict]:
         for g in gaits:
             r = next(r for r in results if r["axis"] == "default_alone" and r["gait"] == g and r["value"] == label)
             w, imp = r.get("walk", {}), r.get("impact", {})
-            row["gaits"][g] = {"period_rel_error": _value(r, "walk", "period_rel_error"),
-                               "dq1_minus_rel_error": _value(r, "walk", "dq1_minus_rel_error"),
-                               "dq_plus_error": _value(r, "impact", "dq_plus_error"),
-                               "period_spread": _value(r, "walk", "period_spread"),
-                               "peak_torque": _value(r, "walk", "peak_torque"),
-                               "status": w.get("status", "error"), "steps": w.get("steps", 0),
-                               "regular": bool(w.get("regular")), "impact_duration": imp.get("duration"),
-                               "timeconst_effective": r.get("effective", {}).get("timeconst_effective")}
+            row["gaits"][g] = {
+                "period_rel_error": _value(r, "walk", "period_rel_error"),
+                "dq1_minus_rel_error": _value(r, "walk", "dq1_minus_rel_error"),
+                "dq_plus_error": _value(r, "impact", "dq_plus_error"),
+                "period_spread": _value(r, "walk", "period_spread"),
+                "peak_torque": _value(r, "walk", "peak_torque"),
+                "status": w.get("status", "error"),
+                "steps": w.get("steps", 0),
+                "regular": bool(w.get("regular")),
+                "impact_duration": imp.get("duration"),
+                "timeconst_effective": r.get("effective", {}).get("timeconst_effective"),
+            }
         rows.append(row)
     return rows
 
@@ -156,14 +171,30 @@ def clamped_points(results: list[dict]) -> list[dict]:
             key = (e["timestep"], e["timeconst_requested"])
             if key not in seen:
                 seen.add(key)
-                out.append({"timestep": e["timestep"], "timeconst_requested": e["timeconst_requested"],
-                            "timeconst_effective": e["timeconst_effective"], "axis": r["axis"]})
+                out.append(
+                    {
+                        "timestep": e["timestep"],
+                        "timeconst_requested": e["timeconst_requested"],
+                        "timeconst_effective": e["timeconst_effective"],
+                        "axis": r["axis"],
+                    }
+                )
     return out
 
 
-def run_map(gaits=grid.MAP_GAITS, quick: bool = False, n_steps: int = 24, tail: int = 8, jobs: int = 2,
-            progress: bool = True, fine: bool = False, scheduler=None, journal=None, resume: bool = False,
-            keep_going: bool = False) -> dict:
+def run_map(
+    gaits=grid.MAP_GAITS,
+    quick: bool = False,
+    n_steps: int = 24,
+    tail: int = 8,
+    jobs: int = 2,
+    progress: bool = True,
+    fine: bool = False,
+    scheduler=None,
+    journal=None,
+    resume: bool = False,
+    keep_going: bool = False,
+) -> dict:
     """Measure the map.
 
     ``fine`` takes :data:`walker_mj.study.grid.FINE` times as many points per axis; the points run
@@ -188,22 +219,55 @@ def run_map(gaits=grid.MAP_GAITS, quick: bool = False, n_steps: int = 24, tail: 
     n_resumed = len(Journal(journal, unique, "settings map", True).done) if resume and journal else 0
     load0 = os.getloadavg()[0] if hasattr(os, "getloadavg") else math.nan
     t0 = time.perf_counter()
-    done = run_tasks(measure_point, unique, jobs=jobs, label="settings map", progress=progress, scheduler=scheduler,
-                     journal=journal, resume=resume, on_death=failed_point if keep_going else None)
+    done = run_tasks(
+        measure_point,
+        unique,
+        jobs=jobs,
+        label="settings map",
+        progress=progress,
+        scheduler=scheduler,
+        journal=journal,
+        resume=resume,
+        on_death=failed_point if keep_going else None,
+    )
     wall = time.perf_counter() - t0
     results = []
     for t, i in zip(tasks, index):  # a setting reached from several axes is measured once
-        results.append({**done[i], "axis": t["axis"], "value": t["value"], "point": dict(t["point"]),
-                        "shared": unique[i]["axis"] != t["axis"] or unique[i]["value"] != t["value"]})
-    mp = {"results": results, "gaits": gaits, "presets": backend.presets(), "axes": axes_dicts(quick, fine),
-          "matched": grid.matched_text(), "gains": {"kp": backend.GAINS.kp, "kd": backend.GAINS.kd},
-          "quick": quick, "fine": fine, "n_steps": n_steps, "tail": tail, "scheduler": _where(scheduler),
-          "jobs": jobs, "wall_time": wall, "n_resumed": n_resumed, "cpu_seconds": float(sum(r.get("cpu_time", 0.0) for r in done)),
-          "load_average": [load0, os.getloadavg()[0] if hasattr(os, "getloadavg") else math.nan],
-          "n_points": len(results), "n_measured": len(unique),
-          "platform": {"python": platform.python_version(), "machine": platform.machine(),
-                       "mujoco": __import__("mujoco").__version__},
-          "provenance": stamp()}
+        results.append(
+            {
+                **done[i],
+                "axis": t["axis"],
+                "value": t["value"],
+                "point": dict(t["point"]),
+                "shared": unique[i]["axis"] != t["axis"] or unique[i]["value"] != t["value"],
+            }
+        )
+    mp = {
+        "results": results,
+        "gaits": gaits,
+        "presets": backend.presets(),
+        "axes": axes_dicts(quick, fine),
+        "matched": grid.matched_text(),
+        "gains": {"kp": backend.GAINS.kp, "kd": backend.GAINS.kd},
+        "quick": quick,
+        "fine": fine,
+        "n_steps": n_steps,
+        "tail": tail,
+        "scheduler": _where(scheduler),
+        "jobs": jobs,
+        "wall_time": wall,
+        "n_resumed": n_resumed,
+        "cpu_seconds": float(sum(r.get("cpu_time", 0.0) for r in done)),
+        "load_average": [load0, os.getloadavg()[0] if hasattr(os, "getloadavg") else math.nan],
+        "n_points": len(results),
+        "n_measured": len(unique),
+        "platform": {
+            "python": platform.python_version(),
+            "machine": platform.machine(),
+            "mujoco": __import__("mujoco").__version__,
+        },
+        "provenance": stamp(),
+    }
     return summarize(mp)
 
 
@@ -216,8 +280,18 @@ def _where(scheduler) -> str:
 
 def axes_dicts(quick: bool, fine: bool = False) -> list[dict]:
     """The map's axes as JSON-ready dicts (name, title, unit, scale, held, values, log)."""
-    return [{"name": a.name, "title": a.title, "unit": a.unit, "scale": a.scale, "held": a.held,
-             "values": list(a.values), "log": a.log} for a in grid.axes(quick, fine)]
+    return [
+        {
+            "name": a.name,
+            "title": a.title,
+            "unit": a.unit,
+            "scale": a.scale,
+            "held": a.held,
+            "values": list(a.values),
+            "log": a.log,
+        }
+        for a in grid.axes(quick, fine)
+    ]
 
 
 def summarize(mp: dict) -> dict:
@@ -228,6 +302,9 @@ def summarize(mp: dict) -> dict:
         mp["axes"] = axes_dicts(mp["quick"])
     if "presets" not in mp:
         mp["presets"] = backend.presets()
-    mp.update(fits=fits(results, gaits, mp["axes"]), expectations=expectations(results, gaits),
-              clamped=clamped_points(results))
+    mp.update(
+        fits=fits(results, gaits, mp["axes"]),
+        expectations=expectations(results, gaits),
+        clamped=clamped_points(results),
+    )
     return mp

@@ -128,16 +128,19 @@ def _publish(tmp: Path, path: Path, exclusive: bool) -> None:
     try:
         os.link(tmp, path)
     except FileExistsError:
-        raise OutputExistsError(f"output '{path}' appeared while this run was working; it was not "
-                                f"overwritten (use --force to overwrite)") from None
+        raise OutputExistsError(
+            f"output '{path}' appeared while this run was working; it was not overwritten (use --force to overwrite)"
+        ) from None
     except OSError as exc:  # a file system without hard links: claim the name first, then rename onto it
         if exc.errno not in (errno.EPERM, errno.EOPNOTSUPP, errno.ENOTSUP, errno.EMLINK, errno.EXDEV):
             raise
         try:
             os.close(os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600))
         except FileExistsError:
-            raise OutputExistsError(f"output '{path}' appeared while this run was working; it was not "
-                                    f"overwritten (use --force to overwrite)") from None
+            raise OutputExistsError(
+                f"output '{path}' appeared while this run was working; it was not "
+                f"overwritten (use --force to overwrite)"
+            ) from None
         os.replace(tmp, path)
         return
     os.unlink(tmp)

@@ -30,8 +30,9 @@ def require_display() -> None:
         ok = glfw.init()
     if not ok:
         reasons = [_reason(str(w.message)) for w in caught]
-        raise WalkerError(f"view cannot open the display '{name}': {'; '.join(reasons) or 'GLFW failed to start'}; "
-                          f"{hint}")
+        raise WalkerError(
+            f"view cannot open the display '{name}': {'; '.join(reasons) or 'GLFW failed to start'}; {hint}"
+        )
 
 
 def _reason(text: str) -> str:

@@ -96,9 +96,13 @@ def read_json(path: str | Path, what: str, error: type[WalkerError] = WalkerErro
 
 def _kind(mode: int) -> str:
     """What a file that is not a regular file is, in words."""
-    for test, words in ((stat.S_ISDIR, "a folder"), (stat.S_ISFIFO, "a FIFO (named pipe)"),
-                        (stat.S_ISCHR, "a character device"), (stat.S_ISBLK, "a block device"),
-                        (stat.S_ISSOCK, "a socket")):
+    for test, words in (
+        (stat.S_ISDIR, "a folder"),
+        (stat.S_ISFIFO, "a FIFO (named pipe)"),
+        (stat.S_ISCHR, "a character device"),
+        (stat.S_ISBLK, "a block device"),
+        (stat.S_ISSOCK, "a socket"),
+    ):
         if test(mode):
             return words
     return "not a plain file"
@@ -116,8 +120,9 @@ def nesting_depth(text: str) -> int:
     before = np.concatenate(([0], run[:-1]))
     quote = (codes == ord('"')) & (before % 2 == 0)  # a quote not escaped by an odd run of backslashes
     outside = np.cumsum(quote) % 2 == 0  # after an even number of quotes (a closing quote is inside: no bracket)
-    step = (np.isin(codes, (ord("["), ord("{"))).astype(np.int64)
-            - np.isin(codes, (ord("]"), ord("}"))).astype(np.int64)) * outside
+    step = (
+        np.isin(codes, (ord("["), ord("{"))).astype(np.int64) - np.isin(codes, (ord("]"), ord("}"))).astype(np.int64)
+    ) * outside
     return int(np.cumsum(step).max(initial=0))
 
 

@@ -90,7 +90,8 @@ def check_mujoco_work(n_steps: int, t_max_step: float, timestep: float, integrat
         raise ArgumentError(
             f"timestep {timestep:g} s with {n_steps} step(s) asks for up to {work['physics_steps']:.3g} MuJoCo "
             f"physics steps (each step may last {t_max_step:g} s), about {duration_text(work['seconds'])}: more than "
-            f"the {duration_text(MAX_MUJOCO_SECONDS)} one walk may take; use a larger timestep or fewer steps")
+            f"the {duration_text(MAX_MUJOCO_SECONDS)} one walk may take; use a larger timestep or fewer steps"
+        )
     return work
 
 

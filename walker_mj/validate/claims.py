@@ -85,11 +85,15 @@ class Claim:
         return self.tol * abs(committed) if self.relative else self.tol
 
 
-MATCHED = "matched (the shipped MJCF: 0.2 ms implicitfast, pyramidal, noslip 5, foot solref 0.5 ms / 6, " \
-          "solimp 0.9 / 0.999 / 0.2 mm, friction 2, 1 mm sphere), 1 kHz control, impact-aware outputs"
+MATCHED = (
+    "matched (the shipped MJCF: 0.2 ms implicitfast, pyramidal, noslip 5, foot solref 0.5 ms / 6, "
+    "solimp 0.9 / 0.999 / 0.2 mm, friction 2, 1 mm sphere), 1 kHz control, impact-aware outputs"
+)
 MJDEF = "mujoco-default (every option and contact parameter at MuJoCo's defaults, 1 mm sphere)"
-WALK_WHY = (f"closed-loop walk: WALK_WANDER, 3 standard deviations ({WALK_WANDER:g} points) of its 10-step "
-            "mean over starts 1e-12 apart (scripts/walk_wander.py)")
+WALK_WHY = (
+    f"closed-loop walk: WALK_WANDER, 3 standard deviations ({WALK_WANDER:g} points) of its 10-step "
+    "mean over starts 1e-12 apart (scripts/walk_wander.py)"
+)
 DQ1_WHY = f"closed-loop walk: WALK_WANDER_DQ1, 3 standard deviations ({WALK_WANDER_DQ1:g} points) of its 10-step mean"
 VALIDATION = "docs/validation.md, docs/results.md"
 ARC = "docs/arc_feet.md, docs/results.md"
@@ -97,163 +101,523 @@ DRAKE = "docs/drake.md, docs/results.md"
 
 
 def _dyn(name, key, title, tol_why, target=None, relative=True, tol=ROUNDOFF_REL):
-    return Claim(name, "dynamics", key, title, "default parameters, 20 random states (seeded)", VALIDATION, "",
-                 tol, tol_why, relative=relative, target=target, fmt=".2g")
+    return Claim(
+        name,
+        "dynamics",
+        key,
+        title,
+        "default parameters, 20 random states (seeded)",
+        VALIDATION,
+        "",
+        tol,
+        tol_why,
+        relative=relative,
+        target=target,
+        fmt=".2g",
+    )
 
 
-def _impact(name, measure, key, title, settings, target=None, tol=IMPACT_TOL, unit="%", fmt=".2f",
-            why=None):
-    return Claim(name, measure, key, title, f"default gait, isolated impact from its pre-impact state, {settings}",
-                 VALIDATION, unit, tol, why or "isolated impact from a fixed state: deterministic per build "
-                 f"(IMPACT_TOL: {IMPACT_TOL:g} points, 25x below the within-a-timestep phase spread)",
-                 target=target, fmt=fmt)
+def _impact(name, measure, key, title, settings, target=None, tol=IMPACT_TOL, unit="%", fmt=".2f", why=None):
+    return Claim(
+        name,
+        measure,
+        key,
+        title,
+        f"default gait, isolated impact from its pre-impact state, {settings}",
+        VALIDATION,
+        unit,
+        tol,
+        why
+        or "isolated impact from a fixed state: deterministic per build "
+        f"(IMPACT_TOL: {IMPACT_TOL:g} points, 25x below the within-a-timestep phase spread)",
+        target=target,
+        fmt=fmt,
+    )
 
 
 def _walk(name, key, title, target=None, tol=WALK_WANDER, unit="%", why=WALK_WHY, fmt="+.2f", relative=False):
-    return Claim(name, "walk_matched", key, title, f"default gait, 40 steps per engine, last 10, {MATCHED}",
-                 VALIDATION, unit, tol, why, target=target, fmt=fmt, relative=relative)
+    return Claim(
+        name,
+        "walk_matched",
+        key,
+        title,
+        f"default gait, 40 steps per engine, last 10, {MATCHED}",
+        VALIDATION,
+        unit,
+        tol,
+        why,
+        target=target,
+        fmt=fmt,
+        relative=relative,
+    )
 
 
 def _arc(mm, what):
     key = f"{'period' if what == 'period' else 'dq1'}_{mm}mm"
     period = what == "period"
-    return Claim(f"arc_{key}", "arc_designed", key, f"gait designed for {mm} mm arc feet: MuJoCo's {what} "
-                 "error against its arc-foot orbit", f"{MATCHED}; sphere radius {mm} mm; 40 steps, last 10", ARC,
-                 "%", WALK_WANDER if period else WALK_WANDER_DQ1, WALK_WHY if period else DQ1_WHY,
-                 target=("abs<=", 0.5 if period else 0.3))
+    return Claim(
+        f"arc_{key}",
+        "arc_designed",
+        key,
+        f"gait designed for {mm} mm arc feet: MuJoCo's {what} error against its arc-foot orbit",
+        f"{MATCHED}; sphere radius {mm} mm; 40 steps, last 10",
+        ARC,
+        "%",
+        WALK_WANDER if period else WALK_WANDER_DQ1,
+        WALK_WHY if period else DQ1_WHY,
+        target=("abs<=", 0.5 if period else 0.3),
+    )
 
 
 def _lib(gait):
-    return Claim(f"library_period_{gait}", "library_matched", f"period_{gait}", f"{gait}: MuJoCo's steady period "
-                 "error against its ideal orbit", f"30 steps, last 10, {MATCHED}", "docs/results.md (friction grid, "
-                 "pyramidal 2)", "%", WALK_WANDER, WALK_WHY)
+    return Claim(
+        f"library_period_{gait}",
+        "library_matched",
+        f"period_{gait}",
+        f"{gait}: MuJoCo's steady period error against its ideal orbit",
+        f"30 steps, last 10, {MATCHED}",
+        "docs/results.md (friction grid, pyramidal 2)",
+        "%",
+        WALK_WANDER,
+        WALK_WHY,
+    )
 
 
 def _drake_walk(label, gait, fmt="+.2f"):
-    return Claim(f"{label}_{gait}", "drake_walks", f"{label}_{gait}", f"{gait}: {label.replace('_', ' ')}'s "
-                 "steady period error against the ideal engine", "30 steps, last 10; mapped: MuJoCo's solref as "
-                 "Drake point contact at 0.2 ms; defaults: MultibodyPlantConfig()", DRAKE, "%", WALK_WANDER,
-                 WALK_WHY, engine="drake", fast=False, fmt=fmt)
+    return Claim(
+        f"{label}_{gait}",
+        "drake_walks",
+        f"{label}_{gait}",
+        f"{gait}: {label.replace('_', ' ')}'s steady period error against the ideal engine",
+        "30 steps, last 10; mapped: MuJoCo's solref as Drake point contact at 0.2 ms; defaults: MultibodyPlantConfig()",
+        DRAKE,
+        "%",
+        WALK_WANDER,
+        WALK_WHY,
+        engine="drake",
+        fast=False,
+        fmt=fmt,
+    )
 
 
 def _status(name, measure, key, title, settings, source, engine="mujoco", fast=True):
-    return Claim(name, measure, key, title, settings, source, "count", 0.0, "a count of statuses: exact",
-                 engine=engine, fast=fast, fmt=".0f")
+    return Claim(
+        name,
+        measure,
+        key,
+        title,
+        settings,
+        source,
+        "count",
+        0.0,
+        "a count of statuses: exact",
+        engine=engine,
+        fast=fast,
+        fmt=".0f",
+    )
 
 
 CLAIMS: tuple[Claim, ...] = (
-    _dyn("mass_matrix", "mass_matrix", "MuJoCo's mass matrix against J^T De J (max rel. error; the MJCF's "
-         "1e-9 kg m^2 point inertias)", "ROUNDOFF_REL: the point inertias' gap, fixed by the model",
-         target=("<=", 1e-6)),
-    _dyn("mass_matrix_rot", "mass_matrix_rot", "the same with the point inertias in the analytic model",
-         "round-off: 1e-14 absolute (about 50 ulps of the entries)", target=("<=", 1e-12), relative=False,
-         tol=1e-14),
-    _dyn("free_acceleration", "free_acceleration", "MuJoCo's contact-free accelerations against the analytic "
-         "extended model (max rel. error)", "ROUNDOFF_REL: the point inertias' gap", target=("<=", 1e-6)),
-    _dyn("energy_pinned", "energy_pinned", "MuJoCo's data.energy against the analytic energy, stance foot at "
-         "rest (max rel. error)", "ROUNDOFF_REL: the point inertias' gap"),
-    _dyn("rk4_energy_drift", "rk4_energy_drift", "RK4 at 0.1 ms: energy drift over a 0.5 s free swing "
-         "(relative)", "round-off: 1e-13 absolute; RK4's own drift at 0.1 ms is below it", relative=False,
-         tol=1e-13),
-    _dyn("rk4_state", "rk4_state", "RK4 at 0.1 ms follows the analytic ODE over 0.5 s [m/rad]",
-         "ROUNDOFF_REL: RK4's truncation error at a fixed timestep is deterministic"),
-    _dyn("implicitfast_energy_drift", "implicitfast_energy_drift", "implicitfast at 0.2 ms: energy drift over "
-         "the 0.5 s swing (relative; first order in the timestep)", "2 %: the integrator's truncation error at a "
-         "fixed timestep, far above round-off, far below a change of scheme", tol=0.02),
-    _impact("impact_dq_plus", "impact_matched", "dq_plus", "impact: post-impact rates against the rigid map "
-            "(|dq+ error| / |dq+|)", MATCHED, target=("<=", 5.0)),
-    _impact("impact_dq_plus_passive", "impact_matched", "dq_plus_passive", "impact: dq+ against the rigid map "
-            "followed by passive motion over the impact's duration", MATCHED),
-    _impact("impact_impulse", "impact_matched", "impulse", "impact: impulse on the impacting foot against F2",
-            MATCHED, target=("<=", 10.0)),
-    _impact("impact_duration", "impact_matched", "duration", "impact: first contact to the stance switch",
-            MATCHED, tol=0.1, unit="ms", fmt=".1f", why="a whole number of 0.2 ms timesteps: 0.1 ms fails on "
-            "one step more or less"),
-    _impact("impact_penetration", "impact_matched", "penetration", "impact: peak penetration (the solimp width "
-            "is 0.2 mm)", MATCHED, tol=0.01, unit="mm", fmt=".3f", why="deterministic per build; 0.01 mm is 5 % "
-            "of the figure and of the solimp width it is compared with"),
-    _impact("impact_dq_plus_mujoco_default", "impact_mujoco_default", "dq_plus", "impact at MuJoCo's defaults: "
-            "dq+ against the rigid map", MJDEF, tol=0.3, fmt=".1f", why="deterministic per build; 0.3 points is "
-            "1 % of the figure, which the printed precision (0.1) resolves"),
-    _impact("impact_impulse_mujoco_default", "impact_mujoco_default", "impulse", "impact at MuJoCo's defaults: "
-            "impulse against F2", MJDEF, tol=0.3, fmt=".1f", why="as the dq+ error at MuJoCo's defaults"),
-    _walk("walk_ok", "status_ok", "the 40-step walks are on the designed orbit in both engines (1 = ok)", tol=0.0,
-          unit="count", why="a status: exact", fmt=".0f"),
-    _walk("walk_period", "period", "steady state: MuJoCo's period against the ideal engine's",
-          target=("abs<=", 1.0)),
-    _walk("walk_step_length", "step_length", "steady state: step length", target=("abs<=", 1.0), tol=0.05,
-          why="the step length is set by the touchdown geometry: its per-step scatter is 0.003 %, 10x below "
-          "the period's; 0.05 points"),
-    _walk("walk_dq1_minus", "dq1_minus", "steady state: dq1-", target=("abs<=", 2.0), tol=WALK_WANDER_DQ1,
-          why=DQ1_WHY),
-    _walk("walk_q_rms", "q_rms", "joint RMS over a step (q2, q3 against s) [rad]", target=("<=", 0.02),
-          tol=ROUNDOFF_REL, unit="rad", relative=True, fmt=".2g", why="ROUNDOFF_REL: tens of microradians, "
-          "set by the contact's compliance; a quarter of it"),
-    _walk("walk_eig_mujoco", "eig_mujoco", "Poincare: MuJoCo's dominant eigenvalue (finite differences, "
-          "h = 1e-2)", tol=0.005, unit="", fmt=".3f", why="the docs measure it stable to 0.002 across base "
-          "points; 0.005"),
-    _walk("walk_eig_ideal", "eig_ideal", "Poincare: the ideal full-order dominant eigenvalue (= delta^2 of the "
-          "zero dynamics to 2e-7)", tol=1e-6, unit="", fmt=".5f", why="ideal engine at rtol 1e-9: 1e-6"),
-    _walk("walk_grf", "grf", "stance ground force, RMS difference after the first 30 ms", target=("<=", 5.0),
-          tol=0.05, why="a mean over a stance of 1 kHz samples; 0.05 points"),
-    _walk("walk_peak_torque", "peak_torque_mujoco", "peak motor torque in MuJoCo's steady steps (ideal 38.8)",
-          tol=1.5, unit="N m", fmt=".1f", why="a maximum of 1 kHz samples over the 10 steps, which wander with "
-          "round-off as the period does (39.9 / 40.8 N m at MuJoCo 4.0.1 / 4.1.0); 1.5 N m, 4 % of it"),
-    Claim("torque_impact_aware", "impact_aware_matched", "aware", "peak motor torque after touchdown, "
-          "impact-aware outputs (design 38.8 N m)", f"default gait, 20 MuJoCo steps, {MATCHED}", "docs/results.md, "
-          "docs/actuators.md", "N m", 1.0, "a maximum over 19 touchdowns of 1 kHz samples; 1 N m, 2.5 % of the "
-          "design peak (the 1 mm solimp width moved the plain figure by 15 N m)", fmt=".1f"),
-    Claim("torque_plain", "impact_aware_matched", "plain", "the same with plain outputs",
-          f"default gait, 20 MuJoCo steps, {MATCHED} but plain outputs", "docs/results.md, docs/actuators.md", "N m", 1.0,
-          "as the impact-aware figure", fmt=".1f"),
-    Claim("torque_impact_aware_mujoco_default", "impact_aware_mujoco_default", "aware", "the impact-aware peak at "
-          "MuJoCo's defaults", f"default gait, 20 MuJoCo steps, {MJDEF}", "docs/results.md, docs/actuators.md", "N m", 3.0,
-          "an irregular walk's maximum: 3 N m, 5 % of it", fast=False, fmt=".1f"),
-    Claim("torque_plain_mujoco_default", "impact_aware_mujoco_default", "plain", "the plain outputs' peak at "
-          "MuJoCo's defaults", f"default gait, 20 MuJoCo steps, {MJDEF}", "docs/results.md, docs/actuators.md", "N m",
-          10.0, "an irregular walk's maximum of a 3.8x spike: 10 N m, 7 % of it", fast=False, fmt=".1f"),
-    Claim("design_period", "design_default", "period", "the default gait's closed-form period",
-          "closed-form zero dynamics, 401-point phase grid", "docs/results.md (gait design)", "s", 1e-6,
-          "closed form and quadrature: 1e-6 s, far above round-off", engine="none", fmt=".6f"),
-    Claim("design_delta2", "design_default", "delta2", "the default gait's delta^2 (the restricted Poincare "
-          "map's eigenvalue)", "closed-form zero dynamics, 401-point phase grid", "docs/results.md (gait design)", "",
-          1e-6, "closed form: 1e-6", engine="none", fmt=".6f"),
-    _arc(1, "period"), _arc(20, "period"), _arc(50, "period"),
-    _arc(1, "dq1-"), _arc(20, "dq1-"), _arc(50, "dq1-"),
-    Claim("arc_20mm_vs_point", "arc_sweep_20mm", "vs_point", "default gait on a 20 mm sphere: period error "
-          "against the point-foot ideal", f"{MATCHED}; sphere 20 mm; 40 steps, last 10", ARC, "%", WALK_WANDER,
-          WALK_WHY),
-    Claim("arc_20mm_vs_arc", "arc_sweep_20mm", "vs_arc_full", "the same against the 20 mm arc-foot ideal (full "
-          "order, MuJoCo's controller)", f"{MATCHED}; sphere 20 mm; 40 steps, last 10", ARC, "%", WALK_WANDER,
-          WALK_WHY, target=("abs<=", 0.5)),
-    _status("library_matched_ok", "library_matched", "ok", "library gaits (0.4-1.0 m/s, 7) on the designed "
-            "orbit at matched (0.4 m/s: other_orbit)", f"30 steps each, {MATCHED}", "docs/results.md (friction grid)"),
+    _dyn(
+        "mass_matrix",
+        "mass_matrix",
+        "MuJoCo's mass matrix against J^T De J (max rel. error; the MJCF's 1e-9 kg m^2 point inertias)",
+        "ROUNDOFF_REL: the point inertias' gap, fixed by the model",
+        target=("<=", 1e-6),
+    ),
+    _dyn(
+        "mass_matrix_rot",
+        "mass_matrix_rot",
+        "the same with the point inertias in the analytic model",
+        "round-off: 1e-14 absolute (about 50 ulps of the entries)",
+        target=("<=", 1e-12),
+        relative=False,
+        tol=1e-14,
+    ),
+    _dyn(
+        "free_acceleration",
+        "free_acceleration",
+        "MuJoCo's contact-free accelerations against the analytic extended model (max rel. error)",
+        "ROUNDOFF_REL: the point inertias' gap",
+        target=("<=", 1e-6),
+    ),
+    _dyn(
+        "energy_pinned",
+        "energy_pinned",
+        "MuJoCo's data.energy against the analytic energy, stance foot at rest (max rel. error)",
+        "ROUNDOFF_REL: the point inertias' gap",
+    ),
+    _dyn(
+        "rk4_energy_drift",
+        "rk4_energy_drift",
+        "RK4 at 0.1 ms: energy drift over a 0.5 s free swing (relative)",
+        "round-off: 1e-13 absolute; RK4's own drift at 0.1 ms is below it",
+        relative=False,
+        tol=1e-13,
+    ),
+    _dyn(
+        "rk4_state",
+        "rk4_state",
+        "RK4 at 0.1 ms follows the analytic ODE over 0.5 s [m/rad]",
+        "ROUNDOFF_REL: RK4's truncation error at a fixed timestep is deterministic",
+    ),
+    _dyn(
+        "implicitfast_energy_drift",
+        "implicitfast_energy_drift",
+        "implicitfast at 0.2 ms: energy drift over the 0.5 s swing (relative; first order in the timestep)",
+        "2 %: the integrator's truncation error at a fixed timestep, far above round-off, far below a change of scheme",
+        tol=0.02,
+    ),
+    _impact(
+        "impact_dq_plus",
+        "impact_matched",
+        "dq_plus",
+        "impact: post-impact rates against the rigid map (|dq+ error| / |dq+|)",
+        MATCHED,
+        target=("<=", 5.0),
+    ),
+    _impact(
+        "impact_dq_plus_passive",
+        "impact_matched",
+        "dq_plus_passive",
+        "impact: dq+ against the rigid map followed by passive motion over the impact's duration",
+        MATCHED,
+    ),
+    _impact(
+        "impact_impulse",
+        "impact_matched",
+        "impulse",
+        "impact: impulse on the impacting foot against F2",
+        MATCHED,
+        target=("<=", 10.0),
+    ),
+    _impact(
+        "impact_duration",
+        "impact_matched",
+        "duration",
+        "impact: first contact to the stance switch",
+        MATCHED,
+        tol=0.1,
+        unit="ms",
+        fmt=".1f",
+        why="a whole number of 0.2 ms timesteps: 0.1 ms fails on one step more or less",
+    ),
+    _impact(
+        "impact_penetration",
+        "impact_matched",
+        "penetration",
+        "impact: peak penetration (the solimp width is 0.2 mm)",
+        MATCHED,
+        tol=0.01,
+        unit="mm",
+        fmt=".3f",
+        why="deterministic per build; 0.01 mm is 5 % of the figure and of the solimp width it is compared with",
+    ),
+    _impact(
+        "impact_dq_plus_mujoco_default",
+        "impact_mujoco_default",
+        "dq_plus",
+        "impact at MuJoCo's defaults: dq+ against the rigid map",
+        MJDEF,
+        tol=0.3,
+        fmt=".1f",
+        why="deterministic per build; 0.3 points is 1 % of the figure, which the printed precision (0.1) resolves",
+    ),
+    _impact(
+        "impact_impulse_mujoco_default",
+        "impact_mujoco_default",
+        "impulse",
+        "impact at MuJoCo's defaults: impulse against F2",
+        MJDEF,
+        tol=0.3,
+        fmt=".1f",
+        why="as the dq+ error at MuJoCo's defaults",
+    ),
+    _walk(
+        "walk_ok",
+        "status_ok",
+        "the 40-step walks are on the designed orbit in both engines (1 = ok)",
+        tol=0.0,
+        unit="count",
+        why="a status: exact",
+        fmt=".0f",
+    ),
+    _walk("walk_period", "period", "steady state: MuJoCo's period against the ideal engine's", target=("abs<=", 1.0)),
+    _walk(
+        "walk_step_length",
+        "step_length",
+        "steady state: step length",
+        target=("abs<=", 1.0),
+        tol=0.05,
+        why="the step length is set by the touchdown geometry: its per-step scatter is 0.003 %, 10x below "
+        "the period's; 0.05 points",
+    ),
+    _walk("walk_dq1_minus", "dq1_minus", "steady state: dq1-", target=("abs<=", 2.0), tol=WALK_WANDER_DQ1, why=DQ1_WHY),
+    _walk(
+        "walk_q_rms",
+        "q_rms",
+        "joint RMS over a step (q2, q3 against s) [rad]",
+        target=("<=", 0.02),
+        tol=ROUNDOFF_REL,
+        unit="rad",
+        relative=True,
+        fmt=".2g",
+        why="ROUNDOFF_REL: tens of microradians, set by the contact's compliance; a quarter of it",
+    ),
+    _walk(
+        "walk_eig_mujoco",
+        "eig_mujoco",
+        "Poincare: MuJoCo's dominant eigenvalue (finite differences, h = 1e-2)",
+        tol=0.005,
+        unit="",
+        fmt=".3f",
+        why="the docs measure it stable to 0.002 across base points; 0.005",
+    ),
+    _walk(
+        "walk_eig_ideal",
+        "eig_ideal",
+        "Poincare: the ideal full-order dominant eigenvalue (= delta^2 of the zero dynamics to 2e-7)",
+        tol=1e-6,
+        unit="",
+        fmt=".5f",
+        why="ideal engine at rtol 1e-9: 1e-6",
+    ),
+    _walk(
+        "walk_grf",
+        "grf",
+        "stance ground force, RMS difference after the first 30 ms",
+        target=("<=", 5.0),
+        tol=0.05,
+        why="a mean over a stance of 1 kHz samples; 0.05 points",
+    ),
+    _walk(
+        "walk_peak_torque",
+        "peak_torque_mujoco",
+        "peak motor torque in MuJoCo's steady steps (ideal 38.8)",
+        tol=1.5,
+        unit="N m",
+        fmt=".1f",
+        why="a maximum of 1 kHz samples over the 10 steps, which wander with "
+        "round-off as the period does (39.9 / 40.8 N m at MuJoCo 4.0.1 / 4.1.0); 1.5 N m, 4 % of it",
+    ),
+    Claim(
+        "torque_impact_aware",
+        "impact_aware_matched",
+        "aware",
+        "peak motor torque after touchdown, impact-aware outputs (design 38.8 N m)",
+        f"default gait, 20 MuJoCo steps, {MATCHED}",
+        "docs/results.md, docs/actuators.md",
+        "N m",
+        1.0,
+        "a maximum over 19 touchdowns of 1 kHz samples; 1 N m, 2.5 % of the "
+        "design peak (the 1 mm solimp width moved the plain figure by 15 N m)",
+        fmt=".1f",
+    ),
+    Claim(
+        "torque_plain",
+        "impact_aware_matched",
+        "plain",
+        "the same with plain outputs",
+        f"default gait, 20 MuJoCo steps, {MATCHED} but plain outputs",
+        "docs/results.md, docs/actuators.md",
+        "N m",
+        1.0,
+        "as the impact-aware figure",
+        fmt=".1f",
+    ),
+    Claim(
+        "torque_impact_aware_mujoco_default",
+        "impact_aware_mujoco_default",
+        "aware",
+        "the impact-aware peak at MuJoCo's defaults",
+        f"default gait, 20 MuJoCo steps, {MJDEF}",
+        "docs/results.md, docs/actuators.md",
+        "N m",
+        3.0,
+        "an irregular walk's maximum: 3 N m, 5 % of it",
+        fast=False,
+        fmt=".1f",
+    ),
+    Claim(
+        "torque_plain_mujoco_default",
+        "impact_aware_mujoco_default",
+        "plain",
+        "the plain outputs' peak at MuJoCo's defaults",
+        f"default gait, 20 MuJoCo steps, {MJDEF}",
+        "docs/results.md, docs/actuators.md",
+        "N m",
+        10.0,
+        "an irregular walk's maximum of a 3.8x spike: 10 N m, 7 % of it",
+        fast=False,
+        fmt=".1f",
+    ),
+    Claim(
+        "design_period",
+        "design_default",
+        "period",
+        "the default gait's closed-form period",
+        "closed-form zero dynamics, 401-point phase grid",
+        "docs/results.md (gait design)",
+        "s",
+        1e-6,
+        "closed form and quadrature: 1e-6 s, far above round-off",
+        engine="none",
+        fmt=".6f",
+    ),
+    Claim(
+        "design_delta2",
+        "design_default",
+        "delta2",
+        "the default gait's delta^2 (the restricted Poincare map's eigenvalue)",
+        "closed-form zero dynamics, 401-point phase grid",
+        "docs/results.md (gait design)",
+        "",
+        1e-6,
+        "closed form: 1e-6",
+        engine="none",
+        fmt=".6f",
+    ),
+    _arc(1, "period"),
+    _arc(20, "period"),
+    _arc(50, "period"),
+    _arc(1, "dq1-"),
+    _arc(20, "dq1-"),
+    _arc(50, "dq1-"),
+    Claim(
+        "arc_20mm_vs_point",
+        "arc_sweep_20mm",
+        "vs_point",
+        "default gait on a 20 mm sphere: period error against the point-foot ideal",
+        f"{MATCHED}; sphere 20 mm; 40 steps, last 10",
+        ARC,
+        "%",
+        WALK_WANDER,
+        WALK_WHY,
+    ),
+    Claim(
+        "arc_20mm_vs_arc",
+        "arc_sweep_20mm",
+        "vs_arc_full",
+        "the same against the 20 mm arc-foot ideal (full order, MuJoCo's controller)",
+        f"{MATCHED}; sphere 20 mm; 40 steps, last 10",
+        ARC,
+        "%",
+        WALK_WANDER,
+        WALK_WHY,
+        target=("abs<=", 0.5),
+    ),
+    _status(
+        "library_matched_ok",
+        "library_matched",
+        "ok",
+        "library gaits (0.4-1.0 m/s, 7) on the designed orbit at matched (0.4 m/s: other_orbit)",
+        f"30 steps each, {MATCHED}",
+        "docs/results.md (friction grid)",
+    ),
     *(_lib(g) for g in ("speed-0.50", "speed-0.60", "speed-0.70", "speed-0.80", "speed-0.90", "speed-1.00")),
-    _status("library_mujoco_default_walked", "library_mujoco_default", "walked", "library gaits that walk 30 "
-            "steps at MuJoCo's defaults (no fall, scuff, divergence)", f"30 steps each, {MJDEF}",
-            "docs/results.md (at mujoco-default)"),
-    _status("library_mujoco_default_ok", "library_mujoco_default", "ok", "of them on the designed orbit (they "
-            "walk irregularly: none)", f"30 steps each, {MJDEF}", "docs/results.md (at mujoco-default)"),
-    Claim("drake_mass_matrix", "drake_impact", "mass_matrix", "Drake's CalcMassMatrix against J^T De J",
-          "default parameters, 20 random states", DRAKE, "", ROUNDOFF_REL, "ROUNDOFF_REL: the point inertias' gap",
-          engine="drake", relative=True, target=("<=", 1e-6), fmt=".2g"),
-    Claim("drake_impact_mapped", "drake_impact", "mapped", "Drake's isolated impact, mapped contact at 0.2 ms: "
-          "dq+ error", "default gait; MuJoCo's solref mapped through the foot's effective mass", DRAKE, "%",
-          IMPACT_TOL, "IMPACT_TOL: an isolated impact is deterministic per build", engine="drake"),
-    Claim("drake_impact_mapped_fine", "drake_impact", "mapped_fine", "the same at 0.02 ms", "default gait, mapped "
-          "contact, 0.02 ms", DRAKE, "%", IMPACT_TOL, "IMPACT_TOL", engine="drake"),
-    Claim("drake_impact_mapped_fine_passive", "drake_impact", "mapped_fine_passive", "the same against the rigid "
-          "map followed by passive motion", "default gait, mapped contact, 0.02 ms", DRAKE, "%", IMPACT_TOL,
-          "IMPACT_TOL", engine="drake"),
-    Claim("drake_impact_defaults", "drake_impact", "defaults", "Drake's defaults (1 ms, 5e5 N/m): dq+ error",
-          "default gait, MultibodyPlantConfig()", DRAKE, "%", 0.1, "deterministic; 0.1 points, the printed "
-          "precision", engine="drake", fmt=".1f"),
-    _drake_walk("drake_mapped", "default"), _drake_walk("drake_mapped", "speed-1.00"),
+    _status(
+        "library_mujoco_default_walked",
+        "library_mujoco_default",
+        "walked",
+        "library gaits that walk 30 steps at MuJoCo's defaults (no fall, scuff, divergence)",
+        f"30 steps each, {MJDEF}",
+        "docs/results.md (at mujoco-default)",
+    ),
+    _status(
+        "library_mujoco_default_ok",
+        "library_mujoco_default",
+        "ok",
+        "of them on the designed orbit (they walk irregularly: none)",
+        f"30 steps each, {MJDEF}",
+        "docs/results.md (at mujoco-default)",
+    ),
+    Claim(
+        "drake_mass_matrix",
+        "drake_impact",
+        "mass_matrix",
+        "Drake's CalcMassMatrix against J^T De J",
+        "default parameters, 20 random states",
+        DRAKE,
+        "",
+        ROUNDOFF_REL,
+        "ROUNDOFF_REL: the point inertias' gap",
+        engine="drake",
+        relative=True,
+        target=("<=", 1e-6),
+        fmt=".2g",
+    ),
+    Claim(
+        "drake_impact_mapped",
+        "drake_impact",
+        "mapped",
+        "Drake's isolated impact, mapped contact at 0.2 ms: dq+ error",
+        "default gait; MuJoCo's solref mapped through the foot's effective mass",
+        DRAKE,
+        "%",
+        IMPACT_TOL,
+        "IMPACT_TOL: an isolated impact is deterministic per build",
+        engine="drake",
+    ),
+    Claim(
+        "drake_impact_mapped_fine",
+        "drake_impact",
+        "mapped_fine",
+        "the same at 0.02 ms",
+        "default gait, mapped contact, 0.02 ms",
+        DRAKE,
+        "%",
+        IMPACT_TOL,
+        "IMPACT_TOL",
+        engine="drake",
+    ),
+    Claim(
+        "drake_impact_mapped_fine_passive",
+        "drake_impact",
+        "mapped_fine_passive",
+        "the same against the rigid map followed by passive motion",
+        "default gait, mapped contact, 0.02 ms",
+        DRAKE,
+        "%",
+        IMPACT_TOL,
+        "IMPACT_TOL",
+        engine="drake",
+    ),
+    Claim(
+        "drake_impact_defaults",
+        "drake_impact",
+        "defaults",
+        "Drake's defaults (1 ms, 5e5 N/m): dq+ error",
+        "default gait, MultibodyPlantConfig()",
+        DRAKE,
+        "%",
+        0.1,
+        "deterministic; 0.1 points, the printed precision",
+        engine="drake",
+        fmt=".1f",
+    ),
+    _drake_walk("drake_mapped", "default"),
+    _drake_walk("drake_mapped", "speed-1.00"),
     _drake_walk("drake_defaults", "speed-1.00"),
-    _status("drake_mapped_default_ok", "drake_walks", "drake_mapped_default_ok", "Drake mapped walks the default "
-            "gait on the designed orbit", "30 steps", DRAKE, engine="drake", fast=False),
-    _status("drake_defaults_default_ok", "drake_walks", "drake_defaults_default_ok", "Drake's defaults do not "
-            "(other_orbit)", "30 steps", DRAKE, engine="drake", fast=False),
+    _status(
+        "drake_mapped_default_ok",
+        "drake_walks",
+        "drake_mapped_default_ok",
+        "Drake mapped walks the default gait on the designed orbit",
+        "30 steps",
+        DRAKE,
+        engine="drake",
+        fast=False,
+    ),
+    _status(
+        "drake_defaults_default_ok",
+        "drake_walks",
+        "drake_defaults_default_ok",
+        "Drake's defaults do not (other_orbit)",
+        "30 steps",
+        DRAKE,
+        engine="drake",
+        fast=False,
+    ),
 )
 """Every claim, in the order the table prints them."""
 

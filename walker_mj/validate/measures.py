@@ -45,10 +45,15 @@ def dynamics() -> dict:
     mm, acc, en = D.mass_matrix_error(p), D.free_acceleration_error(p), D.energy_error(p)
     rk4 = D.free_swing(p, integrator="rk4", timestep=1e-4).metrics()
     imp = D.free_swing(p, integrator="implicitfast", timestep=2e-4).metrics()
-    return {"mass_matrix": mm["max_rel_error"], "mass_matrix_rot": mm["max_rel_error_with_rot_inertia"],
-            "free_acceleration": acc["max_rel_error"], "energy_pinned": en["max_rel_error"],
-            "rk4_energy_drift": rk4["mujoco_energy_drift_rel"], "rk4_state": rk4["state_error"],
-            "implicitfast_energy_drift": imp["mujoco_energy_drift_rel"]}
+    return {
+        "mass_matrix": mm["max_rel_error"],
+        "mass_matrix_rot": mm["max_rel_error_with_rot_inertia"],
+        "free_acceleration": acc["max_rel_error"],
+        "energy_pinned": en["max_rel_error"],
+        "rk4_energy_drift": rk4["mujoco_energy_drift_rel"],
+        "rk4_state": rk4["state_error"],
+        "implicitfast_energy_drift": imp["mujoco_energy_drift_rel"],
+    }
 
 
 def _impact(preset: str) -> dict:
@@ -56,9 +61,14 @@ def _impact(preset: str) -> dict:
     from walker_mj.sim.mujoco_settings import preset as get_preset
 
     r = gait_impact(_default(), get_preset(preset))
-    return {"dq_plus": _pct(r.velocity_error), "dq_plus_passive": _pct(r.velocity_error_passive_ref),
-            "impulse": _pct(r.impulse_error), "duration": 1e3 * r.duration,
-            "penetration": 1e3 * r.peak_penetration, "bounces": float(r.bounces)}
+    return {
+        "dq_plus": _pct(r.velocity_error),
+        "dq_plus_passive": _pct(r.velocity_error_passive_ref),
+        "impulse": _pct(r.impulse_error),
+        "duration": 1e3 * r.duration,
+        "penetration": 1e3 * r.peak_penetration,
+        "bounces": float(r.bounces),
+    }
 
 
 def impact_matched() -> dict:
@@ -78,11 +88,17 @@ def walk_matched() -> dict:
 
     m = compare_closed_loop(_default(), 40).metrics
     ss = m["steady_state"]
-    return {"status_ok": float(m["status"]["mujoco"] == "ok" and m["status"]["ideal"] == "ok"),
-            "period": _pct(ss["period_rel_error"]), "step_length": _pct(ss["step_length_rel_error"]),
-            "dq1_minus": _pct(ss["dq1_minus_rel_error"]), "q_rms": ss["q_rms"],
-            "eig_ideal": m["poincare"]["ideal"]["abs"][0], "eig_mujoco": m["poincare"]["mujoco"]["abs"][0],
-            "grf": _pct(m["grf"]["rel_rms_settled"]), "peak_torque_mujoco": m["torque"]["peak_mujoco"]}
+    return {
+        "status_ok": float(m["status"]["mujoco"] == "ok" and m["status"]["ideal"] == "ok"),
+        "period": _pct(ss["period_rel_error"]),
+        "step_length": _pct(ss["step_length_rel_error"]),
+        "dq1_minus": _pct(ss["dq1_minus_rel_error"]),
+        "q_rms": ss["q_rms"],
+        "eig_ideal": m["poincare"]["ideal"]["abs"][0],
+        "eig_mujoco": m["poincare"]["mujoco"]["abs"][0],
+        "grf": _pct(m["grf"]["rel_rms_settled"]),
+        "peak_torque_mujoco": m["torque"]["peak_mujoco"],
+    }
 
 
 def _impact_aware(preset: str) -> dict:
@@ -119,8 +135,10 @@ def _orbit_err(mj: dict, ideal: dict, key: str) -> float:
 def _steady(run, tail: int = 10) -> dict:
     if run.n_steps < tail:
         return {}
-    return {"period": float(np.mean(run.column("period")[-tail:])),
-            "dq1_minus": float(np.mean(run.column("dq1_minus")[-tail:]))}
+    return {
+        "period": float(np.mean(run.column("period")[-tail:])),
+        "dq1_minus": float(np.mean(run.column("dq1_minus")[-tail:])),
+    }
 
 
 def arc_designed() -> dict:
@@ -154,12 +172,15 @@ def arc_sweep_20mm() -> dict:
     point = evaluate(ThreeLinkModel(g.params), g.vc, phase_grid(g.vc.degree, 401))
     plant = ThreeLinkModel(g.params.replace(foot_radius=rho))
     arc = evaluate(plant, g.vc, phase_grid(g.vc.degree, 401))
-    full = simulate_ideal(plant, build_controller(g, DEFAULT_GAINS, "fl", None), arc.q_plus, arc.dq_plus, 8,
-                          rtol=1e-9, atol=1e-9)
+    full = simulate_ideal(
+        plant, build_controller(g, DEFAULT_GAINS, "fl", None), arc.q_plus, arc.dq_plus, 8, rtol=1e-9, atol=1e-9
+    )
     ss = _steady(simulate_mujoco(g, 40, foot_radius=rho, record_traj=False))
     full_ss = _steady(full, 3)
-    return {"vs_point": _orbit_err(ss, {"period": point.step_period}, "period"),
-            "vs_arc_full": _orbit_err(ss, full_ss, "period") if full_ss else math.nan}
+    return {
+        "vs_point": _orbit_err(ss, {"period": point.step_period}, "period"),
+        "vs_arc_full": _orbit_err(ss, full_ss, "period") if full_ss else math.nan,
+    }
 
 
 def _library(preset: str) -> dict:
@@ -201,9 +222,13 @@ def drake_impact() -> dict:
     c = E.drake_settings(g)
     mapped, defaults = E.drake_impact(g, c["mapped"]), E.drake_impact(g, c["defaults"])
     fine = E.drake_impact(g, dataclasses.replace(c["mapped"], time_step=2e-5, label="mapped, dt=2e-05"))
-    return {"mapped": _pct(mapped["velocity_error"]), "mapped_fine": _pct(fine["velocity_error"]),
-            "mapped_fine_passive": _pct(fine["velocity_error_passive_ref"]), "defaults": _pct(defaults["velocity_error"]),
-            "mass_matrix": E.drake_mass_matrix_error(g.params)["max_rel_error"]}
+    return {
+        "mapped": _pct(mapped["velocity_error"]),
+        "mapped_fine": _pct(fine["velocity_error"]),
+        "mapped_fine_passive": _pct(fine["velocity_error_passive_ref"]),
+        "defaults": _pct(defaults["velocity_error"]),
+        "mass_matrix": E.drake_mass_matrix_error(g.params)["max_rel_error"],
+    }
 
 
 def drake_walks() -> dict:
@@ -221,8 +246,22 @@ def drake_walks() -> dict:
     return out
 
 
-MEASURES = {f.__name__: f for f in (dynamics, impact_matched, impact_mujoco_default, walk_matched,
-                                    impact_aware_matched, impact_aware_mujoco_default, design_default,
-                                    arc_designed, arc_sweep_20mm, library_matched, library_mujoco_default,
-                                    drake_impact, drake_walks)}
+MEASURES = {
+    f.__name__: f
+    for f in (
+        dynamics,
+        impact_matched,
+        impact_mujoco_default,
+        walk_matched,
+        impact_aware_matched,
+        impact_aware_mujoco_default,
+        design_default,
+        arc_designed,
+        arc_sweep_20mm,
+        library_matched,
+        library_mujoco_default,
+        drake_impact,
+        drake_walks,
+    )
+}
 """Measure name -> function."""

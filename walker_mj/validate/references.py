@@ -24,7 +24,7 @@ def versions_dir() -> Path:
     ``walker_mj/data/versions``, else the checkout's ``reports/versions``."""
     env = os.environ.get("WALKER_MJ_VERSIONS")
     package = Path(__file__).resolve().parents[1]
-    for folder in ([Path(env)] if env else [package / "data" / "versions", package.parent / "reports" / "versions"]):
+    for folder in [Path(env)] if env else [package / "data" / "versions", package.parent / "reports" / "versions"]:
         if folder.is_dir():
             return folder
     return Path(env) if env else package.parent / "reports" / "versions"
@@ -38,8 +38,11 @@ def file_name(st: dict) -> str:
 def load_output(path: str | Path) -> dict:
     """One suite output; raises WalkerError unless it is one (``provenance`` and ``claims``)."""
     doc = read_json(path, what="suite output")
-    if not isinstance(doc, dict) or not isinstance(doc.get("provenance"), dict) or not isinstance(
-            doc.get("claims"), list):
+    if (
+        not isinstance(doc, dict)
+        or not isinstance(doc.get("provenance"), dict)
+        or not isinstance(doc.get("claims"), list)
+    ):
         raise WalkerError(f"'{path}' is not a 'walker-mj validate' output (no provenance or claims)")
     return doc
 

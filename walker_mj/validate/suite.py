@@ -36,11 +36,24 @@ def _target_met(claim: Claim, value: float) -> bool | None:
 
 def _row(claim: Claim, value, error: str | None, refs: References) -> dict:
     committed, source, same = refs.lookup(claim.name, claim.engine)
-    row = {"name": claim.name, "title": claim.title, "settings": claim.settings, "source": claim.source,
-           "engine": claim.engine, "unit": claim.unit, "measured": value, "committed": committed,
-           "committed_in": source, "committed_same_versions": same, "why_tolerance": claim.why,
-           "target": list(claim.target) if claim.target else None, "tolerance": None, "meets_target": None,
-           "within_tolerance": None, "message": error or ""}
+    row = {
+        "name": claim.name,
+        "title": claim.title,
+        "settings": claim.settings,
+        "source": claim.source,
+        "engine": claim.engine,
+        "unit": claim.unit,
+        "measured": value,
+        "committed": committed,
+        "committed_in": source,
+        "committed_same_versions": same,
+        "why_tolerance": claim.why,
+        "target": list(claim.target) if claim.target else None,
+        "tolerance": None,
+        "meets_target": None,
+        "within_tolerance": None,
+        "message": error or "",
+    }
     if error is not None:
         row["result"] = "skip" if error.startswith("skipped: ") else "fail"
         return row
@@ -81,8 +94,14 @@ def run_suite(claims: list[Claim], reference: str | None = None, progress=None) 
         value = results.get(c.measure, {}).get(c.key)
         rows.append(_row(c, None if value is None else float(value), errors.get(c.measure), refs))
     counts = {k: sum(r["result"] == k for r in rows) for k in ("pass", "fail", "new", "skip")}
-    return {"provenance": st, "reference": reference, "summary": counts, "claims": rows,
-            "measure_seconds": seconds, "wall_time": time.perf_counter() - t0}
+    return {
+        "provenance": st,
+        "reference": reference,
+        "summary": counts,
+        "claims": rows,
+        "measure_seconds": seconds,
+        "wall_time": time.perf_counter() - t0,
+    }
 
 
 def _fmt(claim: Claim, value) -> str:
@@ -104,16 +123,28 @@ def table(doc: dict) -> str:
         target = "-" if not r["target"] else ("|x| " if r["target"][0] == "abs<=" else "") + f"<= {r['target'][1]:g}"
         note = r["message"].removeprefix("skipped: ")
         result = r["result"] + (f": {note}" if note and r["result"] != "pass" else "")
-        lines.append((r["name"], fmt(r["measured"]) + (unit if r["measured"] is not None else ""),
-                      fmt(r["committed"]) + where, tol, target, result))
+        lines.append(
+            (
+                r["name"],
+                fmt(r["measured"]) + (unit if r["measured"] is not None else ""),
+                fmt(r["committed"]) + where,
+                tol,
+                target,
+                result,
+            )
+        )
     widths = [max(len(h), *(len(x[i]) for x in lines)) if lines else len(h) for i, h in enumerate(head)]
     st = doc["provenance"]
     sources = sorted({r["committed_in"] for r in doc["claims"] if r["committed_in"]}) or ["none"]
-    out = [f"installed: MuJoCo {st.get('mujoco')}, Drake {st.get('drake') or '-'} ({st.get('cpu')}); committed "
-           f"values from {', '.join(sources)}",
-           "  ".join(h.ljust(w) for h, w in zip(head, widths))]
+    out = [
+        f"installed: MuJoCo {st.get('mujoco')}, Drake {st.get('drake') or '-'} ({st.get('cpu')}); committed "
+        f"values from {', '.join(sources)}",
+        "  ".join(h.ljust(w) for h, w in zip(head, widths)),
+    ]
     out += ["  ".join(x.ljust(w) for x, w in zip(line, widths)).rstrip() for line in lines]
     s = doc["summary"]
-    out.append(f"{s['pass']} passed, {s['fail']} failed, {s['new']} without a committed value, {s['skip']} skipped "
-               f"({doc['wall_time']:.0f} s)")
+    out.append(
+        f"{s['pass']} passed, {s['fail']} failed, {s['new']} without a committed value, {s['skip']} skipped "
+        f"({doc['wall_time']:.0f} s)"
+    )
     return "\n".join(out)

@@ -61,9 +61,17 @@ class Layout:
         n, nu = self.n, self.n_u
         a = np.array(samples, dtype=float).reshape(-1, self.traj_columns)
         k = 1 + 2 * n + nu
-        return {"t": a[:, 0], "q": a[:, 1:1 + n], "dq": a[:, 1 + n:1 + 2 * n], "u": a[:, 1 + 2 * n:k],
-                "stance": a[:, k].astype(int), "foot_x": a[:, k + 1], "foot_z": a[:, k + 2], "s": a[:, k + 3],
-                "qpos": a[:, k + 4:]}
+        return {
+            "t": a[:, 0],
+            "q": a[:, 1 : 1 + n],
+            "dq": a[:, 1 + n : 1 + 2 * n],
+            "u": a[:, 1 + 2 * n : k],
+            "stance": a[:, k].astype(int),
+            "foot_x": a[:, k + 1],
+            "foot_z": a[:, k + 2],
+            "s": a[:, k + 3],
+            "qpos": a[:, k + 4 :],
+        }
 
     def phase(self, controller, s) -> float:
         """The controller's phase at the read state ``s``."""
@@ -184,7 +192,7 @@ class PlanarLayout(Layout):
         return tuple((self.to_u @ np.asarray(motors, dtype=float)).tolist())
 
     def phase(self, controller, s) -> float:
-        return controller.phase(s[:self.n])
+        return controller.phase(s[: self.n])
 
     def _angles(self, qpos, leg: int) -> list[float]:
         """Absolute angles of ``leg``'s links, hip to foot [rad]."""
@@ -200,11 +208,11 @@ class PlanarLayout(Layout):
         return (sum(a * math.sin(p) for a, p in zip(lengths, ph)), -sum(a * math.cos(p) for a, p in zip(lengths, ph)))
 
     def stance_foot(self, s) -> tuple[float, float]:
-        hip = self.model.hip(np.array(s[:self.n]))
+        hip = self.model.hip(np.array(s[: self.n]))
         return s[-3] - float(hip[0]), s[-2] + self.leg_length - float(hip[1])
 
     def guard_passed(self, s) -> bool:
-        return float(self.model.swing_foot(np.array(s[:self.n]))[0]) >= ARM_DISTANCE
+        return float(self.model.swing_foot(np.array(s[: self.n]))[0]) >= ARM_DISTANCE
 
     def step_length(self, q_minus, qpos, stance: int) -> float:
         return self.rolling_x(qpos, 1 - stance) - self.rolling_x(qpos, stance)
@@ -225,5 +233,4 @@ class PlanarLayout(Layout):
     def resting_state(self, q, dq) -> tuple[np.ndarray, np.ndarray]:
         """(qpos, qvel) of (q, dq) on leg 0, its foot sphere resting on the floor at x = 0 and rolling."""
         foot, foot_vel = resting_foot(float(q[0]), float(dq[0]), self.rho)
-        return (floating_qpos(self.model, q, foot, stance=0),
-                floating_qvel(self.model, q, dq, foot_vel, stance=0))
+        return (floating_qpos(self.model, q, foot, stance=0), floating_qvel(self.model, q, dq, foot_vel, stance=0))

@@ -63,8 +63,18 @@ def check_steps(n_steps) -> int:
     return limits.check_steps(n_steps, "n_steps")
 
 
-def walk(plant: ContactPlant, controller, q0, dq0, n_steps: int, options: WalkOptions | None = None,
-         progress=None, hook=None, measure=None, reference: OrbitReference | None = None) -> RunResult:
+def walk(
+    plant: ContactPlant,
+    controller,
+    q0,
+    dq0,
+    n_steps: int,
+    options: WalkOptions | None = None,
+    progress=None,
+    hook=None,
+    measure=None,
+    reference: OrbitReference | None = None,
+) -> RunResult:
     """Walk ``n_steps`` steps of ``plant`` under ``controller`` from seed state (q0, dq0).
 
     Args:
@@ -98,8 +108,9 @@ def walk(plant: ContactPlant, controller, q0, dq0, n_steps: int, options: WalkOp
 class ContactWalk:
     """The state of one walk on one plant, shared by the loop's pieces (see the module docstring)."""
 
-    def __init__(self, plant: ContactPlant, controller, opt: WalkOptions, n_steps: int, progress=None, hook=None,
-                 measure=None) -> None:
+    def __init__(
+        self, plant: ContactPlant, controller, opt: WalkOptions, n_steps: int, progress=None, hook=None, measure=None
+    ) -> None:
         self.p, self.feet, self.lay = plant, plant.feet, plant.layout
         self.n = self.lay.n
         self.controller = controller
@@ -115,10 +126,10 @@ class ContactWalk:
         self.steps: list[StepRecord] = []
         self.samples: list[tuple] = []
         self.stance, self.armed, self.past_arm = 0, False, False
-        self.touch: Touchdown | None = None      # impact in progress
-        self.open_imp: tuple | None = None        # (Touchdown, StepRecord) whose impulse window is open
-        self.pending: StepRecord | None = None    # the step that the impact in progress ends
-        self.switched: tuple | None = None        # (record, q+, dq+) of the last tick's switch
+        self.touch: Touchdown | None = None  # impact in progress
+        self.open_imp: tuple | None = None  # (Touchdown, StepRecord) whose impulse window is open
+        self.pending: StepRecord | None = None  # the step that the impact in progress ends
+        self.switched: tuple | None = None  # (record, q+, dq+) of the last tick's switch
         self.u = (0.0,) * self.lay.n_u
         self.ticks = 0
         self.t_switch, self.bounce_rec, self.stance_on = 0.0, None, True
@@ -167,8 +178,11 @@ class ContactWalk:
             self.control(s, motors)
             if self.status != "ok":
                 return False
-            if self.touch is not None or self.open_imp is not None or (
-                    self.armed and self.feet.bottom(1 - self.stance) < self.opt.fine_zone):
+            if (
+                self.touch is not None
+                or self.open_imp is not None
+                or (self.armed and self.feet.bottom(1 - self.stance) < self.opt.fine_zone)
+            ):
                 self.fine_period()
             else:
                 self.coarse_period()
@@ -215,19 +229,25 @@ class ContactWalk:
         depth = scuff_depth(self.feet, self.stance) if opt.scuff_depth is not None else -math.inf
         if self.past_arm:
             if depth > LIFT:  # under the floor by more than contact chatter; at it (a start at touchdown): arm
-                self.stop("scuffed", f"step {len(self.steps)}: ground strike: swing foot {1e3 * depth:.2f} mm under "
-                                     f"the stance foot's floor level where its guard arms ({ARM_DISTANCE:g} m ahead) "
-                                     f"at t={t:.3f} s")
+                self.stop(
+                    "scuffed",
+                    f"step {len(self.steps)}: ground strike: swing foot {1e3 * depth:.2f} mm under "
+                    f"the stance foot's floor level where its guard arms ({ARM_DISTANCE:g} m ahead) "
+                    f"at t={t:.3f} s",
+                )
             elif may_arm(self.feet, swing):
                 self.armed = True
                 self.feet.enable(swing, True)
         elif opt.scuff_depth is not None and depth > opt.scuff_depth:
-            self.stop("scuffed", f"step {len(self.steps)}: swing foot {1e3 * depth:.1f} mm below the stance "
-                                 f"foot's floor level before the guard is armed at t={t:.3f} s")
+            self.stop(
+                "scuffed",
+                f"step {len(self.steps)}: swing foot {1e3 * depth:.1f} mm below the stance "
+                f"foot's floor level before the guard is armed at t={t:.3f} s",
+            )
 
     def control(self, s, motors=None) -> None:
         """Torques for this period (zero-order hold), peaks and the trajectory sample."""
-        lay, state = self.lay, s[:2 * self.n]
+        lay, state = self.lay, s[: 2 * self.n]
         if self.hook is not None:
             self.hook(self.p.walker, len(self.steps), lay.phase(self.controller, s) if self.controller else math.nan)
         if self.touch is not None and self.opt.impact_torque != "old":
@@ -248,8 +268,7 @@ class ContactWalk:
         self.peak_tau = max(self.peak_tau, *(abs(v) for v in tau))
         if self.opt.record_traj:
             phase = lay.phase(self.controller, s) if self.controller is not None else math.nan
-            self.samples.append((self.p.time, *state, *self.u, self.stance, *lay.stance_foot(s), phase,
-                                 *self.p.qpos()))
+            self.samples.append((self.p.time, *state, *self.u, self.stance, *lay.stance_foot(s), phase, *self.p.qpos()))
 
     def coarse_period(self) -> None:
         """The whole control period in one call (no contact event is near)."""
@@ -297,14 +316,28 @@ class ContactWalk:
         q_minus, dq_minus = lay.state(qpos, qvel, self.stance)
         slip_end = lay.rolling_x(qpos, self.stance)
         self.pending = StepRecord(
-            index=len(self.steps), t_touchdown=t, period=t - self.t_step_start,
+            index=len(self.steps),
+            t_touchdown=t,
+            period=t - self.t_step_start,
             step_length=lay.step_length(q_minus, qpos, self.stance),
-            dq1_minus=float(dq_minus[0]), q_minus=q_minus.tolist(), dq_minus=dq_minus.tolist(),
-            peak_torque=self.peak_tau, peak_normal_force=float(self.peak_f), slip=float(slip_end - self.slip_start),
-            impulse=None, stance_off_time=self.off_time)
+            dq1_minus=float(dq_minus[0]),
+            q_minus=q_minus.tolist(),
+            dq_minus=dq_minus.tolist(),
+            peak_torque=self.peak_tau,
+            peak_normal_force=float(self.peak_f),
+            slip=float(slip_end - self.slip_start),
+            impulse=None,
+            stance_off_time=self.off_time,
+        )
         v_z = lay.foot_normal_velocity(qpos, qvel, swing)
-        self.touch = Touchdown(leg=swing, t_first=t, v_approach=v_z, end_fraction=opt.impact_end,
-                               t_max=opt.impact_max, impulse_window=opt.impulse_window)
+        self.touch = Touchdown(
+            leg=swing,
+            t_first=t,
+            v_approach=v_z,
+            end_fraction=opt.impact_end,
+            t_max=opt.impact_max,
+            impulse_window=opt.impulse_window,
+        )
         self.impact_x0 = lay.rolling_x(qpos, swing)
         if opt.impact_torque == "zero":
             self.p.set_motors(*(0.0,) * lay.n_motors)  # passive impact from the next physics step on
@@ -319,9 +352,11 @@ class ContactWalk:
         if self.saturation is not None:
             self.saturation.step_done()
         if self.progress is not None:
-            self.progress(f"step {rec.index}: t={rec.t_touchdown:.3f} s period {rec.period:.4f} s length "
-                          f"{rec.step_length:.4f} m dq1- {rec.dq1_minus:.4f} rad/s impact "
-                          f"{1e3 * rec.impact_duration:.2f} ms")
+            self.progress(
+                f"step {rec.index}: t={rec.t_touchdown:.3f} s period {rec.period:.4f} s length "
+                f"{rec.step_length:.4f} m dq1- {rec.dq1_minus:.4f} rad/s impact "
+                f"{1e3 * rec.impact_duration:.2f} ms"
+            )
         self.feet.enable(self.stance, False)
         self.stance, self.armed, self.past_arm = td.leg, False, False
         self.t_switch, self.bounce_rec, self.stance_on = float(self.p.time), rec, True
@@ -345,11 +380,28 @@ class ContactWalk:
             self.stop("no_impact", f"only {len(self.steps)} of {self.n_steps} steps")
         if self.open_imp is not None:
             self.open_imp[1].impulse = self.open_imp[0].impulse.tolist()
-        self.status, self.message, verdict = conclude(self.status, self.message, self.steps, reference, self.opt,
-                                                      self.saturation, friction=self.p.friction(), contact=True)
+        self.status, self.message, verdict = conclude(
+            self.status,
+            self.message,
+            self.steps,
+            reference,
+            self.opt,
+            self.saturation,
+            friction=self.p.friction(),
+            contact=True,
+        )
         traj = self.lay.trajectory(self.samples) if self.opt.record_traj else {}
-        info = {"timestep": self.dt, "control_dt": self.p.control_dt, "substeps": self.nsub, "ticks": self.ticks,
-                "sim_time": float(self.p.time), "options": dataclasses.asdict(self.opt), "warnings": warn,
-                **self.p.info(), **verdict}
-        return RunResult(engine=self.p.engine, status=self.status, message=self.message, steps=self.steps,
-                         traj=traj, info=info)
+        info = {
+            "timestep": self.dt,
+            "control_dt": self.p.control_dt,
+            "substeps": self.nsub,
+            "ticks": self.ticks,
+            "sim_time": float(self.p.time),
+            "options": dataclasses.asdict(self.opt),
+            "warnings": warn,
+            **self.p.info(),
+            **verdict,
+        }
+        return RunResult(
+            engine=self.p.engine, status=self.status, message=self.message, steps=self.steps, traj=traj, info=info
+        )

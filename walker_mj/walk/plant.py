@@ -80,8 +80,7 @@ class ContactPlant(abc.ABC):
     label: str = "?"
     failures: tuple = ()
 
-    def __init__(self, walker, feet: Feet, r: float, foot_radius: float, dt: float, substeps: int,
-                 layout=None) -> None:
+    def __init__(self, walker, feet: Feet, r: float, foot_radius: float, dt: float, substeps: int, layout=None) -> None:
         self.walker, self.feet = walker, feet
         self.r, self.foot_radius, self.dt, self.substeps = r, foot_radius, dt, substeps
         self.layout = layout if layout is not None else ThreeLinkLayout(r, foot_radius)

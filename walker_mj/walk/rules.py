@@ -10,8 +10,8 @@ import dataclasses
 import math
 
 from walker_mj.exceptions import SimulationError
-from walker_mj.sim.outcome import (IMPACT_TORQUES, OrbitReference, OrbitRule,  # noqa: F401  (re-exports)
-                                   check_options, classify_orbit)
+from walker_mj.sim.outcome import IMPACT_TORQUES, check_options  # noqa: F401  (re-exports: used here too)
+from walker_mj.sim.outcome import OrbitReference, OrbitRule, classify_orbit  # noqa: F401  (re-exports)
 
 
 @dataclasses.dataclass
@@ -67,12 +67,27 @@ class WalkOptions:
 
     def validate(self) -> None:
         """Raise :class:`SimulationError` naming the first bad field."""
-        check_options(self, positive=("impact_end", "impact_max", "t_max_step", "fall_height", "torso_limit",
-                                      "fine_zone", "orbit_spread", "orbit_period", "orbit_dq1", "slip_limit",
-                                      "airborne_limit"),
-                      nonneg=("impulse_window",), positive_or_none=("scuff_depth",))
+        check_options(
+            self,
+            positive=(
+                "impact_end",
+                "impact_max",
+                "t_max_step",
+                "fall_height",
+                "torso_limit",
+                "fine_zone",
+                "orbit_spread",
+                "orbit_period",
+                "orbit_dq1",
+                "slip_limit",
+                "airborne_limit",
+            ),
+            nonneg=("impulse_window",),
+            positive_or_none=("scuff_depth",),
+        )
         if isinstance(self.orbit_tail, bool) or not isinstance(self.orbit_tail, int) or self.orbit_tail < 1:
             raise SimulationError(f"option 'orbit_tail' must be a positive integer, got {self.orbit_tail!r}")
         if self.impact_torque not in IMPACT_TORQUES:
-            raise SimulationError(f"option 'impact_torque' must be one of {', '.join(IMPACT_TORQUES)}, "
-                                  f"got {self.impact_torque!r}")
+            raise SimulationError(
+                f"option 'impact_torque' must be one of {', '.join(IMPACT_TORQUES)}, got {self.impact_torque!r}"
+            )
