@@ -23,18 +23,28 @@ def gait():
     return hzd, doc["metrics"]["peak_torque"], q0, dq0
 
 
-def test_box_above_the_peak_gives_feedback_linearisation(gait):
-    """Box 100 N m (design peak 26.8): ten steps from a perturbed start equal feedback linearisation's walk (periods 1e-10 s,
-    pre-impact states 1e-9), with no motor bound active and the CLF condition never relaxed."""
+def _above_the_peak(gait, steps: int):
     hzd, peak, q0, dq0 = gait
     ctrl = PlanarCLFQP(hzd, torque_limit=100.0)
-    qp = simulate_planar(hzd, q0, dq0, steps=10, controller=ctrl)
-    fl = simulate_planar(hzd, q0, dq0, steps=10)
+    qp = simulate_planar(hzd, q0, dq0, steps=steps, controller=ctrl)
+    fl = simulate_planar(hzd, q0, dq0, steps=steps)
     assert 100.0 > peak and qp.status == fl.status == "ok"
     assert np.abs(np.array(qp.periods) - fl.periods).max() < 1e-10
     assert np.abs(np.array(qp.q_minus) - fl.q_minus).max() < 1e-9
     assert np.abs(np.array(qp.dq_minus) - fl.dq_minus).max() < 1e-9
     assert ctrl.saturated_ticks == 0 and ctrl.relaxed_ticks == 0
+
+
+def test_box_above_the_peak_gives_feedback_linearisation(gait):
+    """Box 100 N m (design peak 26.8): three steps from a perturbed start equal feedback linearisation's walk
+    (periods 1e-10 s, pre-impact states 1e-9), with no motor bound active and the CLF condition never relaxed."""
+    _above_the_peak(gait, 3)
+
+
+@pytest.mark.slow
+def test_box_above_the_peak_gives_feedback_linearisation_over_ten_steps(gait):
+    """The same over ten steps from the perturbed start (the perturbation decays, the walks stay equal)."""
+    _above_the_peak(gait, 10)
 
 
 def _box_walk(gait, limit: float, steps: int):
