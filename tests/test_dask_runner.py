@@ -102,6 +102,7 @@ def test_map_points_identical_on_one_and_two_workers(one_worker):
 
 
 @needs_dask
+@pytest.mark.slow  # 14 s in a cold clone; the map's 1-vs-2-worker identity stays in the default suite
 def test_sweep_cli_same_json_on_one_and_two_workers_and_a_scheduler(tmp_path, one_worker):
     """walker-mj sweep torque_limit with --jobs 1, --jobs 2 and --scheduler ADDRESS writes the same JSON."""
     out = {}
