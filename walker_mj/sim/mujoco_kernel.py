@@ -188,7 +188,8 @@ def quiet_ticks(mp, dp, qpos, qvel, ctrl, sens, gxpos, warn, lp, bz, stats, st, 
             for _ in range(nsub):
                 _mj_step(mp, dp)
             st[ST_PHYSICS] += nsub
-            _stance_force(st, op, ix, sens, gxpos, _time(mp, dp, tbuf), nsub * dt)
+            t_now = _time(mp, dp, tbuf)
+            _stance_force(st, op, ix, sens, gxpos, t_now, nsub * dt)
         else:
             for _ in range(nsub):
                 _mj_step(mp, dp)
@@ -200,8 +201,8 @@ def quiet_ticks(mp, dp, qpos, qvel, ctrl, sens, gxpos, warn, lp, bz, stats, st, 
                     st[ST_PHYSICS] = n_phys  # the steps taken, rewound or not (for the benches' counts)
                     stats[:] = stats0
                     return NEED_PYTHON
-                _stance_force(st, op, ix, sens, gxpos, _time(mp, dp, tbuf), dt)
-        t_now = _time(mp, dp, tbuf)
+                t_now = _time(mp, dp, tbuf)
+                _stance_force(st, op, ix, sens, gxpos, t_now, dt)
         if t_now < st[ST_T_LAST] or warn[ix[IX_RESET]] > 0 or warn[ix[IX_RESET + 1]] > 0 or warn[ix[IX_RESET + 2]] > 0:
             return RESET
         st[ST_T_LAST] = t_now

@@ -157,7 +157,8 @@ def load_model(
     build several walkers per point), so the caller may edit it (foot collisions, sweeps).  The key holds the MJCF
     files' paths, sizes and modification times, so an edited or moved MJCF is compiled anew."""
     files = [models_dir() / name for name in (SCENE_XML, ROBOT_XML)]
-    stamp = [(str(f), f.stat().st_mtime_ns, f.stat().st_size) if f.is_file() else (str(f),) for f in files]
+    stats = [(f, f.stat()) if f.is_file() else (f, None) for f in files]
+    stamp = [(str(f), st.st_mtime_ns, st.st_size) if st else (str(f),) for f, st in stats]
     key = repr((params, scene, settings, timestep, foot_radius, stamp))
     model = _COMPILED.get(key)
     if model is None:

@@ -20,10 +20,6 @@ def mujoco_warnings(d: mujoco.MjData) -> list[str]:
     return [mujoco.mjtWarning(i).name for i in range(int(mujoco.mjtWarning.mjNWARNING)) if d.warning[i].number > 0]
 
 
-_RESET_WARNINGS = ("mjWARN_BADQACC", "mjWARN_BADQVEL", "mjWARN_BADQPOS")
-"""The warnings MuJoCo raises when it resets the data (the state became non-finite or huge)."""
-
-
 class MujocoPlant(ContactPlant):
     """The MJCF walker behind the loop's seam: the three-link
     :class:`~walker_mj.sim.mujoco_model.MujocoWalker` or a described robot's
@@ -78,7 +74,7 @@ class MujocoPlant(ContactPlant):
 
     def was_reset(self) -> bool:
         # MuJoCo counts these warnings when it resets the data (it keeps the counts through the reset)
-        return any(self.d.warning[int(getattr(mujoco.mjtWarning, w))].number > 0 for w in _RESET_WARNINGS)
+        return any(self.d.warning[int(getattr(mujoco.mjtWarning, w))].number > 0 for w in mujoco_ticks.RESET_WARNINGS)
 
     def info(self) -> dict:
         return {"mujoco": self.walker.effective}

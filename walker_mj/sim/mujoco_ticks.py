@@ -33,7 +33,9 @@ COUNTS = {"ticks": 0, "physics_steps": 0}
 """Control periods and physics steps this process has run on the kernel (rewound fine steps included), for the
 benches that count MuJoCo's work."""
 
-_RESET = ("mjWARN_BADQACC", "mjWARN_BADQVEL", "mjWARN_BADQPOS")
+RESET_WARNINGS = ("mjWARN_BADQACC", "mjWARN_BADQVEL", "mjWARN_BADQPOS")
+"""The warnings MuJoCo raises when it resets the data (the state became non-finite or huge); the plant's
+``was_reset`` and the kernel's post-physics check read the same three."""
 _mk = None
 _WHY = ""
 
@@ -116,7 +118,8 @@ class QuietTicks:
         w = p.walker
         spec = int(mujoco.mjtState.mjSTATE_INTEGRATION)
         self.ix = np.array(
-            [*w.touch_adr, *w.foot_geom, *(int(getattr(mujoco.mjtWarning, n)) for n in _RESET), spec], dtype=np.int64
+            [*w.touch_adr, *w.foot_geom, *(int(getattr(mujoco.mjtWarning, n)) for n in RESET_WARNINGS), spec],
+            dtype=np.int64,
         )
         self.rows = np.zeros((BLOCK, 18))
         self.snap = np.zeros(mujoco.mj_stateSize(self.m, spec))
