@@ -24,7 +24,7 @@ Layouts (built in :mod:`walker_mj.sim.mujoco_ticks`):
 * ``op``: the options (indices ``OP_*``);
 * ``ix``: touch-sensor addresses and foot geoms of legs 0 and 1, the reset warnings' indices,
   the integration state's spec;
-* ``rows``: (max ticks, 18) trajectory samples (:data:`walker_mj.walk.loop.TRAJ_COLUMNS`).
+* ``rows``: (max ticks, 18) trajectory samples (the three-link layout's ``traj_columns``).
 """
 
 from __future__ import annotations

@@ -19,7 +19,6 @@ from walker_mj.sim.mujoco_settings import FIELDS, MujocoSettings, resolve
 from walker_mj.sim.records import RunResult
 from walker_mj.util.arguments import mapping, named
 from walker_mj.util.limits import check_mujoco_work
-from walker_mj.walk.loop import rolling_x as _rolling_x  # noqa: F401  (re-export for the studies)
 from walker_mj.walk.loop import check_steps, walk
 from walker_mj.walk.rules import IMPACT_TORQUES, check_options, classify_orbit  # noqa: F401  (re-exports)
 from walker_mj.walk.rules import OrbitReference, WalkOptions

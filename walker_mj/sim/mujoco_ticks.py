@@ -121,7 +121,7 @@ class QuietTicks:
             [*w.touch_adr, *w.foot_geom, *(int(getattr(mujoco.mjtWarning, n)) for n in RESET_WARNINGS), spec],
             dtype=np.int64,
         )
-        self.rows = np.zeros((BLOCK, 18))
+        self.rows = np.zeros((BLOCK, walk.lay.traj_columns))  # 18 for the three-link walker
         self.snap = np.zeros(mujoco.mj_stateSize(self.m, spec))
         self.tbuf = np.zeros(1)
         self.spare = np.zeros(k.ST_SIZE + 3)

@@ -38,24 +38,8 @@ from walker_mj.sim.contact import LIFT, Touchdown, may_arm, scuff_depth
 from walker_mj.sim.outcome import Saturation, conclude
 from walker_mj.sim.records import ARM_DISTANCE, RunResult, StepRecord
 from walker_mj.util import limits
-from walker_mj.walk.layout import ThreeLinkLayout
 from walker_mj.walk.plant import ContactPlant
 from walker_mj.walk.rules import OrbitReference, WalkOptions
-
-TRAJ_COLUMNS = 18
-"""Columns of one three-link trajectory sample: t, q (3), dq (3), u (2), stance, foot_x, foot_z, s, qpos (5)
-(:attr:`walker_mj.walk.layout.Layout.traj_columns` for any robot)."""
-
-
-def rolling_x(qpos, leg: int, r: float, rho: float) -> float:
-    """Rolling-corrected contact point x_centre + rho phi of the three-link walker's ``leg`` foot at ``qpos`` [m]
-    (see :mod:`walker_mj.sim.contact`; any robot: :meth:`walker_mj.walk.layout.Layout.rolling_x`)."""
-    return ThreeLinkLayout(r, rho).rolling_x(qpos, leg)
-
-
-def trajectory(samples: list, layout=None) -> dict:
-    """The sampled trajectory (one sample per control period) as named arrays (default layout: the three-link's)."""
-    return (layout or ThreeLinkLayout(1.0, 0.0)).trajectory(samples)
 
 
 def check_steps(n_steps) -> int:
