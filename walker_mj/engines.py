@@ -200,3 +200,23 @@ def _run_drake(gait, steps, *, settings=None, gains, controller=None, torque_lim
 register("ideal", _run_ideal, doc="the ideal hybrid model (rigid pinned foot, instantaneous impact)")
 register("mujoco", _run_mujoco, takes_settings=True, doc="MuJoCo with contacts (the shipped MJCF)")
 register("drake", _run_drake, doc="Drake with contacts (the [drake] extra), contact mapped from the MJCF")
+
+
+def _run_compliant(gait, steps, *, discrete=False, **kw):
+    from walker_mj.sim.compliant_engine import run  # imports mujoco for the compiled model's inputs
+
+    return run(gait, steps, discrete=discrete, **kw)
+
+
+register(
+    "compliant",
+    _run_compliant,
+    takes_settings=True,
+    doc="compliant-contact theory: MuJoCo's documented soft contact on the analytic model (continuous time)",
+)
+register(
+    "compliant_discrete",
+    lambda gait, steps, **kw: _run_compliant(gait, steps, discrete=True, **kw),
+    takes_settings=True,
+    doc="compliant-contact theory at MuJoCo's timestep (its semi-implicit Euler step)",
+)

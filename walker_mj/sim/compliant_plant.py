@@ -1,0 +1,312 @@
+"""The compliant-contact reference engine: MuJoCo's documented soft-contact law on the analytic model.
+
+A :class:`~walker_mj.walk.plant.ContactPlant` of the one walking loop, so the walk follows the loop's
+own policies (the old stance foot released at first contact, the impact torque, arming, the stance
+switch) and the soft contact stays on under the controller through the stance.  Its state is MuJoCo's
+``(qpos, qvel)``; its dynamics are the analytic model's (three-link
+:class:`~walker_mj.model.three_link.ThreeLinkModel` or any described robot's
+:class:`~walker_mj.model.planar.PlanarModel`) mapped to those coordinates: with ``qpos = f(qe)`` of the
+extended coordinates ``qe = (q, x_st, z_st)`` and ``J = df/dqe``, ``M = J^-T De J^-1`` and
+``bias = J^-T He - M (dJ/dt) dqe``.  The feet are MuJoCo's spheres of radius rho; each contact's force
+is :func:`walker_mj.sim.compliant_law.solve` (no MuJoCo solver is called).
+
+From MuJoCo's compiled model it reads inputs only: the contact's solref (after ``refsafe``), solimp and
+friction as MuJoCo combines them, the cone, impratio, noslip, the timestep and control period, the foot
+radius and the foot bodies' ``body_invweight0`` (the regulariser's diagonal approximation at qpos0).
+
+Two modes: ``discrete`` -- MuJoCo's semi-implicit Euler at MuJoCo's timestep (the contact evaluated at
+each step's start state, as MuJoCo's Euler and implicit integrators do), so the timestep's part is
+predicted too; continuous -- classical RK4 on a fine step (``fine_steps`` per timestep, sized from the
+contact's fastest rate), the timestep's part removed.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from walker_mj.exceptions import WalkerError
+from walker_mj.model.three_link import ThreeLinkModel
+from walker_mj.robot.floating import floating_bias, floating_jacobian
+from walker_mj.sim import compliant_law
+from walker_mj.sim.compliant_law import ContactLaw
+from walker_mj.sim.contact import LIFT
+from walker_mj.sim.mujoco_model import seed_from_state
+from walker_mj.walk import plant as plant_api
+from walker_mj.walk.layout import PlanarLayout, ThreeLinkLayout
+
+
+class ThreeLinkDynamics:
+    """M(qpos) and bias(qpos, qvel) of the three-link walker from :class:`ThreeLinkModel`'s extended model."""
+
+    def __init__(self, model, r: float) -> None:
+        self.model, self.r = model, r
+        self.N, self.L = 1, r
+
+    def mass_bias(self, x, v) -> tuple[np.ndarray, np.ndarray]:
+        q, dq, _, _ = seed_from_state(x, v, 0, self.r)
+        r, c, s = self.r, math.cos(q[0]), math.sin(q[0])
+        J = np.array(
+            [[-r * c, 0, 0, 1, 0], [-r * s, 0, 0, 0, 1], [1, 0, 1, 0, 0], [0, 0, -1, 0, 0], [0, 1, -1, 0, 0]],
+            dtype=float,
+        )
+        jdot = np.array([r * s * dq[0] ** 2, -r * c * dq[0] ** 2, 0.0, 0.0, 0.0])
+        return _to_qpos(self.model.De(q), self.model.He(q, dq), J, jdot)
+
+
+class PlanarDynamics:
+    """M(qpos) and bias(qpos, qvel) of a described robot from :class:`PlanarModel`'s extended model."""
+
+    def __init__(self, layout: PlanarLayout) -> None:
+        self.layout, self.model = layout, layout.model
+        self.N, self.L = layout.N, layout.leg_length
+
+    def mass_bias(self, x, v) -> tuple[np.ndarray, np.ndarray]:
+        q, dq = self.layout.state(x, v, 0)
+        J = floating_jacobian(self.model, q, 0)
+        return _to_qpos(self.model.De(q), self.model.He(q, dq), J, floating_bias(self.model, q, dq))
+
+
+def _to_qpos(De, He, J, jdot) -> tuple[np.ndarray, np.ndarray]:
+    """(M, bias) in qpos = f(qe): De = J^T M J, He = J^T (M jdot + bias)."""
+    Jinv = np.linalg.inv(J)
+    M = Jinv.T @ De @ Jinv
+    return M, Jinv.T @ He - M @ jdot
+
+
+class Legs:
+    """The foot spheres' centres in MuJoCo's coordinates: each leg's links from the hip, the last one
+    to its sphere's centre (``centre`` lengths [m]), angles cumulative from the torso's pitch."""
+
+    def __init__(self, centre: list, N: int, L: float, rho: float) -> None:
+        self.centre, self.N, self.L, self.rho = [float(a) for a in centre], N, L, rho
+
+    def sphere(self, x, leg: int) -> tuple[float, float, np.ndarray, np.ndarray, float]:
+        """(x_c, z_c, d(x_c)/dqpos, d(z_c)/dqpos, foot link angle) of ``leg``'s sphere centre."""
+        nv = len(x)
+        jx, jz, dphi = np.zeros(nv), np.zeros(nv), np.zeros(nv)
+        jx[0], jz[1], dphi[2] = 1.0, 1.0, 1.0
+        cx, cz, phi = float(x[0]), float(x[1]) + self.L, float(x[2])
+        for j, a in enumerate(self.centre):
+            phi += float(x[3 + leg * self.N + j])
+            dphi[3 + leg * self.N + j] = 1.0
+            sp, cp = math.sin(phi), math.cos(phi)
+            cx, cz = cx + a * sp, cz - a * cp
+            jx += a * cp * dphi
+            jz += a * sp * dphi
+        return cx, cz, jx, jz, phi
+
+    def phi_row(self, nv: int, leg: int) -> np.ndarray:
+        """d(foot link angle)/dqpos."""
+        row = np.zeros(nv)
+        row[2] = 1.0
+        row[3 + leg * self.N : 3 + (leg + 1) * self.N] = 1.0
+        return row
+
+
+class CompliantFeet(plant_api.Feet):
+    """The compliant plant's contact queries: forces of its last evaluation (as MuJoCo's sensors after a step)."""
+
+    def __init__(self, p: CompliantPlant) -> None:
+        self.p = p
+
+    @property
+    def time(self) -> float:
+        return self.p.t
+
+    def normal_force(self, leg: int) -> float:
+        return float(self.p.forces[leg, 1])
+
+    def off_floor(self, leg: int) -> bool:
+        return self.normal_force(leg) <= 0.0 and self.bottom(leg) > LIFT
+
+    def force(self, leg: int):
+        return self.p.forces[leg].copy()
+
+    def rolling_x(self, leg: int) -> float:
+        cx, _, _, _, phi = self.p.legs.sphere(self.p.x, leg)
+        return cx + self.p.legs.rho * phi
+
+    def bottom(self, leg: int) -> float:
+        return self.p.legs.sphere(self.p.x, leg)[1] - self.p.legs.rho
+
+    def normal_velocity(self, leg: int) -> float:
+        return self.p.layout.foot_normal_velocity(self.p.x, self.p.v, leg)
+
+    def enable(self, leg: int, on: bool) -> None:
+        self.p.on[leg] = bool(on)
+
+
+class CompliantPlant(plant_api.ContactPlant):
+    """The analytic walker on MuJoCo's documented soft contact (see the module docstring).
+
+    Args:
+        dynamics: :class:`ThreeLinkDynamics` or :class:`PlanarDynamics`; legs: the spheres (:class:`Legs`).
+        law: The contact (:class:`~walker_mj.sim.compliant_law.ContactLaw`); tran: the foot bodies'
+            translational ``body_invweight0`` (legs 0, 1).
+        dt, substeps, layout: MuJoCo's timestep [s], physics steps per control period, the loop's layout.
+        discrete: MuJoCo's semi-implicit Euler at ``dt`` (else RK4 with ``fine_steps`` steps per ``dt``).
+        torque_limit: The motors' force range [N m] (None: unlimited).
+        inputs: What was read from MuJoCo's compiled model (for ``info``).
+    """
+
+    engine, label = "compliant", "compliant theory"
+    failures = (FloatingPointError,)
+
+    def __init__(self, dynamics, legs, law, tran, dt, substeps, layout, discrete, torque_limit=None, inputs=None):
+        super().__init__(None, CompliantFeet(self), layout.leg_length, legs.rho, dt, substeps, layout)
+        self.walker = self
+        self.dyn, self.legs, self.law, self.tran = dynamics, legs, law, tuple(float(t) for t in tran)
+        self.discrete, self.torque_limit, self.inputs = bool(discrete), torque_limit, dict(inputs or {})
+        self.fine_steps = 1 if discrete else max(1, math.ceil(dt * compliant_law.max_rate(law) / 0.2))
+        if discrete:
+            self.engine = "compliant_discrete"
+        nv = layout.nq
+        self.x, self.v, self.t = np.zeros(nv), np.zeros(nv), 0.0
+        self.qfrc = np.zeros(nv)
+        self.on = [True, False]
+        self.forces = np.zeros((2, 2))  # per leg: world (x, z) floor force of the last evaluation
+
+    def start(self, q0, dq0) -> None:
+        x, v = self.layout.resting_state(q0, dq0)
+        self.x, self.v, self.t = np.array(x, dtype=float), np.array(v, dtype=float), 0.0
+        self.on = [True, False]
+        self.forces = np.zeros((2, 2))
+        self.qfrc[:] = 0.0
+
+    def qpos(self) -> list:
+        return self.x.tolist()
+
+    def qvel(self) -> list:
+        return self.v.tolist()
+
+    def set_motors(self, *tau: float) -> None:
+        t = np.asarray(tau, dtype=float)
+        if self.torque_limit is not None:
+            t = np.clip(t, -self.torque_limit, self.torque_limit)
+        self.qfrc[3:] = t
+
+    def accel(self, x, v) -> tuple[np.ndarray, np.ndarray]:
+        """(qacc, per-leg world floor force (2, 2)) at state (x, v)."""
+        M, bias = self.dyn.mass_bias(x, v)
+        Minv = np.linalg.inv(M)
+        a_u = Minv @ (self.qfrc - bias)
+        forces, contacts, legs = np.zeros((2, 2)), [], []
+        for leg in (0, 1):
+            if not self.on[leg]:
+                continue
+            _, cz, jx, jz, _ = self.legs.sphere(x, leg)
+            dist = cz - self.legs.rho
+            if dist >= 0.0:
+                continue
+            jt = jx + (self.legs.rho + 0.5 * dist) * self.legs.phi_row(len(x), leg)
+            contacts.append((jz, jt, dist, float(jz @ v), float(jt @ v), self.tran[leg]))
+            legs.append(leg)
+        if not contacts:
+            return a_u, forces
+        f, J = compliant_law.solve(self.law, contacts, Minv, a_u)
+        for i, leg in enumerate(legs):
+            forces[leg] = (f[i, 1], f[i, 0])
+        return a_u + Minv @ (J.T @ f.reshape(-1)), forces
+
+    def _one(self) -> None:
+        h = self.dt
+        if self.discrete:
+            a, self.forces = self.accel(self.x, self.v)
+            self.v = self.v + h * a
+            self.x = self.x + h * self.v
+        else:
+            h /= self.fine_steps
+            for _ in range(self.fine_steps):
+                x, v = self.x, self.v
+                k1, self.forces = self.accel(x, v)
+                k2, _ = self.accel(x + 0.5 * h * v, v + 0.5 * h * k1)
+                v2 = v + 0.5 * h * k1
+                k3, _ = self.accel(x + 0.5 * h * v2, v + 0.5 * h * k2)
+                v3 = v + 0.5 * h * k2
+                k4, _ = self.accel(x + h * v3, v + h * k3)
+                v4 = v + h * k3
+                self.x = x + h / 6.0 * (v + 2 * v2 + 2 * v3 + v4)
+                self.v = v + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+        self.t += self.dt
+        if not (np.all(np.isfinite(self.x)) and np.all(np.isfinite(self.v))):
+            raise FloatingPointError("non-finite state in the compliant engine")
+
+    def step(self, n: int = 1) -> None:
+        for _ in range(n):
+            self._one()
+
+    def step_watching(self, new_leg: int, old_leg: int, release: bool):
+        before = (self.t, self.x.tolist(), self.v.tolist())
+        saved = (self.x.copy(), self.v.copy(), self.t, self.forces.copy())
+        self._one()
+        touched = self.forces[new_leg, 1] > 0.0 or (not self.discrete and self.feet.bottom(new_leg) < 0.0)
+        if not touched:
+            return None
+        if release:
+            self.x, self.v, self.t, self.forces = saved
+            self.on[old_leg] = False
+            self._one()
+        return before
+
+    def friction(self) -> float | None:
+        return self.law.friction
+
+    def info(self) -> dict:
+        mode = (
+            "discrete (semi-implicit Euler at the timestep)"
+            if self.discrete
+            else f"RK4, {self.fine_steps} per timestep"
+        )
+        return {"compliant": {"mode": mode, **self.inputs}}
+
+
+def from_walker(walker, discrete: bool) -> CompliantPlant:
+    """The compliant plant with the inputs of a compiled MuJoCo walker (three-link
+    :class:`~walker_mj.sim.mujoco_model.MujocoWalker` or :class:`~walker_mj.sim.mujoco_robot.RobotWalker`)."""
+    m, st = walker.model, walker.settings
+    if st.slope_deg != 0.0:
+        raise WalkerError("the compliant engine walks on level ground only (slope_deg must be 0)")
+    eff = walker.effective["contact"]
+    solref = (eff["timeconst"], eff["solref"][1]) if eff.get("timeconst") is not None else tuple(eff["solref"])
+    law = ContactLaw(
+        solref=tuple(float(v) for v in solref),
+        solimp=tuple(float(v) for v in eff["solimp"]),
+        friction=float(eff["friction"]),
+        cone=st.cone,
+        impratio=float(st.impratio),
+        noslip=int(st.noslip_iterations),
+    )
+    bodies = [int(m.geom_bodyid[g]) for g in walker.foot_geom]
+    tran = [float(m.body_invweight0[b, 0]) for b in bodies]
+    rho = float(walker.foot_radius)
+    layout = getattr(walker, "layout", None)
+    if layout is None:
+        _check_point_feet(walker.params.foot_radius)
+        layout = ThreeLinkLayout(walker.r, rho)
+        dyn = ThreeLinkDynamics(ThreeLinkModel(walker.params), walker.r)
+        legs = Legs([walker.r - rho], 1, walker.r, rho)
+    else:
+        _check_point_feet(layout.model.rho)
+        dyn = PlanarDynamics(layout)
+        legs = Legs(layout.centre, layout.N, layout.leg_length, rho)
+    inputs = {
+        "solref": list(law.solref),
+        "solimp": list(law.solimp),
+        "friction": law.friction,
+        "cone": law.cone,
+        "impratio": law.impratio,
+        "noslip": law.noslip,
+        "timestep": float(m.opt.timestep),
+        "foot_radius": rho,
+        "invweight0": tran,
+    }
+    return CompliantPlant(
+        dyn, legs, law, tran, float(m.opt.timestep), walker.substeps, layout, discrete, st.torque_limit, inputs
+    )
+
+
+def _check_point_feet(rho_model: float) -> None:
+    if rho_model:
+        raise WalkerError("the compliant engine takes point-foot analytic models (the gait's foot radius must be 0)")
