@@ -29,6 +29,8 @@ import math
 
 import numpy as np
 
+_LAST: dict = {}
+"""The last active set per problem size (a warm start of :func:`lcp`; any start gives the same solution)."""
 MIN_IMP, MAX_IMP = 1e-4, 0.9999
 """MuJoCo's clamp of the impedance (``mjMINIMP``, ``mjMAXIMP``: modeling.rst, *Impedance*)."""
 
@@ -108,11 +110,12 @@ class ContactLaw:
         return E, R_e, R_f, aref, b
 
 
-def lcp(M: np.ndarray, q: np.ndarray, tol: float = 1e-12) -> np.ndarray:
+def lcp(M: np.ndarray, q: np.ndarray, tol: float = 1e-12, start: np.ndarray | None = None) -> np.ndarray:
     """z >= 0 with w = M z + q >= 0 and z^T w = 0, M a P-matrix (here positive definite): Murty's
-    least-index principal pivoting, exact and finite for such M."""
+    least-index principal pivoting, exact and finite for such M; ``start``: a guess of the active set
+    (the last step's: usually right, one linear solve)."""
     n = len(q)
-    basis = np.zeros(n, dtype=bool)
+    basis = np.zeros(n, dtype=bool) if start is None or len(start) != n else start.copy()
     scale = tol * (1.0 + float(np.abs(q).max(initial=0.0)))
     for _ in range(2**n + 1):
         z = np.zeros(n)
@@ -121,6 +124,7 @@ def lcp(M: np.ndarray, q: np.ndarray, tol: float = 1e-12) -> np.ndarray:
         w = M @ z + q
         bad = np.flatnonzero((basis & (z < -scale)) | (~basis & (w < -scale)))
         if not bad.size:
+            _LAST[n] = basis
             return np.maximum(z, 0.0)
         basis[bad[0]] = not basis[bad[0]]
     raise FloatingPointError("compliant contact: the complementarity problem did not converge")
@@ -149,7 +153,8 @@ def solve(law: ContactLaw, contacts: list, Minv: np.ndarray, a_u: np.ndarray):
         info.append((E, b))
     E = _blockdiag(Es)
     A = J @ Minv @ J.T + _blockdiag(Rf)
-    g = lcp(E.T @ A @ E + _blockdiag(Re), E.T @ (J @ a_u) - np.concatenate(arefs))
+    q = E.T @ (J @ a_u) - np.concatenate(arefs)
+    g = lcp(E.T @ A @ E + _blockdiag(Re), q, start=_LAST.get(len(q)))
     f = (E @ g).reshape(-1, 2)
     if law.cone == "pyramidal":
         k = 3

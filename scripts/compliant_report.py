@@ -1,0 +1,236 @@
+#!/usr/bin/env python
+"""The compliant-contact theory against MuJoCo: period, dq1-, step length, impact duration, bounces.
+
+Usage::
+
+    .venv/bin/python scripts/compliant_report.py [--steps 20] [--tail 10] [--jobs 1]
+        [--points tc5,tc10,tc20,mujoco-default,matched] [--gaits default,speed_0.50,speed_0.90,rabbit]
+        [--out reports/compliant] [--force]
+
+For each gait and settings point it walks MuJoCo, the compliant theory in continuous time
+(``--engine compliant``) and discretised at MuJoCo's timestep (``--engine compliant_discrete``),
+and reads the rigid theory's period from the gait's designed orbit (the ideal hybrid model).
+Points: ``tcN`` -- the matched preset (the shipped MJCF) with solref (N ms, damping ratio 1);
+``mujoco-default`` -- MuJoCo's own defaults; ``matched`` -- the shipped setting (discretised
+mode only: its 0.5 ms contact is five 0.2 ms steps long, and the continuous mode is 20 RK4
+evaluations per timestep there).  Means are over the last ``--tail`` of ``--steps`` steps.
+
+Writes ``results.jsonl`` (one line per walk, appended as each ends: a rerun skips walks already
+there unless ``--force``), ``report.md`` and ``compliant.png`` under ``--out``, every one stamped
+with the settings, versions and CPU (:mod:`walker_mj.provenance`).  About 20 s per discretised,
+80 s per continuous and 10 s per MuJoCo walk of 20 three-link steps on the loaded AMD EPYC.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+import walker_mj
+from walker_mj import provenance
+from walker_mj.api import robot_gait_for
+from walker_mj.sim.mujoco_settings import resolve
+from walker_mj.sim.outcome import OrbitReference
+
+ENGINES = ("mujoco", "compliant", "compliant_discrete")
+DEFAULT_POINTS = ("tc5", "tc10", "tc20", "mujoco-default", "matched")
+DEFAULT_GAITS = ("default", "speed_0.50", "speed_0.90", "rabbit")
+
+
+def settings_of(point: str):
+    """The MuJoCo settings of a point name."""
+    if point.startswith("tc"):
+        return resolve("matched", solref=(float(point[2:]) * 1e-3, 1.0))
+    return resolve(point)
+
+
+def engines_of(point: str) -> tuple:
+    return ("mujoco", "compliant_discrete") if point == "matched" else ENGINES
+
+
+def walk_one(job: tuple) -> dict:
+    """One walk: (gait, point, engine, steps, tail) -> its summary."""
+    gait_name, point, engine, steps, tail = job
+    robot = walker_mj.load_robot("rabbit") if gait_name == "rabbit" else None
+    st = settings_of(point)
+    t0 = time.process_time()
+    run = walker_mj.simulate("default" if robot else gait_name, engine=engine, steps=steps, robot=robot, settings=st)
+    cpu = time.process_time() - t0
+    last = run.steps[-tail:] if len(run.steps) >= tail else []
+    mean = lambda key: float(np.mean([getattr(s, key) for s in last])) if last else math.nan  # noqa: E731
+    return {
+        "gait": gait_name,
+        "point": point,
+        "engine": engine,
+        "status": run.status,
+        "message": run.message,
+        "n_steps": len(run.steps),
+        "period": mean("period"),
+        "dq1_minus": mean("dq1_minus"),
+        "step_length": mean("step_length"),
+        "impact_duration": mean("impact_duration"),
+        "bounces": mean("bounces"),
+        "stance_off_time": mean("stance_off_time"),
+        "periods": [s.period for s in run.steps],
+        "dq1": [s.dq1_minus for s in run.steps],
+        "cpu_s": cpu,
+        "settings": st.to_dict(),
+        "timestep": run.info.get("timestep"),
+    }
+
+
+def rigid_period(gait_name: str) -> float:
+    """The designed orbit's period (the rigid theory)."""
+    if gait_name == "rabbit":
+        gait = robot_gait_for("default", "rabbit")
+        return float(gait.reference().period)
+    return float(OrbitReference.from_gait(walker_mj.load_gait(gait_name)).period)
+
+
+def load(path: Path) -> list[dict]:
+    if not path.exists():
+        return []
+    return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+
+
+def pct(a: float, b: float) -> str:
+    return "-" if not (math.isfinite(a) and math.isfinite(b)) else f"{100 * (a / b - 1):+.3f} %"
+
+
+def table(rows: list[dict], rigid: dict) -> list[str]:
+    """The markdown tables: period, dq1-, step length, impact, bounces per gait and point."""
+    by = {(r["gait"], r["point"], r["engine"]): r for r in rows}
+    out = [
+        "| gait | point | MuJoCo period [s] (status) | rigid vs MuJoCo | compliant vs MuJoCo | discrete vs MuJoCo "
+        "| dq1- compliant / discrete vs MuJoCo | step length compliant / discrete | impact [ms] MuJoCo / compliant "
+        "/ discrete | bounces MuJoCo / compliant / discrete | stance off [ms] MuJoCo / compliant |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for gait, point in sorted({(r["gait"], r["point"]) for r in rows}):
+        mj = by.get((gait, point, "mujoco"))
+        if mj is None:
+            continue
+        c = by.get((gait, point, "compliant"), {})
+        d = by.get((gait, point, "compliant_discrete"), {})
+        g = lambda r, k: r.get(k, math.nan)  # noqa: E731
+        out.append(
+            f"| {gait} | {point} | {mj['period']:.5f} ({mj['status']}) | {pct(rigid[gait], mj['period'])} "
+            f"| {pct(g(c, 'period'), mj['period'])} | {pct(g(d, 'period'), mj['period'])} "
+            f"| {pct(g(c, 'dq1_minus'), mj['dq1_minus'])} / {pct(g(d, 'dq1_minus'), mj['dq1_minus'])} "
+            f"| {pct(g(c, 'step_length'), mj['step_length'])} / {pct(g(d, 'step_length'), mj['step_length'])} "
+            f"| {1e3 * mj['impact_duration']:.2f} / {1e3 * g(c, 'impact_duration'):.2f} / "
+            f"{1e3 * g(d, 'impact_duration'):.2f} "
+            f"| {mj['bounces']:.1f} / {g(c, 'bounces'):.1f} / {g(d, 'bounces'):.1f} "
+            f"| {1e3 * mj['stance_off_time']:.1f} / {1e3 * g(c, 'stance_off_time'):.1f} |"
+        )
+    return out
+
+
+def figure(rows: list[dict], rigid: dict, path: Path, stamp_line: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    gaits = sorted({r["gait"] for r in rows})
+    fig, axes = plt.subplots(1, len(gaits), figsize=(4.2 * len(gaits), 3.8), squeeze=False)
+    for ax, gait in zip(axes[0], gaits):
+        pts = [p for p in DEFAULT_POINTS if any(r["gait"] == gait and r["point"] == p for r in rows)]
+        for engine, mark in (("mujoco", "o"), ("compliant", "s"), ("compliant_discrete", "x")):
+            ys = []
+            for p in pts:
+                r = next((r for r in rows if (r["gait"], r["point"], r["engine"]) == (gait, p, engine)), None)
+                ys.append(100 * (r["period"] / rigid[gait] - 1) if r else math.nan)
+            ax.plot(range(len(pts)), ys, mark + "-", label=engine)
+        ax.axhline(0.0, color="k", lw=0.8, label="rigid theory")
+        ax.set_xticks(range(len(pts)), pts, rotation=30)
+        ax.set_title(gait)
+        ax.set_ylabel("period vs rigid orbit [%]")
+        ax.grid(alpha=0.3)
+    axes[0][0].legend(fontsize=8)
+    fig.suptitle("steady period (mean of the last steps): MuJoCo and the compliant theory", fontsize=10)
+    fig.text(0.01, 0.005, stamp_line, fontsize=6)
+    fig.tight_layout(rect=(0, 0.03, 1, 1))
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def write_report(out: Path, rows: list[dict], args) -> None:
+    gaits = sorted({r["gait"] for r in rows})
+    rigid = {g: rigid_period(g) for g in gaits}
+    st = provenance.stamp()
+    line = provenance.made_with(st)
+    load_avg = os.getloadavg()
+    md = [
+        "# The compliant-contact theory against MuJoCo",
+        "",
+        f"Generated by `scripts/compliant_report.py --steps {args.steps} --tail {args.tail}`. {line} "
+        f"Load average at the end: {load_avg[0]:.1f} on {os.cpu_count()} cores.",
+        "",
+        "Points: `tcN` is the matched preset (the shipped MJCF: 0.2 ms Euler-like implicitfast, pyramidal cone, "
+        "impratio 1, noslip 5, friction 2, solimp (0.9, 0.999, 0.2 mm, 0.5, 2), foot radius 1 mm) with solref "
+        "(N ms, damping ratio 1); `mujoco-default` is MuJoCo's own defaults (2 ms timestep, solref (20 ms, 1), "
+        "solimp (0.9, 0.95, 1 mm, 0.5, 2), no noslip); `matched` the shipped setting. Periods, dq1- and step "
+        f"lengths are means over the last {args.tail} of {args.steps} steps; 'X vs MuJoCo' is X / MuJoCo - 1. "
+        "The rigid theory is the designed orbit (the ideal hybrid model). Each walk's full settings are in "
+        "`results.jsonl`.",
+        "",
+        *table(rows, rigid),
+        "",
+        "![period](compliant.png)",
+        "",
+    ]
+    (out / "report.md").write_text("\n".join(md))
+    figure(rows, rigid, out / "compliant.png", line)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[1])
+    ap.add_argument("--steps", type=int, default=20)
+    ap.add_argument("--tail", type=int, default=10)
+    ap.add_argument("--jobs", type=int, default=1)
+    ap.add_argument("--points", default=",".join(DEFAULT_POINTS))
+    ap.add_argument("--gaits", default=",".join(DEFAULT_GAITS))
+    ap.add_argument("--out", type=Path, default=Path("reports/compliant"))
+    ap.add_argument("--force", action="store_true", help="redo walks already in results.jsonl")
+    args = ap.parse_args(argv)
+    if not 1 <= args.tail <= args.steps:
+        print("compliant_report: error: need 1 <= --tail <= --steps", file=sys.stderr)
+        return 2
+    args.out.mkdir(parents=True, exist_ok=True)
+    path = args.out / "results.jsonl"
+    if args.force and path.exists():
+        path.unlink()
+    done = {(r["gait"], r["point"], r["engine"]) for r in load(path)}
+    jobs = [
+        (g, p, e, args.steps, args.tail)
+        for g in args.gaits.split(",")
+        for p in args.points.split(",")
+        for e in engines_of(p)
+        if (g, p, e) not in done
+    ]
+    with ProcessPoolExecutor(max_workers=args.jobs) as pool:
+        for res in pool.map(walk_one, jobs):
+            res["stamp"] = provenance.stamp()
+            with path.open("a") as fh:
+                fh.write(json.dumps(res) + "\n")
+            print(
+                f"{res['gait']:>11} {res['point']:>15} {res['engine']:>18} {res['status']:>12} "
+                f"period {res['period']:.5f} dq1- {res['dq1_minus']:.4f} cpu {res['cpu_s']:.0f} s",
+                flush=True,
+            )
+    write_report(args.out, load(path), args)
+    print(f"wrote {args.out / 'report.md'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
