@@ -42,6 +42,7 @@ from walker_mj.sim.outcome import OrbitReference
 
 ENGINES = ("mujoco", "compliant", "compliant_discrete")
 DEFAULT_POINTS = ("tc5", "tc10", "tc20", "mujoco-default", "matched")
+ORDER = ("tc0.5", "tc1", "tc2", *DEFAULT_POINTS)
 DEFAULT_GAITS = ("default", "speed_0.50", "speed_0.90", "rabbit")
 
 
@@ -52,8 +53,10 @@ def settings_of(point: str):
     return resolve(point)
 
 
-def engines_of(point: str) -> tuple:
-    return ("mujoco", "compliant_discrete") if point == "matched" else ENGINES
+def engines_of(point: str, engines: tuple = ENGINES) -> tuple:
+    """The engines walked at a point: the stiff matched contact (and any under 2 ms) in the discretised mode only."""
+    stiff = point == "matched" or (point.startswith("tc") and float(point[2:]) < 2.0)
+    return tuple(e for e in engines if not (stiff and e == "compliant"))
 
 
 def walk_one(job: tuple) -> dict:
@@ -114,7 +117,8 @@ def table(rows: list[dict], rigid: dict) -> list[str]:
         "/ discrete | bounces MuJoCo / compliant / discrete | stance off [ms] MuJoCo / compliant |",
         "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
-    for gait, point in sorted({(r["gait"], r["point"]) for r in rows}):
+    rank = lambda gp: (gp[0], ORDER.index(gp[1]) if gp[1] in ORDER else len(ORDER), gp[1])  # noqa: E731
+    for gait, point in sorted({(r["gait"], r["point"]) for r in rows}, key=rank):
         mj = by.get((gait, point, "mujoco"))
         if mj is None:
             continue
@@ -143,7 +147,7 @@ def figure(rows: list[dict], rigid: dict, path: Path, stamp_line: str) -> None:
     gaits = sorted({r["gait"] for r in rows})
     fig, axes = plt.subplots(1, len(gaits), figsize=(4.2 * len(gaits), 3.8), squeeze=False)
     for ax, gait in zip(axes[0], gaits):
-        pts = [p for p in DEFAULT_POINTS if any(r["gait"] == gait and r["point"] == p for r in rows)]
+        pts = [p for p in ORDER if any(r["gait"] == gait and r["point"] == p for r in rows)]
         for engine, mark in (("mujoco", "o"), ("compliant", "s"), ("compliant_discrete", "x")):
             ys = []
             for p in pts:
@@ -199,6 +203,7 @@ def main(argv=None) -> int:
     ap.add_argument("--jobs", type=int, default=1)
     ap.add_argument("--points", default=",".join(DEFAULT_POINTS))
     ap.add_argument("--gaits", default=",".join(DEFAULT_GAITS))
+    ap.add_argument("--engines", default=",".join(ENGINES), help="a subset of " + ",".join(ENGINES))
     ap.add_argument("--out", type=Path, default=Path("reports/compliant"))
     ap.add_argument("--force", action="store_true", help="redo walks already in results.jsonl")
     args = ap.parse_args(argv)
@@ -214,7 +219,7 @@ def main(argv=None) -> int:
         (g, p, e, args.steps, args.tail)
         for g in args.gaits.split(",")
         for p in args.points.split(",")
-        for e in engines_of(p)
+        for e in engines_of(p, tuple(args.engines.split(",")))
         if (g, p, e) not in done
     ]
     with ProcessPoolExecutor(max_workers=args.jobs) as pool:

@@ -165,8 +165,8 @@ def print_table(result, stream=None) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Execute ``simulate``."""
-    engines.get(args.engine)  # an unknown engine is one line naming the known ones
-    if args.engine != "mujoco":
+    # an unknown engine is one line naming the known ones
+    if not engines.get(args.engine).takes_settings:
         refuse_unused_settings(args, f"the {args.engine} engine")
     check_output(args.json_out, args.force)
     if args.traj:
