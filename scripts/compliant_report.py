@@ -90,12 +90,39 @@ def walk_one(job: tuple) -> dict:
     }
 
 
-def rigid_period(gait_name: str) -> float:
-    """The designed orbit's period (the rigid theory)."""
+def rigid_orbit(gait_name: str) -> dict:
+    """The designed orbit's period, dq1- and step length (the rigid theory)."""
     if gait_name == "rabbit":
-        gait = robot_gait_for("default", "rabbit")
-        return float(gait.reference().period)
-    return float(OrbitReference.from_gait(walker_mj.load_gait(gait_name)).period)
+        ref = robot_gait_for("default", "rabbit").reference()
+    else:
+        ref = OrbitReference.from_gait(walker_mj.load_gait(gait_name))
+    return {"period": float(ref.period), "dq1_minus": float(ref.dq1_minus), "step_length": ref.step_length}
+
+
+def attribution(rows: list[dict], rigid: dict) -> list[str]:
+    """MuJoCo's period residual against the rigid orbit split into what the compliant theory predicts
+    (compliance: continuous vs rigid; discretisation: discrete vs continuous) and the unexplained rest
+    (MuJoCo vs discrete), all in % of the rigid period."""
+    by = {(r["gait"], r["point"], r["engine"]): r for r in rows}
+    out = [
+        "| gait | point | MuJoCo residual | compliance | discretisation | unexplained | explained share |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    rank = lambda gp: (gp[0], ORDER.index(gp[1]) if gp[1] in ORDER else len(ORDER), gp[1])  # noqa: E731
+    for gait, point in sorted({(r["gait"], r["point"]) for r in rows}, key=rank):
+        mj, c, d = (by.get((gait, point, e)) for e in ENGINES)
+        if mj is None or d is None:
+            continue
+        p0 = rigid[gait]["period"]
+        res = (mj["period"] - p0) / p0
+        comp = (c["period"] - p0) / p0 if c else math.nan
+        disc = (d["period"] - c["period"]) / p0 if c else math.nan
+        rest = (mj["period"] - d["period"]) / p0
+        share = 1.0 - abs(rest) / abs(res) if res else math.nan
+        f = lambda v: "-" if not math.isfinite(v) else f"{100 * v:+.3f} %"  # noqa: E731
+        comp_s = f(comp) if c else f"{f((d['period'] - p0) / p0)} (with discretisation)"
+        out.append(f"| {gait} | {point} | {f(res)} | {comp_s} | {f(disc)} | {f(rest)} | {100 * share:.1f} % |")
+    return out
 
 
 def load(path: Path) -> list[dict]:
@@ -126,7 +153,7 @@ def table(rows: list[dict], rigid: dict) -> list[str]:
         d = by.get((gait, point, "compliant_discrete"), {})
         g = lambda r, k: r.get(k, math.nan)  # noqa: E731
         out.append(
-            f"| {gait} | {point} | {mj['period']:.5f} ({mj['status']}) | {pct(rigid[gait], mj['period'])} "
+            f"| {gait} | {point} | {mj['period']:.5f} ({mj['status']}) | {pct(rigid[gait]['period'], mj['period'])} "
             f"| {pct(g(c, 'period'), mj['period'])} | {pct(g(d, 'period'), mj['period'])} "
             f"| {pct(g(c, 'dq1_minus'), mj['dq1_minus'])} / {pct(g(d, 'dq1_minus'), mj['dq1_minus'])} "
             f"| {pct(g(c, 'step_length'), mj['step_length'])} / {pct(g(d, 'step_length'), mj['step_length'])} "
@@ -145,31 +172,41 @@ def figure(rows: list[dict], rigid: dict, path: Path, stamp_line: str) -> None:
     import matplotlib.pyplot as plt
 
     gaits = sorted({r["gait"] for r in rows})
-    fig, axes = plt.subplots(1, len(gaits), figsize=(4.2 * len(gaits), 3.8), squeeze=False)
-    for ax, gait in zip(axes[0], gaits):
+    quantities = (
+        ("period", "period vs rigid [%]", lambda r, g: 100 * (r["period"] / rigid[g]["period"] - 1)),
+        ("dq1_minus", "dq1- vs rigid [%]", lambda r, g: 100 * (r["dq1_minus"] / rigid[g]["dq1_minus"] - 1)),
+        ("impact", "impact duration [ms]", lambda r, g: 1e3 * r["impact_duration"]),
+        ("off", "stance foot off the floor [ms/step]", lambda r, g: 1e3 * r["stance_off_time"]),
+    )
+    fig, axes = plt.subplots(len(quantities), len(gaits), figsize=(4.0 * len(gaits), 2.6 * len(quantities)))
+    axes = np.atleast_2d(axes).reshape(len(quantities), len(gaits))
+    for j, gait in enumerate(gaits):
         pts = [p for p in ORDER if any(r["gait"] == gait and r["point"] == p for r in rows)]
-        for engine, mark in (("mujoco", "o"), ("compliant", "s"), ("compliant_discrete", "x")):
-            ys = []
-            for p in pts:
-                r = next((r for r in rows if (r["gait"], r["point"], r["engine"]) == (gait, p, engine)), None)
-                ys.append(100 * (r["period"] / rigid[gait] - 1) if r else math.nan)
-            ax.plot(range(len(pts)), ys, mark + "-", label=engine)
-        ax.axhline(0.0, color="k", lw=0.8, label="rigid theory")
-        ax.set_xticks(range(len(pts)), pts, rotation=30)
-        ax.set_title(gait)
-        ax.set_ylabel("period vs rigid orbit [%]")
-        ax.grid(alpha=0.3)
-    axes[0][0].legend(fontsize=8)
-    fig.suptitle("steady period (mean of the last steps): MuJoCo and the compliant theory", fontsize=10)
-    fig.text(0.01, 0.005, stamp_line, fontsize=6)
-    fig.tight_layout(rect=(0, 0.03, 1, 1))
-    fig.savefig(path, dpi=110)
+        for i, (_, label, value) in enumerate(quantities):
+            ax = axes[i][j]
+            for engine, mark in (("mujoco", "o"), ("compliant", "s"), ("compliant_discrete", "x")):
+                ys = []
+                for p in pts:
+                    r = next((r for r in rows if (r["gait"], r["point"], r["engine"]) == (gait, p, engine)), None)
+                    ys.append(value(r, gait) if r else math.nan)
+                ax.plot(range(len(pts)), ys, mark + "-", label=engine, ms=5, mfc="none")
+            if i < 2:
+                ax.axhline(0.0, color="k", lw=0.8, label="rigid theory")
+            ax.set_xticks(range(len(pts)), pts if i == len(quantities) - 1 else [""] * len(pts), rotation=30)
+            ax.set_ylabel(label, fontsize=8)
+            ax.grid(alpha=0.3)
+        axes[0][j].set_title(gait)
+    axes[0][0].legend(fontsize=7)
+    fig.suptitle("MuJoCo and the compliant theory (means over the last steps of each walk)", fontsize=10)
+    fig.text(0.01, 0.003, stamp_line, fontsize=6)
+    fig.tight_layout(rect=(0, 0.02, 1, 1))
+    fig.savefig(path, dpi=100)
     plt.close(fig)
 
 
 def write_report(out: Path, rows: list[dict], args) -> None:
     gaits = sorted({r["gait"] for r in rows})
-    rigid = {g: rigid_period(g) for g in gaits}
+    rigid = {g: rigid_orbit(g) for g in gaits}
     st = provenance.stamp()
     line = provenance.made_with(st)
     load_avg = os.getloadavg()
@@ -188,6 +225,15 @@ def write_report(out: Path, rows: list[dict], args) -> None:
         "`results.jsonl`.",
         "",
         *table(rows, rigid),
+        "",
+        "## Attribution of MuJoCo's period residual against the rigid orbit",
+        "",
+        "In % of the rigid period: compliance = continuous theory - rigid; discretisation = discretised - "
+        "continuous theory; unexplained = MuJoCo - discretised theory (what points at the engine, or at "
+        "the walk's own step-to-step scatter: MuJoCo's periods lie on its 0.2 ms or 2 ms timestep grid); "
+        "explained share = 1 - |unexplained| / |residual|.",
+        "",
+        *attribution(rows, rigid),
         "",
         "![period](compliant.png)",
         "",

@@ -139,59 +139,43 @@ def solve(law: ContactLaw, contacts: list, Minv: np.ndarray, a_u: np.ndarray):
         Minv: Inverse mass matrix; a_u: the unconstrained acceleration.
 
     Returns:
-        (f, J, info): frame forces (n_c, 2) = (normal, tangent), the stacked frame Jacobian (2 n_c, nv)
-        and per contact ``(E, b)`` (for :func:`noslip`).
+        (f, J): frame forces (n_c, 2) = (normal, tangent) and the stacked frame Jacobian (2 n_c, nv).
     """
-    J = np.vstack([np.vstack([c[0], c[1]]) for c in contacts])
-    Es, Re, Rf, arefs, info = [], [], [], [], []
-    for Jn, Jt, dist, vn, vt, tran in contacts:
-        E, R_e, R_f, aref, b = law.rows(dist, vn, vt, tran)
-        Es.append(E)
-        Re.append(R_e)
-        Rf.append(R_f)
-        arefs.append(aref)
-        info.append((E, b))
-    E = _blockdiag(Es)
-    A = J @ Minv @ J.T + _blockdiag(Rf)
-    q = E.T @ (J @ a_u) - np.concatenate(arefs)
-    g = lcp(E.T @ A @ E + _blockdiag(Re), q, start=_LAST.get(len(q)))
+    nc = len(contacts)
+    J = np.empty((2 * nc, len(a_u)))
+    for i, c in enumerate(contacts):
+        J[2 * i], J[2 * i + 1] = c[0], c[1]
+    blocks = [law.rows(c[2], c[3], c[4], c[5]) for c in contacts]
+    k = blocks[0][0].shape[1]
+    E, Re, Rf = np.zeros((2 * nc, k * nc)), np.zeros((k * nc, k * nc)), np.zeros((2 * nc, 2 * nc))
+    for i, (E_i, R_e, R_f, _, _) in enumerate(blocks):
+        E[2 * i : 2 * i + 2, k * i : k * i + k] = E_i
+        Re[k * i : k * i + k, k * i : k * i + k] = R_e
+        Rf[2 * i : 2 * i + 2, 2 * i : 2 * i + 2] = R_f
+    JM = J @ Minv
+    A = JM @ J.T
+    q = E.T @ (J @ a_u) - np.concatenate([b[3] for b in blocks])
+    g = lcp(E.T @ (A + Rf) @ E + Re, q, start=_LAST.get(len(q)))
     f = (E @ g).reshape(-1, 2)
-    if law.cone == "pyramidal":
-        k = 3
-        sums = [g[k * i] + g[k * i + 1] for i in range(len(contacts))]
-    else:
-        sums = [f[i, 0] for i in range(len(contacts))]
     if law.noslip > 0:
-        f = noslip(law, f, J, Minv, a_u, contacts, info, sums)
+        sums = [g[k * i] + g[k * i + 1] for i in range(nc)]  # the frictional edges' sum (elliptic: f_n)
+        f = noslip(law, f, A, J @ a_u, [c[4] for c in contacts], [b[4] for b in blocks], sums)
     return f, J
 
 
-def noslip(law: ContactLaw, f: np.ndarray, J: np.ndarray, Minv: np.ndarray, a_u: np.ndarray, contacts, info, sums):
+def noslip(law: ContactLaw, f: np.ndarray, A: np.ndarray, base: np.ndarray, vt, b, sums) -> np.ndarray:
     """computation/index.rst, *NoSlip* (dual pass): Gauss-Seidel sweeps over the tangential forces with R = 0,
-    the normal forces held: each tangent's acceleration is set to its reference -b v_t (the pyramid's
-    opposite edges differ by exactly that), clamped to the cone ``|f_t| <= mu s`` (s: the frictional edges' sum)."""
+    the normal forces held: each tangent's acceleration ``base + A f`` is set to its reference -b v_t (the
+    pyramid's opposite edges differ by exactly that), clamped to the cone ``|f_t| <= mu s`` (s: the frictional
+    edges' sum, the normal force for the elliptic cone)."""
     f = f.copy()
-    A = J @ Minv @ J.T
-    base = J @ a_u
     for _ in range(law.noslip):
-        for i, (c, (_, b)) in enumerate(zip(contacts, info)):
+        for i in range(len(vt)):
             t = 2 * i + 1
             rest = base[t] + A[t] @ f.reshape(-1) - A[t, t] * f[i, 1]
-            ft = (-b * c[4] - rest) / A[t, t]
             lim = law.friction * sums[i]
-            f[i, 1] = min(max(ft, -lim), lim)
+            f[i, 1] = min(max((-b[i] * vt[i] - rest) / A[t, t], -lim), lim)
     return f
-
-
-def _blockdiag(blocks: list) -> np.ndarray:
-    rows = sum(b.shape[0] for b in blocks)
-    cols = sum(b.shape[1] for b in blocks)
-    out = np.zeros((rows, cols))
-    i = j = 0
-    for b in blocks:
-        out[i : i + b.shape[0], j : j + b.shape[1]] = b
-        i, j = i + b.shape[0], j + b.shape[1]
-    return out
 
 
 def max_rate(law: ContactLaw) -> float:

@@ -17,7 +17,8 @@ radius and the foot bodies' ``body_invweight0`` (the regulariser's diagonal appr
 Two modes: ``discrete`` -- MuJoCo's semi-implicit Euler at MuJoCo's timestep (the contact evaluated at
 each step's start state, as MuJoCo's Euler and implicit integrators do), so the timestep's part is
 predicted too; continuous -- classical RK4 on a fine step (``fine_steps`` per timestep, sized from the
-contact's fastest rate), the timestep's part removed.
+contact's fastest rate), the timestep's part removed; its feet report the force of the last RK4 stage
+(at the step's end state, to first order), so a foot that entered the floor in a step is touching after it.
 """
 
 from __future__ import annotations
@@ -220,12 +221,12 @@ class CompliantPlant(plant_api.ContactPlant):
             h /= self.fine_steps
             for _ in range(self.fine_steps):
                 x, v = self.x, self.v
-                k1, self.forces = self.accel(x, v)
+                k1, _ = self.accel(x, v)
                 k2, _ = self.accel(x + 0.5 * h * v, v + 0.5 * h * k1)
                 v2 = v + 0.5 * h * k1
                 k3, _ = self.accel(x + 0.5 * h * v2, v + 0.5 * h * k2)
                 v3 = v + 0.5 * h * k2
-                k4, _ = self.accel(x + h * v3, v + h * k3)
+                k4, self.forces = self.accel(x + h * v3, v + h * k3)  # the last stage: near the step's end
                 v4 = v + h * k3
                 self.x = x + h / 6.0 * (v + 2 * v2 + 2 * v3 + v4)
                 self.v = v + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
