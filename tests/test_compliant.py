@@ -162,12 +162,17 @@ def test_stiff_contact_approaches_the_rigid_impact_map(gait):
     assert stiff < 0.03
 
 
-def test_discrete_mode_walks_as_mujoco(gait):
-    """At MuJoCo's timestep the compliant theory's records are MuJoCo's (5 ms contact, 2 steps)."""
-    st = resolve("matched", solref=(0.005, 1.0))
-    mj = walker_mj.simulate("default", engine="mujoco", steps=2, settings=st)
-    th = walker_mj.simulate("default", engine="compliant_discrete", steps=2, settings=st)
-    assert th.info["compliant"]["mode"].startswith("discrete")
+@pytest.mark.parametrize("integrator, steps", [("implicitfast", 2), pytest.param("rk4", 1, marks=pytest.mark.slow)])
+def test_discrete_mode_walks_as_mujoco(gait, integrator, steps):
+    """At MuJoCo's timestep (its semi-implicit Euler, or RK4 under MuJoCo's rk4) the compliant theory's
+    records are MuJoCo's (5 ms contact)."""
+    st = resolve("matched", solref=(0.005, 1.0), integrator=integrator)
+    mj = walker_mj.simulate("default", engine="mujoco", steps=steps, settings=st)
+    th = walker_mj.simulate("default", engine="compliant_discrete", steps=steps, settings=st)
+    assert (
+        th.info["compliant"]["mode"]
+        == "discrete (" + ("RK4" if integrator == "rk4" else "semi-implicit Euler") + " at the timestep)"
+    )
     for a, b in zip(mj.steps, th.steps, strict=True):
         assert b.period == pytest.approx(a.period, rel=1e-3)
         assert b.dq1_minus == pytest.approx(a.dq1_minus, rel=1e-3)

@@ -15,10 +15,11 @@ friction as MuJoCo combines them, the cone, impratio, noslip, the timestep and c
 radius and the foot bodies' ``body_invweight0`` (the regulariser's diagonal approximation at qpos0).
 
 Two modes: ``discrete`` -- MuJoCo's semi-implicit Euler at MuJoCo's timestep (the contact evaluated at
-each step's start state, as MuJoCo's Euler and implicit integrators do), so the timestep's part is
-predicted too; continuous -- classical RK4 on a fine step (``fine_steps`` per timestep, sized from the
-contact's fastest rate), the timestep's part removed; its feet report the force of the last RK4 stage
-(at the step's end state, to first order), so a foot that entered the floor in a step is touching after it.
+each step's start state, as MuJoCo's Euler and implicit integrators do; classical RK4 at the timestep
+under MuJoCo's ``rk4``), so the timestep's part is predicted too; continuous -- classical RK4 on a
+fine step (``fine_steps`` per timestep, sized from the contact's fastest rate), the timestep's part
+removed; its feet report the force of the last RK4 stage (at the step's end state, to first order), so
+a foot that entered the floor in a step is touching after it.
 """
 
 from __future__ import annotations
@@ -155,12 +156,15 @@ class CompliantPlant(plant_api.ContactPlant):
     engine, label = "compliant", "compliant theory"
     failures = (FloatingPointError,)
 
-    def __init__(self, dynamics, legs, law, tran, dt, substeps, layout, discrete, torque_limit=None, inputs=None):
+    def __init__(
+        self, dynamics, legs, law, tran, dt, substeps, layout, discrete, torque_limit=None, inputs=None, rk4=False
+    ):
         super().__init__(None, CompliantFeet(self), layout.leg_length, legs.rho, dt, substeps, layout)
         self.walker = self
         self.dyn, self.legs, self.law, self.tran = dynamics, legs, law, tuple(float(t) for t in tran)
         self.discrete, self.torque_limit, self.inputs = bool(discrete), torque_limit, dict(inputs or {})
         self.fine_steps = 1 if discrete else max(1, math.ceil(dt * compliant_law.max_rate(law) / 0.2))
+        self.euler = self.discrete and not rk4  # MuJoCo's rk4 integrator: classical RK4 at its timestep
         if discrete:
             self.engine = "compliant_discrete"
         nv = layout.nq
@@ -213,7 +217,7 @@ class CompliantPlant(plant_api.ContactPlant):
 
     def _one(self) -> None:
         h = self.dt
-        if self.discrete:
+        if self.euler:
             a, self.forces = self.accel(self.x, self.v)
             self.v = self.v + h * a
             self.x = self.x + h * self.v
@@ -242,7 +246,7 @@ class CompliantPlant(plant_api.ContactPlant):
         before = (self.t, self.x.tolist(), self.v.tolist())
         saved = (self.x.copy(), self.v.copy(), self.t, self.forces.copy())
         self._one()
-        touched = self.forces[new_leg, 1] > 0.0 or (not self.discrete and self.feet.bottom(new_leg) < 0.0)
+        touched = self.forces[new_leg, 1] > 0.0 or (not self.euler and self.feet.bottom(new_leg) < 0.0)
         if not touched:
             return None
         if release:
@@ -255,11 +259,10 @@ class CompliantPlant(plant_api.ContactPlant):
         return self.law.friction
 
     def info(self) -> dict:
-        mode = (
-            "discrete (semi-implicit Euler at the timestep)"
-            if self.discrete
-            else f"RK4, {self.fine_steps} per timestep"
-        )
+        if self.discrete:
+            mode = "discrete (" + ("semi-implicit Euler" if self.euler else "RK4") + " at the timestep)"
+        else:
+            mode = f"continuous (RK4, {self.fine_steps} per timestep)"
         return {"compliant": {"mode": mode, **self.inputs}}
 
 
@@ -304,7 +307,17 @@ def from_walker(walker, discrete: bool) -> CompliantPlant:
         "invweight0": tran,
     }
     return CompliantPlant(
-        dyn, legs, law, tran, float(m.opt.timestep), walker.substeps, layout, discrete, st.torque_limit, inputs
+        dyn,
+        legs,
+        law,
+        tran,
+        float(m.opt.timestep),
+        walker.substeps,
+        layout,
+        discrete,
+        st.torque_limit,
+        inputs,
+        rk4=st.integrator == "rk4",
     )
 
 
