@@ -37,10 +37,14 @@ import numpy as np
 import walker_mj
 from walker_mj import provenance
 from walker_mj.api import robot_gait_for
+from walker_mj.compare.compliant_attribution import split
 from walker_mj.sim.mujoco_settings import resolve
 from walker_mj.sim.outcome import OrbitReference
 
-ENGINES = ("mujoco", "compliant", "compliant_discrete")
+ENGINES = ("mujoco", "compliant", "compliant_discrete", "mujoco_perturbed")
+PERTURBATION = 1e-6
+"""``mujoco_perturbed``: MuJoCo with the solref time constant scaled by 1 + this -- MuJoCo's own scatter, the
+floor under any theory's agreement where the walk is irregular."""
 DEFAULT_POINTS = ("tc5", "tc10", "tc20", "mujoco-default", "matched")
 ORDER = ("tc0.5", "tc1", "tc2", *DEFAULT_POINTS)
 DEFAULT_GAITS = ("default", "speed_0.50", "speed_0.90", "rabbit")
@@ -64,8 +68,11 @@ def walk_one(job: tuple) -> dict:
     gait_name, point, engine, steps, tail = job
     robot = walker_mj.load_robot("rabbit") if gait_name == "rabbit" else None
     st = settings_of(point)
+    walked = engine
+    if engine == "mujoco_perturbed":
+        st, walked = st.replace(solref=(st.solref[0] * (1 + PERTURBATION), st.solref[1])), "mujoco"
     t0 = time.process_time()
-    run = walker_mj.simulate("default" if robot else gait_name, engine=engine, steps=steps, robot=robot, settings=st)
+    run = walker_mj.simulate("default" if robot else gait_name, engine=walked, steps=steps, robot=robot, settings=st)
     cpu = time.process_time() - t0
     last = run.steps[-tail:] if len(run.steps) >= tail else []
     mean = lambda key: float(np.mean([getattr(s, key) for s in last])) if last else math.nan  # noqa: E731
@@ -110,17 +117,16 @@ def attribution(rows: list[dict], rigid: dict) -> list[str]:
     ]
     rank = lambda gp: (gp[0], ORDER.index(gp[1]) if gp[1] in ORDER else len(ORDER), gp[1])  # noqa: E731
     for gait, point in sorted({(r["gait"], r["point"]) for r in rows}, key=rank):
-        mj, c, d = (by.get((gait, point, e)) for e in ENGINES)
+        mj, c, d = (by.get((gait, point, e)) for e in ENGINES[:3])
         if mj is None or d is None:
             continue
         p0 = rigid[gait]["period"]
-        res = (mj["period"] - p0) / p0
-        comp = (c["period"] - p0) / p0 if c else math.nan
-        disc = (d["period"] - c["period"]) / p0 if c else math.nan
-        rest = (mj["period"] - d["period"]) / p0
-        share = 1.0 - abs(rest) / abs(res) if res else math.nan
+        a = split(p0, mj["period"], c["period"] if c else None, d["period"])
+        res, comp, disc, rest, share = (
+            a[k] for k in ("residual", "compliance", "discretisation", "unexplained", "explained")
+        )
         f = lambda v: "-" if not math.isfinite(v) else f"{100 * v:+.3f} %"  # noqa: E731
-        comp_s = f(comp) if c else f"{f((d['period'] - p0) / p0)} (with discretisation)"
+        comp_s = f(comp) if c else f"{f(comp)} (with discretisation)"
         out.append(f"| {gait} | {point} | {f(res)} | {comp_s} | {f(disc)} | {f(rest)} | {100 * share:.1f} % |")
     return out
 
@@ -140,9 +146,10 @@ def table(rows: list[dict], rigid: dict) -> list[str]:
     by = {(r["gait"], r["point"], r["engine"]): r for r in rows}
     out = [
         "| gait | point | MuJoCo period [s] (status) | rigid vs MuJoCo | compliant vs MuJoCo | discrete vs MuJoCo "
-        "| dq1- compliant / discrete vs MuJoCo | step length compliant / discrete | impact [ms] MuJoCo / compliant "
-        "/ discrete | bounces MuJoCo / compliant / discrete | stance off [ms] MuJoCo / compliant |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "| MuJoCo perturbed vs MuJoCo | dq1- compliant / discrete vs MuJoCo | step length compliant / discrete "
+        "| impact [ms] MuJoCo / compliant / discrete | bounces per step MuJoCo / compliant / discrete "
+        "| stance off [ms/step] MuJoCo / compliant / discrete |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     rank = lambda gp: (gp[0], ORDER.index(gp[1]) if gp[1] in ORDER else len(ORDER), gp[1])  # noqa: E731
     for gait, point in sorted({(r["gait"], r["point"]) for r in rows}, key=rank):
@@ -151,16 +158,19 @@ def table(rows: list[dict], rigid: dict) -> list[str]:
             continue
         c = by.get((gait, point, "compliant"), {})
         d = by.get((gait, point, "compliant_discrete"), {})
+        pm = by.get((gait, point, "mujoco_perturbed"), {})
         g = lambda r, k: r.get(k, math.nan)  # noqa: E731
         out.append(
             f"| {gait} | {point} | {mj['period']:.5f} ({mj['status']}) | {pct(rigid[gait]['period'], mj['period'])} "
             f"| {pct(g(c, 'period'), mj['period'])} | {pct(g(d, 'period'), mj['period'])} "
+            f"| {pct(g(pm, 'period'), mj['period'])} "
             f"| {pct(g(c, 'dq1_minus'), mj['dq1_minus'])} / {pct(g(d, 'dq1_minus'), mj['dq1_minus'])} "
             f"| {pct(g(c, 'step_length'), mj['step_length'])} / {pct(g(d, 'step_length'), mj['step_length'])} "
             f"| {1e3 * mj['impact_duration']:.2f} / {1e3 * g(c, 'impact_duration'):.2f} / "
             f"{1e3 * g(d, 'impact_duration'):.2f} "
             f"| {mj['bounces']:.1f} / {g(c, 'bounces'):.1f} / {g(d, 'bounces'):.1f} "
-            f"| {1e3 * mj['stance_off_time']:.1f} / {1e3 * g(c, 'stance_off_time'):.1f} |"
+            f"| {1e3 * mj['stance_off_time']:.1f} / {1e3 * g(c, 'stance_off_time'):.1f} / "
+            f"{1e3 * g(d, 'stance_off_time'):.1f} |"
         )
     return out
 
@@ -221,8 +231,9 @@ def write_report(out: Path, rows: list[dict], args) -> None:
         "(N ms, damping ratio 1); `mujoco-default` is MuJoCo's own defaults (2 ms timestep, solref (20 ms, 1), "
         "solimp (0.9, 0.95, 1 mm, 0.5, 2), no noslip); `matched` the shipped setting. Periods, dq1- and step "
         f"lengths are means over the last {args.tail} of {args.steps} steps; 'X vs MuJoCo' is X / MuJoCo - 1. "
-        "The rigid theory is the designed orbit (the ideal hybrid model). Each walk's full settings are in "
-        "`results.jsonl`.",
+        "The rigid theory is the designed orbit (the ideal hybrid model). 'MuJoCo perturbed' is MuJoCo with the "
+        f"solref time constant scaled by 1 + {PERTURBATION:g}: where the walk is irregular this scatter is the floor "
+        "under any prediction. Each walk's full settings are in `results.jsonl`.",
         "",
         *table(rows, rigid),
         "",

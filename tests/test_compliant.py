@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import walker_mj
+from walker_mj.compare.compliant_attribution import split
 from walker_mj.sim import compliant_law
 from walker_mj.sim.compliant_law import ContactLaw, impedance
 from walker_mj.sim.compliant_plant import from_walker
@@ -196,3 +197,12 @@ def test_continuous_theory_predicts_mujoco_at_soft_contact(robot):
 def test_refuses_a_slope_with_one_line(gait):
     with pytest.raises(walker_mj.WalkerError, match="level ground"):
         walker_mj.simulate("default", engine="compliant", steps=1, settings=resolve("matched", slope_deg=2.0))
+
+
+def test_attribution_adds_up():
+    """The residual is compliance + discretisation + unexplained, each relative to the rigid value."""
+    a = split(0.8, 0.75, 0.76, 0.752)
+    assert a["compliance"] + a["discretisation"] + a["unexplained"] == pytest.approx(a["residual"], rel=1e-12)
+    assert a["residual"] == pytest.approx(-0.0625)
+    assert a["explained"] == pytest.approx(1 - 0.0025 / 0.0625)
+    assert math.isnan(split(0.8, 0.75, None, 0.752)["discretisation"])
