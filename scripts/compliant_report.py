@@ -4,7 +4,7 @@
 Usage::
 
     .venv/bin/python scripts/compliant_report.py [--steps 20] [--tail 10] [--jobs 1]
-        [--points tc5,tc10,tc20,mujoco-default,matched] [--gaits default,speed_0.50,speed_0.90,rabbit]
+        [--points tc5,tc10,tc20,mujoco-default,matched] [--gaits default,speed-0.50,speed-0.90,rabbit]
         [--out reports/compliant] [--force]
 
 For each gait and settings point it walks MuJoCo, the compliant theory in continuous time
@@ -47,7 +47,7 @@ PERTURBATION = 1e-6
 floor under any theory's agreement where the walk is irregular."""
 DEFAULT_POINTS = ("tc5", "tc10", "tc20", "mujoco-default", "matched")
 ORDER = ("tc0.5", "tc1", "tc2", *DEFAULT_POINTS)
-DEFAULT_GAITS = ("default", "speed_0.50", "speed_0.90", "rabbit")
+DEFAULT_GAITS = ("default", "speed-0.50", "speed-0.90", "rabbit")
 
 
 def settings_of(point: str):
@@ -141,6 +141,15 @@ def pct(a: float, b: float) -> str:
     return "-" if not (math.isfinite(a) and math.isfinite(b)) else f"{100 * (a / b - 1):+.3f} %"
 
 
+def per_step(a: dict, b: dict) -> str:
+    """Largest per-step |a / b - 1| of period and dq1- over the steps both walked [%]."""
+    if not a or not b:
+        return "-"
+    pa = [abs(x / y - 1) for x, y in zip(a["periods"], b["periods"])]
+    da = [abs(x / y - 1) for x, y in zip(a["dq1"], b["dq1"])]
+    return f"{100 * max(pa, default=math.nan):.2f} / {100 * max(da, default=math.nan):.2f}"
+
+
 def table(rows: list[dict], rigid: dict) -> list[str]:
     """The markdown tables: period, dq1-, step length, impact, bounces per gait and point."""
     by = {(r["gait"], r["point"], r["engine"]): r for r in rows}
@@ -148,8 +157,9 @@ def table(rows: list[dict], rigid: dict) -> list[str]:
         "| gait | point | MuJoCo period [s] (status) | rigid vs MuJoCo | compliant vs MuJoCo | discrete vs MuJoCo "
         "| MuJoCo perturbed vs MuJoCo | dq1- compliant / discrete vs MuJoCo | step length compliant / discrete "
         "| impact [ms] MuJoCo / compliant / discrete | bounces per step MuJoCo / compliant / discrete "
-        "| stance off [ms/step] MuJoCo / compliant / discrete |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "| stance off [ms/step] MuJoCo / compliant / discrete | per step, largest period / dq1- dev. [%] "
+        "compliant; discrete |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     rank = lambda gp: (gp[0], ORDER.index(gp[1]) if gp[1] in ORDER else len(ORDER), gp[1])  # noqa: E731
     for gait, point in sorted({(r["gait"], r["point"]) for r in rows}, key=rank):
@@ -163,14 +173,14 @@ def table(rows: list[dict], rigid: dict) -> list[str]:
         out.append(
             f"| {gait} | {point} | {mj['period']:.5f} ({mj['status']}) | {pct(rigid[gait]['period'], mj['period'])} "
             f"| {pct(g(c, 'period'), mj['period'])} | {pct(g(d, 'period'), mj['period'])} "
-            f"| {pct(g(pm, 'period'), mj['period'])} "
+            f"| {pct(g(pm, 'period'), mj['period'])} (per step {per_step(pm, mj)}) "
             f"| {pct(g(c, 'dq1_minus'), mj['dq1_minus'])} / {pct(g(d, 'dq1_minus'), mj['dq1_minus'])} "
             f"| {pct(g(c, 'step_length'), mj['step_length'])} / {pct(g(d, 'step_length'), mj['step_length'])} "
             f"| {1e3 * mj['impact_duration']:.2f} / {1e3 * g(c, 'impact_duration'):.2f} / "
             f"{1e3 * g(d, 'impact_duration'):.2f} "
             f"| {mj['bounces']:.1f} / {g(c, 'bounces'):.1f} / {g(d, 'bounces'):.1f} "
             f"| {1e3 * mj['stance_off_time']:.1f} / {1e3 * g(c, 'stance_off_time'):.1f} / "
-            f"{1e3 * g(d, 'stance_off_time'):.1f} |"
+            f"{1e3 * g(d, 'stance_off_time'):.1f} | {per_step(c, mj)}; {per_step(d, mj)} |"
         )
     return out
 
