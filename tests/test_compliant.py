@@ -206,3 +206,8 @@ def test_attribution_adds_up():
     assert a["residual"] == pytest.approx(-0.0625)
     assert a["explained"] == pytest.approx(1 - 0.0025 / 0.0625)
     assert math.isnan(split(0.8, 0.75, None, 0.752)["discretisation"])
+
+
+def test_refuses_a_walk_too_long_for_the_machine_with_one_line():
+    with pytest.raises(walker_mj.WalkerError, match="compliant engine .* dynamics evaluations"):
+        walker_mj.simulate("default", engine="compliant", steps=900)

@@ -9,18 +9,36 @@ options, so a compliant walk and a MuJoCo walk of one gait and settings differ o
 from __future__ import annotations
 
 from walker_mj.control import build_controller
+from walker_mj.exceptions import ArgumentError
+from walker_mj.gait.robot_gait import RobotGait
 from walker_mj.sim.compliant_plant import from_walker
 from walker_mj.sim.mujoco_robot import RobotWalker
 from walker_mj.sim.mujoco_sim import mujoco_settings, mujoco_setup
 from walker_mj.walk.loop import walk
+from walker_mj.util.limits import MAX_MUJOCO_SECONDS, check_steps, duration_text
 from walker_mj.walk.rules import OrbitReference
+
+EVAL_SECONDS = 2.5e-4
+"""About the CPU time of one dynamics evaluation of the compliant plant [s] (numpy; AMD EPYC, loaded)."""
+
+
+def check_work(plant, n_steps: int, t_max_step: float) -> None:
+    """Refuse (one line, before any work) a walk whose worst case -- every step lasting ``t_max_step`` --
+    would take longer than MuJoCo's limit (:data:`~walker_mj.util.limits.MAX_MUJOCO_SECONDS`)."""
+    evals = check_steps(n_steps) * t_max_step / plant.dt * (1 if plant.euler else 4 * plant.fine_steps)
+    seconds = evals * EVAL_SECONDS
+    if seconds > MAX_MUJOCO_SECONDS:
+        raise ArgumentError(
+            f"the compliant engine at timestep {plant.dt:g} s with {n_steps} step(s) asks for up to {evals:.3g} "
+            f"dynamics evaluations (each step may last {t_max_step:g} s), about {duration_text(seconds)}: more "
+            f"than the {duration_text(MAX_MUJOCO_SECONDS)} one walk may take; use fewer steps or the discretised mode"
+        )
 
 
 def run(gait, steps, *, settings=None, gains, controller=None, torque_limit=None, progress=None, discrete=False):
     """Walk ``gait`` ``steps`` steps in the compliant engine under MuJoCo ``settings`` (the registry's runner)."""
-    from walker_mj.engines import described
-
-    if described(gait):
+    robot = isinstance(gait, RobotGait)
+    if robot:
         st, opt = mujoco_settings(settings)
         st = st.replace(**({} if torque_limit is None else {"torque_limit": float(torque_limit)}))
         walker = RobotWalker(gait.plant, st)
@@ -30,8 +48,9 @@ def run(gait, steps, *, settings=None, gains, controller=None, torque_limit=None
         walker, opt, ctrl = mujoco_setup(gait, settings, gains=gains, controller=controller, torque_limit=torque_limit)
         reference = OrbitReference.from_gait(gait)
     plant = from_walker(walker, discrete)
+    check_work(plant, steps, opt.t_max_step)
     q0, dq0 = gait.post_impact_state()
     out = walk(plant, ctrl, q0, dq0, steps, opt, progress=progress, reference=reference)
-    if described(gait):
+    if robot:
         out.info.update(robot=gait.plant.name, gait=gait.name)
     return out
