@@ -127,7 +127,8 @@ def attribution(rows: list[dict], rigid: dict) -> list[str]:
         )
         f = lambda v: "-" if not math.isfinite(v) else f"{100 * v:+.3f} %"  # noqa: E731
         comp_s = f(comp) if c else f"{f(comp)} (with discretisation)"
-        out.append(f"| {gait} | {point} | {f(res)} | {comp_s} | {f(disc)} | {f(rest)} | {100 * share:.1f} % |")
+        share_s = f"{100 * share:.1f} %" if abs(res) >= 1e-3 else "- (residual under 0.1 %)"
+        out.append(f"| {gait} | {point} | {f(res)} | {comp_s} | {f(disc)} | {f(rest)} | {share_s} |")
     return out
 
 
