@@ -41,7 +41,9 @@ from walker_mj.compare.compliant_attribution import split
 from walker_mj.sim.mujoco_settings import resolve
 from walker_mj.sim.outcome import OrbitReference
 
-ENGINES = ("mujoco", "compliant", "compliant_discrete", "mujoco_perturbed")
+SCATTER = tuple(f"mujoco_perturbed_{k}" for k in range(2, 7))
+"""Five more perturbed MuJoCo walks (time constant scaled by 1 + k 1e-6): the spread of MuJoCo's own mean."""
+ENGINES = ("mujoco", "compliant", "compliant_discrete", "mujoco_perturbed", *SCATTER)
 PERTURBATION = 1e-6
 """``mujoco_perturbed``: MuJoCo with the solref time constant scaled by 1 + this -- MuJoCo's own scatter, the
 floor under any theory's agreement where the walk is irregular."""
@@ -69,8 +71,9 @@ def walk_one(job: tuple) -> dict:
     robot = walker_mj.load_robot("rabbit") if gait_name == "rabbit" else None
     st = settings_of(point)
     walked = engine
-    if engine == "mujoco_perturbed":
-        st, walked = st.replace(solref=(st.solref[0] * (1 + PERTURBATION), st.solref[1])), "mujoco"
+    if engine.startswith("mujoco_perturbed"):
+        k = int(engine.rsplit("_", 1)[1]) if engine[-1].isdigit() else 1
+        st, walked = st.replace(solref=(st.solref[0] * (1 + k * PERTURBATION), st.solref[1])), "mujoco"
     t0 = time.process_time()
     run = walker_mj.simulate("default" if robot else gait_name, engine=walked, steps=steps, robot=robot, settings=st)
     cpu = time.process_time() - t0
@@ -151,6 +154,13 @@ def per_step(a: dict, b: dict) -> str:
     return f"{100 * max(pa, default=math.nan):.2f} / {100 * max(da, default=math.nan):.2f}"
 
 
+def scatter(by: dict, gait: str, point: str) -> str:
+    """The range of MuJoCo's perturbed means against MuJoCo's own [%] (all six perturbations)."""
+    mj = by[(gait, point, "mujoco")]["period"]
+    vals = [by[(gait, point, e)]["period"] / mj - 1 for e in ("mujoco_perturbed", *SCATTER) if (gait, point, e) in by]
+    return f"range of {len(vals)}: {100 * min(vals):+.2f} to {100 * max(vals):+.2f} %" if vals else "-"
+
+
 def table(rows: list[dict], rigid: dict) -> list[str]:
     """The markdown tables: period, dq1-, step length, impact, bounces per gait and point."""
     by = {(r["gait"], r["point"], r["engine"]): r for r in rows}
@@ -174,7 +184,7 @@ def table(rows: list[dict], rigid: dict) -> list[str]:
         out.append(
             f"| {gait} | {point} | {mj['period']:.5f} ({mj['status']}) | {pct(rigid[gait]['period'], mj['period'])} "
             f"| {pct(g(c, 'period'), mj['period'])} | {pct(g(d, 'period'), mj['period'])} "
-            f"| {pct(g(pm, 'period'), mj['period'])} (per step {per_step(pm, mj)}) "
+            f"| {pct(g(pm, 'period'), mj['period'])} (per step {per_step(pm, mj)}; {scatter(by, gait, point)}) "
             f"| {pct(g(c, 'dq1_minus'), mj['dq1_minus'])} / {pct(g(d, 'dq1_minus'), mj['dq1_minus'])} "
             f"| {pct(g(c, 'step_length'), mj['step_length'])} / {pct(g(d, 'step_length'), mj['step_length'])} "
             f"| {1e3 * mj['impact_duration']:.2f} / {1e3 * g(c, 'impact_duration'):.2f} / "
@@ -243,8 +253,9 @@ def write_report(out: Path, rows: list[dict], args) -> None:
         "solimp (0.9, 0.95, 1 mm, 0.5, 2), no noslip); `matched` the shipped setting. Periods, dq1- and step "
         f"lengths are means over the last {args.tail} of {args.steps} steps; 'X vs MuJoCo' is X / MuJoCo - 1. "
         "The rigid theory is the designed orbit (the ideal hybrid model). 'MuJoCo perturbed' is MuJoCo with the "
-        f"solref time constant scaled by 1 + {PERTURBATION:g}: where the walk is irregular this scatter is the floor "
-        "under any prediction. Each walk's full settings are in `results.jsonl`.",
+        f"solref time constant scaled by 1 + {PERTURBATION:g} (and the range over k = 1..6 times that): where the "
+        "walk is irregular this scatter of MuJoCo's own mean is the floor under any prediction. Each walk's full "
+        "settings are in `results.jsonl`.",
         "",
         *table(rows, rigid),
         "",
@@ -261,7 +272,12 @@ def write_report(out: Path, rows: list[dict], args) -> None:
         "",
     ]
     (out / "report.md").write_text("\n".join(md))
-    figure(rows, rigid, out / "compliant.png", line)
+    settings_line = (
+        f"{args.steps} steps, means of the last {args.tail}; tcN: matched preset (0.2 ms implicitfast, pyramidal, "
+        "impratio 1, noslip 5, friction 2) with solref (N ms, 1); mujoco-default: MuJoCo's defaults (2 ms Euler, "
+        "solref (20 ms, 1)); matched: the shipped MJCF. "
+    )
+    figure(rows, rigid, out / "compliant.png", settings_line + line)
 
 
 def main(argv=None) -> int:

@@ -182,16 +182,18 @@ def test_discrete_mode_walks_as_mujoco(gait, integrator, steps):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("robot", [None, "rabbit"])
-def test_continuous_theory_predicts_mujoco_at_soft_contact(robot):
-    """Continuous time at 10 ms: per-step period and dq1- within 0.5 % of MuJoCo's (5 steps)."""
+@pytest.mark.parametrize("robot, tol", [(None, 5e-3), ("rabbit", 1e-2)])
+def test_continuous_theory_predicts_mujoco_at_soft_contact(robot, tol):
+    """Continuous time at 10 ms: per-step period and dq1- within 0.5 % of MuJoCo's for the three-link walker
+    and 1 % for RABBIT (5 steps; RABBIT's faster impacts leave 0.2 ms timestep's part of 0.6-1 %, which the
+    discretised mode predicts: reports/compliant/report.md)."""
     st = resolve("matched", solref=(0.010, 1.0))
     rb = walker_mj.load_robot(robot) if robot else None
     mj = walker_mj.simulate("default", engine="mujoco", steps=5, settings=st, robot=rb)
     th = walker_mj.simulate("default", engine="compliant", steps=5, settings=st, robot=rb)
     for a, b in zip(mj.steps, th.steps, strict=True):
-        assert b.period == pytest.approx(a.period, rel=5e-3)
-        assert b.dq1_minus == pytest.approx(a.dq1_minus, rel=5e-3)
+        assert b.period == pytest.approx(a.period, rel=tol)
+        assert b.dq1_minus == pytest.approx(a.dq1_minus, rel=tol)
 
 
 def test_refuses_a_slope_with_one_line(gait):
