@@ -213,3 +213,12 @@ def test_attribution_adds_up():
 def test_refuses_a_walk_too_long_for_the_machine_with_one_line():
     with pytest.raises(walker_mj.WalkerError, match="compliant engine .* dynamics evaluations"):
         walker_mj.simulate("default", engine="compliant", steps=900)
+
+
+def test_a_walk_is_the_same_whatever_ran_before_it():
+    """The contact solver's warm start is the walk's own: a walk repeats to the bit after another one."""
+    st = resolve("mujoco-default")
+    first = walker_mj.simulate("default", engine="compliant_discrete", steps=2, settings=st)
+    walker_mj.simulate("speed-0.90", engine="compliant_discrete", steps=1, settings=st)
+    again = walker_mj.simulate("default", engine="compliant_discrete", steps=2, settings=st)
+    assert [s.to_dict() for s in first.steps] == [s.to_dict() for s in again.steps]

@@ -29,8 +29,6 @@ import math
 
 import numpy as np
 
-_LAST: dict = {}
-"""The last active set per problem size (a warm start of :func:`lcp`; any start gives the same solution)."""
 MIN_IMP, MAX_IMP = 1e-4, 0.9999
 """MuJoCo's clamp of the impedance (``mjMINIMP``, ``mjMAXIMP``: modeling.rst, *Impedance*)."""
 
@@ -110,10 +108,14 @@ class ContactLaw:
         return E, R_e, R_f, aref, b
 
 
-def lcp(M: np.ndarray, q: np.ndarray, tol: float = 1e-12, start: np.ndarray | None = None) -> np.ndarray:
+def lcp(M: np.ndarray, q: np.ndarray, tol: float = 1e-12, warm: dict | None = None) -> np.ndarray:
     """z >= 0 with w = M z + q >= 0 and z^T w = 0, M a P-matrix (here positive definite): Murty's
-    least-index principal pivoting, exact and finite for such M; ``start``: a guess of the active set
-    (the last step's: usually right, one linear solve)."""
+    least-index principal pivoting, exact and finite for such M.
+
+    ``warm``: the caller's store of the last active set per problem size, read as the start and updated
+    (the last step's set is usually right: one linear solve); one store per walk keeps a walk's floats
+    independent of what ran before it in the process."""
+    start = warm.get(len(q)) if warm is not None else None
     n = len(q)
     basis = np.zeros(n, dtype=bool) if start is None or len(start) != n else start.copy()
     scale = tol * (1.0 + float(np.abs(q).max(initial=0.0)))
@@ -124,19 +126,20 @@ def lcp(M: np.ndarray, q: np.ndarray, tol: float = 1e-12, start: np.ndarray | No
         w = M @ z + q
         bad = np.flatnonzero((basis & (z < -scale)) | (~basis & (w < -scale)))
         if not bad.size:
-            _LAST[n] = basis
+            if warm is not None:
+                warm[n] = basis
             return np.maximum(z, 0.0)
         basis[bad[0]] = not basis[bad[0]]
     raise FloatingPointError("compliant contact: the complementarity problem did not converge")
 
 
-def solve(law: ContactLaw, contacts: list, Minv: np.ndarray, a_u: np.ndarray):
+def solve(law: ContactLaw, contacts: list, Minv: np.ndarray, a_u: np.ndarray, warm: dict | None = None):
     """Contact forces of the active contacts.
 
     Args:
         contacts: One ``(Jn, Jt, dist, vn, vt, tran)`` per contact (Jacobian rows in the engine's
             coordinates, depth [m], velocities [m/s], inverse weight).
-        Minv: Inverse mass matrix; a_u: the unconstrained acceleration.
+        Minv: Inverse mass matrix; a_u: the unconstrained acceleration; warm: :func:`lcp`'s warm start store.
 
     Returns:
         (f, J): frame forces (n_c, 2) = (normal, tangent) and the stacked frame Jacobian (2 n_c, nv).
@@ -155,7 +158,7 @@ def solve(law: ContactLaw, contacts: list, Minv: np.ndarray, a_u: np.ndarray):
     JM = J @ Minv
     A = JM @ J.T
     q = E.T @ (J @ a_u) - np.concatenate([b[3] for b in blocks])
-    g = lcp(E.T @ (A + Rf) @ E + Re, q, start=_LAST.get(len(q)))
+    g = lcp(E.T @ (A + Rf) @ E + Re, q, warm=warm)
     f = (E @ g).reshape(-1, 2)
     if law.noslip > 0:
         sums = [g[k * i] + g[k * i + 1] for i in range(nc)]  # the frictional edges' sum (elliptic: f_n)

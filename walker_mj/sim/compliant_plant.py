@@ -172,12 +172,14 @@ class CompliantPlant(plant_api.ContactPlant):
         self.qfrc = np.zeros(nv)
         self.on = [True, False]
         self.forces = np.zeros((2, 2))  # per leg: world (x, z) floor force of the last evaluation
+        self.warm: dict = {}  # the contact solver's last active sets (reset with the walk)
 
     def start(self, q0, dq0) -> None:
         x, v = self.layout.resting_state(q0, dq0)
         self.x, self.v, self.t = np.array(x, dtype=float), np.array(v, dtype=float), 0.0
         self.on = [True, False]
         self.forces = np.zeros((2, 2))
+        self.warm = {}
         self.qfrc[:] = 0.0
 
     def qpos(self) -> list:
@@ -210,7 +212,7 @@ class CompliantPlant(plant_api.ContactPlant):
             legs.append(leg)
         if not contacts:
             return a_u, forces
-        f, J = compliant_law.solve(self.law, contacts, Minv, a_u)
+        f, J = compliant_law.solve(self.law, contacts, Minv, a_u, self.warm)
         for i, leg in enumerate(legs):
             forces[leg] = (f[i, 1], f[i, 0])
         return a_u + Minv @ (J.T @ f.reshape(-1)), forces
