@@ -131,8 +131,13 @@ def attribution(rows: list[dict], rigid: dict) -> list[str]:
         f = lambda v: "-" if not math.isfinite(v) else f"{100 * v:+.3f} %"  # noqa: E731
         comp_s = f(comp) if c else f"{f(comp)} (with discretisation)"
         share_s = f"{100 * share:.1f} %" if abs(res) >= 1e-3 else "- (residual under 0.1 %)"
-        out.append(f"| {gait} | {point} | {f(res)} | {comp_s} | {f(disc)} | {f(rest)} | {share_s} |")
+        out.append(f"| {label(gait)} | {point} | {f(res)} | {comp_s} | {f(disc)} | {f(rest)} | {share_s} |")
     return out
+
+
+def label(gait: str) -> str:
+    """A gait's name in tables and figures (a gait file's stem)."""
+    return Path(gait).stem if gait.endswith(".json") else gait
 
 
 def load(path: Path) -> list[dict]:
@@ -182,7 +187,7 @@ def table(rows: list[dict], rigid: dict) -> list[str]:
         pm = by.get((gait, point, "mujoco_perturbed"), {})
         g = lambda r, k: r.get(k, math.nan)  # noqa: E731
         out.append(
-            f"| {gait} | {point} | {mj['period']:.5f} ({mj['status']}) | {pct(rigid[gait]['period'], mj['period'])} "
+            f"| {label(gait)} | {point} | {mj['period']:.5f} ({mj['status']}) | {pct(rigid[gait]['period'], mj['period'])} "
             f"| {pct(g(c, 'period'), mj['period'])} | {pct(g(d, 'period'), mj['period'])} "
             f"| {pct(g(pm, 'period'), mj['period'])} (per step {per_step(pm, mj)}; {scatter(by, gait, point)}) "
             f"| {pct(g(c, 'dq1_minus'), mj['dq1_minus'])} / {pct(g(d, 'dq1_minus'), mj['dq1_minus'])} "
@@ -213,7 +218,7 @@ def figure(rows: list[dict], rigid: dict, path: Path, stamp_line: str) -> None:
     axes = np.atleast_2d(axes).reshape(len(quantities), len(gaits))
     for j, gait in enumerate(gaits):
         pts = [p for p in ORDER if any(r["gait"] == gait and r["point"] == p for r in rows)]
-        for i, (_, label, value) in enumerate(quantities):
+        for i, (_, ylabel, value) in enumerate(quantities):
             ax = axes[i][j]
             for engine, mark in (("mujoco", "o"), ("compliant", "s"), ("compliant_discrete", "x")):
                 ys = []
@@ -224,14 +229,14 @@ def figure(rows: list[dict], rigid: dict, path: Path, stamp_line: str) -> None:
             if i < 2:
                 ax.axhline(0.0, color="k", lw=0.8, label="rigid theory")
             ax.set_xticks(range(len(pts)), pts if i == len(quantities) - 1 else [""] * len(pts), rotation=30)
-            ax.set_ylabel(label, fontsize=8)
+            ax.set_ylabel(ylabel, fontsize=8)
             ax.grid(alpha=0.3)
-        axes[0][j].set_title(gait)
+        axes[0][j].set_title(label(gait))
     axes[0][0].legend(fontsize=7)
     fig.suptitle("MuJoCo and the compliant theory (means over the last steps of each walk)", fontsize=10)
     fig.text(0.01, 0.003, stamp_line, fontsize=6)
     fig.tight_layout(rect=(0, 0.02, 1, 1))
-    fig.savefig(path, dpi=100)
+    fig.savefig(path, dpi=80)
     plt.close(fig)
 
 

@@ -222,3 +222,19 @@ def test_a_walk_is_the_same_whatever_ran_before_it():
     walker_mj.simulate("speed-0.90", engine="compliant_discrete", steps=1, settings=st)
     again = walker_mj.simulate("default", engine="compliant_discrete", steps=2, settings=st)
     assert [s.to_dict() for s in first.steps] == [s.to_dict() for s in again.steps]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("gait_name", ["default", "speed-0.50", "speed-0.90"])
+def test_steady_period_at_a_20_ms_contact(gait_name):
+    """The sweep's headline (reports/compliant): at solref (20 ms, 1), where the rigid orbit is 3-20 % off,
+    the mean period of the last 10 of 20 steps is MuJoCo's within 0.25 % (discretised) and 0.5 % (continuous)."""
+    st = resolve("matched", solref=(0.020, 1.0))
+    mean = {
+        e: float(
+            np.mean([s.period for s in walker_mj.simulate(gait_name, engine=e, steps=20, settings=st).steps[-10:]])
+        )
+        for e in ("mujoco", "compliant_discrete", "compliant")
+    }
+    assert mean["compliant_discrete"] == pytest.approx(mean["mujoco"], rel=2.5e-3)
+    assert mean["compliant"] == pytest.approx(mean["mujoco"], rel=5e-3)
