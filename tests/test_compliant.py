@@ -15,6 +15,7 @@ from walker_mj.sim import compliant_law
 from walker_mj.sim.compliant_law import ContactLaw, impedance
 from walker_mj.sim.compliant_plant import from_walker
 from walker_mj.sim.mujoco_model import MujocoWalker
+from walker_mj.sim.mujoco_robot import RobotWalker
 from walker_mj.sim.mujoco_settings import resolve
 
 
@@ -99,7 +100,9 @@ def pressed_state(walker, gait, depth=1e-4):
     return walker.data.qpos.copy(), walker.data.qvel.copy()
 
 
-@pytest.mark.parametrize("cone, impratio, noslip", [("pyramidal", 1.0, 5), ("elliptic", 3.0, 0), ("pyramidal", 2.0, 0)])
+@pytest.mark.parametrize(
+    "cone, impratio, noslip", [("pyramidal", 1.0, 5), ("elliptic", 3.0, 0), ("pyramidal", 2.0, 0), ("elliptic", 1.0, 5)]
+)
 def test_contact_acceleration_matches_mujocos_solver(gait, cone, impratio, noslip):
     """The whole constrained acceleration of the loaded stance foot against MuJoCo's converged solver: the
     regulariser (invweight0 at qpos0, the pyramid's factor, impratio), the reference and noslip."""
@@ -131,6 +134,26 @@ def test_mass_matrix_and_bias_are_mujocos(gait):
         M, bias = p.dyn.mass_bias(x, v)
         assert np.abs(M - full).max() < 1e-7  # the MJCF's 1e-9 kg m^2 point-mass inertias
         assert np.abs(bias - w.data.qfrc_bias).max() < 1e-9
+
+
+def test_rabbit_mass_matrix_and_bias_are_mujocos():
+    """The described robot's floating dynamics (rotor armature included) against its generated MJCF."""
+    w = RobotWalker(walker_mj.load_robot("rabbit"), resolve("matched"))
+    p = from_walker(w, discrete=True)
+    nv = w.model.nv
+    rng = np.random.default_rng(5)
+    for _ in range(3):
+        x, v = rng.normal(size=nv) * 0.3, rng.normal(size=nv)
+        w.data.qpos[:], w.data.qvel[:] = x, v
+        mujoco.mj_forward(w.model, w.data)
+        full = np.zeros((nv, nv))
+        mujoco.mj_fullM(w.model, w.data, full)
+        M, bias = p.dyn.mass_bias(x, v)
+        assert np.abs(M - full).max() < 1e-6 * np.abs(full).max()
+        assert np.abs(bias - w.data.qfrc_bias).max() < 1e-6 * np.abs(w.data.qfrc_bias).max()
+        for leg in (0, 1):
+            cx, cz, _, _, _ = p.legs.sphere(x, leg)
+            assert np.allclose((cx, cz), w.data.geom_xpos[w.foot_geom[leg]][[0, 2]], atol=1e-12)
 
 
 def stiff_impact_error(gait, tc: float) -> float:
