@@ -3,6 +3,7 @@ its physics (zero-depth force, dissipation, the stiff limit) and its walks again
 
 from __future__ import annotations
 
+import json
 import math
 
 import mujoco
@@ -10,6 +11,7 @@ import numpy as np
 import pytest
 
 import walker_mj
+from walker_mj.cli.main import main
 from walker_mj.compare.compliant_attribution import split
 from walker_mj.sim import compliant_law
 from walker_mj.sim.compliant_law import ContactLaw, impedance
@@ -261,3 +263,24 @@ def test_steady_period_at_a_20_ms_contact(gait_name):
     }
     assert mean["compliant_discrete"] == pytest.approx(mean["mujoco"], rel=2.5e-3)
     assert mean["compliant"] == pytest.approx(mean["mujoco"], rel=5e-3)
+
+
+@pytest.mark.slow
+def test_compare_shows_rigid_compliant_and_mujoco_side_by_side(tmp_path, capsys):
+    """``compare --engines ideal,mujoco,compliant`` at MuJoCo's defaults (2 ms: a quick walk): the split adds up
+    to MuJoCo's residual, the report names the settings and versions, and a second run refuses to overwrite."""
+    argv = ["compare", "--engines", "ideal,mujoco,compliant", "--steps", "12", "--contact", "mujoco-default"]
+    code = main([*argv, "--out", str(tmp_path), "--quiet"])
+    assert code in (0, 3)  # 3: walked every step, not on the designed orbit (MuJoCo's defaults walk another)
+    m = json.loads((tmp_path / "compliant.json").read_text())
+    s = m["split"]["period"]
+    assert s["compliance"] + s["discretisation"] + s["unexplained"] == pytest.approx(s["residual"], rel=1e-9)
+    assert m["settings"]["timestep"] == 0.002 and m["provenance"]["mujoco"]
+    assert "MuJoCo settings" in (tmp_path / "compliant.md").read_text()
+    assert main([*argv, "--out", str(tmp_path), "--quiet"]) != 0
+    assert "exists" in capsys.readouterr().err
+
+
+def test_compare_refuses_compliant_without_mujoco(capsys):
+    assert main(["compare", "--engines", "ideal,compliant", "--steps", "12"]) != 0
+    assert "ideal,mujoco,compliant" in capsys.readouterr().err

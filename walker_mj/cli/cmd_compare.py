@@ -43,7 +43,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--engines",
         default="ideal,mujoco",
         help="comma-separated engines from ideal,mujoco,drake (default ideal,mujoco); with drake: the "
-        "three-engine report (walker_mj.compare.engines_report, needs the [drake] extra)",
+        "three-engine report (walker_mj.compare.engines_report, needs the [drake] extra); ideal,mujoco,compliant: "
+        "rigid theory, compliant theory and MuJoCo side by side (compliant.md, docs/theory.md)",
     )
     add_torque_limit_argument(p)
     add_controller_argument(p)
@@ -71,6 +72,8 @@ def run(args: argparse.Namespace) -> int:
         raise WalkerError(f"output '{out}' exists and is not a folder")
     engines = parse_engines(args.engines)
     gait = resolve_gait(args.gait)
+    if "compliant" in engines:
+        return run_compliant(args, gait, out)
     if "drake" in engines:
         if args.controller != "fl":
             raise WalkerError("--controller clf-qp is not in the three-engine report yet; use --engines ideal,mujoco")
@@ -134,10 +137,32 @@ def verdict(statuses: dict, out: Path) -> int:
 def parse_engines(text: str) -> tuple[str, ...]:
     """The ``--engines`` list: known names, the ideal reference included."""
     names = tuple(n.strip() for n in text.split(",") if n.strip())
-    bad = [n for n in names if n not in ("ideal", "mujoco", "drake")]
+    bad = [n for n in names if n not in ("ideal", "mujoco", "drake", "compliant")]
     if bad or "ideal" not in names or len(names) < 2:
         raise WalkerError(f"--engines must list ideal and at least one of mujoco, drake, got '{text}'")
+    if "compliant" in names and sorted(names) != ["compliant", "ideal", "mujoco"]:
+        raise WalkerError(f"--engines: compliant is compared as ideal,mujoco,compliant, got '{text}'")
     return names
+
+
+def run_compliant(args: argparse.Namespace, gait, out: Path) -> int:
+    """Rigid theory, compliant theory and MuJoCo side by side (``--engines ideal,mujoco,compliant``)."""
+    from walker_mj.compare.compliant_attribution import LABELS, build_compliant_report
+
+    if args.controller != "fl" or args.torque_limit is not None or args.contact_study or args.study_json:
+        raise WalkerError("--engines ideal,mujoco,compliant takes the gait, steps and MuJoCo settings only")
+    for name in ("compliant.md", "compliant.json"):
+        check_output(out / name, args.force)
+    settings = settings_from_args(args)
+    note = (lambda s: None) if args.quiet else (lambda s: print(s, file=sys.stderr))
+    note(f"[compare] gait '{gait.name or args.gait}', rigid vs compliant vs MuJoCo, {args.steps} steps -> {out}/")
+    m = build_compliant_report(gait, out, args.steps, settings, command_line(args), progress=note)
+    for k, s in m["split"].items():
+        print(
+            f"{k:<12} residual {pct(s['residual'], sign=True):>9}  compliance {pct(s['compliance'], sign=True):>9}  "
+            f"discretisation {pct(s['discretisation'], sign=True):>9}  unexplained {pct(s['unexplained'], sign=True):>9}"
+        )
+    return verdict({LABELS[e]: (m["status"][e], m["messages"][e]) for e in m["status"]}, out)
 
 
 def run_engines(args: argparse.Namespace, gait, engines: tuple[str, ...], out: Path) -> int:

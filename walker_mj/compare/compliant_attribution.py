@@ -12,14 +12,21 @@ theory in continuous time (``compliant``), the compliant theory at MuJoCo's time
 
 each relative to the rigid value, and ``explained`` = 1 - |unexplained| / |residual|.  :func:`from_runs`
 splits the means over the last steps of the three engines' walks of one gait and settings point
-(``scripts/compliant_report.py`` walks them; ``compare`` can show the same split).
+(``scripts/compliant_report.py`` walks them); :func:`build_compliant_report` is ``walker-mj compare
+--engines ideal,mujoco,compliant``'s report.
 """
 
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
+
+from walker_mj import engines, provenance
+from walker_mj.control.gains import DEFAULT_GAINS
+from walker_mj.sim.outcome import OrbitReference
+from walker_mj.util.atomic import atomic_write_json, atomic_write_text
 
 
 def split(rigid: float, mujoco: float, continuous: float | None, discrete: float) -> dict:
@@ -42,8 +49,7 @@ def from_runs(reference, runs: dict, tail: int = 10, key: str = "period") -> dic
     name: ``mujoco``, ``compliant`` (optional), ``compliant_discrete``) against ``reference`` (the designed
     orbit: an :class:`~walker_mj.sim.outcome.OrbitReference`); plus each engine's mean and status."""
     mean = {e: _tail_mean(r, tail, key) for e, r in runs.items()}
-    c = mean.get("compliant")
-    out = split(float(getattr(reference, key)), mean["mujoco"], c, mean["compliant_discrete"])
+    out = split(float(getattr(reference, key)), mean["mujoco"], mean.get("compliant"), mean["compliant_discrete"])
     out.update({f"{e}_{key}": v for e, v in mean.items()})
     out["status"] = {e: r.status for e, r in runs.items()}
     return out
@@ -52,3 +58,85 @@ def from_runs(reference, runs: dict, tail: int = 10, key: str = "period") -> dic
 def _tail_mean(run, tail: int, key: str) -> float:
     last = run.steps[-tail:]
     return float(np.mean([getattr(s, key) for s in last])) if last else math.nan
+
+
+QUANTITIES = ("period", "dq1_minus", "step_length")
+"""The per-step records split against the rigid orbit (the designed orbit's values)."""
+
+
+def continuous_runs(settings) -> bool:
+    """Whether the continuous mode is walked: not for contacts under 2 ms (20-30 RK4 evaluations per timestep;
+    the discretised mode predicts those)."""
+    tc = settings.solref[0]
+    return tc <= 0 or max(tc, 2 * settings.timestep) >= 2e-3  # the time constant after MuJoCo's refsafe
+
+
+def build_compliant_report(gait, out: Path, n_steps: int, settings, command: str, progress=None, tail: int = 10):
+    """Rigid theory, compliant theory (both modes) and MuJoCo side by side for one three-link gait under
+    ``settings``, with MuJoCo's residual split (:func:`split`); writes ``compliant.md`` and ``compliant.json``
+    under ``out`` and returns the metrics."""
+    names = ENGINES if continuous_runs(settings) else ("mujoco", "compliant_discrete")
+    runs = {}
+    for e in names:
+        if progress is not None:
+            progress(f"[compare] {e}: {n_steps} steps")
+        runs[e] = engines.get(e).run(gait, n_steps, settings=settings, gains=DEFAULT_GAINS)
+    ref = OrbitReference.from_gait(gait)
+    m = {
+        "command": command,
+        "gait": gait.name,
+        "settings": settings.to_dict(),
+        "steps": n_steps,
+        "tail": tail,
+        "provenance": provenance.stamp(),
+        "status": {e: r.status for e, r in runs.items()},
+        "messages": {e: r.message for e, r in runs.items()},
+        "split": {k: from_runs(ref, runs, tail, k) for k in QUANTITIES if getattr(ref, k) is not None},
+        "impact_duration": {e: _tail_mean(r, tail, "impact_duration") for e, r in runs.items()},
+        "bounces": {e: _tail_mean(r, tail, "bounces") for e, r in runs.items()},
+    }
+    out.mkdir(parents=True, exist_ok=True)
+    atomic_write_json(out / "compliant.json", m)
+    atomic_write_text(out / "compliant.md", "\n".join(markdown(m, ref)) + "\n")
+    return m
+
+
+ENGINES = ("mujoco", "compliant", "compliant_discrete")
+LABELS = {"mujoco": "MuJoCo", "compliant": "compliant (continuous)", "compliant_discrete": "compliant (discretised)"}
+
+
+def markdown(m: dict, ref) -> list[str]:
+    """The side-by-side tables of :func:`build_compliant_report`'s metrics."""
+    f = lambda v: "-" if v is None or not math.isfinite(v) else f"{100 * v:+.3f} %"  # noqa: E731
+    lines = [
+        "# Rigid theory, compliant theory and MuJoCo",
+        "",
+        f"`{m['command']}`: gait '{m['gait']}', {m['steps']} steps, means of the last {m['tail']}; MuJoCo settings "
+        f"{m['settings']}. {provenance.made_with(m['provenance'])}",
+        "",
+        "| quantity | rigid theory | " + " | ".join(LABELS[e] for e in m["status"]) + " |",
+        "|---|---|" + "---|" * len(m["status"]),
+    ]
+    for k in QUANTITIES:
+        s = m["split"][k]
+        lines.append(
+            f"| {k} | {getattr(ref, k):.5f} | " + " | ".join(f"{s[f'{e}_{k}']:.5f}" for e in m["status"]) + " |"
+        )
+    for k in ("impact_duration", "bounces"):
+        lines.append(f"| {k} | 0 | " + " | ".join(f"{m[k][e]:.4g}" for e in m["status"]) + " |")
+    lines += [
+        "| status | ok | " + " | ".join(m["status"].values()) + " |",
+        "",
+        "MuJoCo's residual against the rigid orbit, split (in % of the rigid value; docs/theory.md):",
+        "",
+        "| quantity | residual | compliance | discretisation | unexplained | explained |",
+        "|---|---|---|---|---|---|",
+    ]
+    for k in m["split"]:
+        s = m["split"][k]
+        share = f"{100 * s['explained']:.1f} %" if abs(s["residual"]) >= 1e-3 else "- (residual under 0.1 %)"
+        lines.append(
+            f"| {k} | {f(s['residual'])} | {f(s['compliance'])} | {f(s['discretisation'])} | {f(s['unexplained'])} "
+            f"| {share} |"
+        )
+    return lines
