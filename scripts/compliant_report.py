@@ -5,7 +5,12 @@ Usage::
 
     .venv/bin/python scripts/compliant_report.py [--steps 20] [--tail 10] [--jobs 1]
         [--points tc5,tc10,tc20,mujoco-default,matched] [--gaits default,speed-0.50,speed-0.90,rabbit]
-        [--out reports/compliant] [--force]
+        [--engines mujoco,compliant,compliant_discrete,mujoco_perturbed,...] [--out reports/compliant] [--force]
+
+The committed report was made by the default run, then ``--points tc0.5,tc1,tc2 --engines
+mujoco,compliant_discrete,mujoco_perturbed``, the five extra perturbations (``--engines
+mujoco_perturbed_2,...,mujoco_perturbed_6``) and the two designed gaits (``--gaits
+reports/compliant/gaits/new_0.45_deg10.json,reports/compliant/gaits/new_0.75_deg6.json``).
 
 For each gait and settings point it walks MuJoCo, the compliant theory in continuous time
 (``--engine compliant``) and discretised at MuJoCo's timestep (``--engine compliant_discrete``),
@@ -17,8 +22,9 @@ evaluations per timestep there).  Means are over the last ``--tail`` of ``--step
 
 Writes ``results.jsonl`` (one line per walk, appended as each ends: a rerun skips walks already
 there unless ``--force``), ``report.md`` and ``compliant.png`` under ``--out``, every one stamped
-with the settings, versions and CPU (:mod:`walker_mj.provenance`).  About 20 s per discretised,
-80 s per continuous and 10 s per MuJoCo walk of 20 three-link steps on the loaded AMD EPYC.
+with the settings, versions and CPU (:mod:`walker_mj.provenance`).  Process CPU per walk of 20 steps at
+0.2 ms on the AMD EPYC: about 10 s discretised, 45 s continuous, 1 s MuJoCo (2 ms: a tenth); the whole
+committed report (6 gaits, up to 8 points, 9 walks a point) took about 40 min on 2 loaded cores.
 """
 
 from __future__ import annotations
