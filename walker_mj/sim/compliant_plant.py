@@ -24,6 +24,7 @@ a foot that entered the floor in a step is touching after it.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -140,31 +141,48 @@ class CompliantFeet(plant_api.Feet):
         self.p.on[leg] = bool(on)
 
 
+@dataclasses.dataclass(frozen=True)
+class MujocoInputs:
+    """What the compliant plant reads from MuJoCo's compiled model (see :func:`from_walker`).
+
+    Attributes:
+        law: The contact (:class:`~walker_mj.sim.compliant_law.ContactLaw`).
+        tran: The foot bodies' translational ``body_invweight0`` (legs 0, 1).
+        dt: MuJoCo's timestep [s]; substeps: physics steps per control period.
+        torque_limit: The motors' force range [N m] (None: unlimited).
+        rk4: MuJoCo's integrator is ``rk4`` (the discretised mode then takes RK4 steps).
+        record: The same, JSON-ready, for ``info``.
+    """
+
+    law: ContactLaw
+    tran: tuple
+    dt: float
+    substeps: int
+    torque_limit: float | None = None
+    rk4: bool = False
+    record: dict = dataclasses.field(default_factory=dict)
+
+
 class CompliantPlant(plant_api.ContactPlant):
     """The analytic walker on MuJoCo's documented soft contact (see the module docstring).
 
     Args:
         dynamics: :class:`ThreeLinkDynamics` or :class:`PlanarDynamics`; legs: the spheres (:class:`Legs`).
-        law: The contact (:class:`~walker_mj.sim.compliant_law.ContactLaw`); tran: the foot bodies'
-            translational ``body_invweight0`` (legs 0, 1).
-        dt, substeps, layout: MuJoCo's timestep [s], physics steps per control period, the loop's layout.
-        discrete: MuJoCo's semi-implicit Euler at ``dt`` (else RK4 with ``fine_steps`` steps per ``dt``).
-        torque_limit: The motors' force range [N m] (None: unlimited).
-        inputs: What was read from MuJoCo's compiled model (for ``info``).
+        layout: The loop's layout; inputs: :class:`MujocoInputs`.
+        discrete: MuJoCo's integrator at ``dt`` (else RK4 with ``fine_steps`` steps per ``dt``).
     """
 
     engine, label = "compliant", "compliant theory"
     failures = (FloatingPointError,)
 
-    def __init__(
-        self, dynamics, legs, law, tran, dt, substeps, layout, discrete, torque_limit=None, inputs=None, rk4=False
-    ):
-        super().__init__(None, CompliantFeet(self), layout.leg_length, legs.rho, dt, substeps, layout)
+    def __init__(self, dynamics, legs, layout, inputs: MujocoInputs, discrete: bool) -> None:
+        super().__init__(None, CompliantFeet(self), layout.leg_length, legs.rho, inputs.dt, inputs.substeps, layout)
         self.walker = self
-        self.dyn, self.legs, self.law, self.tran = dynamics, legs, law, tuple(float(t) for t in tran)
-        self.discrete, self.torque_limit, self.inputs = bool(discrete), torque_limit, dict(inputs or {})
-        self.fine_steps = 1 if discrete else max(1, math.ceil(dt * compliant_law.max_rate(law) / 0.2))
-        self.euler = self.discrete and not rk4  # MuJoCo's rk4 integrator: classical RK4 at its timestep
+        self.dyn, self.legs, self.law = dynamics, legs, inputs.law
+        self.tran, self.torque_limit, self.inputs = inputs.tran, inputs.torque_limit, dict(inputs.record)
+        self.discrete = bool(discrete)
+        self.fine_steps = 1 if discrete else max(1, math.ceil(self.dt * compliant_law.max_rate(self.law) / 0.2))
+        self.euler = self.discrete and not inputs.rk4  # MuJoCo's rk4 integrator: classical RK4 at its timestep
         if discrete:
             self.engine = "compliant_discrete"
         nv = layout.nq
@@ -268,15 +286,11 @@ class CompliantPlant(plant_api.ContactPlant):
         return {"compliant": {"mode": mode, **self.inputs}}
 
 
-def from_walker(walker, discrete: bool) -> CompliantPlant:
-    """The compliant plant with the inputs of a compiled MuJoCo walker (three-link
-    :class:`~walker_mj.sim.mujoco_model.MujocoWalker` or :class:`~walker_mj.sim.mujoco_robot.RobotWalker`)."""
-    m, st = walker.model, walker.settings
-    if st.slope_deg != 0.0:
-        raise WalkerError("the compliant engine walks on level ground only (slope_deg must be 0)")
-    eff = walker.effective["contact"]
+def contact_law(walker) -> ContactLaw:
+    """The foot-floor contact as a compiled MuJoCo walker uses it (after priority, mixing and ``refsafe``)."""
+    st, eff = walker.settings, walker.effective["contact"]
     solref = (eff["timeconst"], eff["solref"][1]) if eff.get("timeconst") is not None else tuple(eff["solref"])
-    law = ContactLaw(
+    return ContactLaw(
         solref=tuple(float(v) for v in solref),
         solimp=tuple(float(v) for v in eff["solimp"]),
         friction=float(eff["friction"]),
@@ -284,20 +298,30 @@ def from_walker(walker, discrete: bool) -> CompliantPlant:
         impratio=float(st.impratio),
         noslip=int(st.noslip_iterations),
     )
-    bodies = [int(m.geom_bodyid[g]) for g in walker.foot_geom]
-    tran = [float(m.body_invweight0[b, 0]) for b in bodies]
-    rho = float(walker.foot_radius)
+
+
+def robot_of(walker, rho: float) -> tuple:
+    """(dynamics, legs, layout) of a compiled walker's robot: the three-link walker or a described robot."""
     layout = getattr(walker, "layout", None)
     if layout is None:
         _check_point_feet(walker.params.foot_radius)
-        layout = ThreeLinkLayout(walker.r, rho)
         dyn = ThreeLinkDynamics(ThreeLinkModel(walker.params), walker.r)
-        legs = Legs([walker.r - rho], 1, walker.r, rho)
-    else:
-        _check_point_feet(layout.model.rho)
-        dyn = PlanarDynamics(layout)
-        legs = Legs(layout.centre, layout.N, layout.leg_length, rho)
-    inputs = {
+        return dyn, Legs([walker.r - rho], 1, walker.r, rho), ThreeLinkLayout(walker.r, rho)
+    _check_point_feet(layout.model.rho)
+    return PlanarDynamics(layout), Legs(layout.centre, layout.N, layout.leg_length, rho), layout
+
+
+def from_walker(walker, discrete: bool) -> CompliantPlant:
+    """The compliant plant with the inputs of a compiled MuJoCo walker (three-link
+    :class:`~walker_mj.sim.mujoco_model.MujocoWalker` or :class:`~walker_mj.sim.mujoco_robot.RobotWalker`)."""
+    m, st = walker.model, walker.settings
+    if st.slope_deg != 0.0:
+        raise WalkerError("the compliant engine walks on level ground only (slope_deg must be 0)")
+    law = contact_law(walker)
+    tran = tuple(float(m.body_invweight0[int(m.geom_bodyid[g]), 0]) for g in walker.foot_geom)
+    rho = float(walker.foot_radius)
+    dyn, legs, layout = robot_of(walker, rho)
+    record = {
         "solref": list(law.solref),
         "solimp": list(law.solimp),
         "friction": law.friction,
@@ -306,21 +330,12 @@ def from_walker(walker, discrete: bool) -> CompliantPlant:
         "noslip": law.noslip,
         "timestep": float(m.opt.timestep),
         "foot_radius": rho,
-        "invweight0": tran,
+        "invweight0": list(tran),
     }
-    return CompliantPlant(
-        dyn,
-        legs,
-        law,
-        tran,
-        float(m.opt.timestep),
-        walker.substeps,
-        layout,
-        discrete,
-        st.torque_limit,
-        inputs,
-        rk4=st.integrator == "rk4",
+    inputs = MujocoInputs(
+        law, tran, float(m.opt.timestep), walker.substeps, st.torque_limit, st.integrator == "rk4", record
     )
+    return CompliantPlant(dyn, legs, layout, inputs, discrete)
 
 
 def _check_point_feet(rho_model: float) -> None:
