@@ -61,7 +61,7 @@ def main() -> int:
             return 1
         save_planar_gait(
             args.out / name,
-            "rabbit",
+            robot,
             rotors,
             problem,
             r["x"],

@@ -62,13 +62,16 @@ THREE_LINK = "three-link"
 """The robot name of the seed's three-link walker (its own closed-form engines and MJCF)."""
 
 
-def robot_gait_for(gait, robot):
+def robot_gait_for(gait, robot, allow_other_robot: bool = False):
     """The gait to walk: a three-link :class:`Gait` (``robot`` None or ``"three-link"``), else the described
     robot's :class:`~walker_mj.gait.robot_gait.RobotGait` (``robot``: a name, a description file or a
-    :class:`~walker_mj.robot.RobotDescription`; ``gait``: ``default``, a shipped gait's name or a gait file).
+    :class:`~walker_mj.robot.RobotDescription`; ``gait``: ``default``, a shipped gait's name or a gait file),
+    checked to be designed for that robot's physics (:func:`~walker_mj.gait.robot_gait.robot_gait`; with
+    ``allow_other_robot`` a gait of other physics is walked on the robot's, its orbit recomputed).
 
     Raises:
-        RobotError: an unknown robot or a bad description; GaitError: a gait that is not the robot's.
+        RobotError: an unknown robot, a bad description or one the engines cannot walk; GaitError: a gait that is
+        not the robot's (unless ``allow_other_robot``), or has no orbit on it.
     """
     from walker_mj.robot import RobotDescription, load_robot
 
@@ -81,7 +84,7 @@ def robot_gait_for(gait, robot):
     desc = robot if isinstance(robot, RobotDescription) else load_robot(robot)
     if isinstance(gait, Gait):
         raise GaitError(f"gait: a three-link Gait cannot walk robot '{desc.name}'; give one of its gaits")
-    return robot_gait(desc, gait)
+    return robot_gait(desc, gait, allow_other_robot=allow_other_robot)
 
 
 def simulate(

@@ -213,7 +213,7 @@ def run(args: argparse.Namespace) -> int:
     )
     check_output(args.out, args.force)
     if described(args):
-        return _write(args, robot_gait_to_dict(args.gait or "default", args.robot))
+        return _write(args, robot_gait_to_dict(args.gait or "default", args.robot, args.other_robot))
     if (args.gait is None) == (args.seed_f is None):
         raise GaitError("give either a gait file (or 'default'/'seed') or --seed-f with 8 numbers")
     stated = None
@@ -242,13 +242,14 @@ def run(args: argparse.Namespace) -> int:
     return _write(args, evaluate_to_dict(gait, stated, args.simulate, args.poincare, args.torque_basis))
 
 
-def robot_gait_to_dict(gait: str, robot: str) -> dict:
-    """A described robot's gait: the file's design metrics and the zero dynamics' figures recomputed from it."""
+def robot_gait_to_dict(gait: str, robot: str, other_robot: bool = False) -> dict:
+    """A described robot's gait: the file's design metrics and the zero dynamics' figures recomputed from it (on the
+    robot given: refused unless it is the design robot or ``other_robot``)."""
     from walker_mj.api import robot_gait_for
 
-    g = robot_gait_for(gait, robot)
+    g = robot_gait_for(gait, robot, allow_other_robot=other_robot)
     return {
-        "robot": g.plant.name,
+        **g.identity(),
         "gait": g.name,
         "file": str(g.path),
         "rotor_inertia_modelled": g.doc.get("rotor_inertia_modelled"),

@@ -101,6 +101,13 @@ def add_robot_argument(parser: argparse.ArgumentParser, command: str) -> None:
             else f"three-link only (the default; the described robots walk in {', '.join(ROBOT_COMMANDS)})"
         ),
     )
+    if takes:
+        parser.add_argument(
+            "--other-robot",
+            action="store_true",
+            help="walk a gait designed for another robot (another sha256 of its physics) on --robot's physics, its "
+            "impact invariance and orbit recomputed for them (default: refused)",
+        )
     parser.set_defaults(robot_command=command)
 
 
@@ -115,15 +122,20 @@ def check_robot(args: argparse.Namespace) -> None:
             f"--robot {robot}: 'walker-mj {command}' takes the three-link walker only (yet); "
             f"{', '.join(ROBOT_COMMANDS)} take a described robot"
         )
+    if robot == THREE_LINK and getattr(args, "other_robot", False):
+        raise ArgumentError("--other-robot: only with a described robot (--robot rabbit or a description file)")
 
 
 def resolve_robot_gait(args: argparse.Namespace):
     """The gait of ``--gait`` for ``--robot``: a three-link :class:`Gait`, or the described robot's
-    :class:`~walker_mj.gait.robot_gait.RobotGait` (:func:`walker_mj.api.robot_gait_for`)."""
+    :class:`~walker_mj.gait.robot_gait.RobotGait` (:func:`walker_mj.api.robot_gait_for`; ``--other-robot``: a
+    gait designed for other physics walked on the robot's)."""
     from walker_mj.api import robot_gait_for
 
     robot = getattr(args, "robot", THREE_LINK)
-    return resolve_gait(args.gait) if robot == THREE_LINK else robot_gait_for(args.gait, robot)
+    if robot == THREE_LINK:
+        return resolve_gait(args.gait)
+    return robot_gait_for(args.gait, robot, allow_other_robot=args.other_robot)
 
 
 def described(args: argparse.Namespace) -> bool:

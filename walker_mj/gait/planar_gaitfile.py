@@ -1,23 +1,30 @@
-"""Gait files of the robot-generic HZD: JSON with the robot's name, the decision vector and its metrics.
+"""Gait files of the robot-generic HZD: JSON with the design robot's identity, the decision vector and its metrics.
 
 The file stores ``x`` (:func:`walker_mj.gait.planar_optimize.unpack`), the problem it solves, whether the
-robot's rotor inertia was modelled, and the metrics measured at design time; :func:`load_planar_gait`
-rebuilds the impact-invariant HZD from ``x`` (alpha_0, alpha_1 and theta+- follow from it).
+robot's rotor inertia was modelled, the metrics measured at design time and its design robot: ``robot`` (a
+name, or a description file, relative to the gait file's folder) and ``robot_sha256``
+(:func:`walker_mj.robot.identity.robot_sha256` of the robot as modelled: without its rotors where the file says
+so).  :func:`design_robot` finds that robot (:func:`walker_mj.robot.identity.find_robot`: shipped, installed or
+next to the gait file); a file without ``robot_sha256`` (written before it existed) is taken to be the named
+shipped robot's, and the origin says so.  :func:`load_planar_gait` rebuilds the impact-invariant HZD from ``x``
+(alpha_0, alpha_1 and theta+- follow from it) on that robot.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import json
+import warnings
 from pathlib import Path
 
 import numpy as np
 
+from walker_mj.exceptions import GaitError
 from walker_mj.gait.planar_hzd import PlanarHZD
 from walker_mj.gait.planar_optimize import GaitProblem, unpack
 from walker_mj.model.planar import PlanarModel
-from walker_mj.robot import load_robot
 from walker_mj.robot.description import RobotDescription
+from walker_mj.robot.identity import builtin_robot, find_robot, robot_sha256, short
 
 GAIT_DIR = Path(__file__).resolve().parent.parent / "data" / "gaits" / "rabbit"
 """Shipped RABBIT gaits."""
@@ -29,15 +36,28 @@ def without_rotors(robot: RobotDescription) -> RobotDescription:
     return dataclasses.replace(robot, joints=joints)
 
 
+def modelled(robot: RobotDescription, rotors: bool) -> RobotDescription:
+    """The robot as a gait's design modelled it: ``robot``, without its rotors unless ``rotors``."""
+    return robot if rotors else without_rotors(robot)
+
+
 def save_planar_gait(
-    path: Path, robot: str, rotors: bool, problem: GaitProblem, x: np.ndarray, metrics: dict, extra: dict | None = None
+    path: Path,
+    robot: RobotDescription,
+    rotors: bool,
+    problem: GaitProblem,
+    x: np.ndarray,
+    metrics: dict,
+    extra: dict | None = None,
 ) -> None:
-    """Write a gait file; refuses to overwrite an existing file."""
+    """Write a gait file designed on ``robot`` (its name and the hash of its modelled physics recorded);
+    refuses to overwrite an existing file."""
     path = Path(path)
     if path.exists():
         raise FileExistsError(f"path: {path} exists; remove it first")
     doc = {
-        "robot": robot,
+        "robot": robot.name,
+        "robot_sha256": robot_sha256(modelled(robot, rotors)),
         "rotor_inertia_modelled": rotors,
         "problem": dataclasses.asdict(problem),
         "x": [float(v) for v in x],
@@ -49,12 +69,65 @@ def save_planar_gait(
     tmp.rename(path)
 
 
+def _names_a_file(spec: str) -> bool:
+    return spec.endswith(".json") or "/" in spec or "\\" in spec
+
+
+def design_robot(doc: dict, path: Path) -> tuple[RobotDescription, str, str]:
+    """(the design robot as modelled, where it was found, its sha256) of the gait file ``path`` read as ``doc``.
+
+    Raises:
+        GaitError: the named robot (or file) is not found, or its physics are not the recorded hash's.
+    """
+    path, spec, recorded = Path(path), doc["robot"], doc.get("robot_sha256")
+    rotors = bool(doc["rotor_inertia_modelled"])
+    if not isinstance(spec, str) or not spec:
+        raise GaitError(f"gait file '{path}': 'robot' must be a robot's name or a description file, got {spec!r}")
+    if recorded is not None and not (isinstance(recorded, str) and len(recorded) == 64):
+        raise GaitError(f"gait file '{path}': 'robot_sha256' must be 64 hex digits, got {recorded!r}")
+    if _names_a_file(spec):
+        file = Path(spec) if Path(spec).is_absolute() else path.parent / spec
+        robot, origin = modelled(RobotDescription.from_json(file), rotors), f"file {file}"
+    elif recorded is not None:
+        found = find_robot(spec, recorded, path.parent, lambda r: modelled(r, rotors))
+        if found is None:
+            raise GaitError(
+                f"gait '{path.stem}' was designed for robot '{spec}' (sha256 {short(recorded)}), which is none of "
+                f"the shipped or installed robots nor a description next to the gait file (in {path.parent})"
+            )
+        robot, origin = modelled(found[0], rotors), found[1]
+    else:
+        shipped = builtin_robot(spec)
+        if shipped is None:
+            raise GaitError(f"gait file '{path}': robot '{spec}' is no shipped robot and the file records no sha256")
+        robot = modelled(shipped, rotors)
+        origin = f"the shipped robot '{spec}' (assumed: the gait file records no robot_sha256)"
+        warnings.warn(
+            f"gait '{path.stem}' records no robot_sha256: taken to be designed for the shipped robot '{spec}'",
+            stacklevel=2,
+        )
+    sha = robot_sha256(robot)
+    if recorded is not None and sha != recorded:
+        raise GaitError(
+            f"gait '{path.stem}' was designed for robot '{robot.name}' (sha256 {short(recorded)}), but its {origin} "
+            f"is another robot (sha256 {short(sha)})"
+        )
+    return robot, origin, sha
+
+
+def gait_problem(doc: dict) -> GaitProblem:
+    """The design problem a gait file records."""
+    return GaitProblem(**{k: tuple(v) if isinstance(v, list) else v for k, v in doc["problem"].items()})
+
+
+def hzd_on(robot: RobotDescription, doc: dict) -> tuple[PlanarHZD, float]:
+    """(hzd, zeta-) of the gait document's decision vector on ``robot``'s model (impact invariance on it)."""
+    return unpack(PlanarModel(robot), gait_problem(doc), np.array(doc["x"]))
+
+
 def load_planar_gait(path: Path) -> tuple[PlanarHZD, float, dict]:
     """(hzd, zeta-, document) of a gait file, on the robot (with or without rotors) it was designed for."""
     doc = json.loads(Path(path).read_text())
-    robot = load_robot(doc["robot"])
-    if not doc["rotor_inertia_modelled"]:
-        robot = without_rotors(robot)
-    problem = GaitProblem(**{k: tuple(v) if isinstance(v, list) else v for k, v in doc["problem"].items()})
-    hzd, zeta_minus = unpack(PlanarModel(robot), problem, np.array(doc["x"]))
+    robot, _, _ = design_robot(doc, Path(path))
+    hzd, zeta_minus = hzd_on(robot, doc)
     return hzd, zeta_minus, doc

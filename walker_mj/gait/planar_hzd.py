@@ -55,11 +55,22 @@ def _cabs(a: np.ndarray) -> np.ndarray:
     return a * np.sign(np.real(a)) if np.iscomplexobj(a) else np.abs(a)
 
 
+def linear_phase_misfit(robot) -> str:
+    """Why the linear phase does not fit ``robot`` (a :class:`~walker_mj.robot.RobotDescription`): '' if it fits
+    (point feet and legs of two equal links)."""
+    leg = robot.leg
+    if len(leg) != 2:
+        return f"legs of {len(leg)} link{'' if len(leg) == 1 else 's'}"
+    if abs(leg[0].length - leg[1].length) > 1e-12:
+        return f"links of {leg[0].length} m and {leg[1].length} m"
+    return "" if robot.foot.kind == "point" else f"{robot.foot.kind} feet"
+
+
 def stance_leg_phase(model: PlanarModel) -> np.ndarray:
     """Row c of theta = c q: the stance foot-to-hip line's absolute angle (legs of two equal links)."""
-    leg = model.robot.leg
-    if len(leg) != 2 or abs(leg[0].length - leg[1].length) > 1e-12 or model.rho:
-        raise ValueError("model: the linear phase needs point feet and legs of two equal links")
+    misfit = linear_phase_misfit(model.robot)
+    if misfit:
+        raise ValueError(f"model: the linear phase needs point feet and legs of two equal links, not {misfit}")
     t = model.tree
     return 0.5 * (model.W[t.stance[1]] + model.W[t.stance[0]])
 

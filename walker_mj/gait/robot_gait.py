@@ -4,22 +4,26 @@ It wraps a robot-generic HZD gait file (:mod:`walker_mj.gait.planar_gaitfile`) w
 engine asks of a gait -- the robot it was designed for, its post-impact state, its controller and
 its designed orbit (the fixed point of its zero dynamics on a fine grid, :class:`~walker_mj.sim.outcome.OrbitReference`)
 -- as the three-link :class:`~walker_mj.gait.gaitfile.Gait` does.  :func:`robot_gait` finds a
-gait by name for a robot (``default`` is the robot's shipped gait).
+gait by name for a robot (``default`` is the robot's shipped gait) and checks that the robot given is the
+gait's design robot by the hash of its physics (:mod:`walker_mj.robot.identity`); on another robot's physics it
+refuses, unless asked to walk the gait's design there (:meth:`RobotGait.on_robot`: the orbit recomputed).
 """
 
 from __future__ import annotations
 
 import copy
 import functools
+import json
 from pathlib import Path
 
 import numpy as np
 
 from walker_mj.control.planar import PLANAR_GAINS, PlanarHZDController
-from walker_mj.exceptions import GaitError
-from walker_mj.gait.planar_gaitfile import GAIT_DIR, load_planar_gait
-from walker_mj.gait.planar_hzd import PlanarZeroDynamics
+from walker_mj.exceptions import GaitError, RobotError
+from walker_mj.gait.planar_gaitfile import GAIT_DIR, design_robot, hzd_on
+from walker_mj.gait.planar_hzd import PlanarZeroDynamics, linear_phase_misfit
 from walker_mj.robot.description import RobotDescription
+from walker_mj.robot.identity import physics, robot_sha256, short
 from walker_mj.sim.outcome import OrbitReference
 
 DEFAULT_GAITS = {"rabbit": "rabbit_frost"}
@@ -27,6 +31,54 @@ DEFAULT_GAITS = {"rabbit": "rabbit_frost"}
 
 ORBIT_GRID = 401
 """Phase-grid points of the zero dynamics that give the designed orbit."""
+
+MAX_GRAVITY = 1000.0
+"""The largest gravity [m/s^2] the described robots' engines walk (100 g)."""
+
+MAX_VALUE = 1e6
+"""The largest magnitude of any other physical value (SI) the described robots' engines walk."""
+
+OTHER_ROBOT_HINT = (
+    "give the robot it was designed for, or --other-robot (allow_other_robot=True) to walk its design on these physics"
+)
+"""How a refusal of another robot's gait ends."""
+
+
+def check_walkable(robot: RobotDescription) -> None:
+    """Refuse, in one line, a description the described robots' engines cannot walk: legs other than two equal
+    links with point feet (the gait's linear phase, the contact layout), gravity above :data:`MAX_GRAVITY` or a
+    value above :data:`MAX_VALUE`.
+
+    Raises:
+        RobotError: naming the robot and what does not fit.
+    """
+    misfit = linear_phase_misfit(robot)
+    if misfit:
+        raise RobotError(
+            f"robot '{robot.name}': the engines walk legs of two equal links with point feet (the gait's linear "
+            f"phase), not {misfit}"
+        )
+    if robot.gravity > MAX_GRAVITY:
+        raise RobotError(
+            f"robot '{robot.name}': gravity {robot.gravity:g} m/s^2 is above the {MAX_GRAVITY:g} the engines walk"
+        )
+    for key, value in _values(physics(robot)):
+        if value is not None and abs(value) > MAX_VALUE:
+            raise RobotError(
+                f"robot '{robot.name}': '{key}' = {value:g} is above the {MAX_VALUE:g} (SI) the engines walk"
+            )
+
+
+def _values(tree, prefix: str = ""):
+    """(key, number) of every number in :func:`~walker_mj.robot.identity.physics`'s nested form."""
+    if isinstance(tree, dict):
+        for k, v in tree.items():
+            yield from _values(v, f"{prefix}.{k}" if prefix else k)
+    elif isinstance(tree, list):
+        for i, v in enumerate(tree):
+            yield from _values(v, f"{prefix}[{i}]")
+    elif not isinstance(tree, str):
+        yield prefix, tree
 
 
 class RobotGait:
@@ -37,8 +89,10 @@ class RobotGait:
 
     Attributes:
         name, path, hzd (:class:`~walker_mj.gait.planar_hzd.PlanarHZD`), zeta_minus, doc (the file),
-        robot (the model's :class:`~walker_mj.robot.RobotDescription`: without rotors where the file says so),
-        plant (the robot the engines walk: by default the model's; :func:`robot_gait` sets the one asked for).
+        robot (the model's :class:`~walker_mj.robot.RobotDescription`: the design robot, without rotors where the file
+        says so, or the robot of :meth:`on_robot`), design_robot, design_sha256 (its
+        :func:`~walker_mj.robot.identity.robot_sha256`), robot_origin (where it was found),
+        plant (the robot the engines walk: the model's physics; :func:`robot_gait` sets the description asked for).
     """
 
     default_gains = PLANAR_GAINS
@@ -46,12 +100,54 @@ class RobotGait:
     def __init__(self, path: str | Path) -> None:
         self.path = Path(path)
         try:
-            self.hzd, self.zeta_minus, self.doc = load_planar_gait(self.path)
+            self.doc = json.loads(self.path.read_text())
+            self.robot, self.robot_origin, self.design_sha256 = design_robot(self.doc, self.path)
+            self.hzd, self.zeta_minus = hzd_on(self.robot, self.doc)
+        except GaitError:
+            raise
         except (OSError, ValueError, KeyError, TypeError) as exc:
             raise GaitError(f"gait file '{self.path}': {type(exc).__name__}: {exc}") from None
         self.name = self.path.stem
-        self.robot: RobotDescription = self.hzd.model.robot
         self.plant: RobotDescription = self.robot
+        self.design_robot: RobotDescription = self.robot
+        """The robot the gait was designed on (as modelled); :attr:`robot` differs after :meth:`on_robot`."""
+
+    def identity(self) -> dict:
+        """The robot walked and the gait's design robot, by name and sha256, and whether the orbit is the design's."""
+        return {
+            "robot": self.plant.name,
+            "robot_sha256": robot_sha256(self.plant),
+            "design_robot": self.design_robot.name,
+            "design_sha256": self.design_sha256,
+            "design_robot_found": self.robot_origin,
+            "orbit": "designed" if self.robot is self.design_robot else "recomputed for the robot walked",
+        }
+
+    def on_robot(self, robot: RobotDescription) -> "RobotGait":
+        """This gait's design (its decision vector: the pre-impact pose and the free Bezier coefficients) on
+        ``robot``'s physics: the impact-invariance coefficients, the controller's model, the ideal engine's model and
+        the orbit the walks are judged against are all ``robot``'s.
+
+        Raises:
+            GaitError: the design has no periodic orbit on ``robot`` (the zero dynamics have no fixed point).
+        """
+        check_walkable(robot)
+        g = copy.copy(self)
+        for cached in ("orbit", "zero_dynamics"):
+            g.__dict__.pop(cached, None)
+        g.hzd, g.zeta_minus = hzd_on(robot, self.doc)
+        g.robot = g.plant = robot
+        zd = g.zero_dynamics
+        where = f"gait '{self.name}' on robot '{robot.name}' (sha256 {short(robot_sha256(robot))})"
+        if not (np.isfinite(zd.zeta_star) and zd.zeta_star > 0.0):
+            raise GaitError(
+                f"{where}: no periodic orbit (the zero dynamics' delta^2 = {zd.delta2:.4g}, no fixed point)"
+            )
+        try:
+            g.orbit
+        except ValueError as exc:
+            raise GaitError(f"{where}: no periodic orbit ({exc})") from None
+        return g
 
     def __repr__(self) -> str:
         return f"RobotGait({self.name!r}, robot={self.robot.name!r}, period {self.orbit['period']:.4f} s)"
@@ -122,29 +218,44 @@ class RobotGait:
         )
 
 
-def robot_gait(robot: RobotDescription, gait: str | Path | RobotGait = "default") -> RobotGait:
-    """``robot``'s gait (walked on ``robot`` itself) by name (``default``: its shipped one; a stem of the shipped RABBIT gaits) or a gait file.
+def robot_gait(
+    robot: RobotDescription, gait: str | Path | RobotGait = "default", allow_other_robot: bool = False
+) -> RobotGait:
+    """``robot``'s gait, walked on ``robot`` itself, by name (``default``: its shipped one; a stem of the shipped
+    RABBIT gaits) or a gait file.  ``robot`` must be the gait's design robot (the same sha256 of its physics,
+    whatever its name); with ``allow_other_robot`` the gait's design is walked on ``robot``'s physics instead, its
+    orbit recomputed (:meth:`RobotGait.on_robot`).
 
     Raises:
+        RobotError: a robot the engines cannot walk (:func:`check_walkable`).
         GaitError: no default gait for the robot, an unknown name, or a gait designed for another robot.
     """
-    if isinstance(gait, RobotGait):
-        g = copy.copy(gait)
-    else:
-        spec = str(gait)
-        if spec == "default":
-            if robot.name not in DEFAULT_GAITS:
-                raise GaitError(f"gait: robot '{robot.name}' has no shipped gait; give a gait file designed for it")
-            spec = DEFAULT_GAITS[robot.name]
-        shipped = sorted(p.stem for p in GAIT_DIR.glob("*.json"))
-        path = GAIT_DIR / f"{spec}.json" if spec in shipped else Path(spec)
-        if not path.is_file():
-            raise GaitError(
-                f"gait: unknown gait '{spec}' for robot '{robot.name}' (not a file, and not one of "
-                f"default, {', '.join(shipped)})"
-            )
-        g = RobotGait(path)
-    if g.robot.name != robot.name:
-        raise GaitError(f"gait: '{g.name}' was designed for robot '{g.robot.name}', not '{robot.name}'")
-    g.plant = robot
-    return g
+    check_walkable(robot)
+    g = copy.copy(gait) if isinstance(gait, RobotGait) else RobotGait(_gait_path(robot, gait))
+    sha = robot_sha256(robot)
+    if sha == robot_sha256(g.robot):
+        g.plant = robot
+        return g
+    if allow_other_robot:
+        return g.on_robot(robot)
+    raise GaitError(
+        f"gait '{g.name}' was designed for robot '{g.design_robot.name}' (sha256 {short(g.design_sha256)}), not for "
+        f"this description of '{robot.name}' (sha256 {short(sha)}): {OTHER_ROBOT_HINT}"
+    )
+
+
+def _gait_path(robot: RobotDescription, gait: str | Path) -> Path:
+    """The gait file of ``gait`` for ``robot``: ``default`` (its shipped gait), a shipped gait's stem or a file."""
+    spec = str(gait)
+    if spec == "default":
+        if robot.name not in DEFAULT_GAITS:
+            raise GaitError(f"gait: robot '{robot.name}' has no shipped gait; give a gait file designed for it")
+        spec = DEFAULT_GAITS[robot.name]
+    shipped = sorted(p.stem for p in GAIT_DIR.glob("*.json"))
+    path = GAIT_DIR / f"{spec}.json" if spec in shipped else Path(spec)
+    if not path.is_file():
+        raise GaitError(
+            f"gait: unknown gait '{spec}' for robot '{robot.name}' (not a file, and not one of "
+            f"default, {', '.join(shipped)})"
+        )
+    return path

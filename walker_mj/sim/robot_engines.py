@@ -31,7 +31,8 @@ IDEAL_STATUS = {
 
 
 def run_ideal(gait, steps: int, ctrl, progress=None) -> RunResult:
-    """Walk ``steps`` steps of the ideal hybrid model under the gait's HZD law (``ctrl``'s gains)."""
+    """Walk ``steps`` steps of the ideal hybrid model under the gait's HZD law (``ctrl``'s gains), on the gait's model:
+    the robot :func:`~walker_mj.gait.robot_gait.robot_gait` checked to be the one given (or recomputed for it)."""
     hzd, model = gait.hzd, gait.model()
     q, dq = gait.post_impact_state()
     records, t, status, message = [], 0.0, "ok", ""
@@ -65,7 +66,7 @@ def run_ideal(gait, steps: int, ctrl, progress=None) -> RunResult:
         message=message,
         steps=records,
         traj=orbit_trajectory(gait, records) if status == "ok" else {},
-        info={"robot": gait.plant.name, "gait": gait.name, "kp": ctrl.kp, "kd": ctrl.kd, **info},
+        info={**gait.identity(), "gait": gait.name, "kp": ctrl.kp, "kd": ctrl.kd, **info},
     )
 
 
@@ -106,7 +107,7 @@ def run_mujoco(gait, steps: int, ctrl, settings, options, progress=None, hook=No
     plant = MujocoPlant(RobotWalker(gait.plant, settings))
     q0, dq0 = gait.post_impact_state()
     run = walk(plant, ctrl, q0, dq0, steps, options, progress=progress, hook=hook, reference=gait.reference())
-    run.info.update(robot=gait.plant.name, gait=gait.name)
+    run.info.update(**gait.identity(), gait=gait.name)
     return run
 
 
@@ -126,7 +127,7 @@ def run_drake(gait, steps: int, ctrl, progress=None) -> RunResult:
         progress=progress,
         reference=gait.reference(),
     )
-    out.info.update(robot=gait.plant.name, gait=gait.name)
+    out.info.update(**gait.identity(), gait=gait.name)
     return out
 
 
