@@ -96,7 +96,8 @@ def add_robot_argument(parser: argparse.ArgumentParser, command: str) -> None:
         default=THREE_LINK,
         metavar="ROBOT",
         help=(
-            "three-link (default), rabbit, or a robot description JSON file"
+            "three-link, rabbit, or a robot description JSON file (default: three-link, or the robot a "
+            "robot-generic gait file names)"
             if takes
             else f"three-link only (the default; the described robots walk in {', '.join(ROBOT_COMMANDS)})"
         ),
@@ -112,7 +113,8 @@ def add_robot_argument(parser: argparse.ArgumentParser, command: str) -> None:
 
 
 def check_robot(args: argparse.Namespace) -> None:
-    """Refuse ``--robot`` other than the three-link walker on a sub-command that cannot take one (one line)."""
+    """Refuse ``--robot`` other than the three-link walker on a sub-command that cannot take one (one line); on one
+    that can, ``--robot`` left out with a robot-generic gait file is the gait's design robot (:func:`gait_robot`)."""
     from walker_mj.exceptions import ArgumentError
 
     robot = getattr(args, "robot", THREE_LINK)
@@ -122,8 +124,25 @@ def check_robot(args: argparse.Namespace) -> None:
             f"--robot {robot}: 'walker-mj {command}' takes the three-link walker only (yet); "
             f"{', '.join(ROBOT_COMMANDS)} take a described robot"
         )
+    if robot == THREE_LINK and command in ROBOT_COMMANDS and _names_planar_gait(args):
+        args.robot = robot = gait_robot(args.gait)
     if robot == THREE_LINK and getattr(args, "other_robot", False):
         raise ArgumentError("--other-robot: only with a described robot (--robot rabbit or a description file)")
+
+
+def _names_planar_gait(args: argparse.Namespace) -> bool:
+    from walker_mj.gait.planar_gaitfile import is_planar_gait  # numpy and the model: not at CLI start
+
+    gait = getattr(args, "gait", None)
+    return isinstance(gait, str) and gait.endswith(".json") and is_planar_gait(gait)
+
+
+def gait_robot(gait: str) -> str:
+    """The description file of a robot-generic gait file's design robot (``--robot`` left out: the robot the gait
+    names, by name and sha256, found shipped, installed or next to the gait file)."""
+    from walker_mj.gait.robot_gait import RobotGait
+
+    return str(RobotGait(gait).robot_file)
 
 
 def resolve_robot_gait(args: argparse.Namespace):

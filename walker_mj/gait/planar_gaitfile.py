@@ -16,6 +16,7 @@ import dataclasses
 import json
 import warnings
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -73,8 +74,19 @@ def _names_a_file(spec: str) -> bool:
     return spec.endswith(".json") or "/" in spec or "\\" in spec
 
 
-def design_robot(doc: dict, path: Path) -> tuple[RobotDescription, str, str]:
-    """(the design robot as modelled, where it was found, its sha256) of the gait file ``path`` read as ``doc``.
+class DesignRobot(NamedTuple):
+    """A gait file's design robot: as modelled, where it was found, its sha256 and its description file (None: the
+    description was given)."""
+
+    robot: RobotDescription
+    origin: str
+    sha256: str
+    file: Path | None
+
+
+def design_robot(doc: dict, path: Path, given: RobotDescription | None = None) -> DesignRobot:
+    """The design robot of the gait file ``path`` read as ``doc``: ``given`` where its physics (as the gait modelled
+    them) have the recorded sha256, else the file or the name the gait records (:func:`~walker_mj.robot.identity.find_robot`).
 
     Raises:
         GaitError: the named robot (or file) is not found, or its physics are not the recorded hash's.
@@ -85,9 +97,11 @@ def design_robot(doc: dict, path: Path) -> tuple[RobotDescription, str, str]:
         raise GaitError(f"gait file '{path}': 'robot' must be a robot's name or a description file, got {spec!r}")
     if recorded is not None and not (isinstance(recorded, str) and len(recorded) == 64):
         raise GaitError(f"gait file '{path}': 'robot_sha256' must be 64 hex digits, got {recorded!r}")
+    if given is not None and recorded is not None and robot_sha256(modelled(given, rotors)) == recorded:
+        return DesignRobot(modelled(given, rotors), "the robot given", recorded, None)
     if _names_a_file(spec):
         file = Path(spec) if Path(spec).is_absolute() else path.parent / spec
-        robot, origin = modelled(RobotDescription.from_json(file), rotors), f"file {file}"
+        robot, origin = RobotDescription.from_json(file), f"file {file}"
     elif recorded is not None:
         found = find_robot(spec, recorded, path.parent, lambda r: modelled(r, rotors))
         if found is None:
@@ -95,24 +109,34 @@ def design_robot(doc: dict, path: Path) -> tuple[RobotDescription, str, str]:
                 f"gait '{path.stem}' was designed for robot '{spec}' (sha256 {short(recorded)}), which is none of "
                 f"the shipped or installed robots nor a description next to the gait file (in {path.parent})"
             )
-        robot, origin = modelled(found[0], rotors), found[1]
+        robot, origin, file = found
     else:
         shipped = builtin_robot(spec)
         if shipped is None:
             raise GaitError(f"gait file '{path}': robot '{spec}' is no shipped robot and the file records no sha256")
-        robot = modelled(shipped, rotors)
+        robot, file = shipped
         origin = f"the shipped robot '{spec}' (assumed: the gait file records no robot_sha256)"
         warnings.warn(
             f"gait '{path.stem}' records no robot_sha256: taken to be designed for the shipped robot '{spec}'",
             stacklevel=2,
         )
+    robot = modelled(robot, rotors)
     sha = robot_sha256(robot)
     if recorded is not None and sha != recorded:
         raise GaitError(
             f"gait '{path.stem}' was designed for robot '{robot.name}' (sha256 {short(recorded)}), but its {origin} "
             f"is another robot (sha256 {short(sha)})"
         )
-    return robot, origin, sha
+    return DesignRobot(robot, origin, sha, file)
+
+
+def is_planar_gait(path: str | Path) -> bool:
+    """Whether ``path`` is a robot-generic gait file (a JSON object with ``robot``, ``problem`` and ``x``)."""
+    try:
+        doc = json.loads(Path(path).read_text())
+    except (OSError, ValueError):
+        return False
+    return isinstance(doc, dict) and all(k in doc for k in ("robot", "problem", "x"))
 
 
 def gait_problem(doc: dict) -> GaitProblem:
@@ -128,6 +152,6 @@ def hzd_on(robot: RobotDescription, doc: dict) -> tuple[PlanarHZD, float]:
 def load_planar_gait(path: Path) -> tuple[PlanarHZD, float, dict]:
     """(hzd, zeta-, document) of a gait file, on the robot (with or without rotors) it was designed for."""
     doc = json.loads(Path(path).read_text())
-    robot, _, _ = design_robot(doc, Path(path))
+    robot = design_robot(doc, Path(path)).robot
     hzd, zeta_minus = hzd_on(robot, doc)
     return hzd, zeta_minus, doc

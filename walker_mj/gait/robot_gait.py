@@ -86,22 +86,26 @@ class RobotGait:
 
     Args:
         path: The gait file.
+        given: The robot to walk, if any: taken as the design robot where its physics have the file's sha256
+            (else the design robot is looked up by the file's name and sha256, :func:`~walker_mj.gait.planar_gaitfile.design_robot`).
 
     Attributes:
         name, path, hzd (:class:`~walker_mj.gait.planar_hzd.PlanarHZD`), zeta_minus, doc (the file),
         robot (the model's :class:`~walker_mj.robot.RobotDescription`: the design robot, without rotors where the file
         says so, or the robot of :meth:`on_robot`), design_robot, design_sha256 (its
-        :func:`~walker_mj.robot.identity.robot_sha256`), robot_origin (where it was found),
+        :func:`~walker_mj.robot.identity.robot_sha256`), robot_origin (where it was found), robot_file (its
+        description file; None: the robot given),
         plant (the robot the engines walk: the model's physics; :func:`robot_gait` sets the description asked for).
     """
 
     default_gains = PLANAR_GAINS
 
-    def __init__(self, path: str | Path) -> None:
+    def __init__(self, path: str | Path, given: RobotDescription | None = None) -> None:
         self.path = Path(path)
         try:
             self.doc = json.loads(self.path.read_text())
-            self.robot, self.robot_origin, self.design_sha256 = design_robot(self.doc, self.path)
+            design = design_robot(self.doc, self.path, given)
+            self.robot, self.robot_origin, self.design_sha256, self.robot_file = design
             self.hzd, self.zeta_minus = hzd_on(self.robot, self.doc)
         except GaitError:
             raise
@@ -146,7 +150,7 @@ class RobotGait:
         try:
             g.orbit
         except ValueError as exc:
-            raise GaitError(f"{where}: no periodic orbit ({exc})") from None
+            raise GaitError(f"{where}: no periodic orbit ({str(exc).removeprefix('zeta_minus: ')})") from None
         return g
 
     def __repr__(self) -> str:
@@ -231,7 +235,7 @@ def robot_gait(
         GaitError: no default gait for the robot, an unknown name, or a gait designed for another robot.
     """
     check_walkable(robot)
-    g = copy.copy(gait) if isinstance(gait, RobotGait) else RobotGait(_gait_path(robot, gait))
+    g = copy.copy(gait) if isinstance(gait, RobotGait) else RobotGait(_gait_path(robot, gait), given=robot)
     sha = robot_sha256(robot)
     if sha == robot_sha256(g.robot):
         g.plant = robot

@@ -95,23 +95,25 @@ def _candidate(path: Path) -> RobotDescription | None:
 
 def find_robot(
     name: str, sha256: str, folder: str | Path | None = None, modelled=None
-) -> tuple[RobotDescription, str] | None:
+) -> tuple[RobotDescription, str, Path] | None:
     """The first robot of :func:`robot_sources` called ``name`` whose physics (after ``modelled``, a map of the
-    description, e.g. dropping the rotors) hashes to ``sha256``, and where it was found; None if there is none."""
+    description, e.g. dropping the rotors) hashes to ``sha256``: (description, where it was found, its file);
+    None if there is none."""
     for where, path in robot_sources(folder):
         robot = _candidate(path)
         if robot is None or robot.name != name:
             continue
         model = modelled(robot) if modelled is not None else robot
         if robot_sha256(model) == sha256:
-            return robot, f"{where}: {path}"
+            return robot, f"{where}: {path}", path
     return None
 
 
-def builtin_robot(name: str) -> RobotDescription | None:
-    """The shipped robot whose description is called ``name`` (or whose command-line name is ``name``), or None."""
+def builtin_robot(name: str) -> tuple[RobotDescription, Path] | None:
+    """The shipped robot whose description is called ``name`` (or whose command-line name is ``name``) and its
+    file, or None."""
     for key, file in BUILTIN.items():
         robot = RobotDescription.from_json(robots_dir() / file)
         if name in (key, robot.name):
-            return robot
+            return robot, robots_dir() / file
     return None
