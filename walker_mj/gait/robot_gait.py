@@ -124,7 +124,7 @@ class RobotGait:
             "design_robot": self.design_robot.name,
             "design_sha256": self.design_sha256,
             "design_robot_found": self.robot_origin,
-            "orbit": "designed" if self.robot is self.design_robot else "recomputed for the robot walked",
+            "reference_orbit": "designed" if self.robot is self.design_robot else "recomputed for the robot walked",
         }
 
     def on_robot(self, robot: RobotDescription) -> "RobotGait":

@@ -1,0 +1,374 @@
+"""The robot given is the robot walked (issue 29, item 1) and gait files name their robot by name and hash
+(issue 32, item 4).
+
+A gait carries its design robot's sha256 (every physical value of the description); a description changed in
+any physical value, under the same name, is refused in one line before any work in every engine and in
+``evaluate``, or, asked for (``--other-robot``), walked on its own physics with the orbit recomputed, where the
+ideal engine and MuJoCo then agree.  A description the engines cannot walk (legs of 1 or 3 links, gravity
+1e300) is refused in one line, never a traceback.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import walker_mj
+from walker_mj.cli.main import main
+from walker_mj.exceptions import GaitError, RobotError
+from walker_mj.gait.planar_gaitfile import GAIT_DIR, modelled, without_rotors
+from walker_mj.gait.robot_gait import RobotGait, robot_gait
+from walker_mj.robot import load_robot
+from walker_mj.robot import identity
+from walker_mj.robot.identity import physics, robot_sha256
+
+ROOT = Path(__file__).resolve().parents[1]
+RABBIT = load_robot("rabbit")
+SHIPPED = {"period": 0.5982893326328781, "no_rotor_period": 0.4195512105642527}
+"""The shipped gait files' design periods [s] (their ``metrics.period``), which a changed robot must not reproduce."""
+
+
+def _link(which: str, **change):
+    if which == "torso":
+        return dataclasses.replace(RABBIT, torso=dataclasses.replace(RABBIT.torso, **change))
+    k = {"femur": 0, "tibia": 1}[which]
+    leg = list(RABBIT.leg)
+    leg[k] = dataclasses.replace(leg[k], **change)
+    return dataclasses.replace(RABBIT, leg=tuple(leg))
+
+
+def _lengths(length: float):
+    return dataclasses.replace(RABBIT, leg=tuple(dataclasses.replace(ln, length=length) for ln in RABBIT.leg))
+
+
+CHANGED = {
+    "torso 24 kg": _link("torso", mass=24.0),
+    "torso inertia x3": _link("torso", inertia=3 * RABBIT.torso.inertia),
+    "legs 0.45 m": _lengths(0.45),
+    "gravity 9.7": dataclasses.replace(RABBIT, gravity=9.7),
+}
+"""RABBIT changed in one physical value each, still called 'rabbit' (the issue's hostile descriptions)."""
+
+
+def _legs(n: int):
+    """RABBIT with legs of ``n`` links (copies of the tibia and knee below the first)."""
+    leg = (RABBIT.leg[0],) + tuple(dataclasses.replace(RABBIT.leg[1], name=f"link{k}") for k in range(1, n))
+    joints = (RABBIT.joints[0],) + tuple(dataclasses.replace(RABBIT.joints[1], name=f"joint{k}") for k in range(1, n))
+    sources = dict(RABBIT.sources)
+    for k in range(2, n):
+        for key, text in RABBIT.sources.items():
+            for part in ("leg", "joints"):
+                if key.startswith(f"{part}[1]."):
+                    sources[key.replace(f"{part}[1].", f"{part}[{k}].")] = text
+    return dataclasses.replace(RABBIT, leg=leg, joints=joints, sources=sources)
+
+
+UNWALKABLE = {
+    "legs of 1 link": (_legs(1), "legs of 1 link"),
+    "legs of 3 links": (_legs(3), "legs of 3 links"),
+    "gravity 1e300": (dataclasses.replace(RABBIT, gravity=1e300), "gravity"),
+    "unequal links": (_link("tibia", length=0.45), "links of 0.4 m and 0.45 m"),
+}
+
+
+def run_cli(argv, capsys):
+    try:
+        rc = main([str(a) for a in argv])
+    except SystemExit as exc:
+        rc = exc.code
+    out, err = capsys.readouterr()
+    return rc, out, err
+
+
+def one_error_line(rc, err, *words):
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert rc == 2, f"exit code {rc}: {err}"
+    assert "Traceback" not in err
+    assert len(lines) == 1 and lines[0].startswith("walker-mj: error: "), lines
+    for w in words:
+        assert w in lines[0], (w, lines[0])
+
+
+# ------------------------------------------------------------------ the hash
+
+
+def test_hash_is_the_physics_not_the_names_or_sources():
+    """Renamed links, joints and robot, other sources and prose, a JSON round trip: the same sha256."""
+    renamed = dataclasses.replace(
+        RABBIT,
+        name="hare",
+        description="another text",
+        torso=dataclasses.replace(RABBIT.torso, name="body"),
+        joints=tuple(dataclasses.replace(j, name=f"j{i}") for i, j in enumerate(RABBIT.joints)),
+        sources={k: "elsewhere" for k in RABBIT.sources},
+    )
+    assert robot_sha256(renamed) == robot_sha256(RABBIT)
+    again = walker_mj.RobotDescription.from_dict(json.loads(RABBIT.to_json()))
+    assert robot_sha256(again) == robot_sha256(RABBIT)
+    assert len(robot_sha256(RABBIT)) == 64 and int(robot_sha256(RABBIT), 16) >= 0
+
+
+def _every_change():
+    """One description per physical value of RABBIT, that value changed by 1e-12 relative (or a limit dropped)."""
+    out = {}
+    for key in ("gravity",):
+        out[key] = dataclasses.replace(RABBIT, gravity=RABBIT.gravity * (1 + 1e-12))
+    for field in ("mass", "length", "com", "inertia"):
+        out[f"torso.{field}"] = _link("torso", **{field: getattr(RABBIT.torso, field) * (1 + 1e-12)})
+        for which in ("femur", "tibia"):
+            k = {"femur": 0, "tibia": 1}[which]
+            out[f"{which}.{field}"] = _link(which, **{field: getattr(RABBIT.leg[k], field) * (1 + 1e-12)})
+    for i, j in enumerate(RABBIT.joints):
+        for field in ("gear", "rotor_inertia", "lower", "upper"):
+            value = getattr(j, field)
+            new = None if value is None else (value * (1 + 1e-12) if value else 1e-12)
+            joints = list(RABBIT.joints)
+            joints[i] = dataclasses.replace(j, **{field: new if new != value else -1.0})
+            out[f"joints[{i}].{field}"] = dataclasses.replace(RABBIT, joints=tuple(joints))
+    return out
+
+
+def test_every_physical_value_changes_the_hash():
+    """Each physical value (gravity, every link's mass, length, com, inertia, every joint's gear, rotor and limits)
+    changed by 1e-12 relative gives another sha256; an arc foot too."""
+    base = robot_sha256(RABBIT)
+    changes = _every_change()
+    assert len(changes) == 1 + 4 * 3 + 4 * len(RABBIT.joints)
+    hashes = {k: robot_sha256(d) for k, d in changes.items()}
+    assert all(h != base for h in hashes.values()), [k for k, h in hashes.items() if h == base]
+    assert len(set(hashes.values())) == len(hashes)
+    arc = dataclasses.replace(RABBIT, foot=walker_mj.robot.Foot("arc", 0.02))
+    assert robot_sha256(arc) != base
+    knee = RABBIT.joints[1]
+    assert knee.upper == 0.0
+    negative_zero = dataclasses.replace(RABBIT, joints=(RABBIT.joints[0], dataclasses.replace(knee, upper=-0.0)))
+    assert json.dumps(physics(negative_zero)) == json.dumps(physics(RABBIT))  # -0.0 is 0.0
+    assert robot_sha256(negative_zero) == base
+
+
+def test_shipped_gaits_record_their_design_robots_hash():
+    """Both shipped gait files name 'rabbit' and the sha256 of RABBIT as modelled (the no-rotor one without its
+    rotors); the no-rotor gait's design robot is therefore not the shipped RABBIT."""
+    for name, rotors in (("rabbit_frost", True), ("rabbit_frost_no_rotor", False)):
+        doc = json.loads((GAIT_DIR / f"{name}.json").read_text())
+        assert doc["robot"] == "rabbit" and doc["rotor_inertia_modelled"] is rotors
+        assert doc["robot_sha256"] == robot_sha256(modelled(RABBIT, rotors))
+    assert robot_sha256(without_rotors(RABBIT)) != robot_sha256(RABBIT)
+
+
+# ------------------------------------------------------------------ refused before work
+
+
+@pytest.mark.parametrize("case", sorted(CHANGED))
+@pytest.mark.parametrize("engine", ["ideal", "mujoco", "drake"])
+def test_changed_robot_is_refused_in_every_engine(case, engine):
+    """A RABBIT changed in one physical value, still called 'rabbit', is refused before any work: the shipped gait
+    was designed for another robot (the message names both hashes)."""
+    desc = CHANGED[case]
+    with pytest.raises(GaitError, match=r"designed for robot 'rabbit' \(sha256 70469277da64\), not for this "):
+        walker_mj.simulate("default", robot=desc, engine=engine, steps=2)
+
+
+@pytest.mark.parametrize("case", sorted(UNWALKABLE))
+@pytest.mark.parametrize("engine", ["ideal", "mujoco", "drake"])
+def test_unwalkable_robot_is_refused_in_every_engine(case, engine):
+    """Legs of 1 or 3 links, unequal links, gravity 1e300: refused in one RobotError naming what does not fit,
+    with or without the opt-in to other physics (the old code: a traceback in model/planar.py's phi, or ok)."""
+    desc, words = UNWALKABLE[case]
+    for allow in (False, True):
+        with pytest.raises(RobotError, match="the engines walk|above the"):
+            gait = walker_mj.api.robot_gait_for("default", desc, allow_other_robot=allow)
+            walker_mj.simulate(gait, engine=engine, steps=2)
+    with pytest.raises(RobotError) as info:
+        walker_mj.simulate("default", robot=desc, engine=engine, steps=2)
+    assert words in str(info.value)
+
+
+@pytest.fixture(scope="module")
+def descriptions(tmp_path_factory):
+    """The hostile descriptions as files named rabbit (24 kg torso, legs of 3 links, gravity 1e300)."""
+    folder = tmp_path_factory.mktemp("robots")
+    files = {}
+    for key, desc in (
+        ("torso24", CHANGED["torso 24 kg"]),
+        ("legs3", UNWALKABLE["legs of 3 links"][0]),
+        ("legs1", UNWALKABLE["legs of 1 link"][0]),
+        ("g1e300", UNWALKABLE["gravity 1e300"][0]),
+    ):
+        files[key] = desc.save(folder / f"{key}.json")
+    return files
+
+
+@pytest.mark.parametrize("engine", ["ideal", "mujoco", "drake"])
+@pytest.mark.parametrize("key,words", [("torso24", "sha256 2987fa5cedb5"), ("legs3", "legs of 3 links"),
+                                       ("legs1", "legs of 1 link"), ("g1e300", "gravity 1e+300")])  # fmt: skip
+def test_cli_refuses_in_one_line(descriptions, key, words, engine, capsys):
+    """``simulate --robot FILE`` of each hostile description: one error line, exit 2, nothing on stdout."""
+    rc, out, err = run_cli(["simulate", "--robot", descriptions[key], "--engine", engine, "--steps", "2"], capsys)
+    one_error_line(rc, err, words)
+    assert out == ""
+
+
+def test_evaluate_refuses_a_changed_description(descriptions, capsys):
+    """``evaluate --robot`` of the 24 kg torso no longer prints the shipped RABBIT's figures: refused in one line;
+    with --other-robot it prints the figures of the robot given (not the shipped period)."""
+    rc, out, err = run_cli(["evaluate", "--robot", descriptions["torso24"]], capsys)
+    one_error_line(rc, err, "designed for robot 'rabbit'", "--other-robot")
+    rc, out, err = run_cli(["evaluate", "--robot", descriptions["torso24"], "--other-robot"], capsys)
+    assert rc == 0, err
+    doc = json.loads(out)
+    assert doc["robot_sha256"] == robot_sha256(CHANGED["torso 24 kg"]) != doc["design_sha256"]
+    assert doc["reference_orbit"] == "recomputed for the robot walked"
+    assert abs(doc["zero_dynamics"]["step_period"] / SHIPPED["period"] - 1) > 0.05
+
+
+def test_no_rotor_gait_on_rabbit_is_refused_or_walked_on_rabbit(capsys):
+    """``simulate --robot rabbit --gait rabbit_frost_no_rotor`` (a gait for RABBIT without its rotors) is refused;
+    with --other-robot the ideal engine walks RABBIT's physics (its orbit recomputed), not the no-rotor figures."""
+    rc, out, err = run_cli(["simulate", "--robot", "rabbit", "--gait", "rabbit_frost_no_rotor"], capsys)
+    one_error_line(rc, err, "rabbit_frost_no_rotor", "sha256 35358900f46d", "sha256 70469277da64")
+    run = walker_mj.simulate(
+        walker_mj.api.robot_gait_for("rabbit_frost_no_rotor", "rabbit", allow_other_robot=True), steps=12
+    )
+    assert run.status == "ok"
+    assert abs(run.steps[-1].period / SHIPPED["no_rotor_period"] - 1) > 0.03
+    assert (
+        run.info["robot_sha256"] == robot_sha256(RABBIT)
+        and run.info["reference_orbit"] == "recomputed for the robot walked"
+    )
+
+
+def test_other_robot_flag_needs_a_described_robot(capsys):
+    rc, _, err = run_cli(["simulate", "--other-robot", "--steps", "1"], capsys)
+    one_error_line(rc, err, "--other-robot")
+
+
+def test_a_design_without_an_orbit_on_the_given_physics_says_so():
+    """The torso's centre of mass 1.5 m below the hip: the design's zero dynamics have no fixed point there."""
+    with pytest.raises(GaitError, match="no periodic orbit"):
+        robot_gait(_link("torso", com=-1.5), allow_other_robot=True)
+    with pytest.raises(GaitError, match="no periodic orbit"):
+        robot_gait(_link("torso", com=-0.5), allow_other_robot=True)
+
+
+# ------------------------------------------------------------------ walked on the given physics
+
+
+@pytest.mark.parametrize("case", ["torso 24 kg", "torso inertia x3"])
+def test_other_robot_ideal_and_mujoco_agree(case):
+    """Walked on the changed physics (--other-robot), the ideal engine and MuJoCo (matched contact) end in the same
+    status, both ``ok`` on the recomputed orbit, with mean periods of the last steps within 1 %; neither reproduces
+    the shipped period where the physics moved it (24 kg torso: -16 %)."""
+    gait = walker_mj.api.robot_gait_for("default", CHANGED[case], allow_other_robot=True)
+    ideal = walker_mj.simulate(gait, engine="ideal", steps=12)
+    mj = walker_mj.simulate(gait, engine="mujoco", steps=12)
+    assert ideal.status == mj.status == "ok", (ideal.message, mj.message)
+    p_ideal, p_mj = (sum(s.period for s in r.steps[-5:]) / 5 for r in (ideal, mj))
+    assert abs(p_mj / p_ideal - 1) < 0.01
+    assert abs(p_ideal / gait.reference().period - 1) < 1e-6
+    if case == "torso 24 kg":
+        assert abs(p_ideal / SHIPPED["period"] - 1) > 0.1
+
+
+@pytest.mark.slow
+def test_other_robot_ideal_and_drake_agree():
+    """The 24 kg torso in Drake (--other-robot): ``ok`` like the ideal engine, the mean period within 1 %."""
+    pytest.importorskip("pydrake")
+    gait = walker_mj.api.robot_gait_for("default", CHANGED["torso 24 kg"], allow_other_robot=True)
+    ideal = walker_mj.simulate(gait, engine="ideal", steps=12)
+    drake = walker_mj.simulate(gait, engine="drake", steps=12)
+    assert ideal.status == drake.status == "ok", drake.message
+    p_ideal, p_drake = (sum(s.period for s in r.steps[-5:]) / 5 for r in (ideal, drake))
+    assert abs(p_drake / p_ideal - 1) < 0.01
+
+
+def test_same_physics_under_another_name_is_the_same_robot():
+    """RABBIT renamed 'hare' walks the shipped gait unrefused (the same sha256), the designed orbit."""
+    hare = dataclasses.replace(RABBIT, name="hare")
+    gait = walker_mj.api.robot_gait_for(str(GAIT_DIR / "rabbit_frost.json"), hare)
+    assert gait.identity()["reference_orbit"] == "designed" and gait.plant.name == "hare"
+
+
+# ------------------------------------------------------------------ finding a gait's robot
+
+
+def test_old_gait_file_without_hash_is_taken_as_the_shipped_robots(tmp_path):
+    """A gait file written before the hash existed: the named shipped robot is its design robot, and a warning
+    says so."""
+    doc = json.loads((GAIT_DIR / "rabbit_frost.json").read_text())
+    del doc["robot_sha256"]
+    path = tmp_path / "old.json"
+    path.write_text(json.dumps(doc))
+    with pytest.warns(UserWarning, match="records no robot_sha256: taken to be designed for the shipped robot"):
+        gait = RobotGait(path)
+    assert gait.design_sha256 == robot_sha256(RABBIT) and "assumed" in gait.robot_origin
+
+
+def _copied_gait(folder: Path, robot_entry: str, desc_file: str) -> Path:
+    """RABBIT's description saved as ``desc_file`` in ``folder`` under the name 'hare', and the shipped gait copied
+    next to it naming its robot ``robot_entry`` (a name or a relative path)."""
+    hare = dataclasses.replace(RABBIT, name="hare")
+    (folder / desc_file).parent.mkdir(parents=True, exist_ok=True)
+    hare.save(folder / desc_file)
+    doc = json.loads((GAIT_DIR / "rabbit_frost.json").read_text())
+    doc["robot"] = robot_entry
+    path = folder / "hare_gait.json"
+    path.write_text(json.dumps(doc))
+    return path
+
+
+@pytest.mark.parametrize("entry,file", [("hare", "hare_v2.json"), ("robots/hare.json", "robots/hare.json")])
+def test_copied_gait_walks_from_any_directory(tmp_path, entry, file):
+    """A gait file copied with its robot's description to another folder walks from another working directory
+    (a subprocess): the robot found by name and sha256 next to the gait, or by a path relative to the gait file."""
+    folder = tmp_path / "copied"
+    folder.mkdir()
+    _copied_gait(folder, entry, file)
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    env = {**os.environ, "PYTHONPATH": str(ROOT), "MPLBACKEND": "Agg"}
+    proc = subprocess.run(
+        [sys.executable, "-m", "walker_mj.cli.main", "simulate", "--gait", "../copied/hare_gait.json", "--steps", "2"],
+        cwd=elsewhere,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert "status: ok" in proc.stdout
+
+
+def test_gait_whose_robot_is_nowhere_is_refused(tmp_path):
+    """A gait naming a robot that is neither shipped, installed nor next to it: one GaitError naming the folder."""
+    path = _copied_gait(tmp_path, "hare", "hare.json")
+    (tmp_path / "hare.json").unlink()
+    with pytest.raises(GaitError, match="designed for robot 'hare'.*next to the gait file"):
+        RobotGait(path)
+    changed = dataclasses.replace(CHANGED["torso 24 kg"], name="hare")
+    changed.save(tmp_path / "hare.json")  # a 'hare' of other physics is not the gait's robot
+    with pytest.raises(GaitError, match="designed for robot 'hare'"):
+        RobotGait(path)
+
+
+def test_installed_robot_sources_are_searched(tmp_path, monkeypatch):
+    """A robot source registered by an extension (:func:`walker_mj.robot.identity.add_robot_source`) is searched
+    for a gait's robot, after the shipped ones."""
+    path = _copied_gait(tmp_path / "gaits", "hare", "unused.json")
+    (tmp_path / "gaits" / "unused.json").unlink()
+    plugin = tmp_path / "plugin"
+    plugin.mkdir()
+    shutil.copy(GAIT_DIR.parents[1] / "robots" / "rabbit.json", plugin / "x.json")
+    dataclasses.replace(RABBIT, name="hare").save(plugin / "hare.json")
+    monkeypatch.setattr(identity, "_SOURCES", [])
+    identity.add_robot_source(lambda: [plugin / "x.json", plugin / "hare.json"])
+    gait = RobotGait(path)
+    assert gait.robot_file == plugin / "hare.json" and gait.robot_origin.startswith("installed")
+    assert [w for w, _ in identity.robot_sources()] == ["shipped", "shipped", "installed", "installed"]
