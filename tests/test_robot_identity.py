@@ -229,20 +229,26 @@ def test_evaluate_refuses_a_changed_description(descriptions, capsys):
     assert abs(doc["zero_dynamics"]["step_period"] / SHIPPED["period"] - 1) > 0.05
 
 
-def test_no_rotor_gait_on_rabbit_is_refused_or_walked_on_rabbit(capsys):
+def test_no_rotor_gait_on_rabbit_is_refused(capsys):
     """``simulate --robot rabbit --gait rabbit_frost_no_rotor`` (a gait for RABBIT without its rotors) is refused;
-    with --other-robot the ideal engine walks RABBIT's physics (its orbit recomputed), not the no-rotor figures."""
+    with --other-robot too: on RABBIT's physics its orbit needs the stance foot to pull on the ground (the old
+    code: ideal ``ok`` at the no-rotor design's 0.4196 s, MuJoCo fell at t = 0)."""
     rc, out, err = run_cli(["simulate", "--robot", "rabbit", "--gait", "rabbit_frost_no_rotor"], capsys)
     one_error_line(rc, err, "rabbit_frost_no_rotor", "sha256 35358900f46d", "sha256 70469277da64")
-    run = walker_mj.simulate(
-        walker_mj.api.robot_gait_for("rabbit_frost_no_rotor", "rabbit", allow_other_robot=True), steps=12
-    )
-    assert run.status == "ok"
-    assert abs(run.steps[-1].period / SHIPPED["no_rotor_period"] - 1) > 0.03
-    assert (
-        run.info["robot_sha256"] == robot_sha256(RABBIT)
-        and run.info["reference_orbit"] == "recomputed for the robot walked"
-    )
+    argv = ["simulate", "--robot", "rabbit", "--gait", "rabbit_frost_no_rotor", "--other-robot", "--engine", "mujoco"]
+    rc, out, err = run_cli(argv, capsys)
+    one_error_line(rc, err, "not walkable", "pull on the ground")
+    assert out == ""
+
+
+def test_unwalkable_orbit_on_the_given_physics_is_refused():
+    """Orbits recomputed for other physics that no engine could walk are refused, naming why: the torso's centre of
+    mass 1.5 m above the hip (the stance foot would pull on the ground), the shipped gait on RABBIT without rotors
+    (the impact's impulse outside the ideal engine's friction cone, mu 0.6)."""
+    with pytest.raises(GaitError, match="not walkable: the stance foot would pull on the ground"):
+        robot_gait(_link("torso", com=1.5), allow_other_robot=True)
+    with pytest.raises(GaitError, match="not walkable: the impact's impulse .* leaves the friction cone of mu 0.6"):
+        robot_gait(without_rotors(RABBIT), allow_other_robot=True)
 
 
 def test_other_robot_flag_needs_a_described_robot(capsys):
@@ -261,7 +267,7 @@ def test_a_design_without_an_orbit_on_the_given_physics_says_so():
 # ------------------------------------------------------------------ walked on the given physics
 
 
-@pytest.mark.parametrize("case", ["torso 24 kg", "torso inertia x3"])
+@pytest.mark.parametrize("case", ["torso 24 kg", "torso inertia x3", "legs 0.45 m"])
 def test_other_robot_ideal_and_mujoco_agree(case):
     """Walked on the changed physics (--other-robot), the ideal engine and MuJoCo (matched contact) end in the same
     status, both ``ok`` on the recomputed orbit, with mean periods of the last steps within 1 %; neither reproduces

@@ -20,7 +20,7 @@ import numpy as np
 
 from walker_mj.control.planar import PLANAR_GAINS, PlanarHZDController
 from walker_mj.exceptions import GaitError, RobotError
-from walker_mj.gait.planar_gaitfile import GAIT_DIR, design_robot, hzd_on
+from walker_mj.gait.planar_gaitfile import GAIT_DIR, design_robot, gait_problem, hzd_on
 from walker_mj.gait.planar_hzd import PlanarZeroDynamics, linear_phase_misfit
 from walker_mj.robot.description import RobotDescription
 from walker_mj.robot.identity import physics, robot_sha256, short
@@ -133,7 +133,8 @@ class RobotGait:
         the orbit the walks are judged against are all ``robot``'s.
 
         Raises:
-            GaitError: the design has no periodic orbit on ``robot`` (the zero dynamics have no fixed point).
+            GaitError: the design has no periodic orbit on ``robot`` (the zero dynamics have no fixed point), or one
+            that is not walkable (:func:`_orbit_misfit`: the stance foot pulling on the ground, a joint past a limit).
         """
         check_walkable(robot)
         g = copy.copy(self)
@@ -148,9 +149,11 @@ class RobotGait:
                 f"{where}: no periodic orbit (the zero dynamics' delta^2 = {zd.delta2:.4g}, no fixed point)"
             )
         try:
-            g.orbit
+            misfit = _orbit_misfit(g)
         except ValueError as exc:
             raise GaitError(f"{where}: no periodic orbit ({str(exc).removeprefix('zeta_minus: ')})") from None
+        if misfit:
+            raise GaitError(f"{where}: its periodic orbit is not walkable: {misfit}")
         return g
 
     def __repr__(self) -> str:
@@ -220,6 +223,32 @@ class RobotGait:
             friction_ratio=float(np.max(np.abs(force[:, 0] / force[:, 1]))),
             source="zero dynamics",
         )
+
+
+LIMIT_SLACK = 1e-6
+"""How far [rad] an orbit recomputed for another robot may pass a joint limit (the design's own margin is 1e-3)."""
+
+
+def _orbit_misfit(g: RobotGait) -> str:
+    """What makes ``g``'s orbit unwalkable on its robot ('' if nothing): the stance foot pulling on the ground
+    (normal force <= 0), the impact's impulse outside the friction cone of the gait's problem (``mu``, the ideal
+    engine's cone) or a joint past its limit, on the orbit's grid."""
+    o, model = g.orbit, g.hzd.model
+    normal = np.asarray(o["force"])[:, 1]
+    if normal.min() <= 0.0:
+        return f"the stance foot would pull on the ground (normal force down to {normal.min():.1f} N)"
+    mu = gait_problem(g.doc).mu
+    _, _, impulse = model.impact(o["q"][-1], o["dq"][-1])
+    if impulse[1] <= 0.0 or abs(impulse[0]) > mu * impulse[1]:
+        return f"the impact's impulse ({impulse[0]:.3g}, {impulse[1]:.3g}) N s leaves the friction cone of mu {mu:g}"
+    psi = model.motor_angles(o["q"])
+    for k, joint in enumerate(g.robot.joints * 2):
+        side = "stance" if k < len(g.robot.joints) else "swing"
+        if joint.upper is not None and psi[:, k].max() > joint.upper + LIMIT_SLACK:
+            return f"the {side} {joint.name} passes its upper limit {joint.upper:g} rad by {psi[:, k].max() - joint.upper:.3g} rad"
+        if joint.lower is not None and psi[:, k].min() < joint.lower - LIMIT_SLACK:
+            return f"the {side} {joint.name} passes its lower limit {joint.lower:g} rad by {joint.lower - psi[:, k].min():.3g} rad"
+    return ""
 
 
 def robot_gait(
