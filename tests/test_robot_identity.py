@@ -378,3 +378,19 @@ def test_installed_robot_sources_are_searched(tmp_path, monkeypatch):
     gait = RobotGait(path)
     assert gait.robot_file == plugin / "hare.json" and gait.robot_origin.startswith("installed")
     assert [w for w, _ in identity.robot_sources()] == ["shipped", "shipped", "installed", "installed"]
+
+
+def test_design_code_records_the_robots_identity(tmp_path):
+    """``save_planar_gait`` writes the design robot's name and the sha256 of its modelled physics (rotors dropped
+    where not modelled); the written file loads on that robot and refuses the other."""
+    from walker_mj.gait.planar_gaitfile import gait_problem, save_planar_gait
+
+    doc = json.loads((GAIT_DIR / "rabbit_frost_no_rotor.json").read_text())
+    hare = dataclasses.replace(RABBIT, name="hare")
+    path = tmp_path / "g.json"
+    save_planar_gait(path, hare, False, gait_problem(doc), doc["x"], doc["metrics"])
+    written = json.loads(path.read_text())
+    assert written["robot"] == "hare" and written["robot_sha256"] == robot_sha256(without_rotors(RABBIT))
+    assert robot_gait(without_rotors(hare), path).identity()["reference_orbit"] == "designed"
+    with pytest.raises(GaitError, match="designed for robot 'hare'"):
+        robot_gait(hare, path)

@@ -121,7 +121,8 @@ def simulate(
         robot: None or ``"three-link"`` (the seed's walker), or a described robot (``"rabbit"``, a description
             file, a :class:`~walker_mj.robot.RobotDescription`): then ``gait`` is one of its gaits
             (``default``: its shipped one) and the gains default to the robot-generic law's
-            (:data:`~walker_mj.control.planar.PLANAR_GAINS`).
+            (:data:`~walker_mj.control.planar.PLANAR_GAINS`); a gait designed for other physics (another sha256
+            of the description) is refused (:func:`robot_gait_for` with ``allow_other_robot`` walks it on these).
     """
     g = robot_gait_for(gait, robot)
     if engine not in engines.names():
