@@ -26,6 +26,7 @@ from walker_mj.gait.planar_optimize import GaitProblem, unpack
 from walker_mj.model.planar import PlanarModel
 from walker_mj.robot.description import RobotDescription
 from walker_mj.robot.identity import builtin_robot, find_robot, robot_sha256, short
+from walker_mj.util.jsonfile import read_json
 
 GAIT_DIR = Path(__file__).resolve().parent.parent / "data" / "gaits" / "rabbit"
 """Shipped RABBIT gaits."""
@@ -133,10 +134,22 @@ def design_robot(doc: dict, path: Path, given: RobotDescription | None = None) -
 def is_planar_gait(path: str | Path) -> bool:
     """Whether ``path`` is a robot-generic gait file (a JSON object with ``robot``, ``problem`` and ``x``)."""
     try:
-        doc = json.loads(Path(path).read_text())
-    except (OSError, ValueError):
+        doc = read_gait_doc(path)
+    except GaitError:
         return False
-    return isinstance(doc, dict) and all(k in doc for k in ("robot", "problem", "x"))
+    return all(k in doc for k in ("robot", "problem", "x"))
+
+
+def read_gait_doc(path: str | Path) -> dict:
+    """A gait file's JSON object (:func:`~walker_mj.util.jsonfile.read_json`: a regular file of bounded size only).
+
+    Raises:
+        GaitError: the file cannot be read, is no JSON or no JSON object.
+    """
+    doc = read_json(path, "gait file", GaitError)
+    if not isinstance(doc, dict):
+        raise GaitError(f"gait file '{path}' must hold a JSON object, got {type(doc).__name__}")
+    return doc
 
 
 def gait_problem(doc: dict) -> GaitProblem:
@@ -151,7 +164,7 @@ def hzd_on(robot: RobotDescription, doc: dict) -> tuple[PlanarHZD, float]:
 
 def load_planar_gait(path: Path) -> tuple[PlanarHZD, float, dict]:
     """(hzd, zeta-, document) of a gait file, on the robot (with or without rotors) it was designed for."""
-    doc = json.loads(Path(path).read_text())
+    doc = read_gait_doc(path)
     robot = design_robot(doc, Path(path)).robot
     hzd, zeta_minus = hzd_on(robot, doc)
     return hzd, zeta_minus, doc

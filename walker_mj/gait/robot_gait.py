@@ -13,14 +13,13 @@ from __future__ import annotations
 
 import copy
 import functools
-import json
 from pathlib import Path
 
 import numpy as np
 
 from walker_mj.control.planar import PLANAR_GAINS, PlanarHZDController
 from walker_mj.exceptions import GaitError, RobotError
-from walker_mj.gait.planar_gaitfile import GAIT_DIR, design_robot, gait_problem, hzd_on
+from walker_mj.gait.planar_gaitfile import GAIT_DIR, design_robot, gait_problem, hzd_on, read_gait_doc
 from walker_mj.gait.planar_hzd import PlanarZeroDynamics, linear_phase_misfit
 from walker_mj.robot.description import RobotDescription
 from walker_mj.robot.identity import physics, robot_sha256, short
@@ -103,7 +102,7 @@ class RobotGait:
     def __init__(self, path: str | Path, given: RobotDescription | None = None) -> None:
         self.path = Path(path)
         try:
-            self.doc = json.loads(self.path.read_text())
+            self.doc = read_gait_doc(self.path)
             design = design_robot(self.doc, self.path, given)
             self.robot, self.robot_origin, self.design_sha256, self.robot_file = design
             self.hzd, self.zeta_minus = hzd_on(self.robot, self.doc)
