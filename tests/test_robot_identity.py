@@ -73,6 +73,7 @@ def _legs(n: int):
 UNWALKABLE = {
     "legs of 1 link": (_legs(1), "legs of 1 link"),
     "legs of 3 links": (_legs(3), "legs of 3 links"),
+    "legs of 1000 links": (_legs(1000), "legs of 1000 links"),
     "gravity 1e300": (dataclasses.replace(RABBIT, gravity=1e300), "gravity"),
     "unequal links": (_link("tibia", length=0.45), "links of 0.4 m and 0.45 m"),
 }
@@ -179,7 +180,7 @@ def test_changed_robot_is_refused_in_every_engine(case, engine):
 @pytest.mark.parametrize("case", sorted(UNWALKABLE))
 @pytest.mark.parametrize("engine", ["ideal", "mujoco", "drake"])
 def test_unwalkable_robot_is_refused_in_every_engine(case, engine):
-    """Legs of 1 or 3 links, unequal links, gravity 1e300: refused in one RobotError naming what does not fit,
+    """Legs of 1, 3 or 1000 links, unequal links, gravity 1e300: refused in one RobotError naming what does not fit,
     with or without the opt-in to other physics (the old code: a traceback in model/planar.py's phi, or ok)."""
     desc, words = UNWALKABLE[case]
     for allow in (False, True):

@@ -154,7 +154,7 @@ def resolve_robot_gait(args: argparse.Namespace):
     robot = getattr(args, "robot", THREE_LINK)
     if robot == THREE_LINK:
         return resolve_gait(args.gait)
-    return robot_gait_for(args.gait, robot, allow_other_robot=args.other_robot)
+    return robot_gait_for(args.gait, robot, allow_other_robot=getattr(args, "other_robot", False))
 
 
 def described(args: argparse.Namespace) -> bool:

@@ -53,9 +53,10 @@ def check_walkable(robot: RobotDescription) -> None:
     """
     misfit = linear_phase_misfit(robot)
     if misfit:
+        seed = " (the seed's walker has its own engines: --robot three-link)" if robot.n_links == 1 else ""
         raise RobotError(
             f"robot '{robot.name}': the engines walk legs of two equal links with point feet (the gait's linear "
-            f"phase), not {misfit}"
+            f"phase), not {misfit}{seed}"
         )
     if robot.gravity > MAX_GRAVITY:
         raise RobotError(
