@@ -187,6 +187,11 @@ class RobotGait:
         return PlanarZeroDynamics.build(self.hzd, ORBIT_GRID)
 
     @property
+    def mu(self) -> float:
+        """The friction coefficient of the gait's design problem: the ideal engine's friction cone at impact."""
+        return float(gait_problem(self.doc).mu)
+
+    @property
     def q_minus(self) -> np.ndarray:
         return self.orbit["q"][-1]
 
@@ -237,7 +242,7 @@ def _orbit_misfit(g: RobotGait) -> str:
     normal = np.asarray(o["force"])[:, 1]
     if normal.min() <= 0.0:
         return f"the stance foot would pull on the ground (normal force down to {normal.min():.1f} N)"
-    mu = gait_problem(g.doc).mu
+    mu = g.mu
     _, _, impulse = model.impact(o["q"][-1], o["dq"][-1])
     if impulse[1] <= 0.0 or abs(impulse[0]) > mu * impulse[1]:
         return f"the impact's impulse ({impulse[0]:.3g}, {impulse[1]:.3g}) N s leaves the friction cone of mu {mu:g}"

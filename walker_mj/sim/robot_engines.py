@@ -32,12 +32,13 @@ IDEAL_STATUS = {
 
 def run_ideal(gait, steps: int, ctrl, progress=None) -> RunResult:
     """Walk ``steps`` steps of the ideal hybrid model under the gait's HZD law (``ctrl``'s gains), on the gait's model:
-    the robot :func:`~walker_mj.gait.robot_gait.robot_gait` checked to be the one given (or recomputed for it)."""
+    the robot :func:`~walker_mj.gait.robot_gait.robot_gait` checked to be the one given (or recomputed for it); the
+    impact's friction cone is the gait's design ``mu``."""
     hzd, model = gait.hzd, gait.model()
     q, dq = gait.post_impact_state()
     records, t, status, message = [], 0.0, "ok", ""
     for k in range(check_steps(steps)):
-        w = simulate_planar(hzd, q, dq, steps=1, kp=ctrl.kp, kd=ctrl.kd)
+        w = simulate_planar(hzd, q, dq, steps=1, kp=ctrl.kp, kd=ctrl.kd, mu=gait.mu)
         if w.status != "ok":
             status, message = IDEAL_STATUS.get(w.status, "diverged"), f"step {k}: {w.status}"
             break
