@@ -395,3 +395,16 @@ def test_design_code_records_the_robots_identity(tmp_path):
     assert robot_gait(without_rotors(hare), path).identity()["reference_orbit"] == "designed"
     with pytest.raises(GaitError, match="designed for robot 'hare'"):
         robot_gait(hare, path)
+
+
+def test_no_rotor_gait_on_its_own_robot_falls_in_every_engine():
+    """``rabbit_frost_no_rotor`` on its design robot (RABBIT without rotors): its torso hangs below the hip
+    (absolute angle 0.09 rad from hanging straight down at the step's start), which the walking loop calls a fall at
+    t = 0; the ideal engine applies the same rule on the gait's path and ends ``fell`` too (the old code: ideal
+    ``ok`` at 0.4196 s)."""
+    gait = walker_mj.api.robot_gait_for("rabbit_frost_no_rotor", without_rotors(RABBIT))
+    assert gait.identity()["reference_orbit"] == "designed"
+    ideal = walker_mj.simulate(gait, engine="ideal", steps=3)
+    mj = walker_mj.simulate(gait, engine="mujoco", steps=3)
+    assert ideal.status == mj.status == "fell", (ideal.message, mj.message)
+    assert "torso past 1.57 rad at t=0.000 s" in ideal.message and ideal.n_steps == mj.n_steps == 0

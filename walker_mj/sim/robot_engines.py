@@ -21,6 +21,7 @@ from walker_mj.sim.planar_ideal import simulate_planar
 from walker_mj.sim.records import RunResult, StepRecord
 from walker_mj.util.limits import check_mujoco_work
 from walker_mj.walk.loop import check_steps, walk
+from walker_mj.walk.rules import WalkOptions
 
 IDEAL_STATUS = {
     "no touchdown": "no_impact",
@@ -37,7 +38,8 @@ def run_ideal(gait, steps: int, ctrl, progress=None) -> RunResult:
     hzd, model = gait.hzd, gait.model()
     q, dq = gait.post_impact_state()
     records, t, status, message = [], 0.0, "ok", ""
-    for k in range(check_steps(steps)):
+    fall = path_fall(gait, WalkOptions())
+    for k in range(0 if fall else check_steps(steps)):
         w = simulate_planar(hzd, q, dq, steps=1, kp=ctrl.kp, kd=ctrl.kd, mu=gait.mu)
         if w.status != "ok":
             status, message = IDEAL_STATUS.get(w.status, "diverged"), f"step {k}: {w.status}"
@@ -60,6 +62,8 @@ def run_ideal(gait, steps: int, ctrl, progress=None) -> RunResult:
         if progress is not None:
             progress(f"step {k}: t={t:.3f} s period {period:.4f} s dq1- {dqm[0]:.4f} rad/s")
         q, dq, _ = model.impact(qm, dqm)
+    if fall:
+        status, message = "fell", fall
     status, message, info = conclude(status, message, records, gait.reference(), OrbitRule())
     return RunResult(
         engine="ideal",
@@ -71,13 +75,35 @@ def run_ideal(gait, steps: int, ctrl, progress=None) -> RunResult:
     )
 
 
+def _orbit_times(gait) -> np.ndarray:
+    """Time from the step's start at each point of the zero dynamics' phase grid on the designed orbit [s]."""
+    return gait.hzd.dtheta * cumulative_trapezoid(1.0 / gait.orbit["w"], gait.zero_dynamics.s, initial=0.0)
+
+
+def path_fall(gait, options) -> str:
+    """The walking loop's fall rules (``options``: :class:`~walker_mj.walk.rules.WalkOptions`' ``torso_limit`` from
+    upright and ``fall_height`` of the leg's length for the hip) on the gait's virtual-constraint path q(s), the
+    path an ideal walk from the designed post-impact state follows: '' where it stands, else why it fell and when."""
+    model, q = gait.hzd.model, gait.orbit["q"]
+    pitch = np.angle(np.exp(1j * (model.phi(q)[:, model.tree.torso] - np.pi)))
+    low = model.hip(q)[:, 1] < options.fall_height * gait.plant.leg_length
+    over = np.abs(pitch) > options.torso_limit
+    if not (low.any() or over.any()):
+        return ""
+    k = int(np.argmax(low | over))
+    t = abs(float(_orbit_times(gait)[k]))
+    if over[k]:
+        return f"torso past {options.torso_limit:.2f} rad at t={t:.3f} s (on the gait's path, s = {gait.zero_dynamics.s[k]:.2f})"
+    return f"hip below {options.fall_height * gait.plant.leg_length:.2f} m at t={t:.3f} s (on the gait's path)"
+
+
 def orbit_trajectory(gait, records: list[StepRecord]) -> dict[str, np.ndarray]:
     """The trajectory of an ideal walk on the designed orbit: each walked step is the orbit's path q(s) on the zero
     dynamics' phase grid (the one path of the virtual constraints), timed by the orbit (t(s) = dtheta int ds / w,
     trapezoidal) scaled to the step's own period, from the step's start, the stance leg alternating and the stance
     foot advancing by the recorded step lengths: arrays ``t``, ``q``, ``dq``, ``stance``, ``foot_x``, ``s``."""
     zd, o = gait.zero_dynamics, gait.orbit
-    t_grid = gait.hzd.dtheta * cumulative_trapezoid(1.0 / o["w"], zd.s, initial=0.0)
+    t_grid = _orbit_times(gait)
     t, q, dq, stance, foot_x, s = [], [], [], [], [], []
     t0 = x0 = 0.0
     for k, rec in enumerate(records):
