@@ -140,7 +140,7 @@ def _names_planar_gait(args: argparse.Namespace) -> bool:
 def gait_robot(gait: str) -> str:
     """The description file of a robot-generic gait file's design robot (``--robot`` left out: the robot the gait
     names, by name and sha256, found shipped, installed or next to the gait file)."""
-    from walker_mj.gait.robot_gait import RobotGait
+    from walker_mj.gait.robot_gait import RobotGait  # the robot-generic law: numpy work at import, not at CLI start
 
     return str(RobotGait(gait).robot_file)
 
