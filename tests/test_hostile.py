@@ -694,51 +694,36 @@ def _absurd_gait(tmp_path: Path) -> Path:
     return write_gait(tmp_path / "absurd.json", lambda d: d["fixed_point"].__setitem__("q_minus", [3.0, -6.0, 10.0]))
 
 
-def test_ideal_engine_has_a_work_budget(tmp_path):
-    """Absurd starts end the ideal engine's step non-ok (diverged, no_impact, lost_contact) within the time limit."""
-    limit = 10
+@pytest.mark.parametrize("method", ["compiled", "dop853"])
+def test_ideal_engine_has_a_work_budget(method):
+    """The ideal engine's step is bounded by a count of accepted integrator steps, not by a clock: a
+    budget below what the nominal step needs (350-420 accepted steps at rtol 1e-9) ends it
+    ``diverged`` naming the budget, the same budget with room to spare walks it ``ok``, and an
+    absurd start (rates of 100 rad/s) ends non-ok."""
+    import numpy as np
+
+    from walker_mj.control.hzd import HZDController
+    from walker_mj.gait.gaitfile import default_gait
+    from walker_mj.model.three_link import ThreeLinkModel
+    from walker_mj.sim.ideal import simulate_ideal
+
+    g = default_gait()
+    m = ThreeLinkModel(g.params)
+    q0, dq0 = g.post_impact_state()
+    short = simulate_ideal(m, HZDController(m, g.vc), q0, dq0, 1, max_points=30, method=method)
+    assert short.status == "diverged" and "more than 30 integrator steps" in short.message, short.message
+    assert simulate_ideal(m, HZDController(m, g.vc), q0, dq0, 1, max_points=4000, method=method).status == "ok"
+    absurd = simulate_ideal(m, HZDController(m, g.vc), np.full(3, 100.0), np.zeros(3), 1, method=method)
+    assert absurd.status in ("diverged", "no_impact", "lost_contact"), absurd.status
+
+
+def test_absurd_gait_file_ends_non_ok_in_one_line(tmp_path):
+    """A gait file whose fixed point is absurd ends the ideal walk non-ok: exit 1, no traceback, its status in
+    the JSON (the process's time limit is a hang guard, not a measurement)."""
     gait = _absurd_gait(tmp_path)
-    procs = [
-        subprocess.Popen(argv, cwd=tmp_path, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        for argv in (
-            [
-                sys.executable,
-                "-m",
-                "walker_mj.cli.main",
-                "simulate",
-                "--gait",
-                str(gait),
-                "--steps",
-                "1",
-                "--json",
-                "run.json",
-                "--no-plots",
-            ],
-            [
-                sys.executable,
-                "-c",
-                textwrap.dedent("""
-                              import numpy as np
-                              from walker_mj.control.hzd import HZDController
-                              from walker_mj.gait.gaitfile import default_gait
-                              from walker_mj.model.three_link import ThreeLinkModel
-                              from walker_mj.sim.ideal import simulate_ideal
-                              g = default_gait(); m = ThreeLinkModel(g.params)
-                              r = simulate_ideal(m, HZDController(m, g.vc), np.full(3, 100.0), np.zeros(3), 1)
-                              print(r.status)
-                          """),
-            ],
-        )
-    ]
-    deadline = time.monotonic() + limit
-    try:
-        outs = [pr.communicate(timeout=max(0.1, deadline - time.monotonic())) for pr in procs]
-    finally:
-        for pr in procs:
-            pr.kill()
-    assert "Traceback" not in outs[0][1] and procs[0].returncode == 1
+    p = cli(["simulate", "--gait", gait, "--steps", "1", "--json", "run.json", "--no-plots"], tmp_path)
+    assert "Traceback" not in p.stderr and p.returncode == 1, p.stderr
     assert json.loads((tmp_path / "run.json").read_text())["status"] in ("diverged", "no_impact", "lost_contact")
-    assert outs[1][0].strip() in ("diverged", "no_impact", "lost_contact"), outs[1]
 
 
 def test_ideal_engine_acts_on_negative_normal_force(tmp_path):

@@ -13,16 +13,13 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-import time
 from pathlib import Path
 import subprocess
 
 from walker_mj.cli.common import job_count, pos_int, step_count
 from walker_mj.cli.runner_args import add_runner_args
 from walker_mj.exceptions import WalkerError
-
-CPU = "Intel Xeon Processor (Sapphire Rapids-class, 2 cores, KVM)"
-"""The CPU the committed map was measured on (written into the report for its timing)."""
+from walker_mj.util.machine import command_wall_time, cpu_text
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -69,7 +66,6 @@ def register(sub: argparse._SubParsersAction) -> None:
         action="store_true",
         help="rebuild report and figures from <out>/settings_map.json (with --force if they exist)",
     )
-    p.add_argument("--cpu", default=CPU, help="CPU model written beside the wall time")
     p.add_argument("--force", action="store_true", help="overwrite existing outputs")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
@@ -143,12 +139,12 @@ def run(args: argparse.Namespace) -> int:
         raise WalkerError(f"--tail ({tail}) must be below --steps ({steps})")
     gaits = _gaits(args.gaits, args.quick)
     where = args.scheduler or f"{args.jobs} local job(s)"
-    print(
-        f"[study] {'quick ' if args.quick else 'fine ' if args.fine else ''}map of {len(gaits)} gait(s), "
-        f"{steps} steps, on {where} -> {out}/",
-        file=sys.stderr,
-    )
-    t0 = time.perf_counter()
+    if not args.quiet:
+        print(
+            f"[study] {'quick ' if args.quick else 'fine ' if args.fine else ''}map of {len(gaits)} gait(s), "
+            f"{steps} steps, on {where} -> {out}/",
+            file=sys.stderr,
+        )
     commit = _commit()
     mp = run_map(
         gaits,
@@ -163,11 +159,12 @@ def run(args: argparse.Namespace) -> int:
         resume=args.resume,
         keep_going=args.keep_going,
     )
-    mp["cpu"], mp["commit"] = args.cpu, commit
+    mp["cpu"], mp["commit"] = cpu_text(args.scheduler), commit
+    mp["command_wall_time"] = command_wall_time()  # the whole command so far: start-up and imports too
     path = write_report(mp, out, force=args.force)
     journal.unlink(missing_ok=True)
     print(
-        f"[study] {mp['n_points']} points in {time.perf_counter() - t0:.1f} s wall on {where} "
+        f"[study] {mp['n_points']} points in {command_wall_time():.1f} s wall on {where} "
         f"({mp['n_resumed']} measured points resumed) -> {path}",
         file=sys.stderr,
     )

@@ -10,6 +10,7 @@ atomically, and prints a short summary table.  Results do not depend on
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 import time
 from pathlib import Path
@@ -30,7 +31,17 @@ from walker_mj.cli.runner_args import add_runner_args
 from walker_mj.robust.sweeps import KINDS as SWEEP_KINDS
 from walker_mj.exceptions import WalkerError
 from walker_mj.robust.runner import default_jobs
-from walker_mj.robust.sweeps import SweepSpec, check_sweep_work, design_peak, make_cases, run_sweep
+from walker_mj.robust.sweeps import (
+    LIMIT_FACTOR,
+    SweepSpec,
+    check_sweep_work,
+    design_peak,
+    make_cases,
+    output_paths,
+    run_sweep,
+    sweep_kind,
+    sweep_limit,
+)
 
 KINDS = (*SWEEP_KINDS, "basin")
 """The registered MuJoCo sweeps (:data:`walker_mj.robust.sweeps.SWEEPS`) and the basin of attraction."""
@@ -97,11 +108,13 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise WalkerError(f"output folder '{out}' is a file")
-    names = (
-        ("basin.json", "basin.png") if args.kind == "basin" else (f"sweep_{args.kind}.json", f"sweep_{args.kind}.png")
+    paths = (
+        (out / "basin.json", out / "basin.png")
+        if args.kind == "basin"
+        else output_paths(args.kind, out, args.controller)
     )
-    for name in names:
-        check_output(out / name, args.force)
+    for path in paths:
+        check_output(path, args.force)
     if args.kind == "basin":
         refuse_unused_settings(args, "'sweep basin' (at the MJCF's own settings)")
     settings = settings_from_args(args)
@@ -132,14 +145,40 @@ def run(args: argparse.Namespace) -> int:
 
         design_peak(gait)  # a gait file's bad design peak is refused before the settings line
         check_sweep_work(spec, make_cases(args.kind, spec))
-        print(f"[sweep] MuJoCo settings ({settings.name}): {settings.text()}", file=sys.stderr)
+        if not args.quiet:
+            print(
+                f"[sweep] MuJoCo settings ({settings.name}): {applied_text(args.kind, gait, spec, settings)}",
+                file=sys.stderr,
+            )
         from walker_mj.sim.mujoco_model import MujocoWalker
 
         for warning in MujocoWalker(gait.params, settings=settings).effective["warnings"]:
             print(f"walker-mj: warning: {warning}", file=sys.stderr)
-        run_sweep(
+        doc = run_sweep(
             args.kind, gait, spec, jobs=jobs, out=out, force=True, progress=not args.quiet, scheduler=args.scheduler
         )
+        _refuse_all_errors(doc["runs"], paths[0])
     where = args.scheduler or f"{jobs} local job(s)"
     print(f"[sweep] {args.kind}: {time.perf_counter() - t0:.1f} s on {where}", file=sys.stderr)
     return 0
+
+
+def applied_text(kind: str, gait, spec: SweepSpec, settings) -> str:
+    """The settings line with the motor limit the runs actually get (the sweep's own rule when the
+    command line gave none; ``swept`` for the torque_limit sweep)."""
+    if sweep_kind(kind).own_limit:
+        return settings.text().replace("torque limit none", "torque limit swept (one per run)")
+    limit = sweep_limit(gait, spec)
+    rule = (
+        "as given"
+        if spec.torque_limit is not None
+        else f"{LIMIT_FACTOR:g} x the design peak {design_peak(gait):.1f} N m"
+    )
+    return dataclasses.replace(settings, torque_limit=limit).text() + f" ({rule})"
+
+
+def _refuse_all_errors(runs: list[dict], path: Path) -> None:
+    """A sweep none of whose runs could start measured nothing: one error line, exit 2 (the JSON
+    holds every run's message)."""
+    if runs and all(r["status"] == "error" for r in runs):
+        raise WalkerError(f"every one of the {len(runs)} runs failed to start ({runs[0]['message']}); see {path}")

@@ -10,7 +10,9 @@ def _address(text: str) -> str:
 
     try:
         return check_address(text)
-    except ValueError:
+    except ValueError as exc:
+        if "://" in text and text.split("://", 1)[0] in ("tls", "wss", "ucx", "inproc"):
+            raise argparse.ArgumentTypeError(str(exc).removeprefix("scheduler ")) from None
         raise argparse.ArgumentTypeError(
             f"expected a Dask scheduler address such as tcp://host:8786, got {text!r}"
         ) from None

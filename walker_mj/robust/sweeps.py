@@ -565,15 +565,25 @@ def summary_lines(kind: str, summary: dict) -> list[str]:
     return lines
 
 
+def _push_text(value: float) -> str:
+    """A largest push [N s] as the table prints it: ``none`` when even the smallest push failed."""
+    return "none" if value <= 0 else f"{value:.2f}"
+
+
 def _push_lines(summary: dict) -> list[str]:
-    lines = [f"{'phase':>6} {'forward[N s]':>13} {'backward[N s]':>14}   (walked saturating: fwd / bwd)"]
+    """Two figures per phase and direction: the largest push walked on without saturating (``ok`` runs)
+    and the largest walked on at all (saturating motors too)."""
+    lines = [
+        "largest push walked on [N s] (none: not even the smallest), within the motor limit and at all:",
+        f"{'phase':>6} {'unsaturated fwd':>16} {'bwd':>6} {'saturating too fwd':>19} {'bwd':>6}",
+    ]
     sat = summary.get("walked_saturating")
     s = summary["largest_push_survived"]
     w = sat["largest_push_survived"] if sat else s
     for ph in s["forward"]:
         lines.append(
-            f"{ph:>6} {s['forward'][ph]:>13.2f} {s['backward'][ph]:>14.2f}   "
-            f"({w['forward'][ph]:.2f} / {w['backward'][ph]:.2f})"
+            f"{ph:>6} {_push_text(s['forward'][ph]):>16} {_push_text(s['backward'][ph]):>6} "
+            f"{_push_text(w['forward'][ph]):>19} {_push_text(w['backward'][ph]):>6}"
         )
     return lines
 
@@ -609,36 +619,67 @@ def _torque_limit_lines(summary: dict) -> list[str]:
 
 
 # ------------------------------------------------------------------ plots
+STATUS_COLOURS = {"ok": "C2", "saturated": "C1"}
+"""Map colours of the runs that walked every step (by status); failed runs are shaded red by the
+fraction of steps they walked."""
+
+
+def _status_map(ax, cells: dict, shape: tuple, extent: tuple):
+    """Draw one sweep map cell per run, coloured by its status (see :data:`STATUS_COLOURS`).
+
+    ``cells`` maps (row, column) to ``(status, fraction of steps walked)``; returns the image of the
+    failed runs (for its colour bar)."""
+    from matplotlib import colormaps  # matplotlib is heavy: loaded when a figure is drawn
+    from matplotlib.colors import ListedColormap
+
+    failed = np.full(shape, np.nan)
+    walked = np.full(shape, np.nan)
+    names = list(STATUS_COLOURS)
+    for (i, j), (status, frac) in cells.items():
+        if status in STATUS_COLOURS:
+            walked[i, j] = names.index(status)
+        else:
+            failed[i, j] = frac
+    kw = dict(origin="lower", aspect="auto", extent=extent)
+    reds = ListedColormap(colormaps["Reds_r"](np.linspace(0.0, 0.75, 256)))  # dark to light red, never white
+    im = ax.imshow(failed, cmap=reds, vmin=0, vmax=1, **kw)
+    cmap = ListedColormap([STATUS_COLOURS[n] for n in names])
+    ax.imshow(walked, cmap=cmap, vmin=-0.5, vmax=len(names) - 0.5, **kw)
+    return im
+
+
+def _legend_statuses(fig) -> None:
+    from matplotlib.patches import Patch  # matplotlib is heavy: loaded when a figure is drawn
+
+    handles = [Patch(color=STATUS_COLOURS["ok"], label="ok: walked within the motor limit")]
+    handles.append(Patch(color=STATUS_COLOURS["saturated"], label="saturated: walked with saturating motors"))
+    fig.legend(handles=handles, fontsize=7, loc="outside lower center", ncol=2)
+
+
 def _plot_push(plt, runs: list[dict]):
-    """Fraction of steps walked against push phase and impulse, forward and backward (x: saturated)."""
+    """Push phase x impulse maps, forward and backward, each cell coloured by its run's status."""
     phases = sorted({r["inputs"]["push"]["phase"] for r in runs})
     mags = sorted({abs(r["inputs"]["push"]["impulse"]) for r in runs})
-    fig, axes = plt.subplots(1, 2, figsize=(8.0, 3.4), sharey=True, layout="constrained")
+    fig, axes = plt.subplots(1, 2, figsize=(8.0, 3.8), sharey=True, layout="constrained")
     need = runs[0]["inputs"]["n_steps"] if runs else 1
     half = 0.5 * (mags[1] - mags[0]) if len(mags) > 1 else 0.5
+    extent = (-0.5, len(phases) - 0.5, mags[0] - half, mags[-1] + half)
     for ax, (name, sgn) in zip(axes, (("forward", 1.0), ("backward", -1.0))):
-        grid = np.full((len(mags), len(phases)), np.nan)
-        for r in runs:
-            p = r["inputs"]["push"]
-            if math.copysign(1.0, p["impulse"]) != sgn:
-                continue
-            grid[mags.index(abs(p["impulse"])), phases.index(p["phase"])] = r["steps"] / need
-            if r["status"] == "saturated":
-                ax.plot(phases.index(p["phase"]), abs(p["impulse"]), "x", color="k", ms=4, mew=0.8)
-        im = ax.imshow(
-            grid,
-            origin="lower",
-            aspect="auto",
-            cmap="RdYlGn",
-            vmin=0,
-            vmax=1,
-            extent=(-0.5, len(phases) - 0.5, mags[0] - half, mags[-1] + half),
-        )
+        cells = {
+            (mags.index(abs(r["inputs"]["push"]["impulse"])), phases.index(r["inputs"]["push"]["phase"])): (
+                r["status"],
+                r["steps"] / need,
+            )
+            for r in runs
+            if math.copysign(1.0, r["inputs"]["push"]["impulse"]) == sgn
+        }
+        im = _status_map(ax, cells, (len(mags), len(phases)), extent)
         ax.set_xticks(range(len(phases)), [f"{p:g}" for p in phases])
         ax.set_xlabel("gait phase s of the push")
-        ax.set_title(f"{name} push (x: walked with saturating motors)", fontsize=9)
+        ax.set_title(f"{name} push", fontsize=9)
     axes[0].set_ylabel("impulse on the torso [N s]")
-    fig.colorbar(im, ax=axes, label="fraction of steps walked")
+    fig.colorbar(im, ax=axes, label="failed: fraction of steps walked")
+    _legend_statuses(fig)
     return fig
 
 
@@ -677,14 +718,19 @@ def _plot_mismatch(plt, runs: list[dict]):
     if grid:
         a = sorted({r["inputs"]["plant"]["m_torso"] for r in grid})
         b = sorted({r["inputs"]["plant"]["r"] for r in grid})
-        z = np.full((len(b), len(a)), np.nan)
-        for r in grid:
-            z[b.index(r["inputs"]["plant"]["r"]), a.index(r["inputs"]["plant"]["m_torso"])] = r["steps"] / need
+        cells = {
+            (b.index(r["inputs"]["plant"]["r"]), a.index(r["inputs"]["plant"]["m_torso"])): (
+                r["status"],
+                r["steps"] / need,
+            )
+            for r in grid
+        }
         ha = 0.5 * (a[1] - a[0]) if len(a) > 1 else 0.05
         hb = 0.5 * (b[1] - b[0]) if len(b) > 1 else 0.05
         ext = (100 * (a[0] - ha - 1), 100 * (a[-1] + ha - 1), 100 * (b[0] - hb - 1), 100 * (b[-1] + hb - 1))
-        im = axes[1].imshow(z, origin="lower", aspect="auto", cmap="RdYlGn", vmin=0, vmax=1, extent=ext)
-        fig.colorbar(im, ax=axes[1], label="fraction of steps walked")
+        im = _status_map(axes[1], cells, (len(b), len(a)), ext)
+        fig.colorbar(im, ax=axes[1], label="failed: fraction of steps walked")
+        _legend_statuses(fig)
         axes[1].set_xlabel("torso mass error [%]")
         axes[1].set_ylabel("leg length error [%]")
     return fig
@@ -713,8 +759,8 @@ def _plot_noise(plt, runs: list[dict]):
 def plot_sweep(kind: str, runs: list[dict], path: str | Path, title: str = "", note: str = "") -> Path:
     """Survival map or curve of a sweep as a small PNG (``note`` is appended to the default title).
 
-    Runs that walked with saturating motors are marked x in the push maps and drawn
-    orange in the curves; the noise curves show the fraction walking within the limit and
+    Colours follow the runs' statuses: green ``ok``, orange ``saturated`` (in the maps and the
+    curves), failed runs red (in the maps shaded by the fraction of steps walked); the noise curves show the fraction walking within the limit and
     the fraction walking at all."""
     from walker_mj.plots import plt, save_figure  # matplotlib is heavy: loaded when a figure is drawn
 
@@ -825,10 +871,13 @@ def gait_fingerprint(gait: Gait) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
-def output_paths(kind: str, out: str | Path) -> tuple[Path, Path]:
-    """(JSON, PNG) paths of a sweep in folder ``out``."""
+def output_paths(kind: str, out: str | Path, controller: str = "fl") -> tuple[Path, Path]:
+    """(JSON, PNG) paths of a sweep in folder ``out``: ``sweep_<kind>.json`` for feedback
+    linearisation, ``sweep_<kind>_<controller>.json`` for another controller (so the two README
+    rows, ``sweep push`` and ``sweep push --controller clf-qp``, never write one file)."""
     out = Path(out)
-    return out / f"sweep_{kind}.json", out / f"sweep_{kind}.png"
+    stem = f"sweep_{kind}" if controller == "fl" else f"sweep_{kind}_{controller}"
+    return out / f"{stem}.json", out / f"{stem}.png"
 
 
 def run_sweep(
@@ -863,7 +912,7 @@ def run_sweep(
     """
     own_limit = sweep_kind(kind).own_limit
     spec = spec or SweepSpec()
-    paths = output_paths(kind, out) if out is not None else None
+    paths = output_paths(kind, out, spec.controller) if out is not None else None
     if paths:
         for p in paths:
             check_writable(p, force)

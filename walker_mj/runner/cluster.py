@@ -44,10 +44,50 @@ def dask_available() -> bool:
 
 
 def check_address(address: str) -> str:
-    """``address`` if it looks like a scheduler address, else a ValueError naming the argument."""
+    """``address`` if it looks like a scheduler address this run's Dask can reach, else a ValueError
+    naming the argument (the scheme is judged before any connection: see :func:`scheme_problem`)."""
     if not isinstance(address, str) or not ADDRESS.match(address):
         raise ValueError(f"scheduler: expected an address such as tcp://host:8786, got {address!r}")
+    problem = scheme_problem(address.split("://", 1)[0])
+    if problem:
+        raise ValueError(f"scheduler {address!r}: {problem}")
     return address
+
+
+def scheme_problem(scheme: str) -> str | None:
+    """Why Dask cannot connect to a scheduler of this scheme from here (None: it can try).
+
+    ``tcp`` and ``ws`` need nothing more; ``tls``/``wss`` need the certificates of Dask's
+    ``distributed.comm.tls`` configuration; ``ucx`` needs the UCX bindings; ``inproc`` names a
+    scheduler inside one process, never one another command can reach.
+    """
+    if scheme in ("tcp", "ws"):
+        return None
+    if scheme == "inproc":
+        return "an inproc:// scheduler lives inside one Python process; name a tcp:// address"
+    if scheme == "ucx":
+        import importlib.util
+
+        if importlib.util.find_spec("ucp") is None:
+            return "ucx:// needs the UCX bindings (ucx-py), which are not installed; name a tcp:// address"
+        return None
+    return (
+        None
+        if _tls_configured()
+        else (
+            f"{scheme}:// needs TLS certificates in Dask's configuration (distributed.comm.tls.ca-file and "
+            "client certificate), and none is set; name a tcp:// address"
+        )
+    )
+
+
+def _tls_configured() -> bool:
+    """Whether Dask's configuration names a CA file for TLS connections (False without Dask)."""
+    try:
+        import dask.config  # optional (the [dask] extra): only for a tls:// address
+    except ImportError:
+        return False
+    return bool(dask.config.get("distributed.comm.tls.ca-file", None))
 
 
 def _worker_setup() -> int:
@@ -85,8 +125,9 @@ def dask_client(jobs: int, address: str | None = None, processes: bool = True) -
         check_address(address)
         try:
             client = distributed.Client(address, timeout=CONNECT_TIMEOUT, set_as_default=False)
-        except (OSError, TimeoutError) as exc:
-            raise WalkerError(f"cannot reach the Dask scheduler at {address}: {exc}") from None
+        except Exception as exc:  # noqa: BLE001 - any failure to connect is one line, never a traceback
+            text = " ".join(str(exc).split()) or type(exc).__name__
+            raise WalkerError(f"cannot reach the Dask scheduler at {address}: {text}") from None
         try:
             yield client
         finally:

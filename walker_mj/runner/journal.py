@@ -57,13 +57,19 @@ class Journal:
         self.path = Path(path)
         self.header = {"journal": VERSION, "label": label, "n_tasks": len(tasks), "tasks_sha256": tasks_digest(tasks)}
         self.done: dict[int, Any] = {}
+        self.created: list[Path] = []  # what this object made (the file, and folders it needed)
         if self.path.exists():
             if not resume:
                 raise WalkerError(f"'{self.path}' holds an unfinished run: resume it or remove the file first")
             self._load()
         else:
+            folder = self.path.parent
+            while not folder.exists():
+                self.created.insert(0, folder)
+                folder = folder.parent
             self.path.parent.mkdir(parents=True, exist_ok=True)
             self._append(self.header)
+            self.created.append(self.path)
 
     def _load(self) -> None:
         raw = self.path.read_bytes()
@@ -108,3 +114,16 @@ class Journal:
     def remove(self) -> None:
         """Delete the journal (the run's results are published elsewhere)."""
         self.path.unlink(missing_ok=True)
+
+    def discard_if_empty(self) -> None:
+        """A journal this run created that holds no result (a refused or failed start) is removed, with
+        the folders made for it if they are empty: there is nothing to resume, and a header-only
+        journal would refuse the next plain run."""
+        if self.done or self.path not in self.created:
+            return
+        self.path.unlink(missing_ok=True)
+        for folder in reversed(self.created[:-1]):
+            try:
+                folder.rmdir()
+            except OSError:
+                break

@@ -95,6 +95,10 @@ def run_tasks(
     try:
         if todo:
             _dispatch(fn, tasks, todo, jobs, executor, scheduler, finish, on_death, label, results, bar)
+    except BaseException:
+        if book is not None:
+            book.discard_if_empty()
+        raise
     finally:
         bar.close()
     return results

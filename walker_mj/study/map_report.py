@@ -19,6 +19,17 @@ from walker_mj.util.report import MISSING, gains_text, is_real, md_table, pct
 OUTPUTS = ("report.md", "settings_map.json")
 
 
+def _wall_text(mp: dict) -> str:
+    """The map's wall time: the whole command's (measured from the process start) where it was
+    recorded, with the points' share; maps made before that record only the points'."""
+    if mp.get("command_wall_time") is not None:
+        return (
+            f"wall time {mp['command_wall_time']:.0f} s for the whole command "
+            f"({mp['wall_time']:.0f} s of it running the points)"
+        )
+    return f"wall time {mp['wall_time']:.0f} s running the points (the whole command's was not recorded)"
+
+
 def _resumed_text(mp: dict) -> str:
     """The sentence saying that part of the map came from an interrupted run's journal (its wall time not above)."""
     k = int(mp.get("n_resumed") or 0)
@@ -176,7 +187,7 @@ def render_markdown(mp: dict, figures: list[Path], folder: Path) -> str:
         f"shipped `matched` settings ({mp.get('matched', 'see the presets')}).",
         "",
         f"Run: {mp['n_points']} points ({mp.get('n_measured', mp['n_points'])} distinct settings measured) on "
-        f"{mp['jobs']} worker processes: wall time {mp['wall_time']:.0f} s, {mp['cpu_seconds']:.0f} CPU seconds "
+        f"{mp['jobs']} worker processes: {_wall_text(mp)}, {mp['cpu_seconds']:.0f} CPU seconds "
         f"summed over the points"
         + (
             f" (the machine's load average was {mp['load_average'][0]:.1f} at the start "

@@ -49,11 +49,14 @@ INCOMPLETE = ".incomplete"
 @contextlib.contextmanager
 def reservation_scope() -> Iterator[None]:
     """Reservations and claims made inside the block end with it (one command-line run is one scope)."""
-    before, claimed = set(_RESERVED), dict(_CLAIMED)
+    before, claimed, published = set(_RESERVED), dict(_CLAIMED), set(_PUBLISHED)
+    _SCOPES.append(None)
     try:
         yield
     finally:
+        _SCOPES.pop()
         _RESERVED.intersection_update(before)
+        _PUBLISHED.intersection_update(published)
         _CLAIMED.clear()
         _CLAIMED.update(claimed)
 
@@ -68,7 +71,7 @@ def claim_output(path: str | Path) -> None:
     key = _key(Path(path))
     for other, shown in _CLAIMED.items():
         if other == key:
-            also = "" if shown == str(path) else f" (as '{shown}')"
+            also = "" if shown == str(path) else f" (as '{shown}': the same file)"
             raise OutputError(f"output '{path}' is named twice by this command{also}: each output needs its own file")
         if key.startswith(other + os.sep) or other.startswith(key + os.sep):
             raise OutputError(f"output '{path}' and output '{shown}' overlap (one would be inside the other)")
@@ -76,7 +79,45 @@ def claim_output(path: str | Path) -> None:
 
 
 def _key(path: Path) -> str:
-    return os.path.abspath(path)
+    """The identity of an output path: absolute, with symbolic links resolved (``d/x`` and ``e/x``
+    for a link ``e -> d`` are one file; so are ``a/../a/x`` and ``a/x``)."""
+    return os.path.realpath(path)
+
+
+_PUBLISHED: set[tuple[int, int]] = set()
+"""(device, inode) of every file published inside a :func:`reservation_scope` (one command): such a
+file is never reported as one that "appeared while this run was working"."""
+
+_SCOPES: list[None] = []
+"""One entry per open :func:`reservation_scope`."""
+
+
+def _own(path: Path) -> bool:
+    """Whether the file at ``path`` is one this process published."""
+    try:
+        st = os.stat(path)
+    except OSError:
+        return False
+    return (st.st_dev, st.st_ino) in _PUBLISHED
+
+
+def _appeared(path: Path) -> OutputExistsError:
+    """The error for an exclusive publish onto a name that exists (this run's own file said so)."""
+    if _own(path):
+        return OutputExistsError(
+            f"output '{path}' was already written by this run (as another output); not overwritten"
+        )
+    return OutputExistsError(
+        f"output '{path}' appeared while this run was working; it was not overwritten (use --force to overwrite)"
+    )
+
+
+def _remember(path: Path) -> None:
+    if not _SCOPES:  # outside a command (the API): a later write is a new run's
+        return
+    with contextlib.suppress(OSError):
+        st = os.stat(path)
+        _PUBLISHED.add((st.st_dev, st.st_ino))
 
 
 def _existing_ancestor(path: Path) -> Path:
@@ -115,6 +156,8 @@ def check_writable(path: str | Path, force: bool = True) -> Path:
     path = check_location(path)
     if not force:
         if os.path.lexists(path):
+            if _own(path):
+                raise _appeared(path)
             raise OutputExistsError(f"output '{path}' exists (use --force to overwrite)")
         _RESERVED.add(_key(path))
     return path
@@ -124,26 +167,24 @@ def _publish(tmp: Path, path: Path, exclusive: bool) -> None:
     """Move the finished temporary file onto ``path`` (never replacing a file when ``exclusive``)."""
     if not exclusive:
         os.replace(tmp, path)
+        _remember(path)
         return
     try:
         os.link(tmp, path)
     except FileExistsError:
-        raise OutputExistsError(
-            f"output '{path}' appeared while this run was working; it was not overwritten (use --force to overwrite)"
-        ) from None
+        raise _appeared(path) from None
     except OSError as exc:  # a file system without hard links: claim the name first, then rename onto it
         if exc.errno not in (errno.EPERM, errno.EOPNOTSUPP, errno.ENOTSUP, errno.EMLINK, errno.EXDEV):
             raise
         try:
             os.close(os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600))
         except FileExistsError:
-            raise OutputExistsError(
-                f"output '{path}' appeared while this run was working; it was not "
-                f"overwritten (use --force to overwrite)"
-            ) from None
+            raise _appeared(path) from None
         os.replace(tmp, path)
+        _remember(path)
         return
     os.unlink(tmp)
+    _remember(path)
 
 
 TEMP_PREFIX = ".wm-"
