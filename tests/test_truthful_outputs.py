@@ -247,3 +247,79 @@ def test_a_sweep_whose_every_run_errors_exits_non_zero(monkeypatch, tmp_path, ca
     monkeypatch.setattr(cmd_sweep, "run_sweep", all_errors)
     rc = main(["sweep", "slope", "--n", "2", "--steps", "1", "--jobs", "1", "--quiet", "--out", str(tmp_path)])
     one_line(rc, capsys.readouterr().err, "every one of the 3 runs", "bad plant")
+
+
+def test_sweep_prints_no_header_before_its_error_under_quiet(monkeypatch, tmp_path, capsys):
+    import walker_mj.cli.cmd_sweep as cmd_sweep
+    from walker_mj.exceptions import WalkerError
+
+    def refuse(*a, **k):
+        raise WalkerError("cannot reach the Dask scheduler at tcp://127.0.0.1:1: timed out")
+
+    monkeypatch.setattr(cmd_sweep, "run_sweep", refuse)
+    rc = main(["sweep", "slope", "--n", "2", "--steps", "1", "--quiet", "--out", str(tmp_path / "s")])
+    one_line(rc, capsys.readouterr().err, "cannot reach")
+
+
+# ---------------------------------------------------------------------- errors: one line, the documented code
+def test_bad_models_folder_is_a_configuration_error(monkeypatch, tmp_path, capsys):
+    monkeypatch.setenv("WALKER_MJ_MODELS", str(tmp_path / "nowhere"))
+    rc = main(["simulate", "--steps", "1", "--quiet"])
+    one_line(rc, capsys.readouterr().err, "configuration error", "WALKER_MJ_MODELS", "nowhere")
+
+
+def test_mujoco_xml_error_is_one_line(monkeypatch, tmp_path, capsys):
+    import shutil
+
+    for name in ("scene.xml", "three_link_walker.xml"):
+        shutil.copy(ROOT / "models" / name, tmp_path / name)
+    robot = tmp_path / "three_link_walker.xml"
+    robot.write_text(robot.read_text().replace("<worldbody>", '<worldbody><bogus a="1">', 1))
+    monkeypatch.setenv("WALKER_MJ_MODELS", str(tmp_path))
+    rc = main(["simulate", "--engine", "mujoco", "--steps", "1", "--quiet"])
+    one_line(rc, capsys.readouterr().err, "XML")
+
+
+def test_negative_timestep_in_scientific_notation_is_named(capsys):
+    rc = run(["simulate", "--engine", "mujoco", "--timestep", "-1e-3"])
+    one_line(rc, capsys.readouterr().err, "--timestep", "positive", "-1e-3")
+
+
+@pytest.mark.parametrize(
+    "kw", [{"torque_limit": float("nan")}, {"torque_limit": -1}, {"torque_limit": 0}, {"progress": 3}]
+)
+def test_simulate_refuses_bad_limits_and_progress_before_the_walk(kw):
+    import walker_mj
+    from walker_mj.exceptions import ArgumentError
+
+    with pytest.raises(ArgumentError, match=next(iter(kw))):
+        walker_mj.simulate(steps=1, **kw)
+
+
+def test_compare_exits_1_when_an_engine_ended_early(monkeypatch, tmp_path, capsys):
+    """Nothing to compare because a walk ended early is exit 1 (docs/cli.md), not 2 (bad input)."""
+    import walker_mj.compare.report as report
+
+    def ended(*a, **k):
+        raise report.EndedEarly("the mujoco engine walked 0 of 12 steps (scuffed: ...): nothing to compare")
+
+    monkeypatch.setattr(report, "build_report", ended)
+    rc = main(["compare", "--gait", "seed", "--steps", "12", "--quiet", "--out", str(tmp_path / "c")])
+    one_line(rc, capsys.readouterr().err, "walked 0 of 12", code=1)
+
+
+def test_render_refuses_an_output_folder_that_does_not_exist(tmp_path, capsys):
+    out = tmp_path / "no" / "dir" / "x.mp4"
+    rc = main(["render", "--engine", "ideal", "--steps", "1", "--quiet", "--out", str(out)])
+    one_line(rc, capsys.readouterr().err, "does not exist")
+    assert not (tmp_path / "no").exists()
+
+
+def test_backend_failure_reason_is_cut_between_words():
+    from walker_mj.render.backend import shorten
+
+    text = "OpenGL: " + " ".join(["Check"] * 30) + " booleans and more"
+    short = shorten(text, 60)
+    assert len(short) <= 64 and short.endswith(" ...")
+    assert all(w in ("OpenGL:", "Check", "...") for w in short.split()), short
+    assert shorten("short reason\non two lines") == "short reason on two lines"

@@ -12,6 +12,7 @@ import dataclasses
 from pathlib import Path
 from typing import Any, Callable
 import math
+import numbers
 
 from walker_mj import engines
 from walker_mj.exceptions import ArgumentError, ArgumentTypeError, GaitError, WalkerError
@@ -125,6 +126,7 @@ def simulate(
         raise ArgumentError(f"engine: unknown engine {engine!r} (choose from {', '.join(engines.names())})")
     runner = engines.get(engine)
     steps = check_steps(steps)
+    _check_walk_arguments(torque_limit, progress)
     gains = _gains(gains) if gains is not None or not engines.described(g) else g.default_gains
     if controller is not None:
         controller = _controller(controller, g, gains, torque_limit)
@@ -133,6 +135,20 @@ def simulate(
     return runner.run(
         g, steps, settings=settings, gains=gains, controller=controller, torque_limit=torque_limit, progress=progress
     )
+
+
+def _check_walk_arguments(torque_limit, progress) -> None:
+    """Refuse, before any walk, a torque limit that is not a positive finite number (or None) and a
+    ``progress`` that cannot be called (:class:`ArgumentError`, as the docs promise)."""
+    if torque_limit is not None and (
+        isinstance(torque_limit, bool)
+        or not isinstance(torque_limit, numbers.Real)
+        or not math.isfinite(torque_limit)
+        or torque_limit <= 0
+    ):
+        raise ArgumentError(f"torque_limit: a positive finite number of N m (or None) is needed, got {torque_limit!r}")
+    if progress is not None and not callable(progress):
+        raise ArgumentError(f"progress: a callable taking one str (or None) is needed, got {progress!r}")
 
 
 def mujoco_settings(settings: Any = None):

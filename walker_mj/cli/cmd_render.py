@@ -27,6 +27,9 @@ from walker_mj.exceptions import RenderError
 from walker_mj.render.backend import ensure_backend
 from walker_mj.sim.outcome import exit_code, verdict_line
 
+DEFAULT_OUT = "out/render/walk.mp4"
+"""Where the video goes without ``--out`` (its folder is created)."""
+
 ENGINES = ("mujoco", "ideal")
 MAX_SIZE = 4096
 """Largest accepted frame width or height [px]."""
@@ -49,7 +52,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     add_gait_argument(p)
     p.add_argument("--steps", type=step_count, default=6, help="number of steps (default 6)")
-    p.add_argument("--out", default="out/render/walk.mp4", help="output mp4 (default out/render/walk.mp4)")
+    p.add_argument("--out", default=DEFAULT_OUT, help=f"output mp4 (default {DEFAULT_OUT}; another folder must exist)")
     p.add_argument("--width", type=even_size, default=640, help="frame width [px] (default 640)")
     p.add_argument("--height", type=even_size, default=480, help="frame height [px] (default 480)")
     p.add_argument("--fps", type=pos_float, default=30.0, help="video frame rate [1/s], at most 240 (default 30)")
@@ -152,6 +155,14 @@ def render_walk(
     return info, drawn
 
 
+def _refuse_missing_folder(out: str) -> None:
+    """An ``--out`` whose folder does not exist is refused (a typo'd folder is not created silently);
+    only the default output's folder is made."""
+    folder = Path(out).parent
+    if str(out) != DEFAULT_OUT and not folder.is_dir():
+        raise RenderError(f"the folder of --out '{out}' does not exist ('{folder}'): create it first")
+
+
 def run(args: argparse.Namespace) -> int:
     """Execute ``render``."""
     if args.engine not in ENGINES:
@@ -168,6 +179,7 @@ def run(args: argparse.Namespace) -> int:
     ensure_backend()  # before the settings import mujoco
     settings = settings_from_args(args)
     gait = resolve_robot_gait(args)
+    _refuse_missing_folder(args.out)  # after the gait (whose errors come first), before any work
     if args.engine == "mujoco":
         announce_work(
             settings,

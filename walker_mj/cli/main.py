@@ -14,11 +14,13 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import re
 import sys
 import warnings
 
 from walker_mj.cli.common import add_robot_argument, check_robot
-from walker_mj.exceptions import WalkerError
+from walker_mj.exceptions import SimulationError, WalkerError
+from walker_mj.sim.model_files import models_dir
 from walker_mj.util.atomic import reservation_scope
 from walker_mj.util.signals import Terminated, terminate_as_exception
 from walker_mj.util.stdio import StdoutClosed, guarded_stdout
@@ -28,7 +30,13 @@ COMMANDS = ["simulate", "demo", "render", "optimize", "evaluate", "sweep", "view
 
 
 class _Parser(argparse.ArgumentParser):
-    """ArgumentParser whose usage errors are one line (no usage dump), exit code 2."""
+    """ArgumentParser whose usage errors are one line (no usage dump), exit code 2, and which reads a
+    negative number in scientific notation (``--timestep -1e-3``) as a value, so its option's own
+    check names what is wrong (argparse alone takes ``-1e-3`` for an option: "expected one argument")."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
 
     def error(self, message: str):  # noqa: D102
         self.exit(2, f"{self.prog}: error: {message}\n")
@@ -47,6 +55,20 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def check_configuration() -> None:
+    """Refuse a broken configuration before any work: a ``WALKER_MJ_MODELS`` that does not name a
+    folder of the MJCF files is one error line and exit 2, never a run whose claims or walks then
+    fail one by one."""
+    import os
+
+    if os.environ.get("WALKER_MJ_MODELS") is None:
+        return
+    try:
+        models_dir()
+    except SimulationError as exc:
+        raise WalkerError(f"configuration error: WALKER_MJ_MODELS={os.environ['WALKER_MJ_MODELS']!r}: {exc}") from None
+
+
 def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
     """A Python warning as one line ``walker-mj: warning: ...`` on stderr (no source line)."""
     _fail(str(message), 0, "warning: ")
@@ -58,12 +80,13 @@ def main(argv: list[str] | None = None) -> int:
     try:
         with terminate_as_exception(), guarded_stdout(), reservation_scope():
             args = build_parser().parse_args(argv)  # usage errors: SystemExit(2) with one line
+            check_configuration()
             check_robot(args)
             return int(args.func(args) or 0)
     except StdoutClosed:
         return 141  # 128 + SIGPIPE, quietly, as a well-behaved filter does
-    except WalkerError as exc:
-        return _fail(str(exc), 2)
+    except WalkerError as exc:  # bad input or output: 2, unless the error names its own code (a walk that ended: 1)
+        return _fail(str(exc), getattr(exc, "exit_code", 2))
     except KeyboardInterrupt:
         return _fail("interrupted", 130, "")
     except Terminated as exc:
@@ -74,7 +97,9 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _fail(message: str, code: int, kind: str = "error: ") -> int:
-    """Print ``walker-mj: <kind><message>`` on stderr; return ``code``."""
+    """Print ``walker-mj: <kind><message>`` on stderr, as one line (a message of several lines, such as
+    MuJoCo's XML errors, is joined with "; "); return ``code``."""
+    message = "; ".join(part.strip() for part in str(message).splitlines() if part.strip())
     try:
         print(f"walker-mj: {kind}{message}", file=sys.stderr)
     except OSError:

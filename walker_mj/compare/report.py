@@ -768,11 +768,18 @@ def _header(gait, settings) -> dict:
     }
 
 
+class EndedEarly(SimulationError):
+    """An engine's walk ended before the comparison had two steps to compare: a walk that ended early,
+    exit code 1 as for every walk (docs/cli.md), not bad input."""
+
+    exit_code = 1
+
+
 def _require_walks(cmp, n_steps: int) -> None:
-    """Raise SimulationError unless both engines walked at least 2 steps (nothing to compare otherwise)."""
+    """Raise :class:`EndedEarly` unless both engines walked at least 2 steps (nothing to compare otherwise)."""
     for run in (cmp.ideal, cmp.mujoco):
         if run.n_steps < 2:
-            raise SimulationError(
+            raise EndedEarly(
                 f"the {run.engine} engine walked {run.n_steps} of {n_steps} steps ({run.status}: "
                 f"{run.message}): nothing to compare (try 'walker-mj simulate --engine "
                 f"{run.engine}')"

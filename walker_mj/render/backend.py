@@ -127,7 +127,17 @@ def probe(name: str, timeout: float = 120.0) -> tuple[bool, str]:
             return True, line[len("WALKER_MJ_GL_OK") :].strip()
     lines = [ln.strip() for ln in (proc.stderr or "").splitlines() if ln.strip()]
     reason = lines[-1] if lines else f"exit status {proc.returncode}"
-    return False, reason[:160]
+    return False, shorten(reason)
+
+
+def shorten(text: str, width: int = 240) -> str:
+    """``text`` on one line, at most about ``width`` characters, cut between words (never mid-word)
+    with "..." where it was cut."""
+    text = " ".join(text.split())
+    if len(text) <= width:
+        return text
+    cut = text.rfind(" ", 0, width)
+    return text[: cut if cut > 0 else width].rstrip(" ,;:") + " ..."
 
 
 def _gl_module():
