@@ -83,16 +83,18 @@ def test_compare_engines_passes_torque_limit_contact_and_quiet(engines_call, cap
     assert "--torque-limit 30" in seen["command"] and "--contact mujoco-default" in seen["command"]
     seen["progress"]("a progress line")
     assert "[compare]" not in err and "a progress line" not in capsys.readouterr().err
-    assert rc == 1
+    assert rc == 3  # Drake mapped other_orbit; Drake defaults (not asked for) is not judged
 
 
-def test_compare_engines_exit_1_says_why_and_prints_the_reports_numbers(engines_call, capsys, tmp_path):
-    """Exit 1 comes with one line naming each engine that is not ok; an other-orbit row keeps its -2.09 %."""
+def test_compare_engines_exit_says_why_and_prints_the_reports_numbers(engines_call, capsys, tmp_path):
+    """The exit code judges the configurations asked for (Drake mapped other_orbit: 3), one line names each
+    run that is not ok, the unasked Drake defaults as not judged; an other-orbit row keeps its -2.09 %."""
     rc, _ = engines_call("--out", tmp_path / "r", "--quiet")
     out, err = capsys.readouterr()
-    assert rc == 1
+    assert rc == 3
     lines = [ln for ln in err.splitlines() if ln.strip()]
-    assert len(lines) == 1 and "Drake mapped other_orbit" in lines[0] and "Drake defaults fell" in lines[0], lines
+    assert len(lines) == 1 and "Drake mapped other_orbit" in lines[0], lines
+    assert "not judged" in lines[0] and lines[0].index("not judged") < lines[0].index("Drake defaults fell"), lines
     mapped = next(ln for ln in out.splitlines() if ln.startswith("Drake mapped"))
     assert "-2.09 %" in mapped, mapped
     defaults = next(ln for ln in out.splitlines() if ln.startswith("Drake defaults"))

@@ -481,7 +481,8 @@ def test_evaluate_of_infeasible_gait_prints_standard_json(tmp_path):
 
     path = write_gait(tmp_path / "g.json", lean)
     p = cli(["evaluate", path], tmp_path)
-    assert p.returncode == 0, p.stderr
+    assert p.returncode == 3, p.stderr  # no periodic orbit: the verdict's exit 3 (docs/cli.md)
+    assert p.stderr.splitlines()[-1].startswith("walker-mj: verdict: ")
     doc = _strict_json(p.stdout)
     assert doc["non_finite"], "expected an infinite figure for this gait"
     for pointer, why in doc["non_finite"].items():

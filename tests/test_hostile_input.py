@@ -336,7 +336,7 @@ def test_evaluate_of_zero_coefficient_gait_is_standard_json(tmp_path):
     its zero step length): the cost of transport is null, listed under non_finite."""
     path = write_gait(tmp_path / "g.json", lambda d: d.__setitem__("alpha", [[0.0] * len(d["alpha"][0])] * 2))
     p = cli(["evaluate", path], tmp_path)
-    assert "Traceback" not in p.stderr and p.returncode in (0, 1), p.stderr
+    assert "Traceback" not in p.stderr and p.returncode in (0, 1, 3), p.stderr
     doc = json.loads(p.stdout)
     assert doc["non_finite"]["/closed_form_if_invariant/metrics/mechanical_cot"] == "nan"
 
@@ -388,7 +388,7 @@ def test_evaluate_of_constant_coefficient_gait_is_standard_json(tmp_path):
         d["alpha"] = [[0.3] * n, [2.8] * n]
 
     p = cli(["evaluate", write_gait(tmp_path / "g.json", flat)], tmp_path)
-    assert "Traceback" not in p.stderr and p.returncode in (0, 1), p.stderr
+    assert "Traceback" not in p.stderr and p.returncode == 3, p.stderr  # no periodic orbit: exit 3
     assert json.loads(p.stdout)["periodic_orbit_exists"] is False
 
 

@@ -184,7 +184,7 @@ def test_evaluate_reports_the_ground_strike(tmp_path, capsys):
 
     path = tmp_path / "sunk.json"
     path.write_text(json.dumps(sunk_gait(0.0, 1.0).to_dict()))
-    assert main(["evaluate", str(path), "--simulate", "2", "--poincare"]) == 0
+    assert main(["evaluate", str(path), "--simulate", "2", "--poincare"]) == 3  # the verdict: not a walking gait
     out = json.loads(capsys.readouterr().out)
     sim = out["full_order_simulation"]
     assert sim["status"] == "scuffed" and sim["n_steps"] == 0 and "below the floor" in sim["message"]

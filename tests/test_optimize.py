@@ -179,7 +179,7 @@ def test_default_gait_is_robust():
 def test_cli_evaluate_seed_vector(capsys):
     """`evaluate --seed-f` prints JSON saying the published seed vector is not periodic as stated."""
     f = ["-0.2996", "-2.2689", "0.5571", "1.2217", "0.5992", "2.9883", "2.8947", "2.9671"]
-    assert main(["evaluate", "--seed-f", *f]) == 0
+    assert main(["evaluate", "--seed-f", *f]) == 3  # the seed violates its height_before_mid constraint
     out = json.loads(capsys.readouterr().out)
     assert out["periodic_as_stated"] is False
     assert out["stated_dq1_minus"] == pytest.approx(-2.2689)

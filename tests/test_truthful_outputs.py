@@ -323,3 +323,60 @@ def test_backend_failure_reason_is_cut_between_words():
     assert len(short) <= 64 and short.endswith(" ...")
     assert all(w in ("OpenGL:", "Check", "...") for w in short.split()), short
     assert shorten("short reason\non two lines") == "short reason on two lines"
+
+
+# ---------------------------------------------------------------------- compare and evaluate judge what was asked
+def _row(status: str, message: str = "") -> dict:
+    rel = None if status not in ("ok", "other_orbit", "saturated") else 0.001
+    return {
+        "status": status,
+        "message": message,
+        "n_steps": 12,
+        "wall_s": 1.0,
+        "rel": dict.fromkeys(("period", "step_length", "dq1_minus"), rel),
+    }
+
+
+@pytest.mark.parametrize(
+    "mapped, defaults, code", [("ok", "other_orbit", 0), ("ok", "fell", 0), ("other_orbit", "ok", 3), ("fell", "ok", 1)]
+)
+def test_compare_judges_only_the_configurations_asked_for(monkeypatch, tmp_path, capsys, mapped, defaults, code):
+    """Drake's defaults (a reference the report adds) are named when not ok but never set the exit code."""
+    import walker_mj.compare.engines_report as er
+    import walker_mj.sim.drake_model as dm
+
+    rows = {"ideal": _row("ok"), "mujoco": _row("ok"), "drake_mapped": _row(mapped), "drake_defaults": _row(defaults)}
+    monkeypatch.setattr(er, "build_engines_report", lambda gaits, out, **kw: {"orbit": {gaits[0].name: rows}})
+    monkeypatch.setattr(dm, "require_drake", lambda: None)
+    rc = main(["compare", "--engines", "ideal,mujoco,drake", "--steps", "12", "--quiet", "--out", str(tmp_path / "r")])
+    err = [ln for ln in capsys.readouterr().err.splitlines() if ln.strip()]
+    assert rc == code and len(err) == 1, (rc, err)
+    if defaults != "ok":
+        assert f"not judged (a reference configuration, not asked for): Drake defaults {defaults}" in err[0]
+
+
+def test_evaluate_ends_with_a_verdict_and_exits_3_without_an_orbit(tmp_path, capsys):
+    from walker_mj.gait.gaitfile import default_gait
+
+    assert main(["evaluate", "default"]) == 0
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[-1].startswith("walker-mj: verdict: gait 'default' ok: periodic orbit")
+    doc = default_gait().to_dict()
+    n = len(doc["alpha"][0])
+    doc["alpha"] = [[0.3] * n, [2.8] * n]  # legs that never cross: no periodic orbit
+    path = tmp_path / "flat.json"
+    path.write_text(json.dumps(doc))
+    assert main(["evaluate", str(path)]) == 3
+    out, err = capsys.readouterr()
+    assert json.loads(out)["periodic_orbit_exists"] is False  # the JSON is still written in full
+    assert "no periodic orbit" in err.strip().splitlines()[-1]
+
+
+# ---------------------------------------------------------------------- docs say what is true
+def test_docs_cite_the_literature_and_name_existing_modules():
+    robots = (ROOT / "docs" / "robots.md").read_text()
+    assert "planar_mujoco" not in robots
+    assert "commands still run the three-link walker only" not in robots
+    cited = [ROOT / "walker_mj" / "data" / "robots" / "rabbit.json", *(ROOT / "docs").glob("*.md")]
+    cited += list((ROOT / "walker_mj").rglob("*.py"))
+    assert not [str(p.relative_to(ROOT)) for p in cited if "issue 23" in p.read_text()]

@@ -112,23 +112,37 @@ def run(args: argparse.Namespace) -> int:
     return verdict({k: (cl["status"][k], cl["messages"][k]) for k in cl["status"]}, out)
 
 
-def verdict(statuses: dict, out: Path) -> int:
+def verdict(statuses: dict, out: Path, extras: dict | None = None) -> int:
     """Exit code of a comparison (:func:`walker_mj.sim.outcome.worst_exit_code`: 0 when every engine's run
     is ``ok``, 3 when every run walked all its steps but one is not the designed walk, 1 when one ended
-    early), with one line on stderr naming each run that is not ``ok`` (label -> (status, message))."""
-    bad = [
+    early), with one line on stderr naming each run that is not ``ok`` (label -> (status, message)).
+
+    ``extras`` are configurations the report adds as references, not asked for on the command line
+    (Drake's defaults): they are named on that line when not ``ok`` but never change the exit code."""
+    bad = _not_ok(statuses)
+    aside = _not_ok(extras or {})
+    if not bad and not aside:
+        return 0
+    head = (
+        f"not every engine walked the designed walk: {'; '.join(bad)}"
+        if bad
+        else "every engine asked for walked the designed walk"
+    )
+    tail = f"; not judged (a reference configuration, not asked for): {'; '.join(aside)}" if aside else ""
+    print(f"walker-mj: {head}{tail} (the report in {out}/ has the figures)", file=sys.stderr)
+    return worst_exit_code(status for status, _ in statuses.values())
+
+
+def _not_ok(statuses: dict) -> list[str]:
+    return [
         f"{label} {status}" + (f" ({msg})" if msg else "")
         for label, (status, msg) in statuses.items()
         if status != "ok"
     ]
-    if not bad:
-        return 0
-    print(
-        f"walker-mj: not every engine walked the designed walk: {'; '.join(bad)} (the report in {out}/ "
-        f"has the figures)",
-        file=sys.stderr,
-    )
-    return worst_exit_code(status for status, _ in statuses.values())
+
+
+EXTRA_CONFIGURATIONS = ("drake_defaults",)
+"""Rows the three-engine report adds beside those asked for: reported, not judged."""
 
 
 def parse_engines(text: str) -> tuple[str, ...]:
@@ -155,7 +169,9 @@ def run_engines(args: argparse.Namespace, gait, engines: tuple[str, ...], out: P
     )
     rows = next(iter(m["orbit"].values()))
     print_orbit_table(rows)
-    return verdict({LABELS[k]: (r["status"], r["message"]) for k, r in rows.items()}, out)
+    judged = {LABELS[k]: (r["status"], r["message"]) for k, r in rows.items() if k not in EXTRA_CONFIGURATIONS}
+    extras = {LABELS[k]: (r["status"], r["message"]) for k, r in rows.items() if k in EXTRA_CONFIGURATIONS}
+    return verdict(judged, out, extras)
 
 
 def command_line(args: argparse.Namespace) -> str:

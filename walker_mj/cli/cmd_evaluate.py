@@ -259,10 +259,37 @@ def robot_gait_to_dict(gait: str, robot: str) -> dict:
 
 
 def _write(args: argparse.Namespace, out: dict) -> int:
-    """The JSON on stdout, or into ``--out``."""
+    """The JSON on stdout, or into ``--out``; then the one-line verdict on stderr (its exit code)."""
     if args.out:
         atomic_write_json(args.out, out, force=True)
-        return 0
+    else:
+        print_json(out)
+    code, line = verdict(out)
+    print(line, file=sys.stderr)
+    return code
 
-    print_json(out)
-    return 0
+
+def verdict(out: dict) -> tuple[int, str]:
+    """(exit code, one line) of an evaluation: 0 when the gait has a periodic orbit and violates none of
+    its design constraints, 3 when it has no periodic orbit or violates one (docs/cli.md)."""
+    name = out.get("name") or out.get("gait") or "unnamed"
+    if "zero_dynamics" in out:  # a described robot's gait: the zero dynamics' figures recomputed
+        zd = out["zero_dynamics"] or {}
+        if zd.get("exists") is False or not zd.get("step_period"):
+            return 3, f"walker-mj: verdict: gait '{name}' has no periodic orbit (its zero dynamics do not close)"
+        return 0, f"walker-mj: verdict: gait '{name}' ok: periodic orbit, period {zd['step_period']:.4f} s"
+    problems = []
+    if not out.get("periodic_orbit_exists"):
+        problems.append("no periodic orbit")
+    bad = out.get("violations") if out.get("impact_invariant") else None
+    if bad:
+        problems.append(f"violates its design constraints ({', '.join(map(str, bad))})")
+    if out.get("full_order_poincare", {}).get("exists") is False:
+        problems.append("no fixed point of the full-order map")
+    sim = out.get("full_order_simulation")
+    if sim and sim.get("status") != "ok":
+        problems.append(f"its full-order simulation is {sim.get('status')} after {sim.get('n_steps')} step(s)")
+    if problems:
+        return 3, f"walker-mj: verdict: gait '{name}' is not a walking gait: {'; '.join(problems)}"
+    invariant = "impact invariant" if out.get("impact_invariant") else "full-order orbit (not impact invariant)"
+    return 0, f"walker-mj: verdict: gait '{name}' ok: periodic orbit, {invariant}, no design constraint violated"
