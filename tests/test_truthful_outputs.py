@@ -85,7 +85,12 @@ def test_study_records_the_measured_cpu_and_the_commands_wall_time(monkeypatch, 
     since_start = command_wall_time()
     monkeypatch.setattr(settings_map, "run_map", lambda *a, **k: {"n_points": 1, "n_resumed": 0, "wall_time": 0.0})
     monkeypatch.setattr(map_report, "check_outputs", lambda out, force: None)
-    monkeypatch.setattr(map_report, "write_report", lambda mp, out, force: seen.update(mp) or Path(out) / "report.md")
+
+    def write(mp, out, force, clock):
+        seen.update(mp, command_wall_time=clock())
+        return Path(out) / "report.md"
+
+    monkeypatch.setattr(map_report, "write_report", write)
     assert main(["study", "--quick", "--jobs", "1", "--out", str(tmp_path / "m"), "--quiet"]) == 0
     assert seen["cpu"].startswith(cpu_model())
     assert seen["command_wall_time"] >= since_start + (time.monotonic() - t_test) - 0.05

@@ -160,8 +160,7 @@ def run(args: argparse.Namespace) -> int:
         keep_going=args.keep_going,
     )
     mp["cpu"], mp["commit"] = cpu_text(args.scheduler), commit
-    mp["command_wall_time"] = command_wall_time()  # the whole command so far: start-up and imports too
-    path = write_report(mp, out, force=args.force)
+    path = write_report(mp, out, force=args.force, clock=command_wall_time)  # start-up and figures included
     journal.unlink(missing_ok=True)
     print(
         f"[study] {mp['n_points']} points in {command_wall_time():.1f} s wall on {where} "

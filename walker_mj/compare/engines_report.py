@@ -384,7 +384,9 @@ def orbit_section(m: dict) -> list[str]:
         f"(engine - ideal) / ideal; spread: max - min of the period over those 10 steps; slip/step: the stance "
         f"foot's rolling-corrected contact point from the stance "
         f"switch to the next first contact, from each run's 1 kHz trajectory (the same measure for both compliant "
-        f"engines). Statuses are the engines' own.\n",
+        f"engines). Statuses are the engines' own. The command's exit code judges the configurations asked for "
+        f"(the ideal engine, MuJoCo, Drake mapped); Drake defaults is a reference this report adds, shown but "
+        f"not judged.\n",
         md_table(rows) + "\n",
         f"\n![orbit errors](figures/orbit_errors.png)\n\n![steps, {next(iter(m['orbit']))} gait]"
         f"(figures/{steps_figure(next(iter(m['orbit'])))})\n",

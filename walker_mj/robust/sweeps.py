@@ -462,6 +462,10 @@ def summarise(kind: str, runs: list[dict]) -> dict:
     else:
         out = _summarise(kind, runs, _ok)
         out["walked_saturating"] = _summarise(kind, runs, _walked)
+        out["figures"] = {  # the two figures of every sweep under a motor limit, named
+            "headline": "walked on without saturating: every step walked, the motors within the limit (status ok)",
+            "walked_saturating": "walked on: every step walked, saturating motors allowed (ok or saturated)",
+        }
     peaks = [r["peak_motor_torque"] for r in runs if "peak_motor_torque" in r]
     out["peak_motor_torque_max"] = max(peaks) if peaks else None
     out["n_saturated"] = sum(r["status"] == "saturated" for r in runs)

@@ -20,12 +20,13 @@ OUTPUTS = ("report.md", "settings_map.json")
 
 
 def _wall_text(mp: dict) -> str:
-    """The map's wall time: the whole command's (measured from the process start) where it was
-    recorded, with the points' share; maps made before that record only the points'."""
+    """The map's wall time: the whole command's, measured from the process start to the report's writing
+    (figures drawn), where it was recorded, with the points' share; maps made before that record only the
+    points'."""
     if mp.get("command_wall_time") is not None:
         return (
-            f"wall time {mp['command_wall_time']:.0f} s for the whole command "
-            f"({mp['wall_time']:.0f} s of it running the points)"
+            f"wall time {mp['command_wall_time']:.0f} s for the whole command, from the interpreter's start to "
+            f"this report's writing ({mp['wall_time']:.0f} s of it running the points)"
         )
     return f"wall time {mp['wall_time']:.0f} s running the points (the whole command's was not recorded)"
 
@@ -261,16 +262,22 @@ def render_markdown(mp: dict, figures: list[Path], folder: Path) -> str:
     return "\n".join(out) + "\n"
 
 
-def write_report(mp: dict, folder: str | Path, force: bool = False, write_json: bool = True) -> Path:
-    """Write ``settings_map.json`` (unless ``write_json`` is off), the figures and ``report.md`` into
-    ``folder``; returns report.md's path.  Existing outputs are refused unless ``force``."""
+def write_report(mp: dict, folder: str | Path, force: bool = False, write_json: bool = True, clock=None) -> Path:
+    """Write the figures, ``settings_map.json`` (unless ``write_json`` is off) and ``report.md`` into
+    ``folder``; returns report.md's path.  Existing outputs are refused unless ``force``.
+
+    ``clock()`` (the command's wall time so far, :func:`walker_mj.util.machine.command_wall_time`) is
+    read once the figures are drawn, into ``mp["command_wall_time"]``: the JSON and the report then
+    hold the whole command's wall time but for their own writing (milliseconds)."""
     from walker_mj.study.map_figures import write_figures
 
     folder = Path(folder)
     check_outputs(folder, force, with_json=write_json)
     with staged_folder(folder) as stage:  # the report is published whole, or not at all
+        figs = write_figures(mp, stage / "figures")
+        if clock is not None:
+            mp["command_wall_time"] = clock()
         if write_json:
             atomic_write_json(stage / "settings_map.json", mp, force=True)
-        figs = write_figures(mp, stage / "figures")
         atomic_write_text(stage / "report.md", render_markdown(mp, figs, stage), force=True)
     return folder / "report.md"
