@@ -183,7 +183,8 @@ def write_report(out: Path, runs: list[dict], meta: dict, provenance: dict | Non
         f"Grid: pushes {meta['push_mags']} N s forward and backward at phases {meta['push_phases']} of step 2; "
         f"mismatch {meta['mismatch']} (one field at a time); basin offsets dq1+ {meta['basin_rate']} rad/s x "
         f"q3+ {meta['basin_torso']} rad; torque-limit scan {meta['torque_limits']} N m.  {meta['n_runs']} runs, "
-        f"{meta['wall_s']:.0f} s wall with {meta['jobs']} jobs (AMD EPYC, 2 cores shared with other sessions).",
+        f"{meta['wall_s']:.0f} s wall with {meta['jobs']} jobs ({(provenance or {}).get('cpu', 'CPU not recorded')}, "
+        "as the run's stamp read it).",
         "",
     ]
     L += [
