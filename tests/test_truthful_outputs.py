@@ -56,6 +56,12 @@ def test_every_committed_report_carries_a_complete_stamp():
     assert not {k: v for k, v in bad.items() if v}, bad
 
 
+def test_every_committed_markdown_report_names_what_made_it():
+    reports = sorted((ROOT / "reports").rglob("report.md"))
+    assert len(reports) >= 7
+    assert not [str(p.relative_to(ROOT)) for p in reports if "Made with " not in p.read_text()]
+
+
 def test_stamp_problems_catches_missing_and_empty_fields():
     assert stamp_problems(stamp()) == []
     assert stamp_problems(unrecorded("old")) == []
@@ -318,6 +324,19 @@ def test_render_refuses_an_output_folder_that_does_not_exist(tmp_path, capsys):
     rc = main(["render", "--engine", "ideal", "--steps", "1", "--quiet", "--out", str(out)])
     one_line(rc, capsys.readouterr().err, "does not exist")
     assert not (tmp_path / "no").exists()
+
+
+def test_render_creates_folders_under_out_only(tmp_path, monkeypatch):
+    from walker_mj.cli.cmd_render import _refuse_missing_folder
+    from walker_mj.exceptions import RenderError
+
+    monkeypatch.chdir(tmp_path)
+    _refuse_missing_folder("out/render/walk.mp4")  # the defaults' home: made when written
+    _refuse_missing_folder("out/rabbit/x.mp4")
+    _refuse_missing_folder("x.mp4")
+    for bad in ("outs/x.mp4", str(tmp_path / "out" / "x.mp4"), "film/x.mp4"):
+        with pytest.raises(RenderError, match="does not exist"):
+            _refuse_missing_folder(bad)
 
 
 def test_backend_failure_reason_is_cut_between_words():

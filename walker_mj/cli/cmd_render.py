@@ -28,7 +28,7 @@ from walker_mj.render.backend import ensure_backend
 from walker_mj.sim.outcome import exit_code, verdict_line
 
 DEFAULT_OUT = "out/render/walk.mp4"
-"""Where the video goes without ``--out`` (its folder is created)."""
+"""Where the video goes without ``--out`` (folders under ``out/`` are created)."""
 
 ENGINES = ("mujoco", "ideal")
 MAX_SIZE = 4096
@@ -52,7 +52,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     add_gait_argument(p)
     p.add_argument("--steps", type=step_count, default=6, help="number of steps (default 6)")
-    p.add_argument("--out", default=DEFAULT_OUT, help=f"output mp4 (default {DEFAULT_OUT}; another folder must exist)")
+    p.add_argument(
+        "--out", default=DEFAULT_OUT, help=f"output mp4 (default {DEFAULT_OUT}; a folder outside out/ must exist)"
+    )
     p.add_argument("--width", type=even_size, default=640, help="frame width [px] (default 640)")
     p.add_argument("--height", type=even_size, default=480, help="frame height [px] (default 480)")
     p.add_argument("--fps", type=pos_float, default=30.0, help="video frame rate [1/s], at most 240 (default 30)")
@@ -156,11 +158,12 @@ def render_walk(
 
 
 def _refuse_missing_folder(out: str) -> None:
-    """An ``--out`` whose folder does not exist is refused (a typo'd folder is not created silently);
-    only the default output's folder is made."""
-    folder = Path(out).parent
-    if str(out) != DEFAULT_OUT and not folder.is_dir():
-        raise RenderError(f"the folder of --out '{out}' does not exist ('{folder}'): create it first")
+    """An ``--out`` whose folder does not exist is refused (a mistyped folder is not created silently),
+    except under ``out/`` of the working folder, where every command's default outputs go (created)."""
+    path = Path(out)
+    if path.parent.is_dir() or (not path.is_absolute() and path.parts[0] == "out"):
+        return
+    raise RenderError(f"the folder of --out '{out}' does not exist ('{path.parent}'): create it first")
 
 
 def run(args: argparse.Namespace) -> int:
