@@ -20,9 +20,10 @@ from walker_mj.util.arguments import mapping
 from walker_mj.control.gains import DEFAULT_GAINS, Gains
 from walker_mj.util.limits import check_steps
 from walker_mj.control.base import Controller
+from walker_mj.control import plugin_controllers
 
-ENGINES = engines.names()
-"""The built-in engines (the registry :mod:`walker_mj.engines` holds any added since)."""
+ENGINES = engines.BUILTIN
+"""The built-in engines (the registry :mod:`walker_mj.engines` holds any added or installed since)."""
 
 
 def library_names() -> list[str]:
@@ -185,11 +186,11 @@ def _controller(controller, gait: Gait, gains, torque_limit):
     """A Controller or a callable as given; a name of :data:`CONTROLLERS` checked and handed on (the
     engine builds it from ``gait`` with the motor limit it resolves, :func:`walker_mj.engines.build_controller`)."""
     if isinstance(controller, str):
-        if controller in (*CONTROLLERS, "hzd"):
+        known = (*CONTROLLERS, *plugin_controllers())
+        if controller in (*known, "hzd"):
             return controller
         raise ArgumentError(
-            f"controller: unknown controller {controller!r} (choose from {', '.join(CONTROLLERS)}, or "
-            f"pass a Controller)"
+            f"controller: unknown controller {controller!r} (choose from {', '.join(known)}, or pass a Controller)"
         )
     if not isinstance(controller, Controller) and not callable(controller):
         raise ArgumentTypeError(

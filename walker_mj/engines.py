@@ -2,12 +2,16 @@
 
 An engine is a runner ``run(gait, steps, *, settings, gains, controller, torque_limit, progress)
 -> RunResult``.  :func:`walker_mj.simulate`, the command line (``--engine NAME``) and the
-studies look engines up here, so a new engine is one module plus one :func:`register` call.
-A contact engine needs only a :class:`~walker_mj.walk.plant.ContactPlant` factory:
-:func:`contact_engine` wraps it in the one walking loop::
+studies look engines up here, so a new engine is one module plus one :func:`register` call, or
+an installed package's entry point in the group ``walker_mj.engines`` (:mod:`walker_mj.plugins`), read
+the first time the engines are looked up.  A contact engine needs only a
+:class:`~walker_mj.walk.plant.ContactPlant` factory: :func:`contact_engine` wraps it in the one walking
+loop (docs/extending.md shows one, MuJoCo stepped in Python ticks only)::
 
     from walker_mj import engines
-    engines.register("myengine", engines.contact_engine(lambda gait, settings: MyPlant(gait.params)))
+    from walker_mj.sim.mujoco_model import MujocoWalker
+    from walker_mj.sim.mujoco_plant import MujocoPlant
+    engines.register("mymujoco", engines.contact_engine(lambda gait, settings: MujocoPlant(MujocoWalker(gait.params))))
 """
 
 from __future__ import annotations
@@ -15,8 +19,12 @@ from __future__ import annotations
 import dataclasses
 from typing import Callable
 
+from walker_mj import plugins
 from walker_mj.control import build_controller  # noqa: F401  (re-exported: the engines' controllers)
 from walker_mj.exceptions import WalkerError
+
+PLUGIN_GROUP = "walker_mj.engines"
+"""The entry-point group of installed engines: each names an :class:`Engine` or a runner."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -52,15 +60,29 @@ def unregister(name: str) -> None:
     ENGINES.pop(name, None)
 
 
+def _is_engine(obj) -> str:
+    """Why an entry point's object is no engine ("" when it is one)."""
+    return "" if isinstance(obj, Engine) or callable(obj) else f"expected an engines.Engine or a runner, got {obj!r}"
+
+
+def _load_plugins() -> None:
+    """Add the installed engines (:data:`PLUGIN_GROUP`) not registered yet, once per process."""
+    for name, obj in plugins.load(PLUGIN_GROUP, BUILTIN, _is_engine).items():
+        if name.isidentifier() and name not in ENGINES:
+            ENGINES[name] = dataclasses.replace(obj, name=name) if isinstance(obj, Engine) else Engine(name, obj)
+
+
 def get(name: str) -> Engine:
     """The engine called ``name``, else a :class:`WalkerError` naming the known ones."""
+    _load_plugins()
     if name not in ENGINES:
         raise WalkerError(f"unknown engine '{name}' (choose from {', '.join(ENGINES)})")
     return ENGINES[name]
 
 
 def names() -> tuple[str, ...]:
-    """The registered engines' names, in registration order."""
+    """The registered engines' names, in registration order (the installed plugins' after the built-ins)."""
+    _load_plugins()
     return tuple(ENGINES)
 
 
@@ -200,3 +222,6 @@ def _run_drake(gait, steps, *, settings=None, gains, controller=None, torque_lim
 register("ideal", _run_ideal, doc="the ideal hybrid model (rigid pinned foot, instantaneous impact)")
 register("mujoco", _run_mujoco, takes_settings=True, doc="MuJoCo with contacts (the shipped MJCF)")
 register("drake", _run_drake, doc="Drake with contacts (the [drake] extra), contact mapped from the MJCF")
+
+BUILTIN = tuple(ENGINES)
+"""The engines walker_mj ships (a plugin may not take their names)."""

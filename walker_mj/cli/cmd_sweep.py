@@ -27,13 +27,16 @@ from walker_mj.cli.common import (
 )
 from walker_mj.cli.mujoco_args import add_settings_args, refuse_unused_settings, settings_from_args
 from walker_mj.cli.runner_args import add_runner_args
-from walker_mj.robust.sweeps import KINDS as SWEEP_KINDS
+from walker_mj.robust.sweeps import kinds as sweep_kinds
 from walker_mj.exceptions import WalkerError
 from walker_mj.robust.runner import default_jobs
 from walker_mj.robust.sweeps import SweepSpec, check_sweep_work, design_peak, make_cases, run_sweep
 
-KINDS = (*SWEEP_KINDS, "basin")
-"""The registered MuJoCo sweeps (:data:`walker_mj.robust.sweeps.SWEEPS`) and the basin of attraction."""
+
+def kinds() -> tuple[str, ...]:
+    """``KIND``'s choices, read when the parser is built: the registered and installed MuJoCo sweeps
+    (:func:`walker_mj.robust.sweeps.kinds`) and the basin of attraction."""
+    return (*sweep_kinds(), "basin")
 
 
 def _grid_size(text: str) -> int:
@@ -53,7 +56,8 @@ def _seed(text: str) -> int:
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``sweep`` sub-command."""
     p = sub.add_parser("sweep", help="robustness sweeps in MuJoCo and the basin of attraction (JSON + PNG)")
-    p.add_argument("kind", metavar="KIND", choices=KINDS, help=f"one of {', '.join(KINDS)}")
+    choices = kinds()
+    p.add_argument("kind", metavar="KIND", choices=choices, help=f"one of {', '.join(choices)}")
     add_gait_argument(p)
     p.add_argument("--n", type=_grid_size, default=None, help="levels per axis (default: 9; basin 11)")
     p.add_argument(

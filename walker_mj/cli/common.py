@@ -11,7 +11,8 @@ from walker_mj.util.atomic import check_writable, claim_output
 from walker_mj.util.jsonfile import dumps_json
 from walker_mj.util.limits import JOBS_PER_CPU, MAX_STEPS, max_jobs
 from walker_mj.api import load_gait
-from walker_mj.control import CONTROLLERS
+from walker_mj.control import CONTROLLERS, controller_names
+from walker_mj.robot.description import robot_names
 
 
 def parse_int(text: str) -> int:
@@ -96,7 +97,7 @@ def add_robot_argument(parser: argparse.ArgumentParser, command: str) -> None:
         default=THREE_LINK,
         metavar="ROBOT",
         help=(
-            "three-link (default), rabbit, or a robot description JSON file"
+            f"{', '.join(robot_names())} (three-link: the default) or a robot description JSON file"
             if takes
             else f"three-link only (the default; the described robots walk in {', '.join(ROBOT_COMMANDS)})"
         ),
@@ -173,13 +174,17 @@ def add_torque_limit_argument(parser: argparse.ArgumentParser) -> None:
 
 
 def add_controller_argument(parser: argparse.ArgumentParser) -> None:
-    """The ``--controller`` option: the output controller of the gait (:data:`walker_mj.control.CONTROLLERS`)."""
+    """The ``--controller`` option: the output controller of the gait (:data:`walker_mj.control.CONTROLLERS`
+    and the installed plugins', read when the parser is built)."""
+    names = controller_names()
+    extra = names[len(CONTROLLERS) :]
     parser.add_argument(
         "--controller",
-        choices=CONTROLLERS,
+        choices=names,
         default="fl",
         help="output controller: fl (feedback linearisation, motors clipped at the limit; default) "
-        "or clf-qp (CLF-QP with the motor limit and the stance foot's contact as constraints)",
+        "or clf-qp (CLF-QP with the motor limit and the stance foot's contact as constraints)"
+        + (f"; installed plugins: {', '.join(extra)}" if extra else ""),
     )
 
 

@@ -1,5 +1,12 @@
-"""Feedback controllers behind one seam (:class:`Controller`), and their registry."""
+"""Feedback controllers behind one seam (:class:`Controller`), and their registry.
 
+Besides the built-in names an installed package may add controllers through the entry-point group
+``walker_mj.controllers`` (:mod:`walker_mj.plugins`): each names a factory
+``make(gait, gains, torque_limit, **options) -> Controller``, built by :func:`build_controller` like the
+built-ins and offered by the command line's ``--controller``.
+"""
+
+from walker_mj import plugins
 from walker_mj.control.base import Controller
 from walker_mj.control.hzd import HZDController
 from walker_mj.control.hzd_fast import FastHZD
@@ -11,6 +18,27 @@ CONTROLLERS = ("fl", "clf-qp")
 """The output controllers of a gait by name: ``fl`` feedback linearisation (:class:`HZDController`,
 motor torques clipped at a limit), ``clf-qp`` the torque-constrained CLF-QP
 (:class:`~walker_mj.control.clf_qp.CLFQPController`)."""
+
+
+PLUGIN_GROUP = "walker_mj.controllers"
+"""The entry-point group of installed controllers (factories, see the module docstring)."""
+
+BUILTIN = ("fl", "clf-qp", "pd", "hzd")
+"""Every name :func:`build_controller` knows without plugins (a plugin may not take one)."""
+
+
+def _is_factory(obj) -> str:
+    return "" if callable(obj) else f"expected a factory make(gait, gains, torque_limit) -> Controller, got {obj!r}"
+
+
+def plugin_controllers() -> dict:
+    """The installed controller factories by name (loaded once per process)."""
+    return plugins.load(PLUGIN_GROUP, BUILTIN, _is_factory)
+
+
+def controller_names() -> tuple[str, ...]:
+    """The command line's ``--controller`` choices: :data:`CONTROLLERS`, then the installed plugins'."""
+    return (*CONTROLLERS, *plugin_controllers())
 
 
 def make_controller(
@@ -41,6 +69,8 @@ def build_controller(gait, gains, controller, torque_limit, **options):
         return controller
     if controller == "pd":
         return PDController(gait.vc, torque_limit=torque_limit)
+    if controller not in BUILTIN and controller in plugin_controllers():
+        return plugin_controllers()[controller](gait, gains, torque_limit, **options)
     kind = "fl" if controller in (None, "hzd") else controller
     return gait.controller(gains, torque_limit=torque_limit, kind=kind, **options)
 
@@ -52,5 +82,7 @@ __all__ = [
     "HZDController",
     "PDController",
     "build_controller",
+    "controller_names",
     "make_controller",
+    "plugin_controllers",
 ]

@@ -28,6 +28,7 @@ from pathlib import Path
 from typing import Any, Mapping
 import json
 
+from walker_mj import plugins
 from walker_mj.exceptions import RobotError
 from walker_mj.params import WalkerParams, real_number
 from walker_mj.util.atomic import atomic_write_text
@@ -383,8 +384,37 @@ def robots_dir() -> Path:
     return Path(__file__).resolve().parents[1] / "data" / "robots"
 
 
+PLUGIN_GROUP = "walker_mj.robots"
+"""The entry-point group of installed robots: each names a :class:`RobotDescription`, a description file,
+or a callable returning either (:mod:`walker_mj.plugins`)."""
+
+
+def plugin_robots() -> dict[str, Any]:
+    """The installed robots by name (what their entry points name, loaded once per process)."""
+    return plugins.load(PLUGIN_GROUP, tuple(BUILTIN))
+
+
+def robot_names() -> tuple[str, ...]:
+    """The robots known by name: the shipped ones, then the installed plugins'."""
+    return (*BUILTIN, *plugin_robots())
+
+
+def _plugin_robot(name: str) -> RobotDescription:
+    """The installed robot ``name`` (its entry point's object, called if callable, read if a file)."""
+    obj = plugin_robots()[name]
+    try:
+        obj = obj() if callable(obj) else obj
+    except Exception as exc:  # the plugin's own code: its failure is this robot's one-line error
+        raise RobotError(f"robot plugin '{name}': {type(exc).__name__}: {exc}") from None
+    if isinstance(obj, RobotDescription):
+        return obj
+    if isinstance(obj, (str, Path)):
+        return RobotDescription.from_json(obj)
+    raise RobotError(f"robot plugin '{name}' gave {type(obj).__name__}, not a RobotDescription or a file")
+
+
 def load_robot(name_or_path: str | Path) -> RobotDescription:
-    """A shipped robot by name (``three-link``, ``rabbit``) or a description file.
+    """A shipped robot by name (``three-link``, ``rabbit``), an installed one, or a description file.
 
     Raises:
         RobotError: unknown name, unreadable file or invalid description.
@@ -394,6 +424,8 @@ def load_robot(name_or_path: str | Path) -> RobotDescription:
     if not isinstance(name_or_path, (str, Path)):
         raise RobotError(f"robot must be a name ({', '.join(BUILTIN)}) or a file path, got {name_or_path!r}")
     path = Path(name_or_path)
+    if isinstance(name_or_path, str) and not path.exists() and name_or_path in plugin_robots():
+        return _plugin_robot(name_or_path)
     if not path.suffix == ".json" and not path.exists():
-        raise RobotError(f"unknown robot '{name_or_path}' (expected {', '.join(BUILTIN)} or a .json file)")
+        raise RobotError(f"unknown robot '{name_or_path}' (expected {', '.join(robot_names())} or a .json file)")
     return RobotDescription.from_json(path)

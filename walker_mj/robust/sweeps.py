@@ -60,6 +60,7 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
+from walker_mj import plugins
 from walker_mj.control.gains import DEFAULT_GAINS, Gains
 from walker_mj.exceptions import GaitError, SimulationError, WalkerError
 from walker_mj.gait.gaitfile import Gait
@@ -808,13 +809,28 @@ SWEEPS: dict[str, SweepKind] = {
 its four functions and one entry here."""
 
 KINDS = tuple(SWEEPS)
-"""The MuJoCo sweeps' names."""
+"""The built-in MuJoCo sweeps' names (:func:`kinds` adds the ones registered or installed since)."""
+
+PLUGIN_GROUP = "walker_mj.sweeps"
+"""The entry-point group of installed sweep kinds (each names a :class:`SweepKind`)."""
+
+
+def _is_kind(obj) -> str:
+    return "" if isinstance(obj, SweepKind) else f"expected a robust.sweeps.SweepKind, got {obj!r}"
+
+
+def kinds() -> tuple[str, ...]:
+    """Every MuJoCo sweep's name, read now: the built-ins, those added to :data:`SWEEPS` and the installed
+    plugins' (:mod:`walker_mj.plugins`, loaded once per process)."""
+    for name, kind in plugins.load(PLUGIN_GROUP, (*KINDS, "basin"), _is_kind).items():
+        SWEEPS.setdefault(name, dataclasses.replace(kind, name=name))
+    return tuple(SWEEPS)
 
 
 def sweep_kind(name: str) -> SweepKind:
     """The sweep kind called ``name``, else a :class:`WalkerError` naming the known ones."""
-    if name not in SWEEPS:
-        raise WalkerError(f"unknown sweep kind '{name}' (choose from {', '.join(KINDS)}, basin)")
+    if name not in kinds():
+        raise WalkerError(f"unknown sweep kind '{name}' (choose from {', '.join(kinds())}, basin)")
     return SWEEPS[name]
 
 
@@ -929,6 +945,7 @@ def run_sweep(
 __all__ = [
     "KINDS",
     "SWEEPS",
+    "kinds",
     "SweepKind",
     "SweepSpec",
     "make_cases",

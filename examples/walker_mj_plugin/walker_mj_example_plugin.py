@@ -1,0 +1,75 @@
+"""An example walker_mj plugin: one engine, one controller and one sweep kind (see pyproject.toml).
+
+* engine ``mujoco_python``: the three-link MJCF walker in MuJoCo, every control period stepped by the
+  walking loop's Python ticks (no compiled ticks): a contact engine built from the shipped
+  :class:`~walker_mj.sim.mujoco_plant.MujocoPlant` with its accelerator turned off;
+* controller ``critical``: the gait's feedback-linearising HZD law with critically damped outputs,
+  kd = 2 sqrt(kp) at the given kp;
+* sweep kind ``leg_mass``: the plant's leg mass m scaled by 0.8 .. 1.2 while the controller keeps the
+  nominal model.
+"""
+
+from __future__ import annotations
+
+import math
+
+from walker_mj import engines
+from walker_mj.control.gains import Gains
+from walker_mj.exceptions import WalkerError
+from walker_mj.robust.sweeps import SweepKind
+from walker_mj.sim.mujoco_model import MujocoWalker
+from walker_mj.sim.mujoco_plant import MujocoPlant
+
+
+class PythonTicksPlant(MujocoPlant):
+    """MuJoCo behind the loop's seam, every tick run by the loop itself."""
+
+    engine, label = "mujoco_python", "MuJoCo (Python ticks)"
+
+    def accelerator(self, walk):
+        return None
+
+
+def _plant(gait, settings):
+    if settings is not None:
+        raise WalkerError("the mujoco_python engine walks the shipped MJCF's own settings")
+    return PythonTicksPlant(MujocoWalker(gait.params, scene=True))
+
+
+ENGINE = engines.Engine(
+    "mujoco_python",
+    engines.contact_engine(_plant),
+    doc="MuJoCo (the shipped MJCF), every control period in the loop's Python ticks",
+)
+
+
+def critical(gait, gains, torque_limit, **options):
+    """The gait's HZD law (feedback linearisation) with kd = 2 sqrt(kp): critically damped outputs."""
+    return gait.controller(Gains(gains.kp, 2.0 * math.sqrt(gains.kp)), torque_limit=torque_limit, kind="fl", **options)
+
+
+def _cases(spec):
+    n = spec.n or 5
+    scales = [0.8 + 0.4 * i / (n - 1) for i in range(n)] if n > 1 else [1.0]
+    return [{"n_steps": spec.steps or 10, "plant": {"m": round(s, 12)}} for s in scales]
+
+
+def _summary(runs, ok):
+    walked = [r["inputs"]["plant"]["m"] for r in runs if ok(r)]
+    return {"n_ok": len(walked), "n_runs": len(runs), "leg_mass_scales_walked": walked}
+
+
+def _lines(summary):
+    scales = ", ".join(f"{s:.2f}" for s in summary["leg_mass_scales_walked"]) or "none"
+    return [f"leg mass scales walked: {scales} ({summary['n_ok']} of {summary['n_runs']})"]
+
+
+def _plot(plt, runs):
+    fig, ax = plt.subplots(figsize=(5.6, 3.4), layout="constrained")
+    ax.plot([r["inputs"]["plant"]["m"] for r in runs], [r["steps"] for r in runs], "o-")
+    ax.set_xlabel("leg mass / nominal")
+    ax.set_ylabel("steps walked")
+    return fig
+
+
+LEG_MASS = SweepKind("leg_mass", _cases, _summary, _lines, _plot, "MuJoCo: the plant's leg mass scaled")

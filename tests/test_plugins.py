@@ -1,0 +1,127 @@
+"""Plugins the Python way: the example package's entry points reach the command line, a broken one is one line.
+
+The plugin is made installed without touching the test environment: a folder on PYTHONPATH holding the
+module and a ``*.dist-info`` (METADATA, entry_points.txt written from the package's own pyproject.toml),
+which importlib.metadata discovers exactly as it discovers a ``pip install``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+import pytest
+
+from walker_mj import engines, plugins
+
+ROOT = Path(__file__).resolve().parents[1]
+PLUGIN = ROOT / "examples" / "walker_mj_plugin"
+CLI = [sys.executable, "-m", "walker_mj.cli.main"]
+
+
+def install(site: Path, name: str, groups: dict[str, dict[str, str]], modules: dict[str, str]) -> Path:
+    """Make distribution ``name`` installed in ``site``: its modules (file name -> text) and entry points."""
+    site.mkdir(parents=True, exist_ok=True)
+    for file, text in modules.items():
+        (site / file).write_text(text)
+    info = site / f"{name}-0.1.0.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text(f"Metadata-Version: 2.1\nName: {name}\nVersion: 0.1.0\n")
+    lines = [f"[{g}]\n" + "".join(f"{k} = {v}\n" for k, v in eps.items()) for g, eps in groups.items()]
+    (info / "entry_points.txt").write_text("\n".join(lines))
+    return site
+
+
+@pytest.fixture(scope="module")
+def site(tmp_path_factory) -> Path:
+    """The example plugin package, installed from its pyproject.toml into a folder of its own."""
+    meta = tomllib.loads((PLUGIN / "pyproject.toml").read_text())["project"]
+    module = "walker_mj_example_plugin.py"
+    return install(
+        tmp_path_factory.mktemp("site"), meta["name"], meta["entry-points"], {module: (PLUGIN / module).read_text()}
+    )
+
+
+def cli(args: list[str], site: Path, cwd: Path, timeout: float = 120) -> subprocess.CompletedProcess:
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(site), str(ROOT)]), MUJOCO_GL="egl")
+    return subprocess.run(CLI + args, cwd=cwd, env=env, capture_output=True, text=True, timeout=timeout)
+
+
+def test_the_plugin_engine_walks_mujocos_records_bit_for_bit(site, tmp_path):
+    """``--engine mujoco_python`` (the plugin: MuJoCo in the loop's Python ticks) is offered in --help and
+    walks the built-in MuJoCo engine's records exactly (the compiled ticks' contract, tests/test_mujoco_ticks.py)."""
+    help_text = cli(["simulate", "--help"], site, tmp_path).stdout
+    assert "mujoco_python" in help_text and "critical" in help_text
+    runs = {}
+    for engine in ("mujoco_python", "mujoco"):
+        out = tmp_path / f"{engine}.json"
+        r = cli(["simulate", "--engine", engine, "--steps", "3", "--quiet", "--out", str(out)], site, tmp_path)
+        assert r.returncode == 0, r.stderr
+        assert "status: ok" in r.stdout
+        runs[engine] = json.loads(out.read_text())
+    assert runs["mujoco_python"]["engine"] == "mujoco_python"
+    assert runs["mujoco_python"]["steps"] == runs["mujoco"]["steps"]
+
+
+def test_the_plugin_controller_and_sweep_kind_run(site, tmp_path):
+    """``--controller critical`` walks the ideal model onto the designed orbit (status ok needs the orbit
+    check) with kd = 2 sqrt(kp); ``walker-mj sweep leg_mass`` walks its cases and writes its files."""
+    r = cli(["simulate", "--controller", "critical", "--steps", "3", "--quiet", "--out", "c.json"], site, tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert json.loads((tmp_path / "c.json").read_text())["status"] == "ok"
+    r = cli(["sweep", "leg_mass", "--n", "3", "--steps", "2", "--jobs", "1", "--out", "sw"], site, tmp_path)
+    assert r.returncode == 0, r.stderr
+    doc = json.loads((tmp_path / "sw" / "sweep_leg_mass.json").read_text())
+    assert [run["inputs"]["plant"]["m"] for run in doc["runs"]] == pytest.approx([0.8, 1.0, 1.2], abs=1e-12)
+    assert (tmp_path / "sw" / "sweep_leg_mass.png").stat().st_size > 0
+    assert "leg_mass" in cli(["sweep", "--help"], site, tmp_path).stdout
+
+
+def test_a_broken_plugin_is_one_warning_line_and_the_others_run(site, tmp_path):
+    """An engine whose import raises and a sweep kind that is no SweepKind are each named in one warning
+    line; simulate still runs (the built-in engines too), the working plugin still appears, a built-in name cannot be taken."""
+    broken = tmp_path / "broken_site"
+    shutil.copytree(site, broken)
+    install(
+        broken,
+        "broken_plugin",
+        {
+            "walker_mj.engines": {"crash": "broken_plugin:ENGINE", "mujoco": "broken_plugin:ENGINE"},
+            "walker_mj.sweeps": {"wrong": "not_a_kind:NOT_A_KIND"},
+        },
+        {"broken_plugin.py": "raise RuntimeError('this plugin is broken')\n", "not_a_kind.py": "NOT_A_KIND = 3\n"},
+    )
+    r = cli(["simulate", "--engine", "mujoco_python", "--steps", "1", "--quiet"], broken, tmp_path)
+    assert r.returncode == 0, r.stderr
+    warn = [line for line in r.stderr.splitlines() if line.startswith("walker-mj: warning: plugin")]
+    assert len(warn) == 3 and not [line for line in r.stderr.splitlines() if line not in warn], r.stderr
+    assert "engine 'crash'" in warn[0] and "RuntimeError: this plugin is broken" in warn[0]
+    assert "engine 'mujoco'" in warn[1] and "built-in" in warn[1]
+    assert "sweep kind 'wrong'" in warn[2] and "expected a robust.sweeps.SweepKind, got 3" in warn[2]
+    r = cli(["sweep", "wrong"], broken, tmp_path)
+    assert r.returncode == 2 and "sweep kind 'wrong'" in r.stderr and "invalid choice: 'wrong'" in r.stderr
+    assert len(r.stderr.splitlines()) == 4, r.stderr  # crash, mujoco, wrong: one line each, then the usage error
+
+
+def test_plugins_are_read_lazily_and_once(monkeypatch):
+    """Importing walker_mj reads no entry point; the registries read each group once, however often asked."""
+    calls = []
+    real = plugins.metadata.entry_points
+    monkeypatch.setattr(plugins.metadata, "entry_points", lambda **kw: calls.append(kw) or real(**kw))
+    plugins.clear()
+    try:
+        engines.names(), engines.get("ideal"), engines.names()
+        assert calls == [{"group": "walker_mj.engines"}]
+    finally:
+        plugins.clear()
+    code = (
+        "import importlib.metadata as m; seen = []; real = m.entry_points\n"
+        "m.entry_points = lambda **kw: seen.append(kw) or real(**kw)\n"
+        "import walker_mj, walker_mj.api, walker_mj.cli.main; assert not seen, seen"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True, timeout=120, cwd=ROOT)
