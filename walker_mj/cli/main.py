@@ -23,8 +23,23 @@ from walker_mj.util.atomic import reservation_scope
 from walker_mj.util.signals import Terminated, terminate_as_exception
 from walker_mj.util.stdio import StdoutClosed, guarded_stdout
 
-COMMANDS = ["simulate", "demo", "render", "optimize", "evaluate", "sweep", "view", "compare", "study", "validate"]
+COMMANDS = [
+    "simulate",
+    "demo",
+    "render",
+    "optimize",
+    "evaluate",
+    "sweep",
+    "view",
+    "compare",
+    "study",
+    "validate",
+    "robot",
+]
 """Sub-command modules, in the order ``--help`` lists them."""
+
+NO_ROBOT = ("robot",)
+"""Sub-commands without ``--robot`` (``robot import`` makes a robot; it walks none)."""
 
 
 class _Parser(argparse.ArgumentParser):
@@ -43,7 +58,8 @@ def build_parser() -> argparse.ArgumentParser:
     sub.required = True
     for name in COMMANDS:
         importlib.import_module(f"walker_mj.cli.cmd_{name}").register(sub)
-        add_robot_argument(sub.choices[name], name)
+        if name not in NO_ROBOT:
+            add_robot_argument(sub.choices[name], name)
     return parser
 
 

@@ -4,7 +4,8 @@ The planar floating base is written as joints: ``root_x`` (prismatic along x) an
 ``root_z`` (prismatic along z, its origin at the leg length so that zero is standing),
 ``root_pitch`` (about (0, -1, 0)), then per leg ``<joint>_<leg>`` hinges about (0, -1, 0):
 the coordinates of :mod:`walker_mj.robot.floating`, the same as the MJCF's.  Each leg
-ends in a fixed frame ``foot_<leg>`` at its foot point (the arc's centre for arc feet).
+ends in a fixed frame ``foot_<leg>`` at its foot point (the arc's centre for arc feet, with the arc's
+sphere as its collision geometry, so that :func:`walker_mj.robot.from_urdf` reads the radius back).
 URDF has no rotor inertia: the gear ratio and rotor inertia are written in
 ``<transmission>`` elements (``mechanicalReduction``, ``motorInertia``, as FROST's RABBIT
 URDF does), which a library does not read; a user sets its armature from them.
@@ -34,6 +35,20 @@ def _link(name: str, mass: float = 0.0, com_z: float = 0.0, inertia: float = 0.0
         f'      <mass value="{_f(mass)}"/>',
         f'      <inertia ixx="{i}" ixy="0" ixz="0" iyy="{i}" iyz="0" izz="{i}"/>',
         "    </inertial>",
+        "  </link>",
+    ]
+
+
+def _foot_link(name: str, radius: float) -> list[str]:
+    """The foot frame (at the foot point, or an arc foot's centre with its sphere as collision geometry)."""
+    if not radius:
+        return _link(name)
+    return [
+        f'  <link name="{name}">',
+        "    <collision>",
+        '      <origin xyz="0 0 0" rpy="0 0 0"/>',
+        f'      <geometry><sphere radius="{_f(radius)}"/></geometry>',
+        "    </collision>",
         "  </link>",
     ]
 
@@ -89,7 +104,8 @@ def robot_urdf(robot: RobotDescription) -> str:
             lines += _link(child, link.mass, -link.com, link.inertia)
             lines += _joint(f"{joint.name}_{leg}", "revolute", parent, child, z=-z, limits=(joint.lower, joint.upper))
             parent, z = child, link.length
-        lines += _link(f"foot_{leg}") + _joint(f"foot_{leg}_fixed", "fixed", parent, f"foot_{leg}", z=-foot_centre)
+        lines += _foot_link(f"foot_{leg}", robot.foot.radius)
+        lines += _joint(f"foot_{leg}_fixed", "fixed", parent, f"foot_{leg}", z=-foot_centre)
     for leg in LEGS:
         for joint in robot.joints:
             name = f"{joint.name}_{leg}"
