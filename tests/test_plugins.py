@@ -47,6 +47,15 @@ def site(tmp_path_factory) -> Path:
     )
 
 
+def test_the_docs_show_the_example_packages_entry_points():
+    """docs/extending.md's pyproject block names exactly the example package's entry points."""
+    text = (ROOT / "docs" / "extending.md").read_text()
+    block = text.split("```toml\n", 1)[1].split("```", 1)[0]
+    shown = tomllib.loads(block)["project"]["entry-points"]
+    assert shown == tomllib.loads((PLUGIN / "pyproject.toml").read_text())["project"]["entry-points"]
+    assert set(shown) == set(plugins.GROUPS)
+
+
 def cli(args: list[str], site: Path, cwd: Path, timeout: float = 120) -> subprocess.CompletedProcess:
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(site), str(ROOT)]), MUJOCO_GL="egl")
     return subprocess.run(CLI + args, cwd=cwd, env=env, capture_output=True, text=True, timeout=timeout)
@@ -80,6 +89,19 @@ def test_the_plugin_controller_and_sweep_kind_run(site, tmp_path):
     assert [run["inputs"]["plant"]["m"] for run in doc["runs"]] == pytest.approx([0.8, 1.0, 1.2], abs=1e-12)
     assert (tmp_path / "sw" / "sweep_leg_mass.png").stat().st_size > 0
     assert "leg_mass" in cli(["sweep", "--help"], site, tmp_path).stdout
+
+
+def test_the_plugin_robot_loads_by_name(site, tmp_path):
+    """``--robot`` offers the plugin's robot; ``load_robot`` builds it: RABBIT with its torso at 10 kg,
+    every other value the shipped one's (total mass 30 kg against 32 kg)."""
+    assert "rabbit_light" in cli(["simulate", "--help"], site, tmp_path).stdout
+    code = (
+        "import walker_mj; r = walker_mj.load_robot('rabbit_light'); s = walker_mj.load_robot('rabbit')\n"
+        "assert r.name == 'rabbit_light' and r.leg == s.leg and r.joints == s.joints, r\n"
+        "assert (r.torso.mass, r.mass, s.mass) == (10.0, 30.0, 32.0), (r.torso.mass, r.mass, s.mass)"
+    )
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(site), str(ROOT)]))
+    subprocess.run([sys.executable, "-c", code], check=True, env=env, cwd=tmp_path, timeout=120)
 
 
 def test_a_broken_plugin_is_one_warning_line_and_the_others_run(site, tmp_path):

@@ -6,16 +6,19 @@
 * controller ``critical``: the gait's feedback-linearising HZD law with critically damped outputs,
   kd = 2 sqrt(kp) at the given kp;
 * sweep kind ``leg_mass``: the plant's leg mass m scaled by 0.8 .. 1.2 while the controller keeps the
-  nominal model.
+  nominal model;
+* robot ``rabbit_light``: RABBIT with a 10 kg torso (12 kg shipped), a description built in Python.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 from walker_mj import engines
 from walker_mj.control.gains import Gains
 from walker_mj.exceptions import WalkerError
+from walker_mj.robot import load_robot
 from walker_mj.robust.sweeps import SweepKind
 from walker_mj.sim.mujoco_model import MujocoWalker
 from walker_mj.sim.mujoco_plant import MujocoPlant
@@ -73,3 +76,11 @@ def _plot(plt, runs):
 
 
 LEG_MASS = SweepKind("leg_mass", _cases, _summary, _lines, _plot, "MuJoCo: the plant's leg mass scaled")
+
+
+def rabbit_light():
+    """RABBIT with a 10 kg torso: the shipped description with one value (and its source) changed."""
+    rabbit = load_robot("rabbit")
+    sources = {**rabbit.sources, "torso.mass": "walker_mj_example_plugin: RABBIT's torso lightened to 10 kg"}
+    torso = dataclasses.replace(rabbit.torso, mass=10.0)
+    return dataclasses.replace(rabbit, name="rabbit_light", torso=torso, sources=sources)
