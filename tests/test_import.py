@@ -48,19 +48,20 @@ def arc_rabbit() -> RobotDescription:
 @pytest.mark.parametrize("name", ["rabbit", "three-link", "arc"])
 @pytest.mark.parametrize("fmt", ["mjcf", "urdf"])
 def test_generated_files_import_back_to_the_same_robot(name, fmt, tmp_path):
-    """The project's own MJCF and URDF of a description import back to its model (and its values)."""
+    """The project's own MJCF and URDF of a description import back to its model and to its values: the
+    same description (the MJCF keeps only the reflected rotor inertia gear^2 x rotor: its motors have gear 1)."""
     robot = arc_rabbit() if name == "arc" else load_robot(name)
     path = tmp_path / f"r.{'xml' if fmt == 'mjcf' else 'urdf'}"
     path.write_text(robot_xml(robot) if fmt == "mjcf" else robot_urdf(robot))
     back = (from_mjcf if fmt == "mjcf" else from_urdf)(path, robot.name)
     assert_same_model(robot, back)
-    assert back.foot.kind == robot.foot.kind and back.foot.radius == pytest.approx(robot.foot.radius, abs=TOL)
-    for got, want in zip(back.leg + (back.torso,), robot.leg + (robot.torso,)):
-        for f in ("mass", "com", "inertia") + (("length",) if want is not robot.torso else ()):
-            assert getattr(got, f) == pytest.approx(getattr(want, f), rel=TOL, abs=TOL)
     for got, want in zip(back.joints, robot.joints):
         assert got.armature == pytest.approx(want.armature, rel=TOL)
         assert (got.lower, got.upper) == (want.lower, want.upper)
+    if fmt == "mjcf":
+        assert [j.gear for j in back.joints] == [1.0] * robot.n_links
+        back = dataclasses.replace(back, joints=robot.joints)
+    assert dataclasses.replace(back, description=robot.description) == robot
 
 
 def test_the_shipped_rabbit_files_import_to_the_shipped_rabbit():

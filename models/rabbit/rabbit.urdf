@@ -10,6 +10,10 @@
       <mass value="12"/>
       <inertia ixx="1.33" ixy="0" ixz="0" iyy="1.33" iyz="0" izz="1.33"/>
     </inertial>
+    <visual>
+      <origin xyz="0 0 0.3125" rpy="0 0 0"/>
+      <geometry><cylinder length="0.625" radius="0.02"/></geometry>
+    </visual>
   </link>
   <joint name="root_x" type="prismatic">
     <origin xyz="0 0 0" rpy="0 0 0"/>
@@ -37,6 +41,10 @@
       <mass value="6.8"/>
       <inertia ixx="0.47" ixy="0" ixz="0" iyy="0.47" iyz="0" izz="0.47"/>
     </inertial>
+    <visual>
+      <origin xyz="0 0 -0.2" rpy="0 0 0"/>
+      <geometry><cylinder length="0.4" radius="0.02"/></geometry>
+    </visual>
   </link>
   <joint name="hip_0" type="continuous">
     <origin xyz="0 0 0" rpy="0 0 0"/>
@@ -50,6 +58,10 @@
       <mass value="3.2"/>
       <inertia ixx="0.2" ixy="0" ixz="0" iyy="0.2" iyz="0" izz="0.2"/>
     </inertial>
+    <visual>
+      <origin xyz="0 0 -0.2" rpy="0 0 0"/>
+      <geometry><cylinder length="0.4" radius="0.02"/></geometry>
+    </visual>
   </link>
   <joint name="knee_0" type="revolute">
     <origin xyz="0 0 -0.4" rpy="0 0 0"/>
@@ -70,6 +82,10 @@
       <mass value="6.8"/>
       <inertia ixx="0.47" ixy="0" ixz="0" iyy="0.47" iyz="0" izz="0.47"/>
     </inertial>
+    <visual>
+      <origin xyz="0 0 -0.2" rpy="0 0 0"/>
+      <geometry><cylinder length="0.4" radius="0.02"/></geometry>
+    </visual>
   </link>
   <joint name="hip_1" type="continuous">
     <origin xyz="0 0 0" rpy="0 0 0"/>
@@ -83,6 +99,10 @@
       <mass value="3.2"/>
       <inertia ixx="0.2" ixy="0" ixz="0" iyy="0.2" iyz="0" izz="0.2"/>
     </inertial>
+    <visual>
+      <origin xyz="0 0 -0.2" rpy="0 0 0"/>
+      <geometry><cylinder length="0.4" radius="0.02"/></geometry>
+    </visual>
   </link>
   <joint name="knee_1" type="revolute">
     <origin xyz="0 0 -0.4" rpy="0 0 0"/>

@@ -45,6 +45,15 @@ class _Model:
             b: [c for c in range(1, self.m.nbody) if self.m.body_parentid[c] == b] for b in range(self.m.nbody)
         }
 
+    def centre(self, b: int) -> None:
+        """Move body ``b`` to the origin along its base slides (lengths then come from exact local offsets)."""
+        for j in self.joints(b):
+            axis = self.d.xaxis[j]
+            k = int(np.argmax(np.abs(axis)))
+            if self.m.jnt_type[j] == SLIDE and abs(axis[k]) == 1.0:
+                self.d.qpos[self.m.jnt_qposadr[j]] -= self.d.xpos[b][k] / axis[k]
+        self.mj.mj_kinematics(self.m, self.d)
+
     def name(self, kind, i: int) -> str:
         return self.mj.mj_id2name(self.m, kind, i) or f"#{i}"
 
@@ -201,7 +210,9 @@ def from_mjcf(path: str | Path, name: str | None = None) -> RobotDescription:
     g = mm.m.opt.gravity
     if abs(g[0]) > TOL or abs(g[1]) > TOL or not g[2] < 0:
         raise refuse(path, f"gravity ({g[0]:g}, {g[1]:g}, {g[2]:g}) is not straight down -z")
-    torso = _body(mm, _root(mm), None)
+    root = _root(mm)
+    mm.centre(root)
+    torso = _body(mm, root, None)
     label = name or _model_name(path) or path.stem
     label = "".join(c if c.isalnum() or c == "_" else "_" for c in label)
     label = label if label.isidentifier() else f"robot_{label}"

@@ -10,7 +10,7 @@ URDF has no rotor inertia: the gear ratio and rotor inertia are written in
 ``<transmission>`` elements (``mechanicalReduction``, ``motorInertia``, as FROST's RABBIT
 URDF does), which a library does not read; a user sets its armature from them.
 Inertias are written whole (``ixx = iyy = izz``), so the file is a valid rigid body;
-only ``iyy`` acts in the plane.
+only ``iyy`` acts in the plane.  Each link is drawn as a cylinder along it (the torso to its drawn top).
 """
 
 from __future__ import annotations
@@ -24,10 +24,17 @@ from walker_mj.util.atomic import atomic_write_text
 _BIG = "1e6"  # limits of the unlimited prismatic joints (URDF requires a <limit>)
 
 
-def _link(name: str, mass: float = 0.0, com_z: float = 0.0, inertia: float = 0.0) -> list[str]:
+def _link(name: str, mass: float = 0.0, com_z: float = 0.0, inertia: float = 0.0, drawn: float = 0.0) -> list[str]:
+    """A link; ``drawn`` [m] (signed along z): a visual cylinder from the frame's origin, as the MJCF draws it."""
     if mass == 0.0:
         return [f'  <link name="{name}"/>']
     i = _f(inertia)
+    visual = [
+        "    <visual>",
+        f'      <origin xyz="0 0 {_f(drawn / 2)}" rpy="0 0 0"/>',
+        f'      <geometry><cylinder length="{_f(abs(drawn))}" radius="0.02"/></geometry>',
+        "    </visual>",
+    ]
     return [
         f'  <link name="{name}">',
         "    <inertial>",
@@ -35,6 +42,7 @@ def _link(name: str, mass: float = 0.0, com_z: float = 0.0, inertia: float = 0.0
         f'      <mass value="{_f(mass)}"/>',
         f'      <inertia ixx="{i}" ixy="0" ixz="0" iyy="{i}" iyz="0" izz="{i}"/>',
         "    </inertial>",
+        *(visual if drawn else []),
         "  </link>",
     ]
 
@@ -92,7 +100,7 @@ def robot_urdf(robot: RobotDescription) -> str:
         f'<robot name="{robot.name}">',
         '  <link name="world"/>',
     ]
-    lines += _link("root_x_link") + _link("root_z_link") + _link(t.name, t.mass, t.com, t.inertia)
+    lines += _link("root_x_link") + _link("root_z_link") + _link(t.name, t.mass, t.com, t.inertia, t.length)
     lines += _joint("root_x", "prismatic", "world", "root_x_link", axis="1 0 0")
     lines += _joint("root_z", "prismatic", "root_x_link", "root_z_link", z=robot.leg_length, axis="0 0 1")
     lines += _joint("root_pitch", "revolute", "root_z_link", t.name)
@@ -101,7 +109,7 @@ def robot_urdf(robot: RobotDescription) -> str:
         parent, z = t.name, 0.0
         for link, joint in zip(robot.leg, robot.joints):
             child = f"{link.name}_{leg}"
-            lines += _link(child, link.mass, -link.com, link.inertia)
+            lines += _link(child, link.mass, -link.com, link.inertia, -link.length)
             lines += _joint(f"{joint.name}_{leg}", "revolute", parent, child, z=-z, limits=(joint.lower, joint.upper))
             parent, z = child, link.length
         lines += _foot_link(f"foot_{leg}", robot.foot.radius)

@@ -249,7 +249,9 @@ def from_urdf(path: str | Path, name: str | None = None) -> RobotDescription:
     path = Path(path)
     r = _Reader(path)
     r.place(r.root, (np.zeros(3), np.eye(3)))
-    torso = _body(r, _torso(r), None)
+    top = _torso(r)
+    r.place(top, (np.zeros(3), r.pose[top][1]))  # the torso at the origin: lengths from exact local offsets
+    torso = _body(r, top, None)
     return describe(
         path, torso, _name(name or r.name), GRAVITY, f"{path.name} (URDF) states no gravity: {GRAVITY} m/s^2", "URDF"
     )
