@@ -4,7 +4,7 @@ A block that cannot run as written (it needs a cluster, or it shows part of a la
 on the line before its fence with ``<!-- excerpt: why -->`` (docs/extending.md); it is then skipped and
 the reason must be given.  Each block runs alone (its own imports), in a fresh subprocess in a temporary
 folder with ``MUJOCO_GL=egl``; a block that raises, or runs past its timeout, fails the test naming its
-file and line.
+file and line.  Blocks that design a gait (:data:`SLOW`) run with ``-m slow``.
 """
 
 from __future__ import annotations
@@ -43,8 +43,19 @@ def blocks(path: Path) -> list[tuple[int, str, str | None]]:
     return found
 
 
+SLOW = "optimize("
+"""A block that designs a gait (``walker_mj.optimize``: about 15 s on the loaded 2-core AMD EPYC) runs in the
+slow suite (``pytest -m slow``); every other block in the default one."""
+
 CASES = [
-    pytest.param(page, line, code, reason, id=f"{page.relative_to(ROOT)}:{line}")
+    pytest.param(
+        page,
+        line,
+        code,
+        reason,
+        id=f"{page.relative_to(ROOT)}:{line}",
+        marks=[pytest.mark.slow] if SLOW in code and reason is None else [],
+    )
     for page in PAGES
     for line, code, reason in blocks(page)
 ]

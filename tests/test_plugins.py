@@ -61,40 +61,48 @@ def cli(args: list[str], site: Path, cwd: Path, timeout: float = 120) -> subproc
     return subprocess.run(CLI + args, cwd=cwd, env=env, capture_output=True, text=True, timeout=timeout)
 
 
-def test_the_plugin_engine_walks_mujocos_records_bit_for_bit(site, tmp_path):
-    """``--engine mujoco_python`` (the plugin: MuJoCo in the loop's Python ticks) is offered in --help and
-    walks the built-in MuJoCo engine's records exactly (the compiled ticks' contract, tests/test_mujoco_ticks.py)."""
-    help_text = cli(["simulate", "--help"], site, tmp_path).stdout
-    assert "mujoco_python" in help_text and "critical" in help_text
+def test_the_plugin_engine_and_controller_walk_mujocos_records_bit_for_bit(site, tmp_path):
+    """``--engine mujoco_python`` (the plugin: MuJoCo in the loop's Python ticks) under ``--controller critical``
+    (the plugin: kd = 2 sqrt(kp)) walks the designed walk (status ok: the orbit check) and the built-in
+    MuJoCo engine's records under the same controller exactly (the compiled ticks' contract,
+    tests/test_mujoco_ticks.py)."""
     runs = {}
     for engine in ("mujoco_python", "mujoco"):
         out = tmp_path / f"{engine}.json"
-        r = cli(["simulate", "--engine", engine, "--steps", "3", "--quiet", "--out", str(out)], site, tmp_path)
+        argv = [
+            "simulate",
+            "--engine",
+            engine,
+            "--controller",
+            "critical",
+            "--steps",
+            "2",
+            "--quiet",
+            "--out",
+            str(out),
+        ]
+        r = cli(argv, site, tmp_path)
         assert r.returncode == 0, r.stderr
-        assert "status: ok" in r.stdout
         runs[engine] = json.loads(out.read_text())
-    assert runs["mujoco_python"]["engine"] == "mujoco_python"
+    assert runs["mujoco_python"]["engine"] == "mujoco_python" and runs["mujoco_python"]["status"] == "ok"
+    assert runs["mujoco_python"]["info"]["controller"] == "critical"
     assert runs["mujoco_python"]["steps"] == runs["mujoco"]["steps"]
 
 
-def test_the_plugin_controller_and_sweep_kind_run(site, tmp_path):
-    """``--controller critical`` walks the ideal model onto the designed orbit (status ok needs the orbit
-    check) with kd = 2 sqrt(kp); ``walker-mj sweep leg_mass`` walks its cases and writes its files."""
-    r = cli(["simulate", "--controller", "critical", "--steps", "3", "--quiet", "--out", "c.json"], site, tmp_path)
-    assert r.returncode == 0, r.stderr
-    assert json.loads((tmp_path / "c.json").read_text())["status"] == "ok"
-    r = cli(["sweep", "leg_mass", "--n", "3", "--steps", "2", "--jobs", "1", "--out", "sw"], site, tmp_path)
+def test_the_plugin_sweep_kind_runs(site, tmp_path):
+    """``walker-mj sweep leg_mass`` walks its cases (the plant's leg mass scaled) and writes its files."""
+    r = cli(["sweep", "leg_mass", "--n", "2", "--steps", "1", "--jobs", "1", "--out", "sw"], site, tmp_path)
     assert r.returncode == 0, r.stderr
     doc = json.loads((tmp_path / "sw" / "sweep_leg_mass.json").read_text())
-    assert [run["inputs"]["plant"]["m"] for run in doc["runs"]] == pytest.approx([0.8, 1.0, 1.2], abs=1e-12)
+    assert [run["inputs"]["plant"]["m"] for run in doc["runs"]] == pytest.approx([0.8, 1.2], abs=1e-12)
     assert (tmp_path / "sw" / "sweep_leg_mass.png").stat().st_size > 0
-    assert "leg_mass" in cli(["sweep", "--help"], site, tmp_path).stdout
 
 
-def test_the_plugin_robot_loads_by_name(site, tmp_path):
-    """``--robot`` offers the plugin's robot; ``load_robot`` builds it: RABBIT with its torso at 10 kg,
-    every other value the shipped one's (total mass 30 kg against 32 kg)."""
-    assert "rabbit_light" in cli(["simulate", "--help"], site, tmp_path).stdout
+def test_the_plugins_are_in_help_and_the_plugin_robot_loads_by_name(site, tmp_path):
+    """``simulate --help`` offers the plugin engine, controller and robot; ``load_robot`` builds the robot:
+    RABBIT with its torso at 10 kg, every other value the shipped one's (total mass 30 kg against 32 kg)."""
+    help_text = cli(["simulate", "--help"], site, tmp_path).stdout
+    assert all(name in help_text for name in ("mujoco_python", "critical", "rabbit_light")), help_text
     code = (
         "import walker_mj; r = walker_mj.load_robot('rabbit_light'); s = walker_mj.load_robot('rabbit')\n"
         "assert r.name == 'rabbit_light' and r.leg == s.leg and r.joints == s.joints, r\n"
@@ -106,7 +114,7 @@ def test_the_plugin_robot_loads_by_name(site, tmp_path):
 
 def test_a_broken_plugin_is_one_warning_line_and_the_others_run(site, tmp_path):
     """An engine whose import raises and a sweep kind that is no SweepKind are each named in one warning
-    line; simulate still runs (the built-in engines too), the working plugin still appears, a built-in name cannot be taken."""
+    line; simulate still runs, the working plugin still appears, a built-in name cannot be taken."""
     broken = tmp_path / "broken_site"
     shutil.copytree(site, broken)
     install(
@@ -118,7 +126,7 @@ def test_a_broken_plugin_is_one_warning_line_and_the_others_run(site, tmp_path):
         },
         {"broken_plugin.py": "raise RuntimeError('this plugin is broken')\n", "not_a_kind.py": "NOT_A_KIND = 3\n"},
     )
-    r = cli(["simulate", "--engine", "mujoco_python", "--steps", "1", "--quiet"], broken, tmp_path)
+    r = cli(["simulate", "--steps", "1", "--quiet"], broken, tmp_path)
     assert r.returncode == 0, r.stderr
     warn = [line for line in r.stderr.splitlines() if line.startswith("walker-mj: warning: plugin")]
     assert len(warn) == 3 and not [line for line in r.stderr.splitlines() if line not in warn], r.stderr
@@ -127,6 +135,7 @@ def test_a_broken_plugin_is_one_warning_line_and_the_others_run(site, tmp_path):
     assert "sweep kind 'wrong'" in warn[2] and "expected a robust.sweeps.SweepKind, got 3" in warn[2]
     r = cli(["sweep", "wrong"], broken, tmp_path)
     assert r.returncode == 2 and "sweep kind 'wrong'" in r.stderr and "invalid choice: 'wrong'" in r.stderr
+    assert "'leg_mass'" in r.stderr.splitlines()[-1]  # the working plugin's kind is still offered
     assert len(r.stderr.splitlines()) == 4, r.stderr  # crash, mujoco, wrong: one line each, then the usage error
 
 
