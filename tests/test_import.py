@@ -154,6 +154,9 @@ def refusals(tmp_path) -> dict[str, tuple[Path, str]]:
             "not actuated",
         ),
         "legs.urdf": (_edited(frost, '<mass value="3.2"/>', '<mass value="3.3"/>'), "the legs differ"),
+        "nochild.urdf": (_edited(frost, '<child link="right_shin"/>', ""), "malformed URDF"),
+        "mass.urdf": (_edited(frost, '<mass value="12"/>', '<mass value="heavy"/>'), "malformed URDF"),
+        "text.xml": ("not xml at all", "not XML"),
     }
     for name, (text, _) in files.items():
         (tmp_path / name).write_text(text)

@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
+from walker_mj.exceptions import RobotError
 from walker_mj.robot.description import RobotDescription
 from walker_mj.robot.planar_tree import UNLIMITED, Body, Hinge, Shape, describe, hinge_sign, plane_point, refuse
 
@@ -247,11 +248,16 @@ def from_urdf(path: str | Path, name: str | None = None) -> RobotDescription:
         RobotError: one line naming the file and what does not fit the family.
     """
     path = Path(path)
-    r = _Reader(path)
-    r.place(r.root, (np.zeros(3), np.eye(3)))
-    top = _torso(r)
-    r.place(top, (np.zeros(3), r.pose[top][1]))  # the torso at the origin: lengths from exact local offsets
-    torso = _body(r, top, None)
+    try:
+        r = _Reader(path)
+        r.place(r.root, (np.zeros(3), np.eye(3)))
+        top = _torso(r)
+        r.place(top, (np.zeros(3), r.pose[top][1]))  # the torso at the origin: lengths from exact local offsets
+        torso = _body(r, top, None)
+    except RobotError:
+        raise
+    except (AttributeError, KeyError, TypeError, ValueError, RecursionError) as exc:  # a missing or bad element
+        raise refuse(path, f"malformed URDF ({type(exc).__name__}: {exc})") from None
     return describe(
         path, torso, _name(name or r.name), GRAVITY, f"{path.name} (URDF) states no gravity: {GRAVITY} m/s^2", "URDF"
     )
