@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Callable, Iterable
 
 from walker_mj.exceptions import RobotError
-from walker_mj.robot.description import BUILTIN, RobotDescription, robots_dir
+from walker_mj.robot.description import BUILTIN, RobotDescription, load_robot, plugin_robots, robots_dir
 
 _SOURCES: list[Callable[[], Iterable[str | Path]]] = []
 """Extensions' robot sources (:func:`add_robot_source`): functions returning description files."""
@@ -106,6 +106,14 @@ def find_robot(
         model = modelled(robot) if modelled is not None else robot
         if robot_sha256(model) == sha256:
             return robot, f"{where}: {path}", path
+    for key in plugin_robots():  # the installed plugins' robots (entry points), by their registered name
+        try:
+            robot = load_robot(key)
+        except RobotError:
+            continue
+        model = modelled(robot) if modelled is not None else robot
+        if robot.name == name and robot_sha256(model) == sha256:
+            return robot, f"installed plugin robot '{key}'", Path(key)
     return None
 
 
