@@ -16,10 +16,11 @@ import pytest
 
 import walker_mj
 from walker_mj.cli.main import main as cli_main
-from walker_mj.exceptions import RobotError
+from walker_mj.exceptions import GaitError, RobotError
 from walker_mj.model.planar import PlanarModel
 from walker_mj.robot import Foot, RobotDescription, from_mjcf, from_urdf, import_robot, load_robot
 from walker_mj.robot.mjcf import robot_xml, scene_xml
+from walker_mj.robot.identity import robot_sha256
 from walker_mj.robot.urdf import robot_urdf
 
 DATA = Path(__file__).resolve().parent / "data" / "import"
@@ -97,8 +98,25 @@ def test_frosts_rabbit_is_the_shipped_rabbit(tmp_path):
 @pytest.mark.parametrize("source", ["frost", "menagerie"])
 def test_an_imported_rabbit_walks_the_shipped_gait_to_the_same_records(source):
     """FROST's URDF and a Menagerie-style MJCF of RABBIT, imported, walk the shipped RABBIT gait in MuJoCo
-    to the shipped robot's records bit for bit (3 steps, the designed walk: status ok)."""
+    to the shipped robot's records bit for bit (3 steps, the designed walk: status ok).
+
+    FROST's URDF does not hold two of the shipped description's physical values: the knee bounds (FROST keeps
+    them in example/rabbit/utils/setBounds.m) and the torso's length (drawn 0.63 m, the literature's 0.625 m).
+    The imported robot is therefore another robot by its sha256 until those two are supplied; with them it is
+    the shipped robot exactly (its hash), and walks the shipped gait."""
     robot = from_urdf(FROST, "rabbit") if source == "frost" else from_mjcf(MENAGERIE, "rabbit")
+    shipped = load_robot("rabbit")
+    if source == "frost":
+        assert robot_sha256(robot) != robot_sha256(shipped)
+        with pytest.raises(GaitError, match="designed for robot 'rabbit'"):
+            walker_mj.simulate("default", engine="ideal", steps=1, robot=robot)
+        knee = dataclasses.replace(robot.joints[1], lower=shipped.joints[1].lower, upper=shipped.joints[1].upper)
+        robot = dataclasses.replace(
+            robot,
+            torso=dataclasses.replace(robot.torso, length=shipped.torso.length),
+            joints=(robot.joints[0], knee),
+        )
+    assert robot_sha256(robot) == robot_sha256(shipped)
     runs = [walker_mj.simulate("default", engine="mujoco", steps=3, robot=r) for r in (robot, "rabbit")]
     assert runs[0].status == runs[1].status == "ok"
     assert runs[0].n_steps == 3 and runs[0].steps == runs[1].steps
