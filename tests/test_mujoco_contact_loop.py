@@ -139,7 +139,8 @@ def test_soft_floor_sinking_is_not_a_scuff():
         hook=lambda walker, n, s: sink.append(-min(walker.foot_bottom(0), walker.foot_bottom(1))),
     )
     assert max(sink) > 5e-3  # the stance foot sinks beyond the scuff depth ...
-    assert run.status in ("ok", "other_orbit") and run.n_steps == 4, run.message  # ... and it is not a scuff
+    # ... and it is not a scuff (the soft floor lets the foot slide past the loop's 0.5 mm: slipping since issue 29)
+    assert run.status in ("ok", "other_orbit", "slipping") and run.n_steps == 4, run.message
 
 
 @pytest.mark.parametrize("scale", [0.0, 1e6])

@@ -82,6 +82,58 @@ def test_the_matched_floor_does_not_slide():
     assert run.info["stance_slide"]["slip_per_step"] < 1e-4 and run.info["stance_slide"]["airborne_per_step"] == 0
 
 
+# ---------------------------------------------------------------- bouncing (issue 29, item 2)
+BOUNCY = ["--contact", "matched", "--solref", "0.001 1"]
+"""A 1 ms contact time constant at damping ratio 1: the library's 1.00 m/s gait (the issue's 0.95 m/s case's
+nearest) walks every step near its orbit with the stance foot off the floor 7-10 ms per step."""
+
+
+def _simulate_cli(tmp_path, gait: str, *extra: str):
+    out = tmp_path / f"{gait}.json"
+    p = _cli(["simulate", "--engine", "mujoco", "--gait", gait, "--steps", "10", "--out", out, *extra], tmp_path, 300)
+    return p, json.loads(out.read_text())
+
+
+def test_a_bouncing_walk_is_not_ok_and_says_how_long_the_foot_was_in_the_air(tmp_path):
+    """At solref 0.001 1 the stance foot leaves the floor past the loop's 1 ms per step: 'bouncing', exit 3, the
+    time in the air in the status line, per step in the table and in the JSON records."""
+    p, run = _simulate_cli(tmp_path, "speed-1.00", *BOUNCY)
+    slide, steps = run["info"]["stance_slide"], run["steps"]
+    tail = steps[-slide["tail"] :]
+    air = np.mean([s["stance_off_time"] for s in tail])
+    assert run["status"] == "bouncing" and p.returncode == 3, (p.returncode, p.stderr)
+    assert slide["bouncing"] and air > 1e-3 and slide["airborne_per_step"] == pytest.approx(air, rel=1e-12)
+    assert f"off the floor {1e3 * air:.1f} ms (limit 1 ms) per step" in p.stderr, p.stderr
+    assert "air[ms]" in p.stdout and "bounces" in p.stdout and "off the floor up to" in p.stdout, p.stdout
+    row = next(line for line in p.stdout.splitlines() if line.split()[:1] == ["9"])
+    assert f"{1e3 * steps[9]['stance_off_time']:.1f}" in row.split()[-2:], row
+
+
+def test_the_default_gait_at_matched_contact_stays_ok_without_a_bounce(tmp_path):
+    """The same loop on the default gait at the matched contact: no time off the floor, no bounce, 'ok', exit 0."""
+    p, run = _simulate_cli(tmp_path, "default", "--contact", "matched")
+    assert run["status"] == "ok" and p.returncode == 0, (p.returncode, p.stderr)
+    assert all(s["stance_off_time"] == 0 and s["bounces"] == 0 for s in run["steps"])
+    assert "bounce" not in p.stdout and "air[ms]" not in p.stdout, p.stdout
+
+
+def test_a_slide_on_a_grippy_floor_is_slipping():
+    """A slide past the 0.5 mm limit is 'slipping' on any floor, even one with more friction than the gait needs."""
+    from walker_mj.sim.outcome import OrbitReference, OrbitRule, conclude
+    from walker_mj.sim.records import StepRecord
+
+    steps = [
+        StepRecord(k, 0.5 * (k + 1), 0.5, 0.4, -1.5, [0.0] * 3, [0.0] * 3, 30.0, 300.0, slip=8e-4) for k in range(8)
+    ]
+    ref = OrbitReference(period=0.5, dq1_minus=-1.5, friction_ratio=0.3)
+    status, message, info = conclude("ok", "", steps, ref, OrbitRule(), friction=2.0, contact=True)
+    assert status == "slipping" and "0.80 mm (limit 0.5 mm)" in message, message
+    assert info["stance_slide"]["sliding"] and not info["stance_slide"]["short"]
+    for s in steps:
+        s.slip = 4e-4
+    assert conclude("ok", "", steps, ref, OrbitRule(), friction=2.0, contact=True)[0] == "ok"
+
+
 # ---------------------------------------------------------------- saturation: one meaning of ok
 @pytest.mark.parametrize("engine", ["ideal", "mujoco"])
 def test_clipped_motors_are_saturated_not_ok(engine):
@@ -180,7 +232,7 @@ def test_statuses_are_defined_once():
     """Every status a command can print is in the one list, and the exit code says walked / not the designed walk / ended early."""
     assert {exit_code(s) for s in STATUSES} == {0, 1, 3}
     assert [s for s in STATUSES if exit_code(s) == 0] == ["ok"]
-    assert {s for s in STATUSES if exit_code(s) == 3} == {"saturated", "slipping", "other_orbit"}
+    assert {s for s in STATUSES if exit_code(s) == 3} == {"saturated", "slipping", "bouncing", "other_orbit"}
     assert (worst_exit_code(["ok", "other_orbit"]), worst_exit_code(["fell", "other_orbit"])) == (3, 1)
 
 

@@ -109,6 +109,7 @@ def run(args: argparse.Namespace) -> int:
             f"{'yes' if h['met'] else 'no'}"
         )
     cl = metrics["closed_loop"]
+    print_contact({k: v for k, v in cl.get("contact", {}).items()})
     return verdict({k: (cl["status"][k], cl["messages"][k]) for k in cl["status"]}, out)
 
 
@@ -155,6 +156,7 @@ def run_engines(args: argparse.Namespace, gait, engines: tuple[str, ...], out: P
     )
     rows = next(iter(m["orbit"].values()))
     print_orbit_table(rows)
+    print_contact({LABELS[k]: r.get("contact", "") for k, r in rows.items()})
     return verdict({LABELS[k]: (r["status"], r["message"]) for k, r in rows.items()}, out)
 
 
@@ -169,6 +171,14 @@ def command_line(args: argparse.Namespace) -> str:
         if value is not None:
             parts.append(f"{flag} {value:g}" if isinstance(value, float) else f"{flag} {value}")
     return " ".join(parts)
+
+
+def print_contact(lines: dict) -> None:
+    """Each run's stance-foot bounces, time off the floor and slide (label -> summary line; nothing where
+    they are all zero: :func:`walker_mj.sim.contact_figures.summary`)."""
+    for label, text in lines.items():
+        if text:
+            print(f"{label}: {text}")
 
 
 def print_orbit_table(rows: dict) -> None:

@@ -24,6 +24,7 @@ from walker_mj.exceptions import GaitError, WalkerError
 from walker_mj.util.progress import Progress
 from walker_mj.util.atomic import atomic_write_json
 from walker_mj import engines
+from walker_mj.sim import contact_figures
 from walker_mj.sim.outcome import exit_code, verdict_line
 
 
@@ -140,22 +141,28 @@ def check_feasible(gait) -> None:
 def print_table(result, stream=None) -> None:
     """Per-step period, step length, dq1- and peak motor torque as a table (on ``stream``, default stdout).
 
-    With a torque limit in the run's info, a step whose peak reached it is marked ``limit``.
+    With a torque limit in the run's info, a step whose peak reached it is marked ``limit``.  The stance
+    foot's bounces, time off the floor and slide per step follow where they are not zero
+    (:mod:`walker_mj.sim.contact_figures`), with a line of their largest values.
     """
     stream = stream if stream is not None else sys.stdout
     limit = result.info.get("torque_limit")
+    extra, extras = contact_figures.columns(result.steps)
     print(
         f"{'step':>4} {'t_touchdown[s]':>14} {'period[s]':>10} {'length[m]':>10} {'dq1-[rad/s]':>12} "
-        f"{'peak motor[Nm]':>14}",
+        f"{'peak motor[Nm]':>14}{extra}",
         file=stream,
     )
-    for s in result.steps:
+    for s, more in zip(result.steps, extras):
         mark = " limit" if limit is not None and s.peak_torque >= limit * (1 - 1e-9) else ""
         print(
             f"{s.index:>4} {s.t_touchdown:>14.4f} {s.period:>10.4f} {s.step_length:>10.4f} {s.dq1_minus:>12.4f} "
-            f"{s.peak_torque:>14.2f}{mark}",
+            f"{s.peak_torque:>14.2f}{more}{mark}",
             file=stream,
         )
+    contact = contact_figures.summary(result.steps)
+    if contact:
+        print(contact, file=stream)
     sat = result.info.get("saturation") or {}
     if limit is not None:
         clipped = f"; clipped on {sat['steps']} of {result.n_steps} steps" if sat.get("ticks") else ""

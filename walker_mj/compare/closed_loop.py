@@ -32,6 +32,7 @@ from walker_mj.api import simulate
 from walker_mj import engines
 from walker_mj.gait.poincare import full_order_analysis
 from walker_mj.sim.contact import Feet
+from walker_mj.sim import contact_figures
 
 KP, KD = DEFAULT_GAINS.kp, DEFAULT_GAINS.kd
 """The seed's output gains [1/s^2], [1/s]."""
@@ -444,6 +445,7 @@ def compare_closed_loop(
         },
         "settings": mj.info.get("mujoco", {}),
         "stance_slide": mj.info.get("stance_slide", {}),
+        "contact": {"ideal": contact_figures.summary(ideal.steps), "mujoco": contact_figures.summary(mj.steps)},
         "saturation": {"ideal": ideal.info.get("saturation"), "mujoco": mj.info.get("saturation")},
     }
     if poincare and mj.n_steps >= tail:

@@ -29,6 +29,7 @@ from walker_mj.control.gains import Gains
 from walker_mj.engines import build_controller
 from walker_mj.compare.closed_loop import KP, KD, run_ideal_gait, run_mujoco_gait, steady_state
 from walker_mj.sim.outcome import OrbitReference, completed
+from walker_mj.sim import contact_figures
 from walker_mj.compare.dynamics import random_states, rot_inertia_matrix
 from walker_mj.compare.impact import _passive, gait_impact
 from walker_mj.model.three_link import ThreeLinkModel
@@ -221,6 +222,7 @@ def orbit_row(
             "n_steps": run.n_steps,
             "wall_s": wall,
             "steady": steady_state(run, tail),
+            "contact": contact_figures.summary(run.steps),
             "run": run,
             "per_step": {k: run.column(k).tolist() for k in ORBIT_KEYS},
             "slip_to_touchdown": (0.0 if label == "ideal" else slip_to_touchdown(run, gait.params.r, rho, tail)),

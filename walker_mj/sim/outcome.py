@@ -4,12 +4,15 @@ A run first ends the engine's own way: it walked every step (the engine says ``o
 stopped with a failure (``fell``, ``no_impact``, ``diverged``, ``scuffed``, ``lost_contact``).
 A walk of every step is then judged here, by :func:`conclude`, in this order:
 
-1. ``slipping``: the stance foot slid or left the floor (over the orbit tail, more than
-   :attr:`OrbitRule.slip_limit` per step or :attr:`OrbitRule.airborne_limit` per step) where the
-   floor's friction is below what the gait needs (contact engines only);
-2. ``other_orbit``: the tail is not the designed orbit (:func:`classify_orbit`);
-3. ``saturated``: the motors were clipped at their torque limit (on the designed orbit);
-4. ``ok``: the designed walk, within the motor limit.
+1. ``bouncing``: the stance foot left the floor (over the orbit tail, more than
+   :attr:`OrbitRule.airborne_limit` per step), on any floor, unless it also slid on a floor with less
+   friction than the gait needs (then ``slipping``) (contact engines only);
+2. ``slipping``: the stance foot slid (over the orbit tail, more than :attr:`OrbitRule.slip_limit`
+   per step), on any floor (contact engines only; the message names the friction the gait needs and
+   the floor's);
+3. ``other_orbit``: the tail is not the designed orbit (:func:`classify_orbit`);
+4. ``saturated``: the motors were clipped at their torque limit (on the designed orbit);
+5. ``ok``: the designed walk, within the motor limit.
 
 The designed orbit (:class:`OrbitReference`) is the gait's closed-form zero-dynamics fixed
 point for the gait file's own parameters; the file's ``metrics.step_period`` is used only when
@@ -26,14 +29,26 @@ import numpy as np
 
 from walker_mj.exceptions import SimulationError
 
-STATUSES = ("ok", "saturated", "slipping", "other_orbit", "fell", "no_impact", "diverged", "scuffed", "lost_contact")
+STATUSES = (
+    "ok",
+    "saturated",
+    "slipping",
+    "bouncing",
+    "other_orbit",
+    "fell",
+    "no_impact",
+    "diverged",
+    "scuffed",
+    "lost_contact",
+)
 """``ok``: every step walked on the designed orbit without clipping the motors; ``saturated``:
 the same with the motors clipped at their limit; ``slipping``: every step walked with the stance
-foot sliding or airborne on a floor whose friction is below the gait's need; ``other_orbit``: every
+foot sliding beyond the loop's limit on the steady steps (on any floor); ``bouncing``: every step
+walked with the stance foot off the floor beyond the loop's limit on the steady steps; ``other_orbit``: every
 step walked, but the tail is not the designed orbit; the rest end the run early (``lost_contact``:
 the ideal engine's pinned stance foot would lift off or slip)."""
 
-COMPLETED = ("ok", "saturated", "slipping", "other_orbit")
+COMPLETED = ("ok", "saturated", "slipping", "bouncing", "other_orbit")
 """The statuses of a run that walked every requested step."""
 
 IMPACT_TORQUES = ("zero", "hold", "old")
@@ -51,7 +66,7 @@ def completed(status: str) -> bool:
 
 def exit_code(status: str) -> int:
     """A walking command's exit code: 0 ``ok``; 3 every step walked but not the designed walk
-    (``saturated``, ``slipping``, ``other_orbit``); 1 the walk ended early."""
+    (``saturated``, ``slipping``, ``bouncing``, ``other_orbit``); 1 the walk ended early."""
     if status == "ok":
         return 0
     return 3 if completed(status) else 1
@@ -237,27 +252,44 @@ def classify_orbit(steps: list, reference: OrbitReference | None, rule) -> dict:
 
 
 def stance_slide(steps: list, reference: OrbitReference | None, friction: float | None, rule) -> dict:
-    """The stance foot's slip and time off the floor per step over the tail, and the friction the
-    gait needs against what the floor gives (JSON-ready; ``sliding`` True past the rule's limits)."""
+    """The stance foot's slip, time off the floor and bounces per step over the tail, and the friction
+    the gait needs against what the floor gives (JSON-ready).
+
+    ``sliding``: the mean |slip| per step is past ``rule.slip_limit``; ``bouncing``: the mean time off
+    the floor per step is past ``rule.airborne_limit`` (either on any floor); ``moving``: either;
+    ``short``: the floor gives less friction than the gait needs."""
     if not steps:
-        return {"sliding": False}
+        return {"sliding": False, "bouncing": False, "moving": False}
     tail = _tail(steps, rule)
     slip = float(np.mean([abs(s.slip) for s in tail]))
     air = float(np.mean([s.stance_off_time for s in tail]))
+    bounces = float(np.mean([s.bounces for s in tail]))
     need = reference.friction_ratio if reference is not None else None
     out = {
         "tail": len(tail),
         "slip_per_step": slip,
         "airborne_per_step": air,
+        "bounces_per_step": bounces,
+        "slip_limit": rule.slip_limit,
+        "airborne_limit": rule.airborne_limit,
         "friction_needed": need,
         "friction": friction,
     }
-    moving = slip > rule.slip_limit or air > rule.airborne_limit
+    sliding, bouncing = slip > rule.slip_limit, air > rule.airborne_limit
     short = need is not None and friction is not None and friction < need
-    text = f"stance foot slips {1e3 * slip:.2f} mm and is off the floor {1e3 * air:.1f} ms per step"
+    text = (
+        f"stance foot slips {1e3 * slip:.2f} mm (limit {1e3 * rule.slip_limit:g} mm) and is off the floor "
+        f"{1e3 * air:.1f} ms (limit {1e3 * rule.airborne_limit:g} ms) per step, with {bounces:g} bounces per step"
+    )
     if need is not None and friction is not None:
         text += f"; the gait needs a friction ratio of {need:.2f}, the floor gives {friction:.2f}"
-    return out | {"sliding": bool(moving and short), "moving": bool(moving), "text": text}
+    return out | {
+        "sliding": bool(sliding),
+        "bouncing": bool(bouncing),
+        "moving": bool(sliding or bouncing),
+        "short": bool(short),
+        "text": text,
+    }
 
 
 class Saturation:
@@ -330,13 +362,15 @@ def conclude(
     if status != "ok":
         return status, message, info
     n = len(steps)
-    if slide is not None and slide["sliding"]:
-        return "slipping", f"walked {n} steps sliding: {slide['text']} (last {slide['tail']} steps)", info
+    if slide is not None and slide["moving"]:
+        bouncing = slide["bouncing"] and not (slide["sliding"] and slide["short"])  # a floor too slippery: slipping
+        status, what = ("bouncing", "bouncing") if bouncing else ("slipping", "sliding")
+        text = f"walked {n} steps {what}: {slide['text']} (last {slide['tail']} steps)"
+        if orbit["on_orbit"] is False:
+            text += f"; not on the designed orbit: {orbit['reason']}"
+        return status, text, info
     if orbit["on_orbit"] is False:
-        text = f"walked {n} steps, not on the designed orbit: {orbit['reason']}"
-        if slide is not None and slide["moving"]:
-            text += f"; {slide['text']}"
-        return "other_orbit", text, info
+        return "other_orbit", f"walked {n} steps, not on the designed orbit: {orbit['reason']}", info
     if sat is not None and sat["ticks"]:
         return (
             "saturated",
