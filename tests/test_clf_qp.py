@@ -94,6 +94,34 @@ def test_solver_reports_the_active_constraints():
     assert (x0, x1) == pytest.approx((1.0, 1.0)) and active == (1 << 2) | (1 << 0)
 
 
+def test_an_interior_point_at_the_cone_apex_is_not_moved_to_the_boundary():
+    """The normal-force bound and both friction-cone faces meet at one point (F = 0): clipping a large box by them
+    leaves edges of rounding length there.  The preferred point, inside every constraint, is the answer (delta 0,
+    nothing active) at any box size; before issue 29 a 1e6 box (the stand-in without a limit) moved it 55 units."""
+    planes = [
+        (0.8699992833005581, -2.696786350046068, 311.7165947848917, 4),
+        (2.259328685738629, -0.5993859605199021, 289.09639116018593, 5),
+        (-0.8673298324577359, -3.715472199553807, 209.65016049564085, 6),
+    ]
+    for size in (2e2, 1e4, 1e6, 1e9):
+        box = [(size, -size, 2), (size, size, 1), (-size, size, 3), (-size, -size, 0)]
+        x0, x1, delta, active, status = qp.solve(0.0, 3.5e-14, 0.0, -3.8e-16, -6.5e-31, 1.0, box, planes)
+        assert (x0, x1, delta, active) == (0.0, 3.5e-14, 0.0, 0) and status > 0, (size, x0, x1, active)
+
+
+@pytest.mark.parametrize("limit", [None, 200.0, 1000.0, 1e300])
+def test_ideal_engine_walks_the_clf_qp_at_any_box(gait, limit):
+    """The ideal engine (its default method) walks the CLF-QP 'ok' with no limit and with boxes that never bind
+    (200, 1000, 1e300 N m; the design peak is 38.8): no tick saturated, and every period and dq1- is feedback
+    linearisation's to 1e-6 (before issue 29: 'diverged' at t = 0 without a limit and at 200 and 1000 N m)."""
+    run = walker_mj.simulate(gait, "ideal", steps=4, controller="clf-qp", torque_limit=limit)
+    ref = walker_mj.simulate(gait, "ideal", steps=4)
+    assert run.status == "ok" and len(run.steps) == 4, run.message
+    assert not run.info["saturation"]["ticks"]
+    assert np.allclose(run.column("period"), ref.column("period"), rtol=1e-6)
+    assert np.allclose(run.column("dq1_minus"), ref.column("dq1_minus"), rtol=1e-6)
+
+
 def _states(gait, n, seed=3):
     rng = np.random.default_rng(seed)
     q, dq = gait.post_impact_state()

@@ -560,6 +560,7 @@ def _core():
                 qp._edge_min,
                 qp.unconstrained,
                 qp._inside,
+                qp._feasible,
                 qp.solve,
             ),
         )

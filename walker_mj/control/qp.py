@@ -115,7 +115,7 @@ def solve(
         if not poly:
             return r0, r1, 0.0, 0, INFEASIBLE
     x0, x1 = unconstrained(r0, r1, g0, g1, h, p)
-    if _inside(poly, x0, x1):
+    if _feasible(box, planes, x0, x1):  # on the constraints themselves: the clipped polygon may have slivers
         return x0, x1, max(0.0, g0 * x0 + g1 * x1 - h), 0, len(poly)
     n = len(poly)
     best, ib, tb = 1e300, 0, 0.0
@@ -134,6 +134,21 @@ def solve(
     elif tb >= 1.0 - 1e-9:
         active |= 1 << poly[(ib + 1) % n][2]
     return x0, x1, max(0.0, g0 * x0 + g1 * x1 - h), active, n
+
+
+def _feasible(box: list, planes: list, x0: float, x1: float) -> bool:
+    """Whether (x0, x1) is in ``box`` and meets every half-plane of ``planes`` (to clip's tolerance).
+
+    Tested on the constraints, not on the clipped polygon: where several half-planes meet at one point
+    (the friction cone's apex, F = 0, lies on the normal-force bound and both cone faces) the polygon
+    has edges of rounding length whose direction is noise, and a test on them could put an interior
+    point outside (the CLF-QP then jumped to the boundary at its stand-in box without a torque limit)."""
+    if not _inside(box, x0, x1):
+        return False
+    for a0, a1, b, _ in planes:
+        if a0 * x0 + a1 * x1 - b > _EPS * (abs(b) + 1.0):
+            return False
+    return True
 
 
 def _inside(poly: list, x0: float, x1: float) -> bool:
