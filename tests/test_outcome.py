@@ -20,7 +20,7 @@ from walker_mj.sim.mujoco_model import MujocoWalker
 from walker_mj.sim.mujoco_plant import MujocoPlant
 from walker_mj.sim.mujoco_sim import MujocoOptions
 from walker_mj.walk.loop import ContactWalk
-from walker_mj.sim.outcome import STATUSES, OrbitReference, exit_code, worst_exit_code
+from walker_mj.sim.outcome import STATUSES, OrbitReference, OrbitRule, exit_code, worst_exit_code
 
 ROOT = Path(__file__).resolve().parents[1]
 ENV = {"PYTHONPATH": str(ROOT), "MPLBACKEND": "Agg", "MUJOCO_GL": "egl", "PATH": "/usr/bin:/bin"}
@@ -337,3 +337,63 @@ def test_compare_report_names_the_slide():
     slide = c["stance_slide"]
     assert f"| {1e3 * slide['airborne_per_step']:.2f} |" in text and "| 0.36 | 0.30 | short |" in text, text
     assert "MuJoCo status `slipping`" in text
+
+
+# ---------------------------------------------------------------- the orbit rule on a timestep grid (issue 29, item 6d)
+def _steps_with_periods(periods, dq1=-1.3137):
+    from walker_mj.sim.records import StepRecord
+
+    t = np.cumsum(periods)
+    return [
+        StepRecord(k, float(t[k]), float(T), 0.5, dq1, [0.0] * 3, [dq1, 0, 0], 30.0, 300.0)
+        for k, T in enumerate(periods)
+    ]
+
+
+def test_the_spread_rule_allows_the_timesteps_resolution_and_says_so():
+    """At a 5 ms timestep a periodic 0.8505 s walk's periods are 170 or 171 timesteps (0.850 / 0.855 s): a
+    spread of one timestep, 0.59 %, is the clock's, not the walk's.  The rule allows max(0.5 %, 1 timestep) and
+    states it; a spread of two timesteps is still another orbit, named in timesteps."""
+    from walker_mj.sim.outcome import OrbitRule, classify_orbit
+
+    ref = OrbitReference(period=0.8505, dq1_minus=-1.3137)
+    dt = 5e-3
+    one = classify_orbit(_steps_with_periods([0.850, 0.855] * 6), ref, OrbitRule(), timestep=dt)
+    assert one["on_orbit"] is True, one["reason"]
+    assert one["period_spread"] > OrbitRule.orbit_spread and one["period_spread_steps"] == 1
+    assert one["spread_allowance"] == pytest.approx(dt / one["period"], rel=1e-12)
+    assert "1 timestep of 5 ms" in one["spread_rule"], one["spread_rule"]
+    two = classify_orbit(_steps_with_periods([0.850, 0.855, 0.860] * 4), ref, OrbitRule(), timestep=dt)
+    assert two["on_orbit"] is False and "(2 timesteps of 5 ms)" in two["reason"], two["reason"]
+    assert classify_orbit(_steps_with_periods([0.850, 0.855] * 6), ref, OrbitRule())["on_orbit"] is False  # no grid
+
+
+def test_a_fine_grid_keeps_the_rule_and_states_its_resolution():
+    """At 1 ms a 0.6 s walk spread over 3 timesteps (0.498 %) passes the 0.5 % rule, and the verdict says it was
+    3 timesteps against an allowance of 3.01 (the periods' resolution 0.166 %); 4 timesteps fail."""
+    from walker_mj.sim.outcome import OrbitRule, classify_orbit
+
+    ref = OrbitReference(period=0.6015, dq1_minus=-1.3137)
+    three = classify_orbit(_steps_with_periods([0.600, 0.603] * 6), ref, OrbitRule(), timestep=1e-3)
+    assert three["on_orbit"] is True and three["period_spread_steps"] == 3
+    assert three["spread_allowance"] == OrbitRule.orbit_spread and "3.01 timesteps of 1 ms" in three["spread_rule"]
+    four = classify_orbit(_steps_with_periods([0.600, 0.604] * 6), ref, OrbitRule(), timestep=1e-3)
+    assert four["on_orbit"] is False and "(4 timesteps of 1 ms)" in four["reason"], four["reason"]
+
+
+def test_rabbit_at_a_1_ms_timestep_states_its_spread_in_timesteps(tmp_path):
+    """RABBIT in MuJoCo at 1 ms: its periods are whole timesteps (their spread an integer number of them), and the
+    verdict names the timestep and the rule's allowance in timesteps (the issue's 0.498 % was 3 of them)."""
+    out = tmp_path / "rabbit.json"
+    p = _cli(
+        ["simulate", "--robot", "rabbit", "--engine", "mujoco", "--timestep", "1e-3", "--steps", "20", "--out", out],
+        tmp_path,
+        300,
+    )
+    orbit = json.loads(out.read_text())["info"]["orbit"]
+    assert p.returncode in (0, 3) and orbit["timestep"] == 1e-3, p.stderr
+    k = orbit["period_spread_steps"]
+    assert k == round(k) and orbit["period_spread"] == pytest.approx(k * 1e-3 / orbit["period"], rel=1e-6)
+    allowed = OrbitRule.orbit_spread * orbit["period"] / 1e-3
+    assert f"= {allowed:.2f} timesteps of 1 ms" in orbit["spread_rule"], orbit["spread_rule"]
+    assert orbit["on_orbit"] is (k <= allowed), orbit

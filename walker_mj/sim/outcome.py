@@ -211,12 +211,39 @@ def _tail(steps: list, rule) -> list:
     return steps[-max(1, min(rule.orbit_tail, len(steps) // 2)) :]
 
 
-def classify_orbit(steps: list, reference: OrbitReference | None, rule) -> dict:
+QUANTUM_STEPS = 1
+"""Timesteps of period spread that a time-stepping engine's clock alone gives a truly periodic walk [-]: its
+touchdowns fall on the timestep grid, so each period is a whole number of timesteps, the floor or the ceiling
+of the true one (a spread of one timestep)."""
+
+
+def spread_allowance(rule, period: float, timestep: float | None) -> float:
+    """The largest per-step period spread the orbit rule allows [-]: ``rule.orbit_spread``, widened on a
+    time-stepping engine to :data:`QUANTUM_STEPS` timesteps of the period where those are more (the
+    resolution of its periods: a smaller allowance would judge the clock, not the walk)."""
+    if timestep is None or not (_real(period) and period > 0):
+        return float(rule.orbit_spread)
+    return float(max(rule.orbit_spread, QUANTUM_STEPS * timestep / period))
+
+
+def _spread_text(out: dict) -> str:
+    """The spread figure as the verdict names it (in timesteps where the periods are quantised)."""
+    text = f"{100 * out['period_spread']:.3f} %"
+    if out.get("timestep") is not None:
+        k = out["period_spread_steps"]
+        text += f" ({k:g} timestep{'' if k == 1 else 's'} of {1e3 * out['timestep']:g} ms)"
+    return text
+
+
+def classify_orbit(steps: list, reference: OrbitReference | None, rule, timestep: float | None = None) -> dict:
     """Whether the last steps are the designed orbit (JSON-ready; ``on_orbit`` None without a reference).
 
     ``rule``: an :class:`OrbitRule` or any options object with its ``orbit_*`` fields.  Decided over
     the last ``min(orbit_tail, n // 2)`` steps (at least 1): the per-step period spread, and the
-    tail's mean period and dq1- against the reference.
+    tail's mean period and dq1- against the reference.  ``timestep`` [s]: a time-stepping engine's, whose
+    periods are whole timesteps; the spread is then also given in timesteps (``period_spread_steps``) and
+    allowed at least one of them (:func:`spread_allowance`, ``spread_allowance`` and ``spread_rule`` say
+    which applied).
     """
     n = len(steps)
     if not n:
@@ -224,20 +251,32 @@ def classify_orbit(steps: list, reference: OrbitReference | None, rule) -> dict:
     tail = _tail(steps, rule)
     T = np.array([s.period for s in tail])
     dq1 = np.array([s.dq1_minus for s in tail])
+    allowance = spread_allowance(rule, float(T.mean()), timestep)
     out = {
         "tail": len(tail),
         "period": float(T.mean()),
         "dq1_minus": float(dq1.mean()),
         "period_spread": float((T.max() - T.min()) / T.mean()),
+        "spread_allowance": allowance,
     }
+    if timestep is not None:
+        out["timestep"] = float(timestep)
+        out["period_spread_steps"] = float(np.round((T.max() - T.min()) / timestep, 3))
+        out["spread_rule"] = (
+            f"{100 * allowance:.3f} % = {QUANTUM_STEPS} timestep of {1e3 * timestep:g} ms (the periods' resolution; "
+            f"the rule's {100 * rule.orbit_spread:g} % is finer)"
+            if allowance > rule.orbit_spread
+            else f"{100 * allowance:g} % (= {allowance * out['period'] / timestep:.2f} timesteps of "
+            f"{1e3 * timestep:g} ms; the periods' resolution is {100 * timestep / out['period']:.3f} %)"
+        )
     if reference is None:
         return out | {"on_orbit": None, "reason": "no reference orbit given"}
     out["reference"] = reference.to_dict()
     out["period_rel_error"] = float(T.mean() / reference.period - 1.0)
     out["dq1_minus_rel_error"] = float((dq1.mean() - reference.dq1_minus) / abs(reference.dq1_minus))  # as the report
     why = []
-    if out["period_spread"] > rule.orbit_spread:
-        why.append(f"per-step period spread {100 * out['period_spread']:.2f} % > {100 * rule.orbit_spread:g} %")
+    if out["period_spread"] > allowance * (1 + 1e-9):  # 1e-9: the periods' rounding (a timestep is not exact)
+        why.append(f"per-step period spread {_spread_text(out)} > {out.get('spread_rule', f'{100 * allowance:g} %')}")
     if abs(out["period_rel_error"]) > rule.orbit_period:
         why.append(
             f"period {100 * out['period_rel_error']:+.2f} % from the designed orbit's "
@@ -335,6 +374,7 @@ def conclude(
     saturation: Saturation | None = None,
     friction: float | None = None,
     contact: bool = False,
+    timestep: float | None = None,
 ) -> tuple[str, str, dict]:
     """The final (status, message, info) of a run whose engine said (status, message).
 
@@ -346,12 +386,13 @@ def conclude(
         saturation: The run's :class:`Saturation` (None: not tracked).
         friction: The floor's friction coefficient (contact engines).
         contact: Whether the engine has a real contact (slip and time off the floor are measured).
+        timestep: A time-stepping engine's timestep [s] (its periods are whole timesteps: :func:`classify_orbit`).
 
     Returns:
         (status, message, info) with ``info`` holding ``orbit``, ``saturation`` and (contact
         engines) ``stance_slide``.
     """
-    orbit = classify_orbit(steps, reference, rule)
+    orbit = classify_orbit(steps, reference, rule, timestep)
     info: dict[str, Any] = {"orbit": orbit}
     sat = saturation.info() if saturation is not None else None
     if sat is not None:

@@ -136,7 +136,9 @@ def _walk_figures(gait, run, ref: dict, rho: float, r: float, n_steps: int, tail
     }
     if run.n_steps < tail:
         return out | {"status": status, "regular": False}
-    orbit = classify_orbit(run.steps, OrbitReference.from_gait(gait), OrbitRule(orbit_tail=tail))
+    orbit = classify_orbit(
+        run.steps, OrbitReference.from_gait(gait), OrbitRule(orbit_tail=tail), run.info.get("timestep")
+    )
     if status == "ok" and orbit["on_orbit"] is False:  # the loop's own rule, applied with the reference
         status, out["message"] = "other_orbit", orbit["reason"]
     last = run.steps[-tail:]

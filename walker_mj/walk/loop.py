@@ -373,6 +373,7 @@ class ContactWalk:
             self.saturation,
             friction=self.p.friction(),
             contact=True,
+            timestep=self.dt,
         )
         traj = self.lay.trajectory(self.samples) if self.opt.record_traj else {}
         info = {
