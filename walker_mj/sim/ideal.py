@@ -42,7 +42,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from walker_mj.control.base import Controller
-from walker_mj.model.actuation import peak
+from walker_mj.model.actuation import peak, to_motor
 from walker_mj.model.scalar_form import ARMS_CLEAR, arming_verdict
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.sim import compiled
@@ -308,6 +308,7 @@ class _Context:
     mu: float | None
     budget: tuple[int, float]
     kernel: "compiled.CompiledPhases | None" = None
+    controller: object = None  # whose saturation counts a measurement must leave alone
 
 
 def _phase(ctx: _Context, q, dq, t: float):
@@ -339,7 +340,29 @@ def _phase(ctx: _Context, q, dq, t: float):
         violation = _first_contact_violation(ts, grf, ctx.mu)
         if violation:
             outcome, msg = "lost_contact", violation
-    return ts, xs, us, grf, outcome, msg, event
+    return ts, xs, us, grf, outcome, msg, event, _dense_peak(ctx, sampler, ts, us)
+
+
+PEAK_GRID = 201
+"""Points of the dense solution on which the peak torque is refined, across the two sample intervals around the
+largest sample (10 us apart at the 1 ms samples)."""
+
+
+def _dense_peak(ctx: _Context, sampler, ts: np.ndarray, us: np.ndarray) -> float:
+    """The phase's largest motor torque [N m] on its dense solution: the samples', refined on :data:`PEAK_GRID`
+    points around the largest (the 1 ms samples alone read up to 2e-3 N m low).  A measurement, not control: the
+    controller's saturation counts are left as the walk made them."""
+    if not ts.size:
+        return 0.0
+    i = int(np.argmax(np.abs(to_motor(us)).max(axis=1)))
+    grid = np.linspace(ts[max(i - 1, 0)], ts[min(i + 1, ts.size - 1)], PEAK_GRID)
+    ctrl = ctx.controller
+    kept = {k: getattr(ctrl, k) for k in ("n_saturated", "demand_peak") if hasattr(ctrl, k)}
+    xs = sampler(grid)
+    fine = ctx.kernel.loads(xs)[0] if ctx.kernel is not None else np.array([ctx.law(*x) for x in xs.tolist()])
+    for k, v in kept.items():
+        setattr(ctrl, k, v)
+    return max(peak(us), peak(fine.reshape(-1, 2)))
 
 
 def _armed_under_floor(plant: ScalarPlant, q, dq, t: float) -> str:
@@ -360,7 +383,7 @@ def _unarmed_dip(model: ThreeLinkModel, ts: np.ndarray, xs: np.ndarray) -> tuple
     return (float(below[i]), float(ts[i])) if below.size and below[i] > FLOOR_TOLERANCE else (0.0, math.nan)
 
 
-def _impact(ctx: _Context, k: int, t: float, event, us: np.ndarray, fy: np.ndarray):
+def _impact(ctx: _Context, k: int, t: float, event, dense_peak: float, fy: np.ndarray):
     """The impact ending step k (started at t [s]): (its StepRecord, q+, dq+, None or the run's
     (status, message) when the impact is not one the ground can give)."""
     m = ctx.model
@@ -376,7 +399,7 @@ def _impact(ctx: _Context, k: int, t: float, event, us: np.ndarray, fy: np.ndarr
         dq1_minus=float(dq_m[0]),
         q_minus=q_m.tolist(),
         dq_minus=dq_m.tolist(),
-        peak_torque=peak(us),
+        peak_torque=dense_peak,
         peak_normal_force=float(np.max(fy)),
         slip=0.0,
         impulse=F2.tolist(),
@@ -460,6 +483,7 @@ def simulate_ideal(
         mu,
         (max_points, wall_budget),
         kernel,
+        controller,
     )
     t, foot_x, stance = 0.0, 0.0, 0
     steps: list[StepRecord] = []
@@ -479,7 +503,7 @@ def simulate_ideal(
         if isinstance(out, str):
             status, message = "diverged", f"step {k}: numerical failure ({out})"
             break
-        ts, xs, us, grf, outcome, msg, event = out
+        ts, xs, us, grf, outcome, msg, event, dense_peak = out
         fy = grf[:, 1]
         # the pinned foot's assumption needs Fy > 0 (no lift-off) and |Fx| <= mu Fy (no slip)
         contact["min_normal_force"].append(float(np.min(fy)))
@@ -498,7 +522,7 @@ def simulate_ideal(
         if outcome != "impact":
             status, message = outcome, f"step {k}: {msg}"
             break
-        rec, q_p, dq_p, end = _impact(ctx, k, t, event, us, fy)
+        rec, q_p, dq_p, end = _impact(ctx, k, t, event, dense_peak, fy)
         steps.append(rec)
         saturation.step_done()
         if end is not None:

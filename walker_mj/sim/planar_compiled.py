@@ -13,7 +13,8 @@ The same equations as the reference, so the two agree to rounding (tests/test_pl
 DOP853 (Hairer's 8(5,3) pair, its coefficients read from scipy) with solve_ivp's error norm, step-size
 control and starting step, the touchdown event (swing foot height crossing zero downwards) located by
 Illinois regula falsi on the state re-integrated from the bracket's left end (one DOP853 step), and
-the largest motor torque at the accepted points.  numba is the optional extra ``walker_mj[fast]``:
+the largest motor torque on the dense solution (DOP853's own dense output, as solve_ivp's: sampled inside
+every accepted step and refined in the best one; the accepted points alone missed RABBIT's peak by 0.1 N m).  numba is the optional extra ``walker_mj[fast]``:
 :func:`available` says whether this path can run.
 """
 
@@ -171,6 +172,14 @@ _A = np.ascontiguousarray(_dop.A[:N_STAGES, :N_STAGES], dtype=np.float64)
 _B = np.ascontiguousarray(_dop.B, dtype=np.float64)
 _E3 = np.ascontiguousarray(_dop.E3, dtype=np.float64)
 _E5 = np.ascontiguousarray(_dop.E5, dtype=np.float64)
+N_EXTENDED = _dop.N_STAGES_EXTENDED
+_AX = np.ascontiguousarray(_dop.A[N_STAGES + 1 :], dtype=np.float64)
+_DX = np.ascontiguousarray(_dop.D, dtype=np.float64)
+DENSE_SAMPLES = 3
+"""Interior points per accepted step at which the peak torque is sampled on DOP853's dense output (at 1/4, 1/2,
+3/4 of the step); the best step is then refined by golden-section search (:data:`REFINE_ITERATIONS`)."""
+REFINE_ITERATIONS = 40
+"""Golden-section iterations of the peak's refinement (the bracket shrinks by 0.618 each: 1e-9 of a step)."""
 TOUCHDOWN, NO_TOUCHDOWN, FAILED = 0, 1, 2
 """run_phase's outcomes: the event was located, t_max reached, or the integration failed (non-finite state,
 step size below rounding, or more than max_steps accepted steps)."""
@@ -197,6 +206,54 @@ def _dop_step(y, f, h, K, law, kp, kd, u):
     y_new = y + h * (_B @ K[:N_STAGES])
     _rhs(y_new, K[N_STAGES], u, law, kp, kd)
     return y_new
+
+
+def _dense(y, y_new, h, K, KX, F, law, kp, kd, u):
+    """F (7, n) of DOP853's dense output on the step y -> y_new of size h (K: its stages, the new derivative in
+    K[N_STAGES]), as solve_ivp builds it: three more law evaluations."""
+    KX[: N_STAGES + 1] = K
+    for s in range(N_STAGES + 1, N_EXTENDED):
+        dy = np.zeros(y.size)
+        for j in range(s):
+            dy += _AX[s - N_STAGES - 1, j] * KX[j]
+        _rhs(y + h * dy, KX[s], u, law, kp, kd)
+    dY = y_new - y
+    F[0] = dY
+    F[1] = h * K[0] - dY
+    F[2] = 2.0 * dY - h * (K[N_STAGES] + K[0])
+    F[3:] = h * (_DX @ KX)
+
+
+def _torque_at(y, F, x, law, kp, kd, u, T, yb, fb):
+    """Largest |T u| at the fraction x of a step on its dense output (y: the step's start, F: :func:`_dense`)."""
+    yb[:] = 0.0
+    for i in range(F.shape[0]):
+        yb += F[F.shape[0] - 1 - i]
+        if i % 2 == 0:
+            yb *= x
+        else:
+            yb *= 1.0 - x
+    yb += y
+    _rhs(yb, fb, u, law, kp, kd)
+    return np.max(np.abs(T @ u))
+
+
+def _refine(y, F, x, law, kp, kd, u, T, yb, fb):
+    """The largest |T u| near the fraction x of a step (golden-section search on [x - 1/4, x + 1/4] within [0, 1])."""
+    a, b = max(0.0, x - 0.25), min(1.0, x + 0.25)
+    r = 0.5 * (math.sqrt(5.0) - 1.0)
+    c, d = b - r * (b - a), a + r * (b - a)
+    fc, fd = _torque_at(y, F, c, law, kp, kd, u, T, yb, fb), _torque_at(y, F, d, law, kp, kd, u, T, yb, fb)
+    for _ in range(REFINE_ITERATIONS):
+        if fc > fd:
+            b, d, fd = d, c, fc
+            c = b - r * (b - a)
+            fc = _torque_at(y, F, c, law, kp, kd, u, T, yb, fb)
+        else:
+            a, c, fc = c, d, fd
+            d = a + r * (b - a)
+            fd = _torque_at(y, F, d, law, kp, kd, u, T, yb, fb)
+    return max(fc, fd)
 
 
 def _error_norm(K, h, y, y_new, rtol, atol):
@@ -253,12 +310,37 @@ def _locate(t0, y0, f0, g0, t1, g1, K, law, kp, kd, u, foot):
     return t0 + h, ye
 
 
+def _sample_step(y, y_new, h, K, law, kp, kd, T, sc, best, by, bF):
+    """Sample |T u| inside one accepted step on its dense output; keep the best step's start and F in (by, bF) and
+    (its sample, its fraction) in best."""
+    KX, F, ud, yb, fb = sc
+    _dense(y, y_new, h, K, KX, F, law, kp, kd, ud)
+    for i in range(DENSE_SAMPLES):
+        x = (i + 1.0) / (DENSE_SAMPLES + 1.0)
+        v = _torque_at(y, F, x, law, kp, kd, ud, T, yb, fb)
+        if v > best[0]:
+            best[0], best[1] = v, x
+            by[:] = y
+            bF[:] = F
+
+
+def _dense_peak(peak, law, kp, kd, T, sc, best, by, bF):
+    """The phase's peak |T u|: the accepted points' and the refined maximum of the best sampled step."""
+    if best[1] < 0.0:
+        return peak
+    _, _, ud, yb, fb = sc
+    return max(peak, best[0], _refine(by, bF, best[1], law, kp, kd, ud, T, yb, fb))
+
+
 def run_phase(y0, t_max, rtol, atol, law, kp, kd, foot, T, max_steps):
-    """Integrate from y0 (t = 0) to the touchdown: (outcome, t_end, y_end, largest |T u| at accepted points)."""
+    """Integrate from y0 (t = 0) to the touchdown: (outcome, t_end, y_end, largest |T u| on the dense solution:
+    at the accepted points, at :data:`DENSE_SAMPLES` points inside each step, refined in the best step)."""
     n2 = y0.size
     K = np.empty((N_STAGES + 1, n2))
     u = np.empty(n2 // 2 - 1)
     f = np.empty(n2)
+    sc = (np.empty((N_EXTENDED, n2)), np.empty((7, n2)), np.empty(n2 // 2 - 1), np.empty(n2), np.empty(n2))
+    best, by, bF = np.array([-1.0, -1.0]), np.empty(n2), np.empty((7, n2))
     _rhs(y0, f, u, law, kp, kd)
     peak = np.max(np.abs(T @ u))
     t, y, g = 0.0, y0.copy(), _height(y0, law[0], foot)
@@ -267,7 +349,7 @@ def run_phase(y0, t_max, rtol, atol, law, kp, kd, foot, T, max_steps):
         rejected = False
         while True:
             if h_abs < 10.0 * (np.nextafter(t, np.inf) - t):
-                return FAILED, t, y, peak
+                return FAILED, t, y, _dense_peak(peak, law, kp, kd, T, sc, best, by, bF)
             h = min(h_abs, t_max - t)
             y_new = _dop_step(y, f, h, K, law, kp, kd, u)
             err = _error_norm(K, h, y, y_new, rtol, atol)
@@ -278,17 +360,20 @@ def run_phase(y0, t_max, rtol, atol, law, kp, kd, foot, T, max_steps):
             h_abs = h * max(0.2, 0.9 * err**-0.125)
             rejected = True
         if not np.all(np.isfinite(y_new)):
-            return FAILED, t, y, peak
+            return FAILED, t, y, _dense_peak(peak, law, kp, kd, T, sc, best, by, bF)
         g_new = _height(y_new, law[0], foot)
         if g >= 0.0 and g_new <= 0.0 and not (g == 0.0 and g_new == 0.0):
             te, ye = _locate(t, y, f, g, t + h, g_new, K, law, kp, kd, u, foot)
-            return TOUCHDOWN, te, ye, max(peak, np.max(np.abs(T @ u)))
+            peak = max(peak, np.max(np.abs(T @ u)))
+            _sample_step(y, ye, te - t, K, law, kp, kd, T, sc, best, by, bF)  # K: the located step's stages
+            return TOUCHDOWN, te, ye, _dense_peak(peak, law, kp, kd, T, sc, best, by, bF)
         peak = max(peak, np.max(np.abs(T @ u)))
+        _sample_step(y, y_new, h, K, law, kp, kd, T, sc, best, by, bF)
         t, y, g = t + h, y_new, g_new
         f = K[N_STAGES].copy()
         if t >= t_max:
-            return NO_TOUCHDOWN, t, y, peak
-    return FAILED, t, y, peak
+            return NO_TOUCHDOWN, t, y, _dense_peak(peak, law, kp, kd, T, sc, best, by, bF)
+    return FAILED, t, y, _dense_peak(peak, law, kp, kd, T, sc, best, by, bF)
 
 
 def _jit(fn, **options):
@@ -304,8 +389,11 @@ if njit is not None:
     _rhs, _error_norm, _initial_step, _height = (
         _jit(fn, inline="always") for fn in (_rhs, _error_norm, _initial_step, _height)
     )
-    (_bernstein_sum, _solve_in_place, _io_map, _closed_loop, _dop_step, _locate, run_phase) = (
-        _jit(fn) for fn in (_bernstein_sum, _solve_in_place, _io_map, _closed_loop, _dop_step, _locate, run_phase)
+    (_bernstein_sum, _solve_in_place, _io_map, _closed_loop, _dop_step, _locate) = (
+        _jit(fn) for fn in (_bernstein_sum, _solve_in_place, _io_map, _closed_loop, _dop_step, _locate)
+    )
+    _dense, _torque_at, _refine, _sample_step, _dense_peak, run_phase = (
+        _jit(fn) for fn in (_dense, _torque_at, _refine, _sample_step, _dense_peak, run_phase)
     )
 
 

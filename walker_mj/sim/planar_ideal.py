@@ -39,7 +39,8 @@ class PlanarWalk:
     post_impact_outputs: list[float] = dataclasses.field(default_factory=list)
     """max(|y|, |dy|) right after each impact."""
     peak_torque: float = 0.0
-    """Largest |motor torque| seen at the solver's output points [N m]."""
+    """Largest |motor torque| of the walk on the dense solution [N m] (sampled inside every integrator step and
+    refined in the best one: the accepted points alone miss a peak between them)."""
 
 
 def closed_loop_law(hzd: PlanarHZD, kp: float, kd: float, method: str = "auto", controller=None):
@@ -69,8 +70,34 @@ def _compiled(hzd: PlanarHZD, method: str):
     return None
 
 
+def dense_peak(hzd: PlanarHZD, law, sol, t_end: float) -> float:
+    """The largest |motor torque| of a solve_ivp phase on its dense solution up to ``t_end``: at the accepted
+    points, at :data:`~walker_mj.sim.planar_compiled.DENSE_SAMPLES` points inside each step, refined by a bounded
+    scalar search in the best step (as the compiled phase does)."""
+    from scipy.optimize import minimize_scalar
+
+    n = hzd.model.n
+
+    def tau(t: float) -> float:
+        x = sol.sol(t)
+        return float(np.abs(hzd.motor_torque(law(x[:n], x[n:])[0])).max())
+
+    knots = np.append(sol.t[sol.t < t_end], t_end)
+    k = planar_compiled.DENSE_SAMPLES
+    inner = [a + (b - a) * (i + 1) / (k + 1) for a, b in zip(knots[:-1], knots[1:]) for i in range(k)]
+    ts = np.concatenate([knots, inner])
+    vals = np.array([tau(t) for t in ts])
+    i = int(np.argmax(vals))
+    if i < knots.size:
+        return float(vals[i])
+    j = (i - knots.size) // k
+    lo, hi = knots[j], knots[j + 1]
+    best = minimize_scalar(lambda t: -tau(t), bounds=(lo, hi), method="bounded", options={"xatol": 1e-12 * (hi - lo)})
+    return float(max(vals[i], -best.fun))
+
+
 def _solve_ivp_phase(hzd: PlanarHZD, law, y0: np.ndarray, t_max: float, rtol: float, atol: float):
-    """One phase on solve_ivp: (outcome, duration, state at its end, peak |tau| at the output points)."""
+    """One phase on solve_ivp: (outcome, duration, state at its end, peak |tau| on the dense solution)."""
     m, n = hzd.model, hzd.model.n
 
     def rhs(_t: float, x: np.ndarray) -> np.ndarray:
@@ -80,11 +107,11 @@ def _solve_ivp_phase(hzd: PlanarHZD, law, y0: np.ndarray, t_max: float, rtol: fl
         return float(m.swing_foot(x[:n])[1])
 
     touchdown.terminal, touchdown.direction = True, -1.0
-    sol = solve_ivp(rhs, (0.0, t_max), y0, method="DOP853", events=touchdown, rtol=rtol, atol=atol)
-    peak = float(max(np.abs(hzd.motor_torque(law(x[:n], x[n:])[0])).max() for x in sol.y.T))
+    sol = solve_ivp(rhs, (0.0, t_max), y0, method="DOP853", events=touchdown, rtol=rtol, atol=atol, dense_output=True)
     if not sol.t_events[0].size:
-        return "no touchdown", float(sol.t[-1]), sol.y[:, -1], peak
-    return "touchdown", float(sol.t_events[0][0]), sol.y_events[0][0], peak
+        return "no touchdown", float(sol.t[-1]), sol.y[:, -1], dense_peak(hzd, law, sol, float(sol.t[-1]))
+    te = float(sol.t_events[0][0])
+    return "touchdown", te, sol.y_events[0][0], dense_peak(hzd, law, sol, te)
 
 
 _OUTCOMES = {
