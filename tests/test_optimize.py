@@ -6,6 +6,7 @@ import json
 import numpy as np
 import pytest
 
+import walker_mj
 from walker_mj.cli.main import main
 from walker_mj.exceptions import GaitError
 from walker_mj.gait.constraints import DesignSettings, clearance_profile, inequality_parts, violations
@@ -244,3 +245,32 @@ def test_cli_optimize_refuses_to_overwrite(tmp_path, capsys):
     g = Gait.load(out)
     assert g.metrics["speed"] == pytest.approx(0.5, rel=1e-6)
     assert g.metrics["max_torque"] <= 40 * (1 + 1e-6)
+
+
+def test_design_constraints_are_checked_between_the_grid_nodes():
+    """The 1.00 m/s library gait meets its 40 N m bound at the 101 design nodes, but peaks above it between them:
+    the check on the 1001-point grid says so, by as much as the ideal engine's walk (dense solution) exceeds it;
+    the default gait passes both grids (issue 29, item 6b)."""
+    from walker_mj.gait.optimize import design_check
+
+    g = nearest_gait(1.0)
+    st = DesignSettings.from_dict(g.extra["design"]["settings"])
+    zd, _ = evaluate_gait(g, st)
+    assert violations(zd, st, WEIGHT) == [] and st.torque_limit == 40.0  # the design grid alone: no violation
+    check = design_check(g, st)
+    assert check["violations"] == ["torque"] and (check["grid"], check["check_grid"]) == (101, 1001)
+    walk = walker_mj.simulate(g, engine="ideal", steps=2)
+    over = walk.column("peak_motor_torque").max() - 40.0
+    assert over > 0.02 and -check["worst"]["torque"] * 40.0 == pytest.approx(over, abs=1e-4)
+    assert f"torque by {over:.3g} N m" in check["text"] and "1001-point check grid" in check["text"], check["text"]
+    assert (
+        design_check(default_gait(), DesignSettings.from_dict(default_gait().extra["design"]["settings"]))["violations"]
+        == []
+    )
+
+
+def test_cli_evaluate_says_where_the_constraints_were_checked(capsys):
+    """`evaluate speed-1.00` lists the torque violation found on the check grid, and names both grids."""
+    assert main(["evaluate", "speed-1.00"]) in (0, 3)
+    out = json.loads(capsys.readouterr().out)
+    assert out["violations"] == ["torque"] and out["constraint_check"]["check_grid"] == 1001

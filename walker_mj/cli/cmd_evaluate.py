@@ -81,9 +81,9 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def evaluate_to_dict(gait, stated_dq1=None, n_sim: int = 0, poincare: bool = False, basis: str = "motor") -> dict:
     """Metrics (and full-order checks where needed or asked) of a gait as a JSON-ready dict."""
-    from walker_mj.gait.constraints import DesignSettings, violations
+    from walker_mj.gait.constraints import DesignSettings
     from walker_mj.gait.invariance import INVARIANCE_TOL, invariance_defect
-    from walker_mj.gait.optimize import evaluate_gait
+    from walker_mj.gait.optimize import design_check, evaluate_gait
 
     design = gait.extra.get("design", {}) if isinstance(gait.extra, dict) else {}
     settings = None
@@ -105,10 +105,12 @@ def evaluate_to_dict(gait, stated_dq1=None, n_sim: int = 0, poincare: bool = Fal
         "invariance_defect": defect.to_dict(),
         "invariance_tol": INVARIANCE_TOL,
     }
+    check = design_check(gait, settings)  # on the design grid and the fine check grid
     closed = {
         "metrics": m,
         "periodic_orbit_exists": bool(zd.exists),
-        "violations": violations(zd, settings, gait.params.m_total * gait.params.g),
+        "violations": check["violations"],
+        "constraint_check": check,
         "settings_checked": settings.to_dict(),
     }
     if invariant:

@@ -216,8 +216,56 @@ def constraint_report(zd: ZeroDynamics, settings: DesignSettings, weight: float,
 
 
 def violations(zd: ZeroDynamics, settings: DesignSettings, weight: float, tol: float = 1e-6) -> list[str]:
-    """Names of the constraints violated by more than ``tol`` (scaled units), plus 'no_orbit'."""
+    """Names of the constraints violated by more than ``tol`` (scaled units) on ``zd``'s grid, plus 'no_orbit'."""
     bad = [k for k, v in constraint_report(zd, settings, weight).items() if v < -tol]
     if not zd.exists:
         bad.insert(0, "no_orbit")
     return bad
+
+
+CHECK_GRID = 1001
+"""Phase-grid points on which a design's constraints are checked (10x the default design grid of 101): a bound
+the optimiser meets at the design grid's nodes may be crossed between them (the 1.00 m/s library gait, designed
+under 40 N m, peaks at 40.0248 N m between its nodes; at 1001 points the peak is read to 1e-6 N m)."""
+
+
+CHECK_TOL = {"clearance_after_mid": 1e-3, "height_before_mid": 1e-3, "dq1_margin": 1e-3}
+"""Tolerances of the check grid (scaled units) where it is not the design's 1e-6: the swing foot's clearance to
+10 um (the contact's own resolution, ``sim.contact.LIFT``: next to the profile's quadratic zeros at s = 1/2 and 1
+every library gait dips about 2 um under it between the design nodes) and the orbit's dq1 floor, itself a design
+margin, to 1e-3 rad^2/s^2.  The torque bound, a motor's limit, is held to 1e-6 of itself."""
+
+UNITS = {"torque": ("N m", "torque_limit"), "clearance_after_mid": ("m", 0.01), "height_before_mid": ("m", 0.01)}
+"""How a scaled margin reads in its own unit: (unit, the scale or the setting that is the scale)."""
+
+
+def _excess(name: str, margin: float, settings: DesignSettings) -> str:
+    unit, scale = UNITS.get(name, ("scaled", 1.0))
+    scale = getattr(settings, scale) if isinstance(scale, str) else scale
+    return f"{name} by {-margin * scale:.3g} {unit}"
+
+
+def check_design(design: ZeroDynamics, fine: ZeroDynamics, settings: DesignSettings, weight: float, tol: float = 1e-6):
+    """The constraints of a design checked on its design grid (``design``) and on a fine grid (``fine``, normally
+    :data:`CHECK_GRID` points; tolerances :data:`CHECK_TOL`), JSON-ready: ``violations`` (names, on either grid),
+    ``grid`` and ``check_grid`` (the points of each), ``worst`` (name -> smallest margin on the fine grid, scaled
+    units, for each violated one) and ``text`` (one line that says where it was checked and what failed, in the
+    constraint's unit where it has one)."""
+    bad = violations(design, settings, weight, tol)
+    fine_report = constraint_report(fine, settings, weight)
+    between = [k for k, v in fine_report.items() if v < -CHECK_TOL.get(k, tol) and k not in bad]
+    worst = {k: fine_report[k] for k in (*bad, *between) if k in fine_report}
+    text = f"constraints checked on the {design.s.size}-point design grid and a {fine.s.size}-point check grid: "
+    if not bad and not between:
+        text += "none violated"
+    else:
+        text += "violated " + ", ".join(_excess(k, worst[k], settings) if k in worst else k for k in (*bad, *between))
+        if between:
+            text += f" ({', '.join(between)} between the design grid's nodes only)"
+    return {
+        "violations": [*bad, *between],
+        "grid": int(design.s.size),
+        "check_grid": int(fine.s.size),
+        "worst": worst,
+        "text": text,
+    }

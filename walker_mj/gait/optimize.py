@@ -32,7 +32,7 @@ import numpy as np
 from scipy.optimize import least_squares, minimize
 
 from walker_mj.exceptions import GaitError
-from walker_mj.gait.constraints import DesignSettings, equality_parts, inequality_parts, violations
+from walker_mj.gait.constraints import CHECK_GRID, DesignSettings, check_design, equality_parts, inequality_parts
 from walker_mj.gait.decision import alpha_from_x, complete, n_free, x_from_alpha
 from walker_mj.gait.gaitfile import Gait
 from walker_mj.gait.gradients import tangent_jacobians
@@ -351,7 +351,7 @@ def _optimize_once(
     gait = make_gait(prob, x)
     bad = gait.extra["design"]["violations"]
     ok = bool(res.success) and not bad
-    msg = str(res.message) + ("" if not bad else f"; violated: {', '.join(bad)}")
+    msg = str(res.message) + ("" if not bad else f"; {gait.extra['design']['constraint_check']['text']}")
     return OptimizeResult(
         gait=gait,
         x=x,
@@ -474,13 +474,16 @@ def make_gait(prob: GaitProblem, x: np.ndarray, name: str = "") -> Gait:
     alpha, q1p, q1m = alpha_from_x(prob.model, x, prob.settings.degree)
     vc = VirtualConstraints(alpha, q1p, q1m)
     zd = evaluate_alpha(prob.model, alpha, q1p, q1m, prob.grid)
-    bad = violations(zd, prob.settings, prob.weight)
-    # metrics on a fine grid (quadrature error ~1e-7); constraints are checked where enforced
+    # constraints: where enforced and on the fine check grid (a bound met at the nodes may be crossed between them)
+    fine = evaluate_alpha(prob.model, alpha, q1p, q1m, phase_grid(prob.settings.degree, CHECK_GRID))
+    check = check_design(zd, fine, prob.settings, prob.weight)
+    # metrics on a fine grid (quadrature error ~1e-7)
     zd = evaluate_alpha(prob.model, alpha, q1p, q1m, phase_grid(prob.settings.degree, METRICS_GRID))
     design = {
         "settings": prob.settings.to_dict(),
         "x": np.asarray(x).tolist(),
-        "violations": bad,
+        "violations": check["violations"],
+        "constraint_check": check,
         "cost_definition": f"int tau^T tau dt / step_length (seed eq. 34) with tau the "
         f"{prob.settings.torque_basis}-basis torques [N^2 m s]",
     }
@@ -515,3 +518,12 @@ def evaluate_gait(
     )
     m = metrics(fine, settings, gait.params.m_total * gait.params.g, basis)
     return zd, m
+
+
+def design_check(gait: Gait, settings: DesignSettings) -> dict:
+    """An existing gait's design constraints under ``settings``, checked on its design grid and on the
+    :data:`~walker_mj.gait.constraints.CHECK_GRID` check grid (:func:`~walker_mj.gait.constraints.check_design`)."""
+    model, vc = ThreeLinkModel(gait.params), gait.vc
+    zd = evaluate_alpha(model, vc.alpha, vc.q1_plus, vc.q1_minus, phase_grid(vc.degree, settings.grid))
+    fine = evaluate_alpha(model, vc.alpha, vc.q1_plus, vc.q1_minus, phase_grid(vc.degree, CHECK_GRID))
+    return check_design(zd, fine, settings, gait.params.m_total * gait.params.g)
