@@ -138,11 +138,51 @@ def test_a_contact_change_fails_the_impact_claims():
     from walker_mj.provenance import stamp
     from walker_mj.sim.mujoco_settings import preset
 
+    from walker_mj.validate.measures import IMPACT_ENSEMBLE, ensemble_figures
+
     st = preset("matched")
     wide = st.replace(solimp=(st.solimp[0], st.solimp[1], 0.001, st.solimp[3], st.solimp[4]))
-    measured = 100.0 * gait_impact(default_gait(), wide).velocity_error
+    leads = [k * wide.timestep / IMPACT_ENSEMBLE for k in range(IMPACT_ENSEMBLE)]
+    f = ensemble_figures({"dq": [100.0 * gait_impact(default_gait(), wide, lead=t).velocity_error for t in leads]})
     refs = References(stamp(), outputs=list(committed()))
-    assert suite._row(BY_NAME["impact_dq_plus"], measured, None, refs)["result"] == "fail", measured
+    spread = (f["dq_min"], f["dq_max"], IMPACT_ENSEMBLE)
+    assert suite._row(BY_NAME["impact_dq_plus"], f["dq"], None, refs, spread)["result"] == "fail", f
+
+
+def test_impact_claims_are_medians_of_an_ensemble_that_a_round_off_start_does_not_move():
+    """Issue 29, item 6a: one isolated impact's dq+ error jumps by more than its old 0.05-point tolerance when the
+    stance angle moves by 1e-12 rad (1.659 -> 1.751 %); the claim is now the median of 16 starts over the phase of
+    the first contact, printed with its range, and that median from the moved start stays within the tolerance the
+    range gives."""
+    import numpy as np
+
+    from walker_mj.compare.impact import impact_transient
+    from walker_mj.gait.gaitfile import default_gait
+    from walker_mj.sim.mujoco_settings import preset
+    from walker_mj.validate.claims import IMPACT_TOL
+    from walker_mj.validate.measures import IMPACT_ENSEMBLE, ensemble_figures
+
+    g, st = default_gait(), preset("matched")
+    claim, figures = BY_NAME["impact_dq_plus"], MEASURES["impact_matched"]()
+    assert claim.ensemble and figures["ensemble"] == IMPACT_ENSEMBLE
+    assert figures["dq_plus_min"] < figures["dq_plus"] < figures["dq_plus_max"]
+    moved = [np.array(g.q_minus, float) + [k * 1e-12, 0.0, 0.0] for k in range(1, 6)]
+    single = [100.0 * impact_transient(q, g.dq_minus, g.params, st).velocity_error for q in moved]
+    assert max(
+        abs(v - 100.0 * impact_transient(g.q_minus, g.dq_minus, g.params, st).velocity_error) for v in single
+    ) > (IMPACT_TOL)  # the case: a sample, not a fact
+    tol = claim.tolerance(figures["dq_plus"], figures["dq_plus_max"] - figures["dq_plus_min"])
+    leads = [k * st.timestep / IMPACT_ENSEMBLE for k in range(IMPACT_ENSEMBLE)]
+    for q in moved[:2]:
+        dq = [100.0 * impact_transient(q, g.dq_minus, g.params, st, lead=t).velocity_error for t in leads]
+        assert abs(ensemble_figures({"dq": dq})["dq"] - figures["dq_plus"]) <= tol
+    refs = References({"mujoco": "none", "drake": None}, outputs=[_output("none", None, {"impact_dq_plus": 1.7})])
+    spread = (figures["dq_plus_min"], figures["dq_plus_max"], IMPACT_ENSEMBLE)
+    row = suite._row(claim, figures["dq_plus"], None, refs, spread)
+    assert row["ensemble"]["starts"] == 16 and row["tolerance"] == pytest.approx(tol)
+    text = suite.table({"claims": [row], "provenance": {}, "summary": {"pass": 1, "fail": 0, "new": 0, "skip": 0},
+                        "wall_time": 0.0})  # fmt: skip
+    assert "(median of 16: " in text, text
 
 
 @pytest.mark.slow  # the default suite stays under 5 minutes; run with -m slow

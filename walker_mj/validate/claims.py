@@ -13,6 +13,9 @@ Three kinds of tolerance appear, each stated per claim:
   MJCF's 1e-9 kg m^2 point inertias, an integrator's truncation error, one isolated impact from a fixed
   start); a tolerance of a few per cent of the figure, orders of magnitude below what a change of the
   engine's contact or integration shows;
+* **ensembles** (irregular figures: an isolated impact's errors jump by 0.1 point when its start moves by 1e-12
+  rad): the figure is the median over an ensemble of starts, printed with its range, and the tolerance comes
+  from the spread (:data:`ENSEMBLE_TOL` of the range, at least the claim's own ``tol``);
 * **closed-loop walks**: a 10-step mean of MuJoCo's steps moves when the start moves by round-off
   (``scripts/walk_wander.py``); three of its standard deviations are the tolerance, and irregular
   (chaotic) walks are claimed only by their status, not their figures.
@@ -37,6 +40,13 @@ IMPACT_TOL = 0.05
 state with zero torque, so it is deterministic for a given engine build; 0.05 points is 3 % of the matched
 figure and 25x below the 1.2-point spread that moving the first contact within one timestep gives
 (``compare.impact.phase_sensitivity``), which any change of the contact's timing or impedance shows."""
+
+ENSEMBLE_TOL = 0.12
+"""Fraction of an ensemble's range (max - min) that its median may move: over eight ensembles of 16 impacts whose
+starts differ by 1e-12 rad or by a fraction of the ensemble's phase spacing, the median moved with a standard
+deviation of 2.8 % of the range (matched dq+: 0.028 points of 0.99) to 3.4 % (MuJoCo's defaults: 0.32 of 9.3);
+0.12 is 3.5 of them.  A contact change still fails: the former 1 mm solimp width moves the matched dq+ median by
+1.4 points, 12x the 0.12 points this allows."""
 
 ROUNDOFF_REL = 0.25
 """Relative tolerance of the round-off-sized modelling gaps (the MJCF's point inertias, the factorisations):
@@ -63,6 +73,8 @@ class Claim:
         relative: ``tol`` is relative to the committed value.
         target: The docs' own bound on the figure, as (``"<="`` or ``"abs<="``, value); None: no target.
         fmt: Format of the value in the table.
+        ensemble: The figure is the median of an ensemble of perturbed starts (the measure gives ``key_min`` and
+            ``key_max`` too); the tolerance is at least :data:`ENSEMBLE_TOL` of its range.
     """
 
     name: str
@@ -79,10 +91,12 @@ class Claim:
     relative: bool = False
     target: tuple | None = None
     fmt: str = "+.2f"
+    ensemble: bool = False
 
-    def tolerance(self, committed: float) -> float:
-        """The allowed |measured - committed| in the claim's unit."""
-        return self.tol * abs(committed) if self.relative else self.tol
+    def tolerance(self, committed: float, spread: float | None = None) -> float:
+        """The allowed |measured - committed| in the claim's unit (``spread``: an ensemble's max - min)."""
+        base = self.tol * abs(committed) if self.relative else self.tol
+        return max(base, ENSEMBLE_TOL * spread) if self.ensemble and spread is not None else base
 
 
 MATCHED = (
@@ -123,15 +137,16 @@ def _impact(name, measure, key, title, settings, target=None, tol=IMPACT_TOL, un
         measure,
         key,
         title,
-        f"default gait, isolated impact from its pre-impact state, {settings}",
+        f"default gait, isolated impacts from its pre-impact state, the first contact at 16 phases of one "
+        f"timestep (median and range), {settings}",
         VALIDATION,
         unit,
         tol,
-        why
-        or "isolated impact from a fixed state: deterministic per build "
-        f"(IMPACT_TOL: {IMPACT_TOL:g} points, 25x below the within-a-timestep phase spread)",
+        (why or f"IMPACT_TOL: {IMPACT_TOL:g} points")
+        + f"; the median of 16 starts: at least ENSEMBLE_TOL ({ENSEMBLE_TOL:g}) of their range",
         target=target,
         fmt=fmt,
+        ensemble=True,
     )
 
 

@@ -56,28 +56,48 @@ def dynamics() -> dict:
     }
 
 
+IMPACT_ENSEMBLE = 16
+"""Starts of an isolated impact's ensemble: the first contact falls at 16 phases of one timestep (the run starts
+``lead = k dt / 16`` earlier, k = 0 .. 15, as :func:`walker_mj.compare.impact.phase_sensitivity` samples it).  An
+impact's errors are irregular in its start: moving the stance angle by 1e-12 rad moves the matched dq+ error
+from 1.659 to 1.751 % (MuJoCo 4.2.0), and the phase of the first contact spreads it over 1.18 - 2.17 %."""
+
+
+def ensemble_figures(samples: dict[str, list[float]]) -> dict:
+    """Each figure's median over an ensemble (``name``) with its range (``name_min``, ``name_max``) and the
+    ensemble's size (``ensemble``): the flat dict the claims read."""
+    out = {}
+    for name, values in samples.items():
+        v = np.asarray(values, dtype=float)
+        out |= {name: float(np.median(v)), f"{name}_min": float(v.min()), f"{name}_max": float(v.max())}
+    return out | {"ensemble": float(len(next(iter(samples.values()))))}
+
+
 def _impact(preset: str) -> dict:
     from walker_mj.compare.impact import gait_impact
     from walker_mj.sim.mujoco_settings import preset as get_preset
 
-    r = gait_impact(_default(), get_preset(preset))
-    return {
-        "dq_plus": _pct(r.velocity_error),
-        "dq_plus_passive": _pct(r.velocity_error_passive_ref),
-        "impulse": _pct(r.impulse_error),
-        "duration": 1e3 * r.duration,
-        "penetration": 1e3 * r.peak_penetration,
-        "bounces": float(r.bounces),
-    }
+    st = get_preset(preset)
+    runs = [gait_impact(_default(), st, lead=k * st.timestep / IMPACT_ENSEMBLE) for k in range(IMPACT_ENSEMBLE)]
+    return ensemble_figures(
+        {
+            "dq_plus": [_pct(r.velocity_error) for r in runs],
+            "dq_plus_passive": [_pct(r.velocity_error_passive_ref) for r in runs],
+            "impulse": [_pct(r.impulse_error) for r in runs],
+            "duration": [1e3 * r.duration for r in runs],
+            "penetration": [1e3 * r.peak_penetration for r in runs],
+            "bounces": [float(r.bounces) for r in runs],
+        }
+    )
 
 
 def impact_matched() -> dict:
-    """The default gait's isolated impact at the shipped (matched) contact."""
+    """The default gait's isolated impact at the shipped (matched) contact, over :data:`IMPACT_ENSEMBLE` starts."""
     return _impact("matched")
 
 
 def impact_mujoco_default() -> dict:
-    """The same impact at every MuJoCo default."""
+    """The same impact ensemble at every MuJoCo default."""
     return _impact("mujoco-default")
 
 

@@ -34,7 +34,8 @@ def _target_met(claim: Claim, value: float) -> bool | None:
     return bool(abs(value) <= bound if op == "abs<=" else value <= bound)
 
 
-def _row(claim: Claim, value, error: str | None, refs: References) -> dict:
+def _row(claim: Claim, value, error: str | None, refs: References, spread: tuple | None = None) -> dict:
+    """One claim's row; ``spread``: an ensemble claim's (min, max, starts) beside its median ``value``."""
     committed, source, same = refs.lookup(claim.name, claim.engine)
     row = {
         "name": claim.name,
@@ -54,6 +55,8 @@ def _row(claim: Claim, value, error: str | None, refs: References) -> dict:
         "within_tolerance": None,
         "message": error or "",
     }
+    if spread is not None:
+        row["ensemble"] = {"median": value, "min": spread[0], "max": spread[1], "starts": spread[2]}
     if error is not None:
         row["result"] = "skip" if error.startswith("skipped: ") else "fail"
         return row
@@ -65,7 +68,7 @@ def _row(claim: Claim, value, error: str | None, refs: References) -> dict:
         row["result"] = "fail" if row["meets_target"] is False else "new"
         row["message"] = "no committed value for this claim"
         return row
-    row["tolerance"] = claim.tolerance(committed)
+    row["tolerance"] = claim.tolerance(committed, None if spread is None else spread[1] - spread[0])
     row["within_tolerance"] = abs(value - committed) <= row["tolerance"]
     row["result"] = "pass" if row["within_tolerance"] and row["meets_target"] is not False else "fail"
     return row
@@ -91,8 +94,12 @@ def run_suite(claims: list[Claim], reference: str | None = None, progress=None) 
         seconds[measure] = time.perf_counter() - t
     rows = []
     for c in claims:
-        value = results.get(c.measure, {}).get(c.key)
-        rows.append(_row(c, None if value is None else float(value), errors.get(c.measure), refs))
+        figures = results.get(c.measure, {})
+        value = figures.get(c.key)
+        spread = None
+        if c.ensemble and f"{c.key}_min" in figures:
+            spread = (float(figures[f"{c.key}_min"]), float(figures[f"{c.key}_max"]), int(figures["ensemble"]))
+        rows.append(_row(c, None if value is None else float(value), errors.get(c.measure), refs, spread))
     counts = {k: sum(r["result"] == k for r in rows) for k in ("pass", "fail", "new", "skip")}
     return {
         "provenance": st,
@@ -123,10 +130,12 @@ def table(doc: dict) -> str:
         target = "-" if not r["target"] else ("|x| " if r["target"][0] == "abs<=" else "") + f"<= {r['target'][1]:g}"
         note = r["message"].removeprefix("skipped: ")
         result = r["result"] + (f": {note}" if note and r["result"] != "pass" else "")
+        ens = r.get("ensemble")
+        spread = f" (median of {ens['starts']}: {fmt(ens['min'])}..{fmt(ens['max'])})" if ens else ""
         lines.append(
             (
                 r["name"],
-                fmt(r["measured"]) + (unit if r["measured"] is not None else ""),
+                fmt(r["measured"]) + (unit if r["measured"] is not None else "") + spread,
                 fmt(r["committed"]) + where,
                 tol,
                 target,
