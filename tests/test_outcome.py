@@ -321,7 +321,7 @@ def test_render_of_a_walk_on_another_orbit_writes_the_video_and_exits_3(tmp_path
     assert "walked all 2 steps, but not the designed walk: other_orbit" in p.stderr, p.stderr
 
 
-def test_compare_report_names_the_slide():
+def test_compare_report_names_the_slide(capsys):
     """compare's closed-loop section on a 0.30 floor for a gait needing 0.36: status, ms off the floor and both frictions."""
     from walker_mj.compare.closed_loop import compare_closed_loop
     from walker_mj.compare.report import _md_closed_loop
@@ -337,6 +337,15 @@ def test_compare_report_names_the_slide():
     slide = c["stance_slide"]
     assert f"| {1e3 * slide['airborne_per_step']:.2f} |" in text and "| 0.36 | 0.30 | short |" in text, text
     assert "MuJoCo status `slipping`" in text
+    # the summary the command prints: the stance foot's largest per-step figures, none for the pinned ideal foot
+    from walker_mj.cli.cmd_compare import print_contact
+
+    assert c["contact"]["ideal"] == "" and c["contact"]["mujoco"].startswith("stance foot: "), c["contact"]
+    worst = max(abs(s.slip) for s in cmp.mujoco.steps)
+    assert f"slides up to {1e3 * worst:.2f} mm per step" in c["contact"]["mujoco"], c["contact"]
+    print_contact({"MuJoCo": c["contact"]["mujoco"], "ideal": c["contact"]["ideal"]})
+    out = capsys.readouterr().out
+    assert out == f"MuJoCo: {c['contact']['mujoco']}\n", out
 
 
 # ---------------------------------------------------------------- the orbit rule on a timestep grid (issue 29, item 6d)
