@@ -50,6 +50,9 @@ CASES = {
     "no-trajectory": dict(steps=3, settings={"record_traj": False}),
     "speed-0.80": dict(gait="speed-0.80", steps=3),
     "rk4": dict(steps=2, settings={"integrator": "rk4", "timestep": 1e-3}),
+    # issue 29: the stance foot off the floor 7-10 ms per step (the 'bouncing' status reads the compiled ticks'
+    # time off the floor and bounces: they must be the loop's)
+    "bouncing": dict(gait="speed-1.00", steps=6, settings={"solref": (0.001, 1.0)}),
 }
 
 

@@ -119,8 +119,9 @@ class OrbitRule:
         orbit_spread: Largest per-step period spread (max - min) / mean over the tail [-].
         orbit_period: Largest |period / designed period - 1| of the tail's mean [-].
         orbit_dq1: Largest |dq1- / designed dq1- - 1| of the tail's mean [-].
-        slip_limit: Largest mean |slip| of the stance foot per step over the tail [m].
-        airborne_limit: Largest mean time per step the stance foot is off the floor over the tail [s].
+        slip_limit: Largest mean |slip| of the stance foot per step over the tail [m] (beyond: ``slipping``).
+        airborne_limit: Largest mean time per step the stance foot is off the floor over the tail [s] (beyond:
+            ``bouncing``).
     """
 
     orbit_tail: int = 10

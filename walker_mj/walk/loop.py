@@ -24,7 +24,9 @@ ideal impact), ``"hold"`` or ``"old"`` (the old stance law).
 Per step the records hold the ideal engine's fields plus the impact's duration and bounces,
 the time the stance foot spent off the floor, the true slip of its rolling contact point and
 the peak motor torque.  Given a reference (the gait's designed orbit) a walk that completes
-but settles elsewhere is ``other_orbit``, never ``ok``.
+but settles elsewhere is ``other_orbit``, never ``ok``; one whose stance foot leaves the floor or slides past the
+rules' limits on the steady steps is ``bouncing`` or ``slipping`` (:func:`walker_mj.sim.outcome.conclude`, told the
+timestep: the periods are whole timesteps).
 """
 
 from __future__ import annotations

@@ -41,7 +41,9 @@ class WalkOptions:
         impulse_window: Time from first contact over which the touchdown foot's contact
             force is integrated into the recorded impulse [s].
         orbit_tail, orbit_spread, orbit_period, orbit_dq1, slip_limit, airborne_limit: The
-            rule that judges a walk of every step, in every engine (:class:`~walker_mj.sim.outcome.OrbitRule`).
+            rule that judges a walk of every step, in every engine (:class:`~walker_mj.sim.outcome.OrbitRule`):
+            past ``slip_limit`` the walk is ``slipping``, past ``airborne_limit`` ``bouncing``; the period spread
+            is allowed at least one of the plant's timesteps (its periods are whole timesteps).
         record_traj: Keep the sampled trajectory (one sample per control period, at the
             start of the period): the ideal engine's keys ``t, q, dq, u, stance, foot_x, s``
             plus ``foot_z`` (stance foot point height [m]) and ``qpos`` (N, 5).
