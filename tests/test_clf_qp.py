@@ -313,3 +313,13 @@ def test_compare_closed_loop_walks_take_the_controller(gait):
     assert np.allclose(run.column("period"), ref.column("period"), rtol=1e-6)
     mj = cl.run_mujoco_gait(gait, 2, torque_limit=LIMIT, controller="clf-qp")
     assert mj.status == "ok" and np.abs(to_motor(mj.traj["u"])).max() <= LIMIT * (1 + 1e-9)
+
+
+def test_mujoco_walks_the_clf_qp_without_a_limit(gait):
+    """Without a torque limit (the stand-in box) MuJoCo's CLF-QP walk is the designed one at feedback
+    linearisation's torques (before issue 29: other_orbit, the motors at 312 N m where the cone apex's slivers threw
+    the optimum to the box)."""
+    run = walker_mj.simulate(gait, "mujoco", steps=12, controller="clf-qp")
+    fl = walker_mj.simulate(gait, "mujoco", steps=12)
+    assert run.status == "ok", run.message
+    assert run.column("peak_motor_torque").max() < 1.1 * fl.column("peak_motor_torque").max()
