@@ -222,3 +222,18 @@ def test_full_suite_passes():
     doc = suite.run_suite(suite.select(full=True))
     failed = [(r["name"], r["measured"], r["committed"], r["message"]) for r in doc["claims"] if r["result"] == "fail"]
     assert not failed, failed
+
+
+def test_an_older_single_start_is_checked_inside_the_ensembles_range():
+    """A committed file from before the ensemble claims holds one start: it passes where it lies in the measured
+    range (one member of it), and fails outside (a contact change)."""
+    claim = BY_NAME["impact_dq_plus"]
+    spread = (1.18, 2.17, 16)
+
+    def result(committed_value):
+        refs = References({"mujoco": "x", "drake": None}, outputs=[_output("x", None, {claim.name: committed_value})])
+        return suite._row(claim, 1.68, None, refs, spread)
+
+    assert result(1.66)["result"] == "pass" and "one start" in result(1.66)["message"]
+    assert result(2.25)["result"] == "pass"  # within the range widened by the tolerance (0.12 of 0.99)
+    assert result(3.1)["result"] == "fail"

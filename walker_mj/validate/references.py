@@ -91,3 +91,12 @@ class References:
             if name in _values(doc):
                 return _values(doc)[name], fname, _matches(doc["provenance"], self.installed, engine)
         return None, None, False
+
+    def ensemble(self, name: str, fname: str | None) -> dict | None:
+        """The ``ensemble`` (median, min, max, starts) of claim ``name`` in the committed output ``fname`` (None: that
+        file holds one start, as every file from before the ensemble claims)."""
+        for f, doc in self.outputs:
+            if f == fname:
+                row = next((r for r in doc["claims"] if r.get("name") == name), None)
+                return row.get("ensemble") if isinstance(row, dict) else None
+        return None

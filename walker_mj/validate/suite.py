@@ -70,6 +70,10 @@ def _row(claim: Claim, value, error: str | None, refs: References, spread: tuple
         return row
     row["tolerance"] = claim.tolerance(committed, None if spread is None else spread[1] - spread[0])
     row["within_tolerance"] = abs(value - committed) <= row["tolerance"]
+    if spread is not None and refs.ensemble(claim.name, source) is None:
+        # an older file's one start is one member of the ensemble: it must lie in the measured range
+        row["within_tolerance"] = spread[0] - row["tolerance"] <= committed <= spread[1] + row["tolerance"]
+        row["message"] = "the committed value is one start (a file from before the ensemble): checked in the range"
     row["result"] = "pass" if row["within_tolerance"] and row["meets_target"] is not False else "fail"
     return row
 
