@@ -236,6 +236,23 @@ def _spread_text(out: dict) -> str:
     return text
 
 
+def _on_the_grid(T: np.ndarray, rule, allowance: float, timestep: float) -> dict:
+    """The spread of periods ``T`` on a timestep grid: in timesteps, and the rule that applied, in words."""
+    period = float(T.mean())
+    if allowance > rule.orbit_spread:
+        text = (
+            f"{100 * allowance:.3f} % = {QUANTUM_STEPS} timestep of {1e3 * timestep:g} ms (the periods' resolution; "
+            f"the rule's {100 * rule.orbit_spread:g} % is finer)"
+        )
+    else:
+        text = (
+            f"{100 * allowance:g} % (= {allowance * period / timestep:.2f} timesteps of {1e3 * timestep:g} ms; "
+            f"the periods' resolution is {100 * timestep / period:.3f} %)"
+        )
+    steps = float(np.round((T.max() - T.min()) / timestep, 3))
+    return {"timestep": float(timestep), "period_spread_steps": steps, "spread_rule": text}
+
+
 def classify_orbit(steps: list, reference: OrbitReference | None, rule, timestep: float | None = None) -> dict:
     """Whether the last steps are the designed orbit (JSON-ready; ``on_orbit`` None without a reference).
 
@@ -261,15 +278,7 @@ def classify_orbit(steps: list, reference: OrbitReference | None, rule, timestep
         "spread_allowance": allowance,
     }
     if timestep is not None:
-        out["timestep"] = float(timestep)
-        out["period_spread_steps"] = float(np.round((T.max() - T.min()) / timestep, 3))
-        out["spread_rule"] = (
-            f"{100 * allowance:.3f} % = {QUANTUM_STEPS} timestep of {1e3 * timestep:g} ms (the periods' resolution; "
-            f"the rule's {100 * rule.orbit_spread:g} % is finer)"
-            if allowance > rule.orbit_spread
-            else f"{100 * allowance:g} % (= {allowance * out['period'] / timestep:.2f} timesteps of "
-            f"{1e3 * timestep:g} ms; the periods' resolution is {100 * timestep / out['period']:.3f} %)"
-        )
+        out |= _on_the_grid(T, rule, allowance, timestep)
     if reference is None:
         return out | {"on_orbit": None, "reason": "no reference orbit given"}
     out["reference"] = reference.to_dict()
