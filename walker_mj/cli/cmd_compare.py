@@ -109,7 +109,7 @@ def run(args: argparse.Namespace) -> int:
             f"{'yes' if h['met'] else 'no'}"
         )
     cl = metrics["closed_loop"]
-    print_contact({k: v for k, v in cl.get("contact", {}).items()})
+    print_contact({("MuJoCo" if k == "mujoco" else k): v for k, v in cl.get("contact", {}).items()})
     return verdict({k: (cl["status"][k], cl["messages"][k]) for k in cl["status"]}, out)
 
 
