@@ -1,26 +1,27 @@
-"""RABBIT's push sweep: a push through the loop's hook on a described robot's MuJoCo walk acts as a push does,
-and scripts/rabbit_sweep.py's report section replaces itself instead of piling up."""
+"""RABBIT's sweeps from the command (issue 30, item 4): a sweep case of a described robot is walked by the registered
+MuJoCo engine (walker_mj.robust.robot_cases), its push acts as a push does, its slope tilts gravity, its noise is the
+three-link sweep's, and ``walker-mj sweep KIND --robot rabbit`` runs with the flat, unpushed walk on the designed orbit
+and refuses, in one line, the kinds a described robot does not take."""
 
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
+import json
 
+import numpy as np
 import pytest
 
 import walker_mj
 from walker_mj import engines
+from walker_mj.cli.main import main
 from walker_mj.gait.robot_gait import robot_gait
+from walker_mj.robust import sweeps
+from walker_mj.robust.robot_cases import StateNoise
+from walker_mj.sim.mujoco_robot import RobotWalker
+from walker_mj.sim.mujoco_settings import default_settings
+from walker_mj.sim.robot_engines import tilt_gravity
 
-SCRIPT = Path(__file__).resolve().parents[1] / "scripts" / "rabbit_sweep.py"
-
-
-@pytest.fixture(scope="module")
-def sweep():
-    spec = importlib.util.spec_from_file_location("rabbit_sweep", SCRIPT)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+LIMIT = 100.0
+"""The FROST RABBIT problem's motor bound [N m]."""
 
 
 @pytest.fixture(scope="module")
@@ -28,46 +29,74 @@ def gait():
     return robot_gait(walker_mj.load_robot("rabbit"))
 
 
-def test_forward_push_shortens_the_pushed_step_and_backward_lengthens_it(sweep, gait):
+def _walk(gait, impulse: float | None, steps: int = 2):
+    push = None if impulse is None else {"step": 1, "phase": 0.5, "impulse": impulse}
+    return sweeps.walk_mujoco(gait, {"n_steps": steps, "torque_limit": LIMIT, "push": push})
+
+
+def test_forward_push_shortens_the_pushed_step_and_backward_lengthens_it(gait):
     """A 5 N s push on the torso at mid-step 1: forward shortens step 1's period, backward lengthens it (each by
-    more than 1 %: measured -8 % and +13 % at step 2 of the sweep), pushed once at phase >= 0.5 of step 1."""
-    body = sweep.torso_body(gait)
-    rows = {p: sweep.push_walk(gait, body, p, 3, 1, 0.5) for p in (0.0, 5.0, -5.0)}
-    free, fwd, back = (rows[p]["periods"][1] for p in (0.0, 5.0, -5.0))
-    assert rows[0.0]["push_time"] is None and rows[0.0]["status"] == "ok"
-    t_step1 = rows[0.0]["periods"][0]
-    for p in (5.0, -5.0):
-        assert t_step1 + 0.5 * free - 0.01 < rows[p]["push_time"] < t_step1 + free, p  # mid-step 1
-    assert fwd < 0.99 * free and back > 1.01 * free
+    more than 1 %: measured -8 % and +13 % before), pushed once at phase >= 0.5 of step 1."""
+    free = _walk(gait, None)
+    t0, t1 = free.steps[0].period, free.steps[1].period
+    fwd, back = _walk(gait, 5.0), _walk(gait, -5.0)
+    for run in (fwd, back):
+        assert run.n_steps == 2, run.message
+        assert t0 + 0.5 * t1 - 0.01 < run.info["push_time"] < t0 + t1  # mid-step 1
+    assert fwd.steps[1].period < 0.99 * t1 and back.steps[1].period > 1.01 * t1
+    assert "push_time" not in free.info
 
 
-def test_a_described_robots_walk_still_refuses_the_other_study_keywords(gait):
-    """The MuJoCo engine takes a hook for a described robot but still refuses a measurement model, naming it."""
-    with pytest.raises(walker_mj.WalkerError, match="hook only"):
-        engines.get("mujoco").run(gait, 1, gains=gait.default_gains, measure=lambda *s: s)
+def test_the_flat_unpushed_case_walks_the_designed_orbit(gait):
+    """The sweep's own case without a perturbation, 12 steps under the 100 N m bound: judged against the designed
+    orbit over its last 10 steps, it is ``ok`` (period within 1 % of the zero dynamics')."""
+    r = sweeps.run_case(gait, {"n_steps": 12, "torque_limit": LIMIT})
+    assert r["status"] == "ok", r["message"]
+    assert abs(r["last_period"] / gait.reference().period - 1) < 0.01
+    assert r["peak_motor_torque"] < LIMIT and r["saturated_ticks"] == 0
 
 
-def test_report_section_replaces_itself(sweep, tmp_path):
-    """Writing the sweep section twice leaves one section after the report's own text, the latest one."""
-    report = tmp_path / "report.md"
-    report.write_text("# RABBIT\n\nthe compare report\n")
-    sweep.write_section(report, sweep.SECTION + "\n\nfirst\n")
-    sweep.write_section(report, sweep.SECTION + "\n\nsecond\n")
-    text = report.read_text()
-    assert text.count(sweep.SECTION) == 1 and "second" in text and "first" not in text
-    assert text.startswith("# RABBIT\n\nthe compare report\n\n" + sweep.SECTION)
+def test_slope_tilts_gravity_keeping_its_magnitude():
+    """A 3 deg uphill slope: gravity turned by 3 deg about y toward -x, |g| unchanged (the floor stays z = 0)."""
+    w = RobotWalker(walker_mj.load_robot("rabbit"), default_settings())
+    g0 = np.array(w.model.opt.gravity)
+    tilt_gravity(w.model, 3.0)
+    g = np.array(w.model.opt.gravity)
+    assert np.linalg.norm(g) == pytest.approx(np.linalg.norm(g0), rel=1e-15)
+    assert np.degrees(np.arctan2(-g[0], -g[2])) == pytest.approx(3.0, abs=1e-12)
 
 
-@pytest.mark.parametrize(
-    "rows,fwd,back",
-    [
-        (((5.0, "ok"), (10.0, "ok"), (20.0, "fell"), (-10.0, "ok")), 10.0, 10.0),
-        (((10.0, "scuffed"), (5.0, "ok"), (-5.0, "ok"), (-10.0, "other_orbit")), 5.0, 5.0),
-        (((5.0, "saturated"), (10.0, "ok"), (-5.0, "fell")), 0.0, 0.0),
-    ],
-)
-def test_survived_is_the_largest_push_below_the_first_failure(sweep, rows, fwd, back):
-    """The headline 'largest push survived' counts only pushes up to the first non-ok one in each direction (in
-    order of magnitude; saturated is not survived)."""
-    rows = [{"impulse": p, "status": s} for p, s in rows]
-    assert sweep.survived(rows, 1.0) == fwd and sweep.survived(rows, -1.0) == back
+def test_state_noise_draws_as_the_three_link_sweeps_noise():
+    """For three coordinates the robot-generic noise is the three-link sweep's, draw for draw (one seed)."""
+    a, b = StateNoise(0.01, 0.2, seed=5), sweeps._Noise(0.01, 0.2, seed=5)
+    state = (0.1, -0.2, 0.3, 1.0, -2.0, 0.5)
+    for _ in range(3):
+        assert np.allclose(a(*state), b(*state), rtol=0, atol=1e-15)
+
+
+def test_a_described_robots_walk_refuses_plant_parameters(gait):
+    """Plant-parameter scaling is the three-link walker's: refused for a described robot, naming why."""
+    with pytest.raises(walker_mj.WalkerError, match="no plant parameters"):
+        engines.get("mujoco").run(gait, 1, gains=gait.default_gains, params=object())
+    r = sweeps.run_case(gait, {"n_steps": 1, "plant": {"m_torso": 1.1}})
+    assert r["status"] == "error" and "description file of its own" in r["message"]
+
+
+@pytest.mark.parametrize("kind", ["mismatch", "basin"])
+def test_cli_refuses_the_kinds_a_described_robot_does_not_take(kind, tmp_path, capsys):
+    assert main(["sweep", kind, "--robot", "rabbit", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("walker-mj: error:") and f"sweep {kind}" in err[0]
+    assert not any(tmp_path.iterdir())
+
+
+@pytest.mark.slow
+def test_cli_slope_sweep_on_rabbit_walks_the_flat_floor(tmp_path):
+    """``sweep slope --robot rabbit --n 2 --steps 12``: three slopes (-4, 0, +4 deg); the flat floor walks ``ok``
+    (on the designed orbit), and the JSON names the robot's gait."""
+    out = tmp_path / "s"
+    argv = ["sweep", "slope", "--robot", "rabbit", "--n", "2", "--steps", "12", "--jobs", "1", "--quiet"]
+    assert main([*argv, "--torque-limit", str(LIMIT), "--out", str(out)]) == 0
+    doc = json.loads((out / "sweep_slope.json").read_text())
+    flat = [r for r in doc["runs"] if r["inputs"]["slope_deg"] == 0.0]
+    assert doc["gait"]["name"] == "rabbit_frost" and len(flat) == 1 and flat[0]["status"] == "ok"

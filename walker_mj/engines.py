@@ -138,7 +138,8 @@ def _run_mujoco(
     """The MuJoCo engine; besides the runner's keywords (the module docstring) the front doors of the
     studies may give :func:`~walker_mj.sim.mujoco_sim.mujoco_setup`'s ``changes``, ``params``, ``options`` and ``controller_options``, a ``start``
     state (q0, dq0) (then no orbit is judged: the walk starts off the designed one) and the loop's ``hook``
-    and ``measure`` (:func:`walker_mj.walk.loop.walk`)."""
+    and ``measure`` (:func:`walker_mj.walk.loop.walk`).  A described robot's walk
+    (:func:`walker_mj.sim.robot_engines.run_mujoco`) takes all of them but ``params`` and ``controller_options``."""
     from walker_mj.sim.mujoco_sim import mujoco_setup, run_mujoco  # imports mujoco: `import walker_mj` does not
     from walker_mj.walk.rules import OrbitReference
 
@@ -146,13 +147,15 @@ def _run_mujoco(
         from walker_mj.sim import robot_engines
         from walker_mj.sim.mujoco_sim import mujoco_settings
 
-        if any(v is not None for v in (changes, params, start, measure, controller_options)):
+        if params is not None or controller_options:
             raise WalkerError(
-                "a described robot's MuJoCo walk takes settings, gains, a controller, a torque "
-                "limit and a hook only (no other study keywords yet)"
+                "a described robot's MuJoCo walk takes no plant parameters (a mismatch of the robot is a description "
+                "of its own) and no controller options yet"
             )
         st, opt = mujoco_settings(settings)
-        st = st.replace(**({} if torque_limit is None else {"torque_limit": float(torque_limit)}))
+        st = st.replace(
+            **(dict(changes or {}) | ({} if torque_limit is None else {"torque_limit": float(torque_limit)}))
+        )
         return robot_engines.run_mujoco(
             gait,
             steps,
@@ -161,6 +164,8 @@ def _run_mujoco(
             options if options is not None else opt,
             progress,
             hook,
+            start=start,
+            measure=measure,
         )
     walker, opt, ctrl = mujoco_setup(
         gait,

@@ -18,11 +18,13 @@ from walker_mj.cli.common import (
     add_controller_argument,
     add_gait_argument,
     check_output,
+    described,
     job_count,
     parse_int,
     pos_float,
     pos_int,
-    resolve_gait,
+    refuse_for_robot,
+    resolve_robot_gait,
     step_count,
 )
 from walker_mj.cli.mujoco_args import add_settings_args, refuse_unused_settings, settings_from_args
@@ -109,7 +111,8 @@ def run(args: argparse.Namespace) -> int:
         raise WalkerError(
             "'sweep basin' runs feedback linearisation only; the CLF-QP's basin is in scripts/controller_study.py"
         )
-    gait = resolve_gait(args.gait)
+    refuse_for_robot(args, **{f"sweep {args.kind}": args.kind in ("mismatch", "basin")})
+    gait = resolve_robot_gait(args)
     jobs = args.jobs or default_jobs()
     t0 = time.perf_counter()
     if args.kind == "basin":
@@ -134,8 +137,10 @@ def run(args: argparse.Namespace) -> int:
         check_sweep_work(spec, make_cases(args.kind, spec))
         print(f"[sweep] MuJoCo settings ({settings.name}): {settings.text()}", file=sys.stderr)
         from walker_mj.sim.mujoco_model import MujocoWalker
+        from walker_mj.sim.mujoco_robot import RobotWalker
 
-        for warning in MujocoWalker(gait.params, settings=settings).effective["warnings"]:
+        walker = RobotWalker(gait.plant, settings) if described(args) else MujocoWalker(gait.params, settings=settings)
+        for warning in walker.effective["warnings"]:
             print(f"walker-mj: warning: {warning}", file=sys.stderr)
         run_sweep(
             args.kind, gait, spec, jobs=jobs, out=out, force=True, progress=not args.quiet, scheduler=args.scheduler

@@ -169,17 +169,23 @@ class RobotGait:
     @property
     def metrics(self) -> dict:
         """The designed orbit's figures under the three-link gait file's names (``step_period`` [s],
-        ``step_length`` [m], ``speed`` [m/s], ``max_torque`` [N m]) and the zero dynamics' ``delta2``, ``zeta_minus``."""
+        ``step_length`` [m], ``speed`` [m/s], ``max_torque`` [N m], the same as ``max_torque_motor``: the orbit's inputs
+        are motor torques) and the zero dynamics' ``delta2``, ``zeta_minus``."""
         o, length = self.orbit, float(self.hzd.model.step_advance(self.q_minus))
         return {
             "step_period": float(o["period"]),
             "step_length": length,
             "speed": length / float(o["period"]),
             "max_torque": float(np.abs(o["tau"]).max()),
+            "max_torque_motor": float(np.abs(o["tau"]).max()),
             "cost_per_step": float(o["cost"]),
             "delta2": float(self.zero_dynamics.delta2),
             "zeta_minus": float(self.zero_dynamics.zeta_star),
         }
+
+    def to_dict(self) -> dict:
+        """The gait file's document (what a sweep fingerprints)."""
+        return copy.deepcopy(self.doc)
 
     @functools.cached_property
     def zero_dynamics(self) -> PlanarZeroDynamics:

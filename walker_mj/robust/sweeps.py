@@ -60,10 +60,12 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
+from walker_mj import engines
 from walker_mj.control.gains import DEFAULT_GAINS, Gains
 from walker_mj.exceptions import GaitError, SimulationError, WalkerError
 from walker_mj.gait.gaitfile import Gait
 from walker_mj.params import WalkerParams
+from walker_mj.robust.robot_cases import walk_robot_case
 from walker_mj.robust.runner import run_tasks, task_seeds
 from walker_mj.provenance import stamp
 from walker_mj.sim.mujoco_settings import resolve
@@ -184,6 +186,8 @@ def walk_mujoco(gait: Gait, case: dict, q0=None, dq0=None, kp: float = DEFAULT_G
     """
     from walker_mj.sim.mujoco_sim import run_mujoco
 
+    if engines.described(gait):  # a described robot's case goes through the registry (walker_mj.robust.robot_cases)
+        return walk_robot_case(gait, case, q0, dq0)
     walker, opt, ctrl, hooks = setup_case(gait, case, kp, kd)
     if q0 is None or dq0 is None:
         q0, dq0 = gait.post_impact_state()
