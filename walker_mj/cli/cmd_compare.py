@@ -6,8 +6,10 @@ import argparse
 import sys
 from pathlib import Path
 
+from walker_mj.cli import compare_robot
 from walker_mj.cli.common import (
     add_controller_argument,
+    described,
     add_gait_argument,
     add_torque_limit_argument,
     job_count,
@@ -70,6 +72,8 @@ def run(args: argparse.Namespace) -> int:
     if out.exists() and not out.is_dir():
         raise WalkerError(f"output '{out}' exists and is not a folder")
     engines = parse_engines(args.engines)
+    if described(args):  # a described robot's report: walker_mj.compare.robot_report
+        return verdict(compare_robot.judged(compare_robot.run(args, engines, out)), out)
     gait = resolve_gait(args.gait)
     if "drake" in engines:
         if args.controller != "fl":
