@@ -101,14 +101,10 @@ def described(gait) -> bool:
 
 def _run_ideal(gait, steps, *, settings=None, gains, controller=None, torque_limit=None, progress=None):
     if described(gait):
-        from walker_mj.control.planar import PlanarHZDController
         from walker_mj.sim import robot_engines
 
         robot_engines.refuse_settings("ideal", settings)
-        ctrl = build_controller(gait, gains, controller, torque_limit)
-        if not isinstance(ctrl, PlanarHZDController) or ctrl.torque_limit is not None:
-            raise WalkerError("controller: the ideal engine of a described robot runs the gait's HZD law, unlimited")
-        return robot_engines.run_ideal(gait, steps, ctrl, progress)
+        return robot_engines.run_ideal(gait, steps, build_controller(gait, gains, controller, torque_limit), progress)
     from walker_mj.sim.ideal import simulate_ideal
     from walker_mj.sim.outcome import OrbitReference
 

@@ -52,6 +52,16 @@ def _seed(text: str) -> int:
     return value
 
 
+def _phases(text: str) -> tuple[float, ...]:
+    try:
+        values = tuple(sorted({float(v) for v in text.split(",") if v.strip()}))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {text!r}") from None
+    if not values or not all(0.0 <= v < 1.0 for v in values):
+        raise argparse.ArgumentTypeError(f"phases must lie in [0, 1), got {text!r}")
+    return values
+
+
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``sweep`` sub-command."""
     p = sub.add_parser("sweep", help="robustness sweeps in MuJoCo and the basin of attraction (JSON + PNG)")
@@ -87,11 +97,33 @@ def register(sub: argparse._SubParsersAction) -> None:
         "a run that needs more saturates and is reported as 'saturated', not survived; "
         "not used by basin and torque_limit)",
     )
+    p.add_argument(
+        "--push-max",
+        type=pos_float,
+        default=None,
+        metavar="P",
+        help="push: the largest impulse [N s], the levels P/n .. P both ways (default 15)",
+    )
+    p.add_argument(
+        "--push-phases",
+        type=_phases,
+        default=None,
+        metavar="S,S,...",
+        help="push: the gait phases s in [0, 1) of the push (default 0.1,0.3,0.5,0.7,0.9)",
+    )
     add_controller_argument(p)
     p.add_argument("--force", action="store_true", help="overwrite existing outputs")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     add_settings_args(p)
     p.set_defaults(func=run)
+
+
+def push_range(args: argparse.Namespace) -> dict:
+    """The SweepSpec fields of ``--push-max`` and ``--push-phases`` (given only with ``sweep push``)."""
+    given = {k: v for k, v in (("push_max", args.push_max), ("push_phases", args.push_phases)) if v is not None}
+    if given and args.kind != "push":
+        raise WalkerError(f"--{next(iter(given)).replace('_', '-')}: only with 'sweep push'")
+    return given
 
 
 def run(args: argparse.Namespace) -> int:
@@ -102,6 +134,7 @@ def run(args: argparse.Namespace) -> int:
     names = (
         ("basin.json", "basin.png") if args.kind == "basin" else (f"sweep_{args.kind}.json", f"sweep_{args.kind}.png")
     )
+    push = push_range(args)
     for name in names:
         check_output(out / name, args.force)
     if args.kind == "basin":
@@ -131,6 +164,7 @@ def run(args: argparse.Namespace) -> int:
             mujoco=settings.to_dict(),
             torque_limit=args.torque_limit,
             controller=args.controller,
+            **push,
         )
 
         design_peak(gait)  # a gait file's bad design peak is refused before the settings line

@@ -17,6 +17,8 @@ def command_line(args: argparse.Namespace) -> str:
     """The command as the report records it (the options that change its numbers)."""
     parts = ["walker-mj compare", f"--robot {args.robot}", f"--gait {args.gait}", f"--engines {args.engines}"]
     parts.append(f"--steps {args.steps}")
+    if args.controller != "fl":
+        parts.append(f"--controller {args.controller}")
     for flag, value in (("--torque-limit", args.torque_limit), ("--contact", args.contact)):
         if value is not None:
             parts.append(f"{flag} {value:g}" if isinstance(value, float) else f"{flag} {value}")
@@ -33,6 +35,11 @@ def run(args: argparse.Namespace, engines: tuple[str, ...], out: Path) -> dict:
         raise WalkerError(
             f"--controller {args.controller}: a described robot's comparison runs the gait's HZD law (fl)"
         )
+    if args.torque_limit is not None and args.controller == "fl":
+        raise WalkerError(
+            "--torque-limit: the ideal engine of a described robot runs its HZD law unlimited; "
+            "--controller clf-qp holds a motor box in every engine"
+        )
     for name in FILES:
         check_output(out / name, args.force)
     gait = resolve_robot_gait(args)
@@ -43,6 +50,7 @@ def run(args: argparse.Namespace, engines: tuple[str, ...], out: Path) -> dict:
         settings=settings,
         slice_steps=args.study_steps if args.contact_study else None,
         torque_limit=args.torque_limit,
+        controller=args.controller,
         command=command_line(args),
     )
     if "drake" in engines:

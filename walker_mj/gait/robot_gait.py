@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from walker_mj.control.planar import PLANAR_GAINS, PlanarHZDController
+from walker_mj.control.planar_clf_controller import PlanarCLFQPController
 from walker_mj.exceptions import GaitError, RobotError
 from walker_mj.gait.planar_gaitfile import GAIT_DIR, design_robot, gait_problem, hzd_on, read_gait_doc
 from walker_mj.gait.planar_hzd import PlanarZeroDynamics, linear_phase_misfit
@@ -214,13 +215,18 @@ class RobotGait:
         q, dq, _ = self.hzd.model.impact(self.q_minus, self.dq_minus)
         return q, dq
 
-    def controller(self, gains=None, torque_limit: float | None = None, kind: str = "fl"):
-        """The feedback-linearising HZD controller of this gait (the only kind for a described robot yet)."""
-        if kind not in ("fl", "hzd"):
-            raise GaitError(
-                f"controller: a described robot's gait takes the feedback-linearising law ('fl') only, got {kind!r}"
-            )
+    def controller(self, gains=None, torque_limit: float | None = None, kind: str = "fl", **options):
+        """The gait's controller: ``fl`` (or ``hzd``), the feedback-linearising HZD law, motors clipped at the limit;
+        ``clf-qp``, the RES-CLF QP with the motor box (:class:`~walker_mj.control.planar_clf_controller.PlanarCLFQPController`,
+        ``options``: its ``eps``, ``penalty``, ``reference``)."""
         g = gains or PLANAR_GAINS
+        if kind == "clf-qp":
+            return PlanarCLFQPController(self.hzd, g.kp, g.kd, torque_limit=torque_limit, **options)
+        if kind not in ("fl", "hzd") or options:
+            raise GaitError(
+                f"controller: a described robot's gait takes 'fl' (no options) or 'clf-qp', got {kind!r}"
+                + (f" with {sorted(options)}" if options else "")
+            )
         return PlanarHZDController(self.hzd, g.kp, g.kd, torque_limit=torque_limit)
 
     def reference(self) -> OrbitReference:

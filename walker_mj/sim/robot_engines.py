@@ -16,7 +16,8 @@ from scipy.integrate import cumulative_trapezoid
 from walker_mj.exceptions import WalkerError
 from walker_mj.sim.mujoco_plant import MujocoPlant
 from walker_mj.sim.mujoco_robot import RobotWalker
-from walker_mj.sim.outcome import OrbitRule, conclude
+from walker_mj.control.planar import PlanarHZDController
+from walker_mj.sim.outcome import OrbitRule, Saturation, conclude
 from walker_mj.sim.planar_ideal import simulate_planar
 from walker_mj.sim.records import RunResult, StepRecord
 from walker_mj.util.limits import check_mujoco_work
@@ -32,15 +33,24 @@ IDEAL_STATUS = {
 
 
 def run_ideal(gait, steps: int, ctrl, progress=None) -> RunResult:
-    """Walk ``steps`` steps of the ideal hybrid model under the gait's HZD law (``ctrl``'s gains), on the gait's model:
-    the robot :func:`~walker_mj.gait.robot_gait.robot_gait` checked to be the one given (or recomputed for it); the
-    impact's friction cone is the gait's design ``mu``."""
+    """Walk ``steps`` steps of the ideal hybrid model under ``ctrl`` on the gait's model: the gait's HZD law, unlimited
+    (:class:`~walker_mj.control.planar.PlanarHZDController`: the compiled phase at its gains), or any controller of
+    the robot's coordinates (the CLF-QP with its motor box: integrated by solve_ivp, its bound's ticks a ``saturated``
+    status); the robot :func:`~walker_mj.gait.robot_gait.robot_gait` checked to be the one given (or recomputed for
+    it); the impact's friction cone is the gait's design ``mu``."""
     hzd, model = gait.hzd, gait.model()
+    law = None if isinstance(ctrl, PlanarHZDController) and ctrl.torque_limit is None else ctrl
+    if law is not None and isinstance(ctrl, PlanarHZDController):
+        raise WalkerError(
+            "controller: the ideal engine of a described robot runs its HZD law unlimited (clf-qp: a box)"
+        )
+    saturation = Saturation(ctrl)
     q, dq = gait.post_impact_state()
     records, t, status, message = [], 0.0, "ok", ""
     fall = path_fall(gait, WalkOptions())
     for k in range(0 if fall else check_steps(steps)):
-        w = simulate_planar(hzd, q, dq, steps=1, kp=ctrl.kp, kd=ctrl.kd, mu=gait.mu)
+        w = simulate_planar(hzd, q, dq, steps=1, kp=ctrl.kp, kd=ctrl.kd, mu=gait.mu, controller=law)
+        saturation.step_done()
         if w.status != "ok":
             status, message = IDEAL_STATUS.get(w.status, "diverged"), f"step {k}: {w.status}"
             break
@@ -64,7 +74,7 @@ def run_ideal(gait, steps: int, ctrl, progress=None) -> RunResult:
         q, dq, _ = model.impact(qm, dqm)
     if fall:
         status, message = "fell", fall
-    status, message, info = conclude(status, message, records, gait.reference(), OrbitRule())
+    status, message, info = conclude(status, message, records, gait.reference(), OrbitRule(), saturation)
     return RunResult(
         engine="ideal",
         status=status,
