@@ -195,24 +195,48 @@ def test_view_without_display_is_a_one_line_error(monkeypatch, capsys):
     assert len(err) == 1 and "display" in err[0]
 
 
+class StubViewer:
+    """The passive viewer's surface the hook uses: it closes after five syncs."""
+
+    def __init__(self):
+        self.syncs, self.closed, self.opened_on = 0, False, None
+
+    def launch(self, model, data):
+        self.opened_on = model
+        return self
+
+    def is_running(self):
+        return self.syncs < 5
+
+    def sync(self):
+        self.syncs += 1
+
+    def close(self):
+        self.closed = True
+
+
 def test_viewer_hook_syncs_and_stops_when_closed(gait):
-    """The viewer hook syncs once per control period and ends the run when the window is closed."""
-    from walker_mj.cli.cmd_view import _ViewerHook
-
-    class StubViewer:
-        def __init__(self):
-            self.syncs = 0
-
-        def is_running(self):
-            return self.syncs < 5
-
-        def sync(self):
-            self.syncs += 1
+    """The viewer hook opens on the walk's own model, syncs once per control period and ends the run when the
+    window is closed."""
+    from walker_mj.cli.cmd_view import ViewerHook
 
     stub = StubViewer()
     w = MujocoWalker(gait.params)
     ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc)
     q0, dq0 = gait.post_impact_state()
     with pytest.raises(KeyboardInterrupt):
-        run_mujoco(w, ctrl, q0, dq0, 1, MujocoOptions(record_traj=False), hook=_ViewerHook(stub, speed=1000.0))
-    assert stub.syncs == 5
+        run_mujoco(w, ctrl, q0, dq0, 1, MujocoOptions(record_traj=False), hook=ViewerHook(1000.0, stub.launch))
+    assert stub.syncs == 5 and stub.opened_on is w.model
+
+
+def test_view_walks_a_described_robot_through_the_registry():
+    """``view --robot rabbit``'s walk: the registered MuJoCo engine on RABBIT's MJCF (five coordinates), the viewer
+    opened on that model, closed when the window closes."""
+    import walker_mj
+    from walker_mj.cli.cmd_view import ViewerHook, watch
+    from walker_mj.gait.robot_gait import robot_gait
+
+    g = robot_gait(walker_mj.load_robot("rabbit"))
+    stub = StubViewer()
+    assert watch(g, 1, g.default_gains, ViewerHook(1000.0, stub.launch)) is None
+    assert stub.syncs == 5 and stub.closed and stub.opened_on.nq == 7

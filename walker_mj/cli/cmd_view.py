@@ -1,9 +1,9 @@
 """``walker-mj view``: watch the MuJoCo walk in the interactive viewer (needs a display).
 
-Opens :func:`mujoco.viewer.launch_passive` on the scene and runs the
-controller-in-the-loop walk (:func:`walker_mj.sim.mujoco_sim.run_mujoco`),
-synchronising the viewer once per control period and pacing the run to real
-time (``--speed`` scales it).  Closing the window ends the run.
+Runs the registered ``mujoco`` engine's walk (:func:`walker_mj.engines.get`; the three-link walker or a described
+robot, ``--robot``) with a per-control-period hook that opens :func:`mujoco.viewer.launch_passive` on the walk's own
+model and data at its first period, synchronises the viewer once per control period and paces the run to real time
+(``--speed`` scales it).  Closing the window ends the run.
 """
 
 from __future__ import annotations
@@ -12,9 +12,12 @@ import argparse
 import sys
 import time
 
-from walker_mj.cli.common import add_gait_argument, pos_float, resolve_gait, step_count
+from walker_mj import engines
+from walker_mj.cli.common import add_gait_argument, pos_float, resolve_robot_gait, step_count
 from walker_mj.control.gains import DEFAULT_GAINS, Gains
 from walker_mj.exceptions import WalkerError
+from walker_mj.sim.outcome import exit_code
+from walker_mj.walk.rules import WalkOptions
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -25,24 +28,45 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--kp",
         type=pos_float,
-        default=DEFAULT_GAINS.kp,
-        help=f"proportional gain [1/s^2] (default {DEFAULT_GAINS.kp:g})",
+        default=None,
+        help=f"proportional gain [1/s^2] (default {DEFAULT_GAINS.kp:g}; a described robot: its gait's)",
     )
     p.add_argument(
-        "--kd", type=pos_float, default=DEFAULT_GAINS.kd, help=f"derivative gain [1/s] (default {DEFAULT_GAINS.kd:g})"
+        "--kd",
+        type=pos_float,
+        default=None,
+        help=f"derivative gain [1/s] (default {DEFAULT_GAINS.kd:g}; a described robot: its gait's)",
     )
     p.add_argument("--speed", type=pos_float, default=1.0, help="playback speed relative to real time (default 1)")
     p.set_defaults(func=run)
 
 
-class _ViewerHook:
-    """Per-control-period hook: sync the viewer, pace to real time, stop when the window closes."""
+class ViewerHook:
+    """Per-control-period hook: open the viewer on the walk's model and data at the first period (``launch(model,
+    data)``, default :func:`mujoco.viewer.launch_passive`), then sync it, pace to real time, and stop the walk
+    (KeyboardInterrupt) when the window closes; :meth:`close` closes it."""
 
-    def __init__(self, viewer, speed: float) -> None:
-        self.viewer, self.speed = viewer, float(speed)
+    def __init__(self, speed: float, launch=None) -> None:
+        self.speed, self.launch = float(speed), launch
+        self.viewer = None
         self.t_wall0: float | None = None
 
+    def open(self, walker) -> None:
+        import mujoco  # the viewer is MuJoCo's (imported once the display is known to open)
+        import mujoco.viewer
+
+        launch = self.launch or mujoco.viewer.launch_passive
+        try:
+            self.viewer = launch(walker.model, walker.data)
+        except Exception as exc:  # no GL context, no display server, ...
+            raise WalkerError(f"cannot open the MuJoCo viewer: {exc}") from None
+        cam = mujoco.mj_name2id(walker.model, mujoco.mjtObj.mjOBJ_CAMERA, "side")
+        if cam >= 0 and hasattr(self.viewer, "cam"):
+            self.viewer.cam.type, self.viewer.cam.fixedcamid = mujoco.mjtCamera.mjCAMERA_FIXED, cam
+
     def __call__(self, walker, n_done: int, s: float) -> None:
+        if self.viewer is None:
+            self.open(walker)
         if not self.viewer.is_running():
             raise KeyboardInterrupt
         self.viewer.sync()
@@ -53,42 +77,39 @@ class _ViewerHook:
         if lag > 0:
             time.sleep(lag)
 
+    def close(self) -> None:
+        if self.viewer is not None:
+            self.viewer.close()
+
+
+def watch(gait, steps: int, gains: Gains, hook: ViewerHook):
+    """Walk ``gait`` in the registered MuJoCo engine under ``hook``; the RunResult, or None when the window closed."""
+    try:
+        return engines.get("mujoco").run(
+            gait,
+            steps,
+            gains=gains,
+            options=WalkOptions(record_traj=False),
+            progress=lambda line: print(line, file=sys.stderr),
+            hook=hook,
+        )
+    except KeyboardInterrupt:
+        return None
+    finally:
+        hook.close()
+
 
 def run(args: argparse.Namespace) -> int:
     """Execute ``view``."""
-    gait = resolve_gait(args.gait)  # validate the input before anything else
+    gait = resolve_robot_gait(args)  # validate the input before anything else
     from walker_mj.util.display import require_display
 
     require_display()  # one line, not GLFW's own warning, when the display cannot be opened
-    import mujoco.viewer
-
-    from walker_mj.sim.mujoco_model import MujocoWalker
-    from walker_mj.sim.mujoco_sim import MujocoOptions, run_mujoco
-
-    walker = MujocoWalker(gait.params)
-    ctrl = gait.controller(Gains(args.kp, args.kd))
-    q0, dq0 = gait.post_impact_state()
-    try:
-        viewer = mujoco.viewer.launch_passive(walker.model, walker.data)
-    except Exception as exc:  # no GL context, no display server, ...
-        raise WalkerError(f"cannot open the MuJoCo viewer: {exc}") from None
-    with viewer:
-        cam = viewer.cam
-        cam.type = mujoco.mjtCamera.mjCAMERA_FIXED
-        cam.fixedcamid = mujoco.mj_name2id(walker.model, mujoco.mjtObj.mjOBJ_CAMERA, "side")
-        try:
-            result = run_mujoco(
-                walker,
-                ctrl,
-                q0,
-                dq0,
-                args.steps,
-                MujocoOptions(record_traj=False),
-                progress=lambda line: print(line, file=sys.stderr),
-                hook=_ViewerHook(viewer, args.speed),
-            )
-        except KeyboardInterrupt:
-            print("viewer closed", file=sys.stderr)
-            return 0
+    base = gait.default_gains if engines.described(gait) else DEFAULT_GAINS
+    gains = Gains(base.kp if args.kp is None else args.kp, base.kd if args.kd is None else args.kd)
+    result = watch(gait, args.steps, gains, ViewerHook(args.speed))
+    if result is None:
+        print("viewer closed", file=sys.stderr)
+        return 0
     print(f"status: {result.status}" + (f" ({result.message})" if result.message else ""), file=sys.stderr)
-    return 0 if result.status == "ok" else 1
+    return exit_code(result.status)
