@@ -37,10 +37,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def _list() -> int:
-    from walker_mj.validate.claims import CLAIMS
+def _list(robot: str) -> int:
+    from walker_mj.validate.suite import robot_claims
 
-    for c in CLAIMS:
+    for c in robot_claims(robot):
         tol = f"{c.tol:g}{' (relative)' if c.relative else (' ' + c.unit if c.unit not in ('', 'count') else '')}"
         print(
             f"{c.name} [{'fast' if c.fast else 'full'}, {c.engine}]: {c.title}\n    settings: {c.settings}\n"
@@ -49,19 +49,46 @@ def _list() -> int:
     return 0
 
 
+def validated_robot(args: argparse.Namespace) -> str:
+    """The name of ``--robot``'s robot whose claims run: ``three-link``, a shipped robot's name, or the name in a
+    description file (its claims are the shipped robot's only if its physics are: the sha256 is checked)."""
+    from walker_mj.robot import load_robot
+    from walker_mj.robot.identity import robot_sha256
+
+    if getattr(args, "other_robot", False):
+        raise WalkerError("--other-robot: validate runs a robot's own claims on its own gait")
+    spec = getattr(args, "robot", "three-link")
+    if spec == "three-link" or not spec.endswith(".json"):
+        return spec
+    robot = load_robot(spec)
+    try:
+        shipped = load_robot(robot.name)
+    except Exception:  # noqa: BLE001 - not a shipped robot's name: it has no claims (said by robot_claims)
+        return robot.name
+    if robot_sha256(shipped) != robot_sha256(robot):
+        raise WalkerError(
+            f"--robot {spec}: robot '{robot.name}' differs from the shipped one (another sha256): its claims do not hold"
+        )
+    return robot.name
+
+
 def run(args: argparse.Namespace) -> int:
     """Run the selected claims; print the table; write the JSON."""
     from walker_mj.validate.references import load_output
     from walker_mj.validate.suite import run_suite, select, table
 
+    from walker_mj.validate.suite import robot_claims
+
+    robot = validated_robot(args)
+    robot_claims(robot)  # a robot without claims: one line, before anything runs
     if args.list:
-        return _list()
+        return _list(robot)
     names = None
     if args.claims is not None:
         names = [n.strip() for n in args.claims.split(",") if n.strip()]
         if not names:
             raise WalkerError("--claims is empty")
-    claims = select(names, full=args.full)
+    claims = select(names, full=args.full, robot=robot)
     if args.reference is not None:
         load_output(args.reference)  # one error line now, not after the runs
     out = check_writable(args.out, args.force)

@@ -14,17 +14,37 @@ from walker_mj.provenance import stamp
 from walker_mj.validate.claims import BY_NAME, CLAIMS, Claim
 from walker_mj.validate.measures import MEASURES, Skip
 from walker_mj.validate.references import References
+from walker_mj.validate.robot_claims import ROBOT_BY_NAME, ROBOT_CLAIMS
+from walker_mj.validate.robot_measures import ROBOT_MEASURES
+
+THREE_LINK = "three-link"
+"""The robot of :data:`~walker_mj.validate.claims.CLAIMS` (``--robot`` left out)."""
 
 
-def select(names: list[str] | None = None, full: bool = False) -> list[Claim]:
-    """The claims to run: ``names`` (each a claim or measure name, in the suite's order), else every claim
-    (``full``) or the fast subset.  Raises WalkerError naming an unknown name."""
+def robot_claims(robot: str = THREE_LINK) -> tuple[Claim, ...]:
+    """Every claim of ``robot`` (the three-link walker's, or a described robot's by name); WalkerError naming the
+    robots that have claims."""
+    if robot == THREE_LINK:
+        return CLAIMS
+    if robot not in ROBOT_CLAIMS:
+        raise WalkerError(
+            f"--robot {robot}: no validation claims for this robot (claims exist for {THREE_LINK}, "
+            f"{', '.join(ROBOT_CLAIMS)})"
+        )
+    return ROBOT_CLAIMS[robot]
+
+
+def select(names: list[str] | None = None, full: bool = False, robot: str = THREE_LINK) -> list[Claim]:
+    """The claims of ``robot`` to run: ``names`` (each a claim or measure name, in the suite's order), else every
+    claim (``full``) or the fast subset.  Raises WalkerError naming an unknown name."""
+    claims = robot_claims(robot)
     if not names:
-        return [c for c in CLAIMS if full or c.fast]
-    unknown = [n for n in names if n not in BY_NAME and n not in MEASURES]
+        return [c for c in claims if full or c.fast]
+    known = {c.name for c in claims} | {c.measure for c in claims}
+    unknown = [n for n in names if n not in known]
     if unknown:
         raise WalkerError(f"unknown claim '{unknown[0]}' (see 'walker-mj validate --list')")
-    return [c for c in CLAIMS if c.name in names or c.measure in names]
+    return [c for c in claims if c.name in names or c.measure in names]
 
 
 def _target_met(claim: Claim, value: float) -> bool | None:
@@ -79,11 +99,12 @@ def run_suite(claims: list[Claim], reference: str | None = None, progress=None) 
     refs = References(st, only=reference)
     t0 = time.perf_counter()
     results, errors, seconds = {}, {}, {}
+    measures = MEASURES | ROBOT_MEASURES
     for measure in dict.fromkeys(c.measure for c in claims):
-        say(f"[validate] {measure}: {MEASURES[measure].__doc__.splitlines()[0]}")
+        say(f"[validate] {measure}: {measures[measure].__doc__.splitlines()[0]}")
         t = time.perf_counter()
         try:
-            results[measure] = MEASURES[measure]()
+            results[measure] = measures[measure]()
         except Skip as exc:
             errors[measure] = f"skipped: {exc}"
         except Exception as exc:  # noqa: BLE001 - a run that crashes is a failed claim, reported in its row
@@ -115,7 +136,7 @@ def table(doc: dict) -> str:
     head = ("claim", "measured", "committed", "tolerance", "target", "result")
     lines = []
     for r in doc["claims"]:
-        c = BY_NAME.get(r["name"])
+        c = BY_NAME.get(r["name"], ROBOT_BY_NAME.get(r["name"]))
         fmt = (lambda v: "-" if v is None else f"{v:.3g}") if c is None else (lambda v, c=c: _fmt(c, v))
         unit = f" {r['unit']}" if r["unit"] not in ("", "count") else ""
         where = "" if r["committed_same_versions"] or r["committed_in"] is None else " (other version)"
