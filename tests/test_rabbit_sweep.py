@@ -14,7 +14,7 @@ import walker_mj
 from walker_mj import engines
 from walker_mj.cli.main import main
 from walker_mj.gait.robot_gait import robot_gait
-from walker_mj.robust import sweeps
+from walker_mj.robust import robot_basin, sweeps
 from walker_mj.robust.robot_cases import StateNoise
 from walker_mj.sim.mujoco_robot import RobotWalker
 from walker_mj.sim.mujoco_settings import default_settings
@@ -82,7 +82,7 @@ def test_a_described_robots_walk_refuses_plant_parameters(gait):
     assert r["status"] == "error" and "description file of its own" in r["message"]
 
 
-@pytest.mark.parametrize("kind", ["mismatch", "basin"])
+@pytest.mark.parametrize("kind", ["mismatch"])
 def test_cli_refuses_the_kinds_a_described_robot_does_not_take(kind, tmp_path, capsys):
     assert main(["sweep", kind, "--robot", "rabbit", "--out", str(tmp_path)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
@@ -100,3 +100,56 @@ def test_cli_slope_sweep_on_rabbit_walks_the_flat_floor(tmp_path):
     doc = json.loads((out / "sweep_slope.json").read_text())
     flat = [r for r in doc["runs"] if r["inputs"]["slope_deg"] == 0.0]
     assert doc["gait"]["name"] == "rabbit_frost" and len(flat) == 1 and flat[0]["status"] == "ok"
+
+
+def test_basin_perturbation_is_the_three_link_one_for_one_link_legs():
+    """For legs of one link the robot-generic perturbation (dq[0]+ and the torso's q[-1]+) is the three-link
+    basin's (dq1+ and q3+), to the bit."""
+    from walker_mj.gait.gaitfile import default_gait
+    from walker_mj.robust import basin
+
+    g = default_gait()
+    for a, b in zip(robot_basin.perturbed_state(g, 0.3, -0.2), basin.perturbed_state(g, 0.3, -0.2)):
+        assert np.array_equal(a, b)
+
+
+def test_basin_points_of_the_ideal_engine_converge(gait):
+    """Ideal engine, through the registry: the unperturbed start stays on the fixed point (1e-6), and a start 0.3
+    rad/s faster with the torso 0.1 rad back comes back to it within tol over 12 steps, its error shrinking."""
+    ref = robot_basin.reference_orbit(gait, "ideal")
+    still = robot_basin.basin_point(gait, "ideal", 0.0, 0.0, 3, ref, 0.02)
+    assert still["converged"] and still["final_error"] < 1e-6
+    moved = robot_basin.basin_point(gait, "ideal", -0.3, 0.1, 12, ref, 0.02)
+    assert moved["status"] == "ok" and moved["converged"] and moved["final_error"] < 0.1 * moved["first_error"]
+
+
+@pytest.mark.slow
+def test_cli_basin_on_rabbit_ideal_and_mujoco_agree_on_the_corners(tmp_path):
+    """``sweep basin --robot rabbit --n 2 --steps 12``: the four corners of the +-0.6 rad/s x +-0.3 rad grid; the
+    slower starts converge in both engines and the faster ones scuff at step 0 in both (measured)."""
+    out = tmp_path / "b"
+    assert (
+        main(
+            [
+                "sweep",
+                "basin",
+                "--robot",
+                "rabbit",
+                "--n",
+                "2",
+                "--steps",
+                "12",
+                "--jobs",
+                "1",
+                "--quiet",
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
+    runs = json.loads((out / "basin.json").read_text())["runs"]
+    by = {(r["inputs"]["engine"], r["inputs"]["d_rate"], r["inputs"]["d_torso"]): r for r in runs}
+    for (engine, rate, torso), r in by.items():
+        assert r["converged"] == (rate < 0), (engine, rate, torso, r["status"])
+        assert r["converged"] == by[("ideal" if engine == "mujoco" else "mujoco", rate, torso)]["converged"]

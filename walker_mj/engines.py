@@ -99,18 +99,21 @@ def described(gait) -> bool:
     return isinstance(gait, RobotGait)
 
 
-def _run_ideal(gait, steps, *, settings=None, gains, controller=None, torque_limit=None, progress=None):
+def _run_ideal(gait, steps, *, settings=None, gains, controller=None, torque_limit=None, progress=None, start=None):
+    """The ideal engine; ``start``: a state (q0, dq0) off the designed one (then no orbit is judged), as MuJoCo's."""
     if described(gait):
         from walker_mj.sim import robot_engines
 
         robot_engines.refuse_settings("ideal", settings)
-        return robot_engines.run_ideal(gait, steps, build_controller(gait, gains, controller, torque_limit), progress)
+        ctrl = build_controller(gait, gains, controller, torque_limit)
+        return robot_engines.run_ideal(gait, steps, ctrl, progress, start=start)
     from walker_mj.sim.ideal import simulate_ideal
     from walker_mj.sim.outcome import OrbitReference
 
     ctrl = build_controller(gait, gains, controller, torque_limit)
-    q0, dq0 = gait.post_impact_state()
-    kw = {"reference": OrbitReference.from_gait(gait)} | dict(settings or {})
+    q0, dq0 = gait.post_impact_state() if start is None else start
+    reference = OrbitReference.from_gait(gait) if start is None else None
+    kw = {"reference": reference} | dict(settings or {})
     return simulate_ideal(gait.model(), ctrl, q0, dq0, steps, progress=progress, **kw)
 
 

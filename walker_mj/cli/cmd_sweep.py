@@ -144,7 +144,7 @@ def run(args: argparse.Namespace) -> int:
         raise WalkerError(
             "'sweep basin' runs feedback linearisation only; the CLF-QP's basin is in scripts/controller_study.py"
         )
-    refuse_for_robot(args, **{f"sweep {args.kind}": args.kind in ("mismatch", "basin")})
+    refuse_for_robot(args, **{f"sweep {args.kind}": args.kind == "mismatch"})
     gait = resolve_robot_gait(args)
     jobs = args.jobs or default_jobs()
     t0 = time.perf_counter()

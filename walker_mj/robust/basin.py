@@ -27,9 +27,10 @@ from pathlib import Path
 import numpy as np
 
 from walker_mj.control.gains import DEFAULT_GAINS
-from walker_mj.engines import build_controller
+from walker_mj.engines import build_controller, described
 from walker_mj.exceptions import WalkerError
 from walker_mj.gait.gaitfile import Gait
+from walker_mj.robust import robot_basin
 from walker_mj.robust.runner import run_tasks
 from walker_mj.provenance import stamp
 from walker_mj.util.atomic import atomic_write_json, check_writable, staged_folder
@@ -258,7 +259,10 @@ def run_basin(
     n = max(int(spec.n), 2)
     rates = [float(round(v, 10)) for v in np.linspace(-spec.rate_span, spec.rate_span, n)]
     torsos = [float(round(v, 10)) for v in np.linspace(-spec.torso_span, spec.torso_span, n)]
-    refs = {e: reference_orbit(gait, e, spec.n_ref) for e in spec.engines}
+    point, orbit = (
+        (robot_basin.basin_point, robot_basin.reference_orbit) if described(gait) else (basin_point, reference_orbit)
+    )
+    refs = {e: orbit(gait, e, spec.n_ref) for e in spec.engines}
     tasks = [
         {
             "gait": gait,
@@ -274,9 +278,7 @@ def run_basin(
         for a in rates
         for b in torsos
     ]
-    runs = run_tasks(
-        basin_point, tasks, jobs=jobs, executor=executor, label="basin", progress=progress, scheduler=scheduler
-    )
+    runs = run_tasks(point, tasks, jobs=jobs, executor=executor, label="basin", progress=progress, scheduler=scheduler)
     summary = {}
     for e in spec.engines:
         sel = [r for r in runs if r["inputs"]["engine"] == e]
@@ -389,8 +391,8 @@ def plot_basin(doc: dict, path: str | Path) -> Path:
             ax.legend(fontsize=6, loc="lower left")
         frac = doc["summary"][e]["fraction_converged"]
         ax.set_title(f"{e}: {100 * frac:.0f}% converge", fontsize=10)
-        ax.set_xlabel("offset on dq1+ [rad/s]  (+: slower)")
-    axes[0][0].set_ylabel("offset on torso q3+ [rad]")
+        ax.set_xlabel("offset on dq1+ [rad/s]  (+: slower)")  # dq1: the stance leg's (shin's) absolute rate
+    axes[0][0].set_ylabel("offset on the torso's q_n+ [rad] (q3+: three links)")
     fig.suptitle("Basin of attraction (green: converges, yellow: walks, red: falls or loses contact)", fontsize=10)
     return save_figure(fig, path)
 

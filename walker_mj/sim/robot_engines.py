@@ -32,12 +32,13 @@ IDEAL_STATUS = {
 """The robot-generic ideal engine's verdicts as the shared statuses (:data:`walker_mj.sim.outcome.STATUSES`)."""
 
 
-def run_ideal(gait, steps: int, ctrl, progress=None) -> RunResult:
+def run_ideal(gait, steps: int, ctrl, progress=None, start=None) -> RunResult:
     """Walk ``steps`` steps of the ideal hybrid model under ``ctrl`` on the gait's model: the gait's HZD law, unlimited
     (:class:`~walker_mj.control.planar.PlanarHZDController`: the compiled phase at its gains), or any controller of
     the robot's coordinates (the CLF-QP with its motor box: integrated by solve_ivp, its bound's ticks a ``saturated``
     status); the robot :func:`~walker_mj.gait.robot_gait.robot_gait` checked to be the one given (or recomputed for
-    it); the impact's friction cone is the gait's design ``mu``."""
+    it); the impact's friction cone is the gait's design ``mu``; ``start``: a state (q0, dq0) off the designed one
+    (then no orbit is judged)."""
     hzd, model = gait.hzd, gait.model()
     law = None if isinstance(ctrl, PlanarHZDController) and ctrl.torque_limit is None else ctrl
     if law is not None and isinstance(ctrl, PlanarHZDController):
@@ -45,7 +46,7 @@ def run_ideal(gait, steps: int, ctrl, progress=None) -> RunResult:
             "controller: the ideal engine of a described robot runs its HZD law unlimited (clf-qp: a box)"
         )
     saturation = Saturation(ctrl)
-    q, dq = gait.post_impact_state()
+    q, dq = gait.post_impact_state() if start is None else (np.asarray(start[0], float), np.asarray(start[1], float))
     records, t, status, message = [], 0.0, "ok", ""
     fall = path_fall(gait, WalkOptions())
     for k in range(0 if fall else check_steps(steps)):
@@ -74,13 +75,14 @@ def run_ideal(gait, steps: int, ctrl, progress=None) -> RunResult:
         q, dq, _ = model.impact(qm, dqm)
     if fall:
         status, message = "fell", fall
-    status, message, info = conclude(status, message, records, gait.reference(), OrbitRule(), saturation)
+    reference = gait.reference() if start is None else None
+    status, message, info = conclude(status, message, records, reference, OrbitRule(), saturation)
     return RunResult(
         engine="ideal",
         status=status,
         message=message,
         steps=records,
-        traj=orbit_trajectory(gait, records) if status == "ok" else {},
+        traj=orbit_trajectory(gait, records) if status == "ok" and start is None else {},
         info={**gait.identity(), "gait": gait.name, "kp": ctrl.kp, "kd": ctrl.kd, **info},
     )
 
