@@ -10,6 +10,8 @@ from __future__ import annotations
 import argparse
 import sys
 from walker_mj.exceptions import WalkerError
+from walker_mj.robot import load_robot
+from walker_mj.robot.identity import robot_sha256
 from walker_mj.util.atomic import atomic_write_json, check_writable
 
 
@@ -52,9 +54,6 @@ def _list(robot: str) -> int:
 def validated_robot(args: argparse.Namespace) -> str:
     """The name of ``--robot``'s robot whose claims run: ``three-link``, a shipped robot's name, or the name in a
     description file (its claims are the shipped robot's only if its physics are: the sha256 is checked)."""
-    from walker_mj.robot import load_robot
-    from walker_mj.robot.identity import robot_sha256
-
     if getattr(args, "other_robot", False):
         raise WalkerError("--other-robot: validate runs a robot's own claims on its own gait")
     spec = getattr(args, "robot", "three-link")
