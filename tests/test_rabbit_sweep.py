@@ -100,6 +100,7 @@ def test_cli_slope_sweep_on_rabbit_walks_the_flat_floor(tmp_path):
     doc = json.loads((out / "sweep_slope.json").read_text())
     flat = [r for r in doc["runs"] if r["inputs"]["slope_deg"] == 0.0]
     assert doc["gait"]["name"] == "rabbit_frost" and len(flat) == 1 and flat[0]["status"] == "ok"
+    assert doc["robot"]["robot"] == "rabbit" and len(doc["robot"]["robot_sha256"]) == 64
 
 
 def test_basin_perturbation_is_the_three_link_one_for_one_link_legs():
@@ -148,7 +149,9 @@ def test_cli_basin_on_rabbit_ideal_and_mujoco_agree_on_the_corners(tmp_path):
         )
         == 0
     )
-    runs = json.loads((out / "basin.json").read_text())["runs"]
+    doc = json.loads((out / "basin.json").read_text())
+    runs, identity = doc["runs"], doc["robot"]
+    assert identity["robot"] == "rabbit" and identity["reference_orbit"] == "designed"
     by = {(r["inputs"]["engine"], r["inputs"]["d_rate"], r["inputs"]["d_torso"]): r for r in runs}
     for (engine, rate, torso), r in by.items():
         assert r["converged"] == (rate < 0), (engine, rate, torso, r["status"])

@@ -295,6 +295,7 @@ def run_basin(
     doc = {
         "kind": "basin",
         "gait": {"name": gait.name, "fingerprint": gait_fingerprint(gait)},
+        **({"robot": gait.identity()} if described(gait) else {}),
         "spec": dataclasses.asdict(spec),
         "reference_orbit": refs,
         "summary": summary,

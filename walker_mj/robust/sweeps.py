@@ -889,6 +889,7 @@ def run_sweep(
         "kind": kind,
         "engine": "mujoco",
         "gait": {"name": gait.name, "fingerprint": gait_fingerprint(gait)},
+        **({"robot": gait.identity()} if engines.described(gait) else {}),
         "spec": dataclasses.asdict(spec),
         "motor_torque_limit": {
             "limit": None if own_limit else limit,
