@@ -187,20 +187,31 @@ def _run_mujoco(
     )
 
 
-def _run_drake(gait, steps, *, settings=None, gains, controller=None, torque_limit=None, progress=None):
+def _run_drake(gait, steps, *, settings=None, gains, controller=None, torque_limit=None, progress=None, defaults=False):
+    """Drake, its contact mapped from the MJCF (``defaults``: Drake's own, ``MultibodyPlantConfig()``)."""
+    from walker_mj.sim.drake_model import DrakeContact
     from walker_mj.sim.drake_sim import simulate_drake
 
     if settings is not None:
         raise WalkerError("the drake engine takes its own contact settings (mapped from the MJCF), not MuJoCo's")
+    ctrl = build_controller(gait, gains, controller, torque_limit)
     if described(gait):
         from walker_mj.sim import robot_engines
 
-        return robot_engines.run_drake(gait, steps, build_controller(gait, gains, controller, torque_limit), progress)
-    return simulate_drake(
-        gait, steps, progress=progress, controller=build_controller(gait, gains, controller, torque_limit)
-    )
+        return robot_engines.run_drake(gait, steps, ctrl, progress, defaults=defaults)
+    contact = DrakeContact.defaults(gait.params) if defaults else None
+    return simulate_drake(gait, steps, contact=contact, progress=progress, controller=ctrl)
+
+
+def _run_drake_defaults(gait, steps, **kw):
+    return _run_drake(gait, steps, defaults=True, **kw)
 
 
 register("ideal", _run_ideal, doc="the ideal hybrid model (rigid pinned foot, instantaneous impact)")
 register("mujoco", _run_mujoco, takes_settings=True, doc="MuJoCo with contacts (the shipped MJCF)")
 register("drake", _run_drake, doc="Drake with contacts (the [drake] extra), contact mapped from the MJCF")
+register(
+    "drake_defaults",
+    _run_drake_defaults,
+    doc="Drake at its own defaults (MultibodyPlantConfig(): 1 ms, lagged contact), the MJCF's foot and friction",
+)

@@ -165,10 +165,11 @@ class DrakeContact:
         return dataclasses.asdict(self)
 
     @classmethod
-    def defaults(cls, params: WalkerParams | None = None, settings=None) -> "DrakeContact":
+    def defaults(cls, params: WalkerParams | None = None, settings=None, robot=None) -> "DrakeContact":
         """Drake's own defaults (``MultibodyPlantConfig()``: 1 ms, lagged, stiffness from a
-        1 mm penetration allowance), with the MJCF's (or ``settings``') foot sphere and friction."""
-        mj = mujoco_contact(params, settings)
+        1 mm penetration allowance), with the MJCF's (or ``settings``') foot sphere and friction (``robot``: a
+        described robot's generated MJCF's)."""
+        mj = mujoco_contact(params, settings, robot)
         return cls(label="defaults", friction=mj["friction"], foot_radius=mj["foot_radius"])
 
     @classmethod

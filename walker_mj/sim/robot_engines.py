@@ -167,12 +167,16 @@ def tilt_gravity(model, slope_deg: float | None) -> None:
         model.opt.gravity[:] = (-g * np.sin(a), 0.0, -g * np.cos(a))
 
 
-def run_drake(gait, steps: int, ctrl, progress=None) -> RunResult:
-    """Walk ``steps`` steps of the robot in Drake, its contact mapped from the MJCF at the gait's pre-impact state."""
+def run_drake(gait, steps: int, ctrl, progress=None, defaults: bool = False) -> RunResult:
+    """Walk ``steps`` steps of the robot in Drake, its contact mapped from the MJCF at the gait's pre-impact state
+    (``defaults``: Drake's own defaults, :meth:`~walker_mj.sim.drake_model.DrakeContact.defaults`)."""
     from walker_mj.sim.drake_model import DrakeContact, DrakeWalker  # Drake is an optional extra
     from walker_mj.sim.drake_sim import run_drake as run
 
-    contact = DrakeContact.from_mujoco(None, gait.q_minus, robot=gait.plant)
+    if defaults:
+        contact = DrakeContact.defaults(robot=gait.plant)
+    else:
+        contact = DrakeContact.from_mujoco(None, gait.q_minus, robot=gait.plant)
     q0, dq0 = gait.post_impact_state()
     out = run(
         DrakeWalker(contact=contact, robot=gait.plant),
