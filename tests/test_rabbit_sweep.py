@@ -156,3 +156,17 @@ def test_cli_basin_on_rabbit_ideal_and_mujoco_agree_on_the_corners(tmp_path):
     for (engine, rate, torso), r in by.items():
         assert r["converged"] == (rate < 0), (engine, rate, torso, r["status"])
         assert r["converged"] == by[("ideal" if engine == "mujoco" else "mujoco", rate, torso)]["converged"]
+
+
+@pytest.mark.parametrize(
+    "argv,word",
+    [(["slope", "--push-max", "5"], "--push-max"), (["push", "--push-phases", "0.5,1.5"], "phases must lie in [0, 1)")],
+)
+def test_push_range_options_are_checked_in_one_line(argv, word, tmp_path, capsys):
+    try:
+        rc = main(["sweep", *argv, "--robot", "rabbit", "--out", str(tmp_path / "s")])
+    except SystemExit as exc:  # argparse's own usage error
+        rc = exc.code
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2 and word in err[-1] and "error:" in err[-1]
+    assert not (tmp_path / "s").exists()

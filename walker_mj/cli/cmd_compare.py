@@ -32,7 +32,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--steps", type=step_count, default=40, help="steps in each engine (default 40; at least 12)")
     p.add_argument("--out", default="out/compare", help="output folder (default out/compare)")
     p.add_argument(
-        "--contact-study", action="store_true", help="also run the contact-option sweep (a few minutes on 2 cores)"
+        "--contact-study",
+        action="store_true",
+        help="also run the contact-option sweep (a few minutes on 2 cores; --robot: MuJoCo's defaults and the "
+        "one-setting-at-a-time slice, --study-steps steps each)",
     )
     p.add_argument(
         "--study-json",
