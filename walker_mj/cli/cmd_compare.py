@@ -6,8 +6,10 @@ import argparse
 import sys
 from pathlib import Path
 
+from walker_mj.cli import compare_robot
 from walker_mj.cli.common import (
     add_controller_argument,
+    described,
     add_gait_argument,
     add_torque_limit_argument,
     job_count,
@@ -30,7 +32,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--steps", type=step_count, default=40, help="steps in each engine (default 40; at least 12)")
     p.add_argument("--out", default="out/compare", help="output folder (default out/compare)")
     p.add_argument(
-        "--contact-study", action="store_true", help="also run the contact-option sweep (a few minutes on 2 cores)"
+        "--contact-study",
+        action="store_true",
+        help="also run the contact-option sweep (a few minutes on 2 cores; --robot: MuJoCo's defaults and the "
+        "one-setting-at-a-time slice, --study-steps steps each)",
     )
     p.add_argument(
         "--study-json",
@@ -70,6 +75,8 @@ def run(args: argparse.Namespace) -> int:
     if out.exists() and not out.is_dir():
         raise WalkerError(f"output '{out}' exists and is not a folder")
     engines = parse_engines(args.engines)
+    if described(args):  # a described robot's report: walker_mj.compare.robot_report
+        return verdict(compare_robot.judged(compare_robot.run(args, engines, out)), out)
     gait = resolve_gait(args.gait)
     if "drake" in engines:
         if args.controller != "fl":

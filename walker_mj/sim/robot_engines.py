@@ -16,7 +16,8 @@ from scipy.integrate import cumulative_trapezoid
 from walker_mj.exceptions import WalkerError
 from walker_mj.sim.mujoco_plant import MujocoPlant
 from walker_mj.sim.mujoco_robot import RobotWalker
-from walker_mj.sim.outcome import OrbitRule, conclude
+from walker_mj.control.planar import PlanarHZDController
+from walker_mj.sim.outcome import OrbitRule, Saturation, conclude
 from walker_mj.sim.planar_ideal import simulate_planar
 from walker_mj.sim.records import RunResult, StepRecord
 from walker_mj.util.limits import check_mujoco_work
@@ -31,16 +32,26 @@ IDEAL_STATUS = {
 """The robot-generic ideal engine's verdicts as the shared statuses (:data:`walker_mj.sim.outcome.STATUSES`)."""
 
 
-def run_ideal(gait, steps: int, ctrl, progress=None) -> RunResult:
-    """Walk ``steps`` steps of the ideal hybrid model under the gait's HZD law (``ctrl``'s gains), on the gait's model:
-    the robot :func:`~walker_mj.gait.robot_gait.robot_gait` checked to be the one given (or recomputed for it); the
-    impact's friction cone is the gait's design ``mu``."""
+def run_ideal(gait, steps: int, ctrl, progress=None, start=None) -> RunResult:
+    """Walk ``steps`` steps of the ideal hybrid model under ``ctrl`` on the gait's model: the gait's HZD law, unlimited
+    (:class:`~walker_mj.control.planar.PlanarHZDController`: the compiled phase at its gains), or any controller of
+    the robot's coordinates (the CLF-QP with its motor box: integrated by solve_ivp, its bound's ticks a ``saturated``
+    status); the robot :func:`~walker_mj.gait.robot_gait.robot_gait` checked to be the one given (or recomputed for
+    it); the impact's friction cone is the gait's design ``mu``; ``start``: a state (q0, dq0) off the designed one
+    (then no orbit is judged)."""
     hzd, model = gait.hzd, gait.model()
-    q, dq = gait.post_impact_state()
+    law = None if isinstance(ctrl, PlanarHZDController) and ctrl.torque_limit is None else ctrl
+    if law is not None and isinstance(ctrl, PlanarHZDController):
+        raise WalkerError(
+            "controller: the ideal engine of a described robot runs its HZD law unlimited (clf-qp: a box)"
+        )
+    saturation = Saturation(ctrl)
+    q, dq = gait.post_impact_state() if start is None else (np.asarray(start[0], float), np.asarray(start[1], float))
     records, t, status, message = [], 0.0, "ok", ""
     fall = path_fall(gait, WalkOptions())
     for k in range(0 if fall else check_steps(steps)):
-        w = simulate_planar(hzd, q, dq, steps=1, kp=ctrl.kp, kd=ctrl.kd, mu=gait.mu)
+        w = simulate_planar(hzd, q, dq, steps=1, kp=ctrl.kp, kd=ctrl.kd, mu=gait.mu, controller=law)
+        saturation.step_done()
         if w.status != "ok":
             status, message = IDEAL_STATUS.get(w.status, "diverged"), f"step {k}: {w.status}"
             break
@@ -64,13 +75,14 @@ def run_ideal(gait, steps: int, ctrl, progress=None) -> RunResult:
         q, dq, _ = model.impact(qm, dqm)
     if fall:
         status, message = "fell", fall
-    status, message, info = conclude(status, message, records, gait.reference(), OrbitRule())
+    reference = gait.reference() if start is None else None
+    status, message, info = conclude(status, message, records, reference, OrbitRule(), saturation)
     return RunResult(
         engine="ideal",
         status=status,
         message=message,
         steps=records,
-        traj=orbit_trajectory(gait, records) if status == "ok" else {},
+        traj=orbit_trajectory(gait, records) if status == "ok" and start is None else {},
         info={**gait.identity(), "gait": gait.name, "kp": ctrl.kp, "kd": ctrl.kd, **info},
     )
 
@@ -127,23 +139,44 @@ def orbit_trajectory(gait, records: list[StepRecord]) -> dict[str, np.ndarray]:
     }
 
 
-def run_mujoco(gait, steps: int, ctrl, settings, options, progress=None, hook=None) -> RunResult:
-    """Walk ``steps`` steps of the robot's MJCF under ``settings`` (MuJoCo settings) and ``options`` (the loop's);
-    ``hook``: the loop's per-period hook (:func:`walker_mj.walk.loop.walk`, e.g. a push)."""
+def run_mujoco(
+    gait, steps: int, ctrl, settings, options, progress=None, hook=None, start=None, measure=None
+) -> RunResult:
+    """Walk ``steps`` steps of the robot's MJCF under ``settings`` (MuJoCo settings; a ``slope_deg`` tilts gravity, as
+    for the three-link walker) and ``options`` (the loop's); ``hook`` and ``measure``: the loop's per-period hook and
+    measurement model (:func:`walker_mj.walk.loop.walk`, e.g. a push, sensor noise); ``start``: a state (q0, dq0) off
+    the designed one (then no orbit is judged, as for the three-link walker)."""
     check_mujoco_work(check_steps(steps), options.t_max_step, settings.timestep, settings.integrator)
-    plant = MujocoPlant(RobotWalker(gait.plant, settings))
-    q0, dq0 = gait.post_impact_state()
-    run = walk(plant, ctrl, q0, dq0, steps, options, progress=progress, hook=hook, reference=gait.reference())
+    walker = RobotWalker(gait.plant, settings)
+    tilt_gravity(walker.model, settings.slope_deg)
+    plant = MujocoPlant(walker)
+    if start is None:
+        (q0, dq0), reference = gait.post_impact_state(), gait.reference()
+    else:
+        (q0, dq0), reference = start, None
+    run = walk(plant, ctrl, q0, dq0, steps, options, progress=progress, hook=hook, measure=measure, reference=reference)
     run.info.update(**gait.identity(), gait=gait.name)
     return run
 
 
-def run_drake(gait, steps: int, ctrl, progress=None) -> RunResult:
-    """Walk ``steps`` steps of the robot in Drake, its contact mapped from the MJCF at the gait's pre-impact state."""
+def tilt_gravity(model, slope_deg: float | None) -> None:
+    """A ground slope [deg, positive uphill toward +x] as gravity tilted about y, its magnitude kept (the floor stays
+    the z = 0 plane of the contact model), as the three-link MJCF does."""
+    if slope_deg:
+        g, a = float(np.linalg.norm(model.opt.gravity)), np.radians(float(slope_deg))
+        model.opt.gravity[:] = (-g * np.sin(a), 0.0, -g * np.cos(a))
+
+
+def run_drake(gait, steps: int, ctrl, progress=None, defaults: bool = False) -> RunResult:
+    """Walk ``steps`` steps of the robot in Drake, its contact mapped from the MJCF at the gait's pre-impact state
+    (``defaults``: Drake's own defaults, :meth:`~walker_mj.sim.drake_model.DrakeContact.defaults`)."""
     from walker_mj.sim.drake_model import DrakeContact, DrakeWalker  # Drake is an optional extra
     from walker_mj.sim.drake_sim import run_drake as run
 
-    contact = DrakeContact.from_mujoco(None, gait.q_minus, robot=gait.plant)
+    if defaults:
+        contact = DrakeContact.defaults(robot=gait.plant)
+    else:
+        contact = DrakeContact.from_mujoco(None, gait.q_minus, robot=gait.plant)
     q0, dq0 = gait.post_impact_state()
     out = run(
         DrakeWalker(contact=contact, robot=gait.plant),
