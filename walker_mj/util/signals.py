@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import contextlib
 import signal
+import sys
 import threading
 from typing import Iterator
 
@@ -45,6 +46,15 @@ def terminate_as_exception() -> Iterator[None]:
     old = {s: signal.signal(s, _raise) for s in _SIGNALS}
     try:
         yield
+    except Terminated:
+        # the signal may land inside a library object's __init__ (a Dask Future half built): its __del__ then
+        # fails while the process winds down, and Python would print that "Exception ignored" traceback
+        sys.unraisablehook = _quiet_unraisable
+        raise
     finally:
         for s, handler in old.items():
             signal.signal(s, handler)
+
+
+def _quiet_unraisable(_unraisable) -> None:
+    """After a termination signal: drop the exceptions of objects torn down half built (nothing to report)."""
