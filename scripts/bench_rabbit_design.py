@@ -3,7 +3,7 @@
     .venv/bin/python scripts/bench_rabbit_design.py
 
 Both designs start from the same symmetric guess and run the same two stages (without, then with the
-design margins: scripts/design_rabbit_gait.py); prints each one's wall time, iterations, cost, peak
+design margins: walker-mj optimize --robot rabbit); prints each one's wall time, iterations, cost, peak
 torque, step and period (on the design's 41-node grid), and the ratio of the wall times, with the CPU.
 Then the complex-step optimum beside the committed gait (walker_mj/data/gaits/rabbit/rabbit_frost.json)
 on the 201-node check grid without margins: cost, peak torque, step, period, constraint residuals, the

@@ -1,4 +1,5 @@
-"""``walker-mj optimize``: design a gait on the closed-form zero dynamics."""
+"""``walker-mj optimize``: design a gait on the closed-form zero dynamics (the three-link walker) or, with
+``--robot NAME|FILE``, on the robot-generic HZD (:func:`walker_mj.gait.planar_optimize.design`)."""
 
 from __future__ import annotations
 
@@ -7,9 +8,9 @@ import dataclasses
 import sys
 from pathlib import Path
 
-from walker_mj.cli.common import check_output, parse_float, pos_float, pos_int
+from walker_mj.cli.common import check_output, described, parse_float, pos_float, pos_int, print_json
+from walker_mj.cli.optimize_robot import refuse_three_link, run_robot
 from walker_mj.params import WalkerParams
-from walker_mj.cli.common import print_json
 
 
 def _nonneg_float(text: str) -> float:
@@ -21,7 +22,10 @@ def _nonneg_float(text: str) -> float:
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``optimize`` sub-command."""
-    p = sub.add_parser("optimize", help="design a periodic gait (SLSQP on the closed-form zero dynamics)")
+    p = sub.add_parser(
+        "optimize",
+        help="design a periodic gait (SLSQP on the closed-form zero dynamics; --robot: on any described robot's HZD)",
+    )
     p.add_argument("--params", default=None, help="WalkerParams JSON file (default: the standard parameters)")
     p.add_argument(
         "--foot-radius",
@@ -30,12 +34,14 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="radius of the rolling arc feet [m], written into the gait's parameters "
         "(default: the --params file's, else 0 = point feet)",
     )
-    p.add_argument("--speed", type=pos_float, default=None, help="required average speed [m/s] (default: free)")
+    p.add_argument(
+        "--speed", type=pos_float, default=None, help="required average speed [m/s] (default: free; --robot: 0.75)"
+    )
     p.add_argument(
         "--torque-limit",
         type=pos_float,
         default=None,
-        help="bound on each torque [N m] in --torque-basis (default: none)",
+        help="bound on each torque [N m] in --torque-basis (default: none; --robot: 100 on each motor's joint torque)",
     )
     p.add_argument(
         "--torque-basis",
@@ -45,13 +51,17 @@ def register(sub: argparse._SubParsersAction) -> None:
         "tau_stance = -(u2+u3), tau_swing = u2; default) or 'seed' (u2, u3 on q2, q3)",
     )
     p.add_argument(
-        "--degree", type=pos_int, default=None, help="Bezier degree M >= 4 (default 8: see docs/gait_design.md)"
+        "--degree",
+        type=pos_int,
+        default=None,
+        help="Bezier degree M >= 4 (default 8: see docs/gait_design.md; --robot: M >= 3, default 5)",
     )
     p.add_argument(
         "--clearance",
         type=_nonneg_float,
         default=None,
-        help="peak swing-foot clearance past mid-stance [m] (default 0.05)",
+        help="peak swing-foot clearance past mid-stance [m] (default 0.05; --robot: at least this high at "
+        "--clearance-phase, default 0.1)",
     )
     p.add_argument("--mu", type=pos_float, default=None, help="friction coefficient to respect (default 0.6)")
     p.add_argument(
@@ -71,6 +81,25 @@ def register(sub: argparse._SubParsersAction) -> None:
         action="store_true",
         help="use the settings of the shipped gaits (motor torques <= 40 N m, mu 0.45, gentle touchdown); "
         "explicit options override them",
+    )
+    p.add_argument(
+        "--clearance-phase",
+        type=parse_float,
+        default=None,
+        help="--robot only: phase s in (0, 1) at which the swing foot is at least --clearance high (default 0.5)",
+    )
+    p.add_argument(
+        "--step-time",
+        type=pos_float,
+        nargs=2,
+        default=None,
+        metavar=("MIN", "MAX"),
+        help="--robot only: bounds on the step duration [s] (default 0.25 0.75, FROST's)",
+    )
+    p.add_argument(
+        "--no-rotors",
+        action="store_true",
+        help="--robot only: design without the motors' reflected rotor inertia (the gait file says so)",
     )
     p.add_argument("--maxiter", type=pos_int, default=300, help="SLSQP iteration limit (default 300)")
     p.add_argument("--out", default=None, help="gait JSON file to write (default: print the gait to stdout)")
@@ -109,6 +138,9 @@ def run(args: argparse.Namespace) -> int:
     """Execute ``optimize``."""
     from walker_mj.gait.optimize import optimize_gait
 
+    if described(args):
+        return run_robot(args)
+    refuse_three_link(args)
     check_output(args.out, args.force)
     params = WalkerParams.from_json(args.params) if args.params else WalkerParams()
     if args.foot_radius is not None:

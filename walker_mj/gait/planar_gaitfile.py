@@ -30,11 +30,19 @@ def without_rotors(robot: RobotDescription) -> RobotDescription:
 
 
 def save_planar_gait(
-    path: Path, robot: str, rotors: bool, problem: GaitProblem, x: np.ndarray, metrics: dict, extra: dict | None = None
+    path: Path,
+    robot: str,
+    rotors: bool,
+    problem: GaitProblem,
+    x: np.ndarray,
+    metrics: dict,
+    extra: dict | None = None,
+    force: bool = False,
 ) -> None:
-    """Write a gait file; refuses to overwrite an existing file."""
+    """Write a gait file (``robot``: a shipped name or a description file's path); refuses to overwrite an
+    existing file unless ``force`` (then replaced in one rename)."""
     path = Path(path)
-    if path.exists():
+    if path.exists() and not force:
         raise FileExistsError(f"path: {path} exists; remove it first")
     doc = {
         "robot": robot,
@@ -46,7 +54,7 @@ def save_planar_gait(
     doc.update(extra or {})
     tmp = path.with_suffix(".tmp")
     tmp.write_text(json.dumps(doc, indent=1) + "\n")
-    tmp.rename(path)
+    tmp.replace(path)
 
 
 def load_planar_gait(path: Path) -> tuple[PlanarHZD, float, dict]:

@@ -2,19 +2,20 @@
 
 Outputs and phase (Westervelt, Grizzle, Chevallereau, Choi, Morris, *Feedback Control of
 Dynamic Bipedal Robot Locomotion*, 2007, ch. 5-6).  The actuated coordinates are the
-relative ones, ``q_a = H0 q = q[1:]``; the phase variable is linear, ``theta = c q``, by
-default the absolute angle of the line from the stance foot to the hip for a two-link leg
-of equal links (the mean of the stance shin's and thigh's absolute angles: exact for
-RABBIT's 0.4 m + 0.4 m leg; :func:`stance_leg_phase` refuses other legs).  With
+relative ones, ``q_a = H0 q = q[1:]``; the phase variable is the absolute angle of the line from the
+stance foot to the hip, ``theta = c q + g(q[1 .. N-1])`` (:mod:`walker_mj.gait.planar_phase`): exact for
+legs of any number of links of any lengths, linear (g = 0) for one link or two equal links (RABBIT's
+0.4 m + 0.4 m leg: the mean of the stance shin's and thigh's absolute angles).  With
 ``s = (theta - theta+) / (theta- - theta+)`` the virtual constraints are
 
     y = H0 q - b(s),   b: Bezier curves of degree M, coefficients alpha (n-1, M+1).
 
-``H = [H0; c]`` is invertible, so on the surface ``q(theta) = H^-1 (b(s), theta)``.
+``H = [H0; c]`` is invertible and g depends on q[1:] only, so on the surface
+``q(theta) = H^-1 (b(s), theta) - e_0 g(b(s))`` (c = e_0 where g is not zero).
 
 Impact invariance.  The gait is fixed by its pre-impact configuration q- (the swing foot
 on the ground) and alpha_2 .. alpha_{M-1}: alpha_M = H0 q-, theta- = c q-,
-q+ = R q-, alpha_0 = H0 q+, theta+ = c q+, and alpha_1 puts b'(0) along the post-impact
+q+ = R q-, alpha_0 = H0 q+, theta+ = theta(q+), and alpha_1 puts b'(0) along the post-impact
 velocity Delta(q-) q'(theta-), so that y = dy = 0 after the impact
 (:func:`impact_invariant`).
 
@@ -40,6 +41,7 @@ import functools
 import numpy as np
 from scipy.integrate import cumulative_simpson, simpson
 
+from walker_mj.gait import planar_phase
 from walker_mj.gait.bezier import bernstein, bezier_derivs
 from walker_mj.model.planar import PlanarModel
 
@@ -56,12 +58,8 @@ def _cabs(a: np.ndarray) -> np.ndarray:
 
 
 def stance_leg_phase(model: PlanarModel) -> np.ndarray:
-    """Row c of theta = c q: the stance foot-to-hip line's absolute angle (legs of two equal links)."""
-    leg = model.robot.leg
-    if len(leg) != 2 or abs(leg[0].length - leg[1].length) > 1e-12 or model.rho:
-        raise ValueError("model: the linear phase needs point feet and legs of two equal links")
-    t = model.tree
-    return 0.5 * (model.W[t.stance[1]] + model.W[t.stance[0]])
+    """Row c of the phase's linear part (:func:`walker_mj.gait.planar_phase.linear_row`; point feet only)."""
+    return planar_phase.linear_row(model)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -72,7 +70,9 @@ class PlanarHZD:
         model: The planar model (point feet).
         alpha: Bezier coefficients, (n - 1, M + 1).
         theta_plus, theta_minus: Phase at the start and the end of the step [rad] (arrays for a batch).
-        c: Phase row, theta = c q.
+        c: Phase row, theta = c q (+ g).
+        leg: The stance leg's link lengths from the foot up where theta has the nonlinear part g
+            (:mod:`walker_mj.gait.planar_phase`; then c = e_0), None where theta = c q.
     """
 
     model: PlanarModel
@@ -80,6 +80,7 @@ class PlanarHZD:
     theta_plus: float
     theta_minus: float
     c: np.ndarray
+    leg: tuple[float, ...] | None = None
 
     @property
     def H0(self) -> np.ndarray:
@@ -96,15 +97,38 @@ class PlanarHZD:
         """theta- - theta+ [rad]."""
         return self.theta_minus - self.theta_plus
 
+    def theta_of(self, q: np.ndarray) -> np.ndarray:
+        """theta(q) [rad], (...)."""
+        q = np.asarray(q)
+        th = q @ self.c
+        return th if self.leg is None else th + planar_phase.angle(self.leg, q[..., 1 : len(self.leg)])
+
+    def theta_row(self, q: np.ndarray) -> np.ndarray:
+        """d theta / d q, (..., n)."""
+        q = np.asarray(q)
+        row = np.broadcast_to(self.c, q.shape).astype(q.dtype)
+        if self.leg is None:
+            return row
+        row = row.copy()
+        row[..., 1 : len(self.leg)] += planar_phase.gradient(self.leg, q[..., 1 : len(self.leg)])
+        return row
+
+    def theta_curvature(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+        """dq^T (d^2 theta / dq^2) dq, (...) (zero for the linear phase)."""
+        if self.leg is None:
+            return np.zeros(np.shape(q)[:-1])
+        k = len(self.leg)
+        return planar_phase.along(self.leg, np.asarray(q)[..., 1:k], np.asarray(dq)[..., 1:k])[1]
+
     def phase(self, q: np.ndarray) -> np.ndarray:
         """s(q) (unclipped), (...,)."""
-        return (np.asarray(q, dtype=float) @ self.c - self.theta_plus) / self.dtheta
+        return (self.theta_of(np.asarray(q, dtype=float)) - self.theta_plus) / self.dtheta
 
     def outputs(self, q: np.ndarray, dq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """y and dy/dt, each (..., n - 1)."""
         q, dq = np.asarray(q, dtype=float), np.asarray(dq, dtype=float)
         b, db, _ = bezier_derivs(self.alpha, self.phase(q))
-        ds = (dq @ self.c / self.dtheta)[..., None]
+        ds = (np.einsum("...j,...j->...", self.theta_row(q), dq) / self.dtheta)[..., None]
         return q[..., 1:] - b, dq[..., 1:] - db * ds
 
     def surface(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -134,6 +158,13 @@ class PlanarHZD:
         q = np.concatenate([b, theta[..., None]], axis=-1) @ Hi.T
         dq = np.concatenate([db / dth, one], axis=-1) @ Hi.T
         ddq = np.concatenate([ddb / dth**2, 0.0 * one], axis=-1) @ Hi.T
+        if self.leg is not None:  # q[0] = theta - g(b): c = e_0, g of the stance leg's relative coordinates
+            k, d = len(self.leg), np.asarray(dth)
+            d = d[..., 0] if d.ndim else d
+            g1, g2 = planar_phase.along(self.leg, b[..., : k - 1], db[..., : k - 1], ddb[..., : k - 1])
+            q[..., 0] -= planar_phase.angle(self.leg, b[..., : k - 1])
+            dq[..., 0] -= g1 / d
+            ddq[..., 0] -= g2 / d**2
         return q, dq, ddq
 
     def io_map(self, q: np.ndarray, dq: np.ndarray) -> dict[str, np.ndarray]:
@@ -144,8 +175,9 @@ class PlanarHZD:
         q, dq = np.asarray(q, dtype=float), np.asarray(dq, dtype=float)
         s = self.phase(q)
         b, db, ddb = bezier_derivs(self.alpha, s)
-        ds = float(self.c @ dq) / self.dtheta
-        J = self.H0 - np.outer(db, self.c) / self.dtheta
+        row = self.theta_row(q)
+        ds = float(row @ dq) / self.dtheta
+        J = self.H0 - np.outer(db, row) / self.dtheta
         DiBH = np.linalg.solve(m.D(q), np.column_stack([m.B, m.H(q, dq)]))
         DiB, DiH = DiBH[:, :-1], DiBH[:, -1]
         LgLf = J @ DiB
@@ -153,7 +185,7 @@ class PlanarHZD:
             "y": q[1:] - b,
             "dy": dq[1:] - db * ds,
             "LgLf": LgLf,
-            "u0": np.linalg.solve(LgLf, J @ DiH + ddb * ds**2),
+            "u0": np.linalg.solve(LgLf, J @ DiH + ddb * ds**2 + db * self.theta_curvature(q, dq) / self.dtheta),
             "DiB": DiB,
             "DiH": DiH,
         }
@@ -183,19 +215,25 @@ def impact_invariant(
         raise ValueError(f"q_minus must have shape ({n},), got {q_minus.shape}")
     if interior.shape[:-2] != q_minus.shape[:-1] or interior.shape[-2] != n - 1 or interior.shape[-1] < 1:
         raise ValueError(f"interior must have shape ({n - 1}, M - 2) with M >= 3, got {interior.shape}")
+    leg = planar_phase.leg_lengths(model) if c is None else None
     c = stance_leg_phase(model) if c is None else np.asarray(c, dtype=float)
     M = interior.shape[-1] + 2
+    probe = PlanarHZD(model, np.zeros((n - 1, M + 1)), 0.0, 1.0, c, leg)  # theta and its row only
     q_plus = q_minus @ model.RELABEL.T
-    th_m, th_p = q_minus @ c, q_plus @ c
+    th_m, th_p = probe.theta_of(q_minus), probe.theta_of(q_plus)
     dth = (th_m - th_p)[..., None]
     a_M, a_Mm1 = q_minus[..., 1:], interior[..., -1]
     Hi = np.linalg.inv(np.vstack([np.eye(n)[1:], c]))
     tangent = np.concatenate([M * (a_M - a_Mm1) / dth, np.ones_like(dth)], axis=-1) @ Hi.T
+    if leg is not None:  # dq[0]/dtheta = 1 - g'(q-) dq_a/dtheta
+        k = len(leg)
+        tangent[..., 0] -= np.einsum("...j,...j->...", probe.theta_row(q_minus)[..., 1:k], tangent[..., 1:k])
     dq_plus = np.einsum("...ij,...j->...i", model.impact_matrix(q_minus), tangent)
     a_0 = q_plus[..., 1:]
-    a_1 = a_0 + dth / M * dq_plus[..., 1:] / (dq_plus @ c)[..., None]
+    rate = np.einsum("...j,...j->...", probe.theta_row(q_plus), dq_plus)
+    a_1 = a_0 + dth / M * dq_plus[..., 1:] / rate[..., None]
     alpha = np.concatenate([a_0[..., None], a_1[..., None], interior, a_M[..., None]], axis=-1)
-    return PlanarHZD(model, alpha, _scalar(th_p), _scalar(th_m), c)
+    return PlanarHZD(model, alpha, _scalar(th_p), _scalar(th_m), c, leg)
 
 
 @dataclasses.dataclass(frozen=True)

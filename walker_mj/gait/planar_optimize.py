@@ -1,4 +1,5 @@
-"""Gait optimisation on the robot-generic HZD (:mod:`walker_mj.gait.planar_hzd`), FROST's RABBIT problem.
+"""Gait optimisation on the robot-generic HZD (:mod:`walker_mj.gait.planar_hzd`), FROST's RABBIT problem, for
+any robot of the family with legs of two or more links (point feet).
 
 Decision vector ``x = (q-, alpha_2 .. alpha_{M-1} (row-major), zeta-)``: the pre-impact
 configuration, the free Bezier coefficients and the zero dynamics' pre-impact energy.  The
@@ -7,9 +8,9 @@ impact-invariant constraints follow from q- (:func:`~walker_mj.gait.planar_hzd.i
 Equalities: the swing foot on the ground at q-, the zero dynamics' fixed point
 ``zeta- = delta^2 zeta- - V(theta-)`` (so the orbit is exactly periodic), the mean speed.
 Inequalities on the phase grid: zeta > 0 and kappa1 of one sign (the step crosses), motor
-torques within the bound, the stance force in the friction cone, the knees within their
-limits (no hyperextension), the swing foot above the ground and at least ``clearance`` high at
-mid-stance, the step time in its range, the swing foot descending at touchdown, the impact
+torques within the bound, the stance force in the friction cone, every joint with a limit
+within it (RABBIT's knees: no hyperextension), the swing foot above the ground and at least
+``clearance`` high at the phase ``clearance_phase`` (s, not time: see docs/gait_design.md), the step time in its range, the swing foot descending at touchdown, the impact
 impulse in the friction cone and the new swing foot lifting off.  Cost: the integral of
 |tau|^2 over the step (tau the joint torques of the motors, model.B_motor).  scipy's SLSQP
 with the exact (complex-step) Jacobians of :func:`jacobians`, or finite differences.
@@ -23,6 +24,7 @@ import time
 import numpy as np
 from scipy.optimize import minimize
 
+from walker_mj.gait import planar_phase
 from walker_mj.gait.planar_hzd import PlanarHZD, PlanarZeroDynamics, _cabs, impact_invariant
 from walker_mj.model.planar import PlanarModel
 
@@ -34,13 +36,18 @@ class GaitProblem:
     speed: float = 0.75
     """Mean forward speed [m/s]."""
     clearance: float = 0.1
-    """Swing foot height at mid-stance (s = 1/2), at least [m]."""
+    """Swing foot height at the phase ``clearance_phase``, at least [m]."""
+    clearance_phase: float = 0.5
+    """Phase s in (0, 1) of the clearance constraint (FROST: mid-step in time; here in the phase variable)."""
     torque_max: float = 100.0
     """|tau| bound on each motor's joint torque [N m]."""
     step_time: tuple[float, float] = (0.25, 0.75)
     """Step duration range [s]."""
     mu: float = 0.6
     """Friction coefficient (stance force and impact impulse)."""
+    torso_lean: float = 0.785
+    """Largest |torso angle from upright| along the step [rad] (about 45 degrees; without it SLSQP can find gaits
+    with the torso hanging below the hip)."""
     degree: int = 5
     """Bezier degree M."""
     n_grid: int = 41
@@ -48,6 +55,43 @@ class GaitProblem:
     margin: float = 1e-3
     """Margin kept at the design grid's nodes on the knee limits [rad] and the friction cone [in m g], so that
     the constraints also hold between the nodes (checked on a 201-point grid)."""
+
+    def __post_init__(self) -> None:
+        if not 0.0 < self.clearance_phase < 1.0:
+            raise ValueError(f"clearance_phase must be in (0, 1), got {self.clearance_phase!r}")
+        if self.n_grid < 3 or self.n_grid % 2 == 0:
+            raise ValueError(f"n_grid must be odd and >= 3, got {self.n_grid!r}")
+        if self.degree < 3:
+            raise ValueError(f"degree must be >= 3, got {self.degree!r}")
+        lo, hi = self.step_time
+        if not 0.0 < lo < hi:
+            raise ValueError(f"step_time must be (lower, upper) with 0 < lower < upper [s], got {self.step_time!r}")
+
+
+def joint_limits(model: PlanarModel) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(columns of :meth:`~walker_mj.model.planar.PlanarModel.motor_angles` with limits, their lower and upper
+    bounds [rad]; -inf / inf where one side is free), both legs."""
+    joints = model.robot.joints
+    cols = [
+        k
+        for k in range(2 * len(joints))
+        if (joints[k % len(joints)].lower, joints[k % len(joints)].upper) != (None, None)
+    ]
+    lims = [joints[k % len(joints)] for k in cols]
+    lower = np.array([-np.inf if j.lower is None else j.lower for j in lims])
+    upper = np.array([np.inf if j.upper is None else j.upper for j in lims])
+    return np.array(cols, dtype=int), lower, upper
+
+
+def _clearance_height(model: PlanarModel, problem: GaitProblem, hzd: PlanarHZD, foot: np.ndarray) -> np.ndarray:
+    """The swing foot's height at ``clearance_phase``, (..., 1): the grid's node where the phase is one, else the
+    surface evaluated there."""
+    node = problem.clearance_phase * (problem.n_grid - 1)
+    if abs(node - round(node)) < 1e-12:
+        k = int(round(node))
+        return foot[..., k : k + 1, 1]
+    q = hzd.surface_at_phase(np.array([problem.clearance_phase]))[0]
+    return model.swing_foot(q)[..., 1]
 
 
 def unpack(model: PlanarModel, problem: GaitProblem, x: np.ndarray) -> tuple[PlanarHZD, float]:
@@ -80,8 +124,9 @@ def evaluate(model: PlanarModel, problem: GaitProblem, x: np.ndarray) -> dict:
     step = model.step_advance(q_minus)
     T = orb["period"]
     foot = model.swing_foot(q)
-    knees = model.motor_angles(q)[..., 1::2]  # (stance knee, swing knee) for legs of two links
-    knee = [j for j in model.robot.joints if j.name == "knee"][0]
+    cols, lower, upper = joint_limits(model)
+    angles = model.motor_angles(q)[..., cols]  # the limited joints, both legs (RABBIT: the two knees)
+    lo, hi = np.isfinite(lower), np.isfinite(upper)
     F, tau, tmax, mu = orb["force"], orb["tau"], problem.torque_max, problem.mu
     flat = tau.shape[:-2] + (-1,)
     dqe, F2 = model.impact_extended(q_minus, dq_minus)
@@ -108,11 +153,12 @@ def evaluate(model: PlanarModel, problem: GaitProblem, x: np.ndarray) -> dict:
             (tmax - tau.reshape(flat)) / tmax,
             (tmax + tau.reshape(flat)) / tmax,
             (mu * F[..., 1] - _cabs(F[..., 0])) / (model.m_total * model.g) - problem.margin,
-            knees.reshape(flat) - knee.lower - problem.margin,
-            knee.upper - knees.reshape(flat) - problem.margin,
+            (angles[..., lo] - lower[lo]).reshape(flat) - problem.margin,
+            (upper[hi] - angles[..., hi]).reshape(flat) - problem.margin,
             foot[..., 1:-1, 1],
-            foot[..., mid : mid + 1, 1] - problem.clearance,
+            _clearance_height(model, problem, hzd, foot) - problem.clearance,
             *col,
+            problem.torso_lean - _cabs(model.phi(q)[..., model.tree.torso] - np.pi),
         ],
         axis=-1,
     )
@@ -127,12 +173,14 @@ def evaluate(model: PlanarModel, problem: GaitProblem, x: np.ndarray) -> dict:
             "speed": step / T,
             "peak_torque": float(np.abs(tau).max()),
             "clearance_mid": float(foot[mid, 1]),
+            "clearance_at_phase": float(_clearance_height(model, problem, hzd, foot)[0]),
             "delta2": zd.delta2,
             "zeta_minus": zm,
             "min_friction_margin": float(np.min(mu * F[:, 1] - np.abs(F[:, 0]))),
-            "max_knee": float(knees.max()),
-            "min_knee": float(knees.min()),
         }
+        knees = model.motor_angles(q)[..., 1::2] if len(model.robot.joints) == 2 else None
+        if knees is not None:  # legs of two links: the knees' range (the RABBIT files' metrics)
+            out["metrics"].update(max_knee=float(knees.max()), min_knee=float(knees.min()))
     return out
 
 
@@ -157,6 +205,14 @@ def jacobians(model: PlanarModel, problem: GaitProblem, x: np.ndarray, h: float 
     return res
 
 
+def _leg_line(lengths: list[float], q_rel: np.ndarray) -> float:
+    """Angle of a leg's foot-to-hip line relative to its end link (lengths from that link on, q_rel the leg's
+    coordinates from it): exactly q_rel / 2 for two equal links (the RABBIT files' guess, bit for bit)."""
+    if len(lengths) == 2 and abs(lengths[0] - lengths[1]) <= 1e-12:
+        return 0.5 * float(q_rel[0])
+    return float(planar_phase.angle(tuple(lengths), np.asarray(q_rel))) if len(lengths) > 1 else 0.0
+
+
 def initial_guess(
     model: PlanarModel,
     problem: GaitProblem,
@@ -165,24 +221,32 @@ def initial_guess(
     lean: float = 0.1,
     lift_knee: float = 1.2,
 ) -> np.ndarray:
-    """A symmetric starting point: legs at +-half_angle, knees bent, torso leaning, swing knee bent mid-step."""
-    n, M = model.n, problem.degree
-    c = np.array([1.0, 0.5, 0.0, 0.0, 0.0])
-    # stance leg ahead of the hip, shin phi0 and thigh phi0 + q1; the knee angle q1 = +knee flexes
+    """A symmetric starting point: legs at +-half_angle, knees bent, torso leaning, swing knee bent mid-step.
+
+    Every knee of the stance leg flexes by ``knee`` [rad] and the swing leg has the same shape, so with the two
+    foot-to-hip lines at -half_angle and +half_angle both feet are on the ground; the swing leg's knees fold by
+    ``lift_knee`` mid-step.  Legs of two or more links (one link: the three-link design, walker_mj.gait.optimize).
+    """
+    n, M, N = model.n, problem.degree, model.robot.n_links
+    if N < 2:
+        raise ValueError("robot: the generic design needs legs of at least two links (one link: the three-link design)")
+    lengths = [link.length for link in model.robot.leg]  # thigh first
     q_minus = np.zeros(n)
-    q_minus[1] = knee if model.motor_angles(np.r_[0.0, knee, 0.0, 0.0, np.pi])[1] < 0 else -knee
-    q_minus[0] = -half_angle - 0.5 * q_minus[1]
-    # swing leg: the mirror image (its line at +half_angle), same flexion
-    phi_st_thigh = q_minus[0] + q_minus[1]
-    q_minus[3] = -q_minus[1]  # the swing leg's knee coordinate runs down the leg: opposite sign
-    phi_sw_thigh = half_angle - 0.5 * q_minus[3]
-    q_minus[2] = phi_sw_thigh - phi_st_thigh
-    q_minus[4] = np.pi - lean - phi_st_thigh
-    assert abs(float(c @ q_minus) + half_angle) < 1e-12
+    q_minus[2 * N] = np.pi
+    q_minus[1:N] = knee
+    if model.motor_angles(q_minus)[1] > 0:  # the knee flexes to negative motor angles
+        q_minus[1:N] = -knee
+    q_minus[N + 1 : 2 * N] = -q_minus[1:N][::-1]  # the swing leg's coordinates run down the leg: the same shape
+    q_minus[0] = -half_angle - _leg_line(lengths[::-1], q_minus[1:N])  # stance line at -half_angle
+    phi_st_thigh = float(np.sum(q_minus[:N]))
+    phi_sw_thigh = half_angle - _leg_line(lengths, q_minus[N + 1 : 2 * N])  # swing line at +half_angle
+    q_minus[N] = phi_sw_thigh - phi_st_thigh
+    q_minus[2 * N] = np.pi - lean - phi_st_thigh
     q_plus = model.RELABEL @ q_minus
     s = np.arange(2, M) / M
     interior = (1 - s) * q_plus[1:, None] + s * q_minus[1:, None]
-    interior[2] += lift_knee * np.sign(q_minus[3]) * np.sin(np.pi * s)  # swing knee folds mid-step
+    rows = np.arange(N, 2 * N - 1)  # the swing leg's knees (rows of q[1:])
+    interior[rows] += lift_knee * np.sign(q_minus[rows + 1])[:, None] * np.sin(np.pi * s)  # swing knee folds mid-step
     x = np.concatenate([q_minus, interior.ravel(), [0.0]])
     hzd, _ = unpack(model, problem, x)
     zd = PlanarZeroDynamics.build(hzd, problem.n_grid)
@@ -243,3 +307,81 @@ def optimize_gait(
         "max_eq": float(np.abs(out["eq"]).max()),
         "min_ineq": float(out["ineq"].min()),
     }
+
+
+CHECK_GRID = 201
+"""Phase-grid points on which a design's constraints are checked without the margins (and its metrics measured)."""
+
+
+def derivative_timing(model: PlanarModel, problem: GaitProblem, x: np.ndarray, repeat: int = 3) -> dict:
+    """Wall time [s] of one evaluation and of one exact (complex-step) Jacobian at x, best of ``repeat``."""
+    times = {}
+    for key, fn in (("evaluate_s", evaluate), ("jacobian_s", jacobians)):
+        best = np.inf
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            fn(model, problem, x)
+            best = min(best, time.perf_counter() - t0)
+        times[key] = best
+    return times
+
+
+def upright(model: PlanarModel, problem: GaitProblem, x: np.ndarray) -> np.ndarray:
+    """x with the torso's coordinate (and its Bezier row) shifted by whole turns so that the torso's absolute angle
+    at q- is within pi of upright: the same gait (every function of it is 2 pi periodic in the angle), but one the
+    walks' torso rule reads as upright.  SLSQP may end a whole turn away."""
+    N, n = model.robot.n_links, model.n
+    x = np.array(x, dtype=float)
+    turns = np.round((model.phi(x[:n])[model.tree.torso] - np.pi) / (2.0 * np.pi))
+    if turns:
+        M = problem.degree
+        x[2 * N] -= 2.0 * np.pi * turns
+        interior = x[n:-1].reshape(n - 1, M - 2)
+        interior[2 * N - 1] -= 2.0 * np.pi * turns
+    return x
+
+
+STARTS = (
+    {},
+    {"half_angle": 0.15},
+    {"half_angle": 0.25},
+    {"knee": 0.2},
+    {"half_angle": 0.15, "knee": 0.4},
+)
+"""The starts :func:`design` tries in turn (changes to :func:`initial_guess`'s defaults) until the first stage
+converges."""
+
+
+def design(model: PlanarModel, problem: GaitProblem = GaitProblem(), maxiter: int = 300) -> dict:
+    """The two-stage design of the RABBIT gait files, for any robot of the family with knees.
+
+    SLSQP from :func:`initial_guess` without the margins (from the next of :data:`STARTS` while it does not
+    converge), then with them from that optimum; the result is
+    checked on a :data:`CHECK_GRID`-point grid without margins.  Returns :func:`optimize_gait`'s dict (wall time
+    and iterations of every run, ``start``: the start that converged) plus ``fine`` (:func:`evaluate` on the check grid), ``ok`` (converged, every
+    equality within 1e-8 on the design grid and every inequality >= -1e-8 on both grids) and ``timing``
+    (:func:`derivative_timing` at the start).
+    """
+    x0 = initial_guess(model, problem)
+    timing = derivative_timing(model, problem, x0)
+    wall, nit = 0.0, 0
+    for start in STARTS:  # the first start is RABBIT's; SLSQP can diverge from one start and converge from another
+        x0 = initial_guess(model, problem, **start)
+        r0 = optimize_gait(model, dataclasses.replace(problem, margin=0.0), x0=x0, maxiter=maxiter)
+        wall, nit = wall + r0["wall_s"], nit + int(r0["result"].nit)
+        if _converged(r0):
+            break
+    r = optimize_gait(model, problem, x0=upright(model, problem, r0["x"]), maxiter=maxiter)
+    r["x"] = upright(model, problem, r["x"])
+    r["wall_s"] += wall
+    r["iterations"] = nit + int(r["result"].nit)
+    r["start"] = start
+    fine = evaluate(model, dataclasses.replace(problem, n_grid=CHECK_GRID, margin=0.0), r["x"])
+    r["fine"], r["timing"] = fine, timing
+    r["ok"] = bool(_converged(r) and fine["ineq"].min() > -1e-8)
+    return r
+
+
+def _converged(r: dict) -> bool:
+    """SLSQP's success with every equality within 1e-8 and every inequality >= -1e-8."""
+    return bool(r["result"].success and r["max_eq"] < 1e-8 and r["min_ineq"] > -1e-8)

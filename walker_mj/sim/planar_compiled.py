@@ -5,7 +5,10 @@ on :class:`~walker_mj.model.planar.PlanarModel`'s closed form (point feet), writ
 flat float arrays so that numba compiles it for any n = 2 N + 1:
 
     phi = W q,  D = W^T (P cos(phi_k - phi_l)) W + D_rot,  H = W^T (P sin(phi_k - phi_l) w^2 - g p sin phi),
-    y = q[1:] - b(s),  J = H0 - b'(s) c / dtheta,  u = (J D^-1 B)^-1 (v + J D^-1 H + b''(s) ds^2).
+    y = q[1:] - b(s),  J = H0 - b'(s) r / dtheta,  u = (J D^-1 B)^-1 (v + J D^-1 H + b''(s) ds^2 + b'(s) k / dtheta),
+
+with the phase theta = c q + g(q) of :mod:`walker_mj.gait.planar_phase` (the hip line's angle), r = d theta/dq and
+k = dq^T (d^2 theta/dq^2) dq (g = 0, r = c, k = 0 for the linear phase: ``L`` empty).
 
 The same equations as the reference, so the two agree to rounding (tests/test_planar_fast.py).
 
@@ -81,7 +84,47 @@ def _solve_in_place(A, X):
             X[k, j] = acc / A[k, k]
 
 
-def _io_map(q, dq, W, P, p, Drot, g, c, theta_plus, dtheta, a0, a1, a2, y, dy, LgLf, u0, DiB, DiH):
+def _phase(q, dq, c, L, row):
+    """(theta, dtheta/dt, dq^T theta'' dq) and d theta/dq into ``row``: c q plus the hip line's g (L: the stance
+    leg's link lengths from the foot up, empty for the linear phase; :mod:`walker_mj.gait.planar_phase`)."""
+    n, k = q.size, L.size
+    th, curv = 0.0, 0.0
+    for j in range(n):
+        row[j] = c[j]
+        th += c[j] * q[j]
+    if k > 0:
+        X, Y, dX, dY, ddX, ddY, psi, dpsi = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        for j in range(k):
+            if j > 0:
+                psi += q[j]
+                dpsi += dq[j]
+            cj, sj = math.cos(psi), math.sin(psi)
+            X += L[j] * sj
+            Y += L[j] * cj
+            dX += L[j] * cj * dpsi
+            dY -= L[j] * sj * dpsi
+            ddX -= L[j] * sj * dpsi * dpsi
+            ddY -= L[j] * cj * dpsi * dpsi
+        r2 = X * X + Y * Y
+        th += math.atan(X / Y)
+        cross = Y * dX - X * dY
+        curv = (Y * ddX - X * ddY) / r2 - 2.0 * cross * (X * dX + Y * dY) / (r2 * r2)
+        psi, acc = 0.0, 0.0
+        grad = np.empty(k)
+        for j in range(k):
+            if j > 0:
+                psi += q[j]
+            grad[j] = L[j] * (Y * math.cos(psi) + X * math.sin(psi)) / r2
+        for j in range(k - 1, 0, -1):  # psi_j depends on q_i for i <= j
+            acc += grad[j]
+            row[j] += acc
+    rate = 0.0
+    for j in range(n):
+        rate += row[j] * dq[j]
+    return th, rate, curv
+
+
+def _io_map(q, dq, W, P, p, Drot, g, c, L, theta_plus, dtheta, a0, a1, a2, y, dy, LgLf, u0, DiB, DiH):
     """PlanarHZD.io_map into the arrays y, dy, LgLf, u0, DiB, DiH (explicit loops: n is small)."""
     n = q.size
     ph, w = np.zeros(n), np.zeros(n)
@@ -118,11 +161,8 @@ def _io_map(q, dq, W, P, p, Drot, g, c, theta_plus, dtheta, a0, a1, a2, y, dy, L
             DiB[i, j] = X[i, j]
         DiH[i] = X[i, n - 1]
     b, db, ddb = np.empty(n - 1), np.empty(n - 1), np.empty(n - 1)
-    s = 0.0
-    ds = 0.0
-    for j in range(n):
-        s += c[j] * q[j]
-        ds += c[j] * dq[j]
+    row = np.empty(n)
+    s, ds, curv = _phase(q, dq, c, L, row)
     s = (s - theta_plus) / dtheta
     ds = ds / dtheta
     _bernstein_sum(a0, s, b)
@@ -134,12 +174,14 @@ def _io_map(q, dq, W, P, p, Drot, g, c, theta_plus, dtheta, a0, a1, a2, y, dy, L
         dy[i] = dq[i + 1] - db[i] * ds
         cDiH, r = 0.0, DiH[i + 1]
         for j in range(n):
-            cDiH += c[j] * DiH[j]
+            cDiH += row[j] * DiH[j]
         R[i, 0] = r - db[i] / dtheta * cDiH + ddb[i] * ds * ds  # J DiH + b'' ds^2
+        if L.size > 0:
+            R[i, 0] += db[i] * curv / dtheta  # + b' (dq^T theta'' dq) / dtheta
         for j in range(n - 1):
             cDiB = 0.0
             for k in range(n):
-                cDiB += c[k] * DiB[k, j]
+                cDiB += row[k] * DiB[k, j]
             LgLf[i, j] = DiB[i + 1, j] - db[i] / dtheta * cDiB  # J DiB
     A = LgLf.copy()
     _solve_in_place(A, R)
@@ -147,12 +189,12 @@ def _io_map(q, dq, W, P, p, Drot, g, c, theta_plus, dtheta, a0, a1, a2, y, dy, L
         u0[i] = R[i, 0]
 
 
-def _closed_loop(q, dq, W, P, p, Drot, g, c, theta_plus, dtheta, a0, a1, a2, kp, kd, u, ddq):
+def _closed_loop(q, dq, W, P, p, Drot, g, c, L, theta_plus, dtheta, a0, a1, a2, kp, kd, u, ddq):
     """Feedback-linearising u (on q[1:]) into ``u`` and the resulting ddq into ``ddq``."""
     n = q.size
     y, dy, u0, DiH = np.empty(n - 1), np.empty(n - 1), np.empty(n - 1), np.empty(n)
     LgLf, DiB = np.empty((n - 1, n - 1)), np.empty((n, n - 1))
-    _io_map(q, dq, W, P, p, Drot, g, c, theta_plus, dtheta, a0, a1, a2, y, dy, LgLf, u0, DiB, DiH)
+    _io_map(q, dq, W, P, p, Drot, g, c, L, theta_plus, dtheta, a0, a1, a2, y, dy, LgLf, u0, DiB, DiH)
     v = np.empty((n - 1, 1))
     for i in range(n - 1):
         v[i, 0] = -kp * y[i] - kd * dy[i]
@@ -180,8 +222,8 @@ def _rhs(y, f, u, law, kp, kd):
     """f = (dq, ddq) at y = (q, dq) under the law; u receives the input."""
     n = y.size // 2
     ddq = np.empty(n)
-    W, P, p, Drot, g, c, tp, dth, a0, a1, a2 = law
-    _closed_loop(y[:n], y[n:], W, P, p, Drot, g, c, tp, dth, a0, a1, a2, kp, kd, u, ddq)
+    W, P, p, Drot, g, c, L, tp, dth, a0, a1, a2 = law
+    _closed_loop(y[:n], y[n:], W, P, p, Drot, g, c, L, tp, dth, a0, a1, a2, kp, kd, u, ddq)
     f[:n] = y[n:]
     f[n:] = ddq
 
@@ -304,8 +346,9 @@ if njit is not None:
     _rhs, _error_norm, _initial_step, _height = (
         _jit(fn, inline="always") for fn in (_rhs, _error_norm, _initial_step, _height)
     )
-    (_bernstein_sum, _solve_in_place, _io_map, _closed_loop, _dop_step, _locate, run_phase) = (
-        _jit(fn) for fn in (_bernstein_sum, _solve_in_place, _io_map, _closed_loop, _dop_step, _locate, run_phase)
+    (_phase, _bernstein_sum, _solve_in_place, _io_map, _closed_loop, _dop_step, _locate, run_phase) = (
+        _jit(fn)
+        for fn in (_phase, _bernstein_sum, _solve_in_place, _io_map, _closed_loop, _dop_step, _locate, run_phase)
     )
 
 
@@ -329,6 +372,7 @@ class CompiledHZD:
             np.ascontiguousarray(m._Drot),
             float(m.g),
             np.ascontiguousarray(hzd.c, dtype=float),
+            np.array(hzd.leg or (), dtype=float),
             float(hzd.theta_plus),
             float(hzd.dtheta),
             alpha,

@@ -1,0 +1,124 @@
+"""``walker-mj optimize --robot NAME|FILE``: a gait for any described robot with knees.
+
+The robot-generic design (:func:`walker_mj.gait.planar_optimize.design`: FROST's RABBIT problem with the
+seed's constraint set, exact complex-step Jacobians) on the robot's :class:`~walker_mj.model.planar.PlanarModel`;
+the gait file (:mod:`walker_mj.gait.planar_gaitfile`) names the robot by its shipped name or its description
+file's absolute path, so that ``simulate --robot FILE --gait GAIT`` walks it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import tempfile
+from pathlib import Path
+
+from walker_mj.cli.common import check_output, refuse_for_robot
+from walker_mj.exceptions import ArgumentError
+from walker_mj.gait.planar_gaitfile import save_planar_gait, without_rotors
+from walker_mj.gait.planar_optimize import CHECK_GRID, GaitProblem, design
+from walker_mj.model.planar import PlanarModel
+from walker_mj.robot import load_robot
+
+ROBOT_ONLY = ("clearance_phase", "step_time", "no_rotors")
+"""``optimize`` options that only a described robot's design takes."""
+
+PROBLEM_OPTIONS = {
+    "speed": "speed",
+    "torque_limit": "torque_max",
+    "degree": "degree",
+    "clearance": "clearance",
+    "clearance_phase": "clearance_phase",
+    "mu": "mu",
+    "step_time": "step_time",
+}
+"""Command-line option -> :class:`~walker_mj.gait.planar_optimize.GaitProblem` field."""
+
+
+def refuse_three_link(args: argparse.Namespace) -> None:
+    """Refuse the described robot's options on the three-link design (one line)."""
+    for name in ROBOT_ONLY:
+        if getattr(args, name) not in (None, False):
+            raise ArgumentError(f"--{name.replace('_', '-')}: only with --robot (a described robot's design)")
+
+
+def problem_from_args(args: argparse.Namespace) -> GaitProblem:
+    """The design problem: FROST's defaults, changed by the options given."""
+    changes = {field: getattr(args, opt) for opt, field in PROBLEM_OPTIONS.items() if getattr(args, opt) is not None}
+    if "step_time" in changes:
+        changes["step_time"] = tuple(changes["step_time"])
+    try:
+        return GaitProblem(**changes)
+    except ValueError as exc:
+        raise ArgumentError(str(exc)) from None
+
+
+def _robot_ref(spec: str) -> str:
+    """How the gait file names the robot: a shipped name as it is, a description file by its absolute path."""
+    path = Path(spec)
+    return str(path.resolve()) if path.suffix == ".json" or path.is_file() else spec
+
+
+def _summary(r: dict, robot: str) -> str:
+    m, t = r["fine"]["metrics"], r["timing"]
+    return (
+        f"[optimize] {robot}: {'converged' if r['ok'] else 'FAILED'} in {r['iterations']} SLSQP iterations "
+        f"(start {r['start'] or 'default'}), "
+        f"{r['wall_s']:.2f} s: cost {m['cost_per_step']:.4f} N^2 m^2 s per step ({m['cost_per_distance']:.3f} per m), "
+        f"speed {m['speed']:.4f} m/s, period {m['period']:.4f} s, step {m['step_length']:.4f} m, peak motor torque "
+        f"{m['peak_torque']:.2f} N m, clearance {m['clearance_at_phase']:.4f} m, delta2 {m['delta2']:.4f} "
+        f"({CHECK_GRID}-point check grid)\n"
+        f"[optimize] exact complex-step derivatives: one evaluation {1e3 * t['evaluate_s']:.1f} ms, one Jacobian "
+        f"({r['x'].size} directions) {1e3 * t['jacobian_s']:.1f} ms"
+    )
+
+
+def run_robot(args: argparse.Namespace) -> int:
+    """Execute ``optimize --robot``."""
+    refuse_for_robot(
+        args,
+        **{
+            "--params": args.params is not None,
+            "--foot-radius": args.foot_radius is not None,
+            "--robust": args.robust,
+            "--touchdown-vx-max": args.touchdown_vx_max is not None,
+            "--touchdown-vy-max": args.touchdown_vy_max is not None,
+            "--torque-basis seed (a described robot's bound and cost are on its motors)": args.torque_basis == "seed",
+            "--name (the gait's name is its file's stem)": args.name is not None,
+        },
+    )
+    check_output(args.out, args.force)
+    problem = problem_from_args(args)
+    robot = load_robot(args.robot)
+    model = PlanarModel(without_rotors(robot) if args.no_rotors else robot)
+    if robot.n_links < 2 or model.rho:
+        raise ArgumentError(
+            f"--robot {args.robot}: the generic design takes legs of two or more links with point feet "
+            "(the three-link walker: optimize without --robot)"
+        )
+    r = design(model, problem, maxiter=args.maxiter)
+    print(_summary(r, robot.name), file=sys.stderr)
+    if not r["ok"]:
+        print(
+            f"walker-mj: optimisation failed: {r['result'].message} (max |eq| {r['max_eq']:.1e}, "
+            f"min ineq {r['min_ineq']:.1e}); no gait written",
+            file=sys.stderr,
+        )
+        return 1
+    extra = {
+        "design": {
+            "iterations": r["iterations"],
+            "wall_s": round(r["wall_s"], 2),
+            "method": "scipy SLSQP, exact complex-step Jacobians (walker-mj optimize --robot)",
+        }
+    }
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(args.out) if args.out else Path(tmp) / "gait.json"
+        save_planar_gait(
+            path, _robot_ref(args.robot), not args.no_rotors, problem, r["x"], r["fine"]["metrics"], extra, args.force
+        )
+        if not args.out:
+            sys.stdout.write(path.read_text())
+    if args.out:
+        print(f"[optimize] wrote {args.out}", file=sys.stderr)
+    return 0
