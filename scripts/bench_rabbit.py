@@ -1,6 +1,6 @@
 """RABBIT per walking step, side by side in one run: the ideal engine and MuJoCo with the controller in the loop.
 
-    .venv/bin/python scripts/bench_rabbit.py [--steps N] [--repeats R]
+    .venv/bin/python scripts/bench_rabbit.py [--steps N] [--repeats R] [--cli-steps K]
 
 Both walk the committed gait (walker_mj/data/gaits/rabbit/rabbit_frost.json) from its post-impact fixed
 point under the same feedback-linearising law (kp 400, kd 40).  The ideal engine is
@@ -9,14 +9,27 @@ for scale, ``"reference"`` (solve_ivp on the numpy law); MuJoCo's loop is the on
 :func:`mujoco_loop` (the one walking loop through ``walker_mj.simulate``, matched contact); bare ``mj_step`` calls for one period give the floor under any MuJoCo loop.  The
 compiled phase is compiled (or loaded from numba's cache) before timing.  Prints the best of R wall
 times per step of each, the ratios, and the CPU.
+
+Then RABBIT's MuJoCo walk through the command line, start-up taken out: ``walker-mj simulate --robot rabbit
+--engine mujoco --steps N`` as separate processes for N = 1 and N = 1 + K (round robin, best of R), with the
+compiled quiet ticks (:class:`walker_mj.sim.mujoco_ticks.PlanarQuietTicks`) and with every tick in Python
+(``WALKER_MJ_NO_JIT``), against bare ``mj_step`` on the same compiled model (the walk's own RobotWalker at its
+settings, zero control from the designed post-impact state, both feet colliding: the robot falls, so its contacts
+are not the walk's) over the physics steps between the two walks' simulated times:
+
+    ratio = t_bare(those physics steps) / (t_cli(1 + K) - t_cli(1)).
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import math
 import os
 import platform
+import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -28,7 +41,8 @@ from walker_mj.gait.planar_hzd import PlanarZeroDynamics
 from walker_mj.sim.planar_ideal import simulate_planar
 from walker_mj.util.machine import cpu_model
 
-SCENE = Path(__file__).resolve().parent.parent / "models" / "rabbit" / "scene.xml"
+ROOT = Path(__file__).resolve().parent.parent
+SCENE = ROOT / "models" / "rabbit" / "scene.xml"
 
 
 def mujoco_loop(steps: int):
@@ -68,13 +82,80 @@ def per_step(fn, steps: int, repeats: int) -> tuple[float, str]:
     return best, status
 
 
+def cli_walk(n: int, out: Path, env: dict) -> tuple[float, float]:
+    """(wall s, simulated s) of one ``walker-mj simulate --robot rabbit --engine mujoco`` process of ``n`` steps."""
+    cmd = [sys.executable, "-m", "walker_mj.cli.main", "simulate", "--robot", "rabbit", "--engine", "mujoco"]
+    cmd += ["--steps", str(n), "--out", str(out), "--quiet", "--force"]
+    t0 = time.perf_counter()
+    proc = subprocess.run(cmd, env=env, capture_output=True, text=True)
+    wall = time.perf_counter() - t0
+    if proc.returncode != 0:
+        raise SystemExit(f"bench_rabbit: {' '.join(cmd[2:])} exited {proc.returncode}: {proc.stderr.strip()[-300:]}")
+    return wall, float(json.loads(out.read_text())["info"]["sim_time"])
+
+
+def bare_robot_steps(n_phys: int, repeats: int) -> float:
+    """Best wall time [s] of ``n_phys`` bare mj_step calls on RABBIT's walk model (matched settings), zero control
+    from the designed post-impact state, both feet colliding."""
+    import walker_mj
+    from walker_mj.robot import load_robot
+    from walker_mj.sim.mujoco_robot import RobotWalker
+
+    w = RobotWalker(load_robot("rabbit"))
+    q0, dq0 = walker_mj.api.robot_gait_for("default", "rabbit").post_impact_state()
+    best = math.inf
+    for _ in range(repeats):
+        mujoco.mj_resetData(w.model, w.data)
+        w.set_foot_collision(0, True)
+        w.set_foot_collision(1, True)
+        w.set_resting_state(q0, dq0)
+        t0 = time.perf_counter()
+        mujoco.mj_step(w.model, w.data, n_phys)
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def cli_section(steps: int, repeats: int) -> None:
+    """The command line's MuJoCo walk against bare mj_step (module docstring), compiled ticks and Python loop."""
+    env = dict(os.environ, MPLBACKEND="Agg", PYTHONPATH=str(ROOT))
+    env.pop("WALKER_MJ_NO_JIT", None)
+    envs = {"compiled quiet ticks": env, "every tick in Python": dict(env, WALKER_MJ_NO_JIT="1")}
+    best = {(k, n): math.inf for k in envs for n in (1, 1 + steps)}
+    sim = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        cli_walk(1, Path(tmp) / "warm.json", env)  # numba's cache filled before timing
+        for _ in range(repeats):
+            for kind, e in envs.items():
+                for n in (1, 1 + steps):
+                    wall, sim[n] = cli_walk(n, Path(tmp) / f"walk{n}.json", e)
+                    best[kind, n] = min(best[kind, n], wall)
+    from walker_mj.robot import load_robot
+    from walker_mj.sim.mujoco_robot import RobotWalker
+
+    dt = float(RobotWalker(load_robot("rabbit")).model.opt.timestep)
+    n_phys = int(round((sim[1 + steps] - sim[1]) / dt))
+    bare = bare_robot_steps(n_phys, repeats)
+    print(
+        f"walker-mj simulate --robot rabbit --engine mujoco, {steps} extra steps ({sim[1 + steps] - sim[1]:.2f} s "
+        f"simulated, {n_phys} physics steps of {1e3 * dt:.2f} ms), start-up taken out, best of {repeats}:"
+    )
+    print(f"  {'bare mj_step over the same physics steps':>55}: {bare:7.3f} s")
+    for kind in envs:
+        loop = best[kind, 1 + steps] - best[kind, 1]
+        print(
+            f"  {kind:>55}: {loop:7.3f} s ({1 + steps} steps {best[kind, 1 + steps]:.2f} s, 1 step "
+            f"{best[kind, 1]:.2f} s); ratio bare / CLI {bare / loop:.2f}"
+        )
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--steps", type=int, default=5)
     ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--cli-steps", type=int, default=20, help="extra walking steps of the command-line section")
     args = ap.parse_args()
-    if args.steps < 1 or args.repeats < 1:
-        print("error: --steps and --repeats must be positive", file=sys.stderr)
+    if args.steps < 1 or args.repeats < 1 or args.cli_steps < 1:
+        print("error: --steps, --repeats and --cli-steps must be positive", file=sys.stderr)
         return 2
     hzd, _, _ = load_planar_gait(GAIT_DIR / "rabbit_frost.json")
     zd = PlanarZeroDynamics.build(hzd, 401)
@@ -102,6 +183,8 @@ def main() -> int:
         f"ratio MuJoCo / ideal compiled: {mj / times[rows[0][0]]:.1f}x; MuJoCo / ideal reference: "
         f"{mj / times[rows[1][0]]:.1f}x; bare mj_step / ideal compiled: {bare / times[rows[0][0]]:.1f}x"
     )
+    cli_section(args.cli_steps, args.repeats)
+    print(f"load average at the end: {os.getloadavg()[0]:.1f}")
     return 0
 
 

@@ -50,6 +50,10 @@ CASES = {
     "no-trajectory": dict(steps=3, settings={"record_traj": False}),
     "speed-0.80": dict(gait="speed-0.80", steps=3),
     "rk4": dict(steps=2, settings={"integrator": "rk4", "timestep": 1e-3}),
+    "rabbit": dict(robot="rabbit", steps=3),
+    "rabbit-mujoco-default": dict(robot="rabbit", steps=2, settings="mujoco-default"),
+    "rabbit-no-trajectory": dict(robot="rabbit", steps=2, settings={"record_traj": False}),
+    "rabbit-rk4": dict(robot="rabbit", steps=2, settings={"integrator": "rk4", "timestep": 1e-3}),
 }
 
 
@@ -78,6 +82,34 @@ def test_compiled_ticks_hand_an_early_end_to_the_loop(monkeypatch, kw, status):
     assert py.status == status and py.info["ticks"] > 100, py.message
     _same(py, fast)
     assert n_fast > 100
+
+
+@pytest.mark.parametrize(
+    "kw, status",
+    [({"settings": {"torso_limit": 0.17}}, "fell"), ({"settings": {"t_max_step": 0.3}}, "no_impact")],
+)
+def test_rabbit_compiled_ticks_hand_an_early_end_to_the_loop(monkeypatch, kw, status):
+    """RABBIT's walk ending mid-step (its torso leans 0.153-0.179 rad: past a 0.17 rad limit at 0.054 s; no impact in
+    0.3 s) ends with the Python loop's status and message, at the same tick, after compiled ticks."""
+    py, _ = _walk(monkeypatch, False, robot="rabbit", steps=2, **kw)
+    fast, n_fast = _walk(monkeypatch, True, robot="rabbit", steps=2, **kw)
+    assert py.status == status and py.info["ticks"] > 50, py.message
+    _same(py, fast)
+    assert n_fast > 50
+
+
+def test_rabbit_compiled_ticks_refuse_what_they_do_not_run():
+    """A torque limit or another controller keeps a described robot's walk in Python, saying why."""
+    from walker_mj.control.planar import PlanarHZDController
+    from walker_mj.gait.robot_gait import robot_gait
+    from walker_mj.robot import load_robot
+    from walker_mj.sim.mujoco_robot import RobotWalker
+
+    g = robot_gait(load_robot("rabbit"))
+    layout = RobotWalker(g.robot).layout
+    assert mujoco_ticks.planar_why_not(PlanarHZDController(g.hzd), layout) == ""
+    assert "torque limit" in mujoco_ticks.planar_why_not(PlanarHZDController(g.hzd, torque_limit=50.0), layout)
+    assert "robot-generic HZD law only" in mujoco_ticks.planar_why_not(object(), layout)
 
 
 def test_compiled_ticks_hand_a_reset_to_the_loop(monkeypatch):

@@ -165,3 +165,26 @@ def test_one_link_legs_are_refused_by_the_generic_design(capsys):
     err = capsys.readouterr().err
     assert "two or more links" in err and err.count("\n") == 1
     assert PlanarModel(load_robot(str(path))).robot.n_links == 1
+
+
+def test_long_femur_compiled_ticks_equal_the_python_loop(long_femur, monkeypatch):
+    """The compiled MuJoCo ticks on the nonlinear phase give the Python loop's records bit for bit."""
+    from walker_mj.sim import mujoco_ticks
+
+    if mujoco_ticks._module() is None:
+        pytest.skip("numba is not installed")
+    robot_path, gait_path = long_femur
+    runs, ticks = [], []
+    for off in (True, False):
+        if off:
+            monkeypatch.setenv("WALKER_MJ_NO_JIT", "1")
+        else:
+            monkeypatch.delenv("WALKER_MJ_NO_JIT", raising=False)
+        before = mujoco_ticks.COUNTS["ticks"]
+        runs.append(walker_mj.simulate(str(gait_path), robot=str(robot_path), engine="mujoco", steps=2))
+        ticks.append(mujoco_ticks.COUNTS["ticks"] - before)
+    py, fast = runs
+    assert py.status == fast.status == "ok" and ticks[0] == 0 and ticks[1] > 0.8 * fast.info["ticks"]
+    assert [s.__dict__ for s in py.steps] == [s.__dict__ for s in fast.steps]
+    for key in py.traj:
+        np.testing.assert_array_equal(py.traj[key], fast.traj[key], err_msg=key)

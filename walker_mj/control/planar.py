@@ -6,6 +6,9 @@ the robot's own coordinates (q, dq of n = 2 N + 1 entries, u the n - 1 generalis
 q[1:]), so the contact engines walk a described robot through the one loop as they walk the
 three-link walker.  With a torque limit every motor's joint torque is clipped to [-L, L] and the
 clipped evaluations are counted (``n_saturated``: a ``saturated`` status, as for the three-link).
+Where numba is installed the law and the phase are the compiled ones
+(:class:`~walker_mj.sim.planar_compiled.CompiledHZD`, equal to the numpy law to 1e-12), which the compiled
+MuJoCo ticks run too.
 """
 
 from __future__ import annotations
@@ -39,9 +42,13 @@ class PlanarHZDController(Controller):
         self.n = hzd.model.n
         self.n_saturated, self.demand_peak = 0, 0.0
         self._to_u = hzd.model.B_motor[1:]
+        from walker_mj.sim import planar_compiled  # numba's import takes about a second: only for a described robot
+
+        self.compiled = planar_compiled.CompiledHZD(hzd) if planar_compiled.available() and not hzd.model.rho else None
+        """The compiled law (None: the numpy one)."""
 
     def torque(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
-        u = self.hzd.closed_loop(q, dq, self.kp, self.kd)[0]
+        u = (self.compiled or self.hzd).closed_loop(q, dq, self.kp, self.kd)[0]
         if self.torque_limit is None:
             return u
         tau = self.hzd.motor_torque(u)
@@ -61,4 +68,6 @@ class PlanarHZDController(Controller):
 
     def phase(self, q) -> float:
         """The phase s(q) = (c q - theta+) / (theta- - theta+) of the whole configuration."""
+        if self.compiled is not None:
+            return float(self.compiled.phase_of(q))
         return float(self.hzd.phase(np.asarray(q, dtype=float)))

@@ -1,4 +1,5 @@
-"""Compiled control periods of the three-link MuJoCo walk: the loop's quiet ticks without Python.
+"""Compiled control periods of the MuJoCo walk: the loop's quiet ticks without Python, for the three-link
+walker (:func:`quiet_ticks`) and any described robot (:func:`planar_quiet_ticks`).
 
 :func:`quiet_ticks` runs, in one numba call, the control periods of
 :class:`~walker_mj.walk.loop.ContactWalk` in which nothing but physics happens: the seed
@@ -24,7 +25,13 @@ Layouts (built in :mod:`walker_mj.sim.mujoco_ticks`):
 * ``op``: the options (indices ``OP_*``);
 * ``ix``: touch-sensor addresses and foot geoms of legs 0 and 1, the reset warnings' indices,
   the integration state's spec;
-* ``rows``: (max ticks, 18) trajectory samples (the three-link layout's ``traj_columns``).
+* ``rows``: (max ticks, the layout's ``traj_columns``) trajectory samples (18 for the three-link walker).
+
+:func:`planar_quiet_ticks` is the same tick for a :class:`~walker_mj.walk.layout.PlanarLayout`: the state, the
+motors, the guard and the sample's stance foot from the layout's compiled loops, the law from
+:class:`~walker_mj.sim.planar_compiled.CompiledHZD`'s packed arrays (``law``, the Python controller's own
+compiled law), ``u`` the last input (n - 1), ``lay`` the layout's arrays (its stance-first rows (2, 2N), A^-1,
+offset, motor map, the hip's and the swing foot's coefficients, W).
 """
 
 from __future__ import annotations
@@ -35,9 +42,10 @@ import os
 
 import llvmlite.binding as llvm
 import mujoco
+import numpy as np
 from numba import njit, types
 
-from walker_mj.sim import kernel
+from walker_mj.sim import kernel, planar_compiled
 
 NEED_PYTHON, RESET, FULL = 0, 1, 2
 """Return codes: the next tick needs the Python loop; the last tick's physics reset MuJoCo or
@@ -83,6 +91,8 @@ moved its clock back (the loop's post-physics check ends the walk); the sample b
     OP_SIZE,
 ) = range(16)
 IX_TOUCH, IX_GEOM, IX_RESET, IX_SPEC = 0, 2, 4, 7
+OP_KP, OP_KD, PLANAR_OP_SIZE = OP_SIZE, OP_SIZE + 1, OP_SIZE + 2
+"""The planar ticks' options: those of the three-link ticks and the law's gains."""
 
 
 def _library() -> str:
@@ -203,6 +213,105 @@ def quiet_ticks(mp, dp, qpos, qvel, ctrl, sens, gxpos, warn, lp, bz, stats, st, 
                     return NEED_PYTHON
                 t_now = _time(mp, dp, tbuf)
                 _stance_force(st, op, ix, sens, gxpos, t_now, dt)
+        if t_now < st[ST_T_LAST] or warn[ix[IX_RESET]] > 0 or warn[ix[IX_RESET + 1]] > 0 or warn[ix[IX_RESET + 2]] > 0:
+            return RESET
+        st[ST_T_LAST] = t_now
+        st[ST_TICKS] += 1.0
+    return FULL
+
+
+@njit(**_JIT)
+def _physics(mp, dp, st, op, ix, sens, gxpos, snap, st0, stats, stats0, nsub, dt, fine, swing, tbuf):
+    """The tick's physics (coarse, or fine with the rewind at a first contact): the time after it, or -1.0 when the
+    tick was rewound for the loop."""
+    t_now = 0.0
+    if not fine:
+        for _ in range(nsub):
+            _mj_step(mp, dp)
+        st[ST_PHYSICS] += nsub
+        t_now = _time(mp, dp, tbuf)
+        _stance_force(st, op, ix, sens, gxpos, t_now, nsub * dt)
+        return t_now
+    for _ in range(nsub):
+        _mj_step(mp, dp)
+        st[ST_PHYSICS] += 1.0
+        if sens[ix[IX_TOUCH + swing]] > 0.0:  # the first contact: the loop's, from this tick's start
+            _mj_set_state(mp, dp, snap.ctypes.data, ix[IX_SPEC])
+            n_phys = st[ST_PHYSICS]
+            st[:] = st0
+            st[ST_PHYSICS] = n_phys
+            stats[:] = stats0
+            return -1.0
+        t_now = _time(mp, dp, tbuf)
+        _stance_force(st, op, ix, sens, gxpos, t_now, dt)
+    return t_now
+
+
+@njit(**_JIT)
+def planar_quiet_ticks(mp, dp, qpos, qvel, ctrl, sens, gxpos, warn, law, lay, u, st, op, ix, rows, snap, tbuf, spare):
+    """:func:`quiet_ticks` for a described robot (:class:`~walker_mj.walk.layout.PlanarLayout`); returns a code."""
+    W, P, p, Drot, g, c, L, tp, dth, a0, a1, a2 = law
+    row_table, Ainv, offset, to_tau, hip_c, swing_c, W_lay = lay
+    L_leg, nsub, dt, kp, kd = op[OP_R], int(op[OP_NSUB]), op[OP_DT], op[OP_KP], op[OP_KD]
+    n = u.size + 1
+    nm = ctrl.size
+    st0, stats0, stats = spare[:ST_SIZE], spare[ST_SIZE : ST_SIZE + 3], spare[ST_SIZE + 3 : ST_SIZE + 6]
+    q, dq, un, ddq, tau = np.empty(n), np.empty(n), np.empty(n - 1), np.empty(n), np.empty(nm)
+    while int(st[ST_ROWS]) < rows.shape[0]:
+        t = _time(mp, dp, tbuf)
+        stance = int(st[ST_STANCE])
+        swing = 1 - stance
+        planar_compiled.layout_state(qpos, qvel, row_table[stance], Ainv, offset, q, dq)
+        x, z, pitch = qpos[0], qpos[1], qpos[2]
+        finite = math.isfinite(x) and math.isfinite(z) and math.isfinite(pitch)
+        for k in range(n):
+            finite = finite and math.isfinite(q[k]) and math.isfinite(dq[k])
+        if not finite:
+            return NEED_PYTHON
+        if z + L_leg < op[OP_FALL] * L_leg or abs(pitch) > op[OP_TORSO] or t - st[ST_T0] > op[OP_T_MAX]:
+            return NEED_PYTHON
+        rho = op[OP_RHO]
+        b_swing = gxpos[ix[IX_GEOM + swing], 2] - rho
+        fine = False
+        if st[ST_ARMED] == 0.0:
+            if st[ST_PAST] != 0.0 or planar_compiled.point_xz(swing_c, W_lay, q)[0] >= op[OP_ARM]:
+                return NEED_PYTHON  # arming is the loop's
+            if math.isfinite(op[OP_SCUFF]):
+                b_stance = gxpos[ix[IX_GEOM + stance], 2] - rho
+                if min(0.0, b_stance) - b_swing > op[OP_SCUFF]:
+                    return NEED_PYTHON
+        elif b_swing < op[OP_FINE]:
+            if op[OP_FINE_OK] == 0.0:
+                return NEED_PYTHON
+            fine = True
+            st0[:] = st
+            _mj_get_state(mp, dp, snap.ctypes.data, ix[IX_SPEC])
+        planar_compiled._closed_loop(q, dq, W, P, p, Drot, g, c, L, tp, dth, a0, a1, a2, kp, kd, un, ddq)
+        for k in range(n - 1):
+            if not math.isfinite(un[k]):
+                return NEED_PYTHON  # the loop's tick ends the walk as diverged
+        planar_compiled.layout_motors(to_tau, un, row_table[stance], tau)
+        for k in range(nm):
+            ctrl[k] = tau[k]
+        for k in range(n - 1):
+            u[k] = un[k]
+            st[ST_PEAK_U] = max(st[ST_PEAK_U], abs(un[k]))
+        for k in range(nm):
+            st[ST_PEAK_TAU] = max(st[ST_PEAK_TAU], abs(tau[k]))
+        if op[OP_RECORD] != 0.0:
+            row = rows[int(st[ST_ROWS])]
+            row[0] = t
+            row[1 : 1 + n] = q
+            row[1 + n : 1 + 2 * n] = dq
+            row[1 + 2 * n : 3 * n] = un
+            hx, hz = planar_compiled.point_xz(hip_c, W_lay, q)
+            row[3 * n], row[3 * n + 1], row[3 * n + 2] = stance, x - hx, z + L_leg - hz
+            row[3 * n + 3] = planar_compiled.phase_at(q, c, L, tp, dth)
+            row[3 * n + 4 :] = qpos
+            st[ST_ROWS] += 1.0
+        t_now = _physics(mp, dp, st, op, ix, sens, gxpos, snap, st0, stats, stats0, nsub, dt, fine, swing, tbuf)
+        if t_now < 0.0:
+            return NEED_PYTHON
         if t_now < st[ST_T_LAST] or warn[ix[IX_RESET]] > 0 or warn[ix[IX_RESET + 1]] > 0 or warn[ix[IX_RESET + 2]] > 0:
             return RESET
         st[ST_T_LAST] = t_now

@@ -7,8 +7,11 @@ are the Python loop's bit for bit (tests/test_mujoco_ticks.py); only the time pe
 
 It runs when all of these hold (else every tick is the loop's, as before): numba imports
 (the ``fast`` extra), the environment variable ``WALKER_MJ_NO_JIT`` is unset, the controller
-is a plain :class:`~walker_mj.control.hzd.HZDController` (the law the kernel compiles), the robot is
-the three-link walker (:class:`~walker_mj.walk.layout.ThreeLinkLayout`), and the walk has no
+is a plain :class:`~walker_mj.control.hzd.HZDController` (the law the kernel compiles) on the three-link
+walker (:class:`~walker_mj.walk.layout.ThreeLinkLayout`), or a
+:class:`~walker_mj.control.planar.PlanarHZDController` without a torque limit on a described robot with point
+feet (:class:`~walker_mj.walk.layout.PlanarLayout`: :class:`PlanarQuietTicks`, the law of
+:class:`~walker_mj.sim.planar_compiled.CompiledHZD` that the Python controller runs too), and the walk has no
 perturbation hook and no measurement model.  With MuJoCo's RK4 integrator the
 fine ticks near a touchdown stay in Python (its contact check recomputes the kinematics).
 """
@@ -21,10 +24,11 @@ import os
 import mujoco
 import numpy as np
 
+from walker_mj.control.planar import PlanarHZDController
 from walker_mj.sim import compiled
 from walker_mj.sim.contact import LIFT
 from walker_mj.sim.records import ARM_DISTANCE
-from walker_mj.walk.layout import ThreeLinkLayout
+from walker_mj.walk.layout import PlanarLayout, ThreeLinkLayout
 
 BLOCK = 4096
 """Control periods per kernel call at most (the trajectory buffer's rows)."""
@@ -52,9 +56,24 @@ def why_not(walk) -> str:
     """'' when :class:`QuietTicks` can run ``walk``, else the reason."""
     if walk.hook is not None or walk.measure is not None:
         return "the walk has a perturbation hook or a measurement model"
+    if type(walk.lay) is PlanarLayout:
+        return planar_why_not(walk.controller, walk.lay)
     if type(walk.lay) is not ThreeLinkLayout:
-        return f"the compiled ticks know the three-link walker only, not {type(walk.lay).__name__}"
+        return f"the compiled ticks know the three-link walker and PlanarLayout only, not {type(walk.lay).__name__}"
     return why_not_text(walk.controller)
+
+
+def planar_why_not(controller, layout: PlanarLayout) -> str:
+    """'' when a hook-free walk of a described robot under ``controller`` runs on the compiled ticks, else why."""
+    if os.environ.get("WALKER_MJ_NO_JIT"):
+        return "WALKER_MJ_NO_JIT is set"
+    if type(controller) is not PlanarHZDController:
+        return f"the compiled ticks run the robot-generic HZD law only, not {type(controller).__name__}"
+    if controller.compiled is None or not layout.compiled:
+        return "the compiled law needs numba and point feet"
+    if controller.torque_limit is not None:
+        return "a torque limit (the clipped law runs in Python)"
+    return "" if _module() is not None else _WHY
 
 
 def why_not_text(controller) -> str:
@@ -67,8 +86,45 @@ def why_not_text(controller) -> str:
 
 
 def accelerator(walk):
-    """A :class:`QuietTicks` for ``walk`` where it can run (:func:`why_not`), else None."""
-    return QuietTicks(walk) if not why_not(walk) else None
+    """A :class:`QuietTicks` (:class:`PlanarQuietTicks` for a described robot) for ``walk`` where it can run
+    (:func:`why_not`), else None."""
+    if why_not(walk):
+        return None
+    return PlanarQuietTicks(walk) if type(walk.lay) is PlanarLayout else QuietTicks(walk)
+
+
+def _options(k, walk, size: int) -> np.ndarray:
+    """The kernel's ``op`` array of ``walk`` (both kernels' common options)."""
+    opt = walk.opt
+    op = np.zeros(size)
+    keys = [k.OP_R, k.OP_FALL, k.OP_TORSO, k.OP_T_MAX, k.OP_FINE, k.OP_DT, k.OP_NSUB, k.OP_IMPACT_MAX, k.OP_ARM]
+    op[keys + [k.OP_LIFT, k.OP_RHO]] = (
+        walk.r,
+        opt.fall_height,
+        opt.torso_limit,
+        opt.t_max_step,
+        opt.fine_zone,
+        walk.dt,
+        walk.nsub,
+        opt.impact_max,
+        ARM_DISTANCE,
+        LIFT,
+        walk.rho,
+    )
+    op[k.OP_SCUFF] = math.nan if opt.scuff_depth is None else opt.scuff_depth
+    op[k.OP_RECORD] = 1.0 if opt.record_traj else 0.0
+    op[k.OP_FINE_OK] = 0.0 if walk.p.m.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4 else 1.0
+    return op
+
+
+def _indices(walk) -> np.ndarray:
+    """The kernel's ``ix``: touch sensors, foot geoms, the reset warnings, the integration state's spec."""
+    w = walk.p.walker
+    spec = int(mujoco.mjtState.mjSTATE_INTEGRATION)
+    return np.array(
+        [*w.touch_adr, *w.foot_geom, *(int(getattr(mujoco.mjtWarning, n)) for n in RESET_WARNINGS), spec],
+        dtype=np.int64,
+    )
 
 
 class QuietTicks:
@@ -77,53 +133,22 @@ class QuietTicks:
     def __init__(self, walk) -> None:
         k = _module()
         self.k, self.walk = k, walk
-        p, opt = walk.p, walk.opt
-        self.m, self.d = p.m, p.d
-        self.lp = compiled.law_array(walk.controller)
-        self.bz = compiled.bezier_array(walk.controller)
+        self.m, self.d = walk.p.m, walk.p.d
         self.stats = np.zeros(3)
         self.st = np.zeros(k.ST_SIZE)
-        self.op = np.zeros(k.OP_SIZE)
-        self.op[
-            [
-                k.OP_R,
-                k.OP_FALL,
-                k.OP_TORSO,
-                k.OP_T_MAX,
-                k.OP_FINE,
-                k.OP_DT,
-                k.OP_NSUB,
-                k.OP_IMPACT_MAX,
-                k.OP_ARM,
-                k.OP_LIFT,
-                k.OP_RHO,
-            ]
-        ] = (
-            walk.r,
-            opt.fall_height,
-            opt.torso_limit,
-            opt.t_max_step,
-            opt.fine_zone,
-            walk.dt,
-            walk.nsub,
-            opt.impact_max,
-            ARM_DISTANCE,
-            LIFT,
-            walk.rho,
-        )
-        self.op[k.OP_SCUFF] = math.nan if opt.scuff_depth is None else opt.scuff_depth
-        self.op[k.OP_DTHETA] = walk.controller.vc.dtheta
-        self.op[k.OP_RECORD] = 1.0 if opt.record_traj else 0.0
-        self.op[k.OP_FINE_OK] = 0.0 if self.m.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4 else 1.0
-        w = p.walker
-        spec = int(mujoco.mjtState.mjSTATE_INTEGRATION)
-        self.ix = np.array(
-            [*w.touch_adr, *w.foot_geom, *(int(getattr(mujoco.mjtWarning, n)) for n in RESET_WARNINGS), spec],
-            dtype=np.int64,
-        )
+        self.ix = _indices(walk)
         self.rows = np.zeros((BLOCK, walk.lay.traj_columns))  # 18 for the three-link walker
-        self.snap = np.zeros(mujoco.mj_stateSize(self.m, spec))
+        self.snap = np.zeros(mujoco.mj_stateSize(self.m, int(mujoco.mjtState.mjSTATE_INTEGRATION)))
         self.tbuf = np.zeros(1)
+        self._setup(walk)
+
+    def _setup(self, walk) -> None:
+        """The three-link walker's law and options."""
+        k = self.k
+        self.lp = compiled.law_array(walk.controller)
+        self.bz = compiled.bezier_array(walk.controller)
+        self.op = _options(k, walk, k.OP_SIZE)
+        self.op[k.OP_DTHETA] = walk.controller.vc.dtheta
         self.spare = np.zeros(k.ST_SIZE + 3)
 
     def _pack(self) -> None:
@@ -164,9 +189,13 @@ class QuietTicks:
             0.0,
         )
         st[k.ST_PHYSICS] = 0.0
+        self.stats[:] = 0.0
+        self._pack_law()
+
+    def _pack_law(self) -> None:
+        w, st, k = self.walk, self.st, self.k
         st[k.ST_U2], st[k.ST_U3] = w.u
         compiled.arm_law(self.lp, w.controller)
-        self.stats[:] = 0.0
 
     def _unpack(self) -> None:
         w, st, k = self.walk, self.st, self.k
@@ -180,21 +209,19 @@ class QuietTicks:
         n = int(st[k.ST_ROWS])
         if n:
             w.samples.extend(map(tuple, self.rows[:n].tolist()))
+        self._unpack_law()
+
+    def _unpack_law(self) -> None:
+        w, st, k = self.walk, self.st, self.k
         w.u = (float(st[k.ST_U2]), float(st[k.ST_U3]))
         c = w.controller
         c.n_saturated += int(self.stats[1])
         if c.torque_limit is not None and self.stats[2] > c.demand_peak:
             c.demand_peak = float(self.stats[2])
 
-    def advance(self) -> int:
-        """Run quiet ticks from the walk's present state; returns the kernel's code (``NEED_PYTHON``, ``RESET``
-        after a tick whose physics failed, ``FULL``); an impact in progress or an open impulse window is the loop's."""
-        w = self.walk
-        if w.touch is not None or w.open_imp is not None:
-            return self.k.NEED_PYTHON
-        self._pack()
+    def _call(self) -> int:
         d = self.d
-        code = self.k.quiet_ticks(
+        return self.k.quiet_ticks(
             self.m._address,
             d._address,
             d.qpos,
@@ -214,5 +241,60 @@ class QuietTicks:
             self.tbuf,
             self.spare,
         )
+
+    def advance(self) -> int:
+        """Run quiet ticks from the walk's present state; returns the kernel's code (``NEED_PYTHON``, ``RESET``
+        after a tick whose physics failed, ``FULL``); an impact in progress or an open impulse window is the loop's."""
+        w = self.walk
+        if w.touch is not None or w.open_imp is not None:
+            return self.k.NEED_PYTHON
+        self._pack()
+        try:
+            code = self._call()
+        except ZeroDivisionError:  # the compiled planar law's exact zero pivot: the loop's tick, from its start
+            code = self.k.NEED_PYTHON
         self._unpack()
         return int(code)
+
+
+class PlanarQuietTicks(QuietTicks):
+    """The compiled quiet ticks of a described robot's walk (:func:`~walker_mj.sim.mujoco_kernel.planar_quiet_ticks`):
+    the layout's compiled maps and the controller's compiled law, their arrays as they are."""
+
+    def _setup(self, walk) -> None:
+        k, lay, c = self.k, walk.lay, walk.controller
+        self.law = c.compiled.law
+        self.lay = (lay.row_table, lay.Ainv, lay.offset, lay.to_tau, lay.hip_coef, lay.swing_coef, lay.W)
+        self.op = _options(k, walk, k.PLANAR_OP_SIZE)
+        self.op[[k.OP_KP, k.OP_KD]] = c.kp, c.kd
+        self.u = np.zeros(lay.n_u)
+        self.spare = np.zeros(k.ST_SIZE + 6)
+
+    def _pack_law(self) -> None:
+        self.u[:] = self.walk.u
+
+    def _unpack_law(self) -> None:
+        self.walk.u = tuple(self.u.tolist())
+
+    def _call(self) -> int:
+        d = self.d
+        return self.k.planar_quiet_ticks(
+            self.m._address,
+            d._address,
+            d.qpos,
+            d.qvel,
+            d.ctrl,
+            d.sensordata,
+            d.geom_xpos,
+            d.warning.number,
+            self.law,
+            self.lay,
+            self.u,
+            self.st,
+            self.op,
+            self.ix,
+            self.rows,
+            self.snap,
+            self.tbuf,
+            self.spare,
+        )

@@ -208,6 +208,56 @@ def _closed_loop(q, dq, W, P, p, Drot, g, c, L, theta_plus, dtheta, a0, a1, a2, 
         ddq[i] = acc
 
 
+def phase_at(q, c, L, theta_plus, dtheta):
+    """The phase s(q) = (theta(q) - theta+) / dtheta of :func:`_phase` (the law's own)."""
+    row = np.empty(q.size)
+    th, _, _ = _phase(q, q, c, L, row)
+    return (th - theta_plus) / dtheta
+
+
+def layout_state(x, v, rows, Ainv, offset, q, dq):
+    """PlanarLayout.state into q, dq: (pitch, joint angles in stance-first order ``rows``) + offset, mapped by Ainv
+    (explicit loops: the walking loop and the compiled MuJoCo ticks share this arithmetic)."""
+    n = q.size
+    y, w = np.empty(n), np.empty(n)
+    y[0], w[0] = x[2] + offset[0], v[2]
+    for k in range(n - 1):
+        y[k + 1] = x[3 + rows[k]] + offset[k + 1]
+        w[k + 1] = v[3 + rows[k]]
+    for i in range(n):
+        a, b = 0.0, 0.0
+        for j in range(n):
+            a += Ainv[i, j] * y[j]
+            b += Ainv[i, j] * w[j]
+        q[i], dq[i] = a, b
+
+
+def layout_motors(to_tau, u, rows, out):
+    """PlanarLayout.motors into out: tau = to_tau u (stance leg's joints first), reordered leg 0 first by ``rows``."""
+    m = out.size
+    tau = np.empty(m)
+    for i in range(m):
+        a = 0.0
+        for j in range(u.size):
+            a += to_tau[i, j] * u[j]
+        tau[i] = a
+    for k in range(m):
+        out[k] = tau[rows[k]]
+
+
+def point_xz(coef, W, q):
+    """(x, z) of the point sum_k coef_k e(phi_k), phi = W q, e = (-sin, cos) (PlanarModel.point, point feet)."""
+    n = q.size
+    x, z = 0.0, 0.0
+    for k in range(n):
+        phi = 0.0
+        for j in range(n):
+            phi += W[k, j] * q[j]
+        x -= coef[k] * math.sin(phi)
+        z += coef[k] * math.cos(phi)
+    return x, z
+
+
 N_STAGES = _dop.N_STAGES
 _A = np.ascontiguousarray(_dop.A[:N_STAGES, :N_STAGES], dtype=np.float64)
 _B = np.ascontiguousarray(_dop.B, dtype=np.float64)
@@ -346,9 +396,35 @@ if njit is not None:
     _rhs, _error_norm, _initial_step, _height = (
         _jit(fn, inline="always") for fn in (_rhs, _error_norm, _initial_step, _height)
     )
-    (_phase, _bernstein_sum, _solve_in_place, _io_map, _closed_loop, _dop_step, _locate, run_phase) = (
+    (
+        phase_at,
+        layout_state,
+        layout_motors,
+        point_xz,
+        _phase,
+        _bernstein_sum,
+        _solve_in_place,
+        _io_map,
+        _closed_loop,
+        _dop_step,
+        _locate,
+        run_phase,
+    ) = (
         _jit(fn)
-        for fn in (_phase, _bernstein_sum, _solve_in_place, _io_map, _closed_loop, _dop_step, _locate, run_phase)
+        for fn in (
+            phase_at,
+            layout_state,
+            layout_motors,
+            point_xz,
+            _phase,
+            _bernstein_sum,
+            _solve_in_place,
+            _io_map,
+            _closed_loop,
+            _dop_step,
+            _locate,
+            run_phase,
+        )
     )
 
 
@@ -408,6 +484,17 @@ class CompiledHZD:
             self._T,
             int(max_steps),
         )
+
+    @property
+    def law(self) -> tuple:
+        """The law's packed arrays (W, P, p, D_rot, g, c, L, theta+, dtheta, alpha, alpha', alpha'') for
+        :func:`_closed_loop` (the compiled MuJoCo ticks take them as they are)."""
+        return self._args
+
+    def phase_of(self, q: np.ndarray) -> float:
+        """s(q) of the law's phase."""
+        c, L, tp, dth = self._args[5], self._args[6], self._args[7], self._args[8]
+        return phase_at(np.ascontiguousarray(q, dtype=float), c, L, tp, dth)
 
     def closed_loop(self, q: np.ndarray, dq: np.ndarray, kp: float, kd: float) -> tuple[np.ndarray, np.ndarray]:
         """(u, ddq) of feedback linearisation at gains (kp, kd)."""

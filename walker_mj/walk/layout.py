@@ -20,7 +20,9 @@ motors), written with the closed forms of :mod:`walker_mj.sim.mujoco_model` and
 :mod:`walker_mj.sim.contact`, so its records are those of the three-link loop to the bit.
 :class:`PlanarLayout` is any described robot (:class:`~walker_mj.model.planar.PlanarModel`,
 RABBIT's knees and four motors included): the maps of :mod:`walker_mj.robot.floating`,
-precomputed as matrices.
+precomputed as matrices; where numba is installed (and the feet are points) its state map, motor map, hip and
+swing foot run on the compiled loops of :mod:`walker_mj.sim.planar_compiled`, the arithmetic the compiled MuJoCo
+ticks share (:mod:`walker_mj.sim.mujoco_ticks`: their records are the loop's bit for bit).
 """
 
 from __future__ import annotations
@@ -30,6 +32,7 @@ import math
 import numpy as np
 
 from walker_mj.robot.floating import _leg_rows, floating_qpos, floating_qvel
+from walker_mj.sim import planar_compiled
 from walker_mj.sim.mujoco_model import qpos_from_seed, qvel_from_seed, resting_foot, seed_from_state, step_length
 from walker_mj.sim.records import ARM_DISTANCE
 
@@ -170,10 +173,20 @@ class PlanarLayout(Layout):
         self.offset = np.r_[math.pi, -model.motor_offset]  # (pitch + pi, psi - motor offset) = A q
         self.to_u = model.B_motor[1:]  # u = B_motor[1:] tau
         self.to_tau = np.linalg.inv(self.to_u)
+        self.compiled = planar_compiled.available() and not model.rho
+        """Whether the maps run on the compiled loops (the compiled MuJoCo ticks need it)."""
+        self.row_table = np.array(self.rows, dtype=np.int64)  # (2, 2N): stance-first order of each stance
+        self.hip_coef = np.ascontiguousarray(model.coef["hip"], dtype=float)
+        self.swing_coef = np.ascontiguousarray(model.coef["swing_foot"], dtype=float)
+        self.W = np.ascontiguousarray(model.W, dtype=float)
 
     def state(self, qpos, qvel, stance: int) -> tuple[np.ndarray, np.ndarray]:
         """Analytic (q, dq) arrays of the engine state."""
         x, v = np.asarray(qpos, dtype=float), np.asarray(qvel, dtype=float)
+        if self.compiled:
+            q, dq = np.empty(self.n), np.empty(self.n)
+            planar_compiled.layout_state(x, v, self.row_table[stance], self.Ainv, self.offset, q, dq)
+            return q, dq
         rows = self.rows[stance]  # leg-0-first <-> stance-first is a swap, its own inverse
         q = self.Ainv @ (np.r_[x[2], x[3:][rows]] + self.offset)
         dq = self.Ainv @ np.r_[v[2], v[3:][rows]]
@@ -184,6 +197,10 @@ class PlanarLayout(Layout):
         return (*q.tolist(), *dq.tolist(), float(x[0]), float(x[1]), float(x[2]))
 
     def motors(self, u, stance: int) -> tuple:
+        if self.compiled:
+            out = np.empty(self.n_motors)
+            planar_compiled.layout_motors(self.to_tau, np.asarray(u, dtype=float), self.row_table[stance], out)
+            return tuple(out.tolist())
         tau = self.to_tau @ np.asarray(u, dtype=float)  # stance leg's joints, then the swing leg's
         return tuple(tau[self.rows[stance]].tolist())
 
@@ -207,12 +224,18 @@ class PlanarLayout(Layout):
         ph = self._angles(qpos, leg)
         return (sum(a * math.sin(p) for a, p in zip(lengths, ph)), -sum(a * math.cos(p) for a, p in zip(lengths, ph)))
 
+    def _point(self, coef, name: str, q) -> tuple[float, float]:
+        if self.compiled:
+            return planar_compiled.point_xz(coef, self.W, np.array(q, dtype=float))
+        p = self.model.point(name, np.array(q))
+        return float(p[0]), float(p[1])
+
     def stance_foot(self, s) -> tuple[float, float]:
-        hip = self.model.hip(np.array(s[: self.n]))
-        return s[-3] - float(hip[0]), s[-2] + self.leg_length - float(hip[1])
+        hx, hz = self._point(self.hip_coef, "hip", s[: self.n])
+        return s[-3] - hx, s[-2] + self.leg_length - hz
 
     def guard_passed(self, s) -> bool:
-        return float(self.model.swing_foot(np.array(s[: self.n]))[0]) >= ARM_DISTANCE
+        return self._point(self.swing_coef, "swing_foot", s[: self.n])[0] >= ARM_DISTANCE
 
     def step_length(self, q_minus, qpos, stance: int) -> float:
         return self.rolling_x(qpos, 1 - stance) - self.rolling_x(qpos, stance)
