@@ -18,6 +18,10 @@ settings, zero control from the designed post-impact state, both feet colliding:
 are not the walk's) over the physics steps between the two walks' simulated times:
 
     ratio = t_bare(those physics steps) / (t_cli(1 + K) - t_cli(1)).
+
+The same in one process, without the processes' start-up noise: the one walking loop (``walker_mj.walk.walk`` on a
+:class:`~walker_mj.sim.mujoco_plant.MujocoPlant`) for K steps with the compiled ticks and with every tick in Python
+(the compiled law and layout still), against bare mj_step over the walk's own physics steps, alternated.
 """
 
 from __future__ import annotations
@@ -148,6 +152,48 @@ def cli_section(steps: int, repeats: int) -> None:
         )
 
 
+def in_process_section(steps: int, repeats: int) -> None:
+    """The one loop in this process against bare mj_step (module docstring)."""
+    from walker_mj.control.planar import PlanarHZDController
+    from walker_mj.gait.robot_gait import robot_gait
+    from walker_mj.robot import load_robot
+    from walker_mj.sim.mujoco_plant import MujocoPlant
+    from walker_mj.sim.mujoco_robot import RobotWalker
+    from walker_mj.walk.loop import walk
+
+    g = robot_gait(load_robot("rabbit"))
+    w = RobotWalker(g.plant)
+    plant, ctrl = MujocoPlant(w), PlanarHZDController(g.hzd)
+    q0, dq0 = g.post_impact_state()
+    walk(plant, ctrl, q0, dq0, 1)  # numba's cache loaded before timing
+    best = {"compiled quiet ticks": math.inf, "every tick in Python (compiled law)": math.inf, "bare": math.inf}
+    n_phys, status = 0, ""
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        status = walk(plant, ctrl, q0, dq0, steps).status
+        best["compiled quiet ticks"] = min(best["compiled quiet ticks"], time.perf_counter() - t0)
+        n_phys = int(round(w.data.time / w.model.opt.timestep))
+        os.environ["WALKER_MJ_NO_JIT"] = "1"
+        try:
+            t0 = time.perf_counter()
+            walk(plant, ctrl, q0, dq0, steps)
+            key = "every tick in Python (compiled law)"
+            best[key] = min(best[key], time.perf_counter() - t0)
+        finally:
+            os.environ.pop("WALKER_MJ_NO_JIT")
+        mujoco.mj_resetData(w.model, w.data)
+        w.set_foot_collision(0, True)
+        w.set_foot_collision(1, True)
+        w.set_resting_state(q0, dq0)
+        t0 = time.perf_counter()
+        mujoco.mj_step(w.model, w.data, n_phys)
+        best["bare"] = min(best["bare"], time.perf_counter() - t0)
+    print(f"the one loop in this process, {steps} steps ({status}, {n_phys} physics steps), best of {repeats}:")
+    print(f"  {'bare mj_step over the same physics steps':>55}: {best['bare']:7.3f} s")
+    for kind in list(best)[:2]:
+        print(f"  {kind:>55}: {best[kind]:7.3f} s; ratio bare / loop {best['bare'] / best[kind]:.2f}")
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--steps", type=int, default=5)
@@ -184,6 +230,7 @@ def main() -> int:
         f"{mj / times[rows[1][0]]:.1f}x; bare mj_step / ideal compiled: {bare / times[rows[0][0]]:.1f}x"
     )
     cli_section(args.cli_steps, args.repeats)
+    in_process_section(args.cli_steps, args.repeats)
     print(f"load average at the end: {os.getloadavg()[0]:.1f}")
     return 0
 
