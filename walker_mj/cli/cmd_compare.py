@@ -10,10 +10,12 @@ from walker_mj.cli.common import (
     add_controller_argument,
     add_gait_argument,
     add_torque_limit_argument,
+    described,
     job_count,
     resolve_gait,
     step_count,
 )
+from walker_mj.cli.compare_robot import run_robot
 from walker_mj.cli.mujoco_args import add_settings_args, settings_from_args
 from walker_mj.exceptions import WalkerError
 from walker_mj.util.report import pct
@@ -70,6 +72,8 @@ def run(args: argparse.Namespace) -> int:
     if out.exists() and not out.is_dir():
         raise WalkerError(f"output '{out}' exists and is not a folder")
     engines = parse_engines(args.engines)
+    if described(args):
+        return run_robot(args, engines, out, verdict)
     gait = resolve_gait(args.gait)
     if "drake" in engines:
         if args.controller != "fl":
