@@ -18,6 +18,7 @@ from walker_mj.cli.common import (
     add_controller_argument,
     add_gait_argument,
     check_output,
+    described,
     job_count,
     parse_int,
     pos_float,
@@ -27,6 +28,7 @@ from walker_mj.cli.common import (
 )
 from walker_mj.cli.mujoco_args import add_settings_args, refuse_unused_settings, settings_from_args
 from walker_mj.cli.runner_args import add_runner_args
+from walker_mj.cli.sweep_robot import run_robot
 from walker_mj.robust.sweeps import KINDS as SWEEP_KINDS
 from walker_mj.exceptions import WalkerError
 from walker_mj.robust.runner import default_jobs
@@ -94,6 +96,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Execute ``sweep``."""
+    if described(args):
+        return run_robot(args)
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise WalkerError(f"output folder '{out}' is a file")

@@ -110,6 +110,10 @@ class _Push:
             self.state = 1
 
 
+Push = _Push
+"""The push hook, public: the described robots' push sweep (:mod:`walker_mj.robust.robot_push`) uses it too."""
+
+
 class _Noise:
     """Measurement model: true seed state plus seeded white Gaussian noise."""
 
