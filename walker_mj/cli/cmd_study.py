@@ -17,7 +17,8 @@ import time
 from pathlib import Path
 import subprocess
 
-from walker_mj.cli.common import job_count, pos_int, step_count
+from walker_mj.cli.common import described, job_count, pos_int, step_count
+from walker_mj.cli.study_robot import run_robot
 from walker_mj.cli.runner_args import add_runner_args
 from walker_mj.exceptions import WalkerError
 
@@ -111,6 +112,8 @@ def run(args: argparse.Namespace) -> int:
     from walker_mj.study.map_report import check_outputs, write_report
     from walker_mj.study.settings_map import JOURNAL, run_map, summarize
 
+    if described(args):
+        return run_robot(args, CPU)
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise WalkerError(f"output folder '{out}' is a file")

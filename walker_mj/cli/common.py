@@ -83,7 +83,7 @@ def add_gait_argument(parser: argparse.ArgumentParser) -> None:
 THREE_LINK = "three-link"
 """``--robot``'s default: the seed's three-link walker."""
 
-ROBOT_COMMANDS = ("simulate", "evaluate", "render", "optimize", "compare", "sweep")
+ROBOT_COMMANDS = ("simulate", "evaluate", "render", "optimize", "compare", "sweep", "study")
 """The sub-commands that walk a described robot; the others refuse any robot but the three-link walker."""
 
 
