@@ -54,6 +54,7 @@ CASES = {
     "rabbit-mujoco-default": dict(robot="rabbit", steps=2, settings="mujoco-default"),
     "rabbit-no-trajectory": dict(robot="rabbit", steps=2, settings={"record_traj": False}),
     "rabbit-rk4": dict(robot="rabbit", steps=2, settings={"integrator": "rk4", "timestep": 1e-3}),
+    "rabbit-torque-limit-25": dict(robot="rabbit", steps=3, torque_limit=25.0),
 }
 
 
@@ -99,7 +100,7 @@ def test_rabbit_compiled_ticks_hand_an_early_end_to_the_loop(monkeypatch, kw, st
 
 
 def test_rabbit_compiled_ticks_refuse_what_they_do_not_run():
-    """A torque limit or another controller keeps a described robot's walk in Python, saying why."""
+    """Another controller keeps a described robot's walk in Python, saying why; a torque limit does not."""
     from walker_mj.control.planar import PlanarHZDController
     from walker_mj.gait.robot_gait import robot_gait
     from walker_mj.robot import load_robot
@@ -108,7 +109,7 @@ def test_rabbit_compiled_ticks_refuse_what_they_do_not_run():
     g = robot_gait(load_robot("rabbit"))
     layout = RobotWalker(g.robot).layout
     assert mujoco_ticks.planar_why_not(PlanarHZDController(g.hzd), layout) == ""
-    assert "torque limit" in mujoco_ticks.planar_why_not(PlanarHZDController(g.hzd, torque_limit=50.0), layout)
+    assert mujoco_ticks.planar_why_not(PlanarHZDController(g.hzd, torque_limit=50.0), layout) == ""
     assert "robot-generic HZD law only" in mujoco_ticks.planar_why_not(object(), layout)
 
 

@@ -46,10 +46,19 @@ class PlanarHZDController(Controller):
 
         self.compiled = planar_compiled.CompiledHZD(hzd) if planar_compiled.available() and not hzd.model.rho else None
         """The compiled law (None: the numpy one)."""
+        self._T = np.ascontiguousarray(np.linalg.inv(self._to_u))  # tau = T u
+        self._to_u = np.ascontiguousarray(self._to_u)
+        self._saturate = planar_compiled.saturate
 
     def torque(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         u = (self.compiled or self.hzd).closed_loop(q, dq, self.kp, self.kd)[0]
         if self.torque_limit is None:
+            return u
+        if self.compiled is not None:  # the compiled ticks' own clipping (planar_compiled.saturate)
+            stats = np.array([0.0, 0.0, self.demand_peak])
+            self._saturate(self._T, self._to_u, self.torque_limit, u, stats)
+            self.n_saturated += int(stats[1])
+            self.demand_peak = float(stats[2])
             return u
         tau = self.hzd.motor_torque(u)
         self.demand_peak = max(self.demand_peak, float(np.abs(tau).max()))

@@ -30,7 +30,8 @@ Layouts (built in :mod:`walker_mj.sim.mujoco_ticks`):
 :func:`planar_quiet_ticks` is the same tick for a :class:`~walker_mj.walk.layout.PlanarLayout`: the state, the
 motors, the guard and the sample's stance foot from the layout's compiled loops, the law from
 :class:`~walker_mj.sim.planar_compiled.CompiledHZD`'s packed arrays (``law``, the Python controller's own
-compiled law), ``u`` the last input (n - 1), ``lay`` the layout's arrays (its stance-first rows (2, 2N), A^-1,
+compiled law), ``sat`` its motor maps (T, to_u) and ``stats`` its saturation counts (as the three-link law's),
+``u`` the last input (n - 1), ``lay`` the layout's arrays (its stance-first rows (2, 2N), A^-1,
 offset, motor map, the hip's and the swing foot's coefficients, W).
 """
 
@@ -91,8 +92,8 @@ moved its clock back (the loop's post-physics check ends the walk); the sample b
     OP_SIZE,
 ) = range(16)
 IX_TOUCH, IX_GEOM, IX_RESET, IX_SPEC = 0, 2, 4, 7
-OP_KP, OP_KD, PLANAR_OP_SIZE = OP_SIZE, OP_SIZE + 1, OP_SIZE + 2
-"""The planar ticks' options: those of the three-link ticks and the law's gains."""
+OP_KP, OP_KD, OP_LIMIT, PLANAR_OP_SIZE = OP_SIZE, OP_SIZE + 1, OP_SIZE + 2, OP_SIZE + 3
+"""The planar ticks' options: those of the three-link ticks, the law's gains and the motor limit (nan: none)."""
 
 
 def _library() -> str:
@@ -248,14 +249,18 @@ def _physics(mp, dp, st, op, ix, sens, gxpos, snap, st0, stats, stats0, nsub, dt
 
 
 @njit(**_JIT)
-def planar_quiet_ticks(mp, dp, qpos, qvel, ctrl, sens, gxpos, warn, law, lay, u, st, op, ix, rows, snap, tbuf, spare):
+def planar_quiet_ticks(
+    mp, dp, qpos, qvel, ctrl, sens, gxpos, warn, law, lay, sat, u, stats, st, op, ix, rows, snap, tbuf, spare
+):
     """:func:`quiet_ticks` for a described robot (:class:`~walker_mj.walk.layout.PlanarLayout`); returns a code."""
     W, P, p, Drot, g, c, L, tp, dth, a0, a1, a2 = law
     row_table, Ainv, offset, to_tau, hip_c, swing_c, W_lay = lay
     L_leg, nsub, dt, kp, kd = op[OP_R], int(op[OP_NSUB]), op[OP_DT], op[OP_KP], op[OP_KD]
     n = u.size + 1
     nm = ctrl.size
-    st0, stats0, stats = spare[:ST_SIZE], spare[ST_SIZE : ST_SIZE + 3], spare[ST_SIZE + 3 : ST_SIZE + 6]
+    st0, stats0 = spare[:ST_SIZE], spare[ST_SIZE : ST_SIZE + 3]
+    T, to_u = sat
+    limit = op[OP_LIMIT]
     q, dq, un, ddq, tau = np.empty(n), np.empty(n), np.empty(n - 1), np.empty(n), np.empty(nm)
     while int(st[ST_ROWS]) < rows.shape[0]:
         t = _time(mp, dp, tbuf)
@@ -290,6 +295,9 @@ def planar_quiet_ticks(mp, dp, qpos, qvel, ctrl, sens, gxpos, warn, law, lay, u,
         for k in range(n - 1):
             if not math.isfinite(un[k]):
                 return NEED_PYTHON  # the loop's tick ends the walk as diverged
+        stats0[:] = stats
+        if math.isfinite(limit):
+            planar_compiled.saturate(T, to_u, limit, un, stats)
         planar_compiled.layout_motors(to_tau, un, row_table[stance], tau)
         for k in range(nm):
             ctrl[k] = tau[k]

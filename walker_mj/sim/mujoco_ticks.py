@@ -9,7 +9,7 @@ It runs when all of these hold (else every tick is the loop's, as before): numba
 (the ``fast`` extra), the environment variable ``WALKER_MJ_NO_JIT`` is unset, the controller
 is a plain :class:`~walker_mj.control.hzd.HZDController` (the law the kernel compiles) on the three-link
 walker (:class:`~walker_mj.walk.layout.ThreeLinkLayout`), or a
-:class:`~walker_mj.control.planar.PlanarHZDController` without a torque limit on a described robot with point
+:class:`~walker_mj.control.planar.PlanarHZDController` (with or without its torque limit) on a described robot with point
 feet (:class:`~walker_mj.walk.layout.PlanarLayout`: :class:`PlanarQuietTicks`, the law of
 :class:`~walker_mj.sim.planar_compiled.CompiledHZD` that the Python controller runs too), and the walk has no
 perturbation hook and no measurement model.  With MuJoCo's RK4 integrator the
@@ -71,8 +71,6 @@ def planar_why_not(controller, layout: PlanarLayout) -> str:
         return f"the compiled ticks run the robot-generic HZD law only, not {type(controller).__name__}"
     if controller.compiled is None or not layout.compiled:
         return "the compiled law needs numba and point feet"
-    if controller.torque_limit is not None:
-        return "a torque limit (the clipped law runs in Python)"
     return "" if _module() is not None else _WHY
 
 
@@ -266,15 +264,21 @@ class PlanarQuietTicks(QuietTicks):
         self.law = c.compiled.law
         self.lay = (lay.row_table, lay.Ainv, lay.offset, lay.to_tau, lay.hip_coef, lay.swing_coef, lay.W)
         self.op = _options(k, walk, k.PLANAR_OP_SIZE)
-        self.op[[k.OP_KP, k.OP_KD]] = c.kp, c.kd
+        self.op[[k.OP_KP, k.OP_KD, k.OP_LIMIT]] = c.kp, c.kd, math.nan if c.torque_limit is None else c.torque_limit
+        self.sat = (c._T, c._to_u)
         self.u = np.zeros(lay.n_u)
-        self.spare = np.zeros(k.ST_SIZE + 6)
+        self.spare = np.zeros(k.ST_SIZE + 3)
 
     def _pack_law(self) -> None:
         self.u[:] = self.walk.u
 
     def _unpack_law(self) -> None:
-        self.walk.u = tuple(self.u.tolist())
+        w = self.walk
+        w.u = tuple(self.u.tolist())
+        c = w.controller
+        c.n_saturated += int(self.stats[1])
+        if c.torque_limit is not None and self.stats[2] > c.demand_peak:
+            c.demand_peak = float(self.stats[2])
 
     def _call(self) -> int:
         d = self.d
@@ -289,7 +293,9 @@ class PlanarQuietTicks(QuietTicks):
             d.warning.number,
             self.law,
             self.lay,
+            self.sat,
             self.u,
+            self.stats,
             self.st,
             self.op,
             self.ix,

@@ -245,6 +245,32 @@ def layout_motors(to_tau, u, rows, out):
         out[k] = tau[rows[k]]
 
 
+def mat_vec(A, x, out):
+    """out = A x (explicit loops: the controller's motor maps, shared with the compiled MuJoCo ticks)."""
+    for i in range(out.size):
+        a = 0.0
+        for j in range(x.size):
+            a += A[i, j] * x[j]
+        out[i] = a
+
+
+def saturate(T, to_u, limit, u, stats):
+    """Clip the motor torques T u to [-limit, limit] and map them back into u (PlanarHZDController's torque limit):
+    stats[1] counts the clipped evaluations, stats[2] keeps the largest demanded |tau| [N m]."""
+    tau = np.empty(T.shape[0])
+    mat_vec(T, u, tau)
+    demand = 0.0
+    for k in range(tau.size):
+        demand = max(demand, abs(tau[k]))
+    stats[2] = max(stats[2], demand)
+    if demand <= limit:
+        return
+    stats[1] += 1.0
+    for k in range(tau.size):
+        tau[k] = min(max(tau[k], -limit), limit)
+    mat_vec(to_u, tau, u)
+
+
 def point_xz(coef, W, q):
     """(x, z) of the point sum_k coef_k e(phi_k), phi = W q, e = (-sin, cos) (PlanarModel.point, point feet)."""
     n = q.size
@@ -400,6 +426,8 @@ if njit is not None:
         phase_at,
         layout_state,
         layout_motors,
+        mat_vec,
+        saturate,
         point_xz,
         _phase,
         _bernstein_sum,
@@ -415,6 +443,8 @@ if njit is not None:
             phase_at,
             layout_state,
             layout_motors,
+            mat_vec,
+            saturate,
             point_xz,
             _phase,
             _bernstein_sum,
