@@ -14,6 +14,7 @@ import walker_mj
 from walker_mj.cli.main import main as cli_main
 from walker_mj.gait import planar_phase
 from walker_mj.gait.planar_gaitfile import GAIT_DIR
+from walker_mj.gait.planar_hzd import PlanarZeroDynamics
 from walker_mj.gait.planar_optimize import GaitProblem, evaluate
 from walker_mj.gait.robot_gait import RobotGait
 from walker_mj.model.planar import PlanarModel
@@ -188,3 +189,19 @@ def test_long_femur_compiled_ticks_equal_the_python_loop(long_femur, monkeypatch
     assert [s.__dict__ for s in py.steps] == [s.__dict__ for s in fast.steps]
     for key in py.traj:
         np.testing.assert_array_equal(py.traj[key], fast.traj[key], err_msg=key)
+
+
+def test_touchdown_velocity_bounds_are_the_swing_foot_velocity():
+    """The seed's touchdown bounds: two rows more, ``vx_max - |vx|`` and ``vy_max + vy`` of the swing foot's velocity
+    at q- on the design's orbit (RABBIT's committed gait); without them the rows are absent."""
+    g = RobotGait(GAIT_DIR / "rabbit_frost.json")
+    m, x = g.hzd.model, np.array(g.doc["x"])
+    base = evaluate(m, GaitProblem(), x)["ineq"]
+    out = evaluate(m, GaitProblem(touchdown_vx_max=1.0, touchdown_vy_max=2.0), x)["ineq"]
+    assert out.size == base.size + 2 and np.array_equal(out[:-2], base)
+    hzd, zeta_minus = g.hzd, g.doc["x"][-1]
+    orb = PlanarZeroDynamics.build(hzd, GaitProblem().n_grid).orbit(zeta_minus)
+    q_minus, dq_minus = hzd.surface_at_phase(np.array([1.0]))[0][0], orb["dq"][-1]
+    v = m.point_velocity("swing_foot", q_minus, dq_minus)
+    assert abs(out[-2] - (1.0 - abs(v[0]))) < 1e-12 and abs(out[-1] - (2.0 + v[1])) < 1e-12
+    assert v[1] < 0  # descending at touchdown

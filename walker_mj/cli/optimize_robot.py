@@ -31,6 +31,8 @@ PROBLEM_OPTIONS = {
     "clearance_phase": "clearance_phase",
     "mu": "mu",
     "step_time": "step_time",
+    "touchdown_vx_max": "touchdown_vx_max",
+    "touchdown_vy_max": "touchdown_vy_max",
 }
 """Command-line option -> :class:`~walker_mj.gait.planar_optimize.GaitProblem` field."""
 
@@ -67,7 +69,7 @@ def _summary(r: dict, robot: str) -> str:
         f"{r['wall_s']:.2f} s: cost {m['cost_per_step']:.4f} N^2 m^2 s per step ({m['cost_per_distance']:.3f} per m), "
         f"speed {m['speed']:.4f} m/s, period {m['period']:.4f} s, step {m['step_length']:.4f} m, peak motor torque "
         f"{m['peak_torque']:.2f} N m, clearance {m['clearance_at_phase']:.4f} m, delta2 {m['delta2']:.4f} "
-        f"({CHECK_GRID}-point check grid)\n"
+        f"({CHECK_GRID}-point check grid; its smallest inequality {r['fine_min_ineq']:.1e})\n"
         f"[optimize] exact complex-step derivatives: one evaluation {1e3 * t['evaluate_s']:.1f} ms, one Jacobian "
         f"({r['x'].size} directions) {1e3 * t['jacobian_s']:.1f} ms"
     )
@@ -81,8 +83,6 @@ def run_robot(args: argparse.Namespace) -> int:
             "--params": args.params is not None,
             "--foot-radius": args.foot_radius is not None,
             "--robust": args.robust,
-            "--touchdown-vx-max": args.touchdown_vx_max is not None,
-            "--touchdown-vy-max": args.touchdown_vy_max is not None,
             "--torque-basis seed (a described robot's bound and cost are on its motors)": args.torque_basis == "seed",
             "--name (the gait's name is its file's stem)": args.name is not None,
         },
