@@ -7,6 +7,7 @@ import json
 import pytest
 
 from walker_mj.cli.main import main as cli_main
+from walker_mj.sim.outcome import COMPLETED
 
 
 def test_compare_rabbit_report(tmp_path, capsys):
@@ -33,10 +34,11 @@ def test_compare_rabbit_at_mujoco_defaults_is_not_ok(tmp_path, capsys):
     argv = ["compare", "--robot", "rabbit", "--steps", "12", "--contact", "mujoco-default", "--out", str(out)]
     assert cli_main([*argv, "--quiet"]) == 3
     m = json.loads((out / "metrics.json").read_text())
-    assert m["engines"]["mujoco"]["status"] == "other_orbit"
+    status = m["engines"]["mujoco"]["status"]
+    assert status in COMPLETED and status != "ok"  # walked every step, not the designed walk (slipping: main)
     assert m["engines"]["mujoco"]["largest_period_error"] > 0.01
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "mujoco other_orbit" in err[0]
+    assert len(err) == 1 and f"mujoco {status}" in err[0]
 
 
 @pytest.mark.parametrize(

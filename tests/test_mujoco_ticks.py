@@ -55,6 +55,9 @@ CASES = {
     "rabbit-no-trajectory": dict(robot="rabbit", steps=2, settings={"record_traj": False}),
     "rabbit-rk4": dict(robot="rabbit", steps=2, settings={"integrator": "rk4", "timestep": 1e-3}),
     "rabbit-torque-limit-25": dict(robot="rabbit", steps=3, torque_limit=25.0),
+    # issue 29: the stance foot off the floor 7-10 ms per step (the 'bouncing' status reads the compiled ticks'
+    # time off the floor and bounces: they must be the loop's)
+    "bouncing": dict(gait="speed-1.00", steps=6, settings={"solref": (0.001, 1.0)}),
 }
 
 

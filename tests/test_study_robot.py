@@ -9,18 +9,20 @@ import pytest
 from walker_mj.cli.main import main as cli_main
 from walker_mj.gait.robot_gait import robot_gait
 from walker_mj.robot import load_robot
+from walker_mj.sim.outcome import COMPLETED
 from walker_mj.study.robot_map import measure, points
 
 
 def test_rabbit_map_points_matched_and_defaults():
     """At the matched contact RABBIT walks ``ok`` within 1 % of the designed period; at MuJoCo's defaults (a 20 ms
-    contact time constant, softer) its steady period is more than 10 % longer and the status says other_orbit."""
+    contact time constant, softer) its steady period is more than 10 % longer and the status says it is not the
+    designed walk."""
     gait = robot_gait(load_robot("rabbit"))
     matched = measure(gait, {}, 12, 4)
     assert matched["status"] == "ok" and abs(matched["vs_design"]["period"]) < 0.01
     assert matched["timeconst_effective"] == pytest.approx(5e-4)
     soft = measure(gait, {"preset": "mujoco-default"}, 12, 4)
-    assert soft["status"] == "other_orbit" and soft["vs_design"]["period"] > 0.10
+    assert soft["status"] in COMPLETED and soft["status"] != "ok" and soft["vs_design"]["period"] > 0.10
     assert soft["timeconst_effective"] == pytest.approx(0.02)
 
 
@@ -56,5 +58,5 @@ def test_study_quick_robot_from_the_cli(tmp_path):
     mp = json.loads((out / "robot_map.json").read_text())
     by = {(r["axis"], str(r["value"])): r for r in mp["results"]}
     assert by[("timeconst_dr6", "0.0005")]["status"] == "ok"
-    assert by[("preset", "mujoco-default")]["status"] == "other_orbit"
+    assert by[("preset", "mujoco-default")]["status"] not in ("ok",)
     assert (out / "figures" / "robot_map.png").stat().st_size > 1000 and "Made with" in (out / "report.md").read_text()

@@ -12,6 +12,7 @@ import dataclasses
 from pathlib import Path
 from typing import Any, Callable
 import math
+import numbers
 
 from walker_mj import engines
 from walker_mj.exceptions import ArgumentError, ArgumentTypeError, GaitError, WalkerError
@@ -20,9 +21,10 @@ from walker_mj.util.arguments import mapping
 from walker_mj.control.gains import DEFAULT_GAINS, Gains
 from walker_mj.util.limits import check_steps
 from walker_mj.control.base import Controller
+from walker_mj.control import plugin_controllers
 
-ENGINES = engines.names()
-"""The built-in engines (the registry :mod:`walker_mj.engines` holds any added since)."""
+ENGINES = engines.BUILTIN
+"""The built-in engines (the registry :mod:`walker_mj.engines` holds any added or installed since)."""
 
 
 def library_names() -> list[str]:
@@ -62,13 +64,16 @@ THREE_LINK = "three-link"
 """The robot name of the seed's three-link walker (its own closed-form engines and MJCF)."""
 
 
-def robot_gait_for(gait, robot):
+def robot_gait_for(gait, robot, allow_other_robot: bool = False):
     """The gait to walk: a three-link :class:`Gait` (``robot`` None or ``"three-link"``), else the described
     robot's :class:`~walker_mj.gait.robot_gait.RobotGait` (``robot``: a name, a description file or a
-    :class:`~walker_mj.robot.RobotDescription`; ``gait``: ``default``, a shipped gait's name or a gait file).
+    :class:`~walker_mj.robot.RobotDescription`; ``gait``: ``default``, a shipped gait's name or a gait file),
+    checked to be designed for that robot's physics (:func:`~walker_mj.gait.robot_gait.robot_gait`; with
+    ``allow_other_robot`` a gait of other physics is walked on the robot's, its orbit recomputed).
 
     Raises:
-        RobotError: an unknown robot or a bad description; GaitError: a gait that is not the robot's.
+        RobotError: an unknown robot, a bad description or one the engines cannot walk; GaitError: a gait that is
+        not the robot's (unless ``allow_other_robot``), or has no orbit on it.
     """
     from walker_mj.robot import RobotDescription, load_robot
 
@@ -81,7 +86,7 @@ def robot_gait_for(gait, robot):
     desc = robot if isinstance(robot, RobotDescription) else load_robot(robot)
     if isinstance(gait, Gait):
         raise GaitError(f"gait: a three-link Gait cannot walk robot '{desc.name}'; give one of its gaits")
-    return robot_gait(desc, gait)
+    return robot_gait(desc, gait, allow_other_robot=allow_other_robot)
 
 
 def simulate(
@@ -118,13 +123,15 @@ def simulate(
         robot: None or ``"three-link"`` (the seed's walker), or a described robot (``"rabbit"``, a description
             file, a :class:`~walker_mj.robot.RobotDescription`): then ``gait`` is one of its gaits
             (``default``: its shipped one) and the gains default to the robot-generic law's
-            (:data:`~walker_mj.control.planar.PLANAR_GAINS`).
+            (:data:`~walker_mj.control.planar.PLANAR_GAINS`); a gait designed for other physics (another sha256
+            of the description) is refused (:func:`robot_gait_for` with ``allow_other_robot`` walks it on these).
     """
     g = robot_gait_for(gait, robot)
     if engine not in engines.names():
         raise ArgumentError(f"engine: unknown engine {engine!r} (choose from {', '.join(engines.names())})")
     runner = engines.get(engine)
     steps = check_steps(steps)
+    _check_walk_arguments(torque_limit, progress)
     gains = _gains(gains) if gains is not None or not engines.described(g) else g.default_gains
     if controller is not None:
         controller = _controller(controller, g, gains, torque_limit)
@@ -133,6 +140,20 @@ def simulate(
     return runner.run(
         g, steps, settings=settings, gains=gains, controller=controller, torque_limit=torque_limit, progress=progress
     )
+
+
+def _check_walk_arguments(torque_limit, progress) -> None:
+    """Refuse, before any walk, a torque limit that is not a positive finite number (or None) and a
+    ``progress`` that cannot be called (:class:`ArgumentError`, as the docs promise)."""
+    if torque_limit is not None and (
+        isinstance(torque_limit, bool)
+        or not isinstance(torque_limit, numbers.Real)
+        or not math.isfinite(torque_limit)
+        or torque_limit <= 0
+    ):
+        raise ArgumentError(f"torque_limit: a positive finite number of N m (or None) is needed, got {torque_limit!r}")
+    if progress is not None and not callable(progress):
+        raise ArgumentError(f"progress: a callable taking one str (or None) is needed, got {progress!r}")
 
 
 def mujoco_settings(settings: Any = None):
@@ -185,11 +206,11 @@ def _controller(controller, gait: Gait, gains, torque_limit):
     """A Controller or a callable as given; a name of :data:`CONTROLLERS` checked and handed on (the
     engine builds it from ``gait`` with the motor limit it resolves, :func:`walker_mj.engines.build_controller`)."""
     if isinstance(controller, str):
-        if controller in (*CONTROLLERS, "hzd"):
+        known = (*CONTROLLERS, *plugin_controllers())
+        if controller in (*known, "hzd"):
             return controller
         raise ArgumentError(
-            f"controller: unknown controller {controller!r} (choose from {', '.join(CONTROLLERS)}, or "
-            f"pass a Controller)"
+            f"controller: unknown controller {controller!r} (choose from {', '.join(known)}, or pass a Controller)"
         )
     if not isinstance(controller, Controller) and not callable(controller):
         raise ArgumentTypeError(

@@ -2,8 +2,8 @@
 
 The robot-generic design (:func:`walker_mj.gait.planar_optimize.design`: FROST's RABBIT problem with the
 seed's constraint set, exact complex-step Jacobians) on the robot's :class:`~walker_mj.model.planar.PlanarModel`;
-the gait file (:mod:`walker_mj.gait.planar_gaitfile`) names the robot by its shipped name or its description
-file's absolute path, so that ``simulate --robot FILE --gait GAIT`` walks it.
+the gait file (:mod:`walker_mj.gait.planar_gaitfile`) records the robot's name and the sha256 of its physics, so
+that ``simulate --robot FILE --gait GAIT`` walks it (and ``--gait`` alone where the description lies beside it).
 """
 
 from __future__ import annotations
@@ -55,12 +55,6 @@ def problem_from_args(args: argparse.Namespace) -> GaitProblem:
         raise ArgumentError(str(exc)) from None
 
 
-def _robot_ref(spec: str) -> str:
-    """How the gait file names the robot: a shipped name as it is, a description file by its absolute path."""
-    path = Path(spec)
-    return str(path.resolve()) if path.suffix == ".json" or path.is_file() else spec
-
-
 def _summary(r: dict, robot: str) -> str:
     m, t = r["fine"]["metrics"], r["timing"]
     return (
@@ -85,6 +79,7 @@ def run_robot(args: argparse.Namespace) -> int:
             "--robust": args.robust,
             "--torque-basis seed (a described robot's bound and cost are on its motors)": args.torque_basis == "seed",
             "--name (the gait's name is its file's stem)": args.name is not None,
+            "--other-robot (a design is the given robot's)": getattr(args, "other_robot", False),
         },
     )
     check_output(args.out, args.force)
@@ -114,9 +109,7 @@ def run_robot(args: argparse.Namespace) -> int:
     }
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(args.out) if args.out else Path(tmp) / "gait.json"
-        save_planar_gait(
-            path, _robot_ref(args.robot), not args.no_rotors, problem, r["x"], r["fine"]["metrics"], extra, args.force
-        )
+        save_planar_gait(path, robot, not args.no_rotors, problem, r["x"], r["fine"]["metrics"], extra, args.force)
         if not args.out:
             sys.stdout.write(path.read_text())
     if args.out:

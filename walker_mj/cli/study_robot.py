@@ -1,8 +1,8 @@
 """``walker-mj study [--quick] --robot NAME|FILE``: a described robot's MuJoCo settings map.
 
 :func:`walker_mj.study.robot_map.run_robot_map` for one gait of the robot (``--gaits``: one name or file, default
-its shipped gait), one process; the fine map, ``--resume``, ``--replot``, ``--keep-going``, a Dask scheduler, more
-than one gait and ``--cpu`` (the report names the CPU it ran on) are refused with one line.
+its shipped gait), one process; the fine map, ``--resume``, ``--replot``, ``--keep-going``, a Dask scheduler and more
+than one gait are refused with one line.
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ from walker_mj.exceptions import WalkerError
 from walker_mj.study.robot_map import FILES, run_robot_map, write_robot_map
 
 
-def run_robot(args: argparse.Namespace, default_cpu: str) -> int:
+def run_robot(args: argparse.Namespace) -> int:
     """Execute ``study --robot``."""
     gaits = [g.strip() for g in (args.gaits or "default").split(",") if g.strip()]
     refuse_for_robot(
@@ -29,7 +29,6 @@ def run_robot(args: argparse.Namespace, default_cpu: str) -> int:
             "--keep-going": args.keep_going,
             "--scheduler": getattr(args, "scheduler", None) is not None,
             "--gaits with more than one gait": len(gaits) != 1,
-            "--cpu (the report names the CPU it ran on)": args.cpu != default_cpu,
         },
     )
     out = Path(args.out)
@@ -41,7 +40,7 @@ def run_robot(args: argparse.Namespace, default_cpu: str) -> int:
     tail = args.tail or (4 if args.quick else 8)
     if tail >= steps:
         raise WalkerError(f"--tail ({tail}) must be below --steps ({steps})")
-    gait = robot_gait_for(gaits[0], args.robot)
+    gait = robot_gait_for(gaits[0], args.robot, allow_other_robot=getattr(args, "other_robot", False))
     note = (lambda s: None) if args.quiet else (lambda s: print(s, file=sys.stderr))
     print(
         f"[study] {'quick ' if args.quick else ''}map of robot '{gait.robot.name}', gait '{gait.name}', {steps} steps, "

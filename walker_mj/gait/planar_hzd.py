@@ -57,6 +57,16 @@ def _cabs(a: np.ndarray) -> np.ndarray:
     return a * np.sign(np.real(a)) if np.iscomplexobj(a) else np.abs(a)
 
 
+def phase_misfit(robot) -> str:
+    """Why the hip-line phase (:mod:`walker_mj.gait.planar_phase`) does not fit ``robot`` (a
+    :class:`~walker_mj.robot.RobotDescription`): '' if it fits (point feet, legs of two or more links of any
+    lengths; one link is the seed's walker, which has its own engines)."""
+    leg = robot.leg
+    if len(leg) < 2:
+        return "legs of 1 link"
+    return "" if robot.foot.kind == "point" else f"{robot.foot.kind} feet"
+
+
 def stance_leg_phase(model: PlanarModel) -> np.ndarray:
     """Row c of the phase's linear part (:func:`walker_mj.gait.planar_phase.linear_row`; point feet only)."""
     return planar_phase.linear_row(model)

@@ -4,12 +4,13 @@ The planar floating base is written as joints: ``root_x`` (prismatic along x) an
 ``root_z`` (prismatic along z, its origin at the leg length so that zero is standing),
 ``root_pitch`` (about (0, -1, 0)), then per leg ``<joint>_<leg>`` hinges about (0, -1, 0):
 the coordinates of :mod:`walker_mj.robot.floating`, the same as the MJCF's.  Each leg
-ends in a fixed frame ``foot_<leg>`` at its foot point (the arc's centre for arc feet).
+ends in a fixed frame ``foot_<leg>`` at its foot point (the arc's centre for arc feet, with the arc's
+sphere as its collision geometry, so that :func:`walker_mj.robot.from_urdf` reads the radius back).
 URDF has no rotor inertia: the gear ratio and rotor inertia are written in
 ``<transmission>`` elements (``mechanicalReduction``, ``motorInertia``, as FROST's RABBIT
 URDF does), which a library does not read; a user sets its armature from them.
 Inertias are written whole (``ixx = iyy = izz``), so the file is a valid rigid body;
-only ``iyy`` acts in the plane.
+only ``iyy`` acts in the plane.  Each link is drawn as a cylinder along it (the torso to its drawn top).
 """
 
 from __future__ import annotations
@@ -23,10 +24,17 @@ from walker_mj.util.atomic import atomic_write_text
 _BIG = "1e6"  # limits of the unlimited prismatic joints (URDF requires a <limit>)
 
 
-def _link(name: str, mass: float = 0.0, com_z: float = 0.0, inertia: float = 0.0) -> list[str]:
+def _link(name: str, mass: float = 0.0, com_z: float = 0.0, inertia: float = 0.0, drawn: float = 0.0) -> list[str]:
+    """A link; ``drawn`` [m] (signed along z): a visual cylinder from the frame's origin, as the MJCF draws it."""
     if mass == 0.0:
         return [f'  <link name="{name}"/>']
     i = _f(inertia)
+    visual = [
+        "    <visual>",
+        f'      <origin xyz="0 0 {_f(drawn / 2)}" rpy="0 0 0"/>',
+        f'      <geometry><cylinder length="{_f(abs(drawn))}" radius="0.02"/></geometry>',
+        "    </visual>",
+    ]
     return [
         f'  <link name="{name}">',
         "    <inertial>",
@@ -34,6 +42,21 @@ def _link(name: str, mass: float = 0.0, com_z: float = 0.0, inertia: float = 0.0
         f'      <mass value="{_f(mass)}"/>',
         f'      <inertia ixx="{i}" ixy="0" ixz="0" iyy="{i}" iyz="0" izz="{i}"/>',
         "    </inertial>",
+        *(visual if drawn else []),
+        "  </link>",
+    ]
+
+
+def _foot_link(name: str, radius: float) -> list[str]:
+    """The foot frame (at the foot point, or an arc foot's centre with its sphere as collision geometry)."""
+    if not radius:
+        return _link(name)
+    return [
+        f'  <link name="{name}">',
+        "    <collision>",
+        '      <origin xyz="0 0 0" rpy="0 0 0"/>',
+        f'      <geometry><sphere radius="{_f(radius)}"/></geometry>',
+        "    </collision>",
         "  </link>",
     ]
 
@@ -77,7 +100,7 @@ def robot_urdf(robot: RobotDescription) -> str:
         f'<robot name="{robot.name}">',
         '  <link name="world"/>',
     ]
-    lines += _link("root_x_link") + _link("root_z_link") + _link(t.name, t.mass, t.com, t.inertia)
+    lines += _link("root_x_link") + _link("root_z_link") + _link(t.name, t.mass, t.com, t.inertia, t.length)
     lines += _joint("root_x", "prismatic", "world", "root_x_link", axis="1 0 0")
     lines += _joint("root_z", "prismatic", "root_x_link", "root_z_link", z=robot.leg_length, axis="0 0 1")
     lines += _joint("root_pitch", "revolute", "root_z_link", t.name)
@@ -86,10 +109,11 @@ def robot_urdf(robot: RobotDescription) -> str:
         parent, z = t.name, 0.0
         for link, joint in zip(robot.leg, robot.joints):
             child = f"{link.name}_{leg}"
-            lines += _link(child, link.mass, -link.com, link.inertia)
+            lines += _link(child, link.mass, -link.com, link.inertia, -link.length)
             lines += _joint(f"{joint.name}_{leg}", "revolute", parent, child, z=-z, limits=(joint.lower, joint.upper))
             parent, z = child, link.length
-        lines += _link(f"foot_{leg}") + _joint(f"foot_{leg}_fixed", "fixed", parent, f"foot_{leg}", z=-foot_centre)
+        lines += _foot_link(f"foot_{leg}", robot.foot.radius)
+        lines += _joint(f"foot_{leg}_fixed", "fixed", parent, f"foot_{leg}", z=-foot_centre)
     for leg in LEGS:
         for joint in robot.joints:
             name = f"{joint.name}_{leg}"

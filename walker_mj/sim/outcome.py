@@ -4,12 +4,15 @@ A run first ends the engine's own way: it walked every step (the engine says ``o
 stopped with a failure (``fell``, ``no_impact``, ``diverged``, ``scuffed``, ``lost_contact``).
 A walk of every step is then judged here, by :func:`conclude`, in this order:
 
-1. ``slipping``: the stance foot slid or left the floor (over the orbit tail, more than
-   :attr:`OrbitRule.slip_limit` per step or :attr:`OrbitRule.airborne_limit` per step) where the
-   floor's friction is below what the gait needs (contact engines only);
-2. ``other_orbit``: the tail is not the designed orbit (:func:`classify_orbit`);
-3. ``saturated``: the motors were clipped at their torque limit (on the designed orbit);
-4. ``ok``: the designed walk, within the motor limit.
+1. ``bouncing``: the stance foot left the floor (over the orbit tail, more than
+   :attr:`OrbitRule.airborne_limit` per step), on any floor, unless it also slid on a floor with less
+   friction than the gait needs (then ``slipping``) (contact engines only);
+2. ``slipping``: the stance foot slid (over the orbit tail, more than :attr:`OrbitRule.slip_limit`
+   per step), on any floor (contact engines only; the message names the friction the gait needs and
+   the floor's);
+3. ``other_orbit``: the tail is not the designed orbit (:func:`classify_orbit`);
+4. ``saturated``: the motors were clipped at their torque limit (on the designed orbit);
+5. ``ok``: the designed walk, within the motor limit.
 
 The designed orbit (:class:`OrbitReference`) is the gait's closed-form zero-dynamics fixed
 point for the gait file's own parameters; the file's ``metrics.step_period`` is used only when
@@ -26,14 +29,26 @@ import numpy as np
 
 from walker_mj.exceptions import SimulationError
 
-STATUSES = ("ok", "saturated", "slipping", "other_orbit", "fell", "no_impact", "diverged", "scuffed", "lost_contact")
+STATUSES = (
+    "ok",
+    "saturated",
+    "slipping",
+    "bouncing",
+    "other_orbit",
+    "fell",
+    "no_impact",
+    "diverged",
+    "scuffed",
+    "lost_contact",
+)
 """``ok``: every step walked on the designed orbit without clipping the motors; ``saturated``:
 the same with the motors clipped at their limit; ``slipping``: every step walked with the stance
-foot sliding or airborne on a floor whose friction is below the gait's need; ``other_orbit``: every
+foot sliding beyond the loop's limit on the steady steps (on any floor); ``bouncing``: every step
+walked with the stance foot off the floor beyond the loop's limit on the steady steps; ``other_orbit``: every
 step walked, but the tail is not the designed orbit; the rest end the run early (``lost_contact``:
 the ideal engine's pinned stance foot would lift off or slip)."""
 
-COMPLETED = ("ok", "saturated", "slipping", "other_orbit")
+COMPLETED = ("ok", "saturated", "slipping", "bouncing", "other_orbit")
 """The statuses of a run that walked every requested step."""
 
 IMPACT_TORQUES = ("zero", "hold", "old")
@@ -51,7 +66,7 @@ def completed(status: str) -> bool:
 
 def exit_code(status: str) -> int:
     """A walking command's exit code: 0 ``ok``; 3 every step walked but not the designed walk
-    (``saturated``, ``slipping``, ``other_orbit``); 1 the walk ended early."""
+    (``saturated``, ``slipping``, ``bouncing``, ``other_orbit``); 1 the walk ended early."""
     if status == "ok":
         return 0
     return 3 if completed(status) else 1
@@ -104,8 +119,9 @@ class OrbitRule:
         orbit_spread: Largest per-step period spread (max - min) / mean over the tail [-].
         orbit_period: Largest |period / designed period - 1| of the tail's mean [-].
         orbit_dq1: Largest |dq1- / designed dq1- - 1| of the tail's mean [-].
-        slip_limit: Largest mean |slip| of the stance foot per step over the tail [m].
-        airborne_limit: Largest mean time per step the stance foot is off the floor over the tail [s].
+        slip_limit: Largest mean |slip| of the stance foot per step over the tail [m] (beyond: ``slipping``).
+        airborne_limit: Largest mean time per step the stance foot is off the floor over the tail [s] (beyond:
+            ``bouncing``).
     """
 
     orbit_tail: int = 10
@@ -196,12 +212,56 @@ def _tail(steps: list, rule) -> list:
     return steps[-max(1, min(rule.orbit_tail, len(steps) // 2)) :]
 
 
-def classify_orbit(steps: list, reference: OrbitReference | None, rule) -> dict:
+QUANTUM_STEPS = 1
+"""Timesteps of period spread that a time-stepping engine's clock alone gives a truly periodic walk [-]: its
+touchdowns fall on the timestep grid, so each period is a whole number of timesteps, the floor or the ceiling
+of the true one (a spread of one timestep)."""
+
+
+def spread_allowance(rule, period: float, timestep: float | None) -> float:
+    """The largest per-step period spread the orbit rule allows [-]: ``rule.orbit_spread``, widened on a
+    time-stepping engine to :data:`QUANTUM_STEPS` timesteps of the period where those are more (the
+    resolution of its periods: a smaller allowance would judge the clock, not the walk)."""
+    if timestep is None or not (_real(period) and period > 0):
+        return float(rule.orbit_spread)
+    return float(max(rule.orbit_spread, QUANTUM_STEPS * timestep / period))
+
+
+def _spread_text(out: dict) -> str:
+    """The spread figure as the verdict names it (in timesteps where the periods are quantised)."""
+    text = f"{100 * out['period_spread']:.3f} %"
+    if out.get("timestep") is not None:
+        k = out["period_spread_steps"]
+        text += f" ({k:g} timestep{'' if k == 1 else 's'} of {1e3 * out['timestep']:g} ms)"
+    return text
+
+
+def _on_the_grid(T: np.ndarray, rule, allowance: float, timestep: float) -> dict:
+    """The spread of periods ``T`` on a timestep grid: in timesteps, and the rule that applied, in words."""
+    period = float(T.mean())
+    if allowance > rule.orbit_spread:
+        text = (
+            f"{100 * allowance:.3f} % = {QUANTUM_STEPS} timestep of {1e3 * timestep:g} ms (the periods' resolution; "
+            f"the rule's {100 * rule.orbit_spread:g} % is finer)"
+        )
+    else:
+        text = (
+            f"{100 * allowance:g} % (= {allowance * period / timestep:.2f} timesteps of {1e3 * timestep:g} ms; "
+            f"the periods' resolution is {100 * timestep / period:.3f} %)"
+        )
+    steps = float(np.round((T.max() - T.min()) / timestep, 3))
+    return {"timestep": float(timestep), "period_spread_steps": steps, "spread_rule": text}
+
+
+def classify_orbit(steps: list, reference: OrbitReference | None, rule, timestep: float | None = None) -> dict:
     """Whether the last steps are the designed orbit (JSON-ready; ``on_orbit`` None without a reference).
 
     ``rule``: an :class:`OrbitRule` or any options object with its ``orbit_*`` fields.  Decided over
     the last ``min(orbit_tail, n // 2)`` steps (at least 1): the per-step period spread, and the
-    tail's mean period and dq1- against the reference.
+    tail's mean period and dq1- against the reference.  ``timestep`` [s]: a time-stepping engine's, whose
+    periods are whole timesteps; the spread is then also given in timesteps (``period_spread_steps``) and
+    allowed at least one of them (:func:`spread_allowance`, ``spread_allowance`` and ``spread_rule`` say
+    which applied).
     """
     n = len(steps)
     if not n:
@@ -209,20 +269,24 @@ def classify_orbit(steps: list, reference: OrbitReference | None, rule) -> dict:
     tail = _tail(steps, rule)
     T = np.array([s.period for s in tail])
     dq1 = np.array([s.dq1_minus for s in tail])
+    allowance = spread_allowance(rule, float(T.mean()), timestep)
     out = {
         "tail": len(tail),
         "period": float(T.mean()),
         "dq1_minus": float(dq1.mean()),
         "period_spread": float((T.max() - T.min()) / T.mean()),
+        "spread_allowance": allowance,
     }
+    if timestep is not None:
+        out |= _on_the_grid(T, rule, allowance, timestep)
     if reference is None:
         return out | {"on_orbit": None, "reason": "no reference orbit given"}
     out["reference"] = reference.to_dict()
     out["period_rel_error"] = float(T.mean() / reference.period - 1.0)
     out["dq1_minus_rel_error"] = float((dq1.mean() - reference.dq1_minus) / abs(reference.dq1_minus))  # as the report
     why = []
-    if out["period_spread"] > rule.orbit_spread:
-        why.append(f"per-step period spread {100 * out['period_spread']:.2f} % > {100 * rule.orbit_spread:g} %")
+    if out["period_spread"] > allowance * (1 + 1e-9):  # 1e-9: the periods' rounding (a timestep is not exact)
+        why.append(f"per-step period spread {_spread_text(out)} > {out.get('spread_rule', f'{100 * allowance:g} %')}")
     if abs(out["period_rel_error"]) > rule.orbit_period:
         why.append(
             f"period {100 * out['period_rel_error']:+.2f} % from the designed orbit's "
@@ -237,27 +301,44 @@ def classify_orbit(steps: list, reference: OrbitReference | None, rule) -> dict:
 
 
 def stance_slide(steps: list, reference: OrbitReference | None, friction: float | None, rule) -> dict:
-    """The stance foot's slip and time off the floor per step over the tail, and the friction the
-    gait needs against what the floor gives (JSON-ready; ``sliding`` True past the rule's limits)."""
+    """The stance foot's slip, time off the floor and bounces per step over the tail, and the friction
+    the gait needs against what the floor gives (JSON-ready).
+
+    ``sliding``: the mean |slip| per step is past ``rule.slip_limit``; ``bouncing``: the mean time off
+    the floor per step is past ``rule.airborne_limit`` (either on any floor); ``moving``: either;
+    ``short``: the floor gives less friction than the gait needs."""
     if not steps:
-        return {"sliding": False}
+        return {"sliding": False, "bouncing": False, "moving": False}
     tail = _tail(steps, rule)
     slip = float(np.mean([abs(s.slip) for s in tail]))
     air = float(np.mean([s.stance_off_time for s in tail]))
+    bounces = float(np.mean([s.bounces for s in tail]))
     need = reference.friction_ratio if reference is not None else None
     out = {
         "tail": len(tail),
         "slip_per_step": slip,
         "airborne_per_step": air,
+        "bounces_per_step": bounces,
+        "slip_limit": rule.slip_limit,
+        "airborne_limit": rule.airborne_limit,
         "friction_needed": need,
         "friction": friction,
     }
-    moving = slip > rule.slip_limit or air > rule.airborne_limit
+    sliding, bouncing = slip > rule.slip_limit, air > rule.airborne_limit
     short = need is not None and friction is not None and friction < need
-    text = f"stance foot slips {1e3 * slip:.2f} mm and is off the floor {1e3 * air:.1f} ms per step"
+    text = (
+        f"stance foot slips {1e3 * slip:.2f} mm (limit {1e3 * rule.slip_limit:g} mm) and is off the floor "
+        f"{1e3 * air:.1f} ms (limit {1e3 * rule.airborne_limit:g} ms) per step, with {bounces:g} bounces per step"
+    )
     if need is not None and friction is not None:
         text += f"; the gait needs a friction ratio of {need:.2f}, the floor gives {friction:.2f}"
-    return out | {"sliding": bool(moving and short), "moving": bool(moving), "text": text}
+    return out | {
+        "sliding": bool(sliding),
+        "bouncing": bool(bouncing),
+        "moving": bool(sliding or bouncing),
+        "short": bool(short),
+        "text": text,
+    }
 
 
 class Saturation:
@@ -303,6 +384,7 @@ def conclude(
     saturation: Saturation | None = None,
     friction: float | None = None,
     contact: bool = False,
+    timestep: float | None = None,
 ) -> tuple[str, str, dict]:
     """The final (status, message, info) of a run whose engine said (status, message).
 
@@ -314,12 +396,13 @@ def conclude(
         saturation: The run's :class:`Saturation` (None: not tracked).
         friction: The floor's friction coefficient (contact engines).
         contact: Whether the engine has a real contact (slip and time off the floor are measured).
+        timestep: A time-stepping engine's timestep [s] (its periods are whole timesteps: :func:`classify_orbit`).
 
     Returns:
         (status, message, info) with ``info`` holding ``orbit``, ``saturation`` and (contact
         engines) ``stance_slide``.
     """
-    orbit = classify_orbit(steps, reference, rule)
+    orbit = classify_orbit(steps, reference, rule, timestep)
     info: dict[str, Any] = {"orbit": orbit}
     sat = saturation.info() if saturation is not None else None
     if sat is not None:
@@ -330,13 +413,15 @@ def conclude(
     if status != "ok":
         return status, message, info
     n = len(steps)
-    if slide is not None and slide["sliding"]:
-        return "slipping", f"walked {n} steps sliding: {slide['text']} (last {slide['tail']} steps)", info
+    if slide is not None and slide["moving"]:
+        bouncing = slide["bouncing"] and not (slide["sliding"] and slide["short"])  # a floor too slippery: slipping
+        status, what = ("bouncing", "bouncing") if bouncing else ("slipping", "sliding")
+        text = f"walked {n} steps {what}: {slide['text']} (last {slide['tail']} steps)"
+        if orbit["on_orbit"] is False:
+            text += f"; not on the designed orbit: {orbit['reason']}"
+        return status, text, info
     if orbit["on_orbit"] is False:
-        text = f"walked {n} steps, not on the designed orbit: {orbit['reason']}"
-        if slide is not None and slide["moving"]:
-            text += f"; {slide['text']}"
-        return "other_orbit", text, info
+        return "other_orbit", f"walked {n} steps, not on the designed orbit: {orbit['reason']}", info
     if sat is not None and sat["ticks"]:
         return (
             "saturated",

@@ -21,6 +21,7 @@ from walker_mj.sim.planar_ideal import simulate_planar
 from walker_mj.sim.records import RunResult, StepRecord
 from walker_mj.util.limits import check_mujoco_work
 from walker_mj.walk.loop import check_steps, walk
+from walker_mj.walk.rules import WalkOptions
 
 IDEAL_STATUS = {
     "no touchdown": "no_impact",
@@ -31,12 +32,15 @@ IDEAL_STATUS = {
 
 
 def run_ideal(gait, steps: int, ctrl, progress=None) -> RunResult:
-    """Walk ``steps`` steps of the ideal hybrid model under the gait's HZD law (``ctrl``'s gains)."""
+    """Walk ``steps`` steps of the ideal hybrid model under the gait's HZD law (``ctrl``'s gains), on the gait's model:
+    the robot :func:`~walker_mj.gait.robot_gait.robot_gait` checked to be the one given (or recomputed for it); the
+    impact's friction cone is the gait's design ``mu``."""
     hzd, model = gait.hzd, gait.model()
     q, dq = gait.post_impact_state()
     records, t, status, message = [], 0.0, "ok", ""
-    for k in range(check_steps(steps)):
-        w = simulate_planar(hzd, q, dq, steps=1, kp=ctrl.kp, kd=ctrl.kd)
+    fall = path_fall(gait, WalkOptions())
+    for k in range(0 if fall else check_steps(steps)):
+        w = simulate_planar(hzd, q, dq, steps=1, kp=ctrl.kp, kd=ctrl.kd, mu=gait.mu)
         if w.status != "ok":
             status, message = IDEAL_STATUS.get(w.status, "diverged"), f"step {k}: {w.status}"
             break
@@ -58,6 +62,8 @@ def run_ideal(gait, steps: int, ctrl, progress=None) -> RunResult:
         if progress is not None:
             progress(f"step {k}: t={t:.3f} s period {period:.4f} s dq1- {dqm[0]:.4f} rad/s")
         q, dq, _ = model.impact(qm, dqm)
+    if fall:
+        status, message = "fell", fall
     status, message, info = conclude(status, message, records, gait.reference(), OrbitRule())
     return RunResult(
         engine="ideal",
@@ -65,8 +71,30 @@ def run_ideal(gait, steps: int, ctrl, progress=None) -> RunResult:
         message=message,
         steps=records,
         traj=orbit_trajectory(gait, records) if status == "ok" else {},
-        info={"robot": gait.plant.name, "gait": gait.name, "kp": ctrl.kp, "kd": ctrl.kd, **info},
+        info={**gait.identity(), "gait": gait.name, "kp": ctrl.kp, "kd": ctrl.kd, **info},
     )
+
+
+def _orbit_times(gait) -> np.ndarray:
+    """Time from the step's start at each point of the zero dynamics' phase grid on the designed orbit [s]."""
+    return gait.hzd.dtheta * cumulative_trapezoid(1.0 / gait.orbit["w"], gait.zero_dynamics.s, initial=0.0)
+
+
+def path_fall(gait, options) -> str:
+    """The walking loop's fall rules (``options``: :class:`~walker_mj.walk.rules.WalkOptions`' ``torso_limit`` from
+    upright and ``fall_height`` of the leg's length for the hip) on the gait's virtual-constraint path q(s), the
+    path an ideal walk from the designed post-impact state follows: '' where it stands, else why it fell and when."""
+    model, q = gait.hzd.model, gait.orbit["q"]
+    pitch = np.angle(np.exp(1j * (model.phi(q)[:, model.tree.torso] - np.pi)))
+    low = model.hip(q)[:, 1] < options.fall_height * gait.plant.leg_length
+    over = np.abs(pitch) > options.torso_limit
+    if not (low.any() or over.any()):
+        return ""
+    k = int(np.argmax(low | over))
+    t = abs(float(_orbit_times(gait)[k]))
+    if over[k]:
+        return f"torso past {options.torso_limit:.2f} rad at t={t:.3f} s (on the gait's path, s = {gait.zero_dynamics.s[k]:.2f})"
+    return f"hip below {options.fall_height * gait.plant.leg_length:.2f} m at t={t:.3f} s (on the gait's path)"
 
 
 def orbit_trajectory(gait, records: list[StepRecord]) -> dict[str, np.ndarray]:
@@ -75,7 +103,7 @@ def orbit_trajectory(gait, records: list[StepRecord]) -> dict[str, np.ndarray]:
     trapezoidal) scaled to the step's own period, from the step's start, the stance leg alternating and the stance
     foot advancing by the recorded step lengths: arrays ``t``, ``q``, ``dq``, ``stance``, ``foot_x``, ``s``."""
     zd, o = gait.zero_dynamics, gait.orbit
-    t_grid = gait.hzd.dtheta * cumulative_trapezoid(1.0 / o["w"], zd.s, initial=0.0)
+    t_grid = _orbit_times(gait)
     t, q, dq, stance, foot_x, s = [], [], [], [], [], []
     t0 = x0 = 0.0
     for k, rec in enumerate(records):
@@ -106,7 +134,7 @@ def run_mujoco(gait, steps: int, ctrl, settings, options, progress=None, hook=No
     plant = MujocoPlant(RobotWalker(gait.plant, settings))
     q0, dq0 = gait.post_impact_state()
     run = walk(plant, ctrl, q0, dq0, steps, options, progress=progress, hook=hook, reference=gait.reference())
-    run.info.update(robot=gait.plant.name, gait=gait.name)
+    run.info.update(**gait.identity(), gait=gait.name)
     return run
 
 
@@ -126,7 +154,7 @@ def run_drake(gait, steps: int, ctrl, progress=None) -> RunResult:
         progress=progress,
         reference=gait.reference(),
     )
-    out.info.update(robot=gait.plant.name, gait=gait.name)
+    out.info.update(**gait.identity(), gait=gait.name)
     return out
 
 
