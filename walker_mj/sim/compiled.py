@@ -45,8 +45,10 @@ KERNEL_SOURCES = (
     "control/hzd_fast.py",
     "sim/phase_integrator.py",
     "sim/mujoco_kernel.py",
+    "sim/planar_compiled.py",
 )
-"""The files whose functions the kernel compiles (relative to the package)."""
+"""The files whose functions the kernel compiles (relative to the package; the planar MuJoCo ticks compile the
+described robots' law and layout loops of ``sim/planar_compiled.py`` into ``sim/mujoco_kernel.py``)."""
 
 
 def cache_dir(root: Path | None = None) -> Path:
