@@ -121,22 +121,21 @@ def described(gait) -> bool:
     return isinstance(gait, RobotGait)
 
 
-def _run_ideal(gait, steps, *, settings=None, gains, controller=None, torque_limit=None, progress=None):
+def _run_ideal(gait, steps, *, settings=None, gains, controller=None, torque_limit=None, progress=None, start=None):
+    """The ideal engine; ``start``: a state (q0, dq0) off the designed one (then no orbit is judged), as MuJoCo's."""
     if described(gait):
-        from walker_mj.control.planar import PlanarHZDController
         from walker_mj.sim import robot_engines
 
         robot_engines.refuse_settings("ideal", settings)
         ctrl = build_controller(gait, gains, controller, torque_limit)
-        if not isinstance(ctrl, PlanarHZDController) or ctrl.torque_limit is not None:
-            raise WalkerError("controller: the ideal engine of a described robot runs the gait's HZD law, unlimited")
-        return robot_engines.run_ideal(gait, steps, ctrl, progress)
+        return robot_engines.run_ideal(gait, steps, ctrl, progress, start=start)
     from walker_mj.sim.ideal import simulate_ideal
     from walker_mj.sim.outcome import OrbitReference
 
     ctrl = build_controller(gait, gains, controller, torque_limit)
-    q0, dq0 = gait.post_impact_state()
-    kw = {"reference": OrbitReference.from_gait(gait)} | dict(settings or {})
+    q0, dq0 = gait.post_impact_state() if start is None else start
+    reference = OrbitReference.from_gait(gait) if start is None else None
+    kw = {"reference": reference} | dict(settings or {})
     return simulate_ideal(gait.model(), ctrl, q0, dq0, steps, progress=progress, **kw)
 
 
@@ -160,7 +159,8 @@ def _run_mujoco(
     """The MuJoCo engine; besides the runner's keywords (the module docstring) the front doors of the
     studies may give :func:`~walker_mj.sim.mujoco_sim.mujoco_setup`'s ``changes``, ``params``, ``options`` and ``controller_options``, a ``start``
     state (q0, dq0) (then no orbit is judged: the walk starts off the designed one) and the loop's ``hook``
-    and ``measure`` (:func:`walker_mj.walk.loop.walk`)."""
+    and ``measure`` (:func:`walker_mj.walk.loop.walk`).  A described robot's walk
+    (:func:`walker_mj.sim.robot_engines.run_mujoco`) takes all of them but ``params`` and ``controller_options``."""
     from walker_mj.sim.mujoco_sim import mujoco_setup, run_mujoco  # imports mujoco: `import walker_mj` does not
     from walker_mj.walk.rules import OrbitReference
 
@@ -168,13 +168,15 @@ def _run_mujoco(
         from walker_mj.sim import robot_engines
         from walker_mj.sim.mujoco_sim import mujoco_settings
 
-        if any(v is not None for v in (changes, params, start, measure, controller_options)):
+        if params is not None or controller_options:
             raise WalkerError(
-                "a described robot's MuJoCo walk takes settings, gains, a controller, a torque "
-                "limit and a hook only (no other study keywords yet)"
+                "a described robot's MuJoCo walk takes no plant parameters (a mismatch of the robot is a description "
+                "of its own) and no controller options yet"
             )
         st, opt = mujoco_settings(settings)
-        st = st.replace(**({} if torque_limit is None else {"torque_limit": float(torque_limit)}))
+        st = st.replace(
+            **(dict(changes or {}) | ({} if torque_limit is None else {"torque_limit": float(torque_limit)}))
+        )
         return robot_engines.run_mujoco(
             gait,
             steps,
@@ -183,6 +185,8 @@ def _run_mujoco(
             options if options is not None else opt,
             progress,
             hook,
+            start=start,
+            measure=measure,
         )
     walker, opt, ctrl = mujoco_setup(
         gait,
@@ -205,23 +209,34 @@ def _run_mujoco(
     )
 
 
-def _run_drake(gait, steps, *, settings=None, gains, controller=None, torque_limit=None, progress=None):
+def _run_drake(gait, steps, *, settings=None, gains, controller=None, torque_limit=None, progress=None, defaults=False):
+    """Drake, its contact mapped from the MJCF (``defaults``: Drake's own, ``MultibodyPlantConfig()``)."""
+    from walker_mj.sim.drake_model import DrakeContact
     from walker_mj.sim.drake_sim import simulate_drake
 
     if settings is not None:
         raise WalkerError("the drake engine takes its own contact settings (mapped from the MJCF), not MuJoCo's")
+    ctrl = build_controller(gait, gains, controller, torque_limit)
     if described(gait):
         from walker_mj.sim import robot_engines
 
-        return robot_engines.run_drake(gait, steps, build_controller(gait, gains, controller, torque_limit), progress)
-    return simulate_drake(
-        gait, steps, progress=progress, controller=build_controller(gait, gains, controller, torque_limit)
-    )
+        return robot_engines.run_drake(gait, steps, ctrl, progress, defaults=defaults)
+    contact = DrakeContact.defaults(gait.params) if defaults else None
+    return simulate_drake(gait, steps, contact=contact, progress=progress, controller=ctrl)
+
+
+def _run_drake_defaults(gait, steps, **kw):
+    return _run_drake(gait, steps, defaults=True, **kw)
 
 
 register("ideal", _run_ideal, doc="the ideal hybrid model (rigid pinned foot, instantaneous impact)")
 register("mujoco", _run_mujoco, takes_settings=True, doc="MuJoCo with contacts (the shipped MJCF)")
 register("drake", _run_drake, doc="Drake with contacts (the [drake] extra), contact mapped from the MJCF")
+register(
+    "drake_defaults",
+    _run_drake_defaults,
+    doc="Drake at its own defaults (MultibodyPlantConfig(): 1 ms, lagged contact), the MJCF's foot and friction",
+)
 
 BUILTIN = tuple(ENGINES)
 """The engines walker_mj ships (a plugin may not take their names)."""

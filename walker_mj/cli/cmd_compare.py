@@ -6,16 +6,16 @@ import argparse
 import sys
 from pathlib import Path
 
+from walker_mj.cli import compare_robot
 from walker_mj.cli.common import (
     add_controller_argument,
+    described,
     add_gait_argument,
     add_torque_limit_argument,
-    described,
     job_count,
     resolve_gait,
     step_count,
 )
-from walker_mj.cli.compare_robot import run_robot
 from walker_mj.cli.mujoco_args import add_settings_args, settings_from_args
 from walker_mj.exceptions import WalkerError
 from walker_mj.util.report import pct
@@ -32,7 +32,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--steps", type=step_count, default=40, help="steps in each engine (default 40; at least 12)")
     p.add_argument("--out", default="out/compare", help="output folder (default out/compare)")
     p.add_argument(
-        "--contact-study", action="store_true", help="also run the contact-option sweep (a few minutes on 2 cores)"
+        "--contact-study",
+        action="store_true",
+        help="also run the contact-option sweep (a few minutes on 2 cores; --robot: MuJoCo's defaults and the "
+        "one-setting-at-a-time slice, --study-steps steps each)",
     )
     p.add_argument(
         "--study-json",
@@ -72,8 +75,8 @@ def run(args: argparse.Namespace) -> int:
     if out.exists() and not out.is_dir():
         raise WalkerError(f"output '{out}' exists and is not a folder")
     engines = parse_engines(args.engines)
-    if described(args):
-        return run_robot(args, engines, out, verdict)
+    if described(args):  # a described robot's report: walker_mj.compare.robot_report
+        return verdict(compare_robot.judged(compare_robot.run(args, engines, out)), out)
     gait = resolve_gait(args.gait)
     if "drake" in engines:
         if args.controller != "fl":

@@ -24,12 +24,12 @@ from walker_mj.cli.common import (
     parse_int,
     pos_float,
     pos_int,
-    resolve_gait,
+    refuse_for_robot,
+    resolve_robot_gait,
     step_count,
 )
 from walker_mj.cli.mujoco_args import add_settings_args, refuse_unused_settings, settings_from_args
 from walker_mj.cli.runner_args import add_runner_args
-from walker_mj.cli.sweep_robot import run_robot
 from walker_mj.robust.sweeps import kinds as sweep_kinds
 from walker_mj.exceptions import WalkerError
 from walker_mj.robust.runner import default_jobs
@@ -64,6 +64,16 @@ def _seed(text: str) -> int:
     if not 0 <= value < 2**63:
         raise argparse.ArgumentTypeError(f"must be in [0, 2^63), got {value}")
     return value
+
+
+def _phases(text: str) -> tuple[float, ...]:
+    try:
+        values = tuple(sorted({float(v) for v in text.split(",") if v.strip()}))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {text!r}") from None
+    if not values or not all(0.0 <= v < 1.0 for v in values):
+        raise argparse.ArgumentTypeError(f"phases must lie in [0, 1), got {text!r}")
+    return values
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -102,6 +112,20 @@ def register(sub: argparse._SubParsersAction) -> None:
         "a run that needs more saturates and is reported as 'saturated', not survived; "
         "not used by basin and torque_limit)",
     )
+    p.add_argument(
+        "--push-max",
+        type=pos_float,
+        default=None,
+        metavar="P",
+        help="push: the largest impulse [N s], the levels P/n .. P both ways (default 15)",
+    )
+    p.add_argument(
+        "--push-phases",
+        type=_phases,
+        default=None,
+        metavar="S,S,...",
+        help="push: the gait phases s in [0, 1) of the push (default 0.1,0.3,0.5,0.7,0.9)",
+    )
     add_controller_argument(p)
     p.add_argument("--force", action="store_true", help="overwrite existing outputs")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -109,10 +133,16 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
+def push_range(args: argparse.Namespace) -> dict:
+    """The SweepSpec fields of ``--push-max`` and ``--push-phases`` (given only with ``sweep push``)."""
+    given = {k: v for k, v in (("push_max", args.push_max), ("push_phases", args.push_phases)) if v is not None}
+    if given and args.kind != "push":
+        raise WalkerError(f"--{next(iter(given)).replace('_', '-')}: only with 'sweep push'")
+    return given
+
+
 def run(args: argparse.Namespace) -> int:
     """Execute ``sweep``."""
-    if described(args):
-        return run_robot(args)
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise WalkerError(f"output folder '{out}' is a file")
@@ -121,6 +151,7 @@ def run(args: argparse.Namespace) -> int:
         if args.kind == "basin"
         else output_paths(args.kind, out, args.controller)
     )
+    push = push_range(args)
     for path in paths:
         check_output(path, args.force)
     if args.kind == "basin":
@@ -130,7 +161,8 @@ def run(args: argparse.Namespace) -> int:
         raise WalkerError(
             "'sweep basin' runs feedback linearisation only; the CLF-QP's basin is in scripts/controller_study.py"
         )
-    gait = resolve_gait(args.gait)
+    refuse_for_robot(args, **{f"sweep {args.kind}": args.kind == "mismatch"})
+    gait = resolve_robot_gait(args)
     jobs = args.jobs or default_jobs()
     t0 = time.perf_counter()
     if args.kind == "basin":
@@ -149,6 +181,7 @@ def run(args: argparse.Namespace) -> int:
             mujoco=settings.to_dict(),
             torque_limit=args.torque_limit,
             controller=args.controller,
+            **push,
         )
 
         design_peak(gait)  # a gait file's bad design peak is refused before the settings line
@@ -159,8 +192,10 @@ def run(args: argparse.Namespace) -> int:
                 file=sys.stderr,
             )
         from walker_mj.sim.mujoco_model import MujocoWalker
+        from walker_mj.sim.mujoco_robot import RobotWalker
 
-        for warning in MujocoWalker(gait.params, settings=settings).effective["warnings"]:
+        walker = RobotWalker(gait.plant, settings) if described(args) else MujocoWalker(gait.params, settings=settings)
+        for warning in walker.effective["warnings"]:
             print(f"walker-mj: warning: {warning}", file=sys.stderr)
         doc = run_sweep(
             args.kind, gait, spec, jobs=jobs, out=out, force=True, progress=not args.quiet, scheduler=args.scheduler

@@ -1,9 +1,5 @@
-"""``walker-mj compare --robot NAME|FILE``: a described robot's engines against its designed orbit.
-
-The report of :func:`walker_mj.compare.robot_report.build_robot_report` (each registered engine of ``--engines``
-under the gait's own law, MuJoCo at ``--contact`` and the other settings options), one line per engine on stdout,
-and the exit code of the worst status (:func:`walker_mj.cli.cmd_compare.verdict`).
-"""
+"""``walker-mj compare --robot NAME|FILE``: a described robot's engines against its ideal walk
+(:mod:`walker_mj.compare.robot_report`), from the ``compare`` options."""
 
 from __future__ import annotations
 
@@ -13,51 +9,64 @@ from pathlib import Path
 
 from walker_mj.cli.common import check_output, refuse_for_robot, resolve_robot_gait
 from walker_mj.cli.mujoco_args import settings_from_args
-from walker_mj.compare.robot_report import FILES, MEASURES, build_robot_report
+from walker_mj.compare.robot_report import FILES, RobotCompare, build_robot_report
 from walker_mj.exceptions import WalkerError
-from walker_mj.util.report import pct
 
 
 def command_line(args: argparse.Namespace) -> str:
-    """The command as the report records it."""
-    parts = [f"walker-mj compare --robot {args.robot} --gait {args.gait} --engines {args.engines}"]
+    """The command as the report records it (the options that change its numbers)."""
+    parts = ["walker-mj compare", f"--robot {args.robot}", f"--gait {args.gait}", f"--engines {args.engines}"]
     parts.append(f"--steps {args.steps}")
+    if args.controller != "fl":
+        parts.append(f"--controller {args.controller}")
     for flag, value in (("--torque-limit", args.torque_limit), ("--contact", args.contact)):
         if value is not None:
             parts.append(f"{flag} {value:g}" if isinstance(value, float) else f"{flag} {value}")
+    if args.contact_study:
+        parts.append(f"--contact-study --study-steps {args.study_steps}")
     return " ".join(parts)
 
 
-def run_robot(args: argparse.Namespace, engine_names: tuple[str, ...], out: Path, verdict) -> int:
-    """Execute ``compare --robot``."""
-    refuse_for_robot(
-        args,
-        **{
-            "--contact-study": args.contact_study,
-            "--study-json": args.study_json is not None,
-            "--controller clf-qp": args.controller != "fl",
-        },
-    )
+def run(args: argparse.Namespace, engines: tuple[str, ...], out: Path) -> dict:
+    """Walk the robot's gait in ``engines``, write the report into ``out`` and print its table; the report's
+    document (:func:`judged` gives what the comparison's verdict reads)."""
+    refuse_for_robot(args, **{"--study-json": bool(args.study_json)})
+    if args.controller != "fl":
+        raise WalkerError(
+            f"--controller {args.controller}: a described robot's comparison runs the gait's HZD law (fl)"
+        )
+    if args.torque_limit is not None and args.controller == "fl":
+        raise WalkerError(
+            "--torque-limit: the ideal engine of a described robot runs its HZD law unlimited; "
+            "--controller clf-qp holds a motor box in every engine"
+        )
+    for name in FILES:
+        check_output(out / name, args.force)
     gait = resolve_robot_gait(args)
-    if "drake" in engine_names:
+    settings = settings_from_args(args)
+    spec = RobotCompare(
+        steps=args.steps,
+        engines=tuple(e for e in engines if e != "ideal"),
+        settings=settings,
+        slice_steps=args.study_steps if args.contact_study else None,
+        torque_limit=args.torque_limit,
+        controller=args.controller,
+        command=command_line(args),
+    )
+    if "drake" in engines:
         from walker_mj.sim.drake_model import require_drake
 
         require_drake()
-    for name in FILES:
-        check_output(out / name, args.force)
-    settings = settings_from_args(args)
     note = (lambda s: None) if args.quiet else (lambda s: print(s, file=sys.stderr))
-    note(f"[compare] robot '{gait.robot.name}', gait '{gait.name}', engines {', '.join(engine_names)} -> {out}/")
-    if "mujoco" in engine_names:
-        note(f"[compare] MuJoCo settings ({settings.name}): {settings.text()}")
-    try:
-        m = build_robot_report(
-            gait, out, engine_names, args.steps, settings, args.torque_limit, command_line(args), note
-        )
-    except ValueError as exc:  # an engine's refusal of these settings (e.g. a described robot's MuJoCo options)
-        raise WalkerError(str(exc)) from None
-    print(f"{'engine':<8} {'status':<12} {'steps':>5} {'period':>9} {'length':>9} {'dq1-':>9}  (steady, vs design)")
-    for name, r in m["engines"].items():
-        errs = [pct(r["vs_design"][k], sign=True) if r["vs_design"][k] is not None else "-" for k in MEASURES]
-        print(f"{name:<8} {r['status']:<12} {r['steps']:>5} {errs[0]:>9} {errs[1]:>9} {errs[2]:>9}")
-    return verdict({name: (r["status"], r["message"]) for name, r in m["engines"].items()}, out)
+    note(f"[compare] robot '{gait.plant.name}', gait '{gait.name}', engines {', '.join(engines)} -> {out}/")
+    doc = build_robot_report(gait, out, spec, progress=note)
+    print(f"{'walk':<28} {'status':<12} {'steps':>5} {'max period err':>15} {'last period err':>16}")
+    for r in doc["rows"]:
+        last = "—" if r["last_period_error"] is None else f"{100 * r['last_period_error']:+.2f} %"
+        print(f"{r['case']:<28} {r['status']:<12} {r['steps']:>5} {100 * r['max_period_error']:>13.2f} % {last:>16}")
+    return doc
+
+
+def judged(doc: dict) -> dict:
+    """label -> (status, message) of the walks at the settings given (not the slice's MuJoCo-defaults row)."""
+    return {r["case"]: (r["status"], r["message"]) for r in doc["rows"] if r["judged"]}

@@ -1,9 +1,5 @@
-"""``walker-mj study [--quick] --robot NAME|FILE``: a described robot's MuJoCo settings map.
-
-:func:`walker_mj.study.robot_map.run_robot_map` for one gait of the robot (``--gaits``: one name or file, default
-its shipped gait), one process; the fine map, ``--resume``, ``--replot``, ``--keep-going``, a Dask scheduler and more
-than one gait are refused with one line.
-"""
+"""``walker-mj study --robot NAME|FILE``: a described robot's settings map (:mod:`walker_mj.study.robot_map`), from the
+``study`` options."""
 
 from __future__ import annotations
 
@@ -11,47 +7,36 @@ import argparse
 import sys
 from pathlib import Path
 
-from walker_mj.api import robot_gait_for
-from walker_mj.cli.common import check_output, refuse_for_robot
+from walker_mj.cli.common import refuse_for_robot, resolve_robot_gait
 from walker_mj.exceptions import WalkerError
-from walker_mj.study.robot_map import FILES, run_robot_map, write_robot_map
+from walker_mj.study.robot_map import check_outputs, run_robot_map, write_robot_map
 
 
-def run_robot(args: argparse.Namespace) -> int:
-    """Execute ``study --robot``."""
-    gaits = [g.strip() for g in (args.gaits or "default").split(",") if g.strip()]
-    refuse_for_robot(
-        args,
-        **{
-            "--fine": args.fine,
-            "--resume": args.resume,
-            "--replot": args.replot,
-            "--keep-going": args.keep_going,
-            "--scheduler": getattr(args, "scheduler", None) is not None,
-            "--gaits with more than one gait": len(gaits) != 1,
-        },
-    )
+def run(args: argparse.Namespace) -> int:
+    """Measure the map of ``--robot``'s gait (``--gaits``: one gait of the robot, default its shipped one)."""
+    refuse_for_robot(args, **{"--resume": args.resume, "--replot": args.replot, "--keep-going": args.keep_going})
+    if args.quick and args.fine:
+        raise WalkerError("--quick and --fine: choose one")
+    names = [n.strip() for n in (args.gaits or "default").split(",") if n.strip()]
+    if len(names) != 1:
+        raise WalkerError(f"--gaits: a described robot's map takes one gait, got {args.gaits!r}")
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise WalkerError(f"output folder '{out}' is a file")
-    for name in FILES:
-        check_output(out / name, args.force)
+    check_outputs(out, args.force)
+    args.gait = names[0]
+    gait = resolve_robot_gait(args)
     steps = args.steps or (12 if args.quick else 24)
     tail = args.tail or (4 if args.quick else 8)
     if tail >= steps:
         raise WalkerError(f"--tail ({tail}) must be below --steps ({steps})")
-    gait = robot_gait_for(gaits[0], args.robot, allow_other_robot=getattr(args, "other_robot", False))
-    note = (lambda s: None) if args.quiet else (lambda s: print(s, file=sys.stderr))
     print(
-        f"[study] {'quick ' if args.quick else ''}map of robot '{gait.robot.name}', gait '{gait.name}', {steps} steps, "
-        f"one process (--jobs is not used with --robot) -> {out}/",
+        f"[study] {'quick ' if args.quick else 'fine ' if args.fine else ''}map of robot '{gait.plant.name}', gait "
+        f"'{gait.name}', {steps} steps -> {out}/",
         file=sys.stderr,
     )
-    mp = run_robot_map(gait, args.quick, steps, tail, note)
-    command = f"walker-mj study{' --quick' if args.quick else ''} --robot {args.robot} --steps {steps} --tail {tail}"
-    path = write_robot_map(mp, out, command)
-    bad = sum(r["status"] != "ok" for r in mp["results"])
-    print(
-        f"[study] {len(mp['results'])} points in {mp['wall_s']:.1f} s wall, {bad} not 'ok' -> {path}", file=sys.stderr
-    )
-    return 0
+    doc = run_robot_map(gait, args.quick, args.fine, steps, tail, args.jobs, not args.quiet, args.scheduler)
+    path = write_robot_map(doc, out)
+    bad = [r for r in doc["results"] if "error" in r]
+    print(f"[study] {doc['n_points']} points in {doc['wall_time']:.1f} s -> {path}", file=sys.stderr)
+    return 1 if bad else 0

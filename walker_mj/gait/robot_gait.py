@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from walker_mj.control.planar import PLANAR_GAINS, PlanarHZDController
+from walker_mj.control.planar_clf_controller import PlanarCLFQPController
 from walker_mj.exceptions import GaitError, RobotError
 from walker_mj.gait.planar_gaitfile import GAIT_DIR, design_robot, gait_problem, hzd_on, read_gait_doc
 from walker_mj.gait.planar_hzd import PlanarZeroDynamics, phase_misfit
@@ -179,17 +180,23 @@ class RobotGait:
     @property
     def metrics(self) -> dict:
         """The designed orbit's figures under the three-link gait file's names (``step_period`` [s],
-        ``step_length`` [m], ``speed`` [m/s], ``max_torque`` [N m]) and the zero dynamics' ``delta2``, ``zeta_minus``."""
+        ``step_length`` [m], ``speed`` [m/s], ``max_torque`` [N m], the same as ``max_torque_motor``: the orbit's inputs
+        are motor torques) and the zero dynamics' ``delta2``, ``zeta_minus``."""
         o, length = self.orbit, float(self.hzd.model.step_advance(self.q_minus))
         return {
             "step_period": float(o["period"]),
             "step_length": length,
             "speed": length / float(o["period"]),
             "max_torque": float(np.abs(o["tau"]).max()),
+            "max_torque_motor": float(np.abs(o["tau"]).max()),
             "cost_per_step": float(o["cost"]),
             "delta2": float(self.zero_dynamics.delta2),
             "zeta_minus": float(self.zero_dynamics.zeta_star),
         }
+
+    def to_dict(self) -> dict:
+        """The gait file's document (what a sweep fingerprints)."""
+        return copy.deepcopy(self.doc)
 
     @functools.cached_property
     def zero_dynamics(self) -> PlanarZeroDynamics:
@@ -218,13 +225,18 @@ class RobotGait:
         q, dq, _ = self.hzd.model.impact(self.q_minus, self.dq_minus)
         return q, dq
 
-    def controller(self, gains=None, torque_limit: float | None = None, kind: str = "fl"):
-        """The feedback-linearising HZD controller of this gait (the only kind for a described robot yet)."""
-        if kind not in ("fl", "hzd"):
-            raise GaitError(
-                f"controller: a described robot's gait takes the feedback-linearising law ('fl') only, got {kind!r}"
-            )
+    def controller(self, gains=None, torque_limit: float | None = None, kind: str = "fl", **options):
+        """The gait's controller: ``fl`` (or ``hzd``), the feedback-linearising HZD law, motors clipped at the limit;
+        ``clf-qp``, the RES-CLF QP with the motor box (:class:`~walker_mj.control.planar_clf_controller.PlanarCLFQPController`,
+        ``options``: its ``eps``, ``penalty``, ``reference``)."""
         g = gains or PLANAR_GAINS
+        if kind == "clf-qp":
+            return PlanarCLFQPController(self.hzd, g.kp, g.kd, torque_limit=torque_limit, **options)
+        if kind not in ("fl", "hzd") or options:
+            raise GaitError(
+                f"controller: a described robot's gait takes 'fl' (no options) or 'clf-qp', got {kind!r}"
+                + (f" with {sorted(options)}" if options else "")
+            )
         return PlanarHZDController(self.hzd, g.kp, g.kd, torque_limit=torque_limit)
 
     def reference(self) -> OrbitReference:

@@ -60,11 +60,12 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from walker_mj import plugins
+from walker_mj import engines, plugins
 from walker_mj.control.gains import DEFAULT_GAINS, Gains
 from walker_mj.exceptions import GaitError, SimulationError, WalkerError
 from walker_mj.gait.gaitfile import Gait
 from walker_mj.params import WalkerParams
+from walker_mj.robust.robot_cases import walk_robot_case
 from walker_mj.robust.runner import run_tasks, task_seeds
 from walker_mj.provenance import stamp
 from walker_mj.sim.mujoco_settings import resolve
@@ -109,10 +110,6 @@ class _Push:
             d.xfrc_applied[self.body, 0] = self.force
             self.t_applied = float(d.time)
             self.state = 1
-
-
-Push = _Push
-"""The push hook, public: the described robots' push sweep (:mod:`walker_mj.robust.robot_push`) uses it too."""
 
 
 class _Noise:
@@ -189,6 +186,8 @@ def walk_mujoco(gait: Gait, case: dict, q0=None, dq0=None, kp: float = DEFAULT_G
     """
     from walker_mj.sim.mujoco_sim import run_mujoco
 
+    if engines.described(gait):  # a described robot's case goes through the registry (walker_mj.robust.robot_cases)
+        return walk_robot_case(gait, case, q0, dq0)
     walker, opt, ctrl, hooks = setup_case(gait, case, kp, kd)
     if q0 is None or dq0 is None:
         q0, dq0 = gait.post_impact_state()
@@ -958,6 +957,7 @@ def run_sweep(
         "kind": kind,
         "engine": "mujoco",
         "gait": {"name": gait.name, "fingerprint": gait_fingerprint(gait)},
+        **({"robot": gait.identity()} if engines.described(gait) else {}),
         "spec": dataclasses.asdict(spec),
         "motor_torque_limit": {
             "limit": None if own_limit else limit,
