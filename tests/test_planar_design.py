@@ -205,3 +205,20 @@ def test_touchdown_velocity_bounds_are_the_swing_foot_velocity():
     v = m.point_velocity("swing_foot", q_minus, dq_minus)
     assert abs(out[-2] - (1.0 - abs(v[0]))) < 1e-12 and abs(out[-1] - (2.0 + v[1])) < 1e-12
     assert v[1] < 0  # descending at touchdown
+
+
+def test_legs_the_engines_cannot_walk_are_refused_before_the_design(tmp_path, capsys):
+    """Legs of 4 links: one line (the engines walk legs of 2 to 3 links), exit 2, before any SLSQP iteration."""
+    doc = json.loads(RABBIT_JSON.read_text())
+    doc["name"] = "fourseg"
+    for k in (2, 3):
+        link, joint = dict(doc["leg"][1]), dict(doc["joints"][1])
+        link["name"], joint["name"] = f"link{k}", f"joint{k}"
+        doc["leg"].append(link)
+        doc["joints"].append(joint)
+    path = tmp_path / "fourseg.json"
+    path.write_text(json.dumps(doc))
+    assert cli_main(["optimize", "--robot", str(path), "--out", str(tmp_path / "g.json")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "legs of 2 to 3 links" in err[0] and "not legs of 4 links" in err[0], err
+    assert not (tmp_path / "g.json").exists()

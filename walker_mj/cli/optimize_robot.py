@@ -17,6 +17,7 @@ from walker_mj.cli.common import check_output, refuse_for_robot
 from walker_mj.exceptions import ArgumentError
 from walker_mj.gait.planar_gaitfile import save_planar_gait, without_rotors
 from walker_mj.gait.planar_optimize import CHECK_GRID, GaitProblem, design
+from walker_mj.gait.robot_gait import check_walkable
 from walker_mj.model.planar import PlanarModel
 from walker_mj.robot import load_robot
 
@@ -91,6 +92,7 @@ def run_robot(args: argparse.Namespace) -> int:
             f"--robot {args.robot}: the generic design takes legs of two or more links with point feet "
             "(the three-link walker: optimize without --robot)"
         )
+    check_walkable(robot)  # a design the engines could not walk is refused before the work (legs of > 3 links, ...)
     r = design(model, problem, maxiter=args.maxiter)
     print(_summary(r, robot.name), file=sys.stderr)
     if not r["ok"]:
