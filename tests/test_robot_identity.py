@@ -18,6 +18,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
+
 import pytest
 
 import walker_mj
@@ -31,7 +33,7 @@ from walker_mj.robot.identity import physics, robot_sha256
 
 ROOT = Path(__file__).resolve().parents[1]
 RABBIT = load_robot("rabbit")
-SHIPPED = {"period": 0.5982893326328781, "no_rotor_period": 0.4195512105642527}
+SHIPPED = {"period": 0.5982893326328781}
 """The shipped gait files' design periods [s] (their ``metrics.period``), which a changed robot must not reproduce."""
 
 
@@ -72,11 +74,11 @@ def _legs(n: int):
 
 UNWALKABLE = {
     "legs of 1 link": (_legs(1), "legs of 1 link"),
-    "legs of 3 links": (_legs(3), "legs of 3 links"),
     "legs of 1000 links": (_legs(1000), "legs of 1000 links"),
     "gravity 1e300": (dataclasses.replace(RABBIT, gravity=1e300), "gravity"),
-    "unequal links": (_link("tibia", length=0.45), "links of 0.4 m and 0.45 m"),
 }
+OTHER_LEGS = {"legs of 3 links": _legs(3), "unequal links": _link("tibia", length=0.45)}
+"""Descriptions the engines walk since issue 30 (the hip-line phase), but not with RABBIT's gait."""
 
 
 def run_cli(argv, capsys):
@@ -180,7 +182,7 @@ def test_changed_robot_is_refused_in_every_engine(case, engine):
 @pytest.mark.parametrize("case", sorted(UNWALKABLE))
 @pytest.mark.parametrize("engine", ["ideal", "mujoco", "drake"])
 def test_unwalkable_robot_is_refused_in_every_engine(case, engine):
-    """Legs of 1, 3 or 1000 links, unequal links, gravity 1e300: refused in one RobotError naming what does not fit,
+    """Legs of 1 or 1000 links, gravity 1e300: refused in one RobotError naming what does not fit,
     with or without the opt-in to other physics (the old code: a traceback in model/planar.py's phi, or ok)."""
     desc, words = UNWALKABLE[case]
     for allow in (False, True):
@@ -192,6 +194,18 @@ def test_unwalkable_robot_is_refused_in_every_engine(case, engine):
     assert words in str(info.value)
 
 
+@pytest.mark.parametrize("case", sorted(OTHER_LEGS))
+def test_other_legs_walk_their_own_gait_not_rabbits(case):
+    """Legs of 3 links or of unequal links are walkable (issue 30) but not with RABBIT's gait: refused as another
+    robot; with the opt-in, legs of 3 links are refused in one GaitError (the design's legs have 2 links)."""
+    desc = OTHER_LEGS[case]
+    with pytest.raises(GaitError, match="designed for robot 'rabbit'"):
+        walker_mj.api.robot_gait_for("default", desc)
+    if case == "legs of 3 links":
+        with pytest.raises(GaitError, match="its design has legs of 2 links, the robot legs of 3"):
+            walker_mj.api.robot_gait_for("default", desc, allow_other_robot=True)
+
+
 @pytest.fixture(scope="module")
 def descriptions(tmp_path_factory):
     """The hostile descriptions as files named rabbit (24 kg torso, legs of 3 links, gravity 1e300)."""
@@ -199,7 +213,7 @@ def descriptions(tmp_path_factory):
     files = {}
     for key, desc in (
         ("torso24", CHANGED["torso 24 kg"]),
-        ("legs3", UNWALKABLE["legs of 3 links"][0]),
+        ("legs3", OTHER_LEGS["legs of 3 links"]),
         ("legs1", UNWALKABLE["legs of 1 link"][0]),
         ("g1e300", UNWALKABLE["gravity 1e300"][0]),
     ):
@@ -208,7 +222,7 @@ def descriptions(tmp_path_factory):
 
 
 @pytest.mark.parametrize("engine", ["ideal", "mujoco", "drake"])
-@pytest.mark.parametrize("key,words", [("torso24", "sha256 2987fa5cedb5"), ("legs3", "legs of 3 links"),
+@pytest.mark.parametrize("key,words", [("torso24", "sha256 2987fa5cedb5"), ("legs3", "designed for robot 'rabbit'"),
                                        ("legs1", "legs of 1 link"), ("g1e300", "gravity 1e+300")])  # fmt: skip
 def test_cli_refuses_in_one_line(descriptions, key, words, engine, capsys):
     """``simulate --robot FILE`` of each hostile description: one error line, exit 2, nothing on stdout."""
@@ -233,7 +247,7 @@ def test_evaluate_refuses_a_changed_description(descriptions, capsys):
 def test_no_rotor_gait_on_rabbit_is_refused(capsys):
     """``simulate --robot rabbit --gait rabbit_frost_no_rotor`` (a gait for RABBIT without its rotors) is refused;
     with --other-robot too: on RABBIT's physics its orbit needs the stance foot to pull on the ground (the old
-    code: ideal ``ok`` at the no-rotor design's 0.4196 s, MuJoCo fell at t = 0)."""
+    code: ideal ``ok`` at the no-rotor design's period, MuJoCo fell at t = 0)."""
     rc, out, err = run_cli(["simulate", "--robot", "rabbit", "--gait", "rabbit_frost_no_rotor"], capsys)
     one_error_line(rc, err, "rabbit_frost_no_rotor", "sha256 35358900f46d", "sha256 70469277da64")
     argv = ["simulate", "--robot", "rabbit", "--gait", "rabbit_frost_no_rotor", "--other-robot", "--engine", "mujoco"]
@@ -397,14 +411,17 @@ def test_design_code_records_the_robots_identity(tmp_path):
         robot_gait(hare, path)
 
 
-def test_no_rotor_gait_on_its_own_robot_falls_in_every_engine():
-    """``rabbit_frost_no_rotor`` on its design robot (RABBIT without rotors): its torso hangs below the hip
-    (absolute angle 0.09 rad from hanging straight down at the step's start), which the walking loop calls a fall at
-    t = 0; the ideal engine applies the same rule on the gait's path and ends ``fell`` too (the old code: ideal
-    ``ok`` at 0.4196 s)."""
+def test_no_rotor_gait_on_its_own_robot_walks_its_orbit():
+    """``rabbit_frost_no_rotor`` on its design robot (RABBIT without rotors), redesigned in issue 30 with the torso
+    bound (the file before had its torso hanging below the hip, and every engine ended it ``fell`` at t = 0): the
+    ideal engine walks its orbit (periods to 1e-8) and MuJoCo at the matched contact ``ok`` within 1 %."""
     gait = walker_mj.api.robot_gait_for("rabbit_frost_no_rotor", without_rotors(RABBIT))
     assert gait.identity()["reference_orbit"] == "designed"
+    period = gait.reference().period
+    torso = gait.hzd.model.phi(gait.orbit["q"])[:, gait.hzd.model.tree.torso] - np.pi
+    assert np.abs(torso).max() < 0.2  # upright within 0.2 rad along the step
     ideal = walker_mj.simulate(gait, engine="ideal", steps=3)
     mj = walker_mj.simulate(gait, engine="mujoco", steps=3)
-    assert ideal.status == mj.status == "fell", (ideal.message, mj.message)
-    assert "torso past 1.57 rad at t=0.000 s" in ideal.message and ideal.n_steps == mj.n_steps == 0
+    assert ideal.status == mj.status == "ok", (ideal.message, mj.message)
+    assert np.abs(ideal.column("period") / period - 1).max() < 1e-8
+    assert np.abs(mj.column("period") / period - 1).max() < 0.01

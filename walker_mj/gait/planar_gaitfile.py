@@ -51,11 +51,12 @@ def save_planar_gait(
     x: np.ndarray,
     metrics: dict,
     extra: dict | None = None,
+    force: bool = False,
 ) -> None:
     """Write a gait file designed on ``robot`` (its name and the hash of its modelled physics recorded);
-    refuses to overwrite an existing file."""
+    refuses to overwrite an existing file unless ``force`` (then replaced in one rename)."""
     path = Path(path)
-    if path.exists():
+    if path.exists() and not force:
         raise FileExistsError(f"path: {path} exists; remove it first")
     doc = {
         "robot": robot.name,
@@ -68,7 +69,7 @@ def save_planar_gait(
     doc.update(extra or {})
     tmp = path.with_suffix(".tmp")
     tmp.write_text(json.dumps(doc, indent=1) + "\n")
-    tmp.rename(path)
+    tmp.replace(path)
 
 
 def _names_a_file(spec: str) -> bool:

@@ -21,7 +21,7 @@ from walker_mj.control.planar import PLANAR_GAINS, PlanarHZDController
 from walker_mj.control.planar_clf_controller import PlanarCLFQPController
 from walker_mj.exceptions import GaitError, RobotError
 from walker_mj.gait.planar_gaitfile import GAIT_DIR, design_robot, gait_problem, hzd_on, read_gait_doc
-from walker_mj.gait.planar_hzd import PlanarZeroDynamics, linear_phase_misfit
+from walker_mj.gait.planar_hzd import PlanarZeroDynamics, phase_misfit
 from walker_mj.robot.description import RobotDescription
 from walker_mj.robot.identity import physics, robot_sha256, short
 from walker_mj.sim.outcome import OrbitReference
@@ -38,6 +38,10 @@ MAX_GRAVITY = 1000.0
 MAX_VALUE = 1e6
 """The largest magnitude of any other physical value (SI) the described robots' engines walk."""
 
+MAX_LINKS = 3
+"""The most links per leg the described robots' engines walk (the hip-line phase is exact for any; the tests cover
+legs of 2 and 3 links, and the model's cost grows as the cube of the coordinates)."""
+
 OTHER_ROBOT_HINT = (
     "give the robot it was designed for, or --other-robot (allow_other_robot=True) to walk its design on these physics"
 )
@@ -45,19 +49,20 @@ OTHER_ROBOT_HINT = (
 
 
 def check_walkable(robot: RobotDescription) -> None:
-    """Refuse, in one line, a description the described robots' engines cannot walk: legs other than two equal
-    links with point feet (the gait's linear phase, the contact layout), gravity above :data:`MAX_GRAVITY` or a
-    value above :data:`MAX_VALUE`.
+    """Refuse, in one line, a description the described robots' engines cannot walk: legs of one link or of more
+    than :data:`MAX_LINKS`, feet other than points (the gait's hip-line phase,
+    :func:`~walker_mj.gait.planar_hzd.phase_misfit`), gravity above
+    :data:`MAX_GRAVITY` or a value above :data:`MAX_VALUE`.
 
     Raises:
         RobotError: naming the robot and what does not fit.
     """
-    misfit = linear_phase_misfit(robot)
+    misfit = phase_misfit(robot) or (f"legs of {robot.n_links} links" if robot.n_links > MAX_LINKS else "")
     if misfit:
         seed = " (the seed's walker has its own engines: --robot three-link)" if robot.n_links == 1 else ""
         raise RobotError(
-            f"robot '{robot.name}': the engines walk legs of two equal links with point feet (the gait's linear "
-            f"phase), not {misfit}{seed}"
+            f"robot '{robot.name}': the engines walk legs of 2 to {MAX_LINKS} links with point feet (the gait's "
+            f"hip-line phase), not {misfit}{seed}"
         )
     if robot.gravity > MAX_GRAVITY:
         raise RobotError(
@@ -138,6 +143,11 @@ class RobotGait:
             that is not walkable (:func:`_orbit_misfit`: the stance foot pulling on the ground, a joint past a limit).
         """
         check_walkable(robot)
+        if robot.n_links != self.robot.n_links:
+            raise GaitError(
+                f"gait '{self.name}' on robot '{robot.name}': its design has legs of {self.robot.n_links} links, the "
+                f"robot legs of {robot.n_links} (design a gait for it: walker-mj optimize --robot)"
+            )
         g = copy.copy(self)
         for cached in ("orbit", "zero_dynamics"):
             g.__dict__.pop(cached, None)
