@@ -99,6 +99,7 @@ def simulate(
     progress: Callable[[str], None] | None = None,
     torque_limit: float | None = None,
     robot=None,
+    allow_other_robot: bool = False,
 ):
     """Walk a gait from its post-impact state in one engine; returns a :class:`~walker_mj.sim.records.RunResult`
     whose ``status`` means the same in every engine (:data:`walker_mj.sim.outcome.STATUSES`).
@@ -124,9 +125,15 @@ def simulate(
             file, a :class:`~walker_mj.robot.RobotDescription`): then ``gait`` is one of its gaits
             (``default``: its shipped one) and the gains default to the robot-generic law's
             (:data:`~walker_mj.control.planar.PLANAR_GAINS`); a gait designed for other physics (another sha256
-            of the description) is refused (:func:`robot_gait_for` with ``allow_other_robot`` walks it on these).
+            of the description) is refused unless ``allow_other_robot``.
+        allow_other_robot: Walk a gait designed for another robot's physics on ``robot``'s, its orbit recomputed
+            for them (the CLI's ``--other-robot``; :func:`robot_gait_for`); only with a described ``robot``.
     """
-    g = robot_gait_for(gait, robot)
+    if not isinstance(allow_other_robot, bool):
+        raise ArgumentTypeError(f"allow_other_robot must be True or False, got {allow_other_robot!r}")
+    if allow_other_robot and (robot is None or (isinstance(robot, str) and robot == THREE_LINK)):
+        raise ArgumentError("allow_other_robot: only with a described robot (robot='rabbit' or a description)")
+    g = robot_gait_for(gait, robot, allow_other_robot=allow_other_robot)
     if engine not in engines.names():
         raise ArgumentError(f"engine: unknown engine {engine!r} (choose from {', '.join(engines.names())})")
     runner = engines.get(engine)

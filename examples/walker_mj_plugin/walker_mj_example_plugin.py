@@ -34,6 +34,8 @@ class PythonTicksPlant(MujocoPlant):
 
 
 def _plant(gait, settings):
+    if engines.described(gait):
+        raise WalkerError("the mujoco_python engine walks the three-link walker's MJCF only, not a described robot")
     if settings is not None:
         raise WalkerError("the mujoco_python engine walks the shipped MJCF's own settings")
     return PythonTicksPlant(MujocoWalker(gait.params, scene=True))

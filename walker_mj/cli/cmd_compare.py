@@ -17,6 +17,7 @@ from walker_mj.cli.common import (
     step_count,
 )
 from walker_mj.cli.mujoco_args import add_settings_args, settings_from_args
+from walker_mj.engines import names as engine_names
 from walker_mj.exceptions import WalkerError
 from walker_mj.util.report import pct
 from walker_mj.cli.common import check_output
@@ -47,8 +48,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--engines",
         default="ideal,mujoco",
-        help="comma-separated engines from ideal,mujoco,drake (default ideal,mujoco); with drake: the "
-        "three-engine report (walker_mj.compare.engines_report, needs the [drake] extra)",
+        help=f"comma-separated registered engines, ideal and at least one of {', '.join(engine_names()[1:])} "
+        "(default ideal,mujoco); with drake: the three-engine report (walker_mj.compare.engines_report, needs the "
+        "[drake] extra); with any other (an installed plugin's): every engine's walk against the ideal one "
+        "(walker_mj.compare.registry_report)",
     )
     add_torque_limit_argument(p)
     add_controller_argument(p)
@@ -78,6 +81,8 @@ def run(args: argparse.Namespace) -> int:
     if described(args):  # a described robot's report: walker_mj.compare.robot_report
         return verdict(compare_robot.judged(compare_robot.run(args, engines, out)), out)
     gait = resolve_gait(args.gait)
+    if set(engines) - set(REPORTED):  # an engine the built-in reports do not know: walker_mj.compare.registry_report
+        return run_registry(args, gait, engines, out)
     if "drake" in engines:
         if args.controller != "fl":
             raise WalkerError("--controller clf-qp is not in the three-engine report yet; use --engines ideal,mujoco")
@@ -153,13 +158,52 @@ EXTRA_CONFIGURATIONS = ("drake_defaults",)
 """Rows the three-engine report adds beside those asked for: reported, not judged."""
 
 
+REPORTED = ("ideal", "mujoco", "drake")
+"""The engines the built-in reports measure (walker_mj.compare.report, engines_report); any other registered
+engine is compared by walker_mj.compare.registry_report."""
+
+
 def parse_engines(text: str) -> tuple[str, ...]:
-    """The ``--engines`` list: known names, the ideal reference included."""
+    """The ``--engines`` list: registered names (installed plugins' included, read now), the ideal reference
+    included, each once."""
+    known = engine_names()
     names = tuple(n.strip() for n in text.split(",") if n.strip())
-    bad = [n for n in names if n not in ("ideal", "mujoco", "drake")]
-    if bad or "ideal" not in names or len(names) < 2:
-        raise WalkerError(f"--engines must list ideal and at least one of mujoco, drake, got '{text}'")
+    bad = [n for n in names if n not in known]
+    if bad:
+        raise WalkerError(f"--engines: unknown engine '{bad[0]}' (choose from {', '.join(known)})")
+    if "ideal" not in names or len(set(names)) < 2 or len(set(names)) != len(names):
+        raise WalkerError(
+            f"--engines must list ideal and at least one of {', '.join(known[1:])}, each once, got '{text}'"
+        )
     return names
+
+
+def run_registry(args: argparse.Namespace, gait, engines: tuple[str, ...], out: Path) -> int:
+    """Every engine's walk against the ideal one (:mod:`walker_mj.compare.registry_report`)."""
+    from walker_mj.compare.registry_report import FILES, RegistryCompare, build_registry_report
+
+    for flag, given in (("--contact-study", args.contact_study), ("--study-json", args.study_json)):
+        if given:
+            raise WalkerError(f"{flag}: the contact study is MuJoCo's report; use --engines ideal,mujoco")
+    for name in FILES:
+        check_output(out / name, args.force)
+    spec = RegistryCompare(
+        engines=engines,
+        steps=args.steps,
+        settings=settings_from_args(args),
+        torque_limit=args.torque_limit,
+        controller=args.controller,
+        command=command_line(args),
+    )
+    note = (lambda s: None) if args.quiet else (lambda s: print(s, file=sys.stderr))
+    note(f"[compare] gait '{gait.name or args.gait}', engines {', '.join(engines)}, {args.steps} steps -> {out}/")
+    doc = build_registry_report(gait, out, spec, progress=note)
+    print(f"{'engine':<16} {'status':<12} {'steps':>5} {'period err':>11} {'length err':>11} {'dq1- err':>10}")
+    for r in doc["rows"]:
+        errs = [pct(r["rel"][k], sign=True) if r["steady"]["period"] is not None else "—" for k in r["rel"]]
+        print(f"{r['engine']:<16} {r['status']:<12} {r['steps']:>5} {errs[0]:>11} {errs[1]:>11} {errs[2]:>10}")
+    print_contact({r["engine"]: r["contact"] for r in doc["rows"]})
+    return verdict({r["engine"]: (r["status"], r["message"]) for r in doc["rows"]}, out)
 
 
 def run_engines(args: argparse.Namespace, gait, engines: tuple[str, ...], out: Path) -> int:
@@ -186,6 +230,8 @@ def run_engines(args: argparse.Namespace, gait, engines: tuple[str, ...], out: P
 def command_line(args: argparse.Namespace) -> str:
     """The three-engine command as the report records it (the options that change its numbers)."""
     parts = ["walker-mj compare", f"--gait {args.gait}", f"--engines {args.engines}", f"--steps {args.steps}"]
+    if args.controller != "fl":
+        parts.append(f"--controller {args.controller}")
     for flag, value in (
         ("--torque-limit", args.torque_limit),
         ("--contact", args.contact),

@@ -23,6 +23,8 @@ from walker_mj.cli.common import (
     step_count,
 )
 from walker_mj.cli.mujoco_args import add_settings_args, announce_work, refuse_unused_settings, settings_from_args
+from walker_mj import engines
+from walker_mj.engines import names as engine_names
 from walker_mj.exceptions import RenderError
 from walker_mj.render.backend import ensure_backend
 from walker_mj.sim.outcome import exit_code, verdict_line
@@ -30,7 +32,6 @@ from walker_mj.sim.outcome import exit_code, verdict_line
 DEFAULT_OUT = "out/render/walk.mp4"
 """Where the video goes without ``--out`` (folders under ``out/`` are created)."""
 
-ENGINES = ("mujoco", "ideal")
 MAX_SIZE = 4096
 """Largest accepted frame width or height [px]."""
 MAX_FPS = 240.0
@@ -62,7 +63,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--ghost", action="store_true", help="draw the ideal hybrid model's robot as a translucent second figure"
     )
     p.add_argument(
-        "--engine", default="mujoco", help=f"engine drawn as the robot: {', '.join(ENGINES)} (default mujoco)"
+        "--engine",
+        default="mujoco",
+        help=f"registered engine drawn as the robot: {', '.join(engine_names())} (default mujoco)",
     )
     add_torque_limit_argument(p)
     add_controller_argument(p)
@@ -98,7 +101,7 @@ def render_walk(
         width, height: Frame size [px].
         fps: Frame rate [1/s].
         ghost: Draw the ideal run as a translucent figure.
-        engine: Engine drawn as the robot ("mujoco" or "ideal").
+        engine: Engine drawn as the robot (a registered engine whose run records a trajectory).
         force: Overwrite an existing output.
         runs: Already computed runs by engine name ({"ideal": .., "mujoco": ..}).
         label: Prefix of the progress lines.
@@ -114,7 +117,6 @@ def render_walk(
 
     backend = ensure_backend()  # before anything imports mujoco
     note(f"off-screen backend MUJOCO_GL={backend.name} ({backend.renderer})")
-    from walker_mj import engines
     from walker_mj.cli.cmd_simulate import simulate
     from walker_mj.render.video import render_run
 
@@ -168,9 +170,9 @@ def _refuse_missing_folder(out: str) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Execute ``render``."""
-    if args.engine not in ENGINES:
-        raise RenderError(f"unknown engine '{args.engine}' (choose from {', '.join(ENGINES)})")
-    if args.engine != "mujoco":
+    if args.engine not in engine_names():  # read now: an installed plugin's engine draws too
+        raise RenderError(f"unknown engine '{args.engine}' (choose from {', '.join(engine_names())})")
+    if not engines.get(args.engine).takes_settings:
         refuse_unused_settings(args, f"a render of the {args.engine} engine")
     if args.fps > MAX_FPS:
         raise RenderError(f"--fps must be at most {MAX_FPS:g}, got {args.fps:g}")

@@ -71,6 +71,8 @@ def cases(spec: RobotCompare) -> list[tuple[str, str, MujocoSettings | None, boo
                 out.append(("mujoco (MuJoCo defaults)", "mujoco", preset(DEFAULTS), False))
         elif name == "drake":
             out.append(("drake (mapped)", "drake", None, True))
+        else:  # any other registered engine (an installed plugin's): MuJoCo's settings if it takes them
+            out.append((name, name, st if engines.get(name).takes_settings else None, True))
     return out
 
 
