@@ -98,6 +98,26 @@ def test_render_draws_a_plugin_engine(site, tmp_path):
     assert sizes["mujoco"][0] >= 10  # two steps of the 0.85 s gait at 10 frames/s
 
 
+def test_sweep_basin_walks_a_plugin_engine_as_the_engine_it_wraps(site, tmp_path):
+    """``sweep basin --engines mujoco,mujoco_python``: the plugin (MuJoCo in Python ticks) settles on the same
+    reference orbit and ends every perturbed start as the built-in MuJoCo engine does (status, steps, error: the
+    same records); an engine list is refused with another kind, and an unknown engine names the plugin's."""
+    argv = ["sweep", "basin", "--n", "2", "--steps", "4", "--jobs", "1", "--quiet"]
+    r = cli([*argv, "--engines", "mujoco,mujoco_python", "--out", "b"], site, tmp_path)
+    assert r.returncode == 0, r.stderr
+    doc = json.loads((tmp_path / "b" / "basin.json").read_text())
+    assert doc["reference_orbit"]["mujoco_python"] == doc["reference_orbit"]["mujoco"]
+    runs = {e: [x for x in doc["runs"] if x["inputs"]["engine"] == e] for e in ("mujoco", "mujoco_python")}
+    key = lambda x: (x["inputs"]["d_rate"], x["inputs"]["d_torso"], x["status"], x["steps"], x["final_error"])  # noqa: E731
+    assert len(runs["mujoco"]) == 4 and sorted(map(key, runs["mujoco"])) == sorted(map(key, runs["mujoco_python"]))
+    assert {x["status"] for x in runs["mujoco"]} - {"ok"}  # the corners of the grid are not all walks
+    r = cli([*argv, "--engines", "ideal,nosuch", "--out", "b2"], site, tmp_path)
+    assert r.returncode == 2 and "'nosuch'" in r.stderr and "mujoco_python" in r.stderr, r.stderr
+    r = cli(["sweep", "push", "--engines", "mujoco_python", "--out", "b3"], site, tmp_path)
+    assert r.returncode == 2 and "only with 'sweep basin'" in r.stderr, r.stderr
+    assert not (tmp_path / "b2").exists() and not (tmp_path / "b3").exists()
+
+
 def _heavy_rabbit():
     rabbit = walker_mj.load_robot("rabbit")
     return rabbit, dataclasses.replace(rabbit, torso=dataclasses.replace(rabbit.torso, mass=24.0))

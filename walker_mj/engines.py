@@ -89,16 +89,17 @@ def names() -> tuple[str, ...]:
 def contact_engine(make_plant: Callable, options: Callable | None = None) -> Callable:
     """A runner walking ``make_plant(gait, settings)`` in the one loop (the gait's orbit as reference).
 
-    ``options(settings)`` gives the loop's :class:`~walker_mj.walk.rules.WalkOptions` (default: the defaults).
+    ``options(settings)`` gives the loop's :class:`~walker_mj.walk.rules.WalkOptions` (default: the defaults);
+    ``start``: a state (q0, dq0) off the designed one (then no orbit is judged), as the built-in engines take it.
     """
 
-    def run(gait, steps, *, settings=None, gains, controller=None, torque_limit=None, progress=None):
+    def run(gait, steps, *, settings=None, gains, controller=None, torque_limit=None, progress=None, start=None):
         from walker_mj.walk.loop import walk
         from walker_mj.walk.rules import OrbitReference
 
         plant = make_plant(gait, settings)
         ctrl = build_controller(gait, gains, controller, torque_limit)
-        q0, dq0 = gait.post_impact_state()
+        q0, dq0 = gait.post_impact_state() if start is None else start
         return walk(
             plant,
             ctrl,
@@ -107,7 +108,7 @@ def contact_engine(make_plant: Callable, options: Callable | None = None) -> Cal
             steps,
             options(settings) if options else None,
             progress=progress,
-            reference=OrbitReference.from_gait(gait),
+            reference=OrbitReference.from_gait(gait) if start is None else None,
         )
 
     return run

@@ -126,6 +126,13 @@ def register(sub: argparse._SubParsersAction) -> None:
         metavar="S,S,...",
         help="push: the gait phases s in [0, 1) of the push (default 0.1,0.3,0.5,0.7,0.9)",
     )
+    p.add_argument(
+        "--engines",
+        default=None,
+        metavar="E,E,...",
+        help="basin: the engines computed, registered names whose runner takes a start state (installed plugins' "
+        "included; default ideal,mujoco)",
+    )
     add_controller_argument(p)
     p.add_argument("--force", action="store_true", help="overwrite existing outputs")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -141,6 +148,24 @@ def push_range(args: argparse.Namespace) -> dict:
     return given
 
 
+def _basin_engines(args: argparse.Namespace) -> tuple[str, ...]:
+    """``--engines`` of ``sweep basin``: registered engines (read now), each once, each able to start off the
+    designed state; refused with any other kind."""
+    from walker_mj.robust.basin import ENGINES
+    from walker_mj.robust.robot_basin import check_engine
+
+    if args.engines is None:
+        return ENGINES
+    if args.kind != "basin":
+        raise WalkerError(f"--engines: only with 'sweep basin' (sweep {args.kind} walks MuJoCo)")
+    names = tuple(n.strip() for n in args.engines.split(",") if n.strip())
+    if not names or len(set(names)) != len(names):
+        raise WalkerError(f"--engines: one or more registered engines, each once, got '{args.engines}'")
+    for name in names:
+        check_engine(name)
+    return names
+
+
 def run(args: argparse.Namespace) -> int:
     """Execute ``sweep``."""
     out = Path(args.out)
@@ -152,6 +177,7 @@ def run(args: argparse.Namespace) -> int:
         else output_paths(args.kind, out, args.controller)
     )
     push = push_range(args)
+    basin_engines = _basin_engines(args)
     for path in paths:
         check_output(path, args.force)
     if args.kind == "basin":
@@ -168,7 +194,7 @@ def run(args: argparse.Namespace) -> int:
     if args.kind == "basin":
         from walker_mj.robust.basin import BasinSpec, run_basin
 
-        spec = BasinSpec(n=args.n or 11, scuff_check=not args.no_scuff_check)
+        spec = BasinSpec(n=args.n or 11, scuff_check=not args.no_scuff_check, engines=basin_engines)
         if args.steps:
             spec.n_steps = args.steps
         run_basin(gait, spec, jobs=jobs, out=out, force=True, progress=not args.quiet, scheduler=args.scheduler)

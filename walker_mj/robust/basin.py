@@ -37,6 +37,7 @@ from walker_mj.util.atomic import atomic_write_json, check_writable, staged_fold
 from walker_mj.model.three_link import ThreeLinkModel
 
 ENGINES = ("ideal", "mujoco")
+"""The engines of a basin by default (``sweep basin --engines`` takes any registered one that takes ``start=``)."""
 
 
 def section(q_minus, dq_minus) -> np.ndarray:
@@ -160,8 +161,10 @@ def basin_point(
             run = walk_mujoco(gait, {"n_steps": n_steps, "scuff_check": scuff_depth is not None}, q0=q0, dq0=dq0)
         errors = _errors(run.steps, ref)
         status, message = run.status, run.message
-    else:
-        raise WalkerError(f"unknown engine '{engine}' (choose from {', '.join(ENGINES)})")
+    else:  # any other registered engine (an installed plugin's) that takes start=, at its own settings
+        run = robot_basin.walk_registered(gait, engine, n_steps, (q0, dq0), DEFAULT_GAINS)
+        errors = _errors(run.steps, ref)
+        status, message = run.status, run.message
     converged = status == "ok" and bool(errors) and errors[-1] <= tol
     return {
         "inputs": inputs,
@@ -196,9 +199,12 @@ def reference_orbit(gait: Gait, engine: str, n_ref: int = 20) -> list:
         return z_next.tolist()
     from walker_mj.robust.sweeps import walk_mujoco
 
-    run = walk_mujoco(gait, {"n_steps": n_ref})
+    if engine == "mujoco":
+        run = walk_mujoco(gait, {"n_steps": n_ref})
+    else:
+        run = robot_basin.walk_registered(gait, engine, n_ref, None, DEFAULT_GAINS)
     if run.status != "ok":
-        raise WalkerError(f"the unperturbed MuJoCo walk does not walk {n_ref} steps ({run.status}: {run.message})")
+        raise WalkerError(f"the unperturbed {engine} walk does not walk {n_ref} steps ({run.status}: {run.message})")
     return section(run.steps[-1].q_minus, run.steps[-1].dq_minus).tolist()
 
 
@@ -212,7 +218,8 @@ class BasinSpec:
         torso_span: d_torso in [-torso_span, +torso_span] [rad].
         n_steps: Steps within which the run must reach the orbit.
         tol: Convergence tolerance on z (max-norm) [rad, rad/s].
-        engines: Engines computed.
+        engines: Engines computed: ``ideal``, ``mujoco`` or any other registered engine whose runner takes
+            ``start=`` (an installed plugin's, walked at its own settings, its orbit a settled unperturbed walk's).
         scuff_check: End a run when the unarmed swing foot dips more than 5 mm into
             the floor (both engines).
         n_ref: Steps of the unperturbed walks that settle onto each engine's orbit.
@@ -248,9 +255,8 @@ def run_basin(
         The basin document (what the JSON holds).
     """
     spec = spec or BasinSpec()
-    for e in spec.engines:
-        if e not in ENGINES:
-            raise WalkerError(f"unknown engine '{e}' (choose from {', '.join(ENGINES)})")
+    for e in spec.engines:  # registered engines, installed plugins' included (read now)
+        robot_basin.check_engine(e)
     paths = None
     if out is not None:
         paths = (Path(out) / "basin.json", Path(out) / "basin.png")

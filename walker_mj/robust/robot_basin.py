@@ -6,13 +6,16 @@ The grid is :mod:`walker_mj.robust.basin`'s for a robot of any layout (legs of N
 to the torso's angle q[2N]+ [rad] (relative to the stance thigh: the feet do not move), the other coordinates left as
 they are; for N = 1 these are the three-link walker's dq1+ and q3+.  A point converges when the walk has every step
 and its pre-impact state (q-, dq-, all 2n entries, max-norm) comes within ``tol`` of the engine's own orbit: the
-zero dynamics' fixed point for the ideal engine, the last step of an unperturbed walk for MuJoCo.  Unlike the
+zero dynamics' fixed point for the ideal engine, the last step of an unperturbed walk for MuJoCo (and any other
+registered engine whose runner takes ``start=``, an installed plugin's, at its own settings).  Unlike the
 three-link basin, the ideal walk is not stopped at a scuff of the unarmed swing foot or a stance force outside the
 friction cone during the step (the robot-generic ideal engine checks the impact's impulse and early touchdowns only:
 ``contact_violation`` is None, not checked).
 """
 
 from __future__ import annotations
+
+import inspect
 
 import numpy as np
 
@@ -35,11 +38,33 @@ def section(q_minus, dq_minus) -> np.ndarray:
     return np.r_[np.asarray(q_minus, float), np.asarray(dq_minus, float)]
 
 
+def takes_start(engine: str) -> bool:
+    """Whether the registered ``engine``'s runner can walk from a perturbed state (takes ``start=``)."""
+    params = inspect.signature(engines.get(engine).run).parameters
+    return "start" in params or any(p.kind is p.VAR_KEYWORD for p in params.values())
+
+
+def check_engine(engine: str) -> None:
+    """Refuse, before work, an engine that is not registered (installed plugins included) or cannot start off
+    the designed state."""
+    engines.get(engine)  # an unknown name: WalkerError naming the registered ones
+    if not takes_start(engine):
+        raise WalkerError(f"engine '{engine}' cannot walk a basin: its runner takes no start= (a perturbed state)")
+
+
+def walk_registered(gait, engine: str, n_steps: int, start=None, gains=None):
+    """A walk of a registered engine other than the ideal and MuJoCo ones (an installed plugin's), through the
+    registry at its own settings, from ``start`` (None: the designed post-impact state, the orbit judged)."""
+    kw = {} if start is None else {"start": start}
+    with quiet_mujoco_warnings():  # a MuJoCo-based plugin's printout; its warnings still end the walk, named
+        return engines.get(engine).run(gait, n_steps, gains=gains or gait.default_gains, **kw)
+
+
 def _walk(gait, engine: str, n_steps: int, start=None, scuff_depth: float | None = 5e-3):
     if engine == "ideal":
         return engines.get("ideal").run(gait, n_steps, gains=gait.default_gains, start=start)
     if engine != "mujoco":
-        raise WalkerError(f"unknown engine '{engine}' (choose from ideal, mujoco)")
+        return walk_registered(gait, engine, n_steps, start)
     options = WalkOptions(record_traj=False)
     if scuff_depth is None:
         options.scuff_depth = None
@@ -53,7 +78,7 @@ def reference_orbit(gait, engine: str, n_ref: int = 20) -> list:
         return section(gait.q_minus, gait.dq_minus).tolist()
     run = _walk(gait, engine, n_ref)
     if run.status != "ok":
-        raise WalkerError(f"the unperturbed MuJoCo walk does not walk {n_ref} steps ({run.status}: {run.message})")
+        raise WalkerError(f"the unperturbed {engine} walk does not walk {n_ref} steps ({run.status}: {run.message})")
     return section(run.steps[-1].q_minus, run.steps[-1].dq_minus).tolist()
 
 
