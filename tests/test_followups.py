@@ -145,3 +145,14 @@ def test_simulate_allow_other_robot_is_checked():
         walker_mj.simulate("default", steps=1, allow_other_robot=True)
     with pytest.raises(ArgumentTypeError, match="True or False"):
         walker_mj.simulate("default", steps=1, robot="rabbit", allow_other_robot="yes")
+
+
+def test_the_readme_is_short_and_its_results_table_has_rabbits_rows():
+    """README.md is at most 250 lines; its generated table (tests/test_cli_surface.py keeps it equal to what
+    scripts/readme_results.py builds) has a row for every walk of RABBIT's committed comparison."""
+    text = (ROOT / "README.md").read_text()
+    assert len(text.splitlines()) <= 250
+    doc = json.loads((ROOT / "reports" / "rabbit" / "runs.json").read_text())
+    table = text.split("<!-- results:start", 1)[1].split("<!-- results:end -->", 1)[0]
+    for r in doc["rows"]:
+        assert f"| {r['case']}" in table and f"| {r['status']} | {r['steps']} |" in table, r["case"]
