@@ -178,7 +178,7 @@ def run(args: argparse.Namespace) -> int:
         raise RenderError(f"--fps must be at most {MAX_FPS:g}, got {args.fps:g}")
     if not str(args.out).lower().endswith(".mp4"):
         raise RenderError(f"output must be an .mp4 file, got '{args.out}'")
-    refuse_for_robot(args, **{"--engine ideal": args.engine != "mujoco"})
+    refuse_for_robot(args, **{f"--engine {args.engine}": args.engine != "mujoco"})  # a robot is drawn from MuJoCo
     check_output(args.out, args.force)
 
     ensure_backend()  # before the settings import mujoco
