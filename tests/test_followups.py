@@ -71,7 +71,8 @@ def test_compare_walks_a_plugin_engine_against_the_ideal_one(site, tmp_path):
 
 
 def test_compare_and_render_refuse_an_unknown_engine_offering_the_plugins(site, tmp_path):
-    """An unknown engine is one error line naming the registered engines, the plugin's included; nothing written."""
+    """An unknown engine is one error line naming the registered engines, the plugin's included, and MuJoCo settings
+    for engines that take none are refused; nothing written."""
     for argv in (
         ["compare", "--engines", "ideal,nosuch", "--out", "c"],
         ["render", "--engine", "nosuch", "--out", "v.mp4"],
@@ -80,6 +81,8 @@ def test_compare_and_render_refuse_an_unknown_engine_offering_the_plugins(site, 
         assert r.returncode == 2, r.stderr
         assert r.stderr.startswith("walker-mj: error:") and len(r.stderr.splitlines()) == 1, r.stderr
         assert "'nosuch'" in r.stderr and "mujoco_python" in r.stderr, r.stderr
+    r = cli(["compare", "--engines", "ideal,mujoco_python", "--timestep", "1e-4", "--out", "c"], site, tmp_path)
+    assert r.returncode == 2 and "--timestep: MuJoCo settings, but a comparison of ideal, mujoco_python" in r.stderr
     assert not list(tmp_path.iterdir())
 
 

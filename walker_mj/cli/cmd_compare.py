@@ -16,8 +16,8 @@ from walker_mj.cli.common import (
     resolve_gait,
     step_count,
 )
-from walker_mj.cli.mujoco_args import add_settings_args, settings_from_args
-from walker_mj.engines import names as engine_names
+from walker_mj.cli.mujoco_args import add_settings_args, refuse_unused_settings, settings_from_args
+from walker_mj.engines import get as get_engine, names as engine_names
 from walker_mj.exceptions import WalkerError
 from walker_mj.util.report import pct
 from walker_mj.cli.common import check_output
@@ -185,6 +185,8 @@ def run_registry(args: argparse.Namespace, gait, engines: tuple[str, ...], out: 
     for flag, given in (("--contact-study", args.contact_study), ("--study-json", args.study_json)):
         if given:
             raise WalkerError(f"{flag}: the contact study is MuJoCo's report; use --engines ideal,mujoco")
+    if not any(get_engine(name).takes_settings for name in engines):
+        refuse_unused_settings(args, f"a comparison of {', '.join(engines)}")
     for name in FILES:
         check_output(out / name, args.force)
     spec = RegistryCompare(
