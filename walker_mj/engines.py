@@ -197,6 +197,13 @@ def _run_drake(gait, steps, *, settings=None, gains, controller=None, torque_lim
     )
 
 
+def _run_mjwarp(gait, steps, **kw):
+    from walker_mj.sim.mjwarp_engine import run  # imports mujoco (and, on use, the [warp] extra)
+
+    return run(gait, steps, **kw)
+
+
 register("ideal", _run_ideal, doc="the ideal hybrid model (rigid pinned foot, instantaneous impact)")
 register("mujoco", _run_mujoco, takes_settings=True, doc="MuJoCo with contacts (the shipped MJCF)")
 register("drake", _run_drake, doc="Drake with contacts (the [drake] extra), contact mapped from the MJCF")
+register("mjwarp", _run_mjwarp, takes_settings=True, doc="MuJoCo Warp (the [warp] extra): the MJCF on a Warp device")

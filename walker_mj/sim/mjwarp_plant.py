@@ -1,0 +1,142 @@
+"""MuJoCo Warp as a :class:`~walker_mj.walk.plant.ContactPlant` of the one walking loop: one world of a batch.
+
+:class:`MjwarpPlant` is world ``world`` of :class:`~walker_mj.sim.mjwarp_world.Worlds`; its feet are
+:class:`MjwarpFeet` (the touch sensors and foot geoms of the same MJCF as MuJoCo C's plant,
+:mod:`walker_mj.sim.mujoco_plant`).  A first contact is found as MuJoCo C's is
+(:func:`walker_mj.sim.contact.step_releasing`'s rule): the contact step is redone from the saved state without
+the old stance foot.  Physics steps go through the batch's ``clock`` (:mod:`walker_mj.sim.mjwarp_batch`): alone,
+a step of the one world; in a batch, the next ``mjw.step`` of all worlds.
+"""
+
+from __future__ import annotations
+
+from walker_mj.sim.contact import LIFT
+from walker_mj.sim.mjwarp_world import Worlds, versions
+from walker_mj.walk.plant import ContactPlant, Feet
+
+
+class Alone:
+    """The clock of a one-world batch: a step is ``mjw.step`` of that world."""
+
+    def __init__(self, worlds: Worlds) -> None:
+        self.worlds = worlds
+
+    def step(self, world: int) -> None:
+        self.worlds.step()
+
+    def forward(self, world: int) -> None:
+        self.worlds.forward()
+
+
+class MjwarpFeet(Feet):
+    """The feet of one MJWarp world, on the ids of the MuJoCo C walker it was built from."""
+
+    def __init__(self, worlds: Worlds, world: int, walker, layout) -> None:
+        self.w, self.i, self.layout = worlds, world, layout
+        self.geom, self.touch, self.rho = walker.foot_geom, walker.touch_adr, walker.foot_radius
+
+    @property
+    def time(self) -> float:
+        return self.w.time(self.i)
+
+    def normal_force(self, leg: int) -> float:
+        return self.w.sensor(self.i, self.touch[leg])
+
+    def off_floor(self, leg: int) -> bool:
+        return self.normal_force(leg) <= 0.0 and self.bottom(leg) > LIFT
+
+    def force(self, leg: int):
+        return self.w.geom_force(self.i, self.geom[leg])
+
+    def rolling_x(self, leg: int) -> float:
+        x = float(self.w.geom_xpos(self.i, self.geom[leg])[0])
+        return x + self.rho * self.layout.foot_angle(self.w.qpos(self.i), leg)
+
+    def bottom(self, leg: int) -> float:
+        return float(self.w.geom_xpos(self.i, self.geom[leg])[2]) - self.rho
+
+    def normal_velocity(self, leg: int) -> float:
+        return self.layout.foot_normal_velocity(self.w.qpos(self.i), self.w.qvel(self.i), leg)
+
+    def enable(self, leg: int, on: bool) -> None:
+        self.w.set_collision(self.i, self.geom[leg], on)
+
+
+class MjwarpPlant(ContactPlant):
+    """World ``world`` of ``worlds`` behind the loop's seam.
+
+    Args:
+        worlds: The batch (:class:`~walker_mj.sim.mjwarp_world.Worlds`) of ``walker``'s model.
+        world: This plant's world.
+        walker: The MuJoCo C walker the model was compiled for (three-link
+            :class:`~walker_mj.sim.mujoco_model.MujocoWalker` or :class:`~walker_mj.sim.mujoco_robot.RobotWalker`):
+            ids, layout, settings, control substeps.
+        clock: Steps the batch (default :class:`Alone`).
+    """
+
+    engine, label = "mjwarp", "MJWarp"
+
+    def __init__(self, worlds: Worlds, world: int, walker, clock=None) -> None:
+        layout = getattr(walker, "layout", None)
+        super().__init__(walker, None, walker.r, walker.foot_radius, worlds.dt, walker.substeps, layout)
+        self.feet = MjwarpFeet(worlds, world, walker, self.layout)
+        self.w, self.i, self.clock = worlds, world, clock or Alone(worlds)
+        self.rk4 = walker.settings.integrator == "rk4"
+
+    def start(self, q0, dq0) -> None:
+        qpos, qvel = self.layout.resting_state(q0, dq0)
+        self.w.reset(self.i, qpos, qvel)
+        self.feet.enable(0, True)
+        self.feet.enable(1, False)
+        self.clock.forward(self.i)
+
+    def qpos(self) -> list:
+        return self.w.qpos(self.i).tolist()
+
+    def qvel(self) -> list:
+        return self.w.qvel(self.i).tolist()
+
+    def set_motors(self, *tau: float) -> None:
+        self.w.set_ctrl(self.i, tau)
+
+    def step(self, n: int = 1) -> None:
+        for _ in range(n):
+            self.clock.step(self.i)
+
+    def _begun(self, leg: int) -> bool:
+        """MuJoCo C's rule (:func:`walker_mj.sim.contact.contact_begun`): the touch sensor after the step, and for
+        RK4 a foot inside the floor at the step's end state."""
+        if self.feet.touching(leg):
+            return True
+        return self.rk4 and self.layout.foot_bottom(self.w.qpos(self.i), leg) < 0.0
+
+    def step_watching(self, new_leg: int, old_leg: int, release: bool):
+        before = (self.time, self.w.qpos(self.i), self.w.qvel(self.i))
+        saved = self.w.save(self.i) if release else None
+        self.clock.step(self.i)
+        if not self._begun(new_leg):
+            return None
+        if release:
+            self.w.restore(self.i, saved)
+            self.feet.enable(old_leg, False)
+            self.clock.step(self.i)
+        return before
+
+    def friction(self) -> float | None:
+        return self.walker.effective.get("contact", {}).get("friction")
+
+    def info(self) -> dict:
+        clock = float(self.w.view(self.w.d.time)[self.i])
+        return {
+            "mujoco": self.walker.effective,
+            "mjwarp": {
+                **versions(),
+                "device": self.w.device,
+                "nworld": self.w.nworld,
+                "precision": "float32",
+                "clock": "n * timestep in float64 (the plant's step count)",
+                "mjwarp_clock": clock,
+                "mjwarp_clock_drift": clock - self.time,
+                "foot_switch": "per-world geom_margin (MJWarp filters contype pairs when the model is put)",
+            },
+        }
