@@ -74,6 +74,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--no-plots", action="store_true", help="no PNGs (the default; kept for older scripts)")
     p.add_argument("--force", action="store_true", help="overwrite existing outputs")
     add_settings_args(p)
+    p.add_argument(
+        "--device",
+        default=None,
+        help="Warp device of the mjwarp engine: cpu or cuda (default: $WALKER_MJ_WARP_DEVICE, else Warp's default)",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress on stderr (errors are still reported)")
     p.set_defaults(func=run)
 
@@ -165,9 +170,15 @@ def print_table(result, stream=None) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Execute ``simulate``."""
-    engines.get(args.engine)  # an unknown engine is one line naming the known ones
-    if args.engine != "mujoco":
+    mujoco_like = engines.get(args.engine).takes_settings  # an unknown engine is one line naming the known ones
+    if not mujoco_like:
         refuse_unused_settings(args, f"the {args.engine} engine")
+    if args.device is not None:
+        if args.engine != "mjwarp":
+            raise WalkerError(f"--device is the mjwarp engine's (Warp's device), not the {args.engine} engine's")
+        from walker_mj.sim import mjwarp_world
+
+        mjwarp_world.set_device(args.device)
     check_output(args.json_out, args.force)
     if args.traj:
         from walker_mj.sim.export import check_format
@@ -192,12 +203,12 @@ def run(args: argparse.Namespace) -> int:
     if not described(args):
         check_feasible(gait)
     note = (lambda text: None) if args.quiet else (lambda text: print(text, file=sys.stderr))
-    if args.engine == "mujoco":
+    if args.engine == "mujoco":  # the mjwarp engine checks its own work (walker_mj.sim.mjwarp_engine.check_work)
         announce_work(settings, args.steps, gait, note)
     note(f"simulating {args.steps} steps of gait '{gait.name or args.gait}' in the {args.engine} engine")
 
     bar = Progress(args.steps, f"{args.engine} steps", enabled=not args.quiet)
-    if args.engine == "mujoco" and not args.quiet:
+    if mujoco_like and not args.quiet:
         print(f"MuJoCo settings ({settings.name}): {settings.text()}", file=sys.stderr)
     result = simulate(
         args.engine,

@@ -69,6 +69,13 @@ def register(sub: argparse._SubParsersAction) -> None:
         action="store_true",
         help="rebuild report and figures from <out>/settings_map.json (with --force if they exist)",
     )
+    p.add_argument(
+        "--engine",
+        choices=("mujoco", "mjwarp"),
+        default="mujoco",
+        help="engine of the walks: mujoco, or mjwarp (the points as worlds of MuJoCo Warp batches; no isolated impact)",
+    )
+    p.add_argument("--device", default=None, help="Warp device of --engine mjwarp: cpu or cuda (default: Warp's)")
     p.add_argument("--cpu", default=CPU, help="CPU model written beside the wall time")
     p.add_argument("--force", action="store_true", help="overwrite existing outputs")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -131,6 +138,12 @@ def run(args: argparse.Namespace) -> int:
         return 0
     if args.quick and args.fine:
         raise WalkerError("--quick and --fine: choose one")
+    if args.device is not None:
+        if args.engine != "mjwarp":
+            raise WalkerError("--device is the mjwarp engine's (Warp's device): add --engine mjwarp")
+        from walker_mj.sim import mjwarp_world
+
+        mjwarp_world.set_device(args.device)
     check_outputs(out, args.force)
     journal = out / JOURNAL
     if journal.exists() and not args.resume:
@@ -162,6 +175,7 @@ def run(args: argparse.Namespace) -> int:
         journal=journal,
         resume=args.resume,
         keep_going=args.keep_going,
+        engine=args.engine,
     )
     mp["cpu"], mp["commit"] = args.cpu, commit
     path = write_report(mp, out, force=args.force)

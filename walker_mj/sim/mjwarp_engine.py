@@ -13,11 +13,35 @@ from walker_mj.control import build_controller
 from walker_mj.control.gains import DEFAULT_GAINS
 from walker_mj.gait.robot_gait import RobotGait
 from walker_mj.sim.mjwarp_batch import walk_batch, walk_settings, walker_of
-from walker_mj.sim.mjwarp_world import require
+from walker_mj.sim.mjwarp_world import device, require
 from walker_mj.sim.mujoco_settings import resolve
-from walker_mj.sim.mujoco_sim import check_work, mujoco_settings
+from walker_mj.sim.mujoco_sim import mujoco_settings
+from walker_mj.util.limits import MAX_MUJOCO_SECONDS, duration_text
+from walker_mj.exceptions import ArgumentError
 from walker_mj.walk.loop import check_steps, walk
-from walker_mj.walk.rules import OrbitReference
+from walker_mj.walk.rules import OrbitReference, WalkOptions
+
+
+STEP_SECONDS = {"cpu": 3.5e-3, "cuda": 1e-3}
+"""Wall time of one MJWarp physics step of a batch and the loop's work per world [s], by device kind: on the CPU
+measured here (AMD EPYC, 2 cores, loaded: ``mjw.step`` 2.2-2.3 ms for 1 to 32 worlds, a 3-step walk 3 ms per
+physics step); on a GPU a guess (no GPU was lent to measure it: kernel launches without CUDA graphs)."""
+
+
+def check_work(settings, n_steps: int, options=None, nworld: int = 1) -> dict:
+    """Refuse an MJWarp walk whose worst case (every step lasting ``t_max_step``) would run over
+    :data:`~walker_mj.util.limits.MAX_MUJOCO_SECONDS`, in one line; returns the worst case's physics steps and seconds."""
+    opt = options or WalkOptions()
+    physics = n_steps * opt.t_max_step / settings.timestep
+    per = STEP_SECONDS["cpu" if device().startswith("cpu") else "cuda"] * (1 + nworld / 256)
+    seconds = physics * per
+    if seconds > MAX_MUJOCO_SECONDS:
+        raise ArgumentError(
+            f"timestep {settings.timestep:g} s with {n_steps} step(s) asks for up to {physics:.3g} MJWarp physics "
+            f"steps, about {duration_text(seconds)} on {device()} (limit {duration_text(MAX_MUJOCO_SECONDS)}): "
+            "fewer steps or a larger timestep"
+        )
+    return {"physics_steps": physics, "seconds": seconds}
 
 
 def settings_of(gait, settings=None, torque_limit=None):
@@ -34,17 +58,18 @@ def reference_of(gait):
     return gait.reference() if isinstance(gait, RobotGait) else OrbitReference.from_gait(gait)
 
 
-def run_many(gait, steps, settings_list, *, gains=None, controller=None, options=None):
-    """Walk ``gait`` at each of ``settings_list`` (resolved :class:`MujocoSettings`), in MJWarp batches."""
+def run_many(gait, steps, settings_list, *, gains=None, controller=None, options=None, controller_options=None):
+    """Walk ``gait`` at each of ``settings_list`` (resolved :class:`MujocoSettings`), in MJWarp batches
+    (``controller_options``: further arguments of the gait's controller, as the ``mujoco`` engine's)."""
     require()
     g = gains if gains is not None else (gait.default_gains if isinstance(gait, RobotGait) else DEFAULT_GAINS)
     for st in settings_list:
-        check_work(st, check_steps(steps), options)
+        check_work(st, check_steps(steps), options, len(settings_list))
     runs = walk_settings(
         gait,
         settings_list,
         steps,
-        lambda st: build_controller(gait, g, controller, st.torque_limit),
+        lambda st: build_controller(gait, g, controller, st.torque_limit, **(controller_options or {})),
         options,
         reference_of(gait),
     )

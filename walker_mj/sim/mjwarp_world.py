@@ -47,13 +47,13 @@ _device: str | None = None
 def require():
     """``(warp, mujoco_warp)``, imported quietly; a :class:`WalkerError` in one line where the extra is missing."""
     try:
-        wp = importlib.import_module("warp")
-        mjw = importlib.import_module("mujoco_warp")  # deferred: an optional, heavy extra (Warp starts its runtime)
+        wp = importlib.import_module("warp")  # deferred: an optional, heavy extra (Warp starts its runtime)
+        wp.config.quiet = True  # before mujoco_warp's import starts Warp: no banner, no module-load lines
+        mjw = importlib.import_module("mujoco_warp")
     except ImportError as exc:
         raise WalkerError(
             f"the mjwarp engine needs the [warp] extra (pip install 'walker_mj[warp]'): {exc.msg}"
         ) from None
-    wp.config.quiet = True
     return wp, mjw
 
 

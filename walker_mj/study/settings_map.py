@@ -194,8 +194,10 @@ def run_map(
     journal=None,
     resume: bool = False,
     keep_going: bool = False,
+    engine: str = "mujoco",
 ) -> dict:
-    """Measure the map.
+    """Measure the map (``engine``: ``mujoco``, or ``mjwarp``: the points as worlds of MJWarp batches,
+    :mod:`walker_mj.study.mjwarp_map`).
 
     ``fine`` takes :data:`walker_mj.study.grid.FINE` times as many points per axis; the points run
     on :func:`walker_mj.runner.tasks.run_tasks` (``jobs`` local Dask workers, or the cluster
@@ -219,17 +221,22 @@ def run_map(
     n_resumed = len(Journal(journal, unique, "settings map", True).done) if resume and journal else 0
     load0 = os.getloadavg()[0] if hasattr(os, "getloadavg") else math.nan
     t0 = time.perf_counter()
-    done = run_tasks(
-        measure_point,
-        unique,
-        jobs=jobs,
-        label="settings map",
-        progress=progress,
-        scheduler=scheduler,
-        journal=journal,
-        resume=resume,
-        on_death=failed_point if keep_going else None,
-    )
+    if engine == "mjwarp":
+        from walker_mj.study.mjwarp_map import run_points  # the [warp] extra, imported on use
+
+        done = run_points(unique, journal=journal, resume=resume, progress=progress)
+    else:
+        done = run_tasks(
+            measure_point,
+            unique,
+            jobs=jobs,
+            label="settings map",
+            progress=progress,
+            scheduler=scheduler,
+            journal=journal,
+            resume=resume,
+            on_death=failed_point if keep_going else None,
+        )
     wall = time.perf_counter() - t0
     results = []
     for t, i in zip(tasks, index):  # a setting reached from several axes is measured once
@@ -267,6 +274,7 @@ def run_map(
             "mujoco": __import__("mujoco").__version__,
         },
         "provenance": stamp(),
+        "engine": engine,
     }
     return summarize(mp)
 

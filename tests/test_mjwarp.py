@@ -1,0 +1,126 @@
+"""The mjwarp engine: MuJoCo Warp behind the one walking loop, against MuJoCo C at the same settings.
+
+The MJWarp walks need the [warp] extra (skipped without it), run on the CPU here (about 3 ms per physics step:
+a step of the default gait takes about 13 s) and are marked slow.  At a 1 ms timestep the two engines part by
+1 % in the second step (the clamped 2 ms contact), so the walks keep the matched 0.2 ms.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+
+import numpy as np
+import pytest
+
+import walker_mj
+from walker_mj.exceptions import WalkerError
+from walker_mj.sim import mjwarp_batch, mjwarp_world
+from walker_mj.sim.mujoco_settings import resolve
+
+HAVE_WARP = importlib.util.find_spec("mujoco_warp") is not None and importlib.util.find_spec("warp") is not None
+needs_warp = pytest.mark.skipif(not HAVE_WARP, reason="needs the [warp] extra (mujoco-warp, warp-lang)")
+
+FAST = {"noslip_iterations": 0}
+"""Settings of the walks: the matched contact with noslip off in both engines (the three-way validation's)."""
+
+
+def test_missing_extra_is_one_line(monkeypatch):
+    monkeypatch.setitem(sys.modules, "mujoco_warp", None)  # import mujoco_warp now raises ImportError
+    with pytest.raises(WalkerError) as err:
+        mjwarp_world.require()
+    assert "[warp] extra" in str(err.value) and "\n" not in str(err.value)
+
+
+def test_device_names_are_checked():
+    with pytest.raises(WalkerError, match="--device"):
+        mjwarp_world.set_device("tpu")
+    mjwarp_world.set_device(None)
+
+
+def test_batches_share_all_but_the_per_world_settings():
+    base = resolve("matched")
+    sts = [
+        base.replace(friction=0.6),
+        base.replace(timestep=1e-4),
+        base.replace(solref=(0.002, 1.0), slope_deg=2.0),
+        base.replace(cone="elliptic"),
+        base.replace(timestep=1e-4, friction=2.0),
+    ]
+    assert mjwarp_batch.batches(sts) == [[0, 2], [1, 4], [3]]
+
+
+def test_device_flag_is_the_mjwarp_engines(capsys):
+    from walker_mj.cli.main import main
+
+    assert main(["simulate", "--engine", "mujoco", "--device", "cpu", "--steps", "1"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("walker-mj: error:") and "--device" in err[0]
+
+
+@needs_warp
+@pytest.mark.slow
+def test_mjwarp_walks_as_mujoco_c():
+    """Two steps of the default gait: the same status as MuJoCo C and per-step periods within 0.1 %."""
+    mjwarp_world.set_device("cpu")
+    c = walker_mj.simulate("default", engine="mujoco", steps=2, settings=FAST)
+    w = walker_mj.simulate("default", engine="mjwarp", steps=2, settings=FAST)
+    assert w.status == c.status
+    assert w.n_steps == c.n_steps == 2
+    pc, pw = np.array(c.column("period")), np.array(w.column("period"))
+    assert np.all(np.abs(pw / pc - 1.0) < 1e-3), (pc, pw)
+    assert np.all(np.abs(np.array(w.column("dq1_minus")) / np.array(c.column("dq1_minus")) - 1.0) < 5e-3)
+    assert w.info["mjwarp"]["precision"] == "float32" and w.info["mjwarp"]["device"] == "cpu"
+
+
+@needs_warp
+@pytest.mark.slow
+def test_one_batch_equals_walks_one_by_one():
+    """Two worlds of one batch with their own foot contact (the matched 0.5 ms / 6 and 20 ms / 1): each gives the records
+    of its walk alone to the bit, and each agrees with MuJoCo C at its settings (the per-world field acts)."""
+    from walker_mj.gait.gaitfile import default_gait
+    from walker_mj.sim.mjwarp_engine import run_many, settings_of
+
+    mjwarp_world.set_device("cpu")
+    gait = default_gait()
+    points = [FAST, {**FAST, "solref": [0.02, 1.0]}]
+    sts = [settings_of(gait, p)[0] for p in points]
+    both = run_many(gait, 1, sts)
+    alone = [run_many(gait, 1, [st])[0] for st in sts]
+    c = [walker_mj.simulate("default", engine="mujoco", steps=1, settings=p) for p in points]
+    for b, a, ref in zip(both, alone, c):
+        assert b.status == a.status == ref.status
+        assert [s.period for s in b.steps] == [s.period for s in a.steps]
+        assert [s.dq_minus for s in b.steps] == [s.dq_minus for s in a.steps]
+        assert np.all(np.abs(np.array(b.column("period")) / np.array(ref.column("period")) - 1.0) < 1e-3)
+    assert both[0].info["mjwarp"]["nworld"] == 2 and alone[0].info["mjwarp"]["nworld"] == 1
+    stiff, soft = (b.steps[0].impact_duration for b in both)
+    assert soft > 3 * stiff  # the two contacts impact differently: the batch did not give both worlds one contact
+    for b, ref in zip(both, c):
+        assert abs(b.steps[0].impact_duration - ref.steps[0].impact_duration) <= 0.1 * ref.steps[0].impact_duration
+
+
+@needs_warp
+@pytest.mark.slow
+def test_map_points_in_one_batch_resume_and_match_mujoco_c(tmp_path, monkeypatch):
+    """Two map points (one batch) walked in MJWarp: the statuses of MuJoCo C's map at the same points, periods
+    within 0.1 %; a second run resumes both from the journal without walking."""
+    from walker_mj.study import mjwarp_map
+    from walker_mj.study.measure import measure_point
+
+    mjwarp_world.set_device("cpu")
+    tasks = [
+        {"gait_spec": "default", "point": p, "axis": "friction_pyramidal", "value": p["friction"], "n_steps": 2}
+        | {"tail": 1}
+        for p in ({"friction": 0.8, "noslip_iterations": 0}, {"friction": 2.0, "noslip_iterations": 0})
+    ]
+    assert mjwarp_map.groups(tasks, range(2)) == [[0, 1]]
+    journal = tmp_path / "points.jsonl"
+    got = mjwarp_map.run_points(tasks, journal=journal, progress=False)
+    for t, w in zip(tasks, got):
+        c = measure_point(**t)
+        assert w["walk"]["status"] == c["walk"]["status"]
+        assert abs(w["walk"]["period"] / c["walk"]["period"] - 1.0) < 1e-3
+        assert w["engine"] == "mjwarp" and w["mjwarp"]["nworld"] == 2 and "error" in w["impact"]
+    monkeypatch.setattr(mjwarp_map, "run_many", lambda *a, **k: pytest.fail("resumed points were walked again"))
+    assert mjwarp_map.run_points(tasks, journal=journal, resume=True, progress=False) == got
