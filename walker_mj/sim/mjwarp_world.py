@@ -48,7 +48,10 @@ def require():
     """``(warp, mujoco_warp)``, imported quietly; a :class:`WalkerError` in one line where the extra is missing."""
     try:
         wp = importlib.import_module("warp")  # deferred: an optional, heavy extra (Warp starts its runtime)
-        wp.config.quiet = True  # before mujoco_warp's import starts Warp: no banner, no module-load lines
+        # before Warp starts: no banner, no module-load lines, no CUDA-driver notice on a CPU machine (errors only)
+        wp.config.quiet = True
+        if hasattr(wp, "LOG_ERROR"):  # warp-lang 1.20's switch (quiet is the older one)
+            wp.config.log_level = wp.LOG_ERROR
         mjw = importlib.import_module("mujoco_warp")
     except ImportError as exc:
         raise WalkerError(
