@@ -50,6 +50,47 @@ def test_batches_share_all_but_the_per_world_settings():
     assert mjwarp_batch.batches(sts) == [[0, 2], [1, 4], [3]]
 
 
+def test_lockstep_steps_every_running_world_together():
+    """Worlds asking for 3, 7 and 5 physics steps (one also a mid-walk forward): one batch step serves every world
+    still running, so the batch takes 7 steps, and every world gets exactly the steps it asked for."""
+    import threading
+
+    class Fake:
+        nworld = 3
+
+        def __init__(self):
+            self.steps = self.forwards = 0
+            self.n = np.zeros(3, dtype=int)
+
+        def step(self):
+            self.steps += 1
+            self.n += 1
+
+        def forward(self):
+            self.forwards += 1
+
+    fake = Fake()
+    clock = mjwarp_batch.Lockstep(fake)
+    got = [None] * 3
+
+    def one(i, k):
+        clock.forward(i)
+        n0 = int(fake.n[i])
+        for j in range(k):
+            clock.step(i)
+            if i == 2 and j == 1:
+                clock.forward(i)
+        got[i] = int(fake.n[i]) - n0
+        clock.finish(i)
+
+    threads = [threading.Thread(target=one, args=(i, k)) for i, k in enumerate((3, 7, 5))]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(timeout=30)
+    assert got == [3, 7, 5] and fake.steps == 7 and fake.forwards >= 2
+
+
 def test_device_flag_is_the_mjwarp_engines(capsys):
     from walker_mj.cli.main import main
 

@@ -60,9 +60,8 @@ class Lockstep:
     def _request(self, world: int, kind: str) -> None:
         with self.cond:
             self.waiting[world] = kind
-            ticket = self.round
             self._maybe_run()
-            while world in self.waiting and self.round == ticket:
+            while world in self.waiting:  # a round removes the requests it served
                 self.cond.wait()
 
     def _maybe_run(self) -> None:
