@@ -165,3 +165,26 @@ def test_map_points_in_one_batch_resume_and_match_mujoco_c(tmp_path, monkeypatch
         assert w["engine"] == "mjwarp" and w["mjwarp"]["nworld"] == 2 and "error" in w["impact"]
     monkeypatch.setattr(mjwarp_map, "run_many", lambda *a, **k: pytest.fail("resumed points were walked again"))
     assert mjwarp_map.run_points(tasks, journal=journal, resume=True, progress=False) == got
+
+
+@needs_warp
+@pytest.mark.slow
+def test_cli_walks_rabbit_in_mjwarp_as_in_mujoco_c(capsys, tmp_path):
+    """``walker-mj simulate --robot rabbit --engine mjwarp``: MuJoCo C's exit code and per-step periods within 0.1 %
+    (the settings flags reach the engine: noslip off in both)."""
+    import json
+
+    from walker_mj.cli.main import main
+
+    codes, periods = [], []
+    for eng in ("mujoco", "mjwarp"):
+        out = tmp_path / f"{eng}.json"
+        flags = ["--device", "cpu"] if eng == "mjwarp" else []
+        argv = ["simulate", "--robot", "rabbit", "--engine", eng, "--steps", "2", "--noslip", "0", "--quiet"]
+        codes.append(main([*argv, *flags, "--out", str(out)]))
+        periods.append([s["period"] for s in json.loads(out.read_text())["steps"]])
+    mjwarp_world.set_device(None)
+    assert codes[0] == codes[1]
+    assert len(periods[0]) == len(periods[1]) == 2
+    assert np.all(np.abs(np.array(periods[1]) / np.array(periods[0]) - 1.0) < 1e-3)
+    assert "status:" in capsys.readouterr().out
