@@ -87,6 +87,7 @@ def warp_rate(nworld: int, steps: int, dev: str) -> float:
     worlds = Worlds(w.model, nworld, dev)
     for i in range(nworld):
         worlds.reset(i, w.data.qpos, w.data.qvel)
+    worlds.sync()  # the states written on the host go to the device
     wp, mjw = worlds.wp, worlds.mjw
     with wp.ScopedDevice(dev):
         mjw.step(worlds.m, worlds.d)  # compile

@@ -8,6 +8,7 @@ a step of the default gait takes about 13 s) and are marked slow.  At a 1 ms tim
 from __future__ import annotations
 
 import importlib.util
+import json
 import sys
 
 import numpy as np
@@ -172,8 +173,6 @@ def test_map_points_in_one_batch_resume_and_match_mujoco_c(tmp_path, monkeypatch
 def test_cli_walks_rabbit_in_mjwarp_as_in_mujoco_c(capsys, tmp_path):
     """``walker-mj simulate --robot rabbit --engine mjwarp``: MuJoCo C's exit code and per-step periods within 0.1 %
     (the settings flags reach the engine: noslip off in both)."""
-    import json
-
     from walker_mj.cli.main import main
 
     codes, periods = [], []
@@ -188,3 +187,20 @@ def test_cli_walks_rabbit_in_mjwarp_as_in_mujoco_c(capsys, tmp_path):
     assert len(periods[0]) == len(periods[1]) == 2
     assert np.all(np.abs(np.array(periods[1]) / np.array(periods[0]) - 1.0) < 1e-3)
     assert "status:" in capsys.readouterr().out
+
+
+@needs_warp
+@pytest.mark.slow
+def test_the_gpu_data_path_walks_as_the_zero_copy_one(monkeypatch):
+    """Host copies synced around every batch step (the GPU's data path, here on the CPU) give the records of the
+    CPU's zero-copy views to the bit."""
+    mjwarp_world.set_device("cpu")
+    runs = []
+    for copies in (False, True):
+        monkeypatch.setattr(
+            mjwarp_batch, "Worlds", lambda model, n, copies=copies: mjwarp_world.Worlds(model, n, copies=copies)
+        )
+        runs.append(walker_mj.simulate("default", engine="mjwarp", steps=1, settings=FAST))
+    assert runs[0].status == runs[1].status and runs[0].n_steps == 1
+    dump = lambda run: json.dumps([s.to_dict() for s in run.steps])  # noqa: E731  (nan-safe: as text)
+    assert dump(runs[0]) == dump(runs[1])

@@ -102,12 +102,16 @@ class Worlds:
         model: The compiled :class:`mujoco.MjModel` (its settings are the walk's).
         nworld: Worlds in the batch.
         dev: Warp device name (default :func:`device`).
+        copies: Read and write through host copies even on the CPU (the GPU's data path, for tests).
+
+    The host side reads a device array once per batch step (a copy on a GPU, the memory itself on the CPU) and
+    writes into that copy; the arrays written are copied back before the next device work (:meth:`sync`).
 
     Attributes:
         m, d: MJWarp's model and data; ``dt`` the timestep [s]; ``n`` physics steps taken per world (float64 clock).
     """
 
-    def __init__(self, model: mujoco.MjModel, nworld: int = 1, dev: str | None = None) -> None:
+    def __init__(self, model: mujoco.MjModel, nworld: int = 1, dev: str | None = None, copies: bool = False) -> None:
         self.wp, self.mjw = require()
         self.device = dev or device()
         self.model, self.nworld = model, int(nworld)
@@ -124,24 +128,41 @@ class Worlds:
             self.d = self.mjw.put_data(model, data, nworld=self.nworld, naconmax=NCON * self.nworld, njmax=NJ)
         self.dt = float(model.opt.timestep)
         self.n = np.zeros(self.nworld, dtype=np.int64)
-        self.host = self.device == "cpu"
+        self.host = self.device == "cpu" and not copies  # zero-copy numpy views of the device memory
+        self._cache: dict[int, tuple] = {}  # id(array) -> (array, host copy) of this batch step
+        self._dirty: dict[int, object] = {}  # id(array) -> array written since the last device work
         self._margin = self.m.geom_margin.numpy().copy()
         self._ids = self.wp.zeros(model.ngeom * 4, dtype=int, device=self.device)
         self._out = self.wp.zeros(model.ngeom * 4, dtype=self.wp.spatial_vector, device=self.device)
 
     # ------------------------------------------------------------------ host views of the device arrays
     def view(self, arr) -> np.ndarray:
-        """A numpy view (CPU: the device memory itself) or copy (GPU) of a Warp array."""
-        return arr.numpy()
+        """The host side of a Warp array: on the CPU its memory itself, else a copy taken once per batch step."""
+        if self.host:
+            return arr.numpy()
+        hit = self._cache.get(id(arr))
+        if hit is None:  # setdefault: two worlds' threads reading at once share one copy (atomic under the GIL)
+            hit = self._cache.setdefault(id(arr), (arr, arr.numpy().copy()))
+        return hit[1]
 
     def write(self, arr, world: int, value) -> None:
-        """Write ``value`` into world ``world``'s row of ``arr``."""
-        if self.host:
-            arr.numpy()[world] = value
-        else:
-            host = arr.numpy()
-            host[world] = value
-            arr.assign(host)
+        """Write ``value`` into world ``world``'s row of ``arr`` (copied to the device before the next device work)."""
+        self.view(arr)[world] = value
+        if not self.host:
+            self._dirty[id(arr)] = arr
+
+    def sync(self) -> None:
+        """Before device work: the host copies written since the last one go to the device."""
+        for key, arr in self._dirty.items():
+            arr.assign(self._cache[key][1])
+        self._dirty.clear()
+
+    def _device_work(self, fn, *args) -> None:
+        """``fn(*args)`` on the device, the host copies synced before and dropped after (they are stale then)."""
+        self.sync()
+        with self.wp.ScopedDevice(self.device):
+            fn(*args)
+        self._cache.clear()
 
     def qpos(self, world: int) -> np.ndarray:
         return self.view(self.d.qpos)[world].astype(float)
@@ -192,13 +213,11 @@ class Worlds:
 
     def forward(self) -> None:
         """MJWarp's forward dynamics on every world (positions, sensors, contacts of the current states)."""
-        with self.wp.ScopedDevice(self.device):
-            self.mjw.forward(self.m, self.d)
+        self._device_work(self.mjw.forward, self.m, self.d)
 
     def step(self) -> None:
         """One physics step of every world."""
-        with self.wp.ScopedDevice(self.device):
-            self.mjw.step(self.m, self.d)
+        self._device_work(self.mjw.step, self.m, self.d)
         self.n += 1
 
     # ------------------------------------------------------------------ readings
@@ -221,8 +240,9 @@ class Worlds:
         ids = np.full(self._ids.shape[0], -1, dtype=np.int32)
         ids[: mine.size] = mine
         self._ids.assign(ids)
+        self.sync()
         with self.wp.ScopedDevice(self.device):
             self.mjw.contact_force(self.m, self.d, self._ids, True, self._out)
-        f = self.view(self._out)[: mine.size].astype(float)  # (force, torque) of geom1 on geom2, world frame
+        f = self._out.numpy()[: mine.size].astype(float)  # (force, torque) of geom1 on geom2, world frame
         sign = np.where(pairs[mine, 1] == geom, 1.0, -1.0)
         return np.array([float(sign @ f[:, 0]), float(sign @ f[:, 2])])
