@@ -32,10 +32,9 @@ from walker_mj.control import build_controller  # noqa: E402
 from walker_mj.control.gains import DEFAULT_GAINS  # noqa: E402
 from walker_mj.provenance import made_with, stamp  # noqa: E402
 from walker_mj.sim import mjwarp_world  # noqa: E402
-from walker_mj.sim.contact import Touchdown  # noqa: E402
 from walker_mj.sim.mjwarp_batch import walk_batch, walker_of  # noqa: E402
 from walker_mj.sim.mjwarp_engine import reference_of, settings_of  # noqa: E402
-from walker_mj.sim.mjwarp_plant import MjwarpPlant  # noqa: E402
+from walker_mj.sim.mjwarp_plant import MjwarpPlant, isolated_impact  # noqa: E402
 from walker_mj.sim.mjwarp_world import Worlds  # noqa: E402
 from walker_mj.sim.mujoco_plant import MujocoPlant  # noqa: E402
 from walker_mj.sim.mujoco_sim import MujocoOptions  # noqa: E402
@@ -80,32 +79,6 @@ def ideal_errors(rec: dict, ref) -> dict:
     return {
         "period": rec["period"][-1] / ref.period - 1.0,
         "dq1_minus": rec["dq1_minus"][-1] / ref.dq1_minus - 1.0,
-    }
-
-
-def isolated_impact(plant, gait) -> dict:
-    """The impact from the gait's ideal pre-impact state on ``plant``: passive, old stance foot released, ended
-    by the loop's rule (:class:`~walker_mj.sim.contact.Touchdown`); dq+ against the ideal impact map."""
-    qm, dqm = np.asarray(gait.q_minus, float), np.asarray(gait.dq_minus, float)
-    _, dq_ideal, _ = gait.model().impact(qm, dqm)
-    plant.start(qm, dqm)
-    feet, lay = plant.feet, plant.layout
-    feet.enable(1, True)
-    feet.enable(0, False)
-    plant.set_motors(*(0.0,) * lay.n_motors)
-    td = Touchdown(leg=1, t_first=plant.time, v_approach=lay.foot_normal_velocity(plant.qpos(), plant.qvel(), 1))
-    while True:
-        plant.step(1)
-        if td.update(feet, plant.dt):
-            break
-    _, dq = lay.state(plant.qpos(), plant.qvel(), 1)
-    dq_ideal = np.asarray(dq_ideal, float)
-    return {
-        "dq_plus": dq.tolist(),
-        "dq_plus_ideal": dq_ideal.tolist(),
-        "dq_plus_error": float(np.linalg.norm(dq - dq_ideal) / np.linalg.norm(dq_ideal)),
-        "duration": float(td.duration),
-        "timed_out": bool(td.timed_out),
     }
 
 

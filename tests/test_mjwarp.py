@@ -163,7 +163,9 @@ def test_map_points_in_one_batch_resume_and_match_mujoco_c(tmp_path, monkeypatch
         c = measure_point(**t)
         assert w["walk"]["status"] == c["walk"]["status"]
         assert abs(w["walk"]["period"] / c["walk"]["period"] - 1.0) < 1e-3
-        assert w["engine"] == "mjwarp" and w["mjwarp"]["nworld"] == 2 and "error" in w["impact"]
+        assert w["engine"] == "mjwarp" and w["mjwarp"]["nworld"] == 2 and w["impact"]["engine"] == "mujoco"
+        assert w["impact"]["dq_plus_error"] == c["impact"]["dq_plus_error"]  # MuJoCo C's, labelled so
+        assert abs(w["impact_mjwarp"]["dq_plus_error"] - c["impact"]["dq_plus_error"]) < 0.01  # within 1 % of dq+
     monkeypatch.setattr(mjwarp_map, "run_many", lambda *a, **k: pytest.fail("resumed points were walked again"))
     assert mjwarp_map.run_points(tasks, journal=journal, resume=True, progress=False) == got
 

@@ -10,7 +10,9 @@ a step of the one world; in a batch, the next ``mjw.step`` of all worlds.
 
 from __future__ import annotations
 
-from walker_mj.sim.contact import LIFT
+import numpy as np
+
+from walker_mj.sim.contact import LIFT, Touchdown
 from walker_mj.sim.mjwarp_world import Worlds, versions
 from walker_mj.walk.plant import ContactPlant, Feet
 
@@ -140,3 +142,31 @@ class MjwarpPlant(ContactPlant):
                 "foot_switch": "per-world geom_margin (MJWarp filters contype pairs when the model is put)",
             },
         }
+
+
+def isolated_impact(plant, gait) -> dict:
+    """The isolated impact from the gait's ideal pre-impact state on any contact ``plant`` (MJWarp's or MuJoCo C's):
+    passive, the old stance foot released, ended by the loop's rule (:class:`~walker_mj.sim.contact.Touchdown`);
+    dq+ [rad/s] against the ideal impact map's (``dq_plus_error``: the norm of the difference over the ideal's),
+    ``duration`` [s] and whether it ``timed_out``."""
+    qm, dqm = np.asarray(gait.q_minus, float), np.asarray(gait.dq_minus, float)
+    _, dq_ideal, _ = gait.model().impact(qm, dqm)
+    plant.start(qm, dqm)
+    feet, lay = plant.feet, plant.layout
+    feet.enable(1, True)
+    feet.enable(0, False)
+    plant.set_motors(*(0.0,) * lay.n_motors)
+    td = Touchdown(leg=1, t_first=plant.time, v_approach=lay.foot_normal_velocity(plant.qpos(), plant.qvel(), 1))
+    while True:
+        plant.step(1)
+        if td.update(feet, plant.dt):
+            break
+    _, dq = lay.state(plant.qpos(), plant.qvel(), 1)
+    dq_ideal = np.asarray(dq_ideal, float)
+    return {
+        "dq_plus": dq.tolist(),
+        "dq_plus_ideal": dq_ideal.tolist(),
+        "dq_plus_error": float(np.linalg.norm(dq - dq_ideal) / np.linalg.norm(dq_ideal)),
+        "duration": float(td.duration),
+        "timed_out": bool(td.timed_out),
+    }

@@ -4,8 +4,9 @@
 gait and by the settings a batch must share (:func:`walker_mj.sim.mjwarp_batch.group_key`: the foot contact's
 solref, solimp and friction and the slope may differ per world), walks each group in one batch, and measures
 each world as :func:`walker_mj.study.measure.measure_point` measures a MuJoCo C walk (the same ``walk`` figures,
-statuses and orbit rule).  The isolated impact is MuJoCo C's alone (:mod:`walker_mj.compare.impact`), so an
-MJWarp map's ``impact`` section says it was not measured.  Each finished batch goes to the journal, so an
+statuses and orbit rule).  The ``impact`` section (its momentum and rebound diagnosis is MuJoCo C code) is MuJoCo
+C's isolated impact, labelled ``"engine": "mujoco"``; MJWarp's own isolated impact (dq+ against the ideal map,
+duration) is ``impact_mjwarp``.  Each finished batch goes to the journal, so an
 interrupted map resumes (``walker-mj study --engine mjwarp --resume``).
 """
 
@@ -16,14 +17,18 @@ import time
 
 from walker_mj.control.hzd import DEFAULT_CORRECTION_PHASE
 from walker_mj.runner.journal import Journal
-from walker_mj.sim.mjwarp_batch import group_key
+from walker_mj.sim.mjwarp_batch import group_key, walker_of
+from walker_mj.sim.mjwarp_plant import MjwarpPlant, isolated_impact
+from walker_mj.sim.mjwarp_world import Worlds
 from walker_mj.sim.mjwarp_engine import run_many, settings_of
 from walker_mj.sim.mujoco_sim import MujocoOptions
 from walker_mj.study import backend
-from walker_mj.study.measure import _walk_figures, ideal_reference, load_gait
+from walker_mj.study.measure import _impact_figures, _walk_figures, ideal_reference, load_gait
 
-NO_IMPACT = "not measured in mjwarp (the map's isolated impact is MuJoCo C's: walker_mj.compare.impact)"
-"""The ``impact`` section's ``error`` of an MJWarp map point."""
+IMPACT_ENGINE = "mujoco"
+"""The engine of an MJWarp map point's ``impact`` section: MuJoCo C's isolated impact with all its diagnosis
+(:func:`walker_mj.study.measure._impact_figures`, labelled ``"engine": "mujoco"``); MJWarp's own isolated impact
+(dq+ error against the ideal map and duration) is the point's ``impact_mjwarp``."""
 
 
 def groups(tasks: list[dict], pending) -> list[list[int]]:
@@ -33,6 +38,15 @@ def groups(tasks: list[dict], pending) -> list[list[int]]:
         t = tasks[i]
         out.setdefault((t["gait_spec"], group_key(backend.settings(t["point"]))), []).append(i)
     return list(out.values())
+
+
+def _warp_impact(gait, settings) -> dict:
+    """MJWarp's isolated impact at ``settings`` (one world); its failure is a result, not a crash."""
+    try:
+        w = walker_of(gait, settings)
+        return isolated_impact(MjwarpPlant(Worlds(w.model, 1), 0, w), gait)
+    except Exception as exc:  # a setting can make the transient fail: recorded, as the map records MuJoCo C's
+        return {"error": f"{type(exc).__name__}: {exc}"}
 
 
 def measure_batch(tasks: list[dict], idx: list[int]) -> list[dict]:
@@ -63,7 +77,8 @@ def measure_batch(tasks: list[dict], idx: list[int]) -> list[dict]:
                 "value": t["value"],
                 "point": dict(t["point"]),
                 "effective": eff,
-                "impact": {"error": NO_IMPACT},
+                "impact": _impact_figures(gait, t["point"], ref) | {"engine": IMPACT_ENGINE},
+                "impact_mjwarp": _warp_impact(gait, sts[idx.index(i)]),
                 "walk": walk,
                 "engine": "mjwarp",
                 "mjwarp": run.info.get("mjwarp", {}),
