@@ -90,7 +90,8 @@ def warp_rate(nworld: int, steps: int, dev: str) -> float:
     worlds.sync()  # the states written on the host go to the device
     wp, mjw = worlds.wp, worlds.mjw
     with wp.ScopedDevice(dev):
-        mjw.step(worlds.m, worlds.d)  # compile
+        for _ in range(3):  # compile, load, warm up
+            mjw.step(worlds.m, worlds.d)
         wp.synchronize()
         if dev.startswith("cuda"):
             with wp.ScopedCapture() as cap:
@@ -144,13 +145,14 @@ def main(argv=None) -> int:
     print(f"device: {dev}{'' if gpu else ' (no GPU here: MJWarp runs on the CPU)'}; CPU: {st['cpu']}, {cores} cores")
     print(f"load average at start: {os.getloadavg()[0]:.2f}; {mjwarp_world.versions()}, MuJoCo {st['mujoco']}")
     sizes = [1024, 4096, 16384] if gpu else ([1, 16, 64] if args.quick else [1, 16, 64, 256])
-    steps = (200 if args.quick else 1000) if gpu else (20 if args.quick else 100)
-    c_steps = 2000 if args.quick else 10000
+    steps = (200 if args.quick else 1000) if gpu else (50 if args.quick else 200)
+    c_work = 4e5 if args.quick else 2e6  # MuJoCo C's worlds x steps per measurement (about 1 s per core or more)
     print("\nphysics alone (worlds x steps per second)")
     print(f"{'nworld':>7} {'MJWarp':>12} {'MuJoCo C':>12} {'ratio':>8}")
     for n in sizes:
         rw = warp_rate(n, steps, dev)
-        rc = c_rate(max(n, cores), c_steps, cores)
+        worlds = max(n, cores)
+        rc = c_rate(worlds, max(100, int(c_work // worlds)), cores)
         print(f"{n:>7} {rw:>12.4g} {rc:>12.4g} {rw / rc:>8.3g}", flush=True)
     if not args.no_loop:
         n = 4 if args.quick else 16
