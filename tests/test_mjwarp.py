@@ -206,3 +206,17 @@ def test_the_gpu_data_path_walks_as_the_zero_copy_one(monkeypatch):
     assert runs[0].status == runs[1].status and runs[0].n_steps == 1
     dump = lambda run: json.dumps([s.to_dict() for s in run.steps])  # noqa: E731  (nan-safe: as text)
     assert dump(runs[0]) == dump(runs[1])
+
+
+@needs_warp
+def test_a_missing_gpu_is_one_line():
+    wp, _ = mjwarp_world.require()
+    if wp.is_cuda_available():
+        pytest.skip("a CUDA device is present")
+    mjwarp_world.set_device("cuda")
+    try:
+        with pytest.raises(WalkerError, match="not available here") as err:
+            mjwarp_world.device()
+        assert "\n" not in str(err.value)
+    finally:
+        mjwarp_world.set_device(None)

@@ -79,6 +79,8 @@ def device() -> str:
     """The Warp device MJWarp walks run on (checked: a missing GPU is refused in one line)."""
     wp, _ = require()
     name = _device or os.environ.get(DEVICE_ENV) or str(wp.get_preferred_device())
+    if name.startswith("cuda") and not wp.is_cuda_available():  # asked before Warp's own CUDA errors are printed
+        raise WalkerError(f"Warp device {name!r} is not available here (no CUDA device or driver): use --device cpu")
     try:
         return str(wp.get_device(name))
     except (RuntimeError, ValueError) as exc:
