@@ -156,6 +156,10 @@ def run(args: argparse.Namespace) -> int:
         raise WalkerError(f"--tail ({tail}) must be below --steps ({steps})")
     gaits = _gaits(args.gaits, args.quick)
     where = args.scheduler or f"{args.jobs} local job(s)"
+    if args.engine == "mjwarp":  # one process: the points are worlds of MJWarp batches (no Dask workers)
+        if args.scheduler:
+            raise WalkerError("--scheduler: the mjwarp engine walks the map in MJWarp batches in this process")
+        where = "MJWarp batches in this process"
     print(
         f"[study] {'quick ' if args.quick else 'fine ' if args.fine else ''}map of {len(gaits)} gait(s), "
         f"{steps} steps, on {where} -> {out}/",

@@ -19,7 +19,7 @@ from walker_mj.control.hzd import DEFAULT_CORRECTION_PHASE
 from walker_mj.runner.journal import Journal
 from walker_mj.sim.mjwarp_batch import group_key, walker_of
 from walker_mj.sim.mjwarp_plant import MjwarpPlant, isolated_impact
-from walker_mj.sim.mjwarp_world import Worlds
+from walker_mj.sim.mjwarp_world import Worlds, require
 from walker_mj.sim.mjwarp_engine import run_many, settings_of
 from walker_mj.sim.mujoco_sim import MujocoOptions
 from walker_mj.study import backend
@@ -91,6 +91,7 @@ def measure_batch(tasks: list[dict], idx: list[int]) -> list[dict]:
 
 def run_points(tasks: list[dict], journal=None, resume: bool = False, progress: bool = True) -> list[dict]:
     """Every task's map result (the journal's where ``resume`` finds them), walked in MJWarp batches."""
+    require()  # a missing [warp] extra is one line before any file is written
     book = Journal(journal, tasks, "settings map (mjwarp)", resume) if journal is not None else None
     done = dict(book.done) if book is not None else {}
     pending = [i for i in range(len(tasks)) if i not in done]
