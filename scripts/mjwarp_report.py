@@ -4,6 +4,7 @@ Usage (from the repository root, with the ``[warp]`` extra; on this machine's CP
 
     nice python scripts/mjwarp_report.py [--out reports/mjwarp] [--steps 20] [--rabbit-steps 10] [--force]
     python scripts/mjwarp_report.py --maps C_MAP.json WARP_MAP.json [--out reports/mjwarp]   # map_compare.md, .json
+    python scripts/mjwarp_report.py --from-json     # report.md and drift.png again from mjwarp.json
 
 Cases: the default gait and the 0.8 m/s library gait (one MJWarp batch of two worlds: they share the model) and
 RABBIT, at the matched contact with noslip off in both engines; the default gait again at the matched contact as
@@ -180,6 +181,31 @@ def run_all(steps: int, rabbit_steps: int, noslip_steps: int) -> dict:
     return out
 
 
+def drift_figure(d: dict, path: Path) -> None:
+    """Per-step period difference MJWarp - MuJoCo C (and MuJoCo C's float32 floor) against the step, per case."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4.6))
+    for c in d["cases"]:
+        rel = np.array(c["mjwarp_vs_mujoco"]["period"]) * 100
+        ax.plot(np.arange(len(rel)), rel, marker="o", ms=3, label=f"MJWarp - C: {c['name']}")
+    for name, f in d["float32_floor"].items():
+        rel = np.array(f["period"]) * 100
+        ax.plot(np.arange(len(rel)), rel, ls="--", lw=1, label=f"C float32 start - C: {name}")
+    ax.axhline(0.1, color="k", lw=0.5, ls=":")
+    ax.axhline(-0.1, color="k", lw=0.5, ls=":")
+    ax.set_xlabel("step")
+    ax.set_ylabel("period difference [%]")
+    ax.set_title("Per-step period: MJWarp against MuJoCo C (dotted: 0.1 %)", fontsize=9)
+    ax.legend(fontsize=6, ncol=2, loc="upper center", bbox_to_anchor=(0.5, -0.16))
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 def pct(v) -> str:
     return "n/a" if v is None or not math.isfinite(v) else f"{100 * v:.3f} %"
 
@@ -207,6 +233,15 @@ def report(d: dict) -> str:
             f"{pct(a['dq1_minus_max'])} | {pct(c['mujoco_vs_ideal'].get('period'))} / "
             f"{pct(c['mjwarp_vs_ideal'].get('period'))} |"
         )
+    lines += [
+        "",
+        "![per-step period differences](drift.png)",
+        "",
+        "The per-step differences jitter by whole physics steps (0.024 % of the default gait's period) and are of the "
+        "size of the float32 floor below (MuJoCo C parting from itself after a float32 rounding of its start state); "
+        "with noslip 5 the difference grows step after step instead (see the table), a difference of the two noslip "
+        "solvers (or of their float32 and float64 arithmetic), measured here over its 5 steps only.",
+    ]
     lines += ["", "MJWarp's float32 clock against the float64 step count at each walk's end:", ""]
     for c in d["cases"]:
         info = c["mjwarp_info"]
@@ -308,6 +343,7 @@ def main(argv=None) -> int:
     ap.add_argument("--rabbit-steps", type=int, default=10, help="steps of RABBIT (default 10)")
     ap.add_argument("--noslip-steps", type=int, default=5, help="steps of the noslip-5 case (default 5)")
     ap.add_argument("--force", action="store_true", help="overwrite an existing report")
+    ap.add_argument("--from-json", action="store_true", help="report.md and drift.png again from the folder's JSON")
     ap.add_argument("--maps", nargs=2, metavar=("C_MAP", "WARP_MAP"), help="compare two settings_map.json files")
     args = ap.parse_args(argv)
     out = Path(args.out)
@@ -323,6 +359,16 @@ def main(argv=None) -> int:
         atomic_write_text(out / "map_compare.md", map_report(d), force=True)
         print(f"wrote {out}/map_compare.md: {d['same_status']} of {d['points']} points with the same status")
         return 0
+    if args.from_json:
+        try:
+            d = json.loads((out / "mjwarp.json").read_text())
+        except (OSError, ValueError) as exc:
+            print(f"mjwarp_report: error: cannot read '{out}/mjwarp.json': {exc}", file=sys.stderr)
+            return 2
+        drift_figure(d, out / "drift.png")
+        atomic_write_text(out / "report.md", report(d), force=True)
+        print(f"wrote {out}/report.md and {out}/drift.png from {out}/mjwarp.json")
+        return 0
     if (out / "report.md").exists() and not args.force:
         print(f"mjwarp_report: error: '{out}/report.md' exists (--force to overwrite)", file=sys.stderr)
         return 2
@@ -334,8 +380,9 @@ def main(argv=None) -> int:
     d = run_all(args.steps, args.rabbit_steps, args.noslip_steps)
     out.mkdir(parents=True, exist_ok=True)
     atomic_write_text(out / "mjwarp.json", json.dumps(d, indent=1, allow_nan=True) + "\n", force=True)
+    drift_figure(d, out / "drift.png")
     atomic_write_text(out / "report.md", report(d), force=True)
-    print(f"wrote {out}/report.md and {out}/mjwarp.json in {d['wall_time']:.0f} s")
+    print(f"wrote {out}/report.md, drift.png and mjwarp.json in {d['wall_time']:.0f} s")
     return 0
 
 
