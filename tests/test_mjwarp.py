@@ -92,6 +92,33 @@ def test_lockstep_steps_every_running_world_together():
     assert got == [3, 7, 5] and fake.steps == 7 and fake.forwards >= 2
 
 
+def test_the_batch_law_is_each_worlds_own_law_to_the_bit():
+    """Two worlds (the default and the 0.8 m/s gait, their impact-aware corrections armed at different states) in
+    one compiled evaluation: each gets exactly the torques of its controller's scalar law."""
+    pytest.importorskip("numba")
+    from walker_mj.control import build_controller
+    from walker_mj.control.gains import DEFAULT_GAINS
+    from walker_mj.sim.mjwarp_law import BatchLaw, why_not
+
+    law = BatchLaw(2)
+    ctrls, states = [], {}
+    for w, name in enumerate(("default", "speed-0.80")):
+        gait = walker_mj.load_gait(name)
+        c = build_controller(gait, DEFAULT_GAINS, None, None)
+        assert why_not(c) == ""
+        q0, dq0 = gait.post_impact_state()
+        c.on_impact(q0, dq0 * (1.0 + 0.05 * w))  # off the orbit: the correction is not zero
+        law.join(w, c)
+        law.arm(w, c)
+        ctrls.append(c)
+        states[w] = (*(q0 + 0.01), *(dq0 * 0.9))
+    got = law.evaluate(states)
+    for w, c in enumerate(ctrls):
+        assert got[w] == tuple(c.scalar()(*states[w]))
+    limited = build_controller(walker_mj.load_gait("default"), DEFAULT_GAINS, None, 40.0)
+    assert "motor limit" in why_not(limited)
+
+
 def test_device_flag_is_the_mjwarp_engines(capsys):
     from walker_mj.cli.main import main
 
@@ -119,7 +146,8 @@ def test_mjwarp_walks_as_mujoco_c():
 @pytest.mark.slow
 def test_one_batch_equals_walks_one_by_one():
     """Two worlds of one batch with their own foot contact (the matched 0.5 ms / 6 and 20 ms / 1): each gives the records
-    of its walk alone to the bit, and each agrees with MuJoCo C at its settings (the per-world field acts)."""
+    of its walk alone to the bit (the batch's compiled law against each world's scalar law alone), and each agrees
+    with MuJoCo C at its settings (the per-world field acts)."""
     from walker_mj.gait.gaitfile import default_gait
     from walker_mj.sim.mjwarp_engine import run_many, settings_of
 
@@ -136,6 +164,7 @@ def test_one_batch_equals_walks_one_by_one():
         assert [s.dq_minus for s in b.steps] == [s.dq_minus for s in a.steps]
         assert np.all(np.abs(np.array(b.column("period")) / np.array(ref.column("period")) - 1.0) < 1e-3)
     assert both[0].info["mjwarp"]["nworld"] == 2 and alone[0].info["mjwarp"]["nworld"] == 1
+    assert both[0].info["mjwarp"]["batch_law_calls"] > 500  # the batch's law ran (one call per control period)
     stiff, soft = (b.steps[0].impact_duration for b in both)
     assert soft > 3 * stiff  # the two contacts impact differently: the batch did not give both worlds one contact
     for b, ref in zip(both, c):

@@ -22,6 +22,7 @@ from walker_mj.exceptions import WalkerError
 from walker_mj.gait.robot_gait import RobotGait
 from walker_mj.sim.mujoco_model import MujocoWalker
 from walker_mj.sim.mujoco_robot import RobotWalker
+from walker_mj.sim.mjwarp_law import BatchLaw, batched
 from walker_mj.sim.mjwarp_plant import MjwarpPlant
 from walker_mj.sim.mjwarp_world import Worlds
 from walker_mj.walk.loop import walk
@@ -56,10 +57,15 @@ class Lockstep:
         self.round = 0
         self.cond = threading.Condition()
         self.steps = 0
+        self.batch_law = BatchLaw(worlds.nworld)
+        self.law_in: dict[int, tuple] = {}
+        self.law_out: dict[int, tuple] = {}
 
-    def _request(self, world: int, kind: str) -> None:
+    def _request(self, world: int, kind: str, state=None) -> None:
         with self.cond:
             self.waiting[world] = kind
+            if state is not None:
+                self.law_in[world] = state
             self._maybe_run()
             while world in self.waiting:  # a round removes the requests it served
                 self.cond.wait()
@@ -68,9 +74,14 @@ class Lockstep:
         if not self.live or len(self.waiting) < len(self.live):
             return
         fwd = [w for w, k in self.waiting.items() if k == "forward"]
+        laws = [w for w, k in self.waiting.items() if k == "law"]
         if fwd:  # starts: forward dynamics recompute every world's readings of its own (unchanged) state
             self.worlds.forward()
             for w in fwd:
+                del self.waiting[w]
+        elif laws:  # the control periods' torques of every world that asks, in one evaluation
+            self.law_out.update(self.batch_law.evaluate({w: self.law_in.pop(w) for w in laws}))
+            for w in laws:
                 del self.waiting[w]
         else:
             self.worlds.step()
@@ -84,6 +95,12 @@ class Lockstep:
 
     def forward(self, world: int) -> None:
         self._request(world, "forward")
+
+    def law(self, world: int, state) -> tuple:
+        """World ``world``'s torques (u2, u3) at seed ``state`` from the batch's law (:mod:`walker_mj.sim.mjwarp_law`)."""
+        self._request(world, "law", tuple(state))
+        with self.cond:
+            return self.law_out.pop(world)
 
     def finish(self, world: int) -> None:
         """World ``world``'s walk has ended: the others no longer wait for it."""
@@ -138,8 +155,8 @@ def walk_batch(walkers, make_walk) -> list:
     for exc in errors:
         if exc is not None:
             raise exc
-    for r in results:
-        r.info.setdefault("mjwarp", {})["batch_steps"] = clock.steps
+    for r in results:  # batch_law_calls: control periods whose torques came from one evaluation for all that asked
+        r.info.setdefault("mjwarp", {}).update(batch_steps=clock.steps, batch_law_calls=clock.batch_law.calls)
     return results
 
 
@@ -152,12 +169,19 @@ def walk_settings(gait, settings_list, steps: int, ctrl_of, options, reference) 
 
         def make(k, plant, group=group):
             q0, dq0 = gait.post_impact_state()
-            st = settings_list[group[k]]
-            return walk(plant, ctrl_of(st), q0, dq0, steps, options, reference=reference)
+            ctrl = world_controller(plant, k, ctrl_of(settings_list[group[k]]))
+            return walk(plant, ctrl, q0, dq0, steps, options, reference=reference)
 
         for k, run in zip(group, walk_batch([walkers[k] for k in group], make)):
             out[k] = run
     return out
+
+
+def world_controller(plant, world: int, controller):
+    """``controller`` as world ``world`` of ``plant``'s batch runs it: its HZD law evaluated with the other worlds'
+    (:func:`walker_mj.sim.mjwarp_law.batched`) in a batch of several worlds, itself alone."""
+    clock = plant.clock
+    return batched(controller, world, clock, clock.batch_law) if isinstance(clock, Lockstep) else controller
 
 
 def walker_of(gait, settings):
