@@ -12,7 +12,7 @@ What differs from MuJoCo C, and how it is handled (never dropped silently):
   switched at run time through its per-world ``geom_margin`` (:data:`OFF_MARGIN`: no contact can be
   generated) instead of ``contype``;
 * MJWarp computes in single precision (float32); its clock ``d.time`` is float32 too and drifts from
-  ``n * dt`` by up to a few 1e-4 s over a walk, so each world keeps its own float64 step count and
+  ``n * dt`` by milliseconds over a walk (8.5 ms after 17 s), so each world keeps its own float64 step count and
   its time is ``n * dt`` (the MJWarp clock is reported beside it);
 * MJWarp raises no MuJoCo warnings: a diverging world shows as a non-finite state (the loop's
   ``diverged``);
