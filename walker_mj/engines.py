@@ -229,6 +229,12 @@ def _run_drake_defaults(gait, steps, **kw):
     return _run_drake(gait, steps, defaults=True, **kw)
 
 
+def _run_mjwarp(gait, steps, **kw):
+    from walker_mj.sim.mjwarp_engine import run  # imports mujoco (and, on use, the [warp] extra)
+
+    return run(gait, steps, **kw)
+
+
 register("ideal", _run_ideal, doc="the ideal hybrid model (rigid pinned foot, instantaneous impact)")
 register("mujoco", _run_mujoco, takes_settings=True, doc="MuJoCo with contacts (the shipped MJCF)")
 register("drake", _run_drake, doc="Drake with contacts (the [drake] extra), contact mapped from the MJCF")
@@ -237,6 +243,7 @@ register(
     _run_drake_defaults,
     doc="Drake at its own defaults (MultibodyPlantConfig(): 1 ms, lagged contact), the MJCF's foot and friction",
 )
+register("mjwarp", _run_mjwarp, takes_settings=True, doc="MuJoCo Warp (the [warp] extra): the MJCF on a Warp device")
 
 BUILTIN = tuple(ENGINES)
 """The engines walker_mj ships (a plugin may not take their names)."""
