@@ -67,6 +67,13 @@ def register(sub: argparse._SubParsersAction) -> None:
         action="store_true",
         help="rebuild report and figures from <out>/settings_map.json (with --force if they exist)",
     )
+    p.add_argument(
+        "--engine",
+        choices=("mujoco", "mjwarp"),
+        default="mujoco",
+        help="engine of the walks: mujoco, or mjwarp (the points as worlds of MuJoCo Warp batches; no isolated impact)",
+    )
+    p.add_argument("--device", default=None, help="Warp device of --engine mjwarp: cpu or cuda (default: Warp's)")
     p.add_argument("--force", action="store_true", help="overwrite existing outputs")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
@@ -109,6 +116,8 @@ def run(args: argparse.Namespace) -> int:
     from walker_mj.study.settings_map import JOURNAL, run_map, summarize
 
     if described(args):  # a described robot's map: walker_mj.study.robot_map
+        if args.engine != "mujoco":
+            raise WalkerError(f"--engine {args.engine}: a described robot's map walks in MuJoCo only (--engine mujoco)")
         return study_robot.run(args)
     out = Path(args.out)
     if out.exists() and not out.is_dir():
@@ -130,6 +139,12 @@ def run(args: argparse.Namespace) -> int:
         return 0
     if args.quick and args.fine:
         raise WalkerError("--quick and --fine: choose one")
+    if args.device is not None:
+        if args.engine != "mjwarp":
+            raise WalkerError("--device is the mjwarp engine's (Warp's device): add --engine mjwarp")
+        from walker_mj.sim import mjwarp_world
+
+        mjwarp_world.set_device(args.device)
     check_outputs(out, args.force)
     journal = out / JOURNAL
     if journal.exists() and not args.resume:
@@ -142,6 +157,10 @@ def run(args: argparse.Namespace) -> int:
         raise WalkerError(f"--tail ({tail}) must be below --steps ({steps})")
     gaits = _gaits(args.gaits, args.quick)
     where = args.scheduler or f"{args.jobs} local job(s)"
+    if args.engine == "mjwarp":  # one process: the points are worlds of MJWarp batches (no Dask workers)
+        if args.scheduler:
+            raise WalkerError("--scheduler: the mjwarp engine walks the map in MJWarp batches in this process")
+        where = "MJWarp batches in this process"
     if not args.quiet:
         print(
             f"[study] {'quick ' if args.quick else 'fine ' if args.fine else ''}map of {len(gaits)} gait(s), "
@@ -161,6 +180,7 @@ def run(args: argparse.Namespace) -> int:
         journal=journal,
         resume=args.resume,
         keep_going=args.keep_going,
+        engine=args.engine,
     )
     mp["cpu"], mp["commit"] = cpu_text(args.scheduler), commit
     path = write_report(mp, out, force=args.force, clock=command_wall_time)  # start-up and figures included
