@@ -121,6 +121,18 @@ def test_sweep_basin_walks_a_plugin_engine_as_the_engine_it_wraps(site, tmp_path
     assert not (tmp_path / "b2").exists() and not (tmp_path / "b3").exists()
 
 
+def test_study_reads_the_registry_and_refuses_what_the_map_cannot_walk(site, tmp_path):
+    """``study --engine``: an unknown name is one line offering every registered engine, the plugin's included; a
+    registered engine the settings map cannot walk (its points are MuJoCo's or MJWarp's) is one line pointing to
+    compare; nothing is written."""
+    r = cli(["study", "--quick", "--engine", "nosuch", "--out", "m"], site, tmp_path)
+    assert r.returncode == 2 and "'nosuch'" in r.stderr and "mujoco_python" in r.stderr, r.stderr
+    r = cli(["study", "--quick", "--engine", "mujoco_python", "--out", "m"], site, tmp_path)
+    assert r.returncode == 2 and len(r.stderr.splitlines()) == 1, r.stderr
+    assert "compare --engines ideal,mujoco_python" in r.stderr, r.stderr
+    assert not (tmp_path / "m").exists()
+
+
 def _heavy_rabbit():
     rabbit = walker_mj.load_robot("rabbit")
     return rabbit, dataclasses.replace(rabbit, torso=dataclasses.replace(rabbit.torso, mass=24.0))

@@ -19,6 +19,7 @@ import subprocess
 from walker_mj.cli import study_robot
 from walker_mj.cli.common import described, job_count, pos_int, step_count
 from walker_mj.cli.runner_args import add_runner_args
+from walker_mj.engines import names as engine_names
 from walker_mj.exceptions import WalkerError
 from walker_mj.util.machine import command_wall_time, cpu_text
 
@@ -69,9 +70,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument(
         "--engine",
-        choices=("mujoco", "mjwarp"),
         default="mujoco",
-        help="engine of the walks: mujoco, or mjwarp (the points as worlds of MuJoCo Warp batches; no isolated impact)",
+        help="engine of the walks: mujoco, or mjwarp (the points as worlds of MuJoCo Warp batches; no isolated impact); "
+        "another registered engine (an installed plugin's) is refused in one line, pointing to compare --engines",
     )
     p.add_argument("--device", default=None, help="Warp device of --engine mjwarp: cpu or cuda (default: Warp's)")
     p.add_argument("--force", action="store_true", help="overwrite existing outputs")
@@ -110,11 +111,29 @@ def _commit() -> str | None:
         return None
 
 
+MAP_ENGINES = ("mujoco", "mjwarp")
+"""The engines the settings map walks its points in (its isolated impacts are MuJoCo C's, its batches MJWarp's)."""
+
+
+def check_map_engine(name: str) -> None:
+    """Refuse, before any work, an engine that is not registered (the registry read now, installed plugins
+    included) or that the map cannot walk (one line, naming what can)."""
+    known = engine_names()
+    if name not in known:
+        raise WalkerError(f"--engine: unknown engine '{name}' (choose from {', '.join(known)})")
+    if name not in MAP_ENGINES:
+        raise WalkerError(
+            f"--engine {name}: the settings map walks its points in {' or '.join(MAP_ENGINES)} only; compare "
+            f"{name} with the ideal walk by 'walker-mj compare --engines ideal,{name}'"
+        )
+
+
 def run(args: argparse.Namespace) -> int:
     """Execute ``study``."""
     from walker_mj.study.map_report import check_outputs, write_report
     from walker_mj.study.settings_map import JOURNAL, run_map, summarize
 
+    check_map_engine(args.engine)
     if described(args):  # a described robot's map: walker_mj.study.robot_map
         if args.engine != "mujoco":
             raise WalkerError(f"--engine {args.engine}: a described robot's map walks in MuJoCo only (--engine mujoco)")
