@@ -281,6 +281,8 @@ def test_compare_shows_rigid_compliant_and_mujoco_side_by_side(tmp_path, capsys)
     assert "exists" in capsys.readouterr().err
 
 
-def test_compare_refuses_compliant_without_mujoco(capsys):
-    assert main(["compare", "--engines", "ideal,compliant", "--steps", "12"]) != 0
-    assert "ideal,mujoco,compliant" in capsys.readouterr().err
+def test_compare_compliant_refuses_the_contact_study_with_one_line(tmp_path, capsys):
+    argv = ["compare", "--engines", "ideal,mujoco,compliant", "--steps", "12", "--contact-study"]
+    assert main([*argv, "--out", str(tmp_path)]) != 0
+    assert "gait, steps and MuJoCo settings only" in capsys.readouterr().err
+    assert not any(tmp_path.iterdir())

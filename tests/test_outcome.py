@@ -20,7 +20,7 @@ from walker_mj.sim.mujoco_model import MujocoWalker
 from walker_mj.sim.mujoco_plant import MujocoPlant
 from walker_mj.sim.mujoco_sim import MujocoOptions
 from walker_mj.walk.loop import ContactWalk
-from walker_mj.sim.outcome import STATUSES, OrbitReference, exit_code, worst_exit_code
+from walker_mj.sim.outcome import STATUSES, OrbitReference, OrbitRule, exit_code, worst_exit_code
 
 ROOT = Path(__file__).resolve().parents[1]
 ENV = {"PYTHONPATH": str(ROOT), "MPLBACKEND": "Agg", "MUJOCO_GL": "egl", "PATH": "/usr/bin:/bin"}
@@ -80,6 +80,58 @@ def test_the_matched_floor_does_not_slide():
     run = walker_mj.simulate(GAIT, engine="mujoco", steps=6)
     assert run.status == "ok", run.message
     assert run.info["stance_slide"]["slip_per_step"] < 1e-4 and run.info["stance_slide"]["airborne_per_step"] == 0
+
+
+# ---------------------------------------------------------------- bouncing (issue 29, item 2)
+BOUNCY = ["--contact", "matched", "--solref", "0.001 1"]
+"""A 1 ms contact time constant at damping ratio 1: the library's 1.00 m/s gait (the issue's 0.95 m/s case's
+nearest) walks every step near its orbit with the stance foot off the floor 7-10 ms per step."""
+
+
+def _simulate_cli(tmp_path, gait: str, *extra: str):
+    out = tmp_path / f"{gait}.json"
+    p = _cli(["simulate", "--engine", "mujoco", "--gait", gait, "--steps", "10", "--out", out, *extra], tmp_path, 300)
+    return p, json.loads(out.read_text())
+
+
+def test_a_bouncing_walk_is_not_ok_and_says_how_long_the_foot_was_in_the_air(tmp_path):
+    """At solref 0.001 1 the stance foot leaves the floor past the loop's 1 ms per step: 'bouncing', exit 3, the
+    time in the air in the status line, per step in the table and in the JSON records."""
+    p, run = _simulate_cli(tmp_path, "speed-1.00", *BOUNCY)
+    slide, steps = run["info"]["stance_slide"], run["steps"]
+    tail = steps[-slide["tail"] :]
+    air = np.mean([s["stance_off_time"] for s in tail])
+    assert run["status"] == "bouncing" and p.returncode == 3, (p.returncode, p.stderr)
+    assert slide["bouncing"] and air > 1e-3 and slide["airborne_per_step"] == pytest.approx(air, rel=1e-12)
+    assert f"off the floor {1e3 * air:.1f} ms (limit 1 ms) per step" in p.stderr, p.stderr
+    assert "air[ms]" in p.stdout and "bounces" in p.stdout and "off the floor up to" in p.stdout, p.stdout
+    row = next(line for line in p.stdout.splitlines() if line.split()[:1] == ["9"])
+    assert f"{1e3 * steps[9]['stance_off_time']:.1f}" in row.split()[-2:], row
+
+
+def test_the_default_gait_at_matched_contact_stays_ok_without_a_bounce(tmp_path):
+    """The same loop on the default gait at the matched contact: no time off the floor, no bounce, 'ok', exit 0."""
+    p, run = _simulate_cli(tmp_path, "default", "--contact", "matched")
+    assert run["status"] == "ok" and p.returncode == 0, (p.returncode, p.stderr)
+    assert all(s["stance_off_time"] == 0 and s["bounces"] == 0 for s in run["steps"])
+    assert "bounce" not in p.stdout and "air[ms]" not in p.stdout, p.stdout
+
+
+def test_a_slide_on_a_grippy_floor_is_slipping():
+    """A slide past the 0.5 mm limit is 'slipping' on any floor, even one with more friction than the gait needs."""
+    from walker_mj.sim.outcome import OrbitReference, OrbitRule, conclude
+    from walker_mj.sim.records import StepRecord
+
+    steps = [
+        StepRecord(k, 0.5 * (k + 1), 0.5, 0.4, -1.5, [0.0] * 3, [0.0] * 3, 30.0, 300.0, slip=8e-4) for k in range(8)
+    ]
+    ref = OrbitReference(period=0.5, dq1_minus=-1.5, friction_ratio=0.3)
+    status, message, info = conclude("ok", "", steps, ref, OrbitRule(), friction=2.0, contact=True)
+    assert status == "slipping" and "0.80 mm (limit 0.5 mm)" in message, message
+    assert info["stance_slide"]["sliding"] and not info["stance_slide"]["short"]
+    for s in steps:
+        s.slip = 4e-4
+    assert conclude("ok", "", steps, ref, OrbitRule(), friction=2.0, contact=True)[0] == "ok"
 
 
 # ---------------------------------------------------------------- saturation: one meaning of ok
@@ -180,7 +232,7 @@ def test_statuses_are_defined_once():
     """Every status a command can print is in the one list, and the exit code says walked / not the designed walk / ended early."""
     assert {exit_code(s) for s in STATUSES} == {0, 1, 3}
     assert [s for s in STATUSES if exit_code(s) == 0] == ["ok"]
-    assert {s for s in STATUSES if exit_code(s) == 3} == {"saturated", "slipping", "other_orbit"}
+    assert {s for s in STATUSES if exit_code(s) == 3} == {"saturated", "slipping", "bouncing", "other_orbit"}
     assert (worst_exit_code(["ok", "other_orbit"]), worst_exit_code(["fell", "other_orbit"])) == (3, 1)
 
 
@@ -269,7 +321,7 @@ def test_render_of_a_walk_on_another_orbit_writes_the_video_and_exits_3(tmp_path
     assert "walked all 2 steps, but not the designed walk: other_orbit" in p.stderr, p.stderr
 
 
-def test_compare_report_names_the_slide():
+def test_compare_report_names_the_slide(capsys):
     """compare's closed-loop section on a 0.30 floor for a gait needing 0.36: status, ms off the floor and both frictions."""
     from walker_mj.compare.closed_loop import compare_closed_loop
     from walker_mj.compare.report import _md_closed_loop
@@ -285,3 +337,72 @@ def test_compare_report_names_the_slide():
     slide = c["stance_slide"]
     assert f"| {1e3 * slide['airborne_per_step']:.2f} |" in text and "| 0.36 | 0.30 | short |" in text, text
     assert "MuJoCo status `slipping`" in text
+    # the summary the command prints: the stance foot's largest per-step figures, none for the pinned ideal foot
+    from walker_mj.cli.cmd_compare import print_contact
+
+    assert c["contact"]["ideal"] == "" and c["contact"]["mujoco"].startswith("stance foot: "), c["contact"]
+    worst = max(abs(s.slip) for s in cmp.mujoco.steps)
+    assert f"slides up to {1e3 * worst:.2f} mm per step" in c["contact"]["mujoco"], c["contact"]
+    print_contact({"MuJoCo": c["contact"]["mujoco"], "ideal": c["contact"]["ideal"]})
+    out = capsys.readouterr().out
+    assert out == f"MuJoCo: {c['contact']['mujoco']}\n", out
+
+
+# ---------------------------------------------------------------- the orbit rule on a timestep grid (issue 29, item 6d)
+def _steps_with_periods(periods, dq1=-1.3137):
+    from walker_mj.sim.records import StepRecord
+
+    t = np.cumsum(periods)
+    return [
+        StepRecord(k, float(t[k]), float(T), 0.5, dq1, [0.0] * 3, [dq1, 0, 0], 30.0, 300.0)
+        for k, T in enumerate(periods)
+    ]
+
+
+def test_the_spread_rule_allows_the_timesteps_resolution_and_says_so():
+    """At a 5 ms timestep a periodic 0.8505 s walk's periods are 170 or 171 timesteps (0.850 / 0.855 s): a
+    spread of one timestep, 0.59 %, is the clock's, not the walk's.  The rule allows max(0.5 %, 1 timestep) and
+    states it; a spread of two timesteps is still another orbit, named in timesteps."""
+    from walker_mj.sim.outcome import OrbitRule, classify_orbit
+
+    ref = OrbitReference(period=0.8505, dq1_minus=-1.3137)
+    dt = 5e-3
+    one = classify_orbit(_steps_with_periods([0.850, 0.855] * 6), ref, OrbitRule(), timestep=dt)
+    assert one["on_orbit"] is True, one["reason"]
+    assert one["period_spread"] > OrbitRule.orbit_spread and one["period_spread_steps"] == 1
+    assert one["spread_allowance"] == pytest.approx(dt / one["period"], rel=1e-12)
+    assert "1 timestep of 5 ms" in one["spread_rule"], one["spread_rule"]
+    two = classify_orbit(_steps_with_periods([0.850, 0.855, 0.860] * 4), ref, OrbitRule(), timestep=dt)
+    assert two["on_orbit"] is False and "(2 timesteps of 5 ms)" in two["reason"], two["reason"]
+    assert classify_orbit(_steps_with_periods([0.850, 0.855] * 6), ref, OrbitRule())["on_orbit"] is False  # no grid
+
+
+def test_a_fine_grid_keeps_the_rule_and_states_its_resolution():
+    """At 1 ms a 0.6 s walk spread over 3 timesteps (0.498 %) passes the 0.5 % rule, and the verdict says it was
+    3 timesteps against an allowance of 3.01 (the periods' resolution 0.166 %); 4 timesteps fail."""
+    from walker_mj.sim.outcome import OrbitRule, classify_orbit
+
+    ref = OrbitReference(period=0.6015, dq1_minus=-1.3137)
+    three = classify_orbit(_steps_with_periods([0.600, 0.603] * 6), ref, OrbitRule(), timestep=1e-3)
+    assert three["on_orbit"] is True and three["period_spread_steps"] == 3
+    assert three["spread_allowance"] == OrbitRule.orbit_spread and "3.01 timesteps of 1 ms" in three["spread_rule"]
+    four = classify_orbit(_steps_with_periods([0.600, 0.604] * 6), ref, OrbitRule(), timestep=1e-3)
+    assert four["on_orbit"] is False and "(4 timesteps of 1 ms)" in four["reason"], four["reason"]
+
+
+def test_rabbit_at_a_1_ms_timestep_states_its_spread_in_timesteps(tmp_path):
+    """RABBIT in MuJoCo at 1 ms: its periods are whole timesteps (their spread an integer number of them), and the
+    verdict names the timestep and the rule's allowance in timesteps (the issue's 0.498 % was 3 of them)."""
+    out = tmp_path / "rabbit.json"
+    p = _cli(
+        ["simulate", "--robot", "rabbit", "--engine", "mujoco", "--timestep", "1e-3", "--steps", "20", "--out", out],
+        tmp_path,
+        300,
+    )
+    orbit = json.loads(out.read_text())["info"]["orbit"]
+    assert p.returncode in (0, 3) and orbit["timestep"] == 1e-3, p.stderr
+    k = orbit["period_spread_steps"]
+    assert k == round(k) and orbit["period_spread"] == pytest.approx(k * 1e-3 / orbit["period"], rel=1e-6)
+    allowed = OrbitRule.orbit_spread * orbit["period"] / 1e-3
+    assert f"= {allowed:.2f} timesteps of 1 ms" in orbit["spread_rule"], orbit["spread_rule"]
+    assert orbit["on_orbit"] is (k <= allowed), orbit

@@ -2,12 +2,16 @@
 
 An engine is a runner ``run(gait, steps, *, settings, gains, controller, torque_limit, progress)
 -> RunResult``.  :func:`walker_mj.simulate`, the command line (``--engine NAME``) and the
-studies look engines up here, so a new engine is one module plus one :func:`register` call.
-A contact engine needs only a :class:`~walker_mj.walk.plant.ContactPlant` factory:
-:func:`contact_engine` wraps it in the one walking loop::
+studies look engines up here, so a new engine is one module plus one :func:`register` call, or
+an installed package's entry point in the group ``walker_mj.engines`` (:mod:`walker_mj.plugins`), read
+the first time the engines are looked up.  A contact engine needs only a
+:class:`~walker_mj.walk.plant.ContactPlant` factory: :func:`contact_engine` wraps it in the one walking
+loop (docs/extending.md shows one, MuJoCo stepped in Python ticks only)::
 
     from walker_mj import engines
-    engines.register("myengine", engines.contact_engine(lambda gait, settings: MyPlant(gait.params)))
+    from walker_mj.sim.mujoco_model import MujocoWalker
+    from walker_mj.sim.mujoco_plant import MujocoPlant
+    engines.register("mymujoco", engines.contact_engine(lambda gait, settings: MujocoPlant(MujocoWalker(gait.params))))
 """
 
 from __future__ import annotations
@@ -15,8 +19,12 @@ from __future__ import annotations
 import dataclasses
 from typing import Callable
 
+from walker_mj import plugins
 from walker_mj.control import build_controller  # noqa: F401  (re-exported: the engines' controllers)
 from walker_mj.exceptions import WalkerError
+
+PLUGIN_GROUP = "walker_mj.engines"
+"""The entry-point group of installed engines: each names an :class:`Engine` or a runner."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -52,31 +60,46 @@ def unregister(name: str) -> None:
     ENGINES.pop(name, None)
 
 
+def _is_engine(obj) -> str:
+    """Why an entry point's object is no engine ("" when it is one)."""
+    return "" if isinstance(obj, Engine) or callable(obj) else f"expected an engines.Engine or a runner, got {obj!r}"
+
+
+def _load_plugins() -> None:
+    """Add the installed engines (:data:`PLUGIN_GROUP`) not registered yet, once per process."""
+    for name, obj in plugins.load(PLUGIN_GROUP, BUILTIN, _is_engine).items():
+        if name.isidentifier() and name not in ENGINES:
+            ENGINES[name] = dataclasses.replace(obj, name=name) if isinstance(obj, Engine) else Engine(name, obj)
+
+
 def get(name: str) -> Engine:
     """The engine called ``name``, else a :class:`WalkerError` naming the known ones."""
+    _load_plugins()
     if name not in ENGINES:
         raise WalkerError(f"unknown engine '{name}' (choose from {', '.join(ENGINES)})")
     return ENGINES[name]
 
 
 def names() -> tuple[str, ...]:
-    """The registered engines' names, in registration order."""
+    """The registered engines' names, in registration order (the installed plugins' after the built-ins)."""
+    _load_plugins()
     return tuple(ENGINES)
 
 
 def contact_engine(make_plant: Callable, options: Callable | None = None) -> Callable:
     """A runner walking ``make_plant(gait, settings)`` in the one loop (the gait's orbit as reference).
 
-    ``options(settings)`` gives the loop's :class:`~walker_mj.walk.rules.WalkOptions` (default: the defaults).
+    ``options(settings)`` gives the loop's :class:`~walker_mj.walk.rules.WalkOptions` (default: the defaults);
+    ``start``: a state (q0, dq0) off the designed one (then no orbit is judged), as the built-in engines take it.
     """
 
-    def run(gait, steps, *, settings=None, gains, controller=None, torque_limit=None, progress=None):
+    def run(gait, steps, *, settings=None, gains, controller=None, torque_limit=None, progress=None, start=None):
         from walker_mj.walk.loop import walk
         from walker_mj.walk.rules import OrbitReference
 
         plant = make_plant(gait, settings)
         ctrl = build_controller(gait, gains, controller, torque_limit)
-        q0, dq0 = gait.post_impact_state()
+        q0, dq0 = gait.post_impact_state() if start is None else start
         return walk(
             plant,
             ctrl,
@@ -85,7 +108,7 @@ def contact_engine(make_plant: Callable, options: Callable | None = None) -> Cal
             steps,
             options(settings) if options else None,
             progress=progress,
-            reference=OrbitReference.from_gait(gait),
+            reference=OrbitReference.from_gait(gait) if start is None else None,
         )
 
     return run
@@ -99,22 +122,21 @@ def described(gait) -> bool:
     return isinstance(gait, RobotGait)
 
 
-def _run_ideal(gait, steps, *, settings=None, gains, controller=None, torque_limit=None, progress=None):
+def _run_ideal(gait, steps, *, settings=None, gains, controller=None, torque_limit=None, progress=None, start=None):
+    """The ideal engine; ``start``: a state (q0, dq0) off the designed one (then no orbit is judged), as MuJoCo's."""
     if described(gait):
-        from walker_mj.control.planar import PlanarHZDController
         from walker_mj.sim import robot_engines
 
         robot_engines.refuse_settings("ideal", settings)
         ctrl = build_controller(gait, gains, controller, torque_limit)
-        if not isinstance(ctrl, PlanarHZDController) or ctrl.torque_limit is not None:
-            raise WalkerError("controller: the ideal engine of a described robot runs the gait's HZD law, unlimited")
-        return robot_engines.run_ideal(gait, steps, ctrl, progress)
+        return robot_engines.run_ideal(gait, steps, ctrl, progress, start=start)
     from walker_mj.sim.ideal import simulate_ideal
     from walker_mj.sim.outcome import OrbitReference
 
     ctrl = build_controller(gait, gains, controller, torque_limit)
-    q0, dq0 = gait.post_impact_state()
-    kw = {"reference": OrbitReference.from_gait(gait)} | dict(settings or {})
+    q0, dq0 = gait.post_impact_state() if start is None else start
+    reference = OrbitReference.from_gait(gait) if start is None else None
+    kw = {"reference": reference} | dict(settings or {})
     return simulate_ideal(gait.model(), ctrl, q0, dq0, steps, progress=progress, **kw)
 
 
@@ -138,7 +160,8 @@ def _run_mujoco(
     """The MuJoCo engine; besides the runner's keywords (the module docstring) the front doors of the
     studies may give :func:`~walker_mj.sim.mujoco_sim.mujoco_setup`'s ``changes``, ``params``, ``options`` and ``controller_options``, a ``start``
     state (q0, dq0) (then no orbit is judged: the walk starts off the designed one) and the loop's ``hook``
-    and ``measure`` (:func:`walker_mj.walk.loop.walk`)."""
+    and ``measure`` (:func:`walker_mj.walk.loop.walk`).  A described robot's walk
+    (:func:`walker_mj.sim.robot_engines.run_mujoco`) takes all of them but ``params`` and ``controller_options``."""
     from walker_mj.sim.mujoco_sim import mujoco_setup, run_mujoco  # imports mujoco: `import walker_mj` does not
     from walker_mj.walk.rules import OrbitReference
 
@@ -146,13 +169,15 @@ def _run_mujoco(
         from walker_mj.sim import robot_engines
         from walker_mj.sim.mujoco_sim import mujoco_settings
 
-        if any(v is not None for v in (changes, params, start, measure, controller_options)):
+        if params is not None or controller_options:
             raise WalkerError(
-                "a described robot's MuJoCo walk takes settings, gains, a controller, a torque "
-                "limit and a hook only (no other study keywords yet)"
+                "a described robot's MuJoCo walk takes no plant parameters (a mismatch of the robot is a description "
+                "of its own) and no controller options yet"
             )
         st, opt = mujoco_settings(settings)
-        st = st.replace(**({} if torque_limit is None else {"torque_limit": float(torque_limit)}))
+        st = st.replace(
+            **(dict(changes or {}) | ({} if torque_limit is None else {"torque_limit": float(torque_limit)}))
+        )
         return robot_engines.run_mujoco(
             gait,
             steps,
@@ -161,6 +186,8 @@ def _run_mujoco(
             options if options is not None else opt,
             progress,
             hook,
+            start=start,
+            measure=measure,
         )
     walker, opt, ctrl = mujoco_setup(
         gait,
@@ -183,23 +210,41 @@ def _run_mujoco(
     )
 
 
-def _run_drake(gait, steps, *, settings=None, gains, controller=None, torque_limit=None, progress=None):
+def _run_drake(gait, steps, *, settings=None, gains, controller=None, torque_limit=None, progress=None, defaults=False):
+    """Drake, its contact mapped from the MJCF (``defaults``: Drake's own, ``MultibodyPlantConfig()``)."""
+    from walker_mj.sim.drake_model import DrakeContact
     from walker_mj.sim.drake_sim import simulate_drake
 
     if settings is not None:
         raise WalkerError("the drake engine takes its own contact settings (mapped from the MJCF), not MuJoCo's")
+    ctrl = build_controller(gait, gains, controller, torque_limit)
     if described(gait):
         from walker_mj.sim import robot_engines
 
-        return robot_engines.run_drake(gait, steps, build_controller(gait, gains, controller, torque_limit), progress)
-    return simulate_drake(
-        gait, steps, progress=progress, controller=build_controller(gait, gains, controller, torque_limit)
-    )
+        return robot_engines.run_drake(gait, steps, ctrl, progress, defaults=defaults)
+    contact = DrakeContact.defaults(gait.params) if defaults else None
+    return simulate_drake(gait, steps, contact=contact, progress=progress, controller=ctrl)
+
+
+def _run_drake_defaults(gait, steps, **kw):
+    return _run_drake(gait, steps, defaults=True, **kw)
+
+
+def _run_mjwarp(gait, steps, **kw):
+    from walker_mj.sim.mjwarp_engine import run  # imports mujoco (and, on use, the [warp] extra)
+
+    return run(gait, steps, **kw)
 
 
 register("ideal", _run_ideal, doc="the ideal hybrid model (rigid pinned foot, instantaneous impact)")
 register("mujoco", _run_mujoco, takes_settings=True, doc="MuJoCo with contacts (the shipped MJCF)")
 register("drake", _run_drake, doc="Drake with contacts (the [drake] extra), contact mapped from the MJCF")
+register(
+    "drake_defaults",
+    _run_drake_defaults,
+    doc="Drake at its own defaults (MultibodyPlantConfig(): 1 ms, lagged contact), the MJCF's foot and friction",
+)
+register("mjwarp", _run_mjwarp, takes_settings=True, doc="MuJoCo Warp (the [warp] extra): the MJCF on a Warp device")
 
 
 def _run_compliant(gait, steps, *, discrete=False, **kw):
@@ -220,3 +265,6 @@ register(
     takes_settings=True,
     doc="compliant-contact theory at MuJoCo's timestep (its semi-implicit Euler step)",
 )
+
+BUILTIN = tuple(ENGINES)
+"""The engines walker_mj ships (a plugin may not take their names)."""

@@ -6,15 +6,18 @@ import argparse
 import sys
 from pathlib import Path
 
+from walker_mj.cli import compare_robot
 from walker_mj.cli.common import (
     add_controller_argument,
+    described,
     add_gait_argument,
     add_torque_limit_argument,
     job_count,
     resolve_gait,
     step_count,
 )
-from walker_mj.cli.mujoco_args import add_settings_args, settings_from_args
+from walker_mj.cli.mujoco_args import add_settings_args, refuse_unused_settings, settings_from_args
+from walker_mj.engines import get as get_engine, names as engine_names
 from walker_mj.exceptions import WalkerError
 from walker_mj.util.report import pct
 from walker_mj.cli.common import check_output
@@ -30,7 +33,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--steps", type=step_count, default=40, help="steps in each engine (default 40; at least 12)")
     p.add_argument("--out", default="out/compare", help="output folder (default out/compare)")
     p.add_argument(
-        "--contact-study", action="store_true", help="also run the contact-option sweep (a few minutes on 2 cores)"
+        "--contact-study",
+        action="store_true",
+        help="also run the contact-option sweep (a few minutes on 2 cores; --robot: MuJoCo's defaults and the "
+        "one-setting-at-a-time slice, --study-steps steps each)",
     )
     p.add_argument(
         "--study-json",
@@ -42,9 +48,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--engines",
         default="ideal,mujoco",
-        help="comma-separated engines from ideal,mujoco,drake (default ideal,mujoco); with drake: the "
-        "three-engine report (walker_mj.compare.engines_report, needs the [drake] extra); ideal,mujoco,compliant: "
-        "rigid theory, compliant theory and MuJoCo side by side (compliant.md, docs/theory.md)",
+        help=f"comma-separated registered engines, ideal and at least one of {', '.join(engine_names()[1:])} "
+        "(default ideal,mujoco); with drake: the three-engine report (walker_mj.compare.engines_report, needs the "
+        "[drake] extra); with any other (an installed plugin's): every engine's walk against the ideal one "
+        "(walker_mj.compare.registry_report); ideal,mujoco,compliant: rigid theory, compliant theory and MuJoCo side "
+        "by side with MuJoCo's residual split (compliant.md, docs/theory.md)",
     )
     add_torque_limit_argument(p)
     add_controller_argument(p)
@@ -71,9 +79,13 @@ def run(args: argparse.Namespace) -> int:
     if out.exists() and not out.is_dir():
         raise WalkerError(f"output '{out}' exists and is not a folder")
     engines = parse_engines(args.engines)
+    if described(args):  # a described robot's report: walker_mj.compare.robot_report
+        return verdict(compare_robot.judged(compare_robot.run(args, engines, out)), out)
     gait = resolve_gait(args.gait)
-    if "compliant" in engines:
+    if sorted(engines) == ["compliant", "ideal", "mujoco"]:  # the compliant theory's attribution report
         return run_compliant(args, gait, out)
+    if set(engines) - set(REPORTED):  # an engine the built-in reports do not know: walker_mj.compare.registry_report
+        return run_registry(args, gait, engines, out)
     if "drake" in engines:
         if args.controller != "fl":
             raise WalkerError("--controller clf-qp is not in the three-engine report yet; use --engines ideal,mujoco")
@@ -112,37 +124,91 @@ def run(args: argparse.Namespace) -> int:
             f"{'yes' if h['met'] else 'no'}"
         )
     cl = metrics["closed_loop"]
+    print_contact({("MuJoCo" if k == "mujoco" else k): v for k, v in cl.get("contact", {}).items()})
     return verdict({k: (cl["status"][k], cl["messages"][k]) for k in cl["status"]}, out)
 
 
-def verdict(statuses: dict, out: Path) -> int:
+def verdict(statuses: dict, out: Path, extras: dict | None = None) -> int:
     """Exit code of a comparison (:func:`walker_mj.sim.outcome.worst_exit_code`: 0 when every engine's run
     is ``ok``, 3 when every run walked all its steps but one is not the designed walk, 1 when one ended
-    early), with one line on stderr naming each run that is not ``ok`` (label -> (status, message))."""
-    bad = [
+    early), with one line on stderr naming each run that is not ``ok`` (label -> (status, message)).
+
+    ``extras`` are configurations the report adds as references, not asked for on the command line
+    (Drake's defaults): they are named on that line when not ``ok`` but never change the exit code."""
+    bad = _not_ok(statuses)
+    aside = _not_ok(extras or {})
+    if not bad and not aside:
+        return 0
+    head = (
+        f"not every engine walked the designed walk: {'; '.join(bad)}"
+        if bad
+        else "every engine asked for walked the designed walk"
+    )
+    tail = f"; not judged (a reference configuration, not asked for): {'; '.join(aside)}" if aside else ""
+    print(f"walker-mj: {head}{tail} (the report in {out}/ has the figures)", file=sys.stderr)
+    return worst_exit_code(status for status, _ in statuses.values())
+
+
+def _not_ok(statuses: dict) -> list[str]:
+    return [
         f"{label} {status}" + (f" ({msg})" if msg else "")
         for label, (status, msg) in statuses.items()
         if status != "ok"
     ]
-    if not bad:
-        return 0
-    print(
-        f"walker-mj: not every engine walked the designed walk: {'; '.join(bad)} (the report in {out}/ "
-        f"has the figures)",
-        file=sys.stderr,
-    )
-    return worst_exit_code(status for status, _ in statuses.values())
+
+
+EXTRA_CONFIGURATIONS = ("drake_defaults",)
+"""Rows the three-engine report adds beside those asked for: reported, not judged."""
+
+
+REPORTED = ("ideal", "mujoco", "drake")
+"""The engines the built-in reports measure (walker_mj.compare.report, engines_report); any other registered
+engine is compared by walker_mj.compare.registry_report."""
 
 
 def parse_engines(text: str) -> tuple[str, ...]:
-    """The ``--engines`` list: known names, the ideal reference included."""
+    """The ``--engines`` list: registered names (installed plugins' included, read now), the ideal reference
+    included, each once."""
+    known = engine_names()
     names = tuple(n.strip() for n in text.split(",") if n.strip())
-    bad = [n for n in names if n not in ("ideal", "mujoco", "drake", "compliant")]
-    if bad or "ideal" not in names or len(names) < 2:
-        raise WalkerError(f"--engines must list ideal and at least one of mujoco, drake, got '{text}'")
-    if "compliant" in names and sorted(names) != ["compliant", "ideal", "mujoco"]:
-        raise WalkerError(f"--engines: compliant is compared as ideal,mujoco,compliant, got '{text}'")
+    bad = [n for n in names if n not in known]
+    if bad:
+        raise WalkerError(f"--engines: unknown engine '{bad[0]}' (choose from {', '.join(known)})")
+    if "ideal" not in names or len(set(names)) < 2 or len(set(names)) != len(names):
+        raise WalkerError(
+            f"--engines must list ideal and at least one of {', '.join(known[1:])}, each once, got '{text}'"
+        )
     return names
+
+
+def run_registry(args: argparse.Namespace, gait, engines: tuple[str, ...], out: Path) -> int:
+    """Every engine's walk against the ideal one (:mod:`walker_mj.compare.registry_report`)."""
+    from walker_mj.compare.registry_report import FILES, RegistryCompare, build_registry_report
+
+    for flag, given in (("--contact-study", args.contact_study), ("--study-json", args.study_json)):
+        if given:
+            raise WalkerError(f"{flag}: the contact study is MuJoCo's report; use --engines ideal,mujoco")
+    if not any(get_engine(name).takes_settings for name in engines):
+        refuse_unused_settings(args, f"a comparison of {', '.join(engines)}")
+    for name in FILES:
+        check_output(out / name, args.force)
+    spec = RegistryCompare(
+        engines=engines,
+        steps=args.steps,
+        settings=settings_from_args(args),
+        torque_limit=args.torque_limit,
+        controller=args.controller,
+        command=command_line(args),
+    )
+    note = (lambda s: None) if args.quiet else (lambda s: print(s, file=sys.stderr))
+    note(f"[compare] gait '{gait.name or args.gait}', engines {', '.join(engines)}, {args.steps} steps -> {out}/")
+    doc = build_registry_report(gait, out, spec, progress=note)
+    print(f"{'engine':<16} {'status':<12} {'steps':>5} {'period err':>11} {'length err':>11} {'dq1- err':>10}")
+    for r in doc["rows"]:
+        errs = [pct(r["rel"][k], sign=True) if r["steady"]["period"] is not None else "—" for k in r["rel"]]
+        print(f"{r['engine']:<16} {r['status']:<12} {r['steps']:>5} {errs[0]:>11} {errs[1]:>11} {errs[2]:>10}")
+    print_contact({r["engine"]: r["contact"] for r in doc["rows"]})
+    return verdict({r["engine"]: (r["status"], r["message"]) for r in doc["rows"]}, out)
 
 
 def run_compliant(args: argparse.Namespace, gait, out: Path) -> int:
@@ -180,12 +246,17 @@ def run_engines(args: argparse.Namespace, gait, engines: tuple[str, ...], out: P
     )
     rows = next(iter(m["orbit"].values()))
     print_orbit_table(rows)
-    return verdict({LABELS[k]: (r["status"], r["message"]) for k, r in rows.items()}, out)
+    print_contact({LABELS[k]: r.get("contact", "") for k, r in rows.items()})
+    judged = {LABELS[k]: (r["status"], r["message"]) for k, r in rows.items() if k not in EXTRA_CONFIGURATIONS}
+    extras = {LABELS[k]: (r["status"], r["message"]) for k, r in rows.items() if k in EXTRA_CONFIGURATIONS}
+    return verdict(judged, out, extras)
 
 
 def command_line(args: argparse.Namespace) -> str:
     """The three-engine command as the report records it (the options that change its numbers)."""
     parts = ["walker-mj compare", f"--gait {args.gait}", f"--engines {args.engines}", f"--steps {args.steps}"]
+    if args.controller != "fl":
+        parts.append(f"--controller {args.controller}")
     for flag, value in (
         ("--torque-limit", args.torque_limit),
         ("--contact", args.contact),
@@ -194,6 +265,14 @@ def command_line(args: argparse.Namespace) -> str:
         if value is not None:
             parts.append(f"{flag} {value:g}" if isinstance(value, float) else f"{flag} {value}")
     return " ".join(parts)
+
+
+def print_contact(lines: dict) -> None:
+    """Each run's stance-foot bounces, time off the floor and slide (label -> summary line; nothing where
+    they are all zero: :func:`walker_mj.sim.contact_figures.summary`)."""
+    for label, text in lines.items():
+        if text:
+            print(f"{label}: {text}")
 
 
 def print_orbit_table(rows: dict) -> None:

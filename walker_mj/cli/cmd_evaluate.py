@@ -81,9 +81,9 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def evaluate_to_dict(gait, stated_dq1=None, n_sim: int = 0, poincare: bool = False, basis: str = "motor") -> dict:
     """Metrics (and full-order checks where needed or asked) of a gait as a JSON-ready dict."""
-    from walker_mj.gait.constraints import DesignSettings, violations
+    from walker_mj.gait.constraints import DesignSettings
     from walker_mj.gait.invariance import INVARIANCE_TOL, invariance_defect
-    from walker_mj.gait.optimize import evaluate_gait
+    from walker_mj.gait.optimize import design_check, evaluate_gait
 
     design = gait.extra.get("design", {}) if isinstance(gait.extra, dict) else {}
     settings = None
@@ -105,10 +105,12 @@ def evaluate_to_dict(gait, stated_dq1=None, n_sim: int = 0, poincare: bool = Fal
         "invariance_defect": defect.to_dict(),
         "invariance_tol": INVARIANCE_TOL,
     }
+    check = design_check(gait, settings)  # on the design grid and the fine check grid
     closed = {
         "metrics": m,
         "periodic_orbit_exists": bool(zd.exists),
-        "violations": violations(zd, settings, gait.params.m_total * gait.params.g),
+        "violations": check["violations"],
+        "constraint_check": check,
         "settings_checked": settings.to_dict(),
     }
     if invariant:
@@ -213,7 +215,7 @@ def run(args: argparse.Namespace) -> int:
     )
     check_output(args.out, args.force)
     if described(args):
-        return _write(args, robot_gait_to_dict(args.gait or "default", args.robot))
+        return _write(args, robot_gait_to_dict(args.gait or "default", args.robot, args.other_robot))
     if (args.gait is None) == (args.seed_f is None):
         raise GaitError("give either a gait file (or 'default'/'seed') or --seed-f with 8 numbers")
     stated = None
@@ -242,13 +244,14 @@ def run(args: argparse.Namespace) -> int:
     return _write(args, evaluate_to_dict(gait, stated, args.simulate, args.poincare, args.torque_basis))
 
 
-def robot_gait_to_dict(gait: str, robot: str) -> dict:
-    """A described robot's gait: the file's design metrics and the zero dynamics' figures recomputed from it."""
+def robot_gait_to_dict(gait: str, robot: str, other_robot: bool = False) -> dict:
+    """A described robot's gait: the file's design metrics and the zero dynamics' figures recomputed from it (on the
+    robot given: refused unless it is the design robot or ``other_robot``)."""
     from walker_mj.api import robot_gait_for
 
-    g = robot_gait_for(gait, robot)
+    g = robot_gait_for(gait, robot, allow_other_robot=other_robot)
     return {
-        "robot": g.plant.name,
+        **g.identity(),
         "gait": g.name,
         "file": str(g.path),
         "rotor_inertia_modelled": g.doc.get("rotor_inertia_modelled"),
@@ -259,10 +262,37 @@ def robot_gait_to_dict(gait: str, robot: str) -> dict:
 
 
 def _write(args: argparse.Namespace, out: dict) -> int:
-    """The JSON on stdout, or into ``--out``."""
+    """The JSON on stdout, or into ``--out``; then the one-line verdict on stderr (its exit code)."""
     if args.out:
         atomic_write_json(args.out, out, force=True)
-        return 0
+    else:
+        print_json(out)
+    code, line = verdict(out)
+    print(line, file=sys.stderr)
+    return code
 
-    print_json(out)
-    return 0
+
+def verdict(out: dict) -> tuple[int, str]:
+    """(exit code, one line) of an evaluation: 0 when the gait has a periodic orbit and violates none of
+    its design constraints, 3 when it has no periodic orbit or violates one (docs/cli.md)."""
+    name = out.get("name") or out.get("gait") or "unnamed"
+    if "zero_dynamics" in out:  # a described robot's gait: the zero dynamics' figures recomputed
+        zd = out["zero_dynamics"] or {}
+        if zd.get("exists") is False or not zd.get("step_period"):
+            return 3, f"walker-mj: verdict: gait '{name}' has no periodic orbit (its zero dynamics do not close)"
+        return 0, f"walker-mj: verdict: gait '{name}' ok: periodic orbit, period {zd['step_period']:.4f} s"
+    problems = []
+    if not out.get("periodic_orbit_exists"):
+        problems.append("no periodic orbit")
+    bad = out.get("violations") if out.get("impact_invariant") else None
+    if bad:
+        problems.append(f"violates its design constraints ({', '.join(map(str, bad))})")
+    if out.get("full_order_poincare", {}).get("exists") is False:
+        problems.append("no fixed point of the full-order map")
+    sim = out.get("full_order_simulation")
+    if sim and sim.get("status") != "ok":
+        problems.append(f"its full-order simulation is {sim.get('status')} after {sim.get('n_steps')} step(s)")
+    if problems:
+        return 3, f"walker-mj: verdict: gait '{name}' is not a walking gait: {'; '.join(problems)}"
+    invariant = "impact invariant" if out.get("impact_invariant") else "full-order orbit (not impact invariant)"
+    return 0, f"walker-mj: verdict: gait '{name}' ok: periodic orbit, {invariant}, no design constraint violated"

@@ -23,11 +23,15 @@ from walker_mj.cli.common import (
     step_count,
 )
 from walker_mj.cli.mujoco_args import add_settings_args, announce_work, refuse_unused_settings, settings_from_args
+from walker_mj import engines
+from walker_mj.engines import names as engine_names
 from walker_mj.exceptions import RenderError
 from walker_mj.render.backend import ensure_backend
 from walker_mj.sim.outcome import exit_code, verdict_line
 
-ENGINES = ("mujoco", "ideal")
+DEFAULT_OUT = "out/render/walk.mp4"
+"""Where the video goes without ``--out`` (folders under ``out/`` are created)."""
+
 MAX_SIZE = 4096
 """Largest accepted frame width or height [px]."""
 MAX_FPS = 240.0
@@ -49,7 +53,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     add_gait_argument(p)
     p.add_argument("--steps", type=step_count, default=6, help="number of steps (default 6)")
-    p.add_argument("--out", default="out/render/walk.mp4", help="output mp4 (default out/render/walk.mp4)")
+    p.add_argument(
+        "--out", default=DEFAULT_OUT, help=f"output mp4 (default {DEFAULT_OUT}; a folder outside out/ must exist)"
+    )
     p.add_argument("--width", type=even_size, default=640, help="frame width [px] (default 640)")
     p.add_argument("--height", type=even_size, default=480, help="frame height [px] (default 480)")
     p.add_argument("--fps", type=pos_float, default=30.0, help="video frame rate [1/s], at most 240 (default 30)")
@@ -57,7 +63,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--ghost", action="store_true", help="draw the ideal hybrid model's robot as a translucent second figure"
     )
     p.add_argument(
-        "--engine", default="mujoco", help=f"engine drawn as the robot: {', '.join(ENGINES)} (default mujoco)"
+        "--engine",
+        default="mujoco",
+        help=f"registered engine drawn as the robot: {', '.join(engine_names())} (default mujoco)",
     )
     add_torque_limit_argument(p)
     add_controller_argument(p)
@@ -93,7 +101,7 @@ def render_walk(
         width, height: Frame size [px].
         fps: Frame rate [1/s].
         ghost: Draw the ideal run as a translucent figure.
-        engine: Engine drawn as the robot ("mujoco" or "ideal").
+        engine: Engine drawn as the robot (a registered engine whose run records a trajectory).
         force: Overwrite an existing output.
         runs: Already computed runs by engine name ({"ideal": .., "mujoco": ..}).
         label: Prefix of the progress lines.
@@ -109,7 +117,6 @@ def render_walk(
 
     backend = ensure_backend()  # before anything imports mujoco
     note(f"off-screen backend MUJOCO_GL={backend.name} ({backend.renderer})")
-    from walker_mj import engines
     from walker_mj.cli.cmd_simulate import simulate
     from walker_mj.render.video import render_run
 
@@ -152,22 +159,32 @@ def render_walk(
     return info, drawn
 
 
+def _refuse_missing_folder(out: str) -> None:
+    """An ``--out`` whose folder does not exist is refused (a mistyped folder is not created silently),
+    except under ``out/`` of the working folder, where every command's default outputs go (created)."""
+    path = Path(out)
+    if path.parent.is_dir() or (not path.is_absolute() and path.parts[0] == "out"):
+        return
+    raise RenderError(f"the folder of --out '{out}' does not exist ('{path.parent}'): create it first")
+
+
 def run(args: argparse.Namespace) -> int:
     """Execute ``render``."""
-    if args.engine not in ENGINES:
-        raise RenderError(f"unknown engine '{args.engine}' (choose from {', '.join(ENGINES)})")
-    if args.engine != "mujoco":
+    if args.engine not in engine_names():  # read now: an installed plugin's engine draws too
+        raise RenderError(f"unknown engine '{args.engine}' (choose from {', '.join(engine_names())})")
+    if not engines.get(args.engine).takes_settings:
         refuse_unused_settings(args, f"a render of the {args.engine} engine")
     if args.fps > MAX_FPS:
         raise RenderError(f"--fps must be at most {MAX_FPS:g}, got {args.fps:g}")
     if not str(args.out).lower().endswith(".mp4"):
         raise RenderError(f"output must be an .mp4 file, got '{args.out}'")
-    refuse_for_robot(args, **{"--engine ideal": args.engine != "mujoco"})
+    refuse_for_robot(args, **{f"--engine {args.engine}": args.engine != "mujoco"})  # a robot is drawn from MuJoCo
     check_output(args.out, args.force)
 
     ensure_backend()  # before the settings import mujoco
     settings = settings_from_args(args)
     gait = resolve_robot_gait(args)
+    _refuse_missing_folder(args.out)  # after the gait (whose errors come first), before any work
     if args.engine == "mujoco":
         announce_work(
             settings,

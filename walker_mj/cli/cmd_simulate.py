@@ -24,6 +24,7 @@ from walker_mj.exceptions import GaitError, WalkerError
 from walker_mj.util.progress import Progress
 from walker_mj.util.atomic import atomic_write_json
 from walker_mj import engines
+from walker_mj.sim import contact_figures
 from walker_mj.sim.outcome import exit_code, verdict_line
 
 
@@ -74,6 +75,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--no-plots", action="store_true", help="no PNGs (the default; kept for older scripts)")
     p.add_argument("--force", action="store_true", help="overwrite existing outputs")
     add_settings_args(p)
+    p.add_argument(
+        "--device",
+        default=None,
+        help="Warp device of the mjwarp engine: cpu or cuda (default: $WALKER_MJ_WARP_DEVICE, else Warp's default)",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress on stderr (errors are still reported)")
     p.set_defaults(func=run)
 
@@ -140,22 +146,28 @@ def check_feasible(gait) -> None:
 def print_table(result, stream=None) -> None:
     """Per-step period, step length, dq1- and peak motor torque as a table (on ``stream``, default stdout).
 
-    With a torque limit in the run's info, a step whose peak reached it is marked ``limit``.
+    With a torque limit in the run's info, a step whose peak reached it is marked ``limit``.  The stance
+    foot's bounces, time off the floor and slide per step follow where they are not zero
+    (:mod:`walker_mj.sim.contact_figures`), with a line of their largest values.
     """
     stream = stream if stream is not None else sys.stdout
     limit = result.info.get("torque_limit")
+    extra, extras = contact_figures.columns(result.steps)
     print(
         f"{'step':>4} {'t_touchdown[s]':>14} {'period[s]':>10} {'length[m]':>10} {'dq1-[rad/s]':>12} "
-        f"{'peak motor[Nm]':>14}",
+        f"{'peak motor[Nm]':>14}{extra}",
         file=stream,
     )
-    for s in result.steps:
+    for s, more in zip(result.steps, extras):
         mark = " limit" if limit is not None and s.peak_torque >= limit * (1 - 1e-9) else ""
         print(
             f"{s.index:>4} {s.t_touchdown:>14.4f} {s.period:>10.4f} {s.step_length:>10.4f} {s.dq1_minus:>12.4f} "
-            f"{s.peak_torque:>14.2f}{mark}",
+            f"{s.peak_torque:>14.2f}{more}{mark}",
             file=stream,
         )
+    contact = contact_figures.summary(result.steps)
+    if contact:
+        print(contact, file=stream)
     sat = result.info.get("saturation") or {}
     if limit is not None:
         clipped = f"; clipped on {sat['steps']} of {result.n_steps} steps" if sat.get("ticks") else ""
@@ -165,9 +177,15 @@ def print_table(result, stream=None) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Execute ``simulate``."""
-    # an unknown engine is one line naming the known ones
-    if not engines.get(args.engine).takes_settings:
+    mujoco_like = engines.get(args.engine).takes_settings  # an unknown engine is one line naming the known ones
+    if not mujoco_like:
         refuse_unused_settings(args, f"the {args.engine} engine")
+    if args.device is not None:
+        if args.engine != "mjwarp":
+            raise WalkerError(f"--device is the mjwarp engine's (Warp's device), not the {args.engine} engine's")
+        from walker_mj.sim import mjwarp_world
+
+        mjwarp_world.set_device(args.device)
     check_output(args.json_out, args.force)
     if args.traj:
         from walker_mj.sim.export import check_format
@@ -192,12 +210,12 @@ def run(args: argparse.Namespace) -> int:
     if not described(args):
         check_feasible(gait)
     note = (lambda text: None) if args.quiet else (lambda text: print(text, file=sys.stderr))
-    if args.engine == "mujoco":
+    if args.engine == "mujoco":  # the mjwarp engine checks its own work (walker_mj.sim.mjwarp_engine.check_work)
         announce_work(settings, args.steps, gait, note)
     note(f"simulating {args.steps} steps of gait '{gait.name or args.gait}' in the {args.engine} engine")
 
     bar = Progress(args.steps, f"{args.engine} steps", enabled=not args.quiet)
-    if args.engine == "mujoco" and not args.quiet:
+    if mujoco_like and not args.quiet:
         print(f"MuJoCo settings ({settings.name}): {settings.text()}", file=sys.stderr)
     result = simulate(
         args.engine,

@@ -13,16 +13,15 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-import time
 from pathlib import Path
 import subprocess
 
-from walker_mj.cli.common import job_count, pos_int, step_count
+from walker_mj.cli import study_robot
+from walker_mj.cli.common import described, job_count, pos_int, step_count
 from walker_mj.cli.runner_args import add_runner_args
+from walker_mj.engines import names as engine_names
 from walker_mj.exceptions import WalkerError
-
-CPU = "Intel Xeon Processor (Sapphire Rapids-class, 2 cores, KVM)"
-"""The CPU the committed map was measured on (written into the report for its timing)."""
+from walker_mj.util.machine import command_wall_time, cpu_text
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -69,7 +68,13 @@ def register(sub: argparse._SubParsersAction) -> None:
         action="store_true",
         help="rebuild report and figures from <out>/settings_map.json (with --force if they exist)",
     )
-    p.add_argument("--cpu", default=CPU, help="CPU model written beside the wall time")
+    p.add_argument(
+        "--engine",
+        default="mujoco",
+        help="engine of the walks: mujoco, or mjwarp (the points as worlds of MuJoCo Warp batches; no isolated impact); "
+        "another registered engine (an installed plugin's) is refused in one line, pointing to compare --engines",
+    )
+    p.add_argument("--device", default=None, help="Warp device of --engine mjwarp: cpu or cuda (default: Warp's)")
     p.add_argument("--force", action="store_true", help="overwrite existing outputs")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
@@ -106,11 +111,33 @@ def _commit() -> str | None:
         return None
 
 
+MAP_ENGINES = ("mujoco", "mjwarp")
+"""The engines the settings map walks its points in (its isolated impacts are MuJoCo C's, its batches MJWarp's)."""
+
+
+def check_map_engine(name: str) -> None:
+    """Refuse, before any work, an engine that is not registered (the registry read now, installed plugins
+    included) or that the map cannot walk (one line, naming what can)."""
+    known = engine_names()
+    if name not in known:
+        raise WalkerError(f"--engine: unknown engine '{name}' (choose from {', '.join(known)})")
+    if name not in MAP_ENGINES:
+        raise WalkerError(
+            f"--engine {name}: the settings map walks its points in {' or '.join(MAP_ENGINES)} only; compare "
+            f"{name} with the ideal walk by 'walker-mj compare --engines ideal,{name}'"
+        )
+
+
 def run(args: argparse.Namespace) -> int:
     """Execute ``study``."""
     from walker_mj.study.map_report import check_outputs, write_report
     from walker_mj.study.settings_map import JOURNAL, run_map, summarize
 
+    check_map_engine(args.engine)
+    if described(args):  # a described robot's map: walker_mj.study.robot_map
+        if args.engine != "mujoco":
+            raise WalkerError(f"--engine {args.engine}: a described robot's map walks in MuJoCo only (--engine mujoco)")
+        return study_robot.run(args)
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise WalkerError(f"output folder '{out}' is a file")
@@ -131,6 +158,12 @@ def run(args: argparse.Namespace) -> int:
         return 0
     if args.quick and args.fine:
         raise WalkerError("--quick and --fine: choose one")
+    if args.device is not None:
+        if args.engine != "mjwarp":
+            raise WalkerError("--device is the mjwarp engine's (Warp's device): add --engine mjwarp")
+        from walker_mj.sim import mjwarp_world
+
+        mjwarp_world.set_device(args.device)
     check_outputs(out, args.force)
     journal = out / JOURNAL
     if journal.exists() and not args.resume:
@@ -143,12 +176,16 @@ def run(args: argparse.Namespace) -> int:
         raise WalkerError(f"--tail ({tail}) must be below --steps ({steps})")
     gaits = _gaits(args.gaits, args.quick)
     where = args.scheduler or f"{args.jobs} local job(s)"
-    print(
-        f"[study] {'quick ' if args.quick else 'fine ' if args.fine else ''}map of {len(gaits)} gait(s), "
-        f"{steps} steps, on {where} -> {out}/",
-        file=sys.stderr,
-    )
-    t0 = time.perf_counter()
+    if args.engine == "mjwarp":  # one process: the points are worlds of MJWarp batches (no Dask workers)
+        if args.scheduler:
+            raise WalkerError("--scheduler: the mjwarp engine walks the map in MJWarp batches in this process")
+        where = "MJWarp batches in this process"
+    if not args.quiet:
+        print(
+            f"[study] {'quick ' if args.quick else 'fine ' if args.fine else ''}map of {len(gaits)} gait(s), "
+            f"{steps} steps, on {where} -> {out}/",
+            file=sys.stderr,
+        )
     commit = _commit()
     mp = run_map(
         gaits,
@@ -162,12 +199,13 @@ def run(args: argparse.Namespace) -> int:
         journal=journal,
         resume=args.resume,
         keep_going=args.keep_going,
+        engine=args.engine,
     )
-    mp["cpu"], mp["commit"] = args.cpu, commit
-    path = write_report(mp, out, force=args.force)
+    mp["cpu"], mp["commit"] = cpu_text(args.scheduler), commit
+    path = write_report(mp, out, force=args.force, clock=command_wall_time)  # start-up and figures included
     journal.unlink(missing_ok=True)
     print(
-        f"[study] {mp['n_points']} points in {time.perf_counter() - t0:.1f} s wall on {where} "
+        f"[study] {mp['n_points']} points in {command_wall_time():.1f} s wall on {where} "
         f"({mp['n_resumed']} measured points resumed) -> {path}",
         file=sys.stderr,
     )

@@ -10,6 +10,7 @@ atomically, and prints a short summary table.  Results do not depend on
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 import time
 from pathlib import Path
@@ -18,22 +19,37 @@ from walker_mj.cli.common import (
     add_controller_argument,
     add_gait_argument,
     check_output,
+    described,
     job_count,
     parse_int,
     pos_float,
     pos_int,
-    resolve_gait,
+    refuse_for_robot,
+    resolve_robot_gait,
     step_count,
 )
 from walker_mj.cli.mujoco_args import add_settings_args, refuse_unused_settings, settings_from_args
 from walker_mj.cli.runner_args import add_runner_args
-from walker_mj.robust.sweeps import KINDS as SWEEP_KINDS
+from walker_mj.robust.sweeps import kinds as sweep_kinds
 from walker_mj.exceptions import WalkerError
 from walker_mj.robust.runner import default_jobs
-from walker_mj.robust.sweeps import SweepSpec, check_sweep_work, design_peak, make_cases, run_sweep
+from walker_mj.robust.sweeps import (
+    LIMIT_FACTOR,
+    SweepSpec,
+    check_sweep_work,
+    design_peak,
+    make_cases,
+    output_paths,
+    run_sweep,
+    sweep_kind,
+    sweep_limit,
+)
 
-KINDS = (*SWEEP_KINDS, "basin")
-"""The registered MuJoCo sweeps (:data:`walker_mj.robust.sweeps.SWEEPS`) and the basin of attraction."""
+
+def kinds() -> tuple[str, ...]:
+    """``KIND``'s choices, read when the parser is built: the registered and installed MuJoCo sweeps
+    (:func:`walker_mj.robust.sweeps.kinds`) and the basin of attraction."""
+    return (*sweep_kinds(), "basin")
 
 
 def _grid_size(text: str) -> int:
@@ -50,10 +66,21 @@ def _seed(text: str) -> int:
     return value
 
 
+def _phases(text: str) -> tuple[float, ...]:
+    try:
+        values = tuple(sorted({float(v) for v in text.split(",") if v.strip()}))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {text!r}") from None
+    if not values or not all(0.0 <= v < 1.0 for v in values):
+        raise argparse.ArgumentTypeError(f"phases must lie in [0, 1), got {text!r}")
+    return values
+
+
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``sweep`` sub-command."""
     p = sub.add_parser("sweep", help="robustness sweeps in MuJoCo and the basin of attraction (JSON + PNG)")
-    p.add_argument("kind", metavar="KIND", choices=KINDS, help=f"one of {', '.join(KINDS)}")
+    choices = kinds()
+    p.add_argument("kind", metavar="KIND", choices=choices, help=f"one of {', '.join(choices)}")
     add_gait_argument(p)
     p.add_argument("--n", type=_grid_size, default=None, help="levels per axis (default: 9; basin 11)")
     p.add_argument(
@@ -85,6 +112,27 @@ def register(sub: argparse._SubParsersAction) -> None:
         "a run that needs more saturates and is reported as 'saturated', not survived; "
         "not used by basin and torque_limit)",
     )
+    p.add_argument(
+        "--push-max",
+        type=pos_float,
+        default=None,
+        metavar="P",
+        help="push: the largest impulse [N s], the levels P/n .. P both ways (default 15)",
+    )
+    p.add_argument(
+        "--push-phases",
+        type=_phases,
+        default=None,
+        metavar="S,S,...",
+        help="push: the gait phases s in [0, 1) of the push (default 0.1,0.3,0.5,0.7,0.9)",
+    )
+    p.add_argument(
+        "--engines",
+        default=None,
+        metavar="E,E,...",
+        help="basin: the engines computed, registered names whose runner takes a start state (installed plugins' "
+        "included; default ideal,mujoco)",
+    )
     add_controller_argument(p)
     p.add_argument("--force", action="store_true", help="overwrite existing outputs")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -92,16 +140,46 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
+def push_range(args: argparse.Namespace) -> dict:
+    """The SweepSpec fields of ``--push-max`` and ``--push-phases`` (given only with ``sweep push``)."""
+    given = {k: v for k, v in (("push_max", args.push_max), ("push_phases", args.push_phases)) if v is not None}
+    if given and args.kind != "push":
+        raise WalkerError(f"--{next(iter(given)).replace('_', '-')}: only with 'sweep push'")
+    return given
+
+
+def _basin_engines(args: argparse.Namespace) -> tuple[str, ...]:
+    """``--engines`` of ``sweep basin``: registered engines (read now), each once, each able to start off the
+    designed state; refused with any other kind."""
+    from walker_mj.robust.basin import ENGINES
+    from walker_mj.robust.robot_basin import check_engine
+
+    if args.engines is None:
+        return ENGINES
+    if args.kind != "basin":
+        raise WalkerError(f"--engines: only with 'sweep basin' (sweep {args.kind} walks MuJoCo)")
+    names = tuple(n.strip() for n in args.engines.split(",") if n.strip())
+    if not names or len(set(names)) != len(names):
+        raise WalkerError(f"--engines: one or more registered engines, each once, got '{args.engines}'")
+    for name in names:
+        check_engine(name)
+    return names
+
+
 def run(args: argparse.Namespace) -> int:
     """Execute ``sweep``."""
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise WalkerError(f"output folder '{out}' is a file")
-    names = (
-        ("basin.json", "basin.png") if args.kind == "basin" else (f"sweep_{args.kind}.json", f"sweep_{args.kind}.png")
+    paths = (
+        (out / "basin.json", out / "basin.png")
+        if args.kind == "basin"
+        else output_paths(args.kind, out, args.controller)
     )
-    for name in names:
-        check_output(out / name, args.force)
+    push = push_range(args)
+    basin_engines = _basin_engines(args)
+    for path in paths:
+        check_output(path, args.force)
     if args.kind == "basin":
         refuse_unused_settings(args, "'sweep basin' (at the MJCF's own settings)")
     settings = settings_from_args(args)
@@ -109,13 +187,14 @@ def run(args: argparse.Namespace) -> int:
         raise WalkerError(
             "'sweep basin' runs feedback linearisation only; the CLF-QP's basin is in scripts/controller_study.py"
         )
-    gait = resolve_gait(args.gait)
+    refuse_for_robot(args, **{f"sweep {args.kind}": args.kind == "mismatch"})
+    gait = resolve_robot_gait(args)
     jobs = args.jobs or default_jobs()
     t0 = time.perf_counter()
     if args.kind == "basin":
         from walker_mj.robust.basin import BasinSpec, run_basin
 
-        spec = BasinSpec(n=args.n or 11, scuff_check=not args.no_scuff_check)
+        spec = BasinSpec(n=args.n or 11, scuff_check=not args.no_scuff_check, engines=basin_engines)
         if args.steps:
             spec.n_steps = args.steps
         run_basin(gait, spec, jobs=jobs, out=out, force=True, progress=not args.quiet, scheduler=args.scheduler)
@@ -128,18 +207,47 @@ def run(args: argparse.Namespace) -> int:
             mujoco=settings.to_dict(),
             torque_limit=args.torque_limit,
             controller=args.controller,
+            **push,
         )
 
         design_peak(gait)  # a gait file's bad design peak is refused before the settings line
         check_sweep_work(spec, make_cases(args.kind, spec))
-        print(f"[sweep] MuJoCo settings ({settings.name}): {settings.text()}", file=sys.stderr)
+        if not args.quiet:
+            print(
+                f"[sweep] MuJoCo settings ({settings.name}): {applied_text(args.kind, gait, spec, settings)}",
+                file=sys.stderr,
+            )
         from walker_mj.sim.mujoco_model import MujocoWalker
+        from walker_mj.sim.mujoco_robot import RobotWalker
 
-        for warning in MujocoWalker(gait.params, settings=settings).effective["warnings"]:
+        walker = RobotWalker(gait.plant, settings) if described(args) else MujocoWalker(gait.params, settings=settings)
+        for warning in walker.effective["warnings"]:
             print(f"walker-mj: warning: {warning}", file=sys.stderr)
-        run_sweep(
+        doc = run_sweep(
             args.kind, gait, spec, jobs=jobs, out=out, force=True, progress=not args.quiet, scheduler=args.scheduler
         )
+        _refuse_all_errors(doc["runs"], paths[0])
     where = args.scheduler or f"{jobs} local job(s)"
     print(f"[sweep] {args.kind}: {time.perf_counter() - t0:.1f} s on {where}", file=sys.stderr)
     return 0
+
+
+def applied_text(kind: str, gait, spec: SweepSpec, settings) -> str:
+    """The settings line with the motor limit the runs actually get (the sweep's own rule when the
+    command line gave none; ``swept`` for the torque_limit sweep)."""
+    if sweep_kind(kind).own_limit:
+        return settings.text().replace("torque limit none", "torque limit swept (one per run)")
+    limit = sweep_limit(gait, spec)
+    rule = (
+        "as given"
+        if spec.torque_limit is not None
+        else f"{LIMIT_FACTOR:g} x the design peak {design_peak(gait):.1f} N m"
+    )
+    return dataclasses.replace(settings, torque_limit=limit).text() + f" ({rule})"
+
+
+def _refuse_all_errors(runs: list[dict], path: Path) -> None:
+    """A sweep none of whose runs could start measured nothing: one error line, exit 2 (the JSON
+    holds every run's message)."""
+    if runs and all(r["status"] == "error" for r in runs):
+        raise WalkerError(f"every one of the {len(runs)} runs failed to start ({runs[0]['message']}); see {path}")

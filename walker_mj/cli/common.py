@@ -11,7 +11,8 @@ from walker_mj.util.atomic import check_writable, claim_output
 from walker_mj.util.jsonfile import dumps_json
 from walker_mj.util.limits import JOBS_PER_CPU, MAX_STEPS, max_jobs
 from walker_mj.api import load_gait
-from walker_mj.control import CONTROLLERS
+from walker_mj.control import CONTROLLERS, controller_names
+from walker_mj.robot.description import robot_names
 
 
 def parse_int(text: str) -> int:
@@ -83,7 +84,7 @@ def add_gait_argument(parser: argparse.ArgumentParser) -> None:
 THREE_LINK = "three-link"
 """``--robot``'s default: the seed's three-link walker."""
 
-ROBOT_COMMANDS = ("simulate", "evaluate", "render")
+ROBOT_COMMANDS = ("simulate", "evaluate", "render", "sweep", "compare", "view", "validate", "study", "optimize")
 """The sub-commands that walk a described robot; the others refuse any robot but the three-link walker."""
 
 
@@ -96,16 +97,25 @@ def add_robot_argument(parser: argparse.ArgumentParser, command: str) -> None:
         default=THREE_LINK,
         metavar="ROBOT",
         help=(
-            "three-link (default), rabbit, or a robot description JSON file"
+            f"{', '.join(robot_names())}, or a robot description JSON file (default: three-link, or the robot a "
+            "robot-generic gait file names)"
             if takes
             else f"three-link only (the default; the described robots walk in {', '.join(ROBOT_COMMANDS)})"
         ),
     )
+    if takes:
+        parser.add_argument(
+            "--other-robot",
+            action="store_true",
+            help="walk a gait designed for another robot (another sha256 of its physics) on --robot's physics, its "
+            "impact invariance and orbit recomputed for them (default: refused)",
+        )
     parser.set_defaults(robot_command=command)
 
 
 def check_robot(args: argparse.Namespace) -> None:
-    """Refuse ``--robot`` other than the three-link walker on a sub-command that cannot take one (one line)."""
+    """Refuse ``--robot`` other than the three-link walker on a sub-command that cannot take one (one line); on one
+    that can, ``--robot`` left out with a robot-generic gait file is the gait's design robot (:func:`gait_robot`)."""
     from walker_mj.exceptions import ArgumentError
 
     robot = getattr(args, "robot", THREE_LINK)
@@ -115,15 +125,37 @@ def check_robot(args: argparse.Namespace) -> None:
             f"--robot {robot}: 'walker-mj {command}' takes the three-link walker only (yet); "
             f"{', '.join(ROBOT_COMMANDS)} take a described robot"
         )
+    if robot == THREE_LINK and command in ROBOT_COMMANDS and _names_planar_gait(args):
+        args.robot = robot = gait_robot(args.gait)
+    if robot == THREE_LINK and getattr(args, "other_robot", False):
+        raise ArgumentError("--other-robot: only with a described robot (--robot rabbit or a description file)")
+
+
+def _names_planar_gait(args: argparse.Namespace) -> bool:
+    from walker_mj.gait.planar_gaitfile import is_planar_gait  # numpy and the model: not at CLI start
+
+    gait = getattr(args, "gait", None)
+    return isinstance(gait, str) and gait.endswith(".json") and is_planar_gait(gait)
+
+
+def gait_robot(gait: str) -> str:
+    """The description file of a robot-generic gait file's design robot (``--robot`` left out: the robot the gait
+    names, by name and sha256, found shipped, installed or next to the gait file)."""
+    from walker_mj.gait.robot_gait import RobotGait  # the robot-generic law: numpy work at import, not at CLI start
+
+    return str(RobotGait(gait).robot_file)
 
 
 def resolve_robot_gait(args: argparse.Namespace):
     """The gait of ``--gait`` for ``--robot``: a three-link :class:`Gait`, or the described robot's
-    :class:`~walker_mj.gait.robot_gait.RobotGait` (:func:`walker_mj.api.robot_gait_for`)."""
+    :class:`~walker_mj.gait.robot_gait.RobotGait` (:func:`walker_mj.api.robot_gait_for`; ``--other-robot``: a
+    gait designed for other physics walked on the robot's)."""
     from walker_mj.api import robot_gait_for
 
     robot = getattr(args, "robot", THREE_LINK)
-    return resolve_gait(args.gait) if robot == THREE_LINK else robot_gait_for(args.gait, robot)
+    if robot == THREE_LINK:
+        return resolve_gait(args.gait)
+    return robot_gait_for(args.gait, robot, allow_other_robot=getattr(args, "other_robot", False))
 
 
 def described(args: argparse.Namespace) -> bool:
@@ -173,13 +205,17 @@ def add_torque_limit_argument(parser: argparse.ArgumentParser) -> None:
 
 
 def add_controller_argument(parser: argparse.ArgumentParser) -> None:
-    """The ``--controller`` option: the output controller of the gait (:data:`walker_mj.control.CONTROLLERS`)."""
+    """The ``--controller`` option: the output controller of the gait (:data:`walker_mj.control.CONTROLLERS`
+    and the installed plugins', read when the parser is built)."""
+    names = controller_names()
+    extra = names[len(CONTROLLERS) :]
     parser.add_argument(
         "--controller",
-        choices=CONTROLLERS,
+        choices=names,
         default="fl",
         help="output controller: fl (feedback linearisation, motors clipped at the limit; default) "
-        "or clf-qp (CLF-QP with the motor limit and the stance foot's contact as constraints)",
+        "or clf-qp (CLF-QP with the motor limit and the stance foot's contact as constraints)"
+        + (f"; installed plugins: {', '.join(extra)}" if extra else ""),
     )
 
 

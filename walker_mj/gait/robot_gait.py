@@ -4,7 +4,9 @@ It wraps a robot-generic HZD gait file (:mod:`walker_mj.gait.planar_gaitfile`) w
 engine asks of a gait -- the robot it was designed for, its post-impact state, its controller and
 its designed orbit (the fixed point of its zero dynamics on a fine grid, :class:`~walker_mj.sim.outcome.OrbitReference`)
 -- as the three-link :class:`~walker_mj.gait.gaitfile.Gait` does.  :func:`robot_gait` finds a
-gait by name for a robot (``default`` is the robot's shipped gait).
+gait by name for a robot (``default`` is the robot's shipped gait) and checks that the robot given is the
+gait's design robot by the hash of its physics (:mod:`walker_mj.robot.identity`); on another robot's physics it
+refuses, unless asked to walk the gait's design there (:meth:`RobotGait.on_robot`: the orbit recomputed).
 """
 
 from __future__ import annotations
@@ -16,10 +18,12 @@ from pathlib import Path
 import numpy as np
 
 from walker_mj.control.planar import PLANAR_GAINS, PlanarHZDController
-from walker_mj.exceptions import GaitError
-from walker_mj.gait.planar_gaitfile import GAIT_DIR, load_planar_gait
-from walker_mj.gait.planar_hzd import PlanarZeroDynamics
+from walker_mj.control.planar_clf_controller import PlanarCLFQPController
+from walker_mj.exceptions import GaitError, RobotError
+from walker_mj.gait.planar_gaitfile import GAIT_DIR, design_robot, gait_problem, hzd_on, read_gait_doc
+from walker_mj.gait.planar_hzd import PlanarZeroDynamics, phase_misfit
 from walker_mj.robot.description import RobotDescription
+from walker_mj.robot.identity import physics, robot_sha256, short
 from walker_mj.sim.outcome import OrbitReference
 
 DEFAULT_GAITS = {"rabbit": "rabbit_frost"}
@@ -28,30 +32,140 @@ DEFAULT_GAITS = {"rabbit": "rabbit_frost"}
 ORBIT_GRID = 401
 """Phase-grid points of the zero dynamics that give the designed orbit."""
 
+MAX_GRAVITY = 1000.0
+"""The largest gravity [m/s^2] the described robots' engines walk (100 g)."""
+
+MAX_VALUE = 1e6
+"""The largest magnitude of any other physical value (SI) the described robots' engines walk."""
+
+MAX_LINKS = 3
+"""The most links per leg the described robots' engines walk (the hip-line phase is exact for any; the tests cover
+legs of 2 and 3 links, and the model's cost grows as the cube of the coordinates)."""
+
+OTHER_ROBOT_HINT = (
+    "give the robot it was designed for, or --other-robot (allow_other_robot=True) to walk its design on these physics"
+)
+"""How a refusal of another robot's gait ends."""
+
+
+def check_walkable(robot: RobotDescription) -> None:
+    """Refuse, in one line, a description the described robots' engines cannot walk: legs of one link or of more
+    than :data:`MAX_LINKS`, feet other than points (the gait's hip-line phase,
+    :func:`~walker_mj.gait.planar_hzd.phase_misfit`), gravity above
+    :data:`MAX_GRAVITY` or a value above :data:`MAX_VALUE`.
+
+    Raises:
+        RobotError: naming the robot and what does not fit.
+    """
+    misfit = phase_misfit(robot) or (f"legs of {robot.n_links} links" if robot.n_links > MAX_LINKS else "")
+    if misfit:
+        seed = " (the seed's walker has its own engines: --robot three-link)" if robot.n_links == 1 else ""
+        raise RobotError(
+            f"robot '{robot.name}': the engines walk legs of 2 to {MAX_LINKS} links with point feet (the gait's "
+            f"hip-line phase), not {misfit}{seed}"
+        )
+    if robot.gravity > MAX_GRAVITY:
+        raise RobotError(
+            f"robot '{robot.name}': gravity {robot.gravity:g} m/s^2 is above the {MAX_GRAVITY:g} the engines walk"
+        )
+    for key, value in _values(physics(robot)):
+        if value is not None and abs(value) > MAX_VALUE:
+            raise RobotError(
+                f"robot '{robot.name}': '{key}' = {value:g} is above the {MAX_VALUE:g} (SI) the engines walk"
+            )
+
+
+def _values(tree, prefix: str = ""):
+    """(key, number) of every number in :func:`~walker_mj.robot.identity.physics`'s nested form."""
+    if isinstance(tree, dict):
+        for k, v in tree.items():
+            yield from _values(v, f"{prefix}.{k}" if prefix else k)
+    elif isinstance(tree, list):
+        for i, v in enumerate(tree):
+            yield from _values(v, f"{prefix}[{i}]")
+    elif not isinstance(tree, str):
+        yield prefix, tree
+
 
 class RobotGait:
     """A robot-generic HZD gait and the robot it was designed for.
 
     Args:
         path: The gait file.
+        given: The robot to walk, if any: taken as the design robot where its physics have the file's sha256
+            (else the design robot is looked up by the file's name and sha256, :func:`~walker_mj.gait.planar_gaitfile.design_robot`).
 
     Attributes:
         name, path, hzd (:class:`~walker_mj.gait.planar_hzd.PlanarHZD`), zeta_minus, doc (the file),
-        robot (the model's :class:`~walker_mj.robot.RobotDescription`: without rotors where the file says so),
-        plant (the robot the engines walk: by default the model's; :func:`robot_gait` sets the one asked for).
+        robot (the model's :class:`~walker_mj.robot.RobotDescription`: the design robot, without rotors where the file
+        says so, or the robot of :meth:`on_robot`), design_robot, design_sha256 (its
+        :func:`~walker_mj.robot.identity.robot_sha256`), robot_origin (where it was found), robot_file (its
+        description file; None: the robot given),
+        plant (the robot the engines walk: the model's physics; :func:`robot_gait` sets the description asked for).
     """
 
     default_gains = PLANAR_GAINS
 
-    def __init__(self, path: str | Path) -> None:
+    def __init__(self, path: str | Path, given: RobotDescription | None = None) -> None:
         self.path = Path(path)
         try:
-            self.hzd, self.zeta_minus, self.doc = load_planar_gait(self.path)
+            self.doc = read_gait_doc(self.path)
+            design = design_robot(self.doc, self.path, given)
+            self.robot, self.robot_origin, self.design_sha256, self.robot_file = design
+            self.hzd, self.zeta_minus = hzd_on(self.robot, self.doc)
+        except GaitError:
+            raise
         except (OSError, ValueError, KeyError, TypeError) as exc:
             raise GaitError(f"gait file '{self.path}': {type(exc).__name__}: {exc}") from None
         self.name = self.path.stem
-        self.robot: RobotDescription = self.hzd.model.robot
         self.plant: RobotDescription = self.robot
+        self.design_robot: RobotDescription = self.robot
+        """The robot the gait was designed on (as modelled); :attr:`robot` differs after :meth:`on_robot`."""
+
+    def identity(self) -> dict:
+        """The robot walked and the gait's design robot, by name and sha256, and whether the orbit is the design's."""
+        return {
+            "robot": self.plant.name,
+            "robot_sha256": robot_sha256(self.plant),
+            "design_robot": self.design_robot.name,
+            "design_sha256": self.design_sha256,
+            "design_robot_found": self.robot_origin,
+            "reference_orbit": "designed" if self.robot is self.design_robot else "recomputed for the robot walked",
+        }
+
+    def on_robot(self, robot: RobotDescription) -> "RobotGait":
+        """This gait's design (its decision vector: the pre-impact pose and the free Bezier coefficients) on
+        ``robot``'s physics: the impact-invariance coefficients, the controller's model, the ideal engine's model and
+        the orbit the walks are judged against are all ``robot``'s.
+
+        Raises:
+            GaitError: the design has no periodic orbit on ``robot`` (the zero dynamics have no fixed point), or one
+            that is not walkable (:func:`_orbit_misfit`: the stance foot pulling on the ground, a joint past a limit).
+        """
+        check_walkable(robot)
+        if robot.n_links != self.robot.n_links:
+            raise GaitError(
+                f"gait '{self.name}' on robot '{robot.name}': its design has legs of {self.robot.n_links} links, the "
+                f"robot legs of {robot.n_links} (design a gait for it: walker-mj optimize --robot)"
+            )
+        g = copy.copy(self)
+        for cached in ("orbit", "zero_dynamics"):
+            g.__dict__.pop(cached, None)
+        g.hzd, g.zeta_minus = hzd_on(robot, self.doc)
+        g.robot = g.plant = robot
+        zd = g.zero_dynamics
+        where = f"gait '{self.name}' on robot '{robot.name}' (sha256 {short(robot_sha256(robot))})"
+        if not (np.isfinite(zd.zeta_star) and zd.zeta_star > 0.0):
+            raise GaitError(
+                f"{where}: no periodic orbit (the zero dynamics' delta^2 = {zd.delta2:.4g}, no fixed point)"
+            )
+        try:
+            misfit = _orbit_misfit(g)
+        except ValueError as exc:
+            raise GaitError(f"{where}: no periodic orbit ({str(exc).removeprefix('zeta_minus: ')})") from None
+        if misfit:
+            raise GaitError(f"{where}: its periodic orbit is not walkable: {misfit}")
+        return g
 
     def __repr__(self) -> str:
         return f"RobotGait({self.name!r}, robot={self.robot.name!r}, period {self.orbit['period']:.4f} s)"
@@ -66,22 +180,33 @@ class RobotGait:
     @property
     def metrics(self) -> dict:
         """The designed orbit's figures under the three-link gait file's names (``step_period`` [s],
-        ``step_length`` [m], ``speed`` [m/s], ``max_torque`` [N m]) and the zero dynamics' ``delta2``, ``zeta_minus``."""
+        ``step_length`` [m], ``speed`` [m/s], ``max_torque`` [N m], the same as ``max_torque_motor``: the orbit's inputs
+        are motor torques) and the zero dynamics' ``delta2``, ``zeta_minus``."""
         o, length = self.orbit, float(self.hzd.model.step_advance(self.q_minus))
         return {
             "step_period": float(o["period"]),
             "step_length": length,
             "speed": length / float(o["period"]),
             "max_torque": float(np.abs(o["tau"]).max()),
+            "max_torque_motor": float(np.abs(o["tau"]).max()),
             "cost_per_step": float(o["cost"]),
             "delta2": float(self.zero_dynamics.delta2),
             "zeta_minus": float(self.zero_dynamics.zeta_star),
         }
 
+    def to_dict(self) -> dict:
+        """The gait file's document (what a sweep fingerprints)."""
+        return copy.deepcopy(self.doc)
+
     @functools.cached_property
     def zero_dynamics(self) -> PlanarZeroDynamics:
         """The zero dynamics on :data:`ORBIT_GRID` phase points."""
         return PlanarZeroDynamics.build(self.hzd, ORBIT_GRID)
+
+    @property
+    def mu(self) -> float:
+        """The friction coefficient of the gait's design problem: the ideal engine's friction cone at impact."""
+        return float(gait_problem(self.doc).mu)
 
     @property
     def q_minus(self) -> np.ndarray:
@@ -100,13 +225,18 @@ class RobotGait:
         q, dq, _ = self.hzd.model.impact(self.q_minus, self.dq_minus)
         return q, dq
 
-    def controller(self, gains=None, torque_limit: float | None = None, kind: str = "fl"):
-        """The feedback-linearising HZD controller of this gait (the only kind for a described robot yet)."""
-        if kind not in ("fl", "hzd"):
-            raise GaitError(
-                f"controller: a described robot's gait takes the feedback-linearising law ('fl') only, got {kind!r}"
-            )
+    def controller(self, gains=None, torque_limit: float | None = None, kind: str = "fl", **options):
+        """The gait's controller: ``fl`` (or ``hzd``), the feedback-linearising HZD law, motors clipped at the limit;
+        ``clf-qp``, the RES-CLF QP with the motor box (:class:`~walker_mj.control.planar_clf_controller.PlanarCLFQPController`,
+        ``options``: its ``eps``, ``penalty``, ``reference``)."""
         g = gains or PLANAR_GAINS
+        if kind == "clf-qp":
+            return PlanarCLFQPController(self.hzd, g.kp, g.kd, torque_limit=torque_limit, **options)
+        if kind not in ("fl", "hzd") or options:
+            raise GaitError(
+                f"controller: a described robot's gait takes 'fl' (no options) or 'clf-qp', got {kind!r}"
+                + (f" with {sorted(options)}" if options else "")
+            )
         return PlanarHZDController(self.hzd, g.kp, g.kd, torque_limit=torque_limit)
 
     def reference(self) -> OrbitReference:
@@ -122,29 +252,70 @@ class RobotGait:
         )
 
 
-def robot_gait(robot: RobotDescription, gait: str | Path | RobotGait = "default") -> RobotGait:
-    """``robot``'s gait (walked on ``robot`` itself) by name (``default``: its shipped one; a stem of the shipped RABBIT gaits) or a gait file.
+LIMIT_SLACK = 1e-6
+"""How far [rad] an orbit recomputed for another robot may pass a joint limit (the design's own margin is 1e-3)."""
+
+
+def _orbit_misfit(g: RobotGait) -> str:
+    """What makes ``g``'s orbit unwalkable on its robot ('' if nothing): the stance foot pulling on the ground
+    (normal force <= 0), the impact's impulse outside the friction cone of the gait's problem (``mu``, the ideal
+    engine's cone) or a joint past its limit, on the orbit's grid."""
+    o, model = g.orbit, g.hzd.model
+    normal = np.asarray(o["force"])[:, 1]
+    if normal.min() <= 0.0:
+        return f"the stance foot would pull on the ground (normal force down to {normal.min():.1f} N)"
+    mu = g.mu
+    _, _, impulse = model.impact(o["q"][-1], o["dq"][-1])
+    if impulse[1] <= 0.0 or abs(impulse[0]) > mu * impulse[1]:
+        return f"the impact's impulse ({impulse[0]:.3g}, {impulse[1]:.3g}) N s leaves the friction cone of mu {mu:g}"
+    psi = model.motor_angles(o["q"])
+    for k, joint in enumerate(g.robot.joints * 2):
+        side = "stance" if k < len(g.robot.joints) else "swing"
+        if joint.upper is not None and psi[:, k].max() > joint.upper + LIMIT_SLACK:
+            return f"the {side} {joint.name} passes its upper limit {joint.upper:g} rad by {psi[:, k].max() - joint.upper:.3g} rad"
+        if joint.lower is not None and psi[:, k].min() < joint.lower - LIMIT_SLACK:
+            return f"the {side} {joint.name} passes its lower limit {joint.lower:g} rad by {joint.lower - psi[:, k].min():.3g} rad"
+    return ""
+
+
+def robot_gait(
+    robot: RobotDescription, gait: str | Path | RobotGait = "default", allow_other_robot: bool = False
+) -> RobotGait:
+    """``robot``'s gait, walked on ``robot`` itself, by name (``default``: its shipped one; a stem of the shipped
+    RABBIT gaits) or a gait file.  ``robot`` must be the gait's design robot (the same sha256 of its physics,
+    whatever its name); with ``allow_other_robot`` the gait's design is walked on ``robot``'s physics instead, its
+    orbit recomputed (:meth:`RobotGait.on_robot`).
 
     Raises:
+        RobotError: a robot the engines cannot walk (:func:`check_walkable`).
         GaitError: no default gait for the robot, an unknown name, or a gait designed for another robot.
     """
-    if isinstance(gait, RobotGait):
-        g = copy.copy(gait)
-    else:
-        spec = str(gait)
-        if spec == "default":
-            if robot.name not in DEFAULT_GAITS:
-                raise GaitError(f"gait: robot '{robot.name}' has no shipped gait; give a gait file designed for it")
-            spec = DEFAULT_GAITS[robot.name]
-        shipped = sorted(p.stem for p in GAIT_DIR.glob("*.json"))
-        path = GAIT_DIR / f"{spec}.json" if spec in shipped else Path(spec)
-        if not path.is_file():
-            raise GaitError(
-                f"gait: unknown gait '{spec}' for robot '{robot.name}' (not a file, and not one of "
-                f"default, {', '.join(shipped)})"
-            )
-        g = RobotGait(path)
-    if g.robot.name != robot.name:
-        raise GaitError(f"gait: '{g.name}' was designed for robot '{g.robot.name}', not '{robot.name}'")
-    g.plant = robot
-    return g
+    check_walkable(robot)
+    g = copy.copy(gait) if isinstance(gait, RobotGait) else RobotGait(_gait_path(robot, gait), given=robot)
+    sha = robot_sha256(robot)
+    if sha == robot_sha256(g.robot):
+        g.plant = robot
+        return g
+    if allow_other_robot:
+        return g.on_robot(robot)
+    raise GaitError(
+        f"gait '{g.name}' was designed for robot '{g.design_robot.name}' (sha256 {short(g.design_sha256)}), not for "
+        f"this description of '{robot.name}' (sha256 {short(sha)}): {OTHER_ROBOT_HINT}"
+    )
+
+
+def _gait_path(robot: RobotDescription, gait: str | Path) -> Path:
+    """The gait file of ``gait`` for ``robot``: ``default`` (its shipped gait), a shipped gait's stem or a file."""
+    spec = str(gait)
+    if spec == "default":
+        if robot.name not in DEFAULT_GAITS:
+            raise GaitError(f"gait: robot '{robot.name}' has no shipped gait; give a gait file designed for it")
+        spec = DEFAULT_GAITS[robot.name]
+    shipped = sorted(p.stem for p in GAIT_DIR.glob("*.json"))
+    path = GAIT_DIR / f"{spec}.json" if spec in shipped else Path(spec)
+    if not path.is_file():
+        raise GaitError(
+            f"gait: unknown gait '{spec}' for robot '{robot.name}' (not a file, and not one of "
+            f"default, {', '.join(shipped)})"
+        )
+    return path

@@ -27,15 +27,17 @@ from pathlib import Path
 import numpy as np
 
 from walker_mj.control.gains import DEFAULT_GAINS
-from walker_mj.engines import build_controller
+from walker_mj.engines import build_controller, described
 from walker_mj.exceptions import WalkerError
 from walker_mj.gait.gaitfile import Gait
+from walker_mj.robust import robot_basin
 from walker_mj.robust.runner import run_tasks
 from walker_mj.provenance import stamp
 from walker_mj.util.atomic import atomic_write_json, check_writable, staged_folder
 from walker_mj.model.three_link import ThreeLinkModel
 
 ENGINES = ("ideal", "mujoco")
+"""The engines of a basin by default (``sweep basin --engines`` takes any registered one that takes ``start=``)."""
 
 
 def section(q_minus, dq_minus) -> np.ndarray:
@@ -159,8 +161,10 @@ def basin_point(
             run = walk_mujoco(gait, {"n_steps": n_steps, "scuff_check": scuff_depth is not None}, q0=q0, dq0=dq0)
         errors = _errors(run.steps, ref)
         status, message = run.status, run.message
-    else:
-        raise WalkerError(f"unknown engine '{engine}' (choose from {', '.join(ENGINES)})")
+    else:  # any other registered engine (an installed plugin's) that takes start=, at its own settings
+        run = robot_basin.walk_registered(gait, engine, n_steps, (q0, dq0), DEFAULT_GAINS)
+        errors = _errors(run.steps, ref)
+        status, message = run.status, run.message
     converged = status == "ok" and bool(errors) and errors[-1] <= tol
     return {
         "inputs": inputs,
@@ -195,9 +199,12 @@ def reference_orbit(gait: Gait, engine: str, n_ref: int = 20) -> list:
         return z_next.tolist()
     from walker_mj.robust.sweeps import walk_mujoco
 
-    run = walk_mujoco(gait, {"n_steps": n_ref})
+    if engine == "mujoco":
+        run = walk_mujoco(gait, {"n_steps": n_ref})
+    else:
+        run = robot_basin.walk_registered(gait, engine, n_ref, None, DEFAULT_GAINS)
     if run.status != "ok":
-        raise WalkerError(f"the unperturbed MuJoCo walk does not walk {n_ref} steps ({run.status}: {run.message})")
+        raise WalkerError(f"the unperturbed {engine} walk does not walk {n_ref} steps ({run.status}: {run.message})")
     return section(run.steps[-1].q_minus, run.steps[-1].dq_minus).tolist()
 
 
@@ -211,7 +218,8 @@ class BasinSpec:
         torso_span: d_torso in [-torso_span, +torso_span] [rad].
         n_steps: Steps within which the run must reach the orbit.
         tol: Convergence tolerance on z (max-norm) [rad, rad/s].
-        engines: Engines computed.
+        engines: Engines computed: ``ideal``, ``mujoco`` or any other registered engine whose runner takes
+            ``start=`` (an installed plugin's, walked at its own settings, its orbit a settled unperturbed walk's).
         scuff_check: End a run when the unarmed swing foot dips more than 5 mm into
             the floor (both engines).
         n_ref: Steps of the unperturbed walks that settle onto each engine's orbit.
@@ -247,9 +255,8 @@ def run_basin(
         The basin document (what the JSON holds).
     """
     spec = spec or BasinSpec()
-    for e in spec.engines:
-        if e not in ENGINES:
-            raise WalkerError(f"unknown engine '{e}' (choose from {', '.join(ENGINES)})")
+    for e in spec.engines:  # registered engines, installed plugins' included (read now)
+        robot_basin.check_engine(e)
     paths = None
     if out is not None:
         paths = (Path(out) / "basin.json", Path(out) / "basin.png")
@@ -258,7 +265,10 @@ def run_basin(
     n = max(int(spec.n), 2)
     rates = [float(round(v, 10)) for v in np.linspace(-spec.rate_span, spec.rate_span, n)]
     torsos = [float(round(v, 10)) for v in np.linspace(-spec.torso_span, spec.torso_span, n)]
-    refs = {e: reference_orbit(gait, e, spec.n_ref) for e in spec.engines}
+    point, orbit = (
+        (robot_basin.basin_point, robot_basin.reference_orbit) if described(gait) else (basin_point, reference_orbit)
+    )
+    refs = {e: orbit(gait, e, spec.n_ref) for e in spec.engines}
     tasks = [
         {
             "gait": gait,
@@ -274,9 +284,7 @@ def run_basin(
         for a in rates
         for b in torsos
     ]
-    runs = run_tasks(
-        basin_point, tasks, jobs=jobs, executor=executor, label="basin", progress=progress, scheduler=scheduler
-    )
+    runs = run_tasks(point, tasks, jobs=jobs, executor=executor, label="basin", progress=progress, scheduler=scheduler)
     summary = {}
     for e in spec.engines:
         sel = [r for r in runs if r["inputs"]["engine"] == e]
@@ -293,6 +301,7 @@ def run_basin(
     doc = {
         "kind": "basin",
         "gait": {"name": gait.name, "fingerprint": gait_fingerprint(gait)},
+        **({"robot": gait.identity()} if described(gait) else {}),
         "spec": dataclasses.asdict(spec),
         "reference_orbit": refs,
         "summary": summary,
@@ -389,8 +398,8 @@ def plot_basin(doc: dict, path: str | Path) -> Path:
             ax.legend(fontsize=6, loc="lower left")
         frac = doc["summary"][e]["fraction_converged"]
         ax.set_title(f"{e}: {100 * frac:.0f}% converge", fontsize=10)
-        ax.set_xlabel("offset on dq1+ [rad/s]  (+: slower)")
-    axes[0][0].set_ylabel("offset on torso q3+ [rad]")
+        ax.set_xlabel("offset on dq1+ [rad/s]  (+: slower)")  # dq1: the stance leg's (shin's) absolute rate
+    axes[0][0].set_ylabel("offset on the torso's q_n+ [rad] (q3+: three links)")
     fig.suptitle("Basin of attraction (green: converges, yellow: walks, red: falls or loses contact)", fontsize=10)
     return save_figure(fig, path)
 

@@ -5,7 +5,10 @@ on :class:`~walker_mj.model.planar.PlanarModel`'s closed form (point feet), writ
 flat float arrays so that numba compiles it for any n = 2 N + 1:
 
     phi = W q,  D = W^T (P cos(phi_k - phi_l)) W + D_rot,  H = W^T (P sin(phi_k - phi_l) w^2 - g p sin phi),
-    y = q[1:] - b(s),  J = H0 - b'(s) c / dtheta,  u = (J D^-1 B)^-1 (v + J D^-1 H + b''(s) ds^2).
+    y = q[1:] - b(s),  J = H0 - b'(s) r / dtheta,  u = (J D^-1 B)^-1 (v + J D^-1 H + b''(s) ds^2 + b'(s) k / dtheta),
+
+with the phase theta = c q + g(q) of :mod:`walker_mj.gait.planar_phase` (the hip line's angle), r = d theta/dq and
+k = dq^T (d^2 theta/dq^2) dq (g = 0, r = c, k = 0 for the linear phase: ``L`` empty).
 
 The same equations as the reference, so the two agree to rounding (tests/test_planar_fast.py).
 
@@ -13,7 +16,8 @@ The same equations as the reference, so the two agree to rounding (tests/test_pl
 DOP853 (Hairer's 8(5,3) pair, its coefficients read from scipy) with solve_ivp's error norm, step-size
 control and starting step, the touchdown event (swing foot height crossing zero downwards) located by
 Illinois regula falsi on the state re-integrated from the bracket's left end (one DOP853 step), and
-the largest motor torque at the accepted points.  numba is the optional extra ``walker_mj[fast]``:
+the largest motor torque on the dense solution (DOP853's own dense output, as solve_ivp's: sampled inside
+every accepted step and refined in the best one; the accepted points alone missed RABBIT's peak by 0.1 N m).  numba is the optional extra ``walker_mj[fast]``:
 :func:`available` says whether this path can run.
 """
 
@@ -81,7 +85,47 @@ def _solve_in_place(A, X):
             X[k, j] = acc / A[k, k]
 
 
-def _io_map(q, dq, W, P, p, Drot, g, c, theta_plus, dtheta, a0, a1, a2, y, dy, LgLf, u0, DiB, DiH):
+def _phase(q, dq, c, L, row):
+    """(theta, dtheta/dt, dq^T theta'' dq) and d theta/dq into ``row``: c q plus the hip line's g (L: the stance
+    leg's link lengths from the foot up, empty for the linear phase; :mod:`walker_mj.gait.planar_phase`)."""
+    n, k = q.size, L.size
+    th, curv = 0.0, 0.0
+    for j in range(n):
+        row[j] = c[j]
+        th += c[j] * q[j]
+    if k > 0:
+        X, Y, dX, dY, ddX, ddY, psi, dpsi = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        for j in range(k):
+            if j > 0:
+                psi += q[j]
+                dpsi += dq[j]
+            cj, sj = math.cos(psi), math.sin(psi)
+            X += L[j] * sj
+            Y += L[j] * cj
+            dX += L[j] * cj * dpsi
+            dY -= L[j] * sj * dpsi
+            ddX -= L[j] * sj * dpsi * dpsi
+            ddY -= L[j] * cj * dpsi * dpsi
+        r2 = X * X + Y * Y
+        th += math.atan(X / Y)
+        cross = Y * dX - X * dY
+        curv = (Y * ddX - X * ddY) / r2 - 2.0 * cross * (X * dX + Y * dY) / (r2 * r2)
+        psi, acc = 0.0, 0.0
+        grad = np.empty(k)
+        for j in range(k):
+            if j > 0:
+                psi += q[j]
+            grad[j] = L[j] * (Y * math.cos(psi) + X * math.sin(psi)) / r2
+        for j in range(k - 1, 0, -1):  # psi_j depends on q_i for i <= j
+            acc += grad[j]
+            row[j] += acc
+    rate = 0.0
+    for j in range(n):
+        rate += row[j] * dq[j]
+    return th, rate, curv
+
+
+def _io_map(q, dq, W, P, p, Drot, g, c, L, theta_plus, dtheta, a0, a1, a2, y, dy, LgLf, u0, DiB, DiH):
     """PlanarHZD.io_map into the arrays y, dy, LgLf, u0, DiB, DiH (explicit loops: n is small)."""
     n = q.size
     ph, w = np.zeros(n), np.zeros(n)
@@ -118,11 +162,8 @@ def _io_map(q, dq, W, P, p, Drot, g, c, theta_plus, dtheta, a0, a1, a2, y, dy, L
             DiB[i, j] = X[i, j]
         DiH[i] = X[i, n - 1]
     b, db, ddb = np.empty(n - 1), np.empty(n - 1), np.empty(n - 1)
-    s = 0.0
-    ds = 0.0
-    for j in range(n):
-        s += c[j] * q[j]
-        ds += c[j] * dq[j]
+    row = np.empty(n)
+    s, ds, curv = _phase(q, dq, c, L, row)
     s = (s - theta_plus) / dtheta
     ds = ds / dtheta
     _bernstein_sum(a0, s, b)
@@ -134,12 +175,14 @@ def _io_map(q, dq, W, P, p, Drot, g, c, theta_plus, dtheta, a0, a1, a2, y, dy, L
         dy[i] = dq[i + 1] - db[i] * ds
         cDiH, r = 0.0, DiH[i + 1]
         for j in range(n):
-            cDiH += c[j] * DiH[j]
+            cDiH += row[j] * DiH[j]
         R[i, 0] = r - db[i] / dtheta * cDiH + ddb[i] * ds * ds  # J DiH + b'' ds^2
+        if L.size > 0:
+            R[i, 0] += db[i] * curv / dtheta  # + b' (dq^T theta'' dq) / dtheta
         for j in range(n - 1):
             cDiB = 0.0
             for k in range(n):
-                cDiB += c[k] * DiB[k, j]
+                cDiB += row[k] * DiB[k, j]
             LgLf[i, j] = DiB[i + 1, j] - db[i] / dtheta * cDiB  # J DiB
     A = LgLf.copy()
     _solve_in_place(A, R)
@@ -147,12 +190,12 @@ def _io_map(q, dq, W, P, p, Drot, g, c, theta_plus, dtheta, a0, a1, a2, y, dy, L
         u0[i] = R[i, 0]
 
 
-def _closed_loop(q, dq, W, P, p, Drot, g, c, theta_plus, dtheta, a0, a1, a2, kp, kd, u, ddq):
+def _closed_loop(q, dq, W, P, p, Drot, g, c, L, theta_plus, dtheta, a0, a1, a2, kp, kd, u, ddq):
     """Feedback-linearising u (on q[1:]) into ``u`` and the resulting ddq into ``ddq``."""
     n = q.size
     y, dy, u0, DiH = np.empty(n - 1), np.empty(n - 1), np.empty(n - 1), np.empty(n)
     LgLf, DiB = np.empty((n - 1, n - 1)), np.empty((n, n - 1))
-    _io_map(q, dq, W, P, p, Drot, g, c, theta_plus, dtheta, a0, a1, a2, y, dy, LgLf, u0, DiB, DiH)
+    _io_map(q, dq, W, P, p, Drot, g, c, L, theta_plus, dtheta, a0, a1, a2, y, dy, LgLf, u0, DiB, DiH)
     v = np.empty((n - 1, 1))
     for i in range(n - 1):
         v[i, 0] = -kp * y[i] - kd * dy[i]
@@ -166,11 +209,95 @@ def _closed_loop(q, dq, W, P, p, Drot, g, c, theta_plus, dtheta, a0, a1, a2, kp,
         ddq[i] = acc
 
 
+def phase_at(q, c, L, theta_plus, dtheta):
+    """The phase s(q) = (theta(q) - theta+) / dtheta of :func:`_phase` (the law's own)."""
+    row = np.empty(q.size)
+    th, _, _ = _phase(q, q, c, L, row)
+    return (th - theta_plus) / dtheta
+
+
+def layout_state(x, v, rows, Ainv, offset, q, dq):
+    """PlanarLayout.state into q, dq: (pitch, joint angles in stance-first order ``rows``) + offset, mapped by Ainv
+    (explicit loops: the walking loop and the compiled MuJoCo ticks share this arithmetic)."""
+    n = q.size
+    y, w = np.empty(n), np.empty(n)
+    y[0], w[0] = x[2] + offset[0], v[2]
+    for k in range(n - 1):
+        y[k + 1] = x[3 + rows[k]] + offset[k + 1]
+        w[k + 1] = v[3 + rows[k]]
+    for i in range(n):
+        a, b = 0.0, 0.0
+        for j in range(n):
+            a += Ainv[i, j] * y[j]
+            b += Ainv[i, j] * w[j]
+        q[i], dq[i] = a, b
+
+
+def layout_motors(to_tau, u, rows, out):
+    """PlanarLayout.motors into out: tau = to_tau u (stance leg's joints first), reordered leg 0 first by ``rows``."""
+    m = out.size
+    tau = np.empty(m)
+    for i in range(m):
+        a = 0.0
+        for j in range(u.size):
+            a += to_tau[i, j] * u[j]
+        tau[i] = a
+    for k in range(m):
+        out[k] = tau[rows[k]]
+
+
+def mat_vec(A, x, out):
+    """out = A x (explicit loops: the controller's motor maps, shared with the compiled MuJoCo ticks)."""
+    for i in range(out.size):
+        a = 0.0
+        for j in range(x.size):
+            a += A[i, j] * x[j]
+        out[i] = a
+
+
+def saturate(T, to_u, limit, u, stats):
+    """Clip the motor torques T u to [-limit, limit] and map them back into u (PlanarHZDController's torque limit):
+    stats[1] counts the clipped evaluations, stats[2] keeps the largest demanded |tau| [N m]."""
+    tau = np.empty(T.shape[0])
+    mat_vec(T, u, tau)
+    demand = 0.0
+    for k in range(tau.size):
+        demand = max(demand, abs(tau[k]))
+    stats[2] = max(stats[2], demand)
+    if demand <= limit:
+        return
+    stats[1] += 1.0
+    for k in range(tau.size):
+        tau[k] = min(max(tau[k], -limit), limit)
+    mat_vec(to_u, tau, u)
+
+
+def point_xz(coef, W, q):
+    """(x, z) of the point sum_k coef_k e(phi_k), phi = W q, e = (-sin, cos) (PlanarModel.point, point feet)."""
+    n = q.size
+    x, z = 0.0, 0.0
+    for k in range(n):
+        phi = 0.0
+        for j in range(n):
+            phi += W[k, j] * q[j]
+        x -= coef[k] * math.sin(phi)
+        z += coef[k] * math.cos(phi)
+    return x, z
+
+
 N_STAGES = _dop.N_STAGES
 _A = np.ascontiguousarray(_dop.A[:N_STAGES, :N_STAGES], dtype=np.float64)
 _B = np.ascontiguousarray(_dop.B, dtype=np.float64)
 _E3 = np.ascontiguousarray(_dop.E3, dtype=np.float64)
 _E5 = np.ascontiguousarray(_dop.E5, dtype=np.float64)
+N_EXTENDED = _dop.N_STAGES_EXTENDED
+_AX = np.ascontiguousarray(_dop.A[N_STAGES + 1 :], dtype=np.float64)
+_DX = np.ascontiguousarray(_dop.D, dtype=np.float64)
+DENSE_SAMPLES = 3
+"""Interior points per accepted step at which the peak torque is sampled on DOP853's dense output (at 1/4, 1/2,
+3/4 of the step); the best step is then refined by golden-section search (:data:`REFINE_ITERATIONS`)."""
+REFINE_ITERATIONS = 40
+"""Golden-section iterations of the peak's refinement (the bracket shrinks by 0.618 each: 1e-9 of a step)."""
 TOUCHDOWN, NO_TOUCHDOWN, FAILED = 0, 1, 2
 """run_phase's outcomes: the event was located, t_max reached, or the integration failed (non-finite state,
 step size below rounding, or more than max_steps accepted steps)."""
@@ -180,8 +307,8 @@ def _rhs(y, f, u, law, kp, kd):
     """f = (dq, ddq) at y = (q, dq) under the law; u receives the input."""
     n = y.size // 2
     ddq = np.empty(n)
-    W, P, p, Drot, g, c, tp, dth, a0, a1, a2 = law
-    _closed_loop(y[:n], y[n:], W, P, p, Drot, g, c, tp, dth, a0, a1, a2, kp, kd, u, ddq)
+    W, P, p, Drot, g, c, L, tp, dth, a0, a1, a2 = law
+    _closed_loop(y[:n], y[n:], W, P, p, Drot, g, c, L, tp, dth, a0, a1, a2, kp, kd, u, ddq)
     f[:n] = y[n:]
     f[n:] = ddq
 
@@ -197,6 +324,54 @@ def _dop_step(y, f, h, K, law, kp, kd, u):
     y_new = y + h * (_B @ K[:N_STAGES])
     _rhs(y_new, K[N_STAGES], u, law, kp, kd)
     return y_new
+
+
+def _dense(y, y_new, h, K, KX, F, law, kp, kd, u):
+    """F (7, n) of DOP853's dense output on the step y -> y_new of size h (K: its stages, the new derivative in
+    K[N_STAGES]), as solve_ivp builds it: three more law evaluations."""
+    KX[: N_STAGES + 1] = K
+    for s in range(N_STAGES + 1, N_EXTENDED):
+        dy = np.zeros(y.size)
+        for j in range(s):
+            dy += _AX[s - N_STAGES - 1, j] * KX[j]
+        _rhs(y + h * dy, KX[s], u, law, kp, kd)
+    dY = y_new - y
+    F[0] = dY
+    F[1] = h * K[0] - dY
+    F[2] = 2.0 * dY - h * (K[N_STAGES] + K[0])
+    F[3:] = h * (_DX @ KX)
+
+
+def _torque_at(y, F, x, law, kp, kd, u, T, yb, fb):
+    """Largest |T u| at the fraction x of a step on its dense output (y: the step's start, F: :func:`_dense`)."""
+    yb[:] = 0.0
+    for i in range(F.shape[0]):
+        yb += F[F.shape[0] - 1 - i]
+        if i % 2 == 0:
+            yb *= x
+        else:
+            yb *= 1.0 - x
+    yb += y
+    _rhs(yb, fb, u, law, kp, kd)
+    return np.max(np.abs(T @ u))
+
+
+def _refine(y, F, x, law, kp, kd, u, T, yb, fb):
+    """The largest |T u| near the fraction x of a step (golden-section search on [x - 1/4, x + 1/4] within [0, 1])."""
+    a, b = max(0.0, x - 0.25), min(1.0, x + 0.25)
+    r = 0.5 * (math.sqrt(5.0) - 1.0)
+    c, d = b - r * (b - a), a + r * (b - a)
+    fc, fd = _torque_at(y, F, c, law, kp, kd, u, T, yb, fb), _torque_at(y, F, d, law, kp, kd, u, T, yb, fb)
+    for _ in range(REFINE_ITERATIONS):
+        if fc > fd:
+            b, d, fd = d, c, fc
+            c = b - r * (b - a)
+            fc = _torque_at(y, F, c, law, kp, kd, u, T, yb, fb)
+        else:
+            a, c, fc = c, d, fd
+            d = a + r * (b - a)
+            fd = _torque_at(y, F, d, law, kp, kd, u, T, yb, fb)
+    return max(fc, fd)
 
 
 def _error_norm(K, h, y, y_new, rtol, atol):
@@ -253,12 +428,37 @@ def _locate(t0, y0, f0, g0, t1, g1, K, law, kp, kd, u, foot):
     return t0 + h, ye
 
 
+def _sample_step(y, y_new, h, K, law, kp, kd, T, sc, best, by, bF):
+    """Sample |T u| inside one accepted step on its dense output; keep the best step's start and F in (by, bF) and
+    (its sample, its fraction) in best."""
+    KX, F, ud, yb, fb = sc
+    _dense(y, y_new, h, K, KX, F, law, kp, kd, ud)
+    for i in range(DENSE_SAMPLES):
+        x = (i + 1.0) / (DENSE_SAMPLES + 1.0)
+        v = _torque_at(y, F, x, law, kp, kd, ud, T, yb, fb)
+        if v > best[0]:
+            best[0], best[1] = v, x
+            by[:] = y
+            bF[:] = F
+
+
+def _dense_peak(peak, law, kp, kd, T, sc, best, by, bF):
+    """The phase's peak |T u|: the accepted points' and the refined maximum of the best sampled step."""
+    if best[1] < 0.0:
+        return peak
+    _, _, ud, yb, fb = sc
+    return max(peak, best[0], _refine(by, bF, best[1], law, kp, kd, ud, T, yb, fb))
+
+
 def run_phase(y0, t_max, rtol, atol, law, kp, kd, foot, T, max_steps):
-    """Integrate from y0 (t = 0) to the touchdown: (outcome, t_end, y_end, largest |T u| at accepted points)."""
+    """Integrate from y0 (t = 0) to the touchdown: (outcome, t_end, y_end, largest |T u| on the dense solution:
+    at the accepted points, at :data:`DENSE_SAMPLES` points inside each step, refined in the best step)."""
     n2 = y0.size
     K = np.empty((N_STAGES + 1, n2))
     u = np.empty(n2 // 2 - 1)
     f = np.empty(n2)
+    sc = (np.empty((N_EXTENDED, n2)), np.empty((7, n2)), np.empty(n2 // 2 - 1), np.empty(n2), np.empty(n2))
+    best, by, bF = np.array([-1.0, -1.0]), np.empty(n2), np.empty((7, n2))
     _rhs(y0, f, u, law, kp, kd)
     peak = np.max(np.abs(T @ u))
     t, y, g = 0.0, y0.copy(), _height(y0, law[0], foot)
@@ -267,7 +467,7 @@ def run_phase(y0, t_max, rtol, atol, law, kp, kd, foot, T, max_steps):
         rejected = False
         while True:
             if h_abs < 10.0 * (np.nextafter(t, np.inf) - t):
-                return FAILED, t, y, peak
+                return FAILED, t, y, _dense_peak(peak, law, kp, kd, T, sc, best, by, bF)
             h = min(h_abs, t_max - t)
             y_new = _dop_step(y, f, h, K, law, kp, kd, u)
             err = _error_norm(K, h, y, y_new, rtol, atol)
@@ -278,17 +478,20 @@ def run_phase(y0, t_max, rtol, atol, law, kp, kd, foot, T, max_steps):
             h_abs = h * max(0.2, 0.9 * err**-0.125)
             rejected = True
         if not np.all(np.isfinite(y_new)):
-            return FAILED, t, y, peak
+            return FAILED, t, y, _dense_peak(peak, law, kp, kd, T, sc, best, by, bF)
         g_new = _height(y_new, law[0], foot)
         if g >= 0.0 and g_new <= 0.0 and not (g == 0.0 and g_new == 0.0):
             te, ye = _locate(t, y, f, g, t + h, g_new, K, law, kp, kd, u, foot)
-            return TOUCHDOWN, te, ye, max(peak, np.max(np.abs(T @ u)))
+            peak = max(peak, np.max(np.abs(T @ u)))
+            _sample_step(y, ye, te - t, K, law, kp, kd, T, sc, best, by, bF)  # K: the located step's stages
+            return TOUCHDOWN, te, ye, _dense_peak(peak, law, kp, kd, T, sc, best, by, bF)
         peak = max(peak, np.max(np.abs(T @ u)))
+        _sample_step(y, y_new, h, K, law, kp, kd, T, sc, best, by, bF)
         t, y, g = t + h, y_new, g_new
         f = K[N_STAGES].copy()
         if t >= t_max:
-            return NO_TOUCHDOWN, t, y, peak
-    return FAILED, t, y, peak
+            return NO_TOUCHDOWN, t, y, _dense_peak(peak, law, kp, kd, T, sc, best, by, bF)
+    return FAILED, t, y, _dense_peak(peak, law, kp, kd, T, sc, best, by, bF)
 
 
 def _jit(fn, **options):
@@ -304,8 +507,14 @@ if njit is not None:
     _rhs, _error_norm, _initial_step, _height = (
         _jit(fn, inline="always") for fn in (_rhs, _error_norm, _initial_step, _height)
     )
-    (_bernstein_sum, _solve_in_place, _io_map, _closed_loop, _dop_step, _locate, run_phase) = (
-        _jit(fn) for fn in (_bernstein_sum, _solve_in_place, _io_map, _closed_loop, _dop_step, _locate, run_phase)
+    (phase_at, layout_state, layout_motors, mat_vec, saturate, point_xz, _phase) = (
+        _jit(fn) for fn in (phase_at, layout_state, layout_motors, mat_vec, saturate, point_xz, _phase)
+    )
+    (_bernstein_sum, _solve_in_place, _io_map, _closed_loop, _dop_step, _locate) = (
+        _jit(fn) for fn in (_bernstein_sum, _solve_in_place, _io_map, _closed_loop, _dop_step, _locate)
+    )
+    _dense, _torque_at, _refine, _sample_step, _dense_peak, run_phase = (
+        _jit(fn) for fn in (_dense, _torque_at, _refine, _sample_step, _dense_peak, run_phase)
     )
 
 
@@ -329,6 +538,7 @@ class CompiledHZD:
             np.ascontiguousarray(m._Drot),
             float(m.g),
             np.ascontiguousarray(hzd.c, dtype=float),
+            np.array(hzd.leg or (), dtype=float),
             float(hzd.theta_plus),
             float(hzd.dtheta),
             alpha,
@@ -364,6 +574,17 @@ class CompiledHZD:
             self._T,
             int(max_steps),
         )
+
+    @property
+    def law(self) -> tuple:
+        """The law's packed arrays (W, P, p, D_rot, g, c, L, theta+, dtheta, alpha, alpha', alpha'') for
+        :func:`_closed_loop` (the compiled MuJoCo ticks take them as they are)."""
+        return self._args
+
+    def phase_of(self, q: np.ndarray) -> float:
+        """s(q) of the law's phase."""
+        c, L, tp, dth = self._args[5], self._args[6], self._args[7], self._args[8]
+        return phase_at(np.ascontiguousarray(q, dtype=float), c, L, tp, dth)
 
     def closed_loop(self, q: np.ndarray, dq: np.ndarray, kp: float, kd: float) -> tuple[np.ndarray, np.ndarray]:
         """(u, ddq) of feedback linearisation at gains (kp, kd)."""
