@@ -17,8 +17,6 @@ from walker_mj.gait.planar_gaitfile import GAIT_DIR
 from walker_mj.gait.planar_hzd import PlanarZeroDynamics
 from walker_mj.gait.planar_optimize import GaitProblem, evaluate
 from walker_mj.gait.robot_gait import RobotGait
-from walker_mj.model.planar import PlanarModel
-from walker_mj.robot import load_robot
 from walker_mj.sim import planar_compiled
 
 RABBIT_JSON = Path(walker_mj.__file__).parent / "data" / "robots" / "rabbit.json"
@@ -159,15 +157,6 @@ def test_optimize_robot_bad_input_is_one_line(argv, needle, capsys, tmp_path, mo
     assert list(tmp_path.iterdir()) == []
 
 
-def test_one_link_legs_are_refused_by_the_generic_design(capsys):
-    """The three-link description through ``--robot FILE`` gets one line pointing at the three-link design."""
-    path = Path(walker_mj.__file__).parent / "data" / "robots" / "three_link.json"
-    assert cli_main(["optimize", "--robot", str(path)]) == 2
-    err = capsys.readouterr().err
-    assert "two or more links" in err and err.count("\n") == 1
-    assert PlanarModel(load_robot(str(path))).robot.n_links == 1
-
-
 def test_long_femur_compiled_ticks_equal_the_python_loop(long_femur, monkeypatch):
     """The compiled MuJoCo ticks on the nonlinear phase give the Python loop's records bit for bit."""
     from walker_mj.sim import mujoco_ticks
@@ -208,7 +197,7 @@ def test_touchdown_velocity_bounds_are_the_swing_foot_velocity():
 
 
 def test_legs_the_engines_cannot_walk_are_refused_before_the_design(tmp_path, capsys):
-    """Legs of 4 links: one line (the engines walk legs of 2 to 3 links), exit 2, before any SLSQP iteration."""
+    """Legs of 4 links: one line (the engines walk legs of 1 to 3 links), exit 2, before any SLSQP iteration."""
     doc = json.loads(RABBIT_JSON.read_text())
     doc["name"] = "fourseg"
     for k in (2, 3):
@@ -220,5 +209,5 @@ def test_legs_the_engines_cannot_walk_are_refused_before_the_design(tmp_path, ca
     path.write_text(json.dumps(doc))
     assert cli_main(["optimize", "--robot", str(path), "--out", str(tmp_path / "g.json")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "legs of 2 to 3 links" in err[0] and "not legs of 4 links" in err[0], err
+    assert len(err) == 1 and "legs of 1 to 3 links" in err[0] and "not legs of 4 links" in err[0], err
     assert not (tmp_path / "g.json").exists()

@@ -4,7 +4,7 @@
 A gait carries its design robot's sha256 (every physical value of the description); a description changed in
 any physical value, under the same name, is refused in one line before any work in every engine and in
 ``evaluate``, or, asked for (``--other-robot``), walked on its own physics with the orbit recomputed, where the
-ideal engine and MuJoCo then agree.  A description the engines cannot walk (legs of 1 or 3 links, gravity
+ideal engine and MuJoCo then agree.  A description the engines cannot walk (legs of 1000 links, gravity
 1e300) is refused in one line, never a traceback.
 """
 
@@ -73,12 +73,12 @@ def _legs(n: int):
 
 
 UNWALKABLE = {
-    "legs of 1 link": (_legs(1), "legs of 1 link"),
     "legs of 1000 links": (_legs(1000), "legs of 1000 links"),
     "gravity 1e300": (dataclasses.replace(RABBIT, gravity=1e300), "gravity"),
 }
-OTHER_LEGS = {"legs of 3 links": _legs(3), "unequal links": _link("tibia", length=0.45)}
-"""Descriptions the engines walk since issue 30 (the hip-line phase), but not with RABBIT's gait."""
+OTHER_LEGS = {"legs of 1 link": _legs(1), "legs of 3 links": _legs(3), "unequal links": _link("tibia", length=0.45)}
+"""Descriptions the engines walk since issue 30 (the hip-line phase; one link: the seed's walker's family), but not
+with RABBIT's gait."""
 
 
 def run_cli(argv, capsys):
@@ -182,7 +182,7 @@ def test_changed_robot_is_refused_in_every_engine(case, engine):
 @pytest.mark.parametrize("case", sorted(UNWALKABLE))
 @pytest.mark.parametrize("engine", ["ideal", "mujoco", "drake"])
 def test_unwalkable_robot_is_refused_in_every_engine(case, engine):
-    """Legs of 1 or 1000 links, gravity 1e300: refused in one RobotError naming what does not fit,
+    """Legs of 1000 links, gravity 1e300: refused in one RobotError naming what does not fit,
     with or without the opt-in to other physics (the old code: a traceback in model/planar.py's phi, or ok)."""
     desc, words = UNWALKABLE[case]
     for allow in (False, True):
@@ -197,12 +197,12 @@ def test_unwalkable_robot_is_refused_in_every_engine(case, engine):
 @pytest.mark.parametrize("case", sorted(OTHER_LEGS))
 def test_other_legs_walk_their_own_gait_not_rabbits(case):
     """Legs of 3 links or of unequal links are walkable (issue 30) but not with RABBIT's gait: refused as another
-    robot; with the opt-in, legs of 3 links are refused in one GaitError (the design's legs have 2 links)."""
+    robot; with the opt-in, legs of 1 or 3 links are refused in one GaitError (the design's legs have 2 links)."""
     desc = OTHER_LEGS[case]
     with pytest.raises(GaitError, match="designed for robot 'rabbit'"):
         walker_mj.api.robot_gait_for("default", desc)
-    if case == "legs of 3 links":
-        with pytest.raises(GaitError, match="its design has legs of 2 links, the robot legs of 3"):
+    if case != "unequal links":
+        with pytest.raises(GaitError, match=f"its design has legs of 2 links, the robot legs of {desc.n_links}"):
             walker_mj.api.robot_gait_for("default", desc, allow_other_robot=True)
 
 
@@ -214,7 +214,7 @@ def descriptions(tmp_path_factory):
     for key, desc in (
         ("torso24", CHANGED["torso 24 kg"]),
         ("legs3", OTHER_LEGS["legs of 3 links"]),
-        ("legs1", UNWALKABLE["legs of 1 link"][0]),
+        ("legs1", OTHER_LEGS["legs of 1 link"]),
         ("g1e300", UNWALKABLE["gravity 1e300"][0]),
     ):
         files[key] = desc.save(folder / f"{key}.json")
@@ -223,7 +223,7 @@ def descriptions(tmp_path_factory):
 
 @pytest.mark.parametrize("engine", ["ideal", "mujoco", "drake"])
 @pytest.mark.parametrize("key,words", [("torso24", "sha256 2987fa5cedb5"), ("legs3", "designed for robot 'rabbit'"),
-                                       ("legs1", "legs of 1 link"), ("g1e300", "gravity 1e+300")])  # fmt: skip
+                                       ("legs1", "designed for robot 'rabbit'"), ("g1e300", "gravity 1e+300")])  # fmt: skip
 def test_cli_refuses_in_one_line(descriptions, key, words, engine, capsys):
     """``simulate --robot FILE`` of each hostile description: one error line, exit 2, nothing on stdout."""
     rc, out, err = run_cli(["simulate", "--robot", descriptions[key], "--engine", engine, "--steps", "2"], capsys)

@@ -1,4 +1,4 @@
-"""``walker-mj optimize --robot NAME|FILE``: a gait for any described robot with knees.
+"""``walker-mj optimize --robot NAME|FILE``: a gait for any described robot (legs of 1 to 3 links).
 
 The robot-generic design (:func:`walker_mj.gait.planar_optimize.design`: FROST's RABBIT problem with the
 seed's constraint set, exact complex-step Jacobians) on the robot's :class:`~walker_mj.model.planar.PlanarModel`;
@@ -87,11 +87,8 @@ def run_robot(args: argparse.Namespace) -> int:
     problem = problem_from_args(args)
     robot = load_robot(args.robot)
     model = PlanarModel(without_rotors(robot) if args.no_rotors else robot)
-    if robot.n_links < 2 or model.rho:
-        raise ArgumentError(
-            f"--robot {args.robot}: the generic design takes legs of two or more links with point feet "
-            "(the three-link walker: optimize without --robot)"
-        )
+    if model.rho:
+        raise ArgumentError(f"--robot {args.robot}: the generic design takes point feet (arc feet: not yet)")
     check_walkable(robot)  # a design the engines could not walk is refused before the work (legs of > 3 links, ...)
     r = design(model, problem, maxiter=args.maxiter)
     print(_summary(r, robot.name), file=sys.stderr)

@@ -59,11 +59,8 @@ def _cabs(a: np.ndarray) -> np.ndarray:
 
 def phase_misfit(robot) -> str:
     """Why the hip-line phase (:mod:`walker_mj.gait.planar_phase`) does not fit ``robot`` (a
-    :class:`~walker_mj.robot.RobotDescription`): '' if it fits (point feet, legs of two or more links of any
-    lengths; one link is the seed's walker, which has its own engines)."""
-    leg = robot.leg
-    if len(leg) < 2:
-        return "legs of 1 link"
+    :class:`~walker_mj.robot.RobotDescription`): '' if it fits (point feet, legs of one or more links of any
+    lengths; one link: the seed's walker as a description, ``three_link.json``, whose phase is q[0] as in the seed)."""
     return "" if robot.foot.kind == "point" else f"{robot.foot.kind} feet"
 
 

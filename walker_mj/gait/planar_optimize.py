@@ -244,8 +244,6 @@ def initial_guess(
     ``lift_knee`` mid-step.  Legs of two or more links (one link: the three-link design, walker_mj.gait.optimize).
     """
     n, M, N = model.n, problem.degree, model.robot.n_links
-    if N < 2:
-        raise ValueError("robot: the generic design needs legs of at least two links (one link: the three-link design)")
     lengths = [link.length for link in model.robot.leg]  # thigh first
     q_minus = np.zeros(n)
     q_minus[2 * N] = np.pi

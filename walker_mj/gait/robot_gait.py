@@ -40,7 +40,7 @@ MAX_VALUE = 1e6
 
 MAX_LINKS = 3
 """The most links per leg the described robots' engines walk (the hip-line phase is exact for any; the tests cover
-legs of 2 and 3 links, and the model's cost grows as the cube of the coordinates)."""
+legs of 1, 2 and 3 links, and the model's cost grows as the cube of the coordinates)."""
 
 OTHER_ROBOT_HINT = (
     "give the robot it was designed for, or --other-robot (allow_other_robot=True) to walk its design on these physics"
@@ -49,8 +49,8 @@ OTHER_ROBOT_HINT = (
 
 
 def check_walkable(robot: RobotDescription) -> None:
-    """Refuse, in one line, a description the described robots' engines cannot walk: legs of one link or of more
-    than :data:`MAX_LINKS`, feet other than points (the gait's hip-line phase,
+    """Refuse, in one line, a description the described robots' engines cannot walk: legs of more
+    than :data:`MAX_LINKS` links, feet other than points (the gait's hip-line phase,
     :func:`~walker_mj.gait.planar_hzd.phase_misfit`), gravity above
     :data:`MAX_GRAVITY` or a value above :data:`MAX_VALUE`.
 
@@ -59,10 +59,9 @@ def check_walkable(robot: RobotDescription) -> None:
     """
     misfit = phase_misfit(robot) or (f"legs of {robot.n_links} links" if robot.n_links > MAX_LINKS else "")
     if misfit:
-        seed = " (the seed's walker has its own engines: --robot three-link)" if robot.n_links == 1 else ""
         raise RobotError(
-            f"robot '{robot.name}': the engines walk legs of 2 to {MAX_LINKS} links with point feet (the gait's "
-            f"hip-line phase), not {misfit}{seed}"
+            f"robot '{robot.name}': the engines walk legs of 1 to {MAX_LINKS} links with point feet (the gait's "
+            f"hip-line phase), not {misfit}"
         )
     if robot.gravity > MAX_GRAVITY:
         raise RobotError(

@@ -31,6 +31,7 @@ import numpy as np
 from scipy.integrate._ivp import dop853_coefficients as _dop
 
 from walker_mj.gait.bezier import bezier_derivative_coefficients
+from walker_mj.sim.records import ARM_DISTANCE
 
 try:  # numba is optional (walker_mj[fast]); WALKER_MJ_NO_JIT switches it off, as for the CLF-QP's core
     from numba import njit
@@ -398,9 +399,15 @@ def _initial_step(y, f, span, rtol, atol, law, kp, kd, u):
 
 
 def _height(y, W, foot):
-    """Swing foot height sum_k foot_k cos(phi_k) (point feet)."""
+    """The touchdown guard: the swing foot's height ``sum_k foot_k cos(phi_k)`` (point feet) once the foot is
+    :data:`~walker_mj.sim.records.ARM_DISTANCE` ahead of the stance foot (armed, as the seed's ideal engine), and
+    before that ``|height| + (ARM_DISTANCE - ahead)`` > 0: the floor is ignored for the swing foot at the mid-stance
+    pass (legs of one link cross the stance leg with the foot at the floor), continuously up to the arming."""
     n = y.size // 2
-    return np.dot(foot, np.cos(W @ y[:n]))
+    phi = W @ y[:n]
+    h = np.dot(foot, np.cos(phi))
+    ahead = -np.dot(foot, np.sin(phi))
+    return h if ahead >= ARM_DISTANCE else abs(h) + (ARM_DISTANCE - ahead)
 
 
 def _locate(t0, y0, f0, g0, t1, g1, K, law, kp, kd, u, foot):

@@ -3,7 +3,8 @@
 Single support: ``D ddq + H = B u`` with ``u`` from :meth:`PlanarHZD.closed_loop` (feedback
 linearisation, ddy = -kp y - kd dy) or from another controller (``controller(q, dq) -> u``, e.g.
 :class:`~walker_mj.control.planar_clf_qp.PlanarCLFQP`), integrated by scipy's ``solve_ivp`` (DOP853) to the
-touchdown event (the swing foot's height crossing zero downwards past mid-step); then the rigid
+touchdown event (the swing foot's height crossing zero downwards once the foot is
+:data:`~walker_mj.sim.records.ARM_DISTANCE` ahead of the stance foot: the guard arms past mid-stance, as the seed's); then the rigid
 impact map with relabelling (:meth:`PlanarModel.impact`).  A touchdown before mid-step, a
 step longer than ``max_step_time`` or an impulse outside the friction cone ends the walk
 with a status other than ``ok`` (``integration failed`` where the compiled integrator stops on a
@@ -23,6 +24,7 @@ from scipy.integrate import solve_ivp
 
 from walker_mj.gait.planar_hzd import PlanarHZD
 from walker_mj.sim import planar_compiled
+from walker_mj.sim.records import ARM_DISTANCE
 
 METHODS = ("auto", "compiled", "reference")
 """How :func:`simulate_planar` evaluates the feedback-linearising law (see the module docstring)."""
@@ -103,8 +105,9 @@ def _solve_ivp_phase(hzd: PlanarHZD, law, y0: np.ndarray, t_max: float, rtol: fl
     def rhs(_t: float, x: np.ndarray) -> np.ndarray:
         return np.concatenate([x[n:], law(x[:n], x[n:])[1]])
 
-    def touchdown(_t: float, x: np.ndarray) -> float:
-        return float(m.swing_foot(x[:n])[1])
+    def touchdown(_t: float, x: np.ndarray) -> float:  # armed past mid-stance, as the compiled phase's guard
+        foot = m.swing_foot(x[:n]) - m.contact_point(x[:n])
+        return float(foot[1] if foot[0] >= ARM_DISTANCE else abs(foot[1]) + ARM_DISTANCE - foot[0])
 
     touchdown.terminal, touchdown.direction = True, -1.0
     sol = solve_ivp(rhs, (0.0, t_max), y0, method="DOP853", events=touchdown, rtol=rtol, atol=atol, dense_output=True)
