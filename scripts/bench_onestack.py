@@ -1,0 +1,143 @@
+#!/usr/bin/env python3
+"""The seed's walker through the generic stack against its closed form, side by side in one run (issue 30).
+
+1. Gait design: the closed-form design (:func:`walker_mj.gait.optimize.optimize_gait`, the default gait's
+   settings with the torque bound in the motor basis) against the generic design of ``three_link.json``
+   (:func:`walker_mj.gait.planar_optimize.design`) at the constraints the generic problem can state
+   (:data:`GENERIC`): wall time of each and the cost each reaches (int |tau_motor|^2 dt / step length).
+2. Ideal engine per step: the default gait walked by the closed-form engine (compiled kernel, sim/kernel.py)
+   and, packed as a generic gait (:mod:`walker_mj.gait.planar_seed`), by the generic engine (compiled phase,
+   sim/planar_compiled.py); start-up taken out ((t(1 + steps) - t(1)) / steps), best of ``--repeat`` taken
+   round-robin; the period and dq1- of the last step of each.
+
+Prints the provenance (versions, CPU) and the load average.  Usage:
+    .venv/bin/python scripts/bench_onestack.py [--steps 20] [--repeat 3] [--skip-design]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a checkout without installing
+
+
+import walker_mj  # noqa: E402
+from walker_mj.gait.constraints import DesignSettings  # noqa: E402
+from walker_mj.gait.gaitfile import default_gait  # noqa: E402
+from walker_mj.gait.optimize import optimize_gait  # noqa: E402
+from walker_mj.gait.planar_optimize import GaitProblem, design  # noqa: E402
+from walker_mj.gait.planar_seed import seed_gait_doc  # noqa: E402
+from walker_mj.gait.robot_gait import robot_gait  # noqa: E402
+from walker_mj.model.planar import PlanarModel  # noqa: E402
+from walker_mj.provenance import made_with  # noqa: E402
+from walker_mj.robot import load_robot  # noqa: E402
+
+THREE_LINK_JSON = Path(walker_mj.__file__).parent / "data" / "robots" / "three_link.json"
+
+GENERIC = GaitProblem(
+    speed=0.6,
+    torque_max=40.0,
+    mu=0.45,
+    clearance=0.05,
+    clearance_phase=0.75,
+    degree=8,
+    touchdown_vx_max=0.5,
+    touchdown_vy_max=0.8,
+    step_time=(0.3, 1.5),
+)
+"""The default gait's settings as the generic problem states them (its clearance at one phase, s = 0.75, the
+peak of the seed's profile; no delta^2, dq1 or q1- bounds; FROST's step-time range, widened; its torso lean)."""
+
+
+def design_side_by_side() -> None:
+    g = default_gait()
+    settings = DesignSettings.from_dict({**g.extra["design"]["settings"], "torque_basis": "motor"})
+    t0 = time.perf_counter()
+    closed = optimize_gait(g.params, settings)
+    t_closed = time.perf_counter() - t0
+    m_closed = closed.gait.metrics
+    t0 = time.perf_counter()
+    gen = design(PlanarModel(load_robot(str(THREE_LINK_JSON))), GENERIC)
+    t_gen = time.perf_counter() - t0
+    m_gen = gen["fine"]["metrics"]
+    print(
+        f"design, closed form (gait/optimize.py, {settings.grid}-point grid, degree {settings.degree}): "
+        f"{'converged' if closed.success else 'FAILED'} in {t_closed:.2f} s, cost {m_closed['cost']:.4f} "
+        f"N^2 m s, period {m_closed['step_period']:.4f} s, step {m_closed['step_length']:.4f} m"
+    )
+    print(
+        f"design, generic (planar_optimize.design, {GENERIC.n_grid}-point grid, degree {GENERIC.degree}): "
+        f"{'converged' if gen['ok'] else 'FAILED'} in {t_gen:.2f} s, cost {m_gen['cost_per_distance']:.4f} "
+        f"N^2 m s, period {m_gen['period']:.4f} s, step {m_gen['step_length']:.4f} m"
+    )
+    print(
+        f"design: wall time generic / closed form = {t_gen / t_closed:.2f}x; cost generic / closed form - 1 = "
+        f"{m_gen['cost_per_distance'] / m_closed['cost'] - 1:+.3e} (different constraint sets: see GENERIC)"
+    )
+
+
+def _timed(fn, repeat: int) -> float:
+    best = math.inf
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def ideal_side_by_side(steps: int, repeat: int) -> None:
+    g = default_gait()
+    robot = load_robot(str(THREE_LINK_JSON))
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "default_as_generic.json"
+        path.write_text(json.dumps(seed_gait_doc(g, robot)))
+        rg = robot_gait(robot, path)
+        runs = {"closed form (sim/kernel.py)": g, "generic (sim/planar_compiled.py)": rg}
+        for gait in runs.values():  # warm up: numba's compile and the caches
+            walker_mj.simulate(gait, engine="ideal", steps=2)
+        per_step, last = {}, {}
+        for _ in range(repeat):
+            for name, gait in runs.items():
+                t1 = _timed(lambda: walker_mj.simulate(gait, engine="ideal", steps=1), 1)
+                tn = _timed(lambda: walker_mj.simulate(gait, engine="ideal", steps=1 + steps), 1)
+                per_step[name] = min(per_step.get(name, math.inf), (tn - t1) / steps)
+        for name, gait in runs.items():
+            r = walker_mj.simulate(gait, engine="ideal", steps=steps)
+            last[name] = (r.status, r.steps[-1].period, r.steps[-1].dq1_minus)
+    for name in runs:
+        status, period, dq1 = last[name]
+        print(
+            f"ideal, {name}: {1e3 * per_step[name]:.2f} ms per step; status {status}, last period "
+            f"{period:.12f} s, dq1- {dq1:.12f} rad/s"
+        )
+    a, b = (last[n] for n in runs)
+    ratio = per_step[list(runs)[0]] / per_step[list(runs)[1]]
+    print(
+        f"ideal: speed generic / closed form = {ratio:.2f}x (> 1: generic faster); period rel. diff "
+        f"{b[1] / a[1] - 1:+.2e}, dq1- rel. diff {b[2] / a[2] - 1:+.2e}"
+    )
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--steps", type=int, default=20)
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--skip-design", action="store_true")
+    args = ap.parse_args()
+    print(made_with())
+    print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs")
+    if not args.skip_design:
+        design_side_by_side()
+    ideal_side_by_side(args.steps, args.repeat)
+    print(f"load average {os.getloadavg()[0]:.1f}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,122 @@
+"""The seed's walker as a description through the generic stack, with the closed form as the oracle (issue 30).
+
+``three_link.json`` (legs of one link, point masses) goes through :class:`~walker_mj.model.planar.PlanarModel`, the
+generic HZD, its ideal engine and MuJoCo on the generated MJCF; the closed-form :class:`ThreeLinkModel`, its ideal
+engine and the shipped ``models/three_link_walker.xml`` are the independent reference.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import walker_mj
+from walker_mj.cli.main import main as cli_main
+from walker_mj.control.gains import DEFAULT_GAINS
+from walker_mj.gait.gaitfile import default_gait
+from walker_mj.gait.planar_optimize import GaitProblem, unpack
+from walker_mj.gait.planar_seed import seed_gait_doc, seed_hzd
+from walker_mj.gait.robot_gait import robot_gait
+from walker_mj.model.planar import PlanarModel
+from walker_mj.model.three_link import ThreeLinkModel
+from walker_mj.params import WalkerParams
+from walker_mj.robot import load_robot
+from walker_mj.robot.description import three_link_description
+from walker_mj.robot.identity import robot_sha256
+
+THREE_LINK_JSON = Path(walker_mj.__file__).parent / "data" / "robots" / "three_link.json"
+TOL = 1e-12
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return load_robot(str(THREE_LINK_JSON))
+
+
+@pytest.fixture(scope="module")
+def seed_as_generic(robot, tmp_path_factory):
+    """The default three-link gait packed as a generic gait file on three_link.json."""
+    path = tmp_path_factory.mktemp("gaits") / "default_generic.json"
+    path.write_text(json.dumps(seed_gait_doc(default_gait(), robot)))
+    return robot_gait(robot, path)
+
+
+def test_description_file_is_the_seeds_params(robot):
+    """The shipped file has the physics of WalkerParams' defaults (same sha256 of every physical value)."""
+    assert robot_sha256(robot) == robot_sha256(three_link_description(WalkerParams()))
+
+
+def test_planar_model_equals_the_closed_form(robot):
+    """Mass matrix, bias, gravity, input map, energy and the impact map (post-impact state and impulse) at random
+    states: the generic model of the description and the seed's closed form agree to 1e-12 (same coordinates:
+    q1 absolute stance angle, q2, q3 relative to the stance leg)."""
+    pm, tm = PlanarModel(robot), ThreeLinkModel(WalkerParams())
+    rng = np.random.default_rng(30)
+    u = rng.normal(size=2) * 20.0
+    assert np.abs(pm.B - tm.B).max() <= TOL
+    for _ in range(50):
+        q = rng.uniform(-0.6, 0.6, 3) + np.array([0.0, 0.0, np.pi])
+        dq = rng.normal(size=3) * 2.0
+        assert np.abs(pm.D(q) - tm.D(q)).max() <= TOL
+        assert np.abs(pm.G(q) - tm.G(q)).max() <= TOL * 100  # gravity terms are O(100) N m
+        assert np.abs(pm.H(q, dq) - tm.H(q, dq)).max() <= TOL * 100
+        assert np.abs(pm.accel(q, dq, u) - tm.accel(q, dq, u)).max() <= TOL * 100
+        assert abs(pm.energy(q, dq) - tm.energy(q, dq)) <= TOL * 100
+        for a, b in zip(pm.impact(q, dq), tm.impact(q, dq)):
+            assert np.abs(np.asarray(a) - np.asarray(b)).max() <= TOL * 10
+
+
+def test_generic_impact_invariance_gives_the_seeds_coefficients(robot):
+    """Packing the default gait and unpacking it on the generic model recomputes alpha_0, alpha_1 (impact invariance)
+    and theta+-: the seed's to 1e-12."""
+    g = default_gait()
+    hzd = seed_hzd(g, robot)
+    doc = seed_gait_doc(g, robot)
+    back, _ = unpack(hzd.model, GaitProblem(degree=g.vc.degree), np.array(doc["x"]))
+    assert np.abs(back.alpha - g.vc.alpha).max() <= TOL
+    assert abs(back.theta_plus - g.vc.q1_plus) <= TOL and abs(back.theta_minus - g.vc.q1_minus) <= TOL
+
+
+def test_generic_ideal_engine_walks_the_default_orbit(seed_as_generic):
+    """The generic ideal engine walks the default gait with the closed-form engine's period and dq1- to 1e-6
+    relative, and its designed orbit (the generic zero dynamics' fixed point) is the gait file's."""
+    g = default_gait()
+    ref = seed_as_generic.reference()
+    assert ref.period == pytest.approx(g.metrics["step_period"], rel=1e-6)
+    assert ref.dq1_minus == pytest.approx(g.dq_minus[0], rel=1e-6)
+    a = walker_mj.simulate(seed_as_generic, engine="ideal", steps=4)
+    b = walker_mj.simulate(g, engine="ideal", steps=4)
+    assert a.status == b.status == "ok"
+    for sa, sb in zip(a.steps, b.steps, strict=True):
+        assert sa.period == pytest.approx(sb.period, rel=1e-6)
+        assert sa.dq1_minus == pytest.approx(sb.dq1_minus, rel=1e-6)
+
+
+def test_mujoco_generated_mjcf_walks_as_the_shipped_model(seed_as_generic):
+    """MuJoCo on the MJCF generated from three_link.json and on the shipped models/three_link_walker.xml, at the
+    same settings and the seed's gains: the mean period of steps 2-10 within 0.1 % (one step's period is read at the
+    1 ms control tick, so single steps differ by a tick)."""
+    a = walker_mj.simulate(seed_as_generic, engine="mujoco", steps=10, gains=DEFAULT_GAINS)
+    b = walker_mj.simulate(default_gait(), engine="mujoco", steps=10, gains=DEFAULT_GAINS)
+    assert a.status == b.status == "ok"
+    pa, pb = (np.mean([s.period for s in r.steps[1:]]) for r in (a, b))
+    assert abs(pa / pb - 1.0) <= 1e-3
+
+
+def test_optimize_robot_designs_the_one_link_walker_and_it_walks(tmp_path, capsys):
+    """``optimize --robot three_link.json`` designs a gait (legs of one link) at the asked speed (to the grids'
+    discretisation), and the ideal engine walks it on its designed orbit (status ok, period within 1e-6 of the
+    orbit of its zero dynamics)."""
+    out = tmp_path / "tl.json"
+    argv = ["optimize", "--robot", str(THREE_LINK_JSON), "--speed", "0.6", "--torque-limit", "40", "--mu", "0.45"]
+    argv += ["--clearance", "0.05", "--clearance-phase", "0.75", "--step-time", "0.3", "1.5", "--out", str(out)]
+    assert cli_main(argv) == 0, capsys.readouterr().err
+    g = robot_gait(load_robot(str(THREE_LINK_JSON)), out)
+    # the design's speed equality holds on its 41-point grid; the gait's metrics are read on the 401-point zero dynamics
+    assert g.metrics["speed"] == pytest.approx(0.6, rel=1e-4)
+    r = walker_mj.simulate(g, engine="ideal", steps=3)
+    assert r.status == "ok"
+    assert r.steps[-1].period == pytest.approx(g.reference().period, rel=1e-6)
