@@ -3,8 +3,8 @@
 
 1. Gait design: the closed-form design (:func:`walker_mj.gait.optimize.optimize_gait`, the default gait's
    settings with the torque bound in the motor basis) against the generic design of ``three_link.json``
-   (:func:`walker_mj.gait.planar_optimize.design`) at the constraints the generic problem can state
-   (:data:`GENERIC`): wall time of each and the cost each reaches (int |tau_motor|^2 dt / step length).
+   (:func:`walker_mj.gait.planar_optimize.design`) with the seed's constraint set (:data:`GENERIC`): wall time of
+   each and the cost each reaches (int |tau_motor|^2 dt / step length, both on :data:`COST_GRID` points).
 2. Ideal engine per step: the default gait walked by the closed-form engine (compiled kernel, sim/kernel.py)
    and, packed as a generic gait (:mod:`walker_mj.gait.planar_seed`), by the generic engine (compiled phase,
    sim/planar_compiled.py); start-up taken out ((t(1 + steps) - t(1)) / steps), best of ``--repeat`` taken
@@ -17,6 +17,7 @@ Prints the provenance (versions, CPU) and the load average.  Usage:
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import os
@@ -32,7 +33,7 @@ import walker_mj  # noqa: E402
 from walker_mj.gait.constraints import DesignSettings  # noqa: E402
 from walker_mj.gait.gaitfile import default_gait  # noqa: E402
 from walker_mj.gait.optimize import optimize_gait  # noqa: E402
-from walker_mj.gait.planar_optimize import GaitProblem, design  # noqa: E402
+from walker_mj.gait.planar_optimize import GaitProblem, design, evaluate  # noqa: E402
 from walker_mj.gait.planar_seed import seed_gait_doc  # noqa: E402
 from walker_mj.gait.robot_gait import robot_gait  # noqa: E402
 from walker_mj.model.planar import PlanarModel  # noqa: E402
@@ -46,14 +47,20 @@ GENERIC = GaitProblem(
     torque_max=40.0,
     mu=0.45,
     clearance=0.05,
-    clearance_phase=0.75,
     degree=8,
+    n_grid=101,
     touchdown_vx_max=0.5,
     touchdown_vy_max=0.8,
     step_time=(0.3, 1.5),
+    constraints="seed",
+    margin=0.0,
 )
-"""The default gait's settings as the generic problem states them (its clearance at one phase, s = 0.75, the
-peak of the seed's profile; no delta^2, dq1 or q1- bounds; FROST's step-time range, widened; its torso lean)."""
+"""The default gait's settings as the generic problem states them: the seed's constraint set and cost, its grid and
+degree, no margins (the seed's design has none); FROST's step-time range widened (inactive), its torso lean kept
+(inactive)."""
+
+COST_GRID = 401
+"""Phase-grid points on which both optima's costs are compared (the closed form's metrics grid)."""
 
 
 def design_side_by_side() -> None:
@@ -64,9 +71,10 @@ def design_side_by_side() -> None:
     t_closed = time.perf_counter() - t0
     m_closed = closed.gait.metrics
     t0 = time.perf_counter()
-    gen = design(PlanarModel(load_robot(str(THREE_LINK_JSON))), GENERIC)
+    gen_model = PlanarModel(load_robot(str(THREE_LINK_JSON)))
+    gen = design(gen_model, GENERIC)
     t_gen = time.perf_counter() - t0
-    m_gen = gen["fine"]["metrics"]
+    m_gen = evaluate(gen_model, dataclasses.replace(GENERIC, n_grid=COST_GRID), gen["x"])["metrics"]
     print(
         f"design, closed form (gait/optimize.py, {settings.grid}-point grid, degree {settings.degree}): "
         f"{'converged' if closed.success else 'FAILED'} in {t_closed:.2f} s, cost {m_closed['cost']:.4f} "
@@ -79,7 +87,7 @@ def design_side_by_side() -> None:
     )
     print(
         f"design: wall time generic / closed form = {t_gen / t_closed:.2f}x; cost generic / closed form - 1 = "
-        f"{m_gen['cost_per_distance'] / m_closed['cost'] - 1:+.3e} (different constraint sets: see GENERIC)"
+        f"{m_gen['cost_per_distance'] / m_closed['cost'] - 1:+.3e} (both on a {COST_GRID}-point grid)"
     )
 
 

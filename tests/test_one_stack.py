@@ -7,6 +7,7 @@ engine and the shipped ``models/three_link_walker.xml`` are the independent refe
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from pathlib import Path
 
@@ -17,7 +18,9 @@ import walker_mj
 from walker_mj.cli.main import main as cli_main
 from walker_mj.control.gains import DEFAULT_GAINS
 from walker_mj.gait.gaitfile import default_gait
-from walker_mj.gait.planar_optimize import GaitProblem, unpack
+from walker_mj.gait.constraints import DesignSettings
+from walker_mj.gait.optimize import optimize_gait
+from walker_mj.gait.planar_optimize import GaitProblem, design, evaluate, unpack
 from walker_mj.gait.planar_seed import seed_gait_doc, seed_hzd
 from walker_mj.gait.robot_gait import robot_gait
 from walker_mj.model.planar import PlanarModel
@@ -120,3 +123,47 @@ def test_optimize_robot_designs_the_one_link_walker_and_it_walks(tmp_path, capsy
     r = walker_mj.simulate(g, engine="ideal", steps=3)
     assert r.status == "ok"
     assert r.steps[-1].period == pytest.approx(g.reference().period, rel=1e-6)
+
+
+SEED_SET = GaitProblem(
+    speed=0.6,
+    torque_max=40.0,
+    mu=0.45,
+    clearance=0.05,
+    degree=8,
+    n_grid=101,
+    touchdown_vx_max=0.5,
+    touchdown_vy_max=0.8,
+    step_time=(0.3, 1.5),
+    constraints="seed",
+    margin=0.0,
+)
+"""The default gait's design settings as the generic problem states them (scripts/bench_onestack.py's GENERIC)."""
+
+
+def test_seed_constraint_set_holds_at_the_closed_form_design(robot):
+    """The default gait (designed by the closed form) is feasible under the generic problem's seed set on its
+    101-point grid (equalities to the two quadratures' difference, 1e-4), and the generic cost (seed eq. 34, motor
+    torques) on a 401-point grid is the closed form's ``cost_motor`` to 1e-9."""
+    g = default_gait()
+    x = np.array(seed_gait_doc(g, robot)["x"])
+    model = PlanarModel(robot)
+    out = evaluate(model, SEED_SET, x)
+    assert out["ineq"].min() >= -1e-6
+    assert np.abs(out["eq"]).max() <= 1e-4
+    fine = evaluate(model, dataclasses.replace(SEED_SET, n_grid=401), x)
+    assert fine["cost"] == pytest.approx(g.metrics["cost_motor"], rel=1e-9)
+
+
+@pytest.mark.slow
+def test_generic_design_reaches_the_closed_form_optimum(robot):
+    """The generic design of three_link.json with the seed's set and the closed-form design (gait/optimize.py) at the
+    default gait's settings, torque bound in the motor basis: the same cost to 1e-6 relative (401-point grid)."""
+    g = default_gait()
+    settings = DesignSettings.from_dict({**g.extra["design"]["settings"], "torque_basis": "motor"})
+    closed = optimize_gait(g.params, settings)
+    model = PlanarModel(robot)
+    gen = design(model, SEED_SET)
+    assert closed.success and gen["ok"]
+    cost = evaluate(model, dataclasses.replace(SEED_SET, n_grid=401), gen["x"])["cost"]
+    assert cost == pytest.approx(closed.gait.metrics["cost"], rel=1e-6)

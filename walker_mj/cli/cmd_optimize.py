@@ -8,6 +8,7 @@ import dataclasses
 import sys
 from pathlib import Path
 
+from walker_mj.gait.planar_optimize import CONSTRAINT_SETS
 from walker_mj.cli.common import check_output, described, parse_float, pos_float, pos_int, print_json
 from walker_mj.cli.optimize_robot import refuse_three_link, run_robot
 from walker_mj.params import WalkerParams
@@ -95,6 +96,13 @@ def register(sub: argparse._SubParsersAction) -> None:
         default=None,
         metavar=("MIN", "MAX"),
         help="--robot only: bounds on the step duration [s] (default 0.25 0.75, FROST's)",
+    )
+    p.add_argument(
+        "--constraints",
+        choices=CONSTRAINT_SETS,
+        default=None,
+        help="--robot only: the constraint set: frost (FROST's RABBIT problem, cost per step; default) or seed (the "
+        "seed's three-link set: clearance profile after mid-stance, cost per step length)",
     )
     p.add_argument(
         "--no-rotors",

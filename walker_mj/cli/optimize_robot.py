@@ -21,7 +21,7 @@ from walker_mj.gait.robot_gait import check_walkable
 from walker_mj.model.planar import PlanarModel
 from walker_mj.robot import load_robot
 
-ROBOT_ONLY = ("clearance_phase", "step_time", "no_rotors")
+ROBOT_ONLY = ("clearance_phase", "step_time", "no_rotors", "constraints")
 """``optimize`` options that only a described robot's design takes."""
 
 PROBLEM_OPTIONS = {
@@ -34,6 +34,7 @@ PROBLEM_OPTIONS = {
     "step_time": "step_time",
     "touchdown_vx_max": "touchdown_vx_max",
     "touchdown_vy_max": "touchdown_vy_max",
+    "constraints": "constraints",
 }
 """Command-line option -> :class:`~walker_mj.gait.planar_optimize.GaitProblem` field."""
 

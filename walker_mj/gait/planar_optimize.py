@@ -25,8 +25,13 @@ import numpy as np
 from scipy.optimize import minimize
 
 from walker_mj.gait import planar_phase
+from walker_mj.gait.constraints import DesignSettings, clearance_profile
 from walker_mj.gait.planar_hzd import PlanarHZD, PlanarZeroDynamics, _cabs, impact_invariant
 from walker_mj.model.planar import PlanarModel
+
+
+CONSTRAINT_SETS = ("frost", "seed")
+"""The constraint sets of :class:`GaitProblem` (``constraints``)."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -56,6 +61,12 @@ class GaitProblem:
     """Bezier degree M."""
     n_grid: int = 41
     """Phase-grid points (odd)."""
+    constraints: str = "frost"
+    """The constraint set: ``frost`` (FROST's RABBIT problem, the cost int |tau|^2 dt per step) or ``seed`` (the
+    seed's three-link set on top, with :class:`~walker_mj.gait.constraints.DesignSettings`' values: the clearance
+    profile after mid-stance instead of one phase's clearance, for legs of one link the swing leg passing the stance
+    leg at mid-step, the bounds on delta^2, the normal force, |dq[0]|, q-[0], the touchdown and lift-off speeds,
+    and the seed's cost, eq. 34: int |tau|^2 dt per step length)."""
     margin: float = 1e-3
     """Margin kept at the design grid's nodes on the knee limits [rad] and the friction cone [in m g], so that
     the constraints also hold between the nodes (checked on a 201-point grid)."""
@@ -67,6 +78,8 @@ class GaitProblem:
             raise ValueError(f"n_grid must be odd and >= 3, got {self.n_grid!r}")
         if self.degree < 3:
             raise ValueError(f"degree must be >= 3, got {self.degree!r}")
+        if self.constraints not in CONSTRAINT_SETS:
+            raise ValueError(f"constraints must be one of {', '.join(CONSTRAINT_SETS)}, got {self.constraints!r}")
         lo, hi = self.step_time
         if not 0.0 < lo < hi:
             raise ValueError(f"step_time must be (lower, upper) with 0 < lower < upper [s], got {self.step_time!r}")
@@ -161,6 +174,9 @@ def evaluate(model: PlanarModel, problem: GaitProblem, x: np.ndarray) -> dict:
         )
     ]
     eq = np.stack([foot[..., -1, 1], (zm * (1.0 - zd.delta2) + zd.V[..., -1]), (step - problem.speed * T)], axis=-1)
+    seed = problem.constraints == "seed"
+    if seed:
+        eq, seed_rows = _seed_rows(model, problem, zd, orb, eq, lift, descend)
     ineq = np.concatenate(
         [
             zd.zeta(zm) - 1e-3,
@@ -170,15 +186,15 @@ def evaluate(model: PlanarModel, problem: GaitProblem, x: np.ndarray) -> dict:
             (mu * F[..., 1] - _cabs(F[..., 0])) / (model.m_total * model.g) - problem.margin,
             (angles[..., lo] - lower[lo]).reshape(flat) - problem.margin,
             (upper[hi] - angles[..., hi]).reshape(flat) - problem.margin,
-            foot[..., 1:-1, 1],
-            _clearance_height(model, problem, hzd, foot) - problem.clearance,
+            *([] if seed else [foot[..., 1:-1, 1], _clearance_height(model, problem, hzd, foot) - problem.clearance]),
             *col,
+            *(seed_rows if seed else []),
             problem.torso_lean - _cabs(model.phi(q)[..., model.tree.torso] - np.pi),
             *_touchdown_rows(model, problem, q_minus, dq_minus),
         ],
         axis=-1,
     )
-    out = {"cost": orb["cost"], "eq": eq, "ineq": ineq, "hzd": hzd}
+    out = {"cost": orb["cost"] / step if seed else orb["cost"], "eq": eq, "ineq": ineq, "hzd": hzd}
     if np.ndim(x) == 1 and not np.iscomplexobj(x):
         step = float(step)
         out["metrics"] = {
@@ -198,6 +214,33 @@ def evaluate(model: PlanarModel, problem: GaitProblem, x: np.ndarray) -> dict:
         if knees is not None:  # legs of two links: the knees' range (the RABBIT files' metrics)
             out["metrics"].update(max_knee=float(knees.max()), min_knee=float(knees.min()))
     return out
+
+
+def _seed_rows(model: PlanarModel, problem: GaitProblem, zd: PlanarZeroDynamics, orb: dict, eq, lift, descend):
+    """The seed's constraint set (:func:`walker_mj.gait.constraints.inequality_parts`, its values from
+    :class:`~walker_mj.gait.constraints.DesignSettings`): (eq with, for legs of one link, the swing leg's relative
+    angle zero at mid-step; the inequality rows, each (..., k))."""
+    st, n_grid = DesignSettings(), problem.n_grid
+    mid, s = n_grid // 2, np.linspace(0.0, 1.0, n_grid)
+    before, after = np.arange(1, mid), np.arange(mid + 1, n_grid - 1)
+    h = model.swing_foot(zd.q)[..., 1]
+    if model.robot.n_links == 1:  # both legs vertical together at s = 1/2 (the seed's elimination b_q2(1/2) = 0)
+        eq = np.concatenate([eq, zd.q[..., mid, 1:2]], axis=-1)
+    weight = model.m_total * model.g
+    delta2 = np.asarray(zd.delta2)[..., None]
+    rows = [
+        h[..., before] / 0.01,
+        (h[..., after] - clearance_profile(s[after], problem.clearance)) / 0.01,
+        delta2 - st.delta2_min,
+        st.delta2_max - delta2,
+        orb["force"][..., 1] / weight - st.fy_min,
+        orb["dq"][..., 0] ** 2 - st.dq1_min**2,
+        (zd.q[..., -1, 0] - st.q1_minus_bounds[0])[..., None],
+        (st.q1_minus_bounds[1] - zd.q[..., -1, 0])[..., None],
+        np.asarray(-descend - st.touchdown_vy_min)[..., None],
+        np.asarray(lift - st.liftoff_vy_min)[..., None],
+    ]
+    return eq, rows
 
 
 def jacobians(model: PlanarModel, problem: GaitProblem, x: np.ndarray, h: float = 1e-30) -> dict:
