@@ -315,14 +315,24 @@ def _rhs(y, f, u, law, kp, kd):
 
 
 def _dop_step(y, f, h, K, law, kp, kd, u):
-    """One DOP853 step of size h from (y, f): the new state, its derivative in K[N_STAGES], its input in u."""
+    """One DOP853 step of size h from (y, f): the new state, its derivative in K[N_STAGES], its input in u
+    (explicit loops into a buffer: the stages' sums in the order of ``dy += A[s, j] K[j]``, no temporaries)."""
+    n2 = y.size
     K[0] = f
+    ys = np.empty(n2)
     for s in range(1, N_STAGES):
-        dy = np.zeros(y.size)
-        for j in range(s):
-            dy += _A[s, j] * K[j]
-        _rhs(y + h * dy, K[s], u, law, kp, kd)
-    y_new = y + h * (_B @ K[:N_STAGES])
+        for i in range(n2):
+            acc = 0.0
+            for j in range(s):
+                acc += _A[s, j] * K[j, i]
+            ys[i] = y[i] + h * acc
+        _rhs(ys, K[s], u, law, kp, kd)
+    y_new = np.empty(n2)
+    for i in range(n2):
+        acc = 0.0
+        for j in range(N_STAGES):
+            acc += _B[j] * K[j, i]
+        y_new[i] = y[i] + h * acc
     _rhs(y_new, K[N_STAGES], u, law, kp, kd)
     return y_new
 
@@ -331,16 +341,35 @@ def _dense(y, y_new, h, K, KX, F, law, kp, kd, u):
     """F (7, n) of DOP853's dense output on the step y -> y_new of size h (K: its stages, the new derivative in
     K[N_STAGES]), as solve_ivp builds it: three more law evaluations."""
     KX[: N_STAGES + 1] = K
+    ys = np.empty(y.size)
     for s in range(N_STAGES + 1, N_EXTENDED):
-        dy = np.zeros(y.size)
-        for j in range(s):
-            dy += _AX[s - N_STAGES - 1, j] * KX[j]
-        _rhs(y + h * dy, KX[s], u, law, kp, kd)
+        for i in range(y.size):
+            acc = 0.0
+            for j in range(s):
+                acc += _AX[s - N_STAGES - 1, j] * KX[j, i]
+            ys[i] = y[i] + h * acc
+        _rhs(ys, KX[s], u, law, kp, kd)
     dY = y_new - y
     F[0] = dY
     F[1] = h * K[0] - dY
     F[2] = 2.0 * dY - h * (K[N_STAGES] + K[0])
-    F[3:] = h * (_DX @ KX)
+    for r in range(_DX.shape[0]):  # F[3:] = h (D KX), explicit loops
+        for i in range(y.size):
+            acc = 0.0
+            for j in range(KX.shape[0]):
+                acc += _DX[r, j] * KX[j, i]
+            F[3 + r, i] = h * acc
+
+
+def _peak_tau(T, u):
+    """max |T u| (explicit loops: no temporaries)."""
+    best = 0.0
+    for i in range(T.shape[0]):
+        acc = 0.0
+        for j in range(u.size):
+            acc += T[i, j] * u[j]
+        best = max(best, abs(acc))
+    return best
 
 
 def _torque_at(y, F, x, law, kp, kd, u, T, yb, fb):
@@ -354,7 +383,7 @@ def _torque_at(y, F, x, law, kp, kd, u, T, yb, fb):
             yb *= 1.0 - x
     yb += y
     _rhs(yb, fb, u, law, kp, kd)
-    return np.max(np.abs(T @ u))
+    return _peak_tau(T, u)
 
 
 def _refine(y, F, x, law, kp, kd, u, T, yb, fb):
@@ -377,9 +406,15 @@ def _refine(y, F, x, law, kp, kd, u, T, yb, fb):
 
 def _error_norm(K, h, y, y_new, rtol, atol):
     """solve_ivp's DOP853 error norm."""
-    scale = atol + np.maximum(np.abs(y), np.abs(y_new)) * rtol
-    e5 = np.sum((K.T @ _E5 / scale) ** 2)
-    e3 = np.sum((K.T @ _E3 / scale) ** 2)
+    e5, e3 = 0.0, 0.0
+    for i in range(y.size):  # explicit loops: no temporaries, no BLAS call for a vector of 2 n
+        scale = atol + max(abs(y[i]), abs(y_new[i])) * rtol
+        a5, a3 = 0.0, 0.0
+        for j in range(K.shape[0]):
+            a5 += K[j, i] * _E5[j]
+            a3 += K[j, i] * _E3[j]
+        e5 += (a5 / scale) ** 2
+        e3 += (a3 / scale) ** 2
     if e5 == 0.0 and e3 == 0.0:
         return 0.0
     return abs(h) * e5 / math.sqrt((e5 + 0.01 * e3) * y.size)
@@ -467,7 +502,7 @@ def run_phase(y0, t_max, rtol, atol, law, kp, kd, foot, T, max_steps):
     sc = (np.empty((N_EXTENDED, n2)), np.empty((7, n2)), np.empty(n2 // 2 - 1), np.empty(n2), np.empty(n2))
     best, by, bF = np.array([-1.0, -1.0]), np.empty(n2), np.empty((7, n2))
     _rhs(y0, f, u, law, kp, kd)
-    peak = np.max(np.abs(T @ u))
+    peak = _peak_tau(T, u)
     t, y, g = 0.0, y0.copy(), _height(y0, law[0], foot)
     h_abs = _initial_step(y0, f, t_max, rtol, atol, law, kp, kd, u)
     for _ in range(max_steps):
@@ -489,10 +524,10 @@ def run_phase(y0, t_max, rtol, atol, law, kp, kd, foot, T, max_steps):
         g_new = _height(y_new, law[0], foot)
         if g >= 0.0 and g_new <= 0.0 and not (g == 0.0 and g_new == 0.0):
             te, ye = _locate(t, y, f, g, t + h, g_new, K, law, kp, kd, u, foot)
-            peak = max(peak, np.max(np.abs(T @ u)))
+            peak = max(peak, _peak_tau(T, u))
             _sample_step(y, ye, te - t, K, law, kp, kd, T, sc, best, by, bF)  # K: the located step's stages
             return TOUCHDOWN, te, ye, _dense_peak(peak, law, kp, kd, T, sc, best, by, bF)
-        peak = max(peak, np.max(np.abs(T @ u)))
+        peak = max(peak, _peak_tau(T, u))
         _sample_step(y, y_new, h, K, law, kp, kd, T, sc, best, by, bF)
         t, y, g = t + h, y_new, g_new
         f = K[N_STAGES].copy()
@@ -511,8 +546,8 @@ def _jit(fn, **options):
 
 if njit is not None:
     # the phase's small helpers are inlined into their callers (fewer libraries to link: compiles faster)
-    _rhs, _error_norm, _initial_step, _height = (
-        _jit(fn, inline="always") for fn in (_rhs, _error_norm, _initial_step, _height)
+    _rhs, _error_norm, _initial_step, _height, _peak_tau = (
+        _jit(fn, inline="always") for fn in (_rhs, _error_norm, _initial_step, _height, _peak_tau)
     )
     (phase_at, layout_state, layout_motors, mat_vec, saturate, point_xz, _phase) = (
         _jit(fn) for fn in (phase_at, layout_state, layout_motors, mat_vec, saturate, point_xz, _phase)
