@@ -178,3 +178,16 @@ def test_generic_design_reaches_the_closed_form_optimum(robot):
     assert closed.success and gen["ok"]
     cost = evaluate(model, dataclasses.replace(SEED_SET, n_grid=401), gen["x"])["cost"]
     assert cost == pytest.approx(closed.gait.metrics["cost"], rel=1e-6)
+
+
+@pytest.mark.parametrize("robot_spec", ["three-link-described", str(THREE_LINK_JSON)])
+def test_described_walker_default_gait_is_the_seeds(robot_spec):
+    """``--robot three-link-described`` (or the file) with the default gait walks the seed's default gait through the
+    generic stack, at the seed's gains: the closed-form ideal engine's period and dq1- to 1e-6."""
+    a = walker_mj.simulate("default", robot=robot_spec, engine="ideal", steps=3)
+    b = walker_mj.simulate(default_gait(), engine="ideal", steps=3)
+    assert a.status == b.status == "ok"
+    assert (a.info["kp"], a.info["kd"]) == (DEFAULT_GAINS.kp, DEFAULT_GAINS.kd)
+    for sa, sb in zip(a.steps, b.steps, strict=True):
+        assert sa.period == pytest.approx(sb.period, rel=1e-6)
+        assert sa.dq1_minus == pytest.approx(sb.dq1_minus, rel=1e-6)

@@ -17,12 +17,15 @@ from pathlib import Path
 
 import numpy as np
 
+from walker_mj.control.gains import DEFAULT_GAINS
 from walker_mj.control.planar import PLANAR_GAINS, PlanarHZDController
 from walker_mj.control.planar_clf_controller import PlanarCLFQPController
 from walker_mj.exceptions import GaitError, RobotError
 from walker_mj.gait.planar_gaitfile import GAIT_DIR, design_robot, gait_problem, hzd_on, read_gait_doc
+from walker_mj.gait.gaitfile import default_gait
 from walker_mj.gait.planar_hzd import PlanarZeroDynamics, phase_misfit
-from walker_mj.robot.description import RobotDescription
+from walker_mj.gait.planar_seed import seed_gait_doc
+from walker_mj.robot.description import RobotDescription, three_link_description
 from walker_mj.robot.identity import physics, robot_sha256, short
 from walker_mj.sim.outcome import OrbitReference
 
@@ -93,6 +96,7 @@ class RobotGait:
         path: The gait file.
         given: The robot to walk, if any: taken as the design robot where its physics have the file's sha256
             (else the design robot is looked up by the file's name and sha256, :func:`~walker_mj.gait.planar_gaitfile.design_robot`).
+        doc: The gait file's document, if already made (:func:`seed_default`: ``path`` then only names it).
 
     Attributes:
         name, path, hzd (:class:`~walker_mj.gait.planar_hzd.PlanarHZD`), zeta_minus, doc (the file),
@@ -105,10 +109,10 @@ class RobotGait:
 
     default_gains = PLANAR_GAINS
 
-    def __init__(self, path: str | Path, given: RobotDescription | None = None) -> None:
+    def __init__(self, path: str | Path, given: RobotDescription | None = None, doc: dict | None = None) -> None:
         self.path = Path(path)
         try:
-            self.doc = read_gait_doc(self.path)
+            self.doc = read_gait_doc(self.path) if doc is None else doc
             design = design_robot(self.doc, self.path, given)
             self.robot, self.robot_origin, self.design_sha256, self.robot_file = design
             self.hzd, self.zeta_minus = hzd_on(self.robot, self.doc)
@@ -280,8 +284,8 @@ def _orbit_misfit(g: RobotGait) -> str:
 def robot_gait(
     robot: RobotDescription, gait: str | Path | RobotGait = "default", allow_other_robot: bool = False
 ) -> RobotGait:
-    """``robot``'s gait, walked on ``robot`` itself, by name (``default``: its shipped one; a stem of the shipped
-    RABBIT gaits) or a gait file.  ``robot`` must be the gait's design robot (the same sha256 of its physics,
+    """``robot``'s gait, walked on ``robot`` itself, by name (``default``: its shipped one, for the seed's walker as a
+    description the seed's default gait, :func:`seed_default`; a stem of the shipped RABBIT gaits) or a gait file.  ``robot`` must be the gait's design robot (the same sha256 of its physics,
     whatever its name); with ``allow_other_robot`` the gait's design is walked on ``robot``'s physics instead, its
     orbit recomputed (:meth:`RobotGait.on_robot`).
 
@@ -290,7 +294,12 @@ def robot_gait(
         GaitError: no default gait for the robot, an unknown name, or a gait designed for another robot.
     """
     check_walkable(robot)
-    g = copy.copy(gait) if isinstance(gait, RobotGait) else RobotGait(_gait_path(robot, gait), given=robot)
+    if isinstance(gait, RobotGait):
+        g = copy.copy(gait)
+    elif str(gait) == "default" and robot.name not in DEFAULT_GAITS and robot_sha256(robot) == SEED_SHA256:
+        g = seed_default(robot)
+    else:
+        g = RobotGait(_gait_path(robot, gait), given=robot)
     sha = robot_sha256(robot)
     if sha == robot_sha256(g.robot):
         g.plant = robot
@@ -301,6 +310,19 @@ def robot_gait(
         f"gait '{g.name}' was designed for robot '{g.design_robot.name}' (sha256 {short(g.design_sha256)}), not for "
         f"this description of '{robot.name}' (sha256 {short(sha)}): {OTHER_ROBOT_HINT}"
     )
+
+
+SEED_SHA256 = robot_sha256(three_link_description())
+"""The sha256 of the seed's walker's physics (``three_link.json``, WalkerParams' defaults)."""
+
+
+def seed_default(robot: RobotDescription) -> RobotGait:
+    """The seed's default gait (:func:`~walker_mj.gait.gaitfile.default_gait`) on the seed's walker as a description,
+    packed as a generic gait (:func:`~walker_mj.gait.planar_seed.seed_gait_doc`) and controlled at the seed's gains
+    (:data:`~walker_mj.control.gains.DEFAULT_GAINS`, those of its committed figures)."""
+    g = RobotGait(Path("default"), given=robot, doc=seed_gait_doc(default_gait(), robot))
+    g.default_gains = DEFAULT_GAINS
+    return g
 
 
 def _gait_path(robot: RobotDescription, gait: str | Path) -> Path:

@@ -375,7 +375,7 @@ def three_link_description(params: WalkerParams | None = None) -> RobotDescripti
     )
 
 
-BUILTIN = {"three-link": "three_link.json", "rabbit": "rabbit.json"}
+BUILTIN = {"three-link": "three_link.json", "three-link-described": "three_link.json", "rabbit": "rabbit.json"}
 """Robots shipped with the package (``walker_mj/data/robots``) by their command-line names."""
 
 

@@ -74,7 +74,7 @@ def robot_sources(folder: str | Path | None = None) -> list[tuple[str, Path]]:
     """(where, description file) of every candidate robot: the shipped ones, the registered sources'
     (:func:`add_robot_source`) and, given a gait file's ``folder``, the ``*.json`` files in it (at most
     :data:`MAX_SCANNED`, sorted)."""
-    out = [("shipped", robots_dir() / f) for f in BUILTIN.values()]
+    out = [("shipped", robots_dir() / f) for f in dict.fromkeys(BUILTIN.values())]  # a file once, whatever its names
     for source in _SOURCES:
         out += [("installed", Path(p)) for p in source()]
     if folder is not None:
