@@ -156,3 +156,21 @@ def test_plugins_are_read_lazily_and_once(monkeypatch):
         "import walker_mj, walker_mj.api, walker_mj.cli.main; assert not seen, seen"
     )
     subprocess.run([sys.executable, "-c", code], check=True, timeout=120, cwd=ROOT)
+
+
+def test_the_example_package_installed_by_pip_reaches_the_command_line(tmp_path):
+    """The example package built and installed by pip itself (``pip install --target``: its own pyproject, its
+    wheel's dist-info written by setuptools) gives the command line its engine, controller and sweep kind: the
+    plugin engine walks the designed walk (status ok, the orbit check) under the plugin controller, and
+    ``sweep --help`` offers the plugin's kind."""
+    target = tmp_path / "installed"
+    pip = [sys.executable, "-m", "pip", "install", "--quiet", "--no-deps", "--target", str(target), str(PLUGIN)]
+    subprocess.run(pip, check=True, capture_output=True, text=True, timeout=300)
+    assert list(target.glob("walker_mj_example_plugin-*.dist-info/entry_points.txt"))
+    out = tmp_path / "run.json"
+    argv = ["simulate", "--engine", "mujoco_python", "--controller", "critical", "--steps", "2", "--quiet"]
+    r = cli(argv + ["--out", str(out)], target, tmp_path)
+    assert r.returncode == 0, r.stderr
+    run = json.loads(out.read_text())
+    assert (run["engine"], run["status"], run["info"]["controller"]) == ("mujoco_python", "ok", "critical")
+    assert "leg_mass" in cli(["sweep", "--help"], target, tmp_path).stdout
