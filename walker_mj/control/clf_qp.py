@@ -27,7 +27,7 @@ torque; ``reference="min-norm"`` takes mu_ref = 0, the pointwise min-norm contro
 papers.  The QP is solved exactly by :mod:`walker_mj.control.qp`.
 
 The input-output map is taken from the feedback-linearising law itself
-(:func:`~walker_mj.control.hzd_fast.hzd_torque`), which is affine in the commanded output
+(:func:`~walker_mj.control.hzd_fast.output_torque`), which is affine in the commanded output
 acceleration v: u(v) = (LgLf y)^-1 (v - Lf^2 y).  Three evaluations give u0 = u(0) and the
 columns of (LgLf y)^-1, so u = u0 + (LgLf y)^-1 mu with the very model and outputs of
 :class:`~walker_mj.control.hzd.HZDController`.
@@ -40,14 +40,25 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from walker_mj.control import qp
-from walker_mj.control.qp import INFEASIBLE, solve, unconstrained
+from walker_mj.control import hzd_fast, qp
 from walker_mj.control.base import Controller, ScalarLaw
+from walker_mj.control.chain import compile_chain
 from walker_mj.control.gains import DEFAULT_GAINS
 from walker_mj.control.hzd import DEFAULT_CORRECTION_PHASE, HZDController, _check_positive
-from walker_mj.control.hzd_fast import FastHZD, hzd_torque
+from walker_mj.control.hzd_fast import (
+    LP_INV_DTH,
+    LP_Q1P,
+    arm_law,
+    bezier_array,
+    constraint,
+    decoupling,
+    dynamics,
+    law_array,
+    output_torque,
+)
+from walker_mj.control.qp import INFEASIBLE, solve, unconstrained
 from walker_mj.exceptions import SimulationError
-from walker_mj.model.scalar_form import cofactors, mass_bias, stance_force
+from walker_mj.model.scalar_form import cofactors, stance_force
 
 if TYPE_CHECKING:
     from walker_mj.gait.virtual_constraints import VirtualConstraints
@@ -152,20 +163,18 @@ class CLFQPController(Controller):
         self.reference = reference
         p11, p12, p22, gamma = care_double_integrator()
         self._clf = (p11 / eps**2, p12 / eps, p22, gamma / eps)
-        self._fast = FastHZD(self.hzd)
-        L = _NO_LIMIT if self.torque_limit is None else self.torque_limit
-        self._args = (
-            float(kp) if reference == "pd" else 0.0,
-            float(kd) if reference == "pd" else 0.0,
-            *self._clf,
-            L,
-            self.penalty,
-            -1.0 if self.friction is None else self.friction,
-            -1.0 if self.min_normal_force is None else self.min_normal_force,
-            *(float(x) for x in model._p1),
-            float(model.m_total * model.params.g),
-            float(model.m_total * model.rho),
-        )
+        self._lp, self._bz, self._armed = law_array(self.hzd), bezier_array(self.hzd), None
+        cp = np.zeros(CP_SIZE)
+        if reference == "pd":
+            cp[CP_KP], cp[CP_KD] = float(kp), float(kd)
+        cp[CP_CLF : CP_RATE + 1] = self._clf
+        cp[CP_L] = _NO_LIMIT if self.torque_limit is None else self.torque_limit
+        cp[CP_PENALTY] = self.penalty
+        cp[CP_FRICTION] = -1.0 if self.friction is None else self.friction
+        cp[CP_FMIN] = -1.0 if self.min_normal_force is None else self.min_normal_force
+        weight, mrho = float(model.m_total * model.params.g), float(model.m_total * model.rho)
+        cp[CP_FORCE:CP_SIZE] = [*(float(x) for x in model._p1), weight, mrho]
+        self._cp = cp
         self.reset_stats()
 
     @property
@@ -210,14 +219,17 @@ class CLFQPController(Controller):
         """The pure-float law (:meth:`law`)."""
         return self.law
 
+    def _layouts(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(lp, bz, cp), the law's layout armed with the current impact-aware correction."""
+        corr = self.hzd.correction
+        if corr is not self._armed:
+            self._armed = corr
+            arm_law(self._lp, self.hzd)
+        return self._lp, self._bz, self._cp
+
     def law(self, q1: float, q2: float, q3: float, d1: float, d2: float, d3: float) -> tuple[float, float]:
         """u = (u2, u3) [N m] (seed basis): the QP's optimum (:func:`clf_qp_torque`), statistics updated."""
-        f = self._fast
-        k = f.inv_dth
-        b0, b1, db0, db1, ddb0, ddb1 = f._constraint((q1 - f.q1p) * k)
-        u2, u3, delta, active, status, demand = _core()(
-            q1, q2, q3, d1, d2, d3, b0, b1, db0 * k, db1 * k, ddb0 * k * k, ddb1 * k * k, *f.consts, *self._args
-        )
+        u2, u3, delta, active, status, demand = _core()((q1, q2, q3, d1, d2, d3), *self._layouts())
         if not (math.isfinite(u2) and math.isfinite(u3)):
             # FloatingPointError: every engine turns it into a 'diverged' status
             raise FloatingPointError(f"non-finite torque at q=({q1}, {q2}, {q3}), dq=({d1}, {d2}, {d3})")
@@ -226,13 +238,7 @@ class CLFQPController(Controller):
 
     def problem(self, q1: float, q2: float, q3: float, d1: float, d2: float, d3: float) -> tuple:
         """The QP at a state (plain Python, :func:`clf_qp_problem`'s tuple; for benches and checks)."""
-        f = self._fast
-        k = f.inv_dth
-        b0, b1, db0, db1, ddb0, ddb1 = f._constraint((q1 - f.q1p) * k)
-        a = self._args
-        return clf_qp_problem(
-            q1, q2, q3, d1, d2, d3, b0, b1, db0 * k, db1 * k, ddb0 * k * k, ddb1 * k * k, *f.consts, *a[:7], *a[8:]
-        )
+        return clf_qp_problem((q1, q2, q3, d1, d2, d3), *self._layouts())
 
     def _count(self, delta: float, active: int, status: int, demand: float) -> None:
         self.ticks += 1
@@ -262,274 +268,120 @@ class CLFQPController(Controller):
 
 
 # ------------------------------------------------------------------ the law on plain floats
-def clf_qp_problem(
-    q1,
-    q2,
-    q3,
-    d1,
-    d2,
-    d3,
-    b0,
-    b1,
-    db0,
-    db1,
-    dd0,
-    dd1,
-    P00,
-    P11,
-    P22,
-    P01,
-    P02,
-    P12,
-    gp0,
-    gp1,
-    gp2,
-    pr0,
-    pr1,
-    pr2,
-    mrho2,
-    kp,
-    kd,
-    ca,
-    cb,
-    cc,
-    rate,
-    L,
-    friction,
-    fmin,
-    p0,
-    p1,
-    p2,
-    weight,
-    mrho,
-):
-    """The QP at (q, dq) in the output accelerations mu: (u0, u1, i00, i01, i10, i11, r0, r1, g0, g1, h, box, planes).
+CP_KP, CP_KD, CP_CLF, CP_RATE, CP_L, CP_PENALTY, CP_FRICTION, CP_FMIN, CP_FORCE, CP_SIZE = (
+    0,
+    1,
+    2,
+    5,
+    6,
+    7,
+    8,
+    9,
+    10,
+    15,
+)
+"""The QP's layout ``cp``: the reference's gains kp, kd (0, 0: min-norm) | (p11 / eps^2, p12 / eps, p22) and
+gamma / eps of the RES-CLF | the motor limit L [N m] | the relaxation's weight | the friction coefficient and the
+smallest normal force [N] (< 0: that constraint off) | the stance-force constants p0, p1, p2 [kg m], m g [N],
+m rho [kg m]."""
 
-    b, db/dq1, d2b/dq1^2 of the (corrected) outputs as :func:`~walker_mj.control.hzd_fast.hzd_torque`
-    takes them; (P00 .. mrho2) the controller model's closed-form constants; kp, kd the reference's
-    gains (0, 0: min-norm); (ca, cb, cc) = (p11 / eps^2, p12 / eps, p22) and rate = gamma / eps of the
-    RES-CLF; L the motor limit [N m]; friction < 0 and fmin < 0 switch the cone and the normal-force
-    bound off; (p0, p1, p2, weight, mrho) the stance-force constants.  Returns u = u0 + Ainv mu's
-    u0 and Ainv = (LgLf y)^-1, the reference mu_ref = r, the relaxed CLF row g . mu <= h + delta,
-    the motor box's labelled corners in mu and the contact half-planes (a0, a1, b, label).
+
+def clf_qp_problem(x, lp, bz, cp):
+    """The QP at x = (q, dq) in the output accelerations mu: (u0, u1, i00, i01, i10, i11, r0, r1, g0, g1, h, box,
+    planes).
+
+    ``lp``, ``bz``: the HZD law's layouts (:mod:`walker_mj.control.hzd_fast`: the controller model, the
+    outputs and their correction); ``cp``: the QP's (:data:`CP_SIZE` entries).  Returns u = u0 + Ainv mu's u0
+    and Ainv = (LgLf y)^-1, the reference mu_ref = r, the relaxed CLF row g . mu <= h + delta, the motor box's
+    labelled corners in mu and the contact half-planes (a0, a1, b, label).
     """
-    D00, D01, D02, D11, D12, D22, H0, H1, H2 = mass_bias(
-        q1, q2, q3, d1, d2, d3, P00, P11, P22, P01, P02, P12, gp0, gp1, gp2, pr0, pr1, pr2, mrho2
-    )
-    A00, A01, A02, A11, A12, A22, inv = cofactors(D00, D01, D02, D11, D12, D22)
-    # hzd_torque is affine in the commanded output acceleration: u(v) = Ainv (v - Lf^2 y)
-    u0, u1 = hzd_torque(
-        q1, b0, b1, d1, d2, d3, b0, b1, db0, db1, dd0, dd1, A00, A01, A02, A11, A12, A22, inv, H0, H1, H2, 0.0, 0.0
-    )
-    a0, a1 = hzd_torque(
-        q1,
-        b0 - 1.0,
-        b1,
-        d1,
-        d2,
-        d3,
-        b0,
-        b1,
-        db0,
-        db1,
-        dd0,
-        dd1,
-        A00,
-        A01,
-        A02,
-        A11,
-        A12,
-        A22,
-        inv,
-        H0,
-        H1,
-        H2,
-        1.0,
-        0.0,
-    )
-    c0, c1 = hzd_torque(
-        q1,
-        b0,
-        b1 - 1.0,
-        d1,
-        d2,
-        d3,
-        b0,
-        b1,
-        db0,
-        db1,
-        dd0,
-        dd1,
-        A00,
-        A01,
-        A02,
-        A11,
-        A12,
-        A22,
-        inv,
-        H0,
-        H1,
-        H2,
-        1.0,
-        0.0,
-    )
-    i00, i01, i10, i11 = a0 - u0, c0 - u0, a1 - u1, c1 - u1
+    q1, q2, q3, d1, d2, d3 = x[0], x[1], x[2], x[3], x[4], x[5]
+    k = lp[LP_INV_DTH]
+    b0, b1, db0, db1, dd0, dd1 = constraint((q1 - lp[LP_Q1P]) * k, lp, bz)
+    db0, db1 = db0 * k, db1 * k
+    D00, D01, D02, D11, D12, D22, H0, H1, H2 = dynamics(q1, q2, q3, d1, d2, d3, lp)
+    cof = cofactors(D00, D01, D02, D11, D12, D22)
+    A00, A01, A02, A11, A12, A22, inv = cof
+    lie = decoupling(d1, (db0, db1, dd0 * k * k, dd1 * k * k), cof, (H0, H1, H2))
     y0, y1 = q2 - b0, q3 - b1
     v0, v1 = d2 - db0 * d1, d3 - db1 * d1
+    # the law is affine in the commanded output acceleration: u(v) = Ainv (v - Lf^2 y)
+    u0, u1 = output_torque((b0 - b0, b1 - b1, v0, v1), lie, 0.0, 0.0)
+    a0, a1 = output_torque(((b0 - 1.0) - b0, b1 - b1, v0, v1), lie, 1.0, 0.0)
+    c0, c1 = output_torque((b0 - b0, (b1 - 1.0) - b1, v0, v1), lie, 1.0, 0.0)
+    i00, i01, i10, i11 = a0 - u0, c0 - u0, a1 - u1, c1 - u1
     # the RES-CLF row LgV mu <= -LfV - rate V + delta
+    ca, cb, cc, rate = cp[CP_CLF], cp[CP_CLF + 1], cp[CP_CLF + 2], cp[CP_RATE]
     V = ca * (y0 * y0 + y1 * y1) + 2.0 * cb * (y0 * v0 + y1 * v1) + cc * (v0 * v0 + v1 * v1)
     g0, g1 = 2.0 * (cb * y0 + cc * v0), 2.0 * (cb * y1 + cc * v1)
     h = -2.0 * (ca * (y0 * v0 + y1 * v1) + cb * (v0 * v0 + v1 * v1)) - rate * V
-    # the motor box in mu: tau = tau0 + T mu
-    ts0, tw0 = -(u0 + u1), u0
-    T00, T01, T10, T11 = -(i00 + i10), -(i01 + i11), i00, i01
-    det = T00 * T11 - T01 * T10
-    box = [
-        ((T11 * (L - ts0) - T01 * (L - tw0)) / det, (T00 * (L - tw0) - T10 * (L - ts0)) / det, 2),
-        ((T11 * (-L - ts0) - T01 * (L - tw0)) / det, (T00 * (L - tw0) - T10 * (-L - ts0)) / det, 1),
-        ((T11 * (-L - ts0) - T01 * (-L - tw0)) / det, (T00 * (-L - tw0) - T10 * (-L - ts0)) / det, 3),
-        ((T11 * (L - ts0) - T01 * (-L - tw0)) / det, (T00 * (-L - tw0) - T10 * (L - ts0)) / det, 0),
-    ]
+    box = motor_box(u0, u1, (i00, i01, i10, i11), cp[CP_L])
     planes = [(0.0, 0.0, 0.0, 0)]
     planes.pop()
+    friction, fmin = cp[CP_FRICTION], cp[CP_FMIN]
     if friction >= 0.0 or fmin >= 0.0:
-        # the stance force is affine in ddq, ddq = D^-1 (B u - H) affine in mu
-        e0, e1, e2 = -H0, u0 - H1, u1 - H2
-        x0 = (A00 * e0 + A01 * e1 + A02 * e2) * inv
-        x1 = (A01 * e0 + A11 * e1 + A12 * e2) * inv
-        x2 = (A02 * e0 + A12 * e1 + A22 * e2) * inv
-        fx, fy = stance_force(q1, q2, q3, d1, d2, d3, x0, x1, x2, p0, p1, p2, weight, mrho)
-        ax, ay = stance_force(
-            q1,
-            q2,
-            q3,
-            d1,
-            d2,
-            d3,
-            x0 + (A01 * i00 + A02 * i10) * inv,
-            x1 + (A11 * i00 + A12 * i10) * inv,
-            x2 + (A12 * i00 + A22 * i10) * inv,
-            p0,
-            p1,
-            p2,
-            weight,
-            mrho,
-        )
-        bx, by = stance_force(
-            q1,
-            q2,
-            q3,
-            d1,
-            d2,
-            d3,
-            x0 + (A01 * i01 + A02 * i11) * inv,
-            x1 + (A11 * i01 + A12 * i11) * inv,
-            x2 + (A12 * i01 + A22 * i11) * inv,
-            p0,
-            p1,
-            p2,
-            weight,
-            mrho,
-        )
-        ax, ay, bx, by = ax - fx, ay - fy, bx - fx, by - fy
+        fx, fy, ax, ay, bx, by = contact_rows(x, (u0, u1, i00, i01, i10, i11), cof, (H0, H1, H2), cp)
         if fmin >= 0.0:
             planes.append((-ay, -by, fy - fmin, 4))
         if friction >= 0.0:
             planes.append((ax - friction * ay, bx - friction * by, friction * fy - fx, 5))
             planes.append((-ax - friction * ay, -bx - friction * by, friction * fy + fx, 6))
+    kp, kd = cp[CP_KP], cp[CP_KD]
     return u0, u1, i00, i01, i10, i11, -kp * y0 - kd * v0, -kp * y1 - kd * v1, g0, g1, h, box, planes
 
 
-def clf_qp_torque(
-    q1,
-    q2,
-    q3,
-    d1,
-    d2,
-    d3,
-    b0,
-    b1,
-    db0,
-    db1,
-    dd0,
-    dd1,
-    P00,
-    P11,
-    P22,
-    P01,
-    P02,
-    P12,
-    gp0,
-    gp1,
-    gp2,
-    pr0,
-    pr1,
-    pr2,
-    mrho2,
-    kp,
-    kd,
-    ca,
-    cb,
-    cc,
-    rate,
-    L,
-    penalty,
-    friction,
-    fmin,
-    p0,
-    p1,
-    p2,
-    weight,
-    mrho,
-):
-    """(u2, u3, delta, active, status, demand): the CLF-QP's seed-basis torque [N m] at (q, dq).
+def motor_box(u0, u1, inv_map, L):
+    """The motor box |tau_stance|, |tau_swing| <= L in the output accelerations mu (tau = tau0 + T mu): its four
+    corners, each with the label of the edge to the next one."""
+    i00, i01, i10, i11 = inv_map
+    ts0, tw0 = -(u0 + u1), u0
+    T00, T01, T10, T11 = -(i00 + i10), -(i01 + i11), i00, i01
+    det = T00 * T11 - T01 * T10
+    return [
+        ((T11 * (L - ts0) - T01 * (L - tw0)) / det, (T00 * (L - tw0) - T10 * (L - ts0)) / det, 2),
+        ((T11 * (-L - ts0) - T01 * (L - tw0)) / det, (T00 * (L - tw0) - T10 * (-L - ts0)) / det, 1),
+        ((T11 * (-L - ts0) - T01 * (-L - tw0)) / det, (T00 * (-L - tw0) - T10 * (-L - ts0)) / det, 3),
+        ((T11 * (L - ts0) - T01 * (-L - tw0)) / det, (T00 * (-L - tw0) - T10 * (L - ts0)) / det, 0),
+    ]
 
-    The arguments are :func:`clf_qp_problem`'s with the relaxation's weight ``penalty``.  ``active``
-    is the bit mask of :data:`LABELS`, ``status`` :func:`~walker_mj.control.qp.solve`'s (where the
-    contact half-planes exclude the whole box it is solved on the box alone), ``demand`` the larger
-    motor torque of the optimum without the linear constraints.
+
+def contact_rows(x, affine, cof, H, cp):
+    """(fx, fy, ax, ay, bx, by): the stance force F = f + (a, b) mu [N] at mu = 0 and its columns in mu.
+
+    The stance force is affine in ddq, ddq = D^-1 (B u - H) affine in mu; ``affine`` = (u0, u1, i00, i01, i10,
+    i11) is the law's u = u0 + Ainv mu, ``cof`` D^-1 (:func:`~walker_mj.model.scalar_form.cofactors`), ``H`` the
+    bias.
     """
-    u0, u1, i00, i01, i10, i11, r0, r1, g0, g1, h, box, planes = clf_qp_problem(
-        q1,
-        q2,
-        q3,
-        d1,
-        d2,
-        d3,
-        b0,
-        b1,
-        db0,
-        db1,
-        dd0,
-        dd1,
-        P00,
-        P11,
-        P22,
-        P01,
-        P02,
-        P12,
-        gp0,
-        gp1,
-        gp2,
-        pr0,
-        pr1,
-        pr2,
-        mrho2,
-        kp,
-        kd,
-        ca,
-        cb,
-        cc,
-        rate,
-        L,
-        friction,
-        fmin,
-        p0,
-        p1,
-        p2,
-        weight,
-        mrho,
-    )
+    q1, q2, q3, d1, d2, d3 = x[0], x[1], x[2], x[3], x[4], x[5]
+    u0, u1, i00, i01, i10, i11 = affine
+    A00, A01, A02, A11, A12, A22, inv = cof
+    H0, H1, H2 = H
+    p0, p1, p2, weight, mrho = cp[CP_FORCE], cp[CP_FORCE + 1], cp[CP_FORCE + 2], cp[CP_FORCE + 3], cp[CP_FORCE + 4]
+    e0, e1, e2 = -H0, u0 - H1, u1 - H2
+    x0 = (A00 * e0 + A01 * e1 + A02 * e2) * inv
+    x1 = (A01 * e0 + A11 * e1 + A12 * e2) * inv
+    x2 = (A02 * e0 + A12 * e1 + A22 * e2) * inv
+    fx, fy = stance_force(q1, q2, q3, d1, d2, d3, x0, x1, x2, p0, p1, p2, weight, mrho)
+    a1 = x0 + (A01 * i00 + A02 * i10) * inv
+    a2 = x1 + (A11 * i00 + A12 * i10) * inv
+    a3 = x2 + (A12 * i00 + A22 * i10) * inv
+    ax, ay = stance_force(q1, q2, q3, d1, d2, d3, a1, a2, a3, p0, p1, p2, weight, mrho)
+    a1 = x0 + (A01 * i01 + A02 * i11) * inv
+    a2 = x1 + (A11 * i01 + A12 * i11) * inv
+    a3 = x2 + (A12 * i01 + A22 * i11) * inv
+    bx, by = stance_force(q1, q2, q3, d1, d2, d3, a1, a2, a3, p0, p1, p2, weight, mrho)
+    return fx, fy, ax - fx, ay - fy, bx - fx, by - fy
+
+
+def clf_qp_torque(x, lp, bz, cp):
+    """(u2, u3, delta, active, status, demand): the CLF-QP's seed-basis torque [N m] at x = (q, dq).
+
+    The arguments are :func:`clf_qp_problem`'s.  ``active`` is the bit mask of :data:`LABELS`, ``status``
+    :func:`~walker_mj.control.qp.solve`'s (where the contact half-planes exclude the whole box it is solved on
+    the box alone), ``demand`` the larger motor torque of the optimum without the linear constraints.
+    """
+    u0, u1, i00, i01, i10, i11, r0, r1, g0, g1, h, box, planes = clf_qp_problem(x, lp, bz, cp)
+    penalty = cp[CP_PENALTY]
     m0, m1, delta, active, status = solve(r0, r1, g0, g1, h, penalty, box, planes)
     if status == INFEASIBLE:
         m0, m1, delta, active, _ = solve(r0, r1, g0, g1, h, penalty, box, planes[:0])
@@ -546,42 +398,7 @@ def _core():
     """:func:`clf_qp_torque`, compiled with numba where it is installed (else the plain function)."""
     global _CORE
     if _CORE is None:
-        _CORE = compile_chain(
-            clf_qp_torque,
-            (
-                mass_bias,
-                cofactors,
-                hzd_torque,
-                stance_force,
-                clf_qp_problem,
-                qp.clip,
-                qp._f,
-                qp._clamp,
-                qp._edge_min,
-                qp.unconstrained,
-                qp._inside,
-                qp._feasible,
-                qp.solve,
-            ),
-        )
+        qp_chain = (qp.clip, qp._f, qp._clamp, qp._edge_min, qp.unconstrained, qp._inside, qp._feasible, qp.solve)
+        own = (stance_force, motor_box, contact_rows, clf_qp_problem, clf_qp_torque)
+        _CORE = compile_chain((*hzd_fast.CHAIN, *qp_chain, *own))["clf_qp_torque"]
     return _CORE
-
-
-def compile_chain(top, callees):
-    """``top`` compiled with numba ``njit``, each of ``callees`` (in dependency order, plain-float
-    functions) compiled and bound by name into the globals of those after it; ``top`` itself
-    where numba is missing (the same function on plain floats) or ``WALKER_MJ_NO_JIT`` is set."""
-    import os
-    import types
-
-    if os.environ.get("WALKER_MJ_NO_JIT"):
-        return top
-    try:
-        from numba import njit
-    except ImportError:  # numba is optional (walker_mj[fast])
-        return top
-    env = {}
-    for fn in (*callees, top):
-        bound = types.FunctionType(fn.__code__, {**fn.__globals__, **env}, fn.__name__, fn.__defaults__)
-        env[fn.__name__] = njit(nogil=True, error_model="numpy")(bound)
-    return env[top.__name__]

@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from walker_mj.control.hzd import HZDController
+from walker_mj.control.hzd_fast import arm_law, bezier_array, law_array  # noqa: F401  (the law's layouts)
 from walker_mj.model.scalar_form import closed_form_constants
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.sim.phase_integrator import EVALS_PER_STEP, Phase
@@ -43,6 +44,7 @@ KERNEL_SOURCES = (
     "sim/kernel.py",
     "model/scalar_form.py",
     "control/hzd_fast.py",
+    "control/chain.py",
     "sim/phase_integrator.py",
     "sim/mujoco_kernel.py",
     "sim/planar_compiled.py",
@@ -127,51 +129,6 @@ def plant_array(model: ThreeLinkModel) -> np.ndarray:
     p = [float(x) for x in model._p1]
     g, rho, r, m = float(model.params.g), float(model.rho), float(model.params.r), float(model.m_total)
     out = np.array([*closed_form_constants(model), *p, m * g, rho, r - rho, m * rho, r], dtype=float)
-    return out
-
-
-def law_array(controller: HZDController) -> np.ndarray:
-    """The law layout ``lp`` of :mod:`walker_mj.sim.kernel` (correction slots unarmed)."""
-    model, vc = controller.model, controller.vc
-    lim = math.inf if controller.torque_limit is None else float(controller.torque_limit)
-    return np.array(
-        [
-            *closed_form_constants(model),
-            float(model.rho),
-            vc.q1_plus,
-            1.0 / vc.dtheta,
-            controller.kp,
-            controller.kd,
-            lim,
-            0.0,
-            0.0,
-            1.0,
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-        ],
-        dtype=float,
-    )
-
-
-def arm_law(lp: np.ndarray, controller: HZDController) -> None:
-    """Copy the controller's current impact-aware correction into the law layout ``lp`` (or unarm it)."""
-    corr = controller.correction
-    if corr is None:
-        lp[19] = 0.0
-    else:
-        lp[19] = 1.0
-        lp[20:26] = corr.scalar_terms()
-
-
-def bezier_array(controller: HZDController) -> np.ndarray:
-    """``bz``: the (6, n) Horner coefficients of b, db/ds, d2b/ds2 (highest power first, zero-padded)."""
-    c0, c1, c2 = controller.vc._poly
-    n = c0.shape[1]
-    out = np.zeros((6, n))
-    for k, c in enumerate((c0, c1, c2)):
-        out[2 * k : 2 * k + 2, n - c.shape[1] :] = c[:, ::-1]
     return out
 
 

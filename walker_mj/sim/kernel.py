@@ -1,8 +1,7 @@
 """Compiled (numba) single-support phase: HZD law, plant and DOP853 with event location in one loop.
 
-The same equations as :class:`~walker_mj.control.hzd_fast.FastHZD` (the law) and
-:class:`~walker_mj.sim.scalar_plant.ScalarPlant` (the plant), and the same
-integrator as ``scipy.integrate.solve_ivp(method="DOP853")`` (Hairer's 8(5,3)
+The law is :func:`walker_mj.control.hzd_fast.law`, the controller's own source, compiled; the plant the
+equations of :class:`~walker_mj.sim.scalar_plant.ScalarPlant`; and the same integrator as ``scipy.integrate.solve_ivp(method="DOP853")`` (Hairer's 8(5,3)
 pair, its coefficients read from scipy, its error norm, step-size control and
 starting step), written as numba ``njit`` functions on flat float arrays so that
 the whole phase -- thousands of law and plant evaluations -- runs without Python.
@@ -12,11 +11,7 @@ Layouts (built in one place, :mod:`walker_mj.sim.compiled`):
 
 * plant ``pp``: the 13 constants of :func:`walker_mj.model.scalar_form.closed_form_constants` |
   p0 p1 p2 [kg m] | m g [N] | rho, r - rho, m rho, r [m, m, kg m, m] (indices ``PP_*``);
-* law ``lp``: the controller model's 13 constants | rho | q1+ | 1/dtheta | kp | kd | motor limit
-  (inf: none) | correction armed (0/1) | s0, 1/L, e2, e3, w2, w3 (from ``Correction.scalar_terms``);
-* ``bz``: (6, n) polynomial coefficients of b2, b3, db2/ds, db3/ds, d2b2/ds2, d2b3/ds2 in the
-  phase s, highest power first (Horner);
-* ``stats``: [law evaluations, evaluations with a clipped motor, largest motor demand (N m)].
+* law ``lp``, ``bz`` and ``stats``: :mod:`walker_mj.control.hzd_fast`'s layouts.
 
 Events: :data:`TOUCH` (the swing foot reaches the floor moving down, counted once the guard is
 armed), :data:`FALL`, :data:`REVERSE`, and :data:`ARM` (the guard arms with the swing foot under
@@ -37,6 +32,7 @@ from numba import njit
 from scipy.integrate._ivp import dop853_coefficients as _dop
 
 from walker_mj.control import hzd_fast
+from walker_mj.control.chain import compile_chain
 from walker_mj.model import scalar_form
 from walker_mj.sim import phase_integrator
 
@@ -60,9 +56,11 @@ SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
 
 
-_correction_terms = njit(**_JIT)(scalar_form.correction_terms)
-_mass_bias = njit(**_JIT)(scalar_form.mass_bias)
-_cofactors = njit(**_JIT)(scalar_form.cofactors)
+_LAW = compile_chain(hzd_fast.CHAIN, force=True, **_JIT)  # the controller's own law, compiled
+law = _LAW["law"]
+"""Seed-basis torques (u2, u3) [N m] of the HZD law (:func:`walker_mj.control.hzd_fast.law`, compiled):
+``law(q1, q2, q3, d1, d2, d3, lp, bz, stats)``."""
+_dynamics, _cofactors = _LAW["dynamics"], _LAW["cofactors"]
 _stance_force = njit(**_JIT)(scalar_form.stance_force)
 _foot_height = njit(**_JIT)(scalar_form.foot_height)
 _foot_height_rate = njit(**_JIT)(scalar_form.foot_height_rate)
@@ -71,77 +69,6 @@ _foot_ahead_rate = njit(**_JIT)(scalar_form.foot_ahead_rate)
 _arming_verdict = njit(**_JIT)(scalar_form.arming_verdict)
 _hip_height = njit(**_JIT)(scalar_form.hip_height)
 _hermite_root = njit(**_JIT)(phase_integrator.hermite_root)
-_hzd_torque = njit(**_JIT)(hzd_fast.hzd_torque)
-_motor_clip = njit(**_JIT)(hzd_fast.motor_clip)
-
-
-@njit(**_JIT)
-def _constraint(s, lp, bz):
-    """b, db/ds, d2b/ds2 of both outputs at phase s, with the impact-aware correction when armed."""
-    b0 = b1 = db0 = db1 = dd0 = dd1 = 0.0
-    for j in range(bz.shape[1]):
-        b0 = b0 * s + bz[0, j]
-        b1 = b1 * s + bz[1, j]
-        db0 = db0 * s + bz[2, j]
-        db1 = db1 * s + bz[3, j]
-        dd0 = dd0 * s + bz[4, j]
-        dd1 = dd1 * s + bz[5, j]
-    if lp[19] == 0.0:
-        return b0, b1, db0, db1, dd0, dd1
-    c0, c1, c2, c3, c4, c5 = _correction_terms(s, lp[20], lp[21], lp[22], lp[23], lp[24], lp[25])
-    return b0 + c0, b1 + c1, db0 + c2, db1 + c3, dd0 + c4, dd1 + c5
-
-
-@njit(**_JIT)
-def _dynamics(q1, q2, q3, d1, d2, d3, c):
-    """D's six entries and H of the model whose :func:`~walker_mj.model.scalar_form.mass_bias` constants
-    are c[0:13]."""
-    return _mass_bias(
-        q1, q2, q3, d1, d2, d3, c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8], c[9], c[10], c[11], c[12]
-    )
-
-
-@njit(**_JIT)
-def law(q1, q2, q3, d1, d2, d3, lp, bz, stats):
-    """Seed-basis torques (u2, u3) [N m] of the HZD law (FastHZD.torque), counting into ``stats``."""
-    k = lp[15]
-    b0, b1, db0, db1, dd0, dd1 = _constraint((q1 - lp[14]) * k, lp, bz)
-    D00, D01, D02, D11, D12, D22, H0, H1, H2 = _dynamics(q1, q2, q3, d1, d2, d3, lp)
-    A00, A01, A02, A11, A12, A22, inv = _cofactors(D00, D01, D02, D11, D12, D22)
-    u2, u3 = _hzd_torque(
-        q1,
-        q2,
-        q3,
-        d1,
-        d2,
-        d3,
-        b0,
-        b1,
-        db0 * k,
-        db1 * k,
-        dd0 * k * k,
-        dd1 * k * k,
-        A00,
-        A01,
-        A02,
-        A11,
-        A12,
-        A22,
-        inv,
-        H0,
-        H1,
-        H2,
-        lp[16],
-        lp[17],
-    )
-    stats[0] += 1.0
-    lim = lp[18]
-    if lim < math.inf:
-        u2, u3, demand = _motor_clip(u2, u3, lim)
-        stats[2] = max(stats[2], demand)
-        if demand > lim:
-            stats[1] += 1.0
-    return u2, u3
 
 
 @njit(**_JIT)
