@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from walker_mj.control.hzd import HZDController
-from walker_mj.model.actuation import to_motor
+from walker_mj.model.actuation import to_motor, to_seed
 from walker_mj.gait.bezier import bezier, bezier_derivs
 from walker_mj.gait.virtual_constraints import SEED_F_PUBLISHED, from_seed_f
 
@@ -108,17 +108,31 @@ def _off_surface(vc, rng, s):
     return q, rng.normal(scale=1.0, size=3) + np.array([-1.5, 0.0, 0.0])
 
 
-def test_fast_path_equals_numpy_law_with_limit_and_correction(setup, rng):
-    """FastHZD (controller.scalar()) gives HZDController.torque to 1e-9 N m, motor limit and impact correction on."""
+def test_packed_law_equals_numpy_lie_derivatives_with_limit_and_correction(setup, rng):
+    """The packed law (torque, scalar(), the kernels' source) is the numpy Lie-derivative solve
+    u = (LgLf h)^-1 (-kp h - kd Lf h - Lf^2 h), motors clipped to the limit, to 1e-9 N m, impact correction on;
+    torque and scalar() agree to the bit."""
     model, vc, _ = setup
-    ctrl = HZDController(model, vc, torque_limit=30.0, correction_phase=0.4)
-    fast = ctrl.scalar()
-    qp, dqp = _off_surface(vc, rng, 0.02)
-    ctrl.on_impact(qp, dqp)
-    assert ctrl.correction is not None
-    for s in (0.0, 0.05, 0.2, 0.39, 0.6):
-        q, dq = _off_surface(vc, rng, s)
-        np.testing.assert_allclose(fast(*q, *dq), ctrl.torque(q, dq), rtol=1e-9, atol=1e-9)
+    for limit in (None, 30.0):
+        ctrl = HZDController(model, vc, torque_limit=limit, correction_phase=0.4)
+        fast = ctrl.scalar()
+        qp, dqp = _off_surface(vc, rng, 0.02)
+        ctrl.on_impact(qp, dqp)
+        assert ctrl.correction is not None
+        clipped = 0
+        for s in (0.0, 0.05, 0.2, 0.39, 0.6):
+            q, dq = _off_surface(vc, rng, s)
+            h, lfh, lf2h, lglfh = ctrl.lie_derivatives(q, dq)
+            u_ref = np.linalg.solve(lglfh, -ctrl.kp * h - ctrl.kd * lfh - lf2h)
+            tau = to_motor(u_ref)
+            if limit is not None and np.max(np.abs(tau)) > limit:
+                clipped += 1
+                u_ref = to_seed(np.clip(tau, -limit, limit))
+            u = ctrl.torque(q, dq)
+            np.testing.assert_allclose(u, u_ref, rtol=1e-9, atol=1e-9)
+            assert tuple(u.tolist()) == fast(*q, *dq)
+        assert (clipped > 0) == (limit is not None)  # the motor clip is exercised with the limit
+        assert ctrl.n_saturated == 2 * clipped  # torque and scalar() each count their clipped evaluations
 
 
 def test_correction_starts_at_post_impact_error_and_vanishes_at_its_phase(setup, rng):

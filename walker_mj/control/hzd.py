@@ -27,7 +27,6 @@ from walker_mj.control.correction import Correction, make_correction
 from walker_mj.control.gains import DEFAULT_GAINS
 from walker_mj.control.hzd_fast import FastHZD
 from walker_mj.exceptions import SimulationError
-from walker_mj.model.actuation import to_motor, to_seed
 
 if TYPE_CHECKING:  # annotations only: control does not import gait (gait builds controllers)
     from walker_mj.gait.virtual_constraints import VirtualConstraints
@@ -97,6 +96,7 @@ class HZDController(Controller):
         self.correction_phase = correction_phase
         self.correction: Correction | None = None
         self.reset_stats()
+        self._fast = FastHZD(self)
 
     def reset_stats(self) -> None:
         """Zero :attr:`n_saturated` and :attr:`demand_peak`."""
@@ -158,32 +158,18 @@ class HZDController(Controller):
         """
         return self._lie(q, dq, D, Hv)[:4]
 
-    def _law(self, h, lfh, lf2h, lglfh) -> np.ndarray:
-        rhs = -self.kp * h - self.kd * lfh - lf2h  # correct sign: cancels Lf^2 h
-        (a, b), (c, d) = lglfh
-        det = a * d - b * c
-        u = np.array([d * rhs[0] - b * rhs[1], a * rhs[1] - c * rhs[0]]) / det
-        if self.torque_limit is not None:
-            u = self.saturate(u)
-        return u
+    def torque(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+        """Hip torques u = (u2, u3) [N m] in the seed basis (motor-saturated if a limit is set).
 
-    def saturate(self, u: np.ndarray) -> np.ndarray:
-        """Seed-basis u after clipping both motor torques to the limit (updates the statistics)."""
-        tau = to_motor(u)
-        demand = float(np.max(np.abs(tau)))
-        if demand > self.demand_peak:
-            self.demand_peak = demand
-        if demand <= self.torque_limit:
-            return u
-        self.n_saturated += 1
-        return to_seed(np.clip(tau, -self.torque_limit, self.torque_limit))
-
-    def torque(
-        self, q: np.ndarray, dq: np.ndarray, D: np.ndarray | None = None, Hv: np.ndarray | None = None
-    ) -> np.ndarray:
-        """Hip torques u = (u2, u3) [N m] in the seed basis (motor-saturated if a limit is set)."""
-        h, lfh, lf2h, lglfh, _ = self._lie(q, dq, D, Hv)
-        return self._law(h, lfh, lf2h, lglfh)
+        The law is the packed one every engine runs (:func:`walker_mj.control.hzd_fast.law`, the same torques
+        as :meth:`scalar` to the bit); :meth:`lie_derivatives` is its independent numpy form.
+        """
+        q = np.asarray(q, dtype=float)
+        dq = np.asarray(dq, dtype=float)
+        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(dq))):
+            # FloatingPointError: every engine turns it into a 'diverged' status
+            raise FloatingPointError(f"non-finite state given to the controller: q={q.tolist()}, dq={dq.tolist()}")
+        return np.array(self._fast(*(float(v) for v in q), *(float(v) for v in dq)))
 
     def closed_loop(self, q: np.ndarray, dq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Torques and the resulting accelerations when the plant is ``self.model``.
@@ -191,8 +177,8 @@ class HZDController(Controller):
         Returns:
             (u [N m], ddq [rad/s^2]).
         """
-        h, lfh, lf2h, lglfh, sol = self._lie(q, dq, None, None)
-        u = self._law(h, lfh, lf2h, lglfh)
+        sol = self._lie(q, dq, None, None)[4]
+        u = self.torque(q, dq)
         return u, sol[:, 0] + sol[:, 1:] @ u
 
     def phase(self, q1: float) -> float:

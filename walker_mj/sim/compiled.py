@@ -118,7 +118,7 @@ def why_not(controller) -> str:
     """'' when the kernel can run ``controller``, else the reason."""
     if not isinstance(controller, HZDController):
         return f"the compiled kernel runs the HZD law only, not {type(controller).__name__}"
-    for name in ("torque", "scalar", "constraint", "saturate"):
+    for name in ("torque", "scalar", "constraint"):
         if getattr(type(controller), name) is not getattr(HZDController, name):
             return f"{type(controller).__name__} overrides HZDController.{name}"
     return _WHY if _kernel() is None else ""
