@@ -55,8 +55,9 @@ def clip(poly: list, a0: float, a1: float, b: float, label: int) -> list:
     return out
 
 
-def _f(x0, x1, r0, r1, g0, g1, h, p):
-    """The eliminated objective |x - r|^2 + p max(0, g . x - h)^2."""
+def _f(x0, x1, obj):
+    """The eliminated objective |x - r|^2 + p max(0, g . x - h)^2, obj = (r0, r1, g0, g1, h, p)."""
+    r0, r1, g0, g1, h, p = obj
     e = g0 * x0 + g1 * x1 - h
     return (x0 - r0) ** 2 + (x1 - r1) ** 2 + (p * e * e if e > 0.0 else 0.0)
 
@@ -65,20 +66,22 @@ def _clamp(t: float) -> float:
     return 0.0 if t < 0.0 else (1.0 if t > 1.0 else t)
 
 
-def _edge_min(vx, vy, dx, dy, r0, r1, g0, g1, h, p):
-    """(f, t) of f's minimum on the segment v + t d, t in [0, 1]."""
+def _edge_min(v, d, obj):
+    """(f, t) of f's minimum on the segment v + t d, t in [0, 1] (v, d: points (x0, x1); obj as :func:`_f`'s)."""
+    (vx, vy), (dx, dy) = v, d
+    r0, r1, g0, g1, h, p = obj
     ex, ey = vx - r0, vy - r1
     dd = dx * dx + dy * dy
     if dd <= 0.0:
-        return _f(vx, vy, r0, r1, g0, g1, h, p), 0.0
+        return _f(vx, vy, obj), 0.0
     gv, gd = g0 * vx + g1 * vy - h, g0 * dx + g1 * dy
     ed = ex * dx + ey * dy
     cands = (_clamp(-ed / dd), _clamp(-(ed + p * gd * gv) / (dd + p * gd * gd)), _clamp(-gv / gd) if gd != 0.0 else 0.0)
     best, tb = 1e300, 0.0
     for t in cands:
-        v = _f(vx + t * dx, vy + t * dy, r0, r1, g0, g1, h, p)
-        if v < best:
-            best, tb = v, t
+        f = _f(vx + t * dx, vy + t * dy, obj)
+        if f < best:
+            best, tb = f, t
     return best, tb
 
 
@@ -122,7 +125,7 @@ def solve(
     for i in range(n):
         vx, vy, _ = poly[i]
         wx, wy, _ = poly[(i + 1) % n]
-        v, t = _edge_min(vx, vy, wx - vx, wy - vy, r0, r1, g0, g1, h, p)
+        v, t = _edge_min((vx, vy), (wx - vx, wy - vy), (r0, r1, g0, g1, h, p))
         if v < best:
             best, ib, tb = v, i, t
     vx, vy, lab = poly[ib]
