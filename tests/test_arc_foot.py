@@ -381,7 +381,7 @@ def test_mujoco_mass_matrix_and_free_accelerations_match_arc_extended_model(rho)
 
 
 def test_fast_controller_has_the_rolling_terms(rng):
-    """The MuJoCo loop's scalar HZD law equals HZDController on an arc-foot model (1e-10 relative)."""
+    """The MuJoCo loop's scalar HZD law equals the numpy Lie-derivative law on an arc-foot model (1e-10 relative)."""
     g = default_gait()
     model = ThreeLinkModel(g.params.replace(foot_radius=0.05))
     ctrl = HZDController(model, g.vc)
@@ -389,7 +389,8 @@ def test_fast_controller_has_the_rolling_terms(rng):
     for _ in range(20):
         q = np.array([rng.uniform(-0.3, 0.3), rng.uniform(-0.6, 0.6), np.pi + rng.uniform(-0.3, 0.3)])
         dq = rng.normal(size=3)
-        u = ctrl.torque(q, dq)
+        h, lfh, lf2h, lglfh = ctrl.lie_derivatives(q, dq)
+        u = np.linalg.solve(lglfh, -ctrl.kp * h - ctrl.kd * lfh - lf2h)
         np.testing.assert_allclose(fast.torque(*q, *dq), u, rtol=1e-10, atol=1e-10 * np.abs(u).max())
 
 

@@ -37,14 +37,14 @@ def test_scalar_plant_matches_the_numpy_model(rng):
 
 
 def test_scalar_law_equals_the_controller_torque(rng):
-    """The law the engine integrates gives the controller's own torques (to 1e-9 N m)."""
+    """The law the engine integrates gives the controller's own torques (the one packed law: to the bit)."""
     g = default_gait()
     ctrl = HZDController(ThreeLinkModel(g.params), g.vc, torque_limit=40.0)
     law = scalar_law(ctrl)
     q0, dq0 = g.post_impact_state()
     for _ in range(20):
         q, dq = q0 + 0.05 * rng.normal(size=3), dq0 + 0.3 * rng.normal(size=3)
-        np.testing.assert_allclose(law(*q, *dq), ctrl.torque(q, dq), rtol=1e-10, atol=1e-9)
+        assert law(*q, *dq) == tuple(ctrl.torque(q, dq).tolist())
 
 
 FAST = ("compiled", "dop853")

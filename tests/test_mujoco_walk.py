@@ -10,6 +10,7 @@ import pytest
 from walker_mj.control.hzd import HZDController
 from walker_mj.exceptions import SimulationError
 from walker_mj.gait.gaitfile import default_gait, seed_gait
+from walker_mj.model.actuation import to_motor, to_seed
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.sim.ideal import simulate_ideal
 from walker_mj.sim.mujoco_model import MujocoWalker
@@ -39,8 +40,9 @@ def ideal(gait):
     return simulate_ideal(model, HZDController(model, gait.vc), q0, dq0, N_STEPS)
 
 
-def test_fast_controller_equals_hzd_controller(gait):
-    """The scalar controller used in the loop gives HZDController.torque to 1e-9 (also when saturated)."""
+def test_fast_controller_equals_the_numpy_lie_derivative_law(gait):
+    """The scalar controller used in the loop (the packed law) gives the numpy Lie-derivative law
+    u = (LgLf h)^-1 (-kp h - kd Lf h - Lf^2 h), motors clipped to the limit, to 1e-9 (also when saturated)."""
     model = ThreeLinkModel(gait.params)
     rng = np.random.default_rng(7)
     q0, dq0 = gait.post_impact_state()
@@ -50,7 +52,10 @@ def test_fast_controller_equals_hzd_controller(gait):
         for _ in range(50):
             q = q0 + rng.normal(0.0, 0.2, 3)
             dq = dq0 + rng.normal(0.0, 1.0, 3)
-            ref = ctrl.torque(q, dq)
+            h, lfh, lf2h, lglfh = ctrl.lie_derivatives(q, dq)
+            ref = np.linalg.solve(lglfh, -ctrl.kp * h - ctrl.kd * lfh - lf2h)
+            if limit is not None:
+                ref = to_seed(np.clip(to_motor(ref), -limit, limit))
             got = np.array(fast.torque(*q, *dq))
             assert np.max(np.abs(got - ref)) <= 1e-9 * max(1.0, np.max(np.abs(ref)))
 
