@@ -1,7 +1,7 @@
 """The HZD law of every world of an MJWarp batch evaluated at once: one compiled call for all the worlds that ask.
 
-The law's source is the one the compiled engines use (:func:`walker_mj.sim.kernel.law`: the scalar forms of
-:mod:`walker_mj.model.scalar_form` and :func:`walker_mj.control.hzd_fast.hzd_torque`, compiled by numba, the same
+The law's source is the one the compiled engines use (:func:`walker_mj.sim.kernel.law`: the controller's own law
+:func:`walker_mj.control.hzd_fast.law` on :mod:`walker_mj.model.scalar_form`, compiled by numba, the same
 torques as :class:`~walker_mj.control.hzd_fast.FastHZD` to the bit, ``tests/test_mujoco_ticks.py``), looped over
 the worlds in one compiled function (:func:`batch_law`).  Each world's parameters are its controller's
 (:func:`walker_mj.sim.compiled.law_array`, :func:`~walker_mj.sim.compiled.bezier_array`) with its impact-aware

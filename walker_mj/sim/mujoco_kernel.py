@@ -4,8 +4,8 @@ walker (:func:`quiet_ticks`) and any described robot (:func:`planar_quiet_ticks`
 :func:`quiet_ticks` runs, in one numba call, the control periods of
 :class:`~walker_mj.walk.loop.ContactWalk` in which nothing but physics happens: the seed
 state read from ``qpos``/``qvel``, the fall, torso and timeout checks, the unarmed guard and
-scuff checks, the HZD law (:func:`walker_mj.sim.kernel.law`, the same floating-point operations
-as :class:`~walker_mj.control.hzd_fast.FastHZD`), the hip motors, peaks, the trajectory sample,
+scuff checks, the HZD law (:func:`walker_mj.sim.kernel.law`: :func:`walker_mj.control.hzd_fast.law`, the
+function :class:`~walker_mj.control.hzd_fast.FastHZD` runs, compiled), the hip motors, peaks, the trajectory sample,
 the physics steps (MuJoCo's own ``mj_step``, called through its C API) and the stance foot's
 force and flight bookkeeping.  It returns *before* any tick that needs the loop's Python
 rules (arming, a fall, a scuff, a first contact, an impact), leaving the state of that tick's
@@ -46,6 +46,7 @@ import mujoco
 import numpy as np
 from numba import njit, types
 
+from walker_mj.control.hzd_fast import LP_Q1P
 from walker_mj.sim import kernel, planar_compiled
 
 NEED_PYTHON, RESET, FULL = 0, 1, 2
@@ -192,7 +193,7 @@ def quiet_ticks(mp, dp, qpos, qvel, ctrl, sens, gxpos, warn, lp, bz, stats, st, 
             row[0], row[1], row[2], row[3], row[4], row[5], row[6] = t, q1, q2, q3, d1, d2, d3
             row[7], row[8], row[9] = u2, u3, stance
             row[10], row[11] = x + r * math.sin(q1), z + r - r * math.cos(q1)
-            row[12] = (q1 - lp[14]) / op[OP_DTHETA]  # HZDController.phase
+            row[12] = (q1 - lp[LP_Q1P]) / op[OP_DTHETA]  # HZDController.phase
             row[13:18] = qpos[:5]
             st[ST_ROWS] += 1.0
         if not fine:
