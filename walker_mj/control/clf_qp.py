@@ -175,6 +175,7 @@ class CLFQPController(Controller):
         weight, mrho = float(model.m_total * model.params.g), float(model.m_total * model.rho)
         cp[CP_FORCE:CP_SIZE] = [*(float(x) for x in model._p1), weight, mrho]
         self._cp = cp
+        self._plain = (self._lp.tolist(), self._bz.tolist(), cp.tolist())  # interpreted, floats beat numpy scalars
         self.reset_stats()
 
     @property
@@ -219,17 +220,20 @@ class CLFQPController(Controller):
         """The pure-float law (:meth:`law`)."""
         return self.law
 
-    def _layouts(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(lp, bz, cp), the law's layout armed with the current impact-aware correction."""
+    def _layouts(self, plain: bool = False) -> tuple:
+        """(lp, bz, cp), the law's layout armed with the current impact-aware correction (as lists for the
+        interpreted law)."""
         corr = self.hzd.correction
         if corr is not self._armed:
             self._armed = corr
             arm_law(self._lp, self.hzd)
-        return self._lp, self._bz, self._cp
+            self._plain = (self._lp.tolist(), *self._plain[1:])
+        return self._plain if plain else (self._lp, self._bz, self._cp)
 
     def law(self, q1: float, q2: float, q3: float, d1: float, d2: float, d3: float) -> tuple[float, float]:
         """u = (u2, u3) [N m] (seed basis): the QP's optimum (:func:`clf_qp_torque`), statistics updated."""
-        u2, u3, delta, active, status, demand = _core()((q1, q2, q3, d1, d2, d3), *self._layouts())
+        core = _core()
+        u2, u3, delta, active, status, demand = core((q1, q2, q3, d1, d2, d3), *self._layouts(core is clf_qp_torque))
         if not (math.isfinite(u2) and math.isfinite(u3)):
             # FloatingPointError: every engine turns it into a 'diverged' status
             raise FloatingPointError(f"non-finite torque at q=({q1}, {q2}, {q3}), dq=({d1}, {d2}, {d3})")
@@ -238,7 +242,7 @@ class CLFQPController(Controller):
 
     def problem(self, q1: float, q2: float, q3: float, d1: float, d2: float, d3: float) -> tuple:
         """The QP at a state (plain Python, :func:`clf_qp_problem`'s tuple; for benches and checks)."""
-        return clf_qp_problem((q1, q2, q3, d1, d2, d3), *self._layouts())
+        return clf_qp_problem((q1, q2, q3, d1, d2, d3), *self._layouts(plain=True))
 
     def _count(self, delta: float, active: int, status: int, demand: float) -> None:
         self.ticks += 1
