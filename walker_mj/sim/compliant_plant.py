@@ -26,18 +26,35 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
 
 import numpy as np
 
 from walker_mj.exceptions import WalkerError
+from walker_mj.model.three_link import _W as THREE_LINK_W
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.robot.floating import floating_bias, floating_jacobian
-from walker_mj.sim import compliant_law
+from walker_mj.sim import compiled, compliant_law
 from walker_mj.sim.compliant_law import ContactLaw
 from walker_mj.sim.contact import LIFT
 from walker_mj.sim.mujoco_model import seed_from_state
 from walker_mj.walk import plant as plant_api
 from walker_mj.walk.layout import PlanarLayout, ThreeLinkLayout
+
+
+_kernel_module = None
+_WHY = ""
+
+
+def kernel():
+    """The compiled physics steps (:mod:`walker_mj.sim.compliant_kernel`), or None: numba missing or
+    ``WALKER_MJ_NO_JIT`` set (the plant then runs the numpy path, the same records to rounding, slower)."""
+    global _kernel_module, _WHY
+    if os.environ.get("WALKER_MJ_NO_JIT"):
+        return None
+    if _kernel_module is None and not _WHY:
+        _kernel_module, _WHY = compiled.load("compliant_kernel")
+    return _kernel_module
 
 
 class ThreeLinkDynamics:
@@ -57,6 +74,14 @@ class ThreeLinkDynamics:
         jdot = np.array([r * s * dq[0] ** 2, -r * c * dq[0] ** 2, 0.0, 0.0, 0.0])
         return _to_qpos(self.model.De(q), self.model.He(q, dq), J, jdot)
 
+    def closed_form(self) -> tuple:
+        """The compiled kernel's model arrays and (g, total mass) (:mod:`walker_mj.sim.compliant_kernel`):
+        phi = W q, P, p, no rotor inertia, the hip on the stance leg, q = Ainv qpos[2:] + (0, 0, pi)."""
+        m = self.model
+        Ainv = np.array([[1.0, 1.0, 0.0], [0.0, -1.0, 1.0], [0.0, -1.0, 0.0]])
+        arrays = (THREE_LINK_W, m._P, m._p1, np.zeros((3, 3)), m.coef["hip"], Ainv, np.array([0.0, 0.0, math.pi]))
+        return arrays, (m.params.g, m.m_total)
+
 
 class PlanarDynamics:
     """M(qpos) and bias(qpos, qvel) of a described robot from :class:`PlanarModel`'s extended model."""
@@ -69,6 +94,14 @@ class PlanarDynamics:
         q, dq = self.layout.state(x, v, 0)
         J = floating_jacobian(self.model, q, 0)
         return _to_qpos(self.model.De(q), self.model.He(q, dq), J, floating_bias(self.model, q, dq))
+
+    def closed_form(self) -> tuple:
+        """The compiled kernel's model arrays and (g, total mass): q = Ainv (qpos[2:] + offset), leg 0 in stance."""
+        m, lay = self.model, self.layout
+        rows = np.r_[0, 1 + np.asarray(lay.rows[0])]
+        Ainv = np.ascontiguousarray(lay.Ainv[:, np.argsort(rows)])  # on qpos[2:] in its own order
+        c0 = lay.Ainv @ lay.offset
+        return (m.W, m._P, m._p, m._Drot, m.coef["hip"], Ainv, c0), (m.g, m.m_total)
 
 
 def _to_qpos(De, He, J, jdot) -> tuple[np.ndarray, np.ndarray]:
@@ -175,7 +208,7 @@ class CompliantPlant(plant_api.ContactPlant):
     engine, label = "compliant", "compliant theory"
     failures = (FloatingPointError,)
 
-    def __init__(self, dynamics, legs, layout, inputs: MujocoInputs, discrete: bool) -> None:
+    def __init__(self, dynamics, legs, layout, inputs: MujocoInputs, discrete: bool, use_kernel: bool = True) -> None:
         super().__init__(None, CompliantFeet(self), layout.leg_length, legs.rho, inputs.dt, inputs.substeps, layout)
         self.walker = self
         self.dyn, self.legs, self.law = dynamics, legs, inputs.law
@@ -191,6 +224,33 @@ class CompliantPlant(plant_api.ContactPlant):
         self.on = [True, False]
         self.forces = np.zeros((2, 2))  # per leg: world (x, z) floor force of the last evaluation
         self.warm: dict = {}  # the contact solver's last active sets (reset with the walk)
+        self.kernel = kernel() if use_kernel else None
+        if self.kernel is not None:
+            self._pack()
+
+    def _pack(self) -> None:
+        """The compiled kernel's arrays (:mod:`walker_mj.sim.compliant_kernel`)."""
+        k, law = self.kernel, self.law
+        arrays, (g, mass) = self.dyn.closed_form()
+        self.geo = tuple(np.ascontiguousarray(a, dtype=float) for a in arrays) + (np.array(self.legs.centre),)
+        sc = np.zeros(k.S_SIZE)
+        sc[[k.S_G, k.S_MASS, k.S_L, k.S_RHO, k.S_MU, k.S_IMPRATIO, k.S_NOSLIP, k.S_ELLIPTIC]] = (
+            g,
+            mass,
+            self.legs.L,
+            self.legs.rho,
+            law.friction,
+            law.impratio,
+            law.noslip,
+            1.0 if law.cone == "elliptic" else 0.0,
+        )
+        sc[k.S_SOLREF : k.S_SOLREF + 2], sc[k.S_SOLIMP : k.S_SOLIMP + 5] = law.solref, law.solimp
+        sc[k.S_TRAN : k.S_TRAN + 2] = self.tran
+        sc[[k.S_DT, k.S_FINE, k.S_EULER]] = self.dt, self.fine_steps, 1.0 if self.euler else 0.0
+        self.sc = sc
+        self.warm_sets = np.zeros((7, 6), dtype=np.bool_)  # the edge problem's last active set per size
+        self.on_flags = np.zeros(2, dtype=np.bool_)
+        self.tbuf = np.zeros(1)
 
     def start(self, q0, dq0) -> None:
         x, v = self.layout.resting_state(q0, dq0)
@@ -199,6 +259,8 @@ class CompliantPlant(plant_api.ContactPlant):
         self.forces = np.zeros((2, 2))
         self.warm = {}
         self.qfrc[:] = 0.0
+        if self.kernel is not None:
+            self.warm_sets[:] = False
 
     def qpos(self) -> list:
         return self.x.tolist()
@@ -235,7 +297,24 @@ class CompliantPlant(plant_api.ContactPlant):
             forces[leg] = (f[i, 1], f[i, 0])
         return a_u + Minv @ (J.T @ f.reshape(-1)), forces
 
+    def _advance(self, n: int) -> None:
+        """``n`` physics steps on the compiled kernel (the numpy path's :meth:`_one`, to rounding)."""
+        k = self.kernel
+        self.on_flags[:] = self.on
+        self.tbuf[0] = self.t
+        code, _ = k.advance(
+            self.x, self.v, self.tbuf, self.qfrc, self.on_flags, n, self.geo, self.sc, self.warm_sets, self.forces
+        )
+        self.t = float(self.tbuf[0])
+        if code == k.NO_LCP:
+            raise FloatingPointError("compliant contact: the complementarity problem did not converge")
+        if code == k.NOT_FINITE:
+            raise FloatingPointError("non-finite state in the compliant engine")
+
     def _one(self) -> None:
+        if self.kernel is not None:
+            self._advance(1)
+            return
         h = self.dt
         if self.euler:
             a, self.forces = self.accel(self.x, self.v)
@@ -259,6 +338,9 @@ class CompliantPlant(plant_api.ContactPlant):
             raise FloatingPointError("non-finite state in the compliant engine")
 
     def step(self, n: int = 1) -> None:
+        if self.kernel is not None:
+            self._advance(n)
+            return
         for _ in range(n):
             self._one()
 
@@ -283,7 +365,8 @@ class CompliantPlant(plant_api.ContactPlant):
             mode = "discrete (" + ("semi-implicit Euler" if self.euler else "RK4") + " at the timestep)"
         else:
             mode = f"continuous (RK4, {self.fine_steps} per timestep)"
-        return {"compliant": {"mode": mode, **self.inputs}}
+        steps = "compiled (numba)" if self.kernel is not None else "numpy"
+        return {"compliant": {"mode": mode, "steps": steps, **self.inputs}}
 
 
 def contact_law(walker) -> ContactLaw:
@@ -311,7 +394,7 @@ def robot_of(walker, rho: float) -> tuple:
     return PlanarDynamics(layout), Legs(layout.centre, layout.N, layout.leg_length, rho), layout
 
 
-def from_walker(walker, discrete: bool) -> CompliantPlant:
+def from_walker(walker, discrete: bool, use_kernel: bool = True) -> CompliantPlant:
     """The compliant plant with the inputs of a compiled MuJoCo walker (three-link
     :class:`~walker_mj.sim.mujoco_model.MujocoWalker` or :class:`~walker_mj.sim.mujoco_robot.RobotWalker`)."""
     m, st = walker.model, walker.settings
@@ -335,7 +418,7 @@ def from_walker(walker, discrete: bool) -> CompliantPlant:
     inputs = MujocoInputs(
         law, tran, float(m.opt.timestep), walker.substeps, st.torque_limit, st.integrator == "rk4", record
     )
-    return CompliantPlant(dyn, legs, layout, inputs, discrete)
+    return CompliantPlant(dyn, legs, layout, inputs, discrete, use_kernel)
 
 
 def _check_point_feet(rho_model: float) -> None:

@@ -1,0 +1,106 @@
+"""The compliant plant's compiled physics steps (walker_mj.sim.compliant_kernel) against its numpy path: the same
+accelerations and contact forces to rounding at pressed states (one and two contacts, both cones, noslip), and
+the same walk records to rounding (not bit for bit: LAPACK's and the kernel's eliminations round differently)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import walker_mj
+from walker_mj.sim import compliant_plant
+from walker_mj.sim.compliant_plant import from_walker
+from walker_mj.sim.mujoco_model import MujocoWalker
+from walker_mj.sim.mujoco_robot import RobotWalker
+from walker_mj.sim.mujoco_settings import resolve
+
+pytestmark = pytest.mark.skipif(compliant_plant.kernel() is None, reason="numba is not installed")
+
+REL = 1e-9
+"""Relative agreement of the two paths (measured: about 1e-13 on single evaluations, 1e-12 on records)."""
+
+
+@pytest.fixture(scope="module")
+def gait():
+    return walker_mj.load_gait("default")
+
+
+def kernel_accel(p, x, v):
+    k = p.kernel
+    acc, forces = np.empty(len(x)), np.zeros((2, 2))
+    p.on_flags[:] = p.on
+    assert k.accel(np.array(x), np.array(v), p.qfrc, p.on_flags, p.geo, p.sc, p.warm_sets, acc, forces)
+    return acc, forces
+
+
+def pressed_states(p, rng, n, both):
+    """Random states with leg 0's sphere pressed into the floor by up to 2 mm (``both``: leg 1's too, its joint
+    angles leg 0's)."""
+    nv, N = len(p.x), p.legs.N
+    for _ in range(n):
+        x, v = rng.normal(size=nv) * 0.2, rng.normal(size=nv)
+        if both:
+            x[3 + N : 3 + 2 * N] = x[3 : 3 + N]
+        x[1] -= p.legs.sphere(x, 0)[1] - p.legs.rho + rng.uniform(0.0, 2e-3)
+        yield x, v
+
+
+@pytest.mark.parametrize(
+    "cone, impratio, noslip", [("pyramidal", 1.0, 0), ("elliptic", 3.0, 0), ("pyramidal", 2.0, 4), ("elliptic", 1.0, 4)]
+)
+@pytest.mark.parametrize("robot", [None, "rabbit"])
+def test_compiled_acceleration_is_the_numpy_paths(gait, robot, cone, impratio, noslip):
+    st = resolve("matched", cone=cone, impratio=impratio, noslip_iterations=noslip, solref=(0.005, 1.0))
+    if robot is None:
+        w = MujocoWalker(gait.params, settings=st)
+    else:
+        w = RobotWalker(walker_mj.load_robot(robot), st)
+    p = from_walker(w, discrete=True)
+    assert p.kernel is not None
+    rng = np.random.default_rng(11)
+    p.qfrc[3:] = rng.normal(size=len(p.x) - 3) * 5.0
+    touched = 0
+    for both in (False, True):
+        p.on = [True, both]
+        for x, v in pressed_states(p, rng, 4, both):
+            ref_acc, ref_f = p.accel(x, v)
+            acc, forces = kernel_accel(p, x, v)
+            touched += int(ref_f[0, 1] > 0) + int(ref_f[1, 1] > 0)
+            assert np.abs(acc - ref_acc).max() <= REL * (1.0 + np.abs(ref_acc).max())
+            assert np.abs(forces - ref_f).max() <= REL * (1.0 + np.abs(ref_f).max())
+    assert touched >= 9  # the states do load the feet, both of them in some
+
+
+def walk_pair(monkeypatch, engine, steps, settings, robot=None):
+    run = walker_mj.simulate("default", engine=engine, steps=steps, settings=settings, robot=robot)
+    with monkeypatch.context() as m:
+        m.setattr(compliant_plant, "kernel", lambda: None)
+        ref = walker_mj.simulate("default", engine=engine, steps=steps, settings=settings, robot=robot)
+    assert run.info["compliant"]["steps"] == "compiled (numba)" and ref.info["compliant"]["steps"] == "numpy"
+    return run, ref
+
+
+def assert_same_records(run, ref):
+    assert run.status == ref.status
+    assert len(run.steps) == len(ref.steps) > 0
+    for a, b in zip(run.steps, ref.steps, strict=True):
+        for name in ("t_touchdown", "period", "step_length", "dq1_minus", "peak_normal_force", "impact_duration"):
+            assert getattr(a, name) == pytest.approx(getattr(b, name), rel=REL, abs=1e-12), name
+        assert np.allclose(a.q_minus, b.q_minus, rtol=REL, atol=1e-12)
+        assert np.allclose(a.impulse, b.impulse, rtol=REL, atol=1e-10)
+
+
+def test_discrete_walk_records_are_the_numpy_paths(monkeypatch):
+    st = resolve("matched", solref=(0.01, 1.0))
+    assert_same_records(*walk_pair(monkeypatch, "compliant_discrete", 2, st))
+
+
+def test_continuous_walk_records_are_the_numpy_paths(monkeypatch):
+    st = resolve("matched", solref=(0.02, 1.0))  # a soft contact: few fine steps, a short numpy walk
+    assert_same_records(*walk_pair(monkeypatch, "compliant", 1, st))
+
+
+@pytest.mark.slow
+def test_rabbit_discrete_walk_records_are_the_numpy_paths(monkeypatch):
+    st = resolve("matched", solref=(0.005, 1.0))
+    assert_same_records(*walk_pair(monkeypatch, "compliant_discrete", 2, st, walker_mj.load_robot("rabbit")))
