@@ -29,7 +29,7 @@ def kernel_accel(p, x, v):
     k = p.kernel
     acc, forces = np.empty(len(x)), np.zeros((2, 2))
     p.on_flags[:] = p.on
-    assert k.accel(np.array(x), np.array(v), p.qfrc, p.on_flags, p.geo, p.sc, p.warm_sets, acc, forces)
+    assert k.accel(np.array(x), np.array(v), p.qfrc, p.on_flags, p.geo, p.sc, p.warm_sets, acc, forces, p.ws)
     return acc, forces
 
 

@@ -29,6 +29,7 @@ import numpy as np
 from numba import njit
 
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
+_INLINE = dict(_JIT, inline="always")
 
 S_G, S_MASS, S_L, S_RHO, S_MU, S_IMPRATIO, S_NOSLIP, S_ELLIPTIC = 0, 1, 2, 3, 4, 5, 6, 7
 S_SOLREF, S_SOLIMP, S_TRAN, S_DT, S_FINE, S_EULER, S_N = 8, 10, 15, 17, 18, 19, 20
@@ -64,28 +65,35 @@ def _solve(A, X, n, m):
             X[k, j] = acc / A[k, k]
 
 
-@njit(**_JIT)
-def _extended(q, dq, W, P, p, Drot, g, mass, De, He):
-    """De, He of the extended coordinates (q, x_st, z_st), point feet."""
+@njit(**_INLINE)
+def _extended(q, dq, W, P, p, Drot, g, mass, De, He, ph, w, PW):
+    """De, He of the extended coordinates (q, x_st, z_st), point feet; phi = W q and w = W dq into ph, w."""
     n = q.size
-    ph, w = W @ q, W @ dq
+    for k in range(n):
+        a, b = 0.0, 0.0
+        for j in range(n):
+            a += W[k, j] * q[j]
+            b += W[k, j] * dq[j]
+        ph[k], w[k] = a, b
     for i in range(n + 2):
         He[i] = 0.0
         for j in range(n + 2):
             De[i, j] = 0.0
     for k in range(n):
-        s = -g * p[k] * math.sin(ph[k])
+        sk, ck = math.sin(ph[k]), math.cos(ph[k])
+        s = -g * p[k] * sk
         for m in range(n):
             s += P[k, m] * math.sin(ph[k] - ph[m]) * w[m] * w[m]
         for j in range(n):
             He[j] += W[k, j] * s
-            De[n, j] -= p[k] * math.cos(ph[k]) * W[k, j]
-            De[n + 1, j] -= p[k] * math.sin(ph[k]) * W[k, j]
-        He[n] += p[k] * math.sin(ph[k]) * w[k] * w[k]
-        He[n + 1] -= p[k] * math.cos(ph[k]) * w[k] * w[k]
+            De[n, j] -= p[k] * ck * W[k, j]
+            De[n + 1, j] -= p[k] * sk * W[k, j]
+        He[n] += p[k] * sk * w[k] * w[k]
+        He[n + 1] -= p[k] * ck * w[k] * w[k]
     He[n + 1] += mass * g
-    PW = np.zeros((n, n))
     for k in range(n):
+        for j in range(n):
+            PW[k, j] = 0.0
         for m in range(n):
             c = P[k, m] * math.cos(ph[k] - ph[m])
             for j in range(n):
@@ -98,34 +106,51 @@ def _extended(q, dq, W, P, p, Drot, g, mass, De, He):
             De[i, j] = acc
         De[i, n], De[i, n + 1] = De[n, i], De[n + 1, i]
     De[n, n] = De[n + 1, n + 1] = mass
-    return ph, w
 
 
-@njit(**_JIT)
-def mass_bias(x, v, W, P, p, Drot, hipc, Ainv, c0, g, mass, M, bias):
-    """MuJoCo-coordinate M and bias at (x, v) into ``M``, ``bias``."""
+@njit(**_INLINE)
+def mass_bias(x, v, W, P, p, Drot, hipc, Ainv, c0, g, mass, M, bias, wm, wv):
+    """MuJoCo-coordinate M and bias at (x, v) into ``M``, ``bias`` (``wm``, ``wv``: :func:`workspace`'s)."""
     n, nv = c0.size, c0.size + 2
-    q, dq = Ainv @ x[2:] + c0, Ainv @ v[2:]
-    De, He = np.empty((nv, nv)), np.empty(nv)
-    ph, w = _extended(q, dq, W, P, p, Drot, g, mass, De, He)
-    Jh = np.zeros((2, n))  # the hip's Jacobian on q; jd: its dJ/dt dq
-    jd = np.zeros(nv)
-    for k in range(n):
+    De, Ji, T, PW, Jh = wm[0], wm[1], wm[2], wm[3], wm[4]
+    q, dq, ph, w, He, jd = wv[0], wv[1], wv[2], wv[3], wv[4], wv[5]
+    for i in range(n):
+        a, b = c0[i], 0.0
         for j in range(n):
-            Jh[0, j] -= hipc[k] * math.cos(ph[k]) * W[k, j]
-            Jh[1, j] -= hipc[k] * math.sin(ph[k]) * W[k, j]
-        jd[0] += hipc[k] * math.sin(ph[k]) * w[k] * w[k]
-        jd[1] -= hipc[k] * math.cos(ph[k]) * w[k] * w[k]
-    Ji = np.zeros((nv, nv))  # J^-1: dq = Ainv v[2:], foot velocity = v[:2] - Jh dq
-    JhA = Jh @ Ainv
+            a += Ainv[i, j] * x[2 + j]
+            b += Ainv[i, j] * v[2 + j]
+        q[i], dq[i] = a, b
+    _extended(q[:n], dq[:n], W, P, p, Drot, g, mass, De, He, ph, w, PW)
+    for j in range(nv):
+        jd[j] = 0.0
+    for j in range(n):
+        Jh[0, j], Jh[1, j] = 0.0, 0.0
+    for k in range(n):  # the hip's Jacobian on q and its dJ/dt dq
+        sk, ck = math.sin(ph[k]), math.cos(ph[k])
+        for j in range(n):
+            Jh[0, j] -= hipc[k] * ck * W[k, j]
+            Jh[1, j] -= hipc[k] * sk * W[k, j]
+        jd[0] += hipc[k] * sk * w[k] * w[k]
+        jd[1] -= hipc[k] * ck * w[k] * w[k]
+    for i in range(nv):  # J^-1: dq = Ainv v[2:], foot velocity = v[:2] - Jh dq
+        for j in range(nv):
+            Ji[i, j] = 0.0
     for i in range(n):
         for j in range(n):
             Ji[i, 2 + j] = Ainv[i, j]
     for r in range(2):
         Ji[n + r, r] = 1.0
         for j in range(n):
-            Ji[n + r, 2 + j] = -JhA[r, j]
-    T = De @ Ji
+            acc = 0.0
+            for k in range(n):
+                acc += Jh[r, k] * Ainv[k, j]
+            Ji[n + r, 2 + j] = -acc
+    for i in range(nv):
+        for j in range(nv):
+            acc = 0.0
+            for k in range(nv):
+                acc += De[i, k] * Ji[k, j]
+            T[i, j] = acc
     for i in range(nv):
         acc = 0.0
         for k in range(nv):
@@ -141,7 +166,18 @@ def mass_bias(x, v, W, P, p, Drot, hipc, Ainv, c0, g, mass, M, bias):
             bias[i] -= M[i, j] * jd[j]
 
 
-@njit(**_JIT)
+def workspace(nv: int) -> tuple:
+    """The kernel's scratch arrays for ``nv`` coordinates, allocated once per plant: (matrices, vectors, the
+    RK4 stages' vectors, an index vector)."""
+    wm = (
+        tuple(np.zeros((nv, nv)) for _ in range(8)) + (np.zeros((4, nv)),) + tuple(np.zeros((12, 12)) for _ in range(7))
+    )
+    wv = tuple(np.zeros(max(nv, 12)) for _ in range(22))
+    wr = tuple(np.zeros(nv) for _ in range(9))
+    return wm, wv, wr, np.zeros(12, dtype=np.int64)
+
+
+@njit(**_INLINE)
 def impedance(r, solimp):
     """compliant_law.impedance."""
     d0, dw, width, mid, power = solimp[0], solimp[1], solimp[2], solimp[3], solimp[4]
@@ -159,7 +195,7 @@ def impedance(r, solimp):
     return min(max(d, MIN_IMP), MAX_IMP)
 
 
-@njit(**_JIT)
+@njit(**_INLINE)
 def _gains(sc, d):
     """compliant_law.reference_gains: (k, b)."""
     a, c, dmax = sc[S_SOLREF], sc[S_SOLREF + 1], sc[S_SOLIMP + 1]
@@ -169,13 +205,13 @@ def _gains(sc, d):
 
 
 @njit(**_JIT)
-def lcp(Mq, qv, nz, basis, z):
-    """compliant_law.lcp on the leading ``nz`` rows: z from the start ``basis`` (updated); False: no convergence."""
+def lcp(Mq, qv, nz, basis, z, S, X, idx):
+    """compliant_law.lcp on the leading ``nz`` rows: z from the start ``basis`` (updated); False: no convergence
+    (S, X, idx: scratch)."""
     big = 0.0
     for i in range(nz):
         big = max(big, abs(qv[i]))
     scale = 1e-12 * (1.0 + big)
-    idx = np.empty(nz, dtype=np.int64)
     for _ in range(2**nz + 1):
         nb = 0
         for i in range(nz):
@@ -184,12 +220,11 @@ def lcp(Mq, qv, nz, basis, z):
                 idx[nb] = i
                 nb += 1
         if nb:
-            A, X = np.empty((nb, nb)), np.empty((nb, 1))
             for a in range(nb):
                 X[a, 0] = -qv[idx[a]]
                 for b in range(nb):
-                    A[a, b] = Mq[idx[a], idx[b]]
-            _solve(A, X, nb, 1)
+                    S[a, b] = Mq[idx[a], idx[b]]
+            _solve(S, X, nb, 1)
             for a in range(nb):
                 z[idx[a]] = X[a, 0]
         bad = -1
@@ -208,7 +243,7 @@ def lcp(Mq, qv, nz, basis, z):
     return False
 
 
-@njit(**_JIT)
+@njit(**_INLINE)
 def _sphere(x, leg, centre, L, jx, jz, dphi):
     """Legs.sphere: (x_c, z_c) into the return, the Jacobians into jx, jz, dphi (d foot angle / dqpos)."""
     N = centre.size
@@ -227,7 +262,7 @@ def _sphere(x, leg, centre, L, jx, jz, dphi):
     return cx, cz
 
 
-@njit(**_JIT)
+@njit(**_INLINE)
 def _edges(sc, E):
     """The edge matrix of one contact into E (2, k); returns k."""
     mu = sc[S_MU]
@@ -238,7 +273,7 @@ def _edges(sc, E):
     return 3
 
 
-@njit(**_JIT)
+@njit(**_INLINE)
 def _rows(sc, dist, vn, vt, tran, E, k, Re, Rf, aref, off):
     """ContactLaw.rows of one contact into its blocks (edges from ``off``); returns b."""
     d = impedance(dist, sc[S_SOLIMP : S_SOLIMP + 5])
@@ -259,22 +294,27 @@ def _rows(sc, dist, vn, vt, tran, E, k, Re, Rf, aref, off):
 
 
 @njit(**_JIT)
-def accel(x, v, qfrc, on, geo, sc, warm, acc, forces):
+def accel(x, v, qfrc, on, geo, sc, warm, acc, forces, ws):
     """CompliantPlant.accel: qacc into ``acc``, the per-leg world (x, z) floor force into ``forces``;
-    False where the edge problem did not converge."""
+    False where the edge problem did not converge (``ws``: :func:`workspace`'s)."""
     W, P, p, Drot, hipc, Ainv, c0, centre = geo
+    wm, wv = ws[0], ws[1]
     nv = x.size
-    M, bias = np.empty((nv, nv)), np.empty(nv)
-    mass_bias(x, v, W, P, p, Drot, hipc, Ainv, c0, sc[S_G], sc[S_MASS], M, bias)
-    Minv = np.eye(nv)
+    M, Minv, J = wm[5], wm[6], wm[8]
+    bias, a_u, dist, vn, vt, tran, jx, jz, dphi = wv[6], wv[7], wv[8], wv[9], wv[10], wv[11], wv[12], wv[13], wv[14]
+    mass_bias(x, v, W, P, p, Drot, hipc, Ainv, c0, sc[S_G], sc[S_MASS], M, bias, wm, wv)
+    for i in range(nv):
+        for j in range(nv):
+            Minv[i, j] = 1.0 if i == j else 0.0
     _solve(M, Minv, nv, nv)
-    a_u = Minv @ (qfrc - bias)
+    for i in range(nv):
+        acc_i = 0.0
+        for j in range(nv):
+            acc_i += Minv[i, j] * (qfrc[j] - bias[j])
+        a_u[i] = acc_i
     for leg in range(2):
         forces[leg, 0], forces[leg, 1] = 0.0, 0.0
-    J, legs = np.zeros((4, nv)), np.empty(2, dtype=np.int64)
-    dist, vn, vt, tran = np.empty(2), np.empty(2), np.empty(2), np.empty(2)
-    jx, jz, dphi = np.empty(nv), np.empty(nv), np.empty(nv)
-    rho, nc = sc[S_RHO], 0
+    rho, nc, legs = sc[S_RHO], 0, ws[3]
     for leg in range(2):
         if not on[leg]:
             continue
@@ -283,50 +323,91 @@ def accel(x, v, qfrc, on, geo, sc, warm, acc, forces):
         if dd >= 0.0:
             continue
         lever = rho + 0.5 * dd
+        a, b = 0.0, 0.0
         for i in range(nv):
             J[2 * nc, i], J[2 * nc + 1, i] = jz[i], jx[i] + lever * dphi[i]
-        dist[nc], tran[nc], legs[nc] = dd, sc[S_TRAN + leg], leg
-        vn[nc], vt[nc] = J[2 * nc] @ v, J[2 * nc + 1] @ v
+            a += jz[i] * v[i]
+            b += J[2 * nc + 1, i] * v[i]
+        dist[nc], tran[nc], legs[6 + nc] = dd, sc[S_TRAN + leg], leg
+        vn[nc], vt[nc] = a, b
         nc += 1
     if nc == 0:
-        acc[:] = a_u
+        for i in range(nv):
+            acc[i] = a_u[i]
         return True
-    ok = _contact(J, nc, Minv, a_u, sc, dist, vn, vt, tran, warm, acc, forces, legs)
-    return ok
+    return _contact(nc, nv, sc, warm, acc, forces, ws)
 
 
-@njit(**_JIT)
-def _contact(J, nc, Minv, a_u, sc, dist, vn, vt, tran, warm, acc, forces, legs):
-    """compliant_law.solve for ``nc`` contacts and the resulting qacc (see :func:`accel`)."""
-    Ei = np.zeros((2, 3))
-    k = _edges(sc, Ei)
+@njit(**_INLINE)
+def _contact(nc, nv, sc, warm, acc, forces, ws):
+    """compliant_law.solve for ``nc`` contacts (rows of :func:`accel` in ``ws``) and the resulting qacc."""
+    wm, wv, idx = ws[0], ws[1], ws[3]
+    Minv, JM, J, E, Re, Rf, A, Mq, S, X = wm[6], wm[7], wm[8], wm[9], wm[10], wm[11], wm[12], wm[13], wm[14], wm[15]
+    a_u, dist, vn, vt, tran = wv[7], wv[8], wv[9], wv[10], wv[11]
+    aref, base, qv, z, f, bs = wv[15], wv[16], wv[17], wv[18], wv[19], wv[20]
+    k = _edges(sc, E)
+    Ei0, Ei1 = E[0, :3].copy(), E[1, :3].copy()
     nf, ne = 2 * nc, k * nc
-    Jc = J[:nf]
-    E, Re, aref = np.zeros((nf, ne)), np.zeros((ne, ne)), np.zeros(ne)
-    Rf, bs = np.zeros((nf, nf)), np.empty(nc)
+    for i in range(12):
+        for j in range(12):
+            E[i, j], Re[i, j], Rf[i, j] = 0.0, 0.0, 0.0
     for i in range(nc):
-        for r in range(2):
-            for e in range(k):
-                E[2 * i + r, k * i + e] = Ei[r, e]
-        b, rf0, rf1 = _rows(sc, dist[i], vn[i], vt[i], tran[i], Ei, k, Re, Rf, aref, k * i)
+        for e in range(k):
+            E[2 * i, k * i + e], E[2 * i + 1, k * i + e] = Ei0[e], Ei1[e]
+        b, rf0, rf1 = _rows(sc, dist[i], vn[i], vt[i], tran[i], E[2 * i : 2 * i + 2, k * i :], k, Re, Rf, aref, k * i)
         Rf[2 * i, 2 * i], Rf[2 * i + 1, 2 * i + 1], bs[i] = rf0, rf1, b
-    A = Jc @ Minv @ Jc.T
-    base = Jc @ a_u
-    Mq = E.T @ (A + Rf) @ E + Re
-    qv = E.T @ base - aref
-    z = np.empty(ne)
-    if not lcp(Mq, qv, ne, warm[ne], z):
+    for r in range(nf):
+        for j in range(nv):
+            acc_r = 0.0
+            for m in range(nv):
+                acc_r += J[r, m] * Minv[m, j]
+            JM[r, j] = acc_r
+        b_r = 0.0
+        for m in range(nv):
+            b_r += J[r, m] * a_u[m]
+        base[r] = b_r
+    for r in range(nf):
+        for c in range(nf):
+            acc_r = Rf[r, c]
+            for m in range(nv):
+                acc_r += JM[r, m] * J[c, m]
+            A[r, c] = acc_r  # A + Rf (Rf is zero off the diagonal)
+    for a in range(ne):
+        acc_r = -aref[a]
+        for r in range(nf):
+            acc_r += E[r, a] * base[r]
+        qv[a] = acc_r
+        for b in range(ne):
+            acc_r = Re[a, b]
+            for r in range(nf):
+                if E[r, a] != 0.0:
+                    for c in range(nf):
+                        acc_r += E[r, a] * A[r, c] * E[c, b]
+            Mq[a, b] = acc_r
+    if not lcp(Mq, qv, ne, warm[ne], z, S, X, idx):
         return False
-    f = E @ z  # (normal, tangent) per contact
+    for r in range(nf):
+        acc_r = 0.0
+        for a in range(ne):
+            acc_r += E[r, a] * z[a]
+        f[r] = acc_r
     if sc[S_NOSLIP] > 0:
+        for r in range(nf):
+            A[r, r] -= Rf[r, r]
         _noslip(sc, f, A, base, vt, bs, z, k, nc)
-    acc[:] = a_u + Minv @ (Jc.T @ f)
+    for i in range(nv):
+        acc_i = a_u[i]
+        for r in range(nf):
+            for m in range(nv):
+                acc_i += Minv[i, m] * J[r, m] * f[r]
+        acc[i] = acc_i
     for i in range(nc):
-        forces[legs[i], 0], forces[legs[i], 1] = f[2 * i + 1], f[2 * i]
+        leg = idx[6 + i]
+        forces[leg, 0], forces[leg, 1] = f[2 * i + 1], f[2 * i]
     return True
 
 
-@njit(**_JIT)
+@njit(**_INLINE)
 def _noslip(sc, f, A, base, vt, b, z, k, nc):
     """compliant_law.noslip on the flat frame forces f."""
     for _ in range(int(sc[S_NOSLIP])):
@@ -340,15 +421,15 @@ def _noslip(sc, f, A, base, vt, b, z, k, nc):
 
 
 @njit(**_JIT)
-def advance(x, v, tbuf, qfrc, on, n, geo, sc, warm, forces):
+def advance(x, v, tbuf, qfrc, on, n, geo, sc, warm, forces, ws):
     """``n`` physics steps of CompliantPlant._one in place; returns (code, steps taken)."""
     nv = x.size
     dt = sc[S_DT]
-    a, k1, k2, k3, k4 = np.empty(nv), np.empty(nv), np.empty(nv), np.empty(nv), np.empty(nv)
-    scratch = np.zeros((2, 2))
+    k1, k2, k3, k4, xs, v2, v3, v4, a = ws[2]
+    scratch = np.zeros((2, 2))  # the first three RK4 stages' forces (not kept)
     for s in range(n):
         if sc[S_EULER] > 0:
-            if not accel(x, v, qfrc, on, geo, sc, warm, a, forces):
+            if not accel(x, v, qfrc, on, geo, sc, warm, a, forces, ws):
                 return NO_LCP, s
             for i in range(nv):
                 v[i] = v[i] + dt * a[i]
@@ -358,18 +439,21 @@ def advance(x, v, tbuf, qfrc, on, n, geo, sc, warm, forces):
             fine = int(sc[S_FINE])
             h = dt / fine
             for _ in range(fine):
-                ok = accel(x, v, qfrc, on, geo, sc, warm, k1, scratch)
-                v2 = v + 0.5 * h * k1
-                ok = ok and accel(x + 0.5 * h * v, v2, qfrc, on, geo, sc, warm, k2, scratch)
-                v3 = v + 0.5 * h * k2
-                ok = ok and accel(x + 0.5 * h * v2, v3, qfrc, on, geo, sc, warm, k3, scratch)
-                v4 = v + h * k3
-                ok = ok and accel(x + h * v3, v4, qfrc, on, geo, sc, warm, k4, forces)
+                ok = accel(x, v, qfrc, on, geo, sc, warm, k1, scratch, ws)
+                for i in range(nv):
+                    xs[i], v2[i] = x[i] + 0.5 * h * v[i], v[i] + 0.5 * h * k1[i]
+                ok = ok and accel(xs, v2, qfrc, on, geo, sc, warm, k2, scratch, ws)
+                for i in range(nv):
+                    xs[i], v3[i] = x[i] + 0.5 * h * v2[i], v[i] + 0.5 * h * k2[i]
+                ok = ok and accel(xs, v3, qfrc, on, geo, sc, warm, k3, scratch, ws)
+                for i in range(nv):
+                    xs[i], v4[i] = x[i] + h * v3[i], v[i] + h * k3[i]
+                ok = ok and accel(xs, v4, qfrc, on, geo, sc, warm, k4, forces, ws)
                 if not ok:
                     return NO_LCP, s
-                xn = x + h / 6.0 * (v + 2 * v2 + 2 * v3 + v4)
-                vn = v + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
-                x[:], v[:] = xn, vn
+                for i in range(nv):
+                    x[i] = x[i] + h / 6.0 * (v[i] + 2 * v2[i] + 2 * v3[i] + v4[i])
+                    v[i] = v[i] + h / 6.0 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i])
         tbuf[0] += dt
         for i in range(nv):
             if not (np.isfinite(x[i]) and np.isfinite(v[i])):

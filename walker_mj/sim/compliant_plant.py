@@ -251,6 +251,7 @@ class CompliantPlant(plant_api.ContactPlant):
         self.warm_sets = np.zeros((7, 6), dtype=np.bool_)  # the edge problem's last active set per size
         self.on_flags = np.zeros(2, dtype=np.bool_)
         self.tbuf = np.zeros(1)
+        self.ws = k.workspace(len(self.x))
 
     def start(self, q0, dq0) -> None:
         x, v = self.layout.resting_state(q0, dq0)
@@ -303,7 +304,17 @@ class CompliantPlant(plant_api.ContactPlant):
         self.on_flags[:] = self.on
         self.tbuf[0] = self.t
         code, _ = k.advance(
-            self.x, self.v, self.tbuf, self.qfrc, self.on_flags, n, self.geo, self.sc, self.warm_sets, self.forces
+            self.x,
+            self.v,
+            self.tbuf,
+            self.qfrc,
+            self.on_flags,
+            n,
+            self.geo,
+            self.sc,
+            self.warm_sets,
+            self.forces,
+            self.ws,
         )
         self.t = float(self.tbuf[0])
         if code == k.NO_LCP:
