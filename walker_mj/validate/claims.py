@@ -232,6 +232,68 @@ def _status(name, measure, key, title, settings, source, engine="mujoco", fast=T
     )
 
 
+COMPLIANT = "docs/theory.md, reports/compliant/"
+COMPLIANT_WHY = (
+    f"two closed-loop walks: WALK_WANDER ({WALK_WANDER:g} points), the wander of one 10-step mean; the two engines "
+    "wander independently, so the committed figure may move by about that much while the docs' target binds"
+)
+
+
+def _compliant(name, measure, key, title, settings, target=None, fast=True):
+    return Claim(
+        name,
+        measure,
+        key,
+        title,
+        f"default gait, 20 steps per engine, last 10, {settings}",
+        COMPLIANT,
+        "%",
+        WALK_WANDER,
+        COMPLIANT_WHY,
+        target=target,
+        fast=fast,
+    )
+
+
+COMPLIANT_CLAIMS = (
+    _compliant(
+        "compliant_matched_period",
+        "compliant_discrete_matched",
+        "matched_theory_vs_mujoco",
+        "the discretised compliant theory (MuJoCo's documented contact law and semi-implicit Euler at its "
+        "timestep, on the analytic model) predicts MuJoCo's steady period",
+        MATCHED,
+        target=("abs<=", 0.1),
+    ),
+    _compliant(
+        "compliant_matched_rigid",
+        "compliant_discrete_matched",
+        "matched_rigid_vs_mujoco",
+        "the rigid theory's (designed orbit's) period against MuJoCo's there, for comparison",
+        MATCHED,
+    ),
+    _compliant(
+        "compliant_soft_period",
+        "compliant_soft",
+        "soft_theory_vs_mujoco",
+        "at a soft contact the continuous compliant theory (RK4 on a fine step) predicts MuJoCo's steady period",
+        f"{MATCHED} but solref 20 ms / 1",
+        target=("abs<=", 0.5),
+        fast=False,
+    ),
+    _compliant(
+        "compliant_soft_rigid",
+        "compliant_soft",
+        "soft_rigid_vs_mujoco",
+        "the rigid theory's period against MuJoCo's there (the residual the compliant theory explains)",
+        f"{MATCHED} but solref 20 ms / 1",
+        fast=False,
+    ),
+)
+"""The compliant theory's claims (issue 31): the fast one takes about 1.5 s with numba, 10 s without; the soft
+contact's continuous walk about 1.3 s with numba, 40 s without (not in the fast subset)."""
+
+
 CLAIMS: tuple[Claim, ...] = (
     _dyn(
         "mass_matrix",
@@ -633,6 +695,7 @@ CLAIMS: tuple[Claim, ...] = (
         engine="drake",
         fast=False,
     ),
+    *COMPLIANT_CLAIMS,
 )
 """Every claim, in the order the table prints them."""
 

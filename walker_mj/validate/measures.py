@@ -17,6 +17,7 @@ from walker_mj.api import load_gait, simulate
 from walker_mj.engines import build_controller
 from walker_mj.gait.gaitfile import Gait, default_gait
 from walker_mj.model.three_link import ThreeLinkModel
+from walker_mj.validate.compliant_measures import COMPLIANT_MEASURES
 
 ARC_GAITS = Path(__file__).resolve().parents[2] / "reports" / "arc_feet" / "gaits"
 """The gaits designed for 1 / 20 / 50 mm arc feet (``scripts/arc_feet.py``): in the checkout, not the wheel."""
@@ -282,6 +283,7 @@ MEASURES = {
         library_mujoco_default,
         drake_impact,
         drake_walks,
+        *COMPLIANT_MEASURES,
     )
 }
 """Measure name -> function."""

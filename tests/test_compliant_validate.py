@@ -1,0 +1,35 @@
+"""The compliant theory's validation claims (walker_mj.validate, issue 31): the fast one passes on the installed
+engines against its committed value and its target; the soft-contact one (slow) too."""
+
+from __future__ import annotations
+
+import pytest
+
+from walker_mj.validate import suite
+from walker_mj.validate.claims import BY_NAME, COMPLIANT_CLAIMS
+
+
+def _results(measure: str) -> dict:
+    doc = suite.run_suite(suite.select([measure]))
+    return {r["name"]: r for r in doc["claims"]}
+
+
+def test_fast_claims_include_the_discretised_theory():
+    fast = {c.name for c in suite.select()}
+    assert "compliant_matched_period" in fast and "compliant_soft_period" not in fast
+    assert {c.name for c in COMPLIANT_CLAIMS} <= set(BY_NAME)
+
+
+def test_discretised_theory_predicts_mujocos_matched_period():
+    rows = _results("compliant_discrete_matched")
+    row = rows["compliant_matched_period"]
+    assert row["result"] == "pass", row
+    assert abs(row["measured"]) <= 0.1  # the docs' target, checked here too
+
+
+@pytest.mark.slow
+def test_continuous_theory_predicts_mujocos_soft_period():
+    rows = _results("compliant_soft")
+    assert rows["compliant_soft_period"]["result"] == "pass", rows["compliant_soft_period"]
+    assert abs(rows["compliant_soft_period"]["measured"]) <= 0.5
+    assert rows["compliant_soft_rigid"]["measured"] > 10.0  # the rigid theory misses by an order more
