@@ -36,6 +36,7 @@ COMMANDS = [
     "compare",
     "study",
     "validate",
+    "recommend",
     "robot",
 ]
 """Sub-command modules, in the order ``--help`` lists them."""
