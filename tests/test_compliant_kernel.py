@@ -104,3 +104,25 @@ def test_continuous_walk_records_are_the_numpy_paths(monkeypatch):
 def test_rabbit_discrete_walk_records_are_the_numpy_paths(monkeypatch):
     st = resolve("matched", solref=(0.005, 1.0))
     assert_same_records(*walk_pair(monkeypatch, "compliant_discrete", 2, st, walker_mj.load_robot("rabbit")))
+
+
+@pytest.mark.parametrize(
+    "engine, preset, changes",
+    [
+        ("compliant_discrete", "matched", {}),
+        ("compliant_discrete", "mujoco-default", {}),
+        ("compliant", "matched", {"solref": (0.02, 1.0)}),
+    ],
+)
+def test_compiled_quiet_ticks_are_the_loops_bit_for_bit(monkeypatch, engine, preset, changes):
+    """The accelerator (walker_mj.sim.compliant_ticks) changes only the time per tick: the records, statuses and
+    messages are the loop's own ticks' to the bit (the same compiled physics under both)."""
+    from walker_mj.sim import compliant_ticks
+
+    st = resolve(preset, **changes)
+    fast = walker_mj.simulate("default", engine=engine, steps=2, settings=st)
+    with monkeypatch.context() as m:
+        m.setattr(compliant_ticks, "accelerator", lambda walk: None)
+        slow = walker_mj.simulate("default", engine=engine, steps=2, settings=st)
+    assert (fast.status, fast.message) == (slow.status, slow.message)
+    assert [s.to_dict() for s in fast.steps] == [s.to_dict() for s in slow.steps] and len(fast.steps) == 2

@@ -28,6 +28,9 @@ import math
 import numpy as np
 from numba import njit
 
+from walker_mj.sim import kernel
+from walker_mj.sim import mujoco_kernel as mk
+
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
 _INLINE = dict(_JIT, inline="always")
 
@@ -459,3 +462,122 @@ def advance(x, v, tbuf, qfrc, on, n, geo, sc, warm, forces, ws):
             if not (np.isfinite(x[i]) and np.isfinite(v[i])):
                 return NOT_FINITE, s + 1
     return OK, n
+
+
+@njit(**_JIT)
+def _bottom(x, leg, geo, sc, ws):
+    """CompliantFeet.bottom: the lowest point of ``leg``'s sphere above the floor."""
+    jx, jz, dphi = ws[1][12], ws[1][13], ws[1][14]
+    _, cz = _sphere(x, leg, geo[7], sc[S_L], jx, jz, dphi)
+    return cz - sc[S_RHO]
+
+
+@njit(**_JIT)
+def _tick_stance_force(st, op, forces, x, geo, sc, ws, t, dt):
+    """The loop's ``_stance_force`` on the compliant feet (mujoco_kernel._stance_force's bookkeeping)."""
+    leg = int(st[mk.ST_STANCE])
+    f = forces[leg, 1]
+    st[mk.ST_PEAK_F] = max(st[mk.ST_PEAK_F], f)
+    on = not (f <= 0.0 and _bottom(x, leg, geo, sc, ws) > op[mk.OP_LIFT])
+    if not on:
+        st[mk.ST_OFF] += dt
+        if st[mk.ST_ON] != 0.0 and st[mk.ST_BOUNCE_REC] != 0.0 and t - st[mk.ST_T_SWITCH] <= op[mk.OP_IMPACT_MAX]:
+            st[mk.ST_BOUNCES] += 1.0
+    st[mk.ST_ON] = 1.0 if on else 0.0
+
+
+@njit(**_JIT)
+def _save(x, v, tbuf, forces, warm, snap, snap_f, snap_w):
+    n = x.size
+    snap[:n], snap[n : 2 * n], snap[2 * n] = x, v, tbuf[0]
+    snap_f[:, :] = forces
+    snap_w[:, :] = warm
+
+
+@njit(**_JIT)
+def _restore(x, v, tbuf, forces, warm, snap, snap_f, snap_w):
+    n = x.size
+    x[:], v[:], tbuf[0] = snap[:n], snap[n : 2 * n], snap[2 * n]
+    forces[:, :] = snap_f
+    warm[:, :] = snap_w
+
+
+@njit(**_JIT)
+def quiet_ticks(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, lp, bz, stats, st, op, rows, snaps, spare, limit):
+    """mujoco_kernel.quiet_ticks on the compliant plant (three-link walker): quiet control periods until one needs
+    the Python loop; a failed physics step rewinds its tick for the loop (which then raises as the plant does).
+    ``snaps``: (state, forces, warm sets) scratch; ``limit``: the motors' torque limit (nan: none)."""
+    r, nsub, dt = op[mk.OP_R], int(op[mk.OP_NSUB]), op[mk.OP_DT]
+    st0, stats0 = spare[: mk.ST_SIZE], spare[mk.ST_SIZE : mk.ST_SIZE + 3]
+    snap, snap_f, snap_w = snaps
+    euler = sc[S_EULER] > 0
+    while int(st[mk.ST_ROWS]) < rows.shape[0]:
+        t = tbuf[0]
+        stance = int(st[mk.ST_STANCE])
+        swing = 1 - stance
+        ps, dps = x[3 + stance], v[3 + stance]
+        q1, q2, q3 = x[2] + ps, x[4 - stance] - ps, math.pi - ps
+        d1, d2, d3 = v[2] + dps, v[4 - stance] - dps, -dps
+        hx, hz, torso = x[0], x[1], x[2]
+        for val in (q1, q2, q3, d1, d2, d3, hx, hz):
+            if not math.isfinite(val):
+                return mk.NEED_PYTHON
+        if hz + r < op[mk.OP_FALL] * r or abs(torso) > op[mk.OP_TORSO] or t - st[mk.ST_T0] > op[mk.OP_T_MAX]:
+            return mk.NEED_PYTHON
+        b_swing = _bottom(x, swing, geo, sc, ws)
+        fine = False
+        if st[mk.ST_ARMED] == 0.0:
+            if st[mk.ST_PAST] != 0.0 or r * (math.sin(q1 + q2) - math.sin(q1)) >= op[mk.OP_ARM]:
+                return mk.NEED_PYTHON  # arming is the loop's
+            if math.isfinite(op[mk.OP_SCUFF]):
+                if min(0.0, _bottom(x, stance, geo, sc, ws)) - b_swing > op[mk.OP_SCUFF]:
+                    return mk.NEED_PYTHON
+        elif b_swing < op[mk.OP_FINE]:
+            fine = True
+        st0[:] = st
+        stats0[:] = stats
+        _save(x, v, tbuf, forces, warm, snap, snap_f, snap_w)
+        u2, u3 = kernel.law(q1, q2, q3, d1, d2, d3, lp, bz, stats)
+        if not (math.isfinite(u2) and math.isfinite(u3)):
+            stats[:] = stats0
+            return mk.NEED_PYTHON
+        m0, m1 = (-u2 - u3, u2) if stance == 0 else (u2, -u2 - u3)
+        if math.isfinite(limit):
+            m0, m1 = min(max(m0, -limit), limit), min(max(m1, -limit), limit)
+        qfrc[3], qfrc[4] = m0, m1
+        st[mk.ST_U2], st[mk.ST_U3] = u2, u3
+        st[mk.ST_PEAK_U] = max(st[mk.ST_PEAK_U], abs(u2), abs(u3))
+        st[mk.ST_PEAK_TAU] = max(st[mk.ST_PEAK_TAU], abs(u2 + u3), abs(u2))
+        n_rows = int(st[mk.ST_ROWS])
+        if op[mk.OP_RECORD] != 0.0:
+            row = rows[n_rows]
+            row[0], row[1], row[2], row[3], row[4], row[5], row[6] = t, q1, q2, q3, d1, d2, d3
+            row[7], row[8], row[9] = u2, u3, stance
+            row[10], row[11] = hx + r * math.sin(q1), hz + r - r * math.cos(q1)
+            row[12] = (q1 - lp[14]) / op[mk.OP_DTHETA]  # HZDController.phase
+            row[13:18] = x[:5]
+            st[mk.ST_ROWS] += 1.0
+        back = False
+        if not fine:
+            code, _ = advance(x, v, tbuf, qfrc, on, nsub, geo, sc, warm, forces, ws)
+            back = code != OK
+            if not back:
+                st[mk.ST_PHYSICS] += nsub
+                _tick_stance_force(st, op, forces, x, geo, sc, ws, tbuf[0], nsub * dt)
+        else:
+            for _ in range(nsub):
+                code, _ = advance(x, v, tbuf, qfrc, on, 1, geo, sc, warm, forces, ws)
+                touched = forces[swing, 1] > 0.0 or (not euler and _bottom(x, swing, geo, sc, ws) < 0.0)
+                if code != OK or touched:  # a failure or the first contact: the loop's, from this tick's start
+                    back = True
+                    break
+                st[mk.ST_PHYSICS] += 1.0
+                _tick_stance_force(st, op, forces, x, geo, sc, ws, tbuf[0], dt)
+        if back:
+            _restore(x, v, tbuf, forces, warm, snap, snap_f, snap_w)
+            st[:] = st0
+            stats[:] = stats0
+            return mk.NEED_PYTHON
+        st[mk.ST_T_LAST] = tbuf[0]
+        st[mk.ST_TICKS] += 1.0
+    return mk.FULL

@@ -34,7 +34,7 @@ from walker_mj.exceptions import WalkerError
 from walker_mj.model.three_link import _W as THREE_LINK_W
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.robot.floating import floating_bias, floating_jacobian
-from walker_mj.sim import compiled, compliant_law
+from walker_mj.sim import compiled, compliant_law, compliant_ticks
 from walker_mj.sim.compliant_law import ContactLaw
 from walker_mj.sim.contact import LIFT
 from walker_mj.sim.mujoco_model import seed_from_state
@@ -370,6 +370,9 @@ class CompliantPlant(plant_api.ContactPlant):
 
     def friction(self) -> float | None:
         return self.law.friction
+
+    def accelerator(self, walk):
+        return compliant_ticks.accelerator(walk)
 
     def info(self) -> dict:
         if self.discrete:

@@ -1,0 +1,108 @@
+"""The compliant plant's accelerator: the walk's quiet control periods on its compiled kernel.
+
+:class:`CompliantQuietTicks` is :class:`~walker_mj.sim.mujoco_ticks.QuietTicks` (the same packing of the walk's
+bookkeeping, the same HZD law from :mod:`walker_mj.sim.kernel`) with the physics of
+:func:`walker_mj.sim.compliant_kernel.quiet_ticks` instead of MuJoCo's: the plant's own compiled steps, its feet's
+forces and heights as :class:`~walker_mj.sim.compliant_plant.CompliantFeet` reads them.  A tick whose physics fails,
+or in which the armed swing foot first touches, is rewound to its start and left to the loop, so the records are the
+loop's bit for bit (tests/test_compliant_kernel.py).  It runs where the plant's kernel runs (numba, no
+``WALKER_MJ_NO_JIT``) for a hook-free walk of the three-link walker under a plain
+:class:`~walker_mj.control.hzd.HZDController` (:func:`walker_mj.sim.mujoco_ticks.why_not`); else every tick is the
+loop's.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from walker_mj.sim import compiled, mujoco_ticks
+from walker_mj.sim.contact import LIFT
+from walker_mj.sim.records import ARM_DISTANCE
+from walker_mj.walk.layout import ThreeLinkLayout
+
+
+def accelerator(walk):
+    """A :class:`CompliantQuietTicks` for ``walk`` where it can run, else None."""
+    if walk.p.kernel is None or type(walk.lay) is not ThreeLinkLayout or mujoco_ticks.why_not(walk):
+        return None
+    return CompliantQuietTicks(walk)
+
+
+def _options(k, walk) -> np.ndarray:
+    """The kernel's ``op`` array (mujoco_ticks._options' fields; the fine ticks always run compiled)."""
+    opt = walk.opt
+    op = np.zeros(k.OP_SIZE)
+    keys = [k.OP_R, k.OP_FALL, k.OP_TORSO, k.OP_T_MAX, k.OP_FINE, k.OP_DT, k.OP_NSUB, k.OP_IMPACT_MAX, k.OP_ARM]
+    op[keys + [k.OP_LIFT, k.OP_RHO]] = (
+        walk.r,
+        opt.fall_height,
+        opt.torso_limit,
+        opt.t_max_step,
+        opt.fine_zone,
+        walk.dt,
+        walk.nsub,
+        opt.impact_max,
+        ARM_DISTANCE,
+        LIFT,
+        walk.rho,
+    )
+    op[k.OP_SCUFF] = math.nan if opt.scuff_depth is None else opt.scuff_depth
+    op[k.OP_RECORD] = 1.0 if opt.record_traj else 0.0
+    op[k.OP_FINE_OK] = 1.0
+    op[k.OP_DTHETA] = walk.controller.vc.dtheta
+    return op
+
+
+class CompliantQuietTicks(mujoco_ticks.QuietTicks):
+    """The compiled quiet ticks of one walk on one :class:`~walker_mj.sim.compliant_plant.CompliantPlant`."""
+
+    def __init__(self, walk) -> None:
+        k = mujoco_ticks._module()  # the ticks' state layout and return codes (ST_*, OP_*, NEED_PYTHON, ...)
+        p = walk.p
+        self.k, self.walk, self.p = k, walk, p
+        self.stats = np.zeros(3)
+        self.st = np.zeros(k.ST_SIZE)
+        self.rows = np.zeros((mujoco_ticks.BLOCK, walk.lay.traj_columns))
+        self.snaps = (np.zeros(2 * len(p.x) + 1), np.zeros((2, 2)), np.zeros_like(p.warm_sets))
+        self.lp = compiled.law_array(walk.controller)
+        self.bz = compiled.bezier_array(walk.controller)
+        self.op = _options(k, walk)
+        self.spare = np.zeros(k.ST_SIZE + 3)
+        self.limit = math.nan if p.torque_limit is None else float(p.torque_limit)
+
+    def _call(self) -> int:
+        p = self.p
+        p.on_flags[:] = p.on
+        p.tbuf[0] = p.t
+        code = p.kernel.quiet_ticks(
+            p.x,
+            p.v,
+            p.tbuf,
+            p.qfrc,
+            p.on_flags,
+            p.geo,
+            p.sc,
+            p.warm_sets,
+            p.forces,
+            p.ws,
+            self.lp,
+            self.bz,
+            self.stats,
+            self.st,
+            self.op,
+            self.rows,
+            self.snaps,
+            self.spare,
+            self.limit,
+        )
+        p.t = float(p.tbuf[0])
+        return code
+
+    def advance(self) -> int:
+        counts = dict(mujoco_ticks.COUNTS)  # MuJoCo's work counters are not this plant's
+        try:
+            return super().advance()
+        finally:
+            mujoco_ticks.COUNTS.update(counts)
