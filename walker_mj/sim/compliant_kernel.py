@@ -82,11 +82,14 @@ def _extended(q, dq, W, P, p, Drot, g, mass, De, He, ph, w, PW):
         He[i] = 0.0
         for j in range(n + 2):
             De[i, j] = 0.0
+    sn, cs = np.empty(n), np.empty(n)
     for k in range(n):
-        sk, ck = math.sin(ph[k]), math.cos(ph[k])
+        sn[k], cs[k] = math.sin(ph[k]), math.cos(ph[k])
+    for k in range(n):
+        sk, ck = sn[k], cs[k]
         s = -g * p[k] * sk
         for m in range(n):
-            s += P[k, m] * math.sin(ph[k] - ph[m]) * w[m] * w[m]
+            s += P[k, m] * (sk * cs[m] - ck * sn[m]) * w[m] * w[m]  # sin(phi_k - phi_m)
         for j in range(n):
             He[j] += W[k, j] * s
             De[n, j] -= p[k] * ck * W[k, j]
@@ -98,7 +101,7 @@ def _extended(q, dq, W, P, p, Drot, g, mass, De, He, ph, w, PW):
         for j in range(n):
             PW[k, j] = 0.0
         for m in range(n):
-            c = P[k, m] * math.cos(ph[k] - ph[m])
+            c = P[k, m] * (cs[k] * cs[m] + sn[k] * sn[m])  # cos(phi_k - phi_m)
             for j in range(n):
                 PW[k, j] += c * W[m, j]
     for i in range(n):
