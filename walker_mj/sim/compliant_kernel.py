@@ -69,7 +69,7 @@ def _solve(A, X, n, m):
 
 
 @njit(**_INLINE)
-def _extended(q, dq, W, P, p, Drot, g, mass, De, He, ph, w, PW):
+def _extended(q, dq, W, P, p, Drot, g, mass, De, He, ph, w, PW, sn, cs):
     """De, He of the extended coordinates (q, x_st, z_st), point feet; phi = W q and w = W dq into ph, w."""
     n = q.size
     for k in range(n):
@@ -82,7 +82,6 @@ def _extended(q, dq, W, P, p, Drot, g, mass, De, He, ph, w, PW):
         He[i] = 0.0
         for j in range(n + 2):
             De[i, j] = 0.0
-    sn, cs = np.empty(n), np.empty(n)
     for k in range(n):
         sn[k], cs[k] = math.sin(ph[k]), math.cos(ph[k])
     for k in range(n):
@@ -126,7 +125,7 @@ def mass_bias(x, v, W, P, p, Drot, hipc, Ainv, c0, g, mass, M, bias, wm, wv):
             a += Ainv[i, j] * x[2 + j]
             b += Ainv[i, j] * v[2 + j]
         q[i], dq[i] = a, b
-    _extended(q[:n], dq[:n], W, P, p, Drot, g, mass, De, He, ph, w, PW)
+    _extended(q[:n], dq[:n], W, P, p, Drot, g, mass, De, He, ph, w, PW, wv[21], wv[22])
     for j in range(nv):
         jd[j] = 0.0
     for j in range(n):
@@ -178,8 +177,8 @@ def workspace(nv: int) -> tuple:
     wm = (
         tuple(np.zeros((nv, nv)) for _ in range(8)) + (np.zeros((4, nv)),) + tuple(np.zeros((12, 12)) for _ in range(7))
     )
-    wv = tuple(np.zeros(max(nv, 12)) for _ in range(22))
-    wr = tuple(np.zeros(nv) for _ in range(9))
+    wv = tuple(np.zeros(max(nv, 12)) for _ in range(24))
+    wr = (np.zeros((4, nv)), np.zeros((4, nv)), np.zeros(nv))
     return wm, wv, wr, np.zeros(12, dtype=np.int64)
 
 
@@ -299,7 +298,7 @@ def _rows(sc, dist, vn, vt, tran, E, k, Re, Rf, aref, off):
     return b, rf0, rf1
 
 
-@njit(**_JIT)
+@njit(**_INLINE)
 def accel(x, v, qfrc, on, geo, sc, warm, acc, forces, ws):
     """CompliantPlant.accel: qacc into ``acc``, the per-leg world (x, z) floor force into ``forces``;
     False where the edge problem did not converge (``ws``: :func:`workspace`'s)."""
@@ -352,7 +351,9 @@ def _contact(nc, nv, sc, warm, acc, forces, ws):
     a_u, dist, vn, vt, tran = wv[7], wv[8], wv[9], wv[10], wv[11]
     aref, base, qv, z, f, bs = wv[15], wv[16], wv[17], wv[18], wv[19], wv[20]
     k = _edges(sc, E)
-    Ei0, Ei1 = E[0, :3].copy(), E[1, :3].copy()
+    Ei0, Ei1 = wv[23][:3], wv[23][3:6]
+    for e in range(3):
+        Ei0[e], Ei1[e] = E[0, e], E[1, e]
     nf, ne = 2 * nc, k * nc
     for i in range(12):
         for j in range(12):
@@ -428,38 +429,38 @@ def _noslip(sc, f, A, base, vt, b, z, k, nc):
 
 @njit(**_JIT)
 def advance(x, v, tbuf, qfrc, on, n, geo, sc, warm, forces, ws):
-    """``n`` physics steps of CompliantPlant._one in place; returns (code, steps taken)."""
+    """``n`` physics steps of CompliantPlant._one in place; returns (code, steps taken).  One call site of
+    :func:`accel` (inlined) serves every stage: semi-implicit Euler's one, classical RK4's four per fine step."""
     nv = x.size
     dt = sc[S_DT]
-    k1, k2, k3, k4, xs, v2, v3, v4, a = ws[2]
+    K, V, xs = ws[2]
     scratch = np.zeros((2, 2))  # the first three RK4 stages' forces (not kept)
+    euler = sc[S_EULER] > 0
+    fine = 1 if euler else int(sc[S_FINE])
+    stages = 1 if euler else 4
+    h = dt / fine
     for s in range(n):
-        if sc[S_EULER] > 0:
-            if not accel(x, v, qfrc, on, geo, sc, warm, a, forces, ws):
-                return NO_LCP, s
-            for i in range(nv):
-                v[i] = v[i] + dt * a[i]
-            for i in range(nv):
-                x[i] = x[i] + dt * v[i]
-        else:
-            fine = int(sc[S_FINE])
-            h = dt / fine
-            for _ in range(fine):
-                ok = accel(x, v, qfrc, on, geo, sc, warm, k1, scratch, ws)
-                for i in range(nv):
-                    xs[i], v2[i] = x[i] + 0.5 * h * v[i], v[i] + 0.5 * h * k1[i]
-                ok = ok and accel(xs, v2, qfrc, on, geo, sc, warm, k2, scratch, ws)
-                for i in range(nv):
-                    xs[i], v3[i] = x[i] + 0.5 * h * v2[i], v[i] + 0.5 * h * k2[i]
-                ok = ok and accel(xs, v3, qfrc, on, geo, sc, warm, k3, scratch, ws)
-                for i in range(nv):
-                    xs[i], v4[i] = x[i] + h * v3[i], v[i] + h * k3[i]
-                ok = ok and accel(xs, v4, qfrc, on, geo, sc, warm, k4, forces, ws)
-                if not ok:
+        for _ in range(fine):
+            for stage in range(stages):
+                if stage == 0:
+                    for i in range(nv):
+                        xs[i], V[0, i] = x[i], v[i]
+                else:
+                    c = h if stage == 3 else 0.5 * h
+                    for i in range(nv):
+                        xs[i], V[stage, i] = x[i] + c * V[stage - 1, i], v[i] + c * K[stage - 1, i]
+                last = stage == stages - 1
+                if not accel(xs, V[stage], qfrc, on, geo, sc, warm, K[stage], forces if last else scratch, ws):
                     return NO_LCP, s
+            if euler:
                 for i in range(nv):
-                    x[i] = x[i] + h / 6.0 * (v[i] + 2 * v2[i] + 2 * v3[i] + v4[i])
-                    v[i] = v[i] + h / 6.0 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i])
+                    v[i] = v[i] + dt * K[0, i]
+                for i in range(nv):
+                    x[i] = x[i] + dt * v[i]
+            else:
+                for i in range(nv):
+                    x[i] = x[i] + h / 6.0 * (V[0, i] + 2 * V[1, i] + 2 * V[2, i] + V[3, i])
+                    v[i] = v[i] + h / 6.0 * (K[0, i] + 2 * K[1, i] + 2 * K[2, i] + K[3, i])
         tbuf[0] += dt
         for i in range(nv):
             if not (np.isfinite(x[i]) and np.isfinite(v[i])):

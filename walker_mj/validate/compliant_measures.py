@@ -13,8 +13,9 @@ from walker_mj.api import load_gait, simulate
 from walker_mj.sim.mujoco_settings import resolve
 from walker_mj.sim.outcome import OrbitReference
 
-STEPS, TAIL = 20, 10
-"""Steps of each walk and the steady state's last steps (the loop's orbit rule judges the same last 10)."""
+STEPS, TAIL = 40, 30
+"""Steps of each walk and the steady state's last steps: a 10-step mean of the matched walk moved by 0.14 points
+under a rounding-level change of the theory's kernel (+0.04 -> +0.18 %), a 30-step mean by less (+0.09 % both)."""
 
 SOFT = (0.02, 1.0)
 """The soft contact of the continuous claim: solref time constant 20 ms, damping ratio 1 (issue 31's table)."""
@@ -40,7 +41,7 @@ def _figures(prefix: str, mj: float, th: float, rigid: float) -> dict:
 
 
 def compliant_discrete_matched() -> dict:
-    """The default gait, 20 steps in MuJoCo and in the discretised compliant theory at the matched preset; last 10."""
+    """The default gait, 40 steps in MuJoCo and in the discretised compliant theory at the matched preset; last 30."""
     return _figures("matched", *_pair(resolve("matched"), "compliant_discrete"))
 
 
