@@ -76,7 +76,10 @@ def walk_pair(monkeypatch, engine, steps, settings, robot=None):
     with monkeypatch.context() as m:
         m.setattr(compliant_plant, "kernel", lambda: None)
         ref = walker_mj.simulate("default", engine=engine, steps=steps, settings=settings, robot=robot)
-    assert run.info["compliant"]["steps"] == "compiled (numba)" and ref.info["compliant"]["steps"] == "numpy"
+    assert (
+        run.info["compliant"]["physics_steps"] == "compiled (numba)"
+        and ref.info["compliant"]["physics_steps"] == "numpy"
+    )
     return run, ref
 
 

@@ -379,8 +379,8 @@ class CompliantPlant(plant_api.ContactPlant):
             mode = "discrete (" + ("semi-implicit Euler" if self.euler else "RK4") + " at the timestep)"
         else:
             mode = f"continuous (RK4, {self.fine_steps} per timestep)"
-        steps = "compiled (numba)" if self.kernel is not None else "numpy"
-        return {"compliant": {"mode": mode, "steps": steps, **self.inputs}}
+        physics = "compiled (numba)" if self.kernel is not None else "numpy"
+        return {"compliant": {"mode": mode, "physics_steps": physics, **self.inputs}}
 
 
 def contact_law(walker) -> ContactLaw:
