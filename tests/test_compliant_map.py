@@ -7,7 +7,15 @@ import importlib.util
 import json
 from pathlib import Path
 
+import pytest
+
+from walker_mj.sim import compliant_plant
+
 ROOT = Path(__file__).resolve().parents[1]
+
+NO_KERNEL = compliant_plant.kernel() is None
+pytestmark = [pytest.mark.slow] if NO_KERNEL else []
+"""Without numba the theory walks on its numpy path (about 0.5 s per step): these walks are then slow checks."""
 
 
 def _script():

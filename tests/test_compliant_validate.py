@@ -7,6 +7,11 @@ import pytest
 
 from walker_mj.validate import suite
 from walker_mj.validate.claims import BY_NAME, COMPLIANT_CLAIMS
+from walker_mj.sim import compliant_plant
+
+NO_KERNEL = compliant_plant.kernel() is None
+pytestmark = [pytest.mark.slow] if NO_KERNEL else []
+"""Without numba the theory walks on its numpy path (about 0.5 s per step): these walks are then slow checks."""
 
 
 def _results(measure: str) -> dict:
