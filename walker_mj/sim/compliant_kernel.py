@@ -1,0 +1,587 @@
+"""The compliant plant's physics steps compiled with numba: the same equations as the numpy path, in loops.
+
+Only :mod:`walker_mj.sim.compliant_plant` imports this module, through :func:`walker_mj.sim.compiled.load`
+(numba's import takes about a second: only when the compiled path runs).  One call takes ``n`` physics steps
+of MuJoCo's semi-implicit Euler (or classical RK4 on ``fine`` sub-steps) under held motor torques, without
+returning to Python.  Each dynamics evaluation is :class:`~walker_mj.sim.compliant_plant.CompliantPlant`'s
+``accel`` written out for a point-foot analytic model in the closed form both models share::
+
+    phi = W q,  De = [[W^T (P cos(phi_k - phi_l)) W + D_rot, A^T], [A, m I]],  A = sum_k p_k de(phi_k) W_k,
+    He = [W^T (P sin(phi_k - phi_l) w^2 - g p sin phi), sum_k p_k (sin phi_k, -cos phi_k) w_k^2 + (0, m g)],
+
+mapped to MuJoCo's coordinates by ``qpos = (foot + hip(q) - (0, L), A_q q + offset)`` (``M = J^-T De J^-1``,
+``bias = J^-T He - M dJ/dt dqe``, J^-1 written out), then the contact law of :mod:`walker_mj.sim.compliant_law`:
+impedance, reference, the edge problem solved by the same least-index principal pivoting with the same warm
+start per problem size, and NoSlip's sweeps.  Linear solves are Gaussian elimination with partial pivoting
+(numpy's LAPACK differs in rounding only), so records agree with the numpy path to rounding
+(tests/test_compliant_kernel.py).
+
+Parameters travel in flat arrays: ``geo`` (the model's ``W, P, p, D_rot``, the hip's coefficients ``hipc``, the
+angle map ``Ainv, c0`` with ``q = Ainv qpos[2:] + c0``, the legs' sphere-centre lengths ``centre``) and ``sc``
+(the scalars at the ``S_*`` indices).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from walker_mj.sim import kernel
+from walker_mj.sim import mujoco_kernel as mk
+
+_JIT = dict(cache=True, nogil=True, error_model="numpy")
+_INLINE = dict(_JIT, inline="always")
+
+S_G, S_MASS, S_L, S_RHO, S_MU, S_IMPRATIO, S_NOSLIP, S_ELLIPTIC = 0, 1, 2, 3, 4, 5, 6, 7
+S_SOLREF, S_SOLIMP, S_TRAN, S_DT, S_FINE, S_EULER, S_N = 8, 10, 15, 17, 18, 19, 20
+S_SIZE = 21
+OK, NOT_FINITE, NO_LCP = 0, 1, 2
+MIN_IMP, MAX_IMP = 1e-4, 0.9999
+
+
+@njit(**_JIT)
+def _solve(A, X, n, m):
+    """X[:n, :m] <- A[:n, :n]^-1 X[:n, :m], Gaussian elimination with partial pivoting (A overwritten)."""
+    for k in range(n):
+        piv = k
+        for i in range(k + 1, n):
+            if abs(A[i, k]) > abs(A[piv, k]):
+                piv = i
+        if piv != k:
+            for j in range(n):
+                A[k, j], A[piv, j] = A[piv, j], A[k, j]
+            for j in range(m):
+                X[k, j], X[piv, j] = X[piv, j], X[k, j]
+        for i in range(k + 1, n):
+            f = A[i, k] / A[k, k]
+            for j in range(k + 1, n):
+                A[i, j] -= f * A[k, j]
+            for j in range(m):
+                X[i, j] -= f * X[k, j]
+    for k in range(n - 1, -1, -1):
+        for j in range(m):
+            acc = X[k, j]
+            for i in range(k + 1, n):
+                acc -= A[k, i] * X[i, j]
+            X[k, j] = acc / A[k, k]
+
+
+@njit(**_INLINE)
+def _extended(q, dq, W, P, p, Drot, g, mass, De, He, ph, w, PW, sn, cs):
+    """De, He of the extended coordinates (q, x_st, z_st), point feet; phi = W q and w = W dq into ph, w."""
+    n = q.size
+    for k in range(n):
+        a, b = 0.0, 0.0
+        for j in range(n):
+            a += W[k, j] * q[j]
+            b += W[k, j] * dq[j]
+        ph[k], w[k] = a, b
+    for i in range(n + 2):
+        He[i] = 0.0
+        for j in range(n + 2):
+            De[i, j] = 0.0
+    for k in range(n):
+        sn[k], cs[k] = math.sin(ph[k]), math.cos(ph[k])
+    for k in range(n):
+        sk, ck = sn[k], cs[k]
+        s = -g * p[k] * sk
+        for m in range(n):
+            s += P[k, m] * (sk * cs[m] - ck * sn[m]) * w[m] * w[m]  # sin(phi_k - phi_m)
+        for j in range(n):
+            He[j] += W[k, j] * s
+            De[n, j] -= p[k] * ck * W[k, j]
+            De[n + 1, j] -= p[k] * sk * W[k, j]
+        He[n] += p[k] * sk * w[k] * w[k]
+        He[n + 1] -= p[k] * ck * w[k] * w[k]
+    He[n + 1] += mass * g
+    for k in range(n):
+        for j in range(n):
+            PW[k, j] = 0.0
+        for m in range(n):
+            c = P[k, m] * (cs[k] * cs[m] + sn[k] * sn[m])  # cos(phi_k - phi_m)
+            for j in range(n):
+                PW[k, j] += c * W[m, j]
+    for i in range(n):
+        for j in range(n):
+            acc = Drot[i, j]
+            for k in range(n):
+                acc += W[k, i] * PW[k, j]
+            De[i, j] = acc
+        De[i, n], De[i, n + 1] = De[n, i], De[n + 1, i]
+    De[n, n] = De[n + 1, n + 1] = mass
+
+
+@njit(**_INLINE)
+def mass_bias(x, v, W, P, p, Drot, hipc, Ainv, c0, g, mass, M, bias, wm, wv):
+    """MuJoCo-coordinate M and bias at (x, v) into ``M``, ``bias`` (``wm``, ``wv``: :func:`workspace`'s)."""
+    n, nv = c0.size, c0.size + 2
+    De, Ji, T, PW, Jh = wm[0], wm[1], wm[2], wm[3], wm[4]
+    q, dq, ph, w, He, jd = wv[0], wv[1], wv[2], wv[3], wv[4], wv[5]
+    for i in range(n):
+        a, b = c0[i], 0.0
+        for j in range(n):
+            a += Ainv[i, j] * x[2 + j]
+            b += Ainv[i, j] * v[2 + j]
+        q[i], dq[i] = a, b
+    _extended(q[:n], dq[:n], W, P, p, Drot, g, mass, De, He, ph, w, PW, wv[21], wv[22])
+    for j in range(nv):
+        jd[j] = 0.0
+    for j in range(n):
+        Jh[0, j], Jh[1, j] = 0.0, 0.0
+    for k in range(n):  # the hip's Jacobian on q and its dJ/dt dq
+        sk, ck = math.sin(ph[k]), math.cos(ph[k])
+        for j in range(n):
+            Jh[0, j] -= hipc[k] * ck * W[k, j]
+            Jh[1, j] -= hipc[k] * sk * W[k, j]
+        jd[0] += hipc[k] * sk * w[k] * w[k]
+        jd[1] -= hipc[k] * ck * w[k] * w[k]
+    for i in range(nv):  # J^-1: dq = Ainv v[2:], foot velocity = v[:2] - Jh dq
+        for j in range(nv):
+            Ji[i, j] = 0.0
+    for i in range(n):
+        for j in range(n):
+            Ji[i, 2 + j] = Ainv[i, j]
+    for r in range(2):
+        Ji[n + r, r] = 1.0
+        for j in range(n):
+            acc = 0.0
+            for k in range(n):
+                acc += Jh[r, k] * Ainv[k, j]
+            Ji[n + r, 2 + j] = -acc
+    for i in range(nv):
+        for j in range(nv):
+            acc = 0.0
+            for k in range(nv):
+                acc += De[i, k] * Ji[k, j]
+            T[i, j] = acc
+    for i in range(nv):
+        acc = 0.0
+        for k in range(nv):
+            acc += Ji[k, i] * He[k]
+        bias[i] = acc
+        for j in range(nv):
+            acc = 0.0
+            for k in range(nv):
+                acc += Ji[k, i] * T[k, j]
+            M[i, j] = acc
+    for i in range(nv):
+        for j in range(nv):
+            bias[i] -= M[i, j] * jd[j]
+
+
+def workspace(nv: int) -> tuple:
+    """The kernel's scratch arrays for ``nv`` coordinates, allocated once per plant: (matrices, vectors, the
+    RK4 stages' vectors, an index vector)."""
+    wm = (
+        tuple(np.zeros((nv, nv)) for _ in range(8)) + (np.zeros((4, nv)),) + tuple(np.zeros((12, 12)) for _ in range(7))
+    )
+    wv = tuple(np.zeros(max(nv, 12)) for _ in range(24))
+    wr = (np.zeros((4, nv)), np.zeros((4, nv)), np.zeros(nv))
+    return wm, wv, wr, np.zeros(12, dtype=np.int64)
+
+
+@njit(**_INLINE)
+def impedance(r, solimp):
+    """compliant_law.impedance."""
+    d0, dw, width, mid, power = solimp[0], solimp[1], solimp[2], solimp[3], solimp[4]
+    x = abs(r) / width if width > 0 else 1.0
+    if x >= 1.0:
+        d = dw
+    else:
+        if power == 1:
+            y = x
+        elif x <= mid:
+            y = x**power / mid ** (power - 1)
+        else:
+            y = 1.0 - (1.0 - x) ** power / (1.0 - mid) ** (power - 1)
+        d = d0 + y * (dw - d0)
+    return min(max(d, MIN_IMP), MAX_IMP)
+
+
+@njit(**_INLINE)
+def _gains(sc, d):
+    """compliant_law.reference_gains: (k, b)."""
+    a, c, dmax = sc[S_SOLREF], sc[S_SOLREF + 1], sc[S_SOLIMP + 1]
+    if a > 0:
+        return d / (dmax * dmax * a * a * c * c), 2.0 / (dmax * a)
+    return -a * d / (dmax * dmax), -c / dmax
+
+
+@njit(**_JIT)
+def lcp(Mq, qv, nz, basis, z, S, X, idx):
+    """compliant_law.lcp on the leading ``nz`` rows: z from the start ``basis`` (updated); False: no convergence
+    (S, X, idx: scratch)."""
+    big = 0.0
+    for i in range(nz):
+        big = max(big, abs(qv[i]))
+    scale = 1e-12 * (1.0 + big)
+    for _ in range(2**nz + 1):
+        nb = 0
+        for i in range(nz):
+            z[i] = 0.0
+            if basis[i]:
+                idx[nb] = i
+                nb += 1
+        if nb:
+            for a in range(nb):
+                X[a, 0] = -qv[idx[a]]
+                for b in range(nb):
+                    S[a, b] = Mq[idx[a], idx[b]]
+            _solve(S, X, nb, 1)
+            for a in range(nb):
+                z[idx[a]] = X[a, 0]
+        bad = -1
+        for i in range(nz):
+            wi = qv[i]
+            for j in range(nz):
+                wi += Mq[i, j] * z[j]
+            if (basis[i] and z[i] < -scale) or (not basis[i] and wi < -scale):
+                bad = i
+                break
+        if bad < 0:
+            for i in range(nz):
+                z[i] = max(z[i], 0.0)
+            return True
+        basis[bad] = not basis[bad]
+    return False
+
+
+@njit(**_INLINE)
+def _sphere(x, leg, centre, L, jx, jz, dphi):
+    """Legs.sphere: (x_c, z_c) into the return, the Jacobians into jx, jz, dphi (d foot angle / dqpos)."""
+    N = centre.size
+    for i in range(x.size):
+        jx[i], jz[i], dphi[i] = 0.0, 0.0, 0.0
+    jx[0], jz[1], dphi[2] = 1.0, 1.0, 1.0
+    cx, cz, phi = x[0], x[1] + L, x[2]
+    for j in range(N):
+        phi += x[3 + leg * N + j]
+        dphi[3 + leg * N + j] = 1.0
+        sp, cp = math.sin(phi), math.cos(phi)
+        cx, cz = cx + centre[j] * sp, cz - centre[j] * cp
+        for i in range(x.size):
+            jx[i] += centre[j] * cp * dphi[i]
+            jz[i] += centre[j] * sp * dphi[i]
+    return cx, cz
+
+
+@njit(**_INLINE)
+def _edges(sc, E):
+    """The edge matrix of one contact into E (2, k); returns k."""
+    mu = sc[S_MU]
+    E[0, 0], E[0, 1], E[1, 0], E[1, 1] = 1.0, 1.0, mu, -mu
+    if sc[S_ELLIPTIC] > 0:
+        return 2
+    E[0, 2], E[1, 2] = 1.0, 0.0
+    return 3
+
+
+@njit(**_INLINE)
+def _rows(sc, dist, vn, vt, tran, E, k, Re, Rf, aref, off):
+    """ContactLaw.rows of one contact into its blocks (edges from ``off``); returns b."""
+    d = impedance(dist, sc[S_SOLIMP : S_SOLIMP + 5])
+    kk, b = _gains(sc, d)
+    rn = (1.0 - d) / d * tran
+    if k == 3:
+        mu = sc[S_MU]
+        r_edge = 2.0 * mu * mu * (1.0 + mu * mu) * rn / sc[S_IMPRATIO]
+        Re[off, off], Re[off + 1, off + 1], Re[off + 2, off + 2] = r_edge, r_edge, 0.5 * r_edge
+        for e in range(3):
+            aref[off + e] = -b * (E[0, e] * vn + E[1, e] * vt) - kk * dist
+        return b, 0.0, 0.0
+    rf0, rf1 = rn, rn / sc[S_IMPRATIO]
+    a0, a1 = -b * vn - kk * dist, -b * vt
+    for e in range(2):
+        aref[off + e] = E[0, e] * a0 + E[1, e] * a1
+    return b, rf0, rf1
+
+
+@njit(**_INLINE)
+def accel(x, v, qfrc, on, geo, sc, warm, acc, forces, ws):
+    """CompliantPlant.accel: qacc into ``acc``, the per-leg world (x, z) floor force into ``forces``;
+    False where the edge problem did not converge (``ws``: :func:`workspace`'s)."""
+    W, P, p, Drot, hipc, Ainv, c0, centre = geo
+    wm, wv = ws[0], ws[1]
+    nv = x.size
+    M, Minv, J = wm[5], wm[6], wm[8]
+    bias, a_u, dist, vn, vt, tran, jx, jz, dphi = wv[6], wv[7], wv[8], wv[9], wv[10], wv[11], wv[12], wv[13], wv[14]
+    mass_bias(x, v, W, P, p, Drot, hipc, Ainv, c0, sc[S_G], sc[S_MASS], M, bias, wm, wv)
+    for i in range(nv):
+        for j in range(nv):
+            Minv[i, j] = 1.0 if i == j else 0.0
+    _solve(M, Minv, nv, nv)
+    for i in range(nv):
+        acc_i = 0.0
+        for j in range(nv):
+            acc_i += Minv[i, j] * (qfrc[j] - bias[j])
+        a_u[i] = acc_i
+    for leg in range(2):
+        forces[leg, 0], forces[leg, 1] = 0.0, 0.0
+    rho, nc, legs = sc[S_RHO], 0, ws[3]
+    for leg in range(2):
+        if not on[leg]:
+            continue
+        _, cz = _sphere(x, leg, centre, sc[S_L], jx, jz, dphi)
+        dd = cz - rho
+        if dd >= 0.0:
+            continue
+        lever = rho + 0.5 * dd
+        a, b = 0.0, 0.0
+        for i in range(nv):
+            J[2 * nc, i], J[2 * nc + 1, i] = jz[i], jx[i] + lever * dphi[i]
+            a += jz[i] * v[i]
+            b += J[2 * nc + 1, i] * v[i]
+        dist[nc], tran[nc], legs[6 + nc] = dd, sc[S_TRAN + leg], leg
+        vn[nc], vt[nc] = a, b
+        nc += 1
+    if nc == 0:
+        for i in range(nv):
+            acc[i] = a_u[i]
+        return True
+    return _contact(nc, nv, sc, warm, acc, forces, ws)
+
+
+@njit(**_INLINE)
+def _contact(nc, nv, sc, warm, acc, forces, ws):
+    """compliant_law.solve for ``nc`` contacts (rows of :func:`accel` in ``ws``) and the resulting qacc."""
+    wm, wv, idx = ws[0], ws[1], ws[3]
+    Minv, JM, J, E, Re, Rf, A, Mq, S, X = wm[6], wm[7], wm[8], wm[9], wm[10], wm[11], wm[12], wm[13], wm[14], wm[15]
+    a_u, dist, vn, vt, tran = wv[7], wv[8], wv[9], wv[10], wv[11]
+    aref, base, qv, z, f, bs = wv[15], wv[16], wv[17], wv[18], wv[19], wv[20]
+    k = _edges(sc, E)
+    Ei0, Ei1 = wv[23][:3], wv[23][3:6]
+    for e in range(3):
+        Ei0[e], Ei1[e] = E[0, e], E[1, e]
+    nf, ne = 2 * nc, k * nc
+    for i in range(12):
+        for j in range(12):
+            E[i, j], Re[i, j], Rf[i, j] = 0.0, 0.0, 0.0
+    for i in range(nc):
+        for e in range(k):
+            E[2 * i, k * i + e], E[2 * i + 1, k * i + e] = Ei0[e], Ei1[e]
+        b, rf0, rf1 = _rows(sc, dist[i], vn[i], vt[i], tran[i], E[2 * i : 2 * i + 2, k * i :], k, Re, Rf, aref, k * i)
+        Rf[2 * i, 2 * i], Rf[2 * i + 1, 2 * i + 1], bs[i] = rf0, rf1, b
+    for r in range(nf):
+        for j in range(nv):
+            acc_r = 0.0
+            for m in range(nv):
+                acc_r += J[r, m] * Minv[m, j]
+            JM[r, j] = acc_r
+        b_r = 0.0
+        for m in range(nv):
+            b_r += J[r, m] * a_u[m]
+        base[r] = b_r
+    for r in range(nf):
+        for c in range(nf):
+            acc_r = Rf[r, c]
+            for m in range(nv):
+                acc_r += JM[r, m] * J[c, m]
+            A[r, c] = acc_r  # A + Rf (Rf is zero off the diagonal)
+    for a in range(ne):
+        acc_r = -aref[a]
+        for r in range(nf):
+            acc_r += E[r, a] * base[r]
+        qv[a] = acc_r
+        for b in range(ne):
+            acc_r = Re[a, b]
+            for r in range(nf):
+                if E[r, a] != 0.0:
+                    for c in range(nf):
+                        acc_r += E[r, a] * A[r, c] * E[c, b]
+            Mq[a, b] = acc_r
+    if not lcp(Mq, qv, ne, warm[ne], z, S, X, idx):
+        return False
+    for r in range(nf):
+        acc_r = 0.0
+        for a in range(ne):
+            acc_r += E[r, a] * z[a]
+        f[r] = acc_r
+    if sc[S_NOSLIP] > 0:
+        for r in range(nf):
+            A[r, r] -= Rf[r, r]
+        _noslip(sc, f, A, base, vt, bs, z, k, nc)
+    for i in range(nv):
+        acc_i = a_u[i]
+        for r in range(nf):
+            for m in range(nv):
+                acc_i += Minv[i, m] * J[r, m] * f[r]
+        acc[i] = acc_i
+    for i in range(nc):
+        leg = idx[6 + i]
+        forces[leg, 0], forces[leg, 1] = f[2 * i + 1], f[2 * i]
+    return True
+
+
+@njit(**_INLINE)
+def _noslip(sc, f, A, base, vt, b, z, k, nc):
+    """compliant_law.noslip on the flat frame forces f."""
+    for _ in range(int(sc[S_NOSLIP])):
+        for i in range(nc):
+            t = 2 * i + 1
+            rest = base[t] - A[t, t] * f[t]
+            for j in range(2 * nc):
+                rest += A[t, j] * f[j]
+            lim = sc[S_MU] * (z[k * i] + z[k * i + 1])
+            f[t] = min(max((-b[i] * vt[i] - rest) / A[t, t], -lim), lim)
+
+
+@njit(**_JIT)
+def advance(x, v, tbuf, qfrc, on, n, geo, sc, warm, forces, ws):
+    """``n`` physics steps of CompliantPlant._one in place; returns (code, steps taken).  One call site of
+    :func:`accel` (inlined) serves every stage: semi-implicit Euler's one, classical RK4's four per fine step."""
+    nv = x.size
+    dt = sc[S_DT]
+    K, V, xs = ws[2]
+    scratch = np.zeros((2, 2))  # the first three RK4 stages' forces (not kept)
+    euler = sc[S_EULER] > 0
+    fine = 1 if euler else int(sc[S_FINE])
+    stages = 1 if euler else 4
+    h = dt / fine
+    for s in range(n):
+        for _ in range(fine):
+            for stage in range(stages):
+                if stage == 0:
+                    for i in range(nv):
+                        xs[i], V[0, i] = x[i], v[i]
+                else:
+                    c = h if stage == 3 else 0.5 * h
+                    for i in range(nv):
+                        xs[i], V[stage, i] = x[i] + c * V[stage - 1, i], v[i] + c * K[stage - 1, i]
+                last = stage == stages - 1
+                if not accel(xs, V[stage], qfrc, on, geo, sc, warm, K[stage], forces if last else scratch, ws):
+                    return NO_LCP, s
+            if euler:
+                for i in range(nv):
+                    v[i] = v[i] + dt * K[0, i]
+                for i in range(nv):
+                    x[i] = x[i] + dt * v[i]
+            else:
+                for i in range(nv):
+                    x[i] = x[i] + h / 6.0 * (V[0, i] + 2 * V[1, i] + 2 * V[2, i] + V[3, i])
+                    v[i] = v[i] + h / 6.0 * (K[0, i] + 2 * K[1, i] + 2 * K[2, i] + K[3, i])
+        tbuf[0] += dt
+        for i in range(nv):
+            if not (np.isfinite(x[i]) and np.isfinite(v[i])):
+                return NOT_FINITE, s + 1
+    return OK, n
+
+
+@njit(**_JIT)
+def _bottom(x, leg, geo, sc, ws):
+    """CompliantFeet.bottom: the lowest point of ``leg``'s sphere above the floor."""
+    jx, jz, dphi = ws[1][12], ws[1][13], ws[1][14]
+    _, cz = _sphere(x, leg, geo[7], sc[S_L], jx, jz, dphi)
+    return cz - sc[S_RHO]
+
+
+@njit(**_JIT)
+def _tick_stance_force(st, op, forces, x, geo, sc, ws, t, dt):
+    """The loop's ``_stance_force`` on the compliant feet (mujoco_kernel._stance_force's bookkeeping)."""
+    leg = int(st[mk.ST_STANCE])
+    f = forces[leg, 1]
+    st[mk.ST_PEAK_F] = max(st[mk.ST_PEAK_F], f)
+    on = not (f <= 0.0 and _bottom(x, leg, geo, sc, ws) > op[mk.OP_LIFT])
+    if not on:
+        st[mk.ST_OFF] += dt
+        if st[mk.ST_ON] != 0.0 and st[mk.ST_BOUNCE_REC] != 0.0 and t - st[mk.ST_T_SWITCH] <= op[mk.OP_IMPACT_MAX]:
+            st[mk.ST_BOUNCES] += 1.0
+    st[mk.ST_ON] = 1.0 if on else 0.0
+
+
+@njit(**_JIT)
+def _save(x, v, tbuf, forces, warm, snap, snap_f, snap_w):
+    n = x.size
+    snap[:n], snap[n : 2 * n], snap[2 * n] = x, v, tbuf[0]
+    snap_f[:, :] = forces
+    snap_w[:, :] = warm
+
+
+@njit(**_JIT)
+def _restore(x, v, tbuf, forces, warm, snap, snap_f, snap_w):
+    n = x.size
+    x[:], v[:], tbuf[0] = snap[:n], snap[n : 2 * n], snap[2 * n]
+    forces[:, :] = snap_f
+    warm[:, :] = snap_w
+
+
+@njit(**_JIT)
+def quiet_ticks(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, lp, bz, stats, st, op, rows, snaps, spare, limit):
+    """mujoco_kernel.quiet_ticks on the compliant plant (three-link walker): quiet control periods until one needs
+    the Python loop; a failed physics step rewinds its tick for the loop (which then raises as the plant does).
+    ``snaps``: (state, forces, warm sets) scratch; ``limit``: the motors' torque limit (nan: none)."""
+    r, nsub, dt = op[mk.OP_R], int(op[mk.OP_NSUB]), op[mk.OP_DT]
+    st0, stats0 = spare[: mk.ST_SIZE], spare[mk.ST_SIZE : mk.ST_SIZE + 3]
+    snap, snap_f, snap_w = snaps
+    euler = sc[S_EULER] > 0
+    while int(st[mk.ST_ROWS]) < rows.shape[0]:
+        t = tbuf[0]
+        stance = int(st[mk.ST_STANCE])
+        swing = 1 - stance
+        ps, dps = x[3 + stance], v[3 + stance]
+        q1, q2, q3 = x[2] + ps, x[4 - stance] - ps, math.pi - ps
+        d1, d2, d3 = v[2] + dps, v[4 - stance] - dps, -dps
+        hx, hz, torso = x[0], x[1], x[2]
+        for val in (q1, q2, q3, d1, d2, d3, hx, hz):
+            if not math.isfinite(val):
+                return mk.NEED_PYTHON
+        if hz + r < op[mk.OP_FALL] * r or abs(torso) > op[mk.OP_TORSO] or t - st[mk.ST_T0] > op[mk.OP_T_MAX]:
+            return mk.NEED_PYTHON
+        b_swing = _bottom(x, swing, geo, sc, ws)
+        fine = False
+        if st[mk.ST_ARMED] == 0.0:
+            if st[mk.ST_PAST] != 0.0 or r * (math.sin(q1 + q2) - math.sin(q1)) >= op[mk.OP_ARM]:
+                return mk.NEED_PYTHON  # arming is the loop's
+            if math.isfinite(op[mk.OP_SCUFF]):
+                if min(0.0, _bottom(x, stance, geo, sc, ws)) - b_swing > op[mk.OP_SCUFF]:
+                    return mk.NEED_PYTHON
+        elif b_swing < op[mk.OP_FINE]:
+            fine = True
+        st0[:] = st
+        stats0[:] = stats
+        _save(x, v, tbuf, forces, warm, snap, snap_f, snap_w)
+        u2, u3 = kernel.law(q1, q2, q3, d1, d2, d3, lp, bz, stats)
+        if not (math.isfinite(u2) and math.isfinite(u3)):
+            stats[:] = stats0
+            return mk.NEED_PYTHON
+        m0, m1 = (-u2 - u3, u2) if stance == 0 else (u2, -u2 - u3)
+        if math.isfinite(limit):
+            m0, m1 = min(max(m0, -limit), limit), min(max(m1, -limit), limit)
+        qfrc[3], qfrc[4] = m0, m1
+        st[mk.ST_U2], st[mk.ST_U3] = u2, u3
+        st[mk.ST_PEAK_U] = max(st[mk.ST_PEAK_U], abs(u2), abs(u3))
+        st[mk.ST_PEAK_TAU] = max(st[mk.ST_PEAK_TAU], abs(u2 + u3), abs(u2))
+        n_rows = int(st[mk.ST_ROWS])
+        if op[mk.OP_RECORD] != 0.0:
+            row = rows[n_rows]
+            row[0], row[1], row[2], row[3], row[4], row[5], row[6] = t, q1, q2, q3, d1, d2, d3
+            row[7], row[8], row[9] = u2, u3, stance
+            row[10], row[11] = hx + r * math.sin(q1), hz + r - r * math.cos(q1)
+            row[12] = (q1 - lp[14]) / op[mk.OP_DTHETA]  # HZDController.phase
+            row[13:18] = x[:5]
+            st[mk.ST_ROWS] += 1.0
+        back = False
+        if not fine:
+            code, _ = advance(x, v, tbuf, qfrc, on, nsub, geo, sc, warm, forces, ws)
+            back = code != OK
+            if not back:
+                st[mk.ST_PHYSICS] += nsub
+                _tick_stance_force(st, op, forces, x, geo, sc, ws, tbuf[0], nsub * dt)
+        else:
+            for _ in range(nsub):
+                code, _ = advance(x, v, tbuf, qfrc, on, 1, geo, sc, warm, forces, ws)
+                touched = forces[swing, 1] > 0.0 or (not euler and _bottom(x, swing, geo, sc, ws) < 0.0)
+                if code != OK or touched:  # a failure or the first contact: the loop's, from this tick's start
+                    back = True
+                    break
+                st[mk.ST_PHYSICS] += 1.0
+                _tick_stance_force(st, op, forces, x, geo, sc, ws, tbuf[0], dt)
+        if back:
+            _restore(x, v, tbuf, forces, warm, snap, snap_f, snap_w)
+            st[:] = st0
+            stats[:] = stats0
+            return mk.NEED_PYTHON
+        st[mk.ST_T_LAST] = tbuf[0]
+        st[mk.ST_TICKS] += 1.0
+    return mk.FULL
