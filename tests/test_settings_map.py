@@ -180,3 +180,28 @@ def test_report_says_which_points_were_resumed():
     text = _resumed_text(mp)
     assert "454 of the 2100" in text and "other 1646" in text
     assert _resumed_text({**mp, "n_resumed": 0}) == "" and _resumed_text({"n_points": 5}) == ""
+
+
+def test_report_cells_name_every_walk_that_is_not_the_designed_one():
+    """The committed map's expectations table marks every cell whose walk is not `ok` with its reason (a slipping
+    or bouncing walk is named, not left bare as if it were the designed walk), and leaves `ok` cells bare."""
+    import json
+    from pathlib import Path
+
+    from walker_mj.study.map_report import MARKED, expectations_table
+    from walker_mj.study.settings_map import summarize
+
+    mp = summarize(json.loads((Path(__file__).parents[1] / "reports/settings_map/settings_map.json").read_text()))
+    lines = expectations_table(mp)[2:]
+    statuses = []
+    for row, line in zip(mp["expectations"], lines, strict=True):
+        for x, cell in zip(mp["gaits"], line.split("|")[2:-1], strict=True):
+            st = row["gaits"][x]["status"]
+            statuses.append(st)
+            if st == "ok":
+                assert "**" not in cell and "†" not in cell, (row["setting"], x, cell)
+            elif st in MARKED:
+                assert f"**{st}**" in cell, (row["setting"], x, cell)
+            else:
+                assert "†" in cell or "irregular" in cell or st in cell, (row["setting"], x, cell)
+    assert "slipping" in statuses and "ok" in statuses  # the table exercises both kinds of cell

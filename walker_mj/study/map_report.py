@@ -52,11 +52,19 @@ def check_outputs(folder: Path, force: bool, with_json: bool = True) -> None:
         check_writable(next(figs.glob("*.png")), force)
 
 
+MARKED = ("bouncing", "slipping", "saturated")
+"""Statuses of a walk of every step that is not the designed one for a reason of its own: named in the cell."""
+
+
 def _walk_note(w: dict) -> str:
+    """A cell's mark: why the walk is not the designed one (nothing for ``ok``)."""
     if not w.get("walked"):
         return f"**{w.get('status', 'error')} ({w.get('steps', 0)} steps)**"
+    irregular = f"irregular (spread {pct(w.get('period_spread'), 1)})"
+    if w.get("status") in MARKED:
+        return f"**{w['status']}**" + ("" if w.get("regular") else f" ({irregular})")
     if not w.get("regular"):
-        return f"**irregular (spread {pct(w.get('period_spread'), 1)})**"
+        return f"**{irregular}**"
     return "†" if w.get("status") == "other_orbit" else ""
 
 
@@ -205,7 +213,9 @@ def render_markdown(mp: dict, figures: list[Path], folder: Path) -> str:
         "A walk marked **irregular** walked every step but not on one repeating orbit (per-step period spread "
         "(max - min) / mean > 0.5 % over the last steps): its mean errors describe another, wandering gait. "
         "† marks a regular walk whose status is `other_orbit`: it repeats, but its period or dq1- is beyond the "
-        "designed orbit's 1 % / 2 % (every engine's rule, `sim.outcome.classify_orbit`).",
+        "designed orbit's 1 % / 2 % (every engine's rule, `sim.outcome.classify_orbit`). **bouncing** and "
+        "**slipping** mark a walk whose stance foot was off the floor more than 1 ms, or slid more than 0.5 mm, "
+        "per step over the steady steps (`sim.outcome.conclude`); **saturated** one whose motors were clipped.",
         "",
         "## What to expect at MuJoCo's defaults",
         "",
