@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import sys
 import time
 from pathlib import Path
@@ -96,7 +97,11 @@ class _Recorder(HZDController):
 
 class _EnergyBook:
     """Wraps ``mujoco.mj_step``: MuJoCo's total energy at every physics step's start and the hip
-    motors' cumulative work [J], both by time (a rewound step is booked once)."""
+    motors' cumulative work [J], both by time (a rewound step is booked once).
+
+    The walk's compiled quiet ticks (``walker_mj.sim.mujoco_ticks``) call MuJoCo's C ``mj_step`` directly,
+    past this wrapper, so the book switches them off (``WALKER_MJ_NO_JIT``) while it is open: the Python loop
+    gives the same records bit for bit (``tests/test_mujoco_ticks.py``) and steps through ``mujoco.mj_step``."""
 
     def __init__(self, model: mujoco.MjModel) -> None:
         model.opt.enableflags |= int(mujoco.mjtEnableBit.mjENBL_ENERGY)
@@ -115,10 +120,16 @@ class _EnergyBook:
                 self.work[round(float(d.time) * 1e7)] = self.w
 
         mujoco.mj_step = step
+        self.no_jit = os.environ.get("WALKER_MJ_NO_JIT")
+        os.environ["WALKER_MJ_NO_JIT"] = "1"
         return self
 
     def __exit__(self, *exc) -> None:
         mujoco.mj_step = self.orig
+        if self.no_jit is None:
+            os.environ.pop("WALKER_MJ_NO_JIT", None)
+        else:
+            os.environ["WALKER_MJ_NO_JIT"] = self.no_jit
 
     def between(self, t0: float, t1: float) -> tuple[float, float]:
         """(energy change, motor work) from t0 to t1 [J] (times of physics-step starts)."""
