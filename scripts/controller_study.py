@@ -36,6 +36,9 @@ MISMATCH = {"m_torso": (0.8, 1.2), "r": (0.9, 1.1)}
 BASIN_RATE = (-0.3, 0.3)
 BASIN_TORSO = (-0.1, 0.1)
 TORQUE_LIMITS = (16.0, 22.0, 28.0, 34.0, 40.0)
+ON_ORBIT = ("ok", "saturated")
+"""Statuses of a walk on the designed orbit: ``saturated`` is the designed walk with the motors clipped at the
+limit, which this study applies by construction (a run walks on in either)."""
 
 
 def walk(gait_name: str, case: dict, recover: int, tail: int, start: dict | None = None) -> dict:
@@ -72,7 +75,7 @@ def walk(gait_name: str, case: dict, recover: int, tail: int, start: dict | None
         out["periods"] = [float(s.period) for s in run.steps]
     if hasattr(ctrl, "stats"):
         out["qp"] = ctrl.stats()
-    out["walks_on"] = run.status == "ok"
+    out["walks_on"] = run.status in ON_ORBIT
     del np
     return out
 
@@ -136,7 +139,9 @@ def _sel(runs, **kw):
 
 def _walked(r) -> bool:
     """Walked every step without a fall, scuff or divergence (on any orbit)."""
-    return r["status"] in ("ok", "other_orbit")
+    from walker_mj.sim.outcome import COMPLETED
+
+    return r["status"] in COMPLETED
 
 
 def _largest(rs, good=lambda r: r["walks_on"]) -> float:
@@ -175,7 +180,8 @@ def write_report(out: Path, runs: list[dict], meta: dict, provenance: dict | Non
         "",
         f"Default gait, design peak motor torque {meta['design_peak']:.1f} N m; motor limits "
         + ", ".join(f"{f:g}x" for f in meta["factors"])
-        + ".  A run walks on when it ends `ok` under the orbit "
+        + ".  A run walks on when it ends `ok` (or `saturated`: the designed walk with the motors clipped at "
+        "the limit) under the orbit "
         f"check with the {meta['tail']} steps after {meta['recover']} recovery steps on the designed orbit "
         "(spread <= 0.5 %, period within 1 %, dq1- within 2 % of the ideal); torques are within the limit by "
         "construction (clipped / constrained).",
