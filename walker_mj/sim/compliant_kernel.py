@@ -12,8 +12,9 @@ returning to Python.  Each dynamics evaluation is :class:`~walker_mj.sim.complia
 mapped to MuJoCo's coordinates by ``qpos = (foot + hip(q) - (0, L), A_q q + offset)`` (``M = J^-T De J^-1``,
 ``bias = J^-T He - M dJ/dt dqe``, J^-1 written out), then the contact law of :mod:`walker_mj.sim.compliant_law`:
 impedance, reference, the edge problem solved by the same least-index principal pivoting with the same warm
-start per problem size, and NoSlip's sweeps.  Linear solves are Gaussian elimination with partial pivoting
-(numpy's LAPACK differs in rounding only), so records agree with the numpy path to rounding
+start per problem size, and NoSlip's sweeps.  The mass matrix is factorised by Cholesky (symmetric
+positive definite; one solve for the free acceleration, one per contact row for ``J M^-1``), the edge problem's
+small systems by Gaussian elimination with partial pivoting (numpy's LAPACK differs in rounding only), so records agree with the numpy path to rounding
 (tests/test_compliant_kernel.py).
 
 Parameters travel in flat arrays: ``geo`` (the model's ``W, P, p, D_rot``, the hip's coefficients ``hipc``, the
@@ -66,6 +67,40 @@ def _solve(A, X, n, m):
             for i in range(k + 1, n):
                 acc -= A[k, i] * X[i, j]
             X[k, j] = acc / A[k, k]
+
+
+@njit(**_INLINE)
+def _cholesky(M, Lf, n):
+    """The lower Cholesky factor of the symmetric positive definite M[:n, :n] into Lf; False where M is not."""
+    for j in range(n):
+        d = M[j, j]
+        for k in range(j):
+            d -= Lf[j, k] * Lf[j, k]
+        if not d > 0.0:
+            return False
+        d = math.sqrt(d)
+        Lf[j, j] = d
+        for i in range(j + 1, n):
+            acc = M[i, j]
+            for k in range(j):
+                acc -= Lf[i, k] * Lf[j, k]
+            Lf[i, j] = acc / d
+    return True
+
+
+@njit(**_INLINE)
+def _chol_solve(Lf, b, out, n):
+    """out <- (Lf Lf^T)^-1 b (out may be b)."""
+    for i in range(n):
+        acc = b[i]
+        for k in range(i):
+            acc -= Lf[i, k] * out[k]
+        out[i] = acc / Lf[i, i]
+    for i in range(n - 1, -1, -1):
+        acc = out[i]
+        for k in range(i + 1, n):
+            acc -= Lf[k, i] * out[k]
+        out[i] = acc / Lf[i, i]
 
 
 @njit(**_INLINE)
@@ -130,8 +165,9 @@ def mass_bias(x, v, W, P, p, Drot, hipc, Ainv, c0, g, mass, M, bias, wm, wv):
         jd[j] = 0.0
     for j in range(n):
         Jh[0, j], Jh[1, j] = 0.0, 0.0
+    sn, cs = wv[21], wv[22]  # sin, cos of phi from _extended
     for k in range(n):  # the hip's Jacobian on q and its dJ/dt dq
-        sk, ck = math.sin(ph[k]), math.cos(ph[k])
+        sk, ck = sn[k], cs[k]
         for j in range(n):
             Jh[0, j] -= hipc[k] * ck * W[k, j]
             Jh[1, j] -= hipc[k] * sk * W[k, j]
@@ -173,12 +209,12 @@ def mass_bias(x, v, W, P, p, Drot, hipc, Ainv, c0, g, mass, M, bias, wm, wv):
 
 def workspace(nv: int) -> tuple:
     """The kernel's scratch arrays for ``nv`` coordinates, allocated once per plant: (matrices, vectors, the
-    RK4 stages' vectors, an index vector)."""
+    RK4 stages' vectors and forces, an index vector)."""
     wm = (
         tuple(np.zeros((nv, nv)) for _ in range(8)) + (np.zeros((4, nv)),) + tuple(np.zeros((12, 12)) for _ in range(7))
     )
     wv = tuple(np.zeros(max(nv, 12)) for _ in range(24))
-    wr = (np.zeros((4, nv)), np.zeros((4, nv)), np.zeros(nv))
+    wr = (np.zeros((4, nv)), np.zeros((4, nv)), np.zeros(nv), np.zeros((2, 2)))
     return wm, wv, wr, np.zeros(12, dtype=np.int64)
 
 
@@ -305,18 +341,16 @@ def accel(x, v, qfrc, on, geo, sc, warm, acc, forces, ws):
     W, P, p, Drot, hipc, Ainv, c0, centre = geo
     wm, wv = ws[0], ws[1]
     nv = x.size
-    M, Minv, J = wm[5], wm[6], wm[8]
+    M, Lf, J = wm[5], wm[6], wm[8]
     bias, a_u, dist, vn, vt, tran, jx, jz, dphi = wv[6], wv[7], wv[8], wv[9], wv[10], wv[11], wv[12], wv[13], wv[14]
     mass_bias(x, v, W, P, p, Drot, hipc, Ainv, c0, sc[S_G], sc[S_MASS], M, bias, wm, wv)
+    if not _cholesky(M, Lf, nv):  # not a mass matrix: a non-finite state for advance to report
+        for i in range(nv):
+            acc[i] = math.nan
+        return True
     for i in range(nv):
-        for j in range(nv):
-            Minv[i, j] = 1.0 if i == j else 0.0
-    _solve(M, Minv, nv, nv)
-    for i in range(nv):
-        acc_i = 0.0
-        for j in range(nv):
-            acc_i += Minv[i, j] * (qfrc[j] - bias[j])
-        a_u[i] = acc_i
+        a_u[i] = qfrc[i] - bias[i]
+    _chol_solve(Lf, a_u, a_u, nv)
     for leg in range(2):
         forces[leg, 0], forces[leg, 1] = 0.0, 0.0
     rho, nc, legs = sc[S_RHO], 0, ws[3]
@@ -347,7 +381,7 @@ def accel(x, v, qfrc, on, geo, sc, warm, acc, forces, ws):
 def _contact(nc, nv, sc, warm, acc, forces, ws):
     """compliant_law.solve for ``nc`` contacts (rows of :func:`accel` in ``ws``) and the resulting qacc."""
     wm, wv, idx = ws[0], ws[1], ws[3]
-    Minv, JM, J, E, Re, Rf, A, Mq, S, X = wm[6], wm[7], wm[8], wm[9], wm[10], wm[11], wm[12], wm[13], wm[14], wm[15]
+    Lf, JM, J, E, Re, Rf, A, Mq, S, X = wm[6], wm[7], wm[8], wm[9], wm[10], wm[11], wm[12], wm[13], wm[14], wm[15]
     a_u, dist, vn, vt, tran = wv[7], wv[8], wv[9], wv[10], wv[11]
     aref, base, qv, z, f, bs = wv[15], wv[16], wv[17], wv[18], wv[19], wv[20]
     k = _edges(sc, E)
@@ -364,11 +398,7 @@ def _contact(nc, nv, sc, warm, acc, forces, ws):
         b, rf0, rf1 = _rows(sc, dist[i], vn[i], vt[i], tran[i], E[2 * i : 2 * i + 2, k * i :], k, Re, Rf, aref, k * i)
         Rf[2 * i, 2 * i], Rf[2 * i + 1, 2 * i + 1], bs[i] = rf0, rf1, b
     for r in range(nf):
-        for j in range(nv):
-            acc_r = 0.0
-            for m in range(nv):
-                acc_r += J[r, m] * Minv[m, j]
-            JM[r, j] = acc_r
+        _chol_solve(Lf, J[r], JM[r], nv)  # row r of J M^-1 (M symmetric)
         b_r = 0.0
         for m in range(nv):
             b_r += J[r, m] * a_u[m]
@@ -405,8 +435,7 @@ def _contact(nc, nv, sc, warm, acc, forces, ws):
     for i in range(nv):
         acc_i = a_u[i]
         for r in range(nf):
-            for m in range(nv):
-                acc_i += Minv[i, m] * J[r, m] * f[r]
+            acc_i += JM[r, i] * f[r]
         acc[i] = acc_i
     for i in range(nc):
         leg = idx[6 + i]
@@ -433,8 +462,7 @@ def advance(x, v, tbuf, qfrc, on, n, geo, sc, warm, forces, ws):
     :func:`accel` (inlined) serves every stage: semi-implicit Euler's one, classical RK4's four per fine step."""
     nv = x.size
     dt = sc[S_DT]
-    K, V, xs = ws[2]
-    scratch = np.zeros((2, 2))  # the first three RK4 stages' forces (not kept)
+    K, V, xs, scratch = ws[2]  # scratch: the first three RK4 stages' forces (not kept)
     euler = sc[S_EULER] > 0
     fine = 1 if euler else int(sc[S_FINE])
     stages = 1 if euler else 4
