@@ -10,7 +10,7 @@ returning to Python.  Each dynamics evaluation is :class:`~walker_mj.sim.complia
     He = [W^T (P sin(phi_k - phi_l) w^2 - g p sin phi), sum_k p_k (sin phi_k, -cos phi_k) w_k^2 + (0, m g)],
 
 mapped to MuJoCo's coordinates by ``qpos = (foot + hip(q) - (0, L), A_q q + offset)`` (``M = J^-T De J^-1``,
-``bias = J^-T He - M dJ/dt dqe``, J^-1 written out), then the contact law of :mod:`walker_mj.sim.compliant_law`:
+``bias = J^-T He - M dJ/dt dqe``, J^-1 written out and the products taken in its blocks), then the contact law of :mod:`walker_mj.sim.compliant_law`:
 impedance, reference, the edge problem solved by the same least-index principal pivoting with the same warm
 start per problem size, and NoSlip's sweeps.  The mass matrix is factorised by Cholesky (symmetric
 positive definite; one solve for the free acceleration, one per contact row for ``J M^-1``), the edge problem's
@@ -161,8 +161,7 @@ def mass_bias(x, v, W, P, p, Drot, hipc, Ainv, c0, g, mass, M, bias, wm, wv):
             b += Ainv[i, j] * v[2 + j]
         q[i], dq[i] = a, b
     _extended(q[:n], dq[:n], W, P, p, Drot, g, mass, De, He, ph, w, PW, wv[21], wv[22])
-    for j in range(nv):
-        jd[j] = 0.0
+    jd[0], jd[1] = 0.0, 0.0
     for j in range(n):
         Jh[0, j], Jh[1, j] = 0.0, 0.0
     sn, cs = wv[21], wv[22]  # sin, cos of phi from _extended
@@ -173,38 +172,44 @@ def mass_bias(x, v, W, P, p, Drot, hipc, Ainv, c0, g, mass, M, bias, wm, wv):
             Jh[1, j] -= hipc[k] * sk * W[k, j]
         jd[0] += hipc[k] * sk * w[k] * w[k]
         jd[1] -= hipc[k] * ck * w[k] * w[k]
-    for i in range(nv):  # J^-1: dq = Ainv v[2:], foot velocity = v[:2] - Jh dq
-        for j in range(nv):
-            Ji[i, j] = 0.0
-    for i in range(n):
-        for j in range(n):
-            Ji[i, 2 + j] = Ainv[i, j]
+    # J^-1 = [[0, Ainv], [I, B]] (dq = Ainv v[2:], foot velocity = v[:2] + B v[2:], B = -Jh Ainv) and
+    # De = [[D, A^T], [A, m I]], in blocks: M = [[m I, C], [C^T, Ainv^T D Ainv + AA^T B + B^T C]] with
+    # AA = A Ainv, C = AA + m B; bias = J^-T He - M jd, jd zero but for the foot's two rows.
+    B, AA, C = Ji[0:2], Ji[2:4], Jh[2:4]
     for r in range(2):
-        Ji[n + r, r] = 1.0
+        for j in range(n):
+            b, a = 0.0, 0.0
+            for k in range(n):
+                b -= Jh[r, k] * Ainv[k, j]
+                a += De[n + r, k] * Ainv[k, j]
+            B[r, j], AA[r, j], C[r, j] = b, a, a + mass * b
+    for i in range(n):
         for j in range(n):
             acc = 0.0
             for k in range(n):
-                acc += Jh[r, k] * Ainv[k, j]
-            Ji[n + r, 2 + j] = -acc
-    for i in range(nv):
-        for j in range(nv):
+                acc += De[i, k] * Ainv[k, j]
+            T[i, j] = acc  # D Ainv
+    M[0, 0], M[1, 1], M[0, 1], M[1, 0] = mass, mass, 0.0, 0.0
+    for r in range(2):
+        for j in range(n):
+            M[r, 2 + j] = M[2 + j, r] = C[r, j]
+    for i in range(n):
+        for j in range(n):
             acc = 0.0
-            for k in range(nv):
-                acc += De[i, k] * Ji[k, j]
-            T[i, j] = acc
+            for k in range(n):
+                acc += Ainv[k, i] * T[k, j]
+            for r in range(2):
+                acc += AA[r, i] * B[r, j] + B[r, i] * C[r, j]
+            M[2 + i, 2 + j] = acc
+    for r in range(2):
+        bias[r] = He[n + r]
+    for j in range(n):
+        acc = B[0, j] * He[n] + B[1, j] * He[n + 1]
+        for i in range(n):
+            acc += Ainv[i, j] * He[i]
+        bias[2 + j] = acc
     for i in range(nv):
-        acc = 0.0
-        for k in range(nv):
-            acc += Ji[k, i] * He[k]
-        bias[i] = acc
-        for j in range(nv):
-            acc = 0.0
-            for k in range(nv):
-                acc += Ji[k, i] * T[k, j]
-            M[i, j] = acc
-    for i in range(nv):
-        for j in range(nv):
-            bias[i] -= M[i, j] * jd[j]
+        bias[i] -= M[i, 0] * jd[0] + M[i, 1] * jd[1]
 
 
 def workspace(nv: int) -> tuple:
