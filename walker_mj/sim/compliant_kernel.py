@@ -36,8 +36,8 @@ _JIT = dict(cache=True, nogil=True, error_model="numpy")
 _INLINE = dict(_JIT, inline="always")
 
 S_G, S_MASS, S_L, S_RHO, S_MU, S_IMPRATIO, S_NOSLIP, S_ELLIPTIC = 0, 1, 2, 3, 4, 5, 6, 7
-S_SOLREF, S_SOLIMP, S_TRAN, S_DT, S_FINE, S_EULER, S_N = 8, 10, 15, 17, 18, 19, 20
-S_SIZE = 21
+S_SOLREF, S_SOLIMP, S_TRAN, S_DT, S_FINE, S_EULER, S_N, S_RATE, S_QUIET = 8, 10, 15, 17, 18, 19, 20, 21, 22
+S_SIZE = 23
 OK, NOT_FINITE, NO_LCP = 0, 1, 2
 MIN_IMP, MAX_IMP = 1e-4, 0.9999
 
@@ -461,18 +461,39 @@ def _noslip(sc, f, A, base, vt, b, z, k, nc):
             f[t] = min(max((-b[i] * vt[i] - rest) / A[t, t], -lim), lim)
 
 
+@njit(**_INLINE)
+def _settled(x, v, on, geo, sc, ws):
+    """CompliantPlant.settled: no enabled foot in the floor moves along its normal faster than sc[S_QUIET]."""
+    jx, jz, dphi = ws[1][12], ws[1][13], ws[1][14]
+    for leg in range(2):
+        if not on[leg]:
+            continue
+        _, cz = _sphere(x, leg, geo[7], sc[S_L], jx, jz, dphi)
+        if cz - sc[S_RHO] < 0.0:
+            vn = 0.0
+            for i in range(x.size):
+                vn += jz[i] * v[i]
+            if abs(vn) > sc[S_QUIET]:
+                return False
+    return True
+
+
 @njit(**_JIT)
 def advance(x, v, tbuf, qfrc, on, n, geo, sc, warm, forces, ws):
-    """``n`` physics steps of CompliantPlant._one in place; returns (code, steps taken).  One call site of
-    :func:`accel` (inlined) serves every stage: semi-implicit Euler's one, classical RK4's four per fine step."""
+    """``n`` physics steps of CompliantPlant.step in place; returns (code, steps taken).  One call site of
+    :func:`accel` (inlined) serves every stage: semi-implicit Euler's one, classical RK4's four per fine step.
+    RK4 (the continuous mode) spans the ``n`` timesteps with ``rk4_steps(n)`` equal steps (torques held) where
+    the feet are settled (:func:`_settled`), else takes ``rk4_steps(1)`` per timestep."""
     nv = x.size
     dt = sc[S_DT]
     K, V, xs, scratch = ws[2]  # scratch: the first three RK4 stages' forces (not kept)
     euler = sc[S_EULER] > 0
-    fine = 1 if euler else int(sc[S_FINE])
+    span = not euler and n > 1 and _settled(x, v, on, geo, sc, ws)
+    outer = 1 if span else n
+    fine = max(1, math.ceil(n * dt * sc[S_RATE])) if span else (1 if euler else int(sc[S_FINE]))  # rk4_steps
     stages = 1 if euler else 4
-    h = dt / fine
-    for s in range(n):
+    h = n * dt / fine if span else dt / fine
+    for s in range(outer):
         for _ in range(fine):
             for stage in range(stages):
                 if stage == 0:
@@ -494,10 +515,11 @@ def advance(x, v, tbuf, qfrc, on, n, geo, sc, warm, forces, ws):
                 for i in range(nv):
                     x[i] = x[i] + h / 6.0 * (V[0, i] + 2 * V[1, i] + 2 * V[2, i] + V[3, i])
                     v[i] = v[i] + h / 6.0 * (K[0, i] + 2 * K[1, i] + 2 * K[2, i] + K[3, i])
-        tbuf[0] += dt
+        for _ in range(n if span else 1):
+            tbuf[0] += dt
         for i in range(nv):
             if not (np.isfinite(x[i]) and np.isfinite(v[i])):
-                return NOT_FINITE, s + 1
+                return NOT_FINITE, n if span else s + 1
     return OK, n
 
 

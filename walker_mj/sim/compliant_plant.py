@@ -17,8 +17,9 @@ radius and the foot bodies' ``body_invweight0`` (the regulariser's diagonal appr
 Two modes: ``discrete`` -- MuJoCo's semi-implicit Euler at MuJoCo's timestep (the contact evaluated at
 each step's start state, as MuJoCo's Euler and implicit integrators do; classical RK4 at the timestep
 under MuJoCo's ``rk4``), so the timestep's part is predicted too; continuous -- classical RK4 on a
-fine step (``fine_steps`` per timestep, sized from the contact's fastest rate), the timestep's part
-removed; its feet report the force of the last RK4 stage (at the step's end state, to first order), so
+fine step sized from the contact's fastest rate (at most ``RATE_STEP`` over it: ``fine_steps`` per timestep
+in the ticks that watch for the first contact, and a control period whose feet are settled spanned by
+``rk4_steps(substeps)`` equal steps, fewer than a timestep each where the contact is slow), the timestep's part removed; its feet report the force of the last RK4 stage (at the step's end state, to first order), so
 a foot that entered the floor in a step is touching after it.
 """
 
@@ -40,6 +41,15 @@ from walker_mj.sim.contact import LIFT
 from walker_mj.sim.mujoco_model import seed_from_state
 from walker_mj.walk import plant as plant_api
 from walker_mj.walk.layout import PlanarLayout, ThreeLinkLayout
+
+RATE_STEP = 0.2
+"""The continuous mode's RK4 step times the contact's fastest rate, at most, per timestep (``fine_steps``)."""
+SPAN_RATE_STEP = 0.1
+"""The same over a spanned control period (:meth:`CompliantPlant.rk4_steps`): at 0.2 RABBIT's 10 ms walk moves
+0.2 % (its fifth step's period 1.0 % from MuJoCo's, at 0.1 0.78 % as stepping each timestep)."""
+SETTLED_SPEED = 0.01
+"""[m/s] A foot in the floor moving along its normal slower than this is settled: the continuous mode then spans a
+control period with :meth:`CompliantPlant.rk4_steps` steps (an impact's compression is 0.1-1 m/s)."""
 
 
 _kernel_module = None
@@ -214,7 +224,9 @@ class CompliantPlant(plant_api.ContactPlant):
         self.dyn, self.legs, self.law = dynamics, legs, inputs.law
         self.tran, self.torque_limit, self.inputs = inputs.tran, inputs.torque_limit, dict(inputs.record)
         self.discrete = bool(discrete)
-        self.fine_steps = 1 if discrete else max(1, math.ceil(self.dt * compliant_law.max_rate(self.law) / 0.2))
+        rate = compliant_law.max_rate(self.law)
+        self.fine_steps = 1 if discrete else max(1, math.ceil(self.dt * rate / RATE_STEP))
+        self.span_rate = rate / SPAN_RATE_STEP  # RK4 steps per second of a spanned control period, at least
         self.euler = self.discrete and not inputs.rk4  # MuJoCo's rk4 integrator: classical RK4 at its timestep
         if discrete:
             self.engine = "compliant_discrete"
@@ -246,7 +258,13 @@ class CompliantPlant(plant_api.ContactPlant):
         )
         sc[k.S_SOLREF : k.S_SOLREF + 2], sc[k.S_SOLIMP : k.S_SOLIMP + 5] = law.solref, law.solimp
         sc[k.S_TRAN : k.S_TRAN + 2] = self.tran
-        sc[[k.S_DT, k.S_FINE, k.S_EULER]] = self.dt, self.fine_steps, 1.0 if self.euler else 0.0
+        sc[[k.S_DT, k.S_FINE, k.S_EULER, k.S_RATE]] = (
+            self.dt,
+            self.fine_steps,
+            1.0 if self.euler else 0.0,
+            self.span_rate,
+        )
+        sc[k.S_QUIET] = SETTLED_SPEED
         self.sc = sc
         self.warm_sets = np.zeros((7, 6), dtype=np.bool_)  # the edge problem's last active set per size
         self.on_flags = np.zeros(2, dtype=np.bool_)
@@ -322,9 +340,24 @@ class CompliantPlant(plant_api.ContactPlant):
         if code == k.NOT_FINITE:
             raise FloatingPointError("non-finite state in the compliant engine")
 
-    def _one(self) -> None:
+    def rk4_steps(self, n: int) -> int:
+        """The continuous mode's RK4 steps over ``n`` timesteps: ``fine_steps`` for one, else each at most
+        ``SPAN_RATE_STEP`` over the contact's fastest rate (:func:`~walker_mj.sim.compliant_law.max_rate`)."""
+        return self.fine_steps if n == 1 else max(1, math.ceil(n * self.dt * self.span_rate))
+
+    def settled(self) -> bool:
+        """No enabled foot in the floor moves along its normal faster than :data:`SETTLED_SPEED`."""
+        for leg in (0, 1):
+            if self.on[leg]:
+                _, cz, _, jz, _ = self.legs.sphere(self.x, leg)
+                if cz - self.legs.rho < 0.0 and abs(float(jz @ self.v)) > SETTLED_SPEED:
+                    return False
+        return True
+
+    def _one(self, n: int = 1) -> None:
+        """One timestep (semi-implicit Euler), or ``n`` spanned by RK4 (the continuous mode)."""
         if self.kernel is not None:
-            self._advance(1)
+            self._advance(n)
             return
         h = self.dt
         if self.euler:
@@ -332,8 +365,9 @@ class CompliantPlant(plant_api.ContactPlant):
             self.v = self.v + h * a
             self.x = self.x + h * self.v
         else:
-            h /= self.fine_steps
-            for _ in range(self.fine_steps):
+            fine = self.rk4_steps(n)
+            h = n * h / fine
+            for _ in range(fine):
                 x, v = self.x, self.v
                 k1, _ = self.accel(x, v)
                 k2, _ = self.accel(x + 0.5 * h * v, v + 0.5 * h * k1)
@@ -344,16 +378,19 @@ class CompliantPlant(plant_api.ContactPlant):
                 v4 = v + h * k3
                 self.x = x + h / 6.0 * (v + 2 * v2 + 2 * v3 + v4)
                 self.v = v + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
-        self.t += self.dt
+        for _ in range(1 if self.euler else n):
+            self.t += self.dt
         if not (np.all(np.isfinite(self.x)) and np.all(np.isfinite(self.v))):
             raise FloatingPointError("non-finite state in the compliant engine")
 
     def step(self, n: int = 1) -> None:
         if self.kernel is not None:
             self._advance(n)
-            return
-        for _ in range(n):
-            self._one()
+        elif not self.euler and self.settled():
+            self._one(n)
+        else:
+            for _ in range(n):
+                self._one()
 
     def step_watching(self, new_leg: int, old_leg: int, release: bool):
         before = (self.t, self.x.tolist(), self.v.tolist())
@@ -378,7 +415,10 @@ class CompliantPlant(plant_api.ContactPlant):
         if self.discrete:
             mode = "discrete (" + ("semi-implicit Euler" if self.euler else "RK4") + " at the timestep)"
         else:
-            mode = f"continuous (RK4, {self.fine_steps} per timestep)"
+            mode = (
+                f"continuous (RK4: {self.rk4_steps(self.substeps)} per control period, "
+                f"{self.fine_steps} per timestep in the fine ticks)"
+            )
         physics = "compiled (numba)" if self.kernel is not None else "numpy"
         return {"compliant": {"mode": mode, "physics_steps": physics, **self.inputs}}
 
