@@ -526,7 +526,7 @@ def advance(x, v, tbuf, qfrc, on, n, geo, sc, warm, forces, ws):
     return OK, n
 
 
-@njit(**_JIT)
+@njit(**_NO_NRT)
 def _bottom(x, leg, geo, sc, ws):
     """CompliantFeet.bottom: the lowest point of ``leg``'s sphere above the floor."""
     jx, jz, dphi = ws[1][12], ws[1][13], ws[1][14]
@@ -534,7 +534,7 @@ def _bottom(x, leg, geo, sc, ws):
     return cz - sc[S_RHO]
 
 
-@njit(**_JIT)
+@njit(**_NO_NRT)
 def _tick_stance_force(st, op, forces, x, geo, sc, ws, t, dt):
     """The loop's ``_stance_force`` on the compliant feet (mujoco_kernel._stance_force's bookkeeping)."""
     leg = int(st[mk.ST_STANCE])
