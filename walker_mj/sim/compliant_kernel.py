@@ -36,7 +36,7 @@ _JIT = dict(cache=True, nogil=True, error_model="numpy")
 _INLINE = dict(_JIT, inline="always")
 _NO_NRT = dict(_JIT, _nrt=False)
 """The physics steps allocate nothing: compiled without numba's reference counting, whose atomic counts on every
-array taken from the workspace tuples cost about as much as the arithmetic (1.8 against 0.7 us per step)."""
+array taken from the workspace tuples cost more than the arithmetic (docs/theory.md, section 7)."""
 
 S_G, S_MASS, S_L, S_RHO, S_MU, S_IMPRATIO, S_NOSLIP, S_ELLIPTIC = 0, 1, 2, 3, 4, 5, 6, 7
 S_SOLREF, S_SOLIMP, S_TRAN, S_DT, S_FINE, S_EULER, S_N, S_RATE, S_QUIET = 8, 10, 15, 17, 18, 19, 20, 21, 22
