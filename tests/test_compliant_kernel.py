@@ -129,3 +129,38 @@ def test_compiled_quiet_ticks_are_the_loops_bit_for_bit(monkeypatch, engine, pre
         slow = walker_mj.simulate("default", engine=engine, steps=2, settings=st)
     assert (fast.status, fast.message) == (slow.status, slow.message)
     assert [s.to_dict() for s in fast.steps] == [s.to_dict() for s in slow.steps] and len(fast.steps) == 2
+
+
+@pytest.mark.parametrize("solref", [(0.01, 1.0), (0.02, 1.0)])
+def test_spanned_control_periods_keep_the_continuous_walk(monkeypatch, solref):
+    """The continuous mode's settled control periods spanned by a few RK4 steps (compliant_plant.SETTLED_SPEED)
+    walk as stepping each timestep: per-step period, dq1- and step length within 0.1 %, the same status."""
+    st = resolve("matched", solref=solref)
+    span = walker_mj.simulate("default", engine="compliant", steps=3, settings=st)
+    monkeypatch.setattr(compliant_plant, "SETTLED_SPEED", -1.0)  # never settled: every timestep its own steps
+    each = walker_mj.simulate("default", engine="compliant", steps=3, settings=st)
+    assert span.status == each.status and len(span.steps) == len(each.steps) == 3
+    for a, b in zip(span.steps, each.steps, strict=True):
+        for name in ("period", "dq1_minus", "step_length"):
+            assert getattr(a, name) == pytest.approx(getattr(b, name), rel=1e-5), name  # measured: 2e-7 at most
+    assert span.info["compliant"]["mode"].startswith("continuous (RK4: ")
+
+
+def test_a_settled_stance_spans_the_control_period_and_an_impact_does_not(gait):
+    """On the numpy path: a control period of a foot resting in the floor takes rk4_steps(substeps) RK4 steps
+    (fewer evaluations than one RK4 step per timestep), one whose foot is driven into the floor at 0.5 m/s takes
+    fine_steps per timestep; both end at the same time on the timestep grid."""
+    p = from_walker(MujocoWalker(gait.params, settings=resolve("matched", solref=(0.02, 1.0))), False, False)
+    n = p.substeps
+    assert p.rk4_steps(n) < n * p.fine_steps
+    calls = []
+    accel = p.accel
+    p.accel = lambda x, v: calls.append(1) or accel(x, v)
+    x, _ = next(pressed_states(p, np.random.default_rng(3), 1, False))
+    for vz, evals in ((0.0, 4 * p.rk4_steps(n)), (-0.5, 4 * n * p.fine_steps)):
+        p.x, p.v, p.t, p.on = x.copy(), np.zeros(len(x)), 0.0, [True, False]  # leg 0 up to 2 mm in the floor
+        p.v[1] = vz
+        assert p.settled() == (vz == 0.0)
+        calls.clear()
+        p.step(n)
+        assert len(calls) == evals and p.t == pytest.approx(n * p.dt, rel=1e-12)
