@@ -548,20 +548,32 @@ def _tick_stance_force(st, op, forces, x, geo, sc, ws, t, dt):
     st[mk.ST_ON] = 1.0 if on else 0.0
 
 
-@njit(**_JIT)
+@njit(**_NO_NRT)
+def _copy2(a, b):
+    """b[:, :] = a, in loops (no reference counting)."""
+    for i in range(a.shape[0]):
+        for j in range(a.shape[1]):
+            b[i, j] = a[i, j]
+
+
+@njit(**_NO_NRT)
 def _save(x, v, tbuf, forces, warm, snap, snap_f, snap_w):
     n = x.size
-    snap[:n], snap[n : 2 * n], snap[2 * n] = x, v, tbuf[0]
-    snap_f[:, :] = forces
-    snap_w[:, :] = warm
+    for i in range(n):
+        snap[i], snap[n + i] = x[i], v[i]
+    snap[2 * n] = tbuf[0]
+    _copy2(forces, snap_f)
+    _copy2(warm, snap_w)
 
 
-@njit(**_JIT)
+@njit(**_NO_NRT)
 def _restore(x, v, tbuf, forces, warm, snap, snap_f, snap_w):
     n = x.size
-    x[:], v[:], tbuf[0] = snap[:n], snap[n : 2 * n], snap[2 * n]
-    forces[:, :] = snap_f
-    warm[:, :] = snap_w
+    for i in range(n):
+        x[i], v[i] = snap[i], snap[n + i]
+    tbuf[0] = snap[2 * n]
+    _copy2(snap_f, forces)
+    _copy2(snap_w, warm)
 
 
 @njit(**_JIT)
