@@ -549,6 +549,13 @@ def _tick_stance_force(st, op, forces, x, geo, sc, ws, t, dt):
 
 
 @njit(**_NO_NRT)
+def _copy1(a, b):
+    """b[:] = a, in a loop (no reference counting)."""
+    for i in range(a.size):
+        b[i] = a[i]
+
+
+@njit(**_NO_NRT)
 def _copy2(a, b):
     """b[:, :] = a, in loops (no reference counting)."""
     for i in range(a.shape[0]):
@@ -576,7 +583,7 @@ def _restore(x, v, tbuf, forces, warm, snap, snap_f, snap_w):
     _copy2(snap_w, warm)
 
 
-@njit(**_JIT)
+@njit(**_NO_NRT)
 def quiet_ticks(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, lp, bz, stats, st, op, rows, snaps, spare, limit):
     """mujoco_kernel.quiet_ticks on the compliant plant (three-link walker): quiet control periods until one needs
     the Python loop; a failed physics step rewinds its tick for the loop (which then raises as the plant does).
@@ -608,12 +615,12 @@ def quiet_ticks(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, lp, bz, stats, 
                     return mk.NEED_PYTHON
         elif b_swing < op[mk.OP_FINE]:
             fine = True
-        st0[:] = st
-        stats0[:] = stats
+        _copy1(st, st0)
+        _copy1(stats, stats0)
         _save(x, v, tbuf, forces, warm, snap, snap_f, snap_w)
         u2, u3 = kernel.law(q1, q2, q3, d1, d2, d3, lp, bz, stats)
         if not (math.isfinite(u2) and math.isfinite(u3)):
-            stats[:] = stats0
+            _copy1(stats0, stats)
             return mk.NEED_PYTHON
         m0, m1 = (-u2 - u3, u2) if stance == 0 else (u2, -u2 - u3)
         if math.isfinite(limit):
@@ -629,7 +636,8 @@ def quiet_ticks(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, lp, bz, stats, 
             row[7], row[8], row[9] = u2, u3, stance
             row[10], row[11] = hx + r * math.sin(q1), hz + r - r * math.cos(q1)
             row[12] = (q1 - lp[14]) / op[mk.OP_DTHETA]  # HZDController.phase
-            row[13:18] = x[:5]
+            for i in range(5):
+                row[13 + i] = x[i]
             st[mk.ST_ROWS] += 1.0
         back = False
         if not fine:
@@ -649,8 +657,8 @@ def quiet_ticks(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, lp, bz, stats, 
                 _tick_stance_force(st, op, forces, x, geo, sc, ws, tbuf[0], dt)
         if back:
             _restore(x, v, tbuf, forces, warm, snap, snap_f, snap_w)
-            st[:] = st0
-            stats[:] = stats0
+            _copy1(st0, st)
+            _copy1(stats0, stats)
             return mk.NEED_PYTHON
         st[mk.ST_T_LAST] = tbuf[0]
         st[mk.ST_TICKS] += 1.0
