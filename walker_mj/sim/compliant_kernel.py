@@ -491,7 +491,7 @@ def advance(x, v, tbuf, qfrc, on, n, geo, sc, warm, forces, ws):
     dt = sc[S_DT]
     K, V, xs, scratch = ws[2]  # scratch: the first three RK4 stages' forces (not kept)
     euler = sc[S_EULER] > 0
-    span = not euler and n > 1 and _settled(x, v, on, geo, sc, ws)
+    span = n > 1 and sc[S_RATE] > 0 and _settled(x, v, on, geo, sc, ws)  # the continuous mode only
     outer = 1 if span else n
     fine = max(1, math.ceil(n * dt * sc[S_RATE])) if span else (1 if euler else int(sc[S_FINE]))  # rk4_steps
     stages = 1 if euler else 4

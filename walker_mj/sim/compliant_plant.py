@@ -226,7 +226,8 @@ class CompliantPlant(plant_api.ContactPlant):
         self.discrete = bool(discrete)
         rate = compliant_law.max_rate(self.law)
         self.fine_steps = 1 if discrete else max(1, math.ceil(self.dt * rate / RATE_STEP))
-        self.span_rate = rate / SPAN_RATE_STEP  # RK4 steps per second of a spanned control period, at least
+        # RK4 steps per second of a spanned control period, at least (0: never spanned, MuJoCo's own steps)
+        self.span_rate = 0.0 if discrete else rate / SPAN_RATE_STEP
         self.euler = self.discrete and not inputs.rk4  # MuJoCo's rk4 integrator: classical RK4 at its timestep
         if discrete:
             self.engine = "compliant_discrete"
@@ -386,7 +387,7 @@ class CompliantPlant(plant_api.ContactPlant):
     def step(self, n: int = 1) -> None:
         if self.kernel is not None:
             self._advance(n)
-        elif not self.euler and self.settled():
+        elif self.span_rate > 0.0 and self.settled():
             self._one(n)
         else:
             for _ in range(n):
