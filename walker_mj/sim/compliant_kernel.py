@@ -10,10 +10,11 @@ returning to Python.  Each dynamics evaluation is :class:`~walker_mj.sim.complia
     He = [W^T (P sin(phi_k - phi_l) w^2 - g p sin phi), sum_k p_k (sin phi_k, -cos phi_k) w_k^2 + (0, m g)],
 
 mapped to MuJoCo's coordinates by ``qpos = (foot + hip(q) - (0, L), A_q q + offset)`` (``M = J^-T De J^-1``,
-``bias = J^-T He - M dJ/dt dqe``, J^-1 written out), then the contact law of :mod:`walker_mj.sim.compliant_law`:
+``bias = J^-T He - M dJ/dt dqe``, J^-1 written out and the products taken in its blocks), then the contact law of :mod:`walker_mj.sim.compliant_law`:
 impedance, reference, the edge problem solved by the same least-index principal pivoting with the same warm
-start per problem size, and NoSlip's sweeps.  Linear solves are Gaussian elimination with partial pivoting
-(numpy's LAPACK differs in rounding only), so records agree with the numpy path to rounding
+start per problem size, and NoSlip's sweeps.  The mass matrix is factorised by Cholesky (symmetric
+positive definite; one solve for the free acceleration, one per contact row for ``J M^-1``), the edge problem's
+small systems by Gaussian elimination with partial pivoting (numpy's LAPACK differs in rounding only), so records agree with the numpy path to rounding
 (tests/test_compliant_kernel.py).
 
 Parameters travel in flat arrays: ``geo`` (the model's ``W, P, p, D_rot``, the hip's coefficients ``hipc``, the
@@ -33,10 +34,13 @@ from walker_mj.sim import mujoco_kernel as mk
 
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
 _INLINE = dict(_JIT, inline="always")
+_NO_NRT = dict(_JIT, _nrt=False)
+"""The physics steps allocate nothing: compiled without numba's reference counting, whose atomic counts on every
+array taken from the workspace tuples cost more than the arithmetic (docs/theory.md, section 7)."""
 
 S_G, S_MASS, S_L, S_RHO, S_MU, S_IMPRATIO, S_NOSLIP, S_ELLIPTIC = 0, 1, 2, 3, 4, 5, 6, 7
-S_SOLREF, S_SOLIMP, S_TRAN, S_DT, S_FINE, S_EULER, S_N = 8, 10, 15, 17, 18, 19, 20
-S_SIZE = 21
+S_SOLREF, S_SOLIMP, S_TRAN, S_DT, S_FINE, S_EULER, S_N, S_RATE, S_QUIET = 8, 10, 15, 17, 18, 19, 20, 21, 22
+S_SIZE = 23
 OK, NOT_FINITE, NO_LCP = 0, 1, 2
 MIN_IMP, MAX_IMP = 1e-4, 0.9999
 
@@ -66,6 +70,40 @@ def _solve(A, X, n, m):
             for i in range(k + 1, n):
                 acc -= A[k, i] * X[i, j]
             X[k, j] = acc / A[k, k]
+
+
+@njit(**_INLINE)
+def _cholesky(M, Lf, n):
+    """The lower Cholesky factor of the symmetric positive definite M[:n, :n] into Lf; False where M is not."""
+    for j in range(n):
+        d = M[j, j]
+        for k in range(j):
+            d -= Lf[j, k] * Lf[j, k]
+        if not d > 0.0:
+            return False
+        d = math.sqrt(d)
+        Lf[j, j] = d
+        for i in range(j + 1, n):
+            acc = M[i, j]
+            for k in range(j):
+                acc -= Lf[i, k] * Lf[j, k]
+            Lf[i, j] = acc / d
+    return True
+
+
+@njit(**_INLINE)
+def _chol_solve(Lf, b, out, n):
+    """out <- (Lf Lf^T)^-1 b (out may be b)."""
+    for i in range(n):
+        acc = b[i]
+        for k in range(i):
+            acc -= Lf[i, k] * out[k]
+        out[i] = acc / Lf[i, i]
+    for i in range(n - 1, -1, -1):
+        acc = out[i]
+        for k in range(i + 1, n):
+            acc -= Lf[k, i] * out[k]
+        out[i] = acc / Lf[i, i]
 
 
 @njit(**_INLINE)
@@ -126,59 +164,65 @@ def mass_bias(x, v, W, P, p, Drot, hipc, Ainv, c0, g, mass, M, bias, wm, wv):
             b += Ainv[i, j] * v[2 + j]
         q[i], dq[i] = a, b
     _extended(q[:n], dq[:n], W, P, p, Drot, g, mass, De, He, ph, w, PW, wv[21], wv[22])
-    for j in range(nv):
-        jd[j] = 0.0
+    jd[0], jd[1] = 0.0, 0.0
     for j in range(n):
         Jh[0, j], Jh[1, j] = 0.0, 0.0
+    sn, cs = wv[21], wv[22]  # sin, cos of phi from _extended
     for k in range(n):  # the hip's Jacobian on q and its dJ/dt dq
-        sk, ck = math.sin(ph[k]), math.cos(ph[k])
+        sk, ck = sn[k], cs[k]
         for j in range(n):
             Jh[0, j] -= hipc[k] * ck * W[k, j]
             Jh[1, j] -= hipc[k] * sk * W[k, j]
         jd[0] += hipc[k] * sk * w[k] * w[k]
         jd[1] -= hipc[k] * ck * w[k] * w[k]
-    for i in range(nv):  # J^-1: dq = Ainv v[2:], foot velocity = v[:2] - Jh dq
-        for j in range(nv):
-            Ji[i, j] = 0.0
-    for i in range(n):
-        for j in range(n):
-            Ji[i, 2 + j] = Ainv[i, j]
+    # J^-1 = [[0, Ainv], [I, B]] (dq = Ainv v[2:], foot velocity = v[:2] + B v[2:], B = -Jh Ainv) and
+    # De = [[D, A^T], [A, m I]], in blocks: M = [[m I, C], [C^T, Ainv^T D Ainv + AA^T B + B^T C]] with
+    # AA = A Ainv, C = AA + m B; bias = J^-T He - M jd, jd zero but for the foot's two rows.
+    B, AA, C = Ji[0:2], Ji[2:4], Jh[2:4]
     for r in range(2):
-        Ji[n + r, r] = 1.0
+        for j in range(n):
+            b, a = 0.0, 0.0
+            for k in range(n):
+                b -= Jh[r, k] * Ainv[k, j]
+                a += De[n + r, k] * Ainv[k, j]
+            B[r, j], AA[r, j], C[r, j] = b, a, a + mass * b
+    for i in range(n):
         for j in range(n):
             acc = 0.0
             for k in range(n):
-                acc += Jh[r, k] * Ainv[k, j]
-            Ji[n + r, 2 + j] = -acc
-    for i in range(nv):
-        for j in range(nv):
+                acc += De[i, k] * Ainv[k, j]
+            T[i, j] = acc  # D Ainv
+    M[0, 0], M[1, 1], M[0, 1], M[1, 0] = mass, mass, 0.0, 0.0
+    for r in range(2):
+        for j in range(n):
+            M[r, 2 + j] = M[2 + j, r] = C[r, j]
+    for i in range(n):
+        for j in range(n):
             acc = 0.0
-            for k in range(nv):
-                acc += De[i, k] * Ji[k, j]
-            T[i, j] = acc
+            for k in range(n):
+                acc += Ainv[k, i] * T[k, j]
+            for r in range(2):
+                acc += AA[r, i] * B[r, j] + B[r, i] * C[r, j]
+            M[2 + i, 2 + j] = acc
+    for r in range(2):
+        bias[r] = He[n + r]
+    for j in range(n):
+        acc = B[0, j] * He[n] + B[1, j] * He[n + 1]
+        for i in range(n):
+            acc += Ainv[i, j] * He[i]
+        bias[2 + j] = acc
     for i in range(nv):
-        acc = 0.0
-        for k in range(nv):
-            acc += Ji[k, i] * He[k]
-        bias[i] = acc
-        for j in range(nv):
-            acc = 0.0
-            for k in range(nv):
-                acc += Ji[k, i] * T[k, j]
-            M[i, j] = acc
-    for i in range(nv):
-        for j in range(nv):
-            bias[i] -= M[i, j] * jd[j]
+        bias[i] -= M[i, 0] * jd[0] + M[i, 1] * jd[1]
 
 
 def workspace(nv: int) -> tuple:
     """The kernel's scratch arrays for ``nv`` coordinates, allocated once per plant: (matrices, vectors, the
-    RK4 stages' vectors, an index vector)."""
+    RK4 stages' vectors and forces, an index vector)."""
     wm = (
         tuple(np.zeros((nv, nv)) for _ in range(8)) + (np.zeros((4, nv)),) + tuple(np.zeros((12, 12)) for _ in range(7))
     )
     wv = tuple(np.zeros(max(nv, 12)) for _ in range(24))
-    wr = (np.zeros((4, nv)), np.zeros((4, nv)), np.zeros(nv))
+    wr = (np.zeros((4, nv)), np.zeros((4, nv)), np.zeros(nv), np.zeros((2, 2)))
     return wm, wv, wr, np.zeros(12, dtype=np.int64)
 
 
@@ -209,7 +253,7 @@ def _gains(sc, d):
     return -a * d / (dmax * dmax), -c / dmax
 
 
-@njit(**_JIT)
+@njit(**_NO_NRT)
 def lcp(Mq, qv, nz, basis, z, S, X, idx):
     """compliant_law.lcp on the leading ``nz`` rows: z from the start ``basis`` (updated); False: no convergence
     (S, X, idx: scratch)."""
@@ -305,18 +349,16 @@ def accel(x, v, qfrc, on, geo, sc, warm, acc, forces, ws):
     W, P, p, Drot, hipc, Ainv, c0, centre = geo
     wm, wv = ws[0], ws[1]
     nv = x.size
-    M, Minv, J = wm[5], wm[6], wm[8]
+    M, Lf, J = wm[5], wm[6], wm[8]
     bias, a_u, dist, vn, vt, tran, jx, jz, dphi = wv[6], wv[7], wv[8], wv[9], wv[10], wv[11], wv[12], wv[13], wv[14]
     mass_bias(x, v, W, P, p, Drot, hipc, Ainv, c0, sc[S_G], sc[S_MASS], M, bias, wm, wv)
+    if not _cholesky(M, Lf, nv):  # not a mass matrix: a non-finite state for advance to report
+        for i in range(nv):
+            acc[i] = math.nan
+        return True
     for i in range(nv):
-        for j in range(nv):
-            Minv[i, j] = 1.0 if i == j else 0.0
-    _solve(M, Minv, nv, nv)
-    for i in range(nv):
-        acc_i = 0.0
-        for j in range(nv):
-            acc_i += Minv[i, j] * (qfrc[j] - bias[j])
-        a_u[i] = acc_i
+        a_u[i] = qfrc[i] - bias[i]
+    _chol_solve(Lf, a_u, a_u, nv)
     for leg in range(2):
         forces[leg, 0], forces[leg, 1] = 0.0, 0.0
     rho, nc, legs = sc[S_RHO], 0, ws[3]
@@ -347,7 +389,7 @@ def accel(x, v, qfrc, on, geo, sc, warm, acc, forces, ws):
 def _contact(nc, nv, sc, warm, acc, forces, ws):
     """compliant_law.solve for ``nc`` contacts (rows of :func:`accel` in ``ws``) and the resulting qacc."""
     wm, wv, idx = ws[0], ws[1], ws[3]
-    Minv, JM, J, E, Re, Rf, A, Mq, S, X = wm[6], wm[7], wm[8], wm[9], wm[10], wm[11], wm[12], wm[13], wm[14], wm[15]
+    Lf, JM, J, E, Re, Rf, A, Mq, S, X = wm[6], wm[7], wm[8], wm[9], wm[10], wm[11], wm[12], wm[13], wm[14], wm[15]
     a_u, dist, vn, vt, tran = wv[7], wv[8], wv[9], wv[10], wv[11]
     aref, base, qv, z, f, bs = wv[15], wv[16], wv[17], wv[18], wv[19], wv[20]
     k = _edges(sc, E)
@@ -364,11 +406,7 @@ def _contact(nc, nv, sc, warm, acc, forces, ws):
         b, rf0, rf1 = _rows(sc, dist[i], vn[i], vt[i], tran[i], E[2 * i : 2 * i + 2, k * i :], k, Re, Rf, aref, k * i)
         Rf[2 * i, 2 * i], Rf[2 * i + 1, 2 * i + 1], bs[i] = rf0, rf1, b
     for r in range(nf):
-        for j in range(nv):
-            acc_r = 0.0
-            for m in range(nv):
-                acc_r += J[r, m] * Minv[m, j]
-            JM[r, j] = acc_r
+        _chol_solve(Lf, J[r], JM[r], nv)  # row r of J M^-1 (M symmetric)
         b_r = 0.0
         for m in range(nv):
             b_r += J[r, m] * a_u[m]
@@ -405,8 +443,7 @@ def _contact(nc, nv, sc, warm, acc, forces, ws):
     for i in range(nv):
         acc_i = a_u[i]
         for r in range(nf):
-            for m in range(nv):
-                acc_i += Minv[i, m] * J[r, m] * f[r]
+            acc_i += JM[r, i] * f[r]
         acc[i] = acc_i
     for i in range(nc):
         leg = idx[6 + i]
@@ -427,19 +464,39 @@ def _noslip(sc, f, A, base, vt, b, z, k, nc):
             f[t] = min(max((-b[i] * vt[i] - rest) / A[t, t], -lim), lim)
 
 
-@njit(**_JIT)
+@njit(**_INLINE)
+def _settled(x, v, on, geo, sc, ws):
+    """CompliantPlant.settled: no enabled foot in the floor moves along its normal faster than sc[S_QUIET]."""
+    jx, jz, dphi = ws[1][12], ws[1][13], ws[1][14]
+    for leg in range(2):
+        if not on[leg]:
+            continue
+        _, cz = _sphere(x, leg, geo[7], sc[S_L], jx, jz, dphi)
+        if cz - sc[S_RHO] < 0.0:
+            vn = 0.0
+            for i in range(x.size):
+                vn += jz[i] * v[i]
+            if abs(vn) > sc[S_QUIET]:
+                return False
+    return True
+
+
+@njit(**_NO_NRT)
 def advance(x, v, tbuf, qfrc, on, n, geo, sc, warm, forces, ws):
-    """``n`` physics steps of CompliantPlant._one in place; returns (code, steps taken).  One call site of
-    :func:`accel` (inlined) serves every stage: semi-implicit Euler's one, classical RK4's four per fine step."""
+    """``n`` physics steps of CompliantPlant.step in place; returns (code, steps taken).  One call site of
+    :func:`accel` (inlined) serves every stage: semi-implicit Euler's one, classical RK4's four per fine step.
+    RK4 (the continuous mode) spans the ``n`` timesteps with ``rk4_steps(n)`` equal steps (torques held) where
+    the feet are settled (:func:`_settled`), else takes ``rk4_steps(1)`` per timestep."""
     nv = x.size
     dt = sc[S_DT]
-    K, V, xs = ws[2]
-    scratch = np.zeros((2, 2))  # the first three RK4 stages' forces (not kept)
+    K, V, xs, scratch = ws[2]  # scratch: the first three RK4 stages' forces (not kept)
     euler = sc[S_EULER] > 0
-    fine = 1 if euler else int(sc[S_FINE])
+    span = n > 1 and sc[S_RATE] > 0 and _settled(x, v, on, geo, sc, ws)  # the continuous mode only
+    outer = 1 if span else n
+    fine = max(1, math.ceil(n * dt * sc[S_RATE])) if span else (1 if euler else int(sc[S_FINE]))  # rk4_steps
     stages = 1 if euler else 4
-    h = dt / fine
-    for s in range(n):
+    h = n * dt / fine if span else dt / fine
+    for s in range(outer):
         for _ in range(fine):
             for stage in range(stages):
                 if stage == 0:
@@ -461,14 +518,15 @@ def advance(x, v, tbuf, qfrc, on, n, geo, sc, warm, forces, ws):
                 for i in range(nv):
                     x[i] = x[i] + h / 6.0 * (V[0, i] + 2 * V[1, i] + 2 * V[2, i] + V[3, i])
                     v[i] = v[i] + h / 6.0 * (K[0, i] + 2 * K[1, i] + 2 * K[2, i] + K[3, i])
-        tbuf[0] += dt
+        for _ in range(n if span else 1):
+            tbuf[0] += dt
         for i in range(nv):
             if not (np.isfinite(x[i]) and np.isfinite(v[i])):
-                return NOT_FINITE, s + 1
+                return NOT_FINITE, n if span else s + 1
     return OK, n
 
 
-@njit(**_JIT)
+@njit(**_NO_NRT)
 def _bottom(x, leg, geo, sc, ws):
     """CompliantFeet.bottom: the lowest point of ``leg``'s sphere above the floor."""
     jx, jz, dphi = ws[1][12], ws[1][13], ws[1][14]
@@ -476,7 +534,7 @@ def _bottom(x, leg, geo, sc, ws):
     return cz - sc[S_RHO]
 
 
-@njit(**_JIT)
+@njit(**_NO_NRT)
 def _tick_stance_force(st, op, forces, x, geo, sc, ws, t, dt):
     """The loop's ``_stance_force`` on the compliant feet (mujoco_kernel._stance_force's bookkeeping)."""
     leg = int(st[mk.ST_STANCE])
@@ -490,23 +548,42 @@ def _tick_stance_force(st, op, forces, x, geo, sc, ws, t, dt):
     st[mk.ST_ON] = 1.0 if on else 0.0
 
 
-@njit(**_JIT)
+@njit(**_NO_NRT)
+def _copy1(a, b):
+    """b[:] = a, in a loop (no reference counting)."""
+    for i in range(a.size):
+        b[i] = a[i]
+
+
+@njit(**_NO_NRT)
+def _copy2(a, b):
+    """b[:, :] = a, in loops (no reference counting)."""
+    for i in range(a.shape[0]):
+        for j in range(a.shape[1]):
+            b[i, j] = a[i, j]
+
+
+@njit(**_NO_NRT)
 def _save(x, v, tbuf, forces, warm, snap, snap_f, snap_w):
     n = x.size
-    snap[:n], snap[n : 2 * n], snap[2 * n] = x, v, tbuf[0]
-    snap_f[:, :] = forces
-    snap_w[:, :] = warm
+    for i in range(n):
+        snap[i], snap[n + i] = x[i], v[i]
+    snap[2 * n] = tbuf[0]
+    _copy2(forces, snap_f)
+    _copy2(warm, snap_w)
 
 
-@njit(**_JIT)
+@njit(**_NO_NRT)
 def _restore(x, v, tbuf, forces, warm, snap, snap_f, snap_w):
     n = x.size
-    x[:], v[:], tbuf[0] = snap[:n], snap[n : 2 * n], snap[2 * n]
-    forces[:, :] = snap_f
-    warm[:, :] = snap_w
+    for i in range(n):
+        x[i], v[i] = snap[i], snap[n + i]
+    tbuf[0] = snap[2 * n]
+    _copy2(snap_f, forces)
+    _copy2(snap_w, warm)
 
 
-@njit(**_JIT)
+@njit(**_NO_NRT)
 def quiet_ticks(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, lp, bz, stats, st, op, rows, snaps, spare, limit):
     """mujoco_kernel.quiet_ticks on the compliant plant (three-link walker): quiet control periods until one needs
     the Python loop; a failed physics step rewinds its tick for the loop (which then raises as the plant does).
@@ -538,12 +615,12 @@ def quiet_ticks(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, lp, bz, stats, 
                     return mk.NEED_PYTHON
         elif b_swing < op[mk.OP_FINE]:
             fine = True
-        st0[:] = st
-        stats0[:] = stats
+        _copy1(st, st0)
+        _copy1(stats, stats0)
         _save(x, v, tbuf, forces, warm, snap, snap_f, snap_w)
         u2, u3 = kernel.law(q1, q2, q3, d1, d2, d3, lp, bz, stats)
         if not (math.isfinite(u2) and math.isfinite(u3)):
-            stats[:] = stats0
+            _copy1(stats0, stats)
             return mk.NEED_PYTHON
         m0, m1 = (-u2 - u3, u2) if stance == 0 else (u2, -u2 - u3)
         if math.isfinite(limit):
@@ -559,7 +636,8 @@ def quiet_ticks(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, lp, bz, stats, 
             row[7], row[8], row[9] = u2, u3, stance
             row[10], row[11] = hx + r * math.sin(q1), hz + r - r * math.cos(q1)
             row[12] = (q1 - lp[14]) / op[mk.OP_DTHETA]  # HZDController.phase
-            row[13:18] = x[:5]
+            for i in range(5):
+                row[13 + i] = x[i]
             st[mk.ST_ROWS] += 1.0
         back = False
         if not fine:
@@ -579,8 +657,8 @@ def quiet_ticks(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, lp, bz, stats, 
                 _tick_stance_force(st, op, forces, x, geo, sc, ws, tbuf[0], dt)
         if back:
             _restore(x, v, tbuf, forces, warm, snap, snap_f, snap_w)
-            st[:] = st0
-            stats[:] = stats0
+            _copy1(st0, st)
+            _copy1(stats0, stats)
             return mk.NEED_PYTHON
         st[mk.ST_T_LAST] = tbuf[0]
         st[mk.ST_TICKS] += 1.0
