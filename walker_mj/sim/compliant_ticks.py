@@ -18,8 +18,6 @@ import math
 import numpy as np
 
 from walker_mj.sim import compiled, mujoco_ticks
-from walker_mj.sim.contact import LIFT
-from walker_mj.sim.records import ARM_DISTANCE
 from walker_mj.walk.layout import ThreeLinkLayout
 
 
@@ -31,26 +29,8 @@ def accelerator(walk):
 
 
 def _options(k, walk) -> np.ndarray:
-    """The kernel's ``op`` array (mujoco_ticks._options' fields; the fine ticks always run compiled)."""
-    opt = walk.opt
-    op = np.zeros(k.OP_SIZE)
-    keys = [k.OP_R, k.OP_FALL, k.OP_TORSO, k.OP_T_MAX, k.OP_FINE, k.OP_DT, k.OP_NSUB, k.OP_IMPACT_MAX, k.OP_ARM]
-    op[keys + [k.OP_LIFT, k.OP_RHO]] = (
-        walk.r,
-        opt.fall_height,
-        opt.torso_limit,
-        opt.t_max_step,
-        opt.fine_zone,
-        walk.dt,
-        walk.nsub,
-        opt.impact_max,
-        ARM_DISTANCE,
-        LIFT,
-        walk.rho,
-    )
-    op[k.OP_SCUFF] = math.nan if opt.scuff_depth is None else opt.scuff_depth
-    op[k.OP_RECORD] = 1.0 if opt.record_traj else 0.0
-    op[k.OP_FINE_OK] = 1.0
+    """The kernel's ``op`` array (mujoco_ticks' options; the fine ticks always run compiled)."""
+    op = mujoco_ticks._options(k, walk, k.OP_SIZE, fine_ok=True)
     op[k.OP_DTHETA] = walk.controller.vc.dtheta
     return op
 

@@ -91,8 +91,9 @@ def accelerator(walk):
     return PlanarQuietTicks(walk) if type(walk.lay) is PlanarLayout else QuietTicks(walk)
 
 
-def _options(k, walk, size: int) -> np.ndarray:
-    """The kernel's ``op`` array of ``walk`` (both kernels' common options)."""
+def _options(k, walk, size: int, fine_ok: bool | None = None) -> np.ndarray:
+    """The kernel's ``op`` array of ``walk`` (the kernels' common options); ``fine_ok``: whether the fine ticks
+    may run compiled (default: MuJoCo's integrator is not RK4)."""
     opt = walk.opt
     op = np.zeros(size)
     keys = [k.OP_R, k.OP_FALL, k.OP_TORSO, k.OP_T_MAX, k.OP_FINE, k.OP_DT, k.OP_NSUB, k.OP_IMPACT_MAX, k.OP_ARM]
@@ -111,7 +112,9 @@ def _options(k, walk, size: int) -> np.ndarray:
     )
     op[k.OP_SCUFF] = math.nan if opt.scuff_depth is None else opt.scuff_depth
     op[k.OP_RECORD] = 1.0 if opt.record_traj else 0.0
-    op[k.OP_FINE_OK] = 0.0 if walk.p.m.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4 else 1.0
+    if fine_ok is None:
+        fine_ok = walk.p.m.opt.integrator != mujoco.mjtIntegrator.mjINT_RK4
+    op[k.OP_FINE_OK] = 1.0 if fine_ok else 0.0
     return op
 
 
