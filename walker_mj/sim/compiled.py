@@ -48,9 +48,11 @@ KERNEL_SOURCES = (
     "sim/phase_integrator.py",
     "sim/mujoco_kernel.py",
     "sim/planar_compiled.py",
+    "sim/compliant_law.py",
 )
 """The files whose functions the kernel compiles (relative to the package; the planar MuJoCo ticks compile the
-described robots' law and layout loops of ``sim/planar_compiled.py`` into ``sim/mujoco_kernel.py``)."""
+described robots' law and layout loops of ``sim/planar_compiled.py`` into ``sim/mujoco_kernel.py``, and
+``sim/compliant_kernel.py`` compiles the contact law's impedance and reference gains of ``sim/compliant_law.py``)."""
 
 
 def cache_dir(root: Path | None = None) -> Path:

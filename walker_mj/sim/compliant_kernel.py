@@ -29,7 +29,7 @@ import math
 import numpy as np
 from numba import njit
 
-from walker_mj.sim import kernel
+from walker_mj.sim import compliant_law, kernel
 from walker_mj.sim import mujoco_kernel as mk
 
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
@@ -42,7 +42,6 @@ S_G, S_MASS, S_L, S_RHO, S_MU, S_IMPRATIO, S_NOSLIP, S_ELLIPTIC = 0, 1, 2, 3, 4,
 S_SOLREF, S_SOLIMP, S_TRAN, S_DT, S_FINE, S_EULER, S_N, S_RATE, S_QUIET = 8, 10, 15, 17, 18, 19, 20, 21, 22
 S_SIZE = 23
 OK, NOT_FINITE, NO_LCP = 0, 1, 2
-MIN_IMP, MAX_IMP = 1e-4, 0.9999
 
 
 @njit(**_JIT)
@@ -226,31 +225,14 @@ def workspace(nv: int) -> tuple:
     return wm, wv, wr, np.zeros(12, dtype=np.int64)
 
 
-@njit(**_INLINE)
-def impedance(r, solimp):
-    """compliant_law.impedance."""
-    d0, dw, width, mid, power = solimp[0], solimp[1], solimp[2], solimp[3], solimp[4]
-    x = abs(r) / width if width > 0 else 1.0
-    if x >= 1.0:
-        d = dw
-    else:
-        if power == 1:
-            y = x
-        elif x <= mid:
-            y = x**power / mid ** (power - 1)
-        else:
-            y = 1.0 - (1.0 - x) ** power / (1.0 - mid) ** (power - 1)
-        d = d0 + y * (dw - d0)
-    return min(max(d, MIN_IMP), MAX_IMP)
+impedance = njit(**_INLINE)(compliant_law.impedance)
+_reference_gains = njit(**_INLINE)(compliant_law.reference_gains)
 
 
 @njit(**_INLINE)
 def _gains(sc, d):
-    """compliant_law.reference_gains: (k, b)."""
-    a, c, dmax = sc[S_SOLREF], sc[S_SOLREF + 1], sc[S_SOLIMP + 1]
-    if a > 0:
-        return d / (dmax * dmax * a * a * c * c), 2.0 / (dmax * a)
-    return -a * d / (dmax * dmax), -c / dmax
+    """compliant_law.reference_gains of the kernel's scalars: (k, b)."""
+    return _reference_gains(sc[S_SOLREF : S_SOLREF + 2], sc[S_SOLIMP + 1], d)
 
 
 @njit(**_NO_NRT)

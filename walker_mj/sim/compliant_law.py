@@ -35,8 +35,9 @@ MIN_IMP, MAX_IMP = 1e-4, 0.9999
 
 def impedance(r: float, solimp) -> float:
     """The impedance d(r) of a residual r [m] (negative: penetration) under ``solimp``
-    (dmin, dmax, width [m], midpoint, power): modeling.rst's reflected sigmoid, clamped."""
-    d0, dw, width, mid, power = solimp
+    (dmin, dmax, width [m], midpoint, power): modeling.rst's reflected sigmoid, clamped.  Also the compiled
+    kernel's (:mod:`walker_mj.sim.compliant_kernel` compiles this function: indexing, not unpacking)."""
+    d0, dw, width, mid, power = solimp[0], solimp[1], solimp[2], solimp[3], solimp[4]
     x = abs(r) / width if width > 0 else 1.0
     if x >= 1.0:
         d = dw
@@ -53,8 +54,8 @@ def impedance(r: float, solimp) -> float:
 
 def reference_gains(solref, dmax: float, d: float) -> tuple[float, float]:
     """(k, b) of the reference acceleration aref = -b v - k r (modeling.rst, eq:solref_standard and
-    eq:solref_direct); ``solref`` as MuJoCo uses it (the time constant after ``refsafe``)."""
-    a, c = solref
+    eq:solref_direct); ``solref`` as MuJoCo uses it (the time constant after ``refsafe``); compiled by the kernel too."""
+    a, c = solref[0], solref[1]
     if a > 0:
         return d / (dmax * dmax * a * a * c * c), 2.0 / (dmax * a)
     return -a * d / (dmax * dmax), -c / dmax
