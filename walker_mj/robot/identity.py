@@ -96,9 +96,10 @@ def _candidate(path: Path) -> RobotDescription | None:
 def find_robot(
     name: str, sha256: str, folder: str | Path | None = None, modelled=None
 ) -> tuple[RobotDescription, str, Path] | None:
-    """The first robot of :func:`robot_sources` called ``name`` whose physics (after ``modelled``, a map of the
-    description, e.g. dropping the rotors) hashes to ``sha256``: (description, where it was found, its file);
-    None if there is none."""
+    """The first robot of :func:`robot_sources`, then of the installed plugins' robots, called ``name`` whose physics
+    (after ``modelled``, a map of the description, e.g. dropping the rotors) hashes to ``sha256``: (description,
+    where it was found, its file -- for a plugin's robot its registered name, which ``load_robot`` and ``--robot``
+    take); None if there is none."""
     for where, path in robot_sources(folder):
         robot = _candidate(path)
         if robot is None or robot.name != name:
