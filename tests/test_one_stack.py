@@ -191,3 +191,19 @@ def test_described_walker_default_gait_is_the_seeds(robot_spec):
     for sa, sb in zip(a.steps, b.steps, strict=True):
         assert sa.period == pytest.approx(sb.period, rel=1e-6)
         assert sa.dq1_minus == pytest.approx(sb.dq1_minus, rel=1e-6)
+
+
+def test_as_robot_gait_walks_a_library_gait_on_the_generic_stack():
+    """Every three-link library gait enters the generic stack by one seam, keeping its name and its orbit: the
+    generic ideal engine's per-step period equals the closed form's to 1e-8 relative (0.8 m/s library gait)."""
+    import walker_mj
+    from walker_mj.gait.robot_gait import RobotGait, as_robot_gait
+
+    g = walker_mj.load_gait("speed-0.80")
+    r = as_robot_gait(g)
+    assert isinstance(r, RobotGait) and r.name == "speed-0.80" and as_robot_gait(r) is r
+    generic = walker_mj.simulate(r, engine="ideal", steps=2)
+    closed = walker_mj.simulate(g, engine="ideal", steps=2)
+    assert generic.status == closed.status == "ok"
+    for a, b in zip(generic.steps, closed.steps):
+        assert abs(a.period - b.period) <= 1e-8 * b.period

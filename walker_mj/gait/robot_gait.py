@@ -325,6 +325,26 @@ def seed_default(robot: RobotDescription) -> RobotGait:
     return g
 
 
+def as_robot_gait(gait) -> RobotGait:
+    """Any gait as the generic stack walks it: a :class:`RobotGait` as it is; a three-link
+    :class:`~walker_mj.gait.gaitfile.Gait` (a library gait, a three-link gait file) packed as a generic gait on the
+    description of its params (:func:`~walker_mj.robot.description.three_link_description`,
+    :func:`~walker_mj.gait.planar_seed.seed_gait_doc`), at the seed's gains.  The one seam by which the seed's
+    walker's gaits enter the robot-generic stack.
+
+    Raises:
+        RobotError: the gait's robot is one the generic engines cannot walk yet (:func:`check_walkable`).
+    """
+    if isinstance(gait, RobotGait):
+        return gait
+    robot = three_link_description(gait.params)
+    check_walkable(robot)
+    g = RobotGait(Path(gait.name), given=robot, doc=seed_gait_doc(gait, robot))
+    g.name = gait.name  # not the path's stem: library names hold dots (speed-0.80)
+    g.default_gains = DEFAULT_GAINS
+    return g
+
+
 def _gait_path(robot: RobotDescription, gait: str | Path) -> Path:
     """The gait file of ``gait`` for ``robot``: ``default`` (its shipped gait), a shipped gait's stem or a file."""
     spec = str(gait)
