@@ -79,9 +79,10 @@ def robot_gait_for(gait, robot, allow_other_robot: bool = False):
 
     if robot is None and engines.described(gait):
         return gait
+    from walker_mj.gait.robot_gait import as_robot_gait, robot_gait
+
     if robot is None or (isinstance(robot, str) and robot == THREE_LINK):
-        return load_gait(gait)
-    from walker_mj.gait.robot_gait import robot_gait
+        return as_robot_gait(load_gait(gait))
 
     desc = robot if isinstance(robot, RobotDescription) else load_robot(robot)
     if isinstance(gait, Gait):

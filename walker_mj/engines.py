@@ -127,9 +127,8 @@ def _run_ideal(gait, steps, *, settings=None, gains, controller=None, torque_lim
     if described(gait):
         from walker_mj.sim import robot_engines
 
-        robot_engines.refuse_settings("ideal", settings)
         ctrl = build_controller(gait, gains, controller, torque_limit)
-        return robot_engines.run_ideal(gait, steps, ctrl, progress, start=start)
+        return robot_engines.run_ideal(gait, steps, ctrl, progress, start=start, settings=settings)
     from walker_mj.sim.ideal import simulate_ideal
     from walker_mj.sim.outcome import OrbitReference
 

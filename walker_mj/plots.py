@@ -107,13 +107,12 @@ def joint_trajectories(run: RunResult, path: str | Path, title: str = "Joint tra
     """Plot q, dq and u against time for one run."""
     t = run.traj["t"]
     fig, axes = plt.subplots(3, 1, figsize=(8.5, 7.0), sharex=True)
-    names = ["q1", "q2", "q3"]
-    for k in range(3):
-        axes[0].plot(t, run.traj["q"][:, k], label=names[k])
-        axes[1].plot(t, run.traj["dq"][:, k], label="d" + names[k])
-
-    tau = to_motor(run.traj["u"])
-    for k, name in enumerate(("stance", "swing")):
+    for k in range(run.traj["q"].shape[1]):
+        axes[0].plot(t, run.traj["q"][:, k], label=f"q{k + 1}")
+        axes[1].plot(t, run.traj["dq"][:, k], label=f"dq{k + 1}")
+    tau = run.traj["tau"] if "tau" in run.traj else to_motor(run.traj["u"])  # the motors; the seed's basis: converted
+    names = ("stance", "swing") if tau.shape[1] == 2 else [f"motor {k + 1}" for k in range(tau.shape[1])]
+    for k, name in enumerate(names):
         axes[2].plot(t, tau[:, k], label=f"tau_{name}")
     axes[0].set_ylabel("angle [rad]")
     axes[1].set_ylabel("rate [rad/s]")

@@ -11,21 +11,23 @@ from walker_mj.cli.common import (
     add_gait_argument,
     add_torque_limit_argument,
     check_output,
-    described,
     pos_float,
-    refuse_for_robot,
     resolve_robot_gait,
     step_count,
 )
 from walker_mj.cli.mujoco_args import add_settings_args, announce_work, refuse_unused_settings, settings_from_args
 from walker_mj.engines import names as engine_names
 from walker_mj.control.gains import DEFAULT_GAINS, Gains
-from walker_mj.exceptions import GaitError, WalkerError
+from walker_mj.exceptions import WalkerError
 from walker_mj.util.progress import Progress
 from walker_mj.util.atomic import atomic_write_json
 from walker_mj import engines
 from walker_mj.sim import contact_figures
 from walker_mj.sim.outcome import exit_code, verdict_line
+
+
+SAMPLE_DT = 1e-3
+"""The ideal engine's trajectory sampling [s] when ``--plots`` or ``--traj`` asks for one."""
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -94,6 +96,7 @@ def simulate(
     settings=None,
     torque_limit: float | None = None,
     controller: str = "fl",
+    trajectory: bool = False,
 ):
     """Run one engine on a gait from its post-impact state; returns a RunResult.
 
@@ -103,7 +106,8 @@ def simulate(
     :class:`~walker_mj.sim.mujoco_settings.MujocoSettings` (default: the MJCF's);
     ``torque_limit`` [N m] saturates both hip motors in every engine (None: the settings'
     limit for MuJoCo, none for the ideal engine); it is recorded in the result's ``info``;
-    ``controller`` names the output controller (``fl`` or ``clf-qp``).
+    ``controller`` names the output controller (``fl`` or ``clf-qp``); ``trajectory``: the ideal engine samples
+    the walk's trajectory every :data:`SAMPLE_DT` (for ``--plots`` and ``--traj``).
     """
     from walker_mj.api import simulate as api_simulate
 
@@ -115,7 +119,9 @@ def simulate(
         steps=steps,
         gains=gains,
         progress=progress,
-        settings=settings if engines.get(engine).takes_settings else None,
+        settings=settings
+        if engines.get(engine).takes_settings
+        else ({"sample_dt": SAMPLE_DT} if engine == "ideal" and trajectory else None),
         torque_limit=torque_limit,
         controller=controller,
     )
@@ -124,23 +130,6 @@ def simulate(
         torque_limit if torque_limit is not None else run.info.get("mujoco", {}).get("torque_limit")
     )
     return run
-
-
-def check_feasible(gait) -> None:
-    """Refuse a gait the evaluator flags infeasible (no periodic orbit of its hybrid zero dynamics)."""
-    from walker_mj.gait.optimize import evaluate_gait
-
-    try:
-        zd, _ = evaluate_gait(gait)
-    except WalkerError:
-        raise
-    except Exception:  # the closed-form check cannot judge this gait: let the simulation report a status
-        return
-    if not zd.exists:
-        raise GaitError(
-            f"gait '{gait.name or 'unnamed'}' is infeasible: its hybrid zero dynamics have no periodic "
-            f"orbit (see 'walker-mj evaluate')"
-        )
 
 
 def print_table(result, stream=None) -> None:
@@ -194,21 +183,11 @@ def run(args: argparse.Namespace) -> int:
         check_output(args.traj, args.force)
     if args.plots and args.no_plots:
         raise WalkerError("--plots and --no-plots contradict each other: give one")
-    refuse_for_robot(
-        args,
-        **{
-            "--plots": bool(args.plots),
-            "--traj with the ideal engine (it records no trajectory of a described robot)": bool(args.traj)
-            and args.engine == "ideal",
-        },
-    )
     plot_paths = plot_targets(args) if args.plots else []
     for path in plot_paths:
         check_output(path, args.force)
     gait = resolve_robot_gait(args)
     settings = settings_from_args(args)
-    if not described(args):
-        check_feasible(gait)
     note = (lambda text: None) if args.quiet else (lambda text: print(text, file=sys.stderr))
     if args.engine == "mujoco":  # the mjwarp engine checks its own work (walker_mj.sim.mjwarp_engine.check_work)
         announce_work(settings, args.steps, gait, note)
@@ -227,6 +206,7 @@ def run(args: argparse.Namespace) -> int:
         settings=settings,
         torque_limit=args.torque_limit,
         controller=args.controller,
+        trajectory=bool(args.plots or args.traj),
     )
     bar.close()
     for warning in result.info.get("mujoco", {}).get("warnings", []):

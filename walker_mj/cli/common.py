@@ -153,8 +153,6 @@ def resolve_robot_gait(args: argparse.Namespace):
     from walker_mj.api import robot_gait_for
 
     robot = getattr(args, "robot", THREE_LINK)
-    if robot == THREE_LINK:
-        return resolve_gait(args.gait)
     return robot_gait_for(args.gait, robot, allow_other_robot=getattr(args, "other_robot", False))
 
 

@@ -10,7 +10,7 @@ from walker_mj import plugins
 from walker_mj.control.base import Controller
 from walker_mj.control.hzd import HZDController
 from walker_mj.control.hzd_fast import FastHZD
-from walker_mj.control.pd import PDController
+from walker_mj.control.pd import OutputPDController, PDController
 from walker_mj.exceptions import WalkerError
 from walker_mj.control.gains import DEFAULT_GAINS
 
@@ -68,7 +68,12 @@ def build_controller(gait, gains, controller, torque_limit, **options):
     if controller is not None and not isinstance(controller, str):
         return controller
     if controller == "pd":
-        return PDController(gait.vc, torque_limit=torque_limit)
+        hzd = getattr(gait, "hzd", None)  # a robot-generic gait: the PD law on its outputs
+        return (
+            PDController(gait.vc, torque_limit=torque_limit)
+            if hzd is None
+            else OutputPDController(hzd, torque_limit=torque_limit)
+        )
     if controller not in BUILTIN and controller in plugin_controllers():
         return plugin_controllers()[controller](gait, gains, torque_limit, **options)
     kind = "fl" if controller in (None, "hzd") else controller

@@ -86,8 +86,31 @@ class PDController(Controller):
         )
 
 
-def _pair(value, name: str) -> np.ndarray:
-    arr = np.broadcast_to(np.asarray(value, dtype=float), (2,)).copy()
+def _pair(value, name: str, n: int = 2) -> np.ndarray:
+    arr = np.broadcast_to(np.asarray(value, dtype=float), (n,)).copy()
     if not np.all(np.isfinite(arr)) or np.any(arr < 0):
         raise WalkerError(f"PD gain '{name}' must be finite and >= 0, got {value!r}")
     return arr
+
+
+class OutputPDController(PDController):
+    """The same PD law on a robot-generic HZD's outputs y = q[1:] - b(s(q)) (any number of joints, any phase):
+    u = -Kp y - Kd dy/dt, clipped per joint at the limit.  For the seed's walker as a description (phase q1)
+    it is :class:`PDController`'s law."""
+
+    def __init__(self, hzd, kp=400.0, kd=40.0, torque_limit: float | None = None) -> None:
+        super().__init__(hzd, 0.0, 0.0, torque_limit)
+        self.kp, self.kd = _pair(kp, "kp", hzd.model.n - 1), _pair(kd, "kd", hzd.model.n - 1)
+
+    def torque(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+        y, dy = self.reference.outputs(q, dq)
+        u = -self.kp * y - self.kd * dy
+        return u if self.torque_limit is None else np.clip(u, -self.torque_limit, self.torque_limit)
+
+    def scalar(self) -> ScalarLaw:
+        n = self.reference.model.n
+
+        def law(*state: float) -> tuple:
+            return tuple(self.torque(np.array(state[:n]), np.array(state[n:])).tolist())
+
+        return law

@@ -27,7 +27,7 @@ from walker_mj.gait.planar_hzd import PlanarZeroDynamics, phase_misfit
 from walker_mj.gait.planar_seed import seed_gait_doc
 from walker_mj.robot.description import RobotDescription, three_link_description
 from walker_mj.robot.identity import physics, robot_sha256, short
-from walker_mj.sim.outcome import OrbitReference
+from walker_mj.sim.outcome import AGREE, OrbitReference
 
 DEFAULT_GAITS = {"rabbit": "rabbit_frost"}
 """Each shipped robot's default gait (a file stem in :data:`~walker_mj.gait.planar_gaitfile.GAIT_DIR`)."""
@@ -223,9 +223,15 @@ class RobotGait:
         """The analytic model the gait was designed on (the controller's and the ideal engine's)."""
         return self.hzd.model
 
+    recorded: tuple | None = None
+    """A three-link file's own pre-impact state and figures (q-, dq-, step_period), set by :func:`as_robot_gait`: its
+    walks start there and its orbit is judged against what the file claims (None: the orbit recomputed)."""
+
     def post_impact_state(self) -> tuple[np.ndarray, np.ndarray]:
-        """(q+, dq+) after the impact that starts a step of the designed orbit [rad, rad/s]."""
-        q, dq, _ = self.hzd.model.impact(self.q_minus, self.dq_minus)
+        """(q+, dq+) after the impact that starts a step of the designed orbit (a three-link file: of the pre-impact
+        state it records) [rad, rad/s]."""
+        qm, dqm = (self.q_minus, self.dq_minus) if self.recorded is None else self.recorded[:2]
+        q, dq, _ = self.hzd.model.impact(np.asarray(qm, float), np.asarray(dqm, float))
         return q, dq
 
     def controller(self, gains=None, torque_limit: float | None = None, kind: str = "fl", **options):
@@ -246,12 +252,29 @@ class RobotGait:
         """The designed orbit the walks are judged against."""
         o = self.orbit
         force = o["force"]
+        period, dq1 = float(o["period"]), float(self.dq_minus[0])
         return OrbitReference(
-            period=float(o["period"]),
-            dq1_minus=float(self.dq_minus[0]),
+            period=period,
+            dq1_minus=dq1,
             step_length=float(self.hzd.model.step_advance(self.q_minus)),
             friction_ratio=float(np.max(np.abs(force[:, 0] / force[:, 1]))),
             source="zero dynamics",
+            note=self._recorded_misfit(period, dq1),
+        )
+
+    def _recorded_misfit(self, period: float, dq1: float) -> str:
+        """Why a three-link file's recorded step is not its parameters' fixed point ('' where it is, to
+        :data:`~walker_mj.sim.outcome.AGREE`)."""
+        if self.recorded is None:
+            return ""
+        T_file, dq1_file = self.recorded[2], float(self.recorded[1][0])
+        if not (isinstance(T_file, (int, float)) and T_file > 0 and np.isfinite(T_file)):
+            return f"the gait file gives no usable step_period ({T_file!r})"
+        if abs(T_file / period - 1.0) <= AGREE and np.isfinite(dq1_file) and abs(dq1_file / dq1 - 1.0) <= AGREE:
+            return ""
+        return (
+            f"the gait file's step_period {T_file:.4g} s and dq1- {dq1_file:.4g} rad/s are not its "
+            f"parameters' fixed point ({period:.4g} s, {dq1:.4g} rad/s)"
         )
 
 
@@ -342,6 +365,15 @@ def as_robot_gait(gait) -> RobotGait:
     g = RobotGait(Path(gait.name), given=robot, doc=seed_gait_doc(gait, robot))
     g.name = gait.name  # not the path's stem: library names hold dots (speed-0.80)
     g.default_gains = DEFAULT_GAINS
+    try:
+        g.orbit  # noqa: B018  (computed here: a gait without a periodic orbit is refused in one line)
+    except ValueError:
+        raise GaitError(
+            f"gait '{gait.name or 'unnamed'}' is infeasible: its hybrid zero dynamics have no periodic orbit "
+            "(see 'walker-mj evaluate')"
+        ) from None
+    metrics = gait.metrics if isinstance(gait.metrics, dict) else {}
+    g.recorded = (np.array(gait.q_minus, float), np.array(gait.dq_minus, float), metrics.get("step_period"))
     return g
 
 

@@ -11,14 +11,14 @@ orbit gets its trajectory from the orbit (:func:`orbit_trajectory`, for the vide
 from __future__ import annotations
 
 import numpy as np
-from scipy.integrate import cumulative_trapezoid
+from scipy.integrate import cumulative_trapezoid, solve_ivp
 
 from walker_mj.exceptions import WalkerError
 from walker_mj.sim.mujoco_plant import MujocoPlant
 from walker_mj.sim.mujoco_robot import RobotWalker
 from walker_mj.control.planar import PlanarHZDController
 from walker_mj.sim.outcome import OrbitRule, Saturation, conclude
-from walker_mj.sim.planar_ideal import simulate_planar
+from walker_mj.sim.planar_ideal import closed_loop_law, simulate_planar
 from walker_mj.sim.records import RunResult, StepRecord
 from walker_mj.util.limits import check_mujoco_work
 from walker_mj.walk.loop import check_steps, walk
@@ -32,26 +32,51 @@ IDEAL_STATUS = {
 """The robot-generic ideal engine's verdicts as the shared statuses (:data:`walker_mj.sim.outcome.STATUSES`)."""
 
 
-def run_ideal(gait, steps: int, ctrl, progress=None, start=None) -> RunResult:
+IDEAL_SETTINGS = {"rtol": 1e-10, "atol": 1e-10, "t_max_step": 2.0, "method": "auto", "sample_dt": None}
+"""The generic ideal engine's settings and their defaults: the integrator's tolerances, the longest step [s]
+(then ``no_impact``), the law's ``method`` (:data:`~walker_mj.sim.planar_ideal.METHODS`) and ``sample_dt`` [s], the
+spacing of the walk's sampled trajectory (None: a walk on the designed orbit is drawn from the orbit,
+:func:`orbit_trajectory`; a number: every step integrated again with dense output and sampled, :func:`sampled`)."""
+
+
+def ideal_settings(settings) -> dict:
+    """:data:`IDEAL_SETTINGS` updated by ``settings`` (None or a mapping); a key the generic ideal engine does not
+    have is refused in one line, naming those it has."""
+    given = dict(settings or {})
+    unknown = sorted(set(given) - set(IDEAL_SETTINGS))
+    if unknown:
+        raise WalkerError(
+            f"settings: the ideal engine has no setting {unknown[0]!r} (it takes {', '.join(IDEAL_SETTINGS)})"
+        )
+    return IDEAL_SETTINGS | given
+
+
+def run_ideal(gait, steps: int, ctrl, progress=None, start=None, settings=None) -> RunResult:
     """Walk ``steps`` steps of the ideal hybrid model under ``ctrl`` on the gait's model: the gait's HZD law, unlimited
     (:class:`~walker_mj.control.planar.PlanarHZDController`: the compiled phase at its gains), or any controller of
-    the robot's coordinates (the CLF-QP with its motor box: integrated by solve_ivp, its bound's ticks a ``saturated``
-    status); the robot :func:`~walker_mj.gait.robot_gait.robot_gait` checked to be the one given (or recomputed for
-    it); the impact's friction cone is the gait's design ``mu``; ``start``: a state (q0, dq0) off the designed one
-    (then no orbit is judged)."""
+    the robot's coordinates (a motor limit, the CLF-QP, a plugin's law: integrated by solve_ivp, the limit's ticks a
+    ``saturated`` status); the robot :func:`~walker_mj.gait.robot_gait.robot_gait` checked to be the one given (or
+    recomputed for it); the impact's friction cone is the gait's design ``mu``; ``start``: a state (q0, dq0) off the
+    designed one (then no orbit is judged); ``settings``: :func:`ideal_settings`."""
     hzd, model = gait.hzd, gait.model()
-    law = None if isinstance(ctrl, PlanarHZDController) and ctrl.torque_limit is None else ctrl
-    if law is not None and isinstance(ctrl, PlanarHZDController):
-        raise WalkerError(
-            "controller: the ideal engine of a described robot runs its HZD law unlimited (clf-qp: a box)"
-        )
+    opts = ideal_settings(settings)
+    plain = isinstance(ctrl, PlanarHZDController) and ctrl.torque_limit is None and ctrl.hzd is hzd
+    law = None if plain else ctrl
+    kp, kd = (ctrl.kp, ctrl.kd) if plain else (1.0, 1.0)  # the compiled phase's gains (unused by another law)
     saturation = Saturation(ctrl)
     q, dq = gait.post_impact_state() if start is None else (np.asarray(start[0], float), np.asarray(start[1], float))
-    records, t, status, message = [], 0.0, "ok", ""
+    records, starts, t, status, message = [], [], 0.0, "ok", ""
     fall = path_fall(gait, WalkOptions())
     for k in range(0 if fall else check_steps(steps)):
-        w = simulate_planar(hzd, q, dq, steps=1, kp=ctrl.kp, kd=ctrl.kd, mu=gait.mu, controller=law)
+        w = simulate_planar(
+            hzd, q, dq, 1, kp, kd, gait.mu, opts["t_max_step"], opts["rtol"], opts["atol"], opts["method"], law
+        )
         saturation.step_done()
+        starts.append((q, dq))
+        lift = w.status == "ok" and _lift_off(hzd, ctrl, q, dq, w, kp, kd, opts["method"], law)
+        if lift:
+            status, message = "lost_contact", f"step {k}: {lift}"
+            break
         if w.status != "ok":
             status, message = IDEAL_STATUS.get(w.status, "diverged"), f"step {k}: {w.status}"
             break
@@ -82,9 +107,70 @@ def run_ideal(gait, steps: int, ctrl, progress=None, start=None) -> RunResult:
         status=status,
         message=message,
         steps=records,
-        traj=orbit_trajectory(gait, records) if status == "ok" and start is None else {},
-        info={**gait.identity(), "gait": gait.name, "kp": ctrl.kp, "kd": ctrl.kd, **info},
+        traj=_trajectory(gait, records, starts, opts, ctrl if law is not None else None, kp, kd, start),
+        info={**gait.identity(), "gait": gait.name, **_gains(ctrl), **info},
     )
+
+
+def _lift_off(hzd, ctrl, q, dq, w, kp, kd, method, law) -> str:
+    """Why the stance foot would leave the ground (its normal force <= 0) at the step's start or at its touchdown
+    ('' where it pushes on the ground at both: the pinned foot's assumption; between the two the design's
+    constraint holds it on the designed orbit)."""
+    closed = closed_loop_law(hzd, kp, kd, method, law)
+    for where, (qq, dd) in (("after the impact", (q, dq)), ("before the touchdown", (w.q_minus[0], w.dq_minus[0]))):
+        ddq = closed(qq, dd)[1]
+        fn = float(hzd.model.stance_force(qq, dd, ddq)[1])
+        if not fn > 0.0:
+            return f"stance foot normal force {fn:.4g} N {where} (it would lift off)"
+    return ""
+
+
+def _trajectory(gait, records, starts, opts, law, kp, kd, start) -> dict:
+    if opts["sample_dt"] is not None:
+        return sampled(gait, records, starts, opts, law, kp, kd)
+    return orbit_trajectory(gait, records) if records and start is None and len(records) == len(starts) else {}
+
+
+def sampled(gait, records, starts, opts, controller, kp, kd) -> dict[str, np.ndarray]:
+    """The walk's own trajectory: each step from its recorded start integrated again (DOP853 at the engine's
+    tolerances, dense output) over its period (the last, unfinished step to ``t_max_step``) and sampled every
+    ``sample_dt`` plus its end: arrays ``t``, ``q``, ``dq``, ``u``, ``stance``, ``foot_x``, ``s``."""
+    hzd, n = gait.hzd, gait.hzd.model.n
+    law = closed_loop_law(hzd, kp, kd, opts["method"], controller)
+    cols = {k: [] for k in ("t", "q", "dq", "u", "stance", "foot_x", "s")}
+    t0 = x0 = 0.0
+    for k, (q, dq) in enumerate(starts):
+        T = records[k].period if k < len(records) else opts["t_max_step"]
+        sol = solve_ivp(
+            lambda _t, x: np.concatenate([x[n:], law(x[:n], x[n:])[1]]),
+            (0.0, T),
+            np.concatenate([q, dq]),
+            method="DOP853",
+            rtol=opts["rtol"],
+            atol=opts["atol"],
+            dense_output=True,
+        )
+        ts = np.append(np.arange(0.0, sol.t[-1], opts["sample_dt"]), sol.t[-1])
+        x = sol.sol(ts).T
+        cols["t"].append(t0 + ts)
+        cols["q"].append(x[:, :n])
+        cols["dq"].append(x[:, n:])
+        cols["u"].append(np.array([law(a[:n], a[n:])[0] for a in x]))
+        cols["stance"].append(np.full(ts.size, k % 2))
+        cols["foot_x"].append(np.full(ts.size, x0))
+        cols["s"].append(np.asarray(hzd.phase(x[:, :n])))
+        if k < len(records):
+            t0, x0 = records[k].t_touchdown, x0 + records[k].step_length
+    if not starts:
+        return {}
+    out = {k: np.concatenate(v) for k, v in cols.items()}
+    out["tau"] = hzd.motor_torque(out["u"])
+    return out
+
+
+def _gains(ctrl) -> dict:
+    """The controller's output gains where it has them (a plugin's law may have none)."""
+    return {k: float(getattr(ctrl, k)) for k in ("kp", "kd") if isinstance(getattr(ctrl, k, None), (int, float))}
 
 
 def _orbit_times(gait) -> np.ndarray:
@@ -189,9 +275,3 @@ def run_drake(gait, steps: int, ctrl, progress=None, defaults: bool = False) -> 
     )
     out.info.update(**gait.identity(), gait=gait.name)
     return out
-
-
-def refuse_settings(engine: str, settings) -> None:
-    """The ideal and Drake engines of a described robot take no settings yet: refused, naming them."""
-    if settings:
-        raise WalkerError(f"settings: the {engine} engine of a described robot takes no settings yet, got {settings!r}")
