@@ -88,8 +88,6 @@ def run_robot(args: argparse.Namespace) -> int:
     problem = problem_from_args(args)
     robot = load_robot(args.robot)
     model = PlanarModel(without_rotors(robot) if args.no_rotors else robot)
-    if model.rho:
-        raise ArgumentError(f"--robot {args.robot}: the generic design takes point feet (arc feet: not yet)")
     check_walkable(robot)  # a design the engines could not walk is refused before the work (legs of > 3 links, ...)
     r = design(model, problem, maxiter=args.maxiter)
     print(_summary(r, robot.name), file=sys.stderr)

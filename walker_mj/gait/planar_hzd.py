@@ -19,13 +19,20 @@ q+ = R q-, alpha_0 = H0 q+, theta+ = theta(q+), and alpha_1 puts b'(0) along the
 velocity Delta(q-) q'(theta-), so that y = dy = 0 after the impact
 (:func:`impact_invariant`).
 
-Zero dynamics (point feet: q[0] is cyclic).  sigma = D[0, :] dq, the angular momentum
+Zero dynamics (point feet: q[0] is cyclic; arc feet below).  sigma = D[0, :] dq, the angular momentum
 about the stance foot, obeys d sigma/dt = -G[0]; on the surface sigma = kappa1(theta)
 dtheta with kappa1 = D[0, :] q'(theta), so zeta = sigma^2/2 obeys d zeta / d theta =
 kappa1 kappa2 with kappa2 = -G[0] (closed form up to one quadrature, as in
 :mod:`walker_mj.gait.zero_dynamics`).  The impact gives sigma+ = delta sigma- and the
 restricted Poincare map zeta-_{k+1} = delta^2 zeta-_k - V(theta-) has the fixed point
 zeta* = -V(theta-) / (1 - delta^2).  Torques, ground force and period follow on the grid.
+
+Arc feet (``model.rho > 0``): D depends on q[0], so d sigma/dt = dq^T (dD/dq0) dq / 2 - G[0] and
+d zeta / d theta = a zeta + kappa1 kappa2 with a = q'^T (dD/dq0) q' / kappa1, still linear in zeta (as
+:mod:`walker_mj.gait.zero_dynamics` for the closed form): zeta(theta) = E(theta) zeta+ - V(theta) with the growth
+E = exp(int a dtheta) and V = -E int kappa1 kappa2 / E dtheta.  The map is zeta-_{k+1} = E(theta-) delta^2 zeta-_k
+- V(theta-), and :attr:`PlanarZeroDynamics.delta2` is its eigenvalue E(theta-) delta^2 (point feet: E = 1, not
+evaluated).
 
 Batches.  :func:`impact_invariant`, :meth:`PlanarZeroDynamics.build` and
 :meth:`PlanarZeroDynamics.orbit` also take a batch of gaits (q- of shape (..., n), then alpha
@@ -59,13 +66,13 @@ def _cabs(a: np.ndarray) -> np.ndarray:
 
 def phase_misfit(robot) -> str:
     """Why the hip-line phase (:mod:`walker_mj.gait.planar_phase`) does not fit ``robot`` (a
-    :class:`~walker_mj.robot.RobotDescription`): '' if it fits (point feet, legs of one or more links of any
+    :class:`~walker_mj.robot.RobotDescription`): '' if it fits (point or arc feet, legs of one or more links of any
     lengths; one link: the seed's walker as a description, ``three_link.json``, whose phase is q[0] as in the seed)."""
-    return "" if robot.foot.kind == "point" else f"{robot.foot.kind} feet"
+    return "" if robot.foot.kind in ("point", "arc") else f"{robot.foot.kind} feet"
 
 
 def stance_leg_phase(model: PlanarModel) -> np.ndarray:
-    """Row c of the phase's linear part (:func:`walker_mj.gait.planar_phase.linear_row`; point feet only)."""
+    """Row c of the phase's linear part (:func:`walker_mj.gait.planar_phase.linear_row`)."""
     return planar_phase.linear_row(model)
 
 
@@ -74,7 +81,7 @@ class PlanarHZD:
     """Virtual constraints y = H0 q - b(s(c q)) of a planar model.
 
     Attributes:
-        model: The planar model (point feet).
+        model: The planar model (point or arc feet).
         alpha: Bezier coefficients, (n - 1, M + 1).
         theta_plus, theta_minus: Phase at the start and the end of the step [rad] (arrays for a batch).
         c: Phase row, theta = c q (+ g).
@@ -267,6 +274,8 @@ class PlanarZeroDynamics:
     delta: float
     D: np.ndarray | None = None
     """The inertia matrix on the grid, (..., G, n, n) (None: the orbit evaluates it)."""
+    growth: np.ndarray | None = None
+    """Arc feet: E(theta) on the grid, (..., G) (zeta = E zeta+ - V); None for point feet (E = 1)."""
 
     @classmethod
     def build(cls, hzd: PlanarHZD, n_grid: int = 201) -> PlanarZeroDynamics:
@@ -281,15 +290,24 @@ class PlanarZeroDynamics:
         D = m.D(q)
         k1 = np.einsum("...j,...j->...", D[..., 0, :], dq)
         k2 = -m.G(q)[..., 0]
-        V = -dth * cumulative_simpson(k1 * k2, x=s, initial=0.0)
+        growth = None
+        if m.rho:  # d zeta / d theta = a zeta + kappa1 kappa2 (module docstring)
+            a = np.einsum("...i,...ij,...j->...", dq, m.dD_dq1(q), dq) / k1
+            growth = np.exp(dth * cumulative_simpson(a, x=s, initial=0.0))
+            V = -dth * growth * cumulative_simpson(k1 * k2 / growth, x=s, initial=0.0)
+        else:
+            V = -dth * cumulative_simpson(k1 * k2, x=s, initial=0.0)
         dq_plus = np.einsum("...ij,...j->...i", m.impact_matrix(q[..., -1, :]), dq[..., -1, :])
         delta = np.einsum("...j,...j->...", D[..., 0, 0, :], dq_plus) / k1[..., -1]
-        return cls(hzd, theta, s, q, dq, ddq, k1, k2, V, _scalar(delta), D)
+        return cls(hzd, theta, s, q, dq, ddq, k1, k2, V, _scalar(delta), D, growth)
 
     @property
     def delta2(self) -> float:
-        """Eigenvalue of the restricted Poincare map zeta-_{k+1} = delta^2 zeta-_k - V(theta-)."""
-        return self.delta**2
+        """Eigenvalue of the restricted Poincare map zeta-_{k+1} = delta^2 zeta-_k - V(theta-) (arc feet:
+        E(theta-) delta^2)."""
+        if self.growth is None:
+            return self.delta**2
+        return _scalar(self.growth[..., -1] * np.asarray(self.delta) ** 2)
 
     @property
     def zeta_star(self) -> float:
@@ -299,6 +317,8 @@ class PlanarZeroDynamics:
     def zeta(self, zeta_minus: float | np.ndarray | None = None) -> np.ndarray:
         """zeta(theta) on the grid for a step ending at zeta- (default: the fixed point), (..., G)."""
         zm = self.zeta_star if zeta_minus is None else zeta_minus
+        if self.growth is not None:
+            return self.growth * (np.asarray(self.delta) ** 2 * zm)[..., None] - self.V
         return (np.asarray(self.delta2) * zm)[..., None] - self.V
 
     def orbit(self, zeta_minus: float | None = None, floor: float | None = None) -> dict[str, np.ndarray | float]:

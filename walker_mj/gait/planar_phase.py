@@ -14,6 +14,14 @@ reproduce bit for bit).  Y > 0 (the hip above the foot in the shin's frame: ever
 derivatives of gait design go through it.  The first and second time derivatives follow from
 ``g' = (Y X' - X Y') / r2`` and ``g'' = (Y X'' - X Y'') / r2 - 2 (Y X' - X Y') (X X' + Y Y') / r2^2``,
 ``r2 = X^2 + Y^2``.
+
+Arc feet (radius rho, :mod:`walker_mj.model.planar`): the line runs from the stance arc's centre to the hip.  The
+centre is fixed on the shin's axis, L_0 - rho from the knee (or the hip, for one link), so the same formula holds
+with L_0 replaced by the pivot length L_0 - rho (:func:`pivot_lengths`): still exact and affine in q[0], and for one
+link theta = q[0], the closed form's q1 (the leg's axis runs through the arc's centre).  The centre rolls
+forward by rho per radian of the shin (x_c = -rho q[0]), and the hip, at ``x_c - R sin theta`` with
+``R = sqrt(X^2 + Y^2)``, advances while theta decreases: a gait whose theta falls monotonically along the step
+(the design's ``kappa1`` of one sign) has its hip moving forward, as for point feet.
 """
 
 from __future__ import annotations
@@ -21,20 +29,25 @@ from __future__ import annotations
 import numpy as np
 
 
-def leg_lengths(model) -> tuple[float, ...] | None:
-    """The stance leg's link lengths from the foot up when the hip line's angle is nonlinear in q, else None
-    (one link, or two equal links: theta is then the linear ``c q`` of :func:`linear_row`)."""
+def pivot_lengths(model) -> tuple[float, ...]:
+    """The stance leg's pivot lengths from the foot up: the shin's from its arc's centre (L_0 - rho; L_0 for a
+    point foot), then the other links' lengths."""
     leg = model.robot.leg
-    if model.rho:
-        raise ValueError("model: the hip-line phase needs point feet (arc feet: not yet)")
-    if len(leg) == 1 or (len(leg) == 2 and abs(leg[0].length - leg[1].length) <= 1e-12):
+    return (float(leg[-1].length) - model.rho,) + tuple(float(link.length) for link in reversed(leg[:-1]))
+
+
+def leg_lengths(model) -> tuple[float, ...] | None:
+    """The stance leg's pivot lengths (:func:`pivot_lengths`) when the hip line's angle is nonlinear in q, else
+    None (one link, or two equal pivot lengths: theta is then the linear ``c q`` of :func:`linear_row`)."""
+    L = pivot_lengths(model)
+    if len(L) == 1 or (len(L) == 2 and abs(L[0] - L[1]) <= 1e-12):
         return None
-    return tuple(float(link.length) for link in reversed(leg))
+    return L
 
 
 def linear_row(model) -> np.ndarray:
-    """Row c of the phase's linear part: q[0] + q[1] / 2 for two equal links (the mean of the shin's and thigh's
-    absolute angles), q[0] otherwise."""
+    """Row c of the phase's linear part: q[0] + q[1] / 2 for two equal pivot lengths (the mean of the shin's and
+    thigh's absolute angles), q[0] otherwise."""
     t, leg = model.tree, model.robot.leg
     if leg_lengths(model) is None and len(leg) == 2:
         return 0.5 * (model.W[t.stance[1]] + model.W[t.stance[0]])

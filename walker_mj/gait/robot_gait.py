@@ -53,7 +53,7 @@ OTHER_ROBOT_HINT = (
 
 def check_walkable(robot: RobotDescription) -> None:
     """Refuse, in one line, a description the described robots' engines cannot walk: legs of more
-    than :data:`MAX_LINKS` links, feet other than points (the gait's hip-line phase,
+    than :data:`MAX_LINKS` links, feet other than points or arcs (the gait's hip-line phase,
     :func:`~walker_mj.gait.planar_hzd.phase_misfit`), gravity above
     :data:`MAX_GRAVITY` or a value above :data:`MAX_VALUE`.
 
@@ -63,8 +63,8 @@ def check_walkable(robot: RobotDescription) -> None:
     misfit = phase_misfit(robot) or (f"legs of {robot.n_links} links" if robot.n_links > MAX_LINKS else "")
     if misfit:
         raise RobotError(
-            f"robot '{robot.name}': the engines walk legs of 1 to {MAX_LINKS} links with point feet (the gait's "
-            f"hip-line phase), not {misfit}"
+            f"robot '{robot.name}': the engines walk legs of 1 to {MAX_LINKS} links with point or arc feet (the "
+            f"gait's hip-line phase), not {misfit}"
         )
     if robot.gravity > MAX_GRAVITY:
         raise RobotError(

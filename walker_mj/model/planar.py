@@ -292,7 +292,7 @@ class PlanarModel:
     def dD_dq1(self, q: np.ndarray) -> np.ndarray:
         """Partial derivative of D with respect to q[0], (..., n, n) (zero for point feet)."""
         ph = self.phi(q)
-        out = np.zeros(ph.shape[:-1] + (self.n, self.n))
+        out = np.zeros(ph.shape[:-1] + (self.n, self.n), dtype=ph.dtype)
         if self.rho:
             w = -(self._p * np.sin(ph)) @ self.W
             out[..., 0, :] += self.rho * w
