@@ -254,6 +254,13 @@ class PlanarLayout(Layout):
         return float(qpos[1]) + self.leg_length + self._reach(qpos, leg, self.centre)[1] - self.rho
 
     def resting_state(self, q, dq) -> tuple[np.ndarray, np.ndarray]:
-        """(qpos, qvel) of (q, dq) on leg 0, its foot sphere resting on the floor at x = 0 and rolling."""
-        foot, foot_vel = resting_foot(float(q[0]), float(dq[0]), self.rho)
+        """(qpos, qvel) of (q, dq) on leg 0, its foot sphere resting on the floor at x = 0 and rolling.
+
+        An arc-footed model's points already roll (:mod:`walker_mj.model.planar`: its frame's origin is the contact
+        point at q[0] = 0 and stays put while the arc rolls), so its frame sits at (rho q[0], 0), at rest; a
+        point-footed model's frame is the engine sphere's end point (:func:`resting_foot`)."""
+        if self.model.rho:
+            foot, foot_vel = (self.model.rho * float(q[0]), 0.0), (0.0, 0.0)
+        else:
+            foot, foot_vel = resting_foot(float(q[0]), float(dq[0]), self.rho)
         return (floating_qpos(self.model, q, foot, stance=0), floating_qvel(self.model, q, dq, foot_vel, stance=0))
