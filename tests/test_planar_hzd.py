@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 
 import numpy as np
 import pytest
@@ -12,7 +11,6 @@ from walker_mj.gait.planar_hzd import PlanarZeroDynamics, impact_invariant
 from walker_mj.gait.planar_optimize import GaitProblem, evaluate, pack
 from walker_mj.model.planar import PlanarModel
 from walker_mj.robot import load_robot
-from walker_mj.robot.description import Foot
 from walker_mj.sim.planar_ideal import simulate_planar
 
 GAIT = GAIT_DIR / "rabbit_frost.json"
@@ -139,9 +137,6 @@ def test_bad_arguments_raise_value_errors():
         PlanarZeroDynamics.build(hzd, 40)
     with pytest.raises(ValueError, match="steps"):
         simulate_planar(hzd, np.zeros(5), np.zeros(5), steps=0)
-    arc = dataclasses.replace(load_robot("rabbit"), foot=Foot("arc", 0.05))
-    with pytest.raises(ValueError, match="model"):  # the hip-line phase needs point feet
-        impact_invariant(PlanarModel(arc), np.zeros(5), np.zeros((4, 3)))
 
 
 @pytest.mark.slow

@@ -223,9 +223,11 @@ class DrakeWalker:
         pd = require_drake()
         self.params = params if params is not None else WalkerParams()
         self.robot = robot
-        self.contact = contact if contact is not None else DrakeContact.defaults(self.params)
+        self.contact = contact if contact is not None else DrakeContact.defaults(self.params, robot=robot)
         self.contact.validate()
         self.foot_radius = float(self.contact.foot_radius)
+        if robot is not None and robot.foot.kind == "arc":  # the generated MJCF's sphere is the arc (robot.mjcf)
+            self.foot_radius = float(robot.foot.radius)
         if robot is None:
             self.r = self.params.r
             self.layout = ThreeLinkLayout(self.r, self.foot_radius)
