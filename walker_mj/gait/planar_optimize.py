@@ -1,5 +1,5 @@
 """Gait optimisation on the robot-generic HZD (:mod:`walker_mj.gait.planar_hzd`), FROST's RABBIT problem, for
-any robot of the family with legs of two or more links (point feet).
+any robot of the family with legs of one or more links (point or arc feet).
 
 Decision vector ``x = (q-, alpha_2 .. alpha_{M-1} (row-major), zeta-)``: the pre-impact
 configuration, the free Bezier coefficients and the zero dynamics' pre-impact energy.  The
@@ -287,7 +287,7 @@ def initial_guess(
     ``lift_knee`` mid-step.  Legs of two or more links (one link: the three-link design, walker_mj.gait.optimize).
     """
     n, M, N = model.n, problem.degree, model.robot.n_links
-    lengths = [link.length for link in model.robot.leg]  # thigh first
+    lengths = list(planar_phase.pivot_lengths(model))[::-1]  # thigh first; arc feet: the shin to its arc's centre
     q_minus = np.zeros(n)
     q_minus[2 * N] = np.pi
     q_minus[1:N] = knee

@@ -235,7 +235,10 @@ class PlanarLayout(Layout):
         return s[-3] - hx, s[-2] + self.leg_length - hz
 
     def guard_passed(self, s) -> bool:
-        return self._point(self.swing_coef, "swing_foot", s[: self.n])[0] >= ARM_DISTANCE
+        ahead = self._point(self.swing_coef, "swing_foot", s[: self.n])[0]
+        if self.model.rho:  # ahead of the rolling contact point (-rho q[0], 0), as the ideal engine's guard
+            ahead += self.model.rho * float(s[0])
+        return ahead >= ARM_DISTANCE
 
     def step_length(self, q_minus, qpos, stance: int) -> float:
         return self.rolling_x(qpos, 1 - stance) - self.rolling_x(qpos, stance)
