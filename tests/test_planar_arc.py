@@ -203,3 +203,28 @@ def test_point_foot_description_keeps_its_phase_and_no_growth():
     assert planar_phase.pivot_lengths(model) == (1.0,) and planar_phase.leg_lengths(model) is None
     zd = PlanarZeroDynamics.build(seed_hzd(walker_mj.load_gait("default")), 101)
     assert zd.growth is None and zd.delta2 == zd.delta**2
+
+
+@pytest.mark.parametrize("kind", ["one link", "three links"])
+def test_engine_start_rests_the_arc_on_the_floor_rolling(kind, arc_file):
+    """MuJoCo's start from an analytic state (PlanarLayout.resting_state): the stance foot sphere (radius rho) touches
+    the floor at x = 0 (its centre rho high), the contact's material point is at rest (MuJoCo's own Jacobian of that
+    point), and the layout reads back (q, dq) to 1e-12."""
+    import mujoco
+
+    from walker_mj.sim.mujoco_robot import RobotWalker
+
+    robot = ARC_ROBOTS[kind](arc_file)
+    w = RobotWalker(robot)
+    n = w.layout.n
+    q = np.r_[0.3, np.zeros(n - 2), np.pi] + np.linspace(-0.1, 0.1, n) * (np.arange(n) > 0)
+    dq = np.linspace(-1.2, 0.7, n)
+    w.set_resting_state(q, dq)
+    g = w.foot_geom[0]
+    centre = w.data.geom_xpos[g]
+    assert abs(centre[2] - robot.foot.radius) < 1e-12 and abs(centre[0]) < 1e-12
+    jacp = np.zeros((3, w.model.nv))
+    mujoco.mj_jac(w.model, w.data, jacp, None, np.array([0.0, 0.0, 0.0]), int(w.model.geom_bodyid[g]))
+    assert np.abs(jacp @ w.data.qvel).max() < 1e-12
+    q_back, dq_back = w.seed_state(0)
+    assert _close(q_back, q) and _close(dq_back, dq)
