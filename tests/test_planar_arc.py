@@ -228,3 +228,18 @@ def test_engine_start_rests_the_arc_on_the_floor_rolling(kind, arc_file):
     assert np.abs(jacp @ w.data.qvel).max() < 1e-12
     q_back, dq_back = w.seed_state(0)
     assert _close(q_back, q) and _close(dq_back, dq)
+
+
+def test_closed_form_arc_gait_walks_the_generic_stack_with_its_period():
+    """The closed form's 20 mm arc-foot gait enters the generic stack by its one seam (``as_robot_gait``: packed on
+    its params' arc-footed description, alpha_0 and alpha_1 from the generic impact invariance): the generic ideal
+    engine's step period and dq1- equal the closed-form ideal engine's to 1e-9 relative."""
+    from walker_mj.gait.robot_gait import as_robot_gait
+
+    g = walker_mj.load_gait(ARC_GAIT_20MM)
+    generic = walker_mj.simulate(as_robot_gait(g), engine="ideal", steps=1)
+    closed = walker_mj.simulate(g, engine="ideal", steps=1)
+    assert generic.status == closed.status == "ok"
+    a, b = generic.steps[0], closed.steps[0]
+    assert a.period == pytest.approx(b.period, rel=1e-9, abs=0)
+    assert a.dq1_minus == pytest.approx(b.dq1_minus, rel=1e-9, abs=0)
