@@ -172,6 +172,15 @@ def test_designed_arc_gait_walks_its_orbit_in_the_ideal_engine(designed):
         assert step.period == pytest.approx(ref.period, rel=1e-6)
 
 
+def test_clf_qp_walks_the_designed_arc_gait(designed):
+    """The CLF-QP (on the numpy law's outputs: the compiled map has no rolling terms) walks the designed gait ``ok`` in
+    the ideal engine, on its orbit's period to 1e-6."""
+    run = walker_mj.simulate(designed, engine="ideal", steps=2, controller="clf-qp")
+    assert run.status == "ok", run.message
+    for step in run.steps:
+        assert step.period == pytest.approx(designed.reference().period, rel=1e-6)
+
+
 def test_designed_arc_gait_walks_in_mujoco_at_matched_contact(designed):
     """MuJoCo (the generated MJCF's 0.1 m foot spheres) at the matched contact walks the designed gait ``ok``, every
     step's period within 1 % of the orbit's."""

@@ -75,7 +75,8 @@ class PlanarCLFQP:
 
         self._solve_qp = quadprog.solve_qp
         self.hzd, self.reference = hzd, reference
-        self._io_map = planar_compiled.CompiledHZD(hzd).io_map if planar_compiled.available() else hzd.io_map
+        fast = planar_compiled.available() and not hzd.model.rho  # arc feet: the numpy map (no compiled rolling)
+        self._io_map = planar_compiled.CompiledHZD(hzd).io_map if fast else hzd.io_map
         self.torque_limit = _positive("torque_limit", torque_limit, allow_none=True)
         self.eps, self.penalty = _positive("eps", eps), _positive("penalty", penalty)
         self.kp, self.kd = _positive("kp", kp), _positive("kd", kd)
