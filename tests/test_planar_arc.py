@@ -172,6 +172,19 @@ def test_designed_arc_gait_walks_its_orbit_in_the_ideal_engine(designed):
         assert step.period == pytest.approx(ref.period, rel=1e-6)
 
 
+def test_full_order_poincare_eigenvalue_is_the_growth_times_delta_squared(designed):
+    """The full-order Poincare map of the ideal engine (central differences, kp 400, kd 40) has its largest eigenvalue
+    at the zero dynamics' E(theta-) delta^2 (1e-7), which the rolling moves away from delta^2 alone (> 1e-4); the
+    transverse ones are small (< 1e-5)."""
+    from walker_mj.sim.planar_poincare import poincare_jacobian
+
+    zd = designed.zero_dynamics
+    assert abs(zd.delta2 - zd.delta**2) > 1e-4
+    ev = np.linalg.eigvals(poincare_jacobian(designed.hzd, np.concatenate(designed.post_impact_state())))
+    ev = ev[np.argsort(-np.abs(ev))]
+    assert abs(ev[0] - zd.delta2) < 1e-7 and np.abs(ev[1:]).max() < 1e-5
+
+
 def test_clf_qp_walks_the_designed_arc_gait(designed):
     """The CLF-QP (on the numpy law's outputs: the compiled map has no rolling terms) walks the designed gait ``ok`` in
     the ideal engine, on its orbit's period to 1e-6."""
