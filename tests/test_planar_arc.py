@@ -265,3 +265,25 @@ def test_closed_form_arc_gait_walks_the_generic_stack_with_its_period():
     a, b = generic.steps[0], closed.steps[0]
     assert a.period == pytest.approx(b.period, rel=1e-9, abs=0)
     assert a.dq1_minus == pytest.approx(b.dq1_minus, rel=1e-9, abs=0)
+
+
+@pytest.mark.parametrize("kind", ["one link", "two links"])
+def test_design_jacobians_with_arc_feet_match_central_differences(kind, arc_file):
+    """The design's exact complex-step Jacobians go through the rolling terms (D(q0), dD/dq0, the growth E): cost,
+    equalities and inequalities agree with central differences (step 1e-6) to 1e-5 (1 + |fd|) at the symmetric start
+    of an arc-footed robot (the seed's set for one link, FROST's for two)."""
+    from walker_mj.gait.planar_optimize import GaitProblem, evaluate as design_eval, initial_guess, jacobians
+
+    model = PlanarModel(ARC_ROBOTS[kind](arc_file))
+    problem = GaitProblem(constraints="seed" if kind == "one link" else "frost", speed=0.6, degree=6)
+    x = initial_guess(model, problem)
+    x = x + 0.01 * np.random.default_rng(5).standard_normal(x.size) * np.r_[np.ones(x.size - 1), 0.0]
+    J = jacobians(model, problem, x)
+    for key in ("cost", "eq", "ineq"):
+        cols = []
+        for e in np.eye(x.size) * 1e-6:
+            hi, lo = design_eval(model, problem, x + e)[key], design_eval(model, problem, x - e)[key]
+            cols.append((np.asarray(hi) - np.asarray(lo)) / 2e-6)
+        fd = np.column_stack(cols)
+        d = J["d_" + key].reshape(fd.shape)
+        assert np.all(np.abs(d - fd) <= 1e-5 * (1.0 + np.abs(fd))), key
