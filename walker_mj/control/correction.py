@@ -14,24 +14,53 @@ conditions on [s0, s_c], zero after s_c (so b_c joins b with zero slope) and
 continued linearly before s0.  The corrected output starts at zero error and zero
 rate: the law then only holds the shifted constraint and the robot returns to the
 designed surface smoothly by s_c.
+
+The same correction serves any number of outputs: the three-link controller's two
+(:class:`~walker_mj.control.hzd.HZDController`) and a described robot's n - 1
+(:class:`~walker_mj.control.planar.PlanarHZDController`); :func:`hermite_basis` is the one
+pure-float form of the Hermite weights that every path evaluates (numpy, interpreted and the
+compiled law of :mod:`walker_mj.sim.planar_corrected`).
 """
 
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numpy as np
 
 
+def hermite_basis(s, s0, invL):
+    """The weights (h00, h10, d00, d10, dd00, dd10) of the correction at phase s, for p = e h00 + w h10,
+    dp/ds = e d00 + w d10, d2p/ds2 = e dd00 + w dd10 with w = v L (L = 1 / invL = s_c - s0): the cubic Hermite on
+    (s0, s0 + L), its linear continuation before s0 and zero after (plain floats: compiled by numba as it is)."""
+    x = (s - s0) * invL
+    if x <= 0.0:
+        return 1.0, x, 0.0, invL, 0.0, 0.0
+    if x >= 1.0:
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    x2 = x * x
+    i2 = invL * invL
+    return (
+        2.0 * x2 * x - 3.0 * x2 + 1.0,
+        x2 * x - 2.0 * x2 + x,
+        (6.0 * x2 - 6.0 * x) * invL,
+        (3.0 * x2 - 4.0 * x + 1.0) * invL,
+        (12.0 * x - 6.0) * i2,
+        (6.0 * x - 4.0) * i2,
+    )
+
+
 @dataclasses.dataclass(frozen=True)
 class Correction:
-    """The polynomial p(s) of one step (arrays of the two outputs q2, q3).
+    """The polynomial p(s) of one step (arrays of the outputs: q2, q3 for the three-link walker, q[1:] for a
+    described robot).
 
     Attributes:
         s0: Phase at the impact (start of the correction).
         sc: Phase by which p and p' vanish (> s0).
-        e: p(s0) = post-impact output error [rad], shape (2,).
-        v: p'(s0) = its rate with respect to s [rad], shape (2,).
+        e: p(s0) = post-impact output error [rad], shape (k,).
+        v: p'(s0) = its rate with respect to s [rad], shape (k,).
     """
 
     s0: float
@@ -40,24 +69,33 @@ class Correction:
     v: np.ndarray
 
     def eval_s(self, s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """p, dp/ds, d2p/ds2 at phase s, each (2,)."""
-        L = self.sc - self.s0
-        x = (s - self.s0) / L
-        if x >= 1.0:
-            z = np.zeros(2)
-            return z, z, z
-        if x <= 0.0:
-            return self.e + self.v * (s - self.s0), self.v.copy(), np.zeros(2)
-        h00, h10 = 2 * x**3 - 3 * x**2 + 1, x**3 - 2 * x**2 + x
-        d00, d10 = 6 * x**2 - 6 * x, 3 * x**2 - 4 * x + 1
-        dd00, dd10 = 12 * x - 6, 6 * x - 4
-        vL = self.v * L
-        return (self.e * h00 + vL * h10, (self.e * d00 + vL * d10) / L, (self.e * dd00 + vL * dd10) / L**2)
+        """p, dp/ds, d2p/ds2 at phase s, each (k,) (:func:`hermite_basis`)."""
+        h00, h10, d00, d10, dd00, dd10 = hermite_basis(float(s), self.s0, 1.0 / (self.sc - self.s0))
+        w = self.v * (self.sc - self.s0)
+        return self.e * h00 + w * h10, self.e * d00 + w * d10, self.e * dd00 + w * dd10
 
     def scalar_terms(self) -> tuple[float, float, float, float, float, float]:
         """(s0, 1/L, e2, e3, v2 L, v3 L) for the pure-float path."""
         L = self.sc - self.s0
         return (float(self.s0), 1.0 / L, float(self.e[0]), float(self.e[1]), float(self.v[0] * L), float(self.v[1] * L))
+
+    def packed(self) -> np.ndarray:
+        """[s0, 1/L, e (k), v L (k)]: the correction as the compiled generic law takes it
+        (:func:`walker_mj.sim.planar_corrected.corrected_closed_loop`)."""
+        L = self.sc - self.s0
+        return np.ascontiguousarray(np.concatenate([[self.s0, 1.0 / L], self.e, self.v * L]), dtype=float)
+
+
+def from_outputs(s0: float, sdot: float, y, dy, sc: float, min_phase_rate: float = 1e-3) -> Correction | None:
+    """The correction of a step whose post-impact phase is s0 (rate ``sdot`` [1/s]) and outputs y [rad], dy/dt
+    [rad/s] (any number), or None when it cannot apply (s0 >= sc, |sdot| < ``min_phase_rate``, a non-finite
+    value): e = y, v = dy / sdot."""
+    y, dy = np.asarray(y, dtype=float), np.asarray(dy, dtype=float)
+    if not (np.all(np.isfinite(y)) and np.all(np.isfinite(dy)) and math.isfinite(s0) and math.isfinite(sdot)):
+        return None
+    if s0 >= sc or abs(sdot) < min_phase_rate:
+        return None
+    return Correction(s0=float(s0), sc=float(sc), e=y, v=dy / sdot)
 
 
 def make_correction(
@@ -75,9 +113,5 @@ def make_correction(
         return None
     s0 = float(vc.phase(q[0]))
     sdot = dq[0] / vc.dtheta
-    if s0 >= sc or abs(sdot) < min_phase_rate:
-        return None
     b, db, _ = vc.eval_q1(q[0])
-    e = q[1:] - b
-    v = (dq[1:] - db * dq[0]) / sdot
-    return Correction(s0=s0, sc=float(sc), e=e, v=v)
+    return from_outputs(s0, sdot, q[1:] - b, dq[1:] - db * dq[0], sc, min_phase_rate)

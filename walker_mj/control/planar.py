@@ -9,6 +9,13 @@ clipped evaluations are counted (``n_saturated``: a ``saturated`` status, as for
 Where numba is installed the law and the phase are the compiled ones
 (:class:`~walker_mj.sim.planar_compiled.CompiledHZD`, equal to the numpy law to 1e-12), which the compiled
 MuJoCo ticks run too.
+
+The impact-aware outputs of the three-link controller (Morris and Grizzle, :mod:`walker_mj.control.correction`) for
+any n: with ``correction_phase`` set, :meth:`PlanarHZDController.on_impact` (which every engine's loop calls at the
+start and at each stance switch) arms a cubic Hermite p(s) from the post-impact output error and its rate to zero at
+s_c, and the law tracks y - p(s) (zero error and rate right after the impact).  While armed the law is
+:func:`walker_mj.sim.planar_corrected.corrected_closed_loop` (compiled where numba is, else :meth:`corrected`, its
+numpy form); unarmed (no ``correction_phase``) and past s_c the torques are bit for bit those of the plain law.
 """
 
 from __future__ import annotations
@@ -16,6 +23,7 @@ from __future__ import annotations
 import numpy as np
 
 from walker_mj.control.base import Controller
+from walker_mj.control.correction import Correction, from_outputs
 from walker_mj.control.gains import Gains
 
 PLANAR_GAINS = Gains(kp=400.0, kd=40.0)
@@ -29,29 +37,116 @@ class PlanarHZDController(Controller):
         hzd: The virtual constraints on their analytic model.
         kp, kd: Output gains [1/s^2, 1/s].
         torque_limit: Motor torque limit [N m] (None: none).
+        correction_phase: Phase s_c in (0, 1] by which the impact-aware correction vanishes, or None (the
+            default) for the plain outputs; armed by :meth:`on_impact`.
     """
 
     def __init__(
-        self, hzd, kp: float = PLANAR_GAINS.kp, kd: float = PLANAR_GAINS.kd, torque_limit: float | None = None
+        self,
+        hzd,
+        kp: float = PLANAR_GAINS.kp,
+        kd: float = PLANAR_GAINS.kd,
+        torque_limit: float | None = None,
+        correction_phase: float | None = None,
     ) -> None:
         Gains(kp, kd)  # validates both
         if torque_limit is not None and not (np.isfinite(torque_limit) and torque_limit > 0):
             raise ValueError(f"torque_limit must be a positive number [N m] or None, got {torque_limit!r}")
+        if correction_phase is not None and (
+            isinstance(correction_phase, bool) or not (0.0 < float(correction_phase) <= 1.0)
+        ):
+            raise ValueError(f"correction_phase must be in (0, 1] or None, got {correction_phase!r}")
+        self.correction_phase = None if correction_phase is None else float(correction_phase)
+        self.correction: Correction | None = None
+        """The armed correction (None: the plain outputs)."""
+        self.corr_packed: np.ndarray | None = None
+        """:attr:`correction` packed for the compiled law (:meth:`Correction.packed`), None when unarmed."""
         self.hzd, self.kp, self.kd = hzd, float(kp), float(kd)
         self.torque_limit = None if torque_limit is None else float(torque_limit)
         self.n = hzd.model.n
         self.n_saturated, self.demand_peak = 0, 0.0
         self._to_u = hzd.model.B_motor[1:]
-        from walker_mj.sim import planar_compiled  # numba's import takes about a second: only for a described robot
+        # numba's import takes about a second: only for a described robot
+        from walker_mj.sim import planar_compiled, planar_corrected
 
         self.compiled = planar_compiled.CompiledHZD(hzd) if planar_compiled.available() and not hzd.model.rho else None
         """The compiled law (None: the numpy one)."""
         self._T = np.ascontiguousarray(np.linalg.inv(self._to_u))  # tau = T u
         self._to_u = np.ascontiguousarray(self._to_u)
         self._saturate = planar_compiled.saturate
+        self._corrected = planar_corrected.corrected_closed_loop
+        self._corrected_io = planar_corrected.corrected_io_map
+
+    def on_impact(self, q_plus: np.ndarray, dq_plus: np.ndarray) -> None:
+        """Arm the impact-aware correction for the step starting at (q+ [rad], dq+ [rad/s]) (with a
+        ``correction_phase``; none where the phase is already past it or barely moves)."""
+        self.correction = self.corr_packed = None
+        if self.correction_phase is None:
+            return
+        q, dq = np.asarray(q_plus, dtype=float), np.asarray(dq_plus, dtype=float)
+        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(dq))):
+            return
+        hzd = self.hzd
+        y, dy = hzd.outputs(q, dq)
+        sdot = float(hzd.theta_row(q) @ dq) / hzd.dtheta
+        self.correction = from_outputs(float(hzd.phase(q)), sdot, y, dy, self.correction_phase)
+        if self.correction is not None:
+            self.corr_packed = self.correction.packed()
+
+    def corrected_io(self, q: np.ndarray, dq: np.ndarray) -> dict[str, np.ndarray]:
+        """:meth:`PlanarHZD.io_map` of the corrected outputs y - p(s) in numpy (the equations of
+        :mod:`walker_mj.sim.planar_corrected`; past s_c, and unarmed, the plain map)."""
+        hzd, q, dq, corr = self.hzd, np.asarray(q, dtype=float), np.asarray(dq, dtype=float), self.correction
+        io = hzd.io_map(q, dq)
+        s = float(hzd.phase(q))
+        if corr is None or (s - corr.s0) / (corr.sc - corr.s0) >= 1.0:
+            return io
+        row, dth = hzd.theta_row(q), hzd.dtheta
+        ds = float(row @ dq) / dth
+        p, dp, ddp = corr.eval_s(s)
+        A = io["LgLf"] - np.outer(dp, row @ io["DiB"]) / dth
+        curv = float(hzd.theta_curvature(q, dq))
+        rhs = io["LgLf"] @ io["u0"] - dp * float(row @ io["DiH"]) / dth + ddp * ds**2 + dp * curv / dth
+        return io | {"y": io["y"] - p, "dy": io["dy"] - dp * ds, "LgLf": A, "u0": np.linalg.solve(A, rhs)}
+
+    def io_map(self, q: np.ndarray, dq: np.ndarray) -> dict[str, np.ndarray]:
+        """The outputs' dynamics the law tracks at (q, dq) (corrected while armed): {"y", "dy", "LgLf", "u0",
+        "DiB", "DiH"} as :meth:`PlanarHZD.io_map`, compiled where numba is."""
+        if self.compiled is None:
+            return self.corrected_io(q, dq) if self.corr_packed is not None else self.hzd.io_map(q, dq)
+        if self.corr_packed is None:
+            return self.compiled.io_map(q, dq)
+        k, n = self.n - 1, self.n
+        out = {
+            "y": np.empty(k),
+            "dy": np.empty(k),
+            "LgLf": np.empty((k, k)),
+            "u0": np.empty(k),
+            "DiB": np.empty((n, k)),
+            "DiH": np.empty(n),
+        }
+        q, dq = np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(dq, dtype=float)
+        self._corrected_io(q, dq, self.compiled.law, self.corr_packed, *out.values())
+        return out
+
+    def corrected(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+        """The law in numpy on :meth:`corrected_io`: u on q[1:] giving ddy_c = -kp y_c - kd dy_c."""
+        io = self.corrected_io(q, dq)
+        return io["u0"] + np.linalg.solve(io["LgLf"], -self.kp * io["y"] - self.kd * io["dy"])
+
+    def _law(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+        """The unclipped input: the corrected law while a correction is armed, else the plain one."""
+        if self.corr_packed is None:
+            return (self.compiled or self.hzd).closed_loop(q, dq, self.kp, self.kd)[0]
+        if self.compiled is None:
+            return self.corrected(q, dq)
+        u, ddq = np.empty(self.n - 1), np.empty(self.n)
+        q, dq = np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(dq, dtype=float)
+        self._corrected(q, dq, self.compiled.law, self.corr_packed, self.kp, self.kd, u, ddq)
+        return u
 
     def torque(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
-        u = (self.compiled or self.hzd).closed_loop(q, dq, self.kp, self.kd)[0]
+        u = self._law(q, dq)
         if self.torque_limit is None:
             return u
         if self.compiled is not None:  # the compiled ticks' own clipping (planar_compiled.saturate)

@@ -11,7 +11,6 @@ from __future__ import annotations
 import numpy as np
 
 from walker_mj.control.base import Controller
-from walker_mj.control.planar import PlanarHZDController
 from walker_mj.control.planar_clf_qp import PlanarCLFQP
 
 
@@ -32,7 +31,9 @@ class PlanarCLFQPController(Controller):
         hzd: The virtual constraints on their analytic model.
         kp, kd: Gains of the QP's ``pd`` reference [1/s^2, 1/s].
         torque_limit: Motor torque bound [N m] on every motor (None: no box).
-        **options: :class:`~walker_mj.control.planar_clf_qp.PlanarCLFQP`'s ``eps``, ``penalty``, ``reference``.
+        **options: :class:`~walker_mj.control.planar_clf_qp.PlanarCLFQP`'s ``eps``, ``penalty``, ``reference``,
+            ``friction``, ``min_normal_force`` (the stance foot's rows) and ``correction_phase`` (the outputs'
+            impact-aware correction, armed by :meth:`on_impact`).
     """
 
     def __init__(self, hzd, kp: float, kd: float, torque_limit: float | None = None, **options) -> None:
@@ -40,7 +41,11 @@ class PlanarCLFQPController(Controller):
         self.hzd, self.kp, self.kd, self.torque_limit = hzd, self.qp.kp, self.qp.kd, self.qp.torque_limit
         self.n = hzd.model.n
         self.demand_peak = 0.0
-        self._phase = PlanarHZDController(hzd, kp, kd)
+        self._phase = self.qp.outputs
+
+    def on_impact(self, q_plus: np.ndarray, dq_plus: np.ndarray) -> None:
+        """Arm the outputs' impact-aware correction (with a ``correction_phase``; the loop calls it at each switch)."""
+        self.qp.on_impact(q_plus, dq_plus)
 
     @property
     def n_saturated(self) -> int:
@@ -70,6 +75,8 @@ class PlanarCLFQPController(Controller):
             "ticks": qp.ticks,
             "saturated_ticks": qp.saturated_ticks,
             "relaxed_ticks": qp.relaxed_ticks,
+            "contact_active_ticks": qp.contact_ticks,
+            "infeasible_ticks": qp.infeasible_ticks,
             "delta_max": qp.delta_max,
             "tau_peak": qp.tau_peak,
             "demand_peak_motor_torque": self.demand_peak,

@@ -1,13 +1,15 @@
-"""The RES-CLF QP with the motor box for any described planar biped: n - 1 outputs of a :class:`PlanarHZD`.
+"""The RES-CLF QP with the motor box and the stance foot's contact rows for any described planar biped: n - 1
+outputs of a :class:`PlanarHZD`.
 
 The three-link controller (:mod:`walker_mj.control.clf_qp`, docs/clf_qp.md) for n - 1 outputs
-(four for RABBIT), without its contact rows.  In the output accelerations mu = ddy, with
+(four for RABBIT).  In the output accelerations mu = ddy, with
 u = u0 + (LgLf)^-1 mu (:meth:`~walker_mj.gait.planar_hzd.PlanarHZD.io_map`) and the motor torques
 tau = T u (:meth:`PlanarHZD.motor_torque`):
 
     minimise   |mu - mu_ref|^2 + p delta^2                       over (mu, delta)
     subject to LfV + LgV mu + (gamma / eps) V <= delta            relaxed RES-CLF condition
                |tau_j| <= L for every motor j                     motor box
+               F_y >= F_min,  |F_x| <= mu_f F_y                  stance foot: normal force, friction cone
 
 with V = sum_i eta_i^T P_eps eta_i, eta_i = (y_i, dy_i), P the CARE solution of the double
 integrator (:func:`~walker_mj.control.clf_qp.care_double_integrator`), P_eps = diag(1/eps, 1) P
@@ -15,17 +17,33 @@ diag(1/eps, 1), gamma = 1 / lambda_max(P); mu_ref = -kp y - kd dy (``reference="
 (``"min-norm"``).  At eps = 0.05 feedback linearisation at (kp, kd) = (400, 40) meets the RES-CLF
 condition at every state (A_cl^T P_eps + P_eps A_cl + (gamma/eps) P_eps is negative definite for eps
 in about [0.03, 0.105]), so where no motor bound binds the QP returns feedback linearisation's u.
-The QP (n variables, 2 (n - 1) + 1 rows) is solved by quadprog (Goldfarb-Idnani, exact active set);
-the output dynamics come from the compiled law (:mod:`walker_mj.sim.planar_compiled`) where numba is
-installed, else from :meth:`PlanarHZD.io_map`.
+The stance force F (:meth:`~walker_mj.model.planar.PlanarModel.stance_force`) is affine in ddq = D^-1 (B u - H),
+which is affine in mu, so its rows are linear in mu (Galloway et al. 2015); ``friction`` (mu_f, default the closed
+form's :data:`~walker_mj.control.clf_qp.DEFAULT_FRICTION`) and ``min_normal_force`` (F_min, default 0) are the
+controller's settings, None switching a row off.  Where the contact rows exclude the whole box the QP is solved on the
+box alone (counted as infeasible), as the three-link QP does.  The outputs may carry the impact-aware correction
+(``correction_phase``, :mod:`walker_mj.control.correction`, armed by :meth:`PlanarCLFQP.on_impact`).
+The QP (n variables, 2 (n - 1) + 4 rows) is solved by quadprog (Goldfarb-Idnani, exact active set);
+the output dynamics come from the compiled law (:mod:`walker_mj.sim.planar_compiled`,
+:mod:`walker_mj.sim.planar_corrected`) where numba is installed, else from :meth:`PlanarHZD.io_map`.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from walker_mj.control.clf_qp import DEFAULT_EPS, DEFAULT_PENALTY, REFERENCES, care_double_integrator
+from walker_mj.control.clf_qp import (
+    DEFAULT_EPS,
+    DEFAULT_FRICTION,
+    DEFAULT_PENALTY,
+    REFERENCES,
+    care_double_integrator,
+)
+from walker_mj.control.planar import PlanarHZDController
 from walker_mj.gait.planar_hzd import PlanarHZD
+
+CONTACT_ROWS = ("normal_force", "friction_fwd", "friction_bwd")
+"""The contact rows of the QP, after the CLF row and the motor box (the three-link QP's labels)."""
 
 
 def _positive(name: str, value, allow_none: bool = False):
@@ -47,8 +65,12 @@ class PlanarCLFQP:
         eps, penalty: RES-CLF rate parameter [s] and the relaxation's weight p.
         kp, kd: Gains of the ``pd`` reference [1/s^2, 1/s].
         reference: ``"pd"`` or ``"min-norm"``.
+        friction: Friction coefficient of the stance foot's cone (> 0), None for no cone.
+        min_normal_force: Smallest stance normal force allowed [N] (>= 0), None for no row.
+        correction_phase: The outputs' impact-aware correction (as :class:`PlanarHZDController`'s; None: plain).
 
     Attributes (since construction): ``ticks``, ``saturated_ticks`` (a motor bound active),
+    ``contact_ticks`` (a contact row active), ``infeasible_ticks`` (the contact rows excluded the box),
     ``relaxed_ticks`` (delta > 1e-9), ``delta_max``, ``tau_peak`` (largest |tau| applied [N m]).
     """
 
@@ -61,6 +83,9 @@ class PlanarCLFQP:
         kp: float = 400.0,
         kd: float = 40.0,
         reference: str = "pd",
+        friction: float | None = DEFAULT_FRICTION,
+        min_normal_force: float | None = 0.0,
+        correction_phase: float | None = None,
     ) -> None:
         try:
             import quadprog  # the test extra's (and the qp extra's) QP solver
@@ -71,31 +96,56 @@ class PlanarCLFQP:
             raise TypeError(f"hzd must be a PlanarHZD, got {type(hzd).__name__}")
         if reference not in REFERENCES:
             raise ValueError(f"reference must be one of {REFERENCES}, got {reference!r}")
-        from walker_mj.sim import planar_compiled
-
         self._solve_qp = quadprog.solve_qp
         self.hzd, self.reference = hzd, reference
-        self._io_map = planar_compiled.CompiledHZD(hzd).io_map if planar_compiled.available() else hzd.io_map
         self.torque_limit = _positive("torque_limit", torque_limit, allow_none=True)
+        self.friction = _positive("friction", friction, allow_none=True)
+        if min_normal_force is not None and not (
+            isinstance(min_normal_force, (int, float)) and np.isfinite(min_normal_force) and min_normal_force >= 0
+        ):
+            raise ValueError(f"min_normal_force must be >= 0 and finite, or None, got {min_normal_force!r}")
+        self.min_normal_force = None if min_normal_force is None else float(min_normal_force)
         self.eps, self.penalty = _positive("eps", eps), _positive("penalty", penalty)
         self.kp, self.kd = _positive("kp", kp), _positive("kd", kd)
+        self.outputs = PlanarHZDController(hzd, self.kp, self.kd, correction_phase=correction_phase)
+        """The outputs (and their correction) whose dynamics the QP shapes."""
         p11, p12, p22, gamma = care_double_integrator()
         self._clf = (p11 / self.eps**2, p12 / self.eps, p22, gamma / self.eps)
         self._T = np.linalg.inv(hzd.model.B_motor[1:])  # tau = T u
         k = hzd.model.n - 1
         self._G = 2.0 * np.diag(np.r_[np.ones(k), self.penalty])
-        self.ticks = self.saturated_ticks = self.relaxed_ticks = 0
+        self.ticks = self.saturated_ticks = self.relaxed_ticks = self.contact_ticks = self.infeasible_ticks = 0
         self.delta_max = self.tau_peak = 0.0
 
+    def on_impact(self, q_plus: np.ndarray, dq_plus: np.ndarray) -> None:
+        """Arm the outputs' impact-aware correction for the step starting at (q+, dq+) (with a correction phase)."""
+        self.outputs.on_impact(q_plus, dq_plus)
+
+    def stance_rows(self, q: np.ndarray, dq: np.ndarray, io: dict, Ainv: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The stance force F = f + G mu [N] over the output accelerations: (f (2,), G (2, n - 1)), F = (F_x, F_y).
+
+        F is affine in ddq (:meth:`~walker_mj.model.planar.PlanarModel.stance_force`) and ddq = D^-1 B (u0 + Ainv mu)
+        - D^-1 H, so f is F at mu = 0 and G's columns the differences of F along D^-1 B Ainv's columns."""
+        ddq0 = io["DiB"] @ io["u0"] - io["DiH"]
+        cols = (io["DiB"] @ Ainv).T
+        F = self.hzd.model.stance_force(q, dq, np.vstack([ddq0, ddq0 + cols]))
+        return F[0], (F[1:] - F[0]).T
+
     def problem(self, q: np.ndarray, dq: np.ndarray) -> dict[str, np.ndarray]:
-        """The QP at a state: u = u0 + Ainv mu, tau = tau0 + K mu, the CLF row g . mu <= h + delta, mu_ref."""
-        io = self._io_map(q, dq)
+        """The QP at a state: u = u0 + Ainv mu, tau = tau0 + K mu, the CLF row g . mu <= h + delta, mu_ref, and the
+        stance force f + G mu (``force``, ``force_map``; None without a contact row)."""
+        q, dq = np.asarray(q, dtype=float), np.asarray(dq, dtype=float)
+        io = self.outputs.io_map(q, dq)
         y, dy = io["y"], io["dy"]
         ca, cb, cc, rate = self._clf
         V = float(ca * y @ y + 2.0 * cb * y @ dy + cc * dy @ dy)
         Ainv = np.linalg.inv(io["LgLf"])
         ref = -self.kp * y - self.kd * dy if self.reference == "pd" else np.zeros_like(y)
+        contact = self.friction is not None or self.min_normal_force is not None
+        f, G = self.stance_rows(q, dq, io, Ainv) if contact else (None, None)
         return {
+            "force": f,
+            "force_map": G,
             "u0": io["u0"],
             "Ainv": Ainv,
             "tau0": self._T @ io["u0"],
@@ -105,10 +155,25 @@ class PlanarCLFQP:
             "mu_ref": ref,
         }
 
+    def contact_columns(self, pr: dict) -> tuple[np.ndarray, np.ndarray]:
+        """The contact rows in quadprog's form C^T mu >= b: (C (n - 1, rows), b), in :data:`CONTACT_ROWS` order
+        (those switched on)."""
+        f, G = pr["force"], pr["force_map"]
+        cols, rhs = [], []
+        if self.min_normal_force is not None:  # F_y = f_y + G_y mu >= F_min
+            cols.append(G[1])
+            rhs.append(self.min_normal_force - f[1])
+        if self.friction is not None:  # mu_f F_y -+ F_x >= 0
+            m = self.friction
+            cols += [m * G[1] - G[0], m * G[1] + G[0]]
+            rhs += [f[0] - m * f[1], -f[0] - m * f[1]]
+        k = pr["mu_ref"].size
+        return np.array(cols).reshape(-1, k).T, np.array(rhs)
+
     def __call__(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         pr = self.problem(q, dq)
         k = pr["mu_ref"].size
-        # quadprog: min 1/2 z^T G z - a^T z subject to C^T z >= b, z = (mu, delta); columns: CLF, box
+        # quadprog: min 1/2 z^T G z - a^T z subject to C^T z >= b, z = (mu, delta); columns: CLF, box, contact
         box = self.torque_limit is not None
         C, rhs = np.zeros((k + 1, 1 + 2 * k * box)), np.empty(1 + 2 * k * box)
         C[:k, 0], C[k, 0], rhs[0] = -pr["g"], 1.0, -pr["h"]
@@ -118,11 +183,22 @@ class PlanarCLFQP:
             rhs[1 : k + 1], rhs[k + 1 :] = t0 - L, -L - t0
         a = np.zeros(k + 1)
         a[:k] = 2.0 * pr["mu_ref"]
-        z, _, _, _, _, active = self._solve_qp(self._G, a, C, rhs)
+        n_base = C.shape[1]
+        if pr["force"] is not None:
+            Cc, bc = self.contact_columns(pr)
+            C = np.hstack([C, np.vstack([Cc, np.zeros((1, Cc.shape[1]))])])
+            rhs = np.concatenate([rhs, bc])
+        try:
+            z, _, _, _, _, active = self._solve_qp(self._G, a, C, rhs)
+        except ValueError:  # the contact rows exclude the whole box: solved on the box alone, as the three-link QP
+            self.infeasible_ticks += 1
+            z, _, _, _, _, active = self._solve_qp(self._G, a, C[:, :n_base], rhs[:n_base])
         mu, delta = z[:k], float(z[k])
         u = pr["u0"] + pr["Ainv"] @ mu
         self.ticks += 1
-        self.saturated_ticks += int(np.any(np.asarray(active) > 1))  # quadprog's active rows are 1-based
+        active = np.asarray(active)  # quadprog's active rows are 1-based, 0 padded
+        self.saturated_ticks += int(np.any((active > 1) & (active <= n_base)))
+        self.contact_ticks += int(np.any(active > n_base))
         if delta > 1e-9:
             self.relaxed_ticks += 1
             self.delta_max = max(self.delta_max, delta)

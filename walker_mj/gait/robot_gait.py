@@ -231,16 +231,18 @@ class RobotGait:
     def controller(self, gains=None, torque_limit: float | None = None, kind: str = "fl", **options):
         """The gait's controller: ``fl`` (or ``hzd``), the feedback-linearising HZD law, motors clipped at the limit;
         ``clf-qp``, the RES-CLF QP with the motor box (:class:`~walker_mj.control.planar_clf_controller.PlanarCLFQPController`,
-        ``options``: its ``eps``, ``penalty``, ``reference``)."""
+        ``options``: its ``eps``, ``penalty``, ``reference``, ``friction``, ``min_normal_force``); both take
+        ``correction_phase``, the outputs' impact-aware correction (default: none)."""
         g = gains or PLANAR_GAINS
         if kind == "clf-qp":
             return PlanarCLFQPController(self.hzd, g.kp, g.kd, torque_limit=torque_limit, **options)
-        if kind not in ("fl", "hzd") or options:
+        other = sorted(set(options) - {"correction_phase"})
+        if kind not in ("fl", "hzd") or other:
             raise GaitError(
-                f"controller: a described robot's gait takes 'fl' (no options) or 'clf-qp', got {kind!r}"
-                + (f" with {sorted(options)}" if options else "")
+                f"controller: a described robot's gait takes 'fl' (option: correction_phase) or 'clf-qp', got {kind!r}"
+                + (f" with {other}" if other else "")
             )
-        return PlanarHZDController(self.hzd, g.kp, g.kd, torque_limit=torque_limit)
+        return PlanarHZDController(self.hzd, g.kp, g.kd, torque_limit=torque_limit, **options)
 
     def reference(self) -> OrbitReference:
         """The designed orbit the walks are judged against."""

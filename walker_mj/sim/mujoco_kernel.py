@@ -31,7 +31,9 @@ Layouts (built in :mod:`walker_mj.sim.mujoco_ticks`):
 motors, the guard and the sample's stance foot from the layout's compiled loops, the law from
 :class:`~walker_mj.sim.planar_compiled.CompiledHZD`'s packed arrays (``law``, the Python controller's own
 compiled law), ``sat`` its motor maps (T, to_u) and ``stats`` its saturation counts (as the three-link law's),
-``u`` the last input (n - 1), ``lay`` the layout's arrays (its stance-first rows (2, 2N), A^-1,
+``u`` the last input (n - 1), ``corr`` the controller's impact-aware correction ([armed (0/1), then
+:meth:`~walker_mj.control.correction.Correction.packed`]: armed, the law is
+:func:`~walker_mj.sim.planar_corrected.corrected_closed_loop`, the function the Python controller runs), ``lay`` the layout's arrays (its stance-first rows (2, 2N), A^-1,
 offset, motor map, the hip's and the swing foot's coefficients, W).
 """
 
@@ -47,7 +49,7 @@ import numpy as np
 from numba import njit, types
 
 from walker_mj.control.hzd_fast import LP_Q1P
-from walker_mj.sim import kernel, planar_compiled
+from walker_mj.sim import kernel, planar_compiled, planar_corrected
 
 NEED_PYTHON, RESET, FULL = 0, 1, 2
 """Return codes: the next tick needs the Python loop; the last tick's physics reset MuJoCo or
@@ -251,7 +253,7 @@ def _physics(mp, dp, st, op, ix, sens, gxpos, snap, st0, stats, stats0, nsub, dt
 
 @njit(**_JIT)
 def planar_quiet_ticks(
-    mp, dp, qpos, qvel, ctrl, sens, gxpos, warn, law, lay, sat, u, stats, st, op, ix, rows, snap, tbuf, spare
+    mp, dp, qpos, qvel, ctrl, sens, gxpos, warn, law, lay, sat, u, corr, stats, st, op, ix, rows, snap, tbuf, spare
 ):
     """:func:`quiet_ticks` for a described robot (:class:`~walker_mj.walk.layout.PlanarLayout`); returns a code."""
     W, P, p, Drot, g, c, L, tp, dth, a0, a1, a2 = law
@@ -292,7 +294,10 @@ def planar_quiet_ticks(
             fine = True
             st0[:] = st
             _mj_get_state(mp, dp, snap.ctypes.data, ix[IX_SPEC])
-        planar_compiled._closed_loop(q, dq, W, P, p, Drot, g, c, L, tp, dth, a0, a1, a2, kp, kd, un, ddq)
+        if corr[0] != 0.0:
+            planar_corrected.corrected_closed_loop(q, dq, law, corr[1:], kp, kd, un, ddq)
+        else:
+            planar_compiled._closed_loop(q, dq, W, P, p, Drot, g, c, L, tp, dth, a0, a1, a2, kp, kd, un, ddq)
         for k in range(n - 1):
             if not math.isfinite(un[k]):
                 return NEED_PYTHON  # the loop's tick ends the walk as diverged

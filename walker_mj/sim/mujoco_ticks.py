@@ -11,7 +11,8 @@ is a plain :class:`~walker_mj.control.hzd.HZDController` (the law the kernel com
 walker (:class:`~walker_mj.walk.layout.ThreeLinkLayout`), or a
 :class:`~walker_mj.control.planar.PlanarHZDController` (with or without its torque limit) on a described robot with point
 feet (:class:`~walker_mj.walk.layout.PlanarLayout`: :class:`PlanarQuietTicks`, the law of
-:class:`~walker_mj.sim.planar_compiled.CompiledHZD` that the Python controller runs too), and the walk has no
+:class:`~walker_mj.sim.planar_compiled.CompiledHZD` that the Python controller runs too, and while its impact-aware
+correction is armed :func:`~walker_mj.sim.planar_corrected.corrected_closed_loop`, the Python controller's too), and the walk has no
 perturbation hook and no measurement model.  With MuJoCo's RK4 integrator the
 fine ticks near a touchdown stay in Python (its contact check recomputes the kinematics).
 """
@@ -270,10 +271,15 @@ class PlanarQuietTicks(QuietTicks):
         self.op[[k.OP_KP, k.OP_KD, k.OP_LIMIT]] = c.kp, c.kd, math.nan if c.torque_limit is None else c.torque_limit
         self.sat = (c._T, c._to_u)
         self.u = np.zeros(lay.n_u)
+        self.corr = np.zeros(3 + 2 * lay.n_u)  # [armed, Correction.packed()]
         self.spare = np.zeros(k.ST_SIZE + 3)
 
     def _pack_law(self) -> None:
         self.u[:] = self.walk.u
+        packed = self.walk.controller.corr_packed  # armed by the loop's on_impact, as the Python law reads it
+        self.corr[0] = 0.0 if packed is None else 1.0
+        if packed is not None:
+            self.corr[1:] = packed
 
     def _unpack_law(self) -> None:
         w = self.walk
@@ -298,6 +304,7 @@ class PlanarQuietTicks(QuietTicks):
             self.lay,
             self.sat,
             self.u,
+            self.corr,
             self.stats,
             self.st,
             self.op,

@@ -34,14 +34,15 @@ IDEAL_STATUS = {
 
 def run_ideal(gait, steps: int, ctrl, progress=None, start=None) -> RunResult:
     """Walk ``steps`` steps of the ideal hybrid model under ``ctrl`` on the gait's model: the gait's HZD law, unlimited
-    (:class:`~walker_mj.control.planar.PlanarHZDController`: the compiled phase at its gains), or any controller of
+    (:class:`~walker_mj.control.planar.PlanarHZDController`: the compiled phase at its gains; the controller's own law,
+    on solve_ivp, in a step whose impact-aware correction is armed: ``on_impact`` at each step), or any controller of
     the robot's coordinates (the CLF-QP with its motor box: integrated by solve_ivp, its bound's ticks a ``saturated``
     status); the robot :func:`~walker_mj.gait.robot_gait.robot_gait` checked to be the one given (or recomputed for
     it); the impact's friction cone is the gait's design ``mu``; ``start``: a state (q0, dq0) off the designed one
     (then no orbit is judged)."""
     hzd, model = gait.hzd, gait.model()
-    law = None if isinstance(ctrl, PlanarHZDController) and ctrl.torque_limit is None else ctrl
-    if law is not None and isinstance(ctrl, PlanarHZDController):
+    plain = isinstance(ctrl, PlanarHZDController)
+    if plain and ctrl.torque_limit is not None:
         raise WalkerError(
             "controller: the ideal engine of a described robot runs its HZD law unlimited (clf-qp: a box)"
         )
@@ -50,6 +51,9 @@ def run_ideal(gait, steps: int, ctrl, progress=None, start=None) -> RunResult:
     records, t, status, message = [], 0.0, "ok", ""
     fall = path_fall(gait, WalkOptions())
     for k in range(0 if fall else check_steps(steps)):
+        ctrl.on_impact(q, dq)  # each step starts from a post-impact state, as in the walking loop
+        # the HZD law's compiled phase; while its impact-aware correction is armed, the controller's law (solve_ivp)
+        law = None if plain and ctrl.correction is None else ctrl
         w = simulate_planar(hzd, q, dq, steps=1, kp=ctrl.kp, kd=ctrl.kd, mu=gait.mu, controller=law)
         saturation.step_done()
         if w.status != "ok":

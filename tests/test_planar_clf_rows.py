@@ -1,0 +1,101 @@
+"""The robot-generic CLF-QP's stance-foot rows (normal force, friction cone; Galloway et al. 2015): the closed-form
+three-link QP's torques on three_link.json, and the contact limits kept on RABBIT where feedback linearisation
+breaks them."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import walker_mj
+from walker_mj.control.clf_qp import DEFAULT_FRICTION, CLFQPController
+from walker_mj.control.planar import PlanarHZDController
+from walker_mj.gait.planar_seed import seed_hzd
+from walker_mj.gait.robot_gait import robot_gait
+from walker_mj.robot import load_robot
+from walker_mj.robot.description import RobotDescription, robots_dir
+
+pytest.importorskip("quadprog")
+from walker_mj.control.planar_clf_qp import PlanarCLFQP  # noqa: E402
+
+
+def _force(hzd, q, dq, u):
+    """The stance force [N] (F_x, F_y) that input u gives at (q, dq) on the model."""
+    io = hzd.io_map(q, dq)
+    return hzd.model.stance_force(q, dq, io["DiB"] @ u - io["DiH"])
+
+
+@pytest.mark.parametrize("limit", [None, 200.0])
+def test_generic_qp_equals_the_closed_form_on_three_link(limit):
+    """The 0.8 m/s library gait on three_link.json, the outputs' correction armed (s_c = 0.3) at the same perturbed
+    post-impact state: at 40 states off the orbit the generic QP's torques equal the closed-form CLFQPController's
+    (same eps, penalty, friction 0.8, normal force >= 0, gains, box) to 1e-6 of their size, and the contact rows
+    bind at some of them (with the box of 200 N m and without one)."""
+    gait = walker_mj.load_gait("speed-0.80")
+    hzd = seed_hzd(gait, RobotDescription.from_json(robots_dir() / "three_link.json"))
+    closed = CLFQPController(gait.model(), gait.vc, torque_limit=limit, correction_phase=0.3)
+    generic = PlanarCLFQP(hzd, torque_limit=limit, kp=closed.hzd.kp, kd=closed.hzd.kd, correction_phase=0.3)
+    assert generic.friction == closed.friction == DEFAULT_FRICTION
+    rng = np.random.default_rng(1)
+    q0, dq0 = gait.post_impact_state()
+    qp, dqp = q0 + rng.normal(0.0, 0.02, 3), dq0 + rng.normal(0.0, 0.2, 3)
+    closed.on_impact(qp, dqp)
+    generic.on_impact(qp, dqp)
+    worst = 0.0
+    for s in rng.uniform(0.0, 1.0, 40):
+        q = qp + (gait.q_minus - qp) * s + rng.normal(0.0, 0.03, 3)
+        dq = dqp + rng.normal(0.0, 0.3, 3)
+        a, b = closed.torque(q, dq), generic(q, dq)
+        worst = max(worst, float(np.abs(a - b).max()) / max(1.0, float(np.abs(a).max())))
+    assert worst < 1e-6
+    assert closed.n_contact > 0 and generic.contact_ticks > 0
+    assert generic.infeasible_ticks == closed.n_infeasible == 0
+
+
+@pytest.fixture(scope="module")
+def rabbit():
+    """RABBIT's shipped gait and a mid-step state of its orbit (s = 0.5)."""
+    g = robot_gait(load_robot("rabbit"))
+    q, dq, _ = g.hzd.surface_at_phase(np.array(0.5))
+    return g, q, dq * g.orbit["w"][len(g.orbit["w"]) // 2]
+
+
+@pytest.mark.parametrize(
+    ("joint", "offset", "broken"),
+    [(1, -0.2, "friction"), (4, 0.2, "friction"), (2, -0.6, "normal"), (1, 0.6, "normal")],
+)
+def test_contact_rows_hold_where_feedback_linearisation_breaks_them(rabbit, joint, offset, broken):
+    """A mid-step state of RABBIT's orbit with one joint offset: feedback linearisation's stance force leaves the
+    friction cone (|F_x| > 0.8 F_y) or pulls on the floor (F_y < 0); the QP's input keeps F_y >= 0 and
+    |F_x| <= 0.8 F_y (1e-9 relative), a contact row active, without a box."""
+    g, q, dq = rabbit
+    q = q.copy()
+    q[joint] += offset
+    F = _force(g.hzd, q, dq, PlanarHZDController(g.hzd).torque(q, dq))
+    assert (F[1] < 0.0) if broken == "normal" else (F[1] > 0.0 and abs(F[0]) > DEFAULT_FRICTION * F[1])
+    qp = PlanarCLFQP(g.hzd)
+    Fq = _force(g.hzd, q, dq, qp(q, dq))
+    tol = 1e-9 * float(np.abs(Fq).max())
+    assert Fq[1] >= -tol and abs(Fq[0]) <= DEFAULT_FRICTION * Fq[1] + tol
+    assert qp.contact_ticks == 1 and qp.infeasible_ticks == 0
+
+
+def test_rows_off_and_inactive_rows_leave_the_qp_as_it_was(rabbit):
+    """With the rows switched off the QP at the friction-breaking state is feedback linearisation (no box:
+    1e-9 N m); at the orbit's own state, where no row binds, the QP with rows gives the same torques bit for bit
+    as without them."""
+    g, q, dq = rabbit
+    off = PlanarCLFQP(g.hzd, friction=None, min_normal_force=None)
+    q_bad = q.copy()
+    q_bad[1] -= 0.2
+    np.testing.assert_allclose(off(q_bad, dq), PlanarHZDController(g.hzd).torque(q_bad, dq), rtol=0, atol=1e-9)
+    on = PlanarCLFQP(g.hzd)
+    np.testing.assert_array_equal(on(q, dq), off(q, dq))
+    assert on.contact_ticks == off.contact_ticks == 0
+
+
+def test_bad_contact_settings_are_refused(rabbit):
+    g = rabbit[0]
+    for kwargs, name in (({"friction": 0.0}, "friction"), ({"min_normal_force": -1.0}, "min_normal_force")):
+        with pytest.raises(ValueError, match=name):
+            PlanarCLFQP(g.hzd, **kwargs)
