@@ -130,6 +130,26 @@ def test_rabbit_mujoco_walk_with_the_correction(monkeypatch):
         np.testing.assert_array_equal(fast.traj[k], py.traj[k], err_msg=k)
 
 
+def test_rabbit_ideal_walk_with_the_correction():
+    """The ideal engine arms the correction at each step (the controller's law, on solve_ivp): from the designed
+    post-impact state (invariant orbit: the correction armed after the second impact is below 1e-9 rad) the periods equal the plain compiled walk's
+    to 1e-9 s; from the perturbed start of the MuJoCo test the first step's peak motor torque is lower (measured:
+    32.86 N m plain, 30.59 corrected)."""
+    g = robot_gait(load_robot("rabbit"))
+    run = engines.get("ideal").run
+    on = PlanarHZDController(g.hzd, correction_phase=0.2)
+    a = run(g, 2, gains=None, controller=PlanarHZDController(g.hzd))
+    b = run(g, 2, gains=None, controller=on)
+    assert a.status == b.status == "ok"
+    np.testing.assert_allclose([s.period for s in b.steps], [s.period for s in a.steps], rtol=0, atol=1e-9)
+    assert np.abs(on.correction.e).max() < 1e-9 and np.abs(on.correction.v).max() < 1e-8
+    q0, dq0 = g.post_impact_state()
+    start = (q0, dq0 + 0.5 * np.array([0.0, 1.0, -1.0, 0.75, -0.75]))
+    a = run(g, 1, gains=None, controller=PlanarHZDController(g.hzd), start=start)
+    b = run(g, 1, gains=None, controller=PlanarHZDController(g.hzd, correction_phase=0.2), start=start)
+    assert a.status == b.status == "ok" and b.steps[0].peak_torque < 0.97 * a.steps[0].peak_torque
+
+
 def test_bad_correction_phase_is_refused():
     g = robot_gait(load_robot("rabbit"))
     for bad in (0.0, -0.1, 1.5, float("nan"), True):
