@@ -94,6 +94,20 @@ def test_rows_off_and_inactive_rows_leave_the_qp_as_it_was(rabbit):
     assert on.contact_ticks == off.contact_ticks == 0
 
 
+def test_stance_rows_are_the_models_stance_force(rabbit):
+    """The QP's affine stance force f + G mu equals PlanarModel.stance_force at the accelerations that mu gives
+    (1e-9 relative), at an off-orbit state and three output accelerations."""
+    g, q, dq = rabbit
+    q = q + np.array([0.0, 0.1, -0.2, 0.05, 0.1])
+    qp = PlanarCLFQP(g.hzd)
+    io = g.hzd.io_map(q, dq)
+    Ainv = np.linalg.inv(io["LgLf"])
+    f, G = qp.stance_rows(q, dq, io, Ainv)
+    for mu in np.random.default_rng(2).normal(0.0, 50.0, (3, 4)):
+        F = g.hzd.model.stance_force(q, dq, io["DiB"] @ (io["u0"] + Ainv @ mu) - io["DiH"])
+        np.testing.assert_allclose(f + G @ mu, F, rtol=1e-9, atol=1e-9 * float(np.abs(F).max()))
+
+
 def test_bad_contact_settings_are_refused(rabbit):
     g = rabbit[0]
     for kwargs, name in (({"friction": 0.0}, "friction"), ({"min_normal_force": -1.0}, "min_normal_force")):

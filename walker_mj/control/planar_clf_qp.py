@@ -124,12 +124,18 @@ class PlanarCLFQP:
     def stance_rows(self, q: np.ndarray, dq: np.ndarray, io: dict, Ainv: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The stance force F = f + G mu [N] over the output accelerations: (f (2,), G (2, n - 1)), F = (F_x, F_y).
 
-        F is affine in ddq (:meth:`~walker_mj.model.planar.PlanarModel.stance_force`) and ddq = D^-1 B (u0 + Ainv mu)
-        - D^-1 H, so f is F at mu = 0 and G's columns the differences of F along D^-1 B Ainv's columns."""
-        ddq0 = io["DiB"] @ io["u0"] - io["DiH"]
-        cols = (io["DiB"] @ Ainv).T
-        F = self.hzd.model.stance_force(q, dq, np.vstack([ddq0, ddq0 + cols]))
-        return F[0], (F[1:] - F[0]).T
+        :meth:`~walker_mj.model.planar.PlanarModel.stance_force` is F = J ddq + b with, for phi = W q and
+        e(phi) = (-sin phi, cos phi), J = sum_k p_k e'(phi_k) W_k (- m rho on F_x's q[0]) and b = -sum_k p_k
+        e(phi_k) (W dq)_k^2 + m g e_y; ddq = D^-1 B (u0 + Ainv mu) - D^-1 H, so f = J ddq(0) + b, G = J D^-1 B Ainv
+        (tests/test_planar_clf_rows.py checks f + G mu against stance_force)."""
+        m = self.hzd.model
+        ph, w = m.W @ q, m.W @ dq
+        pc, ps = m._p * np.cos(ph), m._p * np.sin(ph)
+        J = -np.vstack([pc @ m.W, ps @ m.W])
+        if m.rho:
+            J[0, 0] -= m.m_total * m.rho
+        b = np.array([ps @ w**2, m.m_total * m.g - pc @ w**2])
+        return J @ (io["DiB"] @ io["u0"] - io["DiH"]) + b, J @ (io["DiB"] @ Ainv)
 
     def problem(self, q: np.ndarray, dq: np.ndarray) -> dict[str, np.ndarray]:
         """The QP at a state: u = u0 + Ainv mu, tau = tau0 + K mu, the CLF row g . mu <= h + delta, mu_ref, and the
