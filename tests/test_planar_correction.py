@@ -5,6 +5,7 @@ and the compiled MuJoCo ticks' records equal to the Python loop's with the corre
 from __future__ import annotations
 
 import dataclasses
+import os
 
 import numpy as np
 import pytest
@@ -119,7 +120,7 @@ def test_rabbit_mujoco_walk_with_the_correction(monkeypatch):
     fast = run(g, 3, gains=None, controller=PlanarHZDController(g.hzd, correction_phase=0.2), start=(q0, dq))
     assert plain.status == fast.status == "ok"
     assert _post_impact_peak(fast, T) < 0.97 * _post_impact_peak(plain, T)
-    if mujoco_ticks._module() is None:  # numba missing: no compiled ticks to compare
+    if mujoco_ticks._module() is None or os.environ.get("WALKER_MJ_NO_JIT"):  # no compiled ticks to compare
         return
     assert sum(calls) > 0  # the compiled ticks ran
     monkeypatch.setenv("WALKER_MJ_NO_JIT", "1")
