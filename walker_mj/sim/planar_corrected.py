@@ -22,6 +22,10 @@ before.  Written as loops on flat arrays, as :mod:`walker_mj.sim.planar_compiled
 
 from __future__ import annotations
 
+import hashlib
+import os
+from pathlib import Path
+
 import numpy as np
 
 from walker_mj.control.correction import hermite_basis
@@ -95,10 +99,33 @@ def corrected_closed_loop(q, dq, law, corr, kp, kd, u, ddq):
         ddq[i] = acc
 
 
+SOURCES = ("sim/planar_corrected.py", "sim/planar_compiled.py", "control/correction.py")
+"""The files whose functions this module's compiled law holds (numba checks only each function's own file)."""
+
+
+def cache_dir(root: Path | None = None) -> Path:
+    """numba's cache folder for this module: named by a hash of :data:`SOURCES` (an edit of the plain law or of
+    the Hermite weights must not leave a stale corrected law; ``root``: the package folder), under ``NUMBA_CACHE_DIR`` when set, else
+    ``sim/__pycache__``."""
+    root = Path(__file__).resolve().parents[1] if root is None else Path(root)
+    digest = hashlib.sha256()
+    for rel in SOURCES:
+        digest.update((root / rel).read_bytes())
+    base = Path(os.environ["NUMBA_CACHE_DIR"]) if os.environ.get("NUMBA_CACHE_DIR") else root / "sim" / "__pycache__"
+    return base / f"walker_mj-corrected-{digest.hexdigest()[:16]}"
+
+
 if planar_compiled.available():
-    hermite_basis = planar_compiled._jit(hermite_basis, inline="always")
-    corrected_io_map = planar_compiled._jit(corrected_io_map)
-    corrected_closed_loop = planar_compiled._jit(corrected_closed_loop)
+    import numba  # numba is installed here (planar_compiled.available)
+
+    _before = numba.config.CACHE_DIR
+    numba.config.CACHE_DIR = str(cache_dir())  # read when the functions are decorated
+    try:
+        hermite_basis = planar_compiled._jit(hermite_basis, inline="always")
+        corrected_io_map = planar_compiled._jit(corrected_io_map)
+        corrected_closed_loop = planar_compiled._jit(corrected_closed_loop)
+    finally:
+        numba.config.CACHE_DIR = _before
 
 
 def available() -> bool:
