@@ -133,9 +133,9 @@ def test_rabbit_mujoco_walk_with_the_correction(monkeypatch):
 
 def test_rabbit_ideal_walk_with_the_correction():
     """The ideal engine arms the correction at each step (the controller's law, on solve_ivp): from the designed
-    post-impact state (invariant orbit: the correction armed after the second impact is below 1e-9 rad) the periods equal the plain compiled walk's
-    to 1e-9 s; from the perturbed start of the MuJoCo test the first step's peak motor torque is lower (measured:
-    32.86 N m plain, 30.59 corrected)."""
+    post-impact state (invariant orbit: the correction armed after the second impact is below 1e-9 rad) the periods
+    equal the plain compiled walk's to 1e-9 s; from the perturbed start of the MuJoCo test the first step's peak
+    motor torque is lower (measured: 32.86 N m plain, 30.59 corrected)."""
     g = robot_gait(load_robot("rabbit"))
     run = engines.get("ideal").run
     on = PlanarHZDController(g.hzd, correction_phase=0.2)

@@ -33,8 +33,9 @@ motors, the guard and the sample's stance foot from the layout's compiled loops,
 compiled law), ``sat`` its motor maps (T, to_u) and ``stats`` its saturation counts (as the three-link law's),
 ``u`` the last input (n - 1), ``corr`` the controller's impact-aware correction ([armed (0/1), then
 :meth:`~walker_mj.control.correction.Correction.packed`]: armed, the law is
-:func:`~walker_mj.sim.planar_corrected.corrected_closed_loop`, the function the Python controller runs), ``lay`` the layout's arrays (its stance-first rows (2, 2N), A^-1,
-offset, motor map, the hip's and the swing foot's coefficients, W).
+:func:`~walker_mj.sim.planar_corrected.corrected_closed_loop`, the function the Python controller runs), ``lay`` the
+layout's arrays (its stance-first rows (2, 2N), A^-1, offset, motor map, the hip's and the swing foot's coefficients,
+W).
 """
 
 from __future__ import annotations

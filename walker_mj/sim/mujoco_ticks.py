@@ -11,9 +11,9 @@ is a plain :class:`~walker_mj.control.hzd.HZDController` (the law the kernel com
 walker (:class:`~walker_mj.walk.layout.ThreeLinkLayout`), or a
 :class:`~walker_mj.control.planar.PlanarHZDController` (with or without its torque limit) on a described robot with point
 feet (:class:`~walker_mj.walk.layout.PlanarLayout`: :class:`PlanarQuietTicks`, the law of
-:class:`~walker_mj.sim.planar_compiled.CompiledHZD` that the Python controller runs too, and while its impact-aware
-correction is armed :func:`~walker_mj.sim.planar_corrected.corrected_closed_loop`, the Python controller's too), and the walk has no
-perturbation hook and no measurement model.  With MuJoCo's RK4 integrator the
+:class:`~walker_mj.sim.planar_compiled.CompiledHZD` that the Python controller runs too, and while its
+impact-aware correction is armed :func:`~walker_mj.sim.planar_corrected.corrected_closed_loop`, the Python
+controller's too), and the walk has no perturbation hook and no measurement model.  With MuJoCo's RK4 integrator the
 fine ticks near a touchdown stay in Python (its contact check recomputes the kinematics).
 """
 

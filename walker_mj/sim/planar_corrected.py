@@ -105,8 +105,8 @@ SOURCES = ("sim/planar_corrected.py", "sim/planar_compiled.py", "control/correct
 
 def cache_dir(root: Path | None = None) -> Path:
     """numba's cache folder for this module: named by a hash of :data:`SOURCES` (an edit of the plain law or of
-    the Hermite weights must not leave a stale corrected law; ``root``: the package folder), under ``NUMBA_CACHE_DIR`` when set, else
-    ``sim/__pycache__``."""
+    the Hermite weights must not leave a stale corrected law; ``root``: the package folder), under
+    ``NUMBA_CACHE_DIR`` when set, else ``sim/__pycache__``."""
     root = Path(__file__).resolve().parents[1] if root is None else Path(root)
     digest = hashlib.sha256()
     for rel in SOURCES:
