@@ -53,7 +53,8 @@ def ideal_settings(settings) -> dict:
 
 def run_ideal(gait, steps: int, ctrl, progress=None, start=None, settings=None) -> RunResult:
     """Walk ``steps`` steps of the ideal hybrid model under ``ctrl`` on the gait's model: the gait's HZD law, unlimited
-    (:class:`~walker_mj.control.planar.PlanarHZDController`: the compiled phase at its gains), or any controller of
+    (:class:`~walker_mj.control.planar.PlanarHZDController`: the compiled phase at its gains; the controller's own law,
+    on solve_ivp, in a step whose impact-aware correction is armed: ``on_impact`` at each step), or any controller of
     the robot's coordinates (a motor limit, the CLF-QP, a plugin's law: integrated by solve_ivp, the limit's ticks a
     ``saturated`` status); the robot :func:`~walker_mj.gait.robot_gait.robot_gait` checked to be the one given (or
     recomputed for it); the impact's friction cone is the gait's design ``mu``; ``start``: a state (q0, dq0) off the
@@ -61,13 +62,15 @@ def run_ideal(gait, steps: int, ctrl, progress=None, start=None, settings=None) 
     hzd, model = gait.hzd, gait.model()
     opts = ideal_settings(settings)
     plain = isinstance(ctrl, PlanarHZDController) and ctrl.torque_limit is None and ctrl.hzd is hzd
-    law = None if plain else ctrl
     kp, kd = (ctrl.kp, ctrl.kd) if plain else (1.0, 1.0)  # the compiled phase's gains (unused by another law)
     saturation = Saturation(ctrl)
     q, dq = gait.post_impact_state() if start is None else (np.asarray(start[0], float), np.asarray(start[1], float))
     records, starts, t, status, message = [], [], 0.0, "ok", ""
     fall = path_fall(gait, WalkOptions())
     for k in range(0 if fall else check_steps(steps)):
+        ctrl.on_impact(q, dq)  # each step starts from a post-impact state, as in the walking loop
+        # the HZD law's compiled phase; while its impact-aware correction is armed, the controller's law (solve_ivp)
+        law = None if plain and getattr(ctrl, "correction", None) is None else ctrl
         w = simulate_planar(
             hzd, q, dq, 1, kp, kd, gait.mu, opts["t_max_step"], opts["rtol"], opts["atol"], opts["method"], law
         )
@@ -107,7 +110,7 @@ def run_ideal(gait, steps: int, ctrl, progress=None, start=None, settings=None) 
         status=status,
         message=message,
         steps=records,
-        traj=_trajectory(gait, records, starts, opts, ctrl if law is not None else None, kp, kd, start),
+        traj=_trajectory(gait, records, starts, opts, None if plain and not _corrects(ctrl) else ctrl, kp, kd, start),
         info={**gait.identity(), "gait": gait.name, **_gains(ctrl), **info},
     )
 
@@ -125,6 +128,11 @@ def _lift_off(hzd, ctrl, q, dq, w, kp, kd, method, law) -> str:
     return ""
 
 
+def _corrects(ctrl) -> bool:
+    """Whether the controller arms an impact-aware correction at each impact."""
+    return getattr(ctrl, "correction_phase", None) is not None
+
+
 def _trajectory(gait, records, starts, opts, law, kp, kd, start) -> dict:
     if opts["sample_dt"] is not None:
         return sampled(gait, records, starts, opts, law, kp, kd)
@@ -140,6 +148,8 @@ def sampled(gait, records, starts, opts, controller, kp, kd) -> dict[str, np.nda
     cols = {k: [] for k in ("t", "q", "dq", "u", "stance", "foot_x", "s")}
     t0 = x0 = 0.0
     for k, (q, dq) in enumerate(starts):
+        if controller is not None:
+            controller.on_impact(q, dq)  # the step's own correction, as the walk armed it
         T = records[k].period if k < len(records) else opts["t_max_step"]
         sol = solve_ivp(
             lambda _t, x: np.concatenate([x[n:], law(x[:n], x[n:])[1]]),
