@@ -63,7 +63,13 @@ def test_planar_layout_walks_the_three_link_walker_as_the_closed_form():
     from walker_mj.walk.rules import OrbitReference
 
     g = walker_mj.load_gait("default")
-    ref = walker_mj.simulate(g, engine="mujoco", steps=3)
+    ref = walk(
+        MujocoPlant(MujocoWalker(g.params, scene=True)),
+        g.controller(),
+        *g.post_impact_state(),
+        3,
+        reference=OrbitReference.from_gait(g),
+    )  # the closed-form layout on the shipped MJCF
     w = MujocoWalker(g.params, scene=True)
     w.layout = PlanarLayout(PlanarModel(three_link_description(g.params)), w.foot_radius)
     w.layout.phase = lambda controller, s: controller.phase(s[0])  # the three-link controllers' phase takes q1

@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from walker_mj.control.gains import DEFAULT_GAINS
+from walker_mj.control.hzd import DEFAULT_CORRECTION_PHASE
 from walker_mj.control.planar import PLANAR_GAINS, PlanarHZDController
 from walker_mj.control.planar_clf_controller import PlanarCLFQPController
 from walker_mj.exceptions import GaitError, RobotError
@@ -108,6 +109,8 @@ class RobotGait:
     """
 
     default_gains = PLANAR_GAINS
+    controller_defaults: dict = {}
+    """Options every controller of the gait gets unless given (the seed's walker: its impact-aware correction)."""
 
     def __init__(self, path: str | Path, given: RobotDescription | None = None, doc: dict | None = None) -> None:
         self.path = Path(path)
@@ -240,6 +243,7 @@ class RobotGait:
         ``options``: its ``eps``, ``penalty``, ``reference``, ``friction``, ``min_normal_force``); both take
         ``correction_phase``, the outputs' impact-aware correction (default: none)."""
         g = gains or PLANAR_GAINS
+        options = self.controller_defaults | options
         if kind == "clf-qp":
             return PlanarCLFQPController(self.hzd, g.kp, g.kd, torque_limit=torque_limit, **options)
         other = sorted(set(options) - {"correction_phase"})
@@ -367,6 +371,7 @@ def as_robot_gait(gait) -> RobotGait:
     g = RobotGait(Path(gait.name), given=robot, doc=seed_gait_doc(gait, robot))
     g.name = gait.name  # not the path's stem: library names hold dots (speed-0.80)
     g.default_gains = DEFAULT_GAINS
+    g.controller_defaults = {"correction_phase": DEFAULT_CORRECTION_PHASE}  # the seed's walker's committed figures
     try:
         g.orbit  # noqa: B018  (computed here: a gait without a periodic orbit is refused in one line)
     except ValueError:
