@@ -11,7 +11,7 @@ import walker_mj
 from walker_mj import engines
 from walker_mj.cli.main import main as cli_main
 from walker_mj.sim.contact import Feet, Rewinder, step_releasing
-from walker_mj.sim.mujoco_model import MujocoWalker
+from walker_mj.sim.mujoco_robot import RobotWalker
 from walker_mj.walk import plant
 
 
@@ -46,7 +46,7 @@ class ToyFeet(plant.Feet):
 
 
 class ToyPlant(plant.ContactPlant):
-    """A test engine: the MJCF walker stepped through its own adapter code, not MujocoPlant."""
+    """A test engine: the robot's MJCF walker stepped through its own adapter code, not MujocoPlant."""
 
     engine, label = "toy", "Toy"
 
@@ -54,7 +54,7 @@ class ToyPlant(plant.ContactPlant):
         import mujoco
 
         self._mj = mujoco
-        w = MujocoWalker(gait.params, scene=True)
+        w = RobotWalker(gait.plant)
         super().__init__(w, ToyFeet(w), w.r, w.foot_radius, float(w.model.opt.timestep), w.substeps)
         self.rew = Rewinder(w.model, w.data)
 

@@ -9,9 +9,9 @@ the first time the engines are looked up.  A contact engine needs only a
 loop (docs/extending.md shows one, MuJoCo stepped in Python ticks only)::
 
     from walker_mj import engines
-    from walker_mj.sim.mujoco_model import MujocoWalker
     from walker_mj.sim.mujoco_plant import MujocoPlant
-    engines.register("mymujoco", engines.contact_engine(lambda gait, settings: MujocoPlant(MujocoWalker(gait.params))))
+    from walker_mj.sim.mujoco_robot import RobotWalker
+    engines.register("mymujoco", engines.contact_engine(lambda gait, settings: MujocoPlant(RobotWalker(gait.plant))))
 """
 
 from __future__ import annotations

@@ -20,8 +20,8 @@ from walker_mj.control.gains import Gains
 from walker_mj.exceptions import WalkerError
 from walker_mj.robot import load_robot
 from walker_mj.robust.sweeps import SweepKind
-from walker_mj.sim.mujoco_model import MujocoWalker
 from walker_mj.sim.mujoco_plant import MujocoPlant
+from walker_mj.sim.mujoco_robot import RobotWalker
 
 
 class PythonTicksPlant(MujocoPlant):
@@ -34,17 +34,15 @@ class PythonTicksPlant(MujocoPlant):
 
 
 def _plant(gait, settings):
-    if engines.described(gait):
-        raise WalkerError("the mujoco_python engine walks the three-link walker's MJCF only, not a described robot")
     if settings is not None:
-        raise WalkerError("the mujoco_python engine walks the shipped MJCF's own settings")
-    return PythonTicksPlant(MujocoWalker(gait.params, scene=True))
+        raise WalkerError("the mujoco_python engine walks the robot's MJCF at its own settings")
+    return PythonTicksPlant(RobotWalker(gait.plant))  # any robot: its description's generated MJCF
 
 
 ENGINE = engines.Engine(
     "mujoco_python",
     engines.contact_engine(_plant),
-    doc="MuJoCo (the shipped MJCF), every control period in the loop's Python ticks",
+    doc="MuJoCo (the robot's generated MJCF), every control period in the loop's Python ticks",
 )
 
 
