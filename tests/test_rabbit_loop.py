@@ -250,7 +250,7 @@ def test_bad_robots_are_one_error_line(tmp_path, capsys):
         ["simulate", "--robot", "bunny"],
         ["simulate", "--robot", str(bad)],
         ["simulate", "--robot", str(tmp_path / "missing.json")],
-        ["sweep", "mismatch", "--robot", "rabbit"],
+        ["sweep", "mismatch", "--robot", "rabbit", "--push-max", "3"],
         ["simulate", "--robot", "rabbit", "--gait", "speed-0.60"],
         ["evaluate", "--robot", "rabbit", "--poincare"],
         ["render", "--robot", "rabbit", "--engine", "ideal", "--out", str(tmp_path / "v.mp4")],

@@ -1,7 +1,7 @@
 """RABBIT's sweeps from the command (issue 30, item 4): a sweep case of a described robot is walked by the registered
-MuJoCo engine (walker_mj.robust.robot_cases), its push acts as a push does, its slope tilts gravity, its noise is the
-three-link sweep's, and ``walker-mj sweep KIND --robot rabbit`` runs with the flat, unpushed walk on the designed orbit
-and refuses, in one line, the kinds a described robot does not take."""
+MuJoCo engine (walker_mj.robust.sweeps), its push acts as a push does, its slope tilts gravity, its noise is white
+and seeded, its plant mismatch scales the description (the controller's model unchanged), and ``walker-mj sweep KIND
+--robot rabbit`` runs with the flat, unpushed walk on the designed orbit."""
 
 from __future__ import annotations
 
@@ -11,11 +11,10 @@ import numpy as np
 import pytest
 
 import walker_mj
-from walker_mj import engines
 from walker_mj.cli.main import main
-from walker_mj.gait.robot_gait import robot_gait
-from walker_mj.robust import robot_basin, sweeps
-from walker_mj.robust.robot_cases import StateNoise
+from walker_mj.gait.robot_gait import as_robot_gait, robot_gait
+from walker_mj.robust import basin, sweeps
+from walker_mj.robust.sweeps import StateNoise, perturbed_robot, plant_fields
 from walker_mj.sim.mujoco_robot import RobotWalker
 from walker_mj.sim.mujoco_settings import default_settings
 from walker_mj.sim.robot_engines import tilt_gravity
@@ -66,28 +65,52 @@ def test_slope_tilts_gravity_keeping_its_magnitude():
     assert np.degrees(np.arctan2(-g[0], -g[2])) == pytest.approx(3.0, abs=1e-12)
 
 
-def test_state_noise_draws_as_the_three_link_sweeps_noise():
-    """For three coordinates the robot-generic noise is the three-link sweep's, draw for draw (one seed)."""
-    a, b = StateNoise(0.01, 0.2, seed=5), sweeps._Noise(0.01, 0.2, seed=5)
-    state = (0.1, -0.2, 0.3, 1.0, -2.0, 0.5)
-    for _ in range(3):
-        assert np.allclose(a(*state), b(*state), rtol=0, atol=1e-15)
+def test_state_noise_on_rabbits_ten_coordinates_is_seeded_white_with_the_stds():
+    """On RABBIT's 5 angles and 5 rates: the same seed repeats, the sample std is sigma within 5 % per channel and the
+    channels are uncorrelated (|r| < 0.05 over 4000 draws)."""
+    a, b = StateNoise(0.01, 0.2, seed=5), StateNoise(0.01, 0.2, seed=5)
+    xa = np.array([a(*[0.0] * 10) for _ in range(4000)])
+    assert np.array_equal(xa, np.array([b(*[0.0] * 10) for _ in range(4000)]))
+    std = xa.std(axis=0) / np.r_[np.full(5, 0.01), np.full(5, 0.2)]
+    assert np.all(np.abs(std - 1) < 0.05)
+    corr = np.corrcoef(xa.T) - np.eye(10)
+    assert np.abs(corr).max() < 0.05
 
 
-def test_a_described_robots_walk_refuses_plant_parameters(gait):
-    """Plant-parameter scaling is the three-link walker's: refused for a described robot, naming why."""
-    with pytest.raises(walker_mj.WalkerError, match="no plant parameters"):
-        engines.get("mujoco").run(gait, 1, gains=gait.default_gains, params=object())
-    r = sweeps.run_case(gait, {"n_steps": 1, "plant": {"m_torso": 1.1}})
-    assert r["status"] == "error" and "description file of its own" in r["message"]
+def test_mismatch_scales_rabbits_description_not_the_controllers_model(gait):
+    """A torso mass 20 % up and a shin 10 % longer: MuJoCo's compiled model has the scaled torso mass and the shin's
+    length (its centre of mass moved with it), the controller's model is the design's, and an unknown field is
+    refused naming the known ones."""
+    robot = gait.plant
+    fields = plant_fields(robot)
+    assert {"torso.mass", "torso.inertia", "leg[0].mass", "leg[0].length", "leg[1].length"} <= set(fields)
+    p = perturbed_robot(robot, {"torso.mass": 1.2, "leg[0].length": 1.1})
+    assert p.torso.mass == pytest.approx(1.2 * robot.torso.mass, rel=1e-15)
+    assert p.leg[0].length == pytest.approx(1.1 * robot.leg[0].length, rel=1e-15)
+    assert p.leg[0].com == pytest.approx(1.1 * robot.leg[0].com, rel=1e-15) and p.leg[1] == robot.leg[1]
+    w = RobotWalker(p, default_settings())
+    masses = sorted(float(m) for m in w.model.body_mass)
+    assert any(abs(m - 1.2 * robot.torso.mass) < 1e-9 for m in masses)
+    with pytest.raises(walker_mj.WalkerError, match="unknown plant parameter 'm_torso'.*torso.mass"):
+        perturbed_robot(robot, {"m_torso": 1.1})
+    heavy = sweeps.run_case(gait, {"n_steps": 2, "torque_limit": LIMIT, "plant": {"torso.mass": 1.2}})
+    free = sweeps.run_case(gait, {"n_steps": 2, "torque_limit": LIMIT})
+    assert heavy["status"] in ("ok", "saturated"), heavy["message"]
+    # the same controller on a heavier torso needs more torque
+    assert heavy["peak_motor_torque"] > 1.02 * free["peak_motor_torque"]
 
 
-@pytest.mark.parametrize("kind", ["mismatch"])
-def test_cli_refuses_the_kinds_a_described_robot_does_not_take(kind, tmp_path, capsys):
-    assert main(["sweep", kind, "--robot", "rabbit", "--out", str(tmp_path)]) == 2
-    err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and err[0].startswith("walker-mj: error:") and f"sweep {kind}" in err[0]
-    assert not any(tmp_path.iterdir())
+@pytest.mark.slow
+def test_cli_mismatch_sweep_on_rabbit_names_the_description_fields(tmp_path):
+    """``sweep mismatch --robot rabbit --n 2 --steps 2``: the one-at-a-time scan covers the description's fields and
+    the map is torso mass x shin length; the nominal-plant map cell walks."""
+    out = tmp_path / "m"
+    argv = ["sweep", "mismatch", "--robot", "rabbit", "--n", "2", "--steps", "2", "--jobs", "1", "--quiet"]
+    assert main([*argv, "--torque-limit", str(LIMIT), "--out", str(out)]) == 0
+    doc = json.loads((out / "sweep_mismatch.json").read_text())
+    assert set(doc["summary"]["tolerated_relative_error"]) == set(plant_fields(walker_mj.load_robot("rabbit")))
+    nominal = [r for r in doc["runs"] if r["inputs"]["plant"] == {"torso.mass": 1.0, "leg[0].length": 1.0}]
+    assert len(nominal) == 1 and nominal[0]["status"] == "ok", nominal[0]["message"]
 
 
 @pytest.mark.slow
@@ -103,24 +126,23 @@ def test_cli_slope_sweep_on_rabbit_walks_the_flat_floor(tmp_path):
     assert doc["robot"]["robot"] == "rabbit" and len(doc["robot"]["robot_sha256"]) == 64
 
 
-def test_basin_perturbation_is_the_three_link_one_for_one_link_legs():
-    """For legs of one link the robot-generic perturbation (dq[0]+ and the torso's q[-1]+) is the three-link
-    basin's (dq1+ and q3+), to the bit."""
+def test_basin_perturbation_of_the_generic_stack_is_the_closed_forms_for_one_link_legs():
+    """For legs of one link the perturbed start of the generic stack (dq[0]+ and the torso's q[-1]+ of its own
+    post-impact state) is the closed form's (dq1+ and q3+) to 1e-12: the two impact maps agree."""
     from walker_mj.gait.gaitfile import default_gait
-    from walker_mj.robust import basin
 
     g = default_gait()
-    for a, b in zip(robot_basin.perturbed_state(g, 0.3, -0.2), basin.perturbed_state(g, 0.3, -0.2)):
-        assert np.array_equal(a, b)
+    for a, b in zip(basin.perturbed_state(as_robot_gait(g), 0.3, -0.2), basin.perturbed_state(g, 0.3, -0.2)):
+        assert np.abs(a - b).max() <= 1e-12
 
 
 def test_basin_points_of_the_ideal_engine_converge(gait):
     """Ideal engine, through the registry: the unperturbed start stays on the fixed point (1e-6), and a start 0.3
     rad/s faster with the torso 0.1 rad back comes back to it within tol over 12 steps, its error shrinking."""
-    ref = robot_basin.reference_orbit(gait, "ideal")
-    still = robot_basin.basin_point(gait, "ideal", 0.0, 0.0, 3, ref, 0.02)
+    ref = basin.reference_orbit(gait, "ideal")
+    still = basin.basin_point(gait, "ideal", 0.0, 0.0, 3, ref, 0.02)
     assert still["converged"] and still["final_error"] < 1e-6
-    moved = robot_basin.basin_point(gait, "ideal", -0.3, 0.1, 12, ref, 0.02)
+    moved = basin.basin_point(gait, "ideal", -0.3, 0.1, 12, ref, 0.02)
     assert moved["status"] == "ok" and moved["converged"] and moved["final_error"] < 0.1 * moved["first_error"]
 
 

@@ -49,8 +49,8 @@ def test_mismatch_changes_the_plant_not_the_controller(gait):
 
 def test_noise_is_seeded_zero_mean_with_the_requested_std():
     """The measurement noise repeats for a seed, and its sample std matches sigma within 5 %."""
-    a = sweeps._Noise(0.01, 0.2, seed=5)
-    b = sweeps._Noise(0.01, 0.2, seed=5)
+    a = sweeps.StateNoise(0.01, 0.2, seed=5)
+    b = sweeps.StateNoise(0.01, 0.2, seed=5)
     xa = np.array([a(0, 0, 0, 0, 0, 0) for _ in range(4000)])
     xb = np.array([b(0, 0, 0, 0, 0, 0) for _ in range(4000)])
     assert np.array_equal(xa, xb)
@@ -81,7 +81,7 @@ def test_push_is_applied_once_at_the_requested_step_and_phase(gait):
     """The push force acts for one control period, in step k, once the phase reaches s, with F dt = P."""
     walker, opt, ctrl, hooks = setup_case(gait, {"n_steps": 3, "push": {"step": 1, "phase": 0.4, "impulse": 3.0}})
     push = hooks["hook"]
-    body = push.body
+    body = mujoco.mj_name2id(walker.model, mujoco.mjtObj.mjOBJ_BODY, push.body)
     log = []
 
     def spy(w, n, s):

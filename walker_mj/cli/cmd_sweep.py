@@ -19,12 +19,10 @@ from walker_mj.cli.common import (
     add_controller_argument,
     add_gait_argument,
     check_output,
-    described,
     job_count,
     parse_int,
     pos_float,
     pos_int,
-    refuse_for_robot,
     resolve_robot_gait,
     step_count,
 )
@@ -38,7 +36,9 @@ from walker_mj.robust.sweeps import (
     SweepSpec,
     check_sweep_work,
     design_peak,
+    for_gait,
     make_cases,
+    mujoco_warnings,
     output_paths,
     run_sweep,
     sweep_kind,
@@ -152,7 +152,7 @@ def _basin_engines(args: argparse.Namespace) -> tuple[str, ...]:
     """``--engines`` of ``sweep basin``: registered engines (read now), each once, each able to start off the
     designed state; refused with any other kind."""
     from walker_mj.robust.basin import ENGINES
-    from walker_mj.robust.robot_basin import check_engine
+    from walker_mj.robust.basin import check_engine
 
     if args.engines is None:
         return ENGINES
@@ -187,7 +187,6 @@ def run(args: argparse.Namespace) -> int:
         raise WalkerError(
             "'sweep basin' runs feedback linearisation only; the CLF-QP's basin is in scripts/controller_study.py"
         )
-    refuse_for_robot(args, **{f"sweep {args.kind}": args.kind == "mismatch"})
     gait = resolve_robot_gait(args)
     jobs = args.jobs or default_jobs()
     t0 = time.perf_counter()
@@ -209,6 +208,7 @@ def run(args: argparse.Namespace) -> int:
             controller=args.controller,
             **push,
         )
+        spec = for_gait(spec, gait)
 
         design_peak(gait)  # a gait file's bad design peak is refused before the settings line
         check_sweep_work(spec, make_cases(args.kind, spec))
@@ -217,11 +217,7 @@ def run(args: argparse.Namespace) -> int:
                 f"[sweep] MuJoCo settings ({settings.name}): {applied_text(args.kind, gait, spec, settings)}",
                 file=sys.stderr,
             )
-        from walker_mj.sim.mujoco_model import MujocoWalker
-        from walker_mj.sim.mujoco_robot import RobotWalker
-
-        walker = RobotWalker(gait.plant, settings) if described(args) else MujocoWalker(gait.params, settings=settings)
-        for warning in walker.effective["warnings"]:
+        for warning in mujoco_warnings(gait, settings):
             print(f"walker-mj: warning: {warning}", file=sys.stderr)
         doc = run_sweep(
             args.kind, gait, spec, jobs=jobs, out=out, force=True, progress=not args.quiet, scheduler=args.scheduler

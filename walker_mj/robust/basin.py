@@ -16,22 +16,41 @@ the ideal model, and the last step of an unperturbed MuJoCo walk for MuJoCo
 control).  Both orbits are locally exponentially stable, so a run that reaches
 ``tol`` stays there; a run is stopped early once it does (``steps`` counts the
 steps actually simulated).
+
+Any gait is walked on the generic stack (:func:`~walker_mj.gait.robot_gait.as_robot_gait`, every engine through
+the registry), for a robot of any layout: ``d_rate`` on the stance shin's rate dq[0]+, ``d_torso`` on the torso's
+q[-1]+, and the section is the whole pre-impact state (q-, dq-).  There the ideal walk is not stopped at a scuff of
+the unarmed swing foot or a stance force outside the friction cone (the generic ideal engine checks the impact's
+impulse and early touchdowns only: ``contact_violation`` is None, not checked).  The one fallback is
+:func:`walker_mj.robust.sweeps.closed_form_reason`: a three-link gait that needs arc feet or impact-aware outputs
+(every committed three-link basin) is walked as above by the closed-form stack, its ideal walk checked for scuffs
+and the contact cone, on the section z.  Other registered engines (an installed plugin's, one whose runner takes
+``start=``) walk at their own settings, their orbit a settled unperturbed walk's.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import inspect
 import sys
 from pathlib import Path
 
 import numpy as np
 
+from walker_mj import engines
 from walker_mj.control.gains import DEFAULT_GAINS
-from walker_mj.engines import build_controller, described
+from walker_mj.engines import build_controller
 from walker_mj.exceptions import WalkerError
 from walker_mj.gait.gaitfile import Gait
-from walker_mj.robust import robot_basin
+from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.robust.runner import run_tasks
+from walker_mj.robust.sweeps import (
+    closed_form_reason,
+    gait_fingerprint,
+    quiet_mujoco_warnings,
+    walk_mujoco,
+    walked_robot,
+)
 from walker_mj.provenance import stamp
 from walker_mj.util.atomic import atomic_write_json, check_writable, staged_folder
 from walker_mj.model.three_link import ThreeLinkModel
@@ -40,23 +59,60 @@ ENGINES = ("ideal", "mujoco")
 """The engines of a basin by default (``sweep basin --engines`` takes any registered one that takes ``start=``)."""
 
 
-def section(q_minus, dq_minus) -> np.ndarray:
-    """Impact-surface coordinates z = (q1, q3, dq1, dq2, dq3) of a pre-impact state."""
+def section(q_minus, dq_minus, full: bool = True) -> np.ndarray:
+    """The pre-impact state the basin measures: all of (q-, dq-) (the generic stack, any layout), or, not ``full``,
+    the closed form's impact-surface coordinates z = (q1, q3, dq1, dq2, dq3) (there q2 is fixed by q1)."""
     q, dq = np.asarray(q_minus, dtype=float), np.asarray(dq_minus, dtype=float)
-    return np.array([q[0], q[2], dq[0], dq[1], dq[2]])
+    return np.r_[q, dq] if full else np.array([q[0], q[2], dq[0], dq[1], dq[2]])
 
 
-def perturbed_state(gait: Gait, d_rate: float, d_torso: float) -> tuple[np.ndarray, np.ndarray]:
-    """The gait's post-impact state with dq1+ += d_rate [rad/s] and q3+ += d_torso [rad]."""
-    q, dq = gait.post_impact_state()
-    q, dq = q.copy(), dq.copy()
-    q[2] += float(d_torso)
+def perturbed_state(gait, d_rate: float, d_torso: float) -> tuple[np.ndarray, np.ndarray]:
+    """The gait's post-impact state with dq[0]+ += d_rate [rad/s] (the stance shin) and the torso's q[-1]+ +=
+    d_torso [rad] (q3+ for the three-link walker)."""
+    q, dq = (np.array(v, dtype=float) for v in gait.post_impact_state())
+    q[-1] += float(d_torso)
     dq[0] += float(d_rate)
     return q, dq
 
 
-def _errors(steps, ref: np.ndarray) -> list[float]:
-    return [float(np.max(np.abs(section(s.q_minus, s.dq_minus) - ref))) for s in steps]
+def _errors(steps, ref: np.ndarray, full: bool = True) -> list[float]:
+    return [float(np.max(np.abs(section(s.q_minus, s.dq_minus, full) - ref))) for s in steps]
+
+
+def takes_start(engine: str) -> bool:
+    """Whether the registered ``engine``'s runner can walk from a perturbed state (takes ``start=``)."""
+    params = inspect.signature(engines.get(engine).run).parameters
+    return "start" in params or any(p.kind is p.VAR_KEYWORD for p in params.values())
+
+
+def check_engine(engine: str) -> None:
+    """Refuse, before work, an engine that is not registered (installed plugins included) or cannot start off
+    the designed state."""
+    engines.get(engine)  # an unknown name: WalkerError naming the registered ones
+    if not takes_start(engine):
+        raise WalkerError(f"engine '{engine}' cannot walk a basin: its runner takes no start= (a perturbed state)")
+
+
+def walk_registered(gait, engine: str, n_steps: int, start=None):
+    """A walk of a registered engine other than the ideal and MuJoCo ones (an installed plugin's), through the
+    registry at its own settings and the gait's gains, from ``start`` (None: the designed post-impact state)."""
+    kw = {} if start is None else {"start": start}
+    gains = getattr(gait, "default_gains", DEFAULT_GAINS)
+    with quiet_mujoco_warnings():  # a MuJoCo-based plugin's printout; its warnings still end the walk, named
+        return engines.get(engine).run(gait, n_steps, gains=gains, **kw)
+
+
+def _walk(gait, engine: str, n_steps: int, start=None, scuff_depth: float | None = 5e-3):
+    """A walk of ``engine`` from ``start``: MuJoCo as a sweep case (:func:`~walker_mj.robust.sweeps.walk_mujoco`),
+    the generic ideal engine, or another registered engine."""
+    if engine == "mujoco":
+        with quiet_mujoco_warnings():
+            q0, dq0 = (None, None) if start is None else start
+            return walk_mujoco(gait, {"n_steps": n_steps, "scuff_check": scuff_depth is not None}, q0=q0, dq0=dq0)
+    if engine == "ideal":
+        g = as_robot_gait(gait)
+        return engines.get("ideal").run(g, n_steps, gains=g.default_gains, start=start)
+    return walk_registered(gait, engine, n_steps, start)
 
 
 def _ideal_scuff_time(model, run, depth: float):
@@ -89,7 +145,32 @@ def _ideal_contact_violation(model, run, mu: float) -> str:
     return f"{kind} at t={run.traj['t'][i]:.3f} s (F = {F[i, 0]:.0f}, {F[i, 1]:.0f} N)"
 
 
-def basin_point(
+def basin_point(gait, engine: str, d_rate: float, d_torso: float, n_steps: int, ref: list, tol: float, **kw) -> dict:
+    """Walk one perturbed start of ``gait`` in ``engine``; returns inputs, status, message, steps, converged,
+    final_error, first_error, contact_violation (None: not checked).  ``kw``: :func:`_closed_form_point`'s
+    ``chunk``, ``scuff_depth``, ``mu`` (the generic point takes ``scuff_depth`` only)."""
+    if closed_form_reason(gait, {}):  # FALLBACK (issue 30): see walker_mj.robust.sweeps.closed_form_reason
+        return _closed_form_point(gait, engine, d_rate, d_torso, n_steps, ref, tol, **kw)
+    run = _walk(gait, engine, n_steps, perturbed_state(gait, d_rate, d_torso), kw.get("scuff_depth", 5e-3))
+    errors = _errors(run.steps, np.asarray(ref))
+    return _point(engine, d_rate, d_torso, run.status, run.message, errors, tol, None)
+
+
+def _point(engine, d_rate, d_torso, status, message, errors, tol, contact) -> dict:
+    """One basin point's record."""
+    return {
+        "inputs": {"engine": engine, "d_rate": float(d_rate), "d_torso": float(d_torso)},
+        "status": status,
+        "message": message,
+        "steps": len(errors),
+        "converged": bool(status == "ok" and bool(errors) and errors[-1] <= tol),
+        "final_error": errors[-1] if errors else None,
+        "first_error": errors[0] if errors else None,
+        "contact_violation": contact,
+    }
+
+
+def _closed_form_point(
     gait: Gait,
     engine: str,
     d_rate: float,
@@ -101,7 +182,8 @@ def basin_point(
     scuff_depth: float | None = 5e-3,
     mu: float = 1.0,
 ) -> dict:
-    """Walk one perturbed initial state; returns inputs, status, steps, converged, errors.
+    """FALLBACK (:func:`walker_mj.robust.sweeps.closed_form_reason`): one perturbed start of a three-link gait on
+    the closed-form stack, the errors on the section z.
 
     The ideal run is simulated ``chunk`` steps at a time (continuing from the
     last post-impact state) and stopped once the distance to ``ref`` is below
@@ -115,7 +197,6 @@ def basin_point(
     """
     ref = np.asarray(ref, dtype=float)
     q0, dq0 = perturbed_state(gait, d_rate, d_torso)
-    inputs = {"engine": engine, "d_rate": float(d_rate), "d_torso": float(d_torso)}
     errors: list[float] = []
     status, message = "ok", ""
     contact = ""
@@ -133,7 +214,7 @@ def basin_point(
                 contact = _ideal_contact_violation(model, run, mu)
             if t_scuff is not None:
                 done = [s for s in run.steps if s.t_touchdown <= t_scuff]
-                errors += _errors(done, ref)
+                errors += _errors(done, ref, False)
                 status, message = (
                     "scuffed",
                     (
@@ -142,7 +223,7 @@ def basin_point(
                     ),
                 )
                 break
-            errors += _errors(run.steps, ref)
+            errors += _errors(run.steps, ref, False)
             if run.status != "ok":
                 status, message = run.status, run.message
                 break
@@ -150,36 +231,19 @@ def basin_point(
                 break
             last = run.steps[-1]
             q, dq, _ = model.impact(np.asarray(last.q_minus), np.asarray(last.dq_minus))
-    elif engine == "mujoco":
-        from walker_mj.robust.sweeps import walk_mujoco
-
-        # MuJoCo cannot be resumed cheaply from a pre-impact state (contact transient),
-        # so it walks the whole run at once: it is fast enough.
-        from walker_mj.robust.sweeps import quiet_mujoco_warnings
-
-        with quiet_mujoco_warnings():
-            run = walk_mujoco(gait, {"n_steps": n_steps, "scuff_check": scuff_depth is not None}, q0=q0, dq0=dq0)
-        errors = _errors(run.steps, ref)
+    else:  # MuJoCo (not resumed from a pre-impact state: a contact transient) or another registered engine
+        run = _walk(gait, engine, n_steps, (q0, dq0), scuff_depth)
+        errors = _errors(run.steps, ref, False)
         status, message = run.status, run.message
-    else:  # any other registered engine (an installed plugin's) that takes start=, at its own settings
-        run = robot_basin.walk_registered(gait, engine, n_steps, (q0, dq0), DEFAULT_GAINS)
-        errors = _errors(run.steps, ref)
-        status, message = run.status, run.message
-    converged = status == "ok" and bool(errors) and errors[-1] <= tol
-    return {
-        "inputs": inputs,
-        "status": status,
-        "message": message,
-        "steps": len(errors),
-        "converged": bool(converged),
-        "final_error": errors[-1] if errors else None,
-        "first_error": errors[0] if errors else None,
-        "contact_violation": contact,
-    }
+    return _point(engine, d_rate, d_torso, status, message, errors, tol, contact)
 
 
-def reference_orbit(gait: Gait, engine: str, n_ref: int = 20) -> list:
-    """z of the engine's own periodic orbit (ideal: the gait's fixed point; MuJoCo: a settled walk)."""
+def reference_orbit(gait, engine: str, n_ref: int = 20) -> list:
+    """The section of the engine's own periodic orbit (ideal: the gait's fixed point; others: a settled walk)."""
+    full = not closed_form_reason(gait, {})  # FALLBACK (issue 30): the closed form's section z
+    if engine == "ideal" and full:
+        g = as_robot_gait(gait)
+        return section(g.q_minus, g.dq_minus).tolist()
     if engine == "ideal":
         from walker_mj.sim.ideal import simulate_ideal
 
@@ -197,15 +261,10 @@ def reference_orbit(gait: Gait, engine: str, n_ref: int = 20) -> list:
             if n == 1 and np.max(np.abs(z_next - z)) < 1e-6:
                 return z.tolist()
         return z_next.tolist()
-    from walker_mj.robust.sweeps import walk_mujoco
-
-    if engine == "mujoco":
-        run = walk_mujoco(gait, {"n_steps": n_ref})
-    else:
-        run = robot_basin.walk_registered(gait, engine, n_ref, None, DEFAULT_GAINS)
+    run = _walk(gait, engine, n_ref)
     if run.status != "ok":
         raise WalkerError(f"the unperturbed {engine} walk does not walk {n_ref} steps ({run.status}: {run.message})")
-    return section(run.steps[-1].q_minus, run.steps[-1].dq_minus).tolist()
+    return section(run.steps[-1].q_minus, run.steps[-1].dq_minus, full).tolist()
 
 
 @dataclasses.dataclass
@@ -256,7 +315,7 @@ def run_basin(
     """
     spec = spec or BasinSpec()
     for e in spec.engines:  # registered engines, installed plugins' included (read now)
-        robot_basin.check_engine(e)
+        check_engine(e)
     paths = None
     if out is not None:
         paths = (Path(out) / "basin.json", Path(out) / "basin.png")
@@ -265,10 +324,7 @@ def run_basin(
     n = max(int(spec.n), 2)
     rates = [float(round(v, 10)) for v in np.linspace(-spec.rate_span, spec.rate_span, n)]
     torsos = [float(round(v, 10)) for v in np.linspace(-spec.torso_span, spec.torso_span, n)]
-    point, orbit = (
-        (robot_basin.basin_point, robot_basin.reference_orbit) if described(gait) else (basin_point, reference_orbit)
-    )
-    refs = {e: orbit(gait, e, spec.n_ref) for e in spec.engines}
+    refs = {e: reference_orbit(gait, e, spec.n_ref) for e in spec.engines}
     tasks = [
         {
             "gait": gait,
@@ -284,7 +340,9 @@ def run_basin(
         for a in rates
         for b in torsos
     ]
-    runs = run_tasks(point, tasks, jobs=jobs, executor=executor, label="basin", progress=progress, scheduler=scheduler)
+    runs = run_tasks(
+        basin_point, tasks, jobs=jobs, executor=executor, label="basin", progress=progress, scheduler=scheduler
+    )
     summary = {}
     for e in spec.engines:
         sel = [r for r in runs if r["inputs"]["engine"] == e]
@@ -296,12 +354,11 @@ def run_basin(
             "largest_rate_offset_converged": _axis_extent(sel, "d_rate", "d_torso"),
             "largest_torso_offset_converged": _axis_extent(sel, "d_torso", "d_rate"),
         }
-    from walker_mj.robust.sweeps import gait_fingerprint
 
     doc = {
         "kind": "basin",
         "gait": {"name": gait.name, "fingerprint": gait_fingerprint(gait)},
-        **({"robot": gait.identity()} if described(gait) else {}),
+        **walked_robot(gait),
         "spec": dataclasses.asdict(spec),
         "reference_orbit": refs,
         "summary": summary,

@@ -2,21 +2,25 @@
 
 Every sweep is a list of independent *cases* (plain JSON-able dicts of inputs),
 each walked by :func:`run_case` in MuJoCo under the HZD controller of the gait
-(which always keeps the gait's nominal analytic model).  A case may hold:
+(which always keeps the gait's nominal analytic model).  Any gait is walked on the generic stack
+(:func:`~walker_mj.gait.robot_gait.as_robot_gait`, the registered ``mujoco`` engine on the robot's generated
+MJCF), except where a three-link case needs what that stack does not have yet (:func:`closed_form_reason`, the
+one fallback: arc feet, impact-aware outputs).  A case may hold:
 
 * ``n_steps``: steps to walk (the run is a success when all are walked);
 * ``push``: ``{"step": k, "phase": s, "impulse": P}``, a horizontal impulse P
-  [N s] on the torso point mass (positive: forward, +x), applied as a constant
+  [N s] on the torso body (the three-link walker's torso point mass; positive: forward, +x), applied as a constant
   force ``P / control_dt`` through ``data.xfrc_applied`` during the one control
   period of step ``k`` in which the gait phase s(q1) first reaches ``phase``;
 * ``slope_deg``: a constant ground slope [deg], positive uphill (the walker
   walks toward +x); realised by tilting gravity, ``g (-sin a, 0, -cos a)``,
   so the floor stays the z = 0 plane of the contact model;
-* ``plant``: scale factors of the plant's :class:`~walker_mj.params.WalkerParams`
-  fields (e.g. ``{"m_torso": 1.2}``): MuJoCo simulates the scaled robot while
-  the controller computes with the nominal model;
+* ``plant``: scale factors of the plant's description (e.g. ``{"torso.mass": 1.2}``, the fields of
+  :func:`plant_fields`: masses, lengths, inertias of any robot), or, on the closed-form fallback, of its
+  :class:`~walker_mj.params.WalkerParams` fields (e.g. ``{"m_torso": 1.2}``): MuJoCo simulates the scaled robot
+  while the controller computes with the nominal model;
 * ``noise``: ``{"sigma_q": .., "sigma_dq": .., "seed": ..}``, white Gaussian
-  noise [rad, rad/s] added to the seed coordinates (q, dq) the controller is
+  noise [rad, rad/s] added to the coordinates (q, dq) the controller is
   given at every control period (the fall/arming logic sees the true state);
 * ``torque_limit``: motor torque saturation L [N m]: the controller clips both
   hip motor torques to [-L, L] and the hip actuators' ``ctrlrange`` is set to
@@ -50,6 +54,7 @@ atomically.
 from __future__ import annotations
 
 import contextlib
+import copy
 import dataclasses
 import hashlib
 import json
@@ -61,16 +66,20 @@ from typing import Any, Callable, Sequence
 import numpy as np
 
 from walker_mj import engines, plugins
+from walker_mj.control import build_controller
 from walker_mj.control.gains import DEFAULT_GAINS, Gains
+from walker_mj.control.hzd import DEFAULT_CORRECTION_PHASE
 from walker_mj.exceptions import GaitError, SimulationError, WalkerError
 from walker_mj.gait.gaitfile import Gait
+from walker_mj.gait.robot_gait import RobotGait, as_robot_gait, check_walkable
 from walker_mj.params import WalkerParams
-from walker_mj.robust.robot_cases import walk_robot_case
+from walker_mj.robot.description import RobotDescription
 from walker_mj.robust.runner import run_tasks, task_seeds
 from walker_mj.provenance import stamp
 from walker_mj.sim.mujoco_settings import resolve
 from walker_mj.util.jsonfile import is_finite_number
 from walker_mj.util.atomic import atomic_write_json, check_writable, staged_folder
+from walker_mj.walk.rules import WalkOptions
 
 # MuJoCo itself (walker_mj.sim.mujoco_sim, mujoco) is imported inside the functions that walk: the command
 # line imports this module for its sweep kinds before the render command has chosen MuJoCo's GL backend.
@@ -92,41 +101,76 @@ again the design torque shows up as such.  Every sweep records its limit and the
 
 
 # ------------------------------------------------------------------ one run
-class _Push:
-    """Per-control-period hook applying one horizontal impulse on the torso mass."""
+class TorsoPush:
+    """Per-control-period hook applying one horizontal impulse [N s] on the body ``body`` (by name).
 
-    def __init__(self, body: int, step: int, phase: float, impulse: float, control_dt: float) -> None:
-        self.body, self.step, self.phase = body, int(step), float(phase)
-        self.force = float(impulse) / float(control_dt)
+    The impulse is the constant force ``impulse / control_dt`` through ``data.xfrc_applied`` during the one control
+    period of step ``step`` in which the gait phase first reaches ``phase`` (see the module docstring)."""
+
+    def __init__(self, body: str, step: int, phase: float, impulse: float) -> None:
+        self.body, self.step, self.phase, self.impulse = str(body), int(step), float(phase), float(impulse)
         self.state = 0  # 0 waiting, 1 force on during this period, 2 done
         self.t_applied: float | None = None
+        self._id: int | None = None
 
     def __call__(self, walker, n_done: int, s: float) -> None:
         d = walker.data
         if self.state == 1:
-            d.xfrc_applied[self.body, 0] = 0.0
+            d.xfrc_applied[self._id, 0] = 0.0
             self.state = 2
         elif self.state == 0 and n_done == self.step and s >= self.phase:
-            d.xfrc_applied[self.body, 0] = self.force
+            import mujoco  # on use: importing this module must not load mujoco before MUJOCO_GL is chosen
+
+            self._id = mujoco.mj_name2id(walker.model, mujoco.mjtObj.mjOBJ_BODY, self.body)
+            if self._id < 0:
+                raise WalkerError(f"push: the robot's MJCF has no body '{self.body}'")
+            d.xfrc_applied[self._id, 0] = self.impulse / float(walker.control_dt)
             self.t_applied = float(d.time)
             self.state = 1
 
 
-class _Noise:
-    """Measurement model: true seed state plus seeded white Gaussian noise."""
+class StateNoise:
+    """Measurement model: the true (q, dq) plus seeded white Gaussian noise, ``sigma_q`` [rad] on the n angles and
+    ``sigma_dq`` [rad/s] on the n rates (one draw of 2n normals per control period)."""
 
     def __init__(self, sigma_q: float, sigma_dq: float, seed: int) -> None:
         self.sq, self.sdq = float(sigma_q), float(sigma_dq)
         self.rng = np.random.default_rng(int(seed))
 
-    def __call__(self, q1, q2, q3, d1, d2, d3):
-        e = self.rng.standard_normal(6).tolist()
-        sq, sdq = self.sq, self.sdq
-        return (q1 + sq * e[0], q2 + sq * e[1], q3 + sq * e[2], d1 + sdq * e[3], d2 + sdq * e[4], d3 + sdq * e[5])
+    def __call__(self, *state):
+        n = len(state) // 2
+        e = self.rng.standard_normal(2 * n)
+        scale = np.r_[np.full(n, self.sq), np.full(n, self.sdq)]
+        return tuple((np.asarray(state, float) + scale * e).tolist())
+
+
+def correction_phase(case: dict) -> float | None:
+    """The impact-aware outputs' phase of a case's controller (the fl and clf-qp laws' default: on)."""
+    options = case.get("controller_options") or {}
+    return case.get("correction_phase", options.get("correction_phase", DEFAULT_CORRECTION_PHASE))
+
+
+def closed_form_reason(gait, case: dict) -> str:
+    """FALLBACK (issue 30), the one place a case leaves the generic stack: why ``case`` of ``gait`` is walked by the
+    closed-form three-link stack (:func:`setup_case`), '' when the generic one walks it (:func:`as_robot_gait`).
+
+    Only a three-link :class:`Gait` falls back, for exactly what the generic stack does not have yet: arc feet
+    (``params.foot_radius > 0``), impact-aware outputs (``correction_phase``, on by default in the three-link fl and
+    clf-qp laws and in every committed three-link sweep) and controllers written for the closed form (``pd``,
+    plugins).  Delete a line when the generic stack gets its feature."""
+    if isinstance(gait, RobotGait):
+        return ""
+    if gait.params.foot_radius > 0:
+        return "arc feet"
+    if case.get("controller", "fl") not in ("fl", "clf-qp"):
+        return f"controller '{case['controller']}'"
+    if correction_phase(case) is not None:
+        return "impact-aware outputs"
+    return ""
 
 
 def plant_params(nominal: WalkerParams, scales: dict | None) -> WalkerParams:
-    """The plant's parameters: ``nominal`` with some fields multiplied by ``scales``."""
+    """The closed-form plant's parameters: ``nominal`` with some fields multiplied by ``scales``."""
     if not scales:
         return nominal
     bad = sorted(set(scales) - set(nominal.to_dict()))
@@ -135,8 +179,45 @@ def plant_params(nominal: WalkerParams, scales: dict | None) -> WalkerParams:
     return nominal.replace(**{k: getattr(nominal, k) * float(v) for k, v in scales.items()})
 
 
+LINK_FIELDS = {"torso": ("mass", "com", "inertia"), "leg": ("mass", "length", "inertia")}
+"""The description's fields a mismatch scales, per link (a length scales the link's centre-of-mass offset too: the
+same mass distribution, stretched); the torso's length is drawn only."""
+
+
+def plant_fields(robot: RobotDescription) -> tuple[str, ...]:
+    """The mismatch fields of a description: ``torso.mass`` .. ``leg[i].inertia`` (:data:`LINK_FIELDS`), those that
+    are not zero (a scale of a zero does nothing)."""
+    fields = [f"torso.{f}" for f in LINK_FIELDS["torso"] if getattr(robot.torso, f)]
+    for i, link in enumerate(robot.leg):
+        fields += [f"leg[{i}].{f}" for f in LINK_FIELDS["leg"] if getattr(link, f)]
+    return tuple(fields)
+
+
+def perturbed_robot(robot: RobotDescription, scales: dict | None) -> RobotDescription:
+    """``robot`` with some fields of :func:`plant_fields` multiplied by ``scales`` (both legs alike).
+
+    Raises:
+        SimulationError: a field that is not one of :func:`plant_fields`.
+    """
+    torso, leg = robot.torso, list(robot.leg)
+    for key, s in (scales or {}).items():
+        if key not in plant_fields(robot):
+            raise SimulationError(f"unknown plant parameter '{key}' (choose from {', '.join(plant_fields(robot))})")
+        part, field = key.split(".")
+        link = torso if part == "torso" else leg[int(part[4:-1])]
+        change = {field: getattr(link, field) * float(s)} | ({"com": link.com * float(s)} if field == "length" else {})
+        if part == "torso":
+            torso = dataclasses.replace(link, **change)
+        else:
+            leg[int(part[4:-1])] = dataclasses.replace(link, **change)
+    out = dataclasses.replace(robot, torso=torso, leg=tuple(leg))
+    check_walkable(out)
+    return out
+
+
 def setup_case(gait: Gait, case: dict, kp: float = DEFAULT_GAINS.kp, kd: float = DEFAULT_GAINS.kd):
-    """The MuJoCo plant, loop options and controller of one case (see the module docstring).
+    """FALLBACK (:func:`closed_form_reason`): the closed-form MuJoCo plant, loop options and controller of one case
+    of a three-link :class:`Gait` (see the module docstring).
 
     Returns:
         (walker, options, controller, hooks): ``hooks`` are the keyword arguments
@@ -161,37 +242,71 @@ def setup_case(gait: Gait, case: dict, kp: float = DEFAULT_GAINS.kp, kd: float =
         options=opt,
         controller_options=options,
     )
-    m = walker.model
+    return walker, opt, ctrl, case_hooks(case, "torso_mass")
+
+
+def case_hooks(case: dict, torso: str) -> dict:
+    """The loop's ``hook`` (a push on the body ``torso``) and ``measure`` (noise) of a case, those it has."""
     hooks: dict[str, Any] = {}
     push = case.get("push")
     if push:
-        import mujoco  # on use: importing this module must not load mujoco before MUJOCO_GL is chosen
-
-        body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "torso_mass")
-        hooks["hook"] = _Push(body, push["step"], push["phase"], push["impulse"], walker.control_dt)
+        hooks["hook"] = TorsoPush(torso, push["step"], push["phase"], push["impulse"])
     noise = case.get("noise")
     if noise and (noise.get("sigma_q", 0.0) > 0 or noise.get("sigma_dq", 0.0) > 0):
-        hooks["measure"] = _Noise(noise.get("sigma_q", 0.0), noise.get("sigma_dq", 0.0), noise["seed"])
-    return walker, opt, ctrl, hooks
+        hooks["measure"] = StateNoise(noise.get("sigma_q", 0.0), noise.get("sigma_dq", 0.0), noise["seed"])
+    return hooks
 
 
-def walk_mujoco(gait: Gait, case: dict, q0=None, dq0=None, kp: float = DEFAULT_GAINS.kp, kd: float = DEFAULT_GAINS.kd):
-    """Walk one case in MuJoCo; returns the :class:`~walker_mj.sim.records.RunResult`.
+def _walk_closed_form(gait: Gait, case: dict, start):
+    """FALLBACK (:func:`closed_form_reason`): one case of a three-link Gait on the closed-form stack."""
+    from walker_mj.sim.mujoco_sim import run_mujoco  # imports mujoco: see the note at the imports
+
+    walker, opt, ctrl, hooks = setup_case(gait, case)
+    q0, dq0 = gait.post_impact_state() if start is None else start
+    return run_mujoco(walker, ctrl, q0, dq0, int(case["n_steps"]), opt, **hooks), ctrl, hooks
+
+
+def _walk_generic(gait, case: dict, start):
+    """One case on the generic stack, through the registered ``mujoco`` engine: the plant the gait's description
+    (perturbed by ``plant``: :func:`perturbed_robot`), the controller the gait's own model."""
+    g = as_robot_gait(gait)
+    if case.get("plant"):
+        g = copy.copy(g)
+        g.plant = perturbed_robot(g.plant, case["plant"])
+        start = start or g.post_impact_state()  # the plant's orbit is not the design's: no orbit judged
+    options = WalkOptions(record_traj=False)
+    if case.get("scuff_check", True) is False:
+        options.scuff_depth = None
+    extra = {k: v for k, v in (case.get("controller_options") or {}).items() if k != "correction_phase"}
+    ctrl = build_controller(g, g.default_gains, case.get("controller", "fl"), case.get("torque_limit"), **extra)
+    hooks = case_hooks(case, g.plant.torso.name)
+    run = engines.get("mujoco").run(
+        g,
+        int(case["n_steps"]),
+        gains=g.default_gains,
+        controller=ctrl,
+        torque_limit=case.get("torque_limit"),
+        start=start,
+        settings=resolve(case.get("mujoco") or {}),
+        options=options,
+        changes={"slope_deg": float(case["slope_deg"])} if case.get("slope_deg") else None,
+        **hooks,
+    )
+    return run, ctrl, hooks
+
+
+def walk_mujoco(gait, case: dict, q0=None, dq0=None):
+    """Walk one case in MuJoCo; returns the :class:`~walker_mj.sim.records.RunResult`, its ``info`` with what the
+    sweep records (``push_time``, ``saturated_ticks``, ``demand_peak_motor_torque``, ``controller_stats``).
 
     Args:
-        gait: The gait; its parameters and constraints define the controller.
+        gait: Any gait (a three-link :class:`Gait` or a :class:`RobotGait`); it defines the controller.
         case: The case's inputs (see the module docstring).
-        q0, dq0: Initial seed state [rad, rad/s] (default: the gait's post-impact state).
-        kp, kd: Output gains [1/s^2, 1/s].
+        q0, dq0: Initial state [rad, rad/s] (default: the gait's post-impact state).
     """
-    from walker_mj.sim.mujoco_sim import run_mujoco
-
-    if engines.described(gait):  # a described robot's case goes through the registry (walker_mj.robust.robot_cases)
-        return walk_robot_case(gait, case, q0, dq0)
-    walker, opt, ctrl, hooks = setup_case(gait, case, kp, kd)
-    if q0 is None or dq0 is None:
-        q0, dq0 = gait.post_impact_state()
-    run = run_mujoco(walker, ctrl, q0, dq0, int(case["n_steps"]), opt, **hooks)
+    start = None if q0 is None or dq0 is None else (q0, dq0)
+    walk = _walk_closed_form if closed_form_reason(gait, case) else _walk_generic
+    run, ctrl, hooks = walk(gait, case, start)
     if "hook" in hooks:
         run.info["push_time"] = hooks["hook"].t_applied
     run.info["saturated_ticks"] = ctrl.n_saturated
@@ -199,6 +314,17 @@ def walk_mujoco(gait: Gait, case: dict, q0=None, dq0=None, kp: float = DEFAULT_G
     if hasattr(ctrl, "stats"):
         run.info["controller_stats"] = ctrl.stats()
     return run
+
+
+def mujoco_warnings(gait, settings) -> list[str]:
+    """The warnings of MuJoCo's compiled model of ``gait``'s robot under ``settings`` (an unperturbed case's plant:
+    the generated MJCF, or the shipped one on the closed-form fallback)."""
+    from walker_mj.sim.mujoco_model import MujocoWalker  # imports mujoco: see the note at the imports
+    from walker_mj.sim.mujoco_robot import RobotWalker
+
+    if closed_form_reason(gait, {}):
+        return MujocoWalker(gait.params, settings=settings).effective["warnings"]
+    return RobotWalker(as_robot_gait(gait).plant, settings).effective["warnings"]
 
 
 @contextlib.contextmanager
@@ -280,6 +406,9 @@ class SweepSpec:
             times the gait's design peak motor torque); the ``torque_limit`` sweep
             sets its own per run.
         controller: The output controller of every run (``fl`` or ``clf-qp``).
+        plant_fields: The plant's fields the mismatch sweep scales (None: :data:`MISMATCH_FIELDS`, the closed-form
+            three-link walker's; :func:`for_gait` sets a gait's, :func:`mismatch_fields`).
+        plant_map: The two fields of the 2-D mismatch map (None: ``m_torso``, ``r``).
     """
 
     n: int = 9
@@ -302,6 +431,25 @@ class SweepSpec:
     mujoco: dict | None = None
     torque_limit: float | None = None
     controller: str = "fl"
+    plant_fields: tuple | None = None
+    plant_map: tuple | None = None
+
+
+def mismatch_fields(gait) -> tuple[tuple[str, ...], tuple[str, str]]:
+    """(the fields scaled, the map's two) of ``gait``'s plant: its description's (:func:`plant_fields`; the map:
+    torso mass x the lowest leg link's length), or, on the closed-form fallback (:func:`closed_form_reason`), the
+    three-link walker's :data:`MISMATCH_FIELDS` (map: m_torso x r)."""
+    if closed_form_reason(gait, {}):
+        return MISMATCH_FIELDS, ("m_torso", "r")
+    return plant_fields(as_robot_gait(gait).plant), ("torso.mass", "leg[0].length")
+
+
+def for_gait(spec: SweepSpec, gait) -> SweepSpec:
+    """``spec`` with the gait's mismatch fields where it names none (:func:`mismatch_fields`)."""
+    if spec.plant_fields is not None:
+        return spec
+    fields, axes = mismatch_fields(gait)
+    return dataclasses.replace(spec, plant_fields=tuple(fields), plant_map=tuple(axes))
 
 
 def _grid(lo: float, hi: float, n: int) -> list[float]:
@@ -392,17 +540,14 @@ def _mismatch_cases(spec: SweepSpec) -> list[dict]:
     km = max(int(spec.map_n), 2)
     scales = _grid(1.0 - spec.mismatch, 1.0 + spec.mismatch, km if km % 2 else km + 1)
     steps = spec.steps or 20
-    cases = [{"n_steps": steps, "group": "one", "plant": {f: s}} for f in MISMATCH_FIELDS for s in wide]
-    cases += [{"n_steps": steps, "group": "map", "plant": {"m_torso": a, "r": b}} for a in scales for b in scales]
+    fields, (fa, fb) = spec.plant_fields or MISMATCH_FIELDS, spec.plant_map or ("m_torso", "r")
+    cases = [{"n_steps": steps, "group": "one", "plant": {f: s}} for f in fields for s in wide]
+    cases += [{"n_steps": steps, "group": "map", "plant": {fa: a, fb: b}} for a in scales for b in scales]
     rng = np.random.default_rng(np.random.SeedSequence(spec.seed))
     for _ in range(2 * n):
-        f = rng.uniform(1.0 - spec.mismatch, 1.0 + spec.mismatch, len(MISMATCH_FIELDS))
+        f = rng.uniform(1.0 - spec.mismatch, 1.0 + spec.mismatch, len(fields))
         cases.append(
-            {
-                "n_steps": steps,
-                "group": "random",
-                "plant": {k2: float(round(v, 6)) for k2, v in zip(MISMATCH_FIELDS, f)},
-            }
+            {"n_steps": steps, "group": "random", "plant": {k2: float(round(v, 6)) for k2, v in zip(fields, f)}}
         )
     return cases
 
@@ -512,9 +657,17 @@ def _slope_summary(runs: list[dict], _ok) -> dict:
     }
 
 
+def _mismatch_axes(runs: list[dict]) -> tuple[list[str], tuple[str, ...]]:
+    """(the fields scaled one at a time, the map's two fields) of a mismatch sweep's runs, in the cases' order."""
+    one = [r["inputs"]["plant"] for r in runs if r["inputs"].get("group") == "one"]
+    grid = [r["inputs"]["plant"] for r in runs if r["inputs"].get("group") == "map"]
+    return list(dict.fromkeys(k for p in one for k in p)), tuple(grid[0]) if grid else ()
+
+
 def _mismatch_summary(runs: list[dict], _ok) -> dict:
     one = {}
-    for f in MISMATCH_FIELDS:
+    fields, axes = _mismatch_axes(runs)
+    for f in fields:
         sel = [r for r in runs if r["inputs"].get("group") == "one" and f in r["inputs"]["plant"]]
         sc = [r["inputs"]["plant"][f] for r in sel]
         ok = [_ok(r) for r in sel]
@@ -525,7 +678,7 @@ def _mismatch_summary(runs: list[dict], _ok) -> dict:
     rand = [r for r in runs if r["inputs"].get("group") == "random"]
     return {
         "tolerated_relative_error": one,
-        "map_m_torso_r_fraction_ok": (sum(map(_ok, grid)) / len(grid)) if grid else None,
+        f"map_{'_'.join(axes) or 'm_torso_r'}_fraction_ok": (sum(map(_ok, grid)) / len(grid)) if grid else None,
         "random_all_fields_fraction_ok": (sum(map(_ok, rand)) / len(rand)) if rand else None,
     }
 
@@ -605,10 +758,10 @@ def _slope_lines(summary: dict) -> list[str]:
 
 
 def _mismatch_lines(summary: dict) -> list[str]:
-    lines = [f"{'field':>8} {'tolerated error':>18}"]
+    lines = [f"{'field':>14} {'tolerated error':>18}"]
     for f, (lo, hi) in summary["tolerated_relative_error"].items():
-        lines.append(f"{f:>8} {100 * lo:>+8.1f}% .. {100 * hi:+.1f}%")
-    for key in ("map_m_torso_r_fraction_ok", "random_all_fields_fraction_ok"):
+        lines.append(f"{f:>14} {100 * lo:>+8.1f}% .. {100 * hi:+.1f}%")
+    for key in [k for k in summary if k.startswith("map_")] + ["random_all_fields_fraction_ok"]:
         if summary[key] is not None:
             lines.append(f"{key}: {summary[key]:.2f}")
     return lines
@@ -711,7 +864,8 @@ def _plot_mismatch(plt, runs: list[dict]):
 
     fig, axes = plt.subplots(1, 2, figsize=(9.4, 3.5), layout="constrained")
     need = runs[0]["inputs"]["n_steps"] if runs else 1
-    for i, f in enumerate(MISMATCH_FIELDS):
+    fields, pair = _mismatch_axes(runs)
+    for i, f in enumerate(fields):
         sel = [r for r in runs if r["inputs"].get("group") == "one" and f in r["inputs"]["plant"]]
         sc = [100 * (r["inputs"]["plant"][f] - 1) for r in sel]
         axes[0].plot(sc, [r["steps"] + 0.25 * (i - 2) for r in sel], "o-", ms=3, lw=1, label=f)
@@ -724,10 +878,11 @@ def _plot_mismatch(plt, runs: list[dict]):
     axes[0].legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0))  # off the data
     grid = [r for r in runs if r["inputs"].get("group") == "map"]
     if grid:
-        a = sorted({r["inputs"]["plant"]["m_torso"] for r in grid})
-        b = sorted({r["inputs"]["plant"]["r"] for r in grid})
+        fa, fb = pair
+        a = sorted({r["inputs"]["plant"][fa] for r in grid})
+        b = sorted({r["inputs"]["plant"][fb] for r in grid})
         cells = {
-            (b.index(r["inputs"]["plant"]["r"]), a.index(r["inputs"]["plant"]["m_torso"])): (
+            (b.index(r["inputs"]["plant"][fb]), a.index(r["inputs"]["plant"][fa])): (
                 r["status"],
                 r["steps"] / need,
             )
@@ -739,9 +894,13 @@ def _plot_mismatch(plt, runs: list[dict]):
         im = _status_map(axes[1], cells, (len(b), len(a)), ext)
         fig.colorbar(im, ax=axes[1], label="failed: fraction of steps walked")
         _legend_statuses(fig)
-        axes[1].set_xlabel("torso mass error [%]")
-        axes[1].set_ylabel("leg length error [%]")
+        axes[1].set_xlabel(f"{MAP_LABELS.get(fa, fa)} error [%]")
+        axes[1].set_ylabel(f"{MAP_LABELS.get(fb, fb)} error [%]")
     return fig
+
+
+MAP_LABELS = {"m_torso": "torso mass", "r": "leg length", "torso.mass": "torso mass", "leg[0].length": "shin length"}
+"""The mismatch map's axis names."""
 
 
 def _plot_noise(plt, runs: list[dict]):
@@ -888,6 +1047,14 @@ def sweep_kind(name: str) -> SweepKind:
 
 
 # ------------------------------------------------------------------ the sweep driver
+def walked_robot(gait) -> dict:
+    """``{"robot": identity}`` of the robot the generic stack walks for ``gait`` (:meth:`RobotGait.identity`), or
+    ``{}`` where it cannot describe it yet (arc feet, :func:`closed_form_reason`)."""
+    if closed_form_reason(gait, {}) == "arc feet":
+        return {}
+    return {"robot": as_robot_gait(gait).identity()}
+
+
 def gait_fingerprint(gait: Gait) -> str:
     """Short hash of a gait's JSON (identifies the gait a sweep was run on)."""
     text = json.dumps(gait.to_dict(), sort_keys=True)
@@ -939,6 +1106,7 @@ def run_sweep(
     if paths:
         for p in paths:
             check_writable(p, force)
+    spec = for_gait(spec, gait)
     peak = design_peak(gait)
     limit = sweep_limit(gait, spec)
     cases = make_cases(kind, spec, limit)
@@ -957,7 +1125,7 @@ def run_sweep(
         "kind": kind,
         "engine": "mujoco",
         "gait": {"name": gait.name, "fingerprint": gait_fingerprint(gait)},
-        **({"robot": gait.identity()} if engines.described(gait) else {}),
+        **walked_robot(gait),
         "spec": dataclasses.asdict(spec),
         "motor_torque_limit": {
             "limit": None if own_limit else limit,
