@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+from pathlib import Path
 
 import pytest
 
@@ -15,16 +16,16 @@ from walker_mj.exceptions import WalkerError
 from walker_mj.provenance import stamp
 from walker_mj.validate import suite
 from walker_mj.validate.references import References, committed
-from walker_mj.validate.robot_claims import ROBOT_CLAIMS
-from walker_mj.validate.robot_measures import ROBOT_MEASURES
+from walker_mj.validate.claims import CLAIMS_OF
+from walker_mj.validate.measures import MEASURES
 
 
 def test_rabbit_claims_are_complete_and_committed():
     """Each RABBIT claim names a known measure, a tolerance with its reason, a source and an engine, and the
     committed outputs hold a value for it."""
     refs = References(stamp(), outputs=list(committed()))
-    for c in ROBOT_CLAIMS["rabbit"]:
-        assert c.measure in ROBOT_MEASURES and c.why.strip() and c.source.strip(), c.name
+    for c in CLAIMS_OF["rabbit"]:
+        assert c.measure in MEASURES and c.why.strip() and c.source.strip(), c.name
         assert c.engine in ("mujoco", "drake", "none"), c.name
         assert refs.lookup(c.name, c.engine)[0] is not None, c.name
 
@@ -60,3 +61,19 @@ def test_cli_refuses_in_one_line(tmp_path, capsys):
         err = capsys.readouterr().err.strip().splitlines()
         assert len(err) == 1 and err[0].startswith("walker-mj: error:"), (argv, err)
     assert not (tmp_path / "v.json").exists()
+
+
+def test_the_seeds_walker_as_a_description_runs_the_three_link_claims(tmp_path):
+    """``--robot three-link-described`` or ``three_link.json`` (the seed's physics, by sha256) selects the three-link
+    walker's claims; the same file with another gravity has none (one error line, naming the robots that do)."""
+    import argparse
+
+    from walker_mj.cli.cmd_validate import validated_robot
+
+    path = Path(walker_mj.__file__).parent / "data" / "robots" / "three_link.json"
+    for spec in ("three-link-described", str(path)):
+        assert validated_robot(argparse.Namespace(robot=spec)) == "three-link", spec
+    moon = tmp_path / "three_link.json"
+    moon.write_text(dataclasses.replace(walker_mj.load_robot(str(path)), gravity=1.62).to_json())
+    with pytest.raises(WalkerError, match="no validation claims"):
+        suite.robot_claims(validated_robot(argparse.Namespace(robot=str(moon))))

@@ -11,7 +11,9 @@ import argparse
 import sys
 from walker_mj.exceptions import WalkerError
 from walker_mj.robot import load_robot
+from walker_mj.gait.robot_gait import SEED_SHA256
 from walker_mj.robot.identity import robot_sha256
+from walker_mj.validate.claims import CLAIMS_OF
 from walker_mj.util.atomic import atomic_write_json, check_writable
 
 
@@ -52,14 +54,17 @@ def _list(robot: str) -> int:
 
 
 def validated_robot(args: argparse.Namespace) -> str:
-    """The name of ``--robot``'s robot whose claims run: ``three-link``, a shipped robot's name, or the name in a
-    description file (its claims are the shipped robot's only if its physics are: the sha256 is checked)."""
+    """The name of ``--robot``'s robot whose claims run: ``three-link`` (also for any description with the seed's
+    physics: ``three-link-described``, ``three_link.json``), a shipped robot's name, or the name in a description file
+    (its claims are the shipped robot's only if its physics are: the sha256 is checked)."""
     if getattr(args, "other_robot", False):
         raise WalkerError("--other-robot: validate runs a robot's own claims on its own gait")
     spec = getattr(args, "robot", "three-link")
-    if spec == "three-link" or not spec.endswith(".json"):
+    if spec in CLAIMS_OF:
         return spec
     robot = load_robot(spec)
+    if robot_sha256(robot) == SEED_SHA256:  # the seed's walker as a description: its physics, its claims
+        return "three-link"
     try:
         shipped = load_robot(robot.name)
     except Exception:  # noqa: BLE001 - not a shipped robot's name: it has no claims (said by robot_claims)
@@ -74,9 +79,7 @@ def validated_robot(args: argparse.Namespace) -> str:
 def run(args: argparse.Namespace) -> int:
     """Run the selected claims; print the table; write the JSON."""
     from walker_mj.validate.references import load_output
-    from walker_mj.validate.suite import run_suite, select, table
-
-    from walker_mj.validate.suite import robot_claims
+    from walker_mj.validate.suite import robot_claims, run_suite, select, table
 
     robot = validated_robot(args)
     robot_claims(robot)  # a robot without claims: one line, before anything runs

@@ -700,7 +700,139 @@ CLAIMS: tuple[Claim, ...] = (
 )
 """Every claim, in the order the table prints them."""
 
+
+# ---------------------------------------------------------------- RABBIT (``walker-mj validate --robot rabbit``)
+# RABBIT's claims, read from the runs of the rabbit_* measures (walker_mj.validate.measures).  The closed-loop
+# tolerances are the three-link walks' (WALK_WANDER, WALK_WANDER_DQ1): RABBIT's own wander over starts 1e-12 apart
+# has not been measured; the targets are the loop's ``ok`` rule (period within 1 %, dq1- within 2 % of the designed
+# orbit) and the motor box.
+
+CLF_BOX = 24.0
+"""The CLF-QP claim's motor box [N m]: below RABBIT's design peak (26.8 N m), so the box binds every step."""
+RABBIT_MD = "docs/robots.md, reports/rabbit/report.md"
+RABBIT_MATCHED = (
+    "RABBIT's generated MJCF at the matched contact (0.2 ms implicitfast, pyramidal, noslip 5), 1 kHz control"
+)
+RABBIT_FL = "feedback linearisation, Kp 400, Kd 40"
+RABBIT_WANDER_NOTE = "; the three-link walks' wander, not yet measured for RABBIT"
+RABBIT_COUNT_WHY = "a count of statuses: exact"
+
+RABBIT: tuple[Claim, ...] = (
+    Claim(
+        "rabbit_walks_ok",
+        "rabbit_walks",
+        "status_ok",
+        "RABBIT: the ideal engine's and MuJoCo's walks are both the designed walk (status ok)",
+        f"shipped gait rabbit_frost; ideal 12 steps, MuJoCo 30 steps, {RABBIT_MATCHED}; {RABBIT_FL}",
+        RABBIT_MD,
+        "count",
+        0.0,
+        RABBIT_COUNT_WHY,
+        fmt=".0f",
+    ),
+    Claim(
+        "rabbit_ideal_period",
+        "rabbit_walks",
+        "ideal_period",
+        "RABBIT: the ideal walk's period against the gait file's design period (401- against 41-node zero dynamics)",
+        f"shipped gait rabbit_frost, 12 steps, last 10, {RABBIT_FL}",
+        RABBIT_MD,
+        "%",
+        ROUNDOFF_REL,
+        "ROUNDOFF_REL: the two grids' quadrature gap, fixed by the file",
+        engine="none",
+        relative=True,
+        target=("abs<=", 1e-3),
+        fmt=".2e",
+    ),
+    Claim(
+        "rabbit_mujoco_period",
+        "rabbit_walks",
+        "period",
+        "RABBIT: MuJoCo's steady period error against the designed orbit",
+        f"shipped gait rabbit_frost, 30 steps, last 10, {RABBIT_MATCHED}; {RABBIT_FL}",
+        RABBIT_MD,
+        "%",
+        WALK_WANDER,
+        WALK_WHY + RABBIT_WANDER_NOTE,
+        target=("abs<=", 1.0),
+    ),
+    Claim(
+        "rabbit_mujoco_dq1",
+        "rabbit_walks",
+        "dq1_minus",
+        "RABBIT: MuJoCo's steady dq1- error against the designed orbit",
+        f"shipped gait rabbit_frost, 30 steps, last 10, {RABBIT_MATCHED}; {RABBIT_FL}",
+        RABBIT_MD,
+        "%",
+        WALK_WANDER_DQ1,
+        DQ1_WHY + RABBIT_WANDER_NOTE,
+        target=("abs<=", 2.0),
+    ),
+    Claim(
+        "rabbit_clf_qp_box",
+        "rabbit_clf_qp",
+        "box_peak",
+        f"RABBIT: the CLF-QP's largest applied motor torque in MuJoCo under a {CLF_BOX:g} N m box",
+        f"shipped gait rabbit_frost, 12 steps, {RABBIT_MATCHED}; RES-CLF QP (eps 0.05, pd reference at Kp 400, Kd 40)",
+        RABBIT_MD,
+        "N m",
+        1e-9,
+        "the box is a QP constraint: round-off of the exact active-set solution",
+        target=("<=", CLF_BOX + 1e-9),
+        fmt=".6f",
+    ),
+    Claim(
+        "rabbit_clf_qp_saturated",
+        "rabbit_clf_qp",
+        "box_saturated",
+        "RABBIT: under the binding box the CLF-QP walks every step and says saturated (not ok)",
+        f"shipped gait rabbit_frost, 12 steps, {RABBIT_MATCHED}",
+        RABBIT_MD,
+        "count",
+        0.0,
+        RABBIT_COUNT_WHY,
+        fmt=".0f",
+    ),
+    Claim(
+        "rabbit_drake_ok",
+        "rabbit_drake",
+        "status_ok",
+        "RABBIT: Drake's walk is the designed walk (status ok)",
+        f"shipped gait rabbit_frost, 20 steps, Drake point contact mapped from the MJCF at 0.2 ms; {RABBIT_FL}",
+        RABBIT_MD,
+        "count",
+        0.0,
+        RABBIT_COUNT_WHY,
+        engine="drake",
+        fast=False,
+        fmt=".0f",
+    ),
+    Claim(
+        "rabbit_drake_period",
+        "rabbit_drake",
+        "period",
+        "RABBIT: Drake's steady period error against the designed orbit",
+        f"shipped gait rabbit_frost, 20 steps, last 10, Drake mapped; {RABBIT_FL}",
+        RABBIT_MD,
+        "%",
+        WALK_WANDER,
+        WALK_WHY + RABBIT_WANDER_NOTE,
+        engine="drake",
+        fast=False,
+        target=("abs<=", 1.0),
+    ),
+)
+
+
+CLAIMS_OF: dict[str, tuple[Claim, ...]] = {"three-link": CLAIMS, "rabbit": RABBIT}
+"""Robot name -> its claims (``walker-mj validate --robot NAME``; ``three-link``: the default)."""
+
 BY_NAME = {c.name: c for c in CLAIMS}
+"""The three-link walker's claims by name (the docs' committed output covers them)."""
+
+ANY_ROBOT = {c.name: c for claims in CLAIMS_OF.values() for c in claims}
+"""Every robot's claims by name."""
 
 STATED = {
     "mass_matrix": ("docs/validation.md", "**{}** (5e-16", "1.1e-10"),

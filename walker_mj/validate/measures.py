@@ -12,11 +12,15 @@ from pathlib import Path
 import dataclasses
 
 import numpy as np
+from walker_mj import engines
 from walker_mj.control.gains import DEFAULT_GAINS
 from walker_mj.api import load_gait, simulate
 from walker_mj.engines import build_controller
 from walker_mj.gait.gaitfile import Gait, default_gait
+from walker_mj.gait.robot_gait import robot_gait
 from walker_mj.model.three_link import ThreeLinkModel
+from walker_mj.robot import load_robot
+from walker_mj.validate.claims import CLF_BOX
 from walker_mj.validate.compliant_measures import COMPLIANT_MEASURES
 
 ARC_GAITS = Path(__file__).resolve().parents[2] / "reports" / "arc_feet" / "gaits"
@@ -267,6 +271,59 @@ def drake_walks() -> dict:
     return out
 
 
+# ---------------------------------------------------------------- RABBIT, each walk through the engine registry
+
+RABBIT_TAIL = 10
+"""Steps of a walk's steady state (the loop's orbit rule judges the same last 10)."""
+
+
+def _rabbit():
+    return robot_gait(load_robot("rabbit"))
+
+
+def _tail_error(run, key: str, designed: float) -> float:
+    """100 (mean of ``key`` over the last :data:`RABBIT_TAIL` steps / designed - 1); nan for a walk too short."""
+    values = run.column(key)
+    if values.size < RABBIT_TAIL:
+        return float("nan")
+    return 100.0 * (float(np.mean(values[-RABBIT_TAIL:])) / designed - 1.0)
+
+
+def _registered(gait, engine: str, steps: int, **kw):
+    return engines.get(engine).run(gait, steps, gains=gait.default_gains, **kw)
+
+
+def rabbit_walks() -> dict:
+    """RABBIT's shipped gait: 12 steps in the ideal engine and 30 in MuJoCo (matched), feedback linearisation, last 10."""
+    g = _rabbit()
+    ref = g.reference()
+    ideal, mj = _registered(g, "ideal", 12), _registered(g, "mujoco", 30)
+    return {
+        "status_ok": float(ideal.status == "ok" and mj.status == "ok"),
+        "ideal_period": _tail_error(ideal, "period", float(g.doc["metrics"]["period"])),
+        "period": _tail_error(mj, "period", ref.period),
+        "dq1_minus": _tail_error(mj, "dq1_minus", ref.dq1_minus),
+        "peak_torque": float(max(s.peak_torque for s in mj.steps)) if mj.steps else float("nan"),
+    }
+
+
+def rabbit_clf_qp() -> dict:
+    """RABBIT's shipped gait, 12 MuJoCo steps (matched) under the CLF-QP with a 24 N m motor box."""
+    run = _registered(_rabbit(), "mujoco", 12, controller="clf-qp", torque_limit=CLF_BOX)
+    return {
+        "box_peak": float(max(s.peak_torque for s in run.steps)) if run.steps else float("nan"),
+        "box_saturated": float(run.status == "saturated" and run.n_steps == 12),
+    }
+
+
+def rabbit_drake() -> dict:
+    """RABBIT's shipped gait, 20 steps in Drake (contact mapped from the MJCF), feedback linearisation, last 10."""
+    _need_drake()
+    g = _rabbit()
+    run = _registered(g, "drake", 20)
+    return {"status_ok": float(run.status == "ok"), "period": _tail_error(run, "period", g.reference().period)}
+
+
 MEASURES = {
     f.__name__: f
     for f in (
@@ -283,6 +340,9 @@ MEASURES = {
         library_mujoco_default,
         drake_impact,
         drake_walks,
+        rabbit_walks,
+        rabbit_clf_qp,
+        rabbit_drake,
         *COMPLIANT_MEASURES,
     )
 }

@@ -11,27 +11,22 @@ import time
 
 from walker_mj.exceptions import WalkerError
 from walker_mj.provenance import stamp
-from walker_mj.validate.claims import BY_NAME, CLAIMS, Claim
+from walker_mj.validate.claims import ANY_ROBOT, CLAIMS_OF, Claim
 from walker_mj.validate.measures import MEASURES, Skip
 from walker_mj.validate.references import References
-from walker_mj.validate.robot_claims import ROBOT_BY_NAME, ROBOT_CLAIMS
-from walker_mj.validate.robot_measures import ROBOT_MEASURES
 
 THREE_LINK = "three-link"
-"""The robot of :data:`~walker_mj.validate.claims.CLAIMS` (``--robot`` left out)."""
+"""The robot whose claims run when ``--robot`` is left out."""
 
 
 def robot_claims(robot: str = THREE_LINK) -> tuple[Claim, ...]:
-    """Every claim of ``robot`` (the three-link walker's, or a described robot's by name); WalkerError naming the
+    """Every claim of ``robot`` by name (:data:`~walker_mj.validate.claims.CLAIMS_OF`); WalkerError naming the
     robots that have claims."""
-    if robot == THREE_LINK:
-        return CLAIMS
-    if robot not in ROBOT_CLAIMS:
+    if robot not in CLAIMS_OF:
         raise WalkerError(
-            f"--robot {robot}: no validation claims for this robot (claims exist for {THREE_LINK}, "
-            f"{', '.join(ROBOT_CLAIMS)})"
+            f"--robot {robot}: no validation claims for this robot (claims exist for {', '.join(CLAIMS_OF)})"
         )
-    return ROBOT_CLAIMS[robot]
+    return CLAIMS_OF[robot]
 
 
 def select(names: list[str] | None = None, full: bool = False, robot: str = THREE_LINK) -> list[Claim]:
@@ -106,7 +101,7 @@ def run_suite(claims: list[Claim], reference: str | None = None, progress=None) 
     refs = References(st, only=reference)
     t0 = time.perf_counter()
     results, errors, seconds = {}, {}, {}
-    measures = MEASURES | ROBOT_MEASURES
+    measures = MEASURES
     for measure in dict.fromkeys(c.measure for c in claims):
         say(f"[validate] {measure}: {measures[measure].__doc__.splitlines()[0]}")
         t = time.perf_counter()
@@ -147,7 +142,7 @@ def table(doc: dict) -> str:
     head = ("claim", "measured", "committed", "tolerance", "target", "result")
     lines = []
     for r in doc["claims"]:
-        c = BY_NAME.get(r["name"], ROBOT_BY_NAME.get(r["name"]))
+        c = ANY_ROBOT.get(r["name"])
         fmt = (lambda v: "-" if v is None else f"{v:.3g}") if c is None else (lambda v, c=c: _fmt(c, v))
         unit = f" {r['unit']}" if r["unit"] not in ("", "count") else ""
         where = "" if r["committed_same_versions"] or r["committed_in"] is None else " (other version)"
