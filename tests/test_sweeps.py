@@ -269,3 +269,20 @@ def test_a_registered_sweep_kind_runs_through_the_driver_unchanged(gait, tmp_pat
     assert (tmp_path / "sweep_toy.json").is_file() and (tmp_path / "sweep_toy.png").stat().st_size > 0
     with pytest.raises(WalkerError, match="unknown sweep kind 'nope'"):
         run_sweep("nope", gait, SweepSpec(), progress=False)
+
+
+def test_the_generic_stack_walks_a_three_link_mismatch_as_the_closed_form(gait):
+    """The seed's walker on the generic stack (``as_robot_gait``: its description's MJCF) with the leg 5 % longer and
+    its mass 10 % lighter walks the closed form's ``{"r": 1.05, "m": 0.9}`` (the shipped MJCF scaled): the mean
+    period of steps 2-8 within 0.1 % (measured -0.04 %), while the mismatch itself moves it by more than 0.5 % (measured
+    +0.7 %).  Impact-aware outputs off in both: the generic stack does not have them yet, and a case that needs them
+    falls back to the closed form (``closed_form_reason``)."""
+    base = {"n_steps": 8, "torque_limit": 80.0, "controller_options": {"correction_phase": None}}
+    assert sweeps.closed_form_reason(gait, base) == "" and sweeps.closed_form_reason(gait, {}) != ""
+    generic = sweeps.walk_mujoco(gait, dict(base, plant={"leg[0].length": 1.05, "leg[0].mass": 0.9}))
+    closed, _, _ = sweeps._walk_closed_form(gait, dict(base, plant={"r": 1.05, "m": 0.9}), None)
+    nominal = sweeps.walk_mujoco(gait, base)
+    assert generic.status == closed.status == nominal.status == "ok"
+    pg, pc, pn = (np.mean([s.period for s in r.steps[1:]]) for r in (generic, closed, nominal))
+    assert abs(pg / pc - 1) <= 1e-3
+    assert abs(pc / pn - 1) > 5e-3
