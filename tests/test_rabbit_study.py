@@ -10,7 +10,8 @@ import pytest
 import walker_mj
 from walker_mj.cli.main import main
 from walker_mj.gait.robot_gait import robot_gait
-from walker_mj.study.robot_map import FILES, robot_point
+from walker_mj.study.map_report import GENERIC_FILES as FILES
+from walker_mj.study.measure import generic_point as robot_point
 
 
 @pytest.fixture(scope="module")

@@ -16,11 +16,11 @@ import sys
 from pathlib import Path
 import subprocess
 
-from walker_mj.cli import study_robot
-from walker_mj.cli.common import described, job_count, pos_int, step_count
+from walker_mj.cli.common import job_count, pos_int, refuse_for_robot, resolve_robot_gait, step_count
 from walker_mj.cli.runner_args import add_runner_args
 from walker_mj.engines import names as engine_names
 from walker_mj.exceptions import WalkerError
+from walker_mj.robust.sweeps import closed_form_reason
 from walker_mj.util.machine import command_wall_time, cpu_text
 
 
@@ -128,16 +128,64 @@ def check_map_engine(name: str) -> None:
         )
 
 
+def generic_gait(args: argparse.Namespace):
+    """The gait of the generic map (any robot: ``--robot``'s gait, the first of ``--gaits``, default its shipped
+    one), or None where the map is the closed form's: the three-link gaits, whose walks use the impact-aware outputs
+    and whose points measure the isolated impact (the fallback, :func:`walker_mj.robust.sweeps.closed_form_reason`)."""
+    names = [n.strip() for n in (args.gaits or "default").split(",") if n.strip()] or ["default"]
+    first = f"speed-{names[0][6:-5]}" if names[0].startswith("speed_") and names[0].endswith(".json") else names[0]
+    try:
+        gait = resolve_robot_gait(argparse.Namespace(**{**vars(args), "gait": first}))
+    except WalkerError:
+        if first != names[0]:  # a library file name (speed_0.40.json): the closed form's map checks and names it
+            return None
+        raise
+    if closed_form_reason(gait, {}):
+        return None
+    if len(names) != 1:
+        raise WalkerError(f"--gaits: the generic map takes one gait, got {args.gaits!r}")
+    return gait
+
+
+def run_generic(args: argparse.Namespace, gait) -> int:
+    """The generic map of ``gait`` (:func:`walker_mj.study.settings_map.run_generic_map`) from the ``study`` options."""
+    from walker_mj.study.map_report import check_generic_outputs, write_generic_map
+    from walker_mj.study.settings_map import run_generic_map
+
+    refuse_for_robot(args, **{"--resume": args.resume, "--replot": args.replot, "--keep-going": args.keep_going})
+    if args.engine != "mujoco":
+        raise WalkerError(f"--engine {args.engine}: the generic map walks in MuJoCo only (--engine mujoco)")
+    if args.quick and args.fine:
+        raise WalkerError("--quick and --fine: choose one")
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise WalkerError(f"output folder '{out}' is a file")
+    check_generic_outputs(out, args.force)
+    steps = args.steps or (12 if args.quick else 24)
+    tail = args.tail or (4 if args.quick else 8)
+    if tail >= steps:
+        raise WalkerError(f"--tail ({tail}) must be below --steps ({steps})")
+    print(
+        f"[study] {'quick ' if args.quick else 'fine ' if args.fine else ''}map of robot '{gait.plant.name}', gait "
+        f"'{gait.name}', {steps} steps -> {out}/",
+        file=sys.stderr,
+    )
+    doc = run_generic_map(gait, args.quick, args.fine, steps, tail, args.jobs, not args.quiet, args.scheduler)
+    path = write_generic_map(doc, out)
+    bad = [r for r in doc["results"] if "error" in r]
+    print(f"[study] {doc['n_points']} points in {doc['wall_time']:.1f} s -> {path}", file=sys.stderr)
+    return 1 if bad else 0
+
+
 def run(args: argparse.Namespace) -> int:
     """Execute ``study``."""
     from walker_mj.study.map_report import check_outputs, write_report
     from walker_mj.study.settings_map import JOURNAL, run_map, summarize
 
     check_map_engine(args.engine)
-    if described(args):  # a described robot's map: walker_mj.study.robot_map
-        if args.engine != "mujoco":
-            raise WalkerError(f"--engine {args.engine}: a described robot's map walks in MuJoCo only (--engine mujoco)")
-        return study_robot.run(args)
+    gait = generic_gait(args)
+    if gait is not None:
+        return run_generic(args, gait)
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise WalkerError(f"output folder '{out}' is a file")

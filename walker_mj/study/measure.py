@@ -20,6 +20,12 @@ Mechanical diagnosis, per point:
   designed orbit (every engine's :func:`~walker_mj.sim.outcome.classify_orbit` against the
   gait's fixed point) is ``other_orbit``; ``regular`` says whether it repeats at all
   (period spread <= 0.5 %).
+
+That is the full point, the closed form's (the isolated impact and the momenta are the three-link model's): the
+map's fallback (:func:`walker_mj.robust.sweeps.closed_form_reason`) for the three-link gaits, whose walks use the
+impact-aware outputs.  Any other gait (:func:`generic_point`, a robot of any layout) measures the walk only: the
+mean period and dq1- of the last ``tail`` steps against the designed orbit, the per-step period spread, the peak
+motor torque and the loop's status.
 """
 
 from __future__ import annotations
@@ -29,10 +35,13 @@ import time
 
 import numpy as np
 
+from walker_mj import engines
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.study import backend
 from walker_mj.gait.gaitfile import Gait, default_gait
+from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.sim.outcome import OrbitReference, OrbitRule, classify_orbit, completed
+from walker_mj.walk.rules import WalkOptions
 
 
 def load_gait(spec: str):
@@ -219,3 +228,49 @@ def failed_point(task: dict, message: str) -> dict:
         "impact": {"error": message},
         "walk": {"error": message, "walked": False, "steps": 0, "regular": False},
     }
+
+
+# ---------------------------------------------------------------- the generic point (any robot)
+def _tail(run, key: str, tail: int) -> float:
+    values = run.column(key)
+    return float(np.mean(values[-tail:])) if values.size >= tail else math.nan
+
+
+def walk_figures(gait, run, n_steps: int, tail: int) -> dict:
+    """A walk's figures against the designed orbit (see the module docstring)."""
+    ref = gait.reference()
+    per, dq1 = _tail(run, "period", tail), _tail(run, "dq1_minus", tail)
+    last = run.column("period")[-tail:]
+    return {
+        "status": run.status,
+        "message": run.message,
+        "steps": run.n_steps,
+        "walked": completed(run.status) and run.n_steps >= n_steps,
+        "period": per,
+        "period_rel_error": per / ref.period - 1.0,
+        "dq1_minus_rel_error": dq1 / ref.dq1_minus - 1.0,
+        "period_spread": float((last.max() - last.min()) / last.mean()) if last.size >= tail else math.nan,
+        "peak_torque": float(max(s.peak_torque for s in run.steps)) if run.steps else math.nan,
+    }
+
+
+def generic_point(gait_spec, point: dict, n_steps: int, tail: int, axis: str = "", value=None) -> dict:
+    """One point of the generic map (a picklable task; ``gait_spec``: the gait itself): walked by the registered
+    MuJoCo engine on the robot's generated MJCF from the gait's post-impact state, feedback linearisation at the
+    gait's gains, measured against the designed orbit (:func:`walk_figures`); a walk that cannot run is recorded as
+    its ``error``."""
+    gait = as_robot_gait(gait_spec)
+    t0 = time.perf_counter()
+    out = {"axis": axis, "value": value, "point": dict(point)}
+    try:
+        st = backend.settings(point)
+        run = engines.get("mujoco").run(
+            gait, n_steps, settings=st, gains=gait.default_gains, options=WalkOptions(record_traj=False)
+        )
+        out["walk"] = walk_figures(gait, run, n_steps, tail)
+        eff = run.info.get("mujoco", {})
+        out["effective"] = {"name": st.name, "warnings": list(eff.get("warnings", []))}
+    except Exception as exc:  # noqa: BLE001 - a setting MuJoCo cannot run is a result of the map, not a crash
+        out["error"] = f"{type(exc).__name__}: {exc}"
+    out["wall_time"] = time.perf_counter() - t0
+    return out

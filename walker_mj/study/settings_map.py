@@ -4,7 +4,9 @@
 presets and MuJoCo's defaults one at a time) for every map gait, in parallel on
 :func:`walker_mj.robust.runner.run_tasks`; :func:`fit_slope` gives the convergence order
 of an error along a log axis; :func:`expectations` the table 'what to expect at MuJoCo's
-defaults'.  The result is one JSON-ready dict (see :func:`run_map`).
+defaults'.  The result is one JSON-ready dict (see :func:`run_map`).  That is the closed form's map, the fallback
+(:func:`walker_mj.robust.sweeps.closed_form_reason`) of the three-link gaits; any other gait, a robot of any layout,
+gets :func:`run_generic_map` on the same points (its walks only: :func:`walker_mj.study.measure.generic_point`).
 """
 
 from __future__ import annotations
@@ -19,8 +21,8 @@ import numpy as np
 
 from walker_mj.provenance import stamp
 from walker_mj.study import backend, grid
-from walker_mj.study.measure import measure_point
-from walker_mj.study.measure import failed_point
+from walker_mj.robust.runner import run_tasks
+from walker_mj.study.measure import failed_point, generic_point, measure_point
 
 METRICS = (
     ("walk", "period_rel_error", "period"),
@@ -41,7 +43,8 @@ JOURNAL = "points.jsonl"
 
 
 def build_tasks(gaits, quick: bool, n_steps: int, tail: int, fine: bool = False) -> list[dict]:
-    """Keyword arguments of :func:`measure_point` for every (gait, axis, value), presets and default rows."""
+    """Keyword arguments of :func:`measure_point` (or :func:`~walker_mj.study.measure.generic_point`) for every
+    (gait, axis, value), presets and default rows."""
     tasks = []
     for g in gaits:
         for ax in grid.axes(quick, fine):
@@ -213,7 +216,6 @@ def run_map(
     its copies say ``shared``) and ``platform``.
     """
     from walker_mj.runner.journal import Journal
-    from walker_mj.runner.tasks import run_tasks
 
     gaits = list(gaits)
     tasks = build_tasks(gaits, quick, n_steps, tail, fine)
@@ -316,3 +318,33 @@ def summarize(mp: dict) -> dict:
         clamped=clamped_points(results),
     )
     return mp
+
+
+def run_generic_map(gait, quick: bool, fine: bool, n_steps: int, tail: int, jobs: int, progress: bool, scheduler=None):
+    """The generic map of one gait (any robot: :func:`~walker_mj.study.measure.generic_point` at every point of
+    :func:`build_tasks`); the map's document (written by :func:`walker_mj.study.map_report.write_generic_map`)."""
+    todo = build_tasks([gait], quick, n_steps, tail, fine)
+    load0, t0 = os.getloadavg()[0], time.perf_counter()
+    results = run_tasks(generic_point, todo, jobs=jobs, label="settings map", progress=progress, scheduler=scheduler)
+    return {
+        "identity": gait.identity(),
+        "gait": gait.name,
+        "designed": {"period": gait.reference().period, "dq1_minus": gait.reference().dq1_minus},
+        "gains": {"kp": gait.default_gains.kp, "kd": gait.default_gains.kd},
+        "axes": [
+            {"name": a.name, "title": a.title, "unit": a.unit, "scale": a.scale, "log": a.log}
+            for a in grid.axes(quick, fine)
+        ],
+        "matched": grid.matched_text(),
+        "quick": quick,
+        "fine": fine,
+        "n_steps": n_steps,
+        "tail": tail,
+        "jobs": jobs,
+        "results": results,
+        "n_points": len(results),
+        "wall_time": time.perf_counter() - t0,
+        "load_average": [load0, os.getloadavg()[0]],
+        "cpus": os.cpu_count(),
+        "provenance": stamp(),
+    }
