@@ -32,7 +32,9 @@ def test_a_point_is_ok_only_on_the_designed_orbit(gait, preset, on_orbit):
     assert (w["status"] == "ok") == on_orbit, w["message"]
 
 
-@pytest.mark.parametrize("extra,word", [(["--resume"], "--resume"), (["--gaits", "default,rabbit_frost"], "one gait")])
+@pytest.mark.parametrize(
+    "extra,word", [(["--gaits", "default,rabbit_frost"], "one gait"), (["--engine", "mjwarp"], "MuJoCo")]
+)
 def test_refused_in_one_line(extra, word, tmp_path, capsys):
     out = tmp_path / "m"
     assert main(["study", "--robot", "rabbit", "--quick", "--out", str(out), *extra]) == 2
@@ -51,3 +53,22 @@ def test_cli_quick_map_of_rabbit(tmp_path):
     matched = next(r for r in doc["results"] if r["axis"] == "preset" and r["value"] == "matched")
     assert matched["walk"]["status"] == "ok" and doc["identity"]["robot"] == "rabbit"
     assert not [r for r in doc["results"] if "error" in r]
+
+
+def test_the_generic_map_resumes_its_journal(tmp_path):
+    """RABBIT's quick map (3 steps) with a journal holding every point but the last: those points are read back
+    as journaled (marked results no walk returns), only the last one is walked (a real status), and the document
+    says how many were resumed."""
+    from walker_mj.runner.journal import Journal
+    from walker_mj.study.settings_map import build_tasks, run_generic_map
+
+    spec = {"robot": "rabbit", "gait": "default", "other_robot": False}
+    todo = build_tasks([spec], True, 3, 2)
+    journal = Journal(tmp_path / "points.jsonl", todo, "settings map", False)
+    for i, task in enumerate(todo[:-1]):
+        journal.record(i, {"axis": task["axis"], "value": task["value"], "point": task["point"], "marker": i})
+    doc = run_generic_map(spec, True, False, 3, 2, 1, False, journal=tmp_path / "points.jsonl", resume=True)
+    assert doc["n_resumed"] == len(todo) - 1 and doc["n_points"] == len(todo)
+    assert [r.get("marker") for r in doc["results"][:-1]] == list(range(len(todo) - 1))
+    last = doc["results"][-1]
+    assert "marker" not in last and last["walk"]["steps"] == 3, last

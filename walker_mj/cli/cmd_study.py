@@ -16,7 +16,7 @@ import sys
 from pathlib import Path
 import subprocess
 
-from walker_mj.cli.common import job_count, pos_int, refuse_for_robot, resolve_robot_gait, step_count
+from walker_mj.cli.common import job_count, pos_int, resolve_robot_gait, step_count
 from walker_mj.cli.runner_args import add_runner_args
 from walker_mj.engines import names as engine_names
 from walker_mj.exceptions import WalkerError
@@ -129,9 +129,10 @@ def check_map_engine(name: str) -> None:
 
 
 def generic_gait(args: argparse.Namespace):
-    """The gait of the generic map (any robot: ``--robot``'s gait, the first of ``--gaits``, default its shipped
-    one), or None where the map is the closed form's: the three-link gaits, whose walks use the impact-aware outputs
-    and whose points measure the isolated impact (the fallback, :func:`walker_mj.robust.sweeps.closed_form_reason`)."""
+    """``(gait, spec)`` of the generic map (any robot: ``--robot``'s gait, the first of ``--gaits``, default its
+    shipped one; ``spec`` the JSON-able task :func:`~walker_mj.study.measure.map_gait` resolves), or None where the
+    map is the closed form's: the three-link gaits, whose walks use the impact-aware outputs and whose points
+    measure the isolated impact (the fallback, :func:`walker_mj.robust.sweeps.closed_form_reason`)."""
     names = [n.strip() for n in (args.gaits or "default").split(",") if n.strip()] or ["default"]
     first = f"speed-{names[0][6:-5]}" if names[0].startswith("speed_") and names[0].endswith(".json") else names[0]
     try:
@@ -144,34 +145,37 @@ def generic_gait(args: argparse.Namespace):
         return None
     if len(names) != 1:
         raise WalkerError(f"--gaits: the generic map takes one gait, got {args.gaits!r}")
-    return gait
+    return gait, {"robot": args.robot, "gait": first, "other_robot": bool(getattr(args, "other_robot", False))}
 
 
-def run_generic(args: argparse.Namespace, gait) -> int:
-    """The generic map of ``gait`` (:func:`walker_mj.study.settings_map.run_generic_map`) from the ``study`` options."""
-    from walker_mj.study.map_report import check_generic_outputs, write_generic_map
+def run_generic(args: argparse.Namespace, gait, spec: dict, out: Path, journal: Path, steps: int, tail: int) -> int:
+    """The generic map of ``gait`` (:func:`walker_mj.study.settings_map.run_generic_map`) from the ``study``
+    options: its points journaled in ``journal`` (``--resume``, ``--keep-going`` as for the closed form's map)."""
+    from walker_mj.study.map_report import write_generic_map
     from walker_mj.study.settings_map import run_generic_map
 
-    refuse_for_robot(args, **{"--resume": args.resume, "--replot": args.replot, "--keep-going": args.keep_going})
     if args.engine != "mujoco":
         raise WalkerError(f"--engine {args.engine}: the generic map walks in MuJoCo only (--engine mujoco)")
-    if args.quick and args.fine:
-        raise WalkerError("--quick and --fine: choose one")
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise WalkerError(f"output folder '{out}' is a file")
-    check_generic_outputs(out, args.force)
-    steps = args.steps or (12 if args.quick else 24)
-    tail = args.tail or (4 if args.quick else 8)
-    if tail >= steps:
-        raise WalkerError(f"--tail ({tail}) must be below --steps ({steps})")
     print(
         f"[study] {'quick ' if args.quick else 'fine ' if args.fine else ''}map of robot '{gait.plant.name}', gait "
         f"'{gait.name}', {steps} steps -> {out}/",
         file=sys.stderr,
     )
-    doc = run_generic_map(gait, args.quick, args.fine, steps, tail, args.jobs, not args.quiet, args.scheduler)
+    doc = run_generic_map(
+        spec,
+        args.quick,
+        args.fine,
+        steps,
+        tail,
+        args.jobs,
+        not args.quiet,
+        args.scheduler,
+        journal=journal,
+        resume=args.resume,
+        keep_going=args.keep_going,
+    )
     path = write_generic_map(doc, out)
+    journal.unlink(missing_ok=True)
     bad = [r for r in doc["results"] if "error" in r]
     print(f"[study] {doc['n_points']} points in {doc['wall_time']:.1f} s -> {path}", file=sys.stderr)
     return 1 if bad else 0
@@ -183,9 +187,7 @@ def run(args: argparse.Namespace) -> int:
     from walker_mj.study.settings_map import JOURNAL, run_map, summarize
 
     check_map_engine(args.engine)
-    gait = generic_gait(args)
-    if gait is not None:
-        return run_generic(args, gait)
+    generic = None if args.replot else generic_gait(args)
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise WalkerError(f"output folder '{out}' is a file")
@@ -201,7 +203,13 @@ def run(args: argparse.Namespace) -> int:
             raise WalkerError(f"cannot read '{src}': {exc}") from None
         if not isinstance(mp, dict) or "results" not in mp:
             raise WalkerError(f"'{src}' is not a settings map (no 'results')")
-        path = write_report(summarize(mp), out, force=args.force)
+        if "identity" in mp:  # a generic map's document (walker_mj.study.settings_map.run_generic_map)
+            from walker_mj.study.map_report import check_generic_outputs, write_generic_map
+
+            check_generic_outputs(out, args.force)
+            path = write_generic_map(mp, out)
+        else:
+            path = write_report(summarize(mp), out, force=args.force)
         print(f"[study] report rebuilt from {src}: {path}", file=sys.stderr)
         return 0
     if args.quick and args.fine:
@@ -212,7 +220,12 @@ def run(args: argparse.Namespace) -> int:
         from walker_mj.sim import mjwarp_world
 
         mjwarp_world.set_device(args.device)
-    check_outputs(out, args.force)
+    if generic is None:
+        check_outputs(out, args.force)
+    else:
+        from walker_mj.study.map_report import check_generic_outputs
+
+        check_generic_outputs(out, args.force)
     journal = out / JOURNAL
     if journal.exists() and not args.resume:
         if not args.force:
@@ -222,6 +235,8 @@ def run(args: argparse.Namespace) -> int:
     tail = args.tail or (4 if args.quick else 8)
     if tail >= steps:
         raise WalkerError(f"--tail ({tail}) must be below --steps ({steps})")
+    if generic is not None:
+        return run_generic(args, *generic, out, journal, steps, tail)
     gaits = _gaits(args.gaits, args.quick)
     where = args.scheduler or f"{args.jobs} local job(s)"
     if args.engine == "mjwarp":  # one process: the points are worlds of MJWarp batches (no Dask workers)

@@ -30,6 +30,7 @@ motor torque and the loop's status.
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 
@@ -39,7 +40,8 @@ from walker_mj import engines
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.study import backend
 from walker_mj.gait.gaitfile import Gait, default_gait
-from walker_mj.gait.robot_gait import as_robot_gait
+from walker_mj.gait.robot_gait import as_robot_gait, robot_gait
+from walker_mj.robot import load_robot
 from walker_mj.sim.outcome import OrbitReference, OrbitRule, classify_orbit, completed
 from walker_mj.walk.rules import WalkOptions
 
@@ -231,6 +233,25 @@ def failed_point(task: dict, message: str) -> dict:
 
 
 # ---------------------------------------------------------------- the generic point (any robot)
+def map_gait(spec):
+    """The gait of a generic map's task: a gait as it is (a three-link one through :func:`as_robot_gait`), or its
+    JSON-able spec ``{"robot", "gait", "other_robot"}`` (a journal's task: the robot's name or file, the gait's name
+    or file), resolved once per process as ``--robot`` and ``--gait`` are (:func:`robot_gait`)."""
+    if isinstance(spec, dict):
+        return _resolved(str(spec["robot"]), str(spec["gait"]), bool(spec.get("other_robot")))
+    return as_robot_gait(spec)
+
+
+@functools.lru_cache(maxsize=4)
+def _resolved(robot: str, gait: str, other_robot: bool):
+    return robot_gait(load_robot(robot), gait, allow_other_robot=other_robot)
+
+
+def generic_failed(task: dict, message: str) -> dict:
+    """The result of a generic point whose worker died (``task``: :func:`generic_point`'s kwargs): its error."""
+    return {"axis": task.get("axis", ""), "value": task.get("value"), "point": dict(task["point"]), "error": message}
+
+
 def _tail(run, key: str, tail: int) -> float:
     values = run.column(key)
     return float(np.mean(values[-tail:])) if values.size >= tail else math.nan
@@ -259,7 +280,7 @@ def generic_point(gait_spec, point: dict, n_steps: int, tail: int, axis: str = "
     MuJoCo engine on the robot's generated MJCF from the gait's post-impact state, feedback linearisation at the
     gait's gains, measured against the designed orbit (:func:`walk_figures`); a walk that cannot run is recorded as
     its ``error``."""
-    gait = as_robot_gait(gait_spec)
+    gait = map_gait(gait_spec)
     t0 = time.perf_counter()
     out = {"axis": axis, "value": value, "point": dict(point)}
     try:

@@ -22,7 +22,7 @@ import numpy as np
 from walker_mj.provenance import stamp
 from walker_mj.study import backend, grid
 from walker_mj.robust.runner import run_tasks
-from walker_mj.study.measure import failed_point, generic_point, measure_point
+from walker_mj.study.measure import failed_point, generic_failed, generic_point, map_gait, measure_point
 
 METRICS = (
     ("walk", "period_rel_error", "period"),
@@ -320,12 +320,32 @@ def summarize(mp: dict) -> dict:
     return mp
 
 
-def run_generic_map(gait, quick: bool, fine: bool, n_steps: int, tail: int, jobs: int, progress: bool, scheduler=None):
+def run_generic_map(
+    spec, quick: bool, fine: bool, n_steps: int, tail: int, jobs: int, progress: bool, scheduler=None, **journaled
+):
     """The generic map of one gait (any robot: :func:`~walker_mj.study.measure.generic_point` at every point of
-    :func:`build_tasks`); the map's document (written by :func:`walker_mj.study.map_report.write_generic_map`)."""
-    todo = build_tasks([gait], quick, n_steps, tail, fine)
+    :func:`build_tasks`; ``spec``: the gait, or its JSON-able spec, :func:`~walker_mj.study.measure.map_gait`);
+    the map's document (written by :func:`walker_mj.study.map_report.write_generic_map`).  ``journaled``: ``journal``
+    (a file: the points streamed to it; it needs a JSON-able ``spec``), ``resume`` (skip the points it holds) and
+    ``keep_going`` (a point whose worker dies is recorded as an error), as for :func:`run_map`."""
+    from walker_mj.runner.journal import Journal
+
+    gait, todo = map_gait(spec), build_tasks([spec], quick, n_steps, tail, fine)
+    journal, resume = journaled.get("journal"), bool(journaled.get("resume"))
+    n_resumed = len(Journal(journal, todo, "settings map", True).done) if resume and journal else 0
     load0, t0 = os.getloadavg()[0], time.perf_counter()
-    results = run_tasks(generic_point, todo, jobs=jobs, label="settings map", progress=progress, scheduler=scheduler)
+    on_death = generic_failed if journaled.get("keep_going") else None
+    results = run_tasks(
+        generic_point,
+        todo,
+        jobs=jobs,
+        label="settings map",
+        progress=progress,
+        scheduler=scheduler,
+        journal=journal,
+        resume=resume,
+        on_death=on_death,
+    )
     return {
         "identity": gait.identity(),
         "gait": gait.name,
@@ -344,6 +364,7 @@ def run_generic_map(gait, quick: bool, fine: bool, n_steps: int, tail: int, jobs
         "results": results,
         "n_points": len(results),
         "wall_time": time.perf_counter() - t0,
+        "n_resumed": n_resumed,
         "load_average": [load0, os.getloadavg()[0]],
         "cpus": os.cpu_count(),
         "provenance": stamp(),
