@@ -78,7 +78,7 @@ def test_state_noise_on_rabbits_ten_coordinates_is_seeded_white_with_the_stds():
 
 
 def test_mismatch_scales_rabbits_description_not_the_controllers_model(gait):
-    """A torso mass 20 % up and a shin 10 % longer: MuJoCo's compiled model has the scaled torso mass and the shin's
+    """A torso mass 20 % up and a femur (leg[0]) 10 % longer: MuJoCo's compiled model has the scaled torso mass and the
     length (its centre of mass moved with it), the controller's model is the design's, and an unknown field is
     refused naming the known ones."""
     robot = gait.plant
@@ -103,7 +103,7 @@ def test_mismatch_scales_rabbits_description_not_the_controllers_model(gait):
 @pytest.mark.slow
 def test_cli_mismatch_sweep_on_rabbit_names_the_description_fields(tmp_path):
     """``sweep mismatch --robot rabbit --n 2 --steps 2``: the one-at-a-time scan covers the description's fields and
-    the map is torso mass x shin length; the nominal-plant map cell walks."""
+    the map is torso mass x the femur's length (leg[0]); the nominal-plant map cell walks."""
     out = tmp_path / "m"
     argv = ["sweep", "mismatch", "--robot", "rabbit", "--n", "2", "--steps", "2", "--jobs", "1", "--quiet"]
     assert main([*argv, "--torque-limit", str(LIMIT), "--out", str(out)]) == 0

@@ -437,8 +437,8 @@ class SweepSpec:
 
 def mismatch_fields(gait) -> tuple[tuple[str, ...], tuple[str, str]]:
     """(the fields scaled, the map's two) of ``gait``'s plant: its description's (:func:`plant_fields`; the map:
-    torso mass x the lowest leg link's length), or, on the closed-form fallback (:func:`closed_form_reason`), the
-    three-link walker's :data:`MISMATCH_FIELDS` (map: m_torso x r)."""
+    torso mass x the length of ``leg[0]``, the leg link at the hip), or, on the closed-form fallback
+    (:func:`closed_form_reason`), the three-link walker's :data:`MISMATCH_FIELDS` (map: m_torso x r)."""
     if closed_form_reason(gait, {}):
         return MISMATCH_FIELDS, ("m_torso", "r")
     return plant_fields(as_robot_gait(gait).plant), ("torso.mass", "leg[0].length")
@@ -899,7 +899,12 @@ def _plot_mismatch(plt, runs: list[dict]):
     return fig
 
 
-MAP_LABELS = {"m_torso": "torso mass", "r": "leg length", "torso.mass": "torso mass", "leg[0].length": "shin length"}
+MAP_LABELS = {
+    "m_torso": "torso mass",
+    "r": "leg length",
+    "torso.mass": "torso mass",
+    "leg[0].length": "upper leg link's length",
+}
 """The mismatch map's axis names."""
 
 

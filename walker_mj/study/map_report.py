@@ -324,7 +324,7 @@ def generic_markdown(doc: dict) -> str:
         f"{doc['gains']['kp']:g}, Kd {doc['gains']['kd']:g}) and measures the mean period and dq1- of the last "
         f"{doc['tail']} steps against the designed orbit's (period {doc['designed']['period']:.6f} s, dq1- "
         f"{doc['designed']['dq1_minus']:.4f} rad/s). One setting varies at a time, the others stay at `matched` "
-        f"({doc['matched']}). Not measured for a described robot (the three-link map has them): the isolated "
+        f"({doc['matched']}). Not measured on the generic stack (the closed form's map of the three-link gaits has them): the isolated "
         "impact's dq+, the stance foot's sink, fitted slopes."
         + (" **Quick mode (few points): not the full map.**" if doc["quick"] else ""),
         "",
