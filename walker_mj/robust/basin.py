@@ -248,7 +248,7 @@ def reference_orbit(gait, engine: str, n_ref: int = 20) -> list:
         from walker_mj.sim.ideal import simulate_ideal
 
         model = ThreeLinkModel(gait.params)
-        z = section(gait.q_minus, gait.dq_minus)
+        z = section(gait.q_minus, gait.dq_minus, False)
         q, dq = gait.post_impact_state()
         # the stored fixed point, unless one step moves it (a gait stored off its orbit): then settle
         for n in (1, n_ref):
@@ -257,7 +257,7 @@ def reference_orbit(gait, engine: str, n_ref: int = 20) -> list:
             )
             if run.status != "ok":
                 raise WalkerError(f"the unperturbed ideal walk fails ({run.status}: {run.message})")
-            z_next = section(run.steps[-1].q_minus, run.steps[-1].dq_minus)
+            z_next = section(run.steps[-1].q_minus, run.steps[-1].dq_minus, False)
             if n == 1 and np.max(np.abs(z_next - z)) < 1e-6:
                 return z.tolist()
         return z_next.tolist()
