@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Cross-check figures of a described robot: its analytic model against MuJoCo and Pinocchio, and its impact map.
 
-Prints the largest residual of each check (walker_mj.compare.robot_models) over random
+Prints the largest residual of each check (walker_mj.compare.dynamics) over random
 states, relative to the quantity's scale, and what the reflected rotor inertia adds to
 the inertia matrix at the upright pose.  The figures of docs/robots.md.
 
@@ -27,7 +27,7 @@ def main() -> int:
 
     import mujoco
 
-    from walker_mj.compare import robot_models as rm
+    from walker_mj.compare import dynamics as rm
     from walker_mj.exceptions import WalkerError
     from walker_mj.model.planar import PlanarModel
     from walker_mj.robot import load_robot
@@ -47,7 +47,7 @@ def main() -> int:
             print(f"error: {exc}", file=sys.stderr)
             return 2
         model = PlanarModel(robot)
-        states = rm.random_states(model, args.states)
+        states = rm.model_states(model, args.states)
         print(f"\n{robot.name}: n = {model.n}, mass {robot.mass:g} kg")
         rows = {"MuJoCo": rm.mujoco_residuals(robot, states)}
         if pinocchio is not None:

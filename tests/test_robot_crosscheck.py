@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from conftest import chain_robot
-from walker_mj.compare import robot_models as rm
+from walker_mj.compare import dynamics as rm
 from walker_mj.model.planar import PlanarModel
 from walker_mj.robot import load_robot
 from walker_mj.robot.mjcf import robot_xml, scene_xml
@@ -53,14 +53,14 @@ def test_rabbit_scene_loads_with_knee_limits_and_armature():
 
 def test_mujoco_agrees_with_the_model(robot):
     """MuJoCo's mj_fullM, qfrc_bias (mapped to (q, x_st, y_st)), foot sites and centre of mass equal the model's to 1e-10."""
-    res = rm.mujoco_residuals(robot, rm.random_states(PlanarModel(robot), 12, seed=1))
+    res = rm.mujoco_residuals(robot, rm.model_states(PlanarModel(robot), 12, seed=1))
     assert max(res.values()) < TOL, res
 
 
 def test_pinocchio_agrees_with_the_model(robot):
     """Pinocchio's crba, rnea at zero acceleration, foot frames and centre of mass on the URDF equal the model's to 1e-10."""
     pytest.importorskip("pinocchio")
-    res = rm.pinocchio_residuals(robot, rm.random_states(PlanarModel(robot), 12, seed=2))
+    res = rm.pinocchio_residuals(robot, rm.model_states(PlanarModel(robot), 12, seed=2))
     assert max(res.values()) < TOL, res
 
 
@@ -70,7 +70,7 @@ def test_a_wrong_model_is_caught(robot):
 
     bare = dataclasses.replace(robot, joints=tuple(dataclasses.replace(j, rotor_inertia=0.0) for j in robot.joints))
     model = PlanarModel(robot)
-    states = rm.random_states(model, 2)
+    states = rm.model_states(model, 2)
     assert rm.mujoco_residuals(bare, states, model)["mass_matrix"] > 1e-3
     if _has_pinocchio():
         assert rm.pinocchio_residuals(bare, states, model)["mass_matrix"] > 1e-3

@@ -69,15 +69,43 @@ def test_exported_from_package():
 
 
 def test_agrees_with_run_mujoco(gait):
-    """With no reset noise, the HZD law through the env, armed with info["start"], reproduces run_mujoco's steps bit
-    for bit (periods, dq-, step lengths)."""
-    ref = simulate_mujoco(gait, N_STEPS)
+    """With no reset noise the env walks the gait on the generic stack (its description's generated MJCF): the gait's
+    generic HZD law as motor torques, armed with info["start"], reproduces the registered MuJoCo engine's walk bit for
+    bit (periods, dq-, step lengths); the seed's closed-form law through the env walks the closed form's run on the
+    shipped MJCF to 1e-5 (the same periods; dq- and step lengths to 1e-5 relative: the two MJCFs differ by
+    round-off, grown by the impacts to 1.8e-6 in dq- by the fourth step, measured)."""
     env = walker_mj.WalkerEnv(gait, reset_noise=0.0)
-    events, info = hzd_episode(env, gait, N_STEPS)
+    ref = walker_mj.simulate(env.gait, engine="mujoco", steps=N_STEPS)
+    events, info = generic_episode(env, N_STEPS)
     assert info["status"] == "ok" and len(events) == N_STEPS
     assert [e["period"] for e in events] == ref.column("period").tolist()
     assert [e["dq_minus"] for e in events] == [list(s.dq_minus) for s in ref.steps]
     assert [e["step_length"] for e in events] == ref.column("step_length").tolist()
+    shipped = simulate_mujoco(gait, N_STEPS)
+    events, info = hzd_episode(env, gait, N_STEPS)
+    assert info["status"] == "ok" and [e["period"] for e in events] == shipped.column("period").tolist()
+    for e, s in zip(events, shipped.steps, strict=True):
+        assert np.allclose(e["dq_minus"], s.dq_minus, rtol=1e-5, atol=0.0)
+        assert e["step_length"] == pytest.approx(s.step_length, rel=1e-5)
+
+
+def generic_episode(env, n_steps: int):
+    """Drive the env with its gait's generic HZD law as motor torques (zero while a touchdown is pending)."""
+    ctrl = env.gait.controller(env.gait.default_gains)
+    law, n = ctrl.scalar(), env.layout.n
+    obs, info = env.reset(seed=0)
+    ctrl.on_impact(np.array(info["start"]["q"]), np.array(info["start"]["dq"]))
+    events = []
+    while info["steps"] < n_steps:
+        action = np.zeros(env.layout.n_u) if info["contact_pending"] else env.layout.to_tau @ law(*obs[: 2 * n])
+        obs, _, terminated, truncated, info = env.step(action)
+        if info["touchdown"]:
+            ev = info["touchdown_event"]
+            ctrl.on_impact(np.array(ev["q_plus"]), np.array(ev["dq_plus"]))
+            events.append(ev)
+        if terminated or truncated:
+            break
+    return events, info
 
 
 def test_start_state_is_the_one_given():
@@ -171,7 +199,9 @@ def test_rgb_array_frame_shows_the_robot(gait):
 
 
 def test_agrees_with_run_mujoco_at_a_preset(gait):
-    """At the 'mujoco-default' preset (2 ms steps) the env's control period and steps are run_mujoco's, bit for bit."""
+    """At the 'mujoco-default' preset (2 ms steps) the env's control period is run_mujoco's, and the seed's law
+    through the env (the generated MJCF) walks the closed form's run on the shipped MJCF: the same periods, dq- to
+    1e-5 relative (measured 1.4e-6 by the fourth step)."""
     from walker_mj.sim.mujoco_settings import preset
 
     n = N_STEPS
@@ -181,7 +211,8 @@ def test_agrees_with_run_mujoco_at_a_preset(gait):
     events, info = hzd_episode(env, gait, n)
     assert info["status"] == "ok" and len(events) == n == len(ref.steps)
     assert [e["period"] for e in events] == ref.column("period").tolist()
-    assert [e["dq_minus"] for e in events] == [list(s.dq_minus) for s in ref.steps]
+    for e, s in zip(events, ref.steps, strict=True):
+        assert np.allclose(e["dq_minus"], s.dq_minus, rtol=1e-5, atol=0.0)
 
 
 def test_pending_impact_is_passive_without_the_old_stance_foot(gait):
@@ -205,12 +236,18 @@ def test_pending_impact_is_passive_without_the_old_stance_foot(gait):
 
 
 def test_torque_limit_bounds_actions_and_motors(gait):
-    """torque_limit is the action box and the motors' forcerange; without it the settings' limit, else 100 N m."""
+    """torque_limit is the action box and the motors' bound (a command past it gives the limit's force); without it
+    the settings' limit, else 100 N m."""
+    import mujoco
+
     from walker_mj.sim.mujoco_settings import default_settings
 
     env = walker_mj.WalkerEnv(gait, torque_limit=30.0)
     assert np.all(env.action_space.high == 30.0) and env.settings.torque_limit == 30.0
-    assert np.allclose(env.walker.model.actuator_forcerange, [[-30.0, 30.0], [-30.0, 30.0]])
+    w = env.walker
+    w.data.ctrl[:] = (1000.0, -1000.0)
+    mujoco.mj_forward(w.model, w.data)
+    assert np.allclose(w.data.actuator_force, [30.0, -30.0], rtol=0, atol=1e-12)
     env = walker_mj.WalkerEnv(gait, settings=default_settings().replace(torque_limit=50.0))
     assert np.all(env.action_space.high == 50.0)
     assert np.all(walker_mj.WalkerEnv(gait).action_space.high == 100.0)
@@ -256,11 +293,13 @@ def test_bad_argument_is_a_value_or_type_error_naming_it(kw, name):
 
 
 def test_gait_by_library_name_is_that_gait():
-    """gait="speed-0.80" is the library gait of that name (as load_gait gives it): episodes start from its q+, dq+."""
+    """gait="speed-0.80" is the library gait of that name (as load_gait gives it): episodes start from its q+, dq+
+    (the generic impact map's dq+ is the closed form's to round-off, 1e-12)."""
     env = walker_mj.WalkerEnv(gait="speed-0.80", reset_noise=0.0)
     obs, info = env.reset(seed=0)
     q0, dq0 = walker_mj.load_gait("speed-0.80").post_impact_state()
-    assert info["start"] == {"q": q0.tolist(), "dq": dq0.tolist()}
+    assert env.gait.name == "speed-0.80" and info["start"]["q"] == q0.tolist()
+    np.testing.assert_allclose(info["start"]["dq"], dq0, rtol=0, atol=1e-12)
 
 
 @pytest.mark.parametrize(

@@ -6,14 +6,14 @@ import argparse
 import sys
 from pathlib import Path
 
-from walker_mj.cli import compare_robot
 from walker_mj.cli.common import (
     add_controller_argument,
-    described,
     add_gait_argument,
+    THREE_LINK,
     add_torque_limit_argument,
     job_count,
-    resolve_gait,
+    refuse_for_robot,
+    resolve_robot_gait,
     step_count,
 )
 from walker_mj.cli.mujoco_args import add_settings_args, refuse_unused_settings, settings_from_args
@@ -79,12 +79,11 @@ def run(args: argparse.Namespace) -> int:
     if out.exists() and not out.is_dir():
         raise WalkerError(f"output '{out}' exists and is not a folder")
     engines = parse_engines(args.engines)
-    if described(args):  # a described robot's report: walker_mj.compare.robot_report
-        return verdict(compare_robot.judged(compare_robot.run(args, engines, out)), out)
-    gait = resolve_gait(args.gait)
-    if sorted(engines) == ["compliant", "ideal", "mujoco"]:  # the compliant theory's attribution report
+    refuse_for_robot(args, **{"--study-json": bool(args.study_json)})
+    gait = resolve_robot_gait(args)
+    if closed_form(gait) and sorted(engines) == ["compliant", "ideal", "mujoco"]:  # the compliant attribution
         return run_compliant(args, gait, out)
-    if set(engines) - set(REPORTED):  # an engine the built-in reports do not know: walker_mj.compare.registry_report
+    if not closed_form(gait) or set(engines) - set(REPORTED):  # any gait, any engine: the registry's report
         return run_registry(args, gait, engines, out)
     if "drake" in engines:
         if args.controller != "fl":
@@ -126,6 +125,17 @@ def run(args: argparse.Namespace) -> int:
     cl = metrics["closed_loop"]
     print_contact({("MuJoCo" if k == "mujoco" else k): v for k, v in cl.get("contact", {}).items()})
     return verdict({k: (cl["status"][k], cl["messages"][k]) for k in cl["status"]}, out)
+
+
+def closed_form(gait) -> bool:
+    """Whether ``gait`` gets the three-link reports (:mod:`walker_mj.compare.report`, ``engines_report``,
+    ``compliant_attribution``) rather than the registry's (:mod:`walker_mj.compare.registry_report`).
+
+    FALLBACK (issue 30, the one robot-type test of ``compare``): those reports' isolated impacts, MuJoCo Poincare map,
+    contact-option study, impact-aware outputs and arc feet are measured on the closed-form three-link model and its
+    shipped MJCF; until they are ported to the generic stack a three-link gait keeps them, and every other gait (a
+    described robot's) gets the registry's report, whose every walk goes through the engine registry."""
+    return hasattr(gait, "params")
 
 
 def verdict(statuses: dict, out: Path, extras: dict | None = None) -> int:
@@ -182,20 +192,30 @@ def parse_engines(text: str) -> tuple[str, ...]:
 
 
 def run_registry(args: argparse.Namespace, gait, engines: tuple[str, ...], out: Path) -> int:
-    """Every engine's walk against the ideal one (:mod:`walker_mj.compare.registry_report`)."""
+    """Every engine's walk against the ideal one and the designed orbit (:mod:`walker_mj.compare.registry_report`);
+    ``--contact-study``: the settings slice (MuJoCo's defaults and one of them at a time, ``--study-steps`` each)."""
     from walker_mj.compare.registry_report import FILES, RegistryCompare, build_registry_report
 
-    for flag, given in (("--contact-study", args.contact_study), ("--study-json", args.study_json)):
-        if given:
-            raise WalkerError(f"{flag}: the contact study is MuJoCo's report; use --engines ideal,mujoco")
+    if args.study_json:
+        raise WalkerError("--study-json: the contact study is the three-link MuJoCo report's; use --contact-study")
+    if args.torque_limit is not None and args.controller == "fl" and not closed_form(gait):  # the generic ideal engine
+        raise WalkerError(
+            "--torque-limit: the ideal engine of a described robot runs its HZD law unlimited; "
+            "--controller clf-qp holds a motor box in every engine"
+        )
     if not any(get_engine(name).takes_settings for name in engines):
         refuse_unused_settings(args, f"a comparison of {', '.join(engines)}")
     for name in FILES:
         check_output(out / name, args.force)
+    if "drake" in engines:
+        from walker_mj.sim.drake_model import require_drake
+
+        require_drake()
     spec = RegistryCompare(
         engines=engines,
         steps=args.steps,
         settings=settings_from_args(args),
+        slice_steps=args.study_steps if args.contact_study else None,
         torque_limit=args.torque_limit,
         controller=args.controller,
         command=command_line(args),
@@ -203,12 +223,16 @@ def run_registry(args: argparse.Namespace, gait, engines: tuple[str, ...], out: 
     note = (lambda s: None) if args.quiet else (lambda s: print(s, file=sys.stderr))
     note(f"[compare] gait '{gait.name or args.gait}', engines {', '.join(engines)}, {args.steps} steps -> {out}/")
     doc = build_registry_report(gait, out, spec, progress=note)
-    print(f"{'engine':<16} {'status':<12} {'steps':>5} {'period err':>11} {'length err':>11} {'dq1- err':>10}")
+    print(f"{'walk':<28} {'status':<12} {'steps':>5} {'max period err':>15} {'period err':>11} {'dq1- err':>10}")
     for r in doc["rows"]:
-        errs = [pct(r["rel"][k], sign=True) if r["steady"]["period"] is not None else "—" for k in r["rel"]]
-        print(f"{r['engine']:<16} {r['status']:<12} {r['steps']:>5} {errs[0]:>11} {errs[1]:>11} {errs[2]:>10}")
-    print_contact({r["engine"]: r["contact"] for r in doc["rows"]})
-    return verdict({r["engine"]: (r["status"], r["message"]) for r in doc["rows"]}, out)
+        walked = r["steady"]["period"] is not None
+        errs = [pct(r["rel"][k], sign=True) if walked else "—" for k in ("period", "dq1_minus")]
+        print(
+            f"{r['case']:<28} {r['status']:<12} {r['steps']:>5} {100 * r['max_period_error']:>13.2f} % "
+            f"{errs[0]:>11} {errs[1]:>10}"
+        )
+    print_contact({r["case"]: r["contact"] for r in doc["rows"]})
+    return verdict({r["case"]: (r["status"], r["message"]) for r in doc["rows"] if r["judged"]}, out)
 
 
 def run_compliant(args: argparse.Namespace, gait, out: Path) -> int:
@@ -254,7 +278,8 @@ def run_engines(args: argparse.Namespace, gait, engines: tuple[str, ...], out: P
 
 def command_line(args: argparse.Namespace) -> str:
     """The three-engine command as the report records it (the options that change its numbers)."""
-    parts = ["walker-mj compare", f"--gait {args.gait}", f"--engines {args.engines}", f"--steps {args.steps}"]
+    robot = [] if args.robot == THREE_LINK else [f"--robot {args.robot}"]
+    parts = ["walker-mj compare", *robot, f"--gait {args.gait}", f"--engines {args.engines}", f"--steps {args.steps}"]
     if args.controller != "fl":
         parts.append(f"--controller {args.controller}")
     for flag, value in (
@@ -264,6 +289,8 @@ def command_line(args: argparse.Namespace) -> str:
     ):
         if value is not None:
             parts.append(f"{flag} {value:g}" if isinstance(value, float) else f"{flag} {value}")
+    if args.contact_study:
+        parts.append(f"--contact-study --study-steps {args.study_steps}")
     return " ".join(parts)
 
 

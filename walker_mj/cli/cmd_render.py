@@ -134,10 +134,11 @@ def render_walk(
             )
     drawn = runs[engine]
     model = ghost_model = None
-    if engines.described(gait):  # its generated MJCF, under the settings that walked it; the ghost: its model
+    plant = getattr(gait, "plant", None)  # a gait on the generic stack: its description
+    if plant is not None:  # its generated MJCF, under the settings that walked it; the ghost: its model
         from walker_mj.sim.mujoco_robot import RobotWalker
 
-        model, ghost_model = RobotWalker(gait.plant, settings).model, gait.model()
+        model, ghost_model = RobotWalker(plant, settings).model, gait.model()
     info = render_run(
         drawn,
         getattr(gait, "params", None),
@@ -185,6 +186,13 @@ def run(args: argparse.Namespace) -> int:
     settings = settings_from_args(args)
     gait = resolve_robot_gait(args)
     _refuse_missing_folder(args.out)  # after the gait (whose errors come first), before any work
+    if args.engine == "mujoco":  # drawn on the generic stack (a three-link gait: its description's generated MJCF)
+        from walker_mj.compare.registry_report import on_generic_stack  # imports mujoco, after ensure_backend
+
+        # FALLBACK (issue 30) to the closed form and the shipped MJCF: arc feet (on_generic_stack: None), and every
+        # other engine drawn (the generic ideal and Drake runs record no MJCF qpos yet; a plugin may take a
+        # three-link gait only)
+        gait = on_generic_stack(gait) or gait
     if args.engine == "mujoco":
         announce_work(
             settings,

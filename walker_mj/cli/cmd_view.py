@@ -1,7 +1,8 @@
 """``walker-mj view``: watch the MuJoCo walk in the interactive viewer (needs a display).
 
-Runs the registered ``mujoco`` engine's walk (:func:`walker_mj.engines.get`; the three-link walker or a described
-robot, ``--robot``) with a per-control-period hook that opens :func:`mujoco.viewer.launch_passive` on the walk's own
+Runs the registered ``mujoco`` engine's walk (:func:`walker_mj.engines.get`) of the gait on the generic stack (any
+robot, ``--robot``; a three-link gait through :func:`~walker_mj.gait.robot_gait.as_robot_gait` and the generated MJCF
+of its description) with a per-control-period hook that opens :func:`mujoco.viewer.launch_passive` on the walk's own
 model and data at its first period, synchronises the viewer once per control period and paces the run to real time
 (``--speed`` scales it).  Closing the window ends the run.
 """
@@ -29,13 +30,13 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--kp",
         type=pos_float,
         default=None,
-        help=f"proportional gain [1/s^2] (default {DEFAULT_GAINS.kp:g}; a described robot: its gait's)",
+        help=f"proportional gain [1/s^2] (default: the gait's, {DEFAULT_GAINS.kp:g} for a three-link gait)",
     )
     p.add_argument(
         "--kd",
         type=pos_float,
         default=None,
-        help=f"derivative gain [1/s] (default {DEFAULT_GAINS.kd:g}; a described robot: its gait's)",
+        help=f"derivative gain [1/s] (default: the gait's, {DEFAULT_GAINS.kd:g} for a three-link gait)",
     )
     p.add_argument("--speed", type=pos_float, default=1.0, help="playback speed relative to real time (default 1)")
     p.set_defaults(func=run)
@@ -101,11 +102,13 @@ def watch(gait, steps: int, gains: Gains, hook: ViewerHook):
 
 def run(args: argparse.Namespace) -> int:
     """Execute ``view``."""
-    gait = resolve_robot_gait(args)  # validate the input before anything else
+    from walker_mj.compare.registry_report import on_generic_stack  # imports mujoco: not at the CLI's start
     from walker_mj.util.display import require_display
 
+    given = resolve_robot_gait(args)  # validate the input before anything else
     require_display()  # one line, not GLFW's own warning, when the display cannot be opened
-    base = gait.default_gains if engines.described(gait) else DEFAULT_GAINS
+    gait = on_generic_stack(given) or given  # None: the closed form's FALLBACK (arc feet, on_generic_stack)
+    base = getattr(gait, "default_gains", DEFAULT_GAINS)  # the closed form's FALLBACK: the seed's gains
     gains = Gains(base.kp if args.kp is None else args.kp, base.kd if args.kd is None else args.kd)
     result = watch(gait, args.steps, gains, ViewerHook(args.speed))
     if result is None:

@@ -1,14 +1,22 @@
-"""Any registered engines against the ideal walk (``walker-mj compare --engines ideal,NAME,...`` with an engine
-outside the built-in reports, e.g. an installed plugin's): the same gait, gains, controller and steps in each.
+"""Any gait in any registered engines against its ideal walk and its designed orbit (``walker-mj compare --robot
+NAME|FILE``, or ``--engines ideal,NAME,...`` with an engine outside the built-in reports, e.g. an installed
+plugin's): the same gait, gains, controller and steps in each, through the registry (:func:`walker_mj.engines.get`),
+one after the other in this process.
 
-The built-in reports (:mod:`walker_mj.compare.report` for MuJoCo, :mod:`walker_mj.compare.engines_report` with
-Drake) measure what they know of their engines (isolated impacts, contact settings); an engine found in the
-registry (:func:`walker_mj.engines.get`, installed plugins included) is known only by its runner, so this report
-measures what every runner returns: each walk's status as the loop judges it and its steady state (mean of the last
-``tail`` steps: period, step length, dq1-) against the ideal walk's.  Writes into the report folder
+The built-in three-link reports (:mod:`walker_mj.compare.report` for MuJoCo, :mod:`walker_mj.compare.engines_report`
+with Drake) measure what they know of their engines (isolated impacts, contact settings); an engine found in the
+registry is known only by its runner, so this report measures what every runner returns: each walk's status as the
+loop judges it, its period against the designed orbit's (the gait on the generic stack,
+:func:`~walker_mj.gait.robot_gait.as_robot_gait`), its steady state (mean of the last ``tail`` steps: period, step
+length, dq1-) against the ideal walk's, the stance foot's bounces and slide, and the knees' largest angle.  With the
+settings slice, MuJoCo also walks at its own defaults and at the settings given with one field at a time set to
+MuJoCo's default.  Writes into the report folder
 
-    report.md      the table and the statuses as the loop words them, stamped (engines' versions, CPU, load)
+    report.md      the table, the statuses as the loop words them and the slice, stamped (engines, CPU, load)
     runs.json      every run's per-step records, the rows and the measured wall times
+    periods.png    step period per step against the designed orbit's
+
+Wall times are this machine's (the CPU named in the stamp) with whatever else runs on it: the report gives the load.
 """
 
 from __future__ import annotations
@@ -19,19 +27,30 @@ import os
 import time
 from pathlib import Path
 
+import numpy as np
+
 from walker_mj import engines
-from walker_mj.compare.closed_loop import steady_state
+from walker_mj.compare.closed_loop import designed_orbit, steady_state
 from walker_mj.control.gains import DEFAULT_GAINS
+from walker_mj.exceptions import RobotError
+from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.provenance import made_with, stamp
 from walker_mj.sim import contact_figures
+from walker_mj.sim.mujoco_settings import MujocoSettings, default_settings, preset
 from walker_mj.sim.outcome import COMPLETED
 from walker_mj.util.atomic import atomic_write_json, atomic_write_text, staged_folder
 
-FILES = ("report.md", "runs.json")
+FILES = ("report.md", "runs.json", "periods.png")
 """The files the report writes (relative to its folder)."""
 
 ORBIT_KEYS = ("period", "step_length", "dq1_minus")
 """The steady-state figures compared with the ideal walk's."""
+
+LAWS = {"fl": "feedback-linearising HZD", "clf-qp": "RES-CLF QP with the motor box (pd reference)"}
+"""How the report names each built-in controller (a plugin's by its name)."""
+
+DEFAULTS = "mujoco-default"
+"""The preset of MuJoCo's own defaults (the slice's other end)."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -42,117 +61,303 @@ class RegistryCompare:
         engines: The engines besides ``ideal`` (registered names).
         steps: Steps per walk (>= tail + 2: the steady state averages the last ``tail``).
         tail: Steps of the steady state.
-        settings: MuJoCo settings, given to the engines that take them (``takes_settings``).
+        settings: MuJoCo settings, given to the engines that take them (``takes_settings``; None: the matched
+            contact).
+        slice_steps: Steps per walk of the settings slice (None: no slice and no MuJoCo-defaults row).
         torque_limit: Motor limit in every engine [N m] (None: none).
         controller: The output controller's name (``fl``, ``clf-qp`` or a plugin's).
         command: The command line the report records.
     """
 
-    engines: tuple[str, ...]
+    engines: tuple[str, ...] = ("mujoco",)
     steps: int = 40
     tail: int = 10
-    settings: object = None
+    settings: MujocoSettings | None = None
+    slice_steps: int | None = None
     torque_limit: float | None = None
     controller: str = "fl"
     command: str = "walker-mj compare"
 
 
-def walk(gait, name: str, spec: RegistryCompare):
-    """(run, wall time [s]) of ``gait`` in the registered engine ``name``."""
-    engine = engines.get(name)
+@dataclasses.dataclass(frozen=True)
+class Case:
+    """One walk of the table: its label, engine, MuJoCo settings (None: the engine takes none) and whether the
+    comparison's verdict reads it (the slice's MuJoCo-defaults row is a reference, not judged)."""
+
+    label: str
+    engine: str
+    settings: MujocoSettings | None = None
+    judged: bool = True
+
+
+def cases(spec: RegistryCompare) -> list[Case]:
+    """The walks of the table: the ideal one first, then each engine asked for (MuJoCo at the settings given, and at
+    its own defaults with the slice; Drake with its contact mapped from the MJCF; any other registered engine under
+    its name, with MuJoCo's settings if it takes them)."""
+    st = spec.settings or default_settings()
+    out = [Case("ideal", "ideal")]
+    for name in (e for e in spec.engines if e != "ideal"):
+        if name == "mujoco":
+            out.append(Case(f"mujoco ({st.name})", "mujoco", st))
+            if spec.slice_steps and st.name != DEFAULTS:
+                out.append(Case("mujoco (MuJoCo defaults)", "mujoco", preset(DEFAULTS), False))
+        elif name == "drake":
+            out.append(Case("drake (mapped)", "drake"))
+        else:
+            out.append(Case(name, name, st if engines.get(name).takes_settings else None))
+    return out
+
+
+def slice_cases(settings: MujocoSettings | None) -> list[tuple[str, MujocoSettings]]:
+    """(label, settings) of ``settings`` with each field that MuJoCo's defaults change set to its default."""
+    base, defaults = settings or default_settings(), preset(DEFAULTS)
+    fields = [f.name for f in dataclasses.fields(base) if f.name != "name"]
+    return [
+        (f"{k} = {getattr(defaults, k)!r}", base.replace(**{k: getattr(defaults, k)}))
+        for k in fields
+        if getattr(base, k) != getattr(defaults, k)
+    ]
+
+
+def on_generic_stack(gait):
+    """``gait`` as the generic stack walks it (:func:`~walker_mj.gait.robot_gait.as_robot_gait`: a described robot's
+    gait as it is, a three-link gait packed on its params' description), or None for a three-link gait it cannot walk
+    yet.  FALLBACK (issue 30): arc feet (``--foot-radius``, the generic phase is exact for point feet only; being
+    ported by engineer arcfeet) -- the caller then walks the closed form."""
+    try:
+        return as_robot_gait(gait)
+    except RobotError:
+        return None
+
+
+@dataclasses.dataclass
+class Subject:
+    """The gait compared and what the report reads of it: the designed orbit, the gains every engine walks it at,
+    the robot's identity and the MJCF's qpos names (the floating base's three, then each leg's joints).
+
+    The gait is walked as given (an installed engine may take a three-link gait only); its figures are read on the
+    generic stack (:func:`~walker_mj.gait.robot_gait.as_robot_gait`).  FALLBACK (issue 30, arc feet: being ported
+    by engineer arcfeet): a three-link gait the generic stack cannot walk yet (arc feet) is judged against the closed
+    form's orbit (:func:`~walker_mj.compare.closed_loop.designed_orbit`), at the seed's gains, with no identity."""
+
+    gait: object
+    reference: object
+    gains: object
+    identity: dict
+    qpos_names: list[str]
+
+    @classmethod
+    def of(cls, gait) -> "Subject":
+        g = on_generic_stack(gait)
+        if g is None:  # the FALLBACK above: the closed form's orbit
+            return cls(gait, designed_orbit(gait), DEFAULT_GAINS, {}, [])
+        joints = [j.name for j in g.plant.joints]
+        return cls(gait, g.reference(), g.default_gains, g.identity(), ["x", "z", "pitch", *joints, *joints])
+
+    @property
+    def name(self) -> str:
+        return getattr(self.gait, "name", "") or "gait"
+
+    @property
+    def robot(self) -> str:
+        return self.identity.get("robot", "three-link")
+
+
+def walk(subject: Subject, case: Case, steps: int, spec: RegistryCompare):
+    """(run, wall time [s]) of one walk of the gait in ``case``'s engine through the registry."""
     t0 = time.perf_counter()
-    run = engine.run(
-        gait,
-        spec.steps,
-        settings=spec.settings if engine.takes_settings else None,
-        gains=DEFAULT_GAINS,
-        controller=spec.controller,
+    run = engines.get(case.engine).run(
+        subject.gait,
+        steps,
+        settings=case.settings,
+        gains=subject.gains,
         torque_limit=spec.torque_limit,
+        controller=spec.controller,
     )
     return run, time.perf_counter() - t0
 
 
-def row(name: str, run, wall: float, ideal: dict, tail: int) -> dict:
-    """One line of the table: status, steps, steady figures and their error against the ideal walk's, wall."""
+def row(case: Case, run, wall: float, subject: Subject, ideal: dict, tail: int) -> dict:
+    """One line of the table: status, steps, period span and error against the designed orbit, steady figures and
+    their error against the ideal walk's, contact summary, knee max, wall."""
+    period = subject.reference.period
+    per = run.column("period")
+    err = np.abs(per / period - 1.0) if per.size else np.array([np.nan])
+    knees = [i for i, j in enumerate(subject.qpos_names) if "knee" in j]
+    knee = float(run.traj["qpos"][:, knees].max()) if "qpos" in run.traj and knees else None
     st = steady_state(run, tail) if run.status in COMPLETED else {}
-    rel = {k: (st[k] - ideal[k]) / abs(ideal[k]) if st and ideal else math.nan for k in ORBIT_KEYS}
     return {
-        "engine": name,
+        "case": case.label,
+        "engine": case.engine,
+        "judged": case.judged,
         "status": run.status,
         "message": run.message,
         "steps": run.n_steps,
+        "period_min": float(per.min()) if per.size else None,
+        "period_max": float(per.max()) if per.size else None,
+        "max_period_error": float(err.max()),
+        "last_period_error": float(per[-1] / period - 1.0) if per.size else None,
+        "dq1_error": (run.steps[-1].dq1_minus / subject.reference.dq1_minus - 1.0) if run.steps else None,
         "steady": {k: st.get(k) for k in ORBIT_KEYS},
-        "rel": rel,
+        "rel": {k: (st[k] - ideal[k]) / abs(ideal[k]) if st and ideal else math.nan for k in ORBIT_KEYS},
         "contact": contact_figures.summary(run.steps),
+        "max_knee": knee,
         "wall_s": wall,
+        "wall_per_step_ms": 1e3 * wall / max(1, run.n_steps),
     }
 
 
-def _pct(v: float) -> str:
-    return "-" if v is None or not math.isfinite(v) else f"{100 * v:+.3f} %"
+def plot(runs: dict, period: float, path: Path, robot: str) -> None:
+    """Step period per step in each engine, and the ok walks' error against the designed orbit [%]."""
+    from walker_mj.plots import plt, save_figure  # matplotlib is heavy: loaded when a figure is drawn
+
+    fig, (ax, zoom) = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
+    for label, run in runs.items():
+        per = run.column("period")
+        ax.plot(np.arange(run.n_steps), per, ".-", ms=3, lw=0.8, label=f"{label}: {run.status}")
+        if run.status == "ok":
+            zoom.plot(np.arange(run.n_steps), 100 * (per / period - 1.0), ".-", ms=3, lw=0.8, label=label)
+    ax.axhline(period, color="k", lw=0.8, ls="--", label=f"designed orbit {period:.4f} s")
+    ax.set_ylabel("period [s]")
+    ax.set_title(f"{robot}: step period in each engine")
+    ax.legend(fontsize=7)
+    zoom.axhline(0.0, color="k", lw=0.8, ls="--")
+    zoom.set_xlabel("step")
+    zoom.set_ylabel("period - designed [%]  (ok walks)")
+    zoom.legend(fontsize=7)
+    fig.tight_layout()
+    save_figure(fig, path)
+
+
+def _span(r: dict) -> str:
+    return "-" if r["period_min"] is None else f"{r['period_min']:.4f}-{r['period_max']:.4f}"
+
+
+def _pct(v: float | None, digits: int = 3) -> str:
+    return "-" if v is None or not math.isfinite(v) else f"{100 * v:+.{digits}f} %"
+
+
+def table(rows: list[dict]) -> list[str]:
+    """The engines' table."""
+    lines = [
+        "| walk | status | steps | period min-max [s] | max period error | steady period err | step length err | "
+        "dq1- err | knee max [rad] | wall per step [ms] |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        knee = "-" if r["max_knee"] is None else f"{r['max_knee']:.4f}"
+        rel = r["rel"]
+        lines.append(
+            f"| {r['case']} | {r['status']} | {r['steps']} | {_span(r)} | {100 * r['max_period_error']:.2f} % | "
+            f"{_pct(rel['period'])} | {_pct(rel['step_length'])} | {_pct(rel['dq1_minus'])} | {knee} | "
+            f"{r['wall_per_step_ms']:.0f} |"
+        )
+    return lines
+
+
+def slice_table(rows: list[dict], steps: int, base: str) -> list[str]:
+    """The settings slice's table."""
+    lines = [
+        "",
+        f"## Settings slice: `{base}` with one of MuJoCo's defaults ({steps} steps each)",
+        "",
+        "| MuJoCo setting changed | status | steps | period min-max [s] | max period error | dq1- / designed - 1 (last step) |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        lines.append(
+            f"| {r['case']} | {r['status']} | {r['steps']} | {_span(r)} | {100 * r['max_period_error']:.2f} % | "
+            f"{_pct(r['dq1_error'], 2)} |"
+        )
+    return lines
+
+
+def _head(doc: dict) -> list[str]:
+    ref, spec, ident = doc["reference"], doc["spec"], doc["identity"]
+    robot = f"robot `{doc['robot']}`" + (f" (sha256 {ident['robot_sha256'][:12]})" if ident else "")
+    law = LAWS.get(spec["controller"], f"`{spec['controller']}`")
+    length = "unknown" if ref["step_length"] is None else f"{ref['step_length']:.4f} m"
+    return [
+        f"# {doc['robot']}: {', '.join(r['case'] for r in doc['rows'])} on gait `{doc['gait']}`",
+        "",
+        f"Gait `{doc['gait']}` of {robot}, designed orbit ({ref['source']}): period {ref['period']:.6f} s, "
+        f"step length {length}, dq1- {ref['dq1_minus']:.4f} rad/s.  Controller: {law}, Kp "
+        f"{doc['gains'][0]:g}, Kd {doc['gains'][1]:g}"
+        + ("" if spec["torque_limit"] is None else f", motors limited to {spec['torque_limit']:g} N m")
+        + f".  {spec['steps']} steps per walk from the gait's post-impact state; steady state: mean of the last "
+        f"{spec['tail']} steps, error (engine - ideal) / ideal.  Generated by `{spec['command']}`.",
+        "",
+    ]
 
 
 def markdown(doc: dict) -> str:
     """The report's text from its document (:func:`build_registry_report`)."""
-    spec, load = doc["spec"], doc["load_average"]
-    lines = [
-        f"# {', '.join(r['engine'] for r in doc['rows'])} on gait `{doc['gait']}`",
-        "",
-        f"{spec['steps']} steps per engine from the gait's post-impact state, controller `{spec['controller']}`"
-        + ("" if spec["torque_limit"] is None else f", motors limited to {spec['torque_limit']:g} N m")
-        + f"; steady state: mean of the last {spec['tail']} steps, error (engine - ideal) / ideal. Generated by "
-        f"`{spec['command']}`.",
-        "",
-        "| engine | status | steps | period [s] | period err | step length err | dq1- err | wall [s] |",
-        "|---|---|---|---|---|---|---|---|",
-    ]
-    for r in doc["rows"]:
-        period = r["steady"]["period"]
-        lines.append(
-            f"| {r['engine']} | {r['status']} | {r['steps']} | {'-' if period is None else f'{period:.4f}'} | "
-            f"{_pct(r['rel']['period'])} | {_pct(r['rel']['step_length'])} | {_pct(r['rel']['dq1_minus'])} | "
-            f"{r['wall_s']:.1f} |"
-        )
-    lines += ["", "Statuses other than `ok`, as the loop words them:", ""]
-    lines += [f"* {r['engine']}: {r['message']}" for r in doc["rows"] if r["status"] != "ok"] or ["* none"]
-    contact = [f"* {r['engine']}: {r['contact']}" for r in doc["rows"] if r["contact"]]
+    load, rows = doc["load_average"], doc["rows"]
+    lines = [*_head(doc), *table(rows), "", "Statuses other than `ok`, as the loop words them:", ""]
+    lines += [f"* {r['case']}: {r['message']}" for r in rows if r["status"] != "ok"] or ["* none"]
+    contact = [f"* {r['case']}: {r['contact']}" for r in rows if r["contact"]]
     lines += ["", "Stance-foot bounces, time off the floor and slide, where not zero:", "", *contact] if contact else []
     lines += [
         "",
-        f"Wall time: each walk's, start-up included, the walks one after the other in one process; load average "
-        f"(1 min) at the start and the end {load[0]:.1f}, {load[1]:.1f} on {doc['cpus']} CPUs.",
+        "Wall time per step: the whole walk's wall time (start-up included) over its steps, the walks run one after "
+        "the other in one process. Knee max: the largest knee angle in the sampled trajectory (upper limit 0: no "
+        "hyperextension; '-': no knees, or no trajectory recorded). Load average (1 min) at the start and the end: "
+        f"{load[0]:.1f}, {load[1]:.1f} on {doc['cpus']} CPUs. The MuJoCo period's resolution is its time step.",
         "",
-        made_with(doc["provenance"]),
-        "",
+        "![periods](periods.png)",
     ]
+    if doc["slice"]:
+        lines += slice_table(doc["slice"], doc["spec"]["slice_steps"], doc["settings"])
+    lines += ["", made_with(doc["provenance"]), ""]
     return "\n".join(lines)
 
 
-def build_registry_report(gait, out: str | Path, spec: RegistryCompare, progress=None) -> dict:
-    """Walk ``gait`` in the ideal engine and each of ``spec.engines``; write :data:`FILES` into ``out`` (all or
-    none); returns the document (``rows``: one per engine, the ideal first)."""
-    say = progress or (lambda msg: None)
-    load0 = os.getloadavg()[0]
+def _walk_all(subject: Subject, spec: RegistryCompare, say) -> tuple[dict, list, list]:
+    """(runs by label, rows, slice rows) of :func:`cases` and the settings slice."""
     runs, rows, ideal = {}, [], None
-    for name in ("ideal", *(e for e in spec.engines if e != "ideal")):
-        run, wall = walk(gait, name, spec)
-        runs[name] = run
+    for case in cases(spec):
+        run, wall = walk(subject, case, spec.steps, spec)
+        runs[case.label] = run
         if ideal is None:  # the reference: the ideal walk's steady state (none when it did not walk)
             ideal = steady_state(run, spec.tail) if run.status in COMPLETED else {}
-        rows.append(row(name, run, wall, ideal, spec.tail))
-        say(f"[compare] {name}: {run.status}, {run.n_steps} steps in {wall:.1f} s")
+        rows.append(row(case, run, wall, subject, ideal, spec.tail))
+        say(f"[compare] {case.label}: {run.status}, {run.n_steps} steps, {rows[-1]['wall_per_step_ms']:.0f} ms/step")
+    sliced = []
+    for label, st in slice_cases(spec.settings) if spec.slice_steps and "mujoco" in spec.engines else ():
+        run, wall = walk(subject, Case(label, "mujoco", st, False), spec.slice_steps, spec)
+        sliced.append(row(Case(label, "mujoco", st, False), run, wall, subject, ideal, spec.tail))
+        say(f"[compare] slice {label}: {run.status}")
+    return runs, rows, sliced
+
+
+def build_registry_report(gait, out: str | Path, spec: RegistryCompare, progress=None) -> dict:
+    """Walk :func:`cases` (and the slice) for ``gait``; write :data:`FILES` into ``out`` (all or none); returns the
+    document (``rows``: one per walk, the ideal first)."""
+    say = progress or (lambda msg: None)
+    load0 = os.getloadavg()[0]
+    subject = Subject.of(gait)
+    runs, rows, sliced = _walk_all(subject, spec, say)
+    st = spec.settings or default_settings()
     doc = {
         "provenance": stamp(),
         "load_average": [load0, os.getloadavg()[0]],
         "cpus": os.cpu_count(),
-        "gait": gait.name or "gait",
-        "spec": dataclasses.asdict(spec) | {"settings": None if spec.settings is None else spec.settings.to_dict()},
+        "identity": subject.identity,
+        "robot": subject.robot,
+        "gait": subject.name,
+        "designed_period": subject.reference.period,
+        "reference": dataclasses.asdict(subject.reference),
+        "gains": [subject.gains.kp, subject.gains.kd],
+        "settings": st.name,
+        "spec": dataclasses.asdict(spec) | {"settings": st.to_dict()},
         "rows": rows,
+        "slice": sliced,
         "runs": {k: r.to_dict() for k, r in runs.items()},
     }
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     with staged_folder(out) as stage:  # the report is published whole, or not at all
         atomic_write_json(stage / "runs.json", doc)
+        plot(runs, doc["designed_period"], stage / "periods.png", subject.robot)
         atomic_write_text(stage / "report.md", markdown(doc))
     return doc

@@ -1,10 +1,11 @@
-"""``WalkerEnv``: the MJCF three-link walker, or a described robot (RABBIT), as a Gymnasium environment.
+"""``WalkerEnv``: any planar walker of the family on its generated MJCF, as a Gymnasium environment.
 
-``robot`` picks the walker: None or ``"three-link"`` (the seed's walker, described below), or a
-described robot (``"rabbit"``, a description file, a :class:`~walker_mj.robot.RobotDescription`)
-walked on its generated MJCF (:class:`~walker_mj.sim.mujoco_robot.RobotWalker`) through the same
-loop, with ``gait`` one of its gaits (``None``/``"default"``: its shipped one) or a
-:class:`~walker_mj.gait.robot_gait.RobotGait`.  The spaces are sized from the robot's layout
+``robot`` picks the walker: None or ``"three-link"`` (the seed's walker, described below; its gaits enter the
+generic stack by :func:`~walker_mj.gait.robot_gait.as_robot_gait`), or a described robot (``"rabbit"``, a
+description file, a :class:`~walker_mj.robot.RobotDescription`) with ``gait`` one of its gaits
+(``None``/``"default"``: its shipped one) or a :class:`~walker_mj.gait.robot_gait.RobotGait`.  Every robot is walked
+on its description's generated MJCF (:class:`~walker_mj.sim.mujoco_robot.RobotWalker`) through the one loop
+(FALLBACK, issue 30: a three-link gait with arc feet, which the generic stack does not walk yet, on the shipped MJCF).  The spaces are sized from the robot's layout
 (n analytic coordinates, n - 1 motors): for a robot with legs of N links the action is the
 stance leg's joint torques (hip down to the last joint), then the swing leg's (RABBIT:
 ``(stance hip, stance knee, swing hip, swing knee)`` [N m], ``tau = B_motor^-1 u`` of an
@@ -83,7 +84,9 @@ from walker_mj.sim.mujoco_plant import MujocoPlant
 from walker_mj.sim.mujoco_settings import MujocoSettings, resolve
 from walker_mj.sim.mujoco_sim import MujocoOptions, split_overrides
 from walker_mj.walk.loop import ContactWalk
-from walker_mj.api import load_gait
+from walker_mj.api import THREE_LINK, load_gait, robot_gait_for
+from walker_mj.compare.registry_report import on_generic_stack
+from walker_mj.sim.mujoco_robot import RobotWalker
 
 ENDLESS = 2**62
 """Steps of an episode's walk: it ends by termination or truncation, never by a step count."""
@@ -97,11 +100,16 @@ RESET_OPTIONS = ("q", "dq")
 
 
 def _gait(gait, robot=None):
-    """The environment's gait: a :class:`Gait`, a gait name or file (``walker_mj.load_gait``), None: the default;
-    with a described ``robot`` (or a :class:`~walker_mj.gait.robot_gait.RobotGait`) that robot's gait
-    (:func:`walker_mj.api.robot_gait_for`; an unknown robot is a RobotError naming it)."""
-    from walker_mj.api import THREE_LINK, robot_gait_for
+    """The environment's gait on the generic stack (:func:`~walker_mj.compare.registry_report.on_generic_stack`): a
+    :class:`Gait`, a gait name or file (``walker_mj.load_gait``), None: the default; with a described ``robot`` (or
+    a :class:`~walker_mj.gait.robot_gait.RobotGait`) that robot's gait (:func:`walker_mj.api.robot_gait_for`; an
+    unknown robot is a RobotError naming it).  FALLBACK (issue 30): a three-link gait the generic stack cannot walk
+    yet (arc feet) stays the closed form's, walked on the shipped MJCF."""
+    g = _named_gait(gait, robot)
+    return on_generic_stack(g) or g
 
+
+def _named_gait(gait, robot=None):
     if (robot is not None and not (isinstance(robot, str) and robot == THREE_LINK)) or engines.described(gait):
         if isinstance(gait, os.PathLike):
             gait = os.fspath(gait)
@@ -186,9 +194,10 @@ class WalkerEnv(gym.Env):
 
     Attributes:
         settings (the MujocoSettings built into the model), options, walker
-        (:class:`~walker_mj.sim.mujoco_model.MujocoWalker`, a described robot's
-        :class:`~walker_mj.sim.mujoco_robot.RobotWalker`; ``walker.effective`` says what
-        MuJoCo uses, with warnings), layout (the loop's view of the robot: ``n`` coordinates,
+        (:class:`~walker_mj.sim.mujoco_robot.RobotWalker`; the arc-feet fallback's
+        :class:`~walker_mj.sim.mujoco_model.MujocoWalker`; ``walker.effective`` says what
+        MuJoCo uses, with warnings), gait (on the generic stack: a
+        :class:`~walker_mj.gait.robot_gait.RobotGait`), layout (the loop's view of the robot: ``n`` coordinates,
         ``n_u`` motors), control_dt (the control period used [s]).
     """
 
@@ -244,11 +253,10 @@ class WalkerEnv(gym.Env):
 
     def _walker(self, settings, torque_limit, changes: dict):
         """The MuJoCo model of the gait's robot under the environment's settings (sets ``self.settings``)."""
-        if engines.described(self.gait):
-            from walker_mj.sim.mujoco_robot import RobotWalker
-
+        plant = getattr(self.gait, "plant", None)  # the gait's description on the generic stack
+        if plant is not None:
             self.settings = env_settings(None, settings, torque_limit, changes)
-            return RobotWalker(self.gait.plant, self.settings)
+            return RobotWalker(plant, self.settings)
         self.settings = env_settings(self.gait.params, settings, torque_limit, changes)
         return MujocoWalker(self.gait.params, scene=True, settings=self.settings)
 
@@ -355,10 +363,11 @@ class WalkerEnv(gym.Env):
     # ------------------------------------------------------------------ observation and info
     @property
     def motor_names(self) -> list[str]:
-        """The action's entries: ``tau_stance, tau_swing``, or a described robot's motors (stance leg's first)."""
-        if engines.described(self.gait):
-            return [f"tau_{name}" for name in self.layout.model.motor_names]
-        return ["tau_stance", "tau_swing"]
+        """The action's entries: ``tau_stance, tau_swing`` for legs of one joint (a motor per leg, named by its
+        role), else each motor by its joint, the stance leg's first."""
+        if self.layout.n_u == 2:
+            return ["tau_stance", "tau_swing"]
+        return [f"tau_{name}" for name in self.layout.model.motor_names]
 
     def seed_state(self) -> tuple[np.ndarray, np.ndarray]:
         """(q [rad], dq [rad/s]) in the current stance leg's seed coordinates (a described robot: its own)."""
