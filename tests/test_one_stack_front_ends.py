@@ -1,0 +1,101 @@
+"""Issue 30 in the comparison and the single-walk front ends: the seed's walker goes through the generic stack
+(:func:`walker_mj.gait.robot_gait.as_robot_gait`, its description's generated MJCF) where RABBIT does -- ``compare``'s
+registry report, ``view`` -- and agrees there with the closed form it replaces."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+
+from walker_mj.cli.main import main
+from walker_mj.compare.closed_loop import designed_orbit
+from walker_mj.compare.registry_report import on_generic_stack
+from walker_mj.gait.gaitfile import default_gait
+from walker_mj.gait.robot_gait import RobotGait
+from walker_mj.robot.description import three_link_description
+
+
+@pytest.fixture(scope="module")
+def seed_report(tmp_path_factory):
+    out = tmp_path_factory.mktemp("seed_compare") / "c"
+    rc = main(["compare", "--robot", "three-link-described", "--steps", "12", "--quiet", "--out", str(out)])
+    return rc, out
+
+
+def test_seed_walker_compare_on_the_generic_stack(seed_report):
+    """``compare --robot three-link-described``: both walks ok (exit 0); the generic ideal walk's period is the
+    closed form's designed period to 1e-6 relative, MuJoCo's (the generated MJCF, matched contact) the ideal walk's
+    within 1 % over the last 10 steps, as the shipped MJCF's is (validate's walk_period: -0.24 %)."""
+    rc, out = seed_report
+    doc = json.loads((out / "runs.json").read_text())
+    assert rc == 0 and [r["status"] for r in doc["rows"]] == ["ok", "ok"]
+    closed = designed_orbit(default_gait()).period
+    assert doc["designed_period"] == pytest.approx(closed, rel=1e-6)
+    ideal, mj = doc["rows"]
+    assert ideal["steady"]["period"] == pytest.approx(closed, rel=1e-6) and ideal["rel"]["period"] == 0.0
+    assert abs(mj["rel"]["period"]) < 0.01 and abs(mj["rel"]["dq1_minus"]) < 0.02
+    assert (
+        doc["identity"]["robot_sha256"]
+        and "walker-mj compare --robot three-link-described" in (out / "report.md").read_text()
+    )
+
+
+def _mass(robot) -> float:
+    """The description's total mass [kg]: the torso and two legs."""
+    return robot.torso.mass + 2 * sum(link.mass for link in robot.leg)
+
+
+def test_arc_feet_fall_back_to_the_closed_form():
+    """A three-link gait with arc feet is not on the generic stack yet (its hip-line phase is exact for point feet):
+    ``on_generic_stack`` says so (None) and the caller keeps the closed form; a point-foot one enters with its
+    description's physics (total mass the params')."""
+    g = default_gait()
+    generic = on_generic_stack(g)
+    assert isinstance(generic, RobotGait) and generic.name == g.name
+    p = g.params
+    assert _mass(generic.plant) == pytest.approx(2 * p.m + p.m_hip + p.m_torso, rel=1e-12)
+    arc = dataclasses.replace(g, params=p.replace(foot_radius=0.02))
+    assert on_generic_stack(arc) is None
+
+
+class StubViewer:
+    """The passive viewer's surface ``view`` uses: closes after three syncs."""
+
+    def __init__(self):
+        self.syncs, self.model = 0, None
+
+    def __call__(self, model, data):
+        self.model = model
+        return self
+
+    def is_running(self):
+        return self.syncs < 3
+
+    def sync(self):
+        self.syncs += 1
+
+    def close(self):
+        pass
+
+
+def test_view_walks_the_seed_walker_on_its_generated_mjcf(monkeypatch, capsys):
+    """``view`` of the default three-link gait opens the viewer on the generic MuJoCo engine's model: the generated
+    MJCF of the seed's description, whose torso link lumps the seed's hip and torso point masses (mass m_hip + m_torso,
+    inertia about its centre of mass m_hip m_torso l^2 / (m_hip + m_torso), the shipped MJCF's two bodies), the
+    total mass the params'."""
+    import mujoco.viewer
+
+    stub = StubViewer()
+    monkeypatch.setattr("walker_mj.util.display.require_display", lambda: None)
+    monkeypatch.setattr(mujoco.viewer, "launch_passive", stub)
+    assert main(["view", "--steps", "1"]) == 0
+    assert "viewer closed" in capsys.readouterr().err and stub.syncs == 3
+    p, m = default_gait().params, stub.model
+    torso = m.body("torso")
+    assert float(torso.mass[0]) == pytest.approx(p.m_hip + p.m_torso, rel=1e-12)
+    lumped = p.m_hip * p.m_torso * p.l**2 / (p.m_hip + p.m_torso)
+    assert float(torso.inertia[1]) == pytest.approx(lumped, rel=1e-9)
+    assert float(np.sum(m.body_mass)) == pytest.approx(_mass(three_link_description()), rel=1e-9)
