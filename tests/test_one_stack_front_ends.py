@@ -99,3 +99,13 @@ def test_view_walks_the_seed_walker_on_its_generated_mjcf(monkeypatch, capsys):
     lumped = p.m_hip * p.m_torso * p.l**2 / (p.m_hip + p.m_torso)
     assert float(torso.inertia[1]) == pytest.approx(lumped, rel=1e-9)
     assert float(np.sum(m.body_mass)) == pytest.approx(_mass(three_link_description()), rel=1e-9)
+
+
+def test_settings_slice_without_mujoco_is_refused(tmp_path, capsys):
+    """``--contact-study`` on the registry's report walks MuJoCo's settings slice: without mujoco in --engines it is
+    one error line (exit 2), nothing written, not a report silently without its slice."""
+    out = tmp_path / "c"
+    argv = ["compare", "--robot", "rabbit", "--engines", "ideal,drake", "--contact-study", "--out", str(out)]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("walker-mj: error: --contact-study") and not out.exists()

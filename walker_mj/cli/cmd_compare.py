@@ -8,8 +8,8 @@ from pathlib import Path
 
 from walker_mj.cli.common import (
     add_controller_argument,
-    add_gait_argument,
     THREE_LINK,
+    add_gait_argument,
     add_torque_limit_argument,
     job_count,
     refuse_for_robot,
@@ -198,6 +198,8 @@ def run_registry(args: argparse.Namespace, gait, engines: tuple[str, ...], out: 
 
     if args.study_json:
         raise WalkerError("--study-json: the contact study is the three-link MuJoCo report's; use --contact-study")
+    if args.contact_study and "mujoco" not in engines:
+        raise WalkerError("--contact-study: the settings slice walks the mujoco engine; add it to --engines")
     if args.torque_limit is not None and args.controller == "fl" and not closed_form(gait):  # the generic ideal engine
         raise WalkerError(
             "--torque-limit: the ideal engine of a described robot runs its HZD law unlimited; "
@@ -218,7 +220,8 @@ def run_registry(args: argparse.Namespace, gait, engines: tuple[str, ...], out: 
         slice_steps=args.study_steps if args.contact_study else None,
         torque_limit=args.torque_limit,
         controller=args.controller,
-        command=command_line(args),
+        command=command_line(args)
+        + (f" --contact-study --study-steps {args.study_steps}" if args.contact_study else ""),
     )
     note = (lambda s: None) if args.quiet else (lambda s: print(s, file=sys.stderr))
     note(f"[compare] gait '{gait.name or args.gait}', engines {', '.join(engines)}, {args.steps} steps -> {out}/")
@@ -289,8 +292,6 @@ def command_line(args: argparse.Namespace) -> str:
     ):
         if value is not None:
             parts.append(f"{flag} {value:g}" if isinstance(value, float) else f"{flag} {value}")
-    if args.contact_study:
-        parts.append(f"--contact-study --study-steps {args.study_steps}")
     return " ".join(parts)
 
 

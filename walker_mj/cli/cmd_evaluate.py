@@ -214,6 +214,10 @@ def run(args: argparse.Namespace) -> int:
         },
     )
     check_output(args.out, args.force)
+    # FALLBACK (issue 30): a three-link gait keeps the closed form's evaluation below (the impact-invariance defect,
+    # the design check of its constraint set, the full-order Poincare map, --simulate, --seed-f, --torque-basis seed),
+    # not yet in the generic modules; every described robot's gait (the seed's as three-link-described) gets the
+    # generic stack's figures
     if described(args):
         return _write(args, robot_gait_to_dict(args.gait or "default", args.robot, args.other_robot))
     if (args.gait is None) == (args.seed_f is None):
