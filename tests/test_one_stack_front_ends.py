@@ -37,10 +37,22 @@ def test_seed_walker_compare_on_the_generic_stack(seed_report):
     ideal, mj = doc["rows"]
     assert ideal["steady"]["period"] == pytest.approx(closed, rel=1e-6) and ideal["rel"]["period"] == 0.0
     assert abs(mj["rel"]["period"]) < 0.01 and abs(mj["rel"]["dq1_minus"]) < 0.02
-    assert (
-        doc["identity"]["robot_sha256"]
-        and "walker-mj compare --robot three-link-described" in (out / "report.md").read_text()
-    )
+    text = (out / "report.md").read_text()
+    assert doc["identity"]["robot_sha256"] and "walker-mj compare --robot three-link-described" in text
+
+
+def test_seed_walker_report_checks_its_model_against_mujoco_and_pinocchio(seed_report):
+    """The report's model cross-check: the seed's description's analytic model equals MuJoCo (generated MJCF) and
+    Pinocchio (generated URDF) to 1e-10 in mass matrix, bias forces, feet and centre of mass; its impact map leaves
+    the new stance foot at rest (1e-10), keeps the angular momentum about it (1e-10) and loses energy."""
+    _, out = seed_report
+    check = json.loads((out / "runs.json").read_text())["model_check"]
+    assert max(check["mujoco"].values()) < 1e-10, check["mujoco"]
+    if check["pinocchio"] is not None:
+        assert max(check["pinocchio"].values()) < 1e-10, check["pinocchio"]
+    imp = check["impact"]
+    assert imp["foot_velocity"] < 1e-10 and imp["angular_momentum"] < 1e-10 and imp["energy_gain"] < 0.0, imp
+    assert "## The analytic model against MuJoCo and Pinocchio" in (out / "report.md").read_text()
 
 
 def _mass(robot) -> float:

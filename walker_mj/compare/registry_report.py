@@ -30,15 +30,21 @@ from pathlib import Path
 import numpy as np
 
 from walker_mj import engines
+from walker_mj.compare import dynamics
 from walker_mj.compare.closed_loop import designed_orbit, steady_state
 from walker_mj.control.gains import DEFAULT_GAINS
 from walker_mj.exceptions import RobotError
 from walker_mj.gait.robot_gait import as_robot_gait
+from walker_mj.model.planar import PlanarModel
 from walker_mj.provenance import made_with, stamp
 from walker_mj.sim import contact_figures
 from walker_mj.sim.mujoco_settings import MujocoSettings, default_settings, preset
 from walker_mj.sim.outcome import COMPLETED
 from walker_mj.util.atomic import atomic_write_json, atomic_write_text, staged_folder
+
+MODEL_STATES = 20
+"""Random states (seeded) of the model cross-check, each with both legs as stance, and touchdown states of its
+impact check."""
 
 FILES = ("report.md", "runs.json", "periods.png")
 """The files the report writes (relative to its folder)."""
@@ -145,6 +151,7 @@ class Subject:
     gains: object
     identity: dict
     qpos_names: list[str]
+    generic: object = None
 
     @classmethod
     def of(cls, gait) -> "Subject":
@@ -152,7 +159,7 @@ class Subject:
         if g is None:  # the FALLBACK above: the closed form's orbit
             return cls(gait, designed_orbit(gait), DEFAULT_GAINS, {}, [])
         joints = [j.name for j in g.plant.joints]
-        return cls(gait, g.reference(), g.default_gains, g.identity(), ["x", "z", "pitch", *joints, *joints])
+        return cls(gait, g.reference(), g.default_gains, g.identity(), ["x", "z", "pitch", *joints, *joints], g)
 
     @property
     def name(self) -> str:
@@ -308,8 +315,62 @@ def markdown(doc: dict) -> str:
     ]
     if doc["slice"]:
         lines += slice_table(doc["slice"], doc["spec"]["slice_steps"], doc["settings"])
+    lines += model_section(doc.get("model_check"))
     lines += ["", made_with(doc["provenance"]), ""]
     return "\n".join(lines)
+
+
+def model_check(subject: Subject, count: int = MODEL_STATES) -> dict | None:
+    """The robot walked (its analytic model, :class:`~walker_mj.model.planar.PlanarModel`) against the engines' own
+    models: MuJoCo on the generated MJCF, Pinocchio on the generated URDF (None where it is not installed), and the
+    impact map's physics (:mod:`walker_mj.compare.dynamics`); None on the closed form's fallback."""
+    if subject.generic is None:
+        return None
+    robot = subject.generic.plant
+    model = PlanarModel(robot)
+    states = dynamics.model_states(model, count)
+    try:
+        pin = dynamics.pinocchio_residuals(robot, states, model)
+    except ImportError:  # Pinocchio is the [test] extra's
+        pin = None
+    impact = dynamics.impact_residuals(model, dynamics.touchdown_states(model, count))
+    return {
+        "states": count,
+        "mujoco": dynamics.mujoco_residuals(robot, states, model),
+        "pinocchio": pin,
+        "impact": impact,
+    }
+
+
+def model_section(check: dict | None) -> list[str]:
+    """The model cross-check's table (nothing on the fallback)."""
+    if check is None:
+        return []
+    keys = ("mass_matrix", "bias", "feet", "com")
+    rows = [("MuJoCo (generated MJCF)", check["mujoco"]), ("Pinocchio (generated URDF)", check["pinocchio"])]
+    lines = [
+        "",
+        "## The analytic model against MuJoCo and Pinocchio",
+        "",
+        f"{check['states']} random states (seeded), both legs as stance: the largest residual of each check relative to "
+        "the quantity's scale (max |a - b| / max(1, max |b|)); mass matrix: De = J^T M J, bias: He = J^T (M dJ/dt dqe + "
+        "bias), feet and centre of mass (x, z) [m] (walker_mj.compare.dynamics).",
+        "",
+        "| engine | mass matrix | bias forces | feet | centre of mass |",
+        "|---|---|---|---|---|",
+    ]
+    for label, res in rows:
+        cells = ["not installed"] * 4 if res is None else [f"{res[k]:.1e}" for k in keys]
+        lines.append(f"| {label} | {' | '.join(cells)} |")
+    imp = check["impact"]
+    lines += [
+        "",
+        f"Impact map on {check['states']} touchdown states: swing foot velocity after the impact "
+        f"{imp['foot_velocity']:.1e} (of max |dq-|), angular momentum about the impacting foot changed by "
+        f"{imp['angular_momentum']:.1e} (relative), kinetic energy gained at most {imp['energy_gain']:+.3f} "
+        "(relative; an impact loses energy: negative).",
+    ]
+    return lines
 
 
 def _walk_all(subject: Subject, spec: RegistryCompare, say) -> tuple[dict, list, list]:
@@ -352,6 +413,7 @@ def build_registry_report(gait, out: str | Path, spec: RegistryCompare, progress
         "spec": dataclasses.asdict(spec) | {"settings": st.to_dict()},
         "rows": rows,
         "slice": sliced,
+        "model_check": model_check(subject),
         "runs": {k: r.to_dict() for k, r in runs.items()},
     }
     out = Path(out)
