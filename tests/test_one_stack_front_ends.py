@@ -7,9 +7,12 @@ from __future__ import annotations
 import dataclasses
 import json
 
+import mujoco
 import numpy as np
 import pytest
 
+import walker_mj
+import walker_mj.api
 from walker_mj.cli.main import main
 from walker_mj.compare.closed_loop import designed_orbit
 from walker_mj.compare.registry_report import on_generic_stack
@@ -121,3 +124,28 @@ def test_settings_slice_without_mujoco_is_refused(tmp_path, capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("walker-mj: error: --contact-study") and not out.exists()
+
+
+@pytest.mark.parametrize("robot", ["three-link-described", "rabbit"])
+def test_an_ideal_run_drawn_on_the_generated_mjcf_keeps_its_stance_foot_on_the_floor(robot):
+    """``render --engine ideal`` on the generic stack: the ideal run's (q, stance, foot x) mapped to the generated
+    MJCF's qpos put the stance foot's site on the floor at the run's stance-foot x (1e-9 m) in every frame."""
+    from walker_mj.render.timeline import frame_times, sample_indices
+    from walker_mj.render.video import run_qpos
+    from walker_mj.sim.mujoco_robot import RobotWalker
+    from walker_mj.sim.mujoco_settings import default_settings
+
+    g = walker_mj.api.robot_gait_for("default", robot)
+    run = walker_mj.simulate(g, engine="ideal", steps=2)
+    times = frame_times(float(run.traj["t"][-1]), 30.0)
+    qpos = run_qpos(run, None, times, g.model())
+    m = RobotWalker(g.plant, default_settings()).model
+    d = mujoco.MjData(m)
+    idx = sample_indices(np.asarray(run.traj["t"]), times)
+    stance, foot_x = np.asarray(run.traj["stance"])[idx], np.asarray(run.traj["foot_x"])[idx]
+    assert len(set(stance.tolist())) == 2  # both legs take the stance
+    for k in range(times.size):
+        d.qpos[:] = qpos[k]
+        mujoco.mj_kinematics(m, d)
+        foot = d.site(f"foot_{int(stance[k])}_site").xpos
+        assert abs(foot[2]) < 1e-9 and abs(foot[0] - foot_x[k]) < 1e-9, (k, foot, foot_x[k])

@@ -253,7 +253,7 @@ def test_bad_robots_are_one_error_line(tmp_path, capsys):
         ["sweep", "mismatch", "--robot", "rabbit"],
         ["simulate", "--robot", "rabbit", "--gait", "speed-0.60"],
         ["evaluate", "--robot", "rabbit", "--poincare"],
-        ["render", "--robot", "rabbit", "--engine", "ideal", "--out", str(tmp_path / "v.mp4")],
+        ["render", "--robot", "rabbit", "--engine", "compliant", "--out", str(tmp_path / "v.mp4")],
     ]
     for argv in cases:
         assert cli_main(argv) == 2, argv

@@ -38,6 +38,12 @@ MAX_FPS = 240.0
 """Largest accepted video frame rate [1/s]."""
 
 
+GENERIC_ENGINES = ("ideal", "mujoco", "drake", "drake_defaults")
+"""The engines that walk a gait on the generic stack (:mod:`walker_mj.sim.robot_engines`): any robot drawn from them
+(on its description's generated MJCF); any other engine (the compliant theory, MuJoCo Warp, a plugin's) takes the
+gait as given (a three-link gait: the closed form, the shipped MJCF)."""
+
+
 def even_size(text: str) -> int:
     """argparse type: an even frame size in [16, MAX_SIZE] pixels."""
     value = pos_int(text)
@@ -179,20 +185,17 @@ def run(args: argparse.Namespace) -> int:
         raise RenderError(f"--fps must be at most {MAX_FPS:g}, got {args.fps:g}")
     if not str(args.out).lower().endswith(".mp4"):
         raise RenderError(f"output must be an .mp4 file, got '{args.out}'")
-    refuse_for_robot(args, **{f"--engine {args.engine}": args.engine != "mujoco"})  # a robot is drawn from MuJoCo
+    refuse_for_robot(args, **{f"--engine {args.engine}": args.engine not in GENERIC_ENGINES})
     check_output(args.out, args.force)
 
     ensure_backend()  # before the settings import mujoco
     settings = settings_from_args(args)
     gait = resolve_robot_gait(args)
     _refuse_missing_folder(args.out)  # after the gait (whose errors come first), before any work
-    if args.engine == "mujoco":  # drawn on the generic stack (a three-link gait: its description's generated MJCF)
+    if args.engine in GENERIC_ENGINES:  # drawn on the generic stack (a three-link gait: its generated MJCF)
         from walker_mj.compare.registry_report import on_generic_stack  # imports mujoco, after ensure_backend
 
-        # FALLBACK (issue 30) to the closed form and the shipped MJCF: arc feet (on_generic_stack: None), and every
-        # other engine drawn (the generic ideal and Drake runs record no MJCF qpos yet; a plugin may take a
-        # three-link gait only)
-        gait = on_generic_stack(gait) or gait
+        gait = on_generic_stack(gait) or gait  # FALLBACK (issue 30): arc feet, the closed form on the shipped MJCF
     if args.engine == "mujoco":
         announce_work(
             settings,

@@ -34,6 +34,7 @@ import numpy as np
 from walker_mj.exceptions import RenderError, WalkerError
 from walker_mj.render.backend import INSTALL_HINT, ensure_backend
 from walker_mj.render.timeline import frame_times, sample_indices
+from walker_mj.robot.floating import floating_qpos
 from walker_mj.util.atomic import atomic_path
 from walker_mj.util.progress import Progress
 
@@ -287,13 +288,16 @@ def project(model, data, points: np.ndarray, width: int, height: int, camera: st
 
 
 # ---------------------------------------------------------------------- runs -> frames
-def run_qpos(result, r: float, times: np.ndarray) -> np.ndarray:
-    """MuJoCo qpos (len(times), 5) of a run at the given times.
+def run_qpos(result, r: float | None, times: np.ndarray, model=None) -> np.ndarray:
+    """MuJoCo qpos (len(times), nq) of a run at the given times: the run's own ``qpos``, else its analytic ``q``
+    mapped to the MJCF's coordinates.
 
     Args:
         result: A :class:`~walker_mj.sim.records.RunResult` with a trajectory.
-        r: Leg length [m] (for the seed -> MuJoCo map).
+        r: Leg length [m] (for the seed -> MuJoCo map of the shipped MJCF).
         times: Frame times [s].
+        model: The run's :class:`~walker_mj.model.planar.PlanarModel`, for a run on the generic stack (its
+            generated MJCF: :func:`~walker_mj.robot.floating.floating_qpos`); None: the shipped MJCF's map.
 
     Raises:
         RenderError: The run has no trajectory.
@@ -311,6 +315,8 @@ def run_qpos(result, r: float, times: np.ndarray) -> np.ndarray:
     stance = np.asarray(traj["stance"]).astype(int)[idx]
     foot_x = np.asarray(traj["foot_x"], dtype=float)[idx]
     foot_z = np.asarray(traj["foot_z"], dtype=float)[idx] if "foot_z" in traj else np.zeros(idx.size)
+    if model is not None:
+        return np.array([floating_qpos(model, q[k], (foot_x[k], foot_z[k]), int(stance[k])) for k in range(idx.size)])
     return np.array([qpos_from_seed(q[k], int(stance[k]), r, (foot_x[k], foot_z[k])) for k in range(idx.size)])
 
 
@@ -577,7 +583,7 @@ def render_run(
     if t_end is not None:
         end = min(float(t_end), end)
     times = frame_times(end, fps)
-    qpos = run_qpos(result, params.r if params is not None else None, times)
+    qpos = run_qpos(result, params.r if params is not None else None, times, ghost_model)
     decorate = key = None
     if ghost is not None:
         from walker_mj.render.ghost import KEY_RGB, GhostFigure
