@@ -55,7 +55,7 @@ def test_seed_walker_report_checks_its_model_against_mujoco_and_pinocchio(seed_r
         assert max(check["pinocchio"].values()) < 1e-10, check["pinocchio"]
     imp = check["impact"]
     assert imp["foot_velocity"] < 1e-10 and imp["angular_momentum"] < 1e-10 and imp["energy_gain"] < 0.0, imp
-    assert "## The analytic model against MuJoCo and Pinocchio" in (out / "report.md").read_text()
+    assert "## The analytic model against the engines' own models" in (out / "report.md").read_text()
 
 
 def _mass(robot) -> float:
@@ -149,3 +149,16 @@ def test_an_ideal_run_drawn_on_the_generated_mjcf_keeps_its_stance_foot_on_the_f
         mujoco.mj_kinematics(m, d)
         foot = d.site(f"foot_{int(stance[k])}_site").xpos
         assert abs(foot[2]) < 1e-9 and abs(foot[0] - foot_x[k]) < 1e-9, (k, foot, foot_x[k])
+
+
+@pytest.mark.parametrize("robot", ["three-link-described", "rabbit"])
+def test_drakes_mass_matrix_is_the_models(robot):
+    """Drake's mass matrix of the generated MJCF (the registry report's Drake row) is the analytic model's to 1e-9
+    (the seed's 1e-9 kg m^2 rotational inertias the MJCF needs: measured 5.5e-11; RABBIT's 2.2e-16)."""
+    pytest.importorskip("pydrake")
+    from walker_mj.compare import dynamics
+    from walker_mj.model.planar import PlanarModel
+
+    r = walker_mj.load_robot(robot)
+    res = dynamics.drake_residuals(r, dynamics.model_states(PlanarModel(r), 6, seed=3))
+    assert res["mass_matrix"] < 1e-9, res

@@ -433,6 +433,22 @@ def pinocchio_residuals(robot: RobotDescription, states, model: PlanarModel | No
     return out
 
 
+def drake_residuals(robot: RobotDescription, states, model: PlanarModel | None = None) -> dict[str, float]:
+    """Largest residual of Drake's mass matrix (``CalcMassMatrix`` of the generated MJCF as Drake parses it,
+    :class:`~walker_mj.sim.drake_model.DrakeWalker`) against ``model``'s: De = J^T M J."""
+    from walker_mj.sim.drake_model import DrakeContact, DrakeWalker  # Drake is the optional [drake] extra
+
+    model = PlanarModel(robot) if model is None else model
+    w = DrakeWalker(robot=robot, contact=DrakeContact.defaults(robot=robot))
+    worst = 0.0
+    for q, dq, base, vb in states:
+        for stance in (0, 1):
+            w.set_qpos_qvel(floating_qpos(model, q, base, stance), floating_qvel(model, q, dq, vb, stance))
+            J = floating_jacobian(model, q, stance)
+            worst = max(worst, _scaled_rel(J.T @ w.mass_matrix() @ J, model.De(q)))
+    return {"mass_matrix": worst}
+
+
 def touchdown_states(model: PlanarModel, count: int, seed: int = 0) -> list[tuple[np.ndarray, np.ndarray]]:
     """Configurations with both feet on the ground (Newton on the swing hip coordinate) and random rates."""
     rng = np.random.default_rng(seed)

@@ -320,10 +320,11 @@ def markdown(doc: dict) -> str:
     return "\n".join(lines)
 
 
-def model_check(subject: Subject, count: int = MODEL_STATES) -> dict | None:
+def model_check(subject: Subject, drake: bool = False, count: int = MODEL_STATES) -> dict | None:
     """The robot walked (its analytic model, :class:`~walker_mj.model.planar.PlanarModel`) against the engines' own
-    models: MuJoCo on the generated MJCF, Pinocchio on the generated URDF (None where it is not installed), and the
-    impact map's physics (:mod:`walker_mj.compare.dynamics`); None on the closed form's fallback."""
+    models: MuJoCo on the generated MJCF, Pinocchio on the generated URDF (None where it is not installed), Drake's
+    mass matrix (``drake``: Drake is walked; else None), and the impact map's physics
+    (:mod:`walker_mj.compare.dynamics`); None on the closed form's fallback."""
     if subject.generic is None:
         return None
     robot = subject.generic.plant
@@ -338,6 +339,7 @@ def model_check(subject: Subject, count: int = MODEL_STATES) -> dict | None:
         "states": count,
         "mujoco": dynamics.mujoco_residuals(robot, states, model),
         "pinocchio": pin,
+        "drake": dynamics.drake_residuals(robot, states, model) if drake else None,
         "impact": impact,
     }
 
@@ -350,7 +352,7 @@ def model_section(check: dict | None) -> list[str]:
     rows = [("MuJoCo (generated MJCF)", check["mujoco"]), ("Pinocchio (generated URDF)", check["pinocchio"])]
     lines = [
         "",
-        "## The analytic model against MuJoCo and Pinocchio",
+        "## The analytic model against the engines' own models",
         "",
         f"{check['states']} random states (seeded), both legs as stance: the largest residual of each check relative to "
         "the quantity's scale (max |a - b| / max(1, max |b|)); mass matrix: De = J^T M J, bias: He = J^T (M dJ/dt dqe + "
@@ -362,6 +364,8 @@ def model_section(check: dict | None) -> list[str]:
     for label, res in rows:
         cells = ["not installed"] * 4 if res is None else [f"{res[k]:.1e}" for k in keys]
         lines.append(f"| {label} | {' | '.join(cells)} |")
+    if check.get("drake"):
+        lines.append(f"| Drake (generated MJCF) | {check['drake']['mass_matrix']:.1e} | - | - | - |")
     imp = check["impact"]
     lines += [
         "",
@@ -413,7 +417,7 @@ def build_registry_report(gait, out: str | Path, spec: RegistryCompare, progress
         "spec": dataclasses.asdict(spec) | {"settings": st.to_dict()},
         "rows": rows,
         "slice": sliced,
-        "model_check": model_check(subject),
+        "model_check": model_check(subject, drake="drake" in spec.engines),
         "runs": {k: r.to_dict() for k, r in runs.items()},
     }
     out = Path(out)
