@@ -162,3 +162,17 @@ def test_drakes_mass_matrix_is_the_models(robot):
     r = walker_mj.load_robot(robot)
     res = dynamics.drake_residuals(r, dynamics.model_states(PlanarModel(r), 6, seed=3))
     assert res["mass_matrix"] < 1e-9, res
+
+
+def test_clf_qp_holds_its_motor_box_in_every_engine_of_the_comparison(tmp_path):
+    """``compare --robot rabbit --controller clf-qp --torque-limit 24`` (validate's rabbit_clf_qp_box setting): the
+    ideal and MuJoCo walks both walk every step at the box's edge, saturated (exit 3, not ok): the peak motor torque
+    of every walk is 24 N m to 1e-12 relative, never above."""
+    out = tmp_path / "c"
+    argv = ["compare", "--robot", "rabbit", "--controller", "clf-qp", "--torque-limit", "24", "--steps", "12"]
+    assert main([*argv, "--quiet", "--out", str(out)]) == 3
+    doc = json.loads((out / "runs.json").read_text())
+    assert [r["status"] for r in doc["rows"]] == ["saturated", "saturated"] and doc["spec"]["controller"] == "clf-qp"
+    for run in doc["runs"].values():
+        peak = max(s["peak_torque"] for s in run["steps"])
+        assert len(run["steps"]) == 12 and 24.0 * (1 - 1e-12) <= peak <= 24.0 * (1 + 1e-12), peak
