@@ -110,25 +110,36 @@ def test_rabbit_discrete_walk_records_are_the_numpy_paths(monkeypatch):
 
 
 @pytest.mark.parametrize(
-    "engine, preset, changes",
+    "engine, preset, changes, robot",
     [
-        ("compliant_discrete", "matched", {}),
-        ("compliant_discrete", "mujoco-default", {}),
-        ("compliant", "matched", {"solref": (0.02, 1.0)}),
+        ("compliant_discrete", "matched", {}, None),
+        ("compliant_discrete", "mujoco-default", {}, None),
+        ("compliant", "matched", {"solref": (0.02, 1.0)}, None),
+        ("compliant_discrete", "matched", {"solref": (0.005, 1.0)}, "rabbit"),
+        ("compliant_discrete", "matched", {"solref": (0.005, 1.0), "torque_limit": 60.0}, "rabbit"),
     ],
 )
-def test_compiled_quiet_ticks_are_the_loops_bit_for_bit(monkeypatch, engine, preset, changes):
-    """The accelerator (walker_mj.sim.compliant_ticks) changes only the time per tick: the records, statuses and
-    messages are the loop's own ticks' to the bit (the same compiled physics under both)."""
+def test_compiled_quiet_ticks_are_the_loops_bit_for_bit(monkeypatch, engine, preset, changes, robot):
+    """The accelerator (walker_mj.sim.compliant_ticks; RABBIT's: CompliantPlanarTicks, with and without a motor
+    limit that binds) changes only the time per tick: the records, trajectory samples, statuses and messages are the
+    loop's own ticks' to the bit (the same compiled physics under both)."""
     from walker_mj.sim import compliant_ticks
 
     st = resolve(preset, **changes)
-    fast = walker_mj.simulate("default", engine=engine, steps=2, settings=st)
+    rob = walker_mj.load_robot(robot) if robot else None
+    ticks = []
+    accelerator = compliant_ticks.accelerator
+    with monkeypatch.context() as m:
+        m.setattr(compliant_ticks, "accelerator", lambda walk: ticks.append(accelerator(walk)) or ticks[-1])
+        fast = walker_mj.simulate("default", engine=engine, steps=2, settings=st, robot=rob)
+    assert ticks and ticks[0] is not None  # the compiled ticks did run
     with monkeypatch.context() as m:
         m.setattr(compliant_ticks, "accelerator", lambda walk: None)
-        slow = walker_mj.simulate("default", engine=engine, steps=2, settings=st)
+        slow = walker_mj.simulate("default", engine=engine, steps=2, settings=st, robot=rob)
     assert (fast.status, fast.message) == (slow.status, slow.message)
     assert [s.to_dict() for s in fast.steps] == [s.to_dict() for s in slow.steps] and len(fast.steps) == 2
+    assert fast.traj.keys() == slow.traj.keys() and len(fast.traj["t"]) > 100
+    assert all(np.array_equal(fast.traj[k], slow.traj[k]) for k in fast.traj)
 
 
 @pytest.mark.parametrize("solref", [(0.01, 1.0), (0.02, 1.0)])

@@ -29,7 +29,7 @@ import math
 import numpy as np
 from numba import njit
 
-from walker_mj.sim import compliant_law, kernel
+from walker_mj.sim import compliant_law, kernel, planar_compiled
 from walker_mj.sim import mujoco_kernel as mk
 
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
@@ -379,9 +379,14 @@ def _contact(nc, nv, sc, warm, acc, forces, ws):
     for e in range(3):
         Ei0[e], Ei1[e] = E[0, e], E[1, e]
     nf, ne = 2 * nc, k * nc
-    for i in range(12):
-        for j in range(12):
-            E[i, j], Re[i, j], Rf[i, j] = 0.0, 0.0, 0.0
+    for i in range(nf):  # only the blocks this problem uses (the workspace is sized for the largest)
+        for j in range(ne):
+            E[i, j] = 0.0
+        for j in range(nf):
+            Rf[i, j] = 0.0
+    for i in range(ne):
+        for j in range(ne):
+            Re[i, j] = 0.0
     for i in range(nc):
         for e in range(k):
             E[2 * i, k * i + e], E[2 * i + 1, k * i + e] = Ei0[e], Ei1[e]
@@ -573,7 +578,6 @@ def quiet_ticks(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, lp, bz, stats, 
     r, nsub, dt = op[mk.OP_R], int(op[mk.OP_NSUB]), op[mk.OP_DT]
     st0, stats0 = spare[: mk.ST_SIZE], spare[mk.ST_SIZE : mk.ST_SIZE + 3]
     snap, snap_f, snap_w = snaps
-    euler = sc[S_EULER] > 0
     while int(st[mk.ST_ROWS]) < rows.shape[0]:
         t = tbuf[0]
         stance = int(st[mk.ST_STANCE])
@@ -621,23 +625,109 @@ def quiet_ticks(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, lp, bz, stats, 
             for i in range(5):
                 row[13 + i] = x[i]
             st[mk.ST_ROWS] += 1.0
-        back = False
-        if not fine:
-            code, _ = advance(x, v, tbuf, qfrc, on, nsub, geo, sc, warm, forces, ws)
-            back = code != OK
-            if not back:
-                st[mk.ST_PHYSICS] += nsub
-                _tick_stance_force(st, op, forces, x, geo, sc, ws, tbuf[0], nsub * dt)
-        else:
-            for _ in range(nsub):
-                code, _ = advance(x, v, tbuf, qfrc, on, 1, geo, sc, warm, forces, ws)
-                touched = forces[swing, 1] > 0.0 or (not euler and _bottom(x, swing, geo, sc, ws) < 0.0)
-                if code != OK or touched:  # a failure or the first contact: the loop's, from this tick's start
-                    back = True
-                    break
-                st[mk.ST_PHYSICS] += 1.0
-                _tick_stance_force(st, op, forces, x, geo, sc, ws, tbuf[0], dt)
-        if back:
+        if not _tick_physics(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, st, op, nsub, dt, fine, swing):
+            _restore(x, v, tbuf, forces, warm, snap, snap_f, snap_w)
+            _copy1(st0, st)
+            _copy1(stats0, stats)
+            return mk.NEED_PYTHON
+        st[mk.ST_T_LAST] = tbuf[0]
+        st[mk.ST_TICKS] += 1.0
+    return mk.FULL
+
+
+@njit(**_NO_NRT)
+def _tick_physics(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, st, op, nsub, dt, fine, swing):
+    """The tick's physics and the stance foot's bookkeeping (the loop's coarse or fine period); False where a
+    physics step failed or, in a fine tick, the swing foot first touched (the tick is then the loop's)."""
+    if not fine:
+        code, _ = advance(x, v, tbuf, qfrc, on, nsub, geo, sc, warm, forces, ws)
+        if code != OK:
+            return False
+        st[mk.ST_PHYSICS] += nsub
+        _tick_stance_force(st, op, forces, x, geo, sc, ws, tbuf[0], nsub * dt)
+        return True
+    euler = sc[S_EULER] > 0
+    for _ in range(nsub):
+        code, _ = advance(x, v, tbuf, qfrc, on, 1, geo, sc, warm, forces, ws)
+        touched = forces[swing, 1] > 0.0 or (not euler and _bottom(x, swing, geo, sc, ws) < 0.0)
+        if code != OK or touched:  # a failure or the first contact: the loop's, from this tick's start
+            return False
+        st[mk.ST_PHYSICS] += 1.0
+        _tick_stance_force(st, op, forces, x, geo, sc, ws, tbuf[0], dt)
+    return True
+
+
+@njit(**_JIT)
+def planar_quiet_ticks(
+    x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, law, lay, sat, u, stats, st, op, rows, snaps, spare
+):
+    """:func:`quiet_ticks` for a described robot (:class:`~walker_mj.walk.layout.PlanarLayout`): the tick of
+    mujoco_kernel.planar_quiet_ticks (the layout's compiled maps, the controller's compiled law ``law``, its motor
+    maps ``sat``, the last input ``u``, the layout's arrays ``lay``) on the compliant physics.  ``spare[-1]``: the
+    plant's motor limit (nan: none), clipped after the law's own (op's OP_LIMIT), as the plant's ``set_motors``."""
+    W, P, p, Drot, g, c, L, tp, dth, a0, a1, a2 = law
+    row_table, Ainv, offset, to_tau, hip_c, swing_c, W_lay = lay
+    L_leg, nsub, dt, kp, kd = op[mk.OP_R], int(op[mk.OP_NSUB]), op[mk.OP_DT], op[mk.OP_KP], op[mk.OP_KD]
+    n = u.size + 1
+    nm = x.size - 3
+    st0, stats0 = spare[: mk.ST_SIZE], spare[mk.ST_SIZE : mk.ST_SIZE + 3]
+    plant_limit = spare[spare.size - 1]
+    T, to_u = sat
+    limit = op[mk.OP_LIMIT]
+    snap, snap_f, snap_w = snaps
+    q, dq, un, ddq, tau = np.empty(n), np.empty(n), np.empty(n - 1), np.empty(n), np.empty(nm)
+    while int(st[mk.ST_ROWS]) < rows.shape[0]:
+        t = tbuf[0]
+        stance = int(st[mk.ST_STANCE])
+        swing = 1 - stance
+        planar_compiled.layout_state(x, v, row_table[stance], Ainv, offset, q, dq)
+        hx, hz, pitch = x[0], x[1], x[2]
+        finite = math.isfinite(hx) and math.isfinite(hz) and math.isfinite(pitch)
+        for k in range(n):
+            finite = finite and math.isfinite(q[k]) and math.isfinite(dq[k])
+        if not finite:
+            return mk.NEED_PYTHON
+        if hz + L_leg < op[mk.OP_FALL] * L_leg or abs(pitch) > op[mk.OP_TORSO] or t - st[mk.ST_T0] > op[mk.OP_T_MAX]:
+            return mk.NEED_PYTHON
+        b_swing = _bottom(x, swing, geo, sc, ws)
+        fine = False
+        if st[mk.ST_ARMED] == 0.0:
+            if st[mk.ST_PAST] != 0.0 or planar_compiled.point_xz(swing_c, W_lay, q)[0] >= op[mk.OP_ARM]:
+                return mk.NEED_PYTHON  # arming is the loop's
+            if math.isfinite(op[mk.OP_SCUFF]):
+                if min(0.0, _bottom(x, stance, geo, sc, ws)) - b_swing > op[mk.OP_SCUFF]:
+                    return mk.NEED_PYTHON
+        elif b_swing < op[mk.OP_FINE]:
+            fine = True
+        planar_compiled._closed_loop(q, dq, W, P, p, Drot, g, c, L, tp, dth, a0, a1, a2, kp, kd, un, ddq)
+        for k in range(n - 1):
+            if not math.isfinite(un[k]):
+                return mk.NEED_PYTHON  # the loop's tick ends the walk as diverged
+        _copy1(st, st0)
+        _copy1(stats, stats0)
+        _save(x, v, tbuf, forces, warm, snap, snap_f, snap_w)
+        if math.isfinite(limit):
+            planar_compiled.saturate(T, to_u, limit, un, stats)
+        planar_compiled.layout_motors(to_tau, un, row_table[stance], tau)
+        for k in range(nm):
+            qfrc[3 + k] = min(max(tau[k], -plant_limit), plant_limit) if math.isfinite(plant_limit) else tau[k]
+        for k in range(n - 1):
+            u[k] = un[k]
+            st[mk.ST_PEAK_U] = max(st[mk.ST_PEAK_U], abs(un[k]))
+        for k in range(nm):
+            st[mk.ST_PEAK_TAU] = max(st[mk.ST_PEAK_TAU], abs(tau[k]))
+        if op[mk.OP_RECORD] != 0.0:
+            row = rows[int(st[mk.ST_ROWS])]
+            row[0] = t
+            row[1 : 1 + n] = q
+            row[1 + n : 1 + 2 * n] = dq
+            row[1 + 2 * n : 3 * n] = un
+            hipx, hipz = planar_compiled.point_xz(hip_c, W_lay, q)
+            row[3 * n], row[3 * n + 1], row[3 * n + 2] = stance, hx - hipx, hz + L_leg - hipz
+            row[3 * n + 3] = planar_compiled.phase_at(q, c, L, tp, dth)
+            row[3 * n + 4 :] = x
+            st[mk.ST_ROWS] += 1.0
+        if not _tick_physics(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, st, op, nsub, dt, fine, swing):
             _restore(x, v, tbuf, forces, warm, snap, snap_f, snap_w)
             _copy1(st0, st)
             _copy1(stats0, stats)

@@ -7,8 +7,11 @@ forces and heights as :class:`~walker_mj.sim.compliant_plant.CompliantFeet` read
 or in which the armed swing foot first touches, is rewound to its start and left to the loop, so the records are the
 loop's bit for bit (tests/test_compliant_kernel.py).  It runs where the plant's kernel runs (numba, no
 ``WALKER_MJ_NO_JIT``) for a hook-free walk of the three-link walker under a plain
-:class:`~walker_mj.control.hzd.HZDController` (:func:`walker_mj.sim.mujoco_ticks.why_not`); else every tick is the
-loop's.
+:class:`~walker_mj.control.hzd.HZDController`, or of a described robot with point feet under a
+:class:`~walker_mj.control.planar.PlanarHZDController` (:class:`CompliantPlanarTicks`: MuJoCo's
+:class:`~walker_mj.sim.mujoco_ticks.PlanarQuietTicks` bookkeeping on
+:func:`walker_mj.sim.compliant_kernel.planar_quiet_ticks`) (:func:`walker_mj.sim.mujoco_ticks.why_not`); else
+every tick is the loop's.
 """
 
 from __future__ import annotations
@@ -18,14 +21,16 @@ import math
 import numpy as np
 
 from walker_mj.sim import compiled, mujoco_ticks
-from walker_mj.walk.layout import ThreeLinkLayout
+from walker_mj.walk.layout import PlanarLayout, ThreeLinkLayout
 
 
 def accelerator(walk):
-    """A :class:`CompliantQuietTicks` for ``walk`` where it can run, else None."""
-    if walk.p.kernel is None or type(walk.lay) is not ThreeLinkLayout or mujoco_ticks.why_not(walk):
+    """A :class:`CompliantQuietTicks` (:class:`CompliantPlanarTicks` for a described robot) for ``walk`` where it
+    can run, else None."""
+    kind = type(walk.lay)
+    if walk.p.kernel is None or kind not in (ThreeLinkLayout, PlanarLayout) or mujoco_ticks.why_not(walk):
         return None
-    return CompliantQuietTicks(walk)
+    return CompliantQuietTicks(walk) if kind is ThreeLinkLayout else CompliantPlanarTicks(walk)
 
 
 def _options(k, walk) -> np.ndarray:
@@ -76,6 +81,64 @@ class CompliantQuietTicks(mujoco_ticks.QuietTicks):
             self.snaps,
             self.spare,
             self.limit,
+        )
+        p.t = float(p.tbuf[0])
+        return code
+
+    def advance(self) -> int:
+        counts = dict(mujoco_ticks.COUNTS)  # MuJoCo's work counters are not this plant's
+        try:
+            return super().advance()
+        finally:
+            mujoco_ticks.COUNTS.update(counts)
+
+
+class CompliantPlanarTicks(mujoco_ticks.PlanarQuietTicks):
+    """The compiled quiet ticks of a described robot's walk on one
+    :class:`~walker_mj.sim.compliant_plant.CompliantPlant` (the law's arrays as MuJoCo's planar ticks pack them)."""
+
+    def __init__(self, walk) -> None:
+        k = mujoco_ticks._module()
+        p, lay, c = walk.p, walk.lay, walk.controller
+        self.k, self.walk, self.p = k, walk, p
+        self.stats = np.zeros(3)
+        self.st = np.zeros(k.ST_SIZE)
+        self.rows = np.zeros((mujoco_ticks.BLOCK, lay.traj_columns))
+        self.snaps = (np.zeros(2 * len(p.x) + 1), np.zeros((2, 2)), np.zeros_like(p.warm_sets))
+        self.law = c.compiled.law
+        self.lay = (lay.row_table, lay.Ainv, lay.offset, lay.to_tau, lay.hip_coef, lay.swing_coef, lay.W)
+        self.op = mujoco_ticks._options(k, walk, k.PLANAR_OP_SIZE, fine_ok=True)
+        self.op[[k.OP_KP, k.OP_KD, k.OP_LIMIT]] = c.kp, c.kd, math.nan if c.torque_limit is None else c.torque_limit
+        self.sat = (c._T, c._to_u)
+        self.u = np.zeros(lay.n_u)
+        self.spare = np.zeros(k.ST_SIZE + 4)  # st's and stats' copies, then the plant's motor limit
+        self.spare[-1] = math.nan if p.torque_limit is None else float(p.torque_limit)
+
+    def _call(self) -> int:
+        p = self.p
+        p.on_flags[:] = p.on
+        p.tbuf[0] = p.t
+        code = p.kernel.planar_quiet_ticks(
+            p.x,
+            p.v,
+            p.tbuf,
+            p.qfrc,
+            p.on_flags,
+            p.geo,
+            p.sc,
+            p.warm_sets,
+            p.forces,
+            p.ws,
+            self.law,
+            self.lay,
+            self.sat,
+            self.u,
+            self.stats,
+            self.st,
+            self.op,
+            self.rows,
+            self.snaps,
+            self.spare,
         )
         p.t = float(p.tbuf[0])
         return code
