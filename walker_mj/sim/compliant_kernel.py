@@ -39,9 +39,31 @@ _NO_NRT = dict(_JIT, _nrt=False)
 array taken from the workspace tuples cost more than the arithmetic (docs/theory.md, section 7)."""
 
 S_G, S_MASS, S_L, S_RHO, S_MU, S_IMPRATIO, S_NOSLIP, S_ELLIPTIC = 0, 1, 2, 3, 4, 5, 6, 7
-S_SOLREF, S_SOLIMP, S_TRAN, S_DT, S_FINE, S_EULER, S_N, S_RATE, S_QUIET = 8, 10, 15, 17, 18, 19, 20, 21, 22
-S_SIZE = 23
+S_SOLREF, S_SOLIMP, S_TRAN, S_DT, S_FINE, S_EULER, S_N, S_RATE, S_QUIET, S_THREE = 8, 10, 15, 17, 18, 19, 20, 21, 22, 23
+S_SIZE = 24
 OK, NOT_FINITE, NO_LCP = 0, 1, 2
+(
+    TD_MODE,
+    TD_LEG,
+    TD_T_FIRST,
+    TD_V_APPROACH,
+    TD_END_FRACTION,
+    TD_SETTLE_FORCE,
+    TD_FORCE_FRACTION,
+    TD_T_MAX,
+    TD_WINDOW,
+    TD_IMPULSE,
+    TD_IMPULSE_Z,
+    TD_BOUNCES,
+    TD_PEAK_PEN,
+    TD_PEAK_F,
+    TD_IN_CONTACT,
+    TD_SIZE,
+) = range(16)
+"""The ticks' touchdown array ``td`` (its second half: the tick's snapshot): the mode (QUIET; IMPACT: an impact in
+progress under zero motor torque; WINDOW: the switch done, the impulse window open) and the fields of the loop's
+:class:`~walker_mj.sim.contact.Touchdown` that its ``update`` reads and writes."""
+QUIET, IMPACT, WINDOW = 0, 1, 2
 
 
 @njit(**_JIT)
@@ -571,10 +593,12 @@ def _restore(x, v, tbuf, forces, warm, snap, snap_f, snap_w):
 
 
 @njit(**_NO_NRT)
-def quiet_ticks(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, lp, bz, stats, st, op, rows, snaps, spare, limit):
-    """mujoco_kernel.quiet_ticks on the compliant plant (three-link walker): quiet control periods until one needs
-    the Python loop; a failed physics step rewinds its tick for the loop (which then raises as the plant does).
-    ``snaps``: (state, forces, warm sets) scratch; ``limit``: the motors' torque limit (nan: none)."""
+def quiet_ticks(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, lp, bz, stats, st, op, rows, snaps, spare, limit, td):
+    """mujoco_kernel.quiet_ticks on the compliant plant (three-link walker): control periods until one needs
+    the Python loop (an event: arming, a first contact, the switch, the impulse window's close); a failed physics
+    step rewinds its tick for the loop (which then raises as the plant does).  ``snaps``: (state, forces, warm sets)
+    scratch; ``limit``: the motors' torque limit (nan: none); ``td``: the touchdown (:data:`TD_SIZE`).  An impact's
+    ticks hold zero torque without the law (the loop's ``impact_torque="zero"``)."""
     r, nsub, dt = op[mk.OP_R], int(op[mk.OP_NSUB]), op[mk.OP_DT]
     st0, stats0 = spare[: mk.ST_SIZE], spare[mk.ST_SIZE : mk.ST_SIZE + 3]
     snap, snap_f, snap_w = snaps
@@ -604,7 +628,9 @@ def quiet_ticks(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, lp, bz, stats, 
         _copy1(st, st0)
         _copy1(stats, stats0)
         _save(x, v, tbuf, forces, warm, snap, snap_f, snap_w)
-        u2, u3 = kernel.law(q1, q2, q3, d1, d2, d3, lp, bz, stats)
+        _save_td(td)
+        impact = td[TD_MODE] == IMPACT
+        u2, u3 = (0.0, 0.0) if impact else kernel.law(q1, q2, q3, d1, d2, d3, lp, bz, stats)
         if not (math.isfinite(u2) and math.isfinite(u3)):
             _copy1(stats0, stats)
             return mk.NEED_PYTHON
@@ -625,8 +651,9 @@ def quiet_ticks(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, lp, bz, stats, 
             for i in range(5):
                 row[13 + i] = x[i]
             st[mk.ST_ROWS] += 1.0
-        if not _tick_physics(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, st, op, nsub, dt, fine, swing):
+        if not _tick_physics(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, st, op, nsub, dt, fine, swing, td):
             _restore(x, v, tbuf, forces, warm, snap, snap_f, snap_w)
+            _restore_td(td)
             _copy1(st0, st)
             _copy1(stats0, stats)
             return mk.NEED_PYTHON
@@ -636,9 +663,85 @@ def quiet_ticks(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, lp, bz, stats, 
 
 
 @njit(**_NO_NRT)
-def _tick_physics(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, st, op, nsub, dt, fine, swing):
-    """The tick's physics and the stance foot's bookkeeping (the loop's coarse or fine period); False where a
-    physics step failed or, in a fine tick, the swing foot first touched (the tick is then the loop's)."""
+def _save_td(td):
+    for i in range(TD_SIZE):
+        td[TD_SIZE + i] = td[i]
+
+
+@njit(**_NO_NRT)
+def _restore_td(td):
+    for i in range(TD_SIZE):
+        td[i] = td[TD_SIZE + i]
+
+
+@njit(**_NO_NRT)
+def _normal_velocity(x, v, leg, geo, sc):
+    """The layout's ``foot_normal_velocity`` (the sphere centre's vertical velocity), in its own arithmetic: the
+    three-link walker's (one link, (r - rho) sin(phi) (psi rates)) or PlanarLayout's (a sum over the leg's links)."""
+    centre = geo[7]
+    N = centre.size
+    if N == 1 and sc[S_THREE] > 0:
+        phi = x[2] + x[3 + leg]
+        return v[1] + (sc[S_L] - sc[S_RHO]) * math.sin(phi) * (v[2] + v[3 + leg])
+    phi, w, acc = x[2], v[2], 0.0
+    for k in range(N):
+        phi += x[3 + leg * N + k]
+        w += v[3 + leg * N + k]
+        acc += centre[k] * math.sin(phi) * w
+    return v[1] + acc
+
+
+@njit(**_NO_NRT)
+def _impact_update(td, forces, x, v, geo, sc, ws, t, dt):
+    """Touchdown.update after one physics step of an impact in progress; True the step the impact ends."""
+    leg = int(td[TD_LEG])
+    f = forces[leg, 1]
+    on = f > 0.0
+    if (t - dt) - td[TD_T_FIRST] < td[TD_WINDOW]:
+        td[TD_IMPULSE] += forces[leg, 0] * dt
+        td[TD_IMPULSE_Z] += f * dt
+    td[TD_PEAK_PEN] = max(td[TD_PEAK_PEN], -_bottom(x, leg, geo, sc, ws))
+    if td[TD_IN_CONTACT] != 0.0 and not on:
+        td[TD_BOUNCES] += 1.0
+    td[TD_IN_CONTACT] = 1.0 if on else 0.0
+    td[TD_PEAK_F] = max(td[TD_PEAK_F], f)
+    vz = _normal_velocity(x, v, leg, geo, sc)
+    if on and (
+        vz >= 0.0
+        or (
+            vz >= -td[TD_END_FRACTION] * abs(td[TD_V_APPROACH])
+            and f <= max(td[TD_SETTLE_FORCE], td[TD_FORCE_FRACTION] * td[TD_PEAK_F])
+        )
+    ):
+        return True
+    return t - td[TD_T_FIRST] >= td[TD_T_MAX]
+
+
+@njit(**_NO_NRT)
+def _tick_physics(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, st, op, nsub, dt, fine, swing, td):
+    """The tick's physics and its bookkeeping (the loop's coarse or fine period; in an impact Touchdown.update, in
+    the impulse window the stance foot's and the impulse's); False where a physics step failed, or where the tick
+    holds an event (a first contact, the switch, the window's close): the tick is then the loop's."""
+    mode = td[TD_MODE]
+    if mode != QUIET:
+        for _ in range(nsub):
+            code, _ = advance(x, v, tbuf, qfrc, on, 1, geo, sc, warm, forces, ws)
+            if code != OK:
+                return False
+            st[mk.ST_PHYSICS] += 1.0
+            t = tbuf[0]
+            if mode == IMPACT:
+                if _impact_update(td, forces, x, v, geo, sc, ws, t, dt):
+                    return False
+                continue
+            _tick_stance_force(st, op, forces, x, geo, sc, ws, t, dt)
+            leg = int(td[TD_LEG])
+            if (t - dt) - td[TD_T_FIRST] < td[TD_WINDOW]:
+                td[TD_IMPULSE] += forces[leg, 0] * dt
+                td[TD_IMPULSE_Z] += forces[leg, 1] * dt
+            if not t - td[TD_T_FIRST] < td[TD_WINDOW]:
+                return False  # the window closes in this tick
+        return True
     if not fine:
         code, _ = advance(x, v, tbuf, qfrc, on, nsub, geo, sc, warm, forces, ws)
         if code != OK:
@@ -659,7 +762,7 @@ def _tick_physics(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, st, op, nsub,
 
 @njit(**_JIT)
 def planar_quiet_ticks(
-    x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, law, lay, sat, u, stats, st, op, rows, snaps, spare
+    x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, law, lay, sat, u, stats, st, op, rows, snaps, spare, td
 ):
     """:func:`quiet_ticks` for a described robot (:class:`~walker_mj.walk.layout.PlanarLayout`): the tick of
     mujoco_kernel.planar_quiet_ticks (the layout's compiled maps, the controller's compiled law ``law``, its motor
@@ -699,14 +802,20 @@ def planar_quiet_ticks(
                     return mk.NEED_PYTHON
         elif b_swing < op[mk.OP_FINE]:
             fine = True
-        planar_compiled._closed_loop(q, dq, W, P, p, Drot, g, c, L, tp, dth, a0, a1, a2, kp, kd, un, ddq)
+        impact = td[TD_MODE] == IMPACT
+        if impact:
+            for k in range(n - 1):
+                un[k] = 0.0
+        else:
+            planar_compiled._closed_loop(q, dq, W, P, p, Drot, g, c, L, tp, dth, a0, a1, a2, kp, kd, un, ddq)
         for k in range(n - 1):
             if not math.isfinite(un[k]):
                 return mk.NEED_PYTHON  # the loop's tick ends the walk as diverged
         _copy1(st, st0)
         _copy1(stats, stats0)
         _save(x, v, tbuf, forces, warm, snap, snap_f, snap_w)
-        if math.isfinite(limit):
+        _save_td(td)
+        if math.isfinite(limit) and not impact:
             planar_compiled.saturate(T, to_u, limit, un, stats)
         planar_compiled.layout_motors(to_tau, un, row_table[stance], tau)
         for k in range(nm):
@@ -727,8 +836,9 @@ def planar_quiet_ticks(
             row[3 * n + 3] = planar_compiled.phase_at(q, c, L, tp, dth)
             row[3 * n + 4 :] = x
             st[mk.ST_ROWS] += 1.0
-        if not _tick_physics(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, st, op, nsub, dt, fine, swing):
+        if not _tick_physics(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, st, op, nsub, dt, fine, swing, td):
             _restore(x, v, tbuf, forces, warm, snap, snap_f, snap_w)
+            _restore_td(td)
             _copy1(st0, st)
             _copy1(stats0, stats)
             return mk.NEED_PYTHON

@@ -266,6 +266,7 @@ class CompliantPlant(plant_api.ContactPlant):
             self.span_rate,
         )
         sc[k.S_QUIET] = SETTLED_SPEED
+        sc[k.S_THREE] = 1.0 if isinstance(self.dyn, ThreeLinkDynamics) else 0.0  # its layout's arithmetic
         self.sc = sc
         self.warm_sets = np.zeros((7, 6), dtype=np.bool_)  # the edge problem's last active set per size
         self.on_flags = np.zeros(2, dtype=np.bool_)

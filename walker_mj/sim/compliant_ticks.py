@@ -40,7 +40,75 @@ def _options(k, walk) -> np.ndarray:
     return op
 
 
-class CompliantQuietTicks(mujoco_ticks.QuietTicks):
+class _Touchdowns:
+    """The impact's and the impulse window's ticks on the kernel too (its ``td`` array: the loop's
+    :class:`~walker_mj.sim.contact.Touchdown` packed, and unpacked after the call); the ticks that hold an event (a
+    first contact, the switch, the window's close) are rewound and left to the loop, so the records stay the loop's."""
+
+    def _touchdown(self):
+        """(mode, the Touchdown the ticks follow) of the walk's present state; mode -1: the next tick is the loop's."""
+        w, k = self.walk, self.p.kernel
+        if w.touch is not None:
+            if w.open_imp is not None or w.opt.impact_torque != "zero":
+                return -1, None
+            return k.IMPACT, w.touch
+        if w.open_imp is not None:
+            return (-1, None) if w.armed else (k.WINDOW, w.open_imp[0])
+        return k.QUIET, None
+
+    def _pack_td(self, mode: int, td) -> None:
+        k, a = self.p.kernel, self.td
+        a[k.TD_MODE] = mode
+        if td is None:
+            return
+        a[[k.TD_LEG, k.TD_T_FIRST, k.TD_WINDOW, k.TD_IMPULSE, k.TD_IMPULSE_Z]] = (
+            td.leg,
+            td.t_first,
+            td.impulse_window,
+            *td.impulse,
+        )
+        a[[k.TD_V_APPROACH, k.TD_END_FRACTION, k.TD_SETTLE_FORCE, k.TD_FORCE_FRACTION, k.TD_T_MAX]] = (
+            td.v_approach,
+            td.end_fraction,
+            td.settle_force,
+            td.force_fraction,
+            td.t_max,
+        )
+        a[[k.TD_BOUNCES, k.TD_PEAK_PEN, k.TD_PEAK_F, k.TD_IN_CONTACT]] = (
+            td.bounces,
+            td.peak_penetration,
+            td.peak_force,
+            td._in_contact,
+        )
+
+    def _unpack_td(self, mode: int, td) -> None:
+        k, a = self.p.kernel, self.td
+        if td is None:
+            return
+        td.impulse = np.array([a[k.TD_IMPULSE], a[k.TD_IMPULSE_Z]])
+        if mode == k.IMPACT:
+            td.bounces, td._in_contact = int(a[k.TD_BOUNCES]), bool(a[k.TD_IN_CONTACT])
+            td.peak_penetration, td.peak_force = float(a[k.TD_PEAK_PEN]), float(a[k.TD_PEAK_F])
+
+    def advance(self) -> int:
+        mode, td = self._touchdown()
+        if mode < 0:
+            return self.k.NEED_PYTHON
+        counts = dict(mujoco_ticks.COUNTS)  # MuJoCo's work counters are not this plant's
+        self._pack()
+        self._pack_td(mode, td)
+        try:
+            code = self._call()
+        except ZeroDivisionError:  # the compiled planar law's exact zero pivot: the loop's tick, from its start
+            code = self.k.NEED_PYTHON
+        finally:
+            mujoco_ticks.COUNTS.update(counts)
+        self._unpack()
+        self._unpack_td(mode, td)
+        return int(code)
+
+
+class CompliantQuietTicks(_Touchdowns, mujoco_ticks.QuietTicks):
     """The compiled quiet ticks of one walk on one :class:`~walker_mj.sim.compliant_plant.CompliantPlant`."""
 
     def __init__(self, walk) -> None:
@@ -56,6 +124,7 @@ class CompliantQuietTicks(mujoco_ticks.QuietTicks):
         self.op = _options(k, walk)
         self.spare = np.zeros(k.ST_SIZE + 3)
         self.limit = math.nan if p.torque_limit is None else float(p.torque_limit)
+        self.td = np.zeros(2 * p.kernel.TD_SIZE)
 
     def _call(self) -> int:
         p = self.p
@@ -81,19 +150,13 @@ class CompliantQuietTicks(mujoco_ticks.QuietTicks):
             self.snaps,
             self.spare,
             self.limit,
+            self.td,
         )
         p.t = float(p.tbuf[0])
         return code
 
-    def advance(self) -> int:
-        counts = dict(mujoco_ticks.COUNTS)  # MuJoCo's work counters are not this plant's
-        try:
-            return super().advance()
-        finally:
-            mujoco_ticks.COUNTS.update(counts)
 
-
-class CompliantPlanarTicks(mujoco_ticks.PlanarQuietTicks):
+class CompliantPlanarTicks(_Touchdowns, mujoco_ticks.PlanarQuietTicks):
     """The compiled quiet ticks of a described robot's walk on one
     :class:`~walker_mj.sim.compliant_plant.CompliantPlant` (the law's arrays as MuJoCo's planar ticks pack them)."""
 
@@ -113,6 +176,7 @@ class CompliantPlanarTicks(mujoco_ticks.PlanarQuietTicks):
         self.u = np.zeros(lay.n_u)
         self.spare = np.zeros(k.ST_SIZE + 4)  # st's and stats' copies, then the plant's motor limit
         self.spare[-1] = math.nan if p.torque_limit is None else float(p.torque_limit)
+        self.td = np.zeros(2 * p.kernel.TD_SIZE)
 
     def _call(self) -> int:
         p = self.p
@@ -139,13 +203,7 @@ class CompliantPlanarTicks(mujoco_ticks.PlanarQuietTicks):
             self.rows,
             self.snaps,
             self.spare,
+            self.td,
         )
         p.t = float(p.tbuf[0])
         return code
-
-    def advance(self) -> int:
-        counts = dict(mujoco_ticks.COUNTS)  # MuJoCo's work counters are not this plant's
-        try:
-            return super().advance()
-        finally:
-            mujoco_ticks.COUNTS.update(counts)
