@@ -116,7 +116,7 @@ def test_rabbit_discrete_walk_records_are_the_numpy_paths(monkeypatch):
         ("compliant_discrete", "mujoco-default", {}, None),
         ("compliant", "matched", {"solref": (0.02, 1.0)}, None),
         ("compliant_discrete", "matched", {"solref": (0.005, 1.0)}, "rabbit"),
-        ("compliant_discrete", "matched", {"solref": (0.005, 1.0), "torque_limit": 60.0}, "rabbit"),
+        ("compliant_discrete", "matched", {"solref": (0.005, 1.0), "torque_limit": 25.0}, "rabbit"),  # it binds
     ],
 )
 def test_compiled_quiet_ticks_are_the_loops_bit_for_bit(monkeypatch, engine, preset, changes, robot):
@@ -138,6 +138,8 @@ def test_compiled_quiet_ticks_are_the_loops_bit_for_bit(monkeypatch, engine, pre
         slow = walker_mj.simulate("default", engine=engine, steps=2, settings=st, robot=rob)
     assert (fast.status, fast.message) == (slow.status, slow.message)
     assert [s.to_dict() for s in fast.steps] == [s.to_dict() for s in slow.steps] and len(fast.steps) == 2
+    if "torque_limit" in changes:  # the limit binds (the saturated ticks counted by the compiled law are the loop's)
+        assert fast.info["saturation"] == slow.info["saturation"] and fast.info["saturation"]["ticks"] > 0
     assert fast.traj.keys() == slow.traj.keys() and len(fast.traj["t"]) > 100
     assert all(np.array_equal(fast.traj[k], slow.traj[k]) for k in fast.traj)
 
@@ -175,3 +177,20 @@ def test_a_settled_stance_spans_the_control_period_and_an_impact_does_not(gait):
         calls.clear()
         p.step(n)
         assert len(calls) == evals and p.t == pytest.approx(n * p.dt, rel=1e-12)
+
+
+@pytest.mark.parametrize("robot", [None, "rabbit"])
+def test_the_loop_ticks_in_python_only_at_events(monkeypatch, robot):
+    """With the compiled ticks the loop's own (Python) ticks are those holding an event -- arming, the first contact,
+    the switch, the impulse window's close -- a few per step; a 10 ms contact's impact alone spans 10 control
+    periods, which now run compiled (as do the quiet ones: hundreds per step)."""
+    from walker_mj.walk import loop
+
+    calls = []
+    tick = loop.ContactWalk.tick
+    monkeypatch.setattr(loop.ContactWalk, "tick", lambda self, motors=None: calls.append(1) or tick(self, motors))
+    st = resolve("matched", solref=(0.01, 1.0))
+    rob = walker_mj.load_robot(robot) if robot else None
+    run = walker_mj.simulate("default", engine="compliant_discrete", steps=3, settings=st, robot=rob)
+    assert len(run.steps) == 3 and min(s.impact_duration for s in run.steps) > 8e-3  # 8+ control periods each
+    assert len(calls) <= 6 * 3, len(calls)
