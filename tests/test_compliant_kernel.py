@@ -194,3 +194,28 @@ def test_the_loop_ticks_in_python_only_at_events(monkeypatch, robot):
     run = walker_mj.simulate("default", engine="compliant_discrete", steps=3, settings=st, robot=rob)
     assert len(run.steps) == 3 and min(s.impact_duration for s in run.steps) > 8e-3  # 8+ control periods each
     assert len(calls) <= 6 * 3, len(calls)
+
+
+@pytest.mark.parametrize(
+    "changes", [{"impact_torque": "hold"}, {"impact_torque": "old"}, {"release_at_contact": False}]
+)
+def test_loop_options_keep_the_compiled_ticks_the_loops(monkeypatch, gait, changes):
+    """Under the loop's other impact policies (a held or the law's torque during the impact: its ticks stay the
+    loop's; the old stance foot kept: both feet in the compiled impact) the records are the loop's bit for bit."""
+    import dataclasses
+
+    from walker_mj.sim import compliant_ticks
+    from walker_mj.sim.mujoco_sim import mujoco_setup
+    from walker_mj.walk.loop import walk
+
+    def one():
+        walker, opt, ctrl = mujoco_setup(gait, resolve("matched", solref=(0.01, 1.0)))
+        q0, dq0 = gait.post_impact_state()
+        return walk(from_walker(walker, True), ctrl, q0, dq0, 2, dataclasses.replace(opt, **changes))
+
+    fast = one()
+    with monkeypatch.context() as m:
+        m.setattr(compliant_ticks, "accelerator", lambda walk: None)
+        slow = one()
+    assert (fast.status, fast.message) == (slow.status, slow.message) and len(fast.steps) == 2
+    assert [s.to_dict() for s in fast.steps] == [s.to_dict() for s in slow.steps]
