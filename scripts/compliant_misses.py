@@ -4,6 +4,7 @@
 Usage::
 
     .venv/bin/python scripts/compliant_misses.py [--lengths 20:10,40:30,60:40] [--scatter 6]
+    .venv/bin/python scripts/compliant_misses.py --timesteps 0.2,0.1,0.05
 
 The misses of ``reports/compliant/report.md``: ``new_0.75_deg6`` at solref (20 ms, 1) (the discretised theory
 -0.59 % from MuJoCo's steady period, target 0.5 %), ``new_0.45_deg10`` at the matched preset (+0.118 %, target
@@ -13,6 +14,10 @@ MuJoCo with the time constant scaled by 1 + k 1e-6 (k = 1..``--scatter``: MuJoCo
 ``mujoco_perturbed``), for each ``steps:tail`` of ``--lengths`` (the means over the last ``tail`` steps), with
 :func:`compliant_report.walk_one`, the report's own walk.  Prints, per point and length, the theory's and the
 perturbed walks' mean period (and time off the floor) against MuJoCo's, stamped with the versions, CPU and load.
+
+``--timesteps`` instead walks the first point (``new_0.75_deg6`` at 20 ms, 40 steps, last 30) in MuJoCo and both
+modes of the theory at each MuJoCo timestep [ms] (the 1 ms control period kept): whether MuJoCo approaches the
+continuous theory as its timestep shrinks, i.e. whether the continuous mode's miss there is MuJoCo's timestep's part.
 """
 
 from __future__ import annotations
@@ -23,7 +28,8 @@ import sys
 
 import numpy as np
 
-from compliant_report import walk_one  # the report's own walk (scripts/ is on the path when this runs)
+import walker_mj
+from compliant_report import settings_of, walk_one  # the report's own (scripts/ is on the path when this runs)
 from walker_mj import provenance
 
 GAITS = "reports/compliant/gaits"
@@ -64,18 +70,45 @@ def trend(periods: list) -> str:
     return f"{1e3 * np.polyfit(np.arange(p.size), p, 1)[0]:+.2f}" if p.size >= 3 else "nan"
 
 
+def timestep_series(timesteps: list, steps: int = 40, tail: int = 30) -> None:
+    """The first case at each MuJoCo timestep [s]: MuJoCo's and both modes' steady period and time off the floor."""
+    gait, point, _ = CASES[0]
+    base = settings_of(point)
+    for dt in timesteps:
+        st = base.replace(timestep=dt)
+        line = f"timestep {1e3 * dt:g} ms:"
+        for engine in ("mujoco", "compliant_discrete", "compliant"):
+            run = walker_mj.simulate(gait, engine=engine, steps=steps, settings=st)
+            last = run.steps[-tail:]
+            period, off = np.mean([s.period for s in last]), 1e3 * np.mean([s.stance_off_time for s in last])
+            line += f" {engine} {period:.5f} s ({run.status}, off {off:.2f} ms/step);"
+        print(line, flush=True)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[1])
     ap.add_argument("--lengths", default="20:10,40:30,60:40", help="steps:tail pairs")
     ap.add_argument("--scatter", type=int, default=6, help="perturbed MuJoCo walks per point")
+    ap.add_argument("--timesteps", default=None, help="MuJoCo timesteps [ms] for the first point's series instead")
     args = ap.parse_args(argv)
     try:
         lengths = [tuple(int(v) for v in item.split(":")) for item in args.lengths.split(",")]
         if any(len(pair) != 2 or not 0 < pair[1] <= pair[0] for pair in lengths) or args.scatter < 1:
             raise ValueError("each length is steps:tail with 0 < tail <= steps, and --scatter >= 1")
+        timesteps = [1e-3 * float(v) for v in args.timesteps.split(",")] if args.timesteps else []
+        if any(not 0 < dt <= 1e-3 for dt in timesteps):
+            raise ValueError("each timestep is in (0, 1] ms")
     except ValueError as exc:
         print(f"compliant_misses: error: {exc}", file=sys.stderr)
         return 2
+    if timesteps:
+        try:
+            timestep_series(timesteps)
+        except walker_mj.WalkerError as exc:  # a timestep the settings refuse
+            print(f"compliant_misses: error: {exc}", file=sys.stderr)
+            return 2
+        print(f"{provenance.made_with()} Load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores.")
+        return 0
     for gait, point, theories in CASES:
         for steps, tail in lengths:
             one_case(gait, point, theories, steps, tail, args.scatter)
