@@ -30,6 +30,8 @@ def accelerator(walk):
     kind = type(walk.lay)
     if walk.p.kernel is None or kind not in (ThreeLinkLayout, PlanarLayout) or mujoco_ticks.why_not(walk):
         return None
+    if kind is PlanarLayout and getattr(walk.controller, "correction_phase", None) is not None:
+        return None  # the compiled compliant law has no impact-aware correction yet: the loop's Python ticks
     return CompliantQuietTicks(walk) if kind is ThreeLinkLayout else CompliantPlanarTicks(walk)
 
 
@@ -174,6 +176,7 @@ class CompliantPlanarTicks(_Touchdowns, mujoco_ticks.PlanarQuietTicks):
         self.op[[k.OP_KP, k.OP_KD, k.OP_LIMIT]] = c.kp, c.kd, math.nan if c.torque_limit is None else c.torque_limit
         self.sat = (c._T, c._to_u)
         self.u = np.zeros(lay.n_u)
+        self.corr = np.zeros(3 + 2 * lay.n_u)  # MuJoCo's ticks' correction slots: never armed here (accelerator)
         self.spare = np.zeros(k.ST_SIZE + 4)  # st's and stats' copies, then the plant's motor limit
         self.spare[-1] = math.nan if p.torque_limit is None else float(p.torque_limit)
         self.td = np.zeros(2 * p.kernel.TD_SIZE)
