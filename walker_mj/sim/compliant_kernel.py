@@ -29,7 +29,7 @@ import math
 import numpy as np
 from numba import njit
 
-from walker_mj.sim import compliant_law, kernel
+from walker_mj.sim import compliant_law, kernel, planar_compiled
 from walker_mj.sim import mujoco_kernel as mk
 
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
@@ -39,9 +39,31 @@ _NO_NRT = dict(_JIT, _nrt=False)
 array taken from the workspace tuples cost more than the arithmetic (docs/theory.md, section 7)."""
 
 S_G, S_MASS, S_L, S_RHO, S_MU, S_IMPRATIO, S_NOSLIP, S_ELLIPTIC = 0, 1, 2, 3, 4, 5, 6, 7
-S_SOLREF, S_SOLIMP, S_TRAN, S_DT, S_FINE, S_EULER, S_N, S_RATE, S_QUIET = 8, 10, 15, 17, 18, 19, 20, 21, 22
-S_SIZE = 23
+S_SOLREF, S_SOLIMP, S_TRAN, S_DT, S_FINE, S_EULER, S_N, S_RATE, S_QUIET, S_THREE = 8, 10, 15, 17, 18, 19, 20, 21, 22, 23
+S_SIZE = 24
 OK, NOT_FINITE, NO_LCP = 0, 1, 2
+(
+    TD_MODE,
+    TD_LEG,
+    TD_T_FIRST,
+    TD_V_APPROACH,
+    TD_END_FRACTION,
+    TD_SETTLE_FORCE,
+    TD_FORCE_FRACTION,
+    TD_T_MAX,
+    TD_WINDOW,
+    TD_IMPULSE,
+    TD_IMPULSE_Z,
+    TD_BOUNCES,
+    TD_PEAK_PEN,
+    TD_PEAK_F,
+    TD_IN_CONTACT,
+    TD_SIZE,
+) = range(16)
+"""The ticks' touchdown array ``td`` (its second half: the tick's snapshot): the mode (QUIET; IMPACT: an impact in
+progress under zero motor torque; WINDOW: the switch done, the impulse window open) and the fields of the loop's
+:class:`~walker_mj.sim.contact.Touchdown` that its ``update`` reads and writes."""
+QUIET, IMPACT, WINDOW = 0, 1, 2
 
 
 @njit(**_JIT)
@@ -379,9 +401,14 @@ def _contact(nc, nv, sc, warm, acc, forces, ws):
     for e in range(3):
         Ei0[e], Ei1[e] = E[0, e], E[1, e]
     nf, ne = 2 * nc, k * nc
-    for i in range(12):
-        for j in range(12):
-            E[i, j], Re[i, j], Rf[i, j] = 0.0, 0.0, 0.0
+    for i in range(nf):  # only the blocks this problem uses (the workspace is sized for the largest)
+        for j in range(ne):
+            E[i, j] = 0.0
+        for j in range(nf):
+            Rf[i, j] = 0.0
+    for i in range(ne):
+        for j in range(ne):
+            Re[i, j] = 0.0
     for i in range(nc):
         for e in range(k):
             E[2 * i, k * i + e], E[2 * i + 1, k * i + e] = Ei0[e], Ei1[e]
@@ -566,14 +593,15 @@ def _restore(x, v, tbuf, forces, warm, snap, snap_f, snap_w):
 
 
 @njit(**_NO_NRT)
-def quiet_ticks(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, lp, bz, stats, st, op, rows, snaps, spare, limit):
-    """mujoco_kernel.quiet_ticks on the compliant plant (three-link walker): quiet control periods until one needs
-    the Python loop; a failed physics step rewinds its tick for the loop (which then raises as the plant does).
-    ``snaps``: (state, forces, warm sets) scratch; ``limit``: the motors' torque limit (nan: none)."""
+def quiet_ticks(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, lp, bz, stats, st, op, rows, snaps, spare, limit, td):
+    """mujoco_kernel.quiet_ticks on the compliant plant (three-link walker): control periods until one needs
+    the Python loop (an event: arming, a first contact, the switch, the impulse window's close); a failed physics
+    step rewinds its tick for the loop (which then raises as the plant does).  ``snaps``: (state, forces, warm sets)
+    scratch; ``limit``: the motors' torque limit (nan: none); ``td``: the touchdown (:data:`TD_SIZE`).  An impact's
+    ticks hold zero torque without the law (the loop's ``impact_torque="zero"``)."""
     r, nsub, dt = op[mk.OP_R], int(op[mk.OP_NSUB]), op[mk.OP_DT]
     st0, stats0 = spare[: mk.ST_SIZE], spare[mk.ST_SIZE : mk.ST_SIZE + 3]
     snap, snap_f, snap_w = snaps
-    euler = sc[S_EULER] > 0
     while int(st[mk.ST_ROWS]) < rows.shape[0]:
         t = tbuf[0]
         stance = int(st[mk.ST_STANCE])
@@ -600,7 +628,9 @@ def quiet_ticks(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, lp, bz, stats, 
         _copy1(st, st0)
         _copy1(stats, stats0)
         _save(x, v, tbuf, forces, warm, snap, snap_f, snap_w)
-        u2, u3 = kernel.law(q1, q2, q3, d1, d2, d3, lp, bz, stats)
+        _save_td(td)
+        impact = td[TD_MODE] == IMPACT
+        u2, u3 = (0.0, 0.0) if impact else kernel.law(q1, q2, q3, d1, d2, d3, lp, bz, stats)
         if not (math.isfinite(u2) and math.isfinite(u3)):
             _copy1(stats0, stats)
             return mk.NEED_PYTHON
@@ -621,24 +651,194 @@ def quiet_ticks(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, lp, bz, stats, 
             for i in range(5):
                 row[13 + i] = x[i]
             st[mk.ST_ROWS] += 1.0
-        back = False
-        if not fine:
-            code, _ = advance(x, v, tbuf, qfrc, on, nsub, geo, sc, warm, forces, ws)
-            back = code != OK
-            if not back:
-                st[mk.ST_PHYSICS] += nsub
-                _tick_stance_force(st, op, forces, x, geo, sc, ws, tbuf[0], nsub * dt)
-        else:
-            for _ in range(nsub):
-                code, _ = advance(x, v, tbuf, qfrc, on, 1, geo, sc, warm, forces, ws)
-                touched = forces[swing, 1] > 0.0 or (not euler and _bottom(x, swing, geo, sc, ws) < 0.0)
-                if code != OK or touched:  # a failure or the first contact: the loop's, from this tick's start
-                    back = True
-                    break
-                st[mk.ST_PHYSICS] += 1.0
-                _tick_stance_force(st, op, forces, x, geo, sc, ws, tbuf[0], dt)
-        if back:
+        if not _tick_physics(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, st, op, nsub, dt, fine, swing, td):
             _restore(x, v, tbuf, forces, warm, snap, snap_f, snap_w)
+            _restore_td(td)
+            _copy1(st0, st)
+            _copy1(stats0, stats)
+            return mk.NEED_PYTHON
+        st[mk.ST_T_LAST] = tbuf[0]
+        st[mk.ST_TICKS] += 1.0
+    return mk.FULL
+
+
+@njit(**_NO_NRT)
+def _save_td(td):
+    for i in range(TD_SIZE):
+        td[TD_SIZE + i] = td[i]
+
+
+@njit(**_NO_NRT)
+def _restore_td(td):
+    for i in range(TD_SIZE):
+        td[i] = td[TD_SIZE + i]
+
+
+@njit(**_NO_NRT)
+def _normal_velocity(x, v, leg, geo, sc):
+    """The layout's ``foot_normal_velocity`` (the sphere centre's vertical velocity), in its own arithmetic: the
+    three-link walker's (one link, (r - rho) sin(phi) (psi rates)) or PlanarLayout's (a sum over the leg's links)."""
+    centre = geo[7]
+    N = centre.size
+    if N == 1 and sc[S_THREE] > 0:
+        phi = x[2] + x[3 + leg]
+        return v[1] + (sc[S_L] - sc[S_RHO]) * math.sin(phi) * (v[2] + v[3 + leg])
+    phi, w, acc = x[2], v[2], 0.0
+    for k in range(N):
+        phi += x[3 + leg * N + k]
+        w += v[3 + leg * N + k]
+        acc += centre[k] * math.sin(phi) * w
+    return v[1] + acc
+
+
+@njit(**_NO_NRT)
+def _impact_update(td, forces, x, v, geo, sc, ws, t, dt):
+    """Touchdown.update after one physics step of an impact in progress; True the step the impact ends."""
+    leg = int(td[TD_LEG])
+    f = forces[leg, 1]
+    on = f > 0.0
+    if (t - dt) - td[TD_T_FIRST] < td[TD_WINDOW]:
+        td[TD_IMPULSE] += forces[leg, 0] * dt
+        td[TD_IMPULSE_Z] += f * dt
+    td[TD_PEAK_PEN] = max(td[TD_PEAK_PEN], -_bottom(x, leg, geo, sc, ws))
+    if td[TD_IN_CONTACT] != 0.0 and not on:
+        td[TD_BOUNCES] += 1.0
+    td[TD_IN_CONTACT] = 1.0 if on else 0.0
+    td[TD_PEAK_F] = max(td[TD_PEAK_F], f)
+    vz = _normal_velocity(x, v, leg, geo, sc)
+    if on and (
+        vz >= 0.0
+        or (
+            vz >= -td[TD_END_FRACTION] * abs(td[TD_V_APPROACH])
+            and f <= max(td[TD_SETTLE_FORCE], td[TD_FORCE_FRACTION] * td[TD_PEAK_F])
+        )
+    ):
+        return True
+    return t - td[TD_T_FIRST] >= td[TD_T_MAX]
+
+
+@njit(**_NO_NRT)
+def _tick_physics(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, st, op, nsub, dt, fine, swing, td):
+    """The tick's physics and its bookkeeping (the loop's coarse or fine period; in an impact Touchdown.update, in
+    the impulse window the stance foot's and the impulse's); False where a physics step failed, or where the tick
+    holds an event (a first contact, the switch, the window's close): the tick is then the loop's."""
+    mode = td[TD_MODE]
+    if mode != QUIET:
+        for _ in range(nsub):
+            code, _ = advance(x, v, tbuf, qfrc, on, 1, geo, sc, warm, forces, ws)
+            if code != OK:
+                return False
+            st[mk.ST_PHYSICS] += 1.0
+            t = tbuf[0]
+            if mode == IMPACT:
+                if _impact_update(td, forces, x, v, geo, sc, ws, t, dt):
+                    return False
+                continue
+            _tick_stance_force(st, op, forces, x, geo, sc, ws, t, dt)
+            leg = int(td[TD_LEG])
+            if (t - dt) - td[TD_T_FIRST] < td[TD_WINDOW]:
+                td[TD_IMPULSE] += forces[leg, 0] * dt
+                td[TD_IMPULSE_Z] += forces[leg, 1] * dt
+            if not t - td[TD_T_FIRST] < td[TD_WINDOW]:
+                return False  # the window closes in this tick
+        return True
+    if not fine:
+        code, _ = advance(x, v, tbuf, qfrc, on, nsub, geo, sc, warm, forces, ws)
+        if code != OK:
+            return False
+        st[mk.ST_PHYSICS] += nsub
+        _tick_stance_force(st, op, forces, x, geo, sc, ws, tbuf[0], nsub * dt)
+        return True
+    euler = sc[S_EULER] > 0
+    for _ in range(nsub):
+        code, _ = advance(x, v, tbuf, qfrc, on, 1, geo, sc, warm, forces, ws)
+        touched = forces[swing, 1] > 0.0 or (not euler and _bottom(x, swing, geo, sc, ws) < 0.0)
+        if code != OK or touched:  # a failure or the first contact: the loop's, from this tick's start
+            return False
+        st[mk.ST_PHYSICS] += 1.0
+        _tick_stance_force(st, op, forces, x, geo, sc, ws, tbuf[0], dt)
+    return True
+
+
+@njit(**_JIT)
+def planar_quiet_ticks(
+    x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, law, lay, sat, u, stats, st, op, rows, snaps, spare, td
+):
+    """:func:`quiet_ticks` for a described robot (:class:`~walker_mj.walk.layout.PlanarLayout`): the tick of
+    mujoco_kernel.planar_quiet_ticks (the layout's compiled maps, the controller's compiled law ``law``, its motor
+    maps ``sat``, the last input ``u``, the layout's arrays ``lay``) on the compliant physics.  ``spare[-1]``: the
+    plant's motor limit (nan: none), clipped after the law's own (op's OP_LIMIT), as the plant's ``set_motors``."""
+    W, P, p, Drot, g, c, L, tp, dth, a0, a1, a2 = law
+    row_table, Ainv, offset, to_tau, hip_c, swing_c, W_lay = lay
+    L_leg, nsub, dt, kp, kd = op[mk.OP_R], int(op[mk.OP_NSUB]), op[mk.OP_DT], op[mk.OP_KP], op[mk.OP_KD]
+    n = u.size + 1
+    nm = x.size - 3
+    st0, stats0 = spare[: mk.ST_SIZE], spare[mk.ST_SIZE : mk.ST_SIZE + 3]
+    plant_limit = spare[spare.size - 1]
+    T, to_u = sat
+    limit = op[mk.OP_LIMIT]
+    snap, snap_f, snap_w = snaps
+    q, dq, un, ddq, tau = np.empty(n), np.empty(n), np.empty(n - 1), np.empty(n), np.empty(nm)
+    while int(st[mk.ST_ROWS]) < rows.shape[0]:
+        t = tbuf[0]
+        stance = int(st[mk.ST_STANCE])
+        swing = 1 - stance
+        planar_compiled.layout_state(x, v, row_table[stance], Ainv, offset, q, dq)
+        hx, hz, pitch = x[0], x[1], x[2]
+        finite = math.isfinite(hx) and math.isfinite(hz) and math.isfinite(pitch)
+        for k in range(n):
+            finite = finite and math.isfinite(q[k]) and math.isfinite(dq[k])
+        if not finite:
+            return mk.NEED_PYTHON
+        if hz + L_leg < op[mk.OP_FALL] * L_leg or abs(pitch) > op[mk.OP_TORSO] or t - st[mk.ST_T0] > op[mk.OP_T_MAX]:
+            return mk.NEED_PYTHON
+        b_swing = _bottom(x, swing, geo, sc, ws)
+        fine = False
+        if st[mk.ST_ARMED] == 0.0:
+            if st[mk.ST_PAST] != 0.0 or planar_compiled.point_xz(swing_c, W_lay, q)[0] >= op[mk.OP_ARM]:
+                return mk.NEED_PYTHON  # arming is the loop's
+            if math.isfinite(op[mk.OP_SCUFF]):
+                if min(0.0, _bottom(x, stance, geo, sc, ws)) - b_swing > op[mk.OP_SCUFF]:
+                    return mk.NEED_PYTHON
+        elif b_swing < op[mk.OP_FINE]:
+            fine = True
+        impact = td[TD_MODE] == IMPACT
+        if impact:
+            for k in range(n - 1):
+                un[k] = 0.0
+        else:
+            planar_compiled._closed_loop(q, dq, W, P, p, Drot, g, c, L, tp, dth, a0, a1, a2, kp, kd, un, ddq)
+        for k in range(n - 1):
+            if not math.isfinite(un[k]):
+                return mk.NEED_PYTHON  # the loop's tick ends the walk as diverged
+        _copy1(st, st0)
+        _copy1(stats, stats0)
+        _save(x, v, tbuf, forces, warm, snap, snap_f, snap_w)
+        _save_td(td)
+        if math.isfinite(limit) and not impact:
+            planar_compiled.saturate(T, to_u, limit, un, stats)
+        planar_compiled.layout_motors(to_tau, un, row_table[stance], tau)
+        for k in range(nm):
+            qfrc[3 + k] = min(max(tau[k], -plant_limit), plant_limit) if math.isfinite(plant_limit) else tau[k]
+        for k in range(n - 1):
+            u[k] = un[k]
+            st[mk.ST_PEAK_U] = max(st[mk.ST_PEAK_U], abs(un[k]))
+        for k in range(nm):
+            st[mk.ST_PEAK_TAU] = max(st[mk.ST_PEAK_TAU], abs(tau[k]))
+        if op[mk.OP_RECORD] != 0.0:
+            row = rows[int(st[mk.ST_ROWS])]
+            row[0] = t
+            row[1 : 1 + n] = q
+            row[1 + n : 1 + 2 * n] = dq
+            row[1 + 2 * n : 3 * n] = un
+            hipx, hipz = planar_compiled.point_xz(hip_c, W_lay, q)
+            row[3 * n], row[3 * n + 1], row[3 * n + 2] = stance, hx - hipx, hz + L_leg - hipz
+            row[3 * n + 3] = planar_compiled.phase_at(q, c, L, tp, dth)
+            row[3 * n + 4 :] = x
+            st[mk.ST_ROWS] += 1.0
+        if not _tick_physics(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, st, op, nsub, dt, fine, swing, td):
+            _restore(x, v, tbuf, forces, warm, snap, snap_f, snap_w)
+            _restore_td(td)
             _copy1(st0, st)
             _copy1(stats0, stats)
             return mk.NEED_PYTHON

@@ -7,8 +7,11 @@ forces and heights as :class:`~walker_mj.sim.compliant_plant.CompliantFeet` read
 or in which the armed swing foot first touches, is rewound to its start and left to the loop, so the records are the
 loop's bit for bit (tests/test_compliant_kernel.py).  It runs where the plant's kernel runs (numba, no
 ``WALKER_MJ_NO_JIT``) for a hook-free walk of the three-link walker under a plain
-:class:`~walker_mj.control.hzd.HZDController` (:func:`walker_mj.sim.mujoco_ticks.why_not`); else every tick is the
-loop's.
+:class:`~walker_mj.control.hzd.HZDController`, or of a described robot with point feet under a
+:class:`~walker_mj.control.planar.PlanarHZDController` (:class:`CompliantPlanarTicks`: MuJoCo's
+:class:`~walker_mj.sim.mujoco_ticks.PlanarQuietTicks` bookkeeping on
+:func:`walker_mj.sim.compliant_kernel.planar_quiet_ticks`) (:func:`walker_mj.sim.mujoco_ticks.why_not`); else
+every tick is the loop's.
 """
 
 from __future__ import annotations
@@ -18,14 +21,18 @@ import math
 import numpy as np
 
 from walker_mj.sim import compiled, mujoco_ticks
-from walker_mj.walk.layout import ThreeLinkLayout
+from walker_mj.walk.layout import PlanarLayout, ThreeLinkLayout
 
 
 def accelerator(walk):
-    """A :class:`CompliantQuietTicks` for ``walk`` where it can run, else None."""
-    if walk.p.kernel is None or type(walk.lay) is not ThreeLinkLayout or mujoco_ticks.why_not(walk):
+    """A :class:`CompliantQuietTicks` (:class:`CompliantPlanarTicks` for a described robot) for ``walk`` where it
+    can run, else None."""
+    kind = type(walk.lay)
+    if walk.p.kernel is None or kind not in (ThreeLinkLayout, PlanarLayout) or mujoco_ticks.why_not(walk):
         return None
-    return CompliantQuietTicks(walk)
+    if kind is PlanarLayout and getattr(walk.controller, "correction_phase", None) is not None:
+        return None  # the compiled compliant law has no impact-aware correction yet: the loop's Python ticks
+    return CompliantQuietTicks(walk) if kind is ThreeLinkLayout else CompliantPlanarTicks(walk)
 
 
 def _options(k, walk) -> np.ndarray:
@@ -35,7 +42,75 @@ def _options(k, walk) -> np.ndarray:
     return op
 
 
-class CompliantQuietTicks(mujoco_ticks.QuietTicks):
+class _Touchdowns:
+    """The impact's and the impulse window's ticks on the kernel too (its ``td`` array: the loop's
+    :class:`~walker_mj.sim.contact.Touchdown` packed, and unpacked after the call); the ticks that hold an event (a
+    first contact, the switch, the window's close) are rewound and left to the loop, so the records stay the loop's."""
+
+    def _touchdown(self):
+        """(mode, the Touchdown the ticks follow) of the walk's present state; mode -1: the next tick is the loop's."""
+        w, k = self.walk, self.p.kernel
+        if w.touch is not None:
+            if w.open_imp is not None or w.opt.impact_torque != "zero":
+                return -1, None
+            return k.IMPACT, w.touch
+        if w.open_imp is not None:
+            return (-1, None) if w.armed else (k.WINDOW, w.open_imp[0])
+        return k.QUIET, None
+
+    def _pack_td(self, mode: int, td) -> None:
+        k, a = self.p.kernel, self.td
+        a[k.TD_MODE] = mode
+        if td is None:
+            return
+        a[[k.TD_LEG, k.TD_T_FIRST, k.TD_WINDOW, k.TD_IMPULSE, k.TD_IMPULSE_Z]] = (
+            td.leg,
+            td.t_first,
+            td.impulse_window,
+            *td.impulse,
+        )
+        a[[k.TD_V_APPROACH, k.TD_END_FRACTION, k.TD_SETTLE_FORCE, k.TD_FORCE_FRACTION, k.TD_T_MAX]] = (
+            td.v_approach,
+            td.end_fraction,
+            td.settle_force,
+            td.force_fraction,
+            td.t_max,
+        )
+        a[[k.TD_BOUNCES, k.TD_PEAK_PEN, k.TD_PEAK_F, k.TD_IN_CONTACT]] = (
+            td.bounces,
+            td.peak_penetration,
+            td.peak_force,
+            td._in_contact,
+        )
+
+    def _unpack_td(self, mode: int, td) -> None:
+        k, a = self.p.kernel, self.td
+        if td is None:
+            return
+        td.impulse = np.array([a[k.TD_IMPULSE], a[k.TD_IMPULSE_Z]])
+        if mode == k.IMPACT:
+            td.bounces, td._in_contact = int(a[k.TD_BOUNCES]), bool(a[k.TD_IN_CONTACT])
+            td.peak_penetration, td.peak_force = float(a[k.TD_PEAK_PEN]), float(a[k.TD_PEAK_F])
+
+    def advance(self) -> int:
+        mode, td = self._touchdown()
+        if mode < 0:
+            return self.k.NEED_PYTHON
+        counts = dict(mujoco_ticks.COUNTS)  # MuJoCo's work counters are not this plant's
+        self._pack()
+        self._pack_td(mode, td)
+        try:
+            code = self._call()
+        except ZeroDivisionError:  # the compiled planar law's exact zero pivot: the loop's tick, from its start
+            code = self.k.NEED_PYTHON
+        finally:
+            mujoco_ticks.COUNTS.update(counts)
+        self._unpack()
+        self._unpack_td(mode, td)
+        return int(code)
+
+
+class CompliantQuietTicks(_Touchdowns, mujoco_ticks.QuietTicks):
     """The compiled quiet ticks of one walk on one :class:`~walker_mj.sim.compliant_plant.CompliantPlant`."""
 
     def __init__(self, walk) -> None:
@@ -51,6 +126,7 @@ class CompliantQuietTicks(mujoco_ticks.QuietTicks):
         self.op = _options(k, walk)
         self.spare = np.zeros(k.ST_SIZE + 3)
         self.limit = math.nan if p.torque_limit is None else float(p.torque_limit)
+        self.td = np.zeros(2 * p.kernel.TD_SIZE)
 
     def _call(self) -> int:
         p = self.p
@@ -76,13 +152,61 @@ class CompliantQuietTicks(mujoco_ticks.QuietTicks):
             self.snaps,
             self.spare,
             self.limit,
+            self.td,
         )
         p.t = float(p.tbuf[0])
         return code
 
-    def advance(self) -> int:
-        counts = dict(mujoco_ticks.COUNTS)  # MuJoCo's work counters are not this plant's
-        try:
-            return super().advance()
-        finally:
-            mujoco_ticks.COUNTS.update(counts)
+
+class CompliantPlanarTicks(_Touchdowns, mujoco_ticks.PlanarQuietTicks):
+    """The compiled quiet ticks of a described robot's walk on one
+    :class:`~walker_mj.sim.compliant_plant.CompliantPlant` (the law's arrays as MuJoCo's planar ticks pack them)."""
+
+    def __init__(self, walk) -> None:
+        k = mujoco_ticks._module()
+        p, lay, c = walk.p, walk.lay, walk.controller
+        self.k, self.walk, self.p = k, walk, p
+        self.stats = np.zeros(3)
+        self.st = np.zeros(k.ST_SIZE)
+        self.rows = np.zeros((mujoco_ticks.BLOCK, lay.traj_columns))
+        self.snaps = (np.zeros(2 * len(p.x) + 1), np.zeros((2, 2)), np.zeros_like(p.warm_sets))
+        self.law = c.compiled.law
+        self.lay = (lay.row_table, lay.Ainv, lay.offset, lay.to_tau, lay.hip_coef, lay.swing_coef, lay.W)
+        self.op = mujoco_ticks._options(k, walk, k.PLANAR_OP_SIZE, fine_ok=True)
+        self.op[[k.OP_KP, k.OP_KD, k.OP_LIMIT]] = c.kp, c.kd, math.nan if c.torque_limit is None else c.torque_limit
+        self.sat = (c._T, c._to_u)
+        self.u = np.zeros(lay.n_u)
+        self.corr = np.zeros(3 + 2 * lay.n_u)  # MuJoCo's ticks' correction slots: never armed here (accelerator)
+        self.spare = np.zeros(k.ST_SIZE + 4)  # st's and stats' copies, then the plant's motor limit
+        self.spare[-1] = math.nan if p.torque_limit is None else float(p.torque_limit)
+        self.td = np.zeros(2 * p.kernel.TD_SIZE)
+
+    def _call(self) -> int:
+        p = self.p
+        p.on_flags[:] = p.on
+        p.tbuf[0] = p.t
+        code = p.kernel.planar_quiet_ticks(
+            p.x,
+            p.v,
+            p.tbuf,
+            p.qfrc,
+            p.on_flags,
+            p.geo,
+            p.sc,
+            p.warm_sets,
+            p.forces,
+            p.ws,
+            self.law,
+            self.lay,
+            self.sat,
+            self.u,
+            self.stats,
+            self.st,
+            self.op,
+            self.rows,
+            self.snaps,
+            self.spare,
+            self.td,
+        )
+        p.t = float(p.tbuf[0])
+        return code
