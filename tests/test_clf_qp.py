@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import walker_mj
+from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.control import make_controller
 from walker_mj.control import qp
 from walker_mj.control.clf_qp import CLFQPController
@@ -210,9 +211,10 @@ def test_ideal_walk_is_feedback_linearisations_orbit(gait):
     """Ideal engine (reference path), 6 steps: CLF-QP under 1.5x the design peak walks FL's orbit (period and dq1-
     within 1e-6 relative) and never asks the motors for more than the limit (its box may bind on the post-impact
     spike: 'saturated', the one meaning of every engine)."""
-    c = gait.controller(kind="clf-qp", torque_limit=LIMIT)
-    run = walker_mj.simulate(gait, "ideal", steps=6, controller=c)
-    ref = walker_mj.simulate(gait, "ideal", steps=6)
+    rg = as_robot_gait(gait)  # the seed's walker on the generic stack: its CLF-QP with the contact rows
+    c = rg.controller(rg.default_gains, kind="clf-qp", torque_limit=LIMIT)
+    run = walker_mj.simulate(rg, "ideal", steps=6, controller=c, settings={"sample_dt": 1e-3})
+    ref = walker_mj.simulate(rg, "ideal", steps=6)
     assert run.status in ("ok", "saturated") and len(run.steps) == 6, run.message
     assert np.allclose(run.column("period"), ref.column("period"), rtol=1e-6)
     assert np.allclose(run.column("dq1_minus"), ref.column("dq1_minus"), rtol=1e-6)
@@ -222,9 +224,10 @@ def test_ideal_walk_is_feedback_linearisations_orbit(gait):
 def test_mujoco_walk_is_feedback_linearisations_orbit(gait):
     """MuJoCo, matched contact, 20 steps under 1.5x the design peak: the CLF-QP walks ok, its tail period within
     0.1 % of FL's, applied motor torques within the limit."""
-    c = gait.controller(kind="clf-qp", torque_limit=LIMIT)
-    run = walker_mj.simulate(gait, "mujoco", steps=20, controller=c, torque_limit=LIMIT)
-    ref = walker_mj.simulate(gait, "mujoco", steps=20, torque_limit=LIMIT)
+    rg = as_robot_gait(gait)
+    c = rg.controller(rg.default_gains, kind="clf-qp", torque_limit=LIMIT)
+    run = walker_mj.simulate(rg, "mujoco", steps=20, controller=c, torque_limit=LIMIT)
+    ref = walker_mj.simulate(rg, "mujoco", steps=20, torque_limit=LIMIT)
     assert run.status == "ok", run.message
     assert abs(run.info["orbit"]["period"] / ref.info["orbit"]["period"] - 1) < 1e-3
     assert np.abs(to_motor(run.traj["u"])).max() <= LIMIT * (1 + 1e-9)

@@ -55,13 +55,13 @@ def test_rabbit_ideal_peak_is_the_dense_solutions(rabbit):
     assert run.steps[0].peak_torque == pytest.approx(dense, abs=1e-3)
 
 
-@pytest.mark.parametrize("method", ["compiled", "dop853"])
+@pytest.mark.parametrize("method", ["compiled", "reference"])
 def test_three_link_ideal_peak_is_the_dense_solutions(method):
-    """The three-link ideal engine's step peak is its samples' at a 10 us spacing (to 1e-6 N m), never below the
-    1 ms samples' (which read up to 2e-3 N m low on the 1.00 m/s gait)."""
-    fine = walker_mj.simulate("speed-1.00", engine="ideal", steps=2, settings={"method": method, "sample_dt": 1e-5})
-    run = walker_mj.simulate("speed-1.00", engine="ideal", steps=2, settings={"method": method})
-    for a, b in zip(run.steps, fine.steps):
-        assert a.peak_torque == pytest.approx(b.peak_torque, abs=1e-6)
-    sampled = np.abs(walker_mj.model.actuation.to_motor(run.traj["u"])).max()
-    assert run.column("peak_motor_torque").max() >= sampled
+    """The seed's walker's ideal step peak (the generic engine, on its dense solution) is the walk's own samples' at
+    a 10 us spacing (to 1e-6 N m), never below them (the 1.00 m/s gait; 1 ms samples read up to 2e-3 N m low)."""
+    run = walker_mj.simulate("speed-1.00", engine="ideal", steps=2, settings={"method": method, "sample_dt": 1e-5})
+    tau, stance = np.abs(run.traj["tau"]).max(axis=1), run.traj["stance"]
+    for k, step in enumerate(run.steps):
+        sampled = tau[stance == k % 2][: None if k else np.count_nonzero(stance == 0)].max()
+        assert step.peak_torque == pytest.approx(sampled, abs=1e-6)
+        assert step.peak_torque >= sampled - 1e-12

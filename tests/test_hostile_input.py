@@ -343,8 +343,8 @@ def test_evaluate_of_zero_coefficient_gait_is_standard_json(tmp_path):
 
 def test_no_writable_numba_cache_falls_back_with_one_warning(tmp_path):
     """Where numba finds no writable cache folder (read-only install, unwritable HOME: simulated by making every
-    numba cache locator fail), the ideal engine walks on the Fortran path with one warning line, not a
-    'cannot cache function' traceback; the period agrees with the gait's to 1e-6 s."""
+    numba cache locator fail), the ideal engine walks (compiled in the process, or on the Fortran path with one
+    warning line), not a 'cannot cache function' traceback; the period agrees with the gait's to 1e-6 s."""
     pytest.importorskip("numba")
     p = py(
         """
@@ -359,8 +359,8 @@ def test_no_writable_numba_cache_falls_back_with_one_warning(tmp_path):
         tmp_path,
     )
     assert p.returncode == 0 and "Traceback" not in p.stderr, p.stderr
-    lines = p.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("walker-mj: warning: numba cannot cache"), lines
+    lines = p.stderr.strip().splitlines()  # the generic engine compiles in the process: no line, or one warning
+    assert len(lines) <= 1 and all(line.startswith("walker-mj: warning: numba cannot cache") for line in lines), lines
     run = json.loads((tmp_path / "run.json").read_text())
     period = walker_mj.load_gait("default").metrics["step_period"]
     assert abs(run["steps"][0]["period"] - period) < 1e-6, (run["steps"][0]["period"], period)

@@ -16,6 +16,7 @@ own (the matched contact of docs/validation.md), so both robots share one home f
 
 from __future__ import annotations
 
+from walker_mj.exceptions import SimulationError
 import re
 from pathlib import Path
 
@@ -52,8 +53,16 @@ def _settings(settings):
 
 
 def _foot_radius(robot: RobotDescription, s) -> float:
-    """The foot sphere's radius: the arc's, or the settings' small sphere for a point foot."""
-    return robot.foot.radius if robot.foot.kind == "arc" else s.foot_radius
+    """The foot sphere's radius: the arc's, or the settings' small sphere for a point foot (below a tenth of the leg:
+    the analytic model's foot is a point).
+
+    Raises:
+        SimulationError: a point foot's sphere of a tenth of the leg or more."""
+    if robot.foot.kind == "arc":
+        return robot.foot.radius
+    if not 0.0 < s.foot_radius < robot.leg_length / 10:
+        raise SimulationError(f"foot_radius must be in (0, r/10), got {s.foot_radius!r}")
+    return s.foot_radius
 
 
 MJCF_INTEGRATORS = {"euler": "Euler", "rk4": "RK4", "implicit": "implicit", "implicitfast": "implicitfast"}
