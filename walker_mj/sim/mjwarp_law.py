@@ -7,7 +7,11 @@ the worlds in one compiled function (:func:`batch_law`).  Each world's parameter
 (:func:`walker_mj.sim.compiled.law_array`, :func:`~walker_mj.sim.compiled.bezier_array`) with its impact-aware
 correction re-armed at every stance switch (:class:`BatchedController`).
 
-Where the kernel cannot run a world's controller (another law, a motor limit whose saturation statistics the
+A described robot's world (RABBIT's :class:`~walker_mj.control.planar.PlanarHZDController`) joins the batch's
+robot-generic compiled law instead (:class:`walker_mj.sim.mjwarp_planar_law.PlanarBatch`): the worlds of both kinds
+that ask at one control period are evaluated together, one compiled call per kind (and per law shape).
+
+Where neither can run a world's controller (another law, a motor limit whose saturation statistics the
 controller keeps, no numba) that world keeps its own scalar law (:func:`batched`).
 """
 
@@ -15,7 +19,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from walker_mj.sim import compiled
+from walker_mj.sim import compiled, mjwarp_planar_law
+from walker_mj.sim.mjwarp_planar_law import PlanarBatch
 
 _batch_law = None
 """The compiled :func:`batch_law` (built on first use: numba's import and compile take seconds)."""
@@ -43,6 +48,8 @@ def _compile():
 
 def why_not(controller) -> str:
     """'' when ``controller`` can join the batch's law, else why it keeps its own."""
+    if mjwarp_planar_law.is_planar(controller):
+        return mjwarp_planar_law.why_not(controller)
     why = compiled.why_not(controller)
     if why:
         return why
@@ -57,17 +64,32 @@ class BatchLaw:
     def __init__(self, nworld: int) -> None:
         self.lps: list = [None] * nworld
         self.bzs: list = [None] * nworld
+        self.planar = PlanarBatch()
         self.calls = 0
 
     def join(self, world: int, controller) -> None:
+        if mjwarp_planar_law.is_planar(controller):
+            self.planar.join(world, controller)
+            return
         self.lps[world] = compiled.law_array(controller)
         self.bzs[world] = compiled.bezier_array(controller)
 
     def arm(self, world: int, controller) -> None:
-        compiled.arm_law(self.lps[world], controller)
+        if world not in self.planar:  # the robot-generic law has no impact-aware correction to re-arm
+            compiled.arm_law(self.lps[world], controller)
 
     def evaluate(self, requests: dict) -> dict:
-        """``{world: (q1, q2, q3, d1, d2, d3)}`` -> ``{world: (u2, u3)}`` in one compiled call."""
+        """``{world: state}`` -> ``{world: torques}``: the three-link worlds' (q1, q2, q3, d1, d2, d3) -> (u2, u3)
+        in one compiled call, the described robots' (q..., dq...) -> (u...) in one per law shape."""
+        planar = {w: s for w, s in requests.items() if w in self.planar}
+        three = {w: s for w, s in requests.items() if w not in self.planar}
+        out = self.planar.evaluate(planar) if planar else {}
+        if three:
+            out.update(self._three_link(three))
+        self.calls += 1
+        return out
+
+    def _three_link(self, requests: dict) -> dict:
         worlds = sorted(requests)
         states = np.array([requests[w] for w in worlds], dtype=float)
         lps = np.array([self.lps[w] for w in worlds])
@@ -78,7 +100,6 @@ class BatchLaw:
         stats = np.zeros((len(worlds), 3))
         out = np.empty((len(worlds), 2))
         _compile()(states, lps, bzs, stats, out)
-        self.calls += 1
         return {w: (float(out[i, 0]), float(out[i, 1])) for i, w in enumerate(worlds)}
 
 
