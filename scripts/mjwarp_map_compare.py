@@ -36,11 +36,15 @@ IMPACT_KEYS = ("dq_plus_error", "duration")
 """The isolated impact's numbers both engines measure (MJWarp's are the map's ``impact_mjwarp``)."""
 
 
+def load_map_dict(d: dict) -> dict:
+    """A map read from its ``settings_map.json`` (not partial)."""
+    return d | {"partial": None}
+
+
 def load_map(path: Path) -> dict:
     """A map's results and run fields; a journal (``.jsonl``) gives its finished points, ``partial`` set."""
     if path.suffix != ".jsonl":
-        d = json.loads(path.read_text())
-        return d | {"partial": None}
+        return load_map_dict(json.loads(path.read_text()))
     lines = [json.loads(s) for s in path.read_text().splitlines() if s.strip()]
     head, rows = lines[0], [ln["result"] for ln in lines[1:] if "i" in ln]
     first = rows[0] if rows else {}
