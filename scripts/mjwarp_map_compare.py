@@ -49,7 +49,17 @@ def load_map(path: Path) -> dict:
     head, rows = lines[0], [ln["result"] for ln in lines[1:] if "i" in ln]
     first = rows[0] if rows else {}
     run = {"engine": first.get("engine"), "n_steps": first.get("walk", {}).get("steps")}
-    return run | {"results": rows, "partial": {"done": len(rows), "n_tasks": head.get("n_tasks")}}
+    part = {"done": len(rows), "n_tasks": head.get("n_tasks"), "journal": str(path), "folder": str(path.parent)}
+    return run | {"results": rows, "partial": part}
+
+
+def resume_command(c_map: dict, folder: str) -> str:
+    """The command that continues the MJWarp map of ``folder`` (the C map's steps and tail: the same tasks)."""
+    quick = " --quick" if c_map.get("quick") else ""
+    return (
+        f"nice -n 19 walker-mj study{quick} --steps {c_map.get('n_steps')} --tail {c_map.get('tail')} "
+        f"--engine mjwarp --device cpu --jobs 1 --out {folder} --resume"
+    )
 
 
 def point_key(r: dict) -> tuple:
@@ -129,6 +139,7 @@ def compare(c_map: dict, w_map: dict) -> dict:
             "impact_duration_mean_diff": largest(both, "impact_duration_mean", "diff"),
         },
         "partial": w_map.get("partial"),
+        "resume": resume_command(c_map, w_map["partial"]["folder"]) if w_map.get("partial") else None,
         "mujoco_map": {k: c_map.get(k) for k in RUN_KEYS} | {"provenance": c_map.get("provenance")},
         "mjwarp_map": {k: w_map.get(k) for k in RUN_KEYS} | {"provenance": w_map.get("provenance")},
         "provenance": stamp() | versions(),
@@ -147,6 +158,10 @@ def num(v, fmt: str = ".3g") -> str:
 def run_line(name: str, m: dict) -> str:
     pv = m.get("provenance") or {}
     load = m.get("load_average") or [math.nan, math.nan]
+    if m.get("n_steps") is None:  # a journal: the finished points, no run fields yet
+        return (
+            f"- {name}: engine {m.get('engine')}, an unfinished map's journal (its tasks: the C map's steps and tail)"
+        )
     return (
         f"- {name}: engine {m.get('engine')}, {m.get('n_steps')} steps, tail {m.get('tail')}, quick {m.get('quick')}; "
         f"wall {num(m.get('wall_time'), '.0f')} s, CPU {num(m.get('cpu_seconds'), '.0f')} s, load average "
@@ -178,6 +193,11 @@ def report(d: dict) -> str:
         f"bouncing steps {num(lg['bounce_steps_diff'])} (all rows); mean slip {num(lg['slip_mean_diff'])} m; impact "
         f"duration {num(lg['impact_duration_mean_diff'])} s.",
         "",
+        *(
+            [f"The MJWarp map is unfinished (its journal `{part['journal']}`): `{d['resume']}` continues it.", ""]
+            if part
+            else []
+        ),
         "The maps (settings: the quick map's axes about the matched contact, the same in both engines):",
         "",
         run_line("MuJoCo C", d["mujoco_map"]),
