@@ -27,6 +27,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a check
 from walker_mj.provenance import made_with, stamp  # noqa: E402
 from walker_mj.sim.mjwarp_world import versions  # noqa: E402
 from walker_mj.sim.outcome import COMPLETED  # noqa: E402
+from walker_mj.study.backend import settings  # noqa: E402
 from walker_mj.util.atomic import atomic_write_text  # noqa: E402
 
 RUN_KEYS = ("engine", "n_steps", "tail", "quick", "fine", "wall_time", "cpu_seconds", "load_average", "matched")
@@ -48,7 +49,11 @@ def load_map(path: Path) -> dict:
     lines = [json.loads(s) for s in path.read_text().splitlines() if s.strip()]
     head, rows = lines[0], [ln["result"] for ln in lines[1:] if "i" in ln]
     first = rows[0] if rows else {}
-    run = {"engine": first.get("engine"), "n_steps": first.get("walk", {}).get("steps")}
+    run = {  # a journal records no run fields: its points' own cost, summed (a batch's is shared by its worlds)
+        "engine": first.get("engine"),
+        "wall_time": sum(r.get("wall_time", 0.0) for r in rows),
+        "cpu_seconds": sum(r.get("cpu_time", 0.0) for r in rows),
+    }
     part = {"done": len(rows), "n_tasks": head.get("n_tasks"), "journal": str(path), "folder": str(path.parent)}
     return run | {"results": rows, "partial": part}
 
@@ -63,7 +68,11 @@ def resume_command(c_map: dict, folder: str) -> str:
 
 
 def point_key(r: dict) -> tuple:
-    return r["gait"], json.dumps(r["point"], sort_keys=True)
+    """A map row's gait and effective MuJoCo settings (as the map dedupes them: a point shared by several axes is
+    walked once, and a journal holds it under its first axis only)."""
+    st = settings(r["point"]).to_dict()
+    st.pop("name", None)
+    return r["gait"], json.dumps(st, sort_keys=True)
 
 
 def numbers(d: dict) -> dict:
@@ -160,7 +169,9 @@ def run_line(name: str, m: dict) -> str:
     load = m.get("load_average") or [math.nan, math.nan]
     if m.get("n_steps") is None:  # a journal: the finished points, no run fields yet
         return (
-            f"- {name}: engine {m.get('engine')}, an unfinished map's journal (its tasks: the C map's steps and tail)"
+            f"- {name}: engine {m.get('engine')}, an unfinished map's journal (its tasks: the C map's steps and tail); "
+            f"its finished batches took {num(m.get('wall_time'), '.0f')} s wall, {num(m.get('cpu_seconds'), '.0f')} s "
+            "CPU (the journal records no load or versions: this checkout's are in the header)"
         )
     return (
         f"- {name}: engine {m.get('engine')}, {m.get('n_steps')} steps, tail {m.get('tail')}, quick {m.get('quick')}; "

@@ -31,13 +31,12 @@ def _steps(run) -> str:
 
 
 def test_map_points_in_one_batch_equal_the_points_one_by_one():
-    """Three map points of 2 steps (their own friction, solref and slope: one batch) give the map results of each
+    """Three points of the quick map, 2 steps (their own solref and friction: one batch) give the map results of each
     point walked alone, number for number (statuses, periods, dq1-, slips, bounces, MJWarp's isolated impact)."""
     from walker_mj.study import mjwarp_map
 
     mjwarp_world.set_device("cpu")
-    off = {"noslip_iterations": 0}
-    points = [off | {"friction": 0.8}, off | {"solref": [0.002, 1.0]}, off | {"slope_deg": 1.0}]
+    points = [{"solref": [0.0005, 6.0]}, {"friction": 0.6, "cone": "pyramidal"}, {"solref": [0.02, 1.0]}]
     tasks = [
         {"gait_spec": "default", "point": p, "axis": "batch", "value": k, "n_steps": 2, "tail": 1}
         for k, p in enumerate(points)
