@@ -286,6 +286,187 @@ def point_xz(coef, W, q):
     return x, z
 
 
+LI_N, LI_K, LI_DEG, LI_W, LI_P, LI_PV, LI_DROT, LI_C, LI_L, LI_A0, LI_A1, LI_A2, LI_SIZE = range(13)
+"""The flat law's integer layout ``li``: n, the phase leg's link count k, the Bezier degree M, then the offsets in
+``lp`` of W (n, n), P (n, n), p (n), D_rot (n, n), c (n), L (k), and the outputs' Bezier coefficients times the
+binomials C(M, j), C(M - 1, j), C(M - 2, j) ((n - 1) rows of M + 1, M, M - 1); li[LI_SIZE]: the work buffer's size.
+``lp[0:3]`` = (g, theta+, dtheta)."""
+
+
+def pack_law(law: tuple) -> tuple[np.ndarray, np.ndarray]:
+    """(lp, li): the packed law (W, P, p, D_rot, g, c, L, theta+, dtheta, alpha, alpha', alpha'') of
+    :attr:`CompiledHZD.law` as the flat float and integer arrays of :func:`_flat_law` (layout :data:`LI_N`)."""
+    W, P, p, Drot, g, c, L, tp, dth, a0, a1, a2 = law
+    n, deg = W.shape[0], a0.shape[1] - 1
+    coef = [a * np.array([math.comb(a.shape[1] - 1, j) for j in range(a.shape[1])]) for a in (a0, a1, a2)]
+    parts = [np.array([g, tp, dth]), W, P, p, Drot, c, L, *coef]
+    offsets = np.cumsum([0] + [x.size for x in parts])
+    work = 6 * n + 3 * n * n + 2 * (deg + 1) + (n - 1) + (n - 1) ** 2 + max(L.size, 1)
+    li = np.array([n, L.size, deg, *offsets[1:-1], work], dtype=np.int64)
+    lp = np.concatenate([np.ravel(x) for x in parts]).astype(np.float64)
+    return lp, li
+
+
+def _flat_mass_bias(y, lp, li, ws, oD, oX):
+    """D (ws[oD:], n x n) and X = [B | H] beside it (ws[oX:]), at y = (q, dq): phi = W q, w = W dq, cos and sin of
+    phi_k - phi_l from those of phi (n of each, not n^2), D = W^T (P cos) W + D_rot, H = W^T (P sin w^2 - g p sin)."""
+    n, oW, oP, op, oR = li[LI_N], li[LI_W], li[LI_P], li[LI_PV], li[LI_DROT]
+    g = lp[0]
+    # ws[0:n] cos phi, [n:2n] sin phi, [2n:3n] w, [3n:4n] P sin w^2 - g p sin phi, [4n:4n+n^2] (P cos) W
+    for k in range(n):
+        a, b = 0.0, 0.0
+        for j in range(n):
+            a += lp[oW + k * n + j] * y[j]
+            b += lp[oW + k * n + j] * y[n + j]
+        ws[k], ws[n + k], ws[2 * n + k] = math.cos(a), math.sin(a), b
+    oPW = 4 * n
+    for k in range(n):
+        ck, sk = ws[k], ws[n + k]
+        acc = -g * lp[op + k] * sk
+        for j in range(n):
+            ws[oPW + k * n + j] = 0.0
+        for l in range(n):
+            pkl = lp[oP + k * n + l]
+            cl, sl = ws[l], ws[n + l]
+            acc += pkl * (sk * cl - ck * sl) * ws[2 * n + l] * ws[2 * n + l]
+            pc = pkl * (ck * cl + sk * sl)
+            for j in range(n):
+                ws[oPW + k * n + j] += pc * lp[oW + l * n + j]
+        ws[3 * n + k] = acc
+    for i in range(n):
+        for j in range(i, n):
+            acc = lp[oR + i * n + j]
+            for k in range(n):
+                acc += lp[oW + k * n + i] * ws[oPW + k * n + j]
+            ws[oD + i * n + j], ws[oD + j * n + i] = acc, acc
+        acc = 0.0
+        for k in range(n):
+            acc += lp[oW + k * n + i] * ws[3 * n + k]
+        for j in range(n - 1):
+            ws[oX + i * n + j] = 1.0 if j == i - 1 else 0.0
+        ws[oX + i * n + n - 1] = acc
+
+
+def _flat_solve(ws, oA, oX, n, m, pivot):
+    """X (n x m at ws[oX:]) <- A^-1 X, A (n x n at ws[oA:], overwritten) by Gaussian elimination (partial pivoting
+    where ``pivot``: D is symmetric positive definite and needs none)."""
+    for k in range(n):
+        if pivot:
+            piv = k
+            for i in range(k + 1, n):
+                if abs(ws[oA + i * n + k]) > abs(ws[oA + piv * n + k]):
+                    piv = i
+            if piv != k:
+                for j in range(n):
+                    ws[oA + k * n + j], ws[oA + piv * n + j] = ws[oA + piv * n + j], ws[oA + k * n + j]
+                for j in range(m):
+                    ws[oX + k * m + j], ws[oX + piv * m + j] = ws[oX + piv * m + j], ws[oX + k * m + j]
+        inv = 1.0 / ws[oA + k * n + k]
+        for i in range(k + 1, n):
+            f = ws[oA + i * n + k] * inv
+            for j in range(k + 1, n):
+                ws[oA + i * n + j] -= f * ws[oA + k * n + j]
+            for j in range(m):
+                ws[oX + i * m + j] -= f * ws[oX + k * m + j]
+    for k in range(n - 1, -1, -1):
+        for j in range(m):
+            acc = ws[oX + k * m + j]
+            for i in range(k + 1, n):
+                acc -= ws[oA + k * n + i] * ws[oX + i * m + j]
+            ws[oX + k * m + j] = acc / ws[oA + k * n + k]
+
+
+def _flat_phase(y, lp, li, ws, orow, ograd):
+    """(theta, dtheta/dt, dq^T theta'' dq), d theta/dq into ws[orow:] (:func:`_phase` on the flat arrays)."""
+    n, k, oc, oL = li[LI_N], li[LI_K], li[LI_C], li[LI_L]
+    th, curv = 0.0, 0.0
+    for j in range(n):
+        ws[orow + j] = lp[oc + j]
+        th += lp[oc + j] * y[j]
+    if k > 0:
+        X, Y, dX, dY, ddX, ddY, psi, dpsi = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        for j in range(k):
+            if j > 0:
+                psi += y[j]
+                dpsi += y[n + j]
+            Lj, cj, sj = lp[oL + j], math.cos(psi), math.sin(psi)
+            X += Lj * sj
+            Y += Lj * cj
+            dX += Lj * cj * dpsi
+            dY -= Lj * sj * dpsi
+            ddX -= Lj * sj * dpsi * dpsi
+            ddY -= Lj * cj * dpsi * dpsi
+        r2 = X * X + Y * Y
+        th += math.atan(X / Y)
+        cross = Y * dX - X * dY
+        curv = (Y * ddX - X * ddY) / r2 - 2.0 * cross * (X * dX + Y * dY) / (r2 * r2)
+        psi, acc = 0.0, 0.0
+        for j in range(k):
+            if j > 0:
+                psi += y[j]
+            ws[ograd + j] = lp[oL + j] * (Y * math.cos(psi) + X * math.sin(psi)) / r2
+        for j in range(k - 1, 0, -1):  # psi_j depends on q_i for i <= j
+            acc += ws[ograd + j]
+            ws[orow + j] += acc
+    rate = 0.0
+    for j in range(n):
+        rate += ws[orow + j] * y[n + j]
+    return th, rate, curv
+
+
+def _flat_bezier(lp, off, deg, i, ws, ops, opt):
+    """Row i's Bezier sum of degree ``deg`` (coefficients times the binomials at lp[off:]) on the powers s^j, (1 -
+    s)^j at ws[ops:], ws[opt:]."""
+    acc = 0.0
+    for j in range(deg + 1):
+        acc += lp[off + i * (deg + 1) + j] * (ws[ops + j] * ws[opt + deg - j])
+    return acc
+
+
+def _flat_law(y, f, u, lp, li, ws, kp, kd):
+    """f = (dq, ddq) at y = (q, dq) under feedback linearisation at gains (kp, kd), u its input (on q[1:]): the
+    equations of :func:`_closed_loop` on flat arrays (lp, li of :func:`pack_law`, ws of li[LI_SIZE] floats), one
+    pass, nothing allocated (equal to it to rounding)."""
+    n, deg, m = li[LI_N], li[LI_DEG], li[LI_N] - 1
+    oD, oX = 4 * n + n * n, 4 * n + 2 * n * n
+    oG, orow, ops = 4 * n + 3 * n * n, 5 * n + 3 * n * n, 6 * n + 3 * n * n
+    opt, oR = ops + deg + 1, ops + 2 * deg + 2
+    oA, ograd = oR + m, oR + m + m * m
+    _flat_mass_bias(y, lp, li, ws, oD, oX)
+    _flat_solve(ws, oD, oX, n, n, False)  # X = [D^-1 B | D^-1 H]
+    th, rate, curv = _flat_phase(y, lp, li, ws, orow, ograd)
+    dth = lp[2]
+    s, ds = (th - lp[1]) / dth, rate / dth
+    ws[ops], ws[opt] = 1.0, 1.0
+    for j in range(deg):
+        ws[ops + j + 1], ws[opt + j + 1] = ws[ops + j] * s, ws[opt + j] * (1.0 - s)
+    cH = 0.0
+    for j in range(n):
+        cH += ws[orow + j] * ws[oX + j * n + n - 1]
+    for j in range(m):  # ws[oG:]: row . D^-1 B
+        acc = 0.0
+        for k in range(n):
+            acc += ws[orow + k] * ws[oX + k * n + j]
+        ws[oG + j] = acc
+    for i in range(m):
+        b = _flat_bezier(lp, li[LI_A0], deg, i, ws, ops, opt)
+        db = _flat_bezier(lp, li[LI_A1], deg - 1, i, ws, ops, opt) / dth
+        ddb = _flat_bezier(lp, li[LI_A2], deg - 2, i, ws, ops, opt)
+        r = ws[oX + (i + 1) * n + n - 1] - db * cH + ddb * ds * ds + db * curv  # J D^-1 H + b'' ds^2 + b' k
+        r -= kp * (y[i + 1] - b) + kd * (y[n + i + 1] - db * rate)  # - kp y - kd dy
+        ws[oR + i] = r
+        for j in range(m):
+            ws[oA + i * m + j] = ws[oX + (i + 1) * n + j] - db * ws[oG + j]  # J D^-1 B
+    _flat_solve(ws, oA, oR, m, 1, True)
+    for i in range(m):
+        u[i] = ws[oR + i]
+    for i in range(n):
+        acc = -ws[oX + i * n + n - 1]
+        for j in range(m):
+            acc += ws[oX + i * n + j] * u[j]
+        f[i], f[n + i] = y[n + i], acc
+
+
 N_STAGES = _dop.N_STAGES
 _A = np.ascontiguousarray(_dop.A[:N_STAGES, :N_STAGES], dtype=np.float64)
 _B = np.ascontiguousarray(_dop.B, dtype=np.float64)
@@ -304,57 +485,48 @@ TOUCHDOWN, NO_TOUCHDOWN, FAILED = 0, 1, 2
 step size below rounding, or more than max_steps accepted steps)."""
 
 
-def _rhs(y, f, u, law, kp, kd):
-    """f = (dq, ddq) at y = (q, dq) under the law; u receives the input."""
-    n = y.size // 2
-    ddq = np.empty(n)
-    W, P, p, Drot, g, c, L, tp, dth, a0, a1, a2 = law
-    _closed_loop(y[:n], y[n:], W, P, p, Drot, g, c, L, tp, dth, a0, a1, a2, kp, kd, u, ddq)
-    f[:n] = y[n:]
-    f[n:] = ddq
-
-
-def _dop_step(y, f, h, K, law, kp, kd, u):
-    """One DOP853 step of size h from (y, f): the new state, its derivative in K[N_STAGES], its input in u
-    (explicit loops into a buffer: the stages' sums in the order of ``dy += A[s, j] K[j]``, no temporaries)."""
+def _dop_step(y, f, h, K, lp, li, ws, kp, kd, u, ys, y_new):
+    """One DOP853 step of size h from (y, f): the new state into y_new, its derivative in K[N_STAGES], its input in
+    u (ys: the stages' state; the stages' sums in the order of ``dy += A[s, j] K[j]``, nothing allocated)."""
     n2 = y.size
-    K[0] = f
-    ys = np.empty(n2)
+    for i in range(n2):
+        K[0, i] = f[i]
     for s in range(1, N_STAGES):
         for i in range(n2):
             acc = 0.0
             for j in range(s):
                 acc += _A[s, j] * K[j, i]
             ys[i] = y[i] + h * acc
-        _rhs(ys, K[s], u, law, kp, kd)
-    y_new = np.empty(n2)
+        _flat_law(ys, K[s], u, lp, li, ws, kp, kd)
     for i in range(n2):
         acc = 0.0
         for j in range(N_STAGES):
             acc += _B[j] * K[j, i]
         y_new[i] = y[i] + h * acc
-    _rhs(y_new, K[N_STAGES], u, law, kp, kd)
-    return y_new
+    _flat_law(y_new, K[N_STAGES], u, lp, li, ws, kp, kd)
 
 
-def _dense(y, y_new, h, K, KX, F, law, kp, kd, u):
+def _dense(y, y_new, h, K, KX, F, lp, li, ws, kp, kd, u, ys):
     """F (7, n) of DOP853's dense output on the step y -> y_new of size h (K: its stages, the new derivative in
-    K[N_STAGES]), as solve_ivp builds it: three more law evaluations."""
-    KX[: N_STAGES + 1] = K
-    ys = np.empty(y.size)
+    K[N_STAGES]), as solve_ivp builds it: three more law evaluations (ys: a work buffer)."""
+    n2 = y.size
+    for s in range(N_STAGES + 1):
+        for i in range(n2):
+            KX[s, i] = K[s, i]
     for s in range(N_STAGES + 1, N_EXTENDED):
-        for i in range(y.size):
+        for i in range(n2):
             acc = 0.0
             for j in range(s):
                 acc += _AX[s - N_STAGES - 1, j] * KX[j, i]
             ys[i] = y[i] + h * acc
-        _rhs(ys, KX[s], u, law, kp, kd)
-    dY = y_new - y
-    F[0] = dY
-    F[1] = h * K[0] - dY
-    F[2] = 2.0 * dY - h * (K[N_STAGES] + K[0])
-    for r in range(_DX.shape[0]):  # F[3:] = h (D KX), explicit loops
-        for i in range(y.size):
+        _flat_law(ys, KX[s], u, lp, li, ws, kp, kd)
+    for i in range(n2):
+        dY = y_new[i] - y[i]
+        F[0, i] = dY
+        F[1, i] = h * K[0, i] - dY
+        F[2, i] = 2.0 * dY - h * (K[N_STAGES, i] + K[0, i])
+    for r in range(_DX.shape[0]):  # F[3:] = h (D KX)
+        for i in range(n2):
             acc = 0.0
             for j in range(KX.shape[0]):
                 acc += _DX[r, j] * KX[j, i]
@@ -362,7 +534,7 @@ def _dense(y, y_new, h, K, KX, F, law, kp, kd, u):
 
 
 def _peak_tau(T, u):
-    """max |T u| (explicit loops: no temporaries)."""
+    """max |T u|."""
     best = 0.0
     for i in range(T.shape[0]):
         acc = 0.0
@@ -372,42 +544,42 @@ def _peak_tau(T, u):
     return best
 
 
-def _torque_at(y, F, x, law, kp, kd, u, T, yb, fb):
+def _torque_at(y, F, x, lp, li, ws, kp, kd, u, T, yb, fb):
     """Largest |T u| at the fraction x of a step on its dense output (y: the step's start, F: :func:`_dense`)."""
-    yb[:] = 0.0
-    for i in range(F.shape[0]):
-        yb += F[F.shape[0] - 1 - i]
-        if i % 2 == 0:
-            yb *= x
-        else:
-            yb *= 1.0 - x
-    yb += y
-    _rhs(yb, fb, u, law, kp, kd)
+    m = F.shape[0]
+    for j in range(y.size):  # the dense polynomial's nested form, solve_ivp's order of operations per entry
+        acc = 0.0
+        for i in range(m):
+            acc += F[m - 1 - i, j]
+            acc *= x if i % 2 == 0 else 1.0 - x
+        yb[j] = acc + y[j]
+    _flat_law(yb, fb, u, lp, li, ws, kp, kd)
     return _peak_tau(T, u)
 
 
-def _refine(y, F, x, law, kp, kd, u, T, yb, fb):
+def _refine(y, F, x, lp, li, ws, kp, kd, u, T, yb, fb):
     """The largest |T u| near the fraction x of a step (golden-section search on [x - 1/4, x + 1/4] within [0, 1])."""
     a, b = max(0.0, x - 0.25), min(1.0, x + 0.25)
     r = 0.5 * (math.sqrt(5.0) - 1.0)
     c, d = b - r * (b - a), a + r * (b - a)
-    fc, fd = _torque_at(y, F, c, law, kp, kd, u, T, yb, fb), _torque_at(y, F, d, law, kp, kd, u, T, yb, fb)
+    fc = _torque_at(y, F, c, lp, li, ws, kp, kd, u, T, yb, fb)
+    fd = _torque_at(y, F, d, lp, li, ws, kp, kd, u, T, yb, fb)
     for _ in range(REFINE_ITERATIONS):
         if fc > fd:
             b, d, fd = d, c, fc
             c = b - r * (b - a)
-            fc = _torque_at(y, F, c, law, kp, kd, u, T, yb, fb)
+            fc = _torque_at(y, F, c, lp, li, ws, kp, kd, u, T, yb, fb)
         else:
             a, c, fc = c, d, fd
             d = a + r * (b - a)
-            fd = _torque_at(y, F, d, law, kp, kd, u, T, yb, fb)
+            fd = _torque_at(y, F, d, lp, li, ws, kp, kd, u, T, yb, fb)
     return max(fc, fd)
 
 
 def _error_norm(K, h, y, y_new, rtol, atol):
     """solve_ivp's DOP853 error norm."""
     e5, e3 = 0.0, 0.0
-    for i in range(y.size):  # explicit loops: no temporaries, no BLAS call for a vector of 2 n
+    for i in range(y.size):
         scale = atol + max(abs(y[i]), abs(y_new[i])) * rtol
         a5, a3 = 0.0, 0.0
         for j in range(K.shape[0]):
@@ -420,39 +592,45 @@ def _error_norm(K, h, y, y_new, rtol, atol):
     return abs(h) * e5 / math.sqrt((e5 + 0.01 * e3) * y.size)
 
 
-def _initial_step(y, f, span, rtol, atol, law, kp, kd, u):
+def _initial_step(y, f, span, rtol, atol, lp, li, ws, kp, kd, u):
     """solve_ivp's starting step (Hairer's, error order 7)."""
     scale = atol + np.abs(y) * rtol
     d0, d1 = math.sqrt(np.mean((y / scale) ** 2)), math.sqrt(np.mean((f / scale) ** 2))
     h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
     h0 = min(h0, span)
     f1 = np.empty(y.size)
-    _rhs(y + h0 * f, f1, u, law, kp, kd)
+    _flat_law(y + h0 * f, f1, u, lp, li, ws, kp, kd)
     d2 = math.sqrt(np.mean(((f1 - f) / scale) ** 2)) / h0
     h1 = max(1e-6, h0 * 1e-3) if (d1 <= 1e-15 and d2 <= 1e-15) else (0.01 / max(d1, d2)) ** 0.125
     return min(100.0 * h0, h1, span)
 
 
-def _height(y, W, foot):
+def _height(y, lp, li, foot):
     """The touchdown guard: the swing foot's height ``sum_k foot_k cos(phi_k)`` (point feet) once the foot is
     :data:`~walker_mj.sim.records.ARM_DISTANCE` ahead of the stance foot (armed, as the seed's ideal engine), and
     before that ``|height| + (ARM_DISTANCE - ahead)`` > 0: the floor is ignored for the swing foot at the mid-stance
     pass (legs of one link cross the stance leg with the foot at the floor), continuously up to the arming."""
-    n = y.size // 2
-    phi = W @ y[:n]
-    h = np.dot(foot, np.cos(phi))
-    ahead = -np.dot(foot, np.sin(phi))
+    n, oW = li[LI_N], li[LI_W]
+    h, ahead = 0.0, 0.0
+    for k in range(n):
+        phi = 0.0
+        for j in range(n):
+            phi += lp[oW + k * n + j] * y[j]
+        h += foot[k] * math.cos(phi)
+        ahead -= foot[k] * math.sin(phi)
     return h if ahead >= ARM_DISTANCE else abs(h) + (ARM_DISTANCE - ahead)
 
 
-def _locate(t0, y0, f0, g0, t1, g1, K, law, kp, kd, u, foot):
-    """(te, ye): the touchdown in [t0, t1] by Illinois regula falsi on the re-integrated state (u at ye)."""
+def _locate(t0, y0, f0, g0, t1, g1, K, lp, li, ws, kp, kd, u, foot, ys, ye):
+    """te: the touchdown in [t0, t1] by Illinois regula falsi on the re-integrated state, the state there into ye
+    (u at ye)."""
     a, ga, b, gb, side = 0.0, g0, t1 - t0, g1, 0
-    h, ye = b, y0
+    h = b
+    ye[:] = y0
     for _ in range(100):
         h = (a * gb - b * ga) / (gb - ga)
-        ye = _dop_step(y0, f0, h, K, law, kp, kd, u)
-        g = _height(ye, law[0], foot)
+        _dop_step(y0, f0, h, K, lp, li, ws, kp, kd, u, ys, ye)
+        g = _height(ye, lp, li, foot)
         if g > 0.0:
             a, ga = h, g
             if side == -1:
@@ -467,51 +645,61 @@ def _locate(t0, y0, f0, g0, t1, g1, K, law, kp, kd, u, foot):
             break
         if b - a <= 1e-13:
             break
-    return t0 + h, ye
+    return t0 + h
 
 
-def _sample_step(y, y_new, h, K, law, kp, kd, T, sc, best, by, bF):
+def _sample_step(y, y_new, h, K, lp, li, ws, kp, kd, T, sc, best, by, bF):
     """Sample |T u| inside one accepted step on its dense output; keep the best step's start and F in (by, bF) and
     (its sample, its fraction) in best."""
     KX, F, ud, yb, fb = sc
-    _dense(y, y_new, h, K, KX, F, law, kp, kd, ud)
+    _dense(y, y_new, h, K, KX, F, lp, li, ws, kp, kd, ud, yb)
     for i in range(DENSE_SAMPLES):
         x = (i + 1.0) / (DENSE_SAMPLES + 1.0)
-        v = _torque_at(y, F, x, law, kp, kd, ud, T, yb, fb)
+        v = _torque_at(y, F, x, lp, li, ws, kp, kd, ud, T, yb, fb)
         if v > best[0]:
             best[0], best[1] = v, x
             by[:] = y
             bF[:] = F
 
 
-def _dense_peak(peak, law, kp, kd, T, sc, best, by, bF):
+def _dense_peak(peak, lp, li, ws, kp, kd, T, sc, best, by, bF):
     """The phase's peak |T u|: the accepted points' and the refined maximum of the best sampled step."""
     if best[1] < 0.0:
         return peak
     _, _, ud, yb, fb = sc
-    return max(peak, best[0], _refine(by, bF, best[1], law, kp, kd, ud, T, yb, fb))
+    return max(peak, best[0], _refine(by, bF, best[1], lp, li, ws, kp, kd, ud, T, yb, fb))
 
 
-def run_phase(y0, t_max, rtol, atol, law, kp, kd, foot, T, max_steps):
-    """Integrate from y0 (t = 0) to the touchdown: (outcome, t_end, y_end, largest |T u| on the dense solution:
-    at the accepted points, at :data:`DENSE_SAMPLES` points inside each step, refined in the best step)."""
+def _finite(y):
+    """Whether every entry of y is finite."""
+    for i in range(y.size):
+        if not math.isfinite(y[i]):
+            return False
+    return True
+
+
+def run_phase(y0, t_max, rtol, atol, lp, li, kp, kd, foot, T, max_steps):
+    """Integrate from y0 (t = 0) to the touchdown under the flat law (lp, li: :func:`pack_law`): (outcome, t_end,
+    y_end, largest |T u| on the dense solution: at the accepted points, at :data:`DENSE_SAMPLES` points inside each
+    step, refined in the best step).  The work arrays are allocated here, once per phase."""
     n2 = y0.size
+    ws = np.empty(li[LI_SIZE])
     K = np.empty((N_STAGES + 1, n2))
     u = np.empty(n2 // 2 - 1)
-    f = np.empty(n2)
+    f, ys = np.empty(n2), np.empty(n2)
     sc = (np.empty((N_EXTENDED, n2)), np.empty((7, n2)), np.empty(n2 // 2 - 1), np.empty(n2), np.empty(n2))
     best, by, bF = np.array([-1.0, -1.0]), np.empty(n2), np.empty((7, n2))
-    _rhs(y0, f, u, law, kp, kd)
+    _flat_law(y0, f, u, lp, li, ws, kp, kd)
     peak = _peak_tau(T, u)
-    t, y, g = 0.0, y0.copy(), _height(y0, law[0], foot)
-    h_abs = _initial_step(y0, f, t_max, rtol, atol, law, kp, kd, u)
+    t, y, y_new, g = 0.0, y0.copy(), np.empty(n2), _height(y0, lp, li, foot)
+    h_abs = _initial_step(y0, f, t_max, rtol, atol, lp, li, ws, kp, kd, u)
     for _ in range(max_steps):
         rejected = False
         while True:
             if h_abs < 10.0 * (np.nextafter(t, np.inf) - t):
-                return FAILED, t, y, _dense_peak(peak, law, kp, kd, T, sc, best, by, bF)
+                return FAILED, t, y, _dense_peak(peak, lp, li, ws, kp, kd, T, sc, best, by, bF)
             h = min(h_abs, t_max - t)
-            y_new = _dop_step(y, f, h, K, law, kp, kd, u)
+            _dop_step(y, f, h, K, lp, li, ws, kp, kd, u, ys, y_new)
             err = _error_norm(K, h, y, y_new, rtol, atol)
             if err < 1.0:
                 factor = 10.0 if err == 0.0 else min(10.0, 0.9 * err**-0.125)
@@ -519,21 +707,22 @@ def run_phase(y0, t_max, rtol, atol, law, kp, kd, foot, T, max_steps):
                 break
             h_abs = h * max(0.2, 0.9 * err**-0.125)
             rejected = True
-        if not np.all(np.isfinite(y_new)):
-            return FAILED, t, y, _dense_peak(peak, law, kp, kd, T, sc, best, by, bF)
-        g_new = _height(y_new, law[0], foot)
+        if not _finite(y_new):
+            return FAILED, t, y, _dense_peak(peak, lp, li, ws, kp, kd, T, sc, best, by, bF)
+        g_new = _height(y_new, lp, li, foot)
         if g >= 0.0 and g_new <= 0.0 and not (g == 0.0 and g_new == 0.0):
-            te, ye = _locate(t, y, f, g, t + h, g_new, K, law, kp, kd, u, foot)
+            te = _locate(t, y, f, g, t + h, g_new, K, lp, li, ws, kp, kd, u, foot, ys, y_new)
             peak = max(peak, _peak_tau(T, u))
-            _sample_step(y, ye, te - t, K, law, kp, kd, T, sc, best, by, bF)  # K: the located step's stages
-            return TOUCHDOWN, te, ye, _dense_peak(peak, law, kp, kd, T, sc, best, by, bF)
+            _sample_step(y, y_new, te - t, K, lp, li, ws, kp, kd, T, sc, best, by, bF)  # K: the located step's
+            return TOUCHDOWN, te, y_new, _dense_peak(peak, lp, li, ws, kp, kd, T, sc, best, by, bF)
         peak = max(peak, _peak_tau(T, u))
-        _sample_step(y, y_new, h, K, law, kp, kd, T, sc, best, by, bF)
-        t, y, g = t + h, y_new, g_new
-        f = K[N_STAGES].copy()
+        _sample_step(y, y_new, h, K, lp, li, ws, kp, kd, T, sc, best, by, bF)
+        t, y, y_new, g = t + h, y_new, y, g_new  # swap the buffers: the old state's is free
+        for i in range(n2):
+            f[i] = K[N_STAGES, i]
         if t >= t_max:
-            return NO_TOUCHDOWN, t, y, _dense_peak(peak, law, kp, kd, T, sc, best, by, bF)
-    return FAILED, t, y, _dense_peak(peak, law, kp, kd, T, sc, best, by, bF)
+            return NO_TOUCHDOWN, t, y, _dense_peak(peak, lp, li, ws, kp, kd, T, sc, best, by, bF)
+    return FAILED, t, y, _dense_peak(peak, lp, li, ws, kp, kd, T, sc, best, by, bF)
 
 
 def _jit(fn, **options):
@@ -546,17 +735,22 @@ def _jit(fn, **options):
 
 if njit is not None:
     # the phase's small helpers are inlined into their callers (fewer libraries to link: compiles faster)
-    _rhs, _error_norm, _initial_step, _height, _peak_tau = (
-        _jit(fn, inline="always") for fn in (_rhs, _error_norm, _initial_step, _height, _peak_tau)
+    _error_norm, _initial_step, _height, _peak_tau, _finite = (
+        _jit(fn, inline="always") for fn in (_error_norm, _initial_step, _height, _peak_tau, _finite)
     )
     (phase_at, layout_state, layout_motors, mat_vec, saturate, point_xz, _phase) = (
         _jit(fn) for fn in (phase_at, layout_state, layout_motors, mat_vec, saturate, point_xz, _phase)
     )
-    (_bernstein_sum, _solve_in_place, _io_map, _closed_loop, _dop_step, _locate) = (
-        _jit(fn) for fn in (_bernstein_sum, _solve_in_place, _io_map, _closed_loop, _dop_step, _locate)
+    (_bernstein_sum, _solve_in_place, _io_map, _closed_loop) = (
+        _jit(fn) for fn in (_bernstein_sum, _solve_in_place, _io_map, _closed_loop)
     )
-    _dense, _torque_at, _refine, _sample_step, _dense_peak, run_phase = (
-        _jit(fn) for fn in (_dense, _torque_at, _refine, _sample_step, _dense_peak, run_phase)
+    # the flat law: its parts inlined into it (one call site each), the law itself called
+    _flat_mass_bias, _flat_solve, _flat_phase, _flat_bezier = (
+        _jit(fn, inline="always") for fn in (_flat_mass_bias, _flat_solve, _flat_phase, _flat_bezier)
+    )
+    _flat_law = _jit(_flat_law)
+    _dop_step, _locate, _dense, _torque_at, _refine, _sample_step, _dense_peak, run_phase = (
+        _jit(fn) for fn in (_dop_step, _locate, _dense, _torque_at, _refine, _sample_step, _dense_peak, run_phase)
     )
 
 
@@ -587,6 +781,7 @@ class CompiledHZD:
             np.ascontiguousarray(d1),
             np.ascontiguousarray(d2),
         )
+        self._lp, self._li = pack_law(self._args)
         self.n = m.n
         self._foot = np.ascontiguousarray(m.coef["swing_foot"], dtype=float)
         self._T = np.ascontiguousarray(np.linalg.inv(m.B_motor[1:]))
@@ -609,7 +804,8 @@ class CompiledHZD:
             float(t_max),
             float(rtol),
             float(atol),
-            self._args,
+            self._lp,
+            self._li,
             float(kp),
             float(kd),
             self._foot,
