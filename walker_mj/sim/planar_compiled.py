@@ -286,65 +286,69 @@ def point_xz(coef, W, q):
     return x, z
 
 
-LI_N, LI_K, LI_DEG, LI_W, LI_P, LI_PV, LI_DROT, LI_C, LI_L, LI_A0, LI_A1, LI_A2, LI_SIZE = range(13)
-"""The flat law's integer layout ``li``: n, the phase leg's link count k, the Bezier degree M, then the offsets in
-``lp`` of W (n, n), P (n, n), p (n), D_rot (n, n), c (n), L (k), and the outputs' Bezier coefficients times the
-binomials C(M, j), C(M - 1, j), C(M - 2, j) ((n - 1) rows of M + 1, M, M - 1); li[LI_SIZE]: the work buffer's size.
-``lp[0:3]`` = (g, theta+, dtheta)."""
+LI_N, LI_K, LI_DEG, LI_NPAIR, LI_W, LI_C0, LI_GW, LI_E, LI_Q, LI_C, LI_L, LI_A0, LI_A1, LI_A2, LI_SIZE = range(15)
+"""The flat law's integer layout ``li``: n, the phase leg's link count k, the Bezier degree M, the number of coupled
+pairs (k < l with P_kl != 0), then the offsets in ``lp`` of W (n, n), C0 = D_rot + W^T diag(P) W (n, n), G (n, n:
+G_ik = -g p_k W_ki), the pairs' P_kl, Q (pairs, n, n: Q_ij = P_kl (W_ki W_lj + W_li W_kj)), c (n), L (k), the
+outputs' Bezier coefficients times the binomials C(M, j), C(M - 1, j), C(M - 2, j) ((n - 1) rows of M + 1, M, M - 1);
+li[LI_SIZE]: the work buffer's size; the pairs (k, l) from li[LI_SIZE + 1] on.  ``lp[0:3]`` = (g, theta+, dtheta)."""
 
 
 def pack_law(law: tuple) -> tuple[np.ndarray, np.ndarray]:
     """(lp, li): the packed law (W, P, p, D_rot, g, c, L, theta+, dtheta, alpha, alpha', alpha'') of
-    :attr:`CompiledHZD.law` as the flat float and integer arrays of :func:`_flat_law` (layout :data:`LI_N`)."""
+    :attr:`CompiledHZD.law` as the flat float and integer arrays of :func:`_flat_law` (layout :data:`LI_N`): the
+    mass matrix's constant part and its coupled pairs' coefficients computed here once."""
     W, P, p, Drot, g, c, L, tp, dth, a0, a1, a2 = law
     n, deg = W.shape[0], a0.shape[1] - 1
+    pairs = [(k, l) for k in range(n) for l in range(k + 1, n) if P[k, l] != 0.0]
+    C0 = Drot + W.T @ np.diag(np.diag(P)) @ W
+    G = -g * (W * p[:, None]).T
+    Q = np.array([P[k, l] * (np.outer(W[k], W[l]) + np.outer(W[l], W[k])) for k, l in pairs]).reshape(-1, n, n)
+    E = np.array([P[k, l] for k, l in pairs])
     coef = [a * np.array([math.comb(a.shape[1] - 1, j) for j in range(a.shape[1])]) for a in (a0, a1, a2)]
-    parts = [np.array([g, tp, dth]), W, P, p, Drot, c, L, *coef]
+    parts = [np.array([g, tp, dth]), W, C0, G, E, Q, c, L, *coef]
     offsets = np.cumsum([0] + [x.size for x in parts])
     work = 6 * n + 3 * n * n + 2 * (deg + 1) + (n - 1) + (n - 1) ** 2 + max(L.size, 1)
-    li = np.array([n, L.size, deg, *offsets[1:-1], work], dtype=np.int64)
+    li = np.array([n, L.size, deg, len(pairs), *offsets[1:-1], work, *np.ravel(pairs)], dtype=np.int64)
     lp = np.concatenate([np.ravel(x) for x in parts]).astype(np.float64)
     return lp, li
 
 
 def _flat_mass_bias(y, lp, li, ws, oD, oX):
-    """D (ws[oD:], n x n) and X = [B | H] beside it (ws[oX:]), at y = (q, dq): phi = W q, w = W dq, cos and sin of
-    phi_k - phi_l from those of phi (n of each, not n^2), D = W^T (P cos) W + D_rot, H = W^T (P sin w^2 - g p sin)."""
-    n, oW, oP, op, oR = li[LI_N], li[LI_W], li[LI_P], li[LI_PV], li[LI_DROT]
-    g = lp[0]
-    # ws[0:n] cos phi, [n:2n] sin phi, [2n:3n] w, [3n:4n] P sin w^2 - g p sin phi, [4n:4n+n^2] (P cos) W
+    """D (ws[oD:], n x n) and X = [B | H] beside it (ws[oX:]), at y = (q, dq): phi = W q, w = W dq, D = C0 +
+    sum over the coupled pairs of cos(phi_k - phi_l) Q, H = G sin(phi) + sum P_kl sin(phi_k - phi_l) (W_k w_l^2 -
+    W_l w_k^2) (W^T (P cos) W + D_rot and W^T (P sin w^2 - g p sin) by pairs; cos and sin of n angles)."""
+    n, npair, oW, oC, oG, oE, oQ = li[LI_N], li[LI_NPAIR], li[LI_W], li[LI_C0], li[LI_GW], li[LI_E], li[LI_Q]
+    oH = 3 * n  # ws[0:n] cos phi, [n:2n] sin phi, [2n:3n] w, [3n:4n] H
     for k in range(n):
         a, b = 0.0, 0.0
         for j in range(n):
             a += lp[oW + k * n + j] * y[j]
             b += lp[oW + k * n + j] * y[n + j]
         ws[k], ws[n + k], ws[2 * n + k] = math.cos(a), math.sin(a), b
-    oPW = 4 * n
-    for k in range(n):
-        ck, sk = ws[k], ws[n + k]
-        acc = -g * lp[op + k] * sk
-        for j in range(n):
-            ws[oPW + k * n + j] = 0.0
-        for l in range(n):
-            pkl = lp[oP + k * n + l]
-            cl, sl = ws[l], ws[n + l]
-            acc += pkl * (sk * cl - ck * sl) * ws[2 * n + l] * ws[2 * n + l]
-            pc = pkl * (ck * cl + sk * sl)
-            for j in range(n):
-                ws[oPW + k * n + j] += pc * lp[oW + l * n + j]
-        ws[3 * n + k] = acc
     for i in range(n):
-        for j in range(i, n):
-            acc = lp[oR + i * n + j]
-            for k in range(n):
-                acc += lp[oW + k * n + i] * ws[oPW + k * n + j]
-            ws[oD + i * n + j], ws[oD + j * n + i] = acc, acc
         acc = 0.0
         for k in range(n):
-            acc += lp[oW + k * n + i] * ws[3 * n + k]
+            acc += lp[oG + i * n + k] * ws[n + k]
+        ws[oH + i] = acc
+        for j in range(i, n):
+            ws[oD + i * n + j] = lp[oC + i * n + j]
+    for r in range(npair):
+        k, l = li[LI_SIZE + 1 + 2 * r], li[LI_SIZE + 2 + 2 * r]
+        ck, sk, cl, sl = ws[k], ws[n + k], ws[l], ws[n + l]
+        cp, e = ck * cl + sk * sl, lp[oE + r] * (sk * cl - ck * sl)
+        wk2, wl2 = ws[2 * n + k] * ws[2 * n + k], ws[2 * n + l] * ws[2 * n + l]
+        o = oQ + r * n * n
+        for i in range(n):
+            ws[oH + i] += e * (lp[oW + k * n + i] * wl2 - lp[oW + l * n + i] * wk2)
+            for j in range(i, n):
+                ws[oD + i * n + j] += lp[o + i * n + j] * cp
+    for i in range(n):
+        for j in range(i + 1, n):
+            ws[oD + j * n + i] = ws[oD + i * n + j]
         for j in range(n - 1):
             ws[oX + i * n + j] = 1.0 if j == i - 1 else 0.0
-        ws[oX + i * n + n - 1] = acc
+        ws[oX + i * n + n - 1] = ws[oH + i]
 
 
 def _flat_solve(ws, oA, oX, n, m, pivot):
