@@ -314,11 +314,11 @@ def pack_law(law: tuple) -> tuple[np.ndarray, np.ndarray]:
     return lp, li
 
 
-def _flat_mass_bias(y, lp, li, ws, oD, oX):
+def _flat_mass_bias(y, lp, li, ws, oD, oX, n):
     """D (ws[oD:], n x n) and X = [B | H] beside it (ws[oX:]), at y = (q, dq): phi = W q, w = W dq, D = C0 +
     sum over the coupled pairs of cos(phi_k - phi_l) Q, H = G sin(phi) + sum P_kl sin(phi_k - phi_l) (W_k w_l^2 -
     W_l w_k^2) (W^T (P cos) W + D_rot and W^T (P sin w^2 - g p sin) by pairs; cos and sin of n angles)."""
-    n, npair, oW, oC, oG, oE, oQ = li[LI_N], li[LI_NPAIR], li[LI_W], li[LI_C0], li[LI_GW], li[LI_E], li[LI_Q]
+    npair, oW, oC, oG, oE, oQ = li[LI_NPAIR], li[LI_W], li[LI_C0], li[LI_GW], li[LI_E], li[LI_Q]
     oH = 3 * n  # ws[0:n] cos phi, [n:2n] sin phi, [2n:3n] w, [3n:4n] H
     for k in range(n):
         a, b = 0.0, 0.0
@@ -380,9 +380,9 @@ def _flat_solve(ws, oA, oX, n, m, pivot):
             ws[oX + k * m + j] = acc / ws[oA + k * n + k]
 
 
-def _flat_phase(y, lp, li, ws, orow, ograd):
+def _flat_phase(y, lp, li, ws, orow, ograd, n):
     """(theta, dtheta/dt, dq^T theta'' dq), d theta/dq into ws[orow:] (:func:`_phase` on the flat arrays)."""
-    n, k, oc, oL = li[LI_N], li[LI_K], li[LI_C], li[LI_L]
+    k, oc, oL = li[LI_K], li[LI_C], li[LI_L]
     th, curv = 0.0, 0.0
     for j in range(n):
         ws[orow + j] = lp[oc + j]
@@ -427,18 +427,20 @@ def _flat_bezier(lp, off, deg, i, ws, ops, opt):
     return acc
 
 
-def _flat_law(y, f, u, lp, li, ws, kp, kd):
+def _law_sized(y, f, u, lp, li, ws, kp, kd, dims):
     """f = (dq, ddq) at y = (q, dq) under feedback linearisation at gains (kp, kd), u its input (on q[1:]): the
     equations of :func:`_closed_loop` on flat arrays (lp, li of :func:`pack_law`, ws of li[LI_SIZE] floats), one
-    pass, nothing allocated (equal to it to rounding)."""
-    n, deg, m = li[LI_N], li[LI_DEG], li[LI_N] - 1
+    pass, nothing allocated (equal to it to rounding); n = len(dims), a compile-time constant where ``dims`` is a
+    tuple (:func:`_flat_law`)."""
+    n, deg = len(dims), li[LI_DEG]  # n: a constant where dims is a tuple
+    m = n - 1
     oD, oX = 4 * n + n * n, 4 * n + 2 * n * n
     oG, orow, ops = 4 * n + 3 * n * n, 5 * n + 3 * n * n, 6 * n + 3 * n * n
     opt, oR = ops + deg + 1, ops + 2 * deg + 2
     oA, ograd = oR + m, oR + m + m * m
-    _flat_mass_bias(y, lp, li, ws, oD, oX)
+    _flat_mass_bias(y, lp, li, ws, oD, oX, n)
     _flat_solve(ws, oD, oX, n, n, False)  # X = [D^-1 B | D^-1 H]
-    th, rate, curv = _flat_phase(y, lp, li, ws, orow, ograd)
+    th, rate, curv = _flat_phase(y, lp, li, ws, orow, ograd, n)
     dth = lp[2]
     s, ds = (th - lp[1]) / dth, rate / dth
     ws[ops], ws[opt] = 1.0, 1.0
@@ -469,6 +471,23 @@ def _flat_law(y, f, u, lp, li, ws, kp, kd):
         for j in range(m):
             acc += ws[oX + i * n + j] * u[j]
         f[i], f[n + i] = y[n + i], acc
+
+
+SIZED = (3, 5)
+"""The numbers of coordinates for which :func:`_flat_law` runs a copy of the law compiled for that size (loops of
+known length, unrolled: about 1.7x faster on the three-link robot); any other n runs the copy for any size."""
+
+
+def _flat_law(y, f, u, lp, li, ws, kp, kd):
+    """:func:`_law_sized` with n = li[LI_N] fixed at compile time for the sizes of :data:`SIZED` (the shipped robots:
+    three-link, RABBIT), for any n otherwise."""
+    n = li[LI_N]
+    if n == 3:
+        _law_sized(y, f, u, lp, li, ws, kp, kd, (0, 0, 0))
+    elif n == 5:
+        _law_sized(y, f, u, lp, li, ws, kp, kd, (0, 0, 0, 0, 0))
+    else:
+        _law_sized(y, f, u, lp, li, ws, kp, kd, lp[:n])  # an array: n at run time
 
 
 N_STAGES = _dop.N_STAGES
@@ -752,6 +771,7 @@ if njit is not None:
     _flat_mass_bias, _flat_solve, _flat_phase, _flat_bezier = (
         _jit(fn, inline="always") for fn in (_flat_mass_bias, _flat_solve, _flat_phase, _flat_bezier)
     )
+    _law_sized = _jit(_law_sized, inline="always")  # three copies in _flat_law, one per size
     _flat_law = _jit(_flat_law)
     _dop_step, _locate, _dense, _torque_at, _refine, _sample_step, _dense_peak, run_phase = (
         _jit(fn) for fn in (_dop_step, _locate, _dense, _torque_at, _refine, _sample_step, _dense_peak, run_phase)
