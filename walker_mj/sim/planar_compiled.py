@@ -615,15 +615,24 @@ def _error_norm(K, h, y, y_new, rtol, atol):
     return abs(h) * e5 / math.sqrt((e5 + 0.01 * e3) * y.size)
 
 
-def _initial_step(y, f, span, rtol, atol, lp, li, ws, kp, kd, u):
-    """solve_ivp's starting step (Hairer's, error order 7)."""
-    scale = atol + np.abs(y) * rtol
-    d0, d1 = math.sqrt(np.mean((y / scale) ** 2)), math.sqrt(np.mean((f / scale) ** 2))
+def _initial_step(y, f, span, rtol, atol, lp, li, ws, kp, kd, u, y1, f1):
+    """solve_ivp's starting step (Hairer's, error order 7; loops, no array expressions: y1, f1 work buffers)."""
+    n2 = y.size
+    d0, d1 = 0.0, 0.0
+    for i in range(n2):
+        scale = atol + abs(y[i]) * rtol
+        d0 += (y[i] / scale) ** 2
+        d1 += (f[i] / scale) ** 2
+    d0, d1 = math.sqrt(d0 / n2), math.sqrt(d1 / n2)
     h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
     h0 = min(h0, span)
-    f1 = np.empty(y.size)
-    _flat_law(y + h0 * f, f1, u, lp, li, ws, kp, kd)
-    d2 = math.sqrt(np.mean(((f1 - f) / scale) ** 2)) / h0
+    for i in range(n2):
+        y1[i] = y[i] + h0 * f[i]
+    _flat_law(y1, f1, u, lp, li, ws, kp, kd)
+    d2 = 0.0
+    for i in range(n2):
+        d2 += ((f1[i] - f[i]) / (atol + abs(y[i]) * rtol)) ** 2
+    d2 = math.sqrt(d2 / n2) / h0
     h1 = max(1e-6, h0 * 1e-3) if (d1 <= 1e-15 and d2 <= 1e-15) else (0.01 / max(d1, d2)) ** 0.125
     return min(100.0 * h0, h1, span)
 
@@ -715,7 +724,7 @@ def run_phase(y0, t_max, rtol, atol, lp, li, kp, kd, foot, T, max_steps):
     _flat_law(y0, f, u, lp, li, ws, kp, kd)
     peak = _peak_tau(T, u)
     t, y, y_new, g = 0.0, y0.copy(), np.empty(n2), _height(y0, lp, li, foot)
-    h_abs = _initial_step(y0, f, t_max, rtol, atol, lp, li, ws, kp, kd, u)
+    h_abs = _initial_step(y0, f, t_max, rtol, atol, lp, li, ws, kp, kd, u, ys, y_new)
     for _ in range(max_steps):
         rejected = False
         while True:
