@@ -10,7 +10,13 @@ flat float arrays so that numba compiles it for any n = 2 N + 1:
 with the phase theta = c q + g(q) of :mod:`walker_mj.gait.planar_phase` (the hip line's angle), r = d theta/dq and
 k = dq^T (d^2 theta/dq^2) dq (g = 0, r = c, k = 0 for the linear phase: ``L`` empty).
 
-The same equations as the reference, so the two agree to rounding (tests/test_planar_fast.py).
+The same equations as the reference, so the two agree to rounding (tests/test_planar_fast.py).  They are written
+twice here: :func:`_closed_loop` and :func:`_io_map` on the law's arrays (:attr:`CompiledHZD.law`, the controller's
+and the compiled MuJoCo ticks' law), and :func:`_flat_law`, the ideal phase's, on one float and one integer array
+(:func:`pack_law`: the mass matrix's constant part and its coupled pairs' coefficients computed once, the Bezier
+coefficients times their binomials) and one work buffer per phase: cos and sin of n angles, no powers, nothing
+allocated per evaluation, and loops of known length where n is one of :data:`SIZED` (a copy of the law compiled for
+that n).  The two agree to 1e-13 (tests/test_planar_fast.py).
 
 :func:`run_phase` integrates a whole single-support phase under that law without returning to Python:
 DOP853 (Hairer's 8(5,3) pair, its coefficients read from scipy) with solve_ivp's error norm, step-size
