@@ -76,15 +76,10 @@ def test_compiled_phase_reports_no_touchdown_like_the_reference(rabbit):
         assert walk.status == "no touchdown" and walk.periods == []
 
 
-def _any_size(y, f, u, lp, li, ws, kp, kd):
-    """The flat law's copy for any n (what a robot of another size runs)."""
-    planar_compiled._law_sized(y, f, u, lp, li, ws, kp, kd, lp[: li[planar_compiled.LI_N]])
-
-
 def test_flat_law_equals_the_compiled_law(rabbit):
-    """The ideal phase's flat law (pack_law, the copies compiled for n = 3 and n = 5 and the copy for any n) gives
-    _closed_loop's u and ddq to 1e-12 relative at random states, RABBIT with the hip line's phase too (its nonlinear
-    part), and dq unchanged in f[:n]."""
+    """The ideal phase's flat law (pack_law; the copy compiled for n = 3 on the three-link robot, the copy for any n
+    on RABBIT, with the hip line's phase too: its nonlinear part) gives _closed_loop's u and ddq to 1e-12 relative at
+    random states, and dq unchanged in f[:n]."""
     hzd5 = rabbit[0]
     leg = PlanarHZD(hzd5.model, hzd5.alpha, hzd5.theta_plus, hzd5.theta_minus, np.eye(5)[0], leg=(0.4, 0.4))
     rng = np.random.default_rng(3)
@@ -96,9 +91,8 @@ def test_flat_law_equals_the_compiled_law(rabbit):
             q = hzd.surface(np.array(hzd.theta_plus + rng.uniform() * hzd.dtheta))[0] + 0.05 * rng.normal(size=n)
             y = np.concatenate([q, rng.normal(size=n)])
             u_ref, ddq_ref = fast.closed_loop(y[:n], y[n:], 3200.0, 320.0)
-            for law in (planar_compiled._flat_law, _any_size):  # the copy for this n, the copy for any n
-                f, u = np.empty(2 * n), np.empty(n - 1)
-                law(y, f, u, lp, li, ws, 3200.0, 320.0)
-                assert np.array_equal(f[:n], y[n:])
-                assert np.abs(u - u_ref).max() <= 1e-12 * max(1.0, np.abs(u_ref).max())
-                assert np.abs(f[n:] - ddq_ref).max() <= 1e-12 * max(1.0, np.abs(ddq_ref).max())
+            f, u = np.empty(2 * n), np.empty(n - 1)
+            planar_compiled._flat_law(y, f, u, lp, li, ws, 3200.0, 320.0)
+            assert np.array_equal(f[:n], y[n:])
+            assert np.abs(u - u_ref).max() <= 1e-12 * max(1.0, np.abs(u_ref).max())
+            assert np.abs(f[n:] - ddq_ref).max() <= 1e-12 * max(1.0, np.abs(ddq_ref).max())

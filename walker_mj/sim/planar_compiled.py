@@ -15,7 +15,7 @@ twice here: :func:`_closed_loop` and :func:`_io_map` on the law's arrays (:attr:
 and the compiled MuJoCo ticks' law), and :func:`_flat_law`, the ideal phase's, on one float and one integer array
 (:func:`pack_law`: the mass matrix's constant part and its coupled pairs' coefficients computed once, the Bezier
 coefficients times their binomials) and one work buffer per phase: cos and sin of n angles, no powers, nothing
-allocated per evaluation, and loops of known length where n is one of :data:`SIZED` (a copy of the law compiled for
+allocated per evaluation, and loops of known length where n is in :data:`SIZED` (a copy of the law compiled for
 that n).  The two agree to 1e-13 (tests/test_planar_fast.py).
 
 :func:`run_phase` integrates a whole single-support phase under that law without returning to Python:
@@ -479,19 +479,18 @@ def _law_sized(y, f, u, lp, li, ws, kp, kd, dims):
         f[i], f[n + i] = y[n + i], acc
 
 
-SIZED = (3, 5)
+SIZED = (3,)
 """The numbers of coordinates for which :func:`_flat_law` runs a copy of the law compiled for that size (loops of
-known length, unrolled: about 1.7x faster on the three-link robot); any other n runs the copy for any size."""
+known length, unrolled: about 1.6x faster on the three-link robot); any other n runs the copy for any size (each
+sized copy costs about 5 s of cold compile here: RABBIT's n = 5 has none)."""
 
 
 def _flat_law(y, f, u, lp, li, ws, kp, kd):
-    """:func:`_law_sized` with n = li[LI_N] fixed at compile time for the sizes of :data:`SIZED` (the shipped robots:
-    three-link, RABBIT), for any n otherwise."""
+    """:func:`_law_sized` with n = li[LI_N] fixed at compile time for the sizes of :data:`SIZED` (the seed's
+    three-link walker), for any n otherwise."""
     n = li[LI_N]
     if n == 3:
         _law_sized(y, f, u, lp, li, ws, kp, kd, (0, 0, 0))
-    elif n == 5:
-        _law_sized(y, f, u, lp, li, ws, kp, kd, (0, 0, 0, 0, 0))
     else:
         _law_sized(y, f, u, lp, li, ws, kp, kd, lp[:n])  # an array: n at run time
 
@@ -786,7 +785,7 @@ if njit is not None:
     _flat_mass_bias, _flat_solve, _flat_phase, _flat_bezier = (
         _jit(fn, inline="always") for fn in (_flat_mass_bias, _flat_solve, _flat_phase, _flat_bezier)
     )
-    _law_sized = _jit(_law_sized, inline="always")  # three copies in _flat_law, one per size
+    _law_sized = _jit(_law_sized, inline="always")  # two copies in _flat_law: n = 3 and any n
     _flat_law = _jit(_flat_law)
     _dop_step, _locate, _dense, _torque_at, _refine, _sample_step, _dense_peak, run_phase = (
         _jit(fn) for fn in (_dop_step, _locate, _dense, _torque_at, _refine, _sample_step, _dense_peak, run_phase)
