@@ -20,19 +20,30 @@ Mechanical diagnosis, per point:
   designed orbit (every engine's :func:`~walker_mj.sim.outcome.classify_orbit` against the
   gait's fixed point) is ``other_orbit``; ``regular`` says whether it repeats at all
   (period spread <= 0.5 %).
+
+That is the full point, the closed form's (the isolated impact and the momenta are the three-link model's): the
+map's fallback (:func:`walker_mj.robust.sweeps.closed_form_reason`) for the three-link gaits, whose walks use the
+impact-aware outputs.  Any other gait (:func:`generic_point`, a robot of any layout) measures the walk only: the
+mean period and dq1- of the last ``tail`` steps against the designed orbit, the per-step period spread, the peak
+motor torque and the loop's status.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 
 import numpy as np
 
+from walker_mj import engines
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.study import backend
 from walker_mj.gait.gaitfile import Gait, default_gait
+from walker_mj.gait.robot_gait import as_robot_gait, robot_gait
+from walker_mj.robot import load_robot
 from walker_mj.sim.outcome import OrbitReference, OrbitRule, classify_orbit, completed
+from walker_mj.walk.rules import WalkOptions
 
 
 def load_gait(spec: str):
@@ -219,3 +230,68 @@ def failed_point(task: dict, message: str) -> dict:
         "impact": {"error": message},
         "walk": {"error": message, "walked": False, "steps": 0, "regular": False},
     }
+
+
+# ---------------------------------------------------------------- the generic point (any robot)
+def map_gait(spec):
+    """The gait of a generic map's task: a gait as it is (a three-link one through :func:`as_robot_gait`), or its
+    JSON-able spec ``{"robot", "gait", "other_robot"}`` (a journal's task: the robot's name or file, the gait's name
+    or file), resolved once per process as ``--robot`` and ``--gait`` are (:func:`robot_gait`)."""
+    if isinstance(spec, dict):
+        return _resolved(str(spec["robot"]), str(spec["gait"]), bool(spec.get("other_robot")))
+    return as_robot_gait(spec)
+
+
+@functools.lru_cache(maxsize=4)
+def _resolved(robot: str, gait: str, other_robot: bool):
+    return robot_gait(load_robot(robot), gait, allow_other_robot=other_robot)
+
+
+def generic_failed(task: dict, message: str) -> dict:
+    """The result of a generic point whose worker died (``task``: :func:`generic_point`'s kwargs): its error."""
+    return {"axis": task.get("axis", ""), "value": task.get("value"), "point": dict(task["point"]), "error": message}
+
+
+def _tail(run, key: str, tail: int) -> float:
+    values = run.column(key)
+    return float(np.mean(values[-tail:])) if values.size >= tail else math.nan
+
+
+def walk_figures(gait, run, n_steps: int, tail: int) -> dict:
+    """A walk's figures against the designed orbit (see the module docstring)."""
+    ref = gait.reference()
+    per, dq1 = _tail(run, "period", tail), _tail(run, "dq1_minus", tail)
+    last = run.column("period")[-tail:]
+    return {
+        "status": run.status,
+        "message": run.message,
+        "steps": run.n_steps,
+        "walked": completed(run.status) and run.n_steps >= n_steps,
+        "period": per,
+        "period_rel_error": per / ref.period - 1.0,
+        "dq1_minus_rel_error": dq1 / ref.dq1_minus - 1.0,
+        "period_spread": float((last.max() - last.min()) / last.mean()) if last.size >= tail else math.nan,
+        "peak_torque": float(max(s.peak_torque for s in run.steps)) if run.steps else math.nan,
+    }
+
+
+def generic_point(gait_spec, point: dict, n_steps: int, tail: int, axis: str = "", value=None) -> dict:
+    """One point of the generic map (a picklable task; ``gait_spec``: the gait itself): walked by the registered
+    MuJoCo engine on the robot's generated MJCF from the gait's post-impact state, feedback linearisation at the
+    gait's gains, measured against the designed orbit (:func:`walk_figures`); a walk that cannot run is recorded as
+    its ``error``."""
+    gait = map_gait(gait_spec)
+    t0 = time.perf_counter()
+    out = {"axis": axis, "value": value, "point": dict(point)}
+    try:
+        st = backend.settings(point)
+        run = engines.get("mujoco").run(
+            gait, n_steps, settings=st, gains=gait.default_gains, options=WalkOptions(record_traj=False)
+        )
+        out["walk"] = walk_figures(gait, run, n_steps, tail)
+        eff = run.info.get("mujoco", {})
+        out["effective"] = {"name": st.name, "warnings": list(eff.get("warnings", []))}
+    except Exception as exc:  # noqa: BLE001 - a setting MuJoCo cannot run is a result of the map, not a crash
+        out["error"] = f"{type(exc).__name__}: {exc}"
+    out["wall_time"] = time.perf_counter() - t0
+    return out
