@@ -36,6 +36,7 @@ import numpy as np
 
 from scipy.integrate._ivp import dop853_coefficients as _dop
 
+from walker_mj.control.correction import hermite_basis as _hermite
 from walker_mj.gait.bezier import bezier_derivative_coefficients
 from walker_mj.sim.records import ARM_DISTANCE
 
@@ -292,11 +293,14 @@ def point_xz(coef, W, q):
     return x, z
 
 
-LI_N, LI_K, LI_DEG, LI_NPAIR, LI_W, LI_C0, LI_GW, LI_E, LI_Q, LI_C, LI_L, LI_A0, LI_A1, LI_A2, LI_SIZE = range(15)
+LI_N, LI_K, LI_DEG, LI_NPAIR, LI_W, LI_C0, LI_GW, LI_E, LI_Q, LI_C, LI_L, LI_A0, LI_A1, LI_A2, LI_CORR, LI_SIZE = range(
+    16
+)
 """The flat law's integer layout ``li``: n, the phase leg's link count k, the Bezier degree M, the number of coupled
 pairs (k < l with P_kl != 0), then the offsets in ``lp`` of W (n, n), C0 = D_rot + W^T diag(P) W (n, n), G (n, n:
 G_ik = -g p_k W_ki), the pairs' P_kl, Q (pairs, n, n: Q_ij = P_kl (W_ki W_lj + W_li W_kj)), c (n), L (k), the
 outputs' Bezier coefficients times the binomials C(M, j), C(M - 1, j), C(M - 2, j) ((n - 1) rows of M + 1, M, M - 1);
+the impact-aware correction's slots (:func:`arm_correction`: armed (0/1), s0, 1/L, e (n - 1), v L (n - 1));
 li[LI_SIZE]: the work buffer's size; the pairs (k, l) from li[LI_SIZE + 1] on.  ``lp[0:3]`` = (g, theta+, dtheta)."""
 
 
@@ -312,12 +316,23 @@ def pack_law(law: tuple) -> tuple[np.ndarray, np.ndarray]:
     Q = np.array([P[k, l] * (np.outer(W[k], W[l]) + np.outer(W[l], W[k])) for k, l in pairs]).reshape(-1, n, n)
     E = np.array([P[k, l] for k, l in pairs])
     coef = [a * np.array([math.comb(a.shape[1] - 1, j) for j in range(a.shape[1])]) for a in (a0, a1, a2)]
-    parts = [np.array([g, tp, dth]), W, C0, G, E, Q, c, L, *coef]
+    parts = [np.array([g, tp, dth]), W, C0, G, E, Q, c, L, *coef, np.zeros(3 + 2 * (n - 1))]
     offsets = np.cumsum([0] + [x.size for x in parts])
     work = 6 * n + 3 * n * n + 2 * (deg + 1) + (n - 1) + (n - 1) ** 2 + max(L.size, 1)
     li = np.array([n, L.size, deg, len(pairs), *offsets[1:-1], work, *np.ravel(pairs)], dtype=np.int64)
     lp = np.concatenate([np.ravel(x) for x in parts]).astype(np.float64)
     return lp, li
+
+
+def arm_correction(lp: np.ndarray, li: np.ndarray, packed: np.ndarray | None) -> None:
+    """Write the impact-aware correction ``packed`` ([s0, 1/L, e, v L]: :meth:`~walker_mj.control.correction.Correction.packed`)
+    into the flat law's slots, or unarm it (None): the flat law then runs on b(s) + p(s) until s_c."""
+    o = li[LI_CORR]
+    if packed is None:
+        lp[o] = 0.0
+        return
+    lp[o] = 1.0
+    lp[o + 1 : o + 1 + packed.size] = packed
 
 
 def _flat_mass_bias(y, lp, li, ws, oD, oX, n):
@@ -460,10 +475,18 @@ def _law_sized(y, f, u, lp, li, ws, kp, kd, dims):
         for k in range(n):
             acc += ws[orow + k] * ws[oX + k * n + j]
         ws[oG + j] = acc
+    oc = li[LI_CORR]
+    armed = lp[oc] != 0.0
+    h00, h10, d00, d10, e00, e10 = _hermite(s, lp[oc + 1], lp[oc + 2]) if armed else (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     for i in range(m):
         b = _flat_bezier(lp, li[LI_A0], deg, i, ws, ops, opt)
         db = _flat_bezier(lp, li[LI_A1], deg - 1, i, ws, ops, opt) / dth
         ddb = _flat_bezier(lp, li[LI_A2], deg - 2, i, ws, ops, opt)
+        if armed:  # the corrected constraint b(s) + p(s) (control/correction.py: Morris and Grizzle)
+            e, w = lp[oc + 3 + i], lp[oc + 3 + m + i]
+            b += e * h00 + w * h10
+            db += (e * d00 + w * d10) / dth
+            ddb += e * e00 + w * e10
         r = ws[oX + (i + 1) * n + n - 1] - db * cH + ddb * ds * ds + db * curv  # J D^-1 H + b'' ds^2 + b' k
         r -= kp * (y[i + 1] - b) + kd * (y[n + i + 1] - db * rate)  # - kp y - kd dy
         ws[oR + i] = r
@@ -771,6 +794,7 @@ def _jit(fn, **options):
 
 
 if njit is not None:
+    _hermite = _jit(_hermite, inline="always")
     # the phase's small helpers are inlined into their callers (fewer libraries to link: compiles faster)
     _error_norm, _initial_step, _height, _peak_tau, _finite = (
         _jit(fn, inline="always") for fn in (_error_norm, _initial_step, _height, _peak_tau, _finite)
@@ -834,9 +858,12 @@ class CompiledHZD:
         rtol: float,
         atol: float,
         max_steps: int = 100_000,
+        correction: np.ndarray | None = None,
     ) -> tuple[int, float, np.ndarray, float]:
-        """:func:`run_phase` from (q0, dq0): (outcome, duration [s], state (q, dq) at the end, peak |tau| [N m])."""
+        """:func:`run_phase` from (q0, dq0): (outcome, duration [s], state (q, dq) at the end, peak |tau| [N m]);
+        ``correction``: the step's impact-aware correction, packed (:func:`arm_correction`), or None."""
         y0 = np.ascontiguousarray(np.concatenate([q0, dq0]), dtype=float)
+        arm_correction(self._lp, self._li, correction)
         return run_phase(
             y0,
             float(t_max),

@@ -137,9 +137,11 @@ def simulate_planar(
     atol: float = 1e-10,
     method: str = "auto",
     controller=None,
+    correction: np.ndarray | None = None,
 ) -> PlanarWalk:
     """Walk ``steps`` steps from (q0, dq0) at the start of a step (``controller``: u(q, dq) on q[1:]
-    instead of the feedback-linearising law at (kp, kd))."""
+    instead of the feedback-linearising law at (kp, kd); ``correction``: one step's impact-aware correction, packed,
+    in the compiled law)."""
     if not isinstance(steps, int) or steps < 1:
         raise ValueError(f"steps must be a positive integer, got {steps!r}")
     for name, v in (("kp", kp), ("kd", kd), ("max_step_time", max_step_time)):
@@ -151,10 +153,12 @@ def simulate_planar(
         raise ValueError(f"q0 and dq0 must have shape ({n},)")
     walk = PlanarWalk(status="ok")
     fast = _compiled(hzd, method) if controller is None else None
+    if correction is not None and (fast is None or steps != 1):
+        raise ValueError("correction: one step of the compiled law only (else give the controller)")
     if fast is not None:  # the whole phase compiled
 
         def phase(y0):
-            outcome, t, y, peak = fast.phase(y0[:n], y0[n:], kp, kd, max_step_time, rtol, atol)
+            outcome, t, y, peak = fast.phase(y0[:n], y0[n:], kp, kd, max_step_time, rtol, atol, correction=correction)
             return _OUTCOMES[outcome], t, y, peak
     else:
         law = closed_loop_law(hzd, kp, kd, method, controller)

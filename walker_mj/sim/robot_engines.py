@@ -69,10 +69,24 @@ def run_ideal(gait, steps: int, ctrl, progress=None, start=None, settings=None) 
     fall = path_fall(gait, WalkOptions())
     for k in range(0 if fall else check_steps(steps)):
         ctrl.on_impact(q, dq)  # each step starts from a post-impact state, as in the walking loop
-        # the HZD law's compiled phase; while its impact-aware correction is armed, the controller's law (solve_ivp)
-        law = None if plain and getattr(ctrl, "correction", None) is None else ctrl
+        # the HZD law's compiled phase (its impact-aware correction armed in it), else the controller's law (solve_ivp)
+        corr = getattr(ctrl, "corr_packed", None) if plain else None
+        compiled = plain and ctrl.compiled is not None and opts["method"] != "reference"
+        law = None if plain and (corr is None or compiled) else ctrl
         w = simulate_planar(
-            hzd, q, dq, 1, kp, kd, gait.mu, opts["t_max_step"], opts["rtol"], opts["atol"], opts["method"], law
+            hzd,
+            q,
+            dq,
+            1,
+            kp,
+            kd,
+            gait.mu,
+            opts["t_max_step"],
+            opts["rtol"],
+            opts["atol"],
+            opts["method"],
+            law,
+            correction=corr if law is None else None,
         )
         saturation.step_done()
         starts.append((q, dq))
