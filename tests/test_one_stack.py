@@ -207,3 +207,26 @@ def test_as_robot_gait_walks_a_library_gait_on_the_generic_stack():
     assert generic.status == closed.status == "ok"
     for a, b in zip(generic.steps, closed.steps):
         assert abs(a.period - b.period) <= 1e-8 * b.period
+
+
+def test_the_corrected_compiled_phase_walks_the_closed_forms_perturbed_steps():
+    """Off the orbit (post-impact rates x1.03) the impact-aware correction is armed at every impact: the generic
+    engine's compiled phase (the correction inside the flat law) gives the closed form's periods and dq1- to 1e-9
+    relative and its dense peak torques to 1e-5 N m over 4 steps, and equals its own solve_ivp reference's periods."""
+    from walker_mj import engines
+    from walker_mj.gait.robot_gait import as_robot_gait
+    from walker_mj.sim.ideal import simulate_ideal
+
+    g = walker_mj.load_gait("default")
+    rg = as_robot_gait(g)
+    q, dq = rg.post_impact_state()
+    start = (q, 1.03 * dq)
+    ideal = engines.get("ideal")
+    fast = ideal.run(rg, 4, gains=rg.default_gains, start=start)
+    ref = ideal.run(rg, 4, gains=rg.default_gains, start=start, settings={"method": "reference"})
+    closed = simulate_ideal(g.model(), g.controller(), *start, 4)
+    assert fast.n_steps == ref.n_steps == closed.n_steps == 4
+    for a, b, c in zip(fast.steps, ref.steps, closed.steps):
+        assert a.period == pytest.approx(b.period, rel=1e-9) and a.period == pytest.approx(c.period, rel=1e-9)
+        assert a.dq1_minus == pytest.approx(c.dq1_minus, rel=1e-9)
+        assert a.peak_torque == pytest.approx(c.peak_torque, abs=1e-5)
