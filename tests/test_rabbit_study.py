@@ -1,5 +1,7 @@
-"""``walker-mj study --robot rabbit`` (issue 30, item 4): a described robot's settings map, each point walked by the
-registered MuJoCo engine and measured against the designed orbit; a walk off that orbit is never ``ok``."""
+"""``walker-mj study --robot rabbit`` (issue 30, item 4): a described robot's settings map, the same map and measures
+as the seed's walker's (:func:`walker_mj.study.measure.measure_point`): each point walked by the registered MuJoCo
+engine and measured against the designed orbit (a walk off that orbit is never ``ok``), and its isolated impact
+against the model's impact map."""
 
 from __future__ import annotations
 
@@ -7,33 +9,34 @@ import json
 
 import pytest
 
-import walker_mj
 from walker_mj.cli.main import main
-from walker_mj.gait.robot_gait import robot_gait
-from walker_mj.study.map_report import GENERIC_FILES as FILES
-from walker_mj.study.measure import generic_point as robot_point
+from walker_mj.study.map_report import OUTPUTS as FILES
+from walker_mj.study.measure import measure_point
 
-
-@pytest.fixture(scope="module")
-def gait():
-    return robot_gait(walker_mj.load_robot("rabbit"))
+RABBIT = {"robot": "rabbit", "other_robot": False}
 
 
 @pytest.mark.parametrize(
     "preset,on_orbit", [("matched", True), ("mujoco-default", False)], ids=["matched", "mujoco-default"]
 )
-def test_a_point_is_ok_only_on_the_designed_orbit(gait, preset, on_orbit):
+def test_a_point_is_ok_only_on_the_designed_orbit(preset, on_orbit):
     """12 steps, last 4: at the matched contact the period is the designed one within 1 % and the walk is ok; at
-    MuJoCo's defaults it settles more than 1 % off (measured +42 %) and the status says other_orbit, not ok."""
-    r = robot_point(gait, {"preset": preset}, 12, 4, "preset", preset)
-    w = r["walk"]
+    MuJoCo's defaults it settles more than 1 % off (measured +42 %) and the status is not ok.  The isolated impact:
+    the rigid map keeps the angular momentum about the contact point (ratio 1 to 1e-9), the matched contact's dq+ is
+    the map's within 2 % (measured 0.7 %) and MuJoCo's defaults' (20 ms contact) is worse; the loaded stance foot sinks
+    into the soft floor (measured 0.097 mm matched, 0.50 mm at MuJoCo's defaults)."""
+    r = measure_point("default", {"preset": preset}, 12, 4, "preset", preset, **RABBIT)
+    w, im = r["walk"], r["impact"]
     assert w["walked"] and w["steps"] == 12
     assert (abs(w["period_rel_error"]) < 0.01) == on_orbit
     assert (w["status"] == "ok") == on_orbit, w["message"]
+    assert abs(im["ratio_ideal"] - 1.0) < 1e-9
+    assert (im["dq_plus_error"] < 0.02) == on_orbit, im
+    assert 0.0 < w["stance_sink"] < 0.01, w["stance_sink"]  # the loaded foot is in the soft floor, by under 1 cm
 
 
 @pytest.mark.parametrize(
-    "extra,word", [(["--gaits", "default,rabbit_frost"], "one gait"), (["--engine", "mjwarp"], "MuJoCo")]
+    "extra,word", [(["--gaits", "default,no_such_gait"], "no_such_gait"), (["--engine", "mjwarp"], "MuJoCo")]
 )
 def test_refused_in_one_line(extra, word, tmp_path, capsys):
     out = tmp_path / "m"
@@ -55,20 +58,22 @@ def test_cli_quick_map_of_rabbit(tmp_path):
     assert not [r for r in doc["results"] if "error" in r]
 
 
-def test_the_generic_map_resumes_its_journal(tmp_path):
+def test_the_map_of_a_described_robot_resumes_its_journal(tmp_path):
     """RABBIT's quick map (3 steps) with a journal holding every point but the last: those points are read back
     as journaled (marked results no walk returns), only the last one is walked (a real status), and the document
     says how many were resumed."""
     from walker_mj.runner.journal import Journal
-    from walker_mj.study.settings_map import build_tasks, run_generic_map
+    from walker_mj.study.settings_map import build_tasks, dedupe, run_map
 
-    spec = {"robot": "rabbit", "gait": "default", "other_robot": False}
-    todo = build_tasks([spec], True, 3, 2)
+    todo, _ = dedupe(build_tasks(["default"], True, 3, 2, robot=RABBIT))
     journal = Journal(tmp_path / "points.jsonl", todo, "settings map", False)
     for i, task in enumerate(todo[:-1]):
-        journal.record(i, {"axis": task["axis"], "value": task["value"], "point": task["point"], "marker": i})
-    doc = run_generic_map(spec, True, False, 3, 2, 1, False, journal=tmp_path / "points.jsonl", resume=True)
-    assert doc["n_resumed"] == len(todo) - 1 and doc["n_points"] == len(todo)
-    assert [r.get("marker") for r in doc["results"][:-1]] == list(range(len(todo) - 1))
-    last = doc["results"][-1]
-    assert "marker" not in last and last["walk"]["steps"] == 3, last
+        journal.record(i, {"gait": "default", "axis": task["axis"], "value": task["value"], "marker": i})
+    doc = run_map(
+        ["default"], True, 3, 2, jobs=1, progress=False, journal=tmp_path / "points.jsonl", resume=True, robot=RABBIT
+    )
+    assert doc["n_resumed"] == len(todo) - 1 and doc["n_measured"] == len(todo)
+    measured = [r for r in doc["results"] if not r["shared"]]
+    assert [r.get("marker") for r in measured[:-1]] == list(range(len(todo) - 1))
+    last = measured[-1]
+    assert "marker" not in last and last["walk"]["steps"] == 3 and doc["identity"]["robot"] == "rabbit", last

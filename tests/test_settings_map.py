@@ -7,6 +7,7 @@ import mujoco
 import numpy as np
 import pytest
 
+import walker_mj
 from walker_mj.cli.main import main
 from walker_mj.study import backend
 from walker_mj.study.map_report import write_report
@@ -18,6 +19,11 @@ from walker_mj.util.atomic import OutputExistsError
 def quick_map():
     """The quick map of the default gait: 10-step walks, steady state over the last 4."""
     return run_map(["default"], quick=True, n_steps=10, tail=4, jobs=2, progress=False)
+
+
+def _effective(point):
+    """What MuJoCo runs at ``point`` in the seed's walker's generated MJCF (the map's walker)."""
+    return backend.effective_of(backend.robot_walker(point, walker_mj.load_robot("three-link")))
 
 
 def _axis(mp, name):
@@ -75,13 +81,13 @@ def test_clamp_reported_where_tc_below_two_timesteps(quick_map):
     assert rows[1e-3]["timeconst_requested"] == pytest.approx(5e-4)
     assert not rows[2e-4]["clamped"]
     assert any(c["timestep"] == pytest.approx(1e-3) for c in quick_map["clamped"])
-    eff = backend.effective({"solref": [2e-4, 6.0]})
+    eff = _effective({"solref": [2e-4, 6.0]})
     assert eff["clamped"] and eff["timeconst_effective"] == pytest.approx(4e-4)
 
 
 def test_control_period_is_whole_physics_steps():
     """At a 2 ms timestep the 1 ms control period cannot hold: it becomes one physics step, and says so."""
-    eff = backend.effective({"timestep": 2e-3})
+    eff = _effective({"timestep": 2e-3})
     assert eff["substeps"] == 1 and eff["control_dt"] == pytest.approx(2e-3) and eff["control_dt_rounded"]
 
 
@@ -92,7 +98,7 @@ def test_mujoco_default_preset_is_mujocos_own():
     assert md.timestep == m.opt.timestep and md.impratio == m.opt.impratio
     assert md.solref == pytest.approx(m.geom_solref[0]) and md.solimp == pytest.approx(m.geom_solimp[0])
     assert md.friction == m.geom_friction[0, 0] and md.noslip_iterations == m.opt.noslip_iterations
-    assert backend.effective({"preset": "mujoco-default"})["timeconst_effective"] == pytest.approx(m.geom_solref[0][0])
+    assert _effective({"preset": "mujoco-default"})["timeconst_effective"] == pytest.approx(m.geom_solref[0][0])
 
 
 def test_angular_momentum_about_contact(quick_map):
@@ -144,31 +150,24 @@ def test_bad_gait_name_is_one_error_line(tmp_path, capsys):
     assert rc == 2 and "speed_9.99.json" in err and not (tmp_path / "m").exists()
 
 
-@pytest.mark.parametrize("point", [{}, {"solref": [5e-4, 1.0]}, {"foot_radius": 0.02}])
-def test_angular_momentum_agrees_with_the_analytic_model(point):
-    """The map's L+/L- (MuJoCo's subtree momenta about the contact point) equals the analytic model's
-    angular momentum of MuJoCo's final state (rates, foot velocity, foot displacement) to 0.01 %."""
+@pytest.mark.parametrize("point", [{}, {"solref": [5e-4, 1.0]}])
+def test_angular_momentum_agrees_with_the_closed_form_oracle(point):
+    """The map's L- (MuJoCo's subtree momenta of the generated MJCF about the floor point below the impacting 1 mm
+    foot sphere) equals the closed-form oracle's angular momentum of the pre-impact state about the swing foot,
+    ``ThreeLinkModel.angular_momentum``, to 1e-4 (the sphere's centre is 1 mm off the foot point); the rigid
+    map's ratio is 1 to 1e-9 and MuJoCo's loss is within 20 % of what gravity's moment explains."""
     from walker_mj.gait.gaitfile import default_gait
     from walker_mj.model.three_link import ThreeLinkModel
-    from walker_mj.study.measure import impact_momentum
+    from walker_mj.study.measure import map_gait
+    from walker_mj.study.robot_impact import isolated_impact
 
-    g = default_gait()
-    res = backend.impact(g, point)
-    im = impact_momentum(g, point, res)
-    w = backend.walker(point, g.params)
-    m, d = w.model, w.data
-    w.set_foot_collision(0, False)
-    w.set_resting_state(g.q_minus, g.dq_minus)  # the impact's start, as the map's measure makes it
-    c = d.geom_xpos[w.foot_geom[1]][0]
-    while d.time < res.trace["t_end"] - 1e-12:
-        mujoco.mj_step(m, d)
-    model = ThreeLinkModel(g.params)
-    q, dq, foot, fv = w.seed_state(1)
-    vcom = fv + np.einsum("n,nij,j->i", model._mass_vec, model._jacobians(q), dq) / g.params.m_total
-    p = g.params.m_total * vcom
-    rel = foot - np.array([c, 0.0])
-    L_end = model.angular_momentum(q, dq, base_velocity=fv) + rel[0] * p[1] - rel[1] * p[0]
-    assert abs(L_end / im["L_minus"] - im["ratio_mujoco"]) < 1e-4
+    g = map_gait("default")
+    im = isolated_impact(g, backend.settings(point))
+    oracle = ThreeLinkModel(default_gait().params)
+    L = oracle.angular_momentum(g.q_minus, g.dq_minus, about=oracle.swing_foot(g.q_minus))
+    assert abs(im["L_minus"] / L - 1.0) < 1e-4, (im["L_minus"], L)
+    assert abs(im["ratio_ideal"] - 1.0) < 1e-9
+    assert abs((1.0 - im["ratio_mujoco"]) - (1.0 - im["ratio_gravity"])) < 0.2 * (1.0 - im["ratio_mujoco"])
 
 
 def test_report_says_which_points_were_resumed():

@@ -16,11 +16,10 @@ import sys
 from pathlib import Path
 import subprocess
 
-from walker_mj.cli.common import job_count, pos_int, resolve_robot_gait, step_count
+from walker_mj.cli.common import THREE_LINK, job_count, pos_int, step_count
 from walker_mj.cli.runner_args import add_runner_args
 from walker_mj.engines import names as engine_names
 from walker_mj.exceptions import WalkerError
-from walker_mj.robust.sweeps import closed_form_reason
 from walker_mj.util.machine import command_wall_time, cpu_text
 
 
@@ -37,9 +36,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--gaits",
         default=None,
-        help="comma-separated gaits: 'default', library names such as speed-0.40 or files such as "
-        "speed_0.40.json "
-        "(default: default, speed_0.40, speed_0.80, speed_1.00)",
+        help="comma-separated gaits of --robot: for the three-link walker 'default', library names such as "
+        "speed-0.40 or files such as speed_0.40.json (default: default, speed_0.40, speed_0.80, speed_1.00); for a "
+        "described robot 'default' (its shipped gait, the default), a shipped gait's name or gait files",
     )
     p.add_argument("--steps", type=step_count, default=None, help="steps per walk (default 24; --quick 12)")
     p.add_argument(
@@ -80,20 +79,28 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def _gaits(text: str | None, quick: bool) -> list[str]:
+def _gaits(text: str | None, quick: bool, robot: str, other_robot: bool = False) -> list[str]:
+    """The map's gait names of ``robot`` (checked: an unknown gait, or one not of ``robot``'s physics without
+    ``other_robot``, is one line before any work)."""
     from walker_mj.gait.library import gait_dir
     from walker_mj.study.grid import MAP_GAITS
 
     if text is None:
-        return ["default"] if quick else list(MAP_GAITS)
+        text = "default" if quick or robot != THREE_LINK else ",".join(MAP_GAITS)
     names = [t.strip() for t in text.split(",") if t.strip()]
+    if not names:
+        raise WalkerError("--gaits is empty")
+    if robot != THREE_LINK:  # a described robot's gaits: its names and files, resolved (checked) here
+        from walker_mj.study.measure import map_gait  # the generic stack: numpy and the model, not at CLI start
+
+        for n in names:
+            map_gait(n, robot, other_robot)
+        return names
     # library names as everywhere else on the command line: speed-0.40 is the file speed_0.40.json
     names = [f"speed_{n[6:]}.json" if n.startswith("speed-") else n for n in names]
     for n in names:
         if n != "default" and not (gait_dir() / n).is_file():
             raise WalkerError(f"unknown map gait {n!r} (use 'default' or a file in {gait_dir()})")
-    if not names:
-        raise WalkerError("--gaits is empty")
     return names
 
 
@@ -128,66 +135,12 @@ def check_map_engine(name: str) -> None:
         )
 
 
-def generic_gait(args: argparse.Namespace):
-    """``(gait, spec)`` of the generic map (any robot: ``--robot``'s gait, the first of ``--gaits``, default its
-    shipped one; ``spec`` the JSON-able task :func:`~walker_mj.study.measure.map_gait` resolves), or None where the
-    map is the closed form's: the three-link gaits, whose walks use the impact-aware outputs and whose points
-    measure the isolated impact (the fallback, :func:`walker_mj.robust.sweeps.closed_form_reason`)."""
-    names = [n.strip() for n in (args.gaits or "default").split(",") if n.strip()] or ["default"]
-    first = f"speed-{names[0][6:-5]}" if names[0].startswith("speed_") and names[0].endswith(".json") else names[0]
-    try:
-        gait = resolve_robot_gait(argparse.Namespace(**{**vars(args), "gait": first}))
-    except WalkerError:
-        if first != names[0]:  # a library file name (speed_0.40.json): the closed form's map checks and names it
-            return None
-        raise
-    if closed_form_reason(gait, {}):
-        return None
-    if len(names) != 1:
-        raise WalkerError(f"--gaits: the generic map takes one gait, got {args.gaits!r}")
-    return gait, {"robot": args.robot, "gait": first, "other_robot": bool(getattr(args, "other_robot", False))}
-
-
-def run_generic(args: argparse.Namespace, gait, spec: dict, out: Path, journal: Path, steps: int, tail: int) -> int:
-    """The generic map of ``gait`` (:func:`walker_mj.study.settings_map.run_generic_map`) from the ``study``
-    options: its points journaled in ``journal`` (``--resume``, ``--keep-going`` as for the closed form's map)."""
-    from walker_mj.study.map_report import write_generic_map
-    from walker_mj.study.settings_map import run_generic_map
-
-    if args.engine != "mujoco":
-        raise WalkerError(f"--engine {args.engine}: the generic map walks in MuJoCo only (--engine mujoco)")
-    print(
-        f"[study] {'quick ' if args.quick else 'fine ' if args.fine else ''}map of robot '{gait.plant.name}', gait "
-        f"'{gait.name}', {steps} steps -> {out}/",
-        file=sys.stderr,
-    )
-    doc = run_generic_map(
-        spec,
-        args.quick,
-        args.fine,
-        steps,
-        tail,
-        args.jobs,
-        not args.quiet,
-        args.scheduler,
-        journal=journal,
-        resume=args.resume,
-        keep_going=args.keep_going,
-    )
-    path = write_generic_map(doc, out)
-    journal.unlink(missing_ok=True)
-    bad = [r for r in doc["results"] if "error" in r]
-    print(f"[study] {doc['n_points']} points in {doc['wall_time']:.1f} s -> {path}", file=sys.stderr)
-    return 1 if bad else 0
-
-
 def run(args: argparse.Namespace) -> int:
     """Execute ``study``."""
     from walker_mj.study.map_report import check_outputs, write_report
     from walker_mj.study.settings_map import JOURNAL, run_map, summarize
 
     check_map_engine(args.engine)
-    generic = None if args.replot else generic_gait(args)
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise WalkerError(f"output folder '{out}' is a file")
@@ -203,13 +156,7 @@ def run(args: argparse.Namespace) -> int:
             raise WalkerError(f"cannot read '{src}': {exc}") from None
         if not isinstance(mp, dict) or "results" not in mp:
             raise WalkerError(f"'{src}' is not a settings map (no 'results')")
-        if "identity" in mp:  # a generic map's document (walker_mj.study.settings_map.run_generic_map)
-            from walker_mj.study.map_report import check_generic_outputs, write_generic_map
-
-            check_generic_outputs(out, args.force)
-            path = write_generic_map(mp, out)
-        else:
-            path = write_report(summarize(mp), out, force=args.force)
+        path = write_report(summarize(mp), out, force=args.force)
         print(f"[study] report rebuilt from {src}: {path}", file=sys.stderr)
         return 0
     if args.quick and args.fine:
@@ -220,12 +167,14 @@ def run(args: argparse.Namespace) -> int:
         from walker_mj.sim import mjwarp_world
 
         mjwarp_world.set_device(args.device)
-    if generic is None:
-        check_outputs(out, args.force)
-    else:
-        from walker_mj.study.map_report import check_generic_outputs
-
-        check_generic_outputs(out, args.force)
+    robot = {"robot": args.robot, "other_robot": bool(getattr(args, "other_robot", False))}
+    if args.engine == "mjwarp" and args.robot != THREE_LINK:
+        raise WalkerError(
+            f"--engine mjwarp: the MJWarp map walks the three-link walker only; map robot '{args.robot}' in MuJoCo "
+            "(--engine mujoco)"
+        )
+    gaits = _gaits(args.gaits, args.quick, args.robot, robot["other_robot"])
+    check_outputs(out, args.force)
     journal = out / JOURNAL
     if journal.exists() and not args.resume:
         if not args.force:
@@ -235,9 +184,6 @@ def run(args: argparse.Namespace) -> int:
     tail = args.tail or (4 if args.quick else 8)
     if tail >= steps:
         raise WalkerError(f"--tail ({tail}) must be below --steps ({steps})")
-    if generic is not None:
-        return run_generic(args, *generic, out, journal, steps, tail)
-    gaits = _gaits(args.gaits, args.quick)
     where = args.scheduler or f"{args.jobs} local job(s)"
     if args.engine == "mjwarp":  # one process: the points are worlds of MJWarp batches (no Dask workers)
         if args.scheduler:
@@ -245,8 +191,8 @@ def run(args: argparse.Namespace) -> int:
         where = "MJWarp batches in this process"
     if not args.quiet:
         print(
-            f"[study] {'quick ' if args.quick else 'fine ' if args.fine else ''}map of {len(gaits)} gait(s), "
-            f"{steps} steps, on {where} -> {out}/",
+            f"[study] {'quick ' if args.quick else 'fine ' if args.fine else ''}map of robot '{args.robot}', "
+            f"{len(gaits)} gait(s), {steps} steps, on {where} -> {out}/",
             file=sys.stderr,
         )
     commit = _commit()
@@ -263,6 +209,7 @@ def run(args: argparse.Namespace) -> int:
         resume=args.resume,
         keep_going=args.keep_going,
         engine=args.engine,
+        robot=robot,
     )
     mp["cpu"], mp["commit"] = cpu_text(args.scheduler), commit
     path = write_report(mp, out, force=args.force, clock=command_wall_time)  # start-up and figures included

@@ -15,9 +15,12 @@ the control period actually used (a whole number of physics steps).
 
 from __future__ import annotations
 
+from walker_mj import engines
 from walker_mj.control.gains import DEFAULT_GAINS
 from walker_mj.exceptions import WalkerError
+from walker_mj.sim.mujoco_robot import RobotWalker
 from walker_mj.sim.mujoco_settings import FIELDS, PRESETS, MujocoSettings, preset, resolve
+from walker_mj.walk.rules import WalkOptions
 
 OVERRIDE_KEYS = tuple(f for f in FIELDS if f != "torque_limit")
 """Keys a point may override (SI units): every MuJoCo setting but the motor limit, which the map leaves to
@@ -25,7 +28,8 @@ the gait's controller."""
 
 
 GAINS = DEFAULT_GAINS
-"""The output gains every walk of the map runs with (recorded in the map)."""
+"""The output gains of the MJWarp map's walks (:mod:`walker_mj.study.mjwarp_map`); every other map walks a gait at
+its own ``default_gains`` (the seed's walker: these)."""
 
 
 def presets() -> dict[str, dict]:
@@ -46,14 +50,25 @@ def settings(point: dict) -> MujocoSettings:
 
 
 def walker(point: dict, params=None):
-    """A fresh scene :class:`MujocoWalker` at ``point``."""
+    """A fresh closed-form scene :class:`MujocoWalker` at ``point`` (the MJWarp map's,
+    :mod:`walker_mj.study.mjwarp_map`; every other map walks the robot's generated MJCF: :func:`robot_walker`)."""
     from walker_mj.sim.mujoco_model import MujocoWalker
 
     return MujocoWalker(params, scene=True, settings=settings(point))
 
 
+def robot_walker(point: dict, robot) -> RobotWalker:
+    """A fresh :class:`RobotWalker` of ``robot`` (a description) at ``point``."""
+    return RobotWalker(robot, settings(point))
+
+
 def effective(point: dict, params=None) -> dict:
-    """What MuJoCo runs at this point (flat, JSON-ready).
+    """What MuJoCo runs at this point in the closed-form MJCF (:func:`walker`; :func:`effective_of`)."""
+    return effective_of(walker(point, params))
+
+
+def effective_of(w) -> dict:
+    """What MuJoCo runs in walker ``w`` (a :class:`RobotWalker` at a point; flat, JSON-ready).
 
     Keys: every option as compiled (timestep, integrator, cone, impratio, noslip_iterations),
     the foot-floor contact's ``solref``, ``solimp``, ``friction`` (after MuJoCo's priority
@@ -61,7 +76,7 @@ def effective(point: dict, params=None) -> dict:
     (after the clamp), ``clamped``, ``dampratio``, ``control_dt`` [s] (used), ``substeps``,
     ``control_dt_rounded`` and MuJoCo-side ``warnings``.
     """
-    e = walker(point, params).effective
+    e = w.effective
     c = e["contact"]
     tc_req, tc = c.get("timeconst_requested"), c.get("timeconst")
     return {
@@ -86,14 +101,16 @@ def effective(point: dict, params=None) -> dict:
 
 
 def walk(gait, point: dict, n_steps: int):
-    """Walk ``gait`` for ``n_steps`` in MuJoCo at ``point`` (trajectory kept); a RunResult."""
-    from walker_mj.compare.closed_loop import run_mujoco_gait
-
-    return run_mujoco_gait(gait, n_steps, settings(point), GAINS.kp, GAINS.kd, record_traj=True)
+    """Walk ``gait`` (a :class:`~walker_mj.gait.robot_gait.RobotGait`) for ``n_steps`` in MuJoCo at ``point`` through
+    the engine registry, from its post-impact state at its own gains and controller defaults (trajectory kept)."""
+    return engines.get("mujoco").run(
+        gait, n_steps, settings=settings(point), gains=gait.default_gains, options=WalkOptions(record_traj=True)
+    )
 
 
 def impact(gait, point: dict, window: float = 0.08):
-    """The isolated impact from the gait's ideal pre-impact state at ``point`` (an ImpactResult)."""
+    """FOR :mod:`walker_mj.study.mjwarp_map` only: the closed-form isolated impact (an ImpactResult); every other map
+    measures :func:`walker_mj.study.robot_impact.isolated_impact`."""
     from walker_mj.compare.impact import gait_impact
 
     return gait_impact(gait, settings(point), window=window)

@@ -14,7 +14,8 @@ import math
 
 import numpy as np
 
-from walker_mj.study.grid import GAIT_LABELS
+from walker_mj.study.grid import gait_label
+from walker_mj.study.measure import THREE_LINK, map_gait
 
 
 def _rows(mp, axis, gait=None):
@@ -51,7 +52,7 @@ def _irregular(mp, axis, scale=1.0, unit="") -> str:
             if not r.get("walk", {}).get("walked")
         ]
         irr = [r for r in rs if r.get("walk", {}).get("walked")]
-        txt = f"{GAIT_LABELS.get(g, g)}: "
+        txt = f"{gait_label(mp, g)}: "
         if irr:
             sp = [100 * _v(r, "walk", "period_spread") for r in irr]
             off = [1e3 * _v(r, "walk", "stance_off_time_mean") for r in irr]
@@ -113,7 +114,7 @@ def timeconst(mp, name: str) -> str:
     T = [_v(r, "impact", "duration") for r in rows]
     dr = lo["effective"]["dampratio"]
     out = [
-        f"({GAIT_LABELS.get(g, g)} unless named.) The impact lasts {1e3 * T[0]:.1f} ms at tc {1e3 * tcs[0]:g} ms "
+        f"({gait_label(mp, g)} unless named.) The impact lasts {1e3 * T[0]:.1f} ms at tc {1e3 * tcs[0]:g} ms "
         f"and {1e3 * T[-1]:.1f} ms at {1e3 * tcs[-1]:g} ms (duration ~ tc^{_slope(tcs, T):.2f}); the ideal impact "
         f"is instantaneous. The rigid impact conserves the angular momentum about the contact point "
         f"(L+/L- = {_v(lo, 'impact', 'ratio_ideal'):.6f} in the ideal model). MuJoCo gives "
@@ -163,7 +164,7 @@ def timestep(mp, name: str) -> str:
     g = _gait0(mp)
     rows = _rows(mp, name, g)
     cl = [r for r in rows if r.get("effective", {}).get("clamped")]
-    out = [f"({GAIT_LABELS.get(g, g)} unless named.)"]
+    out = [f"({gait_label(mp, g)} unless named.)"]
     if cl:
         tcs = ", ".join(f"{1e3 * r['effective']['timeconst_effective']:g}" for r in cl)
         out.append(
@@ -196,7 +197,7 @@ def foot_radius(mp, name: str) -> str:
         rows = _rows(mp, name, g)
         if f.get("coef") and rows:
             per_mm = (_v(rows[-1], "walk", "period_rel_error") - f["floor"]) / (1e3 * rows[-1]["value"])
-            out.append(f"{GAIT_LABELS.get(g, g)}: {100 * per_mm:+.2f} % of period per mm (slope {f['slope']:.2f})")
+            out.append(f"{gait_label(mp, g)}: {100 * per_mm:+.2f} % of period per mm (slope {f['slope']:.2f})")
     g = _gait0(mp)
     rows = [r for r in _rows(mp, name, g) if "dq_plus_error" in r.get("impact", {})]
     text = (
@@ -215,15 +216,19 @@ def foot_radius(mp, name: str) -> str:
     return text + " " + _irregular(mp, name, 1e3, " mm")
 
 
+def _friction_need(gait) -> float:
+    ratio = gait.reference().friction_ratio
+    return math.nan if ratio is None else float(ratio)
+
+
 def friction(mp, name: str) -> str:
     """Friction and cone: required against available friction; loss of stance contact."""
-    from walker_mj.study.measure import load_gait
-
-    need = {g: float(load_gait(g).metrics.get("max_friction_ratio", math.nan)) for g in mp["gaits"]}
+    robot = mp.get("robot") or {"robot": THREE_LINK}  # maps written before the robot was recorded: the seed's
+    need = {g: _friction_need(map_gait(g, **robot)) for g in mp["gaits"]}
     text = [
         (
             "The gaits need a friction ratio |F_t|/F_n of at most "
-            + ", ".join(f"{need[g]:.2f} ({GAIT_LABELS.get(g, g)})" for g in mp["gaits"])
+            + ", ".join(f"{need[g]:.2f} ({gait_label(mp, g)})" for g in mp["gaits"])
             + " in single support."
         )
     ]
@@ -231,7 +236,7 @@ def friction(mp, name: str) -> str:
         rows = _rows(mp, name, g)
         bad = [r for r in rows if not r.get("walk", {}).get("regular")]
         if not bad:
-            text.append(f"{GAIT_LABELS.get(g, g)}: regular at every friction of the axis.")
+            text.append(f"{gait_label(mp, g)}: regular at every friction of the axis.")
             continue
         mus = ", ".join(f"{r['value']:g}" for r in bad)
         fl = [_v(r, "walk", "stance_off_time_mean") for r in bad]
@@ -249,7 +254,7 @@ def friction(mp, name: str) -> str:
                 f"the stance foot is off the floor {_span([1e3 * x for x in fl], '.0f')} ms per step, and while "
                 f"it is free the pinned-foot control law acts on the wrong model"
             )
-        text.append(f"{GAIT_LABELS.get(g, g)}: not a regular walk at friction {mus}; {why}{how}.")
+        text.append(f"{gait_label(mp, g)}: not a regular walk at friction {mus}; {why}{how}.")
     return " ".join(text)
 
 

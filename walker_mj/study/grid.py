@@ -20,6 +20,12 @@ GAIT_LABELS = {
     "speed_0.80.json": "0.8 m/s",
     "speed_1.00.json": "1.0 m/s",
 }
+"""The seed's walker's map gaits in words (a map records its own: ``labels``, :func:`gait_label`)."""
+
+
+def gait_label(mp: dict, gait: str) -> str:
+    """Gait ``gait`` of map ``mp`` in words (its recorded ``labels``; maps written before them: :data:`GAIT_LABELS`)."""
+    return (mp.get("labels") or GAIT_LABELS).get(gait, gait)
 
 
 def matched_text() -> str:

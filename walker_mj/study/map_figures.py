@@ -82,7 +82,7 @@ def _error_panel(ax, mp: dict, axis: dict, sec: str, key: str, label: str, log_x
         y = 100.0 * y  # plotted in %
         ax.plot(x[np.isfinite(y)], np.abs(y[np.isfinite(y)]), "-", color=c, lw=0.8, alpha=0.5)
         pos, neg = ok & (y > 0), ok & (y < 0)
-        ax.plot(x[pos], y[pos], "o", color=c, ms=5, label=grid.GAIT_LABELS.get(g, g))
+        ax.plot(x[pos], y[pos], "o", color=c, ms=5, label=grid.gait_label(mp, g))
         ax.plot(x[neg], -y[neg], "o", mfc="none", color=c, ms=5)
         bad = ~ok & np.isfinite(y)
         ax.plot(x[bad], np.abs(y[bad]), "x", color=c, ms=7)
@@ -98,7 +98,7 @@ def _error_panel(ax, mp: dict, axis: dict, sec: str, key: str, label: str, log_x
                 "--",
                 color=c,
                 lw=1.4,
-                label=f"{grid.GAIT_LABELS.get(g, g)}: slope {fit['slope']:.2f}",
+                label=f"{grid.gait_label(mp, g)}: slope {fit['slope']:.2f}",
             )
     ax.set_yscale("log")
     if log_x:
@@ -142,7 +142,7 @@ def diagnosis_figure(mp: dict, axis: dict, path: Path) -> Path:
             rows = _rows(mp, axis["name"], g)
             x = np.array([r["value"] for r in rows], float) * axis["scale"]
             y = np.array([_get(r, sec, key) for r in rows]) * scale
-            ax.plot(x, y, "o-", color=f"C{i}", ms=4, lw=1, label=grid.GAIT_LABELS.get(g, g))
+            ax.plot(x, y, "o-", color=f"C{i}", ms=4, lw=1, label=grid.gait_label(mp, g))
             if key == "L_dev":
                 yg = np.array([abs(1.0 - _get(r, "impact", "ratio_gravity")) for r in rows])
                 ax.plot(x, yg, ":", color=f"C{i}", lw=1.2, label="gravity's moment over T alone" if i == 0 else None)

@@ -1,5 +1,5 @@
-"""The settings map's report: ``report.md`` with its tables, figures and diagnosis, and ``settings_map.json``
-(the generic map of any robot: :func:`write_generic_map`, its walks' errors table and one figure).
+"""The settings map's report: ``report.md`` with its tables, figures and diagnosis, and ``settings_map.json``,
+for any robot (the robot and its sha256 named in the report).
 
 :func:`write_report` writes everything atomically into one folder; :func:`check_outputs`
 refuses existing outputs (before any work starts) unless ``force``.
@@ -18,9 +18,6 @@ from walker_mj.util.atomic import atomic_write_json, atomic_write_text, check_wr
 from walker_mj.util.report import MISSING, gains_text, is_real, md_table, pct
 
 OUTPUTS = ("report.md", "settings_map.json")
-
-GENERIC_FILES = ("settings_map.json", "report.md", "errors.png")
-"""What the generic map (:func:`walker_mj.study.settings_map.run_generic_map`) writes (relative to its folder)."""
 
 
 def _wall_text(mp: dict) -> str:
@@ -75,7 +72,7 @@ def _walk_note(w: dict) -> str:
 def expectations_table(mp: dict) -> list[str]:
     """Markdown: 'what to expect at MuJoCo's defaults' (period / dq1- / impact dq+ errors per gait)."""
     g = mp["gaits"]
-    rows = [["setting (matched otherwise)", *(grid.GAIT_LABELS.get(x, x) for x in g)]]
+    rows = [["setting (matched otherwise)", *(grid.gait_label(mp, x) for x in g)]]
     for row in mp["expectations"]:
         cells = []
         for x in g:
@@ -100,7 +97,7 @@ def expectations_table(mp: dict) -> list[str]:
 def torque_table(mp: dict) -> list[str]:
     """Markdown: the largest commanded |u| over the last steps per default-valued setting and gait."""
     g = mp["gaits"]
-    rows = [["setting (matched otherwise)", *(grid.GAIT_LABELS.get(x, x) for x in g)]]
+    rows = [["setting (matched otherwise)", *(grid.gait_label(mp, x) for x in g)]]
     for row in mp["expectations"]:
         cells = [row["gaits"][x]["peak_torque"] for x in g]
         rows.append([row["setting"], *(f"{c:.0f}" if is_real(c) else MISSING for c in cells)])
@@ -111,7 +108,7 @@ def axis_table(mp: dict, axis: dict) -> list[str]:
     """Markdown: per value, each gait's period / dq1- / dq+ errors and walk notes."""
     g = mp["gaits"]
     unit = f" [{axis['unit']}]" if axis["unit"] else ""
-    rows = [[f"value{unit}", "tc used [ms]", *(grid.GAIT_LABELS.get(x, x) for x in g)]]
+    rows = [[f"value{unit}", "tc used [ms]", *(grid.gait_label(mp, x) for x in g)]]
     for v in axis["values"]:
         rs = [
             next(r for r in mp["results"] if r["axis"] == axis["name"] and r["gait"] == x and r["value"] == v)
@@ -151,7 +148,7 @@ def slope_table(mp: dict, axis: dict) -> list[str]:
                 cells.append(f"{head}, R² {f['r2']:.2f} ({lo:g}–{hi:g} {axis['unit']}, {f['n']} pts)")
             else:
                 cells.append("— (within 0.02 % of the floor)")
-        rows.append([grid.GAIT_LABELS.get(g, g), *cells])
+        rows.append([grid.gait_label(mp, g), *cells])
     return md_table(rows).split("\n")
 
 
@@ -164,7 +161,7 @@ def _preset_order(mp: dict) -> list[str]:
 def presets_table(mp: dict) -> list[str]:
     """Markdown: each preset's resolved settings and its errors per gait."""
     g = mp["gaits"]
-    rows = [["preset", *(grid.GAIT_LABELS.get(x, x) for x in g)]]
+    rows = [["preset", *(grid.gait_label(mp, x) for x in g)]]
     for name in _preset_order(mp):
         cells = []
         for x in g:
@@ -184,6 +181,14 @@ def presets_table(mp: dict) -> list[str]:
     return lines
 
 
+def _robot_text(mp: dict) -> str:
+    """The robot the map walked, in words (maps written before the robot was recorded: the three-link walker)."""
+    ident = mp.get("identity")
+    if not ident:
+        return ""
+    return f"Robot `{ident['robot']}` (sha256 {ident['robot_sha256'][:12]}), through the generic stack. "
+
+
 def render_markdown(mp: dict, figures: list[Path], folder: Path) -> str:
     """The report's markdown text."""
     rel = lambda p: Path(p).relative_to(folder).as_posix()  # noqa: E731
@@ -191,11 +196,11 @@ def render_markdown(mp: dict, figures: list[Path], folder: Path) -> str:
     out = [
         "# MuJoCo settings map: where MuJoCo agrees with the ideal hybrid model",
         "",
-        f"Each point walks a gait {n} steps in MuJoCo from its post-impact state (the HZD controller on the "
-        f"analytic model, {gains_text(mp.get('gains'))}, 1 kHz control where the timestep divides 1 ms) and measures, against "
-        f"the ideal fixed point: the mean period and pre-impact stance rate dq1- of the last {tail} steps, and the "
-        f"impact's post-impact rates dq+ from the ideal pre-impact state (an isolated impact, "
-        f"`compare.impact.impact_transient`). Errors are MuJoCo minus ideal over |ideal|; dq+ is the norm of "
+        f"{_robot_text(mp)}Each point walks a gait {n} steps in MuJoCo from its post-impact state (the HZD controller "
+        f"on the analytic model, {gains_text(mp.get('gains'))}, 1 kHz control where the timestep divides 1 ms) and "
+        f"measures, against the designed orbit: the mean period and pre-impact stance rate dq1- of the last {tail} "
+        f"steps, and the impact's post-impact rates dq+ from the designed pre-impact state against the model's "
+        f"impact map (an isolated impact, `study.robot_impact.isolated_impact`). Errors are MuJoCo minus ideal over |ideal|; dq+ is the norm of "
         f"the rate error over the norm of the ideal dq+. One setting varies at a time; the others stay at the "
         f"shipped `matched` settings ({mp.get('matched', 'see the presets')}).",
         "",
@@ -294,88 +299,4 @@ def write_report(mp: dict, folder: str | Path, force: bool = False, write_json: 
         if write_json:
             atomic_write_json(stage / "settings_map.json", mp, force=True)
         atomic_write_text(stage / "report.md", render_markdown(mp, figs, stage), force=True)
-    return folder / "report.md"
-
-
-# ---------------------------------------------------------------- the generic map's report (any robot)
-def _generic_cell(r: dict) -> str:
-    w = r.get("walk")
-    if w is None:
-        return f"error: {r.get('error', '')}"
-    if not w["walked"]:
-        return f"{w['status']} after {w['steps']} steps"
-    return f"{100 * w['period_rel_error']:+.2f} % / {100 * w['dq1_minus_rel_error']:+.2f} % ({w['status']})"
-
-
-def _generic_value(axis: dict | None, value) -> str:
-    if axis is None or not isinstance(value, (int, float)):
-        return str(value)
-    return f"{value * axis['scale']:g} {axis['unit']}".strip()
-
-
-def generic_markdown(doc: dict) -> str:
-    """The generic map's report."""
-    ident, axes = doc["identity"], {a["name"]: a for a in doc["axes"]}
-    lines = [
-        f"# MuJoCo settings map of robot `{ident['robot']}`: its walk against the designed orbit",
-        "",
-        f"Each point walks gait `{doc['gait']}` of robot `{ident['robot']}` (sha256 {ident['robot_sha256'][:12]}) "
-        f"{doc['n_steps']} steps in MuJoCo from its post-impact state (feedback linearisation, Kp "
-        f"{doc['gains']['kp']:g}, Kd {doc['gains']['kd']:g}) and measures the mean period and dq1- of the last "
-        f"{doc['tail']} steps against the designed orbit's (period {doc['designed']['period']:.6f} s, dq1- "
-        f"{doc['designed']['dq1_minus']:.4f} rad/s). One setting varies at a time, the others stay at `matched` "
-        f"({doc['matched']}). Not measured on the generic stack (the closed form's map of the three-link gaits has them): the isolated "
-        "impact's dq+, the stance foot's sink, fitted slopes."
-        + (" **Quick mode (few points): not the full map.**" if doc["quick"] else ""),
-        "",
-        f"{doc['n_points']} points on {doc['jobs']} worker(s): {doc['wall_time']:.0f} s wall; load average "
-        f"{doc['load_average'][0]:.1f} at the start, {doc['load_average'][1]:.1f} at the end on {doc['cpus']} CPUs.",
-    ]
-    for name in dict.fromkeys(r["axis"] for r in doc["results"]):
-        title = axes[name]["title"] if name in axes else {"preset": "presets"}.get(name, "MuJoCo's defaults alone")
-        lines += ["", f"## {title[0].upper() + title[1:]}", "", "| value | period / dq1- error (status) |", "|---|---|"]
-        lines += [
-            f"| {_generic_value(axes.get(name), r['value'])} | {_generic_cell(r)} |"
-            for r in doc["results"]
-            if r["axis"] == name
-        ]
-    lines += ["", "![errors](errors.png)", "", made_with(doc["provenance"]), ""]
-    return "\n".join(lines)
-
-
-def generic_plot(doc: dict, path: Path) -> Path:
-    """Period and dq1- errors against each axis' values (walks of every step only)."""
-    from walker_mj.plots import plt, save_figure  # matplotlib is heavy: loaded when a figure is drawn
-
-    axes = doc["axes"]
-    fig, grid_ax = plt.subplots(1, len(axes), figsize=(3.2 * len(axes), 3.2), squeeze=False, layout="constrained")
-    for ax, a in zip(grid_ax[0], axes):
-        rows = [r for r in doc["results"] if r["axis"] == a["name"] and r.get("walk", {}).get("walked")]
-        x = [r["value"] * a["scale"] for r in rows]
-        for key, label in (("period_rel_error", "period"), ("dq1_minus_rel_error", "dq1-")):
-            ax.plot(x, [100 * r["walk"][key] for r in rows], "o-", ms=4, label=label)
-        if a["log"]:
-            ax.set_xscale("log")
-        ax.axhline(0.0, color="k", lw=0.6)
-        ax.set_title(a["title"], fontsize=7)
-        ax.set_xlabel(a["unit"] or "value")
-    grid_ax[0][0].set_ylabel("error against the designed orbit [%]")
-    grid_ax[0][0].legend(fontsize=7)
-    return save_figure(fig, path)
-
-
-def check_generic_outputs(folder: Path, force: bool) -> None:
-    """Refuse existing outputs (unless ``force``) before any work."""
-    for name in GENERIC_FILES:
-        check_writable(folder / name, force)
-
-
-def write_generic_map(doc: dict, folder: str | Path) -> Path:
-    """Write :data:`GENERIC_FILES` into ``folder`` (all or none); report.md's path."""
-    folder = Path(folder)
-    folder.mkdir(parents=True, exist_ok=True)
-    with staged_folder(folder) as stage:
-        atomic_write_json(stage / "settings_map.json", doc)
-        generic_plot(doc, stage / "errors.png")
-        atomic_write_text(stage / "report.md", generic_markdown(doc))
     return folder / "report.md"

@@ -1,31 +1,26 @@
 """One point of the settings map: walk a gait at a MuJoCo setting and measure it against the ideal model.
 
-Errors are MuJoCo minus the ideal fixed point, relative to the ideal value:
+Any robot: the gait is a :class:`~walker_mj.gait.robot_gait.RobotGait` (the seed's walker's library gaits through
+its description, ``three_link.json``), walked by the registered MuJoCo engine on the robot's generated MJCF from the
+gait's post-impact state at its own gains and controller defaults (the seed's walker: 3200/320 with the impact-aware
+outputs).  Errors are MuJoCo minus the designed orbit (:meth:`RobotGait.reference`), relative to the ideal value:
 
-* ``period`` and ``dq1_minus``: means over the last ``tail`` steps of an ``n_steps`` walk
-  from the gait's post-impact state;
-* ``dq_plus``: the isolated impact from the ideal pre-impact state (norm of the rate
-  error over the norm of the ideal dq+), and its stance-leg component ``dq1_plus``.
+* ``period`` and ``dq1_minus``: means over the last ``tail`` steps of an ``n_steps`` walk;
+* ``dq_plus``: the isolated impact from the designed pre-impact state (norm of the rate error over the norm of the
+  ideal dq+ of the model's impact map), and its stance-leg component ``dq1_plus``
+  (:func:`walker_mj.study.robot_impact.isolated_impact`).
 
 Mechanical diagnosis, per point:
 
-* the impact: duration [s], rebound (release velocity over approach speed), bounce height
-  [m], and the angular momentum about the contact point after/before (ideal: exactly 1,
-  the rigid impulse acts at that point) with the part gravity's moment explains over the
-  impact's duration, ``1 - m g x_com T / L-``;
-* the walk (the contact-aware loop's per-step records, averaged over the tail): per-step
-  period spread (max - min over mean), impact duration [s], bounces, time with the stance
-  foot off the floor [s], true slip [m], peak motor torque [N m]; and the loaded stance
-  foot's sink into the floor [m] from the trajectory.  A walk of every step that is not the
-  designed orbit (every engine's :func:`~walker_mj.sim.outcome.classify_orbit` against the
-  gait's fixed point) is ``other_orbit``; ``regular`` says whether it repeats at all
-  (period spread <= 0.5 %).
-
-That is the full point, the closed form's (the isolated impact and the momenta are the three-link model's): the
-map's fallback (:func:`walker_mj.robust.sweeps.closed_form_reason`) for the three-link gaits, whose walks use the
-impact-aware outputs.  Any other gait (:func:`generic_point`, a robot of any layout) measures the walk only: the
-mean period and dq1- of the last ``tail`` steps against the designed orbit, the per-step period spread, the peak
-motor torque and the loop's status.
+* the impact: duration [s], rebound (release velocity over approach speed), bounce height [m], impulse error, and
+  the angular momentum about the contact point after/before (ideal: exactly 1, the rigid impulse acts at that
+  point) with the part gravity's moment explains over the impact's duration, ``1 - m g x_com T / L-``;
+* the walk (the contact-aware loop's per-step records, averaged over the tail): per-step period spread (max - min
+  over mean), impact duration [s], bounces, time with the stance foot off the floor [s], true slip [m], peak motor
+  torque [N m]; and the loaded stance foot's sink into the floor [m] (the sphere's lowest point over the tail's
+  single-support phases, from MuJoCo's kinematics of the sampled trajectory).  A walk of every step that is not the
+  designed orbit (:func:`~walker_mj.sim.outcome.classify_orbit` against the gait's reference) is ``other_orbit``;
+  ``regular`` says whether it repeats at all (period spread <= 0.5 %).
 """
 
 from __future__ import annotations
@@ -34,22 +29,167 @@ import functools
 import math
 import time
 
+import mujoco
 import numpy as np
 
-from walker_mj import engines
-from walker_mj.model.three_link import ThreeLinkModel
-from walker_mj.study import backend
 from walker_mj.gait.gaitfile import Gait, default_gait
+from walker_mj.gait.library import gait_dir
 from walker_mj.gait.robot_gait import as_robot_gait, robot_gait
+from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.robot import load_robot
+from walker_mj.study import backend
+from walker_mj.study.robot_impact import isolated_impact
 from walker_mj.sim.outcome import OrbitReference, OrbitRule, classify_orbit, completed
-from walker_mj.walk.rules import WalkOptions
 
 
+THREE_LINK = "three-link"
+"""The seed's walker's robot name: its map gaits are the three-link library's (``default``, ``speed_0.40.json``)."""
+
+
+def map_gait(spec: str, robot: str = THREE_LINK, other_robot: bool = False):
+    """The :class:`~walker_mj.gait.robot_gait.RobotGait` of a map task, resolved once per process: for the seed's
+    walker a library gait (``default`` or a file name of :func:`~walker_mj.gait.library.gait_dir`) through
+    :func:`as_robot_gait`, as ``walker-mj simulate`` walks it; for any other ``robot`` (a name or description file)
+    its gait ``spec`` (``default``, a shipped name or a file; ``other_robot``: a gait of other physics walked on the
+    robot's) through :func:`robot_gait`."""
+    return _resolved(str(spec), str(robot), bool(other_robot))
+
+
+@functools.lru_cache(maxsize=8)
+def _resolved(spec: str, robot: str, other_robot: bool):
+    if robot == THREE_LINK:  # the library's file format is the seed's: it enters the generic stack here
+        return as_robot_gait(default_gait() if spec == "default" else Gait.load(gait_dir() / spec))
+    return robot_gait(load_robot(robot), spec, allow_other_robot=other_robot)
+
+
+def _impact_section(gait, point: dict) -> dict:
+    try:
+        return isolated_impact(gait, backend.settings(point))
+    except Exception as exc:  # noqa: BLE001 - a setting can make the transient fail: a result, not a crash
+        return {"error": f"{type(exc).__name__}: {exc}"}
+
+
+PER_STEP = ("impact_duration", "bounces", "stance_off_time", "slip", "impact_slip", "peak_motor_torque")
+"""Per-step fields of the contact-aware loop averaged over the tail (``<name>_mean``)."""
+
+
+def walk_figures(gait, run, w, n_steps: int, tail: int) -> dict:
+    """A walk's figures against the designed orbit (see the module docstring; ``w``: a
+    :class:`~walker_mj.sim.mujoco_robot.RobotWalker` at the walk's settings, for the sink)."""
+    ref = gait.reference()
+    status = run.status
+    out = {
+        "steps": run.n_steps,
+        "walked": completed(status) and run.n_steps >= n_steps,
+        "sim_time": float(run.info.get("sim_time", 0.0)),
+        "message": run.message,
+    }
+    if run.n_steps < tail:
+        return out | {"status": status, "regular": False}
+    orbit = classify_orbit(run.steps, ref, OrbitRule(orbit_tail=tail), run.info.get("timestep"))
+    if status == "ok" and orbit["on_orbit"] is False:  # the loop's own rule, applied with the reference
+        status, out["message"] = "other_orbit", orbit["reason"]
+    last = run.steps[-tail:]
+    out.update(
+        status=status,
+        period=orbit["period"],
+        period_spread=orbit["period_spread"],
+        dq1_minus=orbit["dq1_minus"],
+        period_rel_error=(orbit["period"] - ref.period) / ref.period,
+        dq1_minus_rel_error=(orbit["dq1_minus"] - ref.dq1_minus) / abs(ref.dq1_minus),
+        step_length_rel_error=float(np.mean([s.step_length for s in last]) / ref.step_length - 1.0),
+        peak_torque=float(max(s.peak_torque for s in last)),
+    )
+    for key in PER_STEP:
+        vals = [getattr(s, key) for s in last if getattr(s, key, None) is not None]
+        if vals:
+            out[f"{key}_mean"] = float(np.mean(vals))
+    out["bounce_steps"] = float(np.mean([getattr(s, "bounces", 0) > 0 for s in last]))
+    out["stance_sink"] = stance_sink(run, w, tail)
+    out["regular"] = bool(out["walked"] and out["period_spread"] <= OrbitRule.orbit_spread)
+    return out
+
+
+def _blocks(stance: np.ndarray, n_steps: int) -> list[slice]:
+    """Sample ranges of each completed step of a sampled trajectory (one per stance period)."""
+    breaks = np.flatnonzero(np.diff(stance) != 0) + 1
+    return [slice(int(a), int(b)) for a, b in zip(np.r_[0, breaks], np.r_[breaks, len(stance)])][:n_steps]
+
+
+def stance_sink(run, w, tail: int) -> float:
+    """Median sink of the loaded stance foot's sphere into the floor over each of the tail's single-support phases,
+    averaged [m]: its lowest point from MuJoCo's kinematics (``w``'s model) of the sampled ``qpos``."""
+    if not run.traj:
+        return math.nan
+    qpos, t, stance = run.traj["qpos"], run.traj["t"], run.traj["stance"]
+    sink = []
+    for b, step in zip(_blocks(stance, run.n_steps)[-tail:], run.steps[-tail:]):
+        idx = np.arange(len(t))[b][t[b] < step.t_touchdown]  # single support: after the touchdown the old foot leaves
+        z = []
+        for i in idx:
+            w.data.qpos[:] = qpos[i]
+            mujoco.mj_kinematics(w.model, w.data)
+            z.append(float(w.data.geom_xpos[w.foot_geom[int(stance[i])], 2]) - w.foot_radius)
+        if z:
+            sink.append(float(np.median(-np.asarray(z))))
+    return float(np.mean(sink)) if sink else math.nan
+
+
+def measure_point(
+    gait_spec: str,
+    point: dict,
+    n_steps: int = 30,
+    tail: int = 10,
+    axis: str = "",
+    value: float | str | None = None,
+    robot: str = THREE_LINK,
+    other_robot: bool = False,
+) -> dict:
+    """Measure one map point of any robot (a picklable task for :func:`walker_mj.robust.runner.run_tasks`;
+    ``gait_spec``, ``robot``, ``other_robot``: :func:`map_gait`).
+
+    Returns a JSON-ready dict: ``gait``, ``axis``, ``value``, ``point``, ``effective`` (settings after MuJoCo's
+    clamp), ``walk``, ``impact``, ``wall_time`` and ``cpu_time`` [s].  Failures are recorded as ``error`` fields,
+    never raised.
+    """
+    t0, c0 = time.perf_counter(), time.process_time()
+    gait = map_gait(gait_spec, robot, other_robot)
+    out = {"gait": gait_spec, "axis": axis, "value": value, "point": dict(point)}
+    try:
+        w = backend.robot_walker(point, gait.plant)
+        out["effective"] = backend.effective_of(w)
+    except Exception as exc:  # noqa: BLE001 - a setting MuJoCo cannot compile is a result of the map
+        out["error"] = f"{type(exc).__name__}: {exc}"
+        out["wall_time"], out["cpu_time"] = time.perf_counter() - t0, time.process_time() - c0
+        return out
+    out["impact"] = _impact_section(gait, point)
+    try:
+        run = backend.walk(gait, point, n_steps)
+        out["walk"] = walk_figures(gait, run, w, n_steps, tail)
+    except Exception as exc:  # noqa: BLE001 - a walk that cannot run is a result of the map, not a crash
+        out["walk"] = {"error": f"{type(exc).__name__}: {exc}", "walked": False, "steps": 0, "regular": False}
+    out["wall_time"], out["cpu_time"] = time.perf_counter() - t0, time.process_time() - c0
+    return out
+
+
+def failed_point(task: dict, message: str) -> dict:
+    """The result of a point whose worker died (``task``: :func:`measure_point`'s kwargs): errors only."""
+    return {
+        "gait": task["gait_spec"],
+        "axis": task.get("axis", ""),
+        "value": task.get("value"),
+        "point": dict(task["point"]),
+        "error": message,
+        "impact": {"error": message},
+        "walk": {"error": message, "walked": False, "steps": 0, "regular": False},
+    }
+
+
+# ---------------------------------------------------------------- FOR study/mjwarp_map.py ONLY (not ported here)
+# The MJWarp map walks the closed-form three-link Gait in MJWarp batches; these are its measures until that map is
+# ported to the generic stack (then this section goes).
 def load_gait(spec: str):
-    """A gait from a map gait name: ``default`` or a library file name such as ``speed_0.40.json``."""
-    from walker_mj.gait.library import gait_dir
-
+    """A closed-form three-link gait from a map gait name: ``default`` or a library file name (``speed_0.40.json``)."""
     return default_gait() if spec == "default" else Gait.load(gait_dir() / spec)
 
 
@@ -133,10 +273,6 @@ def _impact_figures(gait, point: dict, ref: dict) -> dict:
     return out
 
 
-PER_STEP = ("impact_duration", "bounces", "stance_off_time", "slip", "impact_slip", "peak_motor_torque")
-"""Per-step fields of the contact-aware loop averaged over the tail (``<name>_mean``)."""
-
-
 def _walk_figures(gait, run, ref: dict, rho: float, r: float, n_steps: int, tail: int) -> dict:
     status = run.status
     out = {
@@ -187,111 +323,3 @@ def _sink(run, last, rho: float, r: float, tail: int) -> float:
         if len(z):
             sink.append(float(np.median(-z)))
     return float(np.mean(sink)) if sink else math.nan
-
-
-def measure_point(
-    gait_spec: str, point: dict, n_steps: int = 30, tail: int = 10, axis: str = "", value: float | str | None = None
-) -> dict:
-    """Measure one map point (a picklable task for :func:`walker_mj.robust.runner.run_tasks`).
-
-    Returns a JSON-ready dict: ``gait``, ``axis``, ``value``, ``point``, ``effective``
-    (settings after MuJoCo's clamp), ``walk``, ``impact``, ``wall_time`` and ``cpu_time`` [s].  Failures
-    are recorded as ``error`` fields, never raised.
-    """
-    t0, c0 = time.perf_counter(), time.process_time()
-    gait = load_gait(gait_spec)
-    ref = ideal_reference(gait)
-    out = {"gait": gait_spec, "axis": axis, "value": value, "point": dict(point)}
-    try:
-        eff = backend.effective(point, gait.params)
-    except Exception as exc:
-        out["error"] = f"{type(exc).__name__}: {exc}"
-        out["wall_time"], out["cpu_time"] = time.perf_counter() - t0, time.process_time() - c0
-        return out
-    out["effective"] = eff
-    out["impact"] = _impact_figures(gait, point, ref)
-    try:
-        run = backend.walk(gait, point, n_steps)
-        out["walk"] = _walk_figures(gait, run, ref, eff["foot_radius"], gait.params.r, n_steps, tail)
-    except Exception as exc:
-        out["walk"] = {"error": f"{type(exc).__name__}: {exc}", "walked": False, "steps": 0, "regular": False}
-    out["wall_time"], out["cpu_time"] = time.perf_counter() - t0, time.process_time() - c0
-    return out
-
-
-def failed_point(task: dict, message: str) -> dict:
-    """The result of a point whose worker died (``task``: :func:`measure_point`'s kwargs): errors only."""
-    return {
-        "gait": task["gait_spec"],
-        "axis": task.get("axis", ""),
-        "value": task.get("value"),
-        "point": dict(task["point"]),
-        "error": message,
-        "impact": {"error": message},
-        "walk": {"error": message, "walked": False, "steps": 0, "regular": False},
-    }
-
-
-# ---------------------------------------------------------------- the generic point (any robot)
-def map_gait(spec):
-    """The gait of a generic map's task: a gait as it is (a three-link one through :func:`as_robot_gait`), or its
-    JSON-able spec ``{"robot", "gait", "other_robot"}`` (a journal's task: the robot's name or file, the gait's name
-    or file), resolved once per process as ``--robot`` and ``--gait`` are (:func:`robot_gait`)."""
-    if isinstance(spec, dict):
-        return _resolved(str(spec["robot"]), str(spec["gait"]), bool(spec.get("other_robot")))
-    return as_robot_gait(spec)
-
-
-@functools.lru_cache(maxsize=4)
-def _resolved(robot: str, gait: str, other_robot: bool):
-    return robot_gait(load_robot(robot), gait, allow_other_robot=other_robot)
-
-
-def generic_failed(task: dict, message: str) -> dict:
-    """The result of a generic point whose worker died (``task``: :func:`generic_point`'s kwargs): its error."""
-    return {"axis": task.get("axis", ""), "value": task.get("value"), "point": dict(task["point"]), "error": message}
-
-
-def _tail(run, key: str, tail: int) -> float:
-    values = run.column(key)
-    return float(np.mean(values[-tail:])) if values.size >= tail else math.nan
-
-
-def walk_figures(gait, run, n_steps: int, tail: int) -> dict:
-    """A walk's figures against the designed orbit (see the module docstring)."""
-    ref = gait.reference()
-    per, dq1 = _tail(run, "period", tail), _tail(run, "dq1_minus", tail)
-    last = run.column("period")[-tail:]
-    return {
-        "status": run.status,
-        "message": run.message,
-        "steps": run.n_steps,
-        "walked": completed(run.status) and run.n_steps >= n_steps,
-        "period": per,
-        "period_rel_error": per / ref.period - 1.0,
-        "dq1_minus_rel_error": dq1 / ref.dq1_minus - 1.0,
-        "period_spread": float((last.max() - last.min()) / last.mean()) if last.size >= tail else math.nan,
-        "peak_torque": float(max(s.peak_torque for s in run.steps)) if run.steps else math.nan,
-    }
-
-
-def generic_point(gait_spec, point: dict, n_steps: int, tail: int, axis: str = "", value=None) -> dict:
-    """One point of the generic map (a picklable task; ``gait_spec``: the gait itself): walked by the registered
-    MuJoCo engine on the robot's generated MJCF from the gait's post-impact state, feedback linearisation at the
-    gait's gains, measured against the designed orbit (:func:`walk_figures`); a walk that cannot run is recorded as
-    its ``error``."""
-    gait = map_gait(gait_spec)
-    t0 = time.perf_counter()
-    out = {"axis": axis, "value": value, "point": dict(point)}
-    try:
-        st = backend.settings(point)
-        run = engines.get("mujoco").run(
-            gait, n_steps, settings=st, gains=gait.default_gains, options=WalkOptions(record_traj=False)
-        )
-        out["walk"] = walk_figures(gait, run, n_steps, tail)
-        eff = run.info.get("mujoco", {})
-        out["effective"] = {"name": st.name, "warnings": list(eff.get("warnings", []))}
-    except Exception as exc:  # noqa: BLE001 - a setting MuJoCo cannot run is a result of the map, not a crash
-        out["error"] = f"{type(exc).__name__}: {exc}"
-    out["wall_time"] = time.perf_counter() - t0
-    return out

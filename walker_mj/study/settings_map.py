@@ -4,9 +4,9 @@
 presets and MuJoCo's defaults one at a time) for every map gait, in parallel on
 :func:`walker_mj.robust.runner.run_tasks`; :func:`fit_slope` gives the convergence order
 of an error along a log axis; :func:`expectations` the table 'what to expect at MuJoCo's
-defaults'.  The result is one JSON-ready dict (see :func:`run_map`).  That is the closed form's map, the fallback
-(:func:`walker_mj.robust.sweeps.closed_form_reason`) of the three-link gaits; any other gait, a robot of any layout,
-gets :func:`run_generic_map` on the same points (its walks only: :func:`walker_mj.study.measure.generic_point`).
+defaults'.  The result is one JSON-ready dict (see :func:`run_map`).  One map for every robot: the seed's walker
+(its library gaits) and any described robot (its gaits) get the same points and the same measures
+(:func:`walker_mj.study.measure.measure_point`, on the generic stack).
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ import numpy as np
 from walker_mj.provenance import stamp
 from walker_mj.study import backend, grid
 from walker_mj.robust.runner import run_tasks
-from walker_mj.study.measure import failed_point, generic_failed, generic_point, map_gait, measure_point
+from walker_mj.study.measure import THREE_LINK, failed_point, map_gait, measure_point
 
 METRICS = (
     ("walk", "period_rel_error", "period"),
@@ -42,9 +42,11 @@ JOURNAL = "points.jsonl"
 """The map's results journal in its output folder while it runs (one JSON line per finished point)."""
 
 
-def build_tasks(gaits, quick: bool, n_steps: int, tail: int, fine: bool = False) -> list[dict]:
-    """Keyword arguments of :func:`measure_point` (or :func:`~walker_mj.study.measure.generic_point`) for every
-    (gait, axis, value), presets and default rows."""
+def build_tasks(
+    gaits, quick: bool, n_steps: int, tail: int, fine: bool = False, robot: dict | None = None
+) -> list[dict]:
+    """Keyword arguments of :func:`measure_point` for every (gait, axis, value), presets and default rows;
+    ``robot``: the tasks' ``robot`` and ``other_robot`` (default the seed's walker)."""
     tasks = []
     for g in gaits:
         for ax in grid.axes(quick, fine):
@@ -55,7 +57,7 @@ def build_tasks(gaits, quick: bool, n_steps: int, tail: int, fine: bool = False)
         for label, p in grid.default_alone(quick):
             tasks.append({"gait_spec": g, "point": p, "axis": "default_alone", "value": label})
     for t in tasks:
-        t.update(n_steps=n_steps, tail=tail)
+        t.update(n_steps=n_steps, tail=tail, **(robot or {"robot": THREE_LINK, "other_robot": False}))
     return tasks
 
 
@@ -198,9 +200,11 @@ def run_map(
     resume: bool = False,
     keep_going: bool = False,
     engine: str = "mujoco",
+    robot: dict | None = None,
 ) -> dict:
-    """Measure the map (``engine``: ``mujoco``, or ``mjwarp``: the points as worlds of MJWarp batches,
-    :mod:`walker_mj.study.mjwarp_map`).
+    """Measure the map of ``gaits`` of ``robot`` (``{"robot": name or description file, "other_robot": bool}``,
+    default the seed's walker; ``engine``: ``mujoco``, or ``mjwarp``: the seed's walker's points as worlds of MJWarp
+    batches, :mod:`walker_mj.study.mjwarp_map`).
 
     ``fine`` takes :data:`walker_mj.study.grid.FINE` times as many points per axis; the points run
     on :func:`walker_mj.runner.tasks.run_tasks` (``jobs`` local Dask workers, or the cluster
@@ -217,8 +221,9 @@ def run_map(
     """
     from walker_mj.runner.journal import Journal
 
-    gaits = list(gaits)
-    tasks = build_tasks(gaits, quick, n_steps, tail, fine)
+    gaits, robot = list(gaits), robot or {"robot": THREE_LINK, "other_robot": False}
+    first = map_gait(gaits[0], **robot)  # a gait that cannot be resolved fails here, before any point runs
+    tasks = build_tasks(gaits, quick, n_steps, tail, fine, robot)
     unique, index = dedupe(tasks)
     n_resumed = len(Journal(journal, unique, "settings map", True).done) if resume and journal else 0
     load0 = os.getloadavg()[0] if hasattr(os, "getloadavg") else math.nan
@@ -257,7 +262,10 @@ def run_map(
         "presets": backend.presets(),
         "axes": axes_dicts(quick, fine),
         "matched": grid.matched_text(),
-        "gains": {"kp": backend.GAINS.kp, "kd": backend.GAINS.kd},
+        "gains": {"kp": first.default_gains.kp, "kd": first.default_gains.kd},
+        "robot": robot,
+        "identity": first.identity(),
+        "labels": {g: gait_text(g, robot) for g in gaits},
         "quick": quick,
         "fine": fine,
         "n_steps": n_steps,
@@ -279,6 +287,15 @@ def run_map(
         "engine": engine,
     }
     return summarize(mp)
+
+
+def gait_text(spec: str, robot: dict) -> str:
+    """A map gait in words: the seed's walker's library names (:data:`~walker_mj.study.grid.GAIT_LABELS`), else the
+    gait's name and its designed speed."""
+    if robot["robot"] == THREE_LINK and spec in grid.GAIT_LABELS:
+        return grid.GAIT_LABELS[spec]
+    gait = map_gait(spec, **robot)
+    return f"{gait.name} {gait.metrics['speed']:.2f} m/s"
 
 
 def _where(scheduler) -> str:
@@ -318,54 +335,3 @@ def summarize(mp: dict) -> dict:
         clamped=clamped_points(results),
     )
     return mp
-
-
-def run_generic_map(
-    spec, quick: bool, fine: bool, n_steps: int, tail: int, jobs: int, progress: bool, scheduler=None, **journaled
-):
-    """The generic map of one gait (any robot: :func:`~walker_mj.study.measure.generic_point` at every point of
-    :func:`build_tasks`; ``spec``: the gait, or its JSON-able spec, :func:`~walker_mj.study.measure.map_gait`);
-    the map's document (written by :func:`walker_mj.study.map_report.write_generic_map`).  ``journaled``: ``journal``
-    (a file: the points streamed to it; it needs a JSON-able ``spec``), ``resume`` (skip the points it holds) and
-    ``keep_going`` (a point whose worker dies is recorded as an error), as for :func:`run_map`."""
-    from walker_mj.runner.journal import Journal
-
-    gait, todo = map_gait(spec), build_tasks([spec], quick, n_steps, tail, fine)
-    journal, resume = journaled.get("journal"), bool(journaled.get("resume"))
-    n_resumed = len(Journal(journal, todo, "settings map", True).done) if resume and journal else 0
-    load0, t0 = os.getloadavg()[0], time.perf_counter()
-    on_death = generic_failed if journaled.get("keep_going") else None
-    results = run_tasks(
-        generic_point,
-        todo,
-        jobs=jobs,
-        label="settings map",
-        progress=progress,
-        scheduler=scheduler,
-        journal=journal,
-        resume=resume,
-        on_death=on_death,
-    )
-    return {
-        "identity": gait.identity(),
-        "gait": gait.name,
-        "designed": {"period": gait.reference().period, "dq1_minus": gait.reference().dq1_minus},
-        "gains": {"kp": gait.default_gains.kp, "kd": gait.default_gains.kd},
-        "axes": [
-            {"name": a.name, "title": a.title, "unit": a.unit, "scale": a.scale, "log": a.log}
-            for a in grid.axes(quick, fine)
-        ],
-        "matched": grid.matched_text(),
-        "quick": quick,
-        "fine": fine,
-        "n_steps": n_steps,
-        "tail": tail,
-        "jobs": jobs,
-        "results": results,
-        "n_points": len(results),
-        "wall_time": time.perf_counter() - t0,
-        "n_resumed": n_resumed,
-        "load_average": [load0, os.getloadavg()[0]],
-        "cpus": os.cpu_count(),
-        "provenance": stamp(),
-    }
