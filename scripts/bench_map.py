@@ -13,6 +13,7 @@ the map reaches) and the load average.  ``--threads`` adds the map on one proces
 
     python scripts/bench_map.py                   # 14 quick-map points, 6 steps, 2 rounds, 2 workers
     python scripts/bench_map.py --steps 12 --rounds 3 --threads
+    python scripts/bench_map.py --robot rabbit    # any robot: its quick map's points
 """
 
 from __future__ import annotations
@@ -50,13 +51,14 @@ def counted_point(**kw) -> dict:
     return {"steps": count[0] + mujoco_ticks.COUNTS["physics_steps"] - kernel0}
 
 
-def bare_steps(gait_spec: str, point: dict, steps: int) -> dict:
-    """``steps`` physics steps of the point's model in one ``mj_step`` call; the call's time [s]."""
+def bare_steps(gait_spec: str, point: dict, steps: int, robot: str, other_robot: bool) -> dict:
+    """``steps`` physics steps of the point's model (the robot's generated MJCF) in one ``mj_step`` call; the call's
+    time [s]."""
     from walker_mj.study import backend
-    from walker_mj.study.measure import load_gait
+    from walker_mj.study.measure import map_gait
 
-    gait = load_gait(gait_spec)
-    w = backend.walker(point, gait.params)
+    gait = map_gait(gait_spec, robot, other_robot)
+    w = backend.robot_walker(point, gait.plant)
     w.set_resting_state(gait.q_minus, gait.dq_minus)
     t0 = time.perf_counter()
     mujoco.mj_step(w.model, w.data, int(steps))
@@ -75,12 +77,17 @@ def main() -> None:
     ap.add_argument("--steps", type=int, default=6, help="walking steps per point (default 6)")
     ap.add_argument("--rounds", type=int, default=2, help="map/bare alternations (default 2)")
     ap.add_argument("--threads", action="store_true", help="also time the map on threads of one process")
+    ap.add_argument("--robot", default="three-link", help="robot name or description file (default three-link)")
     args = ap.parse_args()
-    tasks, _ = dedupe(build_tasks(["default"], True, args.steps, min(2, args.steps - 1)))
+    robot = {"robot": args.robot, "other_robot": False}
+    tasks, _ = dedupe(build_tasks(["default"], True, args.steps, min(2, args.steps - 1), robot=robot))
     load0 = os.getloadavg()[0]
     with dask_client(args.jobs) as client:
         counts = run_tasks(counted_point, tasks, scheduler=client, progress=False, label="bench")  # warm-up + count
-        bare = [{"gait_spec": t["gait_spec"], "point": t["point"], "steps": c["steps"]} for t, c in zip(tasks, counts)]
+        bare = [
+            {"gait_spec": t["gait_spec"], "point": t["point"], "steps": c["steps"], **robot}
+            for t, c in zip(tasks, counts)
+        ]
         walls = {"map": [], "bare": []}
         for _ in range(args.rounds):
             walls["map"].append(_timed(counted_point, tasks, client))
@@ -92,7 +99,7 @@ def main() -> None:
         f"{load0:.1f} at start, {os.getloadavg()[0]:.1f} at end (the cores are shared)"
     )
     print(
-        f"{n} quick-map points of the default gait, {args.steps} steps each, {total} physics steps in all; "
+        f"{n} quick-map points of robot {args.robot}'s default gait, {args.steps} steps each, {total} physics steps in all; "
         f"{args.jobs} Dask worker processes, {args.rounds} rounds (median)"
     )
     print(f"map  : {rate['map']:.3f} points/s   (walls {', '.join(f'{w:.1f}' for w in walls['map'])} s)")

@@ -65,3 +65,17 @@ def test_cli_prints_and_writes(tmp_path, capsys):
     assert doc["recommended"]["settings"]["timestep"] == 0.00025 and doc["provenance"]["mujoco"]
     assert main(args) == 2  # the file exists: refused without --force
     assert "exists" in capsys.readouterr().err
+
+
+@pytest.mark.slow  # about 70 s: RABBIT's compliant theory and one MuJoCo walk
+def test_recommend_takes_a_described_robot(tmp_path, capsys):
+    """``recommend --robot rabbit``: the compliant theory's prediction for RABBIT's gait at one stiff candidate is
+    verified by its MuJoCo walk (its steady period within the tolerance of the rigid orbit, the theory within it of
+    MuJoCo's period)."""
+    args = ["recommend", "--robot", "rabbit", "--quiet", "--timesteps", "0.25", "--timeconsts", "0.5"]
+    args += ["--dampratios", "6", "--noslip", "5", "--steps", "8", "--verify", "1", "--out", str(tmp_path / "r.json")]
+    assert main(args) == 0
+    capsys.readouterr()
+    rec = json.loads((tmp_path / "r.json").read_text())["recommended"]
+    assert rec["mujoco_status"] == "ok" and all(abs(v) <= 0.5 for v in rec["mujoco"].values())
+    assert rec["predicted"]["period"] == pytest.approx(rec["mujoco"]["period"], abs=0.5)

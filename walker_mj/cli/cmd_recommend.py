@@ -11,7 +11,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from walker_mj.cli.common import add_gait_argument, pos_float, pos_int, step_count
+from walker_mj.cli.common import add_gait_argument, pos_float, pos_int, resolve_robot_gait, step_count
 from walker_mj.exceptions import ArgumentError
 from walker_mj.util.atomic import atomic_write_json, check_writable
 
@@ -66,7 +66,6 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Search, print the table, write the JSON."""
-    from walker_mj.api import load_gait
     from walker_mj.study.recommend import Search, recommend, table  # imports the engines: not at CLI start
 
     changes = {
@@ -76,7 +75,7 @@ def run(args: argparse.Namespace) -> int:
     search.check()
     if search.steps > 200:
         raise ArgumentError("--steps: at most 200 for a search (each candidate walks them)")
-    gait = load_gait(args.gait)
+    gait = resolve_robot_gait(args)  # --robot's gait (any robot), on the generic stack
     out = check_writable(args.out, args.force) if args.out is not None else None
     say = None if args.quiet else (lambda msg: print(f"[recommend] {msg}", file=sys.stderr, flush=True))
     result = recommend(gait, search, progress=say)

@@ -84,7 +84,18 @@ def add_gait_argument(parser: argparse.ArgumentParser) -> None:
 THREE_LINK = "three-link"
 """``--robot``'s default: the seed's three-link walker."""
 
-ROBOT_COMMANDS = ("simulate", "evaluate", "render", "sweep", "compare", "view", "validate", "study", "optimize")
+ROBOT_COMMANDS = (
+    "simulate",
+    "evaluate",
+    "render",
+    "sweep",
+    "compare",
+    "view",
+    "validate",
+    "study",
+    "optimize",
+    "recommend",
+)
 """The sub-commands that walk a described robot; the others refuse any robot but the three-link walker."""
 
 

@@ -22,10 +22,10 @@ import math
 import numpy as np
 
 from walker_mj import engines
-from walker_mj.control.gains import DEFAULT_GAINS
 from walker_mj.exceptions import ArgumentError
-from walker_mj.sim.mujoco_settings import resolve
+from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.sim.outcome import OrbitReference
+from walker_mj.sim.mujoco_settings import resolve
 
 QUANTITIES = ("period", "dq1_minus", "step_length")
 """The steady-state figures held within the tolerance of the rigid orbit's."""
@@ -103,11 +103,13 @@ def _within(errors: dict, status: str, tolerance: float) -> bool:
 
 def _walk(engine: str, gait, changes: dict, search: Search):
     st = resolve("matched", **changes)
-    return engines.get(engine).run(gait, search.steps, settings=st, gains=DEFAULT_GAINS)
+    return engines.get(engine).run(gait, search.steps, settings=st, gains=gait.default_gains)
 
 
 def recommend(gait, search: Search, progress=None) -> dict:
     """Predict every candidate, verify the cheapest predicted ones in MuJoCo; the rows and the recommendation.
+    ``gait``: any gait, walked on the generic stack (:func:`~walker_mj.gait.robot_gait.as_robot_gait`: a three-link
+    library gait as ``walker-mj simulate`` walks it) at its own gains, judged against its designed orbit.
 
     Returns:
         ``{"rows": [...], "recommended": row or None, "search": ...}``; each row has the settings changes, the cost
@@ -115,7 +117,8 @@ def recommend(gait, search: Search, progress=None) -> dict:
         it, MuJoCo's errors, status and verdict.
     """
     search.check()
-    reference = OrbitReference.from_gait(gait)
+    gait = as_robot_gait(gait)
+    reference = gait.reference()
     rows = []
     for changes in search.candidates():
         run = _walk("compliant_discrete", gait, changes, search)
