@@ -41,8 +41,14 @@ def test_every_mujoco_door_walks_the_front_doors_records(limited):
     }
     for name, run in doors.items():
         assert _steps(run) == _steps(ref), name
+
+
+def test_a_study_point_walks_the_front_doors_records():
+    """A settings-map point's walk (the seed's walker's map gait on the generic stack) gives simulate's records."""
+    from walker_mj.study.measure import map_gait
+
     point = {"preset": "matched", "timestep": 1e-3}
-    study = backend.walk(GAIT, point, N)
+    study = backend.walk(map_gait("default"), point, N)
     assert _steps(study) == _steps(walker_mj.simulate(GAIT, engine="mujoco", steps=N, settings=backend.settings(point)))
 
 
