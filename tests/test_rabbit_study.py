@@ -77,3 +77,25 @@ def test_the_map_of_a_described_robot_resumes_its_journal(tmp_path):
     assert [r.get("marker") for r in measured[:-1]] == list(range(len(todo) - 1))
     last = measured[-1]
     assert "marker" not in last and last["walk"]["steps"] == 3 and doc["identity"]["robot"] == "rabbit", last
+
+
+def test_rabbits_isolated_impact_keeps_the_physics_of_the_rigid_map():
+    """RABBIT's isolated impact in MuJoCo (its generated MJCF, 1 mm foot spheres): L- from MuJoCo's subtree momenta
+    about the floor point below the impacting sphere equals the analytic model's angular momentum of the pre-impact
+    state about the swing foot to 1e-3; the dq+ error grows with the contact's time constant (dampratio 6: 0.5,
+    2, 20 ms; measured 0.7, 2.9, 20 %); MuJoCo's loss of that momentum over the impact is what gravity's moment
+    removes, within 30 % (measured 28 % more at matched, 14 % more at 20 ms)."""
+    from walker_mj.study import backend
+    from walker_mj.study.measure import map_gait
+    from walker_mj.study.robot_impact import isolated_impact
+
+    g = map_gait("default", **RABBIT)
+    model = g.model()
+    L = float(model.angular_momentum(g.q_minus, g.dq_minus, about=model.swing_foot(g.q_minus)))
+    ims = [isolated_impact(g, backend.settings({"solref": [tc, 6.0]})) for tc in (5e-4, 2e-3, 2e-2)]
+    assert abs(ims[0]["L_minus"] / L - 1.0) < 1e-3, (ims[0]["L_minus"], L)
+    errors = [im["dq_plus_error"] for im in ims]
+    assert errors[0] < errors[1] < errors[2], errors
+    for im in (ims[0], ims[2]):
+        loss, gravity = 1.0 - im["ratio_mujoco"], 1.0 - im["ratio_gravity"]
+        assert abs(loss - gravity) < 0.3 * gravity, (loss, gravity)
