@@ -22,6 +22,7 @@ import numpy as np
 from walker_mj.provenance import stamp
 from walker_mj.study import backend, grid
 from walker_mj.robust.runner import run_tasks
+from walker_mj.runner.journal import Journal
 from walker_mj.study.measure import THREE_LINK, failed_point, map_gait, measure_point
 
 METRICS = (
@@ -219,8 +220,6 @@ def run_map(
     ``n_measured`` (distinct settings actually run; a setting on several axes runs once and
     its copies say ``shared``) and ``platform``.
     """
-    from walker_mj.runner.journal import Journal
-
     gaits, robot = list(gaits), robot or {"robot": THREE_LINK, "other_robot": False}
     first = map_gait(gaits[0], **robot)  # a gait that cannot be resolved fails here, before any point runs
     tasks = build_tasks(gaits, quick, n_steps, tail, fine, robot)
