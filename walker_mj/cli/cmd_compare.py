@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 
@@ -11,8 +12,6 @@ from walker_mj.cli.common import (
     THREE_LINK,
     add_gait_argument,
     add_torque_limit_argument,
-    job_count,
-    refuse_for_robot,
     resolve_robot_gait,
     step_count,
 )
@@ -27,7 +26,8 @@ from walker_mj.sim.outcome import worst_exit_code
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``compare`` sub-command."""
     p = sub.add_parser(
-        "compare", help="compare MuJoCo with the ideal hybrid model; write report.md, figures, metrics.json"
+        "compare",
+        help="compare the engines with the ideal hybrid model; write report.md, metrics.json, runs.json, periods.png",
     )
     add_gait_argument(p)
     p.add_argument("--steps", type=step_count, default=40, help="steps in each engine (default 40; at least 12)")
@@ -35,23 +35,22 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--contact-study",
         action="store_true",
-        help="also run the contact-option sweep (a few minutes on 2 cores; --robot: MuJoCo's defaults and the "
-        "one-setting-at-a-time slice, --study-steps steps each)",
+        help="also walk the settings slice: MuJoCo at its own defaults and at the settings given with one of "
+        "MuJoCo's defaults at a time, --study-steps steps each (written to contact_study.json)",
     )
     p.add_argument(
         "--study-json",
         default=None,
-        help="use a finished contact study (JSON from scripts/contact_study.py) instead of running it",
+        help="use a finished settings slice (contact_study.json of an earlier --contact-study) instead of walking it",
     )
-    p.add_argument("--study-steps", type=step_count, default=100, help="steps per sweep point (default 100)")
-    p.add_argument("--jobs", type=job_count, default=2, help="worker processes for the sweep (default 2)")
+    p.add_argument("--study-steps", type=step_count, default=100, help="steps per slice point (default 100)")
     p.add_argument(
         "--engines",
         default="ideal,mujoco",
         help=f"comma-separated registered engines, ideal and at least one of {', '.join(engine_names()[1:])} "
-        "(default ideal,mujoco); with drake: the three-engine report (walker_mj.compare.engines_report, needs the "
-        "[drake] extra); with any other (an installed plugin's): every engine's walk against the ideal one "
-        "(walker_mj.compare.registry_report); ideal,mujoco,compliant: rigid theory, compliant theory and MuJoCo side "
+        "(default ideal,mujoco): every engine's walk against the ideal one and the designed orbit "
+        "(walker_mj.compare.registry_report; drake needs the [drake] extra and adds Drake's own defaults as an "
+        "unjudged reference); ideal,mujoco,compliant: rigid theory, compliant theory and MuJoCo side "
         "by side with MuJoCo's residual split (compliant.md, docs/theory.md)",
     )
     add_torque_limit_argument(p)
@@ -62,80 +61,30 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def report_outputs() -> list[str]:
-    """Every file ``build_report`` may write, relative to the report folder (checked before any work)."""
-    from walker_mj.compare.report import FIGURES
+def report_outputs(study: bool = False) -> list[str]:
+    """Every file the report may write, relative to its folder (checked before any work; ``study``: with the
+    settings slice's file)."""
+    from walker_mj.compare.registry_report import FILES, STUDY_FILE  # imports mujoco: not at the CLI's start
 
-    return ["report.md", "metrics.json", "mujoco_run.json", "contact_study.json", *(f"figures/{f}" for f in FIGURES)]
+    return [*FILES, *([STUDY_FILE] if study else [])]
 
 
 def run(args: argparse.Namespace) -> int:
-    """Execute ``compare``."""
-    from walker_mj.compare.report import build_report, load_study
-
+    """Execute ``compare``: the registry's report for every gait and engine (the compliant attribution for
+    ``--engines ideal,mujoco,compliant``)."""
     if args.steps < 12:
         raise WalkerError(f"--steps must be at least 12 (the steady state averages the last 10), got {args.steps}")
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise WalkerError(f"output '{out}' exists and is not a folder")
+    from walker_mj.compare.registry_report import load_study  # imports mujoco: not at the CLI's start
+
     engines = parse_engines(args.engines)
-    refuse_for_robot(args, **{"--study-json": bool(args.study_json)})
+    study = load_study(args.study_json) if args.study_json else None
     gait = resolve_robot_gait(args)
-    if closed_form(gait) and sorted(engines) == ["compliant", "ideal", "mujoco"]:  # the compliant attribution
+    if sorted(engines) == ["compliant", "ideal", "mujoco"]:  # the compliant attribution
         return run_compliant(args, gait, out)
-    if not closed_form(gait) or set(engines) - set(REPORTED):  # any gait, any engine: the registry's report
-        return run_registry(args, gait, engines, out)
-    if "drake" in engines:
-        if args.controller != "fl":
-            raise WalkerError("--controller clf-qp is not in the three-engine report yet; use --engines ideal,mujoco")
-        from walker_mj.compare.engines_report import report_files
-
-        names = report_files(gait)
-    else:
-        names = report_outputs()
-    for name in names:
-        check_output(out / name, args.force)
-    settings = settings_from_args(args)
-    if "drake" in engines:
-        return run_engines(args, gait, engines, out)
-    study = load_study(args.study_json) if args.study_json else bool(args.contact_study)
-    note = (lambda s: None) if args.quiet else (lambda s: print(s, file=sys.stderr))
-    note(f"[compare] gait '{gait.name or args.gait}', {args.steps} steps per engine -> {out}/")
-    note(f"[compare] MuJoCo settings ({settings.name}): {settings.text()}")
-    metrics = build_report(
-        gait,
-        out,
-        n_steps=args.steps,
-        settings=settings,
-        contact_study=study,
-        study_steps=args.study_steps,
-        jobs=args.jobs,
-        progress=note,
-        torque_limit=args.torque_limit,
-        controller=args.controller,
-    )
-    print(f"{'measure':<56} {'target':>10} {'measured':>10}  met")
-    for h in metrics["headline"]:
-        fmt = (lambda v: f"{v:.2e}") if h["kind"] == "sci" else (lambda v: f"{100 * v:.2f} %")
-        val = h["measured"]
-        print(
-            f"{h['measure']:<56} {fmt(h['target']):>10} {fmt(val) if val is not None else '—':>10}  "
-            f"{'yes' if h['met'] else 'no'}"
-        )
-    cl = metrics["closed_loop"]
-    print_contact({("MuJoCo" if k == "mujoco" else k): v for k, v in cl.get("contact", {}).items()})
-    return verdict({k: (cl["status"][k], cl["messages"][k]) for k in cl["status"]}, out)
-
-
-def closed_form(gait) -> bool:
-    """Whether ``gait`` gets the three-link reports (:mod:`walker_mj.compare.report`, ``engines_report``,
-    ``compliant_attribution``) rather than the registry's (:mod:`walker_mj.compare.registry_report`).
-
-    FALLBACK (issue 30, the one robot-type test of ``compare``): those reports' isolated impacts, MuJoCo Poincare map,
-    contact-option study, impact-aware outputs and arc feet are measured on the closed-form three-link model and its
-    shipped MJCF; until they are ported to the generic stack a three-link gait keeps them, and every other gait (a
-    described robot's) gets the registry's report, whose every walk goes through the engine registry."""
-    return hasattr(gait, "params")
+    return run_registry(args, gait, engines, out, study)
 
 
 def verdict(statuses: dict, out: Path, extras: dict | None = None) -> int:
@@ -167,15 +116,6 @@ def _not_ok(statuses: dict) -> list[str]:
     ]
 
 
-EXTRA_CONFIGURATIONS = ("drake_defaults",)
-"""Rows the three-engine report adds beside those asked for: reported, not judged."""
-
-
-REPORTED = ("ideal", "mujoco", "drake")
-"""The engines the built-in reports measure (walker_mj.compare.report, engines_report); any other registered
-engine is compared by walker_mj.compare.registry_report."""
-
-
 def parse_engines(text: str) -> tuple[str, ...]:
     """The ``--engines`` list: registered names (installed plugins' included, read now), the ideal reference
     included, each once."""
@@ -191,23 +131,17 @@ def parse_engines(text: str) -> tuple[str, ...]:
     return names
 
 
-def run_registry(args: argparse.Namespace, gait, engines: tuple[str, ...], out: Path) -> int:
+def run_registry(args: argparse.Namespace, gait, engines: tuple[str, ...], out: Path, study: dict | None) -> int:
     """Every engine's walk against the ideal one and the designed orbit (:mod:`walker_mj.compare.registry_report`);
-    ``--contact-study``: the settings slice (MuJoCo's defaults and one of them at a time, ``--study-steps`` each)."""
-    from walker_mj.compare.registry_report import FILES, RegistryCompare, build_registry_report
+    ``--contact-study``: the settings slice (MuJoCo's defaults and one of them at a time, ``--study-steps`` each);
+    ``study``: a finished slice (``--study-json``), not walked again."""
+    from walker_mj.compare.registry_report import RegistryCompare, build_registry_report  # imports mujoco
 
-    if args.study_json:
-        raise WalkerError("--study-json: the contact study is the three-link MuJoCo report's; use --contact-study")
-    if args.contact_study and "mujoco" not in engines:
+    if (args.contact_study or study) and "mujoco" not in engines:
         raise WalkerError("--contact-study: the settings slice walks the mujoco engine; add it to --engines")
-    if args.torque_limit is not None and args.controller == "fl" and not closed_form(gait):  # the generic ideal engine
-        raise WalkerError(
-            "--torque-limit: the ideal engine of a described robot runs its HZD law unlimited; "
-            "--controller clf-qp holds a motor box in every engine"
-        )
     if not any(get_engine(name).takes_settings for name in engines):
         refuse_unused_settings(args, f"a comparison of {', '.join(engines)}")
-    for name in FILES:
+    for name in report_outputs(bool(args.contact_study or study)):
         check_output(out / name, args.force)
     if "drake" in engines:
         from walker_mj.sim.drake_model import require_drake
@@ -225,7 +159,8 @@ def run_registry(args: argparse.Namespace, gait, engines: tuple[str, ...], out: 
     )
     note = (lambda s: None) if args.quiet else (lambda s: print(s, file=sys.stderr))
     note(f"[compare] gait '{gait.name or args.gait}', engines {', '.join(engines)}, {args.steps} steps -> {out}/")
-    doc = build_registry_report(gait, out, spec, progress=note)
+    doc = build_registry_report(gait, out, spec, progress=note, study=study)
+    print_headline(doc["headline"])
     print(f"{'walk':<28} {'status':<12} {'steps':>5} {'max period err':>15} {'period err':>11} {'dq1- err':>10}")
     for r in doc["rows"]:
         walked = r["steady"]["period"] is not None
@@ -235,12 +170,14 @@ def run_registry(args: argparse.Namespace, gait, engines: tuple[str, ...], out: 
             f"{errs[0]:>11} {errs[1]:>10}"
         )
     print_contact({r["case"]: r["contact"] for r in doc["rows"]})
-    return verdict({r["case"]: (r["status"], r["message"]) for r in doc["rows"] if r["judged"]}, out)
+    judged = {r["case"]: (r["status"], r["message"]) for r in doc["rows"] if r["judged"]}
+    extras = {r["case"]: (r["status"], r["message"]) for r in doc["rows"] if not r["judged"]}
+    return verdict(judged, out, extras)
 
 
 def run_compliant(args: argparse.Namespace, gait, out: Path) -> int:
     """Rigid theory, compliant theory and MuJoCo side by side (``--engines ideal,mujoco,compliant``)."""
-    from walker_mj.compare.compliant_attribution import LABELS, build_compliant_report
+    from walker_mj.compare.compliant_attribution import LABELS, build_compliant_report  # the engines import mujoco
 
     if args.controller != "fl" or args.torque_limit is not None or args.contact_study or args.study_json:
         raise WalkerError("--engines ideal,mujoco,compliant takes the gait, steps and MuJoCo settings only")
@@ -256,27 +193,6 @@ def run_compliant(args: argparse.Namespace, gait, out: Path) -> int:
             f"discretisation {pct(s['discretisation'], sign=True):>9}  unexplained {pct(s['unexplained'], sign=True):>9}"
         )
     return verdict({LABELS[e]: (m["status"][e], m["messages"][e]) for e in m["status"]}, out)
-
-
-def run_engines(args: argparse.Namespace, gait, engines: tuple[str, ...], out: Path) -> int:
-    """The three-engine report for one gait (``--engines ...,drake``)."""
-    from walker_mj.compare.engines_report import LABELS, build_engines_report
-    from walker_mj.sim.drake_model import require_drake
-
-    require_drake()
-    settings = settings_from_args(args)
-    note = (lambda s: None) if args.quiet else (lambda s: print(s, file=sys.stderr))
-    note(f"[compare] gait '{gait.name or args.gait}', engines {', '.join(engines)}, {args.steps} steps -> {out}/")
-    note(f"[compare] MuJoCo settings ({settings.name}): {settings.text()}")
-    m = build_engines_report(
-        [gait], out, n_steps=args.steps, engines=engines, command=command_line(args), progress=note, settings=settings
-    )
-    rows = next(iter(m["orbit"].values()))
-    print_orbit_table(rows)
-    print_contact({LABELS[k]: r.get("contact", "") for k, r in rows.items()})
-    judged = {LABELS[k]: (r["status"], r["message"]) for k, r in rows.items() if k not in EXTRA_CONFIGURATIONS}
-    extras = {LABELS[k]: (r["status"], r["message"]) for k, r in rows.items() if k in EXTRA_CONFIGURATIONS}
-    return verdict(judged, out, extras)
 
 
 def command_line(args: argparse.Namespace) -> str:
@@ -303,15 +219,11 @@ def print_contact(lines: dict) -> None:
             print(f"{label}: {text}")
 
 
-def print_orbit_table(rows: dict) -> None:
-    """Each engine's status and steady errors against the ideal run, as the report gives them
-    (a walk on another orbit keeps its numbers; "—" only where the report has none)."""
-    from walker_mj.compare.engines_report import LABELS, WALKED
-
-    print(f"{'engine':<16} {'status':<12} {'period err':>11} {'length err':>11} {'dq1- err':>10} {'wall [s]':>9}")
-    for label, r in rows.items():
-        errs = [
-            pct(r["rel"][k], sign=True) if r["status"] in WALKED else "—"
-            for k in ("period", "step_length", "dq1_minus")
-        ]
-        print(f"{LABELS[label]:<16} {r['status']:<12} {errs[0]:>11} {errs[1]:>11} {errs[2]:>10} {r['wall_s']:>9.1f}")
+def print_headline(rows: list[dict]) -> None:
+    """The report's targets with the measured values."""
+    print(f"{'measure':<64} {'target':>10} {'measured':>10}  met")
+    for h in rows:
+        fmt = (lambda v: f"{v:.2e}") if h["kind"] == "sci" else (lambda v: f"{100 * v:.2f} %")
+        val = h["measured"]
+        shown = fmt(val) if val is not None and math.isfinite(val) else "—"
+        print(f"{h['measure']:<64} {fmt(h['target']):>10} {shown:>10}  {'yes' if h['met'] else 'no'}")

@@ -5,12 +5,11 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
-import json
 
-from walker_mj.cli.common import add_torque_limit_argument, step_count
+from walker_mj.cli.common import THREE_LINK, add_torque_limit_argument, step_count
 from walker_mj.exceptions import RenderError
 from walker_mj.util.atomic import atomic_write_json
-from walker_mj.gait.gaitfile import default_gait
+from walker_mj.api import robot_gait_for
 from walker_mj.cli.common import check_output
 
 
@@ -47,7 +46,7 @@ def run(args: argparse.Namespace) -> int:
         names += [f"compare/{name}" for name in report_outputs()] + ["mujoco_metrics.json"]
     for name in names:
         check_output(out / name, getattr(args, "force", True))
-    gait = default_gait()
+    gait = robot_gait_for("default", THREE_LINK)  # the seed's walker, a description on the generic stack
     quiet = getattr(args, "quiet", False)
     note = (lambda text: None) if quiet else (lambda text: print(text, file=sys.stderr))
     note(f"[demo] ideal hybrid model, gait '{gait.name}', {args.steps} steps")
@@ -70,31 +69,31 @@ def run(args: argparse.Namespace) -> int:
 
 # ---------------------------------------------------------------------- comparison report (issue 5)
 def demo_compare(gait, out: Path, steps: int = 20, quiet: bool = False, torque_limit: float | None = None) -> bool:
-    """Write ``out/compare/`` (report.md, figures, metrics.json) and ``out/mujoco_metrics.json``.
+    """Write ``out/compare/`` (:mod:`walker_mj.compare.registry_report`: report.md, metrics.json, runs.json,
+    periods.png) and ``out/mujoco_metrics.json`` (the MuJoCo walk's records).
 
-    The comparison walks ``steps`` (>= 20) steps in both engines, without the contact
-    study (``walker-mj compare --contact-study`` runs it); about 40 s on 2 cores.
+    The comparison walks ``steps`` (>= 20) steps in the ideal engine and MuJoCo at the matched contact, without the
+    settings slice (``walker-mj compare --contact-study`` walks it).
 
     Returns:
-        True when both engines walked every step.
+        True when both engines walked the designed walk (``ok``).
     """
-    from walker_mj.compare.report import build_report
+    from walker_mj.compare.registry_report import RegistryCompare, build_registry_report  # imports mujoco
 
     folder = out / "compare"
     note = (lambda text: None) if quiet else (lambda text: print(text, file=sys.stderr))
-    note(f"[demo] comparison MuJoCo vs ideal model, {steps} steps -> {folder}/")
-    metrics = build_report(
-        gait, folder, n_steps=max(20, steps), contact_study=False, progress=note, torque_limit=torque_limit
-    )
-    atomic_write_json(out / "mujoco_metrics.json", json.loads((folder / "mujoco_run.json").read_text()))
-    for h in metrics["headline"]:
-        note(
-            f"[demo]   {h['measure']}: {h['measured']:.3g} (target {h['target']:.3g}) "
-            f"{'met' if h['met'] else 'NOT met'}"
-        )
+    n = max(20, steps)
+    note(f"[demo] comparison MuJoCo vs ideal model, {n} steps -> {folder}/")
+    command = f"walker-mj demo --steps {steps}" + ("" if torque_limit is None else f" --torque-limit {torque_limit:g}")
+    spec = RegistryCompare(steps=n, torque_limit=torque_limit, command=command)
+    doc = build_registry_report(gait, folder, spec, progress=note)
+    mujoco = next(r["case"] for r in doc["rows"] if r["engine"] == "mujoco")
+    atomic_write_json(out / "mujoco_metrics.json", doc["runs"][mujoco])
+    for h in doc["headline"]:
+        shown = "-" if h["measured"] is None else f"{h['measured']:.3g}"
+        note(f"[demo]   {h['measure']}: {shown} (target {h['target']:.3g}) {'met' if h['met'] else 'NOT met'}")
     note(f"[demo] wrote {folder}/report.md, {out}/mujoco_metrics.json")
-    st = metrics["closed_loop"]["status"]
-    return st["ideal"] == "ok" and st["mujoco"] == "ok"
+    return all(r["status"] == "ok" for r in doc["rows"])
 
 
 # ---------------------------------------------------------------------- video (issue 6)

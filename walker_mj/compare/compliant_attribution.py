@@ -24,8 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from walker_mj import engines, provenance
-from walker_mj.control.gains import DEFAULT_GAINS
-from walker_mj.sim.outcome import OrbitReference
+from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.util.atomic import atomic_write_json, atomic_write_text
 
 
@@ -72,16 +71,17 @@ def continuous_runs(settings) -> bool:
 
 
 def build_compliant_report(gait, out: Path, n_steps: int, settings, command: str, progress=None, tail: int = 10):
-    """Rigid theory, compliant theory (both modes) and MuJoCo side by side for one three-link gait under
-    ``settings``, with MuJoCo's residual split (:func:`split`); writes ``compliant.md`` and ``compliant.json``
-    under ``out`` and returns the metrics."""
+    """Rigid theory, compliant theory (both modes) and MuJoCo side by side for one gait under ``settings`` (on the
+    generic stack, :func:`~walker_mj.gait.robot_gait.as_robot_gait`, at its default gains), with MuJoCo's residual
+    split (:func:`split`); writes ``compliant.md`` and ``compliant.json`` under ``out`` and returns the metrics."""
+    gait = as_robot_gait(gait)
     names = ENGINES if continuous_runs(settings) else ("mujoco", "compliant_discrete")
     runs = {}
     for e in names:
         if progress is not None:
             progress(f"[compare] {e}: {n_steps} steps")
-        runs[e] = engines.get(e).run(gait, n_steps, settings=settings, gains=DEFAULT_GAINS)
-    ref = OrbitReference.from_gait(gait)
+        runs[e] = engines.get(e).run(gait, n_steps, settings=settings, gains=gait.default_gains)
+    ref = gait.reference()
     m = {
         "command": command,
         "gait": gait.name,

@@ -12,9 +12,13 @@ length, dq1-) against the ideal walk's, the stance foot's bounces and slide, and
 settings slice, MuJoCo also walks at its own defaults and at the settings given with one field at a time set to
 MuJoCo's default.  Writes into the report folder
 
-    report.md      the table, the statuses as the loop words them and the slice, stamped (engines, CPU, load)
-    runs.json      every run's per-step records, the rows and the measured wall times
-    periods.png    step period per step against the designed orbit's
+    report.md          the targets met, the table, the statuses as the loop words them and the slice, stamped
+                       (engines, CPU, load)
+    metrics.json       the document without the per-step records: the targets (``headline``), the rows, the slice,
+                       the model cross-check
+    runs.json          every run's per-step records, the rows and the measured wall times
+    periods.png        step period per step against the designed orbit's
+    contact_study.json the settings slice alone (with ``--contact-study``), reusable: ``--study-json``
 
 Wall times are this machine's (the CPU named in the stamp) with whatever else runs on it: the report gives the load.
 """
@@ -31,9 +35,8 @@ import numpy as np
 
 from walker_mj import engines
 from walker_mj.compare import dynamics
-from walker_mj.compare.closed_loop import designed_orbit, steady_state
-from walker_mj.control.gains import DEFAULT_GAINS
-from walker_mj.exceptions import RobotError
+from walker_mj.compare.closed_loop import steady_state
+from walker_mj.exceptions import RobotError, WalkerError
 from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.model.planar import PlanarModel
 from walker_mj.provenance import made_with, stamp
@@ -41,13 +44,17 @@ from walker_mj.sim import contact_figures
 from walker_mj.sim.mujoco_settings import MujocoSettings, default_settings, preset
 from walker_mj.sim.outcome import COMPLETED
 from walker_mj.util.atomic import atomic_write_json, atomic_write_text, staged_folder
+from walker_mj.util.jsonfile import read_json
 
 MODEL_STATES = 20
 """Random states (seeded) of the model cross-check, each with both legs as stance, and touchdown states of its
 impact check."""
 
-FILES = ("report.md", "runs.json", "periods.png")
+FILES = ("report.md", "metrics.json", "runs.json", "periods.png")
 """The files the report writes (relative to its folder)."""
+
+STUDY_FILE = "contact_study.json"
+"""The settings slice alone, written with it and read back by ``--study-json`` (:func:`load_study`)."""
 
 ORBIT_KEYS = ("period", "step_length", "dq1_minus")
 """The steady-state figures compared with the ideal walk's."""
@@ -57,6 +64,16 @@ LAWS = {"fl": "feedback-linearising HZD", "clf-qp": "RES-CLF QP with the motor b
 
 DEFAULTS = "mujoco-default"
 """The preset of MuJoCo's own defaults (the slice's other end)."""
+
+TARGETS = (
+    ("period", "steady state: period, rel. error", 0.01),
+    ("step_length", "steady state: step length, rel. error", 0.01),
+    ("dq1_minus", "steady state: dq1-, rel. error", 0.02),
+)
+"""(key, measure, target) of each judged engine's steady state against the ideal walk's (the issue's targets)."""
+
+MODEL_TARGET = 1e-6
+"""Target of the analytic model against MuJoCo's (mass matrix and bias forces, relative to their scale)."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -98,8 +115,8 @@ class Case:
 
 def cases(spec: RegistryCompare) -> list[Case]:
     """The walks of the table: the ideal one first, then each engine asked for (MuJoCo at the settings given, and at
-    its own defaults with the slice; Drake with its contact mapped from the MJCF; any other registered engine under
-    its name, with MuJoCo's settings if it takes them)."""
+    its own defaults with the slice; Drake with its contact mapped from the MJCF, and at its own defaults as an
+    unjudged reference; any other registered engine under its name, with MuJoCo's settings if it takes them)."""
     st = spec.settings or default_settings()
     out = [Case("ideal", "ideal")]
     for name in (e for e in spec.engines if e != "ideal"):
@@ -109,6 +126,7 @@ def cases(spec: RegistryCompare) -> list[Case]:
                 out.append(Case("mujoco (MuJoCo defaults)", "mujoco", preset(DEFAULTS), False))
         elif name == "drake":
             out.append(Case("drake (mapped)", "drake"))
+            out.append(Case("drake (Drake defaults)", "drake_defaults", judged=False))
         else:
             out.append(Case(name, name, st if engines.get(name).takes_settings else None))
     return out
@@ -138,28 +156,22 @@ def on_generic_stack(gait):
 
 @dataclasses.dataclass
 class Subject:
-    """The gait compared and what the report reads of it: the designed orbit, the gains every engine walks it at,
-    the robot's identity and the MJCF's qpos names (the floating base's three, then each leg's joints).
-
-    The gait is walked as given (an installed engine may take a three-link gait only); its figures are read on the
-    generic stack (:func:`~walker_mj.gait.robot_gait.as_robot_gait`).  FALLBACK (issue 30, arc feet: being ported
-    by engineer arcfeet): a three-link gait the generic stack cannot walk yet (arc feet) is judged against the closed
-    form's orbit (:func:`~walker_mj.compare.closed_loop.designed_orbit`), at the seed's gains, with no identity."""
+    """The gait compared and what the report reads of it: the gait on the generic stack
+    (:func:`~walker_mj.gait.robot_gait.as_robot_gait`, every robot's, the seed's walker's included), its designed
+    orbit, the gains every engine walks it at, the robot's identity and the MJCF's qpos names (the floating base's
+    three, then each leg's joints)."""
 
     gait: object
     reference: object
     gains: object
     identity: dict
     qpos_names: list[str]
-    generic: object = None
 
     @classmethod
     def of(cls, gait) -> "Subject":
-        g = on_generic_stack(gait)
-        if g is None:  # the FALLBACK above: the closed form's orbit
-            return cls(gait, designed_orbit(gait), DEFAULT_GAINS, {}, [])
+        g = as_robot_gait(gait)
         joints = [j.name for j in g.plant.joints]
-        return cls(gait, g.reference(), g.default_gains, g.identity(), ["x", "z", "pitch", *joints, *joints], g)
+        return cls(g, g.reference(), g.default_gains, g.identity(), ["x", "z", "pitch", *joints, *joints])
 
     @property
     def name(self) -> str:
@@ -167,7 +179,7 @@ class Subject:
 
     @property
     def robot(self) -> str:
-        return self.identity.get("robot", "three-link")
+        return self.identity["robot"]
 
 
 def walk(subject: Subject, case: Case, steps: int, spec: RegistryCompare):
@@ -300,7 +312,14 @@ def _head(doc: dict) -> list[str]:
 def markdown(doc: dict) -> str:
     """The report's text from its document (:func:`build_registry_report`)."""
     load, rows = doc["load_average"], doc["rows"]
-    lines = [*_head(doc), *table(rows), "", "Statuses other than `ok`, as the loop words them:", ""]
+    lines = [
+        *_head(doc),
+        *headline_table(doc["headline"]),
+        *table(rows),
+        "",
+        "Statuses other than `ok`, as the loop words them:",
+        "",
+    ]
     lines += [f"* {r['case']}: {r['message']}" for r in rows if r["status"] != "ok"] or ["* none"]
     contact = [f"* {r['case']}: {r['contact']}" for r in rows if r["contact"]]
     lines += ["", "Stance-foot bounces, time off the floor and slide, where not zero:", "", *contact] if contact else []
@@ -314,20 +333,18 @@ def markdown(doc: dict) -> str:
         "![periods](periods.png)",
     ]
     if doc["slice"]:
-        lines += slice_table(doc["slice"], doc["spec"]["slice_steps"], doc["settings"])
+        lines += slice_table(doc["slice"], doc["slice_steps"], doc["settings"])
     lines += model_section(doc.get("model_check"))
     lines += ["", made_with(doc["provenance"]), ""]
     return "\n".join(lines)
 
 
-def model_check(subject: Subject, drake: bool = False, count: int = MODEL_STATES) -> dict | None:
+def model_check(subject: Subject, drake: bool = False, count: int = MODEL_STATES) -> dict:
     """The robot walked (its analytic model, :class:`~walker_mj.model.planar.PlanarModel`) against the engines' own
     models: MuJoCo on the generated MJCF, Pinocchio on the generated URDF (None where it is not installed), Drake's
     mass matrix (``drake``: Drake is walked; else None), and the impact map's physics
-    (:mod:`walker_mj.compare.dynamics`); None on the closed form's fallback."""
-    if subject.generic is None:
-        return None
-    robot = subject.generic.plant
+    (:mod:`walker_mj.compare.dynamics`)."""
+    robot = subject.gait.plant
     model = PlanarModel(robot)
     states = dynamics.model_states(model, count)
     try:
@@ -377,8 +394,59 @@ def model_section(check: dict | None) -> list[str]:
     return lines
 
 
-def _walk_all(subject: Subject, spec: RegistryCompare, say) -> tuple[dict, list, list]:
-    """(runs by label, rows, slice rows) of :func:`cases` and the settings slice."""
+def headline(doc: dict) -> list[dict]:
+    """The targets with the measured values (list of {measure, target, measured, met, kind}): the analytic model
+    against MuJoCo's (mass matrix, bias forces) and each judged engine's steady state against the ideal walk's."""
+    out = []
+    mj = (doc.get("model_check") or {}).get("mujoco") or {}
+    for key, name in (("mass_matrix", "mass matrix"), ("bias", "bias forces")):
+        if key in mj:
+            out.append(_target(f"model: {name} against MuJoCo's, max rel. error", MODEL_TARGET, mj[key], "sci"))
+    for r in doc["rows"][1:]:
+        if not r["judged"]:
+            continue
+        for key, name, target in TARGETS:
+            v = r["rel"][key]
+            out.append(_target(f"{r['case']}: {name}", target, abs(v) if v is not None else None, "pct"))
+    return out
+
+
+def _target(measure: str, target: float, value: float | None, kind: str) -> dict:
+    met = value is not None and math.isfinite(value) and value <= target
+    return {"measure": measure, "target": target, "measured": value, "met": bool(met), "kind": kind}
+
+
+def headline_table(rows: list[dict]) -> list[str]:
+    """The targets' table."""
+    fmt = lambda v, kind: (
+        "-"
+        if v is None or not math.isfinite(v)
+        # noqa: E731
+        else (f"{v:.1e}" if kind == "sci" else f"{100 * v:.2f} %")
+    )
+    lines = ["## Targets", "", "| measure | target | measured | met |", "|---|---|---|---|"]
+    for h in rows:
+        lines.append(
+            f"| {h['measure']} | {fmt(h['target'], h['kind'])} | {fmt(h['measured'], h['kind'])} | "
+            f"{'yes' if h['met'] else 'no'} |"
+        )
+    return [*lines, ""]
+
+
+def load_study(path: str | Path) -> dict:
+    """A finished settings slice (``contact_study.json`` of ``--contact-study``), checked: one error naming the file
+    when it is not one."""
+    p = Path(path)
+    data = read_json(p, "contact study file", WalkerError)
+    ok = isinstance(data, dict) and isinstance(data.get("slice"), list) and isinstance(data.get("slice_steps"), int)
+    if not ok or not all(isinstance(r, dict) and {"case", "status", "steps"} <= set(r) for r in data["slice"]):
+        raise WalkerError(f"contact study file '{p}' is not a settings slice (needs 'slice' rows and 'slice_steps')")
+    return data
+
+
+def _walk_all(subject: Subject, spec: RegistryCompare, say, study: dict | None = None) -> tuple[dict, list, list]:
+    """(runs by label, rows, slice rows) of :func:`cases` and the settings slice (``study``: a finished one's rows,
+    :func:`load_study`, not walked again)."""
     runs, rows, ideal = {}, [], None
     for case in cases(spec):
         run, wall = walk(subject, case, spec.steps, spec)
@@ -387,21 +455,25 @@ def _walk_all(subject: Subject, spec: RegistryCompare, say) -> tuple[dict, list,
             ideal = steady_state(run, spec.tail) if run.status in COMPLETED else {}
         rows.append(row(case, run, wall, subject, ideal, spec.tail))
         say(f"[compare] {case.label}: {run.status}, {run.n_steps} steps, {rows[-1]['wall_per_step_ms']:.0f} ms/step")
-    sliced = []
-    for label, st in slice_cases(spec.settings) if spec.slice_steps and "mujoco" in spec.engines else ():
+    sliced = list(study["slice"]) if study else []
+    walked = spec.slice_steps and "mujoco" in spec.engines and not study
+    for label, st in slice_cases(spec.settings) if walked else ():
         run, wall = walk(subject, Case(label, "mujoco", st, False), spec.slice_steps, spec)
         sliced.append(row(Case(label, "mujoco", st, False), run, wall, subject, ideal, spec.tail))
         say(f"[compare] slice {label}: {run.status}")
     return runs, rows, sliced
 
 
-def build_registry_report(gait, out: str | Path, spec: RegistryCompare, progress=None) -> dict:
-    """Walk :func:`cases` (and the slice) for ``gait``; write :data:`FILES` into ``out`` (all or none); returns the
-    document (``rows``: one per walk, the ideal first)."""
+def build_registry_report(
+    gait, out: str | Path, spec: RegistryCompare, progress=None, study: dict | None = None
+) -> dict:
+    """Walk :func:`cases` (and the slice, unless ``study`` gives a finished one: :func:`load_study`) for ``gait``;
+    write :data:`FILES` (and :data:`STUDY_FILE` with a slice) into ``out`` (all or none); returns the document
+    (``rows``: one per walk, the ideal first; ``headline``: the targets)."""
     say = progress or (lambda msg: None)
     load0 = os.getloadavg()[0]
     subject = Subject.of(gait)
-    runs, rows, sliced = _walk_all(subject, spec, say)
+    runs, rows, sliced = _walk_all(subject, spec, say, study)
     st = spec.settings or default_settings()
     doc = {
         "provenance": stamp(),
@@ -417,13 +489,19 @@ def build_registry_report(gait, out: str | Path, spec: RegistryCompare, progress
         "spec": dataclasses.asdict(spec) | {"settings": st.to_dict()},
         "rows": rows,
         "slice": sliced,
+        "slice_steps": study["slice_steps"] if study else spec.slice_steps,
         "model_check": model_check(subject, drake="drake" in spec.engines),
-        "runs": {k: r.to_dict() for k, r in runs.items()},
     }
+    doc["headline"] = headline(doc)
+    doc["runs"] = {k: r.to_dict() for k, r in runs.items()}
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     with staged_folder(out) as stage:  # the report is published whole, or not at all
         atomic_write_json(stage / "runs.json", doc)
+        atomic_write_json(stage / "metrics.json", {k: v for k, v in doc.items() if k != "runs"})
+        if sliced:  # reusable: walker-mj compare --study-json out/contact_study.json
+            keys = ("provenance", "robot", "gait", "settings", "slice_steps", "slice")
+            atomic_write_json(stage / STUDY_FILE, {k: doc[k] for k in keys})
         plot(runs, doc["designed_period"], stage / "periods.png", subject.robot)
         atomic_write_text(stage / "report.md", markdown(doc))
     return doc
