@@ -33,36 +33,41 @@ def files_under(folder: Path) -> list[str]:
 
 
 # ---------------------------------------------------------------------- compare --engines ...,drake
-def _fake_row(status: str, rel: float, message: str = "") -> dict:
+def registry_row(case: str, status: str, rel: float | None, message: str = "", judged: bool = True) -> dict:
+    """A row of the registry's report (walker_mj.compare.registry_report.row) as the command prints it."""
+    walked = rel is not None
     return {
+        "case": case,
         "status": status,
         "message": message,
-        "n_steps": 12,
-        "wall_s": 1.0,
-        "rel": {"period": rel, "step_length": rel / 10, "dq1_minus": rel / 100},
+        "judged": judged,
+        "steps": 12,
+        "max_period_error": abs(rel) if walked else 0.5,
+        "steady": {"period": 0.85 if walked else None},
+        "rel": dict.fromkeys(("period", "step_length", "dq1_minus"), rel),
+        "contact": "",
     }
 
 
 @pytest.fixture
 def engines_call(monkeypatch):
     """Run ``compare --engines ideal,mujoco,drake`` with the report builder replaced by a recorder."""
-    import walker_mj.compare.engines_report as er
+    import walker_mj.compare.registry_report as rr
     import walker_mj.sim.drake_model as dm
 
     seen = {}
 
-    def fake_build(gaits, out, **kw):
-        seen.update(kw, gait=gaits[0].name, out=Path(out))
-        rows = {
-            "ideal": _fake_row("ok", 0.0),
-            "mujoco": _fake_row("ok", 0.001),
-            "drake_mapped": _fake_row("other_orbit", -0.0209, "period -2.09 % from the ideal"),
-            "drake_defaults": _fake_row("fell", float("nan"), "fell at step 3"),
-        }
-        rows["drake_defaults"]["rel"] = {k: None for k in rows["drake_defaults"]["rel"]}
-        return {"orbit": {gaits[0].name: rows}}
+    def fake_build(gait, out, spec, progress=None, study=None):
+        seen.update(spec=spec, gait=gait.name, out=Path(out), progress=progress)
+        rows = [
+            registry_row("ideal", "ok", 0.0),
+            registry_row("mujoco (matched)", "ok", 0.001),
+            registry_row("drake (mapped)", "other_orbit", -0.0209, "period -2.09 % from the ideal"),
+            registry_row("drake (Drake defaults)", "fell", None, "fell at step 3", judged=False),
+        ]
+        return {"rows": rows, "headline": []}
 
-    monkeypatch.setattr(er, "build_engines_report", fake_build)
+    monkeypatch.setattr(rr, "build_registry_report", fake_build)
     monkeypatch.setattr(dm, "require_drake", lambda: None)
 
     def call(*argv):
@@ -72,15 +77,15 @@ def engines_call(monkeypatch):
 
 
 def test_compare_engines_passes_torque_limit_contact_and_quiet(engines_call, capsys, tmp_path):
-    """--torque-limit and --contact reach the three-engine report; --quiet silences its progress."""
+    """--torque-limit and --contact reach the report; --quiet silences its progress."""
     rc, seen = engines_call(
         "--gait", "speed-0.40", "--torque-limit", 30, "--contact", "mujoco-default", "--quiet", "--out", tmp_path / "r"
     )
     err = capsys.readouterr().err
-    st = seen["settings"]
-    assert st.torque_limit == 30.0 and st.timestep == pytest.approx(0.002)  # MuJoCo's default timestep
-    assert st.name == "mujoco-default+torque_limit"
-    assert "--torque-limit 30" in seen["command"] and "--contact mujoco-default" in seen["command"]
+    spec = seen["spec"]
+    assert spec.torque_limit == 30.0 and spec.settings.timestep == pytest.approx(0.002)  # MuJoCo's default timestep
+    assert spec.settings.name.startswith("mujoco-default") and seen["gait"] == "speed-0.40"
+    assert "--torque-limit 30" in spec.command and "--contact mujoco-default" in spec.command
     seen["progress"]("a progress line")
     assert "[compare]" not in err and "a progress line" not in capsys.readouterr().err
     assert rc == 3  # Drake mapped other_orbit; Drake defaults (not asked for) is not judged
@@ -93,11 +98,11 @@ def test_compare_engines_exit_says_why_and_prints_the_reports_numbers(engines_ca
     out, err = capsys.readouterr()
     assert rc == 3
     lines = [ln for ln in err.splitlines() if ln.strip()]
-    assert len(lines) == 1 and "Drake mapped other_orbit" in lines[0], lines
-    assert "not judged" in lines[0] and lines[0].index("not judged") < lines[0].index("Drake defaults fell"), lines
-    mapped = next(ln for ln in out.splitlines() if ln.startswith("Drake mapped"))
+    assert len(lines) == 1 and "drake (mapped) other_orbit" in lines[0], lines
+    assert "not judged" in lines[0] and lines[0].index("not judged") < lines[0].index("Drake defaults) fell"), lines
+    mapped = next(ln for ln in out.splitlines() if ln.startswith("drake (mapped)"))
     assert "-2.09 %" in mapped, mapped
-    defaults = next(ln for ln in out.splitlines() if ln.startswith("Drake defaults"))
+    defaults = next(ln for ln in out.splitlines() if ln.startswith("drake (Drake defaults)"))
     assert "—" in defaults and "nan" not in defaults.lower()
 
 
@@ -381,33 +386,19 @@ def test_sweep_error_after_its_runs_leaves_no_json(monkeypatch, tmp_path, capsys
 def test_compare_engines_torque_limit_holds_in_every_engine(tmp_path, capsys):
     """compare --engines ideal,mujoco,drake --torque-limit 30: the report records it and no engine's peak exceeds it."""
     pytest.importorskip("pydrake.all")
-    from walker_mj.compare.engines_report import report_files
-    from walker_mj.gait.gaitfile import default_gait
+    from walker_mj.cli.cmd_compare import report_outputs
 
     out = tmp_path / "r"
-    rc = main(
-        [
-            "compare",
-            "--engines",
-            "ideal,mujoco,drake",
-            "--steps",
-            "12",
-            "--torque-limit",
-            "30",
-            "--quiet",
-            "--out",
-            str(out),
-        ]
-    )
+    argv = ["compare", "--engines", "ideal,mujoco,drake", "--steps", "12", "--torque-limit", "30", "--quiet"]
+    rc = main([*argv, "--out", str(out)])
     err = capsys.readouterr().err
     assert rc == 0 and err == "" or rc in (1, 3) and len(err.strip().splitlines()) == 1, (rc, err)
     m = json.loads((out / "metrics.json").read_text())
-    assert m["torque_limit"] == 30.0 and m["mujoco_settings"]["torque_limit"] == 30.0
-    peaks = {k: r["steady"]["peak_torque"] for k, r in m["orbit"]["default"].items() if r["steady"]}
+    assert m["spec"]["torque_limit"] == 30.0
+    runs = json.loads((out / "runs.json").read_text())["runs"]
+    peaks = {k: max(s["peak_torque"] for s in r["steps"]) for k, r in runs.items() if r["steps"]}
     assert len(peaks) == 4 and max(peaks.values()) <= 30.0 * (1 + 1e-9), peaks
-    assert sorted(str(p.relative_to(out)) for p in out.rglob("*") if p.is_file()) == sorted(
-        report_files(default_gait())
-    )
+    assert sorted(str(p.relative_to(out)) for p in out.rglob("*") if p.is_file()) == sorted(report_outputs())
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]
 
 

@@ -227,8 +227,8 @@ def test_file_appearing_during_the_run_is_not_overwritten(tmp_path):
 @pytest.mark.parametrize(
     "argv,existing",
     [
-        (["compare", "--out", "rep", "--steps", 12], "rep/figures/impact.png"),
-        (["demo", "--out", "rep", "--steps", 1], "rep/compare/mujoco_run.json"),
+        (["compare", "--out", "rep", "--steps", 12], "rep/periods.png"),
+        (["demo", "--out", "rep", "--steps", 1], "rep/compare/runs.json"),
     ],
     ids=["compare", "demo"],
 )

@@ -308,15 +308,29 @@ def test_simulate_refuses_bad_limits_and_progress_before_the_walk(kw):
 
 
 def test_compare_exits_1_when_an_engine_ended_early(monkeypatch, tmp_path, capsys):
-    """Nothing to compare because a walk ended early is exit 1 (docs/cli.md), not 2 (bad input)."""
-    import walker_mj.compare.report as report
+    """A walk that ended before its first step is exit 1 (docs/cli.md), not 2 (bad input): the report is still
+    written, with the run's status, and one stderr line names it; no 'nan' is printed for its missing figures."""
+    import walker_mj.compare.registry_report as rr
+    from walker_mj.sim.records import RunResult
 
-    def ended(*a, **k):
-        raise report.EndedEarly("the mujoco engine walked 0 of 12 steps (scuffed: ...): nothing to compare")
+    walk = rr.walk
 
-    monkeypatch.setattr(report, "build_report", ended)
-    rc = main(["compare", "--gait", "seed", "--steps", "12", "--quiet", "--out", str(tmp_path / "c")])
-    one_line(rc, capsys.readouterr().err, "walked 0 of 12", code=1)
+    def ended(subject, case, steps, spec):
+        if case.engine != "mujoco":
+            return walk(subject, case, steps, spec)
+        return RunResult("mujoco", "scuffed", "step 0: swing foot below the floor"), 0.1
+
+    monkeypatch.setattr(rr, "walk", ended)
+    rc = main(["compare", "--steps", "12", "--quiet", "--out", str(tmp_path / "c")])
+    out, err = capsys.readouterr()
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert rc == 1 and len(lines) == 1 and "mujoco (matched) scuffed (step 0" in lines[0], (rc, lines)
+    assert "nan" not in out.lower() and "Traceback" not in err
+    rows = json.loads((tmp_path / "c" / "metrics.json").read_text())["rows"]
+    assert [(r["case"], r["status"], r["steps"]) for r in rows] == [
+        ("ideal", "ok", 12),
+        ("mujoco (matched)", "scuffed", 0),
+    ]
 
 
 def test_render_refuses_an_output_folder_that_does_not_exist(tmp_path, capsys):
@@ -366,17 +380,32 @@ def _row(status: str, message: str = "") -> dict:
 )
 def test_compare_judges_only_the_configurations_asked_for(monkeypatch, tmp_path, capsys, mapped, defaults, code):
     """Drake's defaults (a reference the report adds) are named when not ok but never set the exit code."""
-    import walker_mj.compare.engines_report as er
+    import walker_mj.compare.registry_report as rr
     import walker_mj.sim.drake_model as dm
 
-    rows = {"ideal": _row("ok"), "mujoco": _row("ok"), "drake_mapped": _row(mapped), "drake_defaults": _row(defaults)}
-    monkeypatch.setattr(er, "build_engines_report", lambda gaits, out, **kw: {"orbit": {gaits[0].name: rows}})
+    def row(case, status, judged=True):
+        walked = status in ("ok", "other_orbit", "saturated")
+        return {
+            "case": case,
+            "status": status,
+            "message": "",
+            "judged": judged,
+            "steps": 12,
+            "max_period_error": 0.001,
+            "steady": {"period": 0.85 if walked else None},
+            "rel": dict.fromkeys(("period", "step_length", "dq1_minus"), 0.001 if walked else None),
+            "contact": "",
+        }
+
+    rows = [row("ideal", "ok"), row("mujoco (matched)", "ok"), row("drake (mapped)", mapped)]
+    rows.append(row("drake (Drake defaults)", defaults, judged=False))
+    monkeypatch.setattr(rr, "build_registry_report", lambda gait, out, spec, **kw: {"rows": rows, "headline": []})
     monkeypatch.setattr(dm, "require_drake", lambda: None)
     rc = main(["compare", "--engines", "ideal,mujoco,drake", "--steps", "12", "--quiet", "--out", str(tmp_path / "r")])
     err = [ln for ln in capsys.readouterr().err.splitlines() if ln.strip()]
-    assert rc == code and len(err) == 1, (rc, err)
+    assert rc == code and len(err) == (0 if code == 0 and defaults == "ok" else 1), (rc, err)
     if defaults != "ok":
-        assert f"not judged (a reference configuration, not asked for): Drake defaults {defaults}" in err[0]
+        assert f"not judged (a reference configuration, not asked for): drake (Drake defaults) {defaults}" in err[0]
 
 
 def test_evaluate_ends_with_a_verdict_and_exits_3_without_an_orbit(tmp_path, capsys):

@@ -166,7 +166,7 @@ def run_registry(args: argparse.Namespace, gait, engines: tuple[str, ...], out: 
         walked = r["steady"]["period"] is not None
         errs = [pct(r["rel"][k], sign=True) if walked else "—" for k in ("period", "dq1_minus")]
         print(
-            f"{r['case']:<28} {r['status']:<12} {r['steps']:>5} {100 * r['max_period_error']:>13.2f} % "
+            f"{r['case']:<28} {r['status']:<12} {r['steps']:>5} {_pct(r['max_period_error']):>15} "
             f"{errs[0]:>11} {errs[1]:>10}"
         )
     print_contact({r["case"]: r["contact"] for r in doc["rows"]})
@@ -217,6 +217,10 @@ def print_contact(lines: dict) -> None:
     for label, text in lines.items():
         if text:
             print(f"{label}: {text}")
+
+
+def _pct(v: float | None) -> str:
+    return "—" if v is None or not math.isfinite(v) else f"{100 * v:.2f} %"
 
 
 def print_headline(rows: list[dict]) -> None:

@@ -201,7 +201,7 @@ def row(case: Case, run, wall: float, subject: Subject, ideal: dict, tail: int) 
     their error against the ideal walk's, contact summary, knee max, wall."""
     period = subject.reference.period
     per = run.column("period")
-    err = np.abs(per / period - 1.0) if per.size else np.array([np.nan])
+    err = np.abs(per / period - 1.0) if per.size else np.array([math.nan])
     knees = [i for i, j in enumerate(subject.qpos_names) if "knee" in j]
     knee = float(run.traj["qpos"][:, knees].max()) if "qpos" in run.traj and knees else None
     st = steady_state(run, tail) if run.status in COMPLETED else {}
@@ -243,7 +243,8 @@ def plot(runs: dict, period: float, path: Path, robot: str) -> None:
     zoom.axhline(0.0, color="k", lw=0.8, ls="--")
     zoom.set_xlabel("step")
     zoom.set_ylabel("period - designed [%]  (ok walks)")
-    zoom.legend(fontsize=7)
+    if zoom.lines[1:]:  # one ok walk at least besides the designed line
+        zoom.legend(fontsize=7)
     fig.tight_layout()
     save_figure(fig, path)
 
@@ -252,8 +253,8 @@ def _span(r: dict) -> str:
     return "-" if r["period_min"] is None else f"{r['period_min']:.4f}-{r['period_max']:.4f}"
 
 
-def _pct(v: float | None, digits: int = 3) -> str:
-    return "-" if v is None or not math.isfinite(v) else f"{100 * v:+.{digits}f} %"
+def _pct(v: float | None, digits: int = 3, sign: str = "+") -> str:
+    return "-" if v is None or not math.isfinite(v) else f"{100 * v:{sign}.{digits}f} %"
 
 
 def table(rows: list[dict]) -> list[str]:
@@ -267,7 +268,7 @@ def table(rows: list[dict]) -> list[str]:
         knee = "-" if r["max_knee"] is None else f"{r['max_knee']:.4f}"
         rel = r["rel"]
         lines.append(
-            f"| {r['case']} | {r['status']} | {r['steps']} | {_span(r)} | {100 * r['max_period_error']:.2f} % | "
+            f"| {r['case']} | {r['status']} | {r['steps']} | {_span(r)} | {_pct(r['max_period_error'], 2, '')} | "
             f"{_pct(rel['period'])} | {_pct(rel['step_length'])} | {_pct(rel['dq1_minus'])} | {knee} | "
             f"{r['wall_per_step_ms']:.0f} |"
         )
@@ -285,7 +286,7 @@ def slice_table(rows: list[dict], steps: int, base: str) -> list[str]:
     ]
     for r in rows:
         lines.append(
-            f"| {r['case']} | {r['status']} | {r['steps']} | {_span(r)} | {100 * r['max_period_error']:.2f} % | "
+            f"| {r['case']} | {r['status']} | {r['steps']} | {_span(r)} | {_pct(r['max_period_error'], 2, '')} | "
             f"{_pct(r['dq1_error'], 2)} |"
         )
     return lines
@@ -416,18 +417,18 @@ def _target(measure: str, target: float, value: float | None, kind: str) -> dict
     return {"measure": measure, "target": target, "measured": value, "met": bool(met), "kind": kind}
 
 
+def _figure(v: float | None, kind: str) -> str:
+    if v is None or not math.isfinite(v):
+        return "-"
+    return f"{v:.1e}" if kind == "sci" else f"{100 * v:.2f} %"
+
+
 def headline_table(rows: list[dict]) -> list[str]:
     """The targets' table."""
-    fmt = lambda v, kind: (
-        "-"
-        if v is None or not math.isfinite(v)
-        # noqa: E731
-        else (f"{v:.1e}" if kind == "sci" else f"{100 * v:.2f} %")
-    )
     lines = ["## Targets", "", "| measure | target | measured | met |", "|---|---|---|---|"]
     for h in rows:
         lines.append(
-            f"| {h['measure']} | {fmt(h['target'], h['kind'])} | {fmt(h['measured'], h['kind'])} | "
+            f"| {h['measure']} | {_figure(h['target'], h['kind'])} | {_figure(h['measured'], h['kind'])} | "
             f"{'yes' if h['met'] else 'no'} |"
         )
     return [*lines, ""]
