@@ -41,24 +41,15 @@ def test_mujoco_steady_state_matches_ideal(runs):
 
 
 def test_joint_trajectories_over_phase_agree(runs):
-    """Per step, the joints (q2, q3) as functions of s differ by at most 0.02 rad RMS (target); measured ~7e-5 rad."""
+    """Per step, the joints as functions of the recorded phase s differ by at most 0.02 rad RMS (target) between
+    each MuJoCo step and the periodic ideal step 1 (generic stack: every coordinate); measured 5.5e-5 to 6.5e-5 rad."""
     ideal, mj = runs
-    # compare every MuJoCo step with the (periodic) ideal step 1
     for k in range(1, mj.n_steps):
-        one = cl.RunResult(
-            engine="mujoco",
-            status="ok",
-            steps=[mj.steps[k]],
-            traj={key: v[cl.step_blocks(mj)[k]] for key, v in mj.traj.items()},
-        )
-        ref = cl.RunResult(
-            engine="ideal",
-            status="ok",
-            steps=[ideal.steps[1]],
-            traj={key: v[cl.step_blocks(ideal)[1]] for key, v in ideal.traj.items()},
-        )
-        rms = cl.phase_rms(ref, one, GAIT.vc)
-        assert rms["q_rms"][0] <= 0.02
+        one = cl.RunResult(engine="mujoco", status="ok", steps=[mj.steps[k]], traj=cl._block(mj, k))
+        ref = cl.RunResult(engine="ideal", status="ok", steps=[ideal.steps[1]], traj=cl._block(ideal, 1))
+        rms = cl.phase_rms(ref, one)
+        assert 0.0 < rms["q_rms"][0] <= 0.02
+    assert 0.0 < cl.last_step_rms(ideal, mj) <= 0.02
 
 
 def test_stance_foot_barely_slips(runs):

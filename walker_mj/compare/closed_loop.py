@@ -143,30 +143,46 @@ def _interp_s(s, y, grid):
     return np.stack([np.interp(grid, s[order], y[order, k]) for k in range(y.shape[1])], axis=-1)
 
 
-def phase_rms(ideal: RunResult, mj: RunResult, vc) -> dict:
-    """Per-step RMS difference of the joint trajectories as functions of the phase s.
+def phase_rms(ideal: RunResult, mj: RunResult) -> dict:
+    """Per-step RMS difference of the joint trajectories as functions of the phase s, for any robot.
 
-    For each step k both engines' samples are interpolated on a common s grid (within
-    [0, 1] and both ranges); ``q_rms`` is the RMS over s of (q2, q3) (q1 defines s, so it
-    agrees by construction), ``dq_rms`` the RMS of all three rates, ``u_rms`` of the torques.
+    For each step k both engines' samples are interpolated on a common grid of the phase each engine recorded
+    (``traj["s"]``, within [0, 1] and both ranges); ``q_rms`` is the RMS over s of every coordinate (the phase's own
+    combination agrees by construction), ``q_max`` its largest difference, ``dq_rms`` the RMS of the rates, ``u_rms``
+    of the torques (where both runs record them; else empty).
 
     Returns:
         dict of per-step lists ``q_rms`` [rad], ``q_max`` [rad], ``dq_rms`` [rad/s], ``u_rms`` [N m].
     """
     out = {"q_rms": [], "q_max": [], "dq_rms": [], "u_rms": []}
-    bi, bm = step_blocks(ideal), step_blocks(mj)
-    for a, b in zip(bi, bm):
-        si = vc.phase(ideal.traj["q"][a, 0])
-        sm = vc.phase(mj.traj["q"][b, 0])
+    torques = "u" in ideal.traj and "u" in mj.traj
+    for a, b in zip(step_blocks(ideal), step_blocks(mj)):
+        si, sm = ideal.traj["s"][a], mj.traj["s"][b]
         grid = _phase_grid(si, sm)
         dq_ = _interp_s(sm, mj.traj["q"][b], grid) - _interp_s(si, ideal.traj["q"][a], grid)
         ddq = _interp_s(sm, mj.traj["dq"][b], grid) - _interp_s(si, ideal.traj["dq"][a], grid)
-        du = _interp_s(sm, mj.traj["u"][b], grid) - _interp_s(si, ideal.traj["u"][a], grid)
-        out["q_rms"].append(float(np.sqrt(np.mean(dq_[:, 1:] ** 2))))
-        out["q_max"].append(float(np.max(np.abs(dq_[:, 1:]))))
+        out["q_rms"].append(float(np.sqrt(np.mean(dq_**2))))
+        out["q_max"].append(float(np.max(np.abs(dq_))))
         out["dq_rms"].append(float(np.sqrt(np.mean(ddq**2))))
-        out["u_rms"].append(float(np.sqrt(np.mean(du**2))))
+        if torques:
+            du = _interp_s(sm, mj.traj["u"][b], grid) - _interp_s(si, ideal.traj["u"][a], grid)
+            out["u_rms"].append(float(np.sqrt(np.mean(du**2))))
     return out
+
+
+def last_step_rms(ideal: RunResult, run: RunResult) -> float | None:
+    """RMS over the phase of every coordinate, ``run``'s last step against the ideal walk's last step (both on the
+    orbit at the steady state); None where either recorded no phase or no complete step."""
+    if not (ideal.n_steps and run.n_steps and "s" in ideal.traj and "s" in run.traj):
+        return None
+    last = lambda r: RunResult(r.engine, r.status, steps=r.steps[-1:], traj=_block(r, r.n_steps - 1))  # noqa: E731
+    rms = phase_rms(last(ideal), last(run))["q_rms"]
+    return rms[0] if rms else None
+
+
+def _block(run: RunResult, k: int) -> dict:
+    b = step_blocks(run)[k]
+    return {key: v[b] for key, v in run.traj.items() if np.ndim(v) and len(v) == len(run.traj["stance"])}
 
 
 def per_step(ideal: RunResult, mj: RunResult) -> dict:
@@ -414,7 +430,7 @@ def compare_closed_loop(
     say(f"MuJoCo: {n_steps} steps")
     mj = run_mujoco_gait(gait, n_steps, settings, torque_limit=torque_limit, controller=controller)
     ss_i, ss_m = steady_state(ideal, tail), steady_state(mj, tail)
-    rms = phase_rms(ideal, mj, gait.vc)
+    rms = phase_rms(ideal, mj)
     tail_rms = rms["q_rms"][-tail:] if rms["q_rms"] else [math.nan]
     steady = {
         "ideal": ss_i,

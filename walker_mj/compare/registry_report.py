@@ -35,7 +35,7 @@ import numpy as np
 
 from walker_mj import engines
 from walker_mj.compare import dynamics
-from walker_mj.compare.closed_loop import steady_state
+from walker_mj.compare.closed_loop import last_step_rms, steady_state
 from walker_mj.exceptions import RobotError, WalkerError
 from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.model.planar import PlanarModel
@@ -71,6 +71,10 @@ TARGETS = (
     ("dq1_minus", "steady state: dq1-, rel. error", 0.02),
 )
 """(key, measure, target) of each judged engine's steady state against the ideal walk's (the issue's targets)."""
+
+Q_RMS_TARGET = 0.02
+"""Target of the joints' RMS over the phase, an engine's last step against the ideal walk's [rad]
+(:func:`~walker_mj.compare.closed_loop.last_step_rms`)."""
 
 MODEL_TARGET = 1e-6
 """Target of the analytic model against MuJoCo's (mass matrix and bias forces, relative to their scale)."""
@@ -397,7 +401,8 @@ def model_section(check: dict | None) -> list[str]:
 
 def headline(doc: dict) -> list[dict]:
     """The targets with the measured values (list of {measure, target, measured, met, kind}): the analytic model
-    against MuJoCo's (mass matrix, bias forces) and each judged engine's steady state against the ideal walk's."""
+    against MuJoCo's (mass matrix, bias forces) and each judged engine's steady state and last step's joints over the
+    phase against the ideal walk's."""
     out = []
     mj = (doc.get("model_check") or {}).get("mujoco") or {}
     for key, name in (("mass_matrix", "mass matrix"), ("bias", "bias forces")):
@@ -409,6 +414,10 @@ def headline(doc: dict) -> list[dict]:
         for key, name, target in TARGETS:
             v = r["rel"][key]
             out.append(_target(f"{r['case']}: {name}", target, abs(v) if v is not None else None, "pct"))
+        if r.get("q_rms") is not None:
+            out.append(
+                _target(f"{r['case']}: joints over the phase, last step, RMS [rad]", Q_RMS_TARGET, r["q_rms"], "sci")
+            )
     return out
 
 
@@ -455,6 +464,7 @@ def _walk_all(subject: Subject, spec: RegistryCompare, say, study: dict | None =
         if ideal is None:  # the reference: the ideal walk's steady state (none when it did not walk)
             ideal = steady_state(run, spec.tail) if run.status in COMPLETED else {}
         rows.append(row(case, run, wall, subject, ideal, spec.tail))
+        rows[-1]["q_rms"] = last_step_rms(runs["ideal"], run) if run.status in COMPLETED else None
         say(f"[compare] {case.label}: {run.status}, {run.n_steps} steps, {rows[-1]['wall_per_step_ms']:.0f} ms/step")
     sliced = list(study["slice"]) if study else []
     walked = spec.slice_steps and "mujoco" in spec.engines and not study
