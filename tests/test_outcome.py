@@ -321,31 +321,31 @@ def test_render_of_a_walk_on_another_orbit_writes_the_video_and_exits_3(tmp_path
     assert "walked all 2 steps, but not the designed walk: other_orbit" in p.stderr, p.stderr
 
 
-def test_compare_report_names_the_slide(capsys):
-    """compare's closed-loop section on a 0.30 floor for a gait needing 0.36: status, ms off the floor and both frictions."""
-    from walker_mj.compare.closed_loop import compare_closed_loop
-    from walker_mj.compare.report import _md_closed_loop
+def test_compare_report_names_the_slide(tmp_path, capsys):
+    """compare's report on a 0.30 floor for a gait needing 0.36: status, ms off the floor and both frictions."""
+    from walker_mj.compare.registry_report import RegistryCompare, build_registry_report
     from walker_mj.sim.mujoco_settings import default_settings
 
-    gait = walker_mj.load_gait("speed-0.90")
-    cmp = compare_closed_loop(
-        gait, 10, default_settings().replace(friction=0.3, cone="elliptic"), tail=5, poincare=False, grf=False
-    )
-    c = cmp.metrics
-    assert c["status"]["mujoco"] == "slipping" and c["steps_walked"] == {"ideal": 10, "mujoco": 10}
-    text = "\n".join(_md_closed_loop({"closed_loop": c}))
-    slide = c["stance_slide"]
+    gait = walker_mj.api.robot_gait_for("speed-0.90", "three-link")
+    spec = RegistryCompare(steps=10, tail=5, settings=default_settings().replace(friction=0.3, cone="elliptic"))
+    doc = build_registry_report(gait, tmp_path, spec)
+    mj = doc["rows"][1]
+    assert mj["status"] == "slipping" and [r["steps"] for r in doc["rows"]] == [10, 10]
+    text = (tmp_path / "report.md").read_text()
+    slide = mj["slide"]
+    assert slide["short"] and slide["friction_needed"] == pytest.approx(gait.reference().friction_ratio)
     assert f"| {1e3 * slide['airborne_per_step']:.2f} |" in text and "| 0.36 | 0.30 | short |" in text, text
-    assert "MuJoCo status `slipping`" in text
+    assert f"* {mj['case']}: walked 10 steps sliding" in text
     # the summary the command prints: the stance foot's largest per-step figures, none for the pinned ideal foot
     from walker_mj.cli.cmd_compare import print_contact
 
-    assert c["contact"]["ideal"] == "" and c["contact"]["mujoco"].startswith("stance foot: "), c["contact"]
-    worst = max(abs(s.slip) for s in cmp.mujoco.steps)
-    assert f"slides up to {1e3 * worst:.2f} mm per step" in c["contact"]["mujoco"], c["contact"]
-    print_contact({"MuJoCo": c["contact"]["mujoco"], "ideal": c["contact"]["ideal"]})
+    assert doc["rows"][0]["contact"] == "" and mj["contact"].startswith("stance foot: "), mj["contact"]
+    runs = json.loads((tmp_path / "runs.json").read_text())["runs"]
+    worst = max(abs(s["slip"]) for s in runs[mj["case"]]["steps"])
+    assert f"slides up to {1e3 * worst:.2f} mm per step" in mj["contact"], mj["contact"]
+    print_contact({r["case"]: r["contact"] for r in doc["rows"]})
     out = capsys.readouterr().out
-    assert out == f"MuJoCo: {c['contact']['mujoco']}\n", out
+    assert out == f"{mj['case']}: {mj['contact']}\n", out
 
 
 # ---------------------------------------------------------------- the orbit rule on a timestep grid (issue 29, item 6d)

@@ -224,6 +224,7 @@ def row(case: Case, run, wall: float, subject: Subject, ideal: dict, tail: int) 
         "steady": {k: st.get(k) for k in ORBIT_KEYS},
         "rel": {k: (st[k] - ideal[k]) / abs(ideal[k]) if st and ideal else math.nan for k in ORBIT_KEYS},
         "contact": contact_figures.summary(run.steps),
+        "slide": run.info.get("stance_slide") or None,
         "max_knee": knee,
         "wall_s": wall,
         "wall_per_step_ms": 1e3 * wall / max(1, run.n_steps),
@@ -279,6 +280,31 @@ def table(rows: list[dict]) -> list[str]:
     return lines
 
 
+def slide_table(rows: list[dict]) -> list[str]:
+    """The stance foot over each walk's last steps, as the loop judged it (:func:`walker_mj.sim.outcome.stance_slide`):
+    slip, time off the floor, bounces, and the friction ratio the gait needs against the floor's."""
+    judged = [r for r in rows if r.get("slide") and r["slide"].get("tail")]
+    if not judged:
+        return []
+    lines = [
+        "",
+        "Stance foot over the last steps of each walk with contacts (per step; the ideal foot is pinned):",
+        "",
+        "| walk | steps | slip [mm] | off the floor [ms] | bounces | friction ratio the gait needs | the floor gives | |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for r in judged:
+        sl = r["slide"]
+        need, have = sl.get("friction_needed"), sl.get("friction")
+        fr = [f"{v:.2f}" if v is not None else "-" for v in (need, have)]
+        short = "short" if need is not None and have is not None and have < need else ""
+        lines.append(
+            f"| {r['case']} | {sl['tail']} | {1e3 * sl['slip_per_step']:.2f} | {1e3 * sl['airborne_per_step']:.2f} | "
+            f"{sl['bounces_per_step']:.1f} | {fr[0]} | {fr[1]} | {short} |"
+        )
+    return lines
+
+
 def slice_table(rows: list[dict], steps: int, base: str) -> list[str]:
     """The settings slice's table."""
     lines = [
@@ -328,6 +354,7 @@ def markdown(doc: dict) -> str:
     lines += [f"* {r['case']}: {r['message']}" for r in rows if r["status"] != "ok"] or ["* none"]
     contact = [f"* {r['case']}: {r['contact']}" for r in rows if r["contact"]]
     lines += ["", "Stance-foot bounces, time off the floor and slide, where not zero:", "", *contact] if contact else []
+    lines += slide_table(rows)
     lines += [
         "",
         "Wall time per step: the whole walk's wall time (start-up included) over its steps, the walks run one after "
