@@ -110,17 +110,23 @@ def joint_trajectories(run: RunResult, path: str | Path, title: str = "Joint tra
     for k in range(run.traj["q"].shape[1]):
         axes[0].plot(t, run.traj["q"][:, k], label=f"q{k + 1}")
         axes[1].plot(t, run.traj["dq"][:, k], label=f"dq{k + 1}")
-    tau = run.traj["tau"] if "tau" in run.traj else to_motor(run.traj["u"])  # the motors; the seed's basis: converted
-    names = ("stance", "swing") if tau.shape[1] == 2 else [f"motor {k + 1}" for k in range(tau.shape[1])]
-    for k, name in enumerate(names):
-        axes[2].plot(t, tau[:, k], label=f"tau_{name}")
+    if "tau" in run.traj or "u" in run.traj:  # the motors; the seed's basis: converted
+        tau = run.traj["tau"] if "tau" in run.traj else to_motor(run.traj["u"])
+        names = ("stance", "swing") if tau.shape[1] == 2 else [f"motor {k + 1}" for k in range(tau.shape[1])]
+        for k, name in enumerate(names):
+            axes[2].plot(t, tau[:, k], label=f"tau_{name}")
+    else:  # the generic ideal engine records no torques
+        axes[2].text(
+            0.5, 0.5, f"torques not recorded by the {run.engine} engine", ha="center", transform=axes[2].transAxes
+        )
     axes[0].set_ylabel("angle [rad]")
     axes[1].set_ylabel("rate [rad/s]")
     axes[2].set_ylabel("hip motor torque [N m]")
     axes[2].set_xlabel("t [s]")
     for ax in axes:
         ax.grid(alpha=0.3)
-        ax.legend(loc="center left", bbox_to_anchor=(1.01, 0.5), fontsize=9, frameon=False)  # off the curves
+        if ax.lines:
+            ax.legend(loc="center left", bbox_to_anchor=(1.01, 0.5), fontsize=9, frameon=False)  # off the curves
     axes[0].set_title(title)
     fig.tight_layout()
     return save_figure(fig, path)

@@ -225,9 +225,9 @@ def _pct(v: float | None) -> str:
 
 def print_headline(rows: list[dict]) -> None:
     """The report's targets with the measured values."""
-    print(f"{'measure':<64} {'target':>10} {'measured':>10}  met")
+    print(f"{'walk':<28} {'measure':<52} {'target':>10} {'measured':>10}  met")
     for h in rows:
-        fmt = (lambda v: f"{v:.2e}") if h["kind"] == "sci" else (lambda v: f"{100 * v:.2f} %")
+        fmt = (lambda v: f"{v:.2e}") if h["kind"] == "sci" else _pct
         val = h["measured"]
         shown = fmt(val) if val is not None and math.isfinite(val) else "—"
-        print(f"{h['measure']:<64} {fmt(h['target']):>10} {shown:>10}  {'yes' if h['met'] else 'no'}")
+        print(f"{h['walk']:<28} {h['measure']:<52} {fmt(h['target']):>10} {shown:>10}  {'yes' if h['met'] else 'no'}")

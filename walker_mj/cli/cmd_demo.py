@@ -91,7 +91,9 @@ def demo_compare(gait, out: Path, steps: int = 20, quiet: bool = False, torque_l
     atomic_write_json(out / "mujoco_metrics.json", doc["runs"][mujoco])
     for h in doc["headline"]:
         shown = "-" if h["measured"] is None else f"{h['measured']:.3g}"
-        note(f"[demo]   {h['measure']}: {shown} (target {h['target']:.3g}) {'met' if h['met'] else 'NOT met'}")
+        note(
+            f"[demo]   {h['walk']}: {h['measure']}: {shown} (target {h['target']:.3g}) {'met' if h['met'] else 'NOT met'}"
+        )
     note(f"[demo] wrote {folder}/report.md, {out}/mujoco_metrics.json")
     return all(r["status"] == "ok" for r in doc["rows"])
 

@@ -427,30 +427,28 @@ def model_section(check: dict | None) -> list[str]:
 
 
 def headline(doc: dict) -> list[dict]:
-    """The targets with the measured values (list of {measure, target, measured, met, kind}): the analytic model
+    """The targets with the measured values (list of {walk, measure, target, measured, met, kind}): the analytic model
     against MuJoCo's (mass matrix, bias forces) and each judged engine's steady state and last step's joints over the
     phase against the ideal walk's."""
     out = []
     mj = (doc.get("model_check") or {}).get("mujoco") or {}
     for key, name in (("mass_matrix", "mass matrix"), ("bias", "bias forces")):
         if key in mj:
-            out.append(_target(f"model: {name} against MuJoCo's, max rel. error", MODEL_TARGET, mj[key], "sci"))
-    for r in doc["rows"][1:]:
-        if not r["judged"]:
-            continue
+            out.append(_target("model", f"{name} against MuJoCo's, max rel. error", MODEL_TARGET, mj[key], "sci"))
+    for r in (r for r in doc["rows"][1:] if r["judged"]):
         for key, name, target in TARGETS:
             v = r["rel"][key]
-            out.append(_target(f"{r['case']}: {name}", target, abs(v) if v is not None else None, "pct"))
+            out.append(_target(r["case"], name, target, abs(v) if v is not None else None, "pct"))
         if r.get("q_rms") is not None:
             out.append(
-                _target(f"{r['case']}: joints over the phase, last step, RMS [rad]", Q_RMS_TARGET, r["q_rms"], "sci")
+                _target(r["case"], "joints over the phase, last step, RMS [rad]", Q_RMS_TARGET, r["q_rms"], "sci")
             )
     return out
 
 
-def _target(measure: str, target: float, value: float | None, kind: str) -> dict:
+def _target(walk: str, measure: str, target: float, value: float | None, kind: str) -> dict:
     met = value is not None and math.isfinite(value) and value <= target
-    return {"measure": measure, "target": target, "measured": value, "met": bool(met), "kind": kind}
+    return {"walk": walk, "measure": measure, "target": target, "measured": value, "met": bool(met), "kind": kind}
 
 
 def _figure(v: float | None, kind: str) -> str:
@@ -461,10 +459,10 @@ def _figure(v: float | None, kind: str) -> str:
 
 def headline_table(rows: list[dict]) -> list[str]:
     """The targets' table."""
-    lines = ["## Targets", "", "| measure | target | measured | met |", "|---|---|---|---|"]
+    lines = ["## Targets", "", "| walk | measure | target | measured | met |", "|---|---|---|---|---|"]
     for h in rows:
         lines.append(
-            f"| {h['measure']} | {_figure(h['target'], h['kind'])} | {_figure(h['measured'], h['kind'])} | "
+            f"| {h['walk']} | {h['measure']} | {_figure(h['target'], h['kind'])} | {_figure(h['measured'], h['kind'])} | "
             f"{'yes' if h['met'] else 'no'} |"
         )
     return [*lines, ""]
