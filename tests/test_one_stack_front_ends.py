@@ -15,9 +15,8 @@ import walker_mj
 import walker_mj.api
 from walker_mj.cli.main import main
 from walker_mj.compare.closed_loop import designed_orbit
-from walker_mj.compare.registry_report import on_generic_stack
 from walker_mj.gait.gaitfile import default_gait
-from walker_mj.gait.robot_gait import RobotGait
+from walker_mj.gait.robot_gait import RobotGait, as_robot_gait
 from walker_mj.robot.description import three_link_description
 
 
@@ -63,17 +62,19 @@ def _mass(robot) -> float:
     return robot.torso.mass + 2 * sum(link.mass for link in robot.leg)
 
 
-def test_arc_feet_fall_back_to_the_closed_form():
-    """A three-link gait with arc feet is not on the generic stack yet (its hip-line phase is exact for point feet):
-    ``on_generic_stack`` says so (None) and the caller keeps the closed form; a point-foot one enters with its
-    description's physics (total mass the params')."""
+def test_three_link_gaits_enter_the_generic_stack_arc_feet_included():
+    """Every three-link gait enters the generic stack (:func:`as_robot_gait`) with its params' physics: total mass the
+    params', and an arc foot of the params' radius whose designed orbit is the closed form's (period within 1e-4
+    relative; measured 6.3e-5 at a 0.02 m radius)."""
     g = default_gait()
-    generic = on_generic_stack(g)
+    generic = as_robot_gait(g)
     assert isinstance(generic, RobotGait) and generic.name == g.name
     p = g.params
     assert _mass(generic.plant) == pytest.approx(2 * p.m + p.m_hip + p.m_torso, rel=1e-12)
     arc = dataclasses.replace(g, params=p.replace(foot_radius=0.02))
-    assert on_generic_stack(arc) is None
+    foot = as_robot_gait(arc).plant.foot
+    assert foot.kind == "arc" and foot.radius == 0.02
+    assert as_robot_gait(arc).reference().period == pytest.approx(designed_orbit(arc).period, rel=1e-4)
 
 
 class StubViewer:

@@ -26,6 +26,7 @@ from walker_mj.cli.mujoco_args import add_settings_args, announce_work, refuse_u
 from walker_mj import engines
 from walker_mj.engines import names as engine_names
 from walker_mj.exceptions import RenderError
+from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.render.backend import ensure_backend
 from walker_mj.sim.outcome import exit_code, verdict_line
 
@@ -193,9 +194,7 @@ def run(args: argparse.Namespace) -> int:
     gait = resolve_robot_gait(args)
     _refuse_missing_folder(args.out)  # after the gait (whose errors come first), before any work
     if args.engine in GENERIC_ENGINES:  # drawn on the generic stack (a three-link gait: its generated MJCF)
-        from walker_mj.compare.registry_report import on_generic_stack  # imports mujoco, after ensure_backend
-
-        gait = on_generic_stack(gait) or gait  # FALLBACK (issue 30): arc feet, the closed form on the shipped MJCF
+        gait = as_robot_gait(gait)
     if args.engine == "mujoco":
         announce_work(
             settings,

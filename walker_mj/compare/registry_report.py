@@ -36,7 +36,7 @@ import numpy as np
 from walker_mj import engines
 from walker_mj.compare import dynamics
 from walker_mj.compare.closed_loop import last_step_rms, steady_state
-from walker_mj.exceptions import RobotError, WalkerError
+from walker_mj.exceptions import WalkerError
 from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.model.planar import PlanarModel
 from walker_mj.provenance import made_with, stamp
@@ -145,17 +145,6 @@ def slice_cases(settings: MujocoSettings | None) -> list[tuple[str, MujocoSettin
         for k in fields
         if getattr(base, k) != getattr(defaults, k)
     ]
-
-
-def on_generic_stack(gait):
-    """``gait`` as the generic stack walks it (:func:`~walker_mj.gait.robot_gait.as_robot_gait`: a described robot's
-    gait as it is, a three-link gait packed on its params' description), or None for a three-link gait it cannot walk
-    yet.  FALLBACK (issue 30): arc feet (``--foot-radius``, the generic phase is exact for point feet only; being
-    ported by engineer arcfeet) -- the caller then walks the closed form."""
-    try:
-        return as_robot_gait(gait)
-    except RobotError:
-        return None
 
 
 @dataclasses.dataclass

@@ -85,7 +85,7 @@ from walker_mj.sim.mujoco_settings import MujocoSettings, resolve
 from walker_mj.sim.mujoco_sim import MujocoOptions, split_overrides
 from walker_mj.walk.loop import ContactWalk
 from walker_mj.api import THREE_LINK, load_gait, robot_gait_for
-from walker_mj.compare.registry_report import on_generic_stack
+from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.sim.mujoco_robot import RobotWalker
 
 ENDLESS = 2**62
@@ -100,13 +100,11 @@ RESET_OPTIONS = ("q", "dq")
 
 
 def _gait(gait, robot=None):
-    """The environment's gait on the generic stack (:func:`~walker_mj.compare.registry_report.on_generic_stack`): a
+    """The environment's gait on the generic stack (:func:`~walker_mj.gait.robot_gait.as_robot_gait`): a
     :class:`Gait`, a gait name or file (``walker_mj.load_gait``), None: the default; with a described ``robot`` (or
     a :class:`~walker_mj.gait.robot_gait.RobotGait`) that robot's gait (:func:`walker_mj.api.robot_gait_for`; an
-    unknown robot is a RobotError naming it).  FALLBACK (issue 30): a three-link gait the generic stack cannot walk
-    yet (arc feet) stays the closed form's, walked on the shipped MJCF."""
-    g = _named_gait(gait, robot)
-    return on_generic_stack(g) or g
+    unknown robot is a RobotError naming it)."""
+    return as_robot_gait(_named_gait(gait, robot))
 
 
 def _named_gait(gait, robot=None):
