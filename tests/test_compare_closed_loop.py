@@ -107,38 +107,6 @@ def test_mujoco_step_map_is_stable():
     assert eig["abs"][1] <= 0.1
 
 
-def test_ideal_orbit_has_zero_output_error(runs):
-    """The contact study's joint RMS (output error q_b - b(s)) is ~0 on the ideal orbit (< 1e-6 rad), so it measures MuJoCo's deviation."""
-    from walker_mj.compare.contact_study import _output_rms
-
-    ideal, _ = runs
-    assert _output_rms(ideal, GAIT.vc, 2) <= 1e-6
-
-
-def test_contact_study_point_runs():
-    """One point of the contact study (the shipped 0.2 ms timestep, 12 steps) walks on the designed orbit and
-    reports finite errors and a score (at 1 ms MuJoCo's clamp softens the contact and the walk is other_orbit)."""
-    from walker_mj.compare.contact_study import run_point, score
-
-    r = run_point({"timestep": 2e-4}, n_steps=12, tail=5)
-    assert r["walk"]["walked"], r["walk"]
-    for key in ("period_rel_error", "step_length_rel_error", "dq1_minus_rel_error", "q_rms"):
-        assert np.isfinite(r["walk"][key])
-    assert abs(r["walk"]["step_length_rel_error"]) <= 0.01
-    assert 0.0 < r["impact"]["duration"] <= 0.01
-    assert np.isfinite(score(r)) and r["wall_time"] > 0.0
-
-
-@pytest.mark.slow
-def test_full_contact_study_finds_a_setting_meeting_every_target():
-    """The full sweep (slow: ~2-3 min) finds a point, at most 3x slower than the defaults, meeting all six targets."""
-    from walker_mj.compare.contact_study import run_study
-
-    study = run_study(jobs=2, progress=False)
-    assert study["best"] is not None
-    assert study["points"][study["best"]]["score"] <= 1.0
-
-
 def test_compare_cli_rejects_bad_input(tmp_path, capsys):
     """`walker-mj compare` with too few steps or a missing gait file exits 2 with one error line."""
     from walker_mj.cli.main import main

@@ -2,13 +2,11 @@
 
 from __future__ import annotations
 
-import copy
 import json
 import math
 from pathlib import Path
 
 import numpy as np
-import pytest
 
 from walker_mj.util.report import MISSING, clean, gains_text, md_table, pct, span
 
@@ -45,34 +43,6 @@ def test_gains_text_states_the_recorded_gains_or_their_absence():
     assert gains_text({"kp": 100.0, "kd": 20.0}) == "kp 100, kd 20"
     assert gains_text({"kp": 1.5, "kd": 2}, " = ") == "kp = 1.5, kd = 2"
     assert gains_text(None) == gains_text({"kp": 1.0}) == "gains not recorded in this run"
-
-
-@pytest.fixture(scope="module")
-def study():
-    path = REPORTS / "default" / "contact_study.json"
-    if not path.is_file():
-        pytest.skip("the committed contact study is in the checkout")
-    return json.loads(path.read_text())
-
-
-def test_contact_study_summary_states_the_studys_own_figures(study):
-    """The summary's rebound, ground-force and cost figures move with the study's data (no fixed findings)."""
-    from walker_mj.compare.report import study_summary
-
-    s = copy.deepcopy(study)
-    for p in s["points"]:
-        sr = p["settings"].get("solref")
-        if sr and sr[0] > 0 and sr[1] == 1.0:
-            p["impact"]["restitution"] = 0.21 if sr[0] > 0.003 else 0.33
-        if p["settings"].get("friction") == 1.0:
-            p["grf"]["rel_rms"] = 0.125
-        if p["settings"].get("integrator") == "rk4":
-            p["wall_time"] = 7.0 * next(q["wall_time"] for q in s["points"] if q["group"] == "default")
-    text = study_summary(s)
-    assert "rebound at 21-33 % of the approach speed" in text
-    assert "off by 12.50 % RMS" in text and "integrator=rk4 takes 7.0x" in text
-    for stale in ("13-16 %", "12-15 %", "left uninvestigated", "2-3x"):
-        assert stale not in text
 
 
 def test_engines_and_map_reports_print_the_gains_that_ran():

@@ -1,9 +1,12 @@
-"""MuJoCo against the ideal hybrid model: dynamics, impact, closed loop, contact study, report.
+"""The engines against the ideal hybrid model, for every robot: the comparison report and what it measures.
 
-* :mod:`walker_mj.compare.dynamics` -- mass matrix, free accelerations, energy (no contact).
-* :mod:`walker_mj.compare.impact` -- the touchdown transient against the rigid impact map;
-  :class:`~walker_mj.sim.mujoco_settings.MujocoSettings` (timestep, integrator, solref, ...).
-* :mod:`walker_mj.compare.closed_loop` -- both engines walking the same gait, step by step.
-* :mod:`walker_mj.compare.contact_study` -- the sweep over MuJoCo's contact options.
-* :mod:`walker_mj.compare.report` -- ``report.md``, figures and ``metrics.json``.
+* :mod:`walker_mj.compare.registry_report` -- ``walker-mj compare``: every gait in any registered engines against
+  its ideal walk and its designed orbit (targets, statuses, the stance foot, the model cross-check, the settings
+  slice); ``report.md``, ``metrics.json``, ``runs.json``, ``periods.png``.
+* :mod:`walker_mj.compare.dynamics` -- the analytic model against MuJoCo's, Pinocchio's and Drake's models.
+* :mod:`walker_mj.compare.closed_loop` -- steady states and the joints over the phase of two walks.
+* :mod:`walker_mj.compare.compliant_attribution` -- MuJoCo's residual split by the compliant-contact theory.
+* :mod:`walker_mj.compare.impact`, :mod:`walker_mj.compare.engines`, :mod:`walker_mj.compare.engines_report` --
+  the closed-form three-link measures (isolated impacts, Drake's impact, the three-engine report) that the
+  validation claims and ``scripts/engines_report.py`` still read (issue 30: to be ported to the generic stack).
 """

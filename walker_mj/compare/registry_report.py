@@ -1,14 +1,12 @@
-"""Any gait in any registered engines against its ideal walk and its designed orbit (``walker-mj compare --robot
-NAME|FILE``, or ``--engines ideal,NAME,...`` with an engine outside the built-in reports, e.g. an installed
-plugin's): the same gait, gains, controller and steps in each, through the registry (:func:`walker_mj.engines.get`),
-one after the other in this process.
+"""``walker-mj compare``: any gait of any robot (the seed's walker included) in any registered engines (an installed
+plugin's included) against its ideal walk and its designed orbit: the same gait, gains, controller and steps in
+each, through the registry (:func:`walker_mj.engines.get`), one after the other in this process.
 
-The built-in three-link reports (:mod:`walker_mj.compare.report` for MuJoCo, :mod:`walker_mj.compare.engines_report`
-with Drake) measure what they know of their engines (isolated impacts, contact settings); an engine found in the
-registry is known only by its runner, so this report measures what every runner returns: each walk's status as the
-loop judges it, its period against the designed orbit's (the gait on the generic stack,
-:func:`~walker_mj.gait.robot_gait.as_robot_gait`), its steady state (mean of the last ``tail`` steps: period, step
-length, dq1-) against the ideal walk's, the stance foot's bounces and slide, and the knees' largest angle.  With the
+The report measures what every runner returns: each walk's status as the loop judges it, its period against the
+designed orbit's (the gait on the generic stack, :func:`~walker_mj.gait.robot_gait.as_robot_gait`), its steady
+state (mean of the last ``tail`` steps: period, step length, dq1-) and its last step's joints over the phase against
+the ideal walk's (the targets), the stance foot's bounces, slide and the friction it needs, the knees' largest
+angle, and the analytic model against the engines' own (:mod:`walker_mj.compare.dynamics`).  With the
 settings slice, MuJoCo also walks at its own defaults and at the settings given with one field at a time set to
 MuJoCo's default.  Writes into the report folder
 

@@ -1,7 +1,6 @@
 """The report writers' toolkit: percentages, JSON-ready numbers and Markdown tables, written once.
 
-Used by the comparison report (:mod:`walker_mj.compare.report`), the engines report
-(:mod:`walker_mj.compare.engines_report`), the settings map's report (:mod:`walker_mj.study.map_report`)
+Used by the engines report (:mod:`walker_mj.compare.engines_report`), the settings map's report (:mod:`walker_mj.study.map_report`)
 and the scripts that write reports.
 """
 
