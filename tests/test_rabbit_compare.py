@@ -40,7 +40,7 @@ def test_the_report_names_its_command_versions_and_cpu(report):
 
 
 @pytest.mark.parametrize(
-    "extra,word", [(["--torque-limit", "50"], "unlimited"), (["--study-json", "x.json"], "--study-json")]
+    "extra,word", [(["--study-json", "x.json"], "x.json"), (["--engines", "ideal,drake", "--contact-study"], "mujoco")]
 )
 def test_refused_in_one_line_before_any_work(extra, word, tmp_path, capsys):
     out = tmp_path / "c"

@@ -1,0 +1,62 @@
+"""``compare --contact-study`` / ``--study-json`` on the one report (walker_mj.compare.registry_report): the settings
+slice is written alone and read back instead of walked again, for any robot (here the seed's walker)."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+
+import pytest
+
+import walker_mj.compare.registry_report as rr
+from walker_mj.api import robot_gait_for
+from walker_mj.exceptions import WalkerError
+from walker_mj.sim.mujoco_settings import default_settings, preset
+
+
+@pytest.fixture(scope="module")
+def sliced(tmp_path_factory):
+    out = tmp_path_factory.mktemp("slice") / "a"
+    gait = robot_gait_for("default", "three-link")
+    doc = rr.build_registry_report(gait, out, rr.RegistryCompare(steps=3, tail=1, slice_steps=3))
+    return gait, out, doc
+
+
+def test_the_slice_changes_one_setting_at_a_time_and_is_written_alone(sliced):
+    """Each slice row is the matched settings with exactly one field set to MuJoCo's default (every field they differ
+    in, once); MuJoCo's defaults walk as an unjudged row; contact_study.json holds the slice and nothing walked else."""
+    _, out, doc = sliced
+    base, defaults = default_settings(), preset(rr.DEFAULTS)
+    differ = {
+        f.name
+        for f in dataclasses.fields(base)
+        if f.name != "name" and getattr(base, f.name) != getattr(defaults, f.name)
+    }
+    assert {r["case"].split(" = ")[0] for r in doc["slice"]} == differ and len(doc["slice"]) == len(differ)
+    assert [(r["case"], r["judged"]) for r in doc["rows"]] == [
+        ("ideal", True),
+        ("mujoco (matched)", True),
+        ("mujoco (MuJoCo defaults)", False),
+    ]
+    saved = json.loads((out / rr.STUDY_FILE).read_text())
+    assert saved["slice"] == json.loads(json.dumps(doc["slice"])) and saved["slice_steps"] == 3
+    assert "runs" not in json.loads((out / "metrics.json").read_text())
+
+
+def test_a_finished_slice_is_read_back_not_walked(sliced, tmp_path, monkeypatch):
+    """--study-json: the report carries the file's slice and walks only the engines asked for (two walks)."""
+    gait, out, _ = sliced
+    study = rr.load_study(out / rr.STUDY_FILE)
+    walked = []
+    walk = rr.walk
+    monkeypatch.setattr(rr, "walk", lambda subject, case, *a: walked.append(case.label) or walk(subject, case, *a))
+    doc = rr.build_registry_report(gait, tmp_path / "b", rr.RegistryCompare(steps=3, tail=1), study=study)
+    assert walked == ["ideal", "mujoco (matched)"] and doc["slice"] == study["slice"]
+    assert "## Settings slice" in (tmp_path / "b" / "report.md").read_text()
+
+
+def test_a_file_that_is_not_a_slice_is_refused_naming_it(tmp_path):
+    bad = tmp_path / "points.json"
+    bad.write_text(json.dumps({"points": [], "n_steps": 100}))  # the removed closed-form contact study's shape
+    with pytest.raises(WalkerError, match="points.json"):
+        rr.load_study(bad)
