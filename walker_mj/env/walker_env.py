@@ -4,8 +4,8 @@
 generic stack by :func:`~walker_mj.gait.robot_gait.as_robot_gait`), or a described robot (``"rabbit"``, a
 description file, a :class:`~walker_mj.robot.RobotDescription`) with ``gait`` one of its gaits
 (``None``/``"default"``: its shipped one) or a :class:`~walker_mj.gait.robot_gait.RobotGait`.  Every robot is walked
-on its description's generated MJCF (:class:`~walker_mj.sim.mujoco_robot.RobotWalker`) through the one loop
-(FALLBACK, issue 30: a three-link gait with arc feet, which the generic stack does not walk yet, on the shipped MJCF).  The spaces are sized from the robot's layout
+on its description's generated MJCF (:class:`~walker_mj.sim.mujoco_robot.RobotWalker`) through the one loop, arc
+feet included.  The spaces are sized from the robot's layout
 (n analytic coordinates, n - 1 motors): for a robot with legs of N links the action is the
 stance leg's joint torques (hip down to the last joint), then the swing leg's (RABBIT:
 ``(stance hip, stance knee, swing hip, swing knee)`` [N m], ``tau = B_motor^-1 u`` of an
