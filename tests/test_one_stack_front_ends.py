@@ -57,6 +57,17 @@ def test_seed_walker_report_checks_its_model_against_mujoco_and_pinocchio(seed_r
     assert "## The analytic model against the engines' own models" in (out / "report.md").read_text()
 
 
+def test_seed_walker_poincare_map_is_the_closed_forms(seed_report):
+    """The generic stack's full-order Poincare map of the seed's walker at the seed's gains has the closed form's
+    dominant eigenvalue (validate's walk_eig_ideal, 0.70787 from gait.poincare's map of ThreeLinkModel) to 1e-4 and
+    equals the generic zero dynamics' delta^2; the transverse eigenvalues stay under 1e-3."""
+    _, out = seed_report
+    pc = json.loads((out / "metrics.json").read_text())["poincare"]
+    mods = [abs(complex(*e)) for e in pc["eigenvalues"]]
+    assert mods[0] == pytest.approx(0.70787, abs=1e-4) and mods[0] == pytest.approx(pc["delta2"], rel=1e-4)
+    assert len(mods) == 6 and max(mods[1:]) < 1e-3, mods
+
+
 def _mass(robot) -> float:
     """The description's total mass [kg]: the torso and two legs."""
     return robot.torso.mass + 2 * sum(link.mass for link in robot.leg)

@@ -32,6 +32,18 @@ def test_mujoco_matched_walks_the_ideal_period_within_one_percent(report):
     assert doc["identity"]["robot"] == "rabbit" and len(doc["identity"]["robot_sha256"]) == 64
 
 
+def test_the_ideal_poincare_map_is_the_zero_dynamics(report):
+    """Under feedback linearisation the full-order map's largest eigenvalue is the zero dynamics' delta^2 (1e-4
+    relative) and the 2 n - 1 = 9 transverse ones are small (under 1e-2); the report's target (stable: below 1) met."""
+    _, out = report
+    m = json.loads((out / "metrics.json").read_text())
+    pc = m["poincare"]
+    mods = [abs(complex(*e)) for e in pc["eigenvalues"]]
+    assert len(mods) == 10 and mods[0] == pytest.approx(pc["delta2"], rel=1e-4) and max(mods[1:]) < 1e-2, mods
+    row = next(h for h in m["headline"] if h["walk"] == "ideal")
+    assert row["met"] and row["measured"] == mods[0] < 1.0
+
+
 def test_the_report_names_its_command_versions_and_cpu(report):
     _, out = report
     text = (out / "report.md").read_text()

@@ -41,6 +41,7 @@ from walker_mj.provenance import made_with, stamp
 from walker_mj.sim import contact_figures
 from walker_mj.sim.mujoco_settings import MujocoSettings, default_settings, preset
 from walker_mj.sim.outcome import COMPLETED
+from walker_mj.sim.planar_poincare import poincare_jacobian
 from walker_mj.util.atomic import atomic_write_json, atomic_write_text, staged_folder
 from walker_mj.util.jsonfile import read_json
 
@@ -353,6 +354,7 @@ def markdown(doc: dict) -> str:
     ]
     if doc["slice"]:
         lines += slice_table(doc["slice"], doc["slice_steps"], doc["settings"])
+    lines += poincare_section(doc.get("poincare"))
     lines += model_section(doc.get("model_check"))
     lines += ["", made_with(doc["provenance"]), ""]
     return "\n".join(lines)
@@ -378,6 +380,40 @@ def model_check(subject: Subject, drake: bool = False, count: int = MODEL_STATES
         "drake": dynamics.drake_residuals(robot, states, model) if drake else None,
         "impact": impact,
     }
+
+
+def ideal_poincare(subject: Subject) -> dict:
+    """The full-order Poincare map of the ideal hybrid model at the designed orbit's post-impact state under the
+    feedback-linearising HZD law at the report's gains (:func:`~walker_mj.sim.planar_poincare.poincare_jacobian`,
+    2 n coordinates): its eigenvalues, the largest modulus, and the zero dynamics' delta^2 it should equal (the
+    transverse eigenvalues are small under feedback linearisation; Westervelt et al. 2007, ch. 6)."""
+    g = subject.gait
+    q, dq = g.post_impact_state()
+    jac = poincare_jacobian(g.hzd, np.concatenate([q, dq]), subject.gains.kp, subject.gains.kd)
+    ev = np.linalg.eigvals(jac)
+    ev = ev[np.argsort(-np.abs(ev))]
+    return {
+        "eigenvalues": [[float(e.real), float(e.imag)] for e in ev],
+        "dominant": float(np.abs(ev[0])),
+        "delta2": float(g.zero_dynamics.delta2),
+        "gains": [subject.gains.kp, subject.gains.kd],
+    }
+
+
+def poincare_section(pc: dict | None) -> list[str]:
+    """The ideal Poincare map's lines (nothing when it was not computed)."""
+    if not pc:
+        return []
+    rest = ", ".join(f"{math.hypot(*e):.1e}" for e in pc["eigenvalues"][1:4])
+    return [
+        "",
+        "## The ideal hybrid model's full-order Poincare map",
+        "",
+        f"At the designed orbit, feedback linearisation at Kp {pc['gains'][0]:g}, Kd {pc['gains'][1]:g} "
+        f"(walker_mj.sim.planar_poincare, central differences on {len(pc['eigenvalues'])} coordinates): largest "
+        f"|eigenvalue| {pc['dominant']:.5f} (the zero dynamics' delta^2: {pc['delta2']:.5f}; below 1: the orbit is "
+        f"stable), the next ones {rest}.",
+    ]
 
 
 def model_section(check: dict | None) -> list[str]:
@@ -422,6 +458,9 @@ def headline(doc: dict) -> list[dict]:
     for key, name in (("mass_matrix", "mass matrix"), ("bias", "bias forces")):
         if key in mj:
             out.append(_target("model", f"{name} against MuJoCo's, max rel. error", MODEL_TARGET, mj[key], "sci"))
+    pc = doc.get("poincare")
+    if pc:
+        out.append(_target("ideal", "full-order Poincare map, largest eigenvalue modulus", 1.0, pc["dominant"], "sci"))
     for r in (r for r in doc["rows"][1:] if r["judged"]):
         for key, name, target in TARGETS:
             v = r["rel"][key]
@@ -514,6 +553,7 @@ def build_registry_report(
         "slice": sliced,
         "slice_steps": study["slice_steps"] if study else spec.slice_steps,
         "model_check": model_check(subject, drake="drake" in spec.engines),
+        "poincare": ideal_poincare(subject),
     }
     doc["headline"] = headline(doc)
     doc["runs"] = {k: r.to_dict() for k, r in runs.items()}
