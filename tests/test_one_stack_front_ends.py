@@ -68,6 +68,19 @@ def test_seed_walker_poincare_map_is_the_closed_forms(seed_report):
     assert len(mods) == 6 and max(mods[1:]) < 1e-3, mods
 
 
+def test_seed_walker_impact_aware_outputs_lower_the_peak_as_the_closed_form(seed_report):
+    """The report's impact-aware comparison on the generic stack: the correction lowers MuJoCo's peak motor torque,
+    to the closed form's figures within 1 N m (validate's torque_impact_aware 42.4 and torque_plain 51.4 N m);
+    both walks ok."""
+    _, out = seed_report
+    ia = json.loads((out / "metrics.json").read_text())["impact_aware"]
+    plain, aware = ia["plain"], ia["impact_aware"]
+    assert plain["status"] == aware["status"] == "ok" and aware["peak_motor_torque"] < plain["peak_motor_torque"]
+    assert aware["peak_motor_torque"] == pytest.approx(42.4, abs=1.0)
+    assert plain["peak_motor_torque"] == pytest.approx(51.4, abs=1.0)
+    assert "## Impact-aware outputs against plain ones" in (out / "report.md").read_text()
+
+
 def _mass(robot) -> float:
     """The description's total mass [kg]: the torso and two legs."""
     return robot.torso.mass + 2 * sum(link.mass for link in robot.leg)

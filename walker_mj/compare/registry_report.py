@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from walker_mj import engines
-from walker_mj.compare import dynamics
+from walker_mj.compare import dynamics, impact_aware
 from walker_mj.compare.closed_loop import last_step_rms, steady_state
 from walker_mj.exceptions import WalkerError
 from walker_mj.gait.robot_gait import as_robot_gait
@@ -74,6 +74,9 @@ TARGETS = (
 Q_RMS_TARGET = 0.02
 """Target of the joints' RMS over the phase, an engine's last step against the ideal walk's [rad]
 (:func:`~walker_mj.compare.closed_loop.last_step_rms`)."""
+
+IMPACT_AWARE_STEPS = 20
+"""Steps of each MuJoCo walk of the impact-aware comparison (at most the report's)."""
 
 MODEL_TARGET = 1e-6
 """Target of the analytic model against MuJoCo's (mass matrix and bias forces, relative to their scale)."""
@@ -354,6 +357,7 @@ def markdown(doc: dict) -> str:
     ]
     if doc["slice"]:
         lines += slice_table(doc["slice"], doc["slice_steps"], doc["settings"])
+    lines += impact_aware.section(doc.get("impact_aware"))
     lines += poincare_section(doc.get("poincare"))
     lines += model_section(doc.get("model_check"))
     lines += ["", made_with(doc["provenance"]), ""]
@@ -526,6 +530,16 @@ def _walk_all(subject: Subject, spec: RegistryCompare, say, study: dict | None =
     return runs, rows, sliced
 
 
+def _impact_aware(subject: Subject, spec: RegistryCompare, say) -> dict | None:
+    """:func:`~walker_mj.compare.impact_aware.impact_aware_effect` at the report's MuJoCo settings (up to
+    :data:`IMPACT_AWARE_STEPS` steps), where MuJoCo is walked under the feedback-linearising law; else None."""
+    if "mujoco" not in spec.engines or spec.controller != "fl":
+        return None
+    say("[compare] impact-aware outputs against plain ones (MuJoCo)")
+    steps = min(IMPACT_AWARE_STEPS, spec.steps)
+    return impact_aware.impact_aware_effect(subject.gait, subject.gains, spec.settings, steps, spec.torque_limit)
+
+
 def build_registry_report(
     gait, out: str | Path, spec: RegistryCompare, progress=None, study: dict | None = None
 ) -> dict:
@@ -554,6 +568,7 @@ def build_registry_report(
         "slice_steps": study["slice_steps"] if study else spec.slice_steps,
         "model_check": model_check(subject, drake="drake" in spec.engines),
         "poincare": ideal_poincare(subject),
+        "impact_aware": _impact_aware(subject, spec, say),
     }
     doc["headline"] = headline(doc)
     doc["runs"] = {k: r.to_dict() for k, r in runs.items()}
