@@ -602,9 +602,13 @@ def _orbit_discussion(m: dict) -> list[str]:
     ]
     L.append(
         f"* **Orbit period** ({', '.join(LABELS[k] for k in labs)}): {txt}. The isolated impacts' loss of "
-        f"|dq1+| is, in the same order, {loss_txt}. The period error is ordered like that loss on "
-        f"{', '.join(follows) or 'no gait'}"
-        + (f", not on {', '.join(others)}" if others else "")
+        f"|dq1+| is, in the same order, {loss_txt}. "
+        + (
+            f"The period error is ordered like that loss on {', '.join(follows)}"
+            + (f", not on {', '.join(others)}" if others else "")
+            if follows
+            else "The period error is ordered like that loss on no gait"
+        )
         + "; the ordering alone does not prove the cause. "
         + (
             f"MuJoCo and Drake mapped disagree in sign on {', '.join(flips)}: there the orbit residual is not "
