@@ -42,7 +42,7 @@ def test_mujoco_steady_state_matches_ideal(runs):
 
 def test_joint_trajectories_over_phase_agree(runs):
     """Per step, the joints as functions of the recorded phase s differ by at most 0.02 rad RMS (target) between
-    each MuJoCo step and the periodic ideal step 1 (generic stack: every coordinate); measured 5.5e-5 to 6.5e-5 rad."""
+    each MuJoCo step and the periodic ideal step 1 (the actuated q2, q3); measured 6.7e-5 to 8.0e-5 rad."""
     ideal, mj = runs
     for k in range(1, mj.n_steps):
         one = cl.RunResult(engine="mujoco", status="ok", steps=[mj.steps[k]], traj=cl._block(mj, k))

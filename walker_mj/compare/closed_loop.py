@@ -147,9 +147,9 @@ def phase_rms(ideal: RunResult, mj: RunResult) -> dict:
     """Per-step RMS difference of the joint trajectories as functions of the phase s, for any robot.
 
     For each step k both engines' samples are interpolated on a common grid of the phase each engine recorded
-    (``traj["s"]``, within [0, 1] and both ranges); ``q_rms`` is the RMS over s of every coordinate (the phase's own
-    combination agrees by construction), ``q_max`` its largest difference, ``dq_rms`` the RMS of the rates, ``u_rms``
-    of the torques (where both runs record them; else empty).
+    (``traj["s"]``, within [0, 1] and both ranges); ``q_rms`` is the RMS over s of the actuated coordinates q[1:]
+    (the outputs' q_b; the unactuated q[0] is tied to s), ``q_max`` their largest difference, ``dq_rms`` the RMS of
+    every rate, ``u_rms`` of the torques (where both runs record them; else empty).
 
     Returns:
         dict of per-step lists ``q_rms`` [rad], ``q_max`` [rad], ``dq_rms`` [rad/s], ``u_rms`` [N m].
@@ -161,8 +161,8 @@ def phase_rms(ideal: RunResult, mj: RunResult) -> dict:
         grid = _phase_grid(si, sm)
         dq_ = _interp_s(sm, mj.traj["q"][b], grid) - _interp_s(si, ideal.traj["q"][a], grid)
         ddq = _interp_s(sm, mj.traj["dq"][b], grid) - _interp_s(si, ideal.traj["dq"][a], grid)
-        out["q_rms"].append(float(np.sqrt(np.mean(dq_**2))))
-        out["q_max"].append(float(np.max(np.abs(dq_))))
+        out["q_rms"].append(float(np.sqrt(np.mean(dq_[:, 1:] ** 2))))
+        out["q_max"].append(float(np.max(np.abs(dq_[:, 1:]))))
         out["dq_rms"].append(float(np.sqrt(np.mean(ddq**2))))
         if torques:
             du = _interp_s(sm, mj.traj["u"][b], grid) - _interp_s(si, ideal.traj["u"][a], grid)
@@ -171,8 +171,9 @@ def phase_rms(ideal: RunResult, mj: RunResult) -> dict:
 
 
 def last_step_rms(ideal: RunResult, run: RunResult) -> float | None:
-    """RMS over the phase of every coordinate, ``run``'s last step against the ideal walk's last step (both on the
-    orbit at the steady state); None where either recorded no phase or no complete step."""
+    """RMS over the phase of the actuated coordinates (:func:`phase_rms`), ``run``'s last step against the ideal
+    walk's last step (both on the orbit at the steady state); None where either recorded no phase or no complete
+    step."""
     if not (ideal.n_steps and run.n_steps and "s" in ideal.traj and "s" in run.traj):
         return None
     last = lambda r: RunResult(r.engine, r.status, steps=r.steps[-1:], traj=_block(r, r.n_steps - 1))  # noqa: E731
