@@ -181,6 +181,11 @@ def last_step_rms(ideal: RunResult, run: RunResult) -> float | None:
     return rms[0] if rms else None
 
 
+def last_block(run: RunResult) -> dict:
+    """The sampled trajectory of ``run``'s last complete step (every per-sample array)."""
+    return _block(run, run.n_steps - 1)
+
+
 def _block(run: RunResult, k: int) -> dict:
     b = step_blocks(run)[k]
     return {key: v[b] for key, v in run.traj.items() if np.ndim(v) and len(v) == len(run.traj["stance"])}

@@ -16,6 +16,7 @@ MuJoCo's default.  Writes into the report folder
                        the model cross-check
     runs.json          every run's per-step records, the rows and the measured wall times
     periods.png        step period per step against the designed orbit's
+    joints.png         the last step's actuated joints over the phase in each walk that records its phase
     contact_study.json the settings slice alone (with ``--contact-study``), reusable: ``--study-json``
 
 Wall times are this machine's (the CPU named in the stamp) with whatever else runs on it: the report gives the load.
@@ -33,7 +34,7 @@ import numpy as np
 
 from walker_mj import engines
 from walker_mj.compare import dynamics, impact_aware
-from walker_mj.compare.closed_loop import last_step_rms, steady_state
+from walker_mj.compare.closed_loop import last_block, last_step_rms, steady_state
 from walker_mj.exceptions import WalkerError
 from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.model.planar import PlanarModel
@@ -49,7 +50,7 @@ MODEL_STATES = 20
 """Random states (seeded) of the model cross-check, each with both legs as stance, and touchdown states of its
 impact check."""
 
-FILES = ("report.md", "metrics.json", "runs.json", "periods.png")
+FILES = ("report.md", "metrics.json", "runs.json", "periods.png", "joints.png")
 """The files the report writes (relative to its folder)."""
 
 STUDY_FILE = "contact_study.json"
@@ -245,6 +246,30 @@ def plot(runs: dict, period: float, path: Path, robot: str) -> None:
     save_figure(fig, path)
 
 
+def plot_joints(runs: dict, subject: Subject, path: Path) -> None:
+    """The last step's actuated coordinates q[1:] of the analytic model over the phase s in each walk that records its
+    phase (one panel each)."""
+    from walker_mj.plots import plt, save_figure  # matplotlib is heavy: loaded when a figure is drawn
+
+    names = [f"q[{k}]" for k in range(1, subject.gait.hzd.model.n)]  # the model's actuated coordinates
+    fig, axes = plt.subplots(len(names), 1, figsize=(7, 1.9 * len(names) + 0.6), sharex=True, squeeze=False)
+    for i, (label, run) in enumerate(runs.items()):
+        if not run.n_steps or "s" not in run.traj:
+            continue
+        block = last_block(run)
+        for k, ax in enumerate(axes[:, 0]):
+            ax.plot(block["s"], block["q"][:, k + 1], "-" if i == 0 else "--", color=f"C{i}", lw=1.0, label=label)
+    for name, ax in zip(names, axes[:, 0]):
+        ax.set_ylabel(f"{name} [rad]")
+        ax.grid(alpha=0.3)
+    axes[0, 0].set_title(f"{subject.robot}: the last step's joints over the phase")
+    if axes[0, 0].lines:
+        axes[0, 0].legend(fontsize=7)
+    axes[-1, 0].set_xlabel("phase s")
+    fig.tight_layout()
+    save_figure(fig, path)
+
+
 def _span(r: dict) -> str:
     return "-" if r["period_min"] is None else f"{r['period_min']:.4f}-{r['period_max']:.4f}"
 
@@ -354,6 +379,8 @@ def markdown(doc: dict) -> str:
         f"{load[0]:.1f}, {load[1]:.1f} on {doc['cpus']} CPUs. The MuJoCo period's resolution is its time step.",
         "",
         "![periods](periods.png)",
+        "",
+        "![joints over the phase, last step](joints.png)",
     ]
     if doc["slice"]:
         lines += slice_table(doc["slice"], doc["slice_steps"], doc["settings"])
@@ -581,5 +608,6 @@ def build_registry_report(
             keys = ("provenance", "robot", "gait", "settings", "slice_steps", "slice")
             atomic_write_json(stage / STUDY_FILE, {k: doc[k] for k in keys})
         plot(runs, doc["designed_period"], stage / "periods.png", subject.robot)
+        plot_joints(runs, subject, stage / "joints.png")
         atomic_write_text(stage / "report.md", markdown(doc))
     return doc
