@@ -33,7 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from walker_mj import engines
-from walker_mj.compare import dynamics, impact_aware
+from walker_mj.compare import dynamics, impact_aware, walk_impacts
 from walker_mj.compare.closed_loop import last_block, last_step_rms, steady_state
 from walker_mj.exceptions import WalkerError
 from walker_mj.gait.robot_gait import as_robot_gait
@@ -75,6 +75,9 @@ TARGETS = (
 Q_RMS_TARGET = 0.02
 """Target of the joints' RMS over the phase, an engine's last step against the ideal walk's [rad]
 (:func:`~walker_mj.compare.closed_loop.last_step_rms`)."""
+
+IMPACT_TARGET = 0.05
+"""Target of the walk's impacts against the rigid map (:mod:`walker_mj.compare.walk_impacts`), |dq error|/|dq+|."""
 
 IMPACT_AWARE_STEPS = 20
 """Steps of each MuJoCo walk of the impact-aware comparison (at most the report's)."""
@@ -162,12 +165,13 @@ class Subject:
     gains: object
     identity: dict
     qpos_names: list[str]
+    model: object = None
 
     @classmethod
     def of(cls, gait) -> "Subject":
         g = as_robot_gait(gait)
         joints = [j.name for j in g.plant.joints]
-        return cls(g, g.reference(), g.default_gains, g.identity(), ["x", "z", "pitch", *joints, *joints])
+        return cls(g, g.reference(), g.default_gains, g.identity(), ["x", "z", "pitch", *joints, *joints], g.model())
 
     @property
     def name(self) -> str:
@@ -371,6 +375,14 @@ def markdown(doc: dict) -> str:
     contact = [f"* {r['case']}: {r['contact']}" for r in rows if r["contact"]]
     lines += ["", "Stance-foot bounces, time off the floor and slide, where not zero:", "", *contact] if contact else []
     lines += slide_table(rows)
+    impacts = [(r["case"], r["impacts"]) for r in rows if r.get("impacts")]
+    lines += ["", "Impacts in the walk against the rigid map (walker_mj.compare.walk_impacts):", ""] if impacts else []
+    lines += [
+        f"* {case}: over the last {i['steps']} touchdowns, |dq at the stance switch - rigid dq+| / |dq+| "
+        f"{100 * i['dq_plus_error']:.2f} % (mean), {100 * i['dq_plus_error_max']:.2f} % (max); impact "
+        f"{1e3 * i['duration']:.2f} ms"
+        for case, i in impacts
+    ]
     lines += [
         "",
         "Wall time per step: the whole walk's wall time (start-up included) over its steps, the walks run one after "
@@ -496,6 +508,17 @@ def headline(doc: dict) -> list[dict]:
         for key, name, target in TARGETS:
             v = r["rel"][key]
             out.append(_target(r["case"], name, target, abs(v) if v is not None else None, "pct"))
+        if r.get("impacts"):
+            v = r["impacts"]["dq_plus_error"]
+            out.append(
+                _target(
+                    r["case"],
+                    "impacts: dq at the stance switch against rigid dq+",
+                    IMPACT_TARGET,
+                    v,
+                    "pct",
+                )
+            )
         if r.get("q_rms") is not None:
             out.append(
                 _target(r["case"], "joints over the phase, last step, RMS [rad]", Q_RMS_TARGET, r["q_rms"], "sci")
@@ -547,6 +570,8 @@ def _walk_all(subject: Subject, spec: RegistryCompare, say, study: dict | None =
             ideal = steady_state(run, spec.tail) if run.status in COMPLETED else {}
         rows.append(row(case, run, wall, subject, ideal, spec.tail))
         rows[-1]["q_rms"] = last_step_rms(runs["ideal"], run) if run.status in COMPLETED else None
+        contact = case.engine != "ideal" and run.status in COMPLETED
+        rows[-1]["impacts"] = walk_impacts.impact_errors(run, subject.model, spec.tail) if contact else None
         say(f"[compare] {case.label}: {run.status}, {run.n_steps} steps, {rows[-1]['wall_per_step_ms']:.0f} ms/step")
     sliced = list(study["slice"]) if study else []
     walked = spec.slice_steps and "mujoco" in spec.engines and not study
