@@ -93,7 +93,7 @@ def verdict(statuses: dict, out: Path, extras: dict | None = None) -> int:
     early), with one line on stderr naming each run that is not ``ok`` (label -> (status, message)).
 
     ``extras`` are configurations the report adds as references, not asked for on the command line
-    (Drake's defaults): they are named on that line when not ``ok`` but never change the exit code."""
+    (Drake's defaults, MuJoCo's with the settings slice): they are named on that line when not ``ok`` but never change the exit code."""
     bad = _not_ok(statuses)
     aside = _not_ok(extras or {})
     if not bad and not aside:
@@ -155,7 +155,8 @@ def run_registry(args: argparse.Namespace, gait, engines: tuple[str, ...], out: 
         torque_limit=args.torque_limit,
         controller=args.controller,
         command=command_line(args)
-        + (f" --contact-study --study-steps {args.study_steps}" if args.contact_study else ""),
+        + (f" --contact-study --study-steps {args.study_steps}" if args.contact_study and not study else "")
+        + (f" --study-json {args.study_json}" if study else ""),
     )
     note = (lambda s: None) if args.quiet else (lambda s: print(s, file=sys.stderr))
     note(f"[compare] gait '{gait.name or args.gait}', engines {', '.join(engines)}, {args.steps} steps -> {out}/")
