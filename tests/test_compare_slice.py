@@ -60,3 +60,17 @@ def test_a_file_that_is_not_a_slice_is_refused_naming_it(tmp_path):
     bad.write_text(json.dumps({"points": [], "n_steps": 100}))  # the removed closed-form contact study's shape
     with pytest.raises(WalkerError, match="points.json"):
         rr.load_study(bad)
+
+
+@pytest.mark.slow
+def test_demo_writes_the_one_report_and_mujocos_records(tmp_path, capsys):
+    """``demo --no-video``: the ideal walk's files, the comparison (the one report, 20 steps per engine) and
+    mujoco_metrics.json, the report's own MuJoCo walk; exit 0 when both walks are ok."""
+    from walker_mj.cli.cmd_compare import report_outputs
+    from walker_mj.cli.main import main
+
+    assert main(["demo", "--steps", "2", "--no-video", "--quiet", "--out", str(tmp_path)]) == 0
+    assert sorted(p.name for p in (tmp_path / "compare").iterdir()) == sorted(report_outputs())
+    runs = json.loads((tmp_path / "compare" / "runs.json").read_text())["runs"]
+    assert json.loads((tmp_path / "mujoco_metrics.json").read_text()) == runs["mujoco (matched)"]
+    assert runs["mujoco (matched)"]["status"] == "ok" and len(runs["mujoco (matched)"]["steps"]) == 20
