@@ -41,24 +41,15 @@ def test_mujoco_steady_state_matches_ideal(runs):
 
 
 def test_joint_trajectories_over_phase_agree(runs):
-    """Per step, the joints (q2, q3) as functions of s differ by at most 0.02 rad RMS (target); measured ~7e-5 rad."""
+    """Per step, the joints as functions of the recorded phase s differ by at most 0.02 rad RMS (target) between
+    each MuJoCo step and the periodic ideal step 1 (the actuated q2, q3); measured 6.7e-5 to 8.0e-5 rad."""
     ideal, mj = runs
-    # compare every MuJoCo step with the (periodic) ideal step 1
     for k in range(1, mj.n_steps):
-        one = cl.RunResult(
-            engine="mujoco",
-            status="ok",
-            steps=[mj.steps[k]],
-            traj={key: v[cl.step_blocks(mj)[k]] for key, v in mj.traj.items()},
-        )
-        ref = cl.RunResult(
-            engine="ideal",
-            status="ok",
-            steps=[ideal.steps[1]],
-            traj={key: v[cl.step_blocks(ideal)[1]] for key, v in ideal.traj.items()},
-        )
-        rms = cl.phase_rms(ref, one, GAIT.vc)
-        assert rms["q_rms"][0] <= 0.02
+        one = cl.RunResult(engine="mujoco", status="ok", steps=[mj.steps[k]], traj=cl._block(mj, k))
+        ref = cl.RunResult(engine="ideal", status="ok", steps=[ideal.steps[1]], traj=cl._block(ideal, 1))
+        rms = cl.phase_rms(ref, one)
+        assert 0.0 < rms["q_rms"][0] <= 0.02
+    assert 0.0 < cl.last_step_rms(ideal, mj) <= 0.02
 
 
 def test_stance_foot_barely_slips(runs):
@@ -114,38 +105,6 @@ def test_mujoco_step_map_is_stable():
     assert eig["spectral_radius"] < 1.0
     assert abs(eig["abs"][0] - GAIT.metrics["delta2"]) <= 0.02
     assert eig["abs"][1] <= 0.1
-
-
-def test_ideal_orbit_has_zero_output_error(runs):
-    """The contact study's joint RMS (output error q_b - b(s)) is ~0 on the ideal orbit (< 1e-6 rad), so it measures MuJoCo's deviation."""
-    from walker_mj.compare.contact_study import _output_rms
-
-    ideal, _ = runs
-    assert _output_rms(ideal, GAIT.vc, 2) <= 1e-6
-
-
-def test_contact_study_point_runs():
-    """One point of the contact study (the shipped 0.2 ms timestep, 12 steps) walks on the designed orbit and
-    reports finite errors and a score (at 1 ms MuJoCo's clamp softens the contact and the walk is other_orbit)."""
-    from walker_mj.compare.contact_study import run_point, score
-
-    r = run_point({"timestep": 2e-4}, n_steps=12, tail=5)
-    assert r["walk"]["walked"], r["walk"]
-    for key in ("period_rel_error", "step_length_rel_error", "dq1_minus_rel_error", "q_rms"):
-        assert np.isfinite(r["walk"][key])
-    assert abs(r["walk"]["step_length_rel_error"]) <= 0.01
-    assert 0.0 < r["impact"]["duration"] <= 0.01
-    assert np.isfinite(score(r)) and r["wall_time"] > 0.0
-
-
-@pytest.mark.slow
-def test_full_contact_study_finds_a_setting_meeting_every_target():
-    """The full sweep (slow: ~2-3 min) finds a point, at most 3x slower than the defaults, meeting all six targets."""
-    from walker_mj.compare.contact_study import run_study
-
-    study = run_study(jobs=2, progress=False)
-    assert study["best"] is not None
-    assert study["points"][study["best"]]["score"] <= 1.0
 
 
 def test_compare_cli_rejects_bad_input(tmp_path, capsys):

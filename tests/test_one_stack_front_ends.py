@@ -15,9 +15,8 @@ import walker_mj
 import walker_mj.api
 from walker_mj.cli.main import main
 from walker_mj.compare.closed_loop import designed_orbit
-from walker_mj.compare.registry_report import on_generic_stack
 from walker_mj.gait.gaitfile import default_gait
-from walker_mj.gait.robot_gait import RobotGait
+from walker_mj.gait.robot_gait import RobotGait, as_robot_gait
 from walker_mj.robot.description import three_link_description
 
 
@@ -58,22 +57,48 @@ def test_seed_walker_report_checks_its_model_against_mujoco_and_pinocchio(seed_r
     assert "## The analytic model against the engines' own models" in (out / "report.md").read_text()
 
 
+def test_seed_walker_poincare_map_is_the_closed_forms(seed_report):
+    """The generic stack's full-order Poincare map of the seed's walker at the seed's gains has the closed form's
+    dominant eigenvalue (validate's walk_eig_ideal, 0.70787 from gait.poincare's map of ThreeLinkModel) to 1e-4 and
+    equals the generic zero dynamics' delta^2; the transverse eigenvalues stay under 1e-3."""
+    _, out = seed_report
+    pc = json.loads((out / "metrics.json").read_text())["poincare"]
+    mods = [abs(complex(*e)) for e in pc["eigenvalues"]]
+    assert mods[0] == pytest.approx(0.70787, abs=1e-4) and mods[0] == pytest.approx(pc["delta2"], rel=1e-4)
+    assert len(mods) == 6 and max(mods[1:]) < 1e-3, mods
+
+
+def test_seed_walker_impact_aware_outputs_lower_the_peak_as_the_closed_form(seed_report):
+    """The report's impact-aware comparison on the generic stack: the correction lowers MuJoCo's peak motor torque,
+    to the closed form's figures within 1 N m (validate's torque_impact_aware 42.4 and torque_plain 51.4 N m);
+    both walks ok."""
+    _, out = seed_report
+    ia = json.loads((out / "metrics.json").read_text())["impact_aware"]
+    plain, aware = ia["plain"], ia["impact_aware"]
+    assert plain["status"] == aware["status"] == "ok" and aware["peak_motor_torque"] < plain["peak_motor_torque"]
+    assert aware["peak_motor_torque"] == pytest.approx(42.4, abs=1.0)
+    assert plain["peak_motor_torque"] == pytest.approx(51.4, abs=1.0)
+    assert "## Impact-aware outputs against plain ones" in (out / "report.md").read_text()
+
+
 def _mass(robot) -> float:
     """The description's total mass [kg]: the torso and two legs."""
     return robot.torso.mass + 2 * sum(link.mass for link in robot.leg)
 
 
-def test_arc_feet_fall_back_to_the_closed_form():
-    """A three-link gait with arc feet is not on the generic stack yet (its hip-line phase is exact for point feet):
-    ``on_generic_stack`` says so (None) and the caller keeps the closed form; a point-foot one enters with its
-    description's physics (total mass the params')."""
+def test_three_link_gaits_enter_the_generic_stack_arc_feet_included():
+    """Every three-link gait enters the generic stack (:func:`as_robot_gait`) with its params' physics: total mass the
+    params', and an arc foot of the params' radius whose designed orbit is the closed form's (period within 1e-4
+    relative; measured 6.3e-5 at a 0.02 m radius)."""
     g = default_gait()
-    generic = on_generic_stack(g)
+    generic = as_robot_gait(g)
     assert isinstance(generic, RobotGait) and generic.name == g.name
     p = g.params
     assert _mass(generic.plant) == pytest.approx(2 * p.m + p.m_hip + p.m_torso, rel=1e-12)
     arc = dataclasses.replace(g, params=p.replace(foot_radius=0.02))
-    assert on_generic_stack(arc) is None
+    foot = as_robot_gait(arc).plant.foot
+    assert foot.kind == "arc" and foot.radius == 0.02
+    assert as_robot_gait(arc).reference().period == pytest.approx(designed_orbit(arc).period, rel=1e-4)
 
 
 class StubViewer:

@@ -1,20 +1,23 @@
-"""Any gait in any registered engines against its ideal walk and its designed orbit (``walker-mj compare --robot
-NAME|FILE``, or ``--engines ideal,NAME,...`` with an engine outside the built-in reports, e.g. an installed
-plugin's): the same gait, gains, controller and steps in each, through the registry (:func:`walker_mj.engines.get`),
-one after the other in this process.
+"""``walker-mj compare``: any gait of any robot (the seed's walker included) in any registered engines (an installed
+plugin's included) against its ideal walk and its designed orbit: the same gait, gains, controller and steps in
+each, through the registry (:func:`walker_mj.engines.get`), one after the other in this process.
 
-The built-in three-link reports (:mod:`walker_mj.compare.report` for MuJoCo, :mod:`walker_mj.compare.engines_report`
-with Drake) measure what they know of their engines (isolated impacts, contact settings); an engine found in the
-registry is known only by its runner, so this report measures what every runner returns: each walk's status as the
-loop judges it, its period against the designed orbit's (the gait on the generic stack,
-:func:`~walker_mj.gait.robot_gait.as_robot_gait`), its steady state (mean of the last ``tail`` steps: period, step
-length, dq1-) against the ideal walk's, the stance foot's bounces and slide, and the knees' largest angle.  With the
+The report measures what every runner returns: each walk's status as the loop judges it, its period against the
+designed orbit's (the gait on the generic stack, :func:`~walker_mj.gait.robot_gait.as_robot_gait`), its steady
+state (mean of the last ``tail`` steps: period, step length, dq1-) and its last step's joints over the phase against
+the ideal walk's (the targets), the stance foot's bounces, slide and the friction it needs, the knees' largest
+angle, and the analytic model against the engines' own (:mod:`walker_mj.compare.dynamics`).  With the
 settings slice, MuJoCo also walks at its own defaults and at the settings given with one field at a time set to
 MuJoCo's default.  Writes into the report folder
 
-    report.md      the table, the statuses as the loop words them and the slice, stamped (engines, CPU, load)
-    runs.json      every run's per-step records, the rows and the measured wall times
-    periods.png    step period per step against the designed orbit's
+    report.md          the targets met, the table, the statuses as the loop words them and the slice, stamped
+                       (engines, CPU, load)
+    metrics.json       the document without the per-step records: the targets (``headline``), the rows, the slice,
+                       the model cross-check
+    runs.json          every run's per-step records, the rows and the measured wall times
+    periods.png        step period per step against the designed orbit's
+    joints.png         the last step's actuated joints over the phase in each walk that records its phase
+    contact_study.json the settings slice alone (with ``--contact-study``), reusable: ``--study-json``
 
 Wall times are this machine's (the CPU named in the stamp) with whatever else runs on it: the report gives the load.
 """
@@ -30,24 +33,28 @@ from pathlib import Path
 import numpy as np
 
 from walker_mj import engines
-from walker_mj.compare import dynamics
-from walker_mj.compare.closed_loop import designed_orbit, steady_state
-from walker_mj.control.gains import DEFAULT_GAINS
-from walker_mj.exceptions import RobotError
+from walker_mj.compare import dynamics, impact_aware, walk_impacts
+from walker_mj.compare.closed_loop import last_block, last_step_rms, steady_state
+from walker_mj.exceptions import WalkerError
 from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.model.planar import PlanarModel
 from walker_mj.provenance import made_with, stamp
 from walker_mj.sim import contact_figures
 from walker_mj.sim.mujoco_settings import MujocoSettings, default_settings, preset
 from walker_mj.sim.outcome import COMPLETED
+from walker_mj.sim.planar_poincare import poincare_jacobian
 from walker_mj.util.atomic import atomic_write_json, atomic_write_text, staged_folder
+from walker_mj.util.jsonfile import read_json
 
 MODEL_STATES = 20
 """Random states (seeded) of the model cross-check, each with both legs as stance, and touchdown states of its
 impact check."""
 
-FILES = ("report.md", "runs.json", "periods.png")
+FILES = ("report.md", "metrics.json", "runs.json", "periods.png", "joints.png")
 """The files the report writes (relative to its folder)."""
+
+STUDY_FILE = "contact_study.json"
+"""The settings slice alone, written with it and read back by ``--study-json`` (:func:`load_study`)."""
 
 ORBIT_KEYS = ("period", "step_length", "dq1_minus")
 """The steady-state figures compared with the ideal walk's."""
@@ -57,6 +64,26 @@ LAWS = {"fl": "feedback-linearising HZD", "clf-qp": "RES-CLF QP with the motor b
 
 DEFAULTS = "mujoco-default"
 """The preset of MuJoCo's own defaults (the slice's other end)."""
+
+TARGETS = (
+    ("period", "steady state: period, rel. error", 0.01),
+    ("step_length", "steady state: step length, rel. error", 0.01),
+    ("dq1_minus", "steady state: dq1-, rel. error", 0.02),
+)
+"""(key, measure, target) of each judged engine's steady state against the ideal walk's (the issue's targets)."""
+
+Q_RMS_TARGET = 0.02
+"""Target of the joints' RMS over the phase, an engine's last step against the ideal walk's [rad]
+(:func:`~walker_mj.compare.closed_loop.last_step_rms`)."""
+
+IMPACT_TARGET = 0.05
+"""Target of the walk's impacts against the rigid map (:mod:`walker_mj.compare.walk_impacts`), |dq error|/|dq+|."""
+
+IMPACT_AWARE_STEPS = 20
+"""Steps of each MuJoCo walk of the impact-aware comparison (at most the report's)."""
+
+MODEL_TARGET = 1e-6
+"""Target of the analytic model against MuJoCo's (mass matrix and bias forces, relative to their scale)."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -98,8 +125,8 @@ class Case:
 
 def cases(spec: RegistryCompare) -> list[Case]:
     """The walks of the table: the ideal one first, then each engine asked for (MuJoCo at the settings given, and at
-    its own defaults with the slice; Drake with its contact mapped from the MJCF; any other registered engine under
-    its name, with MuJoCo's settings if it takes them)."""
+    its own defaults with the slice; Drake with its contact mapped from the MJCF, and at its own defaults as an
+    unjudged reference; any other registered engine under its name, with MuJoCo's settings if it takes them)."""
     st = spec.settings or default_settings()
     out = [Case("ideal", "ideal")]
     for name in (e for e in spec.engines if e != "ideal"):
@@ -109,6 +136,7 @@ def cases(spec: RegistryCompare) -> list[Case]:
                 out.append(Case("mujoco (MuJoCo defaults)", "mujoco", preset(DEFAULTS), False))
         elif name == "drake":
             out.append(Case("drake (mapped)", "drake"))
+            out.append(Case("drake (Drake defaults)", "drake_defaults", judged=False))
         else:
             out.append(Case(name, name, st if engines.get(name).takes_settings else None))
     return out
@@ -125,41 +153,25 @@ def slice_cases(settings: MujocoSettings | None) -> list[tuple[str, MujocoSettin
     ]
 
 
-def on_generic_stack(gait):
-    """``gait`` as the generic stack walks it (:func:`~walker_mj.gait.robot_gait.as_robot_gait`: a described robot's
-    gait as it is, a three-link gait packed on its params' description), or None for a three-link gait it cannot walk
-    yet.  FALLBACK (issue 30): arc feet (``--foot-radius``, the generic phase is exact for point feet only; being
-    ported by engineer arcfeet) -- the caller then walks the closed form."""
-    try:
-        return as_robot_gait(gait)
-    except RobotError:
-        return None
-
-
 @dataclasses.dataclass
 class Subject:
-    """The gait compared and what the report reads of it: the designed orbit, the gains every engine walks it at,
-    the robot's identity and the MJCF's qpos names (the floating base's three, then each leg's joints).
-
-    The gait is walked as given (an installed engine may take a three-link gait only); its figures are read on the
-    generic stack (:func:`~walker_mj.gait.robot_gait.as_robot_gait`).  FALLBACK (issue 30, arc feet: being ported
-    by engineer arcfeet): a three-link gait the generic stack cannot walk yet (arc feet) is judged against the closed
-    form's orbit (:func:`~walker_mj.compare.closed_loop.designed_orbit`), at the seed's gains, with no identity."""
+    """The gait compared and what the report reads of it: the gait on the generic stack
+    (:func:`~walker_mj.gait.robot_gait.as_robot_gait`, every robot's, the seed's walker's included), its designed
+    orbit, the gains every engine walks it at, the robot's identity and the MJCF's qpos names (the floating base's
+    three, then each leg's joints)."""
 
     gait: object
     reference: object
     gains: object
     identity: dict
     qpos_names: list[str]
-    generic: object = None
+    model: object = None
 
     @classmethod
     def of(cls, gait) -> "Subject":
-        g = on_generic_stack(gait)
-        if g is None:  # the FALLBACK above: the closed form's orbit
-            return cls(gait, designed_orbit(gait), DEFAULT_GAINS, {}, [])
+        g = as_robot_gait(gait)
         joints = [j.name for j in g.plant.joints]
-        return cls(gait, g.reference(), g.default_gains, g.identity(), ["x", "z", "pitch", *joints, *joints], g)
+        return cls(g, g.reference(), g.default_gains, g.identity(), ["x", "z", "pitch", *joints, *joints], g.model())
 
     @property
     def name(self) -> str:
@@ -167,7 +179,7 @@ class Subject:
 
     @property
     def robot(self) -> str:
-        return self.identity.get("robot", "three-link")
+        return self.identity["robot"]
 
 
 def walk(subject: Subject, case: Case, steps: int, spec: RegistryCompare):
@@ -189,7 +201,7 @@ def row(case: Case, run, wall: float, subject: Subject, ideal: dict, tail: int) 
     their error against the ideal walk's, contact summary, knee max, wall."""
     period = subject.reference.period
     per = run.column("period")
-    err = np.abs(per / period - 1.0) if per.size else np.array([np.nan])
+    err = np.abs(per / period - 1.0) if per.size else np.array([math.nan])
     knees = [i for i, j in enumerate(subject.qpos_names) if "knee" in j]
     knee = float(run.traj["qpos"][:, knees].max()) if "qpos" in run.traj and knees else None
     st = steady_state(run, tail) if run.status in COMPLETED else {}
@@ -208,6 +220,7 @@ def row(case: Case, run, wall: float, subject: Subject, ideal: dict, tail: int) 
         "steady": {k: st.get(k) for k in ORBIT_KEYS},
         "rel": {k: (st[k] - ideal[k]) / abs(ideal[k]) if st and ideal else math.nan for k in ORBIT_KEYS},
         "contact": contact_figures.summary(run.steps),
+        "slide": run.info.get("stance_slide") or None,
         "max_knee": knee,
         "wall_s": wall,
         "wall_per_step_ms": 1e3 * wall / max(1, run.n_steps),
@@ -231,7 +244,32 @@ def plot(runs: dict, period: float, path: Path, robot: str) -> None:
     zoom.axhline(0.0, color="k", lw=0.8, ls="--")
     zoom.set_xlabel("step")
     zoom.set_ylabel("period - designed [%]  (ok walks)")
-    zoom.legend(fontsize=7)
+    if zoom.lines[1:]:  # one ok walk at least besides the designed line
+        zoom.legend(fontsize=7)
+    fig.tight_layout()
+    save_figure(fig, path)
+
+
+def plot_joints(runs: dict, subject: Subject, path: Path) -> None:
+    """The last step's actuated coordinates q[1:] of the analytic model over the phase s in each walk that records its
+    phase (one panel each)."""
+    from walker_mj.plots import plt, save_figure  # matplotlib is heavy: loaded when a figure is drawn
+
+    names = [f"q[{k}]" for k in range(1, subject.gait.hzd.model.n)]  # the model's actuated coordinates
+    fig, axes = plt.subplots(len(names), 1, figsize=(7, 1.9 * len(names) + 0.6), sharex=True, squeeze=False)
+    for i, (label, run) in enumerate(runs.items()):
+        if not run.n_steps or "s" not in run.traj:
+            continue
+        block = last_block(run)
+        for k, ax in enumerate(axes[:, 0]):
+            ax.plot(block["s"], block["q"][:, k + 1], "-" if i == 0 else "--", color=f"C{i}", lw=1.0, label=label)
+    for name, ax in zip(names, axes[:, 0]):
+        ax.set_ylabel(f"{name} [rad]")
+        ax.grid(alpha=0.3)
+    axes[0, 0].set_title(f"{subject.robot}: the last step's joints over the phase")
+    if axes[0, 0].lines:
+        axes[0, 0].legend(fontsize=7)
+    axes[-1, 0].set_xlabel("phase s")
     fig.tight_layout()
     save_figure(fig, path)
 
@@ -240,8 +278,8 @@ def _span(r: dict) -> str:
     return "-" if r["period_min"] is None else f"{r['period_min']:.4f}-{r['period_max']:.4f}"
 
 
-def _pct(v: float | None, digits: int = 3) -> str:
-    return "-" if v is None or not math.isfinite(v) else f"{100 * v:+.{digits}f} %"
+def _pct(v: float | None, digits: int = 3, sign: str = "+") -> str:
+    return "-" if v is None or not math.isfinite(v) else f"{100 * v:{sign}.{digits}f} %"
 
 
 def table(rows: list[dict]) -> list[str]:
@@ -255,9 +293,34 @@ def table(rows: list[dict]) -> list[str]:
         knee = "-" if r["max_knee"] is None else f"{r['max_knee']:.4f}"
         rel = r["rel"]
         lines.append(
-            f"| {r['case']} | {r['status']} | {r['steps']} | {_span(r)} | {100 * r['max_period_error']:.2f} % | "
+            f"| {r['case']} | {r['status']} | {r['steps']} | {_span(r)} | {_pct(r['max_period_error'], 2, '')} | "
             f"{_pct(rel['period'])} | {_pct(rel['step_length'])} | {_pct(rel['dq1_minus'])} | {knee} | "
             f"{r['wall_per_step_ms']:.0f} |"
+        )
+    return lines
+
+
+def slide_table(rows: list[dict]) -> list[str]:
+    """The stance foot over each walk's last steps, as the loop judged it (:func:`walker_mj.sim.outcome.stance_slide`):
+    slip, time off the floor, bounces, and the friction ratio the gait needs against the floor's."""
+    judged = [r for r in rows if r.get("slide") and r["slide"].get("tail")]
+    if not judged:
+        return []
+    lines = [
+        "",
+        "Stance foot over the last steps of each walk with contacts (per step; the ideal foot is pinned):",
+        "",
+        "| walk | steps | slip [mm] | off the floor [ms] | bounces | friction ratio the gait needs | the floor gives | |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for r in judged:
+        sl = r["slide"]
+        need, have = sl.get("friction_needed"), sl.get("friction")
+        fr = [f"{v:.2f}" if v is not None else "-" for v in (need, have)]
+        short = "short" if need is not None and have is not None and have < need else ""
+        lines.append(
+            f"| {r['case']} | {sl['tail']} | {1e3 * sl['slip_per_step']:.2f} | {1e3 * sl['airborne_per_step']:.2f} | "
+            f"{sl['bounces_per_step']:.1f} | {fr[0]} | {fr[1]} | {short} |"
         )
     return lines
 
@@ -273,7 +336,7 @@ def slice_table(rows: list[dict], steps: int, base: str) -> list[str]:
     ]
     for r in rows:
         lines.append(
-            f"| {r['case']} | {r['status']} | {r['steps']} | {_span(r)} | {100 * r['max_period_error']:.2f} % | "
+            f"| {r['case']} | {r['status']} | {r['steps']} | {_span(r)} | {_pct(r['max_period_error'], 2, '')} | "
             f"{_pct(r['dq1_error'], 2)} |"
         )
     return lines
@@ -300,10 +363,26 @@ def _head(doc: dict) -> list[str]:
 def markdown(doc: dict) -> str:
     """The report's text from its document (:func:`build_registry_report`)."""
     load, rows = doc["load_average"], doc["rows"]
-    lines = [*_head(doc), *table(rows), "", "Statuses other than `ok`, as the loop words them:", ""]
+    lines = [
+        *_head(doc),
+        *headline_table(doc["headline"]),
+        *table(rows),
+        "",
+        "Statuses other than `ok`, as the loop words them:",
+        "",
+    ]
     lines += [f"* {r['case']}: {r['message']}" for r in rows if r["status"] != "ok"] or ["* none"]
     contact = [f"* {r['case']}: {r['contact']}" for r in rows if r["contact"]]
     lines += ["", "Stance-foot bounces, time off the floor and slide, where not zero:", "", *contact] if contact else []
+    lines += slide_table(rows)
+    impacts = [(r["case"], r["impacts"]) for r in rows if r.get("impacts")]
+    lines += ["", "Impacts in the walk against the rigid map (walker_mj.compare.walk_impacts):", ""] if impacts else []
+    lines += [
+        f"* {case}: over the last {i['steps']} touchdowns, |dq at the stance switch - rigid dq+| / |dq+| "
+        f"{100 * i['dq_plus_error']:.2f} % (mean), {100 * i['dq_plus_error_max']:.2f} % (max); impact "
+        f"{1e3 * i['duration']:.2f} ms"
+        for case, i in impacts
+    ]
     lines += [
         "",
         "Wall time per step: the whole walk's wall time (start-up included) over its steps, the walks run one after "
@@ -312,22 +391,24 @@ def markdown(doc: dict) -> str:
         f"{load[0]:.1f}, {load[1]:.1f} on {doc['cpus']} CPUs. The MuJoCo period's resolution is its time step.",
         "",
         "![periods](periods.png)",
+        "",
+        "![joints over the phase, last step](joints.png)",
     ]
     if doc["slice"]:
-        lines += slice_table(doc["slice"], doc["spec"]["slice_steps"], doc["settings"])
+        lines += slice_table(doc["slice"], doc["slice_steps"], doc["settings"])
+    lines += impact_aware.section(doc.get("impact_aware"))
+    lines += poincare_section(doc.get("poincare"))
     lines += model_section(doc.get("model_check"))
     lines += ["", made_with(doc["provenance"]), ""]
     return "\n".join(lines)
 
 
-def model_check(subject: Subject, drake: bool = False, count: int = MODEL_STATES) -> dict | None:
+def model_check(subject: Subject, drake: bool = False, count: int = MODEL_STATES) -> dict:
     """The robot walked (its analytic model, :class:`~walker_mj.model.planar.PlanarModel`) against the engines' own
     models: MuJoCo on the generated MJCF, Pinocchio on the generated URDF (None where it is not installed), Drake's
     mass matrix (``drake``: Drake is walked; else None), and the impact map's physics
-    (:mod:`walker_mj.compare.dynamics`); None on the closed form's fallback."""
-    if subject.generic is None:
-        return None
-    robot = subject.generic.plant
+    (:mod:`walker_mj.compare.dynamics`)."""
+    robot = subject.gait.plant
     model = PlanarModel(robot)
     states = dynamics.model_states(model, count)
     try:
@@ -342,6 +423,40 @@ def model_check(subject: Subject, drake: bool = False, count: int = MODEL_STATES
         "drake": dynamics.drake_residuals(robot, states, model) if drake else None,
         "impact": impact,
     }
+
+
+def ideal_poincare(subject: Subject) -> dict:
+    """The full-order Poincare map of the ideal hybrid model at the designed orbit's post-impact state under the
+    feedback-linearising HZD law at the report's gains (:func:`~walker_mj.sim.planar_poincare.poincare_jacobian`,
+    2 n coordinates): its eigenvalues, the largest modulus, and the zero dynamics' delta^2 it should equal (the
+    transverse eigenvalues are small under feedback linearisation; Westervelt et al. 2007, ch. 6)."""
+    g = subject.gait
+    q, dq = g.post_impact_state()
+    jac = poincare_jacobian(g.hzd, np.concatenate([q, dq]), subject.gains.kp, subject.gains.kd)
+    ev = np.linalg.eigvals(jac)
+    ev = ev[np.argsort(-np.abs(ev))]
+    return {
+        "eigenvalues": [[float(e.real), float(e.imag)] for e in ev],
+        "dominant": float(np.abs(ev[0])),
+        "delta2": float(g.zero_dynamics.delta2),
+        "gains": [subject.gains.kp, subject.gains.kd],
+    }
+
+
+def poincare_section(pc: dict | None) -> list[str]:
+    """The ideal Poincare map's lines (nothing when it was not computed)."""
+    if not pc:
+        return []
+    rest = ", ".join(f"{math.hypot(*e):.1e}" for e in pc["eigenvalues"][1:4])
+    return [
+        "",
+        "## The ideal hybrid model's full-order Poincare map",
+        "",
+        f"At the designed orbit, feedback linearisation at Kp {pc['gains'][0]:g}, Kd {pc['gains'][1]:g} "
+        f"(walker_mj.sim.planar_poincare, central differences on {len(pc['eigenvalues'])} coordinates): largest "
+        f"|eigenvalue| {pc['dominant']:.5f} (the zero dynamics' delta^2: {pc['delta2']:.5f}; below 1: the orbit is "
+        f"stable), the next ones {rest}.",
+    ]
 
 
 def model_section(check: dict | None) -> list[str]:
@@ -377,8 +492,76 @@ def model_section(check: dict | None) -> list[str]:
     return lines
 
 
-def _walk_all(subject: Subject, spec: RegistryCompare, say) -> tuple[dict, list, list]:
-    """(runs by label, rows, slice rows) of :func:`cases` and the settings slice."""
+def headline(doc: dict) -> list[dict]:
+    """The targets with the measured values (list of {walk, measure, target, measured, met, kind}): the analytic model
+    against MuJoCo's (mass matrix, bias forces) and each judged engine's steady state and last step's joints over the
+    phase against the ideal walk's."""
+    out = []
+    mj = (doc.get("model_check") or {}).get("mujoco") or {}
+    for key, name in (("mass_matrix", "mass matrix"), ("bias", "bias forces")):
+        if key in mj:
+            out.append(_target("model", f"{name} against MuJoCo's, max rel. error", MODEL_TARGET, mj[key], "sci"))
+    pc = doc.get("poincare")
+    if pc:
+        out.append(_target("ideal", "full-order Poincare map, largest eigenvalue modulus", 1.0, pc["dominant"], "sci"))
+    for r in (r for r in doc["rows"][1:] if r["judged"]):
+        for key, name, target in TARGETS:
+            v = r["rel"][key]
+            out.append(_target(r["case"], name, target, abs(v) if v is not None else None, "pct"))
+        if r.get("impacts"):
+            v = r["impacts"]["dq_plus_error"]
+            out.append(
+                _target(
+                    r["case"],
+                    "impacts: dq at the stance switch against rigid dq+",
+                    IMPACT_TARGET,
+                    v,
+                    "pct",
+                )
+            )
+        if r.get("q_rms") is not None:
+            out.append(
+                _target(r["case"], "joints over the phase, last step, RMS [rad]", Q_RMS_TARGET, r["q_rms"], "sci")
+            )
+    return out
+
+
+def _target(walk: str, measure: str, target: float, value: float | None, kind: str) -> dict:
+    met = value is not None and math.isfinite(value) and value <= target
+    return {"walk": walk, "measure": measure, "target": target, "measured": value, "met": bool(met), "kind": kind}
+
+
+def _figure(v: float | None, kind: str) -> str:
+    if v is None or not math.isfinite(v):
+        return "-"
+    return f"{v:.1e}" if kind == "sci" else f"{100 * v:.2f} %"
+
+
+def headline_table(rows: list[dict]) -> list[str]:
+    """The targets' table."""
+    lines = ["## Targets", "", "| walk | measure | target | measured | met |", "|---|---|---|---|---|"]
+    for h in rows:
+        lines.append(
+            f"| {h['walk']} | {h['measure']} | {_figure(h['target'], h['kind'])} | {_figure(h['measured'], h['kind'])} | "
+            f"{'yes' if h['met'] else 'no'} |"
+        )
+    return [*lines, ""]
+
+
+def load_study(path: str | Path) -> dict:
+    """A finished settings slice (``contact_study.json`` of ``--contact-study``), checked: one error naming the file
+    when it is not one."""
+    p = Path(path)
+    data = read_json(p, "contact study file", WalkerError)
+    ok = isinstance(data, dict) and isinstance(data.get("slice"), list) and isinstance(data.get("slice_steps"), int)
+    if not ok or not all(isinstance(r, dict) and {"case", "status", "steps"} <= set(r) for r in data["slice"]):
+        raise WalkerError(f"contact study file '{p}' is not a settings slice (needs 'slice' rows and 'slice_steps')")
+    return data
+
+
+def _walk_all(subject: Subject, spec: RegistryCompare, say, study: dict | None = None) -> tuple[dict, list, list]:
+    """(runs by label, rows, slice rows) of :func:`cases` and the settings slice (``study``: a finished one's rows,
+    :func:`load_study`, not walked again)."""
     runs, rows, ideal = {}, [], None
     for case in cases(spec):
         run, wall = walk(subject, case, spec.steps, spec)
@@ -386,22 +569,39 @@ def _walk_all(subject: Subject, spec: RegistryCompare, say) -> tuple[dict, list,
         if ideal is None:  # the reference: the ideal walk's steady state (none when it did not walk)
             ideal = steady_state(run, spec.tail) if run.status in COMPLETED else {}
         rows.append(row(case, run, wall, subject, ideal, spec.tail))
+        rows[-1]["q_rms"] = last_step_rms(runs["ideal"], run) if run.status in COMPLETED else None
+        contact = case.engine != "ideal" and run.status in COMPLETED
+        rows[-1]["impacts"] = walk_impacts.impact_errors(run, subject.model, spec.tail) if contact else None
         say(f"[compare] {case.label}: {run.status}, {run.n_steps} steps, {rows[-1]['wall_per_step_ms']:.0f} ms/step")
-    sliced = []
-    for label, st in slice_cases(spec.settings) if spec.slice_steps and "mujoco" in spec.engines else ():
+    sliced = list(study["slice"]) if study else []
+    walked = spec.slice_steps and "mujoco" in spec.engines and not study
+    for label, st in slice_cases(spec.settings) if walked else ():
         run, wall = walk(subject, Case(label, "mujoco", st, False), spec.slice_steps, spec)
         sliced.append(row(Case(label, "mujoco", st, False), run, wall, subject, ideal, spec.tail))
         say(f"[compare] slice {label}: {run.status}")
     return runs, rows, sliced
 
 
-def build_registry_report(gait, out: str | Path, spec: RegistryCompare, progress=None) -> dict:
-    """Walk :func:`cases` (and the slice) for ``gait``; write :data:`FILES` into ``out`` (all or none); returns the
-    document (``rows``: one per walk, the ideal first)."""
+def _impact_aware(subject: Subject, spec: RegistryCompare, say) -> dict | None:
+    """:func:`~walker_mj.compare.impact_aware.impact_aware_effect` at the report's MuJoCo settings (up to
+    :data:`IMPACT_AWARE_STEPS` steps), where MuJoCo is walked under the feedback-linearising law; else None."""
+    if "mujoco" not in spec.engines or spec.controller != "fl":
+        return None
+    say("[compare] impact-aware outputs against plain ones (MuJoCo)")
+    steps = min(IMPACT_AWARE_STEPS, spec.steps)
+    return impact_aware.impact_aware_effect(subject.gait, subject.gains, spec.settings, steps, spec.torque_limit)
+
+
+def build_registry_report(
+    gait, out: str | Path, spec: RegistryCompare, progress=None, study: dict | None = None
+) -> dict:
+    """Walk :func:`cases` (and the slice, unless ``study`` gives a finished one: :func:`load_study`) for ``gait``;
+    write :data:`FILES` (and :data:`STUDY_FILE` with a slice) into ``out`` (all or none); returns the document
+    (``rows``: one per walk, the ideal first; ``headline``: the targets)."""
     say = progress or (lambda msg: None)
     load0 = os.getloadavg()[0]
     subject = Subject.of(gait)
-    runs, rows, sliced = _walk_all(subject, spec, say)
+    runs, rows, sliced = _walk_all(subject, spec, say, study)
     st = spec.settings or default_settings()
     doc = {
         "provenance": stamp(),
@@ -417,13 +617,22 @@ def build_registry_report(gait, out: str | Path, spec: RegistryCompare, progress
         "spec": dataclasses.asdict(spec) | {"settings": st.to_dict()},
         "rows": rows,
         "slice": sliced,
+        "slice_steps": study["slice_steps"] if study else spec.slice_steps,
         "model_check": model_check(subject, drake="drake" in spec.engines),
-        "runs": {k: r.to_dict() for k, r in runs.items()},
+        "poincare": ideal_poincare(subject),
+        "impact_aware": _impact_aware(subject, spec, say),
     }
+    doc["headline"] = headline(doc)
+    doc["runs"] = {k: r.to_dict() for k, r in runs.items()}
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     with staged_folder(out) as stage:  # the report is published whole, or not at all
         atomic_write_json(stage / "runs.json", doc)
+        atomic_write_json(stage / "metrics.json", {k: v for k, v in doc.items() if k != "runs"})
+        if sliced:  # reusable: walker-mj compare --study-json out/contact_study.json
+            keys = ("provenance", "robot", "gait", "settings", "slice_steps", "slice")
+            atomic_write_json(stage / STUDY_FILE, {k: doc[k] for k in keys})
         plot(runs, doc["designed_period"], stage / "periods.png", subject.robot)
+        plot_joints(runs, subject, stage / "joints.png")
         atomic_write_text(stage / "report.md", markdown(doc))
     return doc

@@ -4,8 +4,8 @@
 generic stack by :func:`~walker_mj.gait.robot_gait.as_robot_gait`), or a described robot (``"rabbit"``, a
 description file, a :class:`~walker_mj.robot.RobotDescription`) with ``gait`` one of its gaits
 (``None``/``"default"``: its shipped one) or a :class:`~walker_mj.gait.robot_gait.RobotGait`.  Every robot is walked
-on its description's generated MJCF (:class:`~walker_mj.sim.mujoco_robot.RobotWalker`) through the one loop
-(FALLBACK, issue 30: a three-link gait with arc feet, which the generic stack does not walk yet, on the shipped MJCF).  The spaces are sized from the robot's layout
+on its description's generated MJCF (:class:`~walker_mj.sim.mujoco_robot.RobotWalker`) through the one loop, arc
+feet included.  The spaces are sized from the robot's layout
 (n analytic coordinates, n - 1 motors): for a robot with legs of N links the action is the
 stance leg's joint torques (hip down to the last joint), then the swing leg's (RABBIT:
 ``(stance hip, stance knee, swing hip, swing knee)`` [N m], ``tau = B_motor^-1 u`` of an
@@ -85,7 +85,7 @@ from walker_mj.sim.mujoco_settings import MujocoSettings, resolve
 from walker_mj.sim.mujoco_sim import MujocoOptions, split_overrides
 from walker_mj.walk.loop import ContactWalk
 from walker_mj.api import THREE_LINK, load_gait, robot_gait_for
-from walker_mj.compare.registry_report import on_generic_stack
+from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.sim.mujoco_robot import RobotWalker
 
 ENDLESS = 2**62
@@ -100,13 +100,11 @@ RESET_OPTIONS = ("q", "dq")
 
 
 def _gait(gait, robot=None):
-    """The environment's gait on the generic stack (:func:`~walker_mj.compare.registry_report.on_generic_stack`): a
+    """The environment's gait on the generic stack (:func:`~walker_mj.gait.robot_gait.as_robot_gait`): a
     :class:`Gait`, a gait name or file (``walker_mj.load_gait``), None: the default; with a described ``robot`` (or
     a :class:`~walker_mj.gait.robot_gait.RobotGait`) that robot's gait (:func:`walker_mj.api.robot_gait_for`; an
-    unknown robot is a RobotError naming it).  FALLBACK (issue 30): a three-link gait the generic stack cannot walk
-    yet (arc feet) stays the closed form's, walked on the shipped MJCF."""
-    g = _named_gait(gait, robot)
-    return on_generic_stack(g) or g
+    unknown robot is a RobotError naming it)."""
+    return as_robot_gait(_named_gait(gait, robot))
 
 
 def _named_gait(gait, robot=None):
