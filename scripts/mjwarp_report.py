@@ -90,7 +90,7 @@ def mjwarp_walks(gaits: list, steps: int, settings) -> list:
 
     def one(k, plant):
         g = gaits[k]
-        gains = g.default_gains if engines.described(g) else DEFAULT_GAINS
+        gains = getattr(g, "default_gains", DEFAULT_GAINS)
         ctrl = build_controller(g, gains, None, sts[k].torque_limit)
         q0, dq0 = g.post_impact_state()
         return walk(plant, ctrl, q0, dq0, steps, MujocoOptions(), reference=reference_of(g))

@@ -16,7 +16,7 @@ from walker_mj.compare.compliant_attribution import split
 from walker_mj.sim import compliant_law
 from walker_mj.sim.compliant_law import ContactLaw, impedance
 from walker_mj.sim.compliant_plant import from_walker
-from walker_mj.sim.mujoco_model import MujocoWalker
+from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.sim.mujoco_robot import RobotWalker
 from walker_mj.sim.mujoco_settings import resolve
 
@@ -89,7 +89,8 @@ def test_isolated_impact_dissipates_what_the_damping_law_predicts():
 
 @pytest.fixture(scope="module")
 def gait():
-    return walker_mj.load_gait("default")
+    """The seed's default gait on the generic stack (its description's generated MJCF, the generic model)."""
+    return as_robot_gait(walker_mj.load_gait("default"))
 
 
 def pressed_state(walker, gait, depth=1e-4):
@@ -109,7 +110,7 @@ def test_contact_acceleration_matches_mujocos_solver(gait, cone, impratio, nosli
     """The whole constrained acceleration of the loaded stance foot against MuJoCo's converged solver: the
     regulariser (invweight0 at qpos0, the pyramid's factor, impratio), the reference and noslip."""
     st = resolve("matched", cone=cone, impratio=impratio, noslip_iterations=noslip, solref=(0.005, 1.0))
-    w = MujocoWalker(gait.params, settings=st)
+    w = RobotWalker(gait.plant, st)
     w.model.opt.tolerance, w.model.opt.iterations = 1e-14, 1000
     x, v = pressed_state(w, gait)
     w.data.ctrl[:] = (3.0, -2.0)
@@ -124,7 +125,7 @@ def test_contact_acceleration_matches_mujocos_solver(gait, cone, impratio, nosli
 
 
 def test_mass_matrix_and_bias_are_mujocos(gait):
-    w = MujocoWalker(gait.params)
+    w = RobotWalker(gait.plant)
     p = from_walker(w, discrete=True)
     rng = np.random.default_rng(3)
     for _ in range(3):
@@ -162,7 +163,7 @@ def stiff_impact_error(gait, tc: float) -> float:
     """Relative error of the compliant impact (to peak compression, zero torque, the old stance foot released;
     over-damped, damping ratio 6, timestep tc / 4) from the gait's pre-impact state against the rigid map."""
     st = resolve("matched", solref=(tc, 6.0), timestep=tc / 4, control_dt=5 * tc / 4)
-    w = MujocoWalker(gait.params, settings=st)
+    w = RobotWalker(gait.plant, st)
     p = from_walker(w, discrete=False)
     q, dq = np.asarray(gait.q_minus), np.asarray(gait.dq_minus)
     x, v = p.layout.resting_state(q, dq)

@@ -10,7 +10,7 @@ import pytest
 import walker_mj
 from walker_mj.sim import compliant_plant
 from walker_mj.sim.compliant_plant import from_walker
-from walker_mj.sim.mujoco_model import MujocoWalker
+from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.sim.mujoco_robot import RobotWalker
 from walker_mj.sim.mujoco_settings import resolve
 
@@ -22,7 +22,8 @@ REL = 1e-9
 
 @pytest.fixture(scope="module")
 def gait():
-    return walker_mj.load_gait("default")
+    """The seed's default gait on the generic stack (its description's generated MJCF, the generic model)."""
+    return as_robot_gait(walker_mj.load_gait("default"))
 
 
 def kernel_accel(p, x, v):
@@ -51,10 +52,7 @@ def pressed_states(p, rng, n, both):
 @pytest.mark.parametrize("robot", [None, "rabbit"])
 def test_compiled_acceleration_is_the_numpy_paths(gait, robot, cone, impratio, noslip):
     st = resolve("matched", cone=cone, impratio=impratio, noslip_iterations=noslip, solref=(0.005, 1.0))
-    if robot is None:
-        w = MujocoWalker(gait.params, settings=st)
-    else:
-        w = RobotWalker(walker_mj.load_robot(robot), st)
+    w = RobotWalker(gait.plant if robot is None else walker_mj.load_robot(robot), st)
     p = from_walker(w, discrete=True)
     assert p.kernel is not None
     rng = np.random.default_rng(11)
@@ -69,6 +67,14 @@ def test_compiled_acceleration_is_the_numpy_paths(gait, robot, cone, impratio, n
             assert np.abs(acc - ref_acc).max() <= REL * (1.0 + np.abs(ref_acc).max())
             assert np.abs(forces - ref_f).max() <= REL * (1.0 + np.abs(ref_f).max())
     assert touched >= 9  # the states do load the feet, both of them in some
+
+
+def plain(robot, torque_limit=None):
+    """(the robot's default gait, its HZD law on plain outputs): the seed's walker's default impact-aware correction
+    (s_c = 0.2) hands every tick to the loop (:func:`walker_mj.sim.compliant_ticks.accelerator`), so the compiled
+    ticks are checked on the law without it (RABBIT's default has none)."""
+    g = walker_mj.api.robot_gait_for("default", robot)
+    return g, g.controller(g.default_gains, torque_limit=torque_limit, correction_phase=None)
 
 
 def walk_pair(monkeypatch, engine, steps, settings, robot=None):
@@ -126,16 +132,16 @@ def test_compiled_quiet_ticks_are_the_loops_bit_for_bit(monkeypatch, engine, pre
     from walker_mj.sim import compliant_ticks
 
     st = resolve(preset, **changes)
-    rob = walker_mj.load_robot(robot) if robot else None
+    g, ctrl = plain(walker_mj.load_robot(robot) if robot else None, changes.get("torque_limit"))
     ticks = []
     accelerator = compliant_ticks.accelerator
     with monkeypatch.context() as m:
         m.setattr(compliant_ticks, "accelerator", lambda walk: ticks.append(accelerator(walk)) or ticks[-1])
-        fast = walker_mj.simulate("default", engine=engine, steps=2, settings=st, robot=rob)
+        fast = walker_mj.simulate(g, engine=engine, steps=2, settings=st, controller=ctrl)
     assert ticks and ticks[0] is not None  # the compiled ticks did run
     with monkeypatch.context() as m:
         m.setattr(compliant_ticks, "accelerator", lambda walk: None)
-        slow = walker_mj.simulate("default", engine=engine, steps=2, settings=st, robot=rob)
+        slow = walker_mj.simulate(g, engine=engine, steps=2, settings=st, controller=ctrl)
     assert (fast.status, fast.message) == (slow.status, slow.message)
     assert [s.to_dict() for s in fast.steps] == [s.to_dict() for s in slow.steps] and len(fast.steps) == 2
     if "torque_limit" in changes:  # the limit binds (the saturated ticks counted by the compiled law are the loop's)
@@ -163,7 +169,7 @@ def test_a_settled_stance_spans_the_control_period_and_an_impact_does_not(gait):
     """On the numpy path: a control period of a foot resting in the floor takes rk4_steps(substeps) RK4 steps
     (fewer evaluations than one RK4 step per timestep), one whose foot is driven into the floor at 0.5 m/s takes
     fine_steps per timestep; both end at the same time on the timestep grid."""
-    p = from_walker(MujocoWalker(gait.params, settings=resolve("matched", solref=(0.02, 1.0))), False, False)
+    p = from_walker(RobotWalker(gait.plant, resolve("matched", solref=(0.02, 1.0))), False, False)
     n = p.substeps
     assert p.rk4_steps(n) < n * p.fine_steps
     calls = []
@@ -190,8 +196,8 @@ def test_the_loop_ticks_in_python_only_at_events(monkeypatch, robot):
     tick = loop.ContactWalk.tick
     monkeypatch.setattr(loop.ContactWalk, "tick", lambda self, motors=None: calls.append(1) or tick(self, motors))
     st = resolve("matched", solref=(0.01, 1.0))
-    rob = walker_mj.load_robot(robot) if robot else None
-    run = walker_mj.simulate("default", engine="compliant_discrete", steps=3, settings=st, robot=rob)
+    g, ctrl = plain(walker_mj.load_robot(robot) if robot else None)
+    run = walker_mj.simulate(g, engine="compliant_discrete", steps=3, settings=st, controller=ctrl)
     assert len(run.steps) == 3 and min(s.impact_duration for s in run.steps) > 8e-3  # 8+ control periods each
     assert len(calls) <= 6 * 3, len(calls)
 
@@ -205,13 +211,14 @@ def test_loop_options_keep_the_compiled_ticks_the_loops(monkeypatch, gait, chang
     import dataclasses
 
     from walker_mj.sim import compliant_ticks
-    from walker_mj.sim.mujoco_sim import mujoco_setup
     from walker_mj.walk.loop import walk
+    from walker_mj.walk.rules import WalkOptions
 
     def one():
-        walker, opt, ctrl = mujoco_setup(gait, resolve("matched", solref=(0.01, 1.0)))
+        walker = RobotWalker(gait.plant, resolve("matched", solref=(0.01, 1.0)))
+        ctrl = gait.controller(gait.default_gains, correction_phase=None)  # plain outputs: the compiled ticks run
         q0, dq0 = gait.post_impact_state()
-        return walk(from_walker(walker, True), ctrl, q0, dq0, 2, dataclasses.replace(opt, **changes))
+        return walk(from_walker(walker, True), ctrl, q0, dq0, 2, dataclasses.replace(WalkOptions(), **changes))
 
     fast = one()
     with monkeypatch.context() as m:

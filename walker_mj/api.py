@@ -77,9 +77,10 @@ def robot_gait_for(gait, robot, allow_other_robot: bool = False):
     """
     from walker_mj.robot import RobotDescription, load_robot
 
-    if robot is None and engines.described(gait):
+    from walker_mj.gait.robot_gait import RobotGait, as_robot_gait, robot_gait
+
+    if robot is None and isinstance(gait, RobotGait):
         return gait
-    from walker_mj.gait.robot_gait import as_robot_gait, robot_gait
 
     if robot is None or (isinstance(robot, str) and robot == THREE_LINK):
         return as_robot_gait(load_gait(gait))
@@ -140,7 +141,7 @@ def simulate(
     runner = engines.get(engine)
     steps = check_steps(steps)
     _check_walk_arguments(torque_limit, progress)
-    gains = _gains(gains) if gains is not None or not engines.described(g) else g.default_gains
+    gains = _gains(gains) if gains is not None else g.default_gains
     if controller is not None:
         controller = _controller(controller, g, gains, torque_limit)
     if engine == "ideal":

@@ -114,29 +114,24 @@ def contact_engine(make_plant: Callable, options: Callable | None = None) -> Cal
     return run
 
 
-def described(gait) -> bool:
-    """Whether ``gait`` is a described robot's (:class:`~walker_mj.gait.robot_gait.RobotGait`), walked by
-    :mod:`walker_mj.sim.robot_engines`, rather than a three-link :class:`~walker_mj.gait.gaitfile.Gait`."""
-    from walker_mj.gait.robot_gait import RobotGait  # engines import lazily: the registry loads nothing it does not run
+def _robot_gait(gait):
+    """Any gait as the engines walk it: a :class:`~walker_mj.gait.robot_gait.RobotGait` (a three-link gait file
+    packed on its description, :func:`~walker_mj.gait.robot_gait.as_robot_gait`): one stack for every robot."""
+    from walker_mj.gait.robot_gait import (
+        as_robot_gait,
+    )  # engines import lazily: the registry loads nothing it does not run
 
-    return isinstance(gait, RobotGait)
+    return as_robot_gait(gait)
 
 
 def _run_ideal(gait, steps, *, settings=None, gains, controller=None, torque_limit=None, progress=None, start=None):
-    """The ideal engine; ``start``: a state (q0, dq0) off the designed one (then no orbit is judged), as MuJoCo's."""
-    if described(gait):
-        from walker_mj.sim import robot_engines
+    """The ideal engine (:func:`walker_mj.sim.robot_engines.run_ideal`; ``settings``: its rtol, atol, t_max_step,
+    method, sample_dt); ``start``: a state (q0, dq0) off the designed one (then no orbit is judged), as MuJoCo's."""
+    from walker_mj.sim import robot_engines
 
-        ctrl = build_controller(gait, gains, controller, torque_limit)
-        return robot_engines.run_ideal(gait, steps, ctrl, progress, start=start, settings=settings)
-    from walker_mj.sim.ideal import simulate_ideal
-    from walker_mj.sim.outcome import OrbitReference
-
+    gait = _robot_gait(gait)
     ctrl = build_controller(gait, gains, controller, torque_limit)
-    q0, dq0 = gait.post_impact_state() if start is None else start
-    reference = OrbitReference.from_gait(gait) if start is None else None
-    kw = {"reference": reference} | dict(settings or {})
-    return simulate_ideal(gait.model(), ctrl, q0, dq0, steps, progress=progress, **kw)
+    return robot_engines.run_ideal(gait, steps, ctrl, progress, start=start, settings=settings)
 
 
 def _run_mujoco(
@@ -156,73 +151,45 @@ def _run_mujoco(
     measure=None,
     controller_options=None,
 ):
-    """The MuJoCo engine; besides the runner's keywords (the module docstring) the front doors of the
-    studies may give :func:`~walker_mj.sim.mujoco_sim.mujoco_setup`'s ``changes``, ``params``, ``options`` and ``controller_options``, a ``start``
-    state (q0, dq0) (then no orbit is judged: the walk starts off the designed one) and the loop's ``hook``
-    and ``measure`` (:func:`walker_mj.walk.loop.walk`).  A described robot's walk
-    (:func:`walker_mj.sim.robot_engines.run_mujoco`) takes all of them but ``params`` and ``controller_options``."""
-    from walker_mj.sim.mujoco_sim import mujoco_setup, run_mujoco  # imports mujoco: `import walker_mj` does not
-    from walker_mj.walk.rules import OrbitReference
+    """The MuJoCo engine on the robot's generated MJCF (:func:`walker_mj.sim.robot_engines.run_mujoco`); besides the
+    runner's keywords (the module docstring) the studies may give settings ``changes`` (fields of
+    :class:`~walker_mj.sim.mujoco_settings.MujocoSettings` set on top), the loop's ``options``, ``hook`` and ``measure``
+    (:func:`walker_mj.walk.loop.walk`), ``controller_options`` (further arguments of the gait's controller, e.g.
+    ``correction_phase``) and a ``start`` state (q0, dq0) (then no orbit is judged: the walk starts off the designed
+    one).  ``params`` is refused: a mismatched plant is a description of its own."""
+    from walker_mj.sim import robot_engines
+    from walker_mj.sim.mujoco_sim import mujoco_settings  # imports mujoco: `import walker_mj` does not
 
-    if described(gait):
-        from walker_mj.sim import robot_engines
-        from walker_mj.sim.mujoco_sim import mujoco_settings
-
-        if params is not None or controller_options:
-            raise WalkerError(
-                "a described robot's MuJoCo walk takes no plant parameters (a mismatch of the robot is a description "
-                "of its own) and no controller options yet"
-            )
-        st, opt = mujoco_settings(settings)
-        st = st.replace(
-            **(dict(changes or {}) | ({} if torque_limit is None else {"torque_limit": float(torque_limit)}))
+    if params is not None:
+        raise WalkerError(
+            "the MuJoCo engine takes no plant parameters: a mismatch of the robot is a description of its own"
         )
-        return robot_engines.run_mujoco(
-            gait,
-            steps,
-            build_controller(gait, gains, controller, st.torque_limit),
-            st,
-            options if options is not None else opt,
-            progress,
-            hook,
-            start=start,
-            measure=measure,
-        )
-    walker, opt, ctrl = mujoco_setup(
+    gait = _robot_gait(gait)
+    st, opt = mujoco_settings(settings)
+    st = st.replace(**(dict(changes or {}) | ({} if torque_limit is None else {"torque_limit": float(torque_limit)})))
+    return robot_engines.run_mujoco(
         gait,
-        settings,
-        changes=changes,
-        gains=gains,
-        controller=controller,
-        torque_limit=torque_limit,
-        params=params,
-        options=options,
-        controller_options=controller_options,
-    )
-    if start is None:
-        q0, dq0 = gait.post_impact_state()
-        reference = OrbitReference.from_gait(gait)
-    else:
-        (q0, dq0), reference = start, None
-    return run_mujoco(
-        walker, ctrl, q0, dq0, steps, opt, progress=progress, hook=hook, measure=measure, reference=reference
+        steps,
+        build_controller(gait, gains, controller, st.torque_limit, **(controller_options or {})),
+        st,
+        options if options is not None else opt,
+        progress,
+        hook,
+        start=start,
+        measure=measure,
     )
 
 
 def _run_drake(gait, steps, *, settings=None, gains, controller=None, torque_limit=None, progress=None, defaults=False):
-    """Drake, its contact mapped from the MJCF (``defaults``: Drake's own, ``MultibodyPlantConfig()``)."""
-    from walker_mj.sim.drake_model import DrakeContact
-    from walker_mj.sim.drake_sim import simulate_drake
+    """Drake on the robot's generated MJCF, its contact mapped from it (``defaults``: Drake's own,
+    ``MultibodyPlantConfig()``; :func:`walker_mj.sim.robot_engines.run_drake`)."""
+    from walker_mj.sim import robot_engines
 
     if settings is not None:
         raise WalkerError("the drake engine takes its own contact settings (mapped from the MJCF), not MuJoCo's")
+    gait = _robot_gait(gait)
     ctrl = build_controller(gait, gains, controller, torque_limit)
-    if described(gait):
-        from walker_mj.sim import robot_engines
-
-        return robot_engines.run_drake(gait, steps, ctrl, progress, defaults=defaults)
-    contact = DrakeContact.defaults(gait.params) if defaults else None
-    return simulate_drake(gait, steps, contact=contact, progress=progress, controller=ctrl)
+    return robot_engines.run_drake(gait, steps, ctrl, progress, defaults=defaults)
 
 
 def _run_drake_defaults(gait, steps, **kw):
@@ -236,7 +203,7 @@ def _run_mjwarp(gait, steps, **kw):
 
 
 register("ideal", _run_ideal, doc="the ideal hybrid model (rigid pinned foot, instantaneous impact)")
-register("mujoco", _run_mujoco, takes_settings=True, doc="MuJoCo with contacts (the shipped MJCF)")
+register("mujoco", _run_mujoco, takes_settings=True, doc="MuJoCo with contacts (the robot's generated MJCF)")
 register("drake", _run_drake, doc="Drake with contacts (the [drake] extra), contact mapped from the MJCF")
 register(
     "drake_defaults",

@@ -111,7 +111,7 @@ def simulate(
     """
     from walker_mj.api import simulate as api_simulate
 
-    base = gait.default_gains if engines.described(gait) else DEFAULT_GAINS
+    base = getattr(gait, "default_gains", DEFAULT_GAINS)  # a three-link gait file: the seed's gains
     gains = Gains(base.kp if kp is None else kp, base.kd if kd is None else kd)
     run = api_simulate(
         gait,

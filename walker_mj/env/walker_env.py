@@ -75,7 +75,6 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from walker_mj import engines
 from walker_mj.exceptions import GaitError, SimulationError
 from walker_mj.gait.gaitfile import Gait, default_gait
 from walker_mj.params import positive_number, real_number
@@ -87,6 +86,7 @@ from walker_mj.walk.loop import ContactWalk
 from walker_mj.api import THREE_LINK, load_gait, robot_gait_for
 from walker_mj.compare.registry_report import on_generic_stack
 from walker_mj.sim.mujoco_robot import RobotWalker
+from walker_mj.gait.robot_gait import RobotGait
 
 ENDLESS = 2**62
 """Steps of an episode's walk: it ends by termination or truncation, never by a step count."""
@@ -110,7 +110,7 @@ def _gait(gait, robot=None):
 
 
 def _named_gait(gait, robot=None):
-    if (robot is not None and not (isinstance(robot, str) and robot == THREE_LINK)) or engines.described(gait):
+    if (robot is not None and not (isinstance(robot, str) and robot == THREE_LINK)) or isinstance(gait, RobotGait):
         if isinstance(gait, os.PathLike):
             gait = os.fspath(gait)
         return robot_gait_for("default" if gait is None else gait, robot)

@@ -29,7 +29,7 @@ import math
 import numpy as np
 from numba import njit
 
-from walker_mj.sim import compliant_law, kernel, planar_compiled
+from walker_mj.sim import compliant_law, planar_compiled
 from walker_mj.sim import mujoco_kernel as mk
 
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
@@ -39,8 +39,8 @@ _NO_NRT = dict(_JIT, _nrt=False)
 array taken from the workspace tuples cost more than the arithmetic (docs/theory.md, section 7)."""
 
 S_G, S_MASS, S_L, S_RHO, S_MU, S_IMPRATIO, S_NOSLIP, S_ELLIPTIC = 0, 1, 2, 3, 4, 5, 6, 7
-S_SOLREF, S_SOLIMP, S_TRAN, S_DT, S_FINE, S_EULER, S_N, S_RATE, S_QUIET, S_THREE = 8, 10, 15, 17, 18, 19, 20, 21, 22, 23
-S_SIZE = 24
+S_SOLREF, S_SOLIMP, S_TRAN, S_DT, S_FINE, S_EULER, S_N, S_RATE, S_QUIET = 8, 10, 15, 17, 18, 19, 20, 21, 22
+S_SIZE = 23
 OK, NOT_FINITE, NO_LCP = 0, 1, 2
 (
     TD_MODE,
@@ -593,76 +593,6 @@ def _restore(x, v, tbuf, forces, warm, snap, snap_f, snap_w):
 
 
 @njit(**_NO_NRT)
-def quiet_ticks(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, lp, bz, stats, st, op, rows, snaps, spare, limit, td):
-    """mujoco_kernel.quiet_ticks on the compliant plant (three-link walker): control periods until one needs
-    the Python loop (an event: arming, a first contact, the switch, the impulse window's close); a failed physics
-    step rewinds its tick for the loop (which then raises as the plant does).  ``snaps``: (state, forces, warm sets)
-    scratch; ``limit``: the motors' torque limit (nan: none); ``td``: the touchdown (:data:`TD_SIZE`).  An impact's
-    ticks hold zero torque without the law (the loop's ``impact_torque="zero"``)."""
-    r, nsub, dt = op[mk.OP_R], int(op[mk.OP_NSUB]), op[mk.OP_DT]
-    st0, stats0 = spare[: mk.ST_SIZE], spare[mk.ST_SIZE : mk.ST_SIZE + 3]
-    snap, snap_f, snap_w = snaps
-    while int(st[mk.ST_ROWS]) < rows.shape[0]:
-        t = tbuf[0]
-        stance = int(st[mk.ST_STANCE])
-        swing = 1 - stance
-        ps, dps = x[3 + stance], v[3 + stance]
-        q1, q2, q3 = x[2] + ps, x[4 - stance] - ps, math.pi - ps
-        d1, d2, d3 = v[2] + dps, v[4 - stance] - dps, -dps
-        hx, hz, torso = x[0], x[1], x[2]
-        for val in (q1, q2, q3, d1, d2, d3, hx, hz):
-            if not math.isfinite(val):
-                return mk.NEED_PYTHON
-        if hz + r < op[mk.OP_FALL] * r or abs(torso) > op[mk.OP_TORSO] or t - st[mk.ST_T0] > op[mk.OP_T_MAX]:
-            return mk.NEED_PYTHON
-        b_swing = _bottom(x, swing, geo, sc, ws)
-        fine = False
-        if st[mk.ST_ARMED] == 0.0:
-            if st[mk.ST_PAST] != 0.0 or r * (math.sin(q1 + q2) - math.sin(q1)) >= op[mk.OP_ARM]:
-                return mk.NEED_PYTHON  # arming is the loop's
-            if math.isfinite(op[mk.OP_SCUFF]):
-                if min(0.0, _bottom(x, stance, geo, sc, ws)) - b_swing > op[mk.OP_SCUFF]:
-                    return mk.NEED_PYTHON
-        elif b_swing < op[mk.OP_FINE]:
-            fine = True
-        _copy1(st, st0)
-        _copy1(stats, stats0)
-        _save(x, v, tbuf, forces, warm, snap, snap_f, snap_w)
-        _save_td(td)
-        impact = td[TD_MODE] == IMPACT
-        u2, u3 = (0.0, 0.0) if impact else kernel.law(q1, q2, q3, d1, d2, d3, lp, bz, stats)
-        if not (math.isfinite(u2) and math.isfinite(u3)):
-            _copy1(stats0, stats)
-            return mk.NEED_PYTHON
-        m0, m1 = (-u2 - u3, u2) if stance == 0 else (u2, -u2 - u3)
-        if math.isfinite(limit):
-            m0, m1 = min(max(m0, -limit), limit), min(max(m1, -limit), limit)
-        qfrc[3], qfrc[4] = m0, m1
-        st[mk.ST_U2], st[mk.ST_U3] = u2, u3
-        st[mk.ST_PEAK_U] = max(st[mk.ST_PEAK_U], abs(u2), abs(u3))
-        st[mk.ST_PEAK_TAU] = max(st[mk.ST_PEAK_TAU], abs(u2 + u3), abs(u2))
-        n_rows = int(st[mk.ST_ROWS])
-        if op[mk.OP_RECORD] != 0.0:
-            row = rows[n_rows]
-            row[0], row[1], row[2], row[3], row[4], row[5], row[6] = t, q1, q2, q3, d1, d2, d3
-            row[7], row[8], row[9] = u2, u3, stance
-            row[10], row[11] = hx + r * math.sin(q1), hz + r - r * math.cos(q1)
-            row[12] = (q1 - lp[14]) / op[mk.OP_DTHETA]  # HZDController.phase
-            for i in range(5):
-                row[13 + i] = x[i]
-            st[mk.ST_ROWS] += 1.0
-        if not _tick_physics(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, st, op, nsub, dt, fine, swing, td):
-            _restore(x, v, tbuf, forces, warm, snap, snap_f, snap_w)
-            _restore_td(td)
-            _copy1(st0, st)
-            _copy1(stats0, stats)
-            return mk.NEED_PYTHON
-        st[mk.ST_T_LAST] = tbuf[0]
-        st[mk.ST_TICKS] += 1.0
-    return mk.FULL
-
-
-@njit(**_NO_NRT)
 def _save_td(td):
     for i in range(TD_SIZE):
         td[TD_SIZE + i] = td[i]
@@ -676,13 +606,9 @@ def _restore_td(td):
 
 @njit(**_NO_NRT)
 def _normal_velocity(x, v, leg, geo, sc):
-    """The layout's ``foot_normal_velocity`` (the sphere centre's vertical velocity), in its own arithmetic: the
-    three-link walker's (one link, (r - rho) sin(phi) (psi rates)) or PlanarLayout's (a sum over the leg's links)."""
+    """PlanarLayout's ``foot_normal_velocity`` (the sphere centre's vertical velocity: a sum over the leg's links)."""
     centre = geo[7]
     N = centre.size
-    if N == 1 and sc[S_THREE] > 0:
-        phi = x[2] + x[3 + leg]
-        return v[1] + (sc[S_L] - sc[S_RHO]) * math.sin(phi) * (v[2] + v[3 + leg])
     phi, w, acc = x[2], v[2], 0.0
     for k in range(N):
         phi += x[3 + leg * N + k]
@@ -764,7 +690,7 @@ def _tick_physics(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, st, op, nsub,
 def planar_quiet_ticks(
     x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, law, lay, sat, u, stats, st, op, rows, snaps, spare, td
 ):
-    """:func:`quiet_ticks` for a described robot (:class:`~walker_mj.walk.layout.PlanarLayout`): the tick of
+    """The compiled quiet ticks of a described robot (:class:`~walker_mj.walk.layout.PlanarLayout`): the tick of
     mujoco_kernel.planar_quiet_ticks (the layout's compiled maps, the controller's compiled law ``law``, its motor
     maps ``sat``, the last input ``u``, the layout's arrays ``lay``) on the compliant physics.  ``spare[-1]``: the
     plant's motor limit (nan: none), clipped after the law's own (op's OP_LIMIT), as the plant's ``set_motors``."""

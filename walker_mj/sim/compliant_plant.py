@@ -3,8 +3,7 @@
 A :class:`~walker_mj.walk.plant.ContactPlant` of the one walking loop, so the walk follows the loop's
 own policies (the old stance foot released at first contact, the impact torque, arming, the stance
 switch) and the soft contact stays on under the controller through the stance.  Its state is MuJoCo's
-``(qpos, qvel)``; its dynamics are the analytic model's (three-link
-:class:`~walker_mj.model.three_link.ThreeLinkModel` or any described robot's
+``(qpos, qvel)``; its dynamics are the analytic model's (the described robot's
 :class:`~walker_mj.model.planar.PlanarModel`) mapped to those coordinates: with ``qpos = f(qe)`` of the
 extended coordinates ``qe = (q, x_st, z_st)`` and ``J = df/dqe``, ``M = J^-T De J^-1`` and
 ``bias = J^-T He - M (dJ/dt) dqe``.  The feet are MuJoCo's spheres of radius rho; each contact's force
@@ -32,15 +31,12 @@ import os
 import numpy as np
 
 from walker_mj.exceptions import WalkerError
-from walker_mj.model.three_link import _W as THREE_LINK_W
-from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.robot.floating import floating_bias, floating_jacobian
 from walker_mj.sim import compiled, compliant_law, compliant_ticks
 from walker_mj.sim.compliant_law import ContactLaw
 from walker_mj.sim.contact import LIFT
-from walker_mj.sim.mujoco_model import seed_from_state
 from walker_mj.walk import plant as plant_api
-from walker_mj.walk.layout import PlanarLayout, ThreeLinkLayout
+from walker_mj.walk.layout import PlanarLayout
 
 RATE_STEP = 0.2
 """The continuous mode's RK4 step times the contact's fastest rate, at most, per timestep (``fine_steps``)."""
@@ -65,32 +61,6 @@ def kernel():
     if _kernel_module is None and not _WHY:
         _kernel_module, _WHY = compiled.load("compliant_kernel")
     return _kernel_module
-
-
-class ThreeLinkDynamics:
-    """M(qpos) and bias(qpos, qvel) of the three-link walker from :class:`ThreeLinkModel`'s extended model."""
-
-    def __init__(self, model, r: float) -> None:
-        self.model, self.r = model, r
-        self.N, self.L = 1, r
-
-    def mass_bias(self, x, v) -> tuple[np.ndarray, np.ndarray]:
-        q, dq, _, _ = seed_from_state(x, v, 0, self.r)
-        r, c, s = self.r, math.cos(q[0]), math.sin(q[0])
-        J = np.array(
-            [[-r * c, 0, 0, 1, 0], [-r * s, 0, 0, 0, 1], [1, 0, 1, 0, 0], [0, 0, -1, 0, 0], [0, 1, -1, 0, 0]],
-            dtype=float,
-        )
-        jdot = np.array([r * s * dq[0] ** 2, -r * c * dq[0] ** 2, 0.0, 0.0, 0.0])
-        return _to_qpos(self.model.De(q), self.model.He(q, dq), J, jdot)
-
-    def closed_form(self) -> tuple:
-        """The compiled kernel's model arrays and (g, total mass) (:mod:`walker_mj.sim.compliant_kernel`):
-        phi = W q, P, p, no rotor inertia, the hip on the stance leg, q = Ainv qpos[2:] + (0, 0, pi)."""
-        m = self.model
-        Ainv = np.array([[1.0, 1.0, 0.0], [0.0, -1.0, 1.0], [0.0, -1.0, 0.0]])
-        arrays = (THREE_LINK_W, m._P, m._p1, np.zeros((3, 3)), m.coef["hip"], Ainv, np.array([0.0, 0.0, math.pi]))
-        return arrays, (m.params.g, m.m_total)
 
 
 class PlanarDynamics:
@@ -210,7 +180,7 @@ class CompliantPlant(plant_api.ContactPlant):
     """The analytic walker on MuJoCo's documented soft contact (see the module docstring).
 
     Args:
-        dynamics: :class:`ThreeLinkDynamics` or :class:`PlanarDynamics`; legs: the spheres (:class:`Legs`).
+        dynamics: :class:`PlanarDynamics`; legs: the spheres (:class:`Legs`).
         layout: The loop's layout; inputs: :class:`MujocoInputs`.
         discrete: MuJoCo's integrator at ``dt`` (else RK4 with ``fine_steps`` steps per ``dt``).
     """
@@ -266,7 +236,6 @@ class CompliantPlant(plant_api.ContactPlant):
             self.span_rate,
         )
         sc[k.S_QUIET] = SETTLED_SPEED
-        sc[k.S_THREE] = 1.0 if isinstance(self.dyn, ThreeLinkDynamics) else 0.0  # its layout's arithmetic
         self.sc = sc
         self.warm_sets = np.zeros((7, 6), dtype=np.bool_)  # the edge problem's last active set per size
         self.on_flags = np.zeros(2, dtype=np.bool_)
@@ -440,19 +409,16 @@ def contact_law(walker) -> ContactLaw:
 
 
 def robot_of(walker, rho: float) -> tuple:
-    """(dynamics, legs, layout) of a compiled walker's robot: the three-link walker or a described robot."""
-    layout = getattr(walker, "layout", None)
-    if layout is None:
-        _check_point_feet(walker.params.foot_radius)
-        dyn = ThreeLinkDynamics(ThreeLinkModel(walker.params), walker.r)
-        return dyn, Legs([walker.r - rho], 1, walker.r, rho), ThreeLinkLayout(walker.r, rho)
+    """(dynamics, legs, layout) of a compiled walker's robot (a described robot's
+    :class:`~walker_mj.sim.mujoco_robot.RobotWalker`)."""
+    layout = walker.layout
     _check_point_feet(layout.model.rho)
     return PlanarDynamics(layout), Legs(layout.centre, layout.N, layout.leg_length, rho), layout
 
 
 def from_walker(walker, discrete: bool, use_kernel: bool = True) -> CompliantPlant:
-    """The compliant plant with the inputs of a compiled MuJoCo walker (three-link
-    :class:`~walker_mj.sim.mujoco_model.MujocoWalker` or :class:`~walker_mj.sim.mujoco_robot.RobotWalker`)."""
+    """The compliant plant with the inputs of a compiled MuJoCo walker
+    (:class:`~walker_mj.sim.mujoco_robot.RobotWalker`)."""
     m, st = walker.model, walker.settings
     if st.slope_deg != 0.0:
         raise WalkerError("the compliant engine walks on level ground only (slope_deg must be 0)")

@@ -1,17 +1,14 @@
 """The compliant plant's accelerator: the walk's quiet control periods on its compiled kernel.
 
-:class:`CompliantQuietTicks` is :class:`~walker_mj.sim.mujoco_ticks.QuietTicks` (the same packing of the walk's
-bookkeeping, the same HZD law from :mod:`walker_mj.sim.kernel`) with the physics of
-:func:`walker_mj.sim.compliant_kernel.quiet_ticks` instead of MuJoCo's: the plant's own compiled steps, its feet's
-forces and heights as :class:`~walker_mj.sim.compliant_plant.CompliantFeet` reads them.  A tick whose physics fails,
-or in which the armed swing foot first touches, is rewound to its start and left to the loop, so the records are the
-loop's bit for bit (tests/test_compliant_kernel.py).  It runs where the plant's kernel runs (numba, no
-``WALKER_MJ_NO_JIT``) for a hook-free walk of the three-link walker under a plain
-:class:`~walker_mj.control.hzd.HZDController`, or of a described robot with point feet under a
-:class:`~walker_mj.control.planar.PlanarHZDController` (:class:`CompliantPlanarTicks`: MuJoCo's
-:class:`~walker_mj.sim.mujoco_ticks.PlanarQuietTicks` bookkeeping on
-:func:`walker_mj.sim.compliant_kernel.planar_quiet_ticks`) (:func:`walker_mj.sim.mujoco_ticks.why_not`); else
-every tick is the loop's.
+:class:`CompliantPlanarTicks` is MuJoCo's :class:`~walker_mj.sim.mujoco_ticks.PlanarQuietTicks` (the same packing of
+the walk's bookkeeping, the same compiled HZD law) with the physics of
+:func:`walker_mj.sim.compliant_kernel.planar_quiet_ticks` instead of MuJoCo's: the plant's own compiled steps, its
+feet's forces and heights as :class:`~walker_mj.sim.compliant_plant.CompliantFeet` reads them.  A tick whose physics
+fails, or in which the armed swing foot first touches, is rewound to its start and left to the loop, so the records
+are the loop's bit for bit (tests/test_compliant_kernel.py).  It runs where the plant's kernel runs (numba, no
+``WALKER_MJ_NO_JIT``) for a hook-free walk of a described robot with point feet under a
+:class:`~walker_mj.control.planar.PlanarHZDController` without the impact-aware correction
+(:func:`walker_mj.sim.mujoco_ticks.why_not`); else every tick is the loop's.
 """
 
 from __future__ import annotations
@@ -20,26 +17,17 @@ import math
 
 import numpy as np
 
-from walker_mj.sim import compiled, mujoco_ticks
-from walker_mj.walk.layout import PlanarLayout, ThreeLinkLayout
+from walker_mj.sim import mujoco_ticks
+from walker_mj.walk.layout import PlanarLayout
 
 
 def accelerator(walk):
-    """A :class:`CompliantQuietTicks` (:class:`CompliantPlanarTicks` for a described robot) for ``walk`` where it
-    can run, else None."""
-    kind = type(walk.lay)
-    if walk.p.kernel is None or kind not in (ThreeLinkLayout, PlanarLayout) or mujoco_ticks.why_not(walk):
+    """A :class:`CompliantPlanarTicks` for ``walk`` where it can run, else None."""
+    if walk.p.kernel is None or type(walk.lay) is not PlanarLayout or mujoco_ticks.why_not(walk):
         return None
-    if kind is PlanarLayout and getattr(walk.controller, "correction_phase", None) is not None:
+    if getattr(walk.controller, "correction_phase", None) is not None:
         return None  # the compiled compliant law has no impact-aware correction yet: the loop's Python ticks
-    return CompliantQuietTicks(walk) if kind is ThreeLinkLayout else CompliantPlanarTicks(walk)
-
-
-def _options(k, walk) -> np.ndarray:
-    """The kernel's ``op`` array (mujoco_ticks' options; the fine ticks always run compiled)."""
-    op = mujoco_ticks._options(k, walk, k.OP_SIZE, fine_ok=True)
-    op[k.OP_DTHETA] = walk.controller.vc.dtheta
-    return op
+    return CompliantPlanarTicks(walk)
 
 
 class _Touchdowns:
@@ -108,54 +96,6 @@ class _Touchdowns:
         self._unpack()
         self._unpack_td(mode, td)
         return int(code)
-
-
-class CompliantQuietTicks(_Touchdowns, mujoco_ticks.QuietTicks):
-    """The compiled quiet ticks of one walk on one :class:`~walker_mj.sim.compliant_plant.CompliantPlant`."""
-
-    def __init__(self, walk) -> None:
-        k = mujoco_ticks._module()  # the ticks' state layout and return codes (ST_*, OP_*, NEED_PYTHON, ...)
-        p = walk.p
-        self.k, self.walk, self.p = k, walk, p
-        self.stats = np.zeros(3)
-        self.st = np.zeros(k.ST_SIZE)
-        self.rows = np.zeros((mujoco_ticks.BLOCK, walk.lay.traj_columns))
-        self.snaps = (np.zeros(2 * len(p.x) + 1), np.zeros((2, 2)), np.zeros_like(p.warm_sets))
-        self.lp = compiled.law_array(walk.controller)
-        self.bz = compiled.bezier_array(walk.controller)
-        self.op = _options(k, walk)
-        self.spare = np.zeros(k.ST_SIZE + 3)
-        self.limit = math.nan if p.torque_limit is None else float(p.torque_limit)
-        self.td = np.zeros(2 * p.kernel.TD_SIZE)
-
-    def _call(self) -> int:
-        p = self.p
-        p.on_flags[:] = p.on
-        p.tbuf[0] = p.t
-        code = p.kernel.quiet_ticks(
-            p.x,
-            p.v,
-            p.tbuf,
-            p.qfrc,
-            p.on_flags,
-            p.geo,
-            p.sc,
-            p.warm_sets,
-            p.forces,
-            p.ws,
-            self.lp,
-            self.bz,
-            self.stats,
-            self.st,
-            self.op,
-            self.rows,
-            self.snaps,
-            self.spare,
-            self.limit,
-            self.td,
-        )
-        p.t = float(p.tbuf[0])
-        return code
 
 
 class CompliantPlanarTicks(_Touchdowns, mujoco_ticks.PlanarQuietTicks):
