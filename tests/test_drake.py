@@ -106,23 +106,30 @@ def test_impact_impulse_points_like_the_ideal(drake, gait):
 
 
 def test_walk_defaults_keeps_the_designed_orbit(drake, gait):
-    """Drake (its defaults) walks 8 steps: status ok, period within 1 %, step length 0.5 %, on_impact at the start
-    and once per step."""
-    from walker_mj.control.hzd import HZDController
-    from walker_mj.model.three_link import ThreeLinkModel
+    """Drake (its defaults) walks the seed's walker on its description's generated MJCF 8 steps under the generic HZD
+    law: status ok, period within 1 %, step length 0.5 % of the committed gait's, on_impact at the start and once
+    per step."""
+    from walker_mj.control.planar import PlanarHZDController
+    from walker_mj.gait.robot_gait import as_robot_gait
     from walker_mj.sim.drake_model import DrakeContact, DrakeWalker
     from walker_mj.sim.drake_sim import run_drake
 
-    class Counting(HZDController):
+    g = as_robot_gait(gait)
+
+    class Counting(PlanarHZDController):
         def on_impact(self, q_plus, dq_plus):
             self.calls = getattr(self, "calls", []) + [(np.array(q_plus), np.array(dq_plus))]
+            super().on_impact(q_plus, dq_plus)
 
-    ctrl = Counting(ThreeLinkModel(gait.params), gait.vc)
-    run = run_drake(DrakeWalker(gait.params, DrakeContact.defaults(gait.params)), ctrl, *gait.post_impact_state(), 8)
+    ctrl = Counting(g.hzd, g.default_gains.kp, g.default_gains.kd)
+    walker = DrakeWalker(contact=DrakeContact.defaults(robot=g.plant), robot=g.plant)
+    run = run_drake(walker, ctrl, *g.post_impact_state(), 8)
     assert run.status == "ok" and run.n_steps == 8 and run.engine == "drake"
     assert len(ctrl.calls) == 1 + 8
     # the state handed over is the new stance leg's: q1+ near the designed q1+
-    assert all(abs(q[0] - gait.vc.q1_plus) < 0.02 for q, _ in ctrl.calls)
+    q1_plus = g.post_impact_state()[0][0]
+    assert abs(q1_plus - gait.vc.q1_plus) < 1e-9  # the description's coordinates are the seed's
+    assert all(abs(q[0] - q1_plus) < 0.02 for q, _ in ctrl.calls)
     period, length = run.column("period")[-4:].mean(), run.column("step_length")[-4:].mean()
     assert period == pytest.approx(gait.metrics["step_period"], rel=0.01)
     assert length == pytest.approx(gait.metrics["step_length"], rel=0.005)
@@ -131,10 +138,11 @@ def test_walk_defaults_keeps_the_designed_orbit(drake, gait):
 
 @pytest.mark.slow
 def test_simulate_drake_walks_30_steps(drake, gait):
-    """simulate --engine drake's entry (mapped contact) walks the default gait 30 steps within 0.5 % of its period."""
-    from walker_mj.sim.drake_sim import simulate_drake
+    """simulate --engine drake's entry (mapped contact, the generic stack) walks the default gait 30 steps within
+    0.5 % of its committed period."""
+    import walker_mj
 
-    run = simulate_drake(gait, 30)
+    run = walker_mj.simulate("default", engine="drake", steps=30)
     assert run.status == "ok" and run.n_steps == 30
     assert run.column("period")[-10:].mean() == pytest.approx(gait.metrics["step_period"], rel=0.005)
 

@@ -19,7 +19,7 @@ import numpy as np
 
 from walker_mj.exceptions import SimulationError
 from walker_mj.sim.contact import LIFT
-from walker_mj.sim.drake_model import DrakeContact, DrakeWalker
+from walker_mj.sim.drake_model import DrakeWalker
 from walker_mj.sim.records import RunResult
 from walker_mj.walk import plant
 from walker_mj.walk.loop import walk
@@ -162,44 +162,3 @@ def run_drake(
         reference=reference,
     )
 
-
-def simulate_drake(
-    gait,
-    n_steps: int,
-    kp: float = 3200.0,
-    kd: float = 320.0,
-    contact: DrakeContact | None = None,
-    params=None,
-    options: DrakeOptions | None = None,
-    progress=None,
-    controller=None,
-) -> RunResult:
-    """Walk a gait in Drake from its post-impact state (the ``simulate --engine drake`` entry).
-
-    Args:
-        gait: A :class:`~walker_mj.gait.gaitfile.Gait`.
-        n_steps: Number of steps.
-        kp, kd: HZD gains [1/s^2, 1/s].
-        contact: Drake contact settings (default: mapped from the MJCF at the gait's
-            pre-impact state, :meth:`DrakeContact.from_mujoco`).
-        params: Plant parameters (default: the gait's); the controller uses the gait's.
-        options: Loop settings (:class:`DrakeOptions`).
-        progress: Optional callable(str), called once per step.
-        controller: A :class:`~walker_mj.control.base.Controller` instead of the gait's HZD one
-            (``kp``, ``kd`` and the options' torque limit are then its own).
-    """
-    from walker_mj.control.hzd import HZDController
-    from walker_mj.model.three_link import ThreeLinkModel
-
-    p = params or gait.params
-    c = contact or DrakeContact.from_mujoco(p, gait.q_minus)
-    walker = DrakeWalker(p, c)
-    ctrl = controller
-    if ctrl is None:
-        ctrl = HZDController(
-            ThreeLinkModel(gait.params), gait.vc, kp=kp, kd=kd, torque_limit=(options.torque_limit if options else None)
-        )
-    q0, dq0 = gait.post_impact_state()
-    return run_drake(
-        walker, ctrl, q0, dq0, n_steps, options, progress=progress, reference=OrbitReference.from_gait(gait)
-    )
