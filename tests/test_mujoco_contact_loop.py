@@ -1,4 +1,7 @@
-"""The contact-aware MuJoCo loop: true slip, impact on the contact itself, statuses that do not say ok for another orbit."""
+"""The contact-aware MuJoCo loop: true slip, impact on the contact itself, statuses that do not say ok for another orbit.
+
+The walks are the seed's walker on the generic stack (its description's generated MJCF, the generic HZD law); the
+closed-form :class:`~walker_mj.model.three_link.ThreeLinkModel` is the oracle of the impact map."""
 
 from __future__ import annotations
 
@@ -6,31 +9,34 @@ import numpy as np
 import pytest
 
 from walker_mj.compare.impact import impact_transient
-from walker_mj.control.hzd import HZDController
+import dataclasses
+
+from walker_mj.control.planar import PlanarHZDController
 from walker_mj.exceptions import SimulationError
 from walker_mj.gait.gaitfile import default_gait
+from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.model.three_link import ThreeLinkModel
-from walker_mj.sim.mujoco_model import MujocoWalker
+from walker_mj.sim.mujoco_robot import RobotWalker
 from walker_mj.sim.mujoco_settings import MujocoSettings
 from walker_mj.sim.mujoco_sim import MujocoOptions, run_mujoco, simulate_mujoco
 from walker_mj.sim.outcome import OrbitReference, classify_orbit
 from walker_mj.sim.records import StepRecord
 
 GAIT = default_gait()
+ROBOT_GAIT = as_robot_gait(GAIT)
 MJCF = MujocoSettings.from_mjcf()
 
 
-def _walk(n, hook=None, controller=None, settings=None):
-    w = MujocoWalker(GAIT.params, settings=settings)
-    ctrl = controller or HZDController(ThreeLinkModel(GAIT.params), GAIT.vc)
+def _walker(settings=None, robot=None):
+    return RobotWalker(robot or ROBOT_GAIT.plant, settings or MJCF)
+
+
+def _walk(n, hook=None, controller=None, settings=None, robot=None):
+    g = ROBOT_GAIT
+    w = _walker(settings, robot)
+    ctrl = controller or g.controller(g.default_gains)
     run = run_mujoco(
-        w,
-        ctrl,
-        *GAIT.post_impact_state(),
-        n,
-        MujocoOptions(record_traj=False),
-        hook=hook,
-        reference=OrbitReference.from_gait(GAIT),
+        w, ctrl, *g.post_impact_state(), n, MujocoOptions(record_traj=False), hook=hook, reference=g.reference()
     )
     return w, run
 
@@ -61,11 +67,13 @@ def test_on_impact_is_called_at_every_switch_with_the_new_stance_state():
     labelling is O(1) off)."""
     seen = []
 
-    class Spy(HZDController):
+    class Spy(PlanarHZDController):
         def on_impact(self, q_plus, dq_plus):
             seen.append((np.array(q_plus), np.array(dq_plus)))
+            super().on_impact(q_plus, dq_plus)
 
-    _, run = _walk(3, controller=Spy(ThreeLinkModel(GAIT.params), GAIT.vc))
+    g = ROBOT_GAIT
+    _, run = _walk(3, controller=Spy(g.hzd, g.default_gains.kp, g.default_gains.kd))
     assert len(seen) == 1 + run.n_steps == 4  # the run's start is a post-impact state too
     q_plus_ideal, dq_plus_ideal, _ = ThreeLinkModel(GAIT.params).impact(GAIT.q_minus, GAIT.dq_minus)
     for q, dq in seen:
@@ -84,6 +92,7 @@ def test_impact_ends_on_the_contact():
 def test_critically_damped_contact_bounces_are_counted():
     """A critically damped stiff contact (1 ms, ratio 1) rebounds: every step records a bounce and time off the floor."""
     run = simulate_mujoco(GAIT, 6, settings=MJCF.replace(solref=(0.001, 1.0)), record_traj=False)
+    assert run.info["robot"] == "three_link"  # the generic stack
     later = run.steps[1:]
     assert len(later) == 5
     assert all(s.bounces >= 1 for s in later)
@@ -91,8 +100,11 @@ def test_critically_damped_contact_bounces_are_counted():
 
 
 def test_changed_orbit_is_not_ok():
-    """A plant with a 30 % heavier torso walks all steps on another orbit: status other_orbit, never ok."""
-    run = simulate_mujoco(GAIT, 12, params=GAIT.params.replace(m_torso=1.3 * GAIT.params.m_torso), record_traj=False)
+    """A plant with a 30 % heavier torso (its description's) walks all steps on another orbit under the design's law:
+    status other_orbit, never ok."""
+    robot = ROBOT_GAIT.plant
+    heavier = dataclasses.replace(robot, torso=dataclasses.replace(robot.torso, mass=1.3 * robot.torso.mass))
+    _, run = _walk(12, robot=heavier)
     assert run.n_steps == 12
     assert run.status == "other_orbit", (run.status, run.message)
     assert run.info["orbit"]["on_orbit"] is False and abs(run.info["orbit"]["period_rel_error"]) > 0.01
@@ -128,15 +140,8 @@ def test_soft_floor_sinking_is_not_a_scuff():
     """MuJoCo's default solref and solimp let the stance foot sink several mm: the walk goes on (no scuff, no fall)."""
     soft = MJCF.replace(solref=(0.02, 1.0), solimp=(0.9, 0.95, 0.001, 0.5, 2.0))
     sink = []
-    w = MujocoWalker(GAIT.params, settings=soft)
-    ctrl = HZDController(ThreeLinkModel(GAIT.params), GAIT.vc)
-    run = run_mujoco(
-        w,
-        ctrl,
-        *GAIT.post_impact_state(),
-        4,
-        MujocoOptions(record_traj=False),
-        hook=lambda walker, n, s: sink.append(-min(walker.foot_bottom(0), walker.foot_bottom(1))),
+    _, run = _walk(
+        4, hook=lambda walker, n, s: sink.append(-min(walker.foot_bottom(0), walker.foot_bottom(1))), settings=soft
     )
     assert max(sink) > 5e-3  # the stance foot sinks beyond the scuff depth ...
     # ... and it is not a scuff (the soft floor lets the foot slide past the loop's 0.5 mm: slipping since issue 29)

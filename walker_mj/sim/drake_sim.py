@@ -161,4 +161,3 @@ def run_drake(
         hook=hook,
         reference=reference,
     )
-

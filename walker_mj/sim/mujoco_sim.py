@@ -1,8 +1,9 @@
-"""The controller in the loop in MuJoCo: :func:`mujoco_setup` (the one place a MuJoCo walk's settings,
-walker and controller are built, behind the ``mujoco`` engine of :mod:`walker_mj.engines`), :func:`run_mujoco`
+"""The controller in the loop in MuJoCo: :func:`run_mujoco`
 (the one walking loop of :mod:`walker_mj.walk.loop` on the MuJoCo plant), :func:`mujoco_settings` (what
-``walker_mj.simulate(settings=...)`` accepts) and the ``simulate_mujoco`` entry, with the split of keyword
-overrides into MuJoCo settings and loop rules.
+``walker_mj.simulate(settings=...)`` accepts) and :func:`simulate_mujoco`, the ``mujoco`` engine with keyword
+overrides split into MuJoCo settings and loop rules.  :func:`mujoco_setup` builds the shipped three-link MJCF and
+a three-link :class:`~walker_mj.gait.gaitfile.Gait`'s closed-form controller: only robust/sweeps.py's closed-form
+fallback still calls it (issue 30: it goes with that fallback).
 """
 
 from __future__ import annotations
@@ -12,8 +13,9 @@ import dataclasses
 from walker_mj.control import build_controller
 from walker_mj.control.gains import DEFAULT_GAINS, Gains
 from walker_mj.control.hzd_fast import FastHZD  # noqa: F401  (re-export: it lives in control/)
-from walker_mj.params import WalkerParams
+from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.sim.mujoco_model import MujocoWalker
+from walker_mj.sim import robot_engines
 from walker_mj.sim.mujoco_plant import MujocoPlant
 from walker_mj.sim.mujoco_settings import FIELDS, MujocoSettings, resolve
 from walker_mj.sim.records import RunResult
@@ -133,27 +135,26 @@ def mujoco_setup(
 def simulate_mujoco(
     gait,
     n_steps: int,
-    kp: float = DEFAULT_GAINS.kp,
-    kd: float = DEFAULT_GAINS.kd,
-    params: WalkerParams | None = None,
+    kp: float | None = None,
+    kd: float | None = None,
     options: MujocoOptions | None = None,
     progress=None,
-    settings: MujocoSettings | None = None,
+    settings=None,
     **overrides,
 ) -> RunResult:
-    """Walk a gait in MuJoCo from its post-impact state (the ``simulate --engine mujoco`` entry).
+    """Walk a gait in MuJoCo from its post-impact state: the registry's ``mujoco`` engine
+    (``walker_mj.simulate(engine="mujoco")``) with keyword overrides, kept as a front door.
 
     Args:
-        gait: A :class:`~walker_mj.gait.gaitfile.Gait`.
+        gait: A :class:`~walker_mj.gait.robot_gait.RobotGait` or a three-link gait file's
+            :class:`~walker_mj.gait.gaitfile.Gait` (walked on its description,
+            :func:`~walker_mj.gait.robot_gait.as_robot_gait`: its generated MJCF, the generic HZD law with the
+            gait's controller defaults).
         n_steps: Number of steps.
-        kp, kd: HZD gains [1/s^2, 1/s].
-        params: Plant parameters (default: the gait's); the controller always uses
-            the gait's parameters.  With arc feet (``params.foot_radius > 0``) and no
-            ``foot_radius`` override, the foot sphere gets that radius (one number drives
-            both engines).
-        options: Loop settings.
+        kp, kd: HZD gains [1/s^2, 1/s] (None: the gait's own).
+        options: Loop settings (default: those of ``settings``).
         progress: Optional callable(str), called once per step.
-        settings: MuJoCo settings (default: the MJCF's own).
+        settings: Anything :func:`mujoco_settings` takes (default: the matched contact of the generated MJCF).
         **overrides: Fields of :class:`MujocoSettings` (e.g. ``timestep=1e-3``,
             ``torque_limit=40``) or of :class:`MujocoOptions` (e.g. ``debounce=0``),
             applied on top.
@@ -161,9 +162,13 @@ def simulate_mujoco(
     Returns:
         A :class:`RunResult` with the same per-step fields as the ideal engine.
     """
+    g = as_robot_gait(gait)
     set_kw, opt_kw = split_overrides(overrides)
-    opt = dataclasses.replace(options or MujocoOptions(), **opt_kw)
+    st, opt = mujoco_settings(settings)
+    opt = dataclasses.replace(options or opt, **opt_kw)
     opt.validate()
-    walker, opt, ctrl = mujoco_setup(gait, settings, changes=set_kw, gains=Gains(kp, kd), params=params, options=opt)
-    q0, dq0 = gait.post_impact_state()
-    return run_mujoco(walker, ctrl, q0, dq0, n_steps, opt, progress=progress, reference=OrbitReference.from_gait(gait))
+    st = st.replace(**set_kw)
+    base = g.default_gains
+    gains = Gains(base.kp if kp is None else kp, base.kd if kd is None else kd)
+    ctrl = build_controller(g, gains, None, st.torque_limit)
+    return robot_engines.run_mujoco(g, check_steps(n_steps), ctrl, st, opt, progress)
