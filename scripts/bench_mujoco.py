@@ -40,29 +40,25 @@ def main(argv: list[str] | None = None) -> int:
     import mujoco
 
     from walker_mj.cli.common import resolve_gait
-    from walker_mj.control import make_controller
+    from walker_mj.control import build_controller
     from walker_mj.exceptions import WalkerError
-    from walker_mj.model.three_link import ThreeLinkModel
+    from walker_mj.gait.robot_gait import as_robot_gait
     from walker_mj.sim import mujoco_ticks
-    from walker_mj.sim.mujoco_model import MujocoWalker
+    from walker_mj.sim.mujoco_robot import RobotWalker
     from walker_mj.sim.mujoco_sim import MujocoOptions, run_mujoco
 
-    try:
-        gait = resolve_gait(args.gait)
+    try:  # the seed's walker on the generic stack: its description's generated MJCF, the generic law
+        gait = as_robot_gait(resolve_gait(args.gait))
+        ctrl = build_controller(gait, gait.default_gains, args.controller, args.torque_limit)
     except WalkerError as exc:
         print(f"bench_mujoco: error: {exc}", file=sys.stderr)
         return 2
-    walker = MujocoWalker(gait.params)
+    walker = RobotWalker(gait.plant)
     m, d = walker.model, walker.data
     dt = m.opt.timestep
-    try:
-        ctrl = make_controller(args.controller, ThreeLinkModel(gait.params), gait.vc, torque_limit=args.torque_limit)
-    except WalkerError as exc:
-        print(f"bench_mujoco: error: {exc}", file=sys.stderr)
-        return 2
     q0, dq0 = gait.post_impact_state()
-    ctrl.scalar()(*map(float, q0), *map(float, dq0))  # compiles a numba law before the timing
     opt = MujocoOptions(record_traj=False)
+    run_mujoco(walker, ctrl, q0, dq0, 1, opt)  # compiles the numba law and ticks before the timing
 
     loop_best, plain_best, plain_chunk_best, py_best = math.inf, math.inf, math.inf, math.inf
     n_phys = 0
@@ -88,7 +84,7 @@ def main(argv: list[str] | None = None) -> int:
         mujoco.mj_resetData(m, d)
         walker.set_foot_collision(0, True)
         walker.set_foot_collision(1, True)
-        walker.set_state(0, q0, dq0)
+        walker.set_resting_state(q0, dq0)
         d.ctrl[:] = 0.0
         t0 = time.perf_counter()
         mujoco.mj_step(m, d, n_phys)
@@ -96,7 +92,7 @@ def main(argv: list[str] | None = None) -> int:
 
         # plain stepping called once per control period (the loop's call pattern, no Python work)
         mujoco.mj_resetData(m, d)
-        walker.set_state(0, q0, dq0)
+        walker.set_resting_state(q0, dq0)
         nsub = walker.substeps
         t0 = time.perf_counter()
         for _ in range(n_phys // nsub):
@@ -115,7 +111,7 @@ def main(argv: list[str] | None = None) -> int:
 
     print(
         f"CPU: {cpu_model()} ({os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f}); MuJoCo "
-        f"{mujoco.__version__}; compiled quiet ticks: {mujoco_ticks.why_not_text(ctrl) or 'yes'}"
+        f"{mujoco.__version__}; compiled quiet ticks: {mujoco_ticks.planar_why_not(ctrl, walker.layout) or 'yes'}"
     )
     print(
         f"model: timestep {dt * 1e3:.3f} ms, {n_phys} physics steps = {sim_t:.2f} s simulated "

@@ -12,7 +12,7 @@ times per step of each, the ratios, and the CPU.
 
 Then RABBIT's MuJoCo walk through the command line, start-up taken out: ``walker-mj simulate --robot rabbit
 --engine mujoco --steps N`` as separate processes for N = 1 and N = 1 + K (round robin, best of R), with the
-compiled quiet ticks (:class:`walker_mj.sim.mujoco_ticks.PlanarQuietTicks`) and with every tick in Python
+compiled quiet ticks (:class:`walker_mj.sim.mujoco_ticks.QuietTicks`) and with every tick in Python
 (``WALKER_MJ_NO_JIT``), against bare ``mj_step`` on the same compiled model (the walk's own RobotWalker at its
 settings, zero control from the designed post-impact state, both feet colliding: the robot falls, so its contacts
 are not the walk's) over the physics steps between the two walks' simulated times:

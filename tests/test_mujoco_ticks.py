@@ -127,16 +127,14 @@ def test_compiled_ticks_hand_a_reset_to_the_loop(monkeypatch):
 
 def test_no_compiled_ticks_with_a_hook():
     """A walk with a perturbation hook runs every tick in Python (the hook sees each one)."""
-    from walker_mj.control.hzd import HZDController
-    from walker_mj.model.three_link import ThreeLinkModel
-    from walker_mj.sim.mujoco_model import MujocoWalker
+    from walker_mj.sim.mujoco_robot import RobotWalker
     from walker_mj.sim.mujoco_sim import run_mujoco
 
-    g = walker_mj.load_gait("default")
+    g = walker_mj.api.robot_gait_for("default", None)  # the seed's walker on its description
     seen = []
     run = run_mujoco(
-        MujocoWalker(g.params),
-        HZDController(ThreeLinkModel(g.params), g.vc),
+        RobotWalker(g.plant),
+        g.controller(g.default_gains),
         *g.post_impact_state(),
         2,
         hook=lambda w, n, s: seen.append(s),

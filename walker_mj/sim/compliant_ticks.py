@@ -1,6 +1,6 @@
 """The compliant plant's accelerator: the walk's quiet control periods on its compiled kernel.
 
-:class:`CompliantPlanarTicks` is MuJoCo's :class:`~walker_mj.sim.mujoco_ticks.PlanarQuietTicks` (the same packing of
+:class:`CompliantPlanarTicks` is MuJoCo's :class:`~walker_mj.sim.mujoco_ticks.QuietTicks` (the same packing of
 the walk's bookkeeping, the same compiled HZD law) with the physics of
 :func:`walker_mj.sim.compliant_kernel.planar_quiet_ticks` instead of MuJoCo's: the plant's own compiled steps, its
 feet's forces and heights as :class:`~walker_mj.sim.compliant_plant.CompliantFeet` reads them.  A tick whose physics
@@ -98,7 +98,7 @@ class _Touchdowns:
         return int(code)
 
 
-class CompliantPlanarTicks(_Touchdowns, mujoco_ticks.PlanarQuietTicks):
+class CompliantPlanarTicks(_Touchdowns, mujoco_ticks.QuietTicks):
     """The compiled quiet ticks of a described robot's walk on one
     :class:`~walker_mj.sim.compliant_plant.CompliantPlant` (the law's arrays as MuJoCo's planar ticks pack them)."""
 

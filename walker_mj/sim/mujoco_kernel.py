@@ -1,11 +1,10 @@
-"""Compiled control periods of the MuJoCo walk: the loop's quiet ticks without Python, for the three-link
-walker (:func:`quiet_ticks`) and any described robot (:func:`planar_quiet_ticks`).
+"""Compiled control periods of the MuJoCo walk: the loop's quiet ticks without Python, for any described robot
+(:func:`planar_quiet_ticks`; the seed's three-link walker is one).
 
-:func:`quiet_ticks` runs, in one numba call, the control periods of
-:class:`~walker_mj.walk.loop.ContactWalk` in which nothing but physics happens: the seed
-state read from ``qpos``/``qvel``, the fall, torso and timeout checks, the unarmed guard and
-scuff checks, the HZD law (:func:`walker_mj.sim.kernel.law`: :func:`walker_mj.control.hzd_fast.law`, the
-function :class:`~walker_mj.control.hzd_fast.FastHZD` runs, compiled), the hip motors, peaks, the trajectory sample,
+:func:`planar_quiet_ticks` runs, in one numba call, the control periods of
+:class:`~walker_mj.walk.loop.ContactWalk` in which nothing but physics happens: the state read from
+``qpos``/``qvel`` through the layout's maps, the fall, torso and timeout checks, the unarmed guard and
+scuff checks, the HZD law (the controller's own compiled law), the motors, peaks, the trajectory sample,
 the physics steps (MuJoCo's own ``mj_step``, called through its C API) and the stance foot's
 force and flight bookkeeping.  It returns *before* any tick that needs the loop's Python
 rules (arming, a fall, a scuff, a first contact, an impact), leaving the state of that tick's
@@ -25,12 +24,12 @@ Layouts (built in :mod:`walker_mj.sim.mujoco_ticks`):
 * ``op``: the options (indices ``OP_*``);
 * ``ix``: touch-sensor addresses and foot geoms of legs 0 and 1, the reset warnings' indices,
   the integration state's spec;
-* ``rows``: (max ticks, the layout's ``traj_columns``) trajectory samples (18 for the three-link walker).
+* ``rows``: (max ticks, the layout's ``traj_columns``) trajectory samples.
 
-:func:`planar_quiet_ticks` is the same tick for a :class:`~walker_mj.walk.layout.PlanarLayout`: the state, the
+For a :class:`~walker_mj.walk.layout.PlanarLayout`: the state, the
 motors, the guard and the sample's stance foot from the layout's compiled loops, the law from
 :class:`~walker_mj.sim.planar_compiled.CompiledHZD`'s packed arrays (``law``, the Python controller's own
-compiled law), ``sat`` its motor maps (T, to_u) and ``stats`` its saturation counts (as the three-link law's),
+compiled law), ``sat`` its motor maps (T, to_u) and ``stats`` its saturation counts,
 ``u`` the last input (n - 1), ``corr`` the controller's impact-aware correction ([armed (0/1), then
 :meth:`~walker_mj.control.correction.Correction.packed`]: armed, the law is
 :func:`~walker_mj.sim.planar_corrected.corrected_closed_loop`, the function the Python controller runs), ``lay`` the
@@ -49,8 +48,7 @@ import mujoco
 import numpy as np
 from numba import njit, types
 
-from walker_mj.control.hzd_fast import LP_Q1P
-from walker_mj.sim import kernel, planar_compiled, planar_corrected
+from walker_mj.sim import planar_compiled, planar_corrected
 
 NEED_PYTHON, RESET, FULL = 0, 1, 2
 """Return codes: the next tick needs the Python loop; the last tick's physics reset MuJoCo or
@@ -97,7 +95,7 @@ moved its clock back (the loop's post-physics check ends the walk); the sample b
 ) = range(16)
 IX_TOUCH, IX_GEOM, IX_RESET, IX_SPEC = 0, 2, 4, 7
 OP_KP, OP_KD, OP_LIMIT, PLANAR_OP_SIZE = OP_SIZE, OP_SIZE + 1, OP_SIZE + 2, OP_SIZE + 3
-"""The planar ticks' options: those of the three-link ticks, the law's gains and the motor limit (nan: none)."""
+"""The planar ticks' options: the common ones (``OP_*``), the law's gains and the motor limit (nan: none)."""
 
 
 def _library() -> str:
@@ -114,7 +112,7 @@ llvm.load_library_permanently(_library())  # the same library the bindings use: 
 _mj_step = types.ExternalFunction("mj_step", types.void(types.uintp, types.uintp))
 _mj_get_state = types.ExternalFunction("mj_getState", types.void(types.uintp, types.uintp, types.uintp, types.intc))
 _mj_set_state = types.ExternalFunction("mj_setState", types.void(types.uintp, types.uintp, types.uintp, types.intc))
-_JIT = kernel._JIT
+_JIT = dict(cache=True, nogil=True, error_model="numpy")
 
 
 @njit(**_JIT)
@@ -135,94 +133,6 @@ def _stance_force(st, op, ix, sens, gxpos, t, dt):
         if st[ST_ON] != 0.0 and st[ST_BOUNCE_REC] != 0.0 and t - st[ST_T_SWITCH] <= op[OP_IMPACT_MAX]:
             st[ST_BOUNCES] += 1.0
     st[ST_ON] = 1.0 if on else 0.0
-
-
-@njit(**_JIT)
-def quiet_ticks(mp, dp, qpos, qvel, ctrl, sens, gxpos, warn, lp, bz, stats, st, op, ix, rows, snap, tbuf, spare):
-    """Run quiet control periods until one needs the Python loop (see the module docstring); returns a code."""
-    r, nsub, dt = op[OP_R], int(op[OP_NSUB]), op[OP_DT]
-    st0, stats0 = spare[:ST_SIZE], spare[ST_SIZE : ST_SIZE + 3]
-    while int(st[ST_ROWS]) < rows.shape[0]:
-        t = _time(mp, dp, tbuf)
-        stance = int(st[ST_STANCE])
-        swing = 1 - stance
-        ps, dps = qpos[3 + stance], qvel[3 + stance]
-        q1, q2, q3 = qpos[2] + ps, qpos[4 - stance] - ps, math.pi - ps
-        d1, d2, d3 = qvel[2] + dps, qvel[4 - stance] - dps, -dps
-        x, z, torso = qpos[0], qpos[1], qpos[2]
-        if not (
-            math.isfinite(q1)
-            and math.isfinite(q2)
-            and math.isfinite(q3)
-            and math.isfinite(d1)
-            and math.isfinite(d2)
-            and math.isfinite(d3)
-            and math.isfinite(x)
-            and math.isfinite(z)
-        ):
-            return NEED_PYTHON
-        if z + r < op[OP_FALL] * r or abs(torso) > op[OP_TORSO] or t - st[ST_T0] > op[OP_T_MAX]:
-            return NEED_PYTHON
-        rho = op[OP_RHO]
-        b_swing = gxpos[ix[IX_GEOM + swing], 2] - rho
-        fine = False
-        if st[ST_ARMED] == 0.0:
-            if st[ST_PAST] != 0.0 or r * (math.sin(q1 + q2) - math.sin(q1)) >= op[OP_ARM]:
-                return NEED_PYTHON  # arming is the loop's
-            if math.isfinite(op[OP_SCUFF]):
-                b_stance = gxpos[ix[IX_GEOM + stance], 2] - rho
-                if min(0.0, b_stance) - b_swing > op[OP_SCUFF]:
-                    return NEED_PYTHON
-        elif b_swing < op[OP_FINE]:
-            if op[OP_FINE_OK] == 0.0:
-                return NEED_PYTHON
-            fine = True
-            st0[:] = st
-            _mj_get_state(mp, dp, snap.ctypes.data, ix[IX_SPEC])
-        stats0[:] = stats
-        u2, u3 = kernel.law(q1, q2, q3, d1, d2, d3, lp, bz, stats)
-        if not (math.isfinite(u2) and math.isfinite(u3)):
-            stats[:] = stats0  # the Python law raises here (a diverged walk): nothing counted twice
-            return NEED_PYTHON
-        if stance == 0:
-            ctrl[0], ctrl[1] = -u2 - u3, u2
-        else:
-            ctrl[0], ctrl[1] = u2, -u2 - u3
-        st[ST_U2], st[ST_U3] = u2, u3
-        st[ST_PEAK_U] = max(st[ST_PEAK_U], abs(u2), abs(u3))
-        st[ST_PEAK_TAU] = max(st[ST_PEAK_TAU], abs(u2 + u3), abs(u2))
-        if op[OP_RECORD] != 0.0:
-            row = rows[int(st[ST_ROWS])]
-            row[0], row[1], row[2], row[3], row[4], row[5], row[6] = t, q1, q2, q3, d1, d2, d3
-            row[7], row[8], row[9] = u2, u3, stance
-            row[10], row[11] = x + r * math.sin(q1), z + r - r * math.cos(q1)
-            row[12] = (q1 - lp[LP_Q1P]) / op[OP_DTHETA]  # HZDController.phase
-            row[13:18] = qpos[:5]
-            st[ST_ROWS] += 1.0
-        if not fine:
-            for _ in range(nsub):
-                _mj_step(mp, dp)
-            st[ST_PHYSICS] += nsub
-            t_now = _time(mp, dp, tbuf)
-            _stance_force(st, op, ix, sens, gxpos, t_now, nsub * dt)
-        else:
-            for _ in range(nsub):
-                _mj_step(mp, dp)
-                st[ST_PHYSICS] += 1.0
-                if sens[ix[IX_TOUCH + swing]] > 0.0:  # the first contact: the loop's, from this tick's start
-                    _mj_set_state(mp, dp, snap.ctypes.data, ix[IX_SPEC])
-                    n_phys = st[ST_PHYSICS]
-                    st[:] = st0
-                    st[ST_PHYSICS] = n_phys  # the steps taken, rewound or not (for the benches' counts)
-                    stats[:] = stats0
-                    return NEED_PYTHON
-                t_now = _time(mp, dp, tbuf)
-                _stance_force(st, op, ix, sens, gxpos, t_now, dt)
-        if t_now < st[ST_T_LAST] or warn[ix[IX_RESET]] > 0 or warn[ix[IX_RESET + 1]] > 0 or warn[ix[IX_RESET + 2]] > 0:
-            return RESET
-        st[ST_T_LAST] = t_now
-        st[ST_TICKS] += 1.0
-    return FULL
 
 
 @njit(**_JIT)
@@ -256,7 +166,8 @@ def _physics(mp, dp, st, op, ix, sens, gxpos, snap, st0, stats, stats0, nsub, dt
 def planar_quiet_ticks(
     mp, dp, qpos, qvel, ctrl, sens, gxpos, warn, law, lay, sat, u, corr, stats, st, op, ix, rows, snap, tbuf, spare
 ):
-    """:func:`quiet_ticks` for a described robot (:class:`~walker_mj.walk.layout.PlanarLayout`); returns a code."""
+    """Run quiet control periods of a described robot (:class:`~walker_mj.walk.layout.PlanarLayout`) until one needs
+    the Python loop (see the module docstring); returns a code."""
     W, P, p, Drot, g, c, L, tp, dth, a0, a1, a2 = law
     row_table, Ainv, offset, to_tau, hip_c, swing_c, W_lay = lay
     L_leg, nsub, dt, kp, kd = op[OP_R], int(op[OP_NSUB]), op[OP_DT], op[OP_KP], op[OP_KD]

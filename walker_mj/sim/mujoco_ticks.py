@@ -1,16 +1,14 @@
 """The MuJoCo plant's accelerator: the walk's quiet control periods on the compiled kernel.
 
 :class:`QuietTicks` packs a :class:`~walker_mj.walk.loop.ContactWalk`'s bookkeeping, the HZD
-law and the MuJoCo arrays for :func:`walker_mj.sim.mujoco_kernel.quiet_ticks`, runs it, and
+law and the MuJoCo arrays for :func:`walker_mj.sim.mujoco_kernel.planar_quiet_ticks`, runs it, and
 unpacks the result; the loop then takes the tick the kernel handed back in Python.  The records
 are the Python loop's bit for bit (tests/test_mujoco_ticks.py); only the time per tick changes.
 
 It runs when all of these hold (else every tick is the loop's, as before): numba imports
 (the ``fast`` extra), the environment variable ``WALKER_MJ_NO_JIT`` is unset, the controller
-is a plain :class:`~walker_mj.control.hzd.HZDController` (the law the kernel compiles) on the three-link
-walker (:class:`~walker_mj.walk.layout.ThreeLinkLayout`), or a
-:class:`~walker_mj.control.planar.PlanarHZDController` (with or without its torque limit) on a described robot with point
-feet (:class:`~walker_mj.walk.layout.PlanarLayout`: :class:`PlanarQuietTicks`, the law of
+is a :class:`~walker_mj.control.planar.PlanarHZDController` (with or without its torque limit) on a described robot
+with point feet (the seed's walker is one: :class:`~walker_mj.walk.layout.PlanarLayout`, the law of
 :class:`~walker_mj.sim.planar_compiled.CompiledHZD` that the Python controller runs too, and while its
 impact-aware correction is armed :func:`~walker_mj.sim.planar_corrected.corrected_closed_loop`, the Python
 controller's too), and the walk has no perturbation hook and no measurement model.  With MuJoCo's RK4 integrator the
@@ -29,7 +27,7 @@ from walker_mj.control.planar import PlanarHZDController
 from walker_mj.sim import compiled
 from walker_mj.sim.contact import LIFT
 from walker_mj.sim.records import ARM_DISTANCE
-from walker_mj.walk.layout import PlanarLayout, ThreeLinkLayout
+from walker_mj.walk.layout import PlanarLayout
 
 BLOCK = 4096
 """Control periods per kernel call at most (the trajectory buffer's rows)."""
@@ -57,11 +55,9 @@ def why_not(walk) -> str:
     """'' when :class:`QuietTicks` can run ``walk``, else the reason."""
     if walk.hook is not None or walk.measure is not None:
         return "the walk has a perturbation hook or a measurement model"
-    if type(walk.lay) is PlanarLayout:
-        return planar_why_not(walk.controller, walk.lay)
-    if type(walk.lay) is not ThreeLinkLayout:
-        return f"the compiled ticks know the three-link walker and PlanarLayout only, not {type(walk.lay).__name__}"
-    return why_not_text(walk.controller)
+    if type(walk.lay) is not PlanarLayout:
+        return f"the compiled ticks know PlanarLayout only (a described robot), not {type(walk.lay).__name__}"
+    return planar_why_not(walk.controller, walk.lay)
 
 
 def planar_why_not(controller, layout: PlanarLayout) -> str:
@@ -75,21 +71,9 @@ def planar_why_not(controller, layout: PlanarLayout) -> str:
     return "" if _module() is not None else _WHY
 
 
-def why_not_text(controller) -> str:
-    """'' when a hook-free walk under ``controller`` runs on the compiled ticks, else the reason (for reports)."""
-    if os.environ.get("WALKER_MJ_NO_JIT"):
-        return "WALKER_MJ_NO_JIT is set"
-    return (compiled.why_not(controller) if controller is not None else "no controller") or (
-        "" if _module() is not None else _WHY
-    )
-
-
 def accelerator(walk):
-    """A :class:`QuietTicks` (:class:`PlanarQuietTicks` for a described robot) for ``walk`` where it can run
-    (:func:`why_not`), else None."""
-    if why_not(walk):
-        return None
-    return PlanarQuietTicks(walk) if type(walk.lay) is PlanarLayout else QuietTicks(walk)
+    """A :class:`QuietTicks` for ``walk`` where it can run (:func:`why_not`), else None."""
+    return None if why_not(walk) else QuietTicks(walk)
 
 
 def _options(k, walk, size: int, fine_ok: bool | None = None) -> np.ndarray:
@@ -130,7 +114,9 @@ def _indices(walk) -> np.ndarray:
 
 
 class QuietTicks:
-    """The compiled quiet ticks of one walk on one :class:`~walker_mj.sim.mujoco_plant.MujocoPlant`."""
+    """The compiled quiet ticks of one described robot's walk on one :class:`~walker_mj.sim.mujoco_plant.MujocoPlant`
+    (:func:`~walker_mj.sim.mujoco_kernel.planar_quiet_ticks`): the layout's compiled maps and the controller's
+    compiled law, their arrays as they are."""
 
     def __init__(self, walk) -> None:
         k = _module()
@@ -139,129 +125,10 @@ class QuietTicks:
         self.stats = np.zeros(3)
         self.st = np.zeros(k.ST_SIZE)
         self.ix = _indices(walk)
-        self.rows = np.zeros((BLOCK, walk.lay.traj_columns))  # 18 for the three-link walker
+        self.rows = np.zeros((BLOCK, walk.lay.traj_columns))
         self.snap = np.zeros(mujoco.mj_stateSize(self.m, int(mujoco.mjtState.mjSTATE_INTEGRATION)))
         self.tbuf = np.zeros(1)
         self._setup(walk)
-
-    def _setup(self, walk) -> None:
-        """The three-link walker's law and options."""
-        k = self.k
-        self.lp = compiled.law_array(walk.controller)
-        self.bz = compiled.bezier_array(walk.controller)
-        self.op = _options(k, walk, k.OP_SIZE)
-        self.op[k.OP_DTHETA] = walk.controller.vc.dtheta
-        self.spare = np.zeros(k.ST_SIZE + 3)
-
-    def _pack(self) -> None:
-        w, st, k = self.walk, self.st, self.k
-        st[
-            [
-                k.ST_STANCE,
-                k.ST_ARMED,
-                k.ST_PAST,
-                k.ST_T0,
-                k.ST_PEAK_U,
-                k.ST_PEAK_TAU,
-                k.ST_PEAK_F,
-                k.ST_OFF,
-                k.ST_ON,
-                k.ST_T_SWITCH,
-                k.ST_BOUNCE_REC,
-                k.ST_BOUNCES,
-                k.ST_T_LAST,
-                k.ST_TICKS,
-                k.ST_ROWS,
-            ]
-        ] = (
-            w.stance,
-            w.armed,
-            w.past_arm,
-            w.t_step_start,
-            w.peak_u,
-            w.peak_tau,
-            w.peak_f,
-            w.off_time,
-            w.stance_on,
-            w.t_switch,
-            w.bounce_rec is not None,
-            0.0,
-            w.t_last,
-            0.0,
-            0.0,
-        )
-        st[k.ST_PHYSICS] = 0.0
-        self.stats[:] = 0.0
-        self._pack_law()
-
-    def _pack_law(self) -> None:
-        w, st, k = self.walk, self.st, self.k
-        st[k.ST_U2], st[k.ST_U3] = w.u
-        compiled.arm_law(self.lp, w.controller)
-
-    def _unpack(self) -> None:
-        w, st, k = self.walk, self.st, self.k
-        w.peak_u, w.peak_tau, w.peak_f = float(st[k.ST_PEAK_U]), float(st[k.ST_PEAK_TAU]), float(st[k.ST_PEAK_F])
-        w.off_time, w.stance_on, w.t_last = float(st[k.ST_OFF]), bool(st[k.ST_ON]), float(st[k.ST_T_LAST])
-        w.ticks += int(st[k.ST_TICKS])
-        COUNTS["ticks"] += int(st[k.ST_TICKS])
-        COUNTS["physics_steps"] += int(st[k.ST_PHYSICS])
-        if st[k.ST_BOUNCES] and w.bounce_rec is not None:
-            w.bounce_rec.bounces += int(st[k.ST_BOUNCES])
-        n = int(st[k.ST_ROWS])
-        if n:
-            w.samples.extend(map(tuple, self.rows[:n].tolist()))
-        self._unpack_law()
-
-    def _unpack_law(self) -> None:
-        w, st, k = self.walk, self.st, self.k
-        w.u = (float(st[k.ST_U2]), float(st[k.ST_U3]))
-        c = w.controller
-        c.n_saturated += int(self.stats[1])
-        if c.torque_limit is not None and self.stats[2] > c.demand_peak:
-            c.demand_peak = float(self.stats[2])
-
-    def _call(self) -> int:
-        d = self.d
-        return self.k.quiet_ticks(
-            self.m._address,
-            d._address,
-            d.qpos,
-            d.qvel,
-            d.ctrl,
-            d.sensordata,
-            d.geom_xpos,
-            d.warning.number,
-            self.lp,
-            self.bz,
-            self.stats,
-            self.st,
-            self.op,
-            self.ix,
-            self.rows,
-            self.snap,
-            self.tbuf,
-            self.spare,
-        )
-
-    def advance(self) -> int:
-        """Run quiet ticks from the walk's present state; returns the kernel's code (``NEED_PYTHON``, ``RESET``
-        after a tick whose physics failed, ``FULL``); an impact in progress or an open impulse window is the loop's."""
-        w = self.walk
-        if w.touch is not None or w.open_imp is not None:
-            return self.k.NEED_PYTHON
-        self._pack()
-        try:
-            code = self._call()
-        except ZeroDivisionError:  # the compiled planar law's exact zero pivot: the loop's tick, from its start
-            code = self.k.NEED_PYTHON
-        self._unpack()
-        return int(code)
-
-
-class PlanarQuietTicks(QuietTicks):
-    """The compiled quiet ticks of a described robot's walk (:func:`~walker_mj.sim.mujoco_kernel.planar_quiet_ticks`):
-    the layout's compiled maps and the controller's compiled law, their arrays as they are."""
 
     def _setup(self, walk) -> None:
         k, lay, c = self.k, walk.lay, walk.controller
@@ -314,3 +181,72 @@ class PlanarQuietTicks(QuietTicks):
             self.tbuf,
             self.spare,
         )
+
+    def _pack(self) -> None:
+        w, st, k = self.walk, self.st, self.k
+        st[
+            [
+                k.ST_STANCE,
+                k.ST_ARMED,
+                k.ST_PAST,
+                k.ST_T0,
+                k.ST_PEAK_U,
+                k.ST_PEAK_TAU,
+                k.ST_PEAK_F,
+                k.ST_OFF,
+                k.ST_ON,
+                k.ST_T_SWITCH,
+                k.ST_BOUNCE_REC,
+                k.ST_BOUNCES,
+                k.ST_T_LAST,
+                k.ST_TICKS,
+                k.ST_ROWS,
+            ]
+        ] = (
+            w.stance,
+            w.armed,
+            w.past_arm,
+            w.t_step_start,
+            w.peak_u,
+            w.peak_tau,
+            w.peak_f,
+            w.off_time,
+            w.stance_on,
+            w.t_switch,
+            w.bounce_rec is not None,
+            0.0,
+            w.t_last,
+            0.0,
+            0.0,
+        )
+        st[k.ST_PHYSICS] = 0.0
+        self.stats[:] = 0.0
+        self._pack_law()
+
+    def _unpack(self) -> None:
+        w, st, k = self.walk, self.st, self.k
+        w.peak_u, w.peak_tau, w.peak_f = float(st[k.ST_PEAK_U]), float(st[k.ST_PEAK_TAU]), float(st[k.ST_PEAK_F])
+        w.off_time, w.stance_on, w.t_last = float(st[k.ST_OFF]), bool(st[k.ST_ON]), float(st[k.ST_T_LAST])
+        w.ticks += int(st[k.ST_TICKS])
+        COUNTS["ticks"] += int(st[k.ST_TICKS])
+        COUNTS["physics_steps"] += int(st[k.ST_PHYSICS])
+        if st[k.ST_BOUNCES] and w.bounce_rec is not None:
+            w.bounce_rec.bounces += int(st[k.ST_BOUNCES])
+        n = int(st[k.ST_ROWS])
+        if n:
+            w.samples.extend(map(tuple, self.rows[:n].tolist()))
+        self._unpack_law()
+
+    def advance(self) -> int:
+        """Run quiet ticks from the walk's present state; returns the kernel's code (``NEED_PYTHON``, ``RESET``
+        after a tick whose physics failed, ``FULL``); an impact in progress or an open impulse window is the loop's."""
+        w = self.walk
+        if w.touch is not None or w.open_imp is not None:
+            return self.k.NEED_PYTHON
+        self._pack()
+        try:
+            code = self._call()
+        except ZeroDivisionError:  # the compiled planar law's exact zero pivot: the loop's tick, from its start
+            code = self.k.NEED_PYTHON
+        self._unpack()
+        return int(code)
