@@ -1,4 +1,10 @@
-"""Closed-form Euler-Lagrange model of the planar three-link biped.
+"""Closed-form Euler-Lagrange model of the planar three-link biped: the test oracle of the generic stack.
+
+No registered engine (:mod:`walker_mj.engines`) walks this model (issue 30): the seed's walker is the description ``walker_mj/data/robots/three_link.json``
+walked through the generic model (:class:`~walker_mj.model.planar.PlanarModel`), its gait, law and engines.  This
+independent derivation stays as the oracle the tests compare the generic stack against (dynamics, impact map,
+zero dynamics); the closed-form modules still built on it (``sim/ideal.py`` and its kernels, ``control/hzd.py``)
+go with their last callers.
 
 Coordinates (the seed report's, everywhere on the analytic side):
 

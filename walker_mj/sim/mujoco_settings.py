@@ -421,7 +421,7 @@ class MujocoSettings:
             "control_dt": used,
             "control_dt_requested": self.control_dt,
             "torque_limit": self.torque_limit,
-            "foot_radius": self.foot_radius,
+            "foot_radius": _compiled_foot_radius(model, self.foot_radius),
             "settings": self.to_dict(),
             "warnings": warnings,
         }
@@ -469,6 +469,15 @@ def _spec_torque_limit(spec) -> float | None:
     if lims[0] != lims[1]:
         raise SimulationError(f"the two hip motors have different force limits: {lims}")
     return lims[0]
+
+
+def _compiled_foot_radius(model, default: float) -> float:
+    """The compiled foot sphere's radius [m] (a described robot's arc foot is its own sphere, whatever the settings'
+    ``foot_radius``); ``default`` where the model has no foot geom."""
+    import mujoco  # on use, as in MujocoSettings.effective
+
+    g = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, FOOT_GEOMS[0])
+    return float(model.geom_size[g, 0]) if g >= 0 else default
 
 
 def foot_floor_contact(model) -> dict:
