@@ -117,9 +117,8 @@ def contact_engine(make_plant: Callable, options: Callable | None = None) -> Cal
 def _robot_gait(gait):
     """Any gait as the engines walk it: a :class:`~walker_mj.gait.robot_gait.RobotGait` (a three-link gait file
     packed on its description, :func:`~walker_mj.gait.robot_gait.as_robot_gait`): one stack for every robot."""
-    from walker_mj.gait.robot_gait import (
-        as_robot_gait,
-    )  # engines import lazily: the registry loads nothing it does not run
+    # the engines import lazily: the registry loads nothing it does not run
+    from walker_mj.gait.robot_gait import as_robot_gait
 
     return as_robot_gait(gait)
 
