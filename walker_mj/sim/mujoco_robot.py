@@ -1,8 +1,8 @@
 """A described robot in MuJoCo: its generated MJCF (:mod:`walker_mj.robot.mjcf`) compiled under MuJoCo settings.
 
-:class:`RobotWalker` is the described robot's counterpart of the three-link
-:class:`~walker_mj.sim.mujoco_model.MujocoWalker`: the same ids (foot spheres, their touch
-sensors and bodies, motors), the same collision switch and foot queries, and the robot's
+:class:`RobotWalker` is the MuJoCo model of any described robot (the seed's walker's description included): the
+ids the loop reads (foot spheres, their touch sensors and bodies, motors; the names of the shipped three-link MJCF's
+:class:`~walker_mj.sim.mujoco_model.MujocoWalker`), the foot collision switch and foot queries, and the robot's
 :class:`~walker_mj.walk.layout.PlanarLayout` for the analytic coordinates.  The robot's XML is
 written from the description with the settings in it (timestep, integrator, foot contact,
 motor limit: one home, :class:`~walker_mj.sim.mujoco_settings.MujocoSettings`), and the scene
@@ -18,7 +18,7 @@ from walker_mj.exceptions import SimulationError
 from walker_mj.model.planar import PlanarModel
 from walker_mj.robot.description import RobotDescription
 from walker_mj.robot.mjcf import _foot_radius, robot_xml, scene_xml
-from walker_mj.sim.mujoco_model import TOUCH_SENSORS, MujocoWalker
+from walker_mj.sim.mujoco_model import TOUCH_SENSORS
 from walker_mj.sim.mujoco_settings import FOOT_GEOMS, MujocoSettings, default_settings
 from walker_mj.walk.layout import PlanarLayout
 
@@ -80,7 +80,18 @@ class RobotWalker:
         """The analytic (q, dq) for the given stance leg (the layout's :meth:`~walker_mj.walk.layout.PlanarLayout.state`)."""
         return self.layout.state(self.data.qpos, self.data.qvel, stance)
 
-    # the three-link walker's contact switch and foot queries, on the same ids
-    set_foot_collision = MujocoWalker.set_foot_collision
-    foot_collision = MujocoWalker.foot_collision
-    foot_bottom = MujocoWalker.foot_bottom
+    def set_foot_collision(self, leg: int, enabled: bool) -> None:
+        """Enable or disable the floor collision of one foot at run time: the geom's and its leg body's ``contype``
+        (MuJoCo filters pairs by the body masks too, so switching only the geom fails once a body mask is 0)."""
+        v = self._contype if enabled else 0
+        self.model.geom_contype[self.foot_geom[leg]] = v
+        self.model.body_contype[self.leg_body[leg]] = v
+
+    def foot_collision(self, leg: int) -> bool:
+        """Whether the foot of ``leg`` can collide with the floor now."""
+        return bool(self.model.geom_contype[self.foot_geom[leg]])
+
+    def foot_bottom(self, leg: int, data: mujoco.MjData | None = None) -> float:
+        """Height of the lowest point of the foot sphere above the floor [m]."""
+        d = self.data if data is None else data
+        return float(d.geom_xpos[self.foot_geom[leg], 2] - self.foot_radius)
