@@ -33,19 +33,16 @@ class DrakeOptions(WalkOptions):
 
     Attributes:
         control_dt: Control period [s] (default 1 ms = 1 kHz); a multiple of Drake's time step.
-        timestep: None, or Drake's time step [s] as a check (it is set in :class:`DrakeContact`).
-        torque_limit: Motor saturation of the gait's HZD controller [N m] (None: none), for
-            :func:`simulate_drake`.
+        timestep: None, or Drake's time step [s] as a check (it is set in :class:`~walker_mj.sim.drake_model.DrakeContact`).
     """
 
     control_dt: float = 1e-3
     timestep: float | None = None
-    torque_limit: float | None = None
 
     def validate(self) -> None:
         """Raise :class:`SimulationError` naming the first bad field."""
         super().validate()
-        check_options(self, positive=("control_dt",), positive_or_none=("torque_limit", "timestep"))
+        check_options(self, positive=("control_dt",), positive_or_none=("timestep",))
 
 
 class DrakeFeet(plant.Feet):
