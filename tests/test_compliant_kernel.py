@@ -70,9 +70,8 @@ def test_compiled_acceleration_is_the_numpy_paths(gait, robot, cone, impratio, n
 
 
 def plain(robot, torque_limit=None):
-    """(the robot's default gait, its HZD law on plain outputs): the seed's walker's default impact-aware correction
-    (s_c = 0.2) hands every tick to the loop (:func:`walker_mj.sim.compliant_ticks.accelerator`), so the compiled
-    ticks are checked on the law without it (RABBIT's default has none)."""
+    """(the robot's default gait, its HZD law on plain outputs: the seed's walker's default corrects the impact,
+    s_c = 0.2, RABBIT's does not; the corrected law's ticks: test_corrected_ticks_are_the_loops_bit_for_bit)."""
     g = walker_mj.api.robot_gait_for("default", robot)
     return g, g.controller(g.default_gains, torque_limit=torque_limit, correction_phase=None)
 
@@ -147,6 +146,31 @@ def test_compiled_quiet_ticks_are_the_loops_bit_for_bit(monkeypatch, engine, pre
     if "torque_limit" in changes:  # the limit binds (the saturated ticks counted by the compiled law are the loop's)
         assert fast.info["saturation"] == slow.info["saturation"] and fast.info["saturation"]["ticks"] > 0
     assert fast.traj.keys() == slow.traj.keys() and len(fast.traj["t"]) > 100
+    assert all(np.array_equal(fast.traj[k], slow.traj[k]) for k in fast.traj)
+
+
+@pytest.mark.parametrize("engine", ["compliant_discrete", "compliant"])
+def test_corrected_ticks_are_the_loops_bit_for_bit(monkeypatch, engine):
+    """The seed's walker under its default law (the impact-aware correction armed at each step until s_c = 0.2): the
+    compiled ticks run the corrected law (walker_mj.sim.planar_corrected) and the records, trajectory, statuses and
+    messages are the loop's own ticks' to the bit; the loop's Python ticks are only those holding an event."""
+    from walker_mj.sim import compliant_ticks
+    from walker_mj.walk import loop
+
+    st = resolve("matched", solref=(0.01, 1.0))
+    armed, calls = [], []
+    advance, tick = compliant_ticks.CompliantPlanarTicks.advance, loop.ContactWalk.tick
+    with monkeypatch.context() as m:
+        m.setattr(compliant_ticks.CompliantPlanarTicks, "advance", lambda s: (advance(s), armed.append(s.corr[0]))[0])
+        m.setattr(loop.ContactWalk, "tick", lambda self, motors=None: calls.append(1) or tick(self, motors))
+        fast = walker_mj.simulate("default", engine=engine, steps=2, settings=st)
+    assert sum(armed) > 0  # the compiled ticks ran with the correction armed (past s_c it is the plain law)
+    assert len(calls) <= 6 * 2, len(calls)
+    with monkeypatch.context() as m:
+        m.setattr(compliant_ticks, "accelerator", lambda walk: None)
+        slow = walker_mj.simulate("default", engine=engine, steps=2, settings=st)
+    assert (fast.status, fast.message) == (slow.status, slow.message) and len(fast.steps) == 2
+    assert [s.to_dict() for s in fast.steps] == [s.to_dict() for s in slow.steps]
     assert all(np.array_equal(fast.traj[k], slow.traj[k]) for k in fast.traj)
 
 

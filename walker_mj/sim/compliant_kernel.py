@@ -29,7 +29,7 @@ import math
 import numpy as np
 from numba import njit
 
-from walker_mj.sim import compliant_law, planar_compiled
+from walker_mj.sim import compliant_law, planar_compiled, planar_corrected
 from walker_mj.sim import mujoco_kernel as mk
 
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
@@ -688,11 +688,13 @@ def _tick_physics(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, st, op, nsub,
 
 @njit(**_JIT)
 def planar_quiet_ticks(
-    x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, law, lay, sat, u, stats, st, op, rows, snaps, spare, td
+    x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, law, lay, sat, u, corr, stats, st, op, rows, snaps, spare, td
 ):
     """The compiled quiet ticks of a described robot (:class:`~walker_mj.walk.layout.PlanarLayout`): the tick of
     mujoco_kernel.planar_quiet_ticks (the layout's compiled maps, the controller's compiled law ``law``, its motor
-    maps ``sat``, the last input ``u``, the layout's arrays ``lay``) on the compliant physics.  ``spare[-1]``: the
+    maps ``sat``, the last input ``u``, its impact-aware correction ``corr`` (armed: the law is
+    :func:`~walker_mj.sim.planar_corrected.corrected_closed_loop`, as in MuJoCo's ticks), the layout's arrays ``lay``) on
+    the compliant physics.  ``spare[-1]``: the
     plant's motor limit (nan: none), clipped after the law's own (op's OP_LIMIT), as the plant's ``set_motors``."""
     W, P, p, Drot, g, c, L, tp, dth, a0, a1, a2 = law
     row_table, Ainv, offset, to_tau, hip_c, swing_c, W_lay = lay
@@ -732,6 +734,8 @@ def planar_quiet_ticks(
         if impact:
             for k in range(n - 1):
                 un[k] = 0.0
+        elif corr[0] != 0.0:
+            planar_corrected.corrected_closed_loop(q, dq, law, corr[1:], kp, kd, un, ddq)
         else:
             planar_compiled._closed_loop(q, dq, W, P, p, Drot, g, c, L, tp, dth, a0, a1, a2, kp, kd, un, ddq)
         for k in range(n - 1):

@@ -7,7 +7,7 @@ feet's forces and heights as :class:`~walker_mj.sim.compliant_plant.CompliantFee
 fails, or in which the armed swing foot first touches, is rewound to its start and left to the loop, so the records
 are the loop's bit for bit (tests/test_compliant_kernel.py).  It runs where the plant's kernel runs (numba, no
 ``WALKER_MJ_NO_JIT``) for a hook-free walk of a described robot with point feet under a
-:class:`~walker_mj.control.planar.PlanarHZDController` without the impact-aware correction
+:class:`~walker_mj.control.planar.PlanarHZDController`, its impact-aware correction included
 (:func:`walker_mj.sim.mujoco_ticks.why_not`); else every tick is the loop's.
 """
 
@@ -25,8 +25,6 @@ def accelerator(walk):
     """A :class:`CompliantPlanarTicks` for ``walk`` where it can run, else None."""
     if walk.p.kernel is None or type(walk.lay) is not PlanarLayout or mujoco_ticks.why_not(walk):
         return None
-    if getattr(walk.controller, "correction_phase", None) is not None:
-        return None  # the compiled compliant law has no impact-aware correction yet: the loop's Python ticks
     return CompliantPlanarTicks(walk)
 
 
@@ -116,7 +114,7 @@ class CompliantPlanarTicks(_Touchdowns, mujoco_ticks.QuietTicks):
         self.op[[k.OP_KP, k.OP_KD, k.OP_LIMIT]] = c.kp, c.kd, math.nan if c.torque_limit is None else c.torque_limit
         self.sat = (c._T, c._to_u)
         self.u = np.zeros(lay.n_u)
-        self.corr = np.zeros(3 + 2 * lay.n_u)  # MuJoCo's ticks' correction slots: never armed here (accelerator)
+        self.corr = np.zeros(3 + 2 * lay.n_u)  # [armed, Correction.packed()], packed as MuJoCo's ticks pack it
         self.spare = np.zeros(k.ST_SIZE + 4)  # st's and stats' copies, then the plant's motor limit
         self.spare[-1] = math.nan if p.torque_limit is None else float(p.torque_limit)
         self.td = np.zeros(2 * p.kernel.TD_SIZE)
@@ -140,6 +138,7 @@ class CompliantPlanarTicks(_Touchdowns, mujoco_ticks.QuietTicks):
             self.lay,
             self.sat,
             self.u,
+            self.corr,
             self.stats,
             self.st,
             self.op,
