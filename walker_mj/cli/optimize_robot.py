@@ -1,28 +1,33 @@
-"""``walker-mj optimize --robot NAME|FILE``: a gait for any described robot (legs of 1 to 3 links).
+"""``walker-mj optimize [--robot NAME|FILE]``: a gait for any described robot (legs of 1 to 3 links), the seed's
+three-link walker (no ``--robot``) included.
 
 The robot-generic design (:func:`walker_mj.gait.planar_optimize.design`: FROST's RABBIT problem with the
 seed's constraint set, exact complex-step Jacobians) on the robot's :class:`~walker_mj.model.planar.PlanarModel`;
 the gait file (:mod:`walker_mj.gait.planar_gaitfile`) records the robot's name and the sha256 of its physics, so
 that ``simulate --robot FILE --gait GAIT`` walks it (and ``--gait`` alone where the description lies beside it).
+Without ``--robot`` the seed's walker (the description of ``--params``, ``--foot-radius``) is designed with the seed's
+constraint set (:data:`~walker_mj.gait.seed_design.SEED_PROBLEM`) and written as a three-link gait file
+(:func:`~walker_mj.gait.seed_design.as_three_link_gait`: the format every front end reads for the seed's walker).
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 import tempfile
 from pathlib import Path
 
-from walker_mj.cli.common import check_output, refuse_for_robot
+from walker_mj.cli.common import check_output, print_json, refuse_for_robot
 from walker_mj.exceptions import ArgumentError
 from walker_mj.gait.planar_gaitfile import save_planar_gait, without_rotors
 from walker_mj.gait.planar_optimize import CHECK_GRID, GaitProblem, design
 from walker_mj.gait.robot_gait import check_walkable
+from walker_mj.gait.seed_design import SEED_PROBLEM, as_three_link_gait
 from walker_mj.model.planar import PlanarModel
+from walker_mj.params import WalkerParams
 from walker_mj.robot import load_robot
-
-ROBOT_ONLY = ("clearance_phase", "step_time", "no_rotors", "constraints")
-"""``optimize`` options that only a described robot's design takes."""
+from walker_mj.robot.description import three_link_description
 
 PROBLEM_OPTIONS = {
     "speed": "speed",
@@ -39,20 +44,31 @@ PROBLEM_OPTIONS = {
 """Command-line option -> :class:`~walker_mj.gait.planar_optimize.GaitProblem` field."""
 
 
+THREE_LINK_REFUSED = {
+    "torque_basis": (
+        "seed",
+        "--torque-basis seed: the generic design bounds and costs the motor torques (tau_stance = -(u2+u3), "
+        "tau_swing = u2); give the bound in the motor basis",
+    ),
+}
+"""``optimize`` option values without a meaning on the generic design of the seed's walker: the one line refusing
+each."""
+
+
 def refuse_three_link(args: argparse.Namespace) -> None:
-    """Refuse the described robot's options on the three-link design (one line)."""
-    for name in ROBOT_ONLY:
-        if getattr(args, name) not in (None, False):
-            raise ArgumentError(f"--{name.replace('_', '-')}: only with --robot (a described robot's design)")
+    """Refuse, in one line, the closed form's options the generic design has no meaning for."""
+    for name, (value, line) in THREE_LINK_REFUSED.items():
+        if getattr(args, name) == value:
+            raise ArgumentError(line)
 
 
-def problem_from_args(args: argparse.Namespace) -> GaitProblem:
-    """The design problem: FROST's defaults, changed by the options given."""
+def problem_from_args(args: argparse.Namespace, base: GaitProblem | None = None) -> GaitProblem:
+    """The design problem: ``base`` (default: FROST's defaults), changed by the options given."""
     changes = {field: getattr(args, opt) for opt, field in PROBLEM_OPTIONS.items() if getattr(args, opt) is not None}
     if "step_time" in changes:
         changes["step_time"] = tuple(changes["step_time"])
     try:
-        return GaitProblem(**changes)
+        return dataclasses.replace(base or GaitProblem(), **changes)
     except ValueError as exc:
         raise ArgumentError(str(exc)) from None
 
@@ -112,4 +128,44 @@ def run_robot(args: argparse.Namespace) -> int:
             sys.stdout.write(path.read_text())
     if args.out:
         print(f"[optimize] wrote {args.out}", file=sys.stderr)
+    return 0
+
+
+def run_three_link(args: argparse.Namespace) -> int:
+    """Execute ``optimize`` for the seed's walker (no ``--robot``): the generic design, a three-link gait file."""
+    refuse_three_link(args)
+    check_output(args.out, args.force)
+    params = WalkerParams.from_json(args.params) if args.params else WalkerParams()
+    if args.foot_radius is not None:
+        params = params.replace(foot_radius=args.foot_radius)
+    problem = problem_from_args(args, SEED_PROBLEM)  # --robust: the shipped gaits' settings, SEED_PROBLEM itself
+    robot = three_link_description(params)
+    check_walkable(robot)
+    model = PlanarModel(without_rotors(robot) if args.no_rotors else robot)
+    r = design(model, problem, maxiter=args.maxiter)
+    print(_summary(r, robot.name), file=sys.stderr)
+    if not r["ok"]:
+        print(
+            f"walker-mj: optimisation failed: {r['result'].message} (max |eq| {r['max_eq']:.1e}, "
+            f"min ineq {r['min_ineq']:.1e}); no gait written",
+            file=sys.stderr,
+        )
+        return 1
+    name = args.name or (Path(args.out).stem if args.out else "optimized")
+    extra = {
+        "design": {
+            "problem": dataclasses.asdict(problem),
+            "x": [float(v) for v in r["x"]],
+            "iterations": r["iterations"],
+            "wall_s": round(r["wall_s"], 2),
+            "method": "scipy SLSQP on the generic HZD, exact complex-step Jacobians (walker-mj optimize)",
+            "cost_definition": "int |tau_motor|^2 dt / step_length (seed eq. 34, motor basis) [N^2 m s]",
+        }
+    }
+    gait = as_three_link_gait(model, problem, r["x"], params, name, extra)
+    if args.out:
+        gait.save(args.out, force=True)
+        print(f"[optimize] wrote {args.out}", file=sys.stderr)
+    else:
+        print_json(gait.to_dict())
     return 0

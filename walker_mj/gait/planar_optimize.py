@@ -112,13 +112,14 @@ def _clearance_height(model: PlanarModel, problem: GaitProblem, hzd: PlanarHZD, 
 
 
 def _touchdown_rows(model: PlanarModel, problem: GaitProblem, q_minus, dq_minus) -> list:
-    """The optional bounds on the swing foot's velocity at touchdown, as (..., 1) rows [m/s] (none when unset)."""
+    """The optional bounds on the swing foot's velocity at touchdown, as (name, (..., 1) rows) [m/s] (none when
+    unset)."""
     v = model.point_velocity("swing_foot", q_minus, dq_minus)
     rows = []
     if problem.touchdown_vx_max is not None:
-        rows.append(problem.touchdown_vx_max - _cabs(v[..., 0:1]))
+        rows.append(("touchdown_vx", problem.touchdown_vx_max - _cabs(v[..., 0:1])))
     if problem.touchdown_vy_max is not None:
-        rows.append(problem.touchdown_vy_max + v[..., 1:2])
+        rows.append(("touchdown_vy", problem.touchdown_vy_max + v[..., 1:2]))
     return rows
 
 
@@ -141,7 +142,8 @@ def pack(hzd: PlanarHZD, zeta_minus: float) -> np.ndarray:
 
 
 def evaluate(model: PlanarModel, problem: GaitProblem, x: np.ndarray) -> dict:
-    """Cost, equality and inequality vectors (>= 0) and, for one real x, the gait's metrics at x.
+    """Cost, equality and inequality vectors (>= 0), ``ineq_names`` (the constraint each inequality row belongs
+    to) and, for one real x, the gait's metrics at x.
 
     ``x`` may be a batch (..., size), real or complex; the vectors are then (..., k)."""
     hzd, zm = unpack(model, problem, x)
@@ -162,39 +164,42 @@ def evaluate(model: PlanarModel, problem: GaitProblem, x: np.ndarray) -> dict:
     descend = model.point_velocity("swing_foot", q_minus, dq_minus)[..., 1]
     mid = problem.n_grid // 2
     col = [
-        np.asarray(v)[..., None]
-        for v in (
-            T - problem.step_time[0],
-            problem.step_time[1] - T,
-            step - 0.05,
-            -descend,
-            lift,
-            F2[..., 1] / model.m_total,
-            (mu * F2[..., 1] - _cabs(F2[..., 0])) / model.m_total,
+        (name, np.asarray(v)[..., None])
+        for name, v in (
+            ("step_time", T - problem.step_time[0]),
+            ("step_time", problem.step_time[1] - T),
+            ("step_length", step - 0.05),
+            ("touchdown_descends", -descend),
+            ("liftoff", lift),
+            ("impulse_normal", F2[..., 1] / model.m_total),
+            ("impulse_friction", (mu * F2[..., 1] - _cabs(F2[..., 0])) / model.m_total),
         )
     ]
     eq = np.stack([foot[..., -1, 1], (zm * (1.0 - zd.delta2) + zd.V[..., -1]), (step - problem.speed * T)], axis=-1)
     seed = problem.constraints == "seed"
     if seed:
         eq, seed_rows = _seed_rows(model, problem, zd, orb, eq, lift, descend)
-    ineq = np.concatenate(
-        [
-            zd.zeta(zm) - 1e-3,
-            np.sign(np.real(zd.kappa1[..., -1:])) * zd.kappa1 - 0.05,
-            (tmax - tau.reshape(flat)) / tmax,
-            (tmax + tau.reshape(flat)) / tmax,
-            (mu * F[..., 1] - _cabs(F[..., 0])) / (model.m_total * model.g) - problem.margin,
-            (angles[..., lo] - lower[lo]).reshape(flat) - problem.margin,
-            (upper[hi] - angles[..., hi]).reshape(flat) - problem.margin,
-            *([] if seed else [foot[..., 1:-1, 1], _clearance_height(model, problem, hzd, foot) - problem.clearance]),
-            *col,
-            *(seed_rows if seed else []),
-            problem.torso_lean - _cabs(model.phi(q)[..., model.tree.torso] - np.pi),
-            *_touchdown_rows(model, problem, q_minus, dq_minus),
-        ],
-        axis=-1,
-    )
+    frost = [
+        ("height", foot[..., 1:-1, 1]),
+        ("clearance_at_phase", _clearance_height(model, problem, hzd, foot) - problem.clearance),
+    ]
+    parts = [
+        ("zeta", zd.zeta(zm) - 1e-3),
+        ("crossing", np.sign(np.real(zd.kappa1[..., -1:])) * zd.kappa1 - 0.05),
+        ("torque", (tmax - tau.reshape(flat)) / tmax),
+        ("torque", (tmax + tau.reshape(flat)) / tmax),
+        ("friction", (mu * F[..., 1] - _cabs(F[..., 0])) / (model.m_total * model.g) - problem.margin),
+        ("joint_limit", (angles[..., lo] - lower[lo]).reshape(flat) - problem.margin),
+        ("joint_limit", (upper[hi] - angles[..., hi]).reshape(flat) - problem.margin),
+        *([] if seed else frost),
+        *col,
+        *(seed_rows if seed else []),
+        ("torso_lean", problem.torso_lean - _cabs(model.phi(q)[..., model.tree.torso] - np.pi)),
+        *_touchdown_rows(model, problem, q_minus, dq_minus),
+    ]
+    ineq = np.concatenate([rows for _, rows in parts], axis=-1)
     out = {"cost": orb["cost"] / step if seed else orb["cost"], "eq": eq, "ineq": ineq, "hzd": hzd}
+    out["ineq_names"] = [name for name, rows in parts for _ in range(np.shape(rows)[-1])]
     if np.ndim(x) == 1 and not np.iscomplexobj(x):
         step = float(step)
         out["metrics"] = {
@@ -219,7 +224,7 @@ def evaluate(model: PlanarModel, problem: GaitProblem, x: np.ndarray) -> dict:
 def _seed_rows(model: PlanarModel, problem: GaitProblem, zd: PlanarZeroDynamics, orb: dict, eq, lift, descend):
     """The seed's constraint set (:func:`walker_mj.gait.constraints.inequality_parts`, its values from
     :class:`~walker_mj.gait.constraints.DesignSettings`): (eq with, for legs of one link, the swing leg's relative
-    angle zero at mid-step; the inequality rows, each (..., k))."""
+    angle zero at mid-step; the inequality rows, each (name, (..., k)))."""
     st, n_grid = DesignSettings(), problem.n_grid
     mid, s = n_grid // 2, np.linspace(0.0, 1.0, n_grid)
     before, after = np.arange(1, mid), np.arange(mid + 1, n_grid - 1)
@@ -229,16 +234,16 @@ def _seed_rows(model: PlanarModel, problem: GaitProblem, zd: PlanarZeroDynamics,
     weight = model.m_total * model.g
     delta2 = np.asarray(zd.delta2)[..., None]
     rows = [
-        h[..., before] / 0.01,
-        (h[..., after] - clearance_profile(s[after], problem.clearance)) / 0.01,
-        delta2 - st.delta2_min,
-        st.delta2_max - delta2,
-        orb["force"][..., 1] / weight - st.fy_min,
-        orb["dq"][..., 0] ** 2 - st.dq1_min**2,
-        (zd.q[..., -1, 0] - st.q1_minus_bounds[0])[..., None],
-        (st.q1_minus_bounds[1] - zd.q[..., -1, 0])[..., None],
-        np.asarray(-descend - st.touchdown_vy_min)[..., None],
-        np.asarray(lift - st.liftoff_vy_min)[..., None],
+        ("height_before_mid", h[..., before] / 0.01),
+        ("clearance_after_mid", (h[..., after] - clearance_profile(s[after], problem.clearance)) / 0.01),
+        ("delta2_min", delta2 - st.delta2_min),
+        ("delta2_max", st.delta2_max - delta2),
+        ("normal_force", orb["force"][..., 1] / weight - st.fy_min),
+        ("dq1_margin", orb["dq"][..., 0] ** 2 - st.dq1_min**2),
+        ("q1_minus_bounds", (zd.q[..., -1, 0] - st.q1_minus_bounds[0])[..., None]),
+        ("q1_minus_bounds", (st.q1_minus_bounds[1] - zd.q[..., -1, 0])[..., None]),
+        ("touchdown_vy_min", np.asarray(-descend - st.touchdown_vy_min)[..., None]),
+        ("liftoff_vy_min", np.asarray(lift - st.liftoff_vy_min)[..., None]),
     ]
     return eq, rows
 

@@ -40,8 +40,9 @@ def seed_gait_doc(gait: Gait, robot: RobotDescription | None = None, mu: float |
     default: the description of the gait's params); ``mu``: the impact's friction cone (default: the design's)."""
     hzd = seed_hzd(gait, robot)
     zm = PlanarZeroDynamics.build(hzd, ZERO_DYNAMICS_GRID).zeta_star
-    design = (gait.extra.get("design") or {}).get("settings") or {}
-    problem = GaitProblem(degree=gait.vc.degree, mu=float(mu or design.get("mu", GaitProblem.mu)))
+    design = gait.extra.get("design") or {}
+    stated = design.get("problem") or design.get("settings") or {}  # a generic design's problem, a closed form's
+    problem = GaitProblem(degree=gait.vc.degree, mu=float(mu or stated.get("mu", GaitProblem.mu)))
     return {
         "robot": hzd.model.robot.name,
         "robot_sha256": robot_sha256(hzd.model.robot),

@@ -1,0 +1,223 @@
+"""What ``walker-mj evaluate`` reports of a gait, for any robot (the seed's walker included), from the generic stack.
+
+A gait is judged by its own virtual constraints (:class:`~walker_mj.gait.planar_hzd.PlanarHZD`: a generic gait
+file's, or a three-link file's Bezier coefficients as they are, :func:`~walker_mj.gait.planar_seed.seed_hzd`).  The
+zero dynamics' figures (:class:`~walker_mj.gait.planar_hzd.PlanarZeroDynamics`) assume impact-invariant constraints:
+``evaluate`` first measures the impact-invariance defect (:mod:`walker_mj.gait.planar_invariance`); above the
+tolerance it does not present them as the gait's, but computes the full-order orbit (the fixed point of the
+full-order Poincare map under the gait's controller in the generic ideal engine,
+:func:`~walker_mj.sim.planar_poincare.gait_fixed_point`) and reports its figures, ``figures_from`` naming the source
+of each block.  The design constraints are checked by name (:mod:`walker_mj.gait.planar_design_check`).
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import asdict, dataclass
+
+import numpy as np
+from scipy.integrate import simpson
+
+from walker_mj.exceptions import SimulationError
+from walker_mj.gait.planar_design_check import design_check
+from walker_mj.gait.planar_hzd import PlanarHZD, PlanarZeroDynamics
+from walker_mj.gait.planar_invariance import INVARIANCE_TOL, invariance_defect
+from walker_mj.gait.planar_optimize import GaitProblem
+from walker_mj.gait.robot_gait import ORBIT_GRID, RobotGait
+from walker_mj.provenance import stamp
+from walker_mj.sim.planar_poincare import gait_fixed_point
+from walker_mj.sim.robot_engines import run_ideal
+
+AS_STATED = 1e-6
+"""Relative agreement of a stated pre-impact rate dq1- with the orbit's for ``periodic_as_stated``."""
+
+
+@dataclass
+class Evaluation:
+    """A gait to evaluate: its own constraints ``hzd``, its design ``problem``, the generic gait that walks it
+    (``walker``: None where its zero dynamics have no orbit to start from), its name and the pre-impact rate it
+    states (None: the orbit's)."""
+
+    hzd: PlanarHZD
+    problem: GaitProblem
+    walker: RobotGait | None
+    name: str
+    stated_dq1: float | None = None
+
+
+def orbit_metrics(zd: PlanarZeroDynamics, basis: str = "motor") -> dict:
+    """The zero dynamics' step at its fixed point: the figures of the three-link gait files, any robot (``cost_motor``
+    and ``max_torque_motor`` on the motors, ``cost_seed`` and ``max_torque_seed`` on the actuated coordinates q[1:],
+    the seed's (u2, u3) for its walker; ``cost`` and ``max_torque`` in ``basis``).
+
+    Raises:
+        ValueError: the zero dynamics do not cross the step (no orbit).
+    """
+    hzd, o = zd.hzd, zd.orbit()
+    model, q = hzd.model, zd.q
+    step = float(model.step_advance(q[-1]))
+    per = hzd.dtheta / o["w"]  # dt / ds
+    F, foot = o["force"], model.swing_foot(q)[..., 1]
+    q_plus, dq_plus, impulse = model.impact(q[-1], o["dq"][-1])
+    m = {
+        "exists": 1.0,
+        "step_length": step,
+        "step_period": float(o["period"]),
+        "speed": step / float(o["period"]),
+        "torque_basis": basis,
+        "cost_motor": float(o["cost"]) / step,
+        "cost_seed": float(simpson(np.sum(o["u"] ** 2, axis=-1) * per, x=zd.s)) / step,
+        "max_torque_motor": float(np.abs(o["tau"]).max()),
+        "max_torque_seed": float(np.abs(o["u"]).max()),
+        "delta2": float(zd.delta2),
+        "min_clearance": float(foot.min()),
+        "peak_swing_height": float(foot.max()),
+        "max_friction_ratio": float(np.max(np.abs(F[:, 0] / F[:, 1]))),
+        "min_normal_force": float(F[:, 1].min()),
+        "impulse_x": float(impulse[0]),
+        "impulse_y": float(impulse[1]),
+        "impulse_friction_ratio": float(abs(impulse[0] / impulse[1])),
+        "dq1_minus": float(o["dq"][-1][0]),
+        "dq1_plus": float(dq_plus[0]),
+    }
+    m["cost"], m["max_torque"] = m[f"cost_{basis}"], m[f"max_torque_{basis}"]
+    return m
+
+
+def _zero_dynamics(ev: Evaluation, basis: str) -> tuple[dict, float | None]:
+    """(the zero dynamics' metrics or {"exists": 0.0, "reason"}, their fixed point's dq1- or None)."""
+    zd = PlanarZeroDynamics.build(ev.hzd, ORBIT_GRID)
+    try:
+        m = orbit_metrics(zd, basis) if zd.delta2 < 1.0 and zd.zeta_star > 0.0 else None
+    except (ValueError, FloatingPointError, ZeroDivisionError):
+        m = None
+    if m is None:
+        return {"exists": 0.0, "reason": f"no fixed point of the zero dynamics (delta^2 = {zd.delta2:.4g})"}, None
+    return m, m["dq1_minus"]
+
+
+def evaluate_to_dict(ev: Evaluation, n_sim: int = 0, poincare: bool = False, basis: str = "motor") -> dict:
+    """Metrics (and full-order checks where needed or asked) of a gait as a JSON-ready dict."""
+    defect = invariance_defect(ev.hzd)
+    invariant = defect.holds()
+    metrics, dq1 = _zero_dynamics(ev, basis)
+    check = design_check(ev.hzd, ev.problem)
+    closed = {
+        "metrics": metrics,
+        "periodic_orbit_exists": dq1 is not None,
+        "violations": check["violations"],
+        "constraint_check": check,
+        "settings_checked": _problem_dict(ev.problem),
+    }
+    out = {
+        **(ev.walker.identity() if ev.walker is not None else {}),
+        "name": ev.name,
+        "degree": int(ev.hzd.alpha.shape[-1] - 1),
+        "provenance": stamp(),
+        "impact_invariant": invariant,
+        "invariance_defect": defect.to_dict(),
+        "invariance_tol": INVARIANCE_TOL,
+    }
+    if invariant:
+        out.update(closed)
+        out["figures_from"] = {"metrics": "hybrid zero dynamics (the gait is impact invariant)"}
+    else:
+        out["closed_form_if_invariant"] = {
+            **closed,
+            "holds": False,
+            "note": "the zero dynamics' figures assume impact invariance, which this gait lacks: they are not its orbit",
+        }
+        out["figures_from"] = {
+            "closed_form_if_invariant": "hybrid zero dynamics: does NOT hold",
+            "full_order_orbit": "fixed point of the full-order map under the HZD controller (generic ideal engine)",
+        }
+    ref = ev.stated_dq1 if ev.stated_dq1 is not None else dq1
+    out["stated_dq1_minus"] = ref
+    out["fixed_point_dq1_minus"] = dq1
+    out["periodic_as_stated"] = _agrees(ref, dq1)
+    if n_sim:
+        out["full_order_simulation"] = simulation(ev, n_sim)
+    if poincare or not invariant:
+        orbit = full_order_orbit(ev)
+        out["full_order_orbit" if not invariant else "full_order_poincare"] = orbit
+        if not invariant:
+            out["periodic_orbit_exists"] = orbit["exists"]
+            out["closed_form_if_invariant"]["fixed_point_dq1_minus"] = out.pop("fixed_point_dq1_minus")
+            out["periodic_as_stated"] = bool(orbit["exists"] and _agrees(ref, orbit["dq1_minus"]))
+    return out
+
+
+def _agrees(stated: float | None, orbit: float | None) -> bool:
+    return bool(stated is not None and orbit is not None and abs(stated - orbit) <= AS_STATED * max(1.0, abs(orbit)))
+
+
+def _problem_dict(problem: GaitProblem) -> dict:
+    return {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(problem).items()}
+
+
+def _walker(ev: Evaluation) -> tuple[RobotGait, tuple | None]:
+    """(the generic gait walking ``ev``'s own constraints, the start of its walks): ``ev.walker`` from its designed
+    (or stored) start where the gait is impact invariant; else ``ev.walker`` with the gait's own HZD (a
+    non-invariant three-link file's coefficients as they are; the orbit, for the path's fall rules, stays the
+    packed gait's) from the gait's stored post-impact state, no designed orbit judged."""
+    if invariance_defect(ev.hzd).holds():
+        return ev.walker, None
+    g = copy.copy(ev.walker)
+    g.orbit  # noqa: B018  (computed on the packed gait before its HZD is replaced)
+    g.hzd = ev.hzd
+    return g, g.post_impact_state()
+
+
+def _controller(g: RobotGait):
+    return g.controller(g.default_gains)
+
+
+def simulation(ev: Evaluation, n_sim: int) -> dict:
+    """``n_sim`` steps of the generic ideal engine under the gait's controller, from the gait's own (stated or
+    stored) pre-impact state; its status and the last step's figures."""
+    if ev.walker is None:
+        return {"status": "not_run", "message": "no periodic orbit of its zero dynamics to walk", "n_steps": 0}
+    g, start = _walker(ev)
+    run = run_ideal(g, n_sim, _controller(g), start=start)
+    sim = {"status": run.status, "message": run.message, "n_steps": len(run.steps)}
+    if run.steps:
+        st = run.steps[-1]
+        q, dq = np.array(st.q_minus), np.array(st.dq_minus)
+        sim.update(
+            step_length=st.step_length,
+            step_period=st.period,
+            speed=st.step_length / st.period,
+            dq1_minus=st.dq1_minus,
+            max_torque=st.peak_torque,
+            impulse=g.hzd.model.impact(q, dq)[2].tolist(),
+        )
+    return sim
+
+
+def full_order_orbit(ev: Evaluation) -> dict:
+    """Fixed point of the full-order map under the gait's controller, with its step figures."""
+    if ev.walker is None:
+        return {"exists": False, "message": "no periodic orbit of its zero dynamics to start Newton from"}
+    g, start = _walker(ev)
+    ctrl = _controller(g)
+    about = {"kp": float(ctrl.kp), "kd": float(ctrl.kd), "correction_phase": getattr(ctrl, "correction_phase", None)}
+    try:
+        fp = gait_fixed_point(g, ctrl, np.concatenate(start or g.post_impact_state()))
+    except SimulationError as exc:
+        return {"exists": False, "message": str(exc), "controller": about}
+    st = fp["record"]
+    return {
+        "exists": True,
+        "controller": about,
+        "fixed_point_z": [*st.q_minus, *st.dq_minus],
+        "fixed_point_state": "pre-impact (q-, dq-) [rad, rad/s]",
+        "dq1_minus": float(st.dq1_minus),
+        "step_period": st.period,
+        "step_length": st.step_length,
+        "speed": st.step_length / st.period,
+        "max_torque_motor": st.peak_torque,
+        "eigenvalue_moduli": np.abs(fp["eigenvalues"]).tolist(),
+        "spectral_radius": float(np.abs(fp["eigenvalues"]).max()),
+        "residual": fp["residual"],
+        "iterations": fp["iterations"],
+    }
