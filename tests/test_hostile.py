@@ -474,7 +474,8 @@ def _strict_json(text: str):
 
 
 def test_evaluate_of_infeasible_gait_prints_standard_json(tmp_path):
-    """evaluate of a gait with an infinite cost prints standard JSON: null plus the reason in non_finite."""
+    """evaluate of a gait without a periodic orbit prints standard JSON (any non-finite figure: null plus the reason
+    in non_finite) and says it has no orbit."""
 
     def lean(d):
         d["alpha"][0] = [a - 1.0 for a in d["alpha"][0]]
@@ -484,8 +485,8 @@ def test_evaluate_of_infeasible_gait_prints_standard_json(tmp_path):
     assert p.returncode == 3, p.stderr  # no periodic orbit: the verdict's exit 3 (docs/cli.md)
     assert p.stderr.splitlines()[-1].startswith("walker-mj: verdict: ")
     doc = _strict_json(p.stdout)
-    assert doc["non_finite"], "expected an infinite figure for this gait"
-    for pointer, why in doc["non_finite"].items():
+    assert doc["periodic_orbit_exists"] is False
+    for pointer, why in doc.get("non_finite", {}).items():
         node = doc
         for part in pointer.strip("/").split("/"):
             node = node[int(part)] if isinstance(node, list) else node[part]

@@ -333,12 +333,13 @@ def test_depth_scan_ignores_brackets_in_strings():
 
 def test_evaluate_of_zero_coefficient_gait_is_standard_json(tmp_path):
     """A gait with all Bezier coefficients 0 (it walks nowhere) is evaluated without a traceback (it divided by
-    its zero step length): the cost of transport is null, listed under non_finite."""
+    its zero step length): every non-finite figure is null, listed under non_finite, and no orbit is claimed."""
     path = write_gait(tmp_path / "g.json", lambda d: d.__setitem__("alpha", [[0.0] * len(d["alpha"][0])] * 2))
     p = cli(["evaluate", path], tmp_path)
     assert "Traceback" not in p.stderr and p.returncode in (0, 1, 3), p.stderr
     doc = json.loads(p.stdout)
-    assert doc["non_finite"]["/closed_form_if_invariant/metrics/mechanical_cot"] == "nan"
+    assert doc["periodic_orbit_exists"] is False and doc["non_finite"]
+    assert set(doc["non_finite"].values()) <= {"nan", "+inf", "-inf"}
 
 
 def test_no_writable_numba_cache_falls_back_with_one_warning(tmp_path):

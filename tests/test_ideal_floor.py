@@ -179,14 +179,15 @@ def test_the_full_order_map_refuses_a_step_through_the_floor():
 
 
 def test_evaluate_reports_the_ground_strike(tmp_path, capsys):
-    """`evaluate --simulate 2 --poincare` of such a gait: the simulation is `scuffed` and no orbit is claimed."""
+    """`evaluate --simulate 2 --poincare` of such a gait (on the generic stack): its zero dynamics have no periodic
+    orbit (the swing foot's path under the floor keeps zeta from closing the step), so no orbit is claimed, no
+    simulation is reported ok and the verdict is 3."""
     from walker_mj.cli.main import main
 
     path = tmp_path / "sunk.json"
     path.write_text(json.dumps(sunk_gait(0.0, 1.0).to_dict()))
     assert main(["evaluate", str(path), "--simulate", "2", "--poincare"]) == 3  # the verdict: not a walking gait
     out = json.loads(capsys.readouterr().out)
-    sim = out["full_order_simulation"]
-    assert sim["status"] == "scuffed" and sim["n_steps"] == 0 and "below the floor" in sim["message"]
-    orbit = out["full_order_poincare"]
-    assert orbit["exists"] is False and "below the floor" in orbit["message"]
+    assert out["periodic_orbit_exists"] is False and out["metrics"]["exists"] == 0.0
+    assert out["full_order_simulation"]["status"] != "ok"
+    assert out["full_order_poincare"]["exists"] is False

@@ -212,7 +212,7 @@ def test_cli_bad_inputs_exit_2(tmp_path, capsys):
     bad = tmp_path / "bad.json"
     bad.write_text('{"params": {}}')
     assert main(["evaluate", str(bad)]) == 2
-    assert main(["optimize", "--degree", "3", "--out", str(tmp_path / "g.json")]) == 2
+    assert main(["optimize", "--degree", "2", "--out", str(tmp_path / "g.json")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert all(line.startswith("walker-mj: error:") for line in err[-1:])
     assert "Traceback" not in "\n".join(err)
@@ -233,8 +233,6 @@ def test_cli_optimize_refuses_to_overwrite(tmp_path, capsys):
                 "0.5",
                 "--torque-limit",
                 "40",
-                "--torque-basis",
-                "seed",
                 "--out",
                 str(out),
                 "--force",

@@ -276,7 +276,7 @@ def test_evaluate_reports_the_rabbit_orbit(capsys):
     metrics (1e-6 relative: 401 against 41 nodes)."""
     assert cli_main(["evaluate", "--robot", "rabbit"]) == 0
     out = json.loads(capsys.readouterr().out)
-    zd, design = out["zero_dynamics"], out["design_metrics"]
+    zd, design = out["metrics"], out["design_metrics"]
     assert zd["step_period"] == pytest.approx(design["period"], rel=1e-6)
     assert zd["speed"] == pytest.approx(design["speed"], rel=1e-6)
 

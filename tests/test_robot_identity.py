@@ -237,11 +237,11 @@ def test_evaluate_refuses_a_changed_description(descriptions, capsys):
     rc, out, err = run_cli(["evaluate", "--robot", descriptions["torso24"]], capsys)
     one_error_line(rc, err, "designed for robot 'rabbit'", "--other-robot")
     rc, out, err = run_cli(["evaluate", "--robot", descriptions["torso24"], "--other-robot"], capsys)
-    assert rc == 0, err
+    assert rc in (0, 3), err  # 3: on the heavier torso its design constraints need not hold (the verdict names them)
     doc = json.loads(out)
     assert doc["robot_sha256"] == robot_sha256(CHANGED["torso 24 kg"]) != doc["design_sha256"]
     assert doc["reference_orbit"] == "recomputed for the robot walked"
-    assert abs(doc["zero_dynamics"]["step_period"] / SHIPPED["period"] - 1) > 0.05
+    assert abs(doc["metrics"]["step_period"] / SHIPPED["period"] - 1) > 0.05
 
 
 def test_no_rotor_gait_on_rabbit_is_refused(capsys):

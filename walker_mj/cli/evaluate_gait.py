@@ -118,6 +118,8 @@ def evaluate_to_dict(ev: Evaluation, n_sim: int = 0, poincare: bool = False, bas
         "invariance_defect": defect.to_dict(),
         "invariance_tol": INVARIANCE_TOL,
     }
+    if ev.walker is not None and ev.walker.recorded is None:  # a generic gait file: the metrics it was written with
+        out["design_metrics"] = ev.walker.doc.get("metrics")
     if invariant:
         out.update(closed)
         out["figures_from"] = {"metrics": "hybrid zero dynamics (the gait is impact invariant)"}
