@@ -344,7 +344,8 @@ def test_evaluate_of_zero_coefficient_gait_is_standard_json(tmp_path):
 
 def test_no_writable_numba_cache_falls_back_with_one_warning(tmp_path):
     """Where numba finds no writable cache folder (read-only install, unwritable HOME: simulated by making every
-    numba cache locator fail), the ideal engine walks on the Fortran path with one warning line, not a
+    numba cache locator fail), the ideal engine (the generic stack's: compiled without a cache, or the interpreted
+    law while the seed's impact-aware correction is armed) walks with at most one warning line, not a
     'cannot cache function' traceback; the period agrees with the gait's to 1e-6 s."""
     pytest.importorskip("numba")
     p = py(
@@ -361,7 +362,7 @@ def test_no_writable_numba_cache_falls_back_with_one_warning(tmp_path):
     )
     assert p.returncode == 0 and "Traceback" not in p.stderr, p.stderr
     lines = p.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("walker-mj: warning: numba cannot cache"), lines
+    assert len(lines) <= 1 and all(ln.startswith("walker-mj: warning: numba cannot cache") for ln in lines), lines
     run = json.loads((tmp_path / "run.json").read_text())
     period = walker_mj.load_gait("default").metrics["step_period"]
     assert abs(run["steps"][0]["period"] - period) < 1e-6, (run["steps"][0]["period"], period)

@@ -1,0 +1,138 @@
+"""The seed's walker through the generic gait stack (`evaluate`, `optimize` without --robot), against the closed-form
+oracle (ThreeLinkModel and the closed-form design check) and the public fmincon anchors."""
+
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+
+from walker_mj.cli.evaluate_gait import orbit_metrics
+from walker_mj.cli.main import main
+from walker_mj.gait.gaitfile import Gait, default_gait
+from walker_mj.gait.invariance import invariance_defect as closed_form_defect
+from walker_mj.gait.library import nearest_gait
+from walker_mj.gait.planar_design_check import design_check
+from walker_mj.gait.planar_hzd import PlanarZeroDynamics
+from walker_mj.gait.planar_invariance import invariance_defect
+from walker_mj.gait.planar_seed import seed_hzd
+from walker_mj.gait.seed_design import SEED_PROBLEM, design_seed_walker, problem_of, seed_f_gait
+from walker_mj.gait.virtual_constraints import SEED_F_PUBLISHED, from_seed_f
+from walker_mj.model.three_link import ThreeLinkModel
+
+
+def _broken(gait: Gait, d0: float, d1: float) -> Gait:
+    alpha = np.array(gait.vc.alpha)
+    alpha[0, 0] += d0
+    alpha[1, 1] += d1
+    return dataclasses.replace(gait, vc=dataclasses.replace(gait.vc, alpha=alpha))
+
+
+@pytest.mark.parametrize("d0,d1", [(0.0, 0.0), (1e-3, 0.0), (0.0, -2e-3), (0.02, 0.01)])
+def test_generic_invariance_defect_equals_the_closed_form_oracle(d0, d1):
+    """The generic impact-invariance defect of the default gait's constraints (moved off invariance by d0 on
+    alpha_0 of q2, d1 on alpha_1 of q3) equals the closed form's, component by component, to 1e-10."""
+    g = _broken(default_gait(), d0, d1)
+    ours, oracle = (
+        invariance_defect(seed_hzd(g)).to_dict(),
+        closed_form_defect(ThreeLinkModel(g.params), g.vc).to_dict(),
+    )
+    for key in ("position_rad", "slope", "alpha0_rad", "alpha1_rad"):
+        np.testing.assert_allclose(ours[key], oracle[key], rtol=0, atol=1e-10)
+    assert ours["phase_plus"] == pytest.approx(oracle["phase_plus"], abs=1e-10)
+    assert (ours["worst"] > 1e-6) == (d0 != 0 or d1 != 0)
+
+
+def test_seed_vector_packs_into_the_generic_gait_as_the_closed_form_does():
+    """The seed's eq. 36 vector as a generic gait: alpha (impact invariance on the generic model) and the pre-impact
+    rates equal the closed form's from_seed_f to 1e-12."""
+    g, stated = seed_f_gait(SEED_F_PUBLISHED)
+    vc, stated_cf = from_seed_f(ThreeLinkModel(g.params), SEED_F_PUBLISHED)
+    np.testing.assert_allclose(g.vc.alpha, vc.alpha, rtol=0, atol=1e-12)
+    assert (g.vc.q1_plus, stated) == pytest.approx((vc.q1_plus, stated_cf), abs=1e-12)
+    np.testing.assert_allclose(g.dq_minus, vc.lam(np.array(1.0)) * stated_cf, rtol=1e-12, atol=1e-12)
+
+
+def test_zero_dynamics_figures_equal_the_closed_form_files():
+    """The generic zero dynamics' step of each shipped three-link gait (401 nodes) gives the period, step, delta^2 and
+    the motor and seed-basis cost and peak torque the closed form wrote into the file, to 1e-7 relative."""
+    for g in (default_gait(), nearest_gait(0.4), nearest_gait(1.0)):
+        m = orbit_metrics(PlanarZeroDynamics.build(seed_hzd(g), 401))
+        for key in ("step_period", "step_length", "delta2", "cost_motor", "cost_seed", "max_friction_ratio"):
+            assert m[key] == pytest.approx(g.metrics[key], rel=1e-7), (g.name, key)
+        for key in ("max_torque_motor", "max_torque_seed"):
+            assert m[key] == pytest.approx(g.metrics[key], rel=1e-6), (g.name, key)
+
+
+def test_design_check_names_what_the_closed_form_check_names():
+    """The generic design check of the 1.00 m/s gait finds its torque bound exceeded between the design nodes only
+    (by 0.06 % of 40 N m, as the closed form's check), and the default gait violates nothing."""
+    from walker_mj.gait.constraints import DesignSettings
+    from walker_mj.gait.optimize import design_check as closed_form_check
+
+    for g in (default_gait(), nearest_gait(1.0)):
+        ours = design_check(seed_hzd(g), problem_of(g))
+        oracle = closed_form_check(g, DesignSettings.from_dict(g.extra["design"]["settings"]))
+        assert ours["violations"] == oracle["violations"], g.name
+    assert ours["worst"]["torque"] == pytest.approx(-6.2e-4, rel=0.05)
+
+
+def test_evaluate_default_poincare_spectral_radius_is_delta2(capsys):
+    """`evaluate default --poincare --simulate 2`: the full-order map's fixed point under the seed's gains (3200/320,
+    correction at s = 0.2) is the zero dynamics' orbit (period to 1e-8 relative) and its spectral radius is the zero
+    dynamics' delta^2 to 1e-4 (the transverse eigenvalues vanish at high gain; Westervelt et al. 2007, ch. 6); the
+    generic ideal engine walks it ok at the period."""
+    assert main(["evaluate", "default", "--poincare", "--simulate", "2"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    orbit, m = out["full_order_poincare"], out["metrics"]
+    assert orbit["exists"] and orbit["residual"] < 1e-9
+    assert orbit["step_period"] == pytest.approx(m["step_period"], rel=1e-8)
+    assert orbit["spectral_radius"] == pytest.approx(m["delta2"], abs=1e-4)
+    sim = out["full_order_simulation"]
+    assert sim["status"] == "ok" and sim["step_period"] == pytest.approx(m["step_period"], rel=1e-6)
+
+
+def test_optimize_without_robot_writes_a_walkable_three_link_gait(tmp_path, capsys):
+    """`optimize` without --robot (the generic design, the seed's constraint set) writes a three-link gait file at
+    0.6 m/s within 40 N m that the generic ideal engine walks ok at the file's period (1e-6 relative)."""
+    out = tmp_path / "g.json"
+    assert main(["optimize", "--quiet", "--out", str(out)]) == 0
+    g = Gait.load(out)
+    assert g.metrics["speed"] == pytest.approx(0.6, rel=1e-6) and g.metrics["max_torque"] <= 40 * (1 + 1e-6)
+    assert invariance_defect(seed_hzd(g)).holds()
+    capsys.readouterr()
+    assert (
+        main(
+            ["simulate", "--gait", str(out), "--steps", "2", "--no-plots", "--quiet", "--out", str(tmp_path / "r.json")]
+        )
+        == 0
+    )
+    run = json.loads((tmp_path / "r.json").read_text())
+    assert run["status"] == "ok" and run["steps"][-1]["period"] == pytest.approx(g.metrics["step_period"], rel=1e-6)
+
+
+def test_optimize_refuses_the_seed_torque_basis_in_one_line(capsys):
+    assert main(["optimize", "--torque-basis", "seed"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("walker-mj: error: --torque-basis seed")
+
+
+ANCHORS = [
+    pytest.param(1.0, 37.0, 0.02, 423.3, id="B: 1.0 m/s, |tau| <= 37 N m, 2 cm"),
+    pytest.param(0.5, 40.0, 0.05, 296.0, id="A: 0.5 m/s, |tau| <= 40 N m, 5 cm", marks=pytest.mark.slow),
+]
+
+
+@pytest.mark.parametrize("speed,torque,clearance,anchor", ANCHORS)
+def test_generic_design_beats_the_public_anchors(speed, torque, clearance, anchor):
+    """The generic design of the seed's walker (degree 8, mu 0.6, the seed's constraint set with the clearance named)
+    beats the public fmincon anchors' motor-basis cost (296.0 at >= 0.5 m/s within 40 N m, here at 0.5 m/s; 423.3 at
+    1.0 m/s within 37 N m) within their motor torque bound, at their speed."""
+    problem = dataclasses.replace(
+        SEED_PROBLEM, speed=speed, torque_max=torque, clearance=clearance, mu=0.6, touchdown_vx_max=None,
+        touchdown_vy_max=None,
+    )  # fmt: skip
+    r = design_seed_walker(problem=problem)
+    m = r["fine"]["metrics"]
+    assert r["ok"] and m["cost_per_distance"] < anchor
+    assert m["speed"] == pytest.approx(speed, rel=1e-6) and m["peak_torque"] <= torque * (1 + 1e-4)
