@@ -3,8 +3,8 @@
 
 1. Gait design: the closed-form design (:func:`walker_mj.gait.optimize.optimize_gait`, the default gait's
    settings with the torque bound in the motor basis) against the generic design of ``three_link.json``
-   (:func:`walker_mj.gait.planar_optimize.design`) with the seed's constraint set (:data:`GENERIC`): wall time of
-   each and the cost each reaches (int |tau_motor|^2 dt / step length, both on :data:`COST_GRID` points).
+   (:func:`walker_mj.gait.planar_optimize.design`) with the seed's constraint set (:data:`GENERIC`, what
+   ``walker-mj optimize`` runs): the best wall time of each over ``--repeat`` round-robin runs and the cost each reaches (int |tau_motor|^2 dt / step length, both on :data:`COST_GRID` points).
 2. Ideal engine per step: the default gait walked by the closed-form engine (compiled kernel, sim/kernel.py)
    and, packed as a generic gait (:mod:`walker_mj.gait.planar_seed`), by the generic engine (compiled phase,
    sim/planar_compiled.py), at matched settings (the seed's gains, rtol = atol = 1e-9) and through
@@ -13,7 +13,7 @@
    the period and dq1- of the last step of each.
 
 Prints the provenance (versions, CPU) and the load average.  Usage:
-    .venv/bin/python scripts/bench_onestack.py [--steps 20] [--repeat 3] [--skip-design]
+    .venv/bin/python scripts/bench_onestack.py [--steps 20] [--repeat 3] [--skip-design] [--skip-ideal]
 """
 
 from __future__ import annotations
@@ -36,9 +36,10 @@ from walker_mj.control.gains import DEFAULT_GAINS  # noqa: E402
 from walker_mj.gait.constraints import DesignSettings  # noqa: E402
 from walker_mj.gait.gaitfile import default_gait  # noqa: E402
 from walker_mj.gait.optimize import optimize_gait  # noqa: E402
-from walker_mj.gait.planar_optimize import GaitProblem, design, evaluate  # noqa: E402
+from walker_mj.gait.planar_optimize import design, evaluate  # noqa: E402
 from walker_mj.gait.planar_seed import seed_gait_doc  # noqa: E402
 from walker_mj.gait.robot_gait import robot_gait  # noqa: E402
+from walker_mj.gait.seed_design import SEED_PROBLEM  # noqa: E402
 from walker_mj.model.planar import PlanarModel  # noqa: E402
 from walker_mj.provenance import made_with  # noqa: E402
 from walker_mj.robot import load_robot  # noqa: E402
@@ -50,48 +51,39 @@ MATCHED_TOL = 1e-9
 
 THREE_LINK_JSON = Path(walker_mj.__file__).parent / "data" / "robots" / "three_link.json"
 
-GENERIC = GaitProblem(
-    speed=0.6,
-    torque_max=40.0,
-    mu=0.45,
-    clearance=0.05,
-    degree=8,
-    n_grid=101,
-    touchdown_vx_max=0.5,
-    touchdown_vy_max=0.8,
-    step_time=(0.3, 1.5),
-    constraints="seed",
-    margin=0.0,
-)
-"""The default gait's settings as the generic problem states them: the seed's constraint set and cost, its grid and
-degree, no margins (the seed's design has none); FROST's step-time range widened (inactive), its torso lean kept
-(inactive)."""
+GENERIC = SEED_PROBLEM
+"""The default gait's settings as the generic problem states them (:data:`walker_mj.gait.seed_design.SEED_PROBLEM`,
+what ``walker-mj optimize`` designs without ``--robot``)."""
 
 COST_GRID = 401
 """Phase-grid points on which both optima's costs are compared (the closed form's metrics grid)."""
 
 
-def design_side_by_side() -> None:
+def design_side_by_side(repeat: int) -> None:
+    """Both designs ``repeat`` times round-robin (the best wall time of each: a shared machine's load falls on both
+    alike), their costs on :data:`COST_GRID` points."""
     g = default_gait()
     settings = DesignSettings.from_dict({**g.extra["design"]["settings"], "torque_basis": "motor"})
-    t0 = time.perf_counter()
-    closed = optimize_gait(g.params, settings)
-    t_closed = time.perf_counter() - t0
-    m_closed = closed.gait.metrics
-    t0 = time.perf_counter()
     gen_model = PlanarModel(load_robot(str(THREE_LINK_JSON)))
-    gen = design(gen_model, GENERIC)
-    t_gen = time.perf_counter() - t0
+    t_closed = t_gen = math.inf
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        closed = optimize_gait(g.params, settings)
+        t_closed = min(t_closed, time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        gen = design(gen_model, GENERIC)
+        t_gen = min(t_gen, time.perf_counter() - t0)
+    m_closed = closed.gait.metrics
     m_gen = evaluate(gen_model, dataclasses.replace(GENERIC, n_grid=COST_GRID), gen["x"])["metrics"]
     print(
         f"design, closed form (gait/optimize.py, {settings.grid}-point grid, degree {settings.degree}): "
-        f"{'converged' if closed.success else 'FAILED'} in {t_closed:.2f} s, cost {m_closed['cost']:.4f} "
-        f"N^2 m s, period {m_closed['step_period']:.4f} s, step {m_closed['step_length']:.4f} m"
+        f"{'converged' if closed.success else 'FAILED'} in {t_closed:.2f} s (best of {repeat}), cost "
+        f"{m_closed['cost']:.7f} N^2 m s, period {m_closed['step_period']:.4f} s, step {m_closed['step_length']:.4f} m"
     )
     print(
         f"design, generic (planar_optimize.design, {GENERIC.n_grid}-point grid, degree {GENERIC.degree}): "
-        f"{'converged' if gen['ok'] else 'FAILED'} in {t_gen:.2f} s, cost {m_gen['cost_per_distance']:.4f} "
-        f"N^2 m s, period {m_gen['period']:.4f} s, step {m_gen['step_length']:.4f} m"
+        f"{'converged' if gen['ok'] else 'FAILED'} in {t_gen:.2f} s (best of {repeat}), cost "
+        f"{m_gen['cost_per_distance']:.7f} N^2 m s, period {m_gen['period']:.4f} s, step {m_gen['step_length']:.4f} m"
     )
     print(
         f"design: wall time generic / closed form = {t_gen / t_closed:.2f}x; cost generic / closed form - 1 = "
@@ -175,12 +167,14 @@ def main() -> None:
     ap.add_argument("--steps", type=int, default=20)
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--skip-design", action="store_true")
+    ap.add_argument("--skip-ideal", action="store_true")
     args = ap.parse_args()
     print(made_with())
     print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs")
     if not args.skip_design:
-        design_side_by_side()
-    ideal_side_by_side(args.steps, args.repeat)
+        design_side_by_side(args.repeat)
+    if not args.skip_ideal:
+        ideal_side_by_side(args.steps, args.repeat)
     print(f"load average {os.getloadavg()[0]:.1f}")
 
 

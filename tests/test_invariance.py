@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from walker_mj.gait.gaitfile import Gait, default_gait
-from walker_mj.gait.invariance import INVARIANCE_TOL, invariance_defect
 from walker_mj.gait.library import load_library
-from walker_mj.model.three_link import ThreeLinkModel
+from walker_mj.gait.planar_invariance import INVARIANCE_TOL, invariance_defect
+from walker_mj.gait.planar_seed import seed_hzd
 
 
 def _broken(gait: Gait, d_alpha0: float = 0.042, d_alpha1: float = 0.28) -> Gait:
@@ -25,20 +25,20 @@ def _broken(gait: Gait, d_alpha0: float = 0.042, d_alpha1: float = 0.28) -> Gait
 def test_shipped_gaits_are_invariant():
     """Every shipped gait maps its constraint surface into itself to 1e-9 (the optimiser builds it in)."""
     for g in [default_gait(), *load_library()]:
-        assert invariance_defect(ThreeLinkModel(g.params), g.vc).worst < 1e-9
+        assert invariance_defect(seed_hzd(g)).worst < 1e-9
 
 
 def test_non_invariant_gait_is_flagged_with_its_offsets():
     """Moving the torso's alpha_0 and alpha_1 is measured as exactly those defects, above the tolerance."""
     g = _broken(default_gait())
-    d = invariance_defect(ThreeLinkModel(g.params), g.vc)
+    d = invariance_defect(seed_hzd(g))
     assert not d.holds()
     assert d.alpha0[1] == pytest.approx(0.042, abs=1e-9) and abs(d.alpha0[0]) < 1e-9
     assert d.alpha1[1] == pytest.approx(0.28, abs=1e-9) and abs(d.alpha1[0]) < 1e-9
     assert d.position[1] == pytest.approx(0.042, abs=1e-9)
     # a defect of 10x the tolerance is still caught, one of a hundredth is not (the slope defect is ~16x alpha_0's)
-    assert not invariance_defect(ThreeLinkModel(g.params), _broken(default_gait(), 10 * INVARIANCE_TOL, 0).vc).holds()
-    assert invariance_defect(ThreeLinkModel(g.params), _broken(default_gait(), 0.01 * INVARIANCE_TOL, 0).vc).holds()
+    assert not invariance_defect(seed_hzd(_broken(default_gait(), 10 * INVARIANCE_TOL, 0))).holds()
+    assert invariance_defect(seed_hzd(_broken(default_gait(), 0.01 * INVARIANCE_TOL, 0))).holds()
 
 
 @pytest.mark.slow

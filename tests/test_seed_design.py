@@ -10,7 +10,6 @@ import pytest
 from walker_mj.cli.evaluate_gait import orbit_metrics
 from walker_mj.cli.main import main
 from walker_mj.gait.gaitfile import Gait, default_gait
-from walker_mj.gait.invariance import invariance_defect as closed_form_defect
 from walker_mj.gait.library import nearest_gait
 from walker_mj.gait.planar_design_check import design_check
 from walker_mj.gait.planar_hzd import PlanarZeroDynamics
@@ -19,6 +18,24 @@ from walker_mj.gait.planar_seed import seed_hzd
 from walker_mj.gait.seed_design import SEED_PROBLEM, design_seed_walker, problem_of, seed_f_gait
 from walker_mj.gait.virtual_constraints import SEED_F_PUBLISHED, from_seed_f
 from walker_mj.model.three_link import ThreeLinkModel
+
+
+def closed_form_defect(gait: Gait) -> dict:
+    """The oracle: the seed's impact-invariance defect on the closed-form ThreeLinkModel (Westervelt et al. 2007,
+    eq. 6.57): impact the surface's tangent at q1-, compare q+ and dq+/dq1+ with b and db/dq1 at s(q1+), and alpha_0,
+    alpha_1 with the invariant alpha_0 = q+_b, alpha_1 = alpha_0 + (q1- - q1+) / M dq+_b / dq+_1."""
+    vc = gait.vc
+    q_plus, dq_plus, _ = ThreeLinkModel(gait.params).impact(vc.q_minus, vc.lam(np.array(1.0)))
+    b, db, _ = vc.eval_q1(q_plus[0])
+    slope = dq_plus[1:] / dq_plus[0]
+    a1 = q_plus[1:] + vc.dtheta / vc.degree * slope
+    return {
+        "position_rad": np.abs(q_plus[1:] - b),
+        "slope": np.abs(slope - db),
+        "phase_plus": float(vc.phase(q_plus[0])),
+        "alpha0_rad": vc.alpha[:, 0] - q_plus[1:],
+        "alpha1_rad": vc.alpha[:, 1] - a1,
+    }
 
 
 def _broken(gait: Gait, d0: float, d1: float) -> Gait:
@@ -35,7 +52,7 @@ def test_generic_invariance_defect_equals_the_closed_form_oracle(d0, d1):
     g = _broken(default_gait(), d0, d1)
     ours, oracle = (
         invariance_defect(seed_hzd(g)).to_dict(),
-        closed_form_defect(ThreeLinkModel(g.params), g.vc).to_dict(),
+        closed_form_defect(g),
     )
     for key in ("position_rad", "slope", "alpha0_rad", "alpha1_rad"):
         np.testing.assert_allclose(ours[key], oracle[key], rtol=0, atol=1e-10)

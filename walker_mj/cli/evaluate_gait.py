@@ -79,9 +79,19 @@ def orbit_metrics(zd: PlanarZeroDynamics, basis: str = "motor") -> dict:
         "impulse_friction_ratio": float(abs(impulse[0] / impulse[1])),
         "dq1_minus": float(o["dq"][-1][0]),
         "dq1_plus": float(dq_plus[0]),
+        "min_dq1": float(np.abs(o["dq"][:, 0]).min()),
+        "max_torque_per_motor": np.abs(o["tau"]).max(axis=0).tolist(),
+        **_foot_speeds(model, q[-1], o["dq"][-1], q_plus, dq_plus),
     }
     m["cost"], m["max_torque"] = m[f"cost_{basis}"], m[f"max_torque_{basis}"]
     return m
+
+
+def _foot_speeds(model, q_minus, dq_minus, q_plus, dq_plus) -> dict:
+    """The swing foot's velocity at touchdown and the new swing foot's vertical speed at lift-off [m/s]."""
+    v = model.point_velocity("swing_foot", q_minus, dq_minus)
+    lift = model.point_velocity("swing_foot", q_plus, dq_plus)
+    return {"touchdown_vx": float(v[0]), "touchdown_vy": float(v[1]), "liftoff_vy": float(lift[1])}
 
 
 def _zero_dynamics(ev: Evaluation, basis: str) -> tuple[dict, float | None]:
@@ -119,7 +129,9 @@ def evaluate_to_dict(ev: Evaluation, n_sim: int = 0, poincare: bool = False, bas
         "invariance_tol": INVARIANCE_TOL,
     }
     if ev.walker is not None and ev.walker.recorded is None:  # a generic gait file: the metrics it was written with
-        out["design_metrics"] = ev.walker.doc.get("metrics")
+        doc = ev.walker.doc
+        out.update(file=str(ev.walker.path), rotor_inertia_modelled=doc.get("rotor_inertia_modelled"))
+        out["design_metrics"] = doc.get("metrics")
     if invariant:
         out.update(closed)
         out["figures_from"] = {"metrics": "hybrid zero dynamics (the gait is impact invariant)"}
