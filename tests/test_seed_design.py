@@ -7,13 +7,13 @@ import json
 import numpy as np
 import pytest
 
-from walker_mj.cli.evaluate_gait import orbit_metrics
 from walker_mj.cli.main import main
 from walker_mj.gait.gaitfile import Gait, default_gait
 from walker_mj.gait.library import nearest_gait
 from walker_mj.gait.planar_design_check import design_check
 from walker_mj.gait.planar_hzd import PlanarZeroDynamics
 from walker_mj.gait.planar_invariance import invariance_defect
+from walker_mj.gait.planar_metrics import orbit_metrics
 from walker_mj.gait.planar_seed import seed_hzd
 from walker_mj.gait.seed_design import SEED_PROBLEM, design_seed_walker, problem_of, seed_f_gait
 from walker_mj.gait.virtual_constraints import SEED_F_PUBLISHED, from_seed_f
@@ -75,7 +75,8 @@ def test_zero_dynamics_figures_equal_the_closed_form_files():
     the motor and seed-basis cost and peak torque the closed form wrote into the file, to 1e-7 relative."""
     for g in (default_gait(), nearest_gait(0.4), nearest_gait(1.0)):
         m = orbit_metrics(PlanarZeroDynamics.build(seed_hzd(g), 401))
-        for key in ("step_period", "step_length", "delta2", "cost_motor", "cost_seed", "max_friction_ratio"):
+        for key in ("step_period", "step_length", "delta2", "cost_motor", "cost_seed", "max_friction_ratio",
+                    "mechanical_cot", "touchdown_vx", "touchdown_vy", "liftoff_vy", "min_dq1"):  # fmt: skip
             assert m[key] == pytest.approx(g.metrics[key], rel=1e-7), (g.name, key)
         for key in ("max_torque_motor", "max_torque_seed"):
             assert m[key] == pytest.approx(g.metrics[key], rel=1e-6), (g.name, key)
@@ -118,6 +119,8 @@ def test_optimize_without_robot_writes_a_walkable_three_link_gait(tmp_path, caps
     assert g.metrics["speed"] == pytest.approx(0.6, rel=1e-6) and g.metrics["max_torque"] <= 40 * (1 + 1e-6)
     assert invariance_defect(seed_hzd(g)).holds()
     capsys.readouterr()
+    assert main(["evaluate", str(out)]) == 0  # its stored fixed point is its zero dynamics' (periodic as stated)
+    assert json.loads(capsys.readouterr().out)["periodic_as_stated"] is True
     assert (
         main(
             ["simulate", "--gait", str(out), "--steps", "2", "--no-plots", "--quiet", "--out", str(tmp_path / "r.json")]

@@ -16,12 +16,12 @@ import copy
 from dataclasses import asdict, dataclass
 
 import numpy as np
-from scipy.integrate import simpson
 
 from walker_mj.exceptions import SimulationError
 from walker_mj.gait.planar_design_check import design_check
 from walker_mj.gait.planar_hzd import PlanarHZD, PlanarZeroDynamics
 from walker_mj.gait.planar_invariance import INVARIANCE_TOL, invariance_defect
+from walker_mj.gait.planar_metrics import orbit_metrics
 from walker_mj.gait.planar_optimize import GaitProblem
 from walker_mj.gait.robot_gait import ORBIT_GRID, RobotGait
 from walker_mj.provenance import stamp
@@ -43,55 +43,6 @@ class Evaluation:
     walker: RobotGait | None
     name: str
     stated_dq1: float | None = None
-
-
-def orbit_metrics(zd: PlanarZeroDynamics, basis: str = "motor") -> dict:
-    """The zero dynamics' step at its fixed point: the figures of the three-link gait files, any robot (``cost_motor``
-    and ``max_torque_motor`` on the motors, ``cost_seed`` and ``max_torque_seed`` on the actuated coordinates q[1:],
-    the seed's (u2, u3) for its walker; ``cost`` and ``max_torque`` in ``basis``).
-
-    Raises:
-        ValueError: the zero dynamics do not cross the step (no orbit).
-    """
-    hzd, o = zd.hzd, zd.orbit()
-    model, q = hzd.model, zd.q
-    step = float(model.step_advance(q[-1]))
-    per = hzd.dtheta / o["w"]  # dt / ds
-    F, foot = o["force"], model.swing_foot(q)[..., 1]
-    q_plus, dq_plus, impulse = model.impact(q[-1], o["dq"][-1])
-    m = {
-        "exists": 1.0,
-        "step_length": step,
-        "step_period": float(o["period"]),
-        "speed": step / float(o["period"]),
-        "torque_basis": basis,
-        "cost_motor": float(o["cost"]) / step,
-        "cost_seed": float(simpson(np.sum(o["u"] ** 2, axis=-1) * per, x=zd.s)) / step,
-        "max_torque_motor": float(np.abs(o["tau"]).max()),
-        "max_torque_seed": float(np.abs(o["u"]).max()),
-        "delta2": float(zd.delta2),
-        "min_clearance": float(foot.min()),
-        "peak_swing_height": float(foot.max()),
-        "max_friction_ratio": float(np.max(np.abs(F[:, 0] / F[:, 1]))),
-        "min_normal_force": float(F[:, 1].min()),
-        "impulse_x": float(impulse[0]),
-        "impulse_y": float(impulse[1]),
-        "impulse_friction_ratio": float(abs(impulse[0] / impulse[1])),
-        "dq1_minus": float(o["dq"][-1][0]),
-        "dq1_plus": float(dq_plus[0]),
-        "min_dq1": float(np.abs(o["dq"][:, 0]).min()),
-        "max_torque_per_motor": np.abs(o["tau"]).max(axis=0).tolist(),
-        **_foot_speeds(model, q[-1], o["dq"][-1], q_plus, dq_plus),
-    }
-    m["cost"], m["max_torque"] = m[f"cost_{basis}"], m[f"max_torque_{basis}"]
-    return m
-
-
-def _foot_speeds(model, q_minus, dq_minus, q_plus, dq_plus) -> dict:
-    """The swing foot's velocity at touchdown and the new swing foot's vertical speed at lift-off [m/s]."""
-    v = model.point_velocity("swing_foot", q_minus, dq_minus)
-    lift = model.point_velocity("swing_foot", q_plus, dq_plus)
-    return {"touchdown_vx": float(v[0]), "touchdown_vy": float(v[1]), "liftoff_vy": float(lift[1])}
 
 
 def _zero_dynamics(ev: Evaluation, basis: str) -> tuple[dict, float | None]:

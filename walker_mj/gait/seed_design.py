@@ -19,7 +19,8 @@ import numpy as np
 from walker_mj.gait.constraints import DesignSettings
 from walker_mj.gait.gaitfile import Gait
 from walker_mj.gait.planar_hzd import PlanarZeroDynamics, impact_invariant
-from walker_mj.gait.planar_optimize import GaitProblem, design, evaluate, unpack
+from walker_mj.gait.planar_metrics import orbit_metrics
+from walker_mj.gait.planar_optimize import GaitProblem, design, unpack
 from walker_mj.gait.virtual_constraints import VirtualConstraints
 from walker_mj.model.planar import PlanarModel
 from walker_mj.params import WalkerParams
@@ -66,44 +67,21 @@ def as_three_link_gait(
     model: PlanarModel, problem: GaitProblem, x: np.ndarray, params: WalkerParams, name: str, extra: dict
 ) -> Gait:
     """The generic design ``x`` of the seed's walker as a three-link :class:`Gait`: the Bezier coefficients, the
-    phase's ends (theta = q[0]), the orbit's pre-impact state and the metrics, all on :data:`METRICS_GRID` points.
+    phase's ends (theta = q[0]), the orbit's pre-impact state and the metrics
+    (:func:`~walker_mj.gait.planar_metrics.orbit_metrics`), all on :data:`METRICS_GRID` points.
 
     Raises:
         ValueError: the model's phase is not q[0] (legs of more than one link).
     """
-    hzd, zeta_minus = unpack(model, problem, np.asarray(x, float))
+    hzd, _ = unpack(model, problem, np.asarray(x, float))
     if hzd.leg is not None or not np.array_equal(hzd.c, np.eye(model.n)[0]):
         raise ValueError(f"robot '{model.robot.name}': a three-link gait file needs the phase q[0] (legs of one link)")
     zd = PlanarZeroDynamics.build(hzd, METRICS_GRID)
-    orbit = zd.orbit(zeta_minus)
+    orbit = zd.orbit()  # its fixed point (the design's zeta- is the fixed point on the design grid)
     vc = VirtualConstraints(alpha=np.array(hzd.alpha, float), q1_plus=hzd.theta_plus, q1_minus=hzd.theta_minus)
-    fine = evaluate(model, dataclasses.replace(problem, n_grid=METRICS_GRID), x)["metrics"]
-    return Gait(
-        params=params,
-        vc=vc,
-        q_minus=zd.q[-1].copy(),
-        dq_minus=orbit["dq"][-1].copy(),
-        metrics=three_link_metrics(fine),
-        name=name,
-        extra=extra,
-    )
-
-
-def three_link_metrics(m: dict) -> dict:
-    """The generic design's metrics under the three-link gait file's names (the torques are motor torques)."""
-    return {
-        "step_length": m["step_length"],
-        "step_period": m["period"],
-        "speed": m["speed"],
-        "torque_basis": "motor",
-        "cost": m["cost_per_distance"],
-        "cost_motor": m["cost_per_distance"],
-        "cost_per_step": m["cost_per_step"],
-        "delta2": m["delta2"],
-        "max_torque": m["peak_torque"],
-        "max_torque_motor": m["peak_torque"],
-        "min_friction_margin": m["min_friction_margin"],
-    }
+    metrics = orbit_metrics(zd)  # at the fixed point of the METRICS_GRID zero dynamics, as the file's q-, dq-
+    return Gait(params=params, vc=vc, q_minus=zd.q[-1].copy(), dq_minus=orbit["dq"][-1].copy(), metrics=metrics,
+                name=name, extra=extra)  # fmt: skip
 
 
 NO_BOUND = 1e12
