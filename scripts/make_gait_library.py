@@ -10,15 +10,11 @@ Also draws docs/figures/gait_default.png (the default gait along its step) and
 docs/figures/gait_seed.png (the seed's published gait: swing foot under the
 ground, and the full-order run converging away from its stated dq1-).
 
-``--only-over-bound`` redesigns only the shipped gaits that violate
-ROBUST_SETTINGS as they now read (after the torque bound moved to the motor basis:
-0.7 .. 1.0 m/s), warm-started along the speeds from the default speed, and
-rewrites the metrics of the others (motor basis, both bases reported) without
-touching their constraints; their design records keep the basis they were
-designed in.
+The gaits are designed by the generic design of the seed's walker
+(walker_mj.gait.library.design_library: walker_mj.gait.seed_design.SEED_PROBLEM at each speed, the shipped
+gaits' settings) and written as three-link gait files.
 
 Usage: .venv/bin/python scripts/make_gait_library.py [--out DIR] [--figure PNG] [--force] [--figures-only]
-       [--only-over-bound]
 """
 
 from __future__ import annotations
@@ -32,14 +28,8 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def main() -> int:
-    from walker_mj.gait.library import (
-        DEFAULT_SPEED,
-        LIBRARY_SPEEDS,
-        ROBUST_SETTINGS,
-        design_library,
-        dump_table,
-        library_filename,
-    )
+    from walker_mj.gait.library import DEFAULT_SPEED, LIBRARY_SPEEDS, design_library, dump_table, library_filename
+    from walker_mj.gait.seed_design import SEED_PROBLEM
     from walker_mj.util.atomic import check_writable
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -47,11 +37,6 @@ def main() -> int:
     ap.add_argument("--figure", default=str(ROOT / "docs" / "figures" / "gait_library_cost.png"))
     ap.add_argument("--force", action="store_true", help="overwrite existing files")
     ap.add_argument("--figures-only", action="store_true", help="only redraw gait_default.png and gait_seed.png")
-    ap.add_argument(
-        "--only-over-bound",
-        action="store_true",
-        help="redesign only the shipped gaits violating ROBUST_SETTINGS; refresh the others' metrics",
-    )
     args = ap.parse_args()
     fig_dir = Path(args.figure).parent
     if args.figures_only:
@@ -60,22 +45,17 @@ def main() -> int:
         draw_library_figure(load_library(), Path(args.figure))
         draw_gait_figures(fig_dir)
         return 0
-    if args.only_over_bound:
-        redesign_over_bound(Path(args.out))
-        return 0
     out = Path(args.out)
     names = [library_filename(v) for v in LIBRARY_SPEEDS] + ["default.json"]
     for n in names:
         check_writable(out / n, args.force)
-    print(f"designing {len(LIBRARY_SPEEDS)} gaits with {ROBUST_SETTINGS}", file=sys.stderr)
-    lib = design_library(
-        LIBRARY_SPEEDS, settings=ROBUST_SETTINGS, progress=lambda line: print(f"  {line}", file=sys.stderr)
-    )
+    print(f"designing {len(LIBRARY_SPEEDS)} gaits with {SEED_PROBLEM}", file=sys.stderr)
+    lib = design_library(LIBRARY_SPEEDS, progress=lambda line: print(f"  {line}", file=sys.stderr))
     for v, g in lib.items():
         g.save(out / library_filename(v), force=True)
     default = dataclasses.replace(lib[DEFAULT_SPEED], name="default")
     default.extra["description"] = (
-        f"default gait: library gait at {DEFAULT_SPEED} m/s (walker_mj.gait.library.ROBUST_SETTINGS)"
+        f"default gait: library gait at {DEFAULT_SPEED} m/s (walker_mj.gait.seed_design.SEED_PROBLEM)"
     )
     default.save(out / "default.json", force=True)
     print(dump_table(lib.values()))
@@ -113,43 +93,6 @@ def _save(fig, path: Path) -> None:
 
     save_figure(fig, path, dpi=None)
     print(f"wrote {path}", file=sys.stderr)
-
-
-def redesign_over_bound(out: Path) -> None:
-    """Redesign the shipped gaits that violate ROBUST_SETTINGS; refresh the metrics of the rest."""
-    from walker_mj.gait.constraints import DesignSettings, violations
-    from walker_mj.gait.gaitfile import Gait
-    from walker_mj.gait.library import DEFAULT_SPEED, LIBRARY_SPEEDS, ROBUST_SETTINGS, design_library, library_filename
-    from walker_mj.gait.optimize import evaluate_gait
-
-    files = {v: out / library_filename(v) for v in LIBRARY_SPEEDS}
-    files["default"] = out / "default.json"
-    bad = []
-    for key, path in files.items():
-        g = Gait.load(path)
-        own = DesignSettings.from_dict(g.extra["design"]["settings"])
-        st = dataclasses.replace(ROBUST_SETTINGS, speed=own.speed)
-        zd, m = evaluate_gait(g, own)
-        broken = violations(zd, st, g.params.m_total * g.params.g)
-        if broken:
-            if key == "default":
-                raise SystemExit("the default gait violates ROBUST_SETTINGS: rerun without --only-over-bound")
-            bad.append(key)
-            print(f"  {path.name}: violates {', '.join(broken)}: redesign", file=sys.stderr)
-            continue
-        design = dict(g.extra.get("design", {}))
-        design["settings"] = own.to_dict()  # now names the basis it was designed in
-        extra = {**g.extra, "design": design}
-        dataclasses.replace(g, metrics=m, extra=extra).save(path, force=True)
-        print(f"  {path.name}: within the bound; metrics rewritten", file=sys.stderr)
-    if bad:
-        lib = design_library(
-            sorted({DEFAULT_SPEED, *bad}),
-            settings=ROBUST_SETTINGS,
-            progress=lambda line: print(f"  {line}", file=sys.stderr),
-        )
-        for v in bad:
-            lib[v].save(files[v], force=True)
 
 
 def draw_gait_figures(fig_dir: Path) -> None:

@@ -141,7 +141,7 @@ def test_rabbit_design_from_the_cli_reproduces_the_shipped_gait(tmp_path):
 @pytest.mark.parametrize(
     "argv, needle",
     [
-        (["optimize", "--clearance-phase", "0.3"], "--clearance-phase: only with --robot"),
+        (["optimize", "--clearance-phase", "0.3"], "--clearance-phase: only with --constraints frost"),
         (["optimize", "--robot", "rabbit", "--robust"], "--robust: not available with --robot"),
         (["optimize", "--robot", "rabbit", "--clearance-phase", "1.5"], "clearance_phase must be in (0, 1)"),
         (["optimize", "--robot", "rabbit", "--step-time", "0.8", "0.3"], "step_time must be"),

@@ -15,7 +15,7 @@ from walker_mj.gait.planar_hzd import PlanarZeroDynamics
 from walker_mj.gait.planar_invariance import invariance_defect
 from walker_mj.gait.planar_metrics import orbit_metrics
 from walker_mj.gait.planar_seed import seed_hzd
-from walker_mj.gait.seed_design import SEED_PROBLEM, design_seed_walker, problem_of, seed_f_gait
+from walker_mj.gait.seed_design import SEED_PROBLEM, as_three_link_gait, design_seed_walker, problem_of, seed_f_gait
 from walker_mj.gait.virtual_constraints import SEED_F_PUBLISHED, from_seed_f
 from walker_mj.model.three_link import ThreeLinkModel
 
@@ -131,10 +131,18 @@ def test_optimize_without_robot_writes_a_walkable_three_link_gait(tmp_path, caps
     assert run["status"] == "ok" and run["steps"][-1]["period"] == pytest.approx(g.metrics["step_period"], rel=1e-6)
 
 
-def test_optimize_refuses_the_seed_torque_basis_in_one_line(capsys):
-    assert main(["optimize", "--torque-basis", "seed"]) == 2
-    err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and err[0].startswith("walker-mj: error: --torque-basis seed")
+def test_seed_basis_design_reproduces_the_closed_form_default_gait():
+    """The generic design under the default gait's own problem (its closed-form settings: the 40 N m bound and the
+    cost on the seed's (u2, u3)) reaches the closed form's optimum: seed-basis cost to 1e-7, period to 1e-5
+    relative, every coefficient within 1e-3 rad (the optimum is flat along a few directions)."""
+    g = default_gait()
+    problem = problem_of(g)
+    assert problem.torque_basis == "seed" and problem.torque_max == 40.0
+    r = design_seed_walker(problem=problem)
+    new = as_three_link_gait(r["model"], problem, r["x"], g.params, "again", {})
+    assert r["ok"] and new.metrics["cost_seed"] == pytest.approx(g.metrics["cost_seed"], rel=1e-7)
+    assert new.metrics["step_period"] == pytest.approx(g.metrics["step_period"], rel=1e-5)
+    assert np.abs(new.vc.alpha - g.vc.alpha).max() < 1e-3
 
 
 ANCHORS = [

@@ -45,8 +45,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--torque-basis",
         choices=("motor", "seed"),
         default=None,
-        help="basis of the torque bound and of the cost: 'motor' (the two hip motors, "
-        "tau_stance = -(u2+u3), tau_swing = u2; the generic design's, the only one) ('seed' is refused)",
+        help="basis of the torque bound and of the cost: 'motor' (each motor's torque; the seed's walker: "
+        "tau_stance = -(u2+u3), tau_swing = u2; default) or 'seed' (the torques on the actuated coordinates q[1:]: "
+        "the seed's u2, u3)",
     )
     p.add_argument(
         "--degree",

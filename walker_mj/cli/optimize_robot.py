@@ -32,6 +32,7 @@ from walker_mj.robot.description import three_link_description
 PROBLEM_OPTIONS = {
     "speed": "speed",
     "torque_limit": "torque_max",
+    "torque_basis": "torque_basis",
     "degree": "degree",
     "clearance": "clearance",
     "clearance_phase": "clearance_phase",
@@ -44,33 +45,21 @@ PROBLEM_OPTIONS = {
 """Command-line option -> :class:`~walker_mj.gait.planar_optimize.GaitProblem` field."""
 
 
-THREE_LINK_REFUSED = {
-    "torque_basis": (
-        "seed",
-        "--torque-basis seed: the generic design bounds and costs the motor torques (tau_stance = -(u2+u3), "
-        "tau_swing = u2); give the bound in the motor basis",
-    ),
-}
-"""``optimize`` option values without a meaning on the generic design of the seed's walker: the one line refusing
-each."""
-
-
-def refuse_three_link(args: argparse.Namespace) -> None:
-    """Refuse, in one line, the closed form's options the generic design has no meaning for."""
-    for name, (value, line) in THREE_LINK_REFUSED.items():
-        if getattr(args, name) == value:
-            raise ArgumentError(line)
-
-
 def problem_from_args(args: argparse.Namespace, base: GaitProblem | None = None) -> GaitProblem:
     """The design problem: ``base`` (default: FROST's defaults), changed by the options given."""
     changes = {field: getattr(args, opt) for opt, field in PROBLEM_OPTIONS.items() if getattr(args, opt) is not None}
     if "step_time" in changes:
         changes["step_time"] = tuple(changes["step_time"])
     try:
-        return dataclasses.replace(base or GaitProblem(), **changes)
+        problem = dataclasses.replace(base or GaitProblem(), **changes)
     except ValueError as exc:
         raise ArgumentError(str(exc)) from None
+    if problem.constraints == "seed" and "clearance_phase" in changes:
+        raise ArgumentError(
+            "--clearance-phase: only with --constraints frost (the seed's set bounds the clearance profile past "
+            "mid-stance)"
+        )
+    return problem
 
 
 def _summary(r: dict, robot: str) -> str:
@@ -95,7 +84,6 @@ def run_robot(args: argparse.Namespace) -> int:
             "--params": args.params is not None,
             "--foot-radius": args.foot_radius is not None,
             "--robust": args.robust,
-            "--torque-basis seed (a described robot's bound and cost are on its motors)": args.torque_basis == "seed",
             "--name (the gait's name is its file's stem)": args.name is not None,
             "--other-robot (a design is the given robot's)": getattr(args, "other_robot", False),
         },
@@ -133,7 +121,6 @@ def run_robot(args: argparse.Namespace) -> int:
 
 def run_three_link(args: argparse.Namespace) -> int:
     """Execute ``optimize`` for the seed's walker (no ``--robot``): the generic design, a three-link gait file."""
-    refuse_three_link(args)
     check_output(args.out, args.force)
     params = WalkerParams.from_json(args.params) if args.params else WalkerParams()
     if args.foot_radius is not None:

@@ -1,11 +1,12 @@
 """The shipped gaits: the default gait and a library across walking speeds.
 
 Files live in ``walker_mj/data/gaits/``: ``default.json`` (the gait ``demo`` and
-MuJoCo use) and ``speed_0.40.json`` .. ``speed_1.00.json``.  All were designed by
-:func:`walker_mj.gait.optimize.optimize_gait` with :data:`ROBUST_SETTINGS` (a
-physics engine with soft contacts must be able to walk them: bounded torques,
-friction with margin, gentle touchdown, clearance) and an exact speed.
-``scripts/make_gait_library.py`` regenerates them.
+MuJoCo use) and ``speed_0.40.json`` .. ``speed_1.00.json``, three-link gait files (read through
+:func:`~walker_mj.gait.robot_gait.as_robot_gait` by the generic stack).  They were designed by the closed-form
+design with :data:`ROBUST_SETTINGS` (a physics engine with soft contacts must be able to walk them: bounded torques,
+friction with margin, gentle touchdown, clearance) and an exact speed; :func:`design_library` (what
+``scripts/make_gait_library.py`` runs) designs them with the generic design
+(:mod:`walker_mj.gait.seed_design`, :data:`~walker_mj.gait.seed_design.SEED_PROBLEM`: the same settings).
 """
 
 from __future__ import annotations
@@ -17,6 +18,8 @@ from typing import Callable, Iterable
 from walker_mj.exceptions import GaitError
 from walker_mj.gait.constraints import DesignSettings
 from walker_mj.gait.gaitfile import Gait
+from walker_mj.gait.planar_optimize import GaitProblem
+from walker_mj.gait.seed_design import SEED_PROBLEM, as_three_link_gait, design_seed_walker
 from walker_mj.params import WalkerParams
 
 LIBRARY_SPEEDS = tuple(round(0.4 + 0.1 * k, 2) for k in range(7))
@@ -67,37 +70,29 @@ def nearest_gait(speed: float, folder: str | Path | None = None) -> Gait:
 def design_library(
     speeds: Iterable[float] = LIBRARY_SPEEDS,
     params: WalkerParams | None = None,
-    settings: DesignSettings = ROBUST_SETTINGS,
+    problem: GaitProblem = SEED_PROBLEM,
     progress: Callable[[str], None] | None = None,
 ) -> dict[float, Gait]:
-    """Design one gait per speed, warm-starting each from its neighbour.
-
-    Each speed is also tried from the seed's f0; the cheaper feasible result is kept.
+    """Design one three-link gait per speed with the generic design (``problem`` at each speed).
 
     Raises:
         GaitError: if some speed has no gait meeting every constraint.
     """
-    from walker_mj.gait.optimize import optimize_gait
-
+    params = params or WalkerParams()
     out: dict[float, Gait] = {}
-    x_prev = None
     for v in speeds:
-        st = dataclasses.replace(settings, speed=float(v))
-        cands = [optimize_gait(params, st, maxiter=300)]
-        if x_prev is not None:
-            cands.append(optimize_gait(params, st, x0=x_prev, maxiter=300))
-        good = [c for c in cands if c.success]
-        if not good:
-            raise GaitError(f"no feasible gait at {v:.2f} m/s: {cands[0].message}")
-        best = min(good, key=lambda c: c.gait.metrics["cost"])
-        x_prev = best.x
-        gait = dataclasses.replace(best.gait, name=f"speed-{v:.2f}")
+        p = dataclasses.replace(problem, speed=float(v))
+        r = design_seed_walker(params, p)
+        if not r["ok"]:
+            raise GaitError(f"no feasible gait at {v:.2f} m/s: {r['result'].message}")
+        extra = {"design": {"problem": dataclasses.asdict(p), "x": [float(e) for e in r["x"]]}}
+        gait = as_three_link_gait(r["model"], p, r["x"], params, f"speed-{v:.2f}", extra)
         out[float(v)] = gait
         if progress is not None:
             m = gait.metrics
             progress(
                 f"{v:.2f} m/s: cost {m['cost']:.1f}, |u| <= {m['max_torque']:.1f} N m, "
-                f"delta2 {m['delta2']:.3f}, {best.seconds:.2f} s"
+                f"delta2 {m['delta2']:.3f}, {r['wall_s']:.2f} s"
             )
     return out
 

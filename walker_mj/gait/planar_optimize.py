@@ -22,6 +22,7 @@ import dataclasses
 import time
 
 import numpy as np
+from scipy.integrate import simpson
 from scipy.optimize import minimize
 
 from walker_mj.gait import planar_phase
@@ -32,6 +33,9 @@ from walker_mj.model.planar import PlanarModel
 
 CONSTRAINT_SETS = ("frost", "seed")
 """The constraint sets of :class:`GaitProblem` (``constraints``)."""
+
+TORQUE_BASES = ("motor", "seed")
+"""The bases of :class:`GaitProblem`'s torque bound and cost (``torque_basis``)."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -45,7 +49,10 @@ class GaitProblem:
     clearance_phase: float = 0.5
     """Phase s in (0, 1) of the clearance constraint (FROST: mid-step in time; here in the phase variable)."""
     torque_max: float = 100.0
-    """|tau| bound on each motor's joint torque [N m]."""
+    """|tau| bound on each motor's joint torque [N m] (in ``torque_basis``)."""
+    torque_basis: str = "motor"
+    """Basis of the torque bound and of the cost: ``motor`` (each motor's torque, model.B_motor) or ``seed`` (the
+    torques u on the actuated coordinates q[1:], model.B: the seed's (u2, u3) for its walker)."""
     step_time: tuple[float, float] = (0.25, 0.75)
     """Step duration range [s]."""
     mu: float = 0.6
@@ -78,6 +85,8 @@ class GaitProblem:
             raise ValueError(f"n_grid must be odd and >= 3, got {self.n_grid!r}")
         if self.degree < 3:
             raise ValueError(f"degree must be >= 3, got {self.degree!r}")
+        if self.torque_basis not in TORQUE_BASES:
+            raise ValueError(f"torque_basis must be one of {', '.join(TORQUE_BASES)}, got {self.torque_basis!r}")
         if self.constraints not in CONSTRAINT_SETS:
             raise ValueError(f"constraints must be one of {', '.join(CONSTRAINT_SETS)}, got {self.constraints!r}")
         lo, hi = self.step_time
@@ -157,7 +166,8 @@ def evaluate(model: PlanarModel, problem: GaitProblem, x: np.ndarray) -> dict:
     cols, lower, upper = joint_limits(model)
     angles = model.motor_angles(q)[..., cols]  # the limited joints, both legs (RABBIT: the two knees)
     lo, hi = np.isfinite(lower), np.isfinite(upper)
-    F, tau, tmax, mu = orb["force"], orb["tau"], problem.torque_max, problem.mu
+    F, tmax, mu = orb["force"], problem.torque_max, problem.mu
+    tau, cost = _torques_and_cost(hzd, zd, orb, problem.torque_basis)
     flat = tau.shape[:-2] + (-1,)
     dqe, F2 = model.impact_extended(q_minus, dq_minus)
     lift = model.point_velocity("swing_foot", q_minus @ model.RELABEL.T, dqe[..., :n] @ model.RELABEL.T)[..., 1]
@@ -198,13 +208,13 @@ def evaluate(model: PlanarModel, problem: GaitProblem, x: np.ndarray) -> dict:
         *_touchdown_rows(model, problem, q_minus, dq_minus),
     ]
     ineq = np.concatenate([rows for _, rows in parts], axis=-1)
-    out = {"cost": orb["cost"] / step if seed else orb["cost"], "eq": eq, "ineq": ineq, "hzd": hzd}
+    out = {"cost": cost / step if seed else cost, "eq": eq, "ineq": ineq, "hzd": hzd}
     out["ineq_names"] = [name for name, rows in parts for _ in range(np.shape(rows)[-1])]
     if np.ndim(x) == 1 and not np.iscomplexobj(x):
         step = float(step)
         out["metrics"] = {
-            "cost_per_step": orb["cost"],
-            "cost_per_distance": orb["cost"] / step if step > 0 else np.inf,
+            "cost_per_step": cost,
+            "cost_per_distance": cost / step if step > 0 else np.inf,
             "period": T,
             "step_length": step,
             "speed": step / T,
@@ -219,6 +229,14 @@ def evaluate(model: PlanarModel, problem: GaitProblem, x: np.ndarray) -> dict:
         if knees is not None:  # legs of two links: the knees' range (the RABBIT files' metrics)
             out["metrics"].update(max_knee=float(knees.max()), min_knee=float(knees.min()))
     return out
+
+
+def _torques_and_cost(hzd: PlanarHZD, zd: PlanarZeroDynamics, orb: dict, basis: str):
+    """(the torques the bound holds, (..., G, n - 1); int |torque|^2 dt over the step) in ``basis``."""
+    if basis == "motor":
+        return orb["tau"], orb["cost"]
+    u = orb["u"]
+    return u, np.asarray(hzd.dtheta) * simpson(np.sum(u**2, axis=-1) / orb["w"], x=zd.s)
 
 
 def _seed_rows(model: PlanarModel, problem: GaitProblem, zd: PlanarZeroDynamics, orb: dict, eq, lift, descend):

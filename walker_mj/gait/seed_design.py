@@ -79,7 +79,9 @@ def as_three_link_gait(
     zd = PlanarZeroDynamics.build(hzd, METRICS_GRID)
     orbit = zd.orbit()  # its fixed point (the design's zeta- is the fixed point on the design grid)
     vc = VirtualConstraints(alpha=np.array(hzd.alpha, float), q1_plus=hzd.theta_plus, q1_minus=hzd.theta_minus)
-    metrics = orbit_metrics(zd)  # at the fixed point of the METRICS_GRID zero dynamics, as the file's q-, dq-
+    metrics = orbit_metrics(
+        zd, problem.torque_basis
+    )  # at the fixed point of the METRICS_GRID zero dynamics, as the file's q-, dq-
     return Gait(params=params, vc=vc, q_minus=zd.q[-1].copy(), dq_minus=orbit["dq"][-1].copy(), metrics=metrics,
                 name=name, extra=extra)  # fmt: skip
 
@@ -92,7 +94,7 @@ def problem_of(gait: Gait) -> GaitProblem:
     """The generic problem a three-link gait file states its design under: a generic design's ``problem``
     (``walker-mj optimize``), else the closed form's ``settings`` (default: :class:`DesignSettings`' defaults, as the
     closed form checked a gait without them) on :data:`SEED_PROBLEM`: their speed (None: free, NaN, not checked),
-    torque bound (checked on the motors; None: :data:`NO_BOUND`), mu, clearance, touchdown bounds, grid and degree."""
+    torque bound and its basis (None: :data:`NO_BOUND`), mu, clearance, touchdown bounds, grid and degree."""
     design = gait.extra.get("design") if isinstance(gait.extra, dict) else None
     design = design if isinstance(design, dict) else {}
     if isinstance(design.get("problem"), dict):
@@ -103,6 +105,7 @@ def problem_of(gait: Gait) -> GaitProblem:
     speed, torque = st.get("speed"), st.get("torque_limit")
     changes = {
         "degree": gait.vc.degree,
+        "torque_basis": st.get("torque_basis", "motor"),
         "speed": float("nan") if speed is None else float(speed),
         "torque_max": NO_BOUND if torque is None else float(torque),
         **{k: st[k] for k in ("mu", "clearance", "touchdown_vx_max", "touchdown_vy_max") if k in st},
