@@ -268,18 +268,18 @@ def test_gait_default_figure_has_a_legend_for_both_axes(monkeypatch, tmp_path):
 
 
 def test_optimize_log_ends_with_the_summarys_cost(tmp_path, capsys):
-    """optimize's last log line states the cost its summary and gait file state, at the same rounding."""
-    rc = main(["optimize", "--degree", "6", "--maxiter", "15", "--out", str(tmp_path / "g.json")])
+    """optimize's last log line states the cost (both bases) its gait file states, at the same rounding."""
+    rc = main(["optimize", "--out", str(tmp_path / "g.json")])
     err = capsys.readouterr().err
     log = [ln for ln in err.splitlines() if ln.startswith("[optimize] ") and " cost " in ln]
-    last, summary = log[-2], log[-1]
-    assert last.startswith("[optimize] result"), log[-3:]
-    cost_log = re.search(r"cost\s+([0-9.]+)", last).group(1)
-    cost_summary = re.search(r": cost ([0-9.]+)", summary).group(1)
-    assert cost_log == cost_summary, (last, summary)
-    if rc == 0:
-        stored = json.loads((tmp_path / "g.json").read_text())["metrics"]["cost_motor"]
-        assert f"{stored:.3f}" == cost_summary
+    assert rc == 0 and log[-1].startswith("[optimize] result"), log[-3:]
+    stored = json.loads((tmp_path / "g.json").read_text())["metrics"]
+    for key, pattern in (
+        ("cost", r": cost ([0-9.]+)"),
+        ("cost_motor", r"motor ([0-9.]+)"),
+        ("cost_seed", r"seed ([0-9.]+)"),
+    ):
+        assert re.search(pattern, log[-1]).group(1) == f"{stored[key]:.3f}", (key, log[-1])
 
 
 # ---------------------------------------------------------------------- outputs never collide or mix

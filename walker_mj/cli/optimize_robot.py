@@ -23,7 +23,7 @@ from walker_mj.exceptions import ArgumentError
 from walker_mj.gait.planar_gaitfile import save_planar_gait, without_rotors
 from walker_mj.gait.planar_optimize import CHECK_GRID, GaitProblem, design
 from walker_mj.gait.robot_gait import check_walkable
-from walker_mj.gait.seed_design import SEED_PROBLEM, as_three_link_gait
+from walker_mj.gait.seed_design import METRICS_GRID, SEED_PROBLEM, as_three_link_gait
 from walker_mj.model.planar import PlanarModel
 from walker_mj.params import WalkerParams
 from walker_mj.robot import load_robot
@@ -150,6 +150,13 @@ def run_three_link(args: argparse.Namespace) -> int:
         }
     }
     gait = as_three_link_gait(model, problem, r["x"], params, name, extra)
+    m = gait.metrics
+    print(
+        f"[optimize] result: cost {m['cost']:.3f} N^2 m s per m ({problem.torque_basis} basis; motor "
+        f"{m['cost_motor']:.3f}, seed {m['cost_seed']:.3f}), period {m['step_period']:.4f} s, peak torque "
+        f"{m['max_torque']:.2f} N m, as the gait file states them ({METRICS_GRID}-node zero dynamics)",
+        file=sys.stderr,
+    )
     if args.out:
         gait.save(args.out, force=True)
         print(f"[optimize] wrote {args.out}", file=sys.stderr)
