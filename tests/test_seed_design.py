@@ -164,3 +164,15 @@ def test_generic_design_beats_the_public_anchors(speed, torque, clearance, ancho
     m = r["fine"]["metrics"]
     assert r["ok"] and m["cost_per_distance"] < anchor
     assert m["speed"] == pytest.approx(speed, rel=1e-6) and m["peak_torque"] <= torque * (1 + 1e-4)
+
+
+def test_evaluate_rabbit_full_order_map_is_its_zero_dynamics(capsys):
+    """`evaluate --robot rabbit --poincare --simulate 2`, the same code for a described robot: the full-order fixed
+    point under RABBIT's gains (400/40) is its zero dynamics' orbit (period to 1e-8) with spectral radius delta^2
+    (to 1e-6), and its ideal walk is ok."""
+    assert main(["evaluate", "--robot", "rabbit", "--poincare", "--simulate", "2"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    orbit, m = out["full_order_poincare"], out["metrics"]
+    assert orbit["exists"] and orbit["step_period"] == pytest.approx(m["step_period"], rel=1e-8)
+    assert orbit["spectral_radius"] == pytest.approx(m["delta2"], abs=1e-6)
+    assert out["full_order_simulation"]["status"] == "ok" and out["design_metrics"]["period"] > 0
