@@ -95,6 +95,7 @@ def test_design_check_names_what_the_closed_form_check_names():
     assert ours["worst"]["torque"] == pytest.approx(-6.2e-4, rel=0.05)
 
 
+@pytest.mark.slow  # about 10 s: every step of the Jacobian integrates the corrected law (test_evaluate_rabbit_... is fast)
 def test_evaluate_default_poincare_spectral_radius_is_delta2(capsys):
     """`evaluate default --poincare --simulate 2`: the full-order map's fixed point under the seed's gains (3200/320,
     correction at s = 0.2) is the zero dynamics' orbit (period to 1e-8 relative) and its spectral radius is the zero
@@ -146,7 +147,7 @@ def test_seed_basis_design_reproduces_the_closed_form_default_gait():
 
 
 ANCHORS = [
-    pytest.param(1.0, 37.0, 0.02, 423.3, id="B: 1.0 m/s, |tau| <= 37 N m, 2 cm"),
+    pytest.param(1.0, 37.0, 0.02, 423.3, id="B: 1.0 m/s, |tau| <= 37 N m, 2 cm", marks=pytest.mark.slow),
     pytest.param(0.5, 40.0, 0.05, 296.0, id="A: 0.5 m/s, |tau| <= 40 N m, 5 cm", marks=pytest.mark.slow),
 ]
 
