@@ -90,11 +90,12 @@ def test_the_plugin_engine_and_controller_walk_mujocos_records_bit_for_bit(site,
 
 
 def test_the_plugin_sweep_kind_runs(site, tmp_path):
-    """``walker-mj sweep leg_mass`` walks its cases (the plant's leg mass scaled) and writes its files."""
+    """``walker-mj sweep leg_mass`` walks its cases (the plant's description's leg[0].mass scaled) and writes its files."""
     r = cli(["sweep", "leg_mass", "--n", "2", "--steps", "1", "--jobs", "1", "--out", "sw"], site, tmp_path)
     assert r.returncode == 0, r.stderr
     doc = json.loads((tmp_path / "sw" / "sweep_leg_mass.json").read_text())
-    assert [run["inputs"]["plant"]["m"] for run in doc["runs"]] == pytest.approx([0.8, 1.2], abs=1e-12)
+    assert [run["inputs"]["plant"]["leg[0].mass"] for run in doc["runs"]] == pytest.approx([0.8, 1.2], abs=1e-12)
+    assert all(run["status"] != "error" for run in doc["runs"]), doc["runs"]
     assert (tmp_path / "sw" / "sweep_leg_mass.png").stat().st_size > 0
 
 

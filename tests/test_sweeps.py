@@ -12,8 +12,9 @@ from walker_mj.exceptions import WalkerError
 from walker_mj.gait.gaitfile import default_gait
 from walker_mj.robust import sweeps
 from walker_mj.robust.basin import BasinSpec, basin_point, perturbed_state, run_basin
-from walker_mj.robust.sweeps import KINDS, SweepSpec, make_cases, run_sweep, setup_case, summarise
-from walker_mj.sim.mujoco_sim import run_mujoco
+from walker_mj.gait.robot_gait import as_robot_gait
+from walker_mj.robust.sweeps import KINDS, SweepSpec, for_gait, make_cases, run_sweep, setup_case, summarise
+from walker_mj.sim.mujoco_sim import run_mujoco  # the closed-form oracle of the push test
 
 
 @pytest.fixture(scope="module")
@@ -28,23 +29,51 @@ def tiny(kind):
 
 
 # ---------------------------------------------------------------------- the perturbations
-def test_slope_tilts_gravity_keeping_its_magnitude(gait):
+def _spied(gait, case, spy, monkeypatch):
+    """Walk ``case`` on the generic stack with ``spy(walker, n, s)`` called every control period after the case's own
+    hook; returns (run, controller)."""
+    real = sweeps.case_hooks
+
+    def with_spy(case, robot):
+        hooks = real(case, robot)
+        inner = hooks.get("hook")
+
+        def hook(w, n, s):
+            if inner is not None:
+                inner(w, n, s)
+            spy(w, n, s)
+
+        hooks["hook"] = hook
+        return hooks
+
+    monkeypatch.setattr(sweeps, "case_hooks", with_spy)
+    run, ctrl, _ = sweeps._walk_generic(gait, case, None)
+    return run, ctrl
+
+
+def test_slope_tilts_gravity_keeping_its_magnitude(gait, monkeypatch):
     """A slope of a degrees uphill gives gravity g (-sin a, 0, -cos a): same |g|, pointing back."""
-    walker, *_ = setup_case(gait, {"n_steps": 1, "slope_deg": 3.0})
-    g = np.array(walker.model.opt.gravity)
-    a = math.radians(3.0)
+    seen = []
+    _spied(
+        gait, {"n_steps": 1, "slope_deg": 3.0}, lambda w, n, s: seen.append(np.array(w.model.opt.gravity)), monkeypatch
+    )
+    g, a = seen[0], math.radians(3.0)
     assert np.allclose(g, gait.params.g * np.array([-math.sin(a), 0.0, -math.cos(a)]), atol=1e-12)
     assert abs(np.linalg.norm(g) - gait.params.g) < 1e-12
 
 
-def test_mismatch_changes_the_plant_not_the_controller(gait):
-    """Plant scale factors change MuJoCo's masses and lengths; the controller keeps the nominal model."""
-    walker, _, ctrl, _ = setup_case(gait, {"n_steps": 1, "plant": {"m_torso": 1.2, "r": 0.9}})
-    m = walker.model
-    tm = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "torso_mass")
-    assert abs(m.body_mass[tm] - 1.2 * gait.params.m_torso) < 1e-9
-    assert abs(walker.r - 0.9 * gait.params.r) < 1e-12
-    assert ctrl.model.params == gait.params
+def test_mismatch_changes_the_plant_not_the_controller(gait, monkeypatch):
+    """Description scale factors change MuJoCo's torso mass and leg length; the controller keeps the nominal model."""
+    seen = []
+    case = {"n_steps": 1, "plant": {"torso.mass": 1.2, "leg[0].length": 0.9}}
+    _, ctrl = _spied(gait, case, lambda w, n, s: seen.append(w), monkeypatch)
+    m = seen[0].model
+    torso = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "torso")
+    foot = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, "foot_0_site")
+    nominal = as_robot_gait(gait).plant
+    assert abs(m.body_mass[torso] - 1.2 * nominal.torso.mass) < 1e-9
+    assert abs(-m.site_pos[foot][2] - 0.9 * nominal.leg[0].length) < 1e-9
+    assert ctrl.hzd.model.robot == nominal
 
 
 def test_noise_is_seeded_zero_mean_with_the_requested_std():
@@ -59,43 +88,58 @@ def test_noise_is_seeded_zero_mean_with_the_requested_std():
     assert np.all(np.abs(xa.mean(axis=0)) < 4 * np.array([0.01] * 3 + [0.2] * 3) / math.sqrt(4000))
 
 
-def test_torque_limit_caps_the_motor_torques(gait):
+def test_torque_limit_caps_the_motor_torques(gait, monkeypatch):
     """With a limit L below the gait's peak torque, MuJoCo's motor torques never exceed L (and reach it)."""
     limit = 20.0
-    walker, opt, ctrl, _ = setup_case(gait, {"n_steps": 1, "torque_limit": limit})
     seen = []
-    run_mujoco(
-        walker,
-        ctrl,
-        *gait.post_impact_state(),
-        1,
-        opt,
-        hook=lambda w, n, s: seen.append(np.abs(w.data.actuator_force).max()),
+    _spied(
+        gait,
+        {"n_steps": 1, "torque_limit": limit},
+        lambda w, n, s: seen.append(np.abs(w.data.actuator_force).max()),
+        monkeypatch,
     )
     seen = np.array(seen[1:])  # actuator forces of the previous control period
     assert seen.max() <= limit + 1e-9
     assert seen.max() > 0.99 * limit
 
 
-def test_push_is_applied_once_at_the_requested_step_and_phase(gait):
-    """The push force acts for one control period, in step k, once the phase reaches s, with F dt = P."""
-    walker, opt, ctrl, hooks = setup_case(gait, {"n_steps": 3, "push": {"step": 1, "phase": 0.4, "impulse": 3.0}})
-    push = hooks["hook"]
-    body = mujoco.mj_name2id(walker.model, mujoco.mjtObj.mjOBJ_BODY, push.body)
+def test_push_is_applied_once_at_the_requested_step_and_phase(gait, monkeypatch):
+    """The push force acts for one control period, in step k, once the phase reaches s, with F dt = P, and its moment
+    about the torso's centre of mass is that of a force at the torso's top (torso.length from the hip)."""
     log = []
 
     def spy(w, n, s):
-        push(w, n, s)
-        log.append((n, s, float(w.data.xfrc_applied[body, 0])))
+        body = mujoco.mj_name2id(w.model, mujoco.mjtObj.mjOBJ_BODY, "torso")
+        f = w.data.xfrc_applied[body].copy()
+        top = w.data.xpos[body] + w.data.xmat[body].reshape(3, 3)[:, 2] * as_robot_gait(gait).plant.torso.length
+        log.append((n, s, f, top - w.data.xipos[body], w.control_dt))
 
-    run_mujoco(walker, ctrl, *gait.post_impact_state(), 3, opt, hook=spy)
-    on = [(n, s, f) for n, s, f in log if f != 0.0]
+    _spied(gait, {"n_steps": 3, "push": {"step": 1, "phase": 0.4, "impulse": 3.0}}, spy, monkeypatch)
+    on = [row for row in log if row[2][0] != 0.0]
     assert len(on) == 1
-    n, s, f = on[0]
+    n, s, f, arm, dt = on[0]
     assert n == 1 and s >= 0.4
-    assert abs(f * walker.control_dt - 3.0) < 1e-12
-    earlier = [s2 for n2, s2, _ in log if n2 == 1 and s2 < s]
+    assert abs(f[0] * dt - 3.0) < 1e-12 and f[1] == f[2] == 0.0
+    assert np.allclose(f[3:], np.cross(arm, f[:3]), rtol=1e-9, atol=1e-9) and abs(f[4]) > 0.1 * abs(f[0])
+    earlier = [row[1] for row in log if row[0] == 1 and row[1] < s]
     assert earlier and max(earlier) < 0.4  # the first period past the phase
+
+
+def test_the_push_at_the_torso_top_is_the_seeds_push_on_its_torso_mass(gait):
+    """The seed's walker on the generic stack pushed +-4 N s at mid-step 2 on its torso's top walks the closed form's
+    push on its torso point mass (the oracle: the shipped MJCF, setup_case): every period equal to the 0.2 ms
+    timestep, dq1- of the pushed step within 1e-4 (measured 3e-6); a push on the torso's centre of mass instead moves
+    the pushed step's period by more than 1 % (measured +1.6 % / -2.8 %)."""
+    for impulse in (4.0, -4.0):
+        case = {"n_steps": 4, "torque_limit": 80.0, "push": {"step": 2, "phase": 0.5, "impulse": impulse}}
+        walker, opt, ctrl, hooks = setup_case(gait, case)
+        closed = run_mujoco(walker, ctrl, *gait.post_impact_state(), 4, opt, **hooks)
+        top = sweeps.walk_mujoco(gait, case)
+        com = sweeps.walk_mujoco(gait, dict(case, push=dict(case["push"], at="com")))
+        assert top.n_steps == closed.n_steps == com.n_steps == 4
+        assert np.allclose([s.period for s in top.steps], [s.period for s in closed.steps], atol=1e-4 * 0.5)
+        assert abs(top.steps[2].dq1_minus / closed.steps[2].dq1_minus - 1) < 1e-4
+        assert abs(com.steps[2].period / closed.steps[2].period - 1) > 0.01
 
 
 def test_large_backward_push_is_not_survived_but_none_is(gait):
@@ -138,7 +182,7 @@ def test_tiny_sweep_of_each_kind_writes_json_and_png(kind, gait, tmp_path, capsy
     doc = run_sweep(kind, gait, tiny(kind), jobs=1, out=tmp_path, progress=False)
     data = json.loads((tmp_path / f"sweep_{kind}.json").read_text())
     assert data == json.loads(json.dumps(doc))
-    assert data["n_runs"] == len(make_cases(kind, tiny(kind))) == len(data["runs"]) > 0
+    assert data["n_runs"] == len(make_cases(kind, for_gait(tiny(kind), gait))) == len(data["runs"]) > 0
     for r in data["runs"]:
         assert {"inputs", "status", "steps", "message"} <= set(r)
         assert 0 <= r["steps"] <= r["inputs"]["n_steps"]
@@ -187,12 +231,16 @@ def test_refuses_existing_output_without_force(gait, tmp_path):
 
 # ---------------------------------------------------------------------- basin
 def test_basin_nominal_point_converges_and_a_large_slow_down_falls(gait):
-    """The unperturbed post-impact state is on the orbit (converges); slowing dq1+ by 0.6 rad/s falls back."""
-    ref = list(np.r_[gait.q_minus[[0, 2]], gait.dq_minus])
+    """The unperturbed post-impact state is on the orbit (converges, its stance force inside MuJoCo's friction cone of
+    1); slowing dq1+ by 0.6 rad/s makes the ideal walk's unarmed swing foot dip more than 5 mm into the floor in its
+    first step (scuffed, as MuJoCo's), and its pinned foot would slip; without the scuff check it walks on."""
+    ref = list(np.r_[gait.q_minus, gait.dq_minus])
     r = basin_point(gait, "ideal", 0.0, 0.0, 2, ref, 0.02)
-    assert r["converged"] and r["final_error"] < 1e-5
+    assert r["converged"] and r["final_error"] < 1e-5 and r["contact_violation"] == ""
     r = basin_point(gait, "ideal", 0.6, 0.0, 2, ref, 0.02)
-    assert not r["converged"] and r["status"] != "ok"
+    assert not r["converged"] and r["status"] == "scuffed" and r["steps"] == 0
+    assert r["contact_violation"].startswith("slip")
+    assert basin_point(gait, "ideal", 0.6, 0.0, 1, ref, 0.02, scuff_depth=None)["status"] != "scuffed"
 
 
 def test_perturbed_state_moves_only_the_requested_coordinates(gait):
@@ -272,17 +320,16 @@ def test_a_registered_sweep_kind_runs_through_the_driver_unchanged(gait, tmp_pat
 
 
 def test_the_generic_stack_walks_a_three_link_mismatch_as_the_closed_form(gait):
-    """The seed's walker on the generic stack (``as_robot_gait``: its description's MJCF) with the leg 5 % longer and
-    its mass 10 % lighter walks the closed form's ``{"r": 1.05, "m": 0.9}`` (the shipped MJCF scaled): the mean
-    period of steps 2-8 within 0.1 % (measured -0.04 %), while the mismatch itself moves it by more than 0.5 % (measured
-    +0.7 %).  Impact-aware outputs off in both: the generic stack does not have them yet, and a case that needs them
-    falls back to the closed form (``closed_form_reason``)."""
-    base = {"n_steps": 8, "torque_limit": 80.0, "controller_options": {"correction_phase": None}}
-    assert sweeps.closed_form_reason(gait, base) == "" and sweeps.closed_form_reason(gait, {}) != ""
+    """The seed's walker on the generic stack (``as_robot_gait``: its description's MJCF, impact-aware outputs on) with
+    the leg 5 % longer and its mass 10 % lighter walks the closed form's ``{"r": 1.05, "m": 0.9}`` (the oracle: the
+    shipped MJCF scaled, setup_case): the mean period of steps 2-8 within 0.1 %, while the mismatch itself moves it
+    by more than 0.5 % (measured +0.7 % before the impact-aware outputs reached the generic stack)."""
+    base = {"n_steps": 8, "torque_limit": 80.0}
     generic = sweeps.walk_mujoco(gait, dict(base, plant={"leg[0].length": 1.05, "leg[0].mass": 0.9}))
-    closed, _, _ = sweeps._walk_closed_form(gait, dict(base, plant={"r": 1.05, "m": 0.9}), None)
+    walker, opt, ctrl, hooks = setup_case(gait, dict(base, plant={"r": 1.05, "m": 0.9}))
+    closed = run_mujoco(walker, ctrl, *gait.post_impact_state(), 8, opt, **hooks)
     nominal = sweeps.walk_mujoco(gait, base)
-    assert generic.status == closed.status == nominal.status == "ok"
+    assert generic.status == closed.status == nominal.status == "ok", (generic.message, closed.message)
     pg, pc, pn = (np.mean([s.period for s in r.steps[1:]]) for r in (generic, closed, nominal))
     assert abs(pg / pc - 1) <= 1e-3
     assert abs(pc / pn - 1) > 5e-3

@@ -5,8 +5,8 @@
   :class:`~walker_mj.sim.mujoco_plant.MujocoPlant` with its accelerator turned off;
 * controller ``critical``: the gait's feedback-linearising HZD law with critically damped outputs,
   kd = 2 sqrt(kp) at the given kp;
-* sweep kind ``leg_mass``: the plant's leg mass m scaled by 0.8 .. 1.2 while the controller keeps the
-  nominal model;
+* sweep kind ``leg_mass``: the plant's hip-side leg link's mass (``leg[0].mass``, the description's field: the
+  three-link walker's leg, RABBIT's femur) scaled by 0.8 .. 1.2 while the controller keeps the nominal model;
 * robot ``rabbit_light``: RABBIT with a 10 kg torso (12 kg shipped), a description built in Python.
 """
 
@@ -51,14 +51,18 @@ def critical(gait, gains, torque_limit, **options):
     return gait.controller(Gains(gains.kp, 2.0 * math.sqrt(gains.kp)), torque_limit=torque_limit, kind="fl", **options)
 
 
+LEG = "leg[0].mass"
+"""The description field scaled (:func:`walker_mj.robust.sweeps.plant_fields`)."""
+
+
 def _cases(spec):
     n = spec.n or 5
     scales = [0.8 + 0.4 * i / (n - 1) for i in range(n)] if n > 1 else [1.0]
-    return [{"n_steps": spec.steps or 10, "plant": {"m": round(s, 12)}} for s in scales]
+    return [{"n_steps": spec.steps or 10, "plant": {LEG: round(s, 12)}} for s in scales]
 
 
 def _summary(runs, ok):
-    walked = [r["inputs"]["plant"]["m"] for r in runs if ok(r)]
+    walked = [r["inputs"]["plant"][LEG] for r in runs if ok(r)]
     return {"n_ok": len(walked), "n_runs": len(runs), "leg_mass_scales_walked": walked}
 
 
@@ -69,7 +73,7 @@ def _lines(summary):
 
 def _plot(plt, runs):
     fig, ax = plt.subplots(figsize=(5.6, 3.4), layout="constrained")
-    ax.plot([r["inputs"]["plant"]["m"] for r in runs], [r["steps"] for r in runs], "o-")
+    ax.plot([r["inputs"]["plant"][LEG] for r in runs], [r["steps"] for r in runs], "o-")
     ax.set_xlabel("leg mass / nominal")
     ax.set_ylabel("steps walked")
     return fig

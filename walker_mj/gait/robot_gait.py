@@ -226,6 +226,10 @@ class RobotGait:
         """The analytic model the gait was designed on (the controller's and the ideal engine's)."""
         return self.hzd.model
 
+    file_metrics: dict = {}
+    """A three-link file's own ``metrics`` as it records them, unchecked (set by :func:`as_robot_gait`; e.g. the design
+    peak motor torque the sweeps size their motor limit by, :func:`walker_mj.robust.sweeps.design_peak`)."""
+
     recorded: tuple | None = None
     """A three-link file's own pre-impact state and figures (q-, dq-, step_period), set by :func:`as_robot_gait`: its
     walks start there and its orbit is judged against what the file claims (None: the orbit recomputed)."""
@@ -381,6 +385,7 @@ def as_robot_gait(gait) -> RobotGait:
         ) from None
     metrics = gait.metrics if isinstance(gait.metrics, dict) else {}
     g.recorded = (np.array(gait.q_minus, float), np.array(gait.dq_minus, float), metrics.get("step_period"))
+    g.file_metrics = dict(metrics)
     return g
 
 

@@ -17,15 +17,16 @@ control).  Both orbits are locally exponentially stable, so a run that reaches
 ``tol`` stays there; a run is stopped early once it does (``steps`` counts the
 steps actually simulated).
 
-Any gait is walked on the generic stack (:func:`~walker_mj.gait.robot_gait.as_robot_gait`, every engine through
-the registry), for a robot of any layout: ``d_rate`` on the stance shin's rate dq[0]+, ``d_torso`` on the torso's
-q[-1]+, and the section is the whole pre-impact state (q-, dq-).  There the ideal walk is not stopped at a scuff of
-the unarmed swing foot or a stance force outside the friction cone (the generic ideal engine checks the impact's
-impulse and early touchdowns only: ``contact_violation`` is None, not checked).  The one fallback is
-:func:`walker_mj.robust.sweeps.closed_form_reason`: a three-link gait that needs arc feet or impact-aware outputs
-(every committed three-link basin) is walked as above by the closed-form stack, its ideal walk checked for scuffs
-and the contact cone, on the section z.  Other registered engines (an installed plugin's, one whose runner takes
-``start=``) walk at their own settings, their orbit a settled unperturbed walk's.
+Every gait, the seed's walker's included, is walked on the generic stack
+(:func:`~walker_mj.gait.robot_gait.as_robot_gait`, every engine through the registry), for a robot of any layout:
+``d_rate`` on the stance shin's rate dq[0]+, ``d_torso`` on the torso's q[-1]+, and the section is the whole
+pre-impact state (q-, dq-) (for the seed's walker the closed form's z = (q1, q3, dq1, dq2, dq3) plus q2-, which the
+impact surface ties to q1-: |dq2-| is about 2 |dq1-| near the orbit).  The ideal walk is sampled every 5 ms
+(:data:`IDEAL_SAMPLE_DT`) and judged as MuJoCo's is: a run whose unarmed swing foot goes more than ``scuff_depth``
+below the floor ends ``scuffed`` there (the ideal model lets it pass through), and ``contact_violation`` names the
+first sample where the pinned stance foot's force would lift it or leave the friction cone of ``mu`` (MuJoCo's foot
+friction; the walk goes on, as the ideal model's foot stays pinned).  Other registered engines (an installed
+plugin's, one whose runner takes ``start=``) walk at their own settings, their orbit a settled unperturbed walk's.
 """
 
 from __future__ import annotations
@@ -39,31 +40,28 @@ import numpy as np
 
 from walker_mj import engines
 from walker_mj.control.gains import DEFAULT_GAINS
-from walker_mj.engines import build_controller
 from walker_mj.exceptions import WalkerError
-from walker_mj.gait.gaitfile import Gait
 from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.robust.runner import run_tasks
-from walker_mj.robust.sweeps import (
-    closed_form_reason,
-    gait_fingerprint,
-    quiet_mujoco_warnings,
-    walk_mujoco,
-    walked_robot,
-)
+from walker_mj.robust.sweeps import gait_fingerprint, quiet_mujoco_warnings, walk_mujoco, walked_robot
 from walker_mj.provenance import stamp
+from walker_mj.sim.records import ARM_DISTANCE
 from walker_mj.util.atomic import atomic_write_json, check_writable, staged_folder
-from walker_mj.model.three_link import ThreeLinkModel
 
 ENGINES = ("ideal", "mujoco")
 """The engines of a basin by default (``sweep basin --engines`` takes any registered one that takes ``start=``)."""
 
 
-def section(q_minus, dq_minus, full: bool = True) -> np.ndarray:
-    """The pre-impact state the basin measures: all of (q-, dq-) (the generic stack, any layout), or, not ``full``,
-    the closed form's impact-surface coordinates z = (q1, q3, dq1, dq2, dq3) (there q2 is fixed by q1)."""
-    q, dq = np.asarray(q_minus, dtype=float), np.asarray(dq_minus, dtype=float)
-    return np.r_[q, dq] if full else np.array([q[0], q[2], dq[0], dq[1], dq[2]])
+IDEAL_SAMPLE_DT = 0.005
+"""Spacing [s] of the ideal walk's samples on which its scuff and contact checks run."""
+
+IDEAL_SETTINGS = {"rtol": 1e-7, "atol": 1e-8, "sample_dt": IDEAL_SAMPLE_DT}
+"""The ideal engine's settings of a basin point (the closed form's basin tolerances)."""
+
+
+def section(q_minus, dq_minus) -> np.ndarray:
+    """The pre-impact state the basin measures: all of (q-, dq-) (any layout)."""
+    return np.r_[np.asarray(q_minus, dtype=float), np.asarray(dq_minus, dtype=float)]
 
 
 def perturbed_state(gait, d_rate: float, d_torso: float) -> tuple[np.ndarray, np.ndarray]:
@@ -75,8 +73,8 @@ def perturbed_state(gait, d_rate: float, d_torso: float) -> tuple[np.ndarray, np
     return q, dq
 
 
-def _errors(steps, ref: np.ndarray, full: bool = True) -> list[float]:
-    return [float(np.max(np.abs(section(s.q_minus, s.dq_minus, full) - ref))) for s in steps]
+def _errors(steps, ref: np.ndarray) -> list[float]:
+    return [float(np.max(np.abs(section(s.q_minus, s.dq_minus) - ref))) for s in steps]
 
 
 def takes_start(engine: str) -> bool:
@@ -104,36 +102,32 @@ def walk_registered(gait, engine: str, n_steps: int, start=None):
 
 def _walk(gait, engine: str, n_steps: int, start=None, scuff_depth: float | None = 5e-3):
     """A walk of ``engine`` from ``start``: MuJoCo as a sweep case (:func:`~walker_mj.robust.sweeps.walk_mujoco`),
-    the generic ideal engine, or another registered engine."""
+    the generic ideal engine (sampled: :data:`IDEAL_SETTINGS`), or another registered engine."""
     if engine == "mujoco":
         with quiet_mujoco_warnings():
             q0, dq0 = (None, None) if start is None else start
             return walk_mujoco(gait, {"n_steps": n_steps, "scuff_check": scuff_depth is not None}, q0=q0, dq0=dq0)
     if engine == "ideal":
         g = as_robot_gait(gait)
-        return engines.get("ideal").run(g, n_steps, gains=g.default_gains, start=start)
+        return engines.get("ideal").run(g, n_steps, gains=g.default_gains, start=start, settings=IDEAL_SETTINGS)
     return walk_registered(gait, engine, n_steps, start)
 
 
-def _ideal_scuff_time(model, run, depth: float):
-    """Time [s] of the first sample (relative to the run start) where the unarmed swing foot is below -depth."""
-    from walker_mj.sim.records import ARM_DISTANCE
-
-    q = run.traj.get("q")
+def ideal_scuff_time(model, traj: dict, depth: float) -> float | None:
+    """Time [s] of the first sample where the unarmed swing foot (less than ARM_DISTANCE ahead of the stance
+    contact) is more than ``depth`` below the floor; None if none."""
+    q = traj.get("q")
     if q is None or len(q) == 0:
         return None
-    foot = model.swing_foot(q)
-    bad = np.flatnonzero((foot[..., 1] < -depth) & (foot[..., 0] < ARM_DISTANCE))
-    return float(run.traj["t"][bad[0]]) if bad.size else None
+    foot, contact = model.swing_foot(q), model.contact_point(q)
+    bad = np.flatnonzero((foot[:, 1] < -depth) & (foot[:, 0] - contact[:, 0] < ARM_DISTANCE))
+    return float(traj["t"][bad[0]]) if bad.size else None
 
 
-def _ideal_contact_violation(model, run, mu: float) -> str:
-    """First violation of the unilateral, Coulomb stance contact in a sampled ideal run ('' if none).
-
-    The ideal model pins the stance foot; MuJoCo's foot can lift (normal force
-    would be < 0) or slip (|F_x| > mu F_y).
-    """
-    q, dq, u = (run.traj.get(k) for k in ("q", "dq", "u"))
+def ideal_contact_violation(model, traj: dict, mu: float) -> str:
+    """First violation of the unilateral, Coulomb stance contact in a sampled ideal walk ('' if none): the ideal
+    model pins the stance foot; a contact engine's foot would lift (normal force <= 0) or slip (|F_x| > mu F_y)."""
+    q, dq, u = (traj.get(k) for k in ("q", "dq", "u"))
     if q is None or len(q) == 0:
         return ""
     F = model.stance_force(q, dq, model.accel(q, dq, u))
@@ -142,18 +136,39 @@ def _ideal_contact_violation(model, run, mu: float) -> str:
         return ""
     i = bad[0]
     kind = "lift-off" if F[i, 1] <= 0 else "slip"
-    return f"{kind} at t={run.traj['t'][i]:.3f} s (F = {F[i, 0]:.0f}, {F[i, 1]:.0f} N)"
+    return f"{kind} at t={traj['t'][i]:.3f} s (F = {F[i, 0]:.0f}, {F[i, 1]:.0f} N)"
 
 
-def basin_point(gait, engine: str, d_rate: float, d_torso: float, n_steps: int, ref: list, tol: float, **kw) -> dict:
+def basin_point(
+    gait,
+    engine: str,
+    d_rate: float,
+    d_torso: float,
+    n_steps: int,
+    ref: list,
+    tol: float,
+    scuff_depth: float | None = 5e-3,
+    mu: float = 1.0,
+) -> dict:
     """Walk one perturbed start of ``gait`` in ``engine``; returns inputs, status, message, steps, converged,
-    final_error, first_error, contact_violation (None: not checked).  ``kw``: :func:`_closed_form_point`'s
-    ``chunk``, ``scuff_depth``, ``mu`` (the generic point takes ``scuff_depth`` only)."""
-    if closed_form_reason(gait, {}):  # FALLBACK (issue 30): see walker_mj.robust.sweeps.closed_form_reason
-        return _closed_form_point(gait, engine, d_rate, d_torso, n_steps, ref, tol, **kw)
-    run = _walk(gait, engine, n_steps, perturbed_state(gait, d_rate, d_torso), kw.get("scuff_depth", 5e-3))
-    errors = _errors(run.steps, np.asarray(ref))
-    return _point(engine, d_rate, d_torso, run.status, run.message, errors, tol, None)
+    final_error, first_error, contact_violation ('' none; None: not checked, an engine with contacts of its own).
+
+    The ideal walk is checked on its samples (see the module docstring): a scuff deeper than ``scuff_depth`` [m]
+    ends it there (None: not checked), a stance force outside the cone of ``mu`` is named."""
+    run = _walk(gait, engine, n_steps, perturbed_state(gait, d_rate, d_torso), scuff_depth)
+    steps, status, message, contact = run.steps, run.status, run.message, None
+    if engine == "ideal":
+        model = as_robot_gait(gait).model()
+        contact = ideal_contact_violation(model, run.traj, mu)
+        t_scuff = None if scuff_depth is None else ideal_scuff_time(model, run.traj, scuff_depth)
+        if t_scuff is not None:
+            steps = [s for s in run.steps if s.t_touchdown <= t_scuff]
+            status = "scuffed"
+            message = (
+                f"swing foot more than {scuff_depth * 1000:.0f} mm below the floor before the guard is armed "
+                f"(step {len(steps)})"
+            )
+    return _point(engine, d_rate, d_torso, status, message, _errors(steps, np.asarray(ref)), tol, contact)
 
 
 def _point(engine, d_rate, d_torso, status, message, errors, tol, contact) -> dict:
@@ -170,101 +185,16 @@ def _point(engine, d_rate, d_torso, status, message, errors, tol, contact) -> di
     }
 
 
-def _closed_form_point(
-    gait: Gait,
-    engine: str,
-    d_rate: float,
-    d_torso: float,
-    n_steps: int,
-    ref: list,
-    tol: float,
-    chunk: int = 4,
-    scuff_depth: float | None = 5e-3,
-    mu: float = 1.0,
-) -> dict:
-    """FALLBACK (:func:`walker_mj.robust.sweeps.closed_form_reason`): one perturbed start of a three-link gait on
-    the closed-form stack, the errors on the section z.
-
-    The ideal run is simulated ``chunk`` steps at a time (continuing from the
-    last post-impact state) and stopped once the distance to ``ref`` is below
-    ``tol``.  The ideal model lets the swing foot pass through the floor before
-    the impact guard is armed; to judge both engines alike, an ideal run whose
-    unarmed swing foot (sampled every 5 ms) goes more than ``scuff_depth`` [m]
-    below the floor ends ``scuffed`` there, as MuJoCo's does.  The ideal model
-    also pins the stance foot whatever the ground force; ``contact_violation``
-    names the first sample where the force would lift the foot or exceed the
-    friction cone of coefficient ``mu`` (MuJoCo's foot friction is 1).
-    """
-    ref = np.asarray(ref, dtype=float)
-    q0, dq0 = perturbed_state(gait, d_rate, d_torso)
-    errors: list[float] = []
-    status, message = "ok", ""
-    contact = ""
-    if engine == "ideal":
-        from walker_mj.sim.ideal import simulate_ideal
-
-        model = ThreeLinkModel(gait.params)
-        ctrl = build_controller(gait, DEFAULT_GAINS, "fl", None)
-        q, dq = q0, dq0
-        while len(errors) < n_steps:
-            k = min(chunk, n_steps - len(errors))
-            run = simulate_ideal(model, ctrl, q, dq, k, rtol=1e-7, atol=1e-8, sample_dt=0.005)
-            t_scuff = None if scuff_depth is None else _ideal_scuff_time(model, run, scuff_depth)
-            if not contact:
-                contact = _ideal_contact_violation(model, run, mu)
-            if t_scuff is not None:
-                done = [s for s in run.steps if s.t_touchdown <= t_scuff]
-                errors += _errors(done, ref, False)
-                status, message = (
-                    "scuffed",
-                    (
-                        f"swing foot more than {scuff_depth * 1000:.0f} mm below the floor "
-                        f"before the guard is armed (step {len(errors)})"
-                    ),
-                )
-                break
-            errors += _errors(run.steps, ref, False)
-            if run.status != "ok":
-                status, message = run.status, run.message
-                break
-            if errors and errors[-1] <= tol:
-                break
-            last = run.steps[-1]
-            q, dq, _ = model.impact(np.asarray(last.q_minus), np.asarray(last.dq_minus))
-    else:  # MuJoCo (not resumed from a pre-impact state: a contact transient) or another registered engine
-        run = _walk(gait, engine, n_steps, (q0, dq0), scuff_depth)
-        errors = _errors(run.steps, ref, False)
-        status, message = run.status, run.message
-    return _point(engine, d_rate, d_torso, status, message, errors, tol, contact)
-
-
 def reference_orbit(gait, engine: str, n_ref: int = 20) -> list:
-    """The section of the engine's own periodic orbit (ideal: the gait's fixed point; others: a settled walk)."""
-    full = not closed_form_reason(gait, {})  # FALLBACK (issue 30): the closed form's section z
-    if engine == "ideal" and full:
+    """The section of the engine's own periodic orbit (ideal: the gait's designed fixed point; others: a settled
+    unperturbed walk's last step)."""
+    if engine == "ideal":
         g = as_robot_gait(gait)
         return section(g.q_minus, g.dq_minus).tolist()
-    if engine == "ideal":
-        from walker_mj.sim.ideal import simulate_ideal
-
-        model = ThreeLinkModel(gait.params)
-        z = section(gait.q_minus, gait.dq_minus, False)
-        q, dq = gait.post_impact_state()
-        # the stored fixed point, unless one step moves it (a gait stored off its orbit): then settle
-        for n in (1, n_ref):
-            run = simulate_ideal(
-                model, build_controller(gait, DEFAULT_GAINS, "fl", None), q, dq, n, rtol=1e-9, atol=1e-9, sample_dt=0.05
-            )
-            if run.status != "ok":
-                raise WalkerError(f"the unperturbed ideal walk fails ({run.status}: {run.message})")
-            z_next = section(run.steps[-1].q_minus, run.steps[-1].dq_minus, False)
-            if n == 1 and np.max(np.abs(z_next - z)) < 1e-6:
-                return z.tolist()
-        return z_next.tolist()
     run = _walk(gait, engine, n_ref)
     if run.status != "ok":
         raise WalkerError(f"the unperturbed {engine} walk does not walk {n_ref} steps ({run.status}: {run.message})")
-    return section(run.steps[-1].q_minus, run.steps[-1].dq_minus, full).tolist()
+    return section(run.steps[-1].q_minus, run.steps[-1].dq_minus).tolist()
 
 
 @dataclasses.dataclass
@@ -295,7 +225,7 @@ class BasinSpec:
 
 
 def run_basin(
-    gait: Gait,
+    gait,
     spec: BasinSpec | None = None,
     jobs: int = 1,
     executor=None,

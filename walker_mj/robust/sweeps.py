@@ -2,22 +2,22 @@
 
 Every sweep is a list of independent *cases* (plain JSON-able dicts of inputs),
 each walked by :func:`run_case` in MuJoCo under the HZD controller of the gait
-(which always keeps the gait's nominal analytic model).  Any gait is walked on the generic stack
-(:func:`~walker_mj.gait.robot_gait.as_robot_gait`, the registered ``mujoco`` engine on the robot's generated
-MJCF), except where a three-link case needs what that stack does not have yet (:func:`closed_form_reason`, the
-one fallback: arc feet, impact-aware outputs).  A case may hold:
+(which always keeps the gait's nominal analytic model).  Every gait, the seed's walker's included, is walked on the
+generic stack (:func:`~walker_mj.gait.robot_gait.as_robot_gait`, the registered ``mujoco`` engine on the robot's
+generated MJCF, the gait's own controller defaults: the seed's walker's impact-aware outputs).  A case may hold:
 
 * ``n_steps``: steps to walk (the run is a success when all are walked);
 * ``push``: ``{"step": k, "phase": s, "impulse": P}``, a horizontal impulse P
-  [N s] on the torso body (the three-link walker's torso point mass; positive: forward, +x), applied as a constant
-  force ``P / control_dt`` through ``data.xfrc_applied`` during the one control
-  period of step ``k`` in which the gait phase s(q1) first reaches ``phase``;
+  [N s] at the top of the torso (:func:`push_point`: the point ``torso.length`` above the hip along the torso, for
+  every robot; the seed's walker's torso point mass; positive: forward, +x), applied as a constant
+  force ``P / control_dt`` (with its moment about the torso's centre of mass) through ``data.xfrc_applied`` during
+  the one control period of step ``k`` in which the gait phase first reaches ``phase``; ``"at": "com"`` pushes
+  the torso's centre of mass instead;
 * ``slope_deg``: a constant ground slope [deg], positive uphill (the walker
   walks toward +x); realised by tilting gravity, ``g (-sin a, 0, -cos a)``,
   so the floor stays the z = 0 plane of the contact model;
 * ``plant``: scale factors of the plant's description (e.g. ``{"torso.mass": 1.2}``, the fields of
-  :func:`plant_fields`: masses, lengths, inertias of any robot), or, on the closed-form fallback, of its
-  :class:`~walker_mj.params.WalkerParams` fields (e.g. ``{"m_torso": 1.2}``): MuJoCo simulates the scaled robot
+  :func:`plant_fields`: masses, lengths, inertias of any robot): MuJoCo simulates the scaled robot
   while the controller computes with the nominal model;
 * ``noise``: ``{"sigma_q": .., "sigma_dq": .., "seed": ..}``, white Gaussian
   noise [rad, rad/s] added to the coordinates (q, dq) the controller is
@@ -28,7 +28,7 @@ one fallback: arc feet, impact-aware outputs).  A case may hold:
   :data:`LIMIT_FACTOR` times the gait's design peak motor torque unless the spec
   names one (``SweepSpec.torque_limit``), and records it in each case;
 * ``controller``: ``"fl"`` (default: feedback linearisation, motors clipped) or ``"clf-qp"``
-  (the torque-constrained CLF-QP, :mod:`walker_mj.control.clf_qp`), with its constructor
+  (the torque-constrained CLF-QP, :mod:`walker_mj.control.planar_clf_qp`), with its constructor
   arguments in ``controller_options``; a CLF-QP run also reports its QP statistics
   (``controller_stats``: relaxation and active constraints);
 * ``scuff_check``: False turns MuJoCo's scuff status off (the unarmed swing
@@ -38,7 +38,8 @@ one fallback: arc feet, impact-aware outputs).  A case may hold:
   tracking error already count as a scuff (the run's default 5 mm tolerance).
 
 Outcomes: the run's status (:mod:`walker_mj.sim.outcome`, the same in every command):
-``ok`` (walked every step without ever needing more torque than the limit),
+``ok`` (walked every step without ever needing more torque than the limit, and, where the case's physics are the
+design's -- a push, noise, a motor limit --, its last steps on the designed orbit: :func:`judged`),
 ``saturated`` (walked every step, but the controller demanded more than the limit
 and the motors saturated: not counted as survived), or the engine's failure status.  Every run reports its peak applied and demanded motor torque.
 The headline figures count ``ok`` runs; the ``walked_saturating`` ones count
@@ -68,14 +69,14 @@ import numpy as np
 from walker_mj import engines, plugins
 from walker_mj.control import build_controller
 from walker_mj.control.gains import DEFAULT_GAINS, Gains
-from walker_mj.control.hzd import DEFAULT_CORRECTION_PHASE
 from walker_mj.exceptions import GaitError, SimulationError, WalkerError
 from walker_mj.gait.gaitfile import Gait
-from walker_mj.gait.robot_gait import RobotGait, as_robot_gait, check_walkable
 from walker_mj.params import WalkerParams
+from walker_mj.gait.robot_gait import as_robot_gait, check_walkable
 from walker_mj.robot.description import RobotDescription
 from walker_mj.robust.runner import run_tasks, task_seeds
 from walker_mj.provenance import stamp
+from walker_mj.sim.outcome import completed
 from walker_mj.sim.mujoco_settings import resolve
 from walker_mj.util.jsonfile import is_finite_number
 from walker_mj.util.atomic import atomic_write_json, check_writable, staged_folder
@@ -83,9 +84,6 @@ from walker_mj.walk.rules import WalkOptions
 
 # MuJoCo itself (walker_mj.sim.mujoco_sim, mujoco) is imported inside the functions that walk: the command
 # line imports this module for its sweep kinds before the render command has chosen MuJoCo's GL backend.
-
-MISMATCH_FIELDS = ("m", "m_hip", "m_torso", "l", "r")
-"""Plant parameters varied by the mismatch sweep (masses, torso length, leg length)."""
 
 PUSH_STEP = 2
 """Index of the step during which a push is applied (steps 0..1 settle the MuJoCo gait)."""
@@ -101,14 +99,31 @@ again the design torque shows up as such.  Every sweep records its limit and the
 
 
 # ------------------------------------------------------------------ one run
+PUSH_AT = ("top", "com")
+"""Where a push acts on the torso: ``top`` (the default), the point ``torso.length`` above the hip along the torso
+(the seed's walker's torso point mass, RABBIT's head end); ``com``, the torso's centre of mass."""
+
+
+def push_offset(robot: RobotDescription, at: str = "top") -> float | None:
+    """The distance [m] from the hip along the torso of the point a push ``at`` acts on (None: the torso's centre of
+    mass, where ``data.xfrc_applied`` acts unmoved)."""
+    if at not in PUSH_AT:
+        raise SimulationError(f"push: 'at' must be one of {', '.join(PUSH_AT)}, got {at!r}")
+    return float(robot.torso.length) if at == "top" else None
+
+
 class TorsoPush:
-    """Per-control-period hook applying one horizontal impulse [N s] on the body ``body`` (by name).
+    """Per-control-period hook applying one horizontal impulse [N s] on the body ``body`` (by name), at the point
+    ``offset`` [m] along the body's z axis from its frame's origin (the torso's: from the hip; None: its centre of
+    mass).
 
-    The impulse is the constant force ``impulse / control_dt`` through ``data.xfrc_applied`` during the one control
-    period of step ``step`` in which the gait phase first reaches ``phase`` (see the module docstring)."""
+    The impulse is the constant force ``impulse / control_dt`` through ``data.xfrc_applied`` (with its moment about
+    the body's centre of mass) during the one control period of step ``step`` in which the gait phase first reaches
+    ``phase`` (see the module docstring)."""
 
-    def __init__(self, body: str, step: int, phase: float, impulse: float) -> None:
+    def __init__(self, body: str, step: int, phase: float, impulse: float, offset: float | None = None) -> None:
         self.body, self.step, self.phase, self.impulse = str(body), int(step), float(phase), float(impulse)
+        self.offset = None if offset is None else float(offset)
         self.state = 0  # 0 waiting, 1 force on during this period, 2 done
         self.t_applied: float | None = None
         self._id: int | None = None
@@ -116,7 +131,7 @@ class TorsoPush:
     def __call__(self, walker, n_done: int, s: float) -> None:
         d = walker.data
         if self.state == 1:
-            d.xfrc_applied[self._id, 0] = 0.0
+            d.xfrc_applied[self._id, :] = 0.0
             self.state = 2
         elif self.state == 0 and n_done == self.step and s >= self.phase:
             import mujoco  # on use: importing this module must not load mujoco before MUJOCO_GL is chosen
@@ -124,7 +139,11 @@ class TorsoPush:
             self._id = mujoco.mj_name2id(walker.model, mujoco.mjtObj.mjOBJ_BODY, self.body)
             if self._id < 0:
                 raise WalkerError(f"push: the robot's MJCF has no body '{self.body}'")
-            d.xfrc_applied[self._id, 0] = self.impulse / float(walker.control_dt)
+            force = np.array([self.impulse / float(walker.control_dt), 0.0, 0.0])
+            d.xfrc_applied[self._id, :3] = force
+            if self.offset is not None:
+                point = d.xpos[self._id] + d.xmat[self._id].reshape(3, 3) @ np.array([0.0, 0.0, self.offset])
+                d.xfrc_applied[self._id, 3:] = np.cross(point - d.xipos[self._id], force)
             self.t_applied = float(d.time)
             self.state = 1
 
@@ -144,39 +163,10 @@ class StateNoise:
         return tuple((np.asarray(state, float) + scale * e).tolist())
 
 
-def correction_phase(case: dict) -> float | None:
-    """The impact-aware outputs' phase of a case's controller (the fl and clf-qp laws' default: on)."""
-    options = case.get("controller_options") or {}
-    return case.get("correction_phase", options.get("correction_phase", DEFAULT_CORRECTION_PHASE))
-
-
 def closed_form_reason(gait, case: dict) -> str:
-    """FALLBACK (issue 30), the one place a case leaves the generic stack: why ``case`` of ``gait`` is walked by the
-    closed-form three-link stack (:func:`setup_case`), '' when the generic one walks it (:func:`as_robot_gait`).
-
-    Only a three-link :class:`Gait` falls back, for exactly what the generic stack does not have yet: arc feet
-    (``params.foot_radius > 0``), impact-aware outputs (``correction_phase``, on by default in the three-link fl and
-    clf-qp laws and in every committed three-link sweep) and controllers written for the closed form (``pd``,
-    plugins).  Delete a line when the generic stack gets its feature."""
-    if isinstance(gait, RobotGait):
-        return ""
-    if gait.params.foot_radius > 0:
-        return "arc feet"
-    if case.get("controller", "fl") not in ("fl", "clf-qp"):
-        return f"controller '{case['controller']}'"
-    if correction_phase(case) is not None:
-        return "impact-aware outputs"
+    """'' for every gait and case: the generic stack walks them all (issue 30).  Kept only while
+    ``walker_mj/cli/cmd_study.py`` still imports it; delete it with that import."""
     return ""
-
-
-def plant_params(nominal: WalkerParams, scales: dict | None) -> WalkerParams:
-    """The closed-form plant's parameters: ``nominal`` with some fields multiplied by ``scales``."""
-    if not scales:
-        return nominal
-    bad = sorted(set(scales) - set(nominal.to_dict()))
-    if bad:
-        raise SimulationError(f"unknown plant parameter '{bad[0]}'")
-    return nominal.replace(**{k: getattr(nominal, k) * float(v) for k, v in scales.items()})
 
 
 LINK_FIELDS = {"torso": ("mass", "com", "inertia"), "leg": ("mass", "length", "inertia")}
@@ -215,9 +205,20 @@ def perturbed_robot(robot: RobotDescription, scales: dict | None) -> RobotDescri
     return out
 
 
+def plant_params(nominal: WalkerParams, scales: dict | None) -> WalkerParams:
+    """The closed-form plant's parameters: ``nominal`` with some fields multiplied by ``scales``."""
+    if not scales:
+        return nominal
+    bad = sorted(set(scales) - set(nominal.to_dict()))
+    if bad:
+        raise SimulationError(f"unknown plant parameter '{bad[0]}'")
+    return nominal.replace(**{k: getattr(nominal, k) * float(v) for k, v in scales.items()})
+
+
 def setup_case(gait: Gait, case: dict, kp: float = DEFAULT_GAINS.kp, kd: float = DEFAULT_GAINS.kd):
-    """FALLBACK (:func:`closed_form_reason`): the closed-form MuJoCo plant, loop options and controller of one case
-    of a three-link :class:`Gait` (see the module docstring).
+    """CLOSED FORM, for the scripts only (``scripts/controller_study.py``, ``scripts/bench_qp.py``; no sweep walks
+    it): the closed-form MuJoCo plant, loop options and controller of one case of a three-link :class:`Gait`, its
+    ``plant`` scales the :class:`~walker_mj.params.WalkerParams` fields (:func:`plant_params`).  Delete with them.
 
     Returns:
         (walker, options, controller, hooks): ``hooks`` are the keyword arguments
@@ -242,28 +243,41 @@ def setup_case(gait: Gait, case: dict, kp: float = DEFAULT_GAINS.kp, kd: float =
         options=opt,
         controller_options=options,
     )
-    return walker, opt, ctrl, case_hooks(case, "torso_mass")
+    return walker, opt, ctrl, _closed_form_hooks(case)
 
 
-def case_hooks(case: dict, torso: str) -> dict:
-    """The loop's ``hook`` (a push on the body ``torso``) and ``measure`` (noise) of a case, those it has."""
+def _closed_form_hooks(case: dict) -> dict:
+    hooks = case_hooks({k: v for k, v in case.items() if k != "push"}, None)
+    if case.get("push"):
+        push = case["push"]
+        hooks["hook"] = TorsoPush("torso_mass", push["step"], push["phase"], push["impulse"])
+    return hooks
+
+
+def case_hooks(case: dict, robot: RobotDescription | None) -> dict:
+    """The loop's ``hook`` (a push on ``robot``'s torso, :func:`push_offset`) and ``measure`` (noise) of a case,
+    those it has."""
     hooks: dict[str, Any] = {}
     push = case.get("push")
     if push:
-        hooks["hook"] = TorsoPush(torso, push["step"], push["phase"], push["impulse"])
+        offset = push_offset(robot, push.get("at", "top"))
+        hooks["hook"] = TorsoPush(robot.torso.name, push["step"], push["phase"], push["impulse"], offset)
     noise = case.get("noise")
     if noise and (noise.get("sigma_q", 0.0) > 0 or noise.get("sigma_dq", 0.0) > 0):
         hooks["measure"] = StateNoise(noise.get("sigma_q", 0.0), noise.get("sigma_dq", 0.0), noise["seed"])
     return hooks
 
 
-def _walk_closed_form(gait: Gait, case: dict, start):
-    """FALLBACK (:func:`closed_form_reason`): one case of a three-link Gait on the closed-form stack."""
-    from walker_mj.sim.mujoco_sim import run_mujoco  # imports mujoco: see the note at the imports
+JUDGED = ("push", "noise")
+"""Perturbations after which a walk is judged against the designed orbit (the design's physics, a passing push or
+noise: the walk must come back to it).  A slope or a plant mismatch changes the physics, so their walks are judged
+for walking only (no orbit: the orbit of the tilted or scaled plant under the nominal controller is not the design's,
+and the run's ``orbit`` says ``on_orbit`` None)."""
 
-    walker, opt, ctrl, hooks = setup_case(gait, case)
-    q0, dq0 = gait.post_impact_state() if start is None else start
-    return run_mujoco(walker, ctrl, q0, dq0, int(case["n_steps"]), opt, **hooks), ctrl, hooks
+
+def judged(case: dict) -> bool:
+    """Whether a case's walk is judged against the designed orbit (:data:`JUDGED`)."""
+    return not case.get("plant") and not case.get("slope_deg")
 
 
 def _walk_generic(gait, case: dict, start):
@@ -273,13 +287,16 @@ def _walk_generic(gait, case: dict, start):
     if case.get("plant"):
         g = copy.copy(g)
         g.plant = perturbed_robot(g.plant, case["plant"])
-        start = start or g.post_impact_state()  # the plant's orbit is not the design's: no orbit judged
+    if start is None and not judged(case):
+        start = g.post_impact_state()  # the plant's or the slope's orbit is not the design's: no orbit judged
     options = WalkOptions(record_traj=False)
     if case.get("scuff_check", True) is False:
         options.scuff_depth = None
-    extra = {k: v for k, v in (case.get("controller_options") or {}).items() if k != "correction_phase"}
+    extra = dict(case.get("controller_options") or {})
+    if "correction_phase" in case:
+        extra["correction_phase"] = case["correction_phase"]
     ctrl = build_controller(g, g.default_gains, case.get("controller", "fl"), case.get("torque_limit"), **extra)
-    hooks = case_hooks(case, g.plant.torso.name)
+    hooks = case_hooks(case, g.plant)
     run = engines.get("mujoco").run(
         g,
         int(case["n_steps"]),
@@ -300,13 +317,13 @@ def walk_mujoco(gait, case: dict, q0=None, dq0=None):
     sweep records (``push_time``, ``saturated_ticks``, ``demand_peak_motor_torque``, ``controller_stats``).
 
     Args:
-        gait: Any gait (a three-link :class:`Gait` or a :class:`RobotGait`); it defines the controller.
+        gait: Any gait (a :class:`~walker_mj.gait.robot_gait.RobotGait`, or a three-link Gait:
+            :func:`~walker_mj.gait.robot_gait.as_robot_gait`); it defines the controller.
         case: The case's inputs (see the module docstring).
         q0, dq0: Initial state [rad, rad/s] (default: the gait's post-impact state).
     """
     start = None if q0 is None or dq0 is None else (q0, dq0)
-    walk = _walk_closed_form if closed_form_reason(gait, case) else _walk_generic
-    run, ctrl, hooks = walk(gait, case, start)
+    run, ctrl, hooks = _walk_generic(gait, case, start)
     if "hook" in hooks:
         run.info["push_time"] = hooks["hook"].t_applied
     run.info["saturated_ticks"] = ctrl.n_saturated
@@ -318,12 +335,9 @@ def walk_mujoco(gait, case: dict, q0=None, dq0=None):
 
 def mujoco_warnings(gait, settings) -> list[str]:
     """The warnings of MuJoCo's compiled model of ``gait``'s robot under ``settings`` (an unperturbed case's plant:
-    the generated MJCF, or the shipped one on the closed-form fallback)."""
-    from walker_mj.sim.mujoco_model import MujocoWalker  # imports mujoco: see the note at the imports
-    from walker_mj.sim.mujoco_robot import RobotWalker
+    the generated MJCF)."""
+    from walker_mj.sim.mujoco_robot import RobotWalker  # imports mujoco: see the note at the imports
 
-    if closed_form_reason(gait, {}):
-        return MujocoWalker(gait.params, settings=settings).effective["warnings"]
     return RobotWalker(as_robot_gait(gait).plant, settings).effective["warnings"]
 
 
@@ -340,7 +354,7 @@ def quiet_mujoco_warnings():
         mujoco.set_mju_user_warning(old)
 
 
-def run_case(gait: Gait, case: dict) -> dict:
+def run_case(gait, case: dict) -> dict:
     """Walk one case and summarise it: inputs, status, steps walked, message (JSON-ready).
 
     Never raises for a fall or a numerical failure: those are statuses.  MuJoCo's
@@ -387,7 +401,7 @@ class SweepSpec:
         push_max: Largest push impulse tried [N s].
         push_phases: Gait phases s at which pushes are applied.
         slope_max: Largest (uphill) slope tried [deg]; the range is symmetric unless slope_min is set.
-        mismatch: Largest relative parameter error of the 2-D map (m_torso x r) and of
+        mismatch: Largest relative parameter error of the 2-D map (torso mass x leg[0] length) and of
             the random all-field samples (0.2 = +-20 %).
         mismatch_wide: Span of the one-field-at-a-time scan (0.5 = +-50 %), to find
             where each field alone stops walking.
@@ -406,9 +420,9 @@ class SweepSpec:
             times the gait's design peak motor torque); the ``torque_limit`` sweep
             sets its own per run.
         controller: The output controller of every run (``fl`` or ``clf-qp``).
-        plant_fields: The plant's fields the mismatch sweep scales (None: :data:`MISMATCH_FIELDS`, the closed-form
-            three-link walker's; :func:`for_gait` sets a gait's, :func:`mismatch_fields`).
-        plant_map: The two fields of the 2-D mismatch map (None: ``m_torso``, ``r``).
+        plant_fields: The plant's description fields the mismatch sweep scales (None: the gait's,
+            :func:`mismatch_fields`, set by :func:`for_gait`).
+        plant_map: The two fields of the 2-D mismatch map (None: the gait's, ``torso.mass``, ``leg[0].length``).
     """
 
     n: int = 9
@@ -437,10 +451,7 @@ class SweepSpec:
 
 def mismatch_fields(gait) -> tuple[tuple[str, ...], tuple[str, str]]:
     """(the fields scaled, the map's two) of ``gait``'s plant: its description's (:func:`plant_fields`; the map:
-    torso mass x the length of ``leg[0]``, the leg link at the hip), or, on the closed-form fallback
-    (:func:`closed_form_reason`), the three-link walker's :data:`MISMATCH_FIELDS` (map: m_torso x r)."""
-    if closed_form_reason(gait, {}):
-        return MISMATCH_FIELDS, ("m_torso", "r")
+    torso mass x the length of ``leg[0]``, the leg link at the hip)."""
     return plant_fields(as_robot_gait(gait).plant), ("torso.mass", "leg[0].length")
 
 
@@ -483,26 +494,27 @@ def check_sweep_work(spec: SweepSpec, cases: list[dict]) -> None:
     check_work(resolve(spec.mujoco or {}), max(int(c["n_steps"]) for c in cases))
 
 
-def design_peak(gait: Gait) -> float:
-    """The gait's design peak motor torque [N m] (its metrics, else the closed-form orbit's).
+def design_peak(gait) -> float:
+    """The gait's design peak motor torque [N m]: what its gait file records (``metrics.max_torque_motor``, a
+    three-link file's: :attr:`~walker_mj.gait.robot_gait.RobotGait.file_metrics`), else its designed orbit's.
 
     Raises:
         GaitError: the gait file's ``metrics.max_torque_motor`` is not a positive finite number.
     """
-    if "max_torque_motor" in gait.metrics:
-        value = gait.metrics["max_torque_motor"]
+    g = as_robot_gait(gait)
+    recorded = getattr(g, "file_metrics", None) or {}
+    if "max_torque_motor" in recorded:
+        value = recorded["max_torque_motor"]
         if not is_finite_number(value) or value <= 0:
             raise GaitError(
-                f"gait '{gait.name or 'unnamed'}': metrics 'max_torque_motor' (the design peak motor "
+                f"gait '{g.name or 'unnamed'}': metrics 'max_torque_motor' (the design peak motor "
                 f"torque, N m) must be a positive number, got {value!r}"
             )
         return float(value)
-    from walker_mj.gait.optimize import evaluate_gait
-
-    return float(evaluate_gait(gait)[1]["max_torque_motor"])
+    return float(g.metrics["max_torque_motor"])
 
 
-def sweep_limit(gait: Gait, spec: SweepSpec) -> float:
+def sweep_limit(gait, spec: SweepSpec) -> float:
     """The motor torque limit a sweep runs under [N m] (see :data:`LIMIT_FACTOR`)."""
     if spec.torque_limit is not None:
         return float(spec.torque_limit)
@@ -540,7 +552,9 @@ def _mismatch_cases(spec: SweepSpec) -> list[dict]:
     km = max(int(spec.map_n), 2)
     scales = _grid(1.0 - spec.mismatch, 1.0 + spec.mismatch, km if km % 2 else km + 1)
     steps = spec.steps or 20
-    fields, (fa, fb) = spec.plant_fields or MISMATCH_FIELDS, spec.plant_map or ("m_torso", "r")
+    if not spec.plant_fields or not spec.plant_map:
+        raise WalkerError("sweep mismatch: the spec names no plant fields (for_gait sets the gait's)")
+    fields, (fa, fb) = spec.plant_fields, spec.plant_map
     cases = [{"n_steps": steps, "group": "one", "plant": {f: s}} for f in fields for s in wide]
     cases += [{"n_steps": steps, "group": "map", "plant": {fa: a, fb: b}} for a in scales for b in scales]
     rng = np.random.default_rng(np.random.SeedSequence(spec.seed))
@@ -589,8 +603,8 @@ def _ok(r: dict) -> bool:
 
 
 def _walked(r: dict) -> bool:
-    """Walked every step, possibly with saturating motors."""
-    return r["status"] in ("ok", "saturated")
+    """Walked every step, possibly with saturating motors or off the designed orbit (any completed status)."""
+    return completed(r["status"])
 
 
 def _largest_contiguous(values: Sequence[float], ok: Sequence[bool]) -> float:
@@ -613,11 +627,15 @@ def summarise(kind: str, runs: list[dict]) -> dict:
         out["walked_saturating"] = _summarise(kind, runs, _walked)
         out["figures"] = {  # the two figures of every sweep under a motor limit, named
             "headline": "walked on without saturating: every step walked, the motors within the limit (status ok)",
-            "walked_saturating": "walked on: every step walked, saturating motors allowed (ok or saturated)",
+            "walked_saturating": (
+                "walked on: every step walked, saturating motors or a tail off the designed orbit allowed (ok, "
+                "saturated, other_orbit, slipping, bouncing)"
+            ),
         }
     peaks = [r["peak_motor_torque"] for r in runs if "peak_motor_torque" in r]
     out["peak_motor_torque_max"] = max(peaks) if peaks else None
     out["n_saturated"] = sum(r["status"] == "saturated" for r in runs)
+    out["n_off_orbit"] = sum(_walked(r) and r["status"] not in ("ok", "saturated") for r in runs)
     limits = sorted({r["inputs"]["torque_limit"] for r in runs if r["inputs"].get("torque_limit") is not None})
     out["torque_limit"] = limits[0] if len(limits) == 1 else None
     return out
@@ -780,9 +798,16 @@ def _torque_limit_lines(summary: dict) -> list[str]:
 
 
 # ------------------------------------------------------------------ plots
-STATUS_COLOURS = {"ok": "C2", "saturated": "C1"}
-"""Map colours of the runs that walked every step (by status); failed runs are shaded red by the
-fraction of steps they walked."""
+STATUS_COLOURS = {"ok": "C2", "saturated": "C1", "other_orbit": "C0"}
+"""Map colours of the runs that walked every step (by status; ``slipping`` and ``bouncing`` as ``other_orbit``: not
+the designed walk); failed runs are shaded red by the fraction of steps they walked."""
+
+
+def _colour_key(status: str) -> str | None:
+    """The :data:`STATUS_COLOURS` key of a status (None: a failed run)."""
+    if status in STATUS_COLOURS:
+        return status
+    return "other_orbit" if completed(status) else None
 
 
 def _status_map(ax, cells: dict, shape: tuple, extent: tuple):
@@ -797,8 +822,8 @@ def _status_map(ax, cells: dict, shape: tuple, extent: tuple):
     walked = np.full(shape, np.nan)
     names = list(STATUS_COLOURS)
     for (i, j), (status, frac) in cells.items():
-        if status in STATUS_COLOURS:
-            walked[i, j] = names.index(status)
+        if _colour_key(status):
+            walked[i, j] = names.index(_colour_key(status))
         else:
             failed[i, j] = frac
     kw = dict(origin="lower", aspect="auto", extent=extent)
@@ -814,7 +839,8 @@ def _legend_statuses(fig) -> None:
 
     handles = [Patch(color=STATUS_COLOURS["ok"], label="ok: walked within the motor limit")]
     handles.append(Patch(color=STATUS_COLOURS["saturated"], label="saturated: walked with saturating motors"))
-    fig.legend(handles=handles, fontsize=7, loc="outside lower center", ncol=2)
+    handles.append(Patch(color=STATUS_COLOURS["other_orbit"], label="walked, its last steps off the designed orbit"))
+    fig.legend(handles=handles, fontsize=7, loc="outside lower center", ncol=3)
 
 
 def _plot_push(plt, runs: list[dict]):
@@ -943,8 +969,10 @@ def plot_sweep(kind: str, runs: list[dict], path: str | Path, title: str = "", n
 
 
 def _colour(r: dict) -> str:
-    """Green: walked within the limit; orange: walked with saturating motors; red: failed."""
-    return "C2" if _ok(r) else ("C1" if r["status"] == "saturated" else "C3")
+    """Green: walked within the limit; orange: walked with saturating motors; blue: walked off the designed orbit;
+    red: failed."""
+    key = _colour_key(r["status"])
+    return STATUS_COLOURS[key] if key else "C3"
 
 
 # ------------------------------------------------------------------ the registry of sweep kinds
@@ -1053,15 +1081,13 @@ def sweep_kind(name: str) -> SweepKind:
 
 # ------------------------------------------------------------------ the sweep driver
 def walked_robot(gait) -> dict:
-    """``{"robot": identity}`` of the robot the generic stack walks for ``gait`` (:meth:`RobotGait.identity`), or
-    ``{}`` where it cannot describe it yet (arc feet, :func:`closed_form_reason`)."""
-    if closed_form_reason(gait, {}) == "arc feet":
-        return {}
+    """``{"robot": identity}`` of the robot the generic stack walks for ``gait`` (:meth:`RobotGait.identity`)."""
     return {"robot": as_robot_gait(gait).identity()}
 
 
-def gait_fingerprint(gait: Gait) -> str:
-    """Short hash of a gait's JSON (identifies the gait a sweep was run on)."""
+def gait_fingerprint(gait) -> str:
+    """Short hash of a gait's JSON (a three-link Gait's own file, a described robot's gait file: identifies the gait
+    a sweep was run on)."""
     text = json.dumps(gait.to_dict(), sort_keys=True)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
@@ -1077,7 +1103,7 @@ def output_paths(kind: str, out: str | Path, controller: str = "fl") -> tuple[Pa
 
 def run_sweep(
     kind: str,
-    gait: Gait,
+    gait,
     spec: SweepSpec | None = None,
     jobs: int = 1,
     executor=None,
@@ -1159,10 +1185,11 @@ def run_sweep(
     if stream is not None:
         n_ok = sum(map(_ok, runs))
         n_sat = sum(r["status"] == "saturated" for r in runs)
+        n_off = sum(_walked(r) and r["status"] not in ("ok", "saturated") for r in runs)
         lim = "" if own_limit else f" under a {limit:.1f} N m motor limit ({limit / peak:.2f}x design peak)"
         print(
             f"sweep {kind}: {len(runs)} runs{lim}, {n_ok} walked all their steps within it, {n_sat} walked with "
-            f"saturating motors",
+            f"saturating motors, {n_off} walked off the designed orbit",
             file=stream,
         )
         for line in summary_lines(kind, summary):
@@ -1182,7 +1209,6 @@ __all__ = [
     "plot_sweep",
     "run_case",
     "run_sweep",
-    "setup_case",
     "summarise",
     "walk_mujoco",
 ]

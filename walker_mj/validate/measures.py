@@ -7,19 +7,19 @@ numbers, ms, N m).  :data:`MEASURES` names them; :mod:`walker_mj.validate.claims
 
 from __future__ import annotations
 
+import copy
+import dataclasses
 import math
 from pathlib import Path
-import dataclasses
 
 import numpy as np
 from walker_mj import engines
-from walker_mj.control.gains import DEFAULT_GAINS
 from walker_mj.api import load_gait, simulate
 from walker_mj.engines import build_controller
 from walker_mj.gait.gaitfile import Gait, default_gait
-from walker_mj.gait.robot_gait import robot_gait
-from walker_mj.model.three_link import ThreeLinkModel
+from walker_mj.gait.robot_gait import as_robot_gait, robot_gait
 from walker_mj.robot import load_robot
+from walker_mj.robot.description import Foot
 from walker_mj.validate.claims import CLF_BOX
 from walker_mj.validate.compliant_measures import COMPLIANT_MEASURES
 
@@ -145,12 +145,10 @@ def impact_aware_mujoco_default() -> dict:
 
 
 def design_default() -> dict:
-    """The default gait's closed-form orbit, recomputed (no engine: numpy and scipy)."""
-    from walker_mj.gait.zero_dynamics import evaluate, phase_grid
-
-    g = _default()
-    zd = evaluate(ThreeLinkModel(g.params), g.vc, phase_grid(g.vc.degree, 401))
-    return {"period": zd.step_period, "delta2": zd.delta2, "dq1_minus": zd.dq1_minus}
+    """The default gait's designed orbit on the generic stack, recomputed (the zero dynamics of ``three_link.json`` on
+    the 401-point phase grid; no engine: numpy and scipy)."""
+    g = as_robot_gait(_default())
+    return {"period": g.metrics["step_period"], "delta2": g.metrics["delta2"], "dq1_minus": float(g.dq_minus[0])}
 
 
 def _orbit_err(mj: dict, ideal: dict, key: str) -> float:
@@ -166,44 +164,57 @@ def _steady(run, tail: int = 10) -> dict:
     }
 
 
-def arc_designed() -> dict:
-    """The gaits designed for 1 / 20 / 50 mm arc feet, 40 MuJoCo steps (matched, sphere = rho), against
-    their closed-form arc-foot orbit."""
-    from walker_mj.gait.zero_dynamics import evaluate, phase_grid
-    from walker_mj.sim.mujoco_sim import simulate_mujoco
+def _mujoco(gait, steps: int):
+    """``steps`` MuJoCo steps of a gait on its plant (the generated MJCF: an arc foot's sphere is its radius) at the
+    matched contact, from its designed post-impact state."""
+    return engines.get("mujoco").run(gait, steps, gains=gait.default_gains, start=gait.post_impact_state())
 
+
+def _on_arc_feet(gait, rho: float):
+    """``gait`` (its controller and model unchanged) walking a plant with arc feet of radius ``rho`` [m]."""
+    g = copy.copy(gait)
+    g.plant = dataclasses.replace(gait.plant, foot=Foot("arc", rho))
+    return g
+
+
+def arc_designed() -> dict:
+    """The gaits designed for 1 / 20 / 50 mm arc feet, 40 MuJoCo steps (matched, sphere = rho), on the generic stack,
+    against their designed arc-foot orbit (the generic zero dynamics)."""
     out = {}
     for mm in (1, 20, 50):
         path = ARC_GAITS / f"rho_{mm}mm.json"
         if not path.is_file():
             raise Skip(f"the designed arc-foot gaits are in the checkout ({path} not found)")
-        g = Gait.load(path)
-        zd = evaluate(ThreeLinkModel(g.params), g.vc, phase_grid(g.vc.degree, 401))
-        run = simulate_mujoco(g, 40, foot_radius=g.params.foot_radius, record_traj=False)
-        ss, ideal = _steady(run), {"period": zd.step_period, "dq1_minus": zd.dq1_minus}
+        g = as_robot_gait(Gait.load(path))
+        ref = g.reference()
+        ss, ideal = _steady(_mujoco(g, 40)), {"period": ref.period, "dq1_minus": ref.dq1_minus}
         out[f"period_{mm}mm"] = _orbit_err(ss, ideal, "period")
         out[f"dq1_{mm}mm"] = _orbit_err(ss, ideal, "dq1_minus")
     return out
 
 
-def arc_sweep_20mm() -> dict:
-    """The default gait (point-foot design) on a 20 mm sphere, 40 MuJoCo steps, against the point-foot
-    closed-form orbit and the full-order arc-foot ideal engine with MuJoCo's controller."""
-    from walker_mj.gait.zero_dynamics import evaluate, phase_grid
-    from walker_mj.sim.ideal import simulate_ideal
-    from walker_mj.sim.mujoco_sim import simulate_mujoco
+ARC_FULL_STEPS = 20
+"""Steps of the full-order arc-foot ideal walk under the point-foot controller (its steady state: the last 3).  It
+starts on the design's orbit on the arc-foot robot (:meth:`~walker_mj.gait.robot_gait.RobotGait.on_robot`, whose
+impact invariance re-solves alpha_0, alpha_1), 1.7 % off in dq1+ from the point-foot law's orbit there, and approaches
+it by a factor of about 0.72 a step: after 8 steps its period is still 0.35 % off (AMD EPYC, MuJoCo 4.2.0: 0.7975 s
+against 0.79469 s at 30 steps), after 20 below 0.01 %."""
 
-    g, rho = _default(), 0.02
-    point = evaluate(ThreeLinkModel(g.params), g.vc, phase_grid(g.vc.degree, 401))
-    plant = ThreeLinkModel(g.params.replace(foot_radius=rho))
-    arc = evaluate(plant, g.vc, phase_grid(g.vc.degree, 401))
-    full = simulate_ideal(
-        plant, build_controller(g, DEFAULT_GAINS, "fl", None), arc.q_plus, arc.dq_plus, 8, rtol=1e-9, atol=1e-9
+
+def arc_sweep_20mm() -> dict:
+    """The default gait (point-foot design) on a 20 mm sphere, 40 MuJoCo steps, against the point-foot designed orbit
+    and the full-order ideal engine on the 20 mm arc-foot model under the same point-foot controller
+    (:data:`ARC_FULL_STEPS`)."""
+    g, rho = as_robot_gait(_default()), 0.02
+    arc = g.on_robot(dataclasses.replace(g.plant, foot=Foot("arc", rho)))
+    ctrl = build_controller(g, g.default_gains, "fl", None)
+    full = engines.get("ideal").run(
+        arc, ARC_FULL_STEPS, gains=g.default_gains, controller=ctrl, start=arc.post_impact_state()
     )
-    ss = _steady(simulate_mujoco(g, 40, foot_radius=rho, record_traj=False))
+    ss = _steady(_mujoco(_on_arc_feet(g, rho), 40))
     full_ss = _steady(full, 3)
     return {
-        "vs_point": _orbit_err(ss, {"period": point.step_period}, "period"),
+        "vs_point": _orbit_err(ss, {"period": g.reference().period}, "period"),
         "vs_arc_full": _orbit_err(ss, full_ss, "period") if full_ss else math.nan,
     }
 
