@@ -30,7 +30,7 @@ def main() -> None:
     gait = default_gait()
     # tiny, distinct plant changes so the walks are not literally identical (all still walk)
     tasks = [
-        {"gait": gait, "case": {"n_steps": args.steps, "plant": {"m_torso": 1.0 + 0.001 * (i % 5)}}}
+        {"gait": gait, "case": {"n_steps": args.steps, "plant": {"torso.mass": 1.0 + 0.001 * (i % 5)}}}
         for i in range(args.runs)
     ]
     run_case(gait, {"n_steps": 1})  # warm-up (imports, first compile)

@@ -30,7 +30,7 @@ SPECS = {
     "slope": SweepSpec(
         slopes=tuple([-8.0 + 0.5 * i for i in range(16)] + [round(-0.4 + 0.1 * i, 1) for i in range(15)])
     ),
-    # one field at a time -50 .. +50 % in 12.5 % steps; m_torso x r map and 18 random samples within +-20 %
+    # one description field at a time -50 .. +50 % in 12.5 % steps; torso.mass x leg[0].length map, 18 random samples (+-20 %)
     "mismatch": SweepSpec(n=9, mismatch_wide=0.5, mismatch=0.2, map_n=5),
     # 8 levels x 3 seeded repeats per channel
     "noise": SweepSpec(n=8, sigma_q_max=0.016, sigma_dq_max=0.32, noise_repeats=3),

@@ -272,6 +272,19 @@ def test_saturated_run_is_not_counted_as_survived():
     assert s["n_saturated"] == 1
 
 
+def test_a_walk_off_the_designed_orbit_walked_but_did_not_survive():
+    """A run that walked every step off the designed orbit (other_orbit) is out of the headline, in the walked figure
+    and counted; a slope or a plant mismatch is not judged against the designed orbit, a push or noise is."""
+    runs = [_run({"n_steps": 5, "push": {"step": 2, "phase": 0.5, "impulse": p}}, True) for p in (2.0, 4.0, 6.0)]
+    runs[1]["status"] = "other_orbit"
+    s = summarise("push", runs)
+    assert s["largest_push_survived"]["forward"]["0.5"] == 2.0
+    assert s["walked_saturating"]["largest_push_survived"]["forward"]["0.5"] == 6.0
+    assert s["n_off_orbit"] == 1 and s["n_saturated"] == 0
+    assert not sweeps.judged({"slope_deg": 1.0}) and not sweeps.judged({"plant": {"torso.mass": 1.1}})
+    assert sweeps.judged({"push": {"step": 2}}) and sweeps.judged({"noise": {"sigma_q": 0.01}})
+
+
 def test_run_needing_more_than_the_limit_is_reported_saturated(gait):
     """Under a motor limit below the design peak a walk is 'saturated': demand above the limit, applied within it."""
     from walker_mj.robust.sweeps import run_case
