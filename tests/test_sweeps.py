@@ -233,7 +233,8 @@ def test_refuses_existing_output_without_force(gait, tmp_path):
 def test_basin_nominal_point_converges_and_a_large_slow_down_falls(gait):
     """The unperturbed post-impact state is on the orbit (converges, its stance force inside MuJoCo's friction cone of
     1); slowing dq1+ by 0.6 rad/s makes the ideal walk's unarmed swing foot dip more than 5 mm into the floor in its
-    first step (scuffed, as MuJoCo's), and its pinned foot would slip; without the scuff check it walks on."""
+    first step (scuffed, as MuJoCo's), and its pinned foot would slip; without the scuff check it walks on.  A start
+    whose stance foot the ideal model would have to pull on the ground ends lost_contact (the closed form's rule)."""
     ref = list(np.r_[gait.q_minus, gait.dq_minus])
     r = basin_point(gait, "ideal", 0.0, 0.0, 2, ref, 0.02)
     assert r["converged"] and r["final_error"] < 1e-5 and r["contact_violation"] == ""
@@ -241,6 +242,8 @@ def test_basin_nominal_point_converges_and_a_large_slow_down_falls(gait):
     assert not r["converged"] and r["status"] == "scuffed" and r["steps"] == 0
     assert r["contact_violation"].startswith("slip")
     assert basin_point(gait, "ideal", 0.6, 0.0, 1, ref, 0.02, scuff_depth=None)["status"] != "scuffed"
+    r = basin_point(gait, "ideal", -0.45, -0.225, 2, ref, 0.02)  # a torque spike pulls the pinned foot up at 20 ms
+    assert r["status"] == "lost_contact" and not r["converged"] and r["contact_violation"].startswith("lift-off")
 
 
 def test_perturbed_state_moves_only_the_requested_coordinates(gait):

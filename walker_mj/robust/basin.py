@@ -23,7 +23,9 @@ Every gait, the seed's walker's included, is walked on the generic stack
 pre-impact state (q-, dq-) (for the seed's walker the closed form's z = (q1, q3, dq1, dq2, dq3) plus q2-, which the
 impact surface ties to q1-: |dq2-| is about 2 |dq1-| near the orbit).  The ideal walk is sampled every 5 ms
 (:data:`IDEAL_SAMPLE_DT`) and judged as MuJoCo's is: a run whose unarmed swing foot goes more than ``scuff_depth``
-below the floor ends ``scuffed`` there (the ideal model lets it pass through), and ``contact_violation`` names the
+below the floor ends ``scuffed`` there (the ideal model lets it pass through), one whose pinned stance foot's normal
+force reaches zero ends ``lost_contact`` there (as the closed form's ideal engine did; the generic engine itself
+checks it at each step's start and touchdown only), and ``contact_violation`` names the
 first sample where the pinned stance foot's force would lift it or leave the friction cone of ``mu`` (MuJoCo's foot
 friction; the walk goes on, as the ideal model's foot stays pinned).  Other registered engines (an installed
 plugin's, one whose runner takes ``start=``) walk at their own settings, their orbit a settled unperturbed walk's.
@@ -124,13 +126,27 @@ def ideal_scuff_time(model, traj: dict, depth: float) -> float | None:
     return float(traj["t"][bad[0]]) if bad.size else None
 
 
+def _stance_forces(model, traj: dict) -> np.ndarray:
+    """The pinned stance foot's ground force at each sample [N], (k, 2)."""
+    q, dq, u = (traj.get(k) for k in ("q", "dq", "u"))
+    if q is None or len(q) == 0:
+        return np.zeros((0, 2))
+    return model.stance_force(q, dq, model.accel(q, dq, u))
+
+
+def ideal_lift_off_time(model, traj: dict) -> float | None:
+    """Time [s] of the first sample where the pinned stance foot's normal force is <= 0 (the ideal model's unilateral
+    contact fails: the closed form's ideal engine ended such a walk ``lost_contact``); None if none."""
+    bad = np.flatnonzero(_stance_forces(model, traj)[:, 1] <= 0)
+    return float(traj["t"][bad[0]]) if bad.size else None
+
+
 def ideal_contact_violation(model, traj: dict, mu: float) -> str:
     """First violation of the unilateral, Coulomb stance contact in a sampled ideal walk ('' if none): the ideal
     model pins the stance foot; a contact engine's foot would lift (normal force <= 0) or slip (|F_x| > mu F_y)."""
-    q, dq, u = (traj.get(k) for k in ("q", "dq", "u"))
-    if q is None or len(q) == 0:
+    F = _stance_forces(model, traj)
+    if not len(F):
         return ""
-    F = model.stance_force(q, dq, model.accel(q, dq, u))
     bad = np.flatnonzero((F[:, 1] <= 0) | (np.abs(F[:, 0]) > mu * F[:, 1]))
     if not bad.size:
         return ""
@@ -161,7 +177,11 @@ def basin_point(
         model = as_robot_gait(gait).model()
         contact = ideal_contact_violation(model, run.traj, mu)
         t_scuff = None if scuff_depth is None else ideal_scuff_time(model, run.traj, scuff_depth)
-        if t_scuff is not None:
+        t_lift = ideal_lift_off_time(model, run.traj)
+        if t_lift is not None and (t_scuff is None or t_lift < t_scuff):
+            steps = [s for s in run.steps if s.t_touchdown <= t_lift]
+            status, message = "lost_contact", f"step {len(steps)}: stance foot lifts off at t={t_lift:.4f} s"
+        elif t_scuff is not None:
             steps = [s for s in run.steps if s.t_touchdown <= t_scuff]
             status = "scuffed"
             message = (
