@@ -926,8 +926,6 @@ def _plot_mismatch(plt, runs: list[dict]):
 
 
 MAP_LABELS = {
-    "m_torso": "torso mass",
-    "r": "leg length",
     "torso.mass": "torso mass",
     "leg[0].length": "upper leg link's length",
 }
