@@ -209,7 +209,8 @@ def orbit_trajectory(gait, records: list[StepRecord]) -> dict[str, np.ndarray]:
     """The trajectory of an ideal walk on the designed orbit: each walked step is the orbit's path q(s) on the zero
     dynamics' phase grid (the one path of the virtual constraints), timed by the orbit (t(s) = dtheta int ds / w,
     trapezoidal) scaled to the step's own period, from the step's start, the stance leg alternating and the stance
-    foot advancing by the recorded step lengths: arrays ``t``, ``q``, ``dq``, ``stance``, ``foot_x``, ``s``."""
+    foot advancing by the recorded step lengths: arrays ``t``, ``q``, ``dq``, ``u`` and ``tau`` (the orbit's inputs, as
+    :func:`sampled` gives them), ``stance``, ``foot_x``, ``s``."""
     zd, o = gait.zero_dynamics, gait.orbit
     t_grid = _orbit_times(gait)
     t, q, dq, stance, foot_x, s = [], [], [], [], [], []
@@ -229,6 +230,8 @@ def orbit_trajectory(gait, records: list[StepRecord]) -> dict[str, np.ndarray]:
         "t": np.concatenate(t),
         "q": np.concatenate(q),
         "dq": np.concatenate(dq),
+        "u": np.concatenate([o["u"]] * len(records)),
+        "tau": np.concatenate([o["tau"]] * len(records)),
         "stance": np.concatenate(stance),
         "foot_x": np.concatenate(foot_x),
         "s": np.concatenate(s),
