@@ -258,7 +258,7 @@ def test_bad_robots_are_one_error_line(tmp_path, capsys):
         ["simulate", "--robot", str(tmp_path / "missing.json")],
         ["sweep", "mismatch", "--robot", "rabbit", "--push-max", "3"],
         ["simulate", "--robot", "rabbit", "--gait", "speed-0.60"],
-        ["evaluate", "--robot", "rabbit", "--poincare"],
+        ["evaluate", "--robot", "rabbit", "--seed-f", *["0.1"] * 8],  # the seed's vector: a three-link gait
         ["render", "--robot", "rabbit", "--engine", "compliant", "--out", str(tmp_path / "v.mp4")],
     ]
     for argv in cases:
