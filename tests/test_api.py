@@ -131,3 +131,11 @@ def test_one_step_count_check_names_the_argument_in_every_engine():
             with pytest.raises(kind, match=f"^{name} must be") as err:
                 door(bad)
             assert isinstance(err.value, SimulationError), (name, bad)
+
+
+def test_the_ideal_settings_have_one_home():
+    """The API checks exactly the generic ideal engine's settings (their defaults live in robot_engines)."""
+    from walker_mj import api
+    from walker_mj.sim.robot_engines import IDEAL_SETTINGS
+
+    assert set(api._IDEAL_SETTINGS) == set(IDEAL_SETTINGS)

@@ -8,6 +8,8 @@ res = walker_mj.optimize(speed=0.7, name="my-gait")
 
 from __future__ import annotations
 
+from walker_mj.robot.description import THREE_LINK
+
 import dataclasses
 from pathlib import Path
 from typing import Any, Callable
@@ -60,10 +62,6 @@ def load_gait(name_or_path: str | Path | Gait) -> Gait:
     return Gait.load(path)
 
 
-THREE_LINK = "three-link"
-"""The robot name of the seed's three-link walker (its own closed-form engines and MJCF)."""
-
-
 def robot_gait_for(gait, robot, allow_other_robot: bool = False):
     """The gait to walk: a three-link :class:`Gait` (``robot`` None or ``"three-link"``), else the described
     robot's :class:`~walker_mj.gait.robot_gait.RobotGait` (``robot``: a name, a description file or a
@@ -114,8 +112,8 @@ def simulate(
         steps: Number of steps (touchdowns), an int >= 1 (ValueError otherwise).
         settings: Engine settings: for ``mujoco`` anything :func:`mujoco_settings` takes (a
             preset name, a ``MujocoSettings``, a ``MujocoOptions`` or a mapping of their fields);
-            for ``ideal`` a mapping of :func:`~walker_mj.sim.ideal.simulate_ideal`'s keywords
-            (``rtol``, ``atol``, ``t_max_step``, ``sample_dt``).
+            for ``ideal`` a mapping of :data:`~walker_mj.sim.robot_engines.IDEAL_SETTINGS`' keys
+            (``rtol``, ``atol``, ``t_max_step``, ``method``, ``sample_dt``).
         gains: HZD :class:`~walker_mj.control.gains.Gains` (default ``DEFAULT_GAINS``).
         controller: Any :class:`~walker_mj.control.base.Controller` instead of the gait's HZD one,
             or a controller name (``"fl"``, ``"clf-qp"``: :data:`~walker_mj.control.CONTROLLERS`) built
@@ -173,22 +171,20 @@ def mujoco_settings(settings: Any = None):
     return read(settings)
 
 
-_IDEAL_SETTINGS = ("t_max_step", "rtol", "atol", "sample_dt", "mu", "method", "max_points", "wall_budget")
-"""The keywords of :func:`~walker_mj.sim.ideal.simulate_ideal` that ``simulate(settings=...)`` may set."""
+_IDEAL_SETTINGS = ("rtol", "atol", "t_max_step", "method", "sample_dt")
+"""The ideal engine's settings that ``simulate(settings=...)`` may set: the keys of
+:data:`walker_mj.sim.robot_engines.IDEAL_SETTINGS` (their one home, with the defaults; named here so that the API
+checks them without importing the engines; tests/test_api.py holds the two equal)."""
 
 
 def _ideal_settings(settings) -> dict:
-    """The ideal engine's keywords from ``settings`` (None or a mapping), checked by name and value."""
+    """The ideal engine's settings from ``settings`` (None or a mapping), checked by name and value."""
     kw = mapping("settings", settings, _IDEAL_SETTINGS)
     for name, value in kw.items():
-        if name == "method":
-            continue
-        if name == "mu" and value is None:
+        if name == "method" or (name == "sample_dt" and value is None):
             continue
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
             raise ArgumentError(f"settings: '{name}' must be a positive finite number, got {value!r}")
-        if name == "max_points" and not isinstance(value, int):
-            raise ArgumentTypeError(f"settings: 'max_points' must be an integer, got {value!r}")
     return kw
 
 

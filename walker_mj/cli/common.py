@@ -12,7 +12,7 @@ from walker_mj.util.jsonfile import dumps_json
 from walker_mj.util.limits import JOBS_PER_CPU, MAX_STEPS, max_jobs
 from walker_mj.api import load_gait
 from walker_mj.control import CONTROLLERS, controller_names
-from walker_mj.robot.description import robot_names
+from walker_mj.robot.description import THREE_LINK, robot_names
 
 
 def parse_int(text: str) -> int:
@@ -80,9 +80,6 @@ def add_gait_argument(parser: argparse.ArgumentParser) -> None:
         "library gait 'speed-0.40' .. 'speed-1.00'",
     )
 
-
-THREE_LINK = "three-link"
-"""``--robot``'s default: the seed's three-link walker."""
 
 ROBOT_COMMANDS = (
     "simulate",

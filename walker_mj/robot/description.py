@@ -375,7 +375,10 @@ def three_link_description(params: WalkerParams | None = None) -> RobotDescripti
     )
 
 
-BUILTIN = {"three-link": "three_link.json", "three-link-described": "three_link.json", "rabbit": "rabbit.json"}
+THREE_LINK = "three-link"
+"""The seed's three-link walker's command-line name: the default robot of every command and of the API."""
+
+BUILTIN = {THREE_LINK: "three_link.json", "three-link-described": "three_link.json", "rabbit": "rabbit.json"}
 """Robots shipped with the package (``walker_mj/data/robots``) by their command-line names."""
 
 

@@ -163,12 +163,6 @@ class StateNoise:
         return tuple((np.asarray(state, float) + scale * e).tolist())
 
 
-def closed_form_reason(gait, case: dict) -> str:
-    """'' for every gait and case: the generic stack walks them all (issue 30).  Kept only while
-    ``walker_mj/cli/cmd_study.py`` still imports it; delete it with that import."""
-    return ""
-
-
 LINK_FIELDS = {"torso": ("mass", "com", "inertia"), "leg": ("mass", "length", "inertia")}
 """The description's fields a mismatch scales, per link (a length scales the link's centre-of-mass offset too: the
 same mass distribution, stretched); the torso's length is drawn only."""

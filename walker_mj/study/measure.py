@@ -25,6 +25,8 @@ Mechanical diagnosis, per point:
 
 from __future__ import annotations
 
+from walker_mj.robot.description import THREE_LINK
+
 import functools
 import math
 import time
@@ -40,10 +42,6 @@ from walker_mj.robot import load_robot
 from walker_mj.study import backend
 from walker_mj.study.robot_impact import isolated_impact
 from walker_mj.sim.outcome import OrbitReference, OrbitRule, classify_orbit, completed
-
-
-THREE_LINK = "three-link"
-"""The seed's walker's robot name: its map gaits are the three-link library's (``default``, ``speed_0.40.json``)."""
 
 
 def map_gait(spec: str, robot: str = THREE_LINK, other_robot: bool = False):

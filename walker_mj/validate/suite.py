@@ -6,6 +6,8 @@ measure once, fills one row per claim and returns the JSON-ready output (stamped
 
 from __future__ import annotations
 
+from walker_mj.robot.description import THREE_LINK
+
 import math
 import time
 
@@ -14,9 +16,6 @@ from walker_mj.provenance import stamp
 from walker_mj.validate.claims import ANY_ROBOT, CLAIMS_OF, Claim
 from walker_mj.validate.measures import MEASURES, Skip
 from walker_mj.validate.references import References
-
-THREE_LINK = "three-link"
-"""The robot whose claims run when ``--robot`` is left out."""
 
 
 def robot_claims(robot: str = THREE_LINK) -> tuple[Claim, ...]:
