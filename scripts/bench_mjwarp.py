@@ -7,7 +7,7 @@ Usage (from the repository root, with the ``[warp]`` extra)::
 
 Prints worlds x physics steps per second of
 
-* physics alone: the three-link walker (matched contact, noslip off) from the default gait's post-impact state
+* physics alone: the three-link walker's generated MJCF (matched contact, noslip off) from the default gait's post-impact state
   with the motors held, ``nworld`` worlds in one ``mjw.step`` (on a GPU through a captured CUDA graph) against
   ``mj_step`` of as many worlds spread over all CPU cores (one process per core);
 * the closed loop: ``nworld`` walks of one step of the default gait as the worlds of one MJWarp batch
@@ -32,13 +32,20 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a check
 SETTINGS = {"noslip_iterations": 0}
 
 
-def c_model():
+def _default_gait():
+    """The default gait as every engine walks it: a RobotGait on ``three_link.json`` (its generated MJCF)."""
     from walker_mj.gait.gaitfile import default_gait
+    from walker_mj.gait.robot_gait import as_robot_gait
+
+    return as_robot_gait(default_gait())
+
+
+def c_model():
     from walker_mj.sim.mjwarp_batch import walker_of
     from walker_mj.sim.mjwarp_engine import settings_of
 
-    gait = default_gait()
-    w = walker_of(gait, settings_of(gait, SETTINGS)[0])
+    gait = _default_gait()
+    w = walker_of(gait, settings_of(SETTINGS)[0])
     q0, dq0 = gait.post_impact_state()
     w.set_resting_state(q0, dq0)
     return w
@@ -109,11 +116,10 @@ def warp_rate(nworld: int, steps: int, dev: str) -> float:
 
 def warp_walk(nworld: int) -> float:
     """Seconds for ``nworld`` one-step walks of the default gait as the worlds of one MJWarp batch."""
-    from walker_mj.gait.gaitfile import default_gait
     from walker_mj.sim.mjwarp_engine import run_many, settings_of
 
-    gait = default_gait()
-    st = settings_of(gait, SETTINGS)[0]
+    gait = _default_gait()
+    st = settings_of(SETTINGS)[0]
     t0 = time.perf_counter()
     runs = run_many(gait, 1, [st] * nworld)
     wall = time.perf_counter() - t0

@@ -32,11 +32,11 @@ import mjwarp_map_compare  # noqa: E402  (the maps' comparison: scripts/mjwarp_m
 import walker_mj  # noqa: E402
 from walker_mj import engines  # noqa: E402
 from walker_mj.control import build_controller  # noqa: E402
-from walker_mj.control.gains import DEFAULT_GAINS  # noqa: E402
+from walker_mj.gait.robot_gait import as_robot_gait  # noqa: E402
 from walker_mj.provenance import made_with, stamp  # noqa: E402
 from walker_mj.sim import mjwarp_world  # noqa: E402
 from walker_mj.sim.mjwarp_batch import walk_batch, walker_of  # noqa: E402
-from walker_mj.sim.mjwarp_engine import reference_of, settings_of  # noqa: E402
+from walker_mj.sim.mjwarp_engine import settings_of  # noqa: E402
 from walker_mj.sim.mjwarp_plant import MjwarpPlant, isolated_impact  # noqa: E402
 from walker_mj.sim.mjwarp_world import Worlds  # noqa: E402
 from walker_mj.sim.mujoco_plant import MujocoPlant  # noqa: E402
@@ -87,21 +87,20 @@ def ideal_errors(rec: dict, ref) -> dict:
 
 def mjwarp_walks(gaits: list, steps: int, settings) -> list:
     """The gaits (sharing one model) walked as the worlds of one MJWarp batch."""
-    sts = [settings_of(g, settings)[0] for g in gaits]
+    sts = [settings_of(settings)[0] for g in gaits]
     walkers = [walker_of(g, st) for g, st in zip(gaits, sts)]
 
     def one(k, plant):
         g = gaits[k]
-        gains = g.default_gains if engines.described(g) else DEFAULT_GAINS
-        ctrl = build_controller(g, gains, None, sts[k].torque_limit)
+        ctrl = build_controller(g, g.default_gains, None, sts[k].torque_limit)  # with the gait's controller_defaults
         q0, dq0 = g.post_impact_state()
-        return walk(plant, ctrl, q0, dq0, steps, MujocoOptions(), reference=reference_of(g))
+        return walk(plant, ctrl, q0, dq0, steps, MujocoOptions(), reference=g.reference())
 
     return walk_batch(walkers, one)
 
 
 def impacts(gait, settings) -> dict:
-    st = settings_of(gait, settings)[0]
+    st = settings_of(settings)[0]
     w = walker_of(gait, st)
     ideal_c = isolated_impact(MujocoPlant(walker_of(gait, st)), gait)
     warp = isolated_impact(MjwarpPlant(Worlds(w.model, 1), 0, w), gait)
@@ -119,8 +118,8 @@ def float32_floor(gait, steps: int, settings) -> dict:
     q0, dq0 = gait.post_impact_state()
     r32 = lambda v: np.asarray(v, float).astype(np.float32).astype(float)  # noqa: E731
     run = engines.get("mujoco").run
-    base = run(gait, steps, settings=settings, gains=DEFAULT_GAINS, start=(q0, dq0))
-    f32 = run(gait, steps, settings=settings, gains=DEFAULT_GAINS, start=(r32(q0), r32(dq0)))
+    base = run(gait, steps, settings=settings, gains=gait.default_gains, start=(q0, dq0))
+    f32 = run(gait, steps, settings=settings, gains=gait.default_gains, start=(r32(q0), r32(dq0)))
     return agreement(records(f32), records(base))
 
 
@@ -142,18 +141,18 @@ def run_all(steps: int, rabbit_steps: int, noslip_steps: int) -> dict:
     mjwarp_world.set_device("cpu")
     t0 = time.perf_counter()
     load0 = os.getloadavg()[0]
-    default, lib = walker_mj.load_gait("default"), walker_mj.load_gait("speed-0.80")
+    default, lib = (as_robot_gait(walker_mj.load_gait(n)) for n in ("default", "speed-0.80"))  # three_link.json
     rabbit = walker_mj.api.robot_gait_for("default", "rabbit")
     out = {"cases": [], "impacts": {}, "float32_floor": {}}
     sim = lambda g, eng, n, st=NOSLIP_OFF: walker_mj.simulate(g, engine=eng, steps=n, settings=st)  # noqa: E731
     w_default, w_lib = mjwarp_walks([default, lib], steps, NOSLIP_OFF)
     for name, g, wr in (("default 0.6 m/s", default, w_default), ("library speed-0.80", lib, w_lib)):
         ideal = walker_mj.simulate(g, engine="ideal", steps=steps)
-        out["cases"].append(case(name, g, sim(g, "mujoco", steps), wr, ideal, reference_of(g)))
+        out["cases"].append(case(name, g, sim(g, "mujoco", steps), wr, ideal, g.reference()))
     (w_rabbit,) = mjwarp_walks([rabbit], rabbit_steps, NOSLIP_OFF)
     ideal_r = walker_mj.simulate(rabbit, engine="ideal", steps=rabbit_steps)
     out["cases"].append(
-        case("RABBIT", rabbit, sim(rabbit, "mujoco", rabbit_steps), w_rabbit, ideal_r, reference_of(rabbit))
+        case("RABBIT", rabbit, sim(rabbit, "mujoco", rabbit_steps), w_rabbit, ideal_r, rabbit.reference())
     )
     shipped = {}
     (w_ns,) = mjwarp_walks([default], noslip_steps, shipped)
@@ -165,7 +164,7 @@ def run_all(steps: int, rabbit_steps: int, noslip_steps: int) -> dict:
             sim(default, "mujoco", noslip_steps, shipped),
             w_ns,
             ideal_ns,
-            reference_of(default),
+            default.reference(),
         )
     )
     for name, g in (("default", default), ("speed-0.80", lib), ("RABBIT", rabbit)):

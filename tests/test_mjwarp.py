@@ -16,6 +16,7 @@ import pytest
 
 import walker_mj
 from walker_mj.exceptions import WalkerError
+from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.sim import mjwarp_batch, mjwarp_world
 from walker_mj.sim.mujoco_settings import resolve
 
@@ -93,29 +94,33 @@ def test_lockstep_steps_every_running_world_together():
 
 
 def test_the_batch_law_is_each_worlds_own_law_to_the_bit():
-    """Two worlds (the default and the 0.8 m/s gait, their impact-aware corrections armed at different states) in
-    one compiled evaluation: each gets exactly the torques of its controller's scalar law."""
+    """Two worlds of the seed's walker (the default and the 0.8 m/s gait on ``three_link.json``, their impact-aware
+    corrections armed at different states) and a third unarmed, in one compiled evaluation: each gets its
+    controller's own scalar law (the generic compiled law, corrected where armed) to the bit."""
     pytest.importorskip("numba")
     from walker_mj.control import build_controller
-    from walker_mj.control.gains import DEFAULT_GAINS
     from walker_mj.sim.mjwarp_law import BatchLaw, why_not
 
-    law = BatchLaw(2)
+    law = BatchLaw(3)
     ctrls, states = [], {}
-    for w, name in enumerate(("default", "speed-0.80")):
-        gait = walker_mj.load_gait(name)
-        c = build_controller(gait, DEFAULT_GAINS, None, None)
-        assert why_not(c) == ""
+    for w, name in enumerate(("default", "speed-0.80", "default")):
+        gait = as_robot_gait(walker_mj.load_gait(name))
+        c = build_controller(gait, gait.default_gains, None, None)
+        assert why_not(c) == "" and c.correction_phase == 0.2  # the seed's walker's default s_c
         q0, dq0 = gait.post_impact_state()
-        c.on_impact(q0, dq0 * (1.0 + 0.05 * w))  # off the orbit: the correction is not zero
+        if w < 2:
+            c.on_impact(q0, dq0 * (1.0 + 0.05 * (w + 1)))  # off the orbit: the correction is not zero
+            assert c.corr_packed is not None
         law.join(w, c)
         law.arm(w, c)
         ctrls.append(c)
-        states[w] = (*(q0 + 0.01), *(dq0 * 0.9))
+        states[w] = (*(q0 + 0.01 * (w + 1)), *(dq0 * 0.9))
     got = law.evaluate(states)
     for w, c in enumerate(ctrls):
         assert got[w] == tuple(c.scalar()(*states[w]))
-    limited = build_controller(walker_mj.load_gait("default"), DEFAULT_GAINS, None, 40.0)
+    plain = build_controller(as_robot_gait(walker_mj.load_gait("default")), None, None, None)
+    assert got[0] != tuple(plain.scalar()(*states[0]))  # the armed correction acted
+    limited = build_controller(as_robot_gait(walker_mj.load_gait("default")), None, None, 40.0)
     assert "motor limit" in why_not(limited)
 
 
@@ -148,13 +153,12 @@ def test_one_batch_equals_walks_one_by_one():
     """Two worlds of one batch with their own foot contact (the matched 0.5 ms / 6 and 20 ms / 1): each gives the records
     of its walk alone to the bit (the batch's compiled law against each world's scalar law alone), and each agrees
     with MuJoCo C at its settings (the per-world field acts)."""
-    from walker_mj.gait.gaitfile import default_gait
     from walker_mj.sim.mjwarp_engine import run_many, settings_of
 
     mjwarp_world.set_device("cpu")
-    gait = default_gait()
+    gait = as_robot_gait(walker_mj.load_gait("default"))
     points = [FAST, {**FAST, "solref": [0.02, 1.0]}]
-    sts = [settings_of(gait, p)[0] for p in points]
+    sts = [settings_of(p)[0] for p in points]
     both = run_many(gait, 1, sts)
     alone = [run_many(gait, 1, [st])[0] for st in sts]
     c = [walker_mj.simulate("default", engine="mujoco", steps=1, settings=p) for p in points]

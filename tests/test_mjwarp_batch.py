@@ -1,7 +1,7 @@
 """One MJWarp batch against the same walks one by one: the map's points and RABBIT's worlds (the batch's laws).
 
-A world of a batch must walk as it would alone: its contact fields are its own rows, its law (the three-link
-kernel's or RABBIT's robot-generic one, evaluated for all worlds in one call) gives its own controller's torques,
+A world of a batch must walk as it would alone: its contact fields are its own rows, its law (the robot-generic
+compiled one, the seed's walker's with its impact-aware correction, evaluated for all worlds in one call) gives its own controller's torques,
 and the loop's rules run on its own state.  These walks need the [warp] extra, run on the CPU (about 3 ms per
 physics step) and are marked slow.
 """
@@ -59,7 +59,7 @@ def test_rabbits_worlds_in_one_batch_walk_as_alone():
 
     mjwarp_world.set_device("cpu")
     gait = walker_mj.api.robot_gait_for("default", "rabbit")
-    sts = [settings_of(gait, p)[0] for p in ({"noslip_iterations": 0}, {"noslip_iterations": 0, "friction": 0.8})]
+    sts = [settings_of(p)[0] for p in ({"noslip_iterations": 0}, {"noslip_iterations": 0, "friction": 0.8})]
     both = run_many(gait, 2, sts)
     alone = [run_many(gait, 2, [st])[0] for st in sts]
     for b, a in zip(both, alone):

@@ -10,7 +10,7 @@ import pytest
 
 import walker_mj
 from walker_mj.control import build_controller
-from walker_mj.control.gains import DEFAULT_GAINS
+from walker_mj.gait.robot_gait import as_robot_gait
 
 pytest.importorskip("numba")
 
@@ -34,9 +34,9 @@ def _states(gait, k: int) -> list[tuple]:
 
 
 def test_rabbits_worlds_get_their_own_scalar_law_from_one_call(rabbit, monkeypatch):
-    """Three RABBIT worlds (two gain pairs) and a three-link world in one evaluation: each world's torques equal its
-    controller's own scalar law (the compiled robot-generic law) to round-off; the described robots' worlds were
-    served by one compiled call."""
+    """Three RABBIT worlds (two gain pairs) and a world of the seed's walker (``three_link.json``, its impact-aware
+    correction armed) in one evaluation: each world's torques equal its controller's own scalar law (the compiled
+    robot-generic law, corrected where armed) to round-off; one compiled call per law shape."""
     ctrls = [build_controller(rabbit, rabbit.default_gains, None, None) for _ in range(3)]
     ctrls[2].kp, ctrls[2].kd = 900.0, 60.0  # another world's gains: the batch takes each world's own
     law = BatchLaw(4)
@@ -44,24 +44,26 @@ def test_rabbits_worlds_get_their_own_scalar_law_from_one_call(rabbit, monkeypat
     for w, c in enumerate(ctrls):
         assert why_not(c) == "" and c.compiled is not None
         law.join(w, c)
-    three = walker_mj.load_gait("default")
-    c3 = build_controller(three, DEFAULT_GAINS, None, None)
+    three = as_robot_gait(walker_mj.load_gait("default"))
+    c3 = build_controller(three, three.default_gains, None, None)
+    q0, dq0 = three.post_impact_state()
+    c3.on_impact(q0, dq0 * 1.05)
+    assert c3.corr_packed is not None
     law.join(3, c3)
     law.arm(3, c3)
-    q0, dq0 = three.post_impact_state()
     states[3] = (*(q0 + 0.01), *(dq0 * 0.9))
     calls = []
     real = mjwarp_planar_law._compile()
     monkeypatch.setattr(mjwarp_planar_law, "_batch", lambda *a: (calls.append(a[0].shape[0]), real(*a))[1])
     got = law.evaluate(states)
-    assert calls == [3]  # the three RABBIT worlds in one compiled call
+    assert calls == [3, 1]  # the three RABBIT worlds in one compiled call, the seed's walker in its own
     assert law.calls == 1
     for w, c in enumerate(ctrls):
         want = np.array(c.scalar()(*states[w]))
         assert len(got[w]) == want.size == c.n - 1
         np.testing.assert_allclose(got[w], want, rtol=1e-12, atol=1e-9 * np.abs(want).max())
     assert not np.allclose(got[0], got[1])  # the worlds' states differ: not one world's torques copied
-    assert got[3] == tuple(c3.scalar()(*states[3]))  # the three-link kernel's law, to the bit as before
+    assert got[3] == tuple(c3.scalar()(*states[3]))  # the corrected generic law, to the bit
 
 
 def test_rabbit_with_a_motor_limit_keeps_its_own_law(rabbit):

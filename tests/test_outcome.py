@@ -210,13 +210,13 @@ def test_impact_aware_effect_without_step_period():
 
 
 def test_study_reference_without_step_period():
-    """study's ideal reference for a gait file lacking step_period and step_length is the computed orbit."""
-    from walker_mj.study.measure import ideal_reference
+    """The map's reference for a gait file lacking step_period and step_length (the generic stack's designed orbit,
+    :meth:`RobotGait.reference` through :func:`as_robot_gait`) is the computed orbit."""
+    from walker_mj.gait.robot_gait import as_robot_gait
 
-    gait = dataclasses.replace(GAIT, metrics={})
-    ref = ideal_reference(gait)
-    assert ref["period"] == pytest.approx(GAIT.metrics["step_period"], rel=1e-9)
-    assert ref["step_length"] == pytest.approx(GAIT.metrics["step_length"], rel=1e-6)
+    ref = as_robot_gait(dataclasses.replace(GAIT, metrics={})).reference()
+    assert ref.period == pytest.approx(GAIT.metrics["step_period"], rel=1e-9)
+    assert ref.step_length == pytest.approx(GAIT.metrics["step_length"], rel=1e-6)
 
 
 @pytest.mark.parametrize(

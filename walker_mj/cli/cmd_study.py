@@ -70,7 +70,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--engine",
         default="mujoco",
-        help="engine of the walks: mujoco, or mjwarp (the points as worlds of MuJoCo Warp batches; no isolated impact); "
+        help="engine of the walks: mujoco, or mjwarp (the points as worlds of MuJoCo Warp batches; the isolated "
+        "impact MuJoCo C's, MJWarp's beside it); "
         "another registered engine (an installed plugin's) is refused in one line, pointing to compare --engines",
     )
     p.add_argument("--device", default=None, help="Warp device of --engine mjwarp: cpu or cuda (default: Warp's)")
@@ -168,11 +169,6 @@ def run(args: argparse.Namespace) -> int:
 
         mjwarp_world.set_device(args.device)
     robot = {"robot": args.robot, "other_robot": bool(getattr(args, "other_robot", False))}
-    if args.engine == "mjwarp" and args.robot != THREE_LINK:
-        raise WalkerError(
-            f"--engine mjwarp: the MJWarp map walks the three-link walker only; map robot '{args.robot}' in MuJoCo "
-            "(--engine mujoco)"
-        )
     gaits = _gaits(args.gaits, args.quick, args.robot, robot["other_robot"])
     check_outputs(out, args.force)
     journal = out / JOURNAL

@@ -19,8 +19,6 @@ import threading
 import numpy as np
 
 from walker_mj.exceptions import WalkerError
-from walker_mj.gait.robot_gait import RobotGait
-from walker_mj.sim.mujoco_model import MujocoWalker
 from walker_mj.sim.mujoco_robot import RobotWalker
 from walker_mj.sim.mjwarp_law import BatchLaw, batched
 from walker_mj.sim.mjwarp_plant import MjwarpPlant
@@ -97,7 +95,7 @@ class Lockstep:
         self._request(world, "forward")
 
     def law(self, world: int, state) -> tuple:
-        """World ``world``'s torques (u2, u3) at seed ``state`` from the batch's law (:mod:`walker_mj.sim.mjwarp_law`)."""
+        """World ``world``'s torques (u...) at ``state`` (q..., dq...) from the batch's law (:mod:`walker_mj.sim.mjwarp_law`)."""
         self._request(world, "law", tuple(state))
         with self.cond:
             return self.law_out.pop(world)
@@ -161,7 +159,7 @@ def walk_batch(walkers, make_walk) -> list:
 
 
 def walk_settings(gait, settings_list, steps: int, ctrl_of, options, reference) -> list:
-    """Walk ``gait`` ``steps`` steps at each of ``settings_list`` (three-link or described robot) in batches of
+    """Walk ``gait`` (a :class:`~walker_mj.gait.robot_gait.RobotGait`) ``steps`` steps at each of ``settings_list`` in batches of
     :func:`batches`; ``ctrl_of(settings)`` gives a world's controller.  One RunResult per settings, in order."""
     walkers = [walker_of(gait, st) for st in settings_list]
     out: list = [None] * len(walkers)
@@ -184,8 +182,7 @@ def world_controller(plant, world: int, controller):
     return batched(controller, world, clock, clock.batch_law) if isinstance(clock, Lockstep) else controller
 
 
-def walker_of(gait, settings):
-    """The MuJoCo C walker of ``gait``'s robot under ``settings`` (its model is what MJWarp walks)."""
-    if isinstance(gait, RobotGait):
-        return RobotWalker(gait.plant, settings)
-    return MujocoWalker(gait.params, scene=True, settings=settings)
+def walker_of(gait, settings) -> RobotWalker:
+    """The MuJoCo C walker of ``gait``'s robot (its generated MJCF) under ``settings``: its model is what MJWarp
+    walks."""
+    return RobotWalker(gait.plant, settings)

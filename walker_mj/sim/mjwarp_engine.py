@@ -1,8 +1,10 @@
 """The ``mjwarp`` engine of the registry (:mod:`walker_mj.engines`): a gait walked in MuJoCo Warp.
 
 The same settings as the ``mujoco`` engine (:func:`walker_mj.sim.mujoco_sim.mujoco_settings`: presets, files,
-mappings, flags), the same model (built by the MuJoCo C loader under them), the same loop and rules; the
-three-link walker or any described robot.  :func:`settings_of` is the one place a walk's settings are
+mappings, flags), the same model (the robot's generated MJCF, built by the MuJoCo C loader under them), the same
+loop and rules, for any described robot: every gait is walked as a :class:`~walker_mj.gait.robot_gait.RobotGait`
+(:func:`~walker_mj.gait.robot_gait.as_robot_gait`: the seed's walker's through ``three_link.json``, its
+impact-aware correction by its ``controller_defaults``).  :func:`settings_of` is the one place a walk's settings are
 resolved, :func:`run` walks one gait, :func:`run_many` many settings as worlds of MJWarp batches
 (:mod:`walker_mj.sim.mjwarp_batch`).
 """
@@ -10,16 +12,14 @@ resolved, :func:`run` walks one gait, :func:`run_many` many settings as worlds o
 from __future__ import annotations
 
 from walker_mj.control import build_controller
-from walker_mj.control.gains import DEFAULT_GAINS
-from walker_mj.gait.robot_gait import RobotGait
+from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.sim.mjwarp_batch import walk_batch, walk_settings, walker_of
 from walker_mj.sim.mjwarp_world import device, require
-from walker_mj.sim.mujoco_settings import resolve
 from walker_mj.sim.mujoco_sim import mujoco_settings
 from walker_mj.util.limits import MAX_MUJOCO_SECONDS, duration_text
 from walker_mj.exceptions import ArgumentError
 from walker_mj.walk.loop import check_steps, walk
-from walker_mj.walk.rules import OrbitReference, WalkOptions
+from walker_mj.walk.rules import WalkOptions
 
 
 STEP_SECONDS = {"cpu": 3.5e-3, "cuda": 1e-3}
@@ -44,25 +44,19 @@ def check_work(settings, n_steps: int, options=None, nworld: int = 1) -> dict:
     return {"physics_steps": physics, "seconds": seconds}
 
 
-def settings_of(gait, settings=None, torque_limit=None):
-    """(MuJoCo settings, loop options) of an MJWarp walk of ``gait`` (as the ``mujoco`` engine resolves them)."""
+def settings_of(settings=None, torque_limit=None):
+    """(MuJoCo settings, loop options) of an MJWarp walk (as the ``mujoco`` engine resolves a described robot's)."""
     st, opt = mujoco_settings(settings)
     changes = {} if torque_limit is None else {"torque_limit": float(torque_limit)}
-    if isinstance(gait, RobotGait):
-        return st.replace(**changes), opt
-    return resolve(st, params=gait.params, **changes), opt
-
-
-def reference_of(gait):
-    """The designed orbit a walk of ``gait`` is judged against."""
-    return gait.reference() if isinstance(gait, RobotGait) else OrbitReference.from_gait(gait)
+    return st.replace(**changes), opt
 
 
 def run_many(gait, steps, settings_list, *, gains=None, controller=None, options=None, controller_options=None):
     """Walk ``gait`` at each of ``settings_list`` (resolved :class:`MujocoSettings`), in MJWarp batches
     (``controller_options``: further arguments of the gait's controller, as the ``mujoco`` engine's)."""
     require()
-    g = gains if gains is not None else (gait.default_gains if isinstance(gait, RobotGait) else DEFAULT_GAINS)
+    gait = as_robot_gait(gait)
+    g = gains if gains is not None else gait.default_gains
     for st in settings_list:
         check_work(st, check_steps(steps), options, len(settings_list))
     runs = walk_settings(
@@ -71,25 +65,24 @@ def run_many(gait, steps, settings_list, *, gains=None, controller=None, options
         steps,
         lambda st: build_controller(gait, g, controller, st.torque_limit, **(controller_options or {})),
         options,
-        reference_of(gait),
+        gait.reference(),
     )
-    if isinstance(gait, RobotGait):
-        for r in runs:
-            r.info.update(robot=gait.plant.name, gait=gait.name)
+    for r in runs:
+        r.info.update(robot=gait.plant.name, gait=gait.name)
     return runs
 
 
 def run(gait, steps, *, settings=None, gains, controller=None, torque_limit=None, progress=None):
     """The registry's runner (:mod:`walker_mj.engines`); ``progress`` is called once per walked step."""
     require()
-    st, opt = settings_of(gait, settings, torque_limit)
+    gait = as_robot_gait(gait)
+    st, opt = settings_of(settings, torque_limit)
     check_work(st, check_steps(steps), opt)
     ctrl = build_controller(gait, gains, controller, st.torque_limit)
     q0, dq0 = gait.post_impact_state()
     (out,) = walk_batch(
         [walker_of(gait, st)],
-        lambda k, plant: walk(plant, ctrl, q0, dq0, steps, opt, progress=progress, reference=reference_of(gait)),
+        lambda k, plant: walk(plant, ctrl, q0, dq0, steps, opt, progress=progress, reference=gait.reference()),
     )
-    if isinstance(gait, RobotGait):
-        out.info.update(robot=gait.plant.name, gait=gait.name)
+    out.info.update(robot=gait.plant.name, gait=gait.name)
     return out

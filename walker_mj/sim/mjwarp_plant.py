@@ -70,8 +70,7 @@ class MjwarpPlant(ContactPlant):
     Args:
         worlds: The batch (:class:`~walker_mj.sim.mjwarp_world.Worlds`) of ``walker``'s model.
         world: This plant's world.
-        walker: The MuJoCo C walker the model was compiled for (three-link
-            :class:`~walker_mj.sim.mujoco_model.MujocoWalker` or :class:`~walker_mj.sim.mujoco_robot.RobotWalker`):
+        walker: The MuJoCo C walker the model was compiled for (a :class:`~walker_mj.sim.mujoco_robot.RobotWalker`):
             ids, layout, settings, control substeps.
         clock: Steps the batch (default :class:`Alone`).
     """

@@ -16,7 +16,6 @@ the control period actually used (a whole number of physics steps).
 from __future__ import annotations
 
 from walker_mj import engines
-from walker_mj.control.gains import DEFAULT_GAINS
 from walker_mj.exceptions import WalkerError
 from walker_mj.sim.mujoco_robot import RobotWalker
 from walker_mj.sim.mujoco_settings import FIELDS, PRESETS, MujocoSettings, preset, resolve
@@ -25,11 +24,6 @@ from walker_mj.walk.rules import WalkOptions
 OVERRIDE_KEYS = tuple(f for f in FIELDS if f != "torque_limit")
 """Keys a point may override (SI units): every MuJoCo setting but the motor limit, which the map leaves to
 the gait's controller."""
-
-
-GAINS = DEFAULT_GAINS
-"""The output gains of the MJWarp map's walks (:mod:`walker_mj.study.mjwarp_map`); every other map walks a gait at
-its own ``default_gains`` (the seed's walker: these)."""
 
 
 def presets() -> dict[str, dict]:
@@ -49,22 +43,9 @@ def settings(point: dict) -> MujocoSettings:
     return resolve(point)
 
 
-def walker(point: dict, params=None):
-    """A fresh closed-form scene :class:`MujocoWalker` at ``point`` (the MJWarp map's,
-    :mod:`walker_mj.study.mjwarp_map`; every other map walks the robot's generated MJCF: :func:`robot_walker`)."""
-    from walker_mj.sim.mujoco_model import MujocoWalker
-
-    return MujocoWalker(params, scene=True, settings=settings(point))
-
-
 def robot_walker(point: dict, robot) -> RobotWalker:
     """A fresh :class:`RobotWalker` of ``robot`` (a description) at ``point``."""
     return RobotWalker(robot, settings(point))
-
-
-def effective(point: dict, params=None) -> dict:
-    """What MuJoCo runs at this point in the closed-form MJCF (:func:`walker`; :func:`effective_of`)."""
-    return effective_of(walker(point, params))
 
 
 def effective_of(w) -> dict:
@@ -106,11 +87,3 @@ def walk(gait, point: dict, n_steps: int):
     return engines.get("mujoco").run(
         gait, n_steps, settings=settings(point), gains=gait.default_gains, options=WalkOptions(record_traj=True)
     )
-
-
-def impact(gait, point: dict, window: float = 0.08):
-    """FOR :mod:`walker_mj.study.mjwarp_map` only: the closed-form isolated impact (an ImpactResult); every other map
-    measures :func:`walker_mj.study.robot_impact.isolated_impact`."""
-    from walker_mj.compare.impact import gait_impact
-
-    return gait_impact(gait, settings(point), window=window)

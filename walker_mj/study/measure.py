@@ -35,11 +35,10 @@ import numpy as np
 from walker_mj.gait.gaitfile import Gait, default_gait
 from walker_mj.gait.library import gait_dir
 from walker_mj.gait.robot_gait import as_robot_gait, robot_gait
-from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.robot import load_robot
 from walker_mj.study import backend
 from walker_mj.study.robot_impact import isolated_impact
-from walker_mj.sim.outcome import OrbitReference, OrbitRule, classify_orbit, completed
+from walker_mj.sim.outcome import OrbitRule, classify_orbit, completed
 
 
 THREE_LINK = "three-link"
@@ -144,9 +143,12 @@ def measure_point(
     value: float | str | None = None,
     robot: str = THREE_LINK,
     other_robot: bool = False,
+    walk=backend.walk,
 ) -> dict:
     """Measure one map point of any robot (a picklable task for :func:`walker_mj.robust.runner.run_tasks`;
-    ``gait_spec``, ``robot``, ``other_robot``: :func:`map_gait`).
+    ``gait_spec``, ``robot``, ``other_robot``: :func:`map_gait`).  ``walk(gait, point, n_steps) -> RunResult`` is
+    the engine of the walk (default MuJoCo C, :func:`walker_mj.study.backend.walk`; the MJWarp map's hands each
+    point the walk of its world of a batch, :mod:`walker_mj.study.mjwarp_map`); the isolated impact is MuJoCo C's.
 
     Returns a JSON-ready dict: ``gait``, ``axis``, ``value``, ``point``, ``effective`` (settings after MuJoCo's
     clamp), ``walk``, ``impact``, ``wall_time`` and ``cpu_time`` [s].  Failures are recorded as ``error`` fields,
@@ -164,7 +166,7 @@ def measure_point(
         return out
     out["impact"] = _impact_section(gait, point)
     try:
-        run = backend.walk(gait, point, n_steps)
+        run = walk(gait, point, n_steps)
         out["walk"] = walk_figures(gait, run, w, n_steps, tail)
     except Exception as exc:  # noqa: BLE001 - a walk that cannot run is a result of the map, not a crash
         out["walk"] = {"error": f"{type(exc).__name__}: {exc}", "walked": False, "steps": 0, "regular": False}
@@ -183,143 +185,3 @@ def failed_point(task: dict, message: str) -> dict:
         "impact": {"error": message},
         "walk": {"error": message, "walked": False, "steps": 0, "regular": False},
     }
-
-
-# ---------------------------------------------------------------- FOR study/mjwarp_map.py ONLY (not ported here)
-# The MJWarp map walks the closed-form three-link Gait in MJWarp batches; these are its measures until that map is
-# ported to the generic stack (then this section goes).
-def load_gait(spec: str):
-    """A closed-form three-link gait from a map gait name: ``default`` or a library file name (``speed_0.40.json``)."""
-    return default_gait() if spec == "default" else Gait.load(gait_dir() / spec)
-
-
-def ideal_reference(gait) -> dict:
-    """The ideal fixed point: period [s], step length [m], dq1- [rad/s], q+ [rad] and dq+ (3,) [rad/s]."""
-    from walker_mj.compare.closed_loop import designed_orbit
-
-    model = ThreeLinkModel(gait.params)
-    q_plus, dq_plus, _ = model.impact(gait.q_minus, gait.dq_minus)
-    ref = designed_orbit(gait)
-    return {
-        "period": ref.period,
-        "dq1_minus": ref.dq1_minus,
-        "step_length": ref.step_length,
-        "dq_plus": np.asarray(dq_plus, float),
-        "q_plus": np.asarray(q_plus, float),
-    }
-
-
-def impact_momentum(gait, point: dict, res) -> dict:
-    """Angular momentum about the impact's contact point, before and after MuJoCo's impact.
-
-    MuJoCo's own momenta (``mj_subtreeVel``: the robot's angular momentum about its centre
-    of mass plus (com - c) x p) about the fixed point c below the impacting foot sphere's
-    centre at first contact, at the start and at the end of the transient ``res``
-    (replayed from the same state, the old stance foot released as the walking loop does at
-    the first contact).  ``ratio_ideal`` is the rigid map's (1 up to rounding: its impulse
-    acts at c); ``ratio_gravity`` is what gravity's moment alone gives over the impact's
-    duration T, ``1 - m g x_com T / L-`` (the contact forces act at c: no moment).
-    """
-    import mujoco  # on use: importing this module must not load mujoco before MUJOCO_GL is chosen
-
-    model = ThreeLinkModel(gait.params)
-    m_tot = gait.params.m_total
-    qm, dqm = np.asarray(gait.q_minus, float), np.asarray(gait.dq_minus, float)
-    q_plus, dq_plus, _ = model.impact(qm, dqm)
-    L_ideal = float(model.angular_momentum(q_plus, dq_plus)) / float(
-        model.angular_momentum(qm, dqm, about=model.swing_foot(qm))
-    )
-    w = backend.walker(point, gait.params)
-    m, d = w.model, w.data
-    w.set_foot_collision(0, False)
-    w.set_foot_collision(1, True)
-    w.set_resting_state(qm, dqm)
-    c = np.array([d.geom_xpos[w.foot_geom[1]][0], 0.0, 0.0])
-
-    def about_c() -> float:
-        mujoco.mj_forward(m, d)  # after mj_step the kinematics are those of the step's start
-        mujoco.mj_subtreeVel(m, d)
-        lin = m_tot * d.subtree_linvel[1]
-        return float(-(d.subtree_angmom[1] + np.cross(d.subtree_com[1] - c, lin))[1])  # about -y: seed sign
-
-    L_minus = about_c()
-    while d.time < res.trace["t_end"] - 1e-12:
-        mujoco.mj_step(m, d)
-    x_com = float(model.com(q_plus)[0])
-    return {
-        "L_minus": L_minus,
-        "ratio_ideal": L_ideal,
-        "ratio_mujoco": about_c() / L_minus,
-        "ratio_gravity": 1.0 - m_tot * gait.params.g * x_com * res.duration / L_minus,
-    }
-
-
-def _impact_figures(gait, point: dict, ref: dict) -> dict:
-    try:
-        res = backend.impact(gait, point)
-    except Exception as exc:  # a setting can make the transient fail: a result, not a crash
-        return {"error": f"{type(exc).__name__}: {exc}"}
-    dq = np.asarray(res.dq_plus_mujoco, float)
-    out = {
-        "dq_plus_error": float(np.linalg.norm(dq - ref["dq_plus"]) / np.linalg.norm(ref["dq_plus"])),
-        "dq1_plus_rel_error": float((dq[0] - ref["dq_plus"][0]) / abs(ref["dq_plus"][0])),
-        "duration": float(res.duration),
-        "restitution": float(res.restitution),
-        "bounce_height": float(res.bounce_height),
-        "peak_penetration": float(res.peak_penetration),
-        "impulse_error": float(res.impulse_error),
-    }
-    out.update(impact_momentum(gait, point, res))
-    return out
-
-
-def _walk_figures(gait, run, ref: dict, rho: float, r: float, n_steps: int, tail: int) -> dict:
-    status = run.status
-    out = {
-        "steps": run.n_steps,
-        "walked": completed(status) and run.n_steps >= n_steps,
-        "sim_time": float(run.info.get("sim_time", 0.0)),
-        "message": run.message,
-    }
-    if run.n_steps < tail:
-        return out | {"status": status, "regular": False}
-    orbit = classify_orbit(
-        run.steps, OrbitReference.from_gait(gait), OrbitRule(orbit_tail=tail), run.info.get("timestep")
-    )
-    if status == "ok" and orbit["on_orbit"] is False:  # the loop's own rule, applied with the reference
-        status, out["message"] = "other_orbit", orbit["reason"]
-    last = run.steps[-tail:]
-    out.update(
-        status=status,
-        period=orbit["period"],
-        period_spread=orbit["period_spread"],
-        dq1_minus=orbit["dq1_minus"],
-        period_rel_error=(orbit["period"] - ref["period"]) / ref["period"],
-        dq1_minus_rel_error=(orbit["dq1_minus"] - ref["dq1_minus"]) / abs(ref["dq1_minus"]),
-        step_length_rel_error=float(np.mean([s.step_length for s in last]) / ref["step_length"] - 1.0),
-        peak_torque=float(max(s.peak_torque for s in last)),
-    )
-    for key in PER_STEP:
-        vals = [getattr(s, key) for s in last if getattr(s, key, None) is not None]
-        if vals:
-            out[f"{key}_mean"] = float(np.mean(vals))
-    out["bounce_steps"] = float(np.mean([getattr(s, "bounces", 0) > 0 for s in last]))
-    out["stance_sink"] = _sink(run, last, rho, r, tail)
-    out["regular"] = bool(out["walked"] and out["period_spread"] <= OrbitRule.orbit_spread)
-    return out
-
-
-def _sink(run, last, rho: float, r: float, tail: int) -> float:
-    """Median sink of the loaded stance foot into the floor over the tail's single-support phases [m]."""
-    from walker_mj.compare.closed_loop import step_blocks
-
-    if not run.traj:
-        return math.nan
-    qpos, q1, t = run.traj["qpos"], run.traj["q"][:, 0], run.traj["t"]
-    bottom = qpos[:, 1] + r - (r - rho) * np.cos(q1) - rho  # the stance sphere's lowest point
-    sink = []
-    for b, step in zip(step_blocks(run)[-tail:], last):
-        z = bottom[b][t[b] < step.t_touchdown]  # single support only: after the touchdown the old foot leaves
-        if len(z):
-            sink.append(float(np.median(-z)))
-    return float(np.mean(sink)) if sink else math.nan

@@ -204,7 +204,7 @@ def run_map(
     robot: dict | None = None,
 ) -> dict:
     """Measure the map of ``gaits`` of ``robot`` (``{"robot": name or description file, "other_robot": bool}``,
-    default the seed's walker; ``engine``: ``mujoco``, or ``mjwarp``: the seed's walker's points as worlds of MJWarp
+    default the seed's walker; ``engine``: ``mujoco``, or ``mjwarp``: the points as worlds of MJWarp
     batches, :mod:`walker_mj.study.mjwarp_map`).
 
     ``fine`` takes :data:`walker_mj.study.grid.FINE` times as many points per axis; the points run
