@@ -7,8 +7,8 @@ Usage (from the repository root, with the ``[warp]`` extra)::
 
 Prints worlds x physics steps per second of
 
-* physics alone: the three-link walker's generated MJCF (matched contact, noslip off) from the default gait's post-impact state
-  with the motors held, ``nworld`` worlds in one ``mjw.step`` (on a GPU through a captured CUDA graph) against
+* physics alone: the three-link walker's generated MJCF (matched contact, noslip off) from the
+  default gait's post-impact state with the motors held, ``nworld`` worlds in one ``mjw.step`` (on a GPU through a captured CUDA graph) against
   ``mj_step`` of as many worlds spread over all CPU cores (one process per core);
 * the closed loop: ``nworld`` walks of one step of the default gait as the worlds of one MJWarp batch
   (:mod:`walker_mj.sim.mjwarp_batch`, the one walking loop per world) against the same walks in MuJoCo C on all

@@ -1,7 +1,8 @@
 """One MJWarp batch against the same walks one by one: the map's points and RABBIT's worlds (the batch's laws).
 
-A world of a batch must walk as it would alone: its contact fields are its own rows, its law (the robot-generic
-compiled one, the seed's walker's with its impact-aware correction, evaluated for all worlds in one call) gives its own controller's torques,
+A world of a batch must walk as it would alone: its contact fields are its own rows, its law (the
+robot-generic compiled one, the seed's walker's with its impact-aware correction, evaluated for all worlds in
+one call) gives its own controller's torques,
 and the loop's rules run on its own state.  These walks need the [warp] extra, run on the CPU (about 3 ms per
 physics step) and are marked slow.
 """

@@ -95,7 +95,8 @@ class Lockstep:
         self._request(world, "forward")
 
     def law(self, world: int, state) -> tuple:
-        """World ``world``'s torques (u...) at ``state`` (q..., dq...) from the batch's law (:mod:`walker_mj.sim.mjwarp_law`)."""
+        """World ``world``'s torques (u...) at ``state`` (q..., dq...) from the batch's law
+        (:mod:`walker_mj.sim.mjwarp_law`)."""
         self._request(world, "law", tuple(state))
         with self.cond:
             return self.law_out.pop(world)
@@ -159,8 +160,8 @@ def walk_batch(walkers, make_walk) -> list:
 
 
 def walk_settings(gait, settings_list, steps: int, ctrl_of, options, reference) -> list:
-    """Walk ``gait`` (a :class:`~walker_mj.gait.robot_gait.RobotGait`) ``steps`` steps at each of ``settings_list`` in batches of
-    :func:`batches`; ``ctrl_of(settings)`` gives a world's controller.  One RunResult per settings, in order."""
+    """Walk ``gait`` (a :class:`~walker_mj.gait.robot_gait.RobotGait`) ``steps`` steps at each of ``settings_list``
+    in batches of :func:`batches`; ``ctrl_of(settings)`` gives a world's controller.  One RunResult per settings, in order."""
     walkers = [walker_of(gait, st) for st in settings_list]
     out: list = [None] * len(walkers)
     for group in batches(settings_list):

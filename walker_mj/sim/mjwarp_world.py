@@ -3,7 +3,8 @@
 :class:`Worlds` holds the device model and data and gives each world's state, its motors, its feet's
 readings and its foot switches, and the physics step of the whole batch (``mjw.step``: every world at
 once).  The MuJoCo C model is built by the project's one loader (a described robot's
-:class:`~walker_mj.sim.mujoco_robot.RobotWalker`, the seed's walker's too: its generated MJCF) under the walk's settings, so MJWarp walks the same model.
+:class:`~walker_mj.sim.mujoco_robot.RobotWalker`, the seed's walker's too: its generated MJCF) under the walk's
+settings, so MJWarp walks the same model.
 
 What differs from MuJoCo C, and how it is handled (never dropped silently):
 
