@@ -52,6 +52,24 @@ def test_batches_share_all_but_the_per_world_settings():
     assert mjwarp_batch.batches(sts) == [[0, 2], [1, 4], [3]]
 
 
+def test_map_batches_never_mix_robots_or_gaits():
+    """The MJWarp map's batches: points of one robot and gait that differ only in per-world settings share one;
+    another robot (RABBIT, as ``--robot rabbit`` gives the tasks), another gait or a timestep does not."""
+    from walker_mj.study import mjwarp_map
+
+    base = {"n_steps": 2, "tail": 1, "axis": "friction", "value": 0}
+    tasks = [
+        base | {"gait_spec": "default", "point": {"friction": 0.8}, "robot": "three-link", "other_robot": False},
+        base | {"gait_spec": "default", "point": {"friction": 0.8}, "robot": "rabbit", "other_robot": False},
+        base | {"gait_spec": "default", "point": {"friction": 2.0}, "robot": "rabbit", "other_robot": False},
+        base
+        | {"gait_spec": "speed_0.40.json", "point": {"friction": 2.0}, "robot": "three-link", "other_robot": False},
+        base | {"gait_spec": "default", "point": {"friction": 2.0}},  # no robot key: the seed's walker
+        base | {"gait_spec": "default", "point": {"timestep": 1e-4}, "robot": "rabbit", "other_robot": False},
+    ]
+    assert mjwarp_map.groups(tasks, range(len(tasks))) == [[0, 4], [1, 2], [3], [5]]
+
+
 def test_lockstep_steps_every_running_world_together():
     """Worlds asking for 3, 7 and 5 physics steps (one also a mid-walk forward): one batch step serves every world
     still running, so the batch takes 7 steps, and every world gets exactly the steps it asked for."""
