@@ -87,7 +87,7 @@ def test_rabbits_isolated_impact_keeps_the_physics_of_the_rigid_map():
     removes, within 30 % (measured 28 % more at matched, 14 % more at 20 ms)."""
     from walker_mj.study import backend
     from walker_mj.study.measure import map_gait
-    from walker_mj.study.robot_impact import isolated_impact
+    from walker_mj.compare.robot_impact import isolated_impact
 
     g = map_gait("default", **RABBIT)
     model = g.model()

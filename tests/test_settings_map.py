@@ -159,7 +159,7 @@ def test_angular_momentum_agrees_with_the_closed_form_oracle(point):
     from walker_mj.gait.gaitfile import default_gait
     from walker_mj.model.three_link import ThreeLinkModel
     from walker_mj.study.measure import map_gait
-    from walker_mj.study.robot_impact import isolated_impact
+    from walker_mj.compare.robot_impact import isolated_impact
 
     g = map_gait("default")
     im = isolated_impact(g, backend.settings(point))

@@ -33,7 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from walker_mj import engines
-from walker_mj.compare import dynamics, impact_aware, walk_impacts
+from walker_mj.compare import dynamics, impact_aware, report_sections, walk_impacts
 from walker_mj.compare.closed_loop import last_block, last_step_rms, steady_state
 from walker_mj.exceptions import WalkerError
 from walker_mj.gait.robot_gait import as_robot_gait
@@ -331,15 +331,17 @@ def slice_table(rows: list[dict], steps: int, base: str) -> list[str]:
         "",
         f"## Settings slice: `{base}` with one of MuJoCo's defaults ({steps} steps each)",
         "",
-        "| MuJoCo setting changed | status | steps | period min-max [s] | max period error | dq1- / designed - 1 (last step) |",
-        "|---|---|---|---|---|---|",
+        "| MuJoCo setting changed | status | steps | period min-max [s] | max period error | dq1- / designed - 1 "
+        "(last step) | score |",
+        "|---|---|---|---|---|---|---|",
     ]
     for r in rows:
+        sc = r.get("score", math.inf)
         lines.append(
             f"| {r['case']} | {r['status']} | {r['steps']} | {_span(r)} | {_pct(r['max_period_error'], 2, '')} | "
-            f"{_pct(r['dq1_error'], 2)} |"
+            f"{_pct(r['dq1_error'], 2)} | {sc:.2f} |"
         )
-    return lines
+    return lines + report_sections.best_line(rows)
 
 
 def _head(doc: dict) -> list[str]:
@@ -396,9 +398,12 @@ def markdown(doc: dict) -> str:
     ]
     if doc["slice"]:
         lines += slice_table(doc["slice"], doc["slice_steps"], doc["settings"])
+    lines += report_sections.impact_section(doc.get("impact"), doc["settings"])
     lines += impact_aware.section(doc.get("impact_aware"))
     lines += poincare_section(doc.get("poincare"))
+    lines += report_sections.poincare_section(doc.get("mujoco_poincare"), doc.get("poincare"))
     lines += model_section(doc.get("model_check"))
+    lines += report_sections.free_lines((doc.get("model_check") or {}).get("free"))
     lines += ["", made_with(doc["provenance"]), ""]
     return "\n".join(lines)
 
@@ -422,6 +427,7 @@ def model_check(subject: Subject, drake: bool = False, count: int = MODEL_STATES
         "pinocchio": pin,
         "drake": dynamics.drake_residuals(robot, states, model) if drake else None,
         "impact": impact,
+        "free": report_sections.free(robot, states, model),
     }
 
 
@@ -504,6 +510,7 @@ def headline(doc: dict) -> list[dict]:
     pc = doc.get("poincare")
     if pc:
         out.append(_target("ideal", "full-order Poincare map, largest eigenvalue modulus", 1.0, pc["dominant"], "sci"))
+    out += report_sections.headline_rows(doc, _target)
     for r in (r for r in doc["rows"][1:] if r["judged"]):
         for key, name, target in TARGETS:
             v = r["rel"][key]
@@ -592,6 +599,20 @@ def _impact_aware(subject: Subject, spec: RegistryCompare, say) -> dict | None:
     return impact_aware.impact_aware_effect(subject.gait, subject.gains, spec.settings, steps, spec.torque_limit)
 
 
+def _mujoco_sections(subject: Subject, spec: RegistryCompare, settings: MujocoSettings, say) -> dict:
+    """The isolated impact and MuJoCo's Poincare map (:mod:`walker_mj.compare.report_sections`) at the report's
+    settings, where MuJoCo is walked (the map under the feedback-linearising law only, as the ideal map's); else
+    None each."""
+    if "mujoco" not in spec.engines:
+        return {"impact": None, "mujoco_poincare": None}
+    say("[compare] the isolated impact (MuJoCo)")
+    imp = report_sections.isolated_impact(subject.gait, settings)
+    fl = spec.controller == "fl" and spec.torque_limit is None
+    say("[compare] MuJoCo's Poincare map" if fl else "[compare] MuJoCo's Poincare map: skipped (not the plain fl law)")
+    pc = report_sections.poincare(subject.gait, subject.gains, settings) if fl else None
+    return {"impact": imp, "mujoco_poincare": pc}
+
+
 def build_registry_report(
     gait, out: str | Path, spec: RegistryCompare, progress=None, study: dict | None = None
 ) -> dict:
@@ -616,11 +637,12 @@ def build_registry_report(
         "settings": st.name,
         "spec": dataclasses.asdict(spec) | {"settings": st.to_dict()},
         "rows": rows,
-        "slice": sliced,
+        "slice": report_sections.scored(sliced),
         "slice_steps": study["slice_steps"] if study else spec.slice_steps,
         "model_check": model_check(subject, drake="drake" in spec.engines),
         "poincare": ideal_poincare(subject),
         "impact_aware": _impact_aware(subject, spec, say),
+        **_mujoco_sections(subject, spec, st, say),
     }
     doc["headline"] = headline(doc)
     doc["runs"] = {k: r.to_dict() for k, r in runs.items()}

@@ -110,7 +110,7 @@ def walk(gait, point: dict, n_steps: int):
 
 def impact(gait, point: dict, window: float = 0.08):
     """FOR :mod:`walker_mj.study.mjwarp_map` only: the closed-form isolated impact (an ImpactResult); every other map
-    measures :func:`walker_mj.study.robot_impact.isolated_impact`."""
+    measures :func:`walker_mj.compare.robot_impact.isolated_impact`."""
     from walker_mj.compare.impact import gait_impact
 
     return gait_impact(gait, settings(point), window=window)

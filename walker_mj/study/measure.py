@@ -8,7 +8,7 @@ outputs).  Errors are MuJoCo minus the designed orbit (:meth:`RobotGait.referenc
 * ``period`` and ``dq1_minus``: means over the last ``tail`` steps of an ``n_steps`` walk;
 * ``dq_plus``: the isolated impact from the designed pre-impact state (norm of the rate error over the norm of the
   ideal dq+ of the model's impact map), and its stance-leg component ``dq1_plus``
-  (:func:`walker_mj.study.robot_impact.isolated_impact`).
+  (:func:`walker_mj.compare.robot_impact.isolated_impact`).
 
 Mechanical diagnosis, per point:
 
@@ -38,7 +38,7 @@ from walker_mj.gait.robot_gait import as_robot_gait, robot_gait
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.robot import load_robot
 from walker_mj.study import backend
-from walker_mj.study.robot_impact import isolated_impact
+from walker_mj.compare.robot_impact import isolated_impact
 from walker_mj.sim.outcome import OrbitReference, OrbitRule, classify_orbit, completed
 
 

@@ -86,14 +86,28 @@ class _Transient:
     def _after_step(self) -> None:
         feet, td = self.feet, self.td
         if td.update(feet, self.dt):
-            _, dq = self.w.seed_state(1)
+            q, dq = self.w.seed_state(1)
             L = _about(self.w, self.root, self.c, self.m_tot)
-            self.end = {"t": feet.time, "dq": np.array(dq), "impulse": td.impulse.copy(), "L_plus": L}
+            self.end = {"t": feet.time, "q": np.array(q), "dq": np.array(dq), "impulse": td.impulse.copy(), "L_plus": L}
         if self.end is not None and not self.released and not feet.touching(1):
             self.released = True  # the contact let go of the foot: a bounce if it moves up
             self.release_v = max(0.0, float(feet.normal_velocity(1)))
         if self.released:
             self.bounce = max(self.bounce, feet.bottom(1))
+
+
+def transient(gait, settings, q_minus, dq_minus, window: float = WINDOW) -> _Transient:
+    """The stepped transient of the touchdown from the pre-impact state (``q_minus``, ``dq_minus``) of ``gait``'s
+    robot at ``settings`` (its ``end``: the state after the impact, in the new stance leg's coordinates)."""
+    model = gait.model()
+    w = RobotWalker(gait.plant, settings)
+    w.set_foot_collision(0, True)
+    w.set_foot_collision(1, True)
+    w.data.ctrl[:] = 0.0
+    w.set_resting_state(q_minus, dq_minus)
+    tr = _Transient(w, float(model.m_total), float(model.g), window)
+    tr.run()
+    return tr
 
 
 def isolated_impact(gait, settings, window: float = WINDOW) -> dict:
@@ -110,13 +124,7 @@ def isolated_impact(gait, settings, window: float = WINDOW) -> dict:
     L_ideal = float(model.angular_momentum(q_plus, dq_plus)) / float(
         model.angular_momentum(qm, dqm, about=model.swing_foot(qm))
     )
-    w = RobotWalker(gait.plant, settings)
-    w.set_foot_collision(0, True)
-    w.set_foot_collision(1, True)
-    w.data.ctrl[:] = 0.0
-    w.set_resting_state(qm, dqm)
-    tr = _Transient(w, float(model.m_total), float(model.g), window)
-    tr.run()
+    tr = transient(gait, settings, qm, dqm, window)
     e, td = tr.end, tr.td
     dq, T = e["dq"], e["t"] - td.t_first
     F2 = np.asarray(F2, float)

@@ -1,0 +1,69 @@
+"""Any described robot's analytic model against MuJoCo without contact: free accelerations and energy.
+
+Through the exact coordinate change of :mod:`walker_mj.robot.floating` (qvel = J dqe, the extended coordinates
+qe = (q, x_st, z_st) with the stance leg's end free):
+
+* MuJoCo's free accelerations (constraints disabled: contacts and joint limits; random motor commands) must satisfy
+  ``qacc = J ddqe + dJ/dt dqe`` with ``ddqe = De^-1 (J^T qfrc_actuator - He)``: the model's extended dynamics under
+  the generalised force MuJoCo's motors apply;
+* MuJoCo's energy (``mjENBL_ENERGY``, ``data.energy = (potential, kinetic)``) at a state whose stance end is at rest
+  must equal the model's ``energy(q, dq)`` (ground at height zero under the stance end) plus ``m_tot g z_st``.
+
+Both residuals are relative to the quantity's scale (max |a - b| / max(1, max |b|)), both legs taking the stance
+role, as in :mod:`walker_mj.compare.dynamics`.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from walker_mj.model.planar import PlanarModel
+from walker_mj.robot.description import RobotDescription
+from walker_mj.robot.floating import floating_bias, floating_jacobian, floating_qpos, floating_qvel
+from walker_mj.robot.mjcf import robot_xml
+
+COMMAND = 20.0
+"""Scale of the random motor commands of the free-acceleration check [MuJoCo ctrl units, N m at unit gear]."""
+
+
+def _scaled_rel(a, b) -> float:
+    b = np.asarray(b, float)
+    return float(np.abs(np.asarray(a, float) - b).max() / max(1.0, np.abs(b).max()))
+
+
+def _loaded(robot: RobotDescription) -> tuple[mujoco.MjModel, mujoco.MjData]:
+    """The generated MJCF with every constraint off (contacts, and the joint limits a random state may pass) and the
+    energy computed."""
+    m = mujoco.MjModel.from_xml_string(robot_xml(robot))
+    m.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONSTRAINT)
+    m.opt.enableflags |= int(mujoco.mjtEnableBit.mjENBL_ENERGY)
+    return m, mujoco.MjData(m)
+
+
+def _acceleration(model: PlanarModel, m, d, q, dq, stance: int) -> float:
+    """The free-acceleration residual at the state set in ``d`` (``mj_forward`` done)."""
+    J = floating_jacobian(model, q, stance)
+    dqe_rate = np.linalg.solve(model.De(q), J.T @ d.qfrc_actuator - model.He(q, dq))
+    return _scaled_rel(d.qacc, J @ dqe_rate + floating_bias(model, q, dq))
+
+
+def free_residuals(robot: RobotDescription, states, model: PlanarModel | None = None, seed: int = 3) -> dict:
+    """Largest free-acceleration and energy residuals of MuJoCo (the MJCF of ``robot``) against ``model`` over
+    ``states`` (:func:`walker_mj.compare.dynamics.model_states`), each with both legs as stance."""
+    model = PlanarModel(robot) if model is None else model
+    m, d = _loaded(robot)
+    rng = np.random.default_rng(seed)
+    out = {"free_acceleration": 0.0, "energy": 0.0}
+    for q, dq, base, vb in states:
+        for stance in (0, 1):
+            d.qpos[:] = floating_qpos(model, q, base, stance)
+            d.qvel[:] = floating_qvel(model, q, dq, vb, stance)
+            d.ctrl[:] = COMMAND * rng.uniform(-1.0, 1.0, m.nu)
+            mujoco.mj_forward(m, d)
+            out["free_acceleration"] = max(out["free_acceleration"], _acceleration(model, m, d, q, dq, stance))
+            d.qvel[:] = floating_qvel(model, q, dq, (0.0, 0.0), stance)  # the stance end at rest
+            mujoco.mj_forward(m, d)
+            expected = float(model.energy(q, dq)) + float(model.m_total * model.g * base[1])
+            out["energy"] = max(out["energy"], _scaled_rel(d.energy[0] + d.energy[1], expected))
+    return out

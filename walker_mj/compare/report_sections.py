@@ -1,0 +1,162 @@
+"""The MuJoCo sections of ``walker-mj compare``'s report for any robot (:mod:`walker_mj.compare.registry_report`):
+the isolated impact against the model's impact map (:mod:`walker_mj.compare.robot_impact`), MuJoCo's own Poincare
+map against the ideal one (:mod:`walker_mj.compare.mujoco_poincare`), the free accelerations and energy
+(:mod:`walker_mj.compare.free_dynamics`) and the settings slice's scores.  Each measure returns a JSON-ready dict
+(``{"error": ...}`` where MuJoCo could not measure it) and each section its Markdown lines (none when not run).
+"""
+
+from __future__ import annotations
+
+import math
+
+from walker_mj.compare import free_dynamics, mujoco_poincare, robot_impact
+from walker_mj.exceptions import SimulationError
+
+IMPACT_TARGETS = (
+    ("dq_plus_error", "post-impact joint rates, |dq+ error|/|dq+|", 0.05),
+    ("impulse_error", "impulse on the impacting foot, |J - F2|/|F2|", 0.10),
+)
+"""(key, measure, target) of the isolated impact against the rigid map."""
+
+FREE_TARGET = 1e-6
+"""Target of the free accelerations and the energy against MuJoCo's (relative to their scale)."""
+
+SCORE_SCALE = {"max_period_error": 0.01, "dq1_error": 0.02}
+"""A slice row's score: the largest of these errors over its scale (the steady-state targets); below 1 is good."""
+
+
+def isolated_impact(gait, settings) -> dict:
+    """:func:`~walker_mj.compare.robot_impact.isolated_impact` at ``settings``, or the error that stopped it."""
+    try:
+        return robot_impact.isolated_impact(gait, settings)
+    except SimulationError as exc:
+        return {"error": str(exc)}
+
+
+def poincare(gait, gains, settings) -> dict:
+    """:func:`~walker_mj.compare.mujoco_poincare.mujoco_poincare`, or the error that stopped it."""
+    try:
+        return mujoco_poincare.mujoco_poincare(gait, gains, settings)
+    except SimulationError as exc:
+        return {"error": str(exc)}
+
+
+def free(robot, states, model) -> dict:
+    """:func:`~walker_mj.compare.free_dynamics.free_residuals` over the model check's states."""
+    return free_dynamics.free_residuals(robot, states, model)
+
+
+def score(row: dict) -> float:
+    """A slice row's score (:data:`SCORE_SCALE`; inf for a walk that is not ``ok``)."""
+    if row["status"] != "ok":
+        return math.inf
+    values = [abs(row.get(k) or 0.0) / s for k, s in SCORE_SCALE.items()]
+    return max(values)
+
+
+def scored(rows: list[dict]) -> list[dict]:
+    """The slice rows with their ``score`` (a finished study's rows scored again, the same rule)."""
+    return [r | {"score": score(r)} for r in rows]
+
+
+def headline_rows(doc: dict, target) -> list[dict]:
+    """The isolated impact's, the free dynamics' and MuJoCo's Poincare map's targets (``target``: the report's row
+    maker, :func:`walker_mj.compare.registry_report._target`)."""
+    out = []
+    free_res = (doc.get("model_check") or {}).get("free") or {}
+    if "free_acceleration" in free_res:
+        out.append(
+            target(
+                "model",
+                "free accelerations against MuJoCo's, max rel. error",
+                FREE_TARGET,
+                free_res["free_acceleration"],
+                "sci",
+            )
+        )
+        out.append(target("model", "energy against MuJoCo's, max rel. error", FREE_TARGET, free_res["energy"], "sci"))
+    imp = doc.get("impact") or {}
+    for key, name, tgt in IMPACT_TARGETS if "error" not in imp and imp else ():
+        out.append(target("mujoco (isolated impact)", f"impact: {name}", tgt, imp[key], "pct"))
+    pc = doc.get("mujoco_poincare") or {}
+    if "dominant" in pc:
+        out.append(target("mujoco", "MuJoCo's Poincare map, largest eigenvalue modulus", 1.0, pc["dominant"], "sci"))
+    return out
+
+
+def impact_section(imp: dict | None, settings: str) -> list[str]:
+    """The isolated impact's table."""
+    if not imp:
+        return []
+    head = ["", f"## The isolated impact in MuJoCo against the model's impact map (`{settings}`)", ""]
+    if "error" in imp:
+        return [*head, f"Not measured: {imp['error']}."]
+    rows = [
+        ("\\|dq+ error\\| / \\|dq+\\|", f"{100 * imp['dq_plus_error']:.2f} %"),
+        ("stance rate dq1+, rel. error", f"{100 * imp['dq1_plus_rel_error']:+.2f} %"),
+        ("impulse on the impacting foot, \\|J - F2\\| / \\|F2\\|", f"{100 * imp['impulse_error']:.2f} %"),
+        ("transient duration [ms]", f"{1e3 * imp['duration']:.2f}"),
+        ("peak penetration [mm]", f"{1e3 * imp['peak_penetration']:.3f}"),
+        ("rebound (release speed / approach speed)", f"{imp['restitution']:.3f}"),
+        ("bounce height [mm]", f"{1e3 * imp['bounce_height']:.3f}"),
+        ("angular momentum about the impact point, after / before: rigid map", f"{imp['ratio_ideal']:.5f}"),
+        ("  MuJoCo", f"{imp['ratio_mujoco']:.5f}"),
+        ("  gravity's moment alone over the transient", f"{imp['ratio_gravity']:.5f}"),
+    ]
+    return [
+        *head,
+        "The robot in the gait's pre-impact state, the motors at zero, stepped through the touchdown with the walk's "
+        "contact code (walker_mj.compare.robot_impact), against the rigid map of its model.",
+        "",
+        "| quantity | value |",
+        "|---|---|",
+        *[f"| {k} | {v} |" for k, v in rows],
+    ]
+
+
+def poincare_section(pc: dict | None, ideal: dict | None) -> list[str]:
+    """MuJoCo's Poincare map's eigenvalues beside the ideal map's."""
+    if not pc:
+        return []
+    head = ["", "## MuJoCo's Poincare map against the ideal one", ""]
+    if "error" in pc:
+        return [*head, f"Not measured: {pc['error']}."]
+    mods = lambda ev: ", ".join(f"{math.hypot(*e):.3f}" for e in ev[:4])  # noqa: E731
+    lines = [
+        *head,
+        f"Central differences (step {pc['h']:g} rad, rad/s) on the {len(pc['eigenvalues'])} coordinates of the "
+        "post-impact state, one MuJoCo step each through its own impact (walker_mj.compare.mujoco_poincare); fixed-"
+        f"point residual |P(x*) - x*| / |x*| {pc['fixed_point_residual']:.1e}.",
+        "",
+        "| map | largest \\|eigenvalues\\| |",
+        "|---|---|",
+        f"| MuJoCo | {mods(pc['eigenvalues'])} |",
+    ]
+    if ideal:
+        lines.append(f"| ideal hybrid model | {mods(ideal['eigenvalues'])} |")
+    return lines
+
+
+def free_lines(free_res: dict | None) -> list[str]:
+    """The free accelerations' and energy's sentence."""
+    if not free_res:
+        return []
+    return [
+        "",
+        f"Without contact (walker_mj.compare.free_dynamics): free accelerations under random motor commands "
+        f"{free_res['free_acceleration']:.1e}, energy (data.energy, the stance end at rest) {free_res['energy']:.1e} "
+        "(max rel. error against the model).",
+    ]
+
+
+def best_line(rows: list[dict]) -> list[str]:
+    """The slice's best-scored row."""
+    finite = [r for r in rows if math.isfinite(r.get("score", math.inf))]
+    if not finite:
+        return ["", "Score: no walk of the slice is `ok`."]
+    best = min(finite, key=lambda r: r["score"])
+    return [
+        "",
+        f"Score: the largest of |max period error| / 1 % and |dq1- error| / 2 % (inf: not `ok`); best: {best['case']} "
+        f"({best['score']:.2f}).",
+    ]
