@@ -6,7 +6,10 @@ The report measures what every runner returns: each walk's status as the loop ju
 designed orbit's (the gait on the generic stack, :func:`~walker_mj.gait.robot_gait.as_robot_gait`), its steady
 state (mean of the last ``tail`` steps: period, step length, dq1-) and its last step's joints over the phase against
 the ideal walk's (the targets), the stance foot's bounces, slide and the friction it needs, the knees' largest
-angle, and the analytic model against the engines' own (:mod:`walker_mj.compare.dynamics`).  With the
+angle, and the analytic model against the engines' own (:mod:`walker_mj.compare.dynamics`, with the free
+accelerations and energy of :mod:`walker_mj.compare.free_dynamics`).  Where MuJoCo is walked, also its isolated
+impact against the model's impact map, its own Poincare map against the ideal one and the stance foot's ground force
+against the analytic one (:mod:`walker_mj.compare.report_sections`); the settings slice's rows are scored.  With the
 settings slice, MuJoCo also walks at its own defaults and at the settings given with one field at a time set to
 MuJoCo's default.  Writes into the report folder
 
@@ -33,7 +36,7 @@ from pathlib import Path
 import numpy as np
 
 from walker_mj import engines
-from walker_mj.compare import dynamics, impact_aware, report_sections, walk_impacts
+from walker_mj.compare import dynamics, ground_force, impact_aware, report_sections, walk_impacts
 from walker_mj.compare.closed_loop import last_block, last_step_rms, steady_state
 from walker_mj.exceptions import WalkerError
 from walker_mj.gait.robot_gait import as_robot_gait
@@ -336,10 +339,10 @@ def slice_table(rows: list[dict], steps: int, base: str) -> list[str]:
         "|---|---|---|---|---|---|---|",
     ]
     for r in rows:
-        sc = r.get("score", math.inf)
+        sc = "-" if r.get("score") is None else f"{r['score']:.2f}"
         lines.append(
             f"| {r['case']} | {r['status']} | {r['steps']} | {_span(r)} | {_pct(r['max_period_error'], 2, '')} | "
-            f"{_pct(r['dq1_error'], 2)} | {sc:.2f} |"
+            f"{_pct(r['dq1_error'], 2)} | {sc} |"
         )
     return lines + report_sections.best_line(rows)
 
@@ -402,6 +405,7 @@ def markdown(doc: dict) -> str:
     lines += impact_aware.section(doc.get("impact_aware"))
     lines += poincare_section(doc.get("poincare"))
     lines += report_sections.poincare_section(doc.get("mujoco_poincare"), doc.get("poincare"))
+    lines += ground_force.section(doc.get("ground_force"))
     lines += model_section(doc.get("model_check"))
     lines += report_sections.free_lines((doc.get("model_check") or {}).get("free"))
     lines += ["", made_with(doc["provenance"]), ""]
@@ -600,17 +604,19 @@ def _impact_aware(subject: Subject, spec: RegistryCompare, say) -> dict | None:
 
 
 def _mujoco_sections(subject: Subject, spec: RegistryCompare, settings: MujocoSettings, say) -> dict:
-    """The isolated impact and MuJoCo's Poincare map (:mod:`walker_mj.compare.report_sections`) at the report's
-    settings, where MuJoCo is walked (the map under the feedback-linearising law only, as the ideal map's); else
-    None each."""
+    """The isolated impact, MuJoCo's Poincare map and the stance foot's ground force
+    (:mod:`walker_mj.compare.report_sections`) at the report's settings, where MuJoCo is walked (the map under the
+    feedback-linearising law without a motor limit only, as the ideal map's); else None each."""
     if "mujoco" not in spec.engines:
-        return {"impact": None, "mujoco_poincare": None}
+        return {"impact": None, "mujoco_poincare": None, "ground_force": None}
     say("[compare] the isolated impact (MuJoCo)")
     imp = report_sections.isolated_impact(subject.gait, settings)
     fl = spec.controller == "fl" and spec.torque_limit is None
     say("[compare] MuJoCo's Poincare map" if fl else "[compare] MuJoCo's Poincare map: skipped (not the plain fl law)")
     pc = report_sections.poincare(subject.gait, subject.gains, settings) if fl else None
-    return {"impact": imp, "mujoco_poincare": pc}
+    say("[compare] the stance foot's ground force (MuJoCo against the analytic model)")
+    grf = report_sections.stance_force(subject.gait, subject.gains, settings)
+    return {"impact": imp, "mujoco_poincare": pc, "ground_force": grf}
 
 
 def build_registry_report(

@@ -1,6 +1,7 @@
 """The MuJoCo sections of ``walker-mj compare``'s report for any robot (:mod:`walker_mj.compare.registry_report`):
 the isolated impact against the model's impact map (:mod:`walker_mj.compare.robot_impact`), MuJoCo's own Poincare
-map against the ideal one (:mod:`walker_mj.compare.mujoco_poincare`), the free accelerations and energy
+map against the ideal one (:mod:`walker_mj.compare.mujoco_poincare`), the stance foot's ground force against the
+analytic one (:mod:`walker_mj.compare.ground_force`), the free accelerations and energy
 (:mod:`walker_mj.compare.free_dynamics`) and the settings slice's scores.  Each measure returns a JSON-ready dict
 (``{"error": ...}`` where MuJoCo could not measure it) and each section its Markdown lines (none when not run).
 """
@@ -9,7 +10,7 @@ from __future__ import annotations
 
 import math
 
-from walker_mj.compare import free_dynamics, mujoco_poincare, robot_impact
+from walker_mj.compare import free_dynamics, ground_force, mujoco_poincare, robot_impact
 from walker_mj.exceptions import SimulationError
 
 IMPACT_TARGETS = (
@@ -41,15 +42,23 @@ def poincare(gait, gains, settings) -> dict:
         return {"error": str(exc)}
 
 
+def stance_force(gait, gains, settings) -> dict:
+    """:func:`~walker_mj.compare.ground_force.stance_force`, or the error that stopped it."""
+    try:
+        return ground_force.stance_force(gait, gains, settings)
+    except (SimulationError, ValueError, IndexError) as exc:  # IndexError: not one tick walked
+        return {"error": str(exc)}
+
+
 def free(robot, states, model) -> dict:
     """:func:`~walker_mj.compare.free_dynamics.free_residuals` over the model check's states."""
     return free_dynamics.free_residuals(robot, states, model)
 
 
-def score(row: dict) -> float:
-    """A slice row's score (:data:`SCORE_SCALE`; inf for a walk that is not ``ok``)."""
+def score(row: dict) -> float | None:
+    """A slice row's score (:data:`SCORE_SCALE`; None for a walk that is not ``ok``: it has none)."""
     if row["status"] != "ok":
-        return math.inf
+        return None
     values = [abs(row.get(k) or 0.0) / s for k, s in SCORE_SCALE.items()]
     return max(values)
 
@@ -125,8 +134,10 @@ def poincare_section(pc: dict | None, ideal: dict | None) -> list[str]:
     lines = [
         *head,
         f"Central differences (step {pc['h']:g} rad, rad/s) on the {len(pc['eigenvalues'])} coordinates of the "
-        "post-impact state, one MuJoCo step each through its own impact (walker_mj.compare.mujoco_poincare); fixed-"
-        f"point residual |P(x*) - x*| / |x*| {pc['fixed_point_residual']:.1e}.",
+        "switching surface at the designed pre-impact state, each perturbed state through MuJoCo's own impact and one "
+        "step (walker_mj.compare.mujoco_poincare); fixed-point residual |P(z*) - z*| / |z*| "
+        f"{pc['fixed_point_residual']:.1e}. The ideal map's eigenvalues are those of its 2 n post-impact coordinates "
+        "(one more, about 0: the surface's normal).",
         "",
         "| map | largest \\|eigenvalues\\| |",
         "|---|---|",
@@ -151,12 +162,12 @@ def free_lines(free_res: dict | None) -> list[str]:
 
 def best_line(rows: list[dict]) -> list[str]:
     """The slice's best-scored row."""
-    finite = [r for r in rows if math.isfinite(r.get("score", math.inf))]
+    finite = [r for r in rows if r.get("score") is not None]
     if not finite:
         return ["", "Score: no walk of the slice is `ok`."]
     best = min(finite, key=lambda r: r["score"])
     return [
         "",
-        f"Score: the largest of |max period error| / 1 % and |dq1- error| / 2 % (inf: not `ok`); best: {best['case']} "
+        f"Score: the largest of |max period error| / 1 % and |dq1- error| / 2 % (-: not `ok`); best: {best['case']} "
         f"({best['score']:.2f}).",
     ]
