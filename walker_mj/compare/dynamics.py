@@ -286,17 +286,6 @@ def free_swing(
     )
 
 
-def compare_dynamics(params: WalkerParams | None = None) -> dict:
-    """All contact-free comparisons (mass matrix, accelerations, free swing) as one JSON-ready dict."""
-    return {
-        "mass_matrix": mass_matrix_error(params),
-        "free_acceleration": free_acceleration_error(params),
-        "energy_pinned": energy_error(params),
-        "free_swing_rk4": free_swing(params).metrics(),
-        "free_swing_implicitfast": free_swing(params, timestep=2e-4, integrator="implicitfast").metrics(),
-    }
-
-
 # ---------------------------------------------------------------------- any described robot's model
 # The engines load the project's generated MJCF (walker_mj.robot.mjcf) and URDF (walker_mj.robot.urdf); their
 # generalised coordinates are mapped to the model's extended ones qe = (q, x_st, y_st) by walker_mj.robot.floating

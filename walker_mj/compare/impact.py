@@ -13,7 +13,7 @@ no impulse) through the contact transient.  Measured:
   corrected contact point) and bounce (its outward velocity when the contact releases
   and its largest height above the floor afterwards), and the old stance foot's lift-off.
 
-Causes of disagreement the functions separate (see :func:`impact_breakdown` and
+Causes of disagreement the functions separate (see :func:`gait_impact`'s keywords and
 ``velocity_error_passive_ref``): gravity acting on the passive robot during the finite
 transient (the weight m_tot g T is carried by the impacting foot and the joints fall
 freely for T), the loaded old stance foot's contact (friction and normal force until it
@@ -404,32 +404,3 @@ def phase_sensitivity(gait, settings: MujocoSettings | None = None, n: int = 5) 
         "n": n,
         "dq_plus_spread": float(np.max(np.ptp([r.dq_plus_mujoco for r in res], axis=0))),
     }
-
-
-def impact_breakdown(gait, settings: MujocoSettings | None = None) -> dict:
-    """Velocity and impulse errors with the non-ideal effects removed one at a time.
-
-    Returns:
-        dict: ``walking`` (as in the walking loop: old stance foot loaded, released at the
-        first contact), ``old_foot_kept`` (the old stance foot keeps its contact until it
-        lifts), ``no_stance_contact`` (only the impacting foot ever collides),
-        ``contact_law_only`` (that, and no gravity: no weight during the transient) -- each
-        with velocity_error, impulse_error, momentum_error, restitution, duration.
-    """
-    out = {}
-    for name, kw in (
-        ("walking", {}),
-        ("old_foot_kept", {"release_at_contact": False}),
-        ("no_stance_contact", {"stance_contact": False}),
-        ("contact_law_only", {"stance_contact": False, "gravity": False}),
-    ):
-        r = gait_impact(gait, settings, **kw)
-        out[name] = {
-            "velocity_error": r.velocity_error,
-            "velocity_error_passive_ref": r.velocity_error_passive_ref,
-            "impulse_error": r.impulse_error,
-            "momentum_error": r.momentum_error,
-            "restitution": r.restitution,
-            "duration": r.duration,
-        }
-    return out
