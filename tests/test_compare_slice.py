@@ -74,3 +74,20 @@ def test_demo_writes_the_one_report_and_mujocos_records(tmp_path, capsys):
     runs = json.loads((tmp_path / "compare" / "runs.json").read_text())["runs"]
     assert json.loads((tmp_path / "mujoco_metrics.json").read_text()) == runs["mujoco (matched)"]
     assert runs["mujoco (matched)"]["status"] == "ok" and len(runs["mujoco (matched)"]["steps"]) == 20
+
+
+def test_the_report_carries_mujocos_sections_for_the_generic_gait(sliced):
+    """The one report's MuJoCo sections (walker_mj.compare.report_sections) on the seed's walker as a description:
+    the isolated impact and MuJoCo's Poincare map among the targets, the ground force, and a score on exactly the
+    slice rows that walked ``ok``."""
+    _, out, doc = sliced
+    text = (out / "report.md").read_text()
+    for title in ("## The isolated impact", "## MuJoCo's Poincare map", "## The stance foot's ground force"):
+        assert title in text
+    measures = {h["measure"] for h in doc["headline"]}
+    assert {
+        "free accelerations against MuJoCo's, max rel. error",
+        "MuJoCo's Poincare map, largest eigenvalue modulus",
+    } <= measures
+    assert len(doc["mujoco_poincare"]["eigenvalues"]) == 5 and doc["ground_force"]["rel_rms_settled"] < 0.01
+    assert all((r["score"] is None) == (r["status"] != "ok") for r in doc["slice"])
