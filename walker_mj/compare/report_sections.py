@@ -22,6 +22,10 @@ IMPACT_TARGETS = (
 FREE_TARGET = 1e-6
 """Target of the free accelerations and the energy against MuJoCo's (relative to their scale)."""
 
+FIXED_POINT_TOL = 0.01
+"""Largest |P(z*) - z*| / |z*| of MuJoCo's map at the designed pre-impact state z* for its eigenvalues to speak for
+MuJoCo's own orbit (beyond it the target is not met: the walk is elsewhere)."""
+
 SCORE_SCALE = {"max_period_error": 0.01, "dq1_error": 0.02}
 """A slice row's score: the largest of these errors over its scale (the steady-state targets); below 1 is good."""
 
@@ -89,7 +93,10 @@ def headline_rows(doc: dict, target) -> list[dict]:
         out.append(target("mujoco (isolated impact)", f"impact: {name}", tgt, imp[key], "pct"))
     pc = doc.get("mujoco_poincare") or {}
     if "dominant" in pc:
-        out.append(target("mujoco", "MuJoCo's Poincare map, largest eigenvalue modulus", 1.0, pc["dominant"], "sci"))
+        row = target("mujoco", "MuJoCo's Poincare map, largest eigenvalue modulus", 1.0, pc["dominant"], "sci")
+        if pc["fixed_point_residual"] > FIXED_POINT_TOL:  # linearised off MuJoCo's own orbit: no verdict on it
+            row |= {"met": False, "walk": f"mujoco (off its fixed point by {100 * pc['fixed_point_residual']:.1f} %)"}
+        out.append(row)
     return out
 
 
