@@ -46,6 +46,8 @@ def test_the_isolated_impact_meets_the_rigid_map(seed):
     assert imp["dq_plus_error"] < 0.05 and imp["impulse_error"] < 0.10, imp
     assert imp["ratio_ideal"] == pytest.approx(1.0, abs=1e-12)
     assert 0.0 < imp["duration"] < 0.005
+    # most of the gap is gravity acting during the finite impact: the rigid dq+ carried on passively is closer
+    assert imp["dq_plus_error_passive_ref"] < min(0.01, imp["dq_plus_error"])
 
 
 def test_mujocos_poincare_map_has_the_ideal_dominant_eigenvalue(seed):

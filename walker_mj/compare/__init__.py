@@ -11,7 +11,9 @@
 * :mod:`walker_mj.compare.report_sections` -- those sections of the report and the settings slice's score.
 * :mod:`walker_mj.compare.closed_loop` -- steady states and the joints over the phase of two walks.
 * :mod:`walker_mj.compare.compliant_attribution` -- MuJoCo's residual split by the compliant-contact theory.
-* :mod:`walker_mj.compare.impact`, :mod:`walker_mj.compare.engines`, :mod:`walker_mj.compare.engines_report` --
-  the closed-form three-link measures (isolated impacts, Drake's impact, the three-engine report) that the
-  validation claims and ``scripts/engines_report.py`` still read (issue 30: to be ported to the generic stack).
+* :mod:`walker_mj.compare.impact`, :mod:`walker_mj.compare.engines`, :mod:`walker_mj.compare.engines_report` and
+  the closed-form half of :mod:`walker_mj.compare.closed_loop` (``compare_closed_loop``, ``stance_grf``,
+  ``mujoco_poincare``) -- the closed-form three-link measures that the validation claims (``validate/measures.py``)
+  and ``scripts/engines_report.py`` (``reports/engines``) still read; the one report no longer does (issue 30:
+  their generic replacements are ``robot_impact``, ``ground_force``, ``mujoco_poincare``, ``free_dynamics``).
 """

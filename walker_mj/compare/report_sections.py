@@ -10,6 +10,9 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+from scipy.integrate import solve_ivp
+
 from walker_mj.compare import free_dynamics, ground_force, mujoco_poincare, robot_impact
 from walker_mj.exceptions import SimulationError
 
@@ -30,10 +33,26 @@ SCORE_SCALE = {"max_period_error": 0.01, "dq1_error": 0.02}
 """A slice row's score: the largest of these errors over its scale (the steady-state targets); below 1 is good."""
 
 
+def passive_reference_error(gait, settings) -> float:
+    """|dq after MuJoCo's transient - dq_p| / |dq_p|, dq_p the rigid map's dq+ carried on for the transient's
+    duration T by the passive single-support dynamics on the new stance foot (no torque): what gravity does during
+    a finite impact, which the rigid map leaves out."""
+    model = gait.model()
+    qm, dqm = np.asarray(gait.q_minus, float), np.asarray(gait.dq_minus, float)
+    q_plus, dq_plus, _ = model.impact(qm, dqm)
+    tr = robot_impact.transient(gait, settings, qm, dqm)
+    n, T = q_plus.size, tr.end["t"] - tr.td.t_first
+    rhs = lambda _t, x: np.r_[x[n:], model.accel(x[:n], x[n:])]  # noqa: E731
+    dq_p = solve_ivp(rhs, (0.0, T), np.r_[q_plus, dq_plus], rtol=1e-10, atol=1e-12).y[n:, -1]
+    return float(np.linalg.norm(tr.end["dq"] - dq_p) / np.linalg.norm(dq_p))
+
+
 def isolated_impact(gait, settings) -> dict:
-    """:func:`~walker_mj.compare.robot_impact.isolated_impact` at ``settings``, or the error that stopped it."""
+    """:func:`~walker_mj.compare.robot_impact.isolated_impact` at ``settings`` with
+    :func:`passive_reference_error` (``dq_plus_error_passive_ref``), or the error that stopped it."""
     try:
-        return robot_impact.isolated_impact(gait, settings)
+        imp = robot_impact.isolated_impact(gait, settings)
+        return imp | {"dq_plus_error_passive_ref": passive_reference_error(gait, settings)}
     except SimulationError as exc:
         return {"error": str(exc)}
 
@@ -109,6 +128,10 @@ def impact_section(imp: dict | None, settings: str) -> list[str]:
         return [*head, f"Not measured: {imp['error']}."]
     rows = [
         ("\\|dq+ error\\| / \\|dq+\\|", f"{100 * imp['dq_plus_error']:.2f} %"),
+        (
+            "  against the rigid dq+ then passive motion for the transient's duration",
+            _pct(imp, "dq_plus_error_passive_ref"),
+        ),
         ("stance rate dq1+, rel. error", f"{100 * imp['dq1_plus_rel_error']:+.2f} %"),
         ("impulse on the impacting foot, \\|J - F2\\| / \\|F2\\|", f"{100 * imp['impulse_error']:.2f} %"),
         ("transient duration [ms]", f"{1e3 * imp['duration']:.2f}"),
@@ -128,6 +151,10 @@ def impact_section(imp: dict | None, settings: str) -> list[str]:
         "|---|---|",
         *[f"| {k} | {v} |" for k, v in rows],
     ]
+
+
+def _pct(d: dict, key: str) -> str:
+    return "-" if d.get(key) is None else f"{100 * d[key]:.2f} %"
 
 
 def poincare_section(pc: dict | None, ideal: dict | None) -> list[str]:
