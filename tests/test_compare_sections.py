@@ -74,6 +74,7 @@ def test_a_slice_row_scores_its_worst_error_against_its_target():
     assert report_sections.score(ok) == pytest.approx(0.5)
     assert report_sections.score(ok | {"dq1_error": 0.04}) == pytest.approx(2.0)
     assert report_sections.score(ok | {"status": "slipping"}) is None
+    assert report_sections.score(ok | {"impact": {"dq_plus_error": 0.1}}) == pytest.approx(2.0)
     lines = report_sections.best_line(
         report_sections.scored([ok | {"case": "a"}, ok | {"case": "b", "max_period_error": 0.002, "dq1_error": 0.0}])
     )

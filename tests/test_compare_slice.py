@@ -91,3 +91,4 @@ def test_the_report_carries_mujocos_sections_for_the_generic_gait(sliced):
     } <= measures
     assert len(doc["mujoco_poincare"]["eigenvalues"]) == 5 and doc["ground_force"]["rel_rms_settled"] < 0.01
     assert all((r["score"] is None) == (r["status"] != "ok") for r in doc["slice"])
+    assert all(r["impact"]["dq_plus_error"] >= 0.0 for r in doc["slice"])  # each point's isolated impact, scored

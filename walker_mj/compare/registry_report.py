@@ -335,14 +335,14 @@ def slice_table(rows: list[dict], steps: int, base: str) -> list[str]:
         f"## Settings slice: `{base}` with one of MuJoCo's defaults ({steps} steps each)",
         "",
         "| MuJoCo setting changed | status | steps | period min-max [s] | max period error | dq1- / designed - 1 "
-        "(last step) | score |",
-        "|---|---|---|---|---|---|---|",
+        "(last step) | isolated impact: dq+ error | score |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         sc = "-" if r.get("score") is None else f"{r['score']:.2f}"
         lines.append(
             f"| {r['case']} | {r['status']} | {r['steps']} | {_span(r)} | {_pct(r['max_period_error'], 2, '')} | "
-            f"{_pct(r['dq1_error'], 2)} | {sc} |"
+            f"{_pct(r['dq1_error'], 2)} | {_pct((r.get('impact') or {}).get('dq_plus_error'), 2, '')} | {sc} |"
         )
     return lines + report_sections.best_line(rows)
 
@@ -589,6 +589,7 @@ def _walk_all(subject: Subject, spec: RegistryCompare, say, study: dict | None =
     for label, st in slice_cases(spec.settings) if walked else ():
         run, wall = walk(subject, Case(label, "mujoco", st, False), spec.slice_steps, spec)
         sliced.append(row(Case(label, "mujoco", st, False), run, wall, subject, ideal, spec.tail))
+        sliced[-1]["impact"] = report_sections.isolated_impact(subject.gait, st)
         say(f"[compare] slice {label}: {run.status}")
     return runs, rows, sliced
 

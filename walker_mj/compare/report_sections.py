@@ -29,8 +29,9 @@ FIXED_POINT_TOL = 0.01
 """Largest |P(z*) - z*| / |z*| of MuJoCo's map at the designed pre-impact state z* for its eigenvalues to speak for
 MuJoCo's own orbit (beyond it the target is not met: the walk is elsewhere)."""
 
-SCORE_SCALE = {"max_period_error": 0.01, "dq1_error": 0.02}
-"""A slice row's score: the largest of these errors over its scale (the steady-state targets); below 1 is good."""
+SCORE_SCALE = {"max_period_error": 0.01, "dq1_error": 0.02, "dq_plus_error": 0.05}
+"""A slice row's score: the largest of these errors over its scale (the steady-state targets and the isolated
+impact's dq+ target; ``dq_plus_error`` is read from the row's ``impact``); below 1 is good."""
 
 
 def passive_reference_error(gait, settings) -> float:
@@ -82,8 +83,8 @@ def score(row: dict) -> float | None:
     """A slice row's score (:data:`SCORE_SCALE`; None for a walk that is not ``ok``: it has none)."""
     if row["status"] != "ok":
         return None
-    values = [abs(row.get(k) or 0.0) / s for k, s in SCORE_SCALE.items()]
-    return max(values)
+    figures = row | {"dq_plus_error": (row.get("impact") or {}).get("dq_plus_error")}
+    return max(abs(figures.get(k) or 0.0) / s for k, s in SCORE_SCALE.items())
 
 
 def scored(rows: list[dict]) -> list[dict]:
@@ -202,6 +203,7 @@ def best_line(rows: list[dict]) -> list[str]:
     best = min(finite, key=lambda r: r["score"])
     return [
         "",
-        f"Score: the largest of |max period error| / 1 % and |dq1- error| / 2 % (-: not `ok`); best: {best['case']} "
+        f"Score: the largest of |max period error| / 1 %, |dq1- error| / 2 % and the isolated impact's dq+ error / 5 % "
+        f"(-: not `ok`); best: {best['case']} "
         f"({best['score']:.2f}).",
     ]
