@@ -95,7 +95,8 @@ def section(grf: dict | None) -> list[str]:
         f"| the same after {1e3 * grf['settle']:.0f} ms (the unloaded start's ringing left out) | "
         f"{100 * grf['rel_rms_settled']:.2f} % |",
         f"| largest difference after it [N] | {grf['max_abs_settled']:.2f} |",
-        f"| mean normal force: MuJoCo, analytic [N] | {grf['mean_normal_mujoco']:.2f}, {grf['mean_normal_analytic']:.2f} |",
+        f"| mean normal force: MuJoCo, analytic [N] | {grf['mean_normal_mujoco']:.2f}, "
+        f"{grf['mean_normal_analytic']:.2f} |",
         f"| ticks with the foot unloaded in MuJoCo while the analytic force presses | "
         f"{100 * grf['lost_contact_fraction']:.2f} % |",
         f"| largest friction ratio the phase needs (analytic) | {grf['friction_needed']:.2f} |",

@@ -6,9 +6,10 @@ at zero for its fraction of a millisecond), then one step of the closed loop thr
 started at the state after it (``start``).  Its Jacobian is taken by central differences on the switching
 surface's 2 n - 1 coordinates (its tangent configurations and every rate) at the designed pre-impact state, with a
 step ``h`` large against the roughness of MuJoCo's step map (the contact starts at a random fraction of a time
-step).  Its eigenvalues are compared with those of the ideal map (:func:`walker_mj.sim.planar_poincare.poincare_jacobian`)
-at the same gains: the largest modulus, below 1 in both, says the orbit is stable in each (the zero dynamics'
-delta^2 in the ideal model under feedback linearisation); the others are small under feedback linearisation."""
+step).  Its eigenvalues are compared with those of the ideal map
+(:func:`walker_mj.sim.planar_poincare.poincare_jacobian`) at the same gains: the largest modulus, below 1 in both,
+says the orbit is stable in each (the zero dynamics' delta^2 in the ideal model under feedback linearisation); the
+others are small under feedback linearisation."""
 
 from __future__ import annotations
 

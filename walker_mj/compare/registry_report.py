@@ -221,6 +221,7 @@ def row(case: Case, run, wall: float, subject: Subject, ideal: dict, tail: int) 
         "last_period_error": float(per[-1] / period - 1.0) if per.size else None,
         "dq1_error": (run.steps[-1].dq1_minus / subject.reference.dq1_minus - 1.0) if run.steps else None,
         "steady": {k: st.get(k) for k in ORBIT_KEYS},
+        "peak_torque": st.get("peak_torque"),
         "rel": {k: (st[k] - ideal[k]) / abs(ideal[k]) if st and ideal else math.nan for k in ORBIT_KEYS},
         "contact": contact_figures.summary(run.steps),
         "slide": run.info.get("stance_slide") or None,
@@ -289,15 +290,16 @@ def table(rows: list[dict]) -> list[str]:
     """The engines' table."""
     lines = [
         "| walk | status | steps | period min-max [s] | max period error | steady period err | step length err | "
-        "dq1- err | knee max [rad] | wall per step [ms] |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "dq1- err | peak torque [N m] | knee max [rad] | wall per step [ms] |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         knee = "-" if r["max_knee"] is None else f"{r['max_knee']:.4f}"
+        peak = "-" if r.get("peak_torque") is None else f"{r['peak_torque']:.1f}"
         rel = r["rel"]
         lines.append(
             f"| {r['case']} | {r['status']} | {r['steps']} | {_span(r)} | {_pct(r['max_period_error'], 2, '')} | "
-            f"{_pct(rel['period'])} | {_pct(rel['step_length'])} | {_pct(rel['dq1_minus'])} | {knee} | "
+            f"{_pct(rel['period'])} | {_pct(rel['step_length'])} | {_pct(rel['dq1_minus'])} | {peak} | {knee} | "
             f"{r['wall_per_step_ms']:.0f} |"
         )
     return lines
@@ -391,8 +393,9 @@ def markdown(doc: dict) -> str:
     lines += [
         "",
         "Wall time per step: the whole walk's wall time (start-up included) over its steps, the walks run one after "
-        "the other in one process. Knee max: the largest knee angle in the sampled trajectory (upper limit 0: no "
-        "hyperextension; '-': no knees, or no trajectory recorded). Load average (1 min) at the start and the end: "
+        "the other in one process. Peak torque: the mean over the steady state's steps of each step's largest motor "
+        "torque. Knee max: the largest knee angle in the sampled trajectory (upper limit 0: no hyperextension; '-': "
+        "no knees, or no trajectory recorded). Load average (1 min) at the start and the end: "
         f"{load[0]:.1f}, {load[1]:.1f} on {doc['cpus']} CPUs. The MuJoCo period's resolution is its time step.",
         "",
         "![periods](periods.png)",
