@@ -6,7 +6,10 @@ The report measures what every runner returns: each walk's status as the loop ju
 designed orbit's (the gait on the generic stack, :func:`~walker_mj.gait.robot_gait.as_robot_gait`), its steady
 state (mean of the last ``tail`` steps: period, step length, dq1-) and its last step's joints over the phase against
 the ideal walk's (the targets), the stance foot's bounces, slide and the friction it needs, the knees' largest
-angle, and the analytic model against the engines' own (:mod:`walker_mj.compare.dynamics`).  With the
+angle, and the analytic model against the engines' own (:mod:`walker_mj.compare.dynamics`, with the free
+accelerations and energy of :mod:`walker_mj.compare.free_dynamics`).  Where MuJoCo is walked, also its isolated
+impact against the model's impact map, its own Poincare map against the ideal one and the stance foot's ground force
+against the analytic one (:mod:`walker_mj.compare.report_sections`); the settings slice's rows are scored.  With the
 settings slice, MuJoCo also walks at its own defaults and at the settings given with one field at a time set to
 MuJoCo's default.  Writes into the report folder
 
@@ -33,7 +36,7 @@ from pathlib import Path
 import numpy as np
 
 from walker_mj import engines
-from walker_mj.compare import dynamics, impact_aware, walk_impacts
+from walker_mj.compare import dynamics, ground_force, impact_aware, report_sections, walk_impacts
 from walker_mj.compare.closed_loop import last_block, last_step_rms, steady_state
 from walker_mj.exceptions import WalkerError
 from walker_mj.gait.robot_gait import as_robot_gait
@@ -218,6 +221,7 @@ def row(case: Case, run, wall: float, subject: Subject, ideal: dict, tail: int) 
         "last_period_error": float(per[-1] / period - 1.0) if per.size else None,
         "dq1_error": (run.steps[-1].dq1_minus / subject.reference.dq1_minus - 1.0) if run.steps else None,
         "steady": {k: st.get(k) for k in ORBIT_KEYS},
+        "peak_torque": st.get("peak_torque"),
         "rel": {k: (st[k] - ideal[k]) / abs(ideal[k]) if st and ideal else math.nan for k in ORBIT_KEYS},
         "contact": contact_figures.summary(run.steps),
         "slide": run.info.get("stance_slide") or None,
@@ -286,15 +290,16 @@ def table(rows: list[dict]) -> list[str]:
     """The engines' table."""
     lines = [
         "| walk | status | steps | period min-max [s] | max period error | steady period err | step length err | "
-        "dq1- err | knee max [rad] | wall per step [ms] |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "dq1- err | peak torque [N m] | knee max [rad] | wall per step [ms] |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         knee = "-" if r["max_knee"] is None else f"{r['max_knee']:.4f}"
+        peak = "-" if r.get("peak_torque") is None else f"{r['peak_torque']:.1f}"
         rel = r["rel"]
         lines.append(
             f"| {r['case']} | {r['status']} | {r['steps']} | {_span(r)} | {_pct(r['max_period_error'], 2, '')} | "
-            f"{_pct(rel['period'])} | {_pct(rel['step_length'])} | {_pct(rel['dq1_minus'])} | {knee} | "
+            f"{_pct(rel['period'])} | {_pct(rel['step_length'])} | {_pct(rel['dq1_minus'])} | {peak} | {knee} | "
             f"{r['wall_per_step_ms']:.0f} |"
         )
     return lines
@@ -331,15 +336,17 @@ def slice_table(rows: list[dict], steps: int, base: str) -> list[str]:
         "",
         f"## Settings slice: `{base}` with one of MuJoCo's defaults ({steps} steps each)",
         "",
-        "| MuJoCo setting changed | status | steps | period min-max [s] | max period error | dq1- / designed - 1 (last step) |",
-        "|---|---|---|---|---|---|",
+        "| MuJoCo setting changed | status | steps | period min-max [s] | max period error | dq1- / designed - 1 "
+        "(last step) | isolated impact: dq+ error | score |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
+        sc = "-" if r.get("score") is None else f"{r['score']:.2f}"
         lines.append(
             f"| {r['case']} | {r['status']} | {r['steps']} | {_span(r)} | {_pct(r['max_period_error'], 2, '')} | "
-            f"{_pct(r['dq1_error'], 2)} |"
+            f"{_pct(r['dq1_error'], 2)} | {_pct((r.get('impact') or {}).get('dq_plus_error'), 2, '')} | {sc} |"
         )
-    return lines
+    return lines + report_sections.best_line(rows)
 
 
 def _head(doc: dict) -> list[str]:
@@ -386,8 +393,9 @@ def markdown(doc: dict) -> str:
     lines += [
         "",
         "Wall time per step: the whole walk's wall time (start-up included) over its steps, the walks run one after "
-        "the other in one process. Knee max: the largest knee angle in the sampled trajectory (upper limit 0: no "
-        "hyperextension; '-': no knees, or no trajectory recorded). Load average (1 min) at the start and the end: "
+        "the other in one process. Peak torque: the mean over the steady state's steps of each step's largest motor "
+        "torque. Knee max: the largest knee angle in the sampled trajectory (upper limit 0: no hyperextension; '-': "
+        "no knees, or no trajectory recorded). Load average (1 min) at the start and the end: "
         f"{load[0]:.1f}, {load[1]:.1f} on {doc['cpus']} CPUs. The MuJoCo period's resolution is its time step.",
         "",
         "![periods](periods.png)",
@@ -396,9 +404,13 @@ def markdown(doc: dict) -> str:
     ]
     if doc["slice"]:
         lines += slice_table(doc["slice"], doc["slice_steps"], doc["settings"])
+    lines += report_sections.impact_section(doc.get("impact"), doc["settings"])
     lines += impact_aware.section(doc.get("impact_aware"))
     lines += poincare_section(doc.get("poincare"))
+    lines += report_sections.poincare_section(doc.get("mujoco_poincare"), doc.get("poincare"))
+    lines += ground_force.section(doc.get("ground_force"))
     lines += model_section(doc.get("model_check"))
+    lines += report_sections.free_lines((doc.get("model_check") or {}).get("free"))
     lines += ["", made_with(doc["provenance"]), ""]
     return "\n".join(lines)
 
@@ -422,6 +434,7 @@ def model_check(subject: Subject, drake: bool = False, count: int = MODEL_STATES
         "pinocchio": pin,
         "drake": dynamics.drake_residuals(robot, states, model) if drake else None,
         "impact": impact,
+        "free": report_sections.free(robot, states, model),
     }
 
 
@@ -504,6 +517,7 @@ def headline(doc: dict) -> list[dict]:
     pc = doc.get("poincare")
     if pc:
         out.append(_target("ideal", "full-order Poincare map, largest eigenvalue modulus", 1.0, pc["dominant"], "sci"))
+    out += report_sections.headline_rows(doc, _target)
     for r in (r for r in doc["rows"][1:] if r["judged"]):
         for key, name, target in TARGETS:
             v = r["rel"][key]
@@ -578,6 +592,7 @@ def _walk_all(subject: Subject, spec: RegistryCompare, say, study: dict | None =
     for label, st in slice_cases(spec.settings) if walked else ():
         run, wall = walk(subject, Case(label, "mujoco", st, False), spec.slice_steps, spec)
         sliced.append(row(Case(label, "mujoco", st, False), run, wall, subject, ideal, spec.tail))
+        sliced[-1]["impact"] = report_sections.isolated_impact(subject.gait, st)
         say(f"[compare] slice {label}: {run.status}")
     return runs, rows, sliced
 
@@ -590,6 +605,22 @@ def _impact_aware(subject: Subject, spec: RegistryCompare, say) -> dict | None:
     say("[compare] impact-aware outputs against plain ones (MuJoCo)")
     steps = min(IMPACT_AWARE_STEPS, spec.steps)
     return impact_aware.impact_aware_effect(subject.gait, subject.gains, spec.settings, steps, spec.torque_limit)
+
+
+def _mujoco_sections(subject: Subject, spec: RegistryCompare, settings: MujocoSettings, say) -> dict:
+    """The isolated impact, MuJoCo's Poincare map and the stance foot's ground force
+    (:mod:`walker_mj.compare.report_sections`) at the report's settings, where MuJoCo is walked (the map under the
+    feedback-linearising law without a motor limit only, as the ideal map's); else None each."""
+    if "mujoco" not in spec.engines:
+        return {"impact": None, "mujoco_poincare": None, "ground_force": None}
+    say("[compare] the isolated impact (MuJoCo)")
+    imp = report_sections.isolated_impact(subject.gait, settings)
+    fl = spec.controller == "fl" and spec.torque_limit is None
+    say("[compare] MuJoCo's Poincare map" if fl else "[compare] MuJoCo's Poincare map: skipped (not the plain fl law)")
+    pc = report_sections.poincare(subject.gait, subject.gains, settings) if fl else None
+    say("[compare] the stance foot's ground force (MuJoCo against the analytic model)")
+    grf = report_sections.stance_force(subject.gait, subject.gains, settings)
+    return {"impact": imp, "mujoco_poincare": pc, "ground_force": grf}
 
 
 def build_registry_report(
@@ -616,11 +647,12 @@ def build_registry_report(
         "settings": st.name,
         "spec": dataclasses.asdict(spec) | {"settings": st.to_dict()},
         "rows": rows,
-        "slice": sliced,
+        "slice": report_sections.scored(sliced),
         "slice_steps": study["slice_steps"] if study else spec.slice_steps,
         "model_check": model_check(subject, drake="drake" in spec.engines),
         "poincare": ideal_poincare(subject),
         "impact_aware": _impact_aware(subject, spec, say),
+        **_mujoco_sections(subject, spec, st, say),
     }
     doc["headline"] = headline(doc)
     doc["runs"] = {k: r.to_dict() for k, r in runs.items()}

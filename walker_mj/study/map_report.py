@@ -200,7 +200,7 @@ def render_markdown(mp: dict, figures: list[Path], folder: Path) -> str:
         f"on the analytic model, {gains_text(mp.get('gains'))}, 1 kHz control where the timestep divides 1 ms) and "
         f"measures, against the designed orbit: the mean period and pre-impact stance rate dq1- of the last {tail} "
         f"steps, and the impact's post-impact rates dq+ from the designed pre-impact state against the model's "
-        f"impact map (an isolated impact, `study.robot_impact.isolated_impact`). Errors are MuJoCo minus ideal over |ideal|; dq+ is the norm of "
+        f"impact map (an isolated impact, `compare.robot_impact.isolated_impact`). Errors are MuJoCo minus ideal over |ideal|; dq+ is the norm of "
         f"the rate error over the norm of the ideal dq+. One setting varies at a time; the others stay at the "
         f"shipped `matched` settings ({mp.get('matched', 'see the presets')}).",
         "",

@@ -28,7 +28,7 @@ from walker_mj.walk.rules import WalkOptions
 
 IMPACT_ENGINE = "mujoco"
 """The engine of an MJWarp map point's ``impact`` section: MuJoCo C's isolated impact with all its diagnosis
-(:func:`walker_mj.study.robot_impact.isolated_impact`, labelled ``"engine": "mujoco"``); MJWarp's own isolated
+(:func:`walker_mj.compare.robot_impact.isolated_impact`, labelled ``"engine": "mujoco"``); MJWarp's own isolated
 impact (dq+ error against the ideal map and duration) is the point's ``impact_mjwarp``."""
 
 
