@@ -36,7 +36,7 @@ def test_a_point_is_ok_only_on_the_designed_orbit(preset, on_orbit):
 
 
 @pytest.mark.parametrize(
-    "extra,word", [(["--gaits", "default,no_such_gait"], "no_such_gait"), (["--engine", "mjwarp"], "MuJoCo")]
+    "extra,word", [(["--gaits", "default,no_such_gait"], "no_such_gait"), (["--gaits", "speed-0.60"], "speed-0.60")]
 )
 def test_refused_in_one_line(extra, word, tmp_path, capsys):
     out = tmp_path / "m"
