@@ -856,7 +856,7 @@ STATED = {
     "walk_eig_mujoco": ("docs/validation.md", "**0.708 / {}**", "0.710"),
     "walk_eig_ideal": ("docs/results.md", "dominant eigenvalue, {},", "0.70787"),
     "walk_grf": ("docs/validation.md", "| (5 %, ours) | **{} %**", "0.07"),
-    "walk_peak_torque": ("docs/results.md", "**38.8 / {} N m**", "39.1"),
+    "walk_peak_torque": ("docs/results.md", "**38.8 / {} N m**", "39.9"),
     "torque_impact_aware": ("docs/validation.md", "**{} / 51.4 N m**", "42.4"),
     "torque_plain": ("docs/validation.md", "**42.4 / {} N m**", "51.4"),
     "torque_impact_aware_mujoco_default": ("docs/validation.md", "| {} / 145.8 N m |", "55.2"),
