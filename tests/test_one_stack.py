@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 import walker_mj
+from walker_mj.gait.seed_design import SEED_PROBLEM
 from walker_mj.cli.main import main as cli_main
 from walker_mj.control.gains import DEFAULT_GAINS
 from walker_mj.gait.gaitfile import default_gait
@@ -136,20 +137,8 @@ def test_optimize_robot_designs_the_one_link_walker_and_it_walks(tmp_path, capsy
     assert r.steps[-1].period == pytest.approx(g.reference().period, rel=1e-6)
 
 
-SEED_SET = GaitProblem(
-    speed=0.6,
-    torque_max=40.0,
-    mu=0.45,
-    clearance=0.05,
-    degree=8,
-    n_grid=101,
-    touchdown_vx_max=0.5,
-    touchdown_vy_max=0.8,
-    step_time=(0.3, 1.5),
-    constraints="seed",
-    margin=0.0,
-)
-"""The default gait's design settings as the generic problem states them (scripts/bench_onestack.py's GENERIC)."""
+SEED_SET = SEED_PROBLEM
+"""The default gait's design settings as the generic problem states them (their one home: gait/seed_design.py)."""
 
 
 def test_seed_constraint_set_holds_at_the_closed_form_design(robot):
