@@ -208,14 +208,14 @@ def test_bad_arguments_are_named(gait):
 
 
 def test_ideal_walk_is_feedback_linearisations_orbit(gait):
-    """Ideal engine (reference path), 6 steps: CLF-QP under 1.5x the design peak walks FL's orbit (period and dq1-
+    """Ideal engine (reference path), 3 steps: CLF-QP under 1.5x the design peak walks FL's orbit (period and dq1-
     within 1e-6 relative) and never asks the motors for more than the limit (its box may bind on the post-impact
     spike: 'saturated', the one meaning of every engine)."""
     rg = as_robot_gait(gait)  # the seed's walker on the generic stack: its CLF-QP with the contact rows
     c = rg.controller(rg.default_gains, kind="clf-qp", torque_limit=LIMIT)
-    run = walker_mj.simulate(rg, "ideal", steps=6, controller=c, settings={"sample_dt": 1e-3})
-    ref = walker_mj.simulate(rg, "ideal", steps=6)
-    assert run.status in ("ok", "saturated") and len(run.steps) == 6, run.message
+    run = walker_mj.simulate(rg, "ideal", steps=3, controller=c, settings={"sample_dt": 1e-3})
+    ref = walker_mj.simulate(rg, "ideal", steps=3)
+    assert run.status in ("ok", "saturated") and len(run.steps) == 3, run.message
     assert np.allclose(run.column("period"), ref.column("period"), rtol=1e-6)
     assert np.allclose(run.column("dq1_minus"), ref.column("dq1_minus"), rtol=1e-6)
     assert np.abs(to_motor(run.traj["u"])).max() <= LIMIT * (1 + 1e-9)

@@ -342,6 +342,7 @@ def test_evaluate_of_zero_coefficient_gait_is_standard_json(tmp_path):
     assert set(doc["non_finite"].values()) <= {"nan", "+inf", "-inf"}
 
 
+@pytest.mark.slow  # compiles every kernel in the process (about 40 s here): the default suite stays under 5 minutes
 def test_no_writable_numba_cache_falls_back_with_one_warning(tmp_path):
     """Where numba finds no writable cache folder (read-only install, unwritable HOME: simulated by making every
     numba cache locator fail), the ideal engine walks (compiled in the process, or on the Fortran path with one
