@@ -65,6 +65,7 @@ def run_ideal(gait, steps: int, ctrl, progress=None, start=None, settings=None) 
     kp, kd = (ctrl.kp, ctrl.kd) if plain else (1.0, 1.0)  # the compiled phase's gains (unused by another law)
     saturation = Saturation(ctrl)
     q, dq = gait.post_impact_state() if start is None else (np.asarray(start[0], float), np.asarray(start[1], float))
+    applied = closed_loop_law(hzd, kp, kd, opts["method"], ctrl)  # built once: the lift-off check's law
     records, starts, t, status, message = [], [], 0.0, "ok", ""
     fall = path_fall(gait, WalkOptions())
     for k in range(0 if fall else check_steps(steps)):
@@ -90,7 +91,7 @@ def run_ideal(gait, steps: int, ctrl, progress=None, start=None, settings=None) 
         )
         saturation.step_done()
         starts.append((q, dq))
-        lift = w.status == "ok" and _lift_off(hzd, ctrl, q, dq, w, kp, kd, opts["method"], law)
+        lift = w.status == "ok" and _lift_off(hzd.model, applied, q, dq, w)
         if lift:
             status, message = "lost_contact", f"step {k}: {lift}"
             break
@@ -129,14 +130,14 @@ def run_ideal(gait, steps: int, ctrl, progress=None, start=None, settings=None) 
     )
 
 
-def _lift_off(hzd, ctrl, q, dq, w, kp, kd, method, law) -> str:
+def _lift_off(model, applied, q, dq, w) -> str:
     """Why the stance foot would leave the ground (its normal force <= 0) at the step's start or at its touchdown
     ('' where it pushes on the ground at both: the pinned foot's assumption; between the two the design's
-    constraint holds it on the designed orbit)."""
-    closed = closed_loop_law(hzd, kp, kd, method, law)
+    constraint holds it on the designed orbit); ``applied``: the controller's own law on the model (its
+    impact-aware correction as armed for the step)."""
     for where, (qq, dd) in (("after the impact", (q, dq)), ("before the touchdown", (w.q_minus[0], w.dq_minus[0]))):
-        ddq = closed(qq, dd)[1]
-        fn = float(hzd.model.stance_force(qq, dd, ddq)[1])
+        ddq = applied(qq, dd)[1]
+        fn = float(model.stance_force(qq, dd, ddq)[1])
         if not fn > 0.0:
             return f"stance foot normal force {fn:.4g} N {where} (it would lift off)"
     return ""
