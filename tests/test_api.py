@@ -81,10 +81,12 @@ def test_gains_default_is_the_seed_and_reaches_the_controller():
 
 
 def test_optimize_names_the_gait_and_applies_settings():
-    """optimize(speed=..., name=..., degree=...) writes the name and the requested settings into the gait."""
+    """optimize(speed=..., name=..., degree=...) writes the name and the requested problem into the gait (the
+    generic design under the seed's set, its other settings kept)."""
     res = walker_mj.optimize(speed=0.6, degree=6, maxiter=2, name="mine")
-    st = res.gait.extra["design"]["settings"]
+    st = res.gait.extra["design"]["problem"]
     assert res.gait.name == "mine" and st["speed"] == 0.6 and st["degree"] == 6
+    assert st["constraints"] == "seed" and st["torque_max"] == 40.0
     with pytest.raises(walker_mj.WalkerError):
         walker_mj.optimize(no_such_setting=1)
 

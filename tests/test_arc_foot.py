@@ -2,7 +2,9 @@
 
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
+from scipy.integrate import cumulative_simpson, solve_ivp
+
+import walker_mj
 
 from walker_mj.model.three_link import RELABEL, ThreeLinkModel
 from walker_mj.params import WalkerParams
@@ -238,102 +240,103 @@ def test_point_foot_takes_no_rolling_term(rng):
 
 
 # ---------------------------------------------------------------------- zero dynamics with arc feet
+from types import SimpleNamespace  # noqa: E402
+
 from walker_mj.control.hzd import HZDController  # noqa: E402
-from walker_mj.gait.gaitfile import default_gait  # noqa: E402
-from walker_mj.gait.optimize import GaitProblem, x_from_alpha  # noqa: E402
+from walker_mj.gait.gaitfile import Gait, default_gait  # noqa: E402
+from walker_mj.gait.planar_hzd import PlanarZeroDynamics, impact_invariant  # noqa: E402
+from walker_mj.gait.planar_seed import seed_hzd  # noqa: E402
+from walker_mj.gait.seed_design import seed_model  # noqa: E402
 from walker_mj.gait.virtual_constraints import VirtualConstraints  # noqa: E402
-from walker_mj.gait.zero_dynamics import evaluate, phase_grid, restricted_map, zero_dynamics_rhs  # noqa: E402
-from walker_mj.sim.ideal import simulate_ideal  # noqa: E402
 
 
 @pytest.fixture(scope="module", params=[0.02, 0.05])
 def arc_orbit(request):
-    """(model, vc, zd): the default gait's free coefficients made impact invariant for an arc foot."""
+    """The default gait's pre-impact pose and free coefficients made impact invariant for an arc foot on the generic
+    model, its zero dynamics (401 nodes) and their orbit; ``model`` the closed-form ThreeLinkModel (the oracle)."""
     g = default_gait()
-    prob = GaitProblem(g.params.replace(foot_radius=request.param))
-    zd = prob.zero_dynamics(x_from_alpha(g.vc.alpha, g.vc.q1_minus), dq1_floor=0.0)
-    vc = VirtualConstraints(zd_alpha(prob, g), float(zd.q_plus[0]), float(zd.q_minus[0]))
-    zd = evaluate(prob.model, vc, phase_grid(vc.degree, 401))
-    assert zd.exists
-    return prob.model, vc, zd
-
-
-def zd_alpha(prob, g):
-    from walker_mj.gait.optimize import alpha_from_x
-
-    return alpha_from_x(prob.model, x_from_alpha(g.vc.alpha, g.vc.q1_minus), prob.settings.degree)[0]
+    params = g.params.replace(foot_radius=request.param)
+    point = seed_hzd(g)
+    q_minus = point.surface(np.array(point.theta_minus))[0]
+    hzd = impact_invariant(seed_model(params), q_minus, point.alpha[:, 2:-1], np.eye(3)[0])
+    zd = PlanarZeroDynamics.build(hzd, 401)
+    vc = VirtualConstraints(np.array(hzd.alpha), hzd.theta_plus, hzd.theta_minus)
+    orbit = zd.orbit()
+    gait = Gait(params=params, vc=vc, q_minus=zd.q[-1], dq_minus=orbit["dq"][-1])
+    return SimpleNamespace(model=ThreeLinkModel(params), vc=vc, zd=zd, orbit=orbit, gait=gait)
 
 
 def _integrate(model, vc, dq1_start):
-    """Integrate the 2-D zero dynamics from q1+ to q1-: (t_end, dq1 at q1-, solution)."""
+    """The oracle: the zero dynamics as the unactuated first row of the closed-form model's D ddq + H = B u on the
+    surface q = b(q1) (B's first row is zero), integrated from q1+ to q1-: (t_end, dq1 at q1-, solution)."""
+
+    def rhs(t, y):
+        q1, dq1 = y
+        b, db, ddb = vc.eval_q1(np.array(q1))
+        q, qp, qpp = np.r_[q1, b], np.r_[1.0, db], np.r_[0.0, ddb]
+        row = model.D(q)[0]
+        return [dq1, -(row @ qpp * dq1**2 + model.H(q, qp * dq1)[0]) / (row @ qp)]
 
     def end(t, y):
         return y[0] - vc.q1_minus
 
     end.terminal = True
-    sol = solve_ivp(
-        lambda t, y: [y[1], zero_dynamics_rhs(model, vc, y[0], y[1])],
-        (0, 5),
-        [vc.q1_plus, dq1_start],
-        method="DOP853",
-        rtol=1e-11,
-        atol=1e-11,
-        events=end,
-        dense_output=True,
-    )
+    sol = solve_ivp(rhs, (0, 5), [vc.q1_plus, dq1_start], method="DOP853", rtol=1e-11, atol=1e-11, events=end,
+                    dense_output=True)  # fmt: skip
     return float(sol.t_events[0][0]), float(sol.y_events[0][0][1]), sol
 
 
+def _dq1_plus(a, dq1_minus: float) -> float:
+    """The closed form's impact of the surface's pre-impact state at dq1-: the stance rate after it."""
+    return float(a.model.impact(a.vc.q_minus, a.vc.lam(np.array(1.0)) * dq1_minus)[1][0])
+
+
 def test_arc_fixed_point_matches_ode_integration(arc_orbit):
-    """From the closed-form post-impact rate the ODE of the zero dynamics ends at dq1* after the closed-form period (1e-6)."""
-    model, vc, zd = arc_orbit
-    t_end, dq1_end, sol = _integrate(model, vc, zd.dq1_plus)
-    assert dq1_end == pytest.approx(zd.dq1_minus, rel=1e-6)
-    assert t_end == pytest.approx(zd.step_period, rel=1e-6)
-    np.testing.assert_allclose(sol.sol(zd.t[::20])[1], zd.dq1[::20], rtol=1e-6)
-    assert np.max(np.abs(zd.growth - 1.0)) > 1e-3  # the rolling term is really there
+    """From the orbit's post-impact rate (the closed form's impact) the ODE of the zero dynamics ends at the generic
+    fixed point's dq1- after the orbit's period, along its dq1(t) (1e-6)."""
+    a = arc_orbit
+    dq1m = float(a.orbit["dq"][-1][0])
+    t_end, dq1_end, sol = _integrate(a.model, a.vc, _dq1_plus(a, dq1m))
+    assert dq1_end == pytest.approx(dq1m, rel=1e-6) and t_end == pytest.approx(a.orbit["period"], rel=1e-6)
+    t = a.vc.dtheta * cumulative_simpson(1.0 / a.orbit["w"], x=a.zd.s, initial=0.0)
+    np.testing.assert_allclose(sol.sol(t[::20])[1], a.orbit["dq"][::20, 0], rtol=1e-6)
+    assert np.max(np.abs(a.zd.growth - 1.0)) > 1e-3  # the rolling term is really there
 
 
 def test_arc_restricted_map_and_eigenvalue_match_ode(arc_orbit):
-    """The closed-form restricted map equals ODE + impact off the fixed point, and delta2 is its slope in zeta (1e-6)."""
-    model, vc, zd = arc_orbit
-    ratio = zd.dq1_plus / zd.dq1_minus
+    """The generic restricted map zeta- -> E delta^2 zeta- - V(theta-) equals ODE + impact off the fixed point, and
+    delta2 is its slope in zeta (1e-6)."""
+    a = arc_orbit
+    k1 = float(a.zd.kappa1[-1])
     zetas = []
-    for dq1m in (0.9 * zd.dq1_minus, 1.1 * zd.dq1_minus):
-        _, ode = _integrate(model, vc, ratio * dq1m)[:2]
-        assert restricted_map(model, vc, dq1m, phase_grid(vc.degree, 401)) == pytest.approx(ode, rel=1e-6)
-        zetas.append((0.5 * (zd.I[-1] * dq1m) ** 2, 0.5 * (zd.I[-1] * ode) ** 2))
+    for f in (0.9, 1.1):
+        dq1m = f * float(a.orbit["dq"][-1][0])
+        _, ode = _integrate(a.model, a.vc, _dq1_plus(a, dq1m))[:2]
+        zeta, zeta_next = 0.5 * (k1 * dq1m) ** 2, 0.5 * (k1 * ode) ** 2
+        assert a.zd.delta2 * zeta - a.zd.V[-1] == pytest.approx(zeta_next, rel=1e-6)
+        zetas.append((zeta, zeta_next))
     (z0, z0n), (z1, z1n) = zetas
-    assert (z1n - z0n) / (z1 - z0) == pytest.approx(zd.delta2, rel=1e-6)
-    assert zd.delta2 == pytest.approx(zd.growth[-1] * zd.delta**2, rel=1e-14)
+    assert (z1n - z0n) / (z1 - z0) == pytest.approx(a.zd.delta2, rel=1e-6)
 
 
 def test_arc_sigma_is_angular_momentum_about_contact_point(arc_orbit):
-    """On the orbit sigma = I dq1 is the angular momentum about the moving contact point (1e-10)."""
-    model, vc, zd = arc_orbit
-    L = model.angular_momentum(zd.q, zd.dq, about=model.contact_point(zd.q))
-    np.testing.assert_allclose(L, zd.I * zd.dq1, rtol=1e-10)
+    """On the orbit sigma = kappa1 dq1 is the closed form's angular momentum about the moving contact point (1e-10)."""
+    a = arc_orbit
+    q, dq = a.zd.q, a.orbit["dq"]
+    L = a.model.angular_momentum(q, dq, about=a.model.contact_point(q))
+    np.testing.assert_allclose(L, a.zd.kappa1 * dq[:, 0], rtol=1e-10)
 
 
-def test_arc_full_order_ideal_walk_follows_the_closed_form_orbit(arc_orbit):
-    """The ideal engine (arc plant, HZD controller) from the orbit's post-impact state repeats period, dq1- and step length (1e-6)."""
-    model, vc, zd = arc_orbit
-    run = simulate_ideal(model, HZDController(model, vc), zd.q_plus, zd.dq_plus, 1, rtol=1e-10, atol=1e-10)
+def test_arc_full_order_ideal_walk_follows_the_orbit(arc_orbit):
+    """The ideal engine (arc plant, HZD controller) from the orbit's post-impact state repeats its period, dq1- and
+    step length (1e-6)."""
+    a = arc_orbit
+    run = walker_mj.simulate(a.gait, engine="ideal", steps=1, settings={"rtol": 1e-10, "atol": 1e-10})
     assert run.status == "ok" and run.n_steps == 1
-    for st in run.steps:
-        assert st.period == pytest.approx(zd.step_period, rel=1e-6)
-        assert st.dq1_minus == pytest.approx(zd.dq1_minus, rel=1e-6)
-        assert st.step_length == pytest.approx(zd.step_length, rel=1e-6)
-
-
-def test_point_foot_zero_dynamics_reproduce_shipped_metrics():
-    """foot_radius = 0 reproduces the shipped default gait's stored metrics (1e-12: its file's rounding of alpha)."""
-    from walker_mj.gait.optimize import evaluate_gait
-
-    g = default_gait()
-    _, m = evaluate_gait(g)
-    for k in ("step_period", "dq1_minus", "delta2", "cost", "step_length", "touchdown_vx", "liftoff_vy"):
-        assert m[k] == pytest.approx(g.metrics[k], rel=1e-12, abs=1e-15), k
+    st = run.steps[0]
+    assert st.period == pytest.approx(a.orbit["period"], rel=1e-6)
+    assert st.dq1_minus == pytest.approx(a.orbit["dq"][-1][0], rel=1e-6)
+    assert st.step_length == pytest.approx(a.zd.hzd.model.step_advance(a.zd.q[-1]), rel=1e-6)
 
 
 # ---------------------------------------------------------------------- MuJoCo with a foot sphere of radius rho
@@ -396,16 +399,13 @@ def test_fast_controller_has_the_rolling_terms(rng):
 
 def test_mujoco_rolling_sphere_walks_the_arc_orbit(arc_orbit):
     """MuJoCo with a foot sphere of radius rho walks the arc model's period within 0.5 % and dq1- within 0.3 % (steps 10-19)."""
-    from walker_mj.gait.gaitfile import Gait
-
-    model, vc, zd = arc_orbit
-    gait = Gait(params=model.params, vc=vc, q_minus=zd.q_minus, dq_minus=zd.dq_minus)
-    run = simulate_mujoco(gait, 20, record_traj=False)  # the sphere's radius comes from the gait's params
-    assert run.status == "ok" and run.info["mujoco"]["foot_radius"] == model.rho
+    a = arc_orbit
+    run = simulate_mujoco(a.gait, 20, record_traj=False)  # the sphere's radius comes from the gait's params
+    assert run.status == "ok" and run.info["mujoco"]["foot_radius"] == a.model.rho
     period = np.mean([s.period for s in run.steps[10:]])
     dq1 = np.mean([s.dq1_minus for s in run.steps[10:]])
-    assert abs(period / zd.step_period - 1.0) < 5e-3
-    assert abs(dq1 / zd.dq1_minus - 1.0) < 3e-3
+    assert abs(period / a.orbit["period"] - 1.0) < 5e-3
+    assert abs(dq1 / a.orbit["dq"][-1][0] - 1.0) < 3e-3
 
 
 # ---------------------------------------------------------------------- the parameter, files and the command line

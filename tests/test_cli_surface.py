@@ -143,12 +143,21 @@ def test_simulate_refuses_unknown_trajectory_format(tmp_path, capsys):
 
 def test_optimize_names_the_gait(tmp_path, monkeypatch, capsys):
     """optimize --name writes that name; without it the --out file's stem (never an empty name)."""
-    import walker_mj
-    import walker_mj.gait.optimize as opt
+    import dataclasses
 
-    gait = walker_mj.load_gait("speed-0.50")
-    fake = opt.OptimizeResult(gait=gait, x=np.zeros(1), success=True, message="", n_iter=0, n_eval=0, seconds=0.0)
-    monkeypatch.setattr(opt, "optimize_gait", lambda *a, **k: fake)
+    import walker_mj.cli.optimize_robot as cmd
+    from walker_mj.gait.gaitfile import default_gait
+    from walker_mj.gait.planar_design_check import decision_vector
+    from walker_mj.gait.planar_optimize import CHECK_GRID, evaluate
+    from walker_mj.gait.planar_seed import seed_hzd
+    from walker_mj.gait.seed_design import SEED_PROBLEM
+
+    hzd = seed_hzd(default_gait())  # the design's result, faked: the default gait's decision vector
+    x = decision_vector(hzd, SEED_PROBLEM.n_grid)
+    fine = evaluate(hzd.model, dataclasses.replace(SEED_PROBLEM, n_grid=CHECK_GRID), x)
+    fake = {"x": x, "ok": True, "iterations": 0, "wall_s": 0.0, "start": {}, "fine": fine, "fine_min_ineq": 0.0,
+            "timing": {"evaluate_s": 0.0, "jacobian_s": 0.0}}  # fmt: skip
+    monkeypatch.setattr(cmd, "design", lambda *a, **k: fake)
     for extra, expected in ((["--name", "brisk"], "brisk"), ([], "mine")):
         out = tmp_path / "mine.json"
         assert cli_main(["optimize", "--quiet", "--force", "--out", str(out), *extra]) == 0
@@ -158,8 +167,10 @@ def test_optimize_names_the_gait(tmp_path, monkeypatch, capsys):
 def test_metric_names_say_what_they_are():
     """The gait metrics carry no 'cost_of_transport' alias of the N^2 m s cost; mechanical_cot is dimensionless."""
     import walker_mj
-    from walker_mj.gait.optimize import evaluate_gait
+    from walker_mj.gait.planar_hzd import PlanarZeroDynamics
+    from walker_mj.gait.planar_metrics import orbit_metrics
+    from walker_mj.gait.planar_seed import seed_hzd
 
-    _, m = evaluate_gait(walker_mj.load_gait("default"))
+    m = orbit_metrics(PlanarZeroDynamics.build(seed_hzd(walker_mj.load_gait("default")), 401))
     assert "cost_of_transport" not in m
     assert 0.0 < m["mechanical_cot"] < 1.0 and m["cost"] > 10.0

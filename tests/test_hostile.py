@@ -193,7 +193,7 @@ def test_unreadable_input_is_one_line(kind, shared_dir):
         if kind == "gait"
         else ["optimize", "--params", src, "--quiet"]
     )
-    p = _as_other_user(argv, shared_dir, () if kind == "gait" else ("walker_mj.gait.optimize",))
+    p = _as_other_user(argv, shared_dir, () if kind == "gait" else ("walker_mj.gait.planar_optimize",))
     one_error_line(p, src.name, "cannot be read")
 
 

@@ -1,41 +1,52 @@
-"""Impact invariance of the virtual constraints (with relabelling) and the exact geometric eliminations."""
+"""Impact invariance of the generic design's virtual constraints (with relabelling) on the seed's walker, checked
+through the closed-form ThreeLinkModel's impact map (the oracle), and the seed's shorthand that breaks it."""
 
 import numpy as np
 import pytest
 
-from walker_mj.control.hzd import HZDController
-from walker_mj.gait.optimize import alpha_from_x, n_free, seed_start, x_from_alpha
+from walker_mj.gait.planar_optimize import GaitProblem, unpack
+from walker_mj.gait.seed_design import seed_model
 from walker_mj.gait.virtual_constraints import VirtualConstraints, impact_invariant_alpha
 
 
-def _random_x(rng, degree):
-    x = np.empty(n_free(degree))
-    x[0] = rng.uniform(-0.4, -0.15)
-    x[1 : degree - 2] = rng.uniform(-0.5, 0.8, degree - 3)
-    x[degree - 2 :] = rng.uniform(2.7, 3.5, degree - 1)
-    return x
+def _random_vc(rng, degree: int) -> VirtualConstraints:
+    """A random impact-invariant design of the generic stack (its decision vector: q- with the swing foot on the
+    ground, the interior Bezier coefficients) as the seed's virtual constraints."""
+    q1 = rng.uniform(-0.4, -0.15)
+    q_minus = np.array([q1, -2.0 * q1, rng.uniform(2.7, 3.5)])
+    interior = np.concatenate([rng.uniform(-0.5, 0.8, degree - 2), rng.uniform(2.7, 3.5, degree - 2)])
+    hzd, _ = unpack(seed_model(), GaitProblem(degree=degree), np.concatenate([q_minus, interior, [1.0]]))
+    return VirtualConstraints(np.array(hzd.alpha), hzd.theta_plus, hzd.theta_minus)
 
 
 def _outputs_after_impact(model, vc, dq1_minus):
-    """h and dh/dt right after the impact of a state on the manifold just before it."""
-    q_m = vc.q_minus
-    dq_m = vc.lam(np.array(1.0)) * dq1_minus
-    q_p, dq_p, _ = model.impact(q_m, dq_m)
-    vc_ctrl = HZDController(model, vc)
-    return vc_ctrl.outputs(q_p, dq_p), q_p, dq_p
+    """h = q[1:] - b(q1) and dh/dt right after the impact of a state on the manifold just before it."""
+    q_p, dq_p, _ = model.impact(vc.q_minus, vc.lam(np.array(1.0)) * dq1_minus)
+    b, db, _ = vc.eval_q1(q_p[0])
+    return (q_p[1:] - b, dq_p[1:] - db * dq_p[0]), q_p
 
 
 @pytest.mark.parametrize("degree", [4, 6, 8])
 def test_manifold_is_impact_invariant(model, rng, degree):
-    """A state on the zero-dynamics manifold just before impact lands on it right after (|h|, |dh| < 1e-10)."""
+    """A state on the generic design's zero-dynamics manifold just before impact lands on it right after, through the
+    closed form's impact map (|h|, |dh| < 1e-10)."""
     for _ in range(5):
-        alpha, q1p, q1m = alpha_from_x(model, _random_x(rng, degree), degree)
-        vc = VirtualConstraints(alpha, q1p, q1m)
+        vc = _random_vc(rng, degree)
         for dq1 in (-0.7, -1.9):
-            (h, dh), q_p, _ = _outputs_after_impact(model, vc, dq1)
+            (h, dh), q_p = _outputs_after_impact(model, vc, dq1)
             assert np.max(np.abs(h)) < 1e-10
             assert np.max(np.abs(dh)) < 1e-10 * abs(dq1) + 1e-12
             assert vc.phase(q_p[0]) == pytest.approx(0.0, abs=1e-12)
+
+
+@pytest.mark.parametrize("degree", [4, 8])
+def test_generic_invariance_equals_impact_invariant_alpha(model, rng, degree):
+    """The generic design's alpha_0, alpha_1 and theta+ equal the closed form's impact_invariant_alpha (1e-12)."""
+    for _ in range(3):
+        vc = _random_vc(rng, degree)
+        ref, q1p_ref = impact_invariant_alpha(model, vc.q1_minus, vc.alpha[:, 2:])
+        assert vc.q1_plus == pytest.approx(q1p_ref, abs=1e-12)
+        np.testing.assert_allclose(vc.alpha[:, :2], ref[:, :2], atol=1e-12)
 
 
 def test_seed_shorthand_alpha0_equals_alphaM_is_not_invariant(model):
@@ -47,37 +58,8 @@ def test_seed_shorthand_alpha0_equals_alphaM_is_not_invariant(model):
     alpha_bad[:, 0] = alpha_bad[:, -1]  # the seed's shorthand
     alpha_bad[:, 1] = alpha_bad[:, -2]
     vc = VirtualConstraints(alpha_bad, q1p, f[0])
-    (h, _), _, _ = _outputs_after_impact(model, vc, -1.0)
+    (h, _), _ = _outputs_after_impact(model, vc, -1.0)
     assert np.max(np.abs(h)) > 0.1
-
-
-@pytest.mark.parametrize("degree", [4, 5, 8])
-def test_geometric_eliminations_hold_exactly(model, rng, degree):
-    """alpha_from_x puts the swing foot on the ground at s=0 and s=1 and both legs vertical at s=1/2 (1e-12)."""
-    for _ in range(5):
-        alpha, q1p, q1m = alpha_from_x(model, _random_x(rng, degree), degree)
-        vc = VirtualConstraints(alpha, q1p, q1m)
-        assert q1p == pytest.approx(-q1m, abs=1e-14)
-        for s in (0.0, 0.5, 1.0):
-            q = vc.q_of_s(np.array(s))
-            assert model.swing_foot(q)[1] == pytest.approx(0.0, abs=1e-12)
-        q_mid = vc.q_of_s(np.array(0.5))
-        assert abs(q_mid[0]) < 1e-12 and abs(q_mid[1]) < 1e-12
-        assert model.swing_foot(vc.q_minus)[0] == pytest.approx(-2 * model.params.r * np.sin(q1m), rel=1e-12)
-
-
-def test_decision_vector_round_trip(model, rng):
-    """x_from_alpha inverts alpha_from_x (the free coefficients are carried unchanged)."""
-    for degree in (4, 7):
-        x = _random_x(rng, degree)
-        alpha, _, q1m = alpha_from_x(model, x, degree)
-        np.testing.assert_allclose(x_from_alpha(alpha, q1m), x, atol=1e-14)
-
-
-def test_seed_start_keeps_f0_free_coefficients(model):
-    """The default start carries the seed's f0 (q1- and the q3 coefficients) through unchanged, in radians."""
-    x = seed_start(model, 4)
-    np.testing.assert_allclose(x, np.deg2rad([-20, 40, 180, 195, 200]), atol=1e-12)
 
 
 def test_swing_height_closed_form(model, rng):
@@ -86,13 +68,3 @@ def test_swing_height_closed_form(model, rng):
     h = model.swing_foot(q)[:, 1]
     r = model.params.r
     np.testing.assert_allclose(h, 2 * r * np.sin(q[:, 1] / 2) * np.sin(q[:, 0] + q[:, 1] / 2), atol=1e-12)
-
-
-@pytest.mark.parametrize("degree", [4, 8])
-def test_decision_vector_completion_equals_impact_invariant_alpha(model, rng, degree):
-    """alpha_from_x's own impact solve gives the same alpha_0, alpha_1 as impact_invariant_alpha (1e-13)."""
-    for _ in range(3):
-        alpha, q1p, q1m = alpha_from_x(model, _random_x(rng, degree), degree)
-        ref, q1p_ref = impact_invariant_alpha(model, q1m, alpha[:, 2:])
-        assert q1p == pytest.approx(q1p_ref, abs=1e-14)
-        np.testing.assert_allclose(alpha[:, :2], ref[:, :2], atol=1e-13)

@@ -19,8 +19,6 @@ from walker_mj.gait.seed_design import SEED_PROBLEM
 from walker_mj.cli.main import main as cli_main
 from walker_mj.control.gains import DEFAULT_GAINS
 from walker_mj.gait.gaitfile import default_gait
-from walker_mj.gait.constraints import DesignSettings
-from walker_mj.gait.optimize import optimize_gait
 from walker_mj.gait.planar_optimize import GaitProblem, design, evaluate, unpack
 from walker_mj.gait.planar_seed import seed_gait_doc, seed_hzd
 from walker_mj.gait.robot_gait import robot_gait
@@ -155,18 +153,21 @@ def test_seed_constraint_set_holds_at_the_closed_form_design(robot):
     assert fine["cost"] == pytest.approx(g.metrics["cost_motor"], rel=1e-9)
 
 
+CLOSED_FORM_OPTIMUM = 291.2149232
+"""The former closed-form design's optimum [N^2 m s] at the default gait's settings with the torque bound and cost in
+the motor basis (gait/optimize.py, removed in issue 30; docs/gait_design.md states it as 291.2149), on its 401-point
+metrics grid."""
+
+
 @pytest.mark.slow
 def test_generic_design_reaches_the_closed_form_optimum(robot):
-    """The generic design of three_link.json with the seed's set and the closed-form design (gait/optimize.py) at the
-    default gait's settings, torque bound in the motor basis: the same cost to 1e-6 relative (401-point grid)."""
-    g = default_gait()
-    settings = DesignSettings.from_dict({**g.extra["design"]["settings"], "torque_basis": "motor"})
-    closed = optimize_gait(g.params, settings)
+    """The generic design of three_link.json with the seed's set at the default gait's settings, torque bound in the
+    motor basis, reaches the former closed-form design's optimum: the same cost to 1e-6 relative (401-point grid)."""
     model = PlanarModel(robot)
     gen = design(model, SEED_SET)
-    assert closed.success and gen["ok"]
+    assert gen["ok"]
     cost = evaluate(model, dataclasses.replace(SEED_SET, n_grid=401), gen["x"])["cost"]
-    assert cost == pytest.approx(closed.gait.metrics["cost"], rel=1e-6)
+    assert cost == pytest.approx(CLOSED_FORM_OPTIMUM, rel=1e-6)
 
 
 @pytest.mark.parametrize("robot_spec", ["three-link-described", str(THREE_LINK_JSON)])

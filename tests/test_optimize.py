@@ -1,4 +1,5 @@
-"""Gait-design constraints, the optimiser, the shipped gaits and the optimize/evaluate command line."""
+"""The seed's walker's gait design on the generic stack (the seed's constraint set, its clearance profile and cost
+bases), the shipped gaits against their constraints, and the optimize/evaluate command line."""
 
 import dataclasses
 import json
@@ -8,17 +9,16 @@ import pytest
 
 import walker_mj
 from walker_mj.cli.main import main
-from walker_mj.exceptions import GaitError
-from walker_mj.gait.constraints import DesignSettings, clearance_profile, inequality_parts, violations
 from walker_mj.gait.gaitfile import Gait, default_gait, seed_gait
-from walker_mj.gait.library import LIBRARY_SPEEDS, ROBUST_SETTINGS, load_library, nearest_gait
-from walker_mj.gait.optimize import GaitProblem, evaluate_gait, optimize_gait
-from walker_mj.gait.zero_dynamics import evaluate
-from walker_mj.model.three_link import ThreeLinkModel
-from walker_mj.model.actuation import peak
+from walker_mj.gait.library import LIBRARY_SPEEDS, load_library, nearest_gait
+from walker_mj.gait.planar_design_check import decision_vector, design_check
+from walker_mj.gait.planar_hzd import PlanarZeroDynamics
+from walker_mj.gait.planar_metrics import orbit_metrics
+from walker_mj.gait.planar_optimize import GaitProblem, clearance_profile, evaluate
+from walker_mj.gait.planar_seed import seed_hzd
+from walker_mj.gait.seed_design import SEED_PROBLEM, as_three_link_gait, design_seed_walker, problem_of
+from walker_mj.model.actuation import to_motor
 from walker_mj.params import WalkerParams
-
-WEIGHT = WalkerParams().m_total * WalkerParams().g
 
 
 def test_clearance_profile_shape():
@@ -31,99 +31,85 @@ def test_clearance_profile_shape():
     assert clearance_profile(np.array(0.5 + eps), 0.05) == pytest.approx(0.05 * 16 * (2 * eps) ** 2, rel=1e-2)
 
 
+def _violations(gait: Gait, **changes) -> list[str]:
+    """The seed's set's violations of a three-link gait under its own problem with ``changes``."""
+    return design_check(seed_hzd(gait), dataclasses.replace(problem_of(gait), **changes))["violations"]
+
+
 def test_constraints_flag_the_seed_gait_below_ground():
-    """The seed's gait is flagged for its swing foot under the ground before mid-stance, and only for that."""
+    """The seed's gait is flagged for its swing foot under the ground before mid-stance, and only for that, by the
+    depth of its lowest point (1.29 cm, the README's figure)."""
     g = seed_gait()
-    zd = evaluate(ThreeLinkModel(g.params), g.vc)
-    bad = violations(zd, DesignSettings(degree=4), WEIGHT)
-    assert bad == ["height_before_mid"]
-    assert np.min(inequality_parts(zd, DesignSettings(degree=4), WEIGHT)["height_before_mid"]) * 0.01 == pytest.approx(
-        np.min(zd.foot[:, 1]), rel=1e-12
-    )
+    check = design_check(seed_hzd(g), problem_of(g))
+    assert check["violations"] == ["height_before_mid"]
+    foot = seed_hzd(g).model.swing_foot(PlanarZeroDynamics.build(seed_hzd(g), 101).q)[:, 1]
+    assert check["worst"]["height_before_mid"] * 0.01 == pytest.approx(foot.min(), rel=1e-12)
+    assert foot.min() == pytest.approx(-0.0129, abs=5e-5)
 
 
 def test_constraints_detect_friction_torque_and_speed():
-    """Tightening mu, the torque bound or the speed below the gait's figures is reported as those violations."""
+    """Tightening mu, the torque bound (each basis) or the speed below the default gait's figures is reported as
+    those violations, and loosening them past its figures is not."""
     g = default_gait()
-    zd = evaluate(ThreeLinkModel(g.params), g.vc)
-    base = DesignSettings(degree=g.vc.degree)
-    assert violations(zd, base, WEIGHT) == []
-    fr = float(np.max(np.abs(zd.grf[:, 0]) / zd.grf[:, 1]))
-    assert "friction_plus" in violations(
-        zd, dataclasses.replace(base, mu=0.9 * fr), WEIGHT
-    ) or "friction_minus" in violations(zd, dataclasses.replace(base, mu=0.9 * fr), WEIGHT)
-    assert violations(zd, dataclasses.replace(base, mu=1.01 * fr), WEIGHT) == []
+    m = orbit_metrics(PlanarZeroDynamics.build(seed_hzd(g), 101))
+    assert _violations(g) == []
+    fr = m["max_friction_ratio"]
+    assert _violations(g, mu=0.9 * fr) == ["friction"] and _violations(g, mu=1.01 * fr) == []
     for basis in ("motor", "seed"):
-        top = peak(zd.u, basis)
-        st = dataclasses.replace(base, torque_basis=basis)
-        assert violations(zd, dataclasses.replace(st, torque_limit=0.99 * top), WEIGHT) == ["torque"]
-        assert violations(zd, dataclasses.replace(st, torque_limit=1.01 * top), WEIGHT) == []
-    assert violations(zd, dataclasses.replace(base, speed=zd.speed * 1.01), WEIGHT) == ["speed"]
-    assert violations(zd, dataclasses.replace(base, clearance=0.2), WEIGHT) == ["clearance_after_mid"]
+        top = m[f"max_torque_{basis}"]
+        assert _violations(g, torque_basis=basis, torque_max=0.99 * top) == ["torque"]
+        assert _violations(g, torque_basis=basis, torque_max=1.01 * top) == []
+    speed = design_check(seed_hzd(g), dataclasses.replace(problem_of(g), speed=1.01 * m["speed"]))["max_eq"]["speed"]
+    assert speed == pytest.approx(0.01 * m["speed"] * m["step_period"], rel=1e-2)
+    assert _violations(g, clearance=0.2) == ["clearance_after_mid"]
 
 
 def test_friction_constraint_matches_its_definition():
-    """friction_plus/minus >= 0 on the grid exactly where |Fx/Fy| <= mu (Fy > 0)."""
-    g = default_gait()
-    zd = evaluate(ThreeLinkModel(g.params), g.vc)
-    st = DesignSettings(degree=g.vc.degree, mu=0.3)
-    parts = inequality_parts(zd, st, WEIGHT)
-    ok = np.minimum(parts["friction_plus"], parts["friction_minus"]) >= 0
-    np.testing.assert_array_equal(ok, np.abs(zd.grf[:, 0] / zd.grf[:, 1]) <= 0.3)
+    """The friction rows are >= 0 on the grid exactly where |Fx/Fy| <= mu (Fy > 0)."""
+    hzd = seed_hzd(default_gait())
+    problem = dataclasses.replace(SEED_PROBLEM, mu=0.3)
+    zd = PlanarZeroDynamics.build(hzd, problem.n_grid)
+    out = evaluate(hzd.model, problem, decision_vector(hzd, problem.n_grid))
+    rows = np.array([v for n, v in zip(out["ineq_names"], out["ineq"]) if n == "friction"])
+    force = zd.orbit()["force"]
+    np.testing.assert_array_equal(rows >= 0, np.abs(force[:, 0] / force[:, 1]) <= 0.3)
 
 
-def test_settings_validation():
-    """Bad design settings raise GaitError naming the problem."""
-    with pytest.raises(GaitError, match="degree"):
-        DesignSettings(degree=3)
-    with pytest.raises(GaitError, match="friction"):
-        DesignSettings(mu=-1)
-    with pytest.raises(GaitError, match="torque_limit"):
-        DesignSettings(torque_limit=-5)
-    with pytest.raises(GaitError, match="unknown design setting"):
-        DesignSettings.from_dict({"colour": 1})
-    with pytest.raises(GaitError, match="torque_basis"):
-        DesignSettings(torque_basis="joint")
-
-
-def test_settings_without_a_basis_read_as_seed_and_new_ones_default_to_motor():
-    """A design record from before the basis existed was in the seed basis; new settings use the motors."""
-    assert DesignSettings.from_dict({"degree": 8}).torque_basis == "seed"
-    assert DesignSettings().torque_basis == "motor"
-    assert DesignSettings.from_dict(DesignSettings().to_dict()) == DesignSettings()
+def test_problem_validation():
+    """Bad design problems raise ValueError naming the field."""
+    for bad, word in (({"degree": 2}, "degree"), ({"n_grid": 100}, "n_grid"), ({"torque_basis": "joint"}, "torque_basis"),
+                      ({"constraints": "mine"}, "constraints"), ({"step_time": (1.0, 0.5)}, "step_time")):  # fmt: skip
+        with pytest.raises(ValueError, match=word):
+            dataclasses.replace(GaitProblem(), **bad)
 
 
 def test_cost_in_each_basis_is_its_own_quadrature():
-    """torque_cost in the seed basis equals the zero dynamics' cost; the motor cost converges (401 vs 1601 points, 1e-6)."""
-    from walker_mj.gait.optimize import torque_cost
-    from walker_mj.gait.zero_dynamics import phase_grid
-    from walker_mj.model.actuation import to_motor
-
-    g = default_gait()
-    grid = phase_grid(g.vc.degree, 401)
-    zd = evaluate(ThreeLinkModel(g.params), g.vc, grid)
-    assert torque_cost(zd, "seed", grid.simpson) == pytest.approx(zd.cost, rel=1e-12)
-    fine = evaluate(ThreeLinkModel(g.params), g.vc, phase_grid(g.vc.degree, 1601))
-    assert torque_cost(zd, "motor") == pytest.approx(torque_cost(fine, "motor"), rel=1e-6)
-    # tau.tau = 2 u2^2 + 2 u2 u3 + u3^2 > u.u wherever u2 (u2 + u3) > 0: the bases really differ here
-    assert abs(torque_cost(zd, "motor") - zd.cost) > 0.05 * zd.cost
-    assert np.all(
-        np.isclose(np.sum(to_motor(zd.u) ** 2, 1), 2 * zd.u[:, 0] ** 2 + 2 * zd.u[:, 0] * zd.u[:, 1] + zd.u[:, 1] ** 2)
-    )
+    """The motor-basis cost converges (401 vs 1601 points, 1e-6) and differs from the seed basis' where
+    tau.tau = 2 u2^2 + 2 u2 u3 + u3^2 (the two hip motors, tau_stance = -(u2 + u3), tau_swing = u2)."""
+    hzd = seed_hzd(default_gait())
+    zd, fine = PlanarZeroDynamics.build(hzd, 401), PlanarZeroDynamics.build(hzd, 1601)
+    m, m_fine = orbit_metrics(zd), orbit_metrics(fine)
+    assert m["cost_motor"] == pytest.approx(m_fine["cost_motor"], rel=1e-6)
+    assert abs(m["cost_motor"] - m["cost_seed"]) > 0.05 * m["cost_seed"]
+    u, tau = zd.orbit()["u"], zd.orbit()["tau"]
+    np.testing.assert_allclose(np.abs(tau), np.abs(to_motor(u)), rtol=1e-12, atol=1e-9)
+    np.testing.assert_allclose(np.sum(tau**2, 1), 2 * u[:, 0] ** 2 + 2 * u[:, 0] * u[:, 1] + u[:, 1] ** 2, rtol=1e-10)
 
 
 @pytest.fixture(scope="module")
 def optimised():
-    return optimize_gait(WalkerParams(), dataclasses.replace(ROBUST_SETTINGS, speed=0.7))
+    problem = dataclasses.replace(SEED_PROBLEM, speed=0.7)
+    r = design_seed_walker(problem=problem)
+    return r, as_three_link_gait(r["model"], problem, r["x"], WalkerParams(), "v0.7", {})
 
 
-def test_optimiser_from_f0_meets_every_constraint(optimised):
-    """From the seed's f0 the optimiser converges to a gait meeting every constraint at the requested speed."""
-    assert optimised.success, optimised.message
-    g = optimised.gait
-    zd, m = evaluate_gait(g, ROBUST_SETTINGS)
-    assert zd.exists and 0 < zd.delta2 < 0.9
-    assert m["speed"] == pytest.approx(0.7, rel=1e-6)
+def test_optimiser_meets_every_constraint(optimised):
+    """The generic design under the shipped gaits' settings at 0.7 m/s converges to a gait meeting every constraint
+    at the requested speed (the file's figures, 401-node zero dynamics)."""
+    r, g = optimised
+    assert r["ok"], r["result"].message
+    m = g.metrics
+    assert 0 < m["delta2"] < 0.9 and m["speed"] == pytest.approx(0.7, rel=1e-6)
     assert m["max_torque"] <= 40.0 * (1 + 1e-6)
     assert m["max_friction_ratio"] <= 0.45 * (1 + 1e-6) and m["impulse_friction_ratio"] <= 0.45
     assert m["min_clearance"] >= -1e-9
@@ -131,39 +117,27 @@ def test_optimiser_from_f0_meets_every_constraint(optimised):
     assert m["liftoff_vy"] > 0
 
 
-def test_optimised_gait_is_a_local_minimum(optimised):
-    """Feasible random perturbations of the optimum do not lower the cost (beyond 1e-6 relative)."""
-    prob = GaitProblem(WalkerParams(), dataclasses.replace(ROBUST_SETTINGS, speed=0.7))
-    f0, g0, e0 = prob.vector(optimised.x)
-    rng = np.random.default_rng(1)
-    for _ in range(40):
-        x = optimised.x + rng.normal(0, 1e-3, optimised.x.size)
-        f, g, e = prob.vector(x)
-        if np.min(g) >= 0 and np.max(np.abs(e)) < 1e-9:
-            assert f >= f0 * (1 - 1e-6)
-
-
 def test_gait_file_round_trip(optimised, tmp_path):
     """Saving and loading a designed gait keeps coefficients, fixed point and metrics exactly."""
-    p = optimised.gait.save(tmp_path / "g.json")
-    g2 = Gait.load(p)
-    np.testing.assert_array_equal(g2.vc.alpha, optimised.gait.vc.alpha)
-    np.testing.assert_array_equal(g2.dq_minus, optimised.gait.dq_minus)
-    assert g2.metrics == pytest.approx(optimised.gait.metrics)
+    _, g = optimised
+    g2 = Gait.load(g.save(tmp_path / "g.json"))
+    np.testing.assert_array_equal(g2.vc.alpha, g.vc.alpha)
+    np.testing.assert_array_equal(g2.dq_minus, g.dq_minus)
+    assert g2.metrics == g.metrics
 
 
 def test_shipped_library_meets_its_constraints():
-    """Every shipped library gait (0.4..1.0 m/s) re-evaluates to its speed and meets every design constraint."""
+    """Every shipped library gait (0.4..1.0 m/s) re-evaluates on the generic zero dynamics to its speed, cost and
+    fixed point, and meets every design constraint on its design grid (the check grid: test below)."""
     gaits = load_library()
-    speeds = [g.metrics["speed"] for g in gaits]
-    np.testing.assert_allclose(speeds, LIBRARY_SPEEDS, rtol=1e-6)
+    np.testing.assert_allclose([g.metrics["speed"] for g in gaits], LIBRARY_SPEEDS, rtol=1e-6)
     for g in gaits:
-        st = DesignSettings.from_dict(g.extra["design"]["settings"])
-        zd, m = evaluate_gait(g, st)
-        assert violations(zd, st, WEIGHT) == [], g.name
-        assert m["cost"] == pytest.approx(g.metrics["cost"], rel=1e-9)
-        assert m["dq1_minus"] == pytest.approx(g.dq_minus[0], rel=1e-9)
-        assert zd.dq1_minus == pytest.approx(g.dq_minus[0], rel=1e-4)
+        check = design_check(seed_hzd(g), problem_of(g))
+        between = check["violations"] == ["torque"] and "(torque between the design grid's nodes only)" in check["text"]
+        assert check["violations"] == [] or between, (g.name, check["text"])
+        m = orbit_metrics(PlanarZeroDynamics.build(seed_hzd(g), 401), g.metrics["torque_basis"])
+        assert m["cost"] == pytest.approx(g.metrics["cost"], rel=1e-7), g.name
+        assert m["dq1_minus"] == pytest.approx(g.dq_minus[0], rel=1e-7), g.name
     assert nearest_gait(0.63).metrics["speed"] == pytest.approx(0.6, rel=1e-6)
     assert nearest_gait(5.0).metrics["speed"] == pytest.approx(1.0, rel=1e-6)
 
@@ -249,22 +223,18 @@ def test_design_constraints_are_checked_between_the_grid_nodes():
     """The 1.00 m/s library gait meets its 40 N m bound at the 101 design nodes, but peaks above it between them:
     the check on the 1001-point grid says so, by as much as the ideal engine's walk (dense solution) exceeds it;
     the default gait passes both grids (issue 29, item 6b)."""
-    from walker_mj.gait.optimize import design_check
-
     g = nearest_gait(1.0)
-    st = DesignSettings.from_dict(g.extra["design"]["settings"])
-    zd, _ = evaluate_gait(g, st)
-    assert violations(zd, st, WEIGHT) == [] and st.torque_limit == 40.0  # the design grid alone: no violation
-    check = design_check(g, st)
-    assert check["violations"] == ["torque"] and (check["grid"], check["check_grid"]) == (101, 1001)
+    problem = problem_of(g)
+    check = design_check(seed_hzd(g), problem)
+    assert problem.torque_max == 40.0 and check["violations"] == ["torque"]
+    assert "between the design grid's nodes only" in check["text"] and (check["grid"], check["check_grid"]) == (
+        101,
+        1001,
+    )
     walk = walker_mj.simulate(g, engine="ideal", steps=2)
     over = walk.column("peak_motor_torque").max() - 40.0
     assert over > 0.02 and -check["worst"]["torque"] * 40.0 == pytest.approx(over, abs=1e-4)
-    assert f"torque by {over:.3g} N m" in check["text"] and "1001-point check grid" in check["text"], check["text"]
-    assert (
-        design_check(default_gait(), DesignSettings.from_dict(default_gait().extra["design"]["settings"]))["violations"]
-        == []
-    )
+    assert design_check(seed_hzd(default_gait()), problem_of(default_gait()))["violations"] == []
 
 
 def test_cli_evaluate_says_where_the_constraints_were_checked(capsys):

@@ -16,9 +16,9 @@ from conftest import chain_robot
 from walker_mj.cli.main import main as cli_main
 from walker_mj.gait import planar_phase
 from walker_mj.gait.planar_hzd import PlanarZeroDynamics
+from walker_mj.gait.planar_metrics import orbit_metrics
 from walker_mj.gait.planar_seed import seed_hzd
 from walker_mj.gait.robot_gait import check_walkable, robot_gait
-from walker_mj.gait.zero_dynamics import evaluate, phase_grid
 from walker_mj.model.planar import PlanarModel
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.params import WalkerParams
@@ -140,17 +140,16 @@ def test_passive_rolling_conserves_energy_without_slip(kind, arc_file):
 
 def test_zero_dynamics_equal_the_closed_forms_on_a_gait_designed_for_arcs():
     """The closed form's 20 mm arc-foot gait read by the generic HZD: the zero dynamics' eigenvalue E(theta-)
-    delta^2, fixed point, growth and period equal the closed form's (gait/zero_dynamics.py) to 1e-9 on one
-    401-point grid."""
+    delta^2, fixed point, period, step and costs equal the figures the former closed-form zero dynamics wrote into
+    the committed file to 1e-9 on one 401-point grid (the rolling's growth E is there)."""
     g = walker_mj.load_gait(ARC_GAIT_20MM)
     assert g.params.foot_radius == pytest.approx(0.02)
-    closed = evaluate(ThreeLinkModel(g.params), g.vc, phase_grid(g.vc.degree, 401))
     zd = PlanarZeroDynamics.build(seed_hzd(g), 401)
     assert zd.growth is not None and abs(zd.growth[-1] - 1.0) > 1e-7  # the rolling terms are there
-    assert zd.delta2 == pytest.approx(closed.delta2, rel=1e-9, abs=0)
-    assert zd.zeta_star == pytest.approx(closed.zeta_minus, rel=1e-9, abs=0)
-    assert _close(zd.growth, closed.growth, 1e-9)
-    assert zd.orbit()["period"] == pytest.approx(closed.step_period, rel=1e-9, abs=0)
+    m = orbit_metrics(zd)
+    for key in ("delta2", "step_period", "dq1_minus", "step_length", "cost_motor", "cost_seed"):
+        assert m[key] == pytest.approx(g.metrics[key], rel=1e-9, abs=0), key
+    assert float(zd.orbit()["dq"][-1][0]) == pytest.approx(g.dq_minus[0], rel=1e-9)
 
 
 @pytest.fixture(scope="module")

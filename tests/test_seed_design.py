@@ -1,5 +1,6 @@
 """The seed's walker through the generic gait stack (`evaluate`, `optimize` without --robot), against the closed-form
-oracle (ThreeLinkModel and the closed-form design check) and the public fmincon anchors."""
+oracle (ThreeLinkModel and the figures the former closed-form design wrote into the shipped files) and the public
+fmincon anchors."""
 
 import dataclasses
 import json
@@ -83,16 +84,15 @@ def test_zero_dynamics_figures_equal_the_closed_form_files():
 
 
 def test_design_check_names_what_the_closed_form_check_names():
-    """The generic design check of the 1.00 m/s gait finds its torque bound exceeded between the design nodes only
-    (by 0.06 % of 40 N m, as the closed form's check), and the default gait violates nothing."""
-    from walker_mj.gait.constraints import DesignSettings
-    from walker_mj.gait.optimize import design_check as closed_form_check
-
+    """The generic design check finds on the design grid what the former closed-form design recorded in the shipped
+    files (nothing), and on the check grid the 1.00 m/s gait's 40 N m bound exceeded between the nodes only, by the
+    0.0248 N m docs/gait_design.md states (to 1e-3 N m); the default gait violates nothing."""
     for g in (default_gait(), nearest_gait(1.0)):
         ours = design_check(seed_hzd(g), problem_of(g))
-        oracle = closed_form_check(g, DesignSettings.from_dict(g.extra["design"]["settings"]))
-        assert ours["violations"] == oracle["violations"], g.name
-    assert ours["worst"]["torque"] == pytest.approx(-6.2e-4, rel=0.05)
+        on_grid = [k for k in ours["violations"] if f"({k} between the design grid's nodes only)" not in ours["text"]]
+        assert on_grid == g.extra["design"]["violations"] == [], g.name
+    assert ours["violations"] == ["torque"]
+    assert -40.0 * ours["worst"]["torque"] == pytest.approx(0.0248, abs=1e-3)
 
 
 @pytest.mark.slow  # about 10 s: every step of the Jacobian integrates the corrected law (test_evaluate_rabbit_... is fast)

@@ -3,7 +3,7 @@
 import walker_mj
 gait = walker_mj.load_gait("speed-0.80")
 run = walker_mj.simulate(gait, engine="mujoco", steps=20)
-res = walker_mj.optimize(speed=0.7, name="my-gait")
+res = walker_mj.optimize(speed=0.7, name="my-gait")       # the seed's walker; robot="rabbit": any robot
 """
 
 from __future__ import annotations
@@ -24,6 +24,10 @@ from walker_mj.control.gains import DEFAULT_GAINS, Gains
 from walker_mj.util.limits import check_steps
 from walker_mj.control.base import Controller
 from walker_mj.control import plugin_controllers
+from walker_mj.model.planar import PlanarModel
+from walker_mj.params import WalkerParams
+from walker_mj.robot import RobotDescription, load_robot
+from walker_mj.robot.description import three_link_description
 
 ENGINES = engines.BUILTIN
 """The built-in engines (the registry :mod:`walker_mj.engines` holds any added or installed since)."""
@@ -225,46 +229,91 @@ def _controller(controller, gait: Gait, gains, torque_limit):
     return controller
 
 
+@dataclasses.dataclass
+class DesignResult:
+    """What :func:`optimize` returns.
+
+    Attributes:
+        gait: The designed gait: a three-link :class:`Gait` for the seed's walker, else the robot's
+            :class:`~walker_mj.gait.robot_gait.RobotGait` (both walk in :func:`simulate`; the file:
+            ``gait.save(path)``, a RobotGait's document ``gait.doc``); None: a failed design with no orbit.
+        success: SLSQP converged with every constraint held on the design grid.
+        message: SLSQP's message.
+        metrics: The design's figures on its check grid (:func:`walker_mj.gait.planar_optimize.evaluate`).
+        x: The decision vector; n_iter: SLSQP iterations (all runs); seconds: wall time [s].
+    """
+
+    gait: Any
+    success: bool
+    message: str
+    metrics: dict
+    x: Any
+    n_iter: int
+    seconds: float
+
+
 def optimize(
     speed: float | None = None,
-    settings=None,
+    robot=None,
+    problem=None,
     params=None,
     name: str = "",
     robust: bool = False,
     maxiter: int = 300,
     progress: Callable[[str], None] | None = None,
     **changes,
-):
-    """Design a gait (SLSQP on the closed-form zero dynamics); returns an ``OptimizeResult``.
+) -> DesignResult:
+    """Design a gait by the generic design (:func:`walker_mj.gait.planar_optimize.design`: SLSQP on the
+    robot-generic HZD, exact complex-step Jacobians), what ``walker-mj optimize [--robot]`` runs.
 
     Args:
-        speed: Required average speed [m/s] (None: free).
-        settings: A :class:`~walker_mj.gait.constraints.DesignSettings` (default: its defaults, or
-            the shipped gaits' ``ROBUST_SETTINGS`` with ``robust=True``).
-        params: :class:`~walker_mj.params.WalkerParams` (default: the standard robot).
-        name: Name written into the gait.
-        maxiter: SLSQP iteration limit.
-        progress: Optional callable(str), one line per iteration.
-        **changes: Any further ``DesignSettings`` fields (e.g. ``torque_limit=40``).
-
-    ``result.success`` says whether every constraint holds; ``result.gait`` is the gait.
+        speed: Mean speed [m/s] (None: the problem's, 0.6 for the seed's walker, 0.75 for a described robot).
+        robot: None or ``"three-link"``: the seed's walker (``params``) under the seed's constraint set
+            (:data:`~walker_mj.gait.seed_design.SEED_PROBLEM`, the shipped gaits' settings); a described robot (a
+            name, a description file, a :class:`~walker_mj.robot.RobotDescription`): FROST's problem
+            (:class:`~walker_mj.gait.planar_optimize.GaitProblem`'s defaults).
+        problem: A :class:`~walker_mj.gait.planar_optimize.GaitProblem` instead of those defaults.
+        params: :class:`~walker_mj.params.WalkerParams` of the seed's walker (default: the standard one).
+        name: Name of the gait (default ``optimized``).
+        robust: The shipped gaits' settings: the seed's walker's default already (refused with a described robot).
+        maxiter: SLSQP iteration limit (per run).
+        progress: Optional callable(str), given the design's summary when it ends.
+        **changes: Any further ``GaitProblem`` fields (e.g. ``torque_max=40``, ``degree=6``).
     """
-    from walker_mj.gait.constraints import DesignSettings
-    from walker_mj.gait.library import ROBUST_SETTINGS
-    from walker_mj.gait.optimize import optimize_gait
+    # the design loads scipy.optimize and scipy.integrate (about 1 s): on first use, `import walker_mj` stays light
+    from walker_mj.gait import planar_optimize as po, seed_design
+    from walker_mj.gait.planar_gaitfile import planar_gait_doc
+    from walker_mj.gait.robot_gait import RobotGait, check_walkable
 
-    base = settings if settings is not None else (ROBUST_SETTINGS if robust else DesignSettings())
+    seed = robot is None or (isinstance(robot, str) and robot == THREE_LINK)
+    if not seed and (params is not None or robust):
+        raise ArgumentError("optimize: params and robust are the seed's walker's (robot=None), not a described robot's")
     if speed is not None:
         if isinstance(speed, bool) or not isinstance(speed, (int, float)) or not math.isfinite(speed) or speed <= 0:
             raise ArgumentError(f"speed must be a positive number [m/s] or None, got {speed!r}")
         changes["speed"] = float(speed)
-    known = [f.name for f in dataclasses.fields(DesignSettings)]
-    mapping("optimize", changes, known)
+    mapping("optimize", changes, [f.name for f in dataclasses.fields(po.GaitProblem)])
+    base = problem if problem is not None else (seed_design.SEED_PROBLEM if seed else po.GaitProblem())
     try:
-        st = dataclasses.replace(base, **changes)
-    except (TypeError, GaitError) as exc:
+        problem = dataclasses.replace(base, **changes)
+    except (TypeError, ValueError) as exc:
         raise ArgumentError(f"optimize: {exc}") from None
-    res = optimize_gait(params, st, maxiter=maxiter, progress=progress)
-    if name:
-        res.gait = dataclasses.replace(res.gait, name=str(name))
-    return res
+    params = params or WalkerParams()
+    desc = (
+        three_link_description(params) if seed else robot if isinstance(robot, RobotDescription) else load_robot(robot)
+    )
+    check_walkable(desc)
+    model = PlanarModel(desc)
+    r = po.design(model, problem, maxiter=maxiter)
+    if progress is not None:
+        progress(po.summary(r, desc.name))
+    name, message = str(name) or "optimized", str(r["result"].message)
+    try:
+        if seed:
+            gait = seed_design.designed_gait(model, problem, r, params, name)
+        else:
+            doc = planar_gait_doc(desc, True, problem, r["x"], r["fine"]["metrics"])
+            gait = RobotGait(Path(name), given=desc, doc=doc)
+    except ValueError as exc:  # a failed design's last iterate may have no orbit to write
+        gait, message = None, f"{message}; no gait: {exc}"
+    return DesignResult(gait, bool(r["ok"]), message, r["fine"]["metrics"], r["x"], r["iterations"], r["wall_s"])

@@ -21,9 +21,9 @@ from pathlib import Path
 from walker_mj.cli.common import check_output, print_json, refuse_for_robot
 from walker_mj.exceptions import ArgumentError
 from walker_mj.gait.planar_gaitfile import save_planar_gait, without_rotors
-from walker_mj.gait.planar_optimize import CHECK_GRID, GaitProblem, design
+from walker_mj.gait.planar_optimize import GaitProblem, design, summary
 from walker_mj.gait.robot_gait import check_walkable
-from walker_mj.gait.seed_design import METRICS_GRID, SEED_PROBLEM, as_three_link_gait
+from walker_mj.gait.seed_design import METRICS_GRID, SEED_PROBLEM, designed_gait
 from walker_mj.model.planar import PlanarModel
 from walker_mj.params import WalkerParams
 from walker_mj.robot import load_robot
@@ -62,20 +62,6 @@ def problem_from_args(args: argparse.Namespace, base: GaitProblem | None = None)
     return problem
 
 
-def _summary(r: dict, robot: str) -> str:
-    m, t = r["fine"]["metrics"], r["timing"]
-    return (
-        f"[optimize] {robot}: {'converged' if r['ok'] else 'FAILED'} in {r['iterations']} SLSQP iterations "
-        f"(start {r['start'] or 'default'}), "
-        f"{r['wall_s']:.2f} s: cost {m['cost_per_step']:.4f} N^2 m^2 s per step ({m['cost_per_distance']:.3f} per m), "
-        f"speed {m['speed']:.4f} m/s, period {m['period']:.4f} s, step {m['step_length']:.4f} m, peak motor torque "
-        f"{m['peak_torque']:.2f} N m, clearance {m['clearance_at_phase']:.4f} m, delta2 {m['delta2']:.4f} "
-        f"({CHECK_GRID}-point check grid; its smallest inequality {r['fine_min_ineq']:.1e})\n"
-        f"[optimize] exact complex-step derivatives: one evaluation {1e3 * t['evaluate_s']:.1f} ms, one Jacobian "
-        f"({r['x'].size} directions) {1e3 * t['jacobian_s']:.1f} ms"
-    )
-
-
 def run_robot(args: argparse.Namespace) -> int:
     """Execute ``optimize --robot``."""
     refuse_for_robot(
@@ -94,7 +80,7 @@ def run_robot(args: argparse.Namespace) -> int:
     model = PlanarModel(without_rotors(robot) if args.no_rotors else robot)
     check_walkable(robot)  # a design the engines could not walk is refused before the work (legs of > 3 links, ...)
     r = design(model, problem, maxiter=args.maxiter)
-    print(_summary(r, robot.name), file=sys.stderr)
+    print(summary(r, robot.name), file=sys.stderr)
     if not r["ok"]:
         print(
             f"walker-mj: optimisation failed: {r['result'].message} (max |eq| {r['max_eq']:.1e}, "
@@ -130,7 +116,7 @@ def run_three_link(args: argparse.Namespace) -> int:
     check_walkable(robot)
     model = PlanarModel(without_rotors(robot) if args.no_rotors else robot)
     r = design(model, problem, maxiter=args.maxiter)
-    print(_summary(r, robot.name), file=sys.stderr)
+    print(summary(r, robot.name), file=sys.stderr)
     if not r["ok"]:
         print(
             f"walker-mj: optimisation failed: {r['result'].message} (max |eq| {r['max_eq']:.1e}, "
@@ -139,17 +125,7 @@ def run_three_link(args: argparse.Namespace) -> int:
         )
         return 1
     name = args.name or (Path(args.out).stem if args.out else "optimized")
-    extra = {
-        "design": {
-            "problem": dataclasses.asdict(problem),
-            "x": [float(v) for v in r["x"]],
-            "iterations": r["iterations"],
-            "wall_s": round(r["wall_s"], 2),
-            "method": "scipy SLSQP on the generic HZD, exact complex-step Jacobians (walker-mj optimize)",
-            "cost_definition": "int |tau_motor|^2 dt / step_length (seed eq. 34, motor basis) [N^2 m s]",
-        }
-    }
-    gait = as_three_link_gait(model, problem, r["x"], params, name, extra)
+    gait = designed_gait(model, problem, r, params, name)
     m = gait.metrics
     print(
         f"[optimize] result: cost {m['cost']:.3f} N^2 m s per m ({problem.torque_basis} basis; motor "

@@ -2,11 +2,13 @@
 
 Files live in ``walker_mj/data/gaits/``: ``default.json`` (the gait ``demo`` and
 MuJoCo use) and ``speed_0.40.json`` .. ``speed_1.00.json``, three-link gait files (read through
-:func:`~walker_mj.gait.robot_gait.as_robot_gait` by the generic stack).  They were designed by the closed-form
-design with :data:`ROBUST_SETTINGS` (a physics engine with soft contacts must be able to walk them: bounded torques,
-friction with margin, gentle touchdown, clearance) and an exact speed; :func:`design_library` (what
-``scripts/make_gait_library.py`` runs) designs them with the generic design
-(:mod:`walker_mj.gait.seed_design`, :data:`~walker_mj.gait.seed_design.SEED_PROBLEM`: the same settings).
+:func:`~walker_mj.gait.robot_gait.as_robot_gait` by the generic stack), designed with settings a physics engine with
+soft contacts can walk (bounded motor torques, friction with margin, gentle touchdown, clearance) at an exact speed:
+:data:`~walker_mj.gait.seed_design.SEED_PROBLEM`.  :func:`design_library` (what ``scripts/make_gait_library.py``
+runs) designs them with the generic design (:mod:`walker_mj.gait.seed_design`).  The committed files were written
+by the former closed-form design under the same settings, their cost on the seed's (u2, u3) (``design.settings``,
+read by :func:`~walker_mj.gait.seed_design.problem_of`); the generic design reaches their optimum
+(tests/test_seed_design.py).
 """
 
 from __future__ import annotations
@@ -16,7 +18,6 @@ from pathlib import Path
 from typing import Callable, Iterable
 
 from walker_mj.exceptions import GaitError
-from walker_mj.gait.constraints import DesignSettings
 from walker_mj.gait.gaitfile import Gait
 from walker_mj.gait.planar_optimize import GaitProblem
 from walker_mj.gait.seed_design import SEED_PROBLEM, as_three_link_gait, design_seed_walker
@@ -27,19 +28,6 @@ LIBRARY_SPEEDS = tuple(round(0.4 + 0.1 * k, 2) for k in range(7))
 
 DEFAULT_SPEED = 0.6
 """Speed of the default gait [m/s]."""
-
-ROBUST_SETTINGS = DesignSettings(
-    degree=8,
-    torque_limit=40.0,
-    torque_basis="motor",
-    mu=0.45,
-    clearance=0.05,
-    touchdown_vx_max=0.5,
-    touchdown_vy_max=0.8,
-)
-"""Design settings of the shipped gaits: both hip motor torques <= 40 N m, friction ratio <= 0.45
-(margin under mu = 0.6), 5 cm clearance, touchdown foot speed |vx| <= 0.5 m/s and
-downward <= 0.8 m/s."""
 
 
 def gait_dir() -> Path:

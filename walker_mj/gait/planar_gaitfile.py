@@ -43,6 +43,22 @@ def modelled(robot: RobotDescription, rotors: bool) -> RobotDescription:
     return robot if rotors else without_rotors(robot)
 
 
+def planar_gait_doc(
+    robot: RobotDescription, rotors: bool, problem: GaitProblem, x: np.ndarray, metrics: dict, extra: dict | None = None
+) -> dict:
+    """The gait file's document of a design on ``robot`` (its name and the hash of its modelled physics recorded)."""
+    doc = {
+        "robot": robot.name,
+        "robot_sha256": robot_sha256(modelled(robot, rotors)),
+        "rotor_inertia_modelled": rotors,
+        "problem": dataclasses.asdict(problem),
+        "x": [float(v) for v in x],
+        "metrics": {k: float(v) for k, v in metrics.items()},
+    }
+    doc.update(extra or {})
+    return doc
+
+
 def save_planar_gait(
     path: Path,
     robot: RobotDescription,
@@ -53,22 +69,13 @@ def save_planar_gait(
     extra: dict | None = None,
     force: bool = False,
 ) -> None:
-    """Write a gait file designed on ``robot`` (its name and the hash of its modelled physics recorded);
-    refuses to overwrite an existing file unless ``force`` (then replaced in one rename)."""
+    """Write :func:`planar_gait_doc`'s gait file; refuses to overwrite an existing file unless ``force`` (then
+    replaced in one rename)."""
     path = Path(path)
     if path.exists() and not force:
         raise FileExistsError(f"path: {path} exists; remove it first")
-    doc = {
-        "robot": robot.name,
-        "robot_sha256": robot_sha256(modelled(robot, rotors)),
-        "rotor_inertia_modelled": rotors,
-        "problem": dataclasses.asdict(problem),
-        "x": [float(v) for v in x],
-        "metrics": {k: float(v) for k, v in metrics.items()},
-    }
-    doc.update(extra or {})
     tmp = path.with_suffix(".tmp")
-    tmp.write_text(json.dumps(doc, indent=1) + "\n")
+    tmp.write_text(json.dumps(planar_gait_doc(robot, rotors, problem, x, metrics, extra), indent=1) + "\n")
     tmp.replace(path)
 
 

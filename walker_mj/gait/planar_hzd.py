@@ -22,14 +22,12 @@ velocity Delta(q-) q'(theta-), so that y = dy = 0 after the impact
 Zero dynamics (point feet: q[0] is cyclic; arc feet below).  sigma = D[0, :] dq, the angular momentum
 about the stance foot, obeys d sigma/dt = -G[0]; on the surface sigma = kappa1(theta)
 dtheta with kappa1 = D[0, :] q'(theta), so zeta = sigma^2/2 obeys d zeta / d theta =
-kappa1 kappa2 with kappa2 = -G[0] (closed form up to one quadrature, as in
-:mod:`walker_mj.gait.zero_dynamics`).  The impact gives sigma+ = delta sigma- and the
+kappa1 kappa2 with kappa2 = -G[0] (closed form up to one quadrature; Westervelt et al. 2007, ch. 5).  The impact gives sigma+ = delta sigma- and the
 restricted Poincare map zeta-_{k+1} = delta^2 zeta-_k - V(theta-) has the fixed point
 zeta* = -V(theta-) / (1 - delta^2).  Torques, ground force and period follow on the grid.
 
 Arc feet (``model.rho > 0``): D depends on q[0], so d sigma/dt = dq^T (dD/dq0) dq / 2 - G[0] and
-d zeta / d theta = a zeta + kappa1 kappa2 with a = q'^T (dD/dq0) q' / kappa1, still linear in zeta (as
-:mod:`walker_mj.gait.zero_dynamics` for the closed form): zeta(theta) = E(theta) zeta+ - V(theta) with the growth
+d zeta / d theta = a zeta + kappa1 kappa2 with a = q'^T (dD/dq0) q' / kappa1, still linear in zeta: zeta(theta) = E(theta) zeta+ - V(theta) with the growth
 E = exp(int a dtheta) and V = -E int kappa1 kappa2 / E dtheta.  The map is zeta-_{k+1} = E(theta-) delta^2 zeta-_k
 - V(theta-), and :attr:`PlanarZeroDynamics.delta2` is its eigenvalue E(theta-) delta^2 (point feet: E = 1, not
 evaluated).

@@ -26,7 +26,6 @@ from scipy.integrate import simpson
 from scipy.optimize import minimize
 
 from walker_mj.gait import planar_phase
-from walker_mj.gait.constraints import DesignSettings, clearance_profile
 from walker_mj.gait.planar_hzd import PlanarHZD, PlanarZeroDynamics, _cabs, impact_invariant
 from walker_mj.model.planar import PlanarModel
 
@@ -36,6 +35,36 @@ CONSTRAINT_SETS = ("frost", "seed")
 
 TORQUE_BASES = ("motor", "seed")
 """The bases of :class:`GaitProblem`'s torque bound and cost (``torque_basis``)."""
+
+
+@dataclasses.dataclass(frozen=True)
+class SeedBounds:
+    """The fixed bounds of the seed's constraint set (``constraints="seed"``)."""
+
+    delta2_min: float = 0.01
+    """Least delta^2 (the restricted Poincare map's eigenvalue)."""
+    delta2_max: float = 0.9
+    """Largest delta^2 (the orbit attracts with margin)."""
+    fy_min: float = 0.05
+    """Least stance normal force, in m g."""
+    dq1_min: float = 0.2
+    """Least |dq[0]| along the step [rad/s] (the orbit exists with margin)."""
+    q1_minus_bounds: tuple[float, float] = (-0.6, -0.08)
+    """Bounds on q-[0] [rad]."""
+    touchdown_vy_min: float = 0.05
+    """Least downward swing-foot speed at touchdown [m/s] (it really lands)."""
+    liftoff_vy_min: float = 0.02
+    """Least upward speed of the new swing foot right after the impact [m/s]."""
+
+
+SEED_BOUNDS = SeedBounds()
+
+
+def clearance_profile(s: np.ndarray, peak: float) -> np.ndarray:
+    """The seed's clearance profile [m]: 0 before mid-stance, then peak * 16 x^2 (1 - x)^2 (x = 2 s - 1), zero with
+    a quadratic onset at s = 1/2 and s = 1 (the foot may come down gently), its peak at s = 3/4."""
+    x = np.clip(2.0 * np.asarray(s, dtype=float) - 1.0, 0.0, 1.0)
+    return peak * 16.0 * (x * (1.0 - x)) ** 2
 
 
 @dataclasses.dataclass(frozen=True)
@@ -70,7 +99,7 @@ class GaitProblem:
     """Phase-grid points (odd)."""
     constraints: str = "frost"
     """The constraint set: ``frost`` (FROST's RABBIT problem, the cost int |tau|^2 dt per step) or ``seed`` (the
-    seed's three-link set on top, with :class:`~walker_mj.gait.constraints.DesignSettings`' values: the clearance
+    seed's three-link set on top, with :data:`SEED_BOUNDS`: the clearance
     profile after mid-stance instead of one phase's clearance, for legs of one link the swing leg passing the stance
     leg at mid-step, the bounds on delta^2, the normal force, |dq[0]|, q-[0], the touchdown and lift-off speeds,
     and the seed's cost, eq. 34: int |tau|^2 dt per step length)."""
@@ -240,10 +269,9 @@ def _torques_and_cost(hzd: PlanarHZD, zd: PlanarZeroDynamics, orb: dict, basis: 
 
 
 def _seed_rows(model: PlanarModel, problem: GaitProblem, zd: PlanarZeroDynamics, orb: dict, eq, lift, descend):
-    """The seed's constraint set (:func:`walker_mj.gait.constraints.inequality_parts`, its values from
-    :class:`~walker_mj.gait.constraints.DesignSettings`): (eq with, for legs of one link, the swing leg's relative
-    angle zero at mid-step; the inequality rows, each (name, (..., k)))."""
-    st, n_grid = DesignSettings(), problem.n_grid
+    """The seed's constraint set (its fixed bounds :data:`SEED_BOUNDS`): (eq with, for legs of one link, the swing
+    leg's relative angle zero at mid-step; the inequality rows, each (name, (..., k)))."""
+    st, n_grid = SEED_BOUNDS, problem.n_grid
     mid, s = n_grid // 2, np.linspace(0.0, 1.0, n_grid)
     before, after = np.arange(1, mid), np.arange(mid + 1, n_grid - 1)
     h = model.swing_foot(zd.q)[..., 1]
@@ -307,7 +335,7 @@ def initial_guess(
 
     Every knee of the stance leg flexes by ``knee`` [rad] and the swing leg has the same shape, so with the two
     foot-to-hip lines at -half_angle and +half_angle both feet are on the ground; the swing leg's knees fold by
-    ``lift_knee`` mid-step.  Legs of two or more links (one link: the three-link design, walker_mj.gait.optimize).
+    ``lift_knee`` mid-step (legs of one link: no knee, the legs at +-half_angle).
     """
     n, M, N = model.n, problem.degree, model.robot.n_links
     lengths = list(planar_phase.pivot_lengths(model))[::-1]  # thigh first; arc feet: the shin to its arc's centre
@@ -463,6 +491,22 @@ def design(model: PlanarModel, problem: GaitProblem = GaitProblem(), maxiter: in
     r["ok"] = _converged(r)
     r["fine_min_ineq"] = float(fine["ineq"].min())
     return r
+
+
+def summary(r: dict, robot: str) -> str:
+    """:func:`design`'s result ``r`` for ``robot`` in two lines: convergence, iterations, wall time and the check
+    grid's figures; the exact derivatives' cost."""
+    m, t = r["fine"]["metrics"], r["timing"]
+    return (
+        f"[optimize] {robot}: {'converged' if r['ok'] else 'FAILED'} in {r['iterations']} SLSQP iterations "
+        f"(start {r['start'] or 'default'}), "
+        f"{r['wall_s']:.2f} s: cost {m['cost_per_step']:.4f} N^2 m^2 s per step ({m['cost_per_distance']:.3f} per m), "
+        f"speed {m['speed']:.4f} m/s, period {m['period']:.4f} s, step {m['step_length']:.4f} m, peak motor torque "
+        f"{m['peak_torque']:.2f} N m, clearance {m['clearance_at_phase']:.4f} m, delta2 {m['delta2']:.4f} "
+        f"({CHECK_GRID}-point check grid; its smallest inequality {r['fine_min_ineq']:.1e})\n"
+        f"[optimize] exact complex-step derivatives: one evaluation {1e3 * t['evaluate_s']:.1f} ms, one Jacobian "
+        f"({r['x'].size} directions) {1e3 * t['jacobian_s']:.1f} ms"
+    )
 
 
 def _converged(r: dict) -> bool:

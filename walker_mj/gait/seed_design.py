@@ -16,7 +16,6 @@ import dataclasses
 
 import numpy as np
 
-from walker_mj.gait.constraints import DesignSettings
 from walker_mj.gait.gaitfile import Gait
 from walker_mj.gait.planar_hzd import PlanarZeroDynamics, impact_invariant
 from walker_mj.gait.planar_metrics import orbit_metrics
@@ -39,8 +38,9 @@ SEED_PROBLEM = GaitProblem(
     constraints="seed",
     margin=0.0,
 )
-"""The shipped three-link gaits' design settings (``walker_mj.gait.library.ROBUST_SETTINGS`` at the default gait's
-0.6 m/s) as the generic problem states them: the seed's constraint set and cost (int |tau_motor|^2 dt per step
+"""The shipped three-link gaits' design settings (both hip motors <= 40 N m, friction ratio <= 0.45, 5 cm clearance,
+touchdown |vx| <= 0.5 m/s and downward speed <= 0.8 m/s, at the default gait's 0.6 m/s) as the generic problem
+states them: the seed's constraint set and cost (int |tau_motor|^2 dt per step
 length), its 101-point grid and degree 8, no margins (the seed's design has none); FROST's step-time range widened
 to 0.3-1.5 s (inactive), its torso lean kept (inactive)."""
 
@@ -86,14 +86,33 @@ def as_three_link_gait(
                 name=name, extra=extra)  # fmt: skip
 
 
+def designed_gait(model: PlanarModel, problem: GaitProblem, r: dict, params: WalkerParams, name: str) -> Gait:
+    """:func:`~walker_mj.gait.planar_optimize.design`'s optimum ``r`` of the seed's walker (``model``) as a three-link
+    :class:`Gait` (:func:`as_three_link_gait`) recording its design: the problem, x, iterations, wall time."""
+    extra = {
+        "design": {
+            "problem": dataclasses.asdict(problem),
+            "x": [float(v) for v in r["x"]],
+            "iterations": r["iterations"],
+            "wall_s": round(r["wall_s"], 2),
+            "method": "scipy SLSQP on the generic HZD, exact complex-step Jacobians (walker-mj optimize)",
+            "cost_definition": "int |tau_motor|^2 dt / step_length (seed eq. 34, motor basis) [N^2 m s]",
+        }
+    }
+    return as_three_link_gait(model, problem, r["x"], params, name, extra)
+
+
 NO_BOUND = 1e12
 """The torque bound [N m] standing for none (a closed-form design without ``torque_limit``)."""
+
+CLOSED_FORM_DEFAULTS = {"grid": 101, "mu": 0.6, "clearance": 0.05, "speed": None, "torque_limit": None,
+                        "torque_basis": "motor", "touchdown_vx_max": None, "touchdown_vy_max": None}  # fmt: skip
+"""The settings the former closed-form design checked a three-link gait file without ``design.settings`` under."""
 
 
 def problem_of(gait: Gait) -> GaitProblem:
     """The generic problem a three-link gait file states its design under: a generic design's ``problem``
-    (``walker-mj optimize``), else the closed form's ``settings`` (default: :class:`DesignSettings`' defaults, as the
-    closed form checked a gait without them) on :data:`SEED_PROBLEM`: their speed (None: free, NaN, not checked),
+    (``walker-mj optimize``), else the closed form's ``settings`` (default: :data:`CLOSED_FORM_DEFAULTS`) on :data:`SEED_PROBLEM`: their speed (None: free, NaN, not checked),
     torque bound and its basis (None: :data:`NO_BOUND`), mu, clearance, touchdown bounds, grid and degree."""
     design = gait.extra.get("design") if isinstance(gait.extra, dict) else None
     design = design if isinstance(design, dict) else {}
@@ -101,7 +120,7 @@ def problem_of(gait: Gait) -> GaitProblem:
         doc = dict(design["problem"])
         doc["step_time"] = tuple(doc.get("step_time", SEED_PROBLEM.step_time))
         return GaitProblem(**{k: v for k, v in doc.items() if k in GaitProblem.__dataclass_fields__})
-    st = design.get("settings") if isinstance(design.get("settings"), dict) else DesignSettings().to_dict()
+    st = design.get("settings") if isinstance(design.get("settings"), dict) else CLOSED_FORM_DEFAULTS
     speed, torque = st.get("speed"), st.get("torque_limit")
     changes = {
         "degree": gait.vc.degree,

@@ -14,8 +14,8 @@ A walk of every step is then judged here, by :func:`conclude`, in this order:
 4. ``saturated``: the motors were clipped at their torque limit (on the designed orbit);
 5. ``ok``: the designed walk, within the motor limit.
 
-The designed orbit (:class:`OrbitReference`) is the gait's closed-form zero-dynamics fixed
-point for the gait file's own parameters; the file's ``metrics.step_period`` is used only when
+The designed orbit (:class:`OrbitReference`) is the fixed point of the gait's zero dynamics on the generic
+model of the gait file's own parameters (:attr:`~walker_mj.gait.robot_gait.RobotGait.orbit`); the file's ``metrics.step_period`` is used only when
 it agrees with that fixed point.  Exit codes of the commands follow :func:`exit_code`.
 """
 
@@ -157,25 +157,18 @@ class OrbitReference:
     def from_gait(cls, gait) -> OrbitReference | None:
         """The gait's designed orbit for its own parameters (None when its zero dynamics have no
         periodic orbit and the file gives no usable period either)."""
-        from walker_mj.gait.optimize import evaluate_gait
+        # deferred: gait.robot_gait imports this module
+        from walker_mj.gait.robot_gait import RobotGait, as_robot_gait
 
         metrics = gait.metrics if isinstance(gait.metrics, dict) else {}
         T_file, dq1_file = metrics.get("step_period"), float(gait.dq_minus[0])
         file_ok = _real(T_file) and T_file > 0 and math.isfinite(dq1_file) and dq1_file != 0.0
-        try:
-            zd, m = evaluate_gait(gait)
-            fixed = (
-                (
-                    float(m["step_period"]),
-                    float(zd.dq1_minus),
-                    _ratio(m.get("step_length")),
-                    _ratio(m.get("max_friction_ratio")),
-                )
-                if zd.exists
-                else None
-            )
-        except Exception:  # noqa: BLE001  (a gait the closed form cannot judge: the file's figures, if any)
-            fixed = None
+        fixed = None
+        if not isinstance(gait, RobotGait):  # a RobotGait's metrics are its zero dynamics' orbit already
+            try:
+                fixed = _fixed_point(as_robot_gait(gait))
+            except Exception:  # noqa: BLE001  (a gait without an orbit on its robot: the file's figures, if any)
+                fixed = None
         if fixed is None:
             return (
                 cls(
@@ -202,6 +195,15 @@ class OrbitReference:
     def to_dict(self) -> dict:
         """JSON-ready dict."""
         return dataclasses.asdict(self)
+
+
+def _fixed_point(g) -> tuple:
+    """(period [s], dq1- [rad/s], step length [m], the largest |Fx / Fy| of the stance foot) of the generic zero
+    dynamics' orbit of the :class:`~walker_mj.gait.robot_gait.RobotGait` ``g``."""
+    o = g.orbit
+    force = np.asarray(o["force"])
+    need = float(np.max(np.abs(force[:, 0]) / np.maximum(force[:, 1], 1e-12)))
+    return float(o["period"]), float(o["dq"][-1][0]), _ratio(g.metrics["step_length"]), _ratio(need)
 
 
 def _ratio(v) -> float | None:
