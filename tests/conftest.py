@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from scipy.integrate import solve_ivp
 
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.params import WalkerParams
@@ -17,6 +18,28 @@ def rng():
 def model():
     """The analytic model with default parameters."""
     return ThreeLinkModel(WalkerParams())
+
+
+def zero_dynamics_ode(model: ThreeLinkModel, vc, dq1_start: float):
+    """An independent zero dynamics of the seed's walker: the unactuated first row of the closed-form model's
+    D ddq + H = B u (B's first row is zero) on the surface q = (q1, b(q1)) of the virtual constraints ``vc``,
+    integrated from q1+ at ``dq1_start`` to q1- (DOP853, 1e-11): (t_end, dq1 at q1-, the dense solution)."""
+
+    def rhs(t, y):
+        q1, dq1 = y
+        b, db, ddb = vc.eval_q1(np.array(q1))
+        q, qp, qpp = np.r_[q1, b], np.r_[1.0, db], np.r_[0.0, ddb]
+        row = model.D(q)[0]
+        return [dq1, -(row @ qpp * dq1**2 + model.H(q, qp * dq1)[0]) / (row @ qp)]
+
+    def end(t, y):
+        return y[0] - vc.q1_minus
+
+    end.terminal = True
+    sol = solve_ivp(rhs, (0, 5), [vc.q1_plus, dq1_start], method="DOP853", rtol=1e-11, atol=1e-11, events=end,
+                    dense_output=True)  # fmt: skip
+    assert sol.t_events[0].size == 1
+    return float(sol.t_events[0][0]), float(sol.y_events[0][0][1]), sol
 
 
 def random_params(rng: np.random.Generator) -> WalkerParams:

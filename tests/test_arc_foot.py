@@ -9,7 +9,7 @@ import walker_mj
 from walker_mj.model.three_link import RELABEL, ThreeLinkModel
 from walker_mj.params import WalkerParams
 
-from conftest import random_params
+from conftest import random_params, zero_dynamics_ode
 
 sp = pytest.importorskip("sympy")
 
@@ -266,26 +266,6 @@ def arc_orbit(request):
     return SimpleNamespace(model=ThreeLinkModel(params), vc=vc, zd=zd, orbit=orbit, gait=gait)
 
 
-def _integrate(model, vc, dq1_start):
-    """The oracle: the zero dynamics as the unactuated first row of the closed-form model's D ddq + H = B u on the
-    surface q = b(q1) (B's first row is zero), integrated from q1+ to q1-: (t_end, dq1 at q1-, solution)."""
-
-    def rhs(t, y):
-        q1, dq1 = y
-        b, db, ddb = vc.eval_q1(np.array(q1))
-        q, qp, qpp = np.r_[q1, b], np.r_[1.0, db], np.r_[0.0, ddb]
-        row = model.D(q)[0]
-        return [dq1, -(row @ qpp * dq1**2 + model.H(q, qp * dq1)[0]) / (row @ qp)]
-
-    def end(t, y):
-        return y[0] - vc.q1_minus
-
-    end.terminal = True
-    sol = solve_ivp(rhs, (0, 5), [vc.q1_plus, dq1_start], method="DOP853", rtol=1e-11, atol=1e-11, events=end,
-                    dense_output=True)  # fmt: skip
-    return float(sol.t_events[0][0]), float(sol.y_events[0][0][1]), sol
-
-
 def _dq1_plus(a, dq1_minus: float) -> float:
     """The closed form's impact of the surface's pre-impact state at dq1-: the stance rate after it."""
     return float(a.model.impact(a.vc.q_minus, a.vc.lam(np.array(1.0)) * dq1_minus)[1][0])
@@ -296,7 +276,7 @@ def test_arc_fixed_point_matches_ode_integration(arc_orbit):
     fixed point's dq1- after the orbit's period, along its dq1(t) (1e-6)."""
     a = arc_orbit
     dq1m = float(a.orbit["dq"][-1][0])
-    t_end, dq1_end, sol = _integrate(a.model, a.vc, _dq1_plus(a, dq1m))
+    t_end, dq1_end, sol = zero_dynamics_ode(a.model, a.vc, _dq1_plus(a, dq1m))
     assert dq1_end == pytest.approx(dq1m, rel=1e-6) and t_end == pytest.approx(a.orbit["period"], rel=1e-6)
     t = a.vc.dtheta * cumulative_simpson(1.0 / a.orbit["w"], x=a.zd.s, initial=0.0)
     np.testing.assert_allclose(sol.sol(t[::20])[1], a.orbit["dq"][::20, 0], rtol=1e-6)
@@ -311,7 +291,7 @@ def test_arc_restricted_map_and_eigenvalue_match_ode(arc_orbit):
     zetas = []
     for f in (0.9, 1.1):
         dq1m = f * float(a.orbit["dq"][-1][0])
-        _, ode = _integrate(a.model, a.vc, _dq1_plus(a, dq1m))[:2]
+        _, ode = zero_dynamics_ode(a.model, a.vc, _dq1_plus(a, dq1m))[:2]
         zeta, zeta_next = 0.5 * (k1 * dq1m) ** 2, 0.5 * (k1 * ode) ** 2
         assert a.zd.delta2 * zeta - a.zd.V[-1] == pytest.approx(zeta_next, rel=1e-6)
         zetas.append((zeta, zeta_next))

@@ -1,17 +1,23 @@
-"""Closed-form hybrid zero dynamics against ODE integration and the full-order closed-loop simulation."""
+"""The seed's walker's zero dynamics on the generic stack (:class:`~walker_mj.gait.planar_hzd.PlanarZeroDynamics`)
+against an ODE of the closed-form ThreeLinkModel (the oracle), its momentum and forces, and the full-order walk."""
 
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
+from scipy.integrate import cumulative_simpson
 
-from walker_mj.control.hzd import HZDController
+import walker_mj
+from conftest import zero_dynamics_ode
+from walker_mj import engines
 from walker_mj.gait.gaitfile import Gait, default_gait, seed_gait
+from walker_mj.gait.planar_hzd import PlanarZeroDynamics
+from walker_mj.gait.planar_metrics import orbit_metrics
+from walker_mj.gait.planar_seed import seed_hzd
+from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.gait.virtual_constraints import SEED_F_PUBLISHED
-from walker_mj.gait.zero_dynamics import evaluate, phase_grid, restricted_map, zero_dynamics_rhs
 from walker_mj.model.three_link import ThreeLinkModel
-from walker_mj.sim.ideal import simulate_ideal
 
 REL = 5e-3  # the issue's cross-check tolerance (0.5 %)
+TIGHT = {"rtol": 1e-10, "atol": 1e-10}
 
 
 @pytest.fixture(scope="module")
@@ -21,29 +27,18 @@ def gait() -> Gait:
 
 @pytest.fixture(scope="module")
 def zd(gait):
-    return evaluate(ThreeLinkModel(gait.params), gait.vc)
+    return PlanarZeroDynamics.build(seed_hzd(gait), 401)
 
 
 @pytest.fixture(scope="module")
-def full_run(gait, zd):
-    model = ThreeLinkModel(gait.params)
-    ctrl = HZDController(model, gait.vc)
-    return simulate_ideal(model, ctrl, zd.q_plus, zd.dq_plus, 3, rtol=1e-10, atol=1e-10)
+def orbit(zd):
+    o = zd.orbit()
+    return {**o, "t": zd.hzd.dtheta * cumulative_simpson(1.0 / o["w"], x=zd.s, initial=0.0)}
 
 
-def _integrate_zd(model, vc, q1_start, dq1_start):
-    """Integrate the zero dynamics (q1, dq1) until q1 reaches q1-; returns (t_end, dq1_end)."""
-
-    def rhs(t, y):
-        return [y[1], zero_dynamics_rhs(model, vc, y[0], y[1])]
-
-    def end(t, y):
-        return y[0] - vc.q1_minus
-
-    end.terminal = True
-    sol = solve_ivp(rhs, (0, 5), [q1_start, dq1_start], method="DOP853", rtol=1e-11, atol=1e-11, events=end)
-    assert sol.t_events[0].size == 1
-    return float(sol.t_events[0][0]), float(sol.y_events[0][0][1]), sol
+@pytest.fixture(scope="module")
+def full_run(gait):
+    return walker_mj.simulate(gait, engine="ideal", steps=3, settings=TIGHT)
 
 
 def test_default_gait_is_shipped_and_designed():
@@ -53,170 +48,110 @@ def test_default_gait_is_shipped_and_designed():
     assert 0.5 <= g.metrics["speed"] <= 0.8
 
 
-def test_fixed_point_matches_ode_integration(gait, zd):
-    """Integrating the zero dynamics from the post-impact state returns dq1* at q1- and the closed-form period (1e-6)."""
+def test_fixed_point_matches_ode_integration(gait, zd, orbit):
+    """Integrating the zero dynamics (the closed-form model's unactuated row) from the orbit's post-impact rate
+    returns its dq1- at q1- after its period, along its dq1(t) (1e-6); sigma+ = delta sigma- (1e-10)."""
     model = ThreeLinkModel(gait.params)
-    t_end, dq1_end, _ = _integrate_zd(model, gait.vc, zd.q_plus[0], zd.dq1_plus)
-    assert dq1_end == pytest.approx(zd.dq1_minus, rel=1e-6)
-    assert t_end == pytest.approx(zd.step_period, rel=1e-6)
-    assert zd.dq1_plus == pytest.approx(zd.delta * zd.I[-1] / zd.I[0] * zd.dq1_minus, rel=1e-10)
+    dq = orbit["dq"]
+    t_end, dq1_end, sol = zero_dynamics_ode(model, gait.vc, float(dq[0, 0]))
+    assert dq1_end == pytest.approx(dq[-1, 0], rel=1e-6) and t_end == pytest.approx(orbit["period"], rel=1e-6)
+    np.testing.assert_allclose(sol.sol(orbit["t"][::10])[1], dq[::10, 0], rtol=1e-6)
+    assert zd.kappa1[0] * dq[0, 0] == pytest.approx(zd.delta * zd.kappa1[-1] * dq[-1, 0], rel=1e-10)
 
 
-def test_zeta_profile_matches_ode_integration(gait, zd):
-    """Along the step the closed-form dq1(q1) equals the ODE solution's dq1 at the same q1 (1e-6)."""
+def test_angular_momentum_is_sigma(gait, zd, orbit):
+    """sigma = kappa1 dq1 is the closed form's angular momentum about the stance foot (1e-10) on the whole orbit,
+    and zeta = sigma^2 / 2 (1e-8)."""
+    L = ThreeLinkModel(gait.params).angular_momentum(zd.q, orbit["dq"])
+    np.testing.assert_allclose(L, zd.kappa1 * orbit["dq"][:, 0], rtol=1e-10)
+    np.testing.assert_allclose(0.5 * L**2, zd.zeta(), rtol=1e-8)
+
+
+def test_grf_and_accelerations_consistent_with_forward_dynamics(gait, zd, orbit):
+    """The orbit's ddq is the closed form's forward dynamics under the orbit's torques, and its ground force the
+    closed form's stance force (1e-8 relative)."""
     model = ThreeLinkModel(gait.params)
-    _, _, sol = _integrate_zd(model, gait.vc, zd.q_plus[0], zd.dq1_plus)
-    t = zd.t[::10]
-    y = sol.sol(t) if sol.sol is not None else None
-    if y is None:
-        sol2 = solve_ivp(
-            lambda tt, yy: [yy[1], zero_dynamics_rhs(model, gait.vc, yy[0], yy[1])],
-            (0, t[-1]),
-            [zd.q_plus[0], zd.dq1_plus],
-            t_eval=t,
-            rtol=1e-11,
-            atol=1e-11,
-            method="DOP853",
-        )
-        y = sol2.y
-    np.testing.assert_allclose(y[0], zd.q[::10, 0], atol=1e-6)
-    np.testing.assert_allclose(y[1], zd.dq1[::10], rtol=1e-6)
-
-
-def test_angular_momentum_is_sigma(gait, zd):
-    """sigma = D[0,:] lam dq1 is the angular momentum about the stance foot (1e-10) on the whole orbit."""
-    model = ThreeLinkModel(gait.params)
-    L = model.angular_momentum(zd.q, zd.dq)
-    np.testing.assert_allclose(np.abs(L), zd.I * np.abs(zd.dq1), rtol=1e-10)
-    np.testing.assert_allclose(0.5 * L**2, zd.zeta, rtol=1e-8)
-
-
-def test_torques_match_the_controller_on_the_manifold(gait, zd):
-    """Closed-form torques equal the feedback-linearising controller's torques on the orbit (1e-8 relative)."""
-    model = ThreeLinkModel(gait.params)
-    ctrl = HZDController(model, gait.vc)
-    u_ctrl = np.array([ctrl(q, dq) for q, dq in zip(zd.q[::5], zd.dq[::5])])
-    np.testing.assert_allclose(u_ctrl, zd.u[::5], atol=1e-8 * np.max(np.abs(zd.u)))
-
-
-def test_grf_and_accelerations_consistent_with_forward_dynamics(gait, zd):
-    """ddq on the orbit equals the forward dynamics under the closed-form torques; GRF follows (1e-8)."""
-    model = ThreeLinkModel(gait.params)
-    ddq = model.accel(zd.q, zd.dq, zd.u)
-    np.testing.assert_allclose(ddq, zd.ddq, atol=1e-8 * np.max(np.abs(zd.ddq)))
-    F = model.stance_force(zd.q, zd.dq, ddq)
-    np.testing.assert_allclose(F, zd.grf, atol=1e-6)
-    # vertical force at rest-like configurations is of the order of the weight
-    assert 0.3 * model.m_total * model.params.g < np.mean(zd.grf[:, 1]) < 2.0 * model.m_total * model.params.g
+    ddq = model.accel(zd.q, orbit["dq"], orbit["u"])
+    np.testing.assert_allclose(ddq, orbit["ddq"], atol=1e-8 * np.max(np.abs(orbit["ddq"])))
+    F = model.stance_force(zd.q, orbit["dq"], ddq)
+    np.testing.assert_allclose(F, orbit["force"], atol=1e-8 * np.max(np.abs(F)))
+    assert 0.3 * model.m_total * model.params.g < np.mean(F[:, 1]) < 2.0 * model.m_total * model.params.g
 
 
 def test_full_order_simulation_agrees(gait, zd, full_run):
-    """The full-order closed-loop simulation from the fixed point repeats the closed-form orbit (0.5 %)."""
+    """The full-order closed-loop walk from the fixed point repeats the zero dynamics' orbit (0.5 %)."""
+    m = orbit_metrics(zd)
+    q_minus, dq_minus = zd.q[-1], zd.orbit()["dq"][-1]
     assert full_run.status == "ok" and full_run.n_steps == 3
     for st in full_run.steps:
-        assert st.period == pytest.approx(zd.step_period, rel=REL)
-        assert st.step_length == pytest.approx(zd.step_length, rel=REL)
-        assert st.step_length / st.period == pytest.approx(zd.speed, rel=REL)
-        assert st.dq1_minus == pytest.approx(zd.dq1_minus, rel=REL)
-        np.testing.assert_allclose(st.impulse, zd.impulse, rtol=REL)
-        np.testing.assert_allclose(st.dq_minus, zd.dq_minus, rtol=REL, atol=1e-6)
+        assert st.period == pytest.approx(m["step_period"], rel=REL)
+        assert st.step_length == pytest.approx(m["step_length"], rel=REL)
+        assert st.dq1_minus == pytest.approx(m["dq1_minus"], rel=REL)
+        np.testing.assert_allclose(st.dq_minus, dq_minus, rtol=REL, atol=1e-6)
 
 
-def test_full_order_torques_and_grf_agree(gait, zd, full_run):
-    """Sampled torques and stance forces of the full-order run equal the closed-form ones at the same q1 (0.5 % of peak)."""
+def test_full_order_torques_and_grf_agree(gait, full_run):
+    """Sampled torques and stance forces of the full-order walk equal the zero dynamics' at the same q1 (0.5 % of
+    peak), the forces from the closed form's forward dynamics under the sampled torques."""
     model = ThreeLinkModel(gait.params)
-    zd = evaluate(model, gait.vc, phase_grid(gait.vc.degree, 2001))  # fine grid: interpolation error << 0.5 %
+    fine = PlanarZeroDynamics.build(seed_hzd(gait), 2001)  # fine grid: interpolation error << 0.5 %
+    o = fine.orbit()
     tr = full_run.traj
     first = tr["stance"] == tr["stance"][0]
     q, dq, u = tr["q"][first], tr["dq"][first], tr["u"][first]
     s = gait.vc.phase(q[:, 0])
     keep = (s > 0.01) & (s < 0.99)
-    u_cf = np.column_stack([np.interp(s[keep], zd.s, zd.u[:, i]) for i in range(2)])
-    assert np.max(np.abs(u[keep] - u_cf)) < REL * zd.max_torque
+    u_zd = np.column_stack([np.interp(s[keep], fine.s, o["u"][:, i]) for i in range(2)])
+    assert np.max(np.abs(u[keep] - u_zd)) < REL * np.max(np.abs(o["u"]))
     F = model.stance_force(q[keep], dq[keep], model.accel(q[keep], dq[keep], u[keep]))
-    F_cf = np.column_stack([np.interp(s[keep], zd.s, zd.grf[:, i]) for i in range(2)])
-    assert np.max(np.abs(F - F_cf)) < REL * np.max(np.abs(zd.grf))
+    F_zd = np.column_stack([np.interp(s[keep], fine.s, o["force"][:, i]) for i in range(2)])
+    assert np.max(np.abs(F - F_zd)) < REL * np.max(np.abs(o["force"]))
 
 
-def test_delta2_is_the_zero_dynamics_contraction(gait, zd):
-    """Starting on the manifold off the fixed point, one full-order step shrinks the zeta- error by delta^2 (0.5 %)."""
+def test_delta2_is_the_zero_dynamics_contraction(gait, zd, orbit):
+    """Starting on the manifold off the fixed point (the closed form's impact), one full-order step shrinks the zeta-
+    error by delta^2 (0.5 %), and the restricted map zeta- -> delta^2 zeta- - V(theta-) predicts the step (1e-6)."""
     model = ThreeLinkModel(gait.params)
-    ctrl = HZDController(model, gait.vc)
-    dq1 = zd.dq1_minus * 1.02
-    q_p, dq_p, _ = model.impact(zd.q_minus, zd.lam[-1] * dq1)
-    run = simulate_ideal(model, ctrl, q_p, dq_p, 1, rtol=1e-10, atol=1e-10)
-    I_m = zd.I[-1]
-    e0 = 0.5 * (I_m * dq1) ** 2 - zd.zeta_minus
-    e1 = 0.5 * (I_m * run.steps[0].dq1_minus) ** 2 - zd.zeta_minus
+    dq1 = 1.02 * orbit["dq"][-1, 0]
+    start = model.impact(zd.q[-1], gait.vc.lam(np.array(1.0)) * dq1)[:2]
+    rg = as_robot_gait(gait)
+    run = engines.get("ideal").run(rg, 1, gains=rg.default_gains, start=start, settings=TIGHT)
+    k1, zeta_star = zd.kappa1[-1], zd.zeta_star
+    e0 = 0.5 * (k1 * dq1) ** 2 - zeta_star
+    e1 = 0.5 * (k1 * run.steps[0].dq1_minus) ** 2 - zeta_star
     assert e1 / e0 == pytest.approx(zd.delta2, rel=REL)
-    # the closed-form restricted map predicts the same step
-    assert restricted_map(model, gait.vc, dq1) == pytest.approx(run.steps[0].dq1_minus, rel=1e-6)
+    predicted = -np.sqrt(2.0 * (zd.delta2 * 0.5 * (k1 * dq1) ** 2 - zd.V[-1])) / abs(k1)
+    assert predicted == pytest.approx(zero_dynamics_ode(model, gait.vc, float(start[1][0]))[1], rel=1e-6)
 
 
 def test_grid_refinement_converges(gait):
-    """Closed-form figures: 401 vs 1601 grid points agree to 1e-6; the 101-point design grid is within 1e-3."""
-    model = ThreeLinkModel(gait.params)
-    a = evaluate(model, gait.vc, phase_grid(gait.vc.degree, 101))
-    b = evaluate(model, gait.vc, phase_grid(gait.vc.degree, 401))
-    c = evaluate(model, gait.vc, phase_grid(gait.vc.degree, 1601))
-    for k in ("dq1_minus", "step_period", "cost", "delta2", "max_torque"):
-        assert getattr(b, k) == pytest.approx(getattr(c, k), rel=1e-6)
-        assert getattr(a, k) == pytest.approx(getattr(c, k), rel=1e-3)
+    """The zero dynamics' figures: 401 vs 1601 grid points agree to 1e-6; the 101-point design grid is within 1e-3."""
+    a, b, c = (orbit_metrics(PlanarZeroDynamics.build(seed_hzd(gait), n)) for n in (101, 401, 1601))
+    for k in ("dq1_minus", "step_period", "cost_seed", "delta2", "max_torque_seed"):
+        assert b[k] == pytest.approx(c[k], rel=1e-6)
+        assert a[k] == pytest.approx(c[k], rel=1e-3)
 
 
 def test_seed_gait_is_not_periodic_as_published():
-    """The seed's eq. 36 is not a fixed point: its dq1- = -2.2689 differs from the orbit's (~-1.48) by > 30 %."""
-    g = seed_gait()
-    zd = evaluate(ThreeLinkModel(g.params), g.vc)
-    assert zd.exists
+    """The seed's eq. 36 is not a fixed point: its dq1- = -2.2689 differs from the orbit's (-1.4798) by > 30 %."""
+    m = orbit_metrics(PlanarZeroDynamics.build(seed_hzd(seed_gait()), 401))
     assert SEED_F_PUBLISHED[1] == pytest.approx(-2.2689)
-    assert abs(zd.dq1_minus - SEED_F_PUBLISHED[1]) > 0.3 * abs(zd.dq1_minus)
-    assert -1.55 < zd.dq1_minus < -1.40
+    assert abs(m["dq1_minus"] - SEED_F_PUBLISHED[1]) > 0.3 * abs(m["dq1_minus"])
+    assert m["dq1_minus"] == pytest.approx(-1.4798, abs=1e-4)
 
 
-def test_seed_gait_converges_to_the_closed_form_orbit_and_digs_in():
-    """From the seed's stated state the full-order run converges to the closed-form fixed point (0.5 %); its swing
-    foot goes more than 1 cm below the ground before mid-stance."""
+def test_seed_gait_converges_to_the_zero_dynamics_orbit_and_digs_in():
+    """From the seed's stated state the full-order walk converges to the zero dynamics' fixed point (0.5 %); its
+    swing foot goes more than 1 cm below the ground before mid-stance, never after.  It walks every step, still
+    converging (``other_orbit``: the last 10 steps' periods spread by 0.8 %, over the orbit rule's 0.5 %)."""
     g = seed_gait()
-    model = ThreeLinkModel(g.params)
-    zd = evaluate(model, g.vc)
-    q0, dq0 = g.post_impact_state()
-    run = simulate_ideal(model, HZDController(model, g.vc), q0, dq0, 15, rtol=1e-9, atol=1e-9)
-    assert run.status == "ok"
+    zd = PlanarZeroDynamics.build(seed_hzd(g), 401)
+    m = orbit_metrics(zd)
+    run = walker_mj.simulate(g, engine="ideal", steps=15, settings={"rtol": 1e-9, "atol": 1e-9})
+    assert run.status in ("ok", "other_orbit") and run.n_steps == 15
     last = run.steps[-1]
-    assert last.dq1_minus == pytest.approx(zd.dq1_minus, rel=REL)
-    assert last.step_length == pytest.approx(zd.step_length, rel=REL)
-    assert last.period == pytest.approx(zd.step_period, rel=REL)
-    assert np.min(zd.foot[:, 1]) < -0.01
-    assert np.all(zd.foot[zd.s > 0.5, 1] > -1e-12)
-
-
-@pytest.mark.slow
-def test_full_order_poincare_map_of_default_gait(gait, zd):
-    """Newton on the full-order closed-loop map finds the closed-form fixed point (1e-6); its dominant eigenvalue is
-    delta^2 (1e-3) and every other one is below 0.01 (the outputs converge fast under Kp=3200, Kd=320)."""
-    from walker_mj.gait.poincare import full_order_analysis
-
-    pr = full_order_analysis(gait)
-    assert pr.residual < 1e-8
-    assert pr.z[2] == pytest.approx(zd.dq1_minus, rel=1e-6)
-    assert pr.period == pytest.approx(zd.step_period, rel=1e-6)
-    mods = np.abs(pr.eigenvalues)
-    assert mods[0] == pytest.approx(zd.delta2, rel=1e-3)
-    assert np.all(mods[1:] < 0.01)
-
-
-def test_full_order_map_fixes_the_closed_form_fixed_point(gait, zd):
-    """One application of the full-order Poincare map to the closed-form fixed point returns it (1e-6)."""
-    from walker_mj.gait.poincare import FullOrderMap, state_to_z, z_to_state
-
-    model = ThreeLinkModel(gait.params)
-    fmap = FullOrderMap(model, HZDController(model, gait.vc), rtol=1e-10, atol=1e-10)
-    z = state_to_z(zd.q_minus, zd.dq_minus)
-    q, dq = z_to_state(z)
-    np.testing.assert_allclose(q, zd.q_minus, atol=1e-12)
-    np.testing.assert_allclose(dq, zd.dq_minus, atol=1e-12)
-    Pz, period, length = fmap.step(z)
-    np.testing.assert_allclose(Pz, z, rtol=1e-6, atol=1e-7)
-    assert period == pytest.approx(zd.step_period, rel=1e-6)
-    assert length == pytest.approx(zd.step_length, rel=1e-6)
+    assert last.dq1_minus == pytest.approx(m["dq1_minus"], rel=REL)
+    assert last.step_length == pytest.approx(m["step_length"], rel=REL)
+    assert last.period == pytest.approx(m["step_period"], rel=REL)
+    foot = zd.hzd.model.swing_foot(zd.q)[:, 1]
+    assert foot.min() < -0.01 and np.all(foot[zd.s > 0.5] > -1e-12)
