@@ -81,7 +81,7 @@ def test_grf_and_accelerations_consistent_with_forward_dynamics(gait, zd, orbit)
 def test_full_order_simulation_agrees(gait, zd, full_run):
     """The full-order closed-loop walk from the fixed point repeats the zero dynamics' orbit (0.5 %)."""
     m = orbit_metrics(zd)
-    q_minus, dq_minus = zd.q[-1], zd.orbit()["dq"][-1]
+    dq_minus = zd.orbit()["dq"][-1]
     assert full_run.status == "ok" and full_run.n_steps == 3
     for st in full_run.steps:
         assert st.period == pytest.approx(m["step_period"], rel=REL)
