@@ -15,7 +15,7 @@ equal to rho:
   when present) and walked ``--steps`` steps in MuJoCo; its steady state (mean of the last
   10 steps) is compared with the gait's closed-form arc-foot orbit (period, dq1-).
 * **radius sweep**: the shipped default gait (designed for point feet) walked in MuJoCo with
-  spheres of 0.1 .. 50 mm, against the closed-form orbit of the same virtual constraints
+  spheres of 0.1 .. 50 mm, against the orbit (zero dynamics) of the same virtual constraints
   in the point-foot model and in the arc-foot model of the same rho, and against the
   full-order ideal engine with the arc-foot plant and MuJoCo's controller (the gait's
   point-foot model: its constraints are not exactly impact invariant for rho > 0, so the
@@ -28,7 +28,6 @@ prints a table.  About 1-2 min on 2 cores.
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import sys
 import time
 from pathlib import Path
@@ -38,9 +37,8 @@ import numpy as np
 from walker_mj.cli.mujoco_args import add_settings_args, settings_from_args
 from walker_mj.exceptions import WalkerError
 from walker_mj.gait.gaitfile import Gait, default_gait
-from walker_mj.gait.library import ROBUST_SETTINGS
-from walker_mj.gait.optimize import optimize_gait
-from walker_mj.gait.zero_dynamics import evaluate, phase_grid
+from walker_mj.gait.robot_gait import as_robot_gait
+from walker_mj.gait.seed_design import SEED_PROBLEM, design_seed_walker, designed_gait
 from walker_mj.control.hzd import HZDController
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.provenance import stamp
@@ -60,9 +58,16 @@ TAIL = 10
 
 
 def orbit(params, vc) -> dict:
-    """Closed-form orbit (period [s], dq1- [rad/s]) of virtual constraints ``vc`` on the model of ``params``."""
-    zd = evaluate(ThreeLinkModel(params), vc, phase_grid(vc.degree, 401))
-    return {"period": zd.step_period, "dq1_minus": zd.dq1_minus, "exists": zd.exists}
+    """The orbit (period [s], dq1- [rad/s], post-impact state) of virtual constraints ``vc`` on the generic model of
+    ``params`` (the fixed point of its zero dynamics, :attr:`~walker_mj.gait.robot_gait.RobotGait.orbit`)."""
+    try:
+        g = as_robot_gait(Gait(params=params, vc=vc, q_minus=vc.q_minus, dq_minus=vc.lam(np.array(1.0)), name="arc"))
+    except WalkerError:
+        return {"period": None, "dq1_minus": None, "exists": False}
+    o = g.orbit
+    q_plus, dq_plus, _ = g.hzd.model.impact(o["q"][-1], o["dq"][-1])
+    return {"period": float(o["period"]), "dq1_minus": float(o["dq"][-1][0]), "exists": True, "q_plus": q_plus,
+            "dq_plus": dq_plus}  # fmt: skip
 
 
 def mujoco_steady(gait: Gait, rho: float, steps: int, settings: MujocoSettings | None = None) -> dict:
@@ -81,13 +86,13 @@ def mujoco_steady(gait: Gait, rho: float, steps: int, settings: MujocoSettings |
 def full_order_steady(gait: Gait, rho: float, steps: int = 8) -> dict:
     """Ideal engine, arc-foot plant of ``rho``, the controller MuJoCo runs; steady state of the last 3 steps.
 
-    Starts on the closed-form arc-foot orbit's post-impact state, where it is already
+    Starts on the arc-foot orbit's post-impact state, where it is already
     close to its own periodic orbit.
     """
     plant = ThreeLinkModel(gait.params.replace(foot_radius=rho))
-    zd = evaluate(plant, gait.vc, phase_grid(gait.vc.degree, 401))
+    start = orbit(plant.params, gait.vc)
     ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc)
-    run = simulate_ideal(plant, ctrl, zd.q_plus, zd.dq_plus, steps, rtol=1e-9, atol=1e-9)
+    run = simulate_ideal(plant, ctrl, start["q_plus"], start["dq_plus"], steps, rtol=1e-9, atol=1e-9)
     if run.n_steps < steps:
         return {"status": run.status, "period": None, "dq1_minus": None}
     return {
@@ -111,10 +116,10 @@ def design_gait(rho: float, folder: Path) -> Gait:
     if path.is_file():
         return Gait.load(path)
     params = default_gait().params.replace(foot_radius=rho)
-    res = optimize_gait(params, dataclasses.replace(ROBUST_SETTINGS, speed=0.6), maxiter=300)
-    if not res.success:
-        raise WalkerError(f"gait design for rho = {rho} m failed: {res.message}")
-    gait = dataclasses.replace(res.gait, name=f"arc-foot rho={rho * 1000:g}mm")
+    r = design_seed_walker(params, SEED_PROBLEM)  # the shipped gaits' settings at 0.6 m/s, the generic design
+    if not r["ok"]:
+        raise WalkerError(f"gait design for rho = {rho} m failed: {r['result'].message}")
+    gait = designed_gait(r["model"], SEED_PROBLEM, r, params, f"arc-foot rho={rho * 1000:g}mm")
     folder.mkdir(parents=True, exist_ok=True)
     gait.save(path, force=False)
     return gait
@@ -201,7 +206,7 @@ def figure(sweep: list[dict], designed: list[dict], path: Path, label: str = "mj
         "x",
         ms=8,
         color="C9",
-        label="default gait vs arc-foot closed-form orbit",
+        label="default gait vs arc-foot orbit",
     )
     ax.plot(
         [r["rho"] * 1000 for r in designed],
@@ -249,7 +254,7 @@ def main(argv=None) -> int:
             "steady_state": f"mean of the last {TAIL} steps",
             "mujoco": f"{st.name} ({st.text()}), foot sphere radius = rho, kp 3200 kd 320",
             "ideal": "closed-form HZD orbit of the gait's virtual constraints (401-point phase grid); "
-            "full order: ideal engine, rtol 1e-9, mean of steps 6-8 from the closed-form orbit",
+            "full order: ideal engine, rtol 1e-9, mean of steps 6-8 from the zero dynamics' orbit",
         }
         atomic_write_json(
             out / "arc_feet.json",

@@ -46,7 +46,7 @@ from walker_mj.control.hzd import DEFAULT_CORRECTION_PHASE, HZDController
 from walker_mj.cli.mujoco_args import add_settings_args, settings_from_args
 from walker_mj.exceptions import SimulationError, WalkerError
 from walker_mj.gait.gaitfile import Gait
-from walker_mj.gait.zero_dynamics import evaluate, phase_grid
+from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.sim.ideal import simulate_ideal
 from walker_mj.sim.contact import Feet
@@ -200,8 +200,8 @@ def _tail_rows(gait: Gait, run, log, book, tail: int, corr) -> list[dict]:
 def study_one(gait: Gait, name: str, steps: int, tail: int, base: MujocoSettings | None = None) -> dict:
     """One gait under one variant: steady-state errors and their per-step attribution (percent of the ideal)."""
     variant = VARIANTS[name]
-    zd = evaluate(ThreeLinkModel(gait.params), gait.vc, phase_grid(gait.vc.degree, 401))
-    T0, d0 = zd.step_period, zd.dq1_minus
+    o = as_robot_gait(gait).orbit  # the fixed point of the gait's zero dynamics on the generic model
+    T0, d0 = float(o["period"]), float(o["dq"][-1][0])
     t0 = time.perf_counter()
     run, ctrl, book = mujoco_walk(gait, steps, variant, base)
     log, foot = ctrl.log, np.array(ctrl.foot[-tail:])

@@ -1,25 +1,21 @@
 #!/usr/bin/env python3
-"""The seed's walker through the generic stack against its closed form, side by side in one run (issue 30).
+"""The seed's walker through the generic stack against its closed form, side by side in one run (issue 30; the
+design's wall time against another checkout: ``scripts/bench_optimize.py``).
 
-1. Gait design: the closed-form design (:func:`walker_mj.gait.optimize.optimize_gait`, the default gait's
-   settings with the torque bound in the motor basis) against the generic design of ``three_link.json``
-   (:func:`walker_mj.gait.planar_optimize.design`) with the seed's constraint set (:data:`GENERIC`, what
-   ``walker-mj optimize`` runs): the best wall time of each over ``--repeat`` round-robin runs and the cost each reaches (int |tau_motor|^2 dt / step length, both on :data:`COST_GRID` points).
-2. Ideal engine per step: the default gait walked by the closed-form engine (compiled kernel, sim/kernel.py)
-   and, packed as a generic gait (:mod:`walker_mj.gait.planar_seed`), by the generic engine (compiled phase,
-   sim/planar_compiled.py), at matched settings (the seed's gains, rtol = atol = 1e-9) and through
-   ``walker_mj.simulate`` at each engine's own defaults (not matched: the generic engine's gains are 400/40, its
-   tolerance 1e-10); start-up taken out ((t(1 + steps) - t(1)) / steps), best of ``--repeat`` taken round-robin;
-   the period and dq1- of the last step of each.
+Ideal engine per step: the default gait walked by the closed-form engine (compiled kernel, sim/kernel.py)
+and, packed as a generic gait (:mod:`walker_mj.gait.planar_seed`), by the generic engine (compiled phase,
+sim/planar_compiled.py), at matched settings (the seed's gains, rtol = atol = 1e-9) and through
+``walker_mj.simulate`` at each engine's own defaults (not matched: the generic engine's gains are 400/40, its
+tolerance 1e-10); start-up taken out ((t(1 + steps) - t(1)) / steps), best of ``--repeat`` taken round-robin;
+the period and dq1- of the last step of each.
 
 Prints the provenance (versions, CPU) and the load average.  Usage:
-    .venv/bin/python scripts/bench_onestack.py [--steps 20] [--repeat 3] [--skip-design] [--skip-ideal]
+    .venv/bin/python scripts/bench_onestack.py [--steps 20] [--repeat 3]
 """
 
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import json
 import math
 import os
@@ -33,14 +29,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a check
 
 import walker_mj  # noqa: E402
 from walker_mj.control.gains import DEFAULT_GAINS  # noqa: E402
-from walker_mj.gait.constraints import DesignSettings  # noqa: E402
 from walker_mj.gait.gaitfile import default_gait  # noqa: E402
-from walker_mj.gait.optimize import optimize_gait  # noqa: E402
-from walker_mj.gait.planar_optimize import design, evaluate  # noqa: E402
 from walker_mj.gait.planar_seed import seed_gait_doc  # noqa: E402
 from walker_mj.gait.robot_gait import robot_gait  # noqa: E402
-from walker_mj.gait.seed_design import SEED_PROBLEM  # noqa: E402
-from walker_mj.model.planar import PlanarModel  # noqa: E402
 from walker_mj.provenance import made_with  # noqa: E402
 from walker_mj.robot import load_robot  # noqa: E402
 from walker_mj.sim.ideal import simulate_ideal  # noqa: E402
@@ -50,45 +41,6 @@ MATCHED_TOL = 1e-9
 """rtol = atol of both ideal engines at matched settings (the closed-form engine's defaults)."""
 
 THREE_LINK_JSON = Path(walker_mj.__file__).parent / "data" / "robots" / "three_link.json"
-
-GENERIC = SEED_PROBLEM
-"""The default gait's settings as the generic problem states them (:data:`walker_mj.gait.seed_design.SEED_PROBLEM`,
-what ``walker-mj optimize`` designs without ``--robot``)."""
-
-COST_GRID = 401
-"""Phase-grid points on which both optima's costs are compared (the closed form's metrics grid)."""
-
-
-def design_side_by_side(repeat: int) -> None:
-    """Both designs ``repeat`` times round-robin (the best wall time of each: a shared machine's load falls on both
-    alike), their costs on :data:`COST_GRID` points."""
-    g = default_gait()
-    settings = DesignSettings.from_dict({**g.extra["design"]["settings"], "torque_basis": "motor"})
-    gen_model = PlanarModel(load_robot(str(THREE_LINK_JSON)))
-    t_closed = t_gen = math.inf
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        closed = optimize_gait(g.params, settings)
-        t_closed = min(t_closed, time.perf_counter() - t0)
-        t0 = time.perf_counter()
-        gen = design(gen_model, GENERIC)
-        t_gen = min(t_gen, time.perf_counter() - t0)
-    m_closed = closed.gait.metrics
-    m_gen = evaluate(gen_model, dataclasses.replace(GENERIC, n_grid=COST_GRID), gen["x"])["metrics"]
-    print(
-        f"design, closed form (gait/optimize.py, {settings.grid}-point grid, degree {settings.degree}): "
-        f"{'converged' if closed.success else 'FAILED'} in {t_closed:.2f} s (best of {repeat}), cost "
-        f"{m_closed['cost']:.7f} N^2 m s, period {m_closed['step_period']:.4f} s, step {m_closed['step_length']:.4f} m"
-    )
-    print(
-        f"design, generic (planar_optimize.design, {GENERIC.n_grid}-point grid, degree {GENERIC.degree}): "
-        f"{'converged' if gen['ok'] else 'FAILED'} in {t_gen:.2f} s (best of {repeat}), cost "
-        f"{m_gen['cost_per_distance']:.7f} N^2 m s, period {m_gen['period']:.4f} s, step {m_gen['step_length']:.4f} m"
-    )
-    print(
-        f"design: wall time generic / closed form = {t_gen / t_closed:.2f}x; cost generic / closed form - 1 = "
-        f"{m_gen['cost_per_distance'] / m_closed['cost'] - 1:+.3e} (both on a {COST_GRID}-point grid)"
-    )
 
 
 def _timed(fn, repeat: int) -> float:
@@ -166,15 +118,10 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--steps", type=int, default=20)
     ap.add_argument("--repeat", type=int, default=3)
-    ap.add_argument("--skip-design", action="store_true")
-    ap.add_argument("--skip-ideal", action="store_true")
     args = ap.parse_args()
     print(made_with())
     print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs")
-    if not args.skip_design:
-        design_side_by_side(args.repeat)
-    if not args.skip_ideal:
-        ideal_side_by_side(args.steps, args.repeat)
+    ideal_side_by_side(args.steps, args.repeat)
     print(f"load average {os.getloadavg()[0]:.1f}")
 
 

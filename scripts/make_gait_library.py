@@ -101,20 +101,15 @@ def draw_gait_figures(fig_dir: Path) -> None:
     from matplotlib.ticker import MaxNLocator
     import numpy as np
 
-    from walker_mj.control.hzd import HZDController
-    from walker_mj.gait.constraints import DesignSettings, clearance_profile
-    from walker_mj.gait.gaitfile import default_gait, seed_gait
-    from walker_mj.gait.optimize import torque_cost
-    from walker_mj.gait.zero_dynamics import evaluate, phase_grid
-    from walker_mj.model.actuation import to_motor
-    from walker_mj.model.three_link import ThreeLinkModel
-    from walker_mj.sim.ideal import simulate_ideal
+    import walker_mj
+    from walker_mj.gait.gaitfile import default_gait
+    from walker_mj.gait.planar_optimize import clearance_profile
+    from walker_mj.gait.seed_design import problem_of
 
     # ---- default gait
     g = default_gait()
-    model = ThreeLinkModel(g.params)
-    zd = evaluate(model, g.vc, phase_grid(g.vc.degree, 401))
-    st = DesignSettings.from_dict(g.extra["design"]["settings"])
+    zd = _zero_dynamics(g)
+    st = problem_of(g)
     fig, ax = plt.subplots(2, 2, figsize=(9, 6), dpi=100)
     a = ax[0, 0]
     a.plot(zd.s, zd.q[:, 0], label="q1 stance")
@@ -125,7 +120,7 @@ def draw_gait_figures(fig_dir: Path) -> None:
     a.legend(fontsize=7)
     a.set_title(f"default gait: {zd.speed:.2f} m/s, L={zd.step_length:.3f} m, T={zd.step_period:.3f} s", fontsize=9)
     a = ax[0, 1]
-    tau = to_motor(zd.u)
+    tau = zd.tau
     a.plot(zd.t, tau[:, 0], label="stance motor (torso-stance)")
     a.plot(zd.t, tau[:, 1], label="swing motor (torso-swing)")
     a.axhline(40, color="k", lw=0.6, ls=":")
@@ -133,7 +128,7 @@ def draw_gait_figures(fig_dir: Path) -> None:
     a.set_xlabel("t [s]")
     a.set_ylabel("motor torque [N m]")
     a.legend(fontsize=7, loc="lower left")
-    a.set_title(f"motor cost {torque_cost(zd, 'motor'):.1f} N^2 m s, delta^2 {zd.delta2:.3f}", fontsize=9)
+    a.set_title(f"motor cost {zd.cost_motor:.1f} N^2 m s, delta^2 {zd.delta2:.3f}", fontsize=9)
     a = ax[1, 0]
     a.plot(zd.foot[:, 0], 100 * zd.foot[:, 1], label="swing foot")
     a.plot(zd.foot[:, 0], 100 * clearance_profile(zd.s, st.clearance), "k--", lw=0.8, label="clearance profile")
@@ -164,11 +159,8 @@ def draw_gait_figures(fig_dir: Path) -> None:
     _save(fig, fig_dir / "gait_default.png")
 
     # ---- seed gait
-    sg = seed_gait()
-    model = ThreeLinkModel(sg.params)
-    zs = evaluate(model, sg.vc, phase_grid(4, 401))
-    q0, dq0 = sg.post_impact_state()
-    run = simulate_ideal(model, HZDController(model, sg.vc), q0, dq0, 12, rtol=1e-9, atol=1e-9)
+    zs = _zero_dynamics(walker_mj.load_gait("seed"))
+    run = walker_mj.simulate("seed", engine="ideal", steps=12, settings={"rtol": 1e-9, "atol": 1e-9})
     fig, ax = plt.subplots(1, 3, figsize=(11, 3.4), dpi=100)
     a = ax[0]
     a.plot(zs.s, 100 * zs.foot[:, 1])
@@ -188,7 +180,7 @@ def draw_gait_figures(fig_dir: Path) -> None:
     k = np.arange(1, run.n_steps + 1)
     a.plot(k, run.column("dq1_minus"), "o-", label="full-order sim, from stated state")
     a.axhline(-2.2689, color="C3", ls="--", label="seed's stated dq1- = -2.2689")
-    a.axhline(zs.dq1_minus, color="k", ls=":", label=f"closed-form fixed point {zs.dq1_minus:.4f}")
+    a.axhline(zs.dq1_minus, color="k", ls=":", label=f"zero dynamics' fixed point {zs.dq1_minus:.4f}")
     a.set_xlabel("step")
     a.xaxis.set_major_locator(MaxNLocator(integer=True))  # steps are counts
     a.set_ylabel("dq1- [rad/s]")
@@ -200,13 +192,34 @@ def draw_gait_figures(fig_dir: Path) -> None:
     q1s = np.insert(tr["q"][:, 0], cut, np.nan)
     dq1s = np.insert(tr["dq"][:, 0], cut, np.nan)
     a.plot(q1s, dq1s, lw=0.7, label="full-order sim")
-    a.plot(zs.q[:, 0], zs.dq1, "k--", lw=1.2, label="closed-form orbit")
+    a.plot(zs.q[:, 0], zs.dq1, "k--", lw=1.2, label="zero dynamics' orbit")
     a.set_xlabel("q1 [rad]")
     a.set_ylabel("dq1 [rad/s]")
     a.legend(fontsize=7)
     a.set_title("phase portrait", fontsize=9)
     fig.tight_layout()
     _save(fig, fig_dir / "gait_seed.png")
+
+
+def _zero_dynamics(gait):
+    """The figures' view of a three-link gait's step: its generic zero dynamics at the fixed point (401 nodes):
+    s, q, dq1, t, motor torques tau, stance force grf, swing foot, impulse, speed, period, step, delta^2, cost."""
+    from types import SimpleNamespace
+
+    from scipy.integrate import cumulative_simpson
+
+    from walker_mj.gait.planar_hzd import PlanarZeroDynamics
+    from walker_mj.gait.planar_metrics import orbit_metrics
+    from walker_mj.gait.planar_seed import seed_hzd
+
+    zd = PlanarZeroDynamics.build(seed_hzd(gait), 401)
+    o, m, model = zd.orbit(), orbit_metrics(zd), zd.hzd.model
+    return SimpleNamespace(
+        s=zd.s, q=zd.q, dq1=o["dq"][:, 0], t=zd.hzd.dtheta * cumulative_simpson(1.0 / o["w"], x=zd.s, initial=0.0),
+        tau=o["tau"], grf=o["force"], foot=model.swing_foot(zd.q), impulse=(m["impulse_x"], m["impulse_y"]),
+        speed=m["speed"], step_period=m["step_period"], step_length=m["step_length"], delta2=m["delta2"],
+        cost_motor=m["cost_motor"], dq1_minus=m["dq1_minus"],
+    )  # fmt: skip
 
 
 if __name__ == "__main__":

@@ -3,7 +3,7 @@
 Walks each gait ``--repeat`` times at the matched contact from its post-impact state with the joint rates
 scaled by (1 + k eps), k = 0 .. repeat-1, and prints, per gait, the spread (max - min) and the standard
 deviation of the steady period and dq1- errors (mean of the last 10 of ``--steps`` steps, against the same
-closed-form orbit the validation claims use).  A spread here is what the same engine, the same code and the
+orbit (its zero dynamics' fixed point) the validation claims use).  A spread here is what the same engine, the same code and the
 same CPU give for starts that differ at the 1e-12 level, the size of the differences another CPU, BLAS or
 an equivalent rewrite makes.  Usage::
 
@@ -20,8 +20,7 @@ import time
 import numpy as np
 
 from walker_mj.gait.gaitfile import Gait, default_gait
-from walker_mj.gait.zero_dynamics import evaluate, phase_grid
-from walker_mj.model.three_link import ThreeLinkModel
+from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.provenance import stamp
 from walker_mj.sim.mujoco_model import MujocoWalker
 from walker_mj.sim.mujoco_settings import resolve
@@ -31,7 +30,8 @@ from walker_mj.validate.measures import ARC_GAITS
 
 def walks(gait: Gait, repeat: int, eps: float, steps: int) -> dict:
     """Period and dq1- errors [%] of ``repeat`` walks from starts scaled by (1 + k eps)."""
-    zd = evaluate(ThreeLinkModel(gait.params), gait.vc, phase_grid(gait.vc.degree, 401))
+    o = as_robot_gait(gait).orbit  # the fixed point of the gait's zero dynamics on the generic model
+    T0, d0 = float(o["period"]), float(o["dq"][-1][0])
     q0, dq0 = gait.post_impact_state()
     rows = []
     for k in range(repeat):
@@ -43,8 +43,8 @@ def walks(gait: Gait, repeat: int, eps: float, steps: int) -> dict:
         rows.append(
             {
                 "status": run.status,
-                "period": 100 * (T.mean() - zd.step_period) / zd.step_period,
-                "dq1": 100 * (d.mean() - zd.dq1_minus) / abs(zd.dq1_minus),
+                "period": 100 * (T.mean() - T0) / T0,
+                "dq1": 100 * (d.mean() - d0) / abs(d0),
             }
         )
     out = {"walks": rows}
