@@ -112,7 +112,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--maxiter", type=pos_int, default=300, help="SLSQP iteration limit (default 300)")
     p.add_argument("--out", default=None, help="gait JSON file to write (default: print the gait to stdout)")
     p.add_argument("--force", action="store_true", help="overwrite an existing --out file")
-    p.add_argument("--quiet", action="store_true", help="accepted, no effect: the design prints only its summary (stderr)")
+    p.add_argument(
+        "--quiet", action="store_true", help="accepted, no effect: the design prints only its summary (stderr)"
+    )
     p.add_argument(
         "--name", default=None, help="name written into the gait (default: the --out file's stem, else 'optimized')"
     )

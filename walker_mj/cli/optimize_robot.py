@@ -62,6 +62,16 @@ def problem_from_args(args: argparse.Namespace, base: GaitProblem | None = None)
     return problem
 
 
+def _failed(r: dict) -> int:
+    """Say in one line that the design failed (no gait written); exit code 1."""
+    print(
+        f"walker-mj: optimisation failed: {r['result'].message} (max |eq| {r['max_eq']:.1e}, "
+        f"min ineq {r['min_ineq']:.1e}); no gait written",
+        file=sys.stderr,
+    )
+    return 1
+
+
 def run_robot(args: argparse.Namespace) -> int:
     """Execute ``optimize --robot``."""
     refuse_for_robot(
@@ -82,12 +92,7 @@ def run_robot(args: argparse.Namespace) -> int:
     r = design(model, problem, maxiter=args.maxiter)
     print(summary(r, robot.name), file=sys.stderr)
     if not r["ok"]:
-        print(
-            f"walker-mj: optimisation failed: {r['result'].message} (max |eq| {r['max_eq']:.1e}, "
-            f"min ineq {r['min_ineq']:.1e}); no gait written",
-            file=sys.stderr,
-        )
-        return 1
+        return _failed(r)
     extra = {
         "design": {
             "iterations": r["iterations"],
@@ -118,12 +123,7 @@ def run_three_link(args: argparse.Namespace) -> int:
     r = design(model, problem, maxiter=args.maxiter)
     print(summary(r, robot.name), file=sys.stderr)
     if not r["ok"]:
-        print(
-            f"walker-mj: optimisation failed: {r['result'].message} (max |eq| {r['max_eq']:.1e}, "
-            f"min ineq {r['min_ineq']:.1e}); no gait written",
-            file=sys.stderr,
-        )
-        return 1
+        return _failed(r)
     name = args.name or (Path(args.out).stem if args.out else "optimized")
     gait = designed_gait(model, problem, r, params, name)
     m = gait.metrics
