@@ -3,7 +3,8 @@
 
 The same gait, controller (HZD at 1 kHz) and loop rules in MuJoCo (the MJCF's settings,
 0.2 ms) and in Drake at both settings of the comparison ("mapped": SAP at 0.2 ms;
-"defaults": lagged at 1 ms), interleaved and repeated (best of ``--repeat``).  Prints the
+"defaults": lagged at 1 ms), each walk through the engine registry (start-up included),
+interleaved and repeated (best of ``--repeat``).  Prints the
 wall time per engine, simulated seconds per wall second and the ratio Drake / MuJoCo.
 Not a test: timings depend on the machine and its load; the ratio is the figure.
 
@@ -31,48 +32,36 @@ def main(argv: list[str] | None = None) -> int:
     if args.steps < 1 or args.repeat < 1:
         print("bench_drake: error: --steps and --repeat must be >= 1", file=sys.stderr)
         return 2
+    from walker_mj import engines
     from walker_mj.cli.common import resolve_gait
-    from walker_mj.compare.engines import drake_settings
-    from walker_mj.control.hzd import HZDController
+    from walker_mj.compare.drake_impact import contacts
     from walker_mj.exceptions import WalkerError
-    from walker_mj.model.three_link import ThreeLinkModel
-    from walker_mj.sim.drake_model import DrakeWalker
+    from walker_mj.gait.robot_gait import as_robot_gait
+    from walker_mj.sim.mujoco_settings import default_settings
     from walker_mj.util.machine import cpu_model
-    from walker_mj.sim.drake_sim import run_drake
-    from walker_mj.sim.mujoco_model import MujocoWalker
-    from walker_mj.sim.mujoco_sim import MujocoOptions, run_mujoco
 
     try:
-        gait = resolve_gait(args.gait)
-        settings = drake_settings(gait)
-        engines = {"mujoco": (MujocoWalker(gait.params), run_mujoco)}
-        engines.update({f"drake_{k}": (DrakeWalker(gait.params, c), run_drake) for k, c in settings.items()})
+        gait = as_robot_gait(resolve_gait(args.gait))
+        dts = {"mujoco": default_settings().timestep} | {f"drake_{k}": c.time_step for k, c in contacts(gait).items()}
     except WalkerError as exc:
         print(f"bench_drake: error: {exc}", file=sys.stderr)
         return 2
-    q0, dq0 = gait.post_impact_state()
-    from walker_mj.sim.drake_sim import DrakeOptions
-
-    opts = {"mujoco": MujocoOptions(record_traj=False), "drake": DrakeOptions(record_traj=False)}
-    best = {k: math.inf for k in engines}
-    sim_t = {}
+    names = {"mujoco": "mujoco", "drake_mapped": "drake", "drake_defaults": "drake_defaults"}
+    best, sim_t = dict.fromkeys(names, math.inf), {}
     for rep in range(args.repeat):
-        for name, (walker, run) in engines.items():
-            ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc)
+        for name, engine in names.items():
             t0 = time.perf_counter()
-            res = run(walker, ctrl, q0, dq0, args.steps, opts["mujoco" if name == "mujoco" else "drake"])
+            res = engines.get(engine).run(gait, args.steps, gains=gait.default_gains)
             wall = time.perf_counter() - t0
             if res.status != "ok":
                 print(f"bench_drake: error: {name} run ended {res.status} ({res.message})", file=sys.stderr)
                 return 1
             best[name] = min(best[name], wall)
-            sim_t[name] = res.info["sim_time"]
+            sim_t[name] = sum(s.period for s in res.steps)
             print(f"  repeat {rep + 1}/{args.repeat} {name:<15} {wall:7.2f} s", file=sys.stderr, flush=True)
     print(f"gait '{gait.name}', {args.steps} steps, best of {args.repeat}; CPU: {cpu_model()} ({platform.machine()})")
     print(f"{'engine':<15} {'time step':>10} {'wall [s]':>9} {'sim s / wall s':>15} {'ratio to MuJoCo':>16}")
-    dts = {"mujoco": engines["mujoco"][0].model.opt.timestep}
-    dts.update({f"drake_{k}": c.time_step for k, c in settings.items()})
-    for name in engines:
+    for name in names:
         print(
             f"{name:<15} {1e3 * dts[name]:>8.2g}ms {best[name]:>9.2f} {sim_t[name] / best[name]:>15.2f} "
             f"{best[name] / best['mujoco']:>16.1f}"

@@ -337,47 +337,27 @@ def test_point_foot_zero_dynamics_reproduce_shipped_metrics():
 
 
 # ---------------------------------------------------------------------- MuJoCo with a foot sphere of radius rho
-import mujoco  # noqa: E402
 
 from walker_mj.compare import dynamics as dyn  # noqa: E402
-from walker_mj.sim import mujoco_model as mm  # noqa: E402
 from walker_mj.sim.mujoco_sim import FastHZD, simulate_mujoco  # noqa: E402
-
-
-def _arc_jacobian(model, qpos, stance):
-    """d qe / d qpos for qe = (q, x_O, z_O), the arc model's stance-frame origin O = hip - model.hip(q)."""
-    J = mm.extended_jacobian(qpos, stance, model.params.r)
-    q, _ = mm.seed_from_qpos(qpos, stance, model.params.r)
-    J[3:] = 0.0
-    J[3, 0] = J[4, 1] = 1.0
-    J[3:] -= model.point_jacobian("hip", q) @ J[:3]
-    return J, q
 
 
 @pytest.mark.parametrize("rho", (0.02, 0.05))
 def test_mujoco_mass_matrix_and_free_accelerations_match_arc_extended_model(rho):
-    """MuJoCo (foot sphere rho) mass matrix = J^T De J and contact-free accelerations = De^-1 (Be u - He), arc coordinates (1e-6)."""
-    params = WalkerParams(foot_radius=rho)
-    model = ThreeLinkModel(params)
-    w = mm.MujocoWalker(params, scene=True, foot_radius=rho)
-    w.model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
-    M = np.zeros((5, 5))
-    for k, (q, dq, foot, fv, u) in enumerate(dyn.random_states(8, seed=3)):
-        stance = k % 2
-        w.data.ctrl[:] = mm.ctrl_from_u(u, stance)
-        w.set_state(stance, q, dq, foot, fv)
-        J, qs = _arc_jacobian(model, w.data.qpos, stance)
-        np.testing.assert_allclose(qs, q, atol=1e-12)
-        mujoco.mj_fullM(w.model, w.data, M)
-        expected = J.T @ model.De(q) @ J + dyn.rot_inertia_matrix()
-        assert np.max(np.abs(M - expected)) / np.max(np.abs(expected)) < 1e-12
-        qacc = w.data.qacc
-        ddq = J[:3] @ qacc
-        dq_s = J[:3] @ w.data.qvel
-        base_dd = qacc[:2] - model.point_acceleration("hip", q, dq_s, ddq)
-        got = np.concatenate([ddq, base_dd])
-        want = np.linalg.solve(model.De(q), np.concatenate([model.B @ u, np.zeros(2)]) - model.He(q, dq_s))
-        assert np.max(np.abs(got - want)) / np.max(np.abs(want)) < 1e-6
+    """MuJoCo (the generated MJCF of the seed's walker on arc feet of radius rho) against the arc-foot extended model:
+    J^T M J = De to 1e-12 with the MJCF's floor inertias in the model, contact-free accelerations to 1e-6."""
+    import dataclasses
+
+    from walker_mj.compare import free_dynamics
+    from walker_mj.model.planar import PlanarModel
+    from walker_mj.robot import load_robot
+    from walker_mj.robot.description import Foot
+
+    robot = dataclasses.replace(load_robot("three-link"), foot=Foot("arc", rho))
+    model = PlanarModel(robot)
+    states = dyn.model_states(model, 8, seed=3)
+    assert dyn.mujoco_residuals(robot, states, PlanarModel(dyn.mjcf_inertias(robot)))["mass_matrix"] < 1e-12
+    assert free_dynamics.free_residuals(robot, states, model)["free_acceleration"] < 1e-6
 
 
 def test_fast_controller_has_the_rolling_terms(rng):

@@ -106,35 +106,6 @@ def test_compare_engines_exit_says_why_and_prints_the_reports_numbers(engines_ca
     assert "—" in defaults and "nan" not in defaults.lower()
 
 
-def test_engines_report_figures_name_the_gait_and_fit(monkeypatch, tmp_path):
-    """Figures of a non-default gait name it (titles, per-step file), and no title runs off the figure."""
-    import walker_mj.compare.engines_report as er
-
-    m = json.loads((ROOT / "reports" / "engines" / "metrics.json").read_text())
-    m["orbit"] = {"speed-0.40": m["orbit"]["speed-0.40"]}
-    m["impact"] = {"speed-0.40": m["impact"]["speed-0.40"]}
-    figs = []
-
-    def keep(fig, path, dpi=None):
-        fig.canvas.draw()
-        figs.append((Path(path).name, fig))
-        return Path(path)
-
-    monkeypatch.setattr(er, "save_figure", keep)
-    er.write_figures(m, tmp_path)
-    names = [n for n, _ in figs]
-    assert "steps_speed-0.40.png" in names and "steps_default.png" not in names, names
-    for name, fig in figs:
-        box = fig.bbox
-        texts = [t for ax in fig.axes for t in (ax.title, ax._left_title, ax._right_title)] + fig.texts
-        for t in texts:
-            if not t.get_text():
-                continue
-            assert "default gait" not in t.get_text(), (name, t.get_text())
-            ext = t.get_window_extent()
-            assert ext.x0 >= box.x0 - 1 and ext.x1 <= box.x1 + 1, (name, t.get_text()[:60], ext, box)
-
-
 # ---------------------------------------------------------------------- simulate's outputs
 def test_simulate_writes_no_plots_unasked_and_repeats(monkeypatch, tmp_path, capsys):
     """`simulate --steps 3` writes nothing; the identical second call succeeds too."""

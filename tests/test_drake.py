@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 
 from walker_mj.gait.gaitfile import default_gait
-from walker_mj.params import WalkerParams
 
 
 @pytest.fixture(scope="module")
@@ -24,29 +23,25 @@ def gait():
     return default_gait()
 
 
-def test_mass_matrix_matches_extended_model(drake):
-    """Drake's CalcMassMatrix equals J^T De J to 1e-9 (to rounding with the MJCF's 1e-9 kg m^2 inertias)."""
-    from walker_mj.compare.engines import drake_mass_matrix_error
+def test_mass_matrix_matches_extended_model(drake, gait):
+    """Drake's CalcMassMatrix (the generated MJCF as Drake parses it) gives De = J^T M J to 1e-9, to 1e-12 with the
+    MJCF's 1e-9 kg m^2 floor inertias in the model; the same for other lengths and masses (the MJCF carries them)."""
+    import dataclasses
 
-    res = drake_mass_matrix_error(WalkerParams(), n=10)
-    assert res["max_rel_error"] < 1e-9
-    assert res["max_rel_error_with_rot_inertia"] < 1e-12
+    from walker_mj.compare import dynamics
+    from walker_mj.gait.robot_gait import as_robot_gait
+    from walker_mj.model.planar import PlanarModel
 
-
-def test_mass_matrix_follows_params(drake, rng):
-    """The MJCF edited from scaled WalkerParams still parses into J^T De J (one source of truth)."""
-    from conftest import random_params
-
-    from walker_mj.compare.engines import drake_mass_matrix_error
-
-    for _ in range(2):
-        res = drake_mass_matrix_error(random_params(rng), n=4, seed=3)
-        assert res["max_rel_error_with_rot_inertia"] < 1e-12
+    robot = as_robot_gait(gait).plant
+    other = dataclasses.replace(robot, leg=(dataclasses.replace(robot.leg[0], length=0.8, mass=3.0, com=0.3),))
+    for r in (robot, other):
+        states = dynamics.model_states(PlanarModel(r), 4, seed=3)
+        assert dynamics.drake_residuals(r, states)["mass_matrix"] < 1e-9
+        assert dynamics.drake_residuals(r, states, PlanarModel(dynamics.mjcf_inertias(r)))["mass_matrix"] < 1e-12
 
 
 def test_standing_carries_weight_with_mapped_stiffness(drake, gait):
     """Standing still: the two feet carry m_tot g equally, and one foot sinks m_tot g / K (K as mapped, 1 %)."""
-    from walker_mj.compare.engines import static_stiffness
     from walker_mj.sim.drake_model import DrakeContact, DrakeWalker
 
     c = DrakeContact.from_mujoco(gait.params, gait.q_minus)
@@ -60,7 +55,10 @@ def test_standing_carries_weight_with_mapped_stiffness(drake, gait):
     assert F[:, 1].sum() == pytest.approx(weight, rel=1e-4)
     assert F[0, 1] == pytest.approx(F[1, 1], rel=1e-4)
     assert np.abs(F[:, 0]).max() < 1e-6 * weight
-    assert static_stiffness(c, gait.params) == pytest.approx(c.stiffness, rel=0.01)
+    w.set_foot_collision(1, False)  # on one upright leg the stance foot sinks m_tot g / K
+    for _ in range(int(0.3 / w.dt)):
+        w.step()
+    assert weight / -w.foot_bottom(0) == pytest.approx(c.stiffness, rel=0.01)
 
 
 def test_disabled_foot_gets_no_force(drake, gait):
@@ -81,26 +79,28 @@ def test_impact_converges_to_mujocos(drake, gait):
 
     Measured (default gait): MuJoCo 1.66 % (0.8 ms), Drake mapped 2.65 % (1.8 ms), Drake defaults 9.9 %.
     The mapping takes solref only; MuJoCo's impact reaches solimp's dmax within its 0.2 mm width."""
-    import dataclasses
+    from walker_mj.compare import drake_impact as di
+    from walker_mj.compare.robot_impact import isolated_impact
+    from walker_mj.gait.robot_gait import as_robot_gait
+    from walker_mj.sim.mujoco_settings import preset
 
-    from walker_mj.compare.engines import drake_impact, drake_settings, mujoco_impact
-
-    c = dataclasses.replace(drake_settings(gait)["mapped"], time_step=2e-5)
-    dk, mj = drake_impact(gait, c), mujoco_impact(gait)
-    assert abs(dk["velocity_error"] - mj["velocity_error"]) < 1.5e-2
-    default = drake_impact(gait, dataclasses.replace(drake_settings(gait)["defaults"], time_step=2e-5))
-    assert abs(default["velocity_error"] - mj["velocity_error"]) > 5 * abs(dk["velocity_error"] - mj["velocity_error"])
-    # both transients are short and shallow, and conserve momentum up to the carried weight
-    assert dk["duration"] < 3e-3 and dk["peak_penetration"] < 5e-4
-    assert dk["momentum_error"] < 0.02
+    g = as_robot_gait(gait)
+    c = di.contacts(g)
+    dk, mj = di.drake_impact(g, di.refined(c["mapped"], 2e-5)), isolated_impact(g, preset("matched"))
+    assert abs(dk["velocity_error"] - mj["dq_plus_error"]) < 1.5e-2
+    default = di.drake_impact(g, di.refined(c["defaults"], 2e-5))
+    assert abs(default["velocity_error"] - mj["dq_plus_error"]) > 5 * abs(dk["velocity_error"] - mj["dq_plus_error"])
+    assert dk["duration"] < 3e-3 and dk["peak_penetration"] < 5e-4  # short and shallow
 
 
 def test_impact_impulse_points_like_the_ideal(drake, gait):
     """Drake's impact impulse (both settings) is within 20 % of F2, the same signs, dq+ within 15 %."""
-    from walker_mj.compare.engines import drake_impact, drake_settings
+    from walker_mj.compare import drake_impact as di
+    from walker_mj.gait.robot_gait import as_robot_gait
 
-    for c in drake_settings(gait).values():
-        r = drake_impact(gait, c)
+    g = as_robot_gait(gait)
+    for c in di.contacts(g).values():
+        r = di.drake_impact(g, c)
         assert np.all(np.sign(r["impulse"]) == np.sign(r["impulse_ideal"]))
         assert r["impulse_error"] < 0.2 and r["velocity_error"] < 0.15
 

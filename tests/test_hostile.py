@@ -751,39 +751,20 @@ def test_impact_transient_of_absurd_fixed_point_is_not_a_runtime_error(tmp_path)
     """The impact transient of a fixed point scaled by 1e6 or 0 ends with a WalkerError or a result."""
     p = py(
         """
-        import dataclasses
-        from walker_mj.compare.impact import gait_impact
+        from walker_mj.compare.robot_impact import transient
         from walker_mj.exceptions import WalkerError
         from walker_mj.gait.gaitfile import default_gait
-        g = default_gait()
+        from walker_mj.gait.robot_gait import as_robot_gait
+        g = as_robot_gait(default_gait())
         for k in (1e6, 0.0):
             try:
-                gait_impact(dataclasses.replace(g, q_minus=g.q_minus * k, dq_minus=g.dq_minus * k))
+                transient(g, None, g.q_minus * k, g.dq_minus * k)
             except WalkerError:
                 pass
         print("ok")
     """,
         tmp_path,
         timeout=30,
-    )
-    assert p.returncode == 0 and p.stdout.strip() == "ok", p.stderr[-500:]
-
-
-def test_closed_loop_comparison_of_seed_gait_does_not_crash(tmp_path):
-    """compare_closed_loop on the seed gait (which falls) ends without numpy AxisError."""
-    p = py(
-        """
-        from walker_mj.compare.closed_loop import compare_closed_loop
-        from walker_mj.exceptions import WalkerError
-        from walker_mj.gait.gaitfile import seed_gait
-        try:
-            compare_closed_loop(seed_gait(), n_steps=3, poincare=False, grf=False)
-        except WalkerError:
-            pass
-        print("ok")
-    """,
-        tmp_path,
-        timeout=LIMIT,
     )
     assert p.returncode == 0 and p.stdout.strip() == "ok", p.stderr[-500:]
 

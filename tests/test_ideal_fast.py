@@ -8,7 +8,6 @@ import pytest
 from walker_mj.control.base import Controller
 from walker_mj.control.hzd import HZDController
 from walker_mj.gait.gaitfile import default_gait, seed_gait
-from walker_mj.gait.poincare import FullOrderMap, state_to_z
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.params import WalkerParams
 from walker_mj.sim.ideal import scalar_law, simulate_ideal
@@ -92,20 +91,6 @@ def test_same_sampled_trajectory_as_the_reference(both_runs):
     np.testing.assert_allclose(fast.traj["t"], ref.traj["t"], atol=1e-9)
     np.testing.assert_allclose(fast.traj["q"], ref.traj["q"], atol=1e-8)
     np.testing.assert_allclose(fast.traj["dq"], ref.traj["dq"], atol=1e-7)
-
-
-@pytest.mark.parametrize("method", FAST)
-def test_fixed_point_agrees_with_the_reference_map(method):
-    """The fast map's fixed point is the reference map's to 1e-9 (one reference Newton step moves it < 1e-9)."""
-    g = default_gait()
-    model = ThreeLinkModel(g.params)
-    fast = FullOrderMap(model, HZDController(model, g.vc), method=method)
-    pr = fast.fixed_point(state_to_z(g.q_minus, g.dq_minus), tol=1e-12)
-    ref = FullOrderMap(model, HZDController(model, g.vc), method="solve_ivp")
-    F = ref(pr.z) - pr.z
-    z_ref = pr.z - np.linalg.solve(pr.jacobian - np.eye(5), F)
-    assert np.max(np.abs(z_ref - pr.z)) < 1e-9
-    assert pr.spectral_radius < 1.0
 
 
 class _Counting(Controller):

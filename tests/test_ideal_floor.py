@@ -7,10 +7,8 @@ import numpy as np
 import pytest
 
 from walker_mj.control.hzd import HZDController
-from walker_mj.exceptions import SimulationError
 from walker_mj.gait.gaitfile import Gait, default_gait, seed_gait
 from walker_mj.gait.library import nearest_gait
-from walker_mj.gait.poincare import FullOrderMap, state_to_z
 from walker_mj.model.scalar_form import ARMS_AT_FLOOR, ARMS_CLEAR, ARMS_UNDER_FLOOR, arming_verdict
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.sim.ideal import simulate_ideal
@@ -164,18 +162,6 @@ def test_the_arming_verdict_separates_clear_touchdown_and_ground_strike():
     assert arming_verdict(0.0, -0.3, tol) == ARMS_AT_FLOOR
     assert arming_verdict(-2 * tol, 0.3, tol) == ARMS_UNDER_FLOOR
     assert arming_verdict(-0.02, -0.3, tol) == ARMS_UNDER_FLOOR
-
-
-def test_the_full_order_map_refuses_a_step_through_the_floor():
-    """P(z) of a gait whose foot arms under the floor raises, naming the depth, one step at a time and in a batch."""
-    g = sunk_gait(0.0, 1.0)
-    model = ThreeLinkModel(g.params)
-    fmap = FullOrderMap(model, HZDController(model, g.vc))
-    z = state_to_z(np.asarray(g.q_minus), np.asarray(g.dq_minus))
-    with pytest.raises(SimulationError, match=r"scuffed: .*mm below the floor when its guard armed"):
-        fmap.step(z)
-    with pytest.raises(SimulationError, match=r"mm below the floor when its guard armed"):
-        fmap.batch(np.vstack([z, z + 1e-6]))
 
 
 def test_evaluate_reports_the_ground_strike(tmp_path, capsys):

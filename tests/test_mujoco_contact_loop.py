@@ -8,8 +8,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from walker_mj.compare.impact import impact_transient
+from walker_mj.compare.robot_impact import transient
 import dataclasses
+
+from walker_mj import engines
 
 from walker_mj.control.planar import PlanarHZDController
 from walker_mj.exceptions import SimulationError
@@ -152,13 +154,17 @@ def test_soft_floor_sinking_is_not_a_scuff():
 def test_degenerate_fixed_point_is_a_simulation_error(scale):
     """An impact study from a zero or 1e6-scaled pre-impact state ends in one SimulationError, not a RuntimeError."""
     with pytest.raises(SimulationError, match="impact transient"):
-        impact_transient(GAIT.q_minus * scale, GAIT.dq_minus * scale, GAIT.params)
+        g = as_robot_gait(GAIT)
+        transient(g, MJCF, g.q_minus * scale, g.dq_minus * scale)
 
 
-def test_per_step_comparison_with_an_empty_run():
-    """per_step of a run with no steps gives empty lists (was numpy AxisError in 'compare --gait seed')."""
-    from walker_mj.compare.closed_loop import per_step, run_ideal_gait
+def test_walk_figures_of_an_empty_run():
+    """A run with no steps has no steady state and no joints over the phase (was numpy AxisError in 'compare --gait
+    seed')."""
+    from walker_mj.compare.closed_loop import last_step_rms, steady_state
     from walker_mj.sim.records import RunResult
 
-    out = per_step(run_ideal_gait(GAIT, 2), RunResult(engine="mujoco", status="scuffed"))
-    assert out["q_minus_err"] == [] and out["period"] == []
+    g = as_robot_gait(GAIT)
+    empty = RunResult(engine="mujoco", status="scuffed")
+    assert steady_state(empty) == {}
+    assert last_step_rms(engines.get("ideal").run(g, 2, gains=g.default_gains), empty) is None

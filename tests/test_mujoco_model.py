@@ -11,6 +11,9 @@ import pytest
 from walker_mj.exceptions import SimulationError
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.compare import dynamics as dyn
+from walker_mj.compare.free_dynamics import free_residuals
+from walker_mj.model.planar import PlanarModel
+from walker_mj.robot.description import three_link_description
 from walker_mj.params import WalkerParams
 from walker_mj.sim import mujoco_model as mm
 
@@ -41,17 +44,21 @@ def _random_state(rng):
 
 @pytest.mark.parametrize("params", PARAMS, ids=["default", "random1", "random2", "random3"])
 def test_mass_matrix_equals_analytic_extended_inertia(params):
-    """MuJoCo's mass matrix equals J^T De J of the analytic five-coordinate model (rel. error <= 1e-6)."""
-    err = dyn.mass_matrix_error(params, n=10, seed=1)
-    # without the rotational-inertia correction the error is ~1e-9, still within tolerance
-    assert err["max_rel_error"] < 1e-6
-    assert err["max_rel_error_with_rot_inertia"] < 1e-12
+    """J^T M J of MuJoCo's mass matrix (the description's generated MJCF) equals De of the analytic model (rel. error
+    <= 1e-6; <= 1e-12 with the MJCF's 1e-9 kg m^2 floor inertias in the model)."""
+    robot = three_link_description(params)
+    model = PlanarModel(robot)
+    states = dyn.model_states(model, 10, seed=1)
+    assert dyn.mujoco_residuals(robot, states, model)["mass_matrix"] < 1e-6
+    assert dyn.mujoco_residuals(robot, states, PlanarModel(dyn.mjcf_inertias(robot)))["mass_matrix"] < 1e-12
 
 
 @pytest.mark.parametrize("params", PARAMS, ids=["default", "random1", "random2", "random3"])
 def test_free_accelerations_equal_analytic_extended_model(params):
     """With contacts off, MuJoCo's accelerations satisfy De qe'' + He = Be u (rel. error <= 1e-6)."""
-    assert dyn.free_acceleration_error(params, n=10, seed=2)["max_rel_error"] < 1e-6
+    robot = three_link_description(params)
+    model = PlanarModel(robot)
+    assert free_residuals(robot, dyn.model_states(model, 10, seed=2), model)["free_acceleration"] < 1e-6
 
 
 def test_motor_torques_do_the_virtual_work_of_u():

@@ -202,9 +202,11 @@ def test_mujoco_walk_of_a_gait_without_period_is_judged():
 
 def test_impact_aware_effect_without_step_period():
     """compare's impact-aware figures take the computed orbit for the seed gait (no step_period) instead of KeyError."""
-    from walker_mj.compare.closed_loop import impact_aware_effect
+    from walker_mj.compare.impact_aware import impact_aware_effect
+    from walker_mj.gait.robot_gait import as_robot_gait
 
-    out = impact_aware_effect(walker_mj.load_gait("seed"), n_steps=1)
+    g = as_robot_gait(walker_mj.load_gait("seed"))
+    out = impact_aware_effect(g, g.default_gains, n_steps=1)
     assert out["ideal_period"] == pytest.approx(OrbitReference.from_gait(walker_mj.load_gait("seed")).period)
     assert out["ideal_period"] > 0 and math.isfinite(out["ideal_dq1_minus"])
 

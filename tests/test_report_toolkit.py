@@ -45,14 +45,11 @@ def test_gains_text_states_the_recorded_gains_or_their_absence():
     assert gains_text(None) == gains_text({"kp": 1.0}) == "gains not recorded in this run"
 
 
-def test_engines_and_map_reports_print_the_gains_that_ran():
-    """The engines report and the settings map's report name the gains their JSON recorded, not fixed ones."""
-    from walker_mj.compare.engines_report import orbit_section
+def test_the_map_report_prints_the_gains_that_ran():
+    """The settings map's report names the gains its JSON recorded, not fixed ones."""
     from walker_mj.study.map_report import render_markdown
     from walker_mj.study.settings_map import summarize
 
-    m = json.loads((REPORTS / "engines" / "metrics.json").read_text()) | {"gains": {"kp": 1234.0, "kd": 56.0}}
-    assert "(kp 1234, kd 56," in "".join(orbit_section(m))
     mp = summarize(json.loads((REPORTS / "settings_map" / "settings_map.json").read_text()))
     mp["gains"] = {"kp": 1234.0, "kd": 56.0}
     text = render_markdown(mp, [], REPORTS / "settings_map")

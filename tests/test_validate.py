@@ -133,17 +133,18 @@ def test_docs_figures_agree_with_the_committed_output():
 def test_a_contact_change_fails_the_impact_claims():
     """The impact tolerance is tight enough for a real engine change: the former 1 mm solimp width (dq+ about
     3.1 %) fails impact_dq_plus against the committed 0.2 mm figure."""
-    from walker_mj.compare.impact import gait_impact
+    from walker_mj.compare.robot_impact import isolated_impact
     from walker_mj.gait.gaitfile import default_gait
+    from walker_mj.gait.robot_gait import as_robot_gait
     from walker_mj.provenance import stamp
     from walker_mj.sim.mujoco_settings import preset
 
     from walker_mj.validate.measures import IMPACT_ENSEMBLE, ensemble_figures
 
-    st = preset("matched")
+    st, g = preset("matched"), as_robot_gait(default_gait())
     wide = st.replace(solimp=(st.solimp[0], st.solimp[1], 0.001, st.solimp[3], st.solimp[4]))
     leads = [k * wide.timestep / IMPACT_ENSEMBLE for k in range(IMPACT_ENSEMBLE)]
-    f = ensemble_figures({"dq": [100.0 * gait_impact(default_gait(), wide, lead=t).velocity_error for t in leads]})
+    f = ensemble_figures({"dq": [100.0 * isolated_impact(g, wide, lead=t)["dq_plus_error"] for t in leads]})
     refs = References(stamp(), outputs=list(committed()))
     spread = (f["dq_min"], f["dq_max"], IMPACT_ENSEMBLE)
     assert suite._row(BY_NAME["impact_dq_plus"], f["dq"], None, refs, spread)["result"] == "fail", f
@@ -156,25 +157,34 @@ def test_impact_claims_are_medians_of_an_ensemble_that_a_round_off_start_does_no
     range gives."""
     import numpy as np
 
-    from walker_mj.compare.impact import impact_transient
+    from walker_mj.compare.robot_impact import transient
     from walker_mj.gait.gaitfile import default_gait
+    from walker_mj.gait.robot_gait import as_robot_gait
     from walker_mj.sim.mujoco_settings import preset
     from walker_mj.validate.claims import IMPACT_TOL
     from walker_mj.validate.measures import IMPACT_ENSEMBLE, ensemble_figures
 
-    g, st = default_gait(), preset("matched")
+    g, st = as_robot_gait(default_gait()), preset("matched")
+    model = g.model()
+
+    def error(q, lead=0.0):  # the dq+ error of one impact from (q, the gait's dq-) [%]
+        dq_plus = model.impact(q, g.dq_minus)[1]
+        return (
+            100.0
+            * np.linalg.norm(transient(g, st, q, g.dq_minus, lead=lead).end["dq"] - dq_plus)
+            / np.linalg.norm(dq_plus)
+        )
+
     claim, figures = BY_NAME["impact_dq_plus"], MEASURES["impact_matched"]()
     assert claim.ensemble and figures["ensemble"] == IMPACT_ENSEMBLE
     assert figures["dq_plus_min"] < figures["dq_plus"] < figures["dq_plus_max"]
     moved = [np.array(g.q_minus, float) + [k * 1e-12, 0.0, 0.0] for k in range(1, 6)]
-    single = [100.0 * impact_transient(q, g.dq_minus, g.params, st).velocity_error for q in moved]
-    assert max(
-        abs(v - 100.0 * impact_transient(g.q_minus, g.dq_minus, g.params, st).velocity_error) for v in single
-    ) > (IMPACT_TOL)  # the case: a sample, not a fact
+    base = error(np.array(g.q_minus, float))
+    assert max(abs(error(q) - base) for q in moved) > IMPACT_TOL  # the case: a sample, not a fact
     tol = claim.tolerance(figures["dq_plus"], figures["dq_plus_max"] - figures["dq_plus_min"])
     leads = [k * st.timestep / IMPACT_ENSEMBLE for k in range(IMPACT_ENSEMBLE)]
     for q in moved[:2]:
-        dq = [100.0 * impact_transient(q, g.dq_minus, g.params, st, lead=t).velocity_error for t in leads]
+        dq = [error(q, t) for t in leads]
         assert abs(ensemble_figures({"dq": dq})["dq"] - figures["dq_plus"]) <= tol
     refs = References({"mujoco": "none", "drake": None}, outputs=[_output("none", None, {"impact_dq_plus": 1.7})])
     spread = (figures["dq_plus_min"], figures["dq_plus_max"], IMPACT_ENSEMBLE)
@@ -190,17 +200,18 @@ def test_a_contact_change_fails_the_walk_claims():
     """The closed-loop tolerance sees a contact change of a few tenths of a point: the default gait with the former
     1 mm solimp width (docs/validation.md: +0.06 % against -0.29 % at 0.2 mm) fails walk_period against the
     installed version's committed value."""
-    from walker_mj.compare.closed_loop import run_mujoco_gait
+    from walker_mj import engines
     from walker_mj.gait.gaitfile import default_gait
+    from walker_mj.gait.robot_gait import as_robot_gait
     from walker_mj.provenance import stamp
     from walker_mj.sim.mujoco_settings import preset
     from walker_mj.validate.measures import _orbit_err, _steady
 
-    g = default_gait()
+    g = as_robot_gait(default_gait())
     st = preset("matched")
     wide = st.replace(solimp=(st.solimp[0], st.solimp[1], 0.001, st.solimp[3], st.solimp[4]))
-    run = run_mujoco_gait(g, 40, wide, record_traj=False)
-    measured = _orbit_err(_steady(run), {"period": float(g.metrics["step_period"])}, "period")
+    run = engines.get("mujoco").run(g, 40, settings=wide, gains=g.default_gains)
+    measured = _orbit_err(_steady(run), {"period": g.reference().period}, "period")
     refs = References(stamp(), outputs=list(committed()))
     assert suite._row(BY_NAME["walk_period"], measured, None, refs)["result"] == "fail", measured
 

@@ -189,34 +189,3 @@ def test_seed_gait_converges_to_the_closed_form_orbit_and_digs_in():
     assert last.period == pytest.approx(zd.step_period, rel=REL)
     assert np.min(zd.foot[:, 1]) < -0.01
     assert np.all(zd.foot[zd.s > 0.5, 1] > -1e-12)
-
-
-@pytest.mark.slow
-def test_full_order_poincare_map_of_default_gait(gait, zd):
-    """Newton on the full-order closed-loop map finds the closed-form fixed point (1e-6); its dominant eigenvalue is
-    delta^2 (1e-3) and every other one is below 0.01 (the outputs converge fast under Kp=3200, Kd=320)."""
-    from walker_mj.gait.poincare import full_order_analysis
-
-    pr = full_order_analysis(gait)
-    assert pr.residual < 1e-8
-    assert pr.z[2] == pytest.approx(zd.dq1_minus, rel=1e-6)
-    assert pr.period == pytest.approx(zd.step_period, rel=1e-6)
-    mods = np.abs(pr.eigenvalues)
-    assert mods[0] == pytest.approx(zd.delta2, rel=1e-3)
-    assert np.all(mods[1:] < 0.01)
-
-
-def test_full_order_map_fixes_the_closed_form_fixed_point(gait, zd):
-    """One application of the full-order Poincare map to the closed-form fixed point returns it (1e-6)."""
-    from walker_mj.gait.poincare import FullOrderMap, state_to_z, z_to_state
-
-    model = ThreeLinkModel(gait.params)
-    fmap = FullOrderMap(model, HZDController(model, gait.vc), rtol=1e-10, atol=1e-10)
-    z = state_to_z(zd.q_minus, zd.dq_minus)
-    q, dq = z_to_state(z)
-    np.testing.assert_allclose(q, zd.q_minus, atol=1e-12)
-    np.testing.assert_allclose(dq, zd.dq_minus, atol=1e-12)
-    Pz, period, length = fmap.step(z)
-    np.testing.assert_allclose(Pz, z, rtol=1e-6, atol=1e-7)
-    assert period == pytest.approx(zd.step_period, rel=1e-6)
-    assert length == pytest.approx(zd.step_length, rel=1e-6)

@@ -4,16 +4,14 @@
   its ideal walk and its designed orbit (targets, statuses, the stance foot, the model cross-check, the settings
   slice); ``report.md``, ``metrics.json``, ``runs.json``, ``periods.png``.
 * :mod:`walker_mj.compare.dynamics` -- the analytic model against MuJoCo's, Pinocchio's and Drake's models.
-* :mod:`walker_mj.compare.free_dynamics` -- free accelerations and energy against MuJoCo's, any robot.
+* :mod:`walker_mj.compare.free_dynamics` -- free accelerations, energy and a free swing against MuJoCo's, any robot.
 * :mod:`walker_mj.compare.robot_impact` -- the isolated impact in MuJoCo against the model's impact map.
 * :mod:`walker_mj.compare.mujoco_poincare` -- MuJoCo's own Poincare map by finite differences.
 * :mod:`walker_mj.compare.ground_force` -- the stance foot's ground force, MuJoCo against the analytic model.
 * :mod:`walker_mj.compare.report_sections` -- those sections of the report and the settings slice's score.
+* :mod:`walker_mj.compare.drake_impact` -- the isolated impact in Drake against the model's impact map.
+* :mod:`walker_mj.compare.impact_aware` -- impact-aware outputs against plain ones in MuJoCo.
+* :mod:`walker_mj.compare.walk_impacts` -- a walk's impacts against the rigid map.
 * :mod:`walker_mj.compare.closed_loop` -- steady states and the joints over the phase of two walks.
 * :mod:`walker_mj.compare.compliant_attribution` -- MuJoCo's residual split by the compliant-contact theory.
-* :mod:`walker_mj.compare.impact`, :mod:`walker_mj.compare.engines`, :mod:`walker_mj.compare.engines_report` and
-  the closed-form half of :mod:`walker_mj.compare.closed_loop` (``compare_closed_loop``, ``stance_grf``,
-  ``mujoco_poincare``) -- the closed-form three-link measures that the validation claims (``validate/measures.py``)
-  and ``scripts/engines_report.py`` (``reports/engines``) still read; the one report no longer does (issue 30:
-  their generic replacements are ``robot_impact``, ``ground_force``, ``mujoco_poincare``, ``free_dynamics``).
 """

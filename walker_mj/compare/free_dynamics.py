@@ -17,11 +17,13 @@ from __future__ import annotations
 
 import mujoco
 import numpy as np
+from scipy.integrate import solve_ivp
 
 from walker_mj.model.planar import PlanarModel
 from walker_mj.robot.description import RobotDescription
 from walker_mj.robot.floating import floating_bias, floating_jacobian, floating_qpos, floating_qvel
 from walker_mj.robot.mjcf import robot_xml
+from walker_mj.walk.layout import PlanarLayout
 
 COMMAND = 20.0
 """Scale of the random motor commands of the free-acceleration check [MuJoCo ctrl units, N m at unit gear]."""
@@ -67,3 +69,53 @@ def free_residuals(robot: RobotDescription, states, model: PlanarModel | None = 
             expected = float(model.energy(q, dq)) + float(model.m_total * model.g * base[1])
             out["energy"] = max(out["energy"], _scaled_rel(d.energy[0] + d.energy[1], expected))
     return out
+
+
+INTEGRATORS = {
+    "euler": mujoco.mjtIntegrator.mjINT_EULER,
+    "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
+    "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT,
+    "rk4": mujoco.mjtIntegrator.mjINT_RK4,
+}
+"""MuJoCo's integrators by lower-case name."""
+
+
+def _extended_state(model: PlanarModel, layout: PlanarLayout, d) -> np.ndarray:
+    """MuJoCo's state as the model's extended x = (q, base, dq, base velocity), leg 0 in stance."""
+    q, _ = layout.state(d.qpos, d.qvel, 0)
+    base = np.r_[d.qpos[0], d.qpos[1] + model.robot.leg_length] - model.hip(q)
+    return np.r_[q, base, np.linalg.solve(floating_jacobian(model, q, 0), d.qvel)]
+
+
+def free_swing(robot: RobotDescription, q0, dq0, duration=0.5, timestep=1e-4, integrator="rk4") -> dict:
+    """A passive free swing (no contact, no torque) of ``robot`` thrown from (``q0``, ``dq0``), its stance end at
+    (0, 0.5) m moving at (0.3, 1.5) m/s, in MuJoCo (``integrator`` at ``timestep`` [s]) and in the model's extended
+    dynamics (DOP853, rtol 1e-12): MuJoCo's energy drift relative to its start (``energy_drift_rel``) and its largest
+    distance from the model's trajectory in the extended positions (``state_error`` [m, rad])."""
+    model = PlanarModel(robot)
+    m, d = _loaded(robot)
+    m.opt.timestep, m.opt.integrator = timestep, INTEGRATORS[integrator]
+    x0 = np.r_[q0, 0.0, 0.5, dq0, 0.3, 1.5].astype(float)
+    n = model.n
+    d.qpos[:] = floating_qpos(model, x0[:n], x0[n : n + 2], 0)
+    d.qvel[:] = floating_qvel(model, x0[:n], x0[n + 2 : 2 * n + 2], x0[2 * n + 2 :], 0)
+    layout, steps = PlanarLayout(model, 0.0), int(round(duration / timestep))
+    energy, states = [], []
+    for k in range(steps + 1):
+        if k:
+            mujoco.mj_step(m, d)
+        mujoco.mj_forward(m, d)  # the energy of the new state (mj_step reports the old one's)
+        energy.append(float(d.energy[0] + d.energy[1]))
+        states.append(_extended_state(model, layout, d))
+
+    def rhs(_t, x):
+        q, dqe = x[:n], x[n + 2 :]
+        return np.r_[dqe, np.linalg.solve(model.De(q), -model.He(q, dqe[:n]))]
+
+    t = np.arange(steps + 1) * timestep
+    ref = solve_ivp(rhs, (0.0, t[-1]), x0, method="DOP853", rtol=1e-12, atol=1e-12, t_eval=t).y.T
+    energy = np.array(energy)
+    return {
+        "energy_drift_rel": float(np.abs(energy - energy[0]).max() / abs(energy[0])),
+        "state_error": float(np.abs(np.array(states)[:, : n + 2] - ref[:, : n + 2]).max()),
+    }

@@ -12,10 +12,13 @@ import math
 
 from walker_mj import engines
 from walker_mj.compare.closed_loop import steady_state
-from walker_mj.control.hzd import DEFAULT_CORRECTION_PHASE
 
 TAIL = 10
 """Steps of the steady state (fewer when the walk is shorter: half of it)."""
+
+CORRECTION_PHASE = 0.2
+"""The phase s_c by which the compared correction vanishes (the seed's walker walks it by default: its gaits'
+``controller_defaults``)."""
 
 
 def impact_aware_effect(gait, gains, settings=None, n_steps: int = 20, torque_limit: float | None = None) -> dict:
@@ -28,9 +31,9 @@ def impact_aware_effect(gait, gains, settings=None, n_steps: int = 20, torque_li
         "ideal_period": ref.period,
         "ideal_dq1_minus": ref.dq1_minus,
         "n_steps": n_steps,
-        "correction_phase": DEFAULT_CORRECTION_PHASE,
+        "correction_phase": CORRECTION_PHASE,
     }
-    for name, phase in (("plain", None), ("impact_aware", DEFAULT_CORRECTION_PHASE)):
+    for name, phase in (("plain", None), ("impact_aware", CORRECTION_PHASE)):
         ctrl = gait.controller(gains, torque_limit=torque_limit, correction_phase=phase)
         run = engines.get("mujoco").run(gait, n_steps, settings=settings, gains=gains, controller=ctrl)
         ss = steady_state(run, min(TAIL, max(1, run.n_steps // 2)))

@@ -438,21 +438,20 @@ def model_check(subject: Subject, drake: bool = False, count: int = MODEL_STATES
     }
 
 
-def ideal_poincare(subject: Subject) -> dict:
+def ideal_poincare(gait, gains) -> dict:
     """The full-order Poincare map of the ideal hybrid model at the designed orbit's post-impact state under the
-    feedback-linearising HZD law at the report's gains (:func:`~walker_mj.sim.planar_poincare.poincare_jacobian`,
+    feedback-linearising HZD law at ``gains`` (:func:`~walker_mj.sim.planar_poincare.poincare_jacobian`,
     2 n coordinates): its eigenvalues, the largest modulus, and the zero dynamics' delta^2 it should equal (the
     transverse eigenvalues are small under feedback linearisation; Westervelt et al. 2007, ch. 6)."""
-    g = subject.gait
-    q, dq = g.post_impact_state()
-    jac = poincare_jacobian(g.hzd, np.concatenate([q, dq]), subject.gains.kp, subject.gains.kd)
+    q, dq = gait.post_impact_state()
+    jac = poincare_jacobian(gait.hzd, np.concatenate([q, dq]), gains.kp, gains.kd)
     ev = np.linalg.eigvals(jac)
     ev = ev[np.argsort(-np.abs(ev))]
     return {
         "eigenvalues": [[float(e.real), float(e.imag)] for e in ev],
         "dominant": float(np.abs(ev[0])),
-        "delta2": float(g.zero_dynamics.delta2),
-        "gains": [subject.gains.kp, subject.gains.kd],
+        "delta2": float(gait.zero_dynamics.delta2),
+        "gains": [gains.kp, gains.kd],
     }
 
 
@@ -650,7 +649,7 @@ def build_registry_report(
         "slice": report_sections.scored(sliced),
         "slice_steps": study["slice_steps"] if study else spec.slice_steps,
         "model_check": model_check(subject, drake="drake" in spec.engines),
-        "poincare": ideal_poincare(subject),
+        "poincare": ideal_poincare(subject.gait, subject.gains),
         "impact_aware": _impact_aware(subject, spec, say),
         **_mujoco_sections(subject, spec, st, say),
     }

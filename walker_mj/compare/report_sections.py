@@ -10,9 +10,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-from scipy.integrate import solve_ivp
-
 from walker_mj.compare import free_dynamics, ground_force, mujoco_poincare, robot_impact
 from walker_mj.exceptions import SimulationError
 
@@ -34,26 +31,10 @@ SCORE_SCALE = {"max_period_error": 0.01, "dq1_error": 0.02, "dq_plus_error": 0.0
 impact's dq+ target; ``dq_plus_error`` is read from the row's ``impact``); below 1 is good."""
 
 
-def passive_reference_error(gait, settings) -> float:
-    """|dq after MuJoCo's transient - dq_p| / |dq_p|, dq_p the rigid map's dq+ carried on for the transient's
-    duration T by the passive single-support dynamics on the new stance foot (no torque): what gravity does during
-    a finite impact, which the rigid map leaves out."""
-    model = gait.model()
-    qm, dqm = np.asarray(gait.q_minus, float), np.asarray(gait.dq_minus, float)
-    q_plus, dq_plus, _ = model.impact(qm, dqm)
-    tr = robot_impact.transient(gait, settings, qm, dqm)
-    n, T = q_plus.size, tr.end["t"] - tr.td.t_first
-    rhs = lambda _t, x: np.r_[x[n:], model.accel(x[:n], x[n:])]  # noqa: E731
-    dq_p = solve_ivp(rhs, (0.0, T), np.r_[q_plus, dq_plus], rtol=1e-10, atol=1e-12).y[n:, -1]
-    return float(np.linalg.norm(tr.end["dq"] - dq_p) / np.linalg.norm(dq_p))
-
-
 def isolated_impact(gait, settings) -> dict:
-    """:func:`~walker_mj.compare.robot_impact.isolated_impact` at ``settings`` with
-    :func:`passive_reference_error` (``dq_plus_error_passive_ref``), or the error that stopped it."""
+    """:func:`~walker_mj.compare.robot_impact.isolated_impact` at ``settings``, or the error that stopped it."""
     try:
-        imp = robot_impact.isolated_impact(gait, settings)
-        return imp | {"dq_plus_error_passive_ref": passive_reference_error(gait, settings)}
+        return robot_impact.isolated_impact(gait, settings)
     except SimulationError as exc:
         return {"error": str(exc)}
 

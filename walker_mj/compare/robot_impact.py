@@ -20,6 +20,8 @@ import math
 import mujoco
 import numpy as np
 
+from scipy.integrate import solve_ivp
+
 from walker_mj.exceptions import SimulationError
 from walker_mj.sim.contact import Feet, Rewinder, Touchdown, step_releasing
 from walker_mj.sim.mujoco_robot import RobotWalker
@@ -96,24 +98,44 @@ class _Transient:
             self.bounce = max(self.bounce, feet.bottom(1))
 
 
-def transient(gait, settings, q_minus, dq_minus, window: float = WINDOW) -> _Transient:
+def transient(
+    gait, settings, q_minus, dq_minus, window: float = WINDOW, lead: float = 0.0, contact_only: bool = False
+) -> _Transient:
     """The stepped transient of the touchdown from the pre-impact state (``q_minus``, ``dq_minus``) of ``gait``'s
-    robot at ``settings`` (its ``end``: the state after the impact, in the new stance leg's coordinates)."""
+    robot at ``settings`` (its ``end``: the state after the impact, in the new stance leg's coordinates).  ``lead``
+    [s]: start that long before the touchdown, the state moved back along the passive single-support motion (a
+    second-order Taylor step), so that the first contact falls at another phase of MuJoCo's time step.
+    ``contact_only``: the contact law alone, without gravity and without the old stance foot's contact."""
     model = gait.model()
+    q, dq = np.asarray(q_minus, float), np.asarray(dq_minus, float)
+    if lead > 0.0:
+        ddq = model.accel(q, dq)
+        q, dq = q - dq * lead + 0.5 * ddq * lead**2, dq - ddq * lead
     w = RobotWalker(gait.plant, settings)
-    w.set_foot_collision(0, True)
+    if contact_only:
+        w.model.opt.gravity[:] = 0.0
+    w.set_foot_collision(0, not contact_only)
     w.set_foot_collision(1, True)
     w.data.ctrl[:] = 0.0
-    w.set_resting_state(q_minus, dq_minus)
+    w.set_resting_state(q, dq)
     tr = _Transient(w, float(model.m_total), float(model.g), window)
     tr.run()
     return tr
 
 
-def isolated_impact(gait, settings, window: float = WINDOW) -> dict:
+def passive(model, q, dq, duration: float) -> np.ndarray:
+    """The rates after ``duration`` [s] of zero-torque single support from (q, dq): what gravity does during a finite
+    impact, which the rigid map leaves out."""
+    n = q.size
+    rhs = lambda _t, x: np.r_[x[n:], model.accel(x[:n], x[n:])]  # noqa: E731
+    return solve_ivp(rhs, (0.0, duration), np.r_[q, dq], rtol=1e-10, atol=1e-12).y[n:, -1]
+
+
+def isolated_impact(gait, settings, window: float = WINDOW, lead: float = 0.0, contact_only: bool = False) -> dict:
     """The isolated impact of ``gait`` (a :class:`~walker_mj.gait.robot_gait.RobotGait`) in MuJoCo at ``settings``
-    (:class:`~walker_mj.sim.mujoco_settings.MujocoSettings`), against its model's impact map; the figures named in
-    the module docstring, JSON-ready.
+    (:class:`~walker_mj.sim.mujoco_settings.MujocoSettings`; ``lead``, ``contact_only``: :func:`transient`'s), against
+    its model's impact map; the figures named in the module docstring, JSON-ready, with ``dq_plus_error_passive_ref``
+    against the map's dq+ carried on passively for the transient's duration (:func:`passive`).
 
     Raises:
         SimulationError: the foot never reaches the floor, MuJoCo diverges or the impact does not end in ``window``.
@@ -124,17 +146,19 @@ def isolated_impact(gait, settings, window: float = WINDOW) -> dict:
     L_ideal = float(model.angular_momentum(q_plus, dq_plus)) / float(
         model.angular_momentum(qm, dqm, about=model.swing_foot(qm))
     )
-    tr = transient(gait, settings, qm, dqm, window)
+    tr = transient(gait, settings, qm, dqm, window, lead, contact_only)
     e, td = tr.end, tr.td
     dq, T = e["dq"], e["t"] - td.t_first
-    F2 = np.asarray(F2, float)
+    F2, dq_p = np.asarray(F2, float), passive(model, q_plus, dq_plus, T)
     return {
         "dq_plus_error": float(np.linalg.norm(dq - dq_plus) / np.linalg.norm(dq_plus)),
+        "dq_plus_error_passive_ref": float(np.linalg.norm(dq - dq_p) / np.linalg.norm(dq_p)),
         "dq1_plus_rel_error": float((dq[0] - dq_plus[0]) / abs(dq_plus[0])),
         "duration": float(T),
         "restitution": float(tr.release_v / max(abs(tr.v_approach), 1e-12)),
         "bounce_height": float(tr.bounce),
         "peak_penetration": float(td.peak_penetration),
+        "bounces": int(td.bounces),
         "impulse_error": float(np.linalg.norm(e["impulse"] - F2) / np.linalg.norm(F2)),
         "L_minus": tr.L_minus,
         "ratio_ideal": L_ideal,

@@ -1,7 +1,6 @@
 """The report writers' toolkit: percentages, JSON-ready numbers and Markdown tables, written once.
 
-Used by the engines report (:mod:`walker_mj.compare.engines_report`), the settings map's report (:mod:`walker_mj.study.map_report`)
-and the scripts that write reports.
+Used by the settings map's report (:mod:`walker_mj.study.map_report`) and the scripts that write reports.
 """
 
 from __future__ import annotations

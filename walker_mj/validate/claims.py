@@ -39,7 +39,7 @@ IMPACT_TOL = 0.05
 """Points of per cent an isolated impact's dq+ or impulse error may move: the impact runs from a fixed
 state with zero torque, so it is deterministic for a given engine build; 0.05 points is 3 % of the matched
 figure and 25x below the 1.2-point spread that moving the first contact within one timestep gives
-(``compare.impact.phase_sensitivity``), which any change of the contact's timing or impedance shows."""
+(the impact ensemble's starts, ``validate.measures.IMPACT_ENSEMBLE``), which any change of the contact's timing or impedance shows."""
 
 ENSEMBLE_TOL = 0.12
 """Fraction of an ensemble's range (max - min) that its median may move: over eight ensembles of 16 impacts whose

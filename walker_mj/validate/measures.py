@@ -9,17 +9,26 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import importlib.util
 import math
 from pathlib import Path
 
 import numpy as np
+
 from walker_mj import engines
 from walker_mj.api import load_gait, simulate
+from walker_mj.compare import drake_impact as DI
+from walker_mj.compare import dynamics as D
+from walker_mj.compare import free_dynamics, ground_force, impact_aware, mujoco_poincare, robot_impact
+from walker_mj.compare.closed_loop import phase_rms, steady_state
+from walker_mj.compare.registry_report import ideal_poincare
 from walker_mj.engines import build_controller
 from walker_mj.gait.gaitfile import Gait, default_gait
 from walker_mj.gait.robot_gait import as_robot_gait, robot_gait
+from walker_mj.model.planar import PlanarModel
 from walker_mj.robot import load_robot
 from walker_mj.robot.description import Foot
+from walker_mj.sim.mujoco_settings import preset
 from walker_mj.validate.claims import CLF_BOX
 from walker_mj.validate.compliant_measures import COMPLIANT_MEASURES
 
@@ -28,6 +37,12 @@ ARC_GAITS = Path(__file__).resolve().parents[2] / "reports" / "arc_feet" / "gait
 
 MATCHED_LIBRARY = ("speed-0.40", "speed-0.50", "speed-0.60", "speed-0.70", "speed-0.80", "speed-0.90", "speed-1.00")
 """The library gaits of the friction grid (the default gait is ``speed-0.60``)."""
+
+MODEL_STATES = 20
+"""Random states (seeded) of the model checks, each with both legs as stance."""
+
+SWING_START = ((0.2, -0.4, math.pi + 0.1), (-1.5, 2.0, 1.0))
+"""(q, dq) the free swing is thrown from (the stance end at (0, 0.5) m, moving at (0.3, 1.5) m/s)."""
 
 
 class Skip(Exception):
@@ -39,33 +54,36 @@ def _pct(x: float) -> float:
 
 
 def _default():
-    return default_gait()
+    """The default gait on the generic stack (the description ``three_link.json``)."""
+    return as_robot_gait(default_gait())
 
 
 def dynamics() -> dict:
-    """MuJoCo's mass matrix, free accelerations and energy against the analytic extended model."""
-    from walker_mj.compare import dynamics as D
-
-    p = _default().params
-    mm, acc, en = D.mass_matrix_error(p), D.free_acceleration_error(p), D.energy_error(p)
-    rk4 = D.free_swing(p, integrator="rk4", timestep=1e-4).metrics()
-    imp = D.free_swing(p, integrator="implicitfast", timestep=2e-4).metrics()
+    """The seed's walker's analytic model against MuJoCo's (its generated MJCF): mass matrix, free accelerations,
+    energy, a free swing."""
+    robot = _default().plant
+    model = PlanarModel(robot)
+    states = D.model_states(model, MODEL_STATES)
+    floors = PlanarModel(D.mjcf_inertias(robot))  # the model with the MJCF's floor inertias
+    free = free_dynamics.free_residuals(robot, states, model)
+    rk4 = free_dynamics.free_swing(robot, *SWING_START, timestep=1e-4, integrator="rk4")
+    imp = free_dynamics.free_swing(robot, *SWING_START, timestep=2e-4, integrator="implicitfast")
     return {
-        "mass_matrix": mm["max_rel_error"],
-        "mass_matrix_rot": mm["max_rel_error_with_rot_inertia"],
-        "free_acceleration": acc["max_rel_error"],
-        "energy_pinned": en["max_rel_error"],
-        "rk4_energy_drift": rk4["mujoco_energy_drift_rel"],
+        "mass_matrix": D.mujoco_residuals(robot, states, model)["mass_matrix"],
+        "mass_matrix_rot": D.mujoco_residuals(robot, states, floors)["mass_matrix"],
+        "free_acceleration": free["free_acceleration"],
+        "energy_pinned": free["energy"],
+        "rk4_energy_drift": rk4["energy_drift_rel"],
         "rk4_state": rk4["state_error"],
-        "implicitfast_energy_drift": imp["mujoco_energy_drift_rel"],
+        "implicitfast_energy_drift": imp["energy_drift_rel"],
     }
 
 
 IMPACT_ENSEMBLE = 16
 """Starts of an isolated impact's ensemble: the first contact falls at 16 phases of one timestep (the run starts
-``lead = k dt / 16`` earlier, k = 0 .. 15, as :func:`walker_mj.compare.impact.phase_sensitivity` samples it).  An
-impact's errors are irregular in its start: moving the stance angle by 1e-12 rad moves the matched dq+ error
-from 1.659 to 1.751 % (MuJoCo 4.2.0), and the phase of the first contact spreads it over 1.18 - 2.17 %."""
+``lead = k dt / 16`` earlier, k = 0 .. 15: :func:`walker_mj.compare.robot_impact.transient`).  An impact's errors
+are irregular in its start: moving the stance angle by 1e-12 rad moves the matched dq+ error from 1.659 to 1.751 %
+(MuJoCo 4.2.0), and the phase of the first contact spreads it over 1.18 - 2.17 %."""
 
 
 def ensemble_figures(samples: dict[str, list[float]]) -> dict:
@@ -78,22 +96,18 @@ def ensemble_figures(samples: dict[str, list[float]]) -> dict:
     return out | {"ensemble": float(len(next(iter(samples.values()))))}
 
 
-def _impact(preset: str) -> dict:
-    from walker_mj.compare.impact import gait_impact
-    from walker_mj.sim.mujoco_settings import preset as get_preset
-
-    st = get_preset(preset)
-    runs = [gait_impact(_default(), st, lead=k * st.timestep / IMPACT_ENSEMBLE) for k in range(IMPACT_ENSEMBLE)]
-    return ensemble_figures(
-        {
-            "dq_plus": [_pct(r.velocity_error) for r in runs],
-            "dq_plus_passive": [_pct(r.velocity_error_passive_ref) for r in runs],
-            "impulse": [_pct(r.impulse_error) for r in runs],
-            "duration": [1e3 * r.duration for r in runs],
-            "penetration": [1e3 * r.peak_penetration for r in runs],
-            "bounces": [float(r.bounces) for r in runs],
-        }
-    )
+def _impact(name: str) -> dict:
+    st, g = preset(name), _default()
+    runs = [robot_impact.isolated_impact(g, st, lead=k * st.timestep / IMPACT_ENSEMBLE) for k in range(IMPACT_ENSEMBLE)]
+    figures = {
+        "dq_plus": ("dq_plus_error", 100.0),
+        "dq_plus_passive": ("dq_plus_error_passive_ref", 100.0),
+        "impulse": ("impulse_error", 100.0),
+        "duration": ("duration", 1e3),
+        "penetration": ("peak_penetration", 1e3),
+        "bounces": ("bounces", 1.0),
+    }
+    return ensemble_figures({k: [scale * r[key] for r in runs] for k, (key, scale) in figures.items()})
 
 
 def impact_matched() -> dict:
@@ -109,28 +123,26 @@ def impact_mujoco_default() -> dict:
 def walk_matched() -> dict:
     """Default gait, 40 steps in the ideal engine and in MuJoCo (matched), steady state of the last 10,
     Poincare eigenvalues (ideal full order, MuJoCo finite differences) and the stance ground force."""
-    from walker_mj.compare.closed_loop import compare_closed_loop
-
-    m = compare_closed_loop(_default(), 40).metrics
-    ss = m["steady_state"]
+    g = _default()
+    ideal, mj = (engines.get(e).run(g, 40, gains=g.default_gains) for e in ("ideal", "mujoco"))
+    si, sm = steady_state(ideal, 10), steady_state(mj, 10)
+    rel = lambda k: _pct((sm[k] - si[k]) / abs(si[k])) if si and sm else math.nan  # noqa: E731
     return {
-        "status_ok": float(m["status"]["mujoco"] == "ok" and m["status"]["ideal"] == "ok"),
-        "period": _pct(ss["period_rel_error"]),
-        "step_length": _pct(ss["step_length_rel_error"]),
-        "dq1_minus": _pct(ss["dq1_minus_rel_error"]),
-        "q_rms": ss["q_rms"],
-        "eig_ideal": m["poincare"]["ideal"]["abs"][0],
-        "eig_mujoco": m["poincare"]["mujoco"]["abs"][0],
-        "grf": _pct(m["grf"]["rel_rms_settled"]),
-        "peak_torque_mujoco": m["torque"]["peak_mujoco"],
+        "status_ok": float(mj.status == "ok" and ideal.status == "ok"),
+        "period": rel("period"),
+        "step_length": rel("step_length"),
+        "dq1_minus": rel("dq1_minus"),
+        "q_rms": float(np.mean(phase_rms(ideal, mj)["q_rms"][-10:])),
+        "eig_ideal": ideal_poincare(g, g.default_gains)["dominant"],
+        "eig_mujoco": mujoco_poincare.mujoco_poincare(g, g.default_gains)["dominant"],
+        "grf": _pct(ground_force.stance_force(g, g.default_gains)["rel_rms_settled"]),
+        "peak_torque_mujoco": sm.get("peak_torque", math.nan),
     }
 
 
-def _impact_aware(preset: str) -> dict:
-    from walker_mj.compare.closed_loop import impact_aware_effect
-    from walker_mj.sim.mujoco_settings import preset as get_preset
-
-    r = impact_aware_effect(_default(), get_preset(preset), 20)
+def _impact_aware(name: str) -> dict:
+    g = _default()
+    r = impact_aware.impact_aware_effect(g, g.default_gains, preset(name), 20)
     return {"aware": r["impact_aware"]["peak_motor_torque"], "plain": r["plain"]["peak_motor_torque"]}
 
 
@@ -147,7 +159,7 @@ def impact_aware_mujoco_default() -> dict:
 def design_default() -> dict:
     """The default gait's designed orbit on the generic stack, recomputed (the zero dynamics of ``three_link.json`` on
     the 401-point phase grid; no engine: numpy and scipy)."""
-    g = as_robot_gait(_default())
+    g = _default()
     return {"period": g.metrics["step_period"], "delta2": g.metrics["delta2"], "dq1_minus": float(g.dq_minus[0])}
 
 
@@ -205,7 +217,7 @@ def arc_sweep_20mm() -> dict:
     """The default gait (point-foot design) on a 20 mm sphere, 40 MuJoCo steps, against the point-foot designed orbit
     and the full-order ideal engine on the 20 mm arc-foot model under the same point-foot controller
     (:data:`ARC_FULL_STEPS`)."""
-    g, rho = as_robot_gait(_default()), 0.02
+    g, rho = _default(), 0.02
     arc = g.on_robot(dataclasses.replace(g.plant, foot=Foot("arc", rho)))
     ctrl = build_controller(g, g.default_gains, "fl", None)
     full = engines.get("ideal").run(
@@ -241,8 +253,6 @@ def library_mujoco_default() -> dict:
 
 
 def _need_drake() -> None:
-    import importlib.util
-
     if importlib.util.find_spec("pydrake") is None:
         raise Skip("Drake is not installed (pip install -e '.[drake]')")
 
@@ -251,19 +261,17 @@ def drake_impact() -> dict:
     """Drake's isolated impact of the default gait: mapped contact at 0.2 and 0.02 ms, Drake's defaults;
     Drake's mass matrix."""
     _need_drake()
-
-    from walker_mj.compare import engines as E
-
     g = _default()
-    c = E.drake_settings(g)
-    mapped, defaults = E.drake_impact(g, c["mapped"]), E.drake_impact(g, c["defaults"])
-    fine = E.drake_impact(g, dataclasses.replace(c["mapped"], time_step=2e-5, label="mapped, dt=2e-05"))
+    c = DI.contacts(g)
+    mapped, defaults = DI.drake_impact(g, c["mapped"]), DI.drake_impact(g, c["defaults"])
+    fine = DI.drake_impact(g, DI.refined(c["mapped"], 2e-5))
+    model = PlanarModel(g.plant)
     return {
         "mapped": _pct(mapped["velocity_error"]),
         "mapped_fine": _pct(fine["velocity_error"]),
         "mapped_fine_passive": _pct(fine["velocity_error_passive_ref"]),
         "defaults": _pct(defaults["velocity_error"]),
-        "mass_matrix": E.drake_mass_matrix_error(g.params)["max_rel_error"],
+        "mass_matrix": D.drake_residuals(g.plant, D.model_states(model, MODEL_STATES), model)["mass_matrix"],
     }
 
 
@@ -271,14 +279,15 @@ def drake_walks() -> dict:
     """Default, 0.4 and 1.0 m/s gaits, 30 steps in the ideal engine and Drake (mapped, defaults):
     steady period error of the last 10 steps, and which runs are on the designed orbit."""
     _need_drake()
-    from walker_mj.compare.engines import orbit_row
-
     out = {}
     for name in ("default", "speed-0.40", "speed-1.00"):
-        row = orbit_row(load_gait(name), 30, engines=("drake",))
-        for label in ("drake_mapped", "drake_defaults"):
-            out[f"{label}_{name}"] = _pct(row[label]["rel"]["period"])
-            out[f"{label}_{name}_ok"] = float(row[label]["status"] == "ok")
+        g = as_robot_gait(load_gait(name))
+        ideal = steady_state(engines.get("ideal").run(g, 30, gains=g.default_gains), 10)
+        for label, engine in (("drake_mapped", "drake"), ("drake_defaults", "drake_defaults")):
+            run = engines.get(engine).run(g, 30, gains=g.default_gains)
+            st = steady_state(run, 10)
+            out[f"{label}_{name}"] = _pct(st["period"] / ideal["period"] - 1.0) if st and ideal else math.nan
+            out[f"{label}_{name}_ok"] = float(run.status == "ok")
     return out
 
 
