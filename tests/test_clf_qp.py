@@ -307,14 +307,12 @@ def test_cli_simulate_and_sweep_take_the_controller(tmp_path, capsys):
 
 
 def test_compare_closed_loop_walks_take_the_controller(gait):
-    """compare's closed-loop walks run the named controller: the ideal walk under clf-qp at 1.5x the design peak has
-    FL's step periods (1e-6 relative) and the MuJoCo walk's motor torques stay within the limit."""
-    from walker_mj.compare import closed_loop as cl
-
-    run = cl.run_ideal_gait(gait, 2, torque_limit=LIMIT, controller="clf-qp")
-    ref = cl.run_ideal_gait(gait, 2, torque_limit=LIMIT)
+    """compare's walks (the registry's) run the named controller: the ideal walk under clf-qp at 1.5x the design peak
+    has FL's step periods (1e-6 relative) and the MuJoCo walk's motor torques stay within the limit."""
+    run = walker_mj.simulate(gait, "ideal", 2, torque_limit=LIMIT, controller="clf-qp")
+    ref = walker_mj.simulate(gait, "ideal", 2, torque_limit=LIMIT)
     assert np.allclose(run.column("period"), ref.column("period"), rtol=1e-6)
-    mj = cl.run_mujoco_gait(gait, 2, torque_limit=LIMIT, controller="clf-qp")
+    mj = walker_mj.simulate(gait, "mujoco", 2, torque_limit=LIMIT, controller="clf-qp")
     assert mj.status == "ok" and np.abs(to_motor(mj.traj["u"])).max() <= LIMIT * (1 + 1e-9)
 
 

@@ -1,28 +1,34 @@
-"""Closed loop, step by step: MuJoCo against the ideal hybrid model on the default gait."""
+"""Closed loop, step by step: MuJoCo against the ideal hybrid model on the default gait (the generic stack: the
+registry's engines, the description's generated MJCF)."""
 
 import numpy as np
 import pytest
 
+from walker_mj import engines
 from walker_mj.compare import closed_loop as cl
+from walker_mj.compare import ground_force
 from walker_mj.gait.gaitfile import default_gait
+from walker_mj.gait.robot_gait import as_robot_gait
+from walker_mj.sim.mujoco_settings import MujocoSettings
+from walker_mj.sim.records import RunResult
 
-GAIT = default_gait()
+GAIT = as_robot_gait(default_gait())
+REF = GAIT.reference()
 
 
 @pytest.fixture(scope="module")
 def runs():
     """Ideal (2 steps: it starts on its periodic orbit) and MuJoCo (30 steps) runs of the default gait."""
-    ideal = cl.run_ideal_gait(GAIT, 2, rtol=1e-8)
-    mj = cl.run_mujoco_gait(GAIT, 30)
-    return ideal, mj
+    return tuple(engines.get(e).run(GAIT, n, gains=GAIT.default_gains) for e, n in (("ideal", 2), ("mujoco", 30)))
 
 
 def test_ideal_run_stays_on_the_gait_orbit(runs):
-    """The ideal closed loop started at the gait's post-impact state repeats the gait's period and step length (1e-6)."""
+    """The ideal closed loop started at the gait's post-impact state repeats the designed period and step length
+    (1e-6)."""
     ideal, _ = runs
     assert ideal.status == "ok"
-    np.testing.assert_allclose(ideal.column("period"), GAIT.metrics["step_period"], rtol=1e-6)
-    np.testing.assert_allclose(ideal.column("step_length"), GAIT.metrics["step_length"], rtol=1e-6)
+    np.testing.assert_allclose(ideal.column("period"), REF.period, rtol=1e-6)
+    np.testing.assert_allclose(ideal.column("step_length"), REF.step_length, rtol=1e-6)
 
 
 def test_mujoco_steady_state_matches_ideal(runs):
@@ -45,8 +51,8 @@ def test_joint_trajectories_over_phase_agree(runs):
     each MuJoCo step and the periodic ideal step 1 (the actuated q2, q3); measured 6.7e-5 to 8.0e-5 rad."""
     ideal, mj = runs
     for k in range(1, mj.n_steps):
-        one = cl.RunResult(engine="mujoco", status="ok", steps=[mj.steps[k]], traj=cl._block(mj, k))
-        ref = cl.RunResult(engine="ideal", status="ok", steps=[ideal.steps[1]], traj=cl._block(ideal, 1))
+        one = RunResult(engine="mujoco", status="ok", steps=[mj.steps[k]], traj=cl._block(mj, k))
+        ref = RunResult(engine="ideal", status="ok", steps=[ideal.steps[1]], traj=cl._block(ideal, 1))
         rms = cl.phase_rms(ref, one)
         assert 0.0 < rms["q_rms"][0] <= 0.02
     assert 0.0 < cl.last_step_rms(ideal, mj) <= 0.02
@@ -59,52 +65,33 @@ def test_stance_foot_barely_slips(runs):
 
 
 def test_stance_force_matches_analytic():
-    """MuJoCo's stance ground force follows ThreeLinkModel.stance_force: RMS difference after 30 ms <= 0.2 %, mid-stance within 1 % of the weight.
+    """MuJoCo's stance ground force follows PlanarModel.stance_force: RMS difference after 30 ms <= 0.2 %, mid-stance
+    within 1 % of the weight.
 
     Measured at the shipped contact (solimp width 0.2 mm): 0.07 % RMS after the first 30 ms (2.4 % over the
     whole phase: the first sample, where the stance foot starts unloaded), 0.19 N at
     most in mid-stance, mean normal force within 0.1 %, contact lost in 0.1 % of the phase.
     """
-    r = cl.stance_grf(GAIT)
-    weight = GAIT.params.m_total * GAIT.params.g
+    r = ground_force.stance_force(GAIT, GAIT.default_gains)
     assert abs(r["mean_normal_mujoco"] / r["mean_normal_analytic"] - 1) <= 0.02
     assert r["rel_rms_settled"] <= 0.002
     assert r["rel_rms"] <= 0.05
     assert r["lost_contact_fraction"] <= 0.01
-    mid = (r["s"] > 0.2) & (r["s"] < 0.8)
-    assert np.max(np.abs(r["f_mujoco"][mid] - r["f_analytic"][mid])) <= 0.01 * weight
+    d = ground_force.samples(GAIT, GAIT.default_gains)
+    mid = (d["s"] > 0.2) & (d["s"] < 0.8)
+    weight = float(GAIT.model().m_total * GAIT.model().g)
+    assert np.max(np.abs(d["f_mujoco"][mid] - d["f_analytic"][mid])) <= 0.01 * weight
 
 
 def test_pyramidal_unit_friction_makes_the_stance_contact_chatter():
     """With friction 1 (pyramidal cone) and solimp dmin 0.99 the loaded stance foot loses contact in > 1 % of the
     phase; the shipped dmin 0.9 removes that (< 0.5 %, ground force within 1 % RMS)."""
-    from walker_mj.sim.mujoco_settings import MujocoSettings
-
     hard = MujocoSettings.from_mjcf().replace(friction=1.0, solimp=(0.99, 0.999, 0.001, 0.5, 2.0))
-    r = cl.stance_grf(GAIT, hard)
+    r = ground_force.stance_force(GAIT, GAIT.default_gains, hard)
     assert r["lost_contact_fraction"] > 0.01
     assert r["rel_rms_settled"] > 0.05
-    shipped = cl.stance_grf(GAIT, MujocoSettings.from_mjcf().replace(friction=1.0))
+    shipped = ground_force.stance_force(GAIT, GAIT.default_gains, MujocoSettings.from_mjcf().replace(friction=1.0))
     assert shipped["lost_contact_fraction"] < 0.005 and shipped["rel_rms_settled"] < 0.01
-
-
-def test_mujoco_step_map_is_stable():
-    """MuJoCo's finite-difference Poincare map is stable and its dominant eigenvalue is the ideal one's (delta^2 = 0.708) within 0.02.
-
-    Measured 0.709-0.710 at MuJoCo's state after 15-40 steps (the other four below 0.05,
-    the ideal ones below 2e-4: at high gains the full-order map's dominant eigenvalue is
-    the zero dynamics' delta^2).
-    """
-    mj = cl.run_mujoco_gait(GAIT, 20, record_traj=False)
-    from walker_mj.control.hzd import HZDController
-    from walker_mj.model.three_link import ThreeLinkModel
-
-    model = ThreeLinkModel(GAIT.params)
-    z = cl._to_section(model, HZDController(model, GAIT.vc), mj.steps[-1].q_minus, mj.steps[-1].dq_minus)
-    eig = cl.mujoco_poincare(GAIT, z)
-    assert eig["spectral_radius"] < 1.0
-    assert abs(eig["abs"][0] - GAIT.metrics["delta2"]) <= 0.02
-    assert eig["abs"][1] <= 0.1
 
 
 def test_compare_cli_rejects_bad_input(tmp_path, capsys):

@@ -8,7 +8,7 @@ import dataclasses
 import pytest
 
 import walker_mj
-from walker_mj.compare import closed_loop as cl
+from walker_mj.compare import registry_report as R
 from walker_mj.gait.gaitfile import default_gait
 from walker_mj.robust.sweeps import walk_mujoco
 from walker_mj.sim.mujoco_settings import preset
@@ -31,12 +31,14 @@ def limited():
 
 
 def test_every_mujoco_door_walks_the_front_doors_records(limited):
-    """simulate_mujoco, run_mujoco_gait, a sweep case and a study point give simulate's step records exactly."""
+    """simulate_mujoco, compare's walk, a sweep case and a study point give simulate's step records exactly."""
     st, ref = limited
     assert ref.n_steps == N  # a walk of every step: the records compared are whole steps
     doors = {
         "simulate_mujoco": simulate_mujoco(GAIT, N, timestep=1e-3, torque_limit=40.0),
-        "run_mujoco_gait": cl.run_mujoco_gait(GAIT, N, st),
+        "compare": R.walk(R.Subject.of(GAIT), R.Case("mujoco", "mujoco", st), N, R.RegistryCompare(torque_limit=40.0))[
+            0
+        ],
         "sweep case": walk_mujoco(GAIT, {"n_steps": N, "torque_limit": 40.0, "mujoco": st.to_dict()}),
     }
     for name, run in doors.items():
@@ -52,7 +54,8 @@ def test_a_study_point_walks_the_front_doors_records():
     assert _steps(study) == _steps(walker_mj.simulate(GAIT, engine="mujoco", steps=N, settings=backend.settings(point)))
 
 
-def test_the_ideal_compare_runner_is_the_front_door():
-    """run_ideal_gait at rtol 1e-9 gives walker_mj.simulate's ideal records at those tolerances."""
-    ref = walker_mj.simulate(GAIT, engine="ideal", steps=N, settings={"rtol": 1e-9, "atol": 1e-9}, torque_limit=45.0)
-    assert _steps(cl.run_ideal_gait(GAIT, N, torque_limit=45.0)) == _steps(ref) and ref.n_steps == N
+def test_the_ideal_compare_walk_is_the_front_door():
+    """compare's ideal walk gives walker_mj.simulate's ideal records."""
+    ref = walker_mj.simulate(GAIT, engine="ideal", steps=N, torque_limit=45.0)
+    run = R.walk(R.Subject.of(GAIT), R.Case("ideal", "ideal"), N, R.RegistryCompare(torque_limit=45.0))[0]
+    assert _steps(run) == _steps(ref) and ref.n_steps == N

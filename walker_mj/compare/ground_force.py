@@ -27,7 +27,7 @@ MAX_TICKS = 5000
 """Control ticks at most (5 s at 1 kHz)."""
 
 
-def _samples(gait, gains, settings) -> dict[str, np.ndarray]:
+def samples(gait, gains, settings=None) -> dict[str, np.ndarray]:
     """t, s, MuJoCo's and the analytic stance force (N, 2) at each control tick of one stance phase."""
     w = RobotWalker(gait.plant, settings)
     feet, model = Feet(w), gait.model()
@@ -58,7 +58,7 @@ def stance_force(gait, gains, settings=None, settle: float = SETTLE) -> dict:
     after it [N], both mean normal forces [N], the fraction of ticks where MuJoCo's foot carries nothing while the
     analytic force presses, the largest friction ratio |fx / fz| the phase needs (analytic) and the phase's
     duration [s]."""
-    d = _samples(gait, gains, settings)
+    d = samples(gait, gains, settings)
     fm, fa, t = d["f_mujoco"], d["f_analytic"], d["t"]
     diff, late = fm - fa, t - t[0] >= settle
     scale = float(np.sqrt(np.mean(fa[:, 1] ** 2)))

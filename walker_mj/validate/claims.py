@@ -114,122 +114,98 @@ ARC = "docs/arc_feet.md, docs/results.md"
 DRAKE = "docs/drake.md, docs/results.md"
 
 
-def _dyn(name, key, title, tol_why, target=None, relative=True, tol=ROUNDOFF_REL):
-    return Claim(
-        name,
-        "dynamics",
-        key,
-        title,
-        "default parameters, 20 random states (seeded)",
-        VALIDATION,
-        "",
-        tol,
-        tol_why,
-        relative=relative,
-        target=target,
-        fmt=".2g",
-    )
+COUNT = {"unit": "count", "tol": 0.0, "why": "a count of statuses: exact", "fmt": ".0f"}
+"""The fields of a claim on a count of statuses."""
 
 
-def _impact(name, measure, key, title, settings, target=None, tol=IMPACT_TOL, unit="%", fmt=".2f", why=None):
-    return Claim(
-        name,
-        measure,
-        key,
-        title,
-        f"default gait, isolated impacts from its pre-impact state, the first contact at 16 phases of one "
-        f"timestep (median and range), {settings}",
-        VALIDATION,
-        unit,
-        tol,
-        (why or f"IMPACT_TOL: {IMPACT_TOL:g} points")
-        + f"; the median of 16 starts: at least ENSEMBLE_TOL ({ENSEMBLE_TOL:g}) of their range",
-        target=target,
-        fmt=fmt,
-        ensemble=True,
-    )
+def family(measure: str, settings: str, source: str, **common):
+    """The builder of the claims that read one measure: ``make(name, key, title, **fields)`` gives a :class:`Claim` of
+    ``measure`` at ``settings`` stated in ``source``, with ``common`` fields (default: per cent, the walks' wander
+    :data:`WALK_WANDER` and its reason), any of them overridden by the claim's own ``fields``."""
+    base = {"settings": settings, "source": source, "unit": "%", "tol": WALK_WANDER, "why": WALK_WHY} | common
+
+    def make(name: str, key: str, title: str, **fields) -> Claim:
+        return Claim(name, measure, key, title, **(base | fields))
+
+    return make
 
 
-def _walk(name, key, title, target=None, tol=WALK_WANDER, unit="%", why=WALK_WHY, fmt="+.2f", relative=False):
-    return Claim(
-        name,
-        "walk_matched",
-        key,
-        title,
-        f"default gait, 40 steps per engine, last 10, {MATCHED}",
-        VALIDATION,
-        unit,
-        tol,
-        why,
-        target=target,
-        fmt=fmt,
-        relative=relative,
-    )
+def _median(why: str) -> str:
+    """An ensemble claim's reason: its own, and the ensemble's rule (:data:`ENSEMBLE_TOL`)."""
+    return f"{why}; the median of 16 starts: at least ENSEMBLE_TOL ({ENSEMBLE_TOL:g}) of their range"
+
+
+IMPACTS = (
+    "default gait, isolated impacts from its pre-impact state, the first contact at 16 phases of one timestep (median "
+    "and range), {}"
+)
+ROUNDOFF_WHY = "ROUNDOFF_REL: the point inertias' gap"
+_dyn = family(
+    "dynamics",
+    "default parameters, 20 random states (seeded)",
+    VALIDATION,
+    unit="",
+    tol=ROUNDOFF_REL,
+    why=ROUNDOFF_WHY,
+    relative=True,
+    fmt=".2g",
+)
+_impact = family(
+    "impact_matched",
+    IMPACTS.format(MATCHED),
+    VALIDATION,
+    tol=IMPACT_TOL,
+    why=_median(f"IMPACT_TOL: {IMPACT_TOL:g} points"),
+    fmt=".2f",
+    ensemble=True,
+)
+_impact_default = family("impact_mujoco_default", IMPACTS.format(MJDEF), VALIDATION, tol=0.3, fmt=".1f", ensemble=True)
+_walk = family("walk_matched", f"default gait, 40 steps per engine, last 10, {MATCHED}", VALIDATION)
+TORQUE_MD = "docs/results.md, docs/actuators.md"
+_torque = family("impact_aware_matched", f"default gait, 20 MuJoCo steps, {MATCHED}", TORQUE_MD, unit="N m", tol=1.0)
+_torque_default = family(
+    "impact_aware_mujoco_default", f"default gait, 20 MuJoCo steps, {MJDEF}", TORQUE_MD, unit="N m", fast=False
+)
+_design = family(
+    "design_default",
+    "generic zero dynamics, 401-point phase grid",
+    "docs/results.md (gait design)",
+    tol=1e-6,
+    engine="none",
+    fmt=".6f",
+)
+_arc_sweep = family("arc_sweep_20mm", f"{MATCHED}; sphere 20 mm; 40 steps, last 10", ARC)
+_lib = family("library_matched", f"30 steps, last 10, {MATCHED}", "docs/results.md (friction grid, pyramidal 2)")
+_lib_ok = family("library_matched", f"30 steps each, {MATCHED}", "docs/results.md (friction grid)", **COUNT)
+_lib_default = family(
+    "library_mujoco_default", f"30 steps each, {MJDEF}", "docs/results.md (at mujoco-default)", **COUNT
+)
+_drake = family(
+    "drake_impact", "default gait, mapped contact, 0.02 ms", DRAKE, tol=IMPACT_TOL, why="IMPACT_TOL", engine="drake"
+)
+DRAKE_WALKS = (
+    "30 steps, last 10; mapped: MuJoCo's solref as Drake point contact at 0.2 ms; defaults: MultibodyPlantConfig()"
+)
+_drake_walk = family("drake_walks", DRAKE_WALKS, DRAKE, engine="drake", fast=False)
+_drake_ok = family("drake_walks", "30 steps", DRAKE, engine="drake", fast=False, **COUNT)
 
 
 def _arc(mm, what):
     key = f"{'period' if what == 'period' else 'dq1'}_{mm}mm"
     period = what == "period"
-    return Claim(
+    return family("arc_designed", f"{MATCHED}; sphere radius {mm} mm; 40 steps, last 10", ARC)(
         f"arc_{key}",
-        "arc_designed",
         key,
         f"gait designed for {mm} mm arc feet: MuJoCo's {what} error against its arc-foot orbit",
-        f"{MATCHED}; sphere radius {mm} mm; 40 steps, last 10",
-        ARC,
-        "%",
-        WALK_WANDER if period else WALK_WANDER_DQ1,
-        WALK_WHY if period else DQ1_WHY,
+        tol=WALK_WANDER if period else WALK_WANDER_DQ1,
+        why=WALK_WHY if period else DQ1_WHY,
         target=("abs<=", 0.5 if period else 0.3),
     )
 
 
-def _lib(gait):
-    return Claim(
-        f"library_period_{gait}",
-        "library_matched",
-        f"period_{gait}",
-        f"{gait}: MuJoCo's steady period error against its ideal orbit",
-        f"30 steps, last 10, {MATCHED}",
-        "docs/results.md (friction grid, pyramidal 2)",
-        "%",
-        WALK_WANDER,
-        WALK_WHY,
-    )
-
-
-def _drake_walk(label, gait, fmt="+.2f"):
-    return Claim(
-        f"{label}_{gait}",
-        "drake_walks",
-        f"{label}_{gait}",
-        f"{gait}: {label.replace('_', ' ')}'s steady period error against the ideal engine",
-        "30 steps, last 10; mapped: MuJoCo's solref as Drake point contact at 0.2 ms; defaults: MultibodyPlantConfig()",
-        DRAKE,
-        "%",
-        WALK_WANDER,
-        WALK_WHY,
-        engine="drake",
-        fast=False,
-        fmt=fmt,
-    )
-
-
-def _status(name, measure, key, title, settings, source, engine="mujoco", fast=True):
-    return Claim(
-        name,
-        measure,
-        key,
-        title,
-        settings,
-        source,
-        "count",
-        0.0,
-        "a count of statuses: exact",
-        engine=engine,
-        fast=fast,
-        fmt=".0f",
-    )
+def _drake_period(label, gait):
+    name = f"{label}_{gait}"
+    return _drake_walk(name, name, f"{gait}: {label.replace('_', ' ')}'s steady period error against the ideal engine")
 
 
 COMPLIANT = "docs/theory.md, reports/compliant/"
@@ -237,58 +213,41 @@ COMPLIANT_WHY = (
     f"two closed-loop walks: WALK_WANDER ({WALK_WANDER:g} points), the wander of one 10-step mean; the two engines "
     "wander independently, so the committed figure may move by about that much while the docs' target binds"
 )
-
-
-def _compliant(name, measure, key, title, settings, target=None, fast=True):
-    return Claim(
-        name,
-        measure,
-        key,
-        title,
-        f"default gait, 40 steps per engine, last 30, {settings}",
-        COMPLIANT,
-        "%",
-        WALK_WANDER,
-        COMPLIANT_WHY,
-        target=target,
-        fast=fast,
-    )
-
+_compliant = family(
+    "compliant_discrete_matched", f"default gait, 40 steps per engine, last 30, {MATCHED}", COMPLIANT, why=COMPLIANT_WHY
+)
+_compliant_soft = family(
+    "compliant_soft",
+    f"default gait, 40 steps per engine, last 30, {MATCHED} but solref 20 ms / 1",
+    COMPLIANT,
+    why=COMPLIANT_WHY,
+    fast=False,
+)
 
 COMPLIANT_CLAIMS = (
     _compliant(
         "compliant_matched_period",
-        "compliant_discrete_matched",
         "matched_theory_vs_mujoco",
         "the discretised compliant theory (MuJoCo's documented contact law and semi-implicit Euler at its "
         "timestep, on the analytic model) predicts MuJoCo's steady period (issue 31 asks 0.1 %: below the walks' "
         "wander, measured +0.09 % / +0.13 % under MuJoCo 4.2.0 / 4.0.1; the target is that wander)",
-        MATCHED,
         target=("abs<=", WALK_WANDER),
     ),
     _compliant(
         "compliant_matched_rigid",
-        "compliant_discrete_matched",
         "matched_rigid_vs_mujoco",
         "the rigid theory's (designed orbit's) period against MuJoCo's there, for comparison",
-        MATCHED,
     ),
-    _compliant(
+    _compliant_soft(
         "compliant_soft_period",
-        "compliant_soft",
         "soft_theory_vs_mujoco",
         "at a soft contact the continuous compliant theory (RK4 on a fine step) predicts MuJoCo's steady period",
-        f"{MATCHED} but solref 20 ms / 1",
         target=("abs<=", 0.5),
-        fast=False,
     ),
-    _compliant(
+    _compliant_soft(
         "compliant_soft_rigid",
-        "compliant_soft",
         "soft_rigid_vs_mujoco",
         "the rigid theory's period against MuJoCo's there (the residual the compliant theory explains)",
-        f"{MATCHED} but solref 20 ms / 1",
-        fast=False,
     ),
 )
 """The compliant theory's claims (issue 31): the fast ones take about 2 s with numba, 20 s without; the soft
@@ -300,14 +259,14 @@ CLAIMS: tuple[Claim, ...] = (
         "mass_matrix",
         "mass_matrix",
         "MuJoCo's mass matrix against J^T De J (max rel. error; the MJCF's 1e-9 kg m^2 point inertias)",
-        "ROUNDOFF_REL: the point inertias' gap, fixed by the model",
+        why="ROUNDOFF_REL: the point inertias' gap, fixed by the model",
         target=("<=", 1e-6),
     ),
     _dyn(
         "mass_matrix_rot",
         "mass_matrix_rot",
         "the same with the point inertias in the analytic model",
-        "round-off: 1e-14 absolute (about 50 ulps of the entries)",
+        why="round-off: 1e-14 absolute (about 50 ulps of the entries)",
         target=("<=", 1e-12),
         relative=False,
         tol=1e-14,
@@ -316,20 +275,18 @@ CLAIMS: tuple[Claim, ...] = (
         "free_acceleration",
         "free_acceleration",
         "MuJoCo's contact-free accelerations against the analytic extended model (max rel. error)",
-        "ROUNDOFF_REL: the point inertias' gap",
         target=("<=", 1e-6),
     ),
     _dyn(
         "energy_pinned",
         "energy_pinned",
         "MuJoCo's data.energy against the analytic energy, stance foot at rest (max rel. error)",
-        "ROUNDOFF_REL: the point inertias' gap",
     ),
     _dyn(
         "rk4_energy_drift",
         "rk4_energy_drift",
         "RK4 at 0.1 ms: energy drift over a 0.5 s free swing (relative)",
-        "round-off: 1e-13 absolute; RK4's own drift at 0.1 ms is below it",
+        why="round-off: 1e-13 absolute; RK4's own drift at 0.1 ms is below it",
         relative=False,
         tol=1e-13,
     ),
@@ -337,88 +294,67 @@ CLAIMS: tuple[Claim, ...] = (
         "rk4_state",
         "rk4_state",
         "RK4 at 0.1 ms follows the analytic ODE over 0.5 s [m/rad]",
-        "ROUNDOFF_REL: RK4's truncation error at a fixed timestep is deterministic",
+        why="ROUNDOFF_REL: RK4's truncation error at a fixed timestep is deterministic",
     ),
     _dyn(
         "implicitfast_energy_drift",
         "implicitfast_energy_drift",
         "implicitfast at 0.2 ms: energy drift over the 0.5 s swing (relative; first order in the timestep)",
-        "2 %: the integrator's truncation error at a fixed timestep, far above round-off, far below a change of scheme",
+        why="2 %: the integrator's truncation error at a fixed timestep, far above round-off, far below a change of "
+        "scheme",
         tol=0.02,
     ),
     _impact(
         "impact_dq_plus",
-        "impact_matched",
         "dq_plus",
         "impact: post-impact rates against the rigid map (|dq+ error| / |dq+|)",
-        MATCHED,
         target=("<=", 5.0),
     ),
     _impact(
         "impact_dq_plus_passive",
-        "impact_matched",
         "dq_plus_passive",
         "impact: dq+ against the rigid map followed by passive motion over the impact's duration",
-        MATCHED,
     ),
-    _impact(
-        "impact_impulse",
-        "impact_matched",
-        "impulse",
-        "impact: impulse on the impacting foot against F2",
-        MATCHED,
-        target=("<=", 10.0),
-    ),
+    _impact("impact_impulse", "impulse", "impact: impulse on the impacting foot against F2", target=("<=", 10.0)),
     _impact(
         "impact_duration",
-        "impact_matched",
         "duration",
         "impact: first contact to the stance switch",
-        MATCHED,
         tol=0.1,
         unit="ms",
         fmt=".1f",
-        why="a whole number of 0.2 ms timesteps: 0.1 ms fails on one step more or less",
+        why=_median("a whole number of 0.2 ms timesteps: 0.1 ms fails on one step more or less"),
     ),
     _impact(
         "impact_penetration",
-        "impact_matched",
         "penetration",
         "impact: peak penetration (the solimp width is 0.2 mm)",
-        MATCHED,
         tol=0.01,
         unit="mm",
         fmt=".3f",
-        why="deterministic per build; 0.01 mm is 5 % of the figure and of the solimp width it is compared with",
+        why=_median(
+            "deterministic per build; 0.01 mm is 5 % of the figure and of the solimp width it is compared with"
+        ),
     ),
-    _impact(
+    _impact_default(
         "impact_dq_plus_mujoco_default",
-        "impact_mujoco_default",
         "dq_plus",
         "impact at MuJoCo's defaults: dq+ against the rigid map",
-        MJDEF,
-        tol=0.3,
-        fmt=".1f",
-        why="deterministic per build; 0.3 points is 1 % of the figure, which the printed precision (0.1) resolves",
+        why=_median(
+            "deterministic per build; 0.3 points is 1 % of the figure, which the printed precision (0.1) resolves"
+        ),
     ),
-    _impact(
+    _impact_default(
         "impact_impulse_mujoco_default",
-        "impact_mujoco_default",
         "impulse",
         "impact at MuJoCo's defaults: impulse against F2",
-        MJDEF,
-        tol=0.3,
-        fmt=".1f",
-        why="as the dq+ error at MuJoCo's defaults",
+        why=_median("as the dq+ error at MuJoCo's defaults"),
     ),
     _walk(
         "walk_ok",
         "status_ok",
         "the 40-step walks are on the designed orbit in both engines (1 = ok)",
-        tol=0.0,
-        unit="count",
-        why="a status: exact",
-        fmt=".0f",
+        **COUNT | {"why": "a status: exact"},
     ),
     _walk("walk_period", "period", "steady state: MuJoCo's period against the ideal engine's", target=("abs<=", 1.0)),
     _walk(
@@ -478,224 +414,120 @@ CLAIMS: tuple[Claim, ...] = (
         why="a maximum of 1 kHz samples over the 10 steps, which wander with "
         "round-off as the period does (39.9 / 40.8 N m at MuJoCo 4.0.1 / 4.1.0); 1.5 N m, 4 % of it",
     ),
-    Claim(
+    _torque(
         "torque_impact_aware",
-        "impact_aware_matched",
         "aware",
         "peak motor torque after touchdown, impact-aware outputs (design 38.8 N m)",
-        f"default gait, 20 MuJoCo steps, {MATCHED}",
-        "docs/results.md, docs/actuators.md",
-        "N m",
-        1.0,
-        "a maximum over 19 touchdowns of 1 kHz samples; 1 N m, 2.5 % of the "
+        why="a maximum over 19 touchdowns of 1 kHz samples; 1 N m, 2.5 % of the "
         "design peak (the 1 mm solimp width moved the plain figure by 15 N m)",
         fmt=".1f",
     ),
-    Claim(
+    _torque(
         "torque_plain",
-        "impact_aware_matched",
         "plain",
         "the same with plain outputs",
-        f"default gait, 20 MuJoCo steps, {MATCHED} but plain outputs",
-        "docs/results.md, docs/actuators.md",
-        "N m",
-        1.0,
-        "as the impact-aware figure",
+        settings=f"default gait, 20 MuJoCo steps, {MATCHED} but plain outputs",
+        why="as the impact-aware figure",
         fmt=".1f",
     ),
-    Claim(
+    _torque_default(
         "torque_impact_aware_mujoco_default",
-        "impact_aware_mujoco_default",
         "aware",
         "the impact-aware peak at MuJoCo's defaults",
-        f"default gait, 20 MuJoCo steps, {MJDEF}",
-        "docs/results.md, docs/actuators.md",
-        "N m",
-        3.0,
-        "an irregular walk's maximum: 3 N m, 5 % of it",
-        fast=False,
+        tol=3.0,
+        why="an irregular walk's maximum: 3 N m, 5 % of it",
         fmt=".1f",
     ),
-    Claim(
+    _torque_default(
         "torque_plain_mujoco_default",
-        "impact_aware_mujoco_default",
         "plain",
         "the plain outputs' peak at MuJoCo's defaults",
-        f"default gait, 20 MuJoCo steps, {MJDEF}",
-        "docs/results.md, docs/actuators.md",
-        "N m",
-        10.0,
-        "an irregular walk's maximum of a 3.8x spike: 10 N m, 7 % of it",
-        fast=False,
+        tol=10.0,
+        why="an irregular walk's maximum of a 3.8x spike: 10 N m, 7 % of it",
         fmt=".1f",
     ),
-    Claim(
+    _design(
         "design_period",
-        "design_default",
         "period",
         "the default gait's designed period (the generic zero dynamics of three_link.json)",
-        "generic zero dynamics, 401-point phase grid",
-        "docs/results.md (gait design)",
-        "s",
-        1e-6,
-        "zero dynamics and quadrature: 1e-6 s, far above round-off (the closed form's, committed: within 2e-14 s)",
-        engine="none",
-        fmt=".6f",
+        unit="s",
+        why="zero dynamics and quadrature: 1e-6 s, far above round-off (the closed form's, committed: within 2e-14 s)",
     ),
-    Claim(
+    _design(
         "design_delta2",
-        "design_default",
         "delta2",
         "the default gait's delta^2 (the restricted Poincare map's eigenvalue)",
-        "generic zero dynamics, 401-point phase grid",
-        "docs/results.md (gait design)",
-        "",
-        1e-6,
-        "zero dynamics: 1e-6 (the closed form's, committed: within 4e-15)",
-        engine="none",
-        fmt=".6f",
+        unit="",
+        why="zero dynamics: 1e-6 (the closed form's, committed: within 4e-15)",
     ),
-    _arc(1, "period"),
-    _arc(20, "period"),
-    _arc(50, "period"),
-    _arc(1, "dq1-"),
-    _arc(20, "dq1-"),
-    _arc(50, "dq1-"),
-    Claim(
-        "arc_20mm_vs_point",
-        "arc_sweep_20mm",
-        "vs_point",
-        "default gait on a 20 mm sphere: period error against the point-foot ideal",
-        f"{MATCHED}; sphere 20 mm; 40 steps, last 10",
-        ARC,
-        "%",
-        WALK_WANDER,
-        WALK_WHY,
+    *(_arc(mm, what) for what in ("period", "dq1-") for mm in (1, 20, 50)),
+    _arc_sweep(
+        "arc_20mm_vs_point", "vs_point", "default gait on a 20 mm sphere: period error against the point-foot ideal"
     ),
-    Claim(
+    _arc_sweep(
         "arc_20mm_vs_arc",
-        "arc_sweep_20mm",
         "vs_arc_full",
         "the same against the 20 mm arc-foot ideal (full order, MuJoCo's controller, its steady state after 20 steps)",
-        f"{MATCHED}; sphere 20 mm; 40 steps, last 10",
-        ARC,
-        "%",
-        WALK_WANDER,
-        WALK_WHY,
         target=("abs<=", 0.5),
     ),
-    _status(
+    _lib_ok(
         "library_matched_ok",
-        "library_matched",
         "ok",
         "library gaits (0.4-1.0 m/s, 7) on the designed orbit at matched (0.4 m/s: other_orbit)",
-        f"30 steps each, {MATCHED}",
-        "docs/results.md (friction grid)",
     ),
-    *(_lib(g) for g in ("speed-0.50", "speed-0.60", "speed-0.70", "speed-0.80", "speed-0.90", "speed-1.00")),
-    _status(
+    *(
+        _lib(f"library_period_{g}", f"period_{g}", f"{g}: MuJoCo's steady period error against its ideal orbit")
+        for g in ("speed-0.50", "speed-0.60", "speed-0.70", "speed-0.80", "speed-0.90", "speed-1.00")
+    ),
+    _lib_default(
         "library_mujoco_default_walked",
-        "library_mujoco_default",
         "walked",
         "library gaits that walk 30 steps at MuJoCo's defaults (no fall, scuff, divergence)",
-        f"30 steps each, {MJDEF}",
-        "docs/results.md (at mujoco-default)",
     ),
-    _status(
-        "library_mujoco_default_ok",
-        "library_mujoco_default",
-        "ok",
-        "of them on the designed orbit (they walk irregularly: none)",
-        f"30 steps each, {MJDEF}",
-        "docs/results.md (at mujoco-default)",
-    ),
-    Claim(
+    _lib_default("library_mujoco_default_ok", "ok", "of them on the designed orbit (they walk irregularly: none)"),
+    _drake(
         "drake_mass_matrix",
-        "drake_impact",
         "mass_matrix",
         "Drake's CalcMassMatrix against J^T De J",
-        "default parameters, 20 random states",
-        DRAKE,
-        "",
-        ROUNDOFF_REL,
-        "ROUNDOFF_REL: the point inertias' gap",
-        engine="drake",
+        settings="default parameters, 20 random states",
+        unit="",
+        tol=ROUNDOFF_REL,
+        why=ROUNDOFF_WHY,
         relative=True,
         target=("<=", 1e-6),
         fmt=".2g",
     ),
-    Claim(
+    _drake(
         "drake_impact_mapped",
-        "drake_impact",
         "mapped",
         "Drake's isolated impact, mapped contact at 0.2 ms: dq+ error",
-        "default gait; MuJoCo's solref mapped through the foot's effective mass",
-        DRAKE,
-        "%",
-        IMPACT_TOL,
-        "IMPACT_TOL: an isolated impact is deterministic per build",
-        engine="drake",
+        settings="default gait; MuJoCo's solref mapped through the foot's effective mass",
+        why="IMPACT_TOL: an isolated impact is deterministic per build",
     ),
-    Claim(
-        "drake_impact_mapped_fine",
-        "drake_impact",
-        "mapped_fine",
-        "the same at 0.02 ms",
-        "default gait, mapped contact, 0.02 ms",
-        DRAKE,
-        "%",
-        IMPACT_TOL,
-        "IMPACT_TOL",
-        engine="drake",
-    ),
-    Claim(
+    _drake("drake_impact_mapped_fine", "mapped_fine", "the same at 0.02 ms"),
+    _drake(
         "drake_impact_mapped_fine_passive",
-        "drake_impact",
         "mapped_fine_passive",
         "the same against the rigid map followed by passive motion",
-        "default gait, mapped contact, 0.02 ms",
-        DRAKE,
-        "%",
-        IMPACT_TOL,
-        "IMPACT_TOL",
-        engine="drake",
     ),
-    Claim(
+    _drake(
         "drake_impact_defaults",
-        "drake_impact",
         "defaults",
         "Drake's defaults (1 ms, 5e5 N/m): dq+ error",
-        "default gait, MultibodyPlantConfig()",
-        DRAKE,
-        "%",
-        0.1,
-        "deterministic; 0.1 points, the printed precision",
-        engine="drake",
+        settings="default gait, MultibodyPlantConfig()",
+        tol=0.1,
+        why="deterministic; 0.1 points, the printed precision",
         fmt=".1f",
     ),
-    _drake_walk("drake_mapped", "default"),
-    _drake_walk("drake_mapped", "speed-1.00"),
-    _drake_walk("drake_defaults", "speed-1.00"),
-    _status(
+    _drake_period("drake_mapped", "default"),
+    _drake_period("drake_mapped", "speed-1.00"),
+    _drake_period("drake_defaults", "speed-1.00"),
+    _drake_ok(
         "drake_mapped_default_ok",
-        "drake_walks",
         "drake_mapped_default_ok",
         "Drake mapped walks the default gait on the designed orbit",
-        "30 steps",
-        DRAKE,
-        engine="drake",
-        fast=False,
     ),
-    _status(
-        "drake_defaults_default_ok",
-        "drake_walks",
-        "drake_defaults_default_ok",
-        "Drake's defaults do not (other_orbit)",
-        "30 steps",
-        DRAKE,
-        engine="drake",
-        fast=False,
-    ),
+    _drake_ok("drake_defaults_default_ok", "drake_defaults_default_ok", "Drake's defaults do not (other_orbit)"),
     *COMPLIANT_CLAIMS,
 )
 """Every claim, in the order the table prints them."""
@@ -715,111 +547,85 @@ RABBIT_MATCHED = (
 )
 RABBIT_FL = "feedback linearisation, Kp 400, Kd 40"
 RABBIT_WANDER_NOTE = "; the three-link walks' wander, not yet measured for RABBIT"
-RABBIT_COUNT_WHY = "a count of statuses: exact"
+RABBIT_GAIT = "shipped gait rabbit_frost"
+_rabbit = family(
+    "rabbit_walks",
+    f"{RABBIT_GAIT}, 30 steps, last 10, {RABBIT_MATCHED}; {RABBIT_FL}",
+    RABBIT_MD,
+    why=WALK_WHY + RABBIT_WANDER_NOTE,
+)
+_rabbit_clf = family("rabbit_clf_qp", f"{RABBIT_GAIT}, 12 steps, {RABBIT_MATCHED}", RABBIT_MD)
+_rabbit_drake = family(
+    "rabbit_drake",
+    f"{RABBIT_GAIT}, 20 steps, last 10, Drake mapped; {RABBIT_FL}",
+    RABBIT_MD,
+    why=WALK_WHY + RABBIT_WANDER_NOTE,
+    engine="drake",
+    fast=False,
+)
 
 RABBIT: tuple[Claim, ...] = (
-    Claim(
+    _rabbit(
         "rabbit_walks_ok",
-        "rabbit_walks",
         "status_ok",
         "RABBIT: the ideal engine's and MuJoCo's walks are both the designed walk (status ok)",
-        f"shipped gait rabbit_frost; ideal 12 steps, MuJoCo 30 steps, {RABBIT_MATCHED}; {RABBIT_FL}",
-        RABBIT_MD,
-        "count",
-        0.0,
-        RABBIT_COUNT_WHY,
-        fmt=".0f",
+        settings=f"{RABBIT_GAIT}; ideal 12 steps, MuJoCo 30 steps, {RABBIT_MATCHED}; {RABBIT_FL}",
+        **COUNT,
     ),
-    Claim(
+    _rabbit(
         "rabbit_ideal_period",
-        "rabbit_walks",
         "ideal_period",
         "RABBIT: the ideal walk's period against the gait file's design period (401- against 41-node zero dynamics)",
-        f"shipped gait rabbit_frost, 12 steps, last 10, {RABBIT_FL}",
-        RABBIT_MD,
-        "%",
-        ROUNDOFF_REL,
-        "ROUNDOFF_REL: the two grids' quadrature gap, fixed by the file",
+        settings=f"{RABBIT_GAIT}, 12 steps, last 10, {RABBIT_FL}",
+        tol=ROUNDOFF_REL,
+        why="ROUNDOFF_REL: the two grids' quadrature gap, fixed by the file",
         engine="none",
         relative=True,
         target=("abs<=", 1e-3),
         fmt=".2e",
     ),
-    Claim(
+    _rabbit(
         "rabbit_mujoco_period",
-        "rabbit_walks",
         "period",
         "RABBIT: MuJoCo's steady period error against the designed orbit",
-        f"shipped gait rabbit_frost, 30 steps, last 10, {RABBIT_MATCHED}; {RABBIT_FL}",
-        RABBIT_MD,
-        "%",
-        WALK_WANDER,
-        WALK_WHY + RABBIT_WANDER_NOTE,
         target=("abs<=", 1.0),
     ),
-    Claim(
+    _rabbit(
         "rabbit_mujoco_dq1",
-        "rabbit_walks",
         "dq1_minus",
         "RABBIT: MuJoCo's steady dq1- error against the designed orbit",
-        f"shipped gait rabbit_frost, 30 steps, last 10, {RABBIT_MATCHED}; {RABBIT_FL}",
-        RABBIT_MD,
-        "%",
-        WALK_WANDER_DQ1,
-        DQ1_WHY + RABBIT_WANDER_NOTE,
+        tol=WALK_WANDER_DQ1,
+        why=DQ1_WHY + RABBIT_WANDER_NOTE,
         target=("abs<=", 2.0),
     ),
-    Claim(
+    _rabbit_clf(
         "rabbit_clf_qp_box",
-        "rabbit_clf_qp",
         "box_peak",
         f"RABBIT: the CLF-QP's largest applied motor torque in MuJoCo under a {CLF_BOX:g} N m box",
-        f"shipped gait rabbit_frost, 12 steps, {RABBIT_MATCHED}; RES-CLF QP (eps 0.05, pd reference at Kp 400, Kd 40)",
-        RABBIT_MD,
-        "N m",
-        1e-9,
-        "the box is a QP constraint: round-off of the exact active-set solution",
+        settings=f"{RABBIT_GAIT}, 12 steps, {RABBIT_MATCHED}; RES-CLF QP (eps 0.05, pd reference at Kp 400, Kd 40)",
+        unit="N m",
+        tol=1e-9,
+        why="the box is a QP constraint: round-off of the exact active-set solution",
         target=("<=", CLF_BOX + 1e-9),
         fmt=".6f",
     ),
-    Claim(
+    _rabbit_clf(
         "rabbit_clf_qp_saturated",
-        "rabbit_clf_qp",
         "box_saturated",
         "RABBIT: under the binding box the CLF-QP walks every step and says saturated (not ok)",
-        f"shipped gait rabbit_frost, 12 steps, {RABBIT_MATCHED}",
-        RABBIT_MD,
-        "count",
-        0.0,
-        RABBIT_COUNT_WHY,
-        fmt=".0f",
+        **COUNT,
     ),
-    Claim(
+    _rabbit_drake(
         "rabbit_drake_ok",
-        "rabbit_drake",
         "status_ok",
         "RABBIT: Drake's walk is the designed walk (status ok)",
-        f"shipped gait rabbit_frost, 20 steps, Drake point contact mapped from the MJCF at 0.2 ms; {RABBIT_FL}",
-        RABBIT_MD,
-        "count",
-        0.0,
-        RABBIT_COUNT_WHY,
-        engine="drake",
-        fast=False,
-        fmt=".0f",
+        settings=f"{RABBIT_GAIT}, 20 steps, Drake point contact mapped from the MJCF at 0.2 ms; {RABBIT_FL}",
+        **COUNT,
     ),
-    Claim(
+    _rabbit_drake(
         "rabbit_drake_period",
-        "rabbit_drake",
         "period",
         "RABBIT: Drake's steady period error against the designed orbit",
-        f"shipped gait rabbit_frost, 20 steps, last 10, Drake mapped; {RABBIT_FL}",
-        RABBIT_MD,
-        "%",
-        WALK_WANDER,
-        WALK_WHY + RABBIT_WANDER_NOTE,
-        engine="drake",
-        fast=False,
         target=("abs<=", 1.0),
     ),
 )
