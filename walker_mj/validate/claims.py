@@ -142,7 +142,7 @@ IMPACTS = (
 ROUNDOFF_WHY = "ROUNDOFF_REL: the point inertias' gap"
 _dyn = family(
     "dynamics",
-    "default parameters, 20 random states (seeded)",
+    "the seed's walker's generated MJCF (three_link.json), 20 random states (seeded), both legs as stance",
     VALIDATION,
     unit="",
     tol=ROUNDOFF_REL,
@@ -258,14 +258,15 @@ CLAIMS: tuple[Claim, ...] = (
     _dyn(
         "mass_matrix",
         "mass_matrix",
-        "MuJoCo's mass matrix against J^T De J (max rel. error; the MJCF's 1e-9 kg m^2 point inertias)",
+        "MuJoCo's mass matrix M: J^T M J against the model's De (max error relative to the scale; the MJCF's 1e-9 "
+        "kg m^2 floor inertias of the point-mass legs)",
         why="ROUNDOFF_REL: the point inertias' gap, fixed by the model",
         target=("<=", 1e-6),
     ),
     _dyn(
         "mass_matrix_rot",
         "mass_matrix_rot",
-        "the same with the point inertias in the analytic model",
+        "the same with the MJCF's floor inertias in the analytic model",
         why="round-off: 1e-14 absolute (about 50 ulps of the entries)",
         target=("<=", 1e-12),
         relative=False,
@@ -274,13 +275,14 @@ CLAIMS: tuple[Claim, ...] = (
     _dyn(
         "free_acceleration",
         "free_acceleration",
-        "MuJoCo's contact-free accelerations against the analytic extended model (max rel. error)",
+        "MuJoCo's contact-free accelerations under random motor commands against the analytic extended model (max "
+        "error relative to the scale)",
         target=("<=", 1e-6),
     ),
     _dyn(
         "energy_pinned",
         "energy_pinned",
-        "MuJoCo's data.energy against the analytic energy, stance foot at rest (max rel. error)",
+        "MuJoCo's data.energy against the analytic energy, stance end at rest (max error relative to the scale)",
     ),
     _dyn(
         "rk4_energy_drift",
@@ -488,8 +490,8 @@ CLAIMS: tuple[Claim, ...] = (
     _drake(
         "drake_mass_matrix",
         "mass_matrix",
-        "Drake's CalcMassMatrix against J^T De J",
-        settings="default parameters, 20 random states",
+        "Drake's CalcMassMatrix M: J^T M J against the model's De",
+        settings="the seed's walker's generated MJCF as Drake parses it, 20 random states, both legs as stance",
         unit="",
         tol=ROUNDOFF_REL,
         why=ROUNDOFF_WHY,
@@ -641,12 +643,12 @@ ANY_ROBOT = {c.name: c for claims in CLAIMS_OF.values() for c in claims}
 """Every robot's claims by name."""
 
 STATED = {
-    "mass_matrix": ("docs/validation.md", "**{}** (5e-16", "1.1e-10"),
+    "mass_matrix": ("docs/validation.md", "**{}** (5e-16", "5.6e-11"),
     "mass_matrix_rot": ("docs/validation.md", "({} with the 1e-9", "5e-16"),
-    "free_acceleration": ("docs/validation.md", "**{}** |", "2.1e-9"),
-    "energy_pinned": ("docs/validation.md", "m_tot g z_st` to {} with", "2e-10"),
-    "rk4_energy_drift": ("docs/validation.md", "conserves it to {} and", "2e-15"),
-    "rk4_state": ("docs/validation.md", "the analytic ODE to {} m/rad", "5e-11"),
+    "free_acceleration": ("docs/validation.md", "**{}** (2.1e-9", "9.3e-10"),
+    "energy_pinned": ("docs/validation.md", "m_tot g z_st` to {} with", "2.1e-11"),
+    "rk4_energy_drift": ("docs/validation.md", "conserves it to {} and", "4e-15"),
+    "rk4_state": ("docs/validation.md", "the analytic ODE to {} m/rad", "1.8e-11"),
     "implicitfast_energy_drift": ("docs/validation.md", "drifts by {} (first order", "2.7e-4"),
     "impact_dq_plus": ("docs/validation.md", "| 5 % | **{} %**", "1.66"),
     "impact_dq_plus_passive": ("docs/validation.md", "({} % against the ideal map", "0.53"),
@@ -683,7 +685,7 @@ STATED = {
     "library_period_speed-0.80": ("docs/results.md", "| ok -0.37 % | ok {} % | ok -0.33 %", "-0.30"),
     "library_period_speed-0.90": ("docs/results.md", "| ok -0.30 % | ok {} % | ok -0.29 %", "-0.30"),
     "library_period_speed-1.00": ("docs/results.md", "| ok -0.30 % | ok {} % |", "-0.26"),
-    "drake_mass_matrix": ("docs/results.md", "`CalcMassMatrix` matches J^T De J to {}", "1.1e-10"),
+    "drake_mass_matrix": ("docs/results.md", "(J^T M J against De) to {}", "5.6e-11"),
     "drake_impact_mapped": ("docs/results.md", "error falls from {} % at 0.2 ms", "4.25"),
     "drake_impact_mapped_fine": ("docs/results.md", "at 0.2 ms to {} % at 0.02 ms", "2.65"),
     "drake_impact_mapped_fine_passive": ("docs/results.md", "they fall to 0.53 % and {} %", "0.12"),
