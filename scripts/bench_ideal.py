@@ -6,8 +6,7 @@ the best of ``--repeat`` repetitions taken round-robin across the runs (the mach
 may be shared; the load average is printed).  Ideal runs use the engine's defaults (rtol = atol = 1e-9, 1 ms
 samples); MuJoCo runs record their trajectory like the ideal ones, at the matched
 contact (the MJCF's 0.2 ms timestep, 1 kHz control) and at MuJoCo's default 2 ms
-timestep (control every physics step, 500 Hz).  Also timed: the full-order Poincare
-fixed point and eigenvalues of the gait, against one 10-step ideal run.
+timestep (control every physics step, 500 Hz).
 
 Usage: .venv/bin/python scripts/bench_ideal.py [--steps 10] [--repeat 3]
 """
@@ -21,7 +20,6 @@ for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 
 import argparse  # noqa: E402
 
-import numpy as np  # noqa: E402
 import math  # noqa: E402
 import sys  # noqa: E402
 import time  # noqa: E402
@@ -92,7 +90,6 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--steps", type=int, default=10, help="walking steps per run (default 10)")
     ap.add_argument("--repeat", type=int, default=3, help="repetitions, best taken (default 3)")
-    ap.add_argument("--no-poincare", action="store_true", help="skip the Poincare timing")
     ap.add_argument("--basin", action="store_true", help="also time the 9 x 9 ideal basin")
     args = ap.parse_args(argv)
     if args.steps < 1 or args.repeat < 1:
@@ -109,9 +106,6 @@ def main(argv: list[str] | None = None) -> int:
     print(f"load average before: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     _engines(gait, args.steps, args.repeat)
     _law_cost(gait)
-    if not args.no_poincare:
-        _poincare(gait, args.repeat)
-        _jacobian(gait, args.repeat)
     if args.basin:
         _basin(gait)
     print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
@@ -203,44 +197,6 @@ def _law_cost(gait) -> None:
         f"one law call {1e6 * t_law:.1f} us CPU, one plant call {1e6 * t_plant:.1f} us CPU "
         f"(law x calls = {1e3 * t_law * counted.n:.0f} ms CPU per step)"
     )
-
-
-def _poincare(gait, repeat: int) -> None:
-    """The full-order fixed point and eigenvalues against one 10-step ideal run."""
-    from walker_mj.gait.poincare import full_order_analysis
-
-    ideal, _ = _runs(gait, 10)
-    t10, c10, _ = _best(ideal("auto"), repeat)
-    tp, cp, pr = _best(lambda: full_order_analysis(gait), 1)
-    print(
-        f"\nfull-order Poincare fixed point + eigenvalues: {tp:.2f} s wall, {cp:.2f} s CPU (|lambda|max "
-        f"{pr.spectral_radius:.4f}, {pr.iterations} Newton iterations); one 10-step ideal run: {t10:.2f} s "
-        f"wall, {c10:.2f} s CPU; ratio {tp / t10:.1f} wall, {cp / c10:.1f} CPU (target <= 10)"
-    )
-
-
-def _jacobian(gait, repeat: int) -> None:
-    """The finite-difference Poincare Jacobian's 10 perturbed steps: batched, as ten compiled runs, on Fortran."""
-    from walker_mj.control.hzd import HZDController
-    from walker_mj.gait.poincare import FullOrderMap, state_to_z
-    from walker_mj.model.three_link import ThreeLinkModel
-
-    model = ThreeLinkModel(gait.params)
-    z = state_to_z(gait.q_minus, gait.dq_minus)
-    perturbed = 1e-6 * np.vstack([np.eye(5), -np.eye(5)])
-    jac = {}
-    for label, meth, batched in (
-        ("batched, one compiled call", "compiled", True),
-        ("compiled, one simulate_ideal per step", "compiled", False),
-        ("Fortran DOP853, one simulate_ideal per step", "dop853", False),
-    ):
-        fm = FullOrderMap(model, HZDController(model, gait.vc), method=meth)
-        fn = (lambda: fm.jacobian(z)) if batched else (lambda: [fm(z + e) for e in perturbed])
-        jac[label] = _best(fn, repeat)[0]
-    base = jac["batched, one compiled call"]
-    print("finite-difference Poincare Jacobian (10 perturbed steps):")
-    for label, sec in jac.items():
-        print(f"  {label:<46} {sec:7.4f} s  ({sec / base:5.2f}x the batched call)")
 
 
 def _basin(gait) -> None:
