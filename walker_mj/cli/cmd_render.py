@@ -125,7 +125,7 @@ def render_walk(
     backend = ensure_backend()  # before anything imports mujoco
     note(f"off-screen backend MUJOCO_GL={backend.name} ({backend.renderer})")
     from walker_mj.cli.cmd_simulate import simulate
-    from walker_mj.render.video import render_run
+    from walker_mj.render.video import load_scene, render_run
 
     runs = dict(runs or {})
     needed = [engine] + (["ideal"] if ghost and engine != "ideal" else [])
@@ -140,24 +140,17 @@ def render_walk(
                 + (f" ({runs[name].message})" if runs[name].message else "")
             )
     drawn = runs[engine]
-    model = ghost_model = None
-    plant = getattr(gait, "plant", None)  # a gait on the generic stack: its description
-    if plant is not None:  # its generated MJCF, under the settings that walked it; the ghost: its model
-        from walker_mj.sim.mujoco_robot import RobotWalker
-
-        model, ghost_model = RobotWalker(plant, settings).model, gait.model()
-    info = render_run(
+    info = render_run(  # the robot's generated MJCF, under the settings that walked it; the ghost: its model
         drawn,
-        getattr(gait, "params", None),
         out,
+        load_scene(gait.plant, settings),
+        gait.model(),
         width=width,
         height=height,
         fps=fps,
         ghost=runs["ideal"] if ghost else None,
         force=force,
         progress=not quiet,
-        model=model,
-        ghost_model=ghost_model,
     )
     size_kb = Path(info.path).stat().st_size / 1024
     note(
@@ -193,8 +186,7 @@ def run(args: argparse.Namespace) -> int:
     settings = settings_from_args(args)
     gait = resolve_robot_gait(args)
     _refuse_missing_folder(args.out)  # after the gait (whose errors come first), before any work
-    if args.engine in GENERIC_ENGINES:  # drawn on the generic stack (a three-link gait: its generated MJCF)
-        gait = as_robot_gait(gait)
+    gait = as_robot_gait(gait)  # drawn on the generic stack: its generated MJCF
     if args.engine == "mujoco":
         announce_work(
             settings,

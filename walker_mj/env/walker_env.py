@@ -1,11 +1,10 @@
 """``WalkerEnv``: any planar walker of the family on its generated MJCF, as a Gymnasium environment.
 
-``robot`` picks the walker: None or ``"three-link"`` (the seed's walker, described below; its gaits enter the
-generic stack by :func:`~walker_mj.gait.robot_gait.as_robot_gait`), or a described robot (``"rabbit"``, a
-description file, a :class:`~walker_mj.robot.RobotDescription`) with ``gait`` one of its gaits
-(``None``/``"default"``: its shipped one) or a :class:`~walker_mj.gait.robot_gait.RobotGait`.  Every robot is walked
-on its description's generated MJCF (:class:`~walker_mj.sim.mujoco_robot.RobotWalker`) through the one loop, arc
-feet included.  The spaces are sized from the robot's layout
+``robot`` picks the walker: None or ``"three-link"`` (the seed's walker, described below), or another described robot
+(``"rabbit"``, a description file, a :class:`~walker_mj.robot.RobotDescription`), with ``gait`` one of its gaits
+(``None``/``"default"``: its shipped one; :func:`walker_mj.api.robot_gait_for`).  Every robot is walked on its
+description's generated MJCF (:class:`~walker_mj.sim.mujoco_robot.RobotWalker`) through the one loop, arc feet
+included.  The spaces are sized from the robot's layout
 (n analytic coordinates, n - 1 motors): for a robot with legs of N links the action is the
 stance leg's joint torques (hip down to the last joint), then the swing leg's (RABBIT:
 ``(stance hip, stance knee, swing hip, swing knee)`` [N m], ``tau = B_motor^-1 u`` of an
@@ -76,17 +75,13 @@ import numpy as np
 from gymnasium import spaces
 
 from walker_mj.exceptions import GaitError, SimulationError
-from walker_mj.gait.gaitfile import Gait, default_gait
 from walker_mj.params import positive_number, real_number
-from walker_mj.sim.mujoco_model import MujocoWalker
 from walker_mj.sim.mujoco_plant import MujocoPlant
 from walker_mj.sim.mujoco_settings import MujocoSettings, resolve
 from walker_mj.sim.mujoco_sim import MujocoOptions, split_overrides
 from walker_mj.walk.loop import ContactWalk
-from walker_mj.api import THREE_LINK, load_gait, robot_gait_for
-from walker_mj.gait.robot_gait import as_robot_gait
+from walker_mj.api import robot_gait_for
 from walker_mj.sim.mujoco_robot import RobotWalker
-from walker_mj.gait.robot_gait import RobotGait
 
 ENDLESS = 2**62
 """Steps of an episode's walk: it ends by termination or truncation, never by a step count."""
@@ -100,29 +95,14 @@ RESET_OPTIONS = ("q", "dq")
 
 
 def _gait(gait, robot=None):
-    """The environment's gait on the generic stack (:func:`~walker_mj.gait.robot_gait.as_robot_gait`): a
-    :class:`Gait`, a gait name or file (``walker_mj.load_gait``), None: the default; with a described ``robot`` (or
-    a :class:`~walker_mj.gait.robot_gait.RobotGait`) that robot's gait (:func:`walker_mj.api.robot_gait_for`; an
-    unknown robot is a RobotError naming it)."""
-    return as_robot_gait(_named_gait(gait, robot))
-
-
-def _named_gait(gait, robot=None):
-    if (robot is not None and not (isinstance(robot, str) and robot == THREE_LINK)) or isinstance(gait, RobotGait):
-        if isinstance(gait, os.PathLike):
-            gait = os.fspath(gait)
-        return robot_gait_for("default" if gait is None else gait, robot)
-    if gait is None:
-        return default_gait()
-    if isinstance(gait, Gait):
-        return gait
-    if not isinstance(gait, (str, os.PathLike)):
-        raise TypeError(f"gait must be a Gait, a gait name or a gait file, got {type(gait).__name__}")
-
+    """The environment's gait on the generic stack (:func:`walker_mj.api.robot_gait_for`): a gait, a gait name or
+    file of ``robot`` (None: the three-link walker), None: its default; an unknown robot is a RobotError naming it."""
+    if gait is None or isinstance(gait, os.PathLike):
+        gait = "default" if gait is None else os.fspath(gait)
     try:
-        return load_gait(gait)
+        return robot_gait_for(gait, robot)
     except GaitError as exc:
-        raise GaitError(f"gait: {exc}") from None
+        raise GaitError(str(exc) if str(exc).startswith("gait") else f"gait: {exc}") from None
 
 
 def _nonneg(value, what: str, high: float = math.inf) -> float:
@@ -147,16 +127,14 @@ def _vector(options: dict, key: str, default: np.ndarray) -> np.ndarray:
     return v
 
 
-def env_settings(
-    params, settings: MujocoSettings | str | None, torque_limit: float | None, changes: dict
-) -> MujocoSettings:
+def env_settings(settings: MujocoSettings | str | None, torque_limit: float | None, changes: dict) -> MujocoSettings:
     """The environment's MuJoCo settings: ``settings`` (a preset name, None: the MJCF's) with
-    ``changes``, arc feet as in ``simulate_mujoco``, and the action bound as the motors' limit."""
+    ``changes``, and the action bound as the motors' limit."""
     if settings is not None and not isinstance(settings, (str, MujocoSettings)):
         raise SimulationError(
             f"settings must be a MujocoSettings, a preset name or None, got {type(settings).__name__}"
         )
-    st = resolve(settings, params=params, **changes)
+    st = resolve(settings, **changes)
     limit = torque_limit if torque_limit is not None else st.torque_limit
     limit = DEFAULT_TORQUE_LIMIT if limit is None else limit
     if isinstance(limit, bool) or not isinstance(limit, (int, float)) or not math.isfinite(limit) or limit <= 0:
@@ -192,8 +170,7 @@ class WalkerEnv(gym.Env):
 
     Attributes:
         settings (the MujocoSettings built into the model), options, walker
-        (:class:`~walker_mj.sim.mujoco_robot.RobotWalker`; the arc-feet fallback's
-        :class:`~walker_mj.sim.mujoco_model.MujocoWalker`; ``walker.effective`` says what
+        (:class:`~walker_mj.sim.mujoco_robot.RobotWalker`; ``walker.effective`` says what
         MuJoCo uses, with warnings), gait (on the generic stack: a
         :class:`~walker_mj.gait.robot_gait.RobotGait`), layout (the loop's view of the robot: ``n`` coordinates,
         ``n_u`` motors), control_dt (the control period used [s]).
@@ -203,7 +180,7 @@ class WalkerEnv(gym.Env):
 
     def __init__(
         self,
-        gait: Gait | None = None,
+        gait=None,
         render_mode: str | None = None,
         settings: MujocoSettings | str | None = None,
         options: MujocoOptions | None = None,
@@ -251,12 +228,8 @@ class WalkerEnv(gym.Env):
 
     def _walker(self, settings, torque_limit, changes: dict):
         """The MuJoCo model of the gait's robot under the environment's settings (sets ``self.settings``)."""
-        plant = getattr(self.gait, "plant", None)  # the gait's description on the generic stack
-        if plant is not None:
-            self.settings = env_settings(None, settings, torque_limit, changes)
-            return RobotWalker(plant, self.settings)
-        self.settings = env_settings(self.gait.params, settings, torque_limit, changes)
-        return MujocoWalker(self.gait.params, scene=True, settings=self.settings)
+        self.settings = env_settings(settings, torque_limit, changes)
+        return RobotWalker(self.gait.plant, self.settings)
 
     # ------------------------------------------------------------------ Gymnasium API
     def reset(self, *, seed: int | None = None, options: dict | None = None):

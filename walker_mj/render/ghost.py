@@ -3,9 +3,8 @@
 The ideal run's trajectory (the analytic coordinates ``q``, stance leg index ``stance`` and
 stance-foot world x ``foot_x``) gives the world positions of the robot's points,
 ``model.point(name, q) + (foot_x, 0)``, in the plane of motion (world x-z, y = 0, the plane
-the MuJoCo robot moves in): the three-link walker's :class:`~walker_mj.model.three_link.ThreeLinkModel`
-(feet, hip, torso mass), or a described robot's :class:`~walker_mj.model.planar.PlanarModel`
-(each leg foot, joints, hip; the torso's centre of mass).  Each frame those points are drawn as
+the MuJoCo robot moves in), of the robot's :class:`~walker_mj.model.planar.PlanarModel`
+(each leg's foot, joints, hip; the torso's centre of mass).  Each frame those points are drawn as
 extra capsules (each leg's links, hip to torso) and spheres (hip, torso) appended to the
 renderer's ``MjvScene`` (``mjv_initGeom`` + ``mjv_connector``).
 
@@ -24,23 +23,22 @@ import numpy as np
 
 from walker_mj.exceptions import RenderError
 from walker_mj.render.timeline import sample_indices
-from walker_mj.model.three_link import ThreeLinkModel
 
 GHOST_RGBA = (0.75, 0.95, 1.0, 0.45)
 """Colour of the ghost (pale cyan, translucent); :data:`KEY_RGB` is how it reads on the backdrop."""
 
 LEG_RADIUS = 0.007
-"""Ghost leg and torso capsule radius [m] (the MuJoCo robot's legs are 0.015 m, its torso 0.02 m)."""
+"""Ghost leg and torso capsule radius [m] (the MuJoCo robot's legs are 0.02 m, its torso 0.03 m: robot.mjcf)."""
 
-HIP_RADIUS = 0.03
-"""Ghost hip sphere radius [m] (MuJoCo robot: 0.06 m)."""
+HIP_RADIUS = 0.015
+"""Ghost hip sphere radius [m] (half the MuJoCo robot's torso capsule, which ends at the hip)."""
 
-MASS_RADIUS = 0.025
-"""Ghost torso-mass sphere radius [m] (MuJoCo robot: 0.05 m)."""
+MASS_RADIUS = 0.0125
+"""Ghost torso centre-of-mass sphere radius [m]."""
 
 FRONT = -0.1
 """World y of the plane the ghost is drawn in [m]: its hip sphere lies wholly in front of the
-robot's largest geom (the 0.06 m hip sphere) as seen by the side camera at y = -4 m."""
+robot's largest geom (the 0.03 m torso capsule) as seen by the side camera at y = -4 m."""
 
 
 KEY_RGB = (168, 200, 208)
@@ -55,7 +53,7 @@ class GhostFigure:
         legs: (N, 2, K, 3) world positions along leg 0 and leg 1 (physical legs), foot first, the
             joints up the leg, the hip last (K = links per leg + 1) [m].
         hip: (N, 3) hip [m].
-        torso: (N, 3) torso point mass (a described robot: the torso's centre of mass) [m].
+        torso: (N, 3) the torso's centre of mass [m].
         rgba: Colour.
     """
 
@@ -70,20 +68,16 @@ class GhostFigure:
         return self.legs[:, :, 0]
 
     @classmethod
-    def from_run(cls, result, params, times: np.ndarray, y: float = 0.0, model=None) -> "GhostFigure":
+    def from_run(cls, result, times: np.ndarray, model, y: float = 0.0) -> "GhostFigure":
         """Ghost poses of ``result`` (normally the ideal run) at the frame times.
 
         Args:
             result: :class:`~walker_mj.sim.records.RunResult` with ``t``, ``q``,
                 ``stance`` and ``foot_x`` in its trajectory.
-            params: Its :class:`~walker_mj.params.WalkerParams` (the three-link walker's; unused with ``model``).
             times: Frame times [s]; after the run ends its last pose is held.
+            model: The robot's :class:`~walker_mj.model.planar.PlanarModel`, whose points are drawn.
             y: World y of the figure's plane [m].
-            model: The analytic model whose points are drawn (default: the three-link walker of ``params``;
-                a described robot's :class:`~walker_mj.model.planar.PlanarModel`).
         """
-        if model is None:
-            model = ThreeLinkModel(params)
         traj = result.traj
         t = np.asarray(traj.get("t", ()), dtype=float)
         if t.size == 0:
@@ -143,12 +137,9 @@ class GhostFigure:
 
 
 def point_names(model) -> tuple[list[str], list[str], str]:
-    """The named points between foot and hip of the stance and swing legs (foot side first) and the torso's point of
-    ``model``: none and ``torso`` for the three-link walker, the knees (any joints below the hip) and
-    ``<torso>_com`` for a described robot."""
-    robot = getattr(model, "robot", None)
-    if robot is None:
-        return [], [], "torso"
+    """The named points between foot and hip of the stance and swing legs (foot side first: the knees, any joints
+    below the hip) and the torso's point (``<torso>_com``) of ``model``."""
+    robot = model.robot
     below_hip = [link.name for link in robot.leg[1:]][::-1]  # the joints at the top of the lower links, foot side first
     return (
         [f"stance_{n}_joint" for n in below_hip],

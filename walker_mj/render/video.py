@@ -3,10 +3,10 @@
 A run (:class:`~walker_mj.sim.records.RunResult` of either engine) is replayed
 kinematically in the MuJoCo scene: for every video frame time ``t_k = k / fps``
 the last recorded state at or before ``t_k`` is written into ``MjData`` (from
-``traj["qpos"]`` when the run recorded MuJoCo positions, else from the seed
+``traj["qpos"]`` when the run recorded MuJoCo positions, else from the analytic
 coordinates ``q``, ``stance`` and ``foot_x`` through
-:func:`walker_mj.sim.mujoco_model.qpos_from_seed`), so the video plays in real
-time.  The camera is the scene's ``side`` camera (``mode="trackcom"``: it follows
+:func:`walker_mj.robot.floating.floating_qpos`), so the video plays in real
+time.  The scene is the robot's generated MJCF (:func:`load_scene`), the seed's walker's included.  The camera is the scene's ``side`` camera (``mode="trackcom"``: it follows
 the robot's centre of mass).
 
 Software rendering (Mesa llvmpipe behind EGL on a machine without a GPU) is
@@ -34,6 +34,7 @@ import numpy as np
 from walker_mj.exceptions import RenderError, WalkerError
 from walker_mj.render.backend import INSTALL_HINT, ensure_backend
 from walker_mj.render.timeline import frame_times, sample_indices
+from walker_mj.robot.description import THREE_LINK, load_robot
 from walker_mj.robot.floating import floating_qpos
 from walker_mj.util.atomic import atomic_path
 from walker_mj.util.progress import Progress
@@ -217,15 +218,16 @@ class SceneRenderer:
         self.close()
 
 
-def load_scene(params=None):
-    """The colleague-owned scene compiled for ``params`` (:func:`walker_mj.sim.mujoco_model.load_model`).
+def load_scene(robot=None, settings=None):
+    """The scene of ``robot``'s generated MJCF (a :class:`~walker_mj.robot.RobotDescription`, default the three-link
+    walker's) under MuJoCo ``settings`` (default the shipped MJCF's), compiled.
 
     The backend is chosen first, so ``MUJOCO_GL`` is set before mujoco is imported.
     """
     ensure_backend()
-    from walker_mj.sim.mujoco_model import load_model
+    from walker_mj.sim.mujoco_robot import robot_spec  # imports mujoco: only after MUJOCO_GL is chosen
 
-    return load_model(params)
+    return robot_spec(robot if robot is not None else load_robot(THREE_LINK), settings).compile()
 
 
 def render_keyframe(
@@ -288,22 +290,18 @@ def project(model, data, points: np.ndarray, width: int, height: int, camera: st
 
 
 # ---------------------------------------------------------------------- runs -> frames
-def run_qpos(result, r: float | None, times: np.ndarray, model=None) -> np.ndarray:
+def run_qpos(result, times: np.ndarray, model) -> np.ndarray:
     """MuJoCo qpos (len(times), nq) of a run at the given times: the run's own ``qpos``, else its analytic ``q``
-    mapped to the MJCF's coordinates.
+    mapped to the generated MJCF's coordinates (:func:`~walker_mj.robot.floating.floating_qpos`).
 
     Args:
         result: A :class:`~walker_mj.sim.records.RunResult` with a trajectory.
-        r: Leg length [m] (for the seed -> MuJoCo map of the shipped MJCF).
         times: Frame times [s].
-        model: The run's :class:`~walker_mj.model.planar.PlanarModel`, for a run on the generic stack (its
-            generated MJCF: :func:`~walker_mj.robot.floating.floating_qpos`); None: the shipped MJCF's map.
+        model: The run's :class:`~walker_mj.model.planar.PlanarModel`.
 
     Raises:
         RenderError: The run has no trajectory.
     """
-    from walker_mj.sim.mujoco_model import qpos_from_seed
-
     traj = result.traj
     t = np.asarray(traj.get("t", ()), dtype=float)
     if t.size == 0:
@@ -315,13 +313,11 @@ def run_qpos(result, r: float | None, times: np.ndarray, model=None) -> np.ndarr
     stance = np.asarray(traj["stance"]).astype(int)[idx]
     foot_x = np.asarray(traj["foot_x"], dtype=float)[idx]
     foot_z = np.asarray(traj["foot_z"], dtype=float)[idx] if "foot_z" in traj else np.zeros(idx.size)
-    if model is not None:
-        return np.array([floating_qpos(model, q[k], (foot_x[k], foot_z[k]), int(stance[k])) for k in range(idx.size)])
-    return np.array([qpos_from_seed(q[k], int(stance[k]), r, (foot_x[k], foot_z[k])) for k in range(idx.size)])
+    return np.array([floating_qpos(model, q[k], (foot_x[k], foot_z[k]), int(stance[k])) for k in range(idx.size)])
 
 
 ROBOT_KEY_RGB = ((217, 140, 51), (89, 179, 89), (64, 115, 191))
-"""The MuJoCo robot's leg 0, leg 1 and torso colours (``models/three_link_walker.xml``) for the key."""
+"""The MuJoCo robot's leg 0, leg 1 and torso colours (:data:`walker_mj.robot.mjcf.COLOURS`) for the key."""
 
 
 def _font(frame: np.ndarray):
@@ -535,8 +531,9 @@ class VideoInfo:
 
 def render_run(
     result,
-    params,
     out: str | Path,
+    model,
+    ghost_model,
     width: int = 640,
     height: int = 480,
     fps: float = 30.0,
@@ -546,15 +543,15 @@ def render_run(
     progress: bool = True,
     t_end: float | None = None,
     caption: bool = True,
-    model=None,
-    ghost_model=None,
 ) -> VideoInfo:
     """Render a run to an mp4 in real time (one frame every 1/fps s of simulated time).
 
     Args:
         result: The run drawn as the robot (normally the MuJoCo run).
-        params: :class:`~walker_mj.params.WalkerParams` of the run.
         out: Output mp4 path.
+        model: The compiled MuJoCo scene to draw (:func:`load_scene`).
+        ghost_model: The robot's analytic model (:class:`~walker_mj.model.planar.PlanarModel`: the run's
+            coordinates, and the ghost's points, see :class:`~walker_mj.render.ghost.GhostFigure`).
         width, height: Frame size [px] (even).
         fps: Video frame rate [1/s].
         ghost: Optional second run (the ideal hybrid model's) drawn as a translucent figure.
@@ -564,16 +561,11 @@ def render_run(
         t_end: Last time to render [s] (default: the end of the longer of the run and the
             ghost; a run that ended earlier holds its last pose).
         caption: Write the engine(s) and the time in the top-left corner.
-        model: The compiled MuJoCo scene to draw (default: the three-link walker's for ``params``); a
-            described robot's (:class:`~walker_mj.sim.mujoco_robot.RobotWalker`) needs a run with ``qpos``.
-        ghost_model: The ghost's analytic model (default: the three-link walker of ``params``; a described
-            robot's :class:`~walker_mj.model.planar.PlanarModel`, see :class:`~walker_mj.render.ghost.GhostFigure`).
 
     Returns:
         A :class:`VideoInfo`.
     """
     backend = ensure_backend()
-    model = load_scene(params) if model is None else model
     t = np.asarray(result.traj.get("t", ()), dtype=float)
     if t.size == 0:
         raise RenderError(f"the {result.engine} run has no trajectory to render")
@@ -583,12 +575,12 @@ def render_run(
     if t_end is not None:
         end = min(float(t_end), end)
     times = frame_times(end, fps)
-    qpos = run_qpos(result, params.r if params is not None else None, times, ghost_model)
+    qpos = run_qpos(result, times, ghost_model)
     decorate = key = None
     if ghost is not None:
         from walker_mj.render.ghost import KEY_RGB, GhostFigure
 
-        figure = GhostFigure.from_run(ghost, params, times, model=ghost_model)
+        figure = GhostFigure.from_run(ghost, times, ghost_model)
         decorate = figure.decorate
     captions = None
     if caption:

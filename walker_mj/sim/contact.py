@@ -1,7 +1,7 @@
 """The MuJoCo contact code of the walker: one module for the walk, the impact study and the ground-force study.
 
 * :func:`geom_force` -- the floor's force on a geom, in the world (x, z) [N];
-* :class:`Feet` -- per-foot queries on one :class:`~walker_mj.sim.mujoco_model.MujocoWalker`:
+* :class:`Feet` -- per-foot queries on one :class:`~walker_mj.sim.mujoco_robot.RobotWalker`:
   normal force (touch sensor), the rolling contact point, the height of the sphere's
   lowest point, its normal velocity, and the collision switch;
 * :func:`step_releasing` -- one physics step that, if the impacting foot touches the floor
@@ -29,7 +29,6 @@ import mujoco
 import numpy as np
 
 from walker_mj.walk import plant
-from walker_mj.walk.layout import ThreeLinkLayout
 
 
 def geom_force(model: mujoco.MjModel, data: mujoco.MjData, geom: int, buf: np.ndarray | None = None) -> np.ndarray:
@@ -60,15 +59,13 @@ class Feet(plant.Feet):
     """MuJoCo's contact queries and switches of both feet of one walker (its ``model`` and ``data``).
 
     Args:
-        walker: The :class:`~walker_mj.sim.mujoco_model.MujocoWalker` (or any walker with its ids, e.g.
-            :class:`~walker_mj.sim.mujoco_robot.RobotWalker`).
-        layout: The robot's :class:`~walker_mj.walk.layout.Layout` (default: the walker's ``layout``, else
-            the three-link walker's).
+        walker: The :class:`~walker_mj.sim.mujoco_robot.RobotWalker` (or any walker with its ids and ``layout``).
+        layout: The robot's :class:`~walker_mj.walk.layout.Layout` (default: the walker's ``layout``).
     """
 
     def __init__(self, walker, layout=None) -> None:
         self.walker = walker
-        self.layout = layout or getattr(walker, "layout", None) or ThreeLinkLayout(walker.r, walker.foot_radius)
+        self.layout = layout if layout is not None else walker.layout
         self.model, self.data = walker.model, walker.data
         self.rho = walker.foot_radius
         self.r = walker.r
@@ -114,7 +111,7 @@ class Feet(plant.Feet):
         return self.layout.foot_normal_velocity(self.data.qpos, self.data.qvel, leg)
 
     def enable(self, leg: int, on: bool) -> None:
-        """Switch the foot's floor collision on or off (see ``MujocoWalker.set_foot_collision``)."""
+        """Switch the foot's floor collision on or off (see ``RobotWalker.set_foot_collision``)."""
         self.walker.set_foot_collision(leg, on)
 
 

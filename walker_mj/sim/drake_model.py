@@ -1,16 +1,17 @@
 """The walker in Drake: the same MJCF through Drake's MuJoCo parser, and its contact settings.
 
-The robot comes from the one source of truth: :func:`walker_mj.sim.mujoco_model.load_spec`
-writes a :class:`~walker_mj.params.WalkerParams` into the MJCF through ``mujoco.MjSpec``;
-its XML (``spec.to_xml()``) goes through ``pydrake.multibody.parsing.Parser``.  Drake
-reads it faithfully where it matters -- the five joints (slide x, slide z, hinge theta,
-hinges psi_0, psi_1, all axes as in MuJoCo, so Drake's q and v *are* MuJoCo's qpos and
-qvel), the point masses with their 1e-9 kg m^2 rotational inertias, the two foot spheres
-and the floor half-space -- and skips what it does not support, which is added here in
-code:
+The robot comes from the one source of truth, its description: the MJCF generated from it
+(:func:`walker_mj.sim.mujoco_robot.robot_spec`, the seed's three-link walker's included) goes as XML
+(``spec.to_xml()``) through ``pydrake.multibody.parsing.Parser``.  Drake reads it faithfully where it
+matters -- the joints (slides root_x, root_z, hinge root_pitch, then each leg's hinges, all axes as in
+MuJoCo, so Drake's q and v are MuJoCo's qpos and qvel, reordered where Drake numbers the tree
+otherwise), the links' inertias, the two foot spheres and the floor half-space -- and skips what it does
+not support, which is added here in code:
 
-* the two hip motors (``spec.to_xml`` writes them as ``<general>``, which the parser
-  ignores): :class:`JointActuator` on ``hip_0`` / ``hip_1``;
+* the motors (``spec.to_xml`` writes them as ``<general>``, which the parser ignores):
+  a :class:`JointActuator` per motor, with the joint's reflected rotor inertia;
+* the numbers at full precision (``to_xml`` rounds them): masses, mass centres, inertias and
+  joint offsets from the compiled MJCF (:meth:`DrakeWalker._exact_inertias`);
 * collision filtering (``contype`` / ``conaffinity`` are not implemented by the parser):
   the two feet never collide with each other, and the swing foot's floor contact is
   switched at run time (:meth:`DrakeWalker.set_foot_collision`), as in MuJoCo;
@@ -46,13 +47,11 @@ import math
 import numpy as np
 
 from walker_mj.exceptions import SimulationError
-from walker_mj.model.three_link import ThreeLinkModel
-from walker_mj.params import WalkerParams
 from walker_mj.model.planar import PlanarModel
-from walker_mj.sim import mujoco_model as mm
+from walker_mj.robot.description import THREE_LINK, load_robot
 from walker_mj.sim.mujoco_robot import RobotWalker, robot_spec
-from walker_mj.sim.mujoco_settings import default_settings, resolve
-from walker_mj.walk.layout import PlanarLayout, ThreeLinkLayout
+from walker_mj.sim.mujoco_settings import FOOT_GEOMS, default_settings
+from walker_mj.walk.layout import PlanarLayout
 
 APPROXIMATIONS = ("sap", "lagged", "similar")
 """Drake discrete contact approximations used here (``tamsi`` is deprecated in Drake)."""
@@ -73,21 +72,21 @@ def require_drake():
     return pd
 
 
-def mujoco_contact(params: WalkerParams | None = None, settings=None, robot=None) -> dict:
-    """The MJCF's foot contact settings (or those of ``settings``, a
-    :class:`~walker_mj.sim.mujoco_settings.MujocoSettings`), read through :mod:`walker_mj.sim.mujoco_model`,
-    resolved as every engine's (:func:`~walker_mj.sim.mujoco_settings.resolve`: arc feet,
-    ``params.foot_radius > 0``, give the foot sphere their radius); ``robot``: a described robot's generated
-    MJCF instead (:mod:`walker_mj.sim.mujoco_robot`).
+def _robot(robot):
+    """``robot``, or the seed's three-link walker's description (the default robot)."""
+    return robot if robot is not None else load_robot(THREE_LINK)
+
+
+def mujoco_contact(settings=None, robot=None) -> dict:
+    """The foot contact of ``robot``'s generated MJCF (default the three-link walker's) under ``settings`` (a
+    :class:`~walker_mj.sim.mujoco_settings.MujocoSettings`, default the shipped MJCF's), as compiled
+    (:class:`~walker_mj.sim.mujoco_robot.RobotWalker`: an arc foot's sphere is the arc).
 
     Returns:
         dict with ``solref`` (2,), ``solimp`` (5,), ``friction`` (sliding coefficient),
         ``timestep`` [s], ``foot_radius`` [m].
     """
-    if robot is None:
-        w = mm.MujocoWalker(params, scene=True, settings=resolve(settings, params=params))
-    else:
-        w = RobotWalker(robot, settings)
+    w = RobotWalker(_robot(robot), settings)
     g = w.foot_geom[0]
     return {
         "solref": w.model.geom_solref[g].tolist(),
@@ -98,17 +97,17 @@ def mujoco_contact(params: WalkerParams | None = None, settings=None, robot=None
     }
 
 
-def foot_effective_mass(params: WalkerParams, q_minus, sticking: bool = True, robot=None) -> float:
+def foot_effective_mass(q_minus, sticking: bool = True, robot=None) -> float:
     """Effective mass [kg] of the impacting foot's normal contact at the pre-impact configuration.
 
     With ``W = E2 De^-1 E2^T`` the foot's 2x2 inverse inertia in the extended model (old
     stance foot free, as after its release): ``(W^-1)_zz`` when the foot sticks (the
     ideal impact's assumption, and what MuJoCo's reference acceleration imposes on the
     normal and tangential rows alike), ``1 / W_zz`` when it slides freely.  For the
-    default gait: 28.0 kg sticking, 10.8 kg free.  ``robot``: a described robot's
-    :class:`~walker_mj.model.planar.PlanarModel` instead of the three-link's.
+    default gait: 28.0 kg sticking, 10.8 kg free.  ``robot``: the description (default the three-link
+    walker), ``q_minus`` in its :class:`~walker_mj.model.planar.PlanarModel`'s coordinates.
     """
-    model = ThreeLinkModel(params) if robot is None else PlanarModel(robot)
+    model = PlanarModel(_robot(robot))
     q = np.asarray(q_minus, float)
     E2 = model.E2(q)
     W = E2 @ np.linalg.solve(model.De(q), E2.T)
@@ -141,7 +140,7 @@ class DrakeContact:
     relaxation_time: float | None = None
     hunt_crossley: float | None = None
     friction: float = 2.0
-    foot_radius: float = 0.001  # the shipped MJCF's foot (DrakeContact.from_mujoco reads the real one)
+    foot_radius: float = 0.001  # the shipped MJCF's foot (defaults and from_mujoco read the real one)
     penetration_allowance: float = 1e-3
     stiction_tolerance: float = 1e-4
 
@@ -165,21 +164,19 @@ class DrakeContact:
         return dataclasses.asdict(self)
 
     @classmethod
-    def defaults(cls, params: WalkerParams | None = None, settings=None, robot=None) -> "DrakeContact":
+    def defaults(cls, settings=None, robot=None) -> "DrakeContact":
         """Drake's own defaults (``MultibodyPlantConfig()``: 1 ms, lagged, stiffness from a
-        1 mm penetration allowance), with the MJCF's (or ``settings``') foot sphere and friction (``robot``: a
-        described robot's generated MJCF's)."""
-        mj = mujoco_contact(params, settings, robot)
+        1 mm penetration allowance), with the foot sphere and friction of ``robot``'s generated MJCF under
+        ``settings`` (:func:`mujoco_contact`)."""
+        mj = mujoco_contact(settings, robot)
         return cls(label="defaults", friction=mj["friction"], foot_radius=mj["foot_radius"])
 
     @classmethod
-    def from_mujoco(
-        cls, params: WalkerParams, q_minus, label: str = "mapped", settings=None, robot=None
-    ) -> "DrakeContact":
-        """SAP contact mapped from the MJCF's solref (or that of ``settings``, MuJoCo settings) at the
-        gait's pre-impact configuration (see the module text), at MuJoCo's time step (``robot``: a
-        described robot's MJCF and model, ``q_minus`` in its coordinates)."""
-        mj = mujoco_contact(params, settings, robot)
+    def from_mujoco(cls, q_minus, label: str = "mapped", settings=None, robot=None) -> "DrakeContact":
+        """SAP contact mapped from the solref of ``robot``'s generated MJCF under ``settings`` (MuJoCo settings,
+        :func:`mujoco_contact`) at the gait's pre-impact configuration ``q_minus`` (its model's coordinates; see
+        the module text), at MuJoCo's time step."""
+        mj = mujoco_contact(settings, robot)
         a, b = mj["solref"]
         if a > 0 and b > 0:  # (timeconst, dampratio)
             k_acc, b_acc = 1.0 / (a * b) ** 2, 2.0 / a
@@ -187,7 +184,7 @@ class DrakeContact:
             k_acc, b_acc = -a, -b
         else:
             raise SimulationError(f"cannot map the MJCF's solref {mj['solref']} to Drake")
-        m_eff = foot_effective_mass(params, q_minus, robot=robot)
+        m_eff = foot_effective_mass(q_minus, robot=robot)
         return cls(
             label=label,
             time_step=mj["timestep"],
@@ -202,40 +199,32 @@ class DrakeContact:
 class DrakeWalker:
     """The walker as a Drake ``MultibodyPlant`` in a diagram with its ``SceneGraph``.
 
-    Generalised coordinates are MuJoCo's (``qpos``, ``qvel``, see
-    :mod:`walker_mj.sim.mujoco_model`), so the same coordinate maps apply.  The plant is
-    stepped by hand (:meth:`step`), one discrete update at a time, and the contact forces of
-    that update are read from the same cached solve (:meth:`foot_forces`).
+    Generalised coordinates are MuJoCo's (``qpos``, ``qvel`` of the generated MJCF, :mod:`walker_mj.robot.floating`),
+    so the robot's :class:`~walker_mj.walk.layout.PlanarLayout` applies.  The plant is stepped by hand (:meth:`step`),
+    one discrete update at a time, and the contact forces of that update are read from the same cached solve
+    (:meth:`foot_forces`).
 
     Args:
-        params: Physical parameters (default :class:`WalkerParams`).
         contact: Contact settings (default :meth:`DrakeContact.defaults`).
-        robot: A described robot (:class:`~walker_mj.robot.RobotDescription`) instead of the three-link
-            walker: its generated MJCF (:func:`~walker_mj.sim.mujoco_robot.robot_spec`), its joint
-            limits and reflected rotor inertias as the parser reads them, one actuator per motor, and its
-            :class:`~walker_mj.walk.layout.PlanarLayout`.
+        robot: The description (:class:`~walker_mj.robot.RobotDescription`; default the three-link walker's): its
+            generated MJCF (:func:`~walker_mj.sim.mujoco_robot.robot_spec`), its joint limits and reflected rotor
+            inertias, one actuator per motor.
 
     Attributes:
-        params, robot, layout, contact, r, plant, scene_graph, diagram, context, plant_context, dt (time step [s]).
+        robot, layout, contact, r, plant, scene_graph, diagram, context, plant_context, dt (time step [s]).
     """
 
-    def __init__(self, params: WalkerParams | None = None, contact: DrakeContact | None = None, robot=None) -> None:
+    def __init__(self, contact: DrakeContact | None = None, robot=None) -> None:
         pd = require_drake()
-        self.params = params if params is not None else WalkerParams()
-        self.robot = robot
-        self.contact = contact if contact is not None else DrakeContact.defaults(self.params, robot=robot)
+        self.robot = robot = _robot(robot)
+        self.contact = contact if contact is not None else DrakeContact.defaults(robot=robot)
         self.contact.validate()
         self.foot_radius = float(self.contact.foot_radius)
-        if robot is not None and robot.foot.kind == "arc":  # the generated MJCF's sphere is the arc (robot.mjcf)
+        if robot.foot.kind == "arc":  # the generated MJCF's sphere is the arc (robot.mjcf)
             self.foot_radius = float(robot.foot.radius)
-        if robot is None:
-            self.r = self.params.r
-            self.layout = ThreeLinkLayout(self.r, self.foot_radius)
-            spec = mm.load_spec(self.params, scene=True, foot_radius=self.foot_radius)
-        else:
-            self.r = robot.leg_length
-            self.layout = PlanarLayout(PlanarModel(robot), self.foot_radius)
-            spec = robot_spec(robot, default_settings().replace(foot_radius=self.foot_radius))
+        self.r = robot.leg_length
+        self.layout = PlanarLayout(PlanarModel(robot), self.foot_radius)
+        spec = robot_spec(robot, default_settings().replace(foot_radius=self.foot_radius))
         c = self.contact
         cfg = pd.MultibodyPlantConfig(
             time_step=c.time_step,
@@ -252,12 +241,12 @@ class DrakeWalker:
         except Exception as exc:  # the parser raises RuntimeError with its message
             raise SimulationError(f"Drake cannot parse the MJCF walker: {exc}") from None
         motors = [(a.name, a.target) for a in spec.actuators]
-        rotors = {} if robot is None else {f"{j.name}_{leg}": j for leg in (0, 1) for j in robot.joints}
+        rotors = {f"{j.name}_{leg}": j for leg in (0, 1) for j in robot.joints}
         for name, joint in motors:
             act = plant.AddJointActuator(name, plant.GetJointByName(joint))
-            if joint in rotors:  # the parser skips MJCF's armature: the same reflected inertia gear^2 * rotor
-                act.set_default_rotor_inertia(rotors[joint].rotor_inertia)
-                act.set_default_gear_ratio(rotors[joint].gear)
+            # the parser skips MJCF's armature: the same reflected inertia gear^2 * rotor
+            act.set_default_rotor_inertia(rotors[joint].rotor_inertia)
+            act.set_default_gear_ratio(rotors[joint].gear)
         plant.mutable_gravity_field().set_gravity_vector(np.array(self.mj_model.opt.gravity, float))
         self._set_contact_properties(pd, plant, sg)
         plant.Finalize()
@@ -271,8 +260,7 @@ class DrakeWalker:
         self._u_value = plant.get_actuation_input_port().FixValue(self.plant_context, np.zeros(len(motors)))
         self._cr_port = plant.get_contact_results_output_port()
         self._perm = self._mujoco_order(spec)
-        if robot is None:
-            self._exact_inertias(pd)
+        self._exact_inertias(pd)
         self._filters: dict[int, object] = {}
         self._pd = pd
 
@@ -283,29 +271,19 @@ class DrakeWalker:
         return None if np.array_equal(perm, np.arange(perm.size)) else perm
 
     def _exact_inertias(self, pd) -> None:
-        """Masses, mass centres and the hip offset at full precision from the compiled MJCF.
-
-        ``MjSpec.to_xml`` writes 6 significant digits, so the parsed numbers of a WalkerParams
-        like m = 5.123456789 are off by up to 5e-7; the compiled ``mj_model`` holds the exact
-        ones.  The torso point mass (welded at l above the hip, a weld offset the parser fixed)
-        is folded into the torso body's spatial inertia, which is the same rigid body.
-        """
+        """Every link's mass, mass centre and inertia and every hinge's offset at full precision from the compiled
+        MJCF (``MjSpec.to_xml`` writes 6 significant digits: a mass of 5.123456789 kg would be off by 5e-7).  The
+        generated MJCF's inertias are diagonal in the body frame, its hinges at their body's origin."""
         m, plant, ctx = self.mj_model, self.plant, self.plant_context
-
-        def inertia(name: str):
-            i = self.mj_model.body(name).id
+        for i in range(1, m.nbody):
             rot = pd.RotationalInertia(*(float(x) for x in m.body_inertia[i]))
-            return pd.SpatialInertia.MakeFromCentralInertia(float(m.body_mass[i]), m.body_ipos[i].copy(), rot), i
-
-        torso, _ = inertia("torso")
-        tm, i_tm = inertia("torso_mass")
-        torso += tm.Shift(-m.body_pos[i_tm])  # about the torso origin, in the torso frame
-        plant.GetBodyByName("torso").SetSpatialInertiaInBodyFrame(ctx, torso)
-        plant.GetBodyByName("torso_mass").SetSpatialInertiaInBodyFrame(ctx, pd.SpatialInertia.Zero())
-        for leg in mm.LEG_BODIES:
-            plant.GetBodyByName(leg).SetSpatialInertiaInBodyFrame(ctx, inertia(leg)[0])
-        hip = pd.RigidTransform(m.body_pos[self.mj_model.body("torso").id].copy())
-        plant.GetJointByName("root_theta").frame_on_parent().SetPoseInParentFrame(ctx, hip)
+            inertia = pd.SpatialInertia.MakeFromCentralInertia(float(m.body_mass[i]), m.body_ipos[i].copy(), rot)
+            plant.GetBodyByName(m.body(i).name).SetSpatialInertiaInBodyFrame(ctx, inertia)
+        for j in range(m.njnt):
+            offset = m.body_pos[m.jnt_bodyid[j]].copy()
+            if m.jnt_type[j] == 3 and np.any(offset):  # a hinge (mjJNT_HINGE) off its parent's origin
+                frame = plant.GetJointByName(m.joint(j).name).frame_on_parent()
+                frame.SetPoseInParentFrame(ctx, pd.RigidTransform(offset))
 
     def _set_contact_properties(self, pd, plant, sg) -> None:
         """Foot and floor proximity properties from :attr:`contact`; feet never collide with each other."""
@@ -316,11 +294,11 @@ class DrakeWalker:
             for g in insp.GetAllGeometryIds()
             if insp.GetProximityProperties(g) is not None
         }
-        missing = [n for n in (*mm.FOOT_GEOMS, "floor") if n not in names]
+        missing = [n for n in (*FOOT_GEOMS, "floor") if n not in names]
         if missing:
             raise SimulationError(f"Drake's model of the walker lacks the collision geometry {', '.join(missing)}")
         c = self.contact
-        for name in (*mm.FOOT_GEOMS, "floor"):
+        for name in (*FOOT_GEOMS, "floor"):
             props = pd.ProximityProperties()
             props.AddProperty("material", "coulomb_friction", pd.CoulombFriction(c.friction, c.friction))
             # Drake combines the pair's stiffnesses in series and its time scales by the sum:
@@ -341,7 +319,7 @@ class DrakeWalker:
                     pd.Sphere(float(self.mj_model.geom_size[g, 0])),
                     pd.RigidTransform(self.mj_model.geom_pos[g].copy()),
                 )
-        self.foot_geom = tuple(names[n] for n in mm.FOOT_GEOMS)
+        self.foot_geom = tuple(names[n] for n in FOOT_GEOMS)
         self.floor_geom = names["floor"]
         sg.collision_filter_manager().Apply(
             pd.CollisionFilterDeclaration().ExcludeWithin(pd.GeometrySet(list(self.foot_geom)))
@@ -361,37 +339,28 @@ class DrakeWalker:
         out[self._perm] = x
         return out
 
-    def set_state(self, stance: int, q, dq, foot=(0.0, 0.0), foot_vel=(0.0, 0.0)) -> None:
-        """Write seed state (stance leg, q, dq) with the stance-foot point at ``foot`` [m]."""
-        self.set_qpos_qvel(
-            mm.qpos_from_seed(q, stance, self.r, foot), mm.qvel_from_seed(q, dq, stance, self.r, foot_vel)
-        )
-
     def set_resting_state(self, q, dq) -> None:
-        """Seed state (q, dq) on leg 0 with its foot sphere resting on the floor and rolling
-        (:func:`walker_mj.sim.mujoco_model.resting_foot`; a described robot: its layout's analytic state)."""
-        if self.robot is not None:
-            self.set_qpos_qvel(*self.layout.resting_state(q, dq))
-            return
-        foot, foot_vel = mm.resting_foot(float(q[0]), float(dq[0]), self.foot_radius)
-        self.set_state(0, q, dq, foot, foot_vel)
+        """The analytic state (q, dq) on leg 0, its foot sphere resting on the floor and rolling
+        (:meth:`~walker_mj.walk.layout.PlanarLayout.resting_state`)."""
+        self.set_qpos_qvel(*self.layout.resting_state(q, dq))
 
     def qpos(self) -> np.ndarray:
-        """Generalised positions (MuJoCo's qpos) (5,)."""
+        """Generalised positions (MuJoCo's qpos) (nq,)."""
         q = self.plant.GetPositions(self.plant_context)
         return q if self._perm is None else q[self._perm]
 
     def qvel(self) -> np.ndarray:
-        """Generalised velocities (MuJoCo's qvel) (5,)."""
+        """Generalised velocities (MuJoCo's qvel) (nq,)."""
         v = self.plant.GetVelocities(self.plant_context)
         return v if self._perm is None else v[self._perm]
 
     def seed_state(self, stance: int):
-        """Seed (q, dq, foot, foot_vel) for the given stance leg (see :func:`mujoco_model.seed_from_state`)."""
-        return mm.seed_from_state(self.qpos(), self.qvel(), stance, self.r)
+        """The analytic (q, dq) for the given stance leg (:meth:`~walker_mj.walk.layout.PlanarLayout.state`)."""
+        return self.layout.state(self.qpos(), self.qvel(), stance)
 
     def mass_matrix(self) -> np.ndarray:
-        """Drake's mass matrix ``CalcMassMatrix`` (5, 5) at the current state [kg, kg m, kg m^2]."""
+        """Drake's mass matrix ``CalcMassMatrix`` (nq, nq) at the current state, in Drake's coordinate order
+        [kg, kg m, kg m^2]."""
         return self.plant.CalcMassMatrix(self.plant_context)
 
     def foot_bottom(self, leg: int) -> float:
@@ -400,7 +369,7 @@ class DrakeWalker:
 
     # actuation, contact, stepping ----------------------------------------------
     def set_torques(self, *tau: float) -> None:
-        """Motor torques [N m] (leg 0's joints, then leg 1's: three-link (tau_0, tau_1)), held until changed."""
+        """Motor torques [N m] (leg 0's joints, then leg 1's), held until changed."""
         self._u_value.GetMutableData().get_mutable_value().SetFromVector(np.array(tau))
 
     def set_foot_collision(self, leg: int, enabled: bool) -> None:

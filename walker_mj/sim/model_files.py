@@ -1,7 +1,7 @@
 """Where the shipped MJCF files are: the one place their folder is found (no MuJoCo import here).
 
-The settings read the MJCF's own values from these files (:mod:`walker_mj.sim.mujoco_settings`) and the
-loader edits them (:mod:`walker_mj.sim.mujoco_model`).
+The settings read the MJCF's own values from these files (:mod:`walker_mj.sim.mujoco_settings`), and every
+robot's generated scene is the shipped scene's (:func:`walker_mj.robot.mjcf.scene_xml`).
 """
 
 from __future__ import annotations

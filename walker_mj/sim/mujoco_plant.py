@@ -11,7 +11,7 @@ import mujoco
 
 from walker_mj.sim import mujoco_ticks
 from walker_mj.sim.contact import Feet, Rewinder, step_releasing
-from walker_mj.sim.mujoco_model import MujocoWalker
+from walker_mj.sim.mujoco_robot import RobotWalker
 from walker_mj.walk.plant import ContactPlant
 
 
@@ -21,22 +21,20 @@ def mujoco_warnings(d: mujoco.MjData) -> list[str]:
 
 
 class MujocoPlant(ContactPlant):
-    """The MJCF walker behind the loop's seam: the three-link
-    :class:`~walker_mj.sim.mujoco_model.MujocoWalker` or a described robot's
-    :class:`~walker_mj.sim.mujoco_robot.RobotWalker` (its ``layout``)."""
+    """A robot's generated MJCF (:class:`~walker_mj.sim.mujoco_robot.RobotWalker`, its ``layout``) behind the
+    loop's seam."""
 
     engine, label = "mujoco", "MuJoCo"
 
-    def __init__(self, walker: MujocoWalker) -> None:
-        layout = getattr(walker, "layout", None)
+    def __init__(self, walker: RobotWalker) -> None:
         super().__init__(
             walker,
-            Feet(walker, layout),
+            Feet(walker),
             walker.r,
             walker.foot_radius,
             float(walker.model.opt.timestep),
             walker.substeps,
-            layout,
+            walker.layout,
         )
         self.m, self.d = walker.model, walker.data
         self.rew = Rewinder(walker.model, walker.data)

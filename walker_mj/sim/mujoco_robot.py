@@ -1,8 +1,8 @@
 """A described robot in MuJoCo: its generated MJCF (:mod:`walker_mj.robot.mjcf`) compiled under MuJoCo settings.
 
-:class:`RobotWalker` is the MuJoCo model of any described robot (the seed's walker's description included): the
-ids the loop reads (foot spheres, their touch sensors and bodies, motors; the names of the shipped three-link MJCF's
-:class:`~walker_mj.sim.mujoco_model.MujocoWalker`), the foot collision switch and foot queries, and the robot's
+:class:`RobotWalker` is the MuJoCo model of every robot (the seed's walker's description included): the
+ids the loop reads (foot spheres, their touch sensors and bodies, motors), the foot collision switch and foot
+queries, and the robot's
 :class:`~walker_mj.walk.layout.PlanarLayout` for the analytic coordinates.  The robot's XML is
 written from the description with the settings in it (timestep, integrator, foot contact,
 motor limit: one home, :class:`~walker_mj.sim.mujoco_settings.MujocoSettings`), and the scene
@@ -18,9 +18,14 @@ from walker_mj.exceptions import SimulationError
 from walker_mj.model.planar import PlanarModel
 from walker_mj.robot.description import RobotDescription
 from walker_mj.robot.mjcf import _foot_radius, robot_xml, scene_xml
-from walker_mj.sim.mujoco_model import TOUCH_SENSORS
 from walker_mj.sim.mujoco_settings import FOOT_GEOMS, MujocoSettings, default_settings
+from walker_mj.util.mjlog import route_mujoco_warnings
 from walker_mj.walk.layout import PlanarLayout
+
+route_mujoco_warnings()  # no MUJOCO_LOG.TXT in the working folder, nothing on stdout
+
+TOUCH_SENSORS = ("foot_0_touch", "foot_1_touch")
+"""The feet's touch sensors in the generated MJCF (:mod:`walker_mj.robot.mjcf`)."""
 
 
 def robot_spec(robot: RobotDescription, settings: MujocoSettings | None = None) -> mujoco.MjSpec:

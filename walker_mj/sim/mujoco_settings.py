@@ -14,8 +14,8 @@ torque limit.  Where the values come from:
   the fields, optionally ``"preset": NAME`` as the base (default: the MJCF's values).
 * :func:`preset` -- named presets (:data:`PRESETS`).
 
-The settings are written into the model in ONE place,
-:func:`walker_mj.sim.mujoco_model.load_spec` (through :class:`mujoco.MjSpec`).
+The settings are written into the model in ONE place, the robot's generated MJCF
+(:func:`walker_mj.robot.mjcf.robot_xml`).
 :meth:`MujocoSettings.effective` reports what MuJoCo actually uses for a compiled model:
 the foot-floor contact after MuJoCo's priority/mixing rule, the solref time constant
 after MuJoCo's safety clamp (``refsafe``: a time constant below 2 timesteps is raised to

@@ -1,9 +1,7 @@
 """The controller in the loop in MuJoCo: :func:`run_mujoco`
 (the one walking loop of :mod:`walker_mj.walk.loop` on the MuJoCo plant), :func:`mujoco_settings` (what
 ``walker_mj.simulate(settings=...)`` accepts) and :func:`simulate_mujoco`, the ``mujoco`` engine with keyword
-overrides split into MuJoCo settings and loop rules.  :func:`mujoco_setup` builds the shipped three-link MJCF and
-a three-link :class:`~walker_mj.gait.gaitfile.Gait`'s closed-form controller: only robust/sweeps.py's closed-form
-fallback still calls it (issue 30: it goes with that fallback).
+overrides split into MuJoCo settings and loop rules.
 """
 
 from __future__ import annotations
@@ -11,10 +9,10 @@ from __future__ import annotations
 import dataclasses
 
 from walker_mj.control import build_controller
-from walker_mj.control.gains import DEFAULT_GAINS, Gains
+from walker_mj.control.gains import Gains
 from walker_mj.control.hzd_fast import FastHZD  # noqa: F401  (re-export: it lives in control/)
 from walker_mj.gait.robot_gait import as_robot_gait
-from walker_mj.sim.mujoco_model import MujocoWalker
+from walker_mj.sim.mujoco_robot import RobotWalker
 from walker_mj.sim import robot_engines
 from walker_mj.sim.mujoco_plant import MujocoPlant
 from walker_mj.sim.mujoco_settings import FIELDS, MujocoSettings, resolve
@@ -38,7 +36,7 @@ def check_work(settings: MujocoSettings, n_steps: int, options: WalkOptions | No
 
 
 def run_mujoco(
-    walker: MujocoWalker,
+    walker: RobotWalker,
     controller,
     q0,
     dq0,
@@ -52,7 +50,7 @@ def run_mujoco(
     """Walk ``n_steps`` steps of the MJCF walker under ``controller``, from seed state (q0, dq0).
 
     The one walking loop (:func:`walker_mj.walk.loop.walk`) on :class:`~walker_mj.sim.mujoco_plant.MujocoPlant`;
-    the arguments are :func:`~walker_mj.walk.loop.walk`'s, with ``walker`` the MuJoCo model and data (its
+    the arguments are :func:`~walker_mj.walk.loop.walk`'s, with ``walker`` the robot's MuJoCo model and data (its
     data is reset and overwritten; its ``settings`` give the timestep and the control period).
     """
     check_work(walker.settings, check_steps(n_steps), options)
@@ -96,40 +94,6 @@ def mujoco_settings(settings=None):
         opt = MujocoOptions(**opt_kw)
     named("settings", opt.validate)
     return st, opt
-
-
-def mujoco_setup(
-    gait,
-    settings=None,
-    *,
-    changes=None,
-    gains=None,
-    controller=None,
-    torque_limit=None,
-    params=None,
-    options=None,
-    controller_options=None,
-):
-    """(walker, loop options, controller) of a MuJoCo walk of ``gait``: the one place they are built.
-
-    Args:
-        settings: Anything :func:`mujoco_settings` takes (None: the MJCF's own).
-        changes: Settings fields set on top (an explicit ``foot_radius`` wins over arc feet).
-        gains, controller, torque_limit: As :func:`walker_mj.simulate`'s; the limit [N m] is the motors'
-            (forcerange) and the controller's (None: the settings' own).
-        params: The plant's parameters (default: the gait's; the controller always uses the gait's); arc
-            feet give the foot sphere its radius (:func:`~walker_mj.sim.mujoco_settings.resolve`).
-        options: The loop's :class:`~walker_mj.walk.rules.WalkOptions` (default: those of ``settings``).
-        controller_options: Further constructor arguments of the gait's controller.
-    """
-    st, opt = mujoco_settings(settings)
-    plant = params if params is not None else gait.params
-    changes = dict(changes or {}) | ({} if torque_limit is None else {"torque_limit": float(torque_limit)})
-    st = resolve(st, params=plant, **changes)
-    ctrl = build_controller(
-        gait, gains if gains is not None else DEFAULT_GAINS, controller, st.torque_limit, **(controller_options or {})
-    )
-    return MujocoWalker(plant, scene=True, settings=st), options if options is not None else opt, ctrl
 
 
 def simulate_mujoco(

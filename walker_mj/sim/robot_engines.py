@@ -290,7 +290,7 @@ def run_drake(gait, steps: int, ctrl, progress=None, defaults: bool = False) -> 
     if defaults:
         contact = DrakeContact.defaults(robot=gait.plant)
     else:
-        contact = DrakeContact.from_mujoco(None, gait.q_minus, robot=gait.plant)
+        contact = DrakeContact.from_mujoco(gait.q_minus, robot=gait.plant)
     q0, dq0 = gait.post_impact_state()
     out = run(
         DrakeWalker(contact=contact, robot=gait.plant),

@@ -15,10 +15,7 @@ rates).  A :class:`Layout` is what the loop needs of the robot on top of that:
   of a foot sphere of radius rho on the last link (phi its absolute angle), the sphere's
   normal velocity and lowest point, and the seed state written back (:meth:`~Layout.resting_state`).
 
-:class:`ThreeLinkLayout` is the seed's walker (q = (q1, q2, q3), u = (u2, u3), two hip
-motors), written with the closed forms of :mod:`walker_mj.sim.mujoco_model` and
-:mod:`walker_mj.sim.contact`, so its records are those of the three-link loop to the bit.
-:class:`PlanarLayout` is any described robot (:class:`~walker_mj.model.planar.PlanarModel`,
+:class:`PlanarLayout` is every robot, the seed's three-link walker included (:class:`~walker_mj.model.planar.PlanarModel`,
 RABBIT's knees and four motors included): the maps of :mod:`walker_mj.robot.floating`,
 precomputed as matrices; where numba is installed (and the feet are points) its state map, motor map, hip and
 swing foot run on the compiled loops of :mod:`walker_mj.sim.planar_compiled`, the arithmetic the compiled MuJoCo
@@ -33,8 +30,20 @@ import numpy as np
 
 from walker_mj.robot.floating import _leg_rows, floating_qpos, floating_qvel
 from walker_mj.sim import planar_compiled
-from walker_mj.sim.mujoco_model import qpos_from_seed, qvel_from_seed, resting_foot, seed_from_state, step_length
 from walker_mj.sim.records import ARM_DISTANCE
+
+
+def resting_foot(q1: float, dq1: float, rho: float) -> tuple[tuple[float, float], tuple[float, float]]:
+    """(foot point (x, z) [m], its velocity [m/s]) of a stance foot sphere of radius rho [m] that rests on the
+    floor at x = 0 and rolls without slip, at stance angle q1 [rad] and rate dq1 [rad/s].
+
+    The point-foot model places the leg's end point; on a sphere centred rho above it that point sits
+    rho (sin q1, 1 - cos q1) from the contact point, and rolling (the contact point's material point at
+    rest) moves it at dq1 rho (-(1 - cos q1), sin q1).  The x of the contact point is put at -rho sin q1,
+    so the leg's end point is at x = 0.  rho = 0: the pinned point foot.
+    """
+    c, s = math.cos(q1), math.sin(q1)
+    return (0.0, rho * (1.0 - c)), (-rho * (1.0 - c) * dq1, rho * s * dq1)
 
 
 class Layout:
@@ -79,76 +88,6 @@ class Layout:
     def phase(self, controller, s) -> float:
         """The controller's phase at the read state ``s``."""
         return controller.phase(s[0])
-
-
-class ThreeLinkLayout(Layout):
-    """The seed's three-link walker: qpos = (x, z, torso, psi_0, psi_1), seed (q1, q2, q3), two hip motors.
-
-    Args:
-        r: Leg length [m]; rho: the engine's foot sphere radius [m].
-    """
-
-    n, n_u, nq, n_motors = 3, 2, 5, 2
-
-    def __init__(self, r: float, rho: float) -> None:
-        self.r = self.leg_length = r
-        self.rho = rho
-
-    def read(self, x, v, stance: int) -> tuple:
-        si, wi = 3 + stance, 4 - stance
-        ps, dps = x[si], v[si]
-        return (x[2] + ps, x[wi] - ps, math.pi - ps, v[2] + dps, v[wi] - dps, -dps, x[0], x[1], x[2])
-
-    def state(self, qpos, qvel, stance: int) -> tuple[np.ndarray, np.ndarray]:
-        """Seed (q, dq) arrays of the engine state."""
-        q, dq, _, _ = seed_from_state(qpos, qvel, stance, self.r)
-        return q, dq
-
-    def motors(self, u, stance: int) -> tuple[float, float]:
-        u2, u3 = u
-        return (-u2 - u3, u2) if stance == 0 else (u2, -u2 - u3)
-
-    def u_from_stance_motors(self, motors) -> tuple[float, float]:
-        """u from (tau_stance, tau_swing) [N m] (the Gymnasium environment's action)."""
-        ts, tw = float(motors[0]), float(motors[1])
-        return (tw, -ts - tw)
-
-    def stance_foot(self, s) -> tuple[float, float]:
-        """The stance foot point (x, z) [m] of the read state ``s``."""
-        q1 = s[0]
-        return s[6] + self.r * math.sin(q1), s[7] + self.r - self.r * math.cos(q1)
-
-    def guard_passed(self, s) -> bool:
-        """Whether the swing foot is ARM_DISTANCE ahead of the stance foot: past mid-stance, where its impact may
-        count."""
-        q1 = s[0]
-        return self.r * (math.sin(q1 + s[1]) - math.sin(q1)) >= ARM_DISTANCE
-
-    def step_length(self, q_minus, qpos, stance: int) -> float:
-        return step_length(q_minus, self.r, self.rho)
-
-    def foot_angle(self, qpos, leg: int) -> float:
-        """Absolute angle of the foot's link (counter-clockwise from straight down, seen from -y) [rad]."""
-        return float(qpos[2] + qpos[3 + leg])
-
-    def rolling_x(self, qpos, leg: int) -> float:
-        phi = float(qpos[2] + qpos[3 + leg])
-        return float(qpos[0]) + (self.r - self.rho) * math.sin(phi) + self.rho * phi
-
-    def foot_normal_velocity(self, qpos, qvel, leg: int) -> float:
-        """Vertical velocity of the foot sphere's centre [m/s]."""
-        phi = qpos[2] + qpos[3 + leg]
-        return float(qvel[1] + (self.r - self.rho) * math.sin(phi) * (qvel[2] + qvel[3 + leg]))
-
-    def foot_bottom(self, qpos, leg: int) -> float:
-        """Height of the foot sphere's lowest point above the floor [m]."""
-        phi = qpos[2] + qpos[3 + leg]
-        return float(qpos[1] + self.r - (self.r - self.rho) * math.cos(phi) - self.rho)
-
-    def resting_state(self, q, dq) -> tuple[np.ndarray, np.ndarray]:
-        """(qpos, qvel) of seed state (q, dq) on leg 0, its foot sphere resting on the floor and rolling."""
-        foot, foot_vel = resting_foot(float(q[0]), float(dq[0]), self.rho)
-        return qpos_from_seed(q, 0, self.r, foot), qvel_from_seed(q, dq, 0, self.r, foot_vel)
 
 
 class PlanarLayout(Layout):

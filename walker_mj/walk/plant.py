@@ -18,8 +18,6 @@ from __future__ import annotations
 
 import abc
 
-from walker_mj.walk.layout import ThreeLinkLayout
-
 
 class Feet(abc.ABC):
     """Contact queries and switches of both feet (legs 0 and 1) of one plant."""
@@ -71,7 +69,7 @@ class ContactPlant(abc.ABC):
         walker: The engine's own walker object (handed to perturbation hooks).
         feet: The :class:`Feet` queries.
         r, foot_radius: Leg length and foot sphere radius [m].
-        layout: The robot's :class:`~walker_mj.walk.layout.Layout` (default: the three-link walker's).
+        layout: The robot's :class:`~walker_mj.walk.layout.Layout`.
         dt: Physics time step [s]; ``substeps``: physics steps per control period.
         failures: Exception types the engine raises for a failed physics step (a ``diverged`` status).
     """
@@ -80,10 +78,10 @@ class ContactPlant(abc.ABC):
     label: str = "?"
     failures: tuple = ()
 
-    def __init__(self, walker, feet: Feet, r: float, foot_radius: float, dt: float, substeps: int, layout=None) -> None:
+    def __init__(self, walker, feet: Feet, r: float, foot_radius: float, dt: float, substeps: int, layout) -> None:
         self.walker, self.feet = walker, feet
         self.r, self.foot_radius, self.dt, self.substeps = r, foot_radius, dt, substeps
-        self.layout = layout if layout is not None else ThreeLinkLayout(r, foot_radius)
+        self.layout = layout
 
     @property
     def time(self) -> float:
@@ -110,7 +108,7 @@ class ContactPlant(abc.ABC):
 
     @abc.abstractmethod
     def set_motors(self, *tau: float) -> None:
-        """Hold the motor torques [N m] until changed: leg 0's joints, then leg 1's (three-link: the two hips)."""
+        """Hold the motor torques [N m] until changed: leg 0's joints, then leg 1's."""
 
     @abc.abstractmethod
     def step(self, n: int = 1) -> None:
