@@ -1,7 +1,8 @@
 #!/usr/bin/env python
 """Regenerate the golden frame tests/data/golden_home_160x120.png.
 
-The home keyframe of models/scene.xml (default WalkerParams), seen through the
+The home keyframe of the seed's walker's scene (its description three_link.json's generated MJCF in
+models/scene.xml, walker_mj.render.video.load_scene), seen through the
 tracking side camera at 160x120 with the video render settings
 (walker_mj.render.video.FAST).  tests/test_render.py compares a fresh render with
 it by RMS error, so an accidental change of the scene, camera, colours or render

@@ -11,9 +11,16 @@ import pytest
 
 from walker_mj.exceptions import SimulationError
 from walker_mj.gait.gaitfile import default_gait
-from walker_mj.sim import mujoco_model as mm
+from walker_mj.robot.description import THREE_LINK, load_robot
+from walker_mj.sim.model_files import ROBOT_XML, SCENE_XML, model_path
+from walker_mj.sim.mujoco_robot import RobotWalker
 from walker_mj.sim.mujoco_settings import PRESETS, MujocoSettings, preset
 from walker_mj.sim.mujoco_sim import simulate_mujoco
+
+
+def _walker(settings=None, robot=None) -> RobotWalker:
+    """The seed's walker's generated MJCF (or ``robot``'s) under ``settings`` (default: the shipped MJCF's)."""
+    return RobotWalker(robot if robot is not None else load_robot(THREE_LINK), settings)
 
 
 def test_mujoco_default_equals_a_fresh_mujoco_model():
@@ -21,7 +28,7 @@ def test_mujoco_default_equals_a_fresh_mujoco_model():
     fresh = mujoco.MjModel.from_xml_string(
         '<mujoco><worldbody><geom name="g" type="sphere" size="0.1"/></worldbody></mujoco>'
     )
-    w = mm.MujocoWalker(settings=preset("mujoco-default"))
+    w = _walker(preset("mujoco-default"))
     m = w.model
     for name in ("timestep", "integrator", "cone", "impratio", "noslip_iterations"):
         assert getattr(m.opt, name) == getattr(fresh.opt, name), name
@@ -35,9 +42,9 @@ def test_mujoco_default_equals_a_fresh_mujoco_model():
 
 def test_matched_is_the_mjcf_and_nothing_is_overridden():
     """With no settings the compiled model holds the MJCF's own option and foot values (the matched preset)."""
-    spec = mujoco.MjSpec.from_file(str(mm.model_path()))
+    spec = mujoco.MjSpec.from_file(str(model_path()))
     foot = spec.geom("foot_0")
-    w = mm.MujocoWalker()
+    w = _walker()
     assert w.settings == preset("matched") == MujocoSettings.from_mjcf()
     assert w.model.opt.timestep == spec.option.timestep
     assert list(w.model.geom_solref[w.foot_geom[0]]) == list(foot.solref)
@@ -47,15 +54,15 @@ def test_matched_is_the_mjcf_and_nothing_is_overridden():
 
 def test_edited_mjcf_values_are_read_not_replaced(tmp_path, monkeypatch):
     """A foot radius and timestep edited in the MJCF are what the walker uses (and the control period adapts)."""
-    for name in (mm.ROBOT_XML, mm.SCENE_XML):
-        shutil.copy(mm.model_path(scene=name == mm.SCENE_XML), tmp_path / name)
-    xml = (tmp_path / mm.ROBOT_XML).read_text()
+    for name in (ROBOT_XML, SCENE_XML):
+        shutil.copy(model_path(scene=name == SCENE_XML), tmp_path / name)
+    xml = (tmp_path / ROBOT_XML).read_text()
     xml = xml.replace('size="0.001" contype="1"', 'size="0.004" contype="1"').replace(
         'timestep="0.0002"', 'timestep="0.002"'
     )
-    (tmp_path / mm.ROBOT_XML).write_text(xml)
+    (tmp_path / ROBOT_XML).write_text(xml)
     monkeypatch.setenv("WALKER_MJ_MODELS", str(tmp_path))
-    w = mm.MujocoWalker()
+    w = _walker()
     assert w.foot_radius == 0.004 and w.model.geom_size[w.foot_geom[0], 0] == 0.004
     assert w.model.opt.timestep == 0.002 and w.substeps == 1 and w.control_dt == 0.002
     # the sphere still reaches exactly r below the hip: its centre moved with the radius
@@ -64,11 +71,11 @@ def test_edited_mjcf_values_are_read_not_replaced(tmp_path, monkeypatch):
 
 def test_clamped_time_constant_is_reported_with_a_warning():
     """At a 1 ms timestep a 0.5 ms solref is raised by MuJoCo's refsafe to 2 ms, and effective() says so."""
-    w = mm.MujocoWalker(settings=preset("matched").replace(timestep=1e-3))
+    w = _walker(preset("matched").replace(timestep=1e-3))
     c = w.effective["contact"]
     assert c["timeconst_requested"] == 0.0005 and c["timeconst"] == 0.002
     assert any("safety clamp" in s for s in w.effective["warnings"])
-    ok = mm.MujocoWalker(settings=preset("matched").replace(timestep=1e-3, solref=(0.003, 6.0)))
+    ok = _walker(preset("matched").replace(timestep=1e-3, solref=(0.003, 6.0)))
     assert ok.effective["contact"]["timeconst"] == 0.003 and ok.effective["warnings"] == []
 
 
@@ -78,7 +85,7 @@ def test_clamp_is_real_in_mujoco():
 
     out = []
     for tc in (0.0005, 0.002):
-        w = mm.MujocoWalker(settings=preset("matched").replace(timestep=1e-3, solref=(tc, 6.0)))
+        w = _walker(preset("matched").replace(timestep=1e-3, solref=(tc, 6.0)))
         w.data.qpos[:] = [0.0, -0.002, 0.0, 0.0, 0.0]
         mujoco.mj_step(w.model, w.data, 20)
         out.append(w.data.qpos.copy())
@@ -103,7 +110,7 @@ def test_presets_are_valid_and_distinct():
     base = preset("matched")
     for name in PRESETS:
         st = preset(name)
-        mm.MujocoWalker(settings=st)
+        _walker(st)
         assert (st == base) == (name == "matched"), name
     with pytest.raises(SimulationError, match="unknown contact preset"):
         preset("nope")
@@ -124,15 +131,6 @@ def test_settings_file_round_trip_and_errors(tmp_path):
     f.write_text(json.dumps({"frction": 1.0}))
     with pytest.raises(SimulationError, match="unknown setting 'frction'"):
         MujocoSettings.from_json(f)
-
-
-def test_torque_limit_becomes_the_actuator_forcerange():
-    """torque_limit L is written to both hip motors as forcerange [-L, L]; None leaves them unlimited."""
-    w = mm.MujocoWalker(settings=preset("matched").replace(torque_limit=25.0))
-    for a in w.motor:
-        assert w.model.actuator_forcelimited[a] and list(w.model.actuator_forcerange[a]) == [-25.0, 25.0]
-    w = mm.MujocoWalker()
-    assert not any(w.model.actuator_forcelimited[a] for a in w.motor)
 
 
 @pytest.mark.parametrize(
@@ -269,16 +267,17 @@ def test_resolver_orders_preset_file_fields_arc_foot_and_limit(tmp_path):
 
 
 def test_slope_setting_tilts_gravity_in_the_one_loader():
-    """slope_deg a (positive uphill) compiles to gravity g (-sin a, 0, -cos a) with the parameters' |g|."""
+    """slope_deg a (positive uphill) compiles to gravity g (-sin a, 0, -cos a) with the description's |g|."""
     import math
 
     import numpy as np
 
     from walker_mj.params import WalkerParams
+    from walker_mj.robot.description import three_link_description
 
-    p = WalkerParams(g=9.5)
+    robot = three_link_description(WalkerParams(g=9.5))
     for a in (-4.0, 0.0, 2.5):
-        g = np.array(mm.MujocoWalker(p, settings=MujocoSettings.from_mjcf().replace(slope_deg=a)).model.opt.gravity)
+        g = np.array(_walker(MujocoSettings.from_mjcf().replace(slope_deg=a), robot).model.opt.gravity)
         r = math.radians(a)
         assert np.allclose(g, 9.5 * np.array([-math.sin(r), 0.0, -math.cos(r)]), rtol=0, atol=1e-12)
     assert "slope_deg" not in MujocoSettings.from_mjcf().to_dict()  # older files and reports keep their keys
@@ -287,24 +286,28 @@ def test_slope_setting_tilts_gravity_in_the_one_loader():
 
 
 def test_torque_limit_setting_limits_the_motor_command_and_torque():
-    """A torque limit L compiles to forcerange and ctrlrange [-L, L] on both hip motors (none: unlimited)."""
-    m = mm.MujocoWalker(settings=MujocoSettings.from_mjcf().replace(torque_limit=25.0)).model
-    assert m.actuator_ctrllimited.tolist() == [1, 1] and m.actuator_forcelimited.tolist() == [1, 1]
-    assert m.actuator_ctrlrange.tolist() == m.actuator_forcerange.tolist() == [[-25.0, 25.0]] * 2
-    free = mm.MujocoWalker().model
+    """A torque limit L compiles to ctrlrange [-L, L] on every motor (none: unlimited), and a command past it
+    drives the joint with L (gear 1)."""
+    m = _walker(MujocoSettings.from_mjcf().replace(torque_limit=25.0)).model
+    assert m.actuator_ctrllimited.tolist() == [1, 1] and m.actuator_ctrlrange.tolist() == [[-25.0, 25.0]] * 2
+    d = mujoco.MjData(m)
+    d.ctrl[:] = [40.0, -60.0]
+    mujoco.mj_forward(m, d)
+    assert d.actuator_force.tolist() == [25.0, -25.0]
+    free = _walker().model
     assert free.actuator_forcelimited.tolist() == [0, 0] and free.actuator_ctrllimited.tolist() == [0, 0]
 
 
-def test_drakes_foot_sphere_comes_from_the_same_resolver():
-    """Drake's contact reads the foot sphere through the one resolver: an arc foot's radius, else the MJCF's."""
+def test_drakes_foot_sphere_comes_from_the_generated_mjcf():
+    """Drake's contact reads the foot sphere of the robot's generated MJCF: an arc foot's radius, else the
+    settings' (the MJCF's by default)."""
     from walker_mj.params import WalkerParams
+    from walker_mj.robot.description import three_link_description
     from walker_mj.sim.drake_model import mujoco_contact
 
-    assert mujoco_contact(WalkerParams(foot_radius=0.02))["foot_radius"] == 0.02
-    assert mujoco_contact(WalkerParams())["foot_radius"] == MujocoSettings.from_mjcf().foot_radius
+    arc = three_link_description(WalkerParams(foot_radius=0.02))
+    assert mujoco_contact(robot=arc)["foot_radius"] == 0.02
+    assert mujoco_contact()["foot_radius"] == MujocoSettings.from_mjcf().foot_radius
     st = MujocoSettings.from_mjcf().replace(friction=0.7)
-    assert (
-        mujoco_contact(WalkerParams(foot_radius=0.03), st)
-        == mujoco_contact(WalkerParams(foot_radius=0.03), st.replace(foot_radius=0.03))
-        and mujoco_contact(None, st)["friction"] == 0.7
-    )
+    assert mujoco_contact(st.replace(foot_radius=0.003), arc)["foot_radius"] == 0.02
+    assert mujoco_contact(st)["friction"] == 0.7 and mujoco_contact(st)["foot_radius"] == st.foot_radius

@@ -13,11 +13,19 @@ from walker_mj.gait.gaitfile import default_gait, seed_gait
 from walker_mj.model.actuation import to_motor, to_seed
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.sim.ideal import simulate_ideal
-from walker_mj.sim.mujoco_model import MujocoWalker
+from walker_mj.robot.description import three_link_description
+from walker_mj.sim.mujoco_robot import RobotWalker
 from walker_mj.sim.mujoco_sim import FastHZD, MujocoOptions, run_mujoco, simulate_mujoco
 from walker_mj.sim.records import ARM_DISTANCE, StepRecord
+from walker_mj.gait.robot_gait import as_robot_gait
 
 N_STEPS = 12
+
+
+def _controller(gait, **options):
+    """The gait's HZD law on the generic stack, at the seed's gains and impact-aware correction."""
+    g = as_robot_gait(gait)
+    return g.controller(g.default_gains, **options)
 
 
 @pytest.fixture(scope="module")
@@ -102,18 +110,18 @@ def test_stance_switches_at_each_touchdown(walk):
 
 def test_swing_foot_collision_follows_arming(gait):
     """Before the touchdown the swing foot collides with the floor only once armed; the stance foot always."""
-    w = MujocoWalker(gait.params)
+    w = RobotWalker(three_link_description(gait.params))
     model = ThreeLinkModel(gait.params)
     seen = []
 
     def hook(walker, n_done, s):
         if n_done == 0:  # first step, stance leg 0
-            q, _, _, _ = walker.seed_state(0)
+            q = walker.seed_state(0)[0]
             armed = model.swing_foot(q)[0] >= ARM_DISTANCE
             seen.append((walker.data.time, armed, walker.foot_collision(1), walker.foot_collision(0)))
 
     q0, dq0 = gait.post_impact_state()
-    ctrl = HZDController(model, gait.vc)
+    ctrl = _controller(gait)
     run = run_mujoco(w, ctrl, q0, dq0, 1, MujocoOptions(record_traj=False), hook=hook)
     assert run.status == "ok"
     seen = np.array([row for row in seen if row[0] < run.steps[0].t_touchdown - 1e-9])
@@ -157,8 +165,8 @@ def test_saturated_torques_fall_without_exception(gait):
 
 def test_non_finite_start_is_diverged(gait):
     """A non-finite initial state gives status 'diverged'."""
-    w = MujocoWalker(gait.params)
-    ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc)
+    w = RobotWalker(three_link_description(gait.params))
+    ctrl = _controller(gait)
     q0, dq0 = gait.post_impact_state()
     run = run_mujoco(w, ctrl, q0, np.array([np.nan, 0.0, 0.0]), 1)
     assert run.status == "diverged"
@@ -226,8 +234,8 @@ def test_viewer_hook_syncs_and_stops_when_closed(gait):
     from walker_mj.cli.cmd_view import ViewerHook
 
     stub = StubViewer()
-    w = MujocoWalker(gait.params)
-    ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc)
+    w = RobotWalker(three_link_description(gait.params))
+    ctrl = _controller(gait)
     q0, dq0 = gait.post_impact_state()
     with pytest.raises(KeyboardInterrupt):
         run_mujoco(w, ctrl, q0, dq0, 1, MujocoOptions(record_traj=False), hook=ViewerHook(1000.0, stub.launch))

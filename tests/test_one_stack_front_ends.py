@@ -163,7 +163,7 @@ def test_an_ideal_run_drawn_on_the_generated_mjcf_keeps_its_stance_foot_on_the_f
     g = walker_mj.api.robot_gait_for("default", robot)
     run = walker_mj.simulate(g, engine="ideal", steps=2)
     times = frame_times(float(run.traj["t"][-1]), 30.0)
-    qpos = run_qpos(run, None, times, g.model())
+    qpos = run_qpos(run, times, g.model())
     m = RobotWalker(g.plant, default_settings()).model
     d = mujoco.MjData(m)
     idx = sample_indices(np.asarray(run.traj["t"]), times)

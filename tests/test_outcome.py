@@ -16,7 +16,8 @@ import walker_mj
 from walker_mj.control.hzd import HZDController
 from walker_mj.gait.gaitfile import default_gait
 from walker_mj.model.three_link import ThreeLinkModel
-from walker_mj.sim.mujoco_model import MujocoWalker
+from walker_mj.robot.description import THREE_LINK, load_robot
+from walker_mj.sim.mujoco_robot import RobotWalker
 from walker_mj.sim.mujoco_plant import MujocoPlant
 from walker_mj.sim.mujoco_sim import MujocoOptions
 from walker_mj.walk.loop import ContactWalk
@@ -240,12 +241,12 @@ def test_statuses_are_defined_once():
 def _plant(engine: str):
     """The contact engine's plant of the gait's robot (Drake skips without pydrake)."""
     if engine == "mujoco":
-        return MujocoPlant(MujocoWalker(GAIT.params, scene=True))
+        return MujocoPlant(RobotWalker(load_robot(THREE_LINK)))
     pytest.importorskip("pydrake")
     from walker_mj.sim.drake_model import DrakeContact, DrakeWalker
     from walker_mj.sim.drake_sim import DrakePlant
 
-    return DrakePlant(DrakeWalker(GAIT.params, DrakeContact.from_mujoco(GAIT.params, GAIT.q_minus)))
+    return DrakePlant(DrakeWalker(DrakeContact.from_mujoco(GAIT.q_minus)))
 
 
 @pytest.mark.parametrize("engine", ["mujoco", "drake"])

@@ -69,12 +69,13 @@ def test_ideal_engine_records_the_pd_torques(gait, ideal_run):
 
 def test_mujoco_engine_runs_pd(gait, ideal_run):
     """MuJoCo engine, PD controller: walks 2 steps, records the PD torques, step periods within 2 % of the ideal run."""
-    from walker_mj.sim.mujoco_model import MujocoWalker
+    from walker_mj.robot.description import three_link_description
+    from walker_mj.sim.mujoco_robot import RobotWalker
     from walker_mj.sim.mujoco_sim import run_mujoco
 
     pd = PDController(gait.vc, KP, KD)
     q0, dq0 = gait.post_impact_state()
-    res = run_mujoco(MujocoWalker(gait.params), pd, q0, dq0, 2)
+    res = run_mujoco(RobotWalker(three_link_description(gait.params)), pd, q0, dq0, 2)
     assert res.status == "ok" and res.n_steps == 2, res.message
     tr = res.traj
     live = np.flatnonzero(np.any(tr["u"] != 0.0, axis=1))[::50]  # skip the passive impact windows

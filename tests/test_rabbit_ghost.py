@@ -53,7 +53,7 @@ def test_ghost_points_are_the_mujoco_robots_replaying_the_walk(gait, ideal):
     w = RobotWalker(gait.plant)
     m, d, model, rho = w.model, w.data, gait.model(), w.foot_radius
     times = frame_times(float(ideal.traj["t"][-1]), 10.0)
-    ghost = GhostFigure.from_run(ideal, None, times, model=model)
+    ghost = GhostFigure.from_run(ideal, times, model)
     assert ghost.legs.shape == (len(times), 2, 3, 3)
     idx = np.searchsorted(ideal.traj["t"], times, side="right") - 1
     body = {n: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, n) for n in ("torso", "tibia_0", "tibia_1")}
@@ -81,7 +81,7 @@ def test_ghost_is_drawn_over_the_robot(gait, ideal):
     times = np.array([0.3])
     i = int(np.searchsorted(ideal.traj["t"], 0.3, side="right") - 1)
     qpos = floating_qpos(gait.model(), ideal.traj["q"][i], (ideal.traj["foot_x"][i], 0.0), 0)[None]
-    figure = GhostFigure.from_run(ideal, None, times, model=gait.model())
+    figure = GhostFigure.from_run(ideal, times, gait.model())
     plain = next(render_qpos(w.model, qpos, 160, 120, progress=False)).astype(int)
     ghosted = next(render_qpos(w.model, qpos, 160, 120, decorate=figure.decorate, progress=False)).astype(int)
     changed = np.abs(ghosted - plain).sum(axis=-1) > 30

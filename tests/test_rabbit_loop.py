@@ -16,7 +16,7 @@ from walker_mj.gait.robot_gait import robot_gait
 from walker_mj.model.planar import PlanarModel
 from walker_mj.robot import load_robot, three_link_description
 from walker_mj.sim.mujoco_robot import RobotWalker
-from walker_mj.walk.layout import PlanarLayout, ThreeLinkLayout
+from walker_mj.walk.layout import PlanarLayout
 
 RABBIT = load_robot("rabbit")
 KNEES = [4, 6]
@@ -33,62 +33,32 @@ def _random_states(n: int, nq: int, seed: int = 3):
     return [(rng.uniform(-0.6, 0.6, nq), rng.uniform(-2.0, 2.0, nq)) for _ in range(n)]
 
 
-def test_planar_layout_of_the_three_link_description_is_the_closed_form():
-    """The generic layout on the three-link description gives the three-link closed forms (state, motors, guard,
-    rolling point, foot velocity and height) to 1e-12 at random states, both stances."""
-    p = walker_mj.WalkerParams()
-    rho = 0.001
-    gen, ref = PlanarLayout(PlanarModel(three_link_description(p)), rho), ThreeLinkLayout(p.r, rho)
-    for x, v in _random_states(20, 5):
-        for stance in (0, 1):
-            s_gen, s_ref = gen.read(x, v, stance), ref.read(x, v, stance)
-            np.testing.assert_allclose(s_gen, s_ref, rtol=0, atol=1e-12)
-            u = (1.7, -0.4)
-            np.testing.assert_allclose(gen.motors(u, stance), ref.motors(u, stance), rtol=0, atol=1e-12)
-            assert gen.guard_passed(s_gen) == ref.guard_passed(s_ref)
-            np.testing.assert_allclose(gen.stance_foot(s_gen), ref.stance_foot(s_ref), rtol=0, atol=1e-12)
-        for leg in (0, 1):
-            assert gen.rolling_x(x, leg) == pytest.approx(ref.rolling_x(x, leg), abs=1e-12)
-            assert gen.foot_normal_velocity(x, v, leg) == pytest.approx(ref.foot_normal_velocity(x, v, leg), abs=1e-12)
-            assert gen.foot_bottom(x, leg) == pytest.approx(ref.foot_bottom(x, leg), abs=1e-12)
+def test_three_link_guard_and_stance_foot_are_the_closed_forms():
+    """The generic layout on the three-link description: the guard passes where the closed form's swing foot is
+    ARM_DISTANCE ahead, and the stance foot read back is where the state put it (1e-12 m), at random states."""
+    from walker_mj.model.three_link import ThreeLinkModel
+    from walker_mj.robot.floating import floating_qpos, floating_qvel
+    from walker_mj.sim.records import ARM_DISTANCE
+
+    p, rng = walker_mj.WalkerParams(), np.random.default_rng(7)
+    lay, oracle = PlanarLayout(PlanarModel(three_link_description(p)), 0.001), ThreeLinkModel(p)
+    for _ in range(40):
+        q = np.array([rng.uniform(-0.5, 0.5), rng.uniform(-1.2, 1.2), math.pi + rng.uniform(-0.5, 0.5)])
+        dq, foot, stance = rng.uniform(-2, 2, 3), rng.uniform(-1, 1, 2), int(rng.integers(2))
+        x, v = floating_qpos(lay.model, q, foot, stance), floating_qvel(lay.model, q, dq, (0.0, 0.0), stance)
+        s = lay.read(x, v, stance)
+        assert lay.guard_passed(s) == (oracle.swing_foot(q)[0] >= ARM_DISTANCE)
+        np.testing.assert_allclose(lay.stance_foot(s), foot, rtol=0, atol=1e-12)
 
 
-def test_planar_layout_walks_the_three_link_walker_as_the_closed_form():
-    """The three-link walker's 3 MuJoCo steps through the one loop with the generic PlanarLayout of its description
-    give the closed-form layout's records and trajectory to 1e-8 (the maps differ in round-off, which the contacts
-    grow: measured 2.1e-10 in the peak torque, 3e-12 in dq-, over 3 steps)."""
-    from walker_mj.sim.mujoco_model import MujocoWalker
-    from walker_mj.sim.mujoco_plant import MujocoPlant
-    from walker_mj.walk.loop import walk
-    from walker_mj.walk.rules import OrbitReference
-
-    g = walker_mj.load_gait("default")
-    ref = walk(
-        MujocoPlant(MujocoWalker(g.params, scene=True)),
-        g.controller(),
-        *g.post_impact_state(),
-        3,
-        reference=OrbitReference.from_gait(g),
-    )  # the closed-form layout on the shipped MJCF
-    w = MujocoWalker(g.params, scene=True)
-    w.layout = PlanarLayout(PlanarModel(three_link_description(g.params)), w.foot_radius)
-    w.layout.phase = lambda controller, s: controller.phase(s[0])  # the three-link controllers' phase takes q1
-    run = walk(MujocoPlant(w), g.controller(), *g.post_impact_state(), 3, reference=OrbitReference.from_gait(g))
-    assert run.status == ref.status == "ok"
-    for a, b in zip(ref.steps, run.steps, strict=True):
-        for field in ("period", "step_length", "dq1_minus", "slip", "peak_torque", "impact_duration"):
-            assert getattr(a, field) == pytest.approx(getattr(b, field), abs=1e-8), field
-        np.testing.assert_allclose(a.dq_minus, b.dq_minus, rtol=0, atol=1e-8)
-    for key in ("q", "dq", "u", "foot_x", "foot_z", "qpos"):
-        np.testing.assert_allclose(run.traj[key], ref.traj[key], rtol=0, atol=1e-8)
-
-
-def test_rabbit_layout_agrees_with_mujoco_kinematics():
-    """RABBIT's layout against MuJoCo's own kinematics at random states: foot sphere height and rolling point
-    (1e-12 m), foot vertical velocity against the geom's finite difference (1e-6 m/s), and state round trip."""
-    w = RobotWalker(RABBIT)
+@pytest.mark.parametrize("name", ["rabbit", "three-link"])
+def test_layout_agrees_with_mujoco_kinematics(name):
+    """The layout (RABBIT's, the three-link walker's) against MuJoCo's own kinematics at random states: foot sphere
+    height and rolling point (1e-12 m), foot vertical velocity against the geom's finite difference (1e-6 m/s), and
+    the motors' virtual work."""
+    w = RobotWalker(load_robot(name))
     lay, m, d = w.layout, w.model, w.data
-    for x, v in _random_states(10, 7):
+    for x, v in _random_states(10, m.nq):
         for leg in (0, 1):
             d.qpos[:], d.qvel[:] = x, v
             mujoco.mj_kinematics(m, d)
@@ -106,7 +76,7 @@ def test_rabbit_layout_agrees_with_mujoco_kinematics():
             assert lay.foot_normal_velocity(x, v, leg) == pytest.approx((z1 - d.geom_xpos[g, 2]) / (2 * h), abs=1e-6)
         for stance in (0, 1):
             q, dq = lay.state(x, v, stance)
-            u = np.arange(1.0, 5.0)
+            u = np.arange(1.0, 1.0 + lay.n_u)
             # the motors' virtual work equals the controller's: tau . dpsi = u . dq[1:]
             tau = np.array(lay.motors(u, stance))
             assert tau @ v[3:] == pytest.approx(u @ dq[1:], abs=1e-10)

@@ -29,7 +29,7 @@ def _run(cmd: list[str], env_update: dict | None = None, unset: tuple[str, ...] 
 
 @pytest.fixture(scope="module")
 def scene():
-    """The colleague's scene (default parameters), with the render backend chosen first."""
+    """The seed's walker's scene (its description's generated MJCF), with the render backend chosen first."""
     ensure_backend()
     from walker_mj.render.video import load_scene
 
@@ -38,11 +38,11 @@ def scene():
 
 @pytest.fixture(scope="module")
 def short_ideal():
-    """One step of the default gait in the ideal engine (gait, RunResult)."""
+    """One step of the default gait (on the generic stack) in the ideal engine (gait, RunResult)."""
+    from walker_mj.api import robot_gait_for
     from walker_mj.cli.cmd_simulate import simulate
-    from walker_mj.gait.gaitfile import default_gait
 
-    gait = default_gait()
+    gait = robot_gait_for("default", None)
     result = simulate("ideal", gait, 1)
     assert result.n_steps == 1
     return gait, result
@@ -52,7 +52,7 @@ def _hidden_robot_option():
     import mujoco
 
     opt = mujoco.MjvOption()
-    opt.geomgroup[2] = 0  # the robot's visual geoms are group 2 (models/three_link_walker.xml)
+    opt.geomgroup[2] = 0  # the robot's visual geoms are group 2 (walker_mj.robot.mjcf)
     return opt
 
 
@@ -112,7 +112,8 @@ def test_frame_times_real_time():
 
 
 def test_ghost_coincides_with_replayed_robot(scene, short_ideal):
-    """The ghost's world points of a run equal the MuJoCo robot's foot, hip and torso sites replaying that run (1e-9 m)."""
+    """The ghost's world points of a run equal the MuJoCo robot's foot and hip sites and torso centre of mass
+    replaying that run (1e-9 m)."""
     import mujoco
 
     from walker_mj.render.ghost import GhostFigure
@@ -120,29 +121,30 @@ def test_ghost_coincides_with_replayed_robot(scene, short_ideal):
 
     gait, result = short_ideal
     times = frame_times(float(result.traj["t"][-1]), 30.0)
-    ghost = GhostFigure.from_run(result, gait.params, times)
-    qpos = run_qpos(result, gait.params.r, times)
+    ghost = GhostFigure.from_run(result, times, gait.model())
+    qpos = run_qpos(result, times, gait.model())
     data = mujoco.MjData(scene)
     site = {
-        n: mujoco.mj_name2id(scene, mujoco.mjtObj.mjOBJ_SITE, n)
-        for n in ("foot_0_site", "foot_1_site", "hip_site", "torso_site")
+        n: mujoco.mj_name2id(scene, mujoco.mjtObj.mjOBJ_SITE, n) for n in ("foot_0_site", "foot_1_site", "hip_site")
     }
+    torso = mujoco.mj_name2id(scene, mujoco.mjtObj.mjOBJ_BODY, "torso")
     for k, qp in enumerate(qpos):
         data.qpos[:] = qp
         mujoco.mj_kinematics(scene, data)
         np.testing.assert_allclose(ghost.feet[k, 0], data.site_xpos[site["foot_0_site"]], atol=1e-9)
         np.testing.assert_allclose(ghost.feet[k, 1], data.site_xpos[site["foot_1_site"]], atol=1e-9)
         np.testing.assert_allclose(ghost.hip[k], data.site_xpos[site["hip_site"]], atol=1e-9)
-        np.testing.assert_allclose(ghost.torso[k], data.site_xpos[site["torso_site"]], atol=1e-9)
+        np.testing.assert_allclose(ghost.torso[k], data.xipos[torso], atol=1e-9)
 
 
 def test_short_render_writes_matching_mp4(tmp_path, short_ideal):
     """A short render (with ghost) writes one mp4 whose decoded frame count and size match, and no temporary file."""
-    from walker_mj.render.video import decode_video, frame_times, probe_video, render_run
+    from walker_mj.render.video import decode_video, frame_times, load_scene, probe_video, render_run
 
     gait, result = short_ideal
     out = tmp_path / "short.mp4"
-    info = render_run(result, gait.params, out, width=96, height=64, fps=20.0, ghost=result, progress=False)
+    scene, model = load_scene(gait.plant), gait.model()
+    info = render_run(result, out, scene, model, width=96, height=64, fps=20.0, ghost=result, progress=False)
     expected = len(frame_times(float(result.traj["t"][-1]), 20.0))
     assert info.n_frames == expected
     assert probe_video(out) == (expected, 96, 64)

@@ -12,7 +12,7 @@ from walker_mj.render.backend import ensure_backend
 
 @pytest.fixture(scope="module")
 def scene():
-    """The scene (default parameters), with the render backend chosen first."""
+    """The seed's walker's scene (its description's generated MJCF), with the render backend chosen first."""
     ensure_backend()
     from walker_mj.render.video import load_scene
 
@@ -24,17 +24,19 @@ def _size(model, name: str) -> float:
 
 
 def test_ghost_is_thinner_and_translucent(scene):
-    """Every ghost part is at most half the radius of the robot part it shadows, and translucent (alpha <= 0.5)."""
+    """Every ghost part is at most half the radius of the robot part it shadows (legs, torso and its hip end), and
+    translucent (alpha <= 0.5)."""
     assert gh.LEG_RADIUS <= 0.5 * min(_size(scene, "leg_0_geom"), _size(scene, "torso_geom"))
-    assert gh.HIP_RADIUS <= 0.5 * _size(scene, "hip_geom")
-    assert gh.MASS_RADIUS <= 0.5 * _size(scene, "torso_mass_geom")
+    assert max(gh.HIP_RADIUS, gh.MASS_RADIUS) <= 0.5 * _size(scene, "torso_geom")
     assert gh.GHOST_RGBA[3] <= 0.5
 
 
 def test_ghost_plane_is_in_front_of_the_robot(scene):
-    """The ghost's plane lies between the side camera and the robot's largest geom (the hip sphere)."""
+    """The ghost's plane lies between the side camera and the robot's largest geom (the torso capsule)."""
     cam_y = float(scene.cam_pos[mujoco.mj_name2id(scene, mujoco.mjtObj.mjOBJ_CAMERA, "side"), 1])
-    assert cam_y < gh.FRONT < -_size(scene, "hip_geom") - gh.HIP_RADIUS
+    largest = max(float(scene.geom_size[g, 0]) for g in range(scene.ngeom) if scene.geom_group[g] == 2)
+    assert largest == _size(scene, "torso_geom")
+    assert cam_y < gh.FRONT < -largest - gh.HIP_RADIUS
 
 
 def test_moved_points_project_to_the_same_pixels(scene):
@@ -58,8 +60,9 @@ def test_ghost_shows_over_the_robot_where_engines_agree(scene):
 
     run = walker_mj.simulate("default", engine="ideal", steps=1)
     times = np.array([0.4])
-    qpos = run_qpos(run, 1.0, times)
-    figure = gh.GhostFigure.from_run(run, walker_mj.load_gait("default").params, times)
+    model = walker_mj.api.robot_gait_for("default", None).model()
+    qpos = run_qpos(run, times, model)
+    figure = gh.GhostFigure.from_run(run, times, model)
     plain = next(render_qpos(scene, qpos, 160, 120, progress=False)).astype(int)
     with_ghost = next(render_qpos(scene, qpos, 160, 120, decorate=figure.decorate, progress=False)).astype(int)
     changed = np.abs(with_ghost - plain).sum(axis=-1) > 30

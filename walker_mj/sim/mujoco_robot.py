@@ -5,14 +5,18 @@ ids the loop reads (foot spheres, their touch sensors and bodies, motors), the f
 queries, and the robot's
 :class:`~walker_mj.walk.layout.PlanarLayout` for the analytic coordinates.  The robot's XML is
 written from the description with the settings in it (timestep, integrator, foot contact,
-motor limit: one home, :class:`~walker_mj.sim.mujoco_settings.MujocoSettings`), and the scene
+motor limit; the ground slope tilts the compiled gravity: one home,
+:class:`~walker_mj.sim.mujoco_settings.MujocoSettings`), and the scene
 (floor, light, camera) includes it from memory, so a user's description file needs no files
 on disk.
 """
 
 from __future__ import annotations
 
+import math
+
 import mujoco
+import numpy as np
 
 from walker_mj.exceptions import SimulationError
 from walker_mj.model.planar import PlanarModel
@@ -35,6 +39,14 @@ def robot_spec(robot: RobotDescription, settings: MujocoSettings | None = None) 
         return mujoco.MjSpec.from_string(scene_xml(robot), include={f"{robot.name}.xml": robot_xml(robot, st).encode()})
     except Exception as exc:  # mujoco raises ValueError with the XML error
         raise SimulationError(f"cannot load the MJCF of robot '{robot.name}': {exc}") from None
+
+
+def tilt_gravity(model: mujoco.MjModel, slope_deg: float | None) -> None:
+    """A ground slope [deg, positive uphill toward +x] as gravity tilted about y, its magnitude kept (the floor stays
+    the z = 0 plane of the contact model)."""
+    if slope_deg:
+        g, a = float(np.linalg.norm(model.opt.gravity)), math.radians(float(slope_deg))
+        model.opt.gravity[:] = (-g * math.sin(a), 0.0, -g * math.cos(a))
 
 
 class RobotWalker:
@@ -60,6 +72,7 @@ class RobotWalker:
             self.model = self.spec.compile()
         except Exception as exc:
             raise SimulationError(f"cannot compile the MJCF of robot '{robot.name}': {exc}") from None
+        tilt_gravity(self.model, self.settings.slope_deg)
         self.data = mujoco.MjData(self.model)
         self.r = robot.leg_length
         self.foot_radius = _foot_radius(robot, self.settings)

@@ -256,14 +256,12 @@ def orbit_trajectory(gait, records: list[StepRecord]) -> dict[str, np.ndarray]:
 def run_mujoco(
     gait, steps: int, ctrl, settings, options, progress=None, hook=None, start=None, measure=None
 ) -> RunResult:
-    """Walk ``steps`` steps of the robot's MJCF under ``settings`` (MuJoCo settings; a ``slope_deg`` tilts gravity, as
-    for the three-link walker) and ``options`` (the loop's); ``hook`` and ``measure``: the loop's per-period hook and
+    """Walk ``steps`` steps of the robot's MJCF under ``settings`` (MuJoCo settings; a ``slope_deg`` tilts gravity,
+    :class:`~walker_mj.sim.mujoco_robot.RobotWalker`) and ``options`` (the loop's); ``hook`` and ``measure``: the loop's per-period hook and
     measurement model (:func:`walker_mj.walk.loop.walk`, e.g. a push, sensor noise); ``start``: a state (q0, dq0) off
     the designed one (then no orbit is judged, as for the three-link walker)."""
     check_mujoco_work(check_steps(steps), options.t_max_step, settings.timestep, settings.integrator)
-    walker = RobotWalker(gait.plant, settings)
-    tilt_gravity(walker.model, settings.slope_deg)
-    plant = MujocoPlant(walker)
+    plant = MujocoPlant(RobotWalker(gait.plant, settings))
     if start is None:
         (q0, dq0), reference = gait.post_impact_state(), gait.reference()
     else:
@@ -271,14 +269,6 @@ def run_mujoco(
     run = walk(plant, ctrl, q0, dq0, steps, options, progress=progress, hook=hook, measure=measure, reference=reference)
     run.info.update(**gait.identity(), gait=gait.name)
     return run
-
-
-def tilt_gravity(model, slope_deg: float | None) -> None:
-    """A ground slope [deg, positive uphill toward +x] as gravity tilted about y, its magnitude kept (the floor stays
-    the z = 0 plane of the contact model), as the three-link MJCF does."""
-    if slope_deg:
-        g, a = float(np.linalg.norm(model.opt.gravity)), np.radians(float(slope_deg))
-        model.opt.gravity[:] = (-g * np.sin(a), 0.0, -g * np.cos(a))
 
 
 def run_drake(gait, steps: int, ctrl, progress=None, defaults: bool = False) -> RunResult:
