@@ -1,7 +1,7 @@
 #!/usr/bin/env python
 """Frames per second of off-screen rendering at 640x480 (EGL; Mesa llvmpipe on a CPU-only machine).
 
-Renders the walker scene (models/scene.xml through the package loader) through the
+Renders the seed walker's scene (its description's generated MJCF in models/scene.xml, load_scene) through the
 tracking side camera with MuJoCo's default render features, with each costly feature
 turned off alone, and with the choices of walker_mj.render.video.FAST (shadows,
 reflections, multisampling and skybox off, a flat backdrop instead of the sky), and
@@ -39,16 +39,19 @@ def main() -> int:
     import mujoco
     import numpy as np
 
+    from walker_mj.model.planar import PlanarModel
     from walker_mj.render.video import FAST, RenderSettings, SceneRenderer, load_scene, render_qpos, write_video
-    from walker_mj.sim.mujoco_model import qpos_from_seed
+    from walker_mj.robot.description import THREE_LINK, load_robot
+    from walker_mj.robot.floating import floating_qpos
 
     print(f"backend: MUJOCO_GL={backend.name}, renderer: {backend.renderer}")
     print(f"frame {args.width}x{args.height}, {args.frames} frames x {args.rounds} rounds per configuration")
-    model = load_scene()
+    robot = load_robot(THREE_LINK)
+    model, planar = load_scene(robot), PlanarModel(robot)
     # a walking-like pose sweep (the frames differ, as in a video)
     phase = np.linspace(0.0, 1.0, args.frames)
     qpos = np.array(
-        [qpos_from_seed([0.2 - 0.4 * s, -0.4 + 0.8 * s, np.pi - 0.1], 0, 1.0, (0.3 * s, 0.0)) for s in phase]
+        [floating_qpos(planar, [0.2 - 0.4 * s, -0.4 + 0.8 * s, np.pi - 0.1], (0.3 * s, 0.0)) for s in phase]
     )
 
     default = RenderSettings.mujoco_defaults()

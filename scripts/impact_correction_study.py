@@ -8,10 +8,9 @@ contacts:
 * ``matched``: the MJCF's foot contact (solref 0.5 ms / dampratio 6, solimp
   0.99 0.999 1 mm: the contact study's match to the ideal impact);
 * ``mujoco-default``: every option at MuJoCo's default (the ``mujoco-default``
-  settings preset where ``walker_mj.sim.mujoco_settings`` exists; otherwise only
-  the foot geoms' solref and solimp at MuJoCo's defaults, 0.02 s / 1 and
-  0.9 0.95 1 mm 0.5 2, timestep kept, and no scuff status: the soft contact lets
-  the feet sink a few mm).
+  settings preset), and no scuff status: the soft contact lets the feet sink a few mm.
+
+The robot is the default gait's description's generated MJCF, the law the generic HZD law at the seed's gains.
 
 Per run: the peak motor torque over the steps after the first two (and the
 median of the per-step peaks), against the ideal design peak; the step period and
@@ -32,31 +31,21 @@ CONTACTS = ("matched", "mujoco-default")
 
 
 def make_walker(gait, contact: str):
-    """The MuJoCo walker with the named contact: the settings presets where the package has them, else the
-    approximation of the module docstring."""
-    from walker_mj.sim.mujoco_model import MujocoWalker
+    """The MuJoCo walker (the gait's description's MJCF) with the named contact preset."""
+    from walker_mj.gait.robot_gait import as_robot_gait
+    from walker_mj.sim.mujoco_robot import RobotWalker
+    from walker_mj.sim.mujoco_settings import preset
 
-    try:
-        from walker_mj.sim.mujoco_settings import preset
-    except ImportError:
-        preset = None
-    if preset is not None:
-        return MujocoWalker(gait.params, settings=preset(contact))
-    walker = MujocoWalker(gait.params, scene=True)
-    if contact == "mujoco-default":
-        for g in walker.foot_geom:
-            walker.model.geom_solref[g] = (0.02, 1.0)
-            walker.model.geom_solimp[g] = (0.9, 0.95, 0.001, 0.5, 2.0)
-    return walker
+    return RobotWalker(as_robot_gait(gait).plant, preset(contact))
 
 
 def one_run(gait, contact: str, phase: float | None, steps: int) -> dict:
     """One MuJoCo walk; its torque, period and dq1- figures."""
-    from walker_mj.control.hzd import HZDController
-    from walker_mj.model.three_link import ThreeLinkModel
+    from walker_mj.gait.robot_gait import as_robot_gait
     from walker_mj.sim.mujoco_sim import MujocoOptions, run_mujoco
 
-    ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc, correction_phase=phase)
+    g = as_robot_gait(gait)  # the generic HZD law at the seed's gains
+    ctrl = g.controller(g.default_gains, correction_phase=phase)
     q0, dq0 = gait.post_impact_state()
     # the soft default contact lets the stance foot sink ~5 mm: the unarmed swing foot then passes
     # mid-stance below the floor plane, so only falls end a run there (no scuff status)

@@ -40,6 +40,27 @@ def test_three_link_file_is_the_walker_params_walker():
     assert robot.leg_length == WalkerParams().r
 
 
+def test_a_three_link_parameter_file_is_its_description(tmp_path, capsys):
+    """A WalkerParams JSON file read as a robot is the three-link description of those parameters (arc foot
+    included, the same physics sha256); a bad parameter is one RobotError naming the file and the field, also on the
+    command line."""
+    from walker_mj.cli.main import main
+    from walker_mj.robot.identity import robot_sha256
+
+    p = WalkerParams(m=6.5, l=0.45, foot_radius=0.02)
+    path = tmp_path / "params.json"
+    p.to_json(path)
+    robot = load_robot(path)
+    assert robot == three_link_description(p) and robot_sha256(robot) == robot_sha256(three_link_description(p))
+    assert robot.foot.kind == "arc" and robot.foot.radius == 0.02
+    path.write_text(json.dumps(p.to_dict() | {"m_hip": -1.0}))
+    with pytest.raises(RobotError, match=r"params\.json.*m_hip"):
+        load_robot(path)
+    assert main(["simulate", "--robot", str(path), "--steps", "1", "--no-plots"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("walker-mj: error:") and "m_hip" in err[0]
+
+
 def test_rabbit_values():
     """RABBIT: 32 kg in all, 0.8 m legs, reflected rotor inertia 50^2 * 3.32e-4 = 0.83 kg m^2, straight-knee limit."""
     robot = load_robot("rabbit")

@@ -29,7 +29,7 @@ from typing import Any, Mapping
 import json
 
 from walker_mj import plugins
-from walker_mj.exceptions import RobotError
+from walker_mj.exceptions import ParamsError, RobotError
 from walker_mj.params import WalkerParams, real_number
 from walker_mj.util.atomic import atomic_write_text
 from walker_mj.util.jsonfile import read_json
@@ -205,11 +205,14 @@ class RobotDescription:
 
     @classmethod
     def from_json(cls, path: str | Path) -> "RobotDescription":
-        """Load a description file; errors name the file and the field."""
+        """Load a description file, or a three-link parameter file (:class:`WalkerParams` JSON, ``r``, ``l``, ...: its
+        :func:`three_link_description`); errors name the file and the field."""
         data = read_json(path, "robot description", RobotError)
         try:
+            if isinstance(data, Mapping) and "r" in data and "torso" not in data:
+                return three_link_description(WalkerParams.from_dict(data))
             return cls.from_dict(data)
-        except RobotError as exc:
+        except (RobotError, ParamsError) as exc:
             raise RobotError(f"robot description '{path}': {exc}") from None
 
 
