@@ -32,23 +32,21 @@ def main(argv: list[str] | None = None) -> int:
         print("bench_drake: error: --steps and --repeat must be >= 1", file=sys.stderr)
         return 2
     from walker_mj.cli.common import resolve_gait
+    from walker_mj.compare.engines import drake_settings
+    from walker_mj.control.hzd import HZDController
     from walker_mj.exceptions import WalkerError
-    from walker_mj.gait.robot_gait import as_robot_gait
-    from walker_mj.sim.drake_model import DrakeContact, DrakeWalker
+    from walker_mj.model.three_link import ThreeLinkModel
+    from walker_mj.sim.drake_model import DrakeWalker
     from walker_mj.util.machine import cpu_model
     from walker_mj.sim.drake_sim import run_drake
-    from walker_mj.sim.mujoco_robot import RobotWalker
+    from walker_mj.sim.mujoco_model import MujocoWalker
     from walker_mj.sim.mujoco_sim import MujocoOptions, run_mujoco
 
     try:
-        gait = as_robot_gait(resolve_gait(args.gait))  # the generic stack: the description's MJCF in both engines
-        robot = gait.plant
-        settings = {
-            "mapped": DrakeContact.from_mujoco(gait.q_minus, robot=robot),
-            "defaults": DrakeContact.defaults(robot=robot),
-        }
-        engines = {"mujoco": (RobotWalker(robot), run_mujoco)}
-        engines.update({f"drake_{k}": (DrakeWalker(c, robot), run_drake) for k, c in settings.items()})
+        gait = resolve_gait(args.gait)
+        settings = drake_settings(gait)
+        engines = {"mujoco": (MujocoWalker(gait.params), run_mujoco)}
+        engines.update({f"drake_{k}": (DrakeWalker(gait.params, c), run_drake) for k, c in settings.items()})
     except WalkerError as exc:
         print(f"bench_drake: error: {exc}", file=sys.stderr)
         return 2
@@ -60,7 +58,7 @@ def main(argv: list[str] | None = None) -> int:
     sim_t = {}
     for rep in range(args.repeat):
         for name, (walker, run) in engines.items():
-            ctrl = gait.controller(gait.default_gains)
+            ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc)
             t0 = time.perf_counter()
             res = run(walker, ctrl, q0, dq0, args.steps, opts["mujoco" if name == "mujoco" else "drake"])
             wall = time.perf_counter() - t0

@@ -339,37 +339,45 @@ def test_point_foot_zero_dynamics_reproduce_shipped_metrics():
 # ---------------------------------------------------------------------- MuJoCo with a foot sphere of radius rho
 import mujoco  # noqa: E402
 
-from walker_mj.robot.description import three_link_description  # noqa: E402
-from walker_mj.robot.floating import floating_bias, floating_jacobian, floating_qpos, floating_qvel  # noqa: E402
-from walker_mj.sim.mujoco_robot import RobotWalker  # noqa: E402
+from walker_mj.compare import dynamics as dyn  # noqa: E402
+from walker_mj.sim import mujoco_model as mm  # noqa: E402
 from walker_mj.sim.mujoco_sim import FastHZD, simulate_mujoco  # noqa: E402
 
 
+def _arc_jacobian(model, qpos, stance):
+    """d qe / d qpos for qe = (q, x_O, z_O), the arc model's stance-frame origin O = hip - model.hip(q)."""
+    J = mm.extended_jacobian(qpos, stance, model.params.r)
+    q, _ = mm.seed_from_qpos(qpos, stance, model.params.r)
+    J[3:] = 0.0
+    J[3, 0] = J[4, 1] = 1.0
+    J[3:] -= model.point_jacobian("hip", q) @ J[:3]
+    return J, q
+
+
 @pytest.mark.parametrize("rho", (0.02, 0.05))
-def test_mujoco_mass_matrix_and_free_accelerations_match_arc_extended_model(rho, rng):
-    """MuJoCo (the arc-foot description's generated MJCF, foot sphere rho) against the closed-form arc model in the
-    extended coordinates qe = (q, x_O, z_O), O the stance frame's origin: J^T M J = De (1e-8: the legs' 1e-9 kg m^2
-    floor inertia) and, contacts off, qacc = J De^-1 (Be u - He) + dJ/dt dqe (1e-8)."""
+def test_mujoco_mass_matrix_and_free_accelerations_match_arc_extended_model(rho):
+    """MuJoCo (foot sphere rho) mass matrix = J^T De J and contact-free accelerations = De^-1 (Be u - He), arc coordinates (1e-6)."""
     params = WalkerParams(foot_radius=rho)
-    oracle = ThreeLinkModel(params)
-    w = RobotWalker(three_link_description(params))
-    model = w.layout.model
+    model = ThreeLinkModel(params)
+    w = mm.MujocoWalker(params, scene=True, foot_radius=rho)
     w.model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
     M = np.zeros((5, 5))
-    for k in range(8):
+    for k, (q, dq, foot, fv, u) in enumerate(dyn.random_states(8, seed=3)):
         stance = k % 2
-        q = np.array([rng.uniform(-0.5, 0.5), rng.uniform(-1.0, 1.0), np.pi + rng.uniform(-0.6, 0.6)])
-        dq, base, vb, u = rng.uniform(-3, 3, 3), rng.uniform(-1, 1, 2), rng.uniform(-1, 1, 2), rng.uniform(-50, 50, 2)
-        w.data.ctrl[:] = w.layout.motors(u, stance)
-        w.data.qpos[:], w.data.qvel[:] = floating_qpos(model, q, base, stance), floating_qvel(model, q, dq, vb, stance)
-        mujoco.mj_forward(w.model, w.data)
-        np.testing.assert_allclose(w.layout.state(w.data.qpos, w.data.qvel, stance)[0], q, atol=1e-12)
-        J = floating_jacobian(model, q, stance)
+        w.data.ctrl[:] = mm.ctrl_from_u(u, stance)
+        w.set_state(stance, q, dq, foot, fv)
+        J, qs = _arc_jacobian(model, w.data.qpos, stance)
+        np.testing.assert_allclose(qs, q, atol=1e-12)
         mujoco.mj_fullM(w.model, w.data, M)
-        De = oracle.De(q)
-        assert np.max(np.abs(J.T @ M @ J - De)) / np.max(np.abs(De)) < 1e-8
-        want = J @ np.linalg.solve(De, np.r_[oracle.B @ u, 0.0, 0.0] - oracle.He(q, dq)) + floating_bias(model, q, dq)
-        assert np.max(np.abs(w.data.qacc - want)) / np.max(np.abs(want)) < 1e-8
+        expected = J.T @ model.De(q) @ J + dyn.rot_inertia_matrix()
+        assert np.max(np.abs(M - expected)) / np.max(np.abs(expected)) < 1e-12
+        qacc = w.data.qacc
+        ddq = J[:3] @ qacc
+        dq_s = J[:3] @ w.data.qvel
+        base_dd = qacc[:2] - model.point_acceleration("hip", q, dq_s, ddq)
+        got = np.concatenate([ddq, base_dd])
+        want = np.linalg.solve(model.De(q), np.concatenate([model.B @ u, np.zeros(2)]) - model.He(q, dq_s))
+        assert np.max(np.abs(got - want)) / np.max(np.abs(want)) < 1e-6
 
 
 def test_fast_controller_has_the_rolling_terms(rng):

@@ -77,13 +77,13 @@ def test_standing_carries_weight_with_mapped_stiffness(drake, gait):
     """Standing still: the two feet carry m_tot g equally, and one foot alone sinks m_tot g / K (K as mapped, 1 %)."""
     from walker_mj.sim.drake_model import DrakeContact, DrakeWalker
 
-    c = DrakeContact.from_mujoco(gait.q_minus)
+    c = DrakeContact.from_mujoco(gait.params, gait.q_minus)
     weight = gait.params.m_total * gait.params.g
-    F = _stand(DrakeWalker(c), 2)
+    F = _stand(DrakeWalker(gait.params, c), 2)
     assert F[:, 1].sum() == pytest.approx(weight, rel=1e-4)
     assert F[0, 1] == pytest.approx(F[1, 1], rel=1e-4)
     assert np.abs(F[:, 0]).max() < 1e-6 * weight
-    w = DrakeWalker(c)
+    w = DrakeWalker(gait.params, c)
     assert _stand(w, 1)[0, 1] == pytest.approx(weight, rel=1e-4)
     assert weight / -w.foot_bottom(0) == pytest.approx(c.stiffness, rel=0.01)
 

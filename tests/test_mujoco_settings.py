@@ -298,16 +298,16 @@ def test_torque_limit_setting_limits_the_motor_command_and_torque():
     assert free.actuator_forcelimited.tolist() == [0, 0] and free.actuator_ctrllimited.tolist() == [0, 0]
 
 
-def test_drakes_foot_sphere_comes_from_the_generated_mjcf():
-    """Drake's contact reads the foot sphere of the robot's generated MJCF: an arc foot's radius, else the
-    settings' (the MJCF's by default)."""
+def test_drakes_foot_sphere_comes_from_the_same_resolver():
+    """Drake's contact reads the foot sphere through the one resolver: an arc foot's radius, else the MJCF's."""
     from walker_mj.params import WalkerParams
-    from walker_mj.robot.description import three_link_description
     from walker_mj.sim.drake_model import mujoco_contact
 
-    arc = three_link_description(WalkerParams(foot_radius=0.02))
-    assert mujoco_contact(robot=arc)["foot_radius"] == 0.02
-    assert mujoco_contact()["foot_radius"] == MujocoSettings.from_mjcf().foot_radius
+    assert mujoco_contact(WalkerParams(foot_radius=0.02))["foot_radius"] == 0.02
+    assert mujoco_contact(WalkerParams())["foot_radius"] == MujocoSettings.from_mjcf().foot_radius
     st = MujocoSettings.from_mjcf().replace(friction=0.7)
-    assert mujoco_contact(st.replace(foot_radius=0.003), arc)["foot_radius"] == 0.02
-    assert mujoco_contact(st)["friction"] == 0.7 and mujoco_contact(st)["foot_radius"] == st.foot_radius
+    assert (
+        mujoco_contact(WalkerParams(foot_radius=0.03), st)
+        == mujoco_contact(WalkerParams(foot_radius=0.03), st.replace(foot_radius=0.03))
+        and mujoco_contact(None, st)["friction"] == 0.7
+    )

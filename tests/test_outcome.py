@@ -246,7 +246,7 @@ def _plant(engine: str):
     from walker_mj.sim.drake_model import DrakeContact, DrakeWalker
     from walker_mj.sim.drake_sim import DrakePlant
 
-    return DrakePlant(DrakeWalker(DrakeContact.from_mujoco(GAIT.q_minus)))
+    return DrakePlant(DrakeWalker(GAIT.params, DrakeContact.from_mujoco(GAIT.params, GAIT.q_minus)))
 
 
 @pytest.mark.parametrize("engine", ["mujoco", "drake"])

@@ -48,7 +48,7 @@ import numpy as np
 
 from walker_mj.exceptions import SimulationError
 from walker_mj.model.planar import PlanarModel
-from walker_mj.robot.description import THREE_LINK, load_robot
+from walker_mj.robot.description import three_link_description
 from walker_mj.sim.mujoco_robot import RobotWalker, robot_spec
 from walker_mj.sim.mujoco_settings import FOOT_GEOMS, default_settings
 from walker_mj.walk.layout import PlanarLayout
@@ -72,21 +72,22 @@ def require_drake():
     return pd
 
 
-def _robot(robot):
-    """``robot``, or the seed's three-link walker's description (the default robot)."""
-    return robot if robot is not None else load_robot(THREE_LINK)
+def _robot(robot, params=None):
+    """``robot``, else the three-link walker's description of ``params`` (a :class:`~walker_mj.params.WalkerParams`,
+    default the seed's: :func:`~walker_mj.robot.description.three_link_description`, the one conversion)."""
+    return robot if robot is not None else three_link_description(params)
 
 
-def mujoco_contact(settings=None, robot=None) -> dict:
-    """The foot contact of ``robot``'s generated MJCF (default the three-link walker's) under ``settings`` (a
-    :class:`~walker_mj.sim.mujoco_settings.MujocoSettings`, default the shipped MJCF's), as compiled
+def mujoco_contact(params=None, settings=None, robot=None) -> dict:
+    """The foot contact of ``robot``'s generated MJCF (default: the three-link description of ``params``) under
+    ``settings`` (a :class:`~walker_mj.sim.mujoco_settings.MujocoSettings`, default the shipped MJCF's), as compiled
     (:class:`~walker_mj.sim.mujoco_robot.RobotWalker`: an arc foot's sphere is the arc).
 
     Returns:
         dict with ``solref`` (2,), ``solimp`` (5,), ``friction`` (sliding coefficient),
         ``timestep`` [s], ``foot_radius`` [m].
     """
-    w = RobotWalker(_robot(robot), settings)
+    w = RobotWalker(_robot(robot, params), settings)
     g = w.foot_geom[0]
     return {
         "solref": w.model.geom_solref[g].tolist(),
@@ -97,17 +98,17 @@ def mujoco_contact(settings=None, robot=None) -> dict:
     }
 
 
-def foot_effective_mass(q_minus, sticking: bool = True, robot=None) -> float:
+def foot_effective_mass(params, q_minus, sticking: bool = True, robot=None) -> float:
     """Effective mass [kg] of the impacting foot's normal contact at the pre-impact configuration.
 
     With ``W = E2 De^-1 E2^T`` the foot's 2x2 inverse inertia in the extended model (old
     stance foot free, as after its release): ``(W^-1)_zz`` when the foot sticks (the
     ideal impact's assumption, and what MuJoCo's reference acceleration imposes on the
     normal and tangential rows alike), ``1 / W_zz`` when it slides freely.  For the
-    default gait: 28.0 kg sticking, 10.8 kg free.  ``robot``: the description (default the three-link
-    walker), ``q_minus`` in its :class:`~walker_mj.model.planar.PlanarModel`'s coordinates.
+    default gait: 28.0 kg sticking, 10.8 kg free.  ``robot``: the description (default: the three-link
+    description of ``params``), ``q_minus`` in its :class:`~walker_mj.model.planar.PlanarModel`'s coordinates.
     """
-    model = PlanarModel(_robot(robot))
+    model = PlanarModel(_robot(robot, params))
     q = np.asarray(q_minus, float)
     E2 = model.E2(q)
     W = E2 @ np.linalg.solve(model.De(q), E2.T)
@@ -164,19 +165,19 @@ class DrakeContact:
         return dataclasses.asdict(self)
 
     @classmethod
-    def defaults(cls, settings=None, robot=None) -> "DrakeContact":
+    def defaults(cls, params=None, settings=None, robot=None) -> "DrakeContact":
         """Drake's own defaults (``MultibodyPlantConfig()``: 1 ms, lagged, stiffness from a
         1 mm penetration allowance), with the foot sphere and friction of ``robot``'s generated MJCF under
         ``settings`` (:func:`mujoco_contact`)."""
-        mj = mujoco_contact(settings, robot)
+        mj = mujoco_contact(params, settings, robot)
         return cls(label="defaults", friction=mj["friction"], foot_radius=mj["foot_radius"])
 
     @classmethod
-    def from_mujoco(cls, q_minus, label: str = "mapped", settings=None, robot=None) -> "DrakeContact":
+    def from_mujoco(cls, params, q_minus, label: str = "mapped", settings=None, robot=None) -> "DrakeContact":
         """SAP contact mapped from the solref of ``robot``'s generated MJCF under ``settings`` (MuJoCo settings,
         :func:`mujoco_contact`) at the gait's pre-impact configuration ``q_minus`` (its model's coordinates; see
-        the module text), at MuJoCo's time step."""
-        mj = mujoco_contact(settings, robot)
+        the module text), at MuJoCo's time step (``params``: :func:`mujoco_contact`'s)."""
+        mj = mujoco_contact(params, settings, robot)
         a, b = mj["solref"]
         if a > 0 and b > 0:  # (timeconst, dampratio)
             k_acc, b_acc = 1.0 / (a * b) ** 2, 2.0 / a
@@ -184,7 +185,7 @@ class DrakeContact:
             k_acc, b_acc = -a, -b
         else:
             raise SimulationError(f"cannot map the MJCF's solref {mj['solref']} to Drake")
-        m_eff = foot_effective_mass(q_minus, robot=robot)
+        m_eff = foot_effective_mass(params, q_minus, robot=robot)
         return cls(
             label=label,
             time_step=mj["timestep"],
@@ -205,6 +206,7 @@ class DrakeWalker:
     (:meth:`foot_forces`).
 
     Args:
+        params: A three-link :class:`~walker_mj.params.WalkerParams` standing for its description (when no ``robot``).
         contact: Contact settings (default :meth:`DrakeContact.defaults`).
         robot: The description (:class:`~walker_mj.robot.RobotDescription`; default the three-link walker's): its
             generated MJCF (:func:`~walker_mj.sim.mujoco_robot.robot_spec`), its joint limits and reflected rotor
@@ -214,9 +216,9 @@ class DrakeWalker:
         robot, layout, contact, r, plant, scene_graph, diagram, context, plant_context, dt (time step [s]).
     """
 
-    def __init__(self, contact: DrakeContact | None = None, robot=None) -> None:
+    def __init__(self, params=None, contact: DrakeContact | None = None, robot=None) -> None:
         pd = require_drake()
-        self.robot = robot = _robot(robot)
+        self.robot = robot = _robot(robot, params)
         self.contact = contact if contact is not None else DrakeContact.defaults(robot=robot)
         self.contact.validate()
         self.foot_radius = float(self.contact.foot_radius)

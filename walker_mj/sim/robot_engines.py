@@ -256,10 +256,10 @@ def orbit_trajectory(gait, records: list[StepRecord]) -> dict[str, np.ndarray]:
 def run_mujoco(
     gait, steps: int, ctrl, settings, options, progress=None, hook=None, start=None, measure=None
 ) -> RunResult:
-    """Walk ``steps`` steps of the robot's MJCF under ``settings`` (MuJoCo settings; a ``slope_deg`` tilts gravity,
-    :class:`~walker_mj.sim.mujoco_robot.RobotWalker`) and ``options`` (the loop's); ``hook`` and ``measure``: the loop's per-period hook and
-    measurement model (:func:`walker_mj.walk.loop.walk`, e.g. a push, sensor noise); ``start``: a state (q0, dq0) off
-    the designed one (then no orbit is judged, as for the three-link walker)."""
+    """Walk ``steps`` steps of the robot's MJCF under ``settings`` (MuJoCo settings; a ``slope_deg`` tilts gravity in
+    :class:`~walker_mj.sim.mujoco_robot.RobotWalker`) and ``options`` (the loop's); ``hook`` and ``measure``: the
+    loop's per-period hook and measurement model (:func:`walker_mj.walk.loop.walk`, e.g. a push, sensor noise);
+    ``start``: a state (q0, dq0) off the designed one (then no orbit is judged, as for the three-link walker)."""
     check_mujoco_work(check_steps(steps), options.t_max_step, settings.timestep, settings.integrator)
     plant = MujocoPlant(RobotWalker(gait.plant, settings))
     if start is None:
@@ -280,7 +280,7 @@ def run_drake(gait, steps: int, ctrl, progress=None, defaults: bool = False) -> 
     if defaults:
         contact = DrakeContact.defaults(robot=gait.plant)
     else:
-        contact = DrakeContact.from_mujoco(gait.q_minus, robot=gait.plant)
+        contact = DrakeContact.from_mujoco(None, gait.q_minus, robot=gait.plant)
     q0, dq0 = gait.post_impact_state()
     out = run(
         DrakeWalker(contact=contact, robot=gait.plant),
