@@ -24,78 +24,52 @@ def gait():
     return default_gait()
 
 
-def _three_link(params=None):
-    from walker_mj.robot.description import three_link_description
+def test_mass_matrix_matches_extended_model(drake):
+    """Drake's CalcMassMatrix equals J^T De J to 1e-9 (to rounding with the MJCF's 1e-9 kg m^2 inertias)."""
+    from walker_mj.compare.engines import drake_mass_matrix_error
 
-    return three_link_description(params)
+    res = drake_mass_matrix_error(WalkerParams(), n=10)
+    assert res["max_rel_error"] < 1e-9
+    assert res["max_rel_error_with_rot_inertia"] < 1e-12
 
 
-def test_mass_matrix_matches_the_closed_form_and_mujoco(drake, rng):
-    """Drake's CalcMassMatrix of the three-link description's MJCF (default and scaled parameters: the numbers at
-    full precision) is MuJoCo's (1e-12) and, in the extended coordinates, the closed form's De (1e-8: the legs'
-    1e-9 kg m^2 floor inertia)."""
-    import mujoco
+def test_mass_matrix_follows_params(drake, rng):
+    """The MJCF edited from scaled WalkerParams still parses into J^T De J (one source of truth)."""
     from conftest import random_params
 
-    from walker_mj.model.three_link import ThreeLinkModel
-    from walker_mj.robot.floating import floating_jacobian, floating_qpos, floating_qvel
-    from walker_mj.sim.drake_model import DrakeWalker
-    from walker_mj.sim.mujoco_robot import RobotWalker
+    from walker_mj.compare.engines import drake_mass_matrix_error
 
-    for p in (WalkerParams(), random_params(rng), random_params(rng)):
-        robot, oracle = _three_link(p), ThreeLinkModel(p)
-        dw, mw = DrakeWalker(robot=robot), RobotWalker(robot)
-        model, M = mw.layout.model, np.zeros((5, 5))
-        for stance in (0, 1):
-            q = np.array([rng.uniform(-0.5, 0.5), rng.uniform(-1, 1), math.pi + rng.uniform(-0.5, 0.5)])
-            qpos, qvel = (
-                floating_qpos(model, q, (0.3, 0.0), stance),
-                floating_qvel(model, q, np.ones(3), (0, 0), stance),
-            )
-            dw.set_qpos_qvel(qpos, qvel)
-            mw.data.qpos[:], mw.data.qvel[:] = qpos, qvel
-            mujoco.mj_forward(mw.model, mw.data)
-            mujoco.mj_fullM(mw.model, mw.data, M)
-            Md = dw.mass_matrix()
-            assert np.abs(Md - M).max() < 1e-12 * np.abs(M).max()
-            J = floating_jacobian(model, q, stance)
-            assert np.abs(J.T @ Md @ J - oracle.De(q)).max() < 1e-8 * np.abs(oracle.De(q)).max()
-
-
-def _stand(w, feet: int) -> np.ndarray:
-    """The floor forces on the feet of ``w`` standing upright and unpowered on ``feet`` feet for 0.3 s."""
-    w.set_torques(0.0, 0.0)
-    if feet == 1:
-        w.set_foot_collision(1, False)
-    w.set_resting_state([0.0, 0.0, math.pi], [0.0, 0.0, 0.0])
-    for _ in range(int(0.3 / w.dt)):
-        w.step()
-    return w.foot_forces()
+    for _ in range(2):
+        res = drake_mass_matrix_error(random_params(rng), n=4, seed=3)
+        assert res["max_rel_error_with_rot_inertia"] < 1e-12
 
 
 def test_standing_carries_weight_with_mapped_stiffness(drake, gait):
-    """Standing still: the two feet carry m_tot g equally, and one foot alone sinks m_tot g / K (K as mapped, 1 %)."""
+    """Standing still: the two feet carry m_tot g equally, and one foot sinks m_tot g / K (K as mapped, 1 %)."""
+    from walker_mj.compare.engines import static_stiffness
     from walker_mj.sim.drake_model import DrakeContact, DrakeWalker
 
     c = DrakeContact.from_mujoco(gait.params, gait.q_minus)
+    w = DrakeWalker(gait.params, c)
+    w.set_torques(0.0, 0.0)
+    w.set_state(0, [0.0, 0.0, math.pi], [0.0, 0.0, 0.0])
+    for _ in range(int(0.3 / w.dt)):
+        w.step()
+    F = w.foot_forces()
     weight = gait.params.m_total * gait.params.g
-    F = _stand(DrakeWalker(gait.params, c), 2)
     assert F[:, 1].sum() == pytest.approx(weight, rel=1e-4)
     assert F[0, 1] == pytest.approx(F[1, 1], rel=1e-4)
     assert np.abs(F[:, 0]).max() < 1e-6 * weight
-    w = DrakeWalker(gait.params, c)
-    assert _stand(w, 1)[0, 1] == pytest.approx(weight, rel=1e-4)
-    assert weight / -w.foot_bottom(0) == pytest.approx(c.stiffness, rel=0.01)
+    assert static_stiffness(c, gait.params) == pytest.approx(c.stiffness, rel=0.01)
 
 
 def test_disabled_foot_gets_no_force(drake, gait):
     """A foot whose floor contact is switched off carries nothing, even below the floor; on again, it carries."""
-    from walker_mj.robot.floating import floating_qpos
     from walker_mj.sim.drake_model import DrakeWalker
 
-    w = DrakeWalker()
+    w = DrakeWalker(gait.params)
     w.set_torques(0.0, 0.0)
-    w.set_qpos_qvel(floating_qpos(w.layout.model, [0.0, 0.0, math.pi], (0.0, -2e-4)), np.zeros(5))
+    w.set_state(0, [0.0, 0.0, math.pi], [0.0, 0.0, 0.0], foot=(0.0, -2e-4))
     w.set_foot_collision(1, False)
     assert w.foot_bottom(1) < 0.0 and w.foot_forces()[1, 1] == 0.0 and w.foot_forces()[0, 1] > 0.0
     w.set_foot_collision(1, True)

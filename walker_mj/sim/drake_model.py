@@ -49,6 +49,7 @@ import numpy as np
 from walker_mj.exceptions import SimulationError
 from walker_mj.model.planar import PlanarModel
 from walker_mj.robot.description import three_link_description
+from walker_mj.robot.floating import floating_qpos, floating_qvel
 from walker_mj.sim.mujoco_robot import RobotWalker, robot_spec
 from walker_mj.sim.mujoco_settings import FOOT_GEOMS, default_settings
 from walker_mj.walk.layout import PlanarLayout
@@ -340,6 +341,12 @@ class DrakeWalker:
         out = np.empty_like(x)
         out[self._perm] = x
         return out
+
+    def set_state(self, stance: int, q, dq, foot=(0.0, 0.0), foot_vel=(0.0, 0.0)) -> None:
+        """Write the analytic state (stance leg, q, dq) with the stance frame's origin at ``foot`` [m] moving at
+        ``foot_vel`` [m/s] (:func:`~walker_mj.robot.floating.floating_qpos`)."""
+        model = self.layout.model
+        self.set_qpos_qvel(floating_qpos(model, q, foot, stance), floating_qvel(model, q, dq, foot_vel, stance))
 
     def set_resting_state(self, q, dq) -> None:
         """The analytic state (q, dq) on leg 0, its foot sphere resting on the floor and rolling
