@@ -12,7 +12,7 @@
   vanished while it is in contact), not after a fixed time;
 * :func:`may_arm`, :func:`scuff_depth` -- the swing foot's guard: its floor collision is armed
   past :data:`~walker_mj.sim.records.ARM_DISTANCE` (the robot's layout says when,
-  :meth:`~walker_mj.walk.layout.Layout.guard_passed`), and before that a foot deep in the floor
+  :meth:`~walker_mj.walk.layout.PlanarLayout.guard_passed`), and before that a foot deep in the floor
   is a scuff.
 
 The rolling contact point: a sphere of radius rho rolling without slip on the floor keeps
@@ -60,7 +60,7 @@ class Feet(plant.Feet):
 
     Args:
         walker: The :class:`~walker_mj.sim.mujoco_robot.RobotWalker` (or any walker with its ids and ``layout``).
-        layout: The robot's :class:`~walker_mj.walk.layout.Layout` (default: the walker's ``layout``).
+        layout: The robot's :class:`~walker_mj.walk.layout.PlanarLayout` (default: the walker's ``layout``).
     """
 
     def __init__(self, walker, layout=None) -> None:

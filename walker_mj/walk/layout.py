@@ -3,20 +3,20 @@
 Every contact engine gives the loop the planar walker in MJCF coordinates (``qpos = (x_hip,
 z_hip - L, torso pitch, leg 0's joints, leg 1's joints)``, L the straight leg's length, the
 joints' angles relative to their parent link, counter-clockwise seen from -y; ``qvel`` their
-rates).  A :class:`Layout` is what the loop needs of the robot on top of that:
+rates).  A :class:`PlanarLayout` is what the loop needs of the robot on top of that:
 
-* :meth:`~Layout.read`: the analytic (q, dq) for the current stance leg, the hip and the torso
-  angle, as one tuple of floats ``(q..., dq..., x_hip, z_hip - L, pitch)`` (:meth:`~Layout.state`:
+* :meth:`~PlanarLayout.read`: the analytic (q, dq) for the current stance leg, the hip and the torso
+  angle, as one tuple of floats ``(q..., dq..., x_hip, z_hip - L, pitch)`` (:meth:`~PlanarLayout.state`:
   the same as arrays, for the records);
-* :meth:`~Layout.motors`: the engine's motor torques (leg 0's joints, then leg 1's) from the
+* :meth:`~PlanarLayout.motors`: the engine's motor torques (leg 0's joints, then leg 1's) from the
   controller's generalised forces ``u`` on ``q[1:]``;
-* the swing foot's guard (:meth:`~Layout.guard_passed`: :data:`~walker_mj.sim.records.ARM_DISTANCE`
+* the swing foot's guard (:meth:`~PlanarLayout.guard_passed`: :data:`~walker_mj.sim.records.ARM_DISTANCE`
   ahead of the stance foot), the step length, the rolling contact point ``x_centre + rho phi``
   of a foot sphere of radius rho on the last link (phi its absolute angle), the sphere's
-  normal velocity and lowest point, and the seed state written back (:meth:`~Layout.resting_state`).
+  normal velocity and lowest point, and the seed state written back (:meth:`~PlanarLayout.resting_state`).
 
-:class:`PlanarLayout` is every robot, the seed's three-link walker included (:class:`~walker_mj.model.planar.PlanarModel`,
-RABBIT's knees and four motors included): the maps of :mod:`walker_mj.robot.floating`,
+It serves every robot (:class:`~walker_mj.model.planar.PlanarModel`: the seed's three-link walker, RABBIT's knees
+and four motors): the maps of :mod:`walker_mj.robot.floating`,
 precomputed as matrices; where numba is installed (and the feet are points) its state map, motor map, hip and
 swing foot run on the compiled loops of :mod:`walker_mj.sim.planar_compiled`, the arithmetic the compiled MuJoCo
 ticks share (:mod:`walker_mj.sim.mujoco_ticks`: their records are the loop's bit for bit).
@@ -46,56 +46,18 @@ def resting_foot(q1: float, dq1: float, rho: float) -> tuple[tuple[float, float]
     return (0.0, rho * (1.0 - c)), (-rho * (1.0 - c) * dq1, rho * s * dq1)
 
 
-class Layout:
-    """The loop's view of one robot (see the module docstring).
-
-    Attributes:
-        n: Analytic coordinates (q has n entries); ``n_u``: controller inputs (n - 1);
-            ``nq``: engine coordinates; ``n_motors``: motors.
-        leg_length: Hip to foot point with the leg straight, L [m] (the fall height's unit).
-        rho: The engine's foot sphere radius [m].
-    """
-
-    n: int
-    n_u: int
-    nq: int
-    n_motors: int
-    leg_length: float
-    rho: float
-
-    @property
-    def traj_columns(self) -> int:
-        """Columns of one trajectory sample: t, q, dq, u, stance, foot_x, foot_z, s, qpos."""
-        return 1 + 2 * self.n + self.n_u + 4 + self.nq
-
-    def trajectory(self, samples: list) -> dict:
-        """The sampled trajectory (one sample per control period) as named arrays."""
-        n, nu = self.n, self.n_u
-        a = np.array(samples, dtype=float).reshape(-1, self.traj_columns)
-        k = 1 + 2 * n + nu
-        return {
-            "t": a[:, 0],
-            "q": a[:, 1 : 1 + n],
-            "dq": a[:, 1 + n : 1 + 2 * n],
-            "u": a[:, 1 + 2 * n : k],
-            "stance": a[:, k].astype(int),
-            "foot_x": a[:, k + 1],
-            "foot_z": a[:, k + 2],
-            "s": a[:, k + 3],
-            "qpos": a[:, k + 4 :],
-        }
-
-    def phase(self, controller, s) -> float:
-        """The controller's phase at the read state ``s``."""
-        return controller.phase(s[0])
-
-
-class PlanarLayout(Layout):
-    """A described planar biped (:class:`~walker_mj.model.planar.PlanarModel`) in its generated MJCF's coordinates.
+class PlanarLayout:
+    """A planar biped of the family (:class:`~walker_mj.model.planar.PlanarModel`) in its generated MJCF's
+    coordinates: the loop's view of the robot (see the module docstring).
 
     Args:
-        model: The analytic model (point feet: the robot-generic HZD's).
+        model: The analytic model.
         rho: The engine's foot sphere radius [m] (its lowest point at the foot point of a straight shin).
+
+    Attributes:
+        n: Analytic coordinates (q has n entries); ``n_u``: controller inputs (n - 1); ``nq``: engine coordinates;
+            ``n_motors``: motors.
+        leg_length: Hip to foot point with the leg straight, L [m] (the fall height's unit).
     """
 
     def __init__(self, model, rho: float) -> None:
@@ -118,6 +80,28 @@ class PlanarLayout(Layout):
         self.hip_coef = np.ascontiguousarray(model.coef["hip"], dtype=float)
         self.swing_coef = np.ascontiguousarray(model.coef["swing_foot"], dtype=float)
         self.W = np.ascontiguousarray(model.W, dtype=float)
+
+    @property
+    def traj_columns(self) -> int:
+        """Columns of one trajectory sample: t, q, dq, u, stance, foot_x, foot_z, s, qpos."""
+        return 1 + 2 * self.n + self.n_u + 4 + self.nq
+
+    def trajectory(self, samples: list) -> dict:
+        """The sampled trajectory (one sample per control period) as named arrays."""
+        n, nu = self.n, self.n_u
+        a = np.array(samples, dtype=float).reshape(-1, self.traj_columns)
+        k = 1 + 2 * n + nu
+        return {
+            "t": a[:, 0],
+            "q": a[:, 1 : 1 + n],
+            "dq": a[:, 1 + n : 1 + 2 * n],
+            "u": a[:, 1 + 2 * n : k],
+            "stance": a[:, k].astype(int),
+            "foot_x": a[:, k + 1],
+            "foot_z": a[:, k + 2],
+            "s": a[:, k + 3],
+            "qpos": a[:, k + 4 :],
+        }
 
     def state(self, qpos, qvel, stance: int) -> tuple[np.ndarray, np.ndarray]:
         """Analytic (q, dq) arrays of the engine state."""

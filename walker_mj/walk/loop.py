@@ -4,8 +4,8 @@ One iteration per control period, a whole number of physics steps of a
 :class:`~walker_mj.walk.plant.ContactPlant`:
 
 1. read the planar state and map it to the robot's analytic coordinates for the current stance leg
-   (the plant's :class:`~walker_mj.walk.layout.Layout`: the three-link walker's seed coordinates, or
-   any described robot's);
+   (the plant's :class:`~walker_mj.walk.layout.PlanarLayout`: any robot's, the three-link walker's seed
+   coordinates included);
 2. checks: falls, a missing impact, arming of the swing foot's floor collision past
    :data:`~walker_mj.sim.records.ARM_DISTANCE` (the mid-stance pass), scuffs before it;
 3. the torques: the controller's scalar law (or, for the environment, the given motor

@@ -2,7 +2,7 @@
 
 An engine adapter gives the loop the planar walker's state in MuJoCo's layout (``qpos =
 (x_hip, z_hip - L, torso angle, leg 0's joint angles, leg 1's)`` relative to their parent links,
-``qvel`` its rates), the robot's :class:`~walker_mj.walk.layout.Layout` (the analytic coordinates,
+``qvel`` its rates), the robot's :class:`~walker_mj.walk.layout.PlanarLayout` (the analytic coordinates,
 motors and foot geometry on top of that), per-foot contact queries (:class:`Feet`), the motors,
 and physics steps.
 Everything else -- arming, scuffs, first contact, release of the old stance foot, the
@@ -69,7 +69,7 @@ class ContactPlant(abc.ABC):
         walker: The engine's own walker object (handed to perturbation hooks).
         feet: The :class:`Feet` queries.
         r, foot_radius: Leg length and foot sphere radius [m].
-        layout: The robot's :class:`~walker_mj.walk.layout.Layout`.
+        layout: The robot's :class:`~walker_mj.walk.layout.PlanarLayout`.
         dt: Physics time step [s]; ``substeps``: physics steps per control period.
         failures: Exception types the engine raises for a failed physics step (a ``diverged`` status).
     """
