@@ -55,22 +55,21 @@ def _cli(n: int, out: Path, env: dict) -> tuple[float, float]:
 
 
 def _bare(n_phys: int, repeat: int) -> float:
-    """Best wall time of ``n_phys`` bare mj_step calls on the seed walker's generated MJCF, the model the CLI walks
-    (zero control, both feet on)."""
+    """Best wall time of ``n_phys`` bare mj_step calls on the shipped model (zero control, both feet on)."""
     import mujoco
 
     import walker_mj
-    from walker_mj.sim.mujoco_robot import RobotWalker
+    from walker_mj.sim.mujoco_model import MujocoWalker
 
     gait = walker_mj.load_gait("default")
-    w = RobotWalker(walker_mj.load_robot("three-link"))
+    w = MujocoWalker(gait.params)
     q0, dq0 = gait.post_impact_state()
     best = math.inf
     for _ in range(repeat):
         mujoco.mj_resetData(w.model, w.data)
         w.set_foot_collision(0, True)
         w.set_foot_collision(1, True)
-        w.set_resting_state(q0, dq0)
+        w.set_state(0, q0, dq0)
         t0 = time.perf_counter()
         mujoco.mj_step(w.model, w.data, n_phys)
         best = min(best, time.perf_counter() - t0)
@@ -104,9 +103,9 @@ def main(argv: list[str] | None = None) -> int:
             )
     import mujoco
 
-    from walker_mj.sim.mujoco_settings import default_settings
+    from walker_mj.sim.mujoco_model import MujocoWalker
 
-    dt = default_settings().timestep
+    dt = MujocoWalker().settings.timestep
     n_phys = int(round((sim[1 + args.steps] - sim[1]) / dt))
     bare = _bare(n_phys, args.repeat)
     loop = best[1 + args.steps] - best[1]
