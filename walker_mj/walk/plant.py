@@ -2,7 +2,7 @@
 
 An engine adapter gives the loop the planar walker's state in MuJoCo's layout (``qpos =
 (x_hip, z_hip - L, torso angle, leg 0's joint angles, leg 1's)`` relative to their parent links,
-``qvel`` its rates), the robot's :class:`~walker_mj.walk.layout.Layout` (the analytic coordinates,
+``qvel`` its rates), the robot's :class:`~walker_mj.walk.layout.PlanarLayout` (the analytic coordinates,
 motors and foot geometry on top of that), per-foot contact queries (:class:`Feet`), the motors,
 and physics steps.
 Everything else -- arming, scuffs, first contact, release of the old stance foot, the
@@ -17,8 +17,6 @@ screen of code for MuJoCo, :mod:`walker_mj.sim.mujoco_plant`), and register a bu
 from __future__ import annotations
 
 import abc
-
-from walker_mj.walk.layout import ThreeLinkLayout
 
 
 class Feet(abc.ABC):
@@ -71,7 +69,7 @@ class ContactPlant(abc.ABC):
         walker: The engine's own walker object (handed to perturbation hooks).
         feet: The :class:`Feet` queries.
         r, foot_radius: Leg length and foot sphere radius [m].
-        layout: The robot's :class:`~walker_mj.walk.layout.Layout` (default: the three-link walker's).
+        layout: The robot's :class:`~walker_mj.walk.layout.PlanarLayout`.
         dt: Physics time step [s]; ``substeps``: physics steps per control period.
         failures: Exception types the engine raises for a failed physics step (a ``diverged`` status).
     """
@@ -80,10 +78,10 @@ class ContactPlant(abc.ABC):
     label: str = "?"
     failures: tuple = ()
 
-    def __init__(self, walker, feet: Feet, r: float, foot_radius: float, dt: float, substeps: int, layout=None) -> None:
+    def __init__(self, walker, feet: Feet, r: float, foot_radius: float, dt: float, substeps: int, layout) -> None:
         self.walker, self.feet = walker, feet
         self.r, self.foot_radius, self.dt, self.substeps = r, foot_radius, dt, substeps
-        self.layout = layout if layout is not None else ThreeLinkLayout(r, foot_radius)
+        self.layout = layout
 
     @property
     def time(self) -> float:
@@ -110,7 +108,7 @@ class ContactPlant(abc.ABC):
 
     @abc.abstractmethod
     def set_motors(self, *tau: float) -> None:
-        """Hold the motor torques [N m] until changed: leg 0's joints, then leg 1's (three-link: the two hips)."""
+        """Hold the motor torques [N m] until changed: leg 0's joints, then leg 1's."""
 
     @abc.abstractmethod
     def step(self, n: int = 1) -> None:
