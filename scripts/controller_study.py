@@ -32,7 +32,8 @@ FACTORS = (1.0, 1.25, 1.5)
 CONTROLLERS = ("fl", "clf-qp")
 PUSH_PHASES = (0.1, 0.5, 0.9)
 PUSH_MAGS = (4.0, 8.0, 12.0)
-MISMATCH = {"m_torso": (0.8, 1.2), "r": (0.9, 1.1)}
+MISMATCH = {"torso.mass": (0.8, 1.2), "leg[0].length": (0.9, 1.1)}
+"""The description fields scaled (:func:`walker_mj.robust.sweeps.plant_fields`)."""
 BASIN_RATE = (-0.3, 0.3)
 BASIN_TORSO = (-0.1, 0.1)
 TORQUE_LIMITS = (16.0, 22.0, 28.0, 34.0, 40.0)
@@ -42,23 +43,28 @@ limit, which this study applies by construction (a run walks on in either)."""
 
 
 def walk(gait_name: str, case: dict, recover: int, tail: int, start: dict | None = None) -> dict:
-    """One MuJoCo run of ``case`` (sweeps' case format) under the orbit check; a JSON-ready summary."""
-    import numpy as np
-
+    """One MuJoCo run of ``case`` (sweeps' case format, :func:`walker_mj.robust.sweeps.case_request`) under the
+    orbit check (a walk the engine does not judge, from a perturbed start or of a mismatched plant, is classified
+    against the designed orbit here); a JSON-ready summary."""
+    from walker_mj import engines
     from walker_mj.api import load_gait as load_library_gait
+    from walker_mj.gait.robot_gait import as_robot_gait
     from walker_mj.robust.basin import perturbed_state
-    from walker_mj.robust.sweeps import quiet_mujoco_warnings, setup_case
-    from walker_mj.sim.mujoco_sim import OrbitReference, run_mujoco
+    from walker_mj.robust.sweeps import case_request, quiet_mujoco_warnings
+    from walker_mj.sim.outcome import OrbitRule, classify_orbit
 
-    gait = load_library_gait(gait_name)
-    walker, opt, ctrl, hooks = setup_case(gait, case)
-    opt.orbit_tail = tail
-    q0, dq0 = perturbed_state(gait, **start) if start else gait.post_impact_state()
+    gait = as_robot_gait(load_library_gait(gait_name))
+    request, ctrl = case_request(gait, case, perturbed_state(gait, **start) if start else None)
+    request.options.orbit_tail = tail
     t0 = time.perf_counter()
     with quiet_mujoco_warnings():
-        run = run_mujoco(
-            walker, ctrl, q0, dq0, int(case["n_steps"]), opt, reference=OrbitReference.from_gait(gait), **hooks
+        run = engines.run(request)
+    if request.start is not None and len(run.steps) >= tail:
+        run.info["orbit"] = classify_orbit(
+            run.steps, gait.reference(), OrbitRule(orbit_tail=tail), run.info.get("timestep")
         )
+        if run.status == "ok" and run.info["orbit"]["on_orbit"] is False:
+            run.status = "other_orbit"
     out = {
         "inputs": case,
         "start": start,
@@ -76,7 +82,6 @@ def walk(gait_name: str, case: dict, recover: int, tail: int, start: dict | None
     if hasattr(ctrl, "stats"):
         out["qp"] = ctrl.stats()
     out["walks_on"] = run.status in ON_ORBIT
-    del np
     return out
 
 

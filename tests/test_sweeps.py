@@ -8,13 +8,15 @@ import mujoco
 import numpy as np
 import pytest
 
+from walker_mj import engines
 from walker_mj.exceptions import WalkerError
 from walker_mj.gait.gaitfile import default_gait
+from walker_mj.params import WalkerParams
+from walker_mj.robot.description import three_link_description
 from walker_mj.robust import sweeps
 from walker_mj.robust.basin import BasinSpec, basin_point, perturbed_state, run_basin
 from walker_mj.gait.robot_gait import as_robot_gait
-from walker_mj.robust.sweeps import KINDS, SweepSpec, for_gait, make_cases, run_sweep, setup_case, summarise
-from walker_mj.sim.mujoco_sim import run_mujoco  # the closed-form oracle of the push test
+from walker_mj.robust.sweeps import KINDS, SweepSpec, for_gait, make_cases, run_sweep, summarise
 
 
 @pytest.fixture(scope="module")
@@ -47,8 +49,8 @@ def _spied(gait, case, spy, monkeypatch):
         return hooks
 
     monkeypatch.setattr(sweeps, "case_hooks", with_spy)
-    run, ctrl, _ = sweeps._walk_generic(gait, case, None)
-    return run, ctrl
+    request, ctrl = sweeps.case_request(gait, case)
+    return engines.run(request), ctrl
 
 
 def test_slope_tilts_gravity_keeping_its_magnitude(gait, monkeypatch):
@@ -125,21 +127,42 @@ def test_push_is_applied_once_at_the_requested_step_and_phase(gait, monkeypatch)
     assert earlier and max(earlier) < 0.4  # the first period past the phase
 
 
-def test_the_push_at_the_torso_top_is_the_seeds_push_on_its_torso_mass(gait):
-    """The seed's walker on the generic stack pushed +-4 N s at mid-step 2 on its torso's top walks the closed form's
-    push on its torso point mass (the oracle: the shipped MJCF, setup_case): every period equal to the 0.2 ms
-    timestep, dq1- of the pushed step within 1e-4 (measured 3e-6); a push on the torso's centre of mass instead moves
-    the pushed step's period by more than 1 % (measured +1.6 % / -2.8 %)."""
-    for impulse in (4.0, -4.0):
-        case = {"n_steps": 4, "torque_limit": 80.0, "push": {"step": 2, "phase": 0.5, "impulse": impulse}}
-        walker, opt, ctrl, hooks = setup_case(gait, case)
-        closed = run_mujoco(walker, ctrl, *gait.post_impact_state(), 4, opt, **hooks)
-        top = sweeps.walk_mujoco(gait, case)
-        com = sweeps.walk_mujoco(gait, dict(case, push=dict(case["push"], at="com")))
-        assert top.n_steps == closed.n_steps == com.n_steps == 4
-        assert np.allclose([s.period for s in top.steps], [s.period for s in closed.steps], atol=1e-4 * 0.5)
-        assert abs(top.steps[2].dq1_minus / closed.steps[2].dq1_minus - 1) < 1e-4
-        assert abs(com.steps[2].period / closed.steps[2].period - 1) > 0.01
+def _angular_momentum_about_foot(w, offset: float) -> tuple[float, float]:
+    """The robot's angular momentum about its lower foot's lowest point (y component) [kg m^2/s], and the height
+    above that point of the point ``offset`` above the hip along the torso [m], from the state now (a fresh
+    ``MjData``: after ``mj_step`` the walker's own derived fields are the last step's)."""
+    m, d = w.model, mujoco.MjData(w.model)
+    d.qpos[:], d.qvel[:] = w.data.qpos, w.data.qvel
+    mujoco.mj_forward(m, d)
+    mujoco.mj_subtreeVel(m, d)
+    foot = min((d.geom_xpos[g] for g in w.foot_geom), key=lambda x: x[2]) - np.array([0.0, 0.0, w.foot_radius])
+    body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "torso")
+    point = d.xpos[body] + d.xmat[body].reshape(3, 3)[:, 2] * offset
+    com, mass = d.subtree_com[0], float(np.sum(m.body_mass))
+    return float(d.subtree_angmom[0][1] + np.cross(com - foot, mass * d.subtree_linvel[0])[1]), point[2] - foot[2]
+
+
+@pytest.mark.parametrize("at", ["top", "com"])
+def test_a_push_adds_its_impulses_moment_about_the_stance_foot(gait, monkeypatch, at):
+    """The physics of a push, on the seed's walker: over the control period it acts, the robot's angular momentum
+    about the stance foot grows by the impulse's moment h P more than in the same walk unpushed (the ground's force
+    acts at the foot, gravity's moment is the same in both walks), h the height above the foot of the point pushed:
+    ``torso.length`` above the hip along the torso (``top``, the seed's torso point mass), or the torso's centre of
+    mass (``com``); within 1 % (the foot's contact point moves by the sphere's millimetre)."""
+    impulse, push = 4.0, {"step": 1, "phase": 0.5}
+    torso = as_robot_gait(gait).plant.torso
+    offset = torso.length if at == "top" else torso.com
+    changes = []
+    for p in (impulse, 0.0):
+        log = []
+        with monkeypatch.context() as mp:
+            spy = lambda w, n, s: log.append((n, s, *_angular_momentum_about_foot(w, offset)))  # noqa: E731
+            _spied(gait, {"n_steps": 2, "push": dict(push, impulse=p, at=at)}, spy, mp)
+        i = next(k for k, row in enumerate(log) if row[0] == 1 and row[1] >= 0.5)  # the period the push acts
+        changes.append(log[i + 1][2] - log[i][2])
+        height = log[i][3]
+    assert abs((changes[0] - changes[1]) / (height * impulse) - 1) < 0.01, (changes, height)
+    assert height > 0.5
 
 
 def test_large_backward_push_is_not_survived_but_none_is(gait):
@@ -335,17 +358,20 @@ def test_a_registered_sweep_kind_runs_through_the_driver_unchanged(gait, tmp_pat
         run_sweep("nope", gait, SweepSpec(), progress=False)
 
 
-def test_the_generic_stack_walks_a_three_link_mismatch_as_the_closed_form(gait):
-    """The seed's walker on the generic stack (``as_robot_gait``: its description's MJCF, impact-aware outputs on) with
-    the leg 5 % longer and its mass 10 % lighter walks the closed form's ``{"r": 1.05, "m": 0.9}`` (the oracle: the
-    shipped MJCF scaled, setup_case): the mean period of steps 2-8 within 0.1 %, while the mismatch itself moves it
-    by more than 0.5 % (measured +0.7 % before the impact-aware outputs reached the generic stack)."""
+def test_a_three_link_mismatch_is_the_seeds_scaled_plant_and_moves_the_walk(gait):
+    """The mismatch of the seed's walker's leg 5 % longer and 10 % lighter is the description of the seed's plant of
+    those parameters (the oracle: ``three_link_description`` of the scaled :class:`WalkerParams`, to 1e-12: the same
+    mass at the same stretched centre of mass); walked in MuJoCo under the nominal controller it walks every step,
+    its mean period (steps 2-8) moved by more than 0.5 % from the nominal walk's."""
+    scaled = sweeps.perturbed_robot(as_robot_gait(gait).plant, {"leg[0].length": 1.05, "leg[0].mass": 0.9})
+    p = WalkerParams()
+    oracle = three_link_description(p.replace(r=1.05 * p.r, m=0.9 * p.m))
+    for got, want in zip(scaled.leg, oracle.leg):
+        for field in ("mass", "length", "com", "inertia"):
+            assert getattr(got, field) == pytest.approx(getattr(want, field), rel=1e-12, abs=1e-12)
     base = {"n_steps": 8, "torque_limit": 80.0}
-    generic = sweeps.walk_mujoco(gait, dict(base, plant={"leg[0].length": 1.05, "leg[0].mass": 0.9}))
-    walker, opt, ctrl, hooks = setup_case(gait, dict(base, plant={"r": 1.05, "m": 0.9}))
-    closed = run_mujoco(walker, ctrl, *gait.post_impact_state(), 8, opt, **hooks)
+    mismatched = sweeps.walk_mujoco(gait, dict(base, plant={"leg[0].length": 1.05, "leg[0].mass": 0.9}))
     nominal = sweeps.walk_mujoco(gait, base)
-    assert generic.status == closed.status == nominal.status == "ok", (generic.message, closed.message)
-    pg, pc, pn = (np.mean([s.period for s in r.steps[1:]]) for r in (generic, closed, nominal))
-    assert abs(pg / pc - 1) <= 1e-3
-    assert abs(pc / pn - 1) > 5e-3
+    assert mismatched.status == nominal.status == "ok", (mismatched.message, nominal.message)
+    pm, pn = (np.mean([s.period for s in r.steps[1:]]) for r in (mismatched, nominal))
+    assert abs(pm / pn - 1) > 5e-3

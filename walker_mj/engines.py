@@ -1,7 +1,8 @@
 """The engine registry: every way to walk a gait, by name (dm_control's ``SUITE`` is the pattern).
 
 An engine is a runner ``run(gait, steps, *, settings, gains, controller, torque_limit, progress)
--> RunResult``.  :func:`walker_mj.simulate`, the command line (``--engine NAME``) and the
+-> RunResult``; a walk is one :class:`Request` (robot and gait, steps, start, settings, controller, hook, measure)
+that :func:`run` hands to its registered engine.  :func:`walker_mj.simulate`, the command line (``--engine NAME``) and the
 studies look engines up here, so a new engine is one module plus one :func:`register` call, or
 an installed package's entry point in the group ``walker_mj.engines`` (:mod:`walker_mj.plugins`), read
 the first time the engines are looked up.  A contact engine needs only a
@@ -17,11 +18,17 @@ loop (docs/extending.md shows one, MuJoCo stepped in Python ticks only)::
 from __future__ import annotations
 
 import dataclasses
-from typing import Callable
+from typing import Any, Callable
 
 from walker_mj import plugins
 from walker_mj.control import build_controller  # noqa: F401  (re-exported: the engines' controllers)
 from walker_mj.exceptions import WalkerError
+from walker_mj.gait.robot_gait import as_robot_gait
+from walker_mj.walk.rules import OrbitReference
+
+# The engines' own modules (sim.robot_engines, sim.mujoco_sim, walk.loop, the MJWarp and compliant engines) import
+# mujoco: they load in the runner that walks, so that `import walker_mj` (which imports this registry) loads no
+# mujoco before the render command has chosen MuJoCo's GL backend (MUJOCO_GL).
 
 PLUGIN_GROUP = "walker_mj.engines"
 """The entry-point group of installed engines: each names an :class:`Engine` or a runner."""
@@ -94,8 +101,7 @@ def contact_engine(make_plant: Callable, options: Callable | None = None) -> Cal
     """
 
     def run(gait, steps, *, settings=None, gains, controller=None, torque_limit=None, progress=None, start=None):
-        from walker_mj.walk.loop import walk
-        from walker_mj.walk.rules import OrbitReference
+        from walker_mj.walk.loop import walk  # imports mujoco: see the note at the imports
 
         plant = make_plant(gait, settings)
         ctrl = build_controller(gait, gains, controller, torque_limit)
@@ -114,19 +120,58 @@ def contact_engine(make_plant: Callable, options: Callable | None = None) -> Cal
     return run
 
 
-def _robot_gait(gait):
-    """Any gait as the engines walk it: a :class:`~walker_mj.gait.robot_gait.RobotGait` (a three-link gait file
-    packed on its description, :func:`~walker_mj.gait.robot_gait.as_robot_gait`): one stack for every robot."""
-    # the engines import lazily: the registry loads nothing it does not run
-    from walker_mj.gait.robot_gait import as_robot_gait
+_robot_gait = as_robot_gait
+"""Any gait as the engines walk it: a :class:`~walker_mj.gait.robot_gait.RobotGait` (one stack for every robot)."""
 
-    return as_robot_gait(gait)
+
+@dataclasses.dataclass
+class Request:
+    """One walk, as a registered engine runs it (:func:`run`).
+
+    Attributes:
+        gait: The gait walked (any: :func:`~walker_mj.gait.robot_gait.as_robot_gait`); its plant is the robot.
+        steps: Steps to walk.
+        engine: The registered engine's name.
+        start: A state (q0, dq0) off the designed one (None: the gait's post-impact state, its orbit judged).
+        settings: The engine's settings (MuJoCo's, the ideal engine's dict; None: its defaults).
+        controller: A built controller or a controller's name (None: the gait's).
+        torque_limit: The motor limit [N m] (None: none, or the settings').
+        gains: The output gains (None: the gait's ``default_gains``).
+        hook: ``hook(walker, n_done, s)`` every control period (a push), contact engines.
+        measure: ``measure(*state) -> state`` given to the controller (noise), contact engines.
+        options: The loop's :class:`~walker_mj.walk.rules.WalkOptions`, contact engines.
+        changes: Settings fields set on top of ``settings`` (a slope), MuJoCo.
+    """
+
+    gait: Any
+    steps: int
+    engine: str = "mujoco"
+    start: tuple | None = None
+    settings: Any = None
+    controller: Any = None
+    torque_limit: float | None = None
+    gains: Any = None
+    hook: Callable | None = None
+    measure: Callable | None = None
+    options: Any = None
+    changes: dict | None = None
+
+    def keywords(self) -> dict:
+        """The runner's keywords: the gains and every other field set (an engine takes only what it is given)."""
+        extra = ("start", "settings", "controller", "torque_limit", "hook", "measure", "options", "changes")
+        kw = {k: getattr(self, k) for k in extra if getattr(self, k) is not None}
+        return kw | {"gains": self.gains if self.gains is not None else self.gait.default_gains}
+
+
+def run(request: Request):
+    """Walk ``request`` in its registered engine; returns the engine's :class:`~walker_mj.sim.records.RunResult`."""
+    return get(request.engine).run(request.gait, int(request.steps), **request.keywords())
 
 
 def _run_ideal(gait, steps, *, settings=None, gains, controller=None, torque_limit=None, progress=None, start=None):
     """The ideal engine (:func:`walker_mj.sim.robot_engines.run_ideal`; ``settings``: its rtol, atol, t_max_step,
     method, sample_dt); ``start``: a state (q0, dq0) off the designed one (then no orbit is judged), as MuJoCo's."""
-    from walker_mj.sim import robot_engines
+    from walker_mj.sim import robot_engines  # imports mujoco: see the note at the imports
 
     gait = _robot_gait(gait)
     ctrl = build_controller(gait, gains, controller, torque_limit)
@@ -156,8 +201,8 @@ def _run_mujoco(
     (:func:`walker_mj.walk.loop.walk`), ``controller_options`` (further arguments of the gait's controller, e.g.
     ``correction_phase``) and a ``start`` state (q0, dq0) (then no orbit is judged: the walk starts off the designed
     one).  ``params`` is refused: a mismatched plant is a description of its own."""
-    from walker_mj.sim import robot_engines
-    from walker_mj.sim.mujoco_sim import mujoco_settings  # imports mujoco: `import walker_mj` does not
+    from walker_mj.sim import robot_engines  # imports mujoco: see the note at the imports
+    from walker_mj.sim.mujoco_sim import mujoco_settings
 
     if params is not None:
         raise WalkerError(
@@ -182,7 +227,7 @@ def _run_mujoco(
 def _run_drake(gait, steps, *, settings=None, gains, controller=None, torque_limit=None, progress=None, defaults=False):
     """Drake on the robot's generated MJCF, its contact mapped from it (``defaults``: Drake's own,
     ``MultibodyPlantConfig()``; :func:`walker_mj.sim.robot_engines.run_drake`)."""
-    from walker_mj.sim import robot_engines
+    from walker_mj.sim import robot_engines  # imports mujoco: see the note at the imports
 
     if settings is not None:
         raise WalkerError("the drake engine takes its own contact settings (mapped from the MJCF), not MuJoCo's")

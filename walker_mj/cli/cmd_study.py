@@ -20,7 +20,13 @@ from walker_mj.cli.common import THREE_LINK, job_count, pos_int, step_count
 from walker_mj.cli.runner_args import add_runner_args
 from walker_mj.engines import names as engine_names
 from walker_mj.exceptions import WalkerError
+from walker_mj.gait.library import gait_dir
+from walker_mj.study.grid import MAP_GAITS
 from walker_mj.util.machine import command_wall_time, cpu_text
+
+# The map's own modules (study.measure, study.settings_map, study.map_report) import mujoco, and sim.mjwarp_world
+# the [warp] extra: they load when the study runs, so that the command line starts without them (and the render
+# command chooses MuJoCo's GL backend first).
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -83,16 +89,13 @@ def register(sub: argparse._SubParsersAction) -> None:
 def _gaits(text: str | None, quick: bool, robot: str, other_robot: bool = False) -> list[str]:
     """The map's gait names of ``robot`` (checked: an unknown gait, or one not of ``robot``'s physics without
     ``other_robot``, is one line before any work)."""
-    from walker_mj.gait.library import gait_dir
-    from walker_mj.study.grid import MAP_GAITS
-
     if text is None:
         text = "default" if quick or robot != THREE_LINK else ",".join(MAP_GAITS)
     names = [t.strip() for t in text.split(",") if t.strip()]
     if not names:
         raise WalkerError("--gaits is empty")
     if robot != THREE_LINK:  # a described robot's gaits: its names and files, resolved (checked) here
-        from walker_mj.study.measure import map_gait  # the generic stack: numpy and the model, not at CLI start
+        from walker_mj.study.measure import map_gait  # imports mujoco: see the note at the imports
 
         for n in names:
             map_gait(n, robot, other_robot)
@@ -136,10 +139,55 @@ def check_map_engine(name: str) -> None:
         )
 
 
+def replot(out: Path, force: bool) -> int:
+    """``--replot``: the report and figures rebuilt from ``<out>/settings_map.json``, nothing run."""
+    from walker_mj.study.map_report import write_report  # imports mujoco: see the note at the imports
+    from walker_mj.study.settings_map import summarize
+
+    src = out / "settings_map.json"
+    if not src.is_file():
+        raise WalkerError(f"--replot needs '{src}'")
+    try:
+        mp = json.loads(src.read_text())
+    except (OSError, ValueError) as exc:
+        raise WalkerError(f"cannot read '{src}': {exc}") from None
+    if not isinstance(mp, dict) or "results" not in mp:
+        raise WalkerError(f"'{src}' is not a settings map (no 'results')")
+    path = write_report(summarize(mp), out, force=force)
+    print(f"[study] report rebuilt from {src}: {path}", file=sys.stderr)
+    return 0
+
+
+def _check_options(args: argparse.Namespace) -> tuple[int, int, str]:
+    """(steps, tail, where the points run) of the options, refused in one line where they clash."""
+    if args.quick and args.fine:
+        raise WalkerError("--quick and --fine: choose one")
+    if args.device is not None and args.engine != "mjwarp":
+        raise WalkerError("--device is the mjwarp engine's (Warp's device): add --engine mjwarp")
+    steps = args.steps or (12 if args.quick else 24)
+    tail = args.tail or (4 if args.quick else 8)
+    if tail >= steps:
+        raise WalkerError(f"--tail ({tail}) must be below --steps ({steps})")
+    if args.engine != "mjwarp":
+        return steps, tail, args.scheduler or f"{args.jobs} local job(s)"
+    if args.scheduler:  # one process: the points are worlds of MJWarp batches (no Dask workers)
+        raise WalkerError("--scheduler: the mjwarp engine walks the map in MJWarp batches in this process")
+    return steps, tail, "MJWarp batches in this process"
+
+
+def _journal(journal: Path, resume: bool, force: bool) -> Path:
+    """The points' journal: an interrupted study's is continued (``--resume``) or removed (``--force``)."""
+    if journal.exists() and not resume:
+        if not force:
+            raise WalkerError(f"'{journal}' holds an interrupted study: --resume to continue it, --force to start over")
+        journal.unlink()
+    return journal
+
+
 def run(args: argparse.Namespace) -> int:
     """Execute ``study``."""
-    from walker_mj.study.map_report import check_outputs, write_report
-    from walker_mj.study.settings_map import JOURNAL, run_map, summarize
+    from walker_mj.study.map_report import check_outputs, write_report  # imports mujoco: see the imports' note
+    from walker_mj.study.settings_map import JOURNAL, run_map
 
     check_map_engine(args.engine)
     out = Path(args.out)
@@ -148,43 +196,16 @@ def run(args: argparse.Namespace) -> int:
     if args.replot:
         if args.resume:
             raise WalkerError("--replot runs nothing: drop --resume")
-        src = out / "settings_map.json"
-        if not src.is_file():
-            raise WalkerError(f"--replot needs '{src}'")
-        try:
-            mp = json.loads(src.read_text())
-        except (OSError, ValueError) as exc:
-            raise WalkerError(f"cannot read '{src}': {exc}") from None
-        if not isinstance(mp, dict) or "results" not in mp:
-            raise WalkerError(f"'{src}' is not a settings map (no 'results')")
-        path = write_report(summarize(mp), out, force=args.force)
-        print(f"[study] report rebuilt from {src}: {path}", file=sys.stderr)
-        return 0
-    if args.quick and args.fine:
-        raise WalkerError("--quick and --fine: choose one")
+        return replot(out, args.force)
+    steps, tail, where = _check_options(args)
     if args.device is not None:
-        if args.engine != "mjwarp":
-            raise WalkerError("--device is the mjwarp engine's (Warp's device): add --engine mjwarp")
-        from walker_mj.sim import mjwarp_world
+        from walker_mj.sim import mjwarp_world  # the [warp] extra: see the note at the imports
 
         mjwarp_world.set_device(args.device)
     robot = {"robot": args.robot, "other_robot": bool(getattr(args, "other_robot", False))}
     gaits = _gaits(args.gaits, args.quick, args.robot, robot["other_robot"])
     check_outputs(out, args.force)
-    journal = out / JOURNAL
-    if journal.exists() and not args.resume:
-        if not args.force:
-            raise WalkerError(f"'{journal}' holds an interrupted study: --resume to continue it, --force to start over")
-        journal.unlink()
-    steps = args.steps or (12 if args.quick else 24)
-    tail = args.tail or (4 if args.quick else 8)
-    if tail >= steps:
-        raise WalkerError(f"--tail ({tail}) must be below --steps ({steps})")
-    where = args.scheduler or f"{args.jobs} local job(s)"
-    if args.engine == "mjwarp":  # one process: the points are worlds of MJWarp batches (no Dask workers)
-        if args.scheduler:
-            raise WalkerError("--scheduler: the mjwarp engine walks the map in MJWarp batches in this process")
-        where = "MJWarp batches in this process"
+    journal = _journal(out / JOURNAL, args.resume, args.force)
     if not args.quiet:
         print(
             f"[study] {'quick ' if args.quick else 'fine ' if args.fine else ''}map of robot '{args.robot}', "
@@ -192,20 +213,18 @@ def run(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
     commit = _commit()
+    runner = {"jobs": args.jobs, "progress": not args.quiet, "scheduler": args.scheduler, "journal": journal}
     mp = run_map(
         gaits,
         quick=args.quick,
         n_steps=steps,
         tail=tail,
-        jobs=args.jobs,
-        progress=not args.quiet,
         fine=args.fine,
-        scheduler=args.scheduler,
-        journal=journal,
         resume=args.resume,
         keep_going=args.keep_going,
         engine=args.engine,
         robot=robot,
+        **runner,
     )
     mp["cpu"], mp["commit"] = cpu_text(args.scheduler), commit
     path = write_report(mp, out, force=args.force, clock=command_wall_time)  # start-up and figures included

@@ -28,8 +28,8 @@ from walker_mj.cli.common import (
 )
 from walker_mj.cli.mujoco_args import add_settings_args, refuse_unused_settings, settings_from_args
 from walker_mj.cli.runner_args import add_runner_args
-from walker_mj.robust.sweeps import kinds as sweep_kinds
 from walker_mj.exceptions import WalkerError
+from walker_mj.robust.basin import ENGINES, BasinSpec, check_engine, run_basin
 from walker_mj.robust.runner import default_jobs
 from walker_mj.robust.sweeps import (
     LIMIT_FACTOR,
@@ -44,6 +44,7 @@ from walker_mj.robust.sweeps import (
     sweep_kind,
     sweep_limit,
 )
+from walker_mj.robust.sweeps import kinds as sweep_kinds
 
 
 def kinds() -> tuple[str, ...]:
@@ -151,9 +152,6 @@ def push_range(args: argparse.Namespace) -> dict:
 def _basin_engines(args: argparse.Namespace) -> tuple[str, ...]:
     """``--engines`` of ``sweep basin``: registered engines (read now), each once, each able to start off the
     designed state; refused with any other kind."""
-    from walker_mj.robust.basin import ENGINES
-    from walker_mj.robust.basin import check_engine
-
     if args.engines is None:
         return ENGINES
     if args.kind != "basin":
@@ -167,65 +165,66 @@ def _basin_engines(args: argparse.Namespace) -> tuple[str, ...]:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Execute ``sweep``."""
+    """Execute ``sweep``: its options checked before any work, then the basin or a MuJoCo sweep."""
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise WalkerError(f"output folder '{out}' is a file")
-    paths = (
-        (out / "basin.json", out / "basin.png")
-        if args.kind == "basin"
-        else output_paths(args.kind, out, args.controller)
-    )
-    push = push_range(args)
-    basin_engines = _basin_engines(args)
+    basin = args.kind == "basin"
+    paths = (out / "basin.json", out / "basin.png") if basin else output_paths(args.kind, out, args.controller)
+    push, engines = push_range(args), _basin_engines(args)
     for path in paths:
         check_output(path, args.force)
-    if args.kind == "basin":
+    if basin:
         refuse_unused_settings(args, "'sweep basin' (at the MJCF's own settings)")
     settings = settings_from_args(args)
-    if args.kind == "basin" and args.controller != "fl":
+    if basin and args.controller != "fl":
         raise WalkerError(
             "'sweep basin' runs feedback linearisation only; the CLF-QP's basin is in scripts/controller_study.py"
         )
     gait = resolve_robot_gait(args)
-    jobs = args.jobs or default_jobs()
+    runner = {"jobs": args.jobs or default_jobs(), "progress": not args.quiet, "scheduler": args.scheduler}
     t0 = time.perf_counter()
-    if args.kind == "basin":
-        from walker_mj.robust.basin import BasinSpec, run_basin
-
-        spec = BasinSpec(n=args.n or 11, scuff_check=not args.no_scuff_check, engines=basin_engines)
-        if args.steps:
-            spec.n_steps = args.steps
-        run_basin(gait, spec, jobs=jobs, out=out, force=True, progress=not args.quiet, scheduler=args.scheduler)
+    if basin:
+        spec = BasinSpec(n=args.n or 11, scuff_check=not args.no_scuff_check, engines=engines)
+        spec.n_steps = args.steps or spec.n_steps
+        run_basin(gait, spec, out=out, force=True, **runner)
     else:
-        spec = SweepSpec(
-            n=args.n or 9,
-            seed=args.seed,
-            steps=args.steps,
-            scuff_check=not args.no_scuff_check,
-            mujoco=settings.to_dict(),
-            torque_limit=args.torque_limit,
-            controller=args.controller,
-            **push,
-        )
-        spec = for_gait(spec, gait)
-
-        design_peak(gait)  # a gait file's bad design peak is refused before the settings line
-        check_sweep_work(spec, make_cases(args.kind, spec))
-        if not args.quiet:
-            print(
-                f"[sweep] MuJoCo settings ({settings.name}): {applied_text(args.kind, gait, spec, settings)}",
-                file=sys.stderr,
-            )
-        for warning in mujoco_warnings(gait, settings):
-            print(f"walker-mj: warning: {warning}", file=sys.stderr)
-        doc = run_sweep(
-            args.kind, gait, spec, jobs=jobs, out=out, force=True, progress=not args.quiet, scheduler=args.scheduler
-        )
-        _refuse_all_errors(doc["runs"], paths[0])
-    where = args.scheduler or f"{jobs} local job(s)"
+        _run_mujoco_sweep(args, gait, sweep_spec(args, settings, push, gait), settings, out, runner)
+    where = args.scheduler or f"{runner['jobs']} local job(s)"
     print(f"[sweep] {args.kind}: {time.perf_counter() - t0:.1f} s on {where}", file=sys.stderr)
     return 0
+
+
+def sweep_spec(args: argparse.Namespace, settings, push: dict, gait) -> SweepSpec:
+    """The :class:`SweepSpec` of a MuJoCo sweep's options (the gait's mismatch fields), refused before any work
+    when its gait file's design peak is bad or its longest walk cannot finish."""
+    spec = SweepSpec(
+        n=args.n or 9,
+        seed=args.seed,
+        steps=args.steps,
+        scuff_check=not args.no_scuff_check,
+        mujoco=settings.to_dict(),
+        torque_limit=args.torque_limit,
+        controller=args.controller,
+        **push,
+    )
+    spec = for_gait(spec, gait)
+    design_peak(gait)  # a gait file's bad design peak is refused before the settings line
+    check_sweep_work(spec, make_cases(args.kind, spec))
+    return spec
+
+
+def _run_mujoco_sweep(args: argparse.Namespace, gait, spec: SweepSpec, settings, out: Path, runner: dict) -> None:
+    """A MuJoCo sweep: its settings line and MuJoCo's warnings on stderr, then the runs."""
+    if not args.quiet:
+        print(
+            f"[sweep] MuJoCo settings ({settings.name}): {applied_text(args.kind, gait, spec, settings)}",
+            file=sys.stderr,
+        )
+    for warning in mujoco_warnings(gait, settings):
+        print(f"walker-mj: warning: {warning}", file=sys.stderr)
+    doc = run_sweep(args.kind, gait, spec, out=out, force=True, **runner)
+    _refuse_all_errors(doc["runs"], output_paths(args.kind, out, args.controller)[0])
 
 
 def applied_text(kind: str, gait, spec: SweepSpec, settings) -> str:

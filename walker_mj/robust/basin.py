@@ -35,20 +35,17 @@ from __future__ import annotations
 
 import dataclasses
 import inspect
-import sys
 from pathlib import Path
 
 import numpy as np
 
 from walker_mj import engines
-from walker_mj.control.gains import DEFAULT_GAINS
 from walker_mj.exceptions import WalkerError
 from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.robust.runner import run_tasks
-from walker_mj.robust.sweeps import gait_fingerprint, quiet_mujoco_warnings, walk_mujoco, walked_robot
-from walker_mj.provenance import stamp
+from walker_mj.robust.sweeps import case_request, quiet_mujoco_warnings
+from walker_mj.robust.writer import check_outputs, document, report, write_outputs
 from walker_mj.sim.records import ARM_DISTANCE
-from walker_mj.util.atomic import atomic_write_json, check_writable, staged_folder
 
 ENGINES = ("ideal", "mujoco")
 """The engines of a basin by default (``sweep basin --engines`` takes any registered one that takes ``start=``)."""
@@ -93,26 +90,20 @@ def check_engine(engine: str) -> None:
         raise WalkerError(f"engine '{engine}' cannot walk a basin: its runner takes no start= (a perturbed state)")
 
 
-def walk_registered(gait, engine: str, n_steps: int, start=None):
-    """A walk of a registered engine other than the ideal and MuJoCo ones (an installed plugin's), through the
-    registry at its own settings and the gait's gains, from ``start`` (None: the designed post-impact state)."""
-    kw = {} if start is None else {"start": start}
-    gains = getattr(gait, "default_gains", DEFAULT_GAINS)
-    with quiet_mujoco_warnings():  # a MuJoCo-based plugin's printout; its warnings still end the walk, named
-        return engines.get(engine).run(gait, n_steps, gains=gains, **kw)
+def point_request(gait, engine: str, n_steps: int, start=None, scuff_depth: float | None = 5e-3) -> engines.Request:
+    """The request of a walk of ``engine`` from ``start`` (None: the designed post-impact state): MuJoCo as a sweep
+    case (:func:`~walker_mj.robust.sweeps.case_request`), the ideal engine sampled (:data:`IDEAL_SETTINGS`), any
+    other registered engine (an installed plugin's) at its own settings."""
+    if engine == "mujoco":
+        return case_request(gait, {"n_steps": n_steps, "scuff_check": scuff_depth is not None}, start)[0]
+    g = as_robot_gait(gait)
+    return engines.Request(g, n_steps, engine, start, IDEAL_SETTINGS if engine == "ideal" else None)
 
 
 def _walk(gait, engine: str, n_steps: int, start=None, scuff_depth: float | None = 5e-3):
-    """A walk of ``engine`` from ``start``: MuJoCo as a sweep case (:func:`~walker_mj.robust.sweeps.walk_mujoco`),
-    the generic ideal engine (sampled: :data:`IDEAL_SETTINGS`), or another registered engine."""
-    if engine == "mujoco":
-        with quiet_mujoco_warnings():
-            q0, dq0 = (None, None) if start is None else start
-            return walk_mujoco(gait, {"n_steps": n_steps, "scuff_check": scuff_depth is not None}, q0=q0, dq0=dq0)
-    if engine == "ideal":
-        g = as_robot_gait(gait)
-        return engines.get("ideal").run(g, n_steps, gains=g.default_gains, start=start, settings=IDEAL_SETTINGS)
-    return walk_registered(gait, engine, n_steps, start)
+    """A walk of :func:`point_request` (MuJoCo's printout silenced: its warnings still end the walk, named)."""
+    with quiet_mujoco_warnings():
+        return engines.run(point_request(gait, engine, n_steps, start, scuff_depth))
 
 
 def ideal_scuff_time(model, traj: dict, depth: float) -> float | None:
@@ -266,80 +257,62 @@ def run_basin(
     spec = spec or BasinSpec()
     for e in spec.engines:  # registered engines, installed plugins' included (read now)
         check_engine(e)
-    paths = None
-    if out is not None:
-        paths = (Path(out) / "basin.json", Path(out) / "basin.png")
-        for p in paths:
-            check_writable(p, force)
-    n = max(int(spec.n), 2)
-    rates = [float(round(v, 10)) for v in np.linspace(-spec.rate_span, spec.rate_span, n)]
-    torsos = [float(round(v, 10)) for v in np.linspace(-spec.torso_span, spec.torso_span, n)]
+    paths = None if out is None else (Path(out) / "basin.json", Path(out) / "basin.png")
+    check_outputs(paths, force)
     refs = {e: reference_orbit(gait, e, spec.n_ref) for e in spec.engines}
-    tasks = [
-        {
-            "gait": gait,
-            "engine": e,
-            "d_rate": a,
-            "d_torso": b,
-            "n_steps": spec.n_steps,
-            "ref": refs[e],
-            "tol": spec.tol,
-            "scuff_depth": 5e-3 if spec.scuff_check else None,
-        }
+    runner = {"jobs": jobs, "executor": executor, "progress": progress, "scheduler": scheduler}
+    runs = run_tasks(basin_point, basin_tasks(gait, spec, refs), label="basin", **runner)
+    summary = {e: engine_summary([r for r in runs if r["inputs"]["engine"] == e]) for e in spec.engines}
+    doc = document("basin", gait, spec, runs, summary, reference_orbit=refs)
+    write_outputs(paths, doc, lambda path: plot_basin(doc, path), force)
+    report(stream, basin_lines(doc), paths)
+    return doc
+
+
+def _axis(span: float, n: int) -> list[float]:
+    return [float(round(v, 10)) for v in np.linspace(-span, span, max(int(n), 2))]
+
+
+def basin_tasks(gait, spec: BasinSpec, refs: dict) -> list[dict]:
+    """The keyword arguments of :func:`basin_point` for every engine and grid point."""
+    scuff = 5e-3 if spec.scuff_check else None
+    rates, torsos = _axis(spec.rate_span, spec.n), _axis(spec.torso_span, spec.n)
+    return [
+        dict(
+            gait=gait, engine=e, d_rate=a, d_torso=b, n_steps=spec.n_steps, ref=refs[e], tol=spec.tol, scuff_depth=scuff
+        )
         for e in spec.engines
         for a in rates
         for b in torsos
     ]
-    runs = run_tasks(
-        basin_point, tasks, jobs=jobs, executor=executor, label="basin", progress=progress, scheduler=scheduler
-    )
-    summary = {}
-    for e in spec.engines:
-        sel = [r for r in runs if r["inputs"]["engine"] == e]
-        summary[e] = {
-            "fraction_converged": sum(r["converged"] for r in sel) / len(sel),
-            "fraction_walked": sum(r["status"] == "ok" for r in sel) / len(sel),
-            "fraction_converged_contact_feasible": sum(r["converged"] and not r.get("contact_violation") for r in sel)
-            / len(sel),
-            "largest_rate_offset_converged": _axis_extent(sel, "d_rate", "d_torso"),
-            "largest_torso_offset_converged": _axis_extent(sel, "d_torso", "d_rate"),
-        }
 
-    doc = {
-        "kind": "basin",
-        "gait": {"name": gait.name, "fingerprint": gait_fingerprint(gait)},
-        **walked_robot(gait),
-        "spec": dataclasses.asdict(spec),
-        "reference_orbit": refs,
-        "summary": summary,
-        "n_runs": len(runs),
-        "runs": runs,
-        "provenance": stamp(),
+
+def engine_summary(sel: list[dict]) -> dict:
+    """One engine's headline fractions and converged ranges along each axis."""
+    n = len(sel)
+    return {
+        "fraction_converged": sum(r["converged"] for r in sel) / n,
+        "fraction_walked": sum(r["status"] == "ok" for r in sel) / n,
+        "fraction_converged_contact_feasible": sum(r["converged"] and not r.get("contact_violation") for r in sel) / n,
+        "largest_rate_offset_converged": _axis_extent(sel, "d_rate", "d_torso"),
+        "largest_torso_offset_converged": _axis_extent(sel, "d_torso", "d_rate"),
     }
-    if paths:
-        with staged_folder(paths[0].parent, force) as stage:  # both files, or neither
-            atomic_write_json(stage / paths[0].name, doc)
-            plot_basin(doc, stage / paths[1].name)
-    if stream == "stdout":
-        stream = sys.stdout
-    if stream is not None:
-        print(
-            f"basin: {len(runs)} runs ({n} x {n} grid per engine, tol {spec.tol:g}, {spec.n_steps} steps)", file=stream
+
+
+def basin_lines(doc: dict) -> list[str]:
+    """The table the basin prints: per engine the fractions converged and walked, the converged ranges."""
+    spec, n = doc["spec"], max(int(doc["spec"]["n"]), 2)
+    lines = [
+        f"basin: {doc['n_runs']} runs ({n} x {n} grid per engine, tol {spec['tol']:g}, {spec['n_steps']} steps)",
+        f"{'engine':>7} {'converged':>9} {'walked':>7} {'d_rate range[rad/s]':>22} {'d_torso range[rad]':>20}",
+    ]
+    for e, s in doc["summary"].items():
+        a, b = s["largest_rate_offset_converged"], s["largest_torso_offset_converged"]
+        lines.append(
+            f"{e:>7} {s['fraction_converged']:>9.2f} {s['fraction_walked']:>7.2f} "
+            f"{a[0]:>+10.3f} .. {a[1]:+.3f} {b[0]:>+9.3f} .. {b[1]:+.3f}"
         )
-        print(
-            f"  {'engine':>7} {'converged':>9} {'walked':>7} {'d_rate range[rad/s]':>22} {'d_torso range[rad]':>20}",
-            file=stream,
-        )
-        for e, s in summary.items():
-            a, b = s["largest_rate_offset_converged"], s["largest_torso_offset_converged"]
-            print(
-                f"  {e:>7} {s['fraction_converged']:>9.2f} {s['fraction_walked']:>7.2f} "
-                f"{a[0]:>+10.3f} .. {a[1]:+.3f} {b[0]:>+9.3f} .. {b[1]:+.3f}",
-                file=stream,
-            )
-        if paths:
-            print(f"  wrote {paths[0]} and {paths[1]}", file=stream)
-    return doc
+    return lines
 
 
 def _axis_extent(runs: list[dict], axis: str, other: str) -> list[float]:
@@ -365,7 +338,7 @@ def plot_basin(doc: dict, path: str | Path) -> Path:
     """Side-by-side basin maps (converged / walked but not converged / fell) per engine."""
     from matplotlib.colors import ListedColormap  # matplotlib is heavy: loaded when a figure is drawn
 
-    from walker_mj.plots import plt, save_figure
+    from walker_mj.plots import plt, save_figure  # imports matplotlib: as above
 
     engines = list(doc["spec"]["engines"])
     fig, axes = plt.subplots(

@@ -57,10 +57,7 @@ from __future__ import annotations
 import contextlib
 import copy
 import dataclasses
-import hashlib
-import json
 import math
-import sys
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
@@ -68,21 +65,18 @@ import numpy as np
 
 from walker_mj import engines, plugins
 from walker_mj.control import build_controller
-from walker_mj.control.gains import DEFAULT_GAINS, Gains
 from walker_mj.exceptions import GaitError, SimulationError, WalkerError
-from walker_mj.gait.gaitfile import Gait
-from walker_mj.params import WalkerParams
 from walker_mj.gait.robot_gait import as_robot_gait, check_walkable
 from walker_mj.robot.description import RobotDescription
 from walker_mj.robust.runner import run_tasks, task_seeds
-from walker_mj.provenance import stamp
+from walker_mj.robust.writer import check_outputs, document, report, write_outputs
 from walker_mj.sim.outcome import completed
 from walker_mj.sim.mujoco_settings import resolve
 from walker_mj.util.jsonfile import is_finite_number
-from walker_mj.util.atomic import atomic_write_json, check_writable, staged_folder
+from walker_mj.util.limits import check_mujoco_work
 from walker_mj.walk.rules import WalkOptions
 
-# MuJoCo itself (walker_mj.sim.mujoco_sim, mujoco) is imported inside the functions that walk: the command
+# MuJoCo itself (mujoco, walker_mj.sim.mujoco_robot) is imported inside the functions that walk: the command
 # line imports this module for its sweep kinds before the render command has chosen MuJoCo's GL backend.
 
 PUSH_STEP = 2
@@ -199,55 +193,6 @@ def perturbed_robot(robot: RobotDescription, scales: dict | None) -> RobotDescri
     return out
 
 
-def plant_params(nominal: WalkerParams, scales: dict | None) -> WalkerParams:
-    """The closed-form plant's parameters: ``nominal`` with some fields multiplied by ``scales``."""
-    if not scales:
-        return nominal
-    bad = sorted(set(scales) - set(nominal.to_dict()))
-    if bad:
-        raise SimulationError(f"unknown plant parameter '{bad[0]}'")
-    return nominal.replace(**{k: getattr(nominal, k) * float(v) for k, v in scales.items()})
-
-
-def setup_case(gait: Gait, case: dict, kp: float = DEFAULT_GAINS.kp, kd: float = DEFAULT_GAINS.kd):
-    """CLOSED FORM, for the scripts only (``scripts/controller_study.py``, ``scripts/bench_qp.py``; no sweep walks
-    it): the closed-form MuJoCo plant, loop options and controller of one case of a three-link :class:`Gait`, its
-    ``plant`` scales the :class:`~walker_mj.params.WalkerParams` fields (:func:`plant_params`).  Delete with them.
-
-    Returns:
-        (walker, options, controller, hooks): ``hooks`` are the keyword arguments
-        (``hook``, ``measure``) to hand to :func:`~walker_mj.sim.mujoco_sim.run_mujoco`.
-    """
-    from walker_mj.sim.mujoco_sim import MujocoOptions, mujoco_setup  # imports mujoco: see the note at the imports
-
-    opt = MujocoOptions(record_traj=False)
-    if case.get("scuff_check", True) is False:
-        opt.scuff_depth = None
-    options = dict(case.get("controller_options") or {})
-    if "correction_phase" in case:
-        options["correction_phase"] = case["correction_phase"]
-    walker, opt, ctrl = mujoco_setup(
-        gait,
-        resolve(case.get("mujoco") or {}),
-        gains=Gains(kp, kd),
-        changes={"slope_deg": float(case["slope_deg"])} if case.get("slope_deg") else {},
-        controller=case.get("controller", "fl"),
-        torque_limit=case.get("torque_limit"),
-        params=plant_params(gait.params, case.get("plant")),
-        options=opt,
-        controller_options=options,
-    )
-    return walker, opt, ctrl, _closed_form_hooks(case)
-
-
-def _closed_form_hooks(case: dict) -> dict:
-    hooks = case_hooks({k: v for k, v in case.items() if k != "push"}, None)
-    if case.get("push"):
-        push = case["push"]
-        hooks["hook"] = TorsoPush("torso_mass", push["step"], push["phase"], push["impulse"])
-    return hooks
-
-
 def case_hooks(case: dict, robot: RobotDescription | None) -> dict:
     """The loop's ``hook`` (a push on ``robot``'s torso, :func:`push_offset`) and ``measure`` (noise) of a case,
     those it has."""
@@ -274,9 +219,9 @@ def judged(case: dict) -> bool:
     return not case.get("plant") and not case.get("slope_deg")
 
 
-def _walk_generic(gait, case: dict, start):
-    """One case on the generic stack, through the registered ``mujoco`` engine: the plant the gait's description
-    (perturbed by ``plant``: :func:`perturbed_robot`), the controller the gait's own model."""
+def case_request(gait, case: dict, start=None) -> tuple[engines.Request, Any]:
+    """One case as the request the registered ``mujoco`` engine walks, and its controller: the plant the gait's
+    description (perturbed by ``plant``: :func:`perturbed_robot`), the controller the gait's own model."""
     g = as_robot_gait(gait)
     if case.get("plant"):
         g = copy.copy(g)
@@ -290,20 +235,18 @@ def _walk_generic(gait, case: dict, start):
     if "correction_phase" in case:
         extra["correction_phase"] = case["correction_phase"]
     ctrl = build_controller(g, g.default_gains, case.get("controller", "fl"), case.get("torque_limit"), **extra)
-    hooks = case_hooks(case, g.plant)
-    run = engines.get("mujoco").run(
+    request = engines.Request(
         g,
         int(case["n_steps"]),
-        gains=g.default_gains,
-        controller=ctrl,
-        torque_limit=case.get("torque_limit"),
         start=start,
         settings=resolve(case.get("mujoco") or {}),
+        controller=ctrl,
+        torque_limit=case.get("torque_limit"),
         options=options,
         changes={"slope_deg": float(case["slope_deg"])} if case.get("slope_deg") else None,
-        **hooks,
+        **case_hooks(case, g.plant),
     )
-    return run, ctrl, hooks
+    return request, ctrl
 
 
 def walk_mujoco(gait, case: dict, q0=None, dq0=None):
@@ -311,15 +254,14 @@ def walk_mujoco(gait, case: dict, q0=None, dq0=None):
     sweep records (``push_time``, ``saturated_ticks``, ``demand_peak_motor_torque``, ``controller_stats``).
 
     Args:
-        gait: Any gait (a :class:`~walker_mj.gait.robot_gait.RobotGait`, or a three-link Gait:
-            :func:`~walker_mj.gait.robot_gait.as_robot_gait`); it defines the controller.
+        gait: Any gait (:func:`~walker_mj.gait.robot_gait.as_robot_gait`); it defines the controller.
         case: The case's inputs (see the module docstring).
         q0, dq0: Initial state [rad, rad/s] (default: the gait's post-impact state).
     """
-    start = None if q0 is None or dq0 is None else (q0, dq0)
-    run, ctrl, hooks = _walk_generic(gait, case, start)
-    if "hook" in hooks:
-        run.info["push_time"] = hooks["hook"].t_applied
+    request, ctrl = case_request(gait, case, None if q0 is None or dq0 is None else (q0, dq0))
+    run = engines.run(request)
+    if request.hook is not None:
+        run.info["push_time"] = request.hook.t_applied
     run.info["saturated_ticks"] = ctrl.n_saturated
     run.info["demand_peak_motor_torque"] = ctrl.demand_peak
     if hasattr(ctrl, "stats"):
@@ -467,7 +409,7 @@ def make_cases(kind: str, spec: SweepSpec, torque_limit: float | None = None) ->
     ``torque_limit`` defaults to ``spec.torque_limit``; the ``torque_limit`` sweep's
     cases keep their own.
     """
-    cases = _make_cases(kind, spec)
+    cases = sweep_kind(kind).cases(spec)
     limit = spec.torque_limit if torque_limit is None else torque_limit
     for c in cases:
         if not spec.scuff_check:
@@ -483,9 +425,8 @@ def make_cases(kind: str, spec: SweepSpec, torque_limit: float | None = None) ->
 
 def check_sweep_work(spec: SweepSpec, cases: list[dict]) -> None:
     """Refuse, before any worker starts, a sweep whose longest walk cannot finish in MuJoCo."""
-    from walker_mj.sim.mujoco_sim import check_work  # imports mujoco: see the note at the imports
-
-    check_work(resolve(spec.mujoco or {}), max(int(c["n_steps"]) for c in cases))
+    st = resolve(spec.mujoco or {})
+    check_mujoco_work(max(int(c["n_steps"]) for c in cases), WalkOptions().t_max_step, st.timestep, st.integrator)
 
 
 def design_peak(gait) -> float:
@@ -586,10 +527,6 @@ def _torque_limit_cases(spec: SweepSpec) -> list[dict]:
     ]
 
 
-def _make_cases(kind: str, spec: SweepSpec) -> list[dict]:
-    return sweep_kind(kind).cases(spec)
-
-
 # ------------------------------------------------------------------ summaries
 def _ok(r: dict) -> bool:
     """Survived: walked every step within the motor limit."""
@@ -614,11 +551,12 @@ def _largest_contiguous(values: Sequence[float], ok: Sequence[bool]) -> float:
 def summarise(kind: str, runs: list[dict]) -> dict:
     """Headline numbers of a sweep from its runs (``ok`` runs), the same counting ``saturated`` ones as walking,
     and the peak motor torque over the runs."""
-    if sweep_kind(kind).own_limit:
-        out = _summarise(kind, runs, _walked)
+    sk = sweep_kind(kind)
+    if sk.own_limit:
+        out = sk.summarise(runs, _walked)
     else:
-        out = _summarise(kind, runs, _ok)
-        out["walked_saturating"] = _summarise(kind, runs, _walked)
+        out = sk.summarise(runs, _ok)
+        out["walked_saturating"] = sk.summarise(runs, _walked)
         out["figures"] = {  # the two figures of every sweep under a motor limit, named
             "headline": "walked on without saturating: every step walked, the motors within the limit (status ok)",
             "walked_saturating": (
@@ -633,11 +571,6 @@ def summarise(kind: str, runs: list[dict]) -> dict:
     limits = sorted({r["inputs"]["torque_limit"] for r in runs if r["inputs"].get("torque_limit") is not None})
     out["torque_limit"] = limits[0] if len(limits) == 1 else None
     return out
-
-
-def _summarise(kind: str, runs: list[dict], _ok) -> dict:
-    """Headline numbers of a sweep, a run counting as a success when ``_ok(run)``."""
-    return sweep_kind(kind).summarise(runs, _ok)
 
 
 def _push_summary(runs: list[dict], _ok) -> dict:
@@ -1072,18 +1005,6 @@ def sweep_kind(name: str) -> SweepKind:
 
 
 # ------------------------------------------------------------------ the sweep driver
-def walked_robot(gait) -> dict:
-    """``{"robot": identity}`` of the robot the generic stack walks for ``gait`` (:meth:`RobotGait.identity`)."""
-    return {"robot": as_robot_gait(gait).identity()}
-
-
-def gait_fingerprint(gait) -> str:
-    """Short hash of a gait's JSON (a three-link Gait's own file, a described robot's gait file: identifies the gait
-    a sweep was run on)."""
-    text = json.dumps(gait.to_dict(), sort_keys=True)
-    return hashlib.sha256(text.encode()).hexdigest()[:16]
-
-
 def output_paths(kind: str, out: str | Path, controller: str = "fl") -> tuple[Path, Path]:
     """(JSON, PNG) paths of a sweep in folder ``out``: ``sweep_<kind>.json`` for feedback
     linearisation, ``sweep_<kind>_<controller>.json`` for another controller (so the two README
@@ -1091,6 +1012,35 @@ def output_paths(kind: str, out: str | Path, controller: str = "fl") -> tuple[Pa
     out = Path(out)
     stem = f"sweep_{kind}" if controller == "fl" else f"sweep_{kind}_{controller}"
     return out / f"{stem}.json", out / f"{stem}.png"
+
+
+def limit_record(kind: str, gait, spec: SweepSpec) -> dict:
+    """The ``motor_torque_limit`` of a sweep's document: the limit every run gets, the design peak, the rule."""
+    own = sweep_kind(kind).own_limit
+    rule = "as given" if spec.torque_limit is not None else f"{LIMIT_FACTOR:g} x the gait's design peak"
+    return {
+        "limit": None if own else sweep_limit(gait, spec),
+        "design_peak": design_peak(gait),
+        "rule": "swept" if own else rule,
+        "unit": "N m (each hip motor)",
+    }
+
+
+def report_lines(kind: str, doc: dict) -> list[str]:
+    """The table a sweep prints: its counts under the motor limit, then :func:`summary_lines`."""
+    runs, lim = doc["runs"], doc["motor_torque_limit"]
+    n_ok, n_sat = sum(map(_ok, runs)), sum(r["status"] == "saturated" for r in runs)
+    n_off = sum(_walked(r) and r["status"] not in ("ok", "saturated") for r in runs)
+    within = "" if lim["limit"] is None else f" under a {lim['limit']:.1f} N m motor limit ({_ratio(lim)})"
+    head = (
+        f"sweep {kind}: {len(runs)} runs{within}, {n_ok} walked all their steps within it, {n_sat} walked with "
+        f"saturating motors, {n_off} walked off the designed orbit"
+    )
+    return [head, *summary_lines(kind, doc["summary"])]
+
+
+def _ratio(lim: dict) -> str:
+    return f"{lim['limit'] / lim['design_peak']:.2f}x design peak"
 
 
 def run_sweep(
@@ -1123,71 +1073,21 @@ def run_sweep(
     Returns:
         The sweep document (what the JSON holds).
     """
-    own_limit = sweep_kind(kind).own_limit
+    sweep_kind(kind)
     spec = spec or SweepSpec()
     paths = output_paths(kind, out, spec.controller) if out is not None else None
-    if paths:
-        for p in paths:
-            check_writable(p, force)
+    check_outputs(paths, force)
     spec = for_gait(spec, gait)
-    peak = design_peak(gait)
-    limit = sweep_limit(gait, spec)
-    cases = make_cases(kind, spec, limit)
+    lim = limit_record(kind, gait, spec)
+    cases = make_cases(kind, spec, sweep_limit(gait, spec))
     check_sweep_work(spec, cases)
-    runs = run_tasks(
-        run_case,
-        [{"gait": gait, "case": c} for c in cases],
-        jobs=jobs,
-        executor=executor,
-        label=f"sweep {kind}",
-        progress=progress,
-        scheduler=scheduler,
-    )
-    summary = summarise(kind, runs)
-    doc = {
-        "kind": kind,
-        "engine": "mujoco",
-        "gait": {"name": gait.name, "fingerprint": gait_fingerprint(gait)},
-        **walked_robot(gait),
-        "spec": dataclasses.asdict(spec),
-        "motor_torque_limit": {
-            "limit": None if own_limit else limit,
-            "design_peak": peak,
-            "rule": (
-                "swept"
-                if own_limit
-                else "as given"
-                if spec.torque_limit is not None
-                else f"{LIMIT_FACTOR:g} x the gait's design peak"
-            ),
-            "unit": "N m (each hip motor)",
-        },
-        "summary": summary,
-        "n_runs": len(runs),
-        "runs": runs,
-        "provenance": stamp(),
-    }
-    if paths:
-        note = "" if own_limit else f", motor limit {limit:.1f} N m ({limit / peak:.2f}x design peak)"
-        with staged_folder(paths[0].parent, force) as stage:  # both files, or neither
-            atomic_write_json(stage / paths[0].name, doc)
-            plot_sweep(kind, runs, stage / paths[1].name, note=note)
-    if stream == "stdout":
-        stream = sys.stdout
-    if stream is not None:
-        n_ok = sum(map(_ok, runs))
-        n_sat = sum(r["status"] == "saturated" for r in runs)
-        n_off = sum(_walked(r) and r["status"] not in ("ok", "saturated") for r in runs)
-        lim = "" if own_limit else f" under a {limit:.1f} N m motor limit ({limit / peak:.2f}x design peak)"
-        print(
-            f"sweep {kind}: {len(runs)} runs{lim}, {n_ok} walked all their steps within it, {n_sat} walked with "
-            f"saturating motors, {n_off} walked off the designed orbit",
-            file=stream,
-        )
-        for line in summary_lines(kind, summary):
-            print("  " + line, file=stream)
-        if paths:
-            print(f"  wrote {paths[0]} and {paths[1]}", file=stream)
+    tasks = [{"gait": gait, "case": c} for c in cases]
+    runner = {"jobs": jobs, "executor": executor, "progress": progress, "scheduler": scheduler}
+    runs = run_tasks(run_case, tasks, label=f"sweep {kind}", **runner)
+    doc = document(kind, gait, spec, runs, summarise(kind, runs), engine="mujoco", motor_torque_limit=lim)
+    note = "" if lim["limit"] is None else f", motor limit {lim['limit']:.1f} N m ({_ratio(lim)})"
+    write_outputs(paths, doc, lambda path: plot_sweep(kind, runs, path, note=note), force)
+    report(stream, report_lines(kind, doc), paths)
     return doc
 
 
