@@ -82,8 +82,7 @@ def effective_of(w) -> dict:
 
 
 def walk(gait, point: dict, n_steps: int):
-    """Walk ``gait`` (a :class:`~walker_mj.gait.robot_gait.RobotGait`) for ``n_steps`` in MuJoCo at ``point`` through
-    the engine registry, from its post-impact state at its own gains and controller defaults (trajectory kept)."""
-    return engines.get("mujoco").run(
-        gait, n_steps, settings=settings(point), gains=gait.default_gains, options=WalkOptions(record_traj=True)
-    )
+    """Walk ``gait`` (a :class:`~walker_mj.gait.robot_gait.RobotGait`) for ``n_steps`` in MuJoCo at ``point``: the
+    request the registered engine runs, from its post-impact state at its own gains and controller defaults
+    (trajectory kept)."""
+    return engines.run(engines.Request(gait, n_steps, settings=settings(point), options=WalkOptions(record_traj=True)))

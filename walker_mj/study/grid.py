@@ -11,6 +11,8 @@ import dataclasses
 
 import numpy as np
 
+from walker_mj.sim.mujoco_settings import mujoco_defaults, preset
+
 MAP_GAITS = ("default", "speed_0.40.json", "speed_0.80.json", "speed_1.00.json")
 """The gaits of the map: the default (0.6 m/s) and the 0.4, 0.8 and 1.0 m/s library gaits."""
 
@@ -30,8 +32,6 @@ def gait_label(mp: dict, gait: str) -> str:
 
 def matched_text() -> str:
     """The shipped (``matched``) settings in words, read from the MJCF."""
-    from walker_mj.sim.mujoco_settings import preset
-
     return preset("matched").text()
 
 
@@ -175,8 +175,6 @@ def default_alone(quick: bool = False) -> list[tuple[str, dict]]:
     """MuJoCo's default value of each setting alone (matched otherwise), then all of them: the
     rows of the table 'what to expect at MuJoCo's defaults'.  Values are read from MuJoCo
     (:func:`walker_mj.sim.mujoco_settings.mujoco_defaults`)."""
-    from walker_mj.sim.mujoco_settings import mujoco_defaults
-
     md = mujoco_defaults()
     sr, si = list(md["solref"]), list(md["solimp"])
     rows = [

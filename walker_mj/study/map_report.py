@@ -11,6 +11,7 @@ import math
 from pathlib import Path
 
 from walker_mj.provenance import made_with
+from walker_mj.sim.mujoco_settings import PRESETS
 from walker_mj.sim.outcome import completed
 from walker_mj.study import grid
 from walker_mj.study.diagnosis import diagnose
@@ -153,8 +154,6 @@ def slope_table(mp: dict, axis: dict) -> list[str]:
 
 
 def _preset_order(mp: dict) -> list[str]:
-    from walker_mj.sim.mujoco_settings import PRESETS
-
     return [p for p in PRESETS if p in mp["presets"]] + [p for p in mp["presets"] if p not in PRESETS]
 
 
@@ -288,7 +287,7 @@ def write_report(mp: dict, folder: str | Path, force: bool = False, write_json: 
     ``clock()`` (the command's wall time so far, :func:`walker_mj.util.machine.command_wall_time`) is
     read once the figures are drawn, into ``mp["command_wall_time"]``: the JSON and the report then
     hold the whole command's wall time but for their own writing (milliseconds)."""
-    from walker_mj.study.map_figures import write_figures
+    from walker_mj.study.map_figures import write_figures  # imports matplotlib (heavy): loaded to draw
 
     folder = Path(folder)
     check_outputs(folder, force, with_json=write_json)

@@ -102,8 +102,7 @@ def _within(errors: dict, status: str, tolerance: float) -> bool:
 
 
 def _walk(engine: str, gait, changes: dict, search: Search):
-    st = resolve("matched", **changes)
-    return engines.get(engine).run(gait, search.steps, settings=st, gains=gait.default_gains)
+    return engines.run(engines.Request(gait, search.steps, engine, settings=resolve("matched", **changes)))
 
 
 def recommend(gait, search: Search, progress=None) -> dict:
