@@ -227,34 +227,10 @@ def run_map(
     n_resumed = len(Journal(journal, unique, "settings map", True).done) if resume and journal else 0
     load0 = os.getloadavg()[0] if hasattr(os, "getloadavg") else math.nan
     t0 = time.perf_counter()
-    if engine == "mjwarp":
-        from walker_mj.study.mjwarp_map import run_points  # the [warp] extra, imported on use
-
-        done = run_points(unique, journal=journal, resume=resume, progress=progress)
-    else:
-        done = run_tasks(
-            measure_point,
-            unique,
-            jobs=jobs,
-            label="settings map",
-            progress=progress,
-            scheduler=scheduler,
-            journal=journal,
-            resume=resume,
-            on_death=failed_point if keep_going else None,
-        )
+    runner = {"jobs": jobs, "scheduler": scheduler, "journal": journal, "resume": resume, "keep_going": keep_going}
+    done = measure(unique, engine, progress, **runner)
     wall = time.perf_counter() - t0
-    results = []
-    for t, i in zip(tasks, index):  # a setting reached from several axes is measured once
-        results.append(
-            {
-                **done[i],
-                "axis": t["axis"],
-                "value": t["value"],
-                "point": dict(t["point"]),
-                "shared": unique[i]["axis"] != t["axis"] or unique[i]["value"] != t["value"],
-            }
-        )
+    results = point_results(tasks, index, unique, done)
     mp = {
         "results": results,
         "gaits": gaits,
@@ -286,6 +262,33 @@ def run_map(
         "engine": engine,
     }
     return summarize(mp)
+
+
+def measure(unique: list[dict], engine: str, progress: bool, *, jobs, scheduler, journal, resume, keep_going):
+    """Every distinct point measured: MuJoCo's on :func:`~walker_mj.runner.tasks.run_tasks` (Dask), MJWarp's as the
+    worlds of its batches in this process."""
+    if engine == "mjwarp":
+        from walker_mj.study.mjwarp_map import run_points  # the [warp] extra, imported on use
+
+        return run_points(unique, journal=journal, resume=resume, progress=progress)
+    on_death = failed_point if keep_going else None
+    runner = {"jobs": jobs, "scheduler": scheduler, "journal": journal, "resume": resume, "on_death": on_death}
+    return run_tasks(measure_point, unique, label="settings map", progress=progress, **runner)
+
+
+def point_results(tasks: list[dict], index: list[int], unique: list[dict], done: list[dict]) -> list[dict]:
+    """One result per task: its distinct point's measure, under the task's own axis and value (a setting reached
+    from several axes is measured once, its copies ``shared``)."""
+    return [
+        {
+            **done[i],
+            "axis": t["axis"],
+            "value": t["value"],
+            "point": dict(t["point"]),
+            "shared": unique[i]["axis"] != t["axis"] or unique[i]["value"] != t["value"],
+        }
+        for t, i in zip(tasks, index)
+    ]
 
 
 def gait_text(spec: str, robot: dict) -> str:
