@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import argparse
 
+from walker_mj.runner.cluster import check_address
+
 
 def _address(text: str) -> str:
-    from walker_mj.runner.cluster import check_address
-
     try:
         return check_address(text)
     except ValueError as exc:

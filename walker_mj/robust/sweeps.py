@@ -1,10 +1,12 @@
 """Robustness sweeps in MuJoCo, controller in the loop: push, slope, mismatch, noise, torque limit.
 
-Every sweep is a list of independent *cases* (plain JSON-able dicts of inputs),
-each walked by :func:`run_case` in MuJoCo under the HZD controller of the gait
-(which always keeps the gait's nominal analytic model).  Every gait, the seed's walker's included, is walked on the
-generic stack (:func:`~walker_mj.gait.robot_gait.as_robot_gait`, the registered ``mujoco`` engine on the robot's
-generated MJCF, the gait's own controller defaults: the seed's walker's impact-aware outputs).  A case may hold:
+Every sweep is a list of independent *cases* (plain JSON-able dicts of inputs), built by its kind
+(:class:`SweepKind`), each made one walk request (:func:`case_request`, an :class:`~walker_mj.engines.Request`) and
+walked by :func:`run_case` in MuJoCo under the HZD controller of the gait (which always keeps the gait's nominal
+analytic model); :func:`run_sweep` runs them and :mod:`walker_mj.robust.writer` writes the result.  Every gait, the
+seed's walker's included, is walked on the generic stack (:func:`~walker_mj.gait.robot_gait.as_robot_gait`, the
+registered ``mujoco`` engine on the robot's generated MJCF, the gait's own controller defaults: the seed's walker's
+impact-aware outputs).  A case may hold:
 
 * ``n_steps``: steps to walk (the run is a success when all are walked);
 * ``push``: ``{"step": k, "phase": s, "impulse": P}``, a horizontal impulse P
