@@ -33,7 +33,7 @@ CONTROLLERS = ("fl", "clf-qp")
 PUSH_PHASES = (0.1, 0.5, 0.9)
 PUSH_MAGS = (4.0, 8.0, 12.0)
 MISMATCH = {"torso.mass": (0.8, 1.2), "leg[0].length": (0.9, 1.1)}
-"""The description fields scaled (:func:`walker_mj.robust.sweeps.plant_fields`)."""
+"""The description fields scaled (:func:`walker_mj.robust.perturb.plant_fields`)."""
 BASIN_RATE = (-0.3, 0.3)
 BASIN_TORSO = (-0.1, 0.1)
 TORQUE_LIMITS = (16.0, 22.0, 28.0, 34.0, 40.0)

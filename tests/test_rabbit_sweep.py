@@ -14,7 +14,7 @@ import walker_mj
 from walker_mj.cli.main import main
 from walker_mj.gait.robot_gait import as_robot_gait, robot_gait
 from walker_mj.robust import basin, sweeps
-from walker_mj.robust.sweeps import StateNoise, perturbed_robot, plant_fields
+from walker_mj.robust.perturb import StateNoise, perturbed_robot, plant_fields
 from walker_mj.sim.mujoco_robot import RobotWalker
 from walker_mj.sim.mujoco_settings import default_settings
 from walker_mj.sim.robot_engines import tilt_gravity

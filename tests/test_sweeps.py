@@ -13,7 +13,7 @@ from walker_mj.exceptions import WalkerError
 from walker_mj.gait.gaitfile import default_gait
 from walker_mj.params import WalkerParams
 from walker_mj.robot.description import three_link_description
-from walker_mj.robust import sweeps
+from walker_mj.robust import perturb, sweeps
 from walker_mj.robust.basin import BasinSpec, basin_point, perturbed_state, run_basin
 from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.robust.sweeps import KINDS, SweepSpec, for_gait, make_cases, run_sweep, summarise
@@ -80,8 +80,8 @@ def test_mismatch_changes_the_plant_not_the_controller(gait, monkeypatch):
 
 def test_noise_is_seeded_zero_mean_with_the_requested_std():
     """The measurement noise repeats for a seed, and its sample std matches sigma within 5 %."""
-    a = sweeps.StateNoise(0.01, 0.2, seed=5)
-    b = sweeps.StateNoise(0.01, 0.2, seed=5)
+    a = perturb.StateNoise(0.01, 0.2, seed=5)
+    b = perturb.StateNoise(0.01, 0.2, seed=5)
     xa = np.array([a(0, 0, 0, 0, 0, 0) for _ in range(4000)])
     xb = np.array([b(0, 0, 0, 0, 0, 0) for _ in range(4000)])
     assert np.array_equal(xa, xb)
@@ -363,7 +363,7 @@ def test_a_three_link_mismatch_is_the_seeds_scaled_plant_and_moves_the_walk(gait
     those parameters (the oracle: ``three_link_description`` of the scaled :class:`WalkerParams`, to 1e-12: the same
     mass at the same stretched centre of mass); walked in MuJoCo under the nominal controller it walks every step,
     its mean period (steps 2-8) moved by more than 0.5 % from the nominal walk's."""
-    scaled = sweeps.perturbed_robot(as_robot_gait(gait).plant, {"leg[0].length": 1.05, "leg[0].mass": 0.9})
+    scaled = perturb.perturbed_robot(as_robot_gait(gait).plant, {"leg[0].length": 1.05, "leg[0].mass": 0.9})
     p = WalkerParams()
     oracle = three_link_description(p.replace(r=1.05 * p.r, m=0.9 * p.m))
     for got, want in zip(scaled.leg, oracle.leg):

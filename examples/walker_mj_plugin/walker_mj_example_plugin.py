@@ -52,7 +52,7 @@ def critical(gait, gains, torque_limit, **options):
 
 
 LEG = "leg[0].mass"
-"""The description field scaled (:func:`walker_mj.robust.sweeps.plant_fields`)."""
+"""The description field scaled (:func:`walker_mj.robust.perturb.plant_fields`)."""
 
 
 def _cases(spec):
