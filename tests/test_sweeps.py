@@ -345,7 +345,7 @@ def test_a_registered_sweep_kind_runs_through_the_driver_unchanged(gait, tmp_pat
         lambda spec: [{"n_steps": 1, "slope_deg": a} for a in (-1.0, 0.0)],
         lambda runs, ok: {"n_ok": sum(map(ok, runs))},
         lambda summary: [f"toy ok: {summary['n_ok']}"],
-        lambda plt, runs: S._plot_steps_curve(plt, runs, "slope_deg", "slope [deg]"),
+        lambda plt, runs: S.plot_steps_curve(plt, runs, "slope_deg", "slope [deg]"),
         "toy sweep",
     )
     monkeypatch.setitem(S.SWEEPS, "toy", toy)

@@ -211,11 +211,11 @@ def test_push_map_colours_follow_the_statuses(tmp_path):
     from matplotlib.colors import to_rgba
 
     from walker_mj.plots import plt
-    from walker_mj.robust.sweeps import STATUS_COLOURS, _plot_push
+    from walker_mj.robust.sweep_plots import STATUS_COLOURS, plot_push
 
     runs = _push_runs()
     runs[0]["status"] = "ok"  # forward, phase 0.1, 1 N s
-    fig = _plot_push(plt, runs)
+    fig = plot_push(plt, runs)
     ax = fig.axes[0]
     failed, walked = ax.images[0], ax.images[1]
     colour = lambda im, i, j: tuple(im.to_rgba(im.get_array()[i, j]))  # noqa: E731

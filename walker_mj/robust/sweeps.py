@@ -59,9 +59,8 @@ from __future__ import annotations
 import contextlib
 import copy
 import dataclasses
-import math
 from pathlib import Path
-from typing import Any, Callable, Sequence
+from typing import Any, Callable
 
 import numpy as np
 
@@ -71,8 +70,22 @@ from walker_mj.exceptions import GaitError, WalkerError
 from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.robust.perturb import case_hooks, perturbed_robot, plant_fields
 from walker_mj.robust.runner import run_tasks, task_seeds
+from walker_mj.robust.summaries import (
+    mismatch_lines,
+    mismatch_summary,
+    noise_lines,
+    noise_summary,
+    ok,
+    push_lines,
+    push_summary,
+    slope_lines,
+    slope_summary,
+    torque_limit_lines,
+    torque_limit_summary,
+    walked,
+)
+from walker_mj.robust.sweep_plots import plot_mismatch, plot_noise, plot_push, plot_steps_curve
 from walker_mj.robust.writer import check_outputs, document, report, write_outputs
-from walker_mj.sim.outcome import completed
 from walker_mj.sim.mujoco_settings import resolve
 from walker_mj.util.jsonfile import is_finite_number
 from walker_mj.util.limits import check_mujoco_work
@@ -416,35 +429,15 @@ def _torque_limit_cases(spec: SweepSpec) -> list[dict]:
 
 
 # ------------------------------------------------------------------ summaries
-def _ok(r: dict) -> bool:
-    """Survived: walked every step within the motor limit."""
-    return r["status"] == "ok"
-
-
-def _walked(r: dict) -> bool:
-    """Walked every step, possibly with saturating motors or off the designed orbit (any completed status)."""
-    return completed(r["status"])
-
-
-def _largest_contiguous(values: Sequence[float], ok: Sequence[bool]) -> float:
-    """Largest value v such that every value <= v (sorted ascending) succeeded; 0 if the first fails."""
-    best = 0.0
-    for v, good in sorted(zip(values, ok)):
-        if not good:
-            break
-        best = v
-    return best
-
-
 def summarise(kind: str, runs: list[dict]) -> dict:
     """Headline numbers of a sweep from its runs (``ok`` runs), the same counting ``saturated`` ones as walking,
     and the peak motor torque over the runs."""
     sk = sweep_kind(kind)
     if sk.own_limit:
-        out = sk.summarise(runs, _walked)
+        out = sk.summarise(runs, walked)
     else:
-        out = sk.summarise(runs, _ok)
-        out["walked_saturating"] = sk.summarise(runs, _walked)
+        out = sk.summarise(runs, ok)
+        out["walked_saturating"] = sk.summarise(runs, walked)
         out["figures"] = {  # the two figures of every sweep under a motor limit, named
             "headline": "walked on without saturating: every step walked, the motors within the limit (status ok)",
             "walked_saturating": (
@@ -455,93 +448,10 @@ def summarise(kind: str, runs: list[dict]) -> dict:
     peaks = [r["peak_motor_torque"] for r in runs if "peak_motor_torque" in r]
     out["peak_motor_torque_max"] = max(peaks) if peaks else None
     out["n_saturated"] = sum(r["status"] == "saturated" for r in runs)
-    out["n_off_orbit"] = sum(_walked(r) and r["status"] not in ("ok", "saturated") for r in runs)
+    out["n_off_orbit"] = sum(walked(r) and r["status"] not in ("ok", "saturated") for r in runs)
     limits = sorted({r["inputs"]["torque_limit"] for r in runs if r["inputs"].get("torque_limit") is not None})
     out["torque_limit"] = limits[0] if len(limits) == 1 else None
     return out
-
-
-def _push_summary(runs: list[dict], _ok) -> dict:
-    out = {}
-    for direction, sgn in (("forward", 1.0), ("backward", -1.0)):
-        per = {}
-        for ph in sorted({r["inputs"]["push"]["phase"] for r in runs}):
-            sel = [
-                r
-                for r in runs
-                if r["inputs"]["push"]["phase"] == ph and math.copysign(1.0, r["inputs"]["push"]["impulse"]) == sgn
-            ]
-            mags = [abs(r["inputs"]["push"]["impulse"]) for r in sel]
-            per[f"{ph:g}"] = _largest_contiguous(mags, [_ok(r) for r in sel])
-        out[direction] = per
-    return {"largest_push_survived": out, "unit": "N s"}
-
-
-def _slope_summary(runs: list[dict], _ok) -> dict:
-    ang = [r["inputs"]["slope_deg"] for r in runs]
-    ok = [_ok(r) for r in runs]
-    up = _largest_contiguous([a for a in ang if a >= 0], [o for a, o in zip(ang, ok) if a >= 0])
-    down = _largest_contiguous([-a for a in ang if a <= 0], [o for a, o in zip(ang, ok) if a <= 0])
-    flat_ok = any(o for a, o in zip(ang, ok) if a == 0)
-    return {
-        "slope_range_deg": [-down, up] if flat_ok else None,
-        "unit": "deg (positive uphill)",
-        "n_steps": runs[0]["inputs"]["n_steps"] if runs else None,
-    }
-
-
-def _mismatch_axes(runs: list[dict]) -> tuple[list[str], tuple[str, ...]]:
-    """(the fields scaled one at a time, the map's two fields) of a mismatch sweep's runs, in the cases' order."""
-    one = [r["inputs"]["plant"] for r in runs if r["inputs"].get("group") == "one"]
-    grid = [r["inputs"]["plant"] for r in runs if r["inputs"].get("group") == "map"]
-    return list(dict.fromkeys(k for p in one for k in p)), tuple(grid[0]) if grid else ()
-
-
-def _mismatch_summary(runs: list[dict], _ok) -> dict:
-    one = {}
-    fields, axes = _mismatch_axes(runs)
-    for f in fields:
-        sel = [r for r in runs if r["inputs"].get("group") == "one" and f in r["inputs"]["plant"]]
-        sc = [r["inputs"]["plant"][f] for r in sel]
-        ok = [_ok(r) for r in sel]
-        lo = _largest_contiguous([1 - s for s in sc if s <= 1], [o for s, o in zip(sc, ok) if s <= 1])
-        hi = _largest_contiguous([s - 1 for s in sc if s >= 1], [o for s, o in zip(sc, ok) if s >= 1])
-        one[f] = [round(-lo, 6), round(hi, 6)]
-    grid = [r for r in runs if r["inputs"].get("group") == "map"]
-    rand = [r for r in runs if r["inputs"].get("group") == "random"]
-    return {
-        "tolerated_relative_error": one,
-        f"map_{'_'.join(axes) or 'm_torso_r'}_fraction_ok": (sum(map(_ok, grid)) / len(grid)) if grid else None,
-        "random_all_fields_fraction_ok": (sum(map(_ok, rand)) / len(rand)) if rand else None,
-    }
-
-
-def _noise_summary(runs: list[dict], _ok) -> dict:
-    out = {}
-    for channel in ("q", "dq"):
-        sel = [r for r in runs if r["inputs"]["channel"] == channel]
-        key = "sigma_q" if channel == "q" else "sigma_dq"
-        levels = sorted({r["inputs"]["noise"][key] for r in sel})
-        ok = [all(_ok(r) for r in sel if r["inputs"]["noise"][key] == s) for s in levels]
-        out[f"largest_{key}_all_survived"] = _largest_contiguous(levels, ok)
-        out[f"survival_{key}"] = {
-            f"{s:g}": sum(_ok(r) for r in sel if r["inputs"]["noise"][key] == s)
-            / max(1, sum(1 for r in sel if r["inputs"]["noise"][key] == s))
-            for s in levels
-        }
-    out["unit"] = "rad, rad/s (white, per 1 kHz control sample)"
-    return out
-
-
-def _torque_limit_summary(runs: list[dict], _ok) -> dict:
-    lim = [r["inputs"]["torque_limit"] for r in runs]
-    ok = [_ok(r) for r in runs]
-    lowest = None
-    for v, good in sorted(zip(lim, ok), reverse=True):
-        if not good:
-            break
-        lowest = v
-    return {"lowest_torque_limit_walking": lowest, "unit": "N m"}
 
 
 def summary_lines(kind: str, summary: dict) -> list[str]:
@@ -559,214 +469,7 @@ def summary_lines(kind: str, summary: dict) -> list[str]:
     return lines
 
 
-def _push_text(value: float) -> str:
-    """A largest push [N s] as the table prints it: ``none`` when even the smallest push failed."""
-    return "none" if value <= 0 else f"{value:.2f}"
-
-
-def _push_lines(summary: dict) -> list[str]:
-    """Two figures per phase and direction: the largest push walked on without saturating (``ok`` runs)
-    and the largest walked on at all (saturating motors too)."""
-    lines = [
-        "largest push walked on [N s] (none: not even the smallest), within the motor limit and at all:",
-        f"{'phase':>6} {'unsaturated fwd':>16} {'bwd':>6} {'saturating too fwd':>19} {'bwd':>6}",
-    ]
-    sat = summary.get("walked_saturating")
-    s = summary["largest_push_survived"]
-    w = sat["largest_push_survived"] if sat else s
-    for ph in s["forward"]:
-        lines.append(
-            f"{ph:>6} {_push_text(s['forward'][ph]):>16} {_push_text(s['backward'][ph]):>6} "
-            f"{_push_text(w['forward'][ph]):>19} {_push_text(w['backward'][ph]):>6}"
-        )
-    return lines
-
-
-def _slope_lines(summary: dict) -> list[str]:
-    rng = summary["slope_range_deg"]
-    return [
-        "slope range walked for %s steps: %s"
-        % (summary["n_steps"], "none" if rng is None else f"{rng[0]:+.2f} .. {rng[1]:+.2f} deg (+ uphill)")
-    ]
-
-
-def _mismatch_lines(summary: dict) -> list[str]:
-    lines = [f"{'field':>14} {'tolerated error':>18}"]
-    for f, (lo, hi) in summary["tolerated_relative_error"].items():
-        lines.append(f"{f:>14} {100 * lo:>+8.1f}% .. {100 * hi:+.1f}%")
-    for key in [k for k in summary if k.startswith("map_")] + ["random_all_fields_fraction_ok"]:
-        if summary[key] is not None:
-            lines.append(f"{key}: {summary[key]:.2f}")
-    return lines
-
-
-def _noise_lines(summary: dict) -> list[str]:
-    return [
-        f"largest angle noise with every run walking: {summary['largest_sigma_q_all_survived']:.4g} rad",
-        f"largest rate noise with every run walking:  {summary['largest_sigma_dq_all_survived']:.4g} rad/s",
-    ]
-
-
-def _torque_limit_lines(summary: dict) -> list[str]:
-    v = summary["lowest_torque_limit_walking"]
-    return ["lowest torque limit that walks: " + ("none in range" if v is None else f"{v:.2f} N m")]
-
-
 # ------------------------------------------------------------------ plots
-STATUS_COLOURS = {"ok": "C2", "saturated": "C1", "other_orbit": "C0"}
-"""Map colours of the runs that walked every step (by status; ``slipping`` and ``bouncing`` as ``other_orbit``: not
-the designed walk); failed runs are shaded red by the fraction of steps they walked."""
-
-
-def _colour_key(status: str) -> str | None:
-    """The :data:`STATUS_COLOURS` key of a status (None: a failed run)."""
-    if status in STATUS_COLOURS:
-        return status
-    return "other_orbit" if completed(status) else None
-
-
-def _status_map(ax, cells: dict, shape: tuple, extent: tuple):
-    """Draw one sweep map cell per run, coloured by its status (see :data:`STATUS_COLOURS`).
-
-    ``cells`` maps (row, column) to ``(status, fraction of steps walked)``; returns the image of the
-    failed runs (for its colour bar)."""
-    from matplotlib import colormaps  # matplotlib is heavy: loaded when a figure is drawn
-    from matplotlib.colors import ListedColormap
-
-    failed = np.full(shape, np.nan)
-    walked = np.full(shape, np.nan)
-    names = list(STATUS_COLOURS)
-    for (i, j), (status, frac) in cells.items():
-        if _colour_key(status):
-            walked[i, j] = names.index(_colour_key(status))
-        else:
-            failed[i, j] = frac
-    kw = dict(origin="lower", aspect="auto", extent=extent)
-    reds = ListedColormap(colormaps["Reds_r"](np.linspace(0.0, 0.75, 256)))  # dark to light red, never white
-    im = ax.imshow(failed, cmap=reds, vmin=0, vmax=1, **kw)
-    cmap = ListedColormap([STATUS_COLOURS[n] for n in names])
-    ax.imshow(walked, cmap=cmap, vmin=-0.5, vmax=len(names) - 0.5, **kw)
-    return im
-
-
-def _legend_statuses(fig) -> None:
-    from matplotlib.patches import Patch  # matplotlib is heavy: loaded when a figure is drawn
-
-    handles = [Patch(color=STATUS_COLOURS["ok"], label="ok: walked within the motor limit")]
-    handles.append(Patch(color=STATUS_COLOURS["saturated"], label="saturated: walked with saturating motors"))
-    handles.append(Patch(color=STATUS_COLOURS["other_orbit"], label="walked, its last steps off the designed orbit"))
-    fig.legend(handles=handles, fontsize=7, loc="outside lower center", ncol=3)
-
-
-def _plot_push(plt, runs: list[dict]):
-    """Push phase x impulse maps, forward and backward, each cell coloured by its run's status."""
-    phases = sorted({r["inputs"]["push"]["phase"] for r in runs})
-    mags = sorted({abs(r["inputs"]["push"]["impulse"]) for r in runs})
-    fig, axes = plt.subplots(1, 2, figsize=(8.0, 3.8), sharey=True, layout="constrained")
-    need = runs[0]["inputs"]["n_steps"] if runs else 1
-    half = 0.5 * (mags[1] - mags[0]) if len(mags) > 1 else 0.5
-    extent = (-0.5, len(phases) - 0.5, mags[0] - half, mags[-1] + half)
-    for ax, (name, sgn) in zip(axes, (("forward", 1.0), ("backward", -1.0))):
-        cells = {
-            (mags.index(abs(r["inputs"]["push"]["impulse"])), phases.index(r["inputs"]["push"]["phase"])): (
-                r["status"],
-                r["steps"] / need,
-            )
-            for r in runs
-            if math.copysign(1.0, r["inputs"]["push"]["impulse"]) == sgn
-        }
-        im = _status_map(ax, cells, (len(mags), len(phases)), extent)
-        ax.set_xticks(range(len(phases)), [f"{p:g}" for p in phases])
-        ax.set_xlabel("gait phase s of the push")
-        ax.set_title(f"{name} push", fontsize=9)
-    axes[0].set_ylabel("impulse on the torso [N s]")
-    fig.colorbar(im, ax=axes, label="failed: fraction of steps walked")
-    _legend_statuses(fig)
-    return fig
-
-
-def _plot_steps_curve(plt, runs: list[dict], key: str, xlabel: str):
-    """Steps walked against one swept input (green: walked, orange: saturated, red: failed)."""
-    from matplotlib.ticker import MaxNLocator  # matplotlib is heavy: loaded when a figure is drawn
-
-    fig, ax = plt.subplots(figsize=(5.6, 3.4), layout="constrained")
-    x, st = [r["inputs"][key] for r in runs], [r["steps"] for r in runs]
-    ax.plot(x, st, "-", color="0.6", lw=0.8)
-    ax.scatter(x, st, c=[_colour(r) for r in runs], zorder=3, s=22)
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel("steps walked")
-    ax.yaxis.set_major_locator(MaxNLocator(integer=True))
-    return fig
-
-
-def _plot_mismatch(plt, runs: list[dict]):
-    """Steps walked against one plant-parameter error at a time, and the torso-mass x leg-length map."""
-    from matplotlib.ticker import MaxNLocator  # matplotlib is heavy: loaded when a figure is drawn
-
-    fig, axes = plt.subplots(1, 2, figsize=(9.4, 3.5), layout="constrained")
-    need = runs[0]["inputs"]["n_steps"] if runs else 1
-    fields, pair = _mismatch_axes(runs)
-    for i, f in enumerate(fields):
-        sel = [r for r in runs if r["inputs"].get("group") == "one" and f in r["inputs"]["plant"]]
-        sc = [100 * (r["inputs"]["plant"][f] - 1) for r in sel]
-        axes[0].plot(sc, [r["steps"] + 0.25 * (i - 2) for r in sel], "o-", ms=3, lw=1, label=f)
-        sat = [(x, r["steps"] + 0.25 * (i - 2)) for x, r in zip(sc, sel) if r["status"] == "saturated"]
-        if sat:
-            axes[0].plot(*zip(*sat), "x", color="k", ms=5, mew=0.8)
-    axes[0].set_xlabel("plant parameter error [%] (x: walked with saturating motors)")
-    axes[0].set_ylabel("steps walked (curves offset by 0.25)")
-    axes[0].yaxis.set_major_locator(MaxNLocator(integer=True))
-    axes[0].legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0))  # off the data
-    grid = [r for r in runs if r["inputs"].get("group") == "map"]
-    if grid:
-        fa, fb = pair
-        a = sorted({r["inputs"]["plant"][fa] for r in grid})
-        b = sorted({r["inputs"]["plant"][fb] for r in grid})
-        cells = {
-            (b.index(r["inputs"]["plant"][fb]), a.index(r["inputs"]["plant"][fa])): (
-                r["status"],
-                r["steps"] / need,
-            )
-            for r in grid
-        }
-        ha = 0.5 * (a[1] - a[0]) if len(a) > 1 else 0.05
-        hb = 0.5 * (b[1] - b[0]) if len(b) > 1 else 0.05
-        ext = (100 * (a[0] - ha - 1), 100 * (a[-1] + ha - 1), 100 * (b[0] - hb - 1), 100 * (b[-1] + hb - 1))
-        im = _status_map(axes[1], cells, (len(b), len(a)), ext)
-        fig.colorbar(im, ax=axes[1], label="failed: fraction of steps walked")
-        _legend_statuses(fig)
-        axes[1].set_xlabel(f"{MAP_LABELS.get(fa, fa)} error [%]")
-        axes[1].set_ylabel(f"{MAP_LABELS.get(fb, fb)} error [%]")
-    return fig
-
-
-MAP_LABELS = {
-    "torso.mass": "torso mass",
-    "leg[0].length": "upper leg link's length",
-}
-"""The mismatch map's axis names."""
-
-
-def _plot_noise(plt, runs: list[dict]):
-    """Fraction of seeded runs walking (within the limit; at all) against the noise level, per channel."""
-    from matplotlib.ticker import MaxNLocator  # matplotlib is heavy: loaded when a figure is drawn
-
-    fig, axes = plt.subplots(1, 2, figsize=(8.0, 3.6), layout="constrained")
-    for ax, (channel, key, unit) in zip(axes, (("q", "sigma_q", "rad"), ("dq", "sigma_dq", "rad/s"))):
-        ax.xaxis.set_major_locator(MaxNLocator(5))  # readable tick labels
-        sel = [r for r in runs if r["inputs"]["channel"] == channel]
-        lv = sorted({r["inputs"]["noise"][key] for r in sel})
-        for pred, lab, c in ((_ok, "within the limit", "C2"), (_walked, "walked (saturating too)", "C1")):
-            frac = [np.mean([pred(r) for r in sel if r["inputs"]["noise"][key] == s]) for s in lv]
-            ax.plot([0] + lv, [1.0] + frac, "o-", ms=4, color=c, label=lab)
-        ax.set_ylim(-0.05, 1.05)
-        ax.set_xlabel(f"noise std on {'angles' if channel == 'q' else 'rates'} [{unit}]")
-        ax.set_ylabel("fraction of seeded runs walking")
-    handles, labels = axes[0].get_legend_handles_labels()
-    fig.legend(handles, labels, fontsize=7, loc="outside lower center", ncol=2)  # off the data
-    return fig
-
-
 def plot_sweep(kind: str, runs: list[dict], path: str | Path, title: str = "", note: str = "") -> Path:
     """Survival map or curve of a sweep as a small PNG (``note`` is appended to the default title).
 
@@ -779,13 +482,6 @@ def plot_sweep(kind: str, runs: list[dict], path: str | Path, title: str = "", n
     fig = sk.plot(plt, runs)
     fig.suptitle(title or sk.title + note, fontsize=9)
     return save_figure(fig, path)
-
-
-def _colour(r: dict) -> str:
-    """Green: walked within the limit; orange: walked with saturating motors; blue: walked off the designed orbit;
-    red: failed."""
-    key = _colour_key(r["status"])
-    return STATUS_COLOURS[key] if key else "C3"
 
 
 # ------------------------------------------------------------------ the registry of sweep kinds
@@ -820,44 +516,44 @@ SWEEPS: dict[str, SweepKind] = {
         SweepKind(
             "push",
             _push_cases,
-            _push_summary,
-            _push_lines,
-            _plot_push,
+            push_summary,
+            push_lines,
+            plot_push,
             "MuJoCo: horizontal push on the torso during step %d" % PUSH_STEP,
         ),
         SweepKind(
             "slope",
             _slope_cases,
-            _slope_summary,
-            _slope_lines,
-            lambda plt, runs: _plot_steps_curve(plt, runs, "slope_deg", "ground slope [deg] (positive uphill)"),
+            slope_summary,
+            slope_lines,
+            lambda plt, runs: plot_steps_curve(plt, runs, "slope_deg", "ground slope [deg] (positive uphill)"),
             "MuJoCo: ground slope (green: walked, orange: saturated)",
             saturating_lines=True,
         ),
         SweepKind(
             "mismatch",
             _mismatch_cases,
-            _mismatch_summary,
-            _mismatch_lines,
-            _plot_mismatch,
+            mismatch_summary,
+            mismatch_lines,
+            plot_mismatch,
             "MuJoCo: plant parameters differ from the controller's model",
             saturating_lines=True,
         ),
         SweepKind(
             "noise",
             _noise_cases,
-            _noise_summary,
-            _noise_lines,
-            _plot_noise,
+            noise_summary,
+            noise_lines,
+            plot_noise,
             "MuJoCo: white measurement noise on (q, dq) given to the controller",
             saturating_lines=True,
         ),
         SweepKind(
             "torque_limit",
             _torque_limit_cases,
-            _torque_limit_summary,
-            _torque_limit_lines,
-            lambda plt, runs: _plot_steps_curve(plt, runs, "torque_limit", "motor torque limit [N m]"),
+            torque_limit_summary,
+            torque_limit_lines,
+            lambda plt, runs: plot_steps_curve(plt, runs, "torque_limit", "motor torque limit [N m]"),
             "MuJoCo: motor torque limit (green/orange: walked, orange: saturating)",
             own_limit=True,
         ),
@@ -917,8 +613,8 @@ def limit_record(kind: str, gait, spec: SweepSpec) -> dict:
 def report_lines(kind: str, doc: dict) -> list[str]:
     """The table a sweep prints: its counts under the motor limit, then :func:`summary_lines`."""
     runs, lim = doc["runs"], doc["motor_torque_limit"]
-    n_ok, n_sat = sum(map(_ok, runs)), sum(r["status"] == "saturated" for r in runs)
-    n_off = sum(_walked(r) and r["status"] not in ("ok", "saturated") for r in runs)
+    n_ok, n_sat = sum(map(ok, runs)), sum(r["status"] == "saturated" for r in runs)
+    n_off = sum(walked(r) and r["status"] not in ("ok", "saturated") for r in runs)
     within = "" if lim["limit"] is None else f" under a {lim['limit']:.1f} N m motor limit ({_ratio(lim)})"
     head = (
         f"sweep {kind}: {len(runs)} runs{within}, {n_ok} walked all their steps within it, {n_sat} walked with "
