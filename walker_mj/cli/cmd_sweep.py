@@ -32,17 +32,15 @@ from walker_mj.exceptions import WalkerError
 from walker_mj.robust.basin import ENGINES, BasinSpec, check_engine, run_basin
 from walker_mj.robust.runner import default_jobs
 from walker_mj.robust.sweeps import (
-    LIMIT_FACTOR,
     SweepSpec,
     check_sweep_work,
     design_peak,
     for_gait,
+    limit_record,
     make_cases,
     mujoco_warnings,
     output_paths,
     run_sweep,
-    sweep_kind,
-    sweep_limit,
 )
 from walker_mj.robust.sweeps import kinds as sweep_kinds
 
@@ -228,17 +226,13 @@ def _run_mujoco_sweep(args: argparse.Namespace, gait, spec: SweepSpec, settings,
 
 
 def applied_text(kind: str, gait, spec: SweepSpec, settings) -> str:
-    """The settings line with the motor limit the runs actually get (the sweep's own rule when the
-    command line gave none; ``swept`` for the torque_limit sweep)."""
-    if sweep_kind(kind).own_limit:
+    """The settings line with the motor limit the runs actually get (:func:`~walker_mj.robust.sweeps.limit_record`:
+    the sweep's own rule when the command line gave none; ``swept`` for the torque_limit sweep)."""
+    lim = limit_record(kind, gait, spec)
+    if lim["limit"] is None:
         return settings.text().replace("torque limit none", "torque limit swept (one per run)")
-    limit = sweep_limit(gait, spec)
-    rule = (
-        "as given"
-        if spec.torque_limit is not None
-        else f"{LIMIT_FACTOR:g} x the design peak {design_peak(gait):.1f} N m"
-    )
-    return dataclasses.replace(settings, torque_limit=limit).text() + f" ({rule})"
+    rule = lim["rule"] if spec.torque_limit is not None else f"{lim['rule']} {lim['design_peak']:.1f} N m"
+    return dataclasses.replace(settings, torque_limit=lim["limit"]).text() + f" ({rule})"
 
 
 def _refuse_all_errors(runs: list[dict], path: Path) -> None:
