@@ -125,25 +125,42 @@ def _stance_forces(model, traj: dict) -> np.ndarray:
     return model.stance_force(q, dq, model.accel(q, dq, u))
 
 
-def ideal_lift_off_time(model, traj: dict) -> float | None:
-    """Time [s] of the first sample where the pinned stance foot's normal force is <= 0 (the ideal model's unilateral
-    contact fails: the closed form's ideal engine ended such a walk ``lost_contact``); None if none."""
-    bad = np.flatnonzero(_stance_forces(model, traj)[:, 1] <= 0)
-    return float(traj["t"][bad[0]]) if bad.size else None
-
-
-def ideal_contact_violation(model, traj: dict, mu: float) -> str:
-    """First violation of the unilateral, Coulomb stance contact in a sampled ideal walk ('' if none): the ideal
-    model pins the stance foot; a contact engine's foot would lift (normal force <= 0) or slip (|F_x| > mu F_y)."""
-    F = _stance_forces(model, traj)
-    if not len(F):
-        return ""
+def ideal_contact_violation(F: np.ndarray, t, mu: float) -> str:
+    """First violation of the unilateral, Coulomb stance contact among the stance forces ``F`` sampled at ``t`` (''
+    if none): the ideal model pins the stance foot; a contact engine's foot would lift (normal force <= 0) or slip
+    (|F_x| > mu F_y)."""
     bad = np.flatnonzero((F[:, 1] <= 0) | (np.abs(F[:, 0]) > mu * F[:, 1]))
     if not bad.size:
         return ""
     i = bad[0]
     kind = "lift-off" if F[i, 1] <= 0 else "slip"
-    return f"{kind} at t={traj['t'][i]:.3f} s (F = {F[i, 0]:.0f}, {F[i, 1]:.0f} N)"
+    return f"{kind} at t={t[i]:.3f} s (F = {F[i, 0]:.0f}, {F[i, 1]:.0f} N)"
+
+
+def ideal_verdict(gait, run, scuff_depth: float | None, mu: float) -> tuple[list, str, str, str]:
+    """A sampled ideal walk judged as MuJoCo's is (the module docstring): (the steps it keeps, status, message,
+    contact violation).  It ends ``lost_contact`` at the first sample whose pinned stance foot's normal force is <= 0
+    (the closed form's ideal engine's rule), ``scuffed`` at the first scuff deeper than ``scuff_depth`` (None: not
+    checked), whichever comes first."""
+    model, traj = as_robot_gait(gait).model(), run.traj
+    F = _stance_forces(model, traj)
+    contact = ideal_contact_violation(F, traj.get("t"), mu)
+    t_scuff = None if scuff_depth is None else ideal_scuff_time(model, traj, scuff_depth)
+    lift = np.flatnonzero(F[:, 1] <= 0)
+    t_lift = float(traj["t"][lift[0]]) if lift.size else None
+    if t_lift is not None and (t_scuff is None or t_lift < t_scuff):
+        steps = [s for s in run.steps if s.t_touchdown <= t_lift]
+        return steps, "lost_contact", f"step {len(steps)}: stance foot lifts off at t={t_lift:.4f} s", contact
+    if t_scuff is None:
+        return run.steps, run.status, run.message, contact
+    steps = [s for s in run.steps if s.t_touchdown <= t_scuff]
+    depth = f"{scuff_depth * 1000:.0f} mm"
+    return (
+        steps,
+        "scuffed",
+        f"swing foot more than {depth} below the floor before the guard is armed (step {len(steps)})",
+        contact,
+    )
 
 
 def basin_point(
@@ -160,25 +177,12 @@ def basin_point(
     """Walk one perturbed start of ``gait`` in ``engine``; returns inputs, status, message, steps, converged,
     final_error, first_error, contact_violation ('' none; None: not checked, an engine with contacts of its own).
 
-    The ideal walk is checked on its samples (see the module docstring): a scuff deeper than ``scuff_depth`` [m]
+    The ideal walk is checked on its samples (:func:`ideal_verdict`): a scuff deeper than ``scuff_depth`` [m]
     ends it there (None: not checked), a stance force outside the cone of ``mu`` is named."""
     run = _walk(gait, engine, n_steps, perturbed_state(gait, d_rate, d_torso), scuff_depth)
     steps, status, message, contact = run.steps, run.status, run.message, None
     if engine == "ideal":
-        model = as_robot_gait(gait).model()
-        contact = ideal_contact_violation(model, run.traj, mu)
-        t_scuff = None if scuff_depth is None else ideal_scuff_time(model, run.traj, scuff_depth)
-        t_lift = ideal_lift_off_time(model, run.traj)
-        if t_lift is not None and (t_scuff is None or t_lift < t_scuff):
-            steps = [s for s in run.steps if s.t_touchdown <= t_lift]
-            status, message = "lost_contact", f"step {len(steps)}: stance foot lifts off at t={t_lift:.4f} s"
-        elif t_scuff is not None:
-            steps = [s for s in run.steps if s.t_touchdown <= t_scuff]
-            status = "scuffed"
-            message = (
-                f"swing foot more than {scuff_depth * 1000:.0f} mm below the floor before the guard is armed "
-                f"(step {len(steps)})"
-            )
+        steps, status, message, contact = ideal_verdict(gait, run, scuff_depth, mu)
     return _point(engine, d_rate, d_torso, status, message, _errors(steps, np.asarray(ref)), tol, contact)
 
 
