@@ -191,8 +191,28 @@ def _robot_text(mp: dict) -> str:
 def render_markdown(mp: dict, figures: list[Path], folder: Path) -> str:
     """The report's markdown text."""
     rel = lambda p: Path(p).relative_to(folder).as_posix()  # noqa: E731
+    by_name = {p.stem: p for p in figures}
+    out = _intro(mp)
+    out += expectations_table(mp)
+    out += [
+        "",
+        "Largest commanded hip torque |u| over the last steps [N m] (the shipped gaits were designed for "
+        "|u| <= 40 N m in the ideal model; no torque limit is applied here):",
+        "",
+    ] + torque_table(mp)
+    out += ["", "## Presets", ""] + presets_table(mp)
+    out += _clamp_section(mp) + _axis_sections(mp, by_name, rel)
+    if "friction" in by_name:
+        out += ["", "## Friction and cone, both cones", "", f"![friction]({rel(by_name['friction'])})"]
+    if mp.get("provenance"):  # maps written before the stamp existed have none
+        out += ["", "---", made_with(mp["provenance"])]
+    return "\n".join(out) + "\n"
+
+
+def _intro(mp: dict) -> list[str]:
+    """The report's title, what a point measures, the run, the statuses' words and the defaults' heading."""
     n, tail = mp["n_steps"], mp["tail"]
-    out = [
+    return [
         "# MuJoCo settings map: where MuJoCo agrees with the ideal hybrid model",
         "",
         f"{_robot_text(mp)}Each point walks a gait {n} steps in MuJoCo from its post-impact state (the HZD controller "
@@ -231,14 +251,11 @@ def render_markdown(mp: dict, figures: list[Path], folder: Path) -> str:
         "impact dq+ errors.",
         "",
     ]
-    out += expectations_table(mp)
-    out += [
-        "",
-        "Largest commanded hip torque |u| over the last steps [N m] (the shipped gaits were designed for "
-        "|u| <= 40 N m in the ideal model; no torque limit is applied here):",
-        "",
-    ] + torque_table(mp)
-    out += ["", "## Presets", ""] + presets_table(mp)
+
+
+def _clamp_section(mp: dict) -> list[str]:
+    """The points where MuJoCo's time-constant clamp changed the contact asked for (none: no section)."""
+    out: list[str] = []
     if mp["clamped"]:
         out += [
             "",
@@ -253,8 +270,13 @@ def render_markdown(mp: dict, figures: list[Path], folder: Path) -> str:
             f"effective {1e3 * c['timeconst_effective']:g} ms ({c['axis']})"
             for c in mp["clamped"]
         ]
+    return out
+
+
+def _axis_sections(mp: dict, by_name: dict, rel) -> list[str]:
+    """One section per axis: its figure, fitted slopes (log axes), errors table, diagnosis figure and text."""
+    out: list[str] = []
     diag = diagnose(mp)
-    by_name = {p.stem: p for p in figures}
     for axis in mp["axes"]:
         out += ["", f"## {axis['title'][0].upper() + axis['title'][1:]}", "", f"Held: {axis['held']}.", ""]
         if axis["name"] in by_name:
@@ -273,11 +295,7 @@ def render_markdown(mp: dict, figures: list[Path], folder: Path) -> str:
         if axis["name"] + "_diagnosis" in by_name:
             out += [f"![diagnosis]({rel(by_name[axis['name'] + '_diagnosis'])})", ""]
         out += ["**Diagnosis.** " + diag.get(axis["name"], "")]
-    if "friction" in by_name:
-        out += ["", "## Friction and cone, both cones", "", f"![friction]({rel(by_name['friction'])})"]
-    if mp.get("provenance"):  # maps written before the stamp existed have none
-        out += ["", "---", made_with(mp["provenance"])]
-    return "\n".join(out) + "\n"
+    return out
 
 
 def write_report(mp: dict, folder: str | Path, force: bool = False, write_json: bool = True, clock=None) -> Path:
