@@ -100,74 +100,41 @@ def _tc_axis(dampratio: float, values, matched: str) -> Axis:
     )
 
 
-def axes(quick: bool = False, fine: bool = False) -> list[Axis]:
-    """The map's axes (``quick``: three points on each convergence axis, for tests and a first look;
-    ``fine``: :data:`FINE` times as many points over the same ranges)."""
+def levels(quick: bool = False, fine: bool = False) -> dict[str, tuple]:
+    """The values of each axis: solref time constants ``tc``, timesteps ``dt`` (``dt_tc4`` at the 4 ms contact), foot
+    radii ``rho`` [s, s, m] and friction coefficients ``mu`` (``quick``: a few; ``fine``: :data:`FINE` times as many
+    over the same ranges)."""
     if quick and fine:
         raise ValueError("quick and fine: choose one")
     if quick:
-        tcs, dts, rhos = (5e-4, 2e-3, 5e-3), (2e-4, 1e-3), (1e-4, 3e-3, 1e-2)
-        mus = (0.6, 2.0)
-    else:
-        tcs = (2e-4, 5e-4, 1e-3, 2e-3, 5e-3, 1e-2, 2e-2)
-        dts = (5e-5, 1e-4, 2e-4, 2.5e-4, 5e-4, 1e-3, 2e-3)
-        dts_tc4 = (1e-4, 2e-4, 5e-4, 1e-3, 2e-3)
-        rhos = (1e-4, 3e-4, 1e-3, 3e-3, 1e-2, 2e-2, 3e-2)
-        mus = (0.4, 0.6, 0.8, 1.0, 2.0)
-    if fine:
-        tcs, dts, dts_tc4, rhos = (_finer(v, True) for v in (tcs, dts, dts_tc4, rhos))
-        mus = _finer(mus, False)
-    matched = matched_text()
-    out = [_tc_axis(HIGH_DAMPRATIO, tcs, matched)]
+        return {"tc": (5e-4, 2e-3, 5e-3), "dt": (2e-4, 1e-3), "rho": (1e-4, 3e-3, 1e-2), "mu": (0.6, 2.0)}
+    out = {
+        "tc": (2e-4, 5e-4, 1e-3, 2e-3, 5e-3, 1e-2, 2e-2),
+        "dt": (5e-5, 1e-4, 2e-4, 2.5e-4, 5e-4, 1e-3, 2e-3),
+        "dt_tc4": (1e-4, 2e-4, 5e-4, 1e-3, 2e-3),
+        "rho": (1e-4, 3e-4, 1e-3, 3e-3, 1e-2, 2e-2, 3e-2),
+        "mu": (0.4, 0.6, 0.8, 1.0, 2.0),
+    }
+    return {k: _finer(v, k != "mu") for k, v in out.items()} if fine else out
+
+
+def axes(quick: bool = False, fine: bool = False) -> list[Axis]:
+    """The map's axes (``quick``: three points on each convergence axis, for tests and a first look;
+    ``fine``: :data:`FINE` times as many points over the same ranges; :func:`levels`)."""
+    lv, matched = levels(quick, fine), matched_text()
+    held = f"matched otherwise ({matched})"
+    dts, rhos, mus = lv["dt"], lv["rho"], lv["mu"]
+    out = [_tc_axis(HIGH_DAMPRATIO, lv["tc"], matched)] + ([] if quick else [_tc_axis(1.0, lv["tc"], matched)])
+    title = "timestep (the matched contact; MuJoCo clamps tc to 2 timesteps)"
+    out.append(Axis("timestep", title, "ms", 1e3, held, dts, tuple({"timestep": dt} for dt in dts)))
     if not quick:
-        out.append(_tc_axis(1.0, tcs, matched))
-    out.append(
-        Axis(
-            "timestep",
-            "timestep (the matched contact; MuJoCo clamps tc to 2 timesteps)",
-            "ms",
-            1e3,
-            f"matched otherwise ({matched})",
-            dts,
-            tuple({"timestep": dt} for dt in dts),
-        )
-    )
-    if not quick:
-        out.append(
-            Axis(
-                "timestep_tc4",
-                "timestep at a 4 ms contact (never clamped)",
-                "ms",
-                1e3,
-                "solref 4 ms/6, matched otherwise",
-                dts_tc4,
-                tuple({"timestep": dt, "solref": [TC4, HIGH_DAMPRATIO]} for dt in dts_tc4),
-            )
-        )
-    out.append(
-        Axis(
-            "foot_radius",
-            "foot radius",
-            "mm",
-            1e3,
-            f"matched otherwise ({matched})",
-            rhos,
-            tuple({"foot_radius": r} for r in rhos),
-        )
-    )
+        points = tuple({"timestep": dt, "solref": [TC4, HIGH_DAMPRATIO]} for dt in lv["dt_tc4"])
+        title = "timestep at a 4 ms contact (never clamped)"
+        out.append(Axis("timestep_tc4", title, "ms", 1e3, "solref 4 ms/6, matched otherwise", lv["dt_tc4"], points))
+    out.append(Axis("foot_radius", "foot radius", "mm", 1e3, held, rhos, tuple({"foot_radius": r} for r in rhos)))
     for cone in ("pyramidal", "elliptic"):
-        out.append(
-            Axis(
-                f"friction_{cone}",
-                f"friction, {cone} cone",
-                "",
-                1.0,
-                f"matched otherwise ({matched})",
-                mus,
-                tuple({"friction": mu, "cone": cone} for mu in mus),
-                log=False,
-            )
-        )
+        points = tuple({"friction": mu, "cone": cone} for mu in mus)
+        out.append(Axis(f"friction_{cone}", f"friction, {cone} cone", "", 1.0, held, mus, points, log=False))
     return out
 
 
