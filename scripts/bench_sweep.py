@@ -3,7 +3,7 @@
 
 Each run is one full controller-in-the-loop walk of the default gait (20 steps,
 no trajectory recording, as in the sweeps), executed through
-:func:`walker_mj.robust.runner.run_tasks`.  Prints runs/s for each job count,
+:func:`walker_mj.runner.tasks.run_tasks`.  Prints runs/s for each job count,
 the speed-up, and the projected time of 1000 runs (goal: <= 5 minutes on the
 2-core machine).
 
@@ -17,7 +17,7 @@ import os
 import time
 
 from walker_mj.gait.gaitfile import default_gait
-from walker_mj.robust.runner import run_tasks
+from walker_mj.runner.tasks import run_tasks
 from walker_mj.robust.sweeps import run_case
 
 

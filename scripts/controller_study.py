@@ -348,7 +348,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
 
     from walker_mj.api import load_gait as load_library_gait
-    from walker_mj.robust.runner import run_tasks
+    from walker_mj.runner.tasks import run_tasks
     from walker_mj.robust.sweeps import design_peak
     import json
 

@@ -97,7 +97,7 @@ def default_table(rows: list[dict]) -> str:
 
 def main(argv=None) -> int:
     from walker_mj.cli.mujoco_args import add_settings_args, settings_from_args
-    from walker_mj.robust.runner import run_tasks
+    from walker_mj.runner.tasks import run_tasks
     from walker_mj.sim.mujoco_settings import preset
 
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])

@@ -377,7 +377,7 @@ def test_sweep_workers_exit_when_parent_dies(sig, tmp_path):
     """A sweep's parent killed (SIGTERM or SIGKILL) while its workers run: every worker exits within 5 s."""
     code = f"""
         import os, time
-        from walker_mj.robust.runner import run_tasks
+        from walker_mj.runner.tasks import run_tasks
         def task(i):
             open({str(tmp_path)!r} + f"/w{{os.getpid()}}", "w").close()
             time.sleep(60)

@@ -144,13 +144,12 @@ def test_run_tasks_starts_no_more_processes_than_tasks(monkeypatch):
     """run_tasks(jobs=64) on 2 tasks asks for a cluster of 2 workers (a local cluster starts all it is asked for:
     64 processes for 2 tasks), and the tasks still run in workers."""
     pytest.importorskip("distributed")
-    from walker_mj.robust import runner
     from walker_mj.runner import tasks as runner_tasks
 
     asked = []
     real = runner_tasks.dask_client
     monkeypatch.setattr(runner_tasks, "dask_client", lambda jobs, **kw: asked.append(jobs) or real(jobs, **kw))
-    pids = runner.run_tasks(os.getpid, [{}, {}], jobs=64, progress=False)
+    pids = runner_tasks.run_tasks(os.getpid, [{}, {}], jobs=64, progress=False)
     assert asked == [2] and os.getpid() not in pids
 
 

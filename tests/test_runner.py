@@ -4,7 +4,7 @@ import concurrent.futures as cf
 
 import numpy as np
 
-from walker_mj.robust.runner import run_tasks, task_seeds
+from walker_mj.runner.tasks import run_tasks, task_seeds
 
 
 def _noisy_sum(seed: int, n: int) -> float:

@@ -30,7 +30,7 @@ from walker_mj.cli.mujoco_args import add_settings_args, refuse_unused_settings,
 from walker_mj.cli.runner_args import add_runner_args
 from walker_mj.exceptions import WalkerError
 from walker_mj.robust.basin import ENGINES, BasinSpec, check_engine, run_basin
-from walker_mj.robust.runner import default_jobs
+from walker_mj.runner.tasks import default_jobs
 from walker_mj.robust.sweeps import (
     SweepSpec,
     check_sweep_work,

@@ -42,7 +42,7 @@ import numpy as np
 from walker_mj import engines
 from walker_mj.exceptions import WalkerError
 from walker_mj.gait.robot_gait import as_robot_gait
-from walker_mj.robust.runner import run_tasks
+from walker_mj.runner.tasks import run_tasks
 from walker_mj.robust.sweeps import case_request, quiet_mujoco_warnings
 from walker_mj.robust.writer import check_outputs, document, report, write_outputs
 from walker_mj.sim.records import ARM_DISTANCE

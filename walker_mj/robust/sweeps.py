@@ -69,7 +69,7 @@ from walker_mj.control import build_controller
 from walker_mj.exceptions import GaitError, WalkerError
 from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.robust.perturb import case_hooks, perturbed_robot, plant_fields
-from walker_mj.robust.runner import run_tasks, task_seeds
+from walker_mj.runner.tasks import run_tasks, task_seeds
 from walker_mj.robust.summaries import (
     mismatch_lines,
     mismatch_summary,

@@ -23,10 +23,13 @@ message)`` as that task's result (not journaled, so a resume tries it again) and
 from __future__ import annotations
 
 import concurrent.futures as cf
+import os
 import sys
 import uuid
 from pathlib import Path
 from typing import Any, Callable, Sequence
+
+import numpy as np
 
 from walker_mj.exceptions import WalkerError
 from walker_mj.runner.cluster import dask_available, dask_client
@@ -36,6 +39,17 @@ from walker_mj.util.progress import Progress
 
 class WorkerDied(WalkerError):
     """A worker process died while it ran a task (the message names the task)."""
+
+
+def task_seeds(seed: int, n: int) -> list[int]:
+    """``n`` independent 32-bit seeds derived from ``seed`` with ``numpy.random.SeedSequence`` (stable across runs:
+    a task's seed is part of its kwargs)."""
+    return [int(c.generate_state(1)[0]) for c in np.random.SeedSequence(seed).spawn(n)]
+
+
+def default_jobs() -> int:
+    """Number of worker processes to use by default (the CPU count)."""
+    return max(1, os.cpu_count() or 1)
 
 
 def describe(i: int, kwargs: dict, width: int = 160) -> str:

@@ -143,7 +143,7 @@ def measure_point(
     other_robot: bool = False,
     walk=backend.walk,
 ) -> dict:
-    """Measure one map point of any robot (a picklable task for :func:`walker_mj.robust.runner.run_tasks`;
+    """Measure one map point of any robot (a picklable task for :func:`walker_mj.runner.tasks.run_tasks`;
     ``gait_spec``, ``robot``, ``other_robot``: :func:`map_gait`).  ``walk(gait, point, n_steps) -> RunResult`` is
     the engine of the walk (default MuJoCo C, :func:`walker_mj.study.backend.walk`; the MJWarp map's hands each
     point the walk of its world of a batch, :mod:`walker_mj.study.mjwarp_map`); the isolated impact is MuJoCo C's.

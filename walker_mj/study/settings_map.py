@@ -2,7 +2,7 @@
 
 :func:`run_map` measures every point of :func:`walker_mj.study.grid.axes` (plus the
 presets and MuJoCo's defaults one at a time) for every map gait, in parallel on
-:func:`walker_mj.robust.runner.run_tasks`; :func:`fit_slope` gives the convergence order
+:func:`walker_mj.runner.tasks.run_tasks`; :func:`fit_slope` gives the convergence order
 of an error along a log axis; :func:`expectations` the table 'what to expect at MuJoCo's
 defaults'.  The result is one JSON-ready dict (see :func:`run_map`).  One map for every robot: the seed's walker
 (its library gaits) and any described robot (its gaits) get the same points and the same measures
@@ -21,7 +21,7 @@ import numpy as np
 
 from walker_mj.provenance import stamp
 from walker_mj.study import backend, grid
-from walker_mj.robust.runner import run_tasks
+from walker_mj.runner.tasks import run_tasks
 from walker_mj.runner.journal import Journal
 from walker_mj.study.measure import THREE_LINK, failed_point, map_gait, measure_point
 
