@@ -108,15 +108,10 @@ again the design torque shows up as such.  Every sweep records its limit and the
 
 
 # ------------------------------------------------------------------ one run
-JUDGED = ("push", "noise")
-"""Perturbations after which a walk is judged against the designed orbit (the design's physics, a passing push or
-noise: the walk must come back to it).  A slope or a plant mismatch changes the physics, so their walks are judged
-for walking only (no orbit: the orbit of the tilted or scaled plant under the nominal controller is not the design's,
-and the run's ``orbit`` says ``on_orbit`` None)."""
-
-
 def judged(case: dict) -> bool:
-    """Whether a case's walk is judged against the designed orbit (:data:`JUDGED`)."""
+    """Whether a case's walk is judged against the designed orbit: after a push, noise or under a motor limit (the
+    design's physics: the walk must come back to it), not on a slope or with a plant mismatch (the orbit of the tilted
+    or scaled plant under the nominal controller is not the design's: the run's ``orbit`` says ``on_orbit`` None)."""
     return not case.get("plant") and not case.get("slope_deg")
 
 
