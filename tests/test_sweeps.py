@@ -148,7 +148,7 @@ def test_a_push_adds_its_impulses_moment_about_the_stance_foot(gait, monkeypatch
     about the stance foot grows by the impulse's moment h P more than in the same walk unpushed (the ground's force
     acts at the foot, gravity's moment is the same in both walks), h the height above the foot of the point pushed:
     ``torso.length`` above the hip along the torso (``top``, the seed's torso point mass), or the torso's centre of
-    mass (``com``); within 1 % (the foot's contact point moves by the sphere's millimetre)."""
+    mass (``com``); within 0.1 % (measured 3e-5 and 1e-6: the foot's contact point moves on its 1 mm sphere)."""
     impulse, push = 4.0, {"step": 1, "phase": 0.5}
     torso = as_robot_gait(gait).plant.torso
     offset = torso.length if at == "top" else torso.com
@@ -161,7 +161,7 @@ def test_a_push_adds_its_impulses_moment_about_the_stance_foot(gait, monkeypatch
         i = next(k for k, row in enumerate(log) if row[0] == 1 and row[1] >= 0.5)  # the period the push acts
         changes.append(log[i + 1][2] - log[i][2])
         height = log[i][3]
-    assert abs((changes[0] - changes[1]) / (height * impulse) - 1) < 0.01, (changes, height)
+    assert abs((changes[0] - changes[1]) / (height * impulse) - 1) < 1e-3, (changes, height)
     assert height > 0.5
 
 
