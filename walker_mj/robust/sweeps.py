@@ -1,10 +1,12 @@
 """Robustness sweeps in MuJoCo, controller in the loop: push, slope, mismatch, noise, torque limit.
 
-Every sweep is a list of independent *cases* (plain JSON-able dicts of inputs),
-each walked by :func:`run_case` in MuJoCo under the HZD controller of the gait
-(which always keeps the gait's nominal analytic model).  Every gait, the seed's walker's included, is walked on the
-generic stack (:func:`~walker_mj.gait.robot_gait.as_robot_gait`, the registered ``mujoco`` engine on the robot's
-generated MJCF, the gait's own controller defaults: the seed's walker's impact-aware outputs).  A case may hold:
+Every sweep is a list of independent *cases* (plain JSON-able dicts of inputs), built by its kind
+(:class:`SweepKind`), each made one walk request (:func:`case_request`, an :class:`~walker_mj.engines.Request`) and
+walked by :func:`run_case` in MuJoCo under the HZD controller of the gait (which always keeps the gait's nominal
+analytic model); :func:`run_sweep` runs them and :mod:`walker_mj.robust.writer` writes the result.  Every gait, the
+seed's walker's included, is walked on the generic stack (:func:`~walker_mj.gait.robot_gait.as_robot_gait`, the
+registered ``mujoco`` engine on the robot's generated MJCF, the gait's own controller defaults: the seed's walker's
+impact-aware outputs).  A case may hold:
 
 * ``n_steps``: steps to walk (the run is a success when all are walked);
 * ``push``: ``{"step": k, "phase": s, "impulse": P}``, a horizontal impulse P
@@ -57,32 +59,39 @@ from __future__ import annotations
 import contextlib
 import copy
 import dataclasses
-import hashlib
-import json
-import math
-import sys
 from pathlib import Path
-from typing import Any, Callable, Sequence
+from typing import Any, Callable
 
 import numpy as np
 
 from walker_mj import engines, plugins
 from walker_mj.control import build_controller
-from walker_mj.control.gains import DEFAULT_GAINS, Gains
-from walker_mj.exceptions import GaitError, SimulationError, WalkerError
-from walker_mj.gait.gaitfile import Gait
-from walker_mj.params import WalkerParams
-from walker_mj.gait.robot_gait import as_robot_gait, check_walkable
-from walker_mj.robot.description import RobotDescription
-from walker_mj.robust.runner import run_tasks, task_seeds
-from walker_mj.provenance import stamp
-from walker_mj.sim.outcome import completed
+from walker_mj.exceptions import GaitError, WalkerError
+from walker_mj.gait.robot_gait import as_robot_gait
+from walker_mj.robust.perturb import case_hooks, perturbed_robot, plant_fields
+from walker_mj.runner.tasks import run_tasks, task_seeds
+from walker_mj.robust.summaries import (
+    mismatch_lines,
+    mismatch_summary,
+    noise_lines,
+    noise_summary,
+    ok,
+    push_lines,
+    push_summary,
+    slope_lines,
+    slope_summary,
+    torque_limit_lines,
+    torque_limit_summary,
+    walked,
+)
+from walker_mj.robust.sweep_plots import plot_mismatch, plot_noise, plot_push, plot_steps_curve
+from walker_mj.robust.writer import check_outputs, document, report, write_outputs
 from walker_mj.sim.mujoco_settings import resolve
 from walker_mj.util.jsonfile import is_finite_number
-from walker_mj.util.atomic import atomic_write_json, check_writable, staged_folder
+from walker_mj.util.limits import check_mujoco_work
 from walker_mj.walk.rules import WalkOptions
 
-# MuJoCo itself (walker_mj.sim.mujoco_sim, mujoco) is imported inside the functions that walk: the command
+# MuJoCo itself (mujoco, walker_mj.sim.mujoco_robot) is imported inside the functions that walk: the command
 # line imports this module for its sweep kinds before the render command has chosen MuJoCo's GL backend.
 
 PUSH_STEP = 2
@@ -99,184 +108,16 @@ again the design torque shows up as such.  Every sweep records its limit and the
 
 
 # ------------------------------------------------------------------ one run
-PUSH_AT = ("top", "com")
-"""Where a push acts on the torso: ``top`` (the default), the point ``torso.length`` above the hip along the torso
-(the seed's walker's torso point mass, RABBIT's head end); ``com``, the torso's centre of mass."""
-
-
-def push_offset(robot: RobotDescription, at: str = "top") -> float | None:
-    """The distance [m] from the hip along the torso of the point a push ``at`` acts on (None: the torso's centre of
-    mass, where ``data.xfrc_applied`` acts unmoved)."""
-    if at not in PUSH_AT:
-        raise SimulationError(f"push: 'at' must be one of {', '.join(PUSH_AT)}, got {at!r}")
-    return float(robot.torso.length) if at == "top" else None
-
-
-class TorsoPush:
-    """Per-control-period hook applying one horizontal impulse [N s] on the body ``body`` (by name), at the point
-    ``offset`` [m] along the body's z axis from its frame's origin (the torso's: from the hip; None: its centre of
-    mass).
-
-    The impulse is the constant force ``impulse / control_dt`` through ``data.xfrc_applied`` (with its moment about
-    the body's centre of mass) during the one control period of step ``step`` in which the gait phase first reaches
-    ``phase`` (see the module docstring)."""
-
-    def __init__(self, body: str, step: int, phase: float, impulse: float, offset: float | None = None) -> None:
-        self.body, self.step, self.phase, self.impulse = str(body), int(step), float(phase), float(impulse)
-        self.offset = None if offset is None else float(offset)
-        self.state = 0  # 0 waiting, 1 force on during this period, 2 done
-        self.t_applied: float | None = None
-        self._id: int | None = None
-
-    def __call__(self, walker, n_done: int, s: float) -> None:
-        d = walker.data
-        if self.state == 1:
-            d.xfrc_applied[self._id, :] = 0.0
-            self.state = 2
-        elif self.state == 0 and n_done == self.step and s >= self.phase:
-            import mujoco  # on use: importing this module must not load mujoco before MUJOCO_GL is chosen
-
-            self._id = mujoco.mj_name2id(walker.model, mujoco.mjtObj.mjOBJ_BODY, self.body)
-            if self._id < 0:
-                raise WalkerError(f"push: the robot's MJCF has no body '{self.body}'")
-            force = np.array([self.impulse / float(walker.control_dt), 0.0, 0.0])
-            d.xfrc_applied[self._id, :3] = force
-            if self.offset is not None:
-                point = d.xpos[self._id] + d.xmat[self._id].reshape(3, 3) @ np.array([0.0, 0.0, self.offset])
-                d.xfrc_applied[self._id, 3:] = np.cross(point - d.xipos[self._id], force)
-            self.t_applied = float(d.time)
-            self.state = 1
-
-
-class StateNoise:
-    """Measurement model: the true (q, dq) plus seeded white Gaussian noise, ``sigma_q`` [rad] on the n angles and
-    ``sigma_dq`` [rad/s] on the n rates (one draw of 2n normals per control period)."""
-
-    def __init__(self, sigma_q: float, sigma_dq: float, seed: int) -> None:
-        self.sq, self.sdq = float(sigma_q), float(sigma_dq)
-        self.rng = np.random.default_rng(int(seed))
-
-    def __call__(self, *state):
-        n = len(state) // 2
-        e = self.rng.standard_normal(2 * n)
-        scale = np.r_[np.full(n, self.sq), np.full(n, self.sdq)]
-        return tuple((np.asarray(state, float) + scale * e).tolist())
-
-
-LINK_FIELDS = {"torso": ("mass", "com", "inertia"), "leg": ("mass", "length", "inertia")}
-"""The description's fields a mismatch scales, per link (a length scales the link's centre-of-mass offset too: the
-same mass distribution, stretched); the torso's length is drawn only."""
-
-
-def plant_fields(robot: RobotDescription) -> tuple[str, ...]:
-    """The mismatch fields of a description: ``torso.mass`` .. ``leg[i].inertia`` (:data:`LINK_FIELDS`), those that
-    are not zero (a scale of a zero does nothing)."""
-    fields = [f"torso.{f}" for f in LINK_FIELDS["torso"] if getattr(robot.torso, f)]
-    for i, link in enumerate(robot.leg):
-        fields += [f"leg[{i}].{f}" for f in LINK_FIELDS["leg"] if getattr(link, f)]
-    return tuple(fields)
-
-
-def perturbed_robot(robot: RobotDescription, scales: dict | None) -> RobotDescription:
-    """``robot`` with some fields of :func:`plant_fields` multiplied by ``scales`` (both legs alike).
-
-    Raises:
-        SimulationError: a field that is not one of :func:`plant_fields`.
-    """
-    torso, leg = robot.torso, list(robot.leg)
-    for key, s in (scales or {}).items():
-        if key not in plant_fields(robot):
-            raise SimulationError(f"unknown plant parameter '{key}' (choose from {', '.join(plant_fields(robot))})")
-        part, field = key.split(".")
-        link = torso if part == "torso" else leg[int(part[4:-1])]
-        change = {field: getattr(link, field) * float(s)} | ({"com": link.com * float(s)} if field == "length" else {})
-        if part == "torso":
-            torso = dataclasses.replace(link, **change)
-        else:
-            leg[int(part[4:-1])] = dataclasses.replace(link, **change)
-    out = dataclasses.replace(robot, torso=torso, leg=tuple(leg))
-    check_walkable(out)
-    return out
-
-
-def plant_params(nominal: WalkerParams, scales: dict | None) -> WalkerParams:
-    """The closed-form plant's parameters: ``nominal`` with some fields multiplied by ``scales``."""
-    if not scales:
-        return nominal
-    bad = sorted(set(scales) - set(nominal.to_dict()))
-    if bad:
-        raise SimulationError(f"unknown plant parameter '{bad[0]}'")
-    return nominal.replace(**{k: getattr(nominal, k) * float(v) for k, v in scales.items()})
-
-
-def setup_case(gait: Gait, case: dict, kp: float = DEFAULT_GAINS.kp, kd: float = DEFAULT_GAINS.kd):
-    """CLOSED FORM, for the scripts only (``scripts/controller_study.py``, ``scripts/bench_qp.py``; no sweep walks
-    it): the closed-form MuJoCo plant, loop options and controller of one case of a three-link :class:`Gait`, its
-    ``plant`` scales the :class:`~walker_mj.params.WalkerParams` fields (:func:`plant_params`).  Delete with them.
-
-    Returns:
-        (walker, options, controller, hooks): ``hooks`` are the keyword arguments
-        (``hook``, ``measure``) to hand to :func:`~walker_mj.sim.mujoco_sim.run_mujoco`.
-    """
-    from walker_mj.sim.mujoco_sim import MujocoOptions, mujoco_setup  # imports mujoco: see the note at the imports
-
-    opt = MujocoOptions(record_traj=False)
-    if case.get("scuff_check", True) is False:
-        opt.scuff_depth = None
-    options = dict(case.get("controller_options") or {})
-    if "correction_phase" in case:
-        options["correction_phase"] = case["correction_phase"]
-    walker, opt, ctrl = mujoco_setup(
-        gait,
-        resolve(case.get("mujoco") or {}),
-        gains=Gains(kp, kd),
-        changes={"slope_deg": float(case["slope_deg"])} if case.get("slope_deg") else {},
-        controller=case.get("controller", "fl"),
-        torque_limit=case.get("torque_limit"),
-        params=plant_params(gait.params, case.get("plant")),
-        options=opt,
-        controller_options=options,
-    )
-    return walker, opt, ctrl, _closed_form_hooks(case)
-
-
-def _closed_form_hooks(case: dict) -> dict:
-    hooks = case_hooks({k: v for k, v in case.items() if k != "push"}, None)
-    if case.get("push"):
-        push = case["push"]
-        hooks["hook"] = TorsoPush("torso_mass", push["step"], push["phase"], push["impulse"])
-    return hooks
-
-
-def case_hooks(case: dict, robot: RobotDescription | None) -> dict:
-    """The loop's ``hook`` (a push on ``robot``'s torso, :func:`push_offset`) and ``measure`` (noise) of a case,
-    those it has."""
-    hooks: dict[str, Any] = {}
-    push = case.get("push")
-    if push:
-        offset = push_offset(robot, push.get("at", "top"))
-        hooks["hook"] = TorsoPush(robot.torso.name, push["step"], push["phase"], push["impulse"], offset)
-    noise = case.get("noise")
-    if noise and (noise.get("sigma_q", 0.0) > 0 or noise.get("sigma_dq", 0.0) > 0):
-        hooks["measure"] = StateNoise(noise.get("sigma_q", 0.0), noise.get("sigma_dq", 0.0), noise["seed"])
-    return hooks
-
-
-JUDGED = ("push", "noise")
-"""Perturbations after which a walk is judged against the designed orbit (the design's physics, a passing push or
-noise: the walk must come back to it).  A slope or a plant mismatch changes the physics, so their walks are judged
-for walking only (no orbit: the orbit of the tilted or scaled plant under the nominal controller is not the design's,
-and the run's ``orbit`` says ``on_orbit`` None)."""
-
-
 def judged(case: dict) -> bool:
-    """Whether a case's walk is judged against the designed orbit (:data:`JUDGED`)."""
+    """Whether a case's walk is judged against the designed orbit: after a push, noise or under a motor limit (the
+    design's physics: the walk must come back to it), not on a slope or with a plant mismatch (the orbit of the tilted
+    or scaled plant under the nominal controller is not the design's: the run's ``orbit`` says ``on_orbit`` None)."""
     return not case.get("plant") and not case.get("slope_deg")
 
 
-def _walk_generic(gait, case: dict, start):
-    """One case on the generic stack, through the registered ``mujoco`` engine: the plant the gait's description
-    (perturbed by ``plant``: :func:`perturbed_robot`), the controller the gait's own model."""
+def case_request(gait, case: dict, start=None) -> tuple[engines.Request, Any]:
+    """One case as the request the registered ``mujoco`` engine walks, and its controller: the plant the gait's
+    description (perturbed by ``plant``: :func:`perturbed_robot`), the controller the gait's own model."""
     g = as_robot_gait(gait)
     if case.get("plant"):
         g = copy.copy(g)
@@ -290,20 +131,18 @@ def _walk_generic(gait, case: dict, start):
     if "correction_phase" in case:
         extra["correction_phase"] = case["correction_phase"]
     ctrl = build_controller(g, g.default_gains, case.get("controller", "fl"), case.get("torque_limit"), **extra)
-    hooks = case_hooks(case, g.plant)
-    run = engines.get("mujoco").run(
+    request = engines.Request(
         g,
         int(case["n_steps"]),
-        gains=g.default_gains,
-        controller=ctrl,
-        torque_limit=case.get("torque_limit"),
         start=start,
         settings=resolve(case.get("mujoco") or {}),
+        controller=ctrl,
+        torque_limit=case.get("torque_limit"),
         options=options,
         changes={"slope_deg": float(case["slope_deg"])} if case.get("slope_deg") else None,
-        **hooks,
+        **case_hooks(case, g.plant),
     )
-    return run, ctrl, hooks
+    return request, ctrl
 
 
 def walk_mujoco(gait, case: dict, q0=None, dq0=None):
@@ -311,15 +150,14 @@ def walk_mujoco(gait, case: dict, q0=None, dq0=None):
     sweep records (``push_time``, ``saturated_ticks``, ``demand_peak_motor_torque``, ``controller_stats``).
 
     Args:
-        gait: Any gait (a :class:`~walker_mj.gait.robot_gait.RobotGait`, or a three-link Gait:
-            :func:`~walker_mj.gait.robot_gait.as_robot_gait`); it defines the controller.
+        gait: Any gait (:func:`~walker_mj.gait.robot_gait.as_robot_gait`); it defines the controller.
         case: The case's inputs (see the module docstring).
         q0, dq0: Initial state [rad, rad/s] (default: the gait's post-impact state).
     """
-    start = None if q0 is None or dq0 is None else (q0, dq0)
-    run, ctrl, hooks = _walk_generic(gait, case, start)
-    if "hook" in hooks:
-        run.info["push_time"] = hooks["hook"].t_applied
+    request, ctrl = case_request(gait, case, None if q0 is None or dq0 is None else (q0, dq0))
+    run = engines.run(request)
+    if request.hook is not None:
+        run.info["push_time"] = request.hook.t_applied
     run.info["saturated_ticks"] = ctrl.n_saturated
     run.info["demand_peak_motor_torque"] = ctrl.demand_peak
     if hasattr(ctrl, "stats"):
@@ -467,7 +305,7 @@ def make_cases(kind: str, spec: SweepSpec, torque_limit: float | None = None) ->
     ``torque_limit`` defaults to ``spec.torque_limit``; the ``torque_limit`` sweep's
     cases keep their own.
     """
-    cases = _make_cases(kind, spec)
+    cases = sweep_kind(kind).cases(spec)
     limit = spec.torque_limit if torque_limit is None else torque_limit
     for c in cases:
         if not spec.scuff_check:
@@ -483,9 +321,8 @@ def make_cases(kind: str, spec: SweepSpec, torque_limit: float | None = None) ->
 
 def check_sweep_work(spec: SweepSpec, cases: list[dict]) -> None:
     """Refuse, before any worker starts, a sweep whose longest walk cannot finish in MuJoCo."""
-    from walker_mj.sim.mujoco_sim import check_work  # imports mujoco: see the note at the imports
-
-    check_work(resolve(spec.mujoco or {}), max(int(c["n_steps"]) for c in cases))
+    st = resolve(spec.mujoco or {})
+    check_mujoco_work(max(int(c["n_steps"]) for c in cases), WalkOptions().t_max_step, st.timestep, st.integrator)
 
 
 def design_peak(gait) -> float:
@@ -586,39 +423,16 @@ def _torque_limit_cases(spec: SweepSpec) -> list[dict]:
     ]
 
 
-def _make_cases(kind: str, spec: SweepSpec) -> list[dict]:
-    return sweep_kind(kind).cases(spec)
-
-
 # ------------------------------------------------------------------ summaries
-def _ok(r: dict) -> bool:
-    """Survived: walked every step within the motor limit."""
-    return r["status"] == "ok"
-
-
-def _walked(r: dict) -> bool:
-    """Walked every step, possibly with saturating motors or off the designed orbit (any completed status)."""
-    return completed(r["status"])
-
-
-def _largest_contiguous(values: Sequence[float], ok: Sequence[bool]) -> float:
-    """Largest value v such that every value <= v (sorted ascending) succeeded; 0 if the first fails."""
-    best = 0.0
-    for v, good in sorted(zip(values, ok)):
-        if not good:
-            break
-        best = v
-    return best
-
-
 def summarise(kind: str, runs: list[dict]) -> dict:
     """Headline numbers of a sweep from its runs (``ok`` runs), the same counting ``saturated`` ones as walking,
     and the peak motor torque over the runs."""
-    if sweep_kind(kind).own_limit:
-        out = _summarise(kind, runs, _walked)
+    sk = sweep_kind(kind)
+    if sk.own_limit:
+        out = sk.summarise(runs, walked)
     else:
-        out = _summarise(kind, runs, _ok)
-        out["walked_saturating"] = _summarise(kind, runs, _walked)
+        out = sk.summarise(runs, ok)
+        out["walked_saturating"] = sk.summarise(runs, walked)
         out["figures"] = {  # the two figures of every sweep under a motor limit, named
             "headline": "walked on without saturating: every step walked, the motors within the limit (status ok)",
             "walked_saturating": (
@@ -629,98 +443,10 @@ def summarise(kind: str, runs: list[dict]) -> dict:
     peaks = [r["peak_motor_torque"] for r in runs if "peak_motor_torque" in r]
     out["peak_motor_torque_max"] = max(peaks) if peaks else None
     out["n_saturated"] = sum(r["status"] == "saturated" for r in runs)
-    out["n_off_orbit"] = sum(_walked(r) and r["status"] not in ("ok", "saturated") for r in runs)
+    out["n_off_orbit"] = sum(walked(r) and r["status"] not in ("ok", "saturated") for r in runs)
     limits = sorted({r["inputs"]["torque_limit"] for r in runs if r["inputs"].get("torque_limit") is not None})
     out["torque_limit"] = limits[0] if len(limits) == 1 else None
     return out
-
-
-def _summarise(kind: str, runs: list[dict], _ok) -> dict:
-    """Headline numbers of a sweep, a run counting as a success when ``_ok(run)``."""
-    return sweep_kind(kind).summarise(runs, _ok)
-
-
-def _push_summary(runs: list[dict], _ok) -> dict:
-    out = {}
-    for direction, sgn in (("forward", 1.0), ("backward", -1.0)):
-        per = {}
-        for ph in sorted({r["inputs"]["push"]["phase"] for r in runs}):
-            sel = [
-                r
-                for r in runs
-                if r["inputs"]["push"]["phase"] == ph and math.copysign(1.0, r["inputs"]["push"]["impulse"]) == sgn
-            ]
-            mags = [abs(r["inputs"]["push"]["impulse"]) for r in sel]
-            per[f"{ph:g}"] = _largest_contiguous(mags, [_ok(r) for r in sel])
-        out[direction] = per
-    return {"largest_push_survived": out, "unit": "N s"}
-
-
-def _slope_summary(runs: list[dict], _ok) -> dict:
-    ang = [r["inputs"]["slope_deg"] for r in runs]
-    ok = [_ok(r) for r in runs]
-    up = _largest_contiguous([a for a in ang if a >= 0], [o for a, o in zip(ang, ok) if a >= 0])
-    down = _largest_contiguous([-a for a in ang if a <= 0], [o for a, o in zip(ang, ok) if a <= 0])
-    flat_ok = any(o for a, o in zip(ang, ok) if a == 0)
-    return {
-        "slope_range_deg": [-down, up] if flat_ok else None,
-        "unit": "deg (positive uphill)",
-        "n_steps": runs[0]["inputs"]["n_steps"] if runs else None,
-    }
-
-
-def _mismatch_axes(runs: list[dict]) -> tuple[list[str], tuple[str, ...]]:
-    """(the fields scaled one at a time, the map's two fields) of a mismatch sweep's runs, in the cases' order."""
-    one = [r["inputs"]["plant"] for r in runs if r["inputs"].get("group") == "one"]
-    grid = [r["inputs"]["plant"] for r in runs if r["inputs"].get("group") == "map"]
-    return list(dict.fromkeys(k for p in one for k in p)), tuple(grid[0]) if grid else ()
-
-
-def _mismatch_summary(runs: list[dict], _ok) -> dict:
-    one = {}
-    fields, axes = _mismatch_axes(runs)
-    for f in fields:
-        sel = [r for r in runs if r["inputs"].get("group") == "one" and f in r["inputs"]["plant"]]
-        sc = [r["inputs"]["plant"][f] for r in sel]
-        ok = [_ok(r) for r in sel]
-        lo = _largest_contiguous([1 - s for s in sc if s <= 1], [o for s, o in zip(sc, ok) if s <= 1])
-        hi = _largest_contiguous([s - 1 for s in sc if s >= 1], [o for s, o in zip(sc, ok) if s >= 1])
-        one[f] = [round(-lo, 6), round(hi, 6)]
-    grid = [r for r in runs if r["inputs"].get("group") == "map"]
-    rand = [r for r in runs if r["inputs"].get("group") == "random"]
-    return {
-        "tolerated_relative_error": one,
-        f"map_{'_'.join(axes) or 'm_torso_r'}_fraction_ok": (sum(map(_ok, grid)) / len(grid)) if grid else None,
-        "random_all_fields_fraction_ok": (sum(map(_ok, rand)) / len(rand)) if rand else None,
-    }
-
-
-def _noise_summary(runs: list[dict], _ok) -> dict:
-    out = {}
-    for channel in ("q", "dq"):
-        sel = [r for r in runs if r["inputs"]["channel"] == channel]
-        key = "sigma_q" if channel == "q" else "sigma_dq"
-        levels = sorted({r["inputs"]["noise"][key] for r in sel})
-        ok = [all(_ok(r) for r in sel if r["inputs"]["noise"][key] == s) for s in levels]
-        out[f"largest_{key}_all_survived"] = _largest_contiguous(levels, ok)
-        out[f"survival_{key}"] = {
-            f"{s:g}": sum(_ok(r) for r in sel if r["inputs"]["noise"][key] == s)
-            / max(1, sum(1 for r in sel if r["inputs"]["noise"][key] == s))
-            for s in levels
-        }
-    out["unit"] = "rad, rad/s (white, per 1 kHz control sample)"
-    return out
-
-
-def _torque_limit_summary(runs: list[dict], _ok) -> dict:
-    lim = [r["inputs"]["torque_limit"] for r in runs]
-    ok = [_ok(r) for r in runs]
-    lowest = None
-    for v, good in sorted(zip(lim, ok), reverse=True):
-        if not good:
-            break
-        lowest = v
-    return {"lowest_torque_limit_walking": lowest, "unit": "N m"}
 
 
 def summary_lines(kind: str, summary: dict) -> list[str]:
@@ -738,214 +464,7 @@ def summary_lines(kind: str, summary: dict) -> list[str]:
     return lines
 
 
-def _push_text(value: float) -> str:
-    """A largest push [N s] as the table prints it: ``none`` when even the smallest push failed."""
-    return "none" if value <= 0 else f"{value:.2f}"
-
-
-def _push_lines(summary: dict) -> list[str]:
-    """Two figures per phase and direction: the largest push walked on without saturating (``ok`` runs)
-    and the largest walked on at all (saturating motors too)."""
-    lines = [
-        "largest push walked on [N s] (none: not even the smallest), within the motor limit and at all:",
-        f"{'phase':>6} {'unsaturated fwd':>16} {'bwd':>6} {'saturating too fwd':>19} {'bwd':>6}",
-    ]
-    sat = summary.get("walked_saturating")
-    s = summary["largest_push_survived"]
-    w = sat["largest_push_survived"] if sat else s
-    for ph in s["forward"]:
-        lines.append(
-            f"{ph:>6} {_push_text(s['forward'][ph]):>16} {_push_text(s['backward'][ph]):>6} "
-            f"{_push_text(w['forward'][ph]):>19} {_push_text(w['backward'][ph]):>6}"
-        )
-    return lines
-
-
-def _slope_lines(summary: dict) -> list[str]:
-    rng = summary["slope_range_deg"]
-    return [
-        "slope range walked for %s steps: %s"
-        % (summary["n_steps"], "none" if rng is None else f"{rng[0]:+.2f} .. {rng[1]:+.2f} deg (+ uphill)")
-    ]
-
-
-def _mismatch_lines(summary: dict) -> list[str]:
-    lines = [f"{'field':>14} {'tolerated error':>18}"]
-    for f, (lo, hi) in summary["tolerated_relative_error"].items():
-        lines.append(f"{f:>14} {100 * lo:>+8.1f}% .. {100 * hi:+.1f}%")
-    for key in [k for k in summary if k.startswith("map_")] + ["random_all_fields_fraction_ok"]:
-        if summary[key] is not None:
-            lines.append(f"{key}: {summary[key]:.2f}")
-    return lines
-
-
-def _noise_lines(summary: dict) -> list[str]:
-    return [
-        f"largest angle noise with every run walking: {summary['largest_sigma_q_all_survived']:.4g} rad",
-        f"largest rate noise with every run walking:  {summary['largest_sigma_dq_all_survived']:.4g} rad/s",
-    ]
-
-
-def _torque_limit_lines(summary: dict) -> list[str]:
-    v = summary["lowest_torque_limit_walking"]
-    return ["lowest torque limit that walks: " + ("none in range" if v is None else f"{v:.2f} N m")]
-
-
 # ------------------------------------------------------------------ plots
-STATUS_COLOURS = {"ok": "C2", "saturated": "C1", "other_orbit": "C0"}
-"""Map colours of the runs that walked every step (by status; ``slipping`` and ``bouncing`` as ``other_orbit``: not
-the designed walk); failed runs are shaded red by the fraction of steps they walked."""
-
-
-def _colour_key(status: str) -> str | None:
-    """The :data:`STATUS_COLOURS` key of a status (None: a failed run)."""
-    if status in STATUS_COLOURS:
-        return status
-    return "other_orbit" if completed(status) else None
-
-
-def _status_map(ax, cells: dict, shape: tuple, extent: tuple):
-    """Draw one sweep map cell per run, coloured by its status (see :data:`STATUS_COLOURS`).
-
-    ``cells`` maps (row, column) to ``(status, fraction of steps walked)``; returns the image of the
-    failed runs (for its colour bar)."""
-    from matplotlib import colormaps  # matplotlib is heavy: loaded when a figure is drawn
-    from matplotlib.colors import ListedColormap
-
-    failed = np.full(shape, np.nan)
-    walked = np.full(shape, np.nan)
-    names = list(STATUS_COLOURS)
-    for (i, j), (status, frac) in cells.items():
-        if _colour_key(status):
-            walked[i, j] = names.index(_colour_key(status))
-        else:
-            failed[i, j] = frac
-    kw = dict(origin="lower", aspect="auto", extent=extent)
-    reds = ListedColormap(colormaps["Reds_r"](np.linspace(0.0, 0.75, 256)))  # dark to light red, never white
-    im = ax.imshow(failed, cmap=reds, vmin=0, vmax=1, **kw)
-    cmap = ListedColormap([STATUS_COLOURS[n] for n in names])
-    ax.imshow(walked, cmap=cmap, vmin=-0.5, vmax=len(names) - 0.5, **kw)
-    return im
-
-
-def _legend_statuses(fig) -> None:
-    from matplotlib.patches import Patch  # matplotlib is heavy: loaded when a figure is drawn
-
-    handles = [Patch(color=STATUS_COLOURS["ok"], label="ok: walked within the motor limit")]
-    handles.append(Patch(color=STATUS_COLOURS["saturated"], label="saturated: walked with saturating motors"))
-    handles.append(Patch(color=STATUS_COLOURS["other_orbit"], label="walked, its last steps off the designed orbit"))
-    fig.legend(handles=handles, fontsize=7, loc="outside lower center", ncol=3)
-
-
-def _plot_push(plt, runs: list[dict]):
-    """Push phase x impulse maps, forward and backward, each cell coloured by its run's status."""
-    phases = sorted({r["inputs"]["push"]["phase"] for r in runs})
-    mags = sorted({abs(r["inputs"]["push"]["impulse"]) for r in runs})
-    fig, axes = plt.subplots(1, 2, figsize=(8.0, 3.8), sharey=True, layout="constrained")
-    need = runs[0]["inputs"]["n_steps"] if runs else 1
-    half = 0.5 * (mags[1] - mags[0]) if len(mags) > 1 else 0.5
-    extent = (-0.5, len(phases) - 0.5, mags[0] - half, mags[-1] + half)
-    for ax, (name, sgn) in zip(axes, (("forward", 1.0), ("backward", -1.0))):
-        cells = {
-            (mags.index(abs(r["inputs"]["push"]["impulse"])), phases.index(r["inputs"]["push"]["phase"])): (
-                r["status"],
-                r["steps"] / need,
-            )
-            for r in runs
-            if math.copysign(1.0, r["inputs"]["push"]["impulse"]) == sgn
-        }
-        im = _status_map(ax, cells, (len(mags), len(phases)), extent)
-        ax.set_xticks(range(len(phases)), [f"{p:g}" for p in phases])
-        ax.set_xlabel("gait phase s of the push")
-        ax.set_title(f"{name} push", fontsize=9)
-    axes[0].set_ylabel("impulse on the torso [N s]")
-    fig.colorbar(im, ax=axes, label="failed: fraction of steps walked")
-    _legend_statuses(fig)
-    return fig
-
-
-def _plot_steps_curve(plt, runs: list[dict], key: str, xlabel: str):
-    """Steps walked against one swept input (green: walked, orange: saturated, red: failed)."""
-    from matplotlib.ticker import MaxNLocator  # matplotlib is heavy: loaded when a figure is drawn
-
-    fig, ax = plt.subplots(figsize=(5.6, 3.4), layout="constrained")
-    x, st = [r["inputs"][key] for r in runs], [r["steps"] for r in runs]
-    ax.plot(x, st, "-", color="0.6", lw=0.8)
-    ax.scatter(x, st, c=[_colour(r) for r in runs], zorder=3, s=22)
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel("steps walked")
-    ax.yaxis.set_major_locator(MaxNLocator(integer=True))
-    return fig
-
-
-def _plot_mismatch(plt, runs: list[dict]):
-    """Steps walked against one plant-parameter error at a time, and the torso-mass x leg-length map."""
-    from matplotlib.ticker import MaxNLocator  # matplotlib is heavy: loaded when a figure is drawn
-
-    fig, axes = plt.subplots(1, 2, figsize=(9.4, 3.5), layout="constrained")
-    need = runs[0]["inputs"]["n_steps"] if runs else 1
-    fields, pair = _mismatch_axes(runs)
-    for i, f in enumerate(fields):
-        sel = [r for r in runs if r["inputs"].get("group") == "one" and f in r["inputs"]["plant"]]
-        sc = [100 * (r["inputs"]["plant"][f] - 1) for r in sel]
-        axes[0].plot(sc, [r["steps"] + 0.25 * (i - 2) for r in sel], "o-", ms=3, lw=1, label=f)
-        sat = [(x, r["steps"] + 0.25 * (i - 2)) for x, r in zip(sc, sel) if r["status"] == "saturated"]
-        if sat:
-            axes[0].plot(*zip(*sat), "x", color="k", ms=5, mew=0.8)
-    axes[0].set_xlabel("plant parameter error [%] (x: walked with saturating motors)")
-    axes[0].set_ylabel("steps walked (curves offset by 0.25)")
-    axes[0].yaxis.set_major_locator(MaxNLocator(integer=True))
-    axes[0].legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0))  # off the data
-    grid = [r for r in runs if r["inputs"].get("group") == "map"]
-    if grid:
-        fa, fb = pair
-        a = sorted({r["inputs"]["plant"][fa] for r in grid})
-        b = sorted({r["inputs"]["plant"][fb] for r in grid})
-        cells = {
-            (b.index(r["inputs"]["plant"][fb]), a.index(r["inputs"]["plant"][fa])): (
-                r["status"],
-                r["steps"] / need,
-            )
-            for r in grid
-        }
-        ha = 0.5 * (a[1] - a[0]) if len(a) > 1 else 0.05
-        hb = 0.5 * (b[1] - b[0]) if len(b) > 1 else 0.05
-        ext = (100 * (a[0] - ha - 1), 100 * (a[-1] + ha - 1), 100 * (b[0] - hb - 1), 100 * (b[-1] + hb - 1))
-        im = _status_map(axes[1], cells, (len(b), len(a)), ext)
-        fig.colorbar(im, ax=axes[1], label="failed: fraction of steps walked")
-        _legend_statuses(fig)
-        axes[1].set_xlabel(f"{MAP_LABELS.get(fa, fa)} error [%]")
-        axes[1].set_ylabel(f"{MAP_LABELS.get(fb, fb)} error [%]")
-    return fig
-
-
-MAP_LABELS = {
-    "torso.mass": "torso mass",
-    "leg[0].length": "upper leg link's length",
-}
-"""The mismatch map's axis names."""
-
-
-def _plot_noise(plt, runs: list[dict]):
-    """Fraction of seeded runs walking (within the limit; at all) against the noise level, per channel."""
-    from matplotlib.ticker import MaxNLocator  # matplotlib is heavy: loaded when a figure is drawn
-
-    fig, axes = plt.subplots(1, 2, figsize=(8.0, 3.6), layout="constrained")
-    for ax, (channel, key, unit) in zip(axes, (("q", "sigma_q", "rad"), ("dq", "sigma_dq", "rad/s"))):
-        ax.xaxis.set_major_locator(MaxNLocator(5))  # readable tick labels
-        sel = [r for r in runs if r["inputs"]["channel"] == channel]
-        lv = sorted({r["inputs"]["noise"][key] for r in sel})
-        for pred, lab, c in ((_ok, "within the limit", "C2"), (_walked, "walked (saturating too)", "C1")):
-            frac = [np.mean([pred(r) for r in sel if r["inputs"]["noise"][key] == s]) for s in lv]
-            ax.plot([0] + lv, [1.0] + frac, "o-", ms=4, color=c, label=lab)
-        ax.set_ylim(-0.05, 1.05)
-        ax.set_xlabel(f"noise std on {'angles' if channel == 'q' else 'rates'} [{unit}]")
-        ax.set_ylabel("fraction of seeded runs walking")
-    handles, labels = axes[0].get_legend_handles_labels()
-    fig.legend(handles, labels, fontsize=7, loc="outside lower center", ncol=2)  # off the data
-    return fig
-
-
 def plot_sweep(kind: str, runs: list[dict], path: str | Path, title: str = "", note: str = "") -> Path:
     """Survival map or curve of a sweep as a small PNG (``note`` is appended to the default title).
 
@@ -958,13 +477,6 @@ def plot_sweep(kind: str, runs: list[dict], path: str | Path, title: str = "", n
     fig = sk.plot(plt, runs)
     fig.suptitle(title or sk.title + note, fontsize=9)
     return save_figure(fig, path)
-
-
-def _colour(r: dict) -> str:
-    """Green: walked within the limit; orange: walked with saturating motors; blue: walked off the designed orbit;
-    red: failed."""
-    key = _colour_key(r["status"])
-    return STATUS_COLOURS[key] if key else "C3"
 
 
 # ------------------------------------------------------------------ the registry of sweep kinds
@@ -999,44 +511,44 @@ SWEEPS: dict[str, SweepKind] = {
         SweepKind(
             "push",
             _push_cases,
-            _push_summary,
-            _push_lines,
-            _plot_push,
+            push_summary,
+            push_lines,
+            plot_push,
             "MuJoCo: horizontal push on the torso during step %d" % PUSH_STEP,
         ),
         SweepKind(
             "slope",
             _slope_cases,
-            _slope_summary,
-            _slope_lines,
-            lambda plt, runs: _plot_steps_curve(plt, runs, "slope_deg", "ground slope [deg] (positive uphill)"),
+            slope_summary,
+            slope_lines,
+            lambda plt, runs: plot_steps_curve(plt, runs, "slope_deg", "ground slope [deg] (positive uphill)"),
             "MuJoCo: ground slope (green: walked, orange: saturated)",
             saturating_lines=True,
         ),
         SweepKind(
             "mismatch",
             _mismatch_cases,
-            _mismatch_summary,
-            _mismatch_lines,
-            _plot_mismatch,
+            mismatch_summary,
+            mismatch_lines,
+            plot_mismatch,
             "MuJoCo: plant parameters differ from the controller's model",
             saturating_lines=True,
         ),
         SweepKind(
             "noise",
             _noise_cases,
-            _noise_summary,
-            _noise_lines,
-            _plot_noise,
+            noise_summary,
+            noise_lines,
+            plot_noise,
             "MuJoCo: white measurement noise on (q, dq) given to the controller",
             saturating_lines=True,
         ),
         SweepKind(
             "torque_limit",
             _torque_limit_cases,
-            _torque_limit_summary,
-            _torque_limit_lines,
-            lambda plt, runs: _plot_steps_curve(plt, runs, "torque_limit", "motor torque limit [N m]"),
+            torque_limit_summary,
+            torque_limit_lines,
+            lambda plt, runs: plot_steps_curve(plt, runs, "torque_limit", "motor torque limit [N m]"),
             "MuJoCo: motor torque limit (green/orange: walked, orange: saturating)",
             own_limit=True,
         ),
@@ -1072,18 +584,6 @@ def sweep_kind(name: str) -> SweepKind:
 
 
 # ------------------------------------------------------------------ the sweep driver
-def walked_robot(gait) -> dict:
-    """``{"robot": identity}`` of the robot the generic stack walks for ``gait`` (:meth:`RobotGait.identity`)."""
-    return {"robot": as_robot_gait(gait).identity()}
-
-
-def gait_fingerprint(gait) -> str:
-    """Short hash of a gait's JSON (a three-link Gait's own file, a described robot's gait file: identifies the gait
-    a sweep was run on)."""
-    text = json.dumps(gait.to_dict(), sort_keys=True)
-    return hashlib.sha256(text.encode()).hexdigest()[:16]
-
-
 def output_paths(kind: str, out: str | Path, controller: str = "fl") -> tuple[Path, Path]:
     """(JSON, PNG) paths of a sweep in folder ``out``: ``sweep_<kind>.json`` for feedback
     linearisation, ``sweep_<kind>_<controller>.json`` for another controller (so the two README
@@ -1091,6 +591,35 @@ def output_paths(kind: str, out: str | Path, controller: str = "fl") -> tuple[Pa
     out = Path(out)
     stem = f"sweep_{kind}" if controller == "fl" else f"sweep_{kind}_{controller}"
     return out / f"{stem}.json", out / f"{stem}.png"
+
+
+def limit_record(kind: str, gait, spec: SweepSpec) -> dict:
+    """The ``motor_torque_limit`` of a sweep's document: the limit every run gets, the design peak, the rule."""
+    own = sweep_kind(kind).own_limit
+    rule = "as given" if spec.torque_limit is not None else f"{LIMIT_FACTOR:g} x the gait's design peak"
+    return {
+        "limit": None if own else sweep_limit(gait, spec),
+        "design_peak": design_peak(gait),
+        "rule": "swept" if own else rule,
+        "unit": "N m (each hip motor)",
+    }
+
+
+def report_lines(kind: str, doc: dict) -> list[str]:
+    """The table a sweep prints: its counts under the motor limit, then :func:`summary_lines`."""
+    runs, lim = doc["runs"], doc["motor_torque_limit"]
+    n_ok, n_sat = sum(map(ok, runs)), sum(r["status"] == "saturated" for r in runs)
+    n_off = sum(walked(r) and r["status"] not in ("ok", "saturated") for r in runs)
+    within = "" if lim["limit"] is None else f" under a {lim['limit']:.1f} N m motor limit ({_ratio(lim)})"
+    head = (
+        f"sweep {kind}: {len(runs)} runs{within}, {n_ok} walked all their steps within it, {n_sat} walked with "
+        f"saturating motors, {n_off} walked off the designed orbit"
+    )
+    return [head, *summary_lines(kind, doc["summary"])]
+
+
+def _ratio(lim: dict) -> str:
+    return f"{lim['limit'] / lim['design_peak']:.2f}x design peak"
 
 
 def run_sweep(
@@ -1123,71 +652,21 @@ def run_sweep(
     Returns:
         The sweep document (what the JSON holds).
     """
-    own_limit = sweep_kind(kind).own_limit
+    sweep_kind(kind)
     spec = spec or SweepSpec()
     paths = output_paths(kind, out, spec.controller) if out is not None else None
-    if paths:
-        for p in paths:
-            check_writable(p, force)
+    check_outputs(paths, force)
     spec = for_gait(spec, gait)
-    peak = design_peak(gait)
-    limit = sweep_limit(gait, spec)
-    cases = make_cases(kind, spec, limit)
+    lim = limit_record(kind, gait, spec)
+    cases = make_cases(kind, spec, sweep_limit(gait, spec))
     check_sweep_work(spec, cases)
-    runs = run_tasks(
-        run_case,
-        [{"gait": gait, "case": c} for c in cases],
-        jobs=jobs,
-        executor=executor,
-        label=f"sweep {kind}",
-        progress=progress,
-        scheduler=scheduler,
-    )
-    summary = summarise(kind, runs)
-    doc = {
-        "kind": kind,
-        "engine": "mujoco",
-        "gait": {"name": gait.name, "fingerprint": gait_fingerprint(gait)},
-        **walked_robot(gait),
-        "spec": dataclasses.asdict(spec),
-        "motor_torque_limit": {
-            "limit": None if own_limit else limit,
-            "design_peak": peak,
-            "rule": (
-                "swept"
-                if own_limit
-                else "as given"
-                if spec.torque_limit is not None
-                else f"{LIMIT_FACTOR:g} x the gait's design peak"
-            ),
-            "unit": "N m (each hip motor)",
-        },
-        "summary": summary,
-        "n_runs": len(runs),
-        "runs": runs,
-        "provenance": stamp(),
-    }
-    if paths:
-        note = "" if own_limit else f", motor limit {limit:.1f} N m ({limit / peak:.2f}x design peak)"
-        with staged_folder(paths[0].parent, force) as stage:  # both files, or neither
-            atomic_write_json(stage / paths[0].name, doc)
-            plot_sweep(kind, runs, stage / paths[1].name, note=note)
-    if stream == "stdout":
-        stream = sys.stdout
-    if stream is not None:
-        n_ok = sum(map(_ok, runs))
-        n_sat = sum(r["status"] == "saturated" for r in runs)
-        n_off = sum(_walked(r) and r["status"] not in ("ok", "saturated") for r in runs)
-        lim = "" if own_limit else f" under a {limit:.1f} N m motor limit ({limit / peak:.2f}x design peak)"
-        print(
-            f"sweep {kind}: {len(runs)} runs{lim}, {n_ok} walked all their steps within it, {n_sat} walked with "
-            f"saturating motors, {n_off} walked off the designed orbit",
-            file=stream,
-        )
-        for line in summary_lines(kind, summary):
-            print("  " + line, file=stream)
-        if paths:
-            print(f"  wrote {paths[0]} and {paths[1]}", file=stream)
+    tasks = [{"gait": gait, "case": c} for c in cases]
+    runner = {"jobs": jobs, "executor": executor, "progress": progress, "scheduler": scheduler}
+    runs = run_tasks(run_case, tasks, label=f"sweep {kind}", **runner)
+    doc = document(kind, gait, spec, runs, summarise(kind, runs), engine="mujoco", motor_torque_limit=lim)
+    note = "" if lim["limit"] is None else f", motor limit {lim['limit']:.1f} N m ({_ratio(lim)})"
+    write_outputs(paths, doc, lambda path: plot_sweep(kind, runs, path, note=note), force)
+    report(stream, report_lines(kind, doc), paths)
     return doc
 
 
