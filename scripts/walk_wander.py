@@ -22,7 +22,8 @@ import numpy as np
 from walker_mj.gait.gaitfile import Gait, default_gait
 from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.provenance import stamp
-from walker_mj.sim.mujoco_model import MujocoWalker
+from walker_mj.gait.robot_gait import as_robot_gait
+from walker_mj.sim.mujoco_robot import RobotWalker
 from walker_mj.sim.mujoco_settings import resolve
 from walker_mj.sim.mujoco_sim import MujocoOptions, run_mujoco
 from walker_mj.validate.measures import ARC_GAITS
@@ -33,12 +34,12 @@ def walks(gait: Gait, repeat: int, eps: float, steps: int) -> dict:
     o = as_robot_gait(gait).orbit  # the fixed point of the gait's zero dynamics on the generic model
     T0, d0 = float(o["period"]), float(o["dq"][-1][0])
     q0, dq0 = gait.post_impact_state()
+    g = as_robot_gait(gait)  # the description's MJCF, the generic HZD law at the seed's gains
     rows = []
     for k in range(repeat):
-        walker = MujocoWalker(gait.params, scene=True, settings=resolve(params=gait.params))
-        run = run_mujoco(
-            walker, gait.controller(), q0, np.asarray(dq0) * (1.0 + k * eps), steps, MujocoOptions(record_traj=False)
-        )
+        walker = RobotWalker(g.plant, resolve(params=gait.params))
+        ctrl = g.controller(g.default_gains)
+        run = run_mujoco(walker, ctrl, q0, np.asarray(dq0) * (1.0 + k * eps), steps, MujocoOptions(record_traj=False))
         T, d = run.column("period")[-10:], run.column("dq1_minus")[-10:]
         rows.append(
             {

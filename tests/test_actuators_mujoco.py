@@ -3,11 +3,11 @@
 import numpy as np
 import pytest
 
-from walker_mj.control.hzd import HZDController
 from walker_mj.gait.gaitfile import default_gait
+from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.model.actuation import to_motor
-from walker_mj.model.three_link import ThreeLinkModel
-from walker_mj.sim.mujoco_model import MujocoWalker
+from walker_mj.robot.description import three_link_description
+from walker_mj.sim.mujoco_robot import RobotWalker
 from walker_mj.sim.mujoco_sim import MujocoOptions, run_mujoco
 
 
@@ -18,9 +18,10 @@ def gait():
 
 
 def _walk(gait, steps, **ctrl_kwargs):
-    ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc, **ctrl_kwargs)
+    g = as_robot_gait(gait)  # the HZD law on the generic stack, at the seed's gains and correction
+    ctrl = g.controller(g.default_gains, **ctrl_kwargs)
     q0, dq0 = gait.post_impact_state()
-    return ctrl, run_mujoco(MujocoWalker(gait.params), ctrl, q0, dq0, steps, MujocoOptions())
+    return ctrl, run_mujoco(RobotWalker(three_link_description(gait.params)), ctrl, q0, dq0, steps, MujocoOptions())
 
 
 def test_saturated_run_never_exceeds_the_motor_limit(gait):

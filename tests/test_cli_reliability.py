@@ -222,17 +222,17 @@ def test_run_that_falls_ends_with_status_and_data(engine, tmp_path, capsys):
 
 def test_mujoco_divergence_is_a_status_with_data():
     """A non-finite state or an absurd one ends the MuJoCo run with a status, not an exception."""
-    from walker_mj.control.hzd import HZDController
-    from walker_mj.model.three_link import ThreeLinkModel
-    from walker_mj.sim.mujoco_model import MujocoWalker
+    from walker_mj.gait.robot_gait import as_robot_gait
+    from walker_mj.robot.description import three_link_description
+    from walker_mj.sim.mujoco_robot import RobotWalker
     from walker_mj.sim.mujoco_sim import run_mujoco
 
     g = default_gait()
-    ctrl = HZDController(ThreeLinkModel(g.params), g.vc)
+    ctrl = as_robot_gait(g).controller()
     q0, dq0 = g.post_impact_state()
-    r = run_mujoco(MujocoWalker(g.params), ctrl, q0, dq0 * np.nan, 3)
+    r = run_mujoco(RobotWalker(three_link_description(g.params)), ctrl, q0, dq0 * np.nan, 3)
     assert r.status == "diverged" and r.n_steps == 0 and r.message
-    r = run_mujoco(MujocoWalker(g.params), ctrl, q0, dq0 * 1e3, 3)
+    r = run_mujoco(RobotWalker(three_link_description(g.params)), ctrl, q0, dq0 * 1e3, 3)
     assert r.status != "ok" and r.message
     assert len(r.traj["t"]) > 0 and np.all(np.isfinite(r.traj["q"]))
 

@@ -673,14 +673,14 @@ def test_unstable_mujoco_run_leaves_no_log_file(tmp_path):
     """An unstable MuJoCo run writes no MUJOCO_LOG.TXT into the working folder and nothing on stdout."""
     p = py(
         """
-        from walker_mj.control.hzd import HZDController
         from walker_mj.gait.gaitfile import default_gait
-        from walker_mj.model.three_link import ThreeLinkModel
-        from walker_mj.sim.mujoco_model import MujocoWalker
+        from walker_mj.gait.robot_gait import as_robot_gait
+        from walker_mj.robot.description import three_link_description
+        from walker_mj.sim.mujoco_robot import RobotWalker
         from walker_mj.sim.mujoco_sim import run_mujoco
         g = default_gait()
         q0, dq0 = g.post_impact_state()
-        r = run_mujoco(MujocoWalker(g.params), HZDController(ThreeLinkModel(g.params), g.vc), q0, dq0 * 1e3, 2)
+        r = run_mujoco(RobotWalker(three_link_description(g.params)), as_robot_gait(g).controller(), q0, dq0 * 1e3, 2)
         assert r.status != "ok"
     """,
         tmp_path,
