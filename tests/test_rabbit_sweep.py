@@ -17,7 +17,7 @@ from walker_mj.robust import basin, sweeps
 from walker_mj.robust.perturb import StateNoise, perturbed_robot, plant_fields
 from walker_mj.sim.mujoco_robot import RobotWalker
 from walker_mj.sim.mujoco_settings import default_settings
-from walker_mj.sim.robot_engines import tilt_gravity
+from walker_mj.sim.mujoco_robot import tilt_gravity
 
 LIMIT = 100.0
 """The FROST RABBIT problem's motor bound [N m]."""
