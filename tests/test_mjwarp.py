@@ -130,7 +130,6 @@ def test_the_batch_law_is_each_worlds_own_law_to_the_bit():
             c.on_impact(q0, dq0 * (1.0 + 0.05 * (w + 1)))  # off the orbit: the correction is not zero
             assert c.corr_packed is not None
         law.join(w, c)
-        law.arm(w, c)
         ctrls.append(c)
         states[w] = (*(q0 + 0.01 * (w + 1)), *(dq0 * 0.9))
     got = law.evaluate(states)

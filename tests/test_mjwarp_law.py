@@ -50,7 +50,6 @@ def test_rabbits_worlds_get_their_own_scalar_law_from_one_call(rabbit, monkeypat
     c3.on_impact(q0, dq0 * 1.05)
     assert c3.corr_packed is not None
     law.join(3, c3)
-    law.arm(3, c3)
     states[3] = (*(q0 + 0.01), *(dq0 * 0.9))
     calls = []
     real = mjwarp_planar_law._compile()

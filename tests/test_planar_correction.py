@@ -60,8 +60,9 @@ def test_generic_correction_equals_the_closed_form_on_three_link(three_link):
 
 def test_correction_keeps_impact_invariance_and_vanishes_at_its_phase():
     """RABBIT (four outputs), a post-impact state off the surface: the corrected outputs and their rate are zero at
-    the impact (1e-12, 1e-10) where the designed ones are not (> 1e-2); the Hermite weights vanish at s_c with zero
-    slope; past s_c the torques are the plain law's bit for bit; unarmed (no correction phase) likewise."""
+    the impact (1e-12, 1e-10) where the designed ones are not (> 1e-2); before s_c the compiled map (the flat law's)
+    equals the numpy one to 1e-10 of its size; the Hermite weights vanish at s_c with zero slope; past s_c the torques
+    are the plain law's bit for bit; unarmed (no correction phase) likewise."""
     g = robot_gait(load_robot("rabbit"))
     q0, dq0 = g.post_impact_state()
     dq = dq0 + np.array([0.0, 0.4, -0.4, 0.3, -0.3])
@@ -76,6 +77,13 @@ def test_correction_keeps_impact_invariance_and_vanishes_at_its_phase():
     for io in (ctrl.io_map(q, dq), ctrl.corrected_io(q, dq)):
         np.testing.assert_allclose(io["y"], 0.0, atol=1e-12)
         np.testing.assert_allclose(io["dy"], 0.0, atol=1e-10)
+    q_mid = q + 0.3 * (g.hzd.surface_at_phase(np.array(0.5))[0] - q)  # armed, before s_c: the corrected map
+    assert corr_phase_between(ctrl, q_mid)
+    io, ref = ctrl.io_map(q_mid, 1.1 * dq), ctrl.corrected_io(q_mid, 1.1 * dq)  # compiled (flat law) and numpy
+    for key in ref:
+        np.testing.assert_allclose(
+            io[key], ref[key], rtol=0, atol=1e-10 * max(1.0, np.abs(ref[key]).max()), err_msg=key
+        )
     corr = ctrl.correction
     invL = 1.0 / (corr.sc - corr.s0)
     assert hermite_basis(corr.sc, corr.s0, invL) == (0.0,) * 6
@@ -85,6 +93,11 @@ def test_correction_keeps_impact_invariance_and_vanishes_at_its_phase():
     q_late, dq_late, _ = g.hzd.surface_at_phase(np.array(0.5))
     assert ctrl.phase(q_late) > corr.sc
     np.testing.assert_array_equal(ctrl.torque(q_late, 1.3 * dq_late), plain.torque(q_late, 1.3 * dq_late))
+
+
+def corr_phase_between(ctrl, q) -> bool:
+    """Whether q's phase lies between the armed correction's s0 and s_c."""
+    return ctrl.correction.s0 < ctrl.phase(q) < ctrl.correction.sc
 
 
 def _post_impact_peak(run, T) -> float:

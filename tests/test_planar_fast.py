@@ -76,10 +76,11 @@ def test_compiled_phase_reports_no_touchdown_like_the_reference(rabbit):
         assert walk.status == "no touchdown" and walk.periods == []
 
 
-def test_flat_law_equals_the_compiled_law(rabbit):
-    """The ideal phase's flat law (pack_law; the copy compiled for n = 3 on the three-link robot, the copy for any n
-    on RABBIT, with the hip line's phase too: its nonlinear part) gives _closed_loop's u and ddq to 1e-12 relative at
-    random states, and dq unchanged in f[:n]."""
+def test_flat_law_equals_the_reference(rabbit):
+    """The one flat law (pack_law; the copy compiled for n = 3 on the three-link robot, the copy for any n on RABBIT,
+    with the hip line's phase too: its nonlinear part) called as the ideal phase calls it gives the numpy reference's
+    u and ddq to 1e-12 relative at random states at high gains, dq unchanged in f[:n]; its io_map (the map it leaves
+    in its work buffer) equals the reference's too."""
     hzd5 = rabbit[0]
     leg = PlanarHZD(hzd5.model, hzd5.alpha, hzd5.theta_plus, hzd5.theta_minus, np.eye(5)[0], leg=(0.4, 0.4))
     rng = np.random.default_rng(3)
@@ -90,9 +91,12 @@ def test_flat_law_equals_the_compiled_law(rabbit):
         for _ in range(10):
             q = hzd.surface(np.array(hzd.theta_plus + rng.uniform() * hzd.dtheta))[0] + 0.05 * rng.normal(size=n)
             y = np.concatenate([q, rng.normal(size=n)])
-            u_ref, ddq_ref = fast.closed_loop(y[:n], y[n:], 3200.0, 320.0)
+            u_ref, ddq_ref = hzd.closed_loop(y[:n], y[n:], 3200.0, 320.0)
             f, u = np.empty(2 * n), np.empty(n - 1)
             planar_compiled._flat_law(y, f, u, lp, li, ws, 3200.0, 320.0)
             assert np.array_equal(f[:n], y[n:])
             assert np.abs(u - u_ref).max() <= 1e-12 * max(1.0, np.abs(u_ref).max())
             assert np.abs(f[n:] - ddq_ref).max() <= 1e-12 * max(1.0, np.abs(ddq_ref).max())
+            io, io_ref = fast.io_map(y[:n], y[n:]), hzd.io_map(y[:n], y[n:])
+            for key, ref in io_ref.items():
+                assert np.abs(io[key] - ref).max() <= 1e-12 * max(1.0, np.abs(ref).max()), key

@@ -13,9 +13,11 @@ MuJoCo ticks run too.
 The impact-aware outputs of the three-link controller (Morris and Grizzle, :mod:`walker_mj.control.correction`) for
 any n: with ``correction_phase`` set, :meth:`PlanarHZDController.on_impact` (which every engine's loop calls at the
 start and at each stance switch) arms a cubic Hermite p(s) from the post-impact output error and its rate to zero at
-s_c, and the law tracks y - p(s) (zero error and rate right after the impact).  While armed the law is
-:func:`walker_mj.sim.planar_corrected.corrected_closed_loop` (compiled where numba is, else :meth:`corrected`, its
-numpy form); unarmed (no ``correction_phase``) and past s_c the torques are bit for bit those of the plain law.
+s_c, and the law tracks y - p(s) (zero error and rate right after the impact).  Where numba is, the law is the one
+flat law of :mod:`walker_mj.sim.planar_compiled` armed with the correction (:meth:`CompiledHZD.arm
+<walker_mj.sim.planar_compiled.CompiledHZD.arm>`: the arrays the compiled MuJoCo ticks read); else :meth:`corrected`,
+its numpy form, while armed.  Unarmed (no ``correction_phase``) and past s_c the torques are bit for bit those of the
+plain law.
 """
 
 from __future__ import annotations
@@ -67,35 +69,33 @@ class PlanarHZDController(Controller):
         self.n_saturated, self.demand_peak = 0, 0.0
         self._to_u = hzd.model.B_motor[1:]
         # numba's import takes about a second: only for a described robot
-        from walker_mj.sim import planar_compiled, planar_corrected
+        from walker_mj.sim import planar_compiled
 
         self.compiled = planar_compiled.CompiledHZD(hzd) if planar_compiled.available() and not hzd.model.rho else None
-        """The compiled law (None: the numpy one)."""
+        """The compiled law (None: the numpy one), armed with :attr:`correction` by :meth:`on_impact`."""
         self._T = np.ascontiguousarray(np.linalg.inv(self._to_u))  # tau = T u
         self._to_u = np.ascontiguousarray(self._to_u)
         self._saturate = planar_compiled.saturate
-        self._corrected = planar_corrected.corrected_closed_loop
-        self._corrected_io = planar_corrected.corrected_io_map
 
     def on_impact(self, q_plus: np.ndarray, dq_plus: np.ndarray) -> None:
         """Arm the impact-aware correction for the step starting at (q+ [rad], dq+ [rad/s]) (with a
         ``correction_phase``; none where the phase is already past it or barely moves)."""
-        self.correction = self.corr_packed = None
-        if self.correction_phase is None:
-            return
-        q, dq = np.asarray(q_plus, dtype=float), np.asarray(dq_plus, dtype=float)
-        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(dq))):
-            return
+        self.correction = self._correction(np.asarray(q_plus, dtype=float), np.asarray(dq_plus, dtype=float))
+        self.corr_packed = None if self.correction is None else self.correction.packed()
+        if self.compiled is not None:
+            self.compiled.arm(self.corr_packed)
+
+    def _correction(self, q: np.ndarray, dq: np.ndarray) -> Correction | None:
+        if self.correction_phase is None or not (np.all(np.isfinite(q)) and np.all(np.isfinite(dq))):
+            return None
         hzd = self.hzd
         y, dy = hzd.outputs(q, dq)
         sdot = float(hzd.theta_row(q) @ dq) / hzd.dtheta
-        self.correction = from_outputs(float(hzd.phase(q)), sdot, y, dy, self.correction_phase)
-        if self.correction is not None:
-            self.corr_packed = self.correction.packed()
+        return from_outputs(float(hzd.phase(q)), sdot, y, dy, self.correction_phase)
 
     def corrected_io(self, q: np.ndarray, dq: np.ndarray) -> dict[str, np.ndarray]:
-        """:meth:`PlanarHZD.io_map` of the corrected outputs y - p(s) in numpy (the equations of
-        :mod:`walker_mj.sim.planar_corrected`; past s_c, and unarmed, the plain map)."""
+        """:meth:`PlanarHZD.io_map` of the corrected outputs y - p(s) in numpy (the equations of the flat law's
+        armed correction, :func:`walker_mj.sim.planar_compiled._law_sized`; past s_c, and unarmed, the plain map)."""
         hzd, q, dq, corr = self.hzd, np.asarray(q, dtype=float), np.asarray(dq, dtype=float), self.correction
         io = hzd.io_map(q, dq)
         s = float(hzd.phase(q))
@@ -112,22 +112,9 @@ class PlanarHZDController(Controller):
     def io_map(self, q: np.ndarray, dq: np.ndarray) -> dict[str, np.ndarray]:
         """The outputs' dynamics the law tracks at (q, dq) (corrected while armed): {"y", "dy", "LgLf", "u0",
         "DiB", "DiH"} as :meth:`PlanarHZD.io_map`, compiled where numba is."""
-        if self.compiled is None:
-            return self.corrected_io(q, dq) if self.corr_packed is not None else self.hzd.io_map(q, dq)
-        if self.corr_packed is None:
+        if self.compiled is not None:
             return self.compiled.io_map(q, dq)
-        k, n = self.n - 1, self.n
-        out = {
-            "y": np.empty(k),
-            "dy": np.empty(k),
-            "LgLf": np.empty((k, k)),
-            "u0": np.empty(k),
-            "DiB": np.empty((n, k)),
-            "DiH": np.empty(n),
-        }
-        q, dq = np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(dq, dtype=float)
-        self._corrected_io(q, dq, self.compiled.law, self.corr_packed, *out.values())
-        return out
+        return self.corrected_io(q, dq) if self.corr_packed is not None else self.hzd.io_map(q, dq)
 
     def corrected(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         """The law in numpy on :meth:`corrected_io`: u on q[1:] giving ddy_c = -kp y_c - kd dy_c."""
@@ -135,15 +122,11 @@ class PlanarHZDController(Controller):
         return io["u0"] + np.linalg.solve(io["LgLf"], -self.kp * io["y"] - self.kd * io["dy"])
 
     def _law(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
-        """The unclipped input: the corrected law while a correction is armed, else the plain one."""
-        if self.corr_packed is None:
-            return (self.compiled or self.hzd).closed_loop(q, dq, self.kp, self.kd)[0]
-        if self.compiled is None:
-            return self.corrected(q, dq)
-        u, ddq = np.empty(self.n - 1), np.empty(self.n)
-        q, dq = np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(dq, dtype=float)
-        self._corrected(q, dq, self.compiled.law, self.corr_packed, self.kp, self.kd, u, ddq)
-        return u
+        """The unclipped input: the compiled flat law (armed or not), else the corrected law in numpy while a
+        correction is armed, else the plain one."""
+        if self.compiled is not None:
+            return self.compiled.closed_loop(q, dq, self.kp, self.kd)[0]
+        return self.hzd.closed_loop(q, dq, self.kp, self.kd)[0] if self.corr_packed is None else self.corrected(q, dq)
 
     def torque(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         u = self._law(q, dq)

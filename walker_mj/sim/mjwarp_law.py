@@ -2,9 +2,9 @@
 
 Every world walks a :class:`~walker_mj.gait.robot_gait.RobotGait` (the seed's walker through its description,
 RABBIT, any described robot); its controller's law joins the batch's robot-generic compiled law
-(:class:`walker_mj.sim.mjwarp_planar_law.PlanarBatch`), the impact-aware correction re-armed from the controller
-at every stance switch (:class:`BatchedController`): the worlds that ask at one control period are evaluated
-together, one compiled call per law shape.
+(:class:`walker_mj.sim.mjwarp_planar_law.PlanarBatch`: the controller's own arrays, in which its ``on_impact`` arms
+the impact-aware correction at every stance switch; :class:`BatchedController`): the worlds that ask at one control
+period are evaluated together, one compiled call per law size.
 
 Where the batch cannot run a world's controller (another law such as the CLF-QP, a motor limit whose saturation
 statistics the controller keeps, no numba) that world keeps its own scalar law (:func:`batched`).
@@ -28,12 +28,8 @@ class BatchLaw:
     def join(self, world: int, controller) -> None:
         self.planar.join(world, controller)
 
-    def arm(self, world: int, controller) -> None:
-        """World ``world``'s impact-aware correction as its controller armed it at the last impact."""
-        self.planar.arm(world, controller)
-
     def evaluate(self, requests: dict) -> dict:
-        """``{world: (q..., dq...)}`` -> ``{world: (u...)}`` in one compiled call per law shape."""
+        """``{world: (q..., dq...)}`` -> ``{world: (u...)}`` in one compiled call per law size."""
         out = self.planar.evaluate(requests) if requests else {}
         self.calls += 1
         return out
@@ -48,10 +44,6 @@ class BatchedController:
 
     def __getattr__(self, name):
         return getattr(self._c, name)
-
-    def on_impact(self, q_plus, dq_plus) -> None:
-        self._c.on_impact(q_plus, dq_plus)
-        self._law.arm(self._world, self._c)
 
     def scalar(self):
         world, clock = self._world, self._clock

@@ -27,14 +27,12 @@ Layouts (built in :mod:`walker_mj.sim.mujoco_ticks`):
 * ``rows``: (max ticks, the layout's ``traj_columns``) trajectory samples.
 
 For a :class:`~walker_mj.walk.layout.PlanarLayout`: the state, the
-motors, the guard and the sample's stance foot from the layout's compiled loops, the law from
-:class:`~walker_mj.sim.planar_compiled.CompiledHZD`'s packed arrays (``law``, the Python controller's own
-compiled law), ``sat`` its motor maps (T, to_u) and ``stats`` its saturation counts,
-``u`` the last input (n - 1), ``corr`` the controller's impact-aware correction ([armed (0/1), then
-:meth:`~walker_mj.control.correction.Correction.packed`]: armed, the law is
-:func:`~walker_mj.sim.planar_corrected.corrected_closed_loop`, the function the Python controller runs), ``lay`` the
-layout's arrays (its stance-first rows (2, 2N), A^-1, offset, motor map, the hip's and the swing foot's coefficients,
-W).
+motors, the guard and the sample's stance foot from the layout's compiled loops, the law the flat law
+(:func:`~walker_mj.sim.planar_compiled.law_at`) on the Python controller's own arrays (``law``:
+:attr:`CompiledHZD.flat <walker_mj.sim.planar_compiled.CompiledHZD.flat>`, its impact-aware correction armed in
+them by the controller's ``on_impact``), ``sat`` its motor maps (T, to_u) and ``stats`` its saturation counts,
+``u`` the last input (n - 1), ``lay`` the layout's arrays (its stance-first rows (2, 2N), A^-1, offset, motor map,
+the hip's and the swing foot's coefficients, W).
 """
 
 from __future__ import annotations
@@ -48,7 +46,7 @@ import mujoco
 import numpy as np
 from numba import njit, types
 
-from walker_mj.sim import planar_compiled, planar_corrected
+from walker_mj.sim import planar_compiled
 
 NEED_PYTHON, RESET, FULL = 0, 1, 2
 """Return codes: the next tick needs the Python loop; the last tick's physics reset MuJoCo or
@@ -164,11 +162,11 @@ def _physics(mp, dp, st, op, ix, sens, gxpos, snap, st0, stats, stats0, nsub, dt
 
 @njit(**_JIT)
 def planar_quiet_ticks(
-    mp, dp, qpos, qvel, ctrl, sens, gxpos, warn, law, lay, sat, u, corr, stats, st, op, ix, rows, snap, tbuf, spare
+    mp, dp, qpos, qvel, ctrl, sens, gxpos, warn, law, lay, sat, u, stats, st, op, ix, rows, snap, tbuf, spare
 ):
     """Run quiet control periods of a described robot (:class:`~walker_mj.walk.layout.PlanarLayout`) until one needs
     the Python loop (see the module docstring); returns a code."""
-    W, P, p, Drot, g, c, L, tp, dth, a0, a1, a2 = law
+    lp, li, ws = law
     row_table, Ainv, offset, to_tau, hip_c, swing_c, W_lay = lay
     L_leg, nsub, dt, kp, kd = op[OP_R], int(op[OP_NSUB]), op[OP_DT], op[OP_KP], op[OP_KD]
     n = u.size + 1
@@ -206,10 +204,7 @@ def planar_quiet_ticks(
             fine = True
             st0[:] = st
             _mj_get_state(mp, dp, snap.ctypes.data, ix[IX_SPEC])
-        if corr[0] != 0.0:
-            planar_corrected.corrected_closed_loop(q, dq, law, corr[1:], kp, kd, un, ddq)
-        else:
-            planar_compiled._closed_loop(q, dq, W, P, p, Drot, g, c, L, tp, dth, a0, a1, a2, kp, kd, un, ddq)
+        planar_compiled.law_at(q, dq, lp, li, ws, kp, kd, un, ddq)
         for k in range(n - 1):
             if not math.isfinite(un[k]):
                 return NEED_PYTHON  # the loop's tick ends the walk as diverged
@@ -232,7 +227,7 @@ def planar_quiet_ticks(
             row[1 + 2 * n : 3 * n] = un
             hx, hz = planar_compiled.point_xz(hip_c, W_lay, q)
             row[3 * n], row[3 * n + 1], row[3 * n + 2] = stance, x - hx, z + L_leg - hz
-            row[3 * n + 3] = planar_compiled.phase_at(q, c, L, tp, dth)
+            row[3 * n + 3] = planar_compiled.flat_phase(q, lp, li, ws)
             row[3 * n + 4 :] = qpos
             st[ST_ROWS] += 1.0
         t_now = _physics(mp, dp, st, op, ix, sens, gxpos, snap, st0, stats, stats0, nsub, dt, fine, swing, tbuf)

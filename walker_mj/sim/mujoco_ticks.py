@@ -8,10 +8,9 @@ are the Python loop's bit for bit (tests/test_mujoco_ticks.py); only the time pe
 It runs when all of these hold (else every tick is the loop's, as before): numba imports
 (the ``fast`` extra), the environment variable ``WALKER_MJ_NO_JIT`` is unset, the controller
 is a :class:`~walker_mj.control.planar.PlanarHZDController` (with or without its torque limit) on a described robot
-with point feet (the seed's walker is one: :class:`~walker_mj.walk.layout.PlanarLayout`, the law of
-:class:`~walker_mj.sim.planar_compiled.CompiledHZD` that the Python controller runs too, and while its
-impact-aware correction is armed :func:`~walker_mj.sim.planar_corrected.corrected_closed_loop`, the Python
-controller's too), and the walk has no perturbation hook and no measurement model.  With MuJoCo's RK4 integrator the
+with point feet (the seed's walker is one: :class:`~walker_mj.walk.layout.PlanarLayout`, and the flat law of
+:class:`~walker_mj.sim.planar_compiled.CompiledHZD` on the arrays the Python controller runs, its impact-aware
+correction armed in them), and the walk has no perturbation hook and no measurement model.  With MuJoCo's RK4 integrator the
 fine ticks near a touchdown stay in Python (its contact check recomputes the kinematics).
 """
 
@@ -132,18 +131,18 @@ class QuietTicks:
 
     def _setup(self, walk) -> None:
         k, lay, c = self.k, walk.lay, walk.controller
-        self.law = c.compiled.law
+        self.law = c.compiled.flat  # armed by the loop's on_impact, as the Python law reads it
         self.lay = (lay.row_table, lay.Ainv, lay.offset, lay.to_tau, lay.hip_coef, lay.swing_coef, lay.W)
         self.op = _options(k, walk, k.PLANAR_OP_SIZE)
         self.op[[k.OP_KP, k.OP_KD, k.OP_LIMIT]] = c.kp, c.kd, math.nan if c.torque_limit is None else c.torque_limit
         self.sat = (c._T, c._to_u)
         self.u = np.zeros(lay.n_u)
-        self.corr = np.zeros(3 + 2 * lay.n_u)  # [armed, Correction.packed()]
+        self.corr = np.zeros(3 + 2 * lay.n_u)  # [armed, Correction.packed()]: the compliant ticks' kernel reads it
         self.spare = np.zeros(k.ST_SIZE + 3)
 
     def _pack_law(self) -> None:
         self.u[:] = self.walk.u
-        packed = self.walk.controller.corr_packed  # armed by the loop's on_impact, as the Python law reads it
+        packed = self.walk.controller.corr_packed
         self.corr[0] = 0.0 if packed is None else 1.0
         if packed is not None:
             self.corr[1:] = packed
@@ -171,7 +170,6 @@ class QuietTicks:
             self.lay,
             self.sat,
             self.u,
-            self.corr,
             self.stats,
             self.st,
             self.op,

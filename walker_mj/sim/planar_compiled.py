@@ -318,7 +318,7 @@ def pack_law(law: tuple) -> tuple[np.ndarray, np.ndarray]:
     coef = [a * np.array([math.comb(a.shape[1] - 1, j) for j in range(a.shape[1])]) for a in (a0, a1, a2)]
     parts = [np.array([g, tp, dth]), W, C0, G, E, Q, c, L, *coef, np.zeros(3 + 2 * (n - 1))]
     offsets = np.cumsum([0] + [x.size for x in parts])
-    work = 6 * n + 3 * n * n + 2 * (deg + 1) + (n - 1) + (n - 1) ** 2 + max(L.size, 1)
+    work = work_layout(n, deg)[-2]
     li = np.array([n, L.size, deg, len(pairs), *offsets[1:-1], work, *np.ravel(pairs)], dtype=np.int64)
     lp = np.concatenate([np.ravel(x) for x in parts]).astype(np.float64)
     return lp, li
@@ -448,17 +448,30 @@ def _flat_bezier(lp, off, deg, i, ws, ops, opt):
     return acc
 
 
+def work_layout(n, deg):
+    """Offsets in the flat law's work buffer ``ws`` for n coordinates and Bezier degree ``deg``: D, X = [D^-1 B |
+    D^-1 H] (row-major, n x n, kept after the law for :meth:`CompiledHZD.io_map`), row . D^-1 B, the phase's row,
+    s^j, (1 - s)^j, the right side, J D^-1 B, the outputs y, dy and their LgLf (kept), the phase's gradient; then the
+    law's size and that of a tick's buffer (:func:`law_at`: the state y and f = dy/dt beyond it)."""
+    m = n - 1
+    oD, oX, oG = 4 * n + n * n, 4 * n + 2 * n * n, 4 * n + 3 * n * n
+    orow, ops = oG + n, oG + 2 * n
+    opt, oR = ops + deg + 1, ops + 2 * deg + 2
+    oA = oR + m
+    oY = oA + m * m
+    ograd = oY + 2 * m + m * m
+    return oD, oX, oG, orow, ops, opt, oR, oA, oY, ograd, ograd + n, ograd + 5 * n
+
+
 def _law_sized(y, f, u, lp, li, ws, kp, kd, dims):
     """f = (dq, ddq) at y = (q, dq) under feedback linearisation at gains (kp, kd), u its input (on q[1:]): the
-    equations of :func:`_closed_loop` on flat arrays (lp, li of :func:`pack_law`, ws of li[LI_SIZE] floats), one
-    pass, nothing allocated (equal to it to rounding); n = len(dims), a compile-time constant where ``dims`` is a
-    tuple (:func:`_flat_law`)."""
+    equations of :meth:`walker_mj.gait.planar_hzd.PlanarHZD.closed_loop` on flat arrays (lp, li of
+    :func:`pack_law`, ws of li[LI_SIZE] floats), one pass, nothing allocated (equal to it to rounding); the
+    outputs' map left in ws (:func:`work_layout`); n = len(dims), a compile-time constant where ``dims`` is a tuple
+    (:func:`_flat_law`)."""
     n, deg = len(dims), li[LI_DEG]  # n: a constant where dims is a tuple
     m = n - 1
-    oD, oX = 4 * n + n * n, 4 * n + 2 * n * n
-    oG, orow, ops = 4 * n + 3 * n * n, 5 * n + 3 * n * n, 6 * n + 3 * n * n
-    opt, oR = ops + deg + 1, ops + 2 * deg + 2
-    oA, ograd = oR + m, oR + m + m * m
+    oD, oX, oG, orow, ops, opt, oR, oA, oY, ograd, _, _ = work_layout(n, deg)
     _flat_mass_bias(y, lp, li, ws, oD, oX, n)
     _flat_solve(ws, oD, oX, n, n, False)  # X = [D^-1 B | D^-1 H]
     th, rate, curv = _flat_phase(y, lp, li, ws, orow, ograd, n)
@@ -487,11 +500,12 @@ def _law_sized(y, f, u, lp, li, ws, kp, kd, dims):
             b += e * h00 + w * h10
             db += (e * d00 + w * d10) / dth
             ddb += e * e00 + w * e10
+        ws[oY + i], ws[oY + m + i] = y[i + 1] - b, y[n + i + 1] - db * rate  # the outputs y, dy
         r = ws[oX + (i + 1) * n + n - 1] - db * cH + ddb * ds * ds + db * curv  # J D^-1 H + b'' ds^2 + b' k
-        r -= kp * (y[i + 1] - b) + kd * (y[n + i + 1] - db * rate)  # - kp y - kd dy
-        ws[oR + i] = r
+        ws[oR + i] = r - (kp * ws[oY + i] + kd * ws[oY + m + i])  # - kp y - kd dy
         for j in range(m):
-            ws[oA + i * m + j] = ws[oX + (i + 1) * n + j] - db * ws[oG + j]  # J D^-1 B
+            a = ws[oX + (i + 1) * n + j] - db * ws[oG + j]  # J D^-1 B
+            ws[oA + i * m + j], ws[oY + 2 * m + i * m + j] = a, a
     _flat_solve(ws, oA, oR, m, 1, True)
     for i in range(m):
         u[i] = ws[oR + i]
@@ -516,6 +530,26 @@ def _flat_law(y, f, u, lp, li, ws, kp, kd):
         _law_sized(y, f, u, lp, li, ws, kp, kd, (0, 0, 0))
     else:
         _law_sized(y, f, u, lp, li, ws, kp, kd, lp[:n])  # an array: n at run time
+
+
+def law_at(q, dq, lp, li, ws, kp, kd, u, ddq):
+    """The flat law at (q, dq) for the tick kernels (MuJoCo's, the compliant plant's): u (on q[1:]) into ``u`` and
+    ddq into ``ddq``; ws: a tick's buffer (:func:`work_layout`'s last size: y and f kept beyond the law's part)."""
+    n, o = q.size, li[LI_SIZE]
+    for i in range(n):
+        ws[o + i], ws[o + n + i] = q[i], dq[i]
+    _flat_law(ws[o : o + 2 * n], ws[o + 2 * n : o + 4 * n], u, lp, li, ws, kp, kd)
+    for i in range(n):
+        ddq[i] = ws[o + 3 * n + i]
+
+
+def flat_phase(q, lp, li, ws):
+    """The phase s(q) = (theta(q) - theta+) / dtheta of the flat law (ws: a tick's buffer, as :func:`law_at`'s)."""
+    n, o = q.size, li[LI_SIZE]
+    for i in range(n):
+        ws[o + i], ws[o + n + i] = q[i], 0.0
+    th, _, _ = _flat_phase(ws[o : o + 2 * n], lp, li, ws, 0, n, n)
+    return (th - lp[1]) / lp[2]
 
 
 N_STAGES = _dop.N_STAGES
@@ -809,16 +843,20 @@ if njit is not None:
     _flat_mass_bias, _flat_solve, _flat_phase, _flat_bezier = (
         _jit(fn, inline="always") for fn in (_flat_mass_bias, _flat_solve, _flat_phase, _flat_bezier)
     )
+    work_layout = _jit(work_layout, inline="always")
     _law_sized = _jit(_law_sized, inline="always")  # two copies in _flat_law: n = 3 and any n
     _flat_law = _jit(_flat_law)
+    law_at, flat_phase = _jit(law_at), _jit(flat_phase)
     _dop_step, _locate, _dense, _torque_at, _refine, _sample_step, _dense_peak, run_phase = (
         _jit(fn) for fn in (_dop_step, _locate, _dense, _torque_at, _refine, _sample_step, _dense_peak, run_phase)
     )
 
 
 class CompiledHZD:
-    """The compiled law of one :class:`~walker_mj.gait.planar_hzd.PlanarHZD`: its :meth:`closed_loop` and
-    :meth:`io_map` with the same signatures and results (to rounding)."""
+    """The compiled law of one :class:`~walker_mj.gait.planar_hzd.PlanarHZD`: the flat law (:func:`_flat_law`) on its
+    packed arrays (:attr:`flat`), armed with an impact-aware correction by :meth:`arm`; :meth:`closed_loop` and
+    :meth:`io_map` with the signatures and results (to rounding) of :class:`~walker_mj.gait.planar_hzd.PlanarHZD`'s,
+    of the corrected outputs while armed."""
 
     def __init__(self, hzd) -> None:
         if njit is None:
@@ -845,6 +883,8 @@ class CompiledHZD:
         )
         self._lp, self._li = pack_law(self._args)
         self.n = m.n
+        self._layout = work_layout(m.n, alpha.shape[1] - 1)
+        self._ws = np.zeros(self._layout[-1])
         self._foot = np.ascontiguousarray(m.coef["swing_foot"], dtype=float)
         self._T = np.ascontiguousarray(np.linalg.inv(m.B_motor[1:]))
 
@@ -861,9 +901,9 @@ class CompiledHZD:
         correction: np.ndarray | None = None,
     ) -> tuple[int, float, np.ndarray, float]:
         """:func:`run_phase` from (q0, dq0): (outcome, duration [s], state (q, dq) at the end, peak |tau| [N m]);
-        ``correction``: the step's impact-aware correction, packed (:func:`arm_correction`), or None."""
+        ``correction``: the step's impact-aware correction, packed (:meth:`arm`), or None."""
         y0 = np.ascontiguousarray(np.concatenate([q0, dq0]), dtype=float)
-        arm_correction(self._lp, self._li, correction)
+        self.arm(correction)
         return run_phase(
             y0,
             float(t_max),
@@ -878,41 +918,46 @@ class CompiledHZD:
             int(max_steps),
         )
 
+    def arm(self, packed: np.ndarray | None) -> None:
+        """Arm the impact-aware correction ``packed`` (:meth:`~walker_mj.control.correction.Correction.packed`) in
+        the law, or unarm it (None): :func:`arm_correction`."""
+        arm_correction(self._lp, self._li, packed)
+
+    @property
+    def flat(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(lp, li, ws): the packed law as armed (:meth:`arm`) and a tick's work buffer, for :func:`law_at` and
+        :func:`flat_phase` (the compiled MuJoCo ticks run them on these arrays, as the Python controller does)."""
+        return self._lp, self._li, self._ws
+
     @property
     def law(self) -> tuple:
-        """The law's packed arrays (W, P, p, D_rot, g, c, L, theta+, dtheta, alpha, alpha', alpha'') for
-        :func:`_closed_loop` (the compiled MuJoCo ticks take them as they are)."""
+        """The law's unpacked arrays (W, P, p, D_rot, g, c, L, theta+, dtheta, alpha, alpha', alpha''), from which
+        :func:`pack_law` builds the flat law."""
         return self._args
 
     def phase_of(self, q: np.ndarray) -> float:
         """s(q) of the law's phase."""
-        c, L, tp, dth = self._args[5], self._args[6], self._args[7], self._args[8]
-        return phase_at(np.ascontiguousarray(q, dtype=float), c, L, tp, dth)
+        return flat_phase(np.ascontiguousarray(q, dtype=float), self._lp, self._li, self._ws)
 
     def closed_loop(self, q: np.ndarray, dq: np.ndarray, kp: float, kd: float) -> tuple[np.ndarray, np.ndarray]:
-        """(u, ddq) of feedback linearisation at gains (kp, kd)."""
+        """(u, ddq) of feedback linearisation at gains (kp, kd) (of the corrected outputs while armed)."""
         u, ddq = np.empty(self.n - 1), np.empty(self.n)
-        _closed_loop(
-            np.ascontiguousarray(q, dtype=float),
-            np.ascontiguousarray(dq, dtype=float),
-            *self._args,
-            float(kp),
-            float(kd),
-            u,
-            ddq,
-        )
+        q, dq = np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(dq, dtype=float)
+        law_at(q, dq, self._lp, self._li, self._ws, float(kp), float(kd), u, ddq)
         return u, ddq
 
     def io_map(self, q: np.ndarray, dq: np.ndarray) -> dict[str, np.ndarray]:
-        """{"y", "dy", "LgLf", "u0", "DiB", "DiH"} as :meth:`PlanarHZD.io_map`."""
-        k = self.n - 1
-        out = {
-            "y": np.empty(k),
-            "dy": np.empty(k),
-            "LgLf": np.empty((k, k)),
-            "u0": np.empty(k),
-            "DiB": np.empty((self.n, k)),
-            "DiH": np.empty(self.n),
+        """{"y", "dy", "LgLf", "u0", "DiB", "DiH"} as :meth:`PlanarHZD.io_map` (of the corrected outputs while
+        armed): the law at zero gains (its input is u0) and the map it leaves in its work buffer."""
+        n, k, ws = self.n, self.n - 1, self._ws
+        u0, _ = self.closed_loop(q, dq, 0.0, 0.0)
+        _, oX, _, _, _, _, _, _, oY, _, _, _ = self._layout
+        X = ws[oX : oX + n * n].reshape(n, n)
+        return {
+            "y": ws[oY : oY + k].copy(),
+            "dy": ws[oY + k : oY + 2 * k].copy(),
+            "LgLf": ws[oY + 2 * k : oY + 2 * k + k * k].reshape(k, k).copy(),
+            "u0": u0,
+            "DiB": X[:, :k].copy(),
+            "DiH": X[:, k].copy(),
         }
-        _io_map(np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(dq, dtype=float), *self._args, *out.values())
-        return out
