@@ -3,8 +3,8 @@
 
 Runs ``walker-mj simulate --engine mujoco --steps N --out FILE --quiet`` for ``N = 1`` and
 ``N = 1 + --steps`` (separate processes, round robin, best of ``--repeat``), and bare
-``mj_step`` on the same compiled model for the physics steps between the two walks' simulated
-times (from their JSON).  The figure of merit, printed with the CPU:
+``mj_step`` on the walk's model (the seed's description) for the physics steps between the two walks' simulated
+times (from their JSON); then the same walks in one process (no process start-up noise).  The figure of merit, printed with the CPU:
 
     ratio = t_bare(physics of the extra steps) / (t_cli(1 + steps) - t_cli(1))
 
@@ -54,26 +54,53 @@ def _cli(n: int, out: Path, env: dict) -> tuple[float, float]:
     return wall, float(json.loads(out.read_text())["info"]["sim_time"])
 
 
+def _walker():
+    """The seed's robot gait and its MuJoCo walker at MuJoCo's default settings (the walk's model)."""
+    import walker_mj
+    from walker_mj.sim.mujoco_robot import RobotWalker
+
+    gait = walker_mj.api.robot_gait_for("default", None)
+    return gait, RobotWalker(gait.plant)
+
+
 def _bare(n_phys: int, repeat: int) -> float:
-    """Best wall time of ``n_phys`` bare mj_step calls on the shipped model (zero control, both feet on)."""
+    """Best wall time of ``n_phys`` bare mj_step calls on the walk's model (the seed's robot description at MuJoCo's
+    default settings; zero control from the designed post-impact state, both feet on)."""
     import mujoco
 
-    import walker_mj
-    from walker_mj.sim.mujoco_model import MujocoWalker
-
-    gait = walker_mj.load_gait("default")
-    w = MujocoWalker(gait.params)
+    gait, w = _walker()
     q0, dq0 = gait.post_impact_state()
     best = math.inf
     for _ in range(repeat):
         mujoco.mj_resetData(w.model, w.data)
         w.set_foot_collision(0, True)
         w.set_foot_collision(1, True)
-        w.set_state(0, q0, dq0)
+        w.set_resting_state(q0, dq0)
         t0 = time.perf_counter()
         mujoco.mj_step(w.model, w.data, n_phys)
         best = min(best, time.perf_counter() - t0)
     return best
+
+
+def _in_process(steps: int, repeat: int, dt: float) -> None:
+    """The same walks in this process (``walker_mj.simulate``, as the command calls it), 1 and 1 + ``steps`` steps
+    alternated, against bare mj_step over the physics steps between them: the process start-up's noise taken out."""
+    import walker_mj
+
+    walker_mj.simulate("default", engine="mujoco", steps=1)  # numba's cache loaded before timing
+    best, sim = {1: math.inf, 1 + steps: math.inf}, {}
+    for _ in range(repeat):
+        for n in best:
+            t0 = time.perf_counter()
+            run = walker_mj.simulate("default", engine="mujoco", steps=n)
+            best[n] = min(best[n], time.perf_counter() - t0)
+            sim[n] = float(run.info["sim_time"])
+    n_phys = int(round((sim[1 + steps] - sim[1]) / dt))
+    bare, loop = _bare(n_phys, repeat), best[1 + steps] - best[1]
+    print(
+        f"in this process, walker_mj.simulate: the {steps} extra steps {loop:.2f} s ({run.status}), bare mj_step "
+        f"{bare:.2f} s over their {n_phys} physics steps; ratio bare / loop {bare / loop:.2f}"
+    )
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -87,6 +114,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     from walker_mj.util.machine import cpu_model as cpu_name
 
+    load = os.getloadavg()[0]
     env = dict(os.environ, MPLBACKEND="Agg", PYTHONPATH=str(ROOT))
     if args.no_jit:
         env["WALKER_MJ_NO_JIT"] = "1"
@@ -103,14 +131,12 @@ def main(argv: list[str] | None = None) -> int:
             )
     import mujoco
 
-    from walker_mj.sim.mujoco_model import MujocoWalker
-
-    dt = MujocoWalker().settings.timestep
+    dt = float(_walker()[1].model.opt.timestep)
     n_phys = int(round((sim[1 + args.steps] - sim[1]) / dt))
     bare = _bare(n_phys, args.repeat)
     loop = best[1 + args.steps] - best[1]
     print(
-        f"CPU: {cpu_name()}; MuJoCo {mujoco.__version__}; timestep {dt * 1e3:.3f} ms; "
+        f"CPU: {cpu_name()} (load {load:.1f} at start); MuJoCo {mujoco.__version__}; timestep {dt * 1e3:.3f} ms; "
         f"{'Python loop (WALKER_MJ_NO_JIT)' if args.no_jit else 'compiled quiet ticks'}"
     )
     print(
@@ -119,7 +145,11 @@ def main(argv: list[str] | None = None) -> int:
         f"{sim[1 + args.steps] - sim[1]:.2f} s simulated ({n_phys} physics steps)"
     )
     print(f"bare mj_step over the same physics steps: {bare:.2f} s")
-    print(f"ratio bare / CLI (start-up taken out): {bare / loop:.2f}   (goal >= 0.70)")
+    print(f"ratio bare / CLI (start-up taken out): {bare / loop:.2f}   (goal >= 0.90)")
+    if args.no_jit:
+        os.environ["WALKER_MJ_NO_JIT"] = "1"
+    _in_process(args.steps, args.repeat, dt)
+    print(f"load average at the end: {os.getloadavg()[0]:.1f} ({os.cpu_count()} logical cores)")
     return 0
 
 

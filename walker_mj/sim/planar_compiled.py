@@ -10,13 +10,15 @@ flat float arrays so that numba compiles it for any n = 2 N + 1:
 with the phase theta = c q + g(q) of :mod:`walker_mj.gait.planar_phase` (the hip line's angle), r = d theta/dq and
 k = dq^T (d^2 theta/dq^2) dq (g = 0, r = c, k = 0 for the linear phase: ``L`` empty).
 
-The same equations as the reference, so the two agree to rounding (tests/test_planar_fast.py).  They are written
-twice here: :func:`_closed_loop` and :func:`_io_map` on the law's arrays (:attr:`CompiledHZD.law`, the controller's
-and the compiled MuJoCo ticks' law), and :func:`_flat_law`, the ideal phase's, on one float and one integer array
-(:func:`pack_law`: the mass matrix's constant part and its coupled pairs' coefficients computed once, the Bezier
-coefficients times their binomials) and one work buffer per phase: cos and sin of n angles, no powers, nothing
-allocated per evaluation, and loops of known length where n is in :data:`SIZED` (a copy of the law compiled for
-that n).  The two agree to 1e-13 (tests/test_planar_fast.py).
+The same equations as the reference, so the two agree to rounding (tests/test_planar_fast.py).  The one law is
+:func:`_flat_law`, on one float and one integer array (:func:`pack_law`: the mass matrix's constant part and its
+coupled pairs' coefficients computed once, the Bezier coefficients times their binomials, the impact-aware
+correction's slots armed by :func:`arm_correction`) and one work buffer (:func:`work_layout`): cos and sin of n
+angles, no powers, nothing allocated per evaluation, and loops of known length where n is in :data:`SIZED` (a copy
+of the law compiled for that n).  The ideal phase, the Python controller (:class:`CompiledHZD`), the compiled MuJoCo
+ticks (:func:`law_at`, :func:`flat_phase`) and the MJWarp batch law run it.  :func:`_closed_loop` and
+:func:`_io_map` are the same equations on the unpacked arrays (:attr:`CompiledHZD.law`), kept for the compliant
+plant's ticks (and :mod:`walker_mj.sim.planar_corrected`) until those call :func:`law_at`.
 
 :func:`run_phase` integrates a whole single-support phase under that law without returning to Python:
 DOP853 (Hairer's 8(5,3) pair, its coefficients read from scipy) with solve_ivp's error norm, step-size
