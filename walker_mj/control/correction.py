@@ -19,7 +19,7 @@ The same correction serves any number of outputs: the three-link controller's tw
 (:class:`~walker_mj.control.hzd.HZDController`) and a described robot's n - 1
 (:class:`~walker_mj.control.planar.PlanarHZDController`); :func:`hermite_basis` is the one
 pure-float form of the Hermite weights that every path evaluates (numpy, interpreted and the
-compiled law of :mod:`walker_mj.sim.planar_corrected`).
+compiled flat law of :mod:`walker_mj.sim.planar_compiled`).
 """
 
 from __future__ import annotations
@@ -81,7 +81,7 @@ class Correction:
 
     def packed(self) -> np.ndarray:
         """[s0, 1/L, e (k), v L (k)]: the correction as the compiled generic law takes it
-        (:func:`walker_mj.sim.planar_corrected.corrected_closed_loop`)."""
+        (:func:`walker_mj.sim.planar_compiled.arm_correction`)."""
         L = self.sc - self.s0
         return np.ascontiguousarray(np.concatenate([[self.s0, 1.0 / L], self.e, self.v * L]), dtype=float)
 

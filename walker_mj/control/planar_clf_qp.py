@@ -24,8 +24,8 @@ controller's settings, None switching a row off.  Where the contact rows exclude
 box alone (counted as infeasible), as the three-link QP does.  The outputs may carry the impact-aware correction
 (``correction_phase``, :mod:`walker_mj.control.correction`, armed by :meth:`PlanarCLFQP.on_impact`).
 The QP (n variables, 2 (n - 1) + 4 rows) is solved by quadprog (Goldfarb-Idnani, exact active set);
-the output dynamics come from the compiled law (:mod:`walker_mj.sim.planar_compiled`,
-:mod:`walker_mj.sim.planar_corrected`) where numba is installed, else from :meth:`PlanarHZD.io_map`.
+the output dynamics come from the compiled flat law (:meth:`walker_mj.sim.planar_compiled.CompiledHZD.io_map`, the
+correction armed in it) where numba is installed, else from :meth:`PlanarHZD.io_map`.
 """
 
 from __future__ import annotations
