@@ -10,14 +10,12 @@ b'' s'^2 + b' k / dtheta) the law ddy_c = -kp y_c - kd dy_c is
 
     (LgLf - p' (r D^-1 B) / dtheta) u = LgLf u0 - p' (r D^-1 H) / dtheta + p'' s'^2 + p' k / dtheta - kp y_c - kd dy_c.
 
-:func:`corrected_io_map` is that output map (the CLF-QP's, :mod:`walker_mj.control.planar_clf_qp`) and
-:func:`corrected_closed_loop` that law on the packed arrays of
-:class:`~walker_mj.sim.planar_compiled.CompiledHZD` and a correction packed by
-:meth:`~walker_mj.control.correction.Correction.packed`; the Python controller
-(:class:`~walker_mj.control.planar.PlanarHZDController`) and the compiled MuJoCo ticks
-(:func:`walker_mj.sim.mujoco_kernel.planar_quiet_ticks`) run this one compiled function while a correction is armed,
-so their records agree bit for bit.  Unarmed, both run :func:`~walker_mj.sim.planar_compiled._closed_loop` as
-before.  Written as loops on flat arrays, as :mod:`walker_mj.sim.planar_compiled` (numba: ``walker_mj[fast]``).
+:func:`corrected_io_map` is that output map and :func:`corrected_closed_loop` that law on the unpacked arrays of
+:attr:`CompiledHZD.law <walker_mj.sim.planar_compiled.CompiledHZD.law>` and a correction packed by
+:meth:`~walker_mj.control.correction.Correction.packed`.  The Python controller, the compiled MuJoCo ticks and the
+MJWarp batch law run the one flat law instead (:func:`walker_mj.sim.planar_compiled.law_at`, the correction armed in
+its arrays); this module is kept for the compliant plant's ticks (:mod:`walker_mj.sim.compliant_kernel`) until they
+call that law too, and goes then.  Written as loops on flat arrays (numba: ``walker_mj[fast]``).
 """
 
 from __future__ import annotations
