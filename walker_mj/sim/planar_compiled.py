@@ -903,7 +903,8 @@ class CompiledHZD:
         correction: np.ndarray | None = None,
     ) -> tuple[int, float, np.ndarray, float]:
         """:func:`run_phase` from (q0, dq0): (outcome, duration [s], state (q, dq) at the end, peak |tau| [N m]);
-        ``correction``: the step's impact-aware correction, packed (:meth:`arm`), or None."""
+        ``correction``: the step's impact-aware correction, packed, or None: armed in this law (:meth:`arm`; the ideal
+        engine runs a law of its own, not a controller's)."""
         y0 = np.ascontiguousarray(np.concatenate([q0, dq0]), dtype=float)
         self.arm(correction)
         return run_phase(
