@@ -13,6 +13,7 @@ from walker_mj.sim.compliant_plant import from_walker
 from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.sim.mujoco_robot import RobotWalker
 from walker_mj.sim.mujoco_settings import resolve
+from walker_mj.sim.planar_compiled import LI_CORR
 
 pytestmark = pytest.mark.skipif(compliant_plant.kernel() is None, reason="numba is not installed")
 
@@ -71,7 +72,7 @@ def test_compiled_acceleration_is_the_numpy_paths(gait, robot, cone, impratio, n
 
 def plain(robot, torque_limit=None):
     """(the robot's default gait, its HZD law on plain outputs: the seed's walker's default corrects the impact,
-    s_c = 0.2, RABBIT's does not; the corrected law's ticks: test_corrected_ticks_are_the_loops_bit_for_bit)."""
+    s_c = 0.2, RABBIT's does not; the corrected law's ticks: test_corrected_ticks_are_the_loops)."""
     g = walker_mj.api.robot_gait_for("default", robot)
     return g, g.controller(g.default_gains, torque_limit=torque_limit, correction_phase=None)
 
@@ -96,6 +97,23 @@ def assert_same_records(run, ref):
             assert getattr(a, name) == pytest.approx(getattr(b, name), rel=REL, abs=1e-12), name
         assert np.allclose(a.q_minus, b.q_minus, rtol=REL, atol=1e-12)
         assert np.allclose(a.impulse, b.impulse, rtol=REL, atol=1e-10)
+
+
+def assert_same_walk(fast, slow, n_steps=2):
+    """The compiled ticks' walk is the loop's own ticks' to rounding: the same status, message, events and trajectory
+    length, every record and sample within REL (the compiled ticks run the flat law of
+    walker_mj.sim.planar_compiled._flat_law, the loop's ticks the controller's law: equal to about 1e-13)."""
+    assert (fast.status, fast.message) == (slow.status, slow.message) and len(fast.steps) == len(slow.steps) == n_steps
+    for a, b in zip(fast.steps, slow.steps, strict=True):
+        da, db = a.to_dict(), b.to_dict()
+        assert da.keys() == db.keys()
+        for name, va in da.items():
+            if isinstance(va, (float, list)):
+                assert np.allclose(va, db[name], rtol=REL, atol=1e-12), name
+            else:
+                assert va == db[name], name
+    assert fast.traj.keys() == slow.traj.keys() and len(fast.traj["t"]) > 100
+    assert all(np.allclose(fast.traj[k], slow.traj[k], rtol=REL, atol=1e-9) for k in fast.traj)
 
 
 def test_discrete_walk_records_are_the_numpy_paths(monkeypatch):
@@ -124,10 +142,10 @@ def test_rabbit_discrete_walk_records_are_the_numpy_paths(monkeypatch):
         ("compliant_discrete", "matched", {"solref": (0.005, 1.0), "torque_limit": 25.0}, "rabbit"),  # it binds
     ],
 )
-def test_compiled_quiet_ticks_are_the_loops_bit_for_bit(monkeypatch, engine, preset, changes, robot):
+def test_compiled_quiet_ticks_are_the_loops(monkeypatch, engine, preset, changes, robot):
     """The accelerator (walker_mj.sim.compliant_ticks; RABBIT's: CompliantPlanarTicks, with and without a motor
     limit that binds) changes only the time per tick: the records, trajectory samples, statuses and messages are the
-    loop's own ticks' to the bit (the same compiled physics under both)."""
+    loop's own ticks' (the same compiled physics under both; the law's rounding: assert_same_walk)."""
     from walker_mj.sim import compliant_ticks
 
     st = resolve(preset, **changes)
@@ -141,19 +159,17 @@ def test_compiled_quiet_ticks_are_the_loops_bit_for_bit(monkeypatch, engine, pre
     with monkeypatch.context() as m:
         m.setattr(compliant_ticks, "accelerator", lambda walk: None)
         slow = walker_mj.simulate(g, engine=engine, steps=2, settings=st, controller=ctrl)
-    assert (fast.status, fast.message) == (slow.status, slow.message)
-    assert [s.to_dict() for s in fast.steps] == [s.to_dict() for s in slow.steps] and len(fast.steps) == 2
+    assert_same_walk(fast, slow)
     if "torque_limit" in changes:  # the limit binds (the saturated ticks counted by the compiled law are the loop's)
-        assert fast.info["saturation"] == slow.info["saturation"] and fast.info["saturation"]["ticks"] > 0
-    assert fast.traj.keys() == slow.traj.keys() and len(fast.traj["t"]) > 100
-    assert all(np.array_equal(fast.traj[k], slow.traj[k]) for k in fast.traj)
+        assert fast.info["saturation"]["ticks"] == slow.info["saturation"]["ticks"] > 0
 
 
 @pytest.mark.parametrize("engine", ["compliant_discrete", "compliant"])
-def test_corrected_ticks_are_the_loops_bit_for_bit(monkeypatch, engine):
+def test_corrected_ticks_are_the_loops(monkeypatch, engine):
     """The seed's walker under its default law (the impact-aware correction armed at each step until s_c = 0.2): the
-    compiled ticks run the corrected law (walker_mj.sim.planar_corrected) and the records, trajectory, statuses and
-    messages are the loop's own ticks' to the bit; the loop's Python ticks are only those holding an event."""
+    compiled ticks run the flat law with the correction armed (walker_mj.sim.planar_compiled.arm_correction) and the
+    records, trajectory, statuses and messages are the loop's own ticks' (assert_same_walk); the loop's Python ticks
+    are only those holding an event."""
     from walker_mj.sim import compliant_ticks
     from walker_mj.walk import loop
 
@@ -161,7 +177,11 @@ def test_corrected_ticks_are_the_loops_bit_for_bit(monkeypatch, engine):
     armed, calls = [], []
     advance, tick = compliant_ticks.CompliantPlanarTicks.advance, loop.ContactWalk.tick
     with monkeypatch.context() as m:
-        m.setattr(compliant_ticks.CompliantPlanarTicks, "advance", lambda s: (advance(s), armed.append(s.corr[0]))[0])
+        m.setattr(
+            compliant_ticks.CompliantPlanarTicks,
+            "advance",
+            lambda s: (advance(s), armed.append(s.law[0][s.law[1][LI_CORR]]))[0],
+        )
         m.setattr(loop.ContactWalk, "tick", lambda self, motors=None: calls.append(1) or tick(self, motors))
         fast = walker_mj.simulate("default", engine=engine, steps=2, settings=st)
     assert sum(armed) > 0  # the compiled ticks ran with the correction armed (past s_c it is the plain law)
@@ -169,9 +189,7 @@ def test_corrected_ticks_are_the_loops_bit_for_bit(monkeypatch, engine):
     with monkeypatch.context() as m:
         m.setattr(compliant_ticks, "accelerator", lambda walk: None)
         slow = walker_mj.simulate("default", engine=engine, steps=2, settings=st)
-    assert (fast.status, fast.message) == (slow.status, slow.message) and len(fast.steps) == 2
-    assert [s.to_dict() for s in fast.steps] == [s.to_dict() for s in slow.steps]
-    assert all(np.array_equal(fast.traj[k], slow.traj[k]) for k in fast.traj)
+    assert_same_walk(fast, slow)
 
 
 @pytest.mark.parametrize("solref", [(0.01, 1.0), (0.02, 1.0)])
@@ -231,7 +249,7 @@ def test_the_loop_ticks_in_python_only_at_events(monkeypatch, robot):
 )
 def test_loop_options_keep_the_compiled_ticks_the_loops(monkeypatch, gait, changes):
     """Under the loop's other impact policies (a held or the law's torque during the impact: its ticks stay the
-    loop's; the old stance foot kept: both feet in the compiled impact) the records are the loop's bit for bit."""
+    loop's; the old stance foot kept: both feet in the compiled impact) the records are the loop's (assert_same_walk)."""
     import dataclasses
 
     from walker_mj.sim import compliant_ticks
@@ -248,5 +266,4 @@ def test_loop_options_keep_the_compiled_ticks_the_loops(monkeypatch, gait, chang
     with monkeypatch.context() as m:
         m.setattr(compliant_ticks, "accelerator", lambda walk: None)
         slow = one()
-    assert (fast.status, fast.message) == (slow.status, slow.message) and len(fast.steps) == 2
-    assert [s.to_dict() for s in fast.steps] == [s.to_dict() for s in slow.steps]
+    assert_same_walk(fast, slow)

@@ -14,8 +14,8 @@ mapped to MuJoCo's coordinates by ``qpos = (foot + hip(q) - (0, L), A_q q + offs
 impedance, reference, the edge problem solved by the same least-index principal pivoting with the same warm
 start per problem size, and NoSlip's sweeps.  The mass matrix is factorised by Cholesky (symmetric
 positive definite; one solve for the free acceleration, one per contact row for ``J M^-1``), the edge problem's
-small systems by Gaussian elimination with partial pivoting (numpy's LAPACK differs in rounding only), so records agree with the numpy path to rounding
-(tests/test_compliant_kernel.py).
+small systems by Gaussian elimination with partial pivoting (:func:`~walker_mj.sim.planar_compiled._solve_in_place`;
+numpy's LAPACK differs in rounding only), so records agree with the numpy path to rounding (tests/test_compliant_kernel.py).
 
 Parameters travel in flat arrays: ``geo`` (the model's ``W, P, p, D_rot``, the hip's coefficients ``hipc``, the
 angle map ``Ainv, c0`` with ``q = Ainv qpos[2:] + c0``, the legs' sphere-centre lengths ``centre``) and ``sc``
@@ -29,7 +29,7 @@ import math
 import numpy as np
 from numba import njit
 
-from walker_mj.sim import compliant_law, planar_compiled, planar_corrected
+from walker_mj.sim import compliant_law, planar_compiled
 from walker_mj.sim import mujoco_kernel as mk
 
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
@@ -64,33 +64,6 @@ OK, NOT_FINITE, NO_LCP = 0, 1, 2
 progress under zero motor torque; WINDOW: the switch done, the impulse window open) and the fields of the loop's
 :class:`~walker_mj.sim.contact.Touchdown` that its ``update`` reads and writes."""
 QUIET, IMPACT, WINDOW = 0, 1, 2
-
-
-@njit(**_JIT)
-def _solve(A, X, n, m):
-    """X[:n, :m] <- A[:n, :n]^-1 X[:n, :m], Gaussian elimination with partial pivoting (A overwritten)."""
-    for k in range(n):
-        piv = k
-        for i in range(k + 1, n):
-            if abs(A[i, k]) > abs(A[piv, k]):
-                piv = i
-        if piv != k:
-            for j in range(n):
-                A[k, j], A[piv, j] = A[piv, j], A[k, j]
-            for j in range(m):
-                X[k, j], X[piv, j] = X[piv, j], X[k, j]
-        for i in range(k + 1, n):
-            f = A[i, k] / A[k, k]
-            for j in range(k + 1, n):
-                A[i, j] -= f * A[k, j]
-            for j in range(m):
-                X[i, j] -= f * X[k, j]
-    for k in range(n - 1, -1, -1):
-        for j in range(m):
-            acc = X[k, j]
-            for i in range(k + 1, n):
-                acc -= A[k, i] * X[i, j]
-            X[k, j] = acc / A[k, k]
 
 
 @njit(**_INLINE)
@@ -277,7 +250,7 @@ def lcp(Mq, qv, nz, basis, z, S, X, idx):
                 X[a, 0] = -qv[idx[a]]
                 for b in range(nb):
                     S[a, b] = Mq[idx[a], idx[b]]
-            _solve(S, X, nb, 1)
+            planar_compiled._solve_in_place(S[:nb, :nb], X[:nb, :1])
             for a in range(nb):
                 z[idx[a]] = X[a, 0]
         bad = -1
@@ -688,25 +661,27 @@ def _tick_physics(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, st, op, nsub,
 
 @njit(**_JIT)
 def planar_quiet_ticks(
-    x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, law, lay, sat, u, corr, stats, st, op, rows, snaps, spare, td
+    x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, law, lay, sat, u, stats, st, op, rows, snaps, spare, td
 ):
     """The compiled quiet ticks of a described robot (:class:`~walker_mj.walk.layout.PlanarLayout`): the tick of
-    mujoco_kernel.planar_quiet_ticks (the layout's compiled maps, the controller's compiled law ``law``, its motor
-    maps ``sat``, the last input ``u``, its impact-aware correction ``corr`` (armed: the law is
-    :func:`~walker_mj.sim.planar_corrected.corrected_closed_loop`, as in MuJoCo's ticks), the layout's arrays ``lay``) on
-    the compliant physics.  ``spare[-1]``: the
+    mujoco_kernel.planar_quiet_ticks (the layout's compiled maps, the controller's law as the flat law of
+    :func:`~walker_mj.sim.planar_compiled._flat_law` ``law = (lp, li, work, y, f)``, its impact-aware correction
+    armed in ``lp`` by :func:`~walker_mj.sim.planar_compiled.arm_correction`, its motor maps ``sat``, the last input
+    ``u``, the layout's arrays ``lay``) on the compliant physics.  ``spare[-1]``: the
     plant's motor limit (nan: none), clipped after the law's own (op's OP_LIMIT), as the plant's ``set_motors``."""
-    W, P, p, Drot, g, c, L, tp, dth, a0, a1, a2 = law
+    lp, li, lws, ylaw, flaw = law
+    n = u.size + 1
+    c_law = lp[li[planar_compiled.LI_C] : li[planar_compiled.LI_C] + n]  # the phase's c and L (the law's own)
+    L_law = lp[li[planar_compiled.LI_L] : li[planar_compiled.LI_L] + li[planar_compiled.LI_K]]
     row_table, Ainv, offset, to_tau, hip_c, swing_c, W_lay = lay
     L_leg, nsub, dt, kp, kd = op[mk.OP_R], int(op[mk.OP_NSUB]), op[mk.OP_DT], op[mk.OP_KP], op[mk.OP_KD]
-    n = u.size + 1
     nm = x.size - 3
     st0, stats0 = spare[: mk.ST_SIZE], spare[mk.ST_SIZE : mk.ST_SIZE + 3]
     plant_limit = spare[spare.size - 1]
     T, to_u = sat
     limit = op[mk.OP_LIMIT]
     snap, snap_f, snap_w = snaps
-    q, dq, un, ddq, tau = np.empty(n), np.empty(n), np.empty(n - 1), np.empty(n), np.empty(nm)
+    q, dq, un, tau = np.empty(n), np.empty(n), np.empty(n - 1), np.empty(nm)
     while int(st[mk.ST_ROWS]) < rows.shape[0]:
         t = tbuf[0]
         stance = int(st[mk.ST_STANCE])
@@ -734,10 +709,10 @@ def planar_quiet_ticks(
         if impact:
             for k in range(n - 1):
                 un[k] = 0.0
-        elif corr[0] != 0.0:
-            planar_corrected.corrected_closed_loop(q, dq, law, corr[1:], kp, kd, un, ddq)
         else:
-            planar_compiled._closed_loop(q, dq, W, P, p, Drot, g, c, L, tp, dth, a0, a1, a2, kp, kd, un, ddq)
+            for k in range(n):
+                ylaw[k], ylaw[n + k] = q[k], dq[k]
+            planar_compiled._flat_law(ylaw, flaw, un, lp, li, lws, kp, kd)
         for k in range(n - 1):
             if not math.isfinite(un[k]):
                 return mk.NEED_PYTHON  # the loop's tick ends the walk as diverged
@@ -763,7 +738,7 @@ def planar_quiet_ticks(
             row[1 + 2 * n : 3 * n] = un
             hipx, hipz = planar_compiled.point_xz(hip_c, W_lay, q)
             row[3 * n], row[3 * n + 1], row[3 * n + 2] = stance, hx - hipx, hz + L_leg - hipz
-            row[3 * n + 3] = planar_compiled.phase_at(q, c, L, tp, dth)
+            row[3 * n + 3] = planar_compiled.phase_at(q, c_law, L_law, lp[1], lp[2])
             row[3 * n + 4 :] = x
             st[mk.ST_ROWS] += 1.0
         if not _tick_physics(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, st, op, nsub, dt, fine, swing, td):

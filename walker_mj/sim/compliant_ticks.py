@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 
-from walker_mj.sim import mujoco_ticks
+from walker_mj.sim import mujoco_ticks, planar_compiled
 from walker_mj.walk.layout import PlanarLayout
 
 
@@ -108,16 +108,20 @@ class CompliantPlanarTicks(_Touchdowns, mujoco_ticks.QuietTicks):
         self.st = np.zeros(k.ST_SIZE)
         self.rows = np.zeros((mujoco_ticks.BLOCK, lay.traj_columns))
         self.snaps = (np.zeros(2 * len(p.x) + 1), np.zeros((2, 2)), np.zeros_like(p.warm_sets))
-        self.law = c.compiled.law
+        lp, li = planar_compiled.pack_law(c.compiled.law)  # the flat law, its correction armed per call
+        self.law = (lp, li, np.zeros(li[planar_compiled.LI_SIZE]), np.zeros(2 * lay.n), np.zeros(2 * lay.n))
         self.lay = (lay.row_table, lay.Ainv, lay.offset, lay.to_tau, lay.hip_coef, lay.swing_coef, lay.W)
         self.op = mujoco_ticks._options(k, walk, k.PLANAR_OP_SIZE, fine_ok=True)
         self.op[[k.OP_KP, k.OP_KD, k.OP_LIMIT]] = c.kp, c.kd, math.nan if c.torque_limit is None else c.torque_limit
         self.sat = (c._T, c._to_u)
         self.u = np.zeros(lay.n_u)
-        self.corr = np.zeros(3 + 2 * lay.n_u)  # [armed, Correction.packed()], packed as MuJoCo's ticks pack it
         self.spare = np.zeros(k.ST_SIZE + 4)  # st's and stats' copies, then the plant's motor limit
         self.spare[-1] = math.nan if p.torque_limit is None else float(p.torque_limit)
         self.td = np.zeros(2 * p.kernel.TD_SIZE)
+
+    def _pack_law(self) -> None:
+        self.u[:] = self.walk.u
+        planar_compiled.arm_correction(self.law[0], self.law[1], self.walk.controller.corr_packed)
 
     def _call(self) -> int:
         p = self.p
@@ -138,7 +142,6 @@ class CompliantPlanarTicks(_Touchdowns, mujoco_ticks.QuietTicks):
             self.lay,
             self.sat,
             self.u,
-            self.corr,
             self.stats,
             self.st,
             self.op,
