@@ -101,9 +101,8 @@ def _chol_solve(Lf, b, out, n):
 
 
 @njit(**_INLINE)
-def _extended(q, dq, W, P, p, Drot, g, mass, De, He, ph, w, PW, sn, cs):
+def _extended(q, dq, W, P, p, Drot, g, mass, De, He, ph, w, PW, sn, cs, n):
     """De, He of the extended coordinates (q, x_st, z_st), point feet; phi = W q and w = W dq into ph, w."""
-    n = q.size
     for k in range(n):
         a, b = 0.0, 0.0
         for j in range(n):
@@ -146,9 +145,9 @@ def _extended(q, dq, W, P, p, Drot, g, mass, De, He, ph, w, PW, sn, cs):
 
 
 @njit(**_INLINE)
-def mass_bias(x, v, W, P, p, Drot, hipc, Ainv, c0, g, mass, M, bias, wm, wv):
+def mass_bias(x, v, W, P, p, Drot, hipc, Ainv, c0, g, mass, M, bias, wm, wv, nv):
     """MuJoCo-coordinate M and bias at (x, v) into ``M``, ``bias`` (``wm``, ``wv``: :func:`workspace`'s)."""
-    n, nv = c0.size, c0.size + 2
+    n = nv - 2
     De, Ji, T, PW, Jh = wm[0], wm[1], wm[2], wm[3], wm[4]
     q, dq, ph, w, He, jd = wv[0], wv[1], wv[2], wv[3], wv[4], wv[5]
     for i in range(n):
@@ -157,7 +156,7 @@ def mass_bias(x, v, W, P, p, Drot, hipc, Ainv, c0, g, mass, M, bias, wm, wv):
             a += Ainv[i, j] * x[2 + j]
             b += Ainv[i, j] * v[2 + j]
         q[i], dq[i] = a, b
-    _extended(q[:n], dq[:n], W, P, p, Drot, g, mass, De, He, ph, w, PW, wv[21], wv[22])
+    _extended(q, dq, W, P, p, Drot, g, mass, De, He, ph, w, PW, wv[21], wv[22], n)
     jd[0], jd[1] = 0.0, 0.0
     for j in range(n):
         Jh[0, j], Jh[1, j] = 0.0, 0.0
@@ -211,13 +210,15 @@ def mass_bias(x, v, W, P, p, Drot, hipc, Ainv, c0, g, mass, M, bias, wm, wv):
 
 def workspace(nv: int) -> tuple:
     """The kernel's scratch arrays for ``nv`` coordinates, allocated once per plant: (matrices, vectors, the
-    RK4 stages' vectors and forces, an index vector)."""
+    RK4 stages' vectors and forces, an index vector, ``nv`` zeros as a tuple: its length types the kernel's copy
+    compiled for that ``nv``, whose loops LLVM then unrolls -- about 1.5x faster per physics step than run-time
+    sizes, at one compile per robot size)."""
     wm = (
         tuple(np.zeros((nv, nv)) for _ in range(8)) + (np.zeros((4, nv)),) + tuple(np.zeros((12, 12)) for _ in range(7))
     )
     wv = tuple(np.zeros(max(nv, 12)) for _ in range(24))
     wr = (np.zeros((4, nv)), np.zeros((4, nv)), np.zeros(nv), np.zeros((2, 2)))
-    return wm, wv, wr, np.zeros(12, dtype=np.int64)
+    return wm, wv, wr, np.zeros(12, dtype=np.int64), (0,) * nv
 
 
 impedance = njit(**_INLINE)(compliant_law.impedance)
@@ -270,10 +271,10 @@ def lcp(Mq, qv, nz, basis, z, S, X, idx):
 
 
 @njit(**_INLINE)
-def _sphere(x, leg, centre, L, jx, jz, dphi):
+def _sphere(x, leg, centre, L, jx, jz, dphi, nv):
     """Legs.sphere: (x_c, z_c) into the return, the Jacobians into jx, jz, dphi (d foot angle / dqpos)."""
-    N = centre.size
-    for i in range(x.size):
+    N = (nv - 3) // 2  # the links per leg (centre.size), known at compile time with nv
+    for i in range(nv):
         jx[i], jz[i], dphi[i] = 0.0, 0.0, 0.0
     jx[0], jz[1], dphi[2] = 1.0, 1.0, 1.0
     cx, cz, phi = x[0], x[1] + L, x[2]
@@ -282,7 +283,7 @@ def _sphere(x, leg, centre, L, jx, jz, dphi):
         dphi[3 + leg * N + j] = 1.0
         sp, cp = math.sin(phi), math.cos(phi)
         cx, cz = cx + centre[j] * sp, cz - centre[j] * cp
-        for i in range(x.size):
+        for i in range(nv):
             jx[i] += centre[j] * cp * dphi[i]
             jz[i] += centre[j] * sp * dphi[i]
     return cx, cz
@@ -325,10 +326,10 @@ def accel(x, v, qfrc, on, geo, sc, warm, acc, forces, ws):
     False where the edge problem did not converge (``ws``: :func:`workspace`'s)."""
     W, P, p, Drot, hipc, Ainv, c0, centre = geo
     wm, wv = ws[0], ws[1]
-    nv = x.size
+    nv = len(ws[4])  # a compile-time constant: the loops are sized (workspace)
     M, Lf, J = wm[5], wm[6], wm[8]
     bias, a_u, dist, vn, vt, tran, jx, jz, dphi = wv[6], wv[7], wv[8], wv[9], wv[10], wv[11], wv[12], wv[13], wv[14]
-    mass_bias(x, v, W, P, p, Drot, hipc, Ainv, c0, sc[S_G], sc[S_MASS], M, bias, wm, wv)
+    mass_bias(x, v, W, P, p, Drot, hipc, Ainv, c0, sc[S_G], sc[S_MASS], M, bias, wm, wv, nv)
     if not _cholesky(M, Lf, nv):  # not a mass matrix: a non-finite state for advance to report
         for i in range(nv):
             acc[i] = math.nan
@@ -342,7 +343,7 @@ def accel(x, v, qfrc, on, geo, sc, warm, acc, forces, ws):
     for leg in range(2):
         if not on[leg]:
             continue
-        _, cz = _sphere(x, leg, centre, sc[S_L], jx, jz, dphi)
+        _, cz = _sphere(x, leg, centre, sc[S_L], jx, jz, dphi, nv)
         dd = cz - rho
         if dd >= 0.0:
             continue
@@ -453,7 +454,7 @@ def _settled(x, v, on, geo, sc, ws):
     for leg in range(2):
         if not on[leg]:
             continue
-        _, cz = _sphere(x, leg, geo[7], sc[S_L], jx, jz, dphi)
+        _, cz = _sphere(x, leg, geo[7], sc[S_L], jx, jz, dphi, len(ws[4]))
         if cz - sc[S_RHO] < 0.0:
             vn = 0.0
             for i in range(x.size):
@@ -469,7 +470,7 @@ def advance(x, v, tbuf, qfrc, on, n, geo, sc, warm, forces, ws):
     :func:`accel` (inlined) serves every stage: semi-implicit Euler's one, classical RK4's four per fine step.
     RK4 (the continuous mode) spans the ``n`` timesteps with ``rk4_steps(n)`` equal steps (torques held) where
     the feet are settled (:func:`_settled`), else takes ``rk4_steps(1)`` per timestep."""
-    nv = x.size
+    nv = len(ws[4])
     dt = sc[S_DT]
     K, V, xs, scratch = ws[2]  # scratch: the first three RK4 stages' forces (not kept)
     euler = sc[S_EULER] > 0
@@ -512,7 +513,7 @@ def advance(x, v, tbuf, qfrc, on, n, geo, sc, warm, forces, ws):
 def _bottom(x, leg, geo, sc, ws):
     """CompliantFeet.bottom: the lowest point of ``leg``'s sphere above the floor."""
     jx, jz, dphi = ws[1][12], ws[1][13], ws[1][14]
-    _, cz = _sphere(x, leg, geo[7], sc[S_L], jx, jz, dphi)
+    _, cz = _sphere(x, leg, geo[7], sc[S_L], jx, jz, dphi, len(ws[4]))
     return cz - sc[S_RHO]
 
 
