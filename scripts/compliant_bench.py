@@ -1,17 +1,19 @@
 #!/usr/bin/env python
-"""Per-step cost of the compliant theory against MuJoCo in the one loop, measured side by side in one run.
+"""Per-step cost of the compliant theory against MuJoCo in the one loop, both robots side by side in one run.
 
 Usage::
 
-    .venv/bin/python scripts/compliant_bench.py [--steps 6] [--repeats 2] [--solref 0.01,1] [--robot rabbit]
+    .venv/bin/python scripts/compliant_bench.py [--steps 6] [--repeats 2] [--solref 0.01,1] [--robots three-link,rabbit]
 
-Walks the default gait ``--steps`` steps in MuJoCo (its compiled ticks included), in the compliant
-theory's discretised mode and in its continuous mode (their physics steps compiled where numba is
-installed: :mod:`walker_mj.sim.compliant_kernel`), with ``--numpy`` the discretised mode on its numpy
-path too, and with ``--python-ticks`` both modes with every control period in the loop's Python ticks (the compiled
-ticks of :mod:`walker_mj.sim.compliant_ticks` off), all under the same settings (the matched preset with ``--solref``), interleaved ``--repeats``
-times, and prints the best process time per walking step of each and the ratios to MuJoCo's.  The figures
-name the CPU and the load average (the machine is shared).
+For each robot, walks its default gait in MuJoCo (its compiled ticks included), in the compliant theory's
+discretised mode and in its continuous mode (their physics steps compiled where numba is installed:
+:mod:`walker_mj.sim.compliant_kernel`), with ``--numpy`` the discretised mode on its numpy path too, and with
+``--python-ticks`` both modes with every control period in the loop's Python ticks (the compiled ticks of
+:mod:`walker_mj.sim.compliant_ticks` off), all under the same settings (the matched preset with ``--solref``),
+interleaved ``--repeats`` times.  A walking step's cost is the process time of a walk of ``1 + steps`` steps less
+that of a walk of one step, over ``steps`` (the engine's setup -- building and compiling the model, the controller,
+the first step -- left out and printed apart); the best of the repeats, and its ratio to MuJoCo's on the same robot.
+The figures name the CPU and the load average (the machine is shared).
 """
 
 from __future__ import annotations
@@ -31,7 +33,8 @@ NUMPY = "compliant_discrete (numpy)"
 PYTHON_TICKS = ("compliant_discrete (Python ticks)", "compliant (Python ticks)")
 
 
-def per_step(engine: str, steps: int, settings, robot) -> float:
+def walk_time(engine: str, steps: int, settings, robot) -> float:
+    """Process time [s] of one walk of ``steps`` steps in ``engine`` (a label of ENGINES, NUMPY, PYTHON_TICKS)."""
     kernel, accelerator = compliant_plant.kernel, compliant_ticks.accelerator
     if engine == NUMPY:
         compliant_plant.kernel = lambda: None
@@ -40,9 +43,26 @@ def per_step(engine: str, steps: int, settings, robot) -> float:
     try:
         t0 = time.process_time()
         run = walker_mj.simulate("default", engine=engine.split()[0], steps=steps, settings=settings, robot=robot)
-        return (time.process_time() - t0) / max(1, len(run.steps))
+        if len(run.steps) < steps:
+            raise SystemExit(
+                f"compliant_bench: error: {engine} walked {len(run.steps)} of {steps} steps: {run.message}"
+            )
+        return time.process_time() - t0
     finally:
         compliant_plant.kernel, compliant_ticks.accelerator = kernel, accelerator
+
+
+def measure(engines, steps: int, repeats: int, settings, robot) -> dict:
+    """{engine: (best per-step cost [s], setup [s])} for one robot."""
+    for e in engines:  # compile the ticks and load the models once, outside the timing
+        walk_time(e, 1, settings, robot)
+    best = {e: (float("inf"), 0.0) for e in engines}
+    for _ in range(repeats):
+        for e in engines:
+            one, more = walk_time(e, 1, settings, robot), walk_time(e, 1 + steps, settings, robot)
+            per = (more - one) / steps
+            best[e] = min(best[e], (per, one - per))
+    return best
 
 
 def main(argv=None) -> int:
@@ -50,7 +70,7 @@ def main(argv=None) -> int:
     ap.add_argument("--steps", type=int, default=6)
     ap.add_argument("--repeats", type=int, default=2)
     ap.add_argument("--solref", default="0.01,1")
-    ap.add_argument("--robot", default=None)
+    ap.add_argument("--robots", default="three-link,rabbit", help="comma-separated robots (library names)")
     ap.add_argument("--numpy", action="store_true", help="also time the discretised mode's numpy path")
     ap.add_argument("--python-ticks", action="store_true", help="also time both modes with the compiled ticks off")
     args = ap.parse_args(argv)
@@ -58,24 +78,24 @@ def main(argv=None) -> int:
     try:
         solref = tuple(float(v) for v in args.solref.split(","))
         st = resolve("matched", solref=solref)
+        robots = {n: None if n == "three-link" else walker_mj.load_robot(n) for n in args.robots.split(",")}
     except (ValueError, walker_mj.WalkerError) as exc:
-        print(f"compliant_bench: error: --solref: {exc}", file=sys.stderr)
+        print(f"compliant_bench: error: {exc}", file=sys.stderr)
         return 2
-    robot = walker_mj.load_robot(args.robot) if args.robot else None
-    per_step("mujoco", 1, st, robot)  # compile MuJoCo's ticks and load the model once, outside the timing
-    per_step("compliant_discrete", 1, st, robot)  # the same for the compliant kernel
-    best = {e: float("inf") for e in engines}
-    for _ in range(args.repeats):
-        for e in engines:
-            best[e] = min(best[e], per_step(e, args.steps, st, robot))
-    load = os.getloadavg()[0]
-    print(f"{provenance.made_with()} Load average {load:.1f} on {os.cpu_count()} cores.")
-    print(
-        f"settings: matched preset, solref {solref}, {args.steps} steps, best of {args.repeats}, robot {args.robot or 'three-link'}"
-    )
+    if args.steps < 1:
+        print("compliant_bench: error: --steps must be at least 1", file=sys.stderr)
+        return 2
+    results = {name: measure(engines, args.steps, args.repeats, st, robot) for name, robot in robots.items()}
+    print(f"{provenance.made_with()} Load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores.")
+    print(f"settings: matched preset, solref {solref}, {args.steps} steps after the first, best of {args.repeats}")
     print(f"compliant physics steps: {'compiled (numba)' if compliant_plant.kernel() else 'numpy'}")
+    print(f"{'ms CPU per walking step (setup ms), x MuJoCo':>34}: " + " | ".join(f"{n:>24}" for n in robots))
     for e in engines:
-        print(f"{e:>34}: {1e3 * best[e]:9.1f} ms CPU per walking step, {best[e] / best['mujoco']:7.2f} x MuJoCo's")
+        cells = []
+        for name in robots:
+            (per, setup), mj = results[name][e], results[name]["mujoco"][0]
+            cells.append(f"{1e3 * per:6.2f} ({1e3 * setup:4.0f}) {mj / per:6.2f}x")
+        print(f"{e:>34}: " + " | ".join(f"{c:>24}" for c in cells))
     return 0
 
 

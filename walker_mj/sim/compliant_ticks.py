@@ -1,11 +1,14 @@
 """The compliant plant's accelerator: the walk's quiet control periods on its compiled kernel.
 
 :class:`CompliantPlanarTicks` is MuJoCo's :class:`~walker_mj.sim.mujoco_ticks.QuietTicks` (the same packing of
-the walk's bookkeeping, the same compiled HZD law) with the physics of
+the walk's bookkeeping) with the controller's HZD law as the flat law of
+:func:`walker_mj.sim.planar_compiled._flat_law` (packed once by ``pack_law``, its impact-aware correction armed per
+call by ``arm_correction``: nothing allocated per evaluation) and the physics of
 :func:`walker_mj.sim.compliant_kernel.planar_quiet_ticks` instead of MuJoCo's: the plant's own compiled steps, its
 feet's forces and heights as :class:`~walker_mj.sim.compliant_plant.CompliantFeet` reads them.  A tick whose physics
 fails, or in which the armed swing foot first touches, is rewound to its start and left to the loop, so the records
-are the loop's bit for bit (tests/test_compliant_kernel.py).  It runs where the plant's kernel runs (numba, no
+are the loop's to the law's rounding (the loop's ticks run the controller's copy of the law, equal to about 1e-13:
+tests/test_compliant_kernel.py).  It runs where the plant's kernel runs (numba, no
 ``WALKER_MJ_NO_JIT``) for a hook-free walk of a described robot with point feet under a
 :class:`~walker_mj.control.planar.PlanarHZDController`, its impact-aware correction included
 (:func:`walker_mj.sim.mujoco_ticks.why_not`); else every tick is the loop's.
