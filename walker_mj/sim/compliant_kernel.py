@@ -14,8 +14,8 @@ mapped to MuJoCo's coordinates by ``qpos = (foot + hip(q) - (0, L), A_q q + offs
 impedance, reference, the edge problem solved by the same least-index principal pivoting with the same warm
 start per problem size, and NoSlip's sweeps.  The mass matrix is factorised by Cholesky (symmetric
 positive definite; one solve for the free acceleration, one per contact row for ``J M^-1``), the edge problem's
-small systems by Gaussian elimination with partial pivoting (numpy's LAPACK differs in rounding only), so records agree with the numpy path to rounding
-(tests/test_compliant_kernel.py).
+small systems by Gaussian elimination with partial pivoting (:func:`~walker_mj.sim.planar_compiled._solve_in_place`;
+numpy's LAPACK differs in rounding only), so records agree with the numpy path to rounding (tests/test_compliant_kernel.py).
 
 Parameters travel in flat arrays: ``geo`` (the model's ``W, P, p, D_rot``, the hip's coefficients ``hipc``, the
 angle map ``Ainv, c0`` with ``q = Ainv qpos[2:] + c0``, the legs' sphere-centre lengths ``centre``) and ``sc``
@@ -29,7 +29,7 @@ import math
 import numpy as np
 from numba import njit
 
-from walker_mj.sim import compliant_law, planar_compiled, planar_corrected
+from walker_mj.sim import compliant_law, planar_compiled
 from walker_mj.sim import mujoco_kernel as mk
 
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
@@ -64,33 +64,6 @@ OK, NOT_FINITE, NO_LCP = 0, 1, 2
 progress under zero motor torque; WINDOW: the switch done, the impulse window open) and the fields of the loop's
 :class:`~walker_mj.sim.contact.Touchdown` that its ``update`` reads and writes."""
 QUIET, IMPACT, WINDOW = 0, 1, 2
-
-
-@njit(**_JIT)
-def _solve(A, X, n, m):
-    """X[:n, :m] <- A[:n, :n]^-1 X[:n, :m], Gaussian elimination with partial pivoting (A overwritten)."""
-    for k in range(n):
-        piv = k
-        for i in range(k + 1, n):
-            if abs(A[i, k]) > abs(A[piv, k]):
-                piv = i
-        if piv != k:
-            for j in range(n):
-                A[k, j], A[piv, j] = A[piv, j], A[k, j]
-            for j in range(m):
-                X[k, j], X[piv, j] = X[piv, j], X[k, j]
-        for i in range(k + 1, n):
-            f = A[i, k] / A[k, k]
-            for j in range(k + 1, n):
-                A[i, j] -= f * A[k, j]
-            for j in range(m):
-                X[i, j] -= f * X[k, j]
-    for k in range(n - 1, -1, -1):
-        for j in range(m):
-            acc = X[k, j]
-            for i in range(k + 1, n):
-                acc -= A[k, i] * X[i, j]
-            X[k, j] = acc / A[k, k]
 
 
 @njit(**_INLINE)
@@ -128,9 +101,8 @@ def _chol_solve(Lf, b, out, n):
 
 
 @njit(**_INLINE)
-def _extended(q, dq, W, P, p, Drot, g, mass, De, He, ph, w, PW, sn, cs):
+def _extended(q, dq, W, P, p, Drot, g, mass, De, He, ph, w, PW, sn, cs, n):
     """De, He of the extended coordinates (q, x_st, z_st), point feet; phi = W q and w = W dq into ph, w."""
-    n = q.size
     for k in range(n):
         a, b = 0.0, 0.0
         for j in range(n):
@@ -173,9 +145,9 @@ def _extended(q, dq, W, P, p, Drot, g, mass, De, He, ph, w, PW, sn, cs):
 
 
 @njit(**_INLINE)
-def mass_bias(x, v, W, P, p, Drot, hipc, Ainv, c0, g, mass, M, bias, wm, wv):
+def mass_bias(x, v, W, P, p, Drot, hipc, Ainv, c0, g, mass, M, bias, wm, wv, nv):
     """MuJoCo-coordinate M and bias at (x, v) into ``M``, ``bias`` (``wm``, ``wv``: :func:`workspace`'s)."""
-    n, nv = c0.size, c0.size + 2
+    n = nv - 2
     De, Ji, T, PW, Jh = wm[0], wm[1], wm[2], wm[3], wm[4]
     q, dq, ph, w, He, jd = wv[0], wv[1], wv[2], wv[3], wv[4], wv[5]
     for i in range(n):
@@ -184,7 +156,7 @@ def mass_bias(x, v, W, P, p, Drot, hipc, Ainv, c0, g, mass, M, bias, wm, wv):
             a += Ainv[i, j] * x[2 + j]
             b += Ainv[i, j] * v[2 + j]
         q[i], dq[i] = a, b
-    _extended(q[:n], dq[:n], W, P, p, Drot, g, mass, De, He, ph, w, PW, wv[21], wv[22])
+    _extended(q, dq, W, P, p, Drot, g, mass, De, He, ph, w, PW, wv[21], wv[22], n)
     jd[0], jd[1] = 0.0, 0.0
     for j in range(n):
         Jh[0, j], Jh[1, j] = 0.0, 0.0
@@ -238,13 +210,15 @@ def mass_bias(x, v, W, P, p, Drot, hipc, Ainv, c0, g, mass, M, bias, wm, wv):
 
 def workspace(nv: int) -> tuple:
     """The kernel's scratch arrays for ``nv`` coordinates, allocated once per plant: (matrices, vectors, the
-    RK4 stages' vectors and forces, an index vector)."""
+    RK4 stages' vectors and forces, an index vector, ``nv`` zeros as a tuple: its length types the kernel's copy
+    compiled for that ``nv``, whose loops LLVM then unrolls -- about 1.5x faster per physics step than run-time
+    sizes, at one compile per robot size)."""
     wm = (
         tuple(np.zeros((nv, nv)) for _ in range(8)) + (np.zeros((4, nv)),) + tuple(np.zeros((12, 12)) for _ in range(7))
     )
     wv = tuple(np.zeros(max(nv, 12)) for _ in range(24))
     wr = (np.zeros((4, nv)), np.zeros((4, nv)), np.zeros(nv), np.zeros((2, 2)))
-    return wm, wv, wr, np.zeros(12, dtype=np.int64)
+    return wm, wv, wr, np.zeros(12, dtype=np.int64), (0,) * nv
 
 
 impedance = njit(**_INLINE)(compliant_law.impedance)
@@ -277,7 +251,7 @@ def lcp(Mq, qv, nz, basis, z, S, X, idx):
                 X[a, 0] = -qv[idx[a]]
                 for b in range(nb):
                     S[a, b] = Mq[idx[a], idx[b]]
-            _solve(S, X, nb, 1)
+            planar_compiled._solve_in_place(S[:nb, :nb], X[:nb, :1])
             for a in range(nb):
                 z[idx[a]] = X[a, 0]
         bad = -1
@@ -297,10 +271,10 @@ def lcp(Mq, qv, nz, basis, z, S, X, idx):
 
 
 @njit(**_INLINE)
-def _sphere(x, leg, centre, L, jx, jz, dphi):
+def _sphere(x, leg, centre, L, jx, jz, dphi, nv):
     """Legs.sphere: (x_c, z_c) into the return, the Jacobians into jx, jz, dphi (d foot angle / dqpos)."""
-    N = centre.size
-    for i in range(x.size):
+    N = (nv - 3) // 2  # the links per leg (centre.size), known at compile time with nv
+    for i in range(nv):
         jx[i], jz[i], dphi[i] = 0.0, 0.0, 0.0
     jx[0], jz[1], dphi[2] = 1.0, 1.0, 1.0
     cx, cz, phi = x[0], x[1] + L, x[2]
@@ -309,7 +283,7 @@ def _sphere(x, leg, centre, L, jx, jz, dphi):
         dphi[3 + leg * N + j] = 1.0
         sp, cp = math.sin(phi), math.cos(phi)
         cx, cz = cx + centre[j] * sp, cz - centre[j] * cp
-        for i in range(x.size):
+        for i in range(nv):
             jx[i] += centre[j] * cp * dphi[i]
             jz[i] += centre[j] * sp * dphi[i]
     return cx, cz
@@ -352,10 +326,10 @@ def accel(x, v, qfrc, on, geo, sc, warm, acc, forces, ws):
     False where the edge problem did not converge (``ws``: :func:`workspace`'s)."""
     W, P, p, Drot, hipc, Ainv, c0, centre = geo
     wm, wv = ws[0], ws[1]
-    nv = x.size
+    nv = len(ws[4])  # a compile-time constant: the loops are sized (workspace)
     M, Lf, J = wm[5], wm[6], wm[8]
     bias, a_u, dist, vn, vt, tran, jx, jz, dphi = wv[6], wv[7], wv[8], wv[9], wv[10], wv[11], wv[12], wv[13], wv[14]
-    mass_bias(x, v, W, P, p, Drot, hipc, Ainv, c0, sc[S_G], sc[S_MASS], M, bias, wm, wv)
+    mass_bias(x, v, W, P, p, Drot, hipc, Ainv, c0, sc[S_G], sc[S_MASS], M, bias, wm, wv, nv)
     if not _cholesky(M, Lf, nv):  # not a mass matrix: a non-finite state for advance to report
         for i in range(nv):
             acc[i] = math.nan
@@ -369,7 +343,7 @@ def accel(x, v, qfrc, on, geo, sc, warm, acc, forces, ws):
     for leg in range(2):
         if not on[leg]:
             continue
-        _, cz = _sphere(x, leg, centre, sc[S_L], jx, jz, dphi)
+        _, cz = _sphere(x, leg, centre, sc[S_L], jx, jz, dphi, nv)
         dd = cz - rho
         if dd >= 0.0:
             continue
@@ -480,7 +454,7 @@ def _settled(x, v, on, geo, sc, ws):
     for leg in range(2):
         if not on[leg]:
             continue
-        _, cz = _sphere(x, leg, geo[7], sc[S_L], jx, jz, dphi)
+        _, cz = _sphere(x, leg, geo[7], sc[S_L], jx, jz, dphi, len(ws[4]))
         if cz - sc[S_RHO] < 0.0:
             vn = 0.0
             for i in range(x.size):
@@ -496,7 +470,7 @@ def advance(x, v, tbuf, qfrc, on, n, geo, sc, warm, forces, ws):
     :func:`accel` (inlined) serves every stage: semi-implicit Euler's one, classical RK4's four per fine step.
     RK4 (the continuous mode) spans the ``n`` timesteps with ``rk4_steps(n)`` equal steps (torques held) where
     the feet are settled (:func:`_settled`), else takes ``rk4_steps(1)`` per timestep."""
-    nv = x.size
+    nv = len(ws[4])
     dt = sc[S_DT]
     K, V, xs, scratch = ws[2]  # scratch: the first three RK4 stages' forces (not kept)
     euler = sc[S_EULER] > 0
@@ -539,7 +513,7 @@ def advance(x, v, tbuf, qfrc, on, n, geo, sc, warm, forces, ws):
 def _bottom(x, leg, geo, sc, ws):
     """CompliantFeet.bottom: the lowest point of ``leg``'s sphere above the floor."""
     jx, jz, dphi = ws[1][12], ws[1][13], ws[1][14]
-    _, cz = _sphere(x, leg, geo[7], sc[S_L], jx, jz, dphi)
+    _, cz = _sphere(x, leg, geo[7], sc[S_L], jx, jz, dphi, len(ws[4]))
     return cz - sc[S_RHO]
 
 
@@ -688,25 +662,27 @@ def _tick_physics(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, st, op, nsub,
 
 @njit(**_JIT)
 def planar_quiet_ticks(
-    x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, law, lay, sat, u, corr, stats, st, op, rows, snaps, spare, td
+    x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, law, lay, sat, u, stats, st, op, rows, snaps, spare, td
 ):
     """The compiled quiet ticks of a described robot (:class:`~walker_mj.walk.layout.PlanarLayout`): the tick of
-    mujoco_kernel.planar_quiet_ticks (the layout's compiled maps, the controller's compiled law ``law``, its motor
-    maps ``sat``, the last input ``u``, its impact-aware correction ``corr`` (armed: the law is
-    :func:`~walker_mj.sim.planar_corrected.corrected_closed_loop`, as in MuJoCo's ticks), the layout's arrays ``lay``) on
-    the compliant physics.  ``spare[-1]``: the
+    mujoco_kernel.planar_quiet_ticks (the layout's compiled maps, the controller's law as the flat law of
+    :func:`~walker_mj.sim.planar_compiled._flat_law` ``law = (lp, li, work, y, f)``, its impact-aware correction
+    armed in ``lp`` by :func:`~walker_mj.sim.planar_compiled.arm_correction`, its motor maps ``sat``, the last input
+    ``u``, the layout's arrays ``lay``) on the compliant physics.  ``spare[-1]``: the
     plant's motor limit (nan: none), clipped after the law's own (op's OP_LIMIT), as the plant's ``set_motors``."""
-    W, P, p, Drot, g, c, L, tp, dth, a0, a1, a2 = law
+    lp, li, lws, ylaw, flaw = law
+    n = u.size + 1
+    c_law = lp[li[planar_compiled.LI_C] : li[planar_compiled.LI_C] + n]  # the phase's c and L (the law's own)
+    L_law = lp[li[planar_compiled.LI_L] : li[planar_compiled.LI_L] + li[planar_compiled.LI_K]]
     row_table, Ainv, offset, to_tau, hip_c, swing_c, W_lay = lay
     L_leg, nsub, dt, kp, kd = op[mk.OP_R], int(op[mk.OP_NSUB]), op[mk.OP_DT], op[mk.OP_KP], op[mk.OP_KD]
-    n = u.size + 1
     nm = x.size - 3
     st0, stats0 = spare[: mk.ST_SIZE], spare[mk.ST_SIZE : mk.ST_SIZE + 3]
     plant_limit = spare[spare.size - 1]
     T, to_u = sat
     limit = op[mk.OP_LIMIT]
     snap, snap_f, snap_w = snaps
-    q, dq, un, ddq, tau = np.empty(n), np.empty(n), np.empty(n - 1), np.empty(n), np.empty(nm)
+    q, dq, un, tau = np.empty(n), np.empty(n), np.empty(n - 1), np.empty(nm)
     while int(st[mk.ST_ROWS]) < rows.shape[0]:
         t = tbuf[0]
         stance = int(st[mk.ST_STANCE])
@@ -734,10 +710,10 @@ def planar_quiet_ticks(
         if impact:
             for k in range(n - 1):
                 un[k] = 0.0
-        elif corr[0] != 0.0:
-            planar_corrected.corrected_closed_loop(q, dq, law, corr[1:], kp, kd, un, ddq)
         else:
-            planar_compiled._closed_loop(q, dq, W, P, p, Drot, g, c, L, tp, dth, a0, a1, a2, kp, kd, un, ddq)
+            for k in range(n):
+                ylaw[k], ylaw[n + k] = q[k], dq[k]
+            planar_compiled._flat_law(ylaw, flaw, un, lp, li, lws, kp, kd)
         for k in range(n - 1):
             if not math.isfinite(un[k]):
                 return mk.NEED_PYTHON  # the loop's tick ends the walk as diverged
@@ -763,7 +739,7 @@ def planar_quiet_ticks(
             row[1 + 2 * n : 3 * n] = un
             hipx, hipz = planar_compiled.point_xz(hip_c, W_lay, q)
             row[3 * n], row[3 * n + 1], row[3 * n + 2] = stance, hx - hipx, hz + L_leg - hipz
-            row[3 * n + 3] = planar_compiled.phase_at(q, c, L, tp, dth)
+            row[3 * n + 3] = planar_compiled.phase_at(q, c_law, L_law, lp[1], lp[2])
             row[3 * n + 4 :] = x
             st[mk.ST_ROWS] += 1.0
         if not _tick_physics(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, st, op, nsub, dt, fine, swing, td):
