@@ -22,7 +22,6 @@ import numpy as np
 from walker_mj.gait.gaitfile import Gait, default_gait
 from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.provenance import stamp
-from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.sim.mujoco_robot import RobotWalker
 from walker_mj.sim.mujoco_settings import resolve
 from walker_mj.sim.mujoco_sim import MujocoOptions, run_mujoco

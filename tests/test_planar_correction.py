@@ -164,25 +164,6 @@ def test_rabbit_ideal_walk_with_the_correction():
     assert a.status == b.status == "ok" and b.steps[0].peak_torque < 0.97 * a.steps[0].peak_torque
 
 
-def test_the_corrected_law_cache_follows_its_sources(tmp_path):
-    """numba's cache folder of the compiled corrected law changes with each file whose functions it holds."""
-    import shutil
-    from pathlib import Path
-
-    from walker_mj.sim import planar_corrected
-
-    root = Path(planar_corrected.__file__).resolve().parents[1]
-    for rel in planar_corrected.SOURCES:
-        (tmp_path / rel).parent.mkdir(parents=True, exist_ok=True)
-        shutil.copy(root / rel, tmp_path / rel)
-    seen = {planar_corrected.cache_dir(tmp_path)}
-    for rel in planar_corrected.SOURCES:
-        with open(tmp_path / rel, "a") as fh:
-            fh.write("\n# edited\n")
-        seen.add(planar_corrected.cache_dir(tmp_path))
-    assert len(seen) == 1 + len(planar_corrected.SOURCES)
-
-
 def test_bad_correction_phase_is_refused():
     g = robot_gait(load_robot("rabbit"))
     for bad in (0.0, -0.1, 1.5, float("nan"), True):

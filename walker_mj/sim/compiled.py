@@ -49,13 +49,11 @@ KERNEL_SOURCES = (
     "sim/mujoco_kernel.py",
     "sim/planar_compiled.py",
     "sim/compliant_law.py",
-    "sim/planar_corrected.py",
     "control/correction.py",
 )
 """The files whose functions the kernel compiles (relative to the package; the planar MuJoCo ticks compile the
 described robots' law and layout loops of ``sim/planar_compiled.py`` into ``sim/mujoco_kernel.py``, and
-``sim/compliant_kernel.py`` compiles the contact law's impedance and reference gains of ``sim/compliant_law.py``;
-the planar ticks' corrected law is ``sim/planar_corrected.py`` on ``control/correction.py``'s Hermite weights)."""
+``sim/compliant_kernel.py`` compiles the contact law's impedance and reference gains of ``sim/compliant_law.py``)."""
 
 
 def cache_dir(root: Path | None = None) -> Path:

@@ -660,6 +660,16 @@ def _tick_physics(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, st, op, nsub,
     return True
 
 
+@njit(**_INLINE)
+def _law_phase(q, y, lp, li, ws):
+    """The law's own phase s(q) = (theta(q) - theta+) / dtheta (y, ws: the law's input and work buffers, reused)."""
+    n = q.size
+    for k in range(n):
+        y[k], y[n + k] = q[k], 0.0
+    th, _, _ = planar_compiled._flat_phase(y, lp, li, ws, 0, n, n)
+    return (th - lp[1]) / lp[2]
+
+
 @njit(**_JIT)
 def planar_quiet_ticks(
     x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, law, lay, sat, u, stats, st, op, rows, snaps, spare, td
@@ -672,8 +682,6 @@ def planar_quiet_ticks(
     plant's motor limit (nan: none), clipped after the law's own (op's OP_LIMIT), as the plant's ``set_motors``."""
     lp, li, lws, ylaw, flaw = law
     n = u.size + 1
-    c_law = lp[li[planar_compiled.LI_C] : li[planar_compiled.LI_C] + n]  # the phase's c and L (the law's own)
-    L_law = lp[li[planar_compiled.LI_L] : li[planar_compiled.LI_L] + li[planar_compiled.LI_K]]
     row_table, Ainv, offset, to_tau, hip_c, swing_c, W_lay = lay
     L_leg, nsub, dt, kp, kd = op[mk.OP_R], int(op[mk.OP_NSUB]), op[mk.OP_DT], op[mk.OP_KP], op[mk.OP_KD]
     nm = x.size - 3
@@ -739,7 +747,7 @@ def planar_quiet_ticks(
             row[1 + 2 * n : 3 * n] = un
             hipx, hipz = planar_compiled.point_xz(hip_c, W_lay, q)
             row[3 * n], row[3 * n + 1], row[3 * n + 2] = stance, hx - hipx, hz + L_leg - hipz
-            row[3 * n + 3] = planar_compiled.phase_at(q, c_law, L_law, lp[1], lp[2])
+            row[3 * n + 3] = _law_phase(q, ylaw, lp, li, lws)
             row[3 * n + 4 :] = x
             st[mk.ST_ROWS] += 1.0
         if not _tick_physics(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, st, op, nsub, dt, fine, swing, td):

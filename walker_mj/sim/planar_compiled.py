@@ -16,9 +16,7 @@ coupled pairs' coefficients computed once, the Bezier coefficients times their b
 correction's slots armed by :func:`arm_correction`) and one work buffer (:func:`work_layout`): cos and sin of n
 angles, no powers, nothing allocated per evaluation, and loops of known length where n is in :data:`SIZED` (a copy
 of the law compiled for that n).  The ideal phase, the Python controller (:class:`CompiledHZD`), the compiled MuJoCo
-ticks (:func:`law_at`, :func:`flat_phase`) and the MJWarp batch law run it.  :func:`_closed_loop` and
-:func:`_io_map` are the same equations on the unpacked arrays (:attr:`CompiledHZD.law`), kept for the compliant
-plant's ticks (and :mod:`walker_mj.sim.planar_corrected`) until those call :func:`law_at`.
+ticks (:func:`law_at`, :func:`flat_phase`), the compliant plant's ticks and the MJWarp batch law run it.
 
 :func:`run_phase` integrates a whole single-support phase under that law without returning to Python:
 DOP853 (Hairer's 8(5,3) pair, its coefficients read from scipy) with solve_ivp's error norm, step-size
@@ -55,19 +53,6 @@ def available() -> bool:
     return njit is not None
 
 
-def _bernstein_sum(coef: np.ndarray, s: float, out: np.ndarray) -> None:
-    """out[i] = sum_k coef[i, k] C(M, k) s^k (1 - s)^(M - k), M = coef.shape[1] - 1."""
-    M = coef.shape[1] - 1
-    for i in range(coef.shape[0]):
-        out[i] = 0.0
-    binom = 1.0
-    for k in range(M + 1):
-        basis = binom * s**k * (1.0 - s) ** (M - k)
-        for i in range(coef.shape[0]):
-            out[i] += coef[i, k] * basis
-        binom = binom * (M - k) / (k + 1)
-
-
 def _solve_in_place(A, X):
     """X <- A^-1 X by Gaussian elimination with partial pivoting (A is overwritten; small dense systems)."""
     n, m = A.shape[0], X.shape[1]
@@ -93,137 +78,6 @@ def _solve_in_place(A, X):
             for i in range(k + 1, n):
                 acc -= A[k, i] * X[i, j]
             X[k, j] = acc / A[k, k]
-
-
-def _phase(q, dq, c, L, row):
-    """(theta, dtheta/dt, dq^T theta'' dq) and d theta/dq into ``row``: c q plus the hip line's g (L: the stance
-    leg's link lengths from the foot up, empty for the linear phase; :mod:`walker_mj.gait.planar_phase`)."""
-    n, k = q.size, L.size
-    th, curv = 0.0, 0.0
-    for j in range(n):
-        row[j] = c[j]
-        th += c[j] * q[j]
-    if k > 0:
-        X, Y, dX, dY, ddX, ddY, psi, dpsi = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-        for j in range(k):
-            if j > 0:
-                psi += q[j]
-                dpsi += dq[j]
-            cj, sj = math.cos(psi), math.sin(psi)
-            X += L[j] * sj
-            Y += L[j] * cj
-            dX += L[j] * cj * dpsi
-            dY -= L[j] * sj * dpsi
-            ddX -= L[j] * sj * dpsi * dpsi
-            ddY -= L[j] * cj * dpsi * dpsi
-        r2 = X * X + Y * Y
-        th += math.atan(X / Y)
-        cross = Y * dX - X * dY
-        curv = (Y * ddX - X * ddY) / r2 - 2.0 * cross * (X * dX + Y * dY) / (r2 * r2)
-        psi, acc = 0.0, 0.0
-        grad = np.empty(k)
-        for j in range(k):
-            if j > 0:
-                psi += q[j]
-            grad[j] = L[j] * (Y * math.cos(psi) + X * math.sin(psi)) / r2
-        for j in range(k - 1, 0, -1):  # psi_j depends on q_i for i <= j
-            acc += grad[j]
-            row[j] += acc
-    rate = 0.0
-    for j in range(n):
-        rate += row[j] * dq[j]
-    return th, rate, curv
-
-
-def _io_map(q, dq, W, P, p, Drot, g, c, L, theta_plus, dtheta, a0, a1, a2, y, dy, LgLf, u0, DiB, DiH):
-    """PlanarHZD.io_map into the arrays y, dy, LgLf, u0, DiB, DiH (explicit loops: n is small)."""
-    n = q.size
-    ph, w = np.zeros(n), np.zeros(n)
-    for k in range(n):
-        for j in range(n):
-            ph[k] += W[k, j] * q[j]
-            w[k] += W[k, j] * dq[j]
-    Pc = np.empty((n, n))
-    sw = np.zeros(n)
-    for k in range(n):
-        for l in range(n):
-            d = ph[k] - ph[l]
-            Pc[k, l] = P[k, l] * math.cos(d)
-            sw[k] += P[k, l] * math.sin(d) * w[l] * w[l]
-        sw[k] -= g * p[k] * math.sin(ph[k])
-    PW = np.zeros((n, n))  # Pc W
-    for k in range(n):
-        for j in range(n):
-            for l in range(n):
-                PW[k, j] += Pc[k, l] * W[l, j]
-    D = Drot.copy()
-    X = np.zeros((n, n))  # columns: B = e_1 .. e_{n-1}, then H
-    for i in range(n):
-        for j in range(n):
-            for k in range(n):
-                D[i, j] += W[k, i] * PW[k, j]
-        for k in range(n):
-            X[i, n - 1] += W[k, i] * sw[k]
-        if i > 0:
-            X[i, i - 1] = 1.0
-    _solve_in_place(D, X)
-    for i in range(n):
-        for j in range(n - 1):
-            DiB[i, j] = X[i, j]
-        DiH[i] = X[i, n - 1]
-    b, db, ddb = np.empty(n - 1), np.empty(n - 1), np.empty(n - 1)
-    row = np.empty(n)
-    s, ds, curv = _phase(q, dq, c, L, row)
-    s = (s - theta_plus) / dtheta
-    ds = ds / dtheta
-    _bernstein_sum(a0, s, b)
-    _bernstein_sum(a1, s, db)
-    _bernstein_sum(a2, s, ddb)
-    R = np.empty((n - 1, 1))
-    for i in range(n - 1):
-        y[i] = q[i + 1] - b[i]
-        dy[i] = dq[i + 1] - db[i] * ds
-        cDiH, r = 0.0, DiH[i + 1]
-        for j in range(n):
-            cDiH += row[j] * DiH[j]
-        R[i, 0] = r - db[i] / dtheta * cDiH + ddb[i] * ds * ds  # J DiH + b'' ds^2
-        if L.size > 0:
-            R[i, 0] += db[i] * curv / dtheta  # + b' (dq^T theta'' dq) / dtheta
-        for j in range(n - 1):
-            cDiB = 0.0
-            for k in range(n):
-                cDiB += row[k] * DiB[k, j]
-            LgLf[i, j] = DiB[i + 1, j] - db[i] / dtheta * cDiB  # J DiB
-    A = LgLf.copy()
-    _solve_in_place(A, R)
-    for i in range(n - 1):
-        u0[i] = R[i, 0]
-
-
-def _closed_loop(q, dq, W, P, p, Drot, g, c, L, theta_plus, dtheta, a0, a1, a2, kp, kd, u, ddq):
-    """Feedback-linearising u (on q[1:]) into ``u`` and the resulting ddq into ``ddq``."""
-    n = q.size
-    y, dy, u0, DiH = np.empty(n - 1), np.empty(n - 1), np.empty(n - 1), np.empty(n)
-    LgLf, DiB = np.empty((n - 1, n - 1)), np.empty((n, n - 1))
-    _io_map(q, dq, W, P, p, Drot, g, c, L, theta_plus, dtheta, a0, a1, a2, y, dy, LgLf, u0, DiB, DiH)
-    v = np.empty((n - 1, 1))
-    for i in range(n - 1):
-        v[i, 0] = -kp * y[i] - kd * dy[i]
-    _solve_in_place(LgLf, v)
-    for i in range(n - 1):
-        u[i] = u0[i] + v[i, 0]
-    for i in range(n):
-        acc = -DiH[i]
-        for j in range(n - 1):
-            acc += DiB[i, j] * u[j]
-        ddq[i] = acc
-
-
-def phase_at(q, c, L, theta_plus, dtheta):
-    """The phase s(q) = (theta(q) - theta+) / dtheta of :func:`_phase` (the law's own)."""
-    row = np.empty(q.size)
-    th, _, _ = _phase(q, q, c, L, row)
-    return (th - theta_plus) / dtheta
 
 
 def layout_state(x, v, rows, Ainv, offset, q, dq):
@@ -404,7 +258,7 @@ def _flat_solve(ws, oA, oX, n, m, pivot):
 
 
 def _flat_phase(y, lp, li, ws, orow, ograd, n):
-    """(theta, dtheta/dt, dq^T theta'' dq), d theta/dq into ws[orow:] (:func:`_phase` on the flat arrays)."""
+    """(theta, dtheta/dt, dq^T theta'' dq) at y = (q, dq), d theta/dq into ws[orow:] (ws[ograd:] a scratch row)."""
     k, oc, oL = li[LI_K], li[LI_C], li[LI_L]
     th, curv = 0.0, 0.0
     for j in range(n):
@@ -835,11 +689,8 @@ if njit is not None:
     _error_norm, _initial_step, _height, _peak_tau, _finite = (
         _jit(fn, inline="always") for fn in (_error_norm, _initial_step, _height, _peak_tau, _finite)
     )
-    (phase_at, layout_state, layout_motors, mat_vec, saturate, point_xz, _phase) = (
-        _jit(fn) for fn in (phase_at, layout_state, layout_motors, mat_vec, saturate, point_xz, _phase)
-    )
-    (_bernstein_sum, _solve_in_place, _io_map, _closed_loop) = (
-        _jit(fn) for fn in (_bernstein_sum, _solve_in_place, _io_map, _closed_loop)
+    (layout_state, layout_motors, mat_vec, saturate, point_xz, _solve_in_place) = (
+        _jit(fn) for fn in (layout_state, layout_motors, mat_vec, saturate, point_xz, _solve_in_place)
     )
     # the flat law: its parts inlined into it (one call site each), the law itself called
     _flat_mass_bias, _flat_solve, _flat_phase, _flat_bezier = (
