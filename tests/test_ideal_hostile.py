@@ -12,7 +12,7 @@ from walker_mj.control.hzd import HZDController
 from walker_mj.gait.gaitfile import default_gait
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.sim.ideal import simulate_ideal
-from walker_mj.sim.records import STATUSES
+from walker_mj.sim.outcome import STATUSES
 from walker_mj.sim.scalar_plant import ScalarPlant
 
 LIMIT_S = 20.0

@@ -55,7 +55,7 @@ class ToyPlant(plant.ContactPlant):
 
         self._mj = mujoco
         w = RobotWalker(gait.plant)
-        super().__init__(w, ToyFeet(w), w.r, w.foot_radius, float(w.model.opt.timestep), w.substeps)
+        super().__init__(w, ToyFeet(w), w.r, w.foot_radius, float(w.model.opt.timestep), w.substeps, w.layout)
         self.rew = Rewinder(w.model, w.data)
 
     def start(self, q0, dq0):

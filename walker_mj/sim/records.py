@@ -9,7 +9,6 @@ import numpy as np
 
 from walker_mj.model.scalar_form import ARMS_UNDER_FLOOR, arming_verdict
 from walker_mj.provenance import stamp
-from walker_mj.sim.outcome import STATUSES  # noqa: F401  (defined once, for every engine)
 
 ARM_DISTANCE = 0.1
 """Impact guard arming [m]: the swing foot's impact counts only once it is this far
