@@ -42,6 +42,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from walker_mj.gait.robot_gait import orbit_reference
 from walker_mj.control.hzd import DEFAULT_CORRECTION_PHASE, HZDController
 from walker_mj.cli.mujoco_args import add_settings_args, settings_from_args
 from walker_mj.exceptions import SimulationError, WalkerError
@@ -53,7 +54,6 @@ from walker_mj.sim.contact import Feet
 from walker_mj.sim.mujoco_model import MujocoWalker
 from walker_mj.sim.mujoco_settings import MujocoSettings, resolve
 from walker_mj.sim.mujoco_sim import MujocoOptions, run_mujoco
-from walker_mj.sim.outcome import OrbitReference
 from walker_mj.provenance import stamp
 from walker_mj.util.atomic import atomic_write_json
 
@@ -150,7 +150,7 @@ def mujoco_walk(gait: Gait, steps: int, variant: dict, base: MujocoSettings | No
     )
     q0, dq0 = gait.post_impact_state()
     with _EnergyBook(walker.model) as book:
-        run = run_mujoco(walker, ctrl, q0, dq0, steps, opt, reference=OrbitReference.from_gait(gait))
+        run = run_mujoco(walker, ctrl, q0, dq0, steps, opt, reference=orbit_reference(gait))
     return run, ctrl, book
 
 

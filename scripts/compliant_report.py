@@ -41,11 +41,11 @@ from pathlib import Path
 import numpy as np
 
 import walker_mj
+from walker_mj.gait.robot_gait import orbit_reference
 from walker_mj import provenance
 from walker_mj.api import robot_gait_for
 from walker_mj.compare.compliant_attribution import split
 from walker_mj.sim.mujoco_settings import resolve
-from walker_mj.sim.outcome import OrbitReference
 
 SCATTER = tuple(f"mujoco_perturbed_{k}" for k in range(2, 7))
 """Five more perturbed MuJoCo walks (time constant scaled by 1 + k 1e-6): the spread of MuJoCo's own mean."""
@@ -111,7 +111,7 @@ def rigid_orbit(gait_name: str) -> dict:
     if gait_name == "rabbit":
         ref = robot_gait_for("default", "rabbit").reference()
     else:
-        ref = OrbitReference.from_gait(walker_mj.load_gait(gait_name))
+        ref = orbit_reference(walker_mj.load_gait(gait_name))
     return {"period": float(ref.period), "dq1_minus": float(ref.dq1_minus), "step_length": ref.step_length}
 
 

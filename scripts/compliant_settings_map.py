@@ -28,9 +28,9 @@ from pathlib import Path
 import numpy as np
 
 import walker_mj
+from walker_mj.gait.robot_gait import orbit_reference
 from walker_mj import provenance
 from walker_mj.sim.mujoco_settings import resolve
-from walker_mj.sim.outcome import OrbitReference
 from walker_mj.util.atomic import atomic_write_json, check_writable
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -47,7 +47,7 @@ def settings_of(point: dict):
 
 
 def theory_row(gait, settings, steps: int, tail: int) -> dict:
-    ref = OrbitReference.from_gait(gait)
+    ref = orbit_reference(gait)
     t0 = time.process_time()
     try:
         run = walker_mj.simulate(gait, engine="compliant_discrete", steps=steps, settings=settings)

@@ -14,9 +14,8 @@ import pytest
 import walker_mj
 import walker_mj.api
 from walker_mj.cli.main import main
-from walker_mj.sim.outcome import OrbitReference
 from walker_mj.gait.gaitfile import default_gait
-from walker_mj.gait.robot_gait import RobotGait, as_robot_gait
+from walker_mj.gait.robot_gait import RobotGait, as_robot_gait, orbit_reference
 from walker_mj.robot.description import three_link_description
 
 
@@ -34,7 +33,7 @@ def test_seed_walker_compare_on_the_generic_stack(seed_report):
     rc, out = seed_report
     doc = json.loads((out / "runs.json").read_text())
     assert rc == 0 and [r["status"] for r in doc["rows"]] == ["ok", "ok"]
-    closed = OrbitReference.from_gait(default_gait()).period
+    closed = orbit_reference(default_gait()).period
     assert doc["designed_period"] == pytest.approx(closed, rel=1e-6)
     ideal, mj = doc["rows"]
     assert ideal["steady"]["period"] == pytest.approx(closed, rel=1e-6) and ideal["rel"]["period"] == 0.0
@@ -98,7 +97,7 @@ def test_three_link_gaits_enter_the_generic_stack_arc_feet_included():
     arc = dataclasses.replace(g, params=p.replace(foot_radius=0.02))
     foot = as_robot_gait(arc).plant.foot
     assert foot.kind == "arc" and foot.radius == 0.02
-    assert as_robot_gait(arc).reference().period == pytest.approx(OrbitReference.from_gait(arc).period, rel=1e-4)
+    assert as_robot_gait(arc).reference().period == pytest.approx(orbit_reference(arc).period, rel=1e-4)
 
 
 class StubViewer:

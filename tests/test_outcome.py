@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 import walker_mj
+from walker_mj.gait.robot_gait import orbit_reference
 from walker_mj.control.hzd import HZDController
 from walker_mj.gait.gaitfile import default_gait
 from walker_mj.model.three_link import ThreeLinkModel
@@ -48,7 +49,7 @@ def test_pre_impact_record_is_before_the_contact(settings):
     run = walker_mj.simulate(GAIT, engine="mujoco", steps=8, settings=settings)
     assert run.n_steps == 8, run.message
     dq1 = run.column("dq1_minus")
-    ref = OrbitReference.from_gait(GAIT)
+    ref = orbit_reference(GAIT)
     assert (dq1.max() - dq1.min()) / abs(dq1.mean()) < 0.01, dq1
     assert abs(dq1.mean() / ref.dq1_minus - 1) < 0.01, dq1
     assert run.column("peak_motor_torque").max() < 1.15 * GAIT.metrics["max_torque"]
@@ -169,7 +170,7 @@ def test_ideal_engine_checks_the_orbit():
 
 def test_reference_is_the_fixed_point_of_the_files_parameters():
     """The computed reference of the heavy-torso file is the orbit the ideal engine converges to (period within 0.5 %)."""
-    ref = OrbitReference.from_gait(HEAVY)
+    ref = orbit_reference(HEAVY)
     run = walker_mj.simulate(HEAVY, engine="ideal", steps=40)
     assert run.status == "ok", run.message
     assert run.steps[-1].period == pytest.approx(ref.period, rel=5e-3)
@@ -178,7 +179,7 @@ def test_reference_is_the_fixed_point_of_the_files_parameters():
 
 def test_the_shipped_gait_keeps_its_own_figures():
     """A gait file that agrees with its parameters is checked against its own period and dq1- (unchanged figures)."""
-    ref = OrbitReference.from_gait(GAIT)
+    ref = orbit_reference(GAIT)
     assert ref.source == "gait file" and ref.note == ""
     assert (ref.period, ref.dq1_minus) == (GAIT.metrics["step_period"], float(GAIT.dq_minus[0]))
 
@@ -189,7 +190,7 @@ def test_unusable_step_period_falls_back_to_the_computed_orbit(value):
     metrics = {k: v for k, v in GAIT.metrics.items() if k != "step_period"}
     if value != "missing":
         metrics["step_period"] = value
-    ref = OrbitReference.from_gait(dataclasses.replace(GAIT, metrics=metrics))
+    ref = orbit_reference(dataclasses.replace(GAIT, metrics=metrics))
     assert ref.source == "zero dynamics" and ref.period == pytest.approx(GAIT.metrics["step_period"], rel=1e-9)
 
 
@@ -208,7 +209,7 @@ def test_impact_aware_effect_without_step_period():
 
     g = as_robot_gait(walker_mj.load_gait("seed"))
     out = impact_aware_effect(g, g.default_gains, n_steps=1)
-    assert out["ideal_period"] == pytest.approx(OrbitReference.from_gait(walker_mj.load_gait("seed")).period)
+    assert out["ideal_period"] == pytest.approx(orbit_reference(walker_mj.load_gait("seed")).period)
     assert out["ideal_period"] > 0 and math.isfinite(out["ideal_dq1_minus"])
 
 

@@ -23,8 +23,7 @@ from typing import Any, Callable
 from walker_mj import plugins
 from walker_mj.control import build_controller  # noqa: F401  (re-exported: the engines' controllers)
 from walker_mj.exceptions import WalkerError
-from walker_mj.gait.robot_gait import as_robot_gait
-from walker_mj.walk.rules import OrbitReference
+from walker_mj.gait.robot_gait import as_robot_gait, orbit_reference
 
 # The engines' own modules (sim.robot_engines, sim.mujoco_sim, walk.loop, the MJWarp and compliant engines) import
 # mujoco: they load in the runner that walks, so that `import walker_mj` (which imports this registry) loads no
@@ -114,7 +113,7 @@ def contact_engine(make_plant: Callable, options: Callable | None = None) -> Cal
             steps,
             options(settings) if options else None,
             progress=progress,
-            reference=OrbitReference.from_gait(gait) if start is None else None,
+            reference=orbit_reference(gait) if start is None else None,
         )
 
     return run

@@ -28,7 +28,7 @@ from walker_mj.gait.planar_hzd import PlanarZeroDynamics, phase_misfit
 from walker_mj.gait.planar_seed import seed_gait_doc
 from walker_mj.robot.description import RobotDescription, three_link_description
 from walker_mj.robot.identity import physics, robot_sha256, short
-from walker_mj.sim.outcome import AGREE, OrbitReference
+from walker_mj.sim.outcome import AGREE, OrbitReference, ratio
 
 DEFAULT_GAITS = {"rabbit": "rabbit_frost"}
 """Each shipped robot's default gait (a file stem in :data:`~walker_mj.gait.planar_gaitfile.GAIT_DIR`)."""
@@ -404,3 +404,20 @@ def _gait_path(robot: RobotDescription, gait: str | Path) -> Path:
             f"default, {', '.join(shipped)})"
         )
     return path
+
+
+def orbit_reference(gait) -> OrbitReference | None:
+    """The designed orbit a walk of ``gait`` is judged against: a :class:`RobotGait`'s own figures (its zero
+    dynamics' orbit), a three-link file's checked against the fixed point of its generic zero dynamics (None when
+    there is none and the file gives no usable period)."""
+    if isinstance(gait, RobotGait):
+        return OrbitReference.from_gait(gait)
+    try:
+        g = as_robot_gait(gait)
+        o = g.orbit
+        force = np.asarray(o["force"])
+        need = float(np.max(np.abs(force[:, 0]) / np.maximum(force[:, 1], 1e-12)))
+        fixed = (float(o["period"]), float(o["dq"][-1][0]), ratio(g.metrics["step_length"]), ratio(need))
+    except Exception:  # noqa: BLE001  (a gait without an orbit on its robot: the file's figures, if any)
+        fixed = None
+    return OrbitReference.from_gait(gait, fixed)

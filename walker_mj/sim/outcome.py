@@ -154,35 +154,27 @@ class OrbitReference:
     note: str = ""
 
     @classmethod
-    def from_gait(cls, gait) -> OrbitReference | None:
-        """The gait's designed orbit for its own parameters (None when its zero dynamics have no
-        periodic orbit and the file gives no usable period either)."""
-        # deferred: gait.robot_gait imports this module
-        from walker_mj.gait.robot_gait import RobotGait, as_robot_gait
-
+    def from_gait(cls, gait, fixed: tuple | None = None) -> OrbitReference | None:
+        """The gait's designed orbit for its own parameters: ``fixed`` (period [s], dq1- [rad/s], step length [m],
+        largest |Fx / Fy|) is its zero dynamics' orbit (:func:`walker_mj.gait.robot_gait.orbit_reference` computes
+        it), checked against the file's own figures; None when there is none and the file gives no usable period."""
         metrics = gait.metrics if isinstance(gait.metrics, dict) else {}
         T_file, dq1_file = metrics.get("step_period"), float(gait.dq_minus[0])
         file_ok = _real(T_file) and T_file > 0 and math.isfinite(dq1_file) and dq1_file != 0.0
-        fixed = None
-        if not isinstance(gait, RobotGait):  # a RobotGait's metrics are its zero dynamics' orbit already
-            try:
-                fixed = _fixed_point(as_robot_gait(gait))
-            except Exception:  # noqa: BLE001  (a gait without an orbit on its robot: the file's figures, if any)
-                fixed = None
         if fixed is None:
             return (
                 cls(
                     float(T_file),
                     dq1_file,
-                    _ratio(metrics.get("step_length")),
-                    _ratio(metrics.get("max_friction_ratio")),
+                    ratio(metrics.get("step_length")),
+                    ratio(metrics.get("max_friction_ratio")),
                 )
                 if file_ok
                 else None
             )
         T, dq1, length, mu = fixed
         if file_ok and abs(T_file / T - 1.0) <= AGREE and abs(dq1_file / dq1 - 1.0) <= AGREE:
-            return cls(float(T_file), dq1_file, _ratio(metrics.get("step_length")) or length, mu)
+            return cls(float(T_file), dq1_file, ratio(metrics.get("step_length")) or length, mu)
         if not file_ok:
             note = f"the gait file gives no usable step_period ({T_file!r})"
         else:
@@ -197,16 +189,8 @@ class OrbitReference:
         return dataclasses.asdict(self)
 
 
-def _fixed_point(g) -> tuple:
-    """(period [s], dq1- [rad/s], step length [m], the largest |Fx / Fy| of the stance foot) of the generic zero
-    dynamics' orbit of the :class:`~walker_mj.gait.robot_gait.RobotGait` ``g``."""
-    o = g.orbit
-    force = np.asarray(o["force"])
-    need = float(np.max(np.abs(force[:, 0]) / np.maximum(force[:, 1], 1e-12)))
-    return float(o["period"]), float(o["dq"][-1][0]), _ratio(g.metrics["step_length"]), _ratio(need)
-
-
-def _ratio(v) -> float | None:
+def ratio(v) -> float | None:
+    """v as a float where it is a real positive number, else None."""
     return float(v) if _real(v) and v > 0 else None
 
 

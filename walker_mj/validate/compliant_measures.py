@@ -9,9 +9,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from walker_mj.gait.robot_gait import orbit_reference
 from walker_mj.api import load_gait, simulate
 from walker_mj.sim.mujoco_settings import resolve
-from walker_mj.sim.outcome import OrbitReference
 
 STEPS, TAIL = 40, 30
 """Steps of each walk and the steady state's last steps: a 10-step mean of the matched walk moved by 0.14 points
@@ -30,7 +30,7 @@ def _pair(settings, theory: str) -> tuple[float, float, float]:
     """(MuJoCo's, the theory's steady period, the rigid orbit's period) of the default gait at ``settings``."""
     mj = simulate("default", engine="mujoco", steps=STEPS, settings=settings)
     th = simulate("default", engine=theory, steps=STEPS, settings=settings)
-    return _steady_period(mj), _steady_period(th), float(OrbitReference.from_gait(load_gait("default")).period)
+    return _steady_period(mj), _steady_period(th), float(orbit_reference(load_gait("default")).period)
 
 
 def _figures(prefix: str, mj: float, th: float, rigid: float) -> dict:
