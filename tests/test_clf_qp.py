@@ -1,4 +1,6 @@
-"""The CLF-QP controller and its exact QP solver: against a QP library, the model's stance force, FL, the engines."""
+"""The CLF-QP controller on the seed's walker (the generic :class:`PlanarCLFQPController` on three_link.json): its
+motor box, the closed-form model's stance force at its torques, feedback linearisation where nothing binds, the
+engines."""
 
 from __future__ import annotations
 
@@ -8,12 +10,15 @@ import numpy as np
 import pytest
 
 import walker_mj
+from walker_mj.control.planar import PlanarHZDController
+from walker_mj.control.planar_clf_controller import PlanarCLFQPController
+from walker_mj.control.planar_clf_qp import DEFAULT_EPS, care_double_integrator
 from walker_mj.gait.robot_gait import as_robot_gait
-from walker_mj.control import make_controller
-from walker_mj.control import qp
-from walker_mj.control.clf_qp import CLFQPController
 from walker_mj.exceptions import WalkerError
 from walker_mj.model.actuation import to_motor
+from walker_mj.model.three_link import ThreeLinkModel
+
+pytest.importorskip("quadprog")
 
 LIMIT = 58.2  # 1.5x the default gait's design peak motor torque [N m]
 
@@ -23,91 +28,9 @@ def gait():
     return walker_mj.load_gait("default")
 
 
-def _random_problem(rng, n_planes):
-    """A random instance: r, (g, h), p, the box parallelogram (vertices, half-planes) and extra planes."""
-    T = rng.normal(size=(2, 2)) * rng.uniform(0.1, 3.0)
-    tau0 = rng.normal(size=2) * 20.0
-    L = rng.uniform(5.0, 60.0)
-    Tinv = np.linalg.inv(T)
-    corners = [((L, L), 2), ((-L, L), 1), ((-L, -L), 3), ((L, -L), 0)]
-    box = [(*(Tinv @ (np.array(c) - tau0)), lab) for c, lab in corners]
-    rows = [(T[0], L - tau0[0]), (-T[0], L + tau0[0]), (T[1], L - tau0[1]), (-T[1], L + tau0[1])]
-    planes = [(*rng.normal(size=2), float(rng.normal() * 30.0), 4 + k) for k in range(n_planes)]
-    return (
-        rng.normal(size=2) * 40.0,
-        rng.normal(size=2),
-        float(rng.normal() * 20.0),
-        10 ** rng.uniform(-2, 4),
-        box,
-        rows,
-        planes,
-    )
-
-
-def _library(r, g, h, p, rows, planes):
-    """The same QP in (x0, x1, delta) solved by quadprog; None where it reports it infeasible."""
-    quadprog = pytest.importorskip("quadprog")
-    G = np.diag([2.0, 2.0, 2.0 * p])
-    a = np.array([2.0 * r[0], 2.0 * r[1], 0.0])
-    C = [np.array([-g[0], -g[1], 1.0])]
-    b = [-h]
-    for row, rhs in rows:
-        C.append(np.array([-row[0], -row[1], 0.0]))
-        b.append(-rhs)
-    for a0, a1, rhs, _ in planes:
-        C.append(np.array([-a0, -a1, 0.0]))
-        b.append(-rhs)
-    try:
-        x = quadprog.solve_qp(G, a, np.array(C).T, np.array(b), 0)[0]
-    except ValueError:
-        return None
-    return x
-
-
-def test_solver_matches_quadprog_on_random_problems():
-    """On 400 random problems (some infeasible) the exact solver's x and delta are quadprog's (1e-6), and it reports
-    exactly the problems quadprog finds infeasible."""
-    rng = np.random.default_rng(7)
-    n_inf = n_relaxed = 0
-    for _ in range(400):
-        r, g, h, p, box, rows, planes = _random_problem(rng, int(rng.integers(0, 4)))
-        x0, x1, delta, active, status = qp.solve(r[0], r[1], g[0], g[1], h, p, box, planes)
-        ref = _library(r, g, h, p, rows, planes)
-        if ref is None:
-            n_inf += 1
-            assert status == qp.INFEASIBLE
-            continue
-        assert status != qp.INFEASIBLE
-        scale = 1.0 + np.abs(ref).max()
-        assert abs(x0 - ref[0]) < 1e-6 * scale and abs(x1 - ref[1]) < 1e-6 * scale
-        assert abs(delta - max(0.0, ref[2])) < 1e-6 * scale
-        n_relaxed += delta > 1e-9
-    assert n_inf >= 10 and n_relaxed >= 50  # both kinds were exercised
-
-
-def test_solver_reports_the_active_constraints():
-    """A preferred point outside one box edge lands on that edge with only its bit set, and delta = 0 when the CLF
-    row is slack."""
-    box = [(1.0, 1.0, 2), (-1.0, 1.0, 1), (-1.0, -1.0, 3), (1.0, -1.0, 0)]
-    x0, x1, delta, active, _ = qp.solve(0.0, 5.0, 0.0, 0.0, 1.0, 1.0, box, [])
-    assert (x0, x1) == pytest.approx((0.0, 1.0)) and active == 1 << 2 and delta == 0.0
-    x0, x1, delta, active, _ = qp.solve(5.0, 5.0, 0.0, 0.0, 1.0, 1.0, box, [])
-    assert (x0, x1) == pytest.approx((1.0, 1.0)) and active == (1 << 2) | (1 << 0)
-
-
-def test_an_interior_point_at_the_cone_apex_is_not_moved_to_the_boundary():
-    """The normal-force bound and both friction-cone faces meet at one point (F = 0): clipping a large box by them
-    leaves edges of rounding length there.  The preferred point, inside every constraint, is the answer (delta 0,
-    nothing active) at any box size; before issue 29 a 1e6 box (the stand-in without a limit) moved it 55 units."""
-    planes = [
-        (0.8699992833005581, -2.696786350046068, 311.7165947848917, 4),
-        (2.259328685738629, -0.5993859605199021, 289.09639116018593, 5),
-        (-0.8673298324577359, -3.715472199553807, 209.65016049564085, 6),
-    ]
-    for size in (2e2, 1e4, 1e6, 1e9):
-        box = [(size, -size, 2), (size, size, 1), (-size, size, 3), (-size, -size, 0)]
-        x0, x1, delta, active, status = qp.solve(0.0, 3.5e-14, 0.0, -3.8e-16, -6.5e-31, 1.0, box, planes)
-        assert (x0, x1, delta, active) == (0.0, 3.5e-14, 0.0, 0) and status > 0, (size, x0, x1, active)
+@pytest.fixture(scope="module")
+def rg(gait):
+    return as_robot_gait(gait)
 
 
 @pytest.mark.parametrize("limit", [None, 200.0, 1000.0, 1e300])
@@ -131,54 +54,54 @@ def _states(gait, n, seed=3):
 
 
 @pytest.mark.slow  # the default suite stays under 5 minutes; run with -m slow
-def test_torques_stay_in_the_motor_box(gait):
+def test_torques_stay_in_the_motor_box(rg):
     """At 200 perturbed states under a 20 N m limit both motor torques stay within it (1e-9), and the box binds."""
-    c = gait.controller(kind="clf-qp", torque_limit=20.0)
-    for q, dq in _states(gait, 200):
-        tau = to_motor(c.torque(q, dq))
+    c = rg.controller(rg.default_gains, kind="clf-qp", torque_limit=20.0)
+    for q, dq in _states(rg, 200):
+        tau = rg.hzd.motor_torque(c.torque(q, dq))
         assert np.all(np.abs(tau) <= 20.0 * (1 + 1e-9))
-    assert c.n_saturated > 20 and c.ticks == 200
+    assert c.n_saturated > 20 and c.qp.ticks == 200
 
 
-def test_contact_constraints_hold_in_the_model(gait):
-    """With a normal-force floor of 300 N and a cone of 0.2 the model's own stance force (ThreeLinkModel.stance_force
-    at the controller's torque) meets both to 1e-6 N, and the floor binds at some states."""
-    m = gait.model()
-    c = CLFQPController(m, gait.vc, torque_limit=200.0, friction=0.2, min_normal_force=300.0)
+def test_contact_constraints_hold_in_the_closed_form_model(gait, rg):
+    """With a normal-force floor of 300 N and a cone of 0.2 the closed-form model's stance force (the independent
+    ThreeLinkModel.stance_force at the generic controller's torque) meets both to 1e-6 N, and the floor binds at
+    some states."""
+    m = ThreeLinkModel(gait.params)
+    c = PlanarCLFQPController(
+        rg.hzd, rg.default_gains.kp, rg.default_gains.kd, torque_limit=200.0, friction=0.2, min_normal_force=300.0
+    )
     bound = 0
-    for q, dq in _states(gait, 150, seed=5):
-        before = c.active_counts[4]
+    for q, dq in _states(rg, 150, seed=5):
+        infeasible, contact = c.qp.infeasible_ticks, c.qp.contact_ticks
         u = c.torque(q, dq)
-        fx, fy = m.stance_force(q, dq, m.accel(q, dq, u))
-        if c.n_infeasible:
-            c.n_infeasible = 0
+        if c.qp.infeasible_ticks > infeasible:
             continue
+        fx, fy = m.stance_force(q, dq, m.accel(q, dq, u))
         assert fy >= 300.0 - 1e-6 and abs(fx) <= 0.2 * fy + 1e-6
-        if c.active_counts[4] > before:
+        if c.qp.contact_ticks > contact and fy < 300.0 + 1e-6:
             bound += 1
-            assert fy == pytest.approx(300.0, abs=1e-6)
     assert bound >= 5
 
 
-def test_equals_feedback_linearisation_where_nothing_binds(gait):
+def test_equals_feedback_linearisation_where_nothing_binds(rg):
     """Without constraints and with the CLF condition met, the CLF-QP's torque is feedback linearisation's (1e-9)."""
-    m = gait.model()
-    c = CLFQPController(m, gait.vc, friction=None, min_normal_force=None)
-    fl = make_controller("fl", m, gait.vc)
+    kp, kd = rg.default_gains.kp, rg.default_gains.kd
+    c = PlanarCLFQPController(rg.hzd, kp, kd, friction=None, min_normal_force=None)
+    fl = PlanarHZDController(rg.hzd, kp, kd)
     n = 0
-    for q, dq in _states(gait, 100, seed=11):
-        relaxed = c.n_relaxed
+    for q, dq in _states(rg, 100, seed=11):
+        relaxed = c.qp.relaxed_ticks
         u = c.torque(q, dq)
-        if c.n_relaxed == relaxed:
+        if c.qp.relaxed_ticks == relaxed:
             n += 1
             assert np.allclose(u, fl.torque(q, dq), rtol=1e-9, atol=1e-9)
     assert n >= 90  # the default eps: FL's acceleration meets the CLF condition, nothing to relax
 
 
 def test_default_eps_makes_fl_meet_the_res_clf_condition():
-    """At the default eps and gains, FL's output dynamics meet Vdot + (gamma/eps) V <= 0 everywhere: the Lyapunov
-    matrix A_cl^T P_eps + P_eps A_cl + (gamma/eps) P_eps is negative definite (largest eigenvalue < -1)."""
-    from walker_mj.control.clf_qp import DEFAULT_EPS, care_double_integrator
+    """At the default eps and the seed's gains, FL's output dynamics meet Vdot + (gamma/eps) V <= 0 everywhere: the
+    Lyapunov matrix A_cl^T P_eps + P_eps A_cl + (gamma/eps) P_eps is negative definite (largest eigenvalue < -1)."""
     from walker_mj.control.gains import DEFAULT_GAINS
 
     p11, p12, p22, gamma = care_double_integrator()
@@ -190,9 +113,8 @@ def test_default_eps_makes_fl_meet_the_res_clf_condition():
     assert np.allclose([p11, p12, p22, gamma], [3**0.5, 1.0, 3**0.5, 1 / (1 + 3**0.5)], rtol=1e-9)
 
 
-def test_bad_arguments_are_named(gait):
+def test_bad_arguments_are_named(rg):
     """Bad options raise an error naming the argument; an unknown controller kind names the choices."""
-    m = gait.model()
     for kw, name in (
         (dict(eps=-1.0), "eps"),
         (dict(penalty=0.0), "penalty"),
@@ -201,10 +123,10 @@ def test_bad_arguments_are_named(gait):
         (dict(reference="lqr"), "reference"),
         (dict(torque_limit=0.0), "torque_limit"),
     ):
-        with pytest.raises(WalkerError, match=name):
-            CLFQPController(m, gait.vc, **kw)
-    with pytest.raises(WalkerError, match="fl, clf-qp"):
-        make_controller("mpc", m, gait.vc)
+        with pytest.raises(ValueError, match=name):
+            rg.controller(rg.default_gains, kind="clf-qp", **kw)
+    with pytest.raises(WalkerError, match="'fl'.*'clf-qp'"):
+        rg.controller(kind="mpc")
 
 
 def test_ideal_walk_is_feedback_linearisations_orbit(gait):
@@ -236,7 +158,8 @@ def test_mujoco_walk_is_feedback_linearisations_orbit(gait):
 def test_walker_env_walks_under_the_clf_qp(gait):
     """WalkerEnv driven by the CLF-QP's law (motor basis actions) walks 3 steps without a fall."""
     env = walker_mj.WalkerEnv(gait, reset_noise=0.0)
-    c = gait.controller(kind="clf-qp", torque_limit=LIMIT)
+    rg = as_robot_gait(gait)
+    c = rg.controller(rg.default_gains, kind="clf-qp", torque_limit=LIMIT)
     law = c.scalar()
     obs, info = env.reset(seed=0)
     c.on_impact(obs[:3], obs[3:6])

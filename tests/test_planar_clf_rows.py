@@ -1,6 +1,6 @@
-"""The robot-generic CLF-QP's stance-foot rows (normal force, friction cone; Galloway et al. 2015): the closed-form
-three-link QP's torques on three_link.json, and the contact limits kept on RABBIT where feedback linearisation
-breaks them."""
+"""The robot-generic CLF-QP's stance-foot rows (normal force, friction cone; Galloway et al. 2015): the torques of an
+independent closed-form three-link QP (tests/oracle) on three_link.json, and the contact limits kept on RABBIT where
+feedback linearisation breaks them."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import walker_mj
-from walker_mj.control.clf_qp import DEFAULT_FRICTION, CLFQPController
+from oracle.closed_form import HZDLaw, clf_qp
 from walker_mj.control.planar import PlanarHZDController
 from walker_mj.gait.planar_seed import seed_hzd
 from walker_mj.gait.robot_gait import robot_gait
@@ -16,7 +16,7 @@ from walker_mj.robot import load_robot
 from walker_mj.robot.description import RobotDescription, robots_dir
 
 pytest.importorskip("quadprog")
-from walker_mj.control.planar_clf_qp import PlanarCLFQP  # noqa: E402
+from walker_mj.control.planar_clf_qp import DEFAULT_FRICTION, PlanarCLFQP  # noqa: E402
 
 
 def _force(hzd, q, dq, u):
@@ -28,28 +28,28 @@ def _force(hzd, q, dq, u):
 @pytest.mark.parametrize("limit", [None, 200.0])
 def test_generic_qp_equals_the_closed_form_on_three_link(limit):
     """The 0.8 m/s library gait on three_link.json, the outputs' correction armed (s_c = 0.3) at the same perturbed
-    post-impact state: at 40 states off the orbit the generic QP's torques equal the closed-form CLFQPController's
-    (same eps, penalty, friction 0.8, normal force >= 0, gains, box) to 1e-6 of their size, and the contact rows
-    bind at some of them (with the box of 200 N m and without one)."""
+    post-impact state: at 40 states off the orbit the generic QP's torques equal the closed-form oracle's (the
+    seed's model, its HZD outputs in numpy and the QP solved by enumerating its active sets; same eps, penalty,
+    friction 0.8, normal force >= 0, gains, box) to 1e-6 of their size, and the contact rows bind at some of them
+    (with the box of 200 N m and without one)."""
     gait = walker_mj.load_gait("speed-0.80")
     hzd = seed_hzd(gait, RobotDescription.from_json(robots_dir() / "three_link.json"))
-    closed = CLFQPController(gait.model(), gait.vc, torque_limit=limit, correction_phase=0.3)
-    generic = PlanarCLFQP(hzd, torque_limit=limit, kp=closed.hzd.kp, kd=closed.hzd.kd, correction_phase=0.3)
-    assert generic.friction == closed.friction == DEFAULT_FRICTION
+    law = HZDLaw.of_gait(gait, correction_phase=0.3)
+    generic = PlanarCLFQP(hzd, torque_limit=limit, kp=law.kp, kd=law.kd, correction_phase=0.3)
+    assert generic.friction == DEFAULT_FRICTION == 0.8
     rng = np.random.default_rng(1)
     q0, dq0 = gait.post_impact_state()
     qp, dqp = q0 + rng.normal(0.0, 0.02, 3), dq0 + rng.normal(0.0, 0.2, 3)
-    closed.on_impact(qp, dqp)
+    law.on_impact(qp, dqp)
     generic.on_impact(qp, dqp)
     worst = 0.0
     for s in rng.uniform(0.0, 1.0, 40):
         q = qp + (gait.q_minus - qp) * s + rng.normal(0.0, 0.03, 3)
         dq = dqp + rng.normal(0.0, 0.3, 3)
-        a, b = closed.torque(q, dq), generic(q, dq)
+        a, b = clf_qp(law, q, dq, torque_limit=limit), generic(q, dq)
         worst = max(worst, float(np.abs(a - b).max()) / max(1.0, float(np.abs(a).max())))
     assert worst < 1e-6
-    assert closed.n_contact > 0 and generic.contact_ticks > 0
-    assert generic.infeasible_ticks == closed.n_infeasible == 0
+    assert generic.contact_ticks > 0 and generic.infeasible_ticks == 0
 
 
 @pytest.fixture(scope="module")

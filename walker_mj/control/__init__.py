@@ -8,16 +8,13 @@ built-ins and offered by the command line's ``--controller``.
 
 from walker_mj import plugins
 from walker_mj.control.base import Controller
-from walker_mj.control.hzd import HZDController
-from walker_mj.control.hzd_fast import FastHZD
 from walker_mj.control.pd import OutputPDController, PDController
-from walker_mj.exceptions import WalkerError
-from walker_mj.control.gains import DEFAULT_GAINS
 
 CONTROLLERS = ("fl", "clf-qp")
-"""The output controllers of a gait by name: ``fl`` feedback linearisation (:class:`HZDController`,
-motor torques clipped at a limit), ``clf-qp`` the torque-constrained CLF-QP
-(:class:`~walker_mj.control.clf_qp.CLFQPController`)."""
+"""The output controllers of a gait by name: ``fl`` feedback linearisation
+(:class:`~walker_mj.control.planar.PlanarHZDController`, motor torques clipped at a limit), ``clf-qp`` the
+torque-constrained CLF-QP (:class:`~walker_mj.control.planar_clf_controller.PlanarCLFQPController`); the gait builds
+them (:meth:`~walker_mj.gait.robot_gait.RobotGait.controller`)."""
 
 
 PLUGIN_GROUP = "walker_mj.controllers"
@@ -41,25 +38,6 @@ def controller_names() -> tuple[str, ...]:
     return (*CONTROLLERS, *plugin_controllers())
 
 
-def make_controller(
-    kind: str, model, constraints, gains=None, torque_limit: float | None = None, **options
-) -> Controller:
-    """The controller ``kind`` (:data:`CONTROLLERS`) of virtual constraints on ``model``.
-
-    ``gains`` (a :class:`~walker_mj.control.gains.Gains`, default ``DEFAULT_GAINS``) are the
-    output gains (the CLF-QP's ``pd`` reference); ``options`` go to the controller's constructor
-    (e.g. ``correction_phase``, or the CLF-QP's ``eps``, ``penalty``, ``friction``).
-    """
-    g = DEFAULT_GAINS if gains is None else gains
-    if kind == "fl":
-        return HZDController(model, constraints, kp=g.kp, kd=g.kd, torque_limit=torque_limit, **options)
-    if kind == "clf-qp":
-        from walker_mj.control.clf_qp import CLFQPController
-
-        return CLFQPController(model, constraints, torque_limit=torque_limit, kp=g.kp, kd=g.kd, **options)
-    raise WalkerError(f"unknown controller {kind!r} (choose from {', '.join(CONTROLLERS)})")
-
-
 def build_controller(gait, gains, controller, torque_limit, **options):
     """``controller`` itself, or the gait's controller of that name (None or ``"hzd"``: ``"fl"``, feedback
     linearisation; ``"clf-qp"``; ``"pd"``, the model-free PD law) with the gains and the motor limit [N m]
@@ -67,13 +45,8 @@ def build_controller(gait, gains, controller, torque_limit, **options):
     The one place a gait's controller is built."""
     if controller is not None and not isinstance(controller, str):
         return controller
-    if controller == "pd":
-        hzd = getattr(gait, "hzd", None)  # a robot-generic gait: the PD law on its outputs
-        return (
-            PDController(gait.vc, torque_limit=torque_limit)
-            if hzd is None
-            else OutputPDController(hzd, torque_limit=torque_limit)
-        )
+    if controller == "pd":  # the model-free PD law on the gait's outputs
+        return OutputPDController(gait.hzd, torque_limit=torque_limit)
     if controller not in BUILTIN and controller in plugin_controllers():
         return plugin_controllers()[controller](gait, gains, torque_limit, **options)
     kind = "fl" if controller in (None, "hzd") else controller
@@ -83,11 +56,8 @@ def build_controller(gait, gains, controller, torque_limit, **options):
 __all__ = [
     "CONTROLLERS",
     "Controller",
-    "FastHZD",
-    "HZDController",
     "PDController",
     "build_controller",
     "controller_names",
-    "make_controller",
     "plugin_controllers",
 ]

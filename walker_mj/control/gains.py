@@ -1,4 +1,5 @@
-"""The output-feedback gains of the HZD controller: one default for the whole package."""
+"""The output-feedback gains of the HZD controller and its impact-aware correction's phase: one default each for the
+whole package."""
 
 from __future__ import annotations
 
@@ -31,3 +32,10 @@ class Gains:
 
 DEFAULT_GAINS = Gains()
 """The seed's gains, used wherever a caller does not choose its own."""
+
+
+DEFAULT_CORRECTION_PHASE = 0.2
+"""Default phase s_c by which the impact-aware correction vanishes (:mod:`walker_mj.control.correction`), chosen
+from MuJoCo walks of the seed's default gait: the correction removes most of the motor-torque spike after touchdown
+and leaves the period and dq1- where the plain outputs put them; docs/actuators.md states the measured peaks and
+errors for each s_c and contact."""

@@ -24,19 +24,13 @@ import numpy as np
 
 from walker_mj.control.base import Controller, ScalarLaw
 from walker_mj.control.correction import Correction, make_correction
-from walker_mj.control.gains import DEFAULT_GAINS
+from walker_mj.control.gains import DEFAULT_CORRECTION_PHASE, DEFAULT_GAINS
 from walker_mj.control.hzd_fast import FastHZD
 from walker_mj.exceptions import SimulationError
 
 if TYPE_CHECKING:  # annotations only: control does not import gait (gait builds controllers)
     from walker_mj.gait.virtual_constraints import VirtualConstraints
     from walker_mj.model.three_link import ThreeLinkModel
-
-DEFAULT_CORRECTION_PHASE = 0.2
-"""Default phase s_c by which the impact-aware correction vanishes, chosen from MuJoCo walks of
-the default gait (``scripts/impact_correction_study.py``): the correction removes most of the
-motor-torque spike after touchdown and leaves the period and dq1- where the plain outputs put
-them; docs/actuators.md states the measured peaks and errors for each s_c and contact."""
 
 
 def _check_positive(name: str, value, allow_none: bool = False):

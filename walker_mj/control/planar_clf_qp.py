@@ -1,8 +1,7 @@
 """The RES-CLF QP with the motor box and the stance foot's contact rows for any described planar biped: n - 1
-outputs of a :class:`PlanarHZD`.
+outputs of a :class:`PlanarHZD` (two for the seed's walker, four for RABBIT; docs/clf_qp.md).
 
-The three-link controller (:mod:`walker_mj.control.clf_qp`, docs/clf_qp.md) for n - 1 outputs
-(four for RABBIT).  In the output accelerations mu = ddy, with
+In the output accelerations mu = ddy, with
 u = u0 + (LgLf)^-1 mu (:meth:`~walker_mj.gait.planar_hzd.PlanarHZD.io_map`) and the motor torques
 tau = T u (:meth:`PlanarHZD.motor_torque`):
 
@@ -12,16 +11,16 @@ tau = T u (:meth:`PlanarHZD.motor_torque`):
                F_y >= F_min,  |F_x| <= mu_f F_y                  stance foot: normal force, friction cone
 
 with V = sum_i eta_i^T P_eps eta_i, eta_i = (y_i, dy_i), P the CARE solution of the double
-integrator (:func:`~walker_mj.control.clf_qp.care_double_integrator`), P_eps = diag(1/eps, 1) P
+integrator (:func:`care_double_integrator`), P_eps = diag(1/eps, 1) P
 diag(1/eps, 1), gamma = 1 / lambda_max(P); mu_ref = -kp y - kd dy (``reference="pd"``) or 0
 (``"min-norm"``).  At eps = 0.05 feedback linearisation at (kp, kd) = (400, 40) meets the RES-CLF
 condition at every state (A_cl^T P_eps + P_eps A_cl + (gamma/eps) P_eps is negative definite for eps
 in about [0.03, 0.105]), so where no motor bound binds the QP returns feedback linearisation's u.
 The stance force F (:meth:`~walker_mj.model.planar.PlanarModel.stance_force`) is affine in ddq = D^-1 (B u - H),
-which is affine in mu, so its rows are linear in mu (Galloway et al. 2015); ``friction`` (mu_f, default the closed
-form's :data:`~walker_mj.control.clf_qp.DEFAULT_FRICTION`) and ``min_normal_force`` (F_min, default 0) are the
+which is affine in mu, so its rows are linear in mu (Galloway et al. 2015); ``friction`` (mu_f, default
+:data:`DEFAULT_FRICTION`) and ``min_normal_force`` (F_min, default 0) are the
 controller's settings, None switching a row off.  Where the contact rows exclude the whole box the QP is solved on the
-box alone (counted as infeasible), as the three-link QP does.  The outputs may carry the impact-aware correction
+box alone (counted as infeasible).  The outputs may carry the impact-aware correction
 (``correction_phase``, :mod:`walker_mj.control.correction`, armed by :meth:`PlanarCLFQP.on_impact`).
 The QP (n variables, 2 (n - 1) + 4 rows) is solved by quadprog (Goldfarb-Idnani, exact active set);
 the output dynamics come from the compiled law (:mod:`walker_mj.sim.planar_compiled`,
@@ -31,19 +30,38 @@ the output dynamics come from the compiled law (:mod:`walker_mj.sim.planar_compi
 from __future__ import annotations
 
 import numpy as np
+from scipy.linalg import solve_continuous_are
 
-from walker_mj.control.clf_qp import (
-    DEFAULT_EPS,
-    DEFAULT_FRICTION,
-    DEFAULT_PENALTY,
-    REFERENCES,
-    care_double_integrator,
-)
 from walker_mj.control.planar import PlanarHZDController
 from walker_mj.gait.planar_hzd import PlanarHZD
 
+DEFAULT_EPS = 0.05
+"""The RES-CLF's rate parameter eps [s]: V decays at least at gamma / eps = 7.3 1/s (gamma = 0.366).  At the
+``pd`` reference's gains the output acceleration of feedback linearisation meets the RES-CLF condition at every
+state for eps in a band around it (the module docstring), so where no motor or contact row binds the QP applies
+feedback linearisation's torque."""
+
+DEFAULT_PENALTY = 1.0
+"""Weight p of the relaxation delta^2 in the cost, against |mu - mu_ref|^2 (mu in rad/s^2, delta in the units
+of dV/dt).  Not tuned: in a trial of four pushes at 1.5x the design peak (eps 0.1) p = 1 and p = 1e4 ended
+alike in three and p = 1 better in the fourth."""
+
+DEFAULT_FRICTION = 0.8
+"""Friction coefficient the controller assumes for the stance foot's cone [-] (the seed's default gait needs
+0.38; the MJCF's foot has 2)."""
+
+REFERENCES = ("pd", "min-norm")
+"""The preferred output acceleration mu_ref of the cost (see the module docstring)."""
+
 CONTACT_ROWS = ("normal_force", "friction_fwd", "friction_bwd")
-"""The contact rows of the QP, after the CLF row and the motor box (the three-link QP's labels)."""
+"""The contact rows of the QP, after the CLF row and the motor box."""
+
+
+def care_double_integrator() -> tuple[float, float, float, float]:
+    """(p11, p12, p22, gamma): the CARE solution of one output channel's double integrator (Q = I,
+    R = 1) and gamma = lambda_min(Q) / lambda_max(P)."""
+    P = solve_continuous_are(np.array([[0.0, 1.0], [0.0, 0.0]]), np.array([[0.0], [1.0]]), np.eye(2), np.eye(1))
+    return float(P[0, 0]), float(P[0, 1]), float(P[1, 1]), float(1.0 / np.linalg.eigvalsh(P).max())
 
 
 def _positive(name: str, value, allow_none: bool = False):
@@ -196,7 +214,7 @@ class PlanarCLFQP:
             rhs = np.concatenate([rhs, bc])
         try:
             z, _, _, _, _, active = self._solve_qp(self._G, a, C, rhs)
-        except ValueError:  # the contact rows exclude the whole box: solved on the box alone, as the three-link QP
+        except ValueError:  # the contact rows exclude the whole box: solved on the box alone
             self.infeasible_ticks += 1
             z, _, _, _, _, active = self._solve_qp(self._G, a, C[:, :n_base], rhs[:n_base])
         mu, delta = z[:k], float(z[k])

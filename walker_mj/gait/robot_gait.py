@@ -17,8 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from walker_mj.control.gains import DEFAULT_GAINS
-from walker_mj.control.hzd import DEFAULT_CORRECTION_PHASE
+from walker_mj.control.gains import DEFAULT_CORRECTION_PHASE, DEFAULT_GAINS
 from walker_mj.control.planar import PLANAR_GAINS, PlanarHZDController
 from walker_mj.control.planar_clf_controller import PlanarCLFQPController
 from walker_mj.exceptions import GaitError, RobotError

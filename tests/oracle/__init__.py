@@ -1,0 +1,1 @@
+"""Independent references the tests check the package against (not part of walker_mj)."""
