@@ -1,8 +1,9 @@
 """The seed's walker as a description through the generic stack, with the closed form as the oracle (issue 30).
 
 ``three_link.json`` (legs of one link, point masses) goes through :class:`~walker_mj.model.planar.PlanarModel`, the
-generic HZD, its ideal engine and MuJoCo on the generated MJCF; the closed-form :class:`ThreeLinkModel`, its ideal
-engine and the shipped ``models/three_link_walker.xml`` are the independent reference.
+generic HZD, its ideal engine and MuJoCo on the generated MJCF; the closed-form :class:`ThreeLinkModel`, the numpy
+HZD law and ideal walk on it (tests/oracle/closed_form.py) and the shipped ``models/three_link_walker.xml`` are the
+independent reference.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import numpy as np
 import pytest
 
 import walker_mj
+from oracle.closed_form import HZDLaw, walk
 from walker_mj.gait.seed_design import SEED_PROBLEM
 from walker_mj.cli.main import main as cli_main
 from walker_mj.control.gains import DEFAULT_GAINS
@@ -85,18 +87,19 @@ def test_generic_impact_invariance_gives_the_seeds_coefficients(robot):
 
 
 def test_generic_ideal_engine_walks_the_default_orbit(seed_as_generic):
-    """The generic ideal engine walks the default gait with the closed-form engine's period and dq1- to 1e-6
-    relative, and its designed orbit (the generic zero dynamics' fixed point) is the gait file's."""
+    """The generic ideal engine walks the default gait with the closed-form oracle's period and dq1- to 1e-6
+    relative (plain outputs, the seed's gains), and its designed orbit (the generic zero dynamics' fixed point) is
+    the gait file's."""
     g = default_gait()
     ref = seed_as_generic.reference()
     assert ref.period == pytest.approx(g.metrics["step_period"], rel=1e-6)
     assert ref.dq1_minus == pytest.approx(g.dq_minus[0], rel=1e-6)
     a = walker_mj.simulate(seed_as_generic, engine="ideal", steps=4)
-    b = walker_mj.simulate(g, engine="ideal", steps=4)
-    assert a.status == b.status == "ok"
-    for sa, sb in zip(a.steps, b.steps, strict=True):
-        assert sa.period == pytest.approx(sb.period, rel=1e-6)
-        assert sa.dq1_minus == pytest.approx(sb.dq1_minus, rel=1e-6)
+    b = walk(HZDLaw.of_gait(g), *g.post_impact_state(), 4, rtol=1e-9, atol=1e-9)
+    assert a.status == "ok" and len(b) == 4
+    for sa, sb in zip(a.steps, b, strict=True):
+        assert sa.period == pytest.approx(sb["period"], rel=1e-6)
+        assert sa.dq1_minus == pytest.approx(sb["dq1_minus"], rel=1e-6)
 
 
 def test_mujoco_generated_mjcf_walks_as_the_shipped_model(seed_as_generic):
@@ -184,27 +187,28 @@ def test_described_walker_default_gait_is_the_seeds(robot_spec):
 
 def test_as_robot_gait_walks_a_library_gait_on_the_generic_stack():
     """Every three-link library gait enters the generic stack by one seam, keeping its name and its orbit: the
-    generic ideal engine's per-step period equals the closed form's to 1e-8 relative (0.8 m/s library gait)."""
-    import walker_mj
+    generic ideal engine's per-step period equals the closed-form oracle's to 1e-8 relative (0.8 m/s library gait,
+    the seed's gains and impact-aware correction, s_c = 0.2)."""
     from walker_mj.gait.robot_gait import RobotGait, as_robot_gait
 
     g = walker_mj.load_gait("speed-0.80")
     r = as_robot_gait(g)
     assert isinstance(r, RobotGait) and r.name == "speed-0.80" and as_robot_gait(r) is r
+    assert r.controller_defaults == {"correction_phase": 0.2}
     generic = walker_mj.simulate(r, engine="ideal", steps=2)
-    closed = walker_mj.simulate(g, engine="ideal", steps=2)
-    assert generic.status == closed.status == "ok"
-    for a, b in zip(generic.steps, closed.steps):
-        assert abs(a.period - b.period) <= 1e-8 * b.period
+    closed = walk(HZDLaw.of_gait(g, correction_phase=0.2), *g.post_impact_state(), 2)
+    assert generic.status == "ok" and len(closed) == 2
+    for a, b in zip(generic.steps, closed, strict=True):
+        assert abs(a.period - b["period"]) <= 1e-8 * b["period"]
 
 
 def test_the_corrected_compiled_phase_walks_the_closed_forms_perturbed_steps():
     """Off the orbit (post-impact rates x1.03) the impact-aware correction is armed at every impact: the generic
-    engine's compiled phase (the correction inside the flat law) gives the closed form's periods and dq1- to 1e-9
-    relative and its dense peak torques to 1e-5 N m over 4 steps, and equals its own solve_ivp reference's periods."""
+    engine's compiled phase (the correction inside the flat law) gives the closed-form oracle's periods and dq1- to
+    1e-9 relative and its peak motor torques to 1e-5 N m over 4 steps, and equals its own solve_ivp reference's
+    periods."""
     from walker_mj import engines
     from walker_mj.gait.robot_gait import as_robot_gait
-    from walker_mj.sim.ideal import simulate_ideal
 
     g = walker_mj.load_gait("default")
     rg = as_robot_gait(g)
@@ -213,9 +217,9 @@ def test_the_corrected_compiled_phase_walks_the_closed_forms_perturbed_steps():
     ideal = engines.get("ideal")
     fast = ideal.run(rg, 4, gains=rg.default_gains, start=start)
     ref = ideal.run(rg, 4, gains=rg.default_gains, start=start, settings={"method": "reference"})
-    closed = simulate_ideal(g.model(), g.controller(), *start, 4)
-    assert fast.n_steps == ref.n_steps == closed.n_steps == 4
-    for a, b, c in zip(fast.steps, ref.steps, closed.steps):
-        assert a.period == pytest.approx(b.period, rel=1e-9) and a.period == pytest.approx(c.period, rel=1e-9)
-        assert a.dq1_minus == pytest.approx(c.dq1_minus, rel=1e-9)
-        assert a.peak_torque == pytest.approx(c.peak_torque, abs=1e-5)
+    closed = walk(HZDLaw.of_gait(g, correction_phase=0.2), *start, 4)
+    assert fast.n_steps == ref.n_steps == len(closed) == 4
+    for a, b, c in zip(fast.steps, ref.steps, closed):
+        assert a.period == pytest.approx(b.period, rel=1e-9) and a.period == pytest.approx(c["period"], rel=1e-9)
+        assert a.dq1_minus == pytest.approx(c["dq1_minus"], rel=1e-9)
+        assert a.peak_torque == pytest.approx(c["peak_torque"], abs=1e-5)

@@ -1,5 +1,5 @@
 """The impact-aware outputs (Morris and Grizzle, TAC 2009) in the robot-generic HZD controller: the closed form's
-correction for any n, the same torques as the three-link controller on three_link.json, invariance after the impact,
+correction for any n, the same torques as the closed-form oracle on three_link.json, invariance after the impact,
 and the compiled MuJoCo ticks' records equal to the Python loop's with the correction armed."""
 
 from __future__ import annotations
@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 import walker_mj
+from oracle.closed_form import HZDLaw
 from walker_mj import engines
 from walker_mj.control.correction import hermite_basis
 from walker_mj.control.planar import PlanarHZDController
@@ -24,11 +25,12 @@ SC = 0.3
 
 @pytest.fixture(scope="module")
 def three_link():
-    """The 0.8 m/s library gait on three_link.json: closed-form and generic controllers at the seed's gains, and a
+    """The 0.8 m/s library gait on three_link.json: the closed-form oracle's law (tests/oracle) and the generic
+    controller at the seed's gains, and a
     post-impact state off the surface (q+ and dq+ perturbed)."""
     gait = walker_mj.load_gait("speed-0.80")
     robot = RobotDescription.from_json(robots_dir() / "three_link.json")
-    closed = gait.controller(correction_phase=SC)
+    closed = HZDLaw.of_gait(gait, correction_phase=SC)
     generic = PlanarHZDController(seed_hzd(gait, robot), closed.kp, closed.kd, correction_phase=SC)
     rng = np.random.default_rng(3)
     q0, dq0 = gait.post_impact_state()
@@ -37,20 +39,21 @@ def three_link():
 
 def test_generic_correction_equals_the_closed_form_on_three_link(three_link):
     """Armed at the same post-impact state, the generic controller's correction and torques equal the closed-form
-    HZDController's: e, v to 1e-12, torques to 1e-9 of their size at 40 states over s in [-0.05, 0.6] (both before
+    oracle's (tests/oracle, numpy on ThreeLinkModel): e, v to 1e-12, torques to 1e-9 of their size at 40 states over s in [-0.05, 0.6] (both before
     and past s_c), compiled and numpy forms alike."""
     gait, closed, generic, qp, dqp, rng = three_link
     closed.on_impact(qp, dqp)
     generic.on_impact(qp, dqp)
-    np.testing.assert_allclose(generic.correction.e, closed.correction.e, rtol=0, atol=1e-12)
-    np.testing.assert_allclose(generic.correction.v, closed.correction.v, rtol=0, atol=1e-12)
-    assert generic.correction.s0 == pytest.approx(closed.correction.s0, abs=1e-14)
+    s0, e, v = closed.corr
+    np.testing.assert_allclose(generic.correction.e, e, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(generic.correction.v, v, rtol=0, atol=1e-12)
+    assert generic.correction.s0 == pytest.approx(s0, abs=1e-14)
     worst, n_past = 0.0, 0
     for s in rng.uniform(-0.05, 0.6, 40):
         q = qp + (gait.q_minus - qp) * s + rng.normal(0.0, 0.01, 3)
         dq = dqp + rng.normal(0.0, 0.1, 3)
         n_past += generic.phase(q) > SC
-        u_ref = closed.torque(q, dq)
+        u_ref = closed(q, dq)
         scale = max(1.0, float(np.abs(u_ref).max()))
         for u in (generic.torque(q, dq), generic.corrected(q, dq)):
             worst = max(worst, float(np.abs(u - u_ref).max()) / scale)

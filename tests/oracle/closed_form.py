@@ -97,23 +97,25 @@ class HZDLaw:
         m = self.model
         b, db, ddb = self.constraint(q[0])
         dh = np.array([[-db[0], 1.0, 0.0], [-db[1], 0.0, 1.0]])
-        drift = np.linalg.solve(m.D(q), -m.H(q, dq))
-        gain = np.linalg.solve(m.D(q), m.B)
+        sol = np.linalg.solve(m.D(q), np.column_stack([-m.H(q, dq), m.B]))
+        drift, gain = sol[:, 0], sol[:, 1:]
         return q[1:] - b, dh @ dq, dh @ drift - ddb * dq[0] ** 2, dh @ gain, drift, gain
 
-    def __call__(self, q, dq) -> np.ndarray:
-        """u = (u2, u3) [N m], the motors clipped to the limit."""
-        h, lfh, lf2h, lglfh, _, _ = self.lie(q, dq)
+    def _torque(self, h, lfh, lf2h, lglfh) -> np.ndarray:
         u = np.linalg.solve(lglfh, -self.kp * h - self.kd * lfh - lf2h)
         if self.torque_limit is not None:
             tau = np.clip([-(u[0] + u[1]), u[0]], -self.torque_limit, self.torque_limit)
             u = np.array([tau[1], -(tau[0] + tau[1])])
         return u
 
+    def __call__(self, q, dq) -> np.ndarray:
+        """u = (u2, u3) [N m], the motors clipped to the limit."""
+        return self._torque(*self.lie(q, dq)[:4])
+
     def accel(self, q, dq) -> tuple[np.ndarray, np.ndarray]:
         """(u, ddq) of the closed loop on the law's model."""
-        u = self(q, dq)
-        _, _, _, _, drift, gain = self.lie(q, dq)
+        h, lfh, lf2h, lglfh, drift, gain = self.lie(q, dq)
+        u = self._torque(h, lfh, lf2h, lglfh)
         return u, drift + gain @ u
 
 
@@ -133,7 +135,7 @@ def motor_peak(law: HZDLaw, sol, t0: float, t1: float, n: int = 400) -> float:
     return max(peak(ts[k]), -float(best.fun))
 
 
-def walk(law: HZDLaw, q, dq, steps: int, rtol: float = 1e-12, atol: float = 1e-12, t_max: float = 2.0) -> list:
+def walk(law: HZDLaw, q, dq, steps: int, rtol: float = 1e-10, atol: float = 1e-10, t_max: float = 2.0) -> list:
     """``steps`` steps of the ideal walk from (q+, dq+) under ``law`` on its model: per step a dict of ``period`` [s],
     ``dq1_minus``, ``q_minus``, ``dq_minus``, ``step_length`` [m] and ``peak_torque`` [N m]; fewer where a step ends
     in no touchdown within ``t_max``."""

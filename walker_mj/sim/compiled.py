@@ -32,8 +32,8 @@ from walker_mj.control.hzd_fast import arm_law, bezier_array, law_array  # noqa:
 from walker_mj.model.scalar_form import closed_form_constants
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.sim.phase_integrator import EVALS_PER_STEP, Phase
-from walker_mj.sim.records import ARM_DISTANCE, FALL_HIP, FLOOR_TOLERANCE, arming_outcome
-from walker_mj.sim.scalar_plant import ScalarPlant
+from walker_mj.sim.records import ARM_DISTANCE
+from walker_mj.sim.scalar_plant import FALL_HIP, FLOOR_TOLERANCE, ScalarPlant, arming_outcome
 
 EVENT_NAMES = ("touch", "fall", "reverse", "arm")
 

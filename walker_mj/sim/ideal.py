@@ -19,7 +19,7 @@ engine calls ``controller.on_impact(q_plus, dq_plus)``.
 Before the guard arms (the mid-stance pass) the floor is ignored for the swing foot.  A foot
 that went under the floor there and is still under it when the guard arms has struck the
 ground already: the run ends ``scuffed`` at the arming, naming the depth (more than
-:data:`~walker_mj.sim.records.FLOOR_TOLERANCE`; a foot at the floor and moving down there
+:data:`~walker_mj.sim.scalar_plant.FLOOR_TOLERANCE`; a foot at the floor and moving down there
 touches down there).  The deepest unarmed dip of every step is recorded in
 ``info["unarmed_dip"]`` (sampled); it does not end the run (the model's mid-stance pass).
 
@@ -48,8 +48,8 @@ from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.sim import compiled
 from walker_mj.sim.phase_integrator import ClosedLoopRHS, Event, hermite_sample, integrate_phase
 from walker_mj.sim.outcome import OrbitReference, OrbitRule, Saturation, conclude
-from walker_mj.sim.records import ARM_DISTANCE, FALL_HIP, FLOOR_TOLERANCE, RunResult, StepRecord, arming_outcome
-from walker_mj.sim.scalar_plant import ScalarPlant
+from walker_mj.sim.records import ARM_DISTANCE, RunResult, StepRecord
+from walker_mj.sim.scalar_plant import FALL_HIP, FLOOR_TOLERANCE, ScalarPlant, arming_outcome
 from walker_mj.util.limits import check_steps
 
 ControllerLike = Controller | Callable[[np.ndarray, np.ndarray], np.ndarray]
@@ -376,7 +376,7 @@ def _armed_under_floor(plant: ScalarPlant, q, dq, t: float) -> str:
 
 def _unarmed_dip(model: ThreeLinkModel, ts: np.ndarray, xs: np.ndarray) -> tuple[float, float]:
     """(depth [m], time [s]) of the deepest sample of the unarmed swing foot under the floor ((0, nan): none
-    deeper than :data:`~walker_mj.sim.records.FLOOR_TOLERANCE`)."""
+    deeper than :data:`~walker_mj.sim.scalar_plant.FLOOR_TOLERANCE`)."""
     foot = model.swing_foot(xs[:, :3])
     below = np.where(foot[:, 0] < ARM_DISTANCE, -foot[:, 1], 0.0)
     i = int(np.argmax(below)) if below.size else 0

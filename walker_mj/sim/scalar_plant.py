@@ -17,8 +17,30 @@ A test checks every function against the numpy model to rounding.
 from __future__ import annotations
 
 from walker_mj.model import scalar_form
-from walker_mj.model.scalar_form import closed_form_constants, cofactors, mass_bias
+from walker_mj.model.scalar_form import ARMS_UNDER_FLOOR, arming_verdict, closed_form_constants, cofactors, mass_bias
 from walker_mj.model.three_link import ThreeLinkModel
+
+
+FLOOR_TOLERANCE = 1e-6
+"""How far under the floor [m] the ideal engine's swing foot may be when its guard arms (the
+integration's rounding): deeper, the foot went through the ground during the mid-stance pass
+and is still in it, a ground strike that ends the run ``scuffed``."""
+
+
+FALL_HIP = 0.5
+"""The robot has fallen when the hip is below this fraction of the leg length."""
+
+
+def arming_outcome(height: float, height_rate: float, t: float) -> tuple[str, str]:
+    """("impact", "") or ("scuffed", why) for a guard that arms at time t [s] with the swing foot
+    ``height`` [m] above the floor moving at ``height_rate`` [m/s] (it arms under the floor or at it:
+    see :func:`~walker_mj.model.scalar_form.arming_verdict`)."""
+    if arming_verdict(height, height_rate, FLOOR_TOLERANCE) == ARMS_UNDER_FLOOR:
+        return "scuffed", (
+            f"swing foot {-1e3 * height:.2f} mm below the floor when its guard armed at t={t:.4f} s "
+            "(it went through the ground during the mid-stance pass: a ground strike)"
+        )
+    return "impact", ""
 
 
 class ScalarPlant:
