@@ -14,7 +14,8 @@ from walker_mj.gait.poincare import FullOrderMap, state_to_z
 from walker_mj.model.scalar_form import ARMS_AT_FLOOR, ARMS_CLEAR, ARMS_UNDER_FLOOR, arming_verdict
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.sim.ideal import simulate_ideal
-from walker_mj.sim.records import ARM_DISTANCE, FLOOR_TOLERANCE
+from walker_mj.sim.records import ARM_DISTANCE
+from walker_mj.sim.scalar_plant import FLOOR_TOLERANCE
 
 METHODS = ("compiled", "dop853", "solve_ivp")
 
