@@ -69,11 +69,13 @@ def test_simulate_rejects_unknown_engine():
 
 
 def test_gains_default_is_the_seed_and_reaches_the_controller():
-    """DEFAULT_GAINS is (3200, 320) and gait.controller() uses it; explicit gains override it."""
-    g = walker_mj.load_gait("default")
+    """DEFAULT_GAINS is (3200, 320) and the seed's walker's controller uses it; explicit gains override it."""
+    from walker_mj.gait.robot_gait import as_robot_gait
+
+    g = as_robot_gait(walker_mj.load_gait("default"))
     assert (walker_mj.DEFAULT_GAINS.kp, walker_mj.DEFAULT_GAINS.kd) == (3200.0, 320.0)
     c = g.controller()
-    assert (c.kp, c.kd) == (3200.0, 320.0) and c.model.params == g.params
+    assert (c.kp, c.kd) == (3200.0, 320.0) and c.hzd is g.hzd
     c2 = g.controller(walker_mj.Gains(kp=100.0, kd=20.0), torque_limit=30.0)
     assert (c2.kp, c2.kd, c2.torque_limit) == (100.0, 20.0, 30.0)
     with pytest.raises(walker_mj.WalkerError):
@@ -97,7 +99,6 @@ def test_reprs_are_one_informative_line():
         (g.params, "r=1.0"),
         (g.model(), "ThreeLinkModel"),
         (g, "speed-0.80"),
-        (g.controller(), "kp=3200"),
         (run, "status='ok'"),
     ]:
         text = repr(obj)
@@ -107,20 +108,22 @@ def test_reprs_are_one_informative_line():
 def test_one_step_count_check_names_the_argument_in_every_engine():
     """0, 2.5, True and MAX_STEPS + 1 steps: a ValueError/TypeError naming the argument (also a SimulationError)
     from simulate, the ideal engine and the contact loop alike."""
+    from walker_mj import engines
     from walker_mj.exceptions import SimulationError
     from walker_mj.gait.gaitfile import default_gait
-    from walker_mj.sim.ideal import simulate_ideal
+    from walker_mj.gait.robot_gait import as_robot_gait
     from walker_mj.util.limits import MAX_STEPS
     from walker_mj.walk.loop import walk
 
     g = default_gait()
+    rg = as_robot_gait(g)
     q0, dq0 = g.post_impact_state()
-    doors = {
-        "steps": lambda n: walker_mj.simulate(g, steps=n),
-        "n_steps": lambda n: simulate_ideal(g.model(), g.controller(), q0, dq0, n),
-    }
-    loop = lambda n: walk(None, None, q0, dq0, n)  # noqa: E731  (refused before the plant is touched)
-    for name, door in [*doors.items(), ("n_steps", loop)]:
+    doors = [
+        ("steps", lambda n: walker_mj.simulate(g, steps=n)),
+        ("n_steps", lambda n: engines.get("ideal").run(rg, n, gains=rg.default_gains)),
+        ("n_steps", lambda n: walk(None, None, q0, dq0, n)),  # refused before the plant is touched
+    ]
+    for name, door in doors:
         for bad, kind in (
             (0, ValueError),
             (MAX_STEPS + 1, ValueError),

@@ -222,31 +222,27 @@ def test_run_that_falls_ends_with_status_and_data(engine, tmp_path, capsys):
 
 def test_mujoco_divergence_is_a_status_with_data():
     """A non-finite state or an absurd one ends the MuJoCo run with a status, not an exception."""
-    from walker_mj.control.hzd import HZDController
-    from walker_mj.model.three_link import ThreeLinkModel
-    from walker_mj.sim.mujoco_model import MujocoWalker
-    from walker_mj.sim.mujoco_sim import run_mujoco
+    from walker_mj import engines
+    from walker_mj.gait.robot_gait import as_robot_gait
 
-    g = default_gait()
-    ctrl = HZDController(ThreeLinkModel(g.params), g.vc)
+    g = as_robot_gait(default_gait())
     q0, dq0 = g.post_impact_state()
-    r = run_mujoco(MujocoWalker(g.params), ctrl, q0, dq0 * np.nan, 3)
+    mujoco = engines.get("mujoco")
+    r = mujoco.run(g, 3, gains=g.default_gains, start=(q0, dq0 * np.nan))
     assert r.status == "diverged" and r.n_steps == 0 and r.message
-    r = run_mujoco(MujocoWalker(g.params), ctrl, q0, dq0 * 1e3, 3)
+    r = mujoco.run(g, 3, gains=g.default_gains, start=(q0, dq0 * 1e3))
     assert r.status != "ok" and r.message
     assert len(r.traj["t"]) > 0 and np.all(np.isfinite(r.traj["q"]))
 
 
 def test_ideal_divergence_is_a_status():
     """A non-finite initial state ends the ideal run with status 'diverged', not an exception."""
-    from walker_mj.control.hzd import HZDController
-    from walker_mj.model.three_link import ThreeLinkModel
-    from walker_mj.sim.ideal import simulate_ideal
+    from walker_mj import engines
+    from walker_mj.gait.robot_gait import as_robot_gait
 
-    g = default_gait()
-    model = ThreeLinkModel(g.params)
+    g = as_robot_gait(default_gait())
     q0, dq0 = g.post_impact_state()
-    r = simulate_ideal(model, HZDController(model, g.vc), q0, dq0 * np.nan, 3)
+    r = engines.get("ideal").run(g, 3, gains=g.default_gains, start=(q0, dq0 * np.nan))
     assert r.status == "diverged" and r.n_steps == 0
 
 

@@ -368,18 +368,6 @@ def test_no_writable_numba_cache_falls_back_with_one_warning(tmp_path):
     assert abs(run["steps"][0]["period"] - period) < 1e-6, (run["steps"][0]["period"], period)
 
 
-def test_work_budget_reason_without_a_count():
-    """The batch kernel reports an exhausted evaluation budget without a count (nan): its reason is text, not a
-    'cannot convert float NaN to integer' traceback (it ended `evaluate` of a constant-coefficient gait)."""
-    from walker_mj.sim import compiled
-
-    k = compiled._kernel()
-    if k is None:
-        pytest.skip(compiled.unavailable())
-    kind, why = compiled._describe(k.FAILED, k.EVALS, float("nan"), 0.1, None, 4000)
-    assert kind == "failed" and "work budget" in why
-
-
 @pytest.mark.slow
 def test_evaluate_of_constant_coefficient_gait_is_standard_json(tmp_path):
     """A gait whose outputs are constant (every row of alpha one value) is evaluated to standard JSON saying

@@ -6,10 +6,11 @@ import numpy as np
 import pytest
 from scipy.integrate import cumulative_trapezoid
 
+from walker_mj import engines
 from walker_mj.control.base import Controller
 from walker_mj.control.pd import PDController
 from walker_mj.gait.gaitfile import default_gait
-from walker_mj.sim.ideal import simulate_ideal
+from walker_mj.gait.robot_gait import as_robot_gait
 
 KP, KD = 400.0, 40.0
 
@@ -22,9 +23,10 @@ def gait():
 
 @pytest.fixture(scope="module")
 def ideal_run(gait):
-    """Two ideal-model steps under the PD controller."""
-    q0, dq0 = gait.post_impact_state()
-    return simulate_ideal(gait.model(), PDController(gait.vc, KP, KD), q0, dq0, 2)
+    """Two ideal-model steps under the PD controller (the generic engine, its trajectory sampled every ms)."""
+    rg = as_robot_gait(gait)
+    pd = PDController(gait.vc, KP, KD)
+    return engines.get("ideal").run(rg, 2, gains=rg.default_gains, controller=pd, settings={"sample_dt": 1e-3})
 
 
 def test_scalar_law_equals_torque(gait, rng):
@@ -48,10 +50,11 @@ def test_pd_tracks_reference_at_rest_on_it(gait):
 
 
 def test_ideal_engine_energy_balance(gait, ideal_run):
-    """Ideal engine, PD controller: over the first step the energy change equals the work of the PD torques (1e-3 J)."""
-    assert ideal_run.status == "ok" and ideal_run.n_steps == 2
+    """Ideal engine, PD controller: over the first step the energy change equals the work of the PD torques (1e-3 J).
+    The PD law only approximately zeroes the outputs: it walks every step, off the designed orbit."""
+    assert ideal_run.status == "other_orbit" and ideal_run.n_steps == 2
     tr, model = ideal_run.traj, gait.model()
-    sel = tr["t"] <= ideal_run.steps[0].t_touchdown
+    sel = np.arange(tr["t"].size) <= np.flatnonzero(np.diff(tr["stance"]))[0]  # the first step, to its touchdown
     q, dq, u, t = tr["q"][sel], tr["dq"][sel], tr["u"][sel], tr["t"][sel]
     energy = model.energy(q, dq)
     work = cumulative_trapezoid(np.sum(u * dq[:, 1:], axis=1), t, initial=0.0)

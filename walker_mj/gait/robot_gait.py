@@ -244,8 +244,9 @@ class RobotGait:
         """The gait's controller: ``fl`` (or ``hzd``), the feedback-linearising HZD law, motors clipped at the limit;
         ``clf-qp``, the RES-CLF QP with the motor box (:class:`~walker_mj.control.planar_clf_controller.PlanarCLFQPController`,
         ``options``: its ``eps``, ``penalty``, ``reference``, ``friction``, ``min_normal_force``); both take
-        ``correction_phase``, the outputs' impact-aware correction (default: none)."""
-        g = gains or PLANAR_GAINS
+        ``correction_phase``, the outputs' impact-aware correction (default: none); ``gains`` default to the gait's
+        :attr:`default_gains`."""
+        g = gains or self.default_gains
         options = self.controller_defaults | options
         if kind == "clf-qp":
             return PlanarCLFQPController(self.hzd, g.kp, g.kd, torque_limit=torque_limit, **options)

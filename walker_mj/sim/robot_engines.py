@@ -69,6 +69,9 @@ def run_ideal(gait, steps: int, ctrl, progress=None, start=None, settings=None) 
     records, starts, t, status, message = [], [], 0.0, "ok", ""
     fall = path_fall(gait, WalkOptions())
     for k in range(0 if fall else check_steps(steps)):
+        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(dq))):  # the integrators would not end on it
+            status, message = "diverged", f"step {k}: non-finite state at its start"
+            break
         ctrl.on_impact(q, dq)  # each step starts from a post-impact state, as in the walking loop
         # the HZD law's compiled phase (its impact-aware correction armed in it), else the controller's law (solve_ivp)
         corr = getattr(ctrl, "corr_packed", None) if plain else None
