@@ -3,12 +3,10 @@
 import numpy as np
 import pytest
 
-from walker_mj.control.hzd import HZDController
+from walker_mj import engines
 from walker_mj.gait.gaitfile import default_gait
+from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.model.actuation import to_motor
-from walker_mj.model.three_link import ThreeLinkModel
-from walker_mj.sim.mujoco_model import MujocoWalker
-from walker_mj.sim.mujoco_sim import MujocoOptions, run_mujoco
 
 
 @pytest.fixture(scope="module")
@@ -17,10 +15,13 @@ def gait():
     return default_gait()
 
 
-def _walk(gait, steps, **ctrl_kwargs):
-    ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc, **ctrl_kwargs)
-    q0, dq0 = gait.post_impact_state()
-    return ctrl, run_mujoco(MujocoWalker(gait.params), ctrl, q0, dq0, steps, MujocoOptions())
+def _walk(gait, steps, torque_limit=None, correction_phase=0.2):
+    """The seed's walker's MuJoCo walk (matched contact) under its HZD law with these motor and output settings."""
+    rg = as_robot_gait(gait)
+    ctrl = rg.controller(rg.default_gains, torque_limit=torque_limit, correction_phase=correction_phase)
+    return ctrl, engines.get("mujoco").run(
+        rg, steps, gains=rg.default_gains, controller=ctrl, torque_limit=torque_limit
+    )
 
 
 def test_saturated_run_never_exceeds_the_motor_limit(gait):

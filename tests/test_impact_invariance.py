@@ -3,7 +3,6 @@
 import numpy as np
 import pytest
 
-from walker_mj.control.hzd import HZDController
 from walker_mj.gait.optimize import alpha_from_x, n_free, seed_start, x_from_alpha
 from walker_mj.gait.virtual_constraints import VirtualConstraints, impact_invariant_alpha
 
@@ -21,8 +20,8 @@ def _outputs_after_impact(model, vc, dq1_minus):
     q_m = vc.q_minus
     dq_m = vc.lam(np.array(1.0)) * dq1_minus
     q_p, dq_p, _ = model.impact(q_m, dq_m)
-    vc_ctrl = HZDController(model, vc)
-    return vc_ctrl.outputs(q_p, dq_p), q_p, dq_p
+    b, db, _ = vc.eval_q1(q_p[0])
+    return (q_p[1:] - b, dq_p[1:] - db * dq_p[0]), q_p, dq_p
 
 
 @pytest.mark.parametrize("degree", [4, 6, 8])

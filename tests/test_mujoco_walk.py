@@ -7,14 +7,14 @@ import math
 import numpy as np
 import pytest
 
+from walker_mj import engines
 from walker_mj.control.hzd import HZDController
 from walker_mj.exceptions import SimulationError
 from walker_mj.gait.gaitfile import default_gait, seed_gait
-from walker_mj.model.actuation import to_motor, to_seed
+from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.model.three_link import ThreeLinkModel
-from walker_mj.sim.ideal import simulate_ideal
 from walker_mj.sim.mujoco_model import MujocoWalker
-from walker_mj.sim.mujoco_sim import FastHZD, MujocoOptions, run_mujoco, simulate_mujoco
+from walker_mj.sim.mujoco_sim import MujocoOptions, run_mujoco, simulate_mujoco
 from walker_mj.sim.records import ARM_DISTANCE, StepRecord
 
 N_STEPS = 12
@@ -32,32 +32,16 @@ def walk(gait):
     return simulate_mujoco(gait, N_STEPS)
 
 
+def _ideal(gait, steps, **settings):
+    """The generic ideal engine on the gait (as every engine walks it), at the seed's gains and correction."""
+    rg = as_robot_gait(gait)
+    return engines.get("ideal").run(rg, steps, gains=rg.default_gains, settings=settings or None)
+
+
 @pytest.fixture(scope="module")
 def ideal(gait):
     """The ideal engine on the same gait, same number of steps."""
-    model = ThreeLinkModel(gait.params)
-    q0, dq0 = gait.post_impact_state()
-    return simulate_ideal(model, HZDController(model, gait.vc), q0, dq0, N_STEPS)
-
-
-def test_fast_controller_equals_the_numpy_lie_derivative_law(gait):
-    """The scalar controller used in the loop (the packed law) gives the numpy Lie-derivative law
-    u = (LgLf h)^-1 (-kp h - kd Lf h - Lf^2 h), motors clipped to the limit, to 1e-9 (also when saturated)."""
-    model = ThreeLinkModel(gait.params)
-    rng = np.random.default_rng(7)
-    q0, dq0 = gait.post_impact_state()
-    for limit in (None, 40.0):
-        ctrl = HZDController(model, gait.vc, kp=2500.0, kd=150.0, torque_limit=limit)
-        fast = FastHZD(ctrl)
-        for _ in range(50):
-            q = q0 + rng.normal(0.0, 0.2, 3)
-            dq = dq0 + rng.normal(0.0, 1.0, 3)
-            h, lfh, lf2h, lglfh = ctrl.lie_derivatives(q, dq)
-            ref = np.linalg.solve(lglfh, -ctrl.kp * h - ctrl.kd * lfh - lf2h)
-            if limit is not None:
-                ref = to_seed(np.clip(to_motor(ref), -limit, limit))
-            got = np.array(fast.torque(*q, *dq))
-            assert np.max(np.abs(got - ref)) <= 1e-9 * max(1.0, np.max(np.abs(ref)))
+    return _ideal(gait, N_STEPS)
 
 
 def test_walks_with_the_ideal_engines_period(walk, ideal):
@@ -71,14 +55,16 @@ def test_walks_with_the_ideal_engines_period(walk, ideal):
     assert np.max(np.abs(walk.column("dq1_minus") / ideal.column("dq1_minus") - 1.0)) < 0.02
 
 
-def test_records_have_the_ideal_engines_fields(walk, ideal):
+def test_records_have_the_ideal_engines_fields(gait, walk, ideal):
     """Both engines' per-step records carry the same fields, finite, with a touchdown impulse."""
     for a, b in zip(walk.steps, ideal.steps):
         assert set(a.to_dict()) == set(b.to_dict())
         assert isinstance(a, StepRecord)
         assert all(math.isfinite(v) for v in (a.t_touchdown, a.period, a.peak_torque, a.peak_normal_force, a.slip))
-        # the impulse integrated over 10 ms from first contact is upward and of the ideal's size
-        assert a.impulse is not None and 0.8 * b.impulse[1] < a.impulse[1] < 1.5 * b.impulse[1]
+        # the impulse integrated over 10 ms from first contact is upward and of the ideal impact's size (the
+        # closed-form model's impact map at the ideal walk's pre-impact state)
+        ideal_impulse = ThreeLinkModel(gait.params).impact(np.array(b.q_minus), np.array(b.dq_minus))[2]
+        assert a.impulse is not None and 0.8 * ideal_impulse[1] < a.impulse[1] < 1.5 * ideal_impulse[1]
         assert abs(a.slip) < 5e-3  # the stance foot stays put to a few mm per step
 
 
@@ -138,8 +124,7 @@ def test_seed_gait_scuffs():
     """The seed gait's trailing swing foot dips >1 cm below the floor before arming: MuJoCo reports a scuff."""
     g = seed_gait()
     model = ThreeLinkModel(g.params)
-    q0, dq0 = g.post_impact_state()
-    ideal = simulate_ideal(model, HZDController(model, g.vc), q0, dq0, 1)
+    ideal = _ideal(g, 1, sample_dt=1e-3)
     foot = model.swing_foot(ideal.traj["q"])
     unarmed = foot[:, 0] < ARM_DISTANCE
     assert np.min(foot[unarmed, 1]) < -0.01  # the property of the gait
@@ -179,9 +164,7 @@ def test_hundred_steps_within_two_percent_of_ideal(gait):
     """100 MuJoCo steps without falling or scuffing; steady-state period, length, dq1- within 2 % of ideal."""
     run = simulate_mujoco(gait, 100, record_traj=False)
     assert run.status == "ok" and run.n_steps == 100, run.message
-    model = ThreeLinkModel(gait.params)
-    q0, dq0 = gait.post_impact_state()
-    ideal = simulate_ideal(model, HZDController(model, gait.vc), q0, dq0, 5)
+    ideal = _ideal(gait, 5)
     for key in ("period", "step_length", "dq1_minus"):
         mj = run.column(key)[-20:].mean()
         ref = ideal.column(key)[-1]

@@ -13,9 +13,8 @@ import numpy as np
 import pytest
 
 import walker_mj
-from walker_mj.control.hzd import HZDController
 from walker_mj.gait.gaitfile import default_gait
-from walker_mj.model.three_link import ThreeLinkModel
+from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.sim.mujoco_model import MujocoWalker
 from walker_mj.sim.mujoco_plant import MujocoPlant
 from walker_mj.sim.mujoco_sim import MujocoOptions
@@ -256,7 +255,7 @@ def test_foot_under_the_floor_at_the_guard_is_a_strike(engine, rate):
     q1 = -0.12
     q = np.array([q1, -q1, GAIT.q_minus[2]])  # swing leg vertical: its foot r (1 - cos q1) below the stance foot
     plant = _plant(engine)
-    ctrl = HZDController(ThreeLinkModel(GAIT.params), GAIT.vc)
+    ctrl = as_robot_gait(GAIT).controller()
     walk = ContactWalk(plant, ctrl, MujocoOptions(), 3)
     walk.start(q, np.array([rate, 0.0, 0.0]))
     assert walk.check(walk.read())
