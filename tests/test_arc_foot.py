@@ -1,5 +1,7 @@
 """Arc feet: the rolling-foot model (rho = WalkerParams.foot_radius > 0) against physics."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
@@ -238,12 +240,12 @@ def test_point_foot_takes_no_rolling_term(rng):
 
 
 # ---------------------------------------------------------------------- zero dynamics with arc feet
-from walker_mj.control.hzd import HZDController  # noqa: E402
+from walker_mj import engines  # noqa: E402
 from walker_mj.gait.gaitfile import default_gait  # noqa: E402
 from walker_mj.gait.optimize import GaitProblem, x_from_alpha  # noqa: E402
 from walker_mj.gait.virtual_constraints import VirtualConstraints  # noqa: E402
 from walker_mj.gait.zero_dynamics import evaluate, phase_grid, restricted_map, zero_dynamics_rhs  # noqa: E402
-from walker_mj.sim.ideal import simulate_ideal  # noqa: E402
+from walker_mj.gait.robot_gait import as_robot_gait  # noqa: E402
 
 
 @pytest.fixture(scope="module", params=[0.02, 0.05])
@@ -316,9 +318,14 @@ def test_arc_sigma_is_angular_momentum_about_contact_point(arc_orbit):
 
 
 def test_arc_full_order_ideal_walk_follows_the_closed_form_orbit(arc_orbit):
-    """The ideal engine (arc plant, HZD controller) from the orbit's post-impact state repeats period, dq1- and step length (1e-6)."""
+    """The generic ideal engine (the arc-foot description, its HZD law on these constraints) from the closed-form
+    orbit's post-impact state repeats its period, dq1- and step length (1e-6; measured 4e-10)."""
     model, vc, zd = arc_orbit
-    run = simulate_ideal(model, HZDController(model, vc), zd.q_plus, zd.dq_plus, 1, rtol=1e-10, atol=1e-10)
+    g = dataclasses.replace(default_gait(), params=model.params, vc=vc, q_minus=zd.q_minus, dq_minus=zd.dq_minus)
+    rg = as_robot_gait(g)
+    assert rg.hzd.model.rho == model.rho
+    start, tol = (zd.q_plus, zd.dq_plus), {"rtol": 1e-10, "atol": 1e-10}
+    run = engines.get("ideal").run(rg, 1, gains=rg.default_gains, start=start, settings=tol)
     assert run.status == "ok" and run.n_steps == 1
     for st in run.steps:
         assert st.period == pytest.approx(zd.step_period, rel=1e-6)
@@ -341,7 +348,7 @@ import mujoco  # noqa: E402
 
 from walker_mj.compare import dynamics as dyn  # noqa: E402
 from walker_mj.sim import mujoco_model as mm  # noqa: E402
-from walker_mj.sim.mujoco_sim import FastHZD, simulate_mujoco  # noqa: E402
+from walker_mj.sim.mujoco_sim import simulate_mujoco  # noqa: E402
 
 
 def _arc_jacobian(model, qpos, stance):
@@ -378,20 +385,6 @@ def test_mujoco_mass_matrix_and_free_accelerations_match_arc_extended_model(rho)
         got = np.concatenate([ddq, base_dd])
         want = np.linalg.solve(model.De(q), np.concatenate([model.B @ u, np.zeros(2)]) - model.He(q, dq_s))
         assert np.max(np.abs(got - want)) / np.max(np.abs(want)) < 1e-6
-
-
-def test_fast_controller_has_the_rolling_terms(rng):
-    """The MuJoCo loop's scalar HZD law equals the numpy Lie-derivative law on an arc-foot model (1e-10 relative)."""
-    g = default_gait()
-    model = ThreeLinkModel(g.params.replace(foot_radius=0.05))
-    ctrl = HZDController(model, g.vc)
-    fast = FastHZD(ctrl)
-    for _ in range(20):
-        q = np.array([rng.uniform(-0.3, 0.3), rng.uniform(-0.6, 0.6), np.pi + rng.uniform(-0.3, 0.3)])
-        dq = rng.normal(size=3)
-        h, lfh, lf2h, lglfh = ctrl.lie_derivatives(q, dq)
-        u = np.linalg.solve(lglfh, -ctrl.kp * h - ctrl.kd * lfh - lf2h)
-        np.testing.assert_allclose(fast.torque(*q, *dq), u, rtol=1e-10, atol=1e-10 * np.abs(u).max())
 
 
 def test_mujoco_rolling_sphere_walks_the_arc_orbit(arc_orbit):
