@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 
 from walker_mj import engines
-from walker_mj.control.hzd import HZDController
 from walker_mj.exceptions import SimulationError
 from walker_mj.gait.gaitfile import default_gait, seed_gait
 from walker_mj.gait.robot_gait import as_robot_gait
@@ -99,7 +98,7 @@ def test_swing_foot_collision_follows_arming(gait):
             seen.append((walker.data.time, armed, walker.foot_collision(1), walker.foot_collision(0)))
 
     q0, dq0 = gait.post_impact_state()
-    ctrl = HZDController(model, gait.vc)
+    ctrl = as_robot_gait(gait).controller()
     run = run_mujoco(w, ctrl, q0, dq0, 1, MujocoOptions(record_traj=False), hook=hook)
     assert run.status == "ok"
     seen = np.array([row for row in seen if row[0] < run.steps[0].t_touchdown - 1e-9])
@@ -143,7 +142,7 @@ def test_saturated_torques_fall_without_exception(gait):
 def test_non_finite_start_is_diverged(gait):
     """A non-finite initial state gives status 'diverged'."""
     w = MujocoWalker(gait.params)
-    ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc)
+    ctrl = as_robot_gait(gait).controller()
     q0, dq0 = gait.post_impact_state()
     run = run_mujoco(w, ctrl, q0, np.array([np.nan, 0.0, 0.0]), 1)
     assert run.status == "diverged"
@@ -210,7 +209,7 @@ def test_viewer_hook_syncs_and_stops_when_closed(gait):
 
     stub = StubViewer()
     w = MujocoWalker(gait.params)
-    ctrl = HZDController(ThreeLinkModel(gait.params), gait.vc)
+    ctrl = as_robot_gait(gait).controller()
     q0, dq0 = gait.post_impact_state()
     with pytest.raises(KeyboardInterrupt):
         run_mujoco(w, ctrl, q0, dq0, 1, MujocoOptions(record_traj=False), hook=ViewerHook(1000.0, stub.launch))
