@@ -17,23 +17,19 @@ import time
 import numpy as np
 
 import walker_mj
+from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.sim.mujoco_sim import simulate_mujoco
 
 
-def hzd_law(controller):
-    """The pure-float HZD law run_mujoco uses: the controller's own fast path, else FastHZD's."""
-    from walker_mj.control.base import Controller
-
-    if type(controller).scalar is not Controller.scalar:
-        return controller.scalar()
-    from walker_mj.sim.mujoco_sim import FastHZD
-
-    return FastHZD(controller).torque
+def hzd_law(gait):
+    """The gait's HZD law on plain floats (its controller's ``scalar()``, the generic law at the gait's gains)."""
+    rg = as_robot_gait(gait)
+    return rg.controller(rg.default_gains).scalar()
 
 
 def env_walk(env, gait, steps: int) -> int:
     """Control periods used to walk ``steps`` touchdowns through the env."""
-    law = hzd_law(gait.controller())
+    law = hzd_law(gait)
     obs, info = env.reset(seed=0)
     n = 0
     while info["steps"] < steps:
