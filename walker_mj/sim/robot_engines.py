@@ -32,6 +32,12 @@ IDEAL_STATUS = {
 """The robot-generic ideal engine's verdicts as the shared statuses (:data:`walker_mj.sim.outcome.STATUSES`)."""
 
 
+FLOOR_TOLERANCE = 1e-6
+"""How far under the floor [m] the ideal engine's swing foot may be at its touchdown (the integration's rounding):
+deeper, its guard armed with the foot already in the ground (it went through the floor at the mid-stance pass), a
+ground strike that ends the walk ``scuffed``."""
+
+
 IDEAL_SETTINGS = {"rtol": 1e-10, "atol": 1e-10, "t_max_step": 2.0, "method": "auto", "sample_dt": None}
 """The generic ideal engine's settings and their defaults: the integrator's tolerances, the longest step [s]
 (then ``no_impact``), the law's ``method`` (:data:`~walker_mj.sim.planar_ideal.METHODS`) and ``sample_dt`` [s], the
@@ -94,6 +100,10 @@ def run_ideal(gait, steps: int, ctrl, progress=None, start=None, settings=None) 
         )
         saturation.step_done()
         starts.append((q, dq))
+        strike = _ground_strike(hzd.model, w)
+        if strike:
+            status, message = "scuffed", f"step {k}: {strike}"
+            break
         lift = w.status == "ok" and _lift_off(hzd.model, applied, q, dq, w)
         if lift:
             status, message = "lost_contact", f"step {k}: {lift}"
@@ -130,6 +140,21 @@ def run_ideal(gait, steps: int, ctrl, progress=None, start=None, settings=None) 
         steps=records,
         traj=_trajectory(gait, records, starts, opts, None if plain and not _corrects(ctrl) else ctrl, kp, kd, start),
         info={**gait.identity(), "gait": gait.name, **_gains(ctrl), **info},
+    )
+
+
+def _ground_strike(model, w) -> str:
+    """Why the step's touchdown is a ground strike ('' where the swing foot touched down at the floor): its guard
+    armed with the foot more than :data:`FLOOR_TOLERANCE` under the floor."""
+    if not w.q_minus:
+        return ""
+    q = w.q_minus[0]
+    depth = -float((model.swing_foot(q) - model.contact_point(q))[1])
+    if depth <= FLOOR_TOLERANCE:
+        return ""
+    return (
+        f"swing foot {1e3 * depth:.2f} mm below the floor when its guard armed at t={w.periods[0]:.4f} s "
+        "(it went through the ground during the mid-stance pass: a ground strike)"
     )
 
 
