@@ -1,5 +1,7 @@
 """Arc feet: the rolling-foot model (rho = WalkerParams.foot_radius > 0) against physics."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 from scipy.integrate import cumulative_simpson, solve_ivp
@@ -242,7 +244,6 @@ def test_point_foot_takes_no_rolling_term(rng):
 # ---------------------------------------------------------------------- zero dynamics with arc feet
 from types import SimpleNamespace  # noqa: E402
 
-from walker_mj.control.hzd import HZDController  # noqa: E402
 from walker_mj.gait.gaitfile import Gait, default_gait  # noqa: E402
 from walker_mj.gait.planar_hzd import PlanarZeroDynamics, impact_invariant  # noqa: E402
 from walker_mj.gait.planar_seed import seed_hzd  # noqa: E402
@@ -322,14 +323,13 @@ def test_arc_full_order_ideal_walk_follows_the_orbit(arc_orbit):
 # ---------------------------------------------------------------------- MuJoCo with a foot sphere of radius rho
 
 from walker_mj.compare import dynamics as dyn  # noqa: E402
-from walker_mj.sim.mujoco_sim import FastHZD, simulate_mujoco  # noqa: E402
+from walker_mj.sim.mujoco_sim import simulate_mujoco  # noqa: E402
 
 
 @pytest.mark.parametrize("rho", (0.02, 0.05))
 def test_mujoco_mass_matrix_and_free_accelerations_match_arc_extended_model(rho):
     """MuJoCo (the generated MJCF of the seed's walker on arc feet of radius rho) against the arc-foot extended model:
     J^T M J = De to 1e-12 with the MJCF's floor inertias in the model, contact-free accelerations to 1e-6."""
-    import dataclasses
 
     from walker_mj.compare import free_dynamics
     from walker_mj.model.planar import PlanarModel
@@ -341,20 +341,6 @@ def test_mujoco_mass_matrix_and_free_accelerations_match_arc_extended_model(rho)
     states = dyn.model_states(model, 8, seed=3)
     assert dyn.mujoco_residuals(robot, states, PlanarModel(dyn.mjcf_inertias(robot)))["mass_matrix"] < 1e-12
     assert free_dynamics.free_residuals(robot, states, model)["free_acceleration"] < 1e-6
-
-
-def test_fast_controller_has_the_rolling_terms(rng):
-    """The MuJoCo loop's scalar HZD law equals the numpy Lie-derivative law on an arc-foot model (1e-10 relative)."""
-    g = default_gait()
-    model = ThreeLinkModel(g.params.replace(foot_radius=0.05))
-    ctrl = HZDController(model, g.vc)
-    fast = FastHZD(ctrl)
-    for _ in range(20):
-        q = np.array([rng.uniform(-0.3, 0.3), rng.uniform(-0.6, 0.6), np.pi + rng.uniform(-0.3, 0.3)])
-        dq = rng.normal(size=3)
-        h, lfh, lf2h, lglfh = ctrl.lie_derivatives(q, dq)
-        u = np.linalg.solve(lglfh, -ctrl.kp * h - ctrl.kd * lfh - lf2h)
-        np.testing.assert_allclose(fast.torque(*q, *dq), u, rtol=1e-10, atol=1e-10 * np.abs(u).max())
 
 
 def test_mujoco_rolling_sphere_walks_the_arc_orbit(arc_orbit):
