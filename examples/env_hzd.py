@@ -36,7 +36,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     gait = walker_mj.load_gait(args.gait)
     env = walker_mj.WalkerEnv(gait, render_mode="rgb_array" if args.video else None)
-    controller = gait.controller()
+    controller = env.gait.controller()  # the gait's HZD law on the robot the env walks
     law = controller.scalar()
     obs, info = env.reset(seed=0)
     start = info["start"]  # an episode starts from a post-impact state, as run_mujoco's walk

@@ -10,6 +10,7 @@ import pytest
 gym = pytest.importorskip("gymnasium")
 
 import walker_mj  # noqa: E402
+from walker_mj.gait.robot_gait import as_robot_gait  # noqa: E402
 from walker_mj.sim.mujoco_sim import simulate_mujoco  # noqa: E402
 
 N_STEPS = 4
@@ -23,7 +24,7 @@ def gait():
 
 def hzd_episode(env, gait, n_steps: int, seed: int = 0):
     """Drive the env with the gait's HZD law (passive while a touchdown is pending); returns the touchdown events."""
-    ctrl = gait.controller()
+    ctrl = as_robot_gait(gait).controller()
     law = ctrl.scalar()
     obs, info = env.reset(seed=seed)
     # an episode starts from a post-impact state, as in run_mujoco, which arms the controller with it as given
@@ -126,7 +127,7 @@ def test_reset_observation_flags_the_stance_foot_on_the_floor(gait):
     obs, info = env.reset(seed=0)
     assert abs(env.feet.bottom(0)) < 1e-9
     assert obs[6:].tolist() == [1.0, 0.0]
-    law = gait.controller().scalar()
+    law = as_robot_gait(gait).controller().scalar()
     u2, u3 = law(*obs[:6])
     obs, *_ = env.step(np.array([-(u2 + u3), u2]))
     assert obs[6:].tolist() == [1.0, 0.0]
@@ -178,7 +179,7 @@ def test_unpowered_swing_foot_scuffs(gait):
 def test_truncates_at_max_time(gait):
     """A walking episode ends by truncation (not termination) at max_time."""
     env = walker_mj.WalkerEnv(gait, reset_noise=0.0, max_time=0.3)
-    law = gait.controller().scalar()
+    law = as_robot_gait(gait).controller().scalar()
     obs, _ = env.reset(seed=0)
     for k in range(1000):
         u2, u3 = law(*obs[:6])
@@ -218,7 +219,7 @@ def test_agrees_with_run_mujoco_at_a_preset(gait):
 def test_pending_impact_is_passive_without_the_old_stance_foot(gait):
     """Between first contact and the switch the motors are off whatever the action (impact_torque='zero') and the old stance foot's collision is off; each impact ends within impact_max."""
     env = walker_mj.WalkerEnv(gait, reset_noise=0.0)
-    law = gait.controller().scalar()
+    law = as_robot_gait(gait).controller().scalar()
     obs, info = env.reset(seed=0)
     pending, events = 0, []
     while info["steps"] < 2:

@@ -15,8 +15,7 @@ continued linearly before s0.  The corrected output starts at zero error and zer
 rate: the law then only holds the shifted constraint and the robot returns to the
 designed surface smoothly by s_c.
 
-The same correction serves any number of outputs: the three-link controller's two
-(:class:`~walker_mj.control.hzd.HZDController`) and a described robot's n - 1
+The same correction serves any number of outputs, a robot's n - 1
 (:class:`~walker_mj.control.planar.PlanarHZDController`); :func:`hermite_basis` is the one
 pure-float form of the Hermite weights that every path evaluates (numpy, interpreted and the
 compiled flat law of :mod:`walker_mj.sim.planar_compiled`).

@@ -28,8 +28,6 @@ from walker_mj.params import WalkerParams
 from walker_mj.util.jsonfile import is_number as _is_number
 from walker_mj.util.atomic import atomic_write_text
 from walker_mj.util.jsonfile import dumps_json, read_json
-from walker_mj.control.gains import DEFAULT_GAINS
-from walker_mj.control.hzd import HZDController
 from walker_mj.gait.virtual_constraints import SEED_F_PUBLISHED, from_seed_f
 
 _TOP_KEYS = {"params", "degree", "alpha", "q1_plus", "q1_minus", "fixed_point", "metrics"}
@@ -66,15 +64,6 @@ class Gait:
     def model(self) -> ThreeLinkModel:
         """The analytic model of the robot the gait was designed for (the controller's model)."""
         return ThreeLinkModel(self.params)
-
-    def controller(self, gains=None, torque_limit: float | None = None, kind: str = "fl", **options):
-        """The closed-form feedback linearisation (:class:`~walker_mj.control.hzd.HZDController`) of this gait on
-        :meth:`model` at ``gains`` (default ``DEFAULT_GAINS``): only the closed-form comparisons still ask for it;
-        every engine walks the gait on the generic stack (:func:`~walker_mj.gait.robot_gait.as_robot_gait`)."""
-        if kind != "fl":
-            raise GaitError(f"a three-link gait file's closed form has the fl controller only, not {kind!r}")
-        g = DEFAULT_GAINS if gains is None else gains
-        return HZDController(self.model(), self.vc, kp=g.kp, kd=g.kd, torque_limit=torque_limit, **options)
 
     def post_impact_state(self) -> tuple[np.ndarray, np.ndarray]:
         """(q+, dq+) after the impact that starts a step of this orbit [rad, rad/s]."""

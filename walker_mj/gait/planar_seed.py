@@ -6,7 +6,7 @@ relative to the stance leg, :mod:`walker_mj.model.planar`) and the phase is ``th
 (:mod:`walker_mj.gait.planar_phase`).  :func:`seed_gait_doc` packs a three-link :class:`~walker_mj.gait.gaitfile.Gait`
 into the generic gait file's decision vector (q-, alpha_2 .. alpha_{M-1}, zeta-); alpha_0, alpha_1 follow again from
 impact invariance on the generic model, and zeta- is the fixed point of the generic zero dynamics.  It is how the
-closed form serves as the generic stack's oracle (tests/test_one_stack.py, scripts/bench_onestack.py).
+closed form serves as the generic stack's oracle (tests/test_one_stack.py).
 """
 
 from __future__ import annotations

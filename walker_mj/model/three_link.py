@@ -3,8 +3,8 @@
 No registered engine (:mod:`walker_mj.engines`) walks this model (issue 30): the seed's walker is the description ``walker_mj/data/robots/three_link.json``
 walked through the generic model (:class:`~walker_mj.model.planar.PlanarModel`), its gait, law and engines.  This
 independent derivation stays as the oracle the tests compare the generic stack against (dynamics, impact map,
-zero dynamics); the closed-form modules still built on it (``sim/ideal.py`` and its kernels, ``control/hzd.py``)
-go with their last callers.
+zero dynamics, and ``tests/oracle/closed_form.py``'s numpy HZD law, ideal walk and CLF-QP); the package's own
+closed-form engine and laws are gone.
 
 Coordinates (the seed report's, everywhere on the analytic side):
 

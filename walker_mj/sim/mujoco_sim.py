@@ -10,7 +10,6 @@ import dataclasses
 
 from walker_mj.control import build_controller
 from walker_mj.control.gains import Gains
-from walker_mj.control.hzd_fast import FastHZD  # noqa: F401  (re-export: it lives in control/)
 from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.sim.mujoco_robot import RobotWalker
 from walker_mj.sim import robot_engines
