@@ -25,6 +25,7 @@ from pathlib import Path  # noqa: E402
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a checkout without installing
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))  # the closed form is the tests' oracle
 
 
 def _rounds(calls: dict, n: int, rounds: int = 5) -> dict:
@@ -44,8 +45,8 @@ def main() -> None:
     parser.add_argument("--calls", type=int, default=2000, help="calls per round at one state")
     args = parser.parse_args()
 
+    from oracle.three_link import ThreeLinkModel
     from walker_mj.model.planar import PlanarModel
-    from walker_mj.model.three_link import ThreeLinkModel
     from walker_mj.robot import load_robot, three_link_description
     from walker_mj.util.machine import cpu_model
 

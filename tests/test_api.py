@@ -113,7 +113,7 @@ def test_reprs_are_one_informative_line():
     run = walker_mj.simulate(g, steps=1)
     for obj, must in [
         (g.params, "r=1.0"),
-        (g.model(), "ThreeLinkModel"),
+        (g.model(), "PlanarModel"),
         (g, "speed-0.80"),
         (run, "status='ok'"),
     ]:

@@ -8,7 +8,7 @@ from scipy.integrate import cumulative_simpson, solve_ivp
 
 import walker_mj
 
-from walker_mj.model.three_link import RELABEL, ThreeLinkModel
+from oracle.three_link import RELABEL, ThreeLinkModel
 from walker_mj.params import WalkerParams
 
 from conftest import random_params, zero_dynamics_ode

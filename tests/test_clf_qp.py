@@ -16,7 +16,7 @@ from walker_mj.control.planar_clf_qp import DEFAULT_EPS, care_double_integrator
 from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.exceptions import WalkerError
 from walker_mj.model.actuation import to_motor
-from walker_mj.model.three_link import ThreeLinkModel
+from oracle.three_link import ThreeLinkModel
 
 pytest.importorskip("quadprog")
 

@@ -12,7 +12,7 @@ import pytest
 from walker_mj.api import robot_gait_for
 from walker_mj.compare import dynamics, free_dynamics, mujoco_poincare, report_sections
 from walker_mj.gait.robot_gait import as_robot_gait
-from walker_mj.model.three_link import ThreeLinkModel
+from oracle.three_link import ThreeLinkModel
 from walker_mj.sim.mujoco_settings import default_settings
 
 

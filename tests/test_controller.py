@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from oracle.closed_form import HZDLaw
+from oracle.three_link import ThreeLinkModel
 from walker_mj.control.planar import PlanarHZDController
 from walker_mj.exceptions import WalkerError
 from walker_mj.gait.bezier import bezier, bezier_derivs
@@ -20,7 +21,7 @@ KP, KD = 3200.0, 320.0
 def setup():
     """(ThreeLinkModel, the seed gait's closed-form virtual constraints, the generic plain law at the seed's gains)."""
     g = seed_gait()
-    return g.model(), g.vc, PlanarHZDController(as_robot_gait(g).hzd, KP, KD)
+    return ThreeLinkModel(g.params), g.vc, PlanarHZDController(as_robot_gait(g).hzd, KP, KD)
 
 
 def _outputs(vc, q, dq):

@@ -641,7 +641,7 @@ def test_accel_refuses_wrong_length_torque(tmp_path):
     p = py(
         """
         import numpy as np
-        from walker_mj.model.three_link import ThreeLinkModel
+        from oracle.three_link import ThreeLinkModel
         from walker_mj.params import WalkerParams
         m = ThreeLinkModel(WalkerParams())
         q, dq = np.array([0.2, -0.4, 0.1]), np.zeros(3)

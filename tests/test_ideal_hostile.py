@@ -10,7 +10,7 @@ import pytest
 from walker_mj import engines
 from walker_mj.gait.gaitfile import default_gait
 from walker_mj.gait.robot_gait import as_robot_gait
-from walker_mj.model.three_link import ThreeLinkModel
+from oracle.three_link import ThreeLinkModel
 from walker_mj.sim.outcome import STATUSES
 
 LIMIT_S = 20.0

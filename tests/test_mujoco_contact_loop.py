@@ -1,7 +1,7 @@
 """The contact-aware MuJoCo loop: true slip, impact on the contact itself, statuses that do not say ok for another orbit.
 
 The walks are the seed's walker on the generic stack (its description's generated MJCF, the generic HZD law); the
-closed-form :class:`~walker_mj.model.three_link.ThreeLinkModel` is the oracle of the impact map."""
+closed-form :class:`~oracle.three_link.ThreeLinkModel` is the oracle of the impact map."""
 
 from __future__ import annotations
 
@@ -17,7 +17,7 @@ from walker_mj.control.planar import PlanarHZDController
 from walker_mj.exceptions import SimulationError
 from walker_mj.gait.gaitfile import default_gait
 from walker_mj.gait.robot_gait import as_robot_gait
-from walker_mj.model.three_link import ThreeLinkModel
+from oracle.three_link import ThreeLinkModel
 from walker_mj.sim.mujoco_robot import RobotWalker
 from walker_mj.sim.mujoco_settings import MujocoSettings
 from walker_mj.sim.mujoco_sim import MujocoOptions, run_mujoco, simulate_mujoco

@@ -20,7 +20,7 @@ from walker_mj.gait.planar_metrics import orbit_metrics
 from walker_mj.gait.planar_seed import seed_hzd
 from walker_mj.gait.robot_gait import check_walkable, robot_gait
 from walker_mj.model.planar import PlanarModel
-from walker_mj.model.three_link import ThreeLinkModel
+from oracle.three_link import ThreeLinkModel
 from walker_mj.params import WalkerParams
 from walker_mj.robot import load_robot
 from walker_mj.robot.description import three_link_description

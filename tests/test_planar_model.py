@@ -9,7 +9,7 @@ import pytest
 
 from conftest import chain_robot
 from walker_mj.model.planar import PlanarModel
-from walker_mj.model.three_link import RELABEL, ThreeLinkModel
+from oracle.three_link import RELABEL, ThreeLinkModel
 from walker_mj.params import WalkerParams
 from walker_mj.robot import load_robot, three_link_description
 

@@ -36,7 +36,7 @@ def _random_states(n: int, nq: int, seed: int = 3):
 def test_three_link_guard_and_stance_foot_are_the_closed_forms():
     """The generic layout on the three-link description: the guard passes where the closed form's swing foot is
     ARM_DISTANCE ahead, and the stance foot read back is where the state put it (1e-12 m), at random states."""
-    from walker_mj.model.three_link import ThreeLinkModel
+    from oracle.three_link import ThreeLinkModel
     from walker_mj.robot.floating import floating_qpos, floating_qvel
     from walker_mj.sim.records import ARM_DISTANCE
 

@@ -18,7 +18,7 @@ from walker_mj.gait.planar_metrics import orbit_metrics
 from walker_mj.gait.planar_seed import seed_hzd
 from walker_mj.gait.seed_design import SEED_PROBLEM, as_three_link_gait, design_seed_walker, problem_of, seed_f_gait
 from walker_mj.gait.virtual_constraints import SEED_F_PUBLISHED, from_seed_f
-from walker_mj.model.three_link import ThreeLinkModel
+from oracle.three_link import ThreeLinkModel
 
 
 def closed_form_defect(gait: Gait) -> dict:

@@ -157,7 +157,7 @@ def test_angular_momentum_agrees_with_the_closed_form_oracle(point):
     ``ThreeLinkModel.angular_momentum``, to 1e-4 (the sphere's centre is 1 mm off the foot point); the rigid
     map's ratio is 1 to 1e-9 and MuJoCo's loss is within 20 % of what gravity's moment explains."""
     from walker_mj.gait.gaitfile import default_gait
-    from walker_mj.model.three_link import ThreeLinkModel
+    from oracle.three_link import ThreeLinkModel
     from walker_mj.study.measure import map_gait
     from walker_mj.compare.robot_impact import isolated_impact
 

@@ -5,7 +5,7 @@ import pytest
 
 sp = pytest.importorskip("sympy")
 
-from walker_mj.model.three_link import ThreeLinkModel  # noqa: E402
+from oracle.three_link import ThreeLinkModel  # noqa: E402
 from walker_mj.params import WalkerParams  # noqa: E402
 
 from conftest import random_params  # noqa: E402

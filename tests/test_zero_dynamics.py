@@ -14,7 +14,7 @@ from walker_mj.gait.planar_metrics import orbit_metrics
 from walker_mj.gait.planar_seed import seed_hzd
 from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.gait.virtual_constraints import SEED_F_PUBLISHED
-from walker_mj.model.three_link import ThreeLinkModel
+from oracle.three_link import ThreeLinkModel
 
 REL = 5e-3  # the cross-check tolerance (0.5 %)
 TIGHT = {"rtol": 1e-10, "atol": 1e-10}

@@ -20,7 +20,6 @@ from walker_mj.control.gains import DEFAULT_GAINS, Gains  # noqa: E402
 from walker_mj.exceptions import GaitError, ParamsError, RobotError, SimulationError, WalkerError  # noqa: E402
 from walker_mj.gait.gaitfile import Gait  # noqa: E402
 from walker_mj.model.planar import PlanarModel  # noqa: E402
-from walker_mj.model.three_link import ThreeLinkModel  # noqa: E402
 from walker_mj.params import WalkerParams  # noqa: E402
 from walker_mj.robot import RobotDescription, load_robot  # noqa: E402
 
@@ -36,7 +35,6 @@ __all__ = [
     "RobotDescription",
     "RobotError",
     "SimulationError",
-    "ThreeLinkModel",
     "WalkerEnv",
     "WalkerError",
     "WalkerParams",

@@ -1,7 +1,7 @@
 """The seed's three-link walker in closed form, written for the tests only: the HZD law in numpy and its ideal walk.
 
 An independent reference for the generic stack (description -> PlanarModel -> PlanarHZD -> PlanarHZDController ->
-the compiled ideal engine): it shares only the closed-form model (:class:`~walker_mj.model.three_link.ThreeLinkModel`,
+the compiled ideal engine): it shares only the closed-form model (:class:`~oracle.three_link.ThreeLinkModel`,
 itself checked against sympy, MuJoCo and Pinocchio) and scipy.  Coordinates are the seed's: q1 the absolute stance
 angle, q2 and q3 relative to it, u = (u2, u3) on (q2, q3), motor torques tau = (-(u2 + u3), u2).
 
@@ -21,7 +21,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.optimize import minimize_scalar
 
-from walker_mj.model.three_link import ThreeLinkModel
+from oracle.three_link import ThreeLinkModel
 
 ARM = 0.1
 """How far ahead of the stance foot [m] the swing foot's guard arms (the engines' ``ARM_DISTANCE``)."""

@@ -23,8 +23,9 @@ import numpy as np
 
 from walker_mj.exceptions import GaitError, ParamsError
 from walker_mj.gait.virtual_constraints import VirtualConstraints
-from walker_mj.model.three_link import ThreeLinkModel
+from walker_mj.model.planar import PlanarModel
 from walker_mj.params import WalkerParams
+from walker_mj.robot.description import three_link_description
 from walker_mj.util.jsonfile import is_number as _is_number
 from walker_mj.util.atomic import atomic_write_text
 from walker_mj.util.jsonfile import dumps_json, read_json
@@ -61,9 +62,9 @@ class Gait:
     name: str = ""
     extra: dict = dataclasses.field(default_factory=dict)
 
-    def model(self) -> ThreeLinkModel:
-        """The analytic model of the robot the gait was designed for (the controller's model)."""
-        return ThreeLinkModel(self.params)
+    def model(self) -> PlanarModel:
+        """The analytic model of the robot the gait was designed for (the generic model of its description)."""
+        return PlanarModel(three_link_description(self.params))
 
     def post_impact_state(self) -> tuple[np.ndarray, np.ndarray]:
         """(q+, dq+) after the impact that starts a step of this orbit [rad, rad/s]."""
@@ -218,7 +219,7 @@ def seed_gait(params: WalkerParams | None = None) -> Gait:
     constructor takes the seed's dq1- at face value.
     """
     params = params or WalkerParams()
-    model = ThreeLinkModel(params)
+    model = PlanarModel(three_link_description(params))
     vc, dq1 = from_seed_f(model, SEED_F_PUBLISHED)
     q_minus = vc.q_minus
     dq_minus = vc.lam(np.array(1.0)) * dq1

@@ -6,7 +6,7 @@ The outputs are the body angles q_b = (q2, q3) as Bezier polynomials of the phas
 
 A gait is impact invariant when a state on the zero-dynamics manifold just
 before impact lands on the manifold right after impact (with relabelling).  With
-the relabelling q+ = R q- (see :data:`walker_mj.model.RELABEL`) that fixes the
+the relabelling q+ = R q- (the model's ``RELABEL``) that fixes the
 first two coefficients of each output from the last two:
 
 * positions: alpha_0 = (R q-)_b with q- = (q1_minus, alpha_M) -- *not* the seed's
@@ -26,7 +26,7 @@ import numpy as np
 
 from walker_mj.exceptions import GaitError
 from walker_mj.gait.bezier import bezier_derivs
-from walker_mj.model.three_link import RELABEL, ThreeLinkModel
+from walker_mj.model.planar import PlanarModel
 
 SEED_F0_DEG = (-20.0, -210.0, 25.0, 40.0, 45.0, 180.0, 195.0, 200.0)
 """The seed's initial guess f0 (section IV.A.4.d) in degrees and degrees/s."""
@@ -125,7 +125,7 @@ class VirtualConstraints:
         return {"alpha": self.alpha.tolist(), "q1_plus": self.q1_plus, "q1_minus": self.q1_minus, "degree": self.degree}
 
 
-def impact_invariant_alpha(model: ThreeLinkModel, q1_minus: float, tail: np.ndarray) -> tuple[np.ndarray, float]:
+def impact_invariant_alpha(model: PlanarModel, q1_minus: float, tail: np.ndarray) -> tuple[np.ndarray, float]:
     """Complete the Bezier coefficients from their free part by impact invariance.
 
     Args:
@@ -142,7 +142,7 @@ def impact_invariant_alpha(model: ThreeLinkModel, q1_minus: float, tail: np.ndar
         raise GaitError(f"free coefficients must have shape (2, M-1) with M >= 3, got {tail.shape}")
     M = tail.shape[1] + 1
     q_minus = np.array([q1_minus, tail[0, -1], tail[1, -1]])
-    q_plus = RELABEL @ q_minus
+    q_plus = model.RELABEL @ q_minus
     q1_plus = float(q_plus[0])
     dtheta = q1_minus - q1_plus
     if abs(dtheta) < 1e-9:
@@ -160,7 +160,7 @@ def impact_invariant_alpha(model: ThreeLinkModel, q1_minus: float, tail: np.ndar
     return alpha, q1_plus
 
 
-def from_seed_f(model: ThreeLinkModel, f: Sequence[float]) -> tuple[VirtualConstraints, float]:
+def from_seed_f(model: PlanarModel, f: Sequence[float]) -> tuple[VirtualConstraints, float]:
     """Build impact-invariant virtual constraints from the seed's 8-vector (eq. 35).
 
     Args:

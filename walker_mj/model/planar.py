@@ -12,7 +12,7 @@ coordinates, the robot's own relative coordinates, rooted at the stance foot::
 Angles are counter-clockwise seen from -y; a link's absolute angle ``phi`` is 0 when it
 hangs straight down from its proximal joint (the hip side), and the torso is upright at
 ``phi = pi``.  For N = 1 these are exactly the seed's (q1, q2, q3) of
-:mod:`walker_mj.model.three_link`.  The bodies are ordered
+the tests' closed-form oracle (``tests/oracle/three_link.py``).  The bodies are ordered
 ``(stance_N, ..., stance_1, swing_1, ..., swing_N, torso)`` and ``phi = W q`` with W
 the integer matrix of the stance-rooted tree (a body's row is its parent's plus its own
 unit vector).
@@ -22,7 +22,7 @@ joint to a point at distance s along it is ``-s e(phi)``, so every point of the 
 ``sum_k c_k e(phi_k)`` (stance foot at the origin) with a constant coefficient vector c.
 Arc feet of radius rho roll without slip: every point gets the offset
 ``(-rho q[0], rho)`` and the stance shin's coefficient shrinks by rho (its arc's centre
-is the pivot); the swing foot's lowest point has no lift (see three_link.py for N = 1).
+is the pivot); the swing foot's lowest point has no lift (see tests/oracle/three_link.py for N = 1).
 
 Dynamics, closed form and vectorised over batches ``q`` of shape (..., n).  With
 ``P = sum_b m_b c_b c_b^T``, ``p = sum_b m_b c_b`` and the link inertias ``I_b``:
@@ -100,7 +100,7 @@ class BodyTree:
 class PlanarModel:
     """Closed-form single-support and impact dynamics of a described planar biped.
 
-    The method names and shapes are :class:`~walker_mj.model.three_link.ThreeLinkModel`'s,
+    The method names and shapes are the closed-form oracle's (``tests/oracle/three_link.py``),
     generalised to n = 2 N + 1 coordinates.
 
     Args:

@@ -100,6 +100,8 @@ class ThreeLinkModel:
 
     B = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
     """Input matrix (seed eq. 16): u = (u2, u3) act on q2 and q3 [N m]."""
+    RELABEL = RELABEL
+    """The relabelling q+ = R q- (PlanarModel's attribute of the same name)."""
 
     def __init__(self, params: WalkerParams | None = None) -> None:
         self.params = params if params is not None else WalkerParams()
