@@ -637,13 +637,13 @@ def test_params_accept_numpy_scalars_and_refuse_non_numbers(tmp_path):
 
 
 def test_accel_refuses_wrong_length_torque(tmp_path):
-    """ThreeLinkModel.accel refuses a length-1 u instead of broadcasting it to both motors."""
+    """PlanarModel.accel (the seed's walker's model) refuses a length-1 u instead of broadcasting it to both motors."""
     p = py(
         """
         import numpy as np
-        from oracle.three_link import ThreeLinkModel
-        from walker_mj.params import WalkerParams
-        m = ThreeLinkModel(WalkerParams())
+        from walker_mj.model.planar import PlanarModel
+        from walker_mj.robot import three_link_description
+        m = PlanarModel(three_link_description())
         q, dq = np.array([0.2, -0.4, 0.1]), np.zeros(3)
         for u in (np.array([1.0]), np.ones(3), np.ones((4, 1))):
             try:
