@@ -48,6 +48,7 @@ from walker_mj.sim.outcome import COMPLETED
 from walker_mj.sim.planar_poincare import poincare_jacobian
 from walker_mj.util.atomic import atomic_write_json, atomic_write_text, staged_folder
 from walker_mj.util.jsonfile import read_json
+from walker_mj.util.report import md_lines
 
 MODEL_STATES = 20
 """Random states (seeded) of the model cross-check, each with both legs as stance, and touchdown states of its
@@ -286,23 +287,25 @@ def _pct(v: float | None, digits: int = 3, sign: str = "+") -> str:
     return "-" if v is None or not math.isfinite(v) else f"{100 * v:{sign}.{digits}f} %"
 
 
+def _num(v: float | None, fmt: str) -> str:
+    return "-" if v is None else f"{v:{fmt}}"
+
+
+TABLE_HEAD = (
+    "walk|status|steps|period min-max [s]|max period error|steady period err|step length err|dq1- err|"
+    "peak torque [N m]|knee max [rad]|wall per step [ms]"
+).split("|")
+
+
 def table(rows: list[dict]) -> list[str]:
     """The engines' table."""
-    lines = [
-        "| walk | status | steps | period min-max [s] | max period error | steady period err | step length err | "
-        "dq1- err | peak torque [N m] | knee max [rad] | wall per step [ms] |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+    body = [
+        [r["case"], r["status"], r["steps"], _span(r), _pct(r["max_period_error"], 2, "")]
+        + [_pct(r["rel"][k]) for k in ("period", "step_length", "dq1_minus")]
+        + [_num(r.get("peak_torque"), ".1f"), _num(r["max_knee"], ".4f"), f"{r['wall_per_step_ms']:.0f}"]
+        for r in rows
     ]
-    for r in rows:
-        knee = "-" if r["max_knee"] is None else f"{r['max_knee']:.4f}"
-        peak = "-" if r.get("peak_torque") is None else f"{r['peak_torque']:.1f}"
-        rel = r["rel"]
-        lines.append(
-            f"| {r['case']} | {r['status']} | {r['steps']} | {_span(r)} | {_pct(r['max_period_error'], 2, '')} | "
-            f"{_pct(rel['period'])} | {_pct(rel['step_length'])} | {_pct(rel['dq1_minus'])} | {peak} | {knee} | "
-            f"{r['wall_per_step_ms']:.0f} |"
-        )
-    return lines
+    return md_lines([TABLE_HEAD, *body])
 
 
 def slide_table(rows: list[dict]) -> list[str]:
@@ -332,21 +335,15 @@ def slide_table(rows: list[dict]) -> list[str]:
 
 def slice_table(rows: list[dict], steps: int, base: str) -> list[str]:
     """The settings slice's table."""
-    lines = [
-        "",
-        f"## Settings slice: `{base}` with one of MuJoCo's defaults ({steps} steps each)",
-        "",
-        "| MuJoCo setting changed | status | steps | period min-max [s] | max period error | dq1- / designed - 1 "
-        "(last step) | isolated impact: dq+ error | score |",
-        "|---|---|---|---|---|---|---|---|",
+    head = "MuJoCo setting changed|status|steps|period min-max [s]|max period error|dq1- / designed - 1 (last step)|"
+    head += "isolated impact: dq+ error|score"
+    body = [
+        [r["case"], r["status"], r["steps"], _span(r), _pct(r["max_period_error"], 2, ""), _pct(r["dq1_error"], 2)]
+        + [_pct((r.get("impact") or {}).get("dq_plus_error"), 2, ""), _num(r.get("score"), ".2f")]
+        for r in rows
     ]
-    for r in rows:
-        sc = "-" if r.get("score") is None else f"{r['score']:.2f}"
-        lines.append(
-            f"| {r['case']} | {r['status']} | {r['steps']} | {_span(r)} | {_pct(r['max_period_error'], 2, '')} | "
-            f"{_pct(r['dq1_error'], 2)} | {_pct((r.get('impact') or {}).get('dq_plus_error'), 2, '')} | {sc} |"
-        )
-    return lines + report_sections.best_line(rows)
+    title = f"## Settings slice: `{base}` with one of MuJoCo's defaults ({steps} steps each)"
+    return ["", title, "", *md_lines([head.split("|"), *body]), *report_sections.best_line(rows)]
 
 
 def _head(doc: dict) -> list[str]:
@@ -485,14 +482,13 @@ def model_section(check: dict | None) -> list[str]:
         "the quantity's scale (max |a - b| / max(1, max |b|)); mass matrix: De = J^T M J, bias: He = J^T (M dJ/dt dqe + "
         "bias), feet and centre of mass (x, z) [m] (walker_mj.compare.dynamics).",
         "",
-        "| engine | mass matrix | bias forces | feet | centre of mass |",
-        "|---|---|---|---|---|",
     ]
-    for label, res in rows:
-        cells = ["not installed"] * 4 if res is None else [f"{res[k]:.1e}" for k in keys]
-        lines.append(f"| {label} | {' | '.join(cells)} |")
+    cells = [
+        [label, *(["not installed"] * 4 if res is None else [f"{res[k]:.1e}" for k in keys])] for label, res in rows
+    ]
     if check.get("drake"):
-        lines.append(f"| Drake (generated MJCF) | {check['drake']['mass_matrix']:.1e} | - | - | - |")
+        cells.append(["Drake (generated MJCF)", f"{check['drake']['mass_matrix']:.1e}", "-", "-", "-"])
+    lines += md_lines([["engine", "mass matrix", "bias forces", "feet", "centre of mass"], *cells])
     imp = check["impact"]
     lines += [
         "",

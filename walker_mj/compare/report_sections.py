@@ -12,6 +12,7 @@ import math
 
 from walker_mj.compare import free_dynamics, ground_force, mujoco_poincare, robot_impact
 from walker_mj.exceptions import SimulationError
+from walker_mj.util.report import md_lines
 
 IMPACT_TARGETS = (
     ("dq_plus_error", "post-impact joint rates, |dq+ error|/|dq+|", 0.05),
@@ -109,13 +110,14 @@ def impact_section(imp: dict | None, settings: str) -> list[str]:
     if "error" in imp:
         return [*head, f"Not measured: {imp['error']}."]
     rows = [
-        ("\\|dq+ error\\| / \\|dq+\\|", f"{100 * imp['dq_plus_error']:.2f} %"),
+        ("quantity", "value"),
+        ("|dq+ error| / |dq+|", f"{100 * imp['dq_plus_error']:.2f} %"),
         (
             "  against the rigid dq+ then passive motion for the transient's duration",
             _pct(imp, "dq_plus_error_passive_ref"),
         ),
         ("stance rate dq1+, rel. error", f"{100 * imp['dq1_plus_rel_error']:+.2f} %"),
-        ("impulse on the impacting foot, \\|J - F2\\| / \\|F2\\|", f"{100 * imp['impulse_error']:.2f} %"),
+        ("impulse on the impacting foot, |J - F2| / |F2|", f"{100 * imp['impulse_error']:.2f} %"),
         ("transient duration [ms]", f"{1e3 * imp['duration']:.2f}"),
         ("peak penetration [mm]", f"{1e3 * imp['peak_penetration']:.3f}"),
         ("rebound (release speed / approach speed)", f"{imp['restitution']:.3f}"),
@@ -129,9 +131,7 @@ def impact_section(imp: dict | None, settings: str) -> list[str]:
         "The robot in the gait's pre-impact state, the motors at zero, stepped through the touchdown with the walk's "
         "contact code (walker_mj.compare.robot_impact), against the rigid map of its model.",
         "",
-        "| quantity | value |",
-        "|---|---|",
-        *[f"| {k} | {v} |" for k, v in rows],
+        *md_lines(rows),
     ]
 
 
@@ -155,13 +155,9 @@ def poincare_section(pc: dict | None, ideal: dict | None) -> list[str]:
         f"{pc['fixed_point_residual']:.1e}. The ideal map's eigenvalues are those of its 2 n post-impact coordinates "
         "(one more, about 0: the surface's normal).",
         "",
-        "| map | largest \\|eigenvalues\\| |",
-        "|---|---|",
-        f"| MuJoCo | {mods(pc['eigenvalues'])} |",
     ]
-    if ideal:
-        lines.append(f"| ideal hybrid model | {mods(ideal['eigenvalues'])} |")
-    return lines
+    rows = [("map", "largest |eigenvalues|"), ("MuJoCo", mods(pc["eigenvalues"]))]
+    return lines + md_lines(rows + ([("ideal hybrid model", mods(ideal["eigenvalues"]))] if ideal else []))
 
 
 def free_lines(free_res: dict | None) -> list[str]:

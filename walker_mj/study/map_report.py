@@ -16,7 +16,7 @@ from walker_mj.sim.outcome import completed
 from walker_mj.study import grid
 from walker_mj.study.diagnosis import diagnose
 from walker_mj.util.atomic import atomic_write_json, atomic_write_text, check_writable, staged_folder
-from walker_mj.util.report import MISSING, gains_text, is_real, md_table, pct
+from walker_mj.util.report import MISSING, gains_text, is_real, md_lines, pct
 
 OUTPUTS = ("report.md", "settings_map.json")
 
@@ -70,6 +70,20 @@ def _walk_note(w: dict) -> str:
     return "†" if w.get("status") == "other_orbit" else ""
 
 
+def _errors(period, dq1, dq_plus, note: str, digits: int = 2) -> str:
+    """A cell: the period / dq1- / impact dq+ errors as percentages, then the walk's mark (:func:`_walk_note`)."""
+    text = f"{pct(period, digits, sign=True)} / {pct(dq1, digits, sign=True)} / {pct(dq_plus, digits)}"
+    return text + (f" {note}" if note else "")
+
+
+def _point_cell(r: dict, digits: int = 2) -> str:
+    """A map point's cell: its walk's and isolated impact's errors (:func:`_errors`)."""
+    w, imp = r.get("walk", {}), r.get("impact", {})
+    return _errors(
+        w.get("period_rel_error"), w.get("dq1_minus_rel_error"), imp.get("dq_plus_error"), _walk_note(w), digits
+    )
+
+
 def expectations_table(mp: dict) -> list[str]:
     """Markdown: 'what to expect at MuJoCo's defaults' (period / dq1- / impact dq+ errors per gait)."""
     g = mp["gaits"]
@@ -87,12 +101,9 @@ def expectations_table(mp: dict) -> list[str]:
                     "period_spread": c["period_spread"],
                 }
             )
-            cells.append(
-                f"{pct(c['period_rel_error'], 1, sign=True)} / {pct(c['dq1_minus_rel_error'], 1, sign=True)} / "
-                f"{pct(c['dq_plus_error'], 1)}" + (f" {note}" if note else "")
-            )
+            cells.append(_errors(c["period_rel_error"], c["dq1_minus_rel_error"], c["dq_plus_error"], note, 1))
         rows.append([row["setting"], *cells])
-    return md_table(rows).split("\n")
+    return md_lines(rows)
 
 
 def torque_table(mp: dict) -> list[str]:
@@ -102,7 +113,7 @@ def torque_table(mp: dict) -> list[str]:
     for row in mp["expectations"]:
         cells = [row["gaits"][x]["peak_torque"] for x in g]
         rows.append([row["setting"], *(f"{c:.0f}" if is_real(c) else MISSING for c in cells)])
-    return md_table(rows).split("\n")
+    return md_lines(rows)
 
 
 def axis_table(mp: dict, axis: dict) -> list[str]:
@@ -117,16 +128,8 @@ def axis_table(mp: dict, axis: dict) -> list[str]:
         ]
         e = rs[0].get("effective", {})
         tc = f"{1e3 * e['timeconst_effective']:g}" + (" (clamped)" if e.get("clamped") else "") if e else "—"
-        cells = []
-        for r in rs:
-            w, imp = r.get("walk", {}), r.get("impact", {})
-            note = _walk_note(w)
-            cells.append(
-                f"{pct(w.get('period_rel_error'), sign=True)} / {pct(w.get('dq1_minus_rel_error'), sign=True)} / "
-                f"{pct(imp.get('dq_plus_error'))}" + (f" {note}" if note else "")
-            )
-        rows.append([f"{v * axis['scale']:g}", tc, *cells])
-    return md_table(rows).split("\n")
+        rows.append([f"{v * axis['scale']:g}", tc, *map(_point_cell, rs)])
+    return md_lines(rows)
 
 
 def slope_table(mp: dict, axis: dict) -> list[str]:
@@ -150,7 +153,7 @@ def slope_table(mp: dict, axis: dict) -> list[str]:
             else:
                 cells.append("— (within 0.02 % of the floor)")
         rows.append([grid.gait_label(mp, g), *cells])
-    return md_table(rows).split("\n")
+    return md_lines(rows)
 
 
 def _preset_order(mp: dict) -> list[str]:
@@ -162,17 +165,11 @@ def presets_table(mp: dict) -> list[str]:
     g = mp["gaits"]
     rows = [["preset", *(grid.gait_label(mp, x) for x in g)]]
     for name in _preset_order(mp):
-        cells = []
-        for x in g:
-            r = next(r for r in mp["results"] if r["axis"] == "preset" and r["gait"] == x and r["value"] == name)
-            w, imp = r.get("walk", {}), r.get("impact", {})
-            note = _walk_note(w)
-            cells.append(
-                f"{pct(w.get('period_rel_error'), 1, sign=True)} / {pct(w.get('dq1_minus_rel_error'), 1, sign=True)} / "
-                f"{pct(imp.get('dq_plus_error'), 1)}" + (f" {note}" if note else "")
-            )
-        rows.append([f"`{name}`", *cells])
-    lines = md_table(rows).split("\n") + [""]
+        rs = (
+            next(r for r in mp["results"] if r["axis"] == "preset" and r["gait"] == x and r["value"] == name) for x in g
+        )
+        rows.append([f"`{name}`", *(_point_cell(r, 1) for r in rs)])
+    lines = md_lines(rows) + [""]
     for name in _preset_order(mp):
         over = mp["presets"][name]
         text = ", ".join(f"{k} {v}" for k, v in over.items()) or "the shipped MJCF, nothing overridden"

@@ -66,3 +66,8 @@ def md_table(rows: list[list]) -> str:
     out = ["| " + " | ".join(map(esc, rows[0])) + " |", "|" + "---|" * len(rows[0])]
     out += ["| " + " | ".join(map(esc, r)) + " |" for r in rows[1:]]
     return "\n".join(out)
+
+
+def md_lines(rows: list[list]) -> list[str]:
+    """:func:`md_table`'s lines (for reports built as lists of lines)."""
+    return md_table(rows).split("\n")
