@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from walker_mj.api import robot_gait_for
-from walker_mj.compare import dynamics, free_dynamics, mujoco_poincare, report_sections
+from walker_mj.compare import dynamics, free_dynamics, ground_force, mujoco_poincare, report_sections, robot_impact
 from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.model.three_link import ThreeLinkModel
 from walker_mj.sim.mujoco_settings import default_settings
@@ -42,7 +42,7 @@ def test_the_generic_energy_is_the_closed_form_oracles(seed):
 def test_the_isolated_impact_meets_the_rigid_map(seed):
     """The seed's walker at the matched contact: dq+ within 5 %, the impulse within 10 % of the map's F2, and the
     rigid map conserves the angular momentum about the impact point (ratio 1)."""
-    imp = report_sections.isolated_impact(seed, default_settings())
+    imp = robot_impact.isolated_impact(seed, default_settings())
     assert imp["dq_plus_error"] < 0.05 and imp["impulse_error"] < 0.10, imp
     assert imp["ratio_ideal"] == pytest.approx(1.0, abs=1e-12)
     assert 0.0 < imp["duration"] < 0.005
@@ -87,7 +87,7 @@ def test_mujocos_stance_force_is_the_analytic_one_once_settled(robot):
     analytic single-support force at the same state and input within 1 % RMS (of the normal force), the mean
     normal forces within 0.5 %, and the foot is unloaded on under 1 % of the ticks."""
     g = as_robot_gait(robot_gait_for("default", robot))
-    grf = report_sections.stance_force(g, g.default_gains, default_settings())
+    grf = ground_force.stance_force(g, g.default_gains, default_settings())
     assert grf["rel_rms_settled"] < 0.01, grf
     assert grf["mean_normal_mujoco"] == pytest.approx(grf["mean_normal_analytic"], rel=5e-3)
     assert grf["lost_contact_fraction"] < 0.01 and grf["duration"] == pytest.approx(g.reference().period, rel=0.02)

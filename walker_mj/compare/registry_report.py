@@ -36,7 +36,8 @@ from pathlib import Path
 import numpy as np
 
 from walker_mj import engines
-from walker_mj.compare import dynamics, ground_force, impact_aware, report_sections, walk_impacts
+from walker_mj.compare import dynamics, free_dynamics, ground_force, impact_aware, mujoco_poincare
+from walker_mj.compare import report_sections, robot_impact, walk_impacts
 from walker_mj.compare.closed_loop import last_block, last_step_rms, steady_state
 from walker_mj.exceptions import WalkerError
 from walker_mj.gait.robot_gait import as_robot_gait
@@ -431,7 +432,7 @@ def model_check(subject: Subject, drake: bool = False, count: int = MODEL_STATES
         "pinocchio": pin,
         "drake": dynamics.drake_residuals(robot, states, model) if drake else None,
         "impact": impact,
-        "free": report_sections.free(robot, states, model),
+        "free": free_dynamics.free_residuals(robot, states, model),
     }
 
 
@@ -587,7 +588,7 @@ def _walk_all(subject: Subject, spec: RegistryCompare, say, study: dict | None =
     for label, st in slice_cases(spec.settings) if walked else ():
         run, wall = walk(subject, Case(label, "mujoco", st, False), spec.slice_steps, spec)
         sliced.append(row(Case(label, "mujoco", st, False), run, wall, subject, ideal, spec.tail))
-        sliced[-1]["impact"] = report_sections.isolated_impact(subject.gait, st)
+        sliced[-1]["impact"] = report_sections.measured(robot_impact.isolated_impact, subject.gait, st)
         say(f"[compare] slice {label}: {run.status}")
     return runs, rows, sliced
 
@@ -609,12 +610,16 @@ def _mujoco_sections(subject: Subject, spec: RegistryCompare, settings: MujocoSe
     if "mujoco" not in spec.engines:
         return {"impact": None, "mujoco_poincare": None, "ground_force": None}
     say("[compare] the isolated impact (MuJoCo)")
-    imp = report_sections.isolated_impact(subject.gait, settings)
+    imp = report_sections.measured(robot_impact.isolated_impact, subject.gait, settings)
     fl = spec.controller == "fl" and spec.torque_limit is None
     say("[compare] MuJoCo's Poincare map" if fl else "[compare] MuJoCo's Poincare map: skipped (not the plain fl law)")
-    pc = report_sections.poincare(subject.gait, subject.gains, settings) if fl else None
+    pc = (
+        report_sections.measured(mujoco_poincare.mujoco_poincare, subject.gait, subject.gains, settings) if fl else None
+    )
     say("[compare] the stance foot's ground force (MuJoCo against the analytic model)")
-    grf = report_sections.stance_force(subject.gait, subject.gains, settings)
+    grf = report_sections.measured(
+        ground_force.stance_force, subject.gait, subject.gains, settings, errors=report_sections.STANCE_FORCE_ERRORS
+    )
     return {"impact": imp, "mujoco_poincare": pc, "ground_force": grf}
 
 

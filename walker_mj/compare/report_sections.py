@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import math
 
-from walker_mj.compare import free_dynamics, ground_force, mujoco_poincare, robot_impact
 from walker_mj.exceptions import SimulationError
 from walker_mj.util.report import md_lines
 
@@ -32,33 +31,18 @@ SCORE_SCALE = {"max_period_error": 0.01, "dq1_error": 0.02, "dq_plus_error": 0.0
 impact's dq+ target; ``dq_plus_error`` is read from the row's ``impact``); below 1 is good."""
 
 
-def isolated_impact(gait, settings) -> dict:
-    """:func:`~walker_mj.compare.robot_impact.isolated_impact` at ``settings``, or the error that stopped it."""
+STANCE_FORCE_ERRORS = (SimulationError, ValueError, IndexError)
+"""What stops the stance force's measure (IndexError: not one tick walked)."""
+
+
+def measured(measure, *args, errors: tuple = (SimulationError,)) -> dict:
+    """``measure(*args)`` (:func:`~walker_mj.compare.robot_impact.isolated_impact`,
+    :func:`~walker_mj.compare.mujoco_poincare.mujoco_poincare`, :func:`~walker_mj.compare.ground_force.stance_force`
+    with :data:`STANCE_FORCE_ERRORS`), or the error that stopped it, ``{"error": ...}``."""
     try:
-        return robot_impact.isolated_impact(gait, settings)
-    except SimulationError as exc:
+        return measure(*args)
+    except errors as exc:
         return {"error": str(exc)}
-
-
-def poincare(gait, gains, settings) -> dict:
-    """:func:`~walker_mj.compare.mujoco_poincare.mujoco_poincare`, or the error that stopped it."""
-    try:
-        return mujoco_poincare.mujoco_poincare(gait, gains, settings)
-    except SimulationError as exc:
-        return {"error": str(exc)}
-
-
-def stance_force(gait, gains, settings) -> dict:
-    """:func:`~walker_mj.compare.ground_force.stance_force`, or the error that stopped it."""
-    try:
-        return ground_force.stance_force(gait, gains, settings)
-    except (SimulationError, ValueError, IndexError) as exc:  # IndexError: not one tick walked
-        return {"error": str(exc)}
-
-
-def free(robot, states, model) -> dict:
-    """:func:`~walker_mj.compare.free_dynamics.free_residuals` over the model check's states."""
-    return free_dynamics.free_residuals(robot, states, model)
 
 
 def score(row: dict) -> float | None:
