@@ -16,6 +16,7 @@ import numpy as np
 
 from walker_mj.study.grid import gait_label
 from walker_mj.study.measure import THREE_LINK, map_gait
+from walker_mj.study.settings_map import figure
 
 
 def _rows(mp, axis, gait=None):
@@ -23,11 +24,6 @@ def _rows(mp, axis, gait=None):
         (r for r in mp["results"] if r["axis"] == axis and (gait is None or r["gait"] == gait)),
         key=lambda r: (r["gait"], r["value"]),
     )
-
-
-def _v(r, sec, key):
-    v = r.get(sec, {}).get(key)
-    return float(v) if isinstance(v, (int, float)) and math.isfinite(v) else math.nan
 
 
 def _slope(xs, ys) -> float:
@@ -54,9 +50,9 @@ def _irregular(mp, axis, scale=1.0, unit="") -> str:
         irr = [r for r in rs if r.get("walk", {}).get("walked")]
         txt = f"{gait_label(mp, g)}: "
         if irr:
-            sp = [100 * _v(r, "walk", "period_spread") for r in irr]
-            off = [1e3 * _v(r, "walk", "stance_off_time_mean") for r in irr]
-            bn = [100 * _v(r, "walk", "bounce_steps") for r in irr]
+            sp = [100 * figure(r, "walk", "period_spread") for r in irr]
+            off = [1e3 * figure(r, "walk", "stance_off_time_mean") for r in irr]
+            bn = [100 * figure(r, "walk", "bounce_steps") for r in irr]
             vals = ", ".join(f"{r['value'] * scale:g}" for r in irr)
             if np.nanmax(off) < 1.0 and np.nanmax(bn) == 0.0:
                 how = "the stance foot stays on the floor and no impact bounces"
@@ -93,7 +89,7 @@ def _fit_range(mp, axis, key) -> str:
 
 def _gravity_verdict(r) -> str:
     """Whether gravity's moment over the impact explains MuJoCo's loss of angular momentum at ``r``."""
-    dev, dev_g = 1.0 - _v(r, "impact", "ratio_mujoco"), 1.0 - _v(r, "impact", "ratio_gravity")
+    dev, dev_g = 1.0 - figure(r, "impact", "ratio_mujoco"), 1.0 - figure(r, "impact", "ratio_gravity")
     if not (math.isfinite(dev) and math.isfinite(dev_g)) or abs(dev) < 1e-3:
         return ": the angular momentum is kept to 0.1 %"
     if abs(dev - dev_g) <= 0.3 * abs(dev):
@@ -111,25 +107,25 @@ def timeconst(mp, name: str) -> str:
         return "Too few impacts measured."
     lo, hi = rows[0], rows[-1]
     tcs = [r["effective"]["timeconst_effective"] for r in rows]
-    T = [_v(r, "impact", "duration") for r in rows]
+    T = [figure(r, "impact", "duration") for r in rows]
     dr = lo["effective"]["dampratio"]
     out = [
         f"({gait_label(mp, g)} unless named.) The impact lasts {1e3 * T[0]:.1f} ms at tc {1e3 * tcs[0]:g} ms "
         f"and {1e3 * T[-1]:.1f} ms at {1e3 * tcs[-1]:g} ms (duration ~ tc^{_slope(tcs, T):.2f}); the ideal impact "
         f"is instantaneous. The rigid impact conserves the angular momentum about the contact point "
-        f"(L+/L- = {_v(lo, 'impact', 'ratio_ideal'):.6f} in the ideal model). MuJoCo gives "
-        f"{_v(lo, 'impact', 'ratio_mujoco'):.4f} at {1e3 * tcs[0]:g} ms and {_v(hi, 'impact', 'ratio_mujoco'):.4f} "
+        f"(L+/L- = {figure(lo, 'impact', 'ratio_ideal'):.6f} in the ideal model). MuJoCo gives "
+        f"{figure(lo, 'impact', 'ratio_mujoco'):.4f} at {1e3 * tcs[0]:g} ms and {figure(hi, 'impact', 'ratio_mujoco'):.4f} "
         f"at {1e3 * tcs[-1]:g} ms, while gravity's moment about the contact point over the impact's duration "
-        f"alone, 1 - m g x_com T / L-, gives {_v(lo, 'impact', 'ratio_gravity'):.4f} and "
-        f"{_v(hi, 'impact', 'ratio_gravity'):.4f}" + _gravity_verdict(hi) + "."
+        f"alone, 1 - m g x_com T / L-, gives {figure(lo, 'impact', 'ratio_gravity'):.4f} and "
+        f"{figure(hi, 'impact', 'ratio_gravity'):.4f}" + _gravity_verdict(hi) + "."
     ]
-    rest = [_v(r, "impact", "restitution") for r in rows]
-    dq = [_v(r, "impact", "dq_plus_error") for r in rows]
+    rest = [figure(r, "impact", "restitution") for r in rows]
+    dq = [figure(r, "impact", "dq_plus_error") for r in rows]
     if dr <= 1.5:
         out.append(
             f"At dampratio {dr:g} the contact is a critically damped spring that throws the foot back: it "
             f"leaves with {min(rest):.2f} to {max(rest):.2f} of its approach speed (bounce up to "
-            f"{1e3 * max(_v(r, 'impact', 'bounce_height') for r in rows):.2f} mm), whatever the stiffness, so "
+            f"{1e3 * max(figure(r, 'impact', 'bounce_height') for r in rows):.2f} mm), whatever the stiffness, so "
             f"the dq+ error does not vanish as tc shrinks ({100 * dq[0]:.1f} % at {1e3 * tcs[0]:g} ms, "
             f"{100 * min(dq):.1f} % at best): the rigid map is perfectly inelastic."
         )
@@ -140,7 +136,7 @@ def timeconst(mp, name: str) -> str:
             f"{_fit_range(mp, name, 'dq_plus_error')} over the gaits: about proportional to the impact's "
             f"duration)."
         )
-    sinks = [_v(r, "walk", "stance_sink") for r in _rows(mp, name)]
+    sinks = [figure(r, "walk", "stance_sink") for r in _rows(mp, name)]
     if any(math.isfinite(x) for x in sinks):
         out.append(
             f"MuJoCo's contact stiffness scales as 1/(tc dampratio)^2: the loaded stance foot sinks up to "
@@ -171,12 +167,12 @@ def timestep(mp, name: str) -> str:
             f"From timestep {1e3 * cl[0]['value']:g} ms on, MuJoCo silently raises the contact's time constant "
             f"to 2 timesteps ({tcs} ms): the errors there are those of a softer contact (compare the "
             f"time-constant axis at dampratio 6), not of the integration; the impact dq+ error grows from "
-            f"{100 * _v(rows[0], 'impact', 'dq_plus_error'):.1f} % to "
-            f"{100 * _v(rows[-1], 'impact', 'dq_plus_error'):.1f} %."
+            f"{100 * figure(rows[0], 'impact', 'dq_plus_error'):.1f} % to "
+            f"{100 * figure(rows[-1], 'impact', 'dq_plus_error'):.1f} %."
         )
     free = [r for r in rows if not r.get("effective", {}).get("clamped")]
     if len(free) >= 2:
-        pe = ", ".join(f"{100 * _v(r, 'walk', 'period_rel_error'):+.2f}" for r in free)
+        pe = ", ".join(f"{100 * figure(r, 'walk', 'period_rel_error'):+.2f}" for r in free)
         dts = ", ".join(f"{1e3 * r['value']:g}" for r in free)
         tc = free[0]["effective"]["timeconst_effective"]
         out.append(
@@ -196,7 +192,7 @@ def foot_radius(mp, name: str) -> str:
         f = mp["fits"].get(name, {}).get(g, {}).get("period_rel_error", {})
         rows = _rows(mp, name, g)
         if f.get("coef") and rows:
-            per_mm = (_v(rows[-1], "walk", "period_rel_error") - f["floor"]) / (1e3 * rows[-1]["value"])
+            per_mm = (figure(rows[-1], "walk", "period_rel_error") - f["floor"]) / (1e3 * rows[-1]["value"])
             out.append(f"{gait_label(mp, g)}: {100 * per_mm:+.2f} % of period per mm (slope {f['slope']:.2f})")
     g = _gait0(mp)
     rows = [r for r in _rows(mp, name, g) if "dq_plus_error" in r.get("impact", {})]
@@ -206,11 +202,11 @@ def foot_radius(mp, name: str) -> str:
         "The period error grows linearly with the radius (" + "; ".join(out) + ")."
     )
     if rows:
-        sl = [_v(r, "walk", "step_length_rel_error") for r in rows]
+        sl = [figure(r, "walk", "step_length_rel_error") for r in rows]
         text += (
             f" The step length changes by {100 * sl[0]:+.2f} % to {100 * sl[-1]:+.2f} % and the impact is "
-            f"nearly unchanged (dq+ error {100 * _v(rows[0], 'impact', 'dq_plus_error'):.1f} % at "
-            f"{1e3 * rows[0]['value']:g} mm, {100 * _v(rows[-1], 'impact', 'dq_plus_error'):.1f} % at "
+            f"nearly unchanged (dq+ error {100 * figure(rows[0], 'impact', 'dq_plus_error'):.1f} % at "
+            f"{1e3 * rows[0]['value']:g} mm, {100 * figure(rows[-1], 'impact', 'dq_plus_error'):.1f} % at "
             f"{1e3 * rows[-1]['value']:g} mm): the radius acts on the stance phase, not on the impact."
         )
     return text + " " + _irregular(mp, name, 1e3, " mm")
@@ -239,11 +235,11 @@ def friction(mp, name: str) -> str:
             text.append(f"{gait_label(mp, g)}: regular at every friction of the axis.")
             continue
         mus = ", ".join(f"{r['value']:g}" for r in bad)
-        fl = [_v(r, "walk", "stance_off_time_mean") for r in bad]
+        fl = [figure(r, "walk", "stance_off_time_mean") for r in bad]
         enough = [r for r in bad if r["value"] >= 2.0 * need[g]]
         en = ", ".join(f"{r['value']:g}" for r in enough)
         why = f"not a shortage of friction (at {en} the floor offers at least twice the need): " if enough else ""
-        sp = [100 * _v(r, "walk", "period_spread") for r in bad]
+        sp = [100 * figure(r, "walk", "period_spread") for r in bad]
         if np.nanmax(fl) < 1e-3:
             how = (
                 f"the stance foot stays on the floor (period spread {_span(sp)} %): the walk wanders without "

@@ -15,6 +15,7 @@ from walker_mj.sim.mujoco_settings import PRESETS
 from walker_mj.sim.outcome import completed
 from walker_mj.study import grid
 from walker_mj.study.diagnosis import diagnose
+from walker_mj.study.settings_map import point
 from walker_mj.util.atomic import atomic_write_json, atomic_write_text, check_writable, staged_folder
 from walker_mj.util.report import MISSING, gains_text, is_real, md_lines, pct
 
@@ -122,10 +123,7 @@ def axis_table(mp: dict, axis: dict) -> list[str]:
     unit = f" [{axis['unit']}]" if axis["unit"] else ""
     rows = [[f"value{unit}", "tc used [ms]", *(grid.gait_label(mp, x) for x in g)]]
     for v in axis["values"]:
-        rs = [
-            next(r for r in mp["results"] if r["axis"] == axis["name"] and r["gait"] == x and r["value"] == v)
-            for x in g
-        ]
+        rs = [point(mp["results"], axis["name"], x, v) for x in g]
         e = rs[0].get("effective", {})
         tc = f"{1e3 * e['timeconst_effective']:g}" + (" (clamped)" if e.get("clamped") else "") if e else "—"
         rows.append([f"{v * axis['scale']:g}", tc, *map(_point_cell, rs)])
@@ -165,10 +163,7 @@ def presets_table(mp: dict) -> list[str]:
     g = mp["gaits"]
     rows = [["preset", *(grid.gait_label(mp, x) for x in g)]]
     for name in _preset_order(mp):
-        rs = (
-            next(r for r in mp["results"] if r["axis"] == "preset" and r["gait"] == x and r["value"] == name) for x in g
-        )
-        rows.append([f"`{name}`", *(_point_cell(r, 1) for r in rs)])
+        rows.append([f"`{name}`", *(_point_cell(point(mp["results"], "preset", x, name), 1) for x in g)])
     lines = md_lines(rows) + [""]
     for name in _preset_order(mp):
         over = mp["presets"][name]

@@ -81,9 +81,15 @@ def _walk_ok(res: dict) -> bool:
     return bool(res.get("walk", {}).get("regular"))
 
 
-def _value(res: dict, section: str, key: str) -> float:
+def figure(res: dict, section: str, key: str) -> float:
+    """A point's figure ``res[section][key]`` as a float (nan where missing or not finite)."""
     v = res.get(section, {}).get(key)
     return float(v) if isinstance(v, (int, float)) and math.isfinite(v) else math.nan
+
+
+def point(results: list[dict], axis: str, gait: str, value) -> dict:
+    """The result of the map's point (``axis``, ``gait``, ``value``)."""
+    return next(r for r in results if r["axis"] == axis and r["gait"] == gait and r["value"] == value)
 
 
 def fit_slope(x, y) -> dict:
@@ -138,7 +144,7 @@ def fits(results: list[dict], gaits, axes: list[dict]) -> dict:
             rows = [r for r in results if r["axis"] == ax["name"] and r["gait"] == g]
             out[ax["name"]][g] = {}
             for sec, key, _ in METRICS:
-                pts = [(r["value"], _value(r, sec, key)) for r in rows if sec == "impact" or _walk_ok(r)]
+                pts = [(r["value"], figure(r, sec, key)) for r in rows if sec == "impact" or _walk_ok(r)]
                 out[ax["name"]][g][key] = fit_slope([p[0] for p in pts], [p[1] for p in pts])
     return out
 
@@ -150,14 +156,14 @@ def expectations(results: list[dict], gaits) -> list[dict]:
     for label in labels:
         row = {"setting": label, "gaits": {}}
         for g in gaits:
-            r = next(r for r in results if r["axis"] == "default_alone" and r["gait"] == g and r["value"] == label)
+            r = point(results, "default_alone", g, label)
             w, imp = r.get("walk", {}), r.get("impact", {})
             row["gaits"][g] = {
-                "period_rel_error": _value(r, "walk", "period_rel_error"),
-                "dq1_minus_rel_error": _value(r, "walk", "dq1_minus_rel_error"),
-                "dq_plus_error": _value(r, "impact", "dq_plus_error"),
-                "period_spread": _value(r, "walk", "period_spread"),
-                "peak_torque": _value(r, "walk", "peak_torque"),
+                "period_rel_error": figure(r, "walk", "period_rel_error"),
+                "dq1_minus_rel_error": figure(r, "walk", "dq1_minus_rel_error"),
+                "dq_plus_error": figure(r, "impact", "dq_plus_error"),
+                "period_spread": figure(r, "walk", "period_spread"),
+                "peak_torque": figure(r, "walk", "peak_torque"),
                 "status": w.get("status", "error"),
                 "steps": w.get("steps", 0),
                 "regular": bool(w.get("regular")),
