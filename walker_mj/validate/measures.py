@@ -97,6 +97,7 @@ def ensemble_figures(samples: dict[str, list[float]]) -> dict:
 
 
 def _impact(name: str) -> dict:
+    """The default gait's isolated impact over :data:`IMPACT_ENSEMBLE` starts."""
     st, g = preset(name), _default()
     runs = [robot_impact.isolated_impact(g, st, lead=k * st.timestep / IMPACT_ENSEMBLE) for k in range(IMPACT_ENSEMBLE)]
     figures = {
@@ -108,16 +109,6 @@ def _impact(name: str) -> dict:
         "bounces": ("bounces", 1.0),
     }
     return ensemble_figures({k: [scale * r[key] for r in runs] for k, (key, scale) in figures.items()})
-
-
-def impact_matched() -> dict:
-    """The default gait's isolated impact at the shipped (matched) contact, over :data:`IMPACT_ENSEMBLE` starts."""
-    return _impact("matched")
-
-
-def impact_mujoco_default() -> dict:
-    """The same impact ensemble at every MuJoCo default."""
-    return _impact("mujoco-default")
 
 
 def walk_matched() -> dict:
@@ -141,19 +132,10 @@ def walk_matched() -> dict:
 
 
 def _impact_aware(name: str) -> dict:
+    """Peak motor torque after touchdown, 20 MuJoCo steps, impact-aware and plain outputs."""
     g = _default()
     r = impact_aware.impact_aware_effect(g, g.default_gains, preset(name), 20)
     return {"aware": r["impact_aware"]["peak_motor_torque"], "plain": r["plain"]["peak_motor_torque"]}
-
-
-def impact_aware_matched() -> dict:
-    """Peak motor torque after touchdown, 20 MuJoCo steps, impact-aware and plain outputs, matched."""
-    return _impact_aware("matched")
-
-
-def impact_aware_mujoco_default() -> dict:
-    """The same at every MuJoCo default."""
-    return _impact_aware("mujoco-default")
 
 
 def design_default() -> dict:
@@ -232,6 +214,7 @@ def arc_sweep_20mm() -> dict:
 
 
 def _library(preset: str) -> dict:
+    """The seven library gaits, 30 MuJoCo steps each."""
     out, walked, ok = {}, 0, 0
     for name in MATCHED_LIBRARY:
         run = simulate(name, engine="mujoco", steps=30, settings=preset)
@@ -240,16 +223,6 @@ def _library(preset: str) -> dict:
         ss = _steady(run)
         out[f"period_{name}"] = _orbit_err(ss, {"period": float(load_gait(name).metrics["step_period"])}, "period")
     return out | {"walked": float(walked), "ok": float(ok)}
-
-
-def library_matched() -> dict:
-    """The seven library gaits, 30 MuJoCo steps each at matched (friction 2, pyramidal)."""
-    return _library("matched")
-
-
-def library_mujoco_default() -> dict:
-    """The same at every MuJoCo default."""
-    return _library("mujoco-default")
 
 
 def _need_drake() -> None:
@@ -342,6 +315,26 @@ def rabbit_drake() -> dict:
     g = _rabbit()
     run = _registered(g, "drake", 20)
     return {"status_ok": float(run.status == "ok"), "period": _tail_error(run, "period", g.reference().period)}
+
+
+def _at_presets(run) -> tuple:
+    """``run`` (a measure at one preset) as two measures, at the shipped (matched) contact and at every MuJoCo
+    default, named after it (``_impact``: ``impact_matched``, ``impact_mujoco_default``)."""
+
+    def at(name: str, where: str):
+        def measure() -> dict:
+            return run(name)
+
+        measure.__name__ = f"{run.__name__.lstrip('_')}_{name.replace('-', '_')}"
+        measure.__doc__ = f"{run.__doc__.rstrip('.')}, at {where}."
+        return measure
+
+    return at("matched", "the shipped (matched) contact"), at("mujoco-default", "every MuJoCo default")
+
+
+impact_matched, impact_mujoco_default = _at_presets(_impact)
+impact_aware_matched, impact_aware_mujoco_default = _at_presets(_impact_aware)
+library_matched, library_mujoco_default = _at_presets(_library)
 
 
 MEASURES = {
