@@ -183,14 +183,8 @@ def clamped_points(results: list[dict]) -> list[dict]:
             key = (e["timestep"], e["timeconst_requested"])
             if key not in seen:
                 seen.add(key)
-                out.append(
-                    {
-                        "timestep": e["timestep"],
-                        "timeconst_requested": e["timeconst_requested"],
-                        "timeconst_effective": e["timeconst_effective"],
-                        "axis": r["axis"],
-                    }
-                )
+                keys = ("timestep", "timeconst_requested", "timeconst_effective")
+                out.append({k: e[k] for k in keys} | {"axis": r["axis"]})
     return out
 
 

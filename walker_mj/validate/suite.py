@@ -64,9 +64,7 @@ def _row(claim: Claim, value, error: str | None, refs: References, spread: tuple
         "committed_same_versions": same,
         "why_tolerance": claim.why,
         "target": list(claim.target) if claim.target else None,
-        "tolerance": None,
-        "meets_target": None,
-        "within_tolerance": None,
+        **dict.fromkeys(("tolerance", "meets_target", "within_tolerance")),
         "message": error or "",
     }
     if spread is not None:
