@@ -521,13 +521,7 @@ def headline(doc: dict) -> list[dict]:
         if r.get("impacts"):
             v = r["impacts"]["dq_plus_error"]
             out.append(
-                _target(
-                    r["case"],
-                    "impacts: dq at the stance switch against rigid dq+",
-                    IMPACT_TARGET,
-                    v,
-                    "pct",
-                )
+                _target(r["case"], "impacts: dq at the stance switch against rigid dq+", IMPACT_TARGET, v, "pct")
             )
         if r.get("q_rms") is not None:
             out.append(

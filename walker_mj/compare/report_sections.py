@@ -63,17 +63,10 @@ def headline_rows(doc: dict, target) -> list[dict]:
     maker, :func:`walker_mj.compare.registry_report._target`)."""
     out = []
     free_res = (doc.get("model_check") or {}).get("free") or {}
-    if "free_acceleration" in free_res:
-        out.append(
-            target(
-                "model",
-                "free accelerations against MuJoCo's, max rel. error",
-                FREE_TARGET,
-                free_res["free_acceleration"],
-                "sci",
-            )
-        )
-        out.append(target("model", "energy against MuJoCo's, max rel. error", FREE_TARGET, free_res["energy"], "sci"))
+    for key, name in (
+        (("free_acceleration", "free accelerations"), ("energy", "energy")) if "free_acceleration" in free_res else ()
+    ):
+        out.append(target("model", f"{name} against MuJoCo's, max rel. error", FREE_TARGET, free_res[key], "sci"))
     imp = doc.get("impact") or {}
     for key, name, tgt in IMPACT_TARGETS if "error" not in imp and imp else ():
         out.append(target("mujoco (isolated impact)", f"impact: {name}", tgt, imp[key], "pct"))
