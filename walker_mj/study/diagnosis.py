@@ -16,14 +16,7 @@ import numpy as np
 
 from walker_mj.study.grid import gait_label
 from walker_mj.study.measure import THREE_LINK, map_gait
-from walker_mj.study.settings_map import figure
-
-
-def _rows(mp, axis, gait=None):
-    return sorted(
-        (r for r in mp["results"] if r["axis"] == axis and (gait is None or r["gait"] == gait)),
-        key=lambda r: (r["gait"], r["value"]),
-    )
+from walker_mj.study.settings_map import figure, rows_of
 
 
 def _slope(xs, ys) -> float:
@@ -34,7 +27,7 @@ def _slope(xs, ys) -> float:
 
 def _irregular(mp, axis, scale=1.0, unit="") -> str:
     """One sentence per gait naming the values where the walk is not a regular repeating gait."""
-    bad = [r for r in _rows(mp, axis) if not r.get("walk", {}).get("regular")]
+    bad = [r for r in rows_of(mp, axis) if not r.get("walk", {}).get("regular")]
     if not bad:
         return "Every walk on this axis is regular (per-step period spread <= 0.5 %)."
     parts = []
@@ -102,7 +95,7 @@ def _gravity_verdict(r) -> str:
 def timeconst(mp, name: str) -> str:
     """Contact time constant: impact duration, angular momentum, rebound, sink."""
     g = _gait0(mp)
-    rows = [r for r in _rows(mp, name, g) if "duration" in r.get("impact", {})]
+    rows = [r for r in rows_of(mp, name, g) if "duration" in r.get("impact", {})]
     if len(rows) < 2:
         return "Too few impacts measured."
     lo, hi = rows[0], rows[-1]
@@ -136,13 +129,13 @@ def timeconst(mp, name: str) -> str:
             f"{_fit_range(mp, name, 'dq_plus_error')} over the gaits: about proportional to the impact's "
             f"duration)."
         )
-    sinks = [figure(r, "walk", "stance_sink") for r in _rows(mp, name)]
+    sinks = [figure(r, "walk", "stance_sink") for r in rows_of(mp, name)]
     if any(math.isfinite(x) for x in sinks):
         out.append(
             f"MuJoCo's contact stiffness scales as 1/(tc dampratio)^2: the loaded stance foot sinks up to "
             f"{1e3 * np.nanmax(sinks):.2f} mm over the walks that ran, a shorter leg on a softer floor."
         )
-    scuffs = sorted({r["value"] for r in _rows(mp, name) if r.get("walk", {}).get("status") == "scuffed"})
+    scuffs = sorted({r["value"] for r in rows_of(mp, name) if r.get("walk", {}).get("status") == "scuffed"})
     if scuffs:
         sc = ", ".join(f"{1e3 * x:g}" for x in scuffs)
         why = (
@@ -158,7 +151,7 @@ def timeconst(mp, name: str) -> str:
 def timestep(mp, name: str) -> str:
     """Timestep: the clamp, touchdown quantisation and discretisation."""
     g = _gait0(mp)
-    rows = _rows(mp, name, g)
+    rows = rows_of(mp, name, g)
     cl = [r for r in rows if r.get("effective", {}).get("clamped")]
     out = [f"({gait_label(mp, g)} unless named.)"]
     if cl:
@@ -190,12 +183,12 @@ def foot_radius(mp, name: str) -> str:
     out = []
     for g in mp["gaits"]:
         f = mp["fits"].get(name, {}).get(g, {}).get("period_rel_error", {})
-        rows = _rows(mp, name, g)
+        rows = rows_of(mp, name, g)
         if f.get("coef") and rows:
             per_mm = (figure(rows[-1], "walk", "period_rel_error") - f["floor"]) / (1e3 * rows[-1]["value"])
             out.append(f"{gait_label(mp, g)}: {100 * per_mm:+.2f} % of period per mm (slope {f['slope']:.2f})")
     g = _gait0(mp)
-    rows = [r for r in _rows(mp, name, g) if "dq_plus_error" in r.get("impact", {})]
+    rows = [r for r in rows_of(mp, name, g) if "dq_plus_error" in r.get("impact", {})]
     text = (
         "A sphere rolls: its contact point moves forward by rho per radian of leg rotation and the hip rides "
         "on rho + (r - rho) cos(phi) instead of r cos(phi), a curved foot the point-foot model does not have. "
@@ -229,7 +222,7 @@ def friction(mp, name: str) -> str:
         )
     ]
     for g in mp["gaits"]:
-        rows = _rows(mp, name, g)
+        rows = rows_of(mp, name, g)
         bad = [r for r in rows if not r.get("walk", {}).get("regular")]
         if not bad:
             text.append(f"{gait_label(mp, g)}: regular at every friction of the axis.")

@@ -17,7 +17,7 @@ from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
 from walker_mj.plots import plt, save_figure  # the Agg backend is chosen there, once
 from walker_mj.study import grid
-from walker_mj.study.settings_map import METRICS
+from walker_mj.study.settings_map import METRICS, figure, rows_of
 
 DIAGNOSIS = (
     ("impact", "duration", "impact alone: duration [ms]", 1e3, "log"),
@@ -32,16 +32,11 @@ DIAGNOSIS = (
 """(section, key, label, scale, y scale) of the diagnosis panels; L_dev is derived."""
 
 
-def _rows(mp: dict, axis: str, gait: str) -> list[dict]:
-    return sorted((r for r in mp["results"] if r["axis"] == axis and r["gait"] == gait), key=lambda r: r["value"])
-
-
 def _get(r: dict, sec: str, key: str) -> float:
     if key == "L_dev":
         v = r.get("impact", {}).get("ratio_mujoco")
         return abs(1.0 - v) if isinstance(v, (int, float)) else math.nan
-    v = r.get(sec, {}).get(key)
-    return float(v) if isinstance(v, (int, float)) and v is not None and math.isfinite(v) else math.nan
+    return figure(r, sec, key)
 
 
 def _plain_log(ax, which: str = "xy") -> None:
@@ -55,6 +50,14 @@ def _plain_log(ax, which: str = "xy") -> None:
             axis.set_major_locator(LogLocator(subs=(1.0,) if wide else (1.0, 2.0, 5.0)))
             axis.set_major_formatter(fmt)
             axis.set_minor_formatter(NullFormatter())
+
+
+def _finish(ax, axis: dict) -> None:
+    """What every panel along ``axis`` shares: the x label, the grid, the tick size and plain log labels."""
+    ax.set_xlabel(f"{axis['title'].split(' (')[0]}" + (f" [{axis['unit']}]" if axis["unit"] else ""), fontsize=8)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.tick_params(labelsize=7)
+    _plain_log(ax)
 
 
 def _title(fig, axis: dict, extra: str = "") -> None:
@@ -74,7 +77,7 @@ def _legend(fig, axes_list, ncol: int = 6, y: float = 0.03) -> None:
 
 def _error_panel(ax, mp: dict, axis: dict, sec: str, key: str, label: str, log_x: bool) -> None:
     for i, g in enumerate(mp["gaits"]):
-        rows = _rows(mp, axis["name"], g)
+        rows = rows_of(mp, axis["name"], g)
         x = np.array([r["value"] for r in rows], float) * axis["scale"]
         y = np.array([_get(r, sec, key) for r in rows])
         ok = np.array([bool(r.get("walk", {}).get("regular")) or sec == "impact" for r in rows])
@@ -103,11 +106,8 @@ def _error_panel(ax, mp: dict, axis: dict, sec: str, key: str, label: str, log_x
     ax.set_yscale("log")
     if log_x:
         ax.set_xscale("log")
-    ax.set_xlabel(f"{axis['title'].split(' (')[0]}" + (f" [{axis['unit']}]" if axis["unit"] else ""), fontsize=8)
     ax.set_ylabel(f"|{label} error| [%]", fontsize=8)
-    ax.grid(True, which="both", alpha=0.3)
-    ax.tick_params(labelsize=7)
-    _plain_log(ax)
+    _finish(ax, axis)
 
 
 def convergence_figure(mp: dict, axis: dict, path: Path) -> Path:
@@ -139,7 +139,7 @@ def diagnosis_figure(mp: dict, axis: dict, path: Path) -> Path:
     fig, axs = plt.subplots(2, 4, figsize=(15, 6.6))
     for ax, (sec, key, label, scale, ysc) in zip(axs.flat, DIAGNOSIS):
         for i, g in enumerate(mp["gaits"]):
-            rows = _rows(mp, axis["name"], g)
+            rows = rows_of(mp, axis["name"], g)
             x = np.array([r["value"] for r in rows], float) * axis["scale"]
             y = np.array([_get(r, sec, key) for r in rows]) * scale
             ax.plot(x, y, "o-", color=f"C{i}", ms=4, lw=1, label=grid.gait_label(mp, g))
@@ -151,10 +151,7 @@ def diagnosis_figure(mp: dict, axis: dict, path: Path) -> Path:
         if ysc == "log":
             ax.set_yscale("log")
         ax.set_title(label, fontsize=8)
-        ax.set_xlabel(f"{axis['title'].split(' (')[0]}" + (f" [{axis['unit']}]" if axis["unit"] else ""), fontsize=8)
-        ax.grid(True, which="both", alpha=0.3)
-        ax.tick_params(labelsize=7)
-        _plain_log(ax)
+        _finish(ax, axis)
     _title(fig, axis, " — mechanical diagnosis")
     _legend(fig, axs.flat, ncol=5, y=0.0)
     fig.subplots_adjust(left=0.06, right=0.99, top=0.86, bottom=0.14, wspace=0.25, hspace=0.4)

@@ -87,6 +87,14 @@ def figure(res: dict, section: str, key: str) -> float:
     return float(v) if isinstance(v, (int, float)) and math.isfinite(v) else math.nan
 
 
+def rows_of(mp: dict, axis: str, gait: str | None = None) -> list[dict]:
+    """The map's points on ``axis`` (of ``gait``; None: every gait), by gait then value."""
+    return sorted(
+        (r for r in mp["results"] if r["axis"] == axis and (gait is None or r["gait"] == gait)),
+        key=lambda r: (r["gait"], r["value"]),
+    )
+
+
 def point(results: list[dict], axis: str, gait: str, value) -> dict:
     """The result of the map's point (``axis``, ``gait``, ``value``)."""
     return next(r for r in results if r["axis"] == axis and r["gait"] == gait and r["value"] == value)
