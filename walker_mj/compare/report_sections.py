@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import math
 
-from walker_mj.compare import free_dynamics, ground_force, mujoco_poincare, robot_impact
 from walker_mj.exceptions import SimulationError
+from walker_mj.util.report import md_lines
 
 IMPACT_TARGETS = (
     ("dq_plus_error", "post-impact joint rates, |dq+ error|/|dq+|", 0.05),
@@ -31,33 +31,18 @@ SCORE_SCALE = {"max_period_error": 0.01, "dq1_error": 0.02, "dq_plus_error": 0.0
 impact's dq+ target; ``dq_plus_error`` is read from the row's ``impact``); below 1 is good."""
 
 
-def isolated_impact(gait, settings) -> dict:
-    """:func:`~walker_mj.compare.robot_impact.isolated_impact` at ``settings``, or the error that stopped it."""
+STANCE_FORCE_ERRORS = (SimulationError, ValueError, IndexError)
+"""What stops the stance force's measure (IndexError: not one tick walked)."""
+
+
+def measured(measure, *args, errors: tuple = (SimulationError,)) -> dict:
+    """``measure(*args)`` (:func:`~walker_mj.compare.robot_impact.isolated_impact`,
+    :func:`~walker_mj.compare.mujoco_poincare.mujoco_poincare`, :func:`~walker_mj.compare.ground_force.stance_force`
+    with :data:`STANCE_FORCE_ERRORS`), or the error that stopped it, ``{"error": ...}``."""
     try:
-        return robot_impact.isolated_impact(gait, settings)
-    except SimulationError as exc:
+        return measure(*args)
+    except errors as exc:
         return {"error": str(exc)}
-
-
-def poincare(gait, gains, settings) -> dict:
-    """:func:`~walker_mj.compare.mujoco_poincare.mujoco_poincare`, or the error that stopped it."""
-    try:
-        return mujoco_poincare.mujoco_poincare(gait, gains, settings)
-    except SimulationError as exc:
-        return {"error": str(exc)}
-
-
-def stance_force(gait, gains, settings) -> dict:
-    """:func:`~walker_mj.compare.ground_force.stance_force`, or the error that stopped it."""
-    try:
-        return ground_force.stance_force(gait, gains, settings)
-    except (SimulationError, ValueError, IndexError) as exc:  # IndexError: not one tick walked
-        return {"error": str(exc)}
-
-
-def free(robot, states, model) -> dict:
-    """:func:`~walker_mj.compare.free_dynamics.free_residuals` over the model check's states."""
-    return free_dynamics.free_residuals(robot, states, model)
 
 
 def score(row: dict) -> float | None:
@@ -78,17 +63,10 @@ def headline_rows(doc: dict, target) -> list[dict]:
     maker, :func:`walker_mj.compare.registry_report._target`)."""
     out = []
     free_res = (doc.get("model_check") or {}).get("free") or {}
-    if "free_acceleration" in free_res:
-        out.append(
-            target(
-                "model",
-                "free accelerations against MuJoCo's, max rel. error",
-                FREE_TARGET,
-                free_res["free_acceleration"],
-                "sci",
-            )
-        )
-        out.append(target("model", "energy against MuJoCo's, max rel. error", FREE_TARGET, free_res["energy"], "sci"))
+    for key, name in (
+        (("free_acceleration", "free accelerations"), ("energy", "energy")) if "free_acceleration" in free_res else ()
+    ):
+        out.append(target("model", f"{name} against MuJoCo's, max rel. error", FREE_TARGET, free_res[key], "sci"))
     imp = doc.get("impact") or {}
     for key, name, tgt in IMPACT_TARGETS if "error" not in imp and imp else ():
         out.append(target("mujoco (isolated impact)", f"impact: {name}", tgt, imp[key], "pct"))
@@ -109,13 +87,14 @@ def impact_section(imp: dict | None, settings: str) -> list[str]:
     if "error" in imp:
         return [*head, f"Not measured: {imp['error']}."]
     rows = [
-        ("\\|dq+ error\\| / \\|dq+\\|", f"{100 * imp['dq_plus_error']:.2f} %"),
+        ("quantity", "value"),
+        ("|dq+ error| / |dq+|", f"{100 * imp['dq_plus_error']:.2f} %"),
         (
             "  against the rigid dq+ then passive motion for the transient's duration",
             _pct(imp, "dq_plus_error_passive_ref"),
         ),
         ("stance rate dq1+, rel. error", f"{100 * imp['dq1_plus_rel_error']:+.2f} %"),
-        ("impulse on the impacting foot, \\|J - F2\\| / \\|F2\\|", f"{100 * imp['impulse_error']:.2f} %"),
+        ("impulse on the impacting foot, |J - F2| / |F2|", f"{100 * imp['impulse_error']:.2f} %"),
         ("transient duration [ms]", f"{1e3 * imp['duration']:.2f}"),
         ("peak penetration [mm]", f"{1e3 * imp['peak_penetration']:.3f}"),
         ("rebound (release speed / approach speed)", f"{imp['restitution']:.3f}"),
@@ -129,9 +108,7 @@ def impact_section(imp: dict | None, settings: str) -> list[str]:
         "The robot in the gait's pre-impact state, the motors at zero, stepped through the touchdown with the walk's "
         "contact code (walker_mj.compare.robot_impact), against the rigid map of its model.",
         "",
-        "| quantity | value |",
-        "|---|---|",
-        *[f"| {k} | {v} |" for k, v in rows],
+        *md_lines(rows),
     ]
 
 
@@ -155,13 +132,9 @@ def poincare_section(pc: dict | None, ideal: dict | None) -> list[str]:
         f"{pc['fixed_point_residual']:.1e}. The ideal map's eigenvalues are those of its 2 n post-impact coordinates "
         "(one more, about 0: the surface's normal).",
         "",
-        "| map | largest \\|eigenvalues\\| |",
-        "|---|---|",
-        f"| MuJoCo | {mods(pc['eigenvalues'])} |",
     ]
-    if ideal:
-        lines.append(f"| ideal hybrid model | {mods(ideal['eigenvalues'])} |")
-    return lines
+    rows = [("map", "largest |eigenvalues|"), ("MuJoCo", mods(pc["eigenvalues"]))]
+    return lines + md_lines(rows + ([("ideal hybrid model", mods(ideal["eigenvalues"]))] if ideal else []))
 
 
 def free_lines(free_res: dict | None) -> list[str]:
