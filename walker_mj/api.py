@@ -20,7 +20,7 @@ from walker_mj import engines
 from walker_mj.exceptions import ArgumentError, ArgumentTypeError, GaitError, WalkerError
 from walker_mj.gait.gaitfile import Gait, default_gait, seed_gait
 from walker_mj.util.arguments import mapping
-from walker_mj.control.gains import DEFAULT_GAINS, Gains
+from walker_mj.control.gains import Gains
 from walker_mj.util.limits import check_steps
 from walker_mj.control.base import Controller
 from walker_mj.control import plugin_controllers
@@ -77,8 +77,6 @@ def robot_gait_for(gait, robot, allow_other_robot: bool = False):
         RobotError: an unknown robot, a bad description or one the engines cannot walk; GaitError: a gait that is
         not the robot's (unless ``allow_other_robot``), or has no orbit on it.
     """
-    from walker_mj.robot import RobotDescription, load_robot
-
     from walker_mj.gait.robot_gait import RobotGait, as_robot_gait, robot_gait
 
     if robot is None and isinstance(gait, RobotGait):
@@ -193,9 +191,7 @@ def _ideal_settings(settings) -> dict:
 
 
 def _gains(gains):
-    """``gains`` as :class:`~walker_mj.control.gains.Gains`: None (the default), a Gains or a (kp, kd) pair."""
-    if gains is None:
-        return DEFAULT_GAINS
+    """``gains`` as :class:`~walker_mj.control.gains.Gains`: a Gains or a (kp, kd) pair."""
     if isinstance(gains, Gains):
         return gains
     if isinstance(gains, (tuple, list)) and len(gains) == 2:

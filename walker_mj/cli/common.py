@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from walker_mj.exceptions import GaitError
+from walker_mj.exceptions import ArgumentError
 from walker_mj.gait.gaitfile import Gait
 from walker_mj.util.atomic import check_writable, claim_output
 from walker_mj.util.jsonfile import dumps_json
@@ -124,8 +124,6 @@ def add_robot_argument(parser: argparse.ArgumentParser, command: str) -> None:
 def check_robot(args: argparse.Namespace) -> None:
     """Refuse ``--robot`` other than the three-link walker on a sub-command that cannot take one (one line); on one
     that can, ``--robot`` left out with a robot-generic gait file is the gait's design robot (:func:`gait_robot`)."""
-    from walker_mj.exceptions import ArgumentError
-
     robot = getattr(args, "robot", THREE_LINK)
     command = getattr(args, "robot_command", None)
     if robot != THREE_LINK and command not in ROBOT_COMMANDS:
@@ -171,8 +169,6 @@ def described(args: argparse.Namespace) -> bool:
 
 def refuse_for_robot(args: argparse.Namespace, **given) -> None:
     """Refuse options a described robot's run does not take yet (``given``: flag -> whether it was given)."""
-    from walker_mj.exceptions import ArgumentError
-
     bad = [flag for flag, on in given.items() if on]
     if described(args) and bad:
         raise ArgumentError(f"{bad[0]}: not available with --robot {args.robot} (yet)")
@@ -223,21 +219,3 @@ def add_controller_argument(parser: argparse.ArgumentParser) -> None:
         "or clf-qp (CLF-QP with the motor limit and the stance foot's contact as constraints)"
         + (f"; installed plugins: {', '.join(extra)}" if extra else ""),
     )
-
-
-__all__ = [
-    "GaitError",
-    "add_controller_argument",
-    "add_gait_argument",
-    "add_torque_limit_argument",
-    "check_output",
-    "job_count",
-    "nonneg_int",
-    "parse_float",
-    "parse_int",
-    "pos_float",
-    "pos_int",
-    "print_json",
-    "resolve_gait",
-    "step_count",
-]

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import argparse
 
-from walker_mj.cli.common import parse_float, pos_float
+from walker_mj.cli.common import nonneg_int, parse_float, pos_float
 from walker_mj.sim.mujoco_settings import PRESETS, SETTING_FIELDS, resolve
 from walker_mj.exceptions import WalkerError
 from walker_mj.util.jsonfile import is_finite_number
@@ -30,17 +30,7 @@ def _floats(n: int):
     return parse
 
 
-def _nonneg_int(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
-    if v < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0, got {v}")
-    return v
-
-
-_TYPES = {"positive": pos_float, "count": _nonneg_int, "choice": None, "floats2": _floats(2), "floats5": _floats(5)}
+_TYPES = {"positive": pos_float, "count": nonneg_int, "choice": None, "floats2": _floats(2), "floats5": _floats(5)}
 """argparse type of each field kind of :data:`~walker_mj.sim.mujoco_settings.SETTING_FIELDS`."""
 
 FLAGS = tuple(

@@ -205,7 +205,8 @@ class WalkerEnv(gym.Env):
             raise SimulationError(f"unknown WalkerEnv setting or option '{bad[0]}'")
         self.options = dataclasses.replace(options or MujocoOptions(), **opt_kw)
         self.options.validate()
-        self.walker = self._walker(settings, torque_limit, set_kw)
+        self.settings = env_settings(settings, torque_limit, set_kw)
+        self.walker = RobotWalker(self.gait.plant, self.settings)
         self.plant = MujocoPlant(self.walker)
         self.feet, self.layout = self.plant.feet, self.plant.layout
         # the walk's rules; an episode ends at max_time (truncation), not with the walk's no_impact
@@ -225,11 +226,6 @@ class WalkerEnv(gym.Env):
         self.observation_space = spaces.Box(low, high, dtype=np.float64)
         self._renderer = None
         self._reset_bookkeeping()
-
-    def _walker(self, settings, torque_limit, changes: dict):
-        """The MuJoCo model of the gait's robot under the environment's settings (sets ``self.settings``)."""
-        self.settings = env_settings(settings, torque_limit, changes)
-        return RobotWalker(self.gait.plant, self.settings)
 
     # ------------------------------------------------------------------ Gymnasium API
     def reset(self, *, seed: int | None = None, options: dict | None = None):

@@ -86,10 +86,9 @@ FAST = RenderSettings()
 
 def setup_ffmpeg() -> str:
     """Point mediapy at imageio-ffmpeg's binary; returns its path."""
-    import imageio_ffmpeg  # heavy (video writing): only when a video is made
     import mediapy  # heavy (video writing): only when a video is made
 
-    exe = imageio_ffmpeg.get_ffmpeg_exe()
+    exe = _ffmpeg()
     mediapy.set_ffmpeg(exe)
     return exe
 
@@ -137,10 +136,9 @@ class SceneRenderer:
         vis.global_.offwidth = max(int(vis.global_.offwidth), self.width)
         vis.global_.offheight = max(int(vis.global_.offheight), self.height)
         vis.quality.offsamples = int(settings.offsamples)
-        if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, camera) < 0:
+        self.camera, self._camera_id = camera, mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, camera)
+        if self._camera_id < 0:
             raise RenderError(f"the scene has no camera named '{camera}'")
-        self.camera = camera
-        self._camera_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, camera)
         self.scene_option = scene_option
         try:
             self.renderer = mujoco.Renderer(model, self.height, self.width)
@@ -200,11 +198,9 @@ class SceneRenderer:
         """Render the current scene; (height, width, 3) uint8."""
         return self.renderer.render()
 
-    def frame(self, data, decorate: Callable | None = None) -> np.ndarray:
-        """:meth:`update`, optional ``decorate(scene)``, then :meth:`render`."""
+    def frame(self, data) -> np.ndarray:
+        """:meth:`update`, then :meth:`render`."""
         self.update(data)
-        if decorate is not None:
-            decorate(self.renderer.scene)
         return self.render()
 
     def close(self) -> None:
@@ -594,18 +590,8 @@ def render_run(
         if ghost is not None:
             key = [(f"{name} robot (solid)", ROBOT_KEY_RGB), ("ideal hybrid model (thin ghost)", (KEY_RGB,))]
     t0 = time.perf_counter()
-    frames = render_qpos(
-        model,
-        qpos,
-        width,
-        height,
-        settings,
-        decorate,
-        progress,
-        label=f"render {Path(out).name}",
-        captions=captions,
-        key=key,
-    )
+    label = f"render {Path(out).name}"
+    frames = render_qpos(model, qpos, width, height, settings, decorate, progress, label, captions, key)
     path = write_video(out, frames, fps, (height, width), force=force)
     wall = time.perf_counter() - t0
     return VideoInfo(

@@ -46,24 +46,12 @@ CONES = ("pyramidal", "elliptic")
 """MuJoCo's friction cones by their MJCF names (``mjCONE_<NAME>``)."""
 
 
-def integrator_enum(name: str):
-    """MuJoCo's ``mjtIntegrator`` value of an integrator name."""
-    import mujoco  # on use: importing this module must not load mujoco before MUJOCO_GL is chosen
-
-    return getattr(mujoco.mjtIntegrator, f"mjINT_{name.upper()}")
-
-
-def cone_enum(name: str):
-    """MuJoCo's ``mjtCone`` value of a cone name."""
-    import mujoco  # on use: importing this module must not load mujoco before MUJOCO_GL is chosen
-
-    return getattr(mujoco.mjtCone, f"mjCONE_{name.upper()}")
-
-
 def _names(model_opt) -> tuple[str, str]:
-    """(integrator, cone) names of a model's or spec's option struct."""
-    inv_int = {int(integrator_enum(k)): k for k in INTEGRATORS}
-    inv_cone = {int(cone_enum(k)): k for k in CONES}
+    """(integrator, cone) names of a model's or spec's option struct (MuJoCo's ``mjINT_<NAME>``, ``mjCONE_<NAME>``)."""
+    import mujoco  # on use: importing this module must not load mujoco before MUJOCO_GL is chosen
+
+    inv_int = {int(getattr(mujoco.mjtIntegrator, f"mjINT_{k.upper()}")): k for k in INTEGRATORS}
+    inv_cone = {int(getattr(mujoco.mjtCone, f"mjCONE_{k.upper()}")): k for k in CONES}
     return (
         inv_int.get(int(model_opt.integrator), str(int(model_opt.integrator))),
         inv_cone.get(int(model_opt.cone), str(int(model_opt.cone))),
@@ -491,22 +479,16 @@ def foot_floor_contact(model) -> dict:
 
     foot = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, FOOT_GEOMS[0])
     floor = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, FLOOR_GEOM)
-    g = lambda arr, i: [float(x) for x in arr[i]]  # noqa: E731
+    one = lambda i, src: {  # noqa: E731  (the contact of one geom's parameters)
+        "solref": [float(x) for x in model.geom_solref[i]],
+        "solimp": [float(x) for x in model.geom_solimp[i]],
+        "friction": float(model.geom_friction[i, 0]),
+        "source": src,
+    }
     if floor < 0 or model.geom_priority[foot] > model.geom_priority[floor]:
-        src = "foot" if floor >= 0 else "foot (no floor in the model)"
-        return {
-            "solref": g(model.geom_solref, foot),
-            "solimp": g(model.geom_solimp, foot),
-            "friction": float(model.geom_friction[foot, 0]),
-            "source": src,
-        }
+        return one(foot, "foot" if floor >= 0 else "foot (no floor in the model)")
     if model.geom_priority[floor] > model.geom_priority[foot]:
-        return {
-            "solref": g(model.geom_solref, floor),
-            "solimp": g(model.geom_solimp, floor),
-            "friction": float(model.geom_friction[floor, 0]),
-            "source": "floor",
-        }
+        return one(floor, "floor")
     m1, m2 = float(model.geom_solmix[foot]), float(model.geom_solmix[floor])
     w = 0.5 if m1 + m2 <= 0 else m1 / (m1 + m2)
     mix = lambda a: [w * x + (1 - w) * y for x, y in zip(a[foot], a[floor])]  # noqa: E731
