@@ -326,15 +326,6 @@ class MujocoSettings:
         a, b = self.to_dict(), base.to_dict()
         return {k: a.get(k, 0.0) for k in FIELDS if a.get(k, 0.0) != b.get(k, 0.0)}
 
-    def label(self, base: MujocoSettings | None = None) -> str:
-        """Short text naming the fields changed against ``base`` and their values (the base's name
-        when none)."""
-        parts = []
-        for k, v in self.changes(base).items():
-            txt = "/".join(f"{x:g}" for x in v) if isinstance(v, list) else (f"{v:g}" if isinstance(v, float) else v)
-            parts.append(f"{k}={txt}")
-        return ", ".join(parts) or (base.name if base is not None else SHIPPED)
-
     def text(self) -> str:
         """One line naming every value (for reports)."""
         tl = "none" if self.torque_limit is None else f"{self.torque_limit:g} N m"
