@@ -345,12 +345,9 @@ class WalkerEnv(gym.Env):
         """1.0 when the foot's floor collision is on and the foot is on the floor (see the observation)."""
         return float(self.walker.foot_collision(leg) and not self.feet.off_floor(leg))
 
-    def _contacts(self) -> tuple[float, float]:
-        return self._on_floor(self.stance), self._on_floor(1 - self.stance)
-
     def _obs(self) -> np.ndarray:
         q, dq = self.seed_state()
-        return np.concatenate([q, dq, self._contacts()])
+        return np.concatenate([q, dq, (self._on_floor(self.stance), self._on_floor(1 - self.stance))])
 
     def _info(self, event: dict | None) -> dict:
         return {
