@@ -519,16 +519,10 @@ def _bottom(x, leg, geo, sc, ws):
 
 @njit(**_NO_NRT)
 def _tick_stance_force(st, op, forces, x, geo, sc, ws, t, dt):
-    """The loop's ``_stance_force`` on the compliant feet (mujoco_kernel._stance_force's bookkeeping)."""
+    """The loop's ``_stance_force`` on the compliant feet."""
     leg = int(st[mk.ST_STANCE])
     f = forces[leg, 1]
-    st[mk.ST_PEAK_F] = max(st[mk.ST_PEAK_F], f)
-    on = not (f <= 0.0 and _bottom(x, leg, geo, sc, ws) > op[mk.OP_LIFT])
-    if not on:
-        st[mk.ST_OFF] += dt
-        if st[mk.ST_ON] != 0.0 and st[mk.ST_BOUNCE_REC] != 0.0 and t - st[mk.ST_T_SWITCH] <= op[mk.OP_IMPACT_MAX]:
-            st[mk.ST_BOUNCES] += 1.0
-    st[mk.ST_ON] = 1.0 if on else 0.0
+    mk.foot_bookkeeping(st, op, f, not (f <= 0.0 and _bottom(x, leg, geo, sc, ws) > op[mk.OP_LIFT]), t, dt)
 
 
 @njit(**_NO_NRT)
@@ -671,49 +665,32 @@ def _law_phase(q, y, lp, li, ws):
 
 
 @njit(**_JIT)
-def planar_quiet_ticks(
-    x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, law, lay, sat, u, stats, st, op, rows, snaps, spare, td
-):
+def planar_quiet_ticks(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, snaps, td, tick):
     """The compiled quiet ticks of a described robot (:class:`~walker_mj.walk.layout.PlanarLayout`): the tick of
     mujoco_kernel.planar_quiet_ticks (the layout's compiled maps, the controller's law as the flat law of
     :func:`~walker_mj.sim.planar_compiled._flat_law` ``law = (lp, li, work, y, f)``, its impact-aware correction
     armed in ``lp`` by :func:`~walker_mj.sim.planar_compiled.arm_correction`, its motor maps ``sat``, the last input
     ``u``, the layout's arrays ``lay``) on the compliant physics.  ``spare[-1]``: the
     plant's motor limit (nan: none), clipped after the law's own (op's OP_LIMIT), as the plant's ``set_motors``."""
+    law, lay, sat, u, stats, st, op, rows, spare = tick
     lp, li, lws, ylaw, flaw = law
     n = u.size + 1
-    row_table, Ainv, offset, to_tau, hip_c, swing_c, W_lay = lay
-    L_leg, nsub, dt, kp, kd = op[mk.OP_R], int(op[mk.OP_NSUB]), op[mk.OP_DT], op[mk.OP_KP], op[mk.OP_KD]
+    nsub, dt, kp, kd = int(op[mk.OP_NSUB]), op[mk.OP_DT], op[mk.OP_KP], op[mk.OP_KD]
     nm = x.size - 3
     st0, stats0 = spare[: mk.ST_SIZE], spare[mk.ST_SIZE : mk.ST_SIZE + 3]
     plant_limit = spare[spare.size - 1]
-    T, to_u = sat
-    limit = op[mk.OP_LIMIT]
     snap, snap_f, snap_w = snaps
     q, dq, un, tau = np.empty(n), np.empty(n), np.empty(n - 1), np.empty(nm)
     while int(st[mk.ST_ROWS]) < rows.shape[0]:
         t = tbuf[0]
         stance = int(st[mk.ST_STANCE])
         swing = 1 - stance
-        planar_compiled.layout_state(x, v, row_table[stance], Ainv, offset, q, dq)
-        hx, hz, pitch = x[0], x[1], x[2]
-        finite = math.isfinite(hx) and math.isfinite(hz) and math.isfinite(pitch)
-        for k in range(n):
-            finite = finite and math.isfinite(q[k]) and math.isfinite(dq[k])
-        if not finite:
+        if not mk.tick_state(x, v, lay, stance, st, op, t, q, dq):
             return mk.NEED_PYTHON
-        if hz + L_leg < op[mk.OP_FALL] * L_leg or abs(pitch) > op[mk.OP_TORSO] or t - st[mk.ST_T0] > op[mk.OP_T_MAX]:
+        guard = mk.tick_guard(st, op, lay, q, _bottom(x, swing, geo, sc, ws), _bottom(x, stance, geo, sc, ws))
+        if guard < 0:
             return mk.NEED_PYTHON
-        b_swing = _bottom(x, swing, geo, sc, ws)
-        fine = False
-        if st[mk.ST_ARMED] == 0.0:
-            if st[mk.ST_PAST] != 0.0 or planar_compiled.point_xz(swing_c, W_lay, q)[0] >= op[mk.OP_ARM]:
-                return mk.NEED_PYTHON  # arming is the loop's
-            if math.isfinite(op[mk.OP_SCUFF]):
-                if min(0.0, _bottom(x, stance, geo, sc, ws)) - b_swing > op[mk.OP_SCUFF]:
-                    return mk.NEED_PYTHON
-        elif b_swing < op[mk.OP_FINE]:
-            fine = True
+        fine = guard == 1
         impact = td[TD_MODE] == IMPACT
         if impact:
             for k in range(n - 1):
@@ -722,34 +699,16 @@ def planar_quiet_ticks(
             for k in range(n):
                 ylaw[k], ylaw[n + k] = q[k], dq[k]
             planar_compiled._flat_law(ylaw, flaw, un, lp, li, lws, kp, kd)
-        for k in range(n - 1):
-            if not math.isfinite(un[k]):
-                return mk.NEED_PYTHON  # the loop's tick ends the walk as diverged
         _copy1(st, st0)
         _copy1(stats, stats0)
         _save(x, v, tbuf, forces, warm, snap, snap_f, snap_w)
         _save_td(td)
-        if math.isfinite(limit) and not impact:
-            planar_compiled.saturate(T, to_u, limit, un, stats)
-        planar_compiled.layout_motors(to_tau, un, row_table[stance], tau)
+        if not mk.tick_motors(un, sat, math.nan if impact else op[mk.OP_LIMIT], lay, stance, stats, u, st, tau):
+            return mk.NEED_PYTHON
         for k in range(nm):
             qfrc[3 + k] = min(max(tau[k], -plant_limit), plant_limit) if math.isfinite(plant_limit) else tau[k]
-        for k in range(n - 1):
-            u[k] = un[k]
-            st[mk.ST_PEAK_U] = max(st[mk.ST_PEAK_U], abs(un[k]))
-        for k in range(nm):
-            st[mk.ST_PEAK_TAU] = max(st[mk.ST_PEAK_TAU], abs(tau[k]))
         if op[mk.OP_RECORD] != 0.0:
-            row = rows[int(st[mk.ST_ROWS])]
-            row[0] = t
-            row[1 : 1 + n] = q
-            row[1 + n : 1 + 2 * n] = dq
-            row[1 + 2 * n : 3 * n] = un
-            hipx, hipz = planar_compiled.point_xz(hip_c, W_lay, q)
-            row[3 * n], row[3 * n + 1], row[3 * n + 2] = stance, hx - hipx, hz + L_leg - hipz
-            row[3 * n + 3] = _law_phase(q, ylaw, lp, li, lws)
-            row[3 * n + 4 :] = x
-            st[mk.ST_ROWS] += 1.0
+            mk.tick_record(rows, st, op, lay, t, q, dq, un, stance, x, _law_phase(q, ylaw, lp, li, lws))
         if not _tick_physics(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, st, op, nsub, dt, fine, swing, td):
             _restore(x, v, tbuf, forces, warm, snap, snap_f, snap_w)
             _restore_td(td)

@@ -104,21 +104,13 @@ class CompliantPlanarTicks(_Touchdowns, mujoco_ticks.QuietTicks):
     :class:`~walker_mj.sim.compliant_plant.CompliantPlant` (the law's arrays as MuJoCo's planar ticks pack them)."""
 
     def __init__(self, walk) -> None:
-        k = mujoco_ticks._module()
+        self._common(walk, True)
         p, lay, c = walk.p, walk.lay, walk.controller
-        self.k, self.walk, self.p = k, walk, p
-        self.stats = np.zeros(3)
-        self.st = np.zeros(k.ST_SIZE)
-        self.rows = np.zeros((mujoco_ticks.BLOCK, lay.traj_columns))
+        self.p = p
         self.snaps = (np.zeros(2 * len(p.x) + 1), np.zeros((2, 2)), np.zeros_like(p.warm_sets))
         lp, li = planar_compiled.pack_law(c.compiled.law)  # the flat law, its correction armed per call
         self.law = (lp, li, np.zeros(li[planar_compiled.LI_SIZE]), np.zeros(2 * lay.n), np.zeros(2 * lay.n))
-        self.lay = (lay.row_table, lay.Ainv, lay.offset, lay.to_tau, lay.hip_coef, lay.swing_coef, lay.W)
-        self.op = mujoco_ticks._options(k, walk, k.PLANAR_OP_SIZE, fine_ok=True)
-        self.op[[k.OP_KP, k.OP_KD, k.OP_LIMIT]] = c.kp, c.kd, math.nan if c.torque_limit is None else c.torque_limit
-        self.sat = (c._T, c._to_u)
-        self.u = np.zeros(lay.n_u)
-        self.spare = np.zeros(k.ST_SIZE + 4)  # st's and stats' copies, then the plant's motor limit
+        self.spare = np.zeros(self.k.ST_SIZE + 4)  # st's and stats' copies, then the plant's motor limit
         self.spare[-1] = math.nan if p.torque_limit is None else float(p.torque_limit)
         self.td = np.zeros(2 * p.kernel.TD_SIZE)
 
@@ -141,17 +133,9 @@ class CompliantPlanarTicks(_Touchdowns, mujoco_ticks.QuietTicks):
             p.warm_sets,
             p.forces,
             p.ws,
-            self.law,
-            self.lay,
-            self.sat,
-            self.u,
-            self.stats,
-            self.st,
-            self.op,
-            self.rows,
             self.snaps,
-            self.spare,
             self.td,
+            self._tick(),
         )
         p.t = float(p.tbuf[0])
         return code

@@ -111,6 +111,7 @@ _mj_step = types.ExternalFunction("mj_step", types.void(types.uintp, types.uintp
 _mj_get_state = types.ExternalFunction("mj_getState", types.void(types.uintp, types.uintp, types.uintp, types.intc))
 _mj_set_state = types.ExternalFunction("mj_setState", types.void(types.uintp, types.uintp, types.uintp, types.intc))
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
+_INLINE = dict(_JIT, inline="always")
 
 
 @njit(**_JIT)
@@ -119,18 +120,86 @@ def _time(mp, dp, tbuf):
     return tbuf[0]
 
 
-@njit(**_JIT)
-def _stance_force(st, op, ix, sens, gxpos, t, dt):
-    """The loop's ``_stance_force``: peak stance force, time off the floor, bounces after the switch."""
-    leg = int(st[ST_STANCE])
-    f = sens[ix[IX_TOUCH + leg]]
+@njit(**_INLINE)
+def foot_bookkeeping(st, op, f, on, t, dt):
+    """The loop's ``_stance_force`` after a period ``dt`` ending at ``t``, the stance foot's force ``f`` and contact
+    ``on`` given: peak stance force, time off the floor, bounces after the switch (both kernels')."""
     st[ST_PEAK_F] = max(st[ST_PEAK_F], f)
-    on = not (f <= 0.0 and gxpos[ix[IX_GEOM + leg], 2] - op[OP_RHO] > op[OP_LIFT])
     if not on:
         st[ST_OFF] += dt
         if st[ST_ON] != 0.0 and st[ST_BOUNCE_REC] != 0.0 and t - st[ST_T_SWITCH] <= op[OP_IMPACT_MAX]:
             st[ST_BOUNCES] += 1.0
     st[ST_ON] = 1.0 if on else 0.0
+
+
+@njit(**_INLINE)
+def tick_state(pos, vel, lay, stance, st, op, t, q, dq):
+    """The tick's state in the layout's coordinates into ``q``, ``dq``; False where the loop takes the tick (a
+    non-finite state, a fall, the torso's limit, the step's timeout)."""
+    planar_compiled.layout_state(pos, vel, lay[0][stance], lay[1], lay[2], q, dq)
+    x, z, pitch = pos[0], pos[1], pos[2]
+    finite = math.isfinite(x) and math.isfinite(z) and math.isfinite(pitch)
+    for k in range(q.size):
+        finite = finite and math.isfinite(q[k]) and math.isfinite(dq[k])
+    L_leg = op[OP_R]
+    return finite and not (z + L_leg < op[OP_FALL] * L_leg or abs(pitch) > op[OP_TORSO] or t - st[ST_T0] > op[OP_T_MAX])
+
+
+@njit(**_INLINE)
+def tick_guard(st, op, lay, q, b_swing, b_stance):
+    """The unarmed swing foot's arming and scuff checks, the armed one's fine zone from the feet's heights above the
+    floor: -1 where the loop takes the tick, 1 for a fine tick, 0 for a coarse one."""
+    if st[ST_ARMED] == 0.0:
+        if st[ST_PAST] != 0.0 or planar_compiled.point_xz(lay[5], lay[6], q)[0] >= op[OP_ARM]:
+            return -1  # arming is the loop's
+        if math.isfinite(op[OP_SCUFF]) and min(0.0, b_stance) - b_swing > op[OP_SCUFF]:
+            return -1
+        return 0
+    if b_swing < op[OP_FINE]:
+        return 1 if op[OP_FINE_OK] != 0.0 else -1
+    return 0
+
+
+@njit(**_INLINE)
+def tick_motors(un, sat, limit, lay, stance, stats, u, st, tau):
+    """The law's input ``un`` (False where not finite: the loop's tick ends the walk as diverged) saturated where
+    ``limit`` is finite, its motor torques into ``tau``, the last input ``u`` and the peaks."""
+    for k in range(un.size):
+        if not math.isfinite(un[k]):
+            return False
+    if math.isfinite(limit):
+        planar_compiled.saturate(sat[0], sat[1], limit, un, stats)
+    planar_compiled.layout_motors(lay[3], un, lay[0][stance], tau)
+    for k in range(un.size):
+        u[k] = un[k]
+        st[ST_PEAK_U] = max(st[ST_PEAK_U], abs(un[k]))
+    for k in range(tau.size):
+        st[ST_PEAK_TAU] = max(st[ST_PEAK_TAU], abs(tau[k]))
+    return True
+
+
+@njit(**_INLINE)
+def tick_record(rows, st, op, lay, t, q, dq, un, stance, pos, phase):
+    """The tick's trajectory sample (the layout's ``traj_columns``) into the next row of ``rows``."""
+    n = q.size
+    row = rows[int(st[ST_ROWS])]
+    row[0] = t
+    row[1 : 1 + n] = q
+    row[1 + n : 1 + 2 * n] = dq
+    row[1 + 2 * n : 3 * n] = un
+    hx, hz = planar_compiled.point_xz(lay[4], lay[6], q)
+    row[3 * n], row[3 * n + 1], row[3 * n + 2] = stance, pos[0] - hx, pos[1] + op[OP_R] - hz
+    row[3 * n + 3] = phase
+    row[3 * n + 4 :] = pos
+    st[ST_ROWS] += 1.0
+
+
+@njit(**_JIT)
+def _stance_force(st, op, ix, sens, gxpos, t, dt):
+    """The loop's ``_stance_force`` on MuJoCo's touch sensor and foot geom."""
+    leg = int(st[ST_STANCE])
+    f = sens[ix[IX_TOUCH + leg]]
+    foot_bookkeeping(st, op, f, not (f <= 0.0 and gxpos[ix[IX_GEOM + leg], 2] - op[OP_RHO] > op[OP_LIFT]), t, dt)
 
 
 @njit(**_JIT)
@@ -161,75 +230,38 @@ def _physics(mp, dp, st, op, ix, sens, gxpos, snap, st0, stats, stats0, nsub, dt
 
 
 @njit(**_JIT)
-def planar_quiet_ticks(
-    mp, dp, qpos, qvel, ctrl, sens, gxpos, warn, law, lay, sat, u, stats, st, op, ix, rows, snap, tbuf, spare
-):
+def planar_quiet_ticks(mp, dp, qpos, qvel, ctrl, sens, gxpos, warn, ix, snap, tbuf, tick):
     """Run quiet control periods of a described robot (:class:`~walker_mj.walk.layout.PlanarLayout`) until one needs
-    the Python loop (see the module docstring); returns a code."""
+    the Python loop (see the module docstring); returns a code.  ``tick``: both kernels' arrays
+    ``(law, lay, sat, u, stats, st, op, rows, spare)``."""
+    law, lay, sat, u, stats, st, op, rows, spare = tick
     lp, li, ws = law
-    row_table, Ainv, offset, to_tau, hip_c, swing_c, W_lay = lay
-    L_leg, nsub, dt, kp, kd = op[OP_R], int(op[OP_NSUB]), op[OP_DT], op[OP_KP], op[OP_KD]
+    nsub, dt, kp, kd = int(op[OP_NSUB]), op[OP_DT], op[OP_KP], op[OP_KD]
     n = u.size + 1
-    nm = ctrl.size
     st0, stats0 = spare[:ST_SIZE], spare[ST_SIZE : ST_SIZE + 3]
-    T, to_u = sat
-    limit = op[OP_LIMIT]
-    q, dq, un, ddq, tau = np.empty(n), np.empty(n), np.empty(n - 1), np.empty(n), np.empty(nm)
+    q, dq, un, ddq, tau = np.empty(n), np.empty(n), np.empty(n - 1), np.empty(n), np.empty(ctrl.size)
     while int(st[ST_ROWS]) < rows.shape[0]:
         t = _time(mp, dp, tbuf)
         stance = int(st[ST_STANCE])
         swing = 1 - stance
-        planar_compiled.layout_state(qpos, qvel, row_table[stance], Ainv, offset, q, dq)
-        x, z, pitch = qpos[0], qpos[1], qpos[2]
-        finite = math.isfinite(x) and math.isfinite(z) and math.isfinite(pitch)
-        for k in range(n):
-            finite = finite and math.isfinite(q[k]) and math.isfinite(dq[k])
-        if not finite:
-            return NEED_PYTHON
-        if z + L_leg < op[OP_FALL] * L_leg or abs(pitch) > op[OP_TORSO] or t - st[ST_T0] > op[OP_T_MAX]:
+        if not tick_state(qpos, qvel, lay, stance, st, op, t, q, dq):
             return NEED_PYTHON
         rho = op[OP_RHO]
-        b_swing = gxpos[ix[IX_GEOM + swing], 2] - rho
-        fine = False
-        if st[ST_ARMED] == 0.0:
-            if st[ST_PAST] != 0.0 or planar_compiled.point_xz(swing_c, W_lay, q)[0] >= op[OP_ARM]:
-                return NEED_PYTHON  # arming is the loop's
-            if math.isfinite(op[OP_SCUFF]):
-                b_stance = gxpos[ix[IX_GEOM + stance], 2] - rho
-                if min(0.0, b_stance) - b_swing > op[OP_SCUFF]:
-                    return NEED_PYTHON
-        elif b_swing < op[OP_FINE]:
-            if op[OP_FINE_OK] == 0.0:
-                return NEED_PYTHON
-            fine = True
+        guard = tick_guard(st, op, lay, q, gxpos[ix[IX_GEOM + swing], 2] - rho, gxpos[ix[IX_GEOM + stance], 2] - rho)
+        if guard < 0:
+            return NEED_PYTHON
+        fine = guard == 1
+        if fine:
             st0[:] = st
             _mj_get_state(mp, dp, snap.ctypes.data, ix[IX_SPEC])
         planar_compiled.law_at(q, dq, lp, li, ws, kp, kd, un, ddq)
-        for k in range(n - 1):
-            if not math.isfinite(un[k]):
-                return NEED_PYTHON  # the loop's tick ends the walk as diverged
         stats0[:] = stats
-        if math.isfinite(limit):
-            planar_compiled.saturate(T, to_u, limit, un, stats)
-        planar_compiled.layout_motors(to_tau, un, row_table[stance], tau)
-        for k in range(nm):
+        if not tick_motors(un, sat, op[OP_LIMIT], lay, stance, stats, u, st, tau):
+            return NEED_PYTHON
+        for k in range(ctrl.size):
             ctrl[k] = tau[k]
-        for k in range(n - 1):
-            u[k] = un[k]
-            st[ST_PEAK_U] = max(st[ST_PEAK_U], abs(un[k]))
-        for k in range(nm):
-            st[ST_PEAK_TAU] = max(st[ST_PEAK_TAU], abs(tau[k]))
         if op[OP_RECORD] != 0.0:
-            row = rows[int(st[ST_ROWS])]
-            row[0] = t
-            row[1 : 1 + n] = q
-            row[1 + n : 1 + 2 * n] = dq
-            row[1 + 2 * n : 3 * n] = un
-            hx, hz = planar_compiled.point_xz(hip_c, W_lay, q)
-            row[3 * n], row[3 * n + 1], row[3 * n + 2] = stance, x - hx, z + L_leg - hz
-            row[3 * n + 3] = planar_compiled.flat_phase(q, lp, li, ws)
-            row[3 * n + 4 :] = qpos
-            st[ST_ROWS] += 1.0
+            tick_record(rows, st, op, lay, t, q, dq, un, stance, qpos, planar_compiled.flat_phase(q, lp, li, ws))
         t_now = _physics(mp, dp, st, op, ix, sens, gxpos, snap, st0, stats, stats0, nsub, dt, fine, swing, tbuf)
         if t_now < 0.0:
             return NEED_PYTHON

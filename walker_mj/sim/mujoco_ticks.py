@@ -118,34 +118,29 @@ class QuietTicks:
     compiled law, their arrays as they are."""
 
     def __init__(self, walk) -> None:
-        k = _module()
-        self.k, self.walk = k, walk
+        self._common(walk, None)
         self.m, self.d = walk.p.m, walk.p.d
-        self.stats = np.zeros(3)
-        self.st = np.zeros(k.ST_SIZE)
         self.ix = _indices(walk)
-        self.rows = np.zeros((BLOCK, walk.lay.traj_columns))
         self.snap = np.zeros(mujoco.mj_stateSize(self.m, int(mujoco.mjtState.mjSTATE_INTEGRATION)))
         self.tbuf = np.zeros(1)
-        self._setup(walk)
+        self.law = walk.controller.compiled.flat  # armed by the loop's on_impact, as the Python law reads it
+        self.spare = np.zeros(self.k.ST_SIZE + 3)
 
-    def _setup(self, walk) -> None:
-        k, lay, c = self.k, walk.lay, walk.controller
-        self.law = c.compiled.flat  # armed by the loop's on_impact, as the Python law reads it
+    def _common(self, walk, fine_ok: bool | None) -> None:
+        """The arrays both plants' ticks read: the bookkeeping ``st`` and ``stats``, the samples, the layout's maps,
+        the options (:func:`_options`, the law's gains and motor limit), the law's motor maps and last input."""
+        k, lay, c = _module(), walk.lay, walk.controller
+        self.k, self.walk = k, walk
+        self.stats, self.st = np.zeros(3), np.zeros(k.ST_SIZE)
+        self.rows = np.zeros((BLOCK, lay.traj_columns))
         self.lay = (lay.row_table, lay.Ainv, lay.offset, lay.to_tau, lay.hip_coef, lay.swing_coef, lay.W)
-        self.op = _options(k, walk, k.PLANAR_OP_SIZE)
+        self.op = _options(k, walk, k.PLANAR_OP_SIZE, fine_ok)
         self.op[[k.OP_KP, k.OP_KD, k.OP_LIMIT]] = c.kp, c.kd, math.nan if c.torque_limit is None else c.torque_limit
         self.sat = (c._T, c._to_u)
         self.u = np.zeros(lay.n_u)
-        self.corr = np.zeros(3 + 2 * lay.n_u)  # [armed, Correction.packed()]: the compliant ticks' kernel reads it
-        self.spare = np.zeros(k.ST_SIZE + 3)
 
     def _pack_law(self) -> None:
         self.u[:] = self.walk.u
-        packed = self.walk.controller.corr_packed
-        self.corr[0] = 0.0 if packed is None else 1.0
-        if packed is not None:
-            self.corr[1:] = packed
 
     def _unpack_law(self) -> None:
         w = self.walk
@@ -166,19 +161,15 @@ class QuietTicks:
             d.sensordata,
             d.geom_xpos,
             d.warning.number,
-            self.law,
-            self.lay,
-            self.sat,
-            self.u,
-            self.stats,
-            self.st,
-            self.op,
             self.ix,
-            self.rows,
             self.snap,
             self.tbuf,
-            self.spare,
+            self._tick(),
         )
+
+    def _tick(self) -> tuple:
+        """Both kernels' ``tick`` arrays."""
+        return self.law, self.lay, self.sat, self.u, self.stats, self.st, self.op, self.rows, self.spare
 
     def _pack(self) -> None:
         w, st, k = self.walk, self.st, self.k
