@@ -15,8 +15,10 @@ when the swing foot's touch sensor fires inside one, the tick is rewound (MuJoCo
 state by ``mj_setState``, the bookkeeping from copies) and handed to Python, which finds the
 same contact in the same physics step.
 
-Only :mod:`walker_mj.sim.mujoco_ticks` imports this module, through the compiled kernel's
-loader (:func:`walker_mj.sim.compiled.load`: numba's cache folder and its fallbacks).
+:mod:`walker_mj.sim.mujoco_ticks` imports this module through the compiled kernel's loader
+(:func:`walker_mj.sim.compiled.load`: numba's cache folder and its fallbacks); the compliant plant's ticks
+(:mod:`walker_mj.sim.compliant_kernel`) inline its tick's bookkeeping (:func:`tick_state`, :func:`tick_guard`,
+:func:`tick_motors`, :func:`tick_record`, :func:`foot_bookkeeping`): one quiet tick on either physics.
 
 Layouts (built in :mod:`walker_mj.sim.mujoco_ticks`):
 
@@ -24,7 +26,8 @@ Layouts (built in :mod:`walker_mj.sim.mujoco_ticks`):
 * ``op``: the options (indices ``OP_*``);
 * ``ix``: touch-sensor addresses and foot geoms of legs 0 and 1, the reset warnings' indices,
   the integration state's spec;
-* ``rows``: (max ticks, the layout's ``traj_columns``) trajectory samples.
+* ``rows``: (max ticks, the layout's ``traj_columns``) trajectory samples;
+* ``tick``: the arrays both kernels read, ``(law, lay, sat, u, stats, st, op, rows, spare)`` (``QuietTicks._tick``).
 
 For a :class:`~walker_mj.walk.layout.PlanarLayout`: the state, the
 motors, the guard and the sample's stance foot from the layout's compiled loops, the law the flat law
