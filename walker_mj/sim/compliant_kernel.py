@@ -654,33 +654,22 @@ def _tick_physics(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, st, op, nsub,
     return True
 
 
-@njit(**_INLINE)
-def _law_phase(q, y, lp, li, ws):
-    """The law's own phase s(q) = (theta(q) - theta+) / dtheta (y, ws: the law's input and work buffers, reused)."""
-    n = q.size
-    for k in range(n):
-        y[k], y[n + k] = q[k], 0.0
-    th, _, _ = planar_compiled._flat_phase(y, lp, li, ws, 0, n, n)
-    return (th - lp[1]) / lp[2]
-
-
 @njit(**_JIT)
 def planar_quiet_ticks(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, snaps, td, tick):
     """The compiled quiet ticks of a described robot (:class:`~walker_mj.walk.layout.PlanarLayout`): the tick of
-    mujoco_kernel.planar_quiet_ticks (the layout's compiled maps, the controller's law as the flat law of
-    :func:`~walker_mj.sim.planar_compiled._flat_law` ``law = (lp, li, work, y, f)``, its impact-aware correction
-    armed in ``lp`` by :func:`~walker_mj.sim.planar_compiled.arm_correction`, its motor maps ``sat``, the last input
+    mujoco_kernel.planar_quiet_ticks (the layout's compiled maps, the controller's own flat law ``law = (lp, li,
+    ws)``, :func:`~walker_mj.sim.planar_compiled.law_at` and ``flat_phase`` on it, its motor maps ``sat``, the last input
     ``u``, the layout's arrays ``lay``) on the compliant physics.  ``spare[-1]``: the
     plant's motor limit (nan: none), clipped after the law's own (op's OP_LIMIT), as the plant's ``set_motors``."""
     law, lay, sat, u, stats, st, op, rows, spare = tick
-    lp, li, lws, ylaw, flaw = law
+    lp, li, lws = law
     n = u.size + 1
     nsub, dt, kp, kd = int(op[mk.OP_NSUB]), op[mk.OP_DT], op[mk.OP_KP], op[mk.OP_KD]
     nm = x.size - 3
     st0, stats0 = spare[: mk.ST_SIZE], spare[mk.ST_SIZE : mk.ST_SIZE + 3]
     plant_limit = spare[spare.size - 1]
     snap, snap_f, snap_w = snaps
-    q, dq, un, tau = np.empty(n), np.empty(n), np.empty(n - 1), np.empty(nm)
+    q, dq, un, tau, ddq = np.empty(n), np.empty(n), np.empty(n - 1), np.empty(nm), np.empty(n)
     while int(st[mk.ST_ROWS]) < rows.shape[0]:
         t = tbuf[0]
         stance = int(st[mk.ST_STANCE])
@@ -696,9 +685,7 @@ def planar_quiet_ticks(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, snaps, t
             for k in range(n - 1):
                 un[k] = 0.0
         else:
-            for k in range(n):
-                ylaw[k], ylaw[n + k] = q[k], dq[k]
-            planar_compiled._flat_law(ylaw, flaw, un, lp, li, lws, kp, kd)
+            planar_compiled.law_at(q, dq, lp, li, lws, kp, kd, un, ddq)
         _copy1(st, st0)
         _copy1(stats, stats0)
         _save(x, v, tbuf, forces, warm, snap, snap_f, snap_w)
@@ -708,7 +695,7 @@ def planar_quiet_ticks(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, snaps, t
         for k in range(nm):
             qfrc[3 + k] = min(max(tau[k], -plant_limit), plant_limit) if math.isfinite(plant_limit) else tau[k]
         if op[mk.OP_RECORD] != 0.0:
-            mk.tick_record(rows, st, op, lay, t, q, dq, un, stance, x, _law_phase(q, ylaw, lp, li, lws))
+            mk.tick_record(rows, st, op, lay, t, q, dq, un, stance, x, planar_compiled.flat_phase(q, lp, li, lws))
         if not _tick_physics(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, st, op, nsub, dt, fine, swing, td):
             _restore(x, v, tbuf, forces, warm, snap, snap_f, snap_w)
             _restore_td(td)

@@ -1,14 +1,12 @@
 """The compliant plant's accelerator: the walk's quiet control periods on its compiled kernel.
 
 :class:`CompliantPlanarTicks` is MuJoCo's :class:`~walker_mj.sim.mujoco_ticks.QuietTicks` (the same packing of
-the walk's bookkeeping) with the controller's HZD law as the flat law of
-:func:`walker_mj.sim.planar_compiled._flat_law` (packed once by ``pack_law``, its impact-aware correction armed per
-call by ``arm_correction``: nothing allocated per evaluation) and the physics of
+the walk's bookkeeping, and the controller's own flat law, ``compiled.flat``, armed by the loop's ``on_impact``:
+nothing allocated per evaluation) with the physics of
 :func:`walker_mj.sim.compliant_kernel.planar_quiet_ticks` instead of MuJoCo's: the plant's own compiled steps, its
 feet's forces and heights as :class:`~walker_mj.sim.compliant_plant.CompliantFeet` reads them.  A tick whose physics
 fails, or in which the armed swing foot first touches, is rewound to its start and left to the loop, so the records
-are the loop's to the law's rounding (the loop's ticks run the controller's copy of the law, equal to about 1e-13:
-tests/test_compliant_kernel.py).  It runs where the plant's kernel runs (numba, no
+are the loop's to rounding (tests/test_compliant_kernel.py).  It runs where the plant's kernel runs (numba, no
 ``WALKER_MJ_NO_JIT``) for a hook-free walk of a described robot with point feet under a
 :class:`~walker_mj.control.planar.PlanarHZDController`, its impact-aware correction included
 (:func:`walker_mj.sim.mujoco_ticks.why_not`); else every tick is the loop's.
@@ -20,7 +18,7 @@ import math
 
 import numpy as np
 
-from walker_mj.sim import mujoco_ticks, planar_compiled
+from walker_mj.sim import mujoco_ticks
 from walker_mj.walk.layout import PlanarLayout
 
 
@@ -105,18 +103,13 @@ class CompliantPlanarTicks(_Touchdowns, mujoco_ticks.QuietTicks):
 
     def __init__(self, walk) -> None:
         self._common(walk, True)
-        p, lay, c = walk.p, walk.lay, walk.controller
+        p, c = walk.p, walk.controller
         self.p = p
         self.snaps = (np.zeros(2 * len(p.x) + 1), np.zeros((2, 2)), np.zeros_like(p.warm_sets))
-        lp, li = planar_compiled.pack_law(c.compiled.law)  # the flat law, its correction armed per call
-        self.law = (lp, li, np.zeros(li[planar_compiled.LI_SIZE]), np.zeros(2 * lay.n), np.zeros(2 * lay.n))
+        self.law = c.compiled.flat  # armed by the loop's on_impact, as MuJoCo's ticks and the Python law read it
         self.spare = np.zeros(self.k.ST_SIZE + 4)  # st's and stats' copies, then the plant's motor limit
         self.spare[-1] = math.nan if p.torque_limit is None else float(p.torque_limit)
         self.td = np.zeros(2 * p.kernel.TD_SIZE)
-
-    def _pack_law(self) -> None:
-        self.u[:] = self.walk.u
-        planar_compiled.arm_correction(self.law[0], self.law[1], self.walk.controller.corr_packed)
 
     def _call(self) -> int:
         p = self.p
