@@ -743,11 +743,6 @@ def test_impact_transient_of_absurd_fixed_point_is_not_a_runtime_error(tmp_path)
     assert p.returncode == 0 and p.stdout.strip() == "ok", p.stderr[-500:]
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="the generic PlanarHZDController returns NaN torques for a NaN state (the closed-form law raised "
-    "FloatingPointError): control/planar.py's torque must refuse a non-finite state",
-)
 def test_controller_validates_gains_and_state(tmp_path):
     """The HZD law refuses kp=nan and torque_limit=-5; a NaN state gives no NaN torque silently."""
     p = py(

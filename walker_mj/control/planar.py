@@ -129,7 +129,11 @@ class PlanarHZDController(Controller):
         return self.hzd.closed_loop(q, dq, self.kp, self.kd)[0] if self.corr_packed is None else self.corrected(q, dq)
 
     def torque(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+        """The input u on q[1:] (clipped in the motor basis to ``torque_limit``); raises FloatingPointError where the
+        law is not finite (a non-finite state, a singular decoupling matrix), which the loop reads as ``diverged``."""
         u = self._law(q, dq)
+        if not np.isfinite(u).all():
+            raise FloatingPointError(f"the HZD law is not finite at q={np.asarray(q).tolist()}")
         if self.torque_limit is None:
             return u
         if self.compiled is not None:  # the compiled ticks' own clipping (planar_compiled.saturate)
