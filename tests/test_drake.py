@@ -105,6 +105,25 @@ def test_impact_impulse_points_like_the_ideal(drake, gait):
         assert r["impulse_error"] < 0.2 and r["velocity_error"] < 0.15
 
 
+def test_compare_drake_section_converges_with_the_step(drake, gait):
+    """compare's Drake section (drake_impact.measure/section): the mapped contact refined to 0.02 ms carries the
+    same K and tau, and its dq+ against the passive reference falls below half the 0.2 ms one's and under 0.5 %
+    (measured 0.81 % -> 0.12 %); Drake's defaults are a longer impact; one table row per contact, a failed
+    transient's row says why."""
+    from walker_mj.compare import drake_impact as di
+    from walker_mj.gait.robot_gait import as_robot_gait
+
+    m = di.measure(as_robot_gait(gait))
+    coarse, fine, defaults = m.values()
+    assert fine["contact"]["stiffness"] == coarse["contact"]["stiffness"] and fine["contact"]["time_step"] == 2e-5
+    assert fine["velocity_error_passive_ref"] < min(0.5 * coarse["velocity_error_passive_ref"], 5e-3)
+    assert defaults["duration"] > 2 * coarse["duration"] and defaults["contact"]["stiffness"] is None
+    table = [line for line in di.section(m) if line.startswith("| ")]
+    assert len(table) == 4 and "Drake default" in table[-1]
+    failed = {"x": {"contact": coarse["contact"], "error": "did not end"}}
+    assert "did not end" in di.section(failed)[-1]
+
+
 def test_walk_defaults_keeps_the_designed_orbit(drake, gait):
     """Drake (its defaults) walks the seed's walker on its description's generated MJCF 8 steps under the generic HZD
     law: status ok, period within 1 %, step length 0.5 % of the committed gait's, on_impact at the start and once

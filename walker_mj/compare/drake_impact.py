@@ -19,9 +19,13 @@ import numpy as np
 
 from walker_mj.compare.robot_impact import passive
 from walker_mj.exceptions import SimulationError
+from walker_mj.util.report import md_lines, pct
 
 WINDOW = 0.02
 """How long the transient is stepped at most [s]."""
+
+FINE_STEP = 2e-5
+"""The refined plant time step of the report's third contact (the mapped one at 0.02 ms) [s]."""
 
 
 def contacts(gait, settings=None) -> dict:
@@ -80,3 +84,47 @@ def drake_impact(gait, contact, window: float = WINDOW) -> dict:
                 "peak_penetration": -pen,
             }
     raise SimulationError(f"Drake impact transient: the impact did not end within {window:g} s")
+
+
+def measure(gait, settings=None) -> dict:
+    """``walker-mj compare``'s Drake section: each contact of :func:`contacts` (and the mapped one at
+    :data:`FINE_STEP`), its settings and its isolated impact (``{"error": ...}`` where the transient did not end)."""
+    c = contacts(gait, settings)
+    out = {}
+    for contact in (c["mapped"], refined(c["mapped"], FINE_STEP), c["defaults"]):
+        try:
+            out[contact.label] = {"contact": contact.to_dict(), **drake_impact(gait, contact)}
+        except SimulationError as exc:
+            out[contact.label] = {"contact": contact.to_dict(), "error": str(exc)}
+    return out
+
+
+def section(measured: dict | None) -> list[str]:
+    """The report's lines for :func:`measure` (nothing when Drake was not walked)."""
+    if not measured:
+        return []
+    head = "contact|time step [ms]|approximation|K [N/m]|tau [ms]|dq+ error|vs passive ref|impulse error|"
+    rows = [(head + "duration [ms]|peak pen. [mm]").split("|")]
+    given = lambda v, scale, fmt: "Drake default" if v is None else f"{scale * v:{fmt}}"  # noqa: E731
+    for label, m in measured.items():
+        c = m["contact"]
+        rows.append([label, f"{1e3 * c['time_step']:g}", c["approximation"], given(c["stiffness"], 1, ".3g")])
+        rows[-1].append(given(c["relaxation_time"], 1e3, "g"))
+        if "error" in m:
+            rows[-1] += [m["error"], "", "", "", ""]
+            continue
+        rows[-1] += [pct(m[key]) for key in ("velocity_error", "velocity_error_passive_ref", "impulse_error")]
+        rows[-1] += [f"{1e3 * m['duration']:.2f}", f"{1e3 * m['peak_penetration']:.3f}"]
+    return [
+        "",
+        "## Drake's contacts and its isolated impact against the model's impact map",
+        "",
+        "Mapped: MuJoCo's solref as Drake's SAP point contact f = K (-phi - tau v)+ at the gait's pre-impact state "
+        "(walker_mj.sim.drake_model); defaults: Drake's MultibodyPlantConfig(); the foot sphere and friction are the "
+        "MJCF's in both.  The isolated impact: the pre-impact state, motors at zero, the old stance foot released at "
+        "the first contact, until the impacting foot's normal force falls below the weight after its peak "
+        "(walker_mj.compare.drake_impact); dq+ in the new stance leg's coordinates, 'vs passive ref' against the "
+        "rigid dq+ carried on passively over the transient.",
+        "",
+        *md_lines(rows),
+    ]

@@ -36,7 +36,7 @@ from pathlib import Path
 import numpy as np
 
 from walker_mj import engines
-from walker_mj.compare import dynamics, free_dynamics, ground_force, impact_aware, mujoco_poincare
+from walker_mj.compare import drake_impact, dynamics, free_dynamics, ground_force, impact_aware, mujoco_poincare
 from walker_mj.compare import report_sections, robot_impact, walk_impacts
 from walker_mj.compare.closed_loop import last_block, last_step_rms, steady_state
 from walker_mj.exceptions import WalkerError
@@ -403,6 +403,7 @@ def markdown(doc: dict) -> str:
     if doc["slice"]:
         lines += slice_table(doc["slice"], doc["slice_steps"], doc["settings"])
     lines += report_sections.impact_section(doc.get("impact"), doc["settings"])
+    lines += drake_impact.section(doc.get("drake_impact"))
     lines += impact_aware.section(doc.get("impact_aware"))
     lines += poincare_section(doc.get("poincare"))
     lines += report_sections.poincare_section(doc.get("mujoco_poincare"), doc.get("poincare"))
@@ -646,6 +647,7 @@ def build_registry_report(
         "model_check": model_check(subject, drake="drake" in spec.engines),
         "poincare": ideal_poincare(subject.gait, subject.gains),
         "impact_aware": _impact_aware(subject, spec, say),
+        "drake_impact": drake_impact.measure(subject.gait, spec.settings) if "drake" in spec.engines else None,
         **_mujoco_sections(subject, spec, st, say),
     }
     doc["headline"] = headline(doc)
