@@ -7,10 +7,10 @@ Usage::
         [--points tc5,tc10,tc20,mujoco-default,matched] [--gaits default,speed-0.50,speed-0.90,rabbit]
         [--engines mujoco,compliant,compliant_discrete,mujoco_perturbed,...] [--out reports/compliant] [--force]
 
-The committed report was made by the default run, then ``--points tc0.5,tc1,tc2 --engines
-mujoco,compliant_discrete,mujoco_perturbed``, the five extra perturbations (``--engines
-mujoco_perturbed_2,...,mujoco_perturbed_6``) and the two designed gaits (``--gaits
-reports/compliant/gaits/new_0.45_deg10.json,reports/compliant/gaits/new_0.75_deg6.json``).
+The committed report was made by two runs into one folder: ``--gaits default,speed-0.50,speed-0.90,rabbit
+--points tc0.5,tc1,tc2,tc5,tc10,tc20,mujoco-default,matched --jobs 2`` and ``--gaits
+reports/compliant/gaits/new_0.45_deg10.json,reports/compliant/gaits/new_0.75_deg6.json --jobs 2`` (the two
+designed gaits at the default points), every engine at each point.
 
 For each gait and settings point it walks MuJoCo, the compliant theory in continuous time
 (``--engine compliant``) and discretised at MuJoCo's timestep (``--engine compliant_discrete``),
@@ -23,8 +23,9 @@ evaluations per timestep there).  Means are over the last ``--tail`` of ``--step
 Writes ``results.jsonl`` (one line per walk, appended as each ends: a rerun skips walks already
 there unless ``--force``), ``report.md`` and ``compliant.png`` under ``--out``, every one stamped
 with the settings, versions and CPU (:mod:`walker_mj.provenance`).  Process CPU per walk of 20 steps at
-0.2 ms on the AMD EPYC: about 10 s discretised, 45 s continuous, 1 s MuJoCo (2 ms: a tenth); the whole
-committed report (6 gaits, up to 8 points, 9 walks a point) took about 40 min on 2 loaded cores.
+0.2 ms on the AMD EPYC, numba's compile left out: 0.1-0.3 s discretised, continuous or MuJoCo; the committed
+report (6 gaits, up to 8 points, 9 walks a point: 364 walks, 4.5 min of process CPU in all, about a minute of it
+each process's first compile) took 14 min of wall time with ``--jobs 2`` on 2 cores shared at a load of about 8.
 """
 
 from __future__ import annotations
