@@ -17,6 +17,7 @@ import dataclasses
 
 import numpy as np
 
+from walker_mj.compare.report_sections import measured
 from walker_mj.compare.robot_impact import passive
 from walker_mj.exceptions import SimulationError
 from walker_mj.util.report import md_lines, pct
@@ -90,13 +91,10 @@ def measure(gait, settings=None) -> dict:
     """``walker-mj compare``'s Drake section: each contact of :func:`contacts` (and the mapped one at
     :data:`FINE_STEP`), its settings and its isolated impact (``{"error": ...}`` where the transient did not end)."""
     c = contacts(gait, settings)
-    out = {}
-    for contact in (c["mapped"], refined(c["mapped"], FINE_STEP), c["defaults"]):
-        try:
-            out[contact.label] = {"contact": contact.to_dict(), **drake_impact(gait, contact)}
-        except SimulationError as exc:
-            out[contact.label] = {"contact": contact.to_dict(), "error": str(exc)}
-    return out
+    return {
+        k.label: {"contact": k.to_dict(), **measured(drake_impact, gait, k)}
+        for k in (c["mapped"], refined(c["mapped"], FINE_STEP), c["defaults"])
+    }
 
 
 def section(measured: dict | None) -> list[str]:
