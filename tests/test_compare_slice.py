@@ -24,7 +24,8 @@ def sliced(tmp_path_factory):
 
 def test_the_slice_changes_one_setting_at_a_time_and_is_written_alone(sliced):
     """Each slice row is the matched settings with exactly one field set to MuJoCo's default (every field they differ
-    in, once); MuJoCo's defaults walk as an unjudged row; contact_study.json holds the slice and nothing walked else."""
+    in, once); MuJoCo's defaults walk as an unjudged row; contact_study.json holds the slice and nothing walked else;
+    the report names the settings."""
     _, out, doc = sliced
     base, defaults = default_settings(), preset(rr.DEFAULTS)
     differ = {
@@ -41,6 +42,8 @@ def test_the_slice_changes_one_setting_at_a_time_and_is_written_alone(sliced):
     saved = json.loads((out / rr.STUDY_FILE).read_text())
     assert saved["slice"] == json.loads(json.dumps(doc["slice"])) and saved["slice_steps"] == 3
     assert "runs" not in json.loads((out / "metrics.json").read_text())
+    head = (out / "report.md").read_text().splitlines()[4]  # the settings every MuJoCo row walked, named
+    assert head.startswith("MuJoCo settings `matched`") and f"solref {list(base.solref)}" in head
 
 
 def test_a_finished_slice_is_read_back_not_walked(sliced, tmp_path, monkeypatch):
