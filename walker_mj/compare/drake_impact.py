@@ -97,14 +97,14 @@ def measure(gait, settings=None) -> dict:
     }
 
 
-def section(measured: dict | None) -> list[str]:
+def section(drake: dict | None) -> list[str]:
     """The report's lines for :func:`measure` (nothing when Drake was not walked)."""
-    if not measured:
+    if not drake:
         return []
     head = "contact|time step [ms]|approximation|K [N/m]|tau [ms]|dq+ error|vs passive ref|impulse error|"
     rows = [(head + "duration [ms]|peak pen. [mm]").split("|")]
     given = lambda v, scale, fmt: "Drake default" if v is None else f"{scale * v:{fmt}}"  # noqa: E731
-    for label, m in measured.items():
+    for label, m in drake.items():
         c = m["contact"]
         rows.append([label, f"{1e3 * c['time_step']:g}", c["approximation"], given(c["stiffness"], 1, ".3g")])
         rows[-1].append(given(c["relaxation_time"], 1e3, "g"))
