@@ -174,18 +174,6 @@ def test_simulate_and_compare_name_the_same_settings_alike(capsys, tmp_path):
 
 
 # ---------------------------------------------------------------------- figures and figures' numbers
-class _Run:
-    """The part of a RunResult that :func:`walker_mj.plots.step_series` reads."""
-
-    engine = "ideal"
-
-    def __init__(self, cols: dict):
-        self.cols, self.n_steps = cols, len(next(iter(cols.values())))
-
-    def column(self, key):
-        return np.asarray(self.cols[key])
-
-
 def _offsets(fig) -> list[str]:
     fig.canvas.draw()
     return [
@@ -196,27 +184,16 @@ def _offsets(fig) -> list[str]:
     ]
 
 
-def test_step_series_has_no_offset_tick_labels(monkeypatch, tmp_path):
-    """A step length varying by 5e-5 around 0.5088 m is labelled 0.5088..., never '+5.088e-1' and 0.00000."""
+def test_figures_have_no_offset_tick_labels():
+    """Under the package's figure style a step length varying by 5e-5 around 0.5088 m is labelled 0.5088..., never
+    '+5.088e-1' and 0.00000."""
     import walker_mj.plots as plots
 
-    figs = []
-    monkeypatch.setattr(plots, "save_figure", lambda fig, path, dpi=None: figs.append(fig))
-    n = 10
-    plots.step_series(
-        [
-            _Run(
-                {
-                    "period": 0.848 + 1e-5 * np.arange(n),
-                    "step_length": 0.5088 + 5e-6 * np.arange(n),
-                    "dq1_minus": -1.31 + 1e-6 * np.arange(n),
-                }
-            )
-        ],
-        tmp_path / "s.png",
-    )
-    assert _offsets(figs[0]) == []
-    labels = [t.get_text() for t in figs[0].axes[1].get_yticklabels() if t.get_text()]
+    fig, ax = plots.plt.subplots()
+    ax.plot(np.arange(10), 0.5088 + 5e-6 * np.arange(10))
+    assert _offsets(fig) == []
+    labels = [t.get_text() for t in ax.get_yticklabels() if t.get_text()]
+    plots.plt.close(fig)
     assert all(re.fullmatch(r"0\.508\d+", lab.replace("\u2212", "-")) for lab in labels), labels
 
 

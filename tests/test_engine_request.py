@@ -21,7 +21,7 @@ def toy():
 
     engines.register("toy_request", run)
     yield seen
-    engines.unregister("toy_request")
+    engines.ENGINES.pop("toy_request", None)
 
 
 def test_a_request_gives_its_engine_the_fields_it_sets_and_the_gaits_gains(toy):

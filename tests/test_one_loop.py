@@ -88,7 +88,7 @@ class ToyPlant(plant.ContactPlant):
 def toy_engine():
     engines.register("toy", engines.contact_engine(lambda gait, settings: ToyPlant(gait)), doc="a test engine")
     yield "toy"
-    engines.unregister("toy")
+    engines.ENGINES.pop("toy", None)
 
 
 def test_toy_engine_walks_through_the_front_door(toy_engine):

@@ -11,7 +11,7 @@ import pytest
 
 from walker_mj.cli.main import main
 from walker_mj.gait.gaitfile import Gait
-from walker_mj.provenance import FIELDS, NOT_RECORDED, stamp, stamp_problems, unrecorded
+from walker_mj.provenance import FIELDS, NOT_RECORDED, STAMPED, stamp, unrecorded
 from walker_mj.util import atomic
 from walker_mj.util.machine import command_wall_time, cpu_model
 
@@ -36,6 +36,24 @@ def one_line(rc: int, err: str, *words: str, code: int = 2) -> str:
 
 
 # ---------------------------------------------------------------------- provenance is measured
+def stamp_problems(st) -> list[str]:
+    """What keeps ``st`` from being a complete stamp (empty: it is one): a missing field, or a value
+    that is neither a non-empty string nor ``None`` (a package that was not installed; the CPU,
+    platform and Python are always recorded, as a reading or as NOT_RECORDED)."""
+    if not isinstance(st, dict):
+        return [f"no stamp (a dict is needed, not {type(st).__name__})"]
+    problems = []
+    for key in FIELDS:
+        value = st.get(key, ...)
+        if value is ...:
+            problems.append(f"'{key}' missing")
+        elif value is None and key in STAMPED:
+            continue
+        elif not isinstance(value, str) or not value.strip():
+            problems.append(f"'{key}' is {value!r}")
+    return problems
+
+
 def _report_files() -> list[Path]:
     """Every committed JSON under reports/ except gait files (designs, read by the gait loader, which
     carry their design settings instead of a run stamp)."""

@@ -61,11 +61,6 @@ def register(name: str, run: Callable, takes_settings: bool = False, doc: str = 
     return ENGINES[name]
 
 
-def unregister(name: str) -> None:
-    """Remove an engine (tests register toy engines and remove them again)."""
-    ENGINES.pop(name, None)
-
-
 def _is_engine(obj) -> str:
     """Why an entry point's object is no engine ("" when it is one)."""
     return "" if isinstance(obj, Engine) or callable(obj) else f"expected an engines.Engine or a runner, got {obj!r}"
@@ -119,10 +114,6 @@ def contact_engine(make_plant: Callable, options: Callable | None = None) -> Cal
     return run
 
 
-_robot_gait = as_robot_gait
-"""Any gait as the engines walk it: a :class:`~walker_mj.gait.robot_gait.RobotGait` (one stack for every robot)."""
-
-
 @dataclasses.dataclass
 class Request:
     """One walk, as a registered engine runs it (:func:`run`).
@@ -172,7 +163,7 @@ def _run_ideal(gait, steps, *, settings=None, gains, controller=None, torque_lim
     method, sample_dt); ``start``: a state (q0, dq0) off the designed one (then no orbit is judged), as MuJoCo's."""
     from walker_mj.sim import robot_engines  # imports mujoco: see the note at the imports
 
-    gait = _robot_gait(gait)
+    gait = as_robot_gait(gait)  # any gait: the engines walk a RobotGait
     ctrl = build_controller(gait, gains, controller, torque_limit)
     return robot_engines.run_ideal(gait, steps, ctrl, progress, start=start, settings=settings)
 
@@ -187,33 +178,26 @@ def _run_mujoco(
     torque_limit=None,
     progress=None,
     changes=None,
-    params=None,
     options=None,
     start=None,
     hook=None,
     measure=None,
-    controller_options=None,
 ):
     """The MuJoCo engine on the robot's generated MJCF (:func:`walker_mj.sim.robot_engines.run_mujoco`); besides the
     runner's keywords (the module docstring) the studies may give settings ``changes`` (fields of
     :class:`~walker_mj.sim.mujoco_settings.MujocoSettings` set on top), the loop's ``options``, ``hook`` and ``measure``
-    (:func:`walker_mj.walk.loop.walk`), ``controller_options`` (further arguments of the gait's controller, e.g.
-    ``correction_phase``) and a ``start`` state (q0, dq0) (then no orbit is judged: the walk starts off the designed
-    one).  ``params`` is refused: a mismatched plant is a description of its own."""
+    (:func:`walker_mj.walk.loop.walk`) and a ``start`` state (q0, dq0) (then no orbit is judged: the walk starts off
+    the designed one); a mismatched plant is a description of its own."""
     from walker_mj.sim import robot_engines  # imports mujoco: see the note at the imports
     from walker_mj.sim.mujoco_sim import mujoco_settings
 
-    if params is not None:
-        raise WalkerError(
-            "the MuJoCo engine takes no plant parameters: a mismatch of the robot is a description of its own"
-        )
-    gait = _robot_gait(gait)
+    gait = as_robot_gait(gait)  # any gait: the engines walk a RobotGait
     st, opt = mujoco_settings(settings)
     st = st.replace(**(dict(changes or {}) | ({} if torque_limit is None else {"torque_limit": float(torque_limit)})))
     return robot_engines.run_mujoco(
         gait,
         steps,
-        build_controller(gait, gains, controller, st.torque_limit, **(controller_options or {})),
+        build_controller(gait, gains, controller, st.torque_limit),
         st,
         options if options is not None else opt,
         progress,
@@ -230,7 +214,7 @@ def _run_drake(gait, steps, *, settings=None, gains, controller=None, torque_lim
 
     if settings is not None:
         raise WalkerError("the drake engine takes its own contact settings (mapped from the MJCF), not MuJoCo's")
-    gait = _robot_gait(gait)
+    gait = as_robot_gait(gait)  # any gait: the engines walk a RobotGait
     ctrl = build_controller(gait, gains, controller, torque_limit)
     return robot_engines.run_drake(gait, steps, ctrl, progress, defaults=defaults)
 

@@ -5,26 +5,18 @@ from __future__ import annotations
 
 from pathlib import Path
 from typing import Sequence
-import textwrap
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from matplotlib.ticker import MaxNLocator  # noqa: E402
 
 from walker_mj.sim.records import RunResult  # noqa: E402
 from walker_mj.util.atomic import atomic_path  # noqa: E402
 from walker_mj.model.actuation import to_motor
 
 matplotlib.rcParams["axes.formatter.useoffset"] = False  # ticks read 0.50885, never "+5.088e-1" and 0.00005
-
-
-def fit_title(text: str, fig, fontsize: float) -> str:
-    """``text`` wrapped onto lines that fit the width of ``fig`` at ``fontsize`` (points)."""
-    chars = int(fig.get_figwidth() * 72 / (0.6 * fontsize))  # an average glyph is ~0.6 em wide
-    return textwrap.fill(text, width=max(chars, 20))
 
 
 def save_figure(fig, path: str | Path, dpi: float | None = 110) -> Path:
@@ -130,29 +122,3 @@ def joint_trajectories(run: RunResult, path: str | Path, title: str = "Joint tra
     axes[0].set_title(title)
     fig.tight_layout()
     return save_figure(fig, path)
-
-
-def step_series(
-    runs: Sequence[RunResult],
-    path: str | Path,
-    labels: Sequence[str] | None = None,
-    colors: Sequence[str] | None = None,
-    figsize: tuple[float, float] = (6.4, 6.4),
-    dpi: float | None = 110,
-) -> Path:
-    """Per-step period, step length and dq1- against the step index."""
-    labels = labels or [r.engine for r in runs]
-    colors = colors or [f"C{i}" for i in range(len(runs))]
-    fig, axes = plt.subplots(3, 1, figsize=figsize, sharex=True)
-    for run, lab, c in zip(runs, labels, colors):
-        idx = np.arange(run.n_steps)
-        for ax, key in zip(axes, ("period", "step_length", "dq1_minus")):
-            ax.plot(idx, run.column(key), "o-", ms=3, color=c, label=lab)
-    for ax, lab in zip(axes, ("period [s]", "step length [m]", "dq1- [rad/s]")):
-        ax.set_ylabel(lab)
-        ax.grid(alpha=0.3)
-    axes[0].legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=max(1, len(runs)), fontsize=9, frameon=False)
-    axes[-1].set_xlabel("step")
-    axes[-1].xaxis.set_major_locator(MaxNLocator(integer=True))  # steps are counts
-    fig.tight_layout()
-    return save_figure(fig, path, dpi=dpi)

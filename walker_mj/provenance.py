@@ -64,24 +64,6 @@ def unrecorded(note: str) -> dict:
     return {**{k: NOT_RECORDED for k in FIELDS}, "note": note}
 
 
-def stamp_problems(st) -> list[str]:
-    """What keeps ``st`` from being a complete stamp (empty: it is one): a missing field, or a value
-    that is neither a non-empty string nor ``None`` (a package that was not installed; the CPU,
-    platform and Python are always recorded, as a reading or as :data:`NOT_RECORDED`)."""
-    if not isinstance(st, dict):
-        return [f"no stamp (a dict is needed, not {type(st).__name__})"]
-    problems = []
-    for key in FIELDS:
-        value = st.get(key, ...)
-        if value is ...:
-            problems.append(f"'{key}' missing")
-        elif value is None and key in STAMPED:
-            continue
-        elif not isinstance(value, str) or not value.strip():
-            problems.append(f"'{key}' is {value!r}")
-    return problems
-
-
 def made_with(st: dict | None = None) -> str:
     """``Made with MuJoCo 4.0.1, Drake 1.51.1, numpy ..., Python 3.11.7; Linux-..., <CPU>.`` from a stamp
     (default: this process's); packages that are not installed are left out."""

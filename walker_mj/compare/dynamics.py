@@ -42,10 +42,10 @@ def model_states(model: PlanarModel, count: int, seed: int = 0) -> list[tuple[np
     return out
 
 
-def _scaled_rel(a, b) -> float:
+def scaled_rel(a, b) -> float:
     """max |a - b| / max(1, max |b|) (the described robots' checks: relative to the quantity's scale)."""
-    b = np.asarray(b)
-    return float(np.abs(np.asarray(a) - b).max() / max(1.0, np.abs(b).max()))
+    b = np.asarray(b, float)
+    return float(np.abs(np.asarray(a, float) - b).max() / max(1.0, np.abs(b).max()))
 
 
 def leg_ends(model: PlanarModel, q: np.ndarray, base: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -60,7 +60,7 @@ def leg_ends(model: PlanarModel, q: np.ndarray, base: np.ndarray) -> tuple[np.nd
 
 def _dynamics_residuals(model, q, dq, stance, M, bias) -> tuple[float, float]:
     J = floating_jacobian(model, q, stance)
-    return _scaled_rel(J.T @ M @ J, model.De(q)), _scaled_rel(
+    return scaled_rel(J.T @ M @ J, model.De(q)), scaled_rel(
         J.T @ (M @ floating_bias(model, q, dq) + bias), model.He(q, dq)
     )
 
@@ -82,10 +82,10 @@ def mujoco_residuals(robot: RobotDescription, states, model: PlanarModel | None 
             res = _dynamics_residuals(model, q, dq, stance, M, d.qfrc_bias)
             st, sw = leg_ends(model, q, base)
             feet = max(
-                _scaled_rel(d.site(f"foot_{stance}_site").xpos[[0, 2]], st),
-                _scaled_rel(d.site(f"foot_{1 - stance}_site").xpos[[0, 2]], sw),
+                scaled_rel(d.site(f"foot_{stance}_site").xpos[[0, 2]], st),
+                scaled_rel(d.site(f"foot_{1 - stance}_site").xpos[[0, 2]], sw),
             )
-            com = _scaled_rel(d.subtree_com[m.body(robot.torso.name).id][[0, 2]], np.asarray(base) + model.com(q))
+            com = scaled_rel(d.subtree_com[m.body(robot.torso.name).id][[0, 2]], np.asarray(base) + model.com(q))
             for key, value in zip(out, (*res, feet, com)):
                 out[key] = max(out[key], value)
     return out
@@ -147,11 +147,11 @@ def pinocchio_residuals(robot: RobotDescription, states, model: PlanarModel | No
             v = P.velocity(floating_qvel(model, q, dq, vb, stance))
             bias = P.pin.rnea(P.model, P.data, qp, v, np.zeros(P.model.nv))[P.idx]
             res = _dynamics_residuals(model, q, dq, stance, P.mass_matrix(qp), bias)
-            com = _scaled_rel(P.pin.centerOfMass(P.model, P.data, qp)[[0, 2]], np.asarray(base) + model.com(q))
+            com = scaled_rel(P.pin.centerOfMass(P.model, P.data, qp)[[0, 2]], np.asarray(base) + model.com(q))
             P.pin.framesForwardKinematics(P.model, P.data, qp)
             feet = max(
-                _scaled_rel(P.frame(f"foot_{1 - stance}"), np.asarray(base) + model.swing_foot(q) + lift),
-                _scaled_rel(P.frame(f"foot_{stance}"), np.asarray(base) + model.contact_point(q) + lift),
+                scaled_rel(P.frame(f"foot_{1 - stance}"), np.asarray(base) + model.swing_foot(q) + lift),
+                scaled_rel(P.frame(f"foot_{stance}"), np.asarray(base) + model.contact_point(q) + lift),
             )
             for key, value in zip(out, (*res, feet, com)):
                 out[key] = max(out[key], value)
@@ -170,7 +170,7 @@ def drake_residuals(robot: RobotDescription, states, model: PlanarModel | None =
         for stance in (0, 1):
             w.set_qpos_qvel(floating_qpos(model, q, base, stance), floating_qvel(model, q, dq, vb, stance))
             J = floating_jacobian(model, q, stance)
-            worst = max(worst, _scaled_rel(J.T @ w.mass_matrix() @ J, model.De(q)))
+            worst = max(worst, scaled_rel(J.T @ w.mass_matrix() @ J, model.De(q)))
     return {"mass_matrix": worst}
 
 

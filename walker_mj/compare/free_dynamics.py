@@ -19,6 +19,7 @@ import mujoco
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from walker_mj.compare.dynamics import scaled_rel
 from walker_mj.model.planar import PlanarModel
 from walker_mj.robot.description import RobotDescription
 from walker_mj.robot.floating import floating_bias, floating_jacobian, floating_qpos, floating_qvel
@@ -27,11 +28,6 @@ from walker_mj.walk.layout import PlanarLayout
 
 COMMAND = 20.0
 """Scale of the random motor commands of the free-acceleration check [MuJoCo ctrl units, N m at unit gear]."""
-
-
-def _scaled_rel(a, b) -> float:
-    b = np.asarray(b, float)
-    return float(np.abs(np.asarray(a, float) - b).max() / max(1.0, np.abs(b).max()))
 
 
 def _loaded(robot: RobotDescription) -> tuple[mujoco.MjModel, mujoco.MjData]:
@@ -47,7 +43,7 @@ def _acceleration(model: PlanarModel, m, d, q, dq, stance: int) -> float:
     """The free-acceleration residual at the state set in ``d`` (``mj_forward`` done)."""
     J = floating_jacobian(model, q, stance)
     dqe_rate = np.linalg.solve(model.De(q), J.T @ d.qfrc_actuator - model.He(q, dq))
-    return _scaled_rel(d.qacc, J @ dqe_rate + floating_bias(model, q, dq))
+    return scaled_rel(d.qacc, J @ dqe_rate + floating_bias(model, q, dq))
 
 
 def free_residuals(robot: RobotDescription, states, model: PlanarModel | None = None, seed: int = 3) -> dict:
@@ -67,17 +63,8 @@ def free_residuals(robot: RobotDescription, states, model: PlanarModel | None = 
             d.qvel[:] = floating_qvel(model, q, dq, (0.0, 0.0), stance)  # the stance end at rest
             mujoco.mj_forward(m, d)
             expected = float(model.energy(q, dq)) + float(model.m_total * model.g * base[1])
-            out["energy"] = max(out["energy"], _scaled_rel(d.energy[0] + d.energy[1], expected))
+            out["energy"] = max(out["energy"], scaled_rel(d.energy[0] + d.energy[1], expected))
     return out
-
-
-INTEGRATORS = {
-    "euler": mujoco.mjtIntegrator.mjINT_EULER,
-    "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
-    "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT,
-    "rk4": mujoco.mjtIntegrator.mjINT_RK4,
-}
-"""MuJoCo's integrators by lower-case name."""
 
 
 def _extended_state(model: PlanarModel, layout: PlanarLayout, d) -> np.ndarray:
@@ -94,7 +81,7 @@ def free_swing(robot: RobotDescription, q0, dq0, duration=0.5, timestep=1e-4, in
     distance from the model's trajectory in the extended positions (``state_error`` [m, rad])."""
     model = PlanarModel(robot)
     m, d = _loaded(robot)
-    m.opt.timestep, m.opt.integrator = timestep, INTEGRATORS[integrator]
+    m.opt.timestep, m.opt.integrator = timestep, getattr(mujoco.mjtIntegrator, f"mjINT_{integrator.upper()}")
     x0 = np.r_[q0, 0.0, 0.5, dq0, 0.3, 1.5].astype(float)
     n = model.n
     d.qpos[:] = floating_qpos(model, x0[:n], x0[n : n + 2], 0)

@@ -124,11 +124,6 @@ class RobotDescription:
         return len(self.leg)
 
     @property
-    def n_dof(self) -> int:
-        """Coordinates of the pinned single-support model, 2 N + 1."""
-        return 2 * len(self.leg) + 1
-
-    @property
     def mass(self) -> float:
         """Total mass [kg]."""
         return self.torso.mass + 2.0 * sum(link.mass for link in self.leg)

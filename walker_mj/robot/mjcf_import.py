@@ -214,6 +214,4 @@ def from_mjcf(path: str | Path, name: str | None = None) -> RobotDescription:
     mm.centre(root)
     torso = _body(mm, root, None)
     label = name or _model_name(path) or path.stem
-    label = "".join(c if c.isalnum() or c == "_" else "_" for c in label)
-    label = label if label.isidentifier() else f"robot_{label}"
     return describe(path, torso, label, float(-g[2]), f"imported from {path.name} (MJCF), <option gravity>", "MJCF")

@@ -235,8 +235,11 @@ def _psi_limits(h: Hinge, offset: float) -> tuple[float | None, float | None]:
 
 
 def describe(path, torso: Body, name: str, gravity: float, gravity_source: str, kind: str) -> RobotDescription:
-    """The description of the family's robot whose torso body is ``torso`` (see the module docstring)."""
+    """The description of the family's robot whose torso body is ``torso`` (see the module docstring), named
+    ``name`` made a robot name of letters, digits and underscores."""
     path = Path(path)
+    name = "".join(c if c.isalnum() or c == "_" else "_" for c in name) or "robot"
+    name = name if name.isidentifier() else f"robot_{name}"
     where = f"{path.name} ({kind})"
     if len(torso.children) != 2:
         raise refuse(path, f"the torso {torso.element} carries {len(torso.children)} hinged chains, not two legs")

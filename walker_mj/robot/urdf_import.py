@@ -259,11 +259,5 @@ def from_urdf(path: str | Path, name: str | None = None) -> RobotDescription:
     except (AttributeError, KeyError, TypeError, ValueError, RecursionError) as exc:  # a missing or bad element
         raise refuse(path, f"malformed URDF ({type(exc).__name__}: {exc})") from None
     return describe(
-        path, torso, _name(name or r.name), GRAVITY, f"{path.name} (URDF) states no gravity: {GRAVITY} m/s^2", "URDF"
+        path, torso, name or r.name, GRAVITY, f"{path.name} (URDF) states no gravity: {GRAVITY} m/s^2", "URDF"
     )
-
-
-def _name(text: str) -> str:
-    """A robot name of letters, digits and underscores from ``text``."""
-    out = "".join(c if c.isalnum() or c == "_" else "_" for c in text) or "robot"
-    return out if out.isidentifier() else f"robot_{out}"

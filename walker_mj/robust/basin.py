@@ -386,6 +386,3 @@ def plot_basin(doc: dict, path: str | Path) -> Path:
     axes[0][0].set_ylabel("offset on the torso's q_n+ [rad] (q3+: three links)")
     fig.suptitle("Basin of attraction (green: converges, yellow: walks, red: falls or loses contact)", fontsize=10)
     return save_figure(fig, path)
-
-
-__all__ = ["BasinSpec", "basin_point", "perturbed_state", "plot_basin", "reference_orbit", "run_basin", "section"]

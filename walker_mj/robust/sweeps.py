@@ -668,18 +668,3 @@ def run_sweep(
     write_outputs(paths, doc, lambda path: plot_sweep(kind, runs, path, note=note), force)
     report(stream, report_lines(kind, doc), paths)
     return doc
-
-
-__all__ = [
-    "KINDS",
-    "SWEEPS",
-    "kinds",
-    "SweepKind",
-    "SweepSpec",
-    "make_cases",
-    "plot_sweep",
-    "run_case",
-    "run_sweep",
-    "summarise",
-    "walk_mujoco",
-]

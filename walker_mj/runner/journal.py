@@ -111,10 +111,6 @@ class Journal:
         self.done[int(i)] = value
         return value
 
-    def remove(self) -> None:
-        """Delete the journal (the run's results are published elsewhere)."""
-        self.path.unlink(missing_ok=True)
-
     def discard_if_empty(self) -> None:
         """A journal this run created that holds no result (a refused or failed start) is removed, with
         the folders made for it if they are empty: there is nothing to resume, and a header-only
