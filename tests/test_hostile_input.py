@@ -17,7 +17,7 @@ from test_hostile import cli, one_error_line, py, write_gait
 
 import walker_mj
 from walker_mj.exceptions import ArgumentError, ArgumentTypeError, SimulationError
-from walker_mj.util.limits import MAX_STEPS, max_jobs, worker_count
+from walker_mj.util.limits import MAX_STEPS, max_jobs
 
 SIM = ["simulate", "--engine", "mujoco", "--steps", "1", "--no-plots", "--quiet", "--out", "run.json"]
 """A one-step MuJoCo walk writing run.json (so 'no output written' can be checked)."""
@@ -131,13 +131,6 @@ def test_oversized_json_file_is_refused_unread(tmp_path, monkeypatch, capsys):
     with open(path, "wb") as fh:
         fh.truncate(MAX_FILE_BYTES + 1)  # sparse: no disk used
     refused(main_in_process([*SIM, "--settings", path], tmp_path, monkeypatch, capsys), tmp_path, "too large")
-
-
-def test_never_more_workers_than_tasks():
-    """2 tasks with 64 jobs start 2 workers; jobs are capped at JOBS_PER_CPU x the CPU count."""
-    assert worker_count(64, 2) == 2
-    assert worker_count(10**6, 10**6) == max_jobs()
-    assert worker_count(3, 0) == 1
 
 
 def test_run_tasks_starts_no_more_processes_than_tasks(monkeypatch):

@@ -60,7 +60,8 @@ def test_home_frame_shows_the_robot(scene):
     """The home frame is not blank, and it differs from the robot-less frame in the robot's projected box only."""
     import mujoco
 
-    from walker_mj.render.video import project, render_keyframe
+    from oracle.camera import project
+    from walker_mj.render.video import render_keyframe
 
     w, h = 160, 120
     frame = render_keyframe(scene, "home", w, h).astype(float)

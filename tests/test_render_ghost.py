@@ -41,7 +41,7 @@ def test_ghost_plane_is_in_front_of_the_robot(scene):
 
 def test_moved_points_project_to_the_same_pixels(scene):
     """Points moved along the camera ray to the ghost plane land on the same pixels as in the robot's plane (1e-6 px)."""
-    from walker_mj.render.video import project
+    from oracle.camera import project
 
     data = mujoco.MjData(scene)
     data.qpos[:] = [0.4, 0.0, 0.1, 0.3, -0.2]

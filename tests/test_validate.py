@@ -13,7 +13,7 @@ import pytest
 
 from walker_mj.exceptions import WalkerError
 from walker_mj.validate import suite
-from walker_mj.validate.claims import BY_NAME, CLAIMS, STATED
+from walker_mj.validate.claims import BY_NAME, CLAIMS
 from walker_mj.validate.measures import MEASURES
 from walker_mj.validate.references import DOCS_VERSIONS, References, committed, file_name
 
@@ -111,6 +111,63 @@ def test_committed_outputs_cover_every_claim():
     assert measured == set(BY_NAME)
     for name, doc in outs.items():
         assert name == file_name(doc["provenance"])
+
+
+STATED = {
+    "mass_matrix": ("docs/validation.md", "**{}** (5e-16", "5.6e-11"),
+    "mass_matrix_rot": ("docs/validation.md", "({} with the 1e-9", "5e-16"),
+    "free_acceleration": ("docs/validation.md", "**{}** (2.1e-9", "9.3e-10"),
+    "energy_pinned": ("docs/validation.md", "m_tot g z_st` to {} with", "2.1e-11"),
+    "rk4_energy_drift": ("docs/validation.md", "conserves it to {} and", "4e-15"),
+    "rk4_state": ("docs/validation.md", "the analytic ODE to {} m/rad", "1.8e-11"),
+    "implicitfast_energy_drift": ("docs/validation.md", "drifts by {} (first order", "2.7e-4"),
+    "impact_dq_plus": ("docs/validation.md", "| 5 % | **{} %**", "1.66"),
+    "impact_dq_plus_passive": ("docs/validation.md", "({} % against the ideal map", "0.53"),
+    "impact_impulse": ("docs/validation.md", "| 10 % | **{} %**", "1.82"),
+    "impact_duration": ("docs/results.md", "over the {} ms impact", "0.8"),
+    "impact_penetration": ("docs/drake.md", "MuJoCo 1.66 % (0.8 ms, {} mm)", "0.22"),
+    "impact_dq_plus_mujoco_default": ("docs/validation.md", "| {} % |\n| impact: impulse", "28.5"),
+    "impact_impulse_mujoco_default": ("docs/validation.md", "| {} % |\n| steady state: period", "33.7"),
+    "walk_period": ("docs/validation.md", "| 1 % | **{} %**", "-0.19"),
+    "walk_step_length": ("docs/validation.md", "| 1 % | **{} %**", "-0.00"),
+    "walk_dq1_minus": ("docs/validation.md", "| 2 % | **{} %**", "+0.07"),
+    "walk_q_rms": ("docs/validation.md", "**{} rad**", "7.4e-5"),
+    "walk_eig_mujoco": ("docs/validation.md", "**0.708 / {}**", "0.710"),
+    "walk_eig_ideal": ("docs/results.md", "dominant eigenvalue, {},", "0.70787"),
+    "walk_grf": ("docs/validation.md", "| (5 %, ours) | **{} %**", "0.07"),
+    "walk_peak_torque": ("docs/results.md", "**38.8 / {} N m**", "39.9"),
+    "torque_impact_aware": ("docs/validation.md", "**{} / 51.4 N m**", "42.4"),
+    "torque_plain": ("docs/validation.md", "**42.4 / {} N m**", "51.4"),
+    "torque_impact_aware_mujoco_default": ("docs/validation.md", "| {} / 145.8 N m |", "55.2"),
+    "torque_plain_mujoco_default": ("docs/validation.md", "| 55.2 / {} N m |", "145.8"),
+    "design_period": ("docs/results.md", "period {} s; peak motor torque", "0.848"),
+    "design_delta2": ("docs/results.md", "delta^2 = {};", "0.708"),
+    "arc_period_1mm": ("docs/arc_feet.md", "| 1 mm  | 0.8491 / 0.8487 s | {} % |", "+0.04"),
+    "arc_period_20mm": ("docs/arc_feet.md", "| 20 mm | 0.8616 / 0.8606 s | {} % |", "+0.12"),
+    "arc_period_50mm": ("docs/arc_feet.md", "| 50 mm | 0.8770 / 0.8768 s | {} % |", "+0.03"),
+    "arc_dq1_1mm": ("docs/arc_feet.md", "| 1 mm  | 0.8491 / 0.8487 s | +0.04 % | {} % |", "+0.09"),
+    "arc_dq1_20mm": ("docs/arc_feet.md", "| 20 mm | 0.8616 / 0.8606 s | +0.12 % | {} % |", "+0.12"),
+    "arc_dq1_50mm": ("docs/arc_feet.md", "| 50 mm | 0.8770 / 0.8768 s | +0.03 % | {} % |", "+0.08"),
+    "arc_20mm_vs_point": ("docs/results.md", "20 mm sphere, against the point-foot ideal | {} % |", "-6.29"),
+    "arc_20mm_vs_arc": ("docs/results.md", "against the arc-foot ideal of 20 mm | {} % |", "-0.00"),
+    "library_period_speed-0.50": ("docs/results.md", "| ok -0.82 % | ok {} % |", "-0.02"),
+    "library_period_speed-0.60": ("docs/results.md", "| ok -0.60 % | ok {} % |", "-0.22"),
+    "library_period_speed-0.70": ("docs/results.md", "| ok -0.42 % | ok {} % |", "-0.29"),
+    "library_period_speed-0.80": ("docs/results.md", "| ok -0.37 % | ok {} % | ok -0.33 %", "-0.30"),
+    "library_period_speed-0.90": ("docs/results.md", "| ok -0.30 % | ok {} % | ok -0.29 %", "-0.30"),
+    "library_period_speed-1.00": ("docs/results.md", "| ok -0.30 % | ok {} % |", "-0.26"),
+    "drake_mass_matrix": ("docs/results.md", "(J^T M J against De) to {}", "5.6e-11"),
+    "drake_impact_mapped": ("docs/results.md", "error falls from {} % at 0.2 ms", "4.25"),
+    "drake_impact_mapped_fine": ("docs/results.md", "at 0.2 ms to {} % at 0.02 ms", "2.65"),
+    "drake_impact_mapped_fine_passive": ("docs/results.md", "they fall to 0.53 % and {} %", "0.12"),
+    "drake_impact_defaults": ("docs/drake.md", "Drake defaults {} %.", "13.8"),
+    "drake_mapped_default": ("docs/results.md", "| -0.22 % (ok) | {} % (ok) |", "-0.28"),
+    "drake_mapped_speed-1.00": ("docs/results.md", "| -0.26 % (ok) | {} % (ok) |", "-0.36"),
+    "drake_defaults_speed-1.00": ("docs/results.md", "| -0.36 % (ok) | {} % (other_orbit) |", "-0.62"),
+}
+"""Where the docs print each claim's figure: claim -> (file, the text around it with ``{}`` for the figure, the
+figure as printed); :func:`test_docs_figures_agree_with_the_committed_output` checks that the text is there and that
+the printed figure is within the claim's tolerance (plus its rounding) of the docs' committed suite output."""
 
 
 def _docs_values() -> dict:

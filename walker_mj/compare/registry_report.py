@@ -442,12 +442,10 @@ def ideal_poincare(gait, gains) -> dict:
     2 n coordinates): its eigenvalues, the largest modulus, and the zero dynamics' delta^2 it should equal (the
     transverse eigenvalues are small under feedback linearisation; Westervelt et al. 2007, ch. 6)."""
     q, dq = gait.post_impact_state()
-    jac = poincare_jacobian(gait.hzd, np.concatenate([q, dq]), gains.kp, gains.kd)
-    ev = np.linalg.eigvals(jac)
-    ev = ev[np.argsort(-np.abs(ev))]
+    ev = mujoco_poincare.eigen(poincare_jacobian(gait.hzd, np.concatenate([q, dq]), gains.kp, gains.kd))
     return {
-        "eigenvalues": [[float(e.real), float(e.imag)] for e in ev],
-        "dominant": float(np.abs(ev[0])),
+        "eigenvalues": ev,
+        "dominant": float(np.abs(complex(*ev[0]))),
         "delta2": float(gait.zero_dynamics.delta2),
         "gains": [gains.kp, gains.kd],
     }

@@ -10,8 +10,9 @@ stance leg's joint torques (hip down to the last joint), then the swing leg's (R
 ``(stance hip, stance knee, swing hip, swing knee)`` [N m], ``tau = B_motor^-1 u`` of an
 HZD-style ``u`` on q[1:]); the observation is the robot's own (q, dq) of the stance leg's frame
 (:mod:`walker_mj.model.planar`; bounds: q[0 .. 2N-1] in [-pi, pi], the torso's q[2N] in
-[0, 2 pi], |dq| <= :data:`MAX_RATE`) and the two contact flags.  Everything else (contact
-rules, info, reward, termination) is the three-link walker's.
+[0, 2 pi], |dq| <= :data:`MAX_RATE`) and the two contact flags.  For the seed's walker (legs of one link) the
+action is ``(tau_stance, tau_swing)``, ``tau_stance = -(u2 + u3)``, ``tau_swing = u2`` of an HZD-style
+``u = (u2, u3)``, and the observation's coordinates are ``(q1, q2, q3)``.
 
 One ``step`` is one control period (``MujocoSettings.control_dt``, 1 ms in the MJCF):
 the two hip motor torques are held over the period's physics steps (zero-order hold,
@@ -42,15 +43,9 @@ impact) the physics steps are taken one by one, elsewhere in one ``mj_step`` cal
 Leg order (fixed): everything is relative to the *current stance leg*, so a policy
 needs no leg index.
 
-* action ``(tau_stance, tau_swing)`` [N m]: the hip motor of the stance leg, then
-  of the swing leg (each on its leg relative to the torso).  From an HZD-style
-  ``u = (u2, u3)``: ``tau_stance = -(u2 + u3)``, ``tau_swing = u2``.
-* observation (8,): seed coordinates of the stance leg's frame
-  ``(q1, q2, q3)`` [rad] (bounds: q1 and q2 in [-pi, pi], q3 in [0, 2 pi]),
-  ``(dq1, dq2, dq3)`` [rad/s] (|dq| <= :data:`MAX_RATE`), then the stance and swing
-  foot contact flags (1.0 when the foot's floor collision is on and it is on the floor: its
+* contact flags: 1.0 when the foot's floor collision is on and it is on the floor (its
   touch sensor reads a force, or its lowest point is within ``walker_mj.sim.contact.LIFT``
-  of the floor, as the stance foot resting on it at reset).
+  of the floor, as the stance foot resting on it at reset); the stance foot's first.
 * ``info``: ``stance`` (the physical leg, 0 or 1), ``t`` [s], ``steps``
   (touchdowns so far), ``touchdown`` (True on the step that switched the stance
   leg) and ``touchdown_event`` (index, time of the state before first contact, period,

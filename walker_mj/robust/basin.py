@@ -43,7 +43,7 @@ from walker_mj import engines
 from walker_mj.exceptions import WalkerError
 from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.runner.tasks import run_tasks
-from walker_mj.robust.sweeps import case_request, quiet_mujoco_warnings
+from walker_mj.robust.sweeps import case_request, grid, quiet_mujoco_warnings
 from walker_mj.robust.writer import check_outputs, document, report, write_outputs
 from walker_mj.sim.records import ARM_DISTANCE
 
@@ -273,14 +273,11 @@ def run_basin(
     return doc
 
 
-def _axis(span: float, n: int) -> list[float]:
-    return [float(round(v, 10)) for v in np.linspace(-span, span, max(int(n), 2))]
-
-
 def basin_tasks(gait, spec: BasinSpec, refs: dict) -> list[dict]:
     """The keyword arguments of :func:`basin_point` for every engine and grid point."""
     scuff = 5e-3 if spec.scuff_check else None
-    rates, torsos = _axis(spec.rate_span, spec.n), _axis(spec.torso_span, spec.n)
+    n = max(int(spec.n), 2)
+    rates, torsos = grid(-spec.rate_span, spec.rate_span, n), grid(-spec.torso_span, spec.torso_span, n)
     return [
         dict(
             gait=gait, engine=e, d_rate=a, d_torso=b, n_steps=spec.n_steps, ref=refs[e], tol=spec.tol, scuff_depth=scuff

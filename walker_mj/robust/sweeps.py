@@ -253,7 +253,7 @@ class SweepSpec:
             sets its own per run.
         controller: The output controller of every run (``fl`` or ``clf-qp``).
         plant_fields: The plant's description fields the mismatch sweep scales (None: the gait's,
-            :func:`mismatch_fields`, set by :func:`for_gait`).
+            set by :func:`for_gait`).
         plant_map: The two fields of the 2-D mismatch map (None: the gait's, ``torso.mass``, ``leg[0].length``).
     """
 
@@ -281,21 +281,17 @@ class SweepSpec:
     plant_map: tuple | None = None
 
 
-def mismatch_fields(gait) -> tuple[tuple[str, ...], tuple[str, str]]:
-    """(the fields scaled, the map's two) of ``gait``'s plant: its description's (:func:`plant_fields`; the map:
-    torso mass x the length of ``leg[0]``, the leg link at the hip)."""
-    return plant_fields(as_robot_gait(gait).plant), ("torso.mass", "leg[0].length")
-
-
 def for_gait(spec: SweepSpec, gait) -> SweepSpec:
-    """``spec`` with the gait's mismatch fields where it names none (:func:`mismatch_fields`)."""
+    """``spec`` with the gait's mismatch fields where it names none: its plant description's (:func:`plant_fields`),
+    the map torso mass x the length of ``leg[0]``, the leg link at the hip."""
     if spec.plant_fields is not None:
         return spec
-    fields, axes = mismatch_fields(gait)
-    return dataclasses.replace(spec, plant_fields=tuple(fields), plant_map=tuple(axes))
+    fields = tuple(plant_fields(as_robot_gait(gait).plant))
+    return dataclasses.replace(spec, plant_fields=fields, plant_map=("torso.mass", "leg[0].length"))
 
 
-def _grid(lo: float, hi: float, n: int) -> list[float]:
+def grid(lo: float, hi: float, n: int) -> list[float]:
+    """``n`` levels from ``lo`` to ``hi``, rounded to 10 decimals (the sweeps' and the basin's axes)."""
     return [float(round(v, 10)) for v in np.linspace(lo, hi, n)]
 
 
@@ -359,7 +355,7 @@ def _levels(spec: SweepSpec) -> int:
 def _push_cases(spec: SweepSpec) -> list[dict]:
     n = _levels(spec)
     steps = PUSH_STEP + 1 + (spec.steps or 20)
-    mags = _grid(spec.push_max / n, spec.push_max, n)
+    mags = grid(spec.push_max / n, spec.push_max, n)
     return [
         {"n_steps": steps, "push": {"step": PUSH_STEP, "phase": float(ph), "impulse": sgn * p}}
         for sgn in (1.0, -1.0)
@@ -372,16 +368,16 @@ def _slope_cases(spec: SweepSpec) -> list[dict]:
     n = _levels(spec)
     k = n if n % 2 else n + 1  # odd: includes the flat floor
     lo = -spec.slope_max if spec.slope_min is None else spec.slope_min
-    levels = sorted(float(a) for a in spec.slopes) if spec.slopes else _grid(lo, spec.slope_max, k)
+    levels = sorted(float(a) for a in spec.slopes) if spec.slopes else grid(lo, spec.slope_max, k)
     return [{"n_steps": spec.steps or 50, "slope_deg": a} for a in levels]
 
 
 def _mismatch_cases(spec: SweepSpec) -> list[dict]:
     n = _levels(spec)
     k = n if n % 2 else n + 1
-    wide = _grid(1.0 - spec.mismatch_wide, 1.0 + spec.mismatch_wide, k)
+    wide = grid(1.0 - spec.mismatch_wide, 1.0 + spec.mismatch_wide, k)
     km = max(int(spec.map_n), 2)
-    scales = _grid(1.0 - spec.mismatch, 1.0 + spec.mismatch, km if km % 2 else km + 1)
+    scales = grid(1.0 - spec.mismatch, 1.0 + spec.mismatch, km if km % 2 else km + 1)
     steps = spec.steps or 20
     if not spec.plant_fields or not spec.plant_map:
         raise WalkerError("sweep mismatch: the spec names no plant fields (for_gait sets the gait's)")
@@ -402,7 +398,7 @@ def _noise_cases(spec: SweepSpec) -> list[dict]:
     steps = spec.steps or 20
     cases = []
     for channel, smax in (("q", spec.sigma_q_max), ("dq", spec.sigma_dq_max)):
-        for s in _grid(smax / n, smax, n):
+        for s in grid(smax / n, smax, n):
             for rep in range(spec.noise_repeats):
                 cases.append(
                     {
@@ -419,7 +415,7 @@ def _noise_cases(spec: SweepSpec) -> list[dict]:
 
 def _torque_limit_cases(spec: SweepSpec) -> list[dict]:
     return [
-        {"n_steps": spec.steps or 20, "torque_limit": v} for v in _grid(spec.torque_min, spec.torque_max, _levels(spec))
+        {"n_steps": spec.steps or 20, "torque_limit": v} for v in grid(spec.torque_min, spec.torque_max, _levels(spec))
     ]
 
 

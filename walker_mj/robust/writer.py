@@ -21,14 +21,11 @@ def gait_fingerprint(gait) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
-def walked_robot(gait) -> dict:
-    """``{"robot": identity}`` of the robot the generic stack walks for ``gait`` (:meth:`RobotGait.identity`)."""
-    return {"robot": as_robot_gait(gait).identity()}
-
-
 def document(kind: str, gait, spec, runs: list[dict], summary: dict, **fields) -> dict:
-    """A sweep's document: its kind, gait, robot, spec, the kind's own ``fields``, summary, runs and provenance."""
-    head = {"kind": kind, "gait": {"name": gait.name, "fingerprint": gait_fingerprint(gait)}, **walked_robot(gait)}
+    """A sweep's document: its kind, gait, robot (the identity of the robot the generic stack walks for ``gait``,
+    :meth:`RobotGait.identity`), spec, the kind's own ``fields``, summary, runs and provenance."""
+    head = {"kind": kind, "gait": {"name": gait.name, "fingerprint": gait_fingerprint(gait)}}
+    head["robot"] = as_robot_gait(gait).identity()
     tail = {"summary": summary, "n_runs": len(runs), "runs": runs, "provenance": stamp()}
     return head | {"spec": dataclasses.asdict(spec)} | fields | tail
 

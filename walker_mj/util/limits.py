@@ -5,8 +5,8 @@ message naming the argument, so that no parseable setting makes a run go on for 
 fill the memory.
 
 * :data:`MAX_STEPS` -- steps (touchdowns) of one walk, in every engine and command.
-* :func:`max_jobs` -- worker processes: at most :data:`JOBS_PER_CPU` per CPU, and never
-  more than there are tasks (:func:`worker_count`).
+* :func:`max_jobs` -- worker processes: at most :data:`JOBS_PER_CPU` per CPU (the runner starts
+  no more than there are tasks, :func:`walker_mj.runner.tasks.run_tasks`).
 * :func:`mujoco_work` -- MuJoCo's physics steps for a walk and the wall time they take; a
   walk whose worst case (every step lasting ``t_max_step``) is estimated above
   :data:`MAX_MUJOCO_SECONDS` is refused (:func:`check_mujoco_work`).
@@ -57,11 +57,6 @@ def check_steps(steps, name: str = "steps") -> int:
 def max_jobs() -> int:
     """The most worker processes a command may start: :data:`JOBS_PER_CPU` x the CPU count."""
     return JOBS_PER_CPU * max(1, os.cpu_count() or 1)
-
-
-def worker_count(jobs: int, n_tasks: int) -> int:
-    """Worker processes to start for ``n_tasks`` tasks: never more than the tasks, nor than :func:`max_jobs`."""
-    return max(1, min(int(jobs), int(n_tasks), max_jobs()))
 
 
 def mujoco_work(n_steps: int, step_time: float, timestep: float, integrator: str) -> dict:
