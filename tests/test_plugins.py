@@ -145,12 +145,12 @@ def test_plugins_are_read_lazily_and_once(monkeypatch):
     calls = []
     real = plugins.metadata.entry_points
     monkeypatch.setattr(plugins.metadata, "entry_points", lambda **kw: calls.append(kw) or real(**kw))
-    plugins.clear()
+    plugins.load.cache_clear()
     try:
         engines.names(), engines.get("ideal"), engines.names()
         assert calls == [{"group": "walker_mj.engines"}]
     finally:
-        plugins.clear()
+        plugins.load.cache_clear()
     code = (
         "import importlib.metadata as m; seen = []; real = m.entry_points\n"
         "m.entry_points = lambda **kw: seen.append(kw) or real(**kw)\n"

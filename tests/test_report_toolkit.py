@@ -1,4 +1,4 @@
-"""The report toolkit (percentages, JSON-ready numbers, Markdown tables) and reports that state what their run measured."""
+"""The report toolkit (percentages, Markdown tables) and reports that state what their run measured."""
 
 from __future__ import annotations
 
@@ -6,19 +6,16 @@ import json
 import math
 from pathlib import Path
 
-import numpy as np
 
-from walker_mj.util.report import MISSING, clean, gains_text, md_table, pct, span
+from walker_mj.util.report import MISSING, gains_text, md_table, pct
 
 REPORTS = Path(__file__).resolve().parents[1] / "reports"
 
 
-def test_pct_and_span_format_fractions_and_mark_missing_values():
-    """pct/span print fractions as percentages and a dash for None, NaN, inf, bools and text."""
+def test_pct_formats_fractions_and_marks_missing_values():
+    """pct prints fractions as percentages and a dash for None, NaN, inf, bools and text."""
     assert pct(0.012345) == "1.23 %" and pct(-0.01, 1, sign=True) == "-1.0 %" and pct(0.02, 0, True) == "+2 %"
     assert all(pct(v) == MISSING for v in (None, math.nan, math.inf, True, "0.1"))
-    assert span([0.153, 0.0952, None, math.nan, 0.1375]) == "10-15 %" and span([0.5, 0.5]) == "50 %"
-    assert span([]) == MISSING
 
 
 def test_md_table_escapes_a_bar_inside_a_cell():
@@ -27,15 +24,6 @@ def test_md_table_escapes_a_bar_inside_a_cell():
     assert text.splitlines()[1] == "|---|---|"
     assert all(line.replace("\\|", "").count("|") == 3 for line in text.splitlines())
     assert "\\|x\\|" in text
-
-
-def test_clean_makes_numpy_and_non_finite_values_json_ready():
-    """clean turns numpy scalars and arrays into Python values, NaN/inf into None and drops the named keys."""
-    out = clean(
-        {1: np.float64(np.nan), "a": np.arange(3), "b": (np.int64(4), np.bool_(True)), "run": object()}, drop=("run",)
-    )
-    assert out == {"1": None, "a": [0, 1, 2], "b": [4, True]}
-    json.dumps(out)
 
 
 def test_gains_text_states_the_recorded_gains_or_their_absence():

@@ -85,8 +85,3 @@ def load(group: str, builtins: tuple[str, ...] = (), check: Callable[[Any], str]
             continue
         found[ep.name] = obj
     return found
-
-
-def clear() -> None:
-    """Forget what was loaded (tests install and remove plugins within one process)."""
-    load.cache_clear()

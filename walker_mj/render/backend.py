@@ -221,9 +221,3 @@ def ensure_backend(candidates: tuple[str, ...] | None = None) -> Backend:
             return backend
         failures.append(f"MUJOCO_GL={name}: {info}")
     raise RenderError(f"no off-screen OpenGL backend could start ({'; '.join(failures)}); {INSTALL_HINT}")
-
-
-def reset() -> None:
-    """Forget the cached choice (tests)."""
-    global _CHOSEN
-    _CHOSEN = None

@@ -1,4 +1,5 @@
-"""The report writers' toolkit: percentages, JSON-ready numbers and Markdown tables, written once.
+"""The report writers' toolkit: percentages and Markdown tables, written once (JSON-ready numbers:
+:func:`walker_mj.util.jsonfile.to_standard`).
 
 Used by the settings map's report (:mod:`walker_mj.study.map_report`) and the scripts that write reports.
 """
@@ -27,37 +28,12 @@ def pct(v, digits: int = 2, sign: bool = False) -> str:
     return f"{100 * v:+.{digits}f} %" if sign else f"{100 * v:.{digits}f} %"
 
 
-def span(values, digits: int = 0) -> str:
-    """The range of some fractions as percentages, ``"13-16 %"`` (one value: ``"13 %"``; none: :data:`MISSING`)."""
-    vals = sorted(100 * float(v) for v in values if is_real(v))
-    if not vals:
-        return MISSING
-    lo, hi = f"{vals[0]:.{digits}f}", f"{vals[-1]:.{digits}f}"
-    return f"{lo} %" if lo == hi else f"{lo}-{hi} %"
-
-
 def gains_text(gains: dict | None, sep: str = " ") -> str:
     """The output gains a run recorded, ``"kp 3200, kd 320"`` (``sep=" = "``: ``"kp = 3200, kd = 320"``), else
     says they were not recorded."""
     if not gains or not all(is_real(gains.get(k)) for k in ("kp", "kd")):
         return "gains not recorded in this run"
     return f"kp{sep}{gains['kp']:g}, kd{sep}{gains['kd']:g}"
-
-
-def clean(v, drop: tuple = ()):
-    """A JSON-ready copy of ``v``: numpy scalars and arrays as Python numbers and lists, non-finite floats as
-    None, dict keys as strings (keys in ``drop`` left out, e.g. raw run objects)."""
-    if isinstance(v, dict):
-        return {str(k): clean(x, drop) for k, x in v.items() if k not in drop}
-    if isinstance(v, (list, tuple, np.ndarray)):
-        return [clean(x, drop) for x in list(v)]
-    if isinstance(v, np.bool_):
-        return bool(v)
-    if isinstance(v, (float, np.floating)):
-        return float(v) if math.isfinite(float(v)) else None
-    if isinstance(v, np.integer):
-        return int(v)
-    return v
 
 
 def md_table(rows: list[list]) -> str:
