@@ -19,26 +19,13 @@ the two hip motor torques are held over the period's physics steps (zero-order h
 on the motors of the period's start even if the stance leg switches inside it), as in
 ``run_mujoco``.  The MuJoCo side is one :class:`~walker_mj.sim.mujoco_settings.MujocoSettings`
 (timestep, solver, contact, foot radius, control period, motor torque limit); the contact
-rules are ``run_mujoco``'s, from the same pieces of :mod:`walker_mj.sim.contact` with the
-same :class:`~walker_mj.sim.mujoco_sim.MujocoOptions`:
-
-* the swing foot's floor collision is armed once it is
-  :data:`~walker_mj.sim.records.ARM_DISTANCE` ahead of the stance foot (the mid-stance
-  pass) and above the floor or descending; before that, a swing foot more than
-  ``scuff_depth`` below the stance foot's floor level is a scuff;
-* at the armed foot's first contact the old stance foot is released (the contact step
-  redone without its collision, ``release_at_contact``) and a
-  :class:`~walker_mj.sim.contact.Touchdown` follows the impact;
-* the stance leg switches when the impact ends on the contact itself (the new foot's
-  normal velocity has vanished while it is on the floor, ``impact_end``; at the latest
-  after ``impact_max``);
-* between first contact and the switch (``info["contact_pending"]``) the motors get
-  ``impact_torque``: ``"zero"`` (default: passive, as the ideal impact, from the first
-  contact's physics step on, whatever the action), ``"hold"`` (the torques held at first
-  contact) or ``"old"`` (the actions as given, in the old stance leg's frame).
-
-Near touchdown (armed swing foot within ``fine_zone`` of the floor, and through the
-impact) the physics steps are taken one by one, elsewhere in one ``mj_step`` call.
+rules (arming, scuffs, the release of the old stance foot at first contact, the stance switch
+when the impact ends, one physics step at a time near touchdown) are the one walking loop's
+(:mod:`walker_mj.walk.loop`) with the same :class:`~walker_mj.sim.mujoco_sim.MujocoOptions`.
+Between first contact and the switch (``info["contact_pending"]``) the motors get
+``impact_torque``: ``"zero"`` (default: passive, as the ideal impact, from the first
+contact's physics step on, whatever the action), ``"hold"`` (the torques held at first
+contact) or ``"old"`` (the actions as given, in the old stance leg's frame).
 
 Leg order (fixed): everything is relative to the *current stance leg*, so a policy
 needs no leg index.

@@ -2,33 +2,29 @@
 
 Initial states are the gait's post-impact state (q+, dq+) perturbed on a grid of
 
-* ``d_rate``: an offset added to the stance-leg rate dq1+ [rad/s] (dq1 < 0 when
+* ``d_rate``: an offset added to the stance shin's rate dq[0]+ [rad/s] (dq1+ for the seed's walker; dq1 < 0 when
   walking forward, so a positive offset slows the robot down), and
-* ``d_torso``: an offset added to the torso angle q3+ [rad] (the feet do not
-  move; positive leans the torso backward, counter-clockwise);
+* ``d_torso``: an offset added to the torso's angle q[-1]+ [rad] (q3+; the feet do not move; positive leans the
+  torso backward, counter-clockwise);
 
-the other coordinates are left as they are.  A point *converges* when the run
-walks without falling and its pre-impact state on the impact surface,
-z = (q1, q3, dq1, dq2, dq3), comes within ``tol`` (max-norm, rad and rad/s) of the
-engine's own periodic orbit within ``n_steps`` steps: the gait's fixed point for
-the ideal model, and the last step of an unperturbed MuJoCo walk for MuJoCo
-(MuJoCo's limit cycle sits slightly off the ideal one: soft contacts, 1 kHz
-control).  Both orbits are locally exponentially stable, so a run that reaches
-``tol`` stays there; a run is stopped early once it does (``steps`` counts the
-steps actually simulated).
+the other coordinates are left as they are. A point *converges* when the run walks without falling and its whole
+pre-impact state (q-, dq-) comes within ``tol`` (max-norm, rad and rad/s) of the engine's own periodic orbit within
+``n_steps`` steps: the gait's fixed point for the ideal model, and the last step of an unperturbed MuJoCo walk for
+MuJoCo (MuJoCo's limit cycle sits slightly off the ideal one: soft contacts, 1 kHz control). For the seed's walker
+that is the closed form's z = (q1, q3, dq1, dq2, dq3) plus q2-, which the impact surface ties to q1- (|dq2-| is
+about 2 |dq1-| near the orbit). Both orbits are locally exponentially stable, so a run that reaches ``tol`` stays
+there; a run is stopped early once it does (``steps`` counts the steps actually simulated).
 
 Every gait, the seed's walker's included, is walked on the generic stack
-(:func:`~walker_mj.gait.robot_gait.as_robot_gait`, every engine through the registry), for a robot of any layout:
-``d_rate`` on the stance shin's rate dq[0]+, ``d_torso`` on the torso's q[-1]+, and the section is the whole
-pre-impact state (q-, dq-) (for the seed's walker the closed form's z = (q1, q3, dq1, dq2, dq3) plus q2-, which the
-impact surface ties to q1-: |dq2-| is about 2 |dq1-| near the orbit).  The ideal walk is sampled every 5 ms
-(:data:`IDEAL_SAMPLE_DT`) and judged as MuJoCo's is: a run whose unarmed swing foot goes more than ``scuff_depth``
-below the floor ends ``scuffed`` there (the ideal model lets it pass through), one whose pinned stance foot's normal
-force reaches zero ends ``lost_contact`` there (as the closed form's ideal engine did; the generic engine itself
-checks it at each step's start and touchdown only), and ``contact_violation`` names the
-first sample where the pinned stance foot's force would lift it or leave the friction cone of ``mu`` (MuJoCo's foot
-friction; the walk goes on, as the ideal model's foot stays pinned).  Other registered engines (an installed
-plugin's, one whose runner takes ``start=``) walk at their own settings, their orbit a settled unperturbed walk's.
+(:func:`~walker_mj.gait.robot_gait.as_robot_gait`, every engine through the registry), for a robot of any layout.
+The ideal walk is sampled every 5 ms (:data:`IDEAL_SAMPLE_DT`) and judged as MuJoCo's is: a run whose unarmed swing
+foot goes more than ``scuff_depth`` below the floor ends ``scuffed`` there (the ideal model lets it pass through),
+one whose pinned stance foot's normal force reaches zero ends ``lost_contact`` there (as the closed form's ideal
+engine did; the generic engine itself checks it at each step's start and touchdown only), and ``contact_violation``
+names the first sample where the pinned stance foot's force would lift it or leave the friction cone of ``mu``
+(MuJoCo's foot friction; the walk goes on, as the ideal model's foot stays pinned). Other registered engines (an
+installed plugin's, one whose runner takes ``start=``) walk at their own settings, their orbit a settled unperturbed
+walk's.
 """
 
 from __future__ import annotations
