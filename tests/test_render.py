@@ -132,8 +132,8 @@ def test_ghost_coincides_with_replayed_robot(scene, short_ideal):
     for k, qp in enumerate(qpos):
         data.qpos[:] = qp
         mujoco.mj_kinematics(scene, data)
-        np.testing.assert_allclose(ghost.feet[k, 0], data.site_xpos[site["foot_0_site"]], atol=1e-9)
-        np.testing.assert_allclose(ghost.feet[k, 1], data.site_xpos[site["foot_1_site"]], atol=1e-9)
+        np.testing.assert_allclose(ghost.legs[k, 0, 0], data.site_xpos[site["foot_0_site"]], atol=1e-9)
+        np.testing.assert_allclose(ghost.legs[k, 1, 0], data.site_xpos[site["foot_1_site"]], atol=1e-9)
         np.testing.assert_allclose(ghost.hip[k], data.site_xpos[site["hip_site"]], atol=1e-9)
         np.testing.assert_allclose(ghost.torso[k], data.xipos[torso], atol=1e-9)
 

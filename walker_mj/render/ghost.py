@@ -62,11 +62,6 @@ class GhostFigure:
     torso: np.ndarray
     rgba: tuple = GHOST_RGBA
 
-    @property
-    def feet(self) -> np.ndarray:
-        """(N, 2, 3) world positions of foot 0 and foot 1 [m]."""
-        return self.legs[:, :, 0]
-
     @classmethod
     def from_run(cls, result, times: np.ndarray, model, y: float = 0.0) -> "GhostFigure":
         """Ghost poses of ``result`` (normally the ideal run) at the frame times.
