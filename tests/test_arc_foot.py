@@ -365,7 +365,7 @@ from walker_mj.gait.gaitfile import Gait as _Gait  # noqa: E402
 def test_foot_radius_parameter_round_trips_and_old_files_load(tmp_path):
     """foot_radius survives JSON; files without it load as point feet; the point foot writes no new key."""
     p = WalkerParams(foot_radius=0.02)
-    assert WalkerParams.from_json(p.to_json()) == p
+    assert WalkerParams.from_json(json.dumps(p.to_dict())) == p
     old = {k: v for k, v in WalkerParams().to_dict().items()}
     assert "foot_radius" not in old
     assert WalkerParams.from_dict(old).foot_radius == 0.0

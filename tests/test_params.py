@@ -20,7 +20,7 @@ def test_json_round_trip(tmp_path):
     """Saving and loading JSON returns equal parameters."""
     p = WalkerParams(r=0.9, l=0.4, m=4.0, m_hip=12.0, m_torso=8.0, g=9.8)
     path = tmp_path / "p.json"
-    p.to_json(path)
+    path.write_text(json.dumps(p.to_dict()))
     assert WalkerParams.from_json(path) == p
     assert set(json.loads(path.read_text())) == {"r", "l", "m", "m_hip", "m_torso", "g"}
 

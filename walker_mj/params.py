@@ -7,7 +7,6 @@ from a :class:`WalkerParams`.
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
 import numbers
 from pathlib import Path
@@ -15,7 +14,6 @@ from typing import Any, Mapping
 
 from walker_mj.exceptions import ParamsError
 from walker_mj.util.jsonfile import parse_json, read_json
-from walker_mj.util.atomic import atomic_write_text
 
 _FIELDS = ("r", "l", "m", "m_hip", "m_torso", "g")
 _OPTIONAL = ("foot_radius",)  # written to JSON only when not at its default (old files stay valid)
@@ -81,13 +79,6 @@ class WalkerParams:
         if missing:
             raise ParamsError(f"missing parameter '{missing[0]}'")
         return cls(**{name: data[name] for name in _FIELDS + _OPTIONAL if name in data})
-
-    def to_json(self, path: str | Path | None = None) -> str:
-        """Serialise to JSON; also write it (atomically) to ``path`` if given."""
-        text = json.dumps(self.to_dict(), indent=2) + "\n"
-        if path is not None:
-            atomic_write_text(path, text)
-        return text
 
     @classmethod
     def from_json(cls, path_or_text: str | Path) -> "WalkerParams":

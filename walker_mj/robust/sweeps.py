@@ -630,20 +630,10 @@ def run_sweep(
     stream="stdout",
     scheduler=None,
 ) -> dict:
-    """Run one sweep; write ``sweep_<kind>.json`` and ``.png`` in ``out`` (if given); print its table.
-
-    Args:
-        kind: One of :data:`KINDS`.
-        gait: The gait walked (and the controller's model).
-        spec: Ranges and resolution.
-        jobs: Worker processes (ignored when ``executor`` is given).
-        executor: Any ``concurrent.futures.Executor`` instead of Dask.
-        out: Output folder (None: write nothing).
-        force: Overwrite existing outputs.
-        progress: Progress bar on stderr.
-        stream: Where the summary table goes ("stdout": the current sys.stdout; None: nowhere).
-        scheduler: A Dask scheduler address (``tcp://host:8786``) or ``distributed.Client``
-            (default: ``jobs`` local workers; see :mod:`walker_mj.runner.tasks`).
+    """Run the sweep ``kind`` (:func:`kinds`) of ``gait`` (walked, and the controller's model) over ``spec``'s ranges;
+    write ``sweep_<kind>.json`` and ``.png`` in ``out`` (None: nothing; ``force``: overwrite); print its table to
+    ``stream`` (:func:`walker_mj.robust.writer.report`).  The cases run on :func:`walker_mj.runner.tasks.run_tasks`
+    (``jobs`` local Dask workers, the cluster at ``scheduler``, or ``executor``; ``progress`` on stderr).
 
     Returns:
         The sweep document (what the JSON holds).
