@@ -49,7 +49,7 @@ def test_a_three_link_parameter_file_is_its_description(tmp_path, capsys):
 
     p = WalkerParams(m=6.5, l=0.45, foot_radius=0.02)
     path = tmp_path / "params.json"
-    p.to_json(path)
+    path.write_text(json.dumps(p.to_dict()))
     robot = load_robot(path)
     assert robot == three_link_description(p) and robot_sha256(robot) == robot_sha256(three_link_description(p))
     assert robot.foot.kind == "arc" and robot.foot.radius == 0.02
