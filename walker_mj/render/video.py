@@ -84,16 +84,8 @@ FAST = RenderSettings()
 """The settings used for videos (see :class:`RenderSettings`)."""
 
 
-def setup_ffmpeg() -> str:
-    """Point mediapy at imageio-ffmpeg's binary; returns its path."""
-    import mediapy  # heavy (video writing): only when a video is made
-
-    exe = _ffmpeg()
-    mediapy.set_ffmpeg(exe)
-    return exe
-
-
 def _ffmpeg() -> str:
+    """The path of imageio-ffmpeg's ffmpeg binary (the one mediapy writes with and :func:`decode_video` runs)."""
     import imageio_ffmpeg  # heavy (video writing): only when a video is made
 
     return imageio_ffmpeg.get_ffmpeg_exe()
@@ -404,7 +396,7 @@ def write_video(
     height, width = shape
     if height % 2 or width % 2:
         raise RenderError(f"video width and height must be even, got {width}x{height}")
-    setup_ffmpeg()
+    mediapy.set_ffmpeg(_ffmpeg())
     path = Path(path)
     n = 0
     try:
