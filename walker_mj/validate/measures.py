@@ -115,7 +115,7 @@ def walk_matched() -> dict:
     """Default gait, 40 steps in the ideal engine and in MuJoCo (matched), steady state of the last 10,
     Poincare eigenvalues (ideal full order, MuJoCo finite differences) and the stance ground force."""
     g = _default()
-    ideal, mj = (engines.get(e).run(g, 40, gains=g.default_gains) for e in ("ideal", "mujoco"))
+    ideal, mj = (_registered(g, e, 40) for e in ("ideal", "mujoco"))
     si, sm = steady_state(ideal, 10), steady_state(mj, 10)
     rel = lambda k: _pct((sm[k] - si[k]) / abs(si[k])) if si and sm else math.nan  # noqa: E731
     return {
@@ -158,10 +158,10 @@ def _steady(run, tail: int = 10) -> dict:
     }
 
 
-def _mujoco(gait, steps: int):
-    """``steps`` MuJoCo steps of a gait on its plant (the generated MJCF: an arc foot's sphere is its radius) at the
-    matched contact, from its designed post-impact state."""
-    return engines.get("mujoco").run(gait, steps, gains=gait.default_gains, start=gait.post_impact_state())
+def _registered(gait, engine: str, steps: int, **kw):
+    """``steps`` steps of ``gait`` on its plant (the generated MJCF: an arc foot's sphere is its radius) in the
+    registered ``engine`` at its defaults (MuJoCo's: the matched contact) and the gait's gains."""
+    return engines.get(engine).run(gait, steps, gains=gait.default_gains, **kw)
 
 
 def _on_arc_feet(gait, rho: float):
@@ -181,7 +181,8 @@ def arc_designed() -> dict:
             raise Skip(f"the designed arc-foot gaits are in the checkout ({path} not found)")
         g = as_robot_gait(Gait.load(path))
         ref = g.reference()
-        ss, ideal = _steady(_mujoco(g, 40)), {"period": ref.period, "dq1_minus": ref.dq1_minus}
+        ss = _steady(_registered(g, "mujoco", 40, start=g.post_impact_state()))
+        ideal = {"period": ref.period, "dq1_minus": ref.dq1_minus}
         out[f"period_{mm}mm"] = _orbit_err(ss, ideal, "period")
         out[f"dq1_{mm}mm"] = _orbit_err(ss, ideal, "dq1_minus")
     return out
@@ -205,7 +206,8 @@ def arc_sweep_20mm() -> dict:
     full = engines.get("ideal").run(
         arc, ARC_FULL_STEPS, gains=g.default_gains, controller=ctrl, start=arc.post_impact_state()
     )
-    ss = _steady(_mujoco(_on_arc_feet(g, rho), 40))
+    on_arc = _on_arc_feet(g, rho)
+    ss = _steady(_registered(on_arc, "mujoco", 40, start=on_arc.post_impact_state()))
     full_ss = _steady(full, 3)
     return {
         "vs_point": _orbit_err(ss, {"period": g.reference().period}, "period"),
@@ -255,9 +257,9 @@ def drake_walks() -> dict:
     out = {}
     for name in ("default", "speed-0.40", "speed-1.00"):
         g = as_robot_gait(load_gait(name))
-        ideal = steady_state(engines.get("ideal").run(g, 30, gains=g.default_gains), 10)
+        ideal = steady_state(_registered(g, "ideal", 30), 10)
         for label, engine in (("drake_mapped", "drake"), ("drake_defaults", "drake_defaults")):
-            run = engines.get(engine).run(g, 30, gains=g.default_gains)
+            run = _registered(g, engine, 30)
             st = steady_state(run, 10)
             out[f"{label}_{name}"] = _pct(st["period"] / ideal["period"] - 1.0) if st and ideal else math.nan
             out[f"{label}_{name}_ok"] = float(run.status == "ok")
@@ -280,10 +282,6 @@ def _tail_error(run, key: str, designed: float) -> float:
     if values.size < RABBIT_TAIL:
         return float("nan")
     return 100.0 * (float(np.mean(values[-RABBIT_TAIL:])) / designed - 1.0)
-
-
-def _registered(gait, engine: str, steps: int, **kw):
-    return engines.get(engine).run(gait, steps, gains=gait.default_gains, **kw)
 
 
 def rabbit_walks() -> dict:
