@@ -10,47 +10,29 @@ stance leg's joint torques (hip down to the last joint), then the swing leg's (R
 ``(stance hip, stance knee, swing hip, swing knee)`` [N m], ``tau = B_motor^-1 u`` of an
 HZD-style ``u`` on q[1:]); the observation is the robot's own (q, dq) of the stance leg's frame
 (:mod:`walker_mj.model.planar`; bounds: q[0 .. 2N-1] in [-pi, pi], the torso's q[2N] in
-[0, 2 pi], |dq| <= :data:`MAX_RATE`) and the two contact flags.  Everything else (contact
-rules, info, reward, termination) is the three-link walker's.
+[0, 2 pi], |dq| <= :data:`MAX_RATE`) and the two contact flags.  For the seed's walker (legs of one link) the
+action is ``(tau_stance, tau_swing)``, ``tau_stance = -(u2 + u3)``, ``tau_swing = u2`` of an HZD-style
+``u = (u2, u3)``, and the observation's coordinates are ``(q1, q2, q3)``.
 
 One ``step`` is one control period (``MujocoSettings.control_dt``, 1 ms in the MJCF):
 the two hip motor torques are held over the period's physics steps (zero-order hold,
 on the motors of the period's start even if the stance leg switches inside it), as in
 ``run_mujoco``.  The MuJoCo side is one :class:`~walker_mj.sim.mujoco_settings.MujocoSettings`
 (timestep, solver, contact, foot radius, control period, motor torque limit); the contact
-rules are ``run_mujoco``'s, from the same pieces of :mod:`walker_mj.sim.contact` with the
-same :class:`~walker_mj.sim.mujoco_sim.MujocoOptions`:
-
-* the swing foot's floor collision is armed once it is
-  :data:`~walker_mj.sim.records.ARM_DISTANCE` ahead of the stance foot (the mid-stance
-  pass) and above the floor or descending; before that, a swing foot more than
-  ``scuff_depth`` below the stance foot's floor level is a scuff;
-* at the armed foot's first contact the old stance foot is released (the contact step
-  redone without its collision, ``release_at_contact``) and a
-  :class:`~walker_mj.sim.contact.Touchdown` follows the impact;
-* the stance leg switches when the impact ends on the contact itself (the new foot's
-  normal velocity has vanished while it is on the floor, ``impact_end``; at the latest
-  after ``impact_max``);
-* between first contact and the switch (``info["contact_pending"]``) the motors get
-  ``impact_torque``: ``"zero"`` (default: passive, as the ideal impact, from the first
-  contact's physics step on, whatever the action), ``"hold"`` (the torques held at first
-  contact) or ``"old"`` (the actions as given, in the old stance leg's frame).
-
-Near touchdown (armed swing foot within ``fine_zone`` of the floor, and through the
-impact) the physics steps are taken one by one, elsewhere in one ``mj_step`` call.
+rules (arming, scuffs, the release of the old stance foot at first contact, the stance switch
+when the impact ends, one physics step at a time near touchdown) are the one walking loop's
+(:mod:`walker_mj.walk.loop`) with the same :class:`~walker_mj.sim.mujoco_sim.MujocoOptions`.
+Between first contact and the switch (``info["contact_pending"]``) the motors get
+``impact_torque``: ``"zero"`` (default: passive, as the ideal impact, from the first
+contact's physics step on, whatever the action), ``"hold"`` (the torques held at first
+contact) or ``"old"`` (the actions as given, in the old stance leg's frame).
 
 Leg order (fixed): everything is relative to the *current stance leg*, so a policy
 needs no leg index.
 
-* action ``(tau_stance, tau_swing)`` [N m]: the hip motor of the stance leg, then
-  of the swing leg (each on its leg relative to the torso).  From an HZD-style
-  ``u = (u2, u3)``: ``tau_stance = -(u2 + u3)``, ``tau_swing = u2``.
-* observation (8,): seed coordinates of the stance leg's frame
-  ``(q1, q2, q3)`` [rad] (bounds: q1 and q2 in [-pi, pi], q3 in [0, 2 pi]),
-  ``(dq1, dq2, dq3)`` [rad/s] (|dq| <= :data:`MAX_RATE`), then the stance and swing
-  foot contact flags (1.0 when the foot's floor collision is on and it is on the floor: its
+* contact flags: 1.0 when the foot's floor collision is on and it is on the floor (its
   touch sensor reads a force, or its lowest point is within ``walker_mj.sim.contact.LIFT``
-  of the floor, as the stance foot resting on it at reset).
+  of the floor, as the stance foot resting on it at reset); the stance foot's first.
 * ``info``: ``stance`` (the physical leg, 0 or 1), ``t`` [s], ``steps``
   (touchdowns so far), ``touchdown`` (True on the step that switched the stance
   leg) and ``touchdown_event`` (index, time of the state before first contact, period,
