@@ -15,7 +15,7 @@ from walker_mj.gait.robot_gait import as_robot_gait
 pytest.importorskip("numba")
 
 from walker_mj.sim.mjwarp_law import BatchLaw, why_not  # noqa: E402
-from walker_mj.sim import mjwarp_planar_law  # noqa: E402
+from walker_mj.sim import mjwarp_law  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -52,8 +52,8 @@ def test_rabbits_worlds_get_their_own_scalar_law_from_one_call(rabbit, monkeypat
     law.join(3, c3)
     states[3] = (*(q0 + 0.01), *(dq0 * 0.9))
     calls = []
-    real = mjwarp_planar_law._compile()
-    monkeypatch.setattr(mjwarp_planar_law, "_batch", lambda *a: (calls.append(a[0].shape[0]), real(*a))[1])
+    real = mjwarp_law._compile()
+    monkeypatch.setattr(mjwarp_law, "_batch", lambda *a: (calls.append(a[0].shape[0]), real(*a))[1])
     got = law.evaluate(states)
     assert calls == [3, 1]  # the three RABBIT worlds in one compiled call, the seed's walker in its own
     assert law.calls == 1

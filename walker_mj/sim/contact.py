@@ -29,6 +29,7 @@ import mujoco
 import numpy as np
 
 from walker_mj.walk import plant
+from walker_mj.walk.plant import LIFT  # noqa: F401  (re-exported: the contact engines' one threshold)
 
 
 def geom_force(model: mujoco.MjModel, data: mujoco.MjData, geom: int, buf: np.ndarray | None = None) -> np.ndarray:
@@ -47,12 +48,6 @@ def geom_force(model: mujoco.MjModel, data: mujoco.MjData, geom: int, buf: np.nd
                 fx += sign * (f[0] * buf[0] + f[3] * buf[1] + f[6] * buf[2])
                 fz += sign * (f[2] * buf[0] + f[5] * buf[1] + f[8] * buf[2])
     return np.array([fx, fz])
-
-
-LIFT = 1e-5
-"""A foot is off the floor when its sphere's lowest point is more than this above it [m]: a
-stiff contact's force can drop out for a single physics step with the sphere at the
-surface to within a micrometre (chatter), which is not flight."""
 
 
 class Feet(plant.Feet):
@@ -85,10 +80,6 @@ class Feet(plant.Feet):
     def touching(self, leg: int) -> bool:
         """Whether the foot is pressed on the floor (touch sensor > 0)."""
         return self.data.sensordata[self.touch[leg]] > 0.0
-
-    def off_floor(self, leg: int) -> bool:
-        """Whether the foot is off the floor: no normal force and its lowest point above ``LIFT``."""
-        return self.data.sensordata[self.touch[leg]] <= 0.0 and self.bottom(leg) > LIFT
 
     def force(self, leg: int) -> np.ndarray:
         """World (x, z) floor force on the foot [N]."""

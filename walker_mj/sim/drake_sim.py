@@ -13,36 +13,13 @@ redoes the step to the same effect).
 
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
 
 from walker_mj.exceptions import SimulationError
-from walker_mj.sim.contact import LIFT
 from walker_mj.sim.drake_model import DrakeWalker
 from walker_mj.sim.records import RunResult
 from walker_mj.walk import plant
 from walker_mj.walk.loop import walk
-from walker_mj.walk.rules import OrbitReference, WalkOptions, check_options
-
-
-@dataclasses.dataclass
-class DrakeOptions(WalkOptions):
-    """The loop's rules (:class:`~walker_mj.walk.rules.WalkOptions`, the same defaults as MuJoCo's)
-    plus Drake's control period.
-
-    Attributes:
-        control_dt: Control period [s] (default 1 ms = 1 kHz); a multiple of Drake's time step.
-        timestep: None, or Drake's time step [s] as a check (it is set in :class:`~walker_mj.sim.drake_model.DrakeContact`).
-    """
-
-    control_dt: float = 1e-3
-    timestep: float | None = None
-
-    def validate(self) -> None:
-        """Raise :class:`SimulationError` naming the first bad field."""
-        super().validate()
-        check_options(self, positive=("control_dt",), positive_or_none=("timestep",))
 
 
 class DrakeFeet(plant.Feet):
@@ -57,9 +34,6 @@ class DrakeFeet(plant.Feet):
 
     def normal_force(self, leg: int) -> float:
         return max(0.0, float(self.w.foot_forces()[leg, 1]))
-
-    def off_floor(self, leg: int) -> bool:
-        return not self.touching(leg) and self.bottom(leg) > LIFT
 
     def force(self, leg: int) -> np.ndarray:
         return self.w.foot_forces()[leg].copy()
@@ -126,35 +100,8 @@ class DrakePlant(plant.ContactPlant):
         return {"contact": self.walker.contact.to_dict()}
 
 
-def run_drake(
-    walker: DrakeWalker,
-    controller,
-    q0,
-    dq0,
-    n_steps: int,
-    options: DrakeOptions | None = None,
-    progress=None,
-    hook=None,
-    reference: OrbitReference | None = None,
-) -> RunResult:
-    """Walk ``n_steps`` steps of the Drake walker under ``controller``, from seed state (q0, dq0).
-
-    The one walking loop (:func:`walker_mj.walk.loop.walk`) on :class:`DrakePlant`; the arguments
-    are its, with ``walker`` the Drake plant (its state is overwritten) and ``options`` a
-    :class:`DrakeOptions` (``timestep`` must be None or Drake's time step).
-    """
-    opt = options or DrakeOptions()
-    opt.validate()
-    if opt.timestep is not None and abs(opt.timestep - walker.dt) > 1e-12:
-        raise SimulationError(f"Drake's time step is {walker.dt} s (set it in DrakeContact), not {opt.timestep}")
-    return walk(
-        DrakePlant(walker, opt.control_dt),
-        controller,
-        q0,
-        dq0,
-        n_steps,
-        opt,
-        progress=progress,
-        hook=hook,
-        reference=reference,
-    )
+def run_drake(walker: DrakeWalker, controller, q0, dq0, n_steps: int, progress=None, reference=None) -> RunResult:
+    """Walk ``n_steps`` steps of the Drake walker under ``controller``, from seed state (q0, dq0): the one walking loop
+    (:func:`walker_mj.walk.loop.walk`, its default rules) on :class:`DrakePlant` at a 1 kHz control period; the
+    arguments are its, with ``walker`` the Drake plant (its state is overwritten)."""
+    return walk(DrakePlant(walker), controller, q0, dq0, n_steps, progress=progress, reference=reference)

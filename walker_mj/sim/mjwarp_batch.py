@@ -22,7 +22,7 @@ from walker_mj.exceptions import WalkerError
 from walker_mj.sim.mujoco_robot import RobotWalker
 from walker_mj.sim.mjwarp_law import BatchLaw, batched
 from walker_mj.sim.mjwarp_plant import MjwarpPlant
-from walker_mj.sim.mjwarp_world import Worlds
+from walker_mj.sim.mjwarp_world import BATCHED, Worlds
 from walker_mj.walk.loop import walk
 
 PER_WORLD = ("solref", "solimp", "friction", "slope_deg")
@@ -127,10 +127,8 @@ def walk_batch(walkers, make_walk) -> list:
         raise WalkerError("walk_batch: the walkers' settings differ beyond the per-world fields")
     worlds = Worlds(walkers[0].model, len(walkers))
     for i, w in enumerate(walkers):
-        worlds.set_field("geom_margin", i, w.model.geom_margin)
-        worlds.set_field("geom_solref", i, w.model.geom_solref)
-        worlds.set_field("geom_solimp", i, w.model.geom_solimp)
-        worlds.set_field("geom_friction", i, w.model.geom_friction)
+        for f in BATCHED:
+            worlds.set_field(f, i, getattr(w.model, f))
         worlds.set_field("gravity", i, np.asarray(w.model.opt.gravity))
     if len(walkers) == 1:
         return [make_walk(0, MjwarpPlant(worlds, 0, walkers[0]))]
@@ -168,19 +166,14 @@ def walk_settings(gait, settings_list, steps: int, ctrl_of, options, reference) 
 
         def make(k, plant, group=group):
             q0, dq0 = gait.post_impact_state()
-            ctrl = world_controller(plant, k, ctrl_of(settings_list[group[k]]))
+            ctrl = ctrl_of(settings_list[group[k]])
+            if isinstance(plant.clock, Lockstep):  # a batch of several worlds: the law evaluated with the others'
+                ctrl = batched(ctrl, k, plant.clock, plant.clock.batch_law)
             return walk(plant, ctrl, q0, dq0, steps, options, reference=reference)
 
         for k, run in zip(group, walk_batch([walkers[k] for k in group], make)):
             out[k] = run
     return out
-
-
-def world_controller(plant, world: int, controller):
-    """``controller`` as world ``world`` of ``plant``'s batch runs it: its HZD law evaluated with the other worlds'
-    (:func:`walker_mj.sim.mjwarp_law.batched`) in a batch of several worlds, itself alone."""
-    clock = plant.clock
-    return batched(controller, world, clock, clock.batch_law) if isinstance(clock, Lockstep) else controller
 
 
 def walker_of(gait, settings) -> RobotWalker:

@@ -1,37 +1,88 @@
 """The HZD law of every world of an MJWarp batch evaluated at once: one compiled call for all the worlds that ask.
 
-Every world walks a :class:`~walker_mj.gait.robot_gait.RobotGait` (the seed's walker through its description,
-RABBIT, any described robot); its controller's law joins the batch's robot-generic compiled law
-(:class:`walker_mj.sim.mjwarp_planar_law.PlanarBatch`: the controller's own arrays, in which its ``on_impact`` arms
-the impact-aware correction at every stance switch; :class:`BatchedController`): the worlds that ask at one control
-period are evaluated together, one compiled call per law size.
+Every world walks a :class:`~walker_mj.gait.robot_gait.RobotGait` (the seed's walker through ``three_link.json``,
+RABBIT, any described robot), its controller a :class:`~walker_mj.control.planar.PlanarHZDController` whose law is
+the one flat law of :mod:`walker_mj.sim.planar_compiled` (:func:`~walker_mj.sim.planar_compiled._flat_law` on the
+controller's own packed arrays, :attr:`~walker_mj.sim.planar_compiled.CompiledHZD.flat`, in which its ``on_impact``
+arms the impact-aware correction at every stance switch: the seed's walker's s_c = 0.2 by default).
+:class:`BatchLaw` keeps each joined world's arrays and gains, stacks them (world first) for the worlds that ask at one
+control period, and evaluates them all in one compiled loop (:func:`_compile`) that calls that same function per
+world: each world's scalar law to the bit (``tests/test_mjwarp_law.py``).
 
-Where the batch cannot run a world's controller (another law such as the CLF-QP, a motor limit whose saturation
-statistics the controller keeps, no numba) that world keeps its own scalar law (:func:`batched`).
+Worlds whose laws have different array sizes (another robot, another Bezier degree) cannot share one stacked call;
+they are evaluated in one call per size.  Where the batch cannot run a world's controller (another law such as the
+CLF-QP, feet with a radius, no numba, or a motor limit whose saturation statistics the controller keeps) that world
+keeps its own scalar law (:func:`batched`, :func:`why_not`).
 """
 
 from __future__ import annotations
 
-from walker_mj.sim.mjwarp_planar_law import PlanarBatch, why_not
+import numpy as np
+
+from walker_mj.control.planar import PlanarHZDController
+from walker_mj.sim import planar_compiled
 
 __all__ = ["BatchLaw", "BatchedController", "batched", "why_not"]
 
+_batch = None
+"""The compiled batch loop (built on first use: numba compiles it in seconds)."""
+
+
+def _compile():
+    global _batch
+    if _batch is None:
+        from numba import njit  # the [fast] extra: why_not refuses a world without it
+
+        flat_law = planar_compiled._flat_law
+
+        @njit(cache=False, nogil=True)
+        def batch_flat_law(y, lp, li, ws, kp, kd, u, f):  # pragma: no cover  (compiled)
+            for i in range(y.shape[0]):
+                flat_law(y[i], f[i], u[i], lp[i], li[i], ws[i], kp[i], kd[i])
+
+        _batch = batch_flat_law
+    return _batch
+
+
+def why_not(controller) -> str:
+    """'' when ``controller`` can join the batch's law, else why it keeps its own."""
+    if not isinstance(controller, PlanarHZDController):
+        return f"{type(controller).__name__}: not the feedback-linearising HZD law the batch compiles"
+    if getattr(controller, "compiled", None) is None:
+        return "no compiled robot-generic law (numba missing, or feet with a radius)"
+    if controller.torque_limit is not None:
+        return "a motor limit: the controller keeps its saturation statistics itself"
+    return ""
+
 
 class BatchLaw:
-    """The law of the worlds of one batch: their parameters, and one compiled evaluation for those that ask."""
+    """The law of the worlds of one batch: their controllers' flat laws (armed by their own ``on_impact``) and gains,
+    and one compiled evaluation per array size for those that ask (``calls``: the evaluations)."""
 
     def __init__(self, nworld: int) -> None:
         self.nworld = nworld
-        self.planar = PlanarBatch()
+        self.flat: dict[int, tuple] = {}
+        self.gains: dict[int, tuple[float, float]] = {}
         self.calls = 0
 
     def join(self, world: int, controller) -> None:
-        self.planar.join(world, controller)
+        self.flat[world] = controller.compiled.flat
+        self.gains[world] = (controller.kp, controller.kd)
 
     def evaluate(self, requests: dict) -> dict:
         """``{world: (q..., dq...)}`` -> ``{world: (u...)}`` in one compiled call per law size."""
-        out = self.planar.evaluate(requests) if requests else {}
         self.calls += 1
+        groups: dict[tuple, list[int]] = {}
+        for w in sorted(requests):
+            groups.setdefault(tuple(a.size for a in self.flat[w]), []).append(w)
+        out = {}
+        for worlds in groups.values():
+            y = np.array([requests[w] for w in worlds], dtype=float)
+            lp, li, ws = (np.stack(col) for col in zip(*(self.flat[w] for w in worlds)))
+            kp, kd = (np.array(col) for col in zip(*(self.gains[w] for w in worlds)))
+            u, f = np.empty((len(worlds), y.shape[1] // 2 - 1)), np.empty_like(y)
+            _compile()(y, lp, li, ws, kp, kd, u, f)
+            out.update({w: tuple(u[i].tolist()) for i, w in enumerate(worlds)})
         return out
 
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from walker_mj.sim.contact import LIFT, Touchdown
+from walker_mj.sim.contact import Touchdown
 from walker_mj.sim.mjwarp_world import Worlds, versions
 from walker_mj.walk.plant import ContactPlant, Feet
 
@@ -43,9 +43,6 @@ class MjwarpFeet(Feet):
 
     def normal_force(self, leg: int) -> float:
         return self.w.sensor(self.i, self.touch[leg])
-
-    def off_floor(self, leg: int) -> bool:
-        return self.normal_force(leg) <= 0.0 and self.bottom(leg) > LIFT
 
     def force(self, leg: int):
         return self.w.geom_force(self.i, self.geom[leg])

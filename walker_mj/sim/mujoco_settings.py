@@ -143,7 +143,7 @@ class MujocoSettings:
         slope_deg: Ground slope [deg] in [-30, 30], positive uphill: gravity (magnitude from the
             walker's parameters) is tilted by it about the y axis; written to JSON only when not 0.
         name: Where the values came from (a preset's name -- the shipped MJCF's are "matched" --,
-            "mjcf:FILE" for another MJCF, "file:NAME" for a settings file) and, after a "+", the
+            "file:NAME" for a settings file) and, after a "+", the
             fields changed since (:func:`settings_name`); not part of equality.
     """
 
@@ -211,29 +211,21 @@ class MujocoSettings:
 
     # ------------------------------------------------------------------ construction
     @classmethod
-    def from_mjcf(cls, path: str | Path | None = None) -> MujocoSettings:
-        """The settings written in an MJCF file (default: ``models/scene.xml``).
-
-        Reads the ``<option>`` element, the foot geoms (``foot_0``/``foot_1``, after
-        their default classes), the ``control_dt`` custom numeric and the hip motors'
-        ``forcerange``.
+    def from_mjcf(cls) -> MujocoSettings:
+        """The settings written in the shipped MJCF (``models/scene.xml``, the ``matched`` preset): its ``<option>``
+        element, the foot geoms (``foot_0``/``foot_1``, after their default classes), the ``control_dt`` custom
+        numeric and the hip motors' ``forcerange``.
 
         Raises:
             SimulationError: the file cannot be read, the feet differ, or a value is invalid.
         """
         import mujoco  # on use: importing this module must not load mujoco before MUJOCO_GL is chosen
 
-        shipped = model_path(scene=True)
-        p = Path(path) if path is not None else shipped
+        p = model_path(scene=True)
         try:
             spec = mujoco.MjSpec.from_file(str(p))
         except Exception as exc:
             raise SimulationError(f"cannot load '{p}': {exc}") from None
-        return cls.from_spec(spec, name=SHIPPED if p.resolve() == shipped.resolve() else f"mjcf:{p.name}")
-
-    @classmethod
-    def from_spec(cls, spec, name: str = "matched") -> MujocoSettings:
-        """The settings held by an (uncompiled) :class:`mujoco.MjSpec` of the walker."""
         feet = [spec.geom(n) for n in FOOT_GEOMS]
         if any(f is None for f in feet):
             raise SimulationError(f"the MJCF lacks the foot geoms {', '.join(FOOT_GEOMS)}")
@@ -262,7 +254,7 @@ class MujocoSettings:
             foot_radius=rho,
             control_dt=control_dt,
             torque_limit=_spec_torque_limit(spec),
-            name=name,
+            name=SHIPPED,
         )
 
     @classmethod

@@ -12,14 +12,12 @@ from walker_mj.control import build_controller
 from walker_mj.control.gains import Gains
 from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.sim.mujoco_robot import RobotWalker
-from walker_mj.sim import robot_engines
 from walker_mj.sim.mujoco_plant import MujocoPlant
 from walker_mj.sim.mujoco_settings import FIELDS, MujocoSettings, resolve
 from walker_mj.sim.records import RunResult
 from walker_mj.util.arguments import mapping, named
 from walker_mj.util.limits import check_mujoco_work
 from walker_mj.walk.loop import check_steps, walk
-from walker_mj.walk.rules import IMPACT_TORQUES, check_options, classify_orbit  # noqa: F401  (re-exports)
 from walker_mj.walk.rules import OrbitReference, WalkOptions
 
 MujocoOptions = WalkOptions
@@ -134,4 +132,8 @@ def simulate_mujoco(
     base = g.default_gains
     gains = Gains(base.kp if kp is None else kp, base.kd if kd is None else kd)
     ctrl = build_controller(g, gains, None, st.torque_limit)
-    return robot_engines.run_mujoco(g, check_steps(n_steps), ctrl, st, opt, progress)
+    run = run_mujoco(
+        RobotWalker(g.plant, st), ctrl, *g.post_impact_state(), n_steps, opt, progress, reference=g.reference()
+    )
+    run.info.update(**g.identity(), gait=g.name)
+    return run

@@ -32,15 +32,14 @@ def poincare_jacobian(
     hzd: PlanarHZD, x_star: np.ndarray, kp: float = 400.0, kd: float = 40.0, eps: float = 1e-6
 ) -> np.ndarray:
     """d P / d x at x_star (central differences, step eps), (2 n, 2 n)."""
-    x_star = np.asarray(x_star, dtype=float)
     if not eps > 0:
         raise ValueError(f"eps must be positive, got {eps!r}")
-    cols = []
-    for i in range(x_star.size):
-        e = np.zeros_like(x_star)
-        e[i] = eps
-        cols.append((step_map(hzd, x_star + e, kp, kd) - step_map(hzd, x_star - e, kp, kd)) / (2 * eps))
-    return np.column_stack(cols)
+    return _central(lambda x: step_map(hzd, x, kp, kd), np.asarray(x_star, dtype=float), eps)
+
+
+def _central(f, x: np.ndarray, eps: float) -> np.ndarray:
+    """d f / d x at x by central differences of step eps on each coordinate, (f.size, x.size)."""
+    return np.column_stack([(f(x + e) - f(x - e)) / (2 * eps) for e in eps * np.eye(x.size)])
 
 
 POINCARE_SETTINGS = {"rtol": 1e-11, "atol": 1e-11}
@@ -66,8 +65,7 @@ def gait_step(gait, ctrl, x: np.ndarray, settings: dict | None = None) -> tuple[
 
 def gait_jacobian(gait, ctrl, x: np.ndarray, eps: float = 1e-6) -> np.ndarray:
     """d P / d x of :func:`gait_step`'s map at x (central differences), (2 n, 2 n)."""
-    E = eps * np.eye(x.size)
-    return np.column_stack([(gait_step(gait, ctrl, x + e)[0] - gait_step(gait, ctrl, x - e)[0]) / (2 * eps) for e in E])
+    return _central(lambda z: gait_step(gait, ctrl, z)[0], x, eps)
 
 
 def gait_fixed_point(gait, ctrl, x0: np.ndarray, tol: float = 1e-10, max_iter: int = 20, eps: float = 1e-6) -> dict:

@@ -14,14 +14,13 @@ import numpy as np
 from scipy.integrate import cumulative_trapezoid, solve_ivp
 
 from walker_mj.exceptions import WalkerError
-from walker_mj.sim.mujoco_plant import MujocoPlant
+from walker_mj.sim import mujoco_sim
 from walker_mj.sim.mujoco_robot import RobotWalker
 from walker_mj.control.planar import PlanarHZDController
 from walker_mj.sim.outcome import OrbitRule, Saturation, conclude
 from walker_mj.sim.planar_ideal import closed_loop_law, simulate_planar
 from walker_mj.sim.records import RunResult, StepRecord
-from walker_mj.util.limits import check_mujoco_work
-from walker_mj.walk.loop import check_steps, walk
+from walker_mj.walk.loop import check_steps
 from walker_mj.walk.rules import WalkOptions
 
 IDEAL_STATUS = {
@@ -288,13 +287,12 @@ def run_mujoco(
     :class:`~walker_mj.sim.mujoco_robot.RobotWalker`) and ``options`` (the loop's); ``hook`` and ``measure``: the
     loop's per-period hook and measurement model (:func:`walker_mj.walk.loop.walk`, e.g. a push, sensor noise);
     ``start``: a state (q0, dq0) off the designed one (then no orbit is judged, as for the three-link walker)."""
-    check_mujoco_work(check_steps(steps), options.t_max_step, settings.timestep, settings.integrator)
-    plant = MujocoPlant(RobotWalker(gait.plant, settings))
     if start is None:
         (q0, dq0), reference = gait.post_impact_state(), gait.reference()
     else:
         (q0, dq0), reference = start, None
-    run = walk(plant, ctrl, q0, dq0, steps, options, progress=progress, hook=hook, measure=measure, reference=reference)
+    walker = RobotWalker(gait.plant, settings)
+    run = mujoco_sim.run_mujoco(walker, ctrl, q0, dq0, steps, options, progress, hook, measure, reference)
     run.info.update(**gait.identity(), gait=gait.name)
     return run
 

@@ -18,6 +18,11 @@ from __future__ import annotations
 
 import abc
 
+LIFT = 1e-5
+"""A foot is off the floor when its sphere's lowest point is more than this above it [m]: a
+stiff contact's force can drop out for a single physics step with the sphere at the
+surface to within a micrometre (chatter), which is not flight."""
+
 
 class Feet(abc.ABC):
     """Contact queries and switches of both feet (legs 0 and 1) of one plant."""
@@ -35,9 +40,9 @@ class Feet(abc.ABC):
         """Whether the foot is pressed on the floor."""
         return self.normal_force(leg) > 0.0
 
-    @abc.abstractmethod
     def off_floor(self, leg: int) -> bool:
-        """Whether the foot is off the floor (no force, and its lowest point above the surface)."""
+        """Whether the foot is off the floor: no normal force and its lowest point more than :data:`LIFT` above it."""
+        return not self.touching(leg) and self.bottom(leg) > LIFT
 
     @abc.abstractmethod
     def force(self, leg: int):
