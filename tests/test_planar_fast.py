@@ -77,7 +77,7 @@ def test_compiled_phase_reports_no_touchdown_like_the_reference(rabbit):
 
 
 def test_flat_law_equals_the_reference(rabbit):
-    """The one flat law (pack_law; the copy compiled for n = 3 on the three-link robot, the copy for any n on RABBIT,
+    """The one flat law (pack_law's arrays; the copy compiled for n = 3 on the three-link robot, the copy for any n on RABBIT,
     with the hip line's phase too: its nonlinear part) called as the ideal phase calls it gives the numpy reference's
     u and ddq to 1e-12 relative at random states at high gains, dq unchanged in f[:n]; its io_map (the map it leaves
     in its work buffer) equals the reference's too."""
@@ -86,8 +86,7 @@ def test_flat_law_equals_the_reference(rabbit):
     rng = np.random.default_rng(3)
     for hzd in (hzd5, leg, _three_link_hzd()):
         fast, n = planar_compiled.CompiledHZD(hzd), hzd.model.n
-        lp, li = planar_compiled.pack_law(fast.law)
-        ws = np.empty(li[planar_compiled.LI_SIZE])
+        lp, li, ws = fast.flat  # pack_law's arrays, unarmed
         for _ in range(10):
             q = hzd.surface(np.array(hzd.theta_plus + rng.uniform() * hzd.dtheta))[0] + 0.05 * rng.normal(size=n)
             y = np.concatenate([q, rng.normal(size=n)])

@@ -51,19 +51,14 @@ def geom_force(model: mujoco.MjModel, data: mujoco.MjData, geom: int, buf: np.nd
 
 
 class Feet(plant.Feet):
-    """MuJoCo's contact queries and switches of both feet of one walker (its ``model`` and ``data``).
+    """MuJoCo's contact queries and switches of both feet of one walker: a
+    :class:`~walker_mj.sim.mujoco_robot.RobotWalker` (or any walker with its ids, ``model``, ``data`` and ``layout``,
+    the robot's :class:`~walker_mj.walk.layout.PlanarLayout`)."""
 
-    Args:
-        walker: The :class:`~walker_mj.sim.mujoco_robot.RobotWalker` (or any walker with its ids and ``layout``).
-        layout: The robot's :class:`~walker_mj.walk.layout.PlanarLayout` (default: the walker's ``layout``).
-    """
-
-    def __init__(self, walker, layout=None) -> None:
-        self.walker = walker
-        self.layout = layout if layout is not None else walker.layout
+    def __init__(self, walker) -> None:
+        self.walker, self.layout = walker, walker.layout
         self.model, self.data = walker.model, walker.data
         self.rho = walker.foot_radius
-        self.r = walker.r
         self.geom = walker.foot_geom
         self.touch = walker.touch_adr
         self._buf = np.zeros(6)
@@ -85,13 +80,10 @@ class Feet(plant.Feet):
         """World (x, z) floor force on the foot [N]."""
         return geom_force(self.model, self.data, self.geom[leg], self._buf)
 
-    def angle(self, leg: int) -> float:
-        """Absolute leg angle phi (counter-clockwise from straight down, seen from -y) [rad]."""
-        return self.layout.foot_angle(self.data.qpos, leg)
-
     def rolling_x(self, leg: int) -> float:
-        """Rolling-corrected contact point ``x_centre + rho * phi`` [m]: constant while the sphere rolls without slip."""
-        return float(self.data.geom_xpos[self.geom[leg], 0]) + self.rho * self.angle(leg)
+        """Rolling-corrected contact point ``x_centre + rho * phi`` [m] (phi: the last link's absolute angle,
+        counter-clockwise from straight down, seen from -y): constant while the sphere rolls without slip."""
+        return float(self.data.geom_xpos[self.geom[leg], 0]) + self.rho * self.layout.foot_angle(self.data.qpos, leg)
 
     def bottom(self, leg: int) -> float:
         """Height of the sphere's lowest point above the floor [m] (negative: penetration)."""

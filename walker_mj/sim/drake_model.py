@@ -363,10 +363,6 @@ class DrakeWalker:
         v = self.plant.GetVelocities(self.plant_context)
         return v if self._perm is None else v[self._perm]
 
-    def seed_state(self, stance: int):
-        """The analytic (q, dq) for the given stance leg (:meth:`~walker_mj.walk.layout.PlanarLayout.state`)."""
-        return self.layout.state(self.qpos(), self.qvel(), stance)
-
     def mass_matrix(self) -> np.ndarray:
         """Drake's mass matrix ``CalcMassMatrix`` (nq, nq) at the current state, in Drake's coordinate order
         [kg, kg m, kg m^2]."""
@@ -397,10 +393,6 @@ class DrakeWalker:
                     pd.GeometrySet(self.foot_geom[leg]), pd.GeometrySet(self.floor_geom)
                 )
             )
-
-    def foot_collision(self, leg: int) -> bool:
-        """Whether the foot of ``leg`` can touch the floor now."""
-        return leg not in self._filters
 
     def foot_forces(self) -> np.ndarray:
         """Floor force on each foot (2, 2): rows leg 0, leg 1, columns world (x, z) [N].

@@ -157,9 +157,10 @@ def walk_batch(walkers, make_walk) -> list:
     return results
 
 
-def walk_settings(gait, settings_list, steps: int, ctrl_of, options, reference) -> list:
+def walk_settings(gait, settings_list, steps: int, ctrl_of, options, reference, progress=None) -> list:
     """Walk ``gait`` (a :class:`~walker_mj.gait.robot_gait.RobotGait`) ``steps`` steps at each of ``settings_list``
-    in batches of :func:`batches`; ``ctrl_of(settings)`` gives a world's controller.  One RunResult per settings, in order."""
+    in batches of :func:`batches`; ``ctrl_of(settings)`` gives a world's controller (``progress``: the loop's, once
+    per walked step of every world).  One RunResult per settings, in order."""
     walkers = [walker_of(gait, st) for st in settings_list]
     out: list = [None] * len(walkers)
     for group in batches(settings_list):
@@ -169,7 +170,7 @@ def walk_settings(gait, settings_list, steps: int, ctrl_of, options, reference) 
             ctrl = ctrl_of(settings_list[group[k]])
             if isinstance(plant.clock, Lockstep):  # a batch of several worlds: the law evaluated with the others'
                 ctrl = batched(ctrl, k, plant.clock, plant.clock.batch_law)
-            return walk(plant, ctrl, q0, dq0, steps, options, reference=reference)
+            return walk(plant, ctrl, q0, dq0, steps, options, progress=progress, reference=reference)
 
         for k, run in zip(group, walk_batch([walkers[k] for k in group], make)):
             out[k] = run

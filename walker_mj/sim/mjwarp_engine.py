@@ -13,12 +13,12 @@ from __future__ import annotations
 
 from walker_mj.control import build_controller
 from walker_mj.gait.robot_gait import as_robot_gait
-from walker_mj.sim.mjwarp_batch import walk_batch, walk_settings, walker_of
+from walker_mj.sim.mjwarp_batch import walk_settings
 from walker_mj.sim.mjwarp_world import device, require
 from walker_mj.sim.mujoco_sim import mujoco_settings
 from walker_mj.util.limits import MAX_MUJOCO_SECONDS, duration_text
 from walker_mj.exceptions import ArgumentError
-from walker_mj.walk.loop import check_steps, walk
+from walker_mj.walk.loop import check_steps
 from walker_mj.walk.rules import WalkOptions
 
 
@@ -51,7 +51,9 @@ def settings_of(settings=None, torque_limit=None):
     return st.replace(**changes), opt
 
 
-def run_many(gait, steps, settings_list, *, gains=None, controller=None, options=None, controller_options=None):
+def run_many(
+    gait, steps, settings_list, *, gains=None, controller=None, options=None, controller_options=None, progress=None
+):
     """Walk ``gait`` at each of ``settings_list`` (resolved :class:`MujocoSettings`), in MJWarp batches
     (``controller_options``: further arguments of the gait's controller, as the ``mujoco`` engine's)."""
     require()
@@ -66,6 +68,7 @@ def run_many(gait, steps, settings_list, *, gains=None, controller=None, options
         lambda st: build_controller(gait, g, controller, st.torque_limit, **(controller_options or {})),
         options,
         gait.reference(),
+        progress,
     )
     for r in runs:
         r.info.update(robot=gait.plant.name, gait=gait.name)
@@ -75,14 +78,6 @@ def run_many(gait, steps, settings_list, *, gains=None, controller=None, options
 def run(gait, steps, *, settings=None, gains, controller=None, torque_limit=None, progress=None):
     """The registry's runner (:mod:`walker_mj.engines`); ``progress`` is called once per walked step."""
     require()
-    gait = as_robot_gait(gait)
     st, opt = settings_of(settings, torque_limit)
-    check_work(st, check_steps(steps), opt)
-    ctrl = build_controller(gait, gains, controller, st.torque_limit)
-    q0, dq0 = gait.post_impact_state()
-    (out,) = walk_batch(
-        [walker_of(gait, st)],
-        lambda k, plant: walk(plant, ctrl, q0, dq0, steps, opt, progress=progress, reference=gait.reference()),
-    )
-    out.info.update(robot=gait.plant.name, gait=gait.name)
+    (out,) = run_many(gait, steps, [st], gains=gains, controller=controller, options=opt, progress=progress)
     return out

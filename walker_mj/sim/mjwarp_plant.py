@@ -17,19 +17,6 @@ from walker_mj.sim.mjwarp_world import Worlds, versions
 from walker_mj.walk.plant import ContactPlant, Feet
 
 
-class Alone:
-    """The clock of a one-world batch: a step is ``mjw.step`` of that world."""
-
-    def __init__(self, worlds: Worlds) -> None:
-        self.worlds = worlds
-
-    def step(self, world: int) -> None:
-        self.worlds.step()
-
-    def forward(self, world: int) -> None:
-        self.worlds.forward()
-
-
 class MjwarpFeet(Feet):
     """The feet of one MJWarp world, on the ids of the MuJoCo C walker it was built from."""
 
@@ -69,7 +56,7 @@ class MjwarpPlant(ContactPlant):
         world: This plant's world.
         walker: The MuJoCo C walker the model was compiled for (a :class:`~walker_mj.sim.mujoco_robot.RobotWalker`):
             ids, layout, settings, control substeps.
-        clock: Steps the batch (default :class:`Alone`).
+        clock: Steps the batch (default: ``worlds`` itself, a one-world batch's clock).
     """
 
     engine, label = "mjwarp", "MJWarp"
@@ -78,7 +65,7 @@ class MjwarpPlant(ContactPlant):
         layout = getattr(walker, "layout", None)
         super().__init__(walker, None, walker.r, walker.foot_radius, worlds.dt, walker.substeps, layout)
         self.feet = MjwarpFeet(worlds, world, walker, self.layout)
-        self.w, self.i, self.clock = worlds, world, clock or Alone(worlds)
+        self.w, self.i, self.clock = worlds, world, clock or worlds
         self.rk4 = walker.settings.integrator == "rk4"
 
     def start(self, q0, dq0) -> None:

@@ -213,12 +213,14 @@ class Worlds:
         self.write(self.d.qvel, world, qvel)
         self.n[world] = 0
 
-    def forward(self) -> None:
-        """MJWarp's forward dynamics on every world (positions, sensors, contacts of the current states)."""
+    def forward(self, world: int | None = None) -> None:
+        """MJWarp's forward dynamics on every world (positions, sensors, contacts of the current states); ``world``:
+        the one asking (a one-world batch is its own clock, :class:`~walker_mj.sim.mjwarp_batch.Lockstep`'s
+        signature)."""
         self._device_work(self.mjw.forward, self.m, self.d)
 
-    def step(self) -> None:
-        """One physics step of every world."""
+    def step(self, world: int | None = None) -> None:
+        """One physics step of every world (``world``: as :meth:`forward`'s)."""
         self._device_work(self.mjw.step, self.m, self.d)
         self.n += 1
 

@@ -109,7 +109,6 @@ class RobotWalker:
         """Whether the foot of ``leg`` can collide with the floor now."""
         return bool(self.model.geom_contype[self.foot_geom[leg]])
 
-    def foot_bottom(self, leg: int, data: mujoco.MjData | None = None) -> float:
+    def foot_bottom(self, leg: int) -> float:
         """Height of the lowest point of the foot sphere above the floor [m]."""
-        d = self.data if data is None else data
-        return float(d.geom_xpos[self.foot_geom[leg], 2] - self.foot_radius)
+        return float(self.data.geom_xpos[self.foot_geom[leg], 2] - self.foot_radius)

@@ -161,9 +161,9 @@ li[LI_SIZE]: the work buffer's size; the pairs (k, l) from li[LI_SIZE + 1] on.  
 
 
 def pack_law(law: tuple) -> tuple[np.ndarray, np.ndarray]:
-    """(lp, li): the packed law (W, P, p, D_rot, g, c, L, theta+, dtheta, alpha, alpha', alpha'') of
-    :attr:`CompiledHZD.law` as the flat float and integer arrays of :func:`_flat_law` (layout :data:`LI_N`): the
-    mass matrix's constant part and its coupled pairs' coefficients computed here once."""
+    """(lp, li): the law's arrays (W, P, p, D_rot, g, c, L, theta+, dtheta, alpha, alpha', alpha'') as the flat float
+    and integer arrays of :func:`_flat_law` (layout :data:`LI_N`): the mass matrix's constant part and its coupled
+    pairs' coefficients computed here once."""
     W, P, p, Drot, g, c, L, tp, dth, a0, a1, a2 = law
     n, deg = W.shape[0], a0.shape[1] - 1
     pairs = [(k, l) for k in range(n) for l in range(k + 1, n) if P[k, l] != 0.0]
@@ -720,7 +720,7 @@ class CompiledHZD:
         alpha = np.ascontiguousarray(hzd.alpha, dtype=float)
         d1 = bezier_derivative_coefficients(alpha)
         d2 = bezier_derivative_coefficients(d1) if d1.shape[1] > 1 else np.zeros((alpha.shape[0], 1))
-        self._args = (
+        law = (
             np.ascontiguousarray(m.W),
             np.ascontiguousarray(m._P),
             np.ascontiguousarray(m._p),
@@ -734,7 +734,7 @@ class CompiledHZD:
             np.ascontiguousarray(d1),
             np.ascontiguousarray(d2),
         )
-        self._lp, self._li = pack_law(self._args)
+        self._lp, self._li = pack_law(law)
         self.n = m.n
         self._layout = work_layout(m.n, alpha.shape[1] - 1)
         self._ws = np.zeros(self._layout[-1])
@@ -782,12 +782,6 @@ class CompiledHZD:
         """(lp, li, ws): the packed law as armed (:meth:`arm`) and a tick's work buffer, for :func:`law_at` and
         :func:`flat_phase` (the compiled MuJoCo ticks run them on these arrays, as the Python controller does)."""
         return self._lp, self._li, self._ws
-
-    @property
-    def law(self) -> tuple:
-        """The law's unpacked arrays (W, P, p, D_rot, g, c, L, theta+, dtheta, alpha, alpha', alpha''), from which
-        :func:`pack_law` builds the flat law."""
-        return self._args
 
     def phase_of(self, q: np.ndarray) -> float:
         """s(q) of the law's phase."""

@@ -137,7 +137,7 @@ def run_ideal(gait, steps: int, ctrl, progress=None, start=None, settings=None) 
         status=status,
         message=message,
         steps=records,
-        traj=_trajectory(gait, records, starts, opts, None if plain and not _corrects(ctrl) else ctrl, kp, kd, start),
+        traj=_trajectory(gait, records, starts, opts, ctrl, kp, kd, start, plain),
         info={**gait.identity(), "gait": gait.name, **_gains(ctrl), **info},
     )
 
@@ -170,14 +170,12 @@ def _lift_off(model, applied, q, dq, w) -> str:
     return ""
 
 
-def _corrects(ctrl) -> bool:
-    """Whether the controller arms an impact-aware correction at each impact."""
-    return getattr(ctrl, "correction_phase", None) is not None
-
-
-def _trajectory(gait, records, starts, opts, law, kp, kd, start) -> dict:
+def _trajectory(gait, records, starts, opts, ctrl, kp, kd, start, plain: bool) -> dict:
+    """The walk's trajectory (:func:`sampled` under ``ctrl``'s own law where it is not the plain HZD law or arms an
+    impact-aware correction at each impact, else under the compiled law), or the orbit's (:func:`orbit_trajectory`)."""
     if opts["sample_dt"] is not None:
-        return sampled(gait, records, starts, opts, law, kp, kd)
+        corrects = getattr(ctrl, "correction_phase", None) is not None
+        return sampled(gait, records, starts, opts, None if plain and not corrects else ctrl, kp, kd)
     return orbit_trajectory(gait, records) if records and start is None and len(records) == len(starts) else {}
 
 
@@ -255,29 +253,15 @@ def orbit_trajectory(gait, records: list[StepRecord]) -> dict[str, np.ndarray]:
     :func:`sampled` gives them), ``stance``, ``foot_x``, ``s``."""
     zd, o = gait.zero_dynamics, gait.orbit
     t_grid = _orbit_times(gait)
-    t, q, dq, stance, foot_x, s = [], [], [], [], [], []
+    cols = {k: [] for k in ("t", "q", "dq", "u", "tau", "stance", "foot_x", "s")}
     t0 = x0 = 0.0
     for k, rec in enumerate(records):
         scale = rec.period / t_grid[-1]
-        t.append(t0 + t_grid * scale)
-        q.append(o["q"])
-        dq.append(o["dq"] / scale)
-        stance.append(np.full(t_grid.size, k % 2))
-        foot_x.append(np.full(t_grid.size, x0))
-        s.append(zd.s)
+        step = (t0 + t_grid * scale, o["q"], o["dq"] / scale, o["u"], o["tau"], np.full(t_grid.size, k % 2))
+        for key, v in zip(cols, (*step, np.full(t_grid.size, x0), zd.s)):
+            cols[key].append(v)
         t0, x0 = rec.t_touchdown, x0 + rec.step_length
-    if not records:
-        return {}
-    return {
-        "t": np.concatenate(t),
-        "q": np.concatenate(q),
-        "dq": np.concatenate(dq),
-        "u": np.concatenate([o["u"]] * len(records)),
-        "tau": np.concatenate([o["tau"]] * len(records)),
-        "stance": np.concatenate(stance),
-        "foot_x": np.concatenate(foot_x),
-        "s": np.concatenate(s),
-    }
+    return {k: np.concatenate(v) for k, v in cols.items()} if records else {}
 
 
 def run_mujoco(
