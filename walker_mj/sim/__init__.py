@@ -1,5 +1,1 @@
-"""Simulators: the ideal hybrid model and MuJoCo with contacts."""
-
-from walker_mj.sim.records import RunResult, StepRecord
-
-__all__ = ["RunResult", "StepRecord"]
+"""The engines: the ideal hybrid model, MuJoCo, Drake, the compliant-contact theory, MuJoCo Warp."""

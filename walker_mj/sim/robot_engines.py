@@ -13,13 +13,13 @@ from __future__ import annotations
 import numpy as np
 from scipy.integrate import cumulative_trapezoid, solve_ivp
 
-from walker_mj.exceptions import WalkerError
 from walker_mj.sim import mujoco_sim
 from walker_mj.sim.mujoco_robot import RobotWalker
 from walker_mj.control.planar import PlanarHZDController
 from walker_mj.sim.outcome import OrbitRule, Saturation, conclude
 from walker_mj.sim.planar_ideal import closed_loop_law, simulate_planar
 from walker_mj.sim.records import RunResult, StepRecord
+from walker_mj.util.arguments import mapping
 from walker_mj.walk.loop import check_steps
 from walker_mj.walk.rules import WalkOptions
 
@@ -46,14 +46,8 @@ spacing of the walk's sampled trajectory (None: a walk on the designed orbit is 
 
 def ideal_settings(settings) -> dict:
     """:data:`IDEAL_SETTINGS` updated by ``settings`` (None or a mapping); a key the generic ideal engine does not
-    have is refused in one line, naming those it has."""
-    given = dict(settings or {})
-    unknown = sorted(set(given) - set(IDEAL_SETTINGS))
-    if unknown:
-        raise WalkerError(
-            f"settings: the ideal engine has no setting {unknown[0]!r} (it takes {', '.join(IDEAL_SETTINGS)})"
-        )
-    return IDEAL_SETTINGS | given
+    have is refused in one line, naming the close one or those it has (:func:`walker_mj.util.arguments.mapping`)."""
+    return IDEAL_SETTINGS | mapping("settings", settings, IDEAL_SETTINGS)
 
 
 def run_ideal(gait, steps: int, ctrl, progress=None, start=None, settings=None) -> RunResult:
