@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import importlib
 import os
+import threading
 
 import mujoco
 import numpy as np
@@ -136,6 +137,7 @@ class Worlds:
         self._margin = self.m.geom_margin.numpy().copy()
         self._ids = self.wp.zeros(model.ngeom * 4, dtype=int, device=self.device)
         self._out = self.wp.zeros(model.ngeom * 4, dtype=self.wp.spatial_vector, device=self.device)
+        self._force_lock = threading.Lock()  # _ids and _out are shared by the worlds' threads (mjwarp_batch)
 
     # ------------------------------------------------------------------ host views of the device arrays
     def view(self, arr) -> np.ndarray:
@@ -243,10 +245,10 @@ class Worlds:
             return np.zeros(2)
         ids = np.full(self._ids.shape[0], -1, dtype=np.int32)
         ids[: mine.size] = mine
-        self._ids.assign(ids)
-        self.sync()
-        with self.wp.ScopedDevice(self.device):
+        with self._force_lock, self.wp.ScopedDevice(self.device):  # one world's query at a time: no mixed buffers
+            self._ids.assign(ids)
+            self.sync()
             self.mjw.contact_force(self.m, self.d, self._ids, True, self._out)
-        f = self._out.numpy()[: mine.size].astype(float)  # (force, torque) of geom1 on geom2, world frame
+            f = self._out.numpy()[: mine.size].astype(float)  # (force, torque) of geom1 on geom2, world frame
         sign = np.where(pairs[mine, 1] == geom, 1.0, -1.0)
         return np.array([float(sign @ f[:, 0]), float(sign @ f[:, 2])])
