@@ -29,6 +29,7 @@ import mujoco
 import numpy as np
 
 from walker_mj.walk import plant
+from walker_mj.walk.plant import LIFT  # noqa: F401  (re-exported: the contact engines' one threshold)
 
 
 def geom_force(model: mujoco.MjModel, data: mujoco.MjData, geom: int, buf: np.ndarray | None = None) -> np.ndarray:
@@ -49,26 +50,15 @@ def geom_force(model: mujoco.MjModel, data: mujoco.MjData, geom: int, buf: np.nd
     return np.array([fx, fz])
 
 
-LIFT = 1e-5
-"""A foot is off the floor when its sphere's lowest point is more than this above it [m]: a
-stiff contact's force can drop out for a single physics step with the sphere at the
-surface to within a micrometre (chatter), which is not flight."""
-
-
 class Feet(plant.Feet):
-    """MuJoCo's contact queries and switches of both feet of one walker (its ``model`` and ``data``).
+    """MuJoCo's contact queries and switches of both feet of one walker: a
+    :class:`~walker_mj.sim.mujoco_robot.RobotWalker` (or any walker with its ids, ``model``, ``data`` and ``layout``,
+    the robot's :class:`~walker_mj.walk.layout.PlanarLayout`)."""
 
-    Args:
-        walker: The :class:`~walker_mj.sim.mujoco_robot.RobotWalker` (or any walker with its ids and ``layout``).
-        layout: The robot's :class:`~walker_mj.walk.layout.PlanarLayout` (default: the walker's ``layout``).
-    """
-
-    def __init__(self, walker, layout=None) -> None:
-        self.walker = walker
-        self.layout = layout if layout is not None else walker.layout
+    def __init__(self, walker) -> None:
+        self.walker, self.layout = walker, walker.layout
         self.model, self.data = walker.model, walker.data
         self.rho = walker.foot_radius
-        self.r = walker.r
         self.geom = walker.foot_geom
         self.touch = walker.touch_adr
         self._buf = np.zeros(6)
@@ -86,21 +76,14 @@ class Feet(plant.Feet):
         """Whether the foot is pressed on the floor (touch sensor > 0)."""
         return self.data.sensordata[self.touch[leg]] > 0.0
 
-    def off_floor(self, leg: int) -> bool:
-        """Whether the foot is off the floor: no normal force and its lowest point above ``LIFT``."""
-        return self.data.sensordata[self.touch[leg]] <= 0.0 and self.bottom(leg) > LIFT
-
     def force(self, leg: int) -> np.ndarray:
         """World (x, z) floor force on the foot [N]."""
         return geom_force(self.model, self.data, self.geom[leg], self._buf)
 
-    def angle(self, leg: int) -> float:
-        """Absolute leg angle phi (counter-clockwise from straight down, seen from -y) [rad]."""
-        return self.layout.foot_angle(self.data.qpos, leg)
-
     def rolling_x(self, leg: int) -> float:
-        """Rolling-corrected contact point ``x_centre + rho * phi`` [m]: constant while the sphere rolls without slip."""
-        return float(self.data.geom_xpos[self.geom[leg], 0]) + self.rho * self.angle(leg)
+        """Rolling-corrected contact point ``x_centre + rho * phi`` [m] (phi: the last link's absolute angle,
+        counter-clockwise from straight down, seen from -y): constant while the sphere rolls without slip."""
+        return float(self.data.geom_xpos[self.geom[leg], 0]) + self.rho * self.layout.foot_angle(self.data.qpos, leg)
 
     def bottom(self, leg: int) -> float:
         """Height of the sphere's lowest point above the floor [m] (negative: penetration)."""

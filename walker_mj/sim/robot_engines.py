@@ -13,15 +13,14 @@ from __future__ import annotations
 import numpy as np
 from scipy.integrate import cumulative_trapezoid, solve_ivp
 
-from walker_mj.exceptions import WalkerError
-from walker_mj.sim.mujoco_plant import MujocoPlant
+from walker_mj.sim import mujoco_sim
 from walker_mj.sim.mujoco_robot import RobotWalker
 from walker_mj.control.planar import PlanarHZDController
 from walker_mj.sim.outcome import OrbitRule, Saturation, conclude
 from walker_mj.sim.planar_ideal import closed_loop_law, simulate_planar
 from walker_mj.sim.records import RunResult, StepRecord
-from walker_mj.util.limits import check_mujoco_work
-from walker_mj.walk.loop import check_steps, walk
+from walker_mj.util.arguments import mapping
+from walker_mj.walk.loop import check_steps
 from walker_mj.walk.rules import WalkOptions
 
 IDEAL_STATUS = {
@@ -47,14 +46,8 @@ spacing of the walk's sampled trajectory (None: a walk on the designed orbit is 
 
 def ideal_settings(settings) -> dict:
     """:data:`IDEAL_SETTINGS` updated by ``settings`` (None or a mapping); a key the generic ideal engine does not
-    have is refused in one line, naming those it has."""
-    given = dict(settings or {})
-    unknown = sorted(set(given) - set(IDEAL_SETTINGS))
-    if unknown:
-        raise WalkerError(
-            f"settings: the ideal engine has no setting {unknown[0]!r} (it takes {', '.join(IDEAL_SETTINGS)})"
-        )
-    return IDEAL_SETTINGS | given
+    have is refused in one line, naming the close one or those it has (:func:`walker_mj.util.arguments.mapping`)."""
+    return IDEAL_SETTINGS | mapping("settings", settings, IDEAL_SETTINGS)
 
 
 def run_ideal(gait, steps: int, ctrl, progress=None, start=None, settings=None) -> RunResult:
@@ -138,7 +131,7 @@ def run_ideal(gait, steps: int, ctrl, progress=None, start=None, settings=None) 
         status=status,
         message=message,
         steps=records,
-        traj=_trajectory(gait, records, starts, opts, None if plain and not _corrects(ctrl) else ctrl, kp, kd, start),
+        traj=_trajectory(gait, records, starts, opts, ctrl, kp, kd, start, plain),
         info={**gait.identity(), "gait": gait.name, **_gains(ctrl), **info},
     )
 
@@ -171,14 +164,12 @@ def _lift_off(model, applied, q, dq, w) -> str:
     return ""
 
 
-def _corrects(ctrl) -> bool:
-    """Whether the controller arms an impact-aware correction at each impact."""
-    return getattr(ctrl, "correction_phase", None) is not None
-
-
-def _trajectory(gait, records, starts, opts, law, kp, kd, start) -> dict:
+def _trajectory(gait, records, starts, opts, ctrl, kp, kd, start, plain: bool) -> dict:
+    """The walk's trajectory (:func:`sampled` under ``ctrl``'s own law where it is not the plain HZD law or arms an
+    impact-aware correction at each impact, else under the compiled law), or the orbit's (:func:`orbit_trajectory`)."""
     if opts["sample_dt"] is not None:
-        return sampled(gait, records, starts, opts, law, kp, kd)
+        corrects = getattr(ctrl, "correction_phase", None) is not None
+        return sampled(gait, records, starts, opts, None if plain and not corrects else ctrl, kp, kd)
     return orbit_trajectory(gait, records) if records and start is None and len(records) == len(starts) else {}
 
 
@@ -256,29 +247,15 @@ def orbit_trajectory(gait, records: list[StepRecord]) -> dict[str, np.ndarray]:
     :func:`sampled` gives them), ``stance``, ``foot_x``, ``s``."""
     zd, o = gait.zero_dynamics, gait.orbit
     t_grid = _orbit_times(gait)
-    t, q, dq, stance, foot_x, s = [], [], [], [], [], []
+    cols = {k: [] for k in ("t", "q", "dq", "u", "tau", "stance", "foot_x", "s")}
     t0 = x0 = 0.0
     for k, rec in enumerate(records):
         scale = rec.period / t_grid[-1]
-        t.append(t0 + t_grid * scale)
-        q.append(o["q"])
-        dq.append(o["dq"] / scale)
-        stance.append(np.full(t_grid.size, k % 2))
-        foot_x.append(np.full(t_grid.size, x0))
-        s.append(zd.s)
+        step = (t0 + t_grid * scale, o["q"], o["dq"] / scale, o["u"], o["tau"], np.full(t_grid.size, k % 2))
+        for key, v in zip(cols, (*step, np.full(t_grid.size, x0), zd.s)):
+            cols[key].append(v)
         t0, x0 = rec.t_touchdown, x0 + rec.step_length
-    if not records:
-        return {}
-    return {
-        "t": np.concatenate(t),
-        "q": np.concatenate(q),
-        "dq": np.concatenate(dq),
-        "u": np.concatenate([o["u"]] * len(records)),
-        "tau": np.concatenate([o["tau"]] * len(records)),
-        "stance": np.concatenate(stance),
-        "foot_x": np.concatenate(foot_x),
-        "s": np.concatenate(s),
-    }
+    return {k: np.concatenate(v) for k, v in cols.items()} if records else {}
 
 
 def run_mujoco(
@@ -288,13 +265,12 @@ def run_mujoco(
     :class:`~walker_mj.sim.mujoco_robot.RobotWalker`) and ``options`` (the loop's); ``hook`` and ``measure``: the
     loop's per-period hook and measurement model (:func:`walker_mj.walk.loop.walk`, e.g. a push, sensor noise);
     ``start``: a state (q0, dq0) off the designed one (then no orbit is judged, as for the three-link walker)."""
-    check_mujoco_work(check_steps(steps), options.t_max_step, settings.timestep, settings.integrator)
-    plant = MujocoPlant(RobotWalker(gait.plant, settings))
     if start is None:
         (q0, dq0), reference = gait.post_impact_state(), gait.reference()
     else:
         (q0, dq0), reference = start, None
-    run = walk(plant, ctrl, q0, dq0, steps, options, progress=progress, hook=hook, measure=measure, reference=reference)
+    walker = RobotWalker(gait.plant, settings)
+    run = mujoco_sim.run_mujoco(walker, ctrl, q0, dq0, steps, options, progress, hook, measure, reference)
     run.info.update(**gait.identity(), gait=gait.name)
     return run
 
