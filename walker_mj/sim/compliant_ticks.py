@@ -111,6 +111,14 @@ class CompliantPlanarTicks(_Touchdowns, mujoco_ticks.QuietTicks):
         self.spare[-1] = math.nan if p.torque_limit is None else float(p.torque_limit)
         self.td = np.zeros(2 * p.kernel.TD_SIZE)
 
+    def _unpack(self) -> None:
+        """MuJoCo's ticks' unpacking, the trajectory rows appended as one block (no per-row Python)."""
+        n = int(self.st[self.k.ST_ROWS])
+        if n:
+            self.walk.samples.append(self.rows[:n].copy())
+            self.st[self.k.ST_ROWS] = 0.0
+        super()._unpack()
+
     def _call(self) -> int:
         p = self.p
         p.on_flags[:] = p.on

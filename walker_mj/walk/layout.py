@@ -87,9 +87,10 @@ class PlanarLayout:
         return 1 + 2 * self.n + self.n_u + 4 + self.nq
 
     def trajectory(self, samples: list) -> dict:
-        """The sampled trajectory (one sample per control period) as named arrays."""
-        n, nu = self.n, self.n_u
-        a = np.array(samples, dtype=float).reshape(-1, self.traj_columns)
+        """The sampled trajectory (one sample per control period) as named arrays; ``samples``: rows, or blocks of
+        rows (a compiled tick's, in one array)."""
+        n, nu, c = self.n, self.n_u, self.traj_columns
+        a = np.concatenate([np.reshape(np.asarray(s, dtype=float), (-1, c)) for s in samples] or [np.empty((0, c))])
         k = 1 + 2 * n + nu
         return {
             "t": a[:, 0],
