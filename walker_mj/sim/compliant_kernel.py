@@ -68,43 +68,49 @@ QUIET, IMPACT, WINDOW = 0, 1, 2
 
 @njit(**_INLINE)
 def _cholesky(M, Lf, n):
-    """The lower Cholesky factor of the symmetric positive definite M[:n, :n] into Lf; False where M is not."""
+    """The lower Cholesky factor of the symmetric positive definite M[:n, :n] into Lf, its diagonal's reciprocals on
+    the diagonal (the solves multiply); False where M is not positive definite."""
     for j in range(n):
         d = M[j, j]
         for k in range(j):
             d -= Lf[j, k] * Lf[j, k]
         if not d > 0.0:
             return False
-        d = math.sqrt(d)
-        Lf[j, j] = d
+        r = 1.0 / math.sqrt(d)
+        Lf[j, j] = r
         for i in range(j + 1, n):
             acc = M[i, j]
             for k in range(j):
                 acc -= Lf[i, k] * Lf[j, k]
-            Lf[i, j] = acc / d
+            Lf[i, j] = acc * r
     return True
 
 
 @njit(**_INLINE)
-def _chol_solve(Lf, b, out, n):
-    """out <- (Lf Lf^T)^-1 b (out may be b)."""
+def _forward(Lf, b, out, n):
+    """out <- L^-1 b of :func:`_cholesky`'s Lf (out may be b)."""
     for i in range(n):
         acc = b[i]
         for k in range(i):
             acc -= Lf[i, k] * out[k]
-        out[i] = acc / Lf[i, i]
+        out[i] = acc * Lf[i, i]
+
+
+@njit(**_INLINE)
+def _backward(Lf, out, n):
+    """out <- L^-T out of :func:`_cholesky`'s Lf."""
     for i in range(n - 1, -1, -1):
         acc = out[i]
         for k in range(i + 1, n):
             acc -= Lf[k, i] * out[k]
-        out[i] = acc / Lf[i, i]
+        out[i] = acc * Lf[i, i]
 
 
 @njit(**_INLINE)
-def _extended(q, dq, W, P, p, Drot, g, mass, De, He, ph, w, PW, sn, cs, n):
-    """De, He of the extended coordinates (q, x_st, z_st), point feet; phi = W q and w = W dq into ph, w."""
+def _extended(q, dq, W, P, p, Drot, d0, g, mass, De, He, ph, w, PW, sn, cs, n):
+    """De, He of the extended coordinates (q, x_st, z_st), point feet; phi = W q + d0 and w = W dq into ph, w."""
     for k in range(n):
-        a, b = 0.0, 0.0
+        a, b = d0[k], 0.0
         for j in range(n):
             a += W[k, j] * q[j]
             b += W[k, j] * dq[j]
@@ -145,65 +151,47 @@ def _extended(q, dq, W, P, p, Drot, g, mass, De, He, ph, w, PW, sn, cs, n):
 
 
 @njit(**_INLINE)
-def mass_bias(x, v, W, P, p, Drot, hipc, Ainv, c0, g, mass, M, bias, wm, wv, nv):
-    """MuJoCo-coordinate M and bias at (x, v) into ``M``, ``bias`` (``wm``, ``wv``: :func:`workspace`'s)."""
+def mass_bias(x, v, W, P, p, Drot, hipc, d0, g, mass, M, bias, wm, wv, nv):
+    """MuJoCo-coordinate M and bias at (x, v) into ``M``, ``bias`` (``wm``, ``wv``: :func:`workspace`'s).  The
+    model's coordinates are MuJoCo's joint angles themselves (``W``, ``Drot``, ``d0``: :meth:`~walker_mj.sim.
+    compliant_plant.PlanarDynamics.closed_form`'s), so only the foot's two coordinates are mapped."""
     n = nv - 2
-    De, Ji, T, PW, Jh = wm[0], wm[1], wm[2], wm[3], wm[4]
+    De, Jh, PW = wm[0], wm[4], wm[3]
     q, dq, ph, w, He, jd = wv[0], wv[1], wv[2], wv[3], wv[4], wv[5]
     for i in range(n):
-        a, b = c0[i], 0.0
-        for j in range(n):
-            a += Ainv[i, j] * x[2 + j]
-            b += Ainv[i, j] * v[2 + j]
-        q[i], dq[i] = a, b
-    _extended(q, dq, W, P, p, Drot, g, mass, De, He, ph, w, PW, wv[21], wv[22], n)
+        q[i], dq[i] = x[2 + i], v[2 + i]
+    _extended(q, dq, W, P, p, Drot, d0, g, mass, De, He, ph, w, PW, wv[21], wv[22], n)
     jd[0], jd[1] = 0.0, 0.0
-    for j in range(n):
-        Jh[0, j], Jh[1, j] = 0.0, 0.0
     sn, cs = wv[21], wv[22]  # sin, cos of phi from _extended
-    for k in range(n):  # the hip's Jacobian on q and its dJ/dt dq
+    B, C = Jh[0:2], Jh[2:4]
+    for j in range(n):
+        B[0, j], B[1, j] = 0.0, 0.0
+    for k in range(n):  # B = -(the hip's Jacobian) and the hip's dJ/dt dq
         sk, ck = sn[k], cs[k]
         for j in range(n):
-            Jh[0, j] -= hipc[k] * ck * W[k, j]
-            Jh[1, j] -= hipc[k] * sk * W[k, j]
+            B[0, j] += hipc[k] * ck * W[k, j]
+            B[1, j] += hipc[k] * sk * W[k, j]
         jd[0] += hipc[k] * sk * w[k] * w[k]
         jd[1] -= hipc[k] * ck * w[k] * w[k]
-    # J^-1 = [[0, Ainv], [I, B]] (dq = Ainv v[2:], foot velocity = v[:2] + B v[2:], B = -Jh Ainv) and
-    # De = [[D, A^T], [A, m I]], in blocks: M = [[m I, C], [C^T, Ainv^T D Ainv + AA^T B + B^T C]] with
-    # AA = A Ainv, C = AA + m B; bias = J^-T He - M jd, jd zero but for the foot's two rows.
-    B, AA, C = Ji[0:2], Ji[2:4], Jh[2:4]
+    # J^-1 = [[0, I], [I, B]] (the foot's velocity = v[:2] + B v[2:]) and De = [[D, A^T], [A, m I]], in blocks:
+    # M = [[m I, C], [C^T, D + A^T B + B^T C]] with C = A + m B; bias = J^-T He - M jd, jd zero but for the foot's rows.
     for r in range(2):
         for j in range(n):
-            b, a = 0.0, 0.0
-            for k in range(n):
-                b -= Jh[r, k] * Ainv[k, j]
-                a += De[n + r, k] * Ainv[k, j]
-            B[r, j], AA[r, j], C[r, j] = b, a, a + mass * b
-    for i in range(n):
-        for j in range(n):
-            acc = 0.0
-            for k in range(n):
-                acc += De[i, k] * Ainv[k, j]
-            T[i, j] = acc  # D Ainv
+            C[r, j] = De[n + r, j] + mass * B[r, j]
     M[0, 0], M[1, 1], M[0, 1], M[1, 0] = mass, mass, 0.0, 0.0
     for r in range(2):
         for j in range(n):
             M[r, 2 + j] = M[2 + j, r] = C[r, j]
     for i in range(n):
         for j in range(n):
-            acc = 0.0
-            for k in range(n):
-                acc += Ainv[k, i] * T[k, j]
+            acc = De[i, j]
             for r in range(2):
-                acc += AA[r, i] * B[r, j] + B[r, i] * C[r, j]
+                acc += De[n + r, i] * B[r, j] + B[r, i] * C[r, j]
             M[2 + i, 2 + j] = acc
     for r in range(2):
         bias[r] = He[n + r]
     for j in range(n):
-        acc = B[0, j] * He[n] + B[1, j] * He[n + 1]
-        for i in range(n):
-            acc += Ainv[i, j] * He[i]
-        bias[2 + j] = acc
+        bias[2 + j] = He[j] + B[0, j] * He[n] + B[1, j] * He[n + 1]
     for i in range(nv):
         bias[i] -= M[i, 0] * jd[0] + M[i, 1] * jd[1]
 
@@ -324,19 +312,20 @@ def _rows(sc, dist, vn, vt, tran, E, k, Re, Rf, aref, off):
 def accel(x, v, qfrc, on, geo, sc, warm, acc, forces, ws):
     """CompliantPlant.accel: qacc into ``acc``, the per-leg world (x, z) floor force into ``forces``;
     False where the edge problem did not converge (``ws``: :func:`workspace`'s)."""
-    W, P, p, Drot, hipc, Ainv, c0, centre = geo
+    W, P, p, Drot, hipc, d0, centre = geo
     wm, wv = ws[0], ws[1]
     nv = len(ws[4])  # a compile-time constant: the loops are sized (workspace)
     M, Lf, J = wm[5], wm[6], wm[8]
     bias, a_u, dist, vn, vt, tran, jx, jz, dphi = wv[6], wv[7], wv[8], wv[9], wv[10], wv[11], wv[12], wv[13], wv[14]
-    mass_bias(x, v, W, P, p, Drot, hipc, Ainv, c0, sc[S_G], sc[S_MASS], M, bias, wm, wv, nv)
+    mass_bias(x, v, W, P, p, Drot, hipc, d0, sc[S_G], sc[S_MASS], M, bias, wm, wv, nv)
     if not _cholesky(M, Lf, nv):  # not a mass matrix: a non-finite state for advance to report
         for i in range(nv):
             acc[i] = math.nan
         return True
     for i in range(nv):
         a_u[i] = qfrc[i] - bias[i]
-    _chol_solve(Lf, a_u, a_u, nv)
+    _forward(Lf, a_u, a_u, nv)
+    _backward(Lf, a_u, nv)
     for leg in range(2):
         forces[leg, 0], forces[leg, 1] = 0.0, 0.0
     rho, nc, legs = sc[S_RHO], 0, ws[3]
@@ -389,7 +378,7 @@ def _contact(nc, nv, sc, warm, acc, forces, ws):
         b, rf0, rf1 = _rows(sc, dist[i], vn[i], vt[i], tran[i], E[2 * i : 2 * i + 2, k * i :], k, Re, Rf, aref, k * i)
         Rf[2 * i, 2 * i], Rf[2 * i + 1, 2 * i + 1], bs[i] = rf0, rf1, b
     for r in range(nf):
-        _chol_solve(Lf, J[r], JM[r], nv)  # row r of J M^-1 (M symmetric)
+        _forward(Lf, J[r], JM[r], nv)  # Y = L^-1 J^T, row by row: J M^-1 J^T = Y^T Y
         b_r = 0.0
         for m in range(nv):
             b_r += J[r, m] * a_u[m]
@@ -398,7 +387,7 @@ def _contact(nc, nv, sc, warm, acc, forces, ws):
         for c in range(nf):
             acc_r = Rf[r, c]
             for m in range(nv):
-                acc_r += JM[r, m] * J[c, m]
+                acc_r += JM[r, m] * JM[c, m]
             A[r, c] = acc_r  # A + Rf (Rf is zero off the diagonal)
     for a in range(ne):
         acc_r = -aref[a]
@@ -423,11 +412,14 @@ def _contact(nc, nv, sc, warm, acc, forces, ws):
         for r in range(nf):
             A[r, r] -= Rf[r, r]
         _noslip(sc, f, A, base, vt, bs, z, k, nc)
-    for i in range(nv):
-        acc_i = a_u[i]
+    for i in range(nv):  # qacc = a_u + M^-1 J^T f = a_u + L^-T (Y f)
+        acc_i = 0.0
         for r in range(nf):
             acc_i += JM[r, i] * f[r]
         acc[i] = acc_i
+    _backward(Lf, acc, nv)
+    for i in range(nv):
+        acc[i] += a_u[i]
     for i in range(nc):
         leg = idx[6 + i]
         forces[leg, 0], forces[leg, 1] = f[2 * i + 1], f[2 * i]
@@ -454,7 +446,7 @@ def _settled(x, v, on, geo, sc, ws):
     for leg in range(2):
         if not on[leg]:
             continue
-        _, cz = _sphere(x, leg, geo[7], sc[S_L], jx, jz, dphi, len(ws[4]))
+        _, cz = _sphere(x, leg, geo[6], sc[S_L], jx, jz, dphi, len(ws[4]))
         if cz - sc[S_RHO] < 0.0:
             vn = 0.0
             for i in range(x.size):
@@ -513,7 +505,7 @@ def advance(x, v, tbuf, qfrc, on, n, geo, sc, warm, forces, ws):
 def _bottom(x, leg, geo, sc, ws):
     """CompliantFeet.bottom: the lowest point of ``leg``'s sphere above the floor."""
     jx, jz, dphi = ws[1][12], ws[1][13], ws[1][14]
-    _, cz = _sphere(x, leg, geo[7], sc[S_L], jx, jz, dphi, len(ws[4]))
+    _, cz = _sphere(x, leg, geo[6], sc[S_L], jx, jz, dphi, len(ws[4]))
     return cz - sc[S_RHO]
 
 
@@ -575,7 +567,7 @@ def _restore_td(td):
 @njit(**_NO_NRT)
 def _normal_velocity(x, v, leg, geo, sc):
     """PlanarLayout's ``foot_normal_velocity`` (the sphere centre's vertical velocity: a sum over the leg's links)."""
-    centre = geo[7]
+    centre = geo[6]
     N = centre.size
     phi, w, acc = x[2], v[2], 0.0
     for k in range(N):
@@ -670,6 +662,7 @@ def planar_quiet_ticks(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, snaps, t
     plant_limit = spare[spare.size - 1]
     snap, snap_f, snap_w = snaps
     q, dq, un, tau, ddq = np.empty(n), np.empty(n), np.empty(n - 1), np.empty(nm), np.empty(n)
+    s_at = planar_compiled.work_layout(n, li[planar_compiled.LI_DEG])[4] + 1
     while int(st[mk.ST_ROWS]) < rows.shape[0]:
         t = tbuf[0]
         stance = int(st[mk.ST_STANCE])
@@ -694,8 +687,9 @@ def planar_quiet_ticks(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, snaps, t
             return mk.NEED_PYTHON
         for k in range(nm):
             qfrc[3 + k] = min(max(tau[k], -plant_limit), plant_limit) if math.isfinite(plant_limit) else tau[k]
-        if op[mk.OP_RECORD] != 0.0:
-            mk.tick_record(rows, st, op, lay, t, q, dq, un, stance, x, planar_compiled.flat_phase(q, lp, li, lws))
+        if op[mk.OP_RECORD] != 0.0:  # the phase: the law's own s (its s^1 in the work buffer) where it ran
+            phase = planar_compiled.flat_phase(q, lp, li, lws) if impact else lws[s_at]
+            mk.tick_record(rows, st, op, lay, t, q, dq, un, stance, x, phase)
         if not _tick_physics(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, st, op, nsub, dt, fine, swing, td):
             _restore(x, v, tbuf, forces, warm, snap, snap_f, snap_w)
             _restore_td(td)

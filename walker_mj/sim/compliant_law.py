@@ -44,6 +44,8 @@ def impedance(r: float, solimp) -> float:
     else:
         if power == 1:
             y = x
+        elif power == 2:  # MuJoCo's default: no pow
+            y = x * x / mid if x <= mid else 1.0 - (1.0 - x) * (1.0 - x) / (1.0 - mid)
         elif x <= mid:
             y = x**power / mid ** (power - 1)
         else:

@@ -76,12 +76,14 @@ class PlanarDynamics:
         return _to_qpos(self.model.De(q), self.model.He(q, dq), J, floating_bias(self.model, q, dq))
 
     def closed_form(self) -> tuple:
-        """The compiled kernel's model arrays and (g, total mass): q = Ainv (qpos[2:] + offset), leg 0 in stance."""
+        """The compiled kernel's model arrays and (g, total mass) on MuJoCo's joint angles qpos[2:] (leg 0 in
+        stance): with q = Ainv qpos[2:] + c0 the angles phi = W q = (W Ainv) qpos[2:] + W c0, D_rot on qpos[2:]
+        Ainv^T D_rot Ainv."""
         m, lay = self.model, self.layout
         rows = np.r_[0, 1 + np.asarray(lay.rows[0])]
-        Ainv = np.ascontiguousarray(lay.Ainv[:, np.argsort(rows)])  # on qpos[2:] in its own order
+        Ainv = lay.Ainv[:, np.argsort(rows)]  # on qpos[2:] in its own order
         c0 = lay.Ainv @ lay.offset
-        return (m.W, m._P, m._p, m._Drot, m.coef["hip"], Ainv, c0), (m.g, m.m_total)
+        return (m.W @ Ainv, m._P, m._p, Ainv.T @ m._Drot @ Ainv, m.coef["hip"], m.W @ c0), (m.g, m.m_total)
 
 
 def _to_qpos(De, He, J, jdot) -> tuple[np.ndarray, np.ndarray]:
