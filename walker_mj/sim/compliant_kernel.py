@@ -646,22 +646,41 @@ def _tick_physics(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, st, op, nsub,
     return True
 
 
-@njit(**_JIT)
+@njit(**_INLINE)
+def _record(rows, st, op, lay, t, q, dq, un, stance, pos, phase):
+    """mujoco_kernel.tick_record in loops (its slice copies take numba's runtime, which these ticks go without)."""
+    n, row = q.size, rows[int(st[mk.ST_ROWS])]
+    row[0] = t
+    for i in range(n):
+        row[1 + i], row[1 + n + i] = q[i], dq[i]
+    for i in range(n - 1):
+        row[1 + 2 * n + i] = un[i]
+    hx, hz = planar_compiled.point_xz(lay[4], lay[6], q)
+    row[3 * n], row[3 * n + 1], row[3 * n + 2], row[3 * n + 3] = stance, pos[0] - hx, pos[1] + op[mk.OP_R] - hz, phase
+    for i in range(pos.size):
+        row[3 * n + 4 + i] = pos[i]
+    st[mk.ST_ROWS] += 1.0
+
+
+@njit(**_NO_NRT)
 def planar_quiet_ticks(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, snaps, td, tick):
     """The compiled quiet ticks of a described robot (:class:`~walker_mj.walk.layout.PlanarLayout`): the tick of
     mujoco_kernel.planar_quiet_ticks (the layout's compiled maps, the controller's own flat law ``law = (lp, li,
     ws)``, :func:`~walker_mj.sim.planar_compiled.law_at` and ``flat_phase`` on it, its motor maps ``sat``, the last input
-    ``u``, the layout's arrays ``lay``) on the compliant physics.  ``spare[-1]``: the
-    plant's motor limit (nan: none), clipped after the law's own (op's OP_LIMIT), as the plant's ``set_motors``."""
+    ``u``, the layout's arrays ``lay``) on the compliant physics.  ``spare``: copies of ``st`` and ``stats``, the tick's
+    vectors q, dq, the input, ddq and the motor torques (nothing allocated: compiled without reference counting, as
+    the law and the layout's maps it calls), then the plant's motor limit (nan: none), clipped after the law's own
+    (op's OP_LIMIT), as the plant's ``set_motors``."""
     law, lay, sat, u, stats, st, op, rows, spare = tick
     lp, li, lws = law
     n = u.size + 1
     nsub, dt, kp, kd = int(op[mk.OP_NSUB]), op[mk.OP_DT], op[mk.OP_KP], op[mk.OP_KD]
     nm = x.size - 3
-    st0, stats0 = spare[: mk.ST_SIZE], spare[mk.ST_SIZE : mk.ST_SIZE + 3]
-    plant_limit = spare[spare.size - 1]
+    o = mk.ST_SIZE + 3
+    st0, stats0, plant_limit = spare[: mk.ST_SIZE], spare[mk.ST_SIZE : o], spare[spare.size - 1]
+    q, dq, un = spare[o : o + n], spare[o + n : o + 2 * n], spare[o + 2 * n : o + 3 * n - 1]
+    ddq, tau = spare[o + 3 * n - 1 : o + 4 * n - 1], spare[o + 4 * n - 1 : o + 4 * n - 1 + nm]
     snap, snap_f, snap_w = snaps
-    q, dq, un, tau, ddq = np.empty(n), np.empty(n), np.empty(n - 1), np.empty(nm), np.empty(n)
     s_at = planar_compiled.work_layout(n, li[planar_compiled.LI_DEG])[4] + 1
     while int(st[mk.ST_ROWS]) < rows.shape[0]:
         t = tbuf[0]
@@ -689,7 +708,7 @@ def planar_quiet_ticks(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, snaps, t
             qfrc[3 + k] = min(max(tau[k], -plant_limit), plant_limit) if math.isfinite(plant_limit) else tau[k]
         if op[mk.OP_RECORD] != 0.0:  # the phase: the law's own s (its s^1 in the work buffer) where it ran
             phase = planar_compiled.flat_phase(q, lp, li, lws) if impact else lws[s_at]
-            mk.tick_record(rows, st, op, lay, t, q, dq, un, stance, x, phase)
+            _record(rows, st, op, lay, t, q, dq, un, stance, x, phase)
         if not _tick_physics(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, st, op, nsub, dt, fine, swing, td):
             _restore(x, v, tbuf, forces, warm, snap, snap_f, snap_w)
             _restore_td(td)

@@ -107,7 +107,8 @@ class CompliantPlanarTicks(_Touchdowns, mujoco_ticks.QuietTicks):
         self.p = p
         self.snaps = (np.zeros(2 * len(p.x) + 1), np.zeros((2, 2)), np.zeros_like(p.warm_sets))
         self.law = c.compiled.flat  # armed by the loop's on_impact, as MuJoCo's ticks and the Python law read it
-        self.spare = np.zeros(self.k.ST_SIZE + 4)  # st's and stats' copies, then the plant's motor limit
+        # st's and stats' copies, the tick's vectors (q, dq, u, ddq, motor torques), then the plant's motor limit
+        self.spare = np.zeros(self.k.ST_SIZE + 3 + 4 * walk.n - 1 + len(p.x) - 3 + 1)
         self.spare[-1] = math.nan if p.torque_limit is None else float(p.torque_limit)
         self.td = np.zeros(2 * p.kernel.TD_SIZE)
 
