@@ -185,7 +185,7 @@ def test_corrected_ticks_are_the_loops(monkeypatch, engine):
         m.setattr(loop.ContactWalk, "tick", lambda self, motors=None: calls.append(1) or tick(self, motors))
         fast = walker_mj.simulate("default", engine=engine, steps=2, settings=st)
     assert sum(armed) > 0  # the compiled ticks ran with the correction armed (past s_c it is the plain law)
-    assert len(calls) <= 6 * 2, len(calls)
+    assert len(calls) <= 2 * 2 + 1, len(calls)
     with monkeypatch.context() as m:
         m.setattr(compliant_ticks, "accelerator", lambda walk: None)
         slow = walker_mj.simulate("default", engine=engine, steps=2, settings=st)
@@ -229,9 +229,10 @@ def test_a_settled_stance_spans_the_control_period_and_an_impact_does_not(gait):
 
 @pytest.mark.parametrize("robot", [None, "rabbit"])
 def test_the_loop_ticks_in_python_only_at_events(monkeypatch, robot):
-    """With the compiled ticks the loop's own (Python) ticks are those holding an event -- arming, the first contact,
-    the switch, the impulse window's close -- a few per step; a 10 ms contact's impact alone spans 10 control
-    periods, which now run compiled (as do the quiet ones: hundreds per step)."""
+    """With the compiled ticks the loop's own (Python) ticks are those holding an event -- the first contact and the
+    switch, two per step, and the last step's impulse window closing (arming and the other windows' close run
+    compiled); a 10 ms contact's impact alone spans 10 control periods, which run compiled (as do the quiet ones:
+    hundreds per step)."""
     from walker_mj.walk import loop
 
     calls = []
@@ -241,7 +242,7 @@ def test_the_loop_ticks_in_python_only_at_events(monkeypatch, robot):
     g, ctrl = plain(walker_mj.load_robot(robot) if robot else None)
     run = walker_mj.simulate(g, engine="compliant_discrete", steps=3, settings=st, controller=ctrl)
     assert len(run.steps) == 3 and min(s.impact_duration for s in run.steps) > 8e-3  # 8+ control periods each
-    assert len(calls) <= 6 * 3, len(calls)
+    assert len(calls) <= 2 * 3 + 1, len(calls)
 
 
 @pytest.mark.parametrize(

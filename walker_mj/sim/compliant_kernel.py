@@ -58,11 +58,13 @@ OK, NOT_FINITE, NO_LCP = 0, 1, 2
     TD_PEAK_PEN,
     TD_PEAK_F,
     TD_IN_CONTACT,
+    TD_LAST,
     TD_SIZE,
-) = range(16)
+) = range(17)
 """The ticks' touchdown array ``td`` (its second half: the tick's snapshot): the mode (QUIET; IMPACT: an impact in
-progress under zero motor torque; WINDOW: the switch done, the impulse window open) and the fields of the loop's
-:class:`~walker_mj.sim.contact.Touchdown` that its ``update`` reads and writes."""
+progress under zero motor torque; WINDOW: the switch done, the impulse window open: QUIET once it closed in the call)
+and the fields of the loop's :class:`~walker_mj.sim.contact.Touchdown` that its ``update`` reads and writes; LAST: the
+walk's steps are done (the loop ends the walk inside the tick the window closes in)."""
 QUIET, IMPACT, WINDOW = 0, 1, 2
 
 
@@ -606,8 +608,9 @@ def _impact_update(td, forces, x, v, geo, sc, ws, t, dt):
 @njit(**_NO_NRT)
 def _tick_physics(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, st, op, nsub, dt, fine, swing, td):
     """The tick's physics and its bookkeeping (the loop's coarse or fine period; in an impact Touchdown.update, in
-    the impulse window the stance foot's and the impulse's); False where a physics step failed, or where the tick
-    holds an event (a first contact, the switch, the window's close): the tick is then the loop's."""
+    the impulse window the stance foot's and the impulse's, the window's close); False where a physics step failed,
+    or where the tick holds an event for the loop (a first contact, the switch, the last step's window closing): the
+    tick is then the loop's."""
     mode = td[TD_MODE]
     if mode != QUIET:
         for _ in range(nsub):
@@ -621,12 +624,16 @@ def _tick_physics(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, st, op, nsub,
                     return False
                 continue
             _tick_stance_force(st, op, forces, x, geo, sc, ws, t, dt)
+            if mode == QUIET:  # the window closed earlier in this tick
+                continue
             leg = int(td[TD_LEG])
             if (t - dt) - td[TD_T_FIRST] < td[TD_WINDOW]:
                 td[TD_IMPULSE] += forces[leg, 0] * dt
                 td[TD_IMPULSE_Z] += forces[leg, 1] * dt
-            if not t - td[TD_T_FIRST] < td[TD_WINDOW]:
-                return False  # the window closes in this tick
+            if not t - td[TD_T_FIRST] < td[TD_WINDOW]:  # the window closes: the rest of the tick is quiet
+                if td[TD_LAST] != 0.0:
+                    return False  # the walk's last step: it ends here, in the loop's tick
+                mode = td[TD_MODE] = QUIET
         return True
     if not fine:
         code, _ = advance(x, v, tbuf, qfrc, on, nsub, geo, sc, warm, forces, ws)
@@ -662,9 +669,26 @@ def _record(rows, st, op, lay, t, q, dq, un, stance, pos, phase):
     st[mk.ST_ROWS] += 1.0
 
 
+@njit(**_INLINE)
+def _arm(x, v, on, geo, sc, st, op, lay, q, swing, b_swing, b_stance):
+    """The loop's ``_arm`` of an unarmed swing foot past its guard (point feet): armed (its floor collision on) once
+    above the floor or descending; False where the loop takes the tick (a ground strike: its status and message)."""
+    if st[mk.ST_ARMED] != 0.0 or not (
+        st[mk.ST_PAST] != 0.0 or planar_compiled.point_xz(lay[5], lay[6], q)[0] >= op[mk.OP_ARM]
+    ):
+        return True
+    if math.isfinite(op[mk.OP_SCUFF]) and min(0.0, b_stance) - b_swing > op[mk.OP_LIFT]:
+        return False
+    st[mk.ST_PAST] = 1.0
+    if b_swing > 0.0 or _normal_velocity(x, v, swing, geo, sc) < 0.0:
+        st[mk.ST_ARMED], on[swing] = 1.0, True
+    return True
+
+
 @njit(**_NO_NRT)
 def planar_quiet_ticks(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, snaps, td, tick):
-    """The compiled quiet ticks of a described robot (:class:`~walker_mj.walk.layout.PlanarLayout`): the tick of
+    """The compiled quiet ticks of a described robot (:class:`~walker_mj.walk.layout.PlanarLayout`), the swing foot's
+    arming included (:func:`_arm`): the tick of
     mujoco_kernel.planar_quiet_ticks (the layout's compiled maps, the controller's own flat law ``law = (lp, li,
     ws)``, :func:`~walker_mj.sim.planar_compiled.law_at` and ``flat_phase`` on it, its motor maps ``sat``, the last input
     ``u``, the layout's arrays ``lay``) on the compliant physics.  ``spare``: copies of ``st`` and ``stats``, the tick's
@@ -688,7 +712,10 @@ def planar_quiet_ticks(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, snaps, t
         swing = 1 - stance
         if not mk.tick_state(x, v, lay, stance, st, op, t, q, dq):
             return mk.NEED_PYTHON
-        guard = mk.tick_guard(st, op, lay, q, _bottom(x, swing, geo, sc, ws), _bottom(x, stance, geo, sc, ws))
+        b_swing, b_stance = _bottom(x, swing, geo, sc, ws), _bottom(x, stance, geo, sc, ws)
+        if not _arm(x, v, on, geo, sc, st, op, lay, q, swing, b_swing, b_stance):
+            return mk.NEED_PYTHON
+        guard = mk.tick_guard(st, op, lay, q, b_swing, b_stance)
         if guard < 0:
             return mk.NEED_PYTHON
         fine = guard == 1

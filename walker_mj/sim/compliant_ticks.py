@@ -46,8 +46,8 @@ class _Touchdowns:
         return k.QUIET, None
 
     def _pack_td(self, mode: int, td) -> None:
-        k, a = self.p.kernel, self.td
-        a[k.TD_MODE] = mode
+        k, a, w = self.p.kernel, self.td, self.walk
+        a[k.TD_MODE], a[k.TD_LAST] = mode, len(w.steps) >= w.n_steps
         if td is None:
             return
         a[[k.TD_LEG, k.TD_T_FIRST, k.TD_WINDOW, k.TD_IMPULSE, k.TD_IMPULSE_Z]] = (
@@ -75,6 +75,9 @@ class _Touchdowns:
         if td is None:
             return
         td.impulse = np.array([a[k.TD_IMPULSE], a[k.TD_IMPULSE_Z]])
+        if mode == k.WINDOW and a[k.TD_MODE] == k.QUIET:  # the window closed in the call: the loop's _impulse_window
+            self.walk.open_imp[1].impulse = td.impulse.tolist()
+            self.walk.open_imp = None
         if mode == k.IMPACT:
             td.bounces, td._in_contact = int(a[k.TD_BOUNCES]), bool(a[k.TD_IN_CONTACT])
             td.peak_penetration, td.peak_force = float(a[k.TD_PEAK_PEN]), float(a[k.TD_PEAK_F])
@@ -113,7 +116,10 @@ class CompliantPlanarTicks(_Touchdowns, mujoco_ticks.QuietTicks):
         self.td = np.zeros(2 * p.kernel.TD_SIZE)
 
     def _unpack(self) -> None:
-        """MuJoCo's ticks' unpacking, the trajectory rows appended as one block (no per-row Python)."""
+        """MuJoCo's ticks' unpacking, the arming (the kernel's) and the trajectory rows appended as one block."""
+        w, st, k = self.walk, self.st, self.k
+        w.armed, w.past_arm = bool(st[k.ST_ARMED]), bool(st[k.ST_PAST])
+        self.p.on = self.p.on_flags.tolist()
         n = int(self.st[self.k.ST_ROWS])
         if n:
             self.walk.samples.append(self.rows[:n].copy())
