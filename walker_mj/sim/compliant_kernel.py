@@ -9,16 +9,19 @@ returning to Python.  Each dynamics evaluation is :class:`~walker_mj.sim.complia
     phi = W q,  De = [[W^T (P cos(phi_k - phi_l)) W + D_rot, A^T], [A, m I]],  A = sum_k p_k de(phi_k) W_k,
     He = [W^T (P sin(phi_k - phi_l) w^2 - g p sin phi), sum_k p_k (sin phi_k, -cos phi_k) w_k^2 + (0, m g)],
 
-mapped to MuJoCo's coordinates by ``qpos = (foot + hip(q) - (0, L), A_q q + offset)`` (``M = J^-T De J^-1``,
-``bias = J^-T He - M dJ/dt dqe``, J^-1 written out and the products taken in its blocks), then the contact law of :mod:`walker_mj.sim.compliant_law`:
-impedance, reference, the edge problem solved by the same least-index principal pivoting with the same warm
-start per problem size, and NoSlip's sweeps.  The mass matrix is factorised by Cholesky (symmetric
-positive definite; one solve for the free acceleration, one per contact row for ``J M^-1``), the edge problem's
-small systems by Gaussian elimination with partial pivoting (:func:`~walker_mj.sim.planar_compiled._solve_in_place`;
-numpy's LAPACK differs in rounding only), so records agree with the numpy path to rounding (tests/test_compliant_kernel.py).
+with the model's coordinates MuJoCo's joint angles themselves (q = Ainv qpos[2:] + c0 folded into ``W``, ``D_rot``
+and an angle offset ``d0`` once per plant), so only the foot's two coordinates are mapped: ``qpos = (foot + hip(q) -
+(0, L), q)`` (``M = J^-T De J^-1``, ``bias = J^-T He - M dJ/dt dqe``, J^-1 written out and the products taken in its
+blocks), then the contact law of :mod:`walker_mj.sim.compliant_law`: impedance, reference, the edge problem solved by
+the same least-index principal pivoting with the same warm start per problem size, and NoSlip's sweeps.  The mass
+matrix is factorised by Cholesky (symmetric positive definite; its diagonal's reciprocals kept, so the solves
+multiply), the Delassus matrix taken as ``Y^T Y`` with ``Y = L^-1 J^T`` (one forward solve per contact row, one
+backward solve for the contact's acceleration), the edge problem's small systems by Gaussian elimination with partial
+pivoting (:func:`~walker_mj.sim.planar_compiled._solve_in_place`; numpy's LAPACK differs in rounding only), so records
+agree with the numpy path to rounding (tests/test_compliant_kernel.py).
 
-Parameters travel in flat arrays: ``geo`` (the model's ``W, P, p, D_rot``, the hip's coefficients ``hipc``, the
-angle map ``Ainv, c0`` with ``q = Ainv qpos[2:] + c0``, the legs' sphere-centre lengths ``centre``) and ``sc``
+Parameters travel in flat arrays: ``geo`` (the model's ``W, P, p, D_rot`` on qpos[2:], the hip's coefficients
+``hipc``, the angle offset ``d0`` with phi = W qpos[2:] + d0, the legs' sphere-centre lengths ``centre``) and ``sc``
 (the scalars at the ``S_*`` indices).
 """
 

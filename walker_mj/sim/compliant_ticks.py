@@ -4,9 +4,11 @@
 the walk's bookkeeping, and the controller's own flat law, ``compiled.flat``, armed by the loop's ``on_impact``:
 nothing allocated per evaluation) with the physics of
 :func:`walker_mj.sim.compliant_kernel.planar_quiet_ticks` instead of MuJoCo's: the plant's own compiled steps, its
-feet's forces and heights as :class:`~walker_mj.sim.compliant_plant.CompliantFeet` reads them.  A tick whose physics
-fails, or in which the armed swing foot first touches, is rewound to its start and left to the loop, so the records
-are the loop's to rounding (tests/test_compliant_kernel.py).  It runs where the plant's kernel runs (numba, no
+feet's forces and heights as :class:`~walker_mj.sim.compliant_plant.CompliantFeet` reads them, the swing foot's
+arming and the impulse window's close included (the loop's Python ticks: the first contact and the switch, two per
+step).  A tick whose physics fails, or in which the armed swing foot first touches, is rewound to its start and left
+to the loop; the trajectory rows of a call come back as one block (:meth:`CompliantPlanarTicks._unpack`); the records
+are the loop's bit for bit (tests/test_compliant_kernel.py).  It runs where the plant's kernel runs (numba, no
 ``WALKER_MJ_NO_JIT``) for a hook-free walk of a described robot with point feet under a
 :class:`~walker_mj.control.planar.PlanarHZDController`, its impact-aware correction included
 (:func:`walker_mj.sim.mujoco_ticks.why_not`); else every tick is the loop's.
