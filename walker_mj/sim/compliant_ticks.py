@@ -8,7 +8,7 @@ feet's forces and heights as :class:`~walker_mj.sim.compliant_plant.CompliantFee
 arming and the impulse window's close included (the loop's Python ticks: the first contact and the switch, two per
 step).  A tick whose physics fails, or in which the armed swing foot first touches, is rewound to its start and left
 to the loop; the trajectory rows of a call come back as one block (:meth:`CompliantPlanarTicks._unpack`); the records
-are the loop's bit for bit (tests/test_compliant_kernel.py).  It runs where the plant's kernel runs (numba, no
+are the loop's to the law's rounding (tests/test_compliant_kernel.py).  It runs where the plant's kernel runs (numba, no
 ``WALKER_MJ_NO_JIT``) for a hook-free walk of a described robot with point feet under a
 :class:`~walker_mj.control.planar.PlanarHZDController`, its impact-aware correction included
 (:func:`walker_mj.sim.mujoco_ticks.why_not`); else every tick is the loop's.
