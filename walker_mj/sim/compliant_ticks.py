@@ -4,9 +4,11 @@
 the walk's bookkeeping, and the controller's own flat law, ``compiled.flat``, armed by the loop's ``on_impact``:
 nothing allocated per evaluation) with the physics of
 :func:`walker_mj.sim.compliant_kernel.planar_quiet_ticks` instead of MuJoCo's: the plant's own compiled steps, its
-feet's forces and heights as :class:`~walker_mj.sim.compliant_plant.CompliantFeet` reads them.  A tick whose physics
-fails, or in which the armed swing foot first touches, is rewound to its start and left to the loop, so the records
-are the loop's to rounding (tests/test_compliant_kernel.py).  It runs where the plant's kernel runs (numba, no
+feet's forces and heights as :class:`~walker_mj.sim.compliant_plant.CompliantFeet` reads them, the swing foot's
+arming and the impulse window's close included (the loop's Python ticks: the first contact and the switch, two per
+step).  A tick whose physics fails, or in which the armed swing foot first touches, is rewound to its start and left
+to the loop; the trajectory rows of a call come back as one block (:meth:`CompliantPlanarTicks._unpack`); the records
+are the loop's to the law's rounding (tests/test_compliant_kernel.py).  It runs where the plant's kernel runs (numba, no
 ``WALKER_MJ_NO_JIT``) for a hook-free walk of a described robot with point feet under a
 :class:`~walker_mj.control.planar.PlanarHZDController`, its impact-aware correction included
 (:func:`walker_mj.sim.mujoco_ticks.why_not`); else every tick is the loop's.
@@ -46,8 +48,8 @@ class _Touchdowns:
         return k.QUIET, None
 
     def _pack_td(self, mode: int, td) -> None:
-        k, a = self.p.kernel, self.td
-        a[k.TD_MODE] = mode
+        k, a, w = self.p.kernel, self.td, self.walk
+        a[k.TD_MODE], a[k.TD_LAST] = mode, len(w.steps) >= w.n_steps
         if td is None:
             return
         a[[k.TD_LEG, k.TD_T_FIRST, k.TD_WINDOW, k.TD_IMPULSE, k.TD_IMPULSE_Z]] = (
@@ -75,6 +77,9 @@ class _Touchdowns:
         if td is None:
             return
         td.impulse = np.array([a[k.TD_IMPULSE], a[k.TD_IMPULSE_Z]])
+        if mode == k.WINDOW and a[k.TD_MODE] == k.QUIET:  # the window closed in the call: the loop's _impulse_window
+            self.walk.open_imp[1].impulse = td.impulse.tolist()
+            self.walk.open_imp = None
         if mode == k.IMPACT:
             td.bounces, td._in_contact = int(a[k.TD_BOUNCES]), bool(a[k.TD_IN_CONTACT])
             td.peak_penetration, td.peak_force = float(a[k.TD_PEAK_PEN]), float(a[k.TD_PEAK_F])
@@ -107,9 +112,21 @@ class CompliantPlanarTicks(_Touchdowns, mujoco_ticks.QuietTicks):
         self.p = p
         self.snaps = (np.zeros(2 * len(p.x) + 1), np.zeros((2, 2)), np.zeros_like(p.warm_sets))
         self.law = c.compiled.flat  # armed by the loop's on_impact, as MuJoCo's ticks and the Python law read it
-        self.spare = np.zeros(self.k.ST_SIZE + 4)  # st's and stats' copies, then the plant's motor limit
+        # st's and stats' copies, the tick's vectors (q, dq, u, ddq, motor torques), then the plant's motor limit
+        self.spare = np.zeros(self.k.ST_SIZE + 3 + 4 * walk.n - 1 + len(p.x) - 3 + 1)
         self.spare[-1] = math.nan if p.torque_limit is None else float(p.torque_limit)
         self.td = np.zeros(2 * p.kernel.TD_SIZE)
+
+    def _unpack(self) -> None:
+        """MuJoCo's ticks' unpacking, the arming (the kernel's) and the trajectory rows appended as one block."""
+        w, st, k = self.walk, self.st, self.k
+        w.armed, w.past_arm = bool(st[k.ST_ARMED]), bool(st[k.ST_PAST])
+        self.p.on = self.p.on_flags.tolist()
+        n = int(self.st[self.k.ST_ROWS])
+        if n:
+            self.walk.samples.append(self.rows[:n].copy())
+            self.st[self.k.ST_ROWS] = 0.0
+        super()._unpack()
 
     def _call(self) -> int:
         p = self.p
