@@ -161,9 +161,9 @@ STATED = {
     "drake_impact_mapped_fine": ("docs/results.md", "at 0.2 ms to {} % at 0.02 ms", "2.65"),
     "drake_impact_mapped_fine_passive": ("docs/results.md", "they fall to 0.53 % and {} %", "0.12"),
     "drake_impact_defaults": ("docs/drake.md", "Drake defaults {} %.", "13.8"),
-    "drake_mapped_default": ("docs/results.md", "| -0.22 % (ok) | {} % (ok) |", "-0.28"),
-    "drake_mapped_speed-1.00": ("docs/results.md", "| -0.26 % (ok) | {} % (ok) |", "-0.36"),
-    "drake_defaults_speed-1.00": ("docs/results.md", "| -0.36 % (ok) | {} % (other_orbit) |", "-0.62"),
+    "drake_mapped_default": ("docs/results.md", "| -0.31 % (ok) | {} % (ok) |", "-0.39"),
+    "drake_mapped_speed-1.00": ("docs/results.md", "| -0.29 % (ok) | {} % (ok) |", "-0.34"),
+    "drake_defaults_speed-1.00": ("docs/results.md", "| -0.34 % (ok) | {} % (other_orbit) |", "-0.76"),
 }
 """Where the docs print each claim's figure: claim -> (file, the text around it with ``{}`` for the figure, the
 figure as printed); :func:`test_docs_figures_agree_with_the_committed_output` checks that the text is there and that
