@@ -20,7 +20,7 @@ from pathlib import Path
 
 import walker_mj
 from walker_mj.cli.main import main as cli_main
-from walker_mj.gait.robot_gait import robot_gait
+from walker_mj.gait.library import resolve_gait
 from walker_mj.provenance import stamp
 
 ROBOTS = Path(walker_mj.__file__).parent / "data" / "robots"
@@ -46,7 +46,7 @@ def row(stem: str, folder: Path, engines: list[str], steps: int) -> str:
     gait_file = folder / f"{stem}_arc_gait.json"
     if cli_main(["optimize", "--robot", str(robot_file), *options, "--out", str(gait_file), "--force"]) != 0:
         return f"| {stem}, arcs of {rho:g} m | design failed |"
-    g = robot_gait(walker_mj.load_robot(str(robot_file)), gait_file)
+    g = resolve_gait(walker_mj.load_robot(str(robot_file)), gait_file)
     ref = g.reference().period
     cells = []
     for engine in engines:

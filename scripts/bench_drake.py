@@ -33,7 +33,7 @@ def main(argv: list[str] | None = None) -> int:
         print("bench_drake: error: --steps and --repeat must be >= 1", file=sys.stderr)
         return 2
     from walker_mj import engines
-    from walker_mj.cli.common import resolve_gait
+    from walker_mj.api import load_gait as resolve_gait
     from walker_mj.compare.drake_impact import contacts
     from walker_mj.exceptions import WalkerError
     from walker_mj.gait.robot_gait import as_robot_gait

@@ -39,7 +39,7 @@ def main(argv: list[str] | None = None) -> int:
 
     import mujoco
 
-    from walker_mj.cli.common import resolve_gait
+    from walker_mj.api import load_gait as resolve_gait
     from walker_mj.control import build_controller
     from walker_mj.exceptions import WalkerError
     from walker_mj.gait.robot_gait import as_robot_gait

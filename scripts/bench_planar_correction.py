@@ -22,7 +22,7 @@ import numpy as np
 
 from walker_mj import engines
 from walker_mj.control.planar import PlanarHZDController
-from walker_mj.gait.robot_gait import robot_gait
+from walker_mj.gait.library import resolve_gait
 from walker_mj.robot import load_robot
 from walker_mj.util.machine import cpu_model
 
@@ -39,7 +39,7 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--phase", type=float, default=0.2)
     a = ap.parse_args()
-    g = robot_gait(load_robot("rabbit"))
+    g = resolve_gait(load_robot("rabbit"))
     q0, dq0 = g.post_impact_state()
     start = (q0, dq0 + 0.5 * np.array([0.0, 1.0, -1.0, 0.75, -0.75]))
     T = np.linalg.inv(g.hzd.model.B_motor[1:])

@@ -155,13 +155,13 @@ def cli_section(steps: int, repeats: int) -> None:
 def in_process_section(steps: int, repeats: int) -> None:
     """The one loop in this process against bare mj_step (module docstring)."""
     from walker_mj.control.planar import PlanarHZDController
-    from walker_mj.gait.robot_gait import robot_gait
+    from walker_mj.gait.library import resolve_gait
     from walker_mj.robot import load_robot
     from walker_mj.sim.mujoco_plant import MujocoPlant
     from walker_mj.sim.mujoco_robot import RobotWalker
     from walker_mj.walk.loop import walk
 
-    g = robot_gait(load_robot("rabbit"))
+    g = resolve_gait(load_robot("rabbit"))
     w = RobotWalker(g.plant)
     plant, ctrl = MujocoPlant(w), PlanarHZDController(g.hzd)
     q0, dq0 = g.post_impact_state()

@@ -43,7 +43,7 @@ import numpy as np
 import walker_mj
 from walker_mj.gait.robot_gait import orbit_reference
 from walker_mj import provenance
-from walker_mj.api import robot_gait_for
+from walker_mj.api import load_gait
 from walker_mj.compare.compliant_attribution import split
 from walker_mj.sim.mujoco_settings import resolve
 
@@ -109,7 +109,7 @@ def walk_one(job: tuple) -> dict:
 def rigid_orbit(gait_name: str) -> dict:
     """The designed orbit's period, dq1- and step length (the rigid theory)."""
     if gait_name == "rabbit":
-        ref = robot_gait_for("default", "rabbit").reference()
+        ref = load_gait("default", "rabbit").reference()
     else:
         ref = orbit_reference(walker_mj.load_gait(gait_name))
     return {"period": float(ref.period), "dq1_minus": float(ref.dq1_minus), "step_length": ref.step_length}

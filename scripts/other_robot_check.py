@@ -14,7 +14,7 @@ import dataclasses
 import os
 
 import walker_mj
-from walker_mj.api import robot_gait_for
+from walker_mj.api import load_gait
 from walker_mj.exceptions import WalkerError
 from walker_mj.gait.planar_gaitfile import without_rotors
 from walker_mj.provenance import stamp
@@ -36,7 +36,7 @@ def cases() -> dict:
 
 def row(name: str, gait: str, robot, engines: list[str], steps: int) -> str:
     try:
-        g = robot_gait_for(gait, robot, allow_other_robot=True)
+        g = load_gait(gait, robot, allow_other_robot=True)
     except WalkerError as exc:
         return f"| {name} | refused: {exc} |"
     ref = g.reference().period

@@ -2,31 +2,39 @@
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
 import walker_mj
 from walker_mj.cli.main import main as cli_main
-from walker_mj.gait.library import LIBRARY_SPEEDS, load_library
+from walker_mj.gait.library import LIBRARY_SPEEDS, gait_names, load_library
+from walker_mj.gait.robot_gait import RobotGait
 
 
 def test_every_library_name_loads_its_gait():
-    """load_gait('speed-v') is the library gait of speed v (its stored speed to 1e-6 m/s), for every shipped speed."""
-    names = walker_mj.api.library_names()
+    """load_gait('speed-v') is the library gait of speed v, a RobotGait of the seed's walker: its designed orbit's
+    speed is v to 1e-6 m/s and it starts at the file's pre-impact state, for every shipped speed."""
+    names = gait_names(walker_mj.load_robot("three-link"))
     by_speed = {round(float(g.metrics["speed"]), 2): g for g in load_library()}
     assert {"default", "seed"} <= set(names)
     for v in LIBRARY_SPEEDS:
         g = walker_mj.load_gait(f"speed-{v:.2f}")
+        assert isinstance(g, RobotGait) and g.plant.name == "three_link"
         assert abs(g.metrics["speed"] - v) < 1e-6
-        assert np.array_equal(g.vc.alpha, by_speed[v].vc.alpha)
+        assert np.array_equal(g.recorded[0], by_speed[v].q_minus)
 
 
 def test_load_gait_passes_files_and_gaits_through(tmp_path):
-    """A Gait is returned as is; a saved gait file loads back with equal constraints."""
+    """A gait is returned as is; its generic gait file's document loads back with equal constraints, on the same
+    robot (the seed's walker, found by name and sha256)."""
     g = walker_mj.load_gait("speed-0.70")
     assert walker_mj.load_gait(g) is g
-    path = g.save(tmp_path / "g.json")
-    assert np.array_equal(walker_mj.load_gait(path).vc.alpha, g.vc.alpha)
+    path = tmp_path / "g.json"
+    path.write_text(json.dumps(g.doc))
+    back = walker_mj.load_gait(path)
+    assert np.array_equal(back.hzd.alpha, g.hzd.alpha) and back.plant.name == "three_link"
 
 
 def test_unknown_gait_name_is_one_clear_error():
@@ -86,7 +94,7 @@ def test_optimize_names_the_gait_and_applies_settings():
     """optimize(speed=..., name=..., degree=...) writes the name and the requested problem into the gait (the
     generic design under the seed's set, its other settings kept)."""
     res = walker_mj.optimize(speed=0.6, degree=6, maxiter=2, name="mine")
-    st = res.gait.extra["design"]["problem"]
+    st = res.gait.doc["problem"]
     assert res.gait.name == "mine" and st["speed"] == 0.6 and st["degree"] == 6
     assert st["constraints"] == "seed" and st["torque_max"] == 40.0
     with pytest.raises(walker_mj.WalkerError):
@@ -97,14 +105,14 @@ def test_optimize_names_the_gait_and_applies_settings():
 def test_optimize_designs_a_described_robot_that_walks():
     """optimize(robot="rabbit"): the generic design under FROST's problem gives RABBIT's RobotGait at 0.75 m/s (its
     201-point check grid, 1e-4) within its 100 N m motor bound, which the ideal engine walks ok at its orbit's period
-    (1e-6); params and robust are the seed's walker's only."""
+    (1e-6); params are a three-link walker's only."""
     res = walker_mj.optimize(robot="rabbit", name="r")
     assert res.success and res.gait.plant.name == "rabbit"
     assert res.metrics["speed"] == pytest.approx(0.75, rel=1e-4) and res.metrics["peak_torque"] <= 100 * (1 + 1e-6)
     run = walker_mj.simulate(res.gait, engine="ideal", steps=2)
     assert run.status == "ok" and run.steps[-1].period == pytest.approx(res.gait.reference().period, rel=1e-6)
-    with pytest.raises(walker_mj.WalkerError, match="robust"):
-        walker_mj.optimize(robot="rabbit", robust=True)
+    with pytest.raises(walker_mj.WalkerError, match="params"):
+        walker_mj.optimize(robot="rabbit", params=walker_mj.WalkerParams())
 
 
 def test_reprs_are_one_informative_line():
@@ -112,7 +120,7 @@ def test_reprs_are_one_informative_line():
     g = walker_mj.load_gait("speed-0.80")
     run = walker_mj.simulate(g, steps=1)
     for obj, must in [
-        (g.params, "r=1.0"),
+        (walker_mj.WalkerParams(), "r=1.0"),
         (g.model(), "PlanarModel"),
         (g, "speed-0.80"),
         (run, "status='ok'"),

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import walker_mj
+from walker_mj.gait.library import three_link_file
 from walker_mj.control.planar import PlanarHZDController
 from walker_mj.control.planar_clf_controller import PlanarCLFQPController
 from walker_mj.control.planar_clf_qp import DEFAULT_EPS, care_double_integrator
@@ -25,7 +26,7 @@ LIMIT = 58.2  # 1.5x the default gait's design peak motor torque [N m]
 
 @pytest.fixture(scope="module")
 def gait():
-    return walker_mj.load_gait("default")
+    return three_link_file(None, "default")
 
 
 @pytest.fixture(scope="module")

@@ -166,11 +166,11 @@ def test_optimize_names_the_gait(tmp_path, monkeypatch, capsys):
 
 def test_metric_names_say_what_they_are():
     """The gait metrics carry no 'cost_of_transport' alias of the N^2 m s cost; mechanical_cot is dimensionless."""
-    import walker_mj
+    from walker_mj.gait.library import three_link_file
     from walker_mj.gait.planar_hzd import PlanarZeroDynamics
     from walker_mj.gait.planar_metrics import orbit_metrics
     from walker_mj.gait.planar_seed import seed_hzd
 
-    m = orbit_metrics(PlanarZeroDynamics.build(seed_hzd(walker_mj.load_gait("default")), 401))
+    m = orbit_metrics(PlanarZeroDynamics.build(seed_hzd(three_link_file(None, "default")), 401))
     assert "cost_of_transport" not in m
     assert 0.0 < m["mechanical_cot"] < 1.0 and m["cost"] > 10.0

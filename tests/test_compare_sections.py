@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 
-from walker_mj.api import robot_gait_for
+from walker_mj.api import load_gait
 from walker_mj.compare import dynamics, free_dynamics, ground_force, mujoco_poincare, report_sections, robot_impact
 from walker_mj.gait.robot_gait import as_robot_gait
 from oracle.three_link import ThreeLinkModel
@@ -18,7 +18,7 @@ from walker_mj.sim.mujoco_settings import default_settings
 
 @pytest.fixture(scope="module")
 def seed():
-    return as_robot_gait(robot_gait_for("default", "three-link"))
+    return as_robot_gait(load_gait("default", "three-link"))
 
 
 @pytest.mark.parametrize("robot", ["three-link", "rabbit"])
@@ -26,7 +26,7 @@ def test_free_accelerations_and_energy_equal_mujocos(robot):
     """Contacts and limits off, random motor commands: MuJoCo's qacc is the model's extended dynamics under MuJoCo's
     own generalised motor force, and data.energy the model's energy plus m g z_st (the stance end at rest).  The
     seed's walker carries MuJoCo's 1e-9 kg m^2 rotational inertias: 1e-8, not rounding."""
-    g = as_robot_gait(robot_gait_for("default", robot))
+    g = as_robot_gait(load_gait("default", robot))
     model = g.model()
     res = free_dynamics.free_residuals(g.plant, dynamics.model_states(model, 8), model)
     assert res["free_acceleration"] < 1e-8 and res["energy"] < 1e-8, res
@@ -86,7 +86,7 @@ def test_mujocos_stance_force_is_the_analytic_one_once_settled(robot):
     """One stance phase at the matched contact: after the unloaded start's ringing, MuJoCo's floor force is the
     analytic single-support force at the same state and input within 1 % RMS (of the normal force), the mean
     normal forces within 0.5 %, and the foot is unloaded on under 1 % of the ticks."""
-    g = as_robot_gait(robot_gait_for("default", robot))
+    g = as_robot_gait(load_gait("default", robot))
     grf = ground_force.stance_force(g, g.default_gains, default_settings())
     assert grf["rel_rms_settled"] < 0.01, grf
     assert grf["mean_normal_mujoco"] == pytest.approx(grf["mean_normal_analytic"], rel=5e-3)

@@ -9,7 +9,7 @@ import json
 import pytest
 
 import walker_mj.compare.registry_report as rr
-from walker_mj.api import robot_gait_for
+from walker_mj.api import load_gait
 from walker_mj.exceptions import WalkerError
 from walker_mj.sim.mujoco_settings import default_settings, preset
 
@@ -17,7 +17,7 @@ from walker_mj.sim.mujoco_settings import default_settings, preset
 @pytest.fixture(scope="module")
 def sliced(tmp_path_factory):
     out = tmp_path_factory.mktemp("slice") / "a"
-    gait = robot_gait_for("default", "three-link")
+    gait = load_gait("default", "three-link")
     doc = rr.build_registry_report(gait, out, rr.RegistryCompare(steps=3, tail=1, slice_steps=3))
     return gait, out, doc
 

@@ -8,14 +8,14 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import walker_mj
-from walker_mj.gait.robot_gait import robot_gait
+from walker_mj.gait.library import resolve_gait
 from walker_mj.robot.description import load_robot
 from walker_mj.sim.planar_ideal import closed_loop_law, simulate_planar
 
 
 @pytest.fixture(scope="module")
 def rabbit():
-    return robot_gait(load_robot("rabbit"))
+    return resolve_gait(load_robot("rabbit"))
 
 
 def _brute_force_peak(gait, n_grid: int = 4000) -> tuple[float, float]:

@@ -16,6 +16,7 @@ import pytest
 from test_hostile import cli, one_error_line, py, write_gait
 
 import walker_mj
+from walker_mj.gait.library import three_link_file
 from walker_mj.exceptions import ArgumentError, ArgumentTypeError, SimulationError
 from walker_mj.util.limits import MAX_STEPS, max_jobs, worker_count
 
@@ -289,7 +290,7 @@ def test_api_controller_by_name():
     from walker_mj.control.pd import PDController
 
     run = walker_mj.simulate(steps=2, controller="pd")
-    ref = walker_mj.simulate(steps=2, controller=PDController(walker_mj.load_gait("default").vc))
+    ref = walker_mj.simulate(steps=2, controller=PDController(three_link_file(None, "default").vc))
     assert run.status == ref.status and run.n_steps == ref.n_steps == 2
     assert abs(run.steps[-1].period - ref.steps[-1].period) < 1e-12
     with pytest.raises(ArgumentError, match="controller"):

@@ -105,11 +105,11 @@ def test_rabbit_compiled_ticks_hand_an_early_end_to_the_loop(monkeypatch, kw, st
 def test_rabbit_compiled_ticks_refuse_what_they_do_not_run():
     """Another controller keeps a described robot's walk in Python, saying why; a torque limit does not."""
     from walker_mj.control.planar import PlanarHZDController
-    from walker_mj.gait.robot_gait import robot_gait
+    from walker_mj.gait.library import resolve_gait
     from walker_mj.robot import load_robot
     from walker_mj.sim.mujoco_robot import RobotWalker
 
-    g = robot_gait(load_robot("rabbit"))
+    g = resolve_gait(load_robot("rabbit"))
     layout = RobotWalker(g.robot).layout
     assert mujoco_ticks.planar_why_not(PlanarHZDController(g.hzd), layout) == ""
     assert mujoco_ticks.planar_why_not(PlanarHZDController(g.hzd, torque_limit=50.0), layout) == ""

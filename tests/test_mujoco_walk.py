@@ -228,9 +228,9 @@ def test_view_walks_a_described_robot_through_the_registry():
     opened on that model, closed when the window closes."""
     import walker_mj
     from walker_mj.cli.cmd_view import ViewerHook, watch
-    from walker_mj.gait.robot_gait import robot_gait
+    from walker_mj.gait.library import resolve_gait
 
-    g = robot_gait(walker_mj.load_robot("rabbit"))
+    g = resolve_gait(walker_mj.load_robot("rabbit"))
     stub = StubViewer()
     assert watch(g, 1, g.default_gains, ViewerHook(1000.0, stub.launch)) is None
     assert stub.syncs == 5 and stub.closed and stub.opened_on.nq == 7

@@ -23,7 +23,7 @@ from walker_mj.control.gains import DEFAULT_GAINS
 from walker_mj.gait.gaitfile import default_gait
 from walker_mj.gait.planar_optimize import GaitProblem, design, evaluate, unpack
 from walker_mj.gait.planar_seed import seed_gait_doc, seed_hzd
-from walker_mj.gait.robot_gait import robot_gait
+from walker_mj.gait.library import resolve_gait, three_link_file
 from walker_mj.model.planar import PlanarModel
 from oracle.three_link import ThreeLinkModel
 from walker_mj.params import WalkerParams
@@ -45,7 +45,7 @@ def seed_as_generic(robot, tmp_path_factory):
     """The default three-link gait packed as a generic gait file on three_link.json."""
     path = tmp_path_factory.mktemp("gaits") / "default_generic.json"
     path.write_text(json.dumps(seed_gait_doc(default_gait(), robot)))
-    return robot_gait(robot, path)
+    return resolve_gait(robot, path)
 
 
 def test_description_file_is_the_seeds_params(robot):
@@ -123,16 +123,15 @@ def test_drake_walks_the_description_as_the_closed_form(seed_as_generic):
 
 
 def test_optimize_robot_designs_the_one_link_walker_and_it_walks(tmp_path, capsys):
-    """``optimize --robot three_link.json`` designs a gait (legs of one link) at the asked speed (to the grids'
-    discretisation), and the ideal engine walks it on its designed orbit (status ok, period within 1e-6 of the
+    """``optimize --robot three_link.json`` designs a gait (legs of one link, the robot's own default problem: the
+    seed's set) at the asked speed (to the grids' discretisation), and the ideal engine walks it on its designed orbit (status ok, period within 1e-6 of the
     orbit of its zero dynamics)."""
     out = tmp_path / "tl.json"
-    argv = ["optimize", "--robot", str(THREE_LINK_JSON), "--speed", "0.6", "--torque-limit", "40", "--mu", "0.45"]
-    argv += ["--clearance", "0.05", "--clearance-phase", "0.75", "--step-time", "0.3", "1.5", "--out", str(out)]
+    argv = ["optimize", "--robot", str(THREE_LINK_JSON), "--speed", "0.7", "--out", str(out)]
     assert cli_main(argv) == 0, capsys.readouterr().err
-    g = robot_gait(load_robot(str(THREE_LINK_JSON)), out)
-    # the design's speed equality holds on its 41-point grid; the gait's metrics are read on the 401-point zero dynamics
-    assert g.metrics["speed"] == pytest.approx(0.6, rel=1e-4)
+    g = resolve_gait(load_robot(str(THREE_LINK_JSON)), out)
+    # the design's speed equality holds on its design grid; the gait's metrics are read on the 401-point zero dynamics
+    assert g.metrics["speed"] == pytest.approx(0.7, rel=1e-4)
     r = walker_mj.simulate(g, engine="ideal", steps=3)
     assert r.status == "ok"
     assert r.steps[-1].period == pytest.approx(g.reference().period, rel=1e-6)
@@ -192,7 +191,7 @@ def test_as_robot_gait_walks_a_library_gait_on_the_generic_stack():
     the seed's gains and impact-aware correction, s_c = 0.2)."""
     from walker_mj.gait.robot_gait import RobotGait, as_robot_gait
 
-    g = walker_mj.load_gait("speed-0.80")
+    g = three_link_file(None, "speed-0.80")
     r = as_robot_gait(g)
     assert isinstance(r, RobotGait) and r.name == "speed-0.80" and as_robot_gait(r) is r
     assert r.controller_defaults == {"correction_phase": 0.2}
@@ -211,7 +210,7 @@ def test_the_corrected_compiled_phase_walks_the_closed_forms_perturbed_steps():
     from walker_mj import engines
     from walker_mj.gait.robot_gait import as_robot_gait
 
-    g = walker_mj.load_gait("default")
+    g = three_link_file(None, "default")
     rg = as_robot_gait(g)
     q, dq = rg.post_impact_state()
     start = (q, 1.03 * dq)

@@ -18,7 +18,8 @@ from walker_mj.gait import planar_phase
 from walker_mj.gait.planar_hzd import PlanarZeroDynamics
 from walker_mj.gait.planar_metrics import orbit_metrics
 from walker_mj.gait.planar_seed import seed_hzd
-from walker_mj.gait.robot_gait import check_walkable, robot_gait
+from walker_mj.gait.robot_gait import check_walkable
+from walker_mj.gait.library import resolve_gait, three_link_file
 from walker_mj.model.planar import PlanarModel
 from oracle.three_link import ThreeLinkModel
 from walker_mj.params import WalkerParams
@@ -142,7 +143,7 @@ def test_zero_dynamics_equal_the_closed_forms_on_a_gait_designed_for_arcs():
     """The closed form's 20 mm arc-foot gait read by the generic HZD: the zero dynamics' eigenvalue E(theta-)
     delta^2, fixed point, period, step and costs equal the figures the former closed-form zero dynamics wrote into
     the committed file to 1e-9 on one 401-point grid (the rolling's growth E is there)."""
-    g = walker_mj.load_gait(ARC_GAIT_20MM)
+    g = three_link_file(None, ARC_GAIT_20MM)
     assert g.params.foot_radius == pytest.approx(0.02)
     zd = PlanarZeroDynamics.build(seed_hzd(g), 401)
     assert zd.growth is not None and abs(zd.growth[-1] - 1.0) > 1e-7  # the rolling terms are there
@@ -157,7 +158,7 @@ def designed(arc_file, tmp_path_factory):
     """``walker-mj optimize --robot FILE --constraints seed`` on the arc-footed description, as a RobotGait."""
     out = tmp_path_factory.mktemp("gait") / "arc_gait.json"
     assert cli_main(["optimize", "--robot", str(arc_file), *DESIGN, "--out", str(out)]) == 0
-    return robot_gait(load_robot(str(arc_file)), out)
+    return resolve_gait(load_robot(str(arc_file)), out)
 
 
 def test_designed_arc_gait_walks_its_orbit_in_the_ideal_engine(designed):
@@ -222,7 +223,7 @@ def test_point_foot_description_keeps_its_phase_and_no_growth():
     link lengths and one link's phase is q[0]."""
     model = PlanarModel(three_link_description(WalkerParams()))
     assert planar_phase.pivot_lengths(model) == (1.0,) and planar_phase.leg_lengths(model) is None
-    zd = PlanarZeroDynamics.build(seed_hzd(walker_mj.load_gait("default")), 101)
+    zd = PlanarZeroDynamics.build(seed_hzd(three_link_file(None, "default")), 101)
     assert zd.growth is None and zd.delta2 == zd.delta**2
 
 
@@ -257,7 +258,7 @@ def test_closed_form_arc_gait_walks_the_generic_stack_with_its_period():
     engine's step period and dq1- equal the closed-form ideal engine's to 1e-9 relative."""
     from walker_mj.gait.robot_gait import as_robot_gait
 
-    g = walker_mj.load_gait(ARC_GAIT_20MM)
+    g = three_link_file(None, ARC_GAIT_20MM)
     generic = walker_mj.simulate(as_robot_gait(g), engine="ideal", steps=1)
     closed = walker_mj.simulate(g, engine="ideal", steps=1)
     assert generic.status == closed.status == "ok"

@@ -7,11 +7,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import walker_mj
 from oracle.closed_form import HZDLaw, clf_qp
 from walker_mj.control.planar import PlanarHZDController
 from walker_mj.gait.planar_seed import seed_hzd
-from walker_mj.gait.robot_gait import robot_gait
+from walker_mj.gait.library import resolve_gait, three_link_file
 from walker_mj.robot import load_robot
 from walker_mj.robot.description import RobotDescription, robots_dir
 
@@ -32,7 +31,7 @@ def test_generic_qp_equals_the_closed_form_on_three_link(limit):
     seed's model, its HZD outputs in numpy and the QP solved by enumerating its active sets; same eps, penalty,
     friction 0.8, normal force >= 0, gains, box) to 1e-6 of their size, and the contact rows bind at some of them
     (with the box of 200 N m and without one)."""
-    gait = walker_mj.load_gait("speed-0.80")
+    gait = three_link_file(None, "speed-0.80")
     hzd = seed_hzd(gait, RobotDescription.from_json(robots_dir() / "three_link.json"))
     law = HZDLaw.of_gait(gait, correction_phase=0.3)
     generic = PlanarCLFQP(hzd, torque_limit=limit, kp=law.kp, kd=law.kd, correction_phase=0.3)
@@ -55,7 +54,7 @@ def test_generic_qp_equals_the_closed_form_on_three_link(limit):
 @pytest.fixture(scope="module")
 def rabbit():
     """RABBIT's shipped gait and a mid-step state of its orbit (s = 0.5)."""
-    g = robot_gait(load_robot("rabbit"))
+    g = resolve_gait(load_robot("rabbit"))
     q, dq, _ = g.hzd.surface_at_phase(np.array(0.5))
     return g, q, dq * g.orbit["w"][len(g.orbit["w"]) // 2]
 

@@ -10,13 +10,12 @@ import os
 import numpy as np
 import pytest
 
-import walker_mj
 from oracle.closed_form import HZDLaw
 from walker_mj import engines
 from walker_mj.control.correction import hermite_basis
 from walker_mj.control.planar import PlanarHZDController
 from walker_mj.gait.planar_seed import seed_hzd
-from walker_mj.gait.robot_gait import robot_gait
+from walker_mj.gait.library import resolve_gait, three_link_file
 from walker_mj.robot import load_robot
 from walker_mj.robot.description import RobotDescription, robots_dir
 
@@ -28,7 +27,7 @@ def three_link():
     """The 0.8 m/s library gait on three_link.json: the closed-form oracle's law (tests/oracle) and the generic
     controller at the seed's gains, and a
     post-impact state off the surface (q+ and dq+ perturbed)."""
-    gait = walker_mj.load_gait("speed-0.80")
+    gait = three_link_file(None, "speed-0.80")
     robot = RobotDescription.from_json(robots_dir() / "three_link.json")
     closed = HZDLaw.of_gait(gait, correction_phase=SC)
     generic = PlanarHZDController(seed_hzd(gait, robot), closed.kp, closed.kd, correction_phase=SC)
@@ -66,7 +65,7 @@ def test_correction_keeps_impact_invariance_and_vanishes_at_its_phase():
     the impact (1e-12, 1e-10) where the designed ones are not (> 1e-2); before s_c the compiled map (the flat law's)
     equals the numpy one to 1e-10 of its size; the Hermite weights vanish at s_c with zero slope; past s_c the torques
     are the plain law's bit for bit; unarmed (no correction phase) likewise."""
-    g = robot_gait(load_robot("rabbit"))
+    g = resolve_gait(load_robot("rabbit"))
     q0, dq0 = g.post_impact_state()
     dq = dq0 + np.array([0.0, 0.4, -0.4, 0.3, -0.3])
     q = q0 + np.array([0.0, 0.0, 0.0, 0.0, 0.03])
@@ -117,7 +116,7 @@ def test_rabbit_mujoco_walk_with_the_correction(monkeypatch):
     and the compiled ticks give the Python loop's records bit for bit with the correction armed."""
     from walker_mj.sim import mujoco_ticks
 
-    g = robot_gait(load_robot("rabbit"))
+    g = resolve_gait(load_robot("rabbit"))
     q0, dq0 = g.post_impact_state()
     dq = dq0 + 0.5 * np.array([0.0, 1.0, -1.0, 0.75, -0.75])
     T = np.linalg.inv(g.hzd.model.B_motor[1:])
@@ -152,7 +151,7 @@ def test_rabbit_ideal_walk_with_the_correction():
     post-impact state (invariant orbit: the correction armed after the second impact is below 1e-9 rad) the periods
     equal the plain compiled walk's to 1e-9 s; from the perturbed start of the MuJoCo test the first step's peak
     motor torque is lower (measured: 32.86 N m plain, 30.59 corrected)."""
-    g = robot_gait(load_robot("rabbit"))
+    g = resolve_gait(load_robot("rabbit"))
     run = engines.get("ideal").run
     on = PlanarHZDController(g.hzd, correction_phase=0.2)
     a = run(g, 2, gains=None, controller=PlanarHZDController(g.hzd))
@@ -168,7 +167,7 @@ def test_rabbit_ideal_walk_with_the_correction():
 
 
 def test_bad_correction_phase_is_refused():
-    g = robot_gait(load_robot("rabbit"))
+    g = resolve_gait(load_robot("rabbit"))
     for bad in (0.0, -0.1, 1.5, float("nan"), True):
         with pytest.raises(ValueError, match="correction_phase"):
             PlanarHZDController(g.hzd, correction_phase=bad)

@@ -9,7 +9,7 @@ import pytest
 import walker_mj
 from walker_mj import engines
 from walker_mj.control.planar_clf_controller import PlanarCLFQPController
-from walker_mj.gait.robot_gait import robot_gait
+from walker_mj.gait.library import resolve_gait
 
 BOX = 24.0
 """A motor box [N m] below RABBIT's design peak (26.8 N m on the orbit): it binds on every step."""
@@ -17,7 +17,7 @@ BOX = 24.0
 
 @pytest.fixture(scope="module")
 def gait():
-    return robot_gait(walker_mj.load_robot("rabbit"))
+    return resolve_gait(walker_mj.load_robot("rabbit"))
 
 
 def _run(gait, engine, steps, controller="clf-qp", limit=BOX):
@@ -25,7 +25,7 @@ def _run(gait, engine, steps, controller="clf-qp", limit=BOX):
 
 
 def test_the_gait_builds_the_clf_qp():
-    g = robot_gait(walker_mj.load_robot("rabbit"))
+    g = resolve_gait(walker_mj.load_robot("rabbit"))
     ctrl = g.controller(g.default_gains, torque_limit=BOX, kind="clf-qp")
     assert isinstance(ctrl, PlanarCLFQPController) and ctrl.torque_limit == BOX
     with pytest.raises(walker_mj.WalkerError, match="clf-qp"):

@@ -9,7 +9,7 @@ import pytest
 
 import walker_mj
 from walker_mj.cli.main import main as cli_main
-from walker_mj.gait.robot_gait import robot_gait
+from walker_mj.gait.library import resolve_gait
 from walker_mj.robot.floating import floating_qpos
 from walker_mj.sim.mujoco_robot import RobotWalker
 
@@ -18,7 +18,7 @@ pytest.importorskip("walker_mj.render.ghost")
 
 @pytest.fixture(scope="module")
 def gait():
-    return robot_gait(walker_mj.load_robot("rabbit"))
+    return resolve_gait(walker_mj.load_robot("rabbit"))
 
 
 @pytest.fixture(scope="module")

@@ -12,7 +12,7 @@ import pytest
 
 import walker_mj
 from walker_mj.cli.main import main as cli_main
-from walker_mj.gait.robot_gait import robot_gait
+from walker_mj.gait.library import resolve_gait
 from walker_mj.model.planar import PlanarModel
 from walker_mj.robot import load_robot, three_link_description
 from walker_mj.sim.mujoco_robot import RobotWalker
@@ -25,7 +25,7 @@ KNEES = [4, 6]
 
 @pytest.fixture(scope="module")
 def gait():
-    return robot_gait(RABBIT)
+    return resolve_gait(RABBIT)
 
 
 def _random_states(n: int, nq: int, seed: int = 3):
@@ -254,14 +254,13 @@ def test_evaluate_reports_the_rabbit_orbit(capsys):
 def test_a_users_description_file_walks_like_the_shipped_robot(tmp_path):
     """RABBIT's description saved under another name, with a gait file naming that file, walks two MuJoCo steps
     through simulate(robot=FILE) with the shipped robot's records (equal: the same numbers)."""
-    from walker_mj.gait.robot_gait import DEFAULT_GAITS
-    from walker_mj.gait.planar_gaitfile import GAIT_DIR
+    from walker_mj.gait.library import gait_names
 
     desc = json.loads(RABBIT.to_json())
     desc["name"] = "my_rabbit"
     robot_file = tmp_path / "my_rabbit.json"
     robot_file.write_text(json.dumps(desc))
-    doc = json.loads((GAIT_DIR / f"{DEFAULT_GAITS['rabbit']}.json").read_text())
+    doc = json.loads(gait_names(RABBIT)["default"].read_text())
     doc["robot"] = str(robot_file)
     gait_file = tmp_path / "my_gait.json"
     gait_file.write_text(json.dumps(doc))

@@ -12,7 +12,8 @@ import pytest
 
 import walker_mj
 from walker_mj.cli.main import main
-from walker_mj.gait.robot_gait import as_robot_gait, robot_gait
+from walker_mj.gait.robot_gait import as_robot_gait
+from walker_mj.gait.library import resolve_gait
 from walker_mj.robust import basin, sweeps
 from walker_mj.robust.perturb import StateNoise, perturbed_robot, plant_fields
 from walker_mj.sim.mujoco_robot import RobotWalker
@@ -25,7 +26,7 @@ LIMIT = 100.0
 
 @pytest.fixture(scope="module")
 def gait():
-    return robot_gait(walker_mj.load_robot("rabbit"))
+    return resolve_gait(walker_mj.load_robot("rabbit"))
 
 
 def _walk(gait, impulse: float | None, steps: int = 2):

@@ -39,10 +39,10 @@ def scene():
 @pytest.fixture(scope="module")
 def short_ideal():
     """One step of the default gait (on the generic stack) in the ideal engine (gait, RunResult)."""
-    from walker_mj.api import robot_gait_for
+    from walker_mj.api import load_gait
     from walker_mj.cli.cmd_simulate import simulate
 
-    gait = robot_gait_for("default", None)
+    gait = load_gait("default", None)
     result = simulate("ideal", gait, 1)
     assert result.n_steps == 1
     return gait, result

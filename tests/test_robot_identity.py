@@ -26,7 +26,8 @@ import walker_mj
 from walker_mj.cli.main import main
 from walker_mj.exceptions import GaitError, RobotError
 from walker_mj.gait.planar_gaitfile import GAIT_DIR, modelled, without_rotors
-from walker_mj.gait.robot_gait import RobotGait, robot_gait
+from walker_mj.gait.robot_gait import RobotGait
+from walker_mj.gait.library import resolve_gait
 from walker_mj.robot import load_robot
 from walker_mj.robot import identity
 from walker_mj.robot.identity import physics, robot_sha256
@@ -261,9 +262,9 @@ def test_unwalkable_orbit_on_the_given_physics_is_refused():
     mass 1.5 m above the hip (the stance foot would pull on the ground), the shipped gait on RABBIT without rotors
     (the impact's impulse outside the ideal engine's friction cone, mu 0.6)."""
     with pytest.raises(GaitError, match="not walkable: the stance foot would pull on the ground"):
-        robot_gait(_link("torso", com=1.5), allow_other_robot=True)
+        resolve_gait(_link("torso", com=1.5), allow_other_robot=True)
     with pytest.raises(GaitError, match="not walkable: the impact's impulse .* leaves the friction cone of mu 0.6"):
-        robot_gait(without_rotors(RABBIT), allow_other_robot=True)
+        resolve_gait(without_rotors(RABBIT), allow_other_robot=True)
 
 
 def test_other_robot_flag_needs_a_described_robot(capsys):
@@ -274,9 +275,9 @@ def test_other_robot_flag_needs_a_described_robot(capsys):
 def test_a_design_without_an_orbit_on_the_given_physics_says_so():
     """The torso's centre of mass 1.5 m below the hip: the design's zero dynamics have no fixed point there."""
     with pytest.raises(GaitError, match="no periodic orbit"):
-        robot_gait(_link("torso", com=-1.5), allow_other_robot=True)
+        resolve_gait(_link("torso", com=-1.5), allow_other_robot=True)
     with pytest.raises(GaitError, match="no periodic orbit"):
-        robot_gait(_link("torso", com=-0.5), allow_other_robot=True)
+        resolve_gait(_link("torso", com=-0.5), allow_other_robot=True)
 
 
 # ------------------------------------------------------------------ walked on the given physics
@@ -406,9 +407,9 @@ def test_design_code_records_the_robots_identity(tmp_path):
     save_planar_gait(path, hare, False, gait_problem(doc), doc["x"], doc["metrics"])
     written = json.loads(path.read_text())
     assert written["robot"] == "hare" and written["robot_sha256"] == robot_sha256(without_rotors(RABBIT))
-    assert robot_gait(without_rotors(hare), path).identity()["reference_orbit"] == "designed"
+    assert resolve_gait(without_rotors(hare), path).identity()["reference_orbit"] == "designed"
     with pytest.raises(GaitError, match="designed for robot 'hare'"):
-        robot_gait(hare, path)
+        resolve_gait(hare, path)
 
 
 def test_no_rotor_gait_on_its_own_robot_walks_its_orbit():

@@ -8,6 +8,8 @@ import json
 import numpy as np
 import pytest
 
+from walker_mj.api import load_gait
+
 from walker_mj.cli.main import main
 from walker_mj.gait.gaitfile import Gait, default_gait
 from walker_mj.gait.library import nearest_gait
@@ -111,17 +113,21 @@ def test_evaluate_default_poincare_spectral_radius_is_delta2(capsys):
     assert sim["status"] == "ok" and sim["step_period"] == pytest.approx(m["step_period"], rel=1e-6)
 
 
-def test_optimize_without_robot_writes_a_walkable_three_link_gait(tmp_path, capsys):
-    """`optimize` without --robot (the generic design, the seed's constraint set) writes a three-link gait file at
-    0.6 m/s within 40 N m that the generic ideal engine walks ok at the file's period (1e-6 relative)."""
+def test_optimize_without_robot_writes_a_walkable_gait(tmp_path, capsys):
+    """`optimize` without --robot (the seed's walker, its default problem: the seed's constraint set) writes a
+    robot-generic gait file of three_link.json at 0.6 m/s within 40 N m (the 401-point zero dynamics' orbit, 1e-6),
+    reaching the former closed-form optimum (cost in the motor basis 291.2149 on the 401-point grid, 1e-6), that
+    `evaluate` finds periodic and the generic ideal engine walks ok at its orbit's period (1e-6 relative)."""
     out = tmp_path / "g.json"
     assert main(["optimize", "--quiet", "--out", str(out)]) == 0
-    g = Gait.load(out)
+    g = load_gait(out)
+    assert g.plant.name == "three_link" and g.doc["problem"]["constraints"] == "seed"
     assert g.metrics["speed"] == pytest.approx(0.6, rel=1e-6) and g.metrics["max_torque"] <= 40 * (1 + 1e-6)
-    assert invariance_defect(seed_hzd(g)).holds()
+    assert g.metrics["cost_per_step"] / g.metrics["step_length"] == pytest.approx(291.2149232, rel=1e-6)
+    assert invariance_defect(g.hzd).holds()
     capsys.readouterr()
-    assert main(["evaluate", str(out)]) == 0  # its stored fixed point is its zero dynamics' (periodic as stated)
-    assert json.loads(capsys.readouterr().out)["periodic_as_stated"] is True
+    assert main(["evaluate", str(out)]) == 0
+    assert json.loads(capsys.readouterr().out)["periodic_orbit_exists"] is True
     assert (
         main(
             ["simulate", "--gait", str(out), "--steps", "2", "--no-plots", "--quiet", "--out", str(tmp_path / "r.json")]
@@ -129,7 +135,7 @@ def test_optimize_without_robot_writes_a_walkable_three_link_gait(tmp_path, caps
         == 0
     )
     run = json.loads((tmp_path / "r.json").read_text())
-    assert run["status"] == "ok" and run["steps"][-1]["period"] == pytest.approx(g.metrics["step_period"], rel=1e-6)
+    assert run["status"] == "ok" and run["steps"][-1]["period"] == pytest.approx(g.reference().period, rel=1e-6)
 
 
 def test_seed_basis_design_reproduces_the_closed_form_default_gait():

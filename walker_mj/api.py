@@ -8,8 +8,6 @@ res = walker_mj.optimize(speed=0.7, name="my-gait")       # the seed's walker; r
 
 from __future__ import annotations
 
-from walker_mj.robot.description import THREE_LINK
-
 import dataclasses
 from pathlib import Path
 from typing import Any, Callable
@@ -17,82 +15,45 @@ import math
 import numbers
 
 from walker_mj import engines
-from walker_mj.exceptions import ArgumentError, ArgumentTypeError, GaitError, WalkerError
-from walker_mj.gait.gaitfile import Gait, default_gait, seed_gait
+from walker_mj.exceptions import ArgumentError, ArgumentTypeError, WalkerError
+from walker_mj.gait.library import design_problem, resolve_gait
+from walker_mj.gait.planar_gaitfile import planar_gait_doc
+from walker_mj.gait.planar_optimize import GaitProblem, design, summary
+from walker_mj.gait.robot_gait import RobotGait, check_walkable
 from walker_mj.util.arguments import mapping
 from walker_mj.control.gains import Gains
 from walker_mj.util.limits import check_steps
 from walker_mj.control.base import Controller
 from walker_mj.control import plugin_controllers
 from walker_mj.model.planar import PlanarModel
-from walker_mj.params import WalkerParams
 from walker_mj.robot import RobotDescription, load_robot
-from walker_mj.robot.description import three_link_description
+from walker_mj.robot.description import THREE_LINK, three_link_description
 
 ENGINES = engines.BUILTIN
 """The built-in engines (the registry :mod:`walker_mj.engines` holds any added or installed since)."""
 
 
-def library_names() -> list[str]:
-    """Names :func:`load_gait` accepts besides a file: ``default``, ``seed`` and the shipped library's."""
-    from walker_mj.gait.library import gait_dir
-
-    speeds = sorted(p.stem[len("speed_") :] for p in gait_dir().glob("speed_*.json"))
-    return ["default", "seed", *(f"speed-{v}" for v in speeds)]
-
-
-def load_gait(name_or_path: str | Path | Gait) -> Gait:
-    """A gait by name (``default``, ``seed``, ``speed-0.40`` .. ``speed-1.00``) or from a gait JSON file.
-
-    Names win over files of the same name; a :class:`Gait` is returned as is.
+def load_gait(name_or_path="default", robot=None, allow_other_robot: bool = False):
+    """The :class:`~walker_mj.gait.robot_gait.RobotGait` a name, a file or a gait names, for ``robot``
+    (:func:`walker_mj.gait.library.resolve_gait`): one of the robot's gait names (``robot`` None: the seed's
+    walker's, ``default``, ``seed``, ``speed-0.40`` .. ``speed-1.00``; RABBIT's: ``default``, its files' stems) or a
+    gait file of either format; a gait is walked as it is.  ``robot`` (a name, a description file or a
+    :class:`~walker_mj.robot.RobotDescription`; None: the gait's design robot) must be the gait's design robot
+    (the same sha256 of its physics); ``allow_other_robot``: its design walked on ``robot``'s physics.
 
     Raises:
-        GaitError: an unknown name that is no file, or an invalid file (naming the field).
+        RobotError: an unknown robot or one the engines cannot walk; GaitError: an unknown name that is no file, an
+        invalid file (naming the field), a gait of another robot (unless ``allow_other_robot``) or with no orbit.
     """
-    if isinstance(name_or_path, Gait):
-        return name_or_path
-    spec = str(name_or_path)
-    if spec == "default":
-        return default_gait()
-    if spec == "seed":
-        return seed_gait()
-    if spec.startswith("speed-") and spec in library_names():
-        from walker_mj.gait.library import gait_dir
-
-        return Gait.load(gait_dir() / f"speed_{spec[len('speed-') :]}.json")
-    path = Path(spec)
-    if not path.exists() and path.suffix != ".json":
-        raise GaitError(f"unknown gait '{spec}': not a file, and not one of {', '.join(library_names())}")
-    return Gait.load(path)
-
-
-def robot_gait_for(gait, robot, allow_other_robot: bool = False):
-    """The gait to walk: a three-link :class:`Gait` (``robot`` None or ``"three-link"``), else the described
-    robot's :class:`~walker_mj.gait.robot_gait.RobotGait` (``robot``: a name, a description file or a
-    :class:`~walker_mj.robot.RobotDescription`; ``gait``: ``default``, a shipped gait's name or a gait file),
-    checked to be designed for that robot's physics (:func:`~walker_mj.gait.robot_gait.robot_gait`; with
-    ``allow_other_robot`` a gait of other physics is walked on the robot's, its orbit recomputed).
-
-    Raises:
-        RobotError: an unknown robot, a bad description or one the engines cannot walk; GaitError: a gait that is
-        not the robot's (unless ``allow_other_robot``), or has no orbit on it.
-    """
-    from walker_mj.gait.robot_gait import RobotGait, as_robot_gait, robot_gait
-
-    if robot is None and isinstance(gait, RobotGait):
-        return gait
-
-    if robot is None or (isinstance(robot, str) and robot == THREE_LINK):
-        return as_robot_gait(load_gait(gait))
-
-    desc = robot if isinstance(robot, RobotDescription) else load_robot(robot)
-    if isinstance(gait, Gait):
-        raise GaitError(f"gait: a three-link Gait cannot walk robot '{desc.name}'; give one of its gaits")
-    return robot_gait(desc, gait, allow_other_robot=allow_other_robot)
+    if not isinstance(allow_other_robot, bool):
+        raise ArgumentTypeError(f"allow_other_robot must be True or False, got {allow_other_robot!r}")
+    if allow_other_robot and robot is None:
+        raise ArgumentError("allow_other_robot: only with a robot to walk the design on (robot='rabbit' or a file)")
+    return resolve_gait(robot, name_or_path, allow_other_robot)
 
 
 def simulate(
-    gait: str | Path | Gait = "default",
+    gait="default",
     engine: str = "ideal",
     steps: int = 10,
     settings: Any = None,
@@ -107,7 +68,7 @@ def simulate(
     whose ``status`` means the same in every engine (:data:`walker_mj.sim.outcome.STATUSES`).
 
     Args:
-        gait: A :class:`Gait`, a library name or a gait file (see :func:`load_gait`).
+        gait: A gait, one of the robot's gait names or a gait file (see :func:`load_gait`).
         engine: A registered engine (:mod:`walker_mj.engines`): ``"ideal"`` (rigid hybrid model),
             ``"mujoco"`` (MJCF with contacts), ``"drake"`` (the same robot in Drake, needs the
             ``[drake]`` extra) or one you registered.
@@ -123,19 +84,13 @@ def simulate(
         progress: Optional callable(str), called once per step.
         torque_limit: Motor torque limit [N m] of the gait's HZD controller in every engine
             (MuJoCo: also the actuators' forcerange; None: MuJoCo's settings' limit, else none).
-        robot: None or ``"three-link"`` (the seed's walker), or a described robot (``"rabbit"``, a description
-            file, a :class:`~walker_mj.robot.RobotDescription`): then ``gait`` is one of its gaits
-            (``default``: its shipped one) and the gains default to the robot-generic law's
-            (:data:`~walker_mj.control.planar.PLANAR_GAINS`); a gait designed for other physics (another sha256
-            of the description) is refused unless ``allow_other_robot``.
-        allow_other_robot: Walk a gait designed for another robot's physics on ``robot``'s, its orbit recomputed
-            for them (the CLI's ``--other-robot``; :func:`robot_gait_for`); only with a described ``robot``.
+        robot: The robot walked (``"three-link"``, ``"rabbit"``, a description file, a
+            :class:`~walker_mj.robot.RobotDescription`; None: the gait's design robot); ``gait`` names one of its
+            gaits, and a gait designed for other physics (another sha256) is refused unless ``allow_other_robot``
+            (the CLI's ``--other-robot``: the design walked on ``robot``'s physics, its orbit recomputed).
+        allow_other_robot: See ``robot``; only with a ``robot``.
     """
-    if not isinstance(allow_other_robot, bool):
-        raise ArgumentTypeError(f"allow_other_robot must be True or False, got {allow_other_robot!r}")
-    if allow_other_robot and (robot is None or (isinstance(robot, str) and robot == THREE_LINK)):
-        raise ArgumentError("allow_other_robot: only with a described robot (robot='rabbit' or a description)")
-    g = robot_gait_for(gait, robot, allow_other_robot=allow_other_robot)
+    g = load_gait(gait, robot, allow_other_robot)
     if engine not in engines.names():
         raise ArgumentError(f"engine: unknown engine {engine!r} (choose from {', '.join(engines.names())})")
     runner = engines.get(engine)
@@ -207,7 +162,7 @@ CONTROLLERS = ("fl", "clf-qp", "pd")
 :data:`walker_mj.control.CONTROLLERS` (``"hzd"`` is accepted for ``"fl"``) and the model-free PD law."""
 
 
-def _controller(controller, gait: Gait, gains, torque_limit):
+def _controller(controller, gait, gains, torque_limit):
     """A Controller or a callable as given; a name of :data:`CONTROLLERS` checked and handed on (the
     engine builds it from ``gait`` with the motor limit it resolves, :func:`walker_mj.engines.build_controller`)."""
     if isinstance(controller, str):
@@ -230,9 +185,8 @@ class DesignResult:
     """What :func:`optimize` returns.
 
     Attributes:
-        gait: The designed gait: a three-link :class:`Gait` for the seed's walker, else the robot's
-            :class:`~walker_mj.gait.robot_gait.RobotGait` (both walk in :func:`simulate`; the file:
-            ``gait.save(path)``, a RobotGait's document ``gait.doc``); None: a failed design with no orbit.
+        gait: The designed gait, a :class:`~walker_mj.gait.robot_gait.RobotGait` (walked by :func:`simulate`; its
+            gait file's document ``gait.doc``); None: a failed design with no orbit.
         success: SLSQP converged with every constraint held on the design grid.
         message: SLSQP's message.
         metrics: The design's figures on its check grid (:func:`walker_mj.gait.planar_optimize.evaluate`).
@@ -254,62 +208,51 @@ def optimize(
     problem=None,
     params=None,
     name: str = "",
-    robust: bool = False,
     maxiter: int = 300,
     progress: Callable[[str], None] | None = None,
     **changes,
 ) -> DesignResult:
     """Design a gait by the generic design (:func:`walker_mj.gait.planar_optimize.design`: SLSQP on the
-    robot-generic HZD, exact complex-step Jacobians), what ``walker-mj optimize [--robot]`` runs.
+    robot-generic HZD, exact complex-step Jacobians), what ``walker-mj optimize`` runs.
 
     Args:
-        speed: Mean speed [m/s] (None: the problem's, 0.6 for the seed's walker, 0.75 for a described robot).
-        robot: None or ``"three-link"``: the seed's walker (``params``) under the seed's constraint set
-            (:data:`~walker_mj.gait.seed_design.SEED_PROBLEM`, the shipped gaits' settings); a described robot (a
-            name, a description file, a :class:`~walker_mj.robot.RobotDescription`): FROST's problem
-            (:class:`~walker_mj.gait.planar_optimize.GaitProblem`'s defaults).
-        problem: A :class:`~walker_mj.gait.planar_optimize.GaitProblem` instead of those defaults.
-        params: :class:`~walker_mj.params.WalkerParams` of the seed's walker (default: the standard one).
+        speed: Mean speed [m/s] (None: the problem's).
+        robot: A name, a description file or a :class:`~walker_mj.robot.RobotDescription` (None: the seed's walker,
+            ``three-link``, or the description of ``params``).
+        problem: A :class:`~walker_mj.gait.planar_optimize.GaitProblem` instead of the robot's default problem
+            (:func:`~walker_mj.gait.library.design_problem`: the seed's walker's is the seed's constraint set, the
+            shipped gaits' settings; a robot the index does not list gets FROST's).
+        params: :class:`~walker_mj.params.WalkerParams` of a three-link walker to design for (not with ``robot``).
         name: Name of the gait (default ``optimized``).
-        robust: The shipped gaits' settings: the seed's walker's default already (refused with a described robot).
         maxiter: SLSQP iteration limit (per run).
         progress: Optional callable(str), given the design's summary when it ends.
         **changes: Any further ``GaitProblem`` fields (e.g. ``torque_max=40``, ``degree=6``).
     """
-    # the design loads scipy.optimize and scipy.integrate (about 1 s): on first use, `import walker_mj` stays light
-    from walker_mj.gait import planar_optimize as po, seed_design
-    from walker_mj.gait.planar_gaitfile import planar_gait_doc
-    from walker_mj.gait.robot_gait import RobotGait, check_walkable
-
-    seed = robot is None or (isinstance(robot, str) and robot == THREE_LINK)
-    if not seed and (params is not None or robust):
-        raise ArgumentError("optimize: params and robust are the seed's walker's (robot=None), not a described robot's")
+    if params is not None and robot is not None:
+        raise ArgumentError("optimize: give robot or params (a three-link walker's), not both")
     if speed is not None:
         if isinstance(speed, bool) or not isinstance(speed, (int, float)) or not math.isfinite(speed) or speed <= 0:
             raise ArgumentError(f"speed must be a positive number [m/s] or None, got {speed!r}")
         changes["speed"] = float(speed)
-    mapping("optimize", changes, [f.name for f in dataclasses.fields(po.GaitProblem)])
-    base = problem if problem is not None else (seed_design.SEED_PROBLEM if seed else po.GaitProblem())
+    mapping("optimize", changes, [f.name for f in dataclasses.fields(GaitProblem)])
+    desc = (
+        three_link_description(params)
+        if params is not None
+        else robot
+        if isinstance(robot, RobotDescription)
+        else load_robot(robot or THREE_LINK)
+    )
     try:
-        problem = dataclasses.replace(base, **changes)
+        problem = dataclasses.replace(problem if problem is not None else design_problem(desc), **changes)
     except (TypeError, ValueError) as exc:
         raise ArgumentError(f"optimize: {exc}") from None
-    params = params or WalkerParams()
-    desc = (
-        three_link_description(params) if seed else robot if isinstance(robot, RobotDescription) else load_robot(robot)
-    )
     check_walkable(desc)
-    model = PlanarModel(desc)
-    r = po.design(model, problem, maxiter=maxiter)
+    r = design(PlanarModel(desc), problem, maxiter=maxiter)
     if progress is not None:
-        progress(po.summary(r, desc.name))
+        progress(summary(r, desc.name))
     name, message = str(name) or "optimized", str(r["result"].message)
     try:
-        if seed:
-            gait = seed_design.designed_gait(model, problem, r, params, name)
-        else:
-            doc = planar_gait_doc(desc, True, problem, r["x"], r["fine"]["metrics"])
-            gait = RobotGait(Path(name), given=desc, doc=doc)
+        gait = RobotGait(Path(name), given=desc, doc=planar_gait_doc(desc, True, problem, r["x"], r["fine"]["metrics"]))
     except ValueError as exc:  # a failed design's last iterate may have no orbit to write
         gait, message = None, f"{message}; no gait: {exc}"
     return DesignResult(gait, bool(r["ok"]), message, r["fine"]["metrics"], r["x"], r["iterations"], r["wall_s"])

@@ -9,7 +9,6 @@ from pathlib import Path
 
 from walker_mj.cli.common import (
     add_controller_argument,
-    THREE_LINK,
     add_gait_argument,
     add_torque_limit_argument,
     resolve_robot_gait,
@@ -198,7 +197,7 @@ def run_compliant(args: argparse.Namespace, gait, out: Path) -> int:
 
 def command_line(args: argparse.Namespace) -> str:
     """The three-engine command as the report records it (the options that change its numbers)."""
-    robot = [] if args.robot == THREE_LINK else [f"--robot {args.robot}"]
+    robot = [f"--robot {args.robot}"] if args.robot else []
     parts = ["walker-mj compare", *robot, f"--gait {args.gait}", f"--engines {args.engines}", f"--steps {args.steps}"]
     if args.controller != "fl":
         parts.append(f"--controller {args.controller}")

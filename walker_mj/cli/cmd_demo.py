@@ -6,10 +6,10 @@ import argparse
 import sys
 from pathlib import Path
 
-from walker_mj.cli.common import THREE_LINK, add_torque_limit_argument, step_count
+from walker_mj.cli.common import add_torque_limit_argument, step_count
 from walker_mj.exceptions import RenderError
 from walker_mj.util.atomic import atomic_write_json
-from walker_mj.api import robot_gait_for
+from walker_mj.api import load_gait
 from walker_mj.cli.common import check_output
 
 
@@ -46,7 +46,7 @@ def run(args: argparse.Namespace) -> int:
         names += [f"compare/{name}" for name in report_outputs()] + ["mujoco_metrics.json"]
     for name in names:
         check_output(out / name, getattr(args, "force", True))
-    gait = robot_gait_for("default", THREE_LINK)  # the seed's walker, a description on the generic stack
+    gait = load_gait("default")  # the seed's walker's default gait
     quiet = getattr(args, "quiet", False)
     note = (lambda text: None) if quiet else (lambda text: print(text, file=sys.stderr))
     note(f"[demo] ideal hybrid model, gait '{gait.name}', {args.steps} steps")

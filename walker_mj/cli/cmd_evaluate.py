@@ -14,10 +14,11 @@ import sys
 
 import numpy as np
 
-from walker_mj.api import robot_gait_for
-from walker_mj.cli.common import check_output, described, nonneg_int, print_json, resolve_gait, step_count
+from walker_mj.api import load_gait
+from walker_mj.cli.common import check_output, nonneg_int, print_json, step_count
 from walker_mj.cli.evaluate_gait import Evaluation, evaluate_to_dict
 from walker_mj.exceptions import GaitError
+from walker_mj.gait.library import three_link_file
 from walker_mj.gait.planar_gaitfile import gait_problem
 from walker_mj.gait.planar_invariance import invariance_defect
 from walker_mj.gait.planar_seed import seed_hzd
@@ -93,23 +94,20 @@ def run(args: argparse.Namespace) -> int:
 
 
 def evaluation(args: argparse.Namespace) -> Evaluation:
-    """The gait the command line names, as :class:`~walker_mj.cli.evaluate_gait.Evaluation`: a described robot's
-    gait (``--robot``), else a three-link gait (a file, a library name, ``default``, ``seed``, or ``--seed-f``) on the
-    description of its parameters with its own Bezier coefficients."""
-    if described(args):
-        if args.seed_f is not None:
-            raise GaitError(f"--seed-f: the seed's 8-vector is a gait of the three-link walker, not of {args.robot}")
-        g = robot_gait_for(args.gait or "default", args.robot, args.other_robot)
-        return Evaluation(g.hzd, gait_problem(g.doc), g, g.name)
-    if (args.gait is None) == (args.seed_f is None):
+    """The gait the command line names, as :class:`~walker_mj.cli.evaluate_gait.Evaluation`: ``--seed-f`` or a
+    three-link gait file (a name of the seed's walker's, or a file) with its own Bezier coefficients on the
+    description of its parameters, else the gait (:func:`walker_mj.api.load_gait`) on its own."""
+    if (args.gait is None) == (args.seed_f is None) and args.robot is None:
         raise GaitError("give either a gait file (or 'default'/'seed') or --seed-f with 8 numbers")
-    stated = None
     if args.seed_f is not None:
         if not np.all(np.isfinite(args.seed_f)):
             raise GaitError("--seed-f values must be finite")
         gait, stated = seed_f_gait(args.seed_f)
     else:
-        gait = resolve_gait(args.gait)
+        gait = three_link_file(args.robot, args.gait or "default")
+        if gait is None:
+            g = load_gait(args.gait or "default", args.robot, args.other_robot)
+            return Evaluation(g.hzd, gait_problem(g.doc), g, g.name)
         stated = float(gait.dq_minus[0])  # the file's stored pre-impact rate (the seed's: as it states it)
     try:
         walker = as_robot_gait(gait)

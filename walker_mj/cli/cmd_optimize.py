@@ -7,8 +7,8 @@ from __future__ import annotations
 import argparse
 
 from walker_mj.gait.planar_optimize import CONSTRAINT_SETS
-from walker_mj.cli.common import described, parse_float, pos_float, pos_int
-from walker_mj.cli.optimize_robot import run_robot, run_three_link
+from walker_mj.cli.common import parse_float, pos_float, pos_int
+from walker_mj.cli.optimize_robot import run
 
 
 def _nonneg_float(text: str) -> float:
@@ -119,8 +119,3 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--name", default=None, help="name written into the gait (default: the --out file's stem, else 'optimized')"
     )
     p.set_defaults(func=run)
-
-
-def run(args: argparse.Namespace) -> int:
-    """Execute ``optimize``."""
-    return run_robot(args) if described(args) else run_three_link(args)

@@ -18,7 +18,6 @@ from walker_mj.cli.common import (
     check_output,
     pos_float,
     pos_int,
-    refuse_for_robot,
     resolve_robot_gait,
     step_count,
 )
@@ -26,7 +25,6 @@ from walker_mj.cli.mujoco_args import add_settings_args, announce_work, refuse_u
 from walker_mj import engines
 from walker_mj.engines import names as engine_names
 from walker_mj.exceptions import RenderError
-from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.render.backend import ensure_backend
 from walker_mj.sim.outcome import exit_code, verdict_line
 
@@ -37,12 +35,6 @@ MAX_SIZE = 4096
 """Largest accepted frame width or height [px]."""
 MAX_FPS = 240.0
 """Largest accepted video frame rate [1/s]."""
-
-
-GENERIC_ENGINES = ("ideal", "mujoco", "drake", "drake_defaults")
-"""The engines that walk a gait on the generic stack (:mod:`walker_mj.sim.robot_engines`): any robot drawn from them
-(on its description's generated MJCF); any other engine (the compliant theory, MuJoCo Warp, a plugin's) takes the
-gait as given (a three-link gait: the closed form, the shipped MJCF)."""
 
 
 def even_size(text: str) -> int:
@@ -179,14 +171,12 @@ def run(args: argparse.Namespace) -> int:
         raise RenderError(f"--fps must be at most {MAX_FPS:g}, got {args.fps:g}")
     if not str(args.out).lower().endswith(".mp4"):
         raise RenderError(f"output must be an .mp4 file, got '{args.out}'")
-    refuse_for_robot(args, **{f"--engine {args.engine}": args.engine not in GENERIC_ENGINES})
     check_output(args.out, args.force)
 
     ensure_backend()  # before the settings import mujoco
     settings = settings_from_args(args)
     gait = resolve_robot_gait(args)
     _refuse_missing_folder(args.out)  # after the gait (whose errors come first), before any work
-    gait = as_robot_gait(gait)  # drawn on the generic stack: its generated MJCF
     if args.engine == "mujoco":
         announce_work(
             settings,

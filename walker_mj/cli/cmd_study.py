@@ -17,11 +17,11 @@ from pathlib import Path
 import subprocess
 
 from walker_mj.cli.common import THREE_LINK, job_count, pos_int, step_count
+from walker_mj.robot import load_robot
 from walker_mj.cli.runner_args import add_runner_args
 from walker_mj.engines import names as engine_names
 from walker_mj.exceptions import WalkerError
-from walker_mj.gait.library import gait_dir
-from walker_mj.study.grid import MAP_GAITS
+from walker_mj.gait.library import map_gaits
 from walker_mj.util.machine import command_wall_time, cpu_text
 
 # The map's own modules (study.measure, study.settings_map, study.map_report) import mujoco, and sim.mjwarp_world
@@ -87,24 +87,18 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def _gaits(text: str | None, quick: bool, robot: str, other_robot: bool = False) -> list[str]:
-    """The map's gait names of ``robot`` (checked: an unknown gait, or one not of ``robot``'s physics without
-    ``other_robot``, is one line before any work)."""
+    """The map's gait names of ``robot`` (default: its map's, :func:`~walker_mj.gait.library.map_gaits`; checked: an
+    unknown gait, or one not of ``robot``'s physics without ``other_robot``, is one line before any work)."""
+    from walker_mj.study.measure import map_gait  # imports mujoco: see the note at the imports
+
     if text is None:
-        text = "default" if quick or robot != THREE_LINK else ",".join(MAP_GAITS)
+        text = "default" if quick else ",".join(map_gaits(load_robot(robot)))
     names = [t.strip() for t in text.split(",") if t.strip()]
     if not names:
         raise WalkerError("--gaits is empty")
-    if robot != THREE_LINK:  # a described robot's gaits: its names and files, resolved (checked) here
-        from walker_mj.study.measure import map_gait  # imports mujoco: see the note at the imports
-
-        for n in names:
-            map_gait(n, robot, other_robot)
-        return names
-    # library names as everywhere else on the command line: speed-0.40 is the file speed_0.40.json
-    names = [f"speed_{n[6:]}.json" if n.startswith("speed-") else n for n in names]
+    names = [f"speed_{n[6:]}.json" if n.startswith("speed-") else n for n in names]  # a library name: its file's
     for n in names:
-        if n != "default" and not (gait_dir() / n).is_file():
-            raise WalkerError(f"unknown map gait {n!r} (use 'default' or a file in {gait_dir()})")
+        map_gait(n, robot, other_robot)
     return names
 
 
@@ -202,6 +196,7 @@ def run(args: argparse.Namespace) -> int:
         from walker_mj.sim import mjwarp_world  # the [warp] extra: see the note at the imports
 
         mjwarp_world.set_device(args.device)
+    args.robot = args.robot or THREE_LINK  # the map records its robot by name
     robot = {"robot": args.robot, "other_robot": bool(getattr(args, "other_robot", False))}
     gaits = _gaits(args.gaits, args.quick, args.robot, robot["other_robot"])
     check_outputs(out, args.force)

@@ -11,7 +11,6 @@ import argparse
 import sys
 from walker_mj.exceptions import WalkerError
 from walker_mj.robot import load_robot
-from walker_mj.gait.robot_gait import SEED_SHA256
 from walker_mj.robot.identity import robot_sha256
 from walker_mj.validate.claims import CLAIMS_OF
 from walker_mj.util.atomic import atomic_write_json, check_writable
@@ -63,7 +62,7 @@ def validated_robot(args: argparse.Namespace) -> str:
     if spec in CLAIMS_OF:
         return spec
     robot = load_robot(spec)
-    if robot_sha256(robot) == SEED_SHA256:  # the seed's walker as a description: its physics, its claims
+    if robot_sha256(robot) == robot_sha256(load_robot("three-link")):  # the seed's walker's physics: its claims
         return "three-link"
     try:
         shipped = load_robot(robot.name)

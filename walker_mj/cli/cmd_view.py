@@ -17,7 +17,6 @@ from walker_mj import engines
 from walker_mj.cli.common import add_gait_argument, pos_float, resolve_robot_gait, step_count
 from walker_mj.control.gains import DEFAULT_GAINS, Gains
 from walker_mj.exceptions import WalkerError
-from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.sim.outcome import exit_code
 from walker_mj.walk.rules import WalkOptions
 
@@ -105,9 +104,8 @@ def run(args: argparse.Namespace) -> int:
     """Execute ``view``."""
     from walker_mj.util.display import require_display
 
-    given = resolve_robot_gait(args)  # validate the input before anything else
+    gait = resolve_robot_gait(args)  # validate the input before anything else
     require_display()  # one line, not GLFW's own warning, when the display cannot be opened
-    gait = as_robot_gait(given)
     base = gait.default_gains
     gains = Gains(base.kp if args.kp is None else args.kp, base.kd if args.kd is None else args.kd)
     result = watch(gait, args.steps, gains, ViewerHook(args.speed))

@@ -6,7 +6,6 @@ import argparse
 from pathlib import Path
 
 from walker_mj.exceptions import ArgumentError
-from walker_mj.gait.gaitfile import Gait
 from walker_mj.util.atomic import check_writable, claim_output
 from walker_mj.util.jsonfile import dumps_json
 from walker_mj.util.limits import JOBS_PER_CPU, MAX_STEPS, max_jobs
@@ -97,18 +96,18 @@ ROBOT_COMMANDS = (
 
 
 def add_robot_argument(parser: argparse.ArgumentParser, command: str) -> None:
-    """The ``--robot`` option (every sub-command has it: those outside :data:`ROBOT_COMMANDS` refuse a
-    described robot in :func:`check_robot`, with one line)."""
+    """The ``--robot`` option (every sub-command has it: those outside :data:`ROBOT_COMMANDS` refuse it in
+    :func:`check_robot`, with one line) and, on those that walk one, ``--other-robot``."""
     takes = command in ROBOT_COMMANDS
     parser.add_argument(
         "--robot",
-        default=THREE_LINK,
+        default=None,
         metavar="ROBOT",
         help=(
-            f"{', '.join(robot_names())}, or a robot description JSON file (default: three-link, or the robot a "
-            "robot-generic gait file names)"
+            f"{', '.join(robot_names())}, or a robot description JSON file (default: the robot the gait was "
+            f"designed for; a gait name: {THREE_LINK}'s)"
             if takes
-            else f"three-link only (the default; the described robots walk in {', '.join(ROBOT_COMMANDS)})"
+            else f"not taken (the robots walk in {', '.join(ROBOT_COMMANDS)})"
         ),
     )
     if takes:
@@ -122,61 +121,19 @@ def add_robot_argument(parser: argparse.ArgumentParser, command: str) -> None:
 
 
 def check_robot(args: argparse.Namespace) -> None:
-    """Refuse ``--robot`` other than the three-link walker on a sub-command that cannot take one (one line); on one
-    that can, ``--robot`` left out with a robot-generic gait file is the gait's design robot (:func:`gait_robot`)."""
-    robot = getattr(args, "robot", THREE_LINK)
-    command = getattr(args, "robot_command", None)
-    if robot != THREE_LINK and command not in ROBOT_COMMANDS:
-        raise ArgumentError(
-            f"--robot {robot}: 'walker-mj {command}' takes the three-link walker only (yet); "
-            f"{', '.join(ROBOT_COMMANDS)} take a described robot"
-        )
-    if robot == THREE_LINK and command in ROBOT_COMMANDS and _names_planar_gait(args):
-        args.robot = robot = gait_robot(args.gait)
-    if robot == THREE_LINK and getattr(args, "other_robot", False):
-        raise ArgumentError("--other-robot: only with a described robot (--robot rabbit or a description file)")
-
-
-def _names_planar_gait(args: argparse.Namespace) -> bool:
-    from walker_mj.gait.planar_gaitfile import is_planar_gait  # numpy and the model: not at CLI start
-
-    gait = getattr(args, "gait", None)
-    return isinstance(gait, str) and gait.endswith(".json") and is_planar_gait(gait)
-
-
-def gait_robot(gait: str) -> str:
-    """The description file of a robot-generic gait file's design robot (``--robot`` left out: the robot the gait
-    names, by name and sha256, found shipped, installed or next to the gait file)."""
-    from walker_mj.gait.robot_gait import RobotGait  # the robot-generic law: numpy work at import, not at CLI start
-
-    return str(RobotGait(gait).robot_file)
+    """Refuse ``--robot`` on a sub-command that cannot take one, and ``--other-robot`` without ``--robot`` (one
+    line)."""
+    robot, command = getattr(args, "robot", None), getattr(args, "robot_command", None)
+    if robot is not None and command not in ROBOT_COMMANDS:
+        raise ArgumentError(f"--robot {robot}: 'walker-mj {command}' walks no robot; {', '.join(ROBOT_COMMANDS)} do")
+    if robot is None and getattr(args, "other_robot", False):
+        raise ArgumentError("--other-robot: only with --robot (the robot to walk the design on)")
 
 
 def resolve_robot_gait(args: argparse.Namespace):
-    """The gait of ``--gait`` for ``--robot``: a three-link :class:`Gait`, or the described robot's
-    :class:`~walker_mj.gait.robot_gait.RobotGait` (:func:`walker_mj.api.robot_gait_for`; ``--other-robot``: a
-    gait designed for other physics walked on the robot's)."""
-    from walker_mj.api import robot_gait_for
-
-    robot = getattr(args, "robot", THREE_LINK)
-    return robot_gait_for(args.gait, robot, allow_other_robot=getattr(args, "other_robot", False))
-
-
-def described(args: argparse.Namespace) -> bool:
-    """Whether ``--robot`` names a described robot (not the three-link walker)."""
-    return getattr(args, "robot", THREE_LINK) != THREE_LINK
-
-
-def refuse_for_robot(args: argparse.Namespace, **given) -> None:
-    """Refuse options a described robot's run does not take yet (``given``: flag -> whether it was given)."""
-    bad = [flag for flag, on in given.items() if on]
-    if described(args) and bad:
-        raise ArgumentError(f"{bad[0]}: not available with --robot {args.robot} (yet)")
-
-
-def resolve_gait(spec: str) -> Gait:
-    """Load the gait named on the command line (validated; see :func:`walker_mj.api.load_gait`)."""
-    return load_gait(spec)
+    """The :class:`~walker_mj.gait.robot_gait.RobotGait` of ``--gait`` for ``--robot`` (:func:`walker_mj.api.load_gait`;
+    ``--other-robot``: a gait designed for other physics walked on the robot's)."""
+    return load_gait(args.gait, args.robot, getattr(args, "other_robot", False))
 
 
 def check_output(path: str | Path | None, force: bool) -> None:

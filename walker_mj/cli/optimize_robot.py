@@ -18,12 +18,12 @@ import sys
 import tempfile
 from pathlib import Path
 
-from walker_mj.cli.common import check_output, print_json, refuse_for_robot
+from walker_mj.cli.common import THREE_LINK, check_output
 from walker_mj.exceptions import ArgumentError
 from walker_mj.gait.planar_gaitfile import save_planar_gait, without_rotors
 from walker_mj.gait.planar_optimize import GaitProblem, design, summary
 from walker_mj.gait.robot_gait import check_walkable
-from walker_mj.gait.seed_design import METRICS_GRID, SEED_PROBLEM, designed_gait
+from walker_mj.gait.library import design_problem
 from walker_mj.model.planar import PlanarModel
 from walker_mj.params import WalkerParams
 from walker_mj.robot import load_robot
@@ -72,24 +72,27 @@ def _failed(r: dict) -> int:
     return 1
 
 
-def run_robot(args: argparse.Namespace) -> int:
-    """Execute ``optimize --robot``."""
-    refuse_for_robot(
-        args,
-        **{
-            "--params": args.params is not None,
-            "--foot-radius": args.foot_radius is not None,
-            "--robust": args.robust,
-            "--name (the gait's name is its file's stem)": args.name is not None,
-            "--other-robot (a design is the given robot's)": getattr(args, "other_robot", False),
-        },
-    )
+def design_robot_of(args: argparse.Namespace):
+    """The robot to design for: ``--robot`` (default the seed's walker), or the three-link walker of ``--params``
+    and ``--foot-radius``."""
+    if args.params is None and args.foot_radius is None:
+        return load_robot(args.robot or THREE_LINK)
+    if args.robot is not None:
+        raise ArgumentError("--params, --foot-radius: a three-link walker's parameters, not with --robot")
+    params = WalkerParams.from_json(args.params) if args.params else WalkerParams()
+    return three_link_description(params if args.foot_radius is None else params.replace(foot_radius=args.foot_radius))
+
+
+def run(args: argparse.Namespace) -> int:
+    """Execute ``optimize``: the robot's default problem (:func:`~walker_mj.gait.library.design_problem`) changed by
+    the options, the generic design, a robot-generic gait file."""
+    if getattr(args, "other_robot", False):
+        raise ArgumentError("--other-robot: a design is the given robot's")
     check_output(args.out, args.force)
-    problem = problem_from_args(args)
-    robot = load_robot(args.robot)
-    model = PlanarModel(without_rotors(robot) if args.no_rotors else robot)
+    robot = design_robot_of(args)
+    problem = problem_from_args(args, design_problem(robot))
     check_walkable(robot)  # a design the engines could not walk is refused before the work (legs of > 3 links, ...)
-    r = design(model, problem, maxiter=args.maxiter)
+    r = design(PlanarModel(without_rotors(robot) if args.no_rotors else robot), problem, maxiter=args.maxiter)
     print(summary(r, robot.name), file=sys.stderr)
     if not r["ok"]:
         return _failed(r)
@@ -97,8 +100,9 @@ def run_robot(args: argparse.Namespace) -> int:
         "design": {
             "iterations": r["iterations"],
             "wall_s": round(r["wall_s"], 2),
-            "method": "scipy SLSQP, exact complex-step Jacobians (walker-mj optimize --robot)",
-        }
+            "method": "scipy SLSQP, exact complex-step Jacobians (walker-mj optimize)",
+        },
+        "name": args.name or (Path(args.out).stem if args.out else "optimized"),
     }
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(args.out) if args.out else Path(tmp) / "gait.json"
@@ -107,35 +111,4 @@ def run_robot(args: argparse.Namespace) -> int:
             sys.stdout.write(path.read_text())
     if args.out:
         print(f"[optimize] wrote {args.out}", file=sys.stderr)
-    return 0
-
-
-def run_three_link(args: argparse.Namespace) -> int:
-    """Execute ``optimize`` for the seed's walker (no ``--robot``): the generic design, a three-link gait file."""
-    check_output(args.out, args.force)
-    params = WalkerParams.from_json(args.params) if args.params else WalkerParams()
-    if args.foot_radius is not None:
-        params = params.replace(foot_radius=args.foot_radius)
-    problem = problem_from_args(args, SEED_PROBLEM)  # --robust: the shipped gaits' settings, SEED_PROBLEM itself
-    robot = three_link_description(params)
-    check_walkable(robot)
-    model = PlanarModel(without_rotors(robot) if args.no_rotors else robot)
-    r = design(model, problem, maxiter=args.maxiter)
-    print(summary(r, robot.name), file=sys.stderr)
-    if not r["ok"]:
-        return _failed(r)
-    name = args.name or (Path(args.out).stem if args.out else "optimized")
-    gait = designed_gait(model, problem, r, params, name)
-    m = gait.metrics
-    print(
-        f"[optimize] result: cost {m['cost']:.3f} N^2 m s per m ({problem.torque_basis} basis; motor "
-        f"{m['cost_motor']:.3f}, seed {m['cost_seed']:.3f}), period {m['step_period']:.4f} s, peak torque "
-        f"{m['max_torque']:.2f} N m, as the gait file states them ({METRICS_GRID}-node zero dynamics)",
-        file=sys.stderr,
-    )
-    if args.out:
-        gait.save(args.out, force=True)
-        print(f"[optimize] wrote {args.out}", file=sys.stderr)
-    else:
-        print_json(gait.to_dict())
     return 0

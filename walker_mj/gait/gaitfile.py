@@ -21,11 +21,15 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from walker_mj.control.gains import DEFAULT_CORRECTION_PHASE, DEFAULT_GAINS
 from walker_mj.exceptions import GaitError, ParamsError
+from walker_mj.gait.planar_seed import seed_gait_doc
+from walker_mj.gait.robot_gait import RobotGait, check_walkable
 from walker_mj.gait.virtual_constraints import VirtualConstraints
 from walker_mj.model.planar import PlanarModel
 from walker_mj.params import WalkerParams
 from walker_mj.robot.description import three_link_description
+from walker_mj.sim.outcome import OrbitReference, ratio
 from walker_mj.util.jsonfile import is_number as _is_number
 from walker_mj.util.atomic import atomic_write_text
 from walker_mj.util.jsonfile import dumps_json, read_json
@@ -70,6 +74,45 @@ class Gait:
         """(q+, dq+) after the impact that starts a step of this orbit [rad, rad/s]."""
         q_p, dq_p, _ = self.model().impact(self.q_minus, self.dq_minus)
         return q_p, dq_p
+
+    def robot_gait(self) -> RobotGait:
+        """The file read as every engine walks a gait: packed as a generic gait on the description of its params
+        (:func:`~walker_mj.gait.planar_seed.seed_gait_doc`), at the seed's gains and impact-aware correction, its
+        walks started at the pre-impact state it records (``recorded``) and its own figures kept (``file_metrics``).
+
+        Raises:
+            RobotError: a robot the engines cannot walk (:func:`check_walkable`); GaitError: no periodic orbit.
+        """
+        robot = three_link_description(self.params)
+        check_walkable(robot)
+        g = RobotGait(Path(self.name), given=robot, doc=seed_gait_doc(self, robot))
+        g.name = self.name  # not the path's stem: library names hold dots (speed-0.80)
+        g.default_gains = DEFAULT_GAINS
+        g.controller_defaults = {"correction_phase": DEFAULT_CORRECTION_PHASE}  # the seed's walker's committed figures
+        try:
+            g.orbit  # noqa: B018  (computed here: a gait without a periodic orbit is refused in one line)
+        except ValueError:
+            raise GaitError(
+                f"gait '{self.name or 'unnamed'}' is infeasible: its hybrid zero dynamics have no periodic orbit "
+                "(see 'walker-mj evaluate')"
+            ) from None
+        metrics = self.metrics if isinstance(self.metrics, dict) else {}
+        g.recorded = (np.array(self.q_minus, float), np.array(self.dq_minus, float), metrics.get("step_period"))
+        g.file_metrics = dict(metrics)
+        return g
+
+    def orbit_reference(self) -> OrbitReference | None:
+        """The file's figures checked against the fixed point of its generic zero dynamics (None when there is none
+        and the file gives no usable period)."""
+        try:
+            g = self.robot_gait()
+            o = g.orbit
+            force = np.asarray(o["force"])
+            need = float(np.max(np.abs(force[:, 0]) / np.maximum(force[:, 1], 1e-12)))
+            fixed = (float(o["period"]), float(o["dq"][-1][0]), ratio(g.metrics["step_length"]), ratio(need))
+        except Exception:  # noqa: BLE001  (a gait without an orbit on its robot: the file's figures, if any)
+            fixed = None
+        return OrbitReference.from_gait(self, fixed)
 
     def __repr__(self) -> str:
         m = self.metrics

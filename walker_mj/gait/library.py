@@ -13,15 +13,21 @@ read by :func:`~walker_mj.gait.seed_design.problem_of`); the generic design reac
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 from pathlib import Path
 from typing import Callable, Iterable
 
 from walker_mj.exceptions import GaitError
 from walker_mj.gait.gaitfile import Gait
+from walker_mj.gait.planar_gaitfile import read_gait_doc
 from walker_mj.gait.planar_optimize import GaitProblem
+from walker_mj.gait.robot_gait import OTHER_ROBOT_HINT, RobotGait, check_walkable
 from walker_mj.gait.seed_design import SEED_PROBLEM, as_three_link_gait, design_seed_walker
 from walker_mj.params import WalkerParams
+from walker_mj.robot.description import THREE_LINK, RobotDescription, load_robot
+from walker_mj.robot.identity import robot_sha256, short
+from walker_mj.util.jsonfile import read_json
 
 LIBRARY_SPEEDS = tuple(round(0.4 + 0.1 * k, 2) for k in range(7))
 """Speeds of the shipped library [m/s]: 0.4 .. 1.0 in 0.1 steps."""
@@ -33,6 +39,91 @@ DEFAULT_SPEED = 0.6
 def gait_dir() -> Path:
     """Folder of the shipped gait files."""
     return Path(__file__).resolve().parents[1] / "data" / "gaits"
+
+
+def gait_index() -> dict:
+    """``index.json`` of :func:`gait_dir`: each robot's gait names (files relative to the folder) and its default
+    design problem, by the description's name."""
+    return read_json(gait_dir() / "index.json", "gait index", GaitError)
+
+
+def gait_names(robot: RobotDescription) -> dict[str, Path]:
+    """``robot``'s shipped gaits by name (none for a robot the index does not list)."""
+    entry = gait_index().get(robot.name, {})
+    return {name: gait_dir() / file for name, file in entry.get("gaits", {}).items()}
+
+
+def map_gaits(robot: RobotDescription) -> list[str]:
+    """The gaits of ``robot``'s full settings map (the index's; else its default gait)."""
+    return list(gait_index().get(robot.name, {}).get("map", ["default"]))
+
+
+def design_problem(robot: RobotDescription) -> GaitProblem:
+    """``robot``'s default design problem: the index's fields (the seed's walker: the seed's set) over FROST's."""
+    doc = gait_index().get(robot.name, {}).get("problem", {})
+    return GaitProblem(**{k: tuple(v) if isinstance(v, list) else v for k, v in doc.items()})
+
+
+def three_link_file(robot, spec) -> Gait | None:
+    """The three-link gait file ``spec`` names (one of ``robot``'s names, None: the seed's walker's, or a file) as
+    it is written (:class:`~walker_mj.gait.gaitfile.Gait`: evaluated with its own coefficients, with or without an
+    orbit); None for any other gait."""
+    desc = load_robot(robot or THREE_LINK)
+    path = gait_names(desc).get(str(spec), Path(spec))
+    if robot is not None or not path.is_file() or "x" in read_gait_doc(path):
+        return None
+    return Gait.from_dict(read_gait_doc(path), source=str(path))
+
+
+def read_gait(path: str | Path, given: RobotDescription | None = None) -> RobotGait:
+    """The gait in the file ``path``, either format: a robot-generic gait file (``x``) or a three-link one."""
+    doc = read_gait_doc(path)
+    if "x" in doc:
+        return RobotGait(path, given=given, doc=doc)
+    return Gait.from_dict(doc, source=str(path)).robot_gait()
+
+
+def resolve_gait(robot=None, spec="default", allow_other_robot: bool = False) -> RobotGait:
+    """The one resolver of a gait: ``spec`` a gait (walked as it is), one of ``robot``'s gait names
+    (:func:`gait_names`; ``robot`` None: the seed's walker's) or a gait file of either format; walked on ``robot``
+    (a name, a description file or a :class:`~walker_mj.robot.RobotDescription`; None: the gait's design robot).
+    ``robot`` must be the gait's design robot (the same sha256 of its physics); with ``allow_other_robot`` the
+    design is walked on ``robot``'s physics, its orbit recomputed (:meth:`RobotGait.on_robot`).
+
+    Raises:
+        RobotError: an unknown robot, or one the engines cannot walk; GaitError: an unknown name that is no file, an
+        invalid file, a gait of another robot (unless ``allow_other_robot``) or without a periodic orbit.
+    """
+    desc = None if robot is None else robot if isinstance(robot, RobotDescription) else load_robot(robot)
+    if desc is not None:
+        check_walkable(desc)
+    if not isinstance(spec, (str, Path)):
+        return _walked_on(spec.robot_gait(), desc, allow_other_robot)
+    names = gait_names(desc or load_robot(THREE_LINK))
+    path = names.get(str(spec), Path(spec))
+    path = path if path.is_file() else gait_dir() / str(spec)  # a file name of the shipped gaits (a map's)
+    if not path.is_file():
+        whose = f" for robot '{desc.name}'" if desc is not None else ""
+        raise GaitError(f"unknown gait '{spec}'{whose}: not a file, and not one of {', '.join(names) or 'its names'}")
+    return _walked_on(read_gait(path, desc), desc, allow_other_robot)
+
+
+def _walked_on(g: RobotGait, robot: RobotDescription | None, allow_other_robot: bool) -> RobotGait:
+    """``g`` on ``robot`` (None: on its design robot's description file, if any): the same physics, else refused
+    (or, ``allow_other_robot``, the design on ``robot``'s physics)."""
+    if robot is None and g.robot_file is None:
+        return g
+    robot = robot or load_robot(str(g.robot_file))
+    if robot_sha256(robot) == robot_sha256(g.robot):
+        g = copy.copy(g)
+        g.plant = robot
+        return g
+    if allow_other_robot:
+        return g.on_robot(robot)
+    raise GaitError(
+        f"gait '{g.name}' was designed for robot '{g.design_robot.name}' (sha256 {short(g.design_sha256)}), not for "
+        f"this description of '{robot.name}' (sha256 {short(robot_sha256(robot))}): {OTHER_ROBOT_HINT}"
+    )
 
 
 def library_filename(speed: float) -> str:

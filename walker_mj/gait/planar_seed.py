@@ -15,7 +15,6 @@ import dataclasses
 
 import numpy as np
 
-from walker_mj.gait.gaitfile import Gait
 from walker_mj.gait.planar_hzd import PlanarHZD, PlanarZeroDynamics
 from walker_mj.gait.planar_optimize import GaitProblem, pack
 from walker_mj.model.planar import PlanarModel
@@ -26,7 +25,7 @@ ZERO_DYNAMICS_GRID = 401
 """Phase-grid points of the zero dynamics whose fixed point gives the file's zeta-."""
 
 
-def seed_hzd(gait: Gait, robot: RobotDescription | None = None) -> PlanarHZD:
+def seed_hzd(gait, robot: RobotDescription | None = None) -> PlanarHZD:
     """The three-link gait's virtual constraints as a generic HZD on ``robot`` (default: its params' description)."""
     model = PlanarModel(robot or three_link_description(gait.params))
     if model.robot.n_links != 1:
@@ -35,7 +34,7 @@ def seed_hzd(gait: Gait, robot: RobotDescription | None = None) -> PlanarHZD:
     return PlanarHZD(model, np.array(gait.vc.alpha, dtype=float), gait.vc.q1_plus, gait.vc.q1_minus, c)
 
 
-def seed_gait_doc(gait: Gait, robot: RobotDescription | None = None, mu: float | None = None) -> dict:
+def seed_gait_doc(gait, robot: RobotDescription | None = None, mu: float | None = None) -> dict:
     """The generic gait file's document of a three-link gait, designed for ``robot`` (its sha256 recorded;
     default: the description of the gait's params); ``mu``: the impact's friction cone (default: the design's)."""
     hzd = seed_hzd(gait, robot)

@@ -17,20 +17,14 @@ from pathlib import Path
 
 import numpy as np
 
-from walker_mj.control.gains import DEFAULT_CORRECTION_PHASE, DEFAULT_GAINS
 from walker_mj.control.planar import PLANAR_GAINS, PlanarHZDController
 from walker_mj.control.planar_clf_controller import PlanarCLFQPController
 from walker_mj.exceptions import GaitError, RobotError
-from walker_mj.gait.planar_gaitfile import GAIT_DIR, design_robot, gait_problem, hzd_on, read_gait_doc
-from walker_mj.gait.gaitfile import default_gait
+from walker_mj.gait.planar_gaitfile import design_robot, gait_problem, hzd_on, read_gait_doc
 from walker_mj.gait.planar_hzd import PlanarZeroDynamics, phase_misfit
-from walker_mj.gait.planar_seed import seed_gait_doc
-from walker_mj.robot.description import RobotDescription, three_link_description
+from walker_mj.robot.description import RobotDescription
 from walker_mj.robot.identity import physics, robot_sha256, short
-from walker_mj.sim.outcome import AGREE, OrbitReference, ratio
-
-DEFAULT_GAITS = {"rabbit": "rabbit_frost"}
-"""Each shipped robot's default gait (a file stem in :data:`~walker_mj.gait.planar_gaitfile.GAIT_DIR`)."""
+from walker_mj.sim.outcome import AGREE, OrbitReference
 
 ORBIT_GRID = 401
 """Phase-grid points of the zero dynamics that give the designed orbit."""
@@ -122,10 +116,14 @@ class RobotGait:
             raise
         except (OSError, ValueError, KeyError, TypeError) as exc:
             raise GaitError(f"gait file '{self.path}': {type(exc).__name__}: {exc}") from None
-        self.name = self.path.stem
+        self.name = str(self.doc.get("name") or self.path.stem)
         self.plant: RobotDescription = self.robot
         self.design_robot: RobotDescription = self.robot
         """The robot the gait was designed on (as modelled); :attr:`robot` differs after :meth:`on_robot`."""
+
+    def robot_gait(self) -> "RobotGait":
+        """The gait itself (what :func:`as_robot_gait` asks of any gait)."""
+        return self
 
     def identity(self) -> dict:
         """The robot walked and the gait's design robot, by name and sha256, and whether the orbit is the design's."""
@@ -258,6 +256,10 @@ class RobotGait:
             )
         return PlanarHZDController(self.hzd, g.kp, g.kd, torque_limit=torque_limit, **options)
 
+    def orbit_reference(self) -> OrbitReference | None:
+        """The figures a walk of the gait is judged against: its zero dynamics' orbit."""
+        return OrbitReference.from_gait(self)
+
     def reference(self) -> OrbitReference:
         """The designed orbit the walks are judged against."""
         o = self.orbit
@@ -314,110 +316,13 @@ def _orbit_misfit(g: RobotGait) -> str:
     return ""
 
 
-def robot_gait(
-    robot: RobotDescription, gait: str | Path | RobotGait = "default", allow_other_robot: bool = False
-) -> RobotGait:
-    """``robot``'s gait, walked on ``robot`` itself, by name (``default``: its shipped one, for the seed's walker as a
-    description the seed's default gait, :func:`seed_default`; a stem of the shipped RABBIT gaits) or a gait file.  ``robot`` must be the gait's design robot (the same sha256 of its physics,
-    whatever its name); with ``allow_other_robot`` the gait's design is walked on ``robot``'s physics instead, its
-    orbit recomputed (:meth:`RobotGait.on_robot`).
-
-    Raises:
-        RobotError: a robot the engines cannot walk (:func:`check_walkable`).
-        GaitError: no default gait for the robot, an unknown name, or a gait designed for another robot.
-    """
-    check_walkable(robot)
-    if isinstance(gait, RobotGait):
-        g = copy.copy(gait)
-    elif str(gait) == "default" and robot.name not in DEFAULT_GAITS and robot_sha256(robot) == SEED_SHA256:
-        g = seed_default(robot)
-    else:
-        g = RobotGait(_gait_path(robot, gait), given=robot)
-    sha = robot_sha256(robot)
-    if sha == robot_sha256(g.robot):
-        g.plant = robot
-        return g
-    if allow_other_robot:
-        return g.on_robot(robot)
-    raise GaitError(
-        f"gait '{g.name}' was designed for robot '{g.design_robot.name}' (sha256 {short(g.design_sha256)}), not for "
-        f"this description of '{robot.name}' (sha256 {short(sha)}): {OTHER_ROBOT_HINT}"
-    )
-
-
-SEED_SHA256 = robot_sha256(three_link_description())
-"""The sha256 of the seed's walker's physics (``three_link.json``, WalkerParams' defaults)."""
-
-
-def seed_default(robot: RobotDescription) -> RobotGait:
-    """The seed's default gait (:func:`~walker_mj.gait.gaitfile.default_gait`) on the seed's walker as a description,
-    packed as a generic gait (:func:`~walker_mj.gait.planar_seed.seed_gait_doc`) and controlled at the seed's gains
-    (:data:`~walker_mj.control.gains.DEFAULT_GAINS`, those of its committed figures)."""
-    g = RobotGait(Path("default"), given=robot, doc=seed_gait_doc(default_gait(), robot))
-    g.default_gains = DEFAULT_GAINS
-    return g
-
-
 def as_robot_gait(gait) -> RobotGait:
-    """Any gait as the generic stack walks it: a :class:`RobotGait` as it is; a three-link
-    :class:`~walker_mj.gait.gaitfile.Gait` (a library gait, a three-link gait file) packed as a generic gait on the
-    description of its params (:func:`~walker_mj.robot.description.three_link_description`,
-    :func:`~walker_mj.gait.planar_seed.seed_gait_doc`), at the seed's gains.  The one seam by which the seed's
-    walker's gaits enter the robot-generic stack.
-
-    Raises:
-        RobotError: the gait's robot is one the generic engines cannot walk yet (:func:`check_walkable`).
-    """
-    if isinstance(gait, RobotGait):
-        return gait
-    robot = three_link_description(gait.params)
-    check_walkable(robot)
-    g = RobotGait(Path(gait.name), given=robot, doc=seed_gait_doc(gait, robot))
-    g.name = gait.name  # not the path's stem: library names hold dots (speed-0.80)
-    g.default_gains = DEFAULT_GAINS
-    g.controller_defaults = {"correction_phase": DEFAULT_CORRECTION_PHASE}  # the seed's walker's committed figures
-    try:
-        g.orbit  # noqa: B018  (computed here: a gait without a periodic orbit is refused in one line)
-    except ValueError:
-        raise GaitError(
-            f"gait '{gait.name or 'unnamed'}' is infeasible: its hybrid zero dynamics have no periodic orbit "
-            "(see 'walker-mj evaluate')"
-        ) from None
-    metrics = gait.metrics if isinstance(gait.metrics, dict) else {}
-    g.recorded = (np.array(gait.q_minus, float), np.array(gait.dq_minus, float), metrics.get("step_period"))
-    g.file_metrics = dict(metrics)
-    return g
-
-
-def _gait_path(robot: RobotDescription, gait: str | Path) -> Path:
-    """The gait file of ``gait`` for ``robot``: ``default`` (its shipped gait), a shipped gait's stem or a file."""
-    spec = str(gait)
-    if spec == "default":
-        if robot.name not in DEFAULT_GAITS:
-            raise GaitError(f"gait: robot '{robot.name}' has no shipped gait; give a gait file designed for it")
-        spec = DEFAULT_GAITS[robot.name]
-    shipped = sorted(p.stem for p in GAIT_DIR.glob("*.json"))
-    path = GAIT_DIR / f"{spec}.json" if spec in shipped else Path(spec)
-    if not path.is_file():
-        raise GaitError(
-            f"gait: unknown gait '{spec}' for robot '{robot.name}' (not a file, and not one of "
-            f"default, {', '.join(shipped)})"
-        )
-    return path
+    """Any gait as the engines walk it: :meth:`RobotGait.robot_gait` (a three-link
+    :class:`~walker_mj.gait.gaitfile.Gait` read as one by its own :meth:`~walker_mj.gait.gaitfile.Gait.robot_gait`)."""
+    return gait.robot_gait()
 
 
 def orbit_reference(gait) -> OrbitReference | None:
-    """The designed orbit a walk of ``gait`` is judged against: a :class:`RobotGait`'s own figures (its zero
-    dynamics' orbit), a three-link file's checked against the fixed point of its generic zero dynamics (None when
-    there is none and the file gives no usable period)."""
-    if isinstance(gait, RobotGait):
-        return OrbitReference.from_gait(gait)
-    try:
-        g = as_robot_gait(gait)
-        o = g.orbit
-        force = np.asarray(o["force"])
-        need = float(np.max(np.abs(force[:, 0]) / np.maximum(force[:, 1], 1e-12)))
-        fixed = (float(o["period"]), float(o["dq"][-1][0]), ratio(g.metrics["step_length"]), ratio(need))
-    except Exception:  # noqa: BLE001  (a gait without an orbit on its robot: the file's figures, if any)
-        fixed = None
-    return OrbitReference.from_gait(gait, fixed)
+    """The designed orbit a walk of ``gait`` is judged against (:meth:`RobotGait.orbit_reference`; a three-link
+    file's, :meth:`~walker_mj.gait.gaitfile.Gait.orbit_reference`)."""
+    return gait.orbit_reference()

@@ -13,8 +13,6 @@ import numpy as np
 
 from walker_mj.sim.mujoco_settings import mujoco_defaults, preset
 
-MAP_GAITS = ("default", "speed_0.40.json", "speed_0.80.json", "speed_1.00.json")
-"""The gaits of the map: the default (0.6 m/s) and the 0.4, 0.8 and 1.0 m/s library gaits."""
 
 GAIT_LABELS = {
     "default": "default 0.6 m/s",

@@ -34,29 +34,22 @@ import time
 import mujoco
 import numpy as np
 
-from walker_mj.gait.gaitfile import Gait, default_gait
-from walker_mj.gait.library import gait_dir
-from walker_mj.gait.robot_gait import as_robot_gait, robot_gait
-from walker_mj.robot import load_robot
+from walker_mj.gait.library import resolve_gait
 from walker_mj.study import backend
 from walker_mj.compare.robot_impact import isolated_impact
 from walker_mj.sim.outcome import OrbitRule, classify_orbit, completed
 
 
 def map_gait(spec: str, robot: str = THREE_LINK, other_robot: bool = False):
-    """The :class:`~walker_mj.gait.robot_gait.RobotGait` of a map task, resolved once per process: for the seed's
-    walker a library gait (``default`` or a file name of :func:`~walker_mj.gait.library.gait_dir`) through
-    :func:`as_robot_gait`, as ``walker-mj simulate`` walks it; for any other ``robot`` (a name or description file)
-    its gait ``spec`` (``default``, a shipped name or a file; ``other_robot``: a gait of other physics walked on the
-    robot's) through :func:`robot_gait`."""
+    """The :class:`~walker_mj.gait.robot_gait.RobotGait` of a map task, resolved once per process
+    (:func:`~walker_mj.gait.library.resolve_gait`: a name of ``robot``'s, a file name of the shipped gaits or a file;
+    ``other_robot``: a gait of other physics walked on the robot's)."""
     return _resolved(str(spec), str(robot), bool(other_robot))
 
 
 @functools.lru_cache(maxsize=8)
 def _resolved(spec: str, robot: str, other_robot: bool):
-    if robot == THREE_LINK:  # the library's file format is the seed's: it enters the generic stack here
-        return as_robot_gait(default_gait() if spec == "default" else Gait.load(gait_dir() / spec))
-    return robot_gait(load_robot(robot), spec, allow_other_robot=other_robot)
+    return resolve_gait(robot, spec, allow_other_robot=other_robot)
 
 
 def _impact_section(gait, point: dict) -> dict:

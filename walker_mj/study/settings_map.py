@@ -19,7 +19,9 @@ import time
 
 import numpy as np
 
+from walker_mj.gait.library import map_gaits
 from walker_mj.provenance import stamp
+from walker_mj.robot import load_robot
 from walker_mj.study import backend, grid
 from walker_mj.runner.tasks import run_tasks
 from walker_mj.runner.journal import Journal
@@ -197,7 +199,7 @@ def clamped_points(results: list[dict]) -> list[dict]:
 
 
 def run_map(
-    gaits=grid.MAP_GAITS,
+    gaits=None,
     quick: bool = False,
     n_steps: int = 24,
     tail: int = 8,
@@ -211,8 +213,8 @@ def run_map(
     engine: str = "mujoco",
     robot: dict | None = None,
 ) -> dict:
-    """Measure the map of ``gaits`` of ``robot`` (``{"robot": name or description file, "other_robot": bool}``,
-    default the seed's walker; ``engine``: ``mujoco``, or ``mjwarp``: the points as worlds of MJWarp
+    """Measure the map of ``gaits`` (default: the robot's map gaits, :func:`~walker_mj.gait.library.map_gaits`) of
+    ``robot`` (``{"robot": name or description file, "other_robot": bool}``, default the seed's walker; ``engine``: ``mujoco``, or ``mjwarp``: the points as worlds of MJWarp
     batches, :mod:`walker_mj.study.mjwarp_map`).
 
     ``fine`` takes :data:`walker_mj.study.grid.FINE` times as many points per axis; the points run
@@ -228,7 +230,8 @@ def run_map(
     ``n_measured`` (distinct settings actually run; a setting on several axes runs once and
     its copies say ``shared``) and ``platform``.
     """
-    gaits, robot = list(gaits), robot or {"robot": THREE_LINK, "other_robot": False}
+    robot = robot or {"robot": THREE_LINK, "other_robot": False}
+    gaits = list(gaits or map_gaits(load_robot(robot["robot"])))
     first = map_gait(gaits[0], **robot)  # a gait that cannot be resolved fails here, before any point runs
     tasks = build_tasks(gaits, quick, n_steps, tail, fine, robot)
     unique, index = dedupe(tasks)
@@ -302,7 +305,7 @@ def point_results(tasks: list[dict], index: list[int], unique: list[dict], done:
 def gait_text(spec: str, robot: dict) -> str:
     """A map gait in words: the seed's walker's library names (:data:`~walker_mj.study.grid.GAIT_LABELS`), else the
     gait's name and its designed speed."""
-    if robot["robot"] == THREE_LINK and spec in grid.GAIT_LABELS:
+    if spec in grid.GAIT_LABELS:
         return grid.GAIT_LABELS[spec]
     gait = map_gait(spec, **robot)
     return f"{gait.name} {gait.metrics['speed']:.2f} m/s"

@@ -24,7 +24,8 @@ from walker_mj.compare.closed_loop import phase_rms, steady_state
 from walker_mj.compare.registry_report import ideal_poincare
 from walker_mj.engines import build_controller
 from walker_mj.gait.gaitfile import Gait, default_gait
-from walker_mj.gait.robot_gait import as_robot_gait, robot_gait
+from walker_mj.gait.library import resolve_gait
+from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.model.planar import PlanarModel
 from walker_mj.robot import load_robot
 from walker_mj.robot.description import Foot
@@ -221,7 +222,7 @@ def _library(preset: str) -> dict:
         walked += run.n_steps == 30 and run.status not in ("fell", "scuffed", "diverged", "no_impact")
         ok += run.status == "ok"
         ss = _steady(run)
-        out[f"period_{name}"] = _orbit_err(ss, {"period": float(load_gait(name).metrics["step_period"])}, "period")
+        out[f"period_{name}"] = _orbit_err(ss, {"period": float(load_gait(name).file_metrics["step_period"])}, "period")
     return out | {"walked": float(walked), "ok": float(ok)}
 
 
@@ -271,7 +272,7 @@ RABBIT_TAIL = 10
 
 
 def _rabbit():
-    return robot_gait(load_robot("rabbit"))
+    return resolve_gait(load_robot("rabbit"))
 
 
 def _tail_error(run, key: str, designed: float) -> float:
