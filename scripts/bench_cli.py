@@ -59,7 +59,7 @@ def _walker():
     import walker_mj
     from walker_mj.sim.mujoco_robot import RobotWalker
 
-    gait = walker_mj.api.robot_gait_for("default", None)
+    gait = walker_mj.api.load_gait("default", None)
     return gait, RobotWalker(gait.plant)
 
 

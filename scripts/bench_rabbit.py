@@ -106,7 +106,7 @@ def bare_robot_steps(n_phys: int, repeats: int) -> float:
     from walker_mj.sim.mujoco_robot import RobotWalker
 
     w = RobotWalker(load_robot("rabbit"))
-    q0, dq0 = walker_mj.api.robot_gait_for("default", "rabbit").post_impact_state()
+    q0, dq0 = walker_mj.api.load_gait("default", "rabbit").post_impact_state()
     best = math.inf
     for _ in range(repeats):
         mujoco.mj_resetData(w.model, w.data)

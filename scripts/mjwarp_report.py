@@ -142,7 +142,7 @@ def run_all(steps: int, rabbit_steps: int, noslip_steps: int) -> dict:
     t0 = time.perf_counter()
     load0 = os.getloadavg()[0]
     default, lib = (as_robot_gait(walker_mj.load_gait(n)) for n in ("default", "speed-0.80"))  # three_link.json
-    rabbit = walker_mj.api.robot_gait_for("default", "rabbit")
+    rabbit = walker_mj.api.load_gait("default", "rabbit")
     out = {"cases": [], "impacts": {}, "float32_floor": {}}
     sim = lambda g, eng, n, st=NOSLIP_OFF: walker_mj.simulate(g, engine=eng, steps=n, settings=st)  # noqa: E731
     w_default, w_lib = mjwarp_walks([default, lib], steps, NOSLIP_OFF)

@@ -73,7 +73,7 @@ def test_compiled_acceleration_is_the_numpy_paths(gait, robot, cone, impratio, n
 def plain(robot, torque_limit=None):
     """(the robot's default gait, its HZD law on plain outputs: the seed's walker's default corrects the impact,
     s_c = 0.2, RABBIT's does not; the corrected law's ticks: test_corrected_ticks_are_the_loops)."""
-    g = walker_mj.api.robot_gait_for("default", robot)
+    g = walker_mj.api.load_gait("default", robot)
     return g, g.controller(g.default_gains, torque_limit=torque_limit, correction_phase=None)
 
 

@@ -59,7 +59,7 @@ def test_rabbits_worlds_in_one_batch_walk_as_alone():
     from walker_mj.sim.mjwarp_engine import run_many, settings_of
 
     mjwarp_world.set_device("cpu")
-    gait = walker_mj.api.robot_gait_for("default", "rabbit")
+    gait = walker_mj.api.load_gait("default", "rabbit")
     sts = [settings_of(p)[0] for p in ({"noslip_iterations": 0}, {"noslip_iterations": 0, "friction": 0.8})]
     both = run_many(gait, 2, sts)
     alone = [run_many(gait, 2, [st])[0] for st in sts]

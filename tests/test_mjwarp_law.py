@@ -20,7 +20,7 @@ from walker_mj.sim import mjwarp_planar_law  # noqa: E402
 
 @pytest.fixture(scope="module")
 def rabbit():
-    return walker_mj.api.robot_gait_for("default", "rabbit")
+    return walker_mj.api.load_gait("default", "rabbit")
 
 
 def _states(gait, k: int) -> list[tuple]:

@@ -130,7 +130,7 @@ def test_no_compiled_ticks_with_a_hook():
     from walker_mj.sim.mujoco_robot import RobotWalker
     from walker_mj.sim.mujoco_sim import run_mujoco
 
-    g = walker_mj.api.robot_gait_for("default", None)  # the seed's walker on its description
+    g = walker_mj.api.load_gait("default", None)  # the seed's walker on its description
     seen = []
     run = run_mujoco(
         RobotWalker(g.plant),

@@ -159,7 +159,7 @@ def test_an_ideal_run_drawn_on_the_generated_mjcf_keeps_its_stance_foot_on_the_f
     from walker_mj.sim.mujoco_robot import RobotWalker
     from walker_mj.sim.mujoco_settings import default_settings
 
-    g = walker_mj.api.robot_gait_for("default", robot)
+    g = walker_mj.api.load_gait("default", robot)
     run = walker_mj.simulate(g, engine="ideal", steps=2)
     times = frame_times(float(run.traj["t"][-1]), 30.0)
     qpos = run_qpos(run, times, g.model())

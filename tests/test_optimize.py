@@ -214,7 +214,7 @@ def test_cli_optimize_refuses_to_overwrite(tmp_path, capsys):
         )
         == 0
     )
-    g = Gait.load(out)
+    g = walker_mj.load_gait(out)
     assert g.metrics["speed"] == pytest.approx(0.5, rel=1e-6)
     assert g.metrics["max_torque"] <= 40 * (1 + 1e-6)
 

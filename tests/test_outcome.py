@@ -65,7 +65,7 @@ def test_a_sliding_walk_says_so_with_its_slip_and_friction():
     assert slide["slip_per_step"] == pytest.approx(np.mean([abs(s.slip) for s in tail]), rel=1e-12)
     assert slide["airborne_per_step"] == pytest.approx(np.mean([s.stance_off_time for s in tail]), rel=1e-12)
     assert slide["slip_per_step"] > 5e-4 and slide["friction"] == pytest.approx(0.3)
-    assert slide["friction_needed"] == pytest.approx(gait.metrics["max_friction_ratio"], rel=1e-6)
+    assert slide["friction_needed"] == pytest.approx(gait.file_metrics["max_friction_ratio"], rel=1e-6)
     for text in (
         f"{1e3 * slide['slip_per_step']:.2f} mm",
         f"{1e3 * slide['airborne_per_step']:.1f} ms",
@@ -328,7 +328,7 @@ def test_compare_report_names_the_slide(tmp_path, capsys):
     from walker_mj.compare.registry_report import RegistryCompare, build_registry_report
     from walker_mj.sim.mujoco_settings import default_settings
 
-    gait = walker_mj.api.robot_gait_for("speed-0.90", "three-link")
+    gait = walker_mj.api.load_gait("speed-0.90", "three-link")
     spec = RegistryCompare(steps=10, tail=5, settings=default_settings().replace(friction=0.3, cone="elliptic"))
     doc = build_registry_report(gait, tmp_path, spec)
     mj = doc["rows"][1]

@@ -229,7 +229,7 @@ def test_bad_robots_are_one_error_line(tmp_path, capsys):
         ["sweep", "mismatch", "--robot", "rabbit", "--push-max", "3"],
         ["simulate", "--robot", "rabbit", "--gait", "speed-0.60"],
         ["evaluate", "--robot", "rabbit", "--seed-f", *["0.1"] * 8],  # the seed's vector: a three-link gait
-        ["render", "--robot", "rabbit", "--engine", "compliant", "--out", str(tmp_path / "v.mp4")],
+        ["demo", "--robot", "rabbit", "--out", str(tmp_path / "demo")],  # demo walks the seed's default gait only
     ]
     for argv in cases:
         assert cli_main(argv) == 2, argv

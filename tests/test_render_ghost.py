@@ -60,7 +60,7 @@ def test_ghost_shows_over_the_robot_where_engines_agree(scene):
 
     run = walker_mj.simulate("default", engine="ideal", steps=1)
     times = np.array([0.4])
-    model = walker_mj.api.robot_gait_for("default", None).model()
+    model = walker_mj.api.load_gait("default", None).model()
     qpos = run_qpos(run, times, model)
     figure = gh.GhostFigure.from_run(run, times, model)
     plain = next(render_qpos(scene, qpos, 160, 120, progress=False)).astype(int)

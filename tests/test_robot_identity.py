@@ -188,7 +188,7 @@ def test_unwalkable_robot_is_refused_in_every_engine(case, engine):
     desc, words = UNWALKABLE[case]
     for allow in (False, True):
         with pytest.raises(RobotError, match="the engines walk|above the"):
-            gait = walker_mj.api.robot_gait_for("default", desc, allow_other_robot=allow)
+            gait = walker_mj.api.load_gait("default", desc, allow_other_robot=allow)
             walker_mj.simulate(gait, engine=engine, steps=2)
     with pytest.raises(RobotError) as info:
         walker_mj.simulate("default", robot=desc, engine=engine, steps=2)
@@ -201,10 +201,10 @@ def test_other_legs_walk_their_own_gait_not_rabbits(case):
     robot; with the opt-in, legs of 1 or 3 links are refused in one GaitError (the design's legs have 2 links)."""
     desc = OTHER_LEGS[case]
     with pytest.raises(GaitError, match="designed for robot 'rabbit'"):
-        walker_mj.api.robot_gait_for("default", desc)
+        walker_mj.api.load_gait("default", desc)
     if case != "unequal links":
         with pytest.raises(GaitError, match=f"its design has legs of 2 links, the robot legs of {desc.n_links}"):
-            walker_mj.api.robot_gait_for("default", desc, allow_other_robot=True)
+            walker_mj.api.load_gait("default", desc, allow_other_robot=True)
 
 
 @pytest.fixture(scope="module")
@@ -288,7 +288,7 @@ def test_other_robot_ideal_and_mujoco_agree(case):
     """Walked on the changed physics (--other-robot), the ideal engine and MuJoCo (matched contact) end in the same
     status, both ``ok`` on the recomputed orbit, with mean periods of the last steps within 1 %; neither reproduces
     the shipped period where the physics moved it (24 kg torso: -16 %)."""
-    gait = walker_mj.api.robot_gait_for("default", CHANGED[case], allow_other_robot=True)
+    gait = walker_mj.api.load_gait("default", CHANGED[case], allow_other_robot=True)
     ideal = walker_mj.simulate(gait, engine="ideal", steps=12)
     mj = walker_mj.simulate(gait, engine="mujoco", steps=12)
     assert ideal.status == mj.status == "ok", (ideal.message, mj.message)
@@ -303,7 +303,7 @@ def test_other_robot_ideal_and_mujoco_agree(case):
 def test_other_robot_ideal_and_drake_agree():
     """The 24 kg torso in Drake (--other-robot): ``ok`` like the ideal engine, the mean period within 1 %."""
     pytest.importorskip("pydrake")
-    gait = walker_mj.api.robot_gait_for("default", CHANGED["torso 24 kg"], allow_other_robot=True)
+    gait = walker_mj.api.load_gait("default", CHANGED["torso 24 kg"], allow_other_robot=True)
     ideal = walker_mj.simulate(gait, engine="ideal", steps=12)
     drake = walker_mj.simulate(gait, engine="drake", steps=12)
     assert ideal.status == drake.status == "ok", drake.message
@@ -314,7 +314,7 @@ def test_other_robot_ideal_and_drake_agree():
 def test_same_physics_under_another_name_is_the_same_robot():
     """RABBIT renamed 'hare' walks the shipped gait unrefused (the same sha256), the designed orbit."""
     hare = dataclasses.replace(RABBIT, name="hare")
-    gait = walker_mj.api.robot_gait_for(str(GAIT_DIR / "rabbit_frost.json"), hare)
+    gait = walker_mj.api.load_gait(str(GAIT_DIR / "rabbit_frost.json"), hare)
     assert gait.identity()["reference_orbit"] == "designed" and gait.plant.name == "hare"
 
 
@@ -416,7 +416,7 @@ def test_no_rotor_gait_on_its_own_robot_walks_its_orbit():
     """``rabbit_frost_no_rotor`` on its design robot (RABBIT without rotors), redesigned in issue 30 with the torso
     bound (the file before had its torso hanging below the hip, and every engine ended it ``fell`` at t = 0): the
     ideal engine walks its orbit (periods to 1e-8) and MuJoCo at the matched contact ``ok`` within 1 %."""
-    gait = walker_mj.api.robot_gait_for("rabbit_frost_no_rotor", without_rotors(RABBIT))
+    gait = walker_mj.api.load_gait("rabbit_frost_no_rotor", without_rotors(RABBIT))
     assert gait.identity()["reference_orbit"] == "designed"
     period = gait.reference().period
     torso = gait.hzd.model.phi(gait.orbit["q"])[:, gait.hzd.model.tree.torso] - np.pi

@@ -54,7 +54,7 @@ def unseen(tmp_path_factory):
 def test_walks_in_every_engine(unseen):
     """ideal: on the designed orbit to 1e-8; MuJoCo at the matched contact (and Drake): ok within 1 % period."""
     folder, robot, gait = unseen
-    period = walker_mj.api.robot_gait_for(gait, robot).reference().period
+    period = walker_mj.api.load_gait(gait, robot).reference().period
     for engine in ("ideal", "mujoco", "drake"):
         if engine == "drake" and not _has_drake():
             continue

@@ -100,6 +100,8 @@ def evaluation(args: argparse.Namespace) -> Evaluation:
     if (args.gait is None) == (args.seed_f is None) and args.robot is None:
         raise GaitError("give either a gait file (or 'default'/'seed') or --seed-f with 8 numbers")
     if args.seed_f is not None:
+        if args.robot is not None:
+            raise GaitError(f"--seed-f: the seed's 8-vector is a gait of the three-link walker, not of {args.robot}")
         if not np.all(np.isfinite(args.seed_f)):
             raise GaitError("--seed-f values must be finite")
         gait, stated = seed_f_gait(args.seed_f)

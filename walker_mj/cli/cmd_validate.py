@@ -58,7 +58,7 @@ def validated_robot(args: argparse.Namespace) -> str:
     (its claims are the shipped robot's only if its physics are: the sha256 is checked)."""
     if getattr(args, "other_robot", False):
         raise WalkerError("--other-robot: validate runs a robot's own claims on its own gait")
-    spec = getattr(args, "robot", "three-link")
+    spec = getattr(args, "robot", None) or "three-link"
     if spec in CLAIMS_OF:
         return spec
     robot = load_robot(spec)

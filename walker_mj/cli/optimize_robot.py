@@ -75,6 +75,8 @@ def _failed(r: dict) -> int:
 def design_robot_of(args: argparse.Namespace):
     """The robot to design for: ``--robot`` (default the seed's walker), or the three-link walker of ``--params``
     and ``--foot-radius``."""
+    if args.robust and args.robot is not None:
+        raise ArgumentError("--robust: not available with --robot (the shipped gaits' settings: the seed's walker's)")
     if args.params is None and args.foot_radius is None:
         return load_robot(args.robot or THREE_LINK)
     if args.robot is not None:

@@ -2,7 +2,7 @@
 
 ``robot`` picks the walker: None or ``"three-link"`` (the seed's walker, described below), or another described robot
 (``"rabbit"``, a description file, a :class:`~walker_mj.robot.RobotDescription`), with ``gait`` one of its gaits
-(``None``/``"default"``: its shipped one; :func:`walker_mj.api.robot_gait_for`).  Every robot is walked on its
+(``None``/``"default"``: its shipped one; :func:`walker_mj.api.load_gait`).  Every robot is walked on its
 description's generated MJCF (:class:`~walker_mj.sim.mujoco_robot.RobotWalker`) through the one loop, arc feet
 included.  The spaces are sized from the robot's layout
 (n analytic coordinates, n - 1 motors): for a robot with legs of N links the action is the
@@ -80,7 +80,7 @@ from walker_mj.sim.mujoco_plant import MujocoPlant
 from walker_mj.sim.mujoco_settings import MujocoSettings, resolve
 from walker_mj.sim.mujoco_sim import MujocoOptions, split_overrides
 from walker_mj.walk.loop import ContactWalk
-from walker_mj.api import robot_gait_for
+from walker_mj.api import load_gait
 from walker_mj.sim.mujoco_robot import RobotWalker
 
 ENDLESS = 2**62
@@ -95,12 +95,12 @@ RESET_OPTIONS = ("q", "dq")
 
 
 def _gait(gait, robot=None):
-    """The environment's gait on the generic stack (:func:`walker_mj.api.robot_gait_for`): a gait, a gait name or
+    """The environment's gait on the generic stack (:func:`walker_mj.api.load_gait`): a gait, a gait name or
     file of ``robot`` (None: the three-link walker), None: its default; an unknown robot is a RobotError naming it."""
     if gait is None or isinstance(gait, os.PathLike):
         gait = "default" if gait is None else os.fspath(gait)
     try:
-        return robot_gait_for(gait, robot)
+        return load_gait(gait, robot)
     except GaitError as exc:
         raise GaitError(str(exc) if str(exc).startswith("gait") else f"gait: {exc}") from None
 

@@ -97,8 +97,8 @@ def resolve_gait(robot=None, spec="default", allow_other_robot: bool = False) ->
     desc = None if robot is None else robot if isinstance(robot, RobotDescription) else load_robot(robot)
     if desc is not None:
         check_walkable(desc)
-    if not isinstance(spec, (str, Path)):
-        return _walked_on(spec.robot_gait(), desc, allow_other_robot)
+    if not isinstance(spec, (str, Path)):  # a gait: walked as it is, or on ``robot``
+        return spec.robot_gait() if desc is None else _walked_on(spec.robot_gait(), desc, allow_other_robot)
     names = gait_names(desc or load_robot(THREE_LINK))
     path = names.get(str(spec), Path(spec))
     path = path if path.is_file() else gait_dir() / str(spec)  # a file name of the shipped gaits (a map's)

@@ -90,7 +90,7 @@ class RobotGait:
         path: The gait file.
         given: The robot to walk, if any: taken as the design robot where its physics have the file's sha256
             (else the design robot is looked up by the file's name and sha256, :func:`~walker_mj.gait.planar_gaitfile.design_robot`).
-        doc: The gait file's document, if already made (:func:`seed_default`: ``path`` then only names it).
+        doc: The gait file's document, if already made (``path`` then only names it).
 
     Attributes:
         name, path, hzd (:class:`~walker_mj.gait.planar_hzd.PlanarHZD`), zeta_minus, doc (the file),
