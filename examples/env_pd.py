@@ -21,12 +21,11 @@ import walker_mj
 
 def make_pd(gait, kp: float, kd: float):
     """obs -> (tau_stance, tau_swing) [N m]: PD on (q2, q3) around the gait's references."""
-    vc = gait.vc
 
     def policy(obs: np.ndarray) -> np.ndarray:
         q, dq = obs[:3], obs[3:6]
-        ref, dref_dq1, _ = vc.eval_q1(q[0])
-        u = kp * (ref - q[1:]) + kd * (dref_dq1 * dq[0] - dq[1:])  # u = (u2, u3) on (q2, q3)
+        y, dy = gait.hzd.outputs(q, dq)  # y = (q2, q3) - b(s(q1)) and its rate (the seed's walker: phase q1)
+        u = -kp * y - kd * dy  # u = (u2, u3) on (q2, q3)
         return np.array([-(u[0] + u[1]), u[0]])
 
     return policy

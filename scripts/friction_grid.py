@@ -111,7 +111,8 @@ def main(argv=None) -> int:
         args.contact = "matched"
     base = settings_from_args(args)
     gdir = Path(__file__).resolve().parents[1] / "walker_mj" / "data" / "gaits"
-    gaits = [g for g in sorted(gdir.glob("*.json")) if not args.gaits or g.stem in args.gaits]
+    library = sorted([gdir / "default.json", *gdir.glob("speed_*.json")])  # the walking library (not seed, index)
+    gaits = [g for g in library if not args.gaits or g.stem in args.gaits]
     tasks = [
         {"gait_path": str(g), "settings": base.replace(friction=mu, cone=c).to_dict()}
         for g in gaits

@@ -103,6 +103,7 @@ def draw_gait_figures(fig_dir: Path) -> None:
 
     import walker_mj
     from walker_mj.gait.gaitfile import default_gait
+    from walker_mj.gait.library import three_link_file
     from walker_mj.gait.planar_optimize import clearance_profile
     from walker_mj.gait.seed_design import problem_of
 
@@ -159,7 +160,7 @@ def draw_gait_figures(fig_dir: Path) -> None:
     _save(fig, fig_dir / "gait_default.png")
 
     # ---- seed gait
-    zs = _zero_dynamics(walker_mj.load_gait("seed"))
+    zs = _zero_dynamics(three_link_file(None, "seed"))
     run = walker_mj.simulate("seed", engine="ideal", steps=12, settings={"rtol": 1e-9, "atol": 1e-9})
     fig, ax = plt.subplots(1, 3, figsize=(11, 3.4), dpi=100)
     a = ax[0]

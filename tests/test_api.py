@@ -105,14 +105,14 @@ def test_optimize_names_the_gait_and_applies_settings():
 def test_optimize_designs_a_described_robot_that_walks():
     """optimize(robot="rabbit"): the generic design under FROST's problem gives RABBIT's RobotGait at 0.75 m/s (its
     201-point check grid, 1e-4) within its 100 N m motor bound, which the ideal engine walks ok at its orbit's period
-    (1e-6); params are a three-link walker's only."""
+    (1e-6); params and robust are a three-link walker's only."""
     res = walker_mj.optimize(robot="rabbit", name="r")
     assert res.success and res.gait.plant.name == "rabbit"
     assert res.metrics["speed"] == pytest.approx(0.75, rel=1e-4) and res.metrics["peak_torque"] <= 100 * (1 + 1e-6)
     run = walker_mj.simulate(res.gait, engine="ideal", steps=2)
     assert run.status == "ok" and run.steps[-1].period == pytest.approx(res.gait.reference().period, rel=1e-6)
-    with pytest.raises(walker_mj.WalkerError, match="params"):
-        walker_mj.optimize(robot="rabbit", params=walker_mj.WalkerParams())
+    with pytest.raises(walker_mj.WalkerError, match="robust"):
+        walker_mj.optimize(robot="rabbit", robust=True)
 
 
 def test_reprs_are_one_informative_line():

@@ -244,18 +244,18 @@ def test_gait_default_figure_has_a_legend_for_both_axes(monkeypatch, tmp_path):
 
 
 def test_optimize_log_ends_with_the_summarys_cost(tmp_path, capsys):
-    """optimize's last log line states the cost (both bases) its gait file states, at the same rounding."""
+    """optimize's last log line that states a cost states the costs (per step, per metre) its gait file states, at
+    the same rounding."""
     rc = main(["optimize", "--out", str(tmp_path / "g.json")])
     err = capsys.readouterr().err
     log = [ln for ln in err.splitlines() if ln.startswith("[optimize] ") and " cost " in ln]
-    assert rc == 0 and log[-1].startswith("[optimize] result"), log[-3:]
+    assert rc == 0 and log, err
     stored = json.loads((tmp_path / "g.json").read_text())["metrics"]
-    for key, pattern in (
-        ("cost", r": cost ([0-9.]+)"),
-        ("cost_motor", r"motor ([0-9.]+)"),
-        ("cost_seed", r"seed ([0-9.]+)"),
+    for key, pattern, digits in (
+        ("cost_per_step", r": cost ([0-9.]+) ", 4),
+        ("cost_per_distance", r"\(([0-9.]+) per m\)", 3),
     ):
-        assert re.search(pattern, log[-1]).group(1) == f"{stored[key]:.3f}", (key, log[-1])
+        assert re.search(pattern, log[-1]).group(1) == f"{stored[key]:.{digits}f}", (key, log[-1])
 
 
 # ---------------------------------------------------------------------- outputs never collide or mix

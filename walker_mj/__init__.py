@@ -1,9 +1,10 @@
-"""walker_mj: HZD gaits for the planar three-link biped, ideal hybrid model and MuJoCo.
+"""walker_mj: HZD gaits for planar bipeds (the seed's three-link walker, RABBIT, any described robot), in the ideal
+hybrid model, MuJoCo and Drake.
 
 Pipeline: parameters -> analytic model -> gait -> controller -> simulators ->
 comparison -> rendering -> command line.  The entry points::
 
-    walker_mj.load_gait(name_or_path)      # "default", "seed", "speed-0.80", or a JSON file
+    walker_mj.load_gait(name_or_path)      # a RobotGait: "default", "seed", "speed-0.80", or a JSON file
     walker_mj.simulate(gait, engine="mujoco", steps=20, settings=None)
     walker_mj.optimize(speed=0.7, name="mine")
     walker_mj.WalkerEnv(gait)              # Gymnasium environment (extra [gym])
@@ -18,7 +19,6 @@ set_aside_invalid_gl()  # before anything imports mujoco: an unknown MUJOCO_GL m
 from walker_mj.api import load_gait, optimize, simulate  # noqa: E402
 from walker_mj.control.gains import DEFAULT_GAINS, Gains  # noqa: E402
 from walker_mj.exceptions import GaitError, ParamsError, RobotError, SimulationError, WalkerError  # noqa: E402
-from walker_mj.gait.gaitfile import Gait  # noqa: E402
 from walker_mj.model.planar import PlanarModel  # noqa: E402
 from walker_mj.params import WalkerParams  # noqa: E402
 from walker_mj.robot import RobotDescription, load_robot  # noqa: E402
@@ -27,7 +27,6 @@ __version__ = "0.1.0"
 
 __all__ = [
     "DEFAULT_GAINS",
-    "Gait",
     "GaitError",
     "Gains",
     "ParamsError",

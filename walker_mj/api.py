@@ -208,6 +208,7 @@ def optimize(
     problem=None,
     params=None,
     name: str = "",
+    robust: bool = False,
     maxiter: int = 300,
     progress: Callable[[str], None] | None = None,
     **changes,
@@ -224,12 +225,13 @@ def optimize(
             shipped gaits' settings; a robot the index does not list gets FROST's).
         params: :class:`~walker_mj.params.WalkerParams` of a three-link walker to design for (not with ``robot``).
         name: Name of the gait (default ``optimized``).
+        robust: The shipped gaits' settings: the seed's walker's default problem already (refused with ``robot``).
         maxiter: SLSQP iteration limit (per run).
         progress: Optional callable(str), given the design's summary when it ends.
         **changes: Any further ``GaitProblem`` fields (e.g. ``torque_max=40``, ``degree=6``).
     """
-    if params is not None and robot is not None:
-        raise ArgumentError("optimize: give robot or params (a three-link walker's), not both")
+    if robot is not None and (params is not None or robust):
+        raise ArgumentError("optimize: params and robust are a three-link walker's, not with robot")
     if speed is not None:
         if isinstance(speed, bool) or not isinstance(speed, (int, float)) or not math.isfinite(speed) or speed <= 0:
             raise ArgumentError(f"speed must be a positive number [m/s] or None, got {speed!r}")

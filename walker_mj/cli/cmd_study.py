@@ -16,6 +16,7 @@ import sys
 from pathlib import Path
 import subprocess
 
+from walker_mj.api import load_gait
 from walker_mj.cli.common import THREE_LINK, job_count, pos_int, step_count
 from walker_mj.robot import load_robot
 from walker_mj.cli.runner_args import add_runner_args
@@ -196,7 +197,9 @@ def run(args: argparse.Namespace) -> int:
         from walker_mj.sim import mjwarp_world  # the [warp] extra: see the note at the imports
 
         mjwarp_world.set_device(args.device)
-    args.robot = args.robot or THREE_LINK  # the map records its robot by name
+    if args.robot is None:  # the map records its robot: its first gait's design robot (a gait name: the seed's walker)
+        robot_file = load_gait((args.gaits or "default").split(",")[0].strip() or "default").robot_file
+        args.robot = str(robot_file) if robot_file else THREE_LINK
     robot = {"robot": args.robot, "other_robot": bool(getattr(args, "other_robot", False))}
     gaits = _gaits(args.gaits, args.quick, args.robot, robot["other_robot"])
     check_outputs(out, args.force)

@@ -53,26 +53,26 @@ def _list(robot: str) -> int:
 
 
 def validated_robot(args: argparse.Namespace) -> str:
-    """The name of ``--robot``'s robot whose claims run: ``three-link`` (also for any description with the seed's
-    physics: ``three-link-described``, ``three_link.json``), a shipped robot's name, or the name in a description file
-    (its claims are the shipped robot's only if its physics are: the sha256 is checked)."""
+    """The name of ``--robot``'s robot whose claims run: a robot of :data:`~walker_mj.validate.claims.CLAIMS_OF` by its
+    name or by its physics (the same sha256: ``three-link-described``, ``three_link.json``), else the name in a
+    description file (a shipped robot's name with other physics is refused: its claims do not hold)."""
     if getattr(args, "other_robot", False):
         raise WalkerError("--other-robot: validate runs a robot's own claims on its own gait")
     spec = getattr(args, "robot", None) or "three-link"
     if spec in CLAIMS_OF:
         return spec
     robot = load_robot(spec)
-    if robot_sha256(robot) == robot_sha256(load_robot("three-link")):  # the seed's walker's physics: its claims
-        return "three-link"
+    sha = robot_sha256(robot)
+    same = [name for name in CLAIMS_OF if robot_sha256(load_robot(name)) == sha]
+    if same:
+        return same[0]
     try:
-        shipped = load_robot(robot.name)
+        load_robot(robot.name)
     except Exception:  # noqa: BLE001 - not a shipped robot's name: it has no claims (said by robot_claims)
         return robot.name
-    if robot_sha256(shipped) != robot_sha256(robot):
-        raise WalkerError(
-            f"--robot {spec}: robot '{robot.name}' differs from the shipped one (another sha256): its claims do not hold"
-        )
-    return robot.name
+    raise WalkerError(
+        f"--robot {spec}: robot '{robot.name}' differs from the shipped one (another sha256): its claims do not hold"
+    )
 
 
 def run(args: argparse.Namespace) -> int:

@@ -1,13 +1,11 @@
 """``walker-mj optimize [--robot NAME|FILE]``: a gait for any described robot (legs of 1 to 3 links), the seed's
-three-link walker (no ``--robot``) included.
+three-link walker (the default, or the walker of ``--params``, ``--foot-radius``) included, by one path.
 
-The robot-generic design (:func:`walker_mj.gait.planar_optimize.design`: FROST's RABBIT problem with the
-seed's constraint set, exact complex-step Jacobians) on the robot's :class:`~walker_mj.model.planar.PlanarModel`;
-the gait file (:mod:`walker_mj.gait.planar_gaitfile`) records the robot's name and the sha256 of its physics, so
-that ``simulate --robot FILE --gait GAIT`` walks it (and ``--gait`` alone where the description lies beside it).
-Without ``--robot`` the seed's walker (the description of ``--params``, ``--foot-radius``) is designed with the seed's
-constraint set (:data:`~walker_mj.gait.seed_design.SEED_PROBLEM`) and written as a three-link gait file
-(:func:`~walker_mj.gait.seed_design.as_three_link_gait`: the format every front end reads for the seed's walker).
+The robot-generic design (:func:`walker_mj.gait.planar_optimize.design`, exact complex-step Jacobians) on the
+robot's :class:`~walker_mj.model.planar.PlanarModel` under its default problem
+(:func:`~walker_mj.gait.library.design_problem`: the seed's constraint set for the seed's walker, FROST's for RABBIT
+and any robot the index does not list) changed by the options; the gait file (:mod:`walker_mj.gait.planar_gaitfile`)
+records the robot's name and the sha256 of its physics, so that ``simulate --gait GAIT`` walks it on that robot.
 """
 
 from __future__ import annotations

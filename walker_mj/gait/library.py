@@ -20,14 +20,13 @@ from typing import Callable, Iterable
 
 from walker_mj.exceptions import GaitError
 from walker_mj.gait.gaitfile import Gait
-from walker_mj.gait.planar_gaitfile import read_gait_doc
+from walker_mj.gait.planar_gaitfile import gait_index, gait_problem, read_gait_doc
 from walker_mj.gait.planar_optimize import GaitProblem
 from walker_mj.gait.robot_gait import OTHER_ROBOT_HINT, RobotGait, check_walkable
 from walker_mj.gait.seed_design import SEED_PROBLEM, as_three_link_gait, design_seed_walker
 from walker_mj.params import WalkerParams
 from walker_mj.robot.description import THREE_LINK, RobotDescription, load_robot
 from walker_mj.robot.identity import robot_sha256, short
-from walker_mj.util.jsonfile import read_json
 
 LIBRARY_SPEEDS = tuple(round(0.4 + 0.1 * k, 2) for k in range(7))
 """Speeds of the shipped library [m/s]: 0.4 .. 1.0 in 0.1 steps."""
@@ -39,12 +38,6 @@ DEFAULT_SPEED = 0.6
 def gait_dir() -> Path:
     """Folder of the shipped gait files."""
     return Path(__file__).resolve().parents[1] / "data" / "gaits"
-
-
-def gait_index() -> dict:
-    """``index.json`` of :func:`gait_dir`: each robot's gait names (files relative to the folder) and its default
-    design problem, by the description's name."""
-    return read_json(gait_dir() / "index.json", "gait index", GaitError)
 
 
 def gait_names(robot: RobotDescription) -> dict[str, Path]:
@@ -60,8 +53,7 @@ def map_gaits(robot: RobotDescription) -> list[str]:
 
 def design_problem(robot: RobotDescription) -> GaitProblem:
     """``robot``'s default design problem: the index's fields (the seed's walker: the seed's set) over FROST's."""
-    doc = gait_index().get(robot.name, {}).get("problem", {})
-    return GaitProblem(**{k: tuple(v) if isinstance(v, list) else v for k, v in doc.items()})
+    return gait_problem({"problem": gait_index().get(robot.name, {}).get("problem", {})})
 
 
 def three_link_file(robot, spec) -> Gait | None:

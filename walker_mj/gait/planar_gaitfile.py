@@ -139,15 +139,6 @@ def design_robot(doc: dict, path: Path, given: RobotDescription | None = None) -
     return DesignRobot(robot, origin, sha, file)
 
 
-def is_planar_gait(path: str | Path) -> bool:
-    """Whether ``path`` is a robot-generic gait file (a JSON object with ``robot``, ``problem`` and ``x``)."""
-    try:
-        doc = read_gait_doc(path)
-    except GaitError:
-        return False
-    return all(k in doc for k in ("robot", "problem", "x"))
-
-
 def read_gait_doc(path: str | Path) -> dict:
     """A gait file's JSON object (:func:`~walker_mj.util.jsonfile.read_json`: a regular file of bounded size only).
 
@@ -158,6 +149,12 @@ def read_gait_doc(path: str | Path) -> dict:
     if not isinstance(doc, dict):
         raise GaitError(f"gait file '{path}' must hold a JSON object, got {type(doc).__name__}")
     return doc
+
+
+def gait_index() -> dict:
+    """``data/gaits/index.json``: each robot's gait names (files relative to its folder), default design problem and
+    map gaits, by the description's name."""
+    return read_json(GAIT_DIR.parent / "index.json", "gait index", GaitError)
 
 
 def gait_problem(doc: dict) -> GaitProblem:

@@ -1,12 +1,13 @@
-"""A described robot's gait as the engines take it: :class:`RobotGait`.
+"""A gait as every front end and engine takes it, for any robot: :class:`RobotGait`.
 
 It wraps a robot-generic HZD gait file (:mod:`walker_mj.gait.planar_gaitfile`) with what every
 engine asks of a gait -- the robot it was designed for, its post-impact state, its controller and
-its designed orbit (the fixed point of its zero dynamics on a fine grid, :class:`~walker_mj.sim.outcome.OrbitReference`)
--- as the three-link :class:`~walker_mj.gait.gaitfile.Gait` does.  :func:`robot_gait` finds a
-gait by name for a robot (``default`` is the robot's shipped gait) and checks that the robot given is the
-gait's design robot by the hash of its physics (:mod:`walker_mj.robot.identity`); on another robot's physics it
-refuses, unless asked to walk the gait's design there (:meth:`RobotGait.on_robot`: the orbit recomputed).
+its designed orbit (the fixed point of its zero dynamics on a fine grid, :class:`~walker_mj.sim.outcome.OrbitReference`).
+:func:`walker_mj.gait.library.resolve_gait` finds a gait by name for a robot (the robot's names are data) or reads a
+file of either format (a three-link file through :meth:`walker_mj.gait.gaitfile.Gait.robot_gait`), and checks that
+the robot given is the gait's design robot by the hash of its physics (:mod:`walker_mj.robot.identity`); on another
+robot's physics it refuses, unless asked to walk the gait's design there (:meth:`RobotGait.on_robot`: the orbit
+recomputed).
 """
 
 from __future__ import annotations
@@ -224,11 +225,11 @@ class RobotGait:
         return self.hzd.model
 
     file_metrics: dict = {}
-    """A three-link file's own ``metrics`` as it records them, unchecked (set by :func:`as_robot_gait`; e.g. the design
+    """A three-link file's own ``metrics`` as it records them, unchecked (set by :meth:`~walker_mj.gait.gaitfile.Gait.robot_gait`; e.g. the design
     peak motor torque the sweeps size their motor limit by, :func:`walker_mj.robust.sweeps.design_peak`)."""
 
     recorded: tuple | None = None
-    """A three-link file's own pre-impact state and figures (q-, dq-, step_period), set by :func:`as_robot_gait`: its
+    """A three-link file's own pre-impact state and figures (q-, dq-, step_period), set by :meth:`~walker_mj.gait.gaitfile.Gait.robot_gait`: its
     walks start there and its orbit is judged against what the file claims (None: the orbit recomputed)."""
 
     def post_impact_state(self) -> tuple[np.ndarray, np.ndarray]:

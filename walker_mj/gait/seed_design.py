@@ -1,12 +1,11 @@
-"""The seed's walker designed by the generic design: ``walker-mj optimize`` without ``--robot``.
+"""The seed's walker designed by the generic design, for the three-link library (``scripts/make_gait_library.py``).
 
 The seed's three-link walker is the description of its parameters
 (:func:`~walker_mj.robot.description.three_link_description`: ``three_link.json`` at the defaults, arc feet where
 ``foot_radius`` > 0); :func:`design_seed_walker` runs :func:`walker_mj.gait.planar_optimize.design` on it with the
-seed's constraint set (:data:`SEED_PROBLEM`: the shipped gaits' settings, ``constraints="seed"``), and
-:func:`as_three_link_gait` writes the optimum in the three-link gait file's format
-(:class:`~walker_mj.gait.gaitfile.Gait`), which every front end reads for the seed's walker and hands to the generic
-stack through :func:`~walker_mj.gait.robot_gait.as_robot_gait`.  For legs of one link the generic coordinates and the
+seed's constraint set (:data:`SEED_PROBLEM`: the shipped gaits' settings, ``constraints="seed"``, the three-link
+robot's default problem in ``data/gaits/index.json``), and :func:`as_three_link_gait` writes the optimum in the
+three-link gait file's format (:class:`~walker_mj.gait.gaitfile.Gait`, read by every front end as a generic gait).  For legs of one link the generic coordinates and the
 phase (theta = q[0]) are the seed's, so the file's Bezier coefficients are the generic HZD's exactly.
 """
 
@@ -18,6 +17,7 @@ import numpy as np
 
 from walker_mj.gait.gaitfile import Gait
 from walker_mj.gait.planar_hzd import PlanarZeroDynamics, impact_invariant
+from walker_mj.gait.planar_gaitfile import gait_index, gait_problem
 from walker_mj.gait.planar_metrics import orbit_metrics
 from walker_mj.gait.planar_optimize import GaitProblem, design, unpack
 from walker_mj.gait.virtual_constraints import VirtualConstraints
@@ -25,24 +25,13 @@ from walker_mj.model.planar import PlanarModel
 from walker_mj.params import WalkerParams
 from walker_mj.robot.description import three_link_description
 
-SEED_PROBLEM = GaitProblem(
-    speed=0.6,
-    torque_max=40.0,
-    mu=0.45,
-    clearance=0.05,
-    degree=8,
-    n_grid=101,
-    touchdown_vx_max=0.5,
-    touchdown_vy_max=0.8,
-    step_time=(0.3, 1.5),
-    constraints="seed",
-    margin=0.0,
-)
+SEED_PROBLEM = gait_problem(gait_index()["three_link"])
 """The shipped three-link gaits' design settings (both hip motors <= 40 N m, friction ratio <= 0.45, 5 cm clearance,
 touchdown |vx| <= 0.5 m/s and downward speed <= 0.8 m/s, at the default gait's 0.6 m/s) as the generic problem
 states them: the seed's constraint set and cost (int |tau_motor|^2 dt per step
 length), its 101-point grid and degree 8, no margins (the seed's design has none); FROST's step-time range widened
-to 0.3-1.5 s (inactive), its torso lean kept (inactive)."""
+to 0.3-1.5 s (inactive), its torso lean kept (inactive); the three-link robot's default problem, read from
+``data/gaits/index.json``."""
 
 METRICS_GRID = 401
 """Phase-grid points of the written gait's metrics (the closed-form gait files' metrics grid)."""
@@ -84,22 +73,6 @@ def as_three_link_gait(
     )  # at the fixed point of the METRICS_GRID zero dynamics, as the file's q-, dq-
     return Gait(params=params, vc=vc, q_minus=zd.q[-1].copy(), dq_minus=orbit["dq"][-1].copy(), metrics=metrics,
                 name=name, extra=extra)  # fmt: skip
-
-
-def designed_gait(model: PlanarModel, problem: GaitProblem, r: dict, params: WalkerParams, name: str) -> Gait:
-    """:func:`~walker_mj.gait.planar_optimize.design`'s optimum ``r`` of the seed's walker (``model``) as a three-link
-    :class:`Gait` (:func:`as_three_link_gait`) recording its design: the problem, x, iterations, wall time."""
-    extra = {
-        "design": {
-            "problem": dataclasses.asdict(problem),
-            "x": [float(v) for v in r["x"]],
-            "iterations": r["iterations"],
-            "wall_s": round(r["wall_s"], 2),
-            "method": "scipy SLSQP on the generic HZD, exact complex-step Jacobians (walker-mj optimize)",
-            "cost_definition": "int |tau_motor|^2 dt / step_length (seed eq. 34, motor basis) [N^2 m s]",
-        }
-    }
-    return as_three_link_gait(model, problem, r["x"], params, name, extra)
 
 
 NO_BOUND = 1e12
