@@ -8,6 +8,11 @@ import json
 import numpy as np
 import pytest
 
+from walker_mj.gait.gaitfile import seed_gait
+from walker_mj.gait.virtual_constraints import SEED_F_PUBLISHED, from_seed_f
+from walker_mj.model.planar import PlanarModel
+from walker_mj.robot.description import three_link_description
+
 from walker_mj.api import load_gait
 
 from walker_mj.cli.main import main
@@ -19,7 +24,6 @@ from walker_mj.gait.planar_invariance import invariance_defect
 from walker_mj.gait.planar_metrics import orbit_metrics
 from walker_mj.gait.planar_seed import seed_hzd
 from walker_mj.gait.seed_design import SEED_PROBLEM, as_three_link_gait, design_seed_walker, problem_of, seed_f_gait
-from walker_mj.gait.virtual_constraints import SEED_F_PUBLISHED, from_seed_f
 from oracle.three_link import ThreeLinkModel
 
 
@@ -111,6 +115,15 @@ def test_evaluate_default_poincare_spectral_radius_is_delta2(capsys):
     assert orbit["spectral_radius"] == pytest.approx(m["delta2"], abs=1e-4)
     sim = out["full_order_simulation"]
     assert sim["status"] == "ok" and sim["step_period"] == pytest.approx(m["step_period"], rel=1e-6)
+
+
+def test_the_shipped_seed_file_is_the_published_gait():
+    """``seed.json`` is the seed report's eq. 36 as published: its Bezier coefficients, phase ends and pre-impact
+    state are those :func:`from_seed_f` gives from the published 8-vector on three_link.json's model, exactly."""
+    vc, dq1 = from_seed_f(PlanarModel(three_link_description()), SEED_F_PUBLISHED)
+    g = seed_gait()
+    assert np.array_equal(g.vc.alpha, vc.alpha) and (g.vc.q1_plus, g.vc.q1_minus) == (vc.q1_plus, vc.q1_minus)
+    assert np.array_equal(g.q_minus, vc.q_minus) and np.array_equal(g.dq_minus, vc.lam(np.array(1.0)) * dq1)
 
 
 def test_optimize_without_robot_writes_a_walkable_gait(tmp_path, capsys):

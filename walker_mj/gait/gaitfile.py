@@ -14,7 +14,6 @@ File format::
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
 from pathlib import Path
 from typing import Any, Mapping
@@ -33,7 +32,6 @@ from walker_mj.sim.outcome import OrbitReference, ratio
 from walker_mj.util.jsonfile import is_number as _is_number
 from walker_mj.util.atomic import atomic_write_text
 from walker_mj.util.jsonfile import dumps_json, read_json
-from walker_mj.gait.virtual_constraints import SEED_F_PUBLISHED, from_seed_f
 
 _TOP_KEYS = {"params", "degree", "alpha", "q1_plus", "q1_minus", "fixed_point", "metrics"}
 _OPTIONAL_KEYS = {"name", "description", "design", "non_finite"}
@@ -255,24 +253,18 @@ def _number_array(value: Any, name: str, source: str, shape: tuple[int, ...]) ->
     return arr
 
 
-def seed_gait(params: WalkerParams | None = None) -> Gait:
-    """The seed report's published gait (eq. 36) with its stated pre-impact rate.
-
-    Note: as published it is *not* periodic (see the gait-design results); this
-    constructor takes the seed's dq1- at face value.
-    """
-    params = params or WalkerParams()
-    model = PlanarModel(three_link_description(params))
-    vc, dq1 = from_seed_f(model, SEED_F_PUBLISHED)
-    q_minus = vc.q_minus
-    dq_minus = vc.lam(np.array(1.0)) * dq1
-    return Gait(params=params, vc=vc, q_minus=q_minus, dq_minus=dq_minus, metrics={}, name="seed-eq36")
+def seed_gait() -> Gait:
+    """The seed report's published gait (eq. 36) with its stated pre-impact rate, as shipped (``seed.json``: its
+    virtual constraints by :func:`~walker_mj.gait.virtual_constraints.from_seed_f`, tests/test_seed_design.py).
+    As published it is *not* periodic (see the gait-design results)."""
+    return _shipped("seed")
 
 
 def default_gait() -> Gait:
-    """The package's default gait (the shipped optimised one when present)."""
+    """The package's default gait (``default.json``, the shipped optimised one)."""
+    return _shipped("default")
+
+
+def _shipped(stem: str) -> Gait:
     # located next to the package source (works for regular, editable and namespace-style imports)
-    ref = Path(__file__).resolve().parents[1] / "data" / "gaits" / "default.json"
-    if ref.is_file():
-        return Gait.from_dict(json.loads(ref.read_text()), source="default gait")
-    return seed_gait()
+    return Gait.load(Path(__file__).resolve().parents[1] / "data" / "gaits" / f"{stem}.json")

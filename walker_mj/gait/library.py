@@ -89,12 +89,13 @@ def resolve_gait(robot=None, spec="default", allow_other_robot: bool = False) ->
     desc = None if robot is None else robot if isinstance(robot, RobotDescription) else load_robot(robot)
     if desc is not None:
         check_walkable(desc)
-    if not isinstance(spec, (str, Path)):  # a gait: walked as it is, or on ``robot``
+    if hasattr(spec, "robot_gait"):  # a gait: walked as it is, or on ``robot``
         return spec.robot_gait() if desc is None else _walked_on(spec.robot_gait(), desc, allow_other_robot)
     names = gait_names(desc or load_robot(THREE_LINK))
-    path = names.get(str(spec), Path(spec))
-    path = path if path.is_file() else gait_dir() / str(spec)  # a file name of the shipped gaits (a map's)
-    if not path.is_file():
+    path = names.get(str(spec), Path(str(spec)))
+    if not path.exists() and (gait_dir() / str(spec)).is_file():
+        path = gait_dir() / str(spec)  # a file name of the shipped gaits (a map's)
+    if not path.exists() and path.suffix != ".json":
         whose = f" for robot '{desc.name}'" if desc is not None else ""
         raise GaitError(f"unknown gait '{spec}'{whose}: not a file, and not one of {', '.join(names) or 'its names'}")
     return _walked_on(read_gait(path, desc), desc, allow_other_robot)
