@@ -145,7 +145,7 @@ def test_optimize_names_the_gait(tmp_path, monkeypatch, capsys):
     """optimize --name writes that name; without it the --out file's stem (never an empty name)."""
     import dataclasses
 
-    import walker_mj.cli.optimize_robot as cmd
+    import walker_mj.cli.cmd_optimize as cmd
     from walker_mj.gait.gaitfile import default_gait
     from walker_mj.gait.planar_design_check import decision_vector
     from walker_mj.gait.planar_optimize import CHECK_GRID, evaluate

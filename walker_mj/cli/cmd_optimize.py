@@ -1,14 +1,31 @@
-"""``walker-mj optimize``: design a gait on the robot-generic HZD (:func:`walker_mj.gait.planar_optimize.design`) for
-the seed's three-link walker (the seed's constraint set, a three-link gait file) or, with ``--robot NAME|FILE``, any
-described robot."""
+"""``walker-mj optimize [--robot NAME|FILE]``: a gait for any described robot (legs of 1 to 3 links), the seed's
+three-link walker (the default, or the walker of ``--params``, ``--foot-radius``) included, by one path.
+
+The robot-generic design (:func:`walker_mj.gait.planar_optimize.design`, exact complex-step Jacobians) on the
+robot's :class:`~walker_mj.model.planar.PlanarModel` under its default problem
+(:func:`~walker_mj.gait.library.design_problem`: the seed's constraint set for the seed's walker, FROST's for RABBIT
+and any robot the index does not list) changed by the options; the gait file (:mod:`walker_mj.gait.planar_gaitfile`)
+records the robot's name and the sha256 of its physics, so that ``simulate --gait GAIT`` walks it on that robot.
+"""
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import sys
+import tempfile
+from pathlib import Path
 
-from walker_mj.gait.planar_optimize import CONSTRAINT_SETS
-from walker_mj.cli.common import parse_float, pos_float, pos_int
-from walker_mj.cli.optimize_robot import run
+from walker_mj.cli.common import THREE_LINK, check_output, parse_float, pos_float, pos_int
+from walker_mj.exceptions import ArgumentError
+from walker_mj.gait.planar_gaitfile import save_planar_gait, without_rotors
+from walker_mj.gait.planar_optimize import CONSTRAINT_SETS, GaitProblem, design, summary
+from walker_mj.gait.robot_gait import check_walkable
+from walker_mj.gait.library import design_problem
+from walker_mj.model.planar import PlanarModel
+from walker_mj.params import WalkerParams
+from walker_mj.robot import load_robot
+from walker_mj.robot.description import three_link_description
 
 
 def _nonneg_float(text: str) -> float:
@@ -22,7 +39,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``optimize`` sub-command."""
     p = sub.add_parser(
         "optimize",
-        help="design a periodic gait (SLSQP on the generic HZD: the seed's walker, or --robot: any described robot)",
+        help="design a periodic gait (SLSQP on the generic HZD, the robot's default problem: the seed's walker, or --robot)",
     )
     p.add_argument("--params", default=None, help="WalkerParams JSON file (default: the standard parameters)")
     p.add_argument(
@@ -33,13 +50,13 @@ def register(sub: argparse._SubParsersAction) -> None:
         "(default: the --params file's, else 0 = point feet)",
     )
     p.add_argument(
-        "--speed", type=pos_float, default=None, help="required average speed [m/s] (default 0.6; --robot: 0.75)"
+        "--speed", type=pos_float, default=None, help="required average speed [m/s] (default 0.6; RABBIT: 0.75)"
     )
     p.add_argument(
         "--torque-limit",
         type=pos_float,
         default=None,
-        help="bound on each motor's torque [N m] (default 40; --robot: 100)",
+        help="bound on each motor's torque [N m] (default 40; RABBIT: 100)",
     )
     p.add_argument(
         "--torque-basis",
@@ -53,29 +70,29 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--degree",
         type=pos_int,
         default=None,
-        help="Bezier degree M >= 3 (default 8: see docs/gait_design.md; --robot: default 5)",
+        help="Bezier degree M >= 3 (default 8: see docs/gait_design.md; RABBIT: 5)",
     )
     p.add_argument(
         "--clearance",
         type=_nonneg_float,
         default=None,
-        help="peak swing-foot clearance past mid-stance [m] (default 0.05; --constraints frost, the --robot "
+        help="peak swing-foot clearance past mid-stance [m] (default 0.05; --constraints frost, RABBIT's "
         "default: at least this high at --clearance-phase, default 0.1)",
     )
     p.add_argument(
-        "--mu", type=pos_float, default=None, help="friction coefficient to respect (default 0.45; --robot: 0.6)"
+        "--mu", type=pos_float, default=None, help="friction coefficient to respect (default 0.45; RABBIT: 0.6)"
     )
     p.add_argument(
         "--touchdown-vx-max",
         type=pos_float,
         default=None,
-        help="bound on |horizontal swing-foot speed| at touchdown [m/s] (default 0.5; --robot: none)",
+        help="bound on |horizontal swing-foot speed| at touchdown [m/s] (default 0.5; RABBIT: none)",
     )
     p.add_argument(
         "--touchdown-vy-max",
         type=pos_float,
         default=None,
-        help="bound on the downward swing-foot speed at touchdown [m/s] (default 0.8; --robot: none)",
+        help="bound on the downward swing-foot speed at touchdown [m/s] (default 0.8; RABBIT: none)",
     )
     p.add_argument(
         "--robust",
@@ -95,14 +112,14 @@ def register(sub: argparse._SubParsersAction) -> None:
         nargs=2,
         default=None,
         metavar=("MIN", "MAX"),
-        help="bounds on the step duration [s] (default 0.3 1.5; --robot: 0.25 0.75, FROST's)",
+        help="bounds on the step duration [s] (default 0.3 1.5; RABBIT: 0.25 0.75, FROST's)",
     )
     p.add_argument(
         "--constraints",
         choices=CONSTRAINT_SETS,
         default=None,
         help="the constraint set: seed (the seed's three-link set: clearance profile after mid-stance, cost per "
-        "step length; default) or frost (FROST's RABBIT problem, cost per step; the --robot default)",
+        "step length; default) or frost (FROST's RABBIT problem, cost per step; RABBIT's default)",
     )
     p.add_argument(
         "--no-rotors",
@@ -119,3 +136,90 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--name", default=None, help="name written into the gait (default: the --out file's stem, else 'optimized')"
     )
     p.set_defaults(func=run)
+
+
+PROBLEM_OPTIONS = {
+    "speed": "speed",
+    "torque_limit": "torque_max",
+    "torque_basis": "torque_basis",
+    "degree": "degree",
+    "clearance": "clearance",
+    "clearance_phase": "clearance_phase",
+    "mu": "mu",
+    "step_time": "step_time",
+    "touchdown_vx_max": "touchdown_vx_max",
+    "touchdown_vy_max": "touchdown_vy_max",
+    "constraints": "constraints",
+}
+"""Command-line option -> :class:`~walker_mj.gait.planar_optimize.GaitProblem` field."""
+
+
+def problem_from_args(args: argparse.Namespace, base: GaitProblem | None = None) -> GaitProblem:
+    """The design problem: ``base`` (default: FROST's defaults), changed by the options given."""
+    changes = {field: getattr(args, opt) for opt, field in PROBLEM_OPTIONS.items() if getattr(args, opt) is not None}
+    if "step_time" in changes:
+        changes["step_time"] = tuple(changes["step_time"])
+    try:
+        problem = dataclasses.replace(base or GaitProblem(), **changes)
+    except ValueError as exc:
+        raise ArgumentError(str(exc)) from None
+    if problem.constraints == "seed" and "clearance_phase" in changes:
+        raise ArgumentError(
+            "--clearance-phase: only with --constraints frost (the seed's set bounds the clearance profile past "
+            "mid-stance)"
+        )
+    return problem
+
+
+def _failed(r: dict) -> int:
+    """Say in one line that the design failed (no gait written); exit code 1."""
+    print(
+        f"walker-mj: optimisation failed: {r['result'].message} (max |eq| {r['max_eq']:.1e}, "
+        f"min ineq {r['min_ineq']:.1e}); no gait written",
+        file=sys.stderr,
+    )
+    return 1
+
+
+def design_robot_of(args: argparse.Namespace):
+    """The robot to design for: ``--robot`` (default the seed's walker), or the three-link walker of ``--params``
+    and ``--foot-radius``."""
+    if args.robust and args.robot is not None:
+        raise ArgumentError("--robust: not available with --robot (the shipped gaits' settings: the seed's walker's)")
+    if args.params is None and args.foot_radius is None:
+        return load_robot(args.robot or THREE_LINK)
+    if args.robot is not None:
+        raise ArgumentError("--params, --foot-radius: a three-link walker's parameters, not with --robot")
+    params = WalkerParams.from_json(args.params) if args.params else WalkerParams()
+    return three_link_description(params if args.foot_radius is None else params.replace(foot_radius=args.foot_radius))
+
+
+def run(args: argparse.Namespace) -> int:
+    """Execute ``optimize``: the robot's default problem (:func:`~walker_mj.gait.library.design_problem`) changed by
+    the options, the generic design, a robot-generic gait file."""
+    if getattr(args, "other_robot", False):
+        raise ArgumentError("--other-robot: a design is the given robot's")
+    check_output(args.out, args.force)
+    robot = design_robot_of(args)
+    problem = problem_from_args(args, design_problem(robot))
+    check_walkable(robot)  # a design the engines could not walk is refused before the work (legs of > 3 links, ...)
+    r = design(PlanarModel(without_rotors(robot) if args.no_rotors else robot), problem, maxiter=args.maxiter)
+    print(summary(r, robot.name), file=sys.stderr)
+    if not r["ok"]:
+        return _failed(r)
+    extra = {
+        "design": {
+            "iterations": r["iterations"],
+            "wall_s": round(r["wall_s"], 2),
+            "method": "scipy SLSQP, exact complex-step Jacobians (walker-mj optimize)",
+        },
+        "name": args.name or (Path(args.out).stem if args.out else "optimized"),
+    }
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(args.out) if args.out else Path(tmp) / "gait.json"
+        save_planar_gait(path, robot, not args.no_rotors, problem, r["x"], r["fine"]["metrics"], extra, args.force)
+        if not args.out:
+            sys.stdout.write(path.read_text())
+    if args.out:
+        print(f"[optimize] wrote {args.out}", file=sys.stderr)
+    return 0
