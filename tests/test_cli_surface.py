@@ -141,8 +141,8 @@ def test_simulate_refuses_unknown_trajectory_format(tmp_path, capsys):
     assert err.startswith("walker-mj: error:") and ".npz or .csv" in err and err.count("\n") == 1
 
 
-def test_optimize_names_the_gait(tmp_path, monkeypatch, capsys):
-    """optimize --name writes that name; without it the --out file's stem (never an empty name)."""
+def _fake_design(monkeypatch):
+    """``optimize``'s design replaced by its result at the default gait's decision vector (no SLSQP run)."""
     import dataclasses
 
     import walker_mj.cli.cmd_optimize as cmd
@@ -158,10 +158,32 @@ def test_optimize_names_the_gait(tmp_path, monkeypatch, capsys):
     fake = {"x": x, "ok": True, "iterations": 0, "wall_s": 0.0, "start": {}, "fine": fine, "fine_min_ineq": 0.0,
             "timing": {"evaluate_s": 0.0, "jacobian_s": 0.0}}  # fmt: skip
     monkeypatch.setattr(cmd, "design", lambda *a, **k: fake)
+
+
+def test_optimize_names_the_gait(tmp_path, monkeypatch, capsys):
+    """optimize --name writes that name; without it the --out file's stem (never an empty name)."""
+    _fake_design(monkeypatch)
     for extra, expected in ((["--name", "brisk"], "brisk"), ([], "mine")):
         out = tmp_path / "mine.json"
         assert cli_main(["optimize", "--quiet", "--force", "--out", str(out), *extra]) == 0
         assert json.loads(out.read_text())["name"] == expected
+
+
+def test_optimize_writes_a_parameter_walkers_robot_beside_its_gait(tmp_path, monkeypatch, capsys):
+    """optimize --foot-radius: the walker of those parameters (no shipped robot) is written beside the gait
+    (<stem>_robot.json, refused when it exists, exit 2), and the gait loads on it: the same sha256 of its physics."""
+    import walker_mj
+    from walker_mj.robot.identity import robot_sha256
+
+    _fake_design(monkeypatch)
+    out, beside = tmp_path / "arc.json", tmp_path / "arc_robot.json"
+    beside.write_text("keep")
+    assert cli_main(["optimize", "--quiet", "--foot-radius", "0.02", "--out", str(out)]) == 2
+    assert beside.read_text() == "keep" and not out.exists()
+    assert cli_main(["optimize", "--quiet", "--force", "--foot-radius", "0.02", "--out", str(out)]) == 0
+    g = walker_mj.load_gait(out)
+    assert g.plant.foot.radius == pytest.approx(0.02)
+    assert robot_sha256(g.plant) == robot_sha256(walker_mj.load_robot(str(beside)))
 
 
 def test_metric_names_say_what_they_are():

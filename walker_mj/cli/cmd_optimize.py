@@ -200,6 +200,10 @@ def run(args: argparse.Namespace) -> int:
     if getattr(args, "other_robot", False):
         raise ArgumentError("--other-robot: a design is the given robot's")
     check_output(args.out, args.force)
+    beside = None  # a walker of --params/--foot-radius is no shipped robot: its description goes beside the gait
+    if args.out and (args.params is not None or args.foot_radius is not None):
+        beside = Path(args.out).with_name(f"{Path(args.out).stem}_robot.json")
+        check_output(beside, args.force)
     robot = design_robot_of(args)
     problem = problem_from_args(args, design_problem(robot))
     check_walkable(robot)  # a design the engines could not walk is refused before the work (legs of > 3 links, ...)
@@ -214,7 +218,11 @@ def run(args: argparse.Namespace) -> int:
             "method": "scipy SLSQP, exact complex-step Jacobians (walker-mj optimize)",
         },
         "name": args.name or (Path(args.out).stem if args.out else "optimized"),
+        **({"robot": beside.name} if beside else {}),
     }
+    if beside:
+        robot.save(beside)
+        print(f"[optimize] wrote its robot {beside}", file=sys.stderr)
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(args.out) if args.out else Path(tmp) / "gait.json"
         save_planar_gait(path, robot, not args.no_rotors, problem, r["x"], r["fine"]["metrics"], extra, args.force)
