@@ -155,8 +155,8 @@ def test_simulate_allow_other_robot_walks_the_design_on_the_physics_given():
 
 
 def test_simulate_allow_other_robot_is_checked():
-    """The flag needs a described robot and a bool (ArgumentError / ArgumentTypeError, before any walk)."""
-    with pytest.raises(ArgumentError, match="allow_other_robot: only with a described robot"):
+    """The flag needs a robot to walk the design on and a bool (ArgumentError / ArgumentTypeError, before any walk)."""
+    with pytest.raises(ArgumentError, match="allow_other_robot: only with a robot"):
         walker_mj.simulate("default", steps=1, allow_other_robot=True)
     with pytest.raises(ArgumentTypeError, match="True or False"):
         walker_mj.simulate("default", steps=1, robot="rabbit", allow_other_robot="yes")
