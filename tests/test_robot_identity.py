@@ -26,7 +26,8 @@ import walker_mj
 from walker_mj.cli.main import main
 from walker_mj.exceptions import GaitError, RobotError
 from walker_mj.gait.planar_gaitfile import GAIT_DIR, modelled, without_rotors
-from walker_mj.gait.robot_gait import RobotGait, robot_gait
+from walker_mj.gait.robot_gait import RobotGait
+from walker_mj.gait.library import resolve_gait
 from walker_mj.robot import load_robot
 from walker_mj.robot import identity
 from walker_mj.robot.identity import physics, robot_sha256
@@ -187,7 +188,7 @@ def test_unwalkable_robot_is_refused_in_every_engine(case, engine):
     desc, words = UNWALKABLE[case]
     for allow in (False, True):
         with pytest.raises(RobotError, match="the engines walk|above the"):
-            gait = walker_mj.api.robot_gait_for("default", desc, allow_other_robot=allow)
+            gait = walker_mj.api.load_gait("default", desc, allow_other_robot=allow)
             walker_mj.simulate(gait, engine=engine, steps=2)
     with pytest.raises(RobotError) as info:
         walker_mj.simulate("default", robot=desc, engine=engine, steps=2)
@@ -200,10 +201,10 @@ def test_other_legs_walk_their_own_gait_not_rabbits(case):
     robot; with the opt-in, legs of 1 or 3 links are refused in one GaitError (the design's legs have 2 links)."""
     desc = OTHER_LEGS[case]
     with pytest.raises(GaitError, match="designed for robot 'rabbit'"):
-        walker_mj.api.robot_gait_for("default", desc)
+        walker_mj.api.load_gait("default", desc)
     if case != "unequal links":
         with pytest.raises(GaitError, match=f"its design has legs of 2 links, the robot legs of {desc.n_links}"):
-            walker_mj.api.robot_gait_for("default", desc, allow_other_robot=True)
+            walker_mj.api.load_gait("default", desc, allow_other_robot=True)
 
 
 @pytest.fixture(scope="module")
@@ -261,9 +262,9 @@ def test_unwalkable_orbit_on_the_given_physics_is_refused():
     mass 1.5 m above the hip (the stance foot would pull on the ground), the shipped gait on RABBIT without rotors
     (the impact's impulse outside the ideal engine's friction cone, mu 0.6)."""
     with pytest.raises(GaitError, match="not walkable: the stance foot would pull on the ground"):
-        robot_gait(_link("torso", com=1.5), allow_other_robot=True)
+        resolve_gait(_link("torso", com=1.5), allow_other_robot=True)
     with pytest.raises(GaitError, match="not walkable: the impact's impulse .* leaves the friction cone of mu 0.6"):
-        robot_gait(without_rotors(RABBIT), allow_other_robot=True)
+        resolve_gait(without_rotors(RABBIT), allow_other_robot=True)
 
 
 def test_other_robot_flag_needs_a_described_robot(capsys):
@@ -274,9 +275,9 @@ def test_other_robot_flag_needs_a_described_robot(capsys):
 def test_a_design_without_an_orbit_on_the_given_physics_says_so():
     """The torso's centre of mass 1.5 m below the hip: the design's zero dynamics have no fixed point there."""
     with pytest.raises(GaitError, match="no periodic orbit"):
-        robot_gait(_link("torso", com=-1.5), allow_other_robot=True)
+        resolve_gait(_link("torso", com=-1.5), allow_other_robot=True)
     with pytest.raises(GaitError, match="no periodic orbit"):
-        robot_gait(_link("torso", com=-0.5), allow_other_robot=True)
+        resolve_gait(_link("torso", com=-0.5), allow_other_robot=True)
 
 
 # ------------------------------------------------------------------ walked on the given physics
@@ -287,7 +288,7 @@ def test_other_robot_ideal_and_mujoco_agree(case):
     """Walked on the changed physics (--other-robot), the ideal engine and MuJoCo (matched contact) end in the same
     status, both ``ok`` on the recomputed orbit, with mean periods of the last steps within 1 %; neither reproduces
     the shipped period where the physics moved it (24 kg torso: -16 %)."""
-    gait = walker_mj.api.robot_gait_for("default", CHANGED[case], allow_other_robot=True)
+    gait = walker_mj.api.load_gait("default", CHANGED[case], allow_other_robot=True)
     ideal = walker_mj.simulate(gait, engine="ideal", steps=12)
     mj = walker_mj.simulate(gait, engine="mujoco", steps=12)
     assert ideal.status == mj.status == "ok", (ideal.message, mj.message)
@@ -302,7 +303,7 @@ def test_other_robot_ideal_and_mujoco_agree(case):
 def test_other_robot_ideal_and_drake_agree():
     """The 24 kg torso in Drake (--other-robot): ``ok`` like the ideal engine, the mean period within 1 %."""
     pytest.importorskip("pydrake")
-    gait = walker_mj.api.robot_gait_for("default", CHANGED["torso 24 kg"], allow_other_robot=True)
+    gait = walker_mj.api.load_gait("default", CHANGED["torso 24 kg"], allow_other_robot=True)
     ideal = walker_mj.simulate(gait, engine="ideal", steps=12)
     drake = walker_mj.simulate(gait, engine="drake", steps=12)
     assert ideal.status == drake.status == "ok", drake.message
@@ -313,7 +314,7 @@ def test_other_robot_ideal_and_drake_agree():
 def test_same_physics_under_another_name_is_the_same_robot():
     """RABBIT renamed 'hare' walks the shipped gait unrefused (the same sha256), the designed orbit."""
     hare = dataclasses.replace(RABBIT, name="hare")
-    gait = walker_mj.api.robot_gait_for(str(GAIT_DIR / "rabbit_frost.json"), hare)
+    gait = walker_mj.api.load_gait(str(GAIT_DIR / "rabbit_frost.json"), hare)
     assert gait.identity()["reference_orbit"] == "designed" and gait.plant.name == "hare"
 
 
@@ -406,16 +407,16 @@ def test_design_code_records_the_robots_identity(tmp_path):
     save_planar_gait(path, hare, False, gait_problem(doc), doc["x"], doc["metrics"])
     written = json.loads(path.read_text())
     assert written["robot"] == "hare" and written["robot_sha256"] == robot_sha256(without_rotors(RABBIT))
-    assert robot_gait(without_rotors(hare), path).identity()["reference_orbit"] == "designed"
+    assert resolve_gait(without_rotors(hare), path).identity()["reference_orbit"] == "designed"
     with pytest.raises(GaitError, match="designed for robot 'hare'"):
-        robot_gait(hare, path)
+        resolve_gait(hare, path)
 
 
 def test_no_rotor_gait_on_its_own_robot_walks_its_orbit():
     """``rabbit_frost_no_rotor`` on its design robot (RABBIT without rotors), redesigned in issue 30 with the torso
     bound (the file before had its torso hanging below the hip, and every engine ended it ``fell`` at t = 0): the
     ideal engine walks its orbit (periods to 1e-8) and MuJoCo at the matched contact ``ok`` within 1 %."""
-    gait = walker_mj.api.robot_gait_for("rabbit_frost_no_rotor", without_rotors(RABBIT))
+    gait = walker_mj.api.load_gait("rabbit_frost_no_rotor", without_rotors(RABBIT))
     assert gait.identity()["reference_orbit"] == "designed"
     period = gait.reference().period
     torso = gait.hzd.model.phi(gait.orbit["q"])[:, gait.hzd.model.tree.torso] - np.pi

@@ -14,22 +14,24 @@ File format::
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
 from pathlib import Path
 from typing import Any, Mapping
 
 import numpy as np
 
+from walker_mj.control.gains import DEFAULT_CORRECTION_PHASE, DEFAULT_GAINS
 from walker_mj.exceptions import GaitError, ParamsError
+from walker_mj.gait.planar_seed import seed_gait_doc
+from walker_mj.gait.robot_gait import RobotGait, check_walkable
 from walker_mj.gait.virtual_constraints import VirtualConstraints
 from walker_mj.model.planar import PlanarModel
 from walker_mj.params import WalkerParams
 from walker_mj.robot.description import three_link_description
+from walker_mj.sim.outcome import OrbitReference, ratio
 from walker_mj.util.jsonfile import is_number as _is_number
 from walker_mj.util.atomic import atomic_write_text
 from walker_mj.util.jsonfile import dumps_json, read_json
-from walker_mj.gait.virtual_constraints import SEED_F_PUBLISHED, from_seed_f
 
 _TOP_KEYS = {"params", "degree", "alpha", "q1_plus", "q1_minus", "fixed_point", "metrics"}
 _OPTIONAL_KEYS = {"name", "description", "design", "non_finite"}
@@ -70,6 +72,45 @@ class Gait:
         """(q+, dq+) after the impact that starts a step of this orbit [rad, rad/s]."""
         q_p, dq_p, _ = self.model().impact(self.q_minus, self.dq_minus)
         return q_p, dq_p
+
+    def robot_gait(self) -> RobotGait:
+        """The file read as every engine walks a gait: packed as a generic gait on the description of its params
+        (:func:`~walker_mj.gait.planar_seed.seed_gait_doc`), at the seed's gains and impact-aware correction, its
+        walks started at the pre-impact state it records (``recorded``) and its own figures kept (``file_metrics``).
+
+        Raises:
+            RobotError: a robot the engines cannot walk (:func:`check_walkable`); GaitError: no periodic orbit.
+        """
+        robot = three_link_description(self.params)
+        check_walkable(robot)
+        g = RobotGait(Path(self.name), given=robot, doc=seed_gait_doc(self, robot))
+        g.name = self.name  # not the path's stem: library names hold dots (speed-0.80)
+        g.default_gains = DEFAULT_GAINS
+        g.controller_defaults = {"correction_phase": DEFAULT_CORRECTION_PHASE}  # the seed's walker's committed figures
+        try:
+            g.orbit  # noqa: B018  (computed here: a gait without a periodic orbit is refused in one line)
+        except ValueError:
+            raise GaitError(
+                f"gait '{self.name or 'unnamed'}' is infeasible: its hybrid zero dynamics have no periodic orbit "
+                "(see 'walker-mj evaluate')"
+            ) from None
+        metrics = self.metrics if isinstance(self.metrics, dict) else {}
+        g.recorded = (np.array(self.q_minus, float), np.array(self.dq_minus, float), metrics.get("step_period"))
+        g.file_metrics = dict(metrics)
+        return g
+
+    def orbit_reference(self) -> OrbitReference | None:
+        """The file's figures checked against the fixed point of its generic zero dynamics (None when there is none
+        and the file gives no usable period)."""
+        try:
+            g = self.robot_gait()
+            o = g.orbit
+            force = np.asarray(o["force"])
+            need = float(np.max(np.abs(force[:, 0]) / np.maximum(force[:, 1], 1e-12)))
+            fixed = (float(o["period"]), float(o["dq"][-1][0]), ratio(g.metrics["step_length"]), ratio(need))
+        except Exception:  # noqa: BLE001  (a gait without an orbit on its robot: the file's figures, if any)
+            fixed = None
+        return OrbitReference.from_gait(self, fixed)
 
     def __repr__(self) -> str:
         m = self.metrics
@@ -212,24 +253,18 @@ def _number_array(value: Any, name: str, source: str, shape: tuple[int, ...]) ->
     return arr
 
 
-def seed_gait(params: WalkerParams | None = None) -> Gait:
-    """The seed report's published gait (eq. 36) with its stated pre-impact rate.
-
-    Note: as published it is *not* periodic (see the gait-design results); this
-    constructor takes the seed's dq1- at face value.
-    """
-    params = params or WalkerParams()
-    model = PlanarModel(three_link_description(params))
-    vc, dq1 = from_seed_f(model, SEED_F_PUBLISHED)
-    q_minus = vc.q_minus
-    dq_minus = vc.lam(np.array(1.0)) * dq1
-    return Gait(params=params, vc=vc, q_minus=q_minus, dq_minus=dq_minus, metrics={}, name="seed-eq36")
+def seed_gait() -> Gait:
+    """The seed report's published gait (eq. 36) with its stated pre-impact rate, as shipped (``seed.json``: its
+    virtual constraints by :func:`~walker_mj.gait.virtual_constraints.from_seed_f`, tests/test_seed_design.py).
+    As published it is *not* periodic (see the gait-design results)."""
+    return _shipped("seed")
 
 
 def default_gait() -> Gait:
-    """The package's default gait (the shipped optimised one when present)."""
+    """The package's default gait (``default.json``, the shipped optimised one)."""
+    return _shipped("default")
+
+
+def _shipped(stem: str) -> Gait:
     # located next to the package source (works for regular, editable and namespace-style imports)
-    ref = Path(__file__).resolve().parents[1] / "data" / "gaits" / "default.json"
-    if ref.is_file():
-        return Gait.from_dict(json.loads(ref.read_text()), source="default gait")
-    return seed_gait()
+    return Gait.load(Path(__file__).resolve().parents[1] / "data" / "gaits" / f"{stem}.json")
