@@ -95,6 +95,9 @@ moved its clock back (the loop's post-physics check ends the walk); the sample b
     OP_SIZE,
 ) = range(16)
 IX_TOUCH, IX_GEOM, IX_RESET, IX_SPEC = 0, 2, 4, 7
+W_OPEN, W_T_FIRST, W_LENGTH, W_IMPULSE, W_SIZE = 0, 1, 2, 3, 5
+"""The impulse window's array ``win`` (its second half: the tick's copy): open (1.0) or not, the
+:class:`~walker_mj.sim.contact.Touchdown`'s first contact and window length, its impulse (x, z)."""
 OP_KP, OP_KD, OP_LIMIT, PLANAR_OP_SIZE = OP_SIZE, OP_SIZE + 1, OP_SIZE + 2, OP_SIZE + 3
 """The planar ticks' options: the common ones (``OP_*``), the law's gains and the motor limit (nan: none)."""
 
@@ -113,6 +116,9 @@ llvm.load_library_permanently(_library())  # the same library the bindings use: 
 _mj_step = types.ExternalFunction("mj_step", types.void(types.uintp, types.uintp))
 _mj_get_state = types.ExternalFunction("mj_getState", types.void(types.uintp, types.uintp, types.uintp, types.intc))
 _mj_set_state = types.ExternalFunction("mj_setState", types.void(types.uintp, types.uintp, types.uintp, types.intc))
+_mj_contact_force = types.ExternalFunction(
+    "mj_contactForce", types.void(types.uintp, types.uintp, types.intc, types.uintp)
+)
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
 _INLINE = dict(_JIT, inline="always")
 
@@ -206,9 +212,56 @@ def _stance_force(st, op, ix, sens, gxpos, t, dt):
 
 
 @njit(**_JIT)
-def _physics(mp, dp, st, op, ix, sens, gxpos, snap, st0, stats, stats0, nsub, dt, fine, swing, tbuf):
-    """The tick's physics (coarse, or fine with the rewind at a first contact): the time after it, or -1.0 when the
-    tick was rewound for the loop."""
+def _save(mp, dp, st, st0, ix, saved, mj):
+    """The tick's start (MuJoCo's integration state, the feet's positions and sensors, the bookkeeping, the window)
+    for :func:`_rewind`."""
+    snap, _, win, _, gsave, ssave = mj
+    st0[:] = st
+    _mj_get_state(mp, dp, snap.ctypes.data, ix[IX_SPEC])
+    gsave[:] = saved[0]
+    ssave[:] = saved[1]
+    win[W_SIZE:] = win[:W_SIZE]
+
+
+@njit(**_JIT)
+def _rewind(mp, dp, st, st0, stats, stats0, ix, saved, mj):
+    """Back to the tick's start saved by :func:`_save` (the physics steps taken stay counted): the loop takes it."""
+    snap, _, win, _, gsave, ssave = mj
+    _mj_set_state(mp, dp, snap.ctypes.data, ix[IX_SPEC])
+    saved[0][:] = gsave
+    saved[1][:] = ssave
+    n_phys = st[ST_PHYSICS]
+    st[:] = st0
+    st[ST_PHYSICS] = n_phys
+    stats[:] = stats0
+    win[:W_SIZE] = win[W_SIZE:]
+
+
+@njit(**_JIT)
+def _foot_force(mp, dp, geom, touch, con):
+    """The loop's ``geom_force`` of the stance foot in the impulse window, where its foot is the only one that
+    collides (contact 0 when it presses: the touch sensor ``touch`` > 0): (fx, fz), or (nan, nan) where contact 0
+    is not that foot's."""
+    cgeom, cframe, cbuf = con
+    fx = fz = 0.0
+    if touch > 0.0:
+        g1, g2 = cgeom[0], cgeom[1]
+        if g1 != geom and g2 != geom:
+            return math.nan, math.nan
+        _mj_contact_force(mp, dp, 0, cbuf.ctypes.data)
+        f = cframe
+        sign = 1.0 if g2 == geom else -1.0
+        fx += sign * (f[0] * cbuf[0] + f[3] * cbuf[1] + f[6] * cbuf[2])
+        fz += sign * (f[2] * cbuf[0] + f[5] * cbuf[1] + f[8] * cbuf[2])
+    return fx, fz
+
+
+@njit(**_JIT)
+def _physics(mp, dp, st, op, ix, sens, gxpos, nsub, dt, fine, swing, mj):
+    """The tick's physics (coarse; fine, watching the armed swing foot's first contact; or in the impulse window,
+    its impulse summed as the loop's ``Touchdown.update``): the time after it, or -1.0 where the tick holds an event
+    (a first contact, the window's close) and must be rewound for the loop."""
+    _, tbuf, win, con, _, _ = mj
     t_now = 0.0
     if not fine:
         for _ in range(nsub):
@@ -217,27 +270,35 @@ def _physics(mp, dp, st, op, ix, sens, gxpos, snap, st0, stats, stats0, nsub, dt
         t_now = _time(mp, dp, tbuf)
         _stance_force(st, op, ix, sens, gxpos, t_now, nsub * dt)
         return t_now
+    window, leg = win[W_OPEN] != 0.0, int(st[ST_STANCE])
     for _ in range(nsub):
         _mj_step(mp, dp)
         st[ST_PHYSICS] += 1.0
-        if sens[ix[IX_TOUCH + swing]] > 0.0:  # the first contact: the loop's, from this tick's start
-            _mj_set_state(mp, dp, snap.ctypes.data, ix[IX_SPEC])
-            n_phys = st[ST_PHYSICS]
-            st[:] = st0
-            st[ST_PHYSICS] = n_phys
-            stats[:] = stats0
+        if not window and sens[ix[IX_TOUCH + swing]] > 0.0:  # the first contact: the loop's, from this tick's start
             return -1.0
         t_now = _time(mp, dp, tbuf)
         _stance_force(st, op, ix, sens, gxpos, t_now, dt)
+        if window:
+            if (t_now - dt) - win[W_T_FIRST] < win[W_LENGTH]:
+                fx, fz = _foot_force(mp, dp, ix[IX_GEOM + leg], sens[ix[IX_TOUCH + leg]], con)
+                if not math.isfinite(fx):
+                    return -1.0
+                win[W_IMPULSE] += fx * dt
+                win[W_IMPULSE + 1] += fz * dt
+            if not t_now - win[W_T_FIRST] < win[W_LENGTH]:
+                return -1.0  # the window closes in this tick: the loop's
     return t_now
 
 
 @njit(**_JIT)
-def planar_quiet_ticks(mp, dp, qpos, qvel, ctrl, sens, gxpos, warn, ix, snap, tbuf, tick):
+def planar_quiet_ticks(mp, dp, qpos, qvel, ctrl, sens, gxpos, warn, ix, mj, tick):
     """Run quiet control periods of a described robot (:class:`~walker_mj.walk.layout.PlanarLayout`) until one needs
-    the Python loop (see the module docstring); returns a code.  ``tick``: both kernels' arrays
-    ``(law, lay, sat, u, stats, st, op, rows, spare)``."""
+    the Python loop (see the module docstring); returns a code.  ``mj``: ``(snap, tbuf, win, con, gsave, ssave)``, the
+    integration state's and the time's buffers, the impulse window (``W_*``), contact 0's views (geoms, frame, a force
+    buffer), copies of ``gxpos`` and ``sens``; ``tick``: both kernels' arrays ``(law, lay, sat, u, stats, st, op, rows,
+    spare)``."""
     law, lay, sat, u, stats, st, op, rows, spare = tick
+    tbuf, win = mj[1], mj[2]
     lp, li, ws = law
     nsub, dt, kp, kd = int(op[OP_NSUB]), op[OP_DT], op[OP_KP], op[OP_KD]
     n = u.size + 1
@@ -251,12 +312,12 @@ def planar_quiet_ticks(mp, dp, qpos, qvel, ctrl, sens, gxpos, warn, ix, snap, tb
             return NEED_PYTHON
         rho = op[OP_RHO]
         guard = tick_guard(st, op, lay, q, gxpos[ix[IX_GEOM + swing], 2] - rho, gxpos[ix[IX_GEOM + stance], 2] - rho)
-        if guard < 0:
+        window = win[W_OPEN] != 0.0
+        if guard < 0 or (window and guard == 1):
             return NEED_PYTHON
-        fine = guard == 1
+        fine = guard == 1 or window
         if fine:
-            st0[:] = st
-            _mj_get_state(mp, dp, snap.ctypes.data, ix[IX_SPEC])
+            _save(mp, dp, st, st0, ix, (gxpos, sens), mj)
         planar_compiled.law_at(q, dq, lp, li, ws, kp, kd, un, ddq)
         stats0[:] = stats
         if not tick_motors(un, sat, op[OP_LIMIT], lay, stance, stats, u, st, tau):
@@ -265,8 +326,9 @@ def planar_quiet_ticks(mp, dp, qpos, qvel, ctrl, sens, gxpos, warn, ix, snap, tb
             ctrl[k] = tau[k]
         if op[OP_RECORD] != 0.0:
             tick_record(rows, st, op, lay, t, q, dq, un, stance, qpos, planar_compiled.flat_phase(q, lp, li, ws))
-        t_now = _physics(mp, dp, st, op, ix, sens, gxpos, snap, st0, stats, stats0, nsub, dt, fine, swing, tbuf)
+        t_now = _physics(mp, dp, st, op, ix, sens, gxpos, nsub, dt, fine, swing, mj)
         if t_now < 0.0:
+            _rewind(mp, dp, st, st0, stats, stats0, ix, (gxpos, sens), mj)
             return NEED_PYTHON
         if t_now < st[ST_T_LAST] or warn[ix[IX_RESET]] > 0 or warn[ix[IX_RESET + 1]] > 0 or warn[ix[IX_RESET + 2]] > 0:
             return RESET

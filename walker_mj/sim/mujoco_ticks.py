@@ -121,10 +121,24 @@ class QuietTicks:
         self._common(walk, None)
         self.m, self.d = walk.p.m, walk.p.d
         self.ix = _indices(walk)
-        self.snap = np.zeros(mujoco.mj_stateSize(self.m, int(mujoco.mjtState.mjSTATE_INTEGRATION)))
-        self.tbuf = np.zeros(1)
+        snap = np.zeros(mujoco.mj_stateSize(self.m, int(mujoco.mjtState.mjSTATE_INTEGRATION)))
+        self.win = np.zeros(2 * self.k.W_SIZE)
+        con = (np.zeros(2, dtype=np.int32), np.zeros(9), np.zeros(6))  # contact 0's views once one is detected
+        self.mj = [snap, np.zeros(1), self.win, con, np.zeros_like(self.d.geom_xpos), np.zeros_like(self.d.sensordata)]
+        self._seen = False
         self.law = walk.controller.compiled.flat  # armed by the loop's on_impact, as the Python law reads it
         self.spare = np.zeros(self.k.ST_SIZE + 3)
+
+    def _contact0(self) -> bool:
+        """Whether ``mj`` holds views of MuJoCo's contact 0 (its geoms and frame, where the arena keeps it: checked
+        against the present contacts), for the impulse window's foot force; False while none was ever detected."""
+        d = self.d
+        if d.ncon:
+            con = d.contact
+            if not self._seen or con.frame.ctypes.data != self.mj[3][1].ctypes.data:
+                self.mj[3] = (con.geom[0], con.frame[0], self.mj[3][2])
+                self._seen = True
+        return self._seen
 
     def _common(self, walk, fine_ok: bool | None) -> None:
         """The arrays both plants' ticks read: the bookkeeping ``st`` and ``stats``, the samples, the layout's maps,
@@ -162,8 +176,7 @@ class QuietTicks:
             d.geom_xpos,
             d.warning.number,
             self.ix,
-            self.snap,
-            self.tbuf,
+            tuple(self.mj),
             self._tick(),
         )
 
@@ -226,16 +239,29 @@ class QuietTicks:
             w.samples.extend(map(tuple, self.rows[:n].tolist()))
         self._unpack_law()
 
+    def _pack_window(self):
+        """The open impulse window's Touchdown into ``win`` (or the window closed), returned."""
+        td = None if self.walk.open_imp is None else self.walk.open_imp[0]
+        if td is None:
+            self.win[self.k.W_OPEN] = 0.0
+        else:
+            self.win[: self.k.W_SIZE] = 1.0, td.t_first, td.impulse_window, *td.impulse
+        return td
+
     def advance(self) -> int:
         """Run quiet ticks from the walk's present state; returns the kernel's code (``NEED_PYTHON``, ``RESET``
-        after a tick whose physics failed, ``FULL``); an impact in progress or an open impulse window is the loop's."""
+        after a tick whose physics failed, ``FULL``); an impact in progress, or an armed foot in an open impulse
+        window, is the loop's."""
         w = self.walk
-        if w.touch is not None or w.open_imp is not None:
+        if w.touch is not None or (w.open_imp is not None and (w.armed or not self._contact0())):
             return self.k.NEED_PYTHON
         self._pack()
+        td = self._pack_window()
         try:
             code = self._call()
         except ZeroDivisionError:  # the compiled planar law's exact zero pivot: the loop's tick, from its start
             code = self.k.NEED_PYTHON
         self._unpack()
+        if td is not None:
+            td.impulse = self.win[self.k.W_IMPULSE : self.k.W_IMPULSE + 2].copy()
         return int(code)
