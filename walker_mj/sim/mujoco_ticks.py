@@ -236,7 +236,7 @@ class QuietTicks:
             w.bounce_rec.bounces += int(st[k.ST_BOUNCES])
         n = int(st[k.ST_ROWS])
         if n:
-            w.samples.extend(map(tuple, self.rows[:n].tolist()))
+            w.samples.append(self.rows[:n].copy())  # a block of samples (ContactWalk.sample_array)
         self._unpack_law()
 
     def _pack_window(self):

@@ -32,6 +32,7 @@ timestep: the periods are whole timesteps).
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
 
 import numpy as np
@@ -110,7 +111,7 @@ class ContactWalk:
         """Reset the plant to the seed state and the bookkeeping to a new walk."""
         self.status, self.message = "ok", ""
         self.steps: list[StepRecord] = []
-        self.samples: list[tuple] = []
+        self.samples: list = []  # the Python ticks' rows (tuples) and the compiled ticks' blocks (arrays)
         self.stance, self.armed, self.past_arm = 0, False, False
         self.touch: Touchdown | None = None  # impact in progress
         self.open_imp: tuple | None = None  # (Touchdown, StepRecord) whose impulse window is open
@@ -357,6 +358,15 @@ class ContactWalk:
             self.controller.on_impact(q, dq)
         self._new_step(td.t_first, x_switch)
 
+    def sample_array(self) -> np.ndarray:
+        """The trajectory samples in their order as one (samples, the layout's ``traj_columns``) array."""
+        cols = self.lay.traj_columns
+        parts = [
+            np.concatenate(list(g)) if block else np.array(list(g), dtype=float).reshape(-1, cols)
+            for block, g in itertools.groupby(self.samples, lambda x: isinstance(x, np.ndarray))
+        ]
+        return np.concatenate(parts) if parts else np.zeros((0, cols))
+
     def result(self, reference: OrbitReference | None) -> RunResult:
         """The run's records, status and info (the orbit check included)."""
         warn = self.p.warnings()
@@ -377,7 +387,7 @@ class ContactWalk:
             contact=True,
             timestep=self.dt,
         )
-        traj = self.lay.trajectory(self.samples) if self.opt.record_traj else {}
+        traj = self.lay.trajectory(self.sample_array()) if self.opt.record_traj else {}
         info = {
             "timestep": self.dt,
             "control_dt": self.p.control_dt,
