@@ -140,3 +140,32 @@ def test_no_compiled_ticks_with_a_hook():
         hook=lambda w, n, s: seen.append(s),
     )
     assert run.status == "ok" and len(seen) == run.info["ticks"] and all(math.isfinite(s) for s in seen)
+
+
+@pytest.mark.parametrize("robot", [None, "rabbit"])
+def test_the_loop_takes_only_the_events(monkeypatch, robot):
+    """The loop acts only at events: at most four ticks a step are its own (the first contact, the impact, the
+    switch, the impulse window's close; arming runs compiled).  The 10 ms impulse window after each switch (50
+    physics steps at 0.2 ms from the first contact, a few of them the impact's) runs compiled: of its physics steps
+    the loop takes at most those of two control periods per step (the switch's tick, the rest of which is in the
+    window, and the tick in which it closes), where alone it takes them all; the records are the loop's."""
+    from walker_mj.walk import loop
+
+    seen = []
+    real = loop.ContactWalk._impulse_window
+
+    def counted(self):
+        seen.append(self.p.time)
+        real(self)
+
+    monkeypatch.setattr(loop.ContactWalk, "_impulse_window", counted)
+    py, _ = _walk(monkeypatch, False, robot=robot, steps=3)
+    n_py = len(seen)
+    seen.clear()
+    fast, n_fast = _walk(monkeypatch, True, robot=robot, steps=3)
+    _same(py, fast)
+    assert fast.info["ticks"] - n_fast <= 4 * len(fast.steps), (fast.info["ticks"], n_fast)
+    window = round(fast.info["options"]["impulse_window"] / fast.info["timestep"])
+    assert n_py >= len(py.steps) * window // 2, n_py  # the window counts from the first contact, the impact first
+    assert len(seen) <= 2 * fast.info["substeps"] * len(fast.steps), (len(seen), fast.info["substeps"])
+    assert all(np.linalg.norm(s.impulse) > 0.0 for s in fast.steps)

@@ -4,16 +4,18 @@
 :func:`planar_quiet_ticks` runs, in one numba call, the control periods of
 :class:`~walker_mj.walk.loop.ContactWalk` in which nothing but physics happens: the state read from
 ``qpos``/``qvel`` through the layout's maps, the fall, torso and timeout checks, the unarmed guard and
-scuff checks, the HZD law (the controller's own compiled law), the motors, peaks, the trajectory sample,
-the physics steps (MuJoCo's own ``mj_step``, called through its C API) and the stance foot's
-force and flight bookkeeping.  It returns *before* any tick that needs the loop's Python
-rules (arming, a fall, a scuff, a first contact, an impact), leaving the state of that tick's
+scuff checks, arming the swing foot past the guard (:func:`_arm`), the HZD law (the controller's own compiled law),
+the motors, peaks, the trajectory sample, the physics steps (MuJoCo's own ``mj_step``, called through its C API)
+and the stance foot's force and flight bookkeeping.  It returns *before* any tick that needs the loop's Python
+rules (a fall, a scuff, a foot at the floor at the guard, an impact), leaving the state of that tick's
 start untouched, so the Python tick that follows gives the same records bit for bit (tested).
 
-Fine ticks (an armed swing foot near the floor) run here too, one physics step at a time:
-when the swing foot's touch sensor fires inside one, the tick is rewound (MuJoCo's integration
-state by ``mj_setState``, the bookkeeping from copies) and handed to Python, which finds the
-same contact in the same physics step.
+Fine ticks run here too, one physics step at a time: an armed swing foot near the floor (when its touch sensor
+fires inside one, the tick is handed to Python, which finds the same contact in the same physics step) and the
+ticks of the impulse window after the switch (the stance foot's contact force summed as ``Touchdown.update`` does,
+from MuJoCo's contact 0 by ``mj_contactForce``: the only foot that collides then; the tick in which the window
+closes is the loop's).  A tick handed over is rewound first (:func:`_rewind`: MuJoCo's integration state by
+``mj_setState``, the feet's positions, the sensors, the bookkeeping and the window from copies).
 
 :mod:`walker_mj.sim.mujoco_ticks` imports this module through the compiled kernel's loader
 (:func:`walker_mj.sim.compiled.load`: numba's cache folder and its fallbacks); the compliant plant's ticks
@@ -25,7 +27,8 @@ Layouts (built in :mod:`walker_mj.sim.mujoco_ticks`):
 * ``st``: the walk's bookkeeping (indices ``ST_*``), read and written;
 * ``op``: the options (indices ``OP_*``);
 * ``ix``: touch-sensor addresses and foot geoms of legs 0 and 1, the reset warnings' indices,
-  the integration state's spec;
+  the integration state's spec, the legs' foot bodies, the feet's ``contype`` when armed;
+* ``mj``: MuJoCo's buffers and views (:func:`planar_quiet_ticks`), the impulse window ``win`` (``W_*``) among them;
 * ``rows``: (max ticks, the layout's ``traj_columns``) trajectory samples;
 * ``tick``: the arrays both kernels read, ``(law, lay, sat, u, stats, st, op, rows, spare)`` (``QuietTicks._tick``).
 
@@ -94,7 +97,7 @@ moved its clock back (the loop's post-physics check ends the walk); the sample b
     OP_DTHETA,
     OP_SIZE,
 ) = range(16)
-IX_TOUCH, IX_GEOM, IX_RESET, IX_SPEC = 0, 2, 4, 7
+IX_TOUCH, IX_GEOM, IX_RESET, IX_SPEC, IX_BODY, IX_CONTYPE = 0, 2, 4, 7, 8, 10
 W_OPEN, W_T_FIRST, W_LENGTH, W_IMPULSE, W_SIZE = 0, 1, 2, 3, 5
 """The impulse window's array ``win`` (its second half: the tick's copy): open (1.0) or not, the
 :class:`~walker_mj.sim.contact.Touchdown`'s first contact and window length, its impulse (x, z)."""
@@ -212,10 +215,24 @@ def _stance_force(st, op, ix, sens, gxpos, t, dt):
 
 
 @njit(**_JIT)
+def _arm(st, ix, b_swing, swing, contype):
+    """The loop's ``_arm`` past the guard (a tick of an unarmed swing foot past it): its floor collision switched
+    on (its geom's and leg body's ``contype``, as ``RobotWalker.set_foot_collision``) where the foot is above the
+    floor (no ground strike then); False where the loop takes the tick (a foot at or under the floor: a ground
+    strike, or ``may_arm`` reads its velocity)."""
+    if not b_swing > 0.0:
+        return False
+    st[ST_PAST] = st[ST_ARMED] = 1.0
+    geom_contype, body_contype = contype
+    geom_contype[ix[IX_GEOM + swing]] = body_contype[ix[IX_BODY + swing]] = ix[IX_CONTYPE]
+    return True
+
+
+@njit(**_JIT)
 def _save(mp, dp, st, st0, ix, saved, mj):
     """The tick's start (MuJoCo's integration state, the feet's positions and sensors, the bookkeeping, the window)
     for :func:`_rewind`."""
-    snap, _, win, _, gsave, ssave = mj
+    snap, _, win, _, gsave, ssave, _ = mj
     st0[:] = st
     _mj_get_state(mp, dp, snap.ctypes.data, ix[IX_SPEC])
     gsave[:] = saved[0]
@@ -226,7 +243,7 @@ def _save(mp, dp, st, st0, ix, saved, mj):
 @njit(**_JIT)
 def _rewind(mp, dp, st, st0, stats, stats0, ix, saved, mj):
     """Back to the tick's start saved by :func:`_save` (the physics steps taken stay counted): the loop takes it."""
-    snap, _, win, _, gsave, ssave = mj
+    snap, _, win, _, gsave, ssave, _ = mj
     _mj_set_state(mp, dp, snap.ctypes.data, ix[IX_SPEC])
     saved[0][:] = gsave
     saved[1][:] = ssave
@@ -261,7 +278,7 @@ def _physics(mp, dp, st, op, ix, sens, gxpos, nsub, dt, fine, swing, mj):
     """The tick's physics (coarse; fine, watching the armed swing foot's first contact; or in the impulse window,
     its impulse summed as the loop's ``Touchdown.update``): the time after it, or -1.0 where the tick holds an event
     (a first contact, the window's close) and must be rewound for the loop."""
-    _, tbuf, win, con, _, _ = mj
+    _, tbuf, win, con, _, _, _ = mj
     t_now = 0.0
     if not fine:
         for _ in range(nsub):
@@ -293,9 +310,9 @@ def _physics(mp, dp, st, op, ix, sens, gxpos, nsub, dt, fine, swing, mj):
 @njit(**_JIT)
 def planar_quiet_ticks(mp, dp, qpos, qvel, ctrl, sens, gxpos, warn, ix, mj, tick):
     """Run quiet control periods of a described robot (:class:`~walker_mj.walk.layout.PlanarLayout`) until one needs
-    the Python loop (see the module docstring); returns a code.  ``mj``: ``(snap, tbuf, win, con, gsave, ssave)``, the
-    integration state's and the time's buffers, the impulse window (``W_*``), contact 0's views (geoms, frame, a force
-    buffer), copies of ``gxpos`` and ``sens``; ``tick``: both kernels' arrays ``(law, lay, sat, u, stats, st, op, rows,
+    the Python loop (see the module docstring); returns a code.  ``mj``: ``(snap, tbuf, win, con, gsave, ssave,
+    contype)``, the integration state's and the time's buffers, the impulse window (``W_*``), contact 0's views (geoms,
+    frame, a force buffer), copies of ``gxpos`` and ``sens``, the model's geom and body ``contype``; ``tick``: both kernels' arrays ``(law, lay, sat, u, stats, st, op, rows,
     spare)``."""
     law, lay, sat, u, stats, st, op, rows, spare = tick
     tbuf, win = mj[1], mj[2]
@@ -311,7 +328,11 @@ def planar_quiet_ticks(mp, dp, qpos, qvel, ctrl, sens, gxpos, warn, ix, mj, tick
         if not tick_state(qpos, qvel, lay, stance, st, op, t, q, dq):
             return NEED_PYTHON
         rho = op[OP_RHO]
-        guard = tick_guard(st, op, lay, q, gxpos[ix[IX_GEOM + swing], 2] - rho, gxpos[ix[IX_GEOM + stance], 2] - rho)
+        b_swing, b_stance = gxpos[ix[IX_GEOM + swing], 2] - rho, gxpos[ix[IX_GEOM + stance], 2] - rho
+        if st[ST_ARMED] == 0.0 and (st[ST_PAST] != 0.0 or planar_compiled.point_xz(lay[5], lay[6], q)[0] >= op[OP_ARM]):
+            if not _arm(st, ix, b_swing, swing, mj[6]):
+                return NEED_PYTHON
+        guard = tick_guard(st, op, lay, q, b_swing, b_stance)
         window = win[W_OPEN] != 0.0
         if guard < 0 or (window and guard == 1):
             return NEED_PYTHON

@@ -11,7 +11,9 @@ is a :class:`~walker_mj.control.planar.PlanarHZDController` (with or without its
 with point feet (the seed's walker is one: :class:`~walker_mj.walk.layout.PlanarLayout`, and the flat law of
 :class:`~walker_mj.sim.planar_compiled.CompiledHZD` on the arrays the Python controller runs, its impact-aware
 correction armed in them), and the walk has no perturbation hook and no measurement model.  With MuJoCo's RK4 integrator the
-fine ticks near a touchdown stay in Python (its contact check recomputes the kinematics).
+fine ticks near a touchdown stay in Python (its contact check recomputes the kinematics).  The impulse window's
+ticks run compiled once MuJoCo has detected a contact (contact 0's views, ``QuietTicks._contact0``) while the swing
+foot is unarmed; the impact itself (first contact to switch) is the loop's.
 """
 
 from __future__ import annotations
@@ -107,7 +109,14 @@ def _indices(walk) -> np.ndarray:
     w = walk.p.walker
     spec = int(mujoco.mjtState.mjSTATE_INTEGRATION)
     return np.array(
-        [*w.touch_adr, *w.foot_geom, *(int(getattr(mujoco.mjtWarning, n)) for n in RESET_WARNINGS), spec],
+        [
+            *w.touch_adr,
+            *w.foot_geom,
+            *(int(getattr(mujoco.mjtWarning, n)) for n in RESET_WARNINGS),
+            spec,
+            *w.leg_body,
+            w._contype,
+        ],
         dtype=np.int64,
     )
 
@@ -125,6 +134,7 @@ class QuietTicks:
         self.win = np.zeros(2 * self.k.W_SIZE)
         con = (np.zeros(2, dtype=np.int32), np.zeros(9), np.zeros(6))  # contact 0's views once one is detected
         self.mj = [snap, np.zeros(1), self.win, con, np.zeros_like(self.d.geom_xpos), np.zeros_like(self.d.sensordata)]
+        self.mj.append((self.m.geom_contype, self.m.body_contype))  # the kernel arms the swing foot's collision
         self._seen = False
         self.law = walk.controller.compiled.flat  # armed by the loop's on_impact, as the Python law reads it
         self.spare = np.zeros(self.k.ST_SIZE + 3)
@@ -229,6 +239,7 @@ class QuietTicks:
         w, st, k = self.walk, self.st, self.k
         w.peak_u, w.peak_tau, w.peak_f = float(st[k.ST_PEAK_U]), float(st[k.ST_PEAK_TAU]), float(st[k.ST_PEAK_F])
         w.off_time, w.stance_on, w.t_last = float(st[k.ST_OFF]), bool(st[k.ST_ON]), float(st[k.ST_T_LAST])
+        w.armed, w.past_arm = bool(st[k.ST_ARMED]), bool(st[k.ST_PAST])
         w.ticks += int(st[k.ST_TICKS])
         COUNTS["ticks"] += int(st[k.ST_TICKS])
         COUNTS["physics_steps"] += int(st[k.ST_PHYSICS])
