@@ -74,11 +74,9 @@ moved its clock back (the loop's post-physics check ends the walk); the sample b
     ST_T_LAST,
     ST_TICKS,
     ST_ROWS,
-    ST_U2,
-    ST_U3,
     ST_PHYSICS,
     ST_SIZE,
-) = range(19)
+) = range(17)
 (
     OP_R,
     OP_FALL,

@@ -40,6 +40,8 @@ benches that count MuJoCo's work."""
 RESET_WARNINGS = ("mjWARN_BADQACC", "mjWARN_BADQVEL", "mjWARN_BADQPOS")
 """The warnings MuJoCo raises when it resets the data (the state became non-finite or huge); the plant's
 ``was_reset`` and the kernel's post-physics check read the same three."""
+_PACKED = "stance armed past_arm t_step_start peak_u peak_tau peak_f off_time stance_on t_switch".split()
+"""The walk's attributes in ``st``'s first places (``ST_STANCE`` to ``ST_T_SWITCH``)."""
 _mk = None
 _WHY = ""
 
@@ -163,17 +165,6 @@ class QuietTicks:
         self.sat = (c._T, c._to_u)
         self.u = np.zeros(lay.n_u)
 
-    def _pack_law(self) -> None:
-        self.u[:] = self.walk.u
-
-    def _unpack_law(self) -> None:
-        w = self.walk
-        w.u = tuple(self.u.tolist())
-        c = w.controller
-        c.n_saturated += int(self.stats[1])
-        if c.torque_limit is not None and self.stats[2] > c.demand_peak:
-            c.demand_peak = float(self.stats[2])
-
     def _call(self) -> int:
         d = self.d
         return self.k.planar_quiet_ticks(
@@ -195,45 +186,13 @@ class QuietTicks:
         return self.law, self.lay, self.sat, self.u, self.stats, self.st, self.op, self.rows, self.spare
 
     def _pack(self) -> None:
+        """The walk's bookkeeping into ``st`` (``_PACKED`` in its ``ST_*`` order), the counters zeroed."""
         w, st, k = self.walk, self.st, self.k
-        st[
-            [
-                k.ST_STANCE,
-                k.ST_ARMED,
-                k.ST_PAST,
-                k.ST_T0,
-                k.ST_PEAK_U,
-                k.ST_PEAK_TAU,
-                k.ST_PEAK_F,
-                k.ST_OFF,
-                k.ST_ON,
-                k.ST_T_SWITCH,
-                k.ST_BOUNCE_REC,
-                k.ST_BOUNCES,
-                k.ST_T_LAST,
-                k.ST_TICKS,
-                k.ST_ROWS,
-            ]
-        ] = (
-            w.stance,
-            w.armed,
-            w.past_arm,
-            w.t_step_start,
-            w.peak_u,
-            w.peak_tau,
-            w.peak_f,
-            w.off_time,
-            w.stance_on,
-            w.t_switch,
-            w.bounce_rec is not None,
-            0.0,
-            w.t_last,
-            0.0,
-            0.0,
-        )
-        st[k.ST_PHYSICS] = 0.0
+        st[:] = 0.0
+        st[: k.ST_BOUNCE_REC] = [getattr(w, name) for name in _PACKED]
+        st[k.ST_BOUNCE_REC], st[k.ST_T_LAST] = w.bounce_rec is not None, w.t_last
         self.stats[:] = 0.0
-        self._pack_law()
+        self.u[:] = w.u
 
     def _unpack(self) -> None:
         w, st, k = self.walk, self.st, self.k
@@ -248,7 +207,11 @@ class QuietTicks:
         n = int(st[k.ST_ROWS])
         if n:
             w.samples.append(self.rows[:n].copy())  # a block of samples (ContactWalk.sample_array)
-        self._unpack_law()
+        w.u = tuple(self.u.tolist())
+        c = w.controller
+        c.n_saturated += int(self.stats[1])
+        if c.torque_limit is not None and self.stats[2] > c.demand_peak:
+            c.demand_peak = float(self.stats[2])
 
     def _pack_window(self):
         """The open impulse window's Touchdown into ``win`` (or the window closed), returned."""
