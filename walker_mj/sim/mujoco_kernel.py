@@ -255,8 +255,9 @@ def _rewind(mp, dp, st, st0, stats, stats0, ix, saved, mj):
 @njit(**_JIT)
 def _foot_force(mp, dp, geom, touch, con):
     """The loop's ``geom_force`` of the stance foot in the impulse window, where its foot is the only one that
-    collides (contact 0 when it presses: the touch sensor ``touch`` > 0): (fx, fz), or (nan, nan) where contact 0
-    is not that foot's."""
+    collides (the old stance foot released, the swing foot unarmed; a sphere on the floor plane: one contact, contact
+    0, while it presses: the touch sensor ``touch`` > 0; else no force): (fx, fz), or (nan, nan) where contact 0 is
+    not that foot's."""
     cgeom, cframe, cbuf = con
     fx = fz = 0.0
     if touch > 0.0:
