@@ -11,7 +11,9 @@ is a :class:`~walker_mj.control.planar.PlanarHZDController` (with or without its
 with point feet (the seed's walker is one: :class:`~walker_mj.walk.layout.PlanarLayout`, and the flat law of
 :class:`~walker_mj.sim.planar_compiled.CompiledHZD` on the arrays the Python controller runs, its impact-aware
 correction armed in them), and the walk has no perturbation hook and no measurement model.  With MuJoCo's RK4 integrator the
-fine ticks near a touchdown stay in Python (its contact check recomputes the kinematics).
+fine ticks near a touchdown stay in Python (its contact check recomputes the kinematics).  The impulse window's
+ticks run compiled once MuJoCo has detected a contact (contact 0's views, ``QuietTicks._contact0``) while the swing
+foot is unarmed; the impact itself (first contact to switch) is the loop's.
 """
 
 from __future__ import annotations
@@ -38,6 +40,8 @@ benches that count MuJoCo's work."""
 RESET_WARNINGS = ("mjWARN_BADQACC", "mjWARN_BADQVEL", "mjWARN_BADQPOS")
 """The warnings MuJoCo raises when it resets the data (the state became non-finite or huge); the plant's
 ``was_reset`` and the kernel's post-physics check read the same three."""
+_PACKED = "stance armed past_arm t_step_start peak_u peak_tau peak_f off_time stance_on t_switch".split()
+"""The walk's attributes in ``st``'s first places (``ST_STANCE`` to ``ST_T_SWITCH``)."""
 _mk = None
 _WHY = ""
 
@@ -107,7 +111,14 @@ def _indices(walk) -> np.ndarray:
     w = walk.p.walker
     spec = int(mujoco.mjtState.mjSTATE_INTEGRATION)
     return np.array(
-        [*w.touch_adr, *w.foot_geom, *(int(getattr(mujoco.mjtWarning, n)) for n in RESET_WARNINGS), spec],
+        [
+            *w.touch_adr,
+            *w.foot_geom,
+            *(int(getattr(mujoco.mjtWarning, n)) for n in RESET_WARNINGS),
+            spec,
+            *w.leg_body,
+            w._contype,
+        ],
         dtype=np.int64,
     )
 
@@ -121,10 +132,25 @@ class QuietTicks:
         self._common(walk, None)
         self.m, self.d = walk.p.m, walk.p.d
         self.ix = _indices(walk)
-        self.snap = np.zeros(mujoco.mj_stateSize(self.m, int(mujoco.mjtState.mjSTATE_INTEGRATION)))
-        self.tbuf = np.zeros(1)
+        snap = np.zeros(mujoco.mj_stateSize(self.m, int(mujoco.mjtState.mjSTATE_INTEGRATION)))
+        self.win = np.zeros(2 * self.k.W_SIZE)
+        con = (np.zeros(2, dtype=np.int32), np.zeros(9), np.zeros(6))  # contact 0's views once one is detected
+        self.mj = [snap, np.zeros(1), self.win, con, np.zeros_like(self.d.geom_xpos), np.zeros_like(self.d.sensordata)]
+        self.mj.append((self.m.geom_contype, self.m.body_contype))  # the kernel arms the swing foot's collision
+        self._seen = False
         self.law = walk.controller.compiled.flat  # armed by the loop's on_impact, as the Python law reads it
         self.spare = np.zeros(self.k.ST_SIZE + 3)
+
+    def _contact0(self) -> bool:
+        """Whether ``mj`` holds views of MuJoCo's contact 0 (its geoms and frame, where the arena keeps it: checked
+        against the present contacts), for the impulse window's foot force; False while none was ever detected."""
+        d = self.d
+        if d.ncon:
+            con = d.contact
+            if not self._seen or con.frame.ctypes.data != self.mj[3][1].ctypes.data:
+                self.mj[3] = (con.geom[0], con.frame[0], self.mj[3][2])
+                self._seen = True
+        return self._seen
 
     def _common(self, walk, fine_ok: bool | None) -> None:
         """The arrays both plants' ticks read: the bookkeeping ``st`` and ``stats``, the samples, the layout's maps,
@@ -139,17 +165,6 @@ class QuietTicks:
         self.sat = (c._T, c._to_u)
         self.u = np.zeros(lay.n_u)
 
-    def _pack_law(self) -> None:
-        self.u[:] = self.walk.u
-
-    def _unpack_law(self) -> None:
-        w = self.walk
-        w.u = tuple(self.u.tolist())
-        c = w.controller
-        c.n_saturated += int(self.stats[1])
-        if c.torque_limit is not None and self.stats[2] > c.demand_peak:
-            c.demand_peak = float(self.stats[2])
-
     def _call(self) -> int:
         d = self.d
         return self.k.planar_quiet_ticks(
@@ -162,8 +177,7 @@ class QuietTicks:
             d.geom_xpos,
             d.warning.number,
             self.ix,
-            self.snap,
-            self.tbuf,
+            tuple(self.mj),
             self._tick(),
         )
 
@@ -172,50 +186,19 @@ class QuietTicks:
         return self.law, self.lay, self.sat, self.u, self.stats, self.st, self.op, self.rows, self.spare
 
     def _pack(self) -> None:
+        """The walk's bookkeeping into ``st`` (``_PACKED`` in its ``ST_*`` order), the counters zeroed."""
         w, st, k = self.walk, self.st, self.k
-        st[
-            [
-                k.ST_STANCE,
-                k.ST_ARMED,
-                k.ST_PAST,
-                k.ST_T0,
-                k.ST_PEAK_U,
-                k.ST_PEAK_TAU,
-                k.ST_PEAK_F,
-                k.ST_OFF,
-                k.ST_ON,
-                k.ST_T_SWITCH,
-                k.ST_BOUNCE_REC,
-                k.ST_BOUNCES,
-                k.ST_T_LAST,
-                k.ST_TICKS,
-                k.ST_ROWS,
-            ]
-        ] = (
-            w.stance,
-            w.armed,
-            w.past_arm,
-            w.t_step_start,
-            w.peak_u,
-            w.peak_tau,
-            w.peak_f,
-            w.off_time,
-            w.stance_on,
-            w.t_switch,
-            w.bounce_rec is not None,
-            0.0,
-            w.t_last,
-            0.0,
-            0.0,
-        )
-        st[k.ST_PHYSICS] = 0.0
+        st[:] = 0.0
+        st[: k.ST_BOUNCE_REC] = [getattr(w, name) for name in _PACKED]
+        st[k.ST_BOUNCE_REC], st[k.ST_T_LAST] = w.bounce_rec is not None, w.t_last
         self.stats[:] = 0.0
-        self._pack_law()
+        self.u[:] = w.u
 
     def _unpack(self) -> None:
         w, st, k = self.walk, self.st, self.k
         w.peak_u, w.peak_tau, w.peak_f = float(st[k.ST_PEAK_U]), float(st[k.ST_PEAK_TAU]), float(st[k.ST_PEAK_F])
         w.off_time, w.stance_on, w.t_last = float(st[k.ST_OFF]), bool(st[k.ST_ON]), float(st[k.ST_T_LAST])
+        w.armed, w.past_arm = bool(st[k.ST_ARMED]), bool(st[k.ST_PAST])
         w.ticks += int(st[k.ST_TICKS])
         COUNTS["ticks"] += int(st[k.ST_TICKS])
         COUNTS["physics_steps"] += int(st[k.ST_PHYSICS])
@@ -223,19 +206,36 @@ class QuietTicks:
             w.bounce_rec.bounces += int(st[k.ST_BOUNCES])
         n = int(st[k.ST_ROWS])
         if n:
-            w.samples.extend(map(tuple, self.rows[:n].tolist()))
-        self._unpack_law()
+            w.samples.append(self.rows[:n].copy())  # a block of samples (ContactWalk.sample_array)
+        w.u = tuple(self.u.tolist())
+        c = w.controller
+        c.n_saturated += int(self.stats[1])
+        if c.torque_limit is not None and self.stats[2] > c.demand_peak:
+            c.demand_peak = float(self.stats[2])
+
+    def _pack_window(self):
+        """The open impulse window's Touchdown into ``win`` (or the window closed), returned."""
+        td = None if self.walk.open_imp is None else self.walk.open_imp[0]
+        if td is None:
+            self.win[self.k.W_OPEN] = 0.0
+        else:
+            self.win[: self.k.W_SIZE] = 1.0, td.t_first, td.impulse_window, *td.impulse
+        return td
 
     def advance(self) -> int:
         """Run quiet ticks from the walk's present state; returns the kernel's code (``NEED_PYTHON``, ``RESET``
-        after a tick whose physics failed, ``FULL``); an impact in progress or an open impulse window is the loop's."""
+        after a tick whose physics failed, ``FULL``); an impact in progress, or an armed foot in an open impulse
+        window, is the loop's."""
         w = self.walk
-        if w.touch is not None or w.open_imp is not None:
+        if w.touch is not None or (w.open_imp is not None and (w.armed or not self._contact0())):
             return self.k.NEED_PYTHON
         self._pack()
+        td = self._pack_window()
         try:
             code = self._call()
         except ZeroDivisionError:  # the compiled planar law's exact zero pivot: the loop's tick, from its start
             code = self.k.NEED_PYTHON
         self._unpack()
+        if td is not None:
+            td.impulse = self.win[self.k.W_IMPULSE : self.k.W_IMPULSE + 2].copy()
         return int(code)
