@@ -135,6 +135,12 @@ def test_optimize_robot_designs_the_one_link_walker_and_it_walks(tmp_path, capsy
     r = walker_mj.simulate(g, engine="ideal", steps=3)
     assert r.status == "ok"
     assert r.steps[-1].period == pytest.approx(g.reference().period, rel=1e-6)
+    # the seed's walker walks under the seed's controller (Kp 3200, Kd 320, the impact-aware correction) whichever
+    # file format its gait is in; RABBIT's gaits under the generic gains
+    library = walker_mj.load_gait("default")
+    assert (g.default_gains, g.controller_defaults) == (library.default_gains, library.controller_defaults)
+    assert (g.default_gains.kp, g.default_gains.kd, g.controller_defaults) == (3200.0, 320.0, {"correction_phase": 0.2})
+    assert walker_mj.load_gait("default", "rabbit").default_gains.kp == 400.0
 
 
 SEED_SET = SEED_PROBLEM

@@ -20,7 +20,6 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from walker_mj.control.gains import DEFAULT_CORRECTION_PHASE, DEFAULT_GAINS
 from walker_mj.exceptions import GaitError, ParamsError
 from walker_mj.gait.planar_seed import seed_gait_doc
 from walker_mj.gait.robot_gait import RobotGait, check_walkable
@@ -85,8 +84,6 @@ class Gait:
         check_walkable(robot)
         g = RobotGait(Path(self.name), given=robot, doc=seed_gait_doc(self, robot))
         g.name = self.name  # not the path's stem: library names hold dots (speed-0.80)
-        g.default_gains = DEFAULT_GAINS
-        g.controller_defaults = {"correction_phase": DEFAULT_CORRECTION_PHASE}  # the seed's walker's committed figures
         try:
             g.orbit  # noqa: B018  (computed here: a gait without a periodic orbit is refused in one line)
         except ValueError:

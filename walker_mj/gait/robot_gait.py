@@ -18,10 +18,10 @@ from pathlib import Path
 
 import numpy as np
 
-from walker_mj.control.planar import PLANAR_GAINS, PlanarHZDController
+from walker_mj.control.planar import CONTROLLER_PRESETS, PLANAR_GAINS, PlanarHZDController
 from walker_mj.control.planar_clf_controller import PlanarCLFQPController
 from walker_mj.exceptions import GaitError, RobotError
-from walker_mj.gait.planar_gaitfile import design_robot, gait_problem, hzd_on, read_gait_doc
+from walker_mj.gait.planar_gaitfile import design_robot, gait_index, gait_problem, hzd_on, read_gait_doc
 from walker_mj.gait.planar_hzd import PlanarZeroDynamics, phase_misfit
 from walker_mj.robot.description import RobotDescription
 from walker_mj.robot.identity import physics, robot_sha256, short
@@ -104,7 +104,9 @@ class RobotGait:
 
     default_gains = PLANAR_GAINS
     controller_defaults: dict = {}
-    """Options every controller of the gait gets unless given (the seed's walker: its impact-aware correction)."""
+    """Options every controller of the gait gets unless given; both are set from the design robot's preset in the gait
+    index (:data:`~walker_mj.control.planar.CONTROLLER_PRESETS`; the seed's walker: its gains and impact-aware
+    correction, whichever file format the gait is in)."""
 
     def __init__(self, path: str | Path, given: RobotDescription | None = None, doc: dict | None = None) -> None:
         self.path = Path(path)
@@ -121,6 +123,9 @@ class RobotGait:
         self.plant: RobotDescription = self.robot
         self.design_robot: RobotDescription = self.robot
         """The robot the gait was designed on (as modelled); :attr:`robot` differs after :meth:`on_robot`."""
+        preset = gait_index().get(self.design_robot.name, {}).get("controller", "planar")
+        gains, options = CONTROLLER_PRESETS[preset]  # the design robot's controller (its gait index's preset)
+        self.default_gains, self.controller_defaults = gains, dict(options)
 
     def robot_gait(self) -> "RobotGait":
         """The gait itself (what :func:`as_robot_gait` asks of any gait)."""
