@@ -77,7 +77,7 @@ def simulate(
             preset name, a ``MujocoSettings``, a ``MujocoOptions`` or a mapping of their fields);
             for ``ideal`` a mapping of :data:`~walker_mj.sim.robot_engines.IDEAL_SETTINGS`' keys
             (``rtol``, ``atol``, ``t_max_step``, ``method``, ``sample_dt``).
-        gains: HZD :class:`~walker_mj.control.gains.Gains` (default ``DEFAULT_GAINS``).
+        gains: HZD :class:`~walker_mj.control.gains.Gains` or (kp, kd) (default: the gait's ``default_gains``, its robot's preset).
         controller: Any :class:`~walker_mj.control.base.Controller` instead of the gait's HZD one,
             or a controller name (``"fl"``, ``"clf-qp"``: :data:`~walker_mj.control.CONTROLLERS`) built
             for the gait with ``gains`` and ``torque_limit``.

@@ -44,13 +44,13 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--kp",
         type=pos_float,
         default=None,
-        help=f"proportional gain [1/s^2] (default {DEFAULT_GAINS.kp:g}; a described robot: {PLANAR_GAINS.kp:g})",
+        help=f"proportional gain [1/s^2] (default: the gait robot's preset, {DEFAULT_GAINS.kp:g} the seed's walker, {PLANAR_GAINS.kp:g} others)",
     )
     p.add_argument(
         "--kd",
         type=pos_float,
         default=None,
-        help=f"derivative gain [1/s] (default {DEFAULT_GAINS.kd:g}; a described robot: {PLANAR_GAINS.kd:g})",
+        help=f"derivative gain [1/s] (default: the gait robot's preset, {DEFAULT_GAINS.kd:g} the seed's walker, {PLANAR_GAINS.kd:g} others)",
     )
     add_torque_limit_argument(p)
     add_controller_argument(p)
@@ -100,8 +100,8 @@ def simulate(
 ):
     """Run one engine on a gait from its post-impact state; returns a RunResult.
 
-    Gains default to :data:`~walker_mj.control.gains.DEFAULT_GAINS` (a described robot's gait: the gait's
-    own, :data:`~walker_mj.control.planar.PLANAR_GAINS`); ``progress`` is an
+    Gains default to the gait's (its robot's preset, :data:`~walker_mj.control.planar.CONTROLLER_PRESETS`: the
+    seed's :data:`~walker_mj.control.gains.DEFAULT_GAINS` for the three-link walker); ``progress`` is an
     optional callable(str) called once per completed step; ``settings`` the MuJoCo engine's
     :class:`~walker_mj.sim.mujoco_settings.MujocoSettings` (default: the MJCF's);
     ``torque_limit`` [N m] saturates both hip motors in every engine (None: the settings'
@@ -111,7 +111,7 @@ def simulate(
     """
     from walker_mj.api import simulate as api_simulate
 
-    base = getattr(gait, "default_gains", DEFAULT_GAINS)  # a three-link gait file: the seed's gains
+    base = getattr(gait, "default_gains", DEFAULT_GAINS)  # the gait robot's preset (CONTROLLER_PRESETS)
     gains = Gains(base.kp if kp is None else kp, base.kd if kd is None else kd)
     run = api_simulate(
         gait,
