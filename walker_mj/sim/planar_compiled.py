@@ -421,9 +421,15 @@ DENSE_SAMPLES = 3
 3/4 of the step); the best step is then refined by golden-section search (:data:`REFINE_ITERATIONS`)."""
 REFINE_ITERATIONS = 40
 """Golden-section iterations of the peak's refinement (the bracket shrinks by 0.618 each: 1e-9 of a step)."""
-TOUCHDOWN, NO_TOUCHDOWN, FAILED = 0, 1, 2
-"""run_phase's outcomes: the event was located, t_max reached, or the integration failed (non-finite state,
-step size below rounding, or more than max_steps accepted steps)."""
+TOUCHDOWN, NO_TOUCHDOWN, FAILED, FELL = 0, 1, 2, 3
+"""run_phase's outcomes: the event was located, t_max reached, the integration failed (non-finite state,
+step size below rounding, or more than max_steps accepted steps), or the hip or the torso's centre of mass reached
+the floor (at an accepted point)."""
+ST_PEAK, ST_MIN, ST_TMIN, ST_DEMAND, ST_TDEMAND, ST_BACK, ST_FALL, ST_WHAT, ST_SIZE = range(9)
+"""run_phase's contact record ``stats`` over the accepted points: the stance foot's largest and smallest normal
+force [N] (the time of the smallest [s]), the largest friction demand |F_t| / F_n where F_n > 0 (its time), the
+first time the phase's rate ds/dt < 0 (-1: none), the fall's time (-1: none) and what reached the floor (1: the
+hip, 2: the torso's centre of mass)."""
 
 
 def _dop_step(y, f, h, K, lp, li, ws, kp, kd, u, ys, y_new):
@@ -628,10 +634,45 @@ def _finite(y):
     return True
 
 
-def run_phase(y0, t_max, rtol, atol, lp, li, kp, kd, foot, T, max_steps):
+def _contact(y, f, t, lp, li, pts, stats, ws):
+    """Fold the stance foot's force at y (f = dy/dt) into ``stats`` (:data:`ST_PEAK`): the pinned model's ground
+    reaction sum_k p_k (e'(phi_k) ddphi_k - e(phi_k) dphi_k^2) + m g e_z (PlanarModel.stance_force, point feet;
+    pts[3]: p, pts[4, 0]: m g); the phase's rate; True where the hip (pts[1]) or the torso's centre of mass (pts[2])
+    is at or under the floor."""
+    n, oW = li[LI_N], li[LI_W]
+    ft, fn, hip, torso = 0.0, pts[4, 0], 0.0, 0.0
+    for k in range(n):
+        phi, w, dw = 0.0, 0.0, 0.0
+        for j in range(n):
+            phi += lp[oW + k * n + j] * y[j]
+            w += lp[oW + k * n + j] * y[n + j]
+            dw += lp[oW + k * n + j] * f[n + j]
+        c, s = math.cos(phi), math.sin(phi)
+        ft += pts[3, k] * (s * w * w - c * dw)
+        fn -= pts[3, k] * (s * dw + c * w * w)
+        hip += pts[1, k] * c
+        torso += pts[2, k] * c
+    if fn > stats[ST_PEAK]:
+        stats[ST_PEAK] = fn
+    if fn < stats[ST_MIN]:
+        stats[ST_MIN], stats[ST_TMIN] = fn, t
+    if fn > 0.0 and abs(ft) > stats[ST_DEMAND] * fn:
+        stats[ST_DEMAND], stats[ST_TDEMAND] = abs(ft) / fn, t
+    _, rate, _ = _flat_phase(y, lp, li, ws, 0, n, n)
+    if rate / lp[2] < 0.0 and stats[ST_BACK] < 0.0:  # ds/dt < 0
+        stats[ST_BACK] = t
+    if min(hip, torso) > 0.0:
+        return False
+    stats[ST_FALL], stats[ST_WHAT] = t, 1.0 if hip <= 0.0 else 2.0
+    return True
+
+
+def run_phase(y0, t_max, rtol, atol, lp, li, kp, kd, pts, T, max_steps, stats):
     """Integrate from y0 (t = 0) to the touchdown under the flat law (lp, li: :func:`pack_law`): (outcome, t_end,
     y_end, largest |T u| on the dense solution: at the accepted points, at :data:`DENSE_SAMPLES` points inside each
-    step, refined in the best step).  The work arrays are allocated here, once per phase."""
+    step, refined in the best step); pts: the swing foot's, hip's and torso's centre of mass's coefficients and the
+    stance force's (:func:`_contact`), whose record over the accepted points goes into ``stats``.  The work arrays
+    are allocated here, once per phase."""
     n2 = y0.size
     ws = np.empty(li[LI_SIZE])
     K = np.empty((N_STAGES + 1, n2))
@@ -641,6 +682,10 @@ def run_phase(y0, t_max, rtol, atol, lp, li, kp, kd, foot, T, max_steps):
     best, by, bF = np.array([-1.0, -1.0]), np.empty(n2), np.empty((7, n2))
     _flat_law(y0, f, u, lp, li, ws, kp, kd)
     peak = _peak_tau(T, u)
+    foot = pts[0]
+    stats[:] = 0.0
+    stats[ST_MIN], stats[ST_BACK], stats[ST_FALL] = np.inf, -1.0, -1.0
+    _contact(y0, f, 0.0, lp, li, pts, stats, ws)
     t, y, y_new, g = 0.0, y0.copy(), np.empty(n2), _height(y0, lp, li, foot)
     h_abs = _initial_step(y0, f, t_max, rtol, atol, lp, li, ws, kp, kd, u, ys, y_new)
     for _ in range(max_steps):
@@ -664,12 +709,15 @@ def run_phase(y0, t_max, rtol, atol, lp, li, kp, kd, foot, T, max_steps):
             te = _locate(t, y, f, g, t + h, g_new, K, lp, li, ws, kp, kd, u, foot, ys, y_new)
             peak = max(peak, _peak_tau(T, u))
             _sample_step(y, y_new, te - t, K, lp, li, ws, kp, kd, T, sc, best, by, bF)  # K: the located step's
+            _contact(y_new, K[N_STAGES], te, lp, li, pts, stats, ws)
             return TOUCHDOWN, te, y_new, _dense_peak(peak, lp, li, ws, kp, kd, T, sc, best, by, bF)
         peak = max(peak, _peak_tau(T, u))
         _sample_step(y, y_new, h, K, lp, li, ws, kp, kd, T, sc, best, by, bF)
         t, y, y_new, g = t + h, y_new, y, g_new  # swap the buffers: the old state's is free
         for i in range(n2):
             f[i] = K[N_STAGES, i]
+        if _contact(y, f, t, lp, li, pts, stats, ws):
+            return FELL, t, y, _dense_peak(peak, lp, li, ws, kp, kd, T, sc, best, by, bF)
         if t >= t_max:
             return NO_TOUCHDOWN, t, y, _dense_peak(peak, lp, li, ws, kp, kd, T, sc, best, by, bF)
     return FAILED, t, y, _dense_peak(peak, lp, li, ws, kp, kd, T, sc, best, by, bF)
@@ -700,8 +748,9 @@ if njit is not None:
     _law_sized = _jit(_law_sized, inline="always")  # two copies in _flat_law: n = 3 and any n
     _flat_law = _jit(_flat_law)
     law_at, flat_phase = _jit(law_at), _jit(flat_phase)
-    _dop_step, _locate, _dense, _torque_at, _refine, _sample_step, _dense_peak, run_phase = (
-        _jit(fn) for fn in (_dop_step, _locate, _dense, _torque_at, _refine, _sample_step, _dense_peak, run_phase)
+    _dop_step, _locate, _dense, _torque_at, _refine, _sample_step, _dense_peak, _contact, run_phase = (
+        _jit(fn)
+        for fn in (_dop_step, _locate, _dense, _torque_at, _refine, _sample_step, _dense_peak, _contact, run_phase)
     )
 
 
@@ -738,7 +787,10 @@ class CompiledHZD:
         self.n = m.n
         self._layout = work_layout(m.n, alpha.shape[1] - 1)
         self._ws = np.zeros(self._layout[-1])
-        self._foot = np.ascontiguousarray(m.coef["swing_foot"], dtype=float)
+        names = ("swing_foot", "hip", f"{m.robot.torso.name}_com")
+        self._pts = np.array([*(m.coef[k] for k in names), m._p, np.full(m.n, m.m_total * m.g)])
+        self.stats = np.zeros(ST_SIZE)
+        """The last phase's contact record (:data:`ST_PEAK`)."""
         self._T = np.ascontiguousarray(np.linalg.inv(m.B_motor[1:]))
 
     def phase(
@@ -767,9 +819,10 @@ class CompiledHZD:
             self._li,
             float(kp),
             float(kd),
-            self._foot,
+            self._pts,
             self._T,
             int(max_steps),
+            self.stats,
         )
 
     def arm(self, packed: np.ndarray | None) -> None:

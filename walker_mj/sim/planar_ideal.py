@@ -43,6 +43,13 @@ class PlanarWalk:
     peak_torque: float = 0.0
     """Largest |motor torque| of the walk on the dense solution [N m] (sampled inside every integrator step and
     refined in the best one: the accepted points alone miss a peak between them)."""
+    impulses: list[np.ndarray] = dataclasses.field(default_factory=list)
+    """Each impact's impulse on the touching-down foot (tangential, normal) [N s] (:meth:`PlanarModel.impact`)."""
+    stats: np.ndarray | None = None
+    """The last phase's stance-force record over its accepted points (:data:`~walker_mj.sim.planar_compiled.ST_PEAK`;
+    peak normal force [N] at ``stats[0]``)."""
+    detail: str = ""
+    """What ended the walk, and when."""
 
 
 def closed_loop_law(hzd: PlanarHZD, kp: float, kd: float, method: str = "auto", controller=None):
@@ -98,8 +105,33 @@ def dense_peak(hzd: PlanarHZD, law, sol, t_end: float) -> float:
     return float(max(vals[i], -best.fun))
 
 
+def contact_stats(hzd: PlanarHZD, law, ts: np.ndarray, ys: np.ndarray) -> np.ndarray:
+    """The compiled phase's stance-force record (:data:`~walker_mj.sim.planar_compiled.ST_PEAK`) on the points
+    ``ts`` (states ``ys``, (2 n, k)) of a solve_ivp phase, a fall ending it at the first point past the floor."""
+    m, n, pc = hzd.model, hzd.model.n, planar_compiled
+    q, dq = ys[:n].T, ys[n:].T
+    F = m.stance_force(q, dq, np.array([law(a, b)[1] for a, b in zip(q, dq)]))
+    low = np.minimum(m.hip(q)[:, 1], m.point(f"{m.robot.torso.name}_com", q)[:, 1])
+    stop = int(np.argmax(low <= 0.0)) if (low <= 0.0).any() else ts.size - 1
+    ft, fn, t = np.abs(F[: stop + 1, 0]), F[: stop + 1, 1], ts[: stop + 1]
+    demand = np.where(fn > 0.0, ft / np.where(fn > 0.0, fn, 1.0), 0.0)
+    back = np.flatnonzero(np.diff(hzd.phase(q[: stop + 1])) < 0.0)
+    out = np.zeros(pc.ST_SIZE)
+    out[[pc.ST_PEAK, pc.ST_MIN, pc.ST_TMIN, pc.ST_DEMAND, pc.ST_TDEMAND]] = (
+        fn.max(),
+        fn.min(),
+        t[np.argmin(fn)],
+        demand.max(),
+        t[np.argmax(demand)],
+    )
+    out[pc.ST_BACK] = t[back[0] + 1] if back.size else -1.0
+    out[pc.ST_FALL], out[pc.ST_WHAT] = (t[stop], 1.0 + float(m.hip(q[stop])[1] > 0.0)) if low[stop] <= 0.0 else (-1, 0)
+    return out
+
+
 def _solve_ivp_phase(hzd: PlanarHZD, law, y0: np.ndarray, t_max: float, rtol: float, atol: float):
-    """One phase on solve_ivp: (outcome, duration, state at its end, peak |tau| on the dense solution)."""
+    """One phase on solve_ivp: (outcome, duration, state at its end, peak |tau| on the dense solution, the
+    stance-force record :func:`contact_stats` on its accepted points)."""
     m, n = hzd.model, hzd.model.n
 
     def rhs(_t: float, x: np.ndarray) -> np.ndarray:
@@ -111,17 +143,41 @@ def _solve_ivp_phase(hzd: PlanarHZD, law, y0: np.ndarray, t_max: float, rtol: fl
 
     touchdown.terminal, touchdown.direction = True, -1.0
     sol = solve_ivp(rhs, (0.0, t_max), y0, method="DOP853", events=touchdown, rtol=rtol, atol=atol, dense_output=True)
-    if not sol.t_events[0].size:
-        return "no touchdown", float(sol.t[-1]), sol.y[:, -1], dense_peak(hzd, law, sol, float(sol.t[-1]))
-    te = float(sol.t_events[0][0])
-    return "touchdown", te, sol.y_events[0][0], dense_peak(hzd, law, sol, te)
+    touched = sol.t_events[0].size > 0
+    ts = np.append(sol.t[:-1], sol.t_events[0][0]) if touched else sol.t
+    ys = np.column_stack([sol.y[:, :-1], sol.y_events[0][0]]) if touched else sol.y
+    stats = contact_stats(hzd, law, ts, ys)
+    if stats[planar_compiled.ST_FALL] >= 0.0:
+        te = stats[planar_compiled.ST_FALL]
+        return "fell", te, sol.sol(te), dense_peak(hzd, law, sol, te), stats
+    outcome = "touchdown" if touched else "no touchdown"
+    return outcome, float(ts[-1]), ys[:, -1], dense_peak(hzd, law, sol, float(ts[-1])), stats
 
 
 _OUTCOMES = {
     planar_compiled.TOUCHDOWN: "touchdown",
     planar_compiled.NO_TOUCHDOWN: "no touchdown",
     planar_compiled.FAILED: "integration failed",
+    planar_compiled.FELL: "fell",
 }
+
+
+def _verdict(outcome: str, stats: np.ndarray, mu: float) -> tuple[str, str]:
+    """(status, detail) of a phase from its outcome and stance-force record: a fall (the hip or torso at the floor,
+    or the phase running backwards in a phase with no touchdown), a stance foot pulling on the floor (F_n <= 0: it would lift
+    off), one needing more friction than ``mu`` ("stance foot slips", the walk goes on), else the outcome."""
+    pc, t = planar_compiled, stats[planar_compiled.ST_FALL]
+    if outcome == "fell":
+        return "fell", f"{('hip', 'torso centre of mass')[int(stats[pc.ST_WHAT]) - 1]} reached the floor at t={t:.4f} s"
+    if outcome in ("no touchdown", "integration failed") and stats[pc.ST_BACK] >= 0.0:
+        return "fell", f"the phase ran backwards from t={stats[pc.ST_BACK]:.4f} s, then {outcome} (it fell back)"
+    if outcome == "touchdown" and not stats[pc.ST_MIN] > 0.0:
+        fn, t = stats[pc.ST_MIN], stats[pc.ST_TMIN]
+        return "stance foot lifts off", f"stance foot normal force {fn:.4g} N at t={t:.4f} s (it would lift off)"
+    if outcome == "touchdown" and stats[pc.ST_DEMAND] > mu:
+        d, t = stats[pc.ST_DEMAND], stats[pc.ST_TDEMAND]
+        return "stance foot slips", f"stance foot needs friction {d:.3f} > mu {mu:g} at t={t:.4f} s (it would slip)"
+    return outcome, ""
 
 
 def simulate_planar(
@@ -159,7 +215,7 @@ def simulate_planar(
 
         def phase(y0):
             outcome, t, y, peak = fast.phase(y0[:n], y0[n:], kp, kd, max_step_time, rtol, atol, correction=correction)
-            return _OUTCOMES[outcome], t, y, peak
+            return _OUTCOMES[outcome], t, y, peak, fast.stats.copy()
     else:
         law = closed_loop_law(hzd, kp, kd, method, controller)
 
@@ -167,11 +223,14 @@ def simulate_planar(
             return _solve_ivp_phase(hzd, law, y0, max_step_time, rtol, atol)
 
     for _ in range(steps):
-        outcome, t, x, peak = phase(np.concatenate([q, dq]))
+        outcome, t, x, peak, walk.stats = phase(np.concatenate([q, dq]))
         walk.peak_torque = max(walk.peak_torque, peak)
-        if outcome != "touchdown":
-            walk.status = outcome
+        verdict, detail = _verdict(outcome, walk.stats, mu)
+        walk.detail = walk.detail or detail
+        if verdict not in ("touchdown", "stance foot slips"):
+            walk.status = verdict
             return walk
+        walk.status = "ok" if verdict == "touchdown" and walk.status == "ok" else "stance foot slips"
         if hzd.phase(x[:n]) < 0.5:
             walk.status = "early touchdown"
             return walk
@@ -179,6 +238,7 @@ def simulate_planar(
         walk.q_minus.append(x[:n].copy())
         walk.dq_minus.append(x[n:].copy())
         q, dq, F2 = m.impact(x[:n], x[n:])
+        walk.impulses.append(F2)
         if F2[1] <= 0 or abs(F2[0]) > mu * F2[1]:
             walk.status = "impulse outside the friction cone"
             return walk

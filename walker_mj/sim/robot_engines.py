@@ -27,6 +27,8 @@ IDEAL_STATUS = {
     "no touchdown": "no_impact",
     "early touchdown": "scuffed",
     "impulse outside the friction cone": "lost_contact",
+    "stance foot lifts off": "lost_contact",
+    "fell": "fell",
 }
 """The robot-generic ideal engine's verdicts as the shared statuses (:data:`walker_mj.sim.outcome.STATUSES`)."""
 
@@ -52,20 +54,22 @@ def ideal_settings(settings) -> dict:
 
 def run_ideal(gait, steps: int, ctrl, progress=None, start=None, settings=None) -> RunResult:
     """Walk ``steps`` steps of the ideal hybrid model under ``ctrl`` on the gait's model: the gait's HZD law, unlimited
-    (:class:`~walker_mj.control.planar.PlanarHZDController`: the compiled phase at its gains; the controller's own law,
-    on solve_ivp, in a step whose impact-aware correction is armed: ``on_impact`` at each step), or any controller of
-    the robot's coordinates (a motor limit, the CLF-QP, a plugin's law: integrated by solve_ivp, the limit's ticks a
-    ``saturated`` status); the robot :func:`~walker_mj.gait.robot_gait.robot_gait` checked to be the one given (or
-    recomputed for it); the impact's friction cone is the gait's design ``mu``; ``start``: a state (q0, dq0) off the
-    designed one (then no orbit is judged); ``settings``: :func:`ideal_settings`."""
+        (:class:`~walker_mj.control.planar.PlanarHZDController`: the compiled phase at its gains; the controller's own law,
+        on solve_ivp, in a step whose impact-aware correction is armed: ``on_impact`` at each step), or any controller of
+        the robot's coordinates (a motor limit, the CLF-QP, a plugin's law: integrated by solve_ivp, the limit's ticks a
+        ``saturated`` status); the robot :func:`~walker_mj.gait.robot_gait.robot_gait` checked to be the one given (or
+        recomputed for it); the impact's and the stance foot's friction cone is the gait's design ``mu`` (a stance foot
+    pulling on the floor ends the walk ``lost_contact``, one needing more friction reads ``slipping``, a walk off the
+    designed orbit keeps ``other_orbit`` and says it; a hip or torso at the floor, or no touchdown as the phase runs
+    backwards, ``fell``); ``start``: a state (q0, dq0) off the
+        designed one (then no orbit is judged); ``settings``: :func:`ideal_settings`."""
     hzd, model = gait.hzd, gait.model()
     opts = ideal_settings(settings)
     plain = isinstance(ctrl, PlanarHZDController) and ctrl.torque_limit is None and ctrl.hzd is hzd
     kp, kd = (ctrl.kp, ctrl.kd) if plain else (1.0, 1.0)  # the compiled phase's gains (unused by another law)
     saturation = Saturation(ctrl)
     q, dq = gait.post_impact_state() if start is None else (np.asarray(start[0], float), np.asarray(start[1], float))
-    applied = closed_loop_law(hzd, kp, kd, opts["method"], ctrl)  # built once: the lift-off check's law
-    records, starts, t, status, message = [], [], 0.0, "ok", ""
+    records, starts, t, status, message, slip = [], [], 0.0, "ok", "", ""
     fall = path_fall(gait, WalkOptions())
     for k in range(0 if fall else check_steps(steps)):
         if not (np.all(np.isfinite(q)) and np.all(np.isfinite(dq))):  # the integrators would not end on it
@@ -97,12 +101,9 @@ def run_ideal(gait, steps: int, ctrl, progress=None, start=None, settings=None) 
         if strike:
             status, message = "scuffed", f"step {k}: {strike}"
             break
-        lift = w.status == "ok" and _lift_off(hzd.model, applied, q, dq, w)
-        if lift:
-            status, message = "lost_contact", f"step {k}: {lift}"
-            break
-        if w.status != "ok":
-            status, message = IDEAL_STATUS.get(w.status, "diverged"), f"step {k}: {w.status}"
+        slip = slip or (w.status == "stance foot slips" and f"step {k}: {w.detail}")
+        if w.status not in ("ok", "stance foot slips"):
+            status, message = IDEAL_STATUS.get(w.status, "diverged"), f"step {k}: {w.detail or w.status}"
             break
         qm, dqm, period = w.q_minus[0], w.dq_minus[0], w.periods[0]
         t += period
@@ -116,7 +117,8 @@ def run_ideal(gait, steps: int, ctrl, progress=None, start=None, settings=None) 
                 q_minus=qm.tolist(),
                 dq_minus=dqm.tolist(),
                 peak_torque=w.peak_torque,
-                peak_normal_force=0.0,
+                peak_normal_force=float(w.stats[0]),
+                impulse=w.impulses[0].tolist(),
             )
         )
         if progress is not None:
@@ -126,6 +128,10 @@ def run_ideal(gait, steps: int, ctrl, progress=None, start=None, settings=None) 
         status, message = "fell", fall
     reference = gait.reference() if start is None else None
     status, message, info = conclude(status, message, records, reference, OrbitRule(), saturation)
+    if slip and status in ("ok", "saturated"):  # every step walked on a pinned foot that needed more friction than mu
+        status, message = "slipping", f"walked {len(records)} steps, the stance foot slipping: {slip}"
+    elif slip and status == "other_orbit":
+        message += f"; the stance foot would slip: {slip}"
     return RunResult(
         engine="ideal",
         status=status,
@@ -149,19 +155,6 @@ def _ground_strike(model, w) -> str:
         f"swing foot {1e3 * depth:.2f} mm below the floor when its guard armed at t={w.periods[0]:.4f} s "
         "(it went through the ground during the mid-stance pass: a ground strike)"
     )
-
-
-def _lift_off(model, applied, q, dq, w) -> str:
-    """Why the stance foot would leave the ground (its normal force <= 0) at the step's start or at its touchdown
-    ('' where it pushes on the ground at both: the pinned foot's assumption; between the two the design's
-    constraint holds it on the designed orbit); ``applied``: the controller's own law on the model (its
-    impact-aware correction as armed for the step)."""
-    for where, (qq, dd) in (("after the impact", (q, dq)), ("before the touchdown", (w.q_minus[0], w.dq_minus[0]))):
-        ddq = applied(qq, dd)[1]
-        fn = float(model.stance_force(qq, dd, ddq)[1])
-        if not fn > 0.0:
-            return f"stance foot normal force {fn:.4g} N {where} (it would lift off)"
-    return ""
 
 
 def _trajectory(gait, records, starts, opts, ctrl, kp, kd, start, plain: bool) -> dict:
