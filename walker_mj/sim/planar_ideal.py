@@ -6,9 +6,10 @@ linearisation, ddy = -kp y - kd dy) or from another controller (``controller(q, 
 touchdown event (the swing foot's height crossing zero downwards once the foot is
 :data:`~walker_mj.sim.records.ARM_DISTANCE` ahead of the stance foot: the guard arms past mid-stance, as the seed's); then the rigid
 impact map with relabelling (:meth:`PlanarModel.impact`).  A touchdown before mid-step, a
-step longer than ``max_step_time`` or an impulse outside the friction cone ends the walk
-with a status other than ``ok`` (``integration failed`` where the compiled integrator stops on a
-non-finite state, a vanishing step or its step budget).  ``method="compiled"`` runs each whole phase
+step longer than ``max_step_time``, an impulse outside the friction cone, a stance foot pulling on the floor or a
+fall (:func:`_verdict`, on the stance force at every accepted integrator step) ends the walk with a status other
+than ``ok`` (``integration failed`` where the compiled integrator stops on a non-finite state, a vanishing step or
+its step budget); a stance foot needing more friction than ``mu`` walks on, ``stance foot slips``.  ``method="compiled"`` runs each whole phase
 -- law, plant, DOP853 and the touchdown event -- in numba (:func:`walker_mj.sim.planar_compiled.run_phase`);
 ``"reference"`` integrates with solve_ivp on the numpy law (:meth:`PlanarHZD.closed_loop`); ``"auto"``
 (the default) takes the compiled one where numba is installed.  With a ``controller`` the phase runs on
