@@ -4,6 +4,10 @@ the same walk records to rounding (not bit for bit: LAPACK's and the kernel's el
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 
@@ -268,3 +272,33 @@ def test_loop_options_keep_the_compiled_ticks_the_loops(monkeypatch, gait, chang
         m.setattr(compliant_ticks, "accelerator", lambda walk: None)
         slow = one()
     assert_same_walk(fast, slow)
+
+
+_FRESH = """
+import numpy as np
+from numba import njit
+from walker_mj.sim import planar_compiled as pc
+
+@njit(_nrt=False)
+def maps(x, rows, Ainv, offset, q, dq, T, u, tau, stats):
+    pc.layout_state(x, x, rows, Ainv, offset, q, dq)
+    pc.saturate(T, T, 0.5, u, stats)
+    pc.layout_motors(T, u, rows, tau)
+
+x, Ainv, T = np.arange(5.0), np.array([[1.0, 2.0], [0.0, 1.0]]), np.eye(2)
+q, dq, u, tau, stats = np.zeros(2), np.zeros(2), np.array([2.0, -3.0]), np.zeros(2), np.zeros(3)
+maps(x, np.array([1, 0]), Ainv, np.array([0.1, -0.2]), q, dq, T, u, tau, stats)
+print(q.tolist(), tau.tolist(), stats[1])
+"""
+
+
+def test_the_shared_helpers_compile_under_a_caller_without_reference_counting(tmp_path):
+    """The compliant ticks are compiled without numba's reference counting and call planar_compiled's layout and
+    motor maps, which allocate: in a fresh process with an empty cache they compile under such a caller and map as
+    the layout does (q = Ainv (pitch, stance-first joints) + offset mapped; torques clipped to 0.5 and reordered).
+    Before, a fresh cache's first compliant walk failed to compile."""
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path))
+    out = subprocess.run([sys.executable, "-c", _FRESH], env=env, capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr[-2000:]
+    # y = (x[2] + 0.1, x[4] - 0.2) = (2.1, 3.8); q = Ainv y; tau = clip(u) reordered by rows (1, 0)
+    assert out.stdout.split() == ["[9.7,", "3.8]", "[-0.5,", "0.5]", "1.0"]

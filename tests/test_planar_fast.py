@@ -77,10 +77,10 @@ def test_compiled_phase_reports_no_touchdown_like_the_reference(rabbit):
 
 
 def test_flat_law_equals_the_reference(rabbit):
-    """The one flat law (pack_law's arrays; the copy compiled for n = 3 on the three-link robot, the copy for any n on RABBIT,
-    with the hip line's phase too: its nonlinear part) called as the ideal phase calls it gives the numpy reference's
-    u and ddq to 1e-12 relative at random states at high gains, dq unchanged in f[:n]; its io_map (the map it leaves
-    in its work buffer) equals the reference's too."""
+    """The one flat law (pack_law's arrays; the copies compiled for n = 3 and n = 5 and the copy for any n, each on the
+    three-link robot and RABBIT, with the hip line's phase too: its nonlinear part) called as the ideal phase calls it
+    gives the numpy reference's u and ddq to 1e-12 relative at random states at high gains, dq unchanged in f[:n]; its
+    io_map (the map it leaves in its work buffer) equals the reference's too."""
     hzd5 = rabbit[0]
     leg = PlanarHZD(hzd5.model, hzd5.alpha, hzd5.theta_plus, hzd5.theta_minus, np.eye(5)[0], leg=(0.4, 0.4))
     rng = np.random.default_rng(3)
@@ -91,11 +91,15 @@ def test_flat_law_equals_the_reference(rabbit):
             q = hzd.surface(np.array(hzd.theta_plus + rng.uniform() * hzd.dtheta))[0] + 0.05 * rng.normal(size=n)
             y = np.concatenate([q, rng.normal(size=n)])
             u_ref, ddq_ref = hzd.closed_loop(y[:n], y[n:], 3200.0, 320.0)
-            f, u = np.empty(2 * n), np.empty(n - 1)
-            planar_compiled._flat_law(y, f, u, lp, li, ws, 3200.0, 320.0)
-            assert np.array_equal(f[:n], y[n:])
-            assert np.abs(u - u_ref).max() <= 1e-12 * max(1.0, np.abs(u_ref).max())
-            assert np.abs(f[n:] - ddq_ref).max() <= 1e-12 * max(1.0, np.abs(ddq_ref).max())
+            for dims in (None, lp[:n]):  # the sized copy (_flat_law), the copy for any n (dims an array)
+                f, u = np.empty(2 * n), np.empty(n - 1)
+                if dims is None:
+                    planar_compiled._flat_law(y, f, u, lp, li, ws, 3200.0, 320.0)
+                else:
+                    planar_compiled._law_sized(y, f, u, lp, li, ws, 3200.0, 320.0, dims)
+                assert np.array_equal(f[:n], y[n:])
+                assert np.abs(u - u_ref).max() <= 1e-12 * max(1.0, np.abs(u_ref).max())
+                assert np.abs(f[n:] - ddq_ref).max() <= 1e-12 * max(1.0, np.abs(ddq_ref).max())
             io, io_ref = fast.io_map(y[:n], y[n:]), hzd.io_map(y[:n], y[n:])
             for key, ref in io_ref.items():
                 assert np.abs(io[key] - ref).max() <= 1e-12 * max(1.0, np.abs(ref).max()), key

@@ -372,18 +372,21 @@ def _law_sized(y, f, u, lp, li, ws, kp, kd, dims):
         f[i], f[n + i] = y[n + i], acc
 
 
-SIZED = (3,)
+SIZED = (3, 5)
 """The numbers of coordinates for which :func:`_flat_law` runs a copy of the law compiled for that size (loops of
-known length, unrolled: about 1.6x faster on the three-link robot); any other n runs the copy for any size (each
-sized copy costs about 5 s of cold compile here: RABBIT's n = 5 has none)."""
+known length, unrolled: about 1.6x faster on the three-link robot, 2.6x on RABBIT: 0.45 us against 1.14 us per
+evaluation, AMD EPYC, load 4); any other n runs the copy for any size (each sized copy costs about 5 s of cold
+compile)."""
 
 
 def _flat_law(y, f, u, lp, li, ws, kp, kd):
     """:func:`_law_sized` with n = li[LI_N] fixed at compile time for the sizes of :data:`SIZED` (the seed's
-    three-link walker), for any n otherwise."""
+    three-link walker, RABBIT), for any n otherwise."""
     n = li[LI_N]
     if n == 3:
         _law_sized(y, f, u, lp, li, ws, kp, kd, (0, 0, 0))
+    elif n == 5:
+        _law_sized(y, f, u, lp, li, ws, kp, kd, (0, 0, 0, 0, 0))
     else:
         _law_sized(y, f, u, lp, li, ws, kp, kd, lp[:n])  # an array: n at run time
 
@@ -676,11 +679,13 @@ def run_phase(y0, t_max, rtol, atol, lp, li, kp, kd, foot, T, max_steps):
 
 
 def _jit(fn, **options):
-    """fn compiled with numba, cached on disk where numba finds a writable cache folder."""
+    """fn compiled with numba, cached on disk where numba finds a writable cache folder; with reference counting
+    named (``_nrt``): a caller compiled without it (the compliant ticks) would otherwise compile these helpers without
+    it too, which fails where they allocate (a fresh cache's first walk)."""
     try:
-        return njit(cache=True, nogil=True, **options)(fn)
+        return njit(cache=True, nogil=True, _nrt=True, **options)(fn)
     except RuntimeError:  # no writable cache folder (read-only install): compile in each process
-        return njit(nogil=True, **options)(fn)
+        return njit(nogil=True, _nrt=True, **options)(fn)
 
 
 if njit is not None:
@@ -697,7 +702,7 @@ if njit is not None:
         _jit(fn, inline="always") for fn in (_flat_mass_bias, _flat_solve, _flat_phase, _flat_bezier)
     )
     work_layout = _jit(work_layout, inline="always")
-    _law_sized = _jit(_law_sized, inline="always")  # two copies in _flat_law: n = 3 and any n
+    _law_sized = _jit(_law_sized, inline="always")  # three copies in _flat_law: n = 3, 5 and any n
     _flat_law = _jit(_flat_law)
     law_at, flat_phase = _jit(law_at), _jit(flat_phase)
     _dop_step, _locate, _dense, _torque_at, _refine, _sample_step, _dense_peak, run_phase = (
