@@ -24,7 +24,7 @@ def test_impulse_and_stance_force_balance_the_step(robot):
     horizontally (the centre of mass's velocity repeats); the recorded impulse is the impact map's, the recorded
     peak normal force the sampled one's peak and the orbit's.  (The peak is not always above the weight: RABBIT's
     294.5 N is below its 313.9 N, the impulse carrying the rest.)"""
-    gait = api.robot_gait_for("default", robot)
+    gait = api.load_gait("default", robot)
     model = gait.model()
     run = walk(gait, sample_dt=2e-4)
     assert run.status == "ok", run.message
@@ -44,7 +44,7 @@ def test_friction_below_the_stance_demand_reads_slipping(method, monkeypatch):
     """The three-link default gait needs |F_t| / F_n = 0.383 of its stance foot over single support (its orbit's
     force), more than its impact's 0.233: with mu 5 % below the stance demand the ideal walk reads ``slipping`` (the
     message names the friction it needs), 5 % above it ``ok``."""
-    gait = api.robot_gait_for("default", None)
+    gait = api.load_gait("default")
     force = np.asarray(gait.orbit["force"])
     need = float(np.max(np.abs(force[:, 0]) / force[:, 1]))
     for mu, status in ((0.95 * need, "slipping"), (1.05 * need, "ok")):
@@ -54,6 +54,9 @@ def test_friction_below_the_stance_demand_reads_slipping(method, monkeypatch):
     monkeypatch.undo()
     run = walk(gait, 2, method=method)
     assert run.status == "ok" and run.n_steps == 2
+    # the floor's friction as a setting of the engine (the basin's floor): the same verdicts, the gait's mu unchanged
+    for mu, status in ((0.95 * need, "slipping"), (1.05 * need, "ok")):
+        assert walk(gait, 2, method=method, mu=mu).status == status
 
 
 @pytest.mark.parametrize("method", METHODS)
@@ -62,11 +65,11 @@ def test_a_push_that_drops_the_robot_reads_fell(method):
     backwards and no touchdown comes (``fell``, not ``diverged`` or ``no_impact``); RABBIT pitched 1.4 rad back from
     its post-impact state tips onto its torso (its centre of mass reaches the floor within a step, at the same time
     in the compiled phase and solve_ivp)."""
-    three = api.robot_gait_for("default", None)
+    three = api.load_gait("default")
     q, dq = three.post_impact_state()
     run = walk(three, 2, start=(q, 0.3 * dq), method=method)
     assert run.status == "fell" and "ran backwards" in run.message and not run.steps, run.message
-    rabbit = api.robot_gait_for("default", "rabbit")
+    rabbit = api.load_gait("default", "rabbit")
     q, dq = rabbit.post_impact_state()
     run = walk(rabbit, 2, start=(q + np.eye(q.size)[0] * -1.4, dq), method=method)
     assert run.status == "fell" and "torso centre of mass reached the floor at t=0.1" in run.message, run.message

@@ -19,10 +19,11 @@ Every gait, the seed's walker's included, is walked on the generic stack
 (:func:`~walker_mj.gait.robot_gait.as_robot_gait`, every engine through the registry), for a robot of any layout.
 The ideal walk is sampled every 5 ms (:data:`IDEAL_SAMPLE_DT`) and judged as MuJoCo's is: a run whose unarmed swing
 foot goes more than ``scuff_depth`` below the floor ends ``scuffed`` there (the ideal model lets it pass through),
-one whose pinned stance foot's normal force reaches zero ends ``lost_contact`` there (as the closed form's ideal
-engine did; the generic engine itself checks it at each step's start and touchdown only), and ``contact_violation``
+one whose pinned stance foot's normal force reaches zero ends ``lost_contact`` there, and ``contact_violation``
 names the first sample where the pinned stance foot's force would lift it or leave the friction cone of ``mu``
-(MuJoCo's foot friction; the walk goes on, as the ideal model's foot stays pinned). Other registered engines (an
+(MuJoCo's foot friction).  The ideal engine itself walks on a floor of friction ``mu`` (its ``mu`` setting) and
+checks the stance force at every integrator step: a lift-off between two samples ends it ``lost_contact``, a foot
+that needs more friction than ``mu`` reads ``slipping``. Other registered engines (an
 installed plugin's, one whose runner takes ``start=``) walk at their own settings, their orbit a settled unperturbed
 walk's.
 """
@@ -86,20 +87,23 @@ def check_engine(engine: str) -> None:
         raise WalkerError(f"engine '{engine}' cannot walk a basin: its runner takes no start= (a perturbed state)")
 
 
-def point_request(gait, engine: str, n_steps: int, start=None, scuff_depth: float | None = 5e-3) -> engines.Request:
+def point_request(
+    gait, engine: str, n_steps: int, start=None, scuff_depth: float | None = 5e-3, mu: float | None = None
+) -> engines.Request:
     """The request of a walk of ``engine`` from ``start`` (None: the designed post-impact state): MuJoCo as a sweep
-    case (:func:`~walker_mj.robust.sweeps.case_request`), the ideal engine sampled (:data:`IDEAL_SETTINGS`), any
-    other registered engine (an installed plugin's) at its own settings."""
+    case (:func:`~walker_mj.robust.sweeps.case_request`), the ideal engine sampled (:data:`IDEAL_SETTINGS`) on a floor
+    of friction ``mu`` (None: the gait's design mu), any other registered engine (an installed plugin's) at its own
+    settings."""
     if engine == "mujoco":
         return case_request(gait, {"n_steps": n_steps, "scuff_check": scuff_depth is not None}, start)[0]
     g = as_robot_gait(gait)
-    return engines.Request(g, n_steps, engine, start, IDEAL_SETTINGS if engine == "ideal" else None)
+    return engines.Request(g, n_steps, engine, start, IDEAL_SETTINGS | {"mu": mu} if engine == "ideal" else None)
 
 
-def _walk(gait, engine: str, n_steps: int, start=None, scuff_depth: float | None = 5e-3):
+def _walk(gait, engine: str, n_steps: int, start=None, scuff_depth: float | None = 5e-3, mu: float | None = None):
     """A walk of :func:`point_request` (MuJoCo's printout silenced: its warnings still end the walk, named)."""
     with quiet_mujoco_warnings():
-        return engines.run(point_request(gait, engine, n_steps, start, scuff_depth))
+        return engines.run(point_request(gait, engine, n_steps, start, scuff_depth, mu))
 
 
 def ideal_scuff_time(model, traj: dict, depth: float) -> float | None:
@@ -175,7 +179,7 @@ def basin_point(
 
     The ideal walk is checked on its samples (:func:`ideal_verdict`): a scuff deeper than ``scuff_depth`` [m]
     ends it there (None: not checked), a stance force outside the cone of ``mu`` is named."""
-    run = _walk(gait, engine, n_steps, perturbed_state(gait, d_rate, d_torso), scuff_depth)
+    run = _walk(gait, engine, n_steps, perturbed_state(gait, d_rate, d_torso), scuff_depth, mu)
     steps, status, message, contact = run.steps, run.status, run.message, None
     if engine == "ideal":
         steps, status, message, contact = ideal_verdict(gait, run, scuff_depth, mu)

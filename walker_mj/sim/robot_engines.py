@@ -39,11 +39,12 @@ deeper, its guard armed with the foot already in the ground (it went through the
 ground strike that ends the walk ``scuffed``."""
 
 
-IDEAL_SETTINGS = {"rtol": 1e-10, "atol": 1e-10, "t_max_step": 2.0, "method": "auto", "sample_dt": None}
+IDEAL_SETTINGS = {"rtol": 1e-10, "atol": 1e-10, "t_max_step": 2.0, "method": "auto", "sample_dt": None, "mu": None}
 """The generic ideal engine's settings and their defaults: the integrator's tolerances, the longest step [s]
 (then ``no_impact``), the law's ``method`` (:data:`~walker_mj.sim.planar_ideal.METHODS`) and ``sample_dt`` [s], the
 spacing of the walk's sampled trajectory (None: a walk on the designed orbit is drawn from the orbit,
-:func:`orbit_trajectory`; a number: every step integrated again with dense output and sampled, :func:`sampled`)."""
+:func:`orbit_trajectory`; a number: every step integrated again with dense output and sampled, :func:`sampled`), and
+``mu``, the floor's friction coefficient for the impulse's and the stance foot's cone (None: the gait's design mu)."""
 
 
 def ideal_settings(settings) -> dict:
@@ -58,13 +59,14 @@ def run_ideal(gait, steps: int, ctrl, progress=None, start=None, settings=None) 
         on solve_ivp, in a step whose impact-aware correction is armed: ``on_impact`` at each step), or any controller of
         the robot's coordinates (a motor limit, the CLF-QP, a plugin's law: integrated by solve_ivp, the limit's ticks a
         ``saturated`` status); the robot :func:`~walker_mj.gait.robot_gait.robot_gait` checked to be the one given (or
-        recomputed for it); the impact's and the stance foot's friction cone is the gait's design ``mu`` (a stance foot
+        recomputed for it); the impact's and the stance foot's friction cone is the settings' ``mu`` (default the gait's design mu; a stance foot
     pulling on the floor ends the walk ``lost_contact``, one needing more friction reads ``slipping``, a walk off the
     designed orbit keeps ``other_orbit`` and says it; a hip or torso at the floor, or no touchdown as the phase runs
     backwards, ``fell``); ``start``: a state (q0, dq0) off the
         designed one (then no orbit is judged); ``settings``: :func:`ideal_settings`."""
     hzd, model = gait.hzd, gait.model()
     opts = ideal_settings(settings)
+    mu = gait.mu if opts["mu"] is None else float(opts["mu"])
     plain = isinstance(ctrl, PlanarHZDController) and ctrl.torque_limit is None and ctrl.hzd is hzd
     kp, kd = (ctrl.kp, ctrl.kd) if plain else (1.0, 1.0)  # the compiled phase's gains (unused by another law)
     saturation = Saturation(ctrl)
@@ -87,7 +89,7 @@ def run_ideal(gait, steps: int, ctrl, progress=None, start=None, settings=None) 
             1,
             kp,
             kd,
-            gait.mu,
+            mu,
             opts["t_max_step"],
             opts["rtol"],
             opts["atol"],
