@@ -167,9 +167,13 @@ def test_ideal_engine_checks_the_orbit():
 
 
 def test_reference_is_the_fixed_point_of_the_files_parameters():
-    """The computed reference of the heavy-torso file is the orbit the ideal engine converges to (period within 0.5 %)."""
+    """The computed reference of the heavy-torso file is the orbit the ideal engine converges to (period within 0.5 %)
+    on a floor of friction 1; on its design's floor (mu 0.45) the heavy torso's stance foot would slip (0.476 at step
+    2), and the ideal engine says so."""
     ref = orbit_reference(HEAVY)
-    run = walker_mj.simulate(HEAVY, engine="ideal", steps=40)
+    early = walker_mj.simulate(HEAVY, engine="ideal", steps=4)  # not yet on the orbit: other_orbit, and it says why
+    assert early.status == "other_orbit" and "the stance foot would slip" in early.message, early.message
+    run = walker_mj.simulate(HEAVY, engine="ideal", steps=40, settings={"mu": 1.0})
     assert run.status == "ok", run.message
     assert run.steps[-1].period == pytest.approx(ref.period, rel=5e-3)
     assert run.steps[-1].dq1_minus == pytest.approx(ref.dq1_minus, rel=5e-3)

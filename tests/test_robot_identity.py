@@ -289,7 +289,9 @@ def test_other_robot_ideal_and_mujoco_agree(case):
     status, both ``ok`` on the recomputed orbit, with mean periods of the last steps within 1 %; neither reproduces
     the shipped period where the physics moved it (24 kg torso: -16 %)."""
     gait = walker_mj.api.load_gait("default", CHANGED[case], allow_other_robot=True)
-    ideal = walker_mj.simulate(gait, engine="ideal", steps=12)
+    # the ideal engine on MuJoCo's floor (friction 2, the matched preset): the x3 torso inertia's orbit needs 0.652,
+    # more than the design's 0.6, the ideal engine's default floor
+    ideal = walker_mj.simulate(gait, engine="ideal", steps=12, settings={"mu": 2.0})
     mj = walker_mj.simulate(gait, engine="mujoco", steps=12)
     assert ideal.status == mj.status == "ok", (ideal.message, mj.message)
     p_ideal, p_mj = (sum(s.period for s in r.steps[-5:]) / 5 for r in (ideal, mj))

@@ -128,7 +128,7 @@ def mujoco_settings(settings: Any = None):
     return read(settings)
 
 
-_IDEAL_SETTINGS = ("rtol", "atol", "t_max_step", "method", "sample_dt")
+_IDEAL_SETTINGS = ("rtol", "atol", "t_max_step", "method", "sample_dt", "mu")
 """The ideal engine's settings that ``simulate(settings=...)`` may set: the keys of
 :data:`walker_mj.sim.robot_engines.IDEAL_SETTINGS` (their one home, with the defaults; named here so that the API
 checks them without importing the engines; tests/test_api.py holds the two equal)."""
@@ -138,7 +138,7 @@ def _ideal_settings(settings) -> dict:
     """The ideal engine's settings from ``settings`` (None or a mapping), checked by name and value."""
     kw = mapping("settings", settings, _IDEAL_SETTINGS)
     for name, value in kw.items():
-        if name == "method" or (name == "sample_dt" and value is None):
+        if name == "method" or (name in ("sample_dt", "mu") and value is None):
             continue
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
             raise ArgumentError(f"settings: '{name}' must be a positive finite number, got {value!r}")
