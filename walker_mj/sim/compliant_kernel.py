@@ -120,10 +120,10 @@ def _extended(q, dq, W, P, p, Drot, d0, g, mass, De, He, ph, w, PW, sn, cs, n):
             a += W[k, j] * q[j]
             b += W[k, j] * dq[j]
         ph[k], w[k] = a, b
-    for i in range(n + 2):
+    for i in range(n + 2):  # the rest of De's lower triangle, the only part read, is written below
         He[i] = 0.0
-        for j in range(n + 2):
-            De[i, j] = 0.0
+    for j in range(n):
+        De[n, j], De[n + 1, j] = 0.0, 0.0
     for k in range(n):
         sn[k], cs[k] = math.sin(ph[k]), math.cos(ph[k])
     for k in range(n):
@@ -146,12 +146,11 @@ def _extended(q, dq, W, P, p, Drot, d0, g, mass, De, He, ph, w, PW, sn, cs, n):
             for j in range(n):
                 PW[k, j] += c * W[m, j]
     for i in range(n):
-        for j in range(n):
+        for j in range(i + 1):  # the lower triangle only (symmetric)
             acc = Drot[i, j]
             for k in range(n):
                 acc += W[k, i] * PW[k, j]
             De[i, j] = acc
-        De[i, n], De[i, n + 1] = De[n, i], De[n + 1, i]
     De[n, n] = De[n + 1, n + 1] = mass
 
 
@@ -188,7 +187,7 @@ def mass_bias(x, v, W, P, p, Drot, hipc, d0, g, mass, M, bias, wm, wv, nv):
         for j in range(n):
             M[r, 2 + j] = M[2 + j, r] = C[r, j]
     for i in range(n):
-        for j in range(n):
+        for j in range(i + 1):  # the lower triangle only: all that _cholesky reads
             acc = De[i, j]
             for r in range(2):
                 acc += De[n + r, i] * B[r, j] + B[r, i] * C[r, j]
@@ -201,17 +200,25 @@ def mass_bias(x, v, W, P, p, Drot, hipc, d0, g, mass, M, bias, wm, wv, nv):
         bias[i] -= M[i, 0] * jd[0] + M[i, 1] * jd[1]
 
 
-def workspace(nv: int) -> tuple:
+def workspace(nv: int, geo: tuple) -> tuple:
     """The kernel's scratch arrays for ``nv`` coordinates, allocated once per plant: (matrices, vectors, the
     RK4 stages' vectors and forces, an index vector, ``nv`` zeros as a tuple: its length types the kernel's copy
     compiled for that ``nv``, whose loops LLVM then unrolls -- about 1.5x faster per physics step than run-time
-    sizes, at one compile per robot size)."""
+    sizes, at one compile per robot size; per leg and link the model's angle that is the foot's link angle summed
+    in the same order, so the same to the bit: its sin and cos shared, else -1)."""
     wm = (
         tuple(np.zeros((nv, nv)) for _ in range(8)) + (np.zeros((4, nv)),) + tuple(np.zeros((12, 12)) for _ in range(7))
     )
     wv = tuple(np.zeros(max(nv, 12)) for _ in range(24))
     wr = (np.zeros((4, nv)), np.zeros((4, nv)), np.zeros(nv), np.zeros((2, 2)))
-    return wm, wv, wr, np.zeros(12, dtype=np.int64), (0,) * nv
+    W, d0, N = geo[0], geo[5], len(geo[6])
+    same = np.full((2, N), -1, dtype=np.int64)
+    for leg, j in np.ndindex(2, N):
+        row = np.zeros(nv - 2)
+        row[0], row[1 + leg * N : 2 + leg * N + j] = 1.0, 1.0
+        hits = np.flatnonzero((W == row).all(axis=1) & (d0 == 0.0))
+        same[leg, j] = hits[0] if hits.size else -1
+    return wm, wv, wr, np.zeros(12, dtype=np.int64), (0,) * nv, same
 
 
 impedance = njit(**_INLINE)(compliant_law.impedance)
@@ -264,21 +271,24 @@ def lcp(Mq, qv, nz, basis, z, S, X, idx):
 
 
 @njit(**_INLINE)
-def _sphere(x, leg, centre, L, jx, jz, dphi, nv):
-    """Legs.sphere: (x_c, z_c) into the return, the Jacobians into jx, jz, dphi (d foot angle / dqpos)."""
+def _sphere(x, leg, centre, L, jx, jz, dphi, nv, ws, fresh):
+    """Legs.sphere: (x_c, z_c) into the return, the Jacobians into jx, jz, dphi (d foot angle / dqpos); ``fresh``:
+    the model's sin, cos at x are in ``ws`` (:func:`mass_bias`'s), taken for the links :func:`workspace` mapped."""
     N = (nv - 3) // 2  # the links per leg (centre.size), known at compile time with nv
     for i in range(nv):
         jx[i], jz[i], dphi[i] = 0.0, 0.0, 0.0
     jx[0], jz[1], dphi[2] = 1.0, 1.0, 1.0
-    cx, cz, phi = x[0], x[1] + L, x[2]
+    cx, cz, phi, o = x[0], x[1] + L, x[2], 3 + leg * N
     for j in range(N):
-        phi += x[3 + leg * N + j]
-        dphi[3 + leg * N + j] = 1.0
-        sp, cp = math.sin(phi), math.cos(phi)
+        phi += x[o + j]
+        dphi[o + j] = 1.0
+        k = ws[5][leg, j] if fresh else -1
+        sp, cp = (ws[1][21][k], ws[1][22][k]) if k >= 0 else (math.sin(phi), math.cos(phi))
         cx, cz = cx + centre[j] * sp, cz - centre[j] * cp
-        for i in range(nv):
-            jx[i] += centre[j] * cp * dphi[i]
-            jz[i] += centre[j] * sp * dphi[i]
+        a, b = centre[j] * cp, centre[j] * sp
+        jx[2], jz[2] = jx[2] + a, jz[2] + b
+        for i in range(o, o + j + 1):  # dphi's nonzero entries only (each 1)
+            jx[i], jz[i] = jx[i] + a, jz[i] + b
     return cx, cz
 
 
@@ -337,7 +347,7 @@ def accel(x, v, qfrc, on, geo, sc, warm, acc, forces, ws):
     for leg in range(2):
         if not on[leg]:
             continue
-        _, cz = _sphere(x, leg, centre, sc[S_L], jx, jz, dphi, nv)
+        _, cz = _sphere(x, leg, centre, sc[S_L], jx, jz, dphi, nv, ws, True)
         dd = cz - rho
         if dd >= 0.0:
             continue
@@ -451,7 +461,7 @@ def _settled(x, v, on, geo, sc, ws):
     for leg in range(2):
         if not on[leg]:
             continue
-        _, cz = _sphere(x, leg, geo[6], sc[S_L], jx, jz, dphi, len(ws[4]))
+        _, cz = _sphere(x, leg, geo[6], sc[S_L], jx, jz, dphi, len(ws[4]), ws, False)
         if cz - sc[S_RHO] < 0.0:
             vn = 0.0
             for i in range(x.size):
@@ -510,7 +520,7 @@ def advance(x, v, tbuf, qfrc, on, n, geo, sc, warm, forces, ws):
 def _bottom(x, leg, geo, sc, ws):
     """CompliantFeet.bottom: the lowest point of ``leg``'s sphere above the floor."""
     jx, jz, dphi = ws[1][12], ws[1][13], ws[1][14]
-    _, cz = _sphere(x, leg, geo[6], sc[S_L], jx, jz, dphi, len(ws[4]))
+    _, cz = _sphere(x, leg, geo[6], sc[S_L], jx, jz, dphi, len(ws[4]), ws, False)
     return cz - sc[S_RHO]
 
 

@@ -242,7 +242,7 @@ class CompliantPlant(plant_api.ContactPlant):
         self.warm_sets = np.zeros((7, 6), dtype=np.bool_)  # the edge problem's last active set per size
         self.on_flags = np.zeros(2, dtype=np.bool_)
         self.tbuf = np.zeros(1)
-        self.ws = k.workspace(len(self.x))
+        self.ws = k.workspace(len(self.x), self.geo)
 
     def start(self, q0, dq0) -> None:
         x, v = self.layout.resting_state(q0, dq0)
