@@ -17,7 +17,7 @@ from walker_mj.sim.compliant_plant import from_walker
 from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.sim.mujoco_robot import RobotWalker
 from walker_mj.sim.mujoco_settings import resolve
-from walker_mj.sim.planar_compiled import LI_CORR
+from walker_mj.control.flat_law import LI_CORR
 
 pytestmark = pytest.mark.skipif(compliant_plant.kernel() is None, reason="numba is not installed")
 
@@ -277,7 +277,7 @@ def test_loop_options_keep_the_compiled_ticks_the_loops(monkeypatch, gait, chang
 _FRESH = """
 import numpy as np
 from numba import njit
-from walker_mj.sim import planar_compiled as pc
+from walker_mj.control import flat_law as pc
 
 @njit(_nrt=False)
 def maps(x, rows, Ainv, offset, q, dq, T, u, tau, stats):

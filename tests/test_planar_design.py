@@ -17,7 +17,7 @@ from walker_mj.gait.planar_gaitfile import GAIT_DIR
 from walker_mj.gait.planar_hzd import PlanarZeroDynamics
 from walker_mj.gait.planar_optimize import GaitProblem, evaluate
 from walker_mj.gait.robot_gait import RobotGait
-from walker_mj.sim import planar_compiled
+from walker_mj.control import flat_law
 
 RABBIT_JSON = Path(walker_mj.__file__).parent / "data" / "robots" / "rabbit.json"
 
@@ -98,10 +98,10 @@ def test_long_femur_gait_meets_its_constraints(long_femur):
 
 def test_long_femur_compiled_law_equals_the_numpy_law(long_femur):
     """The compiled HZD law with the nonlinear phase equals the numpy reference to 1e-12 at states off the orbit."""
-    if not planar_compiled.available():
+    if not flat_law.available():
         pytest.skip("numba is not installed")
     g = RobotGait(long_femur[1])
-    fast = planar_compiled.CompiledHZD(g.hzd)
+    fast = flat_law.CompiledHZD(g.hzd)
     rng = np.random.default_rng(2)
     for _ in range(10):
         q, dq = g.q_minus + rng.normal(0, 0.1, 5), g.dq_minus + rng.normal(0, 0.5, 5)

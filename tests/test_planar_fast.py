@@ -9,10 +9,10 @@ from walker_mj.gait.planar_gaitfile import GAIT_DIR, load_planar_gait
 from walker_mj.gait.planar_hzd import PlanarHZD, PlanarZeroDynamics
 from walker_mj.model.planar import PlanarModel
 from walker_mj.robot import load_robot
-from walker_mj.sim import planar_compiled
+from walker_mj.control import flat_law
 from walker_mj.sim.planar_ideal import simulate_planar
 
-pytestmark = pytest.mark.skipif(not planar_compiled.available(), reason="numba not installed")
+pytestmark = pytest.mark.skipif(not flat_law.available(), reason="numba not installed")
 
 
 @pytest.fixture(scope="module")
@@ -34,7 +34,7 @@ def test_compiled_law_equals_reference(rabbit):
     """At random states, RABBIT's and the three-link's compiled u, ddq and io_map equal the reference's to 1e-12 relative."""
     rng = np.random.default_rng(0)
     for hzd in (rabbit[0], _three_link_hzd()):
-        fast = planar_compiled.CompiledHZD(hzd)
+        fast = flat_law.CompiledHZD(hzd)
         for _ in range(20):
             q = hzd.surface(np.array(hzd.theta_plus + rng.uniform() * hzd.dtheta))[0] + 0.05 * rng.normal(
                 size=hzd.model.n
@@ -85,7 +85,7 @@ def test_flat_law_equals_the_reference(rabbit):
     leg = PlanarHZD(hzd5.model, hzd5.alpha, hzd5.theta_plus, hzd5.theta_minus, np.eye(5)[0], leg=(0.4, 0.4))
     rng = np.random.default_rng(3)
     for hzd in (hzd5, leg, _three_link_hzd()):
-        fast, n = planar_compiled.CompiledHZD(hzd), hzd.model.n
+        fast, n = flat_law.CompiledHZD(hzd), hzd.model.n
         lp, li, ws = fast.flat  # pack_law's arrays, unarmed
         for _ in range(10):
             q = hzd.surface(np.array(hzd.theta_plus + rng.uniform() * hzd.dtheta))[0] + 0.05 * rng.normal(size=n)
@@ -94,9 +94,9 @@ def test_flat_law_equals_the_reference(rabbit):
             for dims in (None, lp[:n]):  # the sized copy (_flat_law), the copy for any n (dims an array)
                 f, u = np.empty(2 * n), np.empty(n - 1)
                 if dims is None:
-                    planar_compiled._flat_law(y, f, u, lp, li, ws, 3200.0, 320.0)
+                    flat_law._flat_law(y, f, u, lp, li, ws, 3200.0, 320.0)
                 else:
-                    planar_compiled._law_sized(y, f, u, lp, li, ws, 3200.0, 320.0, dims)
+                    flat_law._law_sized(y, f, u, lp, li, ws, 3200.0, 320.0, dims)
                 assert np.array_equal(f[:n], y[n:])
                 assert np.abs(u - u_ref).max() <= 1e-12 * max(1.0, np.abs(u_ref).max())
                 assert np.abs(f[n:] - ddq_ref).max() <= 1e-12 * max(1.0, np.abs(ddq_ref).max())

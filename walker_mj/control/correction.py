@@ -18,7 +18,7 @@ designed surface smoothly by s_c.
 The same correction serves any number of outputs, a robot's n - 1
 (:class:`~walker_mj.control.planar.PlanarHZDController`); :func:`hermite_basis` is the one
 pure-float form of the Hermite weights that every path evaluates (numpy, interpreted and the
-compiled flat law of :mod:`walker_mj.sim.planar_compiled`).
+compiled flat law of :mod:`walker_mj.control.flat_law`).
 """
 
 from __future__ import annotations
@@ -80,7 +80,7 @@ class Correction:
 
     def packed(self) -> np.ndarray:
         """[s0, 1/L, e (k), v L (k)]: the correction as the compiled generic law takes it
-        (:func:`walker_mj.sim.planar_compiled.arm_correction`)."""
+        (:func:`walker_mj.control.flat_law.arm_correction`)."""
         L = self.sc - self.s0
         return np.ascontiguousarray(np.concatenate([[self.s0, 1.0 / L], self.e, self.v * L]), dtype=float)
 

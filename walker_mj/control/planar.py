@@ -7,15 +7,15 @@ q[1:]), so the contact engines walk a described robot through the one loop as th
 three-link walker.  With a torque limit every motor's joint torque is clipped to [-L, L] and the
 clipped evaluations are counted (``n_saturated``: a ``saturated`` status, as for the three-link).
 Where numba is installed the law and the phase are the compiled ones
-(:class:`~walker_mj.sim.planar_compiled.CompiledHZD`, equal to the numpy law to 1e-12), which the compiled
+(:class:`~walker_mj.control.flat_law.CompiledHZD`, equal to the numpy law to 1e-12), which the compiled
 MuJoCo ticks run too.
 
 The impact-aware outputs of the three-link controller (Morris and Grizzle, :mod:`walker_mj.control.correction`) for
 any n: with ``correction_phase`` set, :meth:`PlanarHZDController.on_impact` (which every engine's loop calls at the
 start and at each stance switch) arms a cubic Hermite p(s) from the post-impact output error and its rate to zero at
 s_c, and the law tracks y - p(s) (zero error and rate right after the impact).  Where numba is, the law is the one
-flat law of :mod:`walker_mj.sim.planar_compiled` armed with the correction (:meth:`CompiledHZD.arm
-<walker_mj.sim.planar_compiled.CompiledHZD.arm>`: the arrays the compiled MuJoCo ticks read); else :meth:`corrected`,
+flat law of :mod:`walker_mj.control.flat_law` armed with the correction (:meth:`CompiledHZD.arm
+<walker_mj.control.flat_law.CompiledHZD.arm>`: the arrays the compiled MuJoCo ticks read); else :meth:`corrected`,
 its numpy form, while armed.  Unarmed (no ``correction_phase``) and past s_c the torques are bit for bit those of the
 plain law.
 """
@@ -75,14 +75,14 @@ class PlanarHZDController(Controller):
         self.n = hzd.model.n
         self.n_saturated, self.demand_peak = 0, 0.0
         self._to_u = hzd.model.B_motor[1:]
-        # numba's import takes about a second: only for a described robot
-        from walker_mj.sim import planar_compiled
+        # numba's import takes about a second: only once a controller is built
+        from walker_mj.control import flat_law
 
-        self.compiled = planar_compiled.CompiledHZD(hzd) if planar_compiled.available() and not hzd.model.rho else None
+        self.compiled = flat_law.CompiledHZD(hzd) if flat_law.available() and not hzd.model.rho else None
         """The compiled law (None: the numpy one), armed with :attr:`correction` by :meth:`on_impact`."""
         self._T = np.ascontiguousarray(np.linalg.inv(self._to_u))  # tau = T u
         self._to_u = np.ascontiguousarray(self._to_u)
-        self._saturate = planar_compiled.saturate
+        self._saturate = flat_law.saturate
 
     def on_impact(self, q_plus: np.ndarray, dq_plus: np.ndarray) -> None:
         """Arm the impact-aware correction for the step starting at (q+ [rad], dq+ [rad/s]) (with a
@@ -102,7 +102,7 @@ class PlanarHZDController(Controller):
 
     def corrected_io(self, q: np.ndarray, dq: np.ndarray) -> dict[str, np.ndarray]:
         """:meth:`PlanarHZD.io_map` of the corrected outputs y - p(s) in numpy (the equations of the flat law's
-        armed correction, :func:`walker_mj.sim.planar_compiled._law_sized`; past s_c, and unarmed, the plain map)."""
+        armed correction, :func:`walker_mj.control.flat_law._law_sized`; past s_c, and unarmed, the plain map)."""
         hzd, q, dq, corr = self.hzd, np.asarray(q, dtype=float), np.asarray(dq, dtype=float), self.correction
         io = hzd.io_map(q, dq)
         s = float(hzd.phase(q))
@@ -143,7 +143,7 @@ class PlanarHZDController(Controller):
             raise FloatingPointError(f"the HZD law is not finite at q={np.asarray(q).tolist()}")
         if self.torque_limit is None:
             return u
-        if self.compiled is not None:  # the compiled ticks' own clipping (planar_compiled.saturate)
+        if self.compiled is not None:  # the compiled ticks' own clipping (flat_law.saturate)
             stats = np.array([0.0, 0.0, self.demand_peak])
             self._saturate(self._T, self._to_u, self.torque_limit, u, stats)
             self.n_saturated += int(stats[1])

@@ -23,7 +23,7 @@ controller's settings, None switching a row off.  Where the contact rows exclude
 box alone (counted as infeasible).  The outputs may carry the impact-aware correction
 (``correction_phase``, :mod:`walker_mj.control.correction`, armed by :meth:`PlanarCLFQP.on_impact`).
 The QP (n variables, 2 (n - 1) + 4 rows) is solved by quadprog (Goldfarb-Idnani, exact active set);
-the output dynamics come from the compiled flat law (:meth:`walker_mj.sim.planar_compiled.CompiledHZD.io_map`, the
+the output dynamics come from the compiled flat law (:meth:`walker_mj.control.flat_law.CompiledHZD.io_map`, the
 correction armed in it) where numba is installed, else from :meth:`PlanarHZD.io_map`.
 """
 

@@ -16,12 +16,12 @@ from pathlib import Path
 
 KERNEL_SOURCES = (
     "sim/mujoco_kernel.py",
-    "sim/planar_compiled.py",
+    "control/flat_law.py",
     "sim/compliant_law.py",
     "control/correction.py",
 )
 """The files whose functions the kernels compile (relative to the package; the MuJoCo ticks compile the robots'
-law and layout loops of ``sim/planar_compiled.py`` into ``sim/mujoco_kernel.py``, and ``sim/compliant_kernel.py``
+law and layout loops of ``control/flat_law.py`` into ``sim/mujoco_kernel.py``, and ``sim/compliant_kernel.py``
 compiles the contact law's impedance and reference gains of ``sim/compliant_law.py``)."""
 
 

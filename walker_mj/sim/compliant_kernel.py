@@ -32,7 +32,8 @@ import math
 import numpy as np
 from numba import njit
 
-from walker_mj.sim import compliant_law, planar_compiled
+from walker_mj.control import flat_law as planar_compiled  # the flat law and its loops (moved from sim/)
+from walker_mj.sim import compliant_law
 from walker_mj.sim import mujoco_kernel as mk
 
 _JIT = dict(cache=True, nogil=True, error_model="numpy")

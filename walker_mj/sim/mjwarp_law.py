@@ -2,8 +2,8 @@
 
 Every world walks a :class:`~walker_mj.gait.robot_gait.RobotGait` (the seed's walker through ``three_link.json``,
 RABBIT, any described robot), its controller a :class:`~walker_mj.control.planar.PlanarHZDController` whose law is
-the one flat law of :mod:`walker_mj.sim.planar_compiled` (:func:`~walker_mj.sim.planar_compiled._flat_law` on the
-controller's own packed arrays, :attr:`~walker_mj.sim.planar_compiled.CompiledHZD.flat`, in which its ``on_impact``
+the one flat law of :mod:`walker_mj.control.flat_law` (:func:`~walker_mj.control.flat_law._flat_law` on the
+controller's own packed arrays, :attr:`~walker_mj.control.flat_law.CompiledHZD.flat`, in which its ``on_impact``
 arms the impact-aware correction at every stance switch: the seed's walker's s_c = 0.2 by default).
 :class:`BatchLaw` keeps each joined world's arrays and gains, stacks them (world first) for the worlds that ask at one
 control period, and evaluates them all in one compiled loop (:func:`_compile`) that calls that same function per
@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from walker_mj.control.planar import PlanarHZDController
-from walker_mj.sim import planar_compiled
+from walker_mj.control import flat_law
 
 __all__ = ["BatchLaw", "BatchedController", "batched", "why_not"]
 
@@ -33,12 +33,12 @@ def _compile():
     if _batch is None:
         from numba import njit  # the [fast] extra: why_not refuses a world without it
 
-        flat_law = planar_compiled._flat_law
+        law = flat_law._flat_law
 
         @njit(cache=False, nogil=True)
         def batch_flat_law(y, lp, li, ws, kp, kd, u, f):  # pragma: no cover  (compiled)
             for i in range(y.shape[0]):
-                flat_law(y[i], f[i], u[i], lp[i], li[i], ws[i], kp[i], kd[i])
+                law(y[i], f[i], u[i], lp[i], li[i], ws[i], kp[i], kd[i])
 
         _batch = batch_flat_law
     return _batch

@@ -34,8 +34,8 @@ Layouts (built in :mod:`walker_mj.sim.mujoco_ticks`):
 
 For a :class:`~walker_mj.walk.layout.PlanarLayout`: the state, the
 motors, the guard and the sample's stance foot from the layout's compiled loops, the law the flat law
-(:func:`~walker_mj.sim.planar_compiled.law_at`) on the Python controller's own arrays (``law``:
-:attr:`CompiledHZD.flat <walker_mj.sim.planar_compiled.CompiledHZD.flat>`, its impact-aware correction armed in
+(:func:`~walker_mj.control.flat_law.law_at`) on the Python controller's own arrays (``law``:
+:attr:`CompiledHZD.flat <walker_mj.control.flat_law.CompiledHZD.flat>`, its impact-aware correction armed in
 them by the controller's ``on_impact``), ``sat`` its motor maps (T, to_u) and ``stats`` its saturation counts,
 ``u`` the last input (n - 1), ``lay`` the layout's arrays (its stance-first rows (2, 2N), A^-1, offset, motor map,
 the hip's and the swing foot's coefficients, W).
@@ -52,7 +52,7 @@ import mujoco
 import numpy as np
 from numba import njit, types
 
-from walker_mj.sim import planar_compiled
+from walker_mj.control import flat_law
 
 NEED_PYTHON, RESET, FULL = 0, 1, 2
 """Return codes: the next tick needs the Python loop; the last tick's physics reset MuJoCo or
@@ -146,7 +146,7 @@ def foot_bookkeeping(st, op, f, on, t, dt):
 def tick_state(pos, vel, lay, stance, st, op, t, q, dq):
     """The tick's state in the layout's coordinates into ``q``, ``dq``; False where the loop takes the tick (a
     non-finite state, a fall, the torso's limit, the step's timeout)."""
-    planar_compiled.layout_state(pos, vel, lay[0][stance], lay[1], lay[2], q, dq)
+    flat_law.layout_state(pos, vel, lay[0][stance], lay[1], lay[2], q, dq)
     x, z, pitch = pos[0], pos[1], pos[2]
     finite = math.isfinite(x) and math.isfinite(z) and math.isfinite(pitch)
     for k in range(q.size):
@@ -160,7 +160,7 @@ def tick_guard(st, op, lay, q, b_swing, b_stance):
     """The unarmed swing foot's arming and scuff checks, the armed one's fine zone from the feet's heights above the
     floor: -1 where the loop takes the tick, 1 for a fine tick, 0 for a coarse one."""
     if st[ST_ARMED] == 0.0:
-        if st[ST_PAST] != 0.0 or planar_compiled.point_xz(lay[5], lay[6], q)[0] >= op[OP_ARM]:
+        if st[ST_PAST] != 0.0 or flat_law.point_xz(lay[5], lay[6], q)[0] >= op[OP_ARM]:
             return -1  # arming is the loop's
         if math.isfinite(op[OP_SCUFF]) and min(0.0, b_stance) - b_swing > op[OP_SCUFF]:
             return -1
@@ -178,8 +178,8 @@ def tick_motors(un, sat, limit, lay, stance, stats, u, st, tau):
         if not math.isfinite(un[k]):
             return False
     if math.isfinite(limit):
-        planar_compiled.saturate(sat[0], sat[1], limit, un, stats)
-    planar_compiled.layout_motors(lay[3], un, lay[0][stance], tau)
+        flat_law.saturate(sat[0], sat[1], limit, un, stats)
+    flat_law.layout_motors(lay[3], un, lay[0][stance], tau)
     for k in range(un.size):
         u[k] = un[k]
         st[ST_PEAK_U] = max(st[ST_PEAK_U], abs(un[k]))
@@ -197,7 +197,7 @@ def tick_record(rows, st, op, lay, t, q, dq, un, stance, pos, phase):
     row[1 : 1 + n] = q
     row[1 + n : 1 + 2 * n] = dq
     row[1 + 2 * n : 3 * n] = un
-    hx, hz = planar_compiled.point_xz(lay[4], lay[6], q)
+    hx, hz = flat_law.point_xz(lay[4], lay[6], q)
     row[3 * n], row[3 * n + 1], row[3 * n + 2] = stance, pos[0] - hx, pos[1] + op[OP_R] - hz
     row[3 * n + 3] = phase
     row[3 * n + 4 :] = pos
@@ -328,7 +328,7 @@ def planar_quiet_ticks(mp, dp, qpos, qvel, ctrl, sens, gxpos, warn, ix, mj, tick
             return NEED_PYTHON
         rho = op[OP_RHO]
         b_swing, b_stance = gxpos[ix[IX_GEOM + swing], 2] - rho, gxpos[ix[IX_GEOM + stance], 2] - rho
-        if st[ST_ARMED] == 0.0 and (st[ST_PAST] != 0.0 or planar_compiled.point_xz(lay[5], lay[6], q)[0] >= op[OP_ARM]):
+        if st[ST_ARMED] == 0.0 and (st[ST_PAST] != 0.0 or flat_law.point_xz(lay[5], lay[6], q)[0] >= op[OP_ARM]):
             if not _arm(st, ix, b_swing, swing, mj[6]):
                 return NEED_PYTHON
         guard = tick_guard(st, op, lay, q, b_swing, b_stance)
@@ -338,14 +338,14 @@ def planar_quiet_ticks(mp, dp, qpos, qvel, ctrl, sens, gxpos, warn, ix, mj, tick
         fine = guard == 1 or window
         if fine:
             _save(mp, dp, st, st0, ix, (gxpos, sens), mj)
-        planar_compiled.law_at(q, dq, lp, li, ws, kp, kd, un, ddq)
+        flat_law.law_at(q, dq, lp, li, ws, kp, kd, un, ddq)
         stats0[:] = stats
         if not tick_motors(un, sat, op[OP_LIMIT], lay, stance, stats, u, st, tau):
             return NEED_PYTHON
         for k in range(ctrl.size):
             ctrl[k] = tau[k]
         if op[OP_RECORD] != 0.0:
-            tick_record(rows, st, op, lay, t, q, dq, un, stance, qpos, planar_compiled.flat_phase(q, lp, li, ws))
+            tick_record(rows, st, op, lay, t, q, dq, un, stance, qpos, flat_law.flat_phase(q, lp, li, ws))
         t_now = _physics(mp, dp, st, op, ix, sens, gxpos, nsub, dt, fine, swing, mj)
         if t_now < 0.0:
             _rewind(mp, dp, st, st0, stats, stats0, ix, (gxpos, sens), mj)

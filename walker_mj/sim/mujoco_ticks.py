@@ -9,7 +9,7 @@ It runs when all of these hold (else every tick is the loop's, as before): numba
 (the ``fast`` extra), the environment variable ``WALKER_MJ_NO_JIT`` is unset, the controller
 is a :class:`~walker_mj.control.planar.PlanarHZDController` (with or without its torque limit) on a described robot
 with point feet (the seed's walker is one: :class:`~walker_mj.walk.layout.PlanarLayout`, and the flat law of
-:class:`~walker_mj.sim.planar_compiled.CompiledHZD` on the arrays the Python controller runs, its impact-aware
+:class:`~walker_mj.control.flat_law.CompiledHZD` on the arrays the Python controller runs, its impact-aware
 correction armed in them), and the walk has no perturbation hook and no measurement model.  With MuJoCo's RK4 integrator the
 fine ticks near a touchdown stay in Python (its contact check recomputes the kinematics).  The impulse window's
 ticks run compiled once MuJoCo has detected a contact (contact 0's views, ``QuietTicks._contact0``) while the swing

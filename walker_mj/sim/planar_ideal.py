@@ -76,7 +76,7 @@ def _compiled(hzd: PlanarHZD, method: str):
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
     if method == "compiled" or (method == "auto" and planar_compiled.available() and not hzd.model.rho):
-        return planar_compiled.CompiledHZD(hzd)  # arc feet: the numpy law ("auto"; the compiled one has no rolling)
+        return planar_compiled.CompiledPhase(hzd)  # arc feet: the numpy law ("auto"; the compiled one has no rolling)
     return None
 
 

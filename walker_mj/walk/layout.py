@@ -18,7 +18,7 @@ rates).  A :class:`PlanarLayout` is what the loop needs of the robot on top of t
 It serves every robot (:class:`~walker_mj.model.planar.PlanarModel`: the seed's three-link walker, RABBIT's knees
 and four motors): the maps of :mod:`walker_mj.robot.floating`,
 precomputed as matrices; where numba is installed (and the feet are points) its state map, motor map, hip and
-swing foot run on the compiled loops of :mod:`walker_mj.sim.planar_compiled`, the arithmetic the compiled MuJoCo
+swing foot run on the compiled loops of :mod:`walker_mj.control.flat_law`, the arithmetic the compiled MuJoCo
 ticks share (:mod:`walker_mj.sim.mujoco_ticks`: their records are the loop's bit for bit).
 """
 
@@ -29,7 +29,7 @@ import math
 import numpy as np
 
 from walker_mj.robot.floating import _leg_rows, floating_qpos, floating_qvel
-from walker_mj.sim import planar_compiled
+from walker_mj.control import flat_law
 from walker_mj.sim.records import ARM_DISTANCE
 
 
@@ -74,7 +74,7 @@ class PlanarLayout:
         self.offset = np.r_[math.pi, -model.motor_offset]  # (pitch + pi, psi - motor offset) = A q
         self.to_u = model.B_motor[1:]  # u = B_motor[1:] tau
         self.to_tau = np.linalg.inv(self.to_u)
-        self.compiled = planar_compiled.available() and not model.rho
+        self.compiled = flat_law.available() and not model.rho
         """Whether the maps run on the compiled loops (the compiled MuJoCo ticks need it)."""
         self.row_table = np.array(self.rows, dtype=np.int64)  # (2, 2N): stance-first order of each stance
         self.hip_coef = np.ascontiguousarray(model.coef["hip"], dtype=float)
@@ -109,7 +109,7 @@ class PlanarLayout:
         x, v = np.asarray(qpos, dtype=float), np.asarray(qvel, dtype=float)
         if self.compiled:
             q, dq = np.empty(self.n), np.empty(self.n)
-            planar_compiled.layout_state(x, v, self.row_table[stance], self.Ainv, self.offset, q, dq)
+            flat_law.layout_state(x, v, self.row_table[stance], self.Ainv, self.offset, q, dq)
             return q, dq
         rows = self.rows[stance]  # leg-0-first <-> stance-first is a swap, its own inverse
         q = self.Ainv @ (np.r_[x[2], x[3:][rows]] + self.offset)
@@ -123,7 +123,7 @@ class PlanarLayout:
     def motors(self, u, stance: int) -> tuple:
         if self.compiled:
             out = np.empty(self.n_motors)
-            planar_compiled.layout_motors(self.to_tau, np.asarray(u, dtype=float), self.row_table[stance], out)
+            flat_law.layout_motors(self.to_tau, np.asarray(u, dtype=float), self.row_table[stance], out)
             return tuple(out.tolist())
         tau = self.to_tau @ np.asarray(u, dtype=float)  # stance leg's joints, then the swing leg's
         return tuple(tau[self.rows[stance]].tolist())
@@ -150,7 +150,7 @@ class PlanarLayout:
 
     def _point(self, coef, name: str, q) -> tuple[float, float]:
         if self.compiled:
-            return planar_compiled.point_xz(coef, self.W, np.array(q, dtype=float))
+            return flat_law.point_xz(coef, self.W, np.array(q, dtype=float))
         p = self.model.point(name, np.array(q))
         return float(p[0]), float(p[1])
 
