@@ -46,7 +46,7 @@ def split(rigid: float, mujoco: float, continuous: float | None, discrete: float
 def from_runs(reference, runs: dict, tail: int = 10, key: str = "period") -> dict:
     """:func:`split` of the mean of ``key`` over the last ``tail`` steps of ``runs`` (RunResults by engine
     name: ``mujoco``, ``compliant`` (optional), ``compliant_discrete``) against ``reference`` (the designed
-    orbit: an :class:`~walker_mj.sim.outcome.OrbitReference`); plus each engine's mean and status."""
+    orbit: an :class:`~walker_mj.gait.orbit_reference.OrbitReference`); plus each engine's mean and status."""
     mean = {e: _tail_mean(r, tail, key) for e, r in runs.items()}
     out = split(float(getattr(reference, key)), mean["mujoco"], mean.get("compliant"), mean["compliant_discrete"])
     out.update({f"{e}_{key}": v for e, v in mean.items()})

@@ -27,7 +27,7 @@ from walker_mj.gait.virtual_constraints import VirtualConstraints
 from walker_mj.model.planar import PlanarModel
 from walker_mj.params import WalkerParams
 from walker_mj.robot.description import three_link_description
-from walker_mj.sim.outcome import OrbitReference, ratio
+from walker_mj.gait.orbit_reference import OrbitReference, ratio
 from walker_mj.util.jsonfile import is_number as _is_number
 from walker_mj.util.atomic import atomic_write_text
 from walker_mj.util.jsonfile import dumps_json, read_json

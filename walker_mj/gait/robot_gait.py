@@ -2,7 +2,7 @@
 
 It wraps a robot-generic HZD gait file (:mod:`walker_mj.gait.planar_gaitfile`) with what every
 engine asks of a gait -- the robot it was designed for, its post-impact state, its controller and
-its designed orbit (the fixed point of its zero dynamics on a fine grid, :class:`~walker_mj.sim.outcome.OrbitReference`).
+its designed orbit (the fixed point of its zero dynamics on a fine grid, :class:`~walker_mj.gait.orbit_reference.OrbitReference`).
 :func:`walker_mj.gait.library.resolve_gait` finds a gait by name for a robot (the robot's names are data) or reads a
 file of either format (a three-link file through :meth:`walker_mj.gait.gaitfile.Gait.robot_gait`), and checks that
 the robot given is the gait's design robot by the hash of its physics (:mod:`walker_mj.robot.identity`); on another
@@ -25,7 +25,7 @@ from walker_mj.gait.planar_gaitfile import design_robot, gait_index, gait_proble
 from walker_mj.gait.planar_hzd import PlanarZeroDynamics, phase_misfit
 from walker_mj.robot.description import RobotDescription
 from walker_mj.robot.identity import physics, robot_sha256, short
-from walker_mj.sim.outcome import AGREE, OrbitReference
+from walker_mj.gait.orbit_reference import AGREE, OrbitReference
 
 ORBIT_GRID = 401
 """Phase-grid points of the zero dynamics that give the designed orbit."""
@@ -282,7 +282,7 @@ class RobotGait:
 
     def _recorded_misfit(self, period: float, dq1: float) -> str:
         """Why a three-link file's recorded step is not its parameters' fixed point ('' where it is, to
-        :data:`~walker_mj.sim.outcome.AGREE`)."""
+        :data:`~walker_mj.gait.orbit_reference.AGREE`)."""
         if self.recorded is None:
             return ""
         T_file, dq1_file = self.recorded[2], float(self.recorded[1][0])

@@ -14,7 +14,7 @@ A walk of every step is then judged here, by :func:`conclude`, in this order:
 4. ``saturated``: the motors were clipped at their torque limit (on the designed orbit);
 5. ``ok``: the designed walk, within the motor limit.
 
-The designed orbit (:class:`OrbitReference`) is the fixed point of the gait's zero dynamics on the generic
+The designed orbit (:class:`~walker_mj.gait.orbit_reference.OrbitReference`) is the fixed point of the gait's zero dynamics on the generic
 model of the gait file's own parameters (:attr:`~walker_mj.gait.robot_gait.RobotGait.orbit`); the file's ``metrics.step_period`` is used only when
 it agrees with that fixed point.  Exit codes of the commands follow :func:`exit_code`.
 """
@@ -22,12 +22,13 @@ it agrees with that fixed point.  Exit codes of the commands follow :func:`exit_
 from __future__ import annotations
 
 import dataclasses
-import math
 from typing import Any
 
 import numpy as np
 
 from walker_mj.exceptions import SimulationError
+from walker_mj.gait.orbit_reference import OrbitReference
+from walker_mj.gait.orbit_reference import real as _real
 
 STATUSES = (
     "ok",
@@ -53,10 +54,6 @@ COMPLETED = ("ok", "saturated", "slipping", "bouncing", "other_orbit")
 
 IMPACT_TORQUES = ("zero", "hold", "old")
 """Torque of the contact engines between first contact and the stance switch."""
-
-AGREE = 1e-4
-"""Largest relative difference between a gait file's period / dq1- and its computed fixed point
-for the file to count as describing its own parameters [-]."""
 
 
 def completed(status: str) -> bool:
@@ -87,10 +84,6 @@ def verdict_line(engine: str, status: str, n_done: int, n_steps: int, message: s
             f"{status} ({message})"
         )
     return f"walker-mj: error: the {engine} run ended early after {n_done} of {n_steps} steps: {status} ({message})"
-
-
-def _real(v) -> bool:
-    return not isinstance(v, bool) and isinstance(v, (int, float)) and math.isfinite(v)
 
 
 def check_options(opt, positive=(), nonneg=(), positive_or_none=()) -> None:
@@ -130,68 +123,6 @@ class OrbitRule:
     orbit_dq1: float = 0.02
     slip_limit: float = 5e-4
     airborne_limit: float = 1e-3
-
-
-@dataclasses.dataclass(frozen=True)
-class OrbitReference:
-    """The designed orbit a walk is checked against.
-
-    Attributes:
-        period: Step period [s].
-        dq1_minus: Stance-leg rate just before touchdown [rad/s].
-        step_length: Step length [m] (None: unknown).
-        friction_ratio: Largest |Fx / Fy| the stance foot needs on the orbit (None: unknown).
-        source: ``"gait file"`` (its metrics agree with its parameters) or ``"zero dynamics"``
-            (computed from the constraints and the file's parameters).
-        note: Why the file's own figures were not used ('' when they were).
-    """
-
-    period: float
-    dq1_minus: float
-    step_length: float | None = None
-    friction_ratio: float | None = None
-    source: str = "gait file"
-    note: str = ""
-
-    @classmethod
-    def from_gait(cls, gait, fixed: tuple | None = None) -> OrbitReference | None:
-        """The gait's designed orbit for its own parameters: ``fixed`` (period [s], dq1- [rad/s], step length [m],
-        largest |Fx / Fy|) is its zero dynamics' orbit (:func:`walker_mj.gait.robot_gait.orbit_reference` computes
-        it), checked against the file's own figures; None when there is none and the file gives no usable period."""
-        metrics = gait.metrics if isinstance(gait.metrics, dict) else {}
-        T_file, dq1_file = metrics.get("step_period"), float(gait.dq_minus[0])
-        file_ok = _real(T_file) and T_file > 0 and math.isfinite(dq1_file) and dq1_file != 0.0
-        if fixed is None:
-            return (
-                cls(
-                    float(T_file),
-                    dq1_file,
-                    ratio(metrics.get("step_length")),
-                    ratio(metrics.get("max_friction_ratio")),
-                )
-                if file_ok
-                else None
-            )
-        T, dq1, length, mu = fixed
-        if file_ok and abs(T_file / T - 1.0) <= AGREE and abs(dq1_file / dq1 - 1.0) <= AGREE:
-            return cls(float(T_file), dq1_file, ratio(metrics.get("step_length")) or length, mu)
-        if not file_ok:
-            note = f"the gait file gives no usable step_period ({T_file!r})"
-        else:
-            note = (
-                f"the gait file's step_period {T_file:.4g} s and dq1- {dq1_file:.4g} rad/s are not its "
-                f"parameters' fixed point ({T:.4g} s, {dq1:.4g} rad/s)"
-            )
-        return cls(T, dq1, length, mu, source="zero dynamics", note=note)
-
-    def to_dict(self) -> dict:
-        """JSON-ready dict."""
-        return dataclasses.asdict(self)
-
-
-def ratio(v) -> float | None:
-    """v as a float where it is a real positive number, else None."""
-    return float(v) if _real(v) and v > 0 else None
 
 
 def _tail(steps: list, rule) -> list:

@@ -24,7 +24,7 @@ import numpy as np
 from walker_mj import engines
 from walker_mj.exceptions import ArgumentError
 from walker_mj.gait.robot_gait import as_robot_gait
-from walker_mj.sim.outcome import OrbitReference
+from walker_mj.gait.orbit_reference import OrbitReference
 from walker_mj.sim.mujoco_settings import resolve
 
 QUANTITIES = ("period", "dq1_minus", "step_length")
