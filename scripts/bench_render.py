@@ -42,7 +42,7 @@ def main() -> int:
     from walker_mj.model.planar import PlanarModel
     from walker_mj.render.video import FAST, RenderSettings, SceneRenderer, load_scene, render_qpos, write_video
     from walker_mj.robot.description import THREE_LINK, load_robot
-    from walker_mj.robot.floating import floating_qpos
+    from walker_mj.model.floating import floating_qpos
 
     print(f"backend: MUJOCO_GL={backend.name}, renderer: {backend.renderer}")
     print(f"frame {args.width}x{args.height}, {args.frames} frames x {args.rounds} rounds per configuration")

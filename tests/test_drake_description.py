@@ -26,7 +26,7 @@ def test_mass_matrix_matches_the_closed_form_and_mujoco(drake, rng):
     from conftest import random_params
 
     from oracle.three_link import ThreeLinkModel
-    from walker_mj.robot.floating import floating_jacobian, floating_qpos, floating_qvel
+    from walker_mj.model.floating import floating_jacobian, floating_qpos, floating_qvel
     from walker_mj.sim.drake_model import DrakeWalker
     from walker_mj.sim.mujoco_robot import RobotWalker
 

@@ -1,6 +1,6 @@
 """The seed's walker in MuJoCo, its description's generated MJCF, against the closed-form oracle ThreeLinkModel.
 
-The engines' coordinates are the generated MJCF's (:mod:`walker_mj.robot.floating`, qvel = J dqe with the
+The engines' coordinates are the generated MJCF's (:mod:`walker_mj.model.floating`, qvel = J dqe with the
 extended coordinates qe = (q1, q2, q3, x_st, z_st)); the oracle is :class:`~oracle.three_link.ThreeLinkModel`
 (the seed's closed form, written independently of the description and of MuJoCo).
 """
@@ -18,7 +18,7 @@ from walker_mj.model.planar import PlanarModel
 from oracle.three_link import ThreeLinkModel
 from walker_mj.params import WalkerParams
 from walker_mj.robot.description import three_link_description
-from walker_mj.robot.floating import floating_bias, floating_jacobian, floating_qpos, floating_qvel
+from walker_mj.model.floating import floating_bias, floating_jacobian, floating_qpos, floating_qvel
 from walker_mj.sim.mujoco_robot import RobotWalker
 from walker_mj.sim.mujoco_settings import default_settings
 

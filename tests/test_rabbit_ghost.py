@@ -10,7 +10,7 @@ import pytest
 import walker_mj
 from walker_mj.cli.main import main as cli_main
 from walker_mj.gait.library import resolve_gait
-from walker_mj.robot.floating import floating_qpos
+from walker_mj.model.floating import floating_qpos
 from walker_mj.sim.mujoco_robot import RobotWalker
 
 pytest.importorskip("walker_mj.render.ghost")

@@ -37,7 +37,7 @@ def test_three_link_guard_and_stance_foot_are_the_closed_forms():
     """The generic layout on the three-link description: the guard passes where the closed form's swing foot is
     ARM_DISTANCE ahead, and the stance foot read back is where the state put it (1e-12 m), at random states."""
     from oracle.three_link import ThreeLinkModel
-    from walker_mj.robot.floating import floating_qpos, floating_qvel
+    from walker_mj.model.floating import floating_qpos, floating_qvel
     from walker_mj.sim.records import ARM_DISTANCE
 
     p, rng = walker_mj.WalkerParams(), np.random.default_rng(7)

@@ -119,7 +119,7 @@ def test_relabelled_state_is_the_same_motion():
 
 def test_floating_map_rejects_a_third_leg():
     """stance must be leg 0 or 1: anything else is a ValueError naming stance."""
-    from walker_mj.robot.floating import floating_qpos
+    from walker_mj.model.floating import floating_qpos
 
     model = PlanarModel(load_robot("rabbit"))
     with pytest.raises(ValueError, match="stance must be leg 0 or 1"):

@@ -2,7 +2,7 @@
 MJCF), Pinocchio (the generated URDF) and Drake (the MJCF as Drake parses it); and the impact map's physics.
 
 The engines load the project's generated MJCF (walker_mj.robot.mjcf) and URDF (walker_mj.robot.urdf); their
-generalised coordinates are mapped to the model's extended ones qe = (q, x_st, y_st) by walker_mj.robot.floating
+generalised coordinates are mapped to the model's extended ones qe = (q, x_st, y_st) by walker_mj.model.floating
 (J = dqpos/dqe), so the engine's mass matrix M must give De = J^T M J; its bias forces (Coriolis and gravity;
 Pinocchio's rnea at zero acceleration) must give He = J^T (M dJ/dt dqe + bias); its foot points and whole-body
 centre of mass must be the model's.  Each function returns the largest residual of each check over the states,
@@ -18,7 +18,7 @@ import numpy as np
 
 from walker_mj.model.planar import PlanarModel
 from walker_mj.robot.description import RobotDescription
-from walker_mj.robot.floating import floating_bias, floating_jacobian, floating_qpos, floating_qvel
+from walker_mj.model.floating import floating_bias, floating_jacobian, floating_qpos, floating_qvel
 from walker_mj.robot.mjcf import ROT_INERTIA_FLOOR, robot_xml
 from walker_mj.robot.urdf import robot_urdf
 

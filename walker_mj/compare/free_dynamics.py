@@ -1,6 +1,6 @@
 """Any described robot's analytic model against MuJoCo without contact: free accelerations and energy.
 
-Through the exact coordinate change of :mod:`walker_mj.robot.floating` (qvel = J dqe, the extended coordinates
+Through the exact coordinate change of :mod:`walker_mj.model.floating` (qvel = J dqe, the extended coordinates
 qe = (q, x_st, z_st) with the stance leg's end free):
 
 * MuJoCo's free accelerations (constraints disabled: contacts and joint limits; random motor commands) must satisfy
@@ -22,7 +22,7 @@ from scipy.integrate import solve_ivp
 from walker_mj.compare.dynamics import scaled_rel
 from walker_mj.model.planar import PlanarModel
 from walker_mj.robot.description import RobotDescription
-from walker_mj.robot.floating import floating_bias, floating_jacobian, floating_qpos, floating_qvel
+from walker_mj.model.floating import floating_bias, floating_jacobian, floating_qpos, floating_qvel
 from walker_mj.robot.mjcf import robot_xml
 from walker_mj.walk.layout import PlanarLayout
 

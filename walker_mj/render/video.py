@@ -5,7 +5,7 @@ kinematically in the MuJoCo scene: for every video frame time ``t_k = k / fps``
 the last recorded state at or before ``t_k`` is written into ``MjData`` (from
 ``traj["qpos"]`` when the run recorded MuJoCo positions, else from the analytic
 coordinates ``q``, ``stance`` and ``foot_x`` through
-:func:`walker_mj.robot.floating.floating_qpos`), so the video plays in real
+:func:`walker_mj.model.floating.floating_qpos`), so the video plays in real
 time.  The scene is the robot's generated MJCF (:func:`load_scene`), the seed's walker's included.  The camera is the scene's ``side`` camera (``mode="trackcom"``: it follows
 the robot's centre of mass).
 
@@ -35,7 +35,7 @@ from walker_mj.exceptions import RenderError, WalkerError
 from walker_mj.render.backend import INSTALL_HINT, ensure_backend
 from walker_mj.render.timeline import frame_times, sample_indices
 from walker_mj.robot.description import THREE_LINK, load_robot
-from walker_mj.robot.floating import floating_qpos
+from walker_mj.model.floating import floating_qpos
 from walker_mj.util.atomic import atomic_path
 from walker_mj.util.progress import Progress
 
@@ -257,7 +257,7 @@ def render_keyframe(
 # ---------------------------------------------------------------------- runs -> frames
 def run_qpos(result, times: np.ndarray, model) -> np.ndarray:
     """MuJoCo qpos (len(times), nq) of a run at the given times: the run's own ``qpos``, else its analytic ``q``
-    mapped to the generated MJCF's coordinates (:func:`~walker_mj.robot.floating.floating_qpos`).
+    mapped to the generated MJCF's coordinates (:func:`~walker_mj.model.floating.floating_qpos`).
 
     Args:
         result: A :class:`~walker_mj.sim.records.RunResult` with a trajectory.

@@ -6,7 +6,7 @@ sky and side camera, the camera raised to the robot's hip).  Each foot has a tou
 ``foot_<leg>_touch`` on its site ``foot_<leg>_site`` (the normal contact force the walking loop reads).  The robot is planar: the root
 body is the torso at the hip with slides ``root_x``, ``root_z`` and the hinge
 ``root_pitch`` about (0, -1, 0), then per leg the hinges ``<joint>_<leg>`` (coordinates:
-:mod:`walker_mj.robot.floating`).  Each hinge carries the reflected rotor inertia as
+:mod:`walker_mj.model.floating`).  Each hinge carries the reflected rotor inertia as
 ``armature`` and the description's limits as ``range``; each leg ends in a sphere foot
 (the arc's radius, or the settings' small sphere for a point foot, its lowest point at the
 foot point).  Options and the foot contact come from a

@@ -3,7 +3,7 @@
 The planar floating base is written as joints: ``root_x`` (prismatic along x) and
 ``root_z`` (prismatic along z, its origin at the leg length so that zero is standing),
 ``root_pitch`` (about (0, -1, 0)), then per leg ``<joint>_<leg>`` hinges about (0, -1, 0):
-the coordinates of :mod:`walker_mj.robot.floating`, the same as the MJCF's.  Each leg
+the coordinates of :mod:`walker_mj.model.floating`, the same as the MJCF's.  Each leg
 ends in a fixed frame ``foot_<leg>`` at its foot point (the arc's centre for arc feet, with the arc's
 sphere as its collision geometry, so that :func:`walker_mj.robot.from_urdf` reads the radius back).
 URDF has no rotor inertia: the gear ratio and rotor inertia are written in

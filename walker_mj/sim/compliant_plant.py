@@ -31,7 +31,7 @@ import os
 import numpy as np
 
 from walker_mj.exceptions import WalkerError
-from walker_mj.robot.floating import floating_bias, floating_jacobian
+from walker_mj.model.floating import floating_bias, floating_jacobian
 from walker_mj.sim import compiled, compliant_law, compliant_ticks
 from walker_mj.sim.compliant_law import ContactLaw
 from walker_mj.sim.contact import LIFT

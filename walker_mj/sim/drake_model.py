@@ -49,7 +49,7 @@ import numpy as np
 from walker_mj.exceptions import SimulationError
 from walker_mj.model.planar import PlanarModel
 from walker_mj.robot.description import three_link_description
-from walker_mj.robot.floating import floating_qpos, floating_qvel
+from walker_mj.model.floating import floating_qpos, floating_qvel
 from walker_mj.sim.mujoco_robot import RobotWalker, robot_spec
 from walker_mj.sim.mujoco_settings import FOOT_GEOMS, default_settings
 from walker_mj.walk.layout import PlanarLayout
@@ -201,7 +201,7 @@ class DrakeContact:
 class DrakeWalker:
     """The walker as a Drake ``MultibodyPlant`` in a diagram with its ``SceneGraph``.
 
-    Generalised coordinates are MuJoCo's (``qpos``, ``qvel`` of the generated MJCF, :mod:`walker_mj.robot.floating`),
+    Generalised coordinates are MuJoCo's (``qpos``, ``qvel`` of the generated MJCF, :mod:`walker_mj.model.floating`),
     so the robot's :class:`~walker_mj.walk.layout.PlanarLayout` applies.  The plant is stepped by hand (:meth:`step`),
     one discrete update at a time, and the contact forces of that update are read from the same cached solve
     (:meth:`foot_forces`).
@@ -344,7 +344,7 @@ class DrakeWalker:
 
     def set_state(self, stance: int, q, dq, foot=(0.0, 0.0), foot_vel=(0.0, 0.0)) -> None:
         """Write the analytic state (stance leg, q, dq) with the stance frame's origin at ``foot`` [m] moving at
-        ``foot_vel`` [m/s] (:func:`~walker_mj.robot.floating.floating_qpos`)."""
+        ``foot_vel`` [m/s] (:func:`~walker_mj.model.floating.floating_qpos`)."""
         model = self.layout.model
         self.set_qpos_qvel(floating_qpos(model, q, foot, stance), floating_qvel(model, q, dq, foot_vel, stance))
 

@@ -16,7 +16,7 @@ rates).  A :class:`PlanarLayout` is what the loop needs of the robot on top of t
   normal velocity and lowest point, and the seed state written back (:meth:`~PlanarLayout.resting_state`).
 
 It serves every robot (:class:`~walker_mj.model.planar.PlanarModel`: the seed's three-link walker, RABBIT's knees
-and four motors): the maps of :mod:`walker_mj.robot.floating`,
+and four motors): the maps of :mod:`walker_mj.model.floating`,
 precomputed as matrices; where numba is installed (and the feet are points) its state map, motor map, hip and
 swing foot run on the compiled loops of :mod:`walker_mj.control.flat_law`, the arithmetic the compiled MuJoCo
 ticks share (:mod:`walker_mj.sim.mujoco_ticks`: their records are the loop's bit for bit).
@@ -28,7 +28,7 @@ import math
 
 import numpy as np
 
-from walker_mj.robot.floating import _leg_rows, floating_qpos, floating_qvel
+from walker_mj.model.floating import _leg_rows, floating_qpos, floating_qvel
 from walker_mj.control import flat_law
 from walker_mj.sim.records import ARM_DISTANCE
 
