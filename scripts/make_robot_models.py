@@ -28,11 +28,12 @@ def main() -> int:
     from walker_mj.robot import load_robot
     from walker_mj.robot.mjcf import write_models
     from walker_mj.robot.urdf import write_urdf
+    from walker_mj.sim.mujoco_settings import MujocoSettings
 
     try:
         robot = load_robot(args.robot)
         out = Path(args.out) if args.out else ROOT / "models" / robot.name
-        paths = write_models(robot, out) + [write_urdf(robot, out / f"{robot.name}.urdf")]
+        paths = write_models(robot, out, MujocoSettings.from_mjcf()) + [write_urdf(robot, out / f"{robot.name}.urdf")]
     except (WalkerError, OSError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

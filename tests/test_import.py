@@ -22,6 +22,7 @@ from walker_mj.robot import Foot, RobotDescription, from_mjcf, from_urdf, import
 from walker_mj.robot.mjcf import robot_xml, scene_xml
 from walker_mj.robot.identity import robot_sha256
 from walker_mj.robot.urdf import robot_urdf
+from walker_mj.sim.mujoco_settings import MujocoSettings
 
 DATA = Path(__file__).resolve().parent / "data" / "import"
 FROST = DATA / "frost_five_link_walker.urdf"
@@ -53,7 +54,7 @@ def test_generated_files_import_back_to_the_same_robot(name, fmt, tmp_path):
     same description (the MJCF keeps only the reflected rotor inertia gear^2 x rotor: its motors have gear 1)."""
     robot = arc_rabbit() if name == "arc" else load_robot(name)
     path = tmp_path / f"r.{'xml' if fmt == 'mjcf' else 'urdf'}"
-    path.write_text(robot_xml(robot) if fmt == "mjcf" else robot_urdf(robot))
+    path.write_text(robot_xml(robot, MujocoSettings.from_mjcf()) if fmt == "mjcf" else robot_urdf(robot))
     back = (from_mjcf if fmt == "mjcf" else from_urdf)(path, robot.name)
     assert_same_model(robot, back)
     for got, want in zip(back.joints, robot.joints):
@@ -218,7 +219,7 @@ def test_scene_of_an_import_loads_in_mujoco(tmp_path):
     import mujoco
 
     frost = from_urdf(FROST, "rabbit")
-    (tmp_path / "rabbit.xml").write_text(robot_xml(frost))
+    (tmp_path / "rabbit.xml").write_text(robot_xml(frost, MujocoSettings.from_mjcf()))
     (tmp_path / "scene.xml").write_text(scene_xml(frost))
     m = mujoco.MjModel.from_xml_path(str(tmp_path / "scene.xml"))
     assert m.nu == 4 and np.allclose(m.dof_armature[3:], 50.0**2 * 0.000332, rtol=1e-12)

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from walker_mj.exceptions import SimulationError
-from walker_mj.sim import model_files
+from walker_mj.robot import model_files
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -14,6 +14,7 @@ from walker_mj.model.planar import PlanarModel
 from walker_mj.robot import load_robot
 from walker_mj.robot.mjcf import robot_xml, scene_xml
 from walker_mj.robot.urdf import robot_urdf
+from walker_mj.sim.mujoco_settings import MujocoSettings
 
 ROOT = Path(__file__).resolve().parents[1]
 TOL = 1e-10
@@ -34,7 +35,7 @@ def test_committed_rabbit_models_are_generated():
     """models/rabbit/ holds exactly what the generators write from walker_mj/data/robots/rabbit.json."""
     rabbit = load_robot("rabbit")
     folder = ROOT / "models" / "rabbit"
-    assert (folder / "rabbit.xml").read_text() == robot_xml(rabbit)
+    assert (folder / "rabbit.xml").read_text() == robot_xml(rabbit, MujocoSettings.from_mjcf())
     assert (folder / "scene.xml").read_text() == scene_xml(rabbit)
     assert (folder / "rabbit.urdf").read_text() == robot_urdf(rabbit)
 

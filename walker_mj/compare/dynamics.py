@@ -21,6 +21,7 @@ from walker_mj.robot.description import RobotDescription
 from walker_mj.model.floating import floating_bias, floating_jacobian, floating_qpos, floating_qvel
 from walker_mj.robot.mjcf import ROT_INERTIA_FLOOR, robot_xml
 from walker_mj.robot.urdf import robot_urdf
+from walker_mj.sim.mujoco_settings import MujocoSettings
 
 
 def mjcf_inertias(robot: RobotDescription) -> RobotDescription:
@@ -69,7 +70,7 @@ def mujoco_residuals(robot: RobotDescription, states, model: PlanarModel | None 
     """Largest residuals of MuJoCo's mj_fullM, qfrc_bias, foot sites and centre of mass (MJCF of ``robot``)
     against ``model`` (default: the model of the same robot)."""
     model = PlanarModel(robot) if model is None else model
-    m = mujoco.MjModel.from_xml_string(robot_xml(robot))
+    m = mujoco.MjModel.from_xml_string(robot_xml(robot, MujocoSettings.from_mjcf()))
     d = mujoco.MjData(m)
     M = np.zeros((m.nv, m.nv))
     out = dict.fromkeys(("mass_matrix", "bias", "feet", "com"), 0.0)

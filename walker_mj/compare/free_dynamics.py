@@ -24,6 +24,7 @@ from walker_mj.model.planar import PlanarModel
 from walker_mj.robot.description import RobotDescription
 from walker_mj.model.floating import floating_bias, floating_jacobian, floating_qpos, floating_qvel
 from walker_mj.robot.mjcf import robot_xml
+from walker_mj.sim.mujoco_settings import MujocoSettings
 from walker_mj.walk.layout import PlanarLayout
 
 COMMAND = 20.0
@@ -33,7 +34,7 @@ COMMAND = 20.0
 def _loaded(robot: RobotDescription) -> tuple[mujoco.MjModel, mujoco.MjData]:
     """The generated MJCF with every constraint off (contacts, and the joint limits a random state may pass) and the
     energy computed."""
-    m = mujoco.MjModel.from_xml_string(robot_xml(robot))
+    m = mujoco.MjModel.from_xml_string(robot_xml(robot, MujocoSettings.from_mjcf()))
     m.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONSTRAINT)
     m.opt.enableflags |= int(mujoco.mjtEnableBit.mjENBL_ENERGY)
     return m, mujoco.MjData(m)

@@ -9,9 +9,9 @@ body is the torso at the hip with slides ``root_x``, ``root_z`` and the hinge
 :mod:`walker_mj.model.floating`).  Each hinge carries the reflected rotor inertia as
 ``armature`` and the description's limits as ``range``; each leg ends in a sphere foot
 (the arc's radius, or the settings' small sphere for a point foot, its lowest point at the
-foot point).  Options and the foot contact come from a
-:class:`~walker_mj.sim.mujoco_settings.MujocoSettings`, by default the three-link MJCF's
-own (the matched contact of docs/validation.md), so both robots share one home for them.
+foot point).  Options and the foot contact come from the
+:class:`~walker_mj.sim.mujoco_settings.MujocoSettings` the caller passes (``from_mjcf()``: the three-link MJCF's
+own, the matched contact of docs/validation.md), so both robots share one home for them.
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ import re
 from pathlib import Path
 
 from walker_mj.robot.description import RobotDescription
-from walker_mj.sim.model_files import ROBOT_XML, SCENE_XML, models_dir
+from walker_mj.robot.model_files import ROBOT_XML, SCENE_XML, models_dir
 from walker_mj.util.atomic import atomic_write_text
 
 ROT_INERTIA_FLOOR = 1e-9
@@ -42,14 +42,6 @@ COLOURS = {"torso": "0.25 0.45 0.75 1", 0: "0.85 0.55 0.2 1", 1: "0.35 0.7 0.35 
 def _f(x: float) -> str:
     """A number as MJCF text (15 significant digits, no negative zero)."""
     return f"{float(x) + 0.0:.15g}"
-
-
-def _settings(settings):
-    if settings is None:
-        from walker_mj.sim.mujoco_settings import MujocoSettings
-
-        return MujocoSettings.from_mjcf()
-    return settings
 
 
 def _foot_radius(robot: RobotDescription, s) -> float:
@@ -133,9 +125,9 @@ def _leg(robot: RobotDescription, leg: int, indent: str, foot_r: float) -> list[
     return lines + closers[::-1]
 
 
-def robot_xml(robot: RobotDescription, settings=None) -> str:
-    """The robot's MJCF text (see the module docstring)."""
-    s = _settings(settings)
+def robot_xml(robot: RobotDescription, s) -> str:
+    """The robot's MJCF text (see the module docstring) under the MuJoCo settings ``s`` (``MujocoSettings.from_mjcf()``:
+    the three-link MJCF's own)."""
     t = robot.torso
     lines = _header(robot, s) + [
         "  <worldbody>",
@@ -195,11 +187,11 @@ def scene_xml(robot: RobotDescription) -> str:
     )
 
 
-def write_models(robot: RobotDescription, folder: str | Path) -> list[Path]:
-    """Write ``<name>.xml`` and ``scene.xml`` into ``folder`` (atomically); return the paths."""
+def write_models(robot: RobotDescription, folder: str | Path, settings) -> list[Path]:
+    """Write ``<name>.xml`` (under MuJoCo ``settings``) and ``scene.xml`` into ``folder`` (atomically); return the paths."""
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     return [
-        atomic_write_text(folder / f"{robot.name}.xml", robot_xml(robot)),
+        atomic_write_text(folder / f"{robot.name}.xml", robot_xml(robot, settings)),
         atomic_write_text(folder / "scene.xml", scene_xml(robot)),
     ]
