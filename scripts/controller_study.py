@@ -51,7 +51,7 @@ def walk(gait_name: str, case: dict, recover: int, tail: int, start: dict | None
     from walker_mj.gait.robot_gait import as_robot_gait
     from walker_mj.robust.basin import perturbed_state
     from walker_mj.robust.sweeps import case_request, quiet_mujoco_warnings
-    from walker_mj.sim.outcome import OrbitRule, classify_orbit
+    from walker_mj.walk.outcome import OrbitRule, classify_orbit
 
     gait = as_robot_gait(load_library_gait(gait_name))
     request, ctrl = case_request(gait, case, perturbed_state(gait, **start) if start else None)
@@ -144,7 +144,7 @@ def _sel(runs, **kw):
 
 def _walked(r) -> bool:
     """Walked every step without a fall, scuff or divergence (on any orbit)."""
-    from walker_mj.sim.outcome import COMPLETED
+    from walker_mj.walk.outcome import COMPLETED
 
     return r["status"] in COMPLETED
 

@@ -26,7 +26,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a check
 
 from walker_mj.provenance import made_with, stamp  # noqa: E402
 from walker_mj.sim.mjwarp_world import versions  # noqa: E402
-from walker_mj.sim.outcome import COMPLETED  # noqa: E402
+from walker_mj.walk.outcome import COMPLETED  # noqa: E402
 from walker_mj.study.backend import settings  # noqa: E402
 from walker_mj.util.atomic import atomic_write_text  # noqa: E402
 

@@ -10,7 +10,7 @@ from walker_mj.compare import ground_force
 from walker_mj.gait.gaitfile import default_gait
 from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.sim.mujoco_settings import MujocoSettings
-from walker_mj.sim.records import RunResult
+from walker_mj.walk.records import RunResult
 
 GAIT = as_robot_gait(default_gait())
 REF = GAIT.reference()

@@ -4,7 +4,7 @@ the study's limits being applied by construction) as walking on, and every compl
 import importlib.util
 from pathlib import Path
 
-from walker_mj.sim.outcome import COMPLETED
+from walker_mj.walk.outcome import COMPLETED
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -13,7 +13,7 @@ from walker_mj.gait.gaitfile import Gait
 from walker_mj.gait.library import nearest_gait
 from walker_mj.gait.robot_gait import as_robot_gait
 from oracle.three_link import ThreeLinkModel
-from walker_mj.sim.records import ARM_DISTANCE
+from walker_mj.walk.records import ARM_DISTANCE
 from walker_mj.sim.robot_engines import FLOOR_TOLERANCE
 
 

@@ -11,7 +11,7 @@ from walker_mj import engines
 from walker_mj.gait.gaitfile import default_gait
 from walker_mj.gait.robot_gait import as_robot_gait
 from oracle.three_link import ThreeLinkModel
-from walker_mj.sim.outcome import STATUSES
+from walker_mj.walk.outcome import STATUSES
 
 LIMIT_S = 20.0
 """Per-case wall-clock limit [s] (a normal step takes well under 1 s on the 2-core test machine)."""

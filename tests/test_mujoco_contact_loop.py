@@ -21,8 +21,8 @@ from oracle.three_link import ThreeLinkModel
 from walker_mj.sim.mujoco_robot import RobotWalker
 from walker_mj.sim.mujoco_settings import MujocoSettings
 from walker_mj.sim.mujoco_sim import MujocoOptions, run_mujoco, simulate_mujoco
-from walker_mj.sim.outcome import OrbitReference, classify_orbit
-from walker_mj.sim.records import StepRecord
+from walker_mj.walk.outcome import OrbitReference, classify_orbit
+from walker_mj.walk.records import StepRecord
 
 GAIT = default_gait()
 ROBOT_GAIT = as_robot_gait(GAIT)
@@ -162,7 +162,7 @@ def test_walk_figures_of_an_empty_run():
     """A run with no steps has no steady state and no joints over the phase (was numpy AxisError in 'compare --gait
     seed')."""
     from walker_mj.compare.closed_loop import last_step_rms, steady_state
-    from walker_mj.sim.records import RunResult
+    from walker_mj.walk.records import RunResult
 
     g = as_robot_gait(GAIT)
     empty = RunResult(engine="mujoco", status="scuffed")

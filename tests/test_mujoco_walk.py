@@ -15,7 +15,7 @@ from oracle.three_link import ThreeLinkModel
 from walker_mj.robot.description import three_link_description
 from walker_mj.sim.mujoco_robot import RobotWalker
 from walker_mj.sim.mujoco_sim import MujocoOptions, run_mujoco, simulate_mujoco
-from walker_mj.sim.records import ARM_DISTANCE, StepRecord
+from walker_mj.walk.records import ARM_DISTANCE, StepRecord
 
 N_STEPS = 12
 

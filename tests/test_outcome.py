@@ -20,7 +20,7 @@ from walker_mj.sim.mujoco_robot import RobotWalker
 from walker_mj.sim.mujoco_plant import MujocoPlant
 from walker_mj.sim.mujoco_sim import MujocoOptions
 from walker_mj.walk.loop import ContactWalk
-from walker_mj.sim.outcome import STATUSES, OrbitReference, OrbitRule, exit_code, worst_exit_code
+from walker_mj.walk.outcome import STATUSES, OrbitReference, OrbitRule, exit_code, worst_exit_code
 
 ROOT = Path(__file__).resolve().parents[1]
 ENV = {"PYTHONPATH": str(ROOT), "MPLBACKEND": "Agg", "MUJOCO_GL": "egl", "PATH": "/usr/bin:/bin"}
@@ -119,8 +119,8 @@ def test_the_default_gait_at_matched_contact_stays_ok_without_a_bounce(tmp_path)
 
 def test_a_slide_on_a_grippy_floor_is_slipping():
     """A slide past the 0.5 mm limit is 'slipping' on any floor, even one with more friction than the gait needs."""
-    from walker_mj.sim.outcome import OrbitReference, OrbitRule, conclude
-    from walker_mj.sim.records import StepRecord
+    from walker_mj.walk.outcome import OrbitReference, OrbitRule, conclude
+    from walker_mj.walk.records import StepRecord
 
     steps = [
         StepRecord(k, 0.5 * (k + 1), 0.5, 0.4, -1.5, [0.0] * 3, [0.0] * 3, 30.0, 300.0, slip=8e-4) for k in range(8)
@@ -352,7 +352,7 @@ def test_compare_report_names_the_slide(tmp_path, capsys):
 
 # ---------------------------------------------------------------- the orbit rule on a timestep grid (issue 29, item 6d)
 def _steps_with_periods(periods, dq1=-1.3137):
-    from walker_mj.sim.records import StepRecord
+    from walker_mj.walk.records import StepRecord
 
     t = np.cumsum(periods)
     return [
@@ -365,7 +365,7 @@ def test_the_spread_rule_allows_the_timesteps_resolution_and_says_so():
     """At a 5 ms timestep a periodic 0.8505 s walk's periods are 170 or 171 timesteps (0.850 / 0.855 s): a
     spread of one timestep, 0.59 %, is the clock's, not the walk's.  The rule allows max(0.5 %, 1 timestep) and
     states it; a spread of two timesteps is still another orbit, named in timesteps."""
-    from walker_mj.sim.outcome import OrbitRule, classify_orbit
+    from walker_mj.walk.outcome import OrbitRule, classify_orbit
 
     ref = OrbitReference(period=0.8505, dq1_minus=-1.3137)
     dt = 5e-3
@@ -382,7 +382,7 @@ def test_the_spread_rule_allows_the_timesteps_resolution_and_says_so():
 def test_a_fine_grid_keeps_the_rule_and_states_its_resolution():
     """At 1 ms a 0.6 s walk spread over 3 timesteps (0.498 %) passes the 0.5 % rule, and the verdict says it was
     3 timesteps against an allowance of 3.01 (the periods' resolution 0.166 %); 4 timesteps fail."""
-    from walker_mj.sim.outcome import OrbitRule, classify_orbit
+    from walker_mj.walk.outcome import OrbitRule, classify_orbit
 
     ref = OrbitReference(period=0.6015, dq1_minus=-1.3137)
     three = classify_orbit(_steps_with_periods([0.600, 0.603] * 6), ref, OrbitRule(), timestep=1e-3)

@@ -38,7 +38,7 @@ def test_three_link_guard_and_stance_foot_are_the_closed_forms():
     ARM_DISTANCE ahead, and the stance foot read back is where the state put it (1e-12 m), at random states."""
     from oracle.three_link import ThreeLinkModel
     from walker_mj.model.floating import floating_qpos, floating_qvel
-    from walker_mj.sim.records import ARM_DISTANCE
+    from walker_mj.walk.records import ARM_DISTANCE
 
     p, rng = walker_mj.WalkerParams(), np.random.default_rng(7)
     lay, oracle = PlanarLayout(PlanarModel(three_link_description(p)), 0.001), ThreeLinkModel(p)

@@ -329,7 +329,7 @@ def test_compare_exits_1_when_an_engine_ended_early(monkeypatch, tmp_path, capsy
     """A walk that ended before its first step is exit 1 (docs/cli.md), not 2 (bad input): the report is still
     written, with the run's status, and one stderr line names it; no 'nan' is printed for its missing figures."""
     import walker_mj.compare.registry_report as rr
-    from walker_mj.sim.records import RunResult
+    from walker_mj.walk.records import RunResult
 
     walk = rr.walk
 

@@ -64,8 +64,8 @@ def simulate(
     robot=None,
     allow_other_robot: bool = False,
 ):
-    """Walk a gait from its post-impact state in one engine; returns a :class:`~walker_mj.sim.records.RunResult`
-    whose ``status`` means the same in every engine (:data:`walker_mj.sim.outcome.STATUSES`).
+    """Walk a gait from its post-impact state in one engine; returns a :class:`~walker_mj.walk.records.RunResult`
+    whose ``status`` means the same in every engine (:data:`walker_mj.walk.outcome.STATUSES`).
 
     Args:
         gait: A gait, one of the robot's gait names or a gait file (see :func:`load_gait`).

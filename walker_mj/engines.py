@@ -154,7 +154,7 @@ class Request:
 
 
 def run(request: Request):
-    """Walk ``request`` in its registered engine; returns the engine's :class:`~walker_mj.sim.records.RunResult`."""
+    """Walk ``request`` in its registered engine; returns the engine's :class:`~walker_mj.walk.records.RunResult`."""
     return get(request.engine).run(request.gait, int(request.steps), **request.keywords())
 
 

@@ -12,7 +12,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from walker_mj.sim.records import RunResult  # noqa: E402
+from walker_mj.walk.records import RunResult  # noqa: E402
 from walker_mj.util.atomic import atomic_path  # noqa: E402
 from walker_mj.model.actuation import to_motor
 

@@ -19,7 +19,7 @@ from walker_mj.engines import get as get_engine, names as engine_names
 from walker_mj.exceptions import WalkerError
 from walker_mj.util.report import pct
 from walker_mj.cli.common import check_output
-from walker_mj.sim.outcome import worst_exit_code
+from walker_mj.walk.outcome import worst_exit_code
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -87,7 +87,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def verdict(statuses: dict, out: Path, extras: dict | None = None) -> int:
-    """Exit code of a comparison (:func:`walker_mj.sim.outcome.worst_exit_code`: 0 when every engine's run
+    """Exit code of a comparison (:func:`walker_mj.walk.outcome.worst_exit_code`: 0 when every engine's run
     is ``ok``, 3 when every run walked all its steps but one is not the designed walk, 1 when one ended
     early), with one line on stderr naming each run that is not ``ok`` (label -> (status, message)).
 

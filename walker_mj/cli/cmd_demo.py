@@ -117,7 +117,7 @@ def demo_video(
         one line: the demo's other outputs stay valid).
     """
     from walker_mj.cli.cmd_render import render_walk
-    from walker_mj.sim.outcome import verdict_line
+    from walker_mj.walk.outcome import verdict_line
 
     path = out / "videos" / "demo.mp4"
     try:

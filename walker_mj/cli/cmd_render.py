@@ -26,7 +26,7 @@ from walker_mj import engines
 from walker_mj.engines import names as engine_names
 from walker_mj.exceptions import RenderError
 from walker_mj.render.backend import ensure_backend
-from walker_mj.sim.outcome import exit_code, verdict_line
+from walker_mj.walk.outcome import exit_code, verdict_line
 
 DEFAULT_OUT = "out/render/walk.mp4"
 """Where the video goes without ``--out`` (folders under ``out/`` are created)."""

@@ -23,7 +23,7 @@ from walker_mj.util.progress import Progress
 from walker_mj.util.atomic import atomic_write_json
 from walker_mj import engines
 from walker_mj.sim import contact_figures
-from walker_mj.sim.outcome import exit_code, verdict_line
+from walker_mj.walk.outcome import exit_code, verdict_line
 
 
 SAMPLE_DT = 1e-3

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from walker_mj.sim.records import RunResult
+from walker_mj.walk.records import RunResult
 
 
 def step_blocks(run: RunResult) -> list[slice]:

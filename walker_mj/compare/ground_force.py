@@ -18,7 +18,7 @@ import numpy as np
 
 from walker_mj.sim.contact import Feet
 from walker_mj.sim.mujoco_robot import RobotWalker
-from walker_mj.sim.records import ARM_DISTANCE
+from walker_mj.walk.records import ARM_DISTANCE
 
 SETTLE = 0.03
 """Time left out of the settled figures [s] (the unloaded start's ringing)."""

@@ -45,7 +45,7 @@ from walker_mj.model.planar import PlanarModel
 from walker_mj.provenance import made_with, stamp
 from walker_mj.sim import contact_figures
 from walker_mj.sim.mujoco_settings import MujocoSettings, default_settings, preset
-from walker_mj.sim.outcome import COMPLETED
+from walker_mj.walk.outcome import COMPLETED
 from walker_mj.sim.planar_poincare import poincare_jacobian
 from walker_mj.util.atomic import atomic_write_json, atomic_write_text, staged_folder
 from walker_mj.util.jsonfile import read_json
@@ -310,7 +310,7 @@ def table(rows: list[dict]) -> list[str]:
 
 
 def slide_table(rows: list[dict]) -> list[str]:
-    """The stance foot over each walk's last steps, as the loop judged it (:func:`walker_mj.sim.outcome.stance_slide`):
+    """The stance foot over each walk's last steps, as the loop judged it (:func:`walker_mj.walk.outcome.stance_slide`):
     slip, time off the floor, bounces, and the friction ratio the gait needs against the floor's."""
     judged = [r for r in rows if r.get("slide") and r["slide"].get("tail")]
     if not judged:

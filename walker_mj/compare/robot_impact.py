@@ -23,7 +23,8 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from walker_mj.exceptions import SimulationError
-from walker_mj.sim.contact import Feet, Rewinder, Touchdown, step_releasing
+from walker_mj.sim.contact import Feet, Rewinder, step_releasing
+from walker_mj.walk.plant import Touchdown
 from walker_mj.sim.mujoco_robot import RobotWalker
 
 WINDOW = 0.08

@@ -67,7 +67,7 @@ class GhostFigure:
         """Ghost poses of ``result`` (normally the ideal run) at the frame times.
 
         Args:
-            result: :class:`~walker_mj.sim.records.RunResult` with ``t``, ``q``,
+            result: :class:`~walker_mj.walk.records.RunResult` with ``t``, ``q``,
                 ``stance`` and ``foot_x`` in its trajectory.
             times: Frame times [s]; after the run ends its last pose is held.
             model: The robot's :class:`~walker_mj.model.planar.PlanarModel`, whose points are drawn.

@@ -1,6 +1,6 @@
 """Off-screen rendering of walking runs through the scene's side camera, and mp4 output.
 
-A run (:class:`~walker_mj.sim.records.RunResult` of either engine) is replayed
+A run (:class:`~walker_mj.walk.records.RunResult` of either engine) is replayed
 kinematically in the MuJoCo scene: for every video frame time ``t_k = k / fps``
 the last recorded state at or before ``t_k`` is written into ``MjData`` (from
 ``traj["qpos"]`` when the run recorded MuJoCo positions, else from the analytic
@@ -260,7 +260,7 @@ def run_qpos(result, times: np.ndarray, model) -> np.ndarray:
     mapped to the generated MJCF's coordinates (:func:`~walker_mj.model.floating.floating_qpos`).
 
     Args:
-        result: A :class:`~walker_mj.sim.records.RunResult` with a trajectory.
+        result: A :class:`~walker_mj.walk.records.RunResult` with a trajectory.
         times: Frame times [s].
         model: The run's :class:`~walker_mj.model.planar.PlanarModel`.
 

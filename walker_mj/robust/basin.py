@@ -42,7 +42,7 @@ from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.runner.tasks import run_tasks
 from walker_mj.robust.sweeps import case_request, grid, quiet_mujoco_warnings
 from walker_mj.robust.writer import check_outputs, document, report, write_outputs
-from walker_mj.sim.records import ARM_DISTANCE
+from walker_mj.walk.records import ARM_DISTANCE
 
 ENGINES = ("ideal", "mujoco")
 """The engines of a basin by default (``sweep basin --engines`` takes any registered one that takes ``start=``)."""

@@ -6,7 +6,7 @@ from __future__ import annotations
 import math
 from typing import Sequence
 
-from walker_mj.sim.outcome import completed
+from walker_mj.walk.outcome import completed
 
 
 def ok(r: dict) -> bool:

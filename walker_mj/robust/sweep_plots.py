@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from walker_mj.robust.summaries import mismatch_axes, ok, walked
-from walker_mj.sim.outcome import completed
+from walker_mj.walk.outcome import completed
 
 # matplotlib is heavy: every function here loads it when it draws (the command line imports this module).
 

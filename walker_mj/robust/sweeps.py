@@ -39,7 +39,7 @@ impact-aware outputs).  A case may hold:
   pass mid-stance with zero nominal clearance, so a few millimetres of swing-foot
   tracking error already count as a scuff (the run's default 5 mm tolerance).
 
-Outcomes: the run's status (:mod:`walker_mj.sim.outcome`, the same in every command):
+Outcomes: the run's status (:mod:`walker_mj.walk.outcome`, the same in every command):
 ``ok`` (walked every step without ever needing more torque than the limit, and, where the case's physics are the
 design's -- a push, noise, a motor limit --, its last steps on the designed orbit: :func:`judged`),
 ``saturated`` (walked every step, but the controller demanded more than the limit
@@ -146,7 +146,7 @@ def case_request(gait, case: dict, start=None) -> tuple[engines.Request, Any]:
 
 
 def walk_mujoco(gait, case: dict, q0=None, dq0=None):
-    """Walk one case in MuJoCo; returns the :class:`~walker_mj.sim.records.RunResult`, its ``info`` with what the
+    """Walk one case in MuJoCo; returns the :class:`~walker_mj.walk.records.RunResult`, its ``info`` with what the
     sweep records (``push_time``, ``saturated_ticks``, ``demand_peak_motor_torque``, ``controller_stats``).
 
     Args:
@@ -214,7 +214,7 @@ def run_case(gait, case: dict) -> dict:
     if limit is not None:
         demand, ticks = float(run.info["demand_peak_motor_torque"]), int(run.info["saturated_ticks"])
         out["demand_peak_motor_torque"] = demand
-        out["saturated_ticks"] = ticks  # the run's status says 'saturated' for these (walker_mj.sim.outcome)
+        out["saturated_ticks"] = ticks  # the run's status says 'saturated' for these (walker_mj.walk.outcome)
     if "push_time" in run.info:
         out["push_time"] = run.info["push_time"]
     if "controller_stats" in run.info:

@@ -6,14 +6,7 @@
   lowest point, its normal velocity, and the collision switch;
 * :func:`step_releasing` -- one physics step that, if the impacting foot touches the floor
   in it, is redone with the old stance foot's collision off (the ideal impact's assumption:
-  the old stance foot leaves without an impulse);
-* :class:`Touchdown` -- one impact from its first contact: impulse, bounces, penetration, and
-  the end of the impact, decided on the contact itself (the foot's normal velocity has
-  vanished while it is in contact), not after a fixed time;
-* :func:`may_arm`, :func:`scuff_depth` -- the swing foot's guard: its floor collision is armed
-  past :data:`~walker_mj.sim.records.ARM_DISTANCE` (the robot's layout says when,
-  :meth:`~walker_mj.walk.layout.PlanarLayout.guard_passed`), and before that a foot deep in the floor
-  is a scuff.
+  the old stance foot leaves without an impulse) (the impact's end, the guard: :mod:`walker_mj.walk.plant`).
 
 The rolling contact point: a sphere of radius rho rolling without slip on the floor keeps
 ``x_centre + rho * phi`` constant (phi: the leg's absolute angle, counter-clockwise seen
@@ -22,8 +15,6 @@ from -y), so the change of that quantity while the foot is on the floor is its t
 
 from __future__ import annotations
 
-import dataclasses
-import math
 
 import mujoco
 import numpy as np
@@ -152,103 +143,3 @@ def step_releasing(feet: Feet, rewinder: Rewinder, new_leg: int, old_leg: int, r
         feet.enable(old_leg, False)
         mujoco.mj_step(m, d)
     return before
-
-
-def may_arm(feet: Feet, swing: int) -> bool:
-    """Whether a swing foot past the guard may get its floor collision: once above the floor or
-    descending (a rising foot under the surface -- the loaded stance foot has sunk into a soft
-    floor -- is not switched on inside the floor)."""
-    return feet.bottom(swing) > 0.0 or feet.normal_velocity(swing) < 0.0
-
-
-def scuff_depth(feet: Feet, stance: int) -> float:
-    """How far the swing foot's lowest point is below the stance foot's floor level [m]
-    (against the stance foot's own sinking: a soft floor lowers the whole robot)."""
-    return min(0.0, feet.bottom(stance)) - feet.bottom(1 - stance)
-
-
-@dataclasses.dataclass
-class Touchdown:
-    """One impact of a foot, from its first contact (update it after every physics step).
-
-    The impact (its compression phase: the ideal impact is perfectly plastic) ends on the
-    contact itself, the first physics step in which the foot is on the floor and either
-
-    * its normal velocity has reached zero (an elastic contact turns round: what follows
-      is a rebound, counted as stance time off the floor if the foot leaves), or
-    * its normal velocity is below ``end_fraction`` of the approach speed and its normal
-      force has come down from the impact peak to at most ``max(settle_force,
-      force_fraction * peak)`` (an over-damped contact: the impulse has been delivered
-      and only the quasi-static sinking under the robot's weight is left);
-
-    or after ``t_max`` (``timed_out``).
-
-    Attributes:
-        leg: The impacting foot.
-        t_first: Time of the state before the first contact step [s].
-        v_approach: Normal velocity at first contact [m/s] (negative).
-        end_fraction: Fraction of |v_approach| below which the normal velocity counts as vanished.
-        settle_force: Normal force the foot may still carry at the end [N] (the robot's weight).
-        force_fraction: Fraction of the peak normal force the foot may still carry at the end.
-        t_max: Longest impact [s]; past it the impact ends with ``timed_out``.
-        impulse_window: Time from first contact over which the contact force is integrated [s].
-        impulse: Integrated world (x, z) force on the foot [N s].
-        bounces: Times the foot lost contact during the impact.
-        peak_penetration: Deepest penetration of the sphere [m].
-        t_end: Time the impact ended [s] (None while it lasts).
-        timed_out: The impact did not end on the contact within ``t_max``.
-    """
-
-    leg: int
-    t_first: float
-    v_approach: float
-    end_fraction: float = 0.05
-    settle_force: float = 0.0
-    force_fraction: float = 0.02
-    t_max: float = 0.05
-    impulse_window: float = 0.01
-    impulse: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(2))
-    bounces: int = 0
-    peak_penetration: float = 0.0
-    peak_force: float = 0.0
-    t_end: float | None = None
-    timed_out: bool = False
-    _in_contact: bool = True
-
-    @property
-    def duration(self) -> float:
-        """First contact to the end of the impact [s] (nan while it lasts)."""
-        return math.nan if self.t_end is None else self.t_end - self.t_first
-
-    def integrating(self, t: float) -> bool:
-        """Whether the impulse window is still open at time ``t`` [s]."""
-        return t - self.t_first < self.impulse_window
-
-    def update(self, feet: Feet, dt: float) -> bool:
-        """Account for the physics step just taken (length ``dt`` [s]); True the step the impact ends."""
-        t = feet.time
-        on = feet.touching(self.leg)
-        if self.integrating(t - dt):
-            self.impulse += feet.force(self.leg) * dt
-        if self.t_end is not None:
-            return False
-        self.peak_penetration = max(self.peak_penetration, -feet.bottom(self.leg))
-        if self._in_contact and not on:
-            self.bounces += 1
-        self._in_contact = on
-        f = feet.normal_force(self.leg)
-        self.peak_force = max(self.peak_force, f)
-        vz = feet.normal_velocity(self.leg)
-        if on and (
-            vz >= 0.0
-            or (
-                vz >= -self.end_fraction * abs(self.v_approach)
-                and f <= max(self.settle_force, self.force_fraction * self.peak_force)
-            )
-        ):
-            self.t_end = t
-            return True
-        if t - self.t_first >= self.t_max:
-            self.t_end, self.timed_out = t, True
-            return True
-        return False

@@ -3,7 +3,7 @@
 :class:`DrakePlant` puts :class:`~walker_mj.sim.drake_model.DrakeWalker` behind the loop's
 seam, so Drake and MuJoCo are judged by one set of rules (arming, scuffs, release of the old
 stance foot at first contact, the impact's end on the contact itself, records, statuses and
-the orbit check) and return the same :class:`~walker_mj.sim.records.RunResult` records.  Only
+the orbit check) and return the same :class:`~walker_mj.walk.records.RunResult` records.  Only
 the physics step differs: the plant's discrete update (time step from
 :class:`~walker_mj.sim.drake_model.DrakeContact`).  Drake computes the contact forces of a
 step from the state at its start, so a first contact is seen before the step that applies
@@ -17,7 +17,7 @@ import numpy as np
 
 from walker_mj.exceptions import SimulationError
 from walker_mj.sim.drake_model import DrakeWalker
-from walker_mj.sim.records import RunResult
+from walker_mj.walk.records import RunResult
 from walker_mj.walk import plant
 from walker_mj.walk.loop import walk
 

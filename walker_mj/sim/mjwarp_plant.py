@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from walker_mj.sim.contact import Touchdown
+from walker_mj.walk.plant import Touchdown
 from walker_mj.sim.mjwarp_world import Worlds, versions
 from walker_mj.walk.plant import ContactPlant, Feet
 
@@ -129,7 +129,7 @@ class MjwarpPlant(ContactPlant):
 
 def isolated_impact(plant, gait) -> dict:
     """The isolated impact from the gait's ideal pre-impact state on any contact ``plant`` (MJWarp's or MuJoCo C's):
-    passive, the old stance foot released, ended by the loop's rule (:class:`~walker_mj.sim.contact.Touchdown`);
+    passive, the old stance foot released, ended by the loop's rule (:class:`~walker_mj.walk.plant.Touchdown`);
     dq+ [rad/s] against the ideal impact map's (``dq_plus_error``: the norm of the difference over the ideal's),
     ``duration`` [s] and whether it ``timed_out``."""
     qm, dqm = np.asarray(gait.q_minus, float), np.asarray(gait.dq_minus, float)

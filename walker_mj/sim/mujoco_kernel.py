@@ -98,7 +98,7 @@ moved its clock back (the loop's post-physics check ends the walk); the sample b
 IX_TOUCH, IX_GEOM, IX_RESET, IX_SPEC, IX_BODY, IX_CONTYPE = 0, 2, 4, 7, 8, 10
 W_OPEN, W_T_FIRST, W_LENGTH, W_IMPULSE, W_SIZE = 0, 1, 2, 3, 5
 """The impulse window's array ``win`` (its second half: the tick's copy): open (1.0) or not, the
-:class:`~walker_mj.sim.contact.Touchdown`'s first contact and window length, its impulse (x, z)."""
+:class:`~walker_mj.walk.plant.Touchdown`'s first contact and window length, its impulse (x, z)."""
 OP_KP, OP_KD, OP_LIMIT, PLANAR_OP_SIZE = OP_SIZE, OP_SIZE + 1, OP_SIZE + 2, OP_SIZE + 3
 """The planar ticks' options: the common ones (``OP_*``), the law's gains and the motor limit (nan: none)."""
 

@@ -14,7 +14,7 @@ from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.sim.mujoco_robot import RobotWalker
 from walker_mj.sim.mujoco_plant import MujocoPlant
 from walker_mj.sim.mujoco_settings import FIELDS, MujocoSettings, resolve
-from walker_mj.sim.records import RunResult
+from walker_mj.walk.records import RunResult
 from walker_mj.util.arguments import mapping, named
 from walker_mj.util.limits import check_mujoco_work
 from walker_mj.walk.loop import check_steps, walk

@@ -27,7 +27,7 @@ import numpy as np
 from walker_mj.control.planar import PlanarHZDController
 from walker_mj.sim import compiled
 from walker_mj.sim.contact import LIFT
-from walker_mj.sim.records import ARM_DISTANCE
+from walker_mj.walk.records import ARM_DISTANCE
 from walker_mj.walk.layout import PlanarLayout
 
 BLOCK = 4096

@@ -17,7 +17,7 @@ import numpy as np
 from scipy.integrate._ivp import dop853_coefficients as _dop
 
 from walker_mj.control.flat_law import LI_N, LI_SIZE, LI_W, CompiledHZD, _flat_law, _flat_phase, _jit, available
-from walker_mj.sim.records import ARM_DISTANCE
+from walker_mj.walk.records import ARM_DISTANCE
 
 N_STAGES = _dop.N_STAGES
 _A = np.ascontiguousarray(_dop.A[:N_STAGES, :N_STAGES], dtype=np.float64)
@@ -174,7 +174,7 @@ def _initial_step(y, f, span, rtol, atol, lp, li, ws, kp, kd, u, y1, f1):
 
 def _height(y, lp, li, foot):
     """The touchdown guard: the swing foot's height ``sum_k foot_k cos(phi_k)`` (point feet) once the foot is
-    :data:`~walker_mj.sim.records.ARM_DISTANCE` ahead of the stance foot (armed, as the seed's ideal engine), and
+    :data:`~walker_mj.walk.records.ARM_DISTANCE` ahead of the stance foot (armed, as the seed's ideal engine), and
     before that ``|height| + (ARM_DISTANCE - ahead)`` > 0: the floor is ignored for the swing foot at the mid-stance
     pass (legs of one link cross the stance leg with the foot at the floor), continuously up to the arming."""
     n, oW = li[LI_N], li[LI_W]

@@ -4,7 +4,7 @@ Single support: ``D ddq + H = B u`` with ``u`` from :meth:`PlanarHZD.closed_loop
 linearisation, ddy = -kp y - kd dy) or from another controller (``controller(q, dq) -> u``, e.g.
 :class:`~walker_mj.control.planar_clf_qp.PlanarCLFQP`), integrated by scipy's ``solve_ivp`` (DOP853) to the
 touchdown event (the swing foot's height crossing zero downwards once the foot is
-:data:`~walker_mj.sim.records.ARM_DISTANCE` ahead of the stance foot: the guard arms past mid-stance, as the seed's); then the rigid
+:data:`~walker_mj.walk.records.ARM_DISTANCE` ahead of the stance foot: the guard arms past mid-stance, as the seed's); then the rigid
 impact map with relabelling (:meth:`PlanarModel.impact`).  A touchdown before mid-step, a
 step longer than ``max_step_time``, an impulse outside the friction cone, a stance foot pulling on the floor or a
 fall (:func:`_verdict`, on the stance force at every accepted integrator step) ends the walk with a status other
@@ -25,7 +25,7 @@ from scipy.integrate import solve_ivp
 
 from walker_mj.gait.planar_hzd import PlanarHZD
 from walker_mj.sim import planar_compiled
-from walker_mj.sim.records import ARM_DISTANCE
+from walker_mj.walk.records import ARM_DISTANCE
 
 METHODS = ("auto", "compiled", "reference")
 """How :func:`simulate_planar` evaluates the feedback-linearising law (see the module docstring)."""

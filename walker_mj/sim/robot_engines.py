@@ -16,9 +16,9 @@ from scipy.integrate import cumulative_trapezoid, solve_ivp
 from walker_mj.sim import mujoco_sim
 from walker_mj.sim.mujoco_robot import RobotWalker
 from walker_mj.control.planar import PlanarHZDController
-from walker_mj.sim.outcome import OrbitRule, Saturation, conclude
+from walker_mj.walk.outcome import OrbitRule, Saturation, conclude
 from walker_mj.sim.planar_ideal import closed_loop_law, simulate_planar
-from walker_mj.sim.records import RunResult, StepRecord
+from walker_mj.walk.records import RunResult, StepRecord
 from walker_mj.util.arguments import mapping
 from walker_mj.walk.loop import check_steps
 from walker_mj.walk.rules import WalkOptions
@@ -30,7 +30,7 @@ IDEAL_STATUS = {
     "stance foot lifts off": "lost_contact",
     "fell": "fell",
 }
-"""The robot-generic ideal engine's verdicts as the shared statuses (:data:`walker_mj.sim.outcome.STATUSES`)."""
+"""The robot-generic ideal engine's verdicts as the shared statuses (:data:`walker_mj.walk.outcome.STATUSES`)."""
 
 
 FLOOR_TOLERANCE = 1e-6

@@ -12,7 +12,7 @@ from pathlib import Path
 
 from walker_mj.provenance import made_with
 from walker_mj.sim.mujoco_settings import PRESETS
-from walker_mj.sim.outcome import completed
+from walker_mj.walk.outcome import completed
 from walker_mj.study import grid
 from walker_mj.study.diagnosis import diagnose
 from walker_mj.study.settings_map import point
@@ -233,9 +233,9 @@ def _intro(mp: dict) -> list[str]:
         "A walk marked **irregular** walked every step but not on one repeating orbit (per-step period spread "
         "(max - min) / mean > 0.5 % over the last steps): its mean errors describe another, wandering gait. "
         "† marks a regular walk whose status is `other_orbit`: it repeats, but its period or dq1- is beyond the "
-        "designed orbit's 1 % / 2 % (every engine's rule, `sim.outcome.classify_orbit`). **bouncing** and "
+        "designed orbit's 1 % / 2 % (every engine's rule, `walk.outcome.classify_orbit`). **bouncing** and "
         "**slipping** mark a walk whose stance foot was off the floor more than 1 ms, or slid more than 0.5 mm, "
-        "per step over the steady steps (`sim.outcome.conclude`); **saturated** one whose motors were clipped.",
+        "per step over the steady steps (`walk.outcome.conclude`); **saturated** one whose motors were clipped.",
         "",
         "## What to expect at MuJoCo's defaults",
         "",

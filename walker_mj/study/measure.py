@@ -19,7 +19,7 @@ Mechanical diagnosis, per point:
   over mean), impact duration [s], bounces, time with the stance foot off the floor [s], true slip [m], peak motor
   torque [N m]; and the loaded stance foot's sink into the floor [m] (the sphere's lowest point over the tail's
   single-support phases, from MuJoCo's kinematics of the sampled trajectory).  A walk of every step that is not the
-  designed orbit (:func:`~walker_mj.sim.outcome.classify_orbit` against the gait's reference) is ``other_orbit``;
+  designed orbit (:func:`~walker_mj.walk.outcome.classify_orbit` against the gait's reference) is ``other_orbit``;
   ``regular`` says whether it repeats at all (period spread <= 0.5 %).
 """
 
@@ -37,7 +37,7 @@ import numpy as np
 from walker_mj.gait.library import resolve_gait
 from walker_mj.study import backend
 from walker_mj.compare.robot_impact import isolated_impact
-from walker_mj.sim.outcome import OrbitRule, classify_orbit, completed
+from walker_mj.walk.outcome import OrbitRule, classify_orbit, completed
 
 
 def map_gait(spec: str, robot: str = THREE_LINK, other_robot: bool = False):

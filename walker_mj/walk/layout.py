@@ -10,7 +10,7 @@ rates).  A :class:`PlanarLayout` is what the loop needs of the robot on top of t
   the same as arrays, for the records);
 * :meth:`~PlanarLayout.motors`: the engine's motor torques (leg 0's joints, then leg 1's) from the
   controller's generalised forces ``u`` on ``q[1:]``;
-* the swing foot's guard (:meth:`~PlanarLayout.guard_passed`: :data:`~walker_mj.sim.records.ARM_DISTANCE`
+* the swing foot's guard (:meth:`~PlanarLayout.guard_passed`: :data:`~walker_mj.walk.records.ARM_DISTANCE`
   ahead of the stance foot), the step length, the rolling contact point ``x_centre + rho phi``
   of a foot sphere of radius rho on the last link (phi its absolute angle), the sphere's
   normal velocity and lowest point, and the seed state written back (:meth:`~PlanarLayout.resting_state`).
@@ -30,7 +30,7 @@ import numpy as np
 
 from walker_mj.model.floating import _leg_rows, floating_qpos, floating_qvel
 from walker_mj.control import flat_law
-from walker_mj.sim.records import ARM_DISTANCE
+from walker_mj.walk.records import ARM_DISTANCE
 
 
 def resting_foot(q1: float, dq1: float, rho: float) -> tuple[tuple[float, float], tuple[float, float]]:

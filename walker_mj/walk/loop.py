@@ -7,7 +7,7 @@ One iteration per control period, a whole number of physics steps of a
    (the plant's :class:`~walker_mj.walk.layout.PlanarLayout`: any robot's, the three-link walker's seed
    coordinates included);
 2. checks: falls, a missing impact, arming of the swing foot's floor collision past
-   :data:`~walker_mj.sim.records.ARM_DISTANCE` (the mid-stance pass), scuffs before it;
+   :data:`~walker_mj.walk.records.ARM_DISTANCE` (the mid-stance pass), scuffs before it;
 3. the torques: the controller's scalar law (or, for the environment, the given motor
    torques), mapped to the motors by the layout and held over the period;
 4. physics: the whole period in one call, or -- near a touchdown (armed swing foot within
@@ -15,7 +15,7 @@ One iteration per control period, a whole number of physics steps of a
 
 The stance switch follows the contact itself: at the first contact of the armed swing foot
 the old stance foot is released (its collision off, the contact step taken without it) and
-a :class:`~walker_mj.sim.contact.Touchdown` follows the impact; the switch happens when the
+a :class:`~walker_mj.walk.plant.Touchdown` follows the impact; the switch happens when the
 new foot's normal velocity has vanished while it is on the floor, and
 ``controller.on_impact(q+, dq+)`` is called with the new stance leg's state.  Between the
 first contact and the switch the torque is ``impact_torque``: ``"zero"`` (passive, as the
@@ -25,7 +25,7 @@ Per step the records hold the ideal engine's fields plus the impact's duration a
 the time the stance foot spent off the floor, the true slip of its rolling contact point and
 the peak motor torque.  Given a reference (the gait's designed orbit) a walk that completes
 but settles elsewhere is ``other_orbit``, never ``ok``; one whose stance foot leaves the floor or slides past the
-rules' limits on the steady steps is ``bouncing`` or ``slipping`` (:func:`walker_mj.sim.outcome.conclude`, told the
+rules' limits on the steady steps is ``bouncing`` or ``slipping`` (:func:`walker_mj.walk.outcome.conclude`, told the
 timestep: the periods are whole timesteps).
 """
 
@@ -37,11 +37,10 @@ import math
 
 import numpy as np
 
-from walker_mj.sim.contact import LIFT, Touchdown, may_arm, scuff_depth
-from walker_mj.sim.outcome import Saturation, conclude
-from walker_mj.sim.records import ARM_DISTANCE, RunResult, StepRecord
+from walker_mj.walk.outcome import Saturation, conclude
+from walker_mj.walk.records import ARM_DISTANCE, RunResult, StepRecord
 from walker_mj.util import limits
-from walker_mj.walk.plant import ContactPlant
+from walker_mj.walk.plant import LIFT, ContactPlant, Touchdown, may_arm, scuff_depth
 from walker_mj.walk.rules import OrbitReference, WalkOptions
 
 

@@ -4,8 +4,8 @@ An engine adapter gives the loop the planar walker's state in MuJoCo's layout (`
 (x_hip, z_hip - L, torso angle, leg 0's joint angles, leg 1's)`` relative to their parent links,
 ``qvel`` its rates), the robot's :class:`~walker_mj.walk.layout.PlanarLayout` (the analytic coordinates,
 motors and foot geometry on top of that), per-foot contact queries (:class:`Feet`), the motors,
-and physics steps.
-Everything else -- arming, scuffs, first contact, release of the old stance foot, the
+and physics steps; on those queries, one impact from its first contact to its end decided on the contact itself
+(:class:`Touchdown`) and the swing foot's guard (:func:`may_arm`, :func:`scuff_depth`).  Everything else -- arming, scuffs, first contact, release of the old stance foot, the
 impact's end, the stance switch, records, statuses and the orbit check -- is the loop's
 (:mod:`walker_mj.walk.loop`), so every engine is judged by one set of rules.
 
@@ -17,6 +17,10 @@ screen of code for MuJoCo, :mod:`walker_mj.sim.mujoco_plant`), and register a bu
 from __future__ import annotations
 
 import abc
+import dataclasses
+import math
+
+import numpy as np
 
 LIFT = 1e-5
 """A foot is off the floor when its sphere's lowest point is more than this above it [m]: a
@@ -149,3 +153,103 @@ class ContactPlant(abc.ABC):
     def info(self) -> dict:
         """What the engine used (JSON-ready), for ``RunResult.info``."""
         return {}
+
+
+def may_arm(feet: Feet, swing: int) -> bool:
+    """Whether a swing foot past the guard may get its floor collision: once above the floor or
+    descending (a rising foot under the surface -- the loaded stance foot has sunk into a soft
+    floor -- is not switched on inside the floor)."""
+    return feet.bottom(swing) > 0.0 or feet.normal_velocity(swing) < 0.0
+
+
+def scuff_depth(feet: Feet, stance: int) -> float:
+    """How far the swing foot's lowest point is below the stance foot's floor level [m]
+    (against the stance foot's own sinking: a soft floor lowers the whole robot)."""
+    return min(0.0, feet.bottom(stance)) - feet.bottom(1 - stance)
+
+
+@dataclasses.dataclass
+class Touchdown:
+    """One impact of a foot, from its first contact (update it after every physics step).
+
+    The impact (its compression phase: the ideal impact is perfectly plastic) ends on the
+    contact itself, the first physics step in which the foot is on the floor and either
+
+    * its normal velocity has reached zero (an elastic contact turns round: what follows
+      is a rebound, counted as stance time off the floor if the foot leaves), or
+    * its normal velocity is below ``end_fraction`` of the approach speed and its normal
+      force has come down from the impact peak to at most ``max(settle_force,
+      force_fraction * peak)`` (an over-damped contact: the impulse has been delivered
+      and only the quasi-static sinking under the robot's weight is left);
+
+    or after ``t_max`` (``timed_out``).
+
+    Attributes:
+        leg: The impacting foot.
+        t_first: Time of the state before the first contact step [s].
+        v_approach: Normal velocity at first contact [m/s] (negative).
+        end_fraction: Fraction of |v_approach| below which the normal velocity counts as vanished.
+        settle_force: Normal force the foot may still carry at the end [N] (the robot's weight).
+        force_fraction: Fraction of the peak normal force the foot may still carry at the end.
+        t_max: Longest impact [s]; past it the impact ends with ``timed_out``.
+        impulse_window: Time from first contact over which the contact force is integrated [s].
+        impulse: Integrated world (x, z) force on the foot [N s].
+        bounces: Times the foot lost contact during the impact.
+        peak_penetration: Deepest penetration of the sphere [m].
+        t_end: Time the impact ended [s] (None while it lasts).
+        timed_out: The impact did not end on the contact within ``t_max``.
+    """
+
+    leg: int
+    t_first: float
+    v_approach: float
+    end_fraction: float = 0.05
+    settle_force: float = 0.0
+    force_fraction: float = 0.02
+    t_max: float = 0.05
+    impulse_window: float = 0.01
+    impulse: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(2))
+    bounces: int = 0
+    peak_penetration: float = 0.0
+    peak_force: float = 0.0
+    t_end: float | None = None
+    timed_out: bool = False
+    _in_contact: bool = True
+
+    @property
+    def duration(self) -> float:
+        """First contact to the end of the impact [s] (nan while it lasts)."""
+        return math.nan if self.t_end is None else self.t_end - self.t_first
+
+    def integrating(self, t: float) -> bool:
+        """Whether the impulse window is still open at time ``t`` [s]."""
+        return t - self.t_first < self.impulse_window
+
+    def update(self, feet: Feet, dt: float) -> bool:
+        """Account for the physics step just taken (length ``dt`` [s]); True the step the impact ends."""
+        t = feet.time
+        on = feet.touching(self.leg)
+        if self.integrating(t - dt):
+            self.impulse += feet.force(self.leg) * dt
+        if self.t_end is not None:
+            return False
+        self.peak_penetration = max(self.peak_penetration, -feet.bottom(self.leg))
+        if self._in_contact and not on:
+            self.bounces += 1
+        self._in_contact = on
+        f = feet.normal_force(self.leg)
+        self.peak_force = max(self.peak_force, f)
+        vz = feet.normal_velocity(self.leg)
+        if on and (
+            vz >= 0.0
+            or (
+                vz >= -self.end_fraction * abs(self.v_approach)
+                and f <= max(self.settle_force, self.force_fraction * self.peak_force)
+            )
+        ):
+            self.t_end = t
+            return True
+        if t - self.t_first >= self.t_max:
+            self.t_end, self.timed_out = t, True
+            return True
+        return False

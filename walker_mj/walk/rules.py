@@ -1,6 +1,6 @@
 """The walking loop's rules, one set for every contact engine: :class:`WalkOptions` (arming,
 scuffs, the impact's end, falls, the orbit rule's fields).  What a status means, the designed
-orbit and the judgement of a walk are engine-neutral and live in :mod:`walker_mj.sim.outcome`
+orbit and the judgement of a walk are engine-neutral and live in :mod:`walker_mj.walk.outcome`
 (re-exported here).
 """
 
@@ -10,8 +10,8 @@ import dataclasses
 import math
 
 from walker_mj.exceptions import SimulationError
-from walker_mj.sim.outcome import IMPACT_TORQUES, check_options  # noqa: F401  (re-exports: used here too)
-from walker_mj.sim.outcome import OrbitReference, OrbitRule, classify_orbit  # noqa: F401  (re-exports)
+from walker_mj.walk.outcome import IMPACT_TORQUES, check_options  # noqa: F401  (re-exports: used here too)
+from walker_mj.walk.outcome import OrbitReference, OrbitRule, classify_orbit  # noqa: F401  (re-exports)
 
 
 @dataclasses.dataclass
@@ -41,7 +41,7 @@ class WalkOptions:
         impulse_window: Time from first contact over which the touchdown foot's contact
             force is integrated into the recorded impulse [s].
         orbit_tail, orbit_spread, orbit_period, orbit_dq1, slip_limit, airborne_limit: The
-            rule that judges a walk of every step, in every engine (:class:`~walker_mj.sim.outcome.OrbitRule`):
+            rule that judges a walk of every step, in every engine (:class:`~walker_mj.walk.outcome.OrbitRule`):
             past ``slip_limit`` the walk is ``slipping``, past ``airborne_limit`` ``bouncing``; the period spread
             is allowed at least one of the plant's timesteps (its periods are whole timesteps).
         record_traj: Keep the sampled trajectory (one sample per control period, at the

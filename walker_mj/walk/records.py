@@ -89,7 +89,7 @@ class RunResult:
 
     Attributes:
         engine: "ideal" or "mujoco".
-        status: One of :data:`walker_mj.sim.outcome.STATUSES` (the same meaning in every engine).
+        status: One of :data:`walker_mj.walk.outcome.STATUSES` (the same meaning in every engine).
         message: Human-readable reason for a non-ok status.
         steps: Per-step records.
         traj: Sampled trajectory: arrays ``t`` [s], ``q`` (N, 3) [rad], ``dq`` (N, 3)

@@ -307,7 +307,7 @@ def conclude(
 
     Args:
         status, message: The engine's own verdict (``ok``: every requested step walked).
-        steps: The run's :class:`~walker_mj.sim.records.StepRecord` list.
+        steps: The run's :class:`~walker_mj.walk.records.StepRecord` list.
         reference: The designed orbit (None: no orbit check).
         rule: :class:`OrbitRule` or an options object with its fields.
         saturation: The run's :class:`Saturation` (None: not tracked).
