@@ -17,6 +17,7 @@ import sys
 
 import numpy as np
 
+from walker_mj.control import controller_for
 import walker_mj
 
 
@@ -36,7 +37,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     gait = walker_mj.load_gait(args.gait)
     env = walker_mj.WalkerEnv(gait, render_mode="rgb_array" if args.video else None)
-    controller = env.gait.controller()  # the gait's HZD law on the robot the env walks
+    controller = controller_for(env.gait)  # the gait's HZD law on the robot the env walks
     law = controller.scalar()
     obs, info = env.reset(seed=0)
     start = info["start"]  # an episode starts from a post-impact state, as run_mujoco's walk

@@ -16,6 +16,7 @@ import time
 
 import numpy as np
 
+from walker_mj.control import controller_for
 import walker_mj
 from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.sim.mujoco_sim import simulate_mujoco
@@ -24,7 +25,7 @@ from walker_mj.sim.mujoco_sim import simulate_mujoco
 def hzd_law(gait):
     """The gait's HZD law on plain floats (its controller's ``scalar()``, the generic law at the gait's gains)."""
     rg = as_robot_gait(gait)
-    return rg.controller(rg.default_gains).scalar()
+    return controller_for(rg, rg.default_gains).scalar()
 
 
 def env_walk(env, gait, steps: int) -> int:

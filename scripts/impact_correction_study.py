@@ -43,9 +43,10 @@ def one_run(gait, contact: str, phase: float | None, steps: int) -> dict:
     """One MuJoCo walk; its torque, period and dq1- figures."""
     from walker_mj.gait.robot_gait import as_robot_gait
     from walker_mj.sim.mujoco_sim import MujocoOptions, run_mujoco
+    from walker_mj.control import controller_for
 
     g = as_robot_gait(gait)  # the generic HZD law at the seed's gains
-    ctrl = g.controller(g.default_gains, correction_phase=phase)
+    ctrl = controller_for(g, g.default_gains, correction_phase=phase)
     q0, dq0 = gait.post_impact_state()
     # the soft default contact lets the stance foot sink ~5 mm: the unarmed swing foot then passes
     # mid-stance below the floor plane, so only falls end a run there (no scuff status)

@@ -19,6 +19,7 @@ import time
 
 import numpy as np
 
+from walker_mj.control import controller_for
 from walker_mj.gait.gaitfile import Gait, default_gait
 from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.provenance import stamp
@@ -37,7 +38,7 @@ def walks(gait: Gait, repeat: int, eps: float, steps: int) -> dict:
     rows = []
     for k in range(repeat):
         walker = RobotWalker(g.plant, resolve(params=gait.params))
-        ctrl = g.controller(g.default_gains)
+        ctrl = controller_for(g, g.default_gains)
         run = run_mujoco(walker, ctrl, q0, np.asarray(dq0) * (1.0 + k * eps), steps, MujocoOptions(record_traj=False))
         T, d = run.column("period")[-10:], run.column("dq1_minus")[-10:]
         rows.append(

@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from walker_mj.control import controller_for
 from walker_mj import engines
 from walker_mj.gait.gaitfile import default_gait
 from walker_mj.gait.robot_gait import as_robot_gait
@@ -18,7 +19,7 @@ def gait():
 def _walk(gait, steps, torque_limit=None, correction_phase=0.2):
     """The seed's walker's MuJoCo walk (matched contact) under its HZD law with these motor and output settings."""
     rg = as_robot_gait(gait)
-    ctrl = rg.controller(rg.default_gains, torque_limit=torque_limit, correction_phase=correction_phase)
+    ctrl = controller_for(rg, rg.default_gains, torque_limit=torque_limit, correction_phase=correction_phase)
     return ctrl, engines.get("mujoco").run(
         rg, steps, gains=rg.default_gains, controller=ctrl, torque_limit=torque_limit
     )

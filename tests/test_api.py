@@ -7,6 +7,7 @@ import json
 import numpy as np
 import pytest
 
+from walker_mj.control import controller_for
 import walker_mj
 from walker_mj.cli.main import main as cli_main
 from walker_mj.gait.library import LIBRARY_SPEEDS, gait_names, load_library
@@ -82,9 +83,9 @@ def test_gains_default_is_the_seed_and_reaches_the_controller():
 
     g = as_robot_gait(walker_mj.load_gait("default"))
     assert (walker_mj.DEFAULT_GAINS.kp, walker_mj.DEFAULT_GAINS.kd) == (3200.0, 320.0)
-    c = g.controller()
+    c = controller_for(g)
     assert (c.kp, c.kd) == (3200.0, 320.0) and c.hzd is g.hzd
-    c2 = g.controller(walker_mj.Gains(kp=100.0, kd=20.0), torque_limit=30.0)
+    c2 = controller_for(g, walker_mj.Gains(kp=100.0, kd=20.0), torque_limit=30.0)
     assert (c2.kp, c2.kd, c2.torque_limit) == (100.0, 20.0, 30.0)
     with pytest.raises(walker_mj.WalkerError):
         walker_mj.Gains(kp=-1.0)

@@ -9,6 +9,7 @@ import math
 import numpy as np
 import pytest
 
+from walker_mj.control import controller_for
 import walker_mj
 from walker_mj.gait.library import three_link_file
 from walker_mj.control.planar import PlanarHZDController
@@ -57,7 +58,7 @@ def _states(gait, n, seed=3):
 @pytest.mark.slow  # the default suite stays under 5 minutes; run with -m slow
 def test_torques_stay_in_the_motor_box(rg):
     """At 200 perturbed states under a 20 N m limit both motor torques stay within it (1e-9), and the box binds."""
-    c = rg.controller(rg.default_gains, kind="clf-qp", torque_limit=20.0)
+    c = controller_for(rg, rg.default_gains, kind="clf-qp", torque_limit=20.0)
     for q, dq in _states(rg, 200):
         tau = rg.hzd.motor_torque(c.torque(q, dq))
         assert np.all(np.abs(tau) <= 20.0 * (1 + 1e-9))
@@ -103,7 +104,7 @@ def test_equals_feedback_linearisation_where_nothing_binds(rg):
 def test_default_eps_makes_fl_meet_the_res_clf_condition():
     """At the default eps and the seed's gains, FL's output dynamics meet Vdot + (gamma/eps) V <= 0 everywhere: the
     Lyapunov matrix A_cl^T P_eps + P_eps A_cl + (gamma/eps) P_eps is negative definite (largest eigenvalue < -1)."""
-    from walker_mj.control.gains import DEFAULT_GAINS
+    from walker_mj.gait.gains import DEFAULT_GAINS
 
     p11, p12, p22, gamma = care_double_integrator()
     S = np.diag([1.0 / DEFAULT_EPS, 1.0])
@@ -125,9 +126,9 @@ def test_bad_arguments_are_named(rg):
         (dict(torque_limit=0.0), "torque_limit"),
     ):
         with pytest.raises(ValueError, match=name):
-            rg.controller(rg.default_gains, kind="clf-qp", **kw)
+            controller_for(rg, rg.default_gains, kind="clf-qp", **kw)
     with pytest.raises(WalkerError, match="'fl'.*'clf-qp'"):
-        rg.controller(kind="mpc")
+        controller_for(rg, kind="mpc")
 
 
 def test_ideal_walk_is_feedback_linearisations_orbit(gait):
@@ -135,7 +136,7 @@ def test_ideal_walk_is_feedback_linearisations_orbit(gait):
     within 1e-6 relative) and never asks the motors for more than the limit (its box may bind on the post-impact
     spike: 'saturated', the one meaning of every engine)."""
     rg = as_robot_gait(gait)  # the seed's walker on the generic stack: its CLF-QP with the contact rows
-    c = rg.controller(rg.default_gains, kind="clf-qp", torque_limit=LIMIT)
+    c = controller_for(rg, rg.default_gains, kind="clf-qp", torque_limit=LIMIT)
     run = walker_mj.simulate(rg, "ideal", steps=3, controller=c, settings={"sample_dt": 1e-3})
     ref = walker_mj.simulate(rg, "ideal", steps=3)
     assert run.status in ("ok", "saturated") and len(run.steps) == 3, run.message
@@ -148,7 +149,7 @@ def test_mujoco_walk_is_feedback_linearisations_orbit(gait):
     """MuJoCo, matched contact, 20 steps under 1.5x the design peak: the CLF-QP walks ok, its tail period within
     0.1 % of FL's, applied motor torques within the limit."""
     rg = as_robot_gait(gait)
-    c = rg.controller(rg.default_gains, kind="clf-qp", torque_limit=LIMIT)
+    c = controller_for(rg, rg.default_gains, kind="clf-qp", torque_limit=LIMIT)
     run = walker_mj.simulate(rg, "mujoco", steps=20, controller=c, torque_limit=LIMIT)
     ref = walker_mj.simulate(rg, "mujoco", steps=20, torque_limit=LIMIT)
     assert run.status == "ok", run.message
@@ -160,7 +161,7 @@ def test_walker_env_walks_under_the_clf_qp(gait):
     """WalkerEnv driven by the CLF-QP's law (motor basis actions) walks 3 steps without a fall."""
     env = walker_mj.WalkerEnv(gait, reset_noise=0.0)
     rg = as_robot_gait(gait)
-    c = rg.controller(rg.default_gains, kind="clf-qp", torque_limit=LIMIT)
+    c = controller_for(rg, rg.default_gains, kind="clf-qp", torque_limit=LIMIT)
     law = c.scalar()
     obs, info = env.reset(seed=0)
     c.on_impact(obs[:3], obs[3:6])

@@ -11,6 +11,7 @@ import sys
 import numpy as np
 import pytest
 
+from walker_mj.control import controller_for
 import walker_mj
 from walker_mj.sim import compliant_plant
 from walker_mj.sim.compliant_plant import from_walker
@@ -78,7 +79,7 @@ def plain(robot, torque_limit=None):
     """(the robot's default gait, its HZD law on plain outputs: the seed's walker's default corrects the impact,
     s_c = 0.2, RABBIT's does not; the corrected law's ticks: test_corrected_ticks_are_the_loops)."""
     g = walker_mj.api.load_gait("default", robot)
-    return g, g.controller(g.default_gains, torque_limit=torque_limit, correction_phase=None)
+    return g, controller_for(g, g.default_gains, torque_limit=torque_limit, correction_phase=None)
 
 
 def walk_pair(monkeypatch, engine, steps, settings, robot=None):
@@ -263,7 +264,7 @@ def test_loop_options_keep_the_compiled_ticks_the_loops(monkeypatch, gait, chang
 
     def one():
         walker = RobotWalker(gait.plant, resolve("matched", solref=(0.01, 1.0)))
-        ctrl = gait.controller(gait.default_gains, correction_phase=None)  # plain outputs: the compiled ticks run
+        ctrl = controller_for(gait, gait.default_gains, correction_phase=None)  # plain outputs: the compiled ticks run
         q0, dq0 = gait.post_impact_state()
         return walk(from_walker(walker, True), ctrl, q0, dq0, 2, dataclasses.replace(WalkOptions(), **changes))
 

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
+from walker_mj.control import controller_for
 import walker_mj
 from walker_mj.gait.library import resolve_gait
 from walker_mj.robot.description import load_robot
@@ -22,7 +23,7 @@ def _brute_force_peak(gait, n_grid: int = 4000) -> tuple[float, float]:
     """(the largest |motor torque| on a uniform grid of the first step's solve_ivp dense solution (numpy law),
     the largest at its accepted points)."""
     hzd, m = gait.hzd, gait.model()
-    ctrl = gait.controller()
+    ctrl = controller_for(gait)
     law = closed_loop_law(hzd, ctrl.kp, ctrl.kd, method="reference")
     n = m.n
     q, dq = gait.post_impact_state()
@@ -46,7 +47,7 @@ def test_rabbit_ideal_peak_is_the_dense_solutions(rabbit):
     points' (the figure before)."""
     dense, accepted = _brute_force_peak(rabbit)
     assert dense > accepted + 0.05  # the case: the accepted points miss the peak between them
-    ctrl = rabbit.controller()
+    ctrl = controller_for(rabbit)
     q, dq = rabbit.post_impact_state()
     for method in ("compiled", "reference"):
         w = simulate_planar(rabbit.hzd, q, dq, steps=1, kp=ctrl.kp, kd=ctrl.kd, method=method)

@@ -4,7 +4,7 @@ sets (a runner need take only those), the gait's own gains where it names none."
 import pytest
 
 from walker_mj import engines
-from walker_mj.control.gains import Gains
+from walker_mj.gait.gains import Gains
 from walker_mj.exceptions import WalkerError
 from walker_mj.gait.gaitfile import default_gait
 from walker_mj.gait.robot_gait import as_robot_gait

@@ -266,7 +266,7 @@ def test_api_settings_named(engine, settings, kind, words):
 
 def test_api_gains_as_a_pair():
     """gains=(kp, kd) walks as Gains(kp, kd) does; a bad pair or another type names 'gains'."""
-    from walker_mj.control.gains import Gains
+    from walker_mj.gait.gains import Gains
 
     a = walker_mj.simulate(steps=1, gains=(3200, 320))
     b = walker_mj.simulate(steps=1, gains=Gains(3200, 320))

@@ -7,6 +7,7 @@ import signal
 import numpy as np
 import pytest
 
+from walker_mj.control import controller_for
 from walker_mj import engines
 from walker_mj.gait.gaitfile import default_gait
 from walker_mj.gait.robot_gait import as_robot_gait
@@ -92,7 +93,7 @@ def test_lost_contact_really_needs_a_negative_normal_force(setup):
     q0, dq0 = g.post_impact_state()
     q, dq = q0, 10.0 * dq0
     rg = as_robot_gait(g)
-    u = rg.controller(rg.default_gains).torque(q, dq)
+    u = controller_for(rg, rg.default_gains).torque(q, dq)
     F = model.stance_force(q, dq, model.accel(q, dq, u))
     assert F[1] < 0.0
     assert _walk(setup, q, dq).status == "lost_contact"

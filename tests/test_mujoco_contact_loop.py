@@ -8,6 +8,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from walker_mj.control import controller_for
 from walker_mj.compare.robot_impact import transient
 import dataclasses
 
@@ -36,7 +37,7 @@ def _walker(settings=None, robot=None):
 def _walk(n, hook=None, controller=None, settings=None, robot=None):
     g = ROBOT_GAIT
     w = _walker(settings, robot)
-    ctrl = controller or g.controller(g.default_gains)
+    ctrl = controller or controller_for(g, g.default_gains)
     run = run_mujoco(
         w, ctrl, *g.post_impact_state(), n, MujocoOptions(record_traj=False), hook=hook, reference=g.reference()
     )

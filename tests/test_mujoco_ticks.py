@@ -8,6 +8,7 @@ import math
 import numpy as np
 import pytest
 
+from walker_mj.control import controller_for
 import walker_mj
 from walker_mj.sim import mujoco_ticks
 
@@ -134,7 +135,7 @@ def test_no_compiled_ticks_with_a_hook():
     seen = []
     run = run_mujoco(
         RobotWalker(g.plant),
-        g.controller(g.default_gains),
+        controller_for(g, g.default_gains),
         *g.post_impact_state(),
         2,
         hook=lambda w, n, s: seen.append(s),

@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+from walker_mj.control import controller_for
 from walker_mj import engines
 from walker_mj.exceptions import SimulationError
 from walker_mj.gait.gaitfile import default_gait, seed_gait
@@ -23,7 +24,7 @@ N_STEPS = 12
 def _controller(gait, **options):
     """The gait's HZD law on the generic stack, at the seed's gains and impact-aware correction."""
     g = as_robot_gait(gait)
-    return g.controller(g.default_gains, **options)
+    return controller_for(g, g.default_gains, **options)
 
 
 @pytest.fixture(scope="module")

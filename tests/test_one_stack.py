@@ -19,7 +19,7 @@ import walker_mj
 from oracle.closed_form import HZDLaw, walk
 from walker_mj.gait.seed_design import SEED_PROBLEM
 from walker_mj.cli.main import main as cli_main
-from walker_mj.control.gains import DEFAULT_GAINS
+from walker_mj.gait.gains import DEFAULT_GAINS
 from walker_mj.gait.gaitfile import default_gait
 from walker_mj.gait.planar_optimize import GaitProblem, design, evaluate, unpack
 from walker_mj.gait.planar_seed import seed_gait_doc, seed_hzd

@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from walker_mj.control import controller_for
 import walker_mj
 from walker_mj.gait.gaitfile import default_gait
 from walker_mj.gait.robot_gait import as_robot_gait, orbit_reference
@@ -258,7 +259,7 @@ def test_foot_under_the_floor_at_the_guard_is_a_strike(engine, rate):
     q1 = -0.12
     q = np.array([q1, -q1, GAIT.q_minus[2]])  # swing leg vertical: its foot r (1 - cos q1) below the stance foot
     plant = _plant(engine)
-    ctrl = as_robot_gait(GAIT).controller()
+    ctrl = controller_for(as_robot_gait(GAIT))
     walk = ContactWalk(plant, ctrl, MujocoOptions(), 3)
     walk.start(q, np.array([rate, 0.0, 0.0]))
     assert walk.check(walk.read())

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import pytest
 
+from walker_mj.control import controller_for
 import walker_mj
 from walker_mj import engines
 from walker_mj.control.planar_clf_controller import PlanarCLFQPController
@@ -26,10 +27,10 @@ def _run(gait, engine, steps, controller="clf-qp", limit=BOX):
 
 def test_the_gait_builds_the_clf_qp():
     g = resolve_gait(walker_mj.load_robot("rabbit"))
-    ctrl = g.controller(g.default_gains, torque_limit=BOX, kind="clf-qp")
+    ctrl = controller_for(g, g.default_gains, torque_limit=BOX, kind="clf-qp")
     assert isinstance(ctrl, PlanarCLFQPController) and ctrl.torque_limit == BOX
     with pytest.raises(walker_mj.WalkerError, match="clf-qp"):
-        g.controller(kind="pd-ish")
+        controller_for(g, kind="pd-ish")
 
 
 def test_unbound_box_is_feedback_linearisation_in_the_ideal_engine(gait):

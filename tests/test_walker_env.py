@@ -9,6 +9,7 @@ import pytest
 
 gym = pytest.importorskip("gymnasium")
 
+from walker_mj.control import controller_for  # noqa: E402
 import walker_mj  # noqa: E402
 from walker_mj.gait.robot_gait import as_robot_gait  # noqa: E402
 from walker_mj.sim.mujoco_sim import simulate_mujoco  # noqa: E402
@@ -24,7 +25,7 @@ def gait():
 
 def hzd_episode(env, gait, n_steps: int, seed: int = 0):
     """Drive the env with the gait's HZD law (passive while a touchdown is pending); returns the touchdown events."""
-    ctrl = as_robot_gait(gait).controller()
+    ctrl = controller_for(as_robot_gait(gait))
     law = ctrl.scalar()
     obs, info = env.reset(seed=seed)
     # an episode starts from a post-impact state, as in run_mujoco, which arms the controller with it as given
@@ -92,7 +93,7 @@ def test_agrees_with_run_mujoco(gait):
 
 def generic_episode(env, n_steps: int):
     """Drive the env with its gait's generic HZD law as motor torques (zero while a touchdown is pending)."""
-    ctrl = env.gait.controller(env.gait.default_gains)
+    ctrl = controller_for(env.gait, env.gait.default_gains)
     law, n = ctrl.scalar(), env.layout.n
     obs, info = env.reset(seed=0)
     ctrl.on_impact(np.array(info["start"]["q"]), np.array(info["start"]["dq"]))
@@ -127,7 +128,7 @@ def test_reset_observation_flags_the_stance_foot_on_the_floor(gait):
     obs, info = env.reset(seed=0)
     assert abs(env.feet.bottom(0)) < 1e-9
     assert obs[6:].tolist() == [1.0, 0.0]
-    law = as_robot_gait(gait).controller().scalar()
+    law = controller_for(as_robot_gait(gait)).scalar()
     u2, u3 = law(*obs[:6])
     obs, *_ = env.step(np.array([-(u2 + u3), u2]))
     assert obs[6:].tolist() == [1.0, 0.0]
@@ -179,7 +180,7 @@ def test_unpowered_swing_foot_scuffs(gait):
 def test_truncates_at_max_time(gait):
     """A walking episode ends by truncation (not termination) at max_time."""
     env = walker_mj.WalkerEnv(gait, reset_noise=0.0, max_time=0.3)
-    law = as_robot_gait(gait).controller().scalar()
+    law = controller_for(as_robot_gait(gait)).scalar()
     obs, _ = env.reset(seed=0)
     for k in range(1000):
         u2, u3 = law(*obs[:6])
@@ -219,7 +220,7 @@ def test_agrees_with_run_mujoco_at_a_preset(gait):
 def test_pending_impact_is_passive_without_the_old_stance_foot(gait):
     """Between first contact and the switch the motors are off whatever the action (impact_torque='zero') and the old stance foot's collision is off; each impact ends within impact_max."""
     env = walker_mj.WalkerEnv(gait, reset_noise=0.0)
-    law = as_robot_gait(gait).controller().scalar()
+    law = controller_for(as_robot_gait(gait)).scalar()
     obs, info = env.reset(seed=0)
     pending, events = 0, []
     while info["steps"] < 2:

@@ -10,6 +10,7 @@ import pytest
 
 gym = pytest.importorskip("gymnasium")
 
+from walker_mj.control import controller_for  # noqa: E402
 import walker_mj  # noqa: E402
 from walker_mj.exceptions import GaitError, RobotError  # noqa: E402
 
@@ -26,7 +27,7 @@ def env():
 def hzd_episode(env, n_steps: int):
     """Drive the env with the gait's HZD law as motor torques (tau = B_motor^-1 u; zero while a touchdown is
     pending); returns the touchdown events and the last info."""
-    ctrl = env.gait.controller()
+    ctrl = controller_for(env.gait)
     law, n = ctrl.scalar(), env.layout.n
     obs, info = env.reset(seed=0)
     ctrl.on_impact(np.array(info["start"]["q"]), np.array(info["start"]["dq"]))

@@ -17,7 +17,7 @@ from walker_mj.render.backend import set_aside_invalid_gl
 set_aside_invalid_gl()  # before anything imports mujoco: an unknown MUJOCO_GL must not stop a run that draws nothing
 
 from walker_mj.api import load_gait, optimize, simulate  # noqa: E402
-from walker_mj.control.gains import DEFAULT_GAINS, Gains  # noqa: E402
+from walker_mj.gait.gains import DEFAULT_GAINS, Gains  # noqa: E402
 from walker_mj.exceptions import GaitError, ParamsError, RobotError, SimulationError, WalkerError  # noqa: E402
 from walker_mj.model.planar import PlanarModel  # noqa: E402
 from walker_mj.params import WalkerParams  # noqa: E402

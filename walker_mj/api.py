@@ -21,7 +21,7 @@ from walker_mj.gait.planar_gaitfile import planar_gait_doc
 from walker_mj.gait.planar_optimize import GaitProblem, design, summary
 from walker_mj.gait.robot_gait import RobotGait, check_walkable
 from walker_mj.util.arguments import mapping
-from walker_mj.control.gains import Gains
+from walker_mj.gait.gains import Gains
 from walker_mj.util.limits import check_steps
 from walker_mj.control.base import Controller
 from walker_mj.control import plugin_controllers
@@ -77,7 +77,7 @@ def simulate(
             preset name, a ``MujocoSettings``, a ``MujocoOptions`` or a mapping of their fields);
             for ``ideal`` a mapping of :data:`~walker_mj.sim.robot_engines.IDEAL_SETTINGS`' keys
             (``rtol``, ``atol``, ``t_max_step``, ``method``, ``sample_dt``).
-        gains: HZD :class:`~walker_mj.control.gains.Gains` or (kp, kd) (default: the gait's ``default_gains``, its robot's preset).
+        gains: HZD :class:`~walker_mj.gait.gains.Gains` or (kp, kd) (default: the gait's ``default_gains``, its robot's preset).
         controller: Any :class:`~walker_mj.control.base.Controller` instead of the gait's HZD one,
             or a controller name (``"fl"``, ``"clf-qp"``: :data:`~walker_mj.control.CONTROLLERS`) built
             for the gait with ``gains`` and ``torque_limit``.
@@ -146,7 +146,7 @@ def _ideal_settings(settings) -> dict:
 
 
 def _gains(gains):
-    """``gains`` as :class:`~walker_mj.control.gains.Gains`: a Gains or a (kp, kd) pair."""
+    """``gains`` as :class:`~walker_mj.gait.gains.Gains`: a Gains or a (kp, kd) pair."""
     if isinstance(gains, Gains):
         return gains
     if isinstance(gains, (tuple, list)) and len(gains) == 2:

@@ -15,8 +15,9 @@ from __future__ import annotations
 import dataclasses
 import math
 
+from walker_mj.control import controller_for
 from walker_mj import engines
-from walker_mj.control.gains import Gains
+from walker_mj.gait.gains import Gains
 from walker_mj.exceptions import WalkerError
 from walker_mj.robot import load_robot
 from walker_mj.robust.sweeps import SweepKind
@@ -48,7 +49,9 @@ ENGINE = engines.Engine(
 
 def critical(gait, gains, torque_limit, **options):
     """The gait's HZD law (feedback linearisation) with kd = 2 sqrt(kp): critically damped outputs."""
-    return gait.controller(Gains(gains.kp, 2.0 * math.sqrt(gains.kp)), torque_limit=torque_limit, kind="fl", **options)
+    return controller_for(
+        gait, Gains(gains.kp, 2.0 * math.sqrt(gains.kp)), torque_limit=torque_limit, kind="fl", **options
+    )
 
 
 LEG = "leg[0].mass"

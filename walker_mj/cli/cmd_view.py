@@ -15,7 +15,7 @@ import time
 
 from walker_mj import engines
 from walker_mj.cli.common import add_gait_argument, pos_float, resolve_robot_gait, step_count
-from walker_mj.control.gains import DEFAULT_GAINS, Gains
+from walker_mj.gait.gains import DEFAULT_GAINS, Gains
 from walker_mj.exceptions import WalkerError
 from walker_mj.walk.outcome import exit_code
 from walker_mj.walk.rules import WalkOptions

@@ -17,6 +17,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from walker_mj.control import controller_for
 from walker_mj.exceptions import SimulationError
 from walker_mj.gait.planar_design_check import design_check
 from walker_mj.gait.planar_hzd import PlanarHZD, PlanarZeroDynamics
@@ -134,7 +135,7 @@ def _walker(ev: Evaluation) -> tuple[RobotGait, tuple | None]:
 
 
 def _controller(g: RobotGait):
-    return g.controller(g.default_gains)
+    return controller_for(g, g.default_gains)
 
 
 def simulation(ev: Evaluation, n_sim: int) -> dict:

@@ -16,6 +16,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from walker_mj.control import controller_for
 from walker_mj.sim.contact import Feet
 from walker_mj.sim.mujoco_robot import RobotWalker
 from walker_mj.walk.records import ARM_DISTANCE
@@ -31,7 +32,7 @@ def samples(gait, gains, settings=None) -> dict[str, np.ndarray]:
     """t, s, MuJoCo's and the analytic stance force (N, 2) at each control tick of one stance phase."""
     w = RobotWalker(gait.plant, settings)
     feet, model = Feet(w), gait.model()
-    ctrl = gait.controller(gains, correction_phase=None)
+    ctrl = controller_for(gait, gains, correction_phase=None)
     w.set_foot_collision(0, True)
     w.set_foot_collision(1, False)
     w.set_resting_state(*gait.post_impact_state())

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 
+from walker_mj.control import controller_for
 from walker_mj import engines
 from walker_mj.compare.closed_loop import steady_state
 
@@ -34,7 +35,7 @@ def impact_aware_effect(gait, gains, settings=None, n_steps: int = 20, torque_li
         "correction_phase": CORRECTION_PHASE,
     }
     for name, phase in (("plain", None), ("impact_aware", CORRECTION_PHASE)):
-        ctrl = gait.controller(gains, torque_limit=torque_limit, correction_phase=phase)
+        ctrl = controller_for(gait, gains, torque_limit=torque_limit, correction_phase=phase)
         run = engines.get("mujoco").run(gait, n_steps, settings=settings, gains=gains, controller=ctrl)
         ss = steady_state(run, min(TAIL, max(1, run.n_steps // 2)))
         out[name] = {

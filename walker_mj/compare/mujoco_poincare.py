@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from walker_mj.control import controller_for
 from walker_mj import engines
 from walker_mj.compare import robot_impact
 from walker_mj.exceptions import SimulationError
@@ -43,7 +44,7 @@ def step_map(gait, z: np.ndarray, gains, settings=None) -> np.ndarray:
     if run.n_steps < 1:
         raise SimulationError(f"MuJoCo step map: the walk from a perturbed state ended {run.status} ({run.message})")
     s = run.steps[0]
-    ctrl = gait.controller(gains, correction_phase=None)
+    ctrl = controller_for(gait, gains, correction_phase=None)
     return to_surface(gait.model(), ctrl, np.r_[s.q_minus, s.dq_minus].astype(float))
 
 

@@ -9,12 +9,15 @@ built-ins and offered by the command line's ``--controller``.
 from walker_mj import plugins
 from walker_mj.control.base import Controller
 from walker_mj.control.pd import OutputPDController, PDController
+from walker_mj.control.planar import PlanarHZDController
+from walker_mj.control.planar_clf_controller import PlanarCLFQPController
+from walker_mj.exceptions import GaitError
 
 CONTROLLERS = ("fl", "clf-qp")
 """The output controllers of a gait by name: ``fl`` feedback linearisation
 (:class:`~walker_mj.control.planar.PlanarHZDController`, motor torques clipped at a limit), ``clf-qp`` the
 torque-constrained CLF-QP (:class:`~walker_mj.control.planar_clf_controller.PlanarCLFQPController`); the gait builds
-them (:meth:`~walker_mj.gait.robot_gait.RobotGait.controller`)."""
+them (:func:`controller_for`)."""
 
 
 PLUGIN_GROUP = "walker_mj.controllers"
@@ -38,6 +41,25 @@ def controller_names() -> tuple[str, ...]:
     return (*CONTROLLERS, *plugin_controllers())
 
 
+def controller_for(gait, gains=None, torque_limit: float | None = None, kind: str = "fl", **options):
+    """The controller of a :class:`~walker_mj.gait.robot_gait.RobotGait`: ``fl`` (or ``hzd``), the feedback-linearising
+    HZD law, motors clipped at the limit; ``clf-qp``, the RES-CLF QP with the motor box (:class:`PlanarCLFQPController`,
+    ``options``: its ``eps``, ``penalty``, ``reference``, ``friction``, ``min_normal_force``); both take
+    ``correction_phase``, the outputs' impact-aware correction (default: none); ``gains`` default to the gait's
+    ``default_gains`` (its options to its ``controller_defaults``)."""
+    g = gains or gait.default_gains
+    options = gait.controller_defaults | options
+    if kind == "clf-qp":
+        return PlanarCLFQPController(gait.hzd, g.kp, g.kd, torque_limit=torque_limit, **options)
+    other = sorted(set(options) - {"correction_phase"})
+    if kind not in ("fl", "hzd") or other:
+        raise GaitError(
+            f"controller: a described robot's gait takes 'fl' (option: correction_phase) or 'clf-qp', got {kind!r}"
+            + (f" with {other}" if other else "")
+        )
+    return PlanarHZDController(gait.hzd, g.kp, g.kd, torque_limit=torque_limit, **options)
+
+
 def build_controller(gait, gains, controller, torque_limit, **options):
     """``controller`` itself, or the gait's controller of that name (None or ``"hzd"``: ``"fl"``, feedback
     linearisation; ``"clf-qp"``; ``"pd"``, the model-free PD law) with the gains and the motor limit [N m]
@@ -50,7 +72,7 @@ def build_controller(gait, gains, controller, torque_limit, **options):
     if controller not in BUILTIN and controller in plugin_controllers():
         return plugin_controllers()[controller](gait, gains, torque_limit, **options)
     kind = "fl" if controller in (None, "hzd") else controller
-    return gait.controller(gains, torque_limit=torque_limit, kind=kind, **options)
+    return controller_for(gait, gains, torque_limit=torque_limit, kind=kind, **options)
 
 
 __all__ = [
@@ -58,6 +80,7 @@ __all__ = [
     "Controller",
     "PDController",
     "build_controller",
+    "controller_for",
     "controller_names",
     "plugin_controllers",
 ]

@@ -26,17 +26,7 @@ import numpy as np
 
 from walker_mj.control.base import Controller
 from walker_mj.control.correction import Correction, from_outputs
-from walker_mj.control.gains import DEFAULT_CORRECTION_PHASE, DEFAULT_GAINS, Gains
-
-PLANAR_GAINS = Gains(kp=400.0, kd=40.0)
-"""Gains of the robot-generic HZD law [1/s^2, 1/s] (those of the ideal RABBIT walks and their Poincare map)."""
-
-CONTROLLER_PRESETS = {
-    "planar": (PLANAR_GAINS, {}),
-    "seed": (DEFAULT_GAINS, {"correction_phase": DEFAULT_CORRECTION_PHASE}),
-}
-"""A robot's HZD controller by the name its gait index gives (``data/gaits/index.json``): (gains, options); the seed's
-walker's is the seed's gains with the impact-aware correction, its committed figures' controller."""
+from walker_mj.gait.gains import PLANAR_GAINS, Gains
 
 
 class PlanarHZDController(Controller):

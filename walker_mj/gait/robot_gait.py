@@ -18,9 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
-from walker_mj.control.planar import CONTROLLER_PRESETS, PLANAR_GAINS, PlanarHZDController
-from walker_mj.control.planar_clf_controller import PlanarCLFQPController
 from walker_mj.exceptions import GaitError, RobotError
+from walker_mj.gait.gains import CONTROLLER_PRESETS, PLANAR_GAINS
 from walker_mj.gait.planar_gaitfile import design_robot, gait_index, gait_problem, hzd_on, read_gait_doc
 from walker_mj.gait.planar_hzd import PlanarZeroDynamics, phase_misfit
 from walker_mj.robot.description import RobotDescription
@@ -105,7 +104,7 @@ class RobotGait:
     default_gains = PLANAR_GAINS
     controller_defaults: dict = {}
     """Options every controller of the gait gets unless given; both are set from the design robot's preset in the gait
-    index (:data:`~walker_mj.control.planar.CONTROLLER_PRESETS`; the seed's walker: its gains and impact-aware
+    index (:data:`~walker_mj.gait.gains.CONTROLLER_PRESETS`; the seed's walker: its gains and impact-aware
     correction, whichever file format the gait is in)."""
 
     def __init__(self, path: str | Path, given: RobotDescription | None = None, doc: dict | None = None) -> None:
@@ -243,24 +242,6 @@ class RobotGait:
         qm, dqm = (self.q_minus, self.dq_minus) if self.recorded is None else self.recorded[:2]
         q, dq, _ = self.hzd.model.impact(np.asarray(qm, float), np.asarray(dqm, float))
         return q, dq
-
-    def controller(self, gains=None, torque_limit: float | None = None, kind: str = "fl", **options):
-        """The gait's controller: ``fl`` (or ``hzd``), the feedback-linearising HZD law, motors clipped at the limit;
-        ``clf-qp``, the RES-CLF QP with the motor box (:class:`~walker_mj.control.planar_clf_controller.PlanarCLFQPController`,
-        ``options``: its ``eps``, ``penalty``, ``reference``, ``friction``, ``min_normal_force``); both take
-        ``correction_phase``, the outputs' impact-aware correction (default: none); ``gains`` default to the gait's
-        :attr:`default_gains`."""
-        g = gains or self.default_gains
-        options = self.controller_defaults | options
-        if kind == "clf-qp":
-            return PlanarCLFQPController(self.hzd, g.kp, g.kd, torque_limit=torque_limit, **options)
-        other = sorted(set(options) - {"correction_phase"})
-        if kind not in ("fl", "hzd") or other:
-            raise GaitError(
-                f"controller: a described robot's gait takes 'fl' (option: correction_phase) or 'clf-qp', got {kind!r}"
-                + (f" with {other}" if other else "")
-            )
-        return PlanarHZDController(self.hzd, g.kp, g.kd, torque_limit=torque_limit, **options)
 
     def orbit_reference(self) -> OrbitReference | None:
         """The figures a walk of the gait is judged against: its zero dynamics' orbit."""

@@ -9,7 +9,7 @@ from __future__ import annotations
 import dataclasses
 
 from walker_mj.control import build_controller
-from walker_mj.control.gains import Gains
+from walker_mj.gait.gains import Gains
 from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.sim.mujoco_robot import RobotWalker
 from walker_mj.sim.mujoco_plant import MujocoPlant

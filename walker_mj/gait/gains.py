@@ -39,3 +39,13 @@ DEFAULT_CORRECTION_PHASE = 0.2
 from MuJoCo walks of the seed's default gait: the correction removes most of the motor-torque spike after touchdown
 and leaves the period and dq1- where the plain outputs put them; docs/actuators.md states the measured peaks and
 errors for each s_c and contact."""
+
+PLANAR_GAINS = Gains(kp=400.0, kd=40.0)
+"""Gains of the robot-generic HZD law [1/s^2, 1/s] (those of the ideal RABBIT walks and their Poincare map)."""
+
+CONTROLLER_PRESETS = {
+    "planar": (PLANAR_GAINS, {}),
+    "seed": (DEFAULT_GAINS, {"correction_phase": DEFAULT_CORRECTION_PHASE}),
+}
+"""A robot's HZD controller by the name its gait index gives (``data/gaits/index.json``): (gains, options); the seed's
+walker's is the seed's gains with the impact-aware correction, its committed figures' controller."""
