@@ -17,7 +17,7 @@ from walker_mj.cli.common import (
 )
 from walker_mj.cli.mujoco_args import add_settings_args, announce_work, refuse_unused_settings, settings_from_args
 from walker_mj.engines import names as engine_names
-from walker_mj.gait.gains import DEFAULT_GAINS, Gains
+from walker_mj.gait.gains import DEFAULT_GAINS, PLANAR_GAINS, Gains
 from walker_mj.exceptions import WalkerError
 from walker_mj.util.progress import Progress
 from walker_mj.util.atomic import atomic_write_json
@@ -32,8 +32,6 @@ SAMPLE_DT = 1e-3
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``simulate`` sub-command."""
-    from walker_mj.control.planar import PLANAR_GAINS  # the robot-generic law: numpy work at import, not at CLI start
-
     p = sub.add_parser("simulate", help="simulate a gait in the ideal hybrid model, MuJoCo or Drake")
     p.add_argument(
         "--engine", default="ideal", help=f"a registered engine: {', '.join(engine_names())} (default ideal)"
@@ -100,7 +98,7 @@ def simulate(
 ):
     """Run one engine on a gait from its post-impact state; returns a RunResult.
 
-    Gains default to the gait's (its robot's preset, :data:`~walker_mj.control.planar.CONTROLLER_PRESETS`: the
+    Gains default to the gait's (its robot's preset, :data:`~walker_mj.gait.gains.CONTROLLER_PRESETS`: the
     seed's :data:`~walker_mj.gait.gains.DEFAULT_GAINS` for the three-link walker); ``progress`` is an
     optional callable(str) called once per completed step; ``settings`` the MuJoCo engine's
     :class:`~walker_mj.sim.mujoco_settings.MujocoSettings` (default: the MJCF's);
