@@ -7,11 +7,12 @@ import signal
 import numpy as np
 import pytest
 
+from walker_mj.control import controller_for
 from walker_mj import engines
 from walker_mj.gait.gaitfile import default_gait
 from walker_mj.gait.robot_gait import as_robot_gait
 from oracle.three_link import ThreeLinkModel
-from walker_mj.sim.outcome import STATUSES
+from walker_mj.walk.outcome import STATUSES
 
 LIMIT_S = 20.0
 """Per-case wall-clock limit [s] (a normal step takes well under 1 s on the 2-core test machine)."""
@@ -92,7 +93,7 @@ def test_lost_contact_really_needs_a_negative_normal_force(setup):
     q0, dq0 = g.post_impact_state()
     q, dq = q0, 10.0 * dq0
     rg = as_robot_gait(g)
-    u = rg.controller(rg.default_gains).torque(q, dq)
+    u = controller_for(rg, rg.default_gains).torque(q, dq)
     F = model.stance_force(q, dq, model.accel(q, dq, u))
     assert F[1] < 0.0
     assert _walk(setup, q, dq).status == "lost_contact"

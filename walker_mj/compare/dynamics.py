@@ -2,7 +2,7 @@
 MJCF), Pinocchio (the generated URDF) and Drake (the MJCF as Drake parses it); and the impact map's physics.
 
 The engines load the project's generated MJCF (walker_mj.robot.mjcf) and URDF (walker_mj.robot.urdf); their
-generalised coordinates are mapped to the model's extended ones qe = (q, x_st, y_st) by walker_mj.robot.floating
+generalised coordinates are mapped to the model's extended ones qe = (q, x_st, y_st) by walker_mj.model.floating
 (J = dqpos/dqe), so the engine's mass matrix M must give De = J^T M J; its bias forces (Coriolis and gravity;
 Pinocchio's rnea at zero acceleration) must give He = J^T (M dJ/dt dqe + bias); its foot points and whole-body
 centre of mass must be the model's.  Each function returns the largest residual of each check over the states,
@@ -18,9 +18,10 @@ import numpy as np
 
 from walker_mj.model.planar import PlanarModel
 from walker_mj.robot.description import RobotDescription
-from walker_mj.robot.floating import floating_bias, floating_jacobian, floating_qpos, floating_qvel
+from walker_mj.model.floating import floating_bias, floating_jacobian, floating_qpos, floating_qvel
 from walker_mj.robot.mjcf import ROT_INERTIA_FLOOR, robot_xml
 from walker_mj.robot.urdf import robot_urdf
+from walker_mj.sim.mujoco_settings import MujocoSettings
 
 
 def mjcf_inertias(robot: RobotDescription) -> RobotDescription:
@@ -69,7 +70,7 @@ def mujoco_residuals(robot: RobotDescription, states, model: PlanarModel | None 
     """Largest residuals of MuJoCo's mj_fullM, qfrc_bias, foot sites and centre of mass (MJCF of ``robot``)
     against ``model`` (default: the model of the same robot)."""
     model = PlanarModel(robot) if model is None else model
-    m = mujoco.MjModel.from_xml_string(robot_xml(robot))
+    m = mujoco.MjModel.from_xml_string(robot_xml(robot, MujocoSettings.from_mjcf()))
     d = mujoco.MjData(m)
     M = np.zeros((m.nv, m.nv))
     out = dict.fromkeys(("mass_matrix", "bias", "feet", "com"), 0.0)

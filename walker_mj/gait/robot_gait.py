@@ -2,7 +2,7 @@
 
 It wraps a robot-generic HZD gait file (:mod:`walker_mj.gait.planar_gaitfile`) with what every
 engine asks of a gait -- the robot it was designed for, its post-impact state, its controller and
-its designed orbit (the fixed point of its zero dynamics on a fine grid, :class:`~walker_mj.sim.outcome.OrbitReference`).
+its designed orbit (the fixed point of its zero dynamics on a fine grid, :class:`~walker_mj.gait.orbit_reference.OrbitReference`).
 :func:`walker_mj.gait.library.resolve_gait` finds a gait by name for a robot (the robot's names are data) or reads a
 file of either format (a three-link file through :meth:`walker_mj.gait.gaitfile.Gait.robot_gait`), and checks that
 the robot given is the gait's design robot by the hash of its physics (:mod:`walker_mj.robot.identity`); on another
@@ -18,14 +18,13 @@ from pathlib import Path
 
 import numpy as np
 
-from walker_mj.control.planar import CONTROLLER_PRESETS, PLANAR_GAINS, PlanarHZDController
-from walker_mj.control.planar_clf_controller import PlanarCLFQPController
 from walker_mj.exceptions import GaitError, RobotError
+from walker_mj.gait.gains import CONTROLLER_PRESETS, PLANAR_GAINS
 from walker_mj.gait.planar_gaitfile import design_robot, gait_index, gait_problem, hzd_on, read_gait_doc
 from walker_mj.gait.planar_hzd import PlanarZeroDynamics, phase_misfit
 from walker_mj.robot.description import RobotDescription
 from walker_mj.robot.identity import physics, robot_sha256, short
-from walker_mj.sim.outcome import AGREE, OrbitReference
+from walker_mj.gait.orbit_reference import AGREE, OrbitReference
 
 ORBIT_GRID = 401
 """Phase-grid points of the zero dynamics that give the designed orbit."""
@@ -105,7 +104,7 @@ class RobotGait:
     default_gains = PLANAR_GAINS
     controller_defaults: dict = {}
     """Options every controller of the gait gets unless given; both are set from the design robot's preset in the gait
-    index (:data:`~walker_mj.control.planar.CONTROLLER_PRESETS`; the seed's walker: its gains and impact-aware
+    index (:data:`~walker_mj.gait.gains.CONTROLLER_PRESETS`; the seed's walker: its gains and impact-aware
     correction, whichever file format the gait is in)."""
 
     def __init__(self, path: str | Path, given: RobotDescription | None = None, doc: dict | None = None) -> None:
@@ -244,24 +243,6 @@ class RobotGait:
         q, dq, _ = self.hzd.model.impact(np.asarray(qm, float), np.asarray(dqm, float))
         return q, dq
 
-    def controller(self, gains=None, torque_limit: float | None = None, kind: str = "fl", **options):
-        """The gait's controller: ``fl`` (or ``hzd``), the feedback-linearising HZD law, motors clipped at the limit;
-        ``clf-qp``, the RES-CLF QP with the motor box (:class:`~walker_mj.control.planar_clf_controller.PlanarCLFQPController`,
-        ``options``: its ``eps``, ``penalty``, ``reference``, ``friction``, ``min_normal_force``); both take
-        ``correction_phase``, the outputs' impact-aware correction (default: none); ``gains`` default to the gait's
-        :attr:`default_gains`."""
-        g = gains or self.default_gains
-        options = self.controller_defaults | options
-        if kind == "clf-qp":
-            return PlanarCLFQPController(self.hzd, g.kp, g.kd, torque_limit=torque_limit, **options)
-        other = sorted(set(options) - {"correction_phase"})
-        if kind not in ("fl", "hzd") or other:
-            raise GaitError(
-                f"controller: a described robot's gait takes 'fl' (option: correction_phase) or 'clf-qp', got {kind!r}"
-                + (f" with {other}" if other else "")
-            )
-        return PlanarHZDController(self.hzd, g.kp, g.kd, torque_limit=torque_limit, **options)
-
     def orbit_reference(self) -> OrbitReference | None:
         """The figures a walk of the gait is judged against: its zero dynamics' orbit."""
         return OrbitReference.from_gait(self)
@@ -282,7 +263,7 @@ class RobotGait:
 
     def _recorded_misfit(self, period: float, dq1: float) -> str:
         """Why a three-link file's recorded step is not its parameters' fixed point ('' where it is, to
-        :data:`~walker_mj.sim.outcome.AGREE`)."""
+        :data:`~walker_mj.gait.orbit_reference.AGREE`)."""
         if self.recorded is None:
             return ""
         T_file, dq1_file = self.recorded[2], float(self.recorded[1][0])
