@@ -13,6 +13,7 @@ shipped robot's, and the origin says so.  :func:`load_planar_gait` rebuilds the 
 from __future__ import annotations
 
 import dataclasses
+import functools
 import json
 import warnings
 from pathlib import Path
@@ -151,9 +152,11 @@ def read_gait_doc(path: str | Path) -> dict:
     return doc
 
 
+@functools.cache
 def gait_index() -> dict:
-    """``data/gaits/index.json``: each robot's gait names (files relative to its folder), default design problem and
-    map gaits, by the description's name."""
+    """``data/gaits/index.json``: each robot's gait names (files relative to its folder), default design problem,
+    controller preset and map gaits, by the description's name (read once per process: package data; callers only
+    read it)."""
     return read_json(GAIT_DIR.parent / "index.json", "gait index", GaitError)
 
 

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from walker_mj.exceptions import GaitError, RobotError
-from walker_mj.gait.gains import CONTROLLER_PRESETS, PLANAR_GAINS
+from walker_mj.gait.gains import CONTROLLER_PRESETS, Gains
 from walker_mj.gait.planar_gaitfile import design_robot, gait_index, gait_problem, hzd_on, read_gait_doc
 from walker_mj.gait.planar_hzd import PlanarZeroDynamics, phase_misfit
 from walker_mj.robot.description import RobotDescription
@@ -101,9 +101,9 @@ class RobotGait:
         plant (the robot the engines walk: the model's physics; :func:`robot_gait` sets the description asked for).
     """
 
-    default_gains = PLANAR_GAINS
-    controller_defaults: dict = {}
-    """Options every controller of the gait gets unless given; both are set from the design robot's preset in the gait
+    default_gains: Gains
+    controller_defaults: dict
+    """The gains, and the options every controller of the gait gets unless given; both are set from the design robot's preset in the gait
     index (:data:`~walker_mj.gait.gains.CONTROLLER_PRESETS`; the seed's walker: its gains and impact-aware
     correction, whichever file format the gait is in)."""
 

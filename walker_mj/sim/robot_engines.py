@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.integrate import cumulative_trapezoid, solve_ivp
 
-from walker_mj.sim import mujoco_sim
+from walker_mj.sim import mujoco_sim, planar_compiled
 from walker_mj.sim.mujoco_robot import RobotWalker
 from walker_mj.control.planar import PlanarHZDController
 from walker_mj.walk.outcome import OrbitRule, Saturation, conclude
@@ -55,15 +55,15 @@ def ideal_settings(settings) -> dict:
 
 def run_ideal(gait, steps: int, ctrl, progress=None, start=None, settings=None) -> RunResult:
     """Walk ``steps`` steps of the ideal hybrid model under ``ctrl`` on the gait's model: the gait's HZD law, unlimited
-        (:class:`~walker_mj.control.planar.PlanarHZDController`: the compiled phase at its gains; the controller's own law,
-        on solve_ivp, in a step whose impact-aware correction is armed: ``on_impact`` at each step), or any controller of
-        the robot's coordinates (a motor limit, the CLF-QP, a plugin's law: integrated by solve_ivp, the limit's ticks a
-        ``saturated`` status); the robot :func:`~walker_mj.gait.robot_gait.robot_gait` checked to be the one given (or
-        recomputed for it); the impact's and the stance foot's friction cone is the settings' ``mu`` (default the gait's design mu; a stance foot
-    pulling on the floor ends the walk ``lost_contact``, one needing more friction reads ``slipping``, a walk off the
-    designed orbit keeps ``other_orbit`` and says it; a hip or torso at the floor, or no touchdown as the phase runs
-    backwards, ``fell``); ``start``: a state (q0, dq0) off the
-        designed one (then no orbit is judged); ``settings``: :func:`ideal_settings`."""
+    (:class:`~walker_mj.control.planar.PlanarHZDController`: the compiled phase at its gains; the controller's own law,
+    on solve_ivp, in a step whose impact-aware correction is armed: ``on_impact`` at each step), or any controller of
+    the robot's coordinates (a motor limit, the CLF-QP, a plugin's law: integrated by solve_ivp, the limit's ticks a
+    ``saturated`` status); the robot :func:`~walker_mj.gait.robot_gait.robot_gait` checked to be the one given (or
+    recomputed for it); the impact's and the stance foot's friction cone is the settings' ``mu`` (default the gait's
+    design mu; a stance foot pulling on the floor ends the walk ``lost_contact``, one needing more friction reads
+    ``slipping``, a walk off the designed orbit keeps ``other_orbit`` and says it; a hip or torso at the floor, or no
+    touchdown as the phase runs backwards, ``fell``); ``start``: a state (q0, dq0) off the designed one (then no orbit
+    is judged); ``settings``: :func:`ideal_settings`."""
     hzd, model = gait.hzd, gait.model()
     opts = ideal_settings(settings)
     mu = gait.mu if opts["mu"] is None else float(opts["mu"])
@@ -119,7 +119,7 @@ def run_ideal(gait, steps: int, ctrl, progress=None, start=None, settings=None) 
                 q_minus=qm.tolist(),
                 dq_minus=dqm.tolist(),
                 peak_torque=w.peak_torque,
-                peak_normal_force=float(w.stats[0]),
+                peak_normal_force=float(w.stats[planar_compiled.ST_PEAK]),
                 impulse=w.impulses[0].tolist(),
             )
         )
