@@ -39,7 +39,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument(
         "--study-json",
-        default=None,
         help="use a finished settings slice (contact_study.json of an earlier --contact-study) instead of walking it",
     )
     p.add_argument("--study-steps", type=step_count, default=100, help="steps per slice point (default 100)")

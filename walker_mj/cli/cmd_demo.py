@@ -6,11 +6,17 @@ import argparse
 import sys
 from pathlib import Path
 
-from walker_mj.cli.common import add_torque_limit_argument, step_count
+from walker_mj.api import load_gait
+from walker_mj.cli.cmd_compare import report_outputs
+from walker_mj.cli.cmd_render import render_walk
+from walker_mj.cli.cmd_simulate import print_table, simulate
+from walker_mj.cli.common import add_torque_limit_argument, check_output, step_count
 from walker_mj.exceptions import RenderError
 from walker_mj.util.atomic import atomic_write_json
-from walker_mj.api import load_gait
-from walker_mj.cli.common import check_output
+from walker_mj.walk.outcome import verdict_line
+
+COMPARE_STEPS = 20
+"""Steps per engine of the demo's comparison report (``walker-mj compare`` walks any number)."""
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -34,23 +40,20 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Execute ``demo``."""
-    from walker_mj.cli.cmd_simulate import print_table, simulate
-    from walker_mj.plots import joint_trajectories, phase_portrait
+    from walker_mj.plots import joint_trajectories, phase_portrait  # matplotlib: loaded only when plotting
 
     out = Path(args.out)
     names = ["ideal_metrics.json", "phase_ideal.png", "joints_ideal.png"]
-    names += [] if getattr(args, "no_video", False) else ["videos/demo.mp4"]
-    if not getattr(args, "no_compare", False):
-        from walker_mj.cli.cmd_compare import report_outputs
-
+    names += [] if args.no_video else ["videos/demo.mp4"]
+    if not args.no_compare:
         names += [f"compare/{name}" for name in report_outputs()] + ["mujoco_metrics.json"]
     for name in names:
-        check_output(out / name, getattr(args, "force", True))
+        check_output(out / name, args.force)
     gait = load_gait("default")  # the seed's walker's default gait
-    quiet = getattr(args, "quiet", False)
+    quiet = args.quiet
     note = (lambda text: None) if quiet else (lambda text: print(text, file=sys.stderr))
     note(f"[demo] ideal hybrid model, gait '{gait.name}', {args.steps} steps")
-    limit = getattr(args, "torque_limit", None)
+    limit = args.torque_limit
     ideal = simulate("ideal", gait, args.steps, torque_limit=limit)
     print_table(ideal)
     atomic_write_json(out / "ideal_metrics.json", ideal.to_dict())
@@ -59,32 +62,29 @@ def run(args: argparse.Namespace) -> int:
     note(f"[demo] wrote {out}/ideal_metrics.json, phase_ideal.png, joints_ideal.png")
     ok = ideal.status == "ok"
     # ---- comparison report (issue 5, walker_mj.compare): keep this block separate
-    if not getattr(args, "no_compare", False):
+    if not args.no_compare:
         ok = demo_compare(gait, out, quiet=quiet, torque_limit=limit) and ok
     # ---- video (issue 6, walker_mj.render): keep this block last; pass runs already computed
-    if not getattr(args, "no_video", False):
+    if not args.no_video:
         ok = demo_video(gait, out, args.steps, runs={"ideal": ideal}, quiet=quiet, torque_limit=limit) and ok
     return 0 if ok else 1
 
 
 # ---------------------------------------------------------------------- comparison report (issue 5)
-def demo_compare(gait, out: Path, steps: int = 20, quiet: bool = False, torque_limit: float | None = None) -> bool:
+def demo_compare(gait, out: Path, quiet: bool = False, torque_limit: float | None = None) -> bool:
     """Write ``out/compare/`` (:mod:`walker_mj.compare.registry_report`: report.md, metrics.json, runs.json,
-    periods.png) and ``out/mujoco_metrics.json`` (the MuJoCo walk's records).
+    periods.png) and ``out/mujoco_metrics.json`` (the MuJoCo walk's records); True when both engines walked the
+    designed walk (``ok``).
 
-    The comparison walks ``steps`` (>= 20) steps in the ideal engine and MuJoCo at the matched contact, without the
-    settings slice (``walker-mj compare --contact-study`` walks it).
-
-    Returns:
-        True when both engines walked the designed walk (``ok``).
-    """
+    The comparison walks :data:`COMPARE_STEPS` steps in the ideal engine and MuJoCo at the matched contact, without
+    the settings slice (``walker-mj compare --contact-study`` walks it)."""
     from walker_mj.compare.registry_report import RegistryCompare, build_registry_report  # imports mujoco
 
     folder = out / "compare"
     note = (lambda text: None) if quiet else (lambda text: print(text, file=sys.stderr))
-    n = max(20, steps)
+    n = COMPARE_STEPS
     note(f"[demo] comparison MuJoCo vs ideal model, {n} steps -> {folder}/")
-    command = f"walker-mj demo --steps {steps}" + ("" if torque_limit is None else f" --torque-limit {torque_limit:g}")
+    command = f"walker-mj demo --steps {n}" + ("" if torque_limit is None else f" --torque-limit {torque_limit:g}")
     spec = RegistryCompare(steps=n, torque_limit=torque_limit, command=command)
     doc = build_registry_report(gait, folder, spec, progress=note)
     mujoco = next(r["case"] for r in doc["rows"] if r["engine"] == "mujoco")
@@ -102,39 +102,14 @@ def demo_compare(gait, out: Path, steps: int = 20, quiet: bool = False, torque_l
 def demo_video(
     gait, out: Path, steps: int, runs: dict | None = None, quiet: bool = False, torque_limit: float | None = None
 ) -> bool:
-    """Render ``out/videos/demo.mp4``: the MuJoCo walk with the ideal model's ghost.
-
-    Args:
-        gait: The demo's gait.
-        out: The demo's output folder.
-        steps: Number of steps.
-        runs: Runs already computed, by engine ({"ideal": .., "mujoco": ..}); the
-            missing ones are simulated.
-        quiet: No progress lines on stderr.
-
-    Returns:
-        True when the video was written; False when rendering failed (reported on
-        one line: the demo's other outputs stay valid).
-    """
-    from walker_mj.cli.cmd_render import render_walk
-    from walker_mj.walk.outcome import verdict_line
+    """Render ``out/videos/demo.mp4``: the MuJoCo walk (``runs``, by engine, holds those already walked) with the
+    ideal model's ghost; True when the video was written of a walk ``ok``, False when rendering failed (one line:
+    the demo's other outputs stay valid)."""
 
     path = out / "videos" / "demo.mp4"
     try:
         _, drawn = render_walk(
-            gait,
-            steps,
-            path,
-            640,
-            480,
-            30.0,
-            ghost=True,
-            engine="mujoco",
-            force=True,
-            runs=runs,
-            label="demo",
-            quiet=quiet,
-            torque_limit=torque_limit,
+            gait, steps, path, ghost=True, runs=runs, label="demo", quiet=quiet, torque_limit=torque_limit
         )
     except RenderError as exc:
         print(f"[demo] error: video not rendered: {exc}", file=sys.stderr)

@@ -41,27 +41,22 @@ def register(sub: argparse._SubParsersAction) -> None:
         "optimize",
         help="design a periodic gait (SLSQP on the generic HZD, the robot's default problem: the seed's walker, or --robot)",
     )
-    p.add_argument("--params", default=None, help="WalkerParams JSON file (default: the standard parameters)")
+    p.add_argument("--params", help="WalkerParams JSON file (default: the standard parameters)")
     p.add_argument(
         "--foot-radius",
         type=_nonneg_float,
-        default=None,
         help="radius of the rolling arc feet [m], written into the gait's parameters "
         "(default: the --params file's, else 0 = point feet)",
     )
-    p.add_argument(
-        "--speed", type=pos_float, default=None, help="required average speed [m/s] (default 0.6; RABBIT: 0.75)"
-    )
+    p.add_argument("--speed", type=pos_float, help="required average speed [m/s] (default 0.6; RABBIT: 0.75)")
     p.add_argument(
         "--torque-limit",
         type=pos_float,
-        default=None,
         help="bound on each motor's torque [N m] (default 40; RABBIT: 100)",
     )
     p.add_argument(
         "--torque-basis",
         choices=("motor", "seed"),
-        default=None,
         help="basis of the torque bound and of the cost: 'motor' (each motor's torque; the seed's walker: "
         "tau_stance = -(u2+u3), tau_swing = u2; default) or 'seed' (the torques on the actuated coordinates q[1:]: "
         "the seed's u2, u3)",
@@ -69,29 +64,23 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--degree",
         type=pos_int,
-        default=None,
         help="Bezier degree M >= 3 (default 8: see docs/gait_design.md; RABBIT: 5)",
     )
     p.add_argument(
         "--clearance",
         type=_nonneg_float,
-        default=None,
         help="peak swing-foot clearance past mid-stance [m] (default 0.05; --constraints frost, RABBIT's "
         "default: at least this high at --clearance-phase, default 0.1)",
     )
-    p.add_argument(
-        "--mu", type=pos_float, default=None, help="friction coefficient to respect (default 0.45; RABBIT: 0.6)"
-    )
+    p.add_argument("--mu", type=pos_float, help="friction coefficient to respect (default 0.45; RABBIT: 0.6)")
     p.add_argument(
         "--touchdown-vx-max",
         type=pos_float,
-        default=None,
         help="bound on |horizontal swing-foot speed| at touchdown [m/s] (default 0.5; RABBIT: none)",
     )
     p.add_argument(
         "--touchdown-vy-max",
         type=pos_float,
-        default=None,
         help="bound on the downward swing-foot speed at touchdown [m/s] (default 0.8; RABBIT: none)",
     )
     p.add_argument(
@@ -103,21 +92,18 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--clearance-phase",
         type=parse_float,
-        default=None,
         help="--constraints frost: phase s in (0, 1) at which the swing foot is at least --clearance high (default 0.5)",
     )
     p.add_argument(
         "--step-time",
         type=pos_float,
         nargs=2,
-        default=None,
         metavar=("MIN", "MAX"),
         help="bounds on the step duration [s] (default 0.3 1.5; RABBIT: 0.25 0.75, FROST's)",
     )
     p.add_argument(
         "--constraints",
         choices=CONSTRAINT_SETS,
-        default=None,
         help="the constraint set: seed (the seed's three-link set: clearance profile after mid-stance, cost per "
         "step length; default) or frost (FROST's RABBIT problem, cost per step; RABBIT's default)",
     )
@@ -127,36 +113,24 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="design without the motors' reflected rotor inertia (--robot: the gait file says so)",
     )
     p.add_argument("--maxiter", type=pos_int, default=300, help="SLSQP iteration limit (default 300)")
-    p.add_argument("--out", default=None, help="gait JSON file to write (default: print the gait to stdout)")
+    p.add_argument("--out", help="gait JSON file to write (default: print the gait to stdout)")
     p.add_argument("--force", action="store_true", help="overwrite an existing --out file")
     p.add_argument(
         "--quiet", action="store_true", help="accepted, no effect: the design prints only its summary (stderr)"
     )
-    p.add_argument(
-        "--name", default=None, help="name written into the gait (default: the --out file's stem, else 'optimized')"
-    )
+    p.add_argument("--name", help="name written into the gait (default: the --out file's stem, else 'optimized')")
     p.set_defaults(func=run)
 
 
-PROBLEM_OPTIONS = {
-    "speed": "speed",
-    "torque_limit": "torque_max",
-    "torque_basis": "torque_basis",
-    "degree": "degree",
-    "clearance": "clearance",
-    "clearance_phase": "clearance_phase",
-    "mu": "mu",
-    "step_time": "step_time",
-    "touchdown_vx_max": "touchdown_vx_max",
-    "touchdown_vy_max": "touchdown_vy_max",
-    "constraints": "constraints",
-}
-"""Command-line option -> :class:`~walker_mj.gait.planar_optimize.GaitProblem` field."""
+OPTION_OF = {"torque_max": "torque_limit"}
+"""The option of a :class:`~walker_mj.gait.planar_optimize.GaitProblem` field not named after it."""
 
 
 def problem_from_args(args: argparse.Namespace, base: GaitProblem | None = None) -> GaitProblem:
-    """The design problem: ``base`` (default: FROST's defaults), changed by the options given."""
-    changes = {field: getattr(args, opt) for opt, field in PROBLEM_OPTIONS.items() if getattr(args, opt) is not None}
+    """The design problem: ``base`` (default: FROST's defaults), changed by the options given (each sets the
+    :class:`~walker_mj.gait.planar_optimize.GaitProblem` field of its name; ``--torque-limit``: ``torque_max``)."""
+    given = {f.name: getattr(args, OPTION_OF.get(f.name, f.name), None) for f in dataclasses.fields(GaitProblem)}
+    changes = {field: value for field, value in given.items() if value is not None}
     if "step_time" in changes:
         changes["step_time"] = tuple(changes["step_time"])
     try:

@@ -11,19 +11,14 @@ from __future__ import annotations
 import argparse
 import sys
 
-from walker_mj.cli.common import add_gait_argument, pos_float, pos_int, resolve_robot_gait, step_count
+from walker_mj.cli.common import add_gait_argument, comma_list, pos_float, pos_int, resolve_robot_gait, step_count
 from walker_mj.exceptions import ArgumentError
 from walker_mj.util.atomic import atomic_write_json, check_writable
 
 
 def _ms_list(text: str) -> tuple:
-    try:
-        values = tuple(float(v) * 1e-3 for v in text.split(",") if v.strip())
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected comma-separated numbers of ms, got {text!r}") from None
-    if not values or not all(v > 0 and v < float("inf") for v in values):
-        raise argparse.ArgumentTypeError(f"expected positive numbers of ms, got {text!r}")
-    return values
+    positive = "expected positive numbers of ms"
+    return comma_list(text, lambda v: float(v) * 1e-3, "numbers of ms", lambda v: 0 < v < float("inf"), positive)
 
 
 def _ratio_list(text: str) -> tuple:
@@ -31,13 +26,7 @@ def _ratio_list(text: str) -> tuple:
 
 
 def _count_list(text: str) -> tuple:
-    try:
-        values = tuple(int(v) for v in text.split(",") if v.strip())
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected comma-separated counts, got {text!r}") from None
-    if not values or min(values) < 0:
-        raise argparse.ArgumentTypeError(f"expected counts >= 0, got {text!r}")
-    return values
+    return comma_list(text, int, "counts", lambda v: v >= 0, "expected counts >= 0")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -50,15 +39,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--tolerance", type=pos_float, default=0.5, help="largest steady error [%%] of period, dq1-, step length"
     )
-    p.add_argument("--timesteps", type=_ms_list, default=None, help="candidate timesteps [ms] (default 1,0.5,0.25,0.2)")
-    p.add_argument(
-        "--timeconsts", type=_ms_list, default=None, help="candidate solref time constants [ms] (default 0.5,1,2,5)"
-    )
-    p.add_argument("--dampratios", type=_ratio_list, default=None, help="candidate solref damping ratios (default 1,6)")
-    p.add_argument("--noslip", type=_count_list, default=None, help="candidate NoSlip sweep counts (default 0,5)")
+    p.add_argument("--timesteps", type=_ms_list, help="candidate timesteps [ms] (default 1,0.5,0.25,0.2)")
+    p.add_argument("--timeconsts", type=_ms_list, help="candidate solref time constants [ms] (default 0.5,1,2,5)")
+    p.add_argument("--dampratios", type=_ratio_list, help="candidate solref damping ratios (default 1,6)")
+    p.add_argument("--noslip", type=_count_list, help="candidate NoSlip sweep counts (default 0,5)")
     p.add_argument("--steps", type=step_count, default=16, help="steps per walk (default 16; the last 6 averaged)")
     p.add_argument("--verify", type=pos_int, default=3, help="MuJoCo walks at most, cheapest first (default 3)")
-    p.add_argument("--out", default=None, metavar="FILE", help="also write the result as JSON")
+    p.add_argument("--out", metavar="FILE", help="also write the result as JSON")
     p.add_argument("--force", action="store_true", help="overwrite an existing --out file")
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
     p.set_defaults(func=run)

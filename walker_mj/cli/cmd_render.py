@@ -78,36 +78,21 @@ def render_walk(
     gait,
     steps: int,
     out: str | Path,
-    width: int = 640,
-    height: int = 480,
-    fps: float = 30.0,
+    frames: tuple = (640, 480, 30.0),
     ghost: bool = False,
     engine: str = "mujoco",
-    force: bool = True,
     runs: dict | None = None,
     label: str = "render",
-    settings=None,
     quiet: bool = False,
-    torque_limit: float | None = None,
-    controller: str = "fl",
+    **walk,
 ):
-    """Simulate (unless ``runs`` has them) and render; returns (VideoInfo, drawn RunResult).
+    """Simulate (unless ``runs``, by engine name, has them) and render the mp4 ``out`` (replaced if it exists);
+    returns (VideoInfo, drawn RunResult).
 
-    Args:
-        gait: The gait.
-        steps: Number of steps.
-        out: Output mp4.
-        width, height: Frame size [px].
-        fps: Frame rate [1/s].
-        ghost: Draw the ideal run as a translucent figure.
-        engine: Engine drawn as the robot (a registered engine whose run records a trajectory).
-        force: Overwrite an existing output.
-        runs: Already computed runs by engine name ({"ideal": .., "mujoco": ..}).
-        label: Prefix of the progress lines.
-        settings: MuJoCo settings of the MuJoCo run (default: the MJCF's).
-        quiet: No progress lines on stderr.
-        torque_limit: Motor torque limit of the simulated runs [N m] (None: none).
-        controller: Output controller of the simulated runs (``fl`` or ``clf-qp``).
+    ``frames`` is (width [px], height [px], frame rate [1/s]); ``ghost`` draws the ideal run as a translucent figure;
+    ``engine`` is the one drawn as the robot (a registered engine whose run records a trajectory); ``label`` prefixes
+    the progress lines; ``walk`` (``settings``, ``torque_limit``, ``controller``) goes to the simulated runs
+    (:func:`walker_mj.cli.cmd_simulate.simulate`).
     """
 
     def note(text: str) -> None:
@@ -124,9 +109,7 @@ def render_walk(
     for name in needed:
         if name not in runs:
             note(f"simulating {steps} steps in the {name} engine")
-            runs[name] = simulate(
-                name, gait, steps, settings=settings, torque_limit=torque_limit, controller=controller
-            )
+            runs[name] = simulate(name, gait, steps, **walk)
             note(
                 f"{name}: {runs[name].n_steps} steps, status {runs[name].status}"
                 + (f" ({runs[name].message})" if runs[name].message else "")
@@ -135,13 +118,13 @@ def render_walk(
     info = render_run(  # the robot's generated MJCF, under the settings that walked it; the ghost: its model
         drawn,
         out,
-        load_scene(gait.plant, settings),
+        load_scene(gait.plant, walk.get("settings")),
         gait.model(),
-        width=width,
-        height=height,
-        fps=fps,
+        width=frames[0],
+        height=frames[1],
+        fps=frames[2],
         ghost=runs["ideal"] if ghost else None,
-        force=force,
+        force=True,
         progress=not quiet,
     )
     size_kb = Path(info.path).stat().st_size / 1024
@@ -184,21 +167,9 @@ def run(args: argparse.Namespace) -> int:
             gait,
             (lambda text: None) if args.quiet else (lambda text: print(f"[render] {text}", file=sys.stderr)),
         )
-    _, drawn = render_walk(
-        gait,
-        args.steps,
-        args.out,
-        args.width,
-        args.height,
-        args.fps,
-        args.ghost,
-        args.engine,
-        force=True,
-        settings=settings,
-        quiet=args.quiet,
-        torque_limit=args.torque_limit,
-        controller=args.controller,
-    )
+    frames = (args.width, args.height, args.fps)
+    walk = {"settings": settings, "torque_limit": args.torque_limit, "controller": args.controller}
+    _, drawn = render_walk(gait, args.steps, args.out, frames, args.ghost, args.engine, quiet=args.quiet, **walk)
     if drawn.status != "ok":
         print(verdict_line(drawn.engine, drawn.status, drawn.n_steps, args.steps, drawn.message), file=sys.stderr)
     return exit_code(drawn.status)

@@ -24,12 +24,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("action", metavar="ACTION", choices=("import",), help="import (the one action)")
     p.add_argument("file", metavar="FILE", help="the robot's URDF (.urdf) or MJCF (.xml) file")
-    p.add_argument(
-        "--out", default=None, metavar="NAME.json", help="the description file to write (default out/robots/NAME.json)"
-    )
-    p.add_argument(
-        "--name", default=None, help="the robot's name (default: the --out file's stem, else the file's robot)"
-    )
+    p.add_argument("--out", metavar="NAME.json", help="the description file to write (default out/robots/NAME.json)")
+    p.add_argument("--name", help="the robot's name (default: the --out file's stem, else the file's robot)")
     p.add_argument("--force", action="store_true", help="overwrite an existing --out file")
     p.add_argument("--quiet", action="store_true", help="print nothing but errors")
     p.set_defaults(func=run)

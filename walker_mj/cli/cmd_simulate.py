@@ -8,20 +8,22 @@ from pathlib import Path
 
 from walker_mj.cli.common import (
     add_controller_argument,
+    add_gain_arguments,
     add_gait_argument,
     add_torque_limit_argument,
     check_output,
-    pos_float,
+    gains_from,
     resolve_robot_gait,
     step_count,
 )
 from walker_mj.cli.mujoco_args import add_settings_args, announce_work, refuse_unused_settings, settings_from_args
 from walker_mj.engines import names as engine_names
-from walker_mj.gait.gains import DEFAULT_GAINS, PLANAR_GAINS, Gains
+from walker_mj.gait.gains import DEFAULT_GAINS, PLANAR_GAINS
 from walker_mj.exceptions import WalkerError
 from walker_mj.util.progress import Progress
 from walker_mj.util.atomic import atomic_write_json
 from walker_mj import engines
+from walker_mj.api import simulate as api_simulate
 from walker_mj.sim import contact_figures
 from walker_mj.walk.outcome import exit_code, verdict_line
 
@@ -38,17 +40,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     add_gait_argument(p)
     p.add_argument("--steps", type=step_count, default=10, help="number of steps (default 10)")
-    p.add_argument(
-        "--kp",
-        type=pos_float,
-        default=None,
-        help=f"proportional gain [1/s^2] (default: the gait robot's preset, {DEFAULT_GAINS.kp:g} the seed's walker, {PLANAR_GAINS.kp:g} others)",
-    )
-    p.add_argument(
-        "--kd",
-        type=pos_float,
-        default=None,
-        help=f"derivative gain [1/s] (default: the gait robot's preset, {DEFAULT_GAINS.kd:g} the seed's walker, {PLANAR_GAINS.kd:g} others)",
+    add_gain_arguments(
+        p,
+        lambda k: (
+            f"the gait robot's preset, {getattr(DEFAULT_GAINS, k):g} the seed's walker, "
+            f"{getattr(PLANAR_GAINS, k):g} others"
+        ),
     )
     add_torque_limit_argument(p)
     add_controller_argument(p)
@@ -56,19 +53,16 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--out",
         "--json",
         dest="json_out",
-        default=None,
         metavar="FILE",
         help="write the run's per-step records to this JSON file (--json is the same option)",
     )
     p.add_argument(
         "--traj",
-        default=None,
         metavar="FILE",
         help="write the sampled trajectory to this .npz or .csv file (t, q, dq, u, stance, ...)",
     )
     p.add_argument(
         "--plots",
-        default=None,
         metavar="FOLDER",
         help="write the phase portrait and joint trajectory PNGs into FOLDER (default: no PNGs)",
     )
@@ -77,7 +71,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_settings_args(p)
     p.add_argument(
         "--device",
-        default=None,
         help="Warp device of the mjwarp engine: cpu or cuda (default: $WALKER_MJ_WARP_DEVICE, else Warp's default)",
     )
     p.add_argument("--quiet", action="store_true", help="no progress on stderr (errors are still reported)")
@@ -96,21 +89,14 @@ def simulate(
     controller: str = "fl",
     trajectory: bool = False,
 ):
-    """Run one engine on a gait from its post-impact state; returns a RunResult.
+    """Run one engine on a gait from its post-impact state (:func:`walker_mj.api.simulate`); returns a RunResult.
 
-    Gains default to the gait's (its robot's preset, :data:`~walker_mj.gait.gains.CONTROLLER_PRESETS`: the
-    seed's :data:`~walker_mj.gait.gains.DEFAULT_GAINS` for the three-link walker); ``progress`` is an
-    optional callable(str) called once per completed step; ``settings`` the MuJoCo engine's
-    :class:`~walker_mj.sim.mujoco_settings.MujocoSettings` (default: the MJCF's);
-    ``torque_limit`` [N m] saturates both hip motors in every engine (None: the settings'
-    limit for MuJoCo, none for the ideal engine); it is recorded in the result's ``info``;
-    ``controller`` names the output controller (``fl`` or ``clf-qp``); ``trajectory``: the ideal engine samples
-    the walk's trajectory every :data:`SAMPLE_DT` (for ``--plots`` and ``--traj``).
+    Gains default to the gait's (its robot's preset, :data:`~walker_mj.gait.gains.CONTROLLER_PRESETS`); ``settings``
+    are the MuJoCo engine's (default: the MJCF's); ``torque_limit`` [N m] saturates both hip motors in every engine
+    (None: the settings' limit for MuJoCo, none otherwise) and is recorded in the result's ``info``, with
+    ``controller``; ``trajectory``: the ideal engine samples the walk every :data:`SAMPLE_DT` (``--plots``, ``--traj``).
     """
-    from walker_mj.api import simulate as api_simulate
-
-    base = getattr(gait, "default_gains", DEFAULT_GAINS)  # the gait robot's preset (CONTROLLER_PRESETS)
-    gains = Gains(base.kp if kp is None else kp, base.kd if kd is None else kd)
+    gains = gains_from(getattr(gait, "default_gains", DEFAULT_GAINS), kp, kd)  # the robot's preset (CONTROLLER_PRESETS)
     run = api_simulate(
         gait,
         engine=engine,

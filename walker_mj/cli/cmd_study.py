@@ -42,15 +42,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument(
         "--gaits",
-        default=None,
         help="comma-separated gaits of --robot: for the three-link walker 'default', library names such as "
         "speed-0.40 or files such as speed_0.40.json (default: default, speed_0.40, speed_0.80, speed_1.00); for a "
         "described robot 'default' (its shipped gait, the default), a shipped gait's name or gait files",
     )
-    p.add_argument("--steps", type=step_count, default=None, help="steps per walk (default 24; --quick 12)")
-    p.add_argument(
-        "--tail", type=pos_int, default=None, help="last steps averaged for the steady state (default 8; --quick 4)"
-    )
+    p.add_argument("--steps", type=step_count, help="steps per walk (default 24; --quick 12)")
+    p.add_argument("--tail", type=pos_int, help="last steps averaged for the steady state (default 8; --quick 4)")
     p.add_argument("--jobs", type=job_count, default=2, help="local Dask worker processes (default 2; 1: this process)")
     add_runner_args(p)
     p.add_argument("--quick", action="store_true", help="a few points on the default gait only (about 20 s)")
@@ -81,7 +78,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         "impact MuJoCo C's, MJWarp's beside it); "
         "another registered engine (an installed plugin's) is refused in one line, pointing to compare --engines",
     )
-    p.add_argument("--device", default=None, help="Warp device of --engine mjwarp: cpu or cuda (default: Warp's)")
+    p.add_argument("--device", help="Warp device of --engine mjwarp: cpu or cuda (default: Warp's)")
     p.add_argument("--force", action="store_true", help="overwrite existing outputs")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)

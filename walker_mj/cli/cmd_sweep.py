@@ -19,6 +19,7 @@ from walker_mj.cli.common import (
     add_controller_argument,
     add_gait_argument,
     check_output,
+    comma_list,
     job_count,
     parse_int,
     pos_float,
@@ -66,13 +67,7 @@ def _seed(text: str) -> int:
 
 
 def _phases(text: str) -> tuple[float, ...]:
-    try:
-        values = tuple(sorted({float(v) for v in text.split(",") if v.strip()}))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {text!r}") from None
-    if not values or not all(0.0 <= v < 1.0 for v in values):
-        raise argparse.ArgumentTypeError(f"phases must lie in [0, 1), got {text!r}")
-    return values
+    return tuple(sorted(set(comma_list(text, float, "numbers", lambda v: 0.0 <= v < 1.0, "phases must lie in [0, 1)"))))
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -81,17 +76,15 @@ def register(sub: argparse._SubParsersAction) -> None:
     choices = kinds()
     p.add_argument("kind", metavar="KIND", choices=choices, help=f"one of {', '.join(choices)}")
     add_gait_argument(p)
-    p.add_argument("--n", type=_grid_size, default=None, help="levels per axis (default: 9; basin 11)")
+    p.add_argument("--n", type=_grid_size, help="levels per axis (default: 9; basin 11)")
     p.add_argument(
         "--steps",
         type=step_count,
-        default=None,
         help="steps to walk (default: push 20 after the push, slope 50, basin 15, others 20)",
     )
     p.add_argument(
         "--jobs",
         type=job_count,
-        default=None,
         help="local Dask worker processes (default: the CPU count; 1: this process)",
     )
     add_runner_args(p)
@@ -105,7 +98,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--torque-limit",
         type=pos_float,
-        default=None,
         metavar="L",
         help="motor torque limit of every run [N m] (default: 1.5 x the gait's design peak motor torque; "
         "a run that needs more saturates and is reported as 'saturated', not survived; "
@@ -114,20 +106,17 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--push-max",
         type=pos_float,
-        default=None,
         metavar="P",
         help="push: the largest impulse [N s], the levels P/n .. P both ways (default 15)",
     )
     p.add_argument(
         "--push-phases",
         type=_phases,
-        default=None,
         metavar="S,S,...",
         help="push: the gait phases s in [0, 1) of the push (default 0.1,0.3,0.5,0.7,0.9)",
     )
     p.add_argument(
         "--engines",
-        default=None,
         metavar="E,E,...",
         help="basin: the engines computed, registered names whose runner takes a start state (installed plugins' "
         "included; default ideal,mujoco)",

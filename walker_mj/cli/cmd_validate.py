@@ -24,13 +24,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     which = p.add_mutually_exclusive_group()
     which.add_argument("--fast", action="store_true", help="the fast subset (the default; about 1-2 min)")
     which.add_argument("--full", action="store_true", help="every claim (Drake's walks too; several minutes)")
-    which.add_argument(
-        "--claims", default=None, metavar="NAMES", help="comma-separated claim or measure names (see --list)"
-    )
+    which.add_argument("--claims", metavar="NAMES", help="comma-separated claim or measure names (see --list)")
     p.add_argument("--list", action="store_true", help="list the claims, their settings and tolerances; run nothing")
     p.add_argument(
         "--reference",
-        default=None,
         metavar="FILE",
         help="compare every claim with this suite output instead of the committed ones (reports/versions/*.json)",
     )

@@ -14,7 +14,14 @@ import sys
 import time
 
 from walker_mj import engines
-from walker_mj.cli.common import add_gait_argument, pos_float, resolve_robot_gait, step_count
+from walker_mj.cli.common import (
+    add_gain_arguments,
+    add_gait_argument,
+    gains_from,
+    pos_float,
+    resolve_robot_gait,
+    step_count,
+)
 from walker_mj.gait.gains import DEFAULT_GAINS, Gains
 from walker_mj.exceptions import WalkerError
 from walker_mj.walk.outcome import exit_code
@@ -26,18 +33,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("view", help="watch the MuJoCo walk in the interactive viewer (needs a display)")
     add_gait_argument(p)
     p.add_argument("--steps", type=step_count, default=20, help="number of steps (default 20)")
-    p.add_argument(
-        "--kp",
-        type=pos_float,
-        default=None,
-        help=f"proportional gain [1/s^2] (default: the gait's, {DEFAULT_GAINS.kp:g} for a three-link gait)",
-    )
-    p.add_argument(
-        "--kd",
-        type=pos_float,
-        default=None,
-        help=f"derivative gain [1/s] (default: the gait's, {DEFAULT_GAINS.kd:g} for a three-link gait)",
-    )
+    add_gain_arguments(p, lambda k: f"the gait's, {getattr(DEFAULT_GAINS, k):g} for a three-link gait")
     p.add_argument("--speed", type=pos_float, default=1.0, help="playback speed relative to real time (default 1)")
     p.set_defaults(func=run)
 
@@ -106,9 +102,7 @@ def run(args: argparse.Namespace) -> int:
 
     gait = resolve_robot_gait(args)  # validate the input before anything else
     require_display()  # one line, not GLFW's own warning, when the display cannot be opened
-    base = gait.default_gains
-    gains = Gains(base.kp if args.kp is None else args.kp, base.kd if args.kd is None else args.kd)
-    result = watch(gait, args.steps, gains, ViewerHook(args.speed))
+    result = watch(gait, args.steps, gains_from(gait.default_gains, args.kp, args.kd), ViewerHook(args.speed))
     if result is None:
         print("viewer closed", file=sys.stderr)
         return 0

@@ -7,10 +7,10 @@ from pathlib import Path
 
 from walker_mj.exceptions import ArgumentError
 from walker_mj.util.atomic import check_writable, claim_output
-from walker_mj.util.jsonfile import dumps_json
 from walker_mj.util.limits import JOBS_PER_CPU, MAX_STEPS, max_jobs
 from walker_mj.api import load_gait
 from walker_mj.control import CONTROLLERS, controller_names
+from walker_mj.gait.gains import Gains
 from walker_mj.robot.description import THREE_LINK, robot_names
 
 
@@ -70,6 +70,18 @@ def pos_float(text: str) -> float:
     return value
 
 
+def comma_list(text: str, convert, what: str, ok, bad: str) -> tuple:
+    """argparse helper: the comma-separated ``what`` in ``text`` (``convert`` each), every one ``ok``, or the
+    standard usage error (``bad``: what they must be)."""
+    try:
+        values = tuple(convert(v) for v in text.split(",") if v.strip())
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected comma-separated {what}, got {text!r}") from None
+    if not values or not all(ok(v) for v in values):
+        raise argparse.ArgumentTypeError(f"{bad}, got {text!r}")
+    return values
+
+
 def add_gait_argument(parser: argparse.ArgumentParser) -> None:
     """Add ``--gait`` (a gait JSON file or a library name)."""
     parser.add_argument(
@@ -101,7 +113,6 @@ def add_robot_argument(parser: argparse.ArgumentParser, command: str) -> None:
     takes = command in ROBOT_COMMANDS
     parser.add_argument(
         "--robot",
-        default=None,
         metavar="ROBOT",
         help=(
             f"{', '.join(robot_names())}, or a robot description JSON file (default: the robot the gait was "
@@ -146,9 +157,19 @@ def check_output(path: str | Path | None, force: bool) -> None:
         claim_output(path)
 
 
-def print_json(obj) -> None:
-    """Print ``obj`` on stdout as standard JSON (non-finite numbers as null, listed under "non_finite")."""
-    print(dumps_json(obj, indent=2))
+GAIN_OPTIONS = (("--kp", "kp", "proportional gain [1/s^2]"), ("--kd", "kd", "derivative gain [1/s]"))
+"""(flag, :class:`~walker_mj.gait.gains.Gains` field, help) of the HZD gain options."""
+
+
+def add_gain_arguments(parser: argparse.ArgumentParser, default) -> None:
+    """``--kp`` and ``--kd`` (default: the gait's gains; ``default(field)`` says which in the help)."""
+    for flag, field, text in GAIN_OPTIONS:
+        parser.add_argument(flag, type=pos_float, help=f"{text} (default: {default(field)})")
+
+
+def gains_from(base: Gains, kp: float | None, kd: float | None) -> Gains:
+    """``base`` (the gait's gains) with the ``--kp``, ``--kd`` given."""
+    return Gains(base.kp if kp is None else kp, base.kd if kd is None else kd)
 
 
 def add_torque_limit_argument(parser: argparse.ArgumentParser) -> None:
@@ -156,7 +177,6 @@ def add_torque_limit_argument(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--torque-limit",
         type=pos_float,
-        default=None,
         metavar="L",
         help="motor torque limit [N m]: both hip motors saturate at |tau| <= L, in every engine "
         "(MuJoCo: also the actuators' forcerange) (default: none)",

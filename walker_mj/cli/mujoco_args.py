@@ -45,13 +45,10 @@ list (the torque limit's flag is the common ``--torque-limit``)."""
 def add_settings_args(parser: argparse.ArgumentParser) -> None:
     """Add ``--contact``, ``--settings`` and one flag per MuJoCo setting (default: the MJCF's values)."""
     g = parser.add_argument_group("MuJoCo settings (default: the MJCF's own values)")
-    g.add_argument(
-        "--contact", choices=PRESETS, default=None, metavar="PRESET", help=f"named preset: {', '.join(PRESETS)}"
-    )
+    g.add_argument("--contact", choices=PRESETS, metavar="PRESET", help=f"named preset: {', '.join(PRESETS)}")
     g.add_argument(
         "--settings",
         dest="settings_file",
-        default=None,
         metavar="FILE",
         help='JSON file of MuJoCo settings (any subset of the fields; optional "preset")',
     )
@@ -61,7 +58,7 @@ def add_settings_args(parser: argparse.ArgumentParser) -> None:
             kw["choices"] = choices
         else:
             kw["metavar"] = flag.lstrip("-").upper().replace("-", "_")
-        g.add_argument(flag, dest=f"mj_{field}", default=None, help=text, **kw)
+        g.add_argument(flag, dest=f"mj_{field}", help=text, **kw)
 
 
 def settings_from_args(args: argparse.Namespace):
@@ -80,21 +77,15 @@ def settings_from_args(args: argparse.Namespace):
     )
 
 
-def given_flags(args: argparse.Namespace) -> list[str]:
-    """The MuJoCo settings flags given on the command line, as spelt there."""
-    named = [("--contact", getattr(args, "contact", None)), ("--settings", getattr(args, "settings_file", None))]
-    named += [(flag, getattr(args, f"mj_{f}", None)) for f, flag, *_ in FLAGS]
-    return [flag for flag, value in named if value is not None]
-
-
 def refuse_unused_settings(args: argparse.Namespace, run: str) -> None:
     """Refuse MuJoCo settings flags on a run that uses no MuJoCo setting (``run`` names it, e.g.
-    "the ideal engine"): one line naming the flags, before any work.
+    "the ideal engine"): one line naming the flags as spelt, before any work.
 
     Raises:
         WalkerError: a MuJoCo settings flag was given.
     """
-    flags = given_flags(args)
+    named = [("--contact", "contact"), ("--settings", "settings_file")] + [(flag, f"mj_{f}") for f, flag, *_ in FLAGS]
+    flags = [flag for flag, dest in named if getattr(args, dest, None) is not None]
     if flags:
         raise WalkerError(
             f"{', '.join(flags)}: MuJoCo settings, but {run} uses none of them "

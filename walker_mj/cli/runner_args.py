@@ -23,7 +23,6 @@ def add_runner_args(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--scheduler",
         type=_address,
-        default=None,
         metavar="ADDRESS",
         help="run on the existing Dask cluster whose scheduler is at ADDRESS (tcp://host:8786; "
         "default: a local cluster of --jobs worker processes; see docs/dask.md)",
