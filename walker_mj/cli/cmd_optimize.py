@@ -16,7 +16,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from walker_mj.cli.common import THREE_LINK, check_output, parse_float, pos_float, pos_int
+from walker_mj.cli.common import THREE_LINK, check_output, nonneg_float, parse_float, pos_float, pos_int
 from walker_mj.exceptions import ArgumentError
 from walker_mj.gait.planar_gaitfile import save_planar_gait, without_rotors
 from walker_mj.gait.planar_optimize import CONSTRAINT_SETS, GaitProblem, design, summary
@@ -28,13 +28,6 @@ from walker_mj.robot import load_robot
 from walker_mj.robot.description import three_link_description
 
 
-def _nonneg_float(text: str) -> float:
-    value = parse_float(text)
-    if not (0.0 <= value < float("inf")):
-        raise argparse.ArgumentTypeError(f"must be >= 0 and finite, got {text}")
-    return value
-
-
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``optimize`` sub-command."""
     p = sub.add_parser(
@@ -44,7 +37,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--params", help="WalkerParams JSON file (default: the standard parameters)")
     p.add_argument(
         "--foot-radius",
-        type=_nonneg_float,
+        type=nonneg_float,
         help="radius of the rolling arc feet [m], written into the gait's parameters "
         "(default: the --params file's, else 0 = point feet)",
     )
@@ -68,7 +61,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument(
         "--clearance",
-        type=_nonneg_float,
+        type=nonneg_float,
         help="peak swing-foot clearance past mid-stance [m] (default 0.05; --constraints frost, RABBIT's "
         "default: at least this high at --clearance-phase, default 0.1)",
     )
@@ -145,16 +138,6 @@ def problem_from_args(args: argparse.Namespace, base: GaitProblem | None = None)
     return problem
 
 
-def _failed(r: dict) -> int:
-    """Say in one line that the design failed (no gait written); exit code 1."""
-    print(
-        f"walker-mj: optimisation failed: {r['result'].message} (max |eq| {r['max_eq']:.1e}, "
-        f"min ineq {r['min_ineq']:.1e}); no gait written",
-        file=sys.stderr,
-    )
-    return 1
-
-
 def design_robot_of(args: argparse.Namespace):
     """The robot to design for: ``--robot`` (default the seed's walker), or the three-link walker of ``--params``
     and ``--foot-radius``."""
@@ -184,7 +167,9 @@ def run(args: argparse.Namespace) -> int:
     r = design(PlanarModel(without_rotors(robot) if args.no_rotors else robot), problem, maxiter=args.maxiter)
     print(summary(r, robot.name), file=sys.stderr)
     if not r["ok"]:
-        return _failed(r)
+        message = f"{r['result'].message} (max |eq| {r['max_eq']:.1e}, min ineq {r['min_ineq']:.1e})"
+        print(f"walker-mj: optimisation failed: {message}; no gait written", file=sys.stderr)
+        return 1
     extra = {
         "design": {
             "iterations": r["iterations"],

@@ -16,6 +16,7 @@ from walker_mj.cli.common import (
     add_gait_argument,
     add_torque_limit_argument,
     check_output,
+    checked,
     pos_float,
     pos_int,
     resolve_robot_gait,
@@ -37,12 +38,12 @@ MAX_FPS = 240.0
 """Largest accepted video frame rate [1/s]."""
 
 
-def even_size(text: str) -> int:
-    """argparse type: an even frame size in [16, MAX_SIZE] pixels."""
-    value = pos_int(text)
-    if value < 16 or value > MAX_SIZE or value % 2:
-        raise argparse.ArgumentTypeError(f"must be an even number of pixels in [16, {MAX_SIZE}], got {value}")
-    return value
+even_size = checked(
+    pos_int,
+    lambda v: 16 <= v <= MAX_SIZE and v % 2 == 0,
+    f"must be an even number of pixels in [16, {MAX_SIZE}], got {{value}}",
+)
+"""argparse type: an even frame size in [16, MAX_SIZE] pixels."""
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -146,9 +147,7 @@ def _refuse_missing_folder(out: str) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Execute ``render``."""
-    if args.engine not in engine_names():  # read now: an installed plugin's engine draws too
-        raise RenderError(f"unknown engine '{args.engine}' (choose from {', '.join(engine_names())})")
-    if not engines.get(args.engine).takes_settings:
+    if not engines.get(args.engine).takes_settings:  # an unknown engine (plugins' read now): one line naming them
         refuse_unused_settings(args, f"a render of the {args.engine} engine")
     if args.fps > MAX_FPS:
         raise RenderError(f"--fps must be at most {MAX_FPS:g}, got {args.fps:g}")

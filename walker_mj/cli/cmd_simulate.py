@@ -25,6 +25,7 @@ from walker_mj.util.atomic import atomic_write_json
 from walker_mj import engines
 from walker_mj.api import simulate as api_simulate
 from walker_mj.sim import contact_figures
+from walker_mj.sim.export import check_format, save_trajectory
 from walker_mj.walk.outcome import exit_code, verdict_line
 
 
@@ -161,8 +162,6 @@ def run(args: argparse.Namespace) -> int:
         mjwarp_world.set_device(args.device)
     check_output(args.json_out, args.force)
     if args.traj:
-        from walker_mj.sim.export import check_format
-
         check_format(args.traj)
         check_output(args.traj, args.force)
     if args.plots and args.no_plots:
@@ -201,8 +200,6 @@ def run(args: argparse.Namespace) -> int:
     if args.json_out:
         atomic_write_json(args.json_out, result.to_dict(), force=True)
     if args.traj:
-        from walker_mj.sim.export import save_trajectory
-
         save_trajectory(result, args.traj, force=True)
         note(f"trajectory written: {args.traj}")
     if plot_paths:

@@ -17,9 +17,8 @@ from pathlib import Path
 import subprocess
 
 from walker_mj.api import load_gait
-from walker_mj.cli.common import THREE_LINK, job_count, pos_int, step_count
+from walker_mj.cli.common import THREE_LINK, add_runner_args, job_count, pos_int, step_count
 from walker_mj.robot import load_robot
-from walker_mj.cli.runner_args import add_runner_args
 from walker_mj.engines import names as engine_names
 from walker_mj.exceptions import WalkerError
 from walker_mj.gait.library import map_gaits

@@ -16,9 +16,11 @@ import time
 from pathlib import Path
 
 from walker_mj.cli.common import (
+    add_runner_args,
     add_controller_argument,
     add_gait_argument,
     check_output,
+    checked,
     comma_list,
     job_count,
     parse_int,
@@ -28,7 +30,6 @@ from walker_mj.cli.common import (
     step_count,
 )
 from walker_mj.cli.mujoco_args import add_settings_args, refuse_unused_settings, settings_from_args
-from walker_mj.cli.runner_args import add_runner_args
 from walker_mj.exceptions import WalkerError
 from walker_mj.robust.basin import ENGINES, BasinSpec, check_engine, run_basin
 from walker_mj.runner.tasks import default_jobs
@@ -46,24 +47,8 @@ from walker_mj.robust.sweeps import (
 from walker_mj.robust.sweeps import kinds as sweep_kinds
 
 
-def kinds() -> tuple[str, ...]:
-    """``KIND``'s choices, read when the parser is built: the registered and installed MuJoCo sweeps
-    (:func:`walker_mj.robust.sweeps.kinds`) and the basin of attraction."""
-    return (*sweep_kinds(), "basin")
-
-
-def _grid_size(text: str) -> int:
-    value = pos_int(text)
-    if value < 2 or value > 200:
-        raise argparse.ArgumentTypeError(f"must be an integer in [2, 200], got {value}")
-    return value
-
-
-def _seed(text: str) -> int:
-    value = parse_int(text)
-    if not 0 <= value < 2**63:
-        raise argparse.ArgumentTypeError(f"must be in [0, 2^63), got {value}")
-    return value
+_grid_size = checked(pos_int, lambda v: 2 <= v <= 200, "must be an integer in [2, 200], got {value}")
+_seed = checked(parse_int, lambda v: 0 <= v < 2**63, "must be in [0, 2^63), got {value}")
 
 
 def _phases(text: str) -> tuple[float, ...]:
@@ -73,7 +58,7 @@ def _phases(text: str) -> tuple[float, ...]:
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``sweep`` sub-command."""
     p = sub.add_parser("sweep", help="robustness sweeps in MuJoCo and the basin of attraction (JSON + PNG)")
-    choices = kinds()
+    choices = (*sweep_kinds(), "basin")  # read now: the registered and installed MuJoCo sweeps, and the basin
     p.add_argument("kind", metavar="KIND", choices=choices, help=f"one of {', '.join(choices)}")
     add_gait_argument(p)
     p.add_argument("--n", type=_grid_size, help="levels per axis (default: 9; basin 11)")
@@ -211,7 +196,10 @@ def _run_mujoco_sweep(args: argparse.Namespace, gait, spec: SweepSpec, settings,
     for warning in mujoco_warnings(gait, settings):
         print(f"walker-mj: warning: {warning}", file=sys.stderr)
     doc = run_sweep(args.kind, gait, spec, out=out, force=True, **runner)
-    _refuse_all_errors(doc["runs"], output_paths(args.kind, out, args.controller)[0])
+    runs = doc["runs"]  # none could start: the sweep measured nothing (the JSON holds every run's message)
+    if runs and all(r["status"] == "error" for r in runs):
+        path = output_paths(args.kind, out, args.controller)[0]
+        raise WalkerError(f"every one of the {len(runs)} runs failed to start ({runs[0]['message']}); see {path}")
 
 
 def applied_text(kind: str, gait, spec: SweepSpec, settings) -> str:
@@ -222,10 +210,3 @@ def applied_text(kind: str, gait, spec: SweepSpec, settings) -> str:
         return settings.text().replace("torque limit none", "torque limit swept (one per run)")
     rule = lim["rule"] if spec.torque_limit is not None else f"{lim['rule']} {lim['design_peak']:.1f} N m"
     return dataclasses.replace(settings, torque_limit=lim["limit"]).text() + f" ({rule})"
-
-
-def _refuse_all_errors(runs: list[dict], path: Path) -> None:
-    """A sweep none of whose runs could start measured nothing: one error line, exit 2 (the JSON
-    holds every run's message)."""
-    if runs and all(r["status"] == "error" for r in runs):
-        raise WalkerError(f"every one of the {len(runs)} runs failed to start ({runs[0]['message']}); see {path}")

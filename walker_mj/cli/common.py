@@ -12,46 +12,43 @@ from walker_mj.api import load_gait
 from walker_mj.control import CONTROLLERS, controller_names
 from walker_mj.gait.gains import Gains
 from walker_mj.robot.description import THREE_LINK, robot_names
+from walker_mj.runner.cluster import check_address
 
 
-def parse_int(text: str) -> int:
-    """argparse helper: the integer in ``text``, or the standard usage error."""
-    try:
-        return int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+def _parsed(convert, what: str):
+    """argparse helper: ``convert``'s value of the text, or the standard usage error (expected ``what``)."""
+
+    def parse(text: str):
+        try:
+            return convert(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}") from None
+
+    return parse
 
 
-def parse_float(text: str) -> float:
-    """argparse helper: the number in ``text``, or the standard usage error."""
-    try:
-        return float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+def checked(parse, ok, error: str):
+    """argparse type: ``parse``'s value of the text, or the usage error ``error`` (formatted with the ``value`` and the
+    ``text``) unless ``ok(value)``."""
+
+    def check(text: str):
+        value = parse(text)
+        if not ok(value):
+            raise argparse.ArgumentTypeError(error.format(value=value, text=text))
+        return value
+
+    return check
 
 
-def nonneg_int(text: str) -> int:
-    """argparse type: an integer >= 0."""
-    value = parse_int(text)
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0, got {value}")
-    return value
-
-
-def pos_int(text: str) -> int:
-    """argparse type: an integer >= 1."""
-    value = parse_int(text)
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
-    return value
-
-
-def step_count(text: str) -> int:
-    """argparse type: a number of steps, an integer in [1, MAX_STEPS] (:mod:`walker_mj.util.limits`)."""
-    value = pos_int(text)
-    if value > MAX_STEPS:
-        raise argparse.ArgumentTypeError(f"at most {MAX_STEPS} steps, got {value}")
-    return value
+INF = float("inf")
+parse_int = _parsed(int, "an integer")
+parse_float = _parsed(float, "a number")
+nonneg_int = checked(parse_int, lambda v: v >= 0, "must be >= 0, got {value}")
+pos_int = checked(parse_int, lambda v: v >= 1, "must be >= 1, got {value}")
+pos_float = checked(parse_float, lambda v: 0 < v < INF, "must be positive and finite, got {text}")
+nonneg_float = checked(parse_float, lambda v: 0 <= v < INF, "must be >= 0 and finite, got {text}")
+step_count = checked(pos_int, lambda v: v <= MAX_STEPS, f"at most {MAX_STEPS} steps, got {{value}}")
+"""A number of steps: an integer in [1, MAX_STEPS] (:mod:`walker_mj.util.limits`)."""
 
 
 def job_count(text: str) -> int:
@@ -59,14 +56,6 @@ def job_count(text: str) -> int:
     value = pos_int(text)
     if value > max_jobs():
         raise argparse.ArgumentTypeError(f"at most {max_jobs()} ({JOBS_PER_CPU} per CPU), got {value}")
-    return value
-
-
-def pos_float(text: str) -> float:
-    """argparse type: a finite number > 0."""
-    value = parse_float(text)
-    if not (value > 0 and value < float("inf")):
-        raise argparse.ArgumentTypeError(f"must be positive and finite, got {text}")
     return value
 
 
@@ -92,18 +81,7 @@ def add_gait_argument(parser: argparse.ArgumentParser) -> None:
     )
 
 
-ROBOT_COMMANDS = (
-    "simulate",
-    "evaluate",
-    "render",
-    "sweep",
-    "compare",
-    "view",
-    "validate",
-    "study",
-    "optimize",
-    "recommend",
-)
+ROBOT_COMMANDS = tuple("simulate evaluate render sweep compare view validate study optimize recommend".split())
 """The sub-commands that walk a described robot; the others refuse any robot but the three-link walker."""
 
 
@@ -195,4 +173,26 @@ def add_controller_argument(parser: argparse.ArgumentParser) -> None:
         help="output controller: fl (feedback linearisation, motors clipped at the limit; default) "
         "or clf-qp (CLF-QP with the motor limit and the stance foot's contact as constraints)"
         + (f"; installed plugins: {', '.join(extra)}" if extra else ""),
+    )
+
+
+def _address(text: str) -> str:
+    try:
+        return check_address(text)
+    except ValueError as exc:
+        if "://" in text and text.split("://", 1)[0] in ("tls", "wss", "ucx", "inproc"):
+            raise argparse.ArgumentTypeError(str(exc).removeprefix("scheduler ")) from None
+        raise argparse.ArgumentTypeError(
+            f"expected a Dask scheduler address such as tcp://host:8786, got {text!r}"
+        ) from None
+
+
+def add_runner_args(parser: argparse.ArgumentParser) -> None:
+    """Add ``--scheduler ADDRESS``: where the runs of ``study`` and ``sweep`` go."""
+    parser.add_argument(
+        "--scheduler",
+        type=_address,
+        metavar="ADDRESS",
+        help="run on the existing Dask cluster whose scheduler is at ADDRESS (tcp://host:8786; "
+        "default: a local cluster of --jobs worker processes; see docs/dask.md)",
     )

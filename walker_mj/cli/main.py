@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import re
 import sys
 import warnings
@@ -25,20 +26,7 @@ from walker_mj.util.atomic import reservation_scope
 from walker_mj.util.signals import Terminated, terminate_as_exception
 from walker_mj.util.stdio import StdoutClosed, guarded_stdout
 
-COMMANDS = [
-    "simulate",
-    "demo",
-    "render",
-    "optimize",
-    "evaluate",
-    "sweep",
-    "view",
-    "compare",
-    "study",
-    "validate",
-    "recommend",
-    "robot",
-]
+COMMANDS = "simulate demo render optimize evaluate sweep view compare study validate recommend robot".split()
 """Sub-command modules, in the order ``--help`` lists them."""
 
 NO_ROBOT = ("robot",)
@@ -76,8 +64,6 @@ def check_configuration() -> None:
     """Refuse a broken configuration before any work: a ``WALKER_MJ_MODELS`` that does not name a
     folder of the MJCF files is one error line and exit 2, never a run whose claims or walks then
     fail one by one."""
-    import os
-
     if os.environ.get("WALKER_MJ_MODELS") is None:
         return
     try:
