@@ -11,6 +11,7 @@ from walker_mj.cli.common import (
     add_controller_argument,
     add_gait_argument,
     add_torque_limit_argument,
+    notes,
     resolve_robot_gait,
     step_count,
 )
@@ -86,12 +87,10 @@ def run(args: argparse.Namespace) -> int:
 
 
 def verdict(statuses: dict, out: Path, extras: dict | None = None) -> int:
-    """Exit code of a comparison (:func:`walker_mj.walk.outcome.worst_exit_code`: 0 when every engine's run
-    is ``ok``, 3 when every run walked all its steps but one is not the designed walk, 1 when one ended
-    early), with one line on stderr naming each run that is not ``ok`` (label -> (status, message)).
-
-    ``extras`` are configurations the report adds as references, not asked for on the command line
-    (Drake's defaults, MuJoCo's with the settings slice): they are named on that line when not ``ok`` but never change the exit code."""
+    """Exit code of a comparison (:func:`walker_mj.walk.outcome.worst_exit_code` of the runs' statuses, label ->
+    (status, message)), with one line on stderr naming each run that is not ``ok``; ``extras``, the report's
+    reference configurations not asked for (Drake's defaults, MuJoCo's with the settings slice), are named on that
+    line when not ``ok`` but never change the exit code."""
     bad = _not_ok(statuses)
     aside = _not_ok(extras or {})
     if not bad and not aside:
@@ -156,7 +155,7 @@ def run_registry(args: argparse.Namespace, gait, engines: tuple[str, ...], out: 
         + (f" --contact-study --study-steps {args.study_steps}" if args.contact_study and not study else "")
         + (f" --study-json {args.study_json}" if study else ""),
     )
-    note = (lambda s: None) if args.quiet else (lambda s: print(s, file=sys.stderr))
+    note = notes(args.quiet)
     note(f"[compare] gait '{gait.name or args.gait}', engines {', '.join(engines)}, {args.steps} steps -> {out}/")
     doc = build_registry_report(gait, out, spec, progress=note, study=study)
     print_headline(doc["headline"])
@@ -183,7 +182,7 @@ def run_compliant(args: argparse.Namespace, gait, out: Path) -> int:
     for name in ("compliant.md", "compliant.json"):
         check_output(out / name, args.force)
     settings = settings_from_args(args)
-    note = (lambda s: None) if args.quiet else (lambda s: print(s, file=sys.stderr))
+    note = notes(args.quiet)
     note(f"[compare] gait '{gait.name or args.gait}', rigid vs compliant vs MuJoCo, {args.steps} steps -> {out}/")
     m = build_compliant_report(gait, out, args.steps, settings, command_line(args), progress=note)
     for k, s in m["split"].items():

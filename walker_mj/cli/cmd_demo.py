@@ -10,7 +10,7 @@ from walker_mj.api import load_gait
 from walker_mj.cli.cmd_compare import report_outputs
 from walker_mj.cli.cmd_render import render_walk
 from walker_mj.cli.cmd_simulate import print_table, simulate
-from walker_mj.cli.common import add_torque_limit_argument, check_output, step_count
+from walker_mj.cli.common import add_torque_limit_argument, check_output, notes, step_count
 from walker_mj.exceptions import RenderError
 from walker_mj.util.atomic import atomic_write_json
 from walker_mj.walk.outcome import verdict_line
@@ -51,7 +51,7 @@ def run(args: argparse.Namespace) -> int:
         check_output(out / name, args.force)
     gait = load_gait("default")  # the seed's walker's default gait
     quiet = args.quiet
-    note = (lambda text: None) if quiet else (lambda text: print(text, file=sys.stderr))
+    note = notes(quiet)
     note(f"[demo] ideal hybrid model, gait '{gait.name}', {args.steps} steps")
     limit = args.torque_limit
     ideal = simulate("ideal", gait, args.steps, torque_limit=limit)
@@ -81,7 +81,7 @@ def demo_compare(gait, out: Path, quiet: bool = False, torque_limit: float | Non
     from walker_mj.compare.registry_report import RegistryCompare, build_registry_report  # imports mujoco
 
     folder = out / "compare"
-    note = (lambda text: None) if quiet else (lambda text: print(text, file=sys.stderr))
+    note = notes(quiet)
     n = COMPARE_STEPS
     note(f"[demo] comparison MuJoCo vs ideal model, {n} steps -> {folder}/")
     command = f"walker-mj demo --steps {n}" + ("" if torque_limit is None else f" --torque-limit {torque_limit:g}")

@@ -17,6 +17,7 @@ from walker_mj.cli.common import (
     add_torque_limit_argument,
     check_output,
     checked,
+    notes,
     pos_float,
     pos_int,
     resolve_robot_gait,
@@ -96,10 +97,7 @@ def render_walk(
     (:func:`walker_mj.cli.cmd_simulate.simulate`).
     """
 
-    def note(text: str) -> None:
-        if not quiet:
-            print(f"[{label}] {text}", file=sys.stderr)
-
+    note = notes(quiet, f"[{label}] ")
     backend = ensure_backend()  # before anything imports mujoco
     note(f"off-screen backend MUJOCO_GL={backend.name} ({backend.renderer})")
     from walker_mj.cli.cmd_simulate import simulate
@@ -160,12 +158,7 @@ def run(args: argparse.Namespace) -> int:
     gait = resolve_robot_gait(args)
     _refuse_missing_folder(args.out)  # after the gait (whose errors come first), before any work
     if args.engine == "mujoco":
-        announce_work(
-            settings,
-            args.steps,
-            gait,
-            (lambda text: None) if args.quiet else (lambda text: print(f"[render] {text}", file=sys.stderr)),
-        )
+        announce_work(settings, args.steps, gait, notes(args.quiet, "[render] "))
     frames = (args.width, args.height, args.fps)
     walk = {"settings": settings, "torque_limit": args.torque_limit, "controller": args.controller}
     _, drawn = render_walk(gait, args.steps, args.out, frames, args.ghost, args.engine, quiet=args.quiet, **walk)

@@ -34,8 +34,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """Execute ``robot import``."""
     out = Path(args.out) if args.out else None
-    if out is not None:
-        check_output(out, args.force)
+    check_output(out, args.force)
     robot = import_robot(args.file, args.name or (out.stem if out else None))
     if out is None:
         out = Path("out") / "robots" / f"{robot.name}.json"

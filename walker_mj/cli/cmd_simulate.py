@@ -13,6 +13,7 @@ from walker_mj.cli.common import (
     add_torque_limit_argument,
     check_output,
     gains_from,
+    notes,
     resolve_robot_gait,
     step_count,
 )
@@ -117,36 +118,30 @@ def simulate(
     return run
 
 
-def print_table(result, stream=None) -> None:
-    """Per-step period, step length, dq1- and peak motor torque as a table (on ``stream``, default stdout).
-
-    With a torque limit in the run's info, a step whose peak reached it is marked ``limit``.  The stance
-    foot's bounces, time off the floor and slide per step follow where they are not zero
-    (:mod:`walker_mj.sim.contact_figures`), with a line of their largest values.
-    """
-    stream = stream if stream is not None else sys.stdout
+def print_table(result) -> None:
+    """Per-step period, step length, dq1- and peak motor torque as a table on stdout; a step whose peak reached the
+    run's torque limit is marked ``limit``, and the stance foot's bounces, time off the floor and slide per step
+    follow where they are not zero (:mod:`walker_mj.sim.contact_figures`), with a line of their largest values."""
     limit = result.info.get("torque_limit")
     extra, extras = contact_figures.columns(result.steps)
     print(
         f"{'step':>4} {'t_touchdown[s]':>14} {'period[s]':>10} {'length[m]':>10} {'dq1-[rad/s]':>12} "
-        f"{'peak motor[Nm]':>14}{extra}",
-        file=stream,
+        f"{'peak motor[Nm]':>14}{extra}"
     )
     for s, more in zip(result.steps, extras):
         mark = " limit" if limit is not None and s.peak_torque >= limit * (1 - 1e-9) else ""
         print(
             f"{s.index:>4} {s.t_touchdown:>14.4f} {s.period:>10.4f} {s.step_length:>10.4f} {s.dq1_minus:>12.4f} "
-            f"{s.peak_torque:>14.2f}{more}{mark}",
-            file=stream,
+            f"{s.peak_torque:>14.2f}{more}{mark}"
         )
     contact = contact_figures.summary(result.steps)
     if contact:
-        print(contact, file=stream)
+        print(contact)
     sat = result.info.get("saturation") or {}
     if limit is not None:
         clipped = f"; clipped on {sat['steps']} of {result.n_steps} steps" if sat.get("ticks") else ""
-        print(f"motor torque limit: {limit:g} N m{clipped}", file=stream)
-    print(f"status: {result.status}" + (f" ({result.message})" if result.message else ""), file=stream)
+        print(f"motor torque limit: {limit:g} N m{clipped}")
+    print(f"status: {result.status}" + (f" ({result.message})" if result.message else ""))
 
 
 def run(args: argparse.Namespace) -> int:
@@ -171,7 +166,7 @@ def run(args: argparse.Namespace) -> int:
         check_output(path, args.force)
     gait = resolve_robot_gait(args)
     settings = settings_from_args(args)
-    note = (lambda text: None) if args.quiet else (lambda text: print(text, file=sys.stderr))
+    note = notes(args.quiet)
     if args.engine == "mujoco":  # the mjwarp engine checks its own work (walker_mj.sim.mjwarp_engine.check_work)
         announce_work(settings, args.steps, gait, note)
     note(f"simulating {args.steps} steps of gait '{gait.name or args.gait}' in the {args.engine} engine")

@@ -1,10 +1,7 @@
 """``walker-mj view``: watch the MuJoCo walk in the interactive viewer (needs a display).
 
-Runs the registered ``mujoco`` engine's walk (:func:`walker_mj.engines.get`) of the gait on the generic stack (any
-robot, ``--robot``; a three-link gait through :func:`~walker_mj.gait.robot_gait.as_robot_gait` and the generated MJCF
-of its description) with a per-control-period hook that opens :func:`mujoco.viewer.launch_passive` on the walk's own
-model and data at its first period, synchronises the viewer once per control period and paces the run to real time
-(``--speed`` scales it).  Closing the window ends the run.
+The registered ``mujoco`` engine walks the gait of any robot (``--robot``) under :class:`ViewerHook`, which shows
+each control period and paces the run to real time (``--speed`` scales it); closing the window ends the run.
 """
 
 from __future__ import annotations

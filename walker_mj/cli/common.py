@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 from walker_mj.exceptions import ArgumentError
@@ -125,11 +126,15 @@ def resolve_robot_gait(args: argparse.Namespace):
     return load_gait(args.gait, args.robot, getattr(args, "other_robot", False))
 
 
+def notes(quiet: bool, prefix: str = ""):
+    """A command's progress printer: each line on stderr after ``prefix``; nothing with ``--quiet``."""
+    return (lambda text: None) if quiet else (lambda text: print(f"{prefix}{text}", file=sys.stderr))
+
+
 def check_output(path: str | Path | None, force: bool) -> None:
-    """Before any work starts: refuse an output path no write could succeed on (a folder, a parent
-    that is a file, a read-only folder) and, unless --force, an existing file (the path is then
-    reserved: the final write will not replace a file that appears meanwhile); an output named twice
-    by one command (or one inside another) is refused too."""
+    """Before any work starts: refuse an output path no write could succeed on (a folder, a parent that is a file, a
+    read-only folder), one named twice by one command (or one inside another) and, unless --force, an existing file
+    (the path is then reserved: the final write will not replace a file that appears meanwhile)."""
     if path is not None:
         check_writable(path, force)
         claim_output(path)

@@ -62,11 +62,8 @@ def add_settings_args(parser: argparse.ArgumentParser) -> None:
 
 
 def settings_from_args(args: argparse.Namespace):
-    """The :class:`~walker_mj.sim.mujoco_settings.MujocoSettings` the flags ask for.
-
-    Raises:
-        SimulationError: an unreadable settings file or an invalid combination (one line).
-    """
+    """The :class:`~walker_mj.sim.mujoco_settings.MujocoSettings` the flags ask for (SimulationError, one line: an
+    unreadable settings file or an invalid combination)."""
     changes = {f: getattr(args, f"mj_{f}") for f, *_ in FLAGS if getattr(args, f"mj_{f}", None) is not None}
     # the one --torque-limit (cli.common) saturates the controller in every engine and is MuJoCo's motor limit too
     return resolve(
@@ -78,12 +75,8 @@ def settings_from_args(args: argparse.Namespace):
 
 
 def refuse_unused_settings(args: argparse.Namespace, run: str) -> None:
-    """Refuse MuJoCo settings flags on a run that uses no MuJoCo setting (``run`` names it, e.g.
-    "the ideal engine"): one line naming the flags as spelt, before any work.
-
-    Raises:
-        WalkerError: a MuJoCo settings flag was given.
-    """
+    """Refuse (WalkerError, one line naming the flags as spelt, before any work) MuJoCo settings flags on a run that
+    uses no MuJoCo setting (``run`` names it, e.g. "the ideal engine")."""
     named = [("--contact", "contact"), ("--settings", "settings_file")] + [(flag, f"mj_{f}") for f, flag, *_ in FLAGS]
     flags = [flag for flag, dest in named if getattr(args, dest, None) is not None]
     if flags:
@@ -98,12 +91,9 @@ LONG_WALK_SECONDS = 30.0
 
 
 def announce_work(settings, n_steps: int, gait, note) -> None:
-    """Refuse a MuJoCo walk that cannot finish (one line, before any work); ``note`` (a callable) says
-    how long one will take when the estimate is over :data:`LONG_WALK_SECONDS`.
-
-    Raises:
-        ArgumentError: the walk's worst case is over :data:`walker_mj.util.limits.MAX_MUJOCO_SECONDS`.
-    """
+    """Refuse (ArgumentError, one line, before any work) a MuJoCo walk whose worst case is over
+    :data:`walker_mj.util.limits.MAX_MUJOCO_SECONDS`; ``note`` (a callable) says how long one will take when the
+    estimate is over :data:`LONG_WALK_SECONDS`."""
     from walker_mj.sim.mujoco_sim import MujocoOptions, check_work
 
     opt = MujocoOptions()
