@@ -1,4 +1,5 @@
-"""Argument helpers shared by the sub-commands: validated gait, params and counts."""
+"""Argument helpers shared by the sub-commands: validated numbers, gait, robot, gains, controller, outputs, the
+Dask scheduler and the progress printer."""
 
 from __future__ import annotations
 
