@@ -118,14 +118,15 @@ COUNT = {"unit": "count", "tol": 0.0, "why": "a count of statuses: exact", "fmt"
 """The fields of a claim on a count of statuses."""
 
 
-def family(measure: str, settings: str, source: str, **common):
-    """The builder of the claims that read one measure: ``make(name, key, title, **fields)`` gives a :class:`Claim` of
+def family(measure: str, settings: str, source: str, prefix: str = "", **common):
+    """The builder of the claims that read one measure: ``make(name, title, key, **fields)`` gives a :class:`Claim` of
     ``measure`` at ``settings`` stated in ``source``, with ``common`` fields (default: per cent, the walks' wander
-    :data:`WALK_WANDER` and its reason), any of them overridden by the claim's own ``fields``."""
+    :data:`WALK_WANDER` and its reason), any of them overridden by the claim's own ``fields``; its figure ``key``
+    defaults to ``name`` without ``prefix``."""
     base = {"settings": settings, "source": source, "unit": "%", "tol": WALK_WANDER, "why": WALK_WHY} | common
 
-    def make(name: str, key: str, title: str, **fields) -> Claim:
-        return Claim(name, measure, key, title, **(base | fields))
+    def make(name: str, title: str, key: str | None = None, **fields) -> Claim:
+        return Claim(name, measure, key or name.removeprefix(prefix), title, **(base | fields))
 
     return make
 
@@ -154,13 +155,14 @@ _impact = family(
     "impact_matched",
     IMPACTS.format(MATCHED),
     VALIDATION,
+    "impact_",
     tol=IMPACT_TOL,
     why=_median(f"IMPACT_TOL: {IMPACT_TOL:g} points"),
     fmt=".2f",
     ensemble=True,
 )
 _impact_default = family("impact_mujoco_default", IMPACTS.format(MJDEF), VALIDATION, tol=0.3, fmt=".1f", ensemble=True)
-_walk = family("walk_matched", f"default gait, 40 steps per engine, last 10, {MATCHED}", VALIDATION)
+_walk = family("walk_matched", f"default gait, 40 steps per engine, last 10, {MATCHED}", VALIDATION, "walk_")
 TORQUE_MD = "docs/results.md, docs/actuators.md"
 _torque = family("impact_aware_matched", f"default gait, 20 MuJoCo steps, {MATCHED}", TORQUE_MD, unit="N m", tol=1.0)
 _torque_default = family(
@@ -170,18 +172,31 @@ _design = family(
     "design_default",
     "generic zero dynamics, 401-point phase grid",
     "docs/results.md (gait design)",
+    "design_",
     tol=1e-6,
     engine="none",
     fmt=".6f",
 )
 _arc_sweep = family("arc_sweep_20mm", f"{MATCHED}; sphere 20 mm; 40 steps, last 10", ARC)
-_lib = family("library_matched", f"30 steps, last 10, {MATCHED}", "docs/results.md (friction grid, pyramidal 2)")
+_lib = family(
+    "library_matched", f"30 steps, last 10, {MATCHED}", "docs/results.md (friction grid, pyramidal 2)", "library_"
+)
 _lib_ok = family("library_matched", f"30 steps each, {MATCHED}", "docs/results.md (friction grid)", **COUNT)
 _lib_default = family(
-    "library_mujoco_default", f"30 steps each, {MJDEF}", "docs/results.md (at mujoco-default)", **COUNT
+    "library_mujoco_default",
+    f"30 steps each, {MJDEF}",
+    "docs/results.md (at mujoco-default)",
+    "library_mujoco_default_",
+    **COUNT,
 )
 _drake = family(
-    "drake_impact", "default gait, mapped contact, 0.02 ms", DRAKE, tol=IMPACT_TOL, why="IMPACT_TOL", engine="drake"
+    "drake_impact",
+    "default gait, mapped contact, 0.02 ms",
+    DRAKE,
+    "drake_impact_",
+    tol=IMPACT_TOL,
+    why="IMPACT_TOL",
+    engine="drake",
 )
 DRAKE_WALKS = (
     "30 steps, last 10; mapped: MuJoCo's solref as Drake point contact at 0.2 ms; defaults: MultibodyPlantConfig()"
@@ -193,9 +208,8 @@ _drake_ok = family("drake_walks", "30 steps", DRAKE, engine="drake", fast=False,
 def _arc(mm, what):
     key = f"{'period' if what == 'period' else 'dq1'}_{mm}mm"
     period = what == "period"
-    return family("arc_designed", f"{MATCHED}; sphere radius {mm} mm; 40 steps, last 10", ARC)(
+    return family("arc_designed", f"{MATCHED}; sphere radius {mm} mm; 40 steps, last 10", ARC, "arc_")(
         f"arc_{key}",
-        key,
         f"gait designed for {mm} mm arc feet: MuJoCo's {what} error against its arc-foot orbit",
         tol=WALK_WANDER if period else WALK_WANDER_DQ1,
         why=WALK_WHY if period else DQ1_WHY,
@@ -205,7 +219,7 @@ def _arc(mm, what):
 
 def _drake_period(label, gait):
     name = f"{label}_{gait}"
-    return _drake_walk(name, name, f"{gait}: {label.replace('_', ' ')}'s steady period error against the ideal engine")
+    return _drake_walk(name, f"{gait}: {label.replace('_', ' ')}'s steady period error against the ideal engine")
 
 
 COMPLIANT = "docs/theory.md, reports/compliant/"
@@ -227,27 +241,27 @@ _compliant_soft = family(
 COMPLIANT_CLAIMS = (
     _compliant(
         "compliant_matched_period",
-        "matched_theory_vs_mujoco",
         "the discretised compliant theory (MuJoCo's documented contact law and semi-implicit Euler at its "
         "timestep, on the analytic model) predicts MuJoCo's steady period (issue 31 asks 0.1 %: below the walks' "
         "wander, measured +0.09 % / +0.13 % under MuJoCo 4.2.0 / 4.0.1; the target is that wander)",
+        key="matched_theory_vs_mujoco",
         target=("abs<=", WALK_WANDER),
     ),
     _compliant(
         "compliant_matched_rigid",
-        "matched_rigid_vs_mujoco",
         "the rigid theory's (designed orbit's) period against MuJoCo's there, for comparison",
+        key="matched_rigid_vs_mujoco",
     ),
     _compliant_soft(
         "compliant_soft_period",
-        "soft_theory_vs_mujoco",
         "at a soft contact the continuous compliant theory (RK4 on a fine step) predicts MuJoCo's steady period",
+        key="soft_theory_vs_mujoco",
         target=("abs<=", 0.5),
     ),
     _compliant_soft(
         "compliant_soft_rigid",
-        "soft_rigid_vs_mujoco",
         "the rigid theory's period against MuJoCo's there (the residual the compliant theory explains)",
+        key="soft_rigid_vs_mujoco",
     ),
 )
 """The compliant theory's claims (issue 31): the fast ones take about 2 s with numba, 20 s without; the soft
@@ -257,14 +271,12 @@ contact's continuous walks about 2 s with numba, 80 s without (not in the fast s
 CLAIMS: tuple[Claim, ...] = (
     _dyn(
         "mass_matrix",
-        "mass_matrix",
         "MuJoCo's mass matrix M: J^T M J against the model's De (max error relative to the scale; the MJCF's 1e-9 "
         "kg m^2 floor inertias of the point-mass legs)",
         why="ROUNDOFF_REL: the point inertias' gap, fixed by the model",
         target=("<=", 1e-6),
     ),
     _dyn(
-        "mass_matrix_rot",
         "mass_matrix_rot",
         "the same with the MJCF's floor inertias in the analytic model",
         why="round-off: 1e-14 absolute (about 50 ulps of the entries)",
@@ -274,18 +286,15 @@ CLAIMS: tuple[Claim, ...] = (
     ),
     _dyn(
         "free_acceleration",
-        "free_acceleration",
         "MuJoCo's contact-free accelerations under random motor commands against the analytic extended model (max "
         "error relative to the scale)",
         target=("<=", 1e-6),
     ),
     _dyn(
         "energy_pinned",
-        "energy_pinned",
         "MuJoCo's data.energy against the analytic energy, stance end at rest (max error relative to the scale)",
     ),
     _dyn(
-        "rk4_energy_drift",
         "rk4_energy_drift",
         "RK4 at 0.1 ms: energy drift over a 0.5 s free swing (relative)",
         why="round-off: 1e-13 absolute; RK4's own drift at 0.1 ms is below it",
@@ -294,12 +303,10 @@ CLAIMS: tuple[Claim, ...] = (
     ),
     _dyn(
         "rk4_state",
-        "rk4_state",
         "RK4 at 0.1 ms follows the analytic ODE over 0.5 s [m/rad]",
         why="ROUNDOFF_REL: RK4's truncation error at a fixed timestep is deterministic",
     ),
     _dyn(
-        "implicitfast_energy_drift",
         "implicitfast_energy_drift",
         "implicitfast at 0.2 ms: energy drift over the 0.5 s swing (relative; first order in the timestep)",
         why="2 %: the integrator's truncation error at a fixed timestep, far above round-off, far below a change of "
@@ -308,19 +315,16 @@ CLAIMS: tuple[Claim, ...] = (
     ),
     _impact(
         "impact_dq_plus",
-        "dq_plus",
         "impact: post-impact rates against the rigid map (|dq+ error| / |dq+|)",
         target=("<=", 5.0),
     ),
     _impact(
         "impact_dq_plus_passive",
-        "dq_plus_passive",
         "impact: dq+ against the rigid map followed by passive motion over the impact's duration",
     ),
-    _impact("impact_impulse", "impulse", "impact: impulse on the impacting foot against F2", target=("<=", 10.0)),
+    _impact("impact_impulse", "impact: impulse on the impacting foot against F2", target=("<=", 10.0)),
     _impact(
         "impact_duration",
-        "duration",
         "impact: first contact to the stance switch",
         tol=0.1,
         unit="ms",
@@ -329,7 +333,6 @@ CLAIMS: tuple[Claim, ...] = (
     ),
     _impact(
         "impact_penetration",
-        "penetration",
         "impact: peak penetration (the solimp width is 0.2 mm)",
         tol=0.01,
         unit="mm",
@@ -340,38 +343,36 @@ CLAIMS: tuple[Claim, ...] = (
     ),
     _impact_default(
         "impact_dq_plus_mujoco_default",
-        "dq_plus",
         "impact at MuJoCo's defaults: dq+ against the rigid map",
+        key="dq_plus",
         why=_median(
             "deterministic per build; 0.3 points is 1 % of the figure, which the printed precision (0.1) resolves"
         ),
     ),
     _impact_default(
         "impact_impulse_mujoco_default",
-        "impulse",
         "impact at MuJoCo's defaults: impulse against F2",
+        key="impulse",
         why=_median("as the dq+ error at MuJoCo's defaults"),
     ),
     _walk(
         "walk_ok",
-        "status_ok",
         "the 40-step walks are on the designed orbit in both engines (1 = ok)",
+        key="status_ok",
         **COUNT | {"why": "a status: exact"},
     ),
-    _walk("walk_period", "period", "steady state: MuJoCo's period against the ideal engine's", target=("abs<=", 1.0)),
+    _walk("walk_period", "steady state: MuJoCo's period against the ideal engine's", target=("abs<=", 1.0)),
     _walk(
         "walk_step_length",
-        "step_length",
         "steady state: step length",
         target=("abs<=", 1.0),
         tol=0.05,
         why="the step length is set by the touchdown geometry: its per-step scatter is 0.003 %, 10x below "
         "the period's; 0.05 points",
     ),
-    _walk("walk_dq1_minus", "dq1_minus", "steady state: dq1-", target=("abs<=", 2.0), tol=WALK_WANDER_DQ1, why=DQ1_WHY),
+    _walk("walk_dq1_minus", "steady state: dq1-", target=("abs<=", 2.0), tol=WALK_WANDER_DQ1, why=DQ1_WHY),
     _walk(
         "walk_q_rms",
-        "q_rms",
         "joint RMS over a step (q2, q3 against s) [rad]",
         target=("<=", 0.02),
         tol=ROUNDOFF_REL,
@@ -382,7 +383,6 @@ CLAIMS: tuple[Claim, ...] = (
     ),
     _walk(
         "walk_eig_mujoco",
-        "eig_mujoco",
         "Poincare: MuJoCo's dominant eigenvalue (finite differences, h = 1e-2)",
         tol=0.005,
         unit="",
@@ -391,7 +391,6 @@ CLAIMS: tuple[Claim, ...] = (
     ),
     _walk(
         "walk_eig_ideal",
-        "eig_ideal",
         "Poincare: the ideal full-order dominant eigenvalue (= delta^2 of the zero dynamics to 2e-7)",
         tol=1e-6,
         unit="",
@@ -400,7 +399,6 @@ CLAIMS: tuple[Claim, ...] = (
     ),
     _walk(
         "walk_grf",
-        "grf",
         "stance ground force, RMS difference after the first 30 ms",
         target=("<=", 5.0),
         tol=0.05,
@@ -408,8 +406,8 @@ CLAIMS: tuple[Claim, ...] = (
     ),
     _walk(
         "walk_peak_torque",
-        "peak_torque_mujoco",
         "peak motor torque in MuJoCo's steady steps (ideal 38.8)",
+        key="peak_torque_mujoco",
         tol=1.5,
         unit="N m",
         fmt=".1f",
@@ -418,79 +416,76 @@ CLAIMS: tuple[Claim, ...] = (
     ),
     _torque(
         "torque_impact_aware",
-        "aware",
         "peak motor torque after touchdown, impact-aware outputs (design 38.8 N m)",
+        key="aware",
         why="a maximum over 19 touchdowns of 1 kHz samples; 1 N m, 2.5 % of the "
         "design peak (the 1 mm solimp width moved the plain figure by 15 N m)",
         fmt=".1f",
     ),
     _torque(
         "torque_plain",
-        "plain",
         "the same with plain outputs",
+        key="plain",
         settings=f"default gait, 20 MuJoCo steps, {MATCHED} but plain outputs",
         why="as the impact-aware figure",
         fmt=".1f",
     ),
     _torque_default(
         "torque_impact_aware_mujoco_default",
-        "aware",
         "the impact-aware peak at MuJoCo's defaults",
+        key="aware",
         tol=3.0,
         why="an irregular walk's maximum: 3 N m, 5 % of it",
         fmt=".1f",
     ),
     _torque_default(
         "torque_plain_mujoco_default",
-        "plain",
         "the plain outputs' peak at MuJoCo's defaults",
+        key="plain",
         tol=10.0,
         why="an irregular walk's maximum of a 3.8x spike: 10 N m, 7 % of it",
         fmt=".1f",
     ),
     _design(
         "design_period",
-        "period",
         "the default gait's designed period (the generic zero dynamics of three_link.json)",
         unit="s",
         why="zero dynamics and quadrature: 1e-6 s, far above round-off (the closed form's, committed: within 2e-14 s)",
     ),
     _design(
         "design_delta2",
-        "delta2",
         "the default gait's delta^2 (the restricted Poincare map's eigenvalue)",
         unit="",
         why="zero dynamics: 1e-6 (the closed form's, committed: within 4e-15)",
     ),
     *(_arc(mm, what) for what in ("period", "dq1-") for mm in (1, 20, 50)),
     _arc_sweep(
-        "arc_20mm_vs_point", "vs_point", "default gait on a 20 mm sphere: period error against the point-foot ideal"
+        "arc_20mm_vs_point", "default gait on a 20 mm sphere: period error against the point-foot ideal", key="vs_point"
     ),
     _arc_sweep(
         "arc_20mm_vs_arc",
-        "vs_arc_full",
         "the same against the 20 mm arc-foot ideal (full order, MuJoCo's controller, its steady state after 20 steps)",
+        key="vs_arc_full",
         target=("abs<=", 0.5),
     ),
     _lib_ok(
         "library_matched_ok",
-        "ok",
         "library gaits (0.4-1.0 m/s, 7) on the designed orbit at matched (0.4 m/s: other_orbit)",
+        key="ok",
     ),
     *(
-        _lib(f"library_period_{g}", f"period_{g}", f"{g}: MuJoCo's steady period error against its ideal orbit")
+        _lib(f"library_period_{g}", f"{g}: MuJoCo's steady period error against its ideal orbit")
         for g in ("speed-0.50", "speed-0.60", "speed-0.70", "speed-0.80", "speed-0.90", "speed-1.00")
     ),
     _lib_default(
         "library_mujoco_default_walked",
-        "walked",
         "library gaits that walk 30 steps at MuJoCo's defaults (no fall, scuff, divergence)",
     ),
-    _lib_default("library_mujoco_default_ok", "ok", "of them on the designed orbit (they walk irregularly: none)"),
+    _lib_default("library_mujoco_default_ok", "of them on the designed orbit (they walk irregularly: none)"),
     _drake(
         "drake_mass_matrix",
-        "mass_matrix",
         "Drake's CalcMassMatrix M: J^T M J against the model's De",
+        key="mass_matrix",
         settings="the seed's walker's generated MJCF as Drake parses it, 20 random states, both legs as stance",
         unit="",
         tol=ROUNDOFF_REL,
@@ -501,20 +496,17 @@ CLAIMS: tuple[Claim, ...] = (
     ),
     _drake(
         "drake_impact_mapped",
-        "mapped",
         "Drake's isolated impact, mapped contact at 0.2 ms: dq+ error",
         settings="default gait; MuJoCo's solref mapped through the foot's effective mass",
         why="IMPACT_TOL: an isolated impact is deterministic per build",
     ),
-    _drake("drake_impact_mapped_fine", "mapped_fine", "the same at 0.02 ms"),
+    _drake("drake_impact_mapped_fine", "the same at 0.02 ms"),
     _drake(
         "drake_impact_mapped_fine_passive",
-        "mapped_fine_passive",
         "the same against the rigid map followed by passive motion",
     ),
     _drake(
         "drake_impact_defaults",
-        "defaults",
         "Drake's defaults (1 ms, 5e5 N/m): dq+ error",
         settings="default gait, MultibodyPlantConfig()",
         tol=0.1,
@@ -526,10 +518,9 @@ CLAIMS: tuple[Claim, ...] = (
     _drake_period("drake_defaults", "speed-1.00"),
     _drake_ok(
         "drake_mapped_default_ok",
-        "drake_mapped_default_ok",
         "Drake mapped walks the default gait on the designed orbit",
     ),
-    _drake_ok("drake_defaults_default_ok", "drake_defaults_default_ok", "Drake's defaults do not (other_orbit)"),
+    _drake_ok("drake_defaults_default_ok", "Drake's defaults do not (other_orbit)"),
     *COMPLIANT_CLAIMS,
 )
 """Every claim, in the order the table prints them."""
@@ -569,15 +560,15 @@ _rabbit_drake = family(
 RABBIT: tuple[Claim, ...] = (
     _rabbit(
         "rabbit_walks_ok",
-        "status_ok",
         "RABBIT: the ideal engine's and MuJoCo's walks are both the designed walk (status ok)",
+        key="status_ok",
         settings=f"{RABBIT_GAIT}; ideal 12 steps, MuJoCo 30 steps, {RABBIT_MATCHED}; {RABBIT_FL}",
         **COUNT,
     ),
     _rabbit(
         "rabbit_ideal_period",
-        "ideal_period",
         "RABBIT: the ideal walk's period against the gait file's design period (401- against 41-node zero dynamics)",
+        key="ideal_period",
         settings=f"{RABBIT_GAIT}, 12 steps, last 10, {RABBIT_FL}",
         tol=ROUNDOFF_REL,
         why="ROUNDOFF_REL: the two grids' quadrature gap, fixed by the file",
@@ -588,22 +579,22 @@ RABBIT: tuple[Claim, ...] = (
     ),
     _rabbit(
         "rabbit_mujoco_period",
-        "period",
         "RABBIT: MuJoCo's steady period error against the designed orbit",
+        key="period",
         target=("abs<=", 1.0),
     ),
     _rabbit(
         "rabbit_mujoco_dq1",
-        "dq1_minus",
         "RABBIT: MuJoCo's steady dq1- error against the designed orbit",
+        key="dq1_minus",
         tol=WALK_WANDER_DQ1,
         why=DQ1_WHY + RABBIT_WANDER_NOTE,
         target=("abs<=", 2.0),
     ),
     _rabbit_clf(
         "rabbit_clf_qp_box",
-        "box_peak",
         f"RABBIT: the CLF-QP's largest applied motor torque in MuJoCo under a {CLF_BOX:g} N m box",
+        key="box_peak",
         settings=f"{RABBIT_GAIT}, 12 steps, {RABBIT_MATCHED}; RES-CLF QP (eps 0.05, pd reference at Kp 400, Kd 40)",
         unit="N m",
         tol=1e-9,
@@ -613,21 +604,21 @@ RABBIT: tuple[Claim, ...] = (
     ),
     _rabbit_clf(
         "rabbit_clf_qp_saturated",
-        "box_saturated",
         "RABBIT: under the binding box the CLF-QP walks every step and says saturated (not ok)",
+        key="box_saturated",
         **COUNT,
     ),
     _rabbit_drake(
         "rabbit_drake_ok",
-        "status_ok",
         "RABBIT: Drake's walk is the designed walk (status ok)",
+        key="status_ok",
         settings=f"{RABBIT_GAIT}, 20 steps, Drake point contact mapped from the MJCF at 0.2 ms; {RABBIT_FL}",
         **COUNT,
     ),
     _rabbit_drake(
         "rabbit_drake_period",
-        "period",
         "RABBIT: Drake's steady period error against the designed orbit",
+        key="period",
         target=("abs<=", 1.0),
     ),
 )

@@ -21,26 +21,22 @@ from walker_mj.compare import drake_impact as DI
 from walker_mj.compare import dynamics as D
 from walker_mj.compare import free_dynamics, ground_force, impact_aware, mujoco_poincare, robot_impact
 from walker_mj.compare.closed_loop import phase_rms, steady_state
-from walker_mj.compare.registry_report import ideal_poincare
+from walker_mj.compare.registry_report import MODEL_STATES, ideal_poincare
 from walker_mj.engines import build_controller
 from walker_mj.gait.gaitfile import Gait, default_gait
 from walker_mj.gait.library import resolve_gait
-from walker_mj.gait.robot_gait import as_robot_gait
+from walker_mj.gait.robot_gait import as_robot_gait, orbit_reference
 from walker_mj.model.planar import PlanarModel
 from walker_mj.robot import load_robot
 from walker_mj.robot.description import Foot
-from walker_mj.sim.mujoco_settings import preset
+from walker_mj.sim.mujoco_settings import preset, resolve
 from walker_mj.validate.claims import CLF_BOX
-from walker_mj.validate.compliant_measures import COMPLIANT_MEASURES
 
 ARC_GAITS = Path(__file__).resolve().parents[2] / "reports" / "arc_feet" / "gaits"
 """The gaits designed for 1 / 20 / 50 mm arc feet (``scripts/arc_feet.py``): in the checkout, not the wheel."""
 
 MATCHED_LIBRARY = ("speed-0.40", "speed-0.50", "speed-0.60", "speed-0.70", "speed-0.80", "speed-0.90", "speed-1.00")
 """The library gaits of the friction grid (the default gait is ``speed-0.60``)."""
-
-MODEL_STATES = 20
-"""Random states (seeded) of the model checks, each with both legs as stance."""
 
 SWING_START = ((0.2, -0.4, math.pi + 0.1), (-1.5, 2.0, 1.0))
 """(q, dq) the free swing is thrown from (the stance end at (0, 0.5) m, moving at (0.3, 1.5) m/s)."""
@@ -52,6 +48,16 @@ class Skip(Exception):
 
 def _pct(x: float) -> float:
     return 100.0 * float(x)
+
+
+def _tail(run, key: str, tail: int = 10) -> float:
+    """The mean of ``key`` over the last ``tail`` steps of ``run`` (nan for a walk too short)."""
+    return float(np.mean(run.column(key)[-tail:])) if run.n_steps >= tail else math.nan
+
+
+def _orbit_err(value: float, reference: float) -> float:
+    """100 (value - reference) / |reference| (nan where either is)."""
+    return _pct((value - reference) / abs(reference))
 
 
 def _default():
@@ -146,30 +152,10 @@ def design_default() -> dict:
     return {"period": g.metrics["step_period"], "delta2": g.metrics["delta2"], "dq1_minus": float(g.dq_minus[0])}
 
 
-def _orbit_err(mj: dict, ideal: dict, key: str) -> float:
-    return _pct((mj[key] - ideal[key]) / abs(ideal[key])) if mj.get(key) is not None else math.nan
-
-
-def _steady(run, tail: int = 10) -> dict:
-    if run.n_steps < tail:
-        return {}
-    return {
-        "period": float(np.mean(run.column("period")[-tail:])),
-        "dq1_minus": float(np.mean(run.column("dq1_minus")[-tail:])),
-    }
-
-
 def _registered(gait, engine: str, steps: int, **kw):
     """``steps`` steps of ``gait`` on its plant (the generated MJCF: an arc foot's sphere is its radius) in the
     registered ``engine`` at its defaults (MuJoCo's: the matched contact) and the gait's gains."""
     return engines.get(engine).run(gait, steps, gains=gait.default_gains, **kw)
-
-
-def _on_arc_feet(gait, rho: float):
-    """``gait`` (its controller and model unchanged) walking a plant with arc feet of radius ``rho`` [m]."""
-    g = copy.copy(gait)
-    g.plant = dataclasses.replace(gait.plant, foot=Foot("arc", rho))
-    return g
 
 
 def arc_designed() -> dict:
@@ -181,11 +167,9 @@ def arc_designed() -> dict:
         if not path.is_file():
             raise Skip(f"the designed arc-foot gaits are in the checkout ({path} not found)")
         g = as_robot_gait(Gait.load(path))
-        ref = g.reference()
-        ss = _steady(_registered(g, "mujoco", 40, start=g.post_impact_state()))
-        ideal = {"period": ref.period, "dq1_minus": ref.dq1_minus}
-        out[f"period_{mm}mm"] = _orbit_err(ss, ideal, "period")
-        out[f"dq1_{mm}mm"] = _orbit_err(ss, ideal, "dq1_minus")
+        ref, run = g.reference(), _registered(g, "mujoco", 40, start=g.post_impact_state())
+        out[f"period_{mm}mm"] = _orbit_err(_tail(run, "period"), ref.period)
+        out[f"dq1_{mm}mm"] = _orbit_err(_tail(run, "dq1_minus"), ref.dq1_minus)
     return out
 
 
@@ -207,12 +191,12 @@ def arc_sweep_20mm() -> dict:
     full = engines.get("ideal").run(
         arc, ARC_FULL_STEPS, gains=g.default_gains, controller=ctrl, start=arc.post_impact_state()
     )
-    on_arc = _on_arc_feet(g, rho)
-    ss = _steady(_registered(on_arc, "mujoco", 40, start=on_arc.post_impact_state()))
-    full_ss = _steady(full, 3)
+    on_arc = copy.copy(g)  # the point-foot controller and model, walking arc feet
+    on_arc.plant = dataclasses.replace(g.plant, foot=Foot("arc", rho))
+    period = _tail(_registered(on_arc, "mujoco", 40, start=on_arc.post_impact_state()), "period")
     return {
-        "vs_point": _orbit_err(ss, {"period": g.reference().period}, "period"),
-        "vs_arc_full": _orbit_err(ss, full_ss, "period") if full_ss else math.nan,
+        "vs_point": _orbit_err(period, g.reference().period),
+        "vs_arc_full": _orbit_err(period, _tail(full, "period", 3)),
     }
 
 
@@ -223,8 +207,7 @@ def _library(preset: str) -> dict:
         run = simulate(name, engine="mujoco", steps=30, settings=preset)
         walked += run.n_steps == 30 and run.status not in ("fell", "scuffed", "diverged", "no_impact")
         ok += run.status == "ok"
-        ss = _steady(run)
-        out[f"period_{name}"] = _orbit_err(ss, {"period": float(load_gait(name).file_metrics["step_period"])}, "period")
+        out[f"period_{name}"] = _orbit_err(_tail(run, "period"), float(load_gait(name).file_metrics["step_period"]))
     return out | {"walked": float(walked), "ok": float(ok)}
 
 
@@ -279,10 +262,7 @@ def _rabbit():
 
 def _tail_error(run, key: str, designed: float) -> float:
     """100 (mean of ``key`` over the last :data:`RABBIT_TAIL` steps / designed - 1); nan for a walk too short."""
-    values = run.column(key)
-    if values.size < RABBIT_TAIL:
-        return float("nan")
-    return 100.0 * (float(np.mean(values[-RABBIT_TAIL:])) / designed - 1.0)
+    return 100.0 * (_tail(run, key, RABBIT_TAIL) / designed - 1.0)
 
 
 def rabbit_walks() -> dict:
@@ -331,6 +311,37 @@ def _at_presets(run) -> tuple:
     return at("matched", "the shipped (matched) contact"), at("mujoco-default", "every MuJoCo default")
 
 
+COMPLIANT_STEPS, COMPLIANT_TAIL = 40, 30
+"""Steps of each compliant-theory walk and the steady state's last steps: a 10-step mean of the matched walk moved by
+0.14 points under a rounding-level change of the theory's kernel (+0.04 -> +0.18 %), a 30-step mean by less
+(+0.09 % both)."""
+
+SOFT = (0.02, 1.0)
+"""The soft contact of the continuous claim: solref time constant 20 ms, damping ratio 1 (issue 31's table)."""
+
+
+def _compliant(prefix: str, settings, theory: str) -> dict:
+    """The compliant theory's claims (issue 31): the steady periods of the default gait walked in MuJoCo and in the
+    theory ``theory`` at ``settings``, the theory's and the rigid orbit's error against MuJoCo's."""
+    mj, th = (simulate("default", engine=e, steps=COMPLIANT_STEPS, settings=settings) for e in ("mujoco", theory))
+    mj, th = _tail(mj, "period", COMPLIANT_TAIL), _tail(th, "period", COMPLIANT_TAIL)
+    rigid = float(orbit_reference(load_gait("default")).period)
+    return {
+        f"{prefix}_theory_vs_mujoco": 100.0 * (th / mj - 1.0),
+        f"{prefix}_rigid_vs_mujoco": 100.0 * (rigid / mj - 1.0),
+    }
+
+
+def compliant_discrete_matched() -> dict:
+    """The default gait, 40 steps in MuJoCo and in the discretised compliant theory at the matched preset; last 30."""
+    return _compliant("matched", resolve("matched"), "compliant_discrete")
+
+
+def compliant_soft() -> dict:
+    """The same in the continuous compliant theory at the matched preset with solref (20 ms, 1)."""
+    return _compliant("soft", resolve("matched", solref=SOFT), "compliant")
+
+
 impact_matched, impact_mujoco_default = _at_presets(_impact)
 impact_aware_matched, impact_aware_mujoco_default = _at_presets(_impact_aware)
 library_matched, library_mujoco_default = _at_presets(_library)
@@ -355,7 +366,8 @@ MEASURES = {
         rabbit_walks,
         rabbit_clf_qp,
         rabbit_drake,
-        *COMPLIANT_MEASURES,
+        compliant_discrete_matched,
+        compliant_soft,
     )
 }
 """Measure name -> function."""
