@@ -51,8 +51,8 @@ def test_joint_trajectories_over_phase_agree(runs):
     each MuJoCo step and the periodic ideal step 1 (the actuated q2, q3); measured 6.7e-5 to 8.0e-5 rad."""
     ideal, mj = runs
     for k in range(1, mj.n_steps):
-        one = RunResult(engine="mujoco", status="ok", steps=[mj.steps[k]], traj=cl._block(mj, k))
-        ref = RunResult(engine="ideal", status="ok", steps=[ideal.steps[1]], traj=cl._block(ideal, 1))
+        one = RunResult(engine="mujoco", status="ok", steps=[mj.steps[k]], traj=cl.block(mj, k))
+        ref = RunResult(engine="ideal", status="ok", steps=[ideal.steps[1]], traj=cl.block(ideal, 1))
         rms = cl.phase_rms(ref, one)
         assert 0.0 < rms["q_rms"][0] <= 0.02
     assert 0.0 < cl.last_step_rms(ideal, mj) <= 0.02

@@ -95,11 +95,10 @@ def test_mujocos_stance_force_is_the_analytic_one_once_settled(robot):
 
 def test_mujocos_map_off_its_fixed_point_meets_no_target():
     """A map linearised where MuJoCo's walk is not (|P(z*) - z*| / |z*| above 1 %) gives no verdict on its orbit."""
-    from walker_mj.compare.registry_report import _target
+    from walker_mj.compare.registry_report import headline
 
     def rows(residual):
-        doc = {"mujoco_poincare": {"dominant": 0.6, "fixed_point_residual": residual}}
-        return report_sections.headline_rows(doc, _target)
+        return headline({"mujoco_poincare": {"dominant": 0.6, "fixed_point_residual": residual}, "rows": []})
 
     assert rows(0.001)[0]["met"] and not rows(0.03)[0]["met"]
     assert "off its fixed point by 3.0 %" in rows(0.03)[0]["walk"]

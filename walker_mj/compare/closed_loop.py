@@ -62,17 +62,13 @@ def last_step_rms(ideal: RunResult, run: RunResult) -> float | None:
     step."""
     if not (ideal.n_steps and run.n_steps and "s" in ideal.traj and "s" in run.traj):
         return None
-    last = lambda r: RunResult(r.engine, r.status, steps=r.steps[-1:], traj=_block(r, r.n_steps - 1))  # noqa: E731
+    last = lambda r: RunResult(r.engine, r.status, steps=r.steps[-1:], traj=block(r, r.n_steps - 1))  # noqa: E731
     rms = phase_rms(last(ideal), last(run))["q_rms"]
     return rms[0] if rms else None
 
 
-def last_block(run: RunResult) -> dict:
-    """The sampled trajectory of ``run``'s last complete step (every per-sample array)."""
-    return _block(run, run.n_steps - 1)
-
-
-def _block(run: RunResult, k: int) -> dict:
+def block(run: RunResult, k: int) -> dict:
+    """The sampled trajectory of ``run``'s step ``k`` (every per-sample array)."""
     b = step_blocks(run)[k]
     return {key: v[b] for key, v in run.traj.items() if np.ndim(v) and len(v) == len(run.traj["stance"])}
 

@@ -26,6 +26,7 @@ import numpy as np
 from walker_mj import engines, provenance
 from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.util.atomic import atomic_write_json, atomic_write_text
+from walker_mj.util.report import md_lines
 
 
 def split(rigid: float, mujoco: float, continuous: float | None, discrete: float) -> dict:
@@ -108,35 +109,24 @@ LABELS = {"mujoco": "MuJoCo", "compliant": "compliant (continuous)", "compliant_
 def markdown(m: dict, ref) -> list[str]:
     """The side-by-side tables of :func:`build_compliant_report`'s metrics."""
     f = lambda v: "-" if v is None or not math.isfinite(v) else f"{100 * v:+.3f} %"  # noqa: E731
-    lines = [
+    walks = [
+        [k, f"{getattr(ref, k):.5f}", *(f"{m['split'][k][f'{e}_{k}']:.5f}" for e in m["status"])] for k in QUANTITIES
+    ]
+    walks += [[k, "0", *(f"{m[k][e]:.4g}" for e in m["status"])] for k in ("impact_duration", "bounces")]
+    walks += [["status", "ok", *m["status"].values()]]
+    split = []
+    for k, s in m["split"].items():
+        share = f"{100 * s['explained']:.1f} %" if abs(s["residual"]) >= 1e-3 else "- (residual under 0.1 %)"
+        split.append([k, *(f(s[key]) for key in ("residual", "compliance", "discretisation", "unexplained")), share])
+    return [
         "# Rigid theory, compliant theory and MuJoCo",
         "",
         f"`{m['command']}`: gait '{m['gait']}', {m['steps']} steps, means of the last {m['tail']}; MuJoCo settings "
         f"{m['settings']}. {provenance.made_with(m['provenance'])}",
         "",
-        "| quantity | rigid theory | " + " | ".join(LABELS[e] for e in m["status"]) + " |",
-        "|---|---|" + "---|" * len(m["status"]),
-    ]
-    for k in QUANTITIES:
-        s = m["split"][k]
-        lines.append(
-            f"| {k} | {getattr(ref, k):.5f} | " + " | ".join(f"{s[f'{e}_{k}']:.5f}" for e in m["status"]) + " |"
-        )
-    for k in ("impact_duration", "bounces"):
-        lines.append(f"| {k} | 0 | " + " | ".join(f"{m[k][e]:.4g}" for e in m["status"]) + " |")
-    lines += [
-        "| status | ok | " + " | ".join(m["status"].values()) + " |",
+        *md_lines([["quantity", "rigid theory", *(LABELS[e] for e in m["status"])], *walks]),
         "",
         "MuJoCo's residual against the rigid orbit, split (in % of the rigid value; docs/theory.md):",
         "",
-        "| quantity | residual | compliance | discretisation | unexplained | explained |",
-        "|---|---|---|---|---|---|",
+        *md_lines([["quantity", "residual", "compliance", "discretisation", "unexplained", "explained"], *split]),
     ]
-    for k in m["split"]:
-        s = m["split"][k]
-        share = f"{100 * s['explained']:.1f} %" if abs(s["residual"]) >= 1e-3 else "- (residual under 0.1 %)"
-        lines.append(
-            f"| {k} | {f(s['residual'])} | {f(s['compliance'])} | {f(s['discretisation'])} | {f(s['unexplained'])} "
-            f"| {share} |"
-        )
-    return lines

@@ -1,17 +1,12 @@
-"""``walker-mj compare``: any gait of any robot (the seed's walker included) in any registered engines (an installed
-plugin's included) against its ideal walk and its designed orbit: the same gait, gains, controller and steps in
-each, through the registry (:func:`walker_mj.engines.get`), one after the other in this process.
+"""``walker-mj compare``: a gait of any robot in the registered engines (:func:`walker_mj.engines.get`, a plugin's
+included), one after the other in this process, against its ideal walk and its designed orbit.
 
-The report measures what every runner returns: each walk's status as the loop judges it, its period against the
-designed orbit's (the gait on the generic stack, :func:`~walker_mj.gait.robot_gait.as_robot_gait`), its steady
-state (mean of the last ``tail`` steps: period, step length, dq1-) and its last step's joints over the phase against
-the ideal walk's (the targets), the stance foot's bounces, slide and the friction it needs, the knees' largest
-angle, and the analytic model against the engines' own (:mod:`walker_mj.compare.dynamics`, with the free
-accelerations and energy of :mod:`walker_mj.compare.free_dynamics`).  Where MuJoCo is walked, also its isolated
-impact against the model's impact map, its own Poincare map against the ideal one and the stance foot's ground force
-against the analytic one (:mod:`walker_mj.compare.report_sections`); the settings slice's rows are scored.  With the
-settings slice, MuJoCo also walks at its own defaults and at the settings given with one field at a time set to
-MuJoCo's default.  Writes into the report folder
+The report: each walk's status as the loop judges it, its period against the designed orbit's, its steady state
+(the last ``tail`` steps) and its last step's joints over the phase against the ideal walk's (the targets), the
+stance foot's bounces, slide and friction, the knees' largest angle; the analytic model against the engines' own
+(:mod:`walker_mj.compare.dynamics`, :mod:`walker_mj.compare.free_dynamics`) and, where MuJoCo walks, the sections of
+:mod:`walker_mj.compare.report_sections`.  The settings slice walks MuJoCo at its own defaults and at the settings
+given with one field at a time set to its default (rows scored).  Writes into the report folder
 
     report.md          the targets met, the table, the statuses as the loop words them and the slice, stamped
                        (engines, CPU, load)
@@ -38,7 +33,8 @@ import numpy as np
 from walker_mj import engines
 from walker_mj.compare import drake_impact, dynamics, free_dynamics, ground_force, impact_aware, mujoco_poincare
 from walker_mj.compare import report_sections, robot_impact, walk_impacts
-from walker_mj.compare.closed_loop import last_block, last_step_rms, steady_state
+from walker_mj.compare.closed_loop import block, last_step_rms, steady_state
+from walker_mj.compare.report_sections import FIXED_POINT_TOL, FREE_TARGET, IMPACT_TARGETS
 from walker_mj.exceptions import WalkerError
 from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.model.planar import PlanarModel
@@ -150,12 +146,12 @@ def cases(spec: RegistryCompare) -> list[Case]:
 def slice_cases(settings: MujocoSettings | None) -> list[tuple[str, MujocoSettings]]:
     """(label, settings) of ``settings`` with each field that MuJoCo's defaults change set to its default."""
     base, defaults = settings or default_settings(), preset(DEFAULTS)
-    fields = [f.name for f in dataclasses.fields(base) if f.name != "name"]
-    return [
-        (f"{k} = {getattr(defaults, k)!r}", base.replace(**{k: getattr(defaults, k)}))
-        for k in fields
-        if getattr(base, k) != getattr(defaults, k)
+    changed = [
+        f.name
+        for f in dataclasses.fields(base)
+        if f.name != "name" and getattr(base, f.name) != getattr(defaults, f.name)
     ]
+    return [(f"{k} = {getattr(defaults, k)!r}", base.replace(**{k: getattr(defaults, k)})) for k in changed]
 
 
 @dataclasses.dataclass
@@ -163,7 +159,7 @@ class Subject:
     """The gait compared and what the report reads of it: the gait on the generic stack
     (:func:`~walker_mj.gait.robot_gait.as_robot_gait`, every robot's, the seed's walker's included), its designed
     orbit, the gains every engine walks it at, the robot's identity and the MJCF's qpos names (the floating base's
-    three, then each leg's joints)."""
+    three, then each leg's joints), its model, the gait's and the robot's names."""
 
     gait: object
     reference: object
@@ -171,20 +167,15 @@ class Subject:
     identity: dict
     qpos_names: list[str]
     model: object = None
+    name: str = "gait"
+    robot: str = ""
 
     @classmethod
     def of(cls, gait) -> "Subject":
         g = as_robot_gait(gait)
-        joints = [j.name for j in g.plant.joints]
-        return cls(g, g.reference(), g.default_gains, g.identity(), ["x", "z", "pitch", *joints, *joints], g.model())
-
-    @property
-    def name(self) -> str:
-        return getattr(self.gait, "name", "") or "gait"
-
-    @property
-    def robot(self) -> str:
-        return self.identity["robot"]
+        ident, qpos = g.identity(), ["x", "z", "pitch", *(j.name for j in g.plant.joints)]
+        name = getattr(g, "name", "") or "gait"
+        return cls(g, g.reference(), g.default_gains, ident, qpos + qpos[3:], g.model(), name, ident["robot"])
 
 
 def walk(subject: Subject, case: Case, steps: int, spec: RegistryCompare):
@@ -266,9 +257,9 @@ def plot_joints(runs: dict, subject: Subject, path: Path) -> None:
     for i, (label, run) in enumerate(runs.items()):
         if not run.n_steps or "s" not in run.traj:
             continue
-        block = last_block(run)
+        last = block(run, run.n_steps - 1)
         for k, ax in enumerate(axes[:, 0]):
-            ax.plot(block["s"], block["q"][:, k + 1], "-" if i == 0 else "--", color=f"C{i}", lw=1.0, label=label)
+            ax.plot(last["s"], last["q"][:, k + 1], "-" if i == 0 else "--", color=f"C{i}", lw=1.0, label=label)
     for name, ax in zip(names, axes[:, 0]):
         ax.set_ylabel(f"{name} [rad]")
         ax.grid(alpha=0.3)
@@ -413,7 +404,6 @@ def markdown(doc: dict) -> str:
     lines += report_sections.poincare_section(doc.get("mujoco_poincare"), doc.get("poincare"))
     lines += ground_force.section(doc.get("ground_force"))
     lines += model_section(doc.get("model_check"))
-    lines += report_sections.free_lines((doc.get("model_check") or {}).get("free"))
     lines += ["", made_with(doc["provenance"]), ""]
     return "\n".join(lines)
 
@@ -473,7 +463,7 @@ def poincare_section(pc: dict | None) -> list[str]:
 
 
 def model_section(check: dict | None) -> list[str]:
-    """The model cross-check's table (nothing on the fallback)."""
+    """The model cross-check's table and the free dynamics' sentence (nothing on the fallback)."""
     if check is None:
         return []
     keys = ("mass_matrix", "bias", "feet", "com")
@@ -501,35 +491,49 @@ def model_section(check: dict | None) -> list[str]:
         f"{imp['angular_momentum']:.1e} (relative), kinetic energy gained at most {imp['energy_gain']:+.3f} "
         "(relative; an impact loses energy: negative).",
     ]
+    if check.get("free"):
+        free = check["free"]
+        lines += [
+            "",
+            f"Without contact (walker_mj.compare.free_dynamics): free accelerations under random motor commands "
+            f"{free['free_acceleration']:.1e}, energy (data.energy, the stance end at rest) {free['energy']:.1e} "
+            "(max rel. error against the model).",
+        ]
     return lines
 
 
 def headline(doc: dict) -> list[dict]:
     """The targets with the measured values (list of {walk, measure, target, measured, met, kind}): the analytic model
-    against MuJoCo's (mass matrix, bias forces) and each judged engine's steady state and last step's joints over the
-    phase against the ideal walk's."""
-    out = []
-    mj = (doc.get("model_check") or {}).get("mujoco") or {}
-    for key, name in (("mass_matrix", "mass matrix"), ("bias", "bias forces")):
-        if key in mj:
-            out.append(_target("model", f"{name} against MuJoCo's, max rel. error", MODEL_TARGET, mj[key], "sci"))
-    pc = doc.get("poincare")
-    if pc:
-        out.append(_target("ideal", "full-order Poincare map, largest eigenvalue modulus", 1.0, pc["dominant"], "sci"))
-    out += report_sections.headline_rows(doc, _target)
+    against MuJoCo's (mass matrix, bias forces, free accelerations, energy), the ideal and MuJoCo's Poincare maps,
+    MuJoCo's isolated impact and each judged engine's steady state, impacts and last step's joints over the phase
+    against the ideal walk's."""
+    check, imp, pc = doc.get("model_check") or {}, doc.get("impact") or {}, doc.get("mujoco_poincare") or {}
+    mj, free = check.get("mujoco") or {}, check.get("free") or {}
+    vs = " against MuJoCo's, max rel. error"
+    model = [("mass_matrix", "mass matrix" + vs, MODEL_TARGET, mj), ("bias", "bias forces" + vs, MODEL_TARGET, mj)]
+    model += [("dominant", "full-order Poincare map, largest eigenvalue modulus", 1.0, doc.get("poincare") or {})]
+    model += [
+        ("free_acceleration", "free accelerations" + vs, FREE_TARGET, free),
+        ("energy", "energy" + vs, FREE_TARGET, free),
+    ]
+    out = [_target("ideal" if k == "dominant" else "model", m, t, d[k], "sci") for k, m, t, d in model if k in d]
+    for key, name, tgt in IMPACT_TARGETS if "error" not in imp and imp else ():
+        out.append(_target("mujoco (isolated impact)", f"impact: {name}", tgt, imp[key], "pct"))
+    if "dominant" in pc:
+        out.append(_target("mujoco", "MuJoCo's Poincare map, largest eigenvalue modulus", 1.0, pc["dominant"], "sci"))
+        if pc["fixed_point_residual"] > FIXED_POINT_TOL:  # linearised off MuJoCo's own orbit: no verdict on it
+            off = f"mujoco (off its fixed point by {100 * pc['fixed_point_residual']:.1f} %)"
+            out[-1] |= {"met": False, "walk": off}
     for r in (r for r in doc["rows"][1:] if r["judged"]):
         for key, name, target in TARGETS:
             v = r["rel"][key]
             out.append(_target(r["case"], name, target, abs(v) if v is not None else None, "pct"))
         if r.get("impacts"):
-            v = r["impacts"]["dq_plus_error"]
-            out.append(
-                _target(r["case"], "impacts: dq at the stance switch against rigid dq+", IMPACT_TARGET, v, "pct")
-            )
+            v, m = r["impacts"]["dq_plus_error"], "impacts: dq at the stance switch against rigid dq+"
+            out.append(_target(r["case"], m, IMPACT_TARGET, v, "pct"))
         if r.get("q_rms") is not None:
-            out.append(
-                _target(r["case"], "joints over the phase, last step, RMS [rad]", Q_RMS_TARGET, r["q_rms"], "sci")
-            )
+            q = r["q_rms"]
+            out.append(_target(r["case"], "joints over the phase, last step, RMS [rad]", Q_RMS_TARGET, q, "sci"))
     return out
 
 
@@ -539,9 +543,7 @@ def _target(walk: str, measure: str, target: float, value: float | None, kind: s
 
 
 def _figure(v: float | None, kind: str) -> str:
-    if v is None or not math.isfinite(v):
-        return "-"
-    return f"{v:.1e}" if kind == "sci" else f"{100 * v:.2f} %"
+    return _pct(v, 2, "") if kind != "sci" or v is None or not math.isfinite(v) else f"{v:.1e}"
 
 
 def headline_table(rows: list[dict]) -> list[str]:

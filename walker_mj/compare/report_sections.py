@@ -58,27 +58,6 @@ def scored(rows: list[dict]) -> list[dict]:
     return [r | {"score": score(r)} for r in rows]
 
 
-def headline_rows(doc: dict, target) -> list[dict]:
-    """The isolated impact's, the free dynamics' and MuJoCo's Poincare map's targets (``target``: the report's row
-    maker, :func:`walker_mj.compare.registry_report._target`)."""
-    out = []
-    free_res = (doc.get("model_check") or {}).get("free") or {}
-    for key, name in (
-        (("free_acceleration", "free accelerations"), ("energy", "energy")) if "free_acceleration" in free_res else ()
-    ):
-        out.append(target("model", f"{name} against MuJoCo's, max rel. error", FREE_TARGET, free_res[key], "sci"))
-    imp = doc.get("impact") or {}
-    for key, name, tgt in IMPACT_TARGETS if "error" not in imp and imp else ():
-        out.append(target("mujoco (isolated impact)", f"impact: {name}", tgt, imp[key], "pct"))
-    pc = doc.get("mujoco_poincare") or {}
-    if "dominant" in pc:
-        row = target("mujoco", "MuJoCo's Poincare map, largest eigenvalue modulus", 1.0, pc["dominant"], "sci")
-        if pc["fixed_point_residual"] > FIXED_POINT_TOL:  # linearised off MuJoCo's own orbit: no verdict on it
-            row |= {"met": False, "walk": f"mujoco (off its fixed point by {100 * pc['fixed_point_residual']:.1f} %)"}
-        out.append(row)
-    return out
-
-
 def impact_section(imp: dict | None, settings: str) -> list[str]:
     """The isolated impact's table."""
     if not imp:
@@ -135,18 +114,6 @@ def poincare_section(pc: dict | None, ideal: dict | None) -> list[str]:
     ]
     rows = [("map", "largest |eigenvalues|"), ("MuJoCo", mods(pc["eigenvalues"]))]
     return lines + md_lines(rows + ([("ideal hybrid model", mods(ideal["eigenvalues"]))] if ideal else []))
-
-
-def free_lines(free_res: dict | None) -> list[str]:
-    """The free accelerations' and energy's sentence."""
-    if not free_res:
-        return []
-    return [
-        "",
-        f"Without contact (walker_mj.compare.free_dynamics): free accelerations under random motor commands "
-        f"{free_res['free_acceleration']:.1e}, energy (data.energy, the stance end at rest) {free_res['energy']:.1e} "
-        "(max rel. error against the model).",
-    ]
 
 
 def best_line(rows: list[dict]) -> list[str]:

@@ -38,11 +38,7 @@ def file_name(st: dict) -> str:
 def load_output(path: str | Path) -> dict:
     """One suite output; raises WalkerError unless it is one (``provenance`` and ``claims``)."""
     doc = read_json(path, what="suite output")
-    if (
-        not isinstance(doc, dict)
-        or not isinstance(doc.get("provenance"), dict)
-        or not isinstance(doc.get("claims"), list)
-    ):
+    if not (isinstance(doc, dict) and isinstance(doc.get("provenance"), dict) and isinstance(doc.get("claims"), list)):
         raise WalkerError(f"'{path}' is not a 'walker-mj validate' output (no provenance or claims)")
     return doc
 
@@ -66,13 +62,11 @@ class References:
     """Committed values per claim, chosen by the installed versions (or one given output for all claims)."""
 
     def __init__(self, installed: dict, outputs: list[tuple[str, dict]] | None = None, only: str | None = None):
-        self.installed = installed
+        self.installed, self.forced = installed, only is not None
         if only is not None:
             self.outputs = [(Path(only).name, load_output(only))]
-            self.forced = True
         else:
             self.outputs = committed() if outputs is None else outputs
-            self.forced = False
 
     def _docs_first(self):
         is_docs = lambda doc: all(doc["provenance"].get(k) == v for k, v in DOCS_VERSIONS.items())  # noqa: E731

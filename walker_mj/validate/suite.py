@@ -6,12 +6,11 @@ measure once, fills one row per claim and returns the JSON-ready output (stamped
 
 from __future__ import annotations
 
-from walker_mj.robot.description import THREE_LINK
-
 import math
 import time
 
 from walker_mj.exceptions import WalkerError
+from walker_mj.robot.description import THREE_LINK
 from walker_mj.provenance import stamp
 from walker_mj.validate.claims import ANY_ROBOT, CLAIMS_OF, Claim
 from walker_mj.validate.measures import MEASURES, Skip
@@ -41,32 +40,13 @@ def select(names: list[str] | None = None, full: bool = False, robot: str = THRE
     return [c for c in claims if c.name in names or c.measure in names]
 
 
-def _target_met(claim: Claim, value: float) -> bool | None:
-    if claim.target is None:
-        return None
-    op, bound = claim.target
-    return bool(abs(value) <= bound if op == "abs<=" else value <= bound)
-
-
 def _row(claim: Claim, value, error: str | None, refs: References, spread: tuple | None = None) -> dict:
     """One claim's row; ``spread``: an ensemble claim's (min, max, starts) beside its median ``value``."""
     committed, source, same = refs.lookup(claim.name, claim.engine)
-    row = {
-        "name": claim.name,
-        "title": claim.title,
-        "settings": claim.settings,
-        "source": claim.source,
-        "engine": claim.engine,
-        "unit": claim.unit,
-        "measured": value,
-        "committed": committed,
-        "committed_in": source,
-        "committed_same_versions": same,
-        "why_tolerance": claim.why,
-        "target": list(claim.target) if claim.target else None,
-        **dict.fromkeys(("tolerance", "meets_target", "within_tolerance")),
-        "message": error or "",
-    }
+    row = {k: getattr(claim, k) for k in ("name", "title", "settings", "source", "engine", "unit")}
+    row |= {"measured": value, "committed": committed, "committed_in": source, "committed_same_versions": same}
+    row |= {"why_tolerance": claim.why, "target": list(claim.target) if claim.target else None}
+    row |= {**dict.fromkeys(("tolerance", "meets_target", "within_tolerance")), "message": error or ""}
     if spread is not None:
         row["ensemble"] = {"median": value, "min": spread[0], "max": spread[1], "starts": spread[2]}
     if error is not None:
@@ -75,7 +55,9 @@ def _row(claim: Claim, value, error: str | None, refs: References, spread: tuple
     if not isinstance(value, (int, float)) or not math.isfinite(value):
         row.update(result="fail", message="the run gave no finite figure (fell short or diverged)")
         return row
-    row["meets_target"] = _target_met(claim, value)
+    if claim.target is not None:
+        op, bound = claim.target
+        row["meets_target"] = bool(abs(value) <= bound if op == "abs<=" else value <= bound)
     if committed is None:
         row["result"] = "fail" if row["meets_target"] is False else "new"
         row["message"] = "no committed value for this claim"
@@ -98,12 +80,11 @@ def run_suite(claims: list[Claim], reference: str | None = None, progress=None) 
     refs = References(st, only=reference)
     t0 = time.perf_counter()
     results, errors, seconds = {}, {}, {}
-    measures = MEASURES
     for measure in dict.fromkeys(c.measure for c in claims):
-        say(f"[validate] {measure}: {measures[measure].__doc__.splitlines()[0]}")
+        say(f"[validate] {measure}: {MEASURES[measure].__doc__.splitlines()[0]}")
         t = time.perf_counter()
         try:
-            results[measure] = measures[measure]()
+            results[measure] = MEASURES[measure]()
         except Skip as exc:
             errors[measure] = f"skipped: {exc}"
         except Exception as exc:  # noqa: BLE001 - a run that crashes is a failed claim, reported in its row
@@ -128,19 +109,14 @@ def run_suite(claims: list[Claim], reference: str | None = None, progress=None) 
     }
 
 
-def _fmt(claim: Claim, value) -> str:
-    if value is None:
-        return "-"
-    return format(value, claim.fmt)
-
-
 def table(doc: dict) -> str:
     """The pass/fail table of a suite output (measured, committed with its versions, tolerance, target)."""
     head = ("claim", "measured", "committed", "tolerance", "target", "result")
     lines = []
     for r in doc["claims"]:
         c = ANY_ROBOT.get(r["name"])
-        fmt = (lambda v: "-" if v is None else f"{v:.3g}") if c is None else (lambda v, c=c: _fmt(c, v))
+        spec = ".3g" if c is None else c.fmt
+        fmt = lambda v, spec=spec: "-" if v is None else format(v, spec)  # noqa: E731
         unit = f" {r['unit']}" if r["unit"] not in ("", "count") else ""
         where = "" if r["committed_same_versions"] or r["committed_in"] is None else " (other version)"
         tol = "-" if r["tolerance"] is None else f"+-{r['tolerance']:.2g}"
@@ -149,16 +125,8 @@ def table(doc: dict) -> str:
         result = r["result"] + (f": {note}" if note and r["result"] != "pass" else "")
         ens = r.get("ensemble")
         spread = f" (median of {ens['starts']}: {fmt(ens['min'])}..{fmt(ens['max'])})" if ens else ""
-        lines.append(
-            (
-                r["name"],
-                fmt(r["measured"]) + (unit if r["measured"] is not None else "") + spread,
-                fmt(r["committed"]) + where,
-                tol,
-                target,
-                result,
-            )
-        )
+        measured = fmt(r["measured"]) + (unit if r["measured"] is not None else "") + spread
+        lines.append((r["name"], measured, fmt(r["committed"]) + where, tol, target, result))
     widths = [max(len(h), *(len(x[i]) for x in lines)) if lines else len(h) for i, h in enumerate(head)]
     st = doc["provenance"]
     sources = sorted({r["committed_in"] for r in doc["claims"] if r["committed_in"]}) or ["none"]
