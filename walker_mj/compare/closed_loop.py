@@ -30,29 +30,19 @@ def _interp_s(s, y, grid):
 
 
 def phase_rms(ideal: RunResult, mj: RunResult) -> dict:
-    """Per-step RMS difference of the joint trajectories as functions of the phase s, for any robot.
-
-    For each step k both engines' samples are interpolated on a common grid of the phase each engine recorded
-    (``traj["s"]``, within [0, 1] and both ranges); ``q_rms`` is the RMS over s of the actuated coordinates q[1:]
-    (the outputs' q_b; the unactuated q[0] is tied to s), ``q_max`` their largest difference, ``dq_rms`` the RMS of
-    every rate, ``u_rms`` of the torques (where both runs record them; else empty).
+    """Per-step RMS difference of the actuated coordinates q[1:] (the outputs' q_b; the unactuated q[0] is tied to s)
+    as functions of the phase s, for any robot: for each step k both engines' samples are interpolated on a common
+    grid of the phase each recorded (``traj["s"]``, within [0, 1] and both ranges).
 
     Returns:
-        dict of per-step lists ``q_rms`` [rad], ``q_max`` [rad], ``dq_rms`` [rad/s], ``u_rms`` [N m].
+        dict of the per-step list ``q_rms`` [rad].
     """
-    out = {"q_rms": [], "q_max": [], "dq_rms": [], "u_rms": []}
-    torques = "u" in ideal.traj and "u" in mj.traj
+    out = {"q_rms": []}
     for a, b in zip(step_blocks(ideal), step_blocks(mj)):
         si, sm = ideal.traj["s"][a], mj.traj["s"][b]
         grid = _phase_grid(si, sm)
         dq_ = _interp_s(sm, mj.traj["q"][b], grid) - _interp_s(si, ideal.traj["q"][a], grid)
-        ddq = _interp_s(sm, mj.traj["dq"][b], grid) - _interp_s(si, ideal.traj["dq"][a], grid)
         out["q_rms"].append(float(np.sqrt(np.mean(dq_[:, 1:] ** 2))))
-        out["q_max"].append(float(np.max(np.abs(dq_[:, 1:]))))
-        out["dq_rms"].append(float(np.sqrt(np.mean(ddq**2))))
-        if torques:
-            du = _interp_s(sm, mj.traj["u"][b], grid) - _interp_s(si, ideal.traj["u"][a], grid)
-            out["u_rms"].append(float(np.sqrt(np.mean(du**2))))
     return out
 
 
@@ -74,18 +64,7 @@ def block(run: RunResult, k: int) -> dict:
 
 
 def steady_state(run: RunResult, tail: int = 10) -> dict:
-    """Mean (and spread) of the per-step figures over the last ``tail`` steps."""
+    """Mean of the per-step period, step length, dq1- and peak torque over the last ``tail`` steps ({} for none)."""
     steps = run.steps[-tail:]
-    if not steps:
-        return {}
-    col = lambda k: np.array([getattr(s, k) for s in steps], dtype=float)  # noqa: E731
-    out = {}
-    for k in ("period", "step_length", "dq1_minus", "slip", "peak_torque"):
-        v = col(k)
-        out[k] = float(np.mean(v))
-        out[k + "_spread"] = float(np.max(v) - np.min(v))
-    out["q_minus"] = np.mean([s.q_minus for s in steps], axis=0).tolist()
-    out["dq_minus"] = np.mean([s.dq_minus for s in steps], axis=0).tolist()
-    out["speed"] = out["step_length"] / out["period"]
-    out["n"] = len(steps)
-    return out
+    keys = ("period", "step_length", "dq1_minus", "peak_torque")
+    return {k: float(np.mean(np.array([getattr(s, k) for s in steps], dtype=float))) for k in keys} if steps else {}

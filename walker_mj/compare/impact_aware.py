@@ -13,6 +13,7 @@ import math
 from walker_mj.control import controller_for
 from walker_mj import engines
 from walker_mj.compare.closed_loop import steady_state
+from walker_mj.util.report import md_lines
 
 TAIL = 10
 """Steps of the steady state (fewer when the walk is shorter: half of it)."""
@@ -53,21 +54,18 @@ def section(effect: dict | None) -> list[str]:
     if not effect:
         return []
     rel = lambda v, ref: "-" if not math.isfinite(v) else f"{100 * (v / ref - 1):+.2f} %"  # noqa: E731
-    lines = [
+    head = ["outputs", "status", "steps", "peak motor torque after step 0 [N m]", "period against the design"]
+    rows = [
+        [label, r["status"], r["steps"], f"{r['peak_motor_torque']:.1f}", rel(r["period"], effect["ideal_period"])]
+        + [rel(r["dq1_minus"], effect["ideal_dq1_minus"])]
+        for label, r in (("plain", effect["plain"]), ("impact-aware", effect["impact_aware"]))
+    ]
+    return [
         "",
         f"## Impact-aware outputs against plain ones (MuJoCo, {effect['n_steps']} steps each)",
         "",
         f"The correction vanishes by the phase s_c = {effect['correction_phase']:g} (walker_mj.compare.impact_aware); "
         f"the designed orbit's peak motor torque is {effect['design_peak']:.1f} N m.",
         "",
-        "| outputs | status | steps | peak motor torque after step 0 [N m] | period against the design | "
-        "dq1- against the design |",
-        "|---|---|---|---|---|---|",
+        *md_lines([[*head, "dq1- against the design"], *rows]),
     ]
-    for name, label in (("plain", "plain"), ("impact_aware", "impact-aware")):
-        r = effect[name]
-        lines.append(
-            f"| {label} | {r['status']} | {r['steps']} | {r['peak_motor_torque']:.1f} | "
-            f"{rel(r['period'], effect['ideal_period'])} | {rel(r['dq1_minus'], effect['ideal_dq1_minus'])} |"
-        )
-    return lines

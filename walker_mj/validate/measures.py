@@ -113,7 +113,6 @@ def _impact(name: str) -> dict:
         "impulse": ("impulse_error", 100.0),
         "duration": ("duration", 1e3),
         "penetration": ("peak_penetration", 1e3),
-        "bounces": ("bounces", 1.0),
     }
     return ensemble_figures({k: [scale * r[key] for r in runs] for k, (key, scale) in figures.items()})
 
@@ -149,7 +148,7 @@ def design_default() -> dict:
     """The default gait's designed orbit on the generic stack, recomputed (the zero dynamics of ``three_link.json`` on
     the 401-point phase grid; no engine: numpy and scipy)."""
     g = _default()
-    return {"period": g.metrics["step_period"], "delta2": g.metrics["delta2"], "dq1_minus": float(g.dq_minus[0])}
+    return {"period": g.metrics["step_period"], "delta2": g.metrics["delta2"]}
 
 
 def _registered(gait, engine: str, steps: int, **kw):
@@ -275,7 +274,6 @@ def rabbit_walks() -> dict:
         "ideal_period": _tail_error(ideal, "period", float(g.doc["metrics"]["period"])),
         "period": _tail_error(mj, "period", ref.period),
         "dq1_minus": _tail_error(mj, "dq1_minus", ref.dq1_minus),
-        "peak_torque": float(max(s.peak_torque for s in mj.steps)) if mj.steps else float("nan"),
     }
 
 
