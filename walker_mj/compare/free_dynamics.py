@@ -40,13 +40,6 @@ def _loaded(robot: RobotDescription) -> tuple[mujoco.MjModel, mujoco.MjData]:
     return m, mujoco.MjData(m)
 
 
-def _acceleration(model: PlanarModel, m, d, q, dq, stance: int) -> float:
-    """The free-acceleration residual at the state set in ``d`` (``mj_forward`` done)."""
-    J = floating_jacobian(model, q, stance)
-    dqe_rate = np.linalg.solve(model.De(q), J.T @ d.qfrc_actuator - model.He(q, dq))
-    return scaled_rel(d.qacc, J @ dqe_rate + floating_bias(model, q, dq))
-
-
 def free_residuals(robot: RobotDescription, states, model: PlanarModel | None = None, seed: int = 3) -> dict:
     """Largest free-acceleration and energy residuals of MuJoCo (the MJCF of ``robot``) against ``model`` over
     ``states`` (:func:`walker_mj.compare.dynamics.model_states`), each with both legs as stance."""
@@ -60,19 +53,15 @@ def free_residuals(robot: RobotDescription, states, model: PlanarModel | None = 
             d.qvel[:] = floating_qvel(model, q, dq, vb, stance)
             d.ctrl[:] = COMMAND * rng.uniform(-1.0, 1.0, m.nu)
             mujoco.mj_forward(m, d)
-            out["free_acceleration"] = max(out["free_acceleration"], _acceleration(model, m, d, q, dq, stance))
+            J = floating_jacobian(model, q, stance)
+            dqe_rate = np.linalg.solve(model.De(q), J.T @ d.qfrc_actuator - model.He(q, dq))
+            acceleration = scaled_rel(d.qacc, J @ dqe_rate + floating_bias(model, q, dq))
+            out["free_acceleration"] = max(out["free_acceleration"], acceleration)
             d.qvel[:] = floating_qvel(model, q, dq, (0.0, 0.0), stance)  # the stance end at rest
             mujoco.mj_forward(m, d)
             expected = float(model.energy(q, dq)) + float(model.m_total * model.g * base[1])
             out["energy"] = max(out["energy"], scaled_rel(d.energy[0] + d.energy[1], expected))
     return out
-
-
-def _extended_state(model: PlanarModel, layout: PlanarLayout, d) -> np.ndarray:
-    """MuJoCo's state as the model's extended x = (q, base, dq, base velocity), leg 0 in stance."""
-    q, _ = layout.state(d.qpos, d.qvel, 0)
-    base = np.r_[d.qpos[0], d.qpos[1] + model.robot.leg_length] - model.hip(q)
-    return np.r_[q, base, np.linalg.solve(floating_jacobian(model, q, 0), d.qvel)]
 
 
 def free_swing(robot: RobotDescription, q0, dq0, duration=0.5, timestep=1e-4, integrator="rk4") -> dict:
@@ -94,7 +83,8 @@ def free_swing(robot: RobotDescription, q0, dq0, duration=0.5, timestep=1e-4, in
             mujoco.mj_step(m, d)
         mujoco.mj_forward(m, d)  # the energy of the new state (mj_step reports the old one's)
         energy.append(float(d.energy[0] + d.energy[1]))
-        states.append(_extended_state(model, layout, d))
+        q, _ = layout.state(d.qpos, d.qvel, 0)  # MuJoCo's extended positions (q, base), leg 0 in stance
+        states.append(np.r_[q, np.r_[d.qpos[0], d.qpos[1] + model.robot.leg_length] - model.hip(q)])
 
     def rhs(_t, x):
         q, dqe = x[:n], x[n + 2 :]
@@ -105,5 +95,5 @@ def free_swing(robot: RobotDescription, q0, dq0, duration=0.5, timestep=1e-4, in
     energy = np.array(energy)
     return {
         "energy_drift_rel": float(np.abs(energy - energy[0]).max() / abs(energy[0])),
-        "state_error": float(np.abs(np.array(states)[:, : n + 2] - ref[:, : n + 2]).max()),
+        "state_error": float(np.abs(np.array(states) - ref[:, : n + 2]).max()),
     }
