@@ -1,9 +1,9 @@
 """The MuJoCo sections of ``walker-mj compare``'s report for any robot (:mod:`walker_mj.compare.registry_report`):
-the isolated impact against the model's impact map (:mod:`walker_mj.compare.robot_impact`), MuJoCo's own Poincare
-map against the ideal one (:mod:`walker_mj.compare.mujoco_poincare`), the stance foot's ground force against the
-analytic one (:mod:`walker_mj.compare.ground_force`), the free accelerations and energy
-(:mod:`walker_mj.compare.free_dynamics`) and the settings slice's scores.  Each measure returns a JSON-ready dict
-(``{"error": ...}`` where MuJoCo could not measure it) and each section its Markdown lines (none when not run).
+the isolated impact against the model's impact map (:mod:`walker_mj.compare.robot_impact`) and MuJoCo's own Poincare
+map against the ideal one (:mod:`walker_mj.compare.mujoco_poincare`); the targets of these and of the free dynamics
+(:mod:`walker_mj.compare.free_dynamics`), which the report's headline reads; the settings slice's scores.  Each
+measure, run through :func:`measured`, returns a JSON-ready dict (``{"error": ...}`` where MuJoCo could not measure
+it) and each section its Markdown lines (none when not run).
 """
 
 from __future__ import annotations

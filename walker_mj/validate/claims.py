@@ -6,7 +6,7 @@ version (``reports/versions/*.json``, see :mod:`walker_mj.validate.references`) 
 states a target (``target``: the bound the docs promise, e.g. dq+ within 5 %), also meets that target.
 Figures are in the unit named (per cent as per-cent numbers, so a tolerance of 0.1 is 0.1 points).
 
-Three kinds of tolerance appear, each stated per claim:
+Four kinds of tolerance appear, each stated per claim:
 
 * **round-off**: analytic against MuJoCo where the two models are the same; a few hundred ulps;
 * **modelling gap, deterministic**: the figure is set by a fixed difference between the models (the
