@@ -34,7 +34,8 @@ from walker_mj import engines
 from walker_mj.compare import drake_impact, dynamics, free_dynamics, ground_force, impact_aware, mujoco_poincare
 from walker_mj.compare import report_sections, robot_impact, walk_impacts
 from walker_mj.compare.closed_loop import block, last_step_rms, steady_state
-from walker_mj.compare.report_sections import FIXED_POINT_TOL, FREE_TARGET, IMPACT_TARGETS
+from walker_mj.compare.report_sections import FIXED_POINT_TOL, FREE_TARGET, IMPACT_TARGETS, STANCE_FORCE_ERRORS
+from walker_mj.compare.report_sections import measured
 from walker_mj.exceptions import WalkerError
 from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.model.planar import PlanarModel
@@ -587,7 +588,7 @@ def _walk_all(subject: Subject, spec: RegistryCompare, say, study: dict | None =
     for label, st in slice_cases(spec.settings) if walked else ():
         run, wall = walk(subject, Case(label, "mujoco", st, False), spec.slice_steps, spec)
         sliced.append(row(Case(label, "mujoco", st, False), run, wall, subject, ideal, spec.tail))
-        sliced[-1]["impact"] = report_sections.measured(robot_impact.isolated_impact, subject.gait, st)
+        sliced[-1]["impact"] = measured(robot_impact.isolated_impact, subject.gait, st)
         say(f"[compare] slice {label}: {run.status}")
     return runs, rows, sliced
 
@@ -609,16 +610,12 @@ def _mujoco_sections(subject: Subject, spec: RegistryCompare, settings: MujocoSe
     if "mujoco" not in spec.engines:
         return {"impact": None, "mujoco_poincare": None, "ground_force": None}
     say("[compare] the isolated impact (MuJoCo)")
-    imp = report_sections.measured(robot_impact.isolated_impact, subject.gait, settings)
+    imp = measured(robot_impact.isolated_impact, subject.gait, settings)
     fl = spec.controller == "fl" and spec.torque_limit is None
     say("[compare] MuJoCo's Poincare map" if fl else "[compare] MuJoCo's Poincare map: skipped (not the plain fl law)")
-    pc = (
-        report_sections.measured(mujoco_poincare.mujoco_poincare, subject.gait, subject.gains, settings) if fl else None
-    )
+    pc = measured(mujoco_poincare.mujoco_poincare, subject.gait, subject.gains, settings) if fl else None
     say("[compare] the stance foot's ground force (MuJoCo against the analytic model)")
-    grf = report_sections.measured(
-        ground_force.stance_force, subject.gait, subject.gains, settings, errors=report_sections.STANCE_FORCE_ERRORS
-    )
+    grf = measured(ground_force.stance_force, subject.gait, subject.gains, settings, errors=STANCE_FORCE_ERRORS)
     return {"impact": imp, "mujoco_poincare": pc, "ground_force": grf}
 
 
