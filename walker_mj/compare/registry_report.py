@@ -182,14 +182,8 @@ class Subject:
 def walk(subject: Subject, case: Case, steps: int, spec: RegistryCompare):
     """(run, wall time [s]) of one walk of the gait in ``case``'s engine through the registry."""
     t0 = time.perf_counter()
-    run = engines.get(case.engine).run(
-        subject.gait,
-        steps,
-        settings=case.settings,
-        gains=subject.gains,
-        torque_limit=spec.torque_limit,
-        controller=spec.controller,
-    )
+    law = {"torque_limit": spec.torque_limit, "controller": spec.controller}
+    run = engines.get(case.engine).run(subject.gait, steps, settings=case.settings, gains=subject.gains, **law)
     return run, time.perf_counter() - t0
 
 

@@ -65,12 +65,13 @@ def impact_section(imp: dict | None, settings: str) -> list[str]:
     head = ["", f"## The isolated impact in MuJoCo against the model's impact map (`{settings}`)", ""]
     if "error" in imp:
         return [*head, f"Not measured: {imp['error']}."]
+    passive = imp.get("dq_plus_error_passive_ref")
     rows = [
         ("quantity", "value"),
         ("|dq+ error| / |dq+|", f"{100 * imp['dq_plus_error']:.2f} %"),
         (
             "  against the rigid dq+ then passive motion for the transient's duration",
-            _pct(imp, "dq_plus_error_passive_ref"),
+            "-" if passive is None else f"{100 * passive:.2f} %",
         ),
         ("stance rate dq1+, rel. error", f"{100 * imp['dq1_plus_rel_error']:+.2f} %"),
         ("impulse on the impacting foot, |J - F2| / |F2|", f"{100 * imp['impulse_error']:.2f} %"),
@@ -89,10 +90,6 @@ def impact_section(imp: dict | None, settings: str) -> list[str]:
         "",
         *md_lines(rows),
     ]
-
-
-def _pct(d: dict, key: str) -> str:
-    return "-" if d.get(key) is None else f"{100 * d[key]:.2f} %"
 
 
 def poincare_section(pc: dict | None, ideal: dict | None) -> list[str]:
@@ -125,6 +122,5 @@ def best_line(rows: list[dict]) -> list[str]:
     return [
         "",
         f"Score: the largest of |max period error| / 1 %, |dq1- error| / 2 % and the isolated impact's dq+ error / 5 % "
-        f"(-: not `ok`); best: {best['case']} "
-        f"({best['score']:.2f}).",
+        f"(-: not `ok`); best: {best['case']} ({best['score']:.2f}).",
     ]
