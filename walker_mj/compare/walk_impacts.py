@@ -9,8 +9,6 @@ and up to one sample of motion after the switch, and it is measured at the state
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from walker_mj.compare.closed_loop import step_blocks
@@ -35,5 +33,5 @@ def impact_errors(run, model, tail: int = 10) -> dict | None:
         "steps": len(errs),
         "dq_plus_error": float(np.mean(errs)),
         "dq_plus_error_max": float(np.max(errs)),
-        "duration": float(np.mean([run.steps[k].impact_duration for k in ks])) if ks else math.nan,
+        "duration": float(np.mean([run.steps[k].impact_duration for k in ks])),
     }

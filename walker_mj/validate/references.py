@@ -68,13 +68,10 @@ class References:
         else:
             self.outputs = committed() if outputs is None else outputs
 
-    def _docs_first(self):
-        is_docs = lambda doc: all(doc["provenance"].get(k) == v for k, v in DOCS_VERSIONS.items())  # noqa: E731
-        return sorted(self.outputs, key=lambda item: not is_docs(item[1]))
-
     def lookup(self, name: str, engine: str) -> tuple[float | None, str | None, bool]:
         """(committed value, the output's file name, whether its versions are the installed ones)."""
-        ordered = self._docs_first()
+        is_docs = lambda doc: all(doc["provenance"].get(k) == v for k, v in DOCS_VERSIONS.items())  # noqa: E731
+        ordered = sorted(self.outputs, key=lambda item: not is_docs(item[1]))  # the docs' output first
         if not self.forced:
             same = [o for o in ordered if _matches(o[1]["provenance"], self.installed, engine)]
             exact = [o for o in same if _matches(o[1]["provenance"], self.installed, "drake")]
