@@ -1,9 +1,9 @@
 """The MuJoCo sections of ``walker-mj compare``'s report for any robot (:mod:`walker_mj.compare.registry_report`):
-the isolated impact against the model's impact map (:mod:`walker_mj.compare.robot_impact`), MuJoCo's own Poincare
-map against the ideal one (:mod:`walker_mj.compare.mujoco_poincare`), the stance foot's ground force against the
-analytic one (:mod:`walker_mj.compare.ground_force`), the free accelerations and energy
-(:mod:`walker_mj.compare.free_dynamics`) and the settings slice's scores.  Each measure returns a JSON-ready dict
-(``{"error": ...}`` where MuJoCo could not measure it) and each section its Markdown lines (none when not run).
+the isolated impact against the model's impact map (:mod:`walker_mj.compare.robot_impact`) and MuJoCo's own Poincare
+map against the ideal one (:mod:`walker_mj.compare.mujoco_poincare`); the targets of these and of the free dynamics
+(:mod:`walker_mj.compare.free_dynamics`), which the report's headline reads; the settings slice's scores.  Each
+measure, run through :func:`measured`, returns a JSON-ready dict (``{"error": ...}`` where MuJoCo could not measure
+it) and each section its Markdown lines (none when not run).
 """
 
 from __future__ import annotations
@@ -58,27 +58,6 @@ def scored(rows: list[dict]) -> list[dict]:
     return [r | {"score": score(r)} for r in rows]
 
 
-def headline_rows(doc: dict, target) -> list[dict]:
-    """The isolated impact's, the free dynamics' and MuJoCo's Poincare map's targets (``target``: the report's row
-    maker, :func:`walker_mj.compare.registry_report._target`)."""
-    out = []
-    free_res = (doc.get("model_check") or {}).get("free") or {}
-    for key, name in (
-        (("free_acceleration", "free accelerations"), ("energy", "energy")) if "free_acceleration" in free_res else ()
-    ):
-        out.append(target("model", f"{name} against MuJoCo's, max rel. error", FREE_TARGET, free_res[key], "sci"))
-    imp = doc.get("impact") or {}
-    for key, name, tgt in IMPACT_TARGETS if "error" not in imp and imp else ():
-        out.append(target("mujoco (isolated impact)", f"impact: {name}", tgt, imp[key], "pct"))
-    pc = doc.get("mujoco_poincare") or {}
-    if "dominant" in pc:
-        row = target("mujoco", "MuJoCo's Poincare map, largest eigenvalue modulus", 1.0, pc["dominant"], "sci")
-        if pc["fixed_point_residual"] > FIXED_POINT_TOL:  # linearised off MuJoCo's own orbit: no verdict on it
-            row |= {"met": False, "walk": f"mujoco (off its fixed point by {100 * pc['fixed_point_residual']:.1f} %)"}
-        out.append(row)
-    return out
-
-
 def impact_section(imp: dict | None, settings: str) -> list[str]:
     """The isolated impact's table."""
     if not imp:
@@ -86,12 +65,13 @@ def impact_section(imp: dict | None, settings: str) -> list[str]:
     head = ["", f"## The isolated impact in MuJoCo against the model's impact map (`{settings}`)", ""]
     if "error" in imp:
         return [*head, f"Not measured: {imp['error']}."]
+    passive = imp.get("dq_plus_error_passive_ref")
     rows = [
         ("quantity", "value"),
         ("|dq+ error| / |dq+|", f"{100 * imp['dq_plus_error']:.2f} %"),
         (
             "  against the rigid dq+ then passive motion for the transient's duration",
-            _pct(imp, "dq_plus_error_passive_ref"),
+            "-" if passive is None else f"{100 * passive:.2f} %",
         ),
         ("stance rate dq1+, rel. error", f"{100 * imp['dq1_plus_rel_error']:+.2f} %"),
         ("impulse on the impacting foot, |J - F2| / |F2|", f"{100 * imp['impulse_error']:.2f} %"),
@@ -110,10 +90,6 @@ def impact_section(imp: dict | None, settings: str) -> list[str]:
         "",
         *md_lines(rows),
     ]
-
-
-def _pct(d: dict, key: str) -> str:
-    return "-" if d.get(key) is None else f"{100 * d[key]:.2f} %"
 
 
 def poincare_section(pc: dict | None, ideal: dict | None) -> list[str]:
@@ -137,18 +113,6 @@ def poincare_section(pc: dict | None, ideal: dict | None) -> list[str]:
     return lines + md_lines(rows + ([("ideal hybrid model", mods(ideal["eigenvalues"]))] if ideal else []))
 
 
-def free_lines(free_res: dict | None) -> list[str]:
-    """The free accelerations' and energy's sentence."""
-    if not free_res:
-        return []
-    return [
-        "",
-        f"Without contact (walker_mj.compare.free_dynamics): free accelerations under random motor commands "
-        f"{free_res['free_acceleration']:.1e}, energy (data.energy, the stance end at rest) {free_res['energy']:.1e} "
-        "(max rel. error against the model).",
-    ]
-
-
 def best_line(rows: list[dict]) -> list[str]:
     """The slice's best-scored row."""
     finite = [r for r in rows if r.get("score") is not None]
@@ -158,6 +122,5 @@ def best_line(rows: list[dict]) -> list[str]:
     return [
         "",
         f"Score: the largest of |max period error| / 1 %, |dq1- error| / 2 % and the isolated impact's dq+ error / 5 % "
-        f"(-: not `ok`); best: {best['case']} "
-        f"({best['score']:.2f}).",
+        f"(-: not `ok`); best: {best['case']} ({best['score']:.2f}).",
     ]
