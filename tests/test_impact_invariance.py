@@ -6,7 +6,8 @@ import pytest
 
 from walker_mj.gait.planar_optimize import GaitProblem, unpack
 from walker_mj.gait.seed_design import seed_model
-from walker_mj.gait.virtual_constraints import VirtualConstraints, impact_invariant_alpha
+from oracle.closed_form import impact_invariant_alpha
+from walker_mj.gait.virtual_constraints import VirtualConstraints
 
 
 def _random_vc(rng, degree: int) -> VirtualConstraints:

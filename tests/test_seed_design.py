@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from walker_mj.gait.gaitfile import seed_gait
-from walker_mj.gait.virtual_constraints import SEED_F_PUBLISHED, from_seed_f
+from oracle.closed_form import from_seed_f
+from walker_mj.gait.virtual_constraints import SEED_F_PUBLISHED
 from walker_mj.model.planar import PlanarModel
 from walker_mj.robot.description import three_link_description
 

@@ -22,6 +22,8 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import minimize_scalar
 
 from oracle.three_link import ThreeLinkModel
+from walker_mj.exceptions import GaitError
+from walker_mj.gait.virtual_constraints import VirtualConstraints
 
 ARM = 0.1
 """How far ahead of the stance foot [m] the swing foot's guard arms (the engines' ``ARM_DISTANCE``)."""
@@ -238,3 +240,62 @@ def clf_qp(law: HZDLaw, q, dq, eps=0.05, penalty=1.0, torque_limit=None, frictio
     ref = -law.kp * y - law.kd * dy
     z = qp_by_enumeration(2 * np.diag([1.0, 1.0, penalty]), np.r_[2 * ref, 0.0], np.array(rows), np.array(rhs))
     return u_of(z[:2])
+
+
+def impact_invariant_alpha(model, q1_minus: float, tail: np.ndarray) -> tuple[np.ndarray, float]:
+    """Complete the Bezier coefficients from their free part by impact invariance (the closed form of
+    :func:`walker_mj.gait.planar_hzd.impact_invariant` for the three-link walker).
+
+    With the relabelling q+ = R q- (the model's ``RELABEL``): alpha_0 = (R q-)_b with q- = (q1_minus, alpha_M) --
+    *not* the seed's "alpha_0 = alpha_M", which ignores relabelling (q2+ = -q2-, q3+ = q3- - q2-); alpha_1 =
+    alpha_0 + (q1_minus - q1_plus)/M * dq_b+/dq1+ with dq+ = Delta(q-) dq-, dq- = (1, db/dq1(1)) dq1- (the ratio is
+    independent of dq1-: the impact map is linear in dq-).
+
+    Args:
+        model: Analytic model (the impact map depends on it).
+        q1_minus: Pre-impact stance angle [rad].
+        tail: Coefficients alpha_2..alpha_M of both outputs, shape (2, M - 1) [rad].
+
+    Returns:
+        (alpha, q1_plus): the full coefficients (2, M + 1) and q1_plus = q1- + q2-
+        (the new stance leg's angle right after impact).
+    """
+    tail = np.asarray(tail, dtype=float)
+    if tail.ndim != 2 or tail.shape[0] != 2 or tail.shape[1] < 2:
+        raise GaitError(f"free coefficients must have shape (2, M-1) with M >= 3, got {tail.shape}")
+    M = tail.shape[1] + 1
+    q_minus = np.array([q1_minus, tail[0, -1], tail[1, -1]])
+    q_plus = model.RELABEL @ q_minus
+    q1_plus = float(q_plus[0])
+    dtheta = q1_minus - q1_plus
+    if abs(dtheta) < 1e-9:
+        raise GaitError("degenerate gait: q1_plus equals q1_minus")
+    # pre-impact tangent: db/dq1 at s = 1
+    db_minus = M * (tail[:, -1] - tail[:, -2]) / dtheta
+    dq_minus = np.array([1.0, db_minus[0], db_minus[1]])
+    _, dq_plus, _ = model.impact(q_minus, dq_minus)
+    if abs(dq_plus[0]) < 1e-12:
+        raise GaitError("impact gives zero stance rate: gait cannot be impact invariant")
+    slope_plus = dq_plus[1:] / dq_plus[0]
+    alpha0 = q_plus[1:]
+    alpha1 = alpha0 + dtheta / M * slope_plus
+    alpha = np.concatenate([alpha0[:, None], alpha1[:, None], tail], axis=1)
+    return alpha, q1_plus
+
+
+def from_seed_f(model, f) -> tuple[VirtualConstraints, float]:
+    """Build impact-invariant virtual constraints from the seed's 8-vector (eq. 35).
+
+    Args:
+        model: Analytic model.
+        f: [q1-, dq1-, alpha_2, alpha_3, alpha_4, gamma_2, gamma_3, gamma_4] [rad, rad/s].
+
+    Returns:
+        (constraints, dq1_minus) with the seed's stated pre-impact rate.
+    """
+    f = np.asarray(f, dtype=float)
+    if f.shape != (8,) or not np.all(np.isfinite(f)):
+        raise GaitError("the seed's parameter vector f needs 8 finite numbers")
+    tail = np.array([f[2:5], f[5:8]])
+    alpha, q1_plus = impact_invariant_alpha(model, float(f[0]), tail)
+    return VirtualConstraints(alpha, q1_plus, float(f[0])), float(f[1])

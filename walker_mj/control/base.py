@@ -1,11 +1,9 @@
 """The controller seam: what every engine (ideal, MuJoCo, Drake, the Gymnasium
 environment) may call on a controller, and nothing more.
 
-Coordinates and units are the seed's: q = (q1, q2, q3) [rad] with q1 the absolute
-stance-leg angle, q2 the swing leg and q3 the torso relative to the stance leg;
-dq [rad/s].  A controller returns the generalised forces u = (u2, u3) [N m] on
-(q2, q3) (the seed's input matrix B = [[0, 0], [1, 0], [0, 1]]); the engines map
-them to the two hip motors (tau_stance = -(u2 + u3), tau_swing = u2).
+Coordinates and units are the robot's (:mod:`walker_mj.model.planar`): q of n = 2 N + 1 entries [rad], q[0]
+the stance leg's absolute angle and q[1:] relative ones (the seed's (q1, q2, q3) for N = 1), dq [rad/s].  A
+controller returns the generalised forces u on q[1:] [N m] (the model's input matrix B; the seed's (u2, u3)).
 """
 
 from __future__ import annotations
@@ -16,15 +14,15 @@ from typing import Callable
 
 import numpy as np
 
-ScalarLaw = Callable[[float, float, float, float, float, float], tuple[float, float]]
+ScalarLaw = Callable[..., tuple[float, ...]]
 
 
 class Controller(abc.ABC):
-    """A state-feedback torque law for the three-link walker in the seed's coordinates."""
+    """A state-feedback torque law in the robot's coordinates."""
 
     @abc.abstractmethod
     def torque(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
-        """u = (u2, u3) [N m] at state (q [rad], dq [rad/s]), stance leg's frame."""
+        """u on q[1:] [N m] at state (q [rad], dq [rad/s]), stance leg's frame."""
 
     def on_impact(self, q_plus: np.ndarray, dq_plus: np.ndarray) -> None:
         """Called by every engine right after each stance switch, and once at the start of a
@@ -32,15 +30,15 @@ class Controller(abc.ABC):
         new stance leg's coordinates.  Default: nothing (memoryless law)."""
 
     def scalar(self) -> ScalarLaw:
-        """A pure-float law ``f(q1, q2, q3, dq1, dq2, dq3) -> (u2, u3)`` for hot loops.
+        """A pure-float law ``f(*q, *dq) -> u`` for hot loops.
 
         The default wraps :meth:`torque`; a controller may return a faster path it
         owns.  It must return the same torques as :meth:`torque` (to rounding) and
         see the same :meth:`on_impact` state."""
 
-        def law(q1: float, q2: float, q3: float, d1: float, d2: float, d3: float) -> tuple[float, float]:
-            u = self.torque(np.array([q1, q2, q3]), np.array([d1, d2, d3]))
-            return float(u[0]), float(u[1])
+        def law(*state: float) -> tuple[float, ...]:
+            n = len(state) // 2
+            return tuple(np.asarray(self.torque(np.array(state[:n]), np.array(state[n:])), dtype=float).tolist())
 
         return law
 

@@ -52,8 +52,7 @@ def hermite_basis(s, s0, invL):
 
 @dataclasses.dataclass(frozen=True)
 class Correction:
-    """The polynomial p(s) of one step (arrays of the outputs: q2, q3 for the three-link walker, q[1:] for a
-    described robot).
+    """The polynomial p(s) of one step (arrays of the outputs q[1:]).
 
     Attributes:
         s0: Phase at the impact (start of the correction).
@@ -73,11 +72,6 @@ class Correction:
         w = self.v * (self.sc - self.s0)
         return self.e * h00 + w * h10, self.e * d00 + w * d10, self.e * dd00 + w * dd10
 
-    def scalar_terms(self) -> tuple[float, float, float, float, float, float]:
-        """(s0, 1/L, e2, e3, v2 L, v3 L) for the pure-float path."""
-        L = self.sc - self.s0
-        return (float(self.s0), 1.0 / L, float(self.e[0]), float(self.e[1]), float(self.v[0] * L), float(self.v[1] * L))
-
     def packed(self) -> np.ndarray:
         """[s0, 1/L, e (k), v L (k)]: the correction as the compiled generic law takes it
         (:func:`walker_mj.control.flat_law.arm_correction`)."""
@@ -95,22 +89,3 @@ def from_outputs(s0: float, sdot: float, y, dy, sc: float, min_phase_rate: float
     if s0 >= sc or abs(sdot) < min_phase_rate:
         return None
     return Correction(s0=float(s0), sc=float(sc), e=y, v=dy / sdot)
-
-
-def make_correction(
-    vc, sc: float, q_plus: np.ndarray, dq_plus: np.ndarray, min_phase_rate: float = 1e-3
-) -> Correction | None:
-    """The correction of a step starting at (q+ [rad], dq+ [rad/s]), or None when it cannot apply.
-
-    None when the post-impact phase is already at or past ``sc``, when the phase
-    barely moves (|ds/dt| < ``min_phase_rate`` [1/s]: the rate with respect to s is
-    undefined), or when the state is not finite.
-    """
-    q = np.asarray(q_plus, dtype=float)
-    dq = np.asarray(dq_plus, dtype=float)
-    if not (np.all(np.isfinite(q)) and np.all(np.isfinite(dq))):
-        return None
-    s0 = float(vc.phase(q[0]))
-    sdot = dq[0] / vc.dtheta
-    b, db, _ = vc.eval_q1(q[0])
-    return from_outputs(s0, sdot, q[1:] - b, dq[1:] - db * dq[0], sc, min_phase_rate)

@@ -107,10 +107,4 @@ class OutputPDController(PDController):
         u = -self.kp * y - self.kd * dy
         return u if self.torque_limit is None else np.clip(u, -self.torque_limit, self.torque_limit)
 
-    def scalar(self) -> ScalarLaw:
-        n = self.reference.model.n
-
-        def law(*state: float) -> tuple:
-            return tuple(self.torque(np.array(state[:n]), np.array(state[n:])).tolist())
-
-        return law
+    scalar = Controller.scalar  # the seam's default, not PDController's three-link Bernstein sums

@@ -146,14 +146,6 @@ class PlanarHZDController(Controller):
         self.n_saturated += 1
         return self._to_u @ np.clip(tau, -self.torque_limit, self.torque_limit)
 
-    def scalar(self):
-        n = self.n
-
-        def law(*state: float) -> tuple:
-            return tuple(self.torque(np.array(state[:n]), np.array(state[n:])).tolist())
-
-        return law
-
     def phase(self, q) -> float:
         """The phase s(q) = (c q - theta+) / (theta- - theta+) of the whole configuration."""
         if self.compiled is not None:

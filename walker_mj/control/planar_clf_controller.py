@@ -57,14 +57,6 @@ class PlanarCLFQPController(Controller):
         self.demand_peak = max(self.demand_peak, float(np.abs(pr["tau0"] + pr["K"] @ pr["mu_ref"]).max()))
         return u
 
-    def scalar(self):
-        n = self.n
-
-        def law(*state: float) -> tuple:
-            return tuple(self.torque(np.array(state[:n]), np.array(state[n:])).tolist())
-
-        return law
-
     def phase(self, q) -> float:
         return self._phase.phase(q)
 

@@ -69,11 +69,6 @@ def phase_misfit(robot) -> str:
     return "" if robot.foot.kind in ("point", "arc") else f"{robot.foot.kind} feet"
 
 
-def stance_leg_phase(model: PlanarModel) -> np.ndarray:
-    """Row c of the phase's linear part (:func:`walker_mj.gait.planar_phase.linear_row`)."""
-    return planar_phase.linear_row(model)
-
-
 @dataclasses.dataclass(frozen=True)
 class PlanarHZD:
     """Virtual constraints y = H0 q - b(s(c q)) of a planar model.
@@ -228,7 +223,7 @@ def impact_invariant(
     if interior.shape[:-2] != q_minus.shape[:-1] or interior.shape[-2] != n - 1 or interior.shape[-1] < 1:
         raise ValueError(f"interior must have shape ({n - 1}, M - 2) with M >= 3, got {interior.shape}")
     leg = planar_phase.leg_lengths(model) if c is None else None
-    c = stance_leg_phase(model) if c is None else np.asarray(c, dtype=float)
+    c = planar_phase.linear_row(model) if c is None else np.asarray(c, dtype=float)
     M = interior.shape[-1] + 2
     probe = PlanarHZD(model, np.zeros((n - 1, M + 1)), 0.0, 1.0, c, leg)  # theta and its row only
     q_plus = q_minus @ model.RELABEL.T
