@@ -211,7 +211,7 @@ def _zero_dynamics(gait):
 
     from walker_mj.gait.planar_hzd import PlanarZeroDynamics
     from walker_mj.gait.planar_metrics import orbit_metrics
-    from walker_mj.gait.planar_seed import seed_hzd
+    from walker_mj.gait.gaitfile import seed_hzd
 
     zd = PlanarZeroDynamics.build(seed_hzd(gait), 401)
     o, m, model = zd.orbit(), orbit_metrics(zd), zd.hzd.model

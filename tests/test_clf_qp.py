@@ -13,7 +13,7 @@ from walker_mj.control import controller_for
 import walker_mj
 from walker_mj.gait.library import three_link_file
 from walker_mj.control.planar import PlanarHZDController
-from walker_mj.control.planar_clf_controller import PlanarCLFQPController
+from walker_mj.control.planar_clf_qp import PlanarCLFQPController
 from walker_mj.control.planar_clf_qp import DEFAULT_EPS, care_double_integrator
 from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.exceptions import WalkerError

@@ -149,7 +149,7 @@ def _fake_design(monkeypatch):
     from walker_mj.gait.gaitfile import default_gait
     from walker_mj.gait.planar_design_check import decision_vector
     from walker_mj.gait.planar_optimize import CHECK_GRID, evaluate
-    from walker_mj.gait.planar_seed import seed_hzd
+    from walker_mj.gait.gaitfile import seed_hzd
     from walker_mj.gait.seed_design import SEED_PROBLEM
 
     hzd = seed_hzd(default_gait())  # the design's result, faked: the default gait's decision vector
@@ -191,7 +191,7 @@ def test_metric_names_say_what_they_are():
     from walker_mj.gait.library import three_link_file
     from walker_mj.gait.planar_hzd import PlanarZeroDynamics
     from walker_mj.gait.planar_metrics import orbit_metrics
-    from walker_mj.gait.planar_seed import seed_hzd
+    from walker_mj.gait.gaitfile import seed_hzd
 
     m = orbit_metrics(PlanarZeroDynamics.build(seed_hzd(three_link_file(None, "default")), 401))
     assert "cost_of_transport" not in m

@@ -8,7 +8,7 @@ import pytest
 from walker_mj.gait.gaitfile import Gait, default_gait
 from walker_mj.gait.library import load_library
 from walker_mj.gait.planar_invariance import INVARIANCE_TOL, invariance_defect
-from walker_mj.gait.planar_seed import seed_hzd
+from walker_mj.gait.gaitfile import seed_hzd
 
 
 def _broken(gait: Gait, d_alpha0: float = 0.042, d_alpha1: float = 0.28) -> Gait:

@@ -22,7 +22,7 @@ from walker_mj.cli.main import main as cli_main
 from walker_mj.gait.gains import DEFAULT_GAINS
 from walker_mj.gait.gaitfile import default_gait
 from walker_mj.gait.planar_optimize import GaitProblem, design, evaluate, unpack
-from walker_mj.gait.planar_seed import seed_gait_doc, seed_hzd
+from walker_mj.gait.gaitfile import seed_gait_doc, seed_hzd
 from walker_mj.gait.library import resolve_gait, three_link_file
 from walker_mj.model.planar import PlanarModel
 from oracle.three_link import ThreeLinkModel

@@ -17,7 +17,7 @@ from walker_mj.cli.main import main as cli_main
 from walker_mj.gait import planar_phase
 from walker_mj.gait.planar_hzd import PlanarZeroDynamics
 from walker_mj.gait.planar_metrics import orbit_metrics
-from walker_mj.gait.planar_seed import seed_hzd
+from walker_mj.gait.gaitfile import seed_hzd
 from walker_mj.gait.robot_gait import check_walkable
 from walker_mj.gait.library import resolve_gait, three_link_file
 from walker_mj.model.planar import PlanarModel

@@ -14,7 +14,7 @@ from oracle.closed_form import HZDLaw
 from walker_mj import engines
 from walker_mj.control.correction import hermite_basis
 from walker_mj.control.planar import PlanarHZDController
-from walker_mj.gait.planar_seed import seed_hzd
+from walker_mj.gait.gaitfile import seed_hzd
 from walker_mj.gait.library import resolve_gait, three_link_file
 from walker_mj.robot import load_robot
 from walker_mj.robot.description import RobotDescription, robots_dir

@@ -9,7 +9,7 @@ import pytest
 from walker_mj.control import controller_for
 import walker_mj
 from walker_mj import engines
-from walker_mj.control.planar_clf_controller import PlanarCLFQPController
+from walker_mj.control.planar_clf_qp import PlanarCLFQPController
 from walker_mj.gait.library import resolve_gait
 
 BOX = 24.0

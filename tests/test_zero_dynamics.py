@@ -11,7 +11,7 @@ from walker_mj import engines
 from walker_mj.gait.gaitfile import Gait, default_gait, seed_gait
 from walker_mj.gait.planar_hzd import PlanarZeroDynamics
 from walker_mj.gait.planar_metrics import orbit_metrics
-from walker_mj.gait.planar_seed import seed_hzd
+from walker_mj.gait.gaitfile import seed_hzd
 from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.gait.virtual_constraints import SEED_F_PUBLISHED
 from oracle.three_link import ThreeLinkModel

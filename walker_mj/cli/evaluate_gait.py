@@ -1,7 +1,7 @@
 """What ``walker-mj evaluate`` reports of a gait, for any robot (the seed's walker included), from the generic stack.
 
 A gait is judged by its own virtual constraints (:class:`~walker_mj.gait.planar_hzd.PlanarHZD`: a generic gait
-file's, or a three-link file's Bezier coefficients as they are, :func:`~walker_mj.gait.planar_seed.seed_hzd`).  The
+file's, or a three-link file's Bezier coefficients as they are, :func:`~walker_mj.gait.gaitfile.seed_hzd`).  The
 zero dynamics' figures (:class:`~walker_mj.gait.planar_hzd.PlanarZeroDynamics`) assume impact-invariant constraints:
 ``evaluate`` first measures the impact-invariance defect (:mod:`walker_mj.gait.planar_invariance`); above the
 tolerance it does not present them as the gait's, but computes the full-order orbit (the fixed point of the

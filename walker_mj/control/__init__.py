@@ -10,13 +10,13 @@ from walker_mj import plugins
 from walker_mj.control.base import Controller
 from walker_mj.control.pd import OutputPDController, PDController
 from walker_mj.control.planar import PlanarHZDController
-from walker_mj.control.planar_clf_controller import PlanarCLFQPController
+from walker_mj.control.planar_clf_qp import PlanarCLFQPController
 from walker_mj.exceptions import GaitError
 
 CONTROLLERS = ("fl", "clf-qp")
 """The output controllers of a gait by name: ``fl`` feedback linearisation
 (:class:`~walker_mj.control.planar.PlanarHZDController`, motor torques clipped at a limit), ``clf-qp`` the
-torque-constrained CLF-QP (:class:`~walker_mj.control.planar_clf_controller.PlanarCLFQPController`); the gait builds
+torque-constrained CLF-QP (:class:`~walker_mj.control.planar_clf_qp.PlanarCLFQPController`); the gait builds
 them (:func:`controller_for`)."""
 
 
