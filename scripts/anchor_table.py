@@ -14,7 +14,7 @@ accurate quadrature (issue 12; their stated 308.9 and 428.8 come from a left
 Riemann sum of ode45 output at RelTol 1e-3).  Every row meets every constraint
 (friction mu = 0.6, exact periodicity, the clearance named), with the peak motor
 torque printed.  The designs are the generic design of the seed's walker
-(:func:`walker_mj.gait.seed_design.design_seed_walker`, the seed's constraint set).  ``--seed-basis`` adds the same problems with bound and cost in
+(:func:`walker_mj.gait.library.design_seed_walker`, the seed's constraint set).  ``--seed-basis`` adds the same problems with bound and cost in
 the seed's (u2, u3), and their optima's motor figures, for comparison.
 
     .venv/bin/python scripts/anchor_table.py [--degrees 4 8 10] [--seed-basis] [--json out/anchor_table.json]
@@ -37,7 +37,7 @@ CLEARANCES = (0.0, 0.02, 0.05)
 def main() -> int:
     import dataclasses
 
-    from walker_mj.gait.seed_design import SEED_PROBLEM, as_three_link_gait, design_seed_walker
+    from walker_mj.gait.library import SEED_PROBLEM, as_three_link_gait, design_seed_walker
     from walker_mj.params import WalkerParams
     from walker_mj.util.atomic import atomic_write_json
 

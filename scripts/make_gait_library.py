@@ -11,7 +11,7 @@ docs/figures/gait_seed.png (the seed's published gait: swing foot under the
 ground, and the full-order run converging away from its stated dq1-).
 
 The gaits are designed by the generic design of the seed's walker
-(walker_mj.gait.library.design_library: walker_mj.gait.seed_design.SEED_PROBLEM at each speed, the shipped
+(walker_mj.gait.library.design_library: walker_mj.gait.library.SEED_PROBLEM at each speed, the shipped
 gaits' settings) and written as three-link gait files.
 
 Usage: .venv/bin/python scripts/make_gait_library.py [--out DIR] [--figure PNG] [--force] [--figures-only]
@@ -29,7 +29,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def main() -> int:
     from walker_mj.gait.library import DEFAULT_SPEED, LIBRARY_SPEEDS, design_library, dump_table, library_filename
-    from walker_mj.gait.seed_design import SEED_PROBLEM
+    from walker_mj.gait.library import SEED_PROBLEM
     from walker_mj.util.atomic import check_writable
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -55,7 +55,7 @@ def main() -> int:
         g.save(out / library_filename(v), force=True)
     default = dataclasses.replace(lib[DEFAULT_SPEED], name="default")
     default.extra["description"] = (
-        f"default gait: library gait at {DEFAULT_SPEED} m/s (walker_mj.gait.seed_design.SEED_PROBLEM)"
+        f"default gait: library gait at {DEFAULT_SPEED} m/s (walker_mj.gait.library.SEED_PROBLEM)"
     )
     default.save(out / "default.json", force=True)
     print(dump_table(lib.values()))
@@ -105,7 +105,7 @@ def draw_gait_figures(fig_dir: Path) -> None:
     from walker_mj.gait.gaitfile import default_gait
     from walker_mj.gait.library import three_link_file
     from walker_mj.gait.planar_optimize import clearance_profile
-    from walker_mj.gait.seed_design import problem_of
+    from walker_mj.gait.library import problem_of
 
     # ---- default gait
     g = default_gait()

@@ -247,7 +247,7 @@ from types import SimpleNamespace  # noqa: E402
 from walker_mj.gait.gaitfile import Gait, default_gait  # noqa: E402
 from walker_mj.gait.planar_hzd import PlanarZeroDynamics, impact_invariant  # noqa: E402
 from walker_mj.gait.gaitfile import seed_hzd  # noqa: E402
-from walker_mj.gait.seed_design import seed_model  # noqa: E402
+from walker_mj.gait.library import seed_model  # noqa: E402
 from walker_mj.gait.virtual_constraints import VirtualConstraints  # noqa: E402
 
 

@@ -150,7 +150,7 @@ def _fake_design(monkeypatch):
     from walker_mj.gait.planar_design_check import decision_vector
     from walker_mj.gait.planar_optimize import CHECK_GRID, evaluate
     from walker_mj.gait.gaitfile import seed_hzd
-    from walker_mj.gait.seed_design import SEED_PROBLEM
+    from walker_mj.gait.library import SEED_PROBLEM
 
     hzd = seed_hzd(default_gait())  # the design's result, faked: the default gait's decision vector
     x = decision_vector(hzd, SEED_PROBLEM.n_grid)

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from walker_mj.gait.planar_optimize import GaitProblem, unpack
-from walker_mj.gait.seed_design import seed_model
+from walker_mj.gait.library import seed_model
 from oracle.closed_form import impact_invariant_alpha
 from walker_mj.gait.virtual_constraints import VirtualConstraints
 

@@ -17,7 +17,7 @@ import pytest
 
 import walker_mj
 from oracle.closed_form import HZDLaw, walk
-from walker_mj.gait.seed_design import SEED_PROBLEM
+from walker_mj.gait.library import SEED_PROBLEM
 from walker_mj.cli.main import main as cli_main
 from walker_mj.gait.gains import DEFAULT_GAINS
 from walker_mj.gait.gaitfile import default_gait
@@ -144,7 +144,7 @@ def test_optimize_robot_designs_the_one_link_walker_and_it_walks(tmp_path, capsy
 
 
 SEED_SET = SEED_PROBLEM
-"""The default gait's design settings as the generic problem states them (their one home: gait/seed_design.py)."""
+"""The default gait's design settings as the generic problem states them (their one home: gait/library.py)."""
 
 
 def test_seed_constraint_set_holds_at_the_closed_form_design(robot):

@@ -16,7 +16,7 @@ from walker_mj.gait.planar_hzd import PlanarZeroDynamics
 from walker_mj.gait.planar_metrics import orbit_metrics
 from walker_mj.gait.planar_optimize import GaitProblem, clearance_profile, evaluate
 from walker_mj.gait.gaitfile import seed_hzd
-from walker_mj.gait.seed_design import SEED_PROBLEM, as_three_link_gait, design_seed_walker, problem_of
+from walker_mj.gait.library import SEED_PROBLEM, as_three_link_gait, design_seed_walker, problem_of
 from walker_mj.model.actuation import to_motor
 from walker_mj.params import WalkerParams
 

@@ -24,7 +24,7 @@ from walker_mj.gait.planar_hzd import PlanarZeroDynamics
 from walker_mj.gait.planar_invariance import invariance_defect
 from walker_mj.gait.planar_metrics import orbit_metrics
 from walker_mj.gait.gaitfile import seed_hzd
-from walker_mj.gait.seed_design import SEED_PROBLEM, as_three_link_gait, design_seed_walker, problem_of, seed_f_gait
+from walker_mj.gait.library import SEED_PROBLEM, as_three_link_gait, design_seed_walker, problem_of, seed_f_gait
 from oracle.three_link import ThreeLinkModel
 
 

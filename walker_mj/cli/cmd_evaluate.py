@@ -23,7 +23,7 @@ from walker_mj.gait.planar_gaitfile import gait_problem
 from walker_mj.gait.planar_invariance import invariance_defect
 from walker_mj.gait.gaitfile import seed_hzd
 from walker_mj.gait.robot_gait import as_robot_gait
-from walker_mj.gait.seed_design import problem_of, seed_f_gait
+from walker_mj.gait.library import problem_of, seed_f_gait
 from walker_mj.util.atomic import atomic_write_json
 
 
