@@ -27,14 +27,15 @@ from typing import Any, Mapping
 import numpy as np
 
 from walker_mj.exceptions import GaitError, ParamsError
-from walker_mj.gait.planar_hzd import PlanarHZD, PlanarZeroDynamics
-from walker_mj.gait.planar_optimize import GaitProblem, pack
+from walker_mj.gait.planar_design_check import decision_vector
+from walker_mj.gait.planar_gaitfile import planar_gait_doc
+from walker_mj.gait.planar_hzd import PlanarHZD
+from walker_mj.gait.planar_optimize import GaitProblem
 from walker_mj.gait.robot_gait import RobotGait, check_walkable
 from walker_mj.gait.virtual_constraints import VirtualConstraints
 from walker_mj.model.planar import PlanarModel
 from walker_mj.params import WalkerParams
 from walker_mj.robot.description import RobotDescription, three_link_description
-from walker_mj.robot.identity import robot_sha256
 from walker_mj.gait.orbit_reference import OrbitReference, ratio
 from walker_mj.util.jsonfile import is_number as _is_number
 from walker_mj.util.atomic import atomic_write_text
@@ -292,16 +293,9 @@ def seed_gait_doc(gait, robot: RobotDescription | None = None, mu: float | None 
     """The generic gait file's document of a three-link gait, designed for ``robot`` (its sha256 recorded;
     default: the description of the gait's params); ``mu``: the impact's friction cone (default: the design's)."""
     hzd = seed_hzd(gait, robot)
-    zm = PlanarZeroDynamics.build(hzd, ZERO_DYNAMICS_GRID).zeta_star
     design = gait.extra.get("design") or {}
     stated = design.get("problem") or design.get("settings") or {}  # a generic design's problem, a closed form's
     problem = GaitProblem(degree=gait.vc.degree, mu=float(mu or stated.get("mu", GaitProblem.mu)))
-    return {
-        "robot": hzd.model.robot.name,
-        "robot_sha256": robot_sha256(hzd.model.robot),
-        "rotor_inertia_modelled": True,
-        "problem": dataclasses.asdict(problem),
-        "x": [float(v) for v in pack(hzd, zm)],
-        "metrics": {},
-        "source": f"three-link gait '{gait.name}' (walker_mj.gait.planar_seed.seed_gait_doc)",
-    }
+    x = decision_vector(hzd, ZERO_DYNAMICS_GRID)
+    source = f"three-link gait '{gait.name}' (walker_mj.gait.planar_seed.seed_gait_doc)"
+    return planar_gait_doc(hzd.model.robot, True, problem, x, {}, {"source": source})

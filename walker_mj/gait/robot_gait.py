@@ -1,13 +1,8 @@
 """A gait as every front end and engine takes it, for any robot: :class:`RobotGait`.
 
-It wraps a robot-generic HZD gait file (:mod:`walker_mj.gait.planar_gaitfile`) with what every
-engine asks of a gait -- the robot it was designed for, its post-impact state, its controller and
-its designed orbit (the fixed point of its zero dynamics on a fine grid, :class:`~walker_mj.gait.orbit_reference.OrbitReference`).
-:func:`walker_mj.gait.library.resolve_gait` finds a gait by name for a robot (the robot's names are data) or reads a
-file of either format (a three-link file through :meth:`walker_mj.gait.gaitfile.Gait.robot_gait`), and checks that
-the robot given is the gait's design robot by the hash of its physics (:mod:`walker_mj.robot.identity`); on another
-robot's physics it refuses, unless asked to walk the gait's design there (:meth:`RobotGait.on_robot`: the orbit
-recomputed).
+A robot-generic HZD gait file (:mod:`walker_mj.gait.planar_gaitfile`) with what every engine asks of a gait: its
+design robot, post-impact state, controller and designed orbit (:class:`~walker_mj.gait.orbit_reference.OrbitReference`).
+:func:`walker_mj.gait.library.resolve_gait` finds or reads one and checks the robot by the hash of its physics.
 """
 
 from __future__ import annotations
@@ -46,14 +41,9 @@ OTHER_ROBOT_HINT = (
 
 
 def check_walkable(robot: RobotDescription) -> None:
-    """Refuse, in one line, a description the described robots' engines cannot walk: legs of more
-    than :data:`MAX_LINKS` links, feet other than points or arcs (the gait's hip-line phase,
-    :func:`~walker_mj.gait.planar_hzd.phase_misfit`), gravity above
-    :data:`MAX_GRAVITY` or a value above :data:`MAX_VALUE`.
-
-    Raises:
-        RobotError: naming the robot and what does not fit.
-    """
+    """Refuse (RobotError, one line) a robot the engines cannot walk: legs of more than :data:`MAX_LINKS` links,
+    feet other than points or arcs (:func:`~walker_mj.gait.planar_hzd.phase_misfit`), gravity above
+    :data:`MAX_GRAVITY` or a value above :data:`MAX_VALUE`."""
     misfit = phase_misfit(robot) or (f"legs of {robot.n_links} links" if robot.n_links > MAX_LINKS else "")
     if misfit:
         raise RobotError(

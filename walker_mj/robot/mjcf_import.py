@@ -131,14 +131,8 @@ def _hinge(mm: _Model, j: int) -> Hinge:
 
 
 def _body(mm: _Model, b: int, hinge: Hinge | None) -> Body:
-    body = Body(
-        mm.body_name(b),
-        f'body "{mm.body_name(b)}"',
-        float(mm.m.body_mass[b]),
-        plane_point(mm.d.xipos[b]),
-        _inertia(mm, b),
-        hinge,
-    )
+    name, mass, com = mm.body_name(b), float(mm.m.body_mass[b]), plane_point(mm.d.xipos[b])
+    body = Body(name, f'body "{name}"', mass, com, _inertia(mm, b), hinge)
     body.collision, body.visual, body.frames = _shapes(mm, b)
     for c in mm.kids[b]:
         joints = mm.joints(c)

@@ -153,14 +153,11 @@ def _foot(path, body: Body, P: np.ndarray, where: str) -> tuple[np.ndarray, Foot
     if hit is not None:
         shape, c = hit
         if shape.radius > POINT_FOOT_MAX:
-            return (
-                c,
-                Foot("arc", shape.radius),
-                {
-                    "foot.type": f"{src}, {shape.element}: a round foot of radius {shape.radius:g} m (an arc)",
-                    "foot.radius": f"{src}, {shape.radius:g} m, the radius of {shape.element}",
-                },
-            )
+            sources = {
+                "foot.type": f"{src}, {shape.element}: a round foot of radius {shape.radius:g} m (an arc)",
+                "foot.radius": f"{src}, {shape.radius:g} m, the radius of {shape.element}",
+            }
+            return c, Foot("arc", shape.radius), sources
         u = (c - P) / np.linalg.norm(c - P)
         kind = "a sphere of <= 2 mm" if shape.radius else "its far end"
         return c + shape.radius * u, Foot(), {"foot.type": f"{src}, {shape.element} ({kind}): a point foot"}
@@ -304,17 +301,14 @@ def _torso(path, torso: Body, hip: np.ndarray, where: str):
             raise refuse(path, f"the torso {torso.element} has its centre of mass at the hip and no geometry: no axis")
         u, com, axis_from = (hit[1] - hip) / np.linalg.norm(hit[1] - hip), 0.0, f"the hip to {hit[0].element}"
     ends = [float((p - hip) @ u) for s in geometry for p in s.points]
-    length = max(ends) if ends and max(ends) > 0 else 2.0 * com
+    far = bool(ends) and max(ends) > 0
+    length = max(ends) if far else 2.0 * com
+    drawn = "its geometry's far end along the axis (drawn only)" if far else "twice the com (drawn only; no geometry)"
     sources = {
         "torso.mass": f"{src}: its mass",
         "torso.com": f"{src}: its centre of mass from the hip, along the torso's axis ({axis_from})",
         "torso.inertia": f"{src}: its inertia about y through the centre of mass",
-        "torso.length": f"{src}: "
-        + (
-            "its geometry's far end along the axis (drawn only)"
-            if ends and max(ends) > 0
-            else "twice the com (drawn only; no geometry)"
-        ),
+        "torso.length": f"{src}: {drawn}",
     }
     return (torso.name if torso.name.isidentifier() else "torso", torso.mass, length, com, torso.inertia, u), sources
 

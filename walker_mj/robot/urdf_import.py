@@ -119,14 +119,8 @@ def _inertial(r: _Reader, link: str) -> tuple[float, np.ndarray, float]:
         return 0.0, plane_point(p), 0.0
     xyz, rot = _origin(el)
     i = el.find("inertia")
-    g = {k: float(i.get(k, 0.0)) for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")} if i is not None else {}
-    tensor = np.array(
-        [
-            [g.get("ixx", 0), g.get("ixy", 0), g.get("ixz", 0)],
-            [g.get("ixy", 0), g.get("iyy", 0), g.get("iyz", 0)],
-            [g.get("ixz", 0), g.get("iyz", 0), g.get("izz", 0)],
-        ]
-    )
+    keys = (("ixx", "ixy", "ixz"), ("ixy", "iyy", "iyz"), ("ixz", "iyz", "izz"))  # the symmetric tensor's rows
+    tensor = np.array([[float(i.get(k, 0.0)) if i is not None else 0.0 for k in row] for row in keys])
     Rw = R @ rot
     return r.mass(link), plane_point(p + R @ xyz), float((Rw @ tensor @ Rw.T)[1, 1])
 
@@ -177,17 +171,8 @@ def _hinge(r: _Reader, j: ET.Element) -> Hinge:
         gear, rotor = 1.0, 0.0
         gsrc = f"{where}: no <transmission> in the file, an ideal torque source: gear 1"
         rsrc = f"{where}: no <transmission> in the file: no rotor, 0"
-    return Hinge(
-        name,
-        element,
-        plane_point(p),
-        sign,
-        lo,
-        hi,
-        gear,
-        rotor,
-        {"gear": gsrc, "rotor_inertia": rsrc, "limits": limits},
-    )
+    sources = {"gear": gsrc, "rotor_inertia": rsrc, "limits": limits}
+    return Hinge(name, element, plane_point(p), sign, lo, hi, gear, rotor, sources)
 
 
 def _body(r: _Reader, link: str, hinge: Hinge | None) -> Body:
