@@ -98,6 +98,9 @@ class PlanarCLFQP:
     ``relaxed_ticks`` (delta > 1e-9), ``delta_max``, ``tau_peak`` (largest |tau| applied [N m]).
     """
 
+    last: dict | None = None
+    """The last problem :meth:`__call__` solved (its unconstrained optimum gives the controller's demand)."""
+
     def __init__(
         self,
         hzd: PlanarHZD,
@@ -201,7 +204,7 @@ class PlanarCLFQP:
         return np.array(cols).reshape(-1, k).T, np.array(rhs)
 
     def __call__(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
-        pr = self.problem(q, dq)
+        pr = self.last = self.problem(q, dq)
         k = pr["mu_ref"].size
         # quadprog: min 1/2 z^T G z - a^T z subject to C^T z >= b, z = (mu, delta); columns: CLF, box, contact
         box = self.torque_limit is not None
@@ -236,16 +239,6 @@ class PlanarCLFQP:
         return u
 
 
-class _RecordingQP(PlanarCLFQP):
-    """The QP, keeping the last problem it solved (its unconstrained optimum gives the demand)."""
-
-    last: dict | None = None
-
-    def problem(self, q, dq):
-        self.last = super().problem(q, dq)
-        return self.last
-
-
 class PlanarCLFQPController(Controller):
     """u = the RES-CLF QP's input with the motor box (see the module docstring).
 
@@ -259,11 +252,10 @@ class PlanarCLFQPController(Controller):
     """
 
     def __init__(self, hzd, kp: float, kd: float, torque_limit: float | None = None, **options) -> None:
-        self.qp = _RecordingQP(hzd, torque_limit=torque_limit, kp=kp, kd=kd, **options)
+        self.qp = PlanarCLFQP(hzd, torque_limit=torque_limit, kp=kp, kd=kd, **options)
         self.hzd, self.kp, self.kd, self.torque_limit = hzd, self.qp.kp, self.qp.kd, self.qp.torque_limit
         self.n = hzd.model.n
         self.demand_peak = 0.0
-        self._phase = self.qp.outputs
 
     def on_impact(self, q_plus: np.ndarray, dq_plus: np.ndarray) -> None:
         """Arm the outputs' impact-aware correction (with a ``correction_phase``; the loop calls it at each switch)."""
@@ -280,7 +272,7 @@ class PlanarCLFQPController(Controller):
         return u
 
     def phase(self, q) -> float:
-        return self._phase.phase(q)
+        return self.qp.outputs.phase(q)
 
     def stats(self) -> dict:
         """The QP's counts since construction (JSON-ready)."""

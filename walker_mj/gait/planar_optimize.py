@@ -1,19 +1,13 @@
 """Gait optimisation on the robot-generic HZD (:mod:`walker_mj.gait.planar_hzd`), FROST's RABBIT problem, for
 any robot of the family with legs of one or more links (point or arc feet).
 
-Decision vector ``x = (q-, alpha_2 .. alpha_{M-1} (row-major), zeta-)``: the pre-impact
-configuration, the free Bezier coefficients and the zero dynamics' pre-impact energy.  The
-impact-invariant constraints follow from q- (:func:`~walker_mj.gait.planar_hzd.impact_invariant`).
-
-Equalities: the swing foot on the ground at q-, the zero dynamics' fixed point
-``zeta- = delta^2 zeta- - V(theta-)`` (so the orbit is exactly periodic), the mean speed.
-Inequalities on the phase grid: zeta > 0 and kappa1 of one sign (the step crosses), motor
-torques within the bound, the stance force in the friction cone, every joint with a limit
-within it (RABBIT's knees: no hyperextension), the swing foot above the ground and at least
-``clearance`` high at the phase ``clearance_phase`` (s, not time: see docs/gait_design.md), the step time in its range, the swing foot descending at touchdown, the impact
-impulse in the friction cone and the new swing foot lifting off.  Cost: the integral of
-|tau|^2 over the step (tau the joint torques of the motors, model.B_motor).  scipy's SLSQP
-with the exact (complex-step) Jacobians of :func:`jacobians`, or finite differences.
+Decision vector ``x = (q-, alpha_2 .. alpha_{M-1} (row-major), zeta-)``; alpha_0, alpha_1 and theta+- follow by
+impact invariance (:func:`~walker_mj.gait.planar_hzd.impact_invariant`).  Equalities: the swing foot on the
+ground at q-, the zero dynamics' fixed point ``zeta- = delta^2 zeta- - V(theta-)`` (exactly periodic), the mean
+speed.  Inequalities on the phase grid (:func:`evaluate`'s ``ineq_names``): the step crosses, motor torques,
+friction, joint limits, swing-foot height and clearance at ``clearance_phase`` (s, not time: docs/gait_design.md),
+step time, touchdown and lift-off, the impact impulse.  Cost: int |tau|^2 dt over the step (tau: the motors'
+torques, model.B_motor).  scipy's SLSQP with the exact complex-step Jacobians of :func:`jacobians`.
 """
 
 from __future__ import annotations
@@ -126,13 +120,9 @@ class GaitProblem:
 def joint_limits(model: PlanarModel) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(columns of :meth:`~walker_mj.model.planar.PlanarModel.motor_angles` with limits, their lower and upper
     bounds [rad]; -inf / inf where one side is free), both legs."""
-    joints = model.robot.joints
-    cols = [
-        k
-        for k in range(2 * len(joints))
-        if (joints[k % len(joints)].lower, joints[k % len(joints)].upper) != (None, None)
-    ]
-    lims = [joints[k % len(joints)] for k in cols]
+    joints = model.robot.joints * 2
+    cols = [k for k, j in enumerate(joints) if (j.lower, j.upper) != (None, None)]
+    lims = [joints[k] for k in cols]
     lower = np.array([-np.inf if j.lower is None else j.lower for j in lims])
     upper = np.array([np.inf if j.upper is None else j.upper for j in lims])
     return np.array(cols, dtype=int), lower, upper
@@ -295,16 +285,12 @@ def _seed_rows(model: PlanarModel, problem: GaitProblem, zd: PlanarZeroDynamics,
 
 
 def jacobians(model: PlanarModel, problem: GaitProblem, x: np.ndarray, h: float = 1e-30) -> dict:
-    """:func:`evaluate`'s cost, eq and ineq at x with their exact derivatives d/dx, by the complex step.
+    """:func:`evaluate`'s cost, eq and ineq at x ({"cost", "eq", "ineq"}) and their exact derivatives ("d_cost"
+    (size,), "d_eq", "d_ineq" (k, size)) by the complex step, all directions as one complex batch.
 
     f'(x) e_k = Im f(x + i h e_k) / h (Squire and Trapp, SIAM Review 40(1), 1998): every function of
-    :func:`evaluate` is real-analytic where it is differentiable (|a| continued as a sign(Re a)), so
-    with h = 1e-30 the truncation error (h^2 f^(3) / 6) is far below rounding and no difference is
-    taken: the derivatives are exact to rounding.  All size(x) directions run as one complex batch.
-
-    Returns:
-        {"cost", "eq", "ineq": values at x; "d_cost" (size,), "d_eq", "d_ineq" (k, size)}.
-    """
+    :func:`evaluate` is real-analytic where it is differentiable (|a| continued as a sign(Re a)), so with
+    h = 1e-30 the truncation error (h^2 f^(3) / 6) is far below rounding: exact to rounding."""
     x = np.asarray(x, dtype=float)
     out = evaluate(model, problem, x + 1j * h * np.eye(x.size))
     res = {}
@@ -461,19 +447,14 @@ converges."""
 
 
 def design(model: PlanarModel, problem: GaitProblem = GaitProblem(), maxiter: int = 300) -> dict:
-    """The two-stage design of the RABBIT gait files, for any robot of the family with knees.
+    """The two-stage design of the RABBIT gait files, for any robot of the family: SLSQP from :func:`initial_guess`
+    without the margins (the next of :data:`STARTS` while it does not converge), then with them from that optimum.
 
-    SLSQP from :func:`initial_guess` without the margins (from the next of :data:`STARTS` while it does not
-    converge), then with them from that optimum; the result is
-    checked on a :data:`CHECK_GRID`-point grid without margins.  Returns :func:`optimize_gait`'s dict (wall time
-    and iterations of every run, ``start``: the start that converged) plus ``fine`` (:func:`evaluate` on the check
-    grid) and ``fine_min_ineq`` (its smallest inequality: an active bound without a margin, the torque bound, can be
-    exceeded slightly between the design nodes, as in the three-link design), ``ok`` (converged: every equality within
-    1e-8 and every inequality >= -1e-8 on the design grid) and ``timing``
-    (:func:`derivative_timing` at the start).
-    """
-    x0 = initial_guess(model, problem)
-    timing = derivative_timing(model, problem, x0)
+    Returns :func:`optimize_gait`'s dict (wall time and iterations of every run, ``start``: the start that
+    converged) plus ``fine`` (:func:`evaluate` on :data:`CHECK_GRID` points without margins), ``fine_min_ineq`` (its
+    smallest inequality: an active bound without a margin can be exceeded slightly between the design nodes), ``ok``
+    (:func:`_converged`) and ``timing`` (:func:`derivative_timing` at the start)."""
+    timing = derivative_timing(model, problem, initial_guess(model, problem))
     wall, nit = 0.0, 0
     for start in STARTS:  # the first start is RABBIT's; SLSQP can diverge from one start and converge from another
         x0 = initial_guess(model, problem, **start)
