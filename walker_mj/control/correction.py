@@ -1,24 +1,17 @@
 """Impact-aware outputs: the hybrid-invariance correction of Morris and Grizzle (IEEE TAC 2009).
 
-Off the designed orbit (a soft contact, a push, model error) the post-impact state
-is not on the zero-dynamics surface, and a high-gain output law removes the error
-at once: a torque spike right after every touchdown.  The correction instead
-shifts the virtual constraints for the start of the step,
+Off the designed orbit (a soft contact, a push, model error) the post-impact state is not on the zero-dynamics
+surface, and a high-gain output law removes the error at once: a torque spike after every touchdown.  The correction
+instead shifts the virtual constraints for the start of the step,
 
     b_c(s) = b(s) + p(s),    p(s0) = e+,  p'(s0) = e+',  p(s_c) = p'(s_c) = 0,
 
-where e+ = q_b+ - b(s0) is the post-impact output error, e+' its rate with respect
-to the phase (de/dt / (ds/dt)), s0 the post-impact phase and s_c the chosen phase by
-which the correction has vanished.  p is the cubic Hermite polynomial of these four
-conditions on [s0, s_c], zero after s_c (so b_c joins b with zero slope) and
-continued linearly before s0.  The corrected output starts at zero error and zero
-rate: the law then only holds the shifted constraint and the robot returns to the
-designed surface smoothly by s_c.
-
-The same correction serves any number of outputs, a robot's n - 1
-(:class:`~walker_mj.control.planar.PlanarHZDController`); :func:`hermite_basis` is the one
-pure-float form of the Hermite weights that every path evaluates (numpy, interpreted and the
-compiled flat law of :mod:`walker_mj.control.flat_law`).
+e+ the post-impact output error, e+' its rate with respect to the phase (de/dt / (ds/dt)), s0 the post-impact phase,
+s_c the phase by which the correction has vanished: p is the cubic Hermite of these four conditions on [s0, s_c],
+zero after s_c (b_c joins b with zero slope) and continued linearly before s0.  The corrected output starts at zero
+error and rate, and the robot returns to the designed surface smoothly by s_c.  :func:`hermite_basis` is the one
+pure-float form of the Hermite weights every path evaluates (numpy, interpreted and the compiled flat law of
+:mod:`walker_mj.control.flat_law`), for a robot's n - 1 outputs.
 """
 
 from __future__ import annotations

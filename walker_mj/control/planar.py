@@ -1,23 +1,13 @@
 """The robot-generic HZD law behind the controller seam, for any described robot in the walking loop.
 
-:class:`PlanarHZDController` wraps :meth:`~walker_mj.gait.planar_hzd.PlanarHZD.closed_loop`
-(feedback linearisation, ddy = -kp y - kd dy) as a :class:`~walker_mj.control.base.Controller` in
-the robot's own coordinates (q, dq of n = 2 N + 1 entries, u the n - 1 generalised forces on
-q[1:]), so the contact engines walk a described robot through the one loop as they walk the
-three-link walker.  With a torque limit every motor's joint torque is clipped to [-L, L] and the
-clipped evaluations are counted (``n_saturated``: a ``saturated`` status, as for the three-link).
-Where numba is installed the law and the phase are the compiled ones
-(:class:`~walker_mj.control.flat_law.CompiledHZD`, equal to the numpy law to 1e-12), which the compiled
-MuJoCo ticks run too.
-
-The impact-aware outputs of the three-link controller (Morris and Grizzle, :mod:`walker_mj.control.correction`) for
-any n: with ``correction_phase`` set, :meth:`PlanarHZDController.on_impact` (which every engine's loop calls at the
-start and at each stance switch) arms a cubic Hermite p(s) from the post-impact output error and its rate to zero at
-s_c, and the law tracks y - p(s) (zero error and rate right after the impact).  Where numba is, the law is the one
-flat law of :mod:`walker_mj.control.flat_law` armed with the correction (:meth:`CompiledHZD.arm
-<walker_mj.control.flat_law.CompiledHZD.arm>`: the arrays the compiled MuJoCo ticks read); else :meth:`corrected`,
-its numpy form, while armed.  Unarmed (no ``correction_phase``) and past s_c the torques are bit for bit those of the
-plain law.
+:class:`PlanarHZDController` wraps :meth:`~walker_mj.gait.planar_hzd.PlanarHZD.closed_loop` (feedback
+linearisation, ddy = -kp y - kd dy) in the robot's own coordinates (q, dq of n = 2 N + 1 entries, u on q[1:]).  With a
+torque limit every motor's torque is clipped to [-L, L] and the clipped evaluations counted (``n_saturated``: a
+``saturated`` status).  With ``correction_phase`` set, :meth:`~PlanarHZDController.on_impact` (called by every
+engine's loop at the start and at each stance switch) arms the impact-aware correction of
+:mod:`walker_mj.control.correction` and the law tracks y - p(s).  Where numba is installed the law is the compiled
+flat law of :mod:`walker_mj.control.flat_law` (armed in place: the arrays the compiled MuJoCo ticks read), equal to
+the numpy law to 1e-12; unarmed and past s_c the torques are bit for bit those of the plain law.
 """
 
 from __future__ import annotations

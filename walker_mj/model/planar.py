@@ -1,7 +1,7 @@
 """The general planar biped model, generated from a :class:`~walker_mj.robot.RobotDescription`.
 
-Bodies and coordinates.  For legs of N links the single-support model has n = 2N + 1
-coordinates, the robot's own relative coordinates, rooted at the stance foot::
+Bodies and coordinates.  For legs of N links the single-support model has n = 2N + 1 coordinates, the robot's own
+relative coordinates, rooted at the stance foot::
 
     q[0]          absolute angle of the stance leg's last link (the shin)
     q[1 .. N-1]   stance leg, going up: link k relative to link k+1 below it
@@ -9,34 +9,29 @@ coordinates, the robot's own relative coordinates, rooted at the stance foot::
     q[N+1 .. 2N-1] swing leg, going down: link k+1 relative to link k
     q[2N]         torso relative to the stance leg's first link
 
-Angles are counter-clockwise seen from -y; a link's absolute angle ``phi`` is 0 when it
-hangs straight down from its proximal joint (the hip side), and the torso is upright at
-``phi = pi``.  For N = 1 these are exactly the seed's (q1, q2, q3) of
-the tests' closed-form oracle (``tests/oracle/three_link.py``).  The bodies are ordered
-``(stance_N, ..., stance_1, swing_1, ..., swing_N, torso)`` and ``phi = W q`` with W
-the integer matrix of the stance-rooted tree (a body's row is its parent's plus its own
-unit vector).
+Angles are counter-clockwise seen from -y; a link's absolute angle ``phi`` is 0 when it hangs straight down from its
+proximal joint (the hip side), and the torso is upright at ``phi = pi``.  For N = 1 these are exactly the seed's
+(q1, q2, q3) of the tests' closed-form oracle (``tests/oracle/three_link.py``).  The bodies are ordered
+``(stance_N, ..., stance_1, swing_1, ..., swing_N, torso)`` and ``phi = W q`` with W the integer matrix of the
+stance-rooted tree (a body's row is its parent's plus its own unit vector).
 
-Kinematics.  With ``e(phi) = (-sin phi, cos phi)`` the vector from a link's proximal
-joint to a point at distance s along it is ``-s e(phi)``, so every point of the robot is
-``sum_k c_k e(phi_k)`` (stance foot at the origin) with a constant coefficient vector c.
-Arc feet of radius rho roll without slip: every point gets the offset
-``(-rho q[0], rho)`` and the stance shin's coefficient shrinks by rho (its arc's centre
-is the pivot); the swing foot's lowest point has no lift (see tests/oracle/three_link.py for N = 1).
+Kinematics.  With ``e(phi) = (-sin phi, cos phi)`` the vector from a link's proximal joint to a point at distance s
+along it is ``-s e(phi)``, so every point of the robot is ``sum_k c_k e(phi_k)`` (stance foot at the origin) with a
+constant coefficient vector c.  Arc feet of radius rho roll without slip: every point gets the offset
+``(-rho q[0], rho)`` and the stance shin's coefficient shrinks by rho (its arc's centre is the pivot); the swing
+foot's lowest point has no lift.
 
-Dynamics, closed form and vectorised over batches ``q`` of shape (..., n).  With
-``P = sum_b m_b c_b c_b^T``, ``p = sum_b m_b c_b`` and the link inertias ``I_b``:
+Dynamics, closed form and vectorised over batches ``q`` of shape (..., n).  With ``P = sum_b m_b c_b c_b^T``,
+``p = sum_b m_b c_b`` and the link inertias ``I_b``:
 
-* ``D = W^T (P * cos(phi_k - phi_l) + diag(I)) W + T^T diag(a) T`` (``T``: the motor
-  joint angles' rows, ``a``: the reflected rotor inertias, MuJoCo's armature);
+* ``D = W^T (P * cos(phi_k - phi_l) + diag(I)) W + T^T diag(a) T`` (``T``: the motor joint angles' rows, ``a``: the
+  reflected rotor inertias, MuJoCo's armature);
 * ``C dq = W^T (P * sin(phi_k - phi_l)) (W dq)^2``, ``G = -g W^T (p * sin phi)``;
-* extended model ``qe = (q, x_st, y_st)``: ``De = [[D, A], [A^T, m_tot I2]]`` with
-  ``A^T = de(phi)^T diag(p) W``;
-* the impact map by the Schur complement of De on the impacting foot's Jacobian, then
-  the relabelling ``R = W^-1 S W`` (S swaps the two legs' bodies).
+* extended model ``qe = (q, x_st, y_st)``: ``De = [[D, A], [A^T, m_tot I2]]`` with ``A^T = de(phi)^T diag(p) W``;
+* the impact map by the Schur complement of De on the impacting foot's Jacobian, then the relabelling
+  ``R = W^-1 S W`` (S swaps the two legs' bodies).
 
-Every method also takes complex arguments and returns complex results (the same formulas),
-for the complex-step derivatives of gait design.
+Every method also takes complex arguments (the same formulas), for the complex-step derivatives of gait design.
 """
 
 from __future__ import annotations
@@ -69,15 +64,9 @@ def _dot(M: np.ndarray, v: np.ndarray) -> np.ndarray:
 
 
 class BodyTree:
-    """Body indices, W and the relabelling of the stance-rooted tree for legs of N links.
-
-    Attributes:
-        n: Bodies (and coordinates), 2 N + 1.
-        stance, swing: Body index of each leg's link k (0 = the thigh).
-        torso: The torso's body index (2 N).
-        W: phi = W q (integer, unit lower triangular).
-        relabel: q+ = relabel @ q- (new stance leg = old swing leg).
-    """
+    """Body indices, W and the relabelling of the stance-rooted tree for legs of N links: ``n`` bodies (and
+    coordinates, 2 N + 1), ``stance[k]``, ``swing[k]`` the body of each leg's link k (0 = the thigh), ``torso`` (2 N),
+    ``W`` (phi = W q, integer, unit lower triangular), ``relabel`` (q+ = relabel @ q-, the swing leg the new stance)."""
 
     def __init__(self, n_links: int) -> None:
         N = n_links
@@ -98,14 +87,8 @@ class BodyTree:
 
 
 class PlanarModel:
-    """Closed-form single-support and impact dynamics of a described planar biped.
-
-    The method names and shapes are the closed-form oracle's (``tests/oracle/three_link.py``),
-    generalised to n = 2 N + 1 coordinates.
-
-    Args:
-        robot: The description.
-    """
+    """Closed-form single-support and impact dynamics of the described planar biped ``robot``: the method names and
+    shapes of the closed-form oracle (``tests/oracle/three_link.py``), for n = 2 N + 1 coordinates."""
 
     def __init__(self, robot: RobotDescription) -> None:
         if not isinstance(robot, RobotDescription):
@@ -407,12 +390,8 @@ class PlanarModel:
         return out
 
     def impact_extended(self, q_minus: np.ndarray, dq_minus: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Rigid inelastic impact of the swing foot in the old labels.
-
-        Returns:
-            (dqe_plus, F2): extended velocities right after (last two: the old stance frame's
-            velocity) and the impulse on the impacting foot [N s].
-        """
+        """Rigid inelastic impact of the swing foot in the old labels: (dqe_plus, F2), the extended velocities right
+        after (the last two: the old stance frame's) and the impulse on the impacting foot [N s]."""
         q = _num(q_minus)
         dqe = np.zeros(q.shape[:-1] + (self.n + 2,), dtype=np.result_type(q, _num(dq_minus)))
         dqe[..., : self.n] = dq_minus
