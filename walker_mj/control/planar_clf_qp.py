@@ -10,21 +10,18 @@ tau = T u (:meth:`PlanarHZD.motor_torque`):
                |tau_j| <= L for every motor j                     motor box
                F_y >= F_min,  |F_x| <= mu_f F_y                  stance foot: normal force, friction cone
 
-with V = sum_i eta_i^T P_eps eta_i, eta_i = (y_i, dy_i), P the CARE solution of the double
-integrator (:func:`care_double_integrator`), P_eps = diag(1/eps, 1) P
-diag(1/eps, 1), gamma = 1 / lambda_max(P); mu_ref = -kp y - kd dy (``reference="pd"``) or 0
-(``"min-norm"``).  At eps = 0.05 feedback linearisation at (kp, kd) = (400, 40) meets the RES-CLF
-condition at every state (A_cl^T P_eps + P_eps A_cl + (gamma/eps) P_eps is negative definite for eps
-in about [0.03, 0.105]), so where no motor bound binds the QP returns feedback linearisation's u.
+with V = sum_i eta_i^T P_eps eta_i, eta_i = (y_i, dy_i), P the CARE solution of the double integrator
+(:func:`care_double_integrator`), P_eps = diag(1/eps, 1) P diag(1/eps, 1), gamma = 1 / lambda_max(P);
+mu_ref = -kp y - kd dy (``reference="pd"``) or 0 (``"min-norm"``).  At eps = 0.05 feedback linearisation at
+(kp, kd) = (400, 40) meets the RES-CLF condition at every state (A_cl^T P_eps + P_eps A_cl + (gamma/eps) P_eps is
+negative definite for eps in about [0.03, 0.105]), so where no row binds the QP returns feedback linearisation's u.
 The stance force F (:meth:`~walker_mj.model.planar.PlanarModel.stance_force`) is affine in ddq = D^-1 (B u - H),
 which is affine in mu, so its rows are linear in mu (Galloway et al. 2015); ``friction`` (mu_f, default
-:data:`DEFAULT_FRICTION`) and ``min_normal_force`` (F_min, default 0) are the
-controller's settings, None switching a row off.  Where the contact rows exclude the whole box the QP is solved on the
-box alone (counted as infeasible).  The outputs may carry the impact-aware correction
-(``correction_phase``, :mod:`walker_mj.control.correction`, armed by :meth:`PlanarCLFQP.on_impact`).
-The QP (n variables, 2 (n - 1) + 4 rows) is solved by quadprog (Goldfarb-Idnani, exact active set);
-the output dynamics come from the compiled flat law (:meth:`walker_mj.control.flat_law.CompiledHZD.io_map`, the
-correction armed in it) where numba is installed, else from :meth:`PlanarHZD.io_map`.
+:data:`DEFAULT_FRICTION`) and ``min_normal_force`` (F_min, default 0), None switching a row off.  Where the contact
+rows exclude the whole box the QP is solved on the box alone (counted as infeasible).  The outputs may carry the
+impact-aware correction (``correction_phase``, :mod:`walker_mj.control.correction`).  quadprog solves the QP
+(Goldfarb-Idnani, exact active set) on the output dynamics of the compiled flat law
+(:meth:`walker_mj.control.flat_law.CompiledHZD.io_map`) where numba is installed, else of :meth:`PlanarHZD.io_map`.
 
 :class:`PlanarCLFQPController` puts the QP behind the controller seam, walked by every engine as the robot's
 feedback-linearising law (:class:`~walker_mj.control.planar.PlanarHZDController`) is: the same coordinates and phase,
@@ -79,9 +76,8 @@ def _positive(name: str, value, allow_none: bool = False):
 
 
 class PlanarCLFQP:
-    """The relaxed RES-CLF QP with a motor box on a :class:`PlanarHZD` (see the module docstring).
-
-    Calls ``ctrl(q, dq)`` return u on q[1:] (model.B), as :meth:`PlanarHZD.closed_loop`'s first output.
+    """The relaxed RES-CLF QP with a motor box on a :class:`PlanarHZD` (the module docstring); ``ctrl(q, dq)`` is
+    u on q[1:] (model.B), as :meth:`PlanarHZD.closed_loop`'s first output.
 
     Args:
         hzd: The virtual constraints and their model.
@@ -240,16 +236,9 @@ class PlanarCLFQP:
 
 
 class PlanarCLFQPController(Controller):
-    """u = the RES-CLF QP's input with the motor box (see the module docstring).
-
-    Args:
-        hzd: The virtual constraints on their analytic model.
-        kp, kd: Gains of the QP's ``pd`` reference [1/s^2, 1/s].
-        torque_limit: Motor torque bound [N m] on every motor (None: no box).
-        **options: :class:`~walker_mj.control.planar_clf_qp.PlanarCLFQP`'s ``eps``, ``penalty``, ``reference``,
-            ``friction``, ``min_normal_force`` (the stance foot's rows) and ``correction_phase`` (the outputs'
-            impact-aware correction, armed by :meth:`on_impact`).
-    """
+    """u = the RES-CLF QP's input with the motor box: :class:`PlanarCLFQP` on ``hzd`` with the gains (kp, kd) of
+    its ``pd`` reference [1/s^2, 1/s], ``torque_limit`` [N m] (None: no box) and ``options`` (its ``eps``,
+    ``penalty``, ``reference``, ``friction``, ``min_normal_force`` and ``correction_phase``)."""
 
     def __init__(self, hzd, kp: float, kd: float, torque_limit: float | None = None, **options) -> None:
         self.qp = PlanarCLFQP(hzd, torque_limit=torque_limit, kp=kp, kd=kd, **options)

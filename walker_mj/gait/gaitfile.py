@@ -20,7 +20,6 @@ is the fixed point of the generic zero dynamics (tests/test_one_stack.py).
 from __future__ import annotations
 
 import dataclasses
-import math
 from pathlib import Path
 from typing import Any, Mapping
 
@@ -37,9 +36,8 @@ from walker_mj.model.planar import PlanarModel
 from walker_mj.params import WalkerParams
 from walker_mj.robot.description import RobotDescription, three_link_description
 from walker_mj.gait.orbit_reference import OrbitReference, ratio
-from walker_mj.util.jsonfile import is_number as _is_number
 from walker_mj.util.atomic import atomic_write_text
-from walker_mj.util.jsonfile import dumps_json, read_json
+from walker_mj.util.jsonfile import dumps_json, is_finite_number, is_number as _is_number, read_json
 
 _TOP_KEYS = {"params", "degree", "alpha", "q1_plus", "q1_minus", "fixed_point", "metrics"}
 _OPTIONAL_KEYS = {"name", "description", "design", "non_finite"}
@@ -215,15 +213,9 @@ def _short(value: Any) -> str:
 
 
 def _number(value: Any, name: str, source: str) -> float:
-    if not _is_number(value):
+    if not is_finite_number(value):
         raise GaitError(f"{source}: field '{name}' must be a finite number, got {_short(value)}")
-    try:
-        result = float(value)
-    except OverflowError:
-        result = math.inf
-    if not math.isfinite(result):
-        raise GaitError(f"{source}: field '{name}' must be a finite number, got {_short(value)}")
-    return result
+    return float(value)
 
 
 def _shape_of(value: Any) -> list[int] | str:
@@ -250,13 +242,9 @@ def _number_array(value: Any, name: str, source: str, shape: tuple[int, ...]) ->
         return [x for item in v for x in flat(item, dims[1:])]
 
     items = flat(value, shape)
-    try:
-        arr = np.array([float(x) for x in items], dtype=float).reshape(shape)
-    except OverflowError:
-        arr = np.full(shape, np.inf)
-    if not np.all(np.isfinite(arr)):
+    if not all(is_finite_number(x) for x in items):
         raise GaitError(f"{source}: field '{name}' must be finite")
-    return arr
+    return np.array([float(x) for x in items], dtype=float).reshape(shape)
 
 
 def seed_gait() -> Gait:

@@ -1,41 +1,37 @@
 """Robot-generic hybrid zero dynamics on a :class:`~walker_mj.model.planar.PlanarModel`.
 
-Outputs and phase (Westervelt, Grizzle, Chevallereau, Choi, Morris, *Feedback Control of
-Dynamic Bipedal Robot Locomotion*, 2007, ch. 5-6).  The actuated coordinates are the
-relative ones, ``q_a = H0 q = q[1:]``; the phase variable is the absolute angle of the line from the
-stance foot to the hip, ``theta = c q + g(q[1 .. N-1])`` (:mod:`walker_mj.gait.planar_phase`): exact for
-legs of any number of links of any lengths, linear (g = 0) for one link or two equal links (RABBIT's
-0.4 m + 0.4 m leg: the mean of the stance shin's and thigh's absolute angles).  With
-``s = (theta - theta+) / (theta- - theta+)`` the virtual constraints are
+Outputs and phase (Westervelt, Grizzle, Chevallereau, Choi, Morris, *Feedback Control of Dynamic Bipedal Robot
+Locomotion*, 2007, ch. 5-6).  The actuated coordinates are the relative ones, ``q_a = H0 q = q[1:]``; the phase
+variable is the absolute angle of the line from the stance foot to the hip, ``theta = c q + g(q[1 .. N-1])``
+(:mod:`walker_mj.gait.planar_phase`): exact for legs of any number of links of any lengths, linear (g = 0) for one
+link or two equal links (RABBIT's 0.4 m + 0.4 m leg: the mean of the stance shin's and thigh's absolute angles).
+With ``s = (theta - theta+) / (theta- - theta+)`` the virtual constraints are
 
     y = H0 q - b(s),   b: Bezier curves of degree M, coefficients alpha (n-1, M+1).
 
 ``H = [H0; c]`` is invertible and g depends on q[1:] only, so on the surface
 ``q(theta) = H^-1 (b(s), theta) - e_0 g(b(s))`` (c = e_0 where g is not zero).
 
-Impact invariance.  The gait is fixed by its pre-impact configuration q- (the swing foot
-on the ground) and alpha_2 .. alpha_{M-1}: alpha_M = H0 q-, theta- = c q-,
-q+ = R q-, alpha_0 = H0 q+, theta+ = theta(q+), and alpha_1 puts b'(0) along the post-impact
-velocity Delta(q-) q'(theta-), so that y = dy = 0 after the impact
+Impact invariance.  The gait is fixed by its pre-impact configuration q- (the swing foot on the ground) and
+alpha_2 .. alpha_{M-1}: alpha_M = H0 q-, theta- = c q-, q+ = R q-, alpha_0 = H0 q+, theta+ = theta(q+), and alpha_1
+puts b'(0) along the post-impact velocity Delta(q-) q'(theta-), so that y = dy = 0 after the impact
 (:func:`impact_invariant`).
 
-Zero dynamics (point feet: q[0] is cyclic; arc feet below).  sigma = D[0, :] dq, the angular momentum
-about the stance foot, obeys d sigma/dt = -G[0]; on the surface sigma = kappa1(theta)
-dtheta with kappa1 = D[0, :] q'(theta), so zeta = sigma^2/2 obeys d zeta / d theta =
-kappa1 kappa2 with kappa2 = -G[0] (closed form up to one quadrature; Westervelt et al. 2007, ch. 5).  The impact gives sigma+ = delta sigma- and the
-restricted Poincare map zeta-_{k+1} = delta^2 zeta-_k - V(theta-) has the fixed point
-zeta* = -V(theta-) / (1 - delta^2).  Torques, ground force and period follow on the grid.
+Zero dynamics (point feet: q[0] is cyclic).  sigma = D[0, :] dq, the angular momentum about the stance foot, obeys
+d sigma/dt = -G[0]; on the surface sigma = kappa1(theta) dtheta with kappa1 = D[0, :] q'(theta), so zeta = sigma^2/2
+obeys d zeta / d theta = kappa1 kappa2 with kappa2 = -G[0] (closed form up to one quadrature; Westervelt et al.
+2007, ch. 5).  The impact gives sigma+ = delta sigma- and the restricted Poincare map
+zeta-_{k+1} = delta^2 zeta-_k - V(theta-) has the fixed point zeta* = -V(theta-) / (1 - delta^2).
 
 Arc feet (``model.rho > 0``): D depends on q[0], so d sigma/dt = dq^T (dD/dq0) dq / 2 - G[0] and
-d zeta / d theta = a zeta + kappa1 kappa2 with a = q'^T (dD/dq0) q' / kappa1, still linear in zeta: zeta(theta) = E(theta) zeta+ - V(theta) with the growth
-E = exp(int a dtheta) and V = -E int kappa1 kappa2 / E dtheta.  The map is zeta-_{k+1} = E(theta-) delta^2 zeta-_k
-- V(theta-), and :attr:`PlanarZeroDynamics.delta2` is its eigenvalue E(theta-) delta^2 (point feet: E = 1, not
-evaluated).
+d zeta / d theta = a zeta + kappa1 kappa2 with a = q'^T (dD/dq0) q' / kappa1, still linear in zeta:
+zeta(theta) = E(theta) zeta+ - V(theta) with the growth E = exp(int a dtheta) and V = -E int kappa1 kappa2 / E dtheta.
+The map is zeta-_{k+1} = E(theta-) delta^2 zeta-_k - V(theta-); :attr:`PlanarZeroDynamics.delta2` is its eigenvalue
+E(theta-) delta^2 (point feet: E = 1, not evaluated).
 
-Batches.  :func:`impact_invariant`, :meth:`PlanarZeroDynamics.build` and
-:meth:`PlanarZeroDynamics.orbit` also take a batch of gaits (q- of shape (..., n), then alpha
-(..., n - 1, M + 1), theta+- and delta of shape (...)), real or complex: gait design evaluates its
-complex-step derivatives as one batch (:mod:`walker_mj.gait.planar_optimize`).
+Batches.  :func:`impact_invariant`, :meth:`PlanarZeroDynamics.build` and :meth:`PlanarZeroDynamics.orbit` also take a
+batch of gaits (q- (..., n), alpha (..., n - 1, M + 1), theta+- and delta (...)), real or complex: gait design
+evaluates its complex-step derivatives as one batch (:mod:`walker_mj.gait.planar_optimize`).
 """
 
 from __future__ import annotations
