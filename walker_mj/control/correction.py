@@ -45,14 +45,9 @@ def hermite_basis(s, s0, invL):
 
 @dataclasses.dataclass(frozen=True)
 class Correction:
-    """The polynomial p(s) of one step (arrays of the outputs q[1:]).
-
-    Attributes:
-        s0: Phase at the impact (start of the correction).
-        sc: Phase by which p and p' vanish (> s0).
-        e: p(s0) = post-impact output error [rad], shape (k,).
-        v: p'(s0) = its rate with respect to s [rad], shape (k,).
-    """
+    """The polynomial p(s) of one step on the outputs q[1:]: ``s0`` the phase at the impact, ``sc`` (> s0) the
+    phase by which p and p' vanish, ``e`` = p(s0) the post-impact output error [rad] and ``v`` = p'(s0) its rate with
+    respect to s [rad], each (k,)."""
 
     s0: float
     sc: float

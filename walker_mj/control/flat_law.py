@@ -1,8 +1,8 @@
 """The robot-generic HZD law on flat arrays, compiled with numba where it is installed: one source for every engine.
 
-:meth:`walker_mj.gait.planar_hzd.PlanarHZD.closed_loop` (feedback linearisation, ddy = -kp y - kd dy)
-on :class:`~walker_mj.model.planar.PlanarModel`'s closed form (point feet), written as loops on
-flat float arrays so that numba compiles it for any n = 2 N + 1:
+:meth:`walker_mj.gait.planar_hzd.PlanarHZD.closed_loop` (feedback linearisation, ddy = -kp y - kd dy) on
+:class:`~walker_mj.model.planar.PlanarModel`'s closed form (point feet), as loops on flat float arrays that numba
+compiles for any n = 2 N + 1:
 
     phi = W q,  D = W^T (P cos(phi_k - phi_l)) W + D_rot,  H = W^T (P sin(phi_k - phi_l) w^2 - g p sin phi),
     y = q[1:] - b(s),  J = H0 - b'(s) r / dtheta,  u = (J D^-1 B)^-1 (v + J D^-1 H + b''(s) ds^2 + b'(s) k / dtheta),
@@ -10,15 +10,14 @@ flat float arrays so that numba compiles it for any n = 2 N + 1:
 with the phase theta = c q + g(q) of :mod:`walker_mj.gait.planar_phase` (the hip line's angle), r = d theta/dq and
 k = dq^T (d^2 theta/dq^2) dq (g = 0, r = c, k = 0 for the linear phase: ``L`` empty).
 
-The same equations as the reference, so the two agree to rounding (tests/test_planar_fast.py).  The one law is
-:func:`_flat_law`, on one float and one integer array (:func:`pack_law`: the mass matrix's constant part and its
-coupled pairs' coefficients computed once, the Bezier coefficients times their binomials, the impact-aware
-correction's slots armed by :func:`arm_correction`) and one work buffer (:func:`work_layout`): cos and sin of n
-angles, no powers, nothing allocated per evaluation, and loops of known length where n is in :data:`SIZED` (a copy
-of the law compiled for that n).  The ideal phase (:mod:`walker_mj.sim.planar_compiled`), the Python controller
-(:class:`CompiledHZD`), the compiled MuJoCo ticks (:func:`law_at`, :func:`flat_phase`), the compliant plant's ticks
-and the MJWarp batch law run it, with the layout and motor loops they share.  numba is the optional extra
-``walker_mj[fast]``: :func:`available` says whether this path can run.
+The same equations as the reference, equal to rounding (tests/test_planar_fast.py).  The one law is :func:`_flat_law`
+on one float and one integer array (:func:`pack_law`: the mass matrix's constant part and its coupled pairs'
+coefficients computed once, the Bezier coefficients times their binomials, the impact-aware correction's slots of
+:func:`arm_correction`) and one work buffer (:func:`work_layout`): cos and sin of n angles, no powers, nothing
+allocated per evaluation, loops of known length where n is in :data:`SIZED`.  The ideal phase
+(:mod:`walker_mj.sim.planar_compiled`), the Python controller (:class:`CompiledHZD`), the compiled MuJoCo ticks
+(:func:`law_at`, :func:`flat_phase`), the compliant plant's ticks and the MJWarp batch law run it.  numba is the
+optional extra ``walker_mj[fast]`` (:func:`available`).
 """
 
 from __future__ import annotations

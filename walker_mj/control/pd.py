@@ -25,14 +25,9 @@ if TYPE_CHECKING:  # annotations only: control does not import gait (gait builds
 
 
 class PDController(Controller):
-    """Joint-space PD tracking of virtual-constraint references.
-
-    Args:
-        reference: Virtual constraints giving q2*, q3* as functions of q1.
-        kp: Proportional gain [N m / rad] (one value for both joints or a pair).
-        kd: Derivative gain [N m s / rad] (one value or a pair).
-        torque_limit: Optional saturation |u_i| <= torque_limit [N m].
-    """
+    """Joint-space PD tracking of the three-link ``reference`` (virtual constraints: q2*, q3* of q1) at gains ``kp``
+    [N m / rad] and ``kd`` [N m s / rad] (one value for both joints or a pair), saturated at |u_i| <= ``torque_limit``
+    [N m] if given."""
 
     def __init__(self, reference: VirtualConstraints, kp=400.0, kd=40.0, torque_limit: float | None = None) -> None:
         self.reference = reference

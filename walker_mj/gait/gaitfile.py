@@ -48,19 +48,10 @@ MAX_DEGREE = 12
 
 @dataclasses.dataclass(frozen=True)
 class Gait:
-    """A periodic HZD gait: virtual constraints plus the periodic orbit's pre-impact state.
-
-    Attributes:
-        params: Physical parameters the gait was designed for.
-        vc: The virtual constraints (Bezier coefficients, q1_plus, q1_minus).
-        q_minus: Pre-impact configuration of the periodic orbit [rad].
-        dq_minus: Pre-impact joint rates of the periodic orbit [rad/s].
-        metrics: Figures of merit (step_length [m], step_period [s], speed [m/s],
-            cost [N^2 m s], delta2, max_torque [N m], min_clearance [m],
-            max_friction_ratio).
-        name: Short name.
-        extra: Any further JSON-able fields (e.g. the design settings).
-    """
+    """A periodic HZD gait of the three-link file: the ``params`` it was designed for, its virtual constraints
+    ``vc``, the periodic orbit's pre-impact state ``q_minus`` [rad], ``dq_minus`` [rad/s], its ``metrics``
+    (step_length [m], step_period [s], speed [m/s], cost [N^2 m s], delta2, max_torque [N m], min_clearance [m],
+    max_friction_ratio), a short ``name`` and any further JSON-able fields in ``extra`` (e.g. the design settings)."""
 
     params: WalkerParams
     vc: VirtualConstraints

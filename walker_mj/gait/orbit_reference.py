@@ -16,17 +16,10 @@ def real(v) -> bool:
 
 @dataclasses.dataclass(frozen=True)
 class OrbitReference:
-    """The designed orbit a walk is checked against.
-
-    Attributes:
-        period: Step period [s].
-        dq1_minus: Stance-leg rate just before touchdown [rad/s].
-        step_length: Step length [m] (None: unknown).
-        friction_ratio: Largest |Fx / Fy| the stance foot needs on the orbit (None: unknown).
-        source: ``"gait file"`` (its metrics agree with its parameters) or ``"zero dynamics"``
-            (computed from the constraints and the file's parameters).
-        note: Why the file's own figures were not used ('' when they were).
-    """
+    """The designed orbit a walk is checked against: step ``period`` [s], stance-leg rate before touchdown
+    ``dq1_minus`` [rad/s], ``step_length`` [m] and the largest |Fx / Fy| the stance foot needs, ``friction_ratio``
+    (None: unknown); ``source``: ``"gait file"`` (its metrics agree with its parameters) or ``"zero dynamics"``
+    (computed from the constraints and the parameters), ``note``: why the file's own figures were not used."""
 
     period: float
     dq1_minus: float

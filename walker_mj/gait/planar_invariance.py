@@ -24,15 +24,9 @@ INVARIANCE_TOL = 1e-6
 
 @dataclasses.dataclass(frozen=True)
 class InvarianceDefect:
-    """How far the impact maps the constraint surface off itself (each output in the order of q[1:]).
-
-    Attributes:
-        position: |y(q+)| [rad].
-        slope: |dy/dtheta(q+, dq+)| [rad/rad].
-        phase_plus: s(q+) (0 when consistent).
-        alpha0, alpha1: The same defects as differences of the first two Bezier coefficients from their
-            impact-invariant values [rad].
-    """
+    """How far the impact maps the constraint surface off itself, each output in the order of q[1:]: ``position``
+    |y(q+)| [rad], ``slope`` |dy/dtheta(q+, dq+)| [rad/rad], ``phase_plus`` s(q+) (0 when consistent), and ``alpha0``,
+    ``alpha1``: the same defects as the first two Bezier coefficients' differences from their invariant values [rad]."""
 
     position: np.ndarray
     slope: np.ndarray

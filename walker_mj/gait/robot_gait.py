@@ -1,7 +1,7 @@
 """A gait as every front end and engine takes it, for any robot: :class:`RobotGait`.
 
 A robot-generic HZD gait file (:mod:`walker_mj.gait.planar_gaitfile`) with what every engine asks of a gait: its
-design robot, post-impact state, controller and designed orbit (:class:`~walker_mj.gait.orbit_reference.OrbitReference`).
+design robot, post-impact state, controller and designed orbit (:mod:`walker_mj.gait.orbit_reference`).
 :func:`walker_mj.gait.library.resolve_gait` finds or reads one and checks the robot by the hash of its physics.
 """
 

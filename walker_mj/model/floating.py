@@ -1,17 +1,15 @@
 """The floating-base coordinates of the generated MJCF and URDF, from the model's own coordinates.
 
-The MJCF (:mod:`walker_mj.robot.mjcf`) and the URDF (:mod:`walker_mj.robot.urdf`) share one
-set of coordinates (``nq = nv = 3 + 2 N``)::
+The MJCF (:mod:`walker_mj.robot.mjcf`) and the URDF (:mod:`walker_mj.robot.urdf`) share one set of coordinates
+(``nq = nv = 3 + 2 N``)::
 
     (root_x, root_z, root_pitch, hip_0, knee_0, ..., hip_1, knee_1, ...)
 
-``root_x, root_z``: the hip's position, ``root_z`` measured from the straight-legged
-height (the leg length) so that zero is standing upright; ``root_pitch``: the torso's angle,
-counter-clockwise seen from -y, 0 = upright (``phi_torso - pi``); then each leg's joint
-angles psi (:meth:`PlanarModel.motor_angles`), leg 0 first.  The model's extended
-coordinates ``qe = (q, x_st, y_st)`` map to them by ``qpos = f(qe)``, nonlinear only
-in the hip's position, so that with ``J = df/dqe`` the two descriptions of the same
-mechanics satisfy ``De = J^T M J`` and ``He = J^T (M dJ/dt dqe + bias)`` (M, bias: the
+``root_x, root_z``: the hip's position, ``root_z`` from the straight-legged height (zero: standing upright);
+``root_pitch``: the torso's angle, counter-clockwise seen from -y, 0 = upright (``phi_torso - pi``); then each leg's
+joint angles psi (:meth:`PlanarModel.motor_angles`), leg 0 first.  The model's extended coordinates
+``qe = (q, x_st, y_st)`` map to them by ``qpos = f(qe)``, nonlinear only in the hip's position, so that with
+``J = df/dqe`` the two descriptions satisfy ``De = J^T M J`` and ``He = J^T (M dJ/dt dqe + bias)`` (M, bias: the
 engine's mass matrix and bias forces).
 """
 

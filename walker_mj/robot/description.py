@@ -1,23 +1,19 @@
 """A planar biped as data: the validated robot description and its JSON format.
 
-The family: a torso and two identical legs of N rigid links each, hinged at one hip
-point, every joint in the sagittal plane, point or arc feet.  A description holds:
+The family: a torso and two identical legs of N rigid links each, hinged at one hip point, every joint in the
+sagittal plane, point or arc feet.  A description holds:
 
-* ``torso``: a :class:`Link` whose ``com`` is measured from the hip towards the torso's
-  top (``length``: hip to the top, drawn only);
-* ``leg``: N links from the hip down (femur, tibia, ...), ``com`` measured from the
-  link's proximal joint (the hip for the first link) towards its distal end;
-* ``joints``: N hinges, ``joints[k]`` between ``leg[k]`` and its parent (the torso for
-  k = 0), each with a gear ratio, a rotor inertia (reflected inertia ``gear**2 *
-  rotor_inertia``, the :attr:`Joint.armature`) and optional limits on the joint angle
-  ``psi`` = child angle - parent angle, counter-clockwise seen from -y, 0 = the leg
-  hanging straight below an upright torso (MuJoCo's hinge angle);
-* ``foot``: ``point`` or ``arc`` (radius rho, centred on the last link's axis at
-  ``length - rho`` from its proximal joint);
-* ``gravity``.
+* ``torso``: a :class:`Link` whose ``com`` is measured from the hip towards the torso's top (``length``: drawn only);
+* ``leg``: N links from the hip down (femur, tibia, ...), ``com`` measured from the link's proximal joint towards
+  its distal end;
+* ``joints``: N hinges, ``joints[k]`` between ``leg[k]`` and its parent (the torso for k = 0), each with a gear
+  ratio, a rotor inertia (reflected: :attr:`Joint.armature`) and optional limits on the joint angle ``psi`` = child
+  angle - parent angle, counter-clockwise seen from -y, 0 = the leg straight below an upright torso (MuJoCo's);
+* ``foot``: ``point`` or ``arc`` (radius rho, centred on the last link's axis at ``length - rho`` from its proximal
+  joint); ``gravity``.
 
-Every number in the JSON file is ``{"value": x, "source": "where it comes from"}``;
-units are SI and the file says so (``"units"``).  docs/robots.md documents the format.
+Every number in the JSON file is ``{"value": x, "source": "where it comes from"}``; units are SI and the file says
+so (``"units"``).  docs/robots.md documents the format.
 """
 
 from __future__ import annotations
@@ -44,15 +40,9 @@ _TOP_KEYS = ("name", "description", "units", "gravity", "torso", "leg", "joints"
 
 @dataclasses.dataclass(frozen=True)
 class Link:
-    """One rigid link of the planar robot.
-
-    Attributes:
-        name: Link name (unique in the robot).
-        mass: Mass [kg], > 0.
-        length: Proximal joint to distal joint [m] (torso: hip to its top), > 0.
-        com: Centre of mass along the link axis from its proximal joint [m].
-        inertia: Rotational inertia about the centre of mass, normal to the plane [kg m^2], >= 0.
-    """
+    """One rigid link: ``name`` (unique in the robot), ``mass`` [kg] > 0, ``length`` [m] > 0 (proximal to distal
+    joint; torso: hip to its top), ``com`` [m] along its axis from its proximal joint, ``inertia`` [kg m^2] >= 0 about
+    the centre of mass, normal to the plane."""
 
     name: str
     mass: float
@@ -66,14 +56,8 @@ class Link:
 
 @dataclasses.dataclass(frozen=True)
 class Joint:
-    """One actuated hinge of a leg.
-
-    Attributes:
-        name: Joint name ("hip", "knee", ...).
-        gear: Gear ratio (motor turns per joint turn), > 0.
-        rotor_inertia: Motor rotor inertia about its own axis [kg m^2], >= 0.
-        lower, upper: Limits on the joint angle psi [rad], None for none.
-    """
+    """One actuated hinge of a leg: ``name`` ("hip", "knee", ...), ``gear`` > 0 (motor turns per joint turn),
+    ``rotor_inertia`` [kg m^2] >= 0 about the motor's own axis, ``lower``, ``upper``: limits on psi [rad] (None: none)."""
 
     name: str
     gear: float
@@ -329,15 +313,10 @@ def _positive(value: float, key: str) -> None:
 
 
 def three_link_description(params: WalkerParams | None = None) -> RobotDescription:
-    """The seed's three-link walker as a description, derived from :class:`WalkerParams`.
-
-    The legs are one link each with the point mass m at r/2 (zero inertia).  The hip
-    point mass m_hip and the torso point mass m_torso (at l above the hip) are one rigid
-    torso link: mass m_hip + m_torso, centre of mass l m_torso / (m_hip + m_torso) above
-    the hip and inertia m_hip m_torso l^2 / (m_hip + m_torso) about it (the two point
-    masses' own inertia about their common centre).  The hips are ideal torque sources
-    (gear 1, no rotor), unlimited.
-    """
+    """The seed's three-link walker as a description, derived from :class:`WalkerParams`: legs of one link with the
+    point mass m at r/2 (zero inertia); the hip and torso point masses (m_torso at l above the hip) one rigid torso of
+    mass m_hip + m_torso, centre of mass l m_torso / (m_hip + m_torso) above the hip and inertia
+    m_hip m_torso l^2 / (m_hip + m_torso) about it; the hips ideal torque sources (gear 1, no rotor), unlimited."""
     p = params if params is not None else WalkerParams()
     m_t = p.m_hip + p.m_torso
     src = "walker_mj.params.WalkerParams"

@@ -1,17 +1,14 @@
 """MuJoCo models (MJCF) generated from a robot description, Menagerie style.
 
-``robot_xml(robot)`` is the robot (``models/<name>/<name>.xml``), ``scene_xml(robot)`` the
-scene that includes it (``models/<name>/scene.xml``: the three-link scene's floor, light,
-sky and side camera, the camera raised to the robot's hip).  Each foot has a touch sensor
-``foot_<leg>_touch`` on its site ``foot_<leg>_site`` (the normal contact force the walking loop reads).  The robot is planar: the root
-body is the torso at the hip with slides ``root_x``, ``root_z`` and the hinge
-``root_pitch`` about (0, -1, 0), then per leg the hinges ``<joint>_<leg>`` (coordinates:
-:mod:`walker_mj.model.floating`).  Each hinge carries the reflected rotor inertia as
-``armature`` and the description's limits as ``range``; each leg ends in a sphere foot
-(the arc's radius, or the settings' small sphere for a point foot, its lowest point at the
-foot point).  Options and the foot contact come from the
-:class:`~walker_mj.sim.mujoco_settings.MujocoSettings` the caller passes (``from_mjcf()``: the three-link MJCF's
-own, the matched contact of docs/validation.md), so both robots share one home for them.
+``robot_xml(robot)`` is the robot (``models/<name>/<name>.xml``), ``scene_xml(robot)`` the scene that includes it
+(``models/<name>/scene.xml``: the three-link scene's floor, light, sky and side camera, raised to the robot's hip).
+Planar: the root body is the torso at the hip with slides ``root_x``, ``root_z`` and the hinge ``root_pitch`` about
+(0, -1, 0), then per leg the hinges ``<joint>_<leg>`` (coordinates: :mod:`walker_mj.model.floating`), each with the
+reflected rotor inertia as ``armature`` and the description's limits as ``range``; each leg ends in a sphere foot
+(the arc's radius, or the settings' small sphere for a point foot, its lowest point at the foot point) with a touch
+sensor ``foot_<leg>_touch`` on its site ``foot_<leg>_site`` (the normal force the walking loop reads).  Options and
+the foot contact come from the :class:`~walker_mj.sim.mujoco_settings.MujocoSettings` the caller passes
+(``from_mjcf()``: the three-link MJCF's own, the matched contact of docs/validation.md): one home for both robots.
 """
 
 from __future__ import annotations

@@ -45,16 +45,10 @@ is the settings' 1 mm sphere, :attr:`~walker_mj.sim.mujoco_settings.MujocoSettin
 
 @dataclasses.dataclass
 class Hinge:
-    """A hinge of the file at its zero configuration.
-
-    Attributes:
-        name, element: The joint's name and where it is in the file (``<joint name="...">``).
-        anchor: Its point (x, z) [m].
-        sign: +1 when the file's angle turns counter-clockwise seen from -y (axis (0, -1, 0)), -1 for (0, 1, 0).
-        lower, upper: The file's limits [rad] (None: none).
-        gear, rotor_inertia: Its actuator's gear ratio and rotor inertia [kg m^2]; None: not actuated.
-        sources: Sources of ``gear``, ``rotor_inertia`` and ``limits``.
-    """
+    """A hinge of the file at its zero configuration: ``name``, ``element`` (where it is in the file, ``<joint
+    name="...">``), ``anchor`` (x, z) [m], ``sign`` (+1 when the file's angle turns counter-clockwise seen from -y,
+    axis (0, -1, 0); -1 for (0, 1, 0)), the file's limits ``lower``, ``upper`` [rad] (None: none), its actuator's
+    ``gear`` and ``rotor_inertia`` [kg m^2] (None: not actuated) and the ``sources`` of these."""
 
     name: str
     element: str

@@ -1,16 +1,13 @@
 """A URDF of a described robot, for rigid-body libraries (Pinocchio: tests/test_robot_crosscheck.py).
 
-The planar floating base is written as joints: ``root_x`` (prismatic along x) and
-``root_z`` (prismatic along z, its origin at the leg length so that zero is standing),
-``root_pitch`` (about (0, -1, 0)), then per leg ``<joint>_<leg>`` hinges about (0, -1, 0):
-the coordinates of :mod:`walker_mj.model.floating`, the same as the MJCF's.  Each leg
-ends in a fixed frame ``foot_<leg>`` at its foot point (the arc's centre for arc feet, with the arc's
-sphere as its collision geometry, so that :func:`walker_mj.robot.from_urdf` reads the radius back).
-URDF has no rotor inertia: the gear ratio and rotor inertia are written in
-``<transmission>`` elements (``mechanicalReduction``, ``motorInertia``, as FROST's RABBIT
-URDF does), which a library does not read; a user sets its armature from them.
-Inertias are written whole (``ixx = iyy = izz``), so the file is a valid rigid body;
-only ``iyy`` acts in the plane.  Each link is drawn as a cylinder along it (the torso to its drawn top).
+The planar floating base is written as joints: ``root_x`` (prismatic along x), ``root_z`` (prismatic along z, its
+origin at the leg length so that zero is standing), ``root_pitch`` (about (0, -1, 0)), then per leg ``<joint>_<leg>``
+hinges about (0, -1, 0): the coordinates of :mod:`walker_mj.model.floating`, the MJCF's.  Each leg ends in a fixed
+frame ``foot_<leg>`` at its foot point (an arc foot's centre, with the arc's sphere as collision geometry, so that
+:func:`walker_mj.robot.from_urdf` reads the radius back).  URDF has no rotor inertia: the gear ratio and rotor
+inertia are written in ``<transmission>`` elements (``mechanicalReduction``, ``motorInertia``, as FROST's RABBIT URDF
+does), which a library does not read.  Inertias are written whole (``ixx = iyy = izz``: a valid rigid body; only
+``iyy`` acts in the plane).  Each link is drawn as a cylinder along it (the torso to its drawn top).
 """
 
 from __future__ import annotations
