@@ -12,7 +12,7 @@ import pytest
 from walker_mj.exceptions import SimulationError
 from walker_mj.gait.gaitfile import default_gait
 from walker_mj.robot.description import THREE_LINK, load_robot
-from walker_mj.robot.model_files import ROBOT_XML, SCENE_XML, model_path
+from walker_mj.robot.mjcf import ROBOT_XML, SCENE_XML, model_path
 from walker_mj.sim.mujoco_robot import RobotWalker
 from walker_mj.sim.mujoco_settings import PRESETS, MujocoSettings, preset
 from walker_mj.sim.mujoco_sim import simulate_mujoco

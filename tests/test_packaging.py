@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from walker_mj.exceptions import SimulationError
-from walker_mj.robot import model_files
+from walker_mj.robot import mjcf
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -48,8 +48,8 @@ def test_models_and_gaits_are_shipped():
         p.resolve() for pkg, pats in cfg["package-data"].items() for pat in pats for p in _source(pkg, cfg).glob(pat)
     }
     needed = [
-        ROOT / "models" / model_files.ROBOT_XML,
-        ROOT / "models" / model_files.SCENE_XML,
+        ROOT / "models" / mjcf.ROBOT_XML,
+        ROOT / "models" / mjcf.SCENE_XML,
         *(ROOT / "walker_mj" / "data" / "gaits").rglob("*.json"),
     ]
     assert all(p.resolve() in shipped for p in needed)
@@ -57,10 +57,10 @@ def test_models_and_gaits_are_shipped():
 
 def test_models_dir_env_override(tmp_path, monkeypatch):
     """WALKER_MJ_MODELS wins; a folder without the MJCF is one clear SimulationError naming the file."""
-    for name in (model_files.ROBOT_XML, model_files.SCENE_XML):
+    for name in (mjcf.ROBOT_XML, mjcf.SCENE_XML):
         (tmp_path / name).write_text((ROOT / "models" / name).read_text())
     monkeypatch.setenv("WALKER_MJ_MODELS", str(tmp_path))
-    assert model_files.models_dir() == tmp_path
-    (tmp_path / model_files.SCENE_XML).unlink()
+    assert mjcf.models_dir() == tmp_path
+    (tmp_path / mjcf.SCENE_XML).unlink()
     with pytest.raises(SimulationError, match="scene.xml"):
-        model_files.models_dir()
+        mjcf.models_dir()

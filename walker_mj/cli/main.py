@@ -20,7 +20,7 @@ import warnings
 
 from walker_mj.cli.common import add_robot_argument, check_robot
 from walker_mj.exceptions import SimulationError, WalkerError
-from walker_mj.robot.model_files import models_dir
+from walker_mj.robot.mjcf import models_dir
 from walker_mj.util.atomic import reservation_scope
 from walker_mj.util.signals import Terminated, terminate_as_exception
 from walker_mj.util.stdio import StdoutClosed, guarded_stdout

@@ -11,13 +11,8 @@ from walker_mj.exceptions import WalkerError
 
 @dataclasses.dataclass(frozen=True)
 class Gains:
-    """PD gains on the HZD outputs h: d2h/dt2 + kd dh/dt + kp h = 0.
-
-    Attributes:
-        kp: Proportional gain [1/s^2] (seed: 3200).
-        kd: Derivative gain [1/s] (seed: 320); kp = kd^2 / 32 gives a damping
-            ratio of about 2.8 (overdamped, poles near -10 and -310 1/s).
-    """
+    """PD gains on the HZD outputs h: d2h/dt2 + kd dh/dt + kp h = 0, ``kp`` [1/s^2] and ``kd`` [1/s]; the seed's
+    3200 and 320 (kp = kd^2 / 32) give a damping ratio of about 2.8 (overdamped, poles near -10 and -310 1/s)."""
 
     kp: float = 3200.0
     kd: float = 320.0

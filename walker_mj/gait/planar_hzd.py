@@ -67,16 +67,10 @@ def phase_misfit(robot) -> str:
 
 @dataclasses.dataclass(frozen=True)
 class PlanarHZD:
-    """Virtual constraints y = H0 q - b(s(c q)) of a planar model.
-
-    Attributes:
-        model: The planar model (point or arc feet).
-        alpha: Bezier coefficients, (n - 1, M + 1).
-        theta_plus, theta_minus: Phase at the start and the end of the step [rad] (arrays for a batch).
-        c: Phase row, theta = c q (+ g).
-        leg: The stance leg's link lengths from the foot up where theta has the nonlinear part g
-            (:mod:`walker_mj.gait.planar_phase`; then c = e_0), None where theta = c q.
-    """
+    """Virtual constraints y = H0 q - b(s(c q)) on the planar ``model`` (point or arc feet): Bezier coefficients
+    ``alpha`` (n - 1, M + 1), the phase at the start and the end of the step ``theta_plus``, ``theta_minus`` [rad]
+    (arrays for a batch), the phase row ``c`` (theta = c q (+ g)) and ``leg``: the stance leg's link lengths from the
+    foot up where theta has the nonlinear part g (:mod:`walker_mj.gait.planar_phase`; c = e_0), None where theta = c q."""
 
     model: PlanarModel
     alpha: np.ndarray
@@ -241,15 +235,10 @@ def impact_invariant(
 
 @dataclasses.dataclass(frozen=True)
 class PlanarZeroDynamics:
-    """The zero dynamics of a :class:`PlanarHZD` on a phase grid (odd number of points).
-
-    Attributes:
-        theta, s: Grid, theta+ to theta-.
-        q, dq_dtheta, ddq_dtheta: Surface configuration and its derivatives on the grid.
-        kappa1, kappa2: sigma = kappa1 dtheta/dt, d sigma/dt = kappa2.
-        V: V(theta) = -int_{theta+}^{theta} kappa1 kappa2.
-        delta: sigma+ = delta sigma-.
-    """
+    """The zero dynamics of a :class:`PlanarHZD` on a phase grid of an odd number of points, ``theta`` and ``s``
+    (theta+ to theta-): the surface ``q``, ``dq_dtheta``, ``ddq_dtheta`` on it, ``kappa1`` and ``kappa2`` (sigma =
+    kappa1 dtheta/dt, d sigma/dt = kappa2), ``V`` (-int_{theta+}^{theta} kappa1 kappa2) and ``delta`` (sigma+ = delta
+    sigma-)."""
 
     hzd: PlanarHZD
     theta: np.ndarray

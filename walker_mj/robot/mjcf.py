@@ -8,18 +8,43 @@ reflected rotor inertia as ``armature`` and the description's limits as ``range`
 (the arc's radius, or the settings' small sphere for a point foot, its lowest point at the foot point) with a touch
 sensor ``foot_<leg>_touch`` on its site ``foot_<leg>_site`` (the normal force the walking loop reads).  Options and
 the foot contact come from the :class:`~walker_mj.sim.mujoco_settings.MujocoSettings` the caller passes
-(``from_mjcf()``: the three-link MJCF's own, the matched contact of docs/validation.md): one home for both robots.
+(``from_mjcf()``: the three-link MJCF's own, the matched contact of docs/validation.md): one home for both robots.  The shipped MJCF files are found in one
+place, :func:`models_dir` (the settings read the MJCF's own values from them; every generated scene is the shipped
+scene's).
 """
 
 from __future__ import annotations
 
-from walker_mj.exceptions import SimulationError
+import os
 import re
 from pathlib import Path
 
+from walker_mj.exceptions import SimulationError
 from walker_mj.robot.description import RobotDescription
-from walker_mj.robot.model_files import ROBOT_XML, SCENE_XML, models_dir
 from walker_mj.util.atomic import atomic_write_text
+
+ROBOT_XML = "three_link_walker.xml"
+SCENE_XML = "scene.xml"
+
+
+def models_dir() -> Path:
+    """The folder holding the shipped MJCF files (SimulationError where it or its files are missing):
+    ``WALKER_MJ_MODELS`` in the environment, else the installed package's ``walker_mj/models`` (a wheel ships
+    ``models/`` there), then the source checkout's top-level ``models/`` (editable installs, running from the tree)."""
+    env = os.environ.get("WALKER_MJ_MODELS")
+    package = Path(__file__).resolve().parents[1]
+    candidates = [Path(env)] if env else [package / "models", package.parent / "models"]
+    for folder in candidates:
+        if all((folder / name).is_file() for name in (ROBOT_XML, SCENE_XML)):
+            return folder
+    missing = next(folder / n for n in (ROBOT_XML, SCENE_XML) if not (folder / n).is_file())
+    raise SimulationError(f"MJCF model '{missing}' not found (set WALKER_MJ_MODELS to the models folder)")
+
+
+def model_path(scene: bool = True) -> Path:
+    """Path of ``scene.xml`` (``scene=True``) or of the bare robot ``three_link_walker.xml``."""
+    return models_dir() / (SCENE_XML if scene else ROBOT_XML)
+
 
 ROT_INERTIA_FLOOR = 1e-9
 """Rotational inertia written for a link whose description says 0 (MuJoCo needs > 0) [kg m^2]."""

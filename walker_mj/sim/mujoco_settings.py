@@ -35,7 +35,7 @@ from collections.abc import Mapping
 from pathlib import Path
 
 from walker_mj.exceptions import SimulationError
-from walker_mj.robot.model_files import model_path
+from walker_mj.robot.mjcf import model_path
 from walker_mj.util.jsonfile import is_finite_number, is_number, read_json
 
 # mujoco is imported inside the functions: the command line reads these names before the
