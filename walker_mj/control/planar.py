@@ -20,15 +20,10 @@ from walker_mj.gait.gains import PLANAR_GAINS, Gains
 
 
 class PlanarHZDController(Controller):
-    """u = the feedback-linearising input of a :class:`~walker_mj.gait.planar_hzd.PlanarHZD`.
-
-    Args:
-        hzd: The virtual constraints on their analytic model.
-        kp, kd: Output gains [1/s^2, 1/s].
-        torque_limit: Motor torque limit [N m] (None: none).
-        correction_phase: Phase s_c in (0, 1] by which the impact-aware correction vanishes, or None (the
-            default) for the plain outputs; armed by :meth:`on_impact`.
-    """
+    """u = the feedback-linearising input of the :class:`~walker_mj.gait.planar_hzd.PlanarHZD` ``hzd`` at output
+    gains ``kp``, ``kd`` [1/s^2, 1/s], motors clipped at ``torque_limit`` [N m] (None: none); ``correction_phase``:
+    the phase s_c in (0, 1] by which the impact-aware correction (armed by :meth:`on_impact`) vanishes, None (the
+    default) for the plain outputs."""
 
     def __init__(
         self,

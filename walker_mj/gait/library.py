@@ -73,12 +73,8 @@ def as_three_link_gait(
     model: PlanarModel, problem: GaitProblem, x: np.ndarray, params: WalkerParams, name: str, extra: dict
 ) -> Gait:
     """The generic design ``x`` of the seed's walker as a three-link :class:`Gait`: the Bezier coefficients, the
-    phase's ends (theta = q[0]), the orbit's pre-impact state and the metrics
-    (:func:`~walker_mj.gait.planar_metrics.orbit_metrics`), all on :data:`METRICS_GRID` points.
-
-    Raises:
-        ValueError: the model's phase is not q[0] (legs of more than one link).
-    """
+    phase's ends (theta = q[0]; ValueError for legs of more than one link), the orbit's pre-impact state and the
+    metrics (:func:`~walker_mj.gait.planar_metrics.orbit_metrics`), all on :data:`METRICS_GRID` points."""
     hzd, _ = unpack(model, problem, np.asarray(x, float))
     if hzd.leg is not None or not np.array_equal(hzd.c, np.eye(model.n)[0]):
         raise ValueError(f"robot '{model.robot.name}': a three-link gait file needs the phase q[0] (legs of one link)")
@@ -184,12 +180,9 @@ def resolve_gait(robot=None, spec="default", allow_other_robot: bool = False) ->
     (:func:`gait_names`; ``robot`` None: the seed's walker's) or a gait file of either format; walked on ``robot``
     (a name, a description file or a :class:`~walker_mj.robot.RobotDescription`; None: the gait's design robot).
     ``robot`` must be the gait's design robot (the same sha256 of its physics); with ``allow_other_robot`` the
-    design is walked on ``robot``'s physics, its orbit recomputed (:meth:`RobotGait.on_robot`).
-
-    Raises:
-        RobotError: an unknown robot, or one the engines cannot walk; GaitError: an unknown name that is no file, an
-        invalid file, a gait of another robot (unless ``allow_other_robot``) or without a periodic orbit.
-    """
+    design is walked on ``robot``'s physics, its orbit recomputed (:meth:`RobotGait.on_robot`).  Raises RobotError
+    (an unknown robot, or one the engines cannot walk) or GaitError (an unknown name that is no file, an invalid file,
+    a gait of another robot unless ``allow_other_robot``, or one without a periodic orbit)."""
     desc = None if robot is None else robot if isinstance(robot, RobotDescription) else load_robot(robot)
     if desc is not None:
         check_walkable(desc)
