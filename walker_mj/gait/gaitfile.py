@@ -27,10 +27,10 @@ import numpy as np
 
 from walker_mj.exceptions import GaitError, ParamsError
 from walker_mj.gait.planar_design_check import decision_vector
-from walker_mj.gait.planar_gaitfile import planar_gait_doc
+from walker_mj.gait.planar_gaitfile import GAIT_DIR, planar_gait_doc
 from walker_mj.gait.planar_hzd import PlanarHZD
 from walker_mj.gait.planar_optimize import GaitProblem
-from walker_mj.gait.robot_gait import RobotGait, check_walkable
+from walker_mj.gait.robot_gait import ORBIT_GRID, RobotGait, check_walkable
 from walker_mj.gait.virtual_constraints import VirtualConstraints
 from walker_mj.model.planar import PlanarModel
 from walker_mj.params import WalkerParams
@@ -251,12 +251,7 @@ def default_gait() -> Gait:
 
 
 def _shipped(stem: str) -> Gait:
-    # located next to the package source (works for regular, editable and namespace-style imports)
-    return Gait.load(Path(__file__).resolve().parents[1] / "data" / "gaits" / f"{stem}.json")
-
-
-ZERO_DYNAMICS_GRID = 401
-"""Phase-grid points of the zero dynamics whose fixed point gives the file's zeta-."""
+    return Gait.load(GAIT_DIR.parent / f"{stem}.json")
 
 
 def seed_hzd(gait, robot: RobotDescription | None = None) -> PlanarHZD:
@@ -275,6 +270,6 @@ def seed_gait_doc(gait, robot: RobotDescription | None = None, mu: float | None 
     design = gait.extra.get("design") or {}
     stated = design.get("problem") or design.get("settings") or {}  # a generic design's problem, a closed form's
     problem = GaitProblem(degree=gait.vc.degree, mu=float(mu or stated.get("mu", GaitProblem.mu)))
-    x = decision_vector(hzd, ZERO_DYNAMICS_GRID)
+    x = decision_vector(hzd, ORBIT_GRID)  # zeta-: the fixed point on the designed orbit's grid
     source = f"three-link gait '{gait.name}' (walker_mj.gait.planar_seed.seed_gait_doc)"
     return planar_gait_doc(hzd.model.robot, True, problem, x, {}, {"source": source})

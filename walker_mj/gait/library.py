@@ -25,7 +25,7 @@ import numpy as np
 
 from walker_mj.exceptions import GaitError
 from walker_mj.gait.gaitfile import Gait
-from walker_mj.gait.planar_gaitfile import gait_index, gait_problem, read_gait_doc
+from walker_mj.gait.planar_gaitfile import GAIT_DIR, gait_index, gait_problem, read_gait_doc
 from walker_mj.gait.planar_hzd import PlanarZeroDynamics, impact_invariant
 from walker_mj.gait.planar_metrics import orbit_metrics
 from walker_mj.gait.planar_optimize import GaitProblem, design, unpack
@@ -137,7 +137,7 @@ def seed_f_gait(f, params: WalkerParams | None = None) -> tuple[Gait, float]:
 
 def gait_dir() -> Path:
     """Folder of the shipped gait files."""
-    return Path(__file__).resolve().parents[1] / "data" / "gaits"
+    return GAIT_DIR.parent
 
 
 def gait_names(robot: RobotDescription) -> dict[str, Path]:

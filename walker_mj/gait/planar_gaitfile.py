@@ -30,7 +30,7 @@ from walker_mj.robot.identity import builtin_robot, find_robot, robot_sha256, sh
 from walker_mj.util.jsonfile import read_json
 
 GAIT_DIR = Path(__file__).resolve().parent.parent / "data" / "gaits" / "rabbit"
-"""Shipped RABBIT gaits."""
+"""Shipped RABBIT gaits (the shipped gaits' folder is its parent; located next to the package source)."""
 
 
 def without_rotors(robot: RobotDescription) -> RobotDescription:
