@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from walker_mj.gait.gaitfile import seed_gait
-from walker_mj.gait.virtual_constraints import SEED_F_PUBLISHED, from_seed_f
+from oracle.closed_form import from_seed_f
+from walker_mj.gait.virtual_constraints import SEED_F_PUBLISHED
 from walker_mj.model.planar import PlanarModel
 from walker_mj.robot.description import three_link_description
 
@@ -22,8 +23,8 @@ from walker_mj.gait.planar_design_check import design_check
 from walker_mj.gait.planar_hzd import PlanarZeroDynamics
 from walker_mj.gait.planar_invariance import invariance_defect
 from walker_mj.gait.planar_metrics import orbit_metrics
-from walker_mj.gait.planar_seed import seed_hzd
-from walker_mj.gait.seed_design import SEED_PROBLEM, as_three_link_gait, design_seed_walker, problem_of, seed_f_gait
+from walker_mj.gait.gaitfile import seed_hzd
+from walker_mj.gait.library import SEED_PROBLEM, as_three_link_gait, design_seed_walker, problem_of, seed_f_gait
 from oracle.three_link import ThreeLinkModel
 
 

@@ -2,7 +2,7 @@
 
 Every gait -- a described robot's (``--robot``), the seed's walker's three-link files, ``seed``, ``--seed-f`` -- is
 judged by its own virtual constraints (:class:`~walker_mj.gait.planar_hzd.PlanarHZD`: a generic gait file's, or a
-three-link file's Bezier coefficients as they are, :func:`~walker_mj.gait.planar_seed.seed_hzd`).  The zero dynamics'
+three-link file's Bezier coefficients as they are, :func:`~walker_mj.gait.gaitfile.seed_hzd`).  The zero dynamics'
 figures (:class:`~walker_mj.gait.planar_hzd.PlanarZeroDynamics`) assume impact-invariant constraints: ``evaluate``
 first measures the impact-invariance defect (:mod:`walker_mj.gait.planar_invariance`); above the tolerance it does
 not present them as the gait's, but computes the full-order orbit (the fixed point of the full-order Poincare map
@@ -24,16 +24,15 @@ from walker_mj.api import load_gait
 from walker_mj.cli.common import check_output, nonneg_int, step_count
 from walker_mj.control import controller_for
 from walker_mj.exceptions import GaitError, SimulationError
-from walker_mj.gait.library import three_link_file
+from walker_mj.gait.gaitfile import seed_hzd
+from walker_mj.gait.library import problem_of, seed_f_gait, three_link_file
 from walker_mj.gait.planar_design_check import design_check
 from walker_mj.gait.planar_gaitfile import gait_problem
 from walker_mj.gait.planar_hzd import PlanarHZD, PlanarZeroDynamics
 from walker_mj.gait.planar_invariance import INVARIANCE_TOL, invariance_defect
 from walker_mj.gait.planar_metrics import orbit_metrics
 from walker_mj.gait.planar_optimize import GaitProblem
-from walker_mj.gait.planar_seed import seed_hzd
 from walker_mj.gait.robot_gait import ORBIT_GRID, RobotGait, as_robot_gait
-from walker_mj.gait.seed_design import problem_of, seed_f_gait
 from walker_mj.provenance import stamp
 from walker_mj.sim.planar_poincare import gait_fixed_point
 from walker_mj.sim.robot_engines import run_ideal

@@ -1,24 +1,17 @@
 """Impact-aware outputs: the hybrid-invariance correction of Morris and Grizzle (IEEE TAC 2009).
 
-Off the designed orbit (a soft contact, a push, model error) the post-impact state
-is not on the zero-dynamics surface, and a high-gain output law removes the error
-at once: a torque spike right after every touchdown.  The correction instead
-shifts the virtual constraints for the start of the step,
+Off the designed orbit (a soft contact, a push, model error) the post-impact state is not on the zero-dynamics
+surface, and a high-gain output law removes the error at once: a torque spike after every touchdown.  The correction
+instead shifts the virtual constraints for the start of the step,
 
     b_c(s) = b(s) + p(s),    p(s0) = e+,  p'(s0) = e+',  p(s_c) = p'(s_c) = 0,
 
-where e+ = q_b+ - b(s0) is the post-impact output error, e+' its rate with respect
-to the phase (de/dt / (ds/dt)), s0 the post-impact phase and s_c the chosen phase by
-which the correction has vanished.  p is the cubic Hermite polynomial of these four
-conditions on [s0, s_c], zero after s_c (so b_c joins b with zero slope) and
-continued linearly before s0.  The corrected output starts at zero error and zero
-rate: the law then only holds the shifted constraint and the robot returns to the
-designed surface smoothly by s_c.
-
-The same correction serves any number of outputs, a robot's n - 1
-(:class:`~walker_mj.control.planar.PlanarHZDController`); :func:`hermite_basis` is the one
-pure-float form of the Hermite weights that every path evaluates (numpy, interpreted and the
-compiled flat law of :mod:`walker_mj.control.flat_law`).
+e+ the post-impact output error, e+' its rate with respect to the phase (de/dt / (ds/dt)), s0 the post-impact phase,
+s_c the phase by which the correction has vanished: p is the cubic Hermite of these four conditions on [s0, s_c],
+zero after s_c (b_c joins b with zero slope) and continued linearly before s0.  The corrected output starts at zero
+error and rate, and the robot returns to the designed surface smoothly by s_c.  :func:`hermite_basis` is the one
+pure-float form of the Hermite weights every path evaluates (numpy, interpreted and the compiled flat law of
+:mod:`walker_mj.control.flat_law`), for a robot's n - 1 outputs.
 """
 
 from __future__ import annotations
@@ -52,15 +45,9 @@ def hermite_basis(s, s0, invL):
 
 @dataclasses.dataclass(frozen=True)
 class Correction:
-    """The polynomial p(s) of one step (arrays of the outputs: q2, q3 for the three-link walker, q[1:] for a
-    described robot).
-
-    Attributes:
-        s0: Phase at the impact (start of the correction).
-        sc: Phase by which p and p' vanish (> s0).
-        e: p(s0) = post-impact output error [rad], shape (k,).
-        v: p'(s0) = its rate with respect to s [rad], shape (k,).
-    """
+    """The polynomial p(s) of one step on the outputs q[1:]: ``s0`` the phase at the impact, ``sc`` (> s0) the
+    phase by which p and p' vanish, ``e`` = p(s0) the post-impact output error [rad] and ``v`` = p'(s0) its rate with
+    respect to s [rad], each (k,)."""
 
     s0: float
     sc: float
@@ -72,11 +59,6 @@ class Correction:
         h00, h10, d00, d10, dd00, dd10 = hermite_basis(float(s), self.s0, 1.0 / (self.sc - self.s0))
         w = self.v * (self.sc - self.s0)
         return self.e * h00 + w * h10, self.e * d00 + w * d10, self.e * dd00 + w * dd10
-
-    def scalar_terms(self) -> tuple[float, float, float, float, float, float]:
-        """(s0, 1/L, e2, e3, v2 L, v3 L) for the pure-float path."""
-        L = self.sc - self.s0
-        return (float(self.s0), 1.0 / L, float(self.e[0]), float(self.e[1]), float(self.v[0] * L), float(self.v[1] * L))
 
     def packed(self) -> np.ndarray:
         """[s0, 1/L, e (k), v L (k)]: the correction as the compiled generic law takes it
@@ -95,22 +77,3 @@ def from_outputs(s0: float, sdot: float, y, dy, sc: float, min_phase_rate: float
     if s0 >= sc or abs(sdot) < min_phase_rate:
         return None
     return Correction(s0=float(s0), sc=float(sc), e=y, v=dy / sdot)
-
-
-def make_correction(
-    vc, sc: float, q_plus: np.ndarray, dq_plus: np.ndarray, min_phase_rate: float = 1e-3
-) -> Correction | None:
-    """The correction of a step starting at (q+ [rad], dq+ [rad/s]), or None when it cannot apply.
-
-    None when the post-impact phase is already at or past ``sc``, when the phase
-    barely moves (|ds/dt| < ``min_phase_rate`` [1/s]: the rate with respect to s is
-    undefined), or when the state is not finite.
-    """
-    q = np.asarray(q_plus, dtype=float)
-    dq = np.asarray(dq_plus, dtype=float)
-    if not (np.all(np.isfinite(q)) and np.all(np.isfinite(dq))):
-        return None
-    s0 = float(vc.phase(q[0]))
-    sdot = dq[0] / vc.dtheta
-    b, db, _ = vc.eval_q1(q[0])
-    return from_outputs(s0, sdot, q[1:] - b, dq[1:] - db * dq[0], sc, min_phase_rate)

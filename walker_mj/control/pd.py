@@ -25,14 +25,9 @@ if TYPE_CHECKING:  # annotations only: control does not import gait (gait builds
 
 
 class PDController(Controller):
-    """Joint-space PD tracking of virtual-constraint references.
-
-    Args:
-        reference: Virtual constraints giving q2*, q3* as functions of q1.
-        kp: Proportional gain [N m / rad] (one value for both joints or a pair).
-        kd: Derivative gain [N m s / rad] (one value or a pair).
-        torque_limit: Optional saturation |u_i| <= torque_limit [N m].
-    """
+    """Joint-space PD tracking of the three-link ``reference`` (virtual constraints: q2*, q3* of q1) at gains ``kp``
+    [N m / rad] and ``kd`` [N m s / rad] (one value for both joints or a pair), saturated at |u_i| <= ``torque_limit``
+    [N m] if given."""
 
     def __init__(self, reference: VirtualConstraints, kp=400.0, kd=40.0, torque_limit: float | None = None) -> None:
         self.reference = reference
@@ -107,10 +102,4 @@ class OutputPDController(PDController):
         u = -self.kp * y - self.kd * dy
         return u if self.torque_limit is None else np.clip(u, -self.torque_limit, self.torque_limit)
 
-    def scalar(self) -> ScalarLaw:
-        n = self.reference.model.n
-
-        def law(*state: float) -> tuple:
-            return tuple(self.torque(np.array(state[:n]), np.array(state[n:])).tolist())
-
-        return law
+    scalar = Controller.scalar  # the seam's default, not PDController's three-link Bernstein sums

@@ -10,21 +10,23 @@ tau = T u (:meth:`PlanarHZD.motor_torque`):
                |tau_j| <= L for every motor j                     motor box
                F_y >= F_min,  |F_x| <= mu_f F_y                  stance foot: normal force, friction cone
 
-with V = sum_i eta_i^T P_eps eta_i, eta_i = (y_i, dy_i), P the CARE solution of the double
-integrator (:func:`care_double_integrator`), P_eps = diag(1/eps, 1) P
-diag(1/eps, 1), gamma = 1 / lambda_max(P); mu_ref = -kp y - kd dy (``reference="pd"``) or 0
-(``"min-norm"``).  At eps = 0.05 feedback linearisation at (kp, kd) = (400, 40) meets the RES-CLF
-condition at every state (A_cl^T P_eps + P_eps A_cl + (gamma/eps) P_eps is negative definite for eps
-in about [0.03, 0.105]), so where no motor bound binds the QP returns feedback linearisation's u.
+with V = sum_i eta_i^T P_eps eta_i, eta_i = (y_i, dy_i), P the CARE solution of the double integrator
+(:func:`care_double_integrator`), P_eps = diag(1/eps, 1) P diag(1/eps, 1), gamma = 1 / lambda_max(P);
+mu_ref = -kp y - kd dy (``reference="pd"``) or 0 (``"min-norm"``).  At eps = 0.05 feedback linearisation at
+(kp, kd) = (400, 40) meets the RES-CLF condition at every state (A_cl^T P_eps + P_eps A_cl + (gamma/eps) P_eps is
+negative definite for eps in about [0.03, 0.105]), so where no row binds the QP returns feedback linearisation's u.
 The stance force F (:meth:`~walker_mj.model.planar.PlanarModel.stance_force`) is affine in ddq = D^-1 (B u - H),
 which is affine in mu, so its rows are linear in mu (Galloway et al. 2015); ``friction`` (mu_f, default
-:data:`DEFAULT_FRICTION`) and ``min_normal_force`` (F_min, default 0) are the
-controller's settings, None switching a row off.  Where the contact rows exclude the whole box the QP is solved on the
-box alone (counted as infeasible).  The outputs may carry the impact-aware correction
-(``correction_phase``, :mod:`walker_mj.control.correction`, armed by :meth:`PlanarCLFQP.on_impact`).
-The QP (n variables, 2 (n - 1) + 4 rows) is solved by quadprog (Goldfarb-Idnani, exact active set);
-the output dynamics come from the compiled flat law (:meth:`walker_mj.control.flat_law.CompiledHZD.io_map`, the
-correction armed in it) where numba is installed, else from :meth:`PlanarHZD.io_map`.
+:data:`DEFAULT_FRICTION`) and ``min_normal_force`` (F_min, default 0), None switching a row off.  Where the contact
+rows exclude the whole box the QP is solved on the box alone (counted as infeasible).  The outputs may carry the
+impact-aware correction (``correction_phase``, :mod:`walker_mj.control.correction`).  quadprog solves the QP
+(Goldfarb-Idnani, exact active set) on the output dynamics of the compiled flat law
+(:meth:`walker_mj.control.flat_law.CompiledHZD.io_map`) where numba is installed, else of :meth:`PlanarHZD.io_map`.
+
+:class:`PlanarCLFQPController` puts the QP behind the controller seam, walked by every engine as the robot's
+feedback-linearising law (:class:`~walker_mj.control.planar.PlanarHZDController`) is: the same coordinates and phase,
+and the counts the walking loop reads (``n_saturated``: evaluations with a motor bound active, a ``saturated``
+status; ``demand_peak``: the largest motor torque of the QP's unconstrained optimum, the reference's [N m]).
 """
 
 from __future__ import annotations
@@ -32,6 +34,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.linalg import solve_continuous_are
 
+from walker_mj.control.base import Controller
 from walker_mj.control.planar import PlanarHZDController
 from walker_mj.gait.planar_hzd import PlanarHZD
 
@@ -73,9 +76,8 @@ def _positive(name: str, value, allow_none: bool = False):
 
 
 class PlanarCLFQP:
-    """The relaxed RES-CLF QP with a motor box on a :class:`PlanarHZD` (see the module docstring).
-
-    Calls ``ctrl(q, dq)`` return u on q[1:] (model.B), as :meth:`PlanarHZD.closed_loop`'s first output.
+    """The relaxed RES-CLF QP with a motor box on a :class:`PlanarHZD` (the module docstring); ``ctrl(q, dq)`` is
+    u on q[1:] (model.B), as :meth:`PlanarHZD.closed_loop`'s first output.
 
     Args:
         hzd: The virtual constraints and their model.
@@ -91,6 +93,9 @@ class PlanarCLFQP:
     ``contact_ticks`` (a contact row active), ``infeasible_ticks`` (the contact rows excluded the box),
     ``relaxed_ticks`` (delta > 1e-9), ``delta_max``, ``tau_peak`` (largest |tau| applied [N m]).
     """
+
+    last: dict | None = None
+    """The last problem :meth:`__call__` solved (its unconstrained optimum gives the controller's demand)."""
 
     def __init__(
         self,
@@ -195,7 +200,7 @@ class PlanarCLFQP:
         return np.array(cols).reshape(-1, k).T, np.array(rhs)
 
     def __call__(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
-        pr = self.problem(q, dq)
+        pr = self.last = self.problem(q, dq)
         k = pr["mu_ref"].size
         # quadprog: min 1/2 z^T G z - a^T z subject to C^T z >= b, z = (mu, delta); columns: CLF, box, contact
         box = self.torque_limit is not None
@@ -228,3 +233,46 @@ class PlanarCLFQP:
             self.delta_max = max(self.delta_max, delta)
         self.tau_peak = max(self.tau_peak, float(np.abs(self._T @ u).max()))
         return u
+
+
+class PlanarCLFQPController(Controller):
+    """u = the RES-CLF QP's input with the motor box: :class:`PlanarCLFQP` on ``hzd`` with the gains (kp, kd) of
+    its ``pd`` reference [1/s^2, 1/s], ``torque_limit`` [N m] (None: no box) and ``options`` (its ``eps``,
+    ``penalty``, ``reference``, ``friction``, ``min_normal_force`` and ``correction_phase``)."""
+
+    def __init__(self, hzd, kp: float, kd: float, torque_limit: float | None = None, **options) -> None:
+        self.qp = PlanarCLFQP(hzd, torque_limit=torque_limit, kp=kp, kd=kd, **options)
+        self.hzd, self.kp, self.kd, self.torque_limit = hzd, self.qp.kp, self.qp.kd, self.qp.torque_limit
+        self.n = hzd.model.n
+        self.demand_peak = 0.0
+
+    def on_impact(self, q_plus: np.ndarray, dq_plus: np.ndarray) -> None:
+        """Arm the outputs' impact-aware correction (with a ``correction_phase``; the loop calls it at each switch)."""
+        self.qp.on_impact(q_plus, dq_plus)
+
+    @property
+    def n_saturated(self) -> int:
+        return self.qp.saturated_ticks
+
+    def torque(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+        u = self.qp(np.asarray(q, dtype=float), np.asarray(dq, dtype=float))
+        pr = self.qp.last
+        self.demand_peak = max(self.demand_peak, float(np.abs(pr["tau0"] + pr["K"] @ pr["mu_ref"]).max()))
+        return u
+
+    def phase(self, q) -> float:
+        return self.qp.outputs.phase(q)
+
+    def stats(self) -> dict:
+        """The QP's counts since construction (JSON-ready)."""
+        qp = self.qp
+        return {
+            "ticks": qp.ticks,
+            "saturated_ticks": qp.saturated_ticks,
+            "relaxed_ticks": qp.relaxed_ticks,
+            "contact_active_ticks": qp.contact_ticks,
+            "infeasible_ticks": qp.infeasible_ticks,
+            "delta_max": qp.delta_max,
+            "tau_peak": qp.tau_peak,
+            "demand_peak_motor_torque": self.demand_peak,
+        }

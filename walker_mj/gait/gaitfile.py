@@ -1,4 +1,4 @@
-"""Gait objects and gait files (JSON with a schema check on load).
+"""Three-link gait files (JSON with a schema check on load), read as a described robot's gait.
 
 File format::
 
@@ -9,28 +9,35 @@ File format::
      "metrics": {"step_length": .., "step_period": .., "speed": .., "cost": ..,
                  "delta2": .., "max_torque": .., "min_clearance": ..,
                  "max_friction_ratio": ..}}
+
+The seed's virtual constraints ``(q2, q3) = b(s)``, ``s = (q1 - q1+) / (q1- - q1+)``, are the generic HZD's on
+``three_link.json`` exactly: for legs of one link the generic coordinates are the seed's and the phase is
+``theta = q[0]``.  :func:`seed_gait_doc` packs a file into the generic gait file's decision vector (q-,
+alpha_2 .. alpha_{M-1}, zeta-); alpha_0, alpha_1 follow again from impact invariance on the generic model, and zeta-
+is the fixed point of the generic zero dynamics (tests/test_one_stack.py).
 """
 
 from __future__ import annotations
 
 import dataclasses
-import math
 from pathlib import Path
 from typing import Any, Mapping
 
 import numpy as np
 
 from walker_mj.exceptions import GaitError, ParamsError
-from walker_mj.gait.planar_seed import seed_gait_doc
-from walker_mj.gait.robot_gait import RobotGait, check_walkable
+from walker_mj.gait.planar_design_check import decision_vector
+from walker_mj.gait.planar_gaitfile import GAIT_DIR, planar_gait_doc
+from walker_mj.gait.planar_hzd import PlanarHZD
+from walker_mj.gait.planar_optimize import GaitProblem
+from walker_mj.gait.robot_gait import ORBIT_GRID, RobotGait, check_walkable
 from walker_mj.gait.virtual_constraints import VirtualConstraints
 from walker_mj.model.planar import PlanarModel
 from walker_mj.params import WalkerParams
-from walker_mj.robot.description import three_link_description
+from walker_mj.robot.description import RobotDescription, three_link_description
 from walker_mj.gait.orbit_reference import OrbitReference, ratio
-from walker_mj.util.jsonfile import is_number as _is_number
 from walker_mj.util.atomic import atomic_write_text
-from walker_mj.util.jsonfile import dumps_json, read_json
+from walker_mj.util.jsonfile import dumps_json, is_finite_number, is_number as _is_number, read_json
 
 _TOP_KEYS = {"params", "degree", "alpha", "q1_plus", "q1_minus", "fixed_point", "metrics"}
 _OPTIONAL_KEYS = {"name", "description", "design", "non_finite"}
@@ -41,19 +48,10 @@ MAX_DEGREE = 12
 
 @dataclasses.dataclass(frozen=True)
 class Gait:
-    """A periodic HZD gait: virtual constraints plus the periodic orbit's pre-impact state.
-
-    Attributes:
-        params: Physical parameters the gait was designed for.
-        vc: The virtual constraints (Bezier coefficients, q1_plus, q1_minus).
-        q_minus: Pre-impact configuration of the periodic orbit [rad].
-        dq_minus: Pre-impact joint rates of the periodic orbit [rad/s].
-        metrics: Figures of merit (step_length [m], step_period [s], speed [m/s],
-            cost [N^2 m s], delta2, max_torque [N m], min_clearance [m],
-            max_friction_ratio).
-        name: Short name.
-        extra: Any further JSON-able fields (e.g. the design settings).
-    """
+    """A periodic HZD gait of the three-link file: the ``params`` it was designed for, its virtual constraints
+    ``vc``, the periodic orbit's pre-impact state ``q_minus`` [rad], ``dq_minus`` [rad/s], its ``metrics``
+    (step_length [m], step_period [s], speed [m/s], cost [N^2 m s], delta2, max_torque [N m], min_clearance [m],
+    max_friction_ratio), a short ``name`` and any further JSON-able fields in ``extra`` (e.g. the design settings)."""
 
     params: WalkerParams
     vc: VirtualConstraints
@@ -74,7 +72,7 @@ class Gait:
 
     def robot_gait(self) -> RobotGait:
         """The file read as every engine walks a gait: packed as a generic gait on the description of its params
-        (:func:`~walker_mj.gait.planar_seed.seed_gait_doc`), at the seed's gains and impact-aware correction, its
+        (:func:`seed_gait_doc`), at the seed's gains and impact-aware correction, its
         walks started at the pre-impact state it records (``recorded``) and its own figures kept (``file_metrics``).
 
         Raises:
@@ -206,15 +204,9 @@ def _short(value: Any) -> str:
 
 
 def _number(value: Any, name: str, source: str) -> float:
-    if not _is_number(value):
+    if not is_finite_number(value):
         raise GaitError(f"{source}: field '{name}' must be a finite number, got {_short(value)}")
-    try:
-        result = float(value)
-    except OverflowError:
-        result = math.inf
-    if not math.isfinite(result):
-        raise GaitError(f"{source}: field '{name}' must be a finite number, got {_short(value)}")
-    return result
+    return float(value)
 
 
 def _shape_of(value: Any) -> list[int] | str:
@@ -241,18 +233,14 @@ def _number_array(value: Any, name: str, source: str, shape: tuple[int, ...]) ->
         return [x for item in v for x in flat(item, dims[1:])]
 
     items = flat(value, shape)
-    try:
-        arr = np.array([float(x) for x in items], dtype=float).reshape(shape)
-    except OverflowError:
-        arr = np.full(shape, np.inf)
-    if not np.all(np.isfinite(arr)):
+    if not all(is_finite_number(x) for x in items):
         raise GaitError(f"{source}: field '{name}' must be finite")
-    return arr
+    return np.array([float(x) for x in items], dtype=float).reshape(shape)
 
 
 def seed_gait() -> Gait:
     """The seed report's published gait (eq. 36) with its stated pre-impact rate, as shipped (``seed.json``: its
-    virtual constraints by :func:`~walker_mj.gait.virtual_constraints.from_seed_f`, tests/test_seed_design.py).
+    virtual constraints by the seed's f, tests/oracle/closed_form.from_seed_f, tests/test_seed_design.py).
     As published it is *not* periodic (see the gait-design results)."""
     return _shipped("seed")
 
@@ -263,5 +251,25 @@ def default_gait() -> Gait:
 
 
 def _shipped(stem: str) -> Gait:
-    # located next to the package source (works for regular, editable and namespace-style imports)
-    return Gait.load(Path(__file__).resolve().parents[1] / "data" / "gaits" / f"{stem}.json")
+    return Gait.load(GAIT_DIR.parent / f"{stem}.json")
+
+
+def seed_hzd(gait, robot: RobotDescription | None = None) -> PlanarHZD:
+    """The three-link gait's virtual constraints as a generic HZD on ``robot`` (default: its params' description)."""
+    model = PlanarModel(robot or three_link_description(gait.params))
+    if model.robot.n_links != 1:
+        raise ValueError(f"robot '{model.robot.name}': a three-link gait needs legs of one link")
+    c = np.eye(model.n)[0]
+    return PlanarHZD(model, np.array(gait.vc.alpha, dtype=float), gait.vc.q1_plus, gait.vc.q1_minus, c)
+
+
+def seed_gait_doc(gait, robot: RobotDescription | None = None, mu: float | None = None) -> dict:
+    """The generic gait file's document of a three-link gait, designed for ``robot`` (its sha256 recorded;
+    default: the description of the gait's params); ``mu``: the impact's friction cone (default: the design's)."""
+    hzd = seed_hzd(gait, robot)
+    design = gait.extra.get("design") or {}
+    stated = design.get("problem") or design.get("settings") or {}  # a generic design's problem, a closed form's
+    problem = GaitProblem(degree=gait.vc.degree, mu=float(mu or stated.get("mu", GaitProblem.mu)))
+    x = decision_vector(hzd, ORBIT_GRID)  # zeta-: the fixed point on the designed orbit's grid
+    source = f"three-link gait '{gait.name}' (walker_mj.gait.planar_seed.seed_gait_doc)"
+    return planar_gait_doc(hzd.model.robot, True, problem, x, {}, {"source": source})
