@@ -145,7 +145,7 @@ def test_render_and_sweep_basin_refuse_unused_mujoco_settings(tmp_path, capsys):
 # ---------------------------------------------------------------------- settings names
 def test_settings_carry_one_name():
     """A field changed twice is named once; the shipped settings have one name however reached."""
-    from walker_mj.api import mujoco_settings
+    from walker_mj.sim.mujoco_sim import mujoco_settings
     from walker_mj.params import WalkerParams
     from walker_mj.sim.mujoco_settings import MujocoSettings, preset, settings_name
     from walker_mj.sim.mujoco_settings import resolve

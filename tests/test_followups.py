@@ -89,7 +89,7 @@ def test_compare_and_render_refuse_an_unknown_engine_offering_the_plugins(site, 
 def test_render_draws_a_plugin_engine(site, tmp_path):
     """``render --engine mujoco_python`` writes the video of its walk: the built-in MuJoCo engine's walk (the same
     records) gives as many frames of the same size."""
-    from walker_mj.render.video import probe_video
+    from oracle.video import probe_video
 
     sizes = {}
     for engine in ("mujoco_python", "mujoco"):

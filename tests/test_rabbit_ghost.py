@@ -90,7 +90,7 @@ def test_ghost_is_drawn_over_the_robot(gait, ideal):
 
 def test_render_with_the_ghost_writes_the_video(tmp_path):
     """render --robot rabbit --ghost: exit 0 and an mp4 of the walk's frames (1 step at 10 fps)."""
-    from walker_mj.render.video import probe_video
+    from oracle.video import probe_video
 
     out = tmp_path / "rabbit.mp4"
     assert (

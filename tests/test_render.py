@@ -140,7 +140,8 @@ def test_ghost_coincides_with_replayed_robot(scene, short_ideal):
 
 def test_short_render_writes_matching_mp4(tmp_path, short_ideal):
     """A short render (with ghost) writes one mp4 whose decoded frame count and size match, and no temporary file."""
-    from walker_mj.render.video import decode_video, frame_times, load_scene, probe_video, render_run
+    from oracle.video import decode_video, probe_video
+    from walker_mj.render.video import frame_times, load_scene, render_run
 
     gait, result = short_ideal
     out = tmp_path / "short.mp4"
@@ -171,7 +172,7 @@ def test_interrupted_video_leaves_no_file(tmp_path):
 @pytest.mark.slow  # the default suite stays under 5 minutes; run with -m slow
 def test_render_cli_ideal_with_ghost(tmp_path):
     """`walker-mj render --engine ideal --ghost` exits 0 and writes an mp4 of the requested size."""
-    from walker_mj.render.video import probe_video
+    from oracle.video import probe_video
 
     out = tmp_path / "cli.mp4"
     proc = _run(

@@ -29,9 +29,6 @@ from walker_mj.model.planar import PlanarModel
 from walker_mj.robot import RobotDescription, load_robot
 from walker_mj.robot.description import THREE_LINK, three_link_description
 
-ENGINES = engines.BUILTIN
-"""The built-in engines (the registry :mod:`walker_mj.engines` holds any added or installed since)."""
-
 
 def load_gait(name_or_path="default", robot=None, allow_other_robot: bool = False):
     """The :class:`~walker_mj.gait.robot_gait.RobotGait` a name, a file or a gait names, for ``robot``
@@ -73,7 +70,7 @@ def simulate(
             ``"mujoco"`` (MJCF with contacts), ``"drake"`` (the same robot in Drake, needs the
             ``[drake]`` extra) or one you registered.
         steps: Number of steps (touchdowns), an int >= 1 (ValueError otherwise).
-        settings: Engine settings: for ``mujoco`` anything :func:`mujoco_settings` takes (a
+        settings: Engine settings: for ``mujoco`` anything :func:`walker_mj.sim.mujoco_sim.mujoco_settings` takes (a
             preset name, a ``MujocoSettings``, a ``MujocoOptions`` or a mapping of their fields);
             for ``ideal`` a mapping of :data:`~walker_mj.sim.robot_engines.IDEAL_SETTINGS`' keys
             (``rtol``, ``atol``, ``t_max_step``, ``method``, ``sample_dt``).
@@ -118,14 +115,6 @@ def _check_walk_arguments(torque_limit, progress) -> None:
         raise ArgumentError(f"torque_limit: a positive finite number of N m (or None) is needed, got {torque_limit!r}")
     if progress is not None and not callable(progress):
         raise ArgumentError(f"progress: a callable taking one str (or None) is needed, got {progress!r}")
-
-
-def mujoco_settings(settings: Any = None):
-    """(MujocoSettings, MujocoOptions) from what :func:`simulate` accepts for the MuJoCo engine
-    (:func:`walker_mj.sim.mujoco_sim.mujoco_settings`)."""
-    from walker_mj.sim.mujoco_sim import mujoco_settings as read  # imports mujoco: `import walker_mj` does not
-
-    return read(settings)
 
 
 _IDEAL_SETTINGS = ("rtol", "atol", "t_max_step", "method", "sample_dt", "mu")

@@ -18,6 +18,7 @@ loop (docs/extending.md shows one, MuJoCo stepped in Python ticks only)::
 from __future__ import annotations
 
 import dataclasses
+import functools
 from typing import Any, Callable
 
 from walker_mj import plugins
@@ -219,10 +220,6 @@ def _run_drake(gait, steps, *, settings=None, gains, controller=None, torque_lim
     return robot_engines.run_drake(gait, steps, ctrl, progress, defaults=defaults)
 
 
-def _run_drake_defaults(gait, steps, **kw):
-    return _run_drake(gait, steps, defaults=True, **kw)
-
-
 def _run_mjwarp(gait, steps, **kw):
     from walker_mj.sim.mjwarp_engine import run  # imports mujoco (and, on use, the [warp] extra)
 
@@ -234,7 +231,7 @@ register("mujoco", _run_mujoco, takes_settings=True, doc="MuJoCo with contacts (
 register("drake", _run_drake, doc="Drake with contacts (the [drake] extra), contact mapped from the MJCF")
 register(
     "drake_defaults",
-    _run_drake_defaults,
+    functools.partial(_run_drake, defaults=True),
     doc="Drake at its own defaults (MultibodyPlantConfig(): 1 ms, lagged contact), the MJCF's foot and friction",
 )
 register("mjwarp", _run_mjwarp, takes_settings=True, doc="MuJoCo Warp (the [warp] extra): the MJCF on a Warp device")
@@ -254,7 +251,7 @@ register(
 )
 register(
     "compliant_discrete",
-    lambda gait, steps, **kw: _run_compliant(gait, steps, discrete=True, **kw),
+    functools.partial(_run_compliant, discrete=True),
     takes_settings=True,
     doc="compliant-contact theory at MuJoCo's timestep (its semi-implicit Euler step)",
 )

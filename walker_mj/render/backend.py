@@ -81,11 +81,10 @@ _SET_ASIDE: str | None = None
 """A ``MUJOCO_GL`` value MuJoCo's import refuses, set aside by :func:`set_aside_invalid_gl`."""
 
 
-def valid_gl_values(system: str | None = None) -> tuple[str, ...]:
-    """The ``MUJOCO_GL`` values ``import mujoco`` accepts on ``system`` (default: this one), as its
+def valid_gl_values() -> tuple[str, ...]:
+    """The ``MUJOCO_GL`` values ``import mujoco`` accepts on this system, as its
     ``rendering/classic/gl_context.py`` checks them (any other value makes the import raise)."""
-    system = system or platform.system()
-    extra = {"Linux": ("glx", "egl", "osmesa"), "Windows": ("wgl",), "Darwin": ("cgl",)}.get(system, ())
+    extra = {"Linux": ("glx", "egl", "osmesa"), "Windows": ("wgl",), "Darwin": ("cgl",)}.get(platform.system(), ())
     return ("disable", "disabled", "off", "false", "0", "enable", "enabled", "on", "true", "1", "glfw", "", *extra)
 
 
@@ -103,23 +102,22 @@ def set_aside_invalid_gl() -> None:
         os.environ["MUJOCO_GL"] = "disable"
 
 
-def probe(name: str, timeout: float = 120.0) -> tuple[bool, str]:
-    """Try backend ``name`` with a tiny render in a child process.
+PROBE_TIMEOUT = 120.0
+"""Longest wait for the probe's child process [s]."""
 
-    Args:
-        name: A ``MUJOCO_GL`` value.
-        timeout: Longest wait for the child [s].
 
-    Returns:
-        ``(True, renderer string)`` when it works, else ``(False, short reason)``.
-    """
+def probe(name: str) -> tuple[bool, str]:
+    """Try ``MUJOCO_GL`` value ``name`` with a tiny render in a child process: ``(True, renderer string)`` when it
+    works, else ``(False, short reason)``."""
     env = dict(os.environ)
     env["MUJOCO_GL"] = name
     env.pop("PYOPENGL_PLATFORM", None)  # let mujoco set the matching one
     try:
-        proc = subprocess.run([sys.executable, "-c", _PROBE], env=env, capture_output=True, text=True, timeout=timeout)
+        proc = subprocess.run(
+            [sys.executable, "-c", _PROBE], env=env, capture_output=True, text=True, timeout=PROBE_TIMEOUT
+        )
     except subprocess.TimeoutExpired:
-        return False, f"no answer within {timeout:.0f} s"
+        return False, f"no answer within {PROBE_TIMEOUT:.0f} s"
     except OSError as exc:
         return False, str(exc)
     for line in proc.stdout.splitlines():
@@ -179,24 +177,18 @@ def _install_context(name: str) -> None:
     mujoco.GLContext = GLContext
 
 
-def ensure_backend(candidates: tuple[str, ...] | None = None) -> Backend:
-    """Choose and configure the off-screen backend (once per process).
+def ensure_backend() -> Backend:
+    """Choose and configure the off-screen backend (once per process): the user's ``MUJOCO_GL`` if set, else the
+    first of :data:`CANDIDATES` that renders.
 
     Call this before ``import mujoco`` where possible; it sets ``MUJOCO_GL`` for
     this process when the user did not.
-
-    Args:
-        candidates: Backends to try in order; default: the user's ``MUJOCO_GL`` if
-            set, else :data:`CANDIDATES`.
-
-    Returns:
-        The :class:`Backend` in use.
 
     Raises:
         RenderError: No candidate can render (one line naming the packages).
     """
     global _CHOSEN
-    if _CHOSEN is not None and candidates is None:
+    if _CHOSEN is not None:
         return _CHOSEN
     if _SET_ASIDE is not None:
         raise RenderError(
@@ -204,11 +196,9 @@ def ensure_backend(candidates: tuple[str, ...] | None = None) -> Backend:
             f"{', '.join(v for v in valid_gl_values() if v)}); unset it or choose one; {INSTALL_HINT}"
         )
     user = os.environ.get("MUJOCO_GL", "").strip()
-    user_set = bool(user) and candidates is None
-    if candidates is None:
-        candidates = (user,) if user else CANDIDATES
+    user_set = bool(user)
     failures = []
-    for name in candidates:
+    for name in (user,) if user else CANDIDATES:
         ok, info = probe(name)
         if ok:
             if not user_set:
@@ -216,8 +206,7 @@ def ensure_backend(candidates: tuple[str, ...] | None = None) -> Backend:
                     os.environ["MUJOCO_GL"] = name
                 else:
                     _install_context(name)
-            backend = Backend(name=name, renderer=info, user_set=user_set)
-            _CHOSEN = backend
-            return backend
+            _CHOSEN = Backend(name=name, renderer=info, user_set=user_set)
+            return _CHOSEN
         failures.append(f"MUJOCO_GL={name}: {info}")
     raise RenderError(f"no off-screen OpenGL backend could start ({'; '.join(failures)}); {INSTALL_HINT}")

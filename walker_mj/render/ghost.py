@@ -54,25 +54,18 @@ class GhostFigure:
             joints up the leg, the hip last (K = links per leg + 1) [m].
         hip: (N, 3) hip [m].
         torso: (N, 3) the torso's centre of mass [m].
-        rgba: Colour.
     """
 
     legs: np.ndarray
     hip: np.ndarray
     torso: np.ndarray
-    rgba: tuple = GHOST_RGBA
 
     @classmethod
-    def from_run(cls, result, times: np.ndarray, model, y: float = 0.0) -> "GhostFigure":
-        """Ghost poses of ``result`` (normally the ideal run) at the frame times.
-
-        Args:
-            result: :class:`~walker_mj.walk.records.RunResult` with ``t``, ``q``,
-                ``stance`` and ``foot_x`` in its trajectory.
-            times: Frame times [s]; after the run ends its last pose is held.
-            model: The robot's :class:`~walker_mj.model.planar.PlanarModel`, whose points are drawn.
-            y: World y of the figure's plane [m].
-        """
+    def from_run(cls, result, times: np.ndarray, model) -> "GhostFigure":
+        """Ghost poses, in the robot's plane y = 0, of ``result`` (normally the ideal run: a
+        :class:`~walker_mj.walk.records.RunResult` with ``t``, ``q``, ``stance`` and ``foot_x`` in its trajectory) at
+        the frame times [s] (after the run ends its last pose is held), of the points of ``model``, the robot's
+        :class:`~walker_mj.model.planar.PlanarModel`."""
         traj = result.traj
         t = np.asarray(traj.get("t", ()), dtype=float)
         if t.size == 0:
@@ -85,7 +78,7 @@ class GhostFigure:
 
         def world(p2):
             p2 = p2 + off
-            return np.stack([p2[:, 0], np.full(len(p2), y), p2[:, 1]], axis=1)
+            return np.stack([p2[:, 0], np.zeros(len(p2)), p2[:, 1]], axis=1)
 
         stance_joints, swing_joints, torso = point_names(model)
         hip = world(model.point("hip", q))
@@ -109,7 +102,7 @@ class GhostFigure:
         links = [(leg, j) for leg in (0, 1) for j in range(self.legs.shape[2] - 1)]
         if scene.ngeom + len(links) + 3 > scene.maxgeom:
             return
-        rgba = np.asarray(self.rgba, dtype=np.float32)
+        rgba = np.asarray(GHOST_RGBA, dtype=np.float32)
         eye = np.eye(3).ravel()
         cam = np.asarray(scene.camera[0].pos, dtype=float)
         front = lambda p: toward_camera(p, cam)  # noqa: E731

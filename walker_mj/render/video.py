@@ -15,16 +15,13 @@ off by default (see ``docs/rendering.md`` and ``scripts/bench_render.py``).
 
 Videos are written with mediapy, which is pointed at the ffmpeg binary shipped by
 imageio-ffmpeg, into a temporary file that is renamed onto the output only when
-complete.  :func:`probe_video` / :func:`decode_video` read a video back by running
-that ffmpeg binary directly (``mediapy.read_video`` does not work with ffmpeg 9).
+complete.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import os
-import re
-import subprocess
 from pathlib import Path
 from typing import Callable, Iterable, Iterator
 import time
@@ -33,6 +30,7 @@ import numpy as np
 
 from walker_mj.exceptions import RenderError, WalkerError
 from walker_mj.render.backend import INSTALL_HINT, ensure_backend
+from walker_mj.render.ghost import KEY_RGB, GhostFigure
 from walker_mj.render.timeline import frame_times, sample_indices
 from walker_mj.robot.description import THREE_LINK, load_robot
 from walker_mj.model.floating import floating_qpos
@@ -84,13 +82,6 @@ FAST = RenderSettings()
 """The settings used for videos (see :class:`RenderSettings`)."""
 
 
-def _ffmpeg() -> str:
-    """The path of imageio-ffmpeg's ffmpeg binary (the one mediapy writes with and :func:`decode_video` runs)."""
-    import imageio_ffmpeg  # heavy (video writing): only when a video is made
-
-    return imageio_ffmpeg.get_ffmpeg_exe()
-
-
 # ---------------------------------------------------------------------- renderer
 class SceneRenderer:
     """A :class:`mujoco.Renderer` on a model, with the render settings applied.
@@ -99,8 +90,7 @@ class SceneRenderer:
         model: A compiled scene (:class:`mujoco.MjModel`); its off-screen buffer
             (``visual/global offwidth offheight``) is enlarged if the frame is bigger.
         width, height: Frame size [px].
-        settings: Render features (default :data:`FAST`).
-        camera: Camera name (default the tracking side camera).
+        settings: Render features.
         scene_option: Optional :class:`mujoco.MjvOption` (e.g. hidden geom groups).
 
     Raises:
@@ -113,7 +103,6 @@ class SceneRenderer:
         width: int = 640,
         height: int = 480,
         settings: RenderSettings = FAST,
-        camera: str = CAMERA,
         scene_option=None,
     ) -> None:
         ensure_backend()
@@ -128,9 +117,9 @@ class SceneRenderer:
         vis.global_.offwidth = max(int(vis.global_.offwidth), self.width)
         vis.global_.offheight = max(int(vis.global_.offheight), self.height)
         vis.quality.offsamples = int(settings.offsamples)
-        self.camera, self._camera_id = camera, mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, camera)
+        self._camera_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, CAMERA)
         if self._camera_id < 0:
-            raise RenderError(f"the scene has no camera named '{camera}'")
+            raise RenderError(f"the scene has no camera named '{CAMERA}'")
         self.scene_option = scene_option
         try:
             self.renderer = mujoco.Renderer(model, self.height, self.width)
@@ -153,7 +142,7 @@ class SceneRenderer:
 
     def update(self, data) -> None:
         """Build the scene from ``data`` (positions must be current: call mj_forward first)."""
-        self.renderer.update_scene(data, self.camera, scene_option=self.scene_option)
+        self.renderer.update_scene(data, CAMERA, scene_option=self.scene_option)
         scene = self.renderer.scene
         flags = scene.flags
         for flag, value in self._flags.items():
@@ -227,19 +216,8 @@ def render_keyframe(
     scene_option=None,
     qpos_offset=None,
 ) -> np.ndarray:
-    """One frame of a keyframe of the scene (the golden frame and the tests use ``home``).
-
-    Args:
-        model: Compiled scene.
-        key: Keyframe name.
-        width, height: Frame size [px].
-        settings: Render features.
-        scene_option: Optional :class:`mujoco.MjvOption`.
-        qpos_offset: Optional offset added to the keyframe's qpos.
-
-    Raises:
-        RenderError: No such keyframe.
-    """
+    """One ``width`` x ``height`` frame of the compiled scene at keyframe ``key`` (the golden frame and the tests use
+    ``home``), ``qpos_offset`` added to its qpos; a RenderError for no such keyframe."""
     import mujoco  # on use: importing this module must not load mujoco before MUJOCO_GL is chosen
 
     kid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, key)
@@ -256,17 +234,10 @@ def render_keyframe(
 
 # ---------------------------------------------------------------------- runs -> frames
 def run_qpos(result, times: np.ndarray, model) -> np.ndarray:
-    """MuJoCo qpos (len(times), nq) of a run at the given times: the run's own ``qpos``, else its analytic ``q``
-    mapped to the generated MJCF's coordinates (:func:`~walker_mj.model.floating.floating_qpos`).
-
-    Args:
-        result: A :class:`~walker_mj.walk.records.RunResult` with a trajectory.
-        times: Frame times [s].
-        model: The run's :class:`~walker_mj.model.planar.PlanarModel`.
-
-    Raises:
-        RenderError: The run has no trajectory.
-    """
+    """MuJoCo qpos (len(times), nq) of a :class:`~walker_mj.walk.records.RunResult` at the frame times [s]: the
+    run's own ``qpos``, else its analytic ``q`` mapped to the generated MJCF's coordinates by ``model``, its
+    :class:`~walker_mj.model.planar.PlanarModel` (:func:`~walker_mj.model.floating.floating_qpos`); a RenderError for
+    a run without a trajectory."""
     traj = result.traj
     t = np.asarray(traj.get("t", ()), dtype=float)
     if t.size == 0:
@@ -333,18 +304,10 @@ def render_qpos(
     captions: list[str] | None = None,
     key: list[tuple[str, tuple]] | None = None,
 ) -> Iterator[np.ndarray]:
-    """Yield one frame per row of ``qpos`` (kinematic replay, side camera).
+    """Yield one frame of the compiled scene per row of the (N, nq) ``qpos`` (kinematic replay, side camera).
 
-    Args:
-        model: Compiled scene.
-        qpos: (N, nq) positions.
-        width, height: Frame size [px].
-        settings: Render features.
-        decorate: Optional ``decorate(k, scene)`` adding geoms to frame k's scene.
-        progress: Show a progress bar on stderr.
-        label: Progress label.
-        captions: Optional text per frame, drawn in the top-left corner.
-        key: Optional colour key drawn on every captioned frame (see :func:`add_caption`).
+    ``decorate(k, scene)`` adds geoms to frame k's scene; ``progress``: a bar labelled ``label`` on stderr;
+    ``captions``: a text per frame in its top-left corner, with the colour ``key`` (:func:`add_caption`).
     """
     import mujoco  # on use: importing this module must not load mujoco before MUJOCO_GL is chosen
 
@@ -377,16 +340,8 @@ def write_video(
 ) -> Path:
     """Write frames to an H.264 mp4 atomically (temporary file, renamed when complete).
 
-    Args:
-        path: Output path (``.mp4``).
-        frames: Iterable of (height, width, 3) uint8 frames.
-        fps: Frame rate [1/s].
-        shape: (height, width) [px]; both even (yuv420p, playable everywhere).
-        force: Overwrite an existing file.
-        crf: x264 constant rate factor (lower = better quality, bigger file).
-
-    Returns:
-        The output path.
+    ``frames``: (height, width, 3) uint8 arrays at ``fps`` [1/s], ``shape`` = (height, width) [px], both even
+    (yuv420p, playable everywhere); ``crf``: x264's constant rate factor (lower = better, bigger).  Returns the path.
 
     Raises:
         RenderError: ffmpeg fails, a frame has the wrong shape, or no frame was given.
@@ -396,7 +351,9 @@ def write_video(
     height, width = shape
     if height % 2 or width % 2:
         raise RenderError(f"video width and height must be even, got {width}x{height}")
-    mediapy.set_ffmpeg(_ffmpeg())
+    import imageio_ffmpeg  # heavy (video writing): only when a video is made
+
+    mediapy.set_ffmpeg(imageio_ffmpeg.get_ffmpeg_exe())
     path = Path(path)
     n = 0
     try:
@@ -423,40 +380,6 @@ def write_video(
         text = str(exc).strip().splitlines()
         raise RenderError(f"writing '{path}' failed: {text[-1] if text else type(exc).__name__}") from None
     return path
-
-
-def probe_video(path: str | Path) -> tuple[int, int, int]:
-    """(frame count, width, height) of a video, decoded with imageio-ffmpeg's binary."""
-    frames = decode_video(path)
-    return frames.shape[0], frames.shape[2], frames.shape[1]
-
-
-def decode_video(path: str | Path, max_frames: int | None = None) -> np.ndarray:
-    """Decode a video to an (N, height, width, 3) uint8 array with the ffmpeg binary.
-
-    Raises:
-        RenderError: The file is missing or cannot be decoded.
-    """
-    path = Path(path)
-    if not path.is_file():
-        raise RenderError(f"video '{path}' does not exist")
-    exe = _ffmpeg()
-    info = subprocess.run([exe, "-hide_banner", "-i", str(path)], capture_output=True, text=True)
-    match = re.search(r"Stream #.*?Video: .*?(\d{2,5})x(\d{2,5})", info.stderr)
-    if not match:
-        raise RenderError(f"'{path}' has no video stream")
-    width, height = int(match.group(1)), int(match.group(2))
-    cmd = [exe, "-v", "error", "-i", str(path)]
-    if max_frames is not None:
-        cmd += ["-frames:v", str(int(max_frames))]
-    cmd += ["-f", "rawvideo", "-pix_fmt", "rgb24", "-"]
-    proc = subprocess.run(cmd, capture_output=True)
-    if proc.returncode != 0:
-        raise RenderError(f"cannot decode '{path}': {proc.stderr.decode(errors='replace').strip()[-200:]}")
-    size = width * height * 3
-    if len(proc.stdout) % size:
-        raise RenderError(f"'{path}': decoded {len(proc.stdout)} bytes, not a whole number of {width}x{height} frames")
-    return np.frombuffer(proc.stdout, dtype=np.uint8).reshape(-1, height, width, 3)
 
 
 def write_image(path: str | Path, image: np.ndarray, force: bool = True) -> Path:
@@ -503,13 +426,12 @@ def render_run(
     height: int = 480,
     fps: float = 30.0,
     ghost=None,
-    settings: RenderSettings = FAST,
     force: bool = True,
     progress: bool = True,
-    t_end: float | None = None,
-    caption: bool = True,
 ) -> VideoInfo:
-    """Render a run to an mp4 in real time (one frame every 1/fps s of simulated time).
+    """Render a run to an mp4 in real time (one frame every 1/fps s of simulated time), captioned with the
+    engine(s) and the time; until the end of the longer of the run and the ghost (a run that ended earlier holds
+    its last pose).
 
     Args:
         result: The run drawn as the robot (normally the MuJoCo run).
@@ -520,15 +442,8 @@ def render_run(
         width, height: Frame size [px] (even).
         fps: Video frame rate [1/s].
         ghost: Optional second run (the ideal hybrid model's) drawn as a translucent figure.
-        settings: Render features.
         force: Overwrite an existing output.
         progress: Progress bar on stderr.
-        t_end: Last time to render [s] (default: the end of the longer of the run and the
-            ghost; a run that ended earlier holds its last pose).
-        caption: Write the engine(s) and the time in the top-left corner.
-
-    Returns:
-        A :class:`VideoInfo`.
     """
     backend = ensure_backend()
     t = np.asarray(result.traj.get("t", ()), dtype=float)
@@ -537,30 +452,21 @@ def render_run(
     end = float(t[-1])
     if ghost is not None and np.size(ghost.traj.get("t", ())):
         end = max(end, float(np.asarray(ghost.traj["t"])[-1]))  # a run that ends early holds its last pose
-    if t_end is not None:
-        end = min(float(t_end), end)
     times = frame_times(end, fps)
     qpos = run_qpos(result, times, ghost_model)
     decorate = key = None
+    name = {"mujoco": "MuJoCo", "ideal": "ideal model"}.get(result.engine, result.engine)
     if ghost is not None:
-        from walker_mj.render.ghost import KEY_RGB, GhostFigure
-
-        figure = GhostFigure.from_run(ghost, times, ghost_model)
-        decorate = figure.decorate
-    captions = None
-    if caption:
-        name = {"mujoco": "MuJoCo", "ideal": "ideal model"}.get(result.engine, result.engine)
-        what = f"{name} (solid)" + (" vs ideal hybrid model (ghost)" if ghost is not None else "")
-        t_drawn = float(t[-1])
-        captions = [
-            f"{what}   t = {tk:5.2f} s" + (f"   ({name} run ended: {result.status})" if tk > t_drawn + 1e-9 else "")
-            for tk in times
-        ]
-        if ghost is not None:
-            key = [(f"{name} robot (solid)", ROBOT_KEY_RGB), ("ideal hybrid model (thin ghost)", (KEY_RGB,))]
+        decorate = GhostFigure.from_run(ghost, times, ghost_model).decorate
+        key = [(f"{name} robot (solid)", ROBOT_KEY_RGB), ("ideal hybrid model (thin ghost)", (KEY_RGB,))]
+    what = f"{name} (solid)" + (" vs ideal hybrid model (ghost)" if ghost is not None else "")
+    captions = [
+        f"{what}   t = {tk:5.2f} s" + (f"   ({name} run ended: {result.status})" if tk > t[-1] + 1e-9 else "")
+        for tk in times
+    ]
     t0 = time.perf_counter()
     label = f"render {Path(out).name}"
-    frames = render_qpos(model, qpos, width, height, settings, decorate, progress, label, captions, key)
+    frames = render_qpos(model, qpos, width, height, FAST, decorate, progress, label, captions, key)
     path = write_video(out, frames, fps, (height, width), force=force)
     wall = time.perf_counter() - t0
     return VideoInfo(
