@@ -11,7 +11,7 @@ import pytest
 
 from walker_mj.cli.main import main
 from walker_mj.gait.gaitfile import Gait
-from walker_mj.provenance import FIELDS, NOT_RECORDED, STAMPED, stamp, unrecorded
+from walker_mj.provenance import STAMPED, stamp
 from walker_mj.util import atomic
 from walker_mj.util.machine import command_wall_time, cpu_model
 
@@ -36,6 +36,18 @@ def one_line(rc: int, err: str, *words: str, code: int = 2) -> str:
 
 
 # ---------------------------------------------------------------------- provenance is measured
+FIELDS = (*STAMPED, "python", "platform", "machine", "cpu")
+"""The keys of a complete stamp (:func:`walker_mj.provenance.stamp`)."""
+
+NOT_RECORDED = "not recorded"
+"""The value of a stamp field whose run did not record it (a file made before the stamp existed): never a guess."""
+
+
+def unrecorded(note: str) -> dict:
+    """The stamp of a file whose run recorded no provenance: every field NOT_RECORDED, and ``note``."""
+    return {**{k: NOT_RECORDED for k in FIELDS}, "note": note}
+
+
 def stamp_problems(st) -> list[str]:
     """What keeps ``st`` from being a complete stamp (empty: it is one): a missing field, or a value
     that is neither a non-empty string nor ``None`` (a package that was not installed; the CPU,

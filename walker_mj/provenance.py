@@ -11,6 +11,8 @@ from __future__ import annotations
 import functools
 import platform
 
+from walker_mj.util.machine import cpu_model
+
 STAMPED = ("mujoco", "drake", "numpy", "scipy", "numba")
 """Distributions whose versions a stamp records (besides Python)."""
 
@@ -29,8 +31,6 @@ def _version(dist: str) -> str | None:
 
 @functools.lru_cache(maxsize=1)
 def _cached() -> tuple:
-    from walker_mj.util.machine import cpu_model
-
     fields = {name: _version(name) for name in STAMPED}
     fields |= {
         "python": platform.python_version(),
@@ -48,20 +48,6 @@ def stamp() -> dict:
     installed), ``python``, ``platform``, ``machine``, ``cpu``.  A fresh dict on every call.
     """
     return dict(_cached())
-
-
-FIELDS = (*STAMPED, "python", "platform", "machine", "cpu")
-"""The keys of a complete stamp (:func:`stamp`)."""
-
-NOT_RECORDED = "not recorded"
-"""The value of a stamp field whose run did not record it (a file made before the stamp existed):
-never a guess."""
-
-
-def unrecorded(note: str) -> dict:
-    """The stamp of a file whose run recorded no provenance: every field :data:`NOT_RECORDED`, and
-    ``note`` saying what is known of how it was made."""
-    return {**{k: NOT_RECORDED for k in FIELDS}, "note": note}
 
 
 def made_with(st: dict | None = None) -> str:

@@ -52,6 +52,7 @@ from walker_mj.sim.mujoco_sim import MujocoOptions, split_overrides
 from walker_mj.walk.loop import ContactWalk
 from walker_mj.api import load_gait
 from walker_mj.sim.mujoco_robot import RobotWalker
+from walker_mj.render.video import SceneRenderer
 
 ENDLESS = 2**62
 """Steps of an episode's walk: it ends by termination or truncation, never by a step count."""
@@ -286,8 +287,6 @@ class WalkerEnv(gym.Env):
         if self.render_mode != "rgb_array":
             return None
         if self._renderer is None:
-            from walker_mj.render.video import SceneRenderer
-
             self._renderer = SceneRenderer(self.walker.model, self.width, self.height)
         return self._renderer.frame(self.walker.data)
 

@@ -6,18 +6,10 @@ Used by the settings map's report (:mod:`walker_mj.study.map_report`) and the sc
 
 from __future__ import annotations
 
-import math
-import numbers
-
-import numpy as np
+from walker_mj.util.jsonfile import is_finite_number as is_real  # a finite real number, not a bool
 
 MISSING = "—"
 """What a table shows for a missing or non-finite number."""
-
-
-def is_real(v) -> bool:
-    """Whether ``v`` is a finite real number (not a bool)."""
-    return isinstance(v, numbers.Real) and not isinstance(v, (bool, np.bool_)) and math.isfinite(float(v))
 
 
 def pct(v, digits: int = 2, sign: bool = False) -> str:

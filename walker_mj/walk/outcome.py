@@ -26,7 +26,6 @@ from typing import Any
 
 import numpy as np
 
-from walker_mj.exceptions import SimulationError
 from walker_mj.gait.orbit_reference import OrbitReference
 from walker_mj.gait.orbit_reference import real as _real
 
@@ -84,23 +83,6 @@ def verdict_line(engine: str, status: str, n_done: int, n_steps: int, message: s
             f"{status} ({message})"
         )
     return f"walker-mj: error: the {engine} run ended early after {n_done} of {n_steps} steps: {status} ({message})"
-
-
-def check_options(opt, positive=(), nonneg=(), positive_or_none=()) -> None:
-    """Raise :class:`SimulationError` naming the first field of ``opt`` that is not a finite number
-    > 0 (``positive``), >= 0 (``nonneg``), or > 0 or None (``positive_or_none``)."""
-    for name in positive:
-        v = getattr(opt, name)
-        if not (_real(v) and v > 0):
-            raise SimulationError(f"option '{name}' must be positive, got {v!r}")
-    for name in nonneg:
-        v = getattr(opt, name)
-        if not (_real(v) and v >= 0):
-            raise SimulationError(f"option '{name}' must be >= 0, got {v!r}")
-    for name in positive_or_none:
-        v = getattr(opt, name)
-        if v is not None and not (_real(v) and v > 0):
-            raise SimulationError(f"option '{name}' must be positive or None, got {v!r}")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -321,12 +303,11 @@ def conclude(
     """
     orbit = classify_orbit(steps, reference, rule, timestep)
     info: dict[str, Any] = {"orbit": orbit}
-    sat = saturation.info() if saturation is not None else None
-    if sat is not None:
-        info["saturation"] = sat
-    slide = stance_slide(steps, reference, friction, rule) if contact else None
-    if slide is not None:
-        info["stance_slide"] = slide
+    if saturation is not None:
+        info["saturation"] = saturation.info()
+    if contact:
+        info["stance_slide"] = stance_slide(steps, reference, friction, rule)
+    sat, slide = info.get("saturation"), info.get("stance_slide")
     if status != "ok":
         return status, message, info
     n = len(steps)

@@ -50,7 +50,7 @@ class StepRecord:
             right after it (within ``MujocoOptions.impact_max`` of the switch) (0 ideal).
         impact_slip: Slip of the touching-down foot's rolling contact point during the impact [m] (0 ideal).
         stance_off_time: Time during the step with the stance foot off the floor (no contact
-            force and its lowest point more than ``walker_mj.sim.contact.LIFT`` above the floor),
+            force and its lowest point more than ``walker_mj.walk.plant.LIFT`` above the floor),
             sampled at the control period away from touchdowns [s] (0 ideal).
 
     ``peak_motor_torque`` is ``peak_torque`` under its other name (a read-only alias; run files written before

@@ -1,7 +1,6 @@
 """The walking loop's rules, one set for every contact engine: :class:`WalkOptions` (arming,
 scuffs, the impact's end, falls, the orbit rule's fields).  What a status means, the designed
-orbit and the judgement of a walk are engine-neutral and live in :mod:`walker_mj.walk.outcome`
-(re-exported here).
+orbit and the judgement of a walk are engine-neutral and live in :mod:`walker_mj.walk.outcome`.
 """
 
 from __future__ import annotations
@@ -10,8 +9,9 @@ import dataclasses
 import math
 
 from walker_mj.exceptions import SimulationError
-from walker_mj.walk.outcome import IMPACT_TORQUES, check_options  # noqa: F401  (re-exports: used here too)
-from walker_mj.walk.outcome import OrbitReference, OrbitRule, classify_orbit  # noqa: F401  (re-exports)
+from walker_mj.gait.orbit_reference import real
+from walker_mj.walk.outcome import IMPACT_TORQUES, OrbitRule
+from walker_mj.walk.outcome import OrbitReference  # noqa: F401  (re-export)
 
 
 @dataclasses.dataclass
@@ -68,25 +68,16 @@ class WalkOptions:
     record_traj: bool = True
 
     def validate(self) -> None:
-        """Raise :class:`SimulationError` naming the first bad field."""
-        check_options(
-            self,
-            positive=(
-                "impact_end",
-                "impact_max",
-                "t_max_step",
-                "fall_height",
-                "torso_limit",
-                "fine_zone",
-                "orbit_spread",
-                "orbit_period",
-                "orbit_dq1",
-                "slip_limit",
-                "airborne_limit",
-            ),
-            nonneg=("impulse_window",),
-            positive_or_none=("scuff_depth",),
-        )
+        """Raise :class:`SimulationError` naming the first bad field (every ``float`` field must be > 0)."""
+        positive = [f.name for f in dataclasses.fields(self) if f.type == "float" and f.name != "impulse_window"]
+        rules = [(name, "positive", lambda v: real(v) and v > 0) for name in positive]
+        rules += [
+            ("impulse_window", ">= 0", lambda v: real(v) and v >= 0),
+            ("scuff_depth", "positive or None", lambda v: v is None or (real(v) and v > 0)),
+        ]
+        for name, what, ok in rules:
+            if not ok(getattr(self, name)):
+                raise SimulationError(f"option '{name}' must be {what}, got {getattr(self, name)!r}")
         if isinstance(self.orbit_tail, bool) or not isinstance(self.orbit_tail, int) or self.orbit_tail < 1:
             raise SimulationError(f"option 'orbit_tail' must be a positive integer, got {self.orbit_tail!r}")
         if self.impact_torque not in IMPACT_TORQUES:
