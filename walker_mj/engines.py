@@ -161,7 +161,7 @@ def run(request: Request):
 
 def _run_ideal(gait, steps, *, settings=None, gains, controller=None, torque_limit=None, progress=None, start=None):
     """The ideal engine (:func:`walker_mj.sim.robot_engines.run_ideal`; ``settings``: its rtol, atol, t_max_step,
-    method, sample_dt); ``start``: a state (q0, dq0) off the designed one (then no orbit is judged), as MuJoCo's."""
+    method, sample_dt; ``start``: see :class:`Request`)."""
     from walker_mj.sim import robot_engines  # imports mujoco: see the note at the imports
 
     gait = as_robot_gait(gait)  # any gait: the engines walk a RobotGait
@@ -184,11 +184,8 @@ def _run_mujoco(
     hook=None,
     measure=None,
 ):
-    """The MuJoCo engine on the robot's generated MJCF (:func:`walker_mj.sim.robot_engines.run_mujoco`); besides the
-    runner's keywords (the module docstring) the studies may give settings ``changes`` (fields of
-    :class:`~walker_mj.sim.mujoco_settings.MujocoSettings` set on top), the loop's ``options``, ``hook`` and ``measure``
-    (:func:`walker_mj.walk.loop.walk`) and a ``start`` state (q0, dq0) (then no orbit is judged: the walk starts off
-    the designed one); a mismatched plant is a description of its own."""
+    """The MuJoCo engine on the robot's generated MJCF (:func:`walker_mj.sim.robot_engines.run_mujoco`), taking every
+    field of a :class:`Request`; a mismatched plant is a description of its own."""
     from walker_mj.sim import robot_engines  # imports mujoco: see the note at the imports
     from walker_mj.sim.mujoco_sim import mujoco_settings
 

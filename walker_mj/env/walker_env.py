@@ -123,19 +123,14 @@ class WalkerEnv(gym.Env):
         settings: The MuJoCo side (:class:`~walker_mj.sim.mujoco_settings.MujocoSettings`,
             a preset name such as ``"mujoco-default"``, or None: the MJCF's own).
         options: The contact rules and termination checks shared with ``run_mujoco``
-            (:class:`~walker_mj.sim.mujoco_sim.MujocoOptions`): ``impact_end``,
-            ``impact_max``, ``impact_torque``, ``release_at_contact``, ``impulse_window``,
-            ``fall_height``, ``torso_limit``, ``scuff_depth`` (None: no scuff check) and
-            ``fine_zone``; the others are ``run_mujoco``'s walk records.
+            (:class:`~walker_mj.walk.rules.WalkOptions`; its orbit rule and ``record_traj`` are not used).
         torque_limit: Action bound |tau| <= torque_limit [N m] (actions are clipped), also
             the motors' limit in the settings; None: the settings' limit, else 100 N m.
         reset_noise: Half-width of the uniform noise added to the initial joint rates [rad/s].
         max_time: Episode length before truncation [s].
         ctrl_cost: Weight of |tau|^2 in the reward [1/(N m)^2].
         width, height: Rendered frame size [px].
-        robot: None or ``"three-link"`` (the seed's walker), or a described robot (``"rabbit"``, a
-            description file, a :class:`~walker_mj.robot.RobotDescription`); a RobotError (a
-            ValueError) names an unknown one.
+        robot: The walker (see the module docstring); a RobotError (a ValueError) names an unknown one.
         **overrides: Fields of ``MujocoSettings`` (e.g. ``timestep=1e-3``) or of
             ``MujocoOptions`` (e.g. ``scuff_depth=None``), applied on top.
 

@@ -23,6 +23,7 @@ which Debian packages provide the backends.
 from __future__ import annotations
 
 import dataclasses
+import importlib
 import os
 import subprocess
 import sys
@@ -150,7 +151,7 @@ def _gl_module():
 
 
 def _install_context(name: str) -> None:
-    """Make an already-imported mujoco create ``name`` GL contexts."""
+    """Make an already-imported mujoco create ``name`` GL contexts (``name``: one of :data:`CANDIDATES`)."""
     gl_context = _gl_module()
     if gl_context is None:
         return
@@ -162,13 +163,8 @@ def _install_context(name: str) -> None:
             f"mujoco was imported with MUJOCO_GL={current!r} and PyOpenGL is fixed to "
             f"'{os.environ['PYOPENGL_PLATFORM']}'; set MUJOCO_GL={name} before starting"
         )
-    try:
-        if name == "egl":
-            from mujoco.egl import GLContext
-        elif name == "osmesa":
-            from mujoco.osmesa import GLContext
-        else:
-            raise RenderError(f"cannot switch an imported mujoco to MUJOCO_GL={name!r}; set it before starting")
+    try:  # one of CANDIDATES (a user's MUJOCO_GL is never switched): mujoco.egl or mujoco.osmesa
+        GLContext = importlib.import_module(f"mujoco.{name}").GLContext
     except ImportError as exc:
         raise RenderError(f"{name} backend failed in this process ({exc}); {INSTALL_HINT}") from None
     gl_context.GLContext = GLContext

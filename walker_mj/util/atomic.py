@@ -167,23 +167,21 @@ def _publish(tmp: Path, path: Path, exclusive: bool) -> None:
     """Move the finished temporary file onto ``path`` (never replacing a file when ``exclusive``)."""
     if not exclusive:
         os.replace(tmp, path)
-        _remember(path)
-        return
-    try:
-        os.link(tmp, path)
-    except FileExistsError:
-        raise _appeared(path) from None
-    except OSError as exc:  # a file system without hard links: claim the name first, then rename onto it
-        if exc.errno not in (errno.EPERM, errno.EOPNOTSUPP, errno.ENOTSUP, errno.EMLINK, errno.EXDEV):
-            raise
+    else:
         try:
-            os.close(os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600))
+            os.link(tmp, path)
         except FileExistsError:
             raise _appeared(path) from None
-        os.replace(tmp, path)
-        _remember(path)
-        return
-    os.unlink(tmp)
+        except OSError as exc:  # a file system without hard links: claim the name first, then rename onto it
+            if exc.errno not in (errno.EPERM, errno.EOPNOTSUPP, errno.ENOTSUP, errno.EMLINK, errno.EXDEV):
+                raise
+            try:
+                os.close(os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600))
+            except FileExistsError:
+                raise _appeared(path) from None
+            os.replace(tmp, path)
+        else:
+            os.unlink(tmp)
     _remember(path)
 
 

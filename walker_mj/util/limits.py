@@ -1,15 +1,9 @@
-"""Bounds on the work one command or call may ask for: steps, worker processes, MuJoCo physics steps.
+"""Bounds on the work one command or call may ask for: steps (:data:`MAX_STEPS`), worker processes
+(:func:`max_jobs`), MuJoCo physics steps (:func:`check_mujoco_work`).
 
 Every run is refused before it starts when it asks for more than these bounds, with one
 message naming the argument, so that no parseable setting makes a run go on for hours or
 fill the memory.
-
-* :data:`MAX_STEPS` -- steps (touchdowns) of one walk, in every engine and command.
-* :func:`max_jobs` -- worker processes: at most :data:`JOBS_PER_CPU` per CPU (the runner starts
-  no more than there are tasks, :func:`walker_mj.runner.tasks.run_tasks`).
-* :func:`mujoco_work` -- MuJoCo's physics steps for a walk and the wall time they take; a
-  walk whose worst case (every step lasting ``t_max_step``) is estimated above
-  :data:`MAX_MUJOCO_SECONDS` is refused (:func:`check_mujoco_work`).
 """
 
 from __future__ import annotations

@@ -2,16 +2,13 @@
 
 An engine adapter gives the loop the planar walker's state in MuJoCo's layout (``qpos =
 (x_hip, z_hip - L, torso angle, leg 0's joint angles, leg 1's)`` relative to their parent links,
-``qvel`` its rates), the robot's :class:`~walker_mj.walk.layout.PlanarLayout` (the analytic coordinates,
-motors and foot geometry on top of that), per-foot contact queries (:class:`Feet`), the motors,
-and physics steps; on those queries, one impact from its first contact to its end decided on the contact itself
-(:class:`Touchdown`) and the swing foot's guard (:func:`may_arm`, :func:`scuff_depth`).  Everything else -- arming, scuffs, first contact, release of the old stance foot, the
-impact's end, the stance switch, records, statuses and the orbit check -- is the loop's
-(:mod:`walker_mj.walk.loop`), so every engine is judged by one set of rules.
-
-To add an engine: subclass :class:`ContactPlant`, implement the abstract methods (about a
-screen of code for MuJoCo, :mod:`walker_mj.sim.mujoco_plant`), and register a builder in
-:mod:`walker_mj.engines`.
+``qvel`` its rates), the robot's :class:`~walker_mj.walk.layout.PlanarLayout`, per-foot contact queries
+(:class:`Feet`), the motors and physics steps; on those queries one impact is followed from its first contact to
+its end (:class:`Touchdown`), and the swing foot guarded (:func:`may_arm`, :func:`scuff_depth`).  Everything else
+-- arming, scuffs, first contact, release of the old stance foot, the impact's end, the stance switch, records,
+statuses and the orbit check -- is the loop's (:mod:`walker_mj.walk.loop`), so every engine is judged by one set of
+rules.  To add an engine: subclass :class:`ContactPlant` (about a screen of code for MuJoCo,
+:mod:`walker_mj.sim.mujoco_plant`) and register it in :mod:`walker_mj.engines`.
 """
 
 from __future__ import annotations
@@ -104,8 +101,8 @@ class ContactPlant(abc.ABC):
 
     @abc.abstractmethod
     def start(self, q0, dq0) -> None:
-        """Reset to the analytic state (q0, dq0) (the layout's coordinates), leg 0 in stance with its foot resting on the floor,
-        leg 0's floor collision on and leg 1's off."""
+        """Reset to the analytic state (q0, dq0), leg 0 in stance, its foot resting on the floor with its collision on
+        (leg 1's off)."""
 
     @abc.abstractmethod
     def qpos(self) -> list:
@@ -133,8 +130,7 @@ class ContactPlant(abc.ABC):
 
     def accelerator(self, walk):
         """An object whose ``advance()`` runs the walk's quiet control periods faster than the loop's Python
-        ticks, with the same records (see :mod:`walker_mj.sim.mujoco_ticks`); None (the default): every tick is
-        the loop's."""
+        ticks, with the same records (:mod:`walker_mj.sim.mujoco_ticks`); None: every tick is the loop's."""
         return None
 
     def warnings(self) -> list[str]:
