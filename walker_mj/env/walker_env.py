@@ -1,37 +1,18 @@
 """``WalkerEnv``: any planar walker of the family on its generated MJCF, as a Gymnasium environment.
 
-``robot`` picks the walker: None or ``"three-link"`` (the seed's walker), or another described robot (``"rabbit"``,
-a description file, a :class:`~walker_mj.robot.RobotDescription`), with ``gait`` one of its gaits
-(``None``/``"default"``: its shipped one; :func:`walker_mj.api.load_gait`).  Every robot is walked on its
-description's generated MJCF (:class:`~walker_mj.sim.mujoco_robot.RobotWalker`) through the one loop, arc feet
-included.  The spaces are sized from the robot's layout (n analytic coordinates, n - 1 motors): the action is the
-stance leg's joint torques (hip down to the last joint), then the swing leg's [N m] (RABBIT: ``(stance hip, stance
-knee, swing hip, swing knee)``, ``tau = B_motor^-1 u`` of an HZD-style ``u`` on q[1:]; the seed's walker:
-``(tau_stance, tau_swing)``, ``tau_stance = -(u2 + u3)``, ``tau_swing = u2``); the observation is the robot's own
-(q, dq) of the stance leg's frame (:mod:`walker_mj.model.planar`; the seed's walker: ``(q1, q2, q3)``; bounds:
-q[0 .. 2N-1] in [-pi, pi], the torso's q[2N] in [0, 2 pi], |dq| <= :data:`MAX_RATE`) and the two contact flags.
-
-One ``step`` is one control period (``MujocoSettings.control_dt``, 1 ms in the MJCF): the motor torques are held
-over the period's physics steps (zero-order hold, on the motors of the period's start even if the stance leg
-switches inside it), as in ``run_mujoco``.  The MuJoCo side is one
-:class:`~walker_mj.sim.mujoco_settings.MujocoSettings`; the contact rules (arming, scuffs, the release of the old
-stance foot at first contact, the stance switch when the impact ends, one physics step at a time near touchdown) are
-the one walking loop's (:mod:`walker_mj.walk.loop`) with the same :class:`~walker_mj.walk.rules.WalkOptions`.
-Between first contact and the switch (``info["contact_pending"]``) the motors get ``impact_torque``: ``"zero"``
-(default: passive, as the ideal impact, whatever the action), ``"hold"`` (the torques held at first contact) or
-``"old"`` (the actions as given, in the old stance leg's frame).
-
-Everything is relative to the *current stance leg*, so a policy needs no leg index:
-
-* contact flags: 1.0 when the foot's floor collision is on and it is on the floor (its touch sensor reads a force,
-  or its lowest point is within ``walker_mj.walk.plant.LIFT`` of the floor); the stance foot's first.
-* ``info``: ``stance`` (the physical leg, 0 or 1), ``t`` [s], ``steps`` (touchdowns so far), ``touchdown`` (True on
-  the step that switched the stance leg) and ``touchdown_event`` (index, time of the state before first contact,
-  period, step length, pre-impact and post-switch seed states, impact duration [s] and bounces),
-  ``contact_pending``, ``status`` (``ok``, ``fell``, ``scuffed``, ``diverged``; as in ``RunResult``) and ``message``.
-* reward: forward hip speed [m/s] minus ``ctrl_cost`` |tau|^2 [1/(N m)^2] (tau: the clipped action).
-* terminated: a fall (hip below ``fall_height`` r, torso past ``torso_limit`` from upright), a scuff, divergence or
-  a state outside the observation bounds (status ``diverged``); truncated after ``max_time`` seconds.
+``robot`` picks the walker (None or ``"three-link"``: the seed's, ``"rabbit"``, a description file, a
+:class:`~walker_mj.robot.RobotDescription`), ``gait`` one of its gaits (:func:`walker_mj.api.load_gait`; None: its
+shipped one); it walks on its description's generated MJCF (:class:`~walker_mj.sim.mujoco_robot.RobotWalker`)
+through the one walking loop (:mod:`walker_mj.walk.loop`, its contact rules and
+:class:`~walker_mj.walk.rules.WalkOptions`), arc feet included.  The spaces are sized from the robot's layout (n
+analytic coordinates, n - 1 motors): the action is the stance leg's joint torques (hip down), then the swing leg's
+[N m] (the seed's walker: ``(tau_stance, tau_swing)``, ``tau_stance = -(u2 + u3)``, ``tau_swing = u2`` of an
+HZD-style ``u``; RABBIT: ``tau = B_motor^-1 u``); the observation is the robot's own (q, dq) in the stance leg's
+frame (bounds: q[0 .. 2N-1] in [-pi, pi], the torso's q[2N] in [0, 2 pi], |dq| <= :data:`MAX_RATE`) and the
+stance and swing feet's contact flags.  One ``step`` is one control period, the torques held over its physics
+steps (between first contact and the stance switch the motors get ``impact_torque``).  Everything is relative to
+the current stance leg, so a policy needs no leg index.  The reward, termination, ``info`` and reset options:
+docs/environment.md.
 """
 
 from __future__ import annotations

@@ -14,6 +14,7 @@ the worker held, which can include one that had just finished but was not yet re
 from __future__ import annotations
 
 import contextlib
+import importlib.util
 import logging
 import os
 import re
@@ -61,24 +62,16 @@ def scheme_problem(scheme: str) -> str | None:
     ``distributed.comm.tls`` configuration; ``ucx`` needs the UCX bindings; ``inproc`` names a
     scheduler inside one process, never one another command can reach.
     """
-    if scheme in ("tcp", "ws"):
-        return None
     if scheme == "inproc":
         return "an inproc:// scheduler lives inside one Python process; name a tcp:// address"
-    if scheme == "ucx":
-        import importlib.util
-
-        if importlib.util.find_spec("ucp") is None:
-            return "ucx:// needs the UCX bindings (ucx-py), which are not installed; name a tcp:// address"
-        return None
-    return (
-        None
-        if _tls_configured()
-        else (
+    if scheme == "ucx" and importlib.util.find_spec("ucp") is None:
+        return "ucx:// needs the UCX bindings (ucx-py), which are not installed; name a tcp:// address"
+    if scheme in ("tls", "wss") and not _tls_configured():
+        return (
             f"{scheme}:// needs TLS certificates in Dask's configuration (distributed.comm.tls.ca-file and "
             "client certificate), and none is set; name a tcp:// address"
         )
-    )
+    return None
 
 
 def _tls_configured() -> bool:

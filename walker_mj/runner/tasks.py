@@ -53,13 +53,10 @@ def default_jobs() -> int:
 
 
 def describe(i: int, kwargs: dict, width: int = 160) -> str:
-    """One line naming task ``i`` by its arguments (long values shortened)."""
-    parts = []
-    for k, v in kwargs.items():
-        text = repr(v)
-        parts.append(f"{k}={text if len(text) <= 60 else text[:57] + '...'}")
-    text = ", ".join(parts)
-    return f"task {i} ({text if len(text) <= width else text[: width - 3] + '...'})"
+    """One line naming task ``i`` by its arguments (values past 60 characters, and the line past ``width``, cut)."""
+    cut = lambda text, n: text if len(text) <= n else text[: n - 3] + "..."  # noqa: E731
+    text = ", ".join(f"{k}={cut(repr(v), 60)}" for k, v in kwargs.items())
+    return f"task {i} ({cut(text, width)})"
 
 
 def run_tasks(
@@ -93,12 +90,9 @@ def run_tasks(
     if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
         raise ValueError(f"jobs: expected a positive integer, got {jobs!r}")
     book = Journal(journal, tasks, label, resume) if journal is not None else None
-    results: list[Any] = [None] * len(tasks)
-    todo = list(range(len(tasks)))
-    if book is not None:
-        for i, value in book.done.items():
-            results[i] = value
-        todo = [i for i in todo if i not in book.done]
+    done = book.done if book is not None else {}
+    results: list[Any] = [done.get(i) for i in range(len(tasks))]
+    todo = [i for i in range(len(tasks)) if i not in done]
     resumed = len(tasks) - len(todo)
     bar = Progress(len(todo), label + (f" (resumed, {resumed} done before)" if resumed else ""), enabled=progress)
 

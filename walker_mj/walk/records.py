@@ -85,16 +85,11 @@ class StepRecord:
 
 @dataclasses.dataclass
 class RunResult:
-    """Result of a walking simulation in either engine.
-
-    Attributes:
-        engine: "ideal" or "mujoco".
-        status: One of :data:`walker_mj.walk.outcome.STATUSES` (the same meaning in every engine).
-        message: Human-readable reason for a non-ok status.
-        steps: Per-step records.
-        traj: Sampled trajectory: arrays ``t`` [s], ``q`` (N, 3) [rad], ``dq`` (N, 3)
-            [rad/s], ``u`` (N, 2) [N m], ``stance`` (N,) leg index (0 or 1),
-            ``foot_x`` (N,) stance-foot world x [m], ``s`` (N,) phase.
+    """Result of a walk in any engine (``engine``, its name): its ``status``, one of
+    :data:`walker_mj.walk.outcome.STATUSES` (the same meaning in every engine), the reason of a non-ok one
+    (``message``), per-step records (``steps``), what the engine used (``info``) and the sampled trajectory
+    (``traj``: arrays ``t`` [s], ``q`` (N, n) [rad], ``dq`` [rad/s], ``u`` (N, n - 1) [N m], ``stance`` (N,) leg
+    index, ``foot_x`` (N,) stance-foot world x [m], ``s`` (N,) phase; the contact engines also ``foot_z``, ``qpos``).
     """
 
     engine: str

@@ -34,7 +34,7 @@ class WalkOptions:
         scuff_depth: The run is ``scuffed`` when the unarmed swing foot's lowest point is
             more than this below the stance foot's own (the floor as the loaded stance
             foot has pressed it, so a soft floor's sinking is not a scuff) [m], or when it is
-            below that level by more than ``sim.contact.LIFT`` (10 um) once it reaches the guard
+            below that level by more than ``walk.plant.LIFT`` (10 um) once it reaches the guard
             (a ground strike: the ideal engine's rule; its collision would switch on inside the
             floor) (None: both off).
         fine_zone: Armed swing foot height below which physics steps are taken one by one [m].
@@ -44,9 +44,8 @@ class WalkOptions:
             rule that judges a walk of every step, in every engine (:class:`~walker_mj.walk.outcome.OrbitRule`):
             past ``slip_limit`` the walk is ``slipping``, past ``airborne_limit`` ``bouncing``; the period spread
             is allowed at least one of the plant's timesteps (its periods are whole timesteps).
-        record_traj: Keep the sampled trajectory (one sample per control period, at the
-            start of the period): the ideal engine's keys ``t, q, dq, u, stance, foot_x, s``
-            plus ``foot_z`` (stance foot point height [m]) and ``qpos`` (N, 5).
+        record_traj: Keep the sampled trajectory (one sample per control period, at its start:
+            :meth:`~walker_mj.walk.layout.PlanarLayout.trajectory`).
     """
 
     impact_end: float = 0.05
