@@ -81,11 +81,8 @@ def simulate(
         progress: Optional callable(str), called once per step.
         torque_limit: Motor torque limit [N m] of the gait's HZD controller in every engine
             (MuJoCo: also the actuators' forcerange; None: MuJoCo's settings' limit, else none).
-        robot: The robot walked (``"three-link"``, ``"rabbit"``, a description file, a
-            :class:`~walker_mj.robot.RobotDescription`; None: the gait's design robot); ``gait`` names one of its
-            gaits, and a gait designed for other physics (another sha256) is refused unless ``allow_other_robot``
-            (the CLI's ``--other-robot``: the design walked on ``robot``'s physics, its orbit recomputed).
-        allow_other_robot: See ``robot``; only with a ``robot``.
+        robot, allow_other_robot: The robot walked and whether a gait designed for other physics may be walked on
+            it (the CLI's ``--other-robot``), as :func:`load_gait` takes them.
     """
     g = load_gait(gait, robot, allow_other_robot)
     if engine not in engines.names():

@@ -75,17 +75,15 @@ def plot_phase(ax, run: RunResult, label: str, color: str, style: str = "-", lw:
 def phase_portrait(
     runs: Sequence[RunResult],
     path: str | Path,
-    labels: Sequence[str] | None = None,
     title: str = "Phase portrait of q1 (seed Figs. 6-7)",
 ) -> Path:
-    """Plot dq1 against q1 for one or more runs (impacts appear as jumps; see :func:`stance_segments`)."""
+    """Plot dq1 against q1 for one or more runs, each labelled by its engine (impacts appear as jumps; see
+    :func:`stance_segments`)."""
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
-    labels = labels or [r.engine for r in runs]
-    styles = ["-", "--", ":", "-."]
-    for i, (run, lab) in enumerate(zip(runs, labels)):
+    for i, run in enumerate(runs):
         if run.traj.get("q") is None or len(run.traj["q"]) == 0:
             continue
-        plot_phase(ax, run, lab, f"C{i}", styles[i % 4])
+        plot_phase(ax, run, run.engine, f"C{i}", ("-", "--", ":", "-.")[i % 4])
     ax.set_xlabel("q1 [rad]")
     ax.set_ylabel("dq1 [rad/s]")
     ax.set_title(title)
@@ -102,8 +100,8 @@ def joint_trajectories(run: RunResult, path: str | Path, title: str = "Joint tra
     for k in range(run.traj["q"].shape[1]):
         axes[0].plot(t, run.traj["q"][:, k], label=f"q{k + 1}")
         axes[1].plot(t, run.traj["dq"][:, k], label=f"dq{k + 1}")
-    if "tau" in run.traj or "u" in run.traj:  # the motors; the seed's basis: converted
-        tau = run.traj["tau"] if "tau" in run.traj else to_motor(run.traj["u"])
+    if "u" in run.traj:  # the motors, from the seed's basis
+        tau = to_motor(run.traj["u"])
         names = ("stance", "swing") if tau.shape[1] == 2 else [f"motor {k + 1}" for k in range(tau.shape[1])]
         for k, name in enumerate(names):
             axes[2].plot(t, tau[:, k], label=f"tau_{name}")

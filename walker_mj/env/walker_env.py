@@ -172,7 +172,7 @@ class WalkerEnv(gym.Env):
         high = np.r_[np.full(n - 1, math.pi), 2 * math.pi, np.full(n, MAX_RATE), 1.0, 1.0]
         self.observation_space = spaces.Box(low, high, dtype=np.float64)
         self._renderer = None
-        self._reset_bookkeeping()
+        self.walk = ContactWalk(self.plant, None, self._rules, ENDLESS)
 
     # ------------------------------------------------------------------ Gymnasium API
     def reset(self, *, seed: int | None = None, options: dict | None = None):
@@ -191,7 +191,7 @@ class WalkerEnv(gym.Env):
         q0, dq0 = self._start(options)
         dq0 = dq0 + self.np_random.uniform(-self.reset_noise, self.reset_noise, size=self.layout.n)
         self._check_start(q0, dq0)
-        self._reset_bookkeeping()
+        self.walk = ContactWalk(self.plant, None, self._rules, ENDLESS)
         self.walk.start(q0, dq0)
         info = self._info(None)
         info["start"] = {"q": q0.tolist(), "dq": dq0.tolist()}
@@ -307,9 +307,6 @@ class WalkerEnv(gym.Env):
         }
 
     # ------------------------------------------------------------------ contact bookkeeping
-    def _reset_bookkeeping(self) -> None:
-        self.walk = ContactWalk(self.plant, None, self._rules, ENDLESS)
-
     @property
     def stance(self) -> int:
         """The current stance leg (0 or 1)."""

@@ -1,23 +1,14 @@
 """Choice of the off-screen OpenGL backend for MuJoCo (EGL, then OSMesa).
 
-MuJoCo's Python bindings pick their OpenGL platform once, when ``mujoco`` is first
-imported, from the ``MUJOCO_GL`` environment variable (and PyOpenGL fixes its own
-platform on first use).  A backend that fails cannot be swapped for another one
-inside the same process, so :func:`ensure_backend` tries each candidate in a
-short child process first (a tiny real render), then configures this process for
-the first one that works:
-
-* ``MUJOCO_GL`` set by the user: only that value is tried (it is respected).
-* otherwise ``egl`` (headless; on a machine without a GPU Mesa's llvmpipe renders
-  on the CPU), then ``osmesa``.
-
-When ``mujoco`` was imported before (for example by the simulator) with no
-``MUJOCO_GL``, its GL context class is the windowed GLFW one; the chosen
-headless context class is then installed in its place, which
-:class:`mujoco.Renderer` picks up when it is created.
-
-If nothing works a :class:`~walker_mj.exceptions.RenderError` says, in one line,
-which Debian packages provide the backends.
+MuJoCo's Python bindings pick their OpenGL platform once, when ``mujoco`` is first imported, from the
+``MUJOCO_GL`` environment variable (and PyOpenGL fixes its own platform on first use), so a backend that fails
+cannot be swapped for another one inside the same process.  :func:`ensure_backend` therefore tries each candidate
+in a short child process first (a tiny real render) -- the user's ``MUJOCO_GL`` only, if set, else ``egl``
+(headless; without a GPU Mesa's llvmpipe renders on the CPU), then ``osmesa`` -- and configures this process for
+the first one that works.  When ``mujoco`` was imported before with no ``MUJOCO_GL`` (its GL context class the
+windowed GLFW one), the chosen headless context class is installed in its place, which :class:`mujoco.Renderer`
+picks up.  If nothing works a :class:`~walker_mj.exceptions.RenderError` names, in one line, the Debian packages
+that provide the backends.
 """
 
 from __future__ import annotations

@@ -80,15 +80,16 @@ class GhostFigure:
             p2 = p2 + off
             return np.stack([p2[:, 0], np.zeros(len(p2)), p2[:, 1]], axis=1)
 
-        stance_joints, swing_joints, torso = point_names(model)
         hip = world(model.point("hip", q))
-        stance_leg = [world(np.zeros((len(idx), 2)))] + [world(model.point(nm, q)) for nm in stance_joints] + [hip]
-        swing_leg = [world(model.point("swing_foot", q))] + [world(model.point(nm, q)) for nm in swing_joints] + [hip]
+        below_hip = [link.name for link in model.robot.leg[1:]][::-1]  # the joints atop the lower links, foot first
+        joints = {side: [world(model.point(f"{side}_{n}_joint", q)) for n in below_hip] for side in ("stance", "swing")}
+        stance_leg = [world(np.zeros((len(idx), 2))), *joints["stance"], hip]
+        swing_leg = [world(model.point("swing_foot", q)), *joints["swing"], hip]
         legs = np.empty((len(idx), 2, len(stance_leg), 3))
         rows = np.arange(len(idx))
         legs[rows, stance] = np.stack(stance_leg, axis=1)
         legs[rows, 1 - stance] = np.stack(swing_leg, axis=1)
-        return cls(legs=legs, hip=hip, torso=world(model.point(torso, q)))
+        return cls(legs=legs, hip=hip, torso=world(model.point(f"{model.robot.torso.name}_com", q)))
 
     def __len__(self) -> int:
         return len(self.hip)
@@ -122,18 +123,6 @@ class GhostFigure:
             mujoco.mjv_connector(g, capsule, LEG_RADIUS, a, b)
         add(mujoco.mjtGeom.mjGEOM_SPHERE, (HIP_RADIUS,) * 3, hip)
         add(mujoco.mjtGeom.mjGEOM_SPHERE, (MASS_RADIUS,) * 3, torso)
-
-
-def point_names(model) -> tuple[list[str], list[str], str]:
-    """The named points between foot and hip of the stance and swing legs (foot side first: the knees, any joints
-    below the hip) and the torso's point (``<torso>_com``) of ``model``."""
-    robot = model.robot
-    below_hip = [link.name for link in robot.leg[1:]][::-1]  # the joints at the top of the lower links, foot side first
-    return (
-        [f"stance_{n}_joint" for n in below_hip],
-        [f"swing_{n}_joint" for n in below_hip],
-        f"{robot.torso.name}_com",
-    )
 
 
 def toward_camera(point: np.ndarray, camera: np.ndarray, y: float = FRONT) -> np.ndarray:

@@ -56,12 +56,7 @@ def parse_json(text: str, name: str, error: type[WalkerError] = WalkerError) -> 
 
 
 def read_json(path: str | Path, what: str, error: type[WalkerError] = WalkerError) -> Any:
-    """Parse the JSON file at ``path``.
-
-    Args:
-        path: The file.
-        what: How the message names it (e.g. "gait file").
-        error: The exception class to raise.
+    """Parse the JSON file at ``path``, named ``what`` in the ``error`` raised (e.g. "gait file").
 
     Only a regular file (or a link to one) is read, at most :data:`MAX_FILE_BYTES` of it, so a
     FIFO, a device such as ``/dev/zero`` or a huge file is refused before any read.

@@ -3,20 +3,13 @@
 Every contact engine gives the loop the planar walker in MJCF coordinates (``qpos = (x_hip,
 z_hip - L, torso pitch, leg 0's joints, leg 1's joints)``, L the straight leg's length, the
 joints' angles relative to their parent link, counter-clockwise seen from -y; ``qvel`` their
-rates).  A :class:`PlanarLayout` is what the loop needs of the robot on top of that:
+rates).  A :class:`PlanarLayout` is what the loop needs of the robot on top of that: the analytic state
+(:meth:`~PlanarLayout.read`), the motor torques from the controller's ``u`` (:meth:`~PlanarLayout.motors`), the
+swing foot's guard (:data:`~walker_mj.walk.records.ARM_DISTANCE`), the step length, the foot sphere's rolling
+contact point ``x_centre + rho phi``, normal velocity and lowest point, and the seed state written back
+(:meth:`~PlanarLayout.resting_state`).
 
-* :meth:`~PlanarLayout.read`: the analytic (q, dq) for the current stance leg, the hip and the torso
-  angle, as one tuple of floats ``(q..., dq..., x_hip, z_hip - L, pitch)`` (:meth:`~PlanarLayout.state`:
-  the same as arrays, for the records);
-* :meth:`~PlanarLayout.motors`: the engine's motor torques (leg 0's joints, then leg 1's) from the
-  controller's generalised forces ``u`` on ``q[1:]``;
-* the swing foot's guard (:meth:`~PlanarLayout.guard_passed`: :data:`~walker_mj.walk.records.ARM_DISTANCE`
-  ahead of the stance foot), the step length, the rolling contact point ``x_centre + rho phi``
-  of a foot sphere of radius rho on the last link (phi its absolute angle), the sphere's
-  normal velocity and lowest point, and the seed state written back (:meth:`~PlanarLayout.resting_state`).
-
-It serves every robot (:class:`~walker_mj.model.planar.PlanarModel`: the seed's three-link walker, RABBIT's knees
-and four motors): the maps of :mod:`walker_mj.model.floating`,
+It serves every robot (:class:`~walker_mj.model.planar.PlanarModel`) by the maps of :mod:`walker_mj.model.floating`,
 precomputed as matrices; where numba is installed (and the feet are points) its state map, motor map, hip and
 swing foot run on the compiled loops of :mod:`walker_mj.control.flat_law`, the arithmetic the compiled MuJoCo
 ticks share (:mod:`walker_mj.sim.mujoco_ticks`: their records are the loop's bit for bit).
@@ -66,8 +59,8 @@ class PlanarLayout:
         self.N, self.n, self.n_u, self.nq, self.n_motors = N, model.n, model.n - 1, 3 + 2 * N, 2 * N
         self.leg_length = model.robot.leg_length
         self.rho = rho
-        self.lengths = [ln.length for ln in model.robot.leg]
-        self.centre = self.lengths[:-1] + [self.lengths[-1] - rho]  # to the foot sphere's centre
+        lengths = [ln.length for ln in model.robot.leg]
+        self.centre = lengths[:-1] + [lengths[-1] - rho]  # to the foot sphere's centre
         self.rows = [_leg_rows(model, s) for s in (0, 1)]
         A = np.vstack([model.W[model.tree.torso], model.T])  # (torso angle, motor angles) = A q + offset
         self.Ainv = np.linalg.inv(A)

@@ -41,12 +41,8 @@ STATUSES = (
     "scuffed",
     "lost_contact",
 )
-"""``ok``: every step walked on the designed orbit without clipping the motors; ``saturated``:
-the same with the motors clipped at their limit; ``slipping``: every step walked with the stance
-foot sliding beyond the loop's limit on the steady steps (on any floor); ``bouncing``: every step
-walked with the stance foot off the floor beyond the loop's limit on the steady steps; ``other_orbit``: every
-step walked, but the tail is not the designed orbit; the rest end the run early (``lost_contact``:
-the ideal engine's pinned stance foot would lift off or slip)."""
+"""Every status of a run: the first five walked every step (see the module docstring), the rest end the run early
+(``lost_contact``: the ideal engine's pinned stance foot would lift off or slip)."""
 
 COMPLETED = ("ok", "saturated", "slipping", "bouncing", "other_orbit")
 """The statuses of a run that walked every requested step."""
