@@ -36,14 +36,8 @@ PLUGIN_GROUP = "walker_mj.engines"
 
 @dataclasses.dataclass(frozen=True)
 class Engine:
-    """One registered engine.
-
-    Attributes:
-        name: Its name (``--engine NAME``).
-        run: The runner (see the module docstring).
-        takes_settings: Whether it takes MuJoCo settings (``--contact``, ``--timestep``, ...).
-        doc: One line for help texts.
-    """
+    """One registered engine: its ``name`` (``--engine NAME``), its runner ``run`` (the module docstring), whether it
+    ``takes_settings`` (MuJoCo's: ``--contact``, ``--timestep``, ...) and a one-line ``doc`` for help texts."""
 
     name: str
     run: Callable

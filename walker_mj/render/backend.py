@@ -54,13 +54,8 @@ print("WALKER_MJ_GL_OK", name)
 
 @dataclasses.dataclass(frozen=True)
 class Backend:
-    """The backend in use.
-
-    Attributes:
-        name: ``MUJOCO_GL`` value (``egl`` or ``osmesa``, or the user's choice).
-        renderer: OpenGL renderer string reported by the probe (e.g. ``llvmpipe ...``).
-        user_set: True when ``MUJOCO_GL`` came from the user's environment.
-    """
+    """The backend in use: its ``MUJOCO_GL`` ``name``, the OpenGL ``renderer`` string the probe reported (e.g.
+    ``llvmpipe ...``) and whether the name was ``user_set`` (in the user's environment)."""
 
     name: str
     renderer: str

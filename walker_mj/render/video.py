@@ -395,17 +395,9 @@ def write_image(path: str | Path, image: np.ndarray, force: bool = True) -> Path
 # ---------------------------------------------------------------------- the whole job
 @dataclasses.dataclass
 class VideoInfo:
-    """What :func:`render_run` wrote.
-
-    Attributes:
-        path: The mp4.
-        n_frames: Number of frames.
-        fps: Frame rate [1/s].
-        duration: Video duration n_frames / fps [s].
-        width, height: Frame size [px].
-        render_fps: Frames rendered and encoded per second of wall time.
-        backend: The OpenGL backend (e.g. ``egl (llvmpipe ...)``).
-    """
+    """What :func:`render_run` wrote: the mp4's ``path``, ``n_frames`` at ``fps`` [1/s] (``duration`` n_frames / fps
+    [s]), of ``width`` x ``height`` [px]; ``render_fps``: frames rendered and encoded per second of wall time;
+    ``backend``: the OpenGL backend (e.g. ``egl (llvmpipe ...)``)."""
 
     path: Path
     n_frames: int
@@ -434,15 +426,12 @@ def render_run(
     its last pose).
 
     Args:
-        result: The run drawn as the robot (normally the MuJoCo run).
-        out: Output mp4 path.
+        result: The run drawn as the robot (normally the MuJoCo run), into the mp4 ``out`` (``force``: overwrite).
         model: The compiled MuJoCo scene to draw (:func:`load_scene`).
         ghost_model: The robot's analytic model (:class:`~walker_mj.model.planar.PlanarModel`: the run's
             coordinates, and the ghost's points, see :class:`~walker_mj.render.ghost.GhostFigure`).
-        width, height: Frame size [px] (even).
-        fps: Video frame rate [1/s].
+        width, height, fps: Frame size [px] (even) and rate [1/s].
         ghost: Optional second run (the ideal hybrid model's) drawn as a translucent figure.
-        force: Overwrite an existing output.
         progress: Progress bar on stderr.
     """
     backend = ensure_backend()

@@ -101,14 +101,8 @@ def _is_child(pid: int) -> bool:
 
 @contextlib.contextmanager
 def dask_client(jobs: int, address: str | None = None, processes: bool = True) -> Iterator:
-    """A ``distributed.Client`` for one run (see the module docstring).
-
-    Args:
-        jobs: Local workers (each one process with one thread; ``processes=False``: threads
-            of this process).
-        address: An existing scheduler's address; no local cluster is started then.
-        processes: Local workers as processes (the default) or as threads.
-    """
+    """A ``distributed.Client`` for one run (see the module docstring): on the scheduler at ``address``, else on
+    ``jobs`` local workers (each one process with one thread; ``processes=False``: threads of this process)."""
     if not dask_available():
         raise WalkerError("Dask is not installed: pip install 'walker_mj[dask]'")
     import dask

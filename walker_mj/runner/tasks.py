@@ -73,18 +73,10 @@ def run_tasks(
 ) -> list[Any]:
     """Run ``fn(**kwargs)`` for every kwargs dict in ``tasks``; results in task order.
 
-    Args:
-        fn: A module-level (picklable) function.
-        tasks: Keyword arguments for each call.
-        jobs: Local worker processes (1 = this process).
-        executor: Optional ``concurrent.futures`` executor to use instead.
-        label: Progress-bar label and journal name.
-        progress: Show progress with the time left on stderr.
-        scheduler: None (local, see the module docstring), a Dask scheduler address or a
-            ``distributed.Client``.
-        journal: File streaming one JSON line per finished task (results then read back as JSON).
-        resume: Reuse the finished tasks of an existing ``journal``.
-        on_death: ``f(kwargs, message) -> result`` for a task whose worker died (default: stop).
+    ``fn`` is a module-level (picklable) function; where the tasks run (``jobs`` local worker processes, 1 = this
+    process; a ``concurrent.futures`` ``executor``; a Dask ``scheduler`` address or ``distributed.Client``), the
+    ``journal`` file and ``resume``, and ``on_death(kwargs, message) -> result`` (default: stop): the module
+    docstring.  ``label`` names the progress bar (``progress``: on stderr, with the time left) and the journal.
     """
     tasks = list(tasks)
     if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:

@@ -8,19 +8,12 @@ import time
 
 
 class Progress:
-    """Progress reporter for ``total`` items.
+    """Progress on stderr of ``total`` items, ``label`` in front of the bar (``enabled=False``: silent)."""
 
-    Args:
-        total: Number of items.
-        label: Text in front of the bar.
-        stream: Output stream (default stderr).
-        enabled: Set False to silence it.
-    """
-
-    def __init__(self, total: int, label: str = "", stream=None, enabled: bool = True) -> None:
+    def __init__(self, total: int, label: str = "", enabled: bool = True) -> None:
         self.total = max(int(total), 0)
         self.label = label
-        self.stream = stream if stream is not None else sys.stderr
+        self.stream = sys.stderr
         self.enabled = enabled
         self.done = 0
         self.t0 = time.perf_counter()

@@ -281,21 +281,13 @@ def conclude(
     contact: bool = False,
     timestep: float | None = None,
 ) -> tuple[str, str, dict]:
-    """The final (status, message, info) of a run whose engine said (status, message).
+    """The final (status, message, info) of a run whose engine said (status, message) (``ok``: every requested step
+    walked), judged on its :class:`~walker_mj.walk.records.StepRecord` list against the designed orbit ``reference``
+    (None: no orbit check) by ``rule`` (:class:`OrbitRule` or an options object with its fields).
 
-    Args:
-        status, message: The engine's own verdict (``ok``: every requested step walked).
-        steps: The run's :class:`~walker_mj.walk.records.StepRecord` list.
-        reference: The designed orbit (None: no orbit check).
-        rule: :class:`OrbitRule` or an options object with its fields.
-        saturation: The run's :class:`Saturation` (None: not tracked).
-        friction: The floor's friction coefficient (contact engines).
-        contact: Whether the engine has a real contact (slip and time off the floor are measured).
-        timestep: A time-stepping engine's timestep [s] (its periods are whole timesteps: :func:`classify_orbit`).
-
-    Returns:
-        (status, message, info) with ``info`` holding ``orbit``, ``saturation`` and (contact
-        engines) ``stance_slide``.
+    ``saturation``: the run's :class:`Saturation` (None: not tracked); ``contact``: the engine has a real contact
+    (slip and time off the floor are measured, on a floor of ``friction``); ``timestep``: a time-stepping engine's
+    [s] (:func:`classify_orbit`).  ``info`` holds ``orbit``, ``saturation`` and (contact) ``stance_slide``.
     """
     orbit = classify_orbit(steps, reference, rule, timestep)
     info: dict[str, Any] = {"orbit": orbit}
