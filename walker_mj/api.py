@@ -12,7 +12,6 @@ import dataclasses
 from pathlib import Path
 from typing import Any, Callable
 import math
-import numbers
 
 from walker_mj import engines
 from walker_mj.exceptions import ArgumentError, ArgumentTypeError, WalkerError
@@ -21,6 +20,7 @@ from walker_mj.gait.planar_gaitfile import planar_gait_doc
 from walker_mj.gait.planar_optimize import GaitProblem, design, summary
 from walker_mj.gait.robot_gait import RobotGait, check_walkable
 from walker_mj.util.arguments import mapping
+from walker_mj.util.jsonfile import is_finite_number
 from walker_mj.gait.gains import Gains
 from walker_mj.util.limits import check_steps
 from walker_mj.control.base import Controller
@@ -103,12 +103,7 @@ def simulate(
 def _check_walk_arguments(torque_limit, progress) -> None:
     """Refuse, before any walk, a torque limit that is not a positive finite number (or None) and a
     ``progress`` that cannot be called (:class:`ArgumentError`, as the docs promise)."""
-    if torque_limit is not None and (
-        isinstance(torque_limit, bool)
-        or not isinstance(torque_limit, numbers.Real)
-        or not math.isfinite(torque_limit)
-        or torque_limit <= 0
-    ):
+    if torque_limit is not None and not (is_finite_number(torque_limit) and torque_limit > 0):
         raise ArgumentError(f"torque_limit: a positive finite number of N m (or None) is needed, got {torque_limit!r}")
     if progress is not None and not callable(progress):
         raise ArgumentError(f"progress: a callable taking one str (or None) is needed, got {progress!r}")

@@ -283,8 +283,7 @@ class WalkerEnv(gym.Env):
 
     def seed_state(self) -> tuple[np.ndarray, np.ndarray]:
         """(q [rad], dq [rad/s]) in the current stance leg's seed coordinates (a described robot: its own)."""
-        q, dq = self.walker.seed_state(self.stance)[:2]
-        return q, dq
+        return self.walker.seed_state(self.stance)
 
     def _on_floor(self, leg: int) -> float:
         """1.0 when the foot's floor collision is on and the foot is on the floor (see the observation)."""

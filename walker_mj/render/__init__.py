@@ -3,7 +3,7 @@
 Importing this package does not import mujoco; :func:`ensure_backend` (called by
 every render entry point) chooses the OpenGL backend and sets ``MUJOCO_GL`` before
 mujoco is imported when it can.  Modules: :mod:`.backend` (backend choice),
-:mod:`.video` (renderer, frames, mp4 writing and decoding), :mod:`.ghost` (the
+:mod:`.video` (renderer, frames, mp4 writing), :mod:`.ghost` (the
 ideal model's translucent figure).
 """
 
