@@ -61,14 +61,8 @@ def plot_phase(ax, run: RunResult, label: str, color: str, style: str = "-", lw:
     for j, (cont, trans) in enumerate(stance_segments(run)):
         ax.plot(q[cont, 0], dq[cont, 0], style, color=color, lw=lw, label=label if j == 0 else None)
         if trans.stop > trans.start:
-            ax.plot(
-                q[trans, 0],
-                dq[trans, 0],
-                ":",
-                color="0.55",
-                lw=0.8,
-                label=None if shown else f"{TRANSIENT_LABEL}, {label}",
-            )
+            name = None if shown else f"{TRANSIENT_LABEL}, {label}"
+            ax.plot(q[trans, 0], dq[trans, 0], ":", color="0.55", lw=0.8, label=name)
             shown = True
 
 

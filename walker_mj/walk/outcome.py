@@ -182,16 +182,10 @@ def classify_orbit(steps: list, reference: OrbitReference | None, rule, timestep
     why = []
     if out["period_spread"] > allowance * (1 + 1e-9):  # 1e-9: the periods' rounding (a timestep is not exact)
         why.append(f"per-step period spread {_spread_text(out)} > {out.get('spread_rule', f'{100 * allowance:g} %')}")
-    if abs(out["period_rel_error"]) > rule.orbit_period:
-        why.append(
-            f"period {100 * out['period_rel_error']:+.2f} % from the designed orbit's "
-            f"(limit {100 * rule.orbit_period:g} %)"
-        )
-    if abs(out["dq1_minus_rel_error"]) > rule.orbit_dq1:
-        why.append(
-            f"dq1- {100 * out['dq1_minus_rel_error']:+.2f} % from the designed orbit's "
-            f"(limit {100 * rule.orbit_dq1:g} %)"
-        )
+    errors = (("period", "period_rel_error", rule.orbit_period), ("dq1-", "dq1_minus_rel_error", rule.orbit_dq1))
+    for what, key, limit in errors:
+        if abs(out[key]) > limit:
+            why.append(f"{what} {100 * out[key]:+.2f} % from the designed orbit's (limit {100 * limit:g} %)")
     return out | {"on_orbit": not why, "reason": "; ".join(why)}
 
 
@@ -309,13 +303,9 @@ def conclude(
     if orbit["on_orbit"] is False:
         return "other_orbit", f"walked {n} steps, not on the designed orbit: {orbit['reason']}", info
     if sat is not None and sat["ticks"]:
-        return (
-            "saturated",
-            (
-                f"walked {n} steps, but needed {sat['demand_peak']:.1f} N m against the "
-                f"{sat['torque_limit']:g} N m motor limit (saturated at {sat['ticks']} control "
-                f"evaluations, on {sat['steps']} of {n} steps)"
-            ),
-            info,
+        text = (
+            f"walked {n} steps, but needed {sat['demand_peak']:.1f} N m against the {sat['torque_limit']:g} N m motor "
+            f"limit (saturated at {sat['ticks']} control evaluations, on {sat['steps']} of {n} steps)"
         )
+        return "saturated", text, info
     return "ok", message, info

@@ -236,13 +236,9 @@ class Touchdown:
         f = feet.normal_force(self.leg)
         self.peak_force = max(self.peak_force, f)
         vz = feet.normal_velocity(self.leg)
-        if on and (
-            vz >= 0.0
-            or (
-                vz >= -self.end_fraction * abs(self.v_approach)
-                and f <= max(self.settle_force, self.force_fraction * self.peak_force)
-            )
-        ):
+        limit = max(self.settle_force, self.force_fraction * self.peak_force)
+        settled = vz >= -self.end_fraction * abs(self.v_approach) and f <= limit  # the over-damped end
+        if on and (vz >= 0.0 or settled):
             self.t_end = t
             return True
         if t - self.t_first >= self.t_max:
