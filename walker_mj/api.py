@@ -12,7 +12,6 @@ import dataclasses
 from pathlib import Path
 from typing import Any, Callable
 import math
-import numbers
 
 from walker_mj import engines
 from walker_mj.exceptions import ArgumentError, ArgumentTypeError, WalkerError
@@ -21,6 +20,7 @@ from walker_mj.gait.planar_gaitfile import planar_gait_doc
 from walker_mj.gait.planar_optimize import GaitProblem, design, summary
 from walker_mj.gait.robot_gait import RobotGait, check_walkable
 from walker_mj.util.arguments import mapping
+from walker_mj.util.jsonfile import is_finite_number
 from walker_mj.gait.gains import Gains
 from walker_mj.util.limits import check_steps
 from walker_mj.control.base import Controller
@@ -28,9 +28,6 @@ from walker_mj.control import plugin_controllers
 from walker_mj.model.planar import PlanarModel
 from walker_mj.robot import RobotDescription, load_robot
 from walker_mj.robot.description import THREE_LINK, three_link_description
-
-ENGINES = engines.BUILTIN
-"""The built-in engines (the registry :mod:`walker_mj.engines` holds any added or installed since)."""
 
 
 def load_gait(name_or_path="default", robot=None, allow_other_robot: bool = False):
@@ -73,7 +70,7 @@ def simulate(
             ``"mujoco"`` (MJCF with contacts), ``"drake"`` (the same robot in Drake, needs the
             ``[drake]`` extra) or one you registered.
         steps: Number of steps (touchdowns), an int >= 1 (ValueError otherwise).
-        settings: Engine settings: for ``mujoco`` anything :func:`mujoco_settings` takes (a
+        settings: Engine settings: for ``mujoco`` anything :func:`walker_mj.sim.mujoco_sim.mujoco_settings` takes (a
             preset name, a ``MujocoSettings``, a ``MujocoOptions`` or a mapping of their fields);
             for ``ideal`` a mapping of :data:`~walker_mj.sim.robot_engines.IDEAL_SETTINGS`' keys
             (``rtol``, ``atol``, ``t_max_step``, ``method``, ``sample_dt``).
@@ -84,11 +81,8 @@ def simulate(
         progress: Optional callable(str), called once per step.
         torque_limit: Motor torque limit [N m] of the gait's HZD controller in every engine
             (MuJoCo: also the actuators' forcerange; None: MuJoCo's settings' limit, else none).
-        robot: The robot walked (``"three-link"``, ``"rabbit"``, a description file, a
-            :class:`~walker_mj.robot.RobotDescription`; None: the gait's design robot); ``gait`` names one of its
-            gaits, and a gait designed for other physics (another sha256) is refused unless ``allow_other_robot``
-            (the CLI's ``--other-robot``: the design walked on ``robot``'s physics, its orbit recomputed).
-        allow_other_robot: See ``robot``; only with a ``robot``.
+        robot, allow_other_robot: The robot walked and whether a gait designed for other physics may be walked on
+            it (the CLI's ``--other-robot``), as :func:`load_gait` takes them.
     """
     g = load_gait(gait, robot, allow_other_robot)
     if engine not in engines.names():
@@ -109,23 +103,10 @@ def simulate(
 def _check_walk_arguments(torque_limit, progress) -> None:
     """Refuse, before any walk, a torque limit that is not a positive finite number (or None) and a
     ``progress`` that cannot be called (:class:`ArgumentError`, as the docs promise)."""
-    if torque_limit is not None and (
-        isinstance(torque_limit, bool)
-        or not isinstance(torque_limit, numbers.Real)
-        or not math.isfinite(torque_limit)
-        or torque_limit <= 0
-    ):
+    if torque_limit is not None and not (is_finite_number(torque_limit) and torque_limit > 0):
         raise ArgumentError(f"torque_limit: a positive finite number of N m (or None) is needed, got {torque_limit!r}")
     if progress is not None and not callable(progress):
         raise ArgumentError(f"progress: a callable taking one str (or None) is needed, got {progress!r}")
-
-
-def mujoco_settings(settings: Any = None):
-    """(MujocoSettings, MujocoOptions) from what :func:`simulate` accepts for the MuJoCo engine
-    (:func:`walker_mj.sim.mujoco_sim.mujoco_settings`)."""
-    from walker_mj.sim.mujoco_sim import mujoco_settings as read  # imports mujoco: `import walker_mj` does not
-
-    return read(settings)
 
 
 _IDEAL_SETTINGS = ("rtol", "atol", "t_max_step", "method", "sample_dt", "mu")

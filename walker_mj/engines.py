@@ -18,6 +18,7 @@ loop (docs/extending.md shows one, MuJoCo stepped in Python ticks only)::
 from __future__ import annotations
 
 import dataclasses
+import functools
 from typing import Any, Callable
 
 from walker_mj import plugins
@@ -35,14 +36,8 @@ PLUGIN_GROUP = "walker_mj.engines"
 
 @dataclasses.dataclass(frozen=True)
 class Engine:
-    """One registered engine.
-
-    Attributes:
-        name: Its name (``--engine NAME``).
-        run: The runner (see the module docstring).
-        takes_settings: Whether it takes MuJoCo settings (``--contact``, ``--timestep``, ...).
-        doc: One line for help texts.
-    """
+    """One registered engine: its ``name`` (``--engine NAME``), its runner ``run`` (the module docstring), whether it
+    ``takes_settings`` (MuJoCo's: ``--contact``, ``--timestep``, ...) and a one-line ``doc`` for help texts."""
 
     name: str
     run: Callable
@@ -160,7 +155,7 @@ def run(request: Request):
 
 def _run_ideal(gait, steps, *, settings=None, gains, controller=None, torque_limit=None, progress=None, start=None):
     """The ideal engine (:func:`walker_mj.sim.robot_engines.run_ideal`; ``settings``: its rtol, atol, t_max_step,
-    method, sample_dt); ``start``: a state (q0, dq0) off the designed one (then no orbit is judged), as MuJoCo's."""
+    method, sample_dt; ``start``: see :class:`Request`)."""
     from walker_mj.sim import robot_engines  # imports mujoco: see the note at the imports
 
     gait = as_robot_gait(gait)  # any gait: the engines walk a RobotGait
@@ -183,11 +178,8 @@ def _run_mujoco(
     hook=None,
     measure=None,
 ):
-    """The MuJoCo engine on the robot's generated MJCF (:func:`walker_mj.sim.robot_engines.run_mujoco`); besides the
-    runner's keywords (the module docstring) the studies may give settings ``changes`` (fields of
-    :class:`~walker_mj.sim.mujoco_settings.MujocoSettings` set on top), the loop's ``options``, ``hook`` and ``measure``
-    (:func:`walker_mj.walk.loop.walk`) and a ``start`` state (q0, dq0) (then no orbit is judged: the walk starts off
-    the designed one); a mismatched plant is a description of its own."""
+    """The MuJoCo engine on the robot's generated MJCF (:func:`walker_mj.sim.robot_engines.run_mujoco`), taking every
+    field of a :class:`Request`; a mismatched plant is a description of its own."""
     from walker_mj.sim import robot_engines  # imports mujoco: see the note at the imports
     from walker_mj.sim.mujoco_sim import mujoco_settings
 
@@ -219,10 +211,6 @@ def _run_drake(gait, steps, *, settings=None, gains, controller=None, torque_lim
     return robot_engines.run_drake(gait, steps, ctrl, progress, defaults=defaults)
 
 
-def _run_drake_defaults(gait, steps, **kw):
-    return _run_drake(gait, steps, defaults=True, **kw)
-
-
 def _run_mjwarp(gait, steps, **kw):
     from walker_mj.sim.mjwarp_engine import run  # imports mujoco (and, on use, the [warp] extra)
 
@@ -234,7 +222,7 @@ register("mujoco", _run_mujoco, takes_settings=True, doc="MuJoCo with contacts (
 register("drake", _run_drake, doc="Drake with contacts (the [drake] extra), contact mapped from the MJCF")
 register(
     "drake_defaults",
-    _run_drake_defaults,
+    functools.partial(_run_drake, defaults=True),
     doc="Drake at its own defaults (MultibodyPlantConfig(): 1 ms, lagged contact), the MJCF's foot and friction",
 )
 register("mjwarp", _run_mjwarp, takes_settings=True, doc="MuJoCo Warp (the [warp] extra): the MJCF on a Warp device")
@@ -254,7 +242,7 @@ register(
 )
 register(
     "compliant_discrete",
-    lambda gait, steps, **kw: _run_compliant(gait, steps, discrete=True, **kw),
+    functools.partial(_run_compliant, discrete=True),
     takes_settings=True,
     doc="compliant-contact theory at MuJoCo's timestep (its semi-implicit Euler step)",
 )

@@ -1,49 +1,18 @@
 """``WalkerEnv``: any planar walker of the family on its generated MJCF, as a Gymnasium environment.
 
-``robot`` picks the walker: None or ``"three-link"`` (the seed's walker, described below), or another described robot
-(``"rabbit"``, a description file, a :class:`~walker_mj.robot.RobotDescription`), with ``gait`` one of its gaits
-(``None``/``"default"``: its shipped one; :func:`walker_mj.api.load_gait`).  Every robot is walked on its
-description's generated MJCF (:class:`~walker_mj.sim.mujoco_robot.RobotWalker`) through the one loop, arc feet
-included.  The spaces are sized from the robot's layout
-(n analytic coordinates, n - 1 motors): for a robot with legs of N links the action is the
-stance leg's joint torques (hip down to the last joint), then the swing leg's (RABBIT:
-``(stance hip, stance knee, swing hip, swing knee)`` [N m], ``tau = B_motor^-1 u`` of an
-HZD-style ``u`` on q[1:]); the observation is the robot's own (q, dq) of the stance leg's frame
-(:mod:`walker_mj.model.planar`; bounds: q[0 .. 2N-1] in [-pi, pi], the torso's q[2N] in
-[0, 2 pi], |dq| <= :data:`MAX_RATE`) and the two contact flags.  For the seed's walker (legs of one link) the
-action is ``(tau_stance, tau_swing)``, ``tau_stance = -(u2 + u3)``, ``tau_swing = u2`` of an HZD-style
-``u = (u2, u3)``, and the observation's coordinates are ``(q1, q2, q3)``.
-
-One ``step`` is one control period (``MujocoSettings.control_dt``, 1 ms in the MJCF):
-the two hip motor torques are held over the period's physics steps (zero-order hold,
-on the motors of the period's start even if the stance leg switches inside it), as in
-``run_mujoco``.  The MuJoCo side is one :class:`~walker_mj.sim.mujoco_settings.MujocoSettings`
-(timestep, solver, contact, foot radius, control period, motor torque limit); the contact
-rules (arming, scuffs, the release of the old stance foot at first contact, the stance switch
-when the impact ends, one physics step at a time near touchdown) are the one walking loop's
-(:mod:`walker_mj.walk.loop`) with the same :class:`~walker_mj.sim.mujoco_sim.MujocoOptions`.
-Between first contact and the switch (``info["contact_pending"]``) the motors get
-``impact_torque``: ``"zero"`` (default: passive, as the ideal impact, from the first
-contact's physics step on, whatever the action), ``"hold"`` (the torques held at first
-contact) or ``"old"`` (the actions as given, in the old stance leg's frame).
-
-Leg order (fixed): everything is relative to the *current stance leg*, so a policy
-needs no leg index.
-
-* contact flags: 1.0 when the foot's floor collision is on and it is on the floor (its
-  touch sensor reads a force, or its lowest point is within ``walker_mj.sim.contact.LIFT``
-  of the floor, as the stance foot resting on it at reset); the stance foot's first.
-* ``info``: ``stance`` (the physical leg, 0 or 1), ``t`` [s], ``steps``
-  (touchdowns so far), ``touchdown`` (True on the step that switched the stance
-  leg) and ``touchdown_event`` (index, time of the state before first contact, period,
-  step length, pre-impact and post-switch seed states, impact duration [s] and
-  bounces), ``contact_pending`` (first contact seen, switch not yet), ``status``
-  (``ok``, ``fell``, ``scuffed``, ``diverged``; as in ``RunResult``) and ``message``.
-* reward: forward hip speed [m/s] minus ``ctrl_cost`` |tau|^2 [1/(N m)^2] (tau: the
-  clipped action).
-* terminated: a fall (hip below ``fall_height`` r, torso past ``torso_limit``
-  from upright), a scuff, divergence or a state outside the observation bounds (status
-  ``diverged``); truncated after ``max_time`` seconds.
+``robot`` picks the walker (None or ``"three-link"``: the seed's, ``"rabbit"``, a description file, a
+:class:`~walker_mj.robot.RobotDescription`), ``gait`` one of its gaits (:func:`walker_mj.api.load_gait`; None: its
+shipped one); it walks on its description's generated MJCF (:class:`~walker_mj.sim.mujoco_robot.RobotWalker`)
+through the one walking loop (:mod:`walker_mj.walk.loop`, its contact rules and
+:class:`~walker_mj.walk.rules.WalkOptions`), arc feet included.  The spaces are sized from the robot's layout (n
+analytic coordinates, n - 1 motors): the action is the stance leg's joint torques (hip down), then the swing leg's
+[N m] (the seed's walker: ``(tau_stance, tau_swing)``, ``tau_stance = -(u2 + u3)``, ``tau_swing = u2`` of an
+HZD-style ``u``; RABBIT: ``tau = B_motor^-1 u``); the observation is the robot's own (q, dq) in the stance leg's
+frame (bounds: q[0 .. 2N-1] in [-pi, pi], the torso's q[2N] in [0, 2 pi], |dq| <= :data:`MAX_RATE`) and the
+stance and swing feet's contact flags.  One ``step`` is one control period, the torques held over its physics
+steps (between first contact and the stance switch the motors get ``impact_torque``).  Everything is relative to
+the current stance leg, so a policy needs no leg index.  The reward, termination, ``info`` and reset options:
+docs/environment.md.
 """
 
 from __future__ import annotations
@@ -64,6 +33,7 @@ from walker_mj.sim.mujoco_sim import MujocoOptions, split_overrides
 from walker_mj.walk.loop import ContactWalk
 from walker_mj.api import load_gait
 from walker_mj.sim.mujoco_robot import RobotWalker
+from walker_mj.render.video import SceneRenderer
 
 ENDLESS = 2**62
 """Steps of an episode's walk: it ends by termination or truncation, never by a step count."""
@@ -134,19 +104,14 @@ class WalkerEnv(gym.Env):
         settings: The MuJoCo side (:class:`~walker_mj.sim.mujoco_settings.MujocoSettings`,
             a preset name such as ``"mujoco-default"``, or None: the MJCF's own).
         options: The contact rules and termination checks shared with ``run_mujoco``
-            (:class:`~walker_mj.sim.mujoco_sim.MujocoOptions`): ``impact_end``,
-            ``impact_max``, ``impact_torque``, ``release_at_contact``, ``impulse_window``,
-            ``fall_height``, ``torso_limit``, ``scuff_depth`` (None: no scuff check) and
-            ``fine_zone``; the others are ``run_mujoco``'s walk records.
+            (:class:`~walker_mj.walk.rules.WalkOptions`; its orbit rule and ``record_traj`` are not used).
         torque_limit: Action bound |tau| <= torque_limit [N m] (actions are clipped), also
             the motors' limit in the settings; None: the settings' limit, else 100 N m.
         reset_noise: Half-width of the uniform noise added to the initial joint rates [rad/s].
         max_time: Episode length before truncation [s].
         ctrl_cost: Weight of |tau|^2 in the reward [1/(N m)^2].
         width, height: Rendered frame size [px].
-        robot: None or ``"three-link"`` (the seed's walker), or a described robot (``"rabbit"``, a
-            description file, a :class:`~walker_mj.robot.RobotDescription`); a RobotError (a
-            ValueError) names an unknown one.
+        robot: The walker (see the module docstring); a RobotError (a ValueError) names an unknown one.
         **overrides: Fields of ``MujocoSettings`` (e.g. ``timestep=1e-3``) or of
             ``MujocoOptions`` (e.g. ``scuff_depth=None``), applied on top.
 
@@ -207,7 +172,7 @@ class WalkerEnv(gym.Env):
         high = np.r_[np.full(n - 1, math.pi), 2 * math.pi, np.full(n, MAX_RATE), 1.0, 1.0]
         self.observation_space = spaces.Box(low, high, dtype=np.float64)
         self._renderer = None
-        self._reset_bookkeeping()
+        self.walk = ContactWalk(self.plant, None, self._rules, ENDLESS)
 
     # ------------------------------------------------------------------ Gymnasium API
     def reset(self, *, seed: int | None = None, options: dict | None = None):
@@ -226,7 +191,7 @@ class WalkerEnv(gym.Env):
         q0, dq0 = self._start(options)
         dq0 = dq0 + self.np_random.uniform(-self.reset_noise, self.reset_noise, size=self.layout.n)
         self._check_start(q0, dq0)
-        self._reset_bookkeeping()
+        self.walk = ContactWalk(self.plant, None, self._rules, ENDLESS)
         self.walk.start(q0, dq0)
         info = self._info(None)
         info["start"] = {"q": q0.tolist(), "dq": dq0.tolist()}
@@ -298,8 +263,6 @@ class WalkerEnv(gym.Env):
         if self.render_mode != "rgb_array":
             return None
         if self._renderer is None:
-            from walker_mj.render.video import SceneRenderer
-
             self._renderer = SceneRenderer(self.walker.model, self.width, self.height)
         return self._renderer.frame(self.walker.data)
 
@@ -320,8 +283,7 @@ class WalkerEnv(gym.Env):
 
     def seed_state(self) -> tuple[np.ndarray, np.ndarray]:
         """(q [rad], dq [rad/s]) in the current stance leg's seed coordinates (a described robot: its own)."""
-        q, dq = self.walker.seed_state(self.stance)[:2]
-        return q, dq
+        return self.walker.seed_state(self.stance)
 
     def _on_floor(self, leg: int) -> float:
         """1.0 when the foot's floor collision is on and the foot is on the floor (see the observation)."""
@@ -335,7 +297,7 @@ class WalkerEnv(gym.Env):
         return {
             "stance": self.stance,
             "t": float(self.walker.data.time),
-            "steps": self.n_touchdowns,
+            "steps": len(self.walk.steps),
             "touchdown": event is not None,
             "touchdown_event": event,
             "contact_pending": self.walk.touch is not None,
@@ -344,9 +306,6 @@ class WalkerEnv(gym.Env):
         }
 
     # ------------------------------------------------------------------ contact bookkeeping
-    def _reset_bookkeeping(self) -> None:
-        self.walk = ContactWalk(self.plant, None, self._rules, ENDLESS)
-
     @property
     def stance(self) -> int:
         """The current stance leg (0 or 1)."""
@@ -360,10 +319,6 @@ class WalkerEnv(gym.Env):
     @property
     def message(self) -> str:
         return self.walk.message
-
-    @property
-    def n_touchdowns(self) -> int:
-        return len(self.walk.steps)
 
     def _event(self, rec, q_plus, dq_plus) -> dict:
         """The touchdown event of a stance switch (the walk's step record and the post-impact state)."""

@@ -1,28 +1,20 @@
 """Choice of the off-screen OpenGL backend for MuJoCo (EGL, then OSMesa).
 
-MuJoCo's Python bindings pick their OpenGL platform once, when ``mujoco`` is first
-imported, from the ``MUJOCO_GL`` environment variable (and PyOpenGL fixes its own
-platform on first use).  A backend that fails cannot be swapped for another one
-inside the same process, so :func:`ensure_backend` tries each candidate in a
-short child process first (a tiny real render), then configures this process for
-the first one that works:
-
-* ``MUJOCO_GL`` set by the user: only that value is tried (it is respected).
-* otherwise ``egl`` (headless; on a machine without a GPU Mesa's llvmpipe renders
-  on the CPU), then ``osmesa``.
-
-When ``mujoco`` was imported before (for example by the simulator) with no
-``MUJOCO_GL``, its GL context class is the windowed GLFW one; the chosen
-headless context class is then installed in its place, which
-:class:`mujoco.Renderer` picks up when it is created.
-
-If nothing works a :class:`~walker_mj.exceptions.RenderError` says, in one line,
-which Debian packages provide the backends.
+MuJoCo's Python bindings pick their OpenGL platform once, when ``mujoco`` is first imported, from the
+``MUJOCO_GL`` environment variable (and PyOpenGL fixes its own platform on first use), so a backend that fails
+cannot be swapped for another one inside the same process.  :func:`ensure_backend` therefore tries each candidate
+in a short child process first (a tiny real render) -- the user's ``MUJOCO_GL`` only, if set, else ``egl``
+(headless; without a GPU Mesa's llvmpipe renders on the CPU), then ``osmesa`` -- and configures this process for
+the first one that works.  When ``mujoco`` was imported before with no ``MUJOCO_GL`` (its GL context class the
+windowed GLFW one), the chosen headless context class is installed in its place, which :class:`mujoco.Renderer`
+picks up.  If nothing works a :class:`~walker_mj.exceptions.RenderError` names, in one line, the Debian packages
+that provide the backends.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import importlib
 import os
 import subprocess
 import sys
@@ -62,13 +54,8 @@ print("WALKER_MJ_GL_OK", name)
 
 @dataclasses.dataclass(frozen=True)
 class Backend:
-    """The backend in use.
-
-    Attributes:
-        name: ``MUJOCO_GL`` value (``egl`` or ``osmesa``, or the user's choice).
-        renderer: OpenGL renderer string reported by the probe (e.g. ``llvmpipe ...``).
-        user_set: True when ``MUJOCO_GL`` came from the user's environment.
-    """
+    """The backend in use: its ``MUJOCO_GL`` ``name``, the OpenGL ``renderer`` string the probe reported (e.g.
+    ``llvmpipe ...``) and whether the name was ``user_set`` (in the user's environment)."""
 
     name: str
     renderer: str
@@ -81,11 +68,10 @@ _SET_ASIDE: str | None = None
 """A ``MUJOCO_GL`` value MuJoCo's import refuses, set aside by :func:`set_aside_invalid_gl`."""
 
 
-def valid_gl_values(system: str | None = None) -> tuple[str, ...]:
-    """The ``MUJOCO_GL`` values ``import mujoco`` accepts on ``system`` (default: this one), as its
+def valid_gl_values() -> tuple[str, ...]:
+    """The ``MUJOCO_GL`` values ``import mujoco`` accepts on this system, as its
     ``rendering/classic/gl_context.py`` checks them (any other value makes the import raise)."""
-    system = system or platform.system()
-    extra = {"Linux": ("glx", "egl", "osmesa"), "Windows": ("wgl",), "Darwin": ("cgl",)}.get(system, ())
+    extra = {"Linux": ("glx", "egl", "osmesa"), "Windows": ("wgl",), "Darwin": ("cgl",)}.get(platform.system(), ())
     return ("disable", "disabled", "off", "false", "0", "enable", "enabled", "on", "true", "1", "glfw", "", *extra)
 
 
@@ -103,23 +89,22 @@ def set_aside_invalid_gl() -> None:
         os.environ["MUJOCO_GL"] = "disable"
 
 
-def probe(name: str, timeout: float = 120.0) -> tuple[bool, str]:
-    """Try backend ``name`` with a tiny render in a child process.
+PROBE_TIMEOUT = 120.0
+"""Longest wait for the probe's child process [s]."""
 
-    Args:
-        name: A ``MUJOCO_GL`` value.
-        timeout: Longest wait for the child [s].
 
-    Returns:
-        ``(True, renderer string)`` when it works, else ``(False, short reason)``.
-    """
+def probe(name: str) -> tuple[bool, str]:
+    """Try ``MUJOCO_GL`` value ``name`` with a tiny render in a child process: ``(True, renderer string)`` when it
+    works, else ``(False, short reason)``."""
     env = dict(os.environ)
     env["MUJOCO_GL"] = name
     env.pop("PYOPENGL_PLATFORM", None)  # let mujoco set the matching one
     try:
-        proc = subprocess.run([sys.executable, "-c", _PROBE], env=env, capture_output=True, text=True, timeout=timeout)
+        proc = subprocess.run(
+            [sys.executable, "-c", _PROBE], env=env, capture_output=True, text=True, timeout=PROBE_TIMEOUT
+        )
     except subprocess.TimeoutExpired:
-        return False, f"no answer within {timeout:.0f} s"
+        return False, f"no answer within {PROBE_TIMEOUT:.0f} s"
     except OSError as exc:
         return False, str(exc)
     for line in proc.stdout.splitlines():
@@ -152,7 +137,7 @@ def _gl_module():
 
 
 def _install_context(name: str) -> None:
-    """Make an already-imported mujoco create ``name`` GL contexts."""
+    """Make an already-imported mujoco create ``name`` GL contexts (``name``: one of :data:`CANDIDATES`)."""
     gl_context = _gl_module()
     if gl_context is None:
         return
@@ -164,13 +149,8 @@ def _install_context(name: str) -> None:
             f"mujoco was imported with MUJOCO_GL={current!r} and PyOpenGL is fixed to "
             f"'{os.environ['PYOPENGL_PLATFORM']}'; set MUJOCO_GL={name} before starting"
         )
-    try:
-        if name == "egl":
-            from mujoco.egl import GLContext
-        elif name == "osmesa":
-            from mujoco.osmesa import GLContext
-        else:
-            raise RenderError(f"cannot switch an imported mujoco to MUJOCO_GL={name!r}; set it before starting")
+    try:  # one of CANDIDATES (a user's MUJOCO_GL is never switched): mujoco.egl or mujoco.osmesa
+        GLContext = importlib.import_module(f"mujoco.{name}").GLContext
     except ImportError as exc:
         raise RenderError(f"{name} backend failed in this process ({exc}); {INSTALL_HINT}") from None
     gl_context.GLContext = GLContext
@@ -179,24 +159,18 @@ def _install_context(name: str) -> None:
     mujoco.GLContext = GLContext
 
 
-def ensure_backend(candidates: tuple[str, ...] | None = None) -> Backend:
-    """Choose and configure the off-screen backend (once per process).
+def ensure_backend() -> Backend:
+    """Choose and configure the off-screen backend (once per process): the user's ``MUJOCO_GL`` if set, else the
+    first of :data:`CANDIDATES` that renders.
 
     Call this before ``import mujoco`` where possible; it sets ``MUJOCO_GL`` for
     this process when the user did not.
-
-    Args:
-        candidates: Backends to try in order; default: the user's ``MUJOCO_GL`` if
-            set, else :data:`CANDIDATES`.
-
-    Returns:
-        The :class:`Backend` in use.
 
     Raises:
         RenderError: No candidate can render (one line naming the packages).
     """
     global _CHOSEN
-    if _CHOSEN is not None and candidates is None:
+    if _CHOSEN is not None:
         return _CHOSEN
     if _SET_ASIDE is not None:
         raise RenderError(
@@ -204,11 +178,9 @@ def ensure_backend(candidates: tuple[str, ...] | None = None) -> Backend:
             f"{', '.join(v for v in valid_gl_values() if v)}); unset it or choose one; {INSTALL_HINT}"
         )
     user = os.environ.get("MUJOCO_GL", "").strip()
-    user_set = bool(user) and candidates is None
-    if candidates is None:
-        candidates = (user,) if user else CANDIDATES
+    user_set = bool(user)
     failures = []
-    for name in candidates:
+    for name in (user,) if user else CANDIDATES:
         ok, info = probe(name)
         if ok:
             if not user_set:
@@ -216,8 +188,7 @@ def ensure_backend(candidates: tuple[str, ...] | None = None) -> Backend:
                     os.environ["MUJOCO_GL"] = name
                 else:
                     _install_context(name)
-            backend = Backend(name=name, renderer=info, user_set=user_set)
-            _CHOSEN = backend
-            return backend
+            _CHOSEN = Backend(name=name, renderer=info, user_set=user_set)
+            return _CHOSEN
         failures.append(f"MUJOCO_GL={name}: {info}")
     raise RenderError(f"no off-screen OpenGL backend could start ({'; '.join(failures)}); {INSTALL_HINT}")

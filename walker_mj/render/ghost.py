@@ -54,25 +54,18 @@ class GhostFigure:
             joints up the leg, the hip last (K = links per leg + 1) [m].
         hip: (N, 3) hip [m].
         torso: (N, 3) the torso's centre of mass [m].
-        rgba: Colour.
     """
 
     legs: np.ndarray
     hip: np.ndarray
     torso: np.ndarray
-    rgba: tuple = GHOST_RGBA
 
     @classmethod
-    def from_run(cls, result, times: np.ndarray, model, y: float = 0.0) -> "GhostFigure":
-        """Ghost poses of ``result`` (normally the ideal run) at the frame times.
-
-        Args:
-            result: :class:`~walker_mj.walk.records.RunResult` with ``t``, ``q``,
-                ``stance`` and ``foot_x`` in its trajectory.
-            times: Frame times [s]; after the run ends its last pose is held.
-            model: The robot's :class:`~walker_mj.model.planar.PlanarModel`, whose points are drawn.
-            y: World y of the figure's plane [m].
-        """
+    def from_run(cls, result, times: np.ndarray, model) -> "GhostFigure":
+        """Ghost poses, in the robot's plane y = 0, of ``result`` (normally the ideal run: a
+        :class:`~walker_mj.walk.records.RunResult` with ``t``, ``q``, ``stance`` and ``foot_x`` in its trajectory) at
+        the frame times [s] (after the run ends its last pose is held), of the points of ``model``, the robot's
+        :class:`~walker_mj.model.planar.PlanarModel`."""
         traj = result.traj
         t = np.asarray(traj.get("t", ()), dtype=float)
         if t.size == 0:
@@ -85,17 +78,18 @@ class GhostFigure:
 
         def world(p2):
             p2 = p2 + off
-            return np.stack([p2[:, 0], np.full(len(p2), y), p2[:, 1]], axis=1)
+            return np.stack([p2[:, 0], np.zeros(len(p2)), p2[:, 1]], axis=1)
 
-        stance_joints, swing_joints, torso = point_names(model)
         hip = world(model.point("hip", q))
-        stance_leg = [world(np.zeros((len(idx), 2)))] + [world(model.point(nm, q)) for nm in stance_joints] + [hip]
-        swing_leg = [world(model.point("swing_foot", q))] + [world(model.point(nm, q)) for nm in swing_joints] + [hip]
+        below_hip = [link.name for link in model.robot.leg[1:]][::-1]  # the joints atop the lower links, foot first
+        joints = {side: [world(model.point(f"{side}_{n}_joint", q)) for n in below_hip] for side in ("stance", "swing")}
+        stance_leg = [world(np.zeros((len(idx), 2))), *joints["stance"], hip]
+        swing_leg = [world(model.point("swing_foot", q)), *joints["swing"], hip]
         legs = np.empty((len(idx), 2, len(stance_leg), 3))
         rows = np.arange(len(idx))
         legs[rows, stance] = np.stack(stance_leg, axis=1)
         legs[rows, 1 - stance] = np.stack(swing_leg, axis=1)
-        return cls(legs=legs, hip=hip, torso=world(model.point(torso, q)))
+        return cls(legs=legs, hip=hip, torso=world(model.point(f"{model.robot.torso.name}_com", q)))
 
     def __len__(self) -> int:
         return len(self.hip)
@@ -109,7 +103,7 @@ class GhostFigure:
         links = [(leg, j) for leg in (0, 1) for j in range(self.legs.shape[2] - 1)]
         if scene.ngeom + len(links) + 3 > scene.maxgeom:
             return
-        rgba = np.asarray(self.rgba, dtype=np.float32)
+        rgba = np.asarray(GHOST_RGBA, dtype=np.float32)
         eye = np.eye(3).ravel()
         cam = np.asarray(scene.camera[0].pos, dtype=float)
         front = lambda p: toward_camera(p, cam)  # noqa: E731
@@ -129,18 +123,6 @@ class GhostFigure:
             mujoco.mjv_connector(g, capsule, LEG_RADIUS, a, b)
         add(mujoco.mjtGeom.mjGEOM_SPHERE, (HIP_RADIUS,) * 3, hip)
         add(mujoco.mjtGeom.mjGEOM_SPHERE, (MASS_RADIUS,) * 3, torso)
-
-
-def point_names(model) -> tuple[list[str], list[str], str]:
-    """The named points between foot and hip of the stance and swing legs (foot side first: the knees, any joints
-    below the hip) and the torso's point (``<torso>_com``) of ``model``."""
-    robot = model.robot
-    below_hip = [link.name for link in robot.leg[1:]][::-1]  # the joints at the top of the lower links, foot side first
-    return (
-        [f"stance_{n}_joint" for n in below_hip],
-        [f"swing_{n}_joint" for n in below_hip],
-        f"{robot.torso.name}_com",
-    )
 
 
 def toward_camera(point: np.ndarray, camera: np.ndarray, y: float = FRONT) -> np.ndarray:

@@ -26,7 +26,6 @@ from typing import Any
 
 import numpy as np
 
-from walker_mj.exceptions import SimulationError
 from walker_mj.gait.orbit_reference import OrbitReference
 from walker_mj.gait.orbit_reference import real as _real
 
@@ -42,12 +41,8 @@ STATUSES = (
     "scuffed",
     "lost_contact",
 )
-"""``ok``: every step walked on the designed orbit without clipping the motors; ``saturated``:
-the same with the motors clipped at their limit; ``slipping``: every step walked with the stance
-foot sliding beyond the loop's limit on the steady steps (on any floor); ``bouncing``: every step
-walked with the stance foot off the floor beyond the loop's limit on the steady steps; ``other_orbit``: every
-step walked, but the tail is not the designed orbit; the rest end the run early (``lost_contact``:
-the ideal engine's pinned stance foot would lift off or slip)."""
+"""Every status of a run: the first five walked every step (see the module docstring), the rest end the run early
+(``lost_contact``: the ideal engine's pinned stance foot would lift off or slip)."""
 
 COMPLETED = ("ok", "saturated", "slipping", "bouncing", "other_orbit")
 """The statuses of a run that walked every requested step."""
@@ -84,23 +79,6 @@ def verdict_line(engine: str, status: str, n_done: int, n_steps: int, message: s
             f"{status} ({message})"
         )
     return f"walker-mj: error: the {engine} run ended early after {n_done} of {n_steps} steps: {status} ({message})"
-
-
-def check_options(opt, positive=(), nonneg=(), positive_or_none=()) -> None:
-    """Raise :class:`SimulationError` naming the first field of ``opt`` that is not a finite number
-    > 0 (``positive``), >= 0 (``nonneg``), or > 0 or None (``positive_or_none``)."""
-    for name in positive:
-        v = getattr(opt, name)
-        if not (_real(v) and v > 0):
-            raise SimulationError(f"option '{name}' must be positive, got {v!r}")
-    for name in nonneg:
-        v = getattr(opt, name)
-        if not (_real(v) and v >= 0):
-            raise SimulationError(f"option '{name}' must be >= 0, got {v!r}")
-    for name in positive_or_none:
-        v = getattr(opt, name)
-        if v is not None and not (_real(v) and v > 0):
-            raise SimulationError(f"option '{name}' must be positive or None, got {v!r}")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -204,16 +182,10 @@ def classify_orbit(steps: list, reference: OrbitReference | None, rule, timestep
     why = []
     if out["period_spread"] > allowance * (1 + 1e-9):  # 1e-9: the periods' rounding (a timestep is not exact)
         why.append(f"per-step period spread {_spread_text(out)} > {out.get('spread_rule', f'{100 * allowance:g} %')}")
-    if abs(out["period_rel_error"]) > rule.orbit_period:
-        why.append(
-            f"period {100 * out['period_rel_error']:+.2f} % from the designed orbit's "
-            f"(limit {100 * rule.orbit_period:g} %)"
-        )
-    if abs(out["dq1_minus_rel_error"]) > rule.orbit_dq1:
-        why.append(
-            f"dq1- {100 * out['dq1_minus_rel_error']:+.2f} % from the designed orbit's "
-            f"(limit {100 * rule.orbit_dq1:g} %)"
-        )
+    errors = (("period", "period_rel_error", rule.orbit_period), ("dq1-", "dq1_minus_rel_error", rule.orbit_dq1))
+    for what, key, limit in errors:
+        if abs(out[key]) > limit:
+            why.append(f"{what} {100 * out[key]:+.2f} % from the designed orbit's (limit {100 * limit:g} %)")
     return out | {"on_orbit": not why, "reason": "; ".join(why)}
 
 
@@ -303,30 +275,21 @@ def conclude(
     contact: bool = False,
     timestep: float | None = None,
 ) -> tuple[str, str, dict]:
-    """The final (status, message, info) of a run whose engine said (status, message).
+    """The final (status, message, info) of a run whose engine said (status, message) (``ok``: every requested step
+    walked), judged on its :class:`~walker_mj.walk.records.StepRecord` list against the designed orbit ``reference``
+    (None: no orbit check) by ``rule`` (:class:`OrbitRule` or an options object with its fields).
 
-    Args:
-        status, message: The engine's own verdict (``ok``: every requested step walked).
-        steps: The run's :class:`~walker_mj.walk.records.StepRecord` list.
-        reference: The designed orbit (None: no orbit check).
-        rule: :class:`OrbitRule` or an options object with its fields.
-        saturation: The run's :class:`Saturation` (None: not tracked).
-        friction: The floor's friction coefficient (contact engines).
-        contact: Whether the engine has a real contact (slip and time off the floor are measured).
-        timestep: A time-stepping engine's timestep [s] (its periods are whole timesteps: :func:`classify_orbit`).
-
-    Returns:
-        (status, message, info) with ``info`` holding ``orbit``, ``saturation`` and (contact
-        engines) ``stance_slide``.
+    ``saturation``: the run's :class:`Saturation` (None: not tracked); ``contact``: the engine has a real contact
+    (slip and time off the floor are measured, on a floor of ``friction``); ``timestep``: a time-stepping engine's
+    [s] (:func:`classify_orbit`).  ``info`` holds ``orbit``, ``saturation`` and (contact) ``stance_slide``.
     """
     orbit = classify_orbit(steps, reference, rule, timestep)
     info: dict[str, Any] = {"orbit": orbit}
-    sat = saturation.info() if saturation is not None else None
-    if sat is not None:
-        info["saturation"] = sat
-    slide = stance_slide(steps, reference, friction, rule) if contact else None
-    if slide is not None:
-        info["stance_slide"] = slide
+    if saturation is not None:
+        info["saturation"] = saturation.info()
+    if contact:
+        info["stance_slide"] = stance_slide(steps, reference, friction, rule)
+    sat, slide = info.get("saturation"), info.get("stance_slide")
     if status != "ok":
         return status, message, info
     n = len(steps)
@@ -340,13 +303,9 @@ def conclude(
     if orbit["on_orbit"] is False:
         return "other_orbit", f"walked {n} steps, not on the designed orbit: {orbit['reason']}", info
     if sat is not None and sat["ticks"]:
-        return (
-            "saturated",
-            (
-                f"walked {n} steps, but needed {sat['demand_peak']:.1f} N m against the "
-                f"{sat['torque_limit']:g} N m motor limit (saturated at {sat['ticks']} control "
-                f"evaluations, on {sat['steps']} of {n} steps)"
-            ),
-            info,
+        text = (
+            f"walked {n} steps, but needed {sat['demand_peak']:.1f} N m against the {sat['torque_limit']:g} N m motor "
+            f"limit (saturated at {sat['ticks']} control evaluations, on {sat['steps']} of {n} steps)"
         )
+        return "saturated", text, info
     return "ok", message, info

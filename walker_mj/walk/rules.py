@@ -1,7 +1,6 @@
 """The walking loop's rules, one set for every contact engine: :class:`WalkOptions` (arming,
 scuffs, the impact's end, falls, the orbit rule's fields).  What a status means, the designed
-orbit and the judgement of a walk are engine-neutral and live in :mod:`walker_mj.walk.outcome`
-(re-exported here).
+orbit and the judgement of a walk are engine-neutral and live in :mod:`walker_mj.walk.outcome`.
 """
 
 from __future__ import annotations
@@ -10,8 +9,9 @@ import dataclasses
 import math
 
 from walker_mj.exceptions import SimulationError
-from walker_mj.walk.outcome import IMPACT_TORQUES, check_options  # noqa: F401  (re-exports: used here too)
-from walker_mj.walk.outcome import OrbitReference, OrbitRule, classify_orbit  # noqa: F401  (re-exports)
+from walker_mj.gait.orbit_reference import real
+from walker_mj.walk.outcome import IMPACT_TORQUES, OrbitRule
+from walker_mj.walk.outcome import OrbitReference  # noqa: F401  (re-export)
 
 
 @dataclasses.dataclass
@@ -34,7 +34,7 @@ class WalkOptions:
         scuff_depth: The run is ``scuffed`` when the unarmed swing foot's lowest point is
             more than this below the stance foot's own (the floor as the loaded stance
             foot has pressed it, so a soft floor's sinking is not a scuff) [m], or when it is
-            below that level by more than ``sim.contact.LIFT`` (10 um) once it reaches the guard
+            below that level by more than ``walk.plant.LIFT`` (10 um) once it reaches the guard
             (a ground strike: the ideal engine's rule; its collision would switch on inside the
             floor) (None: both off).
         fine_zone: Armed swing foot height below which physics steps are taken one by one [m].
@@ -44,9 +44,8 @@ class WalkOptions:
             rule that judges a walk of every step, in every engine (:class:`~walker_mj.walk.outcome.OrbitRule`):
             past ``slip_limit`` the walk is ``slipping``, past ``airborne_limit`` ``bouncing``; the period spread
             is allowed at least one of the plant's timesteps (its periods are whole timesteps).
-        record_traj: Keep the sampled trajectory (one sample per control period, at the
-            start of the period): the ideal engine's keys ``t, q, dq, u, stance, foot_x, s``
-            plus ``foot_z`` (stance foot point height [m]) and ``qpos`` (N, 5).
+        record_traj: Keep the sampled trajectory (one sample per control period, at its start:
+            :meth:`~walker_mj.walk.layout.PlanarLayout.trajectory`).
     """
 
     impact_end: float = 0.05
@@ -68,25 +67,16 @@ class WalkOptions:
     record_traj: bool = True
 
     def validate(self) -> None:
-        """Raise :class:`SimulationError` naming the first bad field."""
-        check_options(
-            self,
-            positive=(
-                "impact_end",
-                "impact_max",
-                "t_max_step",
-                "fall_height",
-                "torso_limit",
-                "fine_zone",
-                "orbit_spread",
-                "orbit_period",
-                "orbit_dq1",
-                "slip_limit",
-                "airborne_limit",
-            ),
-            nonneg=("impulse_window",),
-            positive_or_none=("scuff_depth",),
-        )
+        """Raise :class:`SimulationError` naming the first bad field (every ``float`` field must be > 0)."""
+        positive = [f.name for f in dataclasses.fields(self) if f.type == "float" and f.name != "impulse_window"]
+        rules = [(name, "positive", lambda v: real(v) and v > 0) for name in positive]
+        rules += [
+            ("impulse_window", ">= 0", lambda v: real(v) and v >= 0),
+            ("scuff_depth", "positive or None", lambda v: v is None or (real(v) and v > 0)),
+        ]
+        for name, what, ok in rules:
+            if not ok(getattr(self, name)):
+                raise SimulationError(f"option '{name}' must be {what}, got {getattr(self, name)!r}")
         if isinstance(self.orbit_tail, bool) or not isinstance(self.orbit_tail, int) or self.orbit_tail < 1:
             raise SimulationError(f"option 'orbit_tail' must be a positive integer, got {self.orbit_tail!r}")
         if self.impact_torque not in IMPACT_TORQUES:
