@@ -23,6 +23,15 @@ def gait():
     return default_gait()
 
 
+def set_state(w, stance: int, q, dq, foot=(0.0, 0.0)) -> None:
+    """The analytic state (stance leg, q, dq) on Drake walker ``w``, the stance frame's origin at rest at ``foot`` [m]
+    (:func:`~walker_mj.model.floating.floating_qpos`)."""
+    from walker_mj.model.floating import floating_qpos, floating_qvel
+
+    model = w.layout.model
+    w.set_qpos_qvel(floating_qpos(model, q, foot, stance), floating_qvel(model, q, dq, (0.0, 0.0), stance))
+
+
 def test_mass_matrix_matches_extended_model(drake, gait):
     """Drake's CalcMassMatrix (the generated MJCF as Drake parses it) gives De = J^T M J to 1e-9, to 1e-12 with the
     MJCF's 1e-9 kg m^2 floor inertias in the model; the same for other lengths and masses (the MJCF carries them)."""
@@ -47,7 +56,7 @@ def test_standing_carries_weight_with_mapped_stiffness(drake, gait):
     c = DrakeContact.from_mujoco(gait.params, gait.q_minus)
     w = DrakeWalker(gait.params, c)
     w.set_torques(0.0, 0.0)
-    w.set_state(0, [0.0, 0.0, math.pi], [0.0, 0.0, 0.0])
+    set_state(w, 0, [0.0, 0.0, math.pi], [0.0, 0.0, 0.0])
     for _ in range(int(0.3 / w.dt)):
         w.step()
     F = w.foot_forces()
@@ -67,7 +76,7 @@ def test_disabled_foot_gets_no_force(drake, gait):
 
     w = DrakeWalker(gait.params)
     w.set_torques(0.0, 0.0)
-    w.set_state(0, [0.0, 0.0, math.pi], [0.0, 0.0, 0.0], foot=(0.0, -2e-4))
+    set_state(w, 0, [0.0, 0.0, math.pi], [0.0, 0.0, 0.0], foot=(0.0, -2e-4))
     w.set_foot_collision(1, False)
     assert w.foot_bottom(1) < 0.0 and w.foot_forces()[1, 1] == 0.0 and w.foot_forces()[0, 1] > 0.0
     w.set_foot_collision(1, True)

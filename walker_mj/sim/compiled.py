@@ -1,8 +1,7 @@
-"""numba's loader for the compiled modules (the MuJoCo ticks' :mod:`walker_mj.sim.mujoco_kernel`, the compliant
-plant's :mod:`walker_mj.sim.compliant_kernel`): each imported with numba's cache in a folder named by a hash of the
-sources it compiles, so an edit of a shared source never leaves a stale kernel.  numba is the optional extra
-``walker_mj[fast]``; without it (or without a writable cache folder) :func:`load` says why and the callers run
-their numpy paths.
+"""numba's loader for the compiled modules (:mod:`walker_mj.sim.mujoco_kernel`, :mod:`walker_mj.sim.compliant_kernel`):
+each imported with numba's cache in a folder named by a hash of the sources it compiles, so an edit of a shared source
+never leaves a stale kernel.  numba is the optional extra ``walker_mj[fast]``; without it (or without a writable cache
+folder) :func:`load` says why and the callers run their numpy paths.
 """
 
 from __future__ import annotations
@@ -26,12 +25,9 @@ compiles the contact law's impedance and reference gains of ``sim/compliant_law.
 
 
 def cache_dir(root: Path | None = None) -> Path:
-    """numba's cache folder for the kernel: named by a hash of every file in :data:`KERNEL_SOURCES`.
-
-    numba checks only the file of each cached function, so an edit of the shared closed
-    form alone would leave a stale kernel; a new folder per source state cannot.  Under
-    ``NUMBA_CACHE_DIR`` when that is set, else the package's ``sim/__pycache__``.
-    """
+    """numba's cache folder for the kernel, named by a hash of every file in :data:`KERNEL_SOURCES` (numba checks
+    only the file of each cached function: an edit of a shared source alone would leave a stale kernel), under
+    ``NUMBA_CACHE_DIR`` when that is set, else the package's ``sim/__pycache__``."""
     root = Path(__file__).resolve().parents[1] if root is None else Path(root)
     digest = hashlib.sha256()
     for rel in KERNEL_SOURCES:

@@ -1,20 +1,17 @@
 """The MuJoCo contact code of the walker: one module for the walk, the impact study and the ground-force study.
 
-* :func:`geom_force` -- the floor's force on a geom, in the world (x, z) [N];
-* :class:`Feet` -- per-foot queries on one :class:`~walker_mj.sim.mujoco_robot.RobotWalker`:
-  normal force (touch sensor), the rolling contact point, the height of the sphere's
-  lowest point, its normal velocity, and the collision switch;
-* :func:`step_releasing` -- one physics step that, if the impacting foot touches the floor
-  in it, is redone with the old stance foot's collision off (the ideal impact's assumption:
-  the old stance foot leaves without an impulse) (the impact's end, the guard: :mod:`walker_mj.walk.plant`).
+:func:`geom_force` (the floor's force on a geom, world (x, z) [N]); :class:`Feet` (per-foot queries on one
+:class:`~walker_mj.sim.mujoco_robot.RobotWalker`: touch sensor, rolling contact point, height of the sphere's lowest
+point, its normal velocity, collision switch); :func:`step_releasing` (one physics step that, if the impacting foot
+touches the floor in it, is redone with the old stance foot's collision off: the ideal impact's assumption that the
+old stance foot leaves without an impulse; the impact's end and the guard are :mod:`walker_mj.walk.plant`'s).
 
-The rolling contact point: a sphere of radius rho rolling without slip on the floor keeps
-``x_centre + rho * phi`` constant (phi: the leg's absolute angle, counter-clockwise seen
-from -y), so the change of that quantity while the foot is on the floor is its true slip.
+The rolling contact point: a sphere of radius rho rolling without slip on the floor keeps ``x_centre + rho * phi``
+constant (phi: the leg's absolute angle, counter-clockwise seen from -y), so its change while the foot is on the
+floor is its true slip.
 """
 
 from __future__ import annotations
-
 
 import mujoco
 import numpy as np
@@ -49,26 +46,20 @@ class Feet(plant.Feet):
     def __init__(self, walker) -> None:
         self.walker, self.layout = walker, walker.layout
         self.model, self.data = walker.model, walker.data
-        self.rho = walker.foot_radius
-        self.geom = walker.foot_geom
-        self.touch = walker.touch_adr
+        self.rho, self.geom, self.touch = walker.foot_radius, walker.foot_geom, walker.touch_adr
         self._buf = np.zeros(6)
 
     @property
     def time(self) -> float:
-        """MuJoCo's simulated time [s]."""
         return float(self.data.time)
 
     def normal_force(self, leg: int) -> float:
-        """Normal floor force on the foot from its touch sensor [N] (0: no contact)."""
         return float(self.data.sensordata[self.touch[leg]])
 
     def touching(self, leg: int) -> bool:
-        """Whether the foot is pressed on the floor (touch sensor > 0)."""
         return self.data.sensordata[self.touch[leg]] > 0.0
 
     def force(self, leg: int) -> np.ndarray:
-        """World (x, z) floor force on the foot [N]."""
         return geom_force(self.model, self.data, self.geom[leg], self._buf)
 
     def rolling_x(self, leg: int) -> float:
@@ -77,15 +68,12 @@ class Feet(plant.Feet):
         return float(self.data.geom_xpos[self.geom[leg], 0]) + self.rho * self.layout.foot_angle(self.data.qpos, leg)
 
     def bottom(self, leg: int) -> float:
-        """Height of the sphere's lowest point above the floor [m] (negative: penetration)."""
         return float(self.data.geom_xpos[self.geom[leg], 2]) - self.rho
 
     def normal_velocity(self, leg: int) -> float:
-        """Vertical velocity of the sphere's centre (= of its lowest point's material point) [m/s]."""
         return self.layout.foot_normal_velocity(self.data.qpos, self.data.qvel, leg)
 
     def enable(self, leg: int, on: bool) -> None:
-        """Switch the foot's floor collision on or off (see ``RobotWalker.set_foot_collision``)."""
         self.walker.set_foot_collision(leg, on)
 
 

@@ -45,11 +45,9 @@ def summary(steps) -> str:
     if not keys:
         return ""
     rows = [per_step(s) for s in steps]
-    parts = []
-    if "bounces" in keys:
-        parts.append(f"{sum(r['bounces'] for r in rows)} bounces in {len(rows)} steps")
-    if "air" in keys:
-        parts.append(f"off the floor up to {1e3 * max(r['air'] for r in rows):.1f} ms per step")
-    if "slide" in keys:
-        parts.append(f"slides up to {1e3 * max(r['slide'] for r in rows):.2f} mm per step")
-    return "stance foot: " + ", ".join(parts)
+    parts = {
+        "bounces": f"{sum(r['bounces'] for r in rows)} bounces in {len(rows)} steps",
+        "air": f"off the floor up to {1e3 * max(r['air'] for r in rows):.1f} ms per step",
+        "slide": f"slides up to {1e3 * max(r['slide'] for r in rows):.2f} mm per step",
+    }
+    return "stance foot: " + ", ".join(parts[k] for k in keys)

@@ -1,40 +1,26 @@
 """The walker in Drake: the same MJCF through Drake's MuJoCo parser, and its contact settings.
 
-The robot comes from the one source of truth, its description: the MJCF generated from it
-(:func:`walker_mj.sim.mujoco_robot.robot_spec`, the seed's three-link walker's included) goes as XML
-(``spec.to_xml()``) through ``pydrake.multibody.parsing.Parser``.  Drake reads it faithfully where it
-matters -- the joints (slides root_x, root_z, hinge root_pitch, then each leg's hinges, all axes as in
-MuJoCo, so Drake's q and v are MuJoCo's qpos and qvel, reordered where Drake numbers the tree
-otherwise), the links' inertias, the two foot spheres and the floor half-space -- and skips what it does
-not support, which is added here in code:
+The robot's generated MJCF (:func:`walker_mj.sim.mujoco_robot.robot_spec`) goes as XML (``spec.to_xml()``) through
+``pydrake.multibody.parsing.Parser``, which reads the joints (Drake's q and v are MuJoCo's qpos and qvel, reordered
+where Drake numbers the tree otherwise), the links' inertias, the foot spheres and the floor.  What the parser skips
+is added here: the motors (``to_xml`` writes ``<general>``, which it ignores: a ``JointActuator`` per motor with the
+joint's reflected rotor inertia); the numbers at full precision (``to_xml`` rounds them:
+:meth:`DrakeWalker._exact_inertias`); collision filtering (no ``contype``: the feet never collide with each other and
+the swing foot's floor contact is switched at run time, :meth:`DrakeWalker.set_foot_collision`); the contact
+parameters (no solref/solimp: the proximity properties of a :class:`DrakeContact`).
 
-* the motors (``spec.to_xml`` writes them as ``<general>``, which the parser ignores):
-  a :class:`JointActuator` per motor, with the joint's reflected rotor inertia;
-* the numbers at full precision (``to_xml`` rounds them): masses, mass centres, inertias and
-  joint offsets from the compiled MJCF (:meth:`DrakeWalker._exact_inertias`);
-* collision filtering (``contype`` / ``conaffinity`` are not implemented by the parser):
-  the two feet never collide with each other, and the swing foot's floor contact is
-  switched at run time (:meth:`DrakeWalker.set_foot_collision`), as in MuJoCo;
-* contact parameters: the MJCF's ``solref`` / ``solimp`` are not read by Drake; the foot
-  and floor get the proximity properties of a :class:`DrakeContact` (below).
-
-Contact mapping (:meth:`DrakeContact.from_mujoco`).  MuJoCo's ``solref`` defines the
-penetration's *acceleration* ``a = -b v - k r`` in constraint space (impedance d ~ 1),
-i.e. mass-normalised: ``k = 1 / (timeconst dampratio)^2`` [1/s^2], ``b = 2 / timeconst``
-[1/s] (direct form: ``k = stiffness``, ``b = damping``).  Drake's SAP point contact is a
-linear Kelvin-Voigt force ``f = K (-phi - tau v)+`` in newtons.  The two agree when
-``K = m_eff k`` and ``tau = b / k``, with ``m_eff`` the effective mass of the contact
-(:func:`foot_effective_mass`: the impacting foot sticking, as MuJoCo's constraint-space
-reference acceleration holds for the normal and friction rows alike).  MuJoCo recomputes
-that scaling every step; Drake's K is fixed, so it is taken at the impacting foot at the
-gait's pre-impact state (old stance foot released, as in the walking loop).  No mapping exists for: solimp's impedance
-(d from 0.9 at the surface to 0.999 over the foot's 0.2 mm width: MuJoCo's impact passes through the soft
-end, and Drake's mapped impact ends 1.0 point of dq+ error above MuJoCo's, reports/engines), MuJoCo's residual softness
-``(1 - d) a0`` (a micrometre at rest), the pyramidal cone, impratio and noslip
-iterations (Drake uses the exact Coulomb cone, regularised by its solver), and the
-integrator (Drake's discrete step is its own implicit scheme).  Mapped exactly: the foot
-sphere, the friction coefficient (set on both the foot and the floor, since Drake
-combines two geometries' coefficients by the harmonic mean where MuJoCo takes the
+Contact mapping (:meth:`DrakeContact.from_mujoco`).  MuJoCo's ``solref`` defines the penetration's *acceleration*
+``a = -b v - k r`` in constraint space (impedance d ~ 1): ``k = 1 / (timeconst dampratio)^2`` [1/s^2],
+``b = 2 / timeconst`` [1/s] (direct form: ``k = stiffness``, ``b = damping``).  Drake's SAP point contact is a
+Kelvin-Voigt force ``f = K (-phi - tau v)+`` [N]; the two agree when ``K = m_eff k`` and ``tau = b / k``, ``m_eff``
+the contact's effective mass (:func:`foot_effective_mass`: the impacting foot sticking, as MuJoCo's reference
+acceleration holds for the normal and friction rows alike).  MuJoCo recomputes that scaling every step; Drake's K is
+fixed, so it is taken at the impacting foot at the gait's pre-impact state (old stance foot released).  No mapping
+exists for solimp's impedance (d from 0.9 at the surface to 0.999 over the foot's 0.2 mm width: Drake's mapped
+impact ends 1.0 point of dq+ error above MuJoCo's, reports/engines), MuJoCo's residual softness ``(1 - d) a0`` (a
+micrometre at rest), the pyramidal cone, impratio, noslip (Drake's cone is the exact Coulomb one, regularised by its
+solver) and the integrator (Drake's discrete step is its own implicit scheme).  Mapped exactly: the foot sphere, the
+friction (set on foot and floor: Drake combines a pair's coefficients by the harmonic mean where MuJoCo takes the
 foot's) and the time step.
 """
 
@@ -49,7 +35,6 @@ import numpy as np
 from walker_mj.exceptions import SimulationError
 from walker_mj.model.planar import PlanarModel
 from walker_mj.robot.description import three_link_description
-from walker_mj.model.floating import floating_qpos, floating_qvel
 from walker_mj.sim.mujoco_robot import RobotWalker, robot_spec
 from walker_mj.sim.mujoco_settings import FOOT_GEOMS, default_settings
 from walker_mj.walk.layout import PlanarLayout
@@ -80,14 +65,9 @@ def _robot(robot, params=None):
 
 
 def mujoco_contact(params=None, settings=None, robot=None) -> dict:
-    """The foot contact of ``robot``'s generated MJCF (default: the three-link description of ``params``) under
-    ``settings`` (a :class:`~walker_mj.sim.mujoco_settings.MujocoSettings`, default the shipped MJCF's), as compiled
-    (:class:`~walker_mj.sim.mujoco_robot.RobotWalker`: an arc foot's sphere is the arc).
-
-    Returns:
-        dict with ``solref`` (2,), ``solimp`` (5,), ``friction`` (sliding coefficient),
-        ``timestep`` [s], ``foot_radius`` [m].
-    """
+    """The foot contact of ``robot``'s generated MJCF (default: the three-link description of ``params``) under MuJoCo
+    ``settings`` (default the shipped MJCF's) as compiled (an arc foot's sphere is the arc): ``solref`` (2,),
+    ``solimp`` (5,), ``friction`` (sliding), ``timestep`` [s], ``foot_radius`` [m]."""
     w = RobotWalker(_robot(robot, params), settings)
     g = w.foot_geom[0]
     return {
@@ -102,12 +82,11 @@ def mujoco_contact(params=None, settings=None, robot=None) -> dict:
 def foot_effective_mass(params, q_minus, sticking: bool = True, robot=None) -> float:
     """Effective mass [kg] of the impacting foot's normal contact at the pre-impact configuration.
 
-    With ``W = E2 De^-1 E2^T`` the foot's 2x2 inverse inertia in the extended model (old
-    stance foot free, as after its release): ``(W^-1)_zz`` when the foot sticks (the
-    ideal impact's assumption, and what MuJoCo's reference acceleration imposes on the
-    normal and tangential rows alike), ``1 / W_zz`` when it slides freely.  For the
-    default gait: 28.0 kg sticking, 10.8 kg free.  ``robot``: the description (default: the three-link
-    description of ``params``), ``q_minus`` in its :class:`~walker_mj.model.planar.PlanarModel`'s coordinates.
+    With ``W = E2 De^-1 E2^T`` the foot's 2x2 inverse inertia in the extended model (old stance foot free, as after
+    its release): ``(W^-1)_zz`` when the foot sticks (the ideal impact's assumption, and what MuJoCo's reference
+    acceleration imposes on the normal and tangential rows alike), ``1 / W_zz`` when it slides freely (default gait:
+    28.0 kg sticking, 10.8 kg free).  ``robot``: the description (default: the three-link description of
+    ``params``), ``q_minus`` in its :class:`~walker_mj.model.planar.PlanarModel`'s coordinates.
     """
     model = PlanarModel(_robot(robot, params))
     q = np.asarray(q_minus, float)
@@ -124,10 +103,9 @@ class DrakeContact:
         label: Name in reports ("mapped", "defaults", ...).
         time_step: Discrete plant step [s].
         approximation: Discrete contact approximation, one of :data:`APPROXIMATIONS`.
-        stiffness: Point contact stiffness K of the foot-floor pair [N/m]; None: Drake's
-            default (from ``penetration_allowance`` and the robot's mass).
-        relaxation_time: SAP dissipation time scale tau [s] (``f = K (-phi - tau v)+``);
-            None: Drake's default (0.1 s per geometry).
+        stiffness: Point contact stiffness K of the foot-floor pair [N/m]; None: Drake's default (from
+            ``penetration_allowance`` and the robot's mass).
+        relaxation_time: SAP dissipation time scale tau [s]; None: Drake's default (0.1 s per geometry).
         hunt_crossley: Hunt-Crossley dissipation [s/m] (lagged, similar); None: Drake's default.
         friction: Coulomb friction coefficient of the pair (static = dynamic).
         foot_radius: Foot sphere radius [m].
@@ -167,17 +145,15 @@ class DrakeContact:
 
     @classmethod
     def defaults(cls, params=None, settings=None, robot=None) -> "DrakeContact":
-        """Drake's own defaults (``MultibodyPlantConfig()``: 1 ms, lagged, stiffness from a
-        1 mm penetration allowance), with the foot sphere and friction of ``robot``'s generated MJCF under
-        ``settings`` (:func:`mujoco_contact`)."""
+        """Drake's own defaults (``MultibodyPlantConfig()``: 1 ms, lagged, stiffness from a 1 mm penetration
+        allowance), with the foot sphere and friction of ``robot``'s generated MJCF (:func:`mujoco_contact`)."""
         mj = mujoco_contact(params, settings, robot)
         return cls(label="defaults", friction=mj["friction"], foot_radius=mj["foot_radius"])
 
     @classmethod
     def from_mujoco(cls, params, q_minus, label: str = "mapped", settings=None, robot=None) -> "DrakeContact":
-        """SAP contact mapped from the solref of ``robot``'s generated MJCF under ``settings`` (MuJoCo settings,
-        :func:`mujoco_contact`) at the gait's pre-impact configuration ``q_minus`` (its model's coordinates; see
-        the module text), at MuJoCo's time step (``params``: :func:`mujoco_contact`'s)."""
+        """SAP contact mapped from the solref of ``robot``'s generated MJCF (:func:`mujoco_contact`) at the gait's
+        pre-impact configuration ``q_minus`` (see the module text), at MuJoCo's time step."""
         mj = mujoco_contact(params, settings, robot)
         a, b = mj["solref"]
         if a > 0 and b > 0:  # (timeconst, dampratio)
@@ -201,16 +177,14 @@ class DrakeContact:
 class DrakeWalker:
     """The walker as a Drake ``MultibodyPlant`` in a diagram with its ``SceneGraph``.
 
-    Generalised coordinates are MuJoCo's (``qpos``, ``qvel`` of the generated MJCF, :mod:`walker_mj.model.floating`),
-    so the robot's :class:`~walker_mj.walk.layout.PlanarLayout` applies.  The plant is stepped by hand (:meth:`step`),
-    one discrete update at a time, and the contact forces of that update are read from the same cached solve
-    (:meth:`foot_forces`).
+    Generalised coordinates are MuJoCo's (``qpos``, ``qvel`` of the generated MJCF), so the robot's
+    :class:`~walker_mj.walk.layout.PlanarLayout` applies.  The plant is stepped by hand (:meth:`step`), one discrete
+    update at a time, and the contact forces of that update are read from the same cached solve (:meth:`foot_forces`).
 
     Args:
         params: A three-link :class:`~walker_mj.params.WalkerParams` standing for its description (when no ``robot``).
         contact: Contact settings (default :meth:`DrakeContact.defaults`).
-        robot: The description (:class:`~walker_mj.robot.RobotDescription`; default the three-link walker's): its
-            generated MJCF (:func:`~walker_mj.sim.mujoco_robot.robot_spec`), its joint limits and reflected rotor
+        robot: The description (default the three-link walker's): its generated MJCF, joint limits and reflected rotor
             inertias, one actuator per motor.
 
     Attributes:
@@ -222,9 +196,8 @@ class DrakeWalker:
         self.robot = robot = _robot(robot, params)
         self.contact = contact if contact is not None else DrakeContact.defaults(robot=robot)
         self.contact.validate()
-        self.foot_radius = float(self.contact.foot_radius)
-        if robot.foot.kind == "arc":  # the generated MJCF's sphere is the arc (robot.mjcf)
-            self.foot_radius = float(robot.foot.radius)
+        arc = robot.foot.kind == "arc"  # the generated MJCF's sphere is the arc (robot.mjcf)
+        self.foot_radius = float(robot.foot.radius if arc else self.contact.foot_radius)
         self.r = robot.leg_length
         self.layout = PlanarLayout(PlanarModel(robot), self.foot_radius)
         spec = robot_spec(robot, default_settings().replace(foot_radius=self.foot_radius))
@@ -267,11 +240,10 @@ class DrakeWalker:
         self._filters: dict[int, object] = {}
         self._pd = pd
 
-    def _mujoco_order(self, spec):
-        """Drake's position index of each MuJoCo coordinate (None where they agree, as for the three-link walker:
-        Drake numbers a tree breadth first, MuJoCo depth first, so two legs of two links differ)."""
-        perm = np.array([self.plant.GetJointByName(j.name).position_start() for j in spec.joints])
-        return None if np.array_equal(perm, np.arange(perm.size)) else perm
+    def _mujoco_order(self, spec) -> np.ndarray:
+        """Drake's position index of each MuJoCo coordinate (Drake numbers a tree breadth first, MuJoCo depth first:
+        the same for the three-link walker, not for two legs of two links)."""
+        return np.array([self.plant.GetJointByName(j.name).position_start() for j in spec.joints])
 
     def _exact_inertias(self, pd) -> None:
         """Every link's mass, mass centre and inertia and every hinge's offset at full precision from the compiled
@@ -331,22 +303,10 @@ class DrakeWalker:
     # state ------------------------------------------------------------------
     def set_qpos_qvel(self, qpos, qvel) -> None:
         """Write MuJoCo-convention (qpos, qvel) into the plant."""
-        qpos, qvel = np.asarray(qpos, float), np.asarray(qvel, float)
-        if self._perm is not None:
-            qpos, qvel = self._to_drake(qpos), self._to_drake(qvel)
-        self.plant.SetPositions(self.plant_context, qpos)
-        self.plant.SetVelocities(self.plant_context, qvel)
-
-    def _to_drake(self, x: np.ndarray) -> np.ndarray:
-        out = np.empty_like(x)
-        out[self._perm] = x
-        return out
-
-    def set_state(self, stance: int, q, dq, foot=(0.0, 0.0), foot_vel=(0.0, 0.0)) -> None:
-        """Write the analytic state (stance leg, q, dq) with the stance frame's origin at ``foot`` [m] moving at
-        ``foot_vel`` [m/s] (:func:`~walker_mj.model.floating.floating_qpos`)."""
-        model = self.layout.model
-        self.set_qpos_qvel(floating_qpos(model, q, foot, stance), floating_qvel(model, q, dq, foot_vel, stance))
+        drake = np.empty((2, self._perm.size))
+        drake[:, self._perm] = np.asarray(qpos, float), np.asarray(qvel, float)
+        self.plant.SetPositions(self.plant_context, drake[0])
+        self.plant.SetVelocities(self.plant_context, drake[1])
 
     def set_resting_state(self, q, dq) -> None:
         """The analytic state (q, dq) on leg 0, its foot sphere resting on the floor and rolling
@@ -355,13 +315,11 @@ class DrakeWalker:
 
     def qpos(self) -> np.ndarray:
         """Generalised positions (MuJoCo's qpos) (nq,)."""
-        q = self.plant.GetPositions(self.plant_context)
-        return q if self._perm is None else q[self._perm]
+        return self.plant.GetPositions(self.plant_context)[self._perm]
 
     def qvel(self) -> np.ndarray:
         """Generalised velocities (MuJoCo's qvel) (nq,)."""
-        v = self.plant.GetVelocities(self.plant_context)
-        return v if self._perm is None else v[self._perm]
+        return self.plant.GetVelocities(self.plant_context)[self._perm]
 
     def mass_matrix(self) -> np.ndarray:
         """Drake's mass matrix ``CalcMassMatrix`` (nq, nq) at the current state, in Drake's coordinate order
@@ -380,13 +338,9 @@ class DrakeWalker:
     def set_foot_collision(self, leg: int, enabled: bool) -> None:
         """Enable or disable the floor contact of one foot (a transient collision filter)."""
         cfm = self.scene_graph.collision_filter_manager(self.sg_context)
-        fid = self._filters.pop(leg, None)
-        if enabled and fid is not None:
-            cfm.RemoveDeclaration(fid)
-        elif not enabled:
-            if fid is not None:
-                self._filters[leg] = fid
-                return
+        if enabled and leg in self._filters:
+            cfm.RemoveDeclaration(self._filters.pop(leg))
+        elif not enabled and leg not in self._filters:
             pd = self._pd
             self._filters[leg] = cfm.ApplyTransient(
                 pd.CollisionFilterDeclaration().ExcludeBetween(
@@ -395,10 +349,8 @@ class DrakeWalker:
             )
 
     def foot_forces(self) -> np.ndarray:
-        """Floor force on each foot (2, 2): rows leg 0, leg 1, columns world (x, z) [N].
-
-        These are the forces of the next discrete update from the current state (the
-        solve is cached and reused by :meth:`step`)."""
+        """Floor force on each foot (2, 2): rows leg 0, leg 1, columns world (x, z) [N], those of the next discrete
+        update from the current state (the solve is cached and reused by :meth:`step`)."""
         out = np.zeros((2, 2))
         cr = self._cr_port.Eval(self.plant_context)
         for i in range(cr.num_point_pair_contacts()):

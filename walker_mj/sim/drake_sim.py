@@ -1,14 +1,10 @@
 """Controller in the loop in Drake: the one walking loop (:mod:`walker_mj.walk.loop`) on Drake's plant.
 
-:class:`DrakePlant` puts :class:`~walker_mj.sim.drake_model.DrakeWalker` behind the loop's
-seam, so Drake and MuJoCo are judged by one set of rules (arming, scuffs, release of the old
-stance foot at first contact, the impact's end on the contact itself, records, statuses and
-the orbit check) and return the same :class:`~walker_mj.walk.records.RunResult` records.  Only
-the physics step differs: the plant's discrete update (time step from
-:class:`~walker_mj.sim.drake_model.DrakeContact`).  Drake computes the contact forces of a
-step from the state at its start, so a first contact is seen before the step that applies
-it; the old stance foot is released then and the step taken without it (MuJoCo's plant
-redoes the step to the same effect).
+:class:`DrakePlant` puts :class:`~walker_mj.sim.drake_model.DrakeWalker` behind the loop's seam, so Drake and MuJoCo
+are judged by one set of rules and return the same records.  Only the physics step differs: the plant's discrete
+update (time step from :class:`~walker_mj.sim.drake_model.DrakeContact`).  Drake computes a step's contact forces from
+the state at its start, so a first contact is seen before the step that applies it; the old stance foot is released
+then and the step taken without it (MuJoCo's plant redoes the step to the same effect).
 """
 
 from __future__ import annotations

@@ -1,9 +1,8 @@
 """Trajectory export of a run: ``.npz`` (arrays as recorded) or ``.csv`` (one row per sample).
 
-Columns (both engines): ``t`` [s], ``q1 q2 q3`` [rad] and ``dq1 dq2 dq3`` [rad/s] in
-the stance leg's seed coordinates, ``u2 u3`` [N m], ``stance`` (leg index),
-``foot_x`` (stance foot point x [m]); MuJoCo runs add ``foot_z`` [m], ``s`` (phase)
-and ``qpos0 .. qpos4`` (MuJoCo's generalised positions).
+Columns: ``t`` [s], ``q1 ..`` [rad] and ``dq1 ..`` [rad/s] in the robot's coordinates, ``u2 ..`` [N m], ``stance``
+(leg index), ``foot_x`` (stance foot point x [m]), ``s`` (phase), and what else the engine recorded (the contact
+engines: ``foot_z`` [m], ``qpos0 ..``, MuJoCo's generalised positions; the ideal engine: ``tau0 ..`` [N m]).
 """
 
 from __future__ import annotations

@@ -1,15 +1,12 @@
 """Many walks as worlds of one MJWarp batch: one ``mjw.step`` advances them all, the one loop judges each.
 
-Every world runs the one walking loop (:func:`walker_mj.walk.loop.walk`, its rules, statuses and records) on
-its own :class:`~walker_mj.sim.mjwarp_plant.MjwarpPlant`, in a thread of its own; the worlds' physics steps
-meet in :class:`Lockstep`: when every walk still running waits for its next physics step, one ``mjw.step``
-takes all of them (a walk that has ended is stepped along and ignored).  A world's controls, resets and its
-first-contact rewind touch only its own rows, so a world walks as it would alone (``tests/test_mjwarp.py``
-checks one batch against walks one by one).
-
-The worlds of one batch share everything but :data:`~walker_mj.sim.mjwarp_world.BATCHED` (the foot contact's
-solref, solimp and friction, and gravity, i.e. the ground slope): :func:`group_key` says which settings may share
-a batch and :func:`batches` groups a list of settings so.
+Every world runs the one walking loop (:func:`walker_mj.walk.loop.walk`) on its own
+:class:`~walker_mj.sim.mjwarp_plant.MjwarpPlant`, in a thread of its own; the worlds' physics steps meet in
+:class:`Lockstep`: when every walk still running waits for its next physics step, one ``mjw.step`` takes all of them
+(a walk that has ended is stepped along and ignored).  A world's controls, resets and first-contact rewind touch only
+its own rows, so a world walks as it would alone (``tests/test_mjwarp.py`` checks a batch against walks one by one).
+The worlds of a batch share everything but :data:`~walker_mj.sim.mjwarp_world.BATCHED` (the foot contact's solref,
+solimp and friction) and gravity (the ground slope): :func:`group_key` says which settings may share a batch.
 """
 
 from __future__ import annotations
@@ -110,16 +107,10 @@ class Lockstep:
 
 
 def walk_batch(walkers, make_walk) -> list:
-    """Walk ``walkers`` (MuJoCo C walkers whose settings share one :func:`group_key`) as the worlds of one batch.
-
-    Args:
-        walkers: One MuJoCo C walker per world (its ids, layout and settings; the model of the first is put on
-            the device, each world's :data:`~walker_mj.sim.mjwarp_world.BATCHED` fields from its own model).
-        make_walk: ``make_walk(index, plant) -> RunResult`` walks one world's plant (the one loop).
-
-    Returns:
-        One RunResult per walker (in order); a walk that raised is re-raised here after the batch.
-    """
+    """Walk ``walkers`` (MuJoCo C walkers whose settings share one :func:`group_key`) as the worlds of one batch: the
+    first one's model put on the device, each world's :data:`~walker_mj.sim.mjwarp_world.BATCHED` fields and gravity
+    from its own; ``make_walk(index, plant) -> RunResult`` walks one world's plant (the one loop).  One RunResult per
+    walker, in order; a walk that raised is re-raised here after the batch."""
     if not walkers:
         return []
     keys = {group_key(w.settings) for w in walkers}

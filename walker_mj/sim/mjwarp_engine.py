@@ -1,12 +1,9 @@
 """The ``mjwarp`` engine of the registry (:mod:`walker_mj.engines`): a gait walked in MuJoCo Warp.
 
-The same settings as the ``mujoco`` engine (:func:`walker_mj.sim.mujoco_sim.mujoco_settings`: presets, files,
-mappings, flags), the same model (the robot's generated MJCF, built by the MuJoCo C loader under them), the same
-loop and rules, for any described robot: every gait is walked as a :class:`~walker_mj.gait.robot_gait.RobotGait`
-(:func:`~walker_mj.gait.robot_gait.as_robot_gait`: the seed's walker's through ``three_link.json``, its
-impact-aware correction by its ``controller_defaults``).  :func:`settings_of` is the one place a walk's settings are
-resolved, :func:`run` walks one gait, :func:`run_many` many settings as worlds of MJWarp batches
-(:mod:`walker_mj.sim.mjwarp_batch`).
+The same settings as the ``mujoco`` engine (:func:`walker_mj.sim.mujoco_sim.mujoco_settings`), the same model (the
+robot's generated MJCF, built by the MuJoCo C loader under them), the same loop and rules, for any robot.
+:func:`settings_of` is the one place a walk's settings are resolved, :func:`run` walks one gait, :func:`run_many` many
+settings as worlds of MJWarp batches (:mod:`walker_mj.sim.mjwarp_batch`).
 """
 
 from __future__ import annotations
@@ -61,15 +58,11 @@ def run_many(
     g = gains if gains is not None else gait.default_gains
     for st in settings_list:
         check_work(st, check_steps(steps), options, len(settings_list))
-    runs = walk_settings(
-        gait,
-        settings_list,
-        steps,
-        lambda st: build_controller(gait, g, controller, st.torque_limit, **(controller_options or {})),
-        options,
-        gait.reference(),
-        progress,
-    )
+
+    def ctrl_of(st):
+        return build_controller(gait, g, controller, st.torque_limit, **(controller_options or {}))
+
+    runs = walk_settings(gait, settings_list, steps, ctrl_of, options, gait.reference(), progress)
     for r in runs:
         r.info.update(robot=gait.plant.name, gait=gait.name)
     return runs

@@ -1,18 +1,14 @@
 """The HZD law of every world of an MJWarp batch evaluated at once: one compiled call for all the worlds that ask.
 
-Every world walks a :class:`~walker_mj.gait.robot_gait.RobotGait` (the seed's walker through ``three_link.json``,
-RABBIT, any described robot), its controller a :class:`~walker_mj.control.planar.PlanarHZDController` whose law is
-the one flat law of :mod:`walker_mj.control.flat_law` (:func:`~walker_mj.control.flat_law._flat_law` on the
-controller's own packed arrays, :attr:`~walker_mj.control.flat_law.CompiledHZD.flat`, in which its ``on_impact``
-arms the impact-aware correction at every stance switch: the seed's walker's s_c = 0.2 by default).
+A world's :class:`~walker_mj.control.planar.PlanarHZDController` runs the one flat law
+(:func:`~walker_mj.control.flat_law._flat_law` on the controller's own arrays,
+:attr:`~walker_mj.control.flat_law.CompiledHZD.flat`, in which its ``on_impact`` arms the impact-aware correction).
 :class:`BatchLaw` keeps each joined world's arrays and gains, stacks them (world first) for the worlds that ask at one
-control period, and evaluates them all in one compiled loop (:func:`_compile`) that calls that same function per
-world: each world's scalar law to the bit (``tests/test_mjwarp_law.py``).
-
-Worlds whose laws have different array sizes (another robot, another Bezier degree) cannot share one stacked call;
-they are evaluated in one call per size.  Where the batch cannot run a world's controller (another law such as the
-CLF-QP, feet with a radius, no numba, or a motor limit whose saturation statistics the controller keeps) that world
-keeps its own scalar law (:func:`batched`, :func:`why_not`).
+control period, and evaluates them in one compiled loop (:func:`_compile`) calling that same function per world: each
+world's scalar law to the bit (``tests/test_mjwarp_law.py``).  Laws of different array sizes (another robot, another
+Bezier degree) are evaluated in one call per size.  Where the batch cannot run a world's controller (another law such
+as the CLF-QP, feet with a radius, no numba, or a motor limit whose saturation statistics the controller keeps) that
+world keeps its own scalar law (:func:`batched`, :func:`why_not`).
 """
 
 from __future__ import annotations

@@ -1,20 +1,18 @@
 """MuJoCo Warp as a :class:`~walker_mj.walk.plant.ContactPlant` of the one walking loop: one world of a batch.
 
-:class:`MjwarpPlant` is world ``world`` of :class:`~walker_mj.sim.mjwarp_world.Worlds`; its feet are
-:class:`MjwarpFeet` (the touch sensors and foot geoms of the same MJCF as MuJoCo C's plant,
-:mod:`walker_mj.sim.mujoco_plant`).  A first contact is found as MuJoCo C's is
-(:func:`walker_mj.sim.contact.step_releasing`'s rule): the contact step is redone from the saved state without
-the old stance foot.  Physics steps go through the batch's ``clock`` (:mod:`walker_mj.sim.mjwarp_batch`): alone,
-a step of the one world; in a batch, the next ``mjw.step`` of all worlds.
+:class:`MjwarpPlant` is world ``world`` of :class:`~walker_mj.sim.mjwarp_world.Worlds`, its feet :class:`MjwarpFeet`
+(the touch sensors and foot geoms of MuJoCo C's MJCF).  A first contact is found by MuJoCo C's rule
+(:func:`walker_mj.sim.contact.step_releasing`: the contact step redone from the saved state without the old stance
+foot).  Physics steps go through the batch's ``clock`` (:mod:`walker_mj.sim.mjwarp_batch`): alone, a step of the one
+world; in a batch, the next ``mjw.step`` of all worlds.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from walker_mj.walk.plant import Touchdown
 from walker_mj.sim.mjwarp_world import Worlds, versions
-from walker_mj.walk.plant import ContactPlant, Feet
+from walker_mj.walk.plant import ContactPlant, Feet, Touchdown
 
 
 class MjwarpFeet(Feet):
@@ -49,21 +47,14 @@ class MjwarpFeet(Feet):
 
 
 class MjwarpPlant(ContactPlant):
-    """World ``world`` of ``worlds`` behind the loop's seam.
-
-    Args:
-        worlds: The batch (:class:`~walker_mj.sim.mjwarp_world.Worlds`) of ``walker``'s model.
-        world: This plant's world.
-        walker: The MuJoCo C walker the model was compiled for (a :class:`~walker_mj.sim.mujoco_robot.RobotWalker`):
-            ids, layout, settings, control substeps.
-        clock: Steps the batch (default: ``worlds`` itself, a one-world batch's clock).
-    """
+    """World ``world`` of ``worlds`` (the batch of ``walker``'s model) behind the loop's seam; ``walker``: the MuJoCo
+    C walker the model was compiled for (:class:`~walker_mj.sim.mujoco_robot.RobotWalker`: ids, layout, settings,
+    control substeps); ``clock``: steps the batch (default: ``worlds`` itself, a one-world batch's clock)."""
 
     engine, label = "mjwarp", "MJWarp"
 
     def __init__(self, worlds: Worlds, world: int, walker, clock=None) -> None:
-        layout = getattr(walker, "layout", None)
-        super().__init__(walker, None, walker.r, walker.foot_radius, worlds.dt, walker.substeps, layout)
+        super().__init__(walker, None, walker.r, walker.foot_radius, worlds.dt, walker.substeps, walker.layout)
         self.feet = MjwarpFeet(worlds, world, walker, self.layout)
         self.w, self.i, self.clock = worlds, world, clock or worlds
         self.rk4 = walker.settings.integrator == "rk4"

@@ -1,21 +1,15 @@
 """MuJoCo Warp (MJWarp) worlds: one compiled MuJoCo model put on a Warp device as ``nworld`` worlds of one batch.
 
-:class:`Worlds` holds the device model and data and gives each world's state, its motors, its feet's
-readings and its foot switches, and the physics step of the whole batch (``mjw.step``: every world at
-once).  The MuJoCo C model is built by the project's one loader (a described robot's
-:class:`~walker_mj.sim.mujoco_robot.RobotWalker`, the seed's walker's too: its generated MJCF) under the walk's
-settings, so MJWarp walks the same model.
+:class:`Worlds` holds the device model and data and gives each world's state, motors, feet's readings and foot
+switches, and the physics step of the whole batch (``mjw.step``: every world at once).  The MuJoCo C model is the
+project's one loader's (:class:`~walker_mj.sim.mujoco_robot.RobotWalker`: the robot's generated MJCF) under the walk's
+settings, so MJWarp walks the same model.  What differs from MuJoCo C, and how it is handled (never dropped silently):
 
-What differs from MuJoCo C, and how it is handled (never dropped silently):
-
-* MJWarp filters collision pairs when the model is put on the device, so a foot's floor collision is
-  switched at run time through its per-world ``geom_margin`` (:data:`OFF_MARGIN`: no contact can be
-  generated) instead of ``contype``;
-* MJWarp computes in single precision (float32); its clock ``d.time`` is float32 too and drifts from
-  ``n * dt`` by milliseconds over a walk (8.5 ms after 17 s), so each world keeps its own float64 step count and
-  its time is ``n * dt`` (the MJWarp clock is reported beside it);
-* MJWarp raises no MuJoCo warnings: a diverging world shows as a non-finite state (the loop's
-  ``diverged``);
+* MJWarp filters collision pairs when the model is put on the device, so a foot's floor collision is switched at run
+  time through its per-world ``geom_margin`` (:data:`OFF_MARGIN`: no contact can be generated), not ``contype``;
+* MJWarp computes in float32; its clock ``d.time`` drifts from ``n * dt`` by milliseconds over a walk (8.5 ms after
+  17 s), so each world keeps its own step count and its time is ``n * dt`` in float64 (MJWarp's clock reported beside);
+* MJWarp raises no MuJoCo warnings: a diverging world shows as a non-finite state (the loop's ``diverged``);
 * a setting MJWarp cannot run (``put_model`` raises ``NotImplementedError``) is refused in one line.
 
 mujoco_warp and warp-lang are the optional ``[warp]`` extra: :func:`require` refuses in one line without them.
@@ -99,19 +93,13 @@ OPTION_BATCHED = ("gravity",)
 
 
 class Worlds:
-    """``nworld`` copies of one MuJoCo model on a Warp device, stepped together.
+    """``nworld`` copies of one compiled MuJoCo ``model`` (its settings the walk's) on Warp device ``dev`` (default
+    :func:`device`), stepped together; ``copies``: read and write through host copies even on the CPU (the GPU's data
+    path, for tests).
 
-    Args:
-        model: The compiled :class:`mujoco.MjModel` (its settings are the walk's).
-        nworld: Worlds in the batch.
-        dev: Warp device name (default :func:`device`).
-        copies: Read and write through host copies even on the CPU (the GPU's data path, for tests).
-
-    The host side reads a device array once per batch step (a copy on a GPU, the memory itself on the CPU) and
-    writes into that copy; the arrays written are copied back before the next device work (:meth:`sync`).
-
-    Attributes:
-        m, d: MJWarp's model and data; ``dt`` the timestep [s]; ``n`` physics steps taken per world (float64 clock).
+    The host reads a device array once per batch step (a copy on a GPU, the memory itself on the CPU) and writes into
+    that copy; the arrays written are copied back before the next device work (:meth:`sync`).  Attributes: ``m``,
+    ``d`` MJWarp's model and data, ``dt`` the timestep [s], ``n`` physics steps taken per world (float64 clock).
     """
 
     def __init__(self, model: mujoco.MjModel, nworld: int = 1, dev: str | None = None, copies: bool = False) -> None:
@@ -216,9 +204,8 @@ class Worlds:
         self.n[world] = 0
 
     def forward(self, world: int | None = None) -> None:
-        """MJWarp's forward dynamics on every world (positions, sensors, contacts of the current states); ``world``:
-        the one asking (a one-world batch is its own clock, :class:`~walker_mj.sim.mjwarp_batch.Lockstep`'s
-        signature)."""
+        """MJWarp's forward dynamics on every world (positions, sensors, contacts); ``world``: the one asking (a
+        one-world batch is its own clock: :class:`~walker_mj.sim.mjwarp_batch.Lockstep`'s signature)."""
         self._device_work(self.mjw.forward, self.m, self.d)
 
     def step(self, world: int | None = None) -> None:

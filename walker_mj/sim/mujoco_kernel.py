@@ -1,44 +1,29 @@
-"""Compiled control periods of the MuJoCo walk: the loop's quiet ticks without Python, for any described robot
-(:func:`planar_quiet_ticks`; the seed's three-link walker is one).
+"""Compiled control periods of the MuJoCo walk: the loop's quiet ticks without Python, for any described robot.
 
-:func:`planar_quiet_ticks` runs, in one numba call, the control periods of
-:class:`~walker_mj.walk.loop.ContactWalk` in which nothing but physics happens: the state read from
-``qpos``/``qvel`` through the layout's maps, the fall, torso and timeout checks, the unarmed guard and
-scuff checks, arming the swing foot past the guard (:func:`_arm`), the HZD law (the controller's own compiled law),
-the motors, peaks, the trajectory sample, the physics steps (MuJoCo's own ``mj_step``, called through its C API)
-and the stance foot's force and flight bookkeeping.  It returns *before* any tick that needs the loop's Python
-rules (a fall, a scuff, a foot at the floor at the guard, an impact), leaving the state of that tick's
-start untouched, so the Python tick that follows gives the same records bit for bit (tested).
+:func:`planar_quiet_ticks` runs, in one numba call, the control periods of :class:`~walker_mj.walk.loop.ContactWalk`
+in which nothing but physics happens: the state read from ``qpos``/``qvel`` through the layout's maps, the fall, torso
+and timeout checks, the guard and scuff checks, arming the swing foot past the guard (:func:`_arm`), the HZD law (the
+controller's own compiled law, :func:`~walker_mj.control.flat_law.law_at` on its arrays, the impact-aware correction
+armed in them by its ``on_impact``), the motors, peaks, the trajectory sample, the physics steps (MuJoCo's own
+``mj_step`` through its C API) and the stance foot's force and flight bookkeeping.  It returns *before* any tick that
+needs the loop's Python rules (a fall, a scuff, a foot at the floor at the guard, an impact), that tick's start state
+untouched, so the Python tick that follows gives the same records bit for bit (tested).
 
-Fine ticks run here too, one physics step at a time: an armed swing foot near the floor (when its touch sensor
-fires inside one, the tick is handed to Python, which finds the same contact in the same physics step) and the
-ticks of the impulse window after the switch (the stance foot's contact force summed as ``Touchdown.update`` does,
-from MuJoCo's contact 0 by ``mj_contactForce``: the only foot that collides then; the tick in which the window
-closes is the loop's).  A tick handed over is rewound first (:func:`_rewind`: MuJoCo's integration state by
-``mj_setState``, the feet's positions, the sensors, the bookkeeping and the window from copies).
+Fine ticks run here too, one physics step at a time: an armed swing foot near the floor (when its touch sensor fires
+inside one, the tick is handed to Python, which finds the same contact in the same physics step) and the ticks of the
+impulse window after the switch (the stance foot's force summed as ``Touchdown.update`` does, from MuJoCo's contact 0
+by ``mj_contactForce``: the only foot that collides then; the tick in which the window closes is the loop's).  A tick
+handed over is rewound first (:func:`_rewind`).  The compliant plant's kernel (:mod:`walker_mj.sim.compliant_kernel`)
+inlines this tick's bookkeeping (:func:`tick_state`, :func:`tick_guard`, :func:`tick_motors`,
+:func:`foot_bookkeeping`): one quiet tick on either physics.
 
-:mod:`walker_mj.sim.mujoco_ticks` imports this module through the compiled kernel's loader
-(:func:`walker_mj.sim.compiled.load`: numba's cache folder and its fallbacks); the compliant plant's ticks
-(:mod:`walker_mj.sim.compliant_kernel`) inline its tick's bookkeeping (:func:`tick_state`, :func:`tick_guard`,
-:func:`tick_motors`, :func:`tick_record`, :func:`foot_bookkeeping`): one quiet tick on either physics.
-
-Layouts (built in :mod:`walker_mj.sim.mujoco_ticks`):
-
-* ``st``: the walk's bookkeeping (indices ``ST_*``), read and written;
-* ``op``: the options (indices ``OP_*``);
-* ``ix``: touch-sensor addresses and foot geoms of legs 0 and 1, the reset warnings' indices,
-  the integration state's spec, the legs' foot bodies, the feet's ``contype`` when armed;
-* ``mj``: MuJoCo's buffers and views (:func:`planar_quiet_ticks`), the impulse window ``win`` (``W_*``) among them;
-* ``rows``: (max ticks, the layout's ``traj_columns``) trajectory samples;
-* ``tick``: the arrays both kernels read, ``(law, lay, sat, u, stats, st, op, rows, spare)`` (``QuietTicks._tick``).
-
-For a :class:`~walker_mj.walk.layout.PlanarLayout`: the state, the
-motors, the guard and the sample's stance foot from the layout's compiled loops, the law the flat law
-(:func:`~walker_mj.control.flat_law.law_at`) on the Python controller's own arrays (``law``:
-:attr:`CompiledHZD.flat <walker_mj.control.flat_law.CompiledHZD.flat>`, its impact-aware correction armed in
-them by the controller's ``on_impact``), ``sat`` its motor maps (T, to_u) and ``stats`` its saturation counts,
-``u`` the last input (n - 1), ``lay`` the layout's arrays (its stance-first rows (2, 2N), A^-1, offset, motor map,
-the hip's and the swing foot's coefficients, W).
+The arrays (packed in :mod:`walker_mj.sim.mujoco_ticks`): ``st`` the walk's bookkeeping (``ST_*``), ``op`` the
+options (``OP_*``), ``ix`` the touch sensors' addresses, foot geoms, reset warnings, integration state's spec, foot
+bodies and armed ``contype``; ``mj`` MuJoCo's buffers and views (:func:`planar_quiet_ticks`), the impulse window
+``win`` (``W_*``) among them; ``tick`` the arrays both kernels read, ``(law, lay, sat, u, stats, st, op, rows,
+spare)``: the flat law's arrays, the layout's (its stance-first rows (2, 2N), A^-1, offset, motor map, the hip's and
+the swing foot's coefficients, W), the law's motor maps (T, to_u), the last input (n - 1), its saturation counts,
+and the samples ``rows`` (max ticks, the layout's ``traj_columns``).
 """
 
 from __future__ import annotations
@@ -58,43 +43,14 @@ NEED_PYTHON, RESET, FULL = 0, 1, 2
 """Return codes: the next tick needs the Python loop; the last tick's physics reset MuJoCo or
 moved its clock back (the loop's post-physics check ends the walk); the sample buffer is full."""
 
-(
-    ST_STANCE,
-    ST_ARMED,
-    ST_PAST,
-    ST_T0,
-    ST_PEAK_U,
-    ST_PEAK_TAU,
-    ST_PEAK_F,
-    ST_OFF,
-    ST_ON,
-    ST_T_SWITCH,
-    ST_BOUNCE_REC,
-    ST_BOUNCES,
-    ST_T_LAST,
-    ST_TICKS,
-    ST_ROWS,
-    ST_PHYSICS,
-    ST_SIZE,
-) = range(17)
-(
-    OP_R,
-    OP_FALL,
-    OP_TORSO,
-    OP_T_MAX,
-    OP_SCUFF,
-    OP_FINE,
-    OP_DT,
-    OP_NSUB,
-    OP_IMPACT_MAX,
-    OP_ARM,
-    OP_LIFT,
-    OP_RHO,
-    OP_RECORD,
-    OP_FINE_OK,
-    OP_DTHETA,
-    OP_SIZE,
-) = range(16)
+ST_STANCE, ST_ARMED, ST_PAST, ST_T0, ST_PEAK_U, ST_PEAK_TAU, ST_PEAK_F, ST_OFF, ST_ON = range(9)
+ST_T_SWITCH, ST_BOUNCE_REC, ST_BOUNCES, ST_T_LAST, ST_TICKS, ST_ROWS, ST_PHYSICS, ST_SIZE = range(9, 17)
+OP_R, OP_FALL, OP_TORSO, OP_T_MAX, OP_SCUFF, OP_FINE, OP_DT, OP_NSUB = range(8)
+OP_IMPACT_MAX, OP_ARM, OP_LIFT, OP_RHO, OP_RECORD, OP_FINE_OK, OP_SIZE = range(8, 15)
+"""Indices of ``st`` (stance leg, armed, past the guard, step start [s], peaks of u, tau and the stance force, time
+off the floor [s], stance foot on, switch time [s], a bounce record open, bounces, last time [s], ticks, sample rows,
+physics steps) and of ``op`` (leg length, fall and torso limits, longest step, scuff depth, fine zone, timestep,
+substeps, impact_max, arming distance, lift, foot radius, record samples, fine ticks compiled)."""
 IX_TOUCH, IX_GEOM, IX_RESET, IX_SPEC, IX_BODY, IX_CONTYPE = 0, 2, 4, 7, 8, 10
 W_OPEN, W_T_FIRST, W_LENGTH, W_IMPULSE, W_SIZE = 0, 1, 2, 3, 5
 """The impulse window's array ``win`` (its second half: the tick's copy): open (1.0) or not, the

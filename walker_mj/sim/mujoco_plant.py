@@ -27,15 +27,8 @@ class MujocoPlant(ContactPlant):
     engine, label = "mujoco", "MuJoCo"
 
     def __init__(self, walker: RobotWalker) -> None:
-        super().__init__(
-            walker,
-            Feet(walker),
-            walker.r,
-            walker.foot_radius,
-            float(walker.model.opt.timestep),
-            walker.substeps,
-            walker.layout,
-        )
+        dt = float(walker.model.opt.timestep)
+        super().__init__(walker, Feet(walker), walker.r, walker.foot_radius, dt, walker.substeps, walker.layout)
         self.m, self.d = walker.model, walker.data
         self.rew = Rewinder(walker.model, walker.data)
 

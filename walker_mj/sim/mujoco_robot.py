@@ -1,14 +1,11 @@
 """A described robot in MuJoCo: its generated MJCF (:mod:`walker_mj.robot.mjcf`) compiled under MuJoCo settings.
 
-:class:`RobotWalker` is the MuJoCo model of every robot (the seed's walker's description included): the
-ids the loop reads (foot spheres, their touch sensors and bodies, motors), the foot collision switch and foot
-queries, and the robot's
-:class:`~walker_mj.walk.layout.PlanarLayout` for the analytic coordinates.  The robot's XML is
-written from the description with the settings in it (timestep, integrator, foot contact,
-motor limit; the ground slope tilts the compiled gravity: one home,
-:class:`~walker_mj.sim.mujoco_settings.MujocoSettings`), and the scene
-(floor, light, camera) includes it from memory, so a user's description file needs no files
-on disk.
+:class:`RobotWalker` is the MuJoCo model of every robot: the ids the loop reads (foot spheres, their touch sensors and
+bodies, motors), the foot collision switch and queries, and the robot's :class:`~walker_mj.walk.layout.PlanarLayout`
+for the analytic coordinates.  The robot's XML is written from the description with the settings in it (timestep,
+integrator, foot contact, motor limit; the ground slope tilts the compiled gravity: one home,
+:class:`~walker_mj.sim.mujoco_settings.MujocoSettings`), and the scene (floor, light, camera) includes it from memory,
+so a user's description file needs no files on disk.
 """
 
 from __future__ import annotations
@@ -50,16 +47,13 @@ def tilt_gravity(model: mujoco.MjModel, slope_deg: float | None) -> None:
 
 
 class RobotWalker:
-    """A described planar biped compiled in MuJoCo, with the ids and maps the walking loop needs.
-
-    Args:
-        robot: The description.
-        settings: MuJoCo settings (default: the matched contact of the three-link MJCF).
+    """A described planar biped ``robot`` compiled in MuJoCo under ``settings`` (default: the shipped MJCF's matched
+    contact), with the ids and maps the walking loop needs.
 
     Attributes:
-        robot, settings, spec, model, data, layout (:class:`~walker_mj.walk.layout.PlanarLayout`),
-        r (the straight leg's length [m]), foot_radius (the foot sphere's [m]), substeps,
-        control_dt, effective, foot_geom / leg_body / motor: ids, touch_adr.
+        robot, settings, spec, model, data, layout (:class:`~walker_mj.walk.layout.PlanarLayout`), r (the straight
+        leg's length [m]), foot_radius (the foot sphere's [m]), substeps, control_dt, effective, foot_geom / leg_body
+        / floor_geom: ids, touch_adr.
     """
 
     def __init__(self, robot: RobotDescription, settings: MujocoSettings | None = None) -> None:

@@ -1,30 +1,23 @@
 """The MuJoCo side's settings: one object, read from the MJCF, overridable, with presets.
 
-:class:`MujocoSettings` holds every MuJoCo option and contact parameter that decides how
-close MuJoCo comes to the ideal hybrid model, plus the control period and the motor
-torque limit.  Where the values come from:
+:class:`MujocoSettings` holds every MuJoCo option and contact parameter that decides how close MuJoCo comes to the
+ideal hybrid model, plus the control period and the motor torque limit.  Where the values come from:
 
-* :meth:`MujocoSettings.from_mjcf` -- the MJCF's own values (``models/``; the foot geoms'
-  solref/solimp/friction/radius, the ``<option>`` element, the ``control_dt`` custom
-  numeric, the motors' ``forcerange``).  This is the default everywhere: nothing in the
-  MJCF is silently replaced.
-* ``dataclasses.replace(settings, friction=0.8)`` (or :meth:`MujocoSettings.replace`,
-  which also renames) -- from Python.
-* :meth:`MujocoSettings.from_json` -- a settings file: a JSON object with any subset of
-  the fields, optionally ``"preset": NAME`` as the base (default: the MJCF's values).
-* :func:`preset` -- named presets (:data:`PRESETS`).
+* :meth:`MujocoSettings.from_mjcf` -- the MJCF's own values (``models/``: the foot geoms' solref/solimp/friction/
+  radius, the ``<option>`` element, the ``control_dt`` custom numeric, the motors' ``forcerange``), the default
+  everywhere: nothing in the MJCF is silently replaced;
+* :meth:`MujocoSettings.replace` (validated, renamed) or ``dataclasses.replace`` -- from Python;
+* :meth:`MujocoSettings.from_json` -- a JSON object with any subset of the fields, optionally ``"preset": NAME``;
+* :func:`preset` -- named presets (:data:`PRESETS`); :func:`resolve` -- all of these in one order.
 
 The settings are written into the model in ONE place, the robot's generated MJCF
-(:func:`walker_mj.robot.mjcf.robot_xml`).
-:meth:`MujocoSettings.effective` reports what MuJoCo actually uses for a compiled model:
-the foot-floor contact after MuJoCo's priority/mixing rule, the solref time constant
-after MuJoCo's safety clamp (``refsafe``: a time constant below 2 timesteps is raised to
-2 timesteps), the control period rounded to a whole number of physics steps, and a
-warning string for every such change.
+(:func:`walker_mj.robot.mjcf.robot_xml`).  :meth:`MujocoSettings.effective` reports what MuJoCo actually uses for a
+compiled model: the foot-floor contact after MuJoCo's priority/mixing rule, the solref time constant after its
+safety clamp (``refsafe``: below 2 timesteps it is raised to 2 timesteps), the control period rounded to whole
+physics steps, and a warning for every such change.
 
-Units: seconds, metres, newton metres; solref is (time constant [s], damping ratio [-])
-or MuJoCo's direct form (-stiffness [1/s^2], -damping [1/s]); solimp is
-(dmin, dmax, width [m], midpoint, power).
+Units: seconds, metres, newton metres; solref is (time constant [s], damping ratio [-]) or MuJoCo's direct form
+(-stiffness [1/s^2], -damping [1/s]); solimp is (dmin, dmax, width [m], midpoint, power).
 """
 
 from __future__ import annotations
@@ -46,16 +39,20 @@ CONES = ("pyramidal", "elliptic")
 """MuJoCo's friction cones by their MJCF names (``mjCONE_<NAME>``)."""
 
 
-def _names(model_opt) -> tuple[str, str]:
-    """(integrator, cone) names of a model's or spec's option struct (MuJoCo's ``mjINT_<NAME>``, ``mjCONE_<NAME>``)."""
+def _option_values(opt) -> dict:
+    """The options of a model's or spec's option struct that are settings: timestep, integrator and cone by their
+    MJCF names (``mjINT_<NAME>``, ``mjCONE_<NAME>``), impratio, noslip_iterations."""
     import mujoco  # on use: importing this module must not load mujoco before MUJOCO_GL is chosen
 
     inv_int = {int(getattr(mujoco.mjtIntegrator, f"mjINT_{k.upper()}")): k for k in INTEGRATORS}
     inv_cone = {int(getattr(mujoco.mjtCone, f"mjCONE_{k.upper()}")): k for k in CONES}
-    return (
-        inv_int.get(int(model_opt.integrator), str(int(model_opt.integrator))),
-        inv_cone.get(int(model_opt.cone), str(int(model_opt.cone))),
-    )
+    return {
+        "timestep": float(opt.timestep),
+        "integrator": inv_int.get(int(opt.integrator), str(int(opt.integrator))),
+        "cone": inv_cone.get(int(opt.cone), str(int(opt.cone))),
+        "impratio": float(opt.impratio),
+        "noslip_iterations": int(opt.noslip_iterations),
+    }
 
 
 CONTROL_DT_NUMERIC = "control_dt"
@@ -85,20 +82,24 @@ def _setting(
     kind: str = "positive",
     text: str = "",
     choices: tuple = (),
+    bounds: tuple = (0.0, math.inf),
     written: str = "always",
 ):
-    """A :class:`MujocoSettings` field with what the command line and JSON files need to know of it.
+    """A :class:`MujocoSettings` field with what its validation, the command line and JSON files need to know of it.
 
-    ``flag``: its single-value command-line flag (None: none here); ``kind``: how that flag's text is
-    read (``positive``, ``count``, ``choice``, ``floats2``, ``floats5``); ``text``: its help;
-    ``written``: ``always`` or ``nonzero`` (left out of :meth:`MujocoSettings.to_dict` at 0, so older
-    files and reports stay as they were).
+    ``flag``: its single-value command-line flag (None: none here); ``kind``: how its value is checked
+    (:data:`_CHECKS`) and its flag's text read (``positive``: in ``(lo, hi]`` of ``bounds``, ``number``: in
+    ``[lo, hi]``, ``count``: an integer in ``[lo, hi]``, ``choice``: one of ``choices``, ``floats2``: solref,
+    ``floats5``: solimp); ``text``: its help; ``written``: ``always`` or ``nonzero`` (left out of
+    :meth:`MujocoSettings.to_dict` at 0, so older files and reports stay as they were).
     """
-    meta = {"flag": flag, "kind": kind, "help": text, "choices": tuple(choices), "written": written}
+    meta = {"flag": flag, "kind": kind, "help": text, "choices": tuple(choices), "bounds": bounds, "written": written}
     return dataclasses.field(default=default, metadata=meta)
 
 
-def _num(name: str, v, lo: float = 0.0, hi: float = math.inf, strict: bool = True) -> float:
+def _num(name: str, v, meta: dict, strict: bool = True) -> float:
+    """``v`` as a float in ``meta``'s bounds, ``(lo, hi]`` (``strict``) or ``[lo, hi]``."""
+    lo, hi = meta["bounds"]
     if not is_finite_number(v):
         raise SimulationError(f"setting '{name}' must be a finite number, got {_short(v)}")
     if (v <= lo if strict else v < lo) or v > hi:
@@ -107,12 +108,55 @@ def _num(name: str, v, lo: float = 0.0, hi: float = math.inf, strict: bool = Tru
     return float(v)
 
 
+def _count(name: str, v, meta: dict) -> int:
+    lo, hi = meta["bounds"]
+    if not is_number(v) or not lo <= v <= hi or not float(v).is_integer():
+        raise SimulationError(f"setting '{name}' must be an integer in [{lo}, {hi}], got {_short(v)}")
+    return int(v)
+
+
+def _choice(name: str, v, meta: dict) -> str:
+    if v not in meta["choices"]:
+        raise SimulationError(f"setting '{name}' must be one of {', '.join(meta['choices'])}, got {v!r}")
+    return v
+
+
 def _tuple(name: str, v, n: int) -> tuple:
     """``v`` as ``n`` finite floats: a list, tuple or array of numbers (no strings, no booleans)."""
     items = list(v) if isinstance(v, (list, tuple)) or hasattr(v, "__array__") else None
     if items is None or len(items) != n or not all(is_finite_number(x) for x in items):
         raise SimulationError(f"setting '{name}' must be {n} finite numbers, got {_short(v)}")
     return tuple(float(x) for x in items)
+
+
+def _solref(name: str, v, meta: dict) -> tuple:
+    sr = _tuple(name, v, 2)
+    if not (sr[0] > 0 and sr[1] > 0) and not (sr[0] <= 0 and sr[1] <= 0 and sr[0] < 0):
+        raise SimulationError(
+            f"setting '{name}' must be (time constant > 0, damping ratio > 0) or "
+            f"(-stiffness < 0, -damping <= 0), got {v!r}"
+        )
+    return sr
+
+
+def _solimp(name: str, v, meta: dict) -> tuple:
+    si = _tuple(name, v, 5)
+    if not (0.0 < si[0] <= si[1] < 1.0 and si[2] >= 0.0 and 0.0 < si[3] < 1.0 and si[4] >= 1.0):
+        raise SimulationError(
+            f"setting '{name}' must satisfy 0 < dmin <= dmax < 1, width >= 0, 0 < midpoint < 1, power >= 1, got {v!r}"
+        )
+    return si
+
+
+_CHECKS = {
+    "positive": _num,
+    "number": lambda name, v, meta: _num(name, v, meta, strict=False),
+    "count": _count,
+    "choice": _choice,
+    "floats2": _solref,
+    "floats5": _solimp,
+}
+"""Each field kind's check: ``check(name, value, metadata) -> the value normalised``, or a one-line SimulationError."""
 
 
 def _short(value) -> str:
@@ -147,67 +191,42 @@ class MujocoSettings:
             fields changed since (:func:`settings_name`); not part of equality.
     """
 
-    timestep: float = _setting(flag="--timestep", kind="positive", text="physics timestep [s]")
+    timestep: float = _setting(flag="--timestep", text="physics timestep [s]", bounds=(0.0, MAX_TIMESTEP))
     integrator: str = _setting(
         flag="--integrator", kind="choice", choices=INTEGRATORS, text=f"one of {', '.join(INTEGRATORS)}"
     )
     cone: str = _setting(flag="--cone", kind="choice", choices=CONES, text=f"friction cone: {', '.join(CONES)}")
-    impratio: float = _setting(flag="--impratio", kind="positive", text="frictional-to-normal impedance ratio")
-    noslip_iterations: int = _setting(flag="--noslip", kind="count", text="noslip iterations (0: off)")
+    impratio: float = _setting(flag="--impratio", text="frictional-to-normal impedance ratio")
+    noslip_iterations: int = _setting(
+        flag="--noslip", kind="count", text="noslip iterations (0: off)", bounds=(0, MAX_NOSLIP_ITERATIONS)
+    )
     solref: tuple = _setting(
         flag="--solref", kind="floats2", text="foot contact solref 'TIMECONST DAMPRATIO' [s, -] (or direct '-K -B')"
     )
     solimp: tuple = _setting(flag="--solimp", kind="floats5", text="foot contact solimp 'DMIN DMAX WIDTH MID POWER'")
-    friction: float = _setting(flag="--friction", kind="positive", text="foot sliding friction coefficient")
-    foot_radius: float = _setting(flag="--foot-radius", kind="positive", text="foot sphere radius [m]")
+    friction: float = _setting(flag="--friction", text="foot sliding friction coefficient")
+    foot_radius: float = _setting(flag="--foot-radius", text="foot sphere radius [m]", bounds=(0.0, 0.5))
     control_dt: float = _setting(
         DEFAULT_CONTROL_DT,
         flag="--control-dt",
-        kind="positive",
         text="control period [s] (rounded to whole timesteps; the run states what was used)",
+        bounds=(0.0, 0.1),
     )
     torque_limit: float | None = _setting(None, text="motor torque limit [N m] (the common --torque-limit flag)")
     slope_deg: float = _setting(
-        0.0, text="ground slope [deg], positive uphill (gravity tilted about the y axis)", written="nonzero"
+        0.0,
+        kind="number",
+        text="ground slope [deg], positive uphill (gravity tilted about the y axis)",
+        bounds=(-SLOPE_LIMIT_DEG, SLOPE_LIMIT_DEG),
+        written="nonzero",
     )
     name: str = dataclasses.field(default="custom", compare=False)
 
     def __post_init__(self) -> None:
-        set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731  (frozen: normalise once)
-        set_("timestep", _num("timestep", self.timestep, hi=MAX_TIMESTEP))
-        if self.integrator not in INTEGRATORS:
-            raise SimulationError(
-                f"setting 'integrator' must be one of {', '.join(INTEGRATORS)}, got {self.integrator!r}"
-            )
-        if self.cone not in CONES:
-            raise SimulationError(f"setting 'cone' must be one of {', '.join(CONES)}, got {self.cone!r}")
-        set_("impratio", _num("impratio", self.impratio))
-        n = self.noslip_iterations
-        if not is_number(n) or not 0 <= n <= MAX_NOSLIP_ITERATIONS or not float(n).is_integer():
-            raise SimulationError(
-                f"setting 'noslip_iterations' must be an integer in [0, {MAX_NOSLIP_ITERATIONS}], got {_short(n)}"
-            )
-        set_("noslip_iterations", int(n))
-        sr = _tuple("solref", self.solref, 2)
-        if not (sr[0] > 0 and sr[1] > 0) and not (sr[0] <= 0 and sr[1] <= 0 and sr[0] < 0):
-            raise SimulationError(
-                f"setting 'solref' must be (time constant > 0, damping ratio > 0) or "
-                f"(-stiffness < 0, -damping <= 0), got {self.solref!r}"
-            )
-        set_("solref", sr)
-        si = _tuple("solimp", self.solimp, 5)
-        if not (0.0 < si[0] <= si[1] < 1.0 and si[2] >= 0.0 and 0.0 < si[3] < 1.0 and si[4] >= 1.0):
-            raise SimulationError(
-                f"setting 'solimp' must satisfy 0 < dmin <= dmax < 1, width >= 0, "
-                f"0 < midpoint < 1, power >= 1, got {self.solimp!r}"
-            )
-        set_("solimp", si)
-        set_("friction", _num("friction", self.friction))
-        set_("foot_radius", _num("foot_radius", self.foot_radius, hi=0.5))
-        set_("control_dt", _num("control_dt", self.control_dt, hi=0.1))
-        if self.torque_limit is not None:
-            set_("torque_limit", _num("torque_limit", self.torque_limit))
-        set_("slope_deg", _num("slope_deg", self.slope_deg, lo=-SLOPE_LIMIT_DEG, hi=SLOPE_LIMIT_DEG, strict=False))
+        for f in SETTING_FIELDS:  # each value checked and normalised by its field's kind (frozen: set once here)
+            value = getattr(self, f.name)
+            if value is not None or f.default is not None:  # None: only where it is the default (no motor limit)
+                object.__setattr__(self, f.name, _CHECKS[f.metadata["kind"]](f.name, value, f.metadata))
 
     # ------------------------------------------------------------------ construction
     @classmethod
@@ -237,25 +256,11 @@ class MujocoSettings:
             raise SimulationError(
                 f"the two foot geoms of the MJCF differ (radius, solref, solimp, friction): {vals[0]} vs {vals[1]}"
             )
-        rho, solref, solimp, mu = vals[0]
-        o = spec.option
-        integrator, cone = _names(o)
+        foot = dict(zip(("foot_radius", "solref", "solimp", "friction"), vals[0]))
         num = spec.numeric(CONTROL_DT_NUMERIC)
         control_dt = float(num.data[0]) if num is not None and len(num.data) else DEFAULT_CONTROL_DT
-        return cls(
-            timestep=float(o.timestep),
-            integrator=integrator,
-            cone=cone,
-            impratio=float(o.impratio),
-            noslip_iterations=int(o.noslip_iterations),
-            solref=solref,
-            solimp=solimp,
-            friction=mu,
-            foot_radius=rho,
-            control_dt=control_dt,
-            torque_limit=_spec_torque_limit(spec),
-            name=SHIPPED,
-        )
+        limit = _spec_torque_limit(spec)
+        return cls(**_option_values(spec.option), **foot, control_dt=control_dt, torque_limit=limit, name=SHIPPED)
 
     @classmethod
     def from_dict(cls, data: dict, base: MujocoSettings | None = None, name: str = "custom") -> MujocoSettings:
@@ -330,11 +335,8 @@ class MujocoSettings:
         )
 
     def control_substeps(self) -> tuple[int, float, str]:
-        """Physics steps per control period: (n, the control period used [s], note or "").
-
-        n = round(control_dt / timestep), at least 1; the note says when n * timestep
-        differs from the requested control period (relative 1e-9).
-        """
+        """Physics steps per control period: (n = round(control_dt / timestep), at least 1; the control period used
+        [s]; a note where n * timestep differs from the requested period (relative 1e-9), else "")."""
         n = max(1, int(round(self.control_dt / self.timestep)))
         used = n * self.timestep
         note = ""
@@ -346,20 +348,13 @@ class MujocoSettings:
         return n, used, note
 
     def effective(self, model) -> dict:
-        """What MuJoCo uses for the compiled ``model`` (built from these settings).
-
-        Returns:
-            JSON-ready dict: every option as compiled; ``contact`` -- the foot-floor
-            contact's solref, solimp and friction after MuJoCo's priority/solmix rule and
-            ``timeconst`` [s] after the ``refsafe`` clamp (``timeconst_requested`` before);
-            ``substeps``, ``control_dt`` (used) and ``control_dt_requested`` [s];
-            ``settings`` (this object's dict); ``warnings`` (list of strings, empty when
-            nothing was changed).
-        """
+        """What MuJoCo uses for the compiled ``model`` (built from these settings), JSON-ready: every option as
+        compiled; ``contact`` -- the foot-floor contact after MuJoCo's priority/solmix rule, ``timeconst`` [s] after
+        the ``refsafe`` clamp (``timeconst_requested`` before); ``substeps``, ``control_dt`` (used) and
+        ``control_dt_requested`` [s]; ``settings`` (this object's dict); ``warnings`` (empty when nothing changed)."""
         import mujoco  # on use: importing this module must not load mujoco before MUJOCO_GL is chosen
 
         o = model.opt
-        integrator, cone = _names(o)
         contact = foot_floor_contact(model)
         dt = float(o.timestep)
         warnings = []
@@ -367,9 +362,7 @@ class MujocoSettings:
         refsafe = not (int(o.disableflags) & int(mujoco.mjtDisableBit.mjDSBL_REFSAFE))
         if sr[0] > 0:
             tc = max(sr[0], 2.0 * dt) if refsafe else sr[0]
-            contact["timeconst_requested"] = sr[0]
-            contact["timeconst"] = tc
-            contact["dampratio"] = sr[1]
+            contact.update(timeconst_requested=sr[0], timeconst=tc, dampratio=sr[1])
             if tc != sr[0]:
                 warnings.append(
                     f"MuJoCo's safety clamp raises the contact time constant from {1e3 * sr[0]:g} ms to "
@@ -382,11 +375,7 @@ class MujocoSettings:
         if note:
             warnings.append(note)
         return {
-            "timestep": dt,
-            "integrator": integrator,
-            "cone": cone,
-            "impratio": float(o.impratio),
-            "noslip_iterations": int(o.noslip_iterations),
+            **_option_values(o),
             "contact": contact,
             "substeps": n,
             "control_dt": used,
@@ -407,12 +396,9 @@ FIELDS: tuple[str, ...] = tuple(f.name for f in SETTING_FIELDS)
 
 
 def settings_name(name: str, fields) -> str:
-    """The one naming rule of settings: ``ROOT+field,field`` (each changed field once, sorted).
-
-    ``name`` is the settings' current name (``ROOT`` or ``ROOT+fields``), ``fields`` the ones
-    changed now: ``settings_name("mujoco-default+torque_limit", ["torque_limit"])`` is
-    ``"mujoco-default+torque_limit"``.
-    """
+    """The one naming rule of settings: ``ROOT+field,field`` (each changed field once, sorted), ``name`` the current
+    name (``ROOT`` or ``ROOT+fields``), ``fields`` the ones changed now:
+    ``settings_name("mujoco-default+torque_limit", ["torque_limit"])`` is ``"mujoco-default+torque_limit"``."""
     root, _, tail = name.partition("+")
     moved = sorted({f for f in tail.split(",") if f} | set(fields))
     return f"{root}+{','.join(moved)}" if moved else root
@@ -431,12 +417,9 @@ def _spec_torque_limit(spec) -> float | None:
         limited = a.forcelimited == mujoco.mjtLimited.mjLIMITED_TRUE or (
             a.forcelimited == mujoco.mjtLimited.mjLIMITED_AUTO and (lo != 0.0 or hi != 0.0)
         )
-        if not limited:
-            lims.append(None)
-        elif lo != -hi or hi <= 0:
+        if limited and (lo != -hi or hi <= 0):
             raise SimulationError(f"motor '{n}': forcerange {lo:g} {hi:g} is not symmetric (torque_limit needs -L L)")
-        else:
-            lims.append(hi)
+        lims.append(hi if limited else None)
     if lims[0] != lims[1]:
         raise SimulationError(f"the two hip motors have different force limits: {lims}")
     return lims[0]
@@ -452,12 +435,9 @@ def _compiled_foot_radius(model, default: float) -> float:
 
 
 def foot_floor_contact(model) -> dict:
-    """solref, solimp and friction of a foot-floor contact as MuJoCo combines them.
-
-    MuJoCo takes the geom with the higher ``priority``; at equal priority solref and
-    solimp are mixed with weights solmix_1 / (solmix_1 + solmix_2) and friction is the
-    maximum of the two (MuJoCo's documented contact-parameter rule).
-    """
+    """solref, solimp and friction of a foot-floor contact as MuJoCo combines them (its documented rule: the geom of
+    higher ``priority``; at equal priority solref and solimp mixed with weights solmix_1 / (solmix_1 + solmix_2), the
+    larger friction)."""
     import mujoco  # on use: importing this module must not load mujoco before MUJOCO_GL is chosen
 
     foot = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, FOOT_GEOMS[0])
@@ -484,22 +464,14 @@ def foot_floor_contact(model) -> dict:
 
 
 def mujoco_defaults() -> dict:
-    """MuJoCo's own defaults, read from a fresh :class:`mujoco.MjSpec` (never copied numbers).
-
-    Returns the option values (timestep, integrator, cone, impratio, noslip_iterations)
-    and the default geom's solref, solimp and sliding friction.
-    """
+    """MuJoCo's own defaults, read from a fresh :class:`mujoco.MjSpec` (never copied numbers): the option values
+    (:func:`_option_values`) and the default geom's solref, solimp and sliding friction."""
     import mujoco  # on use: importing this module must not load mujoco before MUJOCO_GL is chosen
 
     spec = mujoco.MjSpec()
-    o, g = spec.option, spec.default.geom
-    integrator, cone = _names(o)
+    g = spec.default.geom
     return {
-        "timestep": float(o.timestep),
-        "integrator": integrator,
-        "cone": cone,
-        "impratio": float(o.impratio),
-        "noslip_iterations": int(o.noslip_iterations),
+        **_option_values(spec.option),
         "solref": tuple(float(x) for x in g.solref),
         "solimp": tuple(float(x) for x in g.solimp),
         "friction": float(g.friction[0]),
@@ -513,28 +485,26 @@ MENAGERIE_QUADRUPED = {
     "friction": 0.8,
     "foot_radius": 0.022,
 }
-"""Foot contact of the MuJoCo Menagerie quadrupeds ``unitree_go2/go2.xml`` and
-``anybotics_anymal_c/anymal_c.xml`` (read for this preset): both set
-``<option cone="elliptic" impratio="100"/>`` and leave timestep (2 ms), integrator
-(Euler) and noslip (0) at MuJoCo's defaults; their foot spheres (priority 1, condim 6)
-have ``solimp="0.015 1 0.031"`` (midpoint and power default), ``friction="0.8 0.02 0.01"``,
-MuJoCo's default solref 0.02/1, and radius 0.022 m (Go2; ANYmal C: 0.03 m).  dmax = 1 is
-held at 0.9999 here (MuJoCo clamps solimp to [0.0001, 0.9999] anyway)."""
+"""Foot contact of the MuJoCo Menagerie quadrupeds ``unitree_go2/go2.xml`` and ``anybotics_anymal_c/anymal_c.xml``
+(read for this preset): both set ``<option cone="elliptic" impratio="100"/>`` and leave timestep (2 ms), integrator
+(Euler) and noslip (0) at MuJoCo's defaults; their foot spheres (priority 1, condim 6) have ``solimp="0.015 1
+0.031"`` (midpoint and power default), ``friction="0.8 0.02 0.01"``, MuJoCo's default solref 0.02/1, and radius
+0.022 m (Go2; ANYmal C: 0.03 m).  dmax = 1 is held at 0.9999 (MuJoCo clamps solimp to [0.0001, 0.9999] anyway)."""
 
 MENAGERIE_OP3 = {"solref": (0.004, 1.0)}
-"""The MuJoCo Menagerie humanoid ``robotis_op3/op3.xml``: every geom ``solref=".004 1"``
-(a 4 ms critically damped contact), everything else at MuJoCo's defaults (its box feet
-are not spheres: the foot radius stays the MJCF's)."""
+"""The MuJoCo Menagerie humanoid ``robotis_op3/op3.xml``: every geom ``solref=".004 1"`` (a 4 ms critically damped
+contact), everything else at MuJoCo's defaults (its box feet are not spheres: the foot radius stays the MJCF's)."""
+
+_PRESET_CHANGES = {"menagerie-quadruped": MENAGERIE_QUADRUPED, "menagerie-op3": MENAGERIE_OP3}
+"""What each Menagerie preset changes on top of MuJoCo's defaults."""
 
 PRESETS = ("matched", "mujoco-default", "menagerie-quadruped", "menagerie-op3")
-"""Named presets: ``matched`` -- the shipped MJCF setting, tuned to the ideal model (0.2 ms,
-implicitfast, pyramidal, noslip 5, solref 0.5 ms / 6, friction 2, 1 mm foot);
-``mujoco-default`` -- every option and contact parameter at MuJoCo's own default (read from
-MuJoCo), the foot radius and control period the MJCF's (geometry and controller, not
-MuJoCo parameters; the 1 ms control period becomes one 2 ms step, stated by
-:meth:`MujocoSettings.effective`); ``menagerie-quadruped`` -- MuJoCo's defaults with the
-foot contact of the Menagerie's Go2 and ANYmal C (:data:`MENAGERIE_QUADRUPED`);
-``menagerie-op3`` -- MuJoCo's defaults with the Menagerie OP3's solref (:data:`MENAGERIE_OP3`)."""
+"""Named presets: ``matched`` -- the shipped MJCF setting, tuned to the ideal model (0.2 ms, implicitfast, pyramidal,
+noslip 5, solref 0.5 ms / 6, friction 2, 1 mm foot); ``mujoco-default`` -- every option and contact parameter at
+MuJoCo's own default (read from MuJoCo), the foot radius and control period the MJCF's (geometry and controller, not
+MuJoCo parameters; the 1 ms control period becomes one 2 ms step, stated by :meth:`MujocoSettings.effective`);
+``menagerie-quadruped`` and ``menagerie-op3`` -- MuJoCo's defaults with the foot contact of the Menagerie's Go2 and
+ANYmal C (:data:`MENAGERIE_QUADRUPED`) or OP3's solref (:data:`MENAGERIE_OP3`)."""
 
 
 def preset(name: str) -> MujocoSettings:
@@ -548,12 +518,8 @@ def preset(name: str) -> MujocoSettings:
         return mjcf
     if name not in PRESETS:
         raise SimulationError(f"unknown contact preset '{name}' (choose from {', '.join(PRESETS)})")
-    base = dataclasses.replace(mjcf, **mujoco_defaults(), name="mujoco-default")
-    if name == "menagerie-quadruped":
-        return dataclasses.replace(base, **MENAGERIE_QUADRUPED, name=name)
-    if name == "menagerie-op3":
-        return dataclasses.replace(base, **MENAGERIE_OP3, name=name)
-    return base
+    base = dataclasses.replace(mjcf, **mujoco_defaults())
+    return dataclasses.replace(base, **_PRESET_CHANGES.get(name, {}), name=name)
 
 
 def default_settings() -> MujocoSettings:
@@ -564,11 +530,10 @@ def default_settings() -> MujocoSettings:
 def resolve(settings=None, *, params=None, file=None, torque_limit: float | None = None, **changes) -> MujocoSettings:
     """The one resolver of MuJoCo settings: every way in (Python, command line, studies, sweeps) ends here.
 
-    Order of precedence, last wins: ``settings`` -- None (the MJCF's own), a preset name, a
-    :class:`MujocoSettings` or a mapping of its fields (optionally ``"preset"`` as the base, see
-    :meth:`MujocoSettings.from_dict`) --, then the JSON settings ``file``, then ``changes`` (fields), then
-    the foot: with arc feet (``params.foot_radius > 0``) and no ``foot_radius`` change, the foot sphere
-    gets the arc's radius (one number drives every engine), then ``torque_limit`` [N m] when given.
+    Order of precedence, last wins: ``settings`` -- None (the MJCF's own), a preset name, a :class:`MujocoSettings`
+    or a mapping of its fields (optionally ``"preset"`` as the base) --, then the JSON settings ``file``, then
+    ``changes`` (fields), then the foot: with arc feet (``params.foot_radius > 0``) and no ``foot_radius`` change, the
+    foot sphere gets the arc's radius (one number drives every engine), then ``torque_limit`` [N m] when given.
     Changed fields are named by :func:`settings_name`.
 
     Raises:

@@ -1,7 +1,6 @@
-"""The controller in the loop in MuJoCo: :func:`run_mujoco`
-(the one walking loop of :mod:`walker_mj.walk.loop` on the MuJoCo plant), :func:`mujoco_settings` (what
-``walker_mj.simulate(settings=...)`` accepts) and :func:`simulate_mujoco`, the ``mujoco`` engine with keyword
-overrides split into MuJoCo settings and loop rules.
+"""The controller in the loop in MuJoCo: :func:`run_mujoco` (the one walking loop on the MuJoCo plant),
+:func:`run_gait` (a gait's walk, the ``mujoco`` engine's), :func:`mujoco_settings` (what
+``walker_mj.simulate(settings=...)`` accepts) and :func:`simulate_mujoco`, a walk with keyword overrides.
 """
 
 from __future__ import annotations
@@ -25,9 +24,8 @@ MujocoOptions = WalkOptions
 
 
 def check_work(settings: MujocoSettings, n_steps: int, options: WalkOptions | None = None) -> dict:
-    """Refuse a walk of ``n_steps`` under ``settings`` whose worst case (every step lasting
-    ``t_max_step``) cannot finish in a sane time; returns that worst case's work
-    (:func:`walker_mj.util.limits.check_mujoco_work`, which raises the ArgumentError)."""
+    """Refuse a walk of ``n_steps`` under ``settings`` whose worst case (every step lasting ``t_max_step``) cannot
+    finish in a sane time; returns that worst case's work (:func:`walker_mj.util.limits.check_mujoco_work`)."""
     opt = options or WalkOptions()
     return check_mujoco_work(n_steps, opt.t_max_step, settings.timestep, settings.integrator)
 
@@ -44,25 +42,26 @@ def run_mujoco(
     measure=None,
     reference: OrbitReference | None = None,
 ) -> RunResult:
-    """Walk ``n_steps`` steps of the MJCF walker under ``controller``, from seed state (q0, dq0).
-
-    The one walking loop (:func:`walker_mj.walk.loop.walk`) on :class:`~walker_mj.sim.mujoco_plant.MujocoPlant`;
-    the arguments are :func:`~walker_mj.walk.loop.walk`'s, with ``walker`` the robot's MuJoCo model and data (its
-    data is reset and overwritten; its ``settings`` give the timestep and the control period).
-    """
+    """Walk ``n_steps`` steps of the MJCF walker under ``controller``, from seed state (q0, dq0): the one walking loop
+    (:func:`walker_mj.walk.loop.walk`, whose arguments these are) on :class:`~walker_mj.sim.mujoco_plant.MujocoPlant`,
+    ``walker`` the robot's MuJoCo model and data (reset and overwritten; its ``settings`` give the timestep and the
+    control period)."""
     check_work(walker.settings, check_steps(n_steps), options)
-    return walk(
-        MujocoPlant(walker),
-        controller,
-        q0,
-        dq0,
-        n_steps,
-        options,
-        progress=progress,
-        hook=hook,
-        measure=measure,
-        reference=reference,
-    )
+    return walk(MujocoPlant(walker), controller, q0, dq0, n_steps, options, progress, hook, measure, reference)
+
+
+def run_gait(
+    gait, steps: int, ctrl, settings, options, progress=None, hook=None, start=None, measure=None
+) -> RunResult:
+    """Walk ``steps`` steps of the gait's robot (its generated MJCF under MuJoCo ``settings``; a ``slope_deg`` tilts
+    gravity in :class:`~walker_mj.sim.mujoco_robot.RobotWalker`) under ``ctrl`` and ``options`` (the loop's);
+    ``hook`` and ``measure``: the loop's per-period hook and measurement model (:func:`walker_mj.walk.loop.walk`, e.g.
+    a push, sensor noise); ``start``: a state (q0, dq0) off the designed one (then no orbit is judged)."""
+    (q0, dq0), reference = (gait.post_impact_state(), gait.reference()) if start is None else (start, None)
+    walker = RobotWalker(gait.plant, settings)
+    run = run_mujoco(walker, ctrl, q0, dq0, steps, options, progress, hook, measure, reference)
+    run.info.update(**gait.identity(), gait=gait.name)
+    return run
 
 
 def split_overrides(overrides: dict) -> tuple[dict, dict]:
@@ -74,12 +73,9 @@ def split_overrides(overrides: dict) -> tuple[dict, dict]:
 
 
 def mujoco_settings(settings=None):
-    """(MujocoSettings, MujocoOptions) from what :func:`simulate` accepts for the MuJoCo engine.
-
-    ``settings``: None (the MJCF's own), a preset name (``"matched"``, ``"mujoco-default"``, ...),
-    a :class:`~walker_mj.sim.mujoco_settings.MujocoSettings`, a
-    :class:`~walker_mj.sim.mujoco_sim.MujocoOptions`, or a mapping of the fields of either.
-    """
+    """(MujocoSettings, MujocoOptions) from what :func:`walker_mj.simulate` accepts for the MuJoCo engine: None (the
+    MJCF's own), a preset name (``"matched"``, ``"mujoco-default"``, ...), a MujocoSettings, a MujocoOptions, or a
+    mapping of the fields of either."""
     if isinstance(settings, MujocoOptions):
         st, opt = named("settings", resolve), settings
     elif settings is None or isinstance(settings, (str, MujocoSettings)):
@@ -108,20 +104,14 @@ def simulate_mujoco(
 
     Args:
         gait: A :class:`~walker_mj.gait.robot_gait.RobotGait` or a three-link gait file's
-            :class:`~walker_mj.gait.gaitfile.Gait` (walked on its description,
-            :func:`~walker_mj.gait.robot_gait.as_robot_gait`: its generated MJCF, the generic HZD law with the
-            gait's controller defaults).
+            :class:`~walker_mj.gait.gaitfile.Gait` (:func:`~walker_mj.gait.robot_gait.as_robot_gait`).
         n_steps: Number of steps.
         kp, kd: HZD gains [1/s^2, 1/s] (None: the gait's own).
         options: Loop settings (default: those of ``settings``).
         progress: Optional callable(str), called once per step.
         settings: Anything :func:`mujoco_settings` takes (default: the matched contact of the generated MJCF).
-        **overrides: Fields of :class:`MujocoSettings` (e.g. ``timestep=1e-3``,
-            ``torque_limit=40``) or of :class:`MujocoOptions` (e.g. ``debounce=0``),
-            applied on top.
-
-    Returns:
-        A :class:`RunResult` with the same per-step fields as the ideal engine.
+        **overrides: Fields of :class:`MujocoSettings` (e.g. ``timestep=1e-3``, ``torque_limit=40``) or of
+            :class:`MujocoOptions` (e.g. ``impact_max=0.04``), applied on top.
     """
     g = as_robot_gait(gait)
     set_kw, opt_kw = split_overrides(overrides)
@@ -131,9 +121,4 @@ def simulate_mujoco(
     st = st.replace(**set_kw)
     base = g.default_gains
     gains = Gains(base.kp if kp is None else kp, base.kd if kd is None else kd)
-    ctrl = build_controller(g, gains, None, st.torque_limit)
-    run = run_mujoco(
-        RobotWalker(g.plant, st), ctrl, *g.post_impact_state(), n_steps, opt, progress, reference=g.reference()
-    )
-    run.info.update(**g.identity(), gait=g.name)
-    return run
+    return run_gait(g, n_steps, build_controller(g, gains, None, st.torque_limit), st, opt, progress)

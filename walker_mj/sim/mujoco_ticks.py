@@ -1,19 +1,16 @@
 """The MuJoCo plant's accelerator: the walk's quiet control periods on the compiled kernel.
 
-:class:`QuietTicks` packs a :class:`~walker_mj.walk.loop.ContactWalk`'s bookkeeping, the HZD
-law and the MuJoCo arrays for :func:`walker_mj.sim.mujoco_kernel.planar_quiet_ticks`, runs it, and
-unpacks the result; the loop then takes the tick the kernel handed back in Python.  The records
-are the Python loop's bit for bit (tests/test_mujoco_ticks.py); only the time per tick changes.
+:class:`QuietTicks` packs a :class:`~walker_mj.walk.loop.ContactWalk`'s bookkeeping, the HZD law and the MuJoCo arrays
+for :func:`walker_mj.sim.mujoco_kernel.planar_quiet_ticks`, runs it, and unpacks the result; the loop then takes the
+tick the kernel handed back in Python.  The records are the Python loop's bit for bit (tests/test_mujoco_ticks.py).
 
-It runs when all of these hold (else every tick is the loop's, as before): numba imports
-(the ``fast`` extra), the environment variable ``WALKER_MJ_NO_JIT`` is unset, the controller
-is a :class:`~walker_mj.control.planar.PlanarHZDController` (with or without its torque limit) on a described robot
-with point feet (the seed's walker is one: :class:`~walker_mj.walk.layout.PlanarLayout`, and the flat law of
-:class:`~walker_mj.control.flat_law.CompiledHZD` on the arrays the Python controller runs, its impact-aware
-correction armed in them), and the walk has no perturbation hook and no measurement model.  With MuJoCo's RK4 integrator the
-fine ticks near a touchdown stay in Python (its contact check recomputes the kinematics).  The impulse window's
-ticks run compiled once MuJoCo has detected a contact (contact 0's views, ``QuietTicks._contact0``) while the swing
-foot is unarmed; the impact itself (first contact to switch) is the loop's.
+It runs (else every tick is the loop's) where numba imports (the ``fast`` extra), ``WALKER_MJ_NO_JIT`` is unset, the
+controller is a :class:`~walker_mj.control.planar.PlanarHZDController` (with or without its torque limit: the flat law
+of :class:`~walker_mj.control.flat_law.CompiledHZD` on the Python controller's arrays, its impact-aware correction
+armed in them) on a robot with point feet, and the walk has no perturbation hook and no measurement model.  With
+MuJoCo's RK4 the fine ticks near a touchdown stay in Python (its contact check recomputes the kinematics).  The impulse
+window's ticks run compiled once MuJoCo has detected a contact (``QuietTicks._contact0``) while the swing foot is
+unarmed; the impact itself (first contact to switch) is the loop's.
 """
 
 from __future__ import annotations
@@ -79,25 +76,14 @@ def accelerator(walk):
     return None if why_not(walk) else QuietTicks(walk)
 
 
-def _options(k, walk, size: int, fine_ok: bool | None = None) -> np.ndarray:
-    """The kernel's ``op`` array of ``walk`` (the kernels' common options); ``fine_ok``: whether the fine ticks
-    may run compiled (default: MuJoCo's integrator is not RK4)."""
+def _options(k, walk, fine_ok: bool | None = None) -> np.ndarray:
+    """The kernel's ``op`` array of ``walk`` (the kernels' common options, then room for the law's gains and motor
+    limit); ``fine_ok``: whether the fine ticks may run compiled (default: MuJoCo's integrator is not RK4)."""
     opt = walk.opt
-    op = np.zeros(size)
-    keys = [k.OP_R, k.OP_FALL, k.OP_TORSO, k.OP_T_MAX, k.OP_FINE, k.OP_DT, k.OP_NSUB, k.OP_IMPACT_MAX, k.OP_ARM]
-    op[keys + [k.OP_LIFT, k.OP_RHO]] = (
-        walk.r,
-        opt.fall_height,
-        opt.torso_limit,
-        opt.t_max_step,
-        opt.fine_zone,
-        walk.dt,
-        walk.nsub,
-        opt.impact_max,
-        ARM_DISTANCE,
-        LIFT,
-        walk.rho,
-    )
+    op = np.zeros(k.PLANAR_OP_SIZE)
+    op[[k.OP_R, k.OP_FALL, k.OP_TORSO, k.OP_T_MAX]] = walk.r, opt.fall_height, opt.torso_limit, opt.t_max_step
+    op[[k.OP_FINE, k.OP_DT, k.OP_NSUB, k.OP_IMPACT_MAX]] = opt.fine_zone, walk.dt, walk.nsub, opt.impact_max
+    op[[k.OP_ARM, k.OP_LIFT, k.OP_RHO]] = ARM_DISTANCE, LIFT, walk.rho
     op[k.OP_SCUFF] = math.nan if opt.scuff_depth is None else opt.scuff_depth
     op[k.OP_RECORD] = 1.0 if opt.record_traj else 0.0
     if fine_ok is None:
@@ -109,18 +95,9 @@ def _options(k, walk, size: int, fine_ok: bool | None = None) -> np.ndarray:
 def _indices(walk) -> np.ndarray:
     """The kernel's ``ix``: touch sensors, foot geoms, the reset warnings, the integration state's spec."""
     w = walk.p.walker
+    resets = (int(getattr(mujoco.mjtWarning, n)) for n in RESET_WARNINGS)
     spec = int(mujoco.mjtState.mjSTATE_INTEGRATION)
-    return np.array(
-        [
-            *w.touch_adr,
-            *w.foot_geom,
-            *(int(getattr(mujoco.mjtWarning, n)) for n in RESET_WARNINGS),
-            spec,
-            *w.leg_body,
-            w._contype,
-        ],
-        dtype=np.int64,
-    )
+    return np.array([*w.touch_adr, *w.foot_geom, *resets, spec, *w.leg_body, w._contype], dtype=np.int64)
 
 
 class QuietTicks:
@@ -160,26 +137,15 @@ class QuietTicks:
         self.stats, self.st = np.zeros(3), np.zeros(k.ST_SIZE)
         self.rows = np.zeros((BLOCK, lay.traj_columns))
         self.lay = (lay.row_table, lay.Ainv, lay.offset, lay.to_tau, lay.hip_coef, lay.swing_coef, lay.W)
-        self.op = _options(k, walk, k.PLANAR_OP_SIZE, fine_ok)
+        self.op = _options(k, walk, fine_ok)
         self.op[[k.OP_KP, k.OP_KD, k.OP_LIMIT]] = c.kp, c.kd, math.nan if c.torque_limit is None else c.torque_limit
         self.sat = (c._T, c._to_u)
         self.u = np.zeros(lay.n_u)
 
     def _call(self) -> int:
         d = self.d
-        return self.k.planar_quiet_ticks(
-            self.m._address,
-            d._address,
-            d.qpos,
-            d.qvel,
-            d.ctrl,
-            d.sensordata,
-            d.geom_xpos,
-            d.warning.number,
-            self.ix,
-            tuple(self.mj),
-            self._tick(),
-        )
+        buffers = (d.qpos, d.qvel, d.ctrl, d.sensordata, d.geom_xpos, d.warning.number)
+        return self.k.planar_quiet_ticks(self.m._address, d._address, *buffers, self.ix, tuple(self.mj), self._tick())
 
     def _tick(self) -> tuple:
         """Both kernels' ``tick`` arrays."""

@@ -19,14 +19,12 @@ from scipy.integrate._ivp import dop853_coefficients as _dop
 from walker_mj.control.flat_law import LI_N, LI_SIZE, LI_W, CompiledHZD, _flat_law, _flat_phase, _jit, available
 from walker_mj.walk.records import ARM_DISTANCE
 
-N_STAGES = _dop.N_STAGES
-_A = np.ascontiguousarray(_dop.A[:N_STAGES, :N_STAGES], dtype=np.float64)
-_B = np.ascontiguousarray(_dop.B, dtype=np.float64)
-_E3 = np.ascontiguousarray(_dop.E3, dtype=np.float64)
-_E5 = np.ascontiguousarray(_dop.E5, dtype=np.float64)
-N_EXTENDED = _dop.N_STAGES_EXTENDED
-_AX = np.ascontiguousarray(_dop.A[N_STAGES + 1 :], dtype=np.float64)
-_DX = np.ascontiguousarray(_dop.D, dtype=np.float64)
+N_STAGES, N_EXTENDED = _dop.N_STAGES, _dop.N_STAGES_EXTENDED
+_A, _B, _E3, _E5, _AX, _DX = (
+    np.ascontiguousarray(c, dtype=np.float64)
+    for c in (_dop.A[:N_STAGES, :N_STAGES], _dop.B, _dop.E3, _dop.E5, _dop.A[N_STAGES + 1 :], _dop.D)
+)
+"""DOP853's tableau, error estimators and dense-output coefficients, as scipy's solve_ivp uses them."""
 DENSE_SAMPLES = 3
 """Interior points per accepted step at which the peak torque is sampled on DOP853's dense output (at 1/4, 1/2,
 3/4 of the step); the best step is then refined by golden-section search (:data:`REFINE_ITERATIONS`)."""

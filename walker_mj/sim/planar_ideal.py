@@ -1,19 +1,17 @@
 """Ideal hybrid simulation of a described planar biped under the robot-generic HZD controller.
 
-Single support: ``D ddq + H = B u`` with ``u`` from :meth:`PlanarHZD.closed_loop` (feedback
-linearisation, ddy = -kp y - kd dy) or from another controller (``controller(q, dq) -> u``, e.g.
-:class:`~walker_mj.control.planar_clf_qp.PlanarCLFQP`), integrated by scipy's ``solve_ivp`` (DOP853) to the
-touchdown event (the swing foot's height crossing zero downwards once the foot is
-:data:`~walker_mj.walk.records.ARM_DISTANCE` ahead of the stance foot: the guard arms past mid-stance, as the seed's); then the rigid
-impact map with relabelling (:meth:`PlanarModel.impact`).  A touchdown before mid-step, a
-step longer than ``max_step_time``, an impulse outside the friction cone, a stance foot pulling on the floor or a
-fall (:func:`_verdict`, on the stance force at every accepted integrator step) ends the walk with a status other
-than ``ok`` (``integration failed`` where the compiled integrator stops on a non-finite state, a vanishing step or
-its step budget); a stance foot needing more friction than ``mu`` walks on, ``stance foot slips``.  ``method="compiled"`` runs each whole phase
--- law, plant, DOP853 and the touchdown event -- in numba (:func:`walker_mj.sim.planar_compiled.run_phase`);
-``"reference"`` integrates with solve_ivp on the numpy law (:meth:`PlanarHZD.closed_loop`); ``"auto"``
-(the default) takes the compiled one where numba is installed.  With a ``controller`` the phase runs on
-solve_ivp (the plant compiled where numba is).
+Single support: ``D ddq + H = B u``, ``u`` from :meth:`PlanarHZD.closed_loop` (feedback linearisation,
+ddy = -kp y - kd dy) or from another controller (``controller(q, dq) -> u``, e.g.
+:class:`~walker_mj.control.planar_clf_qp.PlanarCLFQP`), integrated (DOP853) to the touchdown: the swing foot's height
+crossing zero downwards once the foot is :data:`~walker_mj.walk.records.ARM_DISTANCE` ahead of the stance foot (the
+guard arms past mid-stance, as the seed's); then the rigid impact map with relabelling (:meth:`PlanarModel.impact`).
+A touchdown before mid-step, a step longer than ``max_step_time``, an impulse outside the friction cone, a stance
+foot pulling on the floor or a fall (:func:`_verdict`, on the stance force at every accepted step) ends the walk
+(``integration failed`` where the compiled integrator stops on a non-finite state, a vanishing step or its step
+budget); a stance foot needing more friction than ``mu`` walks on, ``stance foot slips``.  ``method="compiled"`` runs
+each whole phase -- law, plant, DOP853, touchdown -- in numba (:func:`walker_mj.sim.planar_compiled.run_phase`);
+``"reference"`` integrates with solve_ivp on the numpy law; ``"auto"`` (the default) takes the compiled one where
+numba is installed.  With a ``controller`` the phase runs on solve_ivp (the plant compiled where numba is).
 """
 
 from __future__ import annotations

@@ -1,11 +1,10 @@
 """The full-order Poincare map of the ideal hybrid model (:mod:`walker_mj.sim.planar_ideal`), by finite differences.
 
-The map takes the state right after an impact to the state right after the next one.  Its Jacobian
-at the fixed point is taken by central differences on each of the 2 n coordinates; with
-feedback linearisation the transverse eigenvalues are small and the largest one is the zero
-dynamics' delta^2 (Westervelt et al. 2007, ch. 6).  :func:`gait_fixed_point` finds the map's fixed point under any
-controller of a gait (its impact-aware correction included) in the generic ideal engine: ``walker-mj evaluate``'s
-full-order orbit, for any robot.
+The map takes the state right after an impact to the state right after the next one.  Its Jacobian at the fixed point
+is taken by central differences on each of the 2 n coordinates; with feedback linearisation the transverse
+eigenvalues are small and the largest one is the zero dynamics' delta^2 (Westervelt et al. 2007, ch. 6).
+:func:`gait_fixed_point` finds the fixed point under any controller of a gait (its impact-aware correction included)
+in the generic ideal engine: ``walker-mj evaluate``'s full-order orbit, for any robot.
 """
 
 from __future__ import annotations

@@ -1,11 +1,10 @@
-"""A described robot's gait (:class:`~walker_mj.gait.robot_gait.RobotGait`) in each engine.
+"""A robot's gait (:class:`~walker_mj.gait.robot_gait.RobotGait`) in each engine.
 
-The registry's runners (:mod:`walker_mj.engines`) hand a described robot's gait here: MuJoCo
-and Drake walk it through the one walking loop (:func:`walker_mj.walk.loop.walk`) on the
-robot's generated MJCF, judged against the zero dynamics' orbit by the same rules as the
-three-link walker; the ideal engine is :func:`~walker_mj.sim.planar_ideal.simulate_planar`,
-one step at a time, its verdict mapped onto the shared statuses and records; a walk on the designed
-orbit gets its trajectory from the orbit (:func:`orbit_trajectory`, for the video's ghost).
+The registry's runners (:mod:`walker_mj.engines`) hand a gait here: MuJoCo and Drake walk it through the one walking
+loop (:func:`walker_mj.walk.loop.walk`) on the robot's generated MJCF, judged against the zero dynamics' orbit; the
+ideal engine (:func:`run_ideal`) is :func:`~walker_mj.sim.planar_ideal.simulate_planar`, one step at a time, its
+verdict mapped onto the shared statuses and records; a walk on the designed orbit gets its trajectory from the orbit
+(:func:`orbit_trajectory`, for the video's ghost).
 """
 
 from __future__ import annotations
@@ -14,7 +13,6 @@ import numpy as np
 from scipy.integrate import cumulative_trapezoid, solve_ivp
 
 from walker_mj.sim import mujoco_sim, planar_compiled
-from walker_mj.sim.mujoco_robot import RobotWalker
 from walker_mj.control.planar import PlanarHZDController
 from walker_mj.walk.outcome import OrbitRule, Saturation, conclude
 from walker_mj.sim.planar_ideal import closed_loop_law, simulate_planar
@@ -40,11 +38,11 @@ ground strike that ends the walk ``scuffed``."""
 
 
 IDEAL_SETTINGS = {"rtol": 1e-10, "atol": 1e-10, "t_max_step": 2.0, "method": "auto", "sample_dt": None, "mu": None}
-"""The generic ideal engine's settings and their defaults: the integrator's tolerances, the longest step [s]
-(then ``no_impact``), the law's ``method`` (:data:`~walker_mj.sim.planar_ideal.METHODS`) and ``sample_dt`` [s], the
-spacing of the walk's sampled trajectory (None: a walk on the designed orbit is drawn from the orbit,
-:func:`orbit_trajectory`; a number: every step integrated again with dense output and sampled, :func:`sampled`), and
-``mu``, the floor's friction coefficient for the impulse's and the stance foot's cone (None: the gait's design mu)."""
+"""The ideal engine's settings and their defaults: the integrator's tolerances, the longest step [s] (then
+``no_impact``), the law's ``method`` (:data:`~walker_mj.sim.planar_ideal.METHODS`), ``sample_dt`` [s] the spacing of
+the sampled trajectory (None: a walk on the designed orbit is drawn from the orbit, :func:`orbit_trajectory`; a
+number: every step integrated again and sampled, :func:`sampled`), ``mu`` the floor's friction coefficient for the
+impulse's and the stance foot's cone (None: the gait's design mu)."""
 
 
 def ideal_settings(settings) -> dict:
@@ -73,6 +71,7 @@ def run_ideal(gait, steps: int, ctrl, progress=None, start=None, settings=None) 
     q, dq = gait.post_impact_state() if start is None else (np.asarray(start[0], float), np.asarray(start[1], float))
     records, starts, t, status, message, slip = [], [], 0.0, "ok", "", ""
     fall = path_fall(gait, WalkOptions())
+    phase = (mu, opts["t_max_step"], opts["rtol"], opts["atol"], opts["method"])  # simulate_planar's settings
     for k in range(0 if fall else check_steps(steps)):
         if not (np.all(np.isfinite(q)) and np.all(np.isfinite(dq))):  # the integrators would not end on it
             status, message = "diverged", f"step {k}: non-finite state at its start"
@@ -82,21 +81,7 @@ def run_ideal(gait, steps: int, ctrl, progress=None, start=None, settings=None) 
         corr = getattr(ctrl, "corr_packed", None) if plain else None
         compiled = plain and ctrl.compiled is not None and opts["method"] != "reference"
         law = None if plain and (corr is None or compiled) else ctrl
-        w = simulate_planar(
-            hzd,
-            q,
-            dq,
-            1,
-            kp,
-            kd,
-            mu,
-            opts["t_max_step"],
-            opts["rtol"],
-            opts["atol"],
-            opts["method"],
-            law,
-            correction=corr if law is None else None,
-        )
+        w = simulate_planar(hzd, q, dq, 1, kp, kd, *phase, law, correction=corr if law is None else None)
         saturation.step_done()
         starts.append((q, dq))
         strike = _ground_strike(hzd.model, w)
@@ -176,28 +161,22 @@ def sampled(gait, records, starts, opts, controller, kp, kd) -> dict[str, np.nda
     law = closed_loop_law(hzd, kp, kd, opts["method"], controller)
     cols = {k: [] for k in ("t", "q", "dq", "u", "stance", "foot_x", "s")}
     t0 = x0 = 0.0
+
+    def rhs(_t, x):
+        return np.concatenate([x[n:], law(x[:n], x[n:])[1]])
+
     for k, (q, dq) in enumerate(starts):
         if controller is not None:
             controller.on_impact(q, dq)  # the step's own correction, as the walk armed it
         T = records[k].period if k < len(records) else opts["t_max_step"]
-        sol = solve_ivp(
-            lambda _t, x: np.concatenate([x[n:], law(x[:n], x[n:])[1]]),
-            (0.0, T),
-            np.concatenate([q, dq]),
-            method="DOP853",
-            rtol=opts["rtol"],
-            atol=opts["atol"],
-            dense_output=True,
-        )
+        y0 = np.concatenate([q, dq])
+        sol = solve_ivp(rhs, (0.0, T), y0, method="DOP853", rtol=opts["rtol"], atol=opts["atol"], dense_output=True)
         ts = np.append(np.arange(0.0, sol.t[-1], opts["sample_dt"]), sol.t[-1])
         x = sol.sol(ts).T
-        cols["t"].append(t0 + ts)
-        cols["q"].append(x[:, :n])
-        cols["dq"].append(x[:, n:])
-        cols["u"].append(np.array([law(a[:n], a[n:])[0] for a in x]))
-        cols["stance"].append(np.full(ts.size, k % 2))
-        cols["foot_x"].append(np.full(ts.size, x0))
-        cols["s"].append(np.asarray(hzd.phase(x[:, :n])))
+        u = np.array([law(a[:n], a[n:])[0] for a in x])
+        step = (t0 + ts, x[:, :n], x[:, n:], u, np.full(ts.size, k % 2), np.full(ts.size, x0), hzd.phase(x[:, :n]))
+        for key, v in zip(cols, step):
+            cols[key].append(np.asarray(v))
         if k < len(records):
             t0, x0 = records[k].t_touchdown, x0 + records[k].step_length
     if not starts:
@@ -253,21 +232,8 @@ def orbit_trajectory(gait, records: list[StepRecord]) -> dict[str, np.ndarray]:
     return {k: np.concatenate(v) for k, v in cols.items()} if records else {}
 
 
-def run_mujoco(
-    gait, steps: int, ctrl, settings, options, progress=None, hook=None, start=None, measure=None
-) -> RunResult:
-    """Walk ``steps`` steps of the robot's MJCF under ``settings`` (MuJoCo settings; a ``slope_deg`` tilts gravity in
-    :class:`~walker_mj.sim.mujoco_robot.RobotWalker`) and ``options`` (the loop's); ``hook`` and ``measure``: the
-    loop's per-period hook and measurement model (:func:`walker_mj.walk.loop.walk`, e.g. a push, sensor noise);
-    ``start``: a state (q0, dq0) off the designed one (then no orbit is judged, as for the three-link walker)."""
-    if start is None:
-        (q0, dq0), reference = gait.post_impact_state(), gait.reference()
-    else:
-        (q0, dq0), reference = start, None
-    walker = RobotWalker(gait.plant, settings)
-    run = mujoco_sim.run_mujoco(walker, ctrl, q0, dq0, steps, options, progress, hook, measure, reference)
-    run.info.update(**gait.identity(), gait=gait.name)
-    return run
+run_mujoco = mujoco_sim.run_gait
+"""The MuJoCo engine's walk of a gait (:func:`walker_mj.sim.mujoco_sim.run_gait`)."""
 
 
 def run_drake(gait, steps: int, ctrl, progress=None, defaults: bool = False) -> RunResult:
@@ -280,15 +246,7 @@ def run_drake(gait, steps: int, ctrl, progress=None, defaults: bool = False) -> 
         contact = DrakeContact.defaults(robot=gait.plant)
     else:
         contact = DrakeContact.from_mujoco(None, gait.q_minus, robot=gait.plant)
-    q0, dq0 = gait.post_impact_state()
-    out = run(
-        DrakeWalker(contact=contact, robot=gait.plant),
-        ctrl,
-        q0,
-        dq0,
-        steps,
-        progress=progress,
-        reference=gait.reference(),
-    )
+    walker = DrakeWalker(contact=contact, robot=gait.plant)
+    out = run(walker, ctrl, *gait.post_impact_state(), steps, progress=progress, reference=gait.reference())
     out.info.update(**gait.identity(), gait=gait.name)
     return out
