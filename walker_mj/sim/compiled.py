@@ -13,12 +13,7 @@ import sys
 import warnings
 from pathlib import Path
 
-KERNEL_SOURCES = (
-    "sim/mujoco_kernel.py",
-    "control/flat_law.py",
-    "sim/compliant_law.py",
-    "control/correction.py",
-)
+KERNEL_SOURCES = ("sim/mujoco_kernel.py", "control/flat_law.py", "sim/compliant_law.py", "control/correction.py")
 """The files whose functions the kernels compile (relative to the package; the MuJoCo ticks compile the robots'
 law and layout loops of ``control/flat_law.py`` into ``sim/mujoco_kernel.py``, and ``sim/compliant_kernel.py``
 compiles the contact law's impedance and reference gains of ``sim/compliant_law.py``)."""

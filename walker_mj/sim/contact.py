@@ -95,12 +95,11 @@ class Rewinder:
 def contact_begun(feet: Feet, leg: int) -> bool:
     """After a physics step: whether the floor's force on ``leg``'s foot acted in that step.
 
-    Euler and the implicit integrators compute the contact once, at the step's start state, so
-    the touch sensor read after the step says whether the force acted.  RK4 also evaluates it at
-    the stage states up to the step's end, so a foot that is in the floor at the end state (its
-    kinematics recomputed here) took part too: otherwise the contact begins unseen inside one
-    step and the next step's start state, recorded as pre-impact, already carries part of the
-    impact (dq1- scattered by up to 30 % at 1 ms)."""
+    Euler and the implicit integrators compute the contact once, at the step's start state, so the touch sensor read
+    after the step says whether the force acted.  RK4 also evaluates it at the stage states up to the step's end, so a
+    foot in the floor at the end state (its kinematics recomputed here) took part too: otherwise the contact begins
+    unseen inside one step and the next step's start, recorded as pre-impact, already carries part of the impact
+    (dq1- scattered by up to 30 % at 1 ms)."""
     if feet.touching(leg):
         return True
     if feet.model.opt.integrator != mujoco.mjtIntegrator.mjINT_RK4:
@@ -110,15 +109,11 @@ def contact_begun(feet: Feet, leg: int) -> bool:
 
 
 def step_releasing(feet: Feet, rewinder: Rewinder, new_leg: int, old_leg: int, release: bool = True):
-    """One physics step watching for the first contact of ``new_leg``'s foot.
-
-    Returns:
-        None if the floor's force did not act on the foot in this step (:func:`contact_begun`);
-        else ``(t, qpos, qvel)`` of the state before the step, the last one before the contact
-        force begins (the pre-impact state).  With ``release`` the contact step is redone with
-        ``old_leg``'s collision off, so the old stance foot takes no part in the impact (even
-        20 us of its loaded contact during the impact shifts the new swing leg's rate by several %).
-    """
+    """One physics step watching for the first contact of ``new_leg``'s foot: None if the floor's force did not act
+    on the foot in it (:func:`contact_begun`), else ``(t, qpos, qvel)`` of the state before the step, the last one
+    before the contact force begins (the pre-impact state).  With ``release`` the contact step is redone with
+    ``old_leg``'s collision off, so the old stance foot takes no part in the impact (even 20 us of its loaded contact
+    during the impact shifts the new swing leg's rate by several %)."""
     m, d = feet.model, feet.data
     before = (float(d.time), d.qpos.copy(), d.qvel.copy())
     if release:

@@ -1,11 +1,10 @@
 """The stance foot's contact behaviour per step, as every walk prints it: bounces, time off the floor, slide.
 
-A contact engine's :class:`~walker_mj.walk.records.StepRecord` holds, per step, ``bounces`` (the
-touching-down foot's losses of contact during its impact and in the rebound right after it),
-``stance_off_time`` (the time the stance foot spent off the floor) and ``slip`` (the true slide of its
-rolling contact point).  The ideal engine's are zero (a pinned foot).  A figure is printed only where it
-is not zero at the printed resolution (:data:`RESOLUTION`); whether it makes the walk ``bouncing`` or
-``slipping`` is :func:`walker_mj.walk.outcome.conclude`'s decision, not this module's.
+A contact engine's :class:`~walker_mj.walk.records.StepRecord` holds, per step, ``bounces`` (the touching-down foot's
+losses of contact during its impact and in the rebound right after it), ``stance_off_time`` (the time the stance foot
+spent off the floor) and ``slip`` (the true slide of its rolling contact point). The ideal engine's are zero (a pinned
+foot). A figure is printed only where it is not zero at the printed resolution (:data:`RESOLUTION`); whether it makes
+the walk ``bouncing`` or ``slipping`` is :func:`walker_mj.walk.outcome.conclude`'s decision, not this module's.
 """
 
 from __future__ import annotations

@@ -181,14 +181,10 @@ class DrakeWalker:
     :class:`~walker_mj.walk.layout.PlanarLayout` applies.  The plant is stepped by hand (:meth:`step`), one discrete
     update at a time, and the contact forces of that update are read from the same cached solve (:meth:`foot_forces`).
 
-    Args:
-        params: A three-link :class:`~walker_mj.params.WalkerParams` standing for its description (when no ``robot``).
-        contact: Contact settings (default :meth:`DrakeContact.defaults`).
-        robot: The description (default the three-link walker's): its generated MJCF, joint limits and reflected rotor
-            inertias, one actuator per motor.
-
-    Attributes:
-        robot, layout, contact, r, plant, scene_graph, diagram, context, plant_context, dt (time step [s]).
+    ``robot``: the description (default the three-link walker's of ``params``, a
+    :class:`~walker_mj.params.WalkerParams`): its generated MJCF, joint limits and reflected rotor inertias, one
+    actuator per motor; ``contact``: the contact settings (default :meth:`DrakeContact.defaults`).  Attributes: robot,
+    layout, contact, r, plant, scene_graph, diagram, context, plant_context, dt (time step [s]).
     """
 
     def __init__(self, params=None, contact: DrakeContact | None = None, robot=None) -> None:
@@ -287,13 +283,9 @@ class DrakeWalker:
                 props.AddProperty("material", "hunt_crossley_dissipation", c.hunt_crossley)
             sg.AssignRole(src, names[name], props, pd.RoleAssign.kReplace)
             if name != "floor":  # the sphere's radius and pose at full precision (see _exact_inertias)
-                g = self.mj_model.geom(name).id
-                sg.ChangeShape(
-                    src,
-                    names[name],
-                    pd.Sphere(float(self.mj_model.geom_size[g, 0])),
-                    pd.RigidTransform(self.mj_model.geom_pos[g].copy()),
-                )
+                mj, g = self.mj_model, self.mj_model.geom(name).id
+                shape, pose = pd.Sphere(float(mj.geom_size[g, 0])), pd.RigidTransform(mj.geom_pos[g].copy())
+                sg.ChangeShape(src, names[name], shape, pose)
         self.foot_geom = tuple(names[n] for n in FOOT_GEOMS)
         self.floor_geom = names["floor"]
         sg.collision_filter_manager().Apply(
@@ -342,11 +334,8 @@ class DrakeWalker:
             cfm.RemoveDeclaration(self._filters.pop(leg))
         elif not enabled and leg not in self._filters:
             pd = self._pd
-            self._filters[leg] = cfm.ApplyTransient(
-                pd.CollisionFilterDeclaration().ExcludeBetween(
-                    pd.GeometrySet(self.foot_geom[leg]), pd.GeometrySet(self.floor_geom)
-                )
-            )
+            foot, floor = pd.GeometrySet(self.foot_geom[leg]), pd.GeometrySet(self.floor_geom)
+            self._filters[leg] = cfm.ApplyTransient(pd.CollisionFilterDeclaration().ExcludeBetween(foot, floor))
 
     def foot_forces(self) -> np.ndarray:
         """Floor force on each foot (2, 2): rows leg 0, leg 1, columns world (x, z) [N], those of the next discrete

@@ -113,8 +113,7 @@ def walk_batch(walkers, make_walk) -> list:
     walker, in order; a walk that raised is re-raised here after the batch."""
     if not walkers:
         return []
-    keys = {group_key(w.settings) for w in walkers}
-    if len(keys) > 1:
+    if len({group_key(w.settings) for w in walkers}) > 1:
         raise WalkerError("walk_batch: the walkers' settings differ beyond the per-world fields")
     worlds = Worlds(walkers[0].model, len(walkers))
     for i, w in enumerate(walkers):
@@ -124,8 +123,7 @@ def walk_batch(walkers, make_walk) -> list:
     if len(walkers) == 1:
         return [make_walk(0, MjwarpPlant(worlds, 0, walkers[0]))]
     clock = Lockstep(worlds)
-    results: list = [None] * len(walkers)
-    errors: list = [None] * len(walkers)
+    results, errors = [None] * len(walkers), [None] * len(walkers)
 
     def one(i: int) -> None:
         try:
@@ -140,9 +138,8 @@ def walk_batch(walkers, make_walk) -> list:
         t.start()
     for t in threads:
         t.join()
-    for exc in errors:
-        if exc is not None:
-            raise exc
+    for exc in (e for e in errors if e is not None):
+        raise exc
     for r in results:  # batch_law_calls: control periods whose torques came from one evaluation for all that asked
         r.info.setdefault("mjwarp", {}).update(batch_steps=clock.steps, batch_law_calls=clock.batch_law.calls)
     return results
@@ -157,11 +154,10 @@ def walk_settings(gait, settings_list, steps: int, ctrl_of, options, reference, 
     for group in batches(settings_list):
 
         def make(k, plant, group=group):
-            q0, dq0 = gait.post_impact_state()
             ctrl = ctrl_of(settings_list[group[k]])
             if isinstance(plant.clock, Lockstep):  # a batch of several worlds: the law evaluated with the others'
                 ctrl = batched(ctrl, k, plant.clock, plant.clock.batch_law)
-            return walk(plant, ctrl, q0, dq0, steps, options, progress=progress, reference=reference)
+            return walk(plant, ctrl, *gait.post_impact_state(), steps, options, progress=progress, reference=reference)
 
         for k, run in zip(group, walk_batch([walkers[k] for k in group], make)):
             out[k] = run

@@ -82,9 +82,7 @@ class MjwarpPlant(ContactPlant):
     def _begun(self, leg: int) -> bool:
         """MuJoCo C's rule (:func:`walker_mj.sim.contact.contact_begun`): the touch sensor after the step, and for
         RK4 a foot inside the floor at the step's end state."""
-        if self.feet.touching(leg):
-            return True
-        return self.rk4 and self.layout.foot_bottom(self.w.qpos(self.i), leg) < 0.0
+        return self.feet.touching(leg) or (self.rk4 and self.layout.foot_bottom(self.w.qpos(self.i), leg) < 0.0)
 
     def step_watching(self, new_leg: int, old_leg: int, release: bool):
         before = (self.time, self.w.qpos(self.i), self.w.qvel(self.i))

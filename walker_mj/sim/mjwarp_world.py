@@ -25,6 +25,7 @@ import mujoco
 import numpy as np
 
 from walker_mj.exceptions import WalkerError
+from walker_mj.provenance import _version
 
 OFF_MARGIN = -1.0e3
 """A foot's ``geom_margin`` while its floor collision is off [m]: a contact needs a distance below the margin."""
@@ -57,8 +58,6 @@ def require():
 
 def versions() -> dict:
     """The installed versions of mujoco_warp and warp-lang (None: not installed), for result stamps."""
-    from walker_mj.provenance import _version
-
     return {"mujoco_warp": _version("mujoco-warp"), "warp": _version("warp-lang")}
 
 
@@ -94,13 +93,10 @@ OPTION_BATCHED = ("gravity",)
 
 class Worlds:
     """``nworld`` copies of one compiled MuJoCo ``model`` (its settings the walk's) on Warp device ``dev`` (default
-    :func:`device`), stepped together; ``copies``: read and write through host copies even on the CPU (the GPU's data
-    path, for tests).
-
-    The host reads a device array once per batch step (a copy on a GPU, the memory itself on the CPU) and writes into
-    that copy; the arrays written are copied back before the next device work (:meth:`sync`).  Attributes: ``m``,
-    ``d`` MJWarp's model and data, ``dt`` the timestep [s], ``n`` physics steps taken per world (float64 clock).
-    """
+    :func:`device`), stepped together: ``m``, ``d`` MJWarp's model and data, ``dt`` the timestep [s], ``n`` physics
+    steps taken per world (float64 clock).  The host reads a device array once per batch step (a copy on a GPU, the
+    memory itself on the CPU; ``copies``: copies on the CPU too, the GPU's data path for tests) and writes into that
+    copy; the arrays written are copied back before the next device work (:meth:`sync`)."""
 
     def __init__(self, model: mujoco.MjModel, nworld: int = 1, dev: str | None = None, copies: bool = False) -> None:
         self.wp, self.mjw = require()

@@ -267,8 +267,8 @@ def planar_quiet_ticks(mp, dp, qpos, qvel, ctrl, sens, gxpos, warn, ix, mj, tick
     """Run quiet control periods of a described robot (:class:`~walker_mj.walk.layout.PlanarLayout`) until one needs
     the Python loop (see the module docstring); returns a code.  ``mj``: ``(snap, tbuf, win, con, gsave, ssave,
     contype)``, the integration state's and the time's buffers, the impulse window (``W_*``), contact 0's views (geoms,
-    frame, a force buffer), copies of ``gxpos`` and ``sens``, the model's geom and body ``contype``; ``tick``: both kernels' arrays ``(law, lay, sat, u, stats, st, op, rows,
-    spare)``."""
+    frame, a force buffer), copies of ``gxpos`` and ``sens``, the model's geom and body ``contype``; ``tick``: both
+    kernels' arrays."""
     law, lay, sat, u, stats, st, op, rows, spare = tick
     tbuf, win = mj[1], mj[2]
     lp, li, ws = law

@@ -1,8 +1,6 @@
-"""MuJoCo as a :class:`~walker_mj.walk.plant.ContactPlant` of the one walking loop.
-
-The feet are :class:`~walker_mj.sim.contact.Feet` (touch sensors, the foot sphere's geom);
-a first contact is found by :func:`~walker_mj.sim.contact.step_releasing`, which redoes the
-contact step without the old stance foot.  MuJoCo's warnings end a walk as ``diverged``.
+"""MuJoCo as a :class:`~walker_mj.walk.plant.ContactPlant` of the one walking loop: the feet are
+:class:`~walker_mj.sim.contact.Feet`, a first contact is found by :func:`~walker_mj.sim.contact.step_releasing` (the
+contact step redone without the old stance foot), MuJoCo's warnings end a walk as ``diverged``.
 """
 
 from __future__ import annotations
@@ -21,8 +19,7 @@ def mujoco_warnings(d: mujoco.MjData) -> list[str]:
 
 
 class MujocoPlant(ContactPlant):
-    """A robot's generated MJCF (:class:`~walker_mj.sim.mujoco_robot.RobotWalker`, its ``layout``) behind the
-    loop's seam."""
+    """A robot's generated MJCF (:class:`~walker_mj.sim.mujoco_robot.RobotWalker`) behind the loop's seam."""
 
     engine, label = "mujoco", "MuJoCo"
 

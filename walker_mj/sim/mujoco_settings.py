@@ -1,20 +1,13 @@
 """The MuJoCo side's settings: one object, read from the MJCF, overridable, with presets.
 
 :class:`MujocoSettings` holds every MuJoCo option and contact parameter that decides how close MuJoCo comes to the
-ideal hybrid model, plus the control period and the motor torque limit.  Where the values come from:
-
-* :meth:`MujocoSettings.from_mjcf` -- the MJCF's own values (``models/``: the foot geoms' solref/solimp/friction/
-  radius, the ``<option>`` element, the ``control_dt`` custom numeric, the motors' ``forcerange``), the default
-  everywhere: nothing in the MJCF is silently replaced;
-* :meth:`MujocoSettings.replace` (validated, renamed) or ``dataclasses.replace`` -- from Python;
-* :meth:`MujocoSettings.from_json` -- a JSON object with any subset of the fields, optionally ``"preset": NAME``;
-* :func:`preset` -- named presets (:data:`PRESETS`); :func:`resolve` -- all of these in one order.
-
-The settings are written into the model in ONE place, the robot's generated MJCF
-(:func:`walker_mj.robot.mjcf.robot_xml`).  :meth:`MujocoSettings.effective` reports what MuJoCo actually uses for a
-compiled model: the foot-floor contact after MuJoCo's priority/mixing rule, the solref time constant after its
-safety clamp (``refsafe``: below 2 timesteps it is raised to 2 timesteps), the control period rounded to whole
-physics steps, and a warning for every such change.
+ideal hybrid model, plus the control period and the motor torque limit: by default the shipped MJCF's own
+(:meth:`MujocoSettings.from_mjcf`: nothing in the MJCF is silently replaced), changed from Python
+(:meth:`MujocoSettings.replace`), a JSON file (:meth:`MujocoSettings.from_json`) or a preset (:data:`PRESETS`), all
+of them in one order by :func:`resolve`.  They are written into the model in ONE place, the robot's generated MJCF
+(:func:`walker_mj.robot.mjcf.robot_xml`); :meth:`MujocoSettings.effective` reports what MuJoCo actually uses (the
+contact after its priority/mixing rule, the time constant after its ``refsafe`` clamp, the control period rounded to
+whole physics steps, and a warning for every such change).
 
 Units: seconds, metres, newton metres; solref is (time constant [s], damping ratio [-]) or MuJoCo's direct form
 (-stiffness [1/s^2], -damping [1/s]); solimp is (dmin, dmax, width [m], midpoint, power).
@@ -166,29 +159,22 @@ def _short(value) -> str:
 
 @dataclasses.dataclass(frozen=True)
 class MujocoSettings:
-    """Every MuJoCo setting the walker's agreement with the ideal model depends on.
+    """Every MuJoCo setting the walker's agreement with the ideal model depends on (each field's range is its
+    ``bounds``, its unit in its help text).
 
     Attributes:
-        timestep: Physics timestep [s], in (0, 0.01].
-        integrator: "euler", "implicitfast", "implicit" or "rk4".
-        cone: Friction cone, "pyramidal" or "elliptic".
-        impratio: Ratio of frictional to normal constraint impedance [-] (> 0).
-        noslip_iterations: Post-processing iterations removing soft-contact slip (>= 0).
-        solref: Foot contact (time constant [s], damping ratio), both > 0, or the direct
-            form (-stiffness [1/s^2], -damping [1/s]), both <= 0.
-        solimp: Foot contact impedance (dmin, dmax, width [m], midpoint, power).
-        friction: Foot sliding friction coefficient [-] (> 0); torsional and rolling
-            coefficients stay the MJCF's (condim 3 ignores them).
+        timestep, integrator, cone, impratio, noslip_iterations: MuJoCo's options (``noslip_iterations``:
+            post-processing passes removing soft-contact slip).
+        solref: Foot contact (time constant [s], damping ratio), both > 0, or the direct form
+            (-stiffness [1/s^2], -damping [1/s]), both <= 0; solimp: (dmin, dmax, width [m], midpoint, power).
+        friction: Foot sliding friction coefficient [-]; torsional and rolling stay the MJCF's (condim 3 ignores them).
         foot_radius: Foot collision sphere radius [m] (the loader also checks < r/10).
-        control_dt: Requested control period [s]; the loop uses a whole number of
-            physics steps (see :meth:`control_substeps`).
-        torque_limit: Motor torque limit [N m], written to both hip actuators'
-            ``forcerange`` and ``ctrlrange`` (None: unlimited).
-        slope_deg: Ground slope [deg] in [-30, 30], positive uphill: gravity (magnitude from the
-            walker's parameters) is tilted by it about the y axis; written to JSON only when not 0.
-        name: Where the values came from (a preset's name -- the shipped MJCF's are "matched" --,
-            "file:NAME" for a settings file) and, after a "+", the
-            fields changed since (:func:`settings_name`); not part of equality.
+        control_dt: Requested control period [s]; the loop uses whole physics steps (:meth:`control_substeps`).
+        torque_limit: Motor torque limit [N m], both hip actuators' ``forcerange`` and ``ctrlrange`` (None: unlimited).
+        slope_deg: Ground slope [deg], positive uphill: gravity tilted by it about the y axis (its magnitude kept);
+            written to JSON only when not 0.
+        name: Where the values came from (a preset's name -- the shipped MJCF's are "matched" --, "file:NAME" for a
+            settings file) and, after a "+", the fields changed since (:func:`settings_name`); not part of equality.
     """
 
     timestep: float = _setting(flag="--timestep", text="physics timestep [s]", bounds=(0.0, MAX_TIMESTEP))
@@ -271,8 +257,7 @@ class MujocoSettings:
         """
         if not isinstance(data, dict):
             raise SimulationError(f"settings must be a JSON object, got {type(data).__name__}")
-        data = dict(data)
-        data.pop("name", None)
+        data = {k: v for k, v in data.items() if k != "name"}
         pre = data.pop("preset", None)
         if pre is not None:
             base = preset(pre)

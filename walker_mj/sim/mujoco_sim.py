@@ -103,13 +103,10 @@ def simulate_mujoco(
     (``walker_mj.simulate(engine="mujoco")``) with keyword overrides, kept as a front door.
 
     Args:
-        gait: A :class:`~walker_mj.gait.robot_gait.RobotGait` or a three-link gait file's
-            :class:`~walker_mj.gait.gaitfile.Gait` (:func:`~walker_mj.gait.robot_gait.as_robot_gait`).
-        n_steps: Number of steps.
+        gait: A :class:`~walker_mj.gait.robot_gait.RobotGait` or a three-link gait file's Gait (walked as its RobotGait).
+        n_steps, progress: Steps; an optional callable(str), called once per step.
         kp, kd: HZD gains [1/s^2, 1/s] (None: the gait's own).
-        options: Loop settings (default: those of ``settings``).
-        progress: Optional callable(str), called once per step.
-        settings: Anything :func:`mujoco_settings` takes (default: the matched contact of the generated MJCF).
+        options, settings: Loop settings (default: those of ``settings``); anything :func:`mujoco_settings` takes.
         **overrides: Fields of :class:`MujocoSettings` (e.g. ``timestep=1e-3``, ``torque_limit=40``) or of
             :class:`MujocoOptions` (e.g. ``impact_max=0.04``), applied on top.
     """

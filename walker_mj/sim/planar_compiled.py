@@ -1,11 +1,11 @@
 """The ideal engine's single-support phase under the flat HZD law (:mod:`walker_mj.control.flat_law`), in numba.
 
-:func:`run_phase` integrates a whole single-support phase under that law without returning to Python:
-DOP853 (Hairer's 8(5,3) pair, its coefficients read from scipy) with solve_ivp's error norm, step-size
-control and starting step, the touchdown event (swing foot height crossing zero downwards) located by
-Illinois regula falsi on the state re-integrated from the bracket's left end (one DOP853 step), and
-the largest motor torque on the dense solution (DOP853's own dense output, as solve_ivp's: sampled inside
-every accepted step and refined in the best one; the accepted points alone missed RABBIT's peak by 0.1 N m).
+:func:`run_phase` integrates a whole single-support phase under that law without returning to Python: DOP853 (Hairer's
+8(5,3) pair, its coefficients read from scipy) with solve_ivp's error norm, step-size control and starting step, the
+touchdown event (swing foot height crossing zero downwards) located by Illinois regula falsi on the state re-integrated
+from the bracket's left end (one DOP853 step), and the largest motor torque on the dense solution (DOP853's own dense
+output, as solve_ivp's: sampled inside every accepted step and refined in the best one; the accepted points alone missed
+RABBIT's peak by 0.1 N m).
 """
 
 from __future__ import annotations

@@ -6,12 +6,10 @@ ddy = -kp y - kd dy) or from another controller (``controller(q, dq) -> u``, e.g
 crossing zero downwards once the foot is :data:`~walker_mj.walk.records.ARM_DISTANCE` ahead of the stance foot (the
 guard arms past mid-stance, as the seed's); then the rigid impact map with relabelling (:meth:`PlanarModel.impact`).
 A touchdown before mid-step, a step longer than ``max_step_time``, an impulse outside the friction cone, a stance
-foot pulling on the floor or a fall (:func:`_verdict`, on the stance force at every accepted step) ends the walk
-(``integration failed`` where the compiled integrator stops on a non-finite state, a vanishing step or its step
-budget); a stance foot needing more friction than ``mu`` walks on, ``stance foot slips``.  ``method="compiled"`` runs
-each whole phase -- law, plant, DOP853, touchdown -- in numba (:func:`walker_mj.sim.planar_compiled.run_phase`);
-``"reference"`` integrates with solve_ivp on the numpy law; ``"auto"`` (the default) takes the compiled one where
-numba is installed.  With a ``controller`` the phase runs on solve_ivp (the plant compiled where numba is).
+foot pulling on the floor or a fall (:func:`_verdict`) ends the walk; a stance foot needing more friction than ``mu``
+walks on, ``stance foot slips``.  ``method`` (:data:`METHODS`): ``"compiled"`` runs each whole phase in numba
+(:func:`walker_mj.sim.planar_compiled.run_phase`), ``"reference"`` on solve_ivp and the numpy law, ``"auto"`` the
+compiled one where numba is installed; a ``controller``'s phase runs on solve_ivp (the plant compiled where it can).
 """
 
 from __future__ import annotations
@@ -26,7 +24,8 @@ from walker_mj.sim import planar_compiled
 from walker_mj.walk.records import ARM_DISTANCE
 
 METHODS = ("auto", "compiled", "reference")
-"""How :func:`simulate_planar` evaluates the feedback-linearising law (see the module docstring)."""
+"""How :func:`simulate_planar` evaluates the feedback-linearising law (see the module docstring; ``integration
+failed`` where the compiled integrator stops on a non-finite state, a vanishing step or its step budget)."""
 
 
 @dataclasses.dataclass
@@ -116,13 +115,8 @@ def contact_stats(hzd: PlanarHZD, law, ts: np.ndarray, ys: np.ndarray) -> np.nda
     demand = np.where(fn > 0.0, ft / np.where(fn > 0.0, fn, 1.0), 0.0)
     back = np.flatnonzero(np.diff(hzd.phase(q[: stop + 1])) < 0.0)
     out = np.zeros(pc.ST_SIZE)
-    out[[pc.ST_PEAK, pc.ST_MIN, pc.ST_TMIN, pc.ST_DEMAND, pc.ST_TDEMAND]] = (
-        fn.max(),
-        fn.min(),
-        t[np.argmin(fn)],
-        demand.max(),
-        t[np.argmax(demand)],
-    )
+    out[[pc.ST_PEAK, pc.ST_MIN, pc.ST_TMIN]] = fn.max(), fn.min(), t[np.argmin(fn)]
+    out[[pc.ST_DEMAND, pc.ST_TDEMAND]] = demand.max(), t[np.argmax(demand)]
     out[pc.ST_BACK] = t[back[0] + 1] if back.size else -1.0
     out[pc.ST_FALL], out[pc.ST_WHAT] = (t[stop], 1.0 + float(m.hip(q[stop])[1] > 0.0)) if low[stop] <= 0.0 else (-1, 0)
     return out

@@ -68,11 +68,10 @@ def gait_jacobian(gait, ctrl, x: np.ndarray, eps: float = 1e-6) -> np.ndarray:
 
 
 def gait_fixed_point(gait, ctrl, x0: np.ndarray, tol: float = 1e-10, max_iter: int = 20, eps: float = 1e-6) -> dict:
-    """The fixed point of the full-order map under ``ctrl`` by Newton's method (chord variant: the Jacobian
-    refreshed when the iteration contracts slowly, and at the fixed point), from the post-impact state x0.
-
-    Returns {"x": (q+, dq+), "record": the step from it, "jacobian", "eigenvalues" (by modulus, largest first),
-    "residual", "iterations"}; one eigenvalue is ~0 (the map's image lies on the impact surface).
+    """The fixed point of the full-order map under ``ctrl`` by Newton's method (chord variant: the Jacobian refreshed
+    when the iteration contracts slowly, and at the fixed point), from the post-impact state x0: {"x": (q+, dq+),
+    "record": the step from it, "jacobian", "eigenvalues" (by modulus, largest first), "residual", "iterations"}; one
+    eigenvalue is ~0 (the map's image lies on the impact surface).
 
     Raises:
         SimulationError: a step fails, or Newton does not converge to ``tol`` in ``max_iter`` iterations.

@@ -12,7 +12,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.integrate import cumulative_trapezoid, solve_ivp
 
-from walker_mj.sim import mujoco_sim, planar_compiled
+from walker_mj.sim import drake_sim, mujoco_sim, planar_compiled
+from walker_mj.sim.drake_model import DrakeContact, DrakeWalker  # pydrake itself is imported on use (an extra)
 from walker_mj.control.planar import PlanarHZDController
 from walker_mj.walk.outcome import OrbitRule, Saturation, conclude
 from walker_mj.sim.planar_ideal import closed_loop_law, simulate_planar
@@ -45,12 +46,6 @@ number: every step integrated again and sampled, :func:`sampled`), ``mu`` the fl
 impulse's and the stance foot's cone (None: the gait's design mu)."""
 
 
-def ideal_settings(settings) -> dict:
-    """:data:`IDEAL_SETTINGS` updated by ``settings`` (None or a mapping); a key the generic ideal engine does not
-    have is refused in one line, naming the close one or those it has (:func:`walker_mj.util.arguments.mapping`)."""
-    return IDEAL_SETTINGS | mapping("settings", settings, IDEAL_SETTINGS)
-
-
 def run_ideal(gait, steps: int, ctrl, progress=None, start=None, settings=None) -> RunResult:
     """Walk ``steps`` steps of the ideal hybrid model under ``ctrl`` on the gait's model: the gait's HZD law, unlimited
     (:class:`~walker_mj.control.planar.PlanarHZDController`: the compiled phase at its gains; the controller's own law,
@@ -61,9 +56,9 @@ def run_ideal(gait, steps: int, ctrl, progress=None, start=None, settings=None) 
     design mu; a stance foot pulling on the floor ends the walk ``lost_contact``, one needing more friction reads
     ``slipping``, a walk off the designed orbit keeps ``other_orbit`` and says it; a hip or torso at the floor, or no
     touchdown as the phase runs backwards, ``fell``); ``start``: a state (q0, dq0) off the designed one (then no orbit
-    is judged); ``settings``: :func:`ideal_settings`."""
+    is judged); ``settings``: :data:`IDEAL_SETTINGS`' keys (another refused in one line)."""
     hzd, model = gait.hzd, gait.model()
-    opts = ideal_settings(settings)
+    opts = IDEAL_SETTINGS | mapping("settings", settings, IDEAL_SETTINGS)
     mu = gait.mu if opts["mu"] is None else float(opts["mu"])
     plain = isinstance(ctrl, PlanarHZDController) and ctrl.torque_limit is None and ctrl.hzd is hzd
     kp, kd = (ctrl.kp, ctrl.kd) if plain else (1.0, 1.0)  # the compiled phase's gains (unused by another law)
@@ -119,14 +114,9 @@ def run_ideal(gait, steps: int, ctrl, progress=None, start=None, settings=None) 
         status, message = "slipping", f"walked {len(records)} steps, the stance foot slipping: {slip}"
     elif slip and status == "other_orbit":
         message += f"; the stance foot would slip: {slip}"
-    return RunResult(
-        engine="ideal",
-        status=status,
-        message=message,
-        steps=records,
-        traj=_trajectory(gait, records, starts, opts, ctrl, kp, kd, start, plain),
-        info={**gait.identity(), "gait": gait.name, **_gains(ctrl), **info},
-    )
+    traj = _trajectory(gait, records, starts, opts, ctrl, kp, kd, start, plain)
+    info = {**gait.identity(), "gait": gait.name, **_gains(ctrl), **info}
+    return RunResult(engine="ideal", status=status, message=message, steps=records, traj=traj, info=info)
 
 
 def _ground_strike(model, w) -> str:
@@ -239,14 +229,11 @@ run_mujoco = mujoco_sim.run_gait
 def run_drake(gait, steps: int, ctrl, progress=None, defaults: bool = False) -> RunResult:
     """Walk ``steps`` steps of the robot in Drake, its contact mapped from the MJCF at the gait's pre-impact state
     (``defaults``: Drake's own defaults, :meth:`~walker_mj.sim.drake_model.DrakeContact.defaults`)."""
-    from walker_mj.sim.drake_model import DrakeContact, DrakeWalker  # Drake is an optional extra
-    from walker_mj.sim.drake_sim import run_drake as run
-
     if defaults:
         contact = DrakeContact.defaults(robot=gait.plant)
     else:
         contact = DrakeContact.from_mujoco(None, gait.q_minus, robot=gait.plant)
-    walker = DrakeWalker(contact=contact, robot=gait.plant)
-    out = run(walker, ctrl, *gait.post_impact_state(), steps, progress=progress, reference=gait.reference())
+    w, (q0, dq0) = DrakeWalker(contact=contact, robot=gait.plant), gait.post_impact_state()
+    out = drake_sim.run_drake(w, ctrl, q0, dq0, steps, progress=progress, reference=gait.reference())
     out.info.update(**gait.identity(), gait=gait.name)
     return out
