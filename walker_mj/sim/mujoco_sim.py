@@ -66,10 +66,8 @@ def run_gait(
 
 def split_overrides(overrides: dict) -> tuple[dict, dict]:
     """Split keyword overrides into (MujocoSettings fields, MujocoOptions fields)."""
-    return (
-        {k: v for k, v in overrides.items() if k in FIELDS},
-        {k: v for k, v in overrides.items() if k not in FIELDS},
-    )
+    ours = {k: v for k, v in overrides.items() if k in FIELDS}
+    return ours, {k: v for k, v in overrides.items() if k not in FIELDS}
 
 
 def mujoco_settings(settings=None):
