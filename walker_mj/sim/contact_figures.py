@@ -1,11 +1,10 @@
 """The stance foot's contact behaviour per step, as every walk prints it: bounces, time off the floor, slide.
 
-A contact engine's :class:`~walker_mj.walk.records.StepRecord` holds, per step, ``bounces`` (the
-touching-down foot's losses of contact during its impact and in the rebound right after it),
-``stance_off_time`` (the time the stance foot spent off the floor) and ``slip`` (the true slide of its
-rolling contact point).  The ideal engine's are zero (a pinned foot).  A figure is printed only where it
-is not zero at the printed resolution (:data:`RESOLUTION`); whether it makes the walk ``bouncing`` or
-``slipping`` is :func:`walker_mj.walk.outcome.conclude`'s decision, not this module's.
+A contact engine's :class:`~walker_mj.walk.records.StepRecord` holds, per step, ``bounces`` (the touching-down foot's
+losses of contact during its impact and in the rebound right after it), ``stance_off_time`` (the time the stance foot
+spent off the floor) and ``slip`` (the true slide of its rolling contact point). The ideal engine's are zero (a pinned
+foot). A figure is printed only where it is not zero at the printed resolution (:data:`RESOLUTION`); whether it makes
+the walk ``bouncing`` or ``slipping`` is :func:`walker_mj.walk.outcome.conclude`'s decision, not this module's.
 """
 
 from __future__ import annotations
@@ -45,11 +44,9 @@ def summary(steps) -> str:
     if not keys:
         return ""
     rows = [per_step(s) for s in steps]
-    parts = []
-    if "bounces" in keys:
-        parts.append(f"{sum(r['bounces'] for r in rows)} bounces in {len(rows)} steps")
-    if "air" in keys:
-        parts.append(f"off the floor up to {1e3 * max(r['air'] for r in rows):.1f} ms per step")
-    if "slide" in keys:
-        parts.append(f"slides up to {1e3 * max(r['slide'] for r in rows):.2f} mm per step")
-    return "stance foot: " + ", ".join(parts)
+    parts = {
+        "bounces": f"{sum(r['bounces'] for r in rows)} bounces in {len(rows)} steps",
+        "air": f"off the floor up to {1e3 * max(r['air'] for r in rows):.1f} ms per step",
+        "slide": f"slides up to {1e3 * max(r['slide'] for r in rows):.2f} mm per step",
+    }
+    return "stance foot: " + ", ".join(parts[k] for k in keys)

@@ -1,11 +1,11 @@
 """The ideal engine's single-support phase under the flat HZD law (:mod:`walker_mj.control.flat_law`), in numba.
 
-:func:`run_phase` integrates a whole single-support phase under that law without returning to Python:
-DOP853 (Hairer's 8(5,3) pair, its coefficients read from scipy) with solve_ivp's error norm, step-size
-control and starting step, the touchdown event (swing foot height crossing zero downwards) located by
-Illinois regula falsi on the state re-integrated from the bracket's left end (one DOP853 step), and
-the largest motor torque on the dense solution (DOP853's own dense output, as solve_ivp's: sampled inside
-every accepted step and refined in the best one; the accepted points alone missed RABBIT's peak by 0.1 N m).
+:func:`run_phase` integrates a whole single-support phase under that law without returning to Python: DOP853 (Hairer's
+8(5,3) pair, its coefficients read from scipy) with solve_ivp's error norm, step-size control and starting step, the
+touchdown event (swing foot height crossing zero downwards) located by Illinois regula falsi on the state re-integrated
+from the bracket's left end (one DOP853 step), and the largest motor torque on the dense solution (DOP853's own dense
+output, as solve_ivp's: sampled inside every accepted step and refined in the best one; the accepted points alone missed
+RABBIT's peak by 0.1 N m).
 """
 
 from __future__ import annotations
@@ -19,14 +19,12 @@ from scipy.integrate._ivp import dop853_coefficients as _dop
 from walker_mj.control.flat_law import LI_N, LI_SIZE, LI_W, CompiledHZD, _flat_law, _flat_phase, _jit, available
 from walker_mj.walk.records import ARM_DISTANCE
 
-N_STAGES = _dop.N_STAGES
-_A = np.ascontiguousarray(_dop.A[:N_STAGES, :N_STAGES], dtype=np.float64)
-_B = np.ascontiguousarray(_dop.B, dtype=np.float64)
-_E3 = np.ascontiguousarray(_dop.E3, dtype=np.float64)
-_E5 = np.ascontiguousarray(_dop.E5, dtype=np.float64)
-N_EXTENDED = _dop.N_STAGES_EXTENDED
-_AX = np.ascontiguousarray(_dop.A[N_STAGES + 1 :], dtype=np.float64)
-_DX = np.ascontiguousarray(_dop.D, dtype=np.float64)
+N_STAGES, N_EXTENDED = _dop.N_STAGES, _dop.N_STAGES_EXTENDED
+_A, _B, _E3, _E5, _AX, _DX = (
+    np.ascontiguousarray(c, dtype=np.float64)
+    for c in (_dop.A[:N_STAGES, :N_STAGES], _dop.B, _dop.E3, _dop.E5, _dop.A[N_STAGES + 1 :], _dop.D)
+)
+"""DOP853's tableau, error estimators and dense-output coefficients, as scipy's solve_ivp uses them."""
 DENSE_SAMPLES = 3
 """Interior points per accepted step at which the peak torque is sampled on DOP853's dense output (at 1/4, 1/2,
 3/4 of the step); the best step is then refined by golden-section search (:data:`REFINE_ITERATIONS`)."""

@@ -1,11 +1,10 @@
 """The full-order Poincare map of the ideal hybrid model (:mod:`walker_mj.sim.planar_ideal`), by finite differences.
 
-The map takes the state right after an impact to the state right after the next one.  Its Jacobian
-at the fixed point is taken by central differences on each of the 2 n coordinates; with
-feedback linearisation the transverse eigenvalues are small and the largest one is the zero
-dynamics' delta^2 (Westervelt et al. 2007, ch. 6).  :func:`gait_fixed_point` finds the map's fixed point under any
-controller of a gait (its impact-aware correction included) in the generic ideal engine: ``walker-mj evaluate``'s
-full-order orbit, for any robot.
+The map takes the state right after an impact to the state right after the next one.  Its Jacobian at the fixed point
+is taken by central differences on each of the 2 n coordinates; with feedback linearisation the transverse
+eigenvalues are small and the largest one is the zero dynamics' delta^2 (Westervelt et al. 2007, ch. 6).
+:func:`gait_fixed_point` finds the fixed point under any controller of a gait (its impact-aware correction included)
+in the generic ideal engine: ``walker-mj evaluate``'s full-order orbit, for any robot.
 """
 
 from __future__ import annotations
@@ -69,11 +68,10 @@ def gait_jacobian(gait, ctrl, x: np.ndarray, eps: float = 1e-6) -> np.ndarray:
 
 
 def gait_fixed_point(gait, ctrl, x0: np.ndarray, tol: float = 1e-10, max_iter: int = 20, eps: float = 1e-6) -> dict:
-    """The fixed point of the full-order map under ``ctrl`` by Newton's method (chord variant: the Jacobian
-    refreshed when the iteration contracts slowly, and at the fixed point), from the post-impact state x0.
-
-    Returns {"x": (q+, dq+), "record": the step from it, "jacobian", "eigenvalues" (by modulus, largest first),
-    "residual", "iterations"}; one eigenvalue is ~0 (the map's image lies on the impact surface).
+    """The fixed point of the full-order map under ``ctrl`` by Newton's method (chord variant: the Jacobian refreshed
+    when the iteration contracts slowly, and at the fixed point), from the post-impact state x0: {"x": (q+, dq+),
+    "record": the step from it, "jacobian", "eigenvalues" (by modulus, largest first), "residual", "iterations"}; one
+    eigenvalue is ~0 (the map's image lies on the impact surface).
 
     Raises:
         SimulationError: a step fails, or Newton does not converge to ``tol`` in ``max_iter`` iterations.
