@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 from pathlib import Path
 
@@ -18,7 +17,7 @@ from walker_mj.cli.common import (
 from walker_mj.cli.mujoco_args import add_settings_args, refuse_unused_settings, settings_from_args
 from walker_mj.engines import get as get_engine, names as engine_names
 from walker_mj.exceptions import WalkerError
-from walker_mj.util.report import pct
+from walker_mj.util.report import MISSING, is_real, pct
 from walker_mj.cli.common import check_output
 from walker_mj.walk.outcome import worst_exit_code
 
@@ -160,11 +159,10 @@ def run_registry(args: argparse.Namespace, gait, engines: tuple[str, ...], out: 
     doc = build_registry_report(gait, out, spec, progress=note, study=study)
     print_headline(doc["headline"])
     print(f"{'walk':<28} {'status':<12} {'steps':>5} {'max period err':>15} {'period err':>11} {'dq1- err':>10}")
-    for r in doc["rows"]:
-        walked = r["steady"]["period"] is not None
-        errs = [pct(r["rel"][k], sign=True) if walked else "—" for k in ("period", "dq1_minus")]
+    for r in doc["rows"]:  # a walk without a steady state has no finite rel figures: pct shows MISSING
+        errs = [pct(r["rel"][k], sign=True) for k in ("period", "dq1_minus")]
         print(
-            f"{r['case']:<28} {r['status']:<12} {r['steps']:>5} {_pct(r['max_period_error']):>15} "
+            f"{r['case']:<28} {r['status']:<12} {r['steps']:>5} {pct(r['max_period_error']):>15} "
             f"{errs[0]:>11} {errs[1]:>10}"
         )
     print_contact({r["case"]: r["contact"] for r in doc["rows"]})
@@ -217,15 +215,10 @@ def print_contact(lines: dict) -> None:
             print(f"{label}: {text}")
 
 
-def _pct(v: float | None) -> str:
-    return "—" if v is None or not math.isfinite(v) else f"{100 * v:.2f} %"
-
-
 def print_headline(rows: list[dict]) -> None:
     """The report's targets with the measured values."""
     print(f"{'walk':<28} {'measure':<52} {'target':>10} {'measured':>10}  met")
     for h in rows:
-        fmt = (lambda v: f"{v:.2e}") if h["kind"] == "sci" else _pct
-        val = h["measured"]
-        shown = fmt(val) if val is not None and math.isfinite(val) else "—"
-        print(f"{h['walk']:<28} {h['measure']:<52} {fmt(h['target']):>10} {shown:>10}  {'yes' if h['met'] else 'no'}")
+        fmt = (lambda v: f"{v:.2e}" if is_real(v) else MISSING) if h["kind"] == "sci" else pct
+        met = "yes" if h["met"] else "no"
+        print(f"{h['walk']:<28} {h['measure']:<52} {fmt(h['target']):>10} {fmt(h['measured']):>10}  {met}")
