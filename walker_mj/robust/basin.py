@@ -13,7 +13,7 @@ pre-impact state (q-, dq-) comes within ``tol`` (max-norm, rad and rad/s) of the
 MuJoCo (MuJoCo's limit cycle sits slightly off the ideal one: soft contacts, 1 kHz control). For the seed's walker
 that is the closed form's z = (q1, q3, dq1, dq2, dq3) plus q2-, which the impact surface ties to q1- (|dq2-| is
 about 2 |dq1-| near the orbit). Both orbits are locally exponentially stable, so a run that reaches ``tol`` stays
-there; a run is stopped early once it does (``steps`` counts the steps actually simulated).
+there.
 
 Every gait, the seed's walker's included, is walked on the generic stack
 (:func:`~walker_mj.gait.robot_gait.as_robot_gait`, every engine through the registry), for a robot of any layout.
@@ -23,15 +23,15 @@ one whose pinned stance foot's normal force reaches zero ends ``lost_contact`` t
 names the first sample where the pinned stance foot's force would lift it or leave the friction cone of ``mu``
 (MuJoCo's foot friction).  The ideal engine itself walks on a floor of friction ``mu`` (its ``mu`` setting) and
 checks the stance force at every integrator step: a lift-off between two samples ends it ``lost_contact``, a foot
-that needs more friction than ``mu`` reads ``slipping``. Other registered engines (an
-installed plugin's, one whose runner takes ``start=``) walk at their own settings, their orbit a settled unperturbed
-walk's.
+that needs more friction than ``mu`` reads ``slipping``. Other registered engines (an installed plugin's, one whose
+runner takes ``start=``) walk at their own settings, their orbit a settled unperturbed walk's.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import inspect
+import math
 from pathlib import Path
 
 import numpy as np
@@ -73,48 +73,37 @@ def _errors(steps, ref: np.ndarray) -> list[float]:
     return [float(np.max(np.abs(section(s.q_minus, s.dq_minus) - ref))) for s in steps]
 
 
-def takes_start(engine: str) -> bool:
-    """Whether the registered ``engine``'s runner can walk from a perturbed state (takes ``start=``)."""
-    params = inspect.signature(engines.get(engine).run).parameters
-    return "start" in params or any(p.kind is p.VAR_KEYWORD for p in params.values())
-
-
 def check_engine(engine: str) -> None:
-    """Refuse, before work, an engine that is not registered (installed plugins included) or cannot start off
-    the designed state."""
-    engines.get(engine)  # an unknown name: WalkerError naming the registered ones
-    if not takes_start(engine):
+    """Refuse, before work, an engine that is not registered (installed plugins included: a WalkerError naming the
+    registered ones) or whose runner cannot walk from a perturbed state (takes no ``start=``)."""
+    params = inspect.signature(engines.get(engine).run).parameters
+    if "start" not in params and not any(p.kind is p.VAR_KEYWORD for p in params.values()):
         raise WalkerError(f"engine '{engine}' cannot walk a basin: its runner takes no start= (a perturbed state)")
 
 
-def point_request(
-    gait, engine: str, n_steps: int, start=None, scuff_depth: float | None = 5e-3, mu: float | None = None
-) -> engines.Request:
-    """The request of a walk of ``engine`` from ``start`` (None: the designed post-impact state): MuJoCo as a sweep
-    case (:func:`~walker_mj.robust.sweeps.case_request`), the ideal engine sampled (:data:`IDEAL_SETTINGS`) on a floor
-    of friction ``mu`` (None: the gait's design mu), any other registered engine (an installed plugin's) at its own
-    settings."""
-    if engine == "mujoco":
-        return case_request(gait, {"n_steps": n_steps, "scuff_check": scuff_depth is not None}, start)[0]
-    g = as_robot_gait(gait)
-    return engines.Request(g, n_steps, engine, start, IDEAL_SETTINGS | {"mu": mu} if engine == "ideal" else None)
-
-
 def _walk(gait, engine: str, n_steps: int, start=None, scuff_depth: float | None = 5e-3, mu: float | None = None):
-    """A walk of :func:`point_request` (MuJoCo's printout silenced: its warnings still end the walk, named)."""
+    """A walk of ``engine`` from ``start`` (None: the designed post-impact state): MuJoCo as a sweep case
+    (:func:`~walker_mj.robust.sweeps.case_request`), the ideal engine sampled (:data:`IDEAL_SETTINGS`) on a floor of
+    friction ``mu`` (None: the gait's design mu), any other registered engine (an installed plugin's) at its own
+    settings.  MuJoCo's printout is silenced: its warnings still end the walk, named."""
     with quiet_mujoco_warnings():
-        return engines.run(point_request(gait, engine, n_steps, start, scuff_depth, mu))
+        if engine == "mujoco":
+            request = case_request(gait, {"n_steps": n_steps, "scuff_check": scuff_depth is not None}, start)[0]
+        else:
+            ideal = IDEAL_SETTINGS | {"mu": mu} if engine == "ideal" else None
+            request = engines.Request(as_robot_gait(gait), n_steps, engine, start, ideal)
+        return engines.run(request)
 
 
 def ideal_scuff_time(model, traj: dict, depth: float) -> float | None:
     """Time [s] of the first sample where the unarmed swing foot (less than ARM_DISTANCE ahead of the stance
-    contact) is more than ``depth`` below the floor; None if none."""
+    contact) is more than ``depth`` below the floor; inf if none."""
     q = traj.get("q")
     if q is None or len(q) == 0:
-        return None
+        return math.inf
     foot, contact = model.swing_foot(q), model.contact_point(q)
     bad = np.flatnonzero((foot[:, 1] < -depth) & (foot[:, 0] - contact[:, 0] < ARM_DISTANCE))
-    return float(traj["t"][bad[0]]) if bad.size else None
+    return float(traj["t"][bad[0]]) if bad.size else math.inf
 
 
 def _stance_forces(model, traj: dict) -> np.ndarray:
@@ -145,22 +134,17 @@ def ideal_verdict(gait, run, scuff_depth: float | None, mu: float) -> tuple[list
     model, traj = as_robot_gait(gait).model(), run.traj
     F = _stance_forces(model, traj)
     contact = ideal_contact_violation(F, traj.get("t"), mu)
-    t_scuff = None if scuff_depth is None else ideal_scuff_time(model, traj, scuff_depth)
+    t_scuff = math.inf if scuff_depth is None else ideal_scuff_time(model, traj, scuff_depth)
     lift = np.flatnonzero(F[:, 1] <= 0)
-    t_lift = float(traj["t"][lift[0]]) if lift.size else None
-    if t_lift is not None and (t_scuff is None or t_lift < t_scuff):
-        steps = [s for s in run.steps if s.t_touchdown <= t_lift]
-        return steps, "lost_contact", f"step {len(steps)}: stance foot lifts off at t={t_lift:.4f} s", contact
-    if t_scuff is None:
+    t_lift = float(traj["t"][lift[0]]) if lift.size else math.inf
+    if math.isinf(min(t_lift, t_scuff)):
         return run.steps, run.status, run.message, contact
-    steps = [s for s in run.steps if s.t_touchdown <= t_scuff]
+    steps = [s for s in run.steps if s.t_touchdown <= min(t_lift, t_scuff)]
+    if t_lift < t_scuff:
+        return steps, "lost_contact", f"step {len(steps)}: stance foot lifts off at t={t_lift:.4f} s", contact
     depth = f"{scuff_depth * 1000:.0f} mm"
-    return (
-        steps,
-        "scuffed",
-        f"swing foot more than {depth} below the floor before the guard is armed (step {len(steps)})",
-        contact,
-    )
+    message = f"swing foot more than {depth} below the floor before the guard is armed (step {len(steps)})"
+    return steps, "scuffed", message, contact
 
 
 def basin_point(
@@ -183,11 +167,7 @@ def basin_point(
     steps, status, message, contact = run.steps, run.status, run.message, None
     if engine == "ideal":
         steps, status, message, contact = ideal_verdict(gait, run, scuff_depth, mu)
-    return _point(engine, d_rate, d_torso, status, message, _errors(steps, np.asarray(ref)), tol, contact)
-
-
-def _point(engine, d_rate, d_torso, status, message, errors, tol, contact) -> dict:
-    """One basin point's record."""
+    errors = _errors(steps, np.asarray(ref))
     return {
         "inputs": {"engine": engine, "d_rate": float(d_rate), "d_torso": float(d_torso)},
         "status": status,
@@ -224,8 +204,7 @@ class BasinSpec:
         tol: Convergence tolerance on z (max-norm) [rad, rad/s].
         engines: Engines computed: ``ideal``, ``mujoco`` or any other registered engine whose runner takes
             ``start=`` (an installed plugin's, walked at its own settings, its orbit a settled unperturbed walk's).
-        scuff_check: End a run when the unarmed swing foot dips more than 5 mm into
-            the floor (both engines).
+        scuff_check: End a run when the unarmed swing foot dips more than 5 mm into the floor (both engines).
         n_ref: Steps of the unperturbed walks that settle onto each engine's orbit.
     """
 
@@ -252,12 +231,8 @@ def run_basin(
 ) -> dict:
     """Compute the basin on the grid for each engine; write ``basin.json`` / ``basin.png`` in ``out``.
 
-    The points run on :func:`walker_mj.runner.tasks.run_tasks` (``jobs`` local Dask workers,
-    the cluster at ``scheduler``, or ``executor``).
-
-    Returns:
-        The basin document (what the JSON holds).
-    """
+    The points run on :func:`walker_mj.runner.tasks.run_tasks` (``jobs`` local Dask workers, the cluster at
+    ``scheduler``, or ``executor``).  Returns the basin document (what the JSON holds)."""
     spec = spec or BasinSpec()
     for e in spec.engines:  # registered engines, installed plugins' included (read now)
         check_engine(e)
@@ -320,10 +295,7 @@ def _axis_extent(runs: list[dict], axis: str, other: str) -> list[float]:
     """Contiguous range of ``axis`` around 0 that converges with ``other`` = 0 (its grid value nearest 0)."""
     others = sorted({r["inputs"][other] for r in runs}, key=abs)
     sel = sorted((r for r in runs if r["inputs"][other] == others[0]), key=lambda r: r["inputs"][axis])
-    vals = [r["inputs"][axis] for r in sel]
-    ok = [r["converged"] for r in sel]
-    if not sel:
-        return [0.0, 0.0]
+    vals, ok = [r["inputs"][axis] for r in sel], [r["converged"] for r in sel]
     i0 = int(np.argmin(np.abs(vals)))
     if not ok[i0]:
         return [0.0, 0.0]
@@ -352,30 +324,17 @@ def plot_basin(doc: dict, path: str | Path) -> Path:
         b = sorted({r["inputs"]["d_torso"] for r in sel})
         z = np.full((len(b), len(a)), np.nan)
         for r in sel:
-            z[b.index(r["inputs"]["d_torso"]), a.index(r["inputs"]["d_rate"])] = (
-                2 if r["converged"] else (1 if r["status"] == "ok" else 0)
-            )
+            cell = b.index(r["inputs"]["d_torso"]), a.index(r["inputs"]["d_rate"])
+            z[cell] = 2 if r["converged"] else int(r["status"] == "ok")
         da = (a[1] - a[0]) / 2 if len(a) > 1 else 0.5
         db = (b[1] - b[0]) / 2 if len(b) > 1 else 0.5
-        ax.imshow(
-            z,
-            origin="lower",
-            aspect="auto",
-            cmap=cmap,
-            vmin=-0.5,
-            vmax=2.5,
-            extent=(a[0] - da, a[-1] + da, b[0] - db, b[-1] + db),
-        )
+        extent = (a[0] - da, a[-1] + da, b[0] - db, b[-1] + db)
+        ax.imshow(z, origin="lower", aspect="auto", cmap=cmap, vmin=-0.5, vmax=2.5, extent=extent)
         ax.plot([0], [0], "k+", ms=10)
         viol = [r for r in sel if r.get("contact_violation")]
         if viol:
-            ax.plot(
-                [r["inputs"]["d_rate"] for r in viol],
-                [r["inputs"]["d_torso"] for r in viol],
-                "kx",
-                ms=4,
-                label="ideal contact force infeasible (lift-off/slip)",
-            )
+            xy = [r["inputs"]["d_rate"] for r in viol], [r["inputs"]["d_torso"] for r in viol]
+            ax.plot(*xy, "kx", ms=4, label="ideal contact force infeasible (lift-off/slip)")
             ax.legend(fontsize=6, loc="lower left")
         frac = doc["summary"][e]["fraction_converged"]
         ax.set_title(f"{e}: {100 * frac:.0f}% converge", fontsize=10)

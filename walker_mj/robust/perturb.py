@@ -99,18 +99,15 @@ def perturbed_robot(robot: RobotDescription, scales: dict | None) -> RobotDescri
     Raises:
         SimulationError: a field that is not one of :func:`plant_fields`.
     """
-    torso, leg = robot.torso, list(robot.leg)
+    links = {"torso": robot.torso} | {f"leg[{i}]": link for i, link in enumerate(robot.leg)}
     for key, s in (scales or {}).items():
         if key not in plant_fields(robot):
             raise SimulationError(f"unknown plant parameter '{key}' (choose from {', '.join(plant_fields(robot))})")
         part, field = key.split(".")
-        link = torso if part == "torso" else leg[int(part[4:-1])]
+        link = links[part]
         change = {field: getattr(link, field) * float(s)} | ({"com": link.com * float(s)} if field == "length" else {})
-        if part == "torso":
-            torso = dataclasses.replace(link, **change)
-        else:
-            leg[int(part[4:-1])] = dataclasses.replace(link, **change)
-    out = dataclasses.replace(robot, torso=torso, leg=tuple(leg))
+        links[part] = dataclasses.replace(link, **change)
+    out = dataclasses.replace(robot, torso=links.pop("torso"), leg=tuple(links.values()))
     check_walkable(out)
     return out
 

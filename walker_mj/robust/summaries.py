@@ -4,7 +4,6 @@
 from __future__ import annotations
 
 import math
-from typing import Sequence
 
 from walker_mj.walk.outcome import completed
 
@@ -19,10 +18,10 @@ def walked(r: dict) -> bool:
     return completed(r["status"])
 
 
-def largest_contiguous(values: Sequence[float], ok: Sequence[bool]) -> float:
-    """Largest value v such that every value <= v (sorted ascending) succeeded; 0 if the first fails."""
+def largest_contiguous(pairs) -> float:
+    """Largest value v such that every value <= v succeeded, of (value, success) pairs; 0 if the first fails."""
     best = 0.0
-    for v, good in sorted(zip(values, ok)):
+    for v, good in sorted(pairs):
         if not good:
             break
         best = v
@@ -30,29 +29,20 @@ def largest_contiguous(values: Sequence[float], ok: Sequence[bool]) -> float:
 
 
 def push_summary(runs: list[dict], success) -> dict:
-    out = {}
+    pushes = [(r["inputs"]["push"], success(r)) for r in runs]
+    phases, out = sorted({p["phase"] for p, _ in pushes}), {}
     for direction, sgn in (("forward", 1.0), ("backward", -1.0)):
-        per = {}
-        for ph in sorted({r["inputs"]["push"]["phase"] for r in runs}):
-            sel = [
-                r
-                for r in runs
-                if r["inputs"]["push"]["phase"] == ph and math.copysign(1.0, r["inputs"]["push"]["impulse"]) == sgn
-            ]
-            mags = [abs(r["inputs"]["push"]["impulse"]) for r in sel]
-            per[f"{ph:g}"] = largest_contiguous(mags, [success(r) for r in sel])
-        out[direction] = per
+        side = [(p["phase"], abs(p["impulse"]), good) for p, good in pushes if math.copysign(1.0, p["impulse"]) == sgn]
+        out[direction] = {f"{ph:g}": largest_contiguous((m, g) for f, m, g in side if f == ph) for ph in phases}
     return {"largest_push_survived": out, "unit": "N s"}
 
 
 def slope_summary(runs: list[dict], success) -> dict:
-    ang = [r["inputs"]["slope_deg"] for r in runs]
-    ok = [success(r) for r in runs]
-    up = largest_contiguous([a for a in ang if a >= 0], [o for a, o in zip(ang, ok) if a >= 0])
-    down = largest_contiguous([-a for a in ang if a <= 0], [o for a, o in zip(ang, ok) if a <= 0])
-    flat_ok = any(o for a, o in zip(ang, ok) if a == 0)
+    pairs = [(r["inputs"]["slope_deg"], success(r)) for r in runs]
+    up = largest_contiguous((a, o) for a, o in pairs if a >= 0)
+    down = largest_contiguous((-a, o) for a, o in pairs if a <= 0)
     return {
-        "slope_range_deg": [-down, up] if flat_ok else None,
+        "slope_range_deg": [-down, up] if any(o for a, o in pairs if a == 0) else None,
         "unit": "deg (positive uphill)",
         "n_steps": runs[0]["inputs"]["n_steps"] if runs else None,
     }
@@ -66,14 +56,12 @@ def mismatch_axes(runs: list[dict]) -> tuple[list[str], tuple[str, ...]]:
 
 
 def mismatch_summary(runs: list[dict], success) -> dict:
-    one = {}
+    one, alone = {}, [r for r in runs if r["inputs"].get("group") == "one"]
     fields, axes = mismatch_axes(runs)
     for f in fields:
-        sel = [r for r in runs if r["inputs"].get("group") == "one" and f in r["inputs"]["plant"]]
-        sc = [r["inputs"]["plant"][f] for r in sel]
-        ok = [success(r) for r in sel]
-        lo = largest_contiguous([1 - s for s in sc if s <= 1], [o for s, o in zip(sc, ok) if s <= 1])
-        hi = largest_contiguous([s - 1 for s in sc if s >= 1], [o for s, o in zip(sc, ok) if s >= 1])
+        sel = [(r["inputs"]["plant"][f], success(r)) for r in alone if f in r["inputs"]["plant"]]
+        lo = largest_contiguous((1 - s, o) for s, o in sel if s <= 1)
+        hi = largest_contiguous((s - 1, o) for s, o in sel if s >= 1)
         one[f] = [round(-lo, 6), round(hi, 6)]
     grid = [r for r in runs if r["inputs"].get("group") == "map"]
     rand = [r for r in runs if r["inputs"].get("group") == "random"]
@@ -87,25 +75,18 @@ def mismatch_summary(runs: list[dict], success) -> dict:
 def noise_summary(runs: list[dict], success) -> dict:
     out = {}
     for channel in ("q", "dq"):
-        sel = [r for r in runs if r["inputs"]["channel"] == channel]
-        key = "sigma_q" if channel == "q" else "sigma_dq"
+        key, sel = f"sigma_{channel}", [r for r in runs if r["inputs"]["channel"] == channel]
         levels = sorted({r["inputs"]["noise"][key] for r in sel})
-        ok = [all(success(r) for r in sel if r["inputs"]["noise"][key] == s) for s in levels]
-        out[f"largest_{key}_all_survived"] = largest_contiguous(levels, ok)
-        out[f"survival_{key}"] = {
-            f"{s:g}": sum(success(r) for r in sel if r["inputs"]["noise"][key] == s)
-            / max(1, sum(1 for r in sel if r["inputs"]["noise"][key] == s))
-            for s in levels
-        }
+        at = {s: [success(r) for r in sel if r["inputs"]["noise"][key] == s] for s in levels}
+        out[f"largest_{key}_all_survived"] = largest_contiguous((s, all(v)) for s, v in at.items())
+        out[f"survival_{key}"] = {f"{s:g}": sum(v) / max(1, len(v)) for s, v in at.items()}
     out["unit"] = "rad, rad/s (white, per 1 kHz control sample)"
     return out
 
 
 def torque_limit_summary(runs: list[dict], success) -> dict:
-    lim = [r["inputs"]["torque_limit"] for r in runs]
-    ok = [success(r) for r in runs]
     lowest = None
-    for v, good in sorted(zip(lim, ok), reverse=True):
+    for v, good in sorted(((r["inputs"]["torque_limit"], success(r)) for r in runs), reverse=True):
         if not good:
             break
         lowest = v
@@ -127,20 +108,17 @@ def push_lines(summary: dict) -> list[str]:
     sat = summary.get("walked_saturating")
     s = summary["largest_push_survived"]
     w = sat["largest_push_survived"] if sat else s
-    for ph in s["forward"]:
-        lines.append(
-            f"{ph:>6} {push_text(s['forward'][ph]):>16} {push_text(s['backward'][ph]):>6} "
-            f"{push_text(w['forward'][ph]):>19} {push_text(w['backward'][ph]):>6}"
-        )
-    return lines
+    return lines + [
+        f"{ph:>6} {push_text(s['forward'][ph]):>16} {push_text(s['backward'][ph]):>6} "
+        f"{push_text(w['forward'][ph]):>19} {push_text(w['backward'][ph]):>6}"
+        for ph in s["forward"]
+    ]
 
 
 def slope_lines(summary: dict) -> list[str]:
     rng = summary["slope_range_deg"]
-    return [
-        "slope range walked for %s steps: %s"
-        % (summary["n_steps"], "none" if rng is None else f"{rng[0]:+.2f} .. {rng[1]:+.2f} deg (+ uphill)")
-    ]
+    text = "none" if rng is None else f"{rng[0]:+.2f} .. {rng[1]:+.2f} deg (+ uphill)"
+    return [f"slope range walked for {summary['n_steps']} steps: {text}"]
 
 
 def mismatch_lines(summary: dict) -> list[str]:

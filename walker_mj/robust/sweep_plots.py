@@ -48,6 +48,11 @@ def _status_map(ax, cells: dict, shape: tuple, extent: tuple):
     return im
 
 
+def _cell(r: dict, need: int) -> tuple[str, float]:
+    """A run's map cell (:func:`_status_map`): its status and the fraction of the ``need`` steps it walked."""
+    return r["status"], r["steps"] / need
+
+
 def _legend_statuses(fig) -> None:
     from matplotlib.patches import Patch  # matplotlib is heavy: loaded when a figure is drawn
 
@@ -66,14 +71,8 @@ def plot_push(plt, runs: list[dict]):
     half = 0.5 * (mags[1] - mags[0]) if len(mags) > 1 else 0.5
     extent = (-0.5, len(phases) - 0.5, mags[0] - half, mags[-1] + half)
     for ax, (name, sgn) in zip(axes, (("forward", 1.0), ("backward", -1.0))):
-        cells = {
-            (mags.index(abs(r["inputs"]["push"]["impulse"])), phases.index(r["inputs"]["push"]["phase"])): (
-                r["status"],
-                r["steps"] / need,
-            )
-            for r in runs
-            if math.copysign(1.0, r["inputs"]["push"]["impulse"]) == sgn
-        }
+        pushes = [(r["inputs"]["push"], r) for r in runs if math.copysign(1.0, r["inputs"]["push"]["impulse"]) == sgn]
+        cells = {(mags.index(abs(p["impulse"])), phases.index(p["phase"])): _cell(r, need) for p, r in pushes}
         im = _status_map(ax, cells, (len(mags), len(phases)), extent)
         ax.set_xticks(range(len(phases)), [f"{p:g}" for p in phases])
         ax.set_xlabel("gait phase s of the push")
@@ -121,13 +120,7 @@ def plot_mismatch(plt, runs: list[dict]):
         fa, fb = pair
         a = sorted({r["inputs"]["plant"][fa] for r in grid})
         b = sorted({r["inputs"]["plant"][fb] for r in grid})
-        cells = {
-            (b.index(r["inputs"]["plant"][fb]), a.index(r["inputs"]["plant"][fa])): (
-                r["status"],
-                r["steps"] / need,
-            )
-            for r in grid
-        }
+        cells = {(b.index(r["inputs"]["plant"][fb]), a.index(r["inputs"]["plant"][fa])): _cell(r, need) for r in grid}
         ha = 0.5 * (a[1] - a[0]) if len(a) > 1 else 0.05
         hb = 0.5 * (b[1] - b[0]) if len(b) > 1 else 0.05
         ext = (100 * (a[0] - ha - 1), 100 * (a[-1] + ha - 1), 100 * (b[0] - hb - 1), 100 * (b[-1] + hb - 1))
@@ -139,10 +132,7 @@ def plot_mismatch(plt, runs: list[dict]):
     return fig
 
 
-MAP_LABELS = {
-    "torso.mass": "torso mass",
-    "leg[0].length": "upper leg link's length",
-}
+MAP_LABELS = {"torso.mass": "torso mass", "leg[0].length": "upper leg link's length"}
 """The mismatch map's axis names."""
 
 

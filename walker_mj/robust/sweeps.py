@@ -9,49 +9,38 @@ registered ``mujoco`` engine on the robot's generated MJCF, the gait's own contr
 impact-aware outputs).  A case may hold:
 
 * ``n_steps``: steps to walk (the run is a success when all are walked);
-* ``push``: ``{"step": k, "phase": s, "impulse": P}``, a horizontal impulse P
-  [N s] at the top of the torso (:func:`push_point`: the point ``torso.length`` above the hip along the torso, for
-  every robot; the seed's walker's torso point mass; positive: forward, +x), applied as a constant
-  force ``P / control_dt`` (with its moment about the torso's centre of mass) through ``data.xfrc_applied`` during
-  the one control period of step ``k`` in which the gait phase first reaches ``phase``; ``"at": "com"`` pushes
-  the torso's centre of mass instead;
-* ``slope_deg``: a constant ground slope [deg], positive uphill (the walker
-  walks toward +x); realised by tilting gravity, ``g (-sin a, 0, -cos a)``,
-  so the floor stays the z = 0 plane of the contact model;
+* ``push``: ``{"step": k, "phase": s, "impulse": P}``, a horizontal impulse P [N s] (positive: forward, +x) at the
+  top of the torso, the point ``torso.length`` above the hip (``"at": "com"``: its centre of mass), during the one
+  control period of step ``k`` in which the gait phase first reaches ``phase``
+  (:class:`~walker_mj.robust.perturb.TorsoPush`);
+* ``slope_deg``: a constant ground slope [deg], positive uphill (the walker walks toward +x), realised by tilting
+  gravity, ``g (-sin a, 0, -cos a)``, so the floor stays the z = 0 plane of the contact model;
 * ``plant``: scale factors of the plant's description (e.g. ``{"torso.mass": 1.2}``, the fields of
-  :func:`plant_fields`: masses, lengths, inertias of any robot): MuJoCo simulates the scaled robot
-  while the controller computes with the nominal model;
-* ``noise``: ``{"sigma_q": .., "sigma_dq": .., "seed": ..}``, white Gaussian
-  noise [rad, rad/s] added to the coordinates (q, dq) the controller is
-  given at every control period (the fall/arming logic sees the true state);
-* ``torque_limit``: motor torque saturation L [N m]: the controller clips both
-  hip motor torques to [-L, L] and the hip actuators' ``ctrlrange`` is set to
-  [-L, L] too (MuJoCo clamps).  Every sweep runs under a stated motor limit,
-  :data:`LIMIT_FACTOR` times the gait's design peak motor torque unless the spec
-  names one (``SweepSpec.torque_limit``), and records it in each case;
-* ``controller``: ``"fl"`` (default: feedback linearisation, motors clipped) or ``"clf-qp"``
-  (the torque-constrained CLF-QP, :mod:`walker_mj.control.planar_clf_qp`), with its constructor
-  arguments in ``controller_options``; a CLF-QP run also reports its QP statistics
-  (``controller_stats``: relaxation and active constraints);
-* ``scuff_check``: False turns MuJoCo's scuff status off (the unarmed swing
-  foot may then pass through the floor, as in the ideal model; only falls,
-  divergence and missed impacts end a run).  On by default: the shipped gaits
-  pass mid-stance with zero nominal clearance, so a few millimetres of swing-foot
-  tracking error already count as a scuff (the run's default 5 mm tolerance).
+  :func:`~walker_mj.robust.perturb.plant_fields`): MuJoCo simulates the scaled robot while the controller computes
+  with the nominal model;
+* ``noise``: ``{"sigma_q": .., "sigma_dq": .., "seed": ..}``, white Gaussian noise [rad, rad/s] added to the (q, dq)
+  the controller is given at every control period (the fall/arming logic sees the true state);
+* ``torque_limit``: motor torque saturation L [N m]: the controller clips both hip motor torques to [-L, L] and the
+  hip actuators' ``ctrlrange`` is [-L, L] too (MuJoCo clamps).  Every sweep runs under a stated motor limit,
+  :data:`LIMIT_FACTOR` times the gait's design peak motor torque unless the spec names one
+  (``SweepSpec.torque_limit``), and records it in each case;
+* ``controller``: ``"fl"`` (default: feedback linearisation, motors clipped) or ``"clf-qp"`` (the torque-constrained
+  CLF-QP, :mod:`walker_mj.control.planar_clf_qp`), with its constructor arguments in ``controller_options``; a
+  CLF-QP run also reports its QP statistics (``controller_stats``: relaxation and active constraints);
+* ``scuff_check``: False turns MuJoCo's scuff status off (the unarmed swing foot may then pass through the floor, as
+  in the ideal model).  On by default: the shipped gaits pass mid-stance with zero nominal clearance, so a few
+  millimetres of swing-foot tracking error already count as a scuff (the run's default 5 mm tolerance).
 
-Outcomes: the run's status (:mod:`walker_mj.walk.outcome`, the same in every command):
-``ok`` (walked every step without ever needing more torque than the limit, and, where the case's physics are the
-design's -- a push, noise, a motor limit --, its last steps on the designed orbit: :func:`judged`),
-``saturated`` (walked every step, but the controller demanded more than the limit
-and the motors saturated: not counted as survived), or the engine's failure status.  Every run reports its peak applied and demanded motor torque.
-The headline figures count ``ok`` runs; the ``walked_saturating`` ones count
-``saturated`` runs as walking too (the ``torque_limit`` sweep, whose point is
-saturation, counts them as walking).
+Outcomes: the run's status (:mod:`walker_mj.walk.outcome`, the same in every command): ``ok`` (walked every step
+without ever needing more torque than the limit, and, where the case's physics are the design's -- a push, noise, a
+motor limit --, its last steps on the designed orbit: :func:`judged`), ``saturated`` (walked every step, but the
+motors saturated: not counted as survived), or the engine's failure status.  Every run reports its peak applied and
+demanded motor torque.  The headline figures count ``ok`` runs; the ``walked_saturating`` ones count ``saturated``
+runs as walking too (as the ``torque_limit`` sweep, whose point is saturation, does).
 
-Runs go through :func:`walker_mj.runner.tasks.run_tasks` (a local Dask cluster by
-default, an existing one given its scheduler, or any ``concurrent.futures.Executor``); the JSON of a sweep depends only
-on its inputs and seed, never on the number of jobs.  Outputs are written
-atomically.
+Runs go through :func:`walker_mj.runner.tasks.run_tasks` (a local Dask cluster by default, an existing one given its
+scheduler, or any ``concurrent.futures.Executor``); the JSON of a sweep depends only on its inputs and seed, never on
+the number of jobs.  Outputs are written atomically.
 """
 
 from __future__ import annotations
@@ -70,20 +59,8 @@ from walker_mj.exceptions import GaitError, WalkerError
 from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.robust.perturb import case_hooks, perturbed_robot, plant_fields
 from walker_mj.runner.tasks import run_tasks, task_seeds
-from walker_mj.robust.summaries import (
-    mismatch_lines,
-    mismatch_summary,
-    noise_lines,
-    noise_summary,
-    ok,
-    push_lines,
-    push_summary,
-    slope_lines,
-    slope_summary,
-    torque_limit_lines,
-    torque_limit_summary,
-    walked,
-)
+from walker_mj.robust import summaries
+from walker_mj.robust.summaries import ok, walked
 from walker_mj.robust.sweep_plots import plot_mismatch, plot_noise, plot_push, plot_steps_curve
 from walker_mj.robust.writer import check_outputs, document, report, write_outputs
 from walker_mj.sim.mujoco_settings import resolve
@@ -100,11 +77,10 @@ PUSH_STEP = 2
 LIMIT_FACTOR = 1.5
 """Default motor torque limit of a sweep, as a multiple of the gait's design peak motor torque.
 
-A motor sized for the designed gait with 50 % headroom, so that the unperturbed MuJoCo walk
-(with the impact-aware outputs it needs little more than the design peak: docs/actuators.md
-states the measured peaks) does not saturate while a perturbation that needs more than half
-again the design torque shows up as such.  Every sweep records its limit and the design peak
-(``motor_torque_limit`` in its JSON)."""
+A motor sized for the designed gait with 50 % headroom, so that the unperturbed MuJoCo walk (with the impact-aware
+outputs it needs little more than the design peak: docs/actuators.md states the measured peaks) does not saturate
+while a perturbation that needs more than half again the design torque shows up as such.  Every sweep records its
+limit and the design peak (``motor_torque_limit`` in its JSON)."""
 
 
 # ------------------------------------------------------------------ one run
@@ -127,9 +103,7 @@ def case_request(gait, case: dict, start=None) -> tuple[engines.Request, Any]:
     options = WalkOptions(record_traj=False)
     if case.get("scuff_check", True) is False:
         options.scuff_depth = None
-    extra = dict(case.get("controller_options") or {})
-    if "correction_phase" in case:
-        extra["correction_phase"] = case["correction_phase"]
+    extra = dict(case.get("controller_options") or {}) | {k: case[k] for k in ("correction_phase",) if k in case}
     ctrl = build_controller(g, g.default_gains, case.get("controller", "fl"), case.get("torque_limit"), **extra)
     request = engines.Request(
         g,
@@ -145,21 +119,15 @@ def case_request(gait, case: dict, start=None) -> tuple[engines.Request, Any]:
     return request, ctrl
 
 
-def walk_mujoco(gait, case: dict, q0=None, dq0=None):
-    """Walk one case in MuJoCo; returns the :class:`~walker_mj.walk.records.RunResult`, its ``info`` with what the
-    sweep records (``push_time``, ``saturated_ticks``, ``demand_peak_motor_torque``, ``controller_stats``).
-
-    Args:
-        gait: Any gait (:func:`~walker_mj.gait.robot_gait.as_robot_gait`); it defines the controller.
-        case: The case's inputs (see the module docstring).
-        q0, dq0: Initial state [rad, rad/s] (default: the gait's post-impact state).
-    """
-    request, ctrl = case_request(gait, case, None if q0 is None or dq0 is None else (q0, dq0))
+def walk_mujoco(gait, case: dict):
+    """Walk one case (see the module docstring) of any gait (its model the controller's) in MuJoCo from the gait's
+    post-impact state; the :class:`~walker_mj.walk.records.RunResult`, its ``info`` with what the sweep records
+    (``push_time``, ``saturated_ticks``, ``demand_peak_motor_torque``, ``controller_stats``)."""
+    request, ctrl = case_request(gait, case)
     run = engines.run(request)
     if request.hook is not None:
         run.info["push_time"] = request.hook.t_applied
-    run.info["saturated_ticks"] = ctrl.n_saturated
-    run.info["demand_peak_motor_torque"] = ctrl.demand_peak
+    run.info.update(saturated_ticks=ctrl.n_saturated, demand_peak_motor_torque=ctrl.demand_peak)
     if hasattr(ctrl, "stats"):
         run.info["controller_stats"] = ctrl.stats()
     return run
@@ -189,9 +157,8 @@ def quiet_mujoco_warnings():
 def run_case(gait, case: dict) -> dict:
     """Walk one case and summarise it: inputs, status, steps walked, message (JSON-ready).
 
-    Never raises for a fall or a numerical failure: those are statuses.  MuJoCo's
-    own warning printout (stdout and MUJOCO_LOG.TXT) is silenced during the run:
-    the warnings still end the run as ``diverged`` and are named in its message.
+    Never raises for a fall or a numerical failure: those are statuses.  MuJoCo's own warning printout (stdout and
+    MUJOCO_LOG.TXT) is silenced during the run: the warnings still end the run as ``diverged``, named in its message.
     """
     with quiet_mujoco_warnings():
         try:
@@ -205,20 +172,14 @@ def run_case(gait, case: dict) -> dict:
         "message": run.message,
         "mujoco_warnings": run.info.get("mujoco", {}).get("warnings", []),
     }
-    limit = case.get("torque_limit")
     if run.steps:
-        last = run.steps[-1]
-        out["last_dq1_minus"] = float(last.dq1_minus)
-        out["last_period"] = float(last.period)
+        out["last_dq1_minus"] = float(run.steps[-1].dq1_minus)
+        out["last_period"] = float(run.steps[-1].period)
         out["peak_motor_torque"] = float(max(s.peak_torque for s in run.steps))
-    if limit is not None:
-        demand, ticks = float(run.info["demand_peak_motor_torque"]), int(run.info["saturated_ticks"])
-        out["demand_peak_motor_torque"] = demand
-        out["saturated_ticks"] = ticks  # the run's status says 'saturated' for these (walker_mj.walk.outcome)
-    if "push_time" in run.info:
-        out["push_time"] = run.info["push_time"]
-    if "controller_stats" in run.info:
-        out["controller_stats"] = run.info["controller_stats"]
+    if case.get("torque_limit") is not None:  # the run's status says 'saturated' for these (walker_mj.walk.outcome)
+        out["demand_peak_motor_torque"] = float(run.info["demand_peak_motor_torque"])
+        out["saturated_ticks"] = int(run.info["saturated_ticks"])
+    out.update({k: run.info[k] for k in ("push_time", "controller_stats") if k in run.info})
     return out
 
 
@@ -233,10 +194,9 @@ class SweepSpec:
         push_max: Largest push impulse tried [N s].
         push_phases: Gait phases s at which pushes are applied.
         slope_max: Largest (uphill) slope tried [deg]; the range is symmetric unless slope_min is set.
-        mismatch: Largest relative parameter error of the 2-D map (torso mass x leg[0] length) and of
-            the random all-field samples (0.2 = +-20 %).
-        mismatch_wide: Span of the one-field-at-a-time scan (0.5 = +-50 %), to find
-            where each field alone stops walking.
+        mismatch: Largest relative parameter error of the 2-D map (torso mass x leg[0] length) and of the random
+            all-field samples (0.2 = +-20 %).
+        mismatch_wide: Span of the one-field-at-a-time scan (0.5 = +-50 %), where each field alone stops walking.
         map_n: Levels per axis of the 2-D mismatch map.
         slope_min: Most negative (downhill) slope tried [deg] (None: -slope_max).
         slopes: Explicit list of slopes [deg] (overrides the grid; must include 0).
@@ -244,16 +204,13 @@ class SweepSpec:
         sigma_dq_max: Largest rate noise [rad/s].
         noise_repeats: Seeded repetitions per noise level.
         torque_min, torque_max: Range of torque limits tried [N m].
-        steps: Steps to walk (None: the kind's default: push 20 after the push,
-            slope 50, others 20).
+        steps: Steps to walk (None: the kind's default: push 20 after the push, slope 50, others 20).
         scuff_check: Count a scuff of the unarmed swing foot as a failure.
         mujoco: MuJoCo settings of every case (``MujocoSettings.to_dict()``; None: the MJCF's).
-        torque_limit: Motor torque limit of every run [N m] (None: :data:`LIMIT_FACTOR`
-            times the gait's design peak motor torque); the ``torque_limit`` sweep
-            sets its own per run.
+        torque_limit: Motor torque limit of every run [N m] (None: :data:`LIMIT_FACTOR` times the gait's design peak
+            motor torque); the ``torque_limit`` sweep sets its own per run.
         controller: The output controller of every run (``fl`` or ``clf-qp``).
-        plant_fields: The plant's description fields the mismatch sweep scales (None: the gait's,
-            set by :func:`for_gait`).
+        plant_fields: The plant's description fields the mismatch sweep scales (None: the gait's, :func:`for_gait`).
         plant_map: The two fields of the 2-D mismatch map (None: the gait's, ``torso.mass``, ``leg[0].length``).
     """
 
@@ -296,11 +253,8 @@ def grid(lo: float, hi: float, n: int) -> list[float]:
 
 
 def make_cases(kind: str, spec: SweepSpec, torque_limit: float | None = None) -> list[dict]:
-    """The list of cases of a sweep (deterministic in ``spec``), each under ``torque_limit`` [N m].
-
-    ``torque_limit`` defaults to ``spec.torque_limit``; the ``torque_limit`` sweep's
-    cases keep their own.
-    """
+    """The list of cases of a sweep (deterministic in ``spec``), each under ``torque_limit`` [N m] (default
+    ``spec.torque_limit``; the ``torque_limit`` sweep's cases keep their own)."""
     cases = sweep_kind(kind).cases(spec)
     limit = spec.torque_limit if torque_limit is None else torque_limit
     for c in cases:
@@ -343,9 +297,7 @@ def design_peak(gait) -> float:
 
 def sweep_limit(gait, spec: SweepSpec) -> float:
     """The motor torque limit a sweep runs under [N m] (see :data:`LIMIT_FACTOR`)."""
-    if spec.torque_limit is not None:
-        return float(spec.torque_limit)
-    return LIMIT_FACTOR * design_peak(gait)
+    return float(spec.torque_limit) if spec.torque_limit is not None else LIMIT_FACTOR * design_peak(gait)
 
 
 def _levels(spec: SweepSpec) -> int:
@@ -385,29 +337,19 @@ def _mismatch_cases(spec: SweepSpec) -> list[dict]:
     cases = [{"n_steps": steps, "group": "one", "plant": {f: s}} for f in fields for s in wide]
     cases += [{"n_steps": steps, "group": "map", "plant": {fa: a, fb: b}} for a in scales for b in scales]
     rng = np.random.default_rng(np.random.SeedSequence(spec.seed))
-    for _ in range(2 * n):
-        f = rng.uniform(1.0 - spec.mismatch, 1.0 + spec.mismatch, len(fields))
-        cases.append(
-            {"n_steps": steps, "group": "random", "plant": {k2: float(round(v, 6)) for k2, v in zip(fields, f)}}
-        )
-    return cases
+    draws = rng.uniform(1.0 - spec.mismatch, 1.0 + spec.mismatch, (2 * n, len(fields)))
+    rows = [{f: float(round(v, 6)) for f, v in zip(fields, d)} for d in draws]
+    return cases + [{"n_steps": steps, "group": "random", "plant": p} for p in rows]
 
 
 def _noise_cases(spec: SweepSpec) -> list[dict]:
-    n = _levels(spec)
-    steps = spec.steps or 20
-    cases = []
-    for channel, smax in (("q", spec.sigma_q_max), ("dq", spec.sigma_dq_max)):
-        for s in grid(smax / n, smax, n):
-            for rep in range(spec.noise_repeats):
-                cases.append(
-                    {
-                        "n_steps": steps,
-                        "channel": channel,
-                        "repeat": rep,
-                        "noise": {"sigma_q": s if channel == "q" else 0.0, "sigma_dq": s if channel == "dq" else 0.0},
-                    }
-                )
+    n, steps, zero = _levels(spec), spec.steps or 20, {"sigma_q": 0.0, "sigma_dq": 0.0}
+    cases = [
+        {"n_steps": steps, "channel": ch, "repeat": rep, "noise": zero | {f"sigma_{ch}": s}}
+        for ch, smax in (("q", spec.sigma_q_max), ("dq", spec.sigma_dq_max))
+        for s in grid(smax / n, smax, n)
+        for rep in range(spec.noise_repeats)
+    ]
     for case, seed in zip(cases, task_seeds(spec.seed, len(cases))):
         case["noise"]["seed"] = seed
     return cases
@@ -464,9 +406,8 @@ def summary_lines(kind: str, summary: dict) -> list[str]:
 def plot_sweep(kind: str, runs: list[dict], path: str | Path, title: str = "", note: str = "") -> Path:
     """Survival map or curve of a sweep as a small PNG (``note`` is appended to the default title).
 
-    Colours follow the runs' statuses: green ``ok``, orange ``saturated`` (in the maps and the
-    curves), failed runs red (in the maps shaded by the fraction of steps walked); the noise curves show the fraction walking within the limit and
-    the fraction walking at all."""
+    Colours follow the runs' statuses: green ``ok``, orange ``saturated``, failed runs red (in the maps shaded by the
+    fraction of steps walked); the noise curves show the fraction walking within the limit and at all."""
     from walker_mj.plots import plt, save_figure  # matplotlib is heavy: loaded when a figure is drawn
 
     sk = sweep_kind(kind)
@@ -507,16 +448,16 @@ SWEEPS: dict[str, SweepKind] = {
         SweepKind(
             "push",
             _push_cases,
-            push_summary,
-            push_lines,
+            summaries.push_summary,
+            summaries.push_lines,
             plot_push,
             "MuJoCo: horizontal push on the torso during step %d" % PUSH_STEP,
         ),
         SweepKind(
             "slope",
             _slope_cases,
-            slope_summary,
-            slope_lines,
+            summaries.slope_summary,
+            summaries.slope_lines,
             lambda plt, runs: plot_steps_curve(plt, runs, "slope_deg", "ground slope [deg] (positive uphill)"),
             "MuJoCo: ground slope (green: walked, orange: saturated)",
             saturating_lines=True,
@@ -524,8 +465,8 @@ SWEEPS: dict[str, SweepKind] = {
         SweepKind(
             "mismatch",
             _mismatch_cases,
-            mismatch_summary,
-            mismatch_lines,
+            summaries.mismatch_summary,
+            summaries.mismatch_lines,
             plot_mismatch,
             "MuJoCo: plant parameters differ from the controller's model",
             saturating_lines=True,
@@ -533,8 +474,8 @@ SWEEPS: dict[str, SweepKind] = {
         SweepKind(
             "noise",
             _noise_cases,
-            noise_summary,
-            noise_lines,
+            summaries.noise_summary,
+            summaries.noise_lines,
             plot_noise,
             "MuJoCo: white measurement noise on (q, dq) given to the controller",
             saturating_lines=True,
@@ -542,8 +483,8 @@ SWEEPS: dict[str, SweepKind] = {
         SweepKind(
             "torque_limit",
             _torque_limit_cases,
-            torque_limit_summary,
-            torque_limit_lines,
+            summaries.torque_limit_summary,
+            summaries.torque_limit_lines,
             lambda plt, runs: plot_steps_curve(plt, runs, "torque_limit", "motor torque limit [N m]"),
             "MuJoCo: motor torque limit (green/orange: walked, orange: saturating)",
             own_limit=True,
@@ -581,9 +522,9 @@ def sweep_kind(name: str) -> SweepKind:
 
 # ------------------------------------------------------------------ the sweep driver
 def output_paths(kind: str, out: str | Path, controller: str = "fl") -> tuple[Path, Path]:
-    """(JSON, PNG) paths of a sweep in folder ``out``: ``sweep_<kind>.json`` for feedback
-    linearisation, ``sweep_<kind>_<controller>.json`` for another controller (so the two README
-    rows, ``sweep push`` and ``sweep push --controller clf-qp``, never write one file)."""
+    """(JSON, PNG) paths of a sweep in folder ``out``: ``sweep_<kind>.json`` for feedback linearisation,
+    ``sweep_<kind>_<controller>.json`` for another controller (``sweep push`` and ``sweep push --controller clf-qp``
+    never write one file)."""
     out = Path(out)
     stem = f"sweep_{kind}" if controller == "fl" else f"sweep_{kind}_{controller}"
     return out / f"{stem}.json", out / f"{stem}.png"
@@ -603,13 +544,11 @@ def limit_record(kind: str, gait, spec: SweepSpec) -> dict:
 
 def report_lines(kind: str, doc: dict) -> list[str]:
     """The table a sweep prints: its counts under the motor limit, then :func:`summary_lines`."""
-    runs, lim = doc["runs"], doc["motor_torque_limit"]
-    n_ok, n_sat = sum(map(ok, runs)), sum(r["status"] == "saturated" for r in runs)
-    n_off = sum(walked(r) and r["status"] not in ("ok", "saturated") for r in runs)
+    runs, lim, sm = doc["runs"], doc["motor_torque_limit"], doc["summary"]
     within = "" if lim["limit"] is None else f" under a {lim['limit']:.1f} N m motor limit ({_ratio(lim)})"
     head = (
-        f"sweep {kind}: {len(runs)} runs{within}, {n_ok} walked all their steps within it, {n_sat} walked with "
-        f"saturating motors, {n_off} walked off the designed orbit"
+        f"sweep {kind}: {len(runs)} runs{within}, {sum(map(ok, runs))} walked all their steps within it, "
+        f"{sm['n_saturated']} walked with saturating motors, {sm['n_off_orbit']} walked off the designed orbit"
     )
     return [head, *summary_lines(kind, doc["summary"])]
 
@@ -633,11 +572,8 @@ def run_sweep(
     """Run the sweep ``kind`` (:func:`kinds`) of ``gait`` (walked, and the controller's model) over ``spec``'s ranges;
     write ``sweep_<kind>.json`` and ``.png`` in ``out`` (None: nothing; ``force``: overwrite); print its table to
     ``stream`` (:func:`walker_mj.robust.writer.report`).  The cases run on :func:`walker_mj.runner.tasks.run_tasks`
-    (``jobs`` local Dask workers, the cluster at ``scheduler``, or ``executor``; ``progress`` on stderr).
-
-    Returns:
-        The sweep document (what the JSON holds).
-    """
+    (``jobs`` local Dask workers, the cluster at ``scheduler``, or ``executor``; ``progress`` on stderr).  Returns the
+    sweep document (what the JSON holds)."""
     sweep_kind(kind)
     spec = spec or SweepSpec()
     paths = output_paths(kind, out, spec.controller) if out is not None else None

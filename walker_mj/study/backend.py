@@ -1,16 +1,15 @@
 """The map's one seam to the MuJoCo side: a point of the map -> settings, a walk and an isolated impact.
 
-A *point* is a plain dict (picklable, JSON-ready): ``{"preset": name}`` (default
-``matched``, see :data:`walker_mj.sim.mujoco_settings.PRESETS`) plus overrides of
-:class:`~walker_mj.sim.mujoco_settings.MujocoSettings` fields, in SI units::
+A *point* is a plain dict (picklable, JSON-ready): ``{"preset": name}`` (default ``matched``, see
+:data:`walker_mj.sim.mujoco_settings.PRESETS`) plus overrides of :class:`~walker_mj.sim.mujoco_settings.MujocoSettings`
+fields, in SI units::
 
     timestep [s], solref (time constant [s], damping ratio), cone, friction,
     foot_radius [m], integrator, impratio, noslip_iterations, solimp, control_dt [s]
 
-Everything else stays at the preset's value.  :func:`effective` states what MuJoCo
-actually runs, from :meth:`MujocoSettings.effective`: solref's time constant after
-MuJoCo's safety clamp (``timeconst >= 2 timestep`` unless ``refsafe`` is disabled) and
-the control period actually used (a whole number of physics steps).
+Everything else stays at the preset's value.  :func:`effective_of` states what MuJoCo actually runs, from
+:meth:`MujocoSettings.effective`: solref's time constant after MuJoCo's safety clamp (``timeconst >= 2 timestep``
+unless ``refsafe`` is disabled) and the control period actually used (a whole number of physics steps).
 """
 
 from __future__ import annotations
@@ -51,21 +50,15 @@ def robot_walker(point: dict, robot) -> RobotWalker:
 def effective_of(w) -> dict:
     """What MuJoCo runs in walker ``w`` (a :class:`RobotWalker` at a point; flat, JSON-ready).
 
-    Keys: every option as compiled (timestep, integrator, cone, impratio, noslip_iterations),
-    the foot-floor contact's ``solref``, ``solimp``, ``friction`` (after MuJoCo's priority
-    rule), ``foot_radius`` [m], ``timeconst_requested`` and ``timeconst_effective`` [s]
-    (after the clamp), ``clamped``, ``dampratio``, ``control_dt`` [s] (used), ``substeps``,
-    ``control_dt_rounded`` and MuJoCo-side ``warnings``.
+    Keys: every option as compiled (timestep, integrator, cone, impratio, noslip_iterations), the foot-floor contact's
+    ``solref``, ``solimp``, ``friction`` (after MuJoCo's priority rule), ``foot_radius`` [m], ``timeconst_requested``
+    and ``timeconst_effective`` [s] (after the clamp), ``clamped``, ``dampratio``, ``control_dt`` [s] (used),
+    ``substeps``, ``control_dt_rounded`` and MuJoCo-side ``warnings``.
     """
     e = w.effective
     c = e["contact"]
     tc_req, tc = c.get("timeconst_requested"), c.get("timeconst")
-    return {
-        "timestep": e["timestep"],
-        "integrator": e["integrator"],
-        "cone": e["cone"],
-        "impratio": e["impratio"],
-        "noslip_iterations": e["noslip_iterations"],
+    return {k: e[k] for k in ("timestep", "integrator", "cone", "impratio", "noslip_iterations")} | {
         "solref": list(c["solref"]),
         "solimp": list(c["solimp"]),
         "friction": c["friction"],

@@ -1,11 +1,10 @@
 """The map's diagnosis in mechanical terms: sentences built from the measured numbers of each axis.
 
-Each function reads one axis of a finished map (see :func:`walker_mj.study.settings_map.run_map`)
-and says which mechanism carries the error, quoting the measured figures: the impact's
-duration and the angular momentum about the contact point (the rigid impact conserves it;
-gravity's moment over a finite impact does not), the rebound, the loaded foot's sink, the
-time the stance foot spends off the floor, the rolling of a round foot, the friction the
-gait needs against the one it has.
+Each function reads one axis of a finished map (see :func:`walker_mj.study.settings_map.run_map`) and says which
+mechanism carries the error, quoting the measured figures: the impact's duration and the angular momentum about the
+contact point (the rigid impact conserves it; gravity's moment over a finite impact does not), the rebound, the loaded
+foot's sink, the time the stance foot spends off the floor, the rolling of a round foot, the friction the gait needs
+against the one it has.
 """
 
 from __future__ import annotations
@@ -70,10 +69,6 @@ def _span(vals, fmt: str = ".1f") -> str:
     return lo if lo == hi else f"{lo}-{hi}"
 
 
-def _gait0(mp):
-    return mp["gaits"][0]
-
-
 def _fit_range(mp, axis, key) -> str:
     sl = [f.get(key, {}).get("slope") for f in mp["fits"].get(axis, {}).values()]
     sl = [x for x in sl if isinstance(x, (int, float)) and math.isfinite(x)]
@@ -94,7 +89,7 @@ def _gravity_verdict(r) -> str:
 
 def timeconst(mp, name: str) -> str:
     """Contact time constant: impact duration, angular momentum, rebound, sink."""
-    g = _gait0(mp)
+    g = mp["gaits"][0]
     rows = [r for r in rows_of(mp, name, g) if "duration" in r.get("impact", {})]
     if len(rows) < 2:
         return "Too few impacts measured."
@@ -150,7 +145,7 @@ def timeconst(mp, name: str) -> str:
 
 def timestep(mp, name: str) -> str:
     """Timestep: the clamp, touchdown quantisation and discretisation."""
-    g = _gait0(mp)
+    g = mp["gaits"][0]
     rows = rows_of(mp, name, g)
     cl = [r for r in rows if r.get("effective", {}).get("clamped")]
     out = [f"({gait_label(mp, g)} unless named.)"]
@@ -187,7 +182,7 @@ def foot_radius(mp, name: str) -> str:
         if f.get("coef") and rows:
             per_mm = (figure(rows[-1], "walk", "period_rel_error") - f["floor"]) / (1e3 * rows[-1]["value"])
             out.append(f"{gait_label(mp, g)}: {100 * per_mm:+.2f} % of period per mm (slope {f['slope']:.2f})")
-    g = _gait0(mp)
+    g = mp["gaits"][0]
     rows = [r for r in rows_of(mp, name, g) if "dq_plus_error" in r.get("impact", {})]
     text = (
         "A sphere rolls: its contact point moves forward by rho per radian of leg rotation and the hip rides "
@@ -205,15 +200,11 @@ def foot_radius(mp, name: str) -> str:
     return text + " " + _irregular(mp, name, 1e3, " mm")
 
 
-def _friction_need(gait) -> float:
-    ratio = gait.reference().friction_ratio
-    return math.nan if ratio is None else float(ratio)
-
-
 def friction(mp, name: str) -> str:
     """Friction and cone: required against available friction; loss of stance contact."""
     robot = mp.get("robot") or {"robot": THREE_LINK}  # maps written before the robot was recorded: the seed's
-    need = {g: _friction_need(map_gait(g, **robot)) for g in mp["gaits"]}
+    ratios = {g: map_gait(g, **robot).reference().friction_ratio for g in mp["gaits"]}
+    need = {g: math.nan if r is None else float(r) for g, r in ratios.items()}
     text = [
         (
             "The gaits need a friction ratio |F_t|/F_n of at most "
@@ -247,20 +238,18 @@ def friction(mp, name: str) -> str:
     return " ".join(text)
 
 
+DIAGNOSES = (("timeconst", timeconst), ("timestep", timestep), ("foot_radius", foot_radius), ("friction", friction))
+"""(axis name prefix, its diagnosis) of each kind of axis of the map."""
+
+
 def diagnose(mp: dict) -> dict:
     """Diagnosis text per axis name."""
     out = {}
-    for a in mp["axes"]:
-        n = a["name"]
+    for n in (a["name"] for a in mp["axes"]):
+        text = next((f for prefix, f in DIAGNOSES if n.startswith(prefix)), None)
         try:
-            if n.startswith("timeconst"):
-                out[n] = timeconst(mp, n)
-            elif n.startswith("timestep"):
-                out[n] = timestep(mp, n)
-            elif n == "foot_radius":
-                out[n] = foot_radius(mp, n)
-            elif n.startswith("friction"):
-                out[n] = friction(mp, n)
+            if text is not None:
+                out[n] = text(mp, n)
         except (KeyError, ValueError, IndexError, StopIteration) as exc:  # a partial map: say so
             out[n] = f"(no diagnosis: {type(exc).__name__}: {exc})"
     return out

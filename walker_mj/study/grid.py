@@ -1,8 +1,8 @@
 """The axes of the settings map: which MuJoCo setting is varied, over what values, with what held.
 
-Every axis varies one setting from a preset (default ``matched``, the shipped MJCF) and
-holds every other setting at the preset's value; ``held`` says what that is in words, for
-the figure titles.  Values are in SI units; ``scale`` and ``unit`` give the display.
+Every axis varies one setting from a preset (default ``matched``, the shipped MJCF) and holds every other setting at
+the preset's value; ``held`` says what that is in words, for the figure titles.  Values are in SI units; ``scale``
+and ``unit`` give the display.
 """
 
 from __future__ import annotations
@@ -41,8 +41,7 @@ TYPICAL_FOOT = 0.02
 itself has no default foot, so the ``mujoco-default`` preset keeps the MJCF's 1 mm."""
 
 TC4 = 0.004
-"""Time constant of the discretisation series [s]: 2 x the largest timestep (2 ms), so no
-point of it is clamped."""
+"""Time constant of the discretisation series [s]: 2 x the largest timestep (2 ms), so no point of it is clamped."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -81,12 +80,8 @@ def _finer(values: tuple, log: bool) -> tuple:
 
 
 def _tc_axis(dampratio: float, values, matched: str) -> Axis:
-    pts = []
-    for tc in values:
-        p = {"solref": [tc, dampratio]}
-        if tc < 2 * 2e-4:  # keep tc >= 2 timesteps: lower the timestep instead of letting MuJoCo clamp
-            p["timestep"] = tc / 2
-        pts.append(p)
+    # keep tc >= 2 timesteps: lower the timestep instead of letting MuJoCo clamp
+    pts = [{"solref": [tc, dampratio]} | ({"timestep": tc / 2} if tc < 2 * 2e-4 else {}) for tc in values]
     return Axis(
         f"timeconst_dr{dampratio:g}",
         f"solref time constant at dampratio {dampratio:g}",

@@ -1,9 +1,9 @@
-"""Figures of the settings map: log-log convergence of the errors with fitted slopes, the
-friction/cone grid, and the mechanical diagnosis along each axis.
+"""Figures of the settings map: log-log convergence of the errors with fitted slopes, the friction/cone grid, and the
+mechanical diagnosis along each axis.
 
-Every figure names the settings it holds at (its title); legends sit below the axes,
-off the data.  Markers: filled = MuJoCo above the ideal value, open = below; a cross =
-the walk did not walk all steps on a regular orbit (per-step period spread >= 0.5 %).
+Every figure names the settings it holds at (its title); legends sit below the axes, off the data.  Markers: filled =
+MuJoCo above the ideal value, open = below; a cross = the walk did not walk all steps on a regular orbit (per-step
+period spread >= 0.5 %).
 """
 
 from __future__ import annotations
@@ -31,6 +31,9 @@ DIAGNOSIS = (
 )
 """(section, key, label, scale, y scale) of the diagnosis panels; L_dev is derived."""
 
+MARKERS = "filled: MuJoCo above ideal, open: below, x: not a regular walk of every step"
+"""The markers of the error panels, in words."""
+
 
 def _get(r: dict, sec: str, key: str) -> float:
     if key == "L_dev":
@@ -39,13 +42,12 @@ def _get(r: dict, sec: str, key: str) -> float:
     return figure(r, sec, key)
 
 
-def _plain_log(ax, which: str = "xy") -> None:
+def _plain_log(ax) -> None:
     """Plain-number labels on the log axes (0.5, 2, 20 rather than 5x10^-1), no minor labels."""
     fmt = FuncFormatter(lambda v, _: f"{v:g}")
-    for name in which:
-        axis = ax.xaxis if name == "x" else ax.yaxis
-        if (ax.get_xscale() if name == "x" else ax.get_yscale()) == "log":
-            lo, hi = ax.get_xlim() if name == "x" else ax.get_ylim()
+    for axis, scale, limits in ((ax.xaxis, ax.get_xscale, ax.get_xlim), (ax.yaxis, ax.get_yscale, ax.get_ylim)):
+        if scale() == "log":
+            lo, hi = limits()
             wide = lo > 0 and hi / lo > 1e3
             axis.set_major_locator(LogLocator(subs=(1.0,) if wide else (1.0, 2.0, 5.0)))
             axis.set_major_formatter(fmt)
@@ -66,13 +68,19 @@ def _title(fig, axis: dict, extra: str = "") -> None:
 
 
 def _legend(fig, axes_list, ncol: int = 6, y: float = 0.03) -> None:
-    handles, labels = [], []
+    first: dict = {}  # one handle per label, the first seen
     for ax in axes_list:
         for h, lab in zip(*ax.get_legend_handles_labels()):
-            if lab not in labels:
-                handles.append(h)
-                labels.append(lab)
-    fig.legend(handles, labels, loc="lower center", bbox_to_anchor=(0.5, y), ncol=ncol, fontsize=7, frameon=False)
+            first.setdefault(lab, h)
+    fig.legend(
+        list(first.values()),
+        list(first),
+        loc="lower center",
+        bbox_to_anchor=(0.5, y),
+        ncol=ncol,
+        fontsize=7,
+        frameon=False,
+    )
 
 
 def _error_panel(ax, mp: dict, axis: dict, sec: str, key: str, label: str, log_x: bool) -> None:
@@ -95,14 +103,8 @@ def _error_panel(ax, mp: dict, axis: dict, sec: str, key: str, label: str, log_x
             xx = np.geomspace(lo, hi, 30)
             b, a = fit["coef"]
             yy = 100.0 * np.abs(fit["floor"] + fit["sign"] * 10 ** (a + b * np.log10(xx)))
-            ax.plot(
-                xx * axis["scale"],
-                yy,
-                "--",
-                color=c,
-                lw=1.4,
-                label=f"{grid.gait_label(mp, g)}: slope {fit['slope']:.2f}",
-            )
+            name = f"{grid.gait_label(mp, g)}: slope {fit['slope']:.2f}"
+            ax.plot(xx * axis["scale"], yy, "--", color=c, lw=1.4, label=name)
     ax.set_yscale("log")
     if log_x:
         ax.set_xscale("log")
@@ -117,20 +119,11 @@ def convergence_figure(mp: dict, axis: dict, path: Path) -> Path:
         _error_panel(ax, mp, axis, sec, key, label, axis["log"])
         ax.set_title(f"{label} error (MuJoCo - ideal)" + (", a norm" if sec == "impact" else ""), fontsize=9)
     _title(fig, axis)
-    for ax in axs:
-        ax.set_title(ax.get_title(), fontsize=9)
     for ax in axs:  # one legend per panel below it: the fits differ between panels
         ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2, fontsize=6.5, frameon=False)
     fig.subplots_adjust(left=0.07, right=0.99, top=0.82, bottom=0.33, wspace=0.25)
-    fig.text(
-        0.5,
-        0.01,
-        "filled: MuJoCo above ideal, open: below, x: not a regular walk of every step; dashed: "
-        "e0 + c x^p, the slope p fitted to the excess over the error e0 at the most ideal setting (drawn where it "
-        "is one power law)",
-        ha="center",
-        fontsize=7,
-    )
+    fits = "e0 + c x^p, the slope p fitted to the excess over the error e0 at the most ideal setting (drawn where it is"
+    fig.text(0.5, 0.01, f"{MARKERS}; dashed: {fits} one power law)", ha="center", fontsize=7)
     return save_figure(fig, path, dpi=90)
 
 
@@ -168,13 +161,7 @@ def friction_figure(mp: dict, axes_: list[dict], path: Path) -> Path:
     fig.suptitle("friction coefficient and cone\n" + textwrap.fill(f"held: {axes_[0]['held']}", 150), fontsize=9)
     _legend(fig, axs.flat, ncol=4, y=0.02)
     fig.subplots_adjust(left=0.06, right=0.99, top=0.9, bottom=0.15, wspace=0.25, hspace=0.45)
-    fig.text(
-        0.5,
-        0.005,
-        "filled: MuJoCo above ideal, open: below, x: not a regular walk of every step",
-        ha="center",
-        fontsize=7,
-    )
+    fig.text(0.5, 0.005, MARKERS, ha="center", fontsize=7)
     return save_figure(fig, path, dpi=90)
 
 

@@ -12,10 +12,9 @@ from pathlib import Path
 
 from walker_mj.provenance import made_with
 from walker_mj.sim.mujoco_settings import PRESETS
-from walker_mj.walk.outcome import completed
 from walker_mj.study import grid
 from walker_mj.study.diagnosis import diagnose
-from walker_mj.study.settings_map import point
+from walker_mj.study.settings_map import METRICS, point
 from walker_mj.util.atomic import atomic_write_json, atomic_write_text, check_writable, staged_folder
 from walker_mj.util.report import MISSING, gains_text, is_real, md_lines, pct
 
@@ -71,18 +70,12 @@ def _walk_note(w: dict) -> str:
     return "†" if w.get("status") == "other_orbit" else ""
 
 
-def _errors(period, dq1, dq_plus, note: str, digits: int = 2) -> str:
-    """A cell: the period / dq1- / impact dq+ errors as percentages, then the walk's mark (:func:`_walk_note`)."""
-    text = f"{pct(period, digits, sign=True)} / {pct(dq1, digits, sign=True)} / {pct(dq_plus, digits)}"
-    return text + (f" {note}" if note else "")
-
-
 def _point_cell(r: dict, digits: int = 2) -> str:
-    """A map point's cell: its walk's and isolated impact's errors (:func:`_errors`)."""
-    w, imp = r.get("walk", {}), r.get("impact", {})
-    return _errors(
-        w.get("period_rel_error"), w.get("dq1_minus_rel_error"), imp.get("dq_plus_error"), _walk_note(w), digits
-    )
+    """A map point's cell: its walk's period / dq1- and its isolated impact's dq+ errors as percentages, then the
+    walk's mark (:func:`_walk_note`)."""
+    errors = [pct(r.get(sec, {}).get(key), digits, sign=sec == "walk") for sec, key, _ in METRICS]
+    note = _walk_note(r.get("walk", {}))
+    return " / ".join(errors) + (f" {note}" if note else "")
 
 
 def expectations_table(mp: dict) -> list[str]:
@@ -90,20 +83,8 @@ def expectations_table(mp: dict) -> list[str]:
     g = mp["gaits"]
     rows = [["setting (matched otherwise)", *(grid.gait_label(mp, x) for x in g)]]
     for row in mp["expectations"]:
-        cells = []
-        for x in g:
-            c = row["gaits"][x]
-            note = _walk_note(
-                {
-                    "walked": completed(c["status"]) and c["steps"] >= mp["n_steps"],
-                    "status": c["status"],
-                    "steps": c["steps"],
-                    "regular": c["regular"],
-                    "period_spread": c["period_spread"],
-                }
-            )
-            cells.append(_errors(c["period_rel_error"], c["dq1_minus_rel_error"], c["dq_plus_error"], note, 1))
-        rows.append([row["setting"], *cells])
+        rs = [point(mp["results"], "default_alone", x, row["setting"]) for x in g]
+        rows.append([row["setting"], *(_point_cell(r, 1) for r in rs)])
     return md_lines(rows)
 
 
@@ -133,10 +114,10 @@ def axis_table(mp: dict, axis: dict) -> list[str]:
 def slope_table(mp: dict, axis: dict) -> list[str]:
     """Markdown: fitted slopes (and fit ranges) per gait and error."""
     fits = mp["fits"].get(axis["name"], {})
-    rows = [["gait", "period", "dq1-", "impact dq+"]]
+    rows = [["gait", *(label for _, _, label in METRICS)]]
     for g in mp["gaits"]:
         cells = []
-        for key in ("period_rel_error", "dq1_minus_rel_error", "dq_plus_error"):
+        for _, key, _ in METRICS:
             f = fits.get(g, {}).get(key, {})
             if f.get("x_range") and math.isfinite(f.get("slope", math.nan)):
                 lo, hi = (x * axis["scale"] for x in f["x_range"])
@@ -166,8 +147,7 @@ def presets_table(mp: dict) -> list[str]:
         rows.append([f"`{name}`", *(_point_cell(point(mp["results"], "preset", x, name), 1) for x in g)])
     lines = md_lines(rows) + [""]
     for name in _preset_order(mp):
-        over = mp["presets"][name]
-        text = ", ".join(f"{k} {v}" for k, v in over.items()) or "the shipped MJCF, nothing overridden"
+        text = ", ".join(f"{k} {v}" for k, v in mp["presets"][name].items()) or "the shipped MJCF, nothing overridden"
         lines.append(f"- `{name}`: {text}")
     return lines
 
@@ -247,22 +227,20 @@ def _intro(mp: dict) -> list[str]:
 
 def _clamp_section(mp: dict) -> list[str]:
     """The points where MuJoCo's time-constant clamp changed the contact asked for (none: no section)."""
-    out: list[str] = []
-    if mp["clamped"]:
-        out += [
-            "",
-            "## MuJoCo's time-constant clamp",
-            "",
-            "MuJoCo raises solref's time constant to 2 timesteps (the `refsafe` flag) without a warning; "
-            "at these points the contact the user asked for is not the one simulated:",
-            "",
-        ]
-        out += [
-            f"- timestep {1e3 * c['timestep']:g} ms: requested {1e3 * c['timeconst_requested']:g} ms, "
-            f"effective {1e3 * c['timeconst_effective']:g} ms ({c['axis']})"
-            for c in mp["clamped"]
-        ]
-    return out
+    if not mp["clamped"]:
+        return []
+    return [
+        "",
+        "## MuJoCo's time-constant clamp",
+        "",
+        "MuJoCo raises solref's time constant to 2 timesteps (the `refsafe` flag) without a warning; "
+        "at these points the contact the user asked for is not the one simulated:",
+        "",
+    ] + [
+        f"- timestep {1e3 * c['timestep']:g} ms: requested {1e3 * c['timeconst_requested']:g} ms, "
+        f"effective {1e3 * c['timeconst_effective']:g} ms ({c['axis']})"
+        for c in mp["clamped"]
+    ]
 
 
 def _axis_sections(mp: dict, by_name: dict, rel) -> list[str]:
@@ -274,15 +252,13 @@ def _axis_sections(mp: dict, by_name: dict, rel) -> list[str]:
         if axis["name"] in by_name:
             out += [f"![{axis['title']}]({rel(by_name[axis['name']])})", ""]
         if axis["log"]:
-            out += (
-                [
-                    "Fitted slopes p of log |e - e0| against log value (e0: the error at the most ideal value, "
-                    "the floor the other settings leave; regular walks only):",
-                    "",
-                ]
-                + slope_table(mp, axis)
-                + [""]
-            )
+            out += [
+                "Fitted slopes p of log |e - e0| against log value (e0: the error at the most ideal value, "
+                "the floor the other settings leave; regular walks only):",
+                "",
+                *slope_table(mp, axis),
+                "",
+            ]
         out += ["Period / dq1- / impact dq+ errors:", ""] + axis_table(mp, axis) + [""]
         if axis["name"] + "_diagnosis" in by_name:
             out += [f"![diagnosis]({rel(by_name[axis['name'] + '_diagnosis'])})", ""]

@@ -52,13 +52,6 @@ def _resolved(spec: str, robot: str, other_robot: bool):
     return resolve_gait(robot, spec, allow_other_robot=other_robot)
 
 
-def _impact_section(gait, point: dict) -> dict:
-    try:
-        return isolated_impact(gait, backend.settings(point))
-    except Exception as exc:  # noqa: BLE001 - a setting can make the transient fail: a result, not a crash
-        return {"error": f"{type(exc).__name__}: {exc}"}
-
-
 PER_STEP = ("impact_duration", "bounces", "stance_off_time", "slip", "impact_slip", "peak_motor_torque")
 """Per-step fields of the contact-aware loop averaged over the tail (``<name>_mean``)."""
 
@@ -153,14 +146,15 @@ def measure_point(
         out["effective"] = backend.effective_of(w)
     except Exception as exc:  # noqa: BLE001 - a setting MuJoCo cannot compile is a result of the map
         out["error"] = f"{type(exc).__name__}: {exc}"
-        out["wall_time"], out["cpu_time"] = time.perf_counter() - t0, time.process_time() - c0
-        return out
-    out["impact"] = _impact_section(gait, point)
-    try:
-        run = walk(gait, point, n_steps)
-        out["walk"] = walk_figures(gait, run, w, n_steps, tail)
-    except Exception as exc:  # noqa: BLE001 - a walk that cannot run is a result of the map, not a crash
-        out["walk"] = {"error": f"{type(exc).__name__}: {exc}", "walked": False, "steps": 0, "regular": False}
+    else:
+        try:
+            out["impact"] = isolated_impact(gait, backend.settings(point))
+        except Exception as exc:  # noqa: BLE001 - a setting can make the transient fail: a result, not a crash
+            out["impact"] = {"error": f"{type(exc).__name__}: {exc}"}
+        try:
+            out["walk"] = walk_figures(gait, walk(gait, point, n_steps), w, n_steps, tail)
+        except Exception as exc:  # noqa: BLE001 - a walk that cannot run is a result of the map, not a crash
+            out["walk"] = {"error": f"{type(exc).__name__}: {exc}", "walked": False, "steps": 0, "regular": False}
     out["wall_time"], out["cpu_time"] = time.perf_counter() - t0, time.process_time() - c0
     return out
 

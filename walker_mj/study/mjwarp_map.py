@@ -27,13 +27,7 @@ from walker_mj.study.measure import THREE_LINK, map_gait, measure_point
 from walker_mj.walk.rules import WalkOptions
 
 IMPACT_ENGINE = "mujoco"
-"""The engine of an MJWarp map point's ``impact`` section: MuJoCo C's isolated impact with all its diagnosis
-(:func:`walker_mj.compare.robot_impact.isolated_impact`, labelled ``"engine": "mujoco"``); MJWarp's own isolated
-impact (dq+ error against the ideal map and duration) is the point's ``impact_mjwarp``."""
-
-
-def _gait_of(task: dict):
-    return map_gait(task["gait_spec"], task.get("robot", THREE_LINK), task.get("other_robot", False))
+"""The engine of an MJWarp map point's ``impact`` section (MuJoCo C's isolated impact: the module docstring)."""
 
 
 def groups(tasks: list[dict], pending) -> list[list[int]]:
@@ -66,7 +60,7 @@ def measure_batch(tasks: list[dict], idx: list[int]) -> list[dict]:
     :func:`measure_point` on its world's walk."""
     t0, c0 = time.perf_counter(), time.process_time()
     first = tasks[idx[0]]
-    gait = _gait_of(first)
+    gait = map_gait(first["gait_spec"], first.get("robot", THREE_LINK), first.get("other_robot", False))
     sts = [settings_of(backend.settings(tasks[i]["point"]))[0] for i in idx]
     runs = run_many(gait, first["n_steps"], sts, options=WalkOptions(record_traj=True))
     wall, cpu = (time.perf_counter() - t0) / len(idx), (time.process_time() - c0) / len(idx)
@@ -94,12 +88,8 @@ def run_points(tasks: list[dict], journal=None, resume: bool = False, progress: 
     for k, idx in enumerate(groups(tasks, pending)):
         if progress:
             t = tasks[idx[0]]
-            print(
-                f"[study] mjwarp batch {k + 1}: {len(idx)} world(s) of robot {t.get('robot', THREE_LINK)}, "
-                f"gait {t['gait_spec']}",
-                file=sys.stderr,
-                flush=True,
-            )
+            where = f"robot {t.get('robot', THREE_LINK)}, gait {t['gait_spec']}"
+            print(f"[study] mjwarp batch {k + 1}: {len(idx)} world(s) of {where}", file=sys.stderr, flush=True)
         for i, res in zip(idx, measure_batch(tasks, idx)):
             done[i] = book.record(i, res) if book is not None else res
     return [done[i] for i in range(len(tasks))]

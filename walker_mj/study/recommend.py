@@ -62,10 +62,9 @@ class Search:
             ratio = 1e-3 / dt if dt > 0 else math.nan
             if not (math.isfinite(ratio) and abs(ratio - round(ratio)) < 1e-9 and round(ratio) >= 1):
                 raise ArgumentError(f"--timesteps: {dt * 1e3:g} ms does not divide the 1 ms control period")
-        if not self.timeconsts or min(self.timeconsts) <= 0 or not all(math.isfinite(t) for t in self.timeconsts):
-            raise ArgumentError("--timeconsts must be positive numbers of ms")
-        if not self.dampratios or min(self.dampratios) <= 0 or not all(math.isfinite(t) for t in self.dampratios):
-            raise ArgumentError("--dampratios must be positive numbers")
+        for name, values, unit in (("timeconsts", self.timeconsts, " of ms"), ("dampratios", self.dampratios, "")):
+            if not values or min(values) <= 0 or not all(math.isfinite(t) for t in values):
+                raise ArgumentError(f"--{name} must be positive numbers{unit}")
         if not self.noslip or min(self.noslip) < 0:
             raise ArgumentError("--noslip must be counts >= 0")
         if not (1 <= self.tail < self.steps) or self.verify < 1:
@@ -101,34 +100,34 @@ def _within(errors: dict, status: str, tolerance: float) -> bool:
     return status == "ok" and all(math.isfinite(v) and abs(v) <= tolerance for v in errors.values())
 
 
-def _walk(engine: str, gait, changes: dict, search: Search):
-    return engines.run(engines.Request(gait, search.steps, engine, settings=resolve("matched", **changes)))
+def _judge(engine: str, gait, changes: dict, search: Search, reference: OrbitReference) -> tuple[dict, str, bool]:
+    """A walk of ``engine`` at the matched preset with ``changes``: its steady errors, status and whether it is the
+    designed walk within the tolerance (:func:`_within`)."""
+    run = engines.run(engines.Request(gait, search.steps, engine, settings=resolve("matched", **changes)))
+    err = _errors(run, reference, search.tail)
+    return err, run.status, _within(err, run.status, search.tolerance)
 
 
 def recommend(gait, search: Search, progress=None) -> dict:
     """Predict every candidate, verify the cheapest predicted ones in MuJoCo; the rows and the recommendation.
     ``gait``: any gait, walked on the generic stack (:func:`~walker_mj.gait.robot_gait.as_robot_gait`: a three-link
-    library gait as ``walker-mj simulate`` walks it) at its own gains, judged against its designed orbit.
-
-    Returns:
-        ``{"rows": [...], "recommended": row or None, "search": ...}``; each row has the settings changes, the cost
-        (physics steps per simulated second), the prediction's errors, status and verdict, and where MuJoCo walked
-        it, MuJoCo's errors, status and verdict.
-    """
+    library gait as ``walker-mj simulate`` walks it) at its own gains, judged against its designed orbit.  Returns
+    ``{"rows": [...], "recommended": row or None, "search": ...}``; each row has the settings changes, the cost
+    (physics steps per simulated second), the prediction's errors, status and verdict, and where MuJoCo walked it,
+    MuJoCo's errors, status and verdict."""
     search.check()
     gait = as_robot_gait(gait)
     reference = gait.reference()
     rows = []
     for changes in search.candidates():
-        run = _walk("compliant_discrete", gait, changes, search)
-        err = _errors(run, reference, search.tail)
+        err, status, within = _judge("compliant_discrete", gait, changes, search, reference)
         rows.append(
             {
                 "settings": {**changes, "solref": list(changes["solref"])},
                 "cost": round(1.0 / changes["timestep"]),
                 "predicted": err,
-                "predicted_status": run.status,
-                "predicted_within": _within(err, run.status, search.tolerance),
+                "predicted_status": status,
+                "predicted_within": within,
             }
         )
         if progress:
@@ -138,10 +137,8 @@ def recommend(gait, search: Search, progress=None) -> dict:
         if not row["predicted_within"] or checked >= search.verify:
             continue
         changes = {**row["settings"], "solref": tuple(row["settings"]["solref"])}
-        run = _walk("mujoco", gait, changes, search)
+        row["mujoco"], row["mujoco_status"], row["mujoco_within"] = _judge("mujoco", gait, changes, search, reference)
         checked += 1
-        row["mujoco"], row["mujoco_status"] = _errors(run, reference, search.tail), run.status
-        row["mujoco_within"] = _within(row["mujoco"], run.status, search.tolerance)
         if progress:
             progress(f"MuJoCo {_label(row)}: {_errs(row['mujoco'])}")
         if row["mujoco_within"] and recommended is None:
@@ -172,14 +169,10 @@ def table(result: dict) -> str:
     ]
     for r in result["rows"]:
         s = r["settings"]
-        pred = f"{_short(r['predicted'])} {'within' if r['predicted_within'] else 'outside'} ({r['predicted_status']})"
-        mj = "-"
-        if "mujoco" in r:
-            mj = f"{_short(r['mujoco'])} {'within' if r['mujoco_within'] else 'outside'} ({r['mujoco_status']})"
+        pred, mj = _verdict(r, "predicted"), _verdict(r, "mujoco") if "mujoco" in r else "-"
         lines.append(
             f"{s['timestep'] * 1e3:7.3g}ms {s['solref'][0] * 1e3:5.3g}ms/{s['solref'][1]:<4g} "
-            f"{s['noslip_iterations']:>6} {r['cost']:>7}"
-            f"  {pred:<44}  {mj}"
+            f"{s['noslip_iterations']:>6} {r['cost']:>7}  {pred:<44}  {mj}"
         )
     rec = result["recommended"]
     if rec is None:
@@ -189,5 +182,7 @@ def table(result: dict) -> str:
     return "\n".join(lines)
 
 
-def _short(err: dict) -> str:
-    return "/".join(f"{v:+.2f}" for v in err.values()) + " %"
+def _verdict(row: dict, who: str) -> str:
+    """A row's ``who`` (``predicted`` or ``mujoco``) errors [%], verdict and status, as the table prints them."""
+    errors = "/".join(f"{v:+.2f}" for v in row[who].values())
+    return f"{errors} % {'within' if row[who + '_within'] else 'outside'} ({row[who + '_status']})"

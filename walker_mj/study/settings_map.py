@@ -1,16 +1,16 @@
 """The settings map: MuJoCo's steady-state and impact errors against the ideal model, one setting at a time.
 
-:func:`run_map` measures every point of :func:`walker_mj.study.grid.axes` (plus the
-presets and MuJoCo's defaults one at a time) for every map gait, in parallel on
-:func:`walker_mj.runner.tasks.run_tasks`; :func:`fit_slope` gives the convergence order
-of an error along a log axis; :func:`expectations` the table 'what to expect at MuJoCo's
-defaults'.  The result is one JSON-ready dict (see :func:`run_map`).  One map for every robot: the seed's walker
-(its library gaits) and any described robot (its gaits) get the same points and the same measures
+:func:`run_map` measures every point of :func:`walker_mj.study.grid.axes` (plus the presets and MuJoCo's defaults one
+at a time) for every map gait, in parallel on :func:`walker_mj.runner.tasks.run_tasks`; :func:`fit_slope` gives the
+convergence order of an error along a log axis; :func:`expectations` the table 'what to expect at MuJoCo's defaults'.
+The result is one JSON-ready dict (see :func:`run_map`).  One map for every robot: the seed's walker (its library
+gaits) and any described robot (its gaits) get the same points and the same measures
 (:func:`walker_mj.study.measure.measure_point`, on the generic stack).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import os
@@ -50,18 +50,11 @@ def build_tasks(
 ) -> list[dict]:
     """Keyword arguments of :func:`measure_point` for every (gait, axis, value), presets and default rows;
     ``robot``: the tasks' ``robot`` and ``other_robot`` (default the seed's walker)."""
-    tasks = []
-    for g in gaits:
-        for ax in grid.axes(quick, fine):
-            for v, p in zip(ax.values, ax.points):
-                tasks.append({"gait_spec": g, "point": p, "axis": ax.name, "value": v})
-        for name in backend.presets():
-            tasks.append({"gait_spec": g, "point": {"preset": name}, "axis": "preset", "value": name})
-        for label, p in grid.default_alone(quick):
-            tasks.append({"gait_spec": g, "point": p, "axis": "default_alone", "value": label})
-    for t in tasks:
-        t.update(n_steps=n_steps, tail=tail, **(robot or {"robot": THREE_LINK, "other_robot": False}))
-    return tasks
+    rows = [(ax.name, v, p) for ax in grid.axes(quick, fine) for v, p in zip(ax.values, ax.points)]
+    rows += [("preset", name, {"preset": name}) for name in backend.presets()]
+    rows += [("default_alone", label, p) for label, p in grid.default_alone(quick)]
+    run = {"n_steps": n_steps, "tail": tail} | (robot or {"robot": THREE_LINK, "other_robot": False})
+    return [{"gait_spec": g, "point": p, "axis": a, "value": v} | run for g in gaits for a, v, p in rows]
 
 
 def dedupe(tasks: list[dict]) -> tuple[list[dict], list[int]]:
@@ -77,10 +70,6 @@ def dedupe(tasks: list[dict]) -> tuple[list[dict], list[int]]:
             unique.append(t)
         index.append(keys[key])
     return unique, index
-
-
-def _walk_ok(res: dict) -> bool:
-    return bool(res.get("walk", {}).get("regular"))
 
 
 def figure(res: dict, section: str, key: str) -> float:
@@ -105,12 +94,11 @@ def point(results: list[dict], axis: str, gait: str, value) -> dict:
 def fit_slope(x, y) -> dict:
     """Power law of the error's excess over its value at the axis' most ideal point.
 
-    The error at the smallest ``x`` (stiffest contact, smallest timestep or radius) is the
-    floor left by the other settings, ``e0``; the factor's own contribution is
-    ``e(x) - e0``, fitted as ``log10|e - e0| = a + p log10 x`` over the points whose excess
-    is at least :data:`MIN_EXCESS`.  Returns ``slope`` p (nan with fewer than two points),
-    ``coef`` (p, a), ``floor`` e0, ``sign`` of the excess, ``r2``, ``x_range``, ``n`` and
-    ``power_law``: at least four points, one sign of the excess and r2 >= MIN_R2.
+    The error at the smallest ``x`` (stiffest contact, smallest timestep or radius) is the floor left by the other
+    settings, ``e0``; the factor's own contribution is ``e(x) - e0``, fitted as ``log10|e - e0| = a + p log10 x`` over
+    the points whose excess is at least :data:`MIN_EXCESS`.  Returns ``slope`` p (nan with fewer than two points),
+    ``coef`` (p, a), ``floor`` e0, ``sign`` of the excess, ``r2``, ``x_range``, ``n`` and ``power_law``: at least four
+    points, one sign of the excess and r2 >= MIN_R2.
     """
     x, y = np.asarray(x, float), np.asarray(y, float)
     good = np.isfinite(x) & np.isfinite(y) & (x > 0)
@@ -146,16 +134,14 @@ def fit_slope(x, y) -> dict:
 def fits(results: list[dict], gaits, axes: list[dict]) -> dict:
     """Slopes per (axis, gait, metric) on the log axes; walk errors use regular walks only."""
     out: dict = {}
-    for ax in axes:
-        if not ax["log"]:
-            continue
+    for ax in (a for a in axes if a["log"]):
         out[ax["name"]] = {}
         for g in gaits:
             rows = [r for r in results if r["axis"] == ax["name"] and r["gait"] == g]
             out[ax["name"]][g] = {}
             for sec, key, _ in METRICS:
-                pts = [(r["value"], figure(r, sec, key)) for r in rows if sec == "impact" or _walk_ok(r)]
-                out[ax["name"]][g][key] = fit_slope([p[0] for p in pts], [p[1] for p in pts])
+                used = [r for r in rows if sec == "impact" or r.get("walk", {}).get("regular")]
+                out[ax["name"]][g][key] = fit_slope([r["value"] for r in used], [figure(r, sec, key) for r in used])
     return out
 
 
@@ -168,10 +154,7 @@ def expectations(results: list[dict], gaits) -> list[dict]:
         for g in gaits:
             r = point(results, "default_alone", g, label)
             w, imp = r.get("walk", {}), r.get("impact", {})
-            row["gaits"][g] = {
-                "period_rel_error": figure(r, "walk", "period_rel_error"),
-                "dq1_minus_rel_error": figure(r, "walk", "dq1_minus_rel_error"),
-                "dq_plus_error": figure(r, "impact", "dq_plus_error"),
+            row["gaits"][g] = {key: figure(r, sec, key) for sec, key, _ in METRICS} | {
                 "period_spread": figure(r, "walk", "period_spread"),
                 "peak_torque": figure(r, "walk", "peak_torque"),
                 "status": w.get("status", "error"),
@@ -186,16 +169,13 @@ def expectations(results: list[dict], gaits) -> list[dict]:
 
 def clamped_points(results: list[dict]) -> list[dict]:
     """The points where MuJoCo raised solref's time constant to 2 timesteps (one per setting)."""
-    seen, out = set(), []
+    out: dict = {}
     for r in results:
         e = r.get("effective", {})
         if e.get("clamped"):
-            key = (e["timestep"], e["timeconst_requested"])
-            if key not in seen:
-                seen.add(key)
-                keys = ("timestep", "timeconst_requested", "timeconst_effective")
-                out.append({k: e[k] for k in keys} | {"axis": r["axis"]})
-    return out
+            keys = ("timestep", "timeconst_requested", "timeconst_effective")
+            out.setdefault((e["timestep"], e["timeconst_requested"]), {k: e[k] for k in keys} | {"axis": r["axis"]})
+    return list(out.values())
 
 
 def run_map(
@@ -214,21 +194,20 @@ def run_map(
     robot: dict | None = None,
 ) -> dict:
     """Measure the map of ``gaits`` (default: the robot's map gaits, :func:`~walker_mj.gait.library.map_gaits`) of
-    ``robot`` (``{"robot": name or description file, "other_robot": bool}``, default the seed's walker; ``engine``: ``mujoco``, or ``mjwarp``: the points as worlds of MJWarp
-    batches, :mod:`walker_mj.study.mjwarp_map`).
+    ``robot`` (``{"robot": name or description file, "other_robot": bool}``, default the seed's walker; ``engine``:
+    ``mujoco``, or ``mjwarp``: the points as worlds of MJWarp batches, :mod:`walker_mj.study.mjwarp_map`).
 
-    ``fine`` takes :data:`walker_mj.study.grid.FINE` times as many points per axis; the points run
-    on :func:`walker_mj.runner.tasks.run_tasks` (``jobs`` local Dask workers, or the cluster
-    at ``scheduler``), streamed to ``journal`` (``resume``: skip the points it holds); a
-    point whose worker dies stops the map, or with ``keep_going`` is recorded as an error.
+    ``fine`` takes :data:`walker_mj.study.grid.FINE` times as many points per axis; the points run on
+    :func:`walker_mj.runner.tasks.run_tasks` (``jobs`` local Dask workers, or the cluster at ``scheduler``), streamed
+    to ``journal`` (``resume``: skip the points it holds); a point whose worker dies stops the map, or with
+    ``keep_going`` is recorded as an error.
 
-    Returns a JSON-ready dict: ``results`` (one per point and gait, see :func:`measure_point`),
-    ``fits``, ``expectations``, ``clamped``, ``axes`` (name, title, unit, scale, held, values,
-    log), ``presets`` (resolved overrides), and the run's ``n_steps``, ``tail``, ``jobs``,
-    ``quick``, ``fine``, ``wall_time`` [s] (of this run; ``n_resumed`` points came from the journal), ``cpu_seconds`` (process CPU time summed over the measured
-    points), ``load_average`` (the machine's 1-minute load at start and end), ``n_points``,
-    ``n_measured`` (distinct settings actually run; a setting on several axes runs once and
-    its copies say ``shared``) and ``platform``.
+    Returns a JSON-ready dict: ``results`` (one per point and gait, see :func:`measure_point`), ``fits``,
+    ``expectations``, ``clamped``, ``axes`` (name, title, unit, scale, held, values, log), ``presets`` (resolved
+    overrides), and the run's ``n_steps``, ``tail``, ``jobs``, ``quick``, ``fine``, ``wall_time`` [s] (of this run;
+    ``n_resumed`` points came from the journal), ``cpu_seconds`` (process CPU time summed over the measured points),
+    ``load_average`` (the machine's 1-minute load at start and end), ``n_points``, ``n_measured`` (distinct settings
+    actually run; a setting on several axes runs once and its copies say ``shared``) and ``platform``.
     """
     robot = robot or {"robot": THREE_LINK, "other_robot": False}
     gaits = list(gaits or map_gaits(load_robot(robot["robot"])))
@@ -321,15 +300,7 @@ def _where(scheduler) -> str:
 def axes_dicts(quick: bool, fine: bool = False) -> list[dict]:
     """The map's axes as JSON-ready dicts (name, title, unit, scale, held, values, log)."""
     return [
-        {
-            "name": a.name,
-            "title": a.title,
-            "unit": a.unit,
-            "scale": a.scale,
-            "held": a.held,
-            "values": list(a.values),
-            "log": a.log,
-        }
+        {k: v for k, v in dataclasses.asdict(a).items() if k != "points"} | {"values": list(a.values)}
         for a in grid.axes(quick, fine)
     ]
 
