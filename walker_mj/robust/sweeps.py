@@ -300,12 +300,14 @@ def sweep_limit(gait, spec: SweepSpec) -> float:
     return float(spec.torque_limit) if spec.torque_limit is not None else LIMIT_FACTOR * design_peak(gait)
 
 
-def _levels(spec: SweepSpec) -> int:
-    return max(int(spec.n), 2)
+def _levels(n: int, odd: bool = False) -> int:
+    """At least two levels; with ``odd`` an odd count (the nominal value among them: the flat floor, a scale of 1)."""
+    n = max(int(n), 2)
+    return n + 1 - n % 2 if odd else n
 
 
 def _push_cases(spec: SweepSpec) -> list[dict]:
-    n = _levels(spec)
+    n = _levels(spec.n)
     steps = PUSH_STEP + 1 + (spec.steps or 20)
     mags = grid(spec.push_max / n, spec.push_max, n)
     return [
@@ -317,19 +319,15 @@ def _push_cases(spec: SweepSpec) -> list[dict]:
 
 
 def _slope_cases(spec: SweepSpec) -> list[dict]:
-    n = _levels(spec)
-    k = n if n % 2 else n + 1  # odd: includes the flat floor
     lo = -spec.slope_max if spec.slope_min is None else spec.slope_min
-    levels = sorted(float(a) for a in spec.slopes) if spec.slopes else grid(lo, spec.slope_max, k)
+    levels = sorted(float(a) for a in spec.slopes) if spec.slopes else grid(lo, spec.slope_max, _levels(spec.n, True))
     return [{"n_steps": spec.steps or 50, "slope_deg": a} for a in levels]
 
 
 def _mismatch_cases(spec: SweepSpec) -> list[dict]:
-    n = _levels(spec)
-    k = n if n % 2 else n + 1
-    wide = grid(1.0 - spec.mismatch_wide, 1.0 + spec.mismatch_wide, k)
-    km = max(int(spec.map_n), 2)
-    scales = grid(1.0 - spec.mismatch, 1.0 + spec.mismatch, km if km % 2 else km + 1)
+    n = _levels(spec.n)
+    wide = grid(1.0 - spec.mismatch_wide, 1.0 + spec.mismatch_wide, _levels(spec.n, True))
+    scales = grid(1.0 - spec.mismatch, 1.0 + spec.mismatch, _levels(spec.map_n, True))
     steps = spec.steps or 20
     if not spec.plant_fields or not spec.plant_map:
         raise WalkerError("sweep mismatch: the spec names no plant fields (for_gait sets the gait's)")
@@ -343,7 +341,7 @@ def _mismatch_cases(spec: SweepSpec) -> list[dict]:
 
 
 def _noise_cases(spec: SweepSpec) -> list[dict]:
-    n, steps, zero = _levels(spec), spec.steps or 20, {"sigma_q": 0.0, "sigma_dq": 0.0}
+    n, steps, zero = _levels(spec.n), spec.steps or 20, {"sigma_q": 0.0, "sigma_dq": 0.0}
     cases = [
         {"n_steps": steps, "channel": ch, "repeat": rep, "noise": zero | {f"sigma_{ch}": s}}
         for ch, smax in (("q", spec.sigma_q_max), ("dq", spec.sigma_dq_max))
@@ -357,7 +355,8 @@ def _noise_cases(spec: SweepSpec) -> list[dict]:
 
 def _torque_limit_cases(spec: SweepSpec) -> list[dict]:
     return [
-        {"n_steps": spec.steps or 20, "torque_limit": v} for v in grid(spec.torque_min, spec.torque_max, _levels(spec))
+        {"n_steps": spec.steps or 20, "torque_limit": v}
+        for v in grid(spec.torque_min, spec.torque_max, _levels(spec.n))
     ]
 
 

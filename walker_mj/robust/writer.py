@@ -48,8 +48,7 @@ def write_outputs(paths: tuple[Path, Path] | None, doc: dict, draw: Callable, fo
 def report(stream, lines: list[str], paths: tuple[Path, Path] | None = None) -> None:
     """Print a sweep's table (its first line flush, the others indented) to ``stream`` ("stdout": the current
     sys.stdout; None: nowhere), and the files written."""
-    if stream == "stdout":
-        stream = sys.stdout
+    stream = sys.stdout if stream == "stdout" else stream
     if stream is None:
         return
     tail = [f"wrote {paths[0]} and {paths[1]}"] if paths else []

@@ -205,16 +205,10 @@ def friction(mp, name: str) -> str:
     robot = mp.get("robot") or {"robot": THREE_LINK}  # maps written before the robot was recorded: the seed's
     ratios = {g: map_gait(g, **robot).reference().friction_ratio for g in mp["gaits"]}
     need = {g: math.nan if r is None else float(r) for g, r in ratios.items()}
-    text = [
-        (
-            "The gaits need a friction ratio |F_t|/F_n of at most "
-            + ", ".join(f"{need[g]:.2f} ({gait_label(mp, g)})" for g in mp["gaits"])
-            + " in single support."
-        )
-    ]
+    needs = ", ".join(f"{need[g]:.2f} ({gait_label(mp, g)})" for g in mp["gaits"])
+    text = [f"The gaits need a friction ratio |F_t|/F_n of at most {needs} in single support."]
     for g in mp["gaits"]:
-        rows = rows_of(mp, name, g)
-        bad = [r for r in rows if not r.get("walk", {}).get("regular")]
+        bad = [r for r in rows_of(mp, name, g) if not r.get("walk", {}).get("regular")]
         if not bad:
             text.append(f"{gait_label(mp, g)}: regular at every friction of the axis.")
             continue

@@ -78,24 +78,21 @@ def _point_cell(r: dict, digits: int = 2) -> str:
     return " / ".join(errors) + (f" {note}" if note else "")
 
 
+def _defaults_table(mp: dict, cell) -> list[str]:
+    """Markdown: ``cell(row, gait)`` per default-valued setting (a row of ``mp["expectations"]``) and gait."""
+    rows = [["setting (matched otherwise)", *(grid.gait_label(mp, x) for x in mp["gaits"])]]
+    return md_lines(rows + [[row["setting"], *(cell(row, x) for x in mp["gaits"])] for row in mp["expectations"]])
+
+
 def expectations_table(mp: dict) -> list[str]:
     """Markdown: 'what to expect at MuJoCo's defaults' (period / dq1- / impact dq+ errors per gait)."""
-    g = mp["gaits"]
-    rows = [["setting (matched otherwise)", *(grid.gait_label(mp, x) for x in g)]]
-    for row in mp["expectations"]:
-        rs = [point(mp["results"], "default_alone", x, row["setting"]) for x in g]
-        rows.append([row["setting"], *(_point_cell(r, 1) for r in rs)])
-    return md_lines(rows)
+    return _defaults_table(mp, lambda row, x: _point_cell(point(mp["results"], "default_alone", x, row["setting"]), 1))
 
 
 def torque_table(mp: dict) -> list[str]:
-    """Markdown: the largest commanded |u| over the last steps per default-valued setting and gait."""
-    g = mp["gaits"]
-    rows = [["setting (matched otherwise)", *(grid.gait_label(mp, x) for x in g)]]
-    for row in mp["expectations"]:
-        cells = [row["gaits"][x]["peak_torque"] for x in g]
-        rows.append([row["setting"], *(f"{c:.0f}" if is_real(c) else MISSING for c in cells)])
-    return md_lines(rows)
+    """Markdown: the largest commanded |u| over the last steps [N m] per default-valued setting and gait."""
+    torque = lambda c: f"{c:.0f}" if is_real(c) else MISSING  # noqa: E731
+    return _defaults_table(mp, lambda row, x: torque(row["gaits"][x]["peak_torque"]))
 
 
 def axis_table(mp: dict, axis: dict) -> list[str]:

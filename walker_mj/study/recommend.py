@@ -6,12 +6,11 @@ Issue 31, item 3.  The candidates are the matched preset (its solimp, friction, 
 second (1 / timestep); among equal costs NoSlip off is cheaper and a stiffer contact is tried first.
 
 :func:`recommend` walks every candidate in the discretised compliant theory (``compliant_discrete``: MuJoCo's
-documented contact law and semi-implicit Euler at the candidate's timestep, on the analytic model, so the
-timestep's part of the error is predicted too), and takes each one whose predicted steady walk (the mean of the
-last ``tail`` steps) is the designed walk (status ``ok``) within ``tolerance`` per cent of the rigid orbit in
-period, dq1- and step length; then,
-cheapest first, walks those in MuJoCo until ``verify`` of them have been checked, and recommends the cheapest one
-whose MuJoCo walk is within the tolerance too.  Nothing is claimed of a candidate MuJoCo did not walk.
+documented contact law and semi-implicit Euler at the candidate's timestep, on the analytic model, so the timestep's
+part of the error is predicted too), and takes each one whose predicted steady walk (the mean of the last ``tail``
+steps) is the designed walk (status ``ok``) within ``tolerance`` per cent of the rigid orbit in period, dq1- and step
+length; then, cheapest first, walks those in MuJoCo until ``verify`` of them have been checked, and recommends the
+cheapest one whose MuJoCo walk is within the tolerance too.  Nothing is claimed of a candidate MuJoCo did not walk.
 """
 
 from __future__ import annotations

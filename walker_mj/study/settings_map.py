@@ -17,6 +17,7 @@ import os
 import platform
 import time
 
+import mujoco
 import numpy as np
 
 from walker_mj.gait.library import map_gaits
@@ -243,11 +244,7 @@ def run_map(
         "load_average": [load0, os.getloadavg()[0] if hasattr(os, "getloadavg") else math.nan],
         "n_points": len(results),
         "n_measured": len(unique),
-        "platform": {
-            "python": platform.python_version(),
-            "machine": platform.machine(),
-            "mujoco": __import__("mujoco").__version__,
-        },
+        "platform": {"python": platform.python_version(), "machine": platform.machine(), "mujoco": mujoco.__version__},
         "provenance": stamp(),
         "engine": engine,
     }
@@ -306,8 +303,8 @@ def axes_dicts(quick: bool, fine: bool = False) -> list[dict]:
 
 
 def summarize(mp: dict) -> dict:
-    """Add (or recompute) the map's derived parts from its ``results``: ``fits``, ``expectations``,
-    ``clamped``, ``axes`` and ``presets`` (so a replot applies the current analysis)."""
+    """Add (or recompute) the map's derived parts from its ``results``: ``fits``, ``expectations``, ``clamped``,
+    ``axes`` and ``presets`` (so a replot applies the current analysis)."""
     gaits, results = mp["gaits"], mp["results"]
     if "axes" not in mp:  # the axes of a map are those it was run with (a replot keeps them)
         mp["axes"] = axes_dicts(mp["quick"])
