@@ -69,10 +69,6 @@ def perturbed_state(gait, d_rate: float, d_torso: float) -> tuple[np.ndarray, np
     return q, dq
 
 
-def _errors(steps, ref: np.ndarray) -> list[float]:
-    return [float(np.max(np.abs(section(s.q_minus, s.dq_minus) - ref))) for s in steps]
-
-
 def check_engine(engine: str) -> None:
     """Refuse, before work, an engine that is not registered (installed plugins included: a WalkerError naming the
     registered ones) or whose runner cannot walk from a perturbed state (takes no ``start=``)."""
@@ -95,7 +91,7 @@ def _walk(gait, engine: str, n_steps: int, start=None, scuff_depth: float | None
         return engines.run(request)
 
 
-def ideal_scuff_time(model, traj: dict, depth: float) -> float | None:
+def ideal_scuff_time(model, traj: dict, depth: float) -> float:
     """Time [s] of the first sample where the unarmed swing foot (less than ARM_DISTANCE ahead of the stance
     contact) is more than ``depth`` below the floor; inf if none."""
     q = traj.get("q")
@@ -104,14 +100,6 @@ def ideal_scuff_time(model, traj: dict, depth: float) -> float | None:
     foot, contact = model.swing_foot(q), model.contact_point(q)
     bad = np.flatnonzero((foot[:, 1] < -depth) & (foot[:, 0] - contact[:, 0] < ARM_DISTANCE))
     return float(traj["t"][bad[0]]) if bad.size else math.inf
-
-
-def _stance_forces(model, traj: dict) -> np.ndarray:
-    """The pinned stance foot's ground force at each sample [N], (k, 2)."""
-    q, dq, u = (traj.get(k) for k in ("q", "dq", "u"))
-    if q is None or len(q) == 0:
-        return np.zeros((0, 2))
-    return model.stance_force(q, dq, model.accel(q, dq, u))
 
 
 def ideal_contact_violation(F: np.ndarray, t, mu: float) -> str:
@@ -132,7 +120,8 @@ def ideal_verdict(gait, run, scuff_depth: float | None, mu: float) -> tuple[list
     (the closed form's ideal engine's rule), ``scuffed`` at the first scuff deeper than ``scuff_depth`` (None: not
     checked), whichever comes first."""
     model, traj = as_robot_gait(gait).model(), run.traj
-    F = _stance_forces(model, traj)
+    q, dq, u = (traj.get(k) for k in ("q", "dq", "u"))  # the pinned stance foot's force at each sample [N], (k, 2):
+    F = np.zeros((0, 2)) if q is None or len(q) == 0 else model.stance_force(q, dq, model.accel(q, dq, u))
     contact = ideal_contact_violation(F, traj.get("t"), mu)
     t_scuff = math.inf if scuff_depth is None else ideal_scuff_time(model, traj, scuff_depth)
     lift = np.flatnonzero(F[:, 1] <= 0)
@@ -167,7 +156,7 @@ def basin_point(
     steps, status, message, contact = run.steps, run.status, run.message, None
     if engine == "ideal":
         steps, status, message, contact = ideal_verdict(gait, run, scuff_depth, mu)
-    errors = _errors(steps, np.asarray(ref))
+    errors = [float(np.max(np.abs(section(s.q_minus, s.dq_minus) - np.asarray(ref)))) for s in steps]
     return {
         "inputs": {"engine": engine, "d_rate": float(d_rate), "d_torso": float(d_torso)},
         "status": status,

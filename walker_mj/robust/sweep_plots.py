@@ -84,13 +84,14 @@ def plot_push(plt, runs: list[dict]):
 
 
 def plot_steps_curve(plt, runs: list[dict], key: str, xlabel: str):
-    """Steps walked against one swept input (green: walked, orange: saturated, red: failed)."""
+    """Steps walked against one swept input (green: walked within the limit, orange: with saturating motors, blue:
+    off the designed orbit, red: failed)."""
     from matplotlib.ticker import MaxNLocator  # matplotlib is heavy: loaded when a figure is drawn
 
     fig, ax = plt.subplots(figsize=(5.6, 3.4), layout="constrained")
     x, st = [r["inputs"][key] for r in runs], [r["steps"] for r in runs]
     ax.plot(x, st, "-", color="0.6", lw=0.8)
-    ax.scatter(x, st, c=[_colour(r) for r in runs], zorder=3, s=22)
+    ax.scatter(x, st, c=[STATUS_COLOURS.get(_colour_key(r["status"]), "C3") for r in runs], zorder=3, s=22)
     ax.set_xlabel(xlabel)
     ax.set_ylabel("steps walked")
     ax.yaxis.set_major_locator(MaxNLocator(integer=True))
@@ -154,10 +155,3 @@ def plot_noise(plt, runs: list[dict]):
     handles, labels = axes[0].get_legend_handles_labels()
     fig.legend(handles, labels, fontsize=7, loc="outside lower center", ncol=2)  # off the data
     return fig
-
-
-def _colour(r: dict) -> str:
-    """Green: walked within the limit; orange: walked with saturating motors; blue: walked off the designed orbit;
-    red: failed."""
-    key = _colour_key(r["status"])
-    return STATUS_COLOURS[key] if key else "C3"

@@ -87,10 +87,9 @@ def _error_panel(ax, mp: dict, axis: dict, sec: str, key: str, label: str, log_x
     for i, g in enumerate(mp["gaits"]):
         rows = rows_of(mp, axis["name"], g)
         x = np.array([r["value"] for r in rows], float) * axis["scale"]
-        y = np.array([_get(r, sec, key) for r in rows])
+        y = 100.0 * np.array([_get(r, sec, key) for r in rows])  # plotted in %
         ok = np.array([bool(r.get("walk", {}).get("regular")) or sec == "impact" for r in rows])
         c = f"C{i}"
-        y = 100.0 * y  # plotted in %
         ax.plot(x[np.isfinite(y)], np.abs(y[np.isfinite(y)]), "-", color=c, lw=0.8, alpha=0.5)
         pos, neg = ok & (y > 0), ok & (y < 0)
         ax.plot(x[pos], y[pos], "o", color=c, ms=5, label=grid.gait_label(mp, g))

@@ -93,20 +93,16 @@ def walk_figures(gait, run, w, n_steps: int, tail: int) -> dict:
     return out
 
 
-def _blocks(stance: np.ndarray, n_steps: int) -> list[slice]:
-    """Sample ranges of each completed step of a sampled trajectory (one per stance period)."""
-    breaks = np.flatnonzero(np.diff(stance) != 0) + 1
-    return [slice(int(a), int(b)) for a, b in zip(np.r_[0, breaks], np.r_[breaks, len(stance)])][:n_steps]
-
-
 def stance_sink(run, w, tail: int) -> float:
     """Median sink of the loaded stance foot's sphere into the floor over each of the tail's single-support phases,
     averaged [m]: its lowest point from MuJoCo's kinematics (``w``'s model) of the sampled ``qpos``."""
     if not run.traj:
         return math.nan
     qpos, t, stance = run.traj["qpos"], run.traj["t"], run.traj["stance"]
+    breaks = np.flatnonzero(np.diff(stance) != 0) + 1  # the sample range of each step (one per stance period)
+    blocks = [slice(int(a), int(b)) for a, b in zip(np.r_[0, breaks], np.r_[breaks, len(stance)])][: run.n_steps]
     sink = []
-    for b, step in zip(_blocks(stance, run.n_steps)[-tail:], run.steps[-tail:]):
+    for b, step in zip(blocks[-tail:], run.steps[-tail:]):
         idx = np.arange(len(t))[b][t[b] < step.t_touchdown]  # single support: after the touchdown the old foot leaves
         z = []
         for i in idx:

@@ -60,17 +60,12 @@ def build_tasks(
 
 def dedupe(tasks: list[dict]) -> tuple[list[dict], list[int]]:
     """The tasks with distinct (gait, effective MuJoCo settings), and each task's index among them."""
-    keys: dict = {}
-    unique, index = [], []
+    first: dict = {}  # (gait, effective settings) -> (its index among the distinct tasks, the first such task)
+    index = []
     for t in tasks:
-        st = backend.settings(t["point"]).to_dict()
-        st.pop("name", None)
-        key = (t["gait_spec"], json.dumps(st, sort_keys=True))
-        if key not in keys:
-            keys[key] = len(unique)
-            unique.append(t)
-        index.append(keys[key])
-    return unique, index
+        st = {k: v for k, v in backend.settings(t["point"]).to_dict().items() if k != "name"}
+        index.append(first.setdefault((t["gait_spec"], json.dumps(st, sort_keys=True)), (len(first), t))[0])
+    return [t for _, t in first.values()], index
 
 
 def figure(res: dict, section: str, key: str) -> float:
