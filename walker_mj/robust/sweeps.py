@@ -105,7 +105,7 @@ def case_request(gait, case: dict, start=None) -> tuple[engines.Request, Any]:
         options.scuff_depth = None
     extra = dict(case.get("controller_options") or {}) | {k: case[k] for k in ("correction_phase",) if k in case}
     ctrl = build_controller(g, g.default_gains, case.get("controller", "fl"), case.get("torque_limit"), **extra)
-    request = engines.Request(
+    return engines.Request(
         g,
         int(case["n_steps"]),
         start=start,
@@ -115,8 +115,7 @@ def case_request(gait, case: dict, start=None) -> tuple[engines.Request, Any]:
         options=options,
         changes={"slope_deg": float(case["slope_deg"])} if case.get("slope_deg") else None,
         **case_hooks(case, g.plant),
-    )
-    return request, ctrl
+    ), ctrl
 
 
 def walk_mujoco(gait, case: dict):

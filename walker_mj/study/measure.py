@@ -59,8 +59,7 @@ PER_STEP = ("impact_duration", "bounces", "stance_off_time", "slip", "impact_sli
 def walk_figures(gait, run, w, n_steps: int, tail: int) -> dict:
     """A walk's figures against the designed orbit (see the module docstring; ``w``: a
     :class:`~walker_mj.sim.mujoco_robot.RobotWalker` at the walk's settings, for the sink)."""
-    ref = gait.reference()
-    status = run.status
+    ref, status = gait.reference(), run.status
     out = {
         "steps": run.n_steps,
         "walked": completed(status) and run.n_steps >= n_steps,
