@@ -303,9 +303,8 @@ def plot_basin(doc: dict, path: str | Path) -> Path:
     from walker_mj.plots import plt, save_figure  # imports matplotlib: as above
 
     engines = list(doc["spec"]["engines"])
-    fig, axes = plt.subplots(
-        1, len(engines), figsize=(4.2 * len(engines) + 0.6, 3.8), sharey=True, squeeze=False, layout="constrained"
-    )
+    size = (4.2 * len(engines) + 0.6, 3.8)
+    fig, axes = plt.subplots(1, len(engines), figsize=size, sharey=True, squeeze=False, layout="constrained")
     cmap = ListedColormap(["#d73027", "#fee08b", "#1a9850"])
     for ax, e in zip(axes[0], engines):
         sel = [r for r in doc["runs"] if r["inputs"]["engine"] == e]

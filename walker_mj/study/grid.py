@@ -82,15 +82,9 @@ def _finer(values: tuple, log: bool) -> tuple:
 def _tc_axis(dampratio: float, values, matched: str) -> Axis:
     # keep tc >= 2 timesteps: lower the timestep instead of letting MuJoCo clamp
     pts = [{"solref": [tc, dampratio]} | ({"timestep": tc / 2} if tc < 2 * 2e-4 else {}) for tc in values]
-    return Axis(
-        f"timeconst_dr{dampratio:g}",
-        f"solref time constant at dampratio {dampratio:g}",
-        "ms",
-        1e3,
-        f"matched otherwise ({matched}); timestep tc/2 where tc < 0.4 ms",
-        tuple(values),
-        tuple(pts),
-    )
+    name, title = f"timeconst_dr{dampratio:g}", f"solref time constant at dampratio {dampratio:g}"
+    held = f"matched otherwise ({matched}); timestep tc/2 where tc < 0.4 ms"
+    return Axis(name, title, "ms", 1e3, held, tuple(values), tuple(pts))
 
 
 def levels(quick: bool = False, fine: bool = False) -> dict[str, tuple]:

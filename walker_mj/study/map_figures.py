@@ -72,15 +72,8 @@ def _legend(fig, axes_list, ncol: int = 6, y: float = 0.03) -> None:
     for ax in axes_list:
         for h, lab in zip(*ax.get_legend_handles_labels()):
             first.setdefault(lab, h)
-    fig.legend(
-        list(first.values()),
-        list(first),
-        loc="lower center",
-        bbox_to_anchor=(0.5, y),
-        ncol=ncol,
-        fontsize=7,
-        frameon=False,
-    )
+    handles, labels = list(first.values()), list(first)
+    fig.legend(handles, labels, loc="lower center", bbox_to_anchor=(0.5, y), ncol=ncol, fontsize=7, frameon=False)
 
 
 def _error_panel(ax, mp: dict, axis: dict, sec: str, key: str, label: str, log_x: bool) -> None:
