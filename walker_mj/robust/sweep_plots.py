@@ -48,6 +48,11 @@ def _status_map(ax, cells: dict, shape: tuple, extent: tuple):
     return im
 
 
+def _cell(r: dict, need: int) -> tuple[str, float]:
+    """A run's map cell (:func:`_status_map`): its status and the fraction of the ``need`` steps it walked."""
+    return r["status"], r["steps"] / need
+
+
 def _legend_statuses(fig) -> None:
     from matplotlib.patches import Patch  # matplotlib is heavy: loaded when a figure is drawn
 
@@ -66,14 +71,8 @@ def plot_push(plt, runs: list[dict]):
     half = 0.5 * (mags[1] - mags[0]) if len(mags) > 1 else 0.5
     extent = (-0.5, len(phases) - 0.5, mags[0] - half, mags[-1] + half)
     for ax, (name, sgn) in zip(axes, (("forward", 1.0), ("backward", -1.0))):
-        cells = {
-            (mags.index(abs(r["inputs"]["push"]["impulse"])), phases.index(r["inputs"]["push"]["phase"])): (
-                r["status"],
-                r["steps"] / need,
-            )
-            for r in runs
-            if math.copysign(1.0, r["inputs"]["push"]["impulse"]) == sgn
-        }
+        pushes = [(r["inputs"]["push"], r) for r in runs if math.copysign(1.0, r["inputs"]["push"]["impulse"]) == sgn]
+        cells = {(mags.index(abs(p["impulse"])), phases.index(p["phase"])): _cell(r, need) for p, r in pushes}
         im = _status_map(ax, cells, (len(mags), len(phases)), extent)
         ax.set_xticks(range(len(phases)), [f"{p:g}" for p in phases])
         ax.set_xlabel("gait phase s of the push")
@@ -85,13 +84,14 @@ def plot_push(plt, runs: list[dict]):
 
 
 def plot_steps_curve(plt, runs: list[dict], key: str, xlabel: str):
-    """Steps walked against one swept input (green: walked, orange: saturated, red: failed)."""
+    """Steps walked against one swept input (green: walked within the limit, orange: with saturating motors, blue:
+    off the designed orbit, red: failed)."""
     from matplotlib.ticker import MaxNLocator  # matplotlib is heavy: loaded when a figure is drawn
 
     fig, ax = plt.subplots(figsize=(5.6, 3.4), layout="constrained")
     x, st = [r["inputs"][key] for r in runs], [r["steps"] for r in runs]
     ax.plot(x, st, "-", color="0.6", lw=0.8)
-    ax.scatter(x, st, c=[_colour(r) for r in runs], zorder=3, s=22)
+    ax.scatter(x, st, c=[STATUS_COLOURS.get(_colour_key(r["status"]), "C3") for r in runs], zorder=3, s=22)
     ax.set_xlabel(xlabel)
     ax.set_ylabel("steps walked")
     ax.yaxis.set_major_locator(MaxNLocator(integer=True))
@@ -121,13 +121,7 @@ def plot_mismatch(plt, runs: list[dict]):
         fa, fb = pair
         a = sorted({r["inputs"]["plant"][fa] for r in grid})
         b = sorted({r["inputs"]["plant"][fb] for r in grid})
-        cells = {
-            (b.index(r["inputs"]["plant"][fb]), a.index(r["inputs"]["plant"][fa])): (
-                r["status"],
-                r["steps"] / need,
-            )
-            for r in grid
-        }
+        cells = {(b.index(r["inputs"]["plant"][fb]), a.index(r["inputs"]["plant"][fa])): _cell(r, need) for r in grid}
         ha = 0.5 * (a[1] - a[0]) if len(a) > 1 else 0.05
         hb = 0.5 * (b[1] - b[0]) if len(b) > 1 else 0.05
         ext = (100 * (a[0] - ha - 1), 100 * (a[-1] + ha - 1), 100 * (b[0] - hb - 1), 100 * (b[-1] + hb - 1))
@@ -139,10 +133,7 @@ def plot_mismatch(plt, runs: list[dict]):
     return fig
 
 
-MAP_LABELS = {
-    "torso.mass": "torso mass",
-    "leg[0].length": "upper leg link's length",
-}
+MAP_LABELS = {"torso.mass": "torso mass", "leg[0].length": "upper leg link's length"}
 """The mismatch map's axis names."""
 
 
@@ -164,10 +155,3 @@ def plot_noise(plt, runs: list[dict]):
     handles, labels = axes[0].get_legend_handles_labels()
     fig.legend(handles, labels, fontsize=7, loc="outside lower center", ncol=2)  # off the data
     return fig
-
-
-def _colour(r: dict) -> str:
-    """Green: walked within the limit; orange: walked with saturating motors; blue: walked off the designed orbit;
-    red: failed."""
-    key = _colour_key(r["status"])
-    return STATUS_COLOURS[key] if key else "C3"

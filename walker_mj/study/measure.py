@@ -52,13 +52,6 @@ def _resolved(spec: str, robot: str, other_robot: bool):
     return resolve_gait(robot, spec, allow_other_robot=other_robot)
 
 
-def _impact_section(gait, point: dict) -> dict:
-    try:
-        return isolated_impact(gait, backend.settings(point))
-    except Exception as exc:  # noqa: BLE001 - a setting can make the transient fail: a result, not a crash
-        return {"error": f"{type(exc).__name__}: {exc}"}
-
-
 PER_STEP = ("impact_duration", "bounces", "stance_off_time", "slip", "impact_slip", "peak_motor_torque")
 """Per-step fields of the contact-aware loop averaged over the tail (``<name>_mean``)."""
 
@@ -66,8 +59,7 @@ PER_STEP = ("impact_duration", "bounces", "stance_off_time", "slip", "impact_sli
 def walk_figures(gait, run, w, n_steps: int, tail: int) -> dict:
     """A walk's figures against the designed orbit (see the module docstring; ``w``: a
     :class:`~walker_mj.sim.mujoco_robot.RobotWalker` at the walk's settings, for the sink)."""
-    ref = gait.reference()
-    status = run.status
+    ref, status = gait.reference(), run.status
     out = {
         "steps": run.n_steps,
         "walked": completed(status) and run.n_steps >= n_steps,
@@ -100,20 +92,16 @@ def walk_figures(gait, run, w, n_steps: int, tail: int) -> dict:
     return out
 
 
-def _blocks(stance: np.ndarray, n_steps: int) -> list[slice]:
-    """Sample ranges of each completed step of a sampled trajectory (one per stance period)."""
-    breaks = np.flatnonzero(np.diff(stance) != 0) + 1
-    return [slice(int(a), int(b)) for a, b in zip(np.r_[0, breaks], np.r_[breaks, len(stance)])][:n_steps]
-
-
 def stance_sink(run, w, tail: int) -> float:
     """Median sink of the loaded stance foot's sphere into the floor over each of the tail's single-support phases,
     averaged [m]: its lowest point from MuJoCo's kinematics (``w``'s model) of the sampled ``qpos``."""
     if not run.traj:
         return math.nan
     qpos, t, stance = run.traj["qpos"], run.traj["t"], run.traj["stance"]
+    breaks = np.flatnonzero(np.diff(stance) != 0) + 1  # the sample range of each step (one per stance period)
+    blocks = [slice(int(a), int(b)) for a, b in zip(np.r_[0, breaks], np.r_[breaks, len(stance)])][: run.n_steps]
     sink = []
-    for b, step in zip(_blocks(stance, run.n_steps)[-tail:], run.steps[-tail:]):
+    for b, step in zip(blocks[-tail:], run.steps[-tail:]):
         idx = np.arange(len(t))[b][t[b] < step.t_touchdown]  # single support: after the touchdown the old foot leaves
         z = []
         for i in idx:
@@ -153,14 +141,15 @@ def measure_point(
         out["effective"] = backend.effective_of(w)
     except Exception as exc:  # noqa: BLE001 - a setting MuJoCo cannot compile is a result of the map
         out["error"] = f"{type(exc).__name__}: {exc}"
-        out["wall_time"], out["cpu_time"] = time.perf_counter() - t0, time.process_time() - c0
-        return out
-    out["impact"] = _impact_section(gait, point)
-    try:
-        run = walk(gait, point, n_steps)
-        out["walk"] = walk_figures(gait, run, w, n_steps, tail)
-    except Exception as exc:  # noqa: BLE001 - a walk that cannot run is a result of the map, not a crash
-        out["walk"] = {"error": f"{type(exc).__name__}: {exc}", "walked": False, "steps": 0, "regular": False}
+    else:
+        try:
+            out["impact"] = isolated_impact(gait, backend.settings(point))
+        except Exception as exc:  # noqa: BLE001 - a setting can make the transient fail: a result, not a crash
+            out["impact"] = {"error": f"{type(exc).__name__}: {exc}"}
+        try:
+            out["walk"] = walk_figures(gait, walk(gait, point, n_steps), w, n_steps, tail)
+        except Exception as exc:  # noqa: BLE001 - a walk that cannot run is a result of the map, not a crash
+            out["walk"] = {"error": f"{type(exc).__name__}: {exc}", "walked": False, "steps": 0, "regular": False}
     out["wall_time"], out["cpu_time"] = time.perf_counter() - t0, time.process_time() - c0
     return out
 
