@@ -474,10 +474,18 @@ def _settled(x, v, on, geo, sc, ws):
 
 @njit(**_NO_NRT)
 def advance(x, v, tbuf, qfrc, on, n, geo, sc, warm, forces, ws):
-    """``n`` physics steps of CompliantPlant.step in place; returns (code, steps taken).  One call site of
-    :func:`accel` (inlined) serves every stage: semi-implicit Euler's one, classical RK4's four per fine step.
-    RK4 (the continuous mode) spans the ``n`` timesteps with ``rk4_steps(n)`` equal steps (torques held) where
-    the feet are settled (:func:`_settled`), else takes ``rk4_steps(1)`` per timestep."""
+    """``n`` physics steps of CompliantPlant.step in place; returns (code, steps taken) (:func:`_steps`, the
+    plant's Python calls)."""
+    return _steps(x, v, tbuf, qfrc, on, n, geo, sc, warm, forces, ws)
+
+
+@njit(**_INLINE)
+def _steps(x, v, tbuf, qfrc, on, n, geo, sc, warm, forces, ws):
+    """:func:`advance`, inlined where the ticks call it (a call passing the workspace's tuples costs about a
+    physics step).  One call site of :func:`accel` (inlined) serves every stage: semi-implicit Euler's one,
+    classical RK4's four per fine step.  RK4 (the continuous mode) spans the ``n`` timesteps with ``rk4_steps(n)``
+    equal steps (torques held) where the feet are settled (:func:`_settled`), else takes ``rk4_steps(1)`` per
+    timestep."""
     nv = len(ws[4])
     dt = sc[S_DT]
     K, V, xs, scratch = ws[2]  # scratch: the first three RK4 stages' forces (not kept)
@@ -517,7 +525,7 @@ def advance(x, v, tbuf, qfrc, on, n, geo, sc, warm, forces, ws):
     return OK, n
 
 
-@njit(**_NO_NRT)
+@njit(**_INLINE)
 def _bottom(x, leg, geo, sc, ws):
     """CompliantFeet.bottom: the lowest point of ``leg``'s sphere above the floor."""
     jx, jz, dphi = ws[1][12], ws[1][13], ws[1][14]
@@ -525,7 +533,7 @@ def _bottom(x, leg, geo, sc, ws):
     return cz - sc[S_RHO]
 
 
-@njit(**_NO_NRT)
+@njit(**_INLINE)
 def _tick_stance_force(st, op, forces, x, geo, sc, ws, t, dt):
     """The loop's ``_stance_force`` on the compliant feet."""
     leg = int(st[mk.ST_STANCE])
@@ -533,14 +541,14 @@ def _tick_stance_force(st, op, forces, x, geo, sc, ws, t, dt):
     mk.foot_bookkeeping(st, op, f, not (f <= 0.0 and _bottom(x, leg, geo, sc, ws) > op[mk.OP_LIFT]), t, dt)
 
 
-@njit(**_NO_NRT)
+@njit(**_INLINE)
 def _copy1(a, b):
     """b[:] = a, in a loop (no reference counting)."""
     for i in range(a.size):
         b[i] = a[i]
 
 
-@njit(**_NO_NRT)
+@njit(**_INLINE)
 def _copy2(a, b):
     """b[:, :] = a, in loops (no reference counting)."""
     for i in range(a.shape[0]):
@@ -548,7 +556,7 @@ def _copy2(a, b):
             b[i, j] = a[i, j]
 
 
-@njit(**_NO_NRT)
+@njit(**_INLINE)
 def _save(x, v, tbuf, forces, warm, snap, snap_f, snap_w):
     n = x.size
     for i in range(n):
@@ -558,7 +566,7 @@ def _save(x, v, tbuf, forces, warm, snap, snap_f, snap_w):
     _copy2(warm, snap_w)
 
 
-@njit(**_NO_NRT)
+@njit(**_INLINE)
 def _restore(x, v, tbuf, forces, warm, snap, snap_f, snap_w):
     n = x.size
     for i in range(n):
@@ -568,19 +576,19 @@ def _restore(x, v, tbuf, forces, warm, snap, snap_f, snap_w):
     _copy2(snap_w, warm)
 
 
-@njit(**_NO_NRT)
+@njit(**_INLINE)
 def _save_td(td):
     for i in range(TD_SIZE):
         td[TD_SIZE + i] = td[i]
 
 
-@njit(**_NO_NRT)
+@njit(**_INLINE)
 def _restore_td(td):
     for i in range(TD_SIZE):
         td[i] = td[TD_SIZE + i]
 
 
-@njit(**_NO_NRT)
+@njit(**_INLINE)
 def _normal_velocity(x, v, leg, geo, sc):
     """PlanarLayout's ``foot_normal_velocity`` (the sphere centre's vertical velocity: a sum over the leg's links)."""
     centre = geo[6]
@@ -593,7 +601,7 @@ def _normal_velocity(x, v, leg, geo, sc):
     return v[1] + acc
 
 
-@njit(**_NO_NRT)
+@njit(**_INLINE)
 def _impact_update(td, forces, x, v, geo, sc, ws, t, dt):
     """Touchdown.update after one physics step of an impact in progress; True the step the impact ends."""
     leg = int(td[TD_LEG])
@@ -619,51 +627,38 @@ def _impact_update(td, forces, x, v, geo, sc, ws, t, dt):
     return t - td[TD_T_FIRST] >= td[TD_T_MAX]
 
 
-@njit(**_NO_NRT)
+@njit(**_INLINE)
 def _tick_physics(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, st, op, nsub, dt, fine, swing, td):
     """The tick's physics and its bookkeeping (the loop's coarse or fine period; in an impact Touchdown.update, in
     the impulse window the stance foot's and the impulse's, the window's close); False where a physics step failed,
     or where the tick holds an event for the loop (a first contact, the switch, the last step's window closing): the
-    tick is then the loop's."""
+    tick is then the loop's.  One call site of :func:`_steps`: a coarse period's ``nsub`` steps in one, else one
+    step at a time."""
     mode = td[TD_MODE]
-    if mode != QUIET:
-        for _ in range(nsub):
-            code, _ = advance(x, v, tbuf, qfrc, on, 1, geo, sc, warm, forces, ws)
-            if code != OK:
-                return False
-            st[mk.ST_PHYSICS] += 1.0
-            t = tbuf[0]
-            if mode == IMPACT:
-                if _impact_update(td, forces, x, v, geo, sc, ws, t, dt):
-                    return False
-                continue
-            _tick_stance_force(st, op, forces, x, geo, sc, ws, t, dt)
-            if mode == QUIET:  # the window closed earlier in this tick
-                continue
-            leg = int(td[TD_LEG])
-            if (t - dt) - td[TD_T_FIRST] < td[TD_WINDOW]:
-                td[TD_IMPULSE] += forces[leg, 0] * dt
-                td[TD_IMPULSE_Z] += forces[leg, 1] * dt
-            if not t - td[TD_T_FIRST] < td[TD_WINDOW]:  # the window closes: the rest of the tick is quiet
-                if td[TD_LAST] != 0.0:
-                    return False  # the walk's last step: it ends here, in the loop's tick
-                mode = td[TD_MODE] = QUIET
-        return True
-    if not fine:
-        code, _ = advance(x, v, tbuf, qfrc, on, nsub, geo, sc, warm, forces, ws)
+    whole, watch, euler = mode == QUIET and not fine, mode == QUIET and fine, sc[S_EULER] > 0
+    for _ in range(1 if whole else nsub):
+        code, _ = _steps(x, v, tbuf, qfrc, on, nsub if whole else 1, geo, sc, warm, forces, ws)
         if code != OK:
             return False
-        st[mk.ST_PHYSICS] += nsub
-        _tick_stance_force(st, op, forces, x, geo, sc, ws, tbuf[0], nsub * dt)
-        return True
-    euler = sc[S_EULER] > 0
-    for _ in range(nsub):
-        code, _ = advance(x, v, tbuf, qfrc, on, 1, geo, sc, warm, forces, ws)
-        touched = forces[swing, 1] > 0.0 or (not euler and _bottom(x, swing, geo, sc, ws) < 0.0)
-        if code != OK or touched:  # a failure or the first contact: the loop's, from this tick's start
-            return False
-        st[mk.ST_PHYSICS] += 1.0
-        _tick_stance_force(st, op, forces, x, geo, sc, ws, tbuf[0], dt)
+        if watch and (forces[swing, 1] > 0.0 or (not euler and _bottom(x, swing, geo, sc, ws) < 0.0)):
+            return False  # the first contact: the loop's, from this tick's start
+        st[mk.ST_PHYSICS] += nsub if whole else 1
+        t = tbuf[0]
+        if mode == IMPACT:
+            if _impact_update(td, forces, x, v, geo, sc, ws, t, dt):
+                return False
+            continue
+        _tick_stance_force(st, op, forces, x, geo, sc, ws, t, nsub * dt if whole else dt)
+        if mode != WINDOW:
+            continue
+        leg = int(td[TD_LEG])
+        if (t - dt) - td[TD_T_FIRST] < td[TD_WINDOW]:
+            td[TD_IMPULSE] += forces[leg, 0] * dt
+            td[TD_IMPULSE_Z] += forces[leg, 1] * dt
+        if not t - td[TD_T_FIRST] < td[TD_WINDOW]:  # the window closes: the rest of the tick is quiet
+            if td[TD_LAST] != 0.0:
+                return False  # the walk's last step: it ends here, in the loop's tick
+            mode = td[TD_MODE] = QUIET
     return True
 
 

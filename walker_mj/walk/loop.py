@@ -386,7 +386,7 @@ class ContactWalk:
             contact=True,
             timestep=self.dt,
         )
-        traj = self.lay.trajectory(self.sample_array()) if self.opt.record_traj else {}
+        traj = self.lay.trajectory([self.sample_array()]) if self.opt.record_traj else {}
         info = {
             "timestep": self.dt,
             "control_dt": self.p.control_dt,
