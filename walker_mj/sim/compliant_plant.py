@@ -115,6 +115,14 @@ class Legs:
             jz += a * sp * dphi
         return cx, cz, jx, jz, phi
 
+    def point(self, x, leg: int) -> tuple[float, float, float]:
+        """(x_c, z_c, foot link angle) of :meth:`sphere` without its Jacobians (the feet's queries)."""
+        cx, cz, phi = float(x[0]), float(x[1]) + self.L, float(x[2])
+        for j, a in enumerate(self.centre):
+            phi += float(x[3 + leg * self.N + j])
+            cx, cz = cx + a * math.sin(phi), cz - a * math.cos(phi)
+        return cx, cz, phi
+
     def phi_row(self, nv: int, leg: int) -> np.ndarray:
         """d(foot link angle)/dqpos."""
         row = np.zeros(nv)
@@ -143,11 +151,11 @@ class CompliantFeet(plant_api.Feet):
         return self.p.forces[leg].copy()
 
     def rolling_x(self, leg: int) -> float:
-        cx, _, _, _, phi = self.p.legs.sphere(self.p.x, leg)
+        cx, _, phi = self.p.legs.point(self.p.x, leg)
         return cx + self.p.legs.rho * phi
 
     def bottom(self, leg: int) -> float:
-        return self.p.legs.sphere(self.p.x, leg)[1] - self.p.legs.rho
+        return self.p.legs.point(self.p.x, leg)[1] - self.p.legs.rho
 
     def normal_velocity(self, leg: int) -> float:
         return self.p.layout.foot_normal_velocity(self.p.x, self.p.v, leg)
