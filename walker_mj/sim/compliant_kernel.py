@@ -232,7 +232,7 @@ def _gains(sc, d):
     return _reference_gains(sc[S_SOLREF : S_SOLREF + 2], sc[S_SOLIMP + 1], d)
 
 
-@njit(**_NO_NRT)
+@njit(**_INLINE)
 def lcp(Mq, qv, nz, basis, z, S, X, idx):
     """compliant_law.lcp on the leading ``nz`` rows: z from the start ``basis`` (updated); False: no convergence
     (S, X, idx: scratch)."""
@@ -721,7 +721,8 @@ def planar_quiet_ticks(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, snaps, t
         swing = 1 - stance
         if not mk.tick_state(x, v, lay, stance, st, op, t, q, dq):
             return mk.NEED_PYTHON
-        b_swing, b_stance = _bottom(x, swing, geo, sc, ws), _bottom(x, stance, geo, sc, ws)
+        b_swing = _bottom(x, swing, geo, sc, ws)  # the stance foot's height: read only while the swing is unarmed
+        b_stance = _bottom(x, stance, geo, sc, ws) if st[mk.ST_ARMED] == 0.0 else 0.0
         if not _arm(x, v, on, geo, sc, st, op, lay, q, swing, b_swing, b_stance):
             return mk.NEED_PYTHON
         guard = mk.tick_guard(st, op, lay, q, b_swing, b_stance)
