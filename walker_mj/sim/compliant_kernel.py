@@ -474,18 +474,16 @@ def _settled(x, v, on, geo, sc, ws):
 
 @njit(**_NO_NRT)
 def advance(x, v, tbuf, qfrc, on, n, geo, sc, warm, forces, ws):
-    """``n`` physics steps of CompliantPlant.step in place; returns (code, steps taken) (:func:`_steps`, the
-    plant's Python calls)."""
+    """``n`` physics steps of CompliantPlant.step in place (:func:`_steps`); returns (code, steps taken)."""
     return _steps(x, v, tbuf, qfrc, on, n, geo, sc, warm, forces, ws)
 
 
 @njit(**_INLINE)
 def _steps(x, v, tbuf, qfrc, on, n, geo, sc, warm, forces, ws):
-    """:func:`advance`, inlined where the ticks call it (a call passing the workspace's tuples costs about a
-    physics step).  One call site of :func:`accel` (inlined) serves every stage: semi-implicit Euler's one,
-    classical RK4's four per fine step.  RK4 (the continuous mode) spans the ``n`` timesteps with ``rk4_steps(n)``
-    equal steps (torques held) where the feet are settled (:func:`_settled`), else takes ``rk4_steps(1)`` per
-    timestep."""
+    """:func:`advance`, inlined into the ticks (a call passing the workspace's tuples cost about a physics step).
+    One call site of :func:`accel` (inlined) serves every stage: semi-implicit Euler's one, classical RK4's four per
+    fine step.  RK4 (the continuous mode) spans the ``n`` timesteps with ``rk4_steps(n)`` equal steps (torques held)
+    where the feet are settled (:func:`_settled`), else takes ``rk4_steps(1)`` per timestep."""
     nv = len(ws[4])
     dt = sc[S_DT]
     K, V, xs, scratch = ws[2]  # scratch: the first three RK4 stages' forces (not kept)
@@ -632,8 +630,7 @@ def _tick_physics(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, st, op, nsub,
     """The tick's physics and its bookkeeping (the loop's coarse or fine period; in an impact Touchdown.update, in
     the impulse window the stance foot's and the impulse's, the window's close); False where a physics step failed,
     or where the tick holds an event for the loop (a first contact, the switch, the last step's window closing): the
-    tick is then the loop's.  One call site of :func:`_steps`: a coarse period's ``nsub`` steps in one, else one
-    step at a time."""
+    tick is then the loop's.  One call site of :func:`_steps`: a coarse period's steps in one, else one by one."""
     mode = td[TD_MODE]
     whole, watch, euler = mode == QUIET and not fine, mode == QUIET and fine, sc[S_EULER] > 0
     for _ in range(1 if whole else nsub):
@@ -651,10 +648,9 @@ def _tick_physics(x, v, tbuf, qfrc, on, geo, sc, warm, forces, ws, st, op, nsub,
         _tick_stance_force(st, op, forces, x, geo, sc, ws, t, nsub * dt if whole else dt)
         if mode != WINDOW:
             continue
-        leg = int(td[TD_LEG])
         if (t - dt) - td[TD_T_FIRST] < td[TD_WINDOW]:
-            td[TD_IMPULSE] += forces[leg, 0] * dt
-            td[TD_IMPULSE_Z] += forces[leg, 1] * dt
+            td[TD_IMPULSE] += forces[int(td[TD_LEG]), 0] * dt
+            td[TD_IMPULSE_Z] += forces[int(td[TD_LEG]), 1] * dt
         if not t - td[TD_T_FIRST] < td[TD_WINDOW]:  # the window closes: the rest of the tick is quiet
             if td[TD_LAST] != 0.0:
                 return False  # the walk's last step: it ends here, in the loop's tick
