@@ -218,13 +218,10 @@ def optimize(
             raise ArgumentError(f"speed must be a positive number [m/s] or None, got {speed!r}")
         changes["speed"] = float(speed)
     mapping("optimize", changes, [f.name for f in dataclasses.fields(GaitProblem)])
-    desc = (
-        three_link_description(params)
-        if params is not None
-        else robot
-        if isinstance(robot, RobotDescription)
-        else load_robot(robot or THREE_LINK)
-    )
+    if params is not None:
+        desc = three_link_description(params)
+    else:
+        desc = robot if isinstance(robot, RobotDescription) else load_robot(robot or THREE_LINK)
     try:
         problem = dataclasses.replace(problem if problem is not None else design_problem(desc), **changes)
     except (TypeError, ValueError) as exc:

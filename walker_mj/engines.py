@@ -95,16 +95,8 @@ def contact_engine(make_plant: Callable, options: Callable | None = None) -> Cal
         plant = make_plant(gait, settings)
         ctrl = build_controller(gait, gains, controller, torque_limit)
         q0, dq0 = gait.post_impact_state() if start is None else start
-        return walk(
-            plant,
-            ctrl,
-            q0,
-            dq0,
-            steps,
-            options(settings) if options else None,
-            progress=progress,
-            reference=orbit_reference(gait) if start is None else None,
-        )
+        rules, reference = options(settings) if options else None, orbit_reference(gait) if start is None else None
+        return walk(plant, ctrl, q0, dq0, steps, rules, progress=progress, reference=reference)
 
     return run
 
@@ -186,17 +178,9 @@ def _run_mujoco(
     gait = as_robot_gait(gait)  # any gait: the engines walk a RobotGait
     st, opt = mujoco_settings(settings)
     st = st.replace(**(dict(changes or {}) | ({} if torque_limit is None else {"torque_limit": float(torque_limit)})))
-    return robot_engines.run_mujoco(
-        gait,
-        steps,
-        build_controller(gait, gains, controller, st.torque_limit),
-        st,
-        options if options is not None else opt,
-        progress,
-        hook,
-        start=start,
-        measure=measure,
-    )
+    ctrl = build_controller(gait, gains, controller, st.torque_limit)
+    opt = options if options is not None else opt
+    return robot_engines.run_mujoco(gait, steps, ctrl, st, opt, progress, hook, start=start, measure=measure)
 
 
 def _run_drake(gait, steps, *, settings=None, gains, controller=None, torque_limit=None, progress=None, defaults=False):

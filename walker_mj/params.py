@@ -110,7 +110,7 @@ def real_number(value: Any, what: str, error: type[Exception] = ParamsError) -> 
     except (OverflowError, ValueError):
         result = math.inf
     if not math.isfinite(result):
-        raise error(f"{what} must be a finite number, got {_short(value)}")
+        raise error(f"{what} must be a finite number, got {short_repr(value)}")
     return result
 
 
@@ -122,6 +122,7 @@ def positive_number(value: Any, what: str, error: type[Exception] = ParamsError)
     return result
 
 
-def _short(value: Any) -> str:
+def short_repr(value: Any) -> str:
+    """``repr(value)``, cut to about 40 characters (for error messages)."""
     text = repr(value)
     return text if len(text) <= 40 else f"{text[:20]}...({len(text)} characters)"

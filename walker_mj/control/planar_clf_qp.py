@@ -56,9 +56,6 @@ DEFAULT_FRICTION = 0.8
 REFERENCES = ("pd", "min-norm")
 """The preferred output acceleration mu_ref of the cost (see the module docstring)."""
 
-CONTACT_ROWS = ("normal_force", "friction_fwd", "friction_bwd")
-"""The contact rows of the QP, after the CLF row and the motor box."""
-
 
 def care_double_integrator() -> tuple[float, float, float, float]:
     """(p11, p12, p22, gamma): the CARE solution of one output channel's double integrator (Q = I,
@@ -185,8 +182,8 @@ class PlanarCLFQP:
         }
 
     def contact_columns(self, pr: dict) -> tuple[np.ndarray, np.ndarray]:
-        """The contact rows in quadprog's form C^T mu >= b: (C (n - 1, rows), b), in :data:`CONTACT_ROWS` order
-        (those switched on)."""
+        """The contact rows in quadprog's form C^T mu >= b: (C (n - 1, rows), b): the normal force, friction forward,
+        friction backward (those switched on)."""
         f, G = pr["force"], pr["force_map"]
         cols, rhs = [], []
         if self.min_normal_force is not None:  # F_y = f_y + G_y mu >= F_min

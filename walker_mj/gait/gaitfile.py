@@ -33,7 +33,7 @@ from walker_mj.gait.planar_optimize import GaitProblem
 from walker_mj.gait.robot_gait import ORBIT_GRID, RobotGait, check_walkable
 from walker_mj.gait.virtual_constraints import VirtualConstraints
 from walker_mj.model.planar import PlanarModel
-from walker_mj.params import WalkerParams
+from walker_mj.params import WalkerParams, short_repr
 from walker_mj.robot.description import RobotDescription, three_link_description
 from walker_mj.gait.orbit_reference import OrbitReference, ratio
 from walker_mj.util.atomic import atomic_write_text
@@ -165,7 +165,9 @@ class Gait:
             raise GaitError(f"{source}: field 'params': {exc}") from None
         degree = data["degree"]
         if isinstance(degree, bool) or not isinstance(degree, int) or not 3 <= degree <= MAX_DEGREE:
-            raise GaitError(f"{source}: field 'degree' must be an integer in [3, {MAX_DEGREE}], got {_short(degree)}")
+            raise GaitError(
+                f"{source}: field 'degree' must be an integer in [3, {MAX_DEGREE}], got {short_repr(degree)}"
+            )
         alpha = _number_array(data["alpha"], "alpha", source, (2, degree + 1))
         q1p = _number(data["q1_plus"], "q1_plus", source)
         q1m = _number(data["q1_minus"], "q1_minus", source)
@@ -198,14 +200,9 @@ class Gait:
         return cls.from_dict(read_json(path, "gait file", GaitError), source=str(path))
 
 
-def _short(value: Any) -> str:
-    text = repr(value)
-    return text if len(text) <= 40 else f"{text[:20]}...({len(text)} characters)"
-
-
 def _number(value: Any, name: str, source: str) -> float:
     if not is_finite_number(value):
-        raise GaitError(f"{source}: field '{name}' must be a finite number, got {_short(value)}")
+        raise GaitError(f"{source}: field '{name}' must be a finite number, got {short_repr(value)}")
     return float(value)
 
 
@@ -226,7 +223,7 @@ def _number_array(value: Any, name: str, source: str, shape: tuple[int, ...]) ->
     def flat(v: Any, dims: tuple[int, ...]) -> list:
         if not dims:
             if not _is_number(v):
-                raise GaitError(f"{source}: field '{name}' must be an array of numbers, found {_short(v)}")
+                raise GaitError(f"{source}: field '{name}' must be an array of numbers, found {short_repr(v)}")
             return [v]
         if not isinstance(v, (list, tuple)) or len(v) != dims[0]:
             raise GaitError(f"{source}: field '{name}' must have shape {list(shape)}, got {_shape_of(value)}")

@@ -50,6 +50,9 @@ length), its 101-point grid and degree 8, no margins (the seed's design has none
 to 0.3-1.5 s (inactive), its torso lean kept (inactive); the three-link robot's default problem, read from
 ``data/gaits/index.json``."""
 
+SHIPPED_DIR = GAIT_DIR.parent
+"""Folder of the shipped gait files."""
+
 METRICS_GRID = 401
 """Phase-grid points of the written gait's metrics (the closed-form gait files' metrics grid)."""
 
@@ -135,15 +138,10 @@ def seed_f_gait(f, params: WalkerParams | None = None) -> tuple[Gait, float]:
     return Gait(params=params, vc=vc, q_minus=q_minus, dq_minus=tangent * f[1] / tangent[0], name="seed-f"), float(f[1])
 
 
-def gait_dir() -> Path:
-    """Folder of the shipped gait files."""
-    return GAIT_DIR.parent
-
-
 def gait_names(robot: RobotDescription) -> dict[str, Path]:
     """``robot``'s shipped gaits by name (none for a robot the index does not list)."""
     entry = gait_index().get(robot.name, {})
-    return {name: gait_dir() / file for name, file in entry.get("gaits", {}).items()}
+    return {name: SHIPPED_DIR / file for name, file in entry.get("gaits", {}).items()}
 
 
 def map_gaits(robot: RobotDescription) -> list[str]:
@@ -190,8 +188,8 @@ def resolve_gait(robot=None, spec="default", allow_other_robot: bool = False) ->
         return spec.robot_gait() if desc is None else _walked_on(spec.robot_gait(), desc, allow_other_robot)
     names = gait_names(desc or load_robot(THREE_LINK))
     path = names.get(str(spec), Path(str(spec)))
-    if not path.exists() and (gait_dir() / str(spec)).is_file():
-        path = gait_dir() / str(spec)  # a file name of the shipped gaits (a map's)
+    if not path.exists() and (SHIPPED_DIR / str(spec)).is_file():
+        path = SHIPPED_DIR / str(spec)  # a file name of the shipped gaits (a map's)
     if not path.exists() and path.suffix != ".json":
         whose = f" for robot '{desc.name}'" if desc is not None else ""
         raise GaitError(f"unknown gait '{spec}'{whose}: not a file, and not one of {', '.join(names) or 'its names'}")
@@ -223,7 +221,7 @@ def library_filename(speed: float) -> str:
 
 def load_library(folder: str | Path | None = None) -> list[Gait]:
     """All library gaits in ``folder`` (default: the shipped ones), sorted by speed."""
-    folder = Path(folder) if folder is not None else gait_dir()
+    folder = Path(folder) if folder is not None else SHIPPED_DIR
     gaits = [Gait.load(p) for p in sorted(folder.glob("speed_*.json"))]
     return sorted(gaits, key=lambda g: float(g.metrics.get("speed", 0.0)))
 
@@ -266,9 +264,9 @@ def design_library(
     return out
 
 
-def gait_summary(gait: Gait) -> dict[str, float]:
-    """The headline metrics of a gait (for tables)."""
-    keys = (
+def dump_table(gaits: Iterable[Gait]) -> str:
+    """Markdown table of the gaits' headline metrics."""
+    names = (
         "speed",
         "step_length",
         "step_period",
@@ -281,12 +279,7 @@ def gait_summary(gait: Gait) -> dict[str, float]:
         "touchdown_vx",
         "touchdown_vy",
     )
-    return {k: float(gait.metrics[k]) for k in keys if k in gait.metrics}
-
-
-def dump_table(gaits: Iterable[Gait]) -> str:
-    """Markdown table of gait summaries."""
-    rows = [gait_summary(g) for g in gaits]
+    rows = [{k: float(g.metrics[k]) for k in names if k in g.metrics} for g in gaits]
     if not rows:
         return ""
     keys = list(rows[0])

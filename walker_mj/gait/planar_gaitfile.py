@@ -27,6 +27,7 @@ from walker_mj.gait.planar_optimize import GaitProblem, unpack
 from walker_mj.model.planar import PlanarModel
 from walker_mj.robot.description import RobotDescription
 from walker_mj.robot.identity import builtin_robot, find_robot, robot_sha256, short
+from walker_mj.util.atomic import atomic_write_text
 from walker_mj.util.jsonfile import read_json
 
 GAIT_DIR = Path(__file__).resolve().parent.parent / "data" / "gaits" / "rabbit"
@@ -70,14 +71,11 @@ def save_planar_gait(
     extra: dict | None = None,
     force: bool = False,
 ) -> None:
-    """Write :func:`planar_gait_doc`'s gait file; refuses to overwrite an existing file unless ``force`` (then
-    replaced in one rename)."""
-    path = Path(path)
-    if path.exists() and not force:
-        raise FileExistsError(f"path: {path} exists; remove it first")
-    tmp = path.with_suffix(".tmp")
-    tmp.write_text(json.dumps(planar_gait_doc(robot, rotors, problem, x, metrics, extra), indent=1) + "\n")
-    tmp.replace(path)
+    """Write :func:`planar_gait_doc`'s gait file atomically (:func:`~walker_mj.util.atomic.atomic_write_text`: an
+    existing file is replaced only with ``force``)."""
+    atomic_write_text(
+        path, json.dumps(planar_gait_doc(robot, rotors, problem, x, metrics, extra), indent=1) + "\n", force
+    )
 
 
 def _names_a_file(spec: str) -> bool:

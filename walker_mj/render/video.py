@@ -163,14 +163,9 @@ class SceneRenderer:
         half_h = dist * np.tan(np.deg2rad(m.cam_fovy[cid]) / 2)
         half_w = half_h * self.width / self.height
         g = scene.geoms[scene.ngeom]
-        mujoco.mjv_initGeom(
-            g,
-            mujoco.mjtGeom.mjGEOM_BOX,
-            np.array([1.5 * half_w, 1.5 * half_h, 0.01 * dist]),
-            data.cam_xpos[cid] - dist * mat[:, 2],
-            mat.ravel(),
-            np.asarray(self.settings.backdrop, dtype=np.float32),
-        )
+        size, centre = np.array([1.5 * half_w, 1.5 * half_h, 0.01 * dist]), data.cam_xpos[cid] - dist * mat[:, 2]
+        rgba = np.asarray(self.settings.backdrop, dtype=np.float32)
+        mujoco.mjv_initGeom(g, mujoco.mjtGeom.mjGEOM_BOX, size, centre, mat.ravel(), rgba)
         g.specular, g.shininess, g.reflectance, g.emission = 0.0, 0.0, 0.0, 0.0
         g.category = mujoco.mjtCatBit.mjCAT_DECOR
         scene.ngeom += 1

@@ -123,8 +123,8 @@ class RobotDescription:
         def val(key: str, value: float | None) -> dict[str, Any]:
             return {"value": value, "source": self.sources.get(key, "")}
 
-        def link(prefix: str, ln: Link) -> dict[str, Any]:
-            return {"name": ln.name, **{k: val(f"{prefix}.{k}", getattr(ln, k)) for k in _LINK_KEYS}}
+        def entry(prefix: str, obj: Link | Joint, keys: tuple[str, ...] = _LINK_KEYS) -> dict[str, Any]:
+            return {"name": obj.name, **{k: val(f"{prefix}.{k}", getattr(obj, k)) for k in keys}}
 
         foot: dict[str, Any] = {"type": self.foot.kind, "source": self.sources.get("foot.type", "")}
         if self.foot.kind == "arc":
@@ -134,12 +134,9 @@ class RobotDescription:
             "description": self.description,
             "units": dict(UNITS),
             "gravity": val("gravity", self.gravity),
-            "torso": link("torso", self.torso),
-            "leg": [link(f"leg[{i}]", ln) for i, ln in enumerate(self.leg)],
-            "joints": [
-                {"name": j.name, **{k: val(f"joints[{i}].{k}", getattr(j, k)) for k in _JOINT_KEYS}}
-                for i, j in enumerate(self.joints)
-            ],
+            "torso": entry("torso", self.torso),
+            "leg": [entry(f"leg[{i}]", ln) for i, ln in enumerate(self.leg)],
+            "joints": [entry(f"joints[{i}]", j, _JOINT_KEYS) for i, j in enumerate(self.joints)],
             "foot": foot,
         }
 
@@ -204,15 +201,19 @@ class _Reader:
     def number(self, obj: Any, key: str, optional: bool = False) -> float | None:
         _require_object(obj, f"'{key}'")
         _no_unknown(obj, ("value", "source"), f"'{key}'")
-        source = obj.get("source")
-        if not isinstance(source, str) or not source.strip():
-            raise RobotError(f"'{key}' needs a non-empty 'source' naming where its value comes from")
-        self.sources[key] = source
+        self._source(obj, key, key, "value")
         if "value" not in obj:
             raise RobotError(f"'{key}' has no 'value'")
         if obj["value"] is None and optional:
             return None
         return real_number(obj["value"], f"'{key}'", RobotError)
+
+    def _source(self, obj: Mapping[str, Any], what: str, key: str, of: str) -> None:
+        """Record ``obj``'s source under ``key`` (RobotError naming ``what`` without a non-empty one)."""
+        source = obj.get("source")
+        if not isinstance(source, str) or not source.strip():
+            raise RobotError(f"'{what}' needs a non-empty 'source' naming where its {of} comes from")
+        self.sources[key] = source
 
     def _named(self, obj: Any, key: str, keys: tuple[str, ...]) -> str:
         """Check a link or joint object's keys; return its name."""
@@ -233,10 +234,8 @@ class _Reader:
 
     def foot(self, obj: Any) -> Foot:
         _require_object(obj, "'foot'")
-        kind, source = obj.get("type"), obj.get("source")
-        if not isinstance(source, str) or not source.strip():
-            raise RobotError("'foot' needs a non-empty 'source' naming where its type comes from")
-        self.sources["foot.type"] = source
+        kind = obj.get("type")
+        self._source(obj, "foot", "foot.type", "type")
         if kind == "point":
             _no_unknown(obj, ("type", "source"), "'foot'")
             return Foot("point", 0.0)
