@@ -9,6 +9,7 @@ from scipy.integrate import cumulative_simpson, solve_ivp
 import walker_mj
 
 from oracle.three_link import RELABEL, ThreeLinkModel
+from oracle.closed_form import lam, q_of_s
 from walker_mj.params import WalkerParams
 
 from conftest import random_params, zero_dynamics_ode
@@ -269,7 +270,7 @@ def arc_orbit(request):
 
 def _dq1_plus(a, dq1_minus: float) -> float:
     """The closed form's impact of the surface's pre-impact state at dq1-: the stance rate after it."""
-    return float(a.model.impact(a.vc.q_minus, a.vc.lam(np.array(1.0)) * dq1_minus)[1][0])
+    return float(a.model.impact(q_of_s(a.vc, 1.0), lam(a.vc, np.array(1.0)) * dq1_minus)[1][0])
 
 
 def test_arc_fixed_point_matches_ode_integration(arc_orbit):

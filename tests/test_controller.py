@@ -5,12 +5,11 @@ constraints, tests/oracle's numpy law)."""
 import numpy as np
 import pytest
 
-from oracle.closed_form import HZDLaw
+from oracle.closed_form import HZDLaw, lam, q_of_s, seed_gait
 from oracle.three_link import ThreeLinkModel
 from walker_mj.control.planar import PlanarHZDController
 from walker_mj.exceptions import WalkerError
 from walker_mj.gait.bezier import bezier, bezier_derivs
-from walker_mj.gait.gaitfile import seed_gait
 from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.model.actuation import to_motor
 
@@ -61,7 +60,7 @@ def test_output_dynamics_are_linearised(setup, rng):
     model, vc, ctrl = setup
     for _ in range(20):
         s = rng.uniform(0, 1)
-        q = vc.q_of_s(np.array(s)) + rng.normal(scale=0.05, size=3) * np.array([0, 1, 1])
+        q = q_of_s(vc, np.array(s)) + rng.normal(scale=0.05, size=3) * np.array([0, 1, 1])
         dq = rng.normal(scale=1.0, size=3)
         ddq = model.accel(q, dq, ctrl.torque(q, dq))
         h, dh = _outputs(vc, q, dq)
@@ -73,7 +72,7 @@ def test_seed_sign_slip_does_not_linearise(setup):
     derivatives of the closed-form oracle)."""
     model, vc, _ = setup
     law = HZDLaw(model, vc.alpha, vc.q1_plus, vc.q1_minus, KP, KD)
-    q = vc.q_of_s(np.array(0.3)) + np.array([0, 0.02, -0.03])
+    q = q_of_s(vc, np.array(0.3)) + np.array([0, 0.02, -0.03])
     dq = np.array([-1.5, 1.0, 0.5])
     h, lfh, lf2h, lglfh, _, _ = law.lie(q, dq)
     u_seed = -np.linalg.solve(lglfh, KD * lfh + KP * h - lf2h)
@@ -89,8 +88,8 @@ def test_on_manifold_torques_reproduce_seed_zero_dynamics(setup, rng):
     for _ in range(20):
         s = rng.uniform(0, 1)
         dq1 = rng.uniform(-2.5, -0.5)
-        q = vc.q_of_s(np.array(s))
-        dq = vc.lam(np.array(s)) * dq1
+        q = q_of_s(vc, np.array(s))
+        dq = lam(vc, np.array(s)) * dq1
         h, dh = _outputs(vc, q, dq)
         np.testing.assert_allclose(h, 0, atol=1e-12)
         np.testing.assert_allclose(dh, 0, atol=1e-12)
@@ -102,8 +101,8 @@ def test_on_manifold_torques_reproduce_seed_zero_dynamics(setup, rng):
         _, db, ddb = vc.eval_q1(q[0])
         np.testing.assert_allclose(ddq[1:], db * ddq[0] + ddb * dq1**2, atol=1e-8)
         # and ddq1 from the reduced equation alone
-        lam = vc.lam(np.array(s))
-        ddq1 = -(D[0, 1:] @ (ddb * dq1**2) + Hv[0]) / (D[0] @ lam)
+        tangent = lam(vc, np.array(s))
+        ddq1 = -(D[0, 1:] @ (ddb * dq1**2) + Hv[0]) / (D[0] @ tangent)
         assert ddq[0] == pytest.approx(ddq1, rel=1e-9, abs=1e-9)
 
 
@@ -111,7 +110,7 @@ def test_torque_limit_saturates(setup):
     """With a torque limit neither hip motor is commanded more than the limit."""
     _, vc, plain = setup
     ctrl = PlanarHZDController(plain.hzd, KP, KD, torque_limit=5.0)
-    q = vc.q_of_s(np.array(0.2)) + np.array([0, 0.2, -0.2])
+    q = q_of_s(vc, np.array(0.2)) + np.array([0, 0.2, -0.2])
     tau = to_motor(ctrl.torque(q, np.array([-1.0, 3.0, -2.0])))
     assert np.all(np.abs(tau) <= 5.0 + 1e-12)
     assert np.max(np.abs(tau)) == pytest.approx(5.0)
@@ -119,7 +118,7 @@ def test_torque_limit_saturates(setup):
 
 
 def _off_surface(vc, rng, s):
-    q = vc.q_of_s(np.array(s)) + rng.normal(scale=0.05, size=3) * np.array([0, 1, 1])
+    q = q_of_s(vc, np.array(s)) + rng.normal(scale=0.05, size=3) * np.array([0, 1, 1])
     return q, rng.normal(scale=1.0, size=3) + np.array([-1.5, 0.0, 0.0])
 
 
@@ -157,7 +156,7 @@ def test_correction_starts_at_post_impact_error_and_vanishes_at_its_phase(setup,
     np.testing.assert_allclose(dp, 0.0, atol=1e-15)
     p_in, _, _ = ctrl.correction.eval_s(sc - 1e-6)
     assert np.max(np.abs(p_in)) < 1e-9  # quadratic approach: no kink at s_c
-    q = vc.q_of_s(np.array(0.7))
+    q = q_of_s(vc, np.array(0.7))
     np.testing.assert_allclose(ctrl.corrected_io(q, -dqp)["y"], _outputs(vc, q, -dqp)[0], atol=1e-14)  # after s_c
 
 
@@ -165,7 +164,7 @@ def test_correction_is_zero_on_an_invariant_orbit(setup):
     """On the designed surface (invariant gait) the correction is zero: the law is unchanged."""
     _, vc, plain = setup
     ctrl = PlanarHZDController(plain.hzd, KP, KD, correction_phase=0.3)
-    ctrl.on_impact(vc.q_of_s(np.array(0.0)), vc.lam(np.array(0.0)) * -1.2)
+    ctrl.on_impact(q_of_s(vc, np.array(0.0)), lam(vc, np.array(0.0)) * -1.2)
     np.testing.assert_allclose(ctrl.correction.e, 0.0, atol=1e-12)
     np.testing.assert_allclose(ctrl.correction.v, 0.0, atol=1e-10)
 

@@ -13,6 +13,7 @@ from walker_mj.gait.gaitfile import Gait
 from walker_mj.gait.library import nearest_gait
 from walker_mj.gait.robot_gait import as_robot_gait
 from oracle.three_link import ThreeLinkModel
+from oracle.closed_form import q_of_s
 from walker_mj.walk.records import ARM_DISTANCE
 from walker_mj.sim.robot_engines import FLOOR_TOLERANCE
 
@@ -39,9 +40,9 @@ def depth_at_arming(gait: Gait) -> float:
     """How far under the floor [m] the swing foot is where it comes ARM_DISTANCE ahead of the stance foot on the
     gait's constraint surface (the ideal walk from the orbit's post-impact state stays on it)."""
     model, vc = ThreeLinkModel(gait.params), gait.vc
-    ahead = lambda s: model.swing_foot(vc.q_of_s(np.array(s)))[0] - ARM_DISTANCE  # noqa: E731
+    ahead = lambda s: model.swing_foot(q_of_s(vc, np.array(s)))[0] - ARM_DISTANCE  # noqa: E731
     s = brentq(ahead, 0.3, 1.0, xtol=1e-14)
-    return -float(model.swing_foot(vc.q_of_s(np.array(s)))[1])
+    return -float(model.swing_foot(q_of_s(vc, np.array(s)))[1])
 
 
 @pytest.mark.parametrize("early,late,speed", [pytest.param(0.0, 0.3, 0.6, marks=pytest.mark.slow), (1.5, 0.3, 0.6)])

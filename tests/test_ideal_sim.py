@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 
 from walker_mj import engines
-from walker_mj.gait.gaitfile import seed_gait
 from walker_mj.gait.robot_gait import as_robot_gait
 from oracle.three_link import ThreeLinkModel
+from oracle.closed_form import seed_gait
 from walker_mj.walk.records import ARM_DISTANCE
 
 SETTINGS = {"rtol": 1e-9, "atol": 1e-9, "sample_dt": 1e-3}

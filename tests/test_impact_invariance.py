@@ -6,7 +6,7 @@ import pytest
 
 from walker_mj.gait.planar_optimize import GaitProblem, unpack
 from walker_mj.gait.library import seed_model
-from oracle.closed_form import impact_invariant_alpha
+from oracle.closed_form import impact_invariant_alpha, lam, q_of_s
 from walker_mj.gait.virtual_constraints import VirtualConstraints
 
 
@@ -22,7 +22,7 @@ def _random_vc(rng, degree: int) -> VirtualConstraints:
 
 def _outputs_after_impact(model, vc, dq1_minus):
     """h = q[1:] - b(q1) and dh/dt right after the impact of a state on the manifold just before it."""
-    q_p, dq_p, _ = model.impact(vc.q_minus, vc.lam(np.array(1.0)) * dq1_minus)
+    q_p, dq_p, _ = model.impact(q_of_s(vc, 1.0), lam(vc, np.array(1.0)) * dq1_minus)
     b, db, _ = vc.eval_q1(q_p[0])
     return (q_p[1:] - b, dq_p[1:] - db * dq_p[0]), q_p
 

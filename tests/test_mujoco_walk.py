@@ -10,9 +10,10 @@ import pytest
 from walker_mj.control import controller_for
 from walker_mj import engines
 from walker_mj.exceptions import SimulationError
-from walker_mj.gait.gaitfile import default_gait, seed_gait
+from walker_mj.gait.gaitfile import default_gait
 from walker_mj.gait.robot_gait import as_robot_gait
 from oracle.three_link import ThreeLinkModel
+from oracle.closed_form import seed_gait
 from walker_mj.robot.description import three_link_description
 from walker_mj.sim.mujoco_robot import RobotWalker
 from walker_mj.sim.mujoco_sim import MujocoOptions, run_mujoco, simulate_mujoco

@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 
 import walker_mj
+from oracle.closed_form import seed_gait
 from walker_mj.cli.main import main
-from walker_mj.gait.gaitfile import Gait, default_gait, seed_gait
+from walker_mj.gait.gaitfile import Gait, default_gait
 from walker_mj.gait.library import LIBRARY_SPEEDS, load_library, nearest_gait
 from walker_mj.gait.planar_design_check import decision_vector, design_check
 from walker_mj.gait.planar_hzd import PlanarZeroDynamics

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from scipy.integrate import cumulative_trapezoid
 
+from oracle.closed_form import lam, q_of_s
 from walker_mj import engines
 from walker_mj.control.base import Controller
 from walker_mj.control.pd import PDController
@@ -44,8 +45,8 @@ def test_scalar_law_equals_torque(gait, rng):
 def test_pd_tracks_reference_at_rest_on_it(gait):
     """On the reference with matching rates the PD torque is zero (it only corrects errors)."""
     pd = PDController(gait.vc, KP, KD)
-    q = gait.vc.q_of_s(np.array(0.3))
-    dq = gait.vc.lam(np.array(0.3)) * -1.2
+    q = q_of_s(gait.vc, np.array(0.3))
+    dq = lam(gait.vc, np.array(0.3)) * -1.2
     assert np.allclose(pd.torque(q, dq), 0.0, atol=1e-9)
 
 

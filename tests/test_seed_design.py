@@ -8,8 +8,7 @@ import json
 import numpy as np
 import pytest
 
-from walker_mj.gait.gaitfile import seed_gait
-from oracle.closed_form import from_seed_f
+from oracle.closed_form import from_seed_f, lam, q_of_s, seed_gait
 from walker_mj.gait.virtual_constraints import SEED_F_PUBLISHED
 from walker_mj.model.planar import PlanarModel
 from walker_mj.robot.description import three_link_description
@@ -33,7 +32,7 @@ def closed_form_defect(gait: Gait) -> dict:
     eq. 6.57): impact the surface's tangent at q1-, compare q+ and dq+/dq1+ with b and db/dq1 at s(q1+), and alpha_0,
     alpha_1 with the invariant alpha_0 = q+_b, alpha_1 = alpha_0 + (q1- - q1+) / M dq+_b / dq+_1."""
     vc = gait.vc
-    q_plus, dq_plus, _ = ThreeLinkModel(gait.params).impact(vc.q_minus, vc.lam(np.array(1.0)))
+    q_plus, dq_plus, _ = ThreeLinkModel(gait.params).impact(q_of_s(vc, 1.0), lam(vc, np.array(1.0)))
     b, db, _ = vc.eval_q1(q_plus[0])
     slope = dq_plus[1:] / dq_plus[0]
     a1 = q_plus[1:] + vc.dtheta / vc.degree * slope
@@ -75,7 +74,7 @@ def test_seed_vector_packs_into_the_generic_gait_as_the_closed_form_does():
     vc, stated_cf = from_seed_f(ThreeLinkModel(g.params), SEED_F_PUBLISHED)
     np.testing.assert_allclose(g.vc.alpha, vc.alpha, rtol=0, atol=1e-12)
     assert (g.vc.q1_plus, stated) == pytest.approx((vc.q1_plus, stated_cf), abs=1e-12)
-    np.testing.assert_allclose(g.dq_minus, vc.lam(np.array(1.0)) * stated_cf, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(g.dq_minus, lam(vc, np.array(1.0)) * stated_cf, rtol=1e-12, atol=1e-12)
 
 
 def test_zero_dynamics_figures_equal_the_closed_form_files():
@@ -124,7 +123,7 @@ def test_the_shipped_seed_file_is_the_published_gait():
     vc, dq1 = from_seed_f(PlanarModel(three_link_description()), SEED_F_PUBLISHED)
     g = seed_gait()
     assert np.array_equal(g.vc.alpha, vc.alpha) and (g.vc.q1_plus, g.vc.q1_minus) == (vc.q1_plus, vc.q1_minus)
-    assert np.array_equal(g.q_minus, vc.q_minus) and np.array_equal(g.dq_minus, vc.lam(np.array(1.0)) * dq1)
+    assert np.array_equal(g.q_minus, q_of_s(vc, 1.0)) and np.array_equal(g.dq_minus, lam(vc, np.array(1.0)) * dq1)
 
 
 def test_optimize_without_robot_writes_a_walkable_gait(tmp_path, capsys):

@@ -8,13 +8,14 @@ from scipy.integrate import cumulative_simpson
 import walker_mj
 from conftest import zero_dynamics_ode
 from walker_mj import engines
-from walker_mj.gait.gaitfile import Gait, default_gait, seed_gait
+from walker_mj.gait.gaitfile import Gait, default_gait
 from walker_mj.gait.planar_hzd import PlanarZeroDynamics
 from walker_mj.gait.planar_metrics import orbit_metrics
 from walker_mj.gait.gaitfile import seed_hzd
 from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.gait.virtual_constraints import SEED_F_PUBLISHED
 from oracle.three_link import ThreeLinkModel
+from oracle.closed_form import lam, seed_gait
 
 REL = 5e-3  # the issue's cross-check tolerance (0.5 %)
 TIGHT = {"rtol": 1e-10, "atol": 1e-10}
@@ -113,7 +114,7 @@ def test_delta2_is_the_zero_dynamics_contraction(gait, zd, orbit):
     error by delta^2 (0.5 %), and the restricted map zeta- -> delta^2 zeta- - V(theta-) predicts the step (1e-6)."""
     model = ThreeLinkModel(gait.params)
     dq1 = 1.02 * orbit["dq"][-1, 0]
-    start = model.impact(zd.q[-1], gait.vc.lam(np.array(1.0)) * dq1)[:2]
+    start = model.impact(zd.q[-1], lam(gait.vc, np.array(1.0)) * dq1)[:2]
     rg = as_robot_gait(gait)
     run = engines.get("ideal").run(rg, 1, gains=rg.default_gains, start=start, settings=TIGHT)
     k1, zeta_star = zd.kappa1[-1], zd.zeta_star

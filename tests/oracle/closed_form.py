@@ -23,10 +23,34 @@ from scipy.optimize import minimize_scalar
 
 from oracle.three_link import ThreeLinkModel
 from walker_mj.exceptions import GaitError
+from walker_mj.gait.gaitfile import Gait
+from walker_mj.gait.planar_gaitfile import GAIT_DIR
 from walker_mj.gait.virtual_constraints import VirtualConstraints
 
 ARM = 0.1
 """How far ahead of the stance foot [m] the swing foot's guard arms (the engines' ``ARM_DISTANCE``)."""
+
+
+def seed_gait() -> Gait:
+    """The seed report's published gait (eq. 36) with its stated pre-impact rate, as shipped (``seed.json``: its
+    virtual constraints by the seed's f, :func:`from_seed_f`, tests/test_seed_design.py).
+    As published it is *not* periodic (see the gait-design results)."""
+    return Gait.load(GAIT_DIR.parent / "seed.json")
+
+
+def q_of_s(vc: VirtualConstraints, s) -> np.ndarray:
+    """The configuration on ``vc``'s constraint surface at phase s, (..., 3) [rad]."""
+    s = np.asarray(s, dtype=float)
+    b = vc.eval_s(s)[0]
+    q1 = vc.q1_plus + s * vc.dtheta
+    return np.concatenate([q1[..., None], b], axis=-1)
+
+
+def lam(vc: VirtualConstraints, s) -> np.ndarray:
+    """The tangent dq/dq1 = (1, db/dq1) of ``vc``'s constraint surface at phase s, (..., 3)."""
+    s = np.asarray(s, dtype=float)
+    db = vc.eval_s(s)[1] / vc.dtheta
+    return np.concatenate([np.ones(s.shape + (1,)), db], axis=-1)
 
 
 def bezier(alpha: np.ndarray, s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

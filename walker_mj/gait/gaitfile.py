@@ -235,20 +235,9 @@ def _number_array(value: Any, name: str, source: str, shape: tuple[int, ...]) ->
     return np.array([float(x) for x in items], dtype=float).reshape(shape)
 
 
-def seed_gait() -> Gait:
-    """The seed report's published gait (eq. 36) with its stated pre-impact rate, as shipped (``seed.json``: its
-    virtual constraints by the seed's f, tests/oracle/closed_form.from_seed_f, tests/test_seed_design.py).
-    As published it is *not* periodic (see the gait-design results)."""
-    return _shipped("seed")
-
-
 def default_gait() -> Gait:
     """The package's default gait (``default.json``, the shipped optimised one)."""
-    return _shipped("default")
-
-
-def _shipped(stem: str) -> Gait:
-    return Gait.load(GAIT_DIR.parent / f"{stem}.json")
+    return Gait.load(GAIT_DIR.parent / "default.json")
 
 
 def seed_hzd(gait, robot: RobotDescription | None = None) -> PlanarHZD:

@@ -40,20 +40,27 @@ class OrbitReference:
             length, mu = ratio(metrics.get("step_length")), ratio(metrics.get("max_friction_ratio"))
             return cls(float(T_file), dq1_file, length, mu) if file_ok else None
         T, dq1, length, mu = fixed
-        if file_ok and abs(T_file / T - 1.0) <= AGREE and abs(dq1_file / dq1 - 1.0) <= AGREE:
+        note = file_misfit(T_file, dq1_file, T, dq1)
+        if file_ok and not note:
             return cls(float(T_file), dq1_file, ratio(metrics.get("step_length")) or length, mu)
-        if not file_ok:
-            note = f"the gait file gives no usable step_period ({T_file!r})"
-        else:
-            note = (
-                f"the gait file's step_period {T_file:.4g} s and dq1- {dq1_file:.4g} rad/s are not its "
-                f"parameters' fixed point ({T:.4g} s, {dq1:.4g} rad/s)"
-            )
         return cls(T, dq1, length, mu, source="zero dynamics", note=note)
 
     def to_dict(self) -> dict:
         """JSON-ready dict."""
         return dataclasses.asdict(self)
+
+
+def file_misfit(T_file, dq1_file: float, T: float, dq1: float) -> str:
+    """Why a gait file's recorded step_period ``T_file`` [s] and dq1- [rad/s] are not its parameters' fixed point
+    (``T``, ``dq1``) ('' where both agree to :data:`AGREE`)."""
+    if not (isinstance(T_file, (int, float)) and T_file > 0 and math.isfinite(T_file)):
+        return f"the gait file gives no usable step_period ({T_file!r})"
+    if abs(T_file / T - 1.0) <= AGREE and math.isfinite(dq1_file) and abs(dq1_file / dq1 - 1.0) <= AGREE:
+        return ""
+    return (
+        f"the gait file's step_period {T_file:.4g} s and dq1- {dq1_file:.4g} rad/s are not its "
+        f"parameters' fixed point ({T:.4g} s, {dq1:.4g} rad/s)"
+    )
 
 
 def ratio(v) -> float | None:

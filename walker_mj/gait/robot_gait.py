@@ -19,7 +19,7 @@ from walker_mj.gait.planar_gaitfile import design_robot, gait_index, gait_proble
 from walker_mj.gait.planar_hzd import PlanarZeroDynamics, phase_misfit
 from walker_mj.robot.description import RobotDescription
 from walker_mj.robot.identity import physics, robot_sha256, short
-from walker_mj.gait.orbit_reference import AGREE, OrbitReference
+from walker_mj.gait.orbit_reference import OrbitReference, file_misfit
 
 ORBIT_GRID = 401
 """Phase-grid points of the zero dynamics that give the designed orbit."""
@@ -256,15 +256,7 @@ class RobotGait:
         :data:`~walker_mj.gait.orbit_reference.AGREE`)."""
         if self.recorded is None:
             return ""
-        T_file, dq1_file = self.recorded[2], float(self.recorded[1][0])
-        if not (isinstance(T_file, (int, float)) and T_file > 0 and np.isfinite(T_file)):
-            return f"the gait file gives no usable step_period ({T_file!r})"
-        if abs(T_file / period - 1.0) <= AGREE and np.isfinite(dq1_file) and abs(dq1_file / dq1 - 1.0) <= AGREE:
-            return ""
-        return (
-            f"the gait file's step_period {T_file:.4g} s and dq1- {dq1_file:.4g} rad/s are not its "
-            f"parameters' fixed point ({period:.4g} s, {dq1:.4g} rad/s)"
-        )
+        return file_misfit(self.recorded[2], float(self.recorded[1][0]), period, dq1)
 
 
 LIMIT_SLACK = 1e-6

@@ -88,21 +88,3 @@ class VirtualConstraints:
         """b, db/dq1, d2b/dq1^2 as functions of q1, each (..., 2)."""
         b, db, ddb = self.eval_s(self.phase(q1))
         return b, db / self.dtheta, ddb / self.dtheta**2
-
-    def q_of_s(self, s: np.ndarray) -> np.ndarray:
-        """Configuration on the constraint surface at phase s, (..., 3)."""
-        s = np.asarray(s, dtype=float)
-        b = self.eval_s(s)[0]
-        q1 = self.q1_plus + s * self.dtheta
-        return np.concatenate([q1[..., None], b], axis=-1)
-
-    def lam(self, s: np.ndarray) -> np.ndarray:
-        """Tangent dq/dq1 = (1, db/dq1) of the constraint surface at phase s, (..., 3)."""
-        s = np.asarray(s, dtype=float)
-        db = self.eval_s(s)[1] / self.dtheta
-        return np.concatenate([np.ones(s.shape + (1,)), db], axis=-1)
-
-    @property
-    def q_minus(self) -> np.ndarray:
-        """Pre-impact configuration (s = 1) [rad]."""
-        return self.q_of_s(np.array(1.0))
