@@ -35,6 +35,7 @@ from walker_mj.model.planar import PlanarModel
 from walker_mj.params import WalkerParams
 from walker_mj.robot.description import THREE_LINK, RobotDescription, load_robot, three_link_description
 from walker_mj.robot.identity import robot_sha256, short
+from walker_mj.util.report import md_table
 
 LIBRARY_SPEEDS = tuple(round(0.4 + 0.1 * k, 2) for k in range(7))
 """Speeds of the shipped library [m/s]: 0.4 .. 1.0 in 0.1 steps."""
@@ -283,7 +284,4 @@ def dump_table(gaits: Iterable[Gait]) -> str:
     if not rows:
         return ""
     keys = list(rows[0])
-    lines = ["| " + " | ".join(keys) + " |", "|" + "---|" * len(keys)]
-    for r in rows:
-        lines.append("| " + " | ".join(f"{r[k]:.3f}" for k in keys) + " |")
-    return "\n".join(lines)
+    return md_table([keys] + [[f"{r[k]:.3f}" for k in keys] for r in rows])
