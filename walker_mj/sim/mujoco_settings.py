@@ -21,6 +21,7 @@ from collections.abc import Mapping
 from pathlib import Path
 
 from walker_mj.exceptions import SimulationError
+from walker_mj.params import short_repr
 from walker_mj.robot.mjcf import model_path
 from walker_mj.util.jsonfile import is_finite_number, is_number, read_json
 
@@ -94,7 +95,7 @@ def _num(name: str, v, meta: dict, strict: bool = True) -> float:
     """``v`` as a float in ``meta``'s bounds, ``(lo, hi]`` (``strict``) or ``[lo, hi]``."""
     lo, hi = meta["bounds"]
     if not is_finite_number(v):
-        raise SimulationError(f"setting '{name}' must be a finite number, got {_short(v)}")
+        raise SimulationError(f"setting '{name}' must be a finite number, got {short_repr(v)}")
     if (v <= lo if strict else v < lo) or v > hi:
         rng = f"({lo:g}, {hi:g}]" if strict else f"[{lo:g}, {hi:g}]"
         raise SimulationError(f"setting '{name}' must be in {rng}, got {v!r}")
@@ -104,7 +105,7 @@ def _num(name: str, v, meta: dict, strict: bool = True) -> float:
 def _count(name: str, v, meta: dict) -> int:
     lo, hi = meta["bounds"]
     if not is_number(v) or not lo <= v <= hi or not float(v).is_integer():
-        raise SimulationError(f"setting '{name}' must be an integer in [{lo}, {hi}], got {_short(v)}")
+        raise SimulationError(f"setting '{name}' must be an integer in [{lo}, {hi}], got {short_repr(v)}")
     return int(v)
 
 
@@ -118,7 +119,7 @@ def _tuple(name: str, v, n: int) -> tuple:
     """``v`` as ``n`` finite floats: a list, tuple or array of numbers (no strings, no booleans)."""
     items = list(v) if isinstance(v, (list, tuple)) or hasattr(v, "__array__") else None
     if items is None or len(items) != n or not all(is_finite_number(x) for x in items):
-        raise SimulationError(f"setting '{name}' must be {n} finite numbers, got {_short(v)}")
+        raise SimulationError(f"setting '{name}' must be {n} finite numbers, got {short_repr(v)}")
     return tuple(float(x) for x in items)
 
 
@@ -150,11 +151,6 @@ _CHECKS = {
     "floats5": _solimp,
 }
 """Each field kind's check: ``check(name, value, metadata) -> the value normalised``, or a one-line SimulationError."""
-
-
-def _short(value) -> str:
-    text = repr(value)
-    return text if len(text) <= 40 else f"{text[:20]}...({len(text)} characters)"
 
 
 @dataclasses.dataclass(frozen=True)
