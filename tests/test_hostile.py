@@ -347,6 +347,7 @@ def test_sigterm_while_encoding_video_leaves_no_temporary(tmp_path):
         sys.exit(main(["render", "--engine", "ideal", "--steps", "1", "--width", "64", "--height", "48",
                        "--out", "v/walk.mp4"]))
     """
+    (tmp_path / "v").mkdir()  # an output folder must exist (render refuses to create one)
     p = py(code, tmp_path)
     if p.returncode == 2 and "backend" in p.stderr.lower():
         pytest.skip(f"no off-screen OpenGL here: {p.stderr.strip()}")

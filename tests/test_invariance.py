@@ -54,6 +54,7 @@ def test_evaluate_gives_the_full_order_orbit_of_a_non_invariant_gait(tmp_path, c
     assert out["closed_form_if_invariant"]["holds"] is False
     orbit = out["full_order_orbit"]
     assert orbit["exists"] and orbit["residual"] < 1e-8
+    assert orbit["walks_on_its_floor"] is True, orbit["floor_message"]  # one step from it at the design's mu 0.6
     # the orbit differs from what the closed form would claim
     cf = out["closed_form_if_invariant"]["metrics"]["step_period"]
     assert abs(orbit["step_period"] - cf) > 0.05 * cf

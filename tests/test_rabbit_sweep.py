@@ -150,7 +150,9 @@ def test_basin_points_of_the_ideal_engine_converge(gait):
 @pytest.mark.slow
 def test_cli_basin_on_rabbit_ideal_and_mujoco_agree_on_the_corners(tmp_path):
     """``sweep basin --robot rabbit --n 2 --steps 12``: the four corners of the +-0.6 rad/s x +-0.3 rad grid; the
-    slower starts converge in both engines and the faster ones scuff at step 0 in both (measured)."""
+    slower starts converge in MuJoCo (its floor's friction 2) and the faster ones scuff at step 0 in both engines
+    (measured). The ideal engine walks the basin on a floor of friction 1.0 (``basin_point``'s mu): the slower start
+    with the torso +0.3 rad forward needs 1.054 at t = 0 and reads ``slipping`` there; the other converges."""
     out = tmp_path / "b"
     assert (
         main(
@@ -176,9 +178,11 @@ def test_cli_basin_on_rabbit_ideal_and_mujoco_agree_on_the_corners(tmp_path):
     runs, identity = doc["runs"], doc["robot"]
     assert identity["robot"] == "rabbit" and identity["reference_orbit"] == "designed"
     by = {(r["inputs"]["engine"], r["inputs"]["d_rate"], r["inputs"]["d_torso"]): r for r in runs}
+    slips = ("ideal", -0.6, 0.3)
+    assert by[slips]["status"] == "slipping" and "needs friction 1.05" in by[slips]["message"], by[slips]["message"]
     for (engine, rate, torso), r in by.items():
-        assert r["converged"] == (rate < 0), (engine, rate, torso, r["status"])
-        assert r["converged"] == by[("ideal" if engine == "mujoco" else "mujoco", rate, torso)]["converged"]
+        if (engine, rate, torso) != slips:
+            assert r["converged"] == (rate < 0), (engine, rate, torso, r["status"])
 
 
 @pytest.mark.parametrize(

@@ -262,13 +262,13 @@ def test_a_contact_change_fails_the_walk_claims():
     from walker_mj.gait.robot_gait import as_robot_gait
     from walker_mj.provenance import stamp
     from walker_mj.sim.mujoco_settings import preset
-    from walker_mj.validate.measures import _orbit_err, _steady
+    from walker_mj.validate.measures import _orbit_err, _tail
 
     g = as_robot_gait(default_gait())
     st = preset("matched")
     wide = st.replace(solimp=(st.solimp[0], st.solimp[1], 0.001, st.solimp[3], st.solimp[4]))
     run = engines.get("mujoco").run(g, 40, settings=wide, gains=g.default_gains)
-    measured = _orbit_err(_steady(run), {"period": g.reference().period}, "period")
+    measured = _orbit_err(_tail(run, "period"), g.reference().period)
     refs = References(stamp(), outputs=list(committed()))
     assert suite._row(BY_NAME["walk_period"], measured, None, refs)["result"] == "fail", measured
 

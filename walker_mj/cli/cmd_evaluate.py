@@ -162,8 +162,11 @@ def verdict(out: dict) -> tuple[int, str]:
     bad = out.get("violations") if out.get("impact_invariant") else None
     if bad:
         problems.append(f"violates its design constraints ({', '.join(map(str, bad))})")
-    if out.get("full_order_poincare", {}).get("exists") is False:
+    orbit = out.get("full_order_poincare") or out.get("full_order_orbit") or {}
+    if orbit.get("exists") is False and "full_order_poincare" in out:
         problems.append("no fixed point of the full-order map")
+    if orbit.get("walks_on_its_floor") is False:
+        problems.append(f"its full-order orbit does not walk on the design's floor ({orbit.get('floor_message')})")
     sim = out.get("full_order_simulation")
     if sim and sim.get("status") != "ok":
         problems.append(f"its full-order simulation is {sim.get('status')} after {sim.get('n_steps')} step(s)")
@@ -291,8 +294,11 @@ def full_order_orbit(ev: Evaluation) -> dict:
     except SimulationError as exc:
         return {"exists": False, "message": str(exc), "controller": about}
     st = fp["record"]
+    walk = run_ideal(g, 1, ctrl, start=(np.array(st.q_minus), np.array(st.dq_minus)))  # on the gait's design mu
     return {
         "exists": True,
+        "walks_on_its_floor": walk.status == "ok",
+        "floor_message": walk.message,
         "controller": about,
         "fixed_point_z": [*st.q_minus, *st.dq_minus],
         "fixed_point_state": "pre-impact (q-, dq-) [rad, rad/s]",

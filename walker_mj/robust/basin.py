@@ -21,7 +21,7 @@ The ideal walk is sampled every 5 ms (:data:`IDEAL_SAMPLE_DT`) and judged as MuJ
 foot goes more than ``scuff_depth`` below the floor ends ``scuffed`` there (the ideal model lets it pass through),
 one whose pinned stance foot's normal force reaches zero ends ``lost_contact`` there, and ``contact_violation``
 names the first sample where the pinned stance foot's force would lift it or leave the friction cone of ``mu``
-(MuJoCo's foot friction).  The ideal engine itself walks on a floor of friction ``mu`` (its ``mu`` setting) and
+(1.0; MuJoCo's matched floor has friction 2).  The ideal engine itself walks on a floor of friction ``mu`` (its ``mu`` setting) and
 checks the stance force at every integrator step: a lift-off between two samples ends it ``lost_contact``, a foot
 that needs more friction than ``mu`` reads ``slipping``. Other registered engines (an installed plugin's, one whose
 runner takes ``start=``) walk at their own settings, their orbit a settled unperturbed walk's.

@@ -9,6 +9,8 @@ in the generic ideal engine: ``walker-mj evaluate``'s full-order orbit, for any 
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from walker_mj.exceptions import SimulationError
@@ -41,8 +43,9 @@ def _central(f, x: np.ndarray, eps: float) -> np.ndarray:
     return np.column_stack([(f(x + e) - f(x - e)) / (2 * eps) for e in eps * np.eye(x.size)])
 
 
-POINCARE_SETTINGS = {"rtol": 1e-11, "atol": 1e-11}
-"""The ideal engine's tolerances for the full-order map's steps (tighter than a walk's: the map is differenced)."""
+POINCARE_SETTINGS = {"rtol": 1e-11, "atol": 1e-11, "mu": math.inf}
+"""The ideal engine's settings for the full-order map's steps: tolerances tighter than a walk's (the map is
+differenced), and no friction limit (the map is the hybrid model's; whether its orbit slips is judged apart)."""
 
 
 def gait_step(gait, ctrl, x: np.ndarray, settings: dict | None = None) -> tuple[np.ndarray, object]:
