@@ -48,13 +48,14 @@ def test_evaluate_gives_the_full_order_orbit_of_a_non_invariant_gait(tmp_path, c
 
     path = tmp_path / "broken.json"
     path.write_text(json.dumps(_broken(default_gait()).to_dict()))
-    assert main(["evaluate", str(path)]) == 0
+    assert main(["evaluate", str(path)]) == 3  # its full-order orbit exists but slips on the design's floor
     out = json.loads(capsys.readouterr().out)
     assert out["impact_invariant"] is False and "metrics" not in out
     assert out["closed_form_if_invariant"]["holds"] is False
     orbit = out["full_order_orbit"]
     assert orbit["exists"] and orbit["residual"] < 1e-8
-    assert orbit["walks_on_its_floor"] is True, orbit["floor_message"]  # one step from it at the design's mu 0.6
+    # one step from it at the design's mu 0.6: the broken constraints ask 4.9 of the floor (measured)
+    assert orbit["walks_on_its_floor"] is False and "needs friction" in orbit["floor_message"], orbit
     # the orbit differs from what the closed form would claim
     cf = out["closed_form_if_invariant"]["metrics"]["step_period"]
     assert abs(orbit["step_period"] - cf) > 0.05 * cf

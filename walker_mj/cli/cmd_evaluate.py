@@ -34,7 +34,7 @@ from walker_mj.gait.planar_metrics import orbit_metrics
 from walker_mj.gait.planar_optimize import GaitProblem
 from walker_mj.gait.robot_gait import ORBIT_GRID, RobotGait, as_robot_gait
 from walker_mj.provenance import stamp
-from walker_mj.sim.planar_poincare import gait_fixed_point
+from walker_mj.sim.planar_poincare import POINCARE_SETTINGS, gait_fixed_point
 from walker_mj.sim.robot_engines import run_ideal
 from walker_mj.util.atomic import atomic_write_json
 from walker_mj.util.jsonfile import dumps_json
@@ -294,7 +294,9 @@ def full_order_orbit(ev: Evaluation) -> dict:
     except SimulationError as exc:
         return {"exists": False, "message": str(exc), "controller": about}
     st = fp["record"]
-    walk = run_ideal(g, 1, ctrl, start=(np.array(st.q_minus), np.array(st.dq_minus)))  # on the gait's design mu
+    x, n = fp["x"], g.hzd.model.n
+    # the step from the fixed point at the map's tolerances, on the floor of the gait's design mu
+    walk = run_ideal(g, 1, ctrl, start=(x[:n], x[n:]), settings=POINCARE_SETTINGS | {"mu": None})
     return {
         "exists": True,
         "walks_on_its_floor": walk.status == "ok",
