@@ -34,7 +34,7 @@ from walker_mj.gait.planar_metrics import orbit_metrics
 from walker_mj.gait.planar_optimize import GaitProblem
 from walker_mj.gait.robot_gait import ORBIT_GRID, RobotGait, as_robot_gait
 from walker_mj.provenance import stamp
-from walker_mj.sim.planar_poincare import POINCARE_SETTINGS, gait_fixed_point
+from walker_mj.sim.planar_poincare import gait_fixed_point, gait_step
 from walker_mj.sim.robot_engines import run_ideal
 from walker_mj.util.atomic import atomic_write_json
 from walker_mj.util.jsonfile import dumps_json
@@ -162,9 +162,9 @@ def verdict(out: dict) -> tuple[int, str]:
     bad = out.get("violations") if out.get("impact_invariant") else None
     if bad:
         problems.append(f"violates its design constraints ({', '.join(map(str, bad))})")
-    orbit = out.get("full_order_poincare") or out.get("full_order_orbit") or {}
-    if orbit.get("exists") is False and "full_order_poincare" in out:
+    if out.get("full_order_poincare", {}).get("exists") is False:
         problems.append("no fixed point of the full-order map")
+    orbit = out.get("full_order_poincare") or out.get("full_order_orbit") or {}  # at most one of the two is present
     if orbit.get("walks_on_its_floor") is False:
         problems.append(f"its full-order orbit does not walk on the design's floor ({orbit.get('floor_message')})")
     sim = out.get("full_order_simulation")
@@ -294,13 +294,15 @@ def full_order_orbit(ev: Evaluation) -> dict:
     except SimulationError as exc:
         return {"exists": False, "message": str(exc), "controller": about}
     st = fp["record"]
-    x, n = fp["x"], g.hzd.model.n
-    # the step from the fixed point at the map's tolerances, on the floor of the gait's design mu
-    walk = run_ideal(g, 1, ctrl, start=(x[:n], x[n:]), settings=POINCARE_SETTINGS | {"mu": None})
+    try:  # the map's step from the fixed point, on the floor of the gait's design mu (None: the gait's)
+        gait_step(g, ctrl, fp["x"], {"mu": None})
+        floor = ""
+    except SimulationError as exc:
+        floor = str(exc)
     return {
         "exists": True,
-        "walks_on_its_floor": walk.status == "ok",
-        "floor_message": walk.message,
+        "walks_on_its_floor": not floor,
+        "floor_message": floor,
         "controller": about,
         "fixed_point_z": [*st.q_minus, *st.dq_minus],
         "fixed_point_state": "pre-impact (q-, dq-) [rad, rad/s]",
