@@ -73,14 +73,15 @@ def engines_of(point: str, engines: tuple = ENGINES) -> tuple:
 
 
 def walk_one(job: tuple) -> dict:
-    """One walk: (gait, point, engine, steps, tail) -> its summary."""
+    """One walk: (gait, point, engine, steps, tail) -> its summary; ``engine`` ``X_perturbed`` or ``X_perturbed_k``
+    walks engine X with the solref time constant scaled by 1 + k PERTURBATION (k = 1 for the first)."""
     gait_name, point, engine, steps, tail = job
     robot = walker_mj.load_robot("rabbit") if gait_name == "rabbit" else None
     st = settings_of(point)
-    walked = engine
-    if engine.startswith("mujoco_perturbed"):
+    walked, perturbed, _ = engine.partition("_perturbed")
+    if perturbed:  # ENGINE_perturbed (k = 1) or ENGINE_perturbed_k: the time constant scaled by 1 + k PERTURBATION
         k = int(engine.rsplit("_", 1)[1]) if engine[-1].isdigit() else 1
-        st, walked = st.replace(solref=(st.solref[0] * (1 + k * PERTURBATION), st.solref[1])), "mujoco"
+        st = st.replace(solref=(st.solref[0] * (1 + k * PERTURBATION), st.solref[1]))
     t0 = time.process_time()
     run = walker_mj.simulate("default" if robot else gait_name, engine=walked, steps=steps, robot=robot, settings=st)
     cpu = time.process_time() - t0

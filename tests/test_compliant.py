@@ -12,7 +12,7 @@ import pytest
 
 import walker_mj
 from walker_mj.cli.main import main
-from walker_mj.compare.compliant_attribution import split
+from walker_mj.compare.compliant_attribution import ensemble, split
 from walker_mj.sim import compliant_law
 from walker_mj.sim.compliant_law import ContactLaw, impedance
 from walker_mj.sim.compliant_plant import from_walker
@@ -234,6 +234,24 @@ def test_attribution_adds_up():
     assert a["residual"] == pytest.approx(-0.0625)
     assert a["explained"] == pytest.approx(1 - 0.0025 / 0.0625)
     assert math.isnan(split(0.8, 0.75, None, 0.752)["discretisation"])
+
+
+def test_ensemble_difference_and_its_standard_error():
+    """Scaling every member by 1 + e moves the difference by exactly e; one member on each side has no spread; and
+    over many synthetic ensembles drawn from one distribution the difference lies within 2 standard errors about
+    95 % of the time (a normal difference of two independent means)."""
+    a = [0.80, 0.81, 0.79, 0.805]
+    e = ensemble(a, [x * 1.003 for x in a])
+    assert e["diff"] == pytest.approx(0.003, abs=1e-12)
+    assert e["se"] == pytest.approx(math.sqrt(2) * 1.0015 * np.std(a, ddof=1) / 2 / np.mean(a), rel=1e-3)
+    assert ensemble([0.8], [0.8])["se"] == 0.0
+    rng = np.random.default_rng(7)
+    inside = [
+        abs((r := ensemble(rng.normal(1, 0.01, 7), rng.normal(1, 0.01, 7)))["diff"]) < 2 * r["se"] for _ in range(4000)
+    ]
+    assert 0.90 < np.mean(inside) < 0.96  # Student's t with 12 dof: P(|t| < 2) ~ 0.93
+    with pytest.raises(ValueError, match="at least one member"):
+        ensemble([], [1.0])
 
 
 def test_refuses_a_walk_too_long_for_the_machine_with_one_line():

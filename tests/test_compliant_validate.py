@@ -38,3 +38,14 @@ def test_continuous_theory_predicts_mujocos_soft_period():
     assert rows["compliant_soft_period"]["result"] == "pass", rows["compliant_soft_period"]
     assert abs(rows["compliant_soft_period"]["measured"]) <= 0.5
     assert rows["compliant_soft_rigid"]["measured"] > 10.0  # the rigid theory misses by an order more
+
+
+def test_discretised_theory_predicts_mujocos_defaults_as_an_ensemble():
+    """At MuJoCo's defaults the walk slips irregularly (one 10-step mean of the committed report was 2.3 % off);
+    five perturbed members of 120 steps on each side agree in their mean period within issue 31's 0.5 %, with a
+    standard error small enough to tell (under 0.25 points), while the rigid orbit is several per cent off."""
+    rows = _results("compliant_defaults_ensemble")
+    period, se, rigid = (rows[f"compliant_defaults_{k}"] for k in ("period", "se", "rigid"))
+    assert period["result"] == "pass", period
+    assert abs(period["measured"]) <= 0.5 and se["measured"] <= 0.25
+    assert abs(rigid["measured"]) > 3.0  # the residual the theory explains is an order larger than its miss

@@ -12,7 +12,8 @@ theory in continuous time (``compliant``), the compliant theory at MuJoCo's time
 
 each relative to the rigid value, and ``explained`` = 1 - |unexplained| / |residual|.  :func:`from_runs`
 splits the means over the last steps of the three engines' walks of one gait and settings point
-(``scripts/compliant_report.py`` walks them); :func:`build_compliant_report` is ``walker-mj compare
+(``scripts/compliant_report.py`` walks them); :func:`ensemble` compares two ensembles of long walks' means
+(``scripts/compliant_ensemble.py``); :func:`build_compliant_report` is ``walker-mj compare
 --engines ideal,mujoco,compliant``'s report.
 """
 
@@ -42,6 +43,20 @@ def split(rigid: float, mujoco: float, continuous: float | None, discrete: float
         "unexplained": unexplained,
         "explained": 1.0 - abs(unexplained) / abs(residual) if residual else math.nan,
     }
+
+
+def ensemble(reference: list[float], other: list[float]) -> dict:
+    """``other``'s ensemble mean against ``reference``'s: where a walk is irregular (slipping, other orbits) one
+    walk's mean is one draw, so each side is walked from K settings perturbed by rounding-sized amounts and the
+    members' long-run means compared.  Returns ``diff`` (mean(other) / mean(reference) - 1), ``se`` (its standard
+    error: the members' spreads, std / sqrt(K) on each side, added in quadrature, relative to mean(reference); zero
+    for one member) and both means."""
+    a, b = np.asarray(reference, dtype=float), np.asarray(other, dtype=float)
+    if a.size == 0 or b.size == 0:
+        raise ValueError("ensemble: both sides need at least one member")
+    se = lambda x: float(np.std(x, ddof=1) / math.sqrt(x.size)) if x.size > 1 else 0.0  # noqa: E731
+    ma, mb = float(np.mean(a)), float(np.mean(b))
+    return {"diff": mb / ma - 1.0, "se": math.hypot(se(a), se(b)) / abs(ma), "reference": ma, "other": mb}
 
 
 def from_runs(reference, runs: dict, tail: int = 10, key: str = "period") -> dict:

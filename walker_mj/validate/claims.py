@@ -238,6 +238,16 @@ _compliant_soft = family(
     fast=False,
 )
 
+_compliant_defaults = family(
+    "compliant_defaults_ensemble",
+    "default gait, MuJoCo's defaults (2 ms Euler, solref (20 ms, 1), no noslip), 5 members per engine (the time "
+    "constant scaled by 1 + k 1e-6), 120 steps each, last 100",
+    "docs/theory.md, reports/compliant/ensemble/",
+    tol=0.3,
+    why="about two standard errors of the ensembles' difference (0.1-0.15 points): the walk slips irregularly, so on "
+    "another CPU or version the members are other draws",
+)
+
 COMPLIANT_CLAIMS = (
     _compliant(
         "compliant_matched_period",
@@ -257,6 +267,24 @@ COMPLIANT_CLAIMS = (
         "at a soft contact the continuous compliant theory (RK4 on a fine step) predicts MuJoCo's steady period",
         key="soft_theory_vs_mujoco",
         target=("abs<=", 0.5),
+    ),
+    _compliant_defaults(
+        "compliant_defaults_period",
+        "at MuJoCo's defaults, where one walk's mean is one draw of an irregular slipping walk, the discretised "
+        "theory's ensemble-mean period predicts MuJoCo's (issue 31: within 0.5 %)",
+        key="defaults_theory_vs_mujoco",
+        target=("abs<=", 0.5),
+    ),
+    _compliant_defaults(
+        "compliant_defaults_se",
+        "the standard error of that difference (the members' spreads in quadrature)",
+        key="defaults_theory_se",
+        target=("<=", 0.25),
+    ),
+    _compliant_defaults(
+        "compliant_defaults_rigid",
+        "the rigid theory's period against MuJoCo's ensemble mean there",
+        key="defaults_rigid_vs_mujoco",
     ),
     _compliant_soft(
         "compliant_soft_rigid",

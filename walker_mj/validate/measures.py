@@ -21,6 +21,7 @@ from walker_mj.compare import drake_impact as DI
 from walker_mj.compare import dynamics as D
 from walker_mj.compare import free_dynamics, ground_force, impact_aware, mujoco_poincare, robot_impact
 from walker_mj.compare.closed_loop import phase_rms, steady_state
+from walker_mj.compare.compliant_attribution import ensemble
 from walker_mj.compare.registry_report import MODEL_STATES, ideal_poincare
 from walker_mj.engines import build_controller
 from walker_mj.gait.gaitfile import Gait, default_gait
@@ -340,6 +341,32 @@ def compliant_soft() -> dict:
     return _compliant("soft", resolve("matched", solref=SOFT), "compliant")
 
 
+DEFAULTS_MEMBERS, DEFAULTS_STEPS, DEFAULTS_TAIL = 5, 120, 100
+"""The ensemble at MuJoCo's defaults: members (solref time constant scaled by 1 + k 1e-6 on both sides), steps per
+walk, the last steps each member's mean is over (scripts/compliant_ensemble.py walks 7 members of each gait)."""
+
+
+def compliant_defaults_ensemble() -> dict:
+    """An ensemble of the default gait at MuJoCo's defaults in MuJoCo and in the discretised theory.
+
+    The walk slips irregularly there (one 10-step mean is one draw), so each engine walks DEFAULTS_MEMBERS perturbed
+    settings; returns the theory's difference from MuJoCo's ensemble-mean period, its standard error and the rigid
+    orbit's difference."""
+    st = resolve("mujoco-default")
+    means = {"mujoco": [], "compliant_discrete": []}
+    for k in range(DEFAULTS_MEMBERS):
+        sk = st.replace(solref=(st.solref[0] * (1 + k * 1e-6), st.solref[1]))
+        for e, out in means.items():
+            out.append(_tail(simulate("default", engine=e, steps=DEFAULTS_STEPS, settings=sk), "period", DEFAULTS_TAIL))
+    d = ensemble(means["mujoco"], means["compliant_discrete"])
+    rigid = float(orbit_reference(load_gait("default")).period)
+    return {
+        "defaults_theory_vs_mujoco": 100.0 * d["diff"],
+        "defaults_theory_se": 100.0 * d["se"],
+        "defaults_rigid_vs_mujoco": 100.0 * (rigid / d["reference"] - 1.0),
+    }
+
+
 impact_matched, impact_mujoco_default = _at_presets(_impact)
 impact_aware_matched, impact_aware_mujoco_default = _at_presets(_impact_aware)
 library_matched, library_mujoco_default = _at_presets(_library)
@@ -366,6 +393,7 @@ MEASURES = {
         rabbit_drake,
         compliant_discrete_matched,
         compliant_soft,
+        compliant_defaults_ensemble,
     )
 }
 """Measure name -> function."""
