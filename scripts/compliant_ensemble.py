@@ -17,7 +17,7 @@ compared with their standard error (:func:`walker_mj.compare.compliant_attributi
 :func:`compliant_report.walk_one`, the report's own.
 
 Writes ``results.jsonl`` (one line per walk, appended as each ends; a rerun skips walks already there unless
-``--force``) and ``report.md`` under ``--out``, stamped with the settings, versions, CPU and load.  Prints each walk
+``--force``), ``report.md`` and ``summary.json`` (each point's comparison: the README's row) under ``--out``, stamped with the settings, versions, CPU and load.  Prints each walk
 with an estimate of the time left.  The committed folder: two runs at the defaults (six gaits: the library's
 default, ``speed-0.50``, ``speed-0.90``, RABBIT and the two gaits designed for the check, ``reports/compliant/gaits/``;
 eight points), the second ``--members 21 --points mujoco-default`` (14 more members where the walks scatter most):
@@ -207,6 +207,9 @@ def write_report(out: Path, rows: list[dict], args) -> None:
         "",
     ]
     (out / "report.md").write_text("\n".join(md))
+    points = [{"gait": label(g), "point": p, **e, "target": TARGETS.get(p, TARGET)} for g, p, e in found]
+    summary_doc = {"steps": args.steps, "tail": args.tail, "provenance": provenance.stamp(), "points": points}
+    (out / "summary.json").write_text(json.dumps(summary_doc, indent=1) + "\n")
 
 
 def main(argv=None) -> int:
