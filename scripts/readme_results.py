@@ -88,8 +88,11 @@ def compliant_row(root: Path = ROOT) -> str:
     """The default gait's steady period in the compliant theory (discretised) against MuJoCo's, as ensembles."""
     doc = json.loads((root / COMPLIANT).read_text())
     by = {p["point"]: p for p in doc["points"] if p["gait"] == "default"}
-    cell = lambda p: f"{100 * p['diff']:+.2f} ± {100 * p['se']:.2f} %" + (  # noqa: E731
-        "" if abs(p["diff"]) <= p["target"] else " (target missed)"
+    cell = lambda p: (
+        f"{100 * p['diff']:+.2f} ± {100 * p['se']:.2f} %"
+        + (  # noqa: E731
+            "" if abs(p["diff"]) <= p["target"] else " (target missed)"
+        )
     )
     m, d = by["matched"], by["mujoco-default"]
     return (
