@@ -37,8 +37,16 @@ from pathlib import Path
 
 import numpy as np
 
-from compliant_report import ORDER, engines_of, label, load, rigid_orbit, walk_one  # scripts/ is on the path
-from walker_mj import provenance
+from compliant_report import (
+    ORDER,
+    engines_of,
+    label,
+    load,
+    rigid_orbit,
+    settings_of,
+    walk_one,
+)  # scripts/ is on the path
+from walker_mj import WalkerError, provenance
 from walker_mj.compare.compliant_attribution import ensemble
 from walker_mj.util.report import md_lines
 
@@ -74,8 +82,8 @@ def walk_all(jobs: list[tuple], path: Path, n_jobs: int) -> None:
     """Walk ``jobs``, appending each result to ``path`` as it ends, with the time left estimated."""
     t0 = time.monotonic()
     with ProcessPoolExecutor(max_workers=n_jobs) as pool:
-        for i, res in enumerate(pool.map(walk_one, jobs), 1):
-            res["stamp"] = provenance.stamp()
+        for i, (job, res) in enumerate(zip(jobs, pool.map(walk_one, jobs)), 1):
+            res["stamp"], res["steps"], res["tail"] = provenance.stamp(), job[3], job[4]
             del res["dq1"]  # the per-step dq1- list (the periods are kept): the file stays a few MB
             with path.open("a") as fh:
                 fh.write(json.dumps(res) + "\n")
@@ -85,6 +93,26 @@ def walk_all(jobs: list[tuple], path: Path, n_jobs: int) -> None:
                 f"{res['engine']}: {res['status']}, {res['n_steps']} steps, period {res['period']:.5f}",
                 flush=True,
             )
+
+
+def check(args, rows: list[dict]) -> str | None:
+    """Why the request cannot run (one line), else None: every gait and point resolved before any walk, and the
+    folder's earlier walks of the same length (a rerun adds members, it never mixes lengths)."""
+    try:
+        for g in args.gaits.split(","):
+            rigid_orbit(g)
+        for p in args.points.split(","):
+            settings_of(p)
+    except (ValueError, WalkerError) as exc:
+        return str(exc)
+    if not (1 <= args.tail <= args.steps and 1 <= args.members <= 50 and 1 <= args.jobs <= (os.cpu_count() or 1)):
+        return "need 1 <= --tail <= --steps, 1-50 members and 1 to the machine's cores of jobs"
+    other = {(r.get("steps"), r.get("tail")) for r in rows} - {(args.steps, args.tail)}
+    if other:
+        return (
+            f"{args.out / 'results.jsonl'} holds walks of other lengths {sorted(other)}: use another --out or --force"
+        )
+    return None
 
 
 def members_of(rows: list[dict], gait: str, point: str, engine: str, key: str) -> list[float]:
@@ -223,14 +251,16 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path, default=Path("reports/compliant/ensemble"))
     ap.add_argument("--force", action="store_true", help="redo walks already in results.jsonl")
     args = ap.parse_args(argv)
-    if not (1 <= args.tail <= args.steps and 1 <= args.members <= 50 and 1 <= args.jobs <= (os.cpu_count() or 1)):
-        print("compliant_ensemble: error: need 1 <= --tail <= --steps, 1-50 members, 1..cores jobs", file=sys.stderr)
+    path = args.out / "results.jsonl"
+    rows = [] if args.force else load(path)
+    why = check(args, rows)
+    if why:
+        print(f"compliant_ensemble: error: {why}", file=sys.stderr)
         return 2
     args.out.mkdir(parents=True, exist_ok=True)
-    path = args.out / "results.jsonl"
     if args.force and path.exists():
         path.unlink()
-    walk_all(jobs_of(args, {(r["gait"], r["point"], r["engine"]) for r in load(path)}), path, args.jobs)
+    walk_all(jobs_of(args, {(r["gait"], r["point"], r["engine"]) for r in rows}), path, args.jobs)
     write_report(args.out, load(path), args)
     print(f"wrote {args.out / 'report.md'}")
     return 0

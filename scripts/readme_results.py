@@ -88,12 +88,11 @@ def compliant_row(root: Path = ROOT) -> str:
     """The default gait's steady period in the compliant theory (discretised) against MuJoCo's, as ensembles."""
     doc = json.loads((root / COMPLIANT).read_text())
     by = {p["point"]: p for p in doc["points"] if p["gait"] == "default"}
-    cell = lambda p: (
-        f"{100 * p['diff']:+.2f} ± {100 * p['se']:.2f} %"
-        + (  # noqa: E731
-            "" if abs(p["diff"]) <= p["target"] else " (target missed)"
-        )
-    )
+
+    def cell(p: dict) -> str:
+        missed = "" if abs(p["diff"]) <= p["target"] else " (target missed)"
+        return f"{100 * p['diff']:+.2f} ± {100 * p['se']:.2f} %{missed}"
+
     m, d = by["matched"], by["mujoco-default"]
     return (
         "| steady period: the compliant theory (MuJoCo's law, discretised) against MuJoCo, ensembles of long walks "
