@@ -295,7 +295,10 @@ def test_compare_shows_rigid_compliant_and_mujoco_side_by_side(tmp_path, capsys)
     s = m["split"]["period"]
     assert s["compliance"] + s["discretisation"] + s["unexplained"] == pytest.approx(s["residual"], rel=1e-9)
     assert m["settings"]["timestep"] == 0.002 and m["provenance"]["mujoco"]
-    assert "MuJoCo settings" in (tmp_path / "compliant.md").read_text()
+    md = (tmp_path / "compliant.md").read_text()
+    assert "MuJoCo settings" in md
+    # MuJoCo's defaults slip irregularly (per-step periods 2-4 % apart): the report says a tail mean is one draw
+    assert m["period_spread"]["mujoco"] > 0.005 and "ensembles of long walks" in md
     assert main([*argv, "--out", str(tmp_path), "--quiet"]) != 0
     assert "exists" in capsys.readouterr().err
 

@@ -70,6 +70,16 @@ def from_runs(reference, runs: dict, tail: int = 10, key: str = "period") -> dic
     return out
 
 
+def _tail_spread(run, tail: int) -> float:
+    """(max - min) / mean of the step periods over the last ``tail`` steps (nan: none)."""
+    p = np.array([s.period for s in run.steps[-tail:]])
+    return float((p.max() - p.min()) / p.mean()) if p.size else math.nan
+
+
+IRREGULAR = 0.005
+"""A tail whose step periods spread more than this (relative; a transient or an irregular walk): its mean is one draw."""
+
+
 def _tail_mean(run, tail: int, key: str) -> float:
     last = run.steps[-tail:]
     return float(np.mean([getattr(s, key) for s in last])) if last else math.nan
@@ -110,6 +120,7 @@ def build_compliant_report(gait, out: Path, n_steps: int, settings, command: str
         "split": {k: from_runs(ref, runs, tail, k) for k in QUANTITIES if getattr(ref, k) is not None},
         "impact_duration": {e: _tail_mean(r, tail, "impact_duration") for e, r in runs.items()},
         "bounces": {e: _tail_mean(r, tail, "bounces") for e, r in runs.items()},
+        "period_spread": {e: _tail_spread(r, tail) for e, r in runs.items()},
     }
     out.mkdir(parents=True, exist_ok=True)
     atomic_write_json(out / "compliant.json", m)
@@ -144,4 +155,19 @@ def markdown(m: dict, ref) -> list[str]:
         "MuJoCo's residual against the rigid orbit, split (in % of the rigid value; docs/theory.md):",
         "",
         *md_lines([["quantity", "residual", "compliance", "discretisation", "unexplained", "explained"], *split]),
+        *_irregular_note(m.get("period_spread", {})),
+    ]
+
+
+def _irregular_note(spread: dict) -> list[str]:
+    """Where a walk's tail periods scatter, its tail mean is one draw of that scatter: say so, and what compares."""
+    odd = {e: v for e, v in spread.items() if v > IRREGULAR}
+    if not odd:
+        return []
+    names = ", ".join(f"{LABELS[e]} {100 * v:.2f} %" for e, v in odd.items())
+    return [
+        "",
+        f"The tail's step periods spread {names} (more than {100 * IRREGULAR:g} %: a transient or an irregular "
+        "walk), so a tail mean is one draw and the unexplained part may be that spread: walk more steps, or compare "
+        "ensembles of long walks (`scripts/compliant_ensemble.py`, docs/theory.md section 6).",
     ]
