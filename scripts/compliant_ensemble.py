@@ -17,7 +17,7 @@ compared with their standard error (:func:`walker_mj.compare.compliant_attributi
 :func:`compliant_report.walk_one`, the report's own.
 
 Writes ``results.jsonl`` (one line per walk, appended as each ends; a rerun skips walks already there unless
-``--force``), ``report.md`` and ``summary.json`` (each point's comparison: the README's row) under ``--out``, stamped with the settings, versions, CPU and load.  Prints each walk
+``--force``), ``report.md``, ``ensemble.png`` and ``summary.json`` (each point's comparison: the README's row) under ``--out``, stamped with the settings, versions, CPU and load.  Prints each walk
 with an estimate of the time left.  The committed folder: two runs at the defaults (six gaits: the library's
 default, ``speed-0.50``, ``speed-0.90``, RABBIT and the two gaits designed for the check, ``reports/compliant/gaits/``;
 eight points), the second ``--members 21 --points mujoco-default`` (14 more members where the walks scatter most):
@@ -201,16 +201,59 @@ def summary(found: list[tuple]) -> list[str]:
     return out
 
 
+def figure(found: list[tuple], rigid_rows: dict, path: Path, stamp_line: str) -> None:
+    """Two panels over the points, one series per gait: the discretised theory's ensemble-mean period against
+    MuJoCo's (± one standard error, the target band shaded) and the rigid orbit's (|%|, log scale)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    pts = [p for p in ORDER if any(f[1] == p for f in found)]
+    gaits = sorted({f[0] for f in found})
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(9.5, 6.4), sharex=True)
+    for i, g in enumerate(gaits):
+        shift = 0.08 * (i - (len(gaits) - 1) / 2)  # side by side, so the error bars do not cover each other
+        mine = {f[1]: f[2] for f in found if f[0] == g}
+        xs = [j + shift for j, p in enumerate(pts) if p in mine]
+        top.errorbar(
+            xs,
+            [100 * mine[p]["diff"] for p in pts if p in mine],
+            [100 * mine[p]["se"] for p in pts if p in mine],
+            fmt="o",
+            ms=4,
+            capsize=2,
+            label=label(g),
+        )
+        bottom.semilogy(xs, [abs(rigid_rows[(g, p)]) for p in pts if p in mine], "s", ms=4, mfc="none")
+    for j, p in enumerate(pts):
+        t = 100 * TARGETS.get(p, TARGET)
+        top.fill_between([j - 0.4, j + 0.4], -t, t, color="0.88", lw=0)
+    top.axhline(0.0, color="k", lw=0.8)
+    top.set_ylabel("theory vs MuJoCo, period [%]\n(ensemble means ± s.e.; grey: target)", fontsize=8)
+    bottom.set_ylabel("|rigid vs MuJoCo|, period [%]", fontsize=8)
+    bottom.set_xticks(range(len(pts)), pts, rotation=20)
+    for ax in (top, bottom):
+        ax.grid(alpha=0.3)
+    top.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), title="gait", title_fontsize=7)
+    fig.suptitle("The discretised compliant theory against MuJoCo, ensembles of long walks", fontsize=10)
+    fig.text(0.01, 0.005, stamp_line, fontsize=6, wrap=True)
+    fig.tight_layout(rect=(0, 0.04, 1, 1))
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+
+
 def write_report(out: Path, rows: list[dict], args) -> None:
     rank = lambda gp: (gp[0], ORDER.index(gp[1]) if gp[1] in ORDER else len(ORDER), gp[1])  # noqa: E731
     pairs = sorted({(r["gait"], r["point"]) for r in rows}, key=rank)
     rigid = {g: rigid_orbit(g) for g in {g for g, _ in pairs}}
-    table, found = [HEADER], []
+    table, found, rigid_rows = [HEADER], [], {}
     for g, p in pairs:
         cells, disc = row_of(rows, rigid[g], g, p)
         table.append(cells)
         if disc is not None:
             found.append((g, p, disc))
+            rigid_rows[(g, p)] = 100 * (rigid[g]["period"] / disc["reference"] - 1)
     load_avg = os.getloadavg()
     md = [
         "# The compliant theory against MuJoCo: ensembles of long walks",
@@ -233,8 +276,12 @@ def write_report(out: Path, rows: list[dict], args) -> None:
         "",
         *md_lines(table),
         "",
+        "![ensembles](ensemble.png)",
+        "",
     ]
     (out / "report.md").write_text("\n".join(md))
+    line = f"{args.steps} steps, means of the last {args.tail}, members as in report.md. {provenance.made_with()}"
+    figure(found, rigid_rows, out / "ensemble.png", line)
     points = [{"gait": label(g), "point": p, **e, "target": TARGETS.get(p, TARGET)} for g, p, e in found]
     summary_doc = {"steps": args.steps, "tail": args.tail, "provenance": provenance.stamp(), "points": points}
     (out / "summary.json").write_text(json.dumps(summary_doc, indent=1) + "\n")
