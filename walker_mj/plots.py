@@ -35,13 +35,10 @@ TRANSIENT_LABEL = "impact transient (contact, before the stance switch)"
 def stance_segments(run: RunResult) -> list[tuple[slice, slice]]:
     """Per stance period: (continuous phase, impact transient) sample ranges of ``run.traj``.
 
-    The ideal model's impact is instantaneous, so its transient ranges are empty.  In
-    MuJoCo the impact takes a few ms from the swing foot's first contact
-    (``StepRecord.t_touchdown``) to the stance switch; those samples are still in the
-    old stance leg's coordinates, and dq1 changes at almost constant q1 (a vertical
-    line at q1- in the phase portrait).  The transient range starts at the last sample
-    before contact, so the two pieces join.
-    """
+    The ideal model's impact is instantaneous, so its transient ranges are empty.  In MuJoCo the impact takes a few ms
+    from the swing foot's first contact (``StepRecord.t_touchdown``) to the stance switch; those samples are still in
+    the old stance leg's coordinates, and dq1 changes at almost constant q1 (a vertical line at q1- in the phase
+    portrait).  The transient range starts at the last sample before contact, so the two pieces join."""
     t, st = run.traj["t"], run.traj["stance"]
     breaks = np.flatnonzero(np.diff(st) != 0) + 1
     out = []

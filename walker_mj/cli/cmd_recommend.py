@@ -1,10 +1,8 @@
 """``walker-mj recommend``: the cheapest MuJoCo settings whose walk of a gait stays within a tolerance of the rigid
 orbit, predicted by the compliant theory and verified by a few MuJoCo walks (:mod:`walker_mj.study.recommend`).
 
-Prints the candidates (prediction, and MuJoCo's walk where it ran) and the recommendation; ``--out`` writes the
-same as JSON (refused if it exists unless ``--force``).  Exit code 0 with a recommendation, 1 without, 2 on bad
-input.
-"""
+Prints the candidates (prediction, and MuJoCo's walk where it ran) and the recommendation; ``--out`` writes the same as
+JSON (refused if it exists unless ``--force``).  Exit code 0 with a recommendation, 1 without, 2 on bad input."""
 
 from __future__ import annotations
 

@@ -1,9 +1,7 @@
 """``walker-mj render``: an off-screen video of a walk (MuJoCo by default), optional ghost.
 
-The OpenGL backend is chosen (EGL, else OSMesa; ``MUJOCO_GL`` respected) before
-mujoco is imported; the run is simulated, then replayed through the scene's side
-camera at the video's frame times, so the video plays in real time.
-"""
+The OpenGL backend is chosen (EGL, else OSMesa; ``MUJOCO_GL`` respected) before mujoco is imported; the run is
+simulated, then replayed through the scene's side camera at the video's frame times, so the video plays in real time."""
 
 from __future__ import annotations
 

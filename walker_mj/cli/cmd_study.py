@@ -1,12 +1,10 @@
 """``walker-mj study``: the MuJoCo settings map (errors against the ideal model, one setting at a time).
 
-Writes ``<out>/report.md``, ``<out>/settings_map.json`` and ``<out>/figures/*.png``
-atomically; refuses existing outputs without ``--force``; ``--replot`` rebuilds the
-report and figures from an existing ``settings_map.json`` without running anything.
-The points run on Dask (``--jobs`` local workers or ``--scheduler``) and stream to
-``<out>/points.jsonl`` as they finish; an interrupted study continues with ``--resume``
-(finished points are not run again) and the journal is removed once the report is written.
-"""
+Writes ``<out>/report.md``, ``<out>/settings_map.json`` and ``<out>/figures/*.png`` atomically; refuses existing outputs
+without ``--force``; ``--replot`` rebuilds the report and figures from an existing ``settings_map.json`` without running
+anything. The points run on Dask (``--jobs`` local workers or ``--scheduler``) and stream to ``<out>/points.jsonl`` as
+they finish; an interrupted study continues with ``--resume`` (finished points are not run again) and the journal is
+removed once the report is written."""
 
 from __future__ import annotations
 

@@ -1,14 +1,11 @@
 """``walker-mj``: the command line.
 
-Each sub-command lives in its own module ``walker_mj.cli.cmd_<name>`` exposing
-``register(subparsers)``; the parser it adds sets ``func`` to a callable taking
-the parsed arguments and returning an exit code.  Errors the package raises on
-purpose (:class:`~walker_mj.exceptions.WalkerError`) become one line on stderr and
-exit code 2, never a traceback.  SIGTERM and SIGHUP are handled like Ctrl-C
-(temporary files removed, exit 128 + the signal number); a closed standard output
-(``walker-mj evaluate | head -1``) ends the command quietly with exit 141, a full
-one (``> /dev/full``) with one error line.
-"""
+Each sub-command lives in its own module ``walker_mj.cli.cmd_<name>`` exposing ``register(subparsers)``; the parser it
+adds sets ``func`` to a callable taking the parsed arguments and returning an exit code.  Errors the package raises on
+purpose (:class:`~walker_mj.exceptions.WalkerError`) become one line on stderr and exit code 2, never a traceback.
+SIGTERM and SIGHUP are handled like Ctrl-C (temporary files removed, exit 128 + the signal number); a closed standard
+output (``walker-mj evaluate | head -1``) ends the command quietly with exit 141, a full one (``> /dev/full``) with one
+error line."""
 
 from __future__ import annotations
 

@@ -46,11 +46,9 @@ def split(rigid: float, mujoco: float, continuous: float | None, discrete: float
 
 
 def ensemble(reference: list[float], other: list[float]) -> dict:
-    """``other``'s ensemble mean against ``reference``'s: where a walk is irregular (slipping, other orbits) one
-    walk's mean is one draw, so each side is walked from K settings perturbed by rounding-sized amounts and the
-    members' long-run means compared.  Returns ``diff`` (mean(other) / mean(reference) - 1), ``se`` (its standard
-    error: the members' spreads, std / sqrt(K) on each side, added in quadrature, relative to mean(reference); zero
-    for one member) and both means."""
+    """Two ensembles of members' means (an irregular walk's one mean is one draw): ``diff`` = mean(other) /
+    mean(reference) - 1, ``se`` its standard error (each side's std / sqrt(K) in quadrature, relative; 0 for one
+    member), and both means."""
     a, b = np.asarray(reference, dtype=float), np.asarray(other, dtype=float)
     if a.size == 0 or b.size == 0:
         raise ValueError("ensemble: both sides need at least one member")
@@ -70,14 +68,13 @@ def from_runs(reference, runs: dict, tail: int = 10, key: str = "period") -> dic
     return out
 
 
+IRREGULAR = 0.005
+"""Tail periods spread more than this (relative: a transient or an irregular walk): the tail mean is one draw."""
+
+
 def _tail_spread(run, tail: int) -> float:
-    """(max - min) / mean of the step periods over the last ``tail`` steps (nan: none)."""
     p = np.array([s.period for s in run.steps[-tail:]])
     return float((p.max() - p.min()) / p.mean()) if p.size else math.nan
-
-
-IRREGULAR = 0.005
-"""A tail whose step periods spread more than this (relative; a transient or an irregular walk): its mean is one draw."""
 
 
 def _tail_mean(run, tail: int, key: str) -> float:
@@ -160,14 +157,10 @@ def markdown(m: dict, ref) -> list[str]:
 
 
 def _irregular_note(spread: dict) -> list[str]:
-    """Where a walk's tail periods scatter, its tail mean is one draw of that scatter: say so, and what compares."""
-    odd = {e: v for e, v in spread.items() if v > IRREGULAR}
-    if not odd:
-        return []
-    names = ", ".join(f"{LABELS[e]} {100 * v:.2f} %" for e, v in odd.items())
-    return [
-        "",
-        f"The tail's step periods spread {names} (more than {100 * IRREGULAR:g} %: a transient or an irregular "
-        "walk), so a tail mean is one draw and the unexplained part may be that spread: walk more steps, or compare "
-        "ensembles of long walks (`scripts/compliant_ensemble.py`, docs/theory.md section 6).",
-    ]
+    names = ", ".join(f"{LABELS[e]} {100 * v:.2f} %" for e, v in spread.items() if v > IRREGULAR)
+    note = (
+        f"The tail's step periods spread {names} (more than {100 * IRREGULAR:g} %: a transient or an irregular walk), "
+        "so a tail mean is one draw and the unexplained part may be that spread: walk more steps, or compare "
+        "ensembles of long walks (`scripts/compliant_ensemble.py`, docs/theory.md section 6)."
+    )
+    return ["", note] if names else []

@@ -1,19 +1,16 @@
 """The ideal hybrid model's robot as a thin translucent second figure in the MuJoCo frame.
 
-The ideal run's trajectory (the analytic coordinates ``q``, stance leg index ``stance`` and
-stance-foot world x ``foot_x``) gives the world positions of the robot's points,
-``model.point(name, q) + (foot_x, 0)``, in the plane of motion (world x-z, y = 0, the plane
-the MuJoCo robot moves in), of the robot's :class:`~walker_mj.model.planar.PlanarModel`
-(each leg's foot, joints, hip; the torso's centre of mass).  Each frame those points are drawn as
-extra capsules (each leg's links, hip to torso) and spheres (hip, torso) appended to the
+The ideal run's trajectory (the analytic coordinates ``q``, stance leg index ``stance`` and stance-foot world x
+``foot_x``) gives the world positions of the robot's points, ``model.point(name, q) + (foot_x, 0)``, in the plane of
+motion (world x-z, y = 0, the plane the MuJoCo robot moves in), of the robot's
+:class:`~walker_mj.model.planar.PlanarModel` (each leg's foot, joints, hip; the torso's centre of mass).  Each frame
+those points are drawn as extra capsules (each leg's links, hip to torso) and spheres (hip, torso) appended to the
 renderer's ``MjvScene`` (``mjv_initGeom`` + ``mjv_connector``).
 
-The ghost is secondary: thinner than the MuJoCo robot's geoms, pale and
-translucent.  Drawn in the robot's own plane it would vanish inside the (thicker,
-opaque) robot wherever the two agree, so each point is moved along its ray from
-the camera to a plane :data:`FRONT` in front of the robot: it projects to the
-same pixel as the ideal robot's point, and is drawn over the MuJoCo robot.
-"""
+The ghost is secondary: thinner than the MuJoCo robot's geoms, pale and translucent.  Drawn in the robot's own plane it
+would vanish inside the (thicker, opaque) robot wherever the two agree, so each point is moved along its ray from the
+camera to a plane :data:`FRONT` in front of the robot: it projects to the same pixel as the ideal robot's point, and is
+drawn over the MuJoCo robot."""
 
 from __future__ import annotations
 

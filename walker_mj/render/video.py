@@ -1,22 +1,18 @@
 """Off-screen rendering of walking runs through the scene's side camera, and mp4 output.
 
-A run (:class:`~walker_mj.walk.records.RunResult` of either engine) is replayed
-kinematically in the MuJoCo scene: for every video frame time ``t_k = k / fps``
-the last recorded state at or before ``t_k`` is written into ``MjData`` (from
-``traj["qpos"]`` when the run recorded MuJoCo positions, else from the analytic
-coordinates ``q``, ``stance`` and ``foot_x`` through
-:func:`walker_mj.model.floating.floating_qpos`), so the video plays in real
-time.  The scene is the robot's generated MJCF (:func:`load_scene`), the seed's walker's included.  The camera is the scene's ``side`` camera (``mode="trackcom"``: it follows
-the robot's centre of mass).
+A run (:class:`~walker_mj.walk.records.RunResult` of either engine) is replayed kinematically in the MuJoCo scene: for
+every video frame time ``t_k = k / fps`` the last recorded state at or before ``t_k`` is written into ``MjData`` (from
+``traj["qpos"]`` when the run recorded MuJoCo positions, else from the analytic coordinates ``q``, ``stance`` and
+``foot_x`` through :func:`walker_mj.model.floating.floating_qpos`), so the video plays in real time.  The scene is the
+robot's generated MJCF (:func:`load_scene`), the seed's walker's included.  The camera is the scene's ``side`` camera
+(``mode="trackcom"``: it follows the robot's centre of mass).
 
-Software rendering (Mesa llvmpipe behind EGL on a machine without a GPU) is
-dominated by a few render features; :class:`RenderSettings` turns the costly ones
-off by default (see ``docs/rendering.md`` and ``scripts/bench_render.py``).
+Software rendering (Mesa llvmpipe behind EGL on a machine without a GPU) is dominated by a few render features;
+:class:`RenderSettings` turns the costly ones off by default (see ``docs/rendering.md`` and
+``scripts/bench_render.py``).
 
-Videos are written with mediapy, which is pointed at the ffmpeg binary shipped by
-imageio-ffmpeg, into a temporary file that is renamed onto the output only when
-complete.
-"""
+Videos are written with mediapy, which is pointed at the ffmpeg binary shipped by imageio-ffmpeg, into a temporary file
+that is renamed onto the output only when complete."""
 
 from __future__ import annotations
 

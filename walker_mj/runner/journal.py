@@ -1,15 +1,12 @@
 """A results journal: one JSON line per finished task, so an interrupted run resumes where it stopped.
 
-The file starts with a header line naming the run (``label``, the number of tasks and a
-SHA-256 of the tasks' canonical JSON); every later line is ``{"i": index, "result": ...}``
-for one finished task, written and flushed (``fsync``) as soon as the task ends.  A line
-cut short by a crash is dropped when the journal is reopened.  Reopening a journal of a
+The file starts with a header line naming the run (``label``, the number of tasks and a SHA-256 of the tasks' canonical
+JSON); every later line is ``{"i": index, "result": ...}`` for one finished task, written and flushed (``fsync``) as
+soon as the task ends.  A line cut short by a crash is dropped when the journal is reopened.  Reopening a journal of a
 different task list is refused: its results would not belong to these tasks.
 
-Results pass through JSON both when they are written and when they are read back, so a
-resumed run returns exactly the values a run from scratch returns (tuples become lists,
-``NaN`` and infinities survive).
-"""
+Results pass through JSON both when they are written and when they are read back, so a resumed run returns exactly the
+values a run from scratch returns (tuples become lists, ``NaN`` and infinities survive)."""
 
 from __future__ import annotations
 

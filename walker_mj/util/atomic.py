@@ -1,18 +1,13 @@
 """Atomic, exclusive file output: write a temporary file in the same folder, then publish it.
 
-An interrupted run never leaves a truncated result file: either the old file (or
-none) or the complete new one is there.  Without ``force`` the result is
-published with ``os.link`` (which fails when the name exists), so a file that
-appeared at the output path while the run was working is never replaced, and of
-two concurrent writers only the first one wins.
+An interrupted run never leaves a truncated result file: either the old file (or none) or the complete new one is there.
+Without ``force`` the result is published with ``os.link`` (which fails when the name exists), so a file that appeared
+at the output path while the run was working is never replaced, and of two concurrent writers only the first one wins.
 
-:func:`check_writable` is the one place that judges an output path: a folder, a
-parent that is a file, a folder without write permission and (without
-``force``) an existing file are refused with one clear line.  The command line
-calls it before any work starts; :func:`atomic_path` calls it again at write time.
-A path checked with ``force=False`` stays reserved: a later write to it in this
-process is exclusive even if the writer passes ``force=True``.
-"""
+:func:`check_writable` is the one place that judges an output path: a folder, a parent that is a file, a folder without
+write permission and (without ``force``) an existing file are refused with one clear line.  The command line calls it
+before any work starts; :func:`atomic_path` calls it again at write time. A path checked with ``force=False`` stays
+reserved: a later write to it in this process is exclusive even if the writer passes ``force=True``."""
 
 from __future__ import annotations
 

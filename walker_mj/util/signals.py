@@ -1,12 +1,9 @@
 """Termination signals handled like Ctrl-C: SIGTERM and SIGHUP raise :class:`Terminated`.
 
-Python's default for SIGTERM ends the process at once, skipping every ``finally``
-and ``except`` block, so a run killed in its write window left its temporary
-files behind.  With :func:`terminate_as_exception` installed, the signal raises
-an exception in the main thread instead: :func:`walker_mj.util.atomic.atomic_path`
-removes its temporary file, the sweep runner stops its workers, and the command
-line exits with 128 + the signal number.
-"""
+Python's default for SIGTERM ends the process at once, skipping every ``finally`` and ``except`` block, so a run killed
+in its write window left its temporary files behind.  With :func:`terminate_as_exception` installed, the signal raises
+an exception in the main thread instead: :func:`walker_mj.util.atomic.atomic_path` removes its temporary file, the sweep
+runner stops its workers, and the command line exits with 128 + the signal number."""
 
 from __future__ import annotations
 

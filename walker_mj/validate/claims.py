@@ -240,12 +240,10 @@ _compliant_soft = family(
 
 _compliant_defaults = family(
     "compliant_defaults_ensemble",
-    "default gait, MuJoCo's defaults (2 ms Euler, solref (20 ms, 1), no noslip), 5 members per engine (the time "
-    "constant scaled by 1 + k 1e-6), 120 steps each, last 100",
+    "default gait, MuJoCo's defaults, 5 members per engine (time constant times 1 + k 1e-6), 120 steps, last 100",
     "docs/theory.md, reports/compliant/ensemble/",
     tol=0.3,
-    why="about two standard errors of the ensembles' difference (0.1-0.15 points): the walk slips irregularly, so on "
-    "another CPU or version the members are other draws",
+    why="about 1.5 standard errors (0.19-0.23 points measured): another CPU or version draws other members",
 )
 
 COMPLIANT_CLAIMS = (
@@ -270,22 +268,12 @@ COMPLIANT_CLAIMS = (
     ),
     _compliant_defaults(
         "compliant_defaults_period",
-        "at MuJoCo's defaults, where one walk's mean is one draw of an irregular slipping walk, the discretised "
-        "theory's ensemble-mean period predicts MuJoCo's (issue 31: within 0.5 %)",
+        "at MuJoCo's defaults the discretised theory's ensemble-mean period predicts MuJoCo's (issue 31: 0.5 %)",
         key="defaults_theory_vs_mujoco",
         target=("abs<=", 0.5),
     ),
-    _compliant_defaults(
-        "compliant_defaults_se",
-        "the standard error of that difference (the members' spreads in quadrature)",
-        key="defaults_theory_se",
-        target=("<=", 0.25),
-    ),
-    _compliant_defaults(
-        "compliant_defaults_rigid",
-        "the rigid theory's period against MuJoCo's ensemble mean there",
-        key="defaults_rigid_vs_mujoco",
-    ),
+    _compliant_defaults("compliant_defaults_se", "its standard error", key="defaults_theory_se", target=("<=", 0.25)),
+    _compliant_defaults("compliant_defaults_rigid", "the rigid orbit's period there", key="defaults_rigid_vs_mujoco"),
     _compliant_soft(
         "compliant_soft_rigid",
         "the rigid theory's period against MuJoCo's there (the residual the compliant theory explains)",

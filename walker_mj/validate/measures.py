@@ -10,6 +10,7 @@ from __future__ import annotations
 import copy
 import dataclasses
 import importlib.util
+import itertools
 import math
 from pathlib import Path
 
@@ -342,28 +343,22 @@ def compliant_soft() -> dict:
 
 
 DEFAULTS_MEMBERS, DEFAULTS_STEPS, DEFAULTS_TAIL = 5, 120, 100
-"""The ensemble at MuJoCo's defaults: members (solref time constant scaled by 1 + k 1e-6 on both sides), steps per
-walk, the last steps each member's mean is over (scripts/compliant_ensemble.py walks 7 members of each gait)."""
+"""The defaults' ensemble: members (time constant times 1 + k 1e-6 on both sides), steps, the steps a mean is over."""
 
 
 def compliant_defaults_ensemble() -> dict:
-    """An ensemble of the default gait at MuJoCo's defaults in MuJoCo and in the discretised theory.
-
-    The walk slips irregularly there (one 10-step mean is one draw), so each engine walks DEFAULTS_MEMBERS perturbed
-    settings; returns the theory's difference from MuJoCo's ensemble-mean period, its standard error and the rigid
-    orbit's difference."""
-    st = resolve("mujoco-default")
-    means = {"mujoco": [], "compliant_discrete": []}
-    for k in range(DEFAULTS_MEMBERS):
+    """The default gait at MuJoCo's defaults (slipping irregularly), DEFAULTS_MEMBERS walks in MuJoCo and in the
+    discretised theory: the theory's ensemble-mean period against MuJoCo's, its standard error, the rigid orbit's."""
+    st, means = resolve("mujoco-default"), {"mujoco": [], "compliant_discrete": []}
+    for k, (e, out) in itertools.product(range(DEFAULTS_MEMBERS), means.items()):
         sk = st.replace(solref=(st.solref[0] * (1 + k * 1e-6), st.solref[1]))
-        for e, out in means.items():
-            out.append(_tail(simulate("default", engine=e, steps=DEFAULTS_STEPS, settings=sk), "period", DEFAULTS_TAIL))
+        out.append(_tail(simulate("default", engine=e, steps=DEFAULTS_STEPS, settings=sk), "period", DEFAULTS_TAIL))
     d = ensemble(means["mujoco"], means["compliant_discrete"])
-    rigid = float(orbit_reference(load_gait("default")).period)
+    rigid = float(orbit_reference(load_gait("default")).period) / d["reference"] - 1.0
     return {
-        "defaults_theory_vs_mujoco": 100.0 * d["diff"],
-        "defaults_theory_se": 100.0 * d["se"],
-        "defaults_rigid_vs_mujoco": 100.0 * (rigid / d["reference"] - 1.0),
+        "defaults_theory_vs_mujoco": 100 * d["diff"],
+        "defaults_theory_se": 100 * d["se"],
+        "defaults_rigid_vs_mujoco": 100 * rigid,
     }
 
 
