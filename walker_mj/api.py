@@ -1,7 +1,10 @@
 """The Python entry points: load a gait, design one, walk it in either engine.
 
-import walker_mj gait = walker_mj.load_gait("speed-0.80") run = walker_mj.simulate(gait, engine="mujoco", steps=20) res
-= walker_mj.optimize(speed=0.7, name="my-gait")       # the seed's walker; robot="rabbit": any robot"""
+import walker_mj
+gait = walker_mj.load_gait("speed-0.80")
+run = walker_mj.simulate(gait, engine="mujoco", steps=20)
+res = walker_mj.optimize(speed=0.7, name="my-gait")       # the seed's walker; robot="rabbit": any robot
+"""
 
 from __future__ import annotations
 

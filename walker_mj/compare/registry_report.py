@@ -1,21 +1,24 @@
 """``walker-mj compare``: a gait of any robot in the registered engines (:func:`walker_mj.engines.get`, a plugin's
 included), one after the other in this process, against its ideal walk and its designed orbit.
 
-The report: each walk's status as the loop judges it, its period against the designed orbit's, its steady state (the
-last ``tail`` steps) and its last step's joints over the phase against the ideal walk's (the targets), the stance foot's
-bounces, slide and friction, the knees' largest angle; the analytic model against the engines' own
+The report: each walk's status as the loop judges it, its period against the designed orbit's, its steady state
+(the last ``tail`` steps) and its last step's joints over the phase against the ideal walk's (the targets), the
+stance foot's bounces, slide and friction, the knees' largest angle; the analytic model against the engines' own
 (:mod:`walker_mj.compare.dynamics`, :mod:`walker_mj.compare.free_dynamics`) and, where MuJoCo walks, the sections of
-:mod:`walker_mj.compare.report_sections`.  The settings slice walks MuJoCo at its own defaults and at the settings given
-with one field at a time set to its default (rows scored).  Writes into the report folder
+:mod:`walker_mj.compare.report_sections`.  The settings slice walks MuJoCo at its own defaults and at the settings
+given with one field at a time set to its default (rows scored).  Writes into the report folder
 
-report.md          the targets met, the table, the statuses as the loop words them and the slice, stamped (engines, CPU,
-load) metrics.json       the document without the per-step records: the targets (``headline``), the rows, the slice, the
-model cross-check runs.json          every run's per-step records, the rows and the measured wall times periods.png
-step period per step against the designed orbit's joints.png         the last step's actuated joints over the phase in
-each walk that records its phase contact_study.json the settings slice alone (with ``--contact-study``), reusable:
-``--study-json``
+    report.md          the targets met, the table, the statuses as the loop words them and the slice, stamped
+                       (engines, CPU, load)
+    metrics.json       the document without the per-step records: the targets (``headline``), the rows, the slice,
+                       the model cross-check
+    runs.json          every run's per-step records, the rows and the measured wall times
+    periods.png        step period per step against the designed orbit's
+    joints.png         the last step's actuated joints over the phase in each walk that records its phase
+    contact_study.json the settings slice alone (with ``--contact-study``), reusable: ``--study-json``
 
-Wall times are this machine's (the CPU named in the stamp) with whatever else runs on it: the report gives the load."""
+Wall times are this machine's (the CPU named in the stamp) with whatever else runs on it: the report gives the load.
+"""
 
 from __future__ import annotations
 
