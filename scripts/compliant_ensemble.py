@@ -115,58 +115,63 @@ def check(args, rows: list[dict]) -> str | None:
     return None
 
 
-def members_of(rows: list[dict], gait: str, point: str, engine: str, key: str) -> list[float]:
-    """The members' means of ``key`` (walks that reached the tail only)."""
-    out = []
+def grouped(rows: list[dict]) -> dict:
+    """The walks by (gait, point, engine), the members of a perturbed engine with their engine's."""
+    groups: dict[tuple, list[dict]] = {}
     for r in rows:
-        base = r["engine"].partition("_perturbed")[0]
-        if (r["gait"], r["point"], base) == (gait, point, engine) and math.isfinite(r[key]):
-            out.append(r[key])
-    return out
+        groups.setdefault((r["gait"], r["point"], r["engine"].partition("_perturbed")[0]), []).append(r)
+    return groups
 
 
-def compare_cell(rows, gait, point, engine, key) -> tuple[str, dict | None]:
+def members_of(groups: dict, gait: str, point: str, engine: str, key: str) -> list[float]:
+    """The members' means of ``key`` (walks that reached the tail only)."""
+    return [r[key] for r in groups.get((gait, point, engine), []) if math.isfinite(r[key])]
+
+
+def compare_cell(groups, gait, point, engine, key) -> tuple[str, dict | None]:
     """'diff ± se' of ``engine``'s ensemble mean of ``key`` against MuJoCo's."""
-    a, b = members_of(rows, gait, point, "mujoco", key), members_of(rows, gait, point, engine, key)
+    a, b = members_of(groups, gait, point, "mujoco", key), members_of(groups, gait, point, engine, key)
     if not a or not b:
         return "-", None
     e = ensemble(a, b)
     return f"{100 * e['diff']:+.3f} ± {100 * e['se']:.3f} %", e
 
 
-def statuses(rows, gait, point, engine) -> str:
+def statuses(groups, gait, point, engine) -> str:
     """'ok 5, slipping 2' over the members."""
     seen: dict[str, int] = {}
-    for r in rows:
-        if (r["gait"], r["point"], r["engine"].partition("_perturbed")[0]) == (gait, point, engine):
-            seen[r["status"]] = seen.get(r["status"], 0) + 1
+    for r in groups.get((gait, point, engine), []):
+        seen[r["status"]] = seen.get(r["status"], 0) + 1
     return ", ".join(f"{s} {n}" for s, n in sorted(seen.items()))
 
 
-def off_cell(rows, gait, point) -> str:
+def off_cell(groups, gait, point) -> str:
     """The stance foot's time off the floor [ms per step] and bounces per step, MuJoCo / discretised."""
-    m = {e: np.mean(members_of(rows, gait, point, e, "stance_off_time") or [math.nan]) for e in ENGINES[:2]}
-    b = {e: np.mean(members_of(rows, gait, point, e, "bounces") or [math.nan]) for e in ENGINES[:2]}
+    m = {e: np.mean(members_of(groups, gait, point, e, "stance_off_time") or [math.nan]) for e in ENGINES[:2]}
+    b = {e: np.mean(members_of(groups, gait, point, e, "bounces") or [math.nan]) for e in ENGINES[:2]}
     return f"{1e3 * m['mujoco']:.2f} / {1e3 * m['compliant_discrete']:.2f} ({b['mujoco']:.2f} / {b['compliant_discrete']:.2f})"
 
 
-def row_of(rows, rigid, gait, point) -> tuple[list[str], dict | None]:
-    mj = members_of(rows, gait, point, "mujoco", "period")
-    period, disc = compare_cell(rows, gait, point, "compliant_discrete", "period")
-    others = [compare_cell(rows, gait, point, "compliant_discrete", k)[0] for k in ("dq1_minus", "step_length")]
+def row_of(groups, rigid, gait, point) -> tuple[list[str], dict | None, float]:
+    """The table's row of a gait and point, the period's comparison (None: a side without members) and the rigid
+    orbit's period against MuJoCo's ensemble mean [%]."""
+    mj = members_of(groups, gait, point, "mujoco", "period")
+    period, disc = compare_cell(groups, gait, point, "compliant_discrete", "period")
+    others = [compare_cell(groups, gait, point, "compliant_discrete", k)[0] for k in ("dq1_minus", "step_length")]
     target = TARGETS.get(point, TARGET)
     verdict = "-" if disc is None else ("yes" if abs(disc["diff"]) <= target else "no")
+    rigid_pct = 100 * (rigid["period"] / np.mean(mj) - 1)
     cells = [
         label(gait),
         point,
-        f"{np.mean(mj):.5f} ({len(mj)}; {statuses(rows, gait, point, 'mujoco')})",
-        f"{100 * (rigid['period'] / np.mean(mj) - 1):+.3f} %",
+        f"{np.mean(mj):.5f} ({len(mj)}; {statuses(groups, gait, point, 'mujoco')})",
+        f"{rigid_pct:+.3f} %",
         period,
         *others,
-        off_cell(rows, gait, point),
+        off_cell(groups, gait, point),
         f"{verdict} ({100 * target:g} %)",
     ]
-    return cells, disc
+    return cells, disc, rigid_pct
 
 
 HEADER = [
@@ -247,13 +252,12 @@ def write_report(out: Path, rows: list[dict], args) -> None:
     rank = lambda gp: (gp[0], ORDER.index(gp[1]) if gp[1] in ORDER else len(ORDER), gp[1])  # noqa: E731
     pairs = sorted({(r["gait"], r["point"]) for r in rows}, key=rank)
     rigid = {g: rigid_orbit(g) for g in {g for g, _ in pairs}}
-    table, found, rigid_rows = [HEADER], [], {}
+    table, found, rigid_rows, groups = [HEADER], [], {}, grouped(rows)
     for g, p in pairs:
-        cells, disc = row_of(rows, rigid[g], g, p)
+        cells, disc, rigid_rows[(g, p)] = row_of(groups, rigid[g], g, p)
         table.append(cells)
         if disc is not None:
             found.append((g, p, disc))
-            rigid_rows[(g, p)] = 100 * (rigid[g]["period"] / disc["reference"] - 1)
     load_avg = os.getloadavg()
     md = [
         "# The compliant theory against MuJoCo: ensembles of long walks",

@@ -45,15 +45,12 @@ import walker_mj
 from walker_mj.gait.robot_gait import orbit_reference
 from walker_mj import provenance
 from walker_mj.api import load_gait
-from walker_mj.compare.compliant_attribution import split
+from walker_mj.compare.compliant_attribution import PERTURBATION, perturbed, split
 from walker_mj.sim.mujoco_settings import resolve
 
 SCATTER = tuple(f"mujoco_perturbed_{k}" for k in range(2, 7))
 """Five more perturbed MuJoCo walks (time constant scaled by 1 + k 1e-6): the spread of MuJoCo's own mean."""
 ENGINES = ("mujoco", "compliant", "compliant_discrete", "mujoco_perturbed", *SCATTER)
-PERTURBATION = 1e-6
-"""``mujoco_perturbed``: MuJoCo with the solref time constant scaled by 1 + this -- MuJoCo's own scatter, the
-floor under any theory's agreement where the walk is irregular."""
 DEFAULT_POINTS = ("tc5", "tc10", "tc20", "mujoco-default", "matched")
 ORDER = ("tc0.5", "tc1", "tc2", *DEFAULT_POINTS)
 DEFAULT_GAITS = ("default", "speed-0.50", "speed-0.90", "rabbit")
@@ -78,10 +75,10 @@ def walk_one(job: tuple) -> dict:
     gait_name, point, engine, steps, tail = job
     robot = walker_mj.load_robot("rabbit") if gait_name == "rabbit" else None
     st = settings_of(point)
-    walked, perturbed, _ = engine.partition("_perturbed")
-    if perturbed:  # ENGINE_perturbed (k = 1) or ENGINE_perturbed_k: the time constant scaled by 1 + k PERTURBATION
+    walked, marker, _ = engine.partition("_perturbed")
+    if marker:  # ENGINE_perturbed (k = 1) or ENGINE_perturbed_k: the time constant scaled by 1 + k PERTURBATION
         k = int(engine.rsplit("_", 1)[1]) if engine[-1].isdigit() else 1
-        st = st.replace(solref=(st.solref[0] * (1 + k * PERTURBATION), st.solref[1]))
+        st = perturbed(st, k)
     t0 = time.process_time()
     run = walker_mj.simulate("default" if robot else gait_name, engine=walked, steps=steps, robot=robot, settings=st)
     cpu = time.process_time() - t0

@@ -45,6 +45,15 @@ def split(rigid: float, mujoco: float, continuous: float | None, discrete: float
     }
 
 
+PERTURBATION = 1e-6
+"""An ensemble's member k walks with the solref time constant scaled by 1 + k PERTURBATION (:func:`perturbed`)."""
+
+
+def perturbed(settings, k: int):
+    """``settings`` with the solref time constant scaled by 1 + k :data:`PERTURBATION` (k = 0: unchanged)."""
+    return settings.replace(solref=(settings.solref[0] * (1 + k * PERTURBATION), settings.solref[1]))
+
+
 def ensemble(reference: list[float], other: list[float]) -> dict:
     """Two ensembles of members' means (an irregular walk's one mean is one draw): ``diff`` = mean(other) /
     mean(reference) - 1, ``se`` its standard error (each side's std / sqrt(K) in quadrature, relative; 0 for one

@@ -22,7 +22,7 @@ from walker_mj.compare import drake_impact as DI
 from walker_mj.compare import dynamics as D
 from walker_mj.compare import free_dynamics, ground_force, impact_aware, mujoco_poincare, robot_impact
 from walker_mj.compare.closed_loop import phase_rms, steady_state
-from walker_mj.compare.compliant_attribution import ensemble
+from walker_mj.compare.compliant_attribution import ensemble, perturbed
 from walker_mj.compare.registry_report import MODEL_STATES, ideal_poincare
 from walker_mj.engines import build_controller
 from walker_mj.gait.gaitfile import Gait, default_gait
@@ -351,8 +351,8 @@ def compliant_defaults_ensemble() -> dict:
     discretised theory: the theory's ensemble-mean period against MuJoCo's, its standard error, the rigid orbit's."""
     st, means = resolve("mujoco-default"), {"mujoco": [], "compliant_discrete": []}
     for k, (e, out) in itertools.product(range(DEFAULTS_MEMBERS), means.items()):
-        sk = st.replace(solref=(st.solref[0] * (1 + k * 1e-6), st.solref[1]))
-        out.append(_tail(simulate("default", engine=e, steps=DEFAULTS_STEPS, settings=sk), "period", DEFAULTS_TAIL))
+        run = simulate("default", engine=e, steps=DEFAULTS_STEPS, settings=perturbed(st, k))
+        out.append(_tail(run, "period", DEFAULTS_TAIL))
     d = ensemble(means["mujoco"], means["compliant_discrete"])
     rigid = float(orbit_reference(load_gait("default")).period) / d["reference"] - 1.0
     return {
