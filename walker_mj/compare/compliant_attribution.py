@@ -27,6 +27,7 @@ import numpy as np
 from walker_mj import engines, provenance
 from walker_mj.gait.robot_gait import as_robot_gait
 from walker_mj.util.atomic import atomic_write_json, atomic_write_text
+from walker_mj.walk.outcome import OrbitRule, classify_orbit, over_spread
 from walker_mj.util.report import md_lines
 
 
@@ -77,15 +78,6 @@ def from_runs(reference, runs: dict, tail: int = 10, key: str = "period") -> dic
     return out
 
 
-IRREGULAR = 0.005
-"""Tail periods spread more than this (relative: a transient or an irregular walk): the tail mean is one draw."""
-
-
-def _tail_spread(run, tail: int) -> float:
-    p = np.array([s.period for s in run.steps[-tail:]])
-    return float((p.max() - p.min()) / p.mean()) if p.size else math.nan
-
-
 def _tail_mean(run, tail: int, key: str) -> float:
     last = run.steps[-tail:]
     return float(np.mean([getattr(s, key) for s in last])) if last else math.nan
@@ -126,8 +118,11 @@ def build_compliant_report(gait, out: Path, n_steps: int, settings, command: str
         "split": {k: from_runs(ref, runs, tail, k) for k in QUANTITIES if getattr(ref, k) is not None},
         "impact_duration": {e: _tail_mean(r, tail, "impact_duration") for e, r in runs.items()},
         "bounces": {e: _tail_mean(r, tail, "bounces") for e, r in runs.items()},
-        "period_spread": {e: _tail_spread(r, tail) for e, r in runs.items()},
     }
+    rule = OrbitRule(orbit_tail=tail)  # the loop's own spread rule (at least one timestep on a time-stepping engine)
+    orbits = {e: classify_orbit(r.steps, None, rule, r.info.get("timestep")) for e, r in runs.items()}
+    m["period_spread"] = {e: o.get("period_spread", math.nan) for e, o in orbits.items()}
+    m["irregular"] = [e for e, o in orbits.items() if "period_spread" in o and over_spread(o)]
     out.mkdir(parents=True, exist_ok=True)
     atomic_write_json(out / "compliant.json", m)
     atomic_write_text(out / "compliant.md", "\n".join(markdown(m, ref)) + "\n")
@@ -161,15 +156,15 @@ def markdown(m: dict, ref) -> list[str]:
         "MuJoCo's residual against the rigid orbit, split (in % of the rigid value; docs/theory.md):",
         "",
         *md_lines([["quantity", "residual", "compliance", "discretisation", "unexplained", "explained"], *split]),
-        *_irregular_note(m.get("period_spread", {})),
+        *_irregular_note(m),
     ]
 
 
-def _irregular_note(spread: dict) -> list[str]:
-    names = ", ".join(f"{LABELS[e]} {100 * v:.2f} %" for e, v in spread.items() if v > IRREGULAR)
+def _irregular_note(m: dict) -> list[str]:
+    names = ", ".join(f"{LABELS[e]} {100 * m['period_spread'][e]:.2f} %" for e in m.get("irregular", []))
     note = (
-        f"The tail's step periods spread {names} (more than {100 * IRREGULAR:g} %: a transient or an irregular walk), "
-        "so a tail mean is one draw and the unexplained part may be that spread: walk more steps, or compare "
+        f"The last steps' periods spread {names} (more than the loop's orbit rule allows: a transient or an irregular "
+        "walk), so a tail mean is one draw and the unexplained part may be that spread: walk more steps, or compare "
         "ensembles of long walks (`scripts/compliant_ensemble.py`, docs/theory.md section 6)."
     )
     return ["", note] if names else []

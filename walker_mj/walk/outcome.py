@@ -148,6 +148,11 @@ def _on_the_grid(T: np.ndarray, rule, allowance: float, timestep: float) -> dict
     return {"timestep": float(timestep), "period_spread_steps": steps, "spread_rule": text}
 
 
+def over_spread(orbit: dict) -> bool:
+    """Whether :func:`classify_orbit`'s period spread passes its allowance (1e-9: the periods' rounding)."""
+    return orbit["period_spread"] > orbit["spread_allowance"] * (1 + 1e-9)
+
+
 def classify_orbit(steps: list, reference: OrbitReference | None, rule, timestep: float | None = None) -> dict:
     """Whether the last steps are the designed orbit (JSON-ready; ``on_orbit`` None without a reference).
 
@@ -180,7 +185,7 @@ def classify_orbit(steps: list, reference: OrbitReference | None, rule, timestep
     out["period_rel_error"] = float(T.mean() / reference.period - 1.0)
     out["dq1_minus_rel_error"] = float((dq1.mean() - reference.dq1_minus) / abs(reference.dq1_minus))  # as the report
     why = []
-    if out["period_spread"] > allowance * (1 + 1e-9):  # 1e-9: the periods' rounding (a timestep is not exact)
+    if over_spread(out):
         why.append(f"per-step period spread {_spread_text(out)} > {out.get('spread_rule', f'{100 * allowance:g} %')}")
     errors = (("period", "period_rel_error", rule.orbit_period), ("dq1-", "dq1_minus_rel_error", rule.orbit_dq1))
     for what, key, limit in errors:
