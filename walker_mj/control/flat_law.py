@@ -131,6 +131,8 @@ def point_xz(coef, W, q):
     n = q.size
     x, z = 0.0, 0.0
     for k in range(n):
+        if coef[k] == 0.0:  # a link off the point's chain (the hip's: the stance leg's only): its terms are zeros
+            continue
         phi = 0.0
         for j in range(n):
             phi += W[k, j] * q[j]
@@ -421,6 +423,7 @@ if njit is not None:
         _jit(fn, inline="always") for fn in (_flat_mass_bias, _flat_solve, _flat_phase, _flat_bezier)
     )
     work_layout = _jit(work_layout, inline="always")
+    _solve_inline = _jit(_solve_in_place.py_func, inline="always")  # the same elimination, inlined (compliant LCP)
     _law_sized = _jit(_law_sized, inline="always")  # three copies in _flat_law: n = 3, 5 and any n
     _flat_law = _jit(_flat_law)
     law_at, flat_phase = _jit(law_at), _jit(flat_phase)

@@ -252,7 +252,7 @@ def lcp(Mq, qv, nz, basis, z, S, X, idx):
                 X[a, 0] = -qv[idx[a]]
                 for b in range(nb):
                     S[a, b] = Mq[idx[a], idx[b]]
-            planar_compiled._solve_in_place(S[:nb, :nb], X[:nb, :1])
+            planar_compiled._solve_inline(S[:nb, :nb], X[:nb, :1])
             for a in range(nb):
                 z[idx[a]] = X[a, 0]
         bad = -1
@@ -365,6 +365,8 @@ def accel(x, v, qfrc, on, geo, sc, warm, acc, forces, ws):
         for i in range(nv):
             acc[i] = a_u[i]
         return True
+    if nc == 1:  # one contact (the stance): its own inlined copy, its sizes constants
+        return _contact(1, nv, sc, warm, acc, forces, ws)
     return _contact(nc, nv, sc, warm, acc, forces, ws)
 
 
@@ -446,13 +448,18 @@ def _contact(nc, nv, sc, warm, acc, forces, ws):
 def _noslip(sc, f, A, base, vt, b, z, k, nc):
     """compliant_law.noslip on the flat frame forces f."""
     for _ in range(int(sc[S_NOSLIP])):
+        same = True
         for i in range(nc):
             t = 2 * i + 1
             rest = base[t] - A[t, t] * f[t]
             for j in range(2 * nc):
                 rest += A[t, j] * f[j]
             lim = sc[S_MU] * (z[k * i] + z[k * i + 1])
-            f[t] = min(max((-b[i] * vt[i] - rest) / A[t, t], -lim), lim)
+            new = min(max((-b[i] * vt[i] - rest) / A[t, t], -lim), lim)
+            same = same and new == f[t]
+            f[t] = new
+        if same:  # a sweep that changed no force: every later sweep is the same arithmetic on the same numbers
+            return
 
 
 @njit(**_INLINE)
@@ -525,9 +532,13 @@ def _steps(x, v, tbuf, qfrc, on, n, geo, sc, warm, forces, ws):
 
 @njit(**_INLINE)
 def _bottom(x, leg, geo, sc, ws):
-    """CompliantFeet.bottom: the lowest point of ``leg``'s sphere above the floor."""
-    jx, jz, dphi = ws[1][12], ws[1][13], ws[1][14]
-    _, cz = _sphere(x, leg, geo[6], sc[S_L], jx, jz, dphi, len(ws[4]), ws, False)
+    """CompliantFeet.bottom: the lowest point of ``leg``'s sphere above the floor (:func:`_sphere`'s height, the
+    same arithmetic, without its Jacobians)."""
+    centre, N = geo[6], (len(ws[4]) - 3) // 2
+    cz, phi, o = x[1] + sc[S_L], x[2], 3 + leg * N
+    for j in range(N):
+        phi += x[o + j]
+        cz = cz - centre[j] * math.cos(phi)
     return cz - sc[S_RHO]
 
 
