@@ -3,7 +3,7 @@
 
 Usage::
 
-    .venv/bin/python scripts/compliant_bench.py [--steps 6] [--repeats 2] [--solref 0.01,1] [--robots three-link,rabbit]
+    .venv/bin/python scripts/compliant_bench.py [--steps 6] [--repeats 6] [--solref 0.01,1] [--robots three-link,rabbit]
 
 For each robot, walks its default gait in MuJoCo (its compiled ticks included), in the compliant theory's
 discretised mode and in its continuous mode (their physics steps compiled where numba is installed:
@@ -12,7 +12,9 @@ discretised mode and in its continuous mode (their physics steps compiled where 
 :mod:`walker_mj.sim.compliant_ticks` off), all under the same settings (the matched preset with ``--solref``),
 interleaved ``--repeats`` times.  A walking step's cost is the process time of a walk of ``1 + steps`` steps less
 that of a walk of one step, over ``steps`` (the engine's setup -- building and compiling the model, the controller,
-the first step -- left out and printed apart); the best of the repeats, and its ratio to MuJoCo's on the same robot.
+the first step -- left out and printed apart); the best of the repeats and its ratio to MuJoCo's best on the same
+robot, and the median of the repeats' paired ratios (each engine's walks measured right after MuJoCo's or before, the
+order reversed every other repeat: the shared host's speed wanders by up to 2x within minutes).
 The figures name the CPU and the load average (the machine is shared).
 """
 
@@ -20,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import statistics
 import sys
 import time
 
@@ -53,22 +56,26 @@ def walk_time(engine: str, steps: int, settings, robot) -> float:
 
 
 def measure(engines, steps: int, repeats: int, settings, robot) -> dict:
-    """{engine: (best per-step cost [s], setup [s])} for one robot."""
+    """{engine: (best per-step cost [s], setup [s], [per-repeat ratio of MuJoCo's cost to this engine's])} for one
+    robot; the engines' order reversed every other repeat, so a drift of the host's speed does not favour one."""
     for e in engines:  # compile the ticks and load the models once, outside the timing
         walk_time(e, 1, settings, robot)
-    best = {e: (float("inf"), 0.0) for e in engines}
-    for _ in range(repeats):
-        for e in engines:
+    best = {e: (float("inf"), 0.0, []) for e in engines}
+    for r in range(repeats):
+        per = {}
+        for e in engines if r % 2 == 0 else engines[::-1]:
             one, more = walk_time(e, 1, settings, robot), walk_time(e, 1 + steps, settings, robot)
-            per = (more - one) / steps
-            best[e] = min(best[e], (per, one - per))
+            per[e] = (more - one) / steps
+            best[e] = min(best[e][:2], (per[e], one - per[e])) + (best[e][2],)
+        for e in engines:
+            best[e][2].append(per["mujoco"] / per[e])
     return best
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[1])
     ap.add_argument("--steps", type=int, default=6)
-    ap.add_argument("--repeats", type=int, default=2)
+    ap.add_argument("--repeats", type=int, default=6)
     ap.add_argument("--solref", default="0.01,1")
     ap.add_argument("--robots", default="three-link,rabbit", help="comma-separated robots (library names)")
     ap.add_argument("--numpy", action="store_true", help="also time the discretised mode's numpy path")
@@ -82,20 +89,23 @@ def main(argv=None) -> int:
     except (ValueError, walker_mj.WalkerError) as exc:
         print(f"compliant_bench: error: {exc}", file=sys.stderr)
         return 2
-    if args.steps < 1:
-        print("compliant_bench: error: --steps must be at least 1", file=sys.stderr)
+    if args.steps < 1 or args.repeats < 1:
+        print("compliant_bench: error: --steps and --repeats must be at least 1", file=sys.stderr)
         return 2
     results = {name: measure(engines, args.steps, args.repeats, st, robot) for name, robot in robots.items()}
     print(f"{provenance.made_with()} Load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores.")
     print(f"settings: matched preset, solref {solref}, {args.steps} steps after the first, best of {args.repeats}")
     print(f"compliant physics steps: {'compiled (numba)' if compliant_plant.kernel() else 'numpy'}")
-    print(f"{'ms CPU per walking step (setup ms), x MuJoCo':>34}: " + " | ".join(f"{n:>24}" for n in robots))
+    print("best: ms CPU per walking step (setup ms) and its ratio to MuJoCo's best; paired: the median (min-max) of")
+    print("the repeats' ratios, each of two walks measured one after the other (the host's speed wanders)")
+    print(f"{'engine':>34}: " + " | ".join(f"{n:>38}" for n in robots))
     for e in engines:
         cells = []
         for name in robots:
-            (per, setup), mj = results[name][e], results[name]["mujoco"][0]
-            cells.append(f"{1e3 * per:6.2f} ({1e3 * setup:4.0f}) {mj / per:6.2f}x")
-        print(f"{e:>34}: " + " | ".join(f"{c:>24}" for c in cells))
+            (per, setup, ratios), mj = results[name][e], results[name]["mujoco"][0]
+            paired = f"{statistics.median(ratios):5.2f}x ({min(ratios):.2f}-{max(ratios):.2f})"
+            cells.append(f"{1e3 * per:6.2f} ({1e3 * setup:4.0f}) {mj / per:5.2f}x {paired}")
+        print(f"{e:>34}: " + " | ".join(f"{c:>38}" for c in cells))
     return 0
 
 

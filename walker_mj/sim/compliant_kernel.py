@@ -46,25 +46,8 @@ S_G, S_MASS, S_L, S_RHO, S_MU, S_IMPRATIO, S_NOSLIP, S_ELLIPTIC = 0, 1, 2, 3, 4,
 S_SOLREF, S_SOLIMP, S_TRAN, S_DT, S_FINE, S_EULER, S_N, S_RATE, S_QUIET = 8, 10, 15, 17, 18, 19, 20, 21, 22
 S_SIZE = 23
 OK, NOT_FINITE, NO_LCP = 0, 1, 2
-(
-    TD_MODE,
-    TD_LEG,
-    TD_T_FIRST,
-    TD_V_APPROACH,
-    TD_END_FRACTION,
-    TD_SETTLE_FORCE,
-    TD_FORCE_FRACTION,
-    TD_T_MAX,
-    TD_WINDOW,
-    TD_IMPULSE,
-    TD_IMPULSE_Z,
-    TD_BOUNCES,
-    TD_PEAK_PEN,
-    TD_PEAK_F,
-    TD_IN_CONTACT,
-    TD_LAST,
-    TD_SIZE,
-) = range(17)
+TD_MODE, TD_LEG, TD_T_FIRST, TD_V_APPROACH, TD_END_FRACTION, TD_SETTLE_FORCE, TD_FORCE_FRACTION, TD_T_MAX = range(8)
+TD_WINDOW, TD_IMPULSE, TD_IMPULSE_Z, TD_BOUNCES, TD_PEAK_PEN, TD_PEAK_F, TD_IN_CONTACT, TD_LAST, TD_SIZE = range(8, 17)
 """The ticks' touchdown array ``td`` (its second half: the tick's snapshot): the mode (QUIET; IMPACT: an impact in
 progress under zero motor torque; WINDOW: the switch done, the impulse window open: QUIET once it closed in the call)
 and the fields of the loop's :class:`~walker_mj.sim.contact.Touchdown` that its ``update`` reads and writes; LAST: the
