@@ -60,16 +60,16 @@ def measure(engines, steps: int, repeats: int, settings, robot) -> dict:
     robot; the engines' order reversed every other repeat, so a drift of the host's speed does not favour one."""
     for e in engines:  # compile the ticks and load the models once, outside the timing
         walk_time(e, 1, settings, robot)
-    best = {e: (float("inf"), 0.0, []) for e in engines}
+    best, ratios = {e: (float("inf"), 0.0) for e in engines}, {e: [] for e in engines}
     for r in range(repeats):
         per = {}
         for e in engines if r % 2 == 0 else engines[::-1]:
             one, more = walk_time(e, 1, settings, robot), walk_time(e, 1 + steps, settings, robot)
             per[e] = (more - one) / steps
-            best[e] = min(best[e][:2], (per[e], one - per[e])) + (best[e][2],)
+            best[e] = min(best[e], (per[e], one - per[e]))
         for e in engines:
-            best[e][2].append(per["mujoco"] / per[e])
-    return best
+            ratios[e].append(per["mujoco"] / per[e])
+    return {e: (*best[e], ratios[e]) for e in engines}
 
 
 def main(argv=None) -> int:
